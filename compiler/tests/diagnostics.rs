@@ -50,6 +50,14 @@ const CASES: &[(&str, &str, &str)] = &[
     ("loop_bad_axis.yaml", "E0074", "loops[0].axes[0]"),
     ("force_unknown_body.yaml", "E0073", "forces[0].body"),
     ("tree_loop_count.yaml", "E0072", "loops"),
+    ("pose_mixed.yaml", "E0075", "bodies[0].pose"),
+    ("rotation_step.yaml", "E0075", "bodies[0].pose.rotation[0]"),
+    (
+        "rotation_not_orthonormal.yaml",
+        "E0076",
+        "bodies[0].pose.matrix",
+    ),
+    ("spatial_torque_dimension.yaml", "E0040", "forces[0].torque"),
 ];
 
 #[test]

@@ -36,6 +36,11 @@ pub mod planar2;
 #[allow(clippy::all, clippy::pedantic)]
 pub mod puma560;
 
+/// A spatial slider-crank (RSSP) with spatial pose-expression bodies (textbook-style values).
+#[rustfmt::skip]
+#[allow(clippy::all, clippy::pedantic)]
+pub mod rssp;
+
 /// Fung & Chang's quick-return mechanism (closed chain; reconstructed dimensions and masses).
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)]

@@ -187,16 +187,18 @@ fn every_bundled_model_is_covered() {
         serial, COVERED,
         "add new serial models to `iqv_tests::bundled_models!`"
     );
-    // Closed-chain mechanisms have no serial-chain oracle; tests/tests/mechanisms.rs covers them.
+    // Closed-chain mechanisms have no serial-chain oracle; tests/tests/mechanisms*.rs and
+    // spatial_mechanism.rs cover them with their own oracles.
     assert_eq!(
         mechanisms,
         [
             "four_bar",
             "four_bar_joints",
             "quick_return",
+            "rssp",
             "slider_crank",
             "toggle"
         ],
-        "add new mechanisms to tests/tests/mechanisms*.rs"
+        "add new mechanisms to tests/tests/mechanisms*.rs (rssp: spatial_mechanism.rs)"
     );
 }

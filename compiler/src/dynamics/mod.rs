@@ -13,10 +13,12 @@
 //! that frame once, from parameters only.
 
 mod algebra;
+mod pose_body;
 
 use crate::expr::{Differentiator, Graph, Id, Sym};
 use crate::model::{Elem, Expr, JointKind, Mechanism, Model};
 use algebra::{Sym3, M3, V3};
+use pose_body::PoseKinematics;
 
 /// What to derive symbolically and how.
 #[derive(Clone, Debug, Default)]
@@ -712,7 +714,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
             .iter()
             .map(|c| c.to_dag_with(g, &inp.params, &inp.q))
             .collect();
-        for lp in &mech.tree_loops {
+        for lp in &mech.loops {
             let point = |g: &mut Graph, end: &(Option<usize>, [Expr; 3])| -> V3 {
                 let p = expr3(g, &end.1, &inp.params);
                 match end.0 {
@@ -728,7 +730,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
                 phi.push(g.sub(pa[axis], pb[axis]));
             }
         }
-        constraint_quantities(g, &mut dm, &inp, mech, phi)
+        constraint_quantities(g, &mut dm, &inp, mech, phi, &[])
     });
 
     Quantities {
@@ -748,9 +750,10 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     }
 }
 
-/// A closed-chain mechanism from first principles: `T = Σ ½ (m |ṗ_c|² + I ω²)`, so
-/// `M = Σ (m J_cᵀ J_c + I J_aᵀ J_a)` with the Jacobians of each body's centre of mass and angle;
-/// `V = −Σ m g·p_c`, `G = ∂V/∂Q`; Christoffel `C` from `M`; and the constraints.
+/// A closed-chain mechanism from first principles: `T = Σ ½ (m |ṗ_c|² + ω_bᵀ I ω_b)`, so
+/// `M = Σ (m J_cᵀ J_c + J_ωᵀ I J_ω)` with the Jacobians of each body's centre of mass and its
+/// body-frame angular Jacobian; `V = −Σ m g·p_c`, `G = ∂V/∂Q`; Christoffel `C` from `M`; and
+/// the constraints (explicit, then the loop closures' rows).
 fn derive_mechanism(model: &Model, mech: &Mechanism, g: &mut Graph, inp: &Inputs) -> Quantities {
     let n = model.dof();
     let mut dm = Differentiator::new();
@@ -759,42 +762,45 @@ fn derive_mechanism(model: &Model, mech: &Mechanism, g: &mut Graph, inp: &Inputs
     let mut mass_matrix = vec![vec![z; n]; n];
     let mut ke_terms = Vec::new();
     let mut pe_terms = Vec::new();
-    for b in &mech.bodies {
-        let x = b.x.to_dag_with(g, &inp.params, &inp.q);
-        let y = b.y.to_dag_with(g, &inp.params, &inp.q);
-        let a = b.angle.to_dag_with(g, &inp.params, &inp.q);
+    let kin: Vec<PoseKinematics> = mech
+        .bodies
+        .iter()
+        .map(|b| PoseKinematics::new(g, &mut dm, b, inp))
+        .collect();
+    for (b, k) in mech.bodies.iter().zip(&kin) {
         let m = b.mass.to_dag(g, &inp.params);
-        let inertia = b.inertia.to_dag(g, &inp.params);
-        let (cx, cy) = (
-            b.com[0].to_dag(g, &inp.params),
-            b.com[1].to_dag(g, &inp.params),
-        );
-        // p_c = (x, y) + R(a) (cx, cy)
-        let (s, c) = (g.sin(a), g.cos(a));
-        let (ccx, scy, scx, ccy) = (g.mul(c, cx), g.mul(s, cy), g.mul(s, cx), g.mul(c, cy));
-        let px = g.sum_terms(0.0, [(x, 1.0), (ccx, 1.0), (scy, -1.0)]);
-        let py = g.sum_terms(0.0, [(y, 1.0), (scx, 1.0), (ccy, 1.0)]);
-        let jx = gradient(g, &mut dm, px, n);
-        let jy = gradient(g, &mut dm, py, n);
-        let ja = gradient(g, &mut dm, a, n);
+        let inertia: Sym3 = b.inertia.clone().map(|e| e.to_dag(g, &inp.params));
+        let com = expr3(g, &b.com, &inp.params);
+        let pc = k.point(g, com);
+        let jc: [Vec<Id>; 3] = pc.map(|x| gradient(g, &mut dm, x, n));
+        let col = |i: usize| [jc[0][i], jc[1][i], jc[2][i]];
+        let iw: Vec<V3> = k
+            .omega_body
+            .iter()
+            .map(|&w| algebra::sym_mul_v(g, &inertia, w))
+            .collect();
         for i in 0..n {
             for j in 0..=i {
-                let lin = algebra::dot(g, &[jx[i], jy[i]], &[jx[j], jy[j]]);
-                let rot = g.mul(ja[i], ja[j]);
-                let (ml, ir) = (g.mul(m, lin), g.mul(inertia, rot));
-                let t = g.add(ml, ir);
+                let lin = algebra::dot(g, &col(i), &col(j));
+                let rot = algebra::dot(g, &k.omega_body[i], &iw[j]);
+                let ml = g.mul(m, lin);
+                let t = g.add(ml, rot);
                 mass_matrix[i][j] = g.add(mass_matrix[i][j], t);
                 mass_matrix[j][i] = mass_matrix[i][j];
             }
         }
-        let vx = algebra::dot(g, &jx, &inp.qd);
-        let vy = algebra::dot(g, &jy, &inp.qd);
-        let w = algebra::dot(g, &ja, &inp.qd);
-        let v2 = algebra::dot(g, &[vx, vy], &[vx, vy]);
-        let w2 = g.powi(w, 2);
+        let v = jc.clone().map(|jr| algebra::dot(g, &jr, &inp.qd));
+        let mut w = algebra::zero3(g);
+        for (wk, &qd) in k.omega_body.iter().zip(&inp.qd) {
+            let t = algebra::scale(g, *wk, qd);
+            w = algebra::add(g, w, t);
+        }
+        let v2 = algebra::dot(g, &v, &v);
+        let iw_all = algebra::sym_mul_v(g, &inertia, w);
+        let w2 = algebra::dot(g, &w, &iw_all);
         ke_terms.push((g.mul(m, v2), 0.5));
-        ke_terms.push((g.mul(inertia, w2), 0.5));
-        let gp = algebra::dot(g, &[grav[0], grav[1]], &[px, py]);
+        ke_terms.push((w2, 0.5));
+        let gp = algebra::dot(g, &grav, &pc);
         pe_terms.push((g.mul(m, gp), -1.0));
     }
     let kinetic_energy = g.sum_terms(0.0, ke_terms);
@@ -811,12 +817,25 @@ fn derive_mechanism(model: &Model, mech: &Mechanism, g: &mut Graph, inp: &Inputs
             g.sum(&[mq, coriolis_vector[i], gravity[i]])
         })
         .collect();
-    let phi: Vec<Id> = mech
+    let mut phi: Vec<Id> = mech
         .constraints
         .iter()
         .map(|c| c.to_dag_with(g, &inp.params, &inp.q))
         .collect();
-    let cq = constraint_quantities(g, &mut dm, inp, mech, phi);
+    for lp in &mech.loops {
+        let point = |g: &mut Graph, end: &(Option<usize>, [Expr; 3])| -> V3 {
+            let p = expr3(g, &end.1, &inp.params);
+            match end.0 {
+                None => p,
+                Some(b) => kin[b].point(g, p),
+            }
+        };
+        let (pa, pb) = (point(g, &lp.a), point(g, &lp.b));
+        for &axis in &lp.axes {
+            phi.push(g.sub(pa[axis], pb[axis]));
+        }
+    }
+    let cq = constraint_quantities(g, &mut dm, inp, mech, phi, &kin);
     Quantities {
         dof: n,
         mass_matrix,
@@ -842,6 +861,7 @@ fn constraint_quantities(
     inp: &Inputs,
     mech: &Mechanism,
     phi: Vec<Id>,
+    kin: &[PoseKinematics],
 ) -> ConstraintQuantities {
     let n = inp.q.len();
     let z = g.zero();
@@ -868,25 +888,29 @@ fn constraint_quantities(
         })
         .collect();
     let closed_form = closed_form(g, &phi, &mech.independent, n).unwrap_or_default();
-    // Applied forces: expressions over Q then Q̇.
+    // Applied forces: expressions over Q then Q̇, mapped by the point's Jacobian and the
+    // body's base-frame angular Jacobian.
     let mut qvars = inp.q.clone();
     qvars.extend(inp.qd.iter().copied());
     let mut applied = vec![z; n];
     for f in &mech.forces {
-        let px = f.point[0].to_dag_with(g, &inp.params, &inp.q);
-        let py = f.point[1].to_dag_with(g, &inp.params, &inp.q);
-        let a = f.angle.to_dag_with(g, &inp.params, &inp.q);
-        let fx = f.force[0].to_dag_with(g, &inp.params, &qvars);
-        let fy = f.force[1].to_dag_with(g, &inp.params, &qvars);
-        let tq = f.torque.to_dag_with(g, &inp.params, &qvars);
-        for k in 0..n {
-            let (jx, jy, ja) = (
-                dm.diff(g, px, q_sym(k)),
-                dm.diff(g, py, q_sym(k)),
-                dm.diff(g, a, q_sym(k)),
-            );
-            let w = algebra::dot(g, &[jx, jy, ja], &[fx, fy, tq]);
-            applied[k] = g.add(applied[k], w);
+        let k = &kin[f.body];
+        let local = expr3(g, &f.point, &inp.params);
+        let p = k.point(g, local);
+        let jp: [Vec<Id>; 3] = p.map(|x| gradient(g, dm, x, n));
+        let force = f
+            .force
+            .clone()
+            .map(|e| e.to_dag_with(g, &inp.params, &qvars));
+        let torque = f
+            .torque
+            .clone()
+            .map(|e| e.to_dag_with(g, &inp.params, &qvars));
+        for (c, a) in applied.iter_mut().enumerate() {
+            let fw = algebra::dot(g, &[jp[0][c], jp[1][c], jp[2][c]], &force);
+            let tw = algebra::dot(g, &k.omega_base[c], &torque);
+            let w = g.add(fw, tw);
+            *a = g.add(*a, w);
         }
     }
     ConstraintQuantities {

@@ -35,14 +35,19 @@ impl Expr {
 
     /// Value with the given parameter values.
     pub fn eval(&self, p: &[f64]) -> f64 {
+        self.eval_at(p, &[])
+    }
+
+    /// Value with the given parameter values and context variables `vars` (a variable
+    /// without a value is NaN: context variables have no value before kinematics exist).
+    pub fn eval_at(&self, p: &[f64], vars: &[f64]) -> f64 {
         match self {
             Expr::Num(v) => *v,
             Expr::Param(i) => p[*i],
-            // Context variables have no value before kinematics exist.
-            Expr::Var(_) => f64::NAN,
-            Expr::Neg(a) => -a.eval(p),
+            Expr::Var(i) => vars.get(*i).copied().unwrap_or(f64::NAN),
+            Expr::Neg(a) => -a.eval_at(p, vars),
             Expr::Bin(op, a, b) => {
-                let (a, b) = (a.eval(p), b.eval(p));
+                let (a, b) = (a.eval_at(p, vars), b.eval_at(p, vars));
                 match op {
                     BinOp::Add => a + b,
                     BinOp::Sub => a - b,
@@ -51,8 +56,8 @@ impl Expr {
                     BinOp::Pow => a.powf(b),
                 }
             }
-            Expr::Call(f, a) => f.apply(a.eval(p)),
-            Expr::Atan2(y, x) => y.eval(p).atan2(x.eval(p)),
+            Expr::Call(f, a) => f.apply(a.eval_at(p, vars)),
+            Expr::Atan2(y, x) => y.eval_at(p, vars).atan2(x.eval_at(p, vars)),
         }
     }
 

@@ -104,59 +104,73 @@ pub struct Model {
     pub mechanism: Option<Mechanism>,
 }
 
-/// A closed-chain mechanism: planar bodies placed by pose expressions in the generalized
-/// coordinates `Q`, and holonomic constraints `Φ(Q) = 0`. In its expressions, `Expr::Var(i)`
-/// is coordinate `i`.
+/// A closed-chain mechanism: rigid bodies placed by pose expressions in the generalized
+/// coordinates `Q` (or a joint tree), and holonomic constraints `Φ(Q) = 0`. In its expressions,
+/// `Expr::Var(i)` is coordinate `i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mechanism {
     pub coordinates: Vec<String>,
     /// Indices of the independent coordinates `q`.
     pub independent: Vec<usize>,
+    /// The explicit constraints; the loop closures' rows follow them in `Φ`.
     pub constraints: Vec<Expr>,
-    pub bodies: Vec<PlanarBody>,
+    pub bodies: Vec<PoseBody>,
     /// Named output quantities, expressions of `Q`.
     pub outputs: Vec<(String, Expr)>,
     /// Applied forces, in `Expr::Var` over `Q` then `Q̇`.
     pub forces: Vec<AppliedForce>,
-    /// Loop closures between link points of a joint tree (closed chains built from joints).
-    pub tree_loops: Vec<TreeLoop>,
+    /// Loop closures between points of two bodies (pose bodies, or the links of a joint tree).
+    pub loops: Vec<PointLoop>,
     /// Indices of the actuated coordinates.
     pub actuated: Vec<usize>,
 }
 
-/// Point `a` on the link of joint `a.0` (`None`: the ground) coincides with point `b` along
-/// the base axes `axes` (0 = x, 1 = y, 2 = z).
+/// Point `a` on body `a.0` (`None`: the ground) coincides with point `b` along the base axes
+/// `axes` (0 = x, 1 = y, 2 = z). A body is an index into [`Mechanism::bodies`] for a
+/// pose-body mechanism and the joint whose link carries the point for a joint tree.
 #[derive(Clone, Debug, PartialEq)]
-pub struct TreeLoop {
+pub struct PointLoop {
     pub a: (Option<usize>, [Expr; 3]),
     pub b: (Option<usize>, [Expr; 3]),
     pub axes: Vec<usize>,
 }
 
-/// A force at a body point (base-frame components) and a torque on the body, as generalized
-/// forces `J_Pᵀ F + J_aᵀ τ`.
+/// A force at a body point and a torque on the body (base-frame components), as generalized
+/// forces `J_Pᵀ F + J_ωᵀ τ`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AppliedForce {
     pub name: String,
-    /// Base-frame position of the point of application.
-    pub point: [Expr; 2],
-    /// The body's angle.
-    pub angle: Expr,
-    pub force: [Expr; 2],
-    pub torque: Expr,
+    /// Index into [`Mechanism::bodies`].
+    pub body: usize,
+    /// The point of application in the body frame.
+    pub point: [Expr; 3],
+    pub force: [Expr; 3],
+    pub torque: [Expr; 3],
 }
 
-/// A planar body: pose `(x, y, angle)` as functions of `Q`, centre of mass in the body frame,
-/// mass and the moment of inertia about the centre of mass.
+/// A rigid body placed by expressions of `Q`: frame origin and rotation in the base frame,
+/// mass, centre of mass in the body frame and the inertia tensor about it in body axes
+/// (`[xx, yy, zz, xy, xz, yz]`). A planar body is the special case `position = (x, y, 0)`,
+/// `rotation = Rz(angle)`, `inertia = (0, 0, I, 0, 0, 0)`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PlanarBody {
+pub struct PoseBody {
     pub name: String,
-    pub x: Expr,
-    pub y: Expr,
-    pub angle: Expr,
+    pub position: [Expr; 3],
+    pub rotation: Rotation,
     pub mass: Expr,
-    pub com: [Expr; 2],
-    pub inertia: Expr,
+    pub com: [Expr; 3],
+    pub inertia: [Expr; 6],
+    /// Declared planar (x, y, angle): its points and forces are 2-D.
+    pub planar: bool,
+}
+
+/// The rotation of a pose body.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Rotation {
+    /// `R = R_{a₁}(θ₁)·R_{a₂}(θ₂)⋯`, rotations about the current body axes (0 = x, 1 = y, 2 = z).
+    Axes(Vec<(usize, Expr)>),
+    /// The matrix by rows, checked orthonormal when the model is lowered.
+    Matrix(Box<[[Expr; 3]; 3]>),
 }
 
 /// Names a task coordinate can use besides parameters and joint names, in `Expr::Var` order
@@ -345,6 +359,80 @@ impl Ctx<'_> {
             Some(r) => self.vec3(r, path),
             None => Some(zero3()),
         }
+    }
+
+    /// As [`Ctx::opt_vec3`], over the context variables `vars`.
+    fn opt_vec3_with(
+        &mut self,
+        raw: Option<&Vec<RawExpr>>,
+        path: &str,
+        vars: &[String],
+    ) -> Option<[Expr; 3]> {
+        match raw {
+            None => Some(zero3()),
+            Some(v) if v.len() == 3 => {
+                let c: Vec<Option<Expr>> = (0..3)
+                    .map(|i| self.expr_with(&v[i], &format!("{path}[{i}]"), vars))
+                    .collect();
+                let [x, y, z]: [Option<Expr>; 3] = c.try_into().ok()?;
+                Some([x?, y?, z?])
+            }
+            Some(v) => {
+                self.report(
+                    Diagnostic::error("E0040", format!("expected 3 components, found {}", v.len()))
+                        .at(path)
+                        .label("wrong dimension"),
+                );
+                None
+            }
+        }
+    }
+
+    /// A point of a loop closure or force: (x, y) in the plane (z = 0) or (x, y, z); absent =
+    /// the frame origin.
+    fn point(&mut self, raw: Option<&Vec<RawExpr>>, path: &str) -> Option<[Expr; 3]> {
+        match raw {
+            Some(v) if v.len() == 2 => {
+                let [x, y] = self.opt_vec2(Some(v), path, "point", &[])?;
+                Some([x, y, Expr::num(0.0)])
+            }
+            _ => self.opt_vec3(raw, path),
+        }
+    }
+
+    /// The base axes of a loop closure at `path` (default x, y and, unless `planar`, z). A
+    /// z row between two points of the base plane is identically zero, so it is refused.
+    fn loop_axes(&mut self, raw: Option<&Vec<String>>, path: &str, planar: bool) -> Vec<usize> {
+        let all = ["x".to_string(), "y".to_string(), "z".to_string()];
+        let names = raw.map_or(&all[..if planar { 2 } else { 3 }], Vec::as_slice);
+        let mut axes = Vec::new();
+        for (ai, axis) in names.iter().enumerate() {
+            match axis.as_str() {
+                "x" => axes.push(0),
+                "y" => axes.push(1),
+                "z" if !planar => axes.push(2),
+                "z" => self.report(
+                    Diagnostic::error(
+                        "E0074",
+                        "a loop closure between planar bodies has no z axis",
+                    )
+                    .at(format!("{path}.axes[{ai}]"))
+                    .label("both points stay in the base x–y plane")
+                    .help("planar loop closures coincide along `x` and/or `y`"),
+                ),
+                _ => self.report(
+                    Diagnostic::error("E0074", format!("unknown axis `{axis}`"))
+                        .at(format!("{path}.axes[{ai}]"))
+                        .label("not an axis")
+                        .help(if planar {
+                            "planar loop closures coincide along `x` and/or `y`"
+                        } else {
+                            "loop closures coincide along `x`, `y` and/or `z`"
+                        }),
+                ),
+            }
+        }
+        axes
     }
 }
 
@@ -705,10 +793,24 @@ fn lower_mechanism(
     }
     let independent = resolve_independent(&mut cx, &f.independent, &coordinates, "coordinate");
     let n = coordinates.len();
+    // A loop closure coincides along x and y when both ends lie in the base plane (planar
+    // bodies or the ground), along x, y and z otherwise.
+    let spatial_body = |name: &str| {
+        f.bodies
+            .iter()
+            .any(|b| b.name == name && b.pose.position.is_some())
+    };
+    let default_axes = |l: &ast::LoopSrc| {
+        if spatial_body(&l.a.body) || spatial_body(&l.b.body) {
+            3
+        } else {
+            2
+        }
+    };
     let loop_rows: usize = f
         .loops
         .iter()
-        .map(|l| l.axes.as_ref().map_or(2, Vec::len))
+        .map(|l| l.axes.as_ref().map_or(default_axes(l), Vec::len))
         .sum();
     let n_constraints = f.constraints.len() + loop_rows;
     // Counted as written, so a misspelt independent coordinate is not reported twice.
@@ -742,102 +844,47 @@ fn lower_mechanism(
         .enumerate()
         .map(|(i, raw)| cx.expr_with(raw, &format!("constraints[{i}]"), &coordinates))
         .collect();
-    let mut bodies = Vec::new();
-    for (bi, b) in f.bodies.iter().enumerate() {
-        let path = format!("bodies[{bi}]");
-        let x = cx.expr_with(&b.pose.x, &format!("{path}.pose.x"), &coordinates);
-        let y = cx.expr_with(&b.pose.y, &format!("{path}.pose.y"), &coordinates);
-        let angle = cx.expr_with(&b.pose.angle, &format!("{path}.pose.angle"), &coordinates);
-        let mass = cx.expr(&b.mass, &format!("{path}.mass"));
-        let com = cx.opt_vec2(
-            b.com.as_ref(),
-            &format!("{path}.com"),
-            "centre of mass",
-            &[],
-        );
-        let inertia = match &b.inertia {
-            Some(r) => cx.expr(r, &format!("{path}.inertia")),
-            None => Some(Expr::num(0.0)),
-        };
-        for (what, e) in [("mass", &mass), ("inertia", &inertia)] {
-            if let Some(e) = e {
-                if e.eval(&cx.defaults) < 0.0 {
-                    cx.report(
-                        Diagnostic::error(
-                            if what == "mass" { "E0030" } else { "E0031" },
-                            format!("body `{}` has a negative {what}", b.name),
-                        )
-                        .at(format!("{path}.{what}"))
-                        .label("negative"),
-                    );
-                }
+    let bodies: Vec<PoseBody> = f
+        .bodies
+        .iter()
+        .enumerate()
+        .filter_map(|(bi, b)| lower_pose_body(&mut cx, b, bi, &coordinates, &f.checks))
+        .collect();
+    let find_body = |cx: &mut Ctx<'_>, name: &str, path: &str, what: String| -> Option<usize> {
+        let found = bodies.iter().position(|b| b.name == name);
+        if found.is_none() && f.bodies.iter().all(|b| b.name != name) {
+            let mut d = Diagnostic::error("E0073", what)
+                .at(path)
+                .label("unknown body");
+            if let Some(c) = did_you_mean(
+                name,
+                f.bodies.iter().map(|b| b.name.as_str()).chain(["ground"]),
+            ) {
+                d = d.help(format!("did you mean `{c}`?"));
             }
+            cx.report(d);
         }
-        if let (Some(x), Some(y), Some(angle), Some(mass), Some(com), Some(inertia)) =
-            (x, y, angle, mass, com, inertia)
-        {
-            bodies.push(PlanarBody {
-                name: b.name.clone(),
-                x,
-                y,
-                angle,
-                mass,
-                com,
-                inertia,
-            });
-        }
-    }
-    let mut loop_constraints = Vec::new();
+        found
+    };
+    let mut loops = Vec::new();
     for (li, lp) in f.loops.iter().enumerate() {
         let path = format!("loops[{li}]");
-        let point_of =
-            |cx: &mut Ctx<'_>, bp: &ast::BodyPointSrc, which: &str| -> Option<[Expr; 2]> {
-                let p = format!("{path}.{which}");
-                let pt = cx.opt_vec2(bp.point.as_ref(), &format!("{p}.point"), "point", &[])?;
-                if bp.body == "ground" {
-                    return Some(pt);
-                }
-                let Some(b) = bodies.iter().find(|b: &&PlanarBody| b.name == bp.body) else {
-                    let mut d = Diagnostic::error(
-                        "E0073",
-                        format!("loop closure on body `{}`, which does not exist", bp.body),
-                    )
-                    .at(format!("{p}.body"))
-                    .label("unknown body");
-                    if let Some(c) = did_you_mean(
-                        &bp.body,
-                        bodies.iter().map(|b| b.name.as_str()).chain(["ground"]),
-                    ) {
-                        d = d.help(format!("did you mean `{c}`?"));
-                    }
-                    cx.report(d);
-                    return None;
-                };
-                Some(body_point(b, &pt))
-            };
-        let a = point_of(&mut cx, &lp.a, "a");
-        let b = point_of(&mut cx, &lp.b, "b");
-        let axes: Vec<String> = lp
-            .axes
-            .clone()
-            .unwrap_or_else(|| vec!["x".into(), "y".into()]);
-        for (ai, axis) in axes.iter().enumerate() {
-            let k = match axis.as_str() {
-                "x" => 0,
-                "y" => 1,
-                _ => {
-                    cx.report(
-                        Diagnostic::error("E0074", format!("unknown axis `{axis}`"))
-                            .at(format!("{path}.axes[{ai}]"))
-                            .label("not an axis")
-                            .help("planar loop closures coincide along `x` and/or `y`"),
-                    );
-                    continue;
-                }
-            };
-            if let (Some(a), Some(b)) = (&a, &b) {
-                loop_constraints.push(bin(BinOp::Sub, a[k].clone(), b[k].clone()));
+        let end = |cx: &mut Ctx<'_>, bp: &ast::BodyPointSrc, which: &str| {
+            let p = format!("{path}.{which}");
+            let pt = cx.point(bp.point.as_ref(), &format!("{p}.point"))?;
+            if bp.body == "ground" {
+                return Some((None, pt));
             }
+            let what = format!("loop closure on body `{}`, which does not exist", bp.body);
+            let b = find_body(cx, &bp.body, &format!("{p}.body"), what)?;
+            Some((Some(b), pt))
+        };
+        let a = end(&mut cx, &lp.a, "a");
+        let b = end(&mut cx, &lp.b, "b");
+        let planar = default_axes(lp) == 2;
+        let axes = cx.loop_axes(lp.axes.as_ref(), &path, planar);
+        if let (Some(a), Some(b)) = (a, b) {
+            loops.push(PointLoop { a, b, axes });
         }
     }
     // Forces may use the coordinates and their rates `<name>_dot`.
@@ -846,38 +893,61 @@ fn lower_mechanism(
     let mut forces = Vec::new();
     for (fi, fs) in f.forces.iter().enumerate() {
         let path = format!("forces[{fi}]");
-        let Some(b) = bodies.iter().find(|b| b.name == fs.body) else {
-            let mut d = Diagnostic::error(
-                "E0073",
-                format!(
-                    "force `{}` on body `{}`, which does not exist",
-                    fs.name, fs.body
-                ),
-            )
-            .at(format!("{path}.body"))
-            .label("unknown body");
-            if let Some(c) = did_you_mean(&fs.body, bodies.iter().map(|b| b.name.as_str())) {
-                d = d.help(format!("did you mean `{c}`?"));
-            }
-            cx.report(d);
+        let what = format!(
+            "force `{}` on body `{}`, which does not exist",
+            fs.name, fs.body
+        );
+        let Some(bi) = find_body(&mut cx, &fs.body, &format!("{path}.body"), what) else {
             continue;
         };
-        let pt = cx.opt_vec2(fs.point.as_ref(), &format!("{path}.point"), "point", &[]);
-        let force = cx.opt_vec2(
-            fs.force.as_ref(),
-            &format!("{path}.force"),
-            "force",
-            &rate_vars,
-        );
-        let torque = match &fs.torque {
-            None => Some(Expr::num(0.0)),
-            Some(r) => cx.expr_with(r, &format!("{path}.torque"), &rate_vars),
+        let planar = bodies[bi].planar;
+        let pt = cx.point(fs.point.as_ref(), &format!("{path}.point"));
+        let force = if planar {
+            cx.opt_vec2(
+                fs.force.as_ref(),
+                &format!("{path}.force"),
+                "force",
+                &rate_vars,
+            )
+            .map(|[x, y]| [x, y, Expr::num(0.0)])
+        } else {
+            cx.opt_vec3_with(fs.force.as_ref(), &format!("{path}.force"), &rate_vars)
         };
-        if let (Some(pt), Some(force), Some(torque)) = (pt, force, torque) {
+        let tpath = format!("{path}.torque");
+        let torque = match (&fs.torque, planar) {
+            (None, _) => Some(zero3()),
+            (Some(ast::ScalarOrVector::Scalar(r)), true) => cx
+                .expr_with(r, &tpath, &rate_vars)
+                .map(|t| [Expr::num(0.0), Expr::num(0.0), t]),
+            (Some(ast::ScalarOrVector::Vector(v)), false) => {
+                cx.opt_vec3_with(Some(v), &tpath, &rate_vars)
+            }
+            (Some(_), planar) => {
+                cx.report(
+                    Diagnostic::error(
+                        "E0040",
+                        format!(
+                            "a torque on {} body `{}` is {}",
+                            if planar { "planar" } else { "spatial" },
+                            fs.body,
+                            if planar {
+                                "one number (about the plane normal)"
+                            } else {
+                                "a list of 3 base-frame components"
+                            }
+                        ),
+                    )
+                    .at(&tpath)
+                    .label("wrong dimension"),
+                );
+                None
+            }
+        };
+        if let (Some(point), Some(force), Some(torque)) = (pt, force, torque) {
             forces.push(AppliedForce {
                 name: fs.name.clone(),
-                point: body_point(b, &pt),
-                angle: b.angle.clone(),
+                body: bi,
+                point,
                 force,
                 torque,
             });
@@ -930,12 +1000,11 @@ fn lower_mechanism(
     if report.has_errors() {
         return Err(report);
     }
-    let (Some(gravity), Some(mut constraints)) =
+    let (Some(gravity), Some(constraints)) =
         (gravity, constraints.into_iter().collect::<Option<Vec<_>>>())
     else {
         unreachable!("internal compiler error: a lowering failure without a diagnostic");
     };
-    constraints.extend(loop_constraints);
     Ok((
         Model {
             name: f.name.clone(),
@@ -952,12 +1021,250 @@ fn lower_mechanism(
                 bodies,
                 outputs,
                 forces,
-                tree_loops: Vec::new(),
+                loops,
                 actuated,
             }),
         },
         report,
     ))
+}
+
+/// A body placed by pose expressions: planar (`x`, `y`, `angle`; `com` 2-D; scalar inertia)
+/// or spatial (`position`, then `rotation` steps or a `matrix`; `com` 3-D; inertia tensor).
+fn lower_pose_body(
+    cx: &mut Ctx<'_>,
+    b: &ast::BodySrc,
+    bi: usize,
+    coordinates: &[String],
+    checks: &ast::Checks,
+) -> Option<PoseBody> {
+    let path = format!("bodies[{bi}]");
+    let p = &b.pose;
+    let planar_keys = [("x", &p.x), ("y", &p.y), ("angle", &p.angle)];
+    let spatial = p.position.is_some();
+    let stray: Vec<&str> = if spatial {
+        planar_keys
+            .iter()
+            .filter(|(_, v)| v.is_some())
+            .map(|(k, _)| *k)
+            .collect()
+    } else {
+        let mut v: Vec<&str> = planar_keys
+            .iter()
+            .filter(|(_, v)| v.is_none())
+            .map(|(k, _)| *k)
+            .collect();
+        if p.rotation.is_some() || p.matrix.is_some() {
+            v.push("position");
+        }
+        v
+    };
+    if !stray.is_empty() || (p.rotation.is_some() && p.matrix.is_some()) {
+        let message = if spatial && !stray.is_empty() {
+            format!(
+                "body `{}` mixes a spatial `position` with planar `{}`",
+                b.name,
+                stray.join("`, `")
+            )
+        } else if spatial {
+            format!("body `{}` gives both `rotation` and `matrix`", b.name)
+        } else {
+            format!(
+                "the pose of body `{}` lacks `{}`",
+                b.name,
+                stray.join("`, `")
+            )
+        };
+        cx.report(
+            Diagnostic::error("E0075", message)
+                .at(format!("{path}.pose"))
+                .label("not a planar or a spatial pose")
+                .help("a pose is planar `{x, y, angle}` or spatial `{position: [x, y, z], rotation: [{z: …}, …]}` (or `matrix:` instead of `rotation:`)"),
+        );
+        return None;
+    }
+    let vars = coordinates;
+    let zero = || Expr::num(0.0);
+    if !spatial {
+        let x = cx.expr_with(p.x.as_ref()?, &format!("{path}.pose.x"), vars);
+        let y = cx.expr_with(p.y.as_ref()?, &format!("{path}.pose.y"), vars);
+        let angle = cx.expr_with(p.angle.as_ref()?, &format!("{path}.pose.angle"), vars);
+        let com = cx.opt_vec2(
+            b.com.as_ref(),
+            &format!("{path}.com"),
+            "centre of mass",
+            &[],
+        );
+        let izz = match &b.inertia {
+            None => Some(zero()),
+            Some(ast::MomentOrTensor::Moment(r)) => cx.expr(r, &format!("{path}.inertia")),
+            Some(ast::MomentOrTensor::Tensor(_)) => {
+                cx.report(
+                    Diagnostic::error("E0040", format!("planar body `{}` takes one moment of inertia", b.name))
+                        .at(format!("{path}.inertia"))
+                        .label("a tensor for a planar body")
+                        .help("give the moment about the plane normal through the centre of mass, or make the body spatial (`position:`)"),
+                );
+                None
+            }
+        };
+        let mass = cx.expr(&b.mass, &format!("{path}.mass"));
+        for (what, e) in [("mass", &mass), ("inertia", &izz)] {
+            if let Some(e) = e {
+                if e.eval(&cx.defaults) < 0.0 {
+                    cx.report(
+                        Diagnostic::error(
+                            if what == "mass" { "E0030" } else { "E0031" },
+                            format!("body `{}` has a negative {what}", b.name),
+                        )
+                        .at(format!("{path}.{what}"))
+                        .label("negative"),
+                    );
+                }
+            }
+        }
+        let [cx_, cy] = com?;
+        return Some(PoseBody {
+            name: b.name.clone(),
+            position: [x?, y?, zero()],
+            rotation: Rotation::Axes(vec![(2, angle?)]),
+            mass: mass?,
+            com: [cx_, cy, zero()],
+            inertia: [zero(), zero(), izz?, zero(), zero(), zero()],
+            planar: true,
+        });
+    }
+    let position = cx.opt_vec3_with(p.position.as_ref(), &format!("{path}.pose.position"), vars);
+    let rotation = if let Some(rows) = &p.matrix {
+        lower_rotation_matrix(cx, rows, &format!("{path}.pose.matrix"), &b.name, vars)
+    } else {
+        let mut steps = Vec::new();
+        let mut ok = true;
+        for (si, step) in p.rotation.iter().flatten().enumerate() {
+            let spath = format!("{path}.pose.rotation[{si}]");
+            match step.0.as_slice() {
+                [(axis, e)] if matches!(axis.as_str(), "x" | "y" | "z") => {
+                    let k = usize::from(axis == "y") + 2 * usize::from(axis == "z");
+                    match cx.expr_with(e, &format!("{spath}.{axis}"), vars) {
+                        Some(e) => steps.push((k, e)),
+                        None => ok = false,
+                    }
+                }
+                _ => {
+                    cx.report(
+                        Diagnostic::error("E0075", "a rotation step is one elementary rotation")
+                            .at(&spath)
+                            .label("expected `{x: angle}`, `{y: angle}` or `{z: angle}`")
+                            .help("write `rotation: [{z: theta}, {y: phi}]` for Rz(theta)·Ry(phi)"),
+                    );
+                    ok = false;
+                }
+            }
+        }
+        ok.then_some(Rotation::Axes(steps))
+    };
+    let com = cx.opt_vec3(b.com.as_ref(), &format!("{path}.com"));
+    let tensor = match &b.inertia {
+        None => None,
+        Some(ast::MomentOrTensor::Tensor(t)) => Some(t),
+        Some(ast::MomentOrTensor::Moment(_)) => {
+            cx.report(
+                Diagnostic::error(
+                    "E0040",
+                    format!("spatial body `{}` needs an inertia tensor", b.name),
+                )
+                .at(format!("{path}.inertia"))
+                .label("one moment for a spatial body")
+                .help("give `{xx, yy, zz, xy, xz, yz}` about the centre of mass in body axes"),
+            );
+            return None;
+        }
+    };
+    let (mass, inertia) = lower_mass_properties(
+        cx,
+        &format!("body `{}`", b.name),
+        &path,
+        &b.mass,
+        tensor,
+        checks,
+    );
+    Some(PoseBody {
+        name: b.name.clone(),
+        position: position?,
+        rotation: rotation?,
+        mass: mass?,
+        com: com?,
+        inertia: inertia?,
+        planar: false,
+    })
+}
+
+/// A rotation matrix given by rows, checked orthonormal with determinant +1 at a few
+/// coordinate values (E0076), since a wrong entry would silently give a non-rigid body.
+fn lower_rotation_matrix(
+    cx: &mut Ctx<'_>,
+    rows: &[Vec<RawExpr>],
+    path: &str,
+    body: &str,
+    vars: &[String],
+) -> Option<Rotation> {
+    if rows.len() != 3 || rows.iter().any(|r| r.len() != 3) {
+        cx.report(
+            Diagnostic::error("E0040", "a rotation matrix has 3 rows of 3 entries")
+                .at(path)
+                .label("wrong dimension"),
+        );
+        return None;
+    }
+    let mut m: Vec<Option<Expr>> = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        for (j, e) in row.iter().enumerate() {
+            m.push(cx.expr_with(e, &format!("{path}[{i}][{j}]"), vars));
+        }
+    }
+    let m: Vec<Expr> = m.into_iter().collect::<Option<_>>()?;
+    let r: [[Expr; 3]; 3] = [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[3 * i + j].clone()));
+    let samples: [Vec<f64>; 3] = [
+        vec![0.0; vars.len()],
+        (0..vars.len()).map(|i| 0.4 + 0.9 * i as f64).collect(),
+        (0..vars.len()).map(|i| -1.1 + 0.37 * i as f64).collect(),
+    ];
+    for qv in &samples {
+        let v = r
+            .clone()
+            .map(|row| row.map(|e| e.eval_at(&cx.defaults, qv)));
+        let mut err = 0.0f64;
+        for i in 0..3 {
+            for j in 0..3 {
+                let dot: f64 = (0..3).map(|k| v[k][i] * v[k][j]).sum();
+                err = err.max((dot - if i == j { 1.0 } else { 0.0 }).abs());
+            }
+        }
+        let det = v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1])
+            - v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0])
+            + v[0][2] * (v[1][0] * v[2][1] - v[1][1] * v[2][0]);
+        if !(err <= 1e-9 && det > 0.0) {
+            let at: Vec<String> = vars
+                .iter()
+                .zip(qv)
+                .map(|(n, x)| format!("{n} = {x}"))
+                .collect();
+            cx.report(
+                Diagnostic::error(
+                    "E0076",
+                    format!(
+                        "the rotation matrix of body `{body}` is not a rotation at {}: max |RᵀR − I| = {err:.3e}, det R = {det:.6}",
+                        if at.is_empty() { "the default parameters".to_string() } else { at.join(", ") }
+                    ),
+                )
+                .at(path)
+                .label("not orthonormal with determinant +1")
+                .help("columns are the body axes in base coordinates; or give `rotation:` as elementary rotations"),
+            );
+            return None;
+        }
+    }
+    Some(Rotation::Matrix(Box::new(r)))
 }
 
 /// The positions of the independent coordinates among `coordinates`; an unknown or repeated
@@ -1274,10 +1581,37 @@ fn lower_joint(
 
 fn lower_link(cx: &mut Ctx<'_>, l: &ast::LinkSrc, li: usize, checks: &ast::Checks) -> Option<Link> {
     let path = format!("links[{li}]");
-    let mass = cx.expr(&l.mass, &format!("{path}.mass"));
     let com = cx.opt_vec3(l.com.as_ref(), &format!("{path}.com"));
+    let (mass, inertia) = lower_mass_properties(
+        cx,
+        &format!("link `{}`", l.name),
+        &path,
+        &l.mass,
+        l.inertia.as_ref(),
+        checks,
+    );
+    let [xx, yy, zz, xy, xz, yz] = inertia?;
+    Some(Link {
+        name: l.name.clone(),
+        mass: mass?,
+        com: com?,
+        inertia: [xx, yy, zz, xy, xz, yz],
+    })
+}
+
+/// Mass and inertia tensor `[xx, yy, zz, xy, xz, yz]` of `what` (e.g. "link `l1`") at `path`,
+/// checked physical at the default parameters: mass ≥ 0 (E0030), tensor positive semi-definite
+/// (E0031) and obeying the triangle inequality (E0032, a warning if `checks` says so).
+fn lower_mass_properties(
+    cx: &mut Ctx<'_>,
+    what: &str,
+    path: &str,
+    mass: &RawExpr,
+    inertia_src: Option<&ast::InertiaSrc>,
+    checks: &ast::Checks,
+) -> (Option<Expr>, Option<[Expr; 6]>) {
+    let mass = cx.expr(mass, &format!("{path}.mass"));
     let zero = RawExpr::zero();
-    let inertia_src = l.inertia.as_ref();
     let comp = |k: &str| -> Option<&RawExpr> {
         let i = inertia_src?;
         match k {
@@ -1293,18 +1627,22 @@ fn lower_link(cx: &mut Ctx<'_>, l: &ast::LinkSrc, li: usize, checks: &ast::Check
     for k in ["xx", "yy", "zz", "xy", "xz", "yz"] {
         inertia.push(cx.expr(comp(k).unwrap_or(&zero), &format!("{path}.inertia.{k}")));
     }
-    let mass = mass?;
-    let com = com?;
-    let inertia: Vec<Expr> = inertia.into_iter().collect::<Option<_>>()?;
-    let m = mass.eval(&cx.defaults);
-    if m < 0.0 {
-        cx.report(
-            Diagnostic::error("E0030", format!("link `{}` has negative mass {m}", l.name))
-                .at(format!("{path}.mass"))
-                .label("negative")
-                .help("masses must be ≥ 0 (0 for a massless link)"),
-        );
+    if let Some(m) = mass.as_ref().map(|m| m.eval(&cx.defaults)) {
+        if m < 0.0 {
+            cx.report(
+                Diagnostic::error("E0030", format!("{what} has negative mass {m}"))
+                    .at(format!("{path}.mass"))
+                    .label("negative")
+                    .help(format!(
+                        "masses must be ≥ 0 (0 for a massless {})",
+                        what.split(' ').next().unwrap_or("body")
+                    )),
+            );
+        }
     }
+    let Some(inertia) = inertia.into_iter().collect::<Option<Vec<Expr>>>() else {
+        return (mass, None);
+    };
     let v: Vec<f64> = inertia.iter().map(|e| e.eval(&cx.defaults)).collect();
     let tensor = [[v[0], v[3], v[4]], [v[3], v[1], v[5]], [v[4], v[5], v[2]]];
     let eig = inertia::symmetric_eigenvalues(tensor);
@@ -1314,8 +1652,8 @@ fn lower_link(cx: &mut Ctx<'_>, l: &ast::LinkSrc, li: usize, checks: &ast::Check
             Diagnostic::error(
                 "E0031",
                 format!(
-                    "the inertia tensor of link `{}` is not positive semi-definite (principal moments {:.6e}, {:.6e}, {:.6e})",
-                    l.name, eig[0], eig[1], eig[2]
+                    "the inertia tensor of {what} is not positive semi-definite (principal moments {:.6e}, {:.6e}, {:.6e})",
+                    eig[0], eig[1], eig[2]
                 ),
             )
             .at(format!("{path}.inertia"))
@@ -1331,8 +1669,8 @@ fn lower_link(cx: &mut Ctx<'_>, l: &ast::LinkSrc, li: usize, checks: &ast::Check
             ..Diagnostic::error(
                 "E0032",
                 format!(
-                    "the inertia tensor of link `{}` violates the triangle inequality: principal moments {:.6e} + {:.6e} < {:.6e}",
-                    l.name, eig[0], eig[1], eig[2]
+                    "the inertia tensor of {what} violates the triangle inequality: principal moments {:.6e} + {:.6e} < {:.6e}",
+                    eig[0], eig[1], eig[2]
                 ),
             )
         }
@@ -1344,43 +1682,12 @@ fn lower_link(cx: &mut Ctx<'_>, l: &ast::LinkSrc, li: usize, checks: &ast::Check
         });
         cx.report(d);
     }
-    let [xx, yy, zz, xy, xz, yz]: [Expr; 6] = inertia.try_into().ok()?;
-    Some(Link {
-        name: l.name.clone(),
-        mass,
-        com,
-        inertia: [xx, yy, zz, xy, xz, yz],
-    })
+    (mass, inertia.try_into().ok())
 }
 
 /// Applies `op` to two expressions (used by importers that build models programmatically).
 pub fn bin(op: BinOp, a: Expr, b: Expr) -> Expr {
     Expr::Bin(op, Box::new(a), Box::new(b))
-}
-
-/// Base-frame position of a body-frame point: `(x, y) + R(angle) · point`.
-fn body_point(b: &PlanarBody, p: &[Expr; 2]) -> [Expr; 2] {
-    let call = |f: crate::expr::Func, e: &Expr| Expr::Call(f, Box::new(e.clone()));
-    let (c, s) = (
-        call(crate::expr::Func::Cos, &b.angle),
-        call(crate::expr::Func::Sin, &b.angle),
-    );
-    let mul = |a: Expr, b: Expr| bin(BinOp::Mul, a, b);
-    let x = bin(
-        BinOp::Add,
-        b.x.clone(),
-        bin(
-            BinOp::Sub,
-            mul(c.clone(), p[0].clone()),
-            mul(s.clone(), p[1].clone()),
-        ),
-    );
-    let y = bin(
-        BinOp::Add,
-        b.y.clone(),
-        bin(BinOp::Add, mul(s, p[0].clone()), mul(c, p[1].clone())),
-    );
-    [x, y]
 }
 
 /// The closed-chain part of a joint-tree model: coordinates are the joint variables; loops
@@ -1420,7 +1727,7 @@ fn lower_tree_closure(
         .enumerate()
         .map(|(i, raw)| cx.expr_with(raw, &format!("constraints[{i}]"), &coordinates))
         .collect();
-    let mut tree_loops = Vec::new();
+    let mut loops = Vec::new();
     for (li, lp) in f.loops.iter().enumerate() {
         let path = format!("loops[{li}]");
         let end = |cx: &mut Ctx<'_>,
@@ -1428,15 +1735,7 @@ fn lower_tree_closure(
                    which: &str|
          -> Option<(Option<usize>, [Expr; 3])> {
             let p = format!("{path}.{which}");
-            let pt = match &bp.point {
-                None => [Expr::num(0.0), Expr::num(0.0), Expr::num(0.0)],
-                Some(v) if v.len() == 2 => {
-                    let pt2 = cx.opt_vec2(Some(v), &format!("{p}.point"), "point", &[])?;
-                    let [a, b] = pt2;
-                    [a, b, Expr::num(0.0)]
-                }
-                Some(v) => cx.vec3(v, &format!("{p}.point"))?,
-            };
+            let pt = cx.point(bp.point.as_ref(), &format!("{p}.point"))?;
             if bp.body == "ground" {
                 return Some((None, pt));
             }
@@ -1467,28 +1766,9 @@ fn lower_tree_closure(
         };
         let a = end(cx, &lp.a, "a");
         let b = end(cx, &lp.b, "b");
-        let mut axes = Vec::new();
-        for (ai, axis) in lp
-            .axes
-            .clone()
-            .unwrap_or_else(|| vec!["x".into(), "y".into(), "z".into()])
-            .iter()
-            .enumerate()
-        {
-            match axis.as_str() {
-                "x" => axes.push(0),
-                "y" => axes.push(1),
-                "z" => axes.push(2),
-                _ => cx.report(
-                    Diagnostic::error("E0074", format!("unknown axis `{axis}`"))
-                        .at(format!("{path}.axes[{ai}]"))
-                        .label("not an axis")
-                        .help("loop closures coincide along `x`, `y` and/or `z`"),
-                ),
-            }
-        }
+        let axes = cx.loop_axes(lp.axes.as_ref(), &path, false);
         if let (Some(a), Some(b)) = (a, b) {
-            tree_loops.push(TreeLoop { a, b, axes });
+            loops.push(PointLoop { a, b, axes });
         }
     }
     let mut outputs = Vec::new();
@@ -1523,7 +1803,7 @@ fn lower_tree_closure(
         bodies: Vec::new(),
         outputs,
         forces: Vec::new(),
-        tree_loops,
+        loops,
         actuated,
     })
 }

@@ -105,7 +105,7 @@ pub struct ModelFile {
     /// Holonomic constraints `Φ(Q) = 0`, as expressions of the coordinates.
     #[serde(default)]
     pub constraints: Vec<RawExpr>,
-    /// Planar bodies placed by pose expressions in `Q`.
+    /// Rigid bodies placed by pose expressions in `Q` (planar or spatial).
     #[serde(default)]
     pub bodies: Vec<BodySrc>,
     /// Loop closures: point A on one body coincides with point B on another along some axes;
@@ -122,26 +122,109 @@ pub struct ModelFile {
     pub outputs: Named<RawExpr>,
 }
 
-/// A planar rigid body whose pose is given by expressions of the coordinates.
+/// A rigid body whose pose is given by expressions of the coordinates: planar (`x`, `y`,
+/// `angle` in the base x–y plane) or spatial (`position` and a rotation).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySrc {
     pub name: String,
-    pub pose: PlanarPoseSrc,
+    pub pose: PoseSrc,
     pub mass: RawExpr,
-    /// Centre of mass in the body frame (x, y).
+    /// Centre of mass in the body frame: (x, y) for a planar body, (x, y, z) for a spatial one.
     pub com: Option<Vec<RawExpr>>,
-    /// Moment of inertia about the centre of mass, about the plane normal.
-    pub inertia: Option<RawExpr>,
+    /// About the centre of mass: the moment about the plane normal for a planar body, the
+    /// tensor `{xx, yy, zz, xy, xz, yz}` in body axes for a spatial one.
+    pub inertia: Option<MomentOrTensor>,
 }
 
-/// Position of the body-frame origin and angle of its x axis in the plane (base x–y).
+/// The pose of a body frame: either planar (`x`, `y`, `angle`) or spatial (`position` with at
+/// most one of `rotation` and `matrix`; neither means the base orientation). Which keys are
+/// given is checked when the model is lowered, so a mix gets a located message.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PlanarPoseSrc {
-    pub x: RawExpr,
-    pub y: RawExpr,
-    pub angle: RawExpr,
+pub struct PoseSrc {
+    pub x: Option<RawExpr>,
+    pub y: Option<RawExpr>,
+    pub angle: Option<RawExpr>,
+    /// Base-frame position of the body-frame origin.
+    pub position: Option<Vec<RawExpr>>,
+    /// Elementary rotations about the body's current axes, composed left to right:
+    /// `[{z: a}, {y: b}]` is `R = Rz(a)·Ry(b)`.
+    pub rotation: Option<Vec<Named<RawExpr>>>,
+    /// The rotation matrix itself, by rows (column j is body axis j in base coordinates).
+    pub matrix: Option<Vec<Vec<RawExpr>>>,
+}
+
+/// A scalar moment of inertia or a full tensor.
+#[derive(Clone, Debug)]
+pub enum MomentOrTensor {
+    Moment(RawExpr),
+    Tensor(InertiaSrc),
+}
+
+impl<'de> Deserialize<'de> for MomentOrTensor {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<MomentOrTensor, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = MomentOrTensor;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a moment of inertia (number or expression) or a tensor {xx, yy, zz, xy, xz, yz}")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<MomentOrTensor, E> {
+                RawExpr::deserialize(de::value::F64Deserializer::new(v)).map(MomentOrTensor::Moment)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<MomentOrTensor, E> {
+                Ok(MomentOrTensor::Moment(RawExpr(v.to_string())))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<MomentOrTensor, E> {
+                Ok(MomentOrTensor::Moment(RawExpr(v.to_string())))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<MomentOrTensor, E> {
+                Ok(MomentOrTensor::Moment(RawExpr(v.to_string())))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MomentOrTensor, A::Error> {
+                InertiaSrc::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(MomentOrTensor::Tensor)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A scalar (a planar torque about the plane normal) or a vector (a spatial torque).
+#[derive(Clone, Debug)]
+pub enum ScalarOrVector {
+    Scalar(RawExpr),
+    Vector(Vec<RawExpr>),
+}
+
+impl<'de> Deserialize<'de> for ScalarOrVector {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ScalarOrVector, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ScalarOrVector;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or expression, or a list of them")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScalarOrVector, E> {
+                RawExpr::deserialize(de::value::F64Deserializer::new(v)).map(ScalarOrVector::Scalar)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScalarOrVector, E> {
+                Ok(ScalarOrVector::Scalar(RawExpr(v.to_string())))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScalarOrVector, E> {
+                Ok(ScalarOrVector::Scalar(RawExpr(v.to_string())))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<ScalarOrVector, E> {
+                Ok(ScalarOrVector::Scalar(RawExpr(v.to_string())))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<ScalarOrVector, A::Error> {
+                Vec::<RawExpr>::deserialize(de::value::SeqAccessDeserializer::new(seq))
+                    .map(ScalarOrVector::Vector)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// A YAML mapping `name: value` with the declaration order kept.
@@ -321,5 +404,6 @@ pub struct ForceSrc {
     pub body: String,
     pub point: Option<Vec<RawExpr>>,
     pub force: Option<Vec<RawExpr>>,
-    pub torque: Option<RawExpr>,
+    /// About the plane normal (planar body) or base-frame components (spatial body).
+    pub torque: Option<ScalarOrVector>,
 }
