@@ -653,6 +653,106 @@ impl ReducedMap<3, 1> for FourBar {
         Ok(())
     }
 }
+impl ReducedDynamics<3, 1> for FourBar {
+    /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, 3>,
+        qd: &SVector<f64, 3>,
+        a: &mut SMatrix<f64, 1, 1>,
+        n1: &mut SMatrix<f64, 3, 1>,
+        lg: &mut SVector<f64, 1>,
+    ) -> Result<(), SingularConfiguration> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[2]);
+        let (t2, t3) = sin_cos(q[0]);
+        let (t4, t5) = sin_cos(q[1]);
+        let t6 = p.a * p.a * p.m2;
+        let t7 = p.a * p.a * t0 * t0;
+        let t8 = p.a * p.a * t1 * t1;
+        let t9 = p.b * p.b * t2 * t2;
+        let t10 = p.b * p.b * t3 * t3;
+        let t11 = p.a * p.b * t0 * t2;
+        let t12 = p.a * p.b * t1 * t3;
+        let t13 = 0.5 * t11 + 0.5 * t12;
+        let t14 = p.m3 * t13;
+        let t15 = p.a * p.a * p.m3;
+        let t16 = p.c * p.c * t4 * t4;
+        let t17 = p.c * p.c * t5 * t5;
+        let t18 = p.a * p.m2 * t1;
+        let t19 = p.a * p.m3 * t1;
+        let t20 = p.a * p.b * t0 * t3;
+        let t21 = p.a * p.b * t1 * t2;
+        let t22 = 0.5 * t20 - 0.5 * t21;
+        let t23 = 0.5 * t21 - 0.5 * t20;
+        let t24 = p.m3 * qd[2] * t23;
+        let t25 = p.b * p.c * t2 * t5;
+        let t26 = p.b * p.c * t3 * t4;
+        let t27 = t25 - t26;
+        let t28 = t7 + t9 + t16;
+        let t29 = sqrt(t28);
+        let t30 = t8 + t10 + t17;
+        let t31 = sqrt(t30);
+        let t32 = t29 * t31;
+        let t33 = 1.0 / t27;
+        let t34 = p.a * p.c * t0 * t5;
+        let t35 = p.a * p.c * t1 * t4;
+        let t36 = t34 - t35;
+        let t37 = t20 - t21;
+        let t38 = p.b * p.c * t3 * t5;
+        let t39 = p.b * p.c * t2 * t4;
+        let t40 = t38 + t39;
+        let t41 = qd[0] * t33 * t33 * t36 * t40;
+        let t42 = -t38 - t39;
+        let t43 = p.a * p.c * t0 * t4;
+        let t44 = p.a * p.c * t1 * t5;
+        let t45 = -t43 - t44;
+        let t46 = t33 * t33 * t36 * t42;
+        let t47 = t33 * t45;
+        let t48 = t46 - t47;
+        let t49 = qd[1] * t48;
+        let t50 = t43 + t44;
+        let t51 = qd[2] * t33 * t50;
+        let t52 = t41 + t49 - t51;
+        let t53 = -t11 - t12;
+        let t54 = t33 * t33 * t37 * t40;
+        let t55 = t33 * t53;
+        let t56 = t54 - t55;
+        let t57 = qd[0] * t56;
+        let t58 = qd[1] * t33 * t33 * t37 * t42;
+        let t59 = t11 + t12;
+        let t60 = qd[2] * t33 * t59;
+        let t61 = t57 + t58 - t60;
+        let t62 = p.b * p.b * p.m3 * t33 * t36;
+        let t63 = t14 - 0.3333333333333333 * t62;
+        let t64 = t14 * t33 * t36;
+        let t65 = t33 * t36 * t63;
+        let t66 = p.c * p.c * p.m4 * t33 * t33 * t37 * t37;
+        let t67 = 0.3333333333333333 * t6 + t15 - t64 - t65 + 0.3333333333333333 * t66;
+        let t68 = p.b * p.b * p.m3 * t52;
+        let t69 = t24 + 0.3333333333333333 * t68;
+        let t70 = 0.3333333333333333 * p.c * p.c * p.m4 * t61;
+        let t71 = t14 * t52;
+        let t72 = p.m3 * qd[0] * t22 * t33 * t36;
+        let t73 = t71 - t72;
+        let t74 = p.b * p.m3 * t3 * t33 * t36;
+        let t75 = p.c * p.m4 * t5 * t33 * t37;
+        let t76 = 4.905 * t18 + 9.81 * t19 - 4.905 * t74 - 4.905 * t75;
+        let (det, scale) = (t27, t32);
+        if !(det.abs() > 1e-9 * scale) {
+            return Err(SingularConfiguration {
+                det,
+                scale,
+            });
+        }
+        a[(0, 0)] = t67;
+        n1[(0, 0)] = t69;
+        n1[(1, 0)] = t70;
+        n1[(2, 0)] = t73;
+        lg[0] = t76;
+        Ok(())
+    }
+}
 impl Constraints<3, 2> for FourBar {
     const INDEPENDENT: &'static [usize] = &[2];
     const ACTUATED: &'static [usize] = &[0, 1, 2];

@@ -881,6 +881,140 @@ impl ReducedMap<3, 1> for FourBarJoints {
         Ok(())
     }
 }
+impl ReducedDynamics<3, 1> for FourBarJoints {
+    /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, 3>,
+        qd: &SVector<f64, 3>,
+        a: &mut SMatrix<f64, 1, 1>,
+        n1: &mut SMatrix<f64, 3, 1>,
+        lg: &mut SVector<f64, 1>,
+    ) -> Result<(), SingularConfiguration> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[0]);
+        let t2 = p.a * p.a * p.m2;
+        let (t3, t4) = sin_cos(q[1]);
+        let t5 = p.b * p.b * p.m3;
+        let (t6, t7) = sin_cos(q[2]);
+        let t8 = p.a * p.b * p.m3 * t4;
+        let t9 = p.a * p.a * p.m3;
+        let t10 = 0.3333333333333333 * t5 + 0.5 * t8;
+        let t11 = p.a * p.m2 * t1;
+        let t12 = t0 * t4;
+        let t13 = t1 * t3;
+        let t14 = 9.81 * t12 + 9.81 * t13;
+        let t15 = t0 * t3;
+        let t16 = t1 * t4;
+        let t17 = 9.81 * t16 - 9.81 * t15;
+        let t18 = p.b * p.m3 * t17;
+        let t19 = p.m3 * t3 * t14;
+        let t20 = p.m3 * t4 * t17;
+        let t21 = t19 + t20;
+        let t22 = p.a * t21;
+        let t23 = p.a * p.b * p.m3 * qd[1] * t3;
+        let t24 = p.a * p.b * p.m3 * qd[0] * t3;
+        let t25 = -0.5 * t23 - 0.5 * t24;
+        let t26 = p.a * t0;
+        let t27 = t16 - t15;
+        let t28 = -t12 - t13;
+        let t29 = p.a * t1;
+        let t30 = p.b * t27;
+        let t31 = t29 + t30;
+        let t32 = p.b * t28;
+        let t33 = t32 - t26;
+        let t34 = t15 - t16;
+        let t35 = p.b * t34;
+        let t36 = t35 - t29;
+        let t37 = t30 * p.c * t6;
+        let t38 = t32 * p.c * t7;
+        let t39 = -t37 - t38;
+        let t40 = t33 * t33;
+        let t41 = t32 * t32;
+        let t42 = p.c * p.c * t6 * t6;
+        let t43 = t40 + t41 + t42;
+        let t44 = sqrt(t43);
+        let t45 = t31 * t31;
+        let t46 = t30 * t30;
+        let t47 = p.c * p.c * t7 * t7;
+        let t48 = t45 + t46 + t47;
+        let t49 = sqrt(t48);
+        let t50 = t44 * t49;
+        let t51 = 1.0 / t39;
+        let t52 = p.c * t7 * t33;
+        let t53 = p.c * t6 * t31;
+        let t54 = -t52 - t53;
+        let t55 = t32 * t31;
+        let t56 = t30 * t33;
+        let t57 = t55 - t56;
+        let t58 = t32 * p.c * t6;
+        let t59 = t35 * p.c * t7;
+        let t60 = -t58 - t59;
+        let t61 = p.c * t7 * t36;
+        let t62 = p.c * t6 * t33;
+        let t63 = -t61 - t62;
+        let t64 = t51 * t51 * t54 * t60;
+        let t65 = t51 * t63;
+        let t66 = t64 - t65;
+        let t67 = qd[0] * t66;
+        let t68 = t51 * t60;
+        let t69 = t64 - t68;
+        let t70 = qd[1] * t69;
+        let t71 = t30 * p.c * t7;
+        let t72 = t58 - t71;
+        let t73 = p.c * t7 * t31;
+        let t74 = t62 - t73;
+        let t75 = t51 * t51 * t54 * t72;
+        let t76 = t51 * t74;
+        let t77 = t75 - t76;
+        let t78 = qd[2] * t77;
+        let t79 = t67 + t70 + t78;
+        let t80 = t35 * t31;
+        let t81 = t32 * t33;
+        let t82 = t30 * t36;
+        let t83 = t80 - t82;
+        let t84 = t68 * t51 * t57;
+        let t85 = t51 * t83;
+        let t86 = t84 - t85;
+        let t87 = qd[0] * t86;
+        let t88 = t30 * t35;
+        let t89 = t41 + t80 - t81 - t88;
+        let t90 = t51 * t89;
+        let t91 = t84 - t90;
+        let t92 = qd[1] * t91;
+        let t93 = qd[2] * t51 * t51 * t57 * t72;
+        let t94 = t87 + t92 + t93;
+        let t95 = t10 * t51 * t54;
+        let t96 = t5 * t51 * t54;
+        let t97 = 0.3333333333333333 * t5 + 0.5 * t8 - 0.3333333333333333 * t96;
+        let t98 = t51 * t54 * t97;
+        let t99 = p.c * p.c * p.m4 * t51 * t51 * t57 * t57;
+        let t100 = 0.3333333333333333 * t2 + 0.3333333333333333 * t5 + t8 + t9 - t95
+            - t98 + 0.3333333333333333 * t99;
+        let t101 = t10 * t79;
+        let t102 = t25 * t51 * t54;
+        let t103 = t101 - 0.5 * t23 - t102;
+        let t104 = t5 * t79;
+        let t105 = 0.5 * t24 + 0.3333333333333333 * t104;
+        let t106 = 0.3333333333333333 * p.c * p.c * p.m4 * t94;
+        let t107 = t18 * t51 * t54;
+        let t108 = p.c * p.m4 * t7 * t51 * t57;
+        let t109 = 4.905 * t11 + 0.5 * t18 + t22 - 0.5 * t107 - 4.905 * t108;
+        let (det, scale) = (t39, t50);
+        if !(det.abs() > 1e-9 * scale) {
+            return Err(SingularConfiguration {
+                det,
+                scale,
+            });
+        }
+        a[(0, 0)] = t100;
+        n1[(0, 0)] = t103;
+        n1[(1, 0)] = t105;
+        n1[(2, 0)] = t106;
+        lg[0] = t109;
+        Ok(())
+    }
+}
 impl Constraints<3, 2> for FourBarJoints {
     const INDEPENDENT: &'static [usize] = &[0];
     const ACTUATED: &'static [usize] = &[0, 1, 2];

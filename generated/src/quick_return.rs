@@ -729,6 +729,128 @@ impl ReducedMap<3, 1> for QuickReturn {
         Ok(())
     }
 }
+impl ReducedDynamics<3, 1> for QuickReturn {
+    /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, 3>,
+        qd: &SVector<f64, 3>,
+        a: &mut SMatrix<f64, 1, 1>,
+        n1: &mut SMatrix<f64, 3, 1>,
+        lg: &mut SVector<f64, 1>,
+    ) -> Result<(), SingularConfiguration> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[2]);
+        let t4 = q[1] - 1.5707963267948966;
+        let (t5, t6) = sin_cos(t4);
+        let (t7, t8) = sin_cos(q[1]);
+        let t9 = p.l * p.l * p.m1;
+        let t10 = p.l * p.l * t0 * t0;
+        let t11 = p.r * p.r * p.m3;
+        let t12 = p.r * t3;
+        let t13 = p.s * p.s * p.m2;
+        let t14 = p.l * p.l * p.m2;
+        let t15 = p.l * p.s * t0 * t5;
+        let t16 = p.l * p.s * t1 * t6;
+        let t17 = 0.5 * t15 + 0.5 * t16;
+        let t18 = p.m2 * t17;
+        let t19 = p.l * p.l * p.mc * t1 * t1;
+        let t20 = 0.3333333333333333 * t9 + t14 + t19;
+        let t21 = p.l * p.s * p.mc * t1 * t7;
+        let t22 = t18 + t21;
+        let t23 = p.s * p.s * p.mc * t7 * t7;
+        let t24 = 0.3333333333333333 * t13 + t23;
+        let t25 = p.l * p.s * t1 * t5;
+        let t26 = p.l * p.s * t0 * t6;
+        let t27 = 0.5 * t25 - 0.5 * t26;
+        let t28 = p.m2 * t27;
+        let t29 = p.l * p.s * p.mc * t0 * t7;
+        let t30 = t28 - t29;
+        let t31 = 0.5 * t26 - 0.5 * t25;
+        let t32 = p.m2 * t31;
+        let t33 = p.l * p.s * p.mc * t1 * t8;
+        let t34 = t32 + t33;
+        let t35 = p.d + t12;
+        let t36 = t0 * t35;
+        let t37 = p.r * t1 * t2;
+        let t38 = t1 * t35;
+        let t39 = p.r * t0 * t2;
+        let t40 = t38 + t39;
+        let t41 = t12 * t1;
+        let t42 = -t39 - t41;
+        let t43 = t37 - t36;
+        let t44 = t12 * t0;
+        let t45 = t44 - t37;
+        let t46 = t37 - t44;
+        let t47 = p.s * t8 * t40;
+        let t48 = t40 * t40;
+        let t49 = t42 * t42;
+        let t50 = t48 + t49;
+        let t51 = sqrt(t50);
+        let t52 = p.s * p.s * t8 * t8;
+        let t53 = t10 + t52;
+        let t54 = sqrt(t53);
+        let t55 = t51 * t54;
+        let t56 = 1.0 / t47;
+        let t57 = t52 * t42 * t43 * t56 * t56;
+        let t58 = p.s * t8 * t45 * t56;
+        let t59 = t57 - t58;
+        let t60 = qd[0] * t59;
+        let t61 = p.s * t7 * t42 * t56;
+        let t62 = t61 * t47 * t56;
+        let t63 = t61 - t62;
+        let t64 = qd[1] * t63;
+        let t65 = t52 * t42 * t45 * t56 * t56;
+        let t66 = p.s * t8 * t46 * t56;
+        let t67 = t65 - t66;
+        let t68 = qd[2] * t67;
+        let t69 = t60 + t64 + t68;
+        let t70 = p.l * p.s * t0 * t8 * t42 * t43 * t56 * t56;
+        let t71 = p.l * t1 * t42 * t56;
+        let t72 = p.l * t0 * t45 * t56;
+        let t73 = t70 - t71 - t72;
+        let t74 = qd[0] * t73;
+        let t75 = t72 * p.s * t8 * t42 * t56;
+        let t76 = p.l * t0 * t46 * t56;
+        let t77 = t75 - t76;
+        let t78 = qd[2] * t77;
+        let t79 = t61 * p.l * qd[1] * t0 * t40 * t56;
+        let t80 = t74 + t78 - t79;
+        let t81 = p.s * t8 * t20 * t42 * t56;
+        let t82 = p.l * t0 * t22 * t42 * t56;
+        let t83 = -t81 - t82;
+        let t84 = p.s * t8 * t22 * t42 * t56;
+        let t85 = p.l * t0 * t24 * t42 * t56;
+        let t86 = -t84 - t85;
+        let t87 = p.s * t8 * t42 * t56 * t83;
+        let t88 = p.l * t0 * t42 * t56 * t86;
+        let t89 = 0.3333333333333333 * t11 - t87 - t88;
+        let t90 = t20 * t69;
+        let t91 = t22 * t80;
+        let t92 = p.l * p.l * p.s * p.mc * qd[0] * t0 * t1 * t8 * t42 * t56;
+        let t93 = p.l * qd[1] * t0 * t34 * t42 * t56;
+        let t94 = t90 + t91 + t92 - t93;
+        let t95 = t22 * t69;
+        let t96 = t24 * t80;
+        let t97 = p.s * qd[0] * t8 * t30 * t42 * t56;
+        let t98 = p.l * p.s * p.s * p.mc * qd[1] * t0 * t8 * t7 * t42 * t56;
+        let t99 = t95 + t96 - t97 - t98;
+        let (det, scale) = (t47, t55);
+        if !(det.abs() > 1e-9 * scale) {
+            return Err(SingularConfiguration {
+                det,
+                scale,
+            });
+        }
+        a[(0, 0)] = t89;
+        n1[(0, 0)] = t94;
+        n1[(1, 0)] = t99;
+        n1[(2, 0)] = 0.0;
+        lg[0] = 0.0;
+        Ok(())
+    }
+}
 impl Constraints<3, 2> for QuickReturn {
     const INDEPENDENT: &'static [usize] = &[2];
     const ACTUATED: &'static [usize] = &[0, 1, 2];

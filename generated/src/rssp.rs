@@ -897,6 +897,116 @@ impl ReducedMap<4, 1> for Rssp {
         Ok(())
     }
 }
+impl ReducedDynamics<4, 1> for Rssp {
+    /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, 4>,
+        qd: &SVector<f64, 4>,
+        a: &mut SMatrix<f64, 1, 1>,
+        n1: &mut SMatrix<f64, 4, 1>,
+        lg: &mut SVector<f64, 1>,
+    ) -> Result<(), SingularConfiguration> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[3]);
+        let (t2, t3) = sin_cos(q[0]);
+        let (t4, t5) = sin_cos(q[1]);
+        let t6 = p.r * p.r * p.m1;
+        let t7 = p.r * p.r * t0 * t0;
+        let t8 = p.r * p.r * t1 * t1;
+        let t9 = p.l * p.l * t2 * t2 * t5 * t5;
+        let t10 = p.l * p.l * t3 * t3 * t5 * t5;
+        let t11 = p.l * p.l * t5 * t5;
+        let t12 = p.l * p.l * t3 * t3 * t4 * t4;
+        let t13 = p.l * p.l * t2 * t2 * t4 * t4;
+        let t14 = p.r * p.l * t0 * t2 * t5;
+        let t15 = p.r * p.l * t1 * t3 * t5;
+        let t16 = 0.5 * t14 + 0.5 * t15;
+        let t17 = p.m2 * t16;
+        let t18 = p.r * p.r * p.m2;
+        let t19 = p.r * p.m1 * t1;
+        let t20 = p.r * p.m2 * t1;
+        let t21 = p.r * p.l * t0 * t3 * t5;
+        let t22 = p.r * p.l * t1 * t2 * t5;
+        let t23 = 0.5 * t21 - 0.5 * t22;
+        let t24 = p.r * p.l * t0 * t2 * t4;
+        let t25 = p.r * p.l * t1 * t3 * t4;
+        let t26 = -0.5 * t24 - 0.5 * t25;
+        let t27 = 0.5 * t22 - 0.5 * t21;
+        let t28 = 0.5 * t24 + 0.5 * t25;
+        let t29 = p.m2 * qd[0] * t23;
+        let t30 = p.m2 * qd[1] * t26;
+        let t31 = p.m2 * qd[3] * t27;
+        let t32 = p.m2 * qd[3] * t28;
+        let t33 = t29 + t30;
+        let t34 = -(t11 * t3);
+        let t35 = t7 + t9 + t12 + 1.0;
+        let t36 = sqrt(t35);
+        let t37 = t8 + t10 + t13;
+        let t38 = sqrt(t37);
+        let t39 = sqrt(t11);
+        let t40 = t36 * t38 * t39;
+        let t41 = 1.0 / t34;
+        let t42 = t22 * p.l * t5;
+        let t43 = t21 * p.l * t5;
+        let t44 = t42 - t43;
+        let t45 = p.r * p.l * t1 * t4 * t41;
+        let t46 = p.r * p.l * p.l * p.l * t1 * t3 * t4 * t5 * t5 * t41 * t41;
+        let t47 = -t45 - 2.0 * t46;
+        let t48 = qd[1] * t47;
+        let t49 = p.r * p.l * p.l * p.l * qd[0] * t1 * t2 * t5 * t5 * t5 * t41 * t41;
+        let t50 = p.r * p.l * qd[3] * t0 * t5 * t41;
+        let t51 = t48 - t49 - t50;
+        let t52 = t15 * p.l * t5;
+        let t53 = t14 * p.l * t5;
+        let t54 = t52 + t53;
+        let t55 = t11 * t2 * t41 * t41 * t44;
+        let t56 = t41 * t54;
+        let t57 = t55 - t56;
+        let t58 = qd[0] * t57;
+        let t59 = t22 * p.l * t4;
+        let t60 = t21 * p.l * t4;
+        let t61 = 2.0 * t60 - 2.0 * t59;
+        let t62 = p.l * p.l * t3 * t4 * t5 * t41 * t41 * t44;
+        let t63 = t41 * t61;
+        let t64 = 2.0 * t62 - t63;
+        let t65 = qd[1] * t64;
+        let t66 = -t52 - t53;
+        let t67 = qd[3] * t41 * t66;
+        let t68 = t58 + t65 - t67;
+        let t69 = t11 * t20 * p.l * t5 * t41;
+        let t70 = t17 + 0.3333333333333333 * t69;
+        let t71 = t20 * p.l * t5 * t16 * t41;
+        let t72 = p.r * p.l * t1 * t5 * t41 * t70;
+        let t73 = p.m3 * t41 * t41 * t44 * t44;
+        let t74 = 0.3333333333333333 * t6 + t18 + t71 + t72 + t73 + 1e-5;
+        let t75 = t11 * p.m2 * t51;
+        let t76 = p.r * p.l * p.l * p.l * p.m2 * qd[1] * t1 * t4 * t5 * t5 * t41;
+        let t77 = t31 + 0.3333333333333333 * t75 - 0.3333333333333333 * t76;
+        let t78 = p.r * p.l * p.l * p.l * p.m2 * qd[0] * t1 * t4 * t5 * t5 * t41;
+        let t79 = t32 + 0.3333333333333333 * t78;
+        let t80 = p.m3 * t68;
+        let t81 = t17 * t51;
+        let t82 = p.r * p.l * t1 * t5 * t33 * t41;
+        let t83 = t81 + t82;
+        let t84 = t52 * p.m2 * t41;
+        let t85 = 4.905 * t19 + 9.81 * t20 + 4.905 * t84;
+        let (det, scale) = (t34, t40);
+        if !(det.abs() > 1e-9 * scale) {
+            return Err(SingularConfiguration {
+                det,
+                scale,
+            });
+        }
+        a[(0, 0)] = t74;
+        n1[(0, 0)] = t77;
+        n1[(1, 0)] = t79;
+        n1[(2, 0)] = t80;
+        n1[(3, 0)] = t83;
+        lg[0] = t85;
+        Ok(())
+    }
+}
 impl Constraints<4, 3> for Rssp {
     const INDEPENDENT: &'static [usize] = &[3];
     const ACTUATED: &'static [usize] = &[0, 1, 2, 3];

@@ -563,6 +563,78 @@ impl ReducedMap<2, 1> for SliderCrank {
         Ok(())
     }
 }
+impl ReducedDynamics<2, 1> for SliderCrank {
+    /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, 2>,
+        qd: &SVector<f64, 2>,
+        a: &mut SMatrix<f64, 1, 1>,
+        n1: &mut SMatrix<f64, 2, 1>,
+        lg: &mut SVector<f64, 1>,
+    ) -> Result<(), SingularConfiguration> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[0]);
+        let t4 = p.m1 * p.r * p.r;
+        let t5 = p.m2 * p.l * p.l;
+        let t6 = p.l * p.l * t3 * t3;
+        let t7 = p.r * p.l * t0 * t2;
+        let t8 = p.r * p.l * t1 * t3;
+        let t9 = 0.5 * t7 - 0.5 * t8;
+        let t10 = p.m2 * t9;
+        let t11 = p.r * p.r * t1 * t1;
+        let t12 = p.m2 * p.r * p.r;
+        let t13 = p.mb * p.l * p.l * t2 * t2;
+        let t14 = 0.3333333333333333 * t5 + t13;
+        let t15 = t7 * p.mb;
+        let t16 = t10 + t15;
+        let t17 = p.mb * p.r * p.r * t0 * t0;
+        let t18 = p.m2 * p.r * t1;
+        let t19 = p.r * p.l * t0 * t3;
+        let t20 = p.r * p.l * t1 * t2;
+        let t21 = 0.5 * t19 + 0.5 * t20;
+        let t22 = p.m2 * t21;
+        let t23 = t19 * p.mb;
+        let t24 = t22 + t23;
+        let t25 = t20 * p.mb;
+        let t26 = t22 + t25;
+        let t27 = qd[1] * t26;
+        let t28 = p.mb * p.r * p.r * qd[1] * t0 * t1;
+        let t29 = -(p.l * t3);
+        let t30 = t6 + t11;
+        let t31 = sqrt(t30);
+        let t32 = 1.0 / t29;
+        let t33 = t20 * qd[0] * t32 * t32;
+        let t34 = p.r * qd[1] * t0 * t32;
+        let t35 = t33 + t34;
+        let t36 = p.r * t1 * t14 * t32;
+        let t37 = t10 + t15 - t36;
+        let t38 = p.r * t1 * t16 * t32;
+        let t39 = p.r * t1 * t32 * t37;
+        let t40 = 0.5 * t4 + t12 + t17 - t38 - t39;
+        let t41 = t14 * t35;
+        let t42 = t25 * p.l * qd[0] * t3 * t32;
+        let t43 = t27 + t41 - t42;
+        let t44 = t16 * t35;
+        let t45 = p.r * qd[0] * t1 * t24 * t32;
+        let t46 = t28 + t44 - t45;
+        let t47 = t8 * p.m2 * t32;
+        let t48 = 9.81 * t18 + 4.905 * t47;
+        let (det, scale) = (t29, t31);
+        if !(det.abs() > 1e-9 * scale) {
+            return Err(SingularConfiguration {
+                det,
+                scale,
+            });
+        }
+        a[(0, 0)] = t40;
+        n1[(0, 0)] = t43;
+        n1[(1, 0)] = t46;
+        lg[0] = t48;
+        Ok(())
+    }
+}
 impl Constraints<2, 1> for SliderCrank {
     const INDEPENDENT: &'static [usize] = &[1];
     const ACTUATED: &'static [usize] = &[0, 1];

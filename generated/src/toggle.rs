@@ -993,6 +993,138 @@ impl ReducedMap<3, 1> for Toggle {
         Ok(())
     }
 }
+impl ReducedDynamics<3, 1> for Toggle {
+    /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, 3>,
+        qd: &SVector<f64, 3>,
+        a: &mut SMatrix<f64, 1, 1>,
+        n1: &mut SMatrix<f64, 3, 1>,
+        lg: &mut SVector<f64, 1>,
+    ) -> Result<(), SingularConfiguration> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[2]);
+        let (t2, t3) = sin_cos(q[1]);
+        let t4 = p.r1 * p.r1;
+        let t5 = p.r4 * p.r4;
+        let t6 = p.r2 * p.r2;
+        let t7 = t4 + t5 - t6;
+        let t8 = 0.5 * t7 / (p.r1 * p.r4);
+        let t9 = acos(t8);
+        let t10 = q[2] + t9;
+        let (t11, t12) = sin_cos(t10);
+        let (t13, t14) = sin_cos(q[0]);
+        let t15 = sin(t9);
+        let t16 = t4 * t5 * p.m2 * t15 * t15 / (p.r2 * p.r2);
+        let t17 = p.r3 * p.r3 * p.m3;
+        let t18 = p.r3 * p.r3 * t3 * t3;
+        let t19 = p.r1 * p.r3 * t0 * t2;
+        let t20 = p.r1 * p.r3 * t1 * t3;
+        let t21 = 0.5 * t19 + 0.5 * t20;
+        let t22 = p.m3 * t21;
+        let t23 = t4 * t1 * t1;
+        let t24 = t4 * p.m3;
+        let t25 = p.r5 * p.r5 * p.m5;
+        let t26 = p.r5 * p.r5 * t14 * t14;
+        let t27 = p.r4 * p.r5 * t11 * t13;
+        let t28 = p.r4 * p.r5 * t12 * t14;
+        let t29 = 0.5 * t27 + 0.5 * t28;
+        let t30 = p.m5 * t29;
+        let t31 = t5 * t12 * t12;
+        let t32 = t5 * p.m5;
+        let t33 = p.r3 * p.r3 * p.mb * t2 * t2;
+        let t34 = 0.3333333333333333 * t17 + t33;
+        let t35 = t19 * p.mb;
+        let t36 = t22 + t35;
+        let t37 = t4 * p.mb * t0 * t0;
+        let t38 = p.r5 * p.r5 * p.mc * t13 * t13;
+        let t39 = 0.3333333333333333 * t25 + t38;
+        let t40 = t27 * p.mc;
+        let t41 = t30 + t40;
+        let t42 = t5 * p.mc * t11 * t11;
+        let t43 = p.r4 * p.r5 * t11 * t14;
+        let t44 = p.r4 * p.r5 * t12 * t13;
+        let t45 = 0.5 * t43 - 0.5 * t44;
+        let t46 = p.m5 * t45;
+        let t47 = t43 * p.mc;
+        let t48 = t46 + t47;
+        let t49 = p.r1 * p.r3 * t0 * t3;
+        let t50 = p.r1 * p.r3 * t1 * t2;
+        let t51 = 0.5 * t49 - 0.5 * t50;
+        let t52 = p.m3 * t51;
+        let t53 = t49 * p.mb;
+        let t54 = t52 + t53;
+        let t55 = 0.5 * t44 - 0.5 * t43;
+        let t56 = p.m5 * t55;
+        let t57 = t44 * p.mc;
+        let t58 = t56 + t57;
+        let t59 = 0.5 * t50 - 0.5 * t49;
+        let t60 = p.m3 * t59;
+        let t61 = t50 * p.mb;
+        let t62 = t60 + t61;
+        let t63 = t4 * p.mb * t0 * t1;
+        let t64 = t5 * p.mc * t12 * t11;
+        let t65 = qd[2] * t58;
+        let t66 = qd[2] * t62;
+        let t67 = t63 + t64;
+        let t68 = qd[2] * t67;
+        let t69 = -(p.r3 * p.r5 * t3 * t14);
+        let t70 = t18 + t23;
+        let t71 = sqrt(t70);
+        let t72 = t26 + t31;
+        let t73 = sqrt(t72);
+        let t74 = t71 * t73;
+        let t75 = 1.0 / t69;
+        let t76 = p.r3 * p.r4 * t2 * t12 * t75;
+        let t77 = p.r3 * p.r3 * p.r4 * p.r5 * t2 * t3 * t12 * t14 * t75 * t75;
+        let t78 = -t76 - t77;
+        let t79 = qd[1] * t78;
+        let t80 = p.r3 * p.r3 * p.r4 * p.r5 * qd[0] * t3 * t3 * t12 * t13 * t75 * t75;
+        let t81 = p.r3 * p.r4 * qd[2] * t3 * t11 * t75;
+        let t82 = t79 - t80 - t81;
+        let t83 = p.r1 * p.r5 * t1 * t13 * t75;
+        let t84 = p.r1 * p.r3 * p.r5 * p.r5 * t1 * t3 * t13 * t14 * t75 * t75;
+        let t85 = -t83 - t84;
+        let t86 = qd[0] * t85;
+        let t87 = p.r1 * p.r3 * p.r5 * p.r5 * qd[1] * t1 * t2 * t14 * t14 * t75 * t75;
+        let t88 = p.r1 * p.r5 * qd[2] * t0 * t14 * t75;
+        let t89 = t86 - t87 - t88;
+        let t90 = p.r3 * p.r4 * t3 * t12 * t39 * t75;
+        let t91 = t30 + t40 + t90;
+        let t92 = p.r1 * p.r5 * t1 * t14 * t34 * t75;
+        let t93 = t22 + t35 + t92;
+        let t94 = p.r3 * p.r4 * t3 * t12 * t41 * t75;
+        let t95 = p.r1 * p.r5 * t1 * t14 * t36 * t75;
+        let t96 = p.r3 * p.r4 * t3 * t12 * t75 * t91;
+        let t97 = p.r1 * p.r5 * t1 * t14 * t75 * t93;
+        let t98 = 0.5 * t16 + t24 + t32 + t37 + t42 + t94 + t95 + t96 + t97;
+        let t99 = t39 * t82;
+        let t100 = p.r3 * p.r4 * p.r5 * p.r5 * p.mc * qd[0] * t3 * t12 * t13 * t14 * t75;
+        let t101 = t65 + t99 + t100;
+        let t102 = t34 * t89;
+        let t103 = p.r1 * p.r3 * p.r3 * p.r5 * p.mb * qd[1] * t1 * t2 * t3 * t14 * t75;
+        let t104 = t66 + t102 + t103;
+        let t105 = t41 * t82;
+        let t106 = t36 * t89;
+        let t107 = p.r3 * p.r4 * qd[0] * t3 * t12 * t48 * t75;
+        let t108 = p.r1 * p.r5 * qd[1] * t1 * t14 * t54 * t75;
+        let t109 = t68 + t105 + t106 + t107 + t108;
+        let (det, scale) = (t69, t74);
+        if !(det.abs() > 1e-9 * scale) {
+            return Err(SingularConfiguration {
+                det,
+                scale,
+            });
+        }
+        a[(0, 0)] = t98;
+        n1[(0, 0)] = t101;
+        n1[(1, 0)] = t104;
+        n1[(2, 0)] = t109;
+        lg[0] = 0.0;
+        Ok(())
+    }
+}
 impl Constraints<3, 2> for Toggle {
     const INDEPENDENT: &'static [usize] = &[2];
     const ACTUATED: &'static [usize] = &[0, 1, 2];

@@ -3,7 +3,7 @@
 //! Keeping every name the generated code uses behind this one module (as tonic-build does) lets
 //! the runtime change its internals without regenerating downstream code.
 
-pub use crate::constrained::{Constraints, ReducedMap, SingularConfiguration};
+pub use crate::constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use crate::factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use crate::kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use crate::math::{

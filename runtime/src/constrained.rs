@@ -119,6 +119,41 @@ pub trait ReducedMap<const N: usize, const D: usize> {
     ) -> Result<(), SingularConfiguration>;
 }
 
+/// The reduced model in the independent coordinates `q` (Fung & Chang eqs. 9–10): along the
+/// manifold `Q̇ = L q̇`, so `Lᵀ(M L q̈ + N1 q̇ + G) = Lᵀ(U + Q_A)` with
+/// `A = LᵀML` (d×d, the Lyapunov weight of the controller), `N1 = ML̇ + CL` (n×d) and `LᵀG`.
+/// Generated models emit the three in one fused body; [`reduced_dynamics_composed`] computes
+/// them from `M`, `C`, `G`, `L` and `L̇` (the baseline it is benchmarked against).
+pub trait ReducedDynamics<const N: usize, const D: usize>: ReducedMap<N, D> {
+    /// `A`, `N1` and `LᵀG` at `(Q, Q̇)`; an error at a dead point.
+    fn reduced_dynamics_into(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        a: &mut SMatrix<f64, D, D>,
+        n1: &mut SMatrix<f64, N, D>,
+        lg: &mut SVector<f64, D>,
+    ) -> Result<(), SingularConfiguration>;
+}
+
+/// `(A, N1, LᵀG)` by matrix products of the generated `M`, `C`, `G`, `L` and `L̇`.
+#[allow(clippy::type_complexity)]
+pub fn reduced_dynamics_composed<const N: usize, const D: usize, M>(
+    model: &M,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> Result<(SMatrix<f64, D, D>, SMatrix<f64, N, D>, SVector<f64, D>), SingularConfiguration>
+where
+    M: Dynamics<N> + ReducedMap<N, D>,
+{
+    let (mut m, mut c, mut g) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+    model.joint_space_terms_into(q, qd, &mut m, &mut c, &mut g);
+    let (mut l, mut ld) = (SMatrix::zeros(), SMatrix::zeros());
+    model.reduced_map_into(q, &mut l)?;
+    model.reduced_map_dot_into(q, qd, &mut ld)?;
+    Ok((l.transpose() * m * l, m * ld + c * l, l.transpose() * g))
+}
+
 /// Baumgarte stabilisation gains (`0, 0`: none).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Baumgarte {

@@ -22,7 +22,7 @@ pub mod model;
 pub mod sim;
 pub mod trajectory;
 
-pub use constrained::{Constraints, ReducedMap, SingularConfiguration};
+pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use model::{Dynamics, Mechanism};

@@ -1,13 +1,16 @@
 //! Constrained forward dynamics and a Fung–Chang controller step on the generated mechanisms,
 //! against a numeric baseline in the same run: hand-written poses with finite-difference M, C q̇,
 //! G, Φ_Q and Φ̇_Q Q̇, and nalgebra's LU on the dynamic KKT matrix (`iqv_tests::planar_oracle`).
+//! The reduced model `A = LᵀML`, `N1 = ML̇ + CL`, `LᵀG` is timed as generated (one fused body)
+//! against its composition from the generated M, C, G, L and L̇ by matrix products.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use iqv_runtime::constrained::{
-    forward_dynamics, solve_dependent, Baumgarte, Constraints, ReducedMap,
+    forward_dynamics, reduced_dynamics_composed, solve_dependent, Baumgarte, Constraints,
+    ReducedDynamics, ReducedMap,
 };
 use iqv_runtime::control::fung::{FungController, FungGains};
-use iqv_runtime::nalgebra::{SVector, Vector1};
+use iqv_runtime::nalgebra::{SMatrix, SVector, Vector1};
 use iqv_runtime::trajectory::SetPoint;
 use iqv_runtime::Dynamics;
 use iqv_tests::planar_oracle::{self, PlanarOracle};
@@ -21,7 +24,7 @@ fn bench<const N: usize, const K: usize, M>(
     o: &PlanarOracle,
     guess: SVector<f64, N>,
 ) where
-    M: Dynamics<N> + Constraints<N, K> + ReducedMap<N, 1>,
+    M: Dynamics<N> + Constraints<N, K> + ReducedMap<N, 1> + ReducedDynamics<N, 1>,
 {
     let mut rng = Rng::new(3);
     let states: Vec<(SVector<f64, N>, SVector<f64, N>, SVector<f64, N>)> = (0..32)
@@ -63,6 +66,27 @@ fn bench<const N: usize, const K: usize, M>(
                 )
                 .unwrap(),
             )
+        })
+    });
+    g.finish();
+    let mut g = c.benchmark_group(format!("{name}/reduced_dynamics"));
+    g.bench_function("generated", |b| {
+        let mut i = 0;
+        let (mut a, mut n1, mut lg) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, qd, _) = &states[i];
+            m.reduced_dynamics_into(black_box(q), black_box(qd), &mut a, &mut n1, &mut lg)
+                .unwrap();
+            black_box((&a, &n1, &lg));
+        })
+    });
+    g.bench_function("composed", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, qd, _) = &states[i];
+            black_box(reduced_dynamics_composed::<N, 1, _>(m, black_box(q), black_box(qd)).unwrap())
         })
     });
     g.finish();

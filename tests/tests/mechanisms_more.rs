@@ -486,3 +486,79 @@ fn four_bar_from_joints_equals_four_bar_from_poses() {
     println!("four-bar (joints) passive 2 s: max |Φ| {drift:.1e}, energy drift {de:.1e}");
     assert!(drift < 1e-8 && de < 1e-6);
 }
+
+#[test]
+fn generated_reduced_dynamics_equal_their_composition() {
+    use iqv_models::four_bar::FourBar;
+    use iqv_models::four_bar_joints::FourBarJoints;
+    use iqv_models::rssp::Rssp;
+    use iqv_models::slider_crank::SliderCrank;
+    use iqv_runtime::constrained::{reduced_dynamics_composed, ReducedDynamics};
+    fn check<const N: usize, const K: usize, M>(m: &M, guess: SVector<f64, N>, name: &str)
+    where
+        M: Dynamics<N> + Constraints<N, K> + ReducedDynamics<N, 1>,
+    {
+        let mut rng = Rng::new(78);
+        let mut q = guess;
+        for _ in 0..50 {
+            // Continuation along the independent coordinate keeps Newton's guesses close.
+            let mut g = q;
+            g[M::INDEPENDENT[0]] += rng.uniform(-0.2, 0.2);
+            q = solve_dependent::<N, K, _>(m, &g, 1e-14, 50)
+                .unwrap_or_else(|e| panic!("{name}: {e} from {g}"));
+            let qd = SVector::<f64, N>::from_fn(|_, _| rng.uniform(-2.0, 2.0));
+            let (mut a, mut n1, mut lg) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+            m.reduced_dynamics_into(&q, &qd, &mut a, &mut n1, &mut lg)
+                .unwrap();
+            let (a0, n10, lg0) = reduced_dynamics_composed::<N, 1, _>(m, &q, &qd).unwrap();
+            let tol = |x: f64| 1e-10 * (1.0 + x.abs());
+            assert!(a[(0, 0)] > 0.0, "{name}: A = {a}");
+            assert!((a - a0).amax() < tol(a0.amax()), "{name}: A {a} vs {a0}");
+            assert!(
+                (n1 - n10).amax() < tol(n10.amax()),
+                "{name}: N1 {n1} vs {n10}"
+            );
+            assert!(
+                (lg - lg0).amax() < tol(lg0.amax()),
+                "{name}: LᵀG {lg} vs {lg0}"
+            );
+        }
+    }
+    check(
+        &SliderCrank::default(),
+        SVector::from([-0.3, 4.712]),
+        "slider-crank",
+    );
+    check(
+        &QuickReturn::default(),
+        SVector::from([0.05, 0.01, 3.3]),
+        "quick-return",
+    );
+    check(
+        &Toggle::default(),
+        SVector::from([1.1, -0.7, 4.9]),
+        "toggle",
+    );
+    check(
+        &FourBar::default(),
+        SVector::from([1.2, 1.9, 0.3]),
+        "four-bar",
+    );
+    check(
+        &FourBarJoints::default(),
+        SVector::from([0.3, 0.9, 1.6]),
+        "four-bar (joints)",
+    );
+    check(
+        &Rssp::default(),
+        SVector::from([0.0, 0.23, 0.43, 0.2]),
+        "rssp",
+    );
+    // At a dead point the reduced model is an error value, not NaN: the slider-crank rod
+    // perpendicular to the guide (φ = π/2).
+    let dead = SVector::from([std::f64::consts::FRAC_PI_2, 0.3]);
+    let (mut a, mut n1, mut lg) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+    assert!(SliderCrank::default()
+        .reduced_dynamics_into(&dead, &SVector::zeros(), &mut a, &mut n1, &mut lg)
+        .is_err());
+}

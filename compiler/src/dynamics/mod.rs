@@ -90,6 +90,11 @@ pub struct ConstraintQuantities {
     /// found one (empty otherwise).
     pub closed_form: Vec<ClosedFormStage>,
     pub actuated: Vec<usize>,
+    /// The reduced model in the independent coordinates: `A = LᵀML` (d×d), `N1 = ML̇ + CL`
+    /// (n×d) and `LᵀG` (d).
+    pub reduced_inertia: Vec<Vec<Id>>,
+    pub n1: Vec<Vec<Id>>,
+    pub reduced_gravity: Vec<Id>,
 }
 
 /// A link frame in base coordinates.
@@ -730,7 +735,9 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
                 phi.push(g.sub(pa[axis], pb[axis]));
             }
         }
-        constraint_quantities(g, &mut dm, &inp, mech, phi, &[])
+        let mut cq = constraint_quantities(g, &mut dm, &inp, mech, phi, &[]);
+        reduced_dynamics(g, &mut cq, &mass_matrix, &coriolis_matrix, &gravity_torque);
+        cq
     });
 
     Quantities {
@@ -835,7 +842,8 @@ fn derive_mechanism(model: &Model, mech: &Mechanism, g: &mut Graph, inp: &Inputs
             phi.push(g.sub(pa[axis], pb[axis]));
         }
     }
-    let cq = constraint_quantities(g, &mut dm, inp, mech, phi, &kin);
+    let mut cq = constraint_quantities(g, &mut dm, inp, mech, phi, &kin);
+    reduced_dynamics(g, &mut cq, &mass_matrix, &coriolis_matrix, &gravity);
     Quantities {
         dof: n,
         mass_matrix,
@@ -926,7 +934,48 @@ fn constraint_quantities(
         closed_form,
         applied,
         actuated: mech.actuated.clone(),
+        reduced_inertia: Vec::new(),
+        n1: Vec::new(),
+        reduced_gravity: Vec::new(),
     }
+}
+
+/// Fills the reduced model of `cq` from `M`, Christoffel `C` and `G`: `A = LᵀML`,
+/// `N1 = ML̇ + CL`, `LᵀG`.
+fn reduced_dynamics(
+    g: &mut Graph,
+    cq: &mut ConstraintQuantities,
+    m: &[Vec<Id>],
+    c: &[Vec<Id>],
+    grav: &[Id],
+) {
+    let (l, ld) = (&cq.reduced_map, &cq.reduced_map_dot);
+    let (n, d) = (m.len(), cq.independent.len());
+    let col = |x: &[Vec<Id>], j: usize| -> Vec<Id> { x.iter().map(|row| row[j]).collect() };
+    let ml: Vec<Vec<Id>> = (0..n)
+        .map(|i| (0..d).map(|j| algebra::dot(g, &m[i], &col(l, j))).collect())
+        .collect();
+    let mut a = vec![vec![g.zero(); d]; d];
+    for i in 0..d {
+        for j in 0..=i {
+            a[i][j] = algebra::dot(g, &col(l, i), &col(&ml, j));
+            a[j][i] = a[i][j];
+        }
+    }
+    let n1 = (0..n)
+        .map(|i| {
+            (0..d)
+                .map(|j| {
+                    let mld = algebra::dot(g, &m[i], &col(ld, j));
+                    let cl = algebra::dot(g, &c[i], &col(l, j));
+                    g.add(mld, cl)
+                })
+                .collect()
+        })
+        .collect();
+    cq.reduced_gravity = (0..d).map(|j| algebra::dot(g, &col(l, j), grav)).collect();
+    cq.reduced_inertia = a;
+    cq.n1 = n1;
 }
 
 /// `L = [−Φ_p⁻¹Φ_q ; I]` (rows in coordinate order), `det Φ_p` and the scale for the

@@ -331,6 +331,27 @@ pub fn constraints(
         }
     };
     let (w_l, c_l, w_ld, c_ld) = (writes(&o_l), check(&o_l), writes(&o_ld), check(&o_ld));
+    // The reduced model in one body: A = LᵀML, N1 = ML̇ + CL and LᵀG share L, M and C.
+    let mut roots: Vec<Id> = cq.reduced_inertia.iter().flatten().copied().collect();
+    roots.extend(cq.n1.iter().flatten());
+    roots.extend(&cq.reduced_gravity);
+    roots.extend([cq.det, cq.det_scale]);
+    let (s_rd, o_rd, st_rd) = straight(model, g, &roots, &["q", "qd"], quote!(&self.params));
+    stats.push(("reduced_dynamics".to_string(), st_rd));
+    let c_rd = check(&o_rd);
+    let mut w_rd = Vec::new();
+    for (idx, o) in o_rd[..d * d].iter().enumerate() {
+        let (r, c) = (lit(idx / d), lit(idx % d));
+        w_rd.push(quote!(a[(#r, #c)] = #o;));
+    }
+    for (idx, o) in o_rd[d * d..d * d + n * d].iter().enumerate() {
+        let (r, c) = (lit(idx / d), lit(idx % d));
+        w_rd.push(quote!(n1[(#r, #c)] = #o;));
+    }
+    for (idx, o) in o_rd[d * d + n * d..d * d + n * d + d].iter().enumerate() {
+        let r = lit(idx);
+        w_rd.push(quote!(lg[#r] = #o;));
+    }
     let mut output_fns = Vec::new();
     let mut output_names = Vec::new();
     for (name, y, rate) in &cq.outputs {
@@ -389,6 +410,23 @@ pub fn constraints(
                 #s_ld
                 #c_ld
                 #(#w_ld)*
+                Ok(())
+            }
+        }
+
+        impl ReducedDynamics<#nlit, #dlit> for #ty {
+            /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
+            fn reduced_dynamics_into(
+                &self,
+                q: &SVector<f64, #nlit>,
+                qd: &SVector<f64, #nlit>,
+                a: &mut SMatrix<f64, #dlit, #dlit>,
+                n1: &mut SMatrix<f64, #nlit, #dlit>,
+                lg: &mut SVector<f64, #dlit>,
+            ) -> Result<(), SingularConfiguration> {
+                #s_rd
+                #c_rd
+                #(#w_rd)*
                 Ok(())
             }
         }
