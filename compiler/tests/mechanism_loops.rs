@@ -56,3 +56,44 @@ fn loop_closure_equals_explicit_constraints() {
         }
     }
 }
+
+#[test]
+fn coulomb_friction_as_sign_or_smooth_tanh() {
+    // A Coulomb force on the slider, written with `sign` and with the smooth `tanh`.
+    let base = include_str!("../../models/slider_crank.yaml");
+    let old = "  - { name: external, body: slider, force: [fe, 0] }\n";
+    assert!(base.contains(old));
+    let applied = |force: &str, q: &[f64], qd: &[f64]| -> Vec<f64> {
+        let src = base.replace(
+            old,
+            &format!("  - {{ name: coulomb, body: slider, force: [\"{force}\", 0] }}\n"),
+        );
+        let (model, _) = load_model_str("m.yaml", &src).unwrap();
+        let mut g = Graph::new();
+        let qs = derive(&model, &mut g, &Options::default());
+        let p = model.defaults();
+        g.eval(&qs.constraints.unwrap().applied, &|s| match s {
+            Sym::Param(i) => p[i as usize],
+            Sym::Q(i) => q[i as usize],
+            Sym::Qd(i) => qd[i as usize],
+            _ => f64::NAN,
+        })
+    };
+    // Slider x_B = r cos θ + l cos φ: ẋ_B = −r sin θ θ̇ − l sin φ φ̇, ∂x_B/∂(φ, θ) = (−l sin φ, −r sin θ).
+    let (q, qd): ([f64; 2], [f64; 2]) = ([0.3, 2.0], [0.4, -1.5]);
+    let (r, l) = (0.1, 0.305);
+    let xd = -r * q[1].sin() * qd[1] - l * q[0].sin() * qd[0];
+    let xb_dot = "(-r*sin(theta)*theta_dot - l*sin(phi)*phi_dot)";
+    let hard = applied(&format!("-2*sign{xb_dot}"), &q, &qd);
+    let smooth = applied(&format!("-2*tanh({xb_dot}/0.001)"), &q, &qd);
+    let want = -2.0 * xd.signum();
+    let dxdq = [-l * q[0].sin(), -r * q[1].sin()];
+    for j in 0..2 {
+        let w = want * dxdq[j];
+        assert!((hard[j] - w).abs() < 1e-12, "{} vs {w}", hard[j]);
+    }
+    assert!((smooth[0] - hard[0]).abs() < 1e-9 && (smooth[1] - hard[1]).abs() < 1e-9);
+    // At rest `sign` gives no force (sign(0) = 0), the smooth form none either.
+    let rest = applied(&format!("-2*sign{xb_dot}"), &q, &[0.0, 0.0]);
+    assert_eq!(rest, vec![0.0, 0.0]);
+}

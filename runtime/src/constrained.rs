@@ -202,6 +202,19 @@ where
     Ok(ConstrainedAcceleration { qdd, lambda })
 }
 
+/// The force the constraints exert on the coordinates, `F = −Φ_Qᵀλ` (standard sign: with it
+/// the unconstrained equations `M Q̈ + C Q̇ + G = U + Q_A + F` hold).
+pub fn constraint_forces<const N: usize, const K: usize, M>(
+    model: &M,
+    q: &SVector<f64, N>,
+    lambda: &SVector<f64, K>,
+) -> SVector<f64, N>
+where
+    M: Constraints<N, K>,
+{
+    -(model.constraint_jacobian(q).transpose() * lambda)
+}
+
 /// The first non-positive pivot of `M = L D Lᵀ` (for the error report of a failed Cholesky).
 pub(crate) fn first_bad_pivot<const N: usize>(m: &SMatrix<f64, N, N>) -> ControlError {
     let mut l = SMatrix::<f64, N, N>::identity();

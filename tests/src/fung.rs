@@ -7,7 +7,7 @@
 //! 0.2 ms RK4 step); horizon 2 s.
 
 use iqv_models::slider_crank::SliderCrank;
-use iqv_runtime::constrained::{rk4_step, solve_dependent, Baumgarte};
+use iqv_runtime::constrained::{constraint_forces, rk4_step, solve_dependent, Baumgarte};
 use iqv_runtime::control::fung::{Actuation, FungController, FungGains, Switch};
 use iqv_runtime::control::ControlError;
 use iqv_runtime::nalgebra::{SVector, Vector1, Vector2};
@@ -63,7 +63,6 @@ pub const THETA_D: f64 = 5.76;
 /// Runs the slider-crank force/motion controller.
 pub fn slider_crank(actuation: Actuation, switch: Switch, k: f64) -> Result<FungRun, ControlError> {
     let m = SliderCrank::default();
-    let p = m.params.clone();
     let gains = FungGains {
         lambda: Vector1::new(5.0),
         alpha: 1.0,
@@ -94,9 +93,9 @@ pub fn slider_crank(actuation: Actuation, switch: Switch, k: f64) -> Result<Fung
             run.u.push([step.u[0], step.u[1]]);
             run.s1.push(step.s1[0]);
             run.lambda.push(lam);
-            let lam_paper = -lam;
-            run.f
-                .push([p.l * q[0].cos() * lam_paper, -p.r * q[1].cos() * lam_paper]);
+            // The chapter reports Φ_Qᵀλ_std = −F (its f1 = l cosφ λ_paper, f2 = −r cosθ λ_paper).
+            let f = -constraint_forces::<2, 1, _>(&m, &q, &step.lambda);
+            run.f.push([f[0], f[1]]);
         }
         run.max_drift = run.max_drift.max(m.constraint(&q)[0].abs());
         if i < steps {

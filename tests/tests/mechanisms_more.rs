@@ -562,3 +562,34 @@ fn generated_reduced_dynamics_equal_their_composition() {
         .reduced_dynamics_into(&dead, &SVector::zeros(), &mut a, &mut n1, &mut lg)
         .is_err());
 }
+
+#[test]
+fn constraint_forces_close_the_unconstrained_equations() {
+    use iqv_models::rssp::Rssp;
+    use iqv_runtime::constrained::constraint_forces;
+    // F = −Φ_Qᵀλ from the KKT solve is exactly what the unconstrained equations lack:
+    // M Q̈ + C Q̇ + G − U − Q_A = F (toggle with friction forces, and the spatial RSSP).
+    fn check<const N: usize, const K: usize, M: Dynamics<N> + Constraints<N, K>>(
+        m: &M,
+        guess: SVector<f64, N>,
+    ) {
+        let mut rng = Rng::new(79);
+        let q = solve_dependent::<N, K, _>(m, &guess, 1e-14, 50).unwrap();
+        for _ in 0..20 {
+            let qd = SVector::<f64, N>::from_fn(|_, _| rng.uniform(-2.0, 2.0));
+            let u = SVector::<f64, N>::from_fn(|_, _| rng.uniform(-5.0, 5.0));
+            let qa = m.applied_forces(&q, &qd);
+            let acc =
+                forward_dynamics::<N, K, _>(m, &q, &qd, &(u + qa), Baumgarte::default()).unwrap();
+            let f = constraint_forces::<N, K, _>(m, &q, &acc.lambda);
+            let residual = m.inverse_dynamics(&q, &qd, &acc.qdd) - u - qa;
+            assert!(
+                (residual - f).amax() < 1e-9 * (1.0 + f.amax()),
+                "{residual} vs {f}"
+            );
+            assert!(f.amax() > 0.0);
+        }
+    }
+    check(&Toggle::default(), SVector::from([1.1, -0.7, 4.9]));
+    check(&Rssp::default(), SVector::from([0.0, 0.23, 0.43, 0.2]));
+}

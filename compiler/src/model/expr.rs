@@ -106,7 +106,7 @@ impl Expr {
     }
 }
 
-const FUNCTIONS: [(&str, Func); 10] = [
+const FUNCTIONS: [(&str, Func); 11] = [
     ("sin", Func::Sin),
     ("cos", Func::Cos),
     ("tan", Func::Tan),
@@ -117,6 +117,8 @@ const FUNCTIONS: [(&str, Func); 10] = [
     ("tanh", Func::Tanh),
     ("asin", Func::Asin),
     ("acos", Func::Acos),
+    // sign(0) = 0: Coulomb friction as written (tanh(v / v_s) is the smooth alternative).
+    ("sign", Func::Sign),
 ];
 
 /// Names an expression may use besides its parameters.
