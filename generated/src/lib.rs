@@ -31,6 +31,11 @@ pub mod panda;
 #[allow(clippy::all, clippy::pedantic)]
 pub mod planar2;
 
+/// Planar 2-link arm with tip point masses: the observer-based contact test case (labelled [R]).
+#[rustfmt::skip]
+#[allow(clippy::all, clippy::pedantic)]
+pub mod planar2_contact;
+
 /// PUMA 560, 6 DOF (Armstrong, Khatib & Burdick 1986, as in Corke's toolbox).
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)]

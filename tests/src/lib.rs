@@ -35,6 +35,7 @@ macro_rules! bundled_models {
             ddarm::Ddarm[3],
             panda::Panda[7],
             planar2::Planar2[2],
+            planar2_contact::Planar2Contact[2],
             puma560::Puma560[6],
             ur5::Ur5[6],
             yasukawa::Yasukawa[3],

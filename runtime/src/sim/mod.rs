@@ -20,6 +20,7 @@
 //! it is called exactly once per step, at the step's start, plus once at the final time for the
 //! last log row.
 
+pub mod contact;
 pub mod dae;
 mod integrate;
 mod log;
