@@ -20,6 +20,7 @@ pub mod math;
 pub mod model;
 #[cfg(feature = "std")]
 pub mod sim;
+pub mod smc;
 pub mod trajectory;
 
 pub use constrained::{Constraints, ReducedMap, SingularConfiguration};

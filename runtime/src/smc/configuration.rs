@@ -1,0 +1,138 @@
+//! The configuration-space task (8), (9), (21).
+//!
+//! With `A(q) q̈ + b + g + τ_ext = τ`, `A = A_n + ΔA` and `τ_dis = b + g + ΔA q̈ + τ_ext`, the
+//! manifold `σ_q = ė_q + C_q e_q` (`e_q = q − q_ref`) has the error dynamics
+//! ```text
+//! σ̇_q = A_n⁻¹ (τ − τ_eq),     τ_eq = τ_dis + A_n (q̈_ref − C_q ė_q)
+//! ```
+//! and the control is `τ = τ̂_eq − ρ A_n Ψ(σ_q)` with the observer (6) on `Γ = A_n⁻¹`. The only
+//! model quantity is `A_n(q)`; Coriolis, gravity, friction and the reference acceleration are all
+//! in `τ_eq`, which the observer estimates.
+
+use super::law::SlidingLaw;
+use super::observer::Observer;
+use super::{finite, log_vector, InvalidGain};
+use crate::control::ControlError;
+use nalgebra::{SMatrix, SVector};
+
+/// Quantities of the last step of a task, for logging.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskStep<const N: usize, const M: usize> {
+    /// The sliding variable `σ`.
+    pub sigma: SVector<f64, M>,
+    /// The estimate `f̂_eq` used in this step.
+    pub estimate: SVector<f64, M>,
+    /// The task force `f` (after limits).
+    pub force: SVector<f64, M>,
+    /// The joint torque.
+    pub torque: SVector<f64, N>,
+}
+
+impl<const N: usize, const M: usize> Default for TaskStep<N, M> {
+    fn default() -> Self {
+        Self {
+            sigma: SVector::zeros(),
+            estimate: SVector::zeros(),
+            force: SVector::zeros(),
+            torque: SVector::zeros(),
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> TaskStep<N, M> {
+    /// Logs `sigma1…`, `ueq1…` (the estimate) and `f1…`.
+    pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        log_vector(sink, "sigma", &self.sigma);
+        log_vector(sink, "ueq", &self.estimate);
+        log_vector(sink, "f", &self.force);
+    }
+}
+
+/// The configuration-space sliding-mode task (21): it owns the observer state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigurationTask<const N: usize> {
+    /// `C_q = diag(c)` of the manifold (1/s, positive).
+    c: SVector<f64, N>,
+    /// The control law (20).
+    pub law: SlidingLaw<N>,
+    /// The observer (6) on `Γ = A_n⁻¹`.
+    pub observer: Observer<N>,
+    last: TaskStep<N, N>,
+}
+
+impl<const N: usize> ConfigurationTask<N> {
+    /// A task with manifold slopes `c`, law and observer.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if some `cᵢ` is not finite and positive.
+    pub fn new(
+        c: SVector<f64, N>,
+        law: SlidingLaw<N>,
+        observer: Observer<N>,
+    ) -> Result<Self, InvalidGain> {
+        if !c.iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(InvalidGain("manifold slopes C must be finite and positive"));
+        }
+        Ok(Self {
+            c,
+            law,
+            observer,
+            last: TaskStep::default(),
+        })
+    }
+
+    /// The manifold slopes `C_q`.
+    #[must_use]
+    pub fn slopes(&self) -> &SVector<f64, N> {
+        &self.c
+    }
+
+    /// The quantities of the last step.
+    #[must_use]
+    pub fn last(&self) -> &TaskStep<N, N> {
+        &self.last
+    }
+
+    /// `σ_q = ė + C_q e`.
+    #[must_use]
+    pub fn sliding_variable(
+        &self,
+        e: &SVector<f64, N>,
+        e_dot: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        e_dot + self.c.component_mul(e)
+    }
+
+    /// One sample, `dt` after the previous one (0 for the first): the torque for the nominal
+    /// inertia `a_n = A_n(q)` and the errors `e = q − q_ref`, `ė = q̇ − q̇_ref`.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`] for NaN/∞ inputs or torque.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        a_n: &SMatrix<f64, N, N>,
+        e: &SVector<f64, N>,
+        e_dot: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !(finite(e) && finite(e_dot) && finite(a_n)) {
+            return Err(ControlError::NonFinite);
+        }
+        let sigma = self.sliding_variable(e, e_dot);
+        let estimate = self.observer.update(dt, &sigma, a_n)?;
+        let tau = self.law.force(&estimate, &sigma, a_n)?;
+        self.observer.apply(&tau)?;
+        self.last = TaskStep {
+            sigma,
+            estimate,
+            force: tau,
+            torque: tau,
+        };
+        Ok(tau)
+    }
+
+    /// Logs `sigma1…`, `ueq1…` and `f1…` of the last step.
+    pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.last.diagnostics(sink);
+    }
+}

@@ -1,0 +1,272 @@
+//! [`Controller`] adapters: a task of this module, a nominal generated model (`A_n`, and the
+//! posture's bias terms) and a reference, for the closed loops of [`crate::sim`].
+//!
+//! The observer is sampled: each `torque` call at a later time is a new sample, with `T` the
+//! time since the previous call; a call at the same (or an earlier) time re-evaluates the
+//! current sample without advancing the observer. Simulate with
+//! [`TorqueUpdate::ZeroOrderHold`](crate::sim::TorqueUpdate) (one call per step), the sampled
+//! loop the observer is designed for.
+
+use super::configuration::ConfigurationTask;
+use super::constraint::TaskConstraint;
+use super::log_vector;
+use super::posture::Posture;
+use super::projected::{ConstraintTask, OperationalTask};
+use crate::control::operational::TaskReference;
+use crate::control::{ControlError, Controller};
+use crate::math::sqrt;
+use crate::model::Dynamics;
+use crate::trajectory::Trajectory;
+use nalgebra::{SMatrix, SVector};
+
+/// Sample times of the calls: `T = t − t_prev` for a later `t`, else 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct SampleClock {
+    last: Option<f64>,
+}
+
+impl SampleClock {
+    fn tick(&mut self, t: f64) -> Result<f64, ControlError> {
+        if !t.is_finite() {
+            return Err(ControlError::NonFinite);
+        }
+        Ok(match self.last {
+            Some(prev) if t <= prev => 0.0,
+            Some(prev) => {
+                self.last = Some(t);
+                t - prev
+            }
+            None => {
+                self.last = Some(t);
+                0.0
+            }
+        })
+    }
+}
+
+fn finite_state<const N: usize>(q: &SVector<f64, N>, qd: &SVector<f64, N>) -> bool {
+    q.iter().chain(qd.iter()).all(|x| x.is_finite())
+}
+
+/// Joint-space tracking (21) of a trajectory with a nominal model.
+#[derive(Clone, Copy, Debug)]
+pub struct ConfigurationController<'a, const N: usize, Mdl, T> {
+    /// The nominal model (`A_n` only).
+    pub model: &'a Mdl,
+    /// `q_ref(t)`.
+    pub trajectory: T,
+    /// The task with its observer.
+    pub task: ConfigurationTask<N>,
+    clock: SampleClock,
+    e: SVector<f64, N>,
+}
+
+impl<'a, const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>>
+    ConfigurationController<'a, N, Mdl, T>
+{
+    /// A controller for `task` on `model` tracking `trajectory`.
+    pub fn new(model: &'a Mdl, trajectory: T, task: ConfigurationTask<N>) -> Self {
+        Self {
+            model,
+            trajectory,
+            task,
+            clock: SampleClock::default(),
+            e: SVector::zeros(),
+        }
+    }
+
+    /// The last joint error `q − q_ref`.
+    #[must_use]
+    pub fn error(&self) -> &SVector<f64, N> {
+        &self.e
+    }
+}
+
+impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
+    for ConfigurationController<'_, N, Mdl, T>
+{
+    fn torque(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !finite_state(q, qd) {
+            return Err(ControlError::NonFinite);
+        }
+        let dt = self.clock.tick(t)?;
+        let r = self.trajectory.sample(t);
+        let mut a_n = SMatrix::zeros();
+        self.model.mass_matrix_into(q, &mut a_n);
+        self.e = q - r.q;
+        self.task.step(dt, &a_n, &self.e, &(qd - r.qd))
+    }
+
+    /// `sigma1…`, `ueq1…`, `f1…` and `e_norm` (‖q − q_ref‖).
+    fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.task.diagnostics(sink);
+        sink("e_norm", self.e.norm());
+    }
+}
+
+/// Operational-space tracking (24)–(25) with null-space posture control.
+#[derive(Clone, Copy, Debug)]
+pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, T> {
+    /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
+    pub model: &'a Mdl,
+    /// The task map `x(q)`.
+    pub map: F,
+    /// `x_ref(t)`.
+    pub reference: R,
+    /// The null-space posture `τ₀`.
+    pub posture: Posture<N, T>,
+    /// The task with its observer.
+    pub task: OperationalTask<N, M>,
+    clock: SampleClock,
+    e: SVector<f64, M>,
+}
+
+impl<'a, const N: usize, const M: usize, Mdl, F, R, T> OperationalController<'a, N, M, Mdl, F, R, T>
+where
+    Mdl: Dynamics<N>,
+    F: crate::kinematics::TaskMap<N, M>,
+    R: TaskReference<M>,
+    T: Trajectory<N>,
+{
+    /// A controller for `task` on `model` and `map` tracking `reference`, with `posture`.
+    pub fn new(
+        model: &'a Mdl,
+        map: F,
+        reference: R,
+        posture: Posture<N, T>,
+        task: OperationalTask<N, M>,
+    ) -> Self {
+        Self {
+            model,
+            map,
+            reference,
+            posture,
+            task,
+            clock: SampleClock::default(),
+            e: SVector::zeros(),
+        }
+    }
+
+    /// The last task error `x − x_ref`.
+    #[must_use]
+    pub fn error(&self) -> &SVector<f64, M> {
+        &self.e
+    }
+}
+
+impl<const N: usize, const M: usize, Mdl, F, R, T> Controller<N>
+    for OperationalController<'_, N, M, Mdl, F, R, T>
+where
+    Mdl: Dynamics<N>,
+    F: crate::kinematics::TaskMap<N, M>,
+    R: TaskReference<M>,
+    T: Trajectory<N>,
+{
+    fn torque(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !finite_state(q, qd) {
+            return Err(ControlError::NonFinite);
+        }
+        let dt = self.clock.tick(t)?;
+        let r = self.reference.task_reference(t);
+        let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
+        let j = self.map.jacobian(q);
+        self.e = self.map.value(q) - r.q;
+        let e_dot = j * qd - r.qd;
+        Ok(self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0)
+    }
+
+    /// `sigma1…`, `ueq1…`, `f1…`, `null_leak`, `ex1…` (x − x_ref) and `ex_norm`.
+    fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.task.diagnostics(sink);
+        log_vector(sink, "ex", &self.e);
+        sink("ex_norm", sqrt(self.e.norm_squared()));
+    }
+}
+
+/// Constraint maintenance (22)–(23) with null-space posture control.
+#[derive(Clone, Copy, Debug)]
+pub struct ConstraintController<'a, const N: usize, const P: usize, Mdl, Cst, T> {
+    /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
+    pub model: &'a Mdl,
+    /// `φ(q)`.
+    pub constraint: Cst,
+    /// The null-space posture `τ₀`.
+    pub posture: Posture<N, T>,
+    /// The task with its observer.
+    pub task: ConstraintTask<N, P>,
+    clock: SampleClock,
+    phi: SVector<f64, P>,
+}
+
+impl<'a, const N: usize, const P: usize, Mdl, Cst, T> ConstraintController<'a, N, P, Mdl, Cst, T>
+where
+    Mdl: Dynamics<N>,
+    Cst: TaskConstraint<N, P>,
+    T: Trajectory<N>,
+{
+    /// A controller holding `constraint` with `task` on `model`, with `posture`.
+    pub fn new(
+        model: &'a Mdl,
+        constraint: Cst,
+        posture: Posture<N, T>,
+        task: ConstraintTask<N, P>,
+    ) -> Self {
+        Self {
+            model,
+            constraint,
+            posture,
+            task,
+            clock: SampleClock::default(),
+            phi: SVector::zeros(),
+        }
+    }
+
+    /// The last constraint value `φ(q)`.
+    #[must_use]
+    pub fn residual(&self) -> &SVector<f64, P> {
+        &self.phi
+    }
+}
+
+impl<const N: usize, const P: usize, Mdl, Cst, T> Controller<N>
+    for ConstraintController<'_, N, P, Mdl, Cst, T>
+where
+    Mdl: Dynamics<N>,
+    Cst: TaskConstraint<N, P>,
+    T: Trajectory<N>,
+{
+    fn torque(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !finite_state(q, qd) {
+            return Err(ControlError::NonFinite);
+        }
+        let dt = self.clock.tick(t)?;
+        let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
+        let jac = self.constraint.jacobian(q);
+        self.phi = self.constraint.value(q);
+        Ok(self
+            .task
+            .step(dt, &a_n, &jac, &self.phi, &(jac * qd), &tau0)?
+            .0)
+    }
+
+    /// `sigma1…`, `ueq1…`, `f1…`, `null_leak` and `phi1…`.
+    fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.task.diagnostics(sink);
+        log_vector(sink, "phi", &self.phi);
+    }
+}

@@ -1,0 +1,90 @@
+//! Observer-based sliding-mode control after Šabanović & Uzunović (2022), with the equation
+//! numbers of the paper and the cleaned equations of the project's reference notes (§8, §9).
+//!
+//! Every task is written in the unified form (14), (18): a sliding variable `σ ∈ ℝᵐ` with
+//! ```text
+//! σ̇ = Ω (f − f_eq),        Ω ∈ {A_n⁻¹, M_φ⁻¹, M_n⁻¹}      (nominal task inverse inertia)
+//! ```
+//! where the equivalent control `f_eq` lumps everything the controller does not model (Coriolis,
+//! gravity, friction, inertia mismatch, the reference). The observer (6) estimates `f_eq` from
+//! `(f, σ)` and the nominal `Ω` alone, and the control (20) is `f = f̂_eq − ρ Ω⁻¹ Ψ(σ)`, so the
+//! only model quantity a task needs is `A_n(q)` plus its Jacobian (`J` or `Φ_q`).
+//!
+//! * [`observer`]: the equivalent-control observer (6) — explicit-step, ZOH-exact and
+//!   filtered-difference discretizations behind one API.
+//! * [`law`]: the control (20) with the convergence terms of the paper and actuator limits.
+//! * [`projector`]: `Ω = Φ A_n⁻¹ Φᵀ`, `M_φ = Ω⁻¹`, `Φ^# = A_n⁻¹ Φᵀ M_φ`, `Γ = I − Φ^# Φ` (23), (25).
+//! * [`configuration`]: the configuration-space task (21).
+//! * [`projected`]: constraint (22)–(23) and operational (24)–(25) tasks with a secondary
+//!   torque in the inertia-weighted null space; [`constraint`]: task constraints `φ(q) = 0`.
+//! * [`posture`]: the null-space posture torque `τ₀`; [`controllers`]: [`Controller`] adapters
+//!   holding a generated model and a reference, for the closed loops of [`crate::sim`].
+//!
+//! Nothing here allocates or panics on bad numbers: a singular matrix is
+//! [`ControlError::Singular`], an indefinite `A_n` [`ControlError::NotPositiveDefinite`] and a
+//! NaN or infinity [`ControlError::NonFinite`]. Gains are validated once, at construction
+//! ([`InvalidGain`]).
+//!
+//! [`Controller`]: crate::control::Controller
+//! [`ControlError::Singular`]: crate::control::ControlError::Singular
+//! [`ControlError::NotPositiveDefinite`]: crate::control::ControlError::NotPositiveDefinite
+//! [`ControlError::NonFinite`]: crate::control::ControlError::NonFinite
+
+pub mod configuration;
+pub mod constraint;
+pub mod controllers;
+pub mod law;
+pub mod observer;
+pub mod posture;
+pub mod projected;
+pub mod projector;
+
+pub use configuration::ConfigurationTask;
+pub use constraint::{AffineTaskConstraint, TaskConstraint};
+pub use controllers::{ConfigurationController, ConstraintController, OperationalController};
+pub use law::{Convergence, Limits, SlidingLaw};
+pub use observer::{Discretization, Observer};
+pub use posture::Posture;
+pub use projected::{ConstraintTask, OperationalTask, ProjectedTask};
+pub use projector::{project, Projection};
+
+use core::fmt;
+use nalgebra::{SMatrix, SVector};
+
+/// A gain or parameter outside its valid range, named by the message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InvalidGain(pub &'static str);
+
+impl fmt::Display for InvalidGain {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "invalid gain: {}", self.0)
+    }
+}
+
+pub(crate) fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
+    m.iter().all(|x| x.is_finite())
+}
+
+/// `Ok(v)` if every entry is finite, else [`crate::control::ControlError::NonFinite`].
+pub(crate) fn checked<const R: usize>(
+    v: SVector<f64, R>,
+) -> Result<SVector<f64, R>, crate::control::ControlError> {
+    if finite(&v) {
+        Ok(v)
+    } else {
+        Err(crate::control::ControlError::NonFinite)
+    }
+}
+
+/// Logs `prefix1 … prefixK` for the entries of `v` (up to twelve).
+pub(crate) fn log_vector<const K: usize>(
+    sink: &mut dyn FnMut(&str, f64),
+    prefix: &str,
+    v: &SVector<f64, K>,
+) {
+    use crate::control::DIGITS;
+    let mut name = crate::control::ArrayString::default();
+    for i in 0..K.min(DIGITS.len()) {
+        sink(name.set(prefix, DIGITS[i]), v[i]);
+    }
+}

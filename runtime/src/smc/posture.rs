@@ -1,0 +1,92 @@
+//! A secondary joint-space torque `τ₀` for the null space of a task (23), (25).
+//!
+//! ```text
+//! τ₀ = A_n (q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)) [+ C_n q̇ + G_n]
+//! ```
+//! a computed-torque posture PD toward a joint trajectory, optionally with the nominal model's
+//! Coriolis and gravity torques. Only `Γᵀ τ₀` reaches the joints; since `A_n⁻¹ Γᵀ A_n = Γ`, the
+//! sliding motion `Γ q̈ = A_n⁻¹ Γᵀ (τ₀ − τ_dis)` then reads `Γ (q̈ − a₀) ≈ 0` with `a₀` the PD
+//! acceleration: the posture error decays in the directions the task leaves free. Without the
+//! bias terms, gravity in the null space is resisted by the PD alone.
+
+use super::InvalidGain;
+use crate::model::Dynamics;
+use crate::trajectory::Trajectory;
+use nalgebra::{SMatrix, SVector};
+
+/// The posture PD of the null space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Posture<const N: usize, T> {
+    /// The desired joint motion `q_d(t)`.
+    pub trajectory: T,
+    kp: SVector<f64, N>,
+    kd: SVector<f64, N>,
+    /// Add the nominal `C q̇ + G` (default on).
+    pub bias_compensation: bool,
+}
+
+impl<const N: usize, T: Trajectory<N>> Posture<N, T> {
+    /// A posture PD with stiffness `kp` (1/s²) and damping `kd` (1/s), both non-negative.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] for negative or non-finite gains.
+    pub fn new(
+        trajectory: T,
+        kp: SVector<f64, N>,
+        kd: SVector<f64, N>,
+    ) -> Result<Self, InvalidGain> {
+        if !kp
+            .iter()
+            .chain(kd.iter())
+            .all(|x| x.is_finite() && *x >= 0.0)
+        {
+            return Err(InvalidGain("posture gains must be finite and non-negative"));
+        }
+        Ok(Self {
+            trajectory,
+            kp,
+            kd,
+            bias_compensation: true,
+        })
+    }
+
+    /// `τ₀` at time `t` and state `(q, q̇)` for the nominal inertia `a_n` and, with bias
+    /// compensation, the nominal `C q̇ + G` in `bias`.
+    #[must_use]
+    pub fn torque_with(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        a_n: &SMatrix<f64, N, N>,
+        bias: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let r = self.trajectory.sample(t);
+        let a0 = r.qdd + self.kp.component_mul(&(r.q - q)) + self.kd.component_mul(&(r.qd - qd));
+        let mut tau0 = a_n * a0;
+        if self.bias_compensation {
+            tau0 += bias;
+        }
+        tau0
+    }
+
+    /// `τ₀` with `A_n`, `C q̇` and `G` from the nominal `model`; returns `(τ₀, A_n)`.
+    pub fn torque<Mdl: Dynamics<N> + ?Sized>(
+        &self,
+        model: &Mdl,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+        let mut a_n = SMatrix::zeros();
+        let mut bias = SVector::zeros();
+        if self.bias_compensation {
+            let (mut c, mut g) = (SMatrix::zeros(), SVector::zeros());
+            model.joint_space_terms_into(q, qd, &mut a_n, &mut c, &mut g);
+            bias = c * qd + g;
+        } else {
+            model.mass_matrix_into(q, &mut a_n);
+        }
+        (self.torque_with(t, q, qd, &a_n, &bias), a_n)
+    }
+}

@@ -1,0 +1,125 @@
+//! Task-space sliding-mode tasks with a null-space secondary torque: the constraint task
+//! (10), (22), (23) and the operational task (11), (24), (25), which differ only in what the
+//! task coordinate is.
+//!
+//! For a task coordinate `z(q) ∈ ℝᵐ` with Jacobian `Φ` (`Φ_q` or `J`) and nominal `A_n`:
+//! ```text
+//! z̈ = Φ q̈ + Φ̇ q̇ = Ω (f − f_dis),   Ω = Φ A_n⁻¹ Φᵀ = M⁻¹
+//! σ = ė + C e,   σ̇ = Ω (f − f_eq),   f_eq = f_dis + M (z̈_ref − C ė)
+//! f = f̂_eq − ρ M Ψ(σ),   τ = Φᵀ f + Γᵀ τ₀,   Γ = I − Φ^# Φ
+//! ```
+//! * constraint task: `e = φ(q)`, `ė = φ̇ = Φ_q q̇`, `M = M_φ`; in sliding `φ̇ + C_φ φ = 0`;
+//! * operational task: `e = x − x_ref`, `ė = J q̇ − ẋ_ref`, `M = M_n`.
+//!
+//! `Φ̇ q̇` and the reference acceleration are part of `f_eq` (the observer (6) on `Γ_obs = Ω`
+//! estimates them), so the task needs only `A_n` and `Φ`. The secondary torque `τ₀` acts through
+//! `Γᵀ`, which produces no task acceleration (`Φ A_n⁻¹ Γᵀ = 0`): in sliding the remaining motion
+//! obeys `Γ q̈ + A_n⁻¹ Γᵀ τ_dis = A_n⁻¹ Γᵀ τ₀` (see [`super::posture`] for a τ₀).
+
+use super::configuration::TaskStep;
+use super::law::SlidingLaw;
+use super::observer::Observer;
+use super::projector::{project, Projection};
+use super::{checked, finite, InvalidGain};
+use crate::control::ControlError;
+use nalgebra::{SMatrix, SVector};
+
+/// A sliding-mode task on an `M`-dimensional task coordinate of an `N`-DOF model, owning its
+/// observer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProjectedTask<const N: usize, const M: usize> {
+    c: SVector<f64, M>,
+    /// The control law (20).
+    pub law: SlidingLaw<M>,
+    /// The observer (6) on `Γ = Ω`.
+    pub observer: Observer<M>,
+    last: TaskStep<N, M>,
+    null_leak: f64,
+}
+
+/// The constraint task (22)–(23): `e = φ`, `ė = Φ_q q̇`.
+pub type ConstraintTask<const N: usize, const P: usize> = ProjectedTask<N, P>;
+/// The operational task (24)–(25): `e = x − x_ref`, `ė = J q̇ − ẋ_ref`.
+pub type OperationalTask<const N: usize, const M: usize> = ProjectedTask<N, M>;
+
+impl<const N: usize, const M: usize> ProjectedTask<N, M> {
+    /// A task with manifold slopes `c` (`C = diag(c)`), law and observer.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if some `cᵢ` is not finite and positive.
+    pub fn new(
+        c: SVector<f64, M>,
+        law: SlidingLaw<M>,
+        observer: Observer<M>,
+    ) -> Result<Self, InvalidGain> {
+        if !c.iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(InvalidGain("manifold slopes C must be finite and positive"));
+        }
+        Ok(Self {
+            c,
+            law,
+            observer,
+            last: TaskStep::default(),
+            null_leak: 0.0,
+        })
+    }
+
+    /// The manifold slopes.
+    #[must_use]
+    pub fn slopes(&self) -> &SVector<f64, M> {
+        &self.c
+    }
+
+    /// The quantities of the last step.
+    #[must_use]
+    pub fn last(&self) -> &TaskStep<N, M> {
+        &self.last
+    }
+
+    /// `max |Φ Γ|` of the last step (zero to rounding: `τ₀` does not reach the task).
+    #[must_use]
+    pub fn null_space_leak(&self) -> f64 {
+        self.null_leak
+    }
+
+    /// One sample, `dt` after the previous one (0 for the first), for the nominal inertia `a_n`,
+    /// the task Jacobian `jacobian`, the task error `e` and its rate `e_dot`, and the secondary
+    /// torque `tau0`. Returns the torque and the projection it used.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`], [`ControlError::Singular`] (rank-deficient Jacobian) or
+    /// [`ControlError::NotPositiveDefinite`] (indefinite `a_n`).
+    pub fn step(
+        &mut self,
+        dt: f64,
+        a_n: &SMatrix<f64, N, N>,
+        jacobian: &SMatrix<f64, M, N>,
+        e: &SVector<f64, M>,
+        e_dot: &SVector<f64, M>,
+        tau0: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        if !(finite(e) && finite(e_dot) && finite(tau0)) {
+            return Err(ControlError::NonFinite);
+        }
+        let p = project(a_n, jacobian)?;
+        let sigma = e_dot + self.c.component_mul(e);
+        let estimate = self.observer.update(dt, &sigma, &p.inertia)?;
+        let force = self.law.force(&estimate, &sigma, &p.inertia)?;
+        self.observer.apply(&force)?;
+        let torque = checked(jacobian.transpose() * force + p.null_space.transpose() * tau0)?;
+        self.null_leak = (jacobian * p.null_space).amax();
+        self.last = TaskStep {
+            sigma,
+            estimate,
+            force,
+            torque,
+        };
+        Ok((torque, p))
+    }
+
+    /// Logs `sigma1…`, `ueq1…`, `f1…` and `null_leak` (`max |Φ Γ|`) of the last step.
+    pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.last.diagnostics(sink);
+        sink("null_leak", self.null_leak);
+    }
+}

@@ -1,0 +1,282 @@
+//! The inertia-weighted generalized inverse and null-space projector of (23) and (25).
+//!
+//! For the nominal inertia `A_n` (n×n, SPD) and a task or constraint Jacobian `Φ` (p×n):
+//! ```text
+//! Ω = Φ A_n⁻¹ Φᵀ (p×p),   M_φ = Ω⁻¹,   Φ^# = A_n⁻¹ Φᵀ M_φ (n×p),   Γ = I − Φ^# Φ (n×n)
+//! ```
+//! with `Φ Γ = 0`, `Γ² = Γ`, `Γ A_n⁻¹ Φᵀ = 0` and `Γ A_n⁻¹ = A_n⁻¹ Γᵀ`: a torque `Γᵀτ₀` produces
+//! no acceleration of the task (`Φ A_n⁻¹ Γᵀ τ₀ = 0`). The same code serves the operational
+//! task (`Φ = J`, `M_φ = M_n`) and the constraint task (`Φ = Φ_q`).
+//!
+//! Both factorizations are `LDLᵀ` with a relative pivot test: `A_n` must have positive pivots
+//! (else [`ControlError::NotPositiveDefinite`]), and a pivot of `A_n` or `Ω` at or below
+//! [`RANK_TOLERANCE`] times its diagonal entry is [`ControlError::Singular`] (a rank-deficient
+//! `Φ`: a kinematic singularity or dependent constraints), never a huge or NaN inverse.
+
+use super::finite;
+use crate::control::ControlError;
+use crate::factor::NotPositiveDefinite;
+use nalgebra::{SMatrix, SVector};
+
+/// A pivot `d_j ≤ RANK_TOLERANCE · m_jj` of `LDLᵀ` counts as zero (the row is dependent on the
+/// earlier ones to about the square root of this, 1e-5 in angle).
+pub const RANK_TOLERANCE: f64 = 1e-10;
+
+/// The task-space quantities of (23)/(25) at one configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projection<const N: usize, const P: usize> {
+    /// `A_n⁻¹`.
+    pub a_inv: SMatrix<f64, N, N>,
+    /// `Ω = Φ A_n⁻¹ Φᵀ` (the task's inverse inertia, the Γ of the observer (6)).
+    pub omega: SMatrix<f64, P, P>,
+    /// `M_φ = Ω⁻¹` (the task inertia `M_φ` or `M_n`).
+    pub inertia: SMatrix<f64, P, P>,
+    /// `Φ^# = A_n⁻¹ Φᵀ M_φ`, the dynamically consistent generalized inverse.
+    pub inverse: SMatrix<f64, N, P>,
+    /// `Γ = I − Φ^# Φ`.
+    pub null_space: SMatrix<f64, N, N>,
+}
+
+/// Why an `LDLᵀ` stopped: the pivot index and value, and whether it was negative (indefinite)
+/// or merely below the rank tolerance.
+struct BadPivot {
+    index: usize,
+    value: f64,
+    negative: bool,
+}
+
+/// `m⁻¹` of a symmetric matrix by `LDLᵀ` with the relative pivot test (only the lower triangle
+/// of `m` is read).
+fn ldlt_inverse<const K: usize>(m: &SMatrix<f64, K, K>) -> Result<SMatrix<f64, K, K>, BadPivot> {
+    let mut l = SMatrix::<f64, K, K>::identity();
+    let mut d = SVector::<f64, K>::zeros();
+    for j in 0..K {
+        let mut dj = m[(j, j)];
+        for k in 0..j {
+            dj -= l[(j, k)] * l[(j, k)] * d[k];
+        }
+        let accepted = dj.is_finite() && dj > RANK_TOLERANCE * m[(j, j)].abs();
+        if !accepted {
+            return Err(BadPivot {
+                index: j,
+                value: dj,
+                negative: dj < -RANK_TOLERANCE * m[(j, j)].abs(),
+            });
+        }
+        d[j] = dj;
+        for i in j + 1..K {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= l[(i, k)] * l[(j, k)] * d[k];
+            }
+            l[(i, j)] = v / dj;
+        }
+    }
+    // L⁻¹ by forward substitution, then m⁻¹ = L⁻ᵀ D⁻¹ L⁻¹.
+    let mut li = SMatrix::<f64, K, K>::identity();
+    for c in 0..K {
+        for i in c + 1..K {
+            let mut v = 0.0;
+            for k in c..i {
+                v -= l[(i, k)] * li[(k, c)];
+            }
+            li[(i, c)] = v;
+        }
+    }
+    let mut inv = SMatrix::<f64, K, K>::zeros();
+    for i in 0..K {
+        for j in 0..=i {
+            let mut v = 0.0;
+            for k in i..K {
+                v += li[(k, i)] * li[(k, j)] / d[k];
+            }
+            inv[(i, j)] = v;
+            inv[(j, i)] = v;
+        }
+    }
+    Ok(inv)
+}
+
+/// `A⁻¹` of the nominal inertia: [`ControlError::NotPositiveDefinite`] for a negative pivot,
+/// [`ControlError::Singular`] for a pivot below the rank tolerance, `NonFinite` for NaN input.
+///
+/// # Errors
+/// As above.
+pub fn inertia_inverse<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+) -> Result<SMatrix<f64, N, N>, ControlError> {
+    if !finite(a) {
+        return Err(ControlError::NonFinite);
+    }
+    ldlt_inverse(a).map_err(|p| {
+        if p.negative {
+            ControlError::NotPositiveDefinite(NotPositiveDefinite {
+                joint: p.index,
+                value: p.value,
+            })
+        } else {
+            ControlError::Singular
+        }
+    })
+}
+
+/// The projection of (23)/(25) for nominal inertia `a` and Jacobian `phi`.
+///
+/// # Errors
+/// [`ControlError::NonFinite`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] if `a`
+/// has a negative pivot; [`ControlError::Singular`] if `a` or `Φ A⁻¹ Φᵀ` is rank-deficient.
+pub fn project<const N: usize, const P: usize>(
+    a: &SMatrix<f64, N, N>,
+    phi: &SMatrix<f64, P, N>,
+) -> Result<Projection<N, P>, ControlError> {
+    if !finite(phi) {
+        return Err(ControlError::NonFinite);
+    }
+    project_with_inverse(inertia_inverse(a)?, phi)
+}
+
+/// [`project`] for an already inverted `A_n` (shared by several tasks at one configuration).
+///
+/// # Errors
+/// [`ControlError::NonFinite`] or [`ControlError::Singular`] as for [`project`].
+pub fn project_with_inverse<const N: usize, const P: usize>(
+    a_inv: SMatrix<f64, N, N>,
+    phi: &SMatrix<f64, P, N>,
+) -> Result<Projection<N, P>, ControlError> {
+    if !(finite(phi) && finite(&a_inv)) {
+        return Err(ControlError::NonFinite);
+    }
+    let a_inv_phi_t = a_inv * phi.transpose();
+    let omega = phi * a_inv_phi_t;
+    let omega = (omega + omega.transpose()) * 0.5;
+    let inertia = ldlt_inverse(&omega).map_err(|_| ControlError::Singular)?;
+    let inverse = a_inv_phi_t * inertia;
+    let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
+    let p = Projection {
+        a_inv,
+        omega,
+        inertia,
+        inverse,
+        null_space,
+    };
+    if finite(&p.inertia) && finite(&p.null_space) {
+        Ok(p)
+    } else {
+        Err(ControlError::NonFinite)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (the runtime has no test dependencies).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+        fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C> {
+            SMatrix::from_fn(|_, _| self.next())
+        }
+        fn spd<const N: usize>(&mut self) -> SMatrix<f64, N, N> {
+            let b = self.matrix::<N, N>();
+            b * b.transpose() + SMatrix::identity() * 0.1
+        }
+    }
+
+    fn identities<const N: usize, const P: usize>(rng: &mut Lcg) {
+        for _ in 0..200 {
+            let a = rng.spd::<N>();
+            let phi = rng.matrix::<P, N>();
+            let p = project(&a, &phi).unwrap();
+            let scale = 1.0 + p.inverse.amax() * phi.amax();
+            let tol = 1e-9 * scale * (1.0 + p.a_inv.amax());
+            let g = p.null_space;
+            assert!((phi * g).amax() < tol, "Φ Γ = {}", phi * g);
+            assert!((g * g - g).amax() < tol, "Γ² ≠ Γ");
+            assert!((g * p.a_inv * phi.transpose()).amax() < tol, "Γ A⁻¹ Φᵀ ≠ 0");
+            assert!(
+                (g * p.a_inv - p.a_inv * g.transpose()).amax() < tol,
+                "Γ A⁻¹ ≠ A⁻¹ Γᵀ"
+            );
+            assert!((p.a_inv * a - SMatrix::<f64, N, N>::identity()).amax() < tol);
+            assert!((p.inertia * p.omega - SMatrix::<f64, P, P>::identity()).amax() < tol);
+            assert!(
+                (phi * p.inverse - SMatrix::<f64, P, P>::identity()).amax() < tol,
+                "Φ Φ^# ≠ I"
+            );
+        }
+    }
+
+    #[test]
+    fn projector_identities_hold_on_random_spd_inertias_and_jacobians() {
+        let mut rng = Lcg(7);
+        identities::<3, 1>(&mut rng);
+        identities::<3, 2>(&mut rng);
+        identities::<3, 3>(&mut rng);
+        identities::<7, 6>(&mut rng);
+        identities::<7, 2>(&mut rng);
+    }
+
+    #[test]
+    fn rank_deficient_jacobians_are_singular() {
+        let mut rng = Lcg(11);
+        for _ in 0..50 {
+            let a = rng.spd::<4>();
+            let mut phi = rng.matrix::<3, 4>();
+            // Row 2 = row 0 − 2·row 1 (up to rounding).
+            let r = phi.row(0) - phi.row(1) * 2.0;
+            phi.set_row(2, &r);
+            assert_eq!(project(&a, &phi).err(), Some(ControlError::Singular));
+            let mut zero_row = rng.matrix::<2, 4>();
+            zero_row.row_mut(1).fill(0.0);
+            assert_eq!(project(&a, &zero_row).err(), Some(ControlError::Singular));
+            // Well-scaled but nearly dependent rows are still singular; tiny but independent
+            // rows are not (the test is relative).
+            let mut near = rng.matrix::<2, 4>();
+            let r = near.row(0) * 3.0 + rng.matrix::<1, 4>() * 1e-9;
+            near.set_row(1, &r);
+            assert_eq!(project(&a, &near).err(), Some(ControlError::Singular));
+            let small = rng.matrix::<2, 4>() * 1e-8;
+            assert!(project(&a, &small).is_ok());
+        }
+        // More task rows than joints.
+        let phi = rng.matrix::<4, 3>();
+        assert_eq!(
+            project(&rng.spd::<3>(), &phi).err(),
+            Some(ControlError::Singular)
+        );
+    }
+
+    #[test]
+    fn bad_inertias_and_non_finite_inputs_are_errors() {
+        let mut rng = Lcg(3);
+        let phi = rng.matrix::<2, 3>();
+        let mut a = rng.spd::<3>();
+        a[(1, 1)] = -5.0;
+        assert!(matches!(
+            project(&a, &phi),
+            Err(ControlError::NotPositiveDefinite(NotPositiveDefinite {
+                joint: 1,
+                ..
+            }))
+        ));
+        let mut sing = SMatrix::<f64, 3, 3>::identity();
+        sing[(2, 2)] = 0.0;
+        assert_eq!(project(&sing, &phi).err(), Some(ControlError::Singular));
+        let mut a = rng.spd::<3>();
+        a[(0, 2)] = f64::NAN;
+        assert_eq!(project(&a, &phi).err(), Some(ControlError::NonFinite));
+        let mut bad_phi = phi;
+        bad_phi[(1, 0)] = f64::INFINITY;
+        assert_eq!(
+            project(&rng.spd::<3>(), &bad_phi).err(),
+            Some(ControlError::NonFinite)
+        );
+    }
+}
