@@ -74,16 +74,7 @@ pub fn task_torque<const N: usize, const M: usize>(
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
-    let h = 1e-6;
-    let jac = |q: &SVector<f64, N>| {
-        let mut j = SMatrix::<f64, M, N>::zeros();
-        for k in 0..N {
-            let mut e = SVector::<f64, N>::zeros();
-            e[k] = h;
-            j.set_column(k, &((fk(&(q + e)) - fk(&(q - e))) / (2.0 * h)));
-        }
-        j
-    };
+    let jac = |q: &SVector<f64, N>| jacobian_by_differences(fk, q);
     let j = jac(q);
     let hd = 1e-5;
     let jd = (jac(&(q + qd * hd)) - jac(&(q - qd * hd))) / (2.0 * hd);
@@ -109,4 +100,20 @@ pub fn task_torque<const N: usize, const M: usize>(
         _ => return None,
     };
     Some(ff + fb + j.transpose() * g.kp.component_mul(&e))
+}
+
+/// The task Jacobian `∂fk/∂q` by central differences (step 1e-6), as a numeric library without
+/// analytic task Jacobians would compute it.
+pub fn jacobian_by_differences<const N: usize, const M: usize>(
+    fk: &dyn Fn(&SVector<f64, N>) -> SVector<f64, M>,
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, M, N> {
+    let h = 1e-6;
+    let mut j = SMatrix::<f64, M, N>::zeros();
+    for k in 0..N {
+        let mut e = SVector::<f64, N>::zeros();
+        e[k] = h;
+        j.set_column(k, &((fk(&(q + e)) - fk(&(q - e))) / (2.0 * h)));
+    }
+    j
 }
