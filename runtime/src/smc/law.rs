@@ -200,7 +200,7 @@ impl<const M: usize> SlidingLaw<M> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
     use crate::smc::observer::{Discretization, Observer};

@@ -235,7 +235,7 @@ impl<const M: usize> Observer<M> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
     use nalgebra::{Matrix2, Vector2};
