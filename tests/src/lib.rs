@@ -46,3 +46,5 @@ macro_rules! bundled_models {
 pub mod fung;
 pub mod planar_oracle;
 pub mod plot_fung;
+pub mod plot_sabanovic;
+pub mod sabanovic;

@@ -145,6 +145,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Plot `ln y` of the positive values.
     pub log_y: bool,
+    /// x intervals drawn as a light band behind the lines (e.g. contact phases).
+    pub shaded: Vec<(f64, f64)>,
 }
 
 impl Panel {
@@ -176,6 +178,13 @@ impl Panel {
     }
 
     /// Natural-log y axis.
+    /// Shades the x intervals `bands` behind the lines.
+    #[must_use]
+    pub fn shade(mut self, bands: impl IntoIterator<Item = (f64, f64)>) -> Self {
+        self.shaded.extend(bands);
+        self
+    }
+
     #[must_use]
     pub fn log_y(mut self) -> Self {
         self.log_y = true;
@@ -538,6 +547,14 @@ fn draw_panel(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Resul
         .bold_line_style(RGBColor(215, 215, 215))
         .light_line_style(RGBColor(242, 242, 242))
         .draw()
+        .map_err(draw_err)?;
+
+    let band = RGBColor(200, 200, 200).mix(0.45).filled();
+    chart
+        .draw_series(panel.shaded.iter().filter_map(|&(a, b)| {
+            let (a, b) = (a.max(x0), b.min(x1));
+            (a < b).then(|| Rectangle::new([(a, y0), (b, y1)], band))
+        }))
         .map_err(draw_err)?;
 
     if !has_data {

@@ -17,6 +17,9 @@
 //! * [`configuration`]: the configuration-space task (21).
 //! * [`projected`]: constraint (22)–(23) and operational (24)–(25) tasks with a secondary
 //!   torque in the inertia-weighted null space; [`constraint`]: task constraints `φ(q) = 0`.
+//! * [`force`]: the force task (26)–(27) on contact directions `Φ_x`; [`hybrid`]: hybrid
+//!   position/force control (28)–(31) with row selections; [`motion_force`]: the combined
+//!   motion/force manifold `σ_xλ` (32) with force limits.
 //! * [`posture`]: the null-space posture torque `τ₀`; [`controllers`]: [`Controller`] adapters
 //!   holding a generated model and a reference, for the closed loops of [`crate::sim`].
 //!
@@ -33,7 +36,10 @@
 pub mod configuration;
 pub mod constraint;
 pub mod controllers;
+pub mod force;
+pub mod hybrid;
 pub mod law;
+pub mod motion_force;
 pub mod observer;
 pub mod posture;
 pub mod projected;
@@ -42,7 +48,10 @@ pub mod projector;
 pub use configuration::ConfigurationTask;
 pub use constraint::{AffineTaskConstraint, TaskConstraint};
 pub use controllers::{ConfigurationController, ConstraintController, OperationalController};
+pub use force::ForceTask;
+pub use hybrid::HybridTask;
 pub use law::{Convergence, Limits, SlidingLaw};
+pub use motion_force::MotionForceTask;
 pub use observer::{Discretization, Observer};
 pub use posture::Posture;
 pub use projected::{ConstraintTask, OperationalTask, ProjectedTask};

@@ -64,6 +64,19 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
         })
     }
 
+    /// A task used only through [`ProjectedTask::step_sigma`], where the caller forms `σ` (the
+    /// slopes `C` are then unused and set to 1).
+    #[must_use]
+    pub fn for_manifold(law: SlidingLaw<M>, observer: Observer<M>) -> Self {
+        Self {
+            c: SVector::repeat(1.0),
+            law,
+            observer,
+            last: TaskStep::default(),
+            null_leak: 0.0,
+        }
+    }
+
     /// The manifold slopes.
     #[must_use]
     pub fn slopes(&self) -> &SVector<f64, M> {
@@ -98,11 +111,33 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
         e_dot: &SVector<f64, M>,
         tau0: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
-        if !(finite(e) && finite(e_dot) && finite(tau0)) {
+        if !(finite(e) && finite(e_dot)) {
+            return Err(ControlError::NonFinite);
+        }
+        let sigma = e_dot + self.c.component_mul(e);
+        self.step_sigma(dt, a_n, jacobian, &sigma, tau0)
+    }
+
+    /// [`ProjectedTask::step`] for a sliding variable the caller forms (the force and combined
+    /// motion/force tasks: `σ = λ − λ_ref`, `σ = ė + Ce + Hλ`, …) whose rate obeys
+    /// `σ̇ = Ω (f − f_eq)` with `Ω = Φ A_n⁻¹ Φᵀ` for the Jacobian `jacobian` through which `f`
+    /// acts (`τ = Φᵀ f + Γᵀ τ₀`).
+    ///
+    /// # Errors
+    /// As [`ProjectedTask::step`].
+    pub fn step_sigma(
+        &mut self,
+        dt: f64,
+        a_n: &SMatrix<f64, N, N>,
+        jacobian: &SMatrix<f64, M, N>,
+        sigma: &SVector<f64, M>,
+        tau0: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        if !(finite(sigma) && finite(tau0)) {
             return Err(ControlError::NonFinite);
         }
         let p = project(a_n, jacobian)?;
-        let sigma = e_dot + self.c.component_mul(e);
+        let sigma = *sigma;
         let estimate = self.observer.update(dt, &sigma, &p.inertia)?;
         let force = self.law.force(&estimate, &sigma, &p.inertia)?;
         self.observer.apply(&force)?;

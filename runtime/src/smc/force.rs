@@ -1,0 +1,162 @@
+//! The force task (12), (26), (27): regulate the contact force `λ ∈ ℝʳ` that the robot exerts
+//! along the contact directions `Φ_x = ∂φ/∂x` (r×m) of an operational task `x ∈ ℝᵐ`.
+//!
+//! With the contact model `λ = D_e ė_φ + K_e e_φ`, the scaled force `λ* = D_e⁻¹λ` obeys
+//! `λ̇* = M_λ⁻¹ (f_λ − f_λ^dis)`, `M_λ⁻¹ = Φ_x M_n⁻¹ Φ_xᵀ`, `M_n⁻¹ = J A_n⁻¹ Jᵀ`. So
+//! ```text
+//! σ_λ = D_e⁻¹ (λ − λ_ref),   f_λ = f̂_λ^eq − ρ M_λ Ψ(σ_λ)
+//! f_x = Φ_xᵀ f_λ + Γ_λᵀ f₀,   τ = Jᵀ f_x,   Γ_λ = I − M_n⁻¹Φ_xᵀ (Φ_x M_n⁻¹ Φ_xᵀ)⁻¹ Φ_x
+//! ```
+//! (`Γ_λ` with the operational inverse inertia `M_n⁻¹`: the print's `M_λ⁻¹` does not fit the
+//! dimensions, mechanisms.md §8.4). In joint space this is the projected task on the Jacobian
+//! `Φ_x J` (r×n), whose `Ω` is `M_λ⁻¹`; `f₀` (e.g. a motion task along the contact surface)
+//! acts through `Γ_λᵀ` and produces no force-direction acceleration (`Φ_x M_n⁻¹ Γ_λᵀ = 0`).
+//! The observer estimates `f_λ^eq`, which holds the environment's `K_e`, `φ̈_e` and the
+//! robot's unmodelled dynamics; only `D_e` (a nominal value) enters the law.
+
+use super::configuration::TaskStep;
+use super::law::SlidingLaw;
+use super::observer::Observer;
+use super::projected::ProjectedTask;
+use super::projector::{project, project_with_inverse};
+use super::{finite, InvalidGain};
+use crate::control::ControlError;
+use nalgebra::{SMatrix, SVector};
+
+/// The force task on `R` contact directions of an `M`-dimensional task of an `N`-DOF model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceTask<const N: usize, const M: usize, const R: usize> {
+    damping: SVector<f64, R>,
+    /// The law, observer and joint-space projection on `Φ_x J`.
+    pub inner: ProjectedTask<N, R>,
+    leak: f64,
+}
+
+impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
+    /// A force task with the nominal contact damping `D_e = diag(damping) > 0`.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] for a non-positive or non-finite damping.
+    pub fn new(
+        damping: SVector<f64, R>,
+        law: SlidingLaw<R>,
+        observer: Observer<R>,
+    ) -> Result<Self, InvalidGain> {
+        if !damping.iter().all(|d| d.is_finite() && *d > 0.0) {
+            return Err(InvalidGain(
+                "contact damping D_e must be finite and positive",
+            ));
+        }
+        Ok(Self {
+            damping,
+            inner: ProjectedTask::for_manifold(law, observer),
+            leak: 0.0,
+        })
+    }
+
+    /// The quantities of the last step (`σ` is the scaled force error).
+    #[must_use]
+    pub fn last(&self) -> &TaskStep<N, R> {
+        self.inner.last()
+    }
+
+    /// `max |Φ_x M_n⁻¹ Γ_λᵀ|` of the last step: zero to rounding, `f₀` does not push along the
+    /// contact directions.
+    #[must_use]
+    pub fn secondary_leak(&self) -> f64 {
+        self.leak
+    }
+
+    /// One sample `dt` after the previous one: nominal inertia `a_n`, task Jacobian `jacobian`,
+    /// contact directions `phi_x`, measured force `lambda` (robot on the environment), its
+    /// reference, and the secondary task force `f0` (m).
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`]; [`ControlError::Singular`] if `J` or `Φ_x` loses rank;
+    /// [`ControlError::NotPositiveDefinite`] for an indefinite `a_n`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &mut self,
+        dt: f64,
+        a_n: &SMatrix<f64, N, N>,
+        jacobian: &SMatrix<f64, M, N>,
+        phi_x: &SMatrix<f64, R, M>,
+        lambda: &SVector<f64, R>,
+        lambda_ref: &SVector<f64, R>,
+        f0: &SVector<f64, M>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !(finite(phi_x) && finite(lambda) && finite(lambda_ref) && finite(f0)) {
+            return Err(ControlError::NonFinite);
+        }
+        let task = project(a_n, jacobian)?;
+        // Γ_λ on the operational inverse inertia M_n⁻¹ = Ω of the task projection.
+        let contact = project_with_inverse(task.omega, phi_x)?;
+        let gamma_t_f0 = contact.null_space.transpose() * f0;
+        self.leak = (phi_x * task.omega * contact.null_space.transpose()).amax();
+        let sigma = (lambda - lambda_ref).component_div(&self.damping);
+        let j_lambda = phi_x * jacobian;
+        let tau0 = jacobian.transpose() * gamma_t_f0;
+        let (tau, _) = self.inner.step_sigma(dt, a_n, &j_lambda, &sigma, &tau0)?;
+        Ok(tau)
+    }
+
+    /// Logs the inner task's channels and `leak` (`max |Φ_x M_n⁻¹ Γ_λᵀ|`).
+    pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.inner.diagnostics(sink);
+        sink("leak", self.leak);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::smc::law::Convergence;
+    use crate::smc::observer::Discretization;
+    use nalgebra::{Matrix3, RowVector2, SMatrix, Vector1, Vector2, Vector3};
+
+    #[test]
+    fn secondary_force_stays_off_the_contact_direction() {
+        let law = SlidingLaw::new(Convergence::Linear { rho: 50.0 }).unwrap();
+        let obs = Observer::new(Vector1::new(300.0), Discretization::ZeroOrderHold).unwrap();
+        let mut t = ForceTask::<3, 2, 1>::new(Vector1::new(20.0), law, obs).unwrap();
+        let a = Matrix3::new(2.0, 0.3, 0.1, 0.3, 1.5, 0.2, 0.1, 0.2, 0.8);
+        let j = SMatrix::<f64, 2, 3>::new(0.4, -0.3, 0.2, 0.5, 0.6, -0.1);
+        let phi = RowVector2::new(0.6, 0.8);
+        let tau = t
+            .step(
+                0.0,
+                &a,
+                &j,
+                &phi,
+                &Vector1::new(3.0),
+                &Vector1::new(5.0),
+                &Vector2::new(2.0, -1.0),
+            )
+            .unwrap();
+        assert!(t.secondary_leak() < 1e-14, "{}", t.secondary_leak());
+        assert!((t.last().sigma[0] + 0.1).abs() < 1e-15);
+        assert!(tau.iter().all(|x| x.is_finite()));
+        // The f₀ part of τ causes no acceleration along Φ_x J.
+        let a_inv = a.try_inverse().unwrap();
+        let m_n_inv = j * a_inv * j.transpose();
+        let contact = project_with_inverse(m_n_inv, &phi).unwrap();
+        let tau0 = j.transpose() * contact.null_space.transpose() * Vector2::new(2.0, -1.0);
+        assert!(((phi * j) * a_inv * tau0)[0].abs() < 1e-14);
+    }
+
+    #[test]
+    fn invalid_damping_and_parallel_contact_directions_are_errors() {
+        let law = SlidingLaw::new(Convergence::Linear { rho: 50.0 }).unwrap();
+        let obs = Observer::new(Vector2::repeat(300.0), Discretization::ZeroOrderHold).unwrap();
+        assert!(ForceTask::<3, 3, 2>::new(Vector2::new(1.0, 0.0), law, obs).is_err());
+        let mut t = ForceTask::<3, 3, 2>::new(Vector2::repeat(10.0), law, obs).unwrap();
+        let a = Matrix3::identity();
+        let phi = SMatrix::<f64, 2, 3>::new(1.0, 0.0, 0.0, 2.0, 0.0, 0.0);
+        let z = Vector2::zeros();
+        assert_eq!(
+            t.step(0.0, &a, &a, &phi, &z, &z, &Vector3::zeros())
+                .unwrap_err(),
+            ControlError::Singular
+        );
+    }
+}

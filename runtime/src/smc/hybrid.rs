@@ -1,0 +1,194 @@
+//! Hybrid position/force control (28)–(31) with row-selection matrices.
+//!
+//! The task errors `e = x − x_ref`, `σ = ė + Ce` are split by selections `S` (m_x×m, motion
+//! rows) and `S⊥` (m_f×m, force rows) — row selectors, not m×m diagonal 0/1 matrices, whose
+//! `(SJ)A_n⁻¹(SJ)ᵀ` would be singular (mechanisms.md §8.5):
+//! ```text
+//! σ_x = S σ,   σ_λf = S⊥σ + hλ_f   (h = η D_e⁻¹ > 0: in sliding σ_f = −hλ_f)
+//! σ̇_x = (SJ)A_n⁻¹(SJ)ᵀ (f_x − f_x^eq),   σ̇_λf = (S⊥J)A_n⁻¹(S⊥J)ᵀ (f_λ − f_λ^eq)
+//! f_x = f̂_x^eq − ρ M_x Ψ(σ_x),   f_λ = f̂_λ^eq − ρ M_λ Ψ(σ_λf),   τ = (SJ)ᵀ f_x + (S⊥J)ᵀ f_λ
+//! ```
+//! Each block has its own observer; the coupling between the blocks (`(SJ)A_n⁻¹(S⊥J)ᵀ ≠ 0` in
+//! general) is part of each block's equivalent control and is estimated with it.
+
+use super::configuration::TaskStep;
+use super::law::SlidingLaw;
+use super::observer::Observer;
+use super::projected::ProjectedTask;
+use super::{checked, finite, InvalidGain};
+use crate::control::ControlError;
+use nalgebra::{SMatrix, SVector};
+
+/// A hybrid task on an `M`-dimensional task coordinate of an `N`-DOF model: `MX` motion rows,
+/// `MF` force rows (`MX + MF = M`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HybridTask<const N: usize, const M: usize, const MX: usize, const MF: usize> {
+    c: SVector<f64, M>,
+    h: SVector<f64, MF>,
+    motion_rows: SMatrix<f64, MX, M>,
+    force_rows: SMatrix<f64, MF, M>,
+    /// The motion block (`σ_x`).
+    pub motion: ProjectedTask<N, MX>,
+    /// The force block (`σ_λf`).
+    pub force: ProjectedTask<N, MF>,
+}
+
+impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTask<N, M, MX, MF> {
+    /// `force_rows` lists the task rows that are force controlled (the others are motion
+    /// controlled, in order); `c > 0` the slopes, `h > 0` the force weights of the force rows.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] unless `MX + MF = M`, the force rows are distinct and in range, and the
+    /// gains are finite and positive.
+    pub fn new(
+        force_rows: [usize; MF],
+        c: SVector<f64, M>,
+        h: SVector<f64, MF>,
+        motion: (SlidingLaw<MX>, Observer<MX>),
+        force: (SlidingLaw<MF>, Observer<MF>),
+    ) -> Result<Self, InvalidGain> {
+        if MX + MF != M {
+            return Err(InvalidGain(
+                "motion and force rows must add up to the task dimension",
+            ));
+        }
+        if !c.iter().chain(h.iter()).all(|x| x.is_finite() && *x > 0.0) {
+            return Err(InvalidGain(
+                "slopes C and force weights h must be finite and positive",
+            ));
+        }
+        let mut is_force = [false; M];
+        for &r in &force_rows {
+            if r >= M || is_force[r] {
+                return Err(InvalidGain("force rows must be distinct task rows"));
+            }
+            is_force[r] = true;
+        }
+        let mut s = SMatrix::<f64, MX, M>::zeros();
+        let mut s_perp = SMatrix::<f64, MF, M>::zeros();
+        let mut k = 0;
+        for (r, force) in is_force.iter().enumerate() {
+            if !force {
+                s[(k, r)] = 1.0;
+                k += 1;
+            }
+        }
+        for (i, &r) in force_rows.iter().enumerate() {
+            s_perp[(i, r)] = 1.0;
+        }
+        Ok(Self {
+            c,
+            h,
+            motion_rows: s,
+            force_rows: s_perp,
+            motion: ProjectedTask::for_manifold(motion.0, motion.1),
+            force: ProjectedTask::for_manifold(force.0, force.1),
+        })
+    }
+
+    /// The selections `S` (motion rows) and `S⊥` (force rows).
+    #[must_use]
+    pub fn selections(&self) -> (&SMatrix<f64, MX, M>, &SMatrix<f64, MF, M>) {
+        (&self.motion_rows, &self.force_rows)
+    }
+
+    /// The last steps of the motion and the force block.
+    #[must_use]
+    pub fn last(&self) -> (&TaskStep<N, MX>, &TaskStep<N, MF>) {
+        (self.motion.last(), self.force.last())
+    }
+
+    /// One sample: nominal inertia, task Jacobian, error and rate, and the measured forces
+    /// `lambda_f` along the force rows (robot on the environment).
+    ///
+    /// # Errors
+    /// As [`ProjectedTask::step`] (either block's Jacobian rank-deficient: `Singular`).
+    pub fn step(
+        &mut self,
+        dt: f64,
+        a_n: &SMatrix<f64, N, N>,
+        jacobian: &SMatrix<f64, M, N>,
+        e: &SVector<f64, M>,
+        e_dot: &SVector<f64, M>,
+        lambda_f: &SVector<f64, MF>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !(finite(e) && finite(e_dot) && finite(lambda_f)) {
+            return Err(ControlError::NonFinite);
+        }
+        let sigma = e_dot + self.c.component_mul(e);
+        let sigma_x = self.motion_rows * sigma;
+        let sigma_f = self.force_rows * sigma + self.h.component_mul(lambda_f);
+        let zero = SVector::zeros();
+        let (tx, _) =
+            self.motion
+                .step_sigma(dt, a_n, &(self.motion_rows * jacobian), &sigma_x, &zero)?;
+        let (tf, _) =
+            self.force
+                .step_sigma(dt, a_n, &(self.force_rows * jacobian), &sigma_f, &zero)?;
+        checked(tx + tf)
+    }
+
+    /// Logs the motion block as `sigma…/ueq…/f…` and the force block as `sigma_f…` etc.
+    pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.motion.last().diagnostics(sink);
+        let f = self.force.last();
+        super::log_vector(sink, "sigma_f", &f.sigma);
+        super::log_vector(sink, "ueq_f", &f.estimate);
+        super::log_vector(sink, "f_f", &f.force);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::smc::law::Convergence;
+    use crate::smc::observer::Discretization;
+    use nalgebra::{Matrix2, Vector1, Vector2, Vector3};
+
+    fn pair<const K: usize>() -> (SlidingLaw<K>, Observer<K>) {
+        (
+            SlidingLaw::new(Convergence::Linear { rho: 50.0 }).unwrap(),
+            Observer::new(SVector::repeat(300.0), Discretization::ZeroOrderHold).unwrap(),
+        )
+    }
+
+    #[test]
+    fn rows_are_selected_and_the_force_row_carries_h_lambda() {
+        let mut t = HybridTask::<2, 2, 1, 1>::new(
+            [0],
+            Vector2::new(20.0, 10.0),
+            Vector1::new(0.01),
+            pair(),
+            pair(),
+        )
+        .unwrap();
+        let (s, sp) = t.selections();
+        assert_eq!(*s, nalgebra::RowVector2::new(0.0, 1.0));
+        assert_eq!(*sp, nalgebra::RowVector2::new(1.0, 0.0));
+        let a = Matrix2::new(2.0, 0.3, 0.3, 1.0);
+        let j = Matrix2::new(0.5, 0.2, -0.1, 0.7);
+        let (e, ed) = (Vector2::new(-0.1, 0.02), Vector2::new(0.0, 0.1));
+        t.step(0.0, &a, &j, &e, &ed, &Vector1::new(200.0)).unwrap();
+        let (m, f) = t.last();
+        assert!((m.sigma[0] - (0.1 + 10.0 * 0.02)).abs() < 1e-15);
+        assert!((f.sigma[0] - (-2.0 + 0.01 * 200.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn inconsistent_rows_are_rejected() {
+        let c = Vector2::repeat(1.0);
+        assert!(HybridTask::<2, 2, 1, 1>::new([2], c, Vector1::new(0.1), pair(), pair()).is_err());
+        assert!(
+            HybridTask::<2, 2, 0, 2>::new([1, 1], c, Vector2::repeat(0.1), pair(), pair()).is_err()
+        );
+        assert!(HybridTask::<2, 2, 1, 1>::new([0], c, Vector1::new(0.0), pair(), pair()).is_err());
+        assert!(HybridTask::<2, 3, 1, 1>::new(
+            [0],
+            Vector3::repeat(1.0),
+            Vector1::new(0.1),
+            pair(),
+            pair()
+        )
+        .is_err());
+    }
+}
