@@ -30,6 +30,7 @@
 //! [`ControlError::NotPositiveDefinite`]: crate::control::ControlError::NotPositiveDefinite
 //! [`ControlError::NonFinite`]: crate::control::ControlError::NonFinite
 
+pub mod bilateral;
 pub mod configuration;
 pub mod constraint;
 pub mod controllers;
@@ -38,7 +39,9 @@ pub mod observer;
 pub mod posture;
 pub mod projected;
 pub mod projector;
+pub mod reproduction;
 
+pub use bilateral::{BilateralManifold, BilateralTask, Motion, SpringDamper};
 pub use configuration::ConfigurationTask;
 pub use constraint::{AffineTaskConstraint, TaskConstraint};
 pub use controllers::{ConfigurationController, ConstraintController, OperationalController};
@@ -47,6 +50,7 @@ pub use observer::{Discretization, Observer};
 pub use posture::Posture;
 pub use projected::{ConstraintTask, OperationalTask, ProjectedTask};
 pub use projector::{project, Projection};
+pub use reproduction::{RecordError, Recorder, Recording, ReplayTask, Sample};
 
 use core::fmt;
 use nalgebra::{SMatrix, SVector};

@@ -1,0 +1,501 @@
+//! Bilateral master–slave control of two 1-DOF devices (33)–(35), in the consistent form of
+//! the notes (§8, structure 7).
+//!
+//! Master and slave, with the human force `f_h` on the master and the environment force `f_e`
+//! on the slave (both counted positive when they push the device back):
+//! ```text
+//! a_m ẍ_m + b_m + g_m = τ_m − f_h (+ τ_op),     a_s ẍ_s + b_s + g_s = τ_s − f_e        (33)
+//! ```
+//! stacked as `A q̈ + b + g + f = τ_b` with `q = [x_m, x_s]`, `A = diag(a_m, a_s)`,
+//! `f = [f_h − τ_op, f_e]`. The task is position tracking `e_x = x_s − x_m → 0` together with
+//! the force balance `f_h + f_e → 0` (the operator feels the environment):
+//! ```text
+//! σ_b = [ė_x + c_bx e_x ; k_f (f_h + f_e)] = J_b q̇ + C_b q + ξ(x_op, x_e)               (34)
+//! ```
+//! With spring-damper contacts `f_h = d_h ė_mo + k_h e_mo` (`e_mo = x_m − x_op`) and
+//! `f_e = d_e ė_se + k_e e_se` (`e_se = x_s − x_e`):
+//! ```text
+//! J_b = [[−1, 1], [k_f d_h, k_f d_e]],   C_b = [[−c_bx, c_bx], [k_f k_h, k_f k_e]],
+//! ξ   = [0 ; −k_f (d_h ẋ_op + k_h x_op + d_e ẋ_e + k_e x_e)]
+//! ```
+//! (the notes' matrix form is `k_f = 1`). With `τ_b = J_bᵀ f_b` the error dynamics are
+//! `σ̇_b = Γ (f_b − f_b^eq)`, `Γ = J_b A⁻¹ J_bᵀ`,
+//! `f_b^eq = Γ⁻¹ [J_b A⁻¹ (b + g + f) − C_b q̇ − ξ̇]` (the print mixes `τ_b` and `f_b` and omits
+//! `Γ⁻¹` on the last terms), and the control (35) is `f_b = f̂_b^eq − ρ Γ⁻¹ Ψ(σ_b)` with the
+//! observer (6) on the nominal `Γ` (`A = diag(â_m, â_s)`).
+//!
+//! Two ways to form `σ_b` ([`BilateralTask::step_model`], [`BilateralTask::step_measured`]):
+//! from the contact models and the operator and environment positions (34), or — the practical
+//! one — from the measured forces, `σ_b2 = k_f (f_h + f_e)`. Both use the same `J_b`: its force
+//! row `k_f [d_h, d_e]` says how the force sum responds to the devices' accelerations, so the
+//! measured form still needs nominal contact dampings (they enter only `Γ` and `τ_b = J_bᵀ f_b`;
+//! a mismatch, such as `d_e = 0` in free motion, is left to the observer). `J_b` is singular when
+//! `d_h + d_e = 0` ([`ControlError::Singular`]).
+//!
+//! In sliding `σ_b = 0`: `ė_x = −c_bx e_x` and `d_h ė_mo + k_h e_mo + d_e ė_se + k_e e_se = 0`
+//! (in free motion the master follows the operator with no force; in contact the common mode
+//! settles where the two springs balance).
+
+use super::configuration::TaskStep;
+use super::law::SlidingLaw;
+use super::observer::Observer;
+use super::projector::project;
+use super::{checked, finite, log_vector, InvalidGain};
+use crate::control::ControlError;
+use nalgebra::{Matrix2, Vector2};
+
+/// A spring-damper contact `f = d ė + k e` (damping `d`, stiffness `k`, both ≥ 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringDamper {
+    damping: f64,
+    stiffness: f64,
+}
+
+impl SpringDamper {
+    /// A contact with damping `d` (N s/m) and stiffness `k` (N/m).
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if `d` or `k` is negative or not finite.
+    pub fn new(damping: f64, stiffness: f64) -> Result<Self, InvalidGain> {
+        let ok = |x: f64| x.is_finite() && x >= 0.0;
+        if ok(damping) && ok(stiffness) {
+            Ok(Self { damping, stiffness })
+        } else {
+            Err(InvalidGain(
+                "contact damping and stiffness must be finite and non-negative",
+            ))
+        }
+    }
+
+    /// The damping `d`.
+    #[must_use]
+    pub fn damping(&self) -> f64 {
+        self.damping
+    }
+
+    /// The stiffness `k`.
+    #[must_use]
+    pub fn stiffness(&self) -> f64 {
+        self.stiffness
+    }
+
+    /// `d ė + k e`.
+    #[must_use]
+    pub fn force(&self, e: f64, e_dot: f64) -> f64 {
+        self.damping * e_dot + self.stiffness * e
+    }
+}
+
+/// The position and velocity of a 1-DOF point (the operator's hand `x_op` or the wall `x_e`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    /// Position.
+    pub x: f64,
+    /// Velocity.
+    pub xd: f64,
+}
+
+impl Motion {
+    /// `(x, ẋ)`.
+    #[must_use]
+    pub fn new(x: f64, xd: f64) -> Self {
+        Self { x, xd }
+    }
+}
+
+/// The bilateral manifold (34): `c_bx`, `k_f` and the nominal operator and environment contacts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BilateralManifold {
+    c_bx: f64,
+    k_f: f64,
+    operator: SpringDamper,
+    environment: SpringDamper,
+}
+
+impl BilateralManifold {
+    /// A manifold with position slope `c_bx` (1/s), force scale `k_f` (m/(N s), so that both
+    /// rows of `σ_b` are velocities) and the nominal contacts of the operator (`d_h`, `k_h`)
+    /// and the environment (`d_e`, `k_e`).
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if `c_bx` or `k_f` is not finite and positive.
+    pub fn new(
+        c_bx: f64,
+        k_f: f64,
+        operator: SpringDamper,
+        environment: SpringDamper,
+    ) -> Result<Self, InvalidGain> {
+        if !(c_bx.is_finite() && c_bx > 0.0) {
+            return Err(InvalidGain("c_bx must be finite and positive"));
+        }
+        if !(k_f.is_finite() && k_f > 0.0) {
+            return Err(InvalidGain("k_f must be finite and positive"));
+        }
+        Ok(Self {
+            c_bx,
+            k_f,
+            operator,
+            environment,
+        })
+    }
+
+    /// The position slope `c_bx`.
+    #[must_use]
+    pub fn c_bx(&self) -> f64 {
+        self.c_bx
+    }
+
+    /// The force scale `k_f`.
+    #[must_use]
+    pub fn k_f(&self) -> f64 {
+        self.k_f
+    }
+
+    /// The nominal operator contact (`d_h`, `k_h`).
+    #[must_use]
+    pub fn operator(&self) -> &SpringDamper {
+        &self.operator
+    }
+
+    /// The nominal environment contact (`d_e`, `k_e`).
+    #[must_use]
+    pub fn environment(&self) -> &SpringDamper {
+        &self.environment
+    }
+
+    /// `J_b = [[−1, 1], [k_f d_h, k_f d_e]]`.
+    #[must_use]
+    pub fn jacobian(&self) -> Matrix2<f64> {
+        Matrix2::new(
+            -1.0,
+            1.0,
+            self.k_f * self.operator.damping,
+            self.k_f * self.environment.damping,
+        )
+    }
+
+    /// `C_b = [[−c_bx, c_bx], [k_f k_h, k_f k_e]]`.
+    #[must_use]
+    pub fn position_matrix(&self) -> Matrix2<f64> {
+        Matrix2::new(
+            -self.c_bx,
+            self.c_bx,
+            self.k_f * self.operator.stiffness,
+            self.k_f * self.environment.stiffness,
+        )
+    }
+
+    /// `ξ = [0 ; −k_f (d_h ẋ_op + k_h x_op + d_e ẋ_e + k_e x_e)]`.
+    #[must_use]
+    pub fn offset(&self, operator: &Motion, environment: &Motion) -> Vector2<f64> {
+        Vector2::new(
+            0.0,
+            -self.k_f
+                * (self.operator.force(operator.x, operator.xd)
+                    + self.environment.force(environment.x, environment.xd)),
+        )
+    }
+
+    /// `σ_b = J_b q̇ + C_b q + ξ` from the contact models (34).
+    #[must_use]
+    pub fn sigma_model(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        operator: &Motion,
+        environment: &Motion,
+    ) -> Vector2<f64> {
+        self.jacobian() * qd + self.position_matrix() * q + self.offset(operator, environment)
+    }
+
+    /// `σ_b = [ė_x + c_bx e_x ; k_f (f_h + f_e)]` from the measured forces.
+    #[must_use]
+    pub fn sigma_measured(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        f_h: f64,
+        f_e: f64,
+    ) -> Vector2<f64> {
+        Vector2::new(
+            (qd[1] - qd[0]) + self.c_bx * (q[1] - q[0]),
+            self.k_f * (f_h + f_e),
+        )
+    }
+}
+
+/// The bilateral task (35): the manifold, the nominal inertias `â_m`, `â_s`, the law and the
+/// observer on `Γ = J_b A⁻¹ J_bᵀ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BilateralTask {
+    /// The manifold (34); a caller may swap it, e.g. to the contact model in contact.
+    pub manifold: BilateralManifold,
+    a_n: Vector2<f64>,
+    /// The control law (20) on `f_b`.
+    pub law: SlidingLaw<2>,
+    /// The observer (6) on `Γ = J_b A⁻¹ J_bᵀ`.
+    pub observer: Observer<2>,
+    last: TaskStep<2, 2>,
+}
+
+impl BilateralTask {
+    /// A task with the nominal inertias `a_n = [â_m, â_s]` (kg, finite and positive).
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if an inertia is not finite and positive.
+    pub fn new(
+        manifold: BilateralManifold,
+        a_n: Vector2<f64>,
+        law: SlidingLaw<2>,
+        observer: Observer<2>,
+    ) -> Result<Self, InvalidGain> {
+        if !a_n.iter().all(|a| a.is_finite() && *a > 0.0) {
+            return Err(InvalidGain(
+                "nominal inertias a_m, a_s must be finite and positive",
+            ));
+        }
+        Ok(Self {
+            manifold,
+            a_n,
+            law,
+            observer,
+            last: TaskStep::default(),
+        })
+    }
+
+    /// The nominal inertias `[â_m, â_s]`.
+    #[must_use]
+    pub fn nominal_inertia(&self) -> &Vector2<f64> {
+        &self.a_n
+    }
+
+    /// `(Γ, Γ⁻¹)` with `Γ = J_b A⁻¹ J_bᵀ`.
+    ///
+    /// # Errors
+    /// [`ControlError::Singular`] if `J_b` is singular (`d_h + d_e = 0`).
+    pub fn inverse_inertia(&self) -> Result<(Matrix2<f64>, Matrix2<f64>), ControlError> {
+        let p = project(
+            &Matrix2::from_diagonal(&self.a_n),
+            &self.manifold.jacobian(),
+        )?;
+        Ok((p.omega, p.inertia))
+    }
+
+    /// The quantities of the last step (`torque` is `τ_b = [τ_m, τ_s]`).
+    #[must_use]
+    pub fn last(&self) -> &TaskStep<2, 2> {
+        &self.last
+    }
+
+    /// One sample from the measured forces `f_h`, `f_e` and the device state `q = [x_m, x_s]`,
+    /// `q̇`, `dt` after the previous one (0 for the first). Returns `τ_b = [τ_m, τ_s]`.
+    ///
+    /// # Errors
+    /// [`ControlError::NonFinite`] for non-finite inputs, [`ControlError::Singular`] for a
+    /// singular `J_b`.
+    pub fn step_measured(
+        &mut self,
+        dt: f64,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        f_h: f64,
+        f_e: f64,
+    ) -> Result<Vector2<f64>, ControlError> {
+        if !(finite(q) && finite(qd) && f_h.is_finite() && f_e.is_finite()) {
+            return Err(ControlError::NonFinite);
+        }
+        let sigma = self.manifold.sigma_measured(q, qd, f_h, f_e);
+        self.step_sigma(dt, &sigma)
+    }
+
+    /// One sample with `σ_b = J_b q̇ + C_b q + ξ` from the contact models, the operator's
+    /// `x_op` and the environment's `x_e` (34).
+    ///
+    /// # Errors
+    /// As [`BilateralTask::step_measured`].
+    pub fn step_model(
+        &mut self,
+        dt: f64,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        operator: &Motion,
+        environment: &Motion,
+    ) -> Result<Vector2<f64>, ControlError> {
+        let all = [operator.x, operator.xd, environment.x, environment.xd];
+        if !(finite(q) && finite(qd) && all.iter().all(|v| v.is_finite())) {
+            return Err(ControlError::NonFinite);
+        }
+        let sigma = self.manifold.sigma_model(q, qd, operator, environment);
+        self.step_sigma(dt, &sigma)
+    }
+
+    /// One sample for an already formed `σ_b`: `f_b = f̂_b^eq − ρ Γ⁻¹ Ψ(σ_b)`, `τ_b = J_bᵀ f_b`.
+    ///
+    /// # Errors
+    /// As [`BilateralTask::step_measured`].
+    pub fn step_sigma(
+        &mut self,
+        dt: f64,
+        sigma: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, ControlError> {
+        if !finite(sigma) {
+            return Err(ControlError::NonFinite);
+        }
+        let (_, gamma_inv) = self.inverse_inertia()?;
+        let estimate = self.observer.update(dt, sigma, &gamma_inv)?;
+        let force = self.law.force(&estimate, sigma, &gamma_inv)?;
+        self.observer.apply(&force)?;
+        let torque = checked(self.manifold.jacobian().transpose() * force)?;
+        self.last = TaskStep {
+            sigma: *sigma,
+            estimate,
+            force,
+            torque,
+        };
+        Ok(torque)
+    }
+
+    /// Logs `sigma1 sigma2` (`σ_b`), `ueq1 ueq2` (`f̂_b^eq`), `f1 f2` (`f_b`) and `tau1 tau2`
+    /// (`τ_m`, `τ_s`) of the last step.
+    pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        self.last.diagnostics(sink);
+        log_vector(sink, "tau", &self.last.torque);
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+    use crate::smc::law::Convergence;
+    use crate::smc::observer::Discretization;
+
+    fn manifold() -> BilateralManifold {
+        manifold_with(25.0)
+    }
+
+    fn manifold_with(c_bx: f64) -> BilateralManifold {
+        BilateralManifold::new(
+            c_bx,
+            0.02,
+            SpringDamper::new(10.0, 400.0).unwrap(),
+            SpringDamper::new(40.0, 4000.0).unwrap(),
+        )
+        .unwrap()
+    }
+
+    fn task(m: BilateralManifold) -> BilateralTask {
+        BilateralTask::new(
+            m,
+            Vector2::new(0.5, 0.8),
+            SlidingLaw::new(Convergence::Linear { rho: 40.0 }).unwrap(),
+            Observer::new(Vector2::repeat(300.0), Discretization::ZeroOrderHold).unwrap(),
+        )
+        .unwrap()
+    }
+
+    /// With the contact forces given by the models, the model form (34) and the measured form
+    /// give the same `σ_b`, and `Γ = J_b A⁻¹ J_bᵀ` is the nominal inverse inertia.
+    #[test]
+    fn model_and_measured_forms_agree() {
+        let m = manifold();
+        let (q, qd) = (Vector2::new(0.1, 0.13), Vector2::new(-0.4, 0.7));
+        let (op, env) = (Motion::new(0.08, 0.2), Motion::new(0.125, -0.05));
+        let f_h = m.operator().force(q[0] - op.x, qd[0] - op.xd);
+        let f_e = m.environment().force(q[1] - env.x, qd[1] - env.xd);
+        let a = m.sigma_model(&q, &qd, &op, &env);
+        let b = m.sigma_measured(&q, &qd, f_h, f_e);
+        std::println!("σ model {a:?}, measured {b:?}");
+        assert!((a - b).amax() < 1e-12, "{a} vs {b}");
+        let (g, gi) = task(m).inverse_inertia().unwrap();
+        let j = m.jacobian();
+        let want = j * Matrix2::from_diagonal(&Vector2::new(2.0, 1.25)) * j.transpose();
+        assert!((g - want).amax() < 1e-12);
+        assert!((g * gi - Matrix2::identity()).amax() < 1e-10);
+    }
+
+    /// On the nominal plant with always-attached contacts (the model form is then exact), σ_b
+    /// falls by three orders of magnitude in 0.3 s and the sliding dynamics hold: `e_x` decays
+    /// at `c_bx` (`ė_x = −c_bx e_x`). The tail of σ_b is the observer's lag on `f_b^eq`, which
+    /// moves with the sliding motion, so it decays with the sliding modes rather than at ρ; a
+    /// slope `c_bx = 8 ≪ ρ = 150` and an observer at `l = 2000` (above the force mode of the
+    /// sliding motion, `(k_h + k_e)/(d_h + d_e) = 88` 1/s) keep that tail small.
+    #[test]
+    fn the_sliding_dynamics_hold_on_the_nominal_plant() {
+        let c_bx = 8.0;
+        let m = manifold_with(c_bx);
+        let mut t = BilateralTask::new(
+            m,
+            Vector2::new(0.5, 0.8),
+            SlidingLaw::new(Convergence::Linear { rho: 150.0 }).unwrap(),
+            Observer::new(Vector2::repeat(2000.0), Discretization::ZeroOrderHold).unwrap(),
+        )
+        .unwrap();
+        let a = Vector2::new(0.5, 0.8);
+        let (op, env) = (Motion::new(0.0, 0.0), Motion::new(0.0, 0.0));
+        let (mut q, mut qd) = (Vector2::new(0.01, -0.02), Vector2::new(0.0, 0.0));
+        let dt = 1e-4;
+        let (mut norms, mut ex) = (std::vec::Vec::new(), std::vec::Vec::new());
+        for k in 0..4000 {
+            let tau = t
+                .step_model(if k == 0 { 0.0 } else { dt }, &q, &qd, &op, &env)
+                .unwrap();
+            norms.push(t.last().sigma.norm());
+            ex.push(q[1] - q[0]);
+            let f = Vector2::new(
+                m.operator().force(q[0], qd[0]),
+                m.environment().force(q[1], qd[1]),
+            );
+            let qdd = (tau - f).component_div(&a);
+            qd += qdd * dt;
+            q += qd * dt;
+        }
+        let drop = norms[3000] / norms[0];
+        let rate = (ex[2000] / ex[3000]).ln() / 0.1;
+        std::println!("σ(0.3)/σ(0) = {drop:.2e}, e_x decay rate {rate:.2} 1/s (c_bx = {c_bx})");
+        assert!(drop < 1e-3, "{drop}");
+        assert!((rate / c_bx - 1.0).abs() < 0.02, "{rate}");
+    }
+
+    #[test]
+    fn invalid_gains_singular_jacobian_and_non_finite_inputs() {
+        assert!(SpringDamper::new(-1.0, 1.0).is_err());
+        assert!(SpringDamper::new(1.0, f64::NAN).is_err());
+        let sd = SpringDamper::new(1.0, 1.0).unwrap();
+        assert!(BilateralManifold::new(0.0, 1.0, sd, sd).is_err());
+        assert!(BilateralManifold::new(1.0, -1.0, sd, sd).is_err());
+        assert!(BilateralManifold::new(f64::INFINITY, 1.0, sd, sd).is_err());
+        let m = manifold();
+        let law = SlidingLaw::new(Convergence::Linear { rho: 1.0 }).unwrap();
+        let obs = Observer::new(Vector2::repeat(10.0), Discretization::ZeroOrderHold).unwrap();
+        assert!(BilateralTask::new(m, Vector2::new(1.0, 0.0), law, obs).is_err());
+        assert!(BilateralTask::new(m, Vector2::new(f64::NAN, 1.0), law, obs).is_err());
+        // No damping at either end: the force row of J_b is zero.
+        let rigid = SpringDamper::new(0.0, 100.0).unwrap();
+        let mut s = task(BilateralManifold::new(1.0, 1.0, rigid, rigid).unwrap());
+        let z = Vector2::zeros();
+        assert_eq!(
+            s.step_measured(0.0, &z, &z, 1.0, 1.0),
+            Err(ControlError::Singular)
+        );
+        let mut t = task(m);
+        assert_eq!(
+            t.step_measured(0.0, &z, &z, f64::NAN, 0.0),
+            Err(ControlError::NonFinite)
+        );
+        assert_eq!(
+            t.step_measured(0.0, &Vector2::new(0.0, f64::INFINITY), &z, 0.0, 0.0),
+            Err(ControlError::NonFinite)
+        );
+        assert_eq!(
+            t.step_model(0.0, &z, &z, &Motion::new(f64::NAN, 0.0), &Motion::default()),
+            Err(ControlError::NonFinite)
+        );
+        assert!(t.step_measured(0.0, &z, &z, 1.0, -0.5).is_ok());
+        let mut names = std::vec::Vec::new();
+        t.diagnostics(&mut |n, _| names.push(std::string::String::from(n)));
+        assert_eq!(
+            names,
+            ["sigma1", "sigma2", "ueq1", "ueq2", "f1", "f2", "tau1", "tau2"]
+        );
+    }
+}
