@@ -21,6 +21,7 @@ pub mod baked {
 }
 
 pub mod baseline;
+pub mod bilateral;
 pub mod herman;
 pub mod herman_op;
 pub mod plot;
@@ -45,4 +46,5 @@ macro_rules! bundled_models {
 }
 pub mod fung;
 pub mod planar_oracle;
+pub mod plot_bilateral;
 pub mod plot_fung;

@@ -145,6 +145,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Plot `ln y` of the positive values.
     pub log_y: bool,
+    /// x intervals `[x0, x1]` shaded over the full height (e.g. contact phases).
+    pub shaded: Vec<(f64, f64)>,
 }
 
 impl Panel {
@@ -172,6 +174,13 @@ impl Panel {
     #[must_use]
     pub fn with_series(mut self, s: impl IntoIterator<Item = Series>) -> Self {
         self.series.extend(s);
+        self
+    }
+
+    /// Shades the x intervals `[x0, x1]` (non-finite or empty ones are skipped).
+    #[must_use]
+    pub fn shade(mut self, intervals: impl IntoIterator<Item = (f64, f64)>) -> Self {
+        self.shaded.extend(intervals);
         self
     }
 
@@ -539,6 +548,18 @@ fn draw_panel(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Resul
         .light_line_style(RGBColor(242, 242, 242))
         .draw()
         .map_err(draw_err)?;
+
+    let bands = panel
+        .shaded
+        .iter()
+        .filter(|(a, b)| a.is_finite() && b.is_finite() && a < b)
+        .map(|&(a, b)| {
+            Rectangle::new(
+                [(a.max(x0), y0), (b.min(x1), y1)],
+                RGBColor(255, 200, 120).mix(0.3).filled(),
+            )
+        });
+    chart.draw_series(bands).map_err(draw_err)?;
 
     if !has_data {
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));

@@ -1,0 +1,120 @@
+//! Figures of the bilateral demo ([`crate::bilateral::demo`]): positions with the contact
+//! interval shaded, the operator and environment forces, and the replay against its recording.
+
+use crate::bilateral::{intervals, Demo};
+use crate::plot::{Figure, Panel, PlotError, Series};
+use std::path::{Path, PathBuf};
+
+const T: &str = "t [s]";
+
+fn mm(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| 1e3 * x).collect()
+}
+
+/// The bilateral session: positions, forces, position error and force sum, σ_b.
+pub fn bilateral_figure(d: &Demo) -> Figure {
+    let b = &d.bilateral;
+    let t = &b.t;
+    let contact = b.contact_intervals();
+    let neg_fe: Vec<f64> = b.f_e.iter().map(|f| -f).collect();
+    let s1: Vec<f64> = b.sigma.iter().map(|s| s[0]).collect();
+    let s2: Vec<f64> = b.sigma.iter().map(|s| s[1]).collect();
+    Figure::new(3, 2)
+        .size(1200, 1040)
+        .title("Bilateral control (33)–(35): master/slave with an operator spring and a wall (contact shaded)")
+        .panel(
+            Panel::new("(a) positions", T, "x [mm]")
+                .shade(contact.iter().copied())
+                .with_series([
+                    Series::new("x_op", t, &mm(&b.x_op)).colour(7).dashed(),
+                    Series::new("x_m", t, &mm(&b.x_m)).colour(0),
+                    Series::new("x_s", t, &mm(&b.x_s)).colour(1).dashed(),
+                ]),
+        )
+        .panel(
+            Panel::new("(b) forces", T, "f [N]")
+                .shade(contact.iter().copied())
+                .with_series([
+                    Series::new("f_h", t, &b.f_h).colour(0),
+                    Series::new("−f_e", t, &neg_fe).colour(1).dashed(),
+                ]),
+        )
+        .panel(
+            Panel::new("(c) position error x_s − x_m", T, "e_x [mm]")
+                .shade(contact.iter().copied())
+                .series(Series::new("e_x", t, &mm(&b.position_error()))),
+        )
+        .panel(
+            Panel::new("(d) force sum f_h + f_e", T, "[N]")
+                .shade(contact.iter().copied())
+                .series(Series::new("f_h + f_e", t, &b.force_sum())),
+        )
+        .panel(
+            Panel::new("(e) torques", T, "τ [N]").with_series([
+                Series::new("τ_m", t, &b.tau_m).colour(0),
+                Series::new("τ_s", t, &b.tau_s).colour(1).dashed(),
+            ]),
+        )
+        .panel(
+            Panel::new("(f) sliding variable σ_b", T, "σ [m/s]").with_series([
+                Series::new("σ_b1", t, &s1).colour(0),
+                Series::new("σ_b2", t, &s2).colour(1).dashed(),
+            ]),
+        )
+}
+
+/// The replay against the recording: positions, forces, and the replay manifold.
+pub fn replay_figure(d: &Demo) -> Figure {
+    let r = &d.replay;
+    let t = &r.t;
+    let contact = intervals(t, &r.contact);
+    let dx: Vec<f64> = r.x_rep.iter().zip(&r.x_rec).map(|(a, b)| a - b).collect();
+    let df: Vec<f64> = r.f_rep.iter().zip(&r.f_rec).map(|(a, b)| a - b).collect();
+    Figure::new(2, 2)
+        .size(1200, 720)
+        .title("Haptic motion reproduction (36)–(37): replay without the operator vs the recording")
+        .panel(
+            Panel::new("(a) slave position", T, "x [mm]")
+                .shade(contact.iter().copied())
+                .with_series([
+                    Series::new("recorded", t, &mm(&r.x_rec)).colour(0),
+                    Series::new("replayed", t, &mm(&r.x_rep)).colour(1).dashed(),
+                ]),
+        )
+        .panel(
+            Panel::new("(b) contact force", T, "f_e [N]")
+                .shade(contact.iter().copied())
+                .with_series([
+                    Series::new("recorded", t, &r.f_rec).colour(0),
+                    Series::new("replayed", t, &r.f_rep).colour(1).dashed(),
+                ]),
+        )
+        .panel(
+            Panel::new("(c) replay errors", T, "[mm], [N]")
+                .shade(contact.iter().copied())
+                .with_series([
+                    Series::new("x_rep − x_rec [mm]", t, &mm(&dx)).colour(0),
+                    Series::new("f_rep − f_rec [N]", t, &df).colour(1),
+                ]),
+        )
+        .panel(
+            Panel::new("(d) replay manifold σ", T, "σ [m/s]").series(Series::new("σ", t, &r.sigma)),
+        )
+}
+
+/// Writes `bilateral.svg` and `reproduction.svg` into `out` (which must exist).
+///
+/// # Errors
+/// A drawing or I/O error.
+pub fn figures(out: &Path, d: &Demo) -> Result<Vec<PathBuf>, PlotError> {
+    let mut written = Vec::new();
+    for (name, fig) in [
+        ("bilateral.svg", bilateral_figure(d)),
+        ("reproduction.svg", replay_figure(d)),
+    ] {
+        let path = out.join(name);
+        fig.write_svg(&path)?;
+        written.push(path);
+    }
+    Ok(written)
+}
