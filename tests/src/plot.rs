@@ -145,7 +145,7 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Plot `ln y` of the positive values.
     pub log_y: bool,
-    /// x intervals drawn as a light band behind the lines (e.g. contact phases).
+    /// x intervals `[x0, x1]` shaded over the full height (e.g. contact phases).
     pub shaded: Vec<(f64, f64)>,
 }
 
@@ -177,14 +177,14 @@ impl Panel {
         self
     }
 
-    /// Natural-log y axis.
-    /// Shades the x intervals `bands` behind the lines.
+    /// Shades the x intervals `[x0, x1]` (non-finite or empty ones are skipped).
     #[must_use]
-    pub fn shade(mut self, bands: impl IntoIterator<Item = (f64, f64)>) -> Self {
-        self.shaded.extend(bands);
+    pub fn shade(mut self, intervals: impl IntoIterator<Item = (f64, f64)>) -> Self {
+        self.shaded.extend(intervals);
         self
     }
 
+    /// Natural-log y axis.
     #[must_use]
     pub fn log_y(mut self) -> Self {
         self.log_y = true;
@@ -549,13 +549,17 @@ fn draw_panel(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Resul
         .draw()
         .map_err(draw_err)?;
 
-    let band = RGBColor(200, 200, 200).mix(0.45).filled();
-    chart
-        .draw_series(panel.shaded.iter().filter_map(|&(a, b)| {
-            let (a, b) = (a.max(x0), b.min(x1));
-            (a < b).then(|| Rectangle::new([(a, y0), (b, y1)], band))
-        }))
-        .map_err(draw_err)?;
+    let bands = panel
+        .shaded
+        .iter()
+        .filter(|(a, b)| a.is_finite() && b.is_finite() && a.max(x0) < b.min(x1))
+        .map(|&(a, b)| {
+            Rectangle::new(
+                [(a.max(x0), y0), (b.min(x1), y1)],
+                RGBColor(255, 200, 120).mix(0.3).filled(),
+            )
+        });
+    chart.draw_series(bands).map_err(draw_err)?;
 
     if !has_data {
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
