@@ -243,7 +243,7 @@ pub struct BilateralLog {
 impl BilateralLog {
     /// The maximal time intervals with the slave in contact.
     pub fn contact_intervals(&self) -> Vec<(f64, f64)> {
-        intervals(&self.t, &self.contact)
+        crate::intervals(&self.t, &self.contact)
     }
 
     /// The position error `x_s − x_m`.
@@ -255,26 +255,6 @@ impl BilateralLog {
     pub fn force_sum(&self) -> Vec<f64> {
         self.f_h.iter().zip(&self.f_e).map(|(h, e)| h + e).collect()
     }
-}
-
-/// Maximal runs of `true` in `flags`, as `[t_first, t_last]`.
-pub fn intervals(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, (&ti, &c)) in t.iter().zip(flags).enumerate() {
-        match (c, start) {
-            (true, None) => start = Some(ti),
-            (false, Some(s)) => {
-                out.push((s, t[i - 1]));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let (Some(s), Some(&last)) = (start, t.last()) {
-        out.push((s, last));
-    }
-    out
 }
 
 /// The bilateral controller of a scenario.

@@ -50,3 +50,23 @@ pub mod plot_bilateral;
 pub mod plot_fung;
 pub mod plot_sabanovic;
 pub mod sabanovic;
+
+/// Maximal runs of `true` in `flags`, as `[t_first, t_last]`.
+pub fn intervals(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, (&ti, &c)) in t.iter().zip(flags).enumerate() {
+        match (c, start) {
+            (true, None) => start = Some(ti),
+            (false, Some(s)) => {
+                out.push((s, t[i - 1]));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(s), Some(&last)) = (start, t.last()) {
+        out.push((s, last));
+    }
+    out
+}

@@ -1,7 +1,8 @@
 //! Figures of the bilateral demo ([`crate::bilateral::demo`]): positions with the contact
 //! interval shaded, the operator and environment forces, and the replay against its recording.
 
-use crate::bilateral::{intervals, Demo};
+use crate::bilateral::Demo;
+use crate::intervals;
 use crate::plot::{Figure, Panel, PlotError, Series};
 use std::path::{Path, PathBuf};
 

@@ -175,24 +175,9 @@ pub struct ContactRun {
 }
 
 impl ContactRun {
-    /// The `[start, end)` times of the contact phases.
+    /// The `[first, last]` sample times of the contact phases.
     pub fn contact_intervals(&self) -> Vec<(f64, f64)> {
-        let mut out = Vec::new();
-        let mut start = None;
-        for (i, &c) in self.in_contact.iter().enumerate() {
-            match (c, start) {
-                (true, None) => start = Some(self.t[i]),
-                (false, Some(s)) => {
-                    out.push((s, self.t[i]));
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let (Some(s), Some(&end)) = (start, self.t.last()) {
-            out.push((s, end));
-        }
-        out
+        crate::intervals(&self.t, &self.in_contact)
     }
 }
 

@@ -169,8 +169,8 @@ fn the_replay_without_operator_follows_the_recording() {
     // The recorded contact; at its onset f_e jumps by about d_e ẋ_s, so a replay that touches
     // the wall a sample apart has a force error of that size for a few samples.
     let rec_flags: Vec<bool> = r.f_rec.iter().map(|f| *f > 0.0).collect();
-    let rec_contact = iqv_tests::bilateral::intervals(t, &rec_flags);
-    let rep_contact = iqv_tests::bilateral::intervals(t, &r.contact);
+    let rec_contact = iqv_tests::intervals(t, &rec_flags);
+    let rep_contact = iqv_tests::intervals(t, &r.contact);
     let smooth = |t: f64| !near_transition(&rec_contact, t, 0.05);
     let ef_smooth = max_abs(t, &df, smooth);
     assert_eq!(rec_contact.len(), 1, "{rec_contact:?}");
