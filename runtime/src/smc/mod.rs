@@ -39,6 +39,8 @@ pub mod posture;
 pub mod projected;
 pub mod projector;
 
+pub mod factored;
+
 pub use configuration::ConfigurationTask;
 pub use constraint::{AffineTaskConstraint, TaskConstraint};
 pub use controllers::{ConfigurationController, ConstraintController, OperationalController};

@@ -1,0 +1,176 @@
+//! The projection of (23)/(25) from the factor the generated model already provides, without
+//! inverting `A_n`: `A_n = L N Lᵀ` from [`crate::Factorizations::ldlt_from_base_into`], then
+//!
+//! ```text
+//! Y = L⁻¹Φᵀ,   Ω = Yᵀ N⁻¹ Y,   A_n⁻¹Φᵀ = L⁻ᵀ N⁻¹ Y,   M_φ = Ω⁻¹,   Φ^# = A_n⁻¹Φᵀ M_φ,   Γ = I − Φ^# Φ
+//! ```
+//! The same quantities as [`super::projector::project`] except `A_n⁻¹` itself, which the tasks
+//! do not need; 1.06–1.23× faster than it per sample on the bundled task models
+//! (`tests/benches/task_inertia.rs`). The generated factor only checks that the pivots `N_j`
+//! are positive, not the relative rank test `project` applies to `A_n`.
+
+use super::finite;
+use super::projector::inertia_inverse;
+use crate::control::ControlError;
+use crate::factor::Ldlt;
+use nalgebra::SMatrix;
+
+/// The task-space quantities of (23)/(25) at one configuration (no `A_n⁻¹`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskProjection<const N: usize, const P: usize> {
+    /// `Ω = Φ A_n⁻¹ Φᵀ`.
+    pub omega: SMatrix<f64, P, P>,
+    /// `M_φ = Ω⁻¹`.
+    pub inertia: SMatrix<f64, P, P>,
+    /// `Φ^# = A_n⁻¹ Φᵀ M_φ`.
+    pub inverse: SMatrix<f64, N, P>,
+    /// `Γ = I − Φ^# Φ`.
+    pub null_space: SMatrix<f64, N, N>,
+}
+
+/// The projection for `A_n = L N Lᵀ` (`f.l` unit lower, `f.d = N`, positive) and Jacobian `phi`.
+///
+/// # Errors
+/// [`ControlError::NonFinite`] for NaN/∞ inputs; [`ControlError::Singular`] if `Ω` is
+/// rank-deficient (relative pivot test of [`super::projector::RANK_TOLERANCE`]).
+pub fn project_with_factor<const N: usize, const P: usize>(
+    f: &Ldlt<N>,
+    phi: &SMatrix<f64, P, N>,
+) -> Result<TaskProjection<N, P>, ControlError> {
+    if !(finite(phi) && finite(&f.l) && f.d.iter().all(|x| x.is_finite())) {
+        return Err(ControlError::NonFinite);
+    }
+    // Y = L⁻¹Φᵀ (forward substitution), Z = N⁻¹Y.
+    let mut y = phi.transpose();
+    for c in 0..P {
+        for i in 1..N {
+            let mut v = y[(i, c)];
+            for k in 0..i {
+                v -= f.l[(i, k)] * y[(k, c)];
+            }
+            y[(i, c)] = v;
+        }
+    }
+    let mut z = y;
+    for i in 0..N {
+        let inv = 1.0 / f.d[i];
+        for c in 0..P {
+            z[(i, c)] *= inv;
+        }
+    }
+    let mut omega = SMatrix::<f64, P, P>::zeros();
+    for r in 0..P {
+        for c in 0..=r {
+            let mut v = 0.0;
+            for k in 0..N {
+                v += y[(k, r)] * z[(k, c)];
+            }
+            omega[(r, c)] = v;
+            omega[(c, r)] = v;
+        }
+    }
+    // A⁻¹Φᵀ = L⁻ᵀZ (back substitution).
+    for c in 0..P {
+        for i in (0..N.saturating_sub(1)).rev() {
+            let mut v = z[(i, c)];
+            for k in i + 1..N {
+                v -= f.l[(k, i)] * z[(k, c)];
+            }
+            z[(i, c)] = v;
+        }
+    }
+    let a_inv_phi_t = z;
+    let inertia = inertia_inverse(&omega).map_err(|e| match e {
+        ControlError::NonFinite => ControlError::NonFinite,
+        _ => ControlError::Singular,
+    })?;
+    let inverse = a_inv_phi_t * inertia;
+    let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
+    if finite(&inertia) && finite(&null_space) {
+        Ok(TaskProjection {
+            omega,
+            inertia,
+            inverse,
+            null_space,
+        })
+    } else {
+        Err(ControlError::NonFinite)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::projector::project;
+    use super::*;
+    use nalgebra::SVector;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+        fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C> {
+            SMatrix::from_fn(|_, _| self.next())
+        }
+    }
+
+    /// A random `L N Lᵀ` with positive `N` and the matrix it factors.
+    fn factor<const N: usize>(rng: &mut Lcg) -> (Ldlt<N>, SMatrix<f64, N, N>) {
+        let mut l = rng.matrix::<N, N>();
+        for i in 0..N {
+            l[(i, i)] = 1.0;
+            for j in i + 1..N {
+                l[(i, j)] = 0.0;
+            }
+        }
+        let d = SVector::<f64, N>::from_fn(|_, _| 0.2 + rng.next().abs());
+        let a = l * SMatrix::from_diagonal(&d) * l.transpose();
+        (Ldlt { l, d }, a)
+    }
+
+    fn agrees<const N: usize, const P: usize>(rng: &mut Lcg) {
+        for _ in 0..100 {
+            let (f, a) = factor::<N>(rng);
+            let phi = rng.matrix::<P, N>();
+            let p = project(&a, &phi).unwrap();
+            let t = project_with_factor(&f, &phi).unwrap();
+            let tol = 1e-9 * (1.0 + p.inertia.amax()) * (1.0 + p.a_inv.amax());
+            assert!((t.omega - p.omega).amax() < tol, "Ω");
+            assert!((t.inertia - p.inertia).amax() < tol, "M_φ");
+            assert!((t.inverse - p.inverse).amax() < tol, "Φ^#");
+            assert!((t.null_space - p.null_space).amax() < tol, "Γ");
+        }
+    }
+
+    #[test]
+    fn the_factored_projection_equals_the_inverted_one() {
+        let mut rng = Lcg(5);
+        agrees::<1, 1>(&mut rng);
+        agrees::<2, 2>(&mut rng);
+        agrees::<3, 2>(&mut rng);
+        agrees::<7, 6>(&mut rng);
+    }
+
+    #[test]
+    fn rank_deficient_and_non_finite_inputs_are_errors() {
+        let mut rng = Lcg(8);
+        let (f, _) = factor::<3>(&mut rng);
+        let mut phi = rng.matrix::<2, 3>();
+        let r = phi.row(0) * 2.0;
+        phi.set_row(1, &r);
+        assert_eq!(
+            project_with_factor(&f, &phi).err(),
+            Some(ControlError::Singular)
+        );
+        let mut bad = f;
+        bad.d[1] = f64::NAN;
+        assert_eq!(
+            project_with_factor(&bad, &rng.matrix::<2, 3>()).err(),
+            Some(ControlError::NonFinite)
+        );
+    }
+}
