@@ -58,6 +58,8 @@ const CASES: &[(&str, &str, &str)] = &[
         "bodies[0].pose.matrix",
     ),
     ("spatial_torque_dimension.yaml", "E0040", "forces[0].torque"),
+    ("force_on_ground.yaml", "E0073", "forces[0].body"),
+    ("body_duplicate.yaml", "E0020", "bodies[1].name"),
 ];
 
 #[test]

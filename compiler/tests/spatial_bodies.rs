@@ -161,12 +161,20 @@ const RSSP: &str = include_str!("../../models/rssp.yaml");
 fn rotation_steps_and_rotation_matrix_agree() {
     let steps = "rotation: [{ z: psi }, { y: -beta }]";
     assert!(RSSP.contains(steps));
+    // A torque on the rod, so the base-frame angular Jacobian (not only the body-frame one
+    // in M) is compared too.
+    let with_torque = RSSP.replace(
+        "outputs:",
+        "  - { name: twist, body: rod, torque: [0.3, -0.2, 0.5*psi_dot] }\noutputs:",
+    );
+    assert!(with_torque.contains("twist"));
+    let rssp = with_torque.as_str();
     // Rz(ψ)·Ry(−β) written out by rows.
-    let matrix = RSSP.replace(
+    let matrix = rssp.replace(
         steps,
         "matrix: [[cos(psi)*cos(beta), -sin(psi), -cos(psi)*sin(beta)], [sin(psi)*cos(beta), cos(psi), -sin(psi)*sin(beta)], [sin(beta), 0, cos(beta)]]",
     );
-    assert_same(RSSP, &matrix, 4, 11);
+    assert_same(rssp, &matrix, 4, 11);
 }
 
 /// Rod pose of the RSSP written out: `R = Rz(ψ)·Ry(−β)`, origin on the crank pin.

@@ -31,7 +31,8 @@ pub trait Constraints<const N: usize, const K: usize> {
         stage: usize,
         q: &SVector<f64, N>,
     ) -> Option<(usize, [f64; 2], bool)>;
-    /// Generalized applied forces `Q_A(Q, Q̇) = Σ J_Pᵀ F + J_aᵀ τ` of the model's `forces`.
+    /// Generalized applied forces `Q_A(Q, Q̇) = Σ J_Pᵀ F + J_ωᵀ τ` of the model's `forces` (base-
+    /// frame forces at body points and torques on the bodies).
     fn applied_forces_into(
         &self,
         q: &SVector<f64, N>,

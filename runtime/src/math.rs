@@ -89,7 +89,8 @@ pub fn abs(x: f64) -> f64 {
     x.abs()
 }
 
-/// Sign with `sign(0) = 0`, as used by Coulomb friction (`f64::signum` gives `±1` at `±0`).
+/// Sign with `sign(±0) = 0`, as used by Coulomb friction (`f64::signum` gives `±1` at `±0`);
+/// `sign(NaN)` is NaN.
 #[inline(always)]
 #[must_use]
 pub fn sign(x: f64) -> f64 {
@@ -98,6 +99,7 @@ pub fn sign(x: f64) -> f64 {
     } else if x < 0.0 {
         -1.0
     } else {
-        0.0
+        // ±0 → 0; NaN stays NaN, so a bad input is not turned into "no force".
+        x * 0.0
     }
 }

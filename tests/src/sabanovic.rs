@@ -164,7 +164,7 @@ pub struct ContactRun {
     pub t: Vec<f64>,
     pub x: Vec<[f64; 2]>,
     pub x_ref: Vec<[f64; 2]>,
-    /// The force the tip exerts on the obstacle (the measured `λ`), base x and y.
+    /// The force the tip exerts on the obstacle (the true `λ`, before the sensor), base x, y.
     pub lambda: Vec<[f64; 2]>,
     pub in_contact: Vec<bool>,
     /// Whether the x-row motion part was saturated (the force limit binding).
@@ -181,7 +181,7 @@ impl ContactRun {
     }
 }
 
-/// Elbow-up inverse kinematics of the arm for a tip position.
+/// Inverse kinematics of the arm for a tip position, on the branch `q2 ∈ [0, π]`.
 pub fn inverse_kinematics(p: &Planar2ContactParams, x: Vector2<f64>) -> Vector2<f64> {
     let c2 = (x.norm_squared() - p.l1 * p.l1 - p.l2 * p.l2) / (2.0 * p.l1 * p.l2);
     let q2 = c2.clamp(-1.0, 1.0).acos();

@@ -211,16 +211,14 @@ fn a_moved_wall_settles_where_the_general_k_sliding_dynamics_say() {
     let (kh, k_e) = (set.k * set.h, sc.wall.contact.stiffness());
     let general = kh * k_e * e_xe / (set.c_bx + kh * k_e);
     let print = kh * k_e * e_xe / (set.c_bx + set.h * k_e);
-    let samples: Vec<(f64, f64)> =
+    let samples: Vec<f64> =
         r.t.iter()
             .zip(r.x_rep.iter().zip(&r.x_rec))
             .filter(|(t, _)| (1.5..=2.0).contains(*t))
-            .map(|(_, (a, b))| (a - b, 0.0))
+            .map(|(_, (a, b))| a - b)
             .collect();
-    let mean = samples.iter().map(|s| s.0).sum::<f64>() / samples.len() as f64;
-    let spread = samples
-        .iter()
-        .fold(0.0f64, |m, s| m.max((s.0 - mean).abs()));
+    let mean = samples.iter().sum::<f64>() / samples.len() as f64;
+    let spread = samples.iter().fold(0.0f64, |m, s| m.max((s - mean).abs()));
     let df =
         r.t.iter()
             .zip(r.f_rep.iter().zip(&r.f_rec))
@@ -236,6 +234,9 @@ fn a_moved_wall_settles_where_the_general_k_sliding_dynamics_say() {
     assert!((mean / general - 1.0).abs() < 0.01, "{mean} vs {general}");
     assert!((mean - print).abs() > 0.3 * print.abs());
     assert!(spread < 1e-6, "{spread}");
+    // At rest both walls obey f = K_e(x − x_e), so the force difference is the spring on the
+    // position difference; 1 % of the force the wall offset alone would give.
+    assert!(df < 1e-2 * k_e * e_xe.abs(), "force consistency {df}");
 }
 
 #[test]

@@ -84,7 +84,7 @@ pub struct ConstraintQuantities {
     pub det_scale: Id,
     /// Named outputs: (name, value, rate).
     pub outputs: Vec<(String, Id, Id)>,
-    /// Generalized applied forces `Q_A(Q, Q̇) = Σ J_Pᵀ F + J_aᵀ τ`.
+    /// Generalized applied forces `Q_A(Q, Q̇) = Σ J_Pᵀ F + J_ωᵀ τ`.
     pub applied: Vec<Id>,
     /// A closed-form solution of the dependent coordinates, one at a time, if the compiler
     /// found one (empty otherwise).
@@ -902,7 +902,7 @@ fn constraint_quantities(
     qvars.extend(inp.qd.iter().copied());
     let mut applied = vec![z; n];
     for f in &mech.forces {
-        let k = &kin[f.body];
+        let k = kin.get(f.body).expect("internal compiler error: a force on a body without pose kinematics (joint trees reject `forces`)");
         let local = expr3(g, &f.point, &inp.params);
         let p = k.point(g, local);
         let jp: [Vec<Id>; 3] = p.map(|x| gradient(g, dm, x, n));

@@ -128,7 +128,8 @@ impl Func {
                 } else if x < 0.0 {
                     -1.0
                 } else {
-                    0.0
+                    // ±0 → 0; NaN stays NaN, so a bad input is not turned into "no force".
+                    x * 0.0
                 }
             }
         }

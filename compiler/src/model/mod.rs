@@ -160,7 +160,8 @@ pub struct PoseBody {
     pub mass: Expr,
     pub com: [Expr; 3],
     pub inertia: [Expr; 6],
-    /// Declared planar (x, y, angle): its points and forces are 2-D.
+    /// Declared planar (x, y, angle): its forces are 2-D and its torque one number about the
+    /// plane normal (its points, like any body's, have 2 components, z = 0, or 3).
     pub planar: bool,
 }
 
@@ -395,6 +396,17 @@ impl Ctx<'_> {
             Some(v) if v.len() == 2 => {
                 let [x, y] = self.opt_vec2(Some(v), path, "point", &[])?;
                 Some([x, y, Expr::num(0.0)])
+            }
+            Some(v) if v.len() != 3 => {
+                self.report(
+                    Diagnostic::error(
+                        "E0040",
+                        format!("a point has 2 (x, y) or 3 components, found {}", v.len()),
+                    )
+                    .at(path)
+                    .label("wrong dimension"),
+                );
+                None
             }
             _ => self.opt_vec3(raw, path),
         }
@@ -793,6 +805,25 @@ fn lower_mechanism(
     }
     let independent = resolve_independent(&mut cx, &f.independent, &coordinates, "coordinate");
     let n = coordinates.len();
+    for (bi, b) in f.bodies.iter().enumerate() {
+        if b.name == "ground" || f.bodies[..bi].iter().any(|o| o.name == b.name) {
+            cx.report(
+                Diagnostic::error(
+                    "E0020",
+                    format!("body name `{}` is used twice or reserved", b.name),
+                )
+                .at(format!("bodies[{bi}].name"))
+                .label("duplicate")
+                .help("body names are unique, and `ground` names the fixed base in loop closures"),
+            );
+        }
+    }
+    // The constraint count is reported where the rows come from.
+    let rows_at = if f.constraints.is_empty() && !f.loops.is_empty() {
+        "loops"
+    } else {
+        "constraints"
+    };
     // A loop closure coincides along x and y when both ends lie in the base plane (planar
     // bodies or the ground), along x, y and z otherwise.
     let spatial_body = |name: &str| {
@@ -825,7 +856,7 @@ fn lower_mechanism(
                     if need == 1 { "" } else { "s" },
                 ),
             )
-            .at("constraints")
+            .at(rows_at)
             .label("wrong number of constraints")
             .help("give one constraint per dependent coordinate (coordinates − independent)"),
         );
@@ -833,7 +864,7 @@ fn lower_mechanism(
     if n_constraints > 3 {
         cx.report(
             Diagnostic::error("E0072", format!("{n_constraints} constraints: at most 3 are supported"))
-                .at("constraints")
+                .at(rows_at)
                 .label("too many constraints")
                 .help("the reduced map L(q) inverts Φ_p symbolically; split the mechanism or choose more independent coordinates"),
         );
@@ -850,16 +881,24 @@ fn lower_mechanism(
         .enumerate()
         .filter_map(|(bi, b)| lower_pose_body(&mut cx, b, bi, &coordinates, &f.checks))
         .collect();
-    let find_body = |cx: &mut Ctx<'_>, name: &str, path: &str, what: String| -> Option<usize> {
+    // `ground` is a loop end (a fixed point), never a body a force can act on.
+    let find_body = |cx: &mut Ctx<'_>,
+                     name: &str,
+                     path: &str,
+                     what: String,
+                     ground_ok: bool|
+     -> Option<usize> {
         let found = bodies.iter().position(|b| b.name == name);
         if found.is_none() && f.bodies.iter().all(|b| b.name != name) {
             let mut d = Diagnostic::error("E0073", what)
                 .at(path)
                 .label("unknown body");
-            if let Some(c) = did_you_mean(
-                name,
-                f.bodies.iter().map(|b| b.name.as_str()).chain(["ground"]),
-            ) {
+            let ground = ground_ok.then_some("ground");
+            if name == "ground" {
+                d = d.help("the ground does not move: forces act on bodies");
+            } else if let Some(c) =
+                did_you_mean(name, f.bodies.iter().map(|b| b.name.as_str()).chain(ground))
+            {
                 d = d.help(format!("did you mean `{c}`?"));
             }
             cx.report(d);
@@ -876,7 +915,7 @@ fn lower_mechanism(
                 return Some((None, pt));
             }
             let what = format!("loop closure on body `{}`, which does not exist", bp.body);
-            let b = find_body(cx, &bp.body, &format!("{p}.body"), what)?;
+            let b = find_body(cx, &bp.body, &format!("{p}.body"), what, true)?;
             Some((Some(b), pt))
         };
         let a = end(&mut cx, &lp.a, "a");
@@ -897,7 +936,7 @@ fn lower_mechanism(
             "force `{}` on body `{}`, which does not exist",
             fs.name, fs.body
         );
-        let Some(bi) = find_body(&mut cx, &fs.body, &format!("{path}.body"), what) else {
+        let Some(bi) = find_body(&mut cx, &fs.body, &format!("{path}.body"), what, false) else {
             continue;
         };
         let planar = bodies[bi].planar;
@@ -916,12 +955,10 @@ fn lower_mechanism(
         let tpath = format!("{path}.torque");
         let torque = match (&fs.torque, planar) {
             (None, _) => Some(zero3()),
-            (Some(ast::ScalarOrVector::Scalar(r)), true) => cx
+            (Some(ast::ScalarOr::Scalar(r)), true) => cx
                 .expr_with(r, &tpath, &rate_vars)
                 .map(|t| [Expr::num(0.0), Expr::num(0.0), t]),
-            (Some(ast::ScalarOrVector::Vector(v)), false) => {
-                cx.opt_vec3_with(Some(v), &tpath, &rate_vars)
-            }
+            (Some(ast::ScalarOr::Other(v)), false) => cx.opt_vec3_with(Some(v), &tpath, &rate_vars),
             (Some(_), planar) => {
                 cx.report(
                     Diagnostic::error(
@@ -1097,8 +1134,8 @@ fn lower_pose_body(
         );
         let izz = match &b.inertia {
             None => Some(zero()),
-            Some(ast::MomentOrTensor::Moment(r)) => cx.expr(r, &format!("{path}.inertia")),
-            Some(ast::MomentOrTensor::Tensor(_)) => {
+            Some(ast::ScalarOr::Scalar(r)) => cx.expr(r, &format!("{path}.inertia")),
+            Some(ast::ScalarOr::Other(_)) => {
                 cx.report(
                     Diagnostic::error("E0040", format!("planar body `{}` takes one moment of inertia", b.name))
                         .at(format!("{path}.inertia"))
@@ -1108,6 +1145,8 @@ fn lower_pose_body(
                 None
             }
         };
+        // The planar checks are sign checks only: the tensor (0, 0, I) of a planar body need not
+        // satisfy the triangle inequality, so `lower_mass_properties` is not used here.
         let mass = cx.expr(&b.mass, &format!("{path}.mass"));
         for (what, e) in [("mass", &mass), ("inertia", &izz)] {
             if let Some(e) = e {
@@ -1166,8 +1205,8 @@ fn lower_pose_body(
     let com = cx.opt_vec3(b.com.as_ref(), &format!("{path}.com"));
     let tensor = match &b.inertia {
         None => None,
-        Some(ast::MomentOrTensor::Tensor(t)) => Some(t),
-        Some(ast::MomentOrTensor::Moment(_)) => {
+        Some(ast::ScalarOr::Other(t)) => Some(t),
+        Some(ast::ScalarOr::Scalar(_)) => {
             cx.report(
                 Diagnostic::error(
                     "E0040",
@@ -1229,10 +1268,17 @@ fn lower_rotation_matrix(
         (0..vars.len()).map(|i| 0.4 + 0.9 * i as f64).collect(),
         (0..vars.len()).map(|i| -1.1 + 0.37 * i as f64).collect(),
     ];
+    // Samples where an entry is undefined (outside the expressions' domain) say nothing about
+    // orthonormality and are skipped; at least one must be usable.
+    let mut checked = 0;
     for qv in &samples {
         let v = r
             .clone()
             .map(|row| row.map(|e| e.eval_at(&cx.defaults, qv)));
+        if v.iter().flatten().any(|x| !x.is_finite()) {
+            continue;
+        }
+        checked += 1;
         let mut err = 0.0f64;
         for i in 0..3 {
             for j in 0..3 {
@@ -1263,6 +1309,18 @@ fn lower_rotation_matrix(
             );
             return None;
         }
+    }
+    if checked == 0 {
+        cx.report(
+            Diagnostic::error(
+                "E0076",
+                format!("the rotation matrix of body `{body}` has undefined entries at every sampled configuration"),
+            )
+            .at(path)
+            .label("not finite at the coordinate samples")
+            .help("check the entries' domains (sqrt, asin, ln, division), or give `rotation:` as elementary rotations"),
+        );
+        return None;
     }
     Some(Rotation::Matrix(Box::new(r)))
 }

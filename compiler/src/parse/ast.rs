@@ -155,75 +155,47 @@ pub struct PoseSrc {
     pub matrix: Option<Vec<Vec<RawExpr>>>,
 }
 
-/// A scalar moment of inertia or a full tensor.
+/// A single expression, or a structured value `T` written as a mapping or a list: a planar
+/// body's moment of inertia or a spatial body's tensor, a planar torque or a spatial one.
 #[derive(Clone, Debug)]
-pub enum MomentOrTensor {
-    Moment(RawExpr),
-    Tensor(InertiaSrc),
-}
-
-impl<'de> Deserialize<'de> for MomentOrTensor {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<MomentOrTensor, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = MomentOrTensor;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a moment of inertia (number or expression) or a tensor {xx, yy, zz, xy, xz, yz}")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<MomentOrTensor, E> {
-                RawExpr::deserialize(de::value::F64Deserializer::new(v)).map(MomentOrTensor::Moment)
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<MomentOrTensor, E> {
-                Ok(MomentOrTensor::Moment(RawExpr(v.to_string())))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<MomentOrTensor, E> {
-                Ok(MomentOrTensor::Moment(RawExpr(v.to_string())))
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<MomentOrTensor, E> {
-                Ok(MomentOrTensor::Moment(RawExpr(v.to_string())))
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MomentOrTensor, A::Error> {
-                InertiaSrc::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(MomentOrTensor::Tensor)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// A scalar (a planar torque about the plane normal) or a vector (a spatial torque).
-#[derive(Clone, Debug)]
-pub enum ScalarOrVector {
+pub enum ScalarOr<T> {
     Scalar(RawExpr),
-    Vector(Vec<RawExpr>),
+    Other(T),
 }
 
-impl<'de> Deserialize<'de> for ScalarOrVector {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ScalarOrVector, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = ScalarOrVector;
+/// A moment of inertia (planar body) or a tensor (spatial body).
+pub type MomentOrTensor = ScalarOr<InertiaSrc>;
+/// A torque about the plane normal (planar body) or its base-frame components (spatial body).
+pub type ScalarOrVector = ScalarOr<Vec<RawExpr>>;
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for ScalarOr<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ScalarOr<T>, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = ScalarOr<T>;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a number or expression, or a list of them")
+                f.write_str("a number or an expression string, or a mapping or list")
             }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScalarOrVector, E> {
-                RawExpr::deserialize(de::value::F64Deserializer::new(v)).map(ScalarOrVector::Scalar)
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScalarOr<T>, E> {
+                RawExpr::deserialize(de::value::F64Deserializer::new(v)).map(ScalarOr::Scalar)
             }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScalarOrVector, E> {
-                Ok(ScalarOrVector::Scalar(RawExpr(v.to_string())))
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScalarOr<T>, E> {
+                RawExpr::deserialize(de::value::I64Deserializer::new(v)).map(ScalarOr::Scalar)
             }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScalarOrVector, E> {
-                Ok(ScalarOrVector::Scalar(RawExpr(v.to_string())))
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScalarOr<T>, E> {
+                RawExpr::deserialize(de::value::U64Deserializer::new(v)).map(ScalarOr::Scalar)
             }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<ScalarOrVector, E> {
-                Ok(ScalarOrVector::Scalar(RawExpr(v.to_string())))
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<ScalarOr<T>, E> {
+                RawExpr::deserialize(de::value::StrDeserializer::new(v)).map(ScalarOr::Scalar)
             }
-            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<ScalarOrVector, A::Error> {
-                Vec::<RawExpr>::deserialize(de::value::SeqAccessDeserializer::new(seq))
-                    .map(ScalarOrVector::Vector)
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<ScalarOr<T>, A::Error> {
+                T::deserialize(de::value::MapAccessDeserializer::new(map)).map(ScalarOr::Other)
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<ScalarOr<T>, A::Error> {
+                T::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(ScalarOr::Other)
             }
         }
-        d.deserialize_any(V)
+        d.deserialize_any(V(std::marker::PhantomData))
     }
 }
 

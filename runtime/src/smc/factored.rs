@@ -31,7 +31,8 @@ pub struct TaskProjection<const N: usize, const P: usize> {
 /// The projection for `A_n = L N Lᵀ` (`f.l` unit lower, `f.d = N`, positive) and Jacobian `phi`.
 ///
 /// # Errors
-/// [`ControlError::NonFinite`] for NaN/∞ inputs; [`ControlError::Singular`] if `Ω` is
+/// [`ControlError::NonFinite`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] for a
+/// pivot `N_j ≤ 0`; [`ControlError::Singular`] if `Ω` is
 /// rank-deficient (relative pivot test of [`super::projector::RANK_TOLERANCE`]).
 pub fn project_with_factor<const N: usize, const P: usize>(
     f: &Ldlt<N>,
@@ -39,6 +40,15 @@ pub fn project_with_factor<const N: usize, const P: usize>(
 ) -> Result<TaskProjection<N, P>, ControlError> {
     if !(finite(phi) && finite(&f.l) && f.d.iter().all(|x| x.is_finite())) {
         return Err(ControlError::NonFinite);
+    }
+    // A factor built by hand (not by the generated code, which checks) may carry a bad pivot.
+    if let Some(joint) = f.d.iter().position(|&d| d <= 0.0) {
+        return Err(ControlError::NotPositiveDefinite(
+            crate::factor::NotPositiveDefinite {
+                joint,
+                value: f.d[joint],
+            },
+        ));
     }
     // Y = L⁻¹Φᵀ (forward substitution), Z = N⁻¹Y.
     let mut y = phi.transpose();

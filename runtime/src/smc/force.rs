@@ -1,5 +1,8 @@
 //! The force task (12), (26), (27): regulate the contact force `λ ∈ ℝʳ` that the robot exerts
-//! along the contact directions `Φ_x = ∂φ/∂x` (r×m) of an operational task `x ∈ ℝᵐ`.
+//! along the contact directions `Φ_x` (r×m) of an operational task `x ∈ ℝᵐ`. `Φ_x` is the
+//! gradient of the penetration (the direction in which pushing increases λ, so that
+//! `λ̇ = D_e Φ_x ẋ + …`): for a surface given by a distance `φ_e(x)` that is positive outside,
+//! it is `−∂φ_e/∂x`, the inward normal.
 //!
 //! With the contact model `λ = D_e ė_φ + K_e e_φ`, the scaled force `λ* = D_e⁻¹λ` obeys
 //! `λ̇* = M_λ⁻¹ (f_λ − f_λ^dis)`, `M_λ⁻¹ = Φ_x M_n⁻¹ Φ_xᵀ`, `M_n⁻¹ = J A_n⁻¹ Jᵀ`. So
@@ -96,7 +99,9 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
         let sigma = (lambda - lambda_ref).component_div(&self.damping);
         let j_lambda = phi_x * jacobian;
         let tau0 = jacobian.transpose() * gamma_t_f0;
-        let (tau, _) = self.inner.step_sigma(dt, a_n, &j_lambda, &sigma, &tau0)?;
+        let (tau, _) = self
+            .inner
+            .step_sigma_inv(dt, task.a_inv, &j_lambda, &sigma, &tau0)?;
         Ok(tau)
     }
 

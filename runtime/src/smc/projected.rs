@@ -19,7 +19,7 @@
 use super::configuration::TaskStep;
 use super::law::SlidingLaw;
 use super::observer::Observer;
-use super::projector::{project, Projection};
+use super::projector::{inertia_inverse, project_with_inverse, Projection};
 use super::{checked, finite, InvalidGain};
 use crate::control::ControlError;
 use nalgebra::{SMatrix, SVector};
@@ -133,10 +133,26 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
         sigma: &SVector<f64, M>,
         tau0: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        self.step_sigma_inv(dt, inertia_inverse(a_n)?, jacobian, sigma, tau0)
+    }
+
+    /// [`ProjectedTask::step_sigma`] for an already inverted `A_n` (shared with another
+    /// projection at the same configuration, as the force task does).
+    ///
+    /// # Errors
+    /// As [`ProjectedTask::step`].
+    pub fn step_sigma_inv(
+        &mut self,
+        dt: f64,
+        a_inv: SMatrix<f64, N, N>,
+        jacobian: &SMatrix<f64, M, N>,
+        sigma: &SVector<f64, M>,
+        tau0: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
         if !(finite(sigma) && finite(tau0)) {
             return Err(ControlError::NonFinite);
         }
-        let p = project(a_n, jacobian)?;
+        let p = project_with_inverse(a_inv, jacobian)?;
         let sigma = *sigma;
         let estimate = self.observer.update(dt, &sigma, &p.inertia)?;
         let force = self.law.force(&estimate, &sigma, &p.inertia)?;
