@@ -10,13 +10,17 @@
 //!
 //! The plant differs from the nominal model the controller uses (heavier links: a payload) and
 //! has joint friction the controller does not know. The environment is the spring-damper
-//! obstacle of [`iqv_runtime::sim::contact`], sampled with the controller at `T = 1 ms` and
-//! integrated by RK4 at 0.1 ms with the torque held (zero-order hold).
+//! obstacle of [`iqv_runtime::sim::contact`] — the notes' compliant one ([`ContactSetup`]'s
+//! default) or a stiff one ([`ContactSetup::stiff`]) — sampled with the controller at
+//! `T = 1 ms` and integrated by RK4 at 0.1 ms with the torque held (zero-order hold). A force
+//! sensor low-pass and an actuator lag are optional (off by default).
+//!
+//! The same plant runs the force task (26)–(27) and the hybrid task (28)–(31)
+//! ([`run_force_task`], [`run_hybrid_task`]).
 
 use iqv_models::planar2_contact::{Planar2Contact, Planar2ContactParams};
 use iqv_runtime::control::ControlError;
-use iqv_runtime::nalgebra::{Matrix2, SVector, Vector2};
-use iqv_runtime::nalgebra::{RowVector2, Vector1};
+use iqv_runtime::nalgebra::{Matrix2, RowVector2, SVector, Vector1, Vector2};
 use iqv_runtime::sim::contact::{CircularObstacle, ContactCounter};
 use iqv_runtime::smc::{
     Convergence, Discretization, ForceTask, HybridTask, MotionForceTask, Observer, SlidingLaw,

@@ -169,3 +169,39 @@ fn contact_figures_render() {
     assert!(svg.matches("<rect").count() >= 6, "shaded bands missing");
     assert!(!svg.contains("no data"));
 }
+
+#[test]
+fn sensor_low_pass_and_actuator_lag_act_as_configured() {
+    use iqv_runtime::nalgebra::Vector2;
+    use iqv_tests::sabanovic::{ContactPlant, ForceSensor};
+    let setup = ContactSetup {
+        force_filter: 0.005,
+        actuator_lag: 0.005,
+        ..ContactSetup::default()
+    };
+    // A unit force step read at 1 ms samples through a 5 ms low-pass: 1 − e^{−k/5}.
+    let mut sensor = ForceSensor::new(&setup);
+    assert_eq!(sensor.read(Vector2::zeros()), Vector2::zeros());
+    for k in 1..=5 {
+        let want = 1.0 - (-f64::from(k) / 5.0).exp();
+        let got = sensor.read(Vector2::new(1.0, 0.0))[0];
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+    // Free motion (tip far from the obstacle): after one sample of a torque step the lagged
+    // actuator has moved the arm less, by about the lag's share of the impulse.
+    let x0 = Vector2::new(0.3, 0.35);
+    let no_lag = ContactSetup::default();
+    let (mut lagged, mut ideal) = (
+        ContactPlant::at_rest(&setup, x0),
+        ContactPlant::at_rest(&no_lag, x0),
+    );
+    let tau = Vector2::new(1.0, 0.0);
+    lagged.advance(&tau).unwrap();
+    ideal.advance(&tau).unwrap();
+    let ratio = lagged.qd[0] / ideal.qd[0];
+    // The lag is stepped at the start of each of the 10 sub-steps (h = 0.1 ms) and held:
+    // the mean applied share is 1 − (1/10) Σ_k e^{−k h/τ}, τ = 5 ms.
+    let want = 1.0 - (1..=10).map(|k| (-0.02 * f64::from(k)).exp()).sum::<f64>() / 10.0;
+    println!("velocity ratio after one sample {ratio:.4} (lag model {want:.4})");
+    assert!((ratio / want - 1.0).abs() < 0.01, "{ratio} vs {want}");
+}
