@@ -1,9 +1,10 @@
 //! A loop-closure declaration and the equivalent explicit constraints give the same generated
 //! quantities (evaluated on the DAG at random states).
 
-use iqv_compiler::dynamics::{derive, Options};
-use iqv_compiler::expr::{Graph, Id, Sym};
-use iqv_compiler::load_model_str;
+mod common;
+
+use common::{xorshift, Eval};
+use iqv_compiler::expr::Id;
 
 const LOOP: &str = include_str!("../../models/four_bar.yaml");
 
@@ -15,37 +16,23 @@ fn explicit() -> String {
 }
 
 fn eval_all(src: &str, q: &[f64], qd: &[f64]) -> Vec<f64> {
-    let (model, _) = load_model_str("m.yaml", src).unwrap();
-    let mut g = Graph::new();
-    let qs = derive(&model, &mut g, &Options::default());
-    let c = qs.constraints.as_ref().unwrap();
+    let e = Eval::new(src);
+    let c = e.qs.constraints.as_ref().unwrap();
     let mut ids: Vec<Id> = c.phi.clone();
     ids.extend(c.jacobian.iter().flatten());
     ids.extend(&c.bias);
     ids.extend(c.reduced_map.iter().flatten());
     ids.extend(c.reduced_map_dot.iter().flatten());
-    ids.extend(qs.mass_matrix.iter().flatten());
-    ids.extend(&qs.gravity);
-    let p = model.defaults();
-    g.eval(&ids, &|s| match s {
-        Sym::Param(i) => p[i as usize],
-        Sym::Q(i) => q[i as usize],
-        Sym::Qd(i) => qd[i as usize],
-        _ => f64::NAN,
-    })
+    ids.extend(e.qs.mass_matrix.iter().flatten());
+    ids.extend(&e.qs.gravity);
+    e.at(&ids, q, qd, &[])
 }
 
 #[test]
 fn loop_closure_equals_explicit_constraints() {
     let explicit = explicit();
     assert_ne!(explicit, LOOP, "the replacement must have happened");
-    let mut s = 0x5eedu64;
-    let mut r = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
-    };
+    let mut r = xorshift(0x5eed, -3.0, 6.0);
     for _ in 0..100 {
         let q = [r(), r(), r()];
         let qd = [r(), r(), r()];
@@ -68,16 +55,8 @@ fn coulomb_friction_as_sign_or_smooth_tanh() {
             old,
             &format!("  - {{ name: coulomb, body: slider, force: [\"{force}\", 0] }}\n"),
         );
-        let (model, _) = load_model_str("m.yaml", &src).unwrap();
-        let mut g = Graph::new();
-        let qs = derive(&model, &mut g, &Options::default());
-        let p = model.defaults();
-        g.eval(&qs.constraints.unwrap().applied, &|s| match s {
-            Sym::Param(i) => p[i as usize],
-            Sym::Q(i) => q[i as usize],
-            Sym::Qd(i) => qd[i as usize],
-            _ => f64::NAN,
-        })
+        let e = Eval::new(&src);
+        e.at(&e.qs.constraints.as_ref().unwrap().applied, q, qd, &[])
     };
     // Slider x_B = r cos θ + l cos φ: ẋ_B = −r sin θ θ̇ − l sin φ φ̇, ∂x_B/∂(φ, θ) = (−l sin φ, −r sin θ).
     let (q, qd): ([f64; 2], [f64; 2]) = ([0.3, 2.0], [0.4, -1.5]);

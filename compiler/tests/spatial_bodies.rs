@@ -4,17 +4,16 @@
 //! as a matrix give the same quantities; and a force and torque on a spatial body map to the
 //! generalized forces of their virtual work (checked against poses written out here).
 
-use iqv_compiler::dynamics::{derive, Options};
-use iqv_compiler::expr::{Graph, Id, Sym};
-use iqv_compiler::load_model_str;
+mod common;
+
+use common::{xorshift, Eval};
+use iqv_compiler::expr::Id;
 use serde_yaml::{Mapping, Value};
 
 /// Every generated quantity of a mechanism at one state, in a fixed order.
 fn eval_all(src: &str, q: &[f64], qd: &[f64]) -> Vec<f64> {
-    let (model, _) = load_model_str("m.yaml", src).unwrap_or_else(|e| panic!("{e}"));
-    let mut g = Graph::new();
-    let qs = derive(&model, &mut g, &Options::default());
-    let c = qs.constraints.as_ref().unwrap();
+    let e = Eval::new(src);
+    let (qs, c) = (&e.qs, e.qs.constraints.as_ref().unwrap());
     let mut ids: Vec<Id> = c.phi.clone();
     ids.extend(c.jacobian.iter().flatten());
     ids.extend(&c.bias);
@@ -27,13 +26,7 @@ fn eval_all(src: &str, q: &[f64], qd: &[f64]) -> Vec<f64> {
     ids.extend(&qs.gravity);
     ids.push(qs.kinetic_energy);
     ids.push(qs.potential_energy);
-    let p = model.defaults();
-    g.eval(&ids, &|s| match s {
-        Sym::Param(i) => p[i as usize],
-        Sym::Q(i) => q[i as usize],
-        Sym::Qd(i) => qd[i as usize],
-        _ => f64::NAN,
-    })
+    e.at(&ids, q, qd, &[])
 }
 
 fn key(s: &str) -> Value {
@@ -99,13 +92,7 @@ fn as_spatial(src: &str) -> String {
 }
 
 fn rng(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
-    }
+    xorshift(seed, -3.0, 6.0)
 }
 
 fn assert_same(a: &str, b: &str, n: usize, seed: u64) {
@@ -203,19 +190,13 @@ fn spatial_force_and_torque_map_to_their_virtual_work() {
         "",
     );
     assert!(src.contains("name: load") && !src.contains("damping"));
-    let (model, _) = load_model_str("m.yaml", &src).unwrap();
-    let mut g = Graph::new();
-    let qs = derive(&model, &mut g, &Options::default());
-    let applied = qs.constraints.as_ref().unwrap().applied.clone();
+    let e = Eval::new(&src);
+    let applied = &e.qs.constraints.as_ref().unwrap().applied;
     let mut r = rng(3);
     for _ in 0..50 {
         let q: Vec<f64> = (0..4).map(|_| r()).collect();
-        let p = model.defaults();
-        let got = g.eval(&applied, &|s| match s {
-            Sym::Param(i) => p[i as usize],
-            Sym::Q(i) => q[i as usize],
-            _ => 0.0,
-        });
+        // The forces are constant: Q̇ = 0.
+        let got = e.at(applied, &q, &[0.0; 4], &[]);
         for k in 0..4 {
             // δW = F·δp + τ·δφ, with δφ from the rotation's change: [δφ]× = δR Rᵀ.
             let h = 1e-6;

@@ -2,9 +2,9 @@
 //! Newton–Euler, composite-rigid-body and Christoffel derivations to each other. (The
 //! independent numeric oracle in `tests/` checks them against separately written algorithms.)
 
-use iqv_compiler::dynamics::{derive, Options, Quantities};
-use iqv_compiler::expr::{Graph, Sym};
-use iqv_compiler::load_model_str;
+mod common;
+
+use common::{xorshift, Eval};
 
 const SPATIAL: &str = r#"
 name: spatial4
@@ -23,47 +23,8 @@ links:
 friction: { viscous: [0.1, 0.2, 0.3, 0.4], coulomb: [0.5, 0.0, 0.1, 0.0] }
 "#;
 
-struct Eval {
-    g: Graph,
-    qs: Quantities,
-    params: Vec<f64>,
-}
-
-impl Eval {
-    fn new(src: &str) -> Eval {
-        let (model, _) = load_model_str("t.yaml", src).unwrap();
-        let mut g = Graph::new();
-        let qs = derive(&model, &mut g, &Options::default());
-        Eval {
-            g,
-            qs,
-            params: model.defaults(),
-        }
-    }
-
-    fn at(&self, ids: &[iqv_compiler::expr::Id], q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
-        self.g.eval(ids, &|s| match s {
-            Sym::Param(i) => self.params[i as usize],
-            Sym::Q(i) => q[i as usize],
-            Sym::Qd(i) => qd[i as usize],
-            Sym::Qdd(i) => qdd[i as usize],
-            Sym::Input(_) => unreachable!("no kernel inputs in dynamics"),
-        })
-    }
-
-    fn mat(&self, m: &[Vec<iqv_compiler::expr::Id>], q: &[f64], qd: &[f64]) -> Vec<Vec<f64>> {
-        m.iter().map(|row| self.at(row, q, qd, &[0.0; 8])).collect()
-    }
-}
-
 fn states(n: usize, count: usize) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let mut s = 0x9e3779b97f4a7c15u64;
-    let mut r = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-    };
+    let mut r = xorshift(0x9e3779b97f4a7c15, -2.0, 4.0);
     (0..count)
         .map(|_| {
             let q = (0..n).map(|_| r()).collect();

@@ -35,6 +35,22 @@ fn bench<const N: usize, const K: usize, M>(
             (q, rng.svector(-1.0, 1.0), rng.svector(-1.0, 1.0))
         })
         .collect();
+    // The numeric baseline of both groups: the oracle's forward dynamics.
+    let oracle = |b: &mut criterion::Bencher| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, qd, tau) = &states[i];
+            black_box(
+                o.forward_dynamics(
+                    black_box(q.as_slice()),
+                    black_box(qd.as_slice()),
+                    tau.as_slice(),
+                )
+                .unwrap(),
+            )
+        })
+    };
     let mut g = c.benchmark_group(format!("{name}/forward_dynamics"));
     g.bench_function("generated", |b| {
         let mut i = 0;
@@ -53,21 +69,7 @@ fn bench<const N: usize, const K: usize, M>(
             )
         })
     });
-    g.bench_function("oracle", |b| {
-        let mut i = 0;
-        b.iter(|| {
-            i = (i + 1) % states.len();
-            let (q, qd, tau) = &states[i];
-            black_box(
-                o.forward_dynamics(
-                    black_box(q.as_slice()),
-                    black_box(qd.as_slice()),
-                    tau.as_slice(),
-                )
-                .unwrap(),
-            )
-        })
-    });
+    g.bench_function("oracle", oracle);
     g.finish();
     let mut g = c.benchmark_group(format!("{name}/reduced_dynamics"));
     g.bench_function("generated", |b| {
@@ -115,21 +117,7 @@ fn bench<const N: usize, const K: usize, M>(
             )
         })
     });
-    g.bench_function("oracle", |b| {
-        let mut i = 0;
-        b.iter(|| {
-            i = (i + 1) % states.len();
-            let (q, qd, tau) = &states[i];
-            black_box(
-                o.forward_dynamics(
-                    black_box(q.as_slice()),
-                    black_box(qd.as_slice()),
-                    tau.as_slice(),
-                )
-                .unwrap(),
-            )
-        })
-    });
+    g.bench_function("oracle", oracle);
     g.finish();
 }
 

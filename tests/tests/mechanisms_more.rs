@@ -7,7 +7,7 @@ use iqv_runtime::constrained::{forward_dynamics, solve_dependent, Baumgarte};
 use iqv_runtime::control::fung::{Actuation, Switch};
 use iqv_runtime::nalgebra::{SMatrix, SVector, Vector2, Vector3};
 use iqv_runtime::{Constraints, Dynamics, ReducedMap};
-use iqv_tests::fung::{run_mechanism, toggle_friction};
+use iqv_tests::fung::run_mechanism;
 use iqv_tests::rng::Rng;
 use std::f64::consts::PI;
 
@@ -131,17 +131,7 @@ fn toggle_constraint_jacobian_and_reduced_map() {
 #[test]
 fn quick_return_crank_turns_from_pi_to_4_712_in_about_a_second() {
     let m = QuickReturn::default();
-    let run = run_mechanism::<3, 2, _>(
-        &m,
-        Vector3::new(0.0, 0.0, PI),
-        4.712,
-        &|_, _| SVector::zeros(),
-        Actuation::AllCoordinates,
-        Switch::Sign,
-        Vector2::new(-15.0, -15.0),
-        2.0,
-    )
-    .unwrap();
+    let run = iqv_tests::fung::quick_return().unwrap();
     let theta = run.coordinate(2);
     let t2 = run.band_time(&theta, 4.712, 0.02).expect("settles");
     let x_c: Vec<f64> = run.q.iter().map(|q| m.x_c(q)).collect();
@@ -160,31 +150,9 @@ fn quick_return_crank_turns_from_pi_to_4_712_in_about_a_second() {
 #[test]
 fn toggle_slider_travels_0_104_to_0_114_m_with_and_without_friction() {
     let m = Toggle::default();
-    let guess = Vector3::new(1.1, -0.7, 4.712);
-    let lambda_d = Vector2::new(-15.0, -15.0);
-    // Joint friction (reconstructed, see `toggle_friction`): viscous on the crank, Coulomb on B.
-    let friction = |q: &SVector<f64, 3>, qd: &SVector<f64, 3>| toggle_friction(&m, q, qd);
-    let runs: Vec<_> = [false, true]
-        .into_iter()
-        .map(|with| {
-            let f: iqv_tests::fung::AppliedForces<'_, 3> = if with {
-                &friction
-            } else {
-                &|_, _| SVector::zeros()
-            };
-            run_mechanism::<3, 2, _>(
-                &m,
-                guess,
-                5.76,
-                f,
-                Actuation::AllCoordinates,
-                Switch::Sign,
-                lambda_d,
-                2.0,
-            )
-            .unwrap()
-        })
-        .collect();
+    // Without and with the (reconstructed) joint friction of `toggle_friction`: viscous on the
+    // crank, Coulomb on B.
+    let runs = iqv_tests::fung::toggle().unwrap();
     let mut effort = Vec::new();
     for (run, label) in runs.iter().zip(["without", "with"]) {
         let xb: Vec<f64> = run.q.iter().map(|q| m.x_b(q)).collect();

@@ -714,27 +714,8 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     let tasks = tasks(model, g, &inp, &frames, &mut dm);
     // A joint tree closed by loops: constraints from the link frames' kinematics.
     let constraints = model.mechanism.as_ref().map(|mech| {
-        let mut phi: Vec<Id> = mech
-            .constraints
-            .iter()
-            .map(|c| c.to_dag_with(g, &inp.params, &inp.q))
-            .collect();
-        for lp in &mech.loops {
-            let point = |g: &mut Graph, end: &(Option<usize>, [Expr; 3])| -> V3 {
-                let p = expr3(g, &end.1, &inp.params);
-                match end.0 {
-                    None => p,
-                    Some(j) => {
-                        let rp = algebra::mul_v(g, &frames[j].rotation, p);
-                        algebra::add(g, frames[j].position, rp)
-                    }
-                }
-            };
-            let (pa, pb) = (point(g, &lp.a), point(g, &lp.b));
-            for &axis in &lp.axes {
-                phi.push(g.sub(pa[axis], pb[axis]));
-            }
-        }
+        let placed: Vec<(M3, V3)> = frames.iter().map(|f| (f.rotation, f.position)).collect();
+        let phi = constraint_rows(g, &inp, mech, &placed);
         let mut cq = constraint_quantities(g, &mut dm, &inp, mech, phi, &[]);
         reduced_dynamics(g, &mut cq, &mass_matrix, &coriolis_matrix, &gravity_torque);
         cq
@@ -824,24 +805,8 @@ fn derive_mechanism(model: &Model, mech: &Mechanism, g: &mut Graph, inp: &Inputs
             g.sum(&[mq, coriolis_vector[i], gravity[i]])
         })
         .collect();
-    let mut phi: Vec<Id> = mech
-        .constraints
-        .iter()
-        .map(|c| c.to_dag_with(g, &inp.params, &inp.q))
-        .collect();
-    for lp in &mech.loops {
-        let point = |g: &mut Graph, end: &(Option<usize>, [Expr; 3])| -> V3 {
-            let p = expr3(g, &end.1, &inp.params);
-            match end.0 {
-                None => p,
-                Some(b) => kin[b].point(g, p),
-            }
-        };
-        let (pa, pb) = (point(g, &lp.a), point(g, &lp.b));
-        for &axis in &lp.axes {
-            phi.push(g.sub(pa[axis], pb[axis]));
-        }
-    }
+    let placed: Vec<(M3, V3)> = kin.iter().map(|k| (k.rotation, k.origin)).collect();
+    let phi = constraint_rows(g, inp, mech, &placed);
     let mut cq = constraint_quantities(g, &mut dm, inp, mech, phi, &kin);
     reduced_dynamics(g, &mut cq, &mass_matrix, &coriolis_matrix, &gravity);
     Quantities {
@@ -859,6 +824,33 @@ fn derive_mechanism(model: &Model, mech: &Mechanism, g: &mut Graph, inp: &Inputs
         tasks: Vec::new(),
         constraints: Some(cq),
     }
+}
+
+/// `Φ`: the explicit constraints, then one row per loop-closure axis, with each loop end
+/// `(rotation, position)`-placed by `placed` (link frames of a joint tree, pose bodies).
+fn constraint_rows(g: &mut Graph, inp: &Inputs, mech: &Mechanism, placed: &[(M3, V3)]) -> Vec<Id> {
+    let mut phi: Vec<Id> = mech
+        .constraints
+        .iter()
+        .map(|c| c.to_dag_with(g, &inp.params, &inp.q))
+        .collect();
+    for lp in &mech.loops {
+        let point = |g: &mut Graph, end: &(Option<usize>, [Expr; 3])| -> V3 {
+            let p = expr3(g, &end.1, &inp.params);
+            match end.0 {
+                None => p,
+                Some(i) => {
+                    let rp = algebra::mul_v(g, &placed[i].0, p);
+                    algebra::add(g, placed[i].1, rp)
+                }
+            }
+        };
+        let (pa, pb) = (point(g, &lp.a), point(g, &lp.b));
+        for &axis in &lp.axes {
+            phi.push(g.sub(pa[axis], pb[axis]));
+        }
+    }
+    phi
 }
 
 /// Φ_Q, Φ̇_Q Q̇, the reduced map and its rate, the closed form, the outputs and the applied

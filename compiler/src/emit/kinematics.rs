@@ -41,6 +41,28 @@ fn lit(i: usize) -> Literal {
     Literal::usize_unsuffixed(i)
 }
 
+/// `target[i] = outs[i];` for each output.
+fn vector_writes(target: &TokenStream, outs: &[TokenStream]) -> Vec<TokenStream> {
+    outs.iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let i = lit(i);
+            quote!(#target[#i] = #o;)
+        })
+        .collect()
+}
+
+/// `target[(r, c)] = outs[k];` for row-major outputs of a matrix with `cols` columns.
+fn matrix_writes(target: &TokenStream, outs: &[TokenStream], cols: usize) -> Vec<TokenStream> {
+    outs.iter()
+        .enumerate()
+        .map(|(k, o)| {
+            let (r, c) = (lit(k / cols), lit(k % cols));
+            quote!(#target[(#r, #c)] = #o;)
+        })
+        .collect()
+}
+
 /// `impl FrameKinematics<N>` for the model.
 pub fn frames(model: &Model, g: &Graph, qs: &Quantities, ty: &TokenStream) -> TokenStream {
     let n = qs.dof;
@@ -53,23 +75,12 @@ pub fn frames(model: &Model, g: &Graph, qs: &Quantities, ty: &TokenStream) -> To
         let mut roots: Vec<Id> = f.rotation.iter().flatten().copied().collect();
         roots.extend(f.position);
         let (stmts, outs, _) = straight(model, g, &roots, &["q"], quote!(&self.params));
-        let mut writes = Vec::new();
-        for (idx, o) in outs.iter().enumerate() {
-            if idx < 9 {
-                let (r, c) = (lit(idx / 3), lit(idx % 3));
-                writes.push(quote!(rotation[(#r, #c)] = #o;));
-            } else {
-                let r = lit(idx - 9);
-                writes.push(quote!(position[#r] = #o;));
-            }
-        }
+        let mut writes = matrix_writes(&quote!(rotation), &outs[..9], 3);
+        writes.extend(vector_writes(&quote!(position), &outs[9..]));
         pose_arms.push(quote!(#klit => { #stmts #(#writes)* Ok(()) }));
         let roots: Vec<Id> = f.jacobian.iter().flatten().copied().collect();
         let (stmts, outs, _) = straight(model, g, &roots, &["q"], quote!(&self.params));
-        let writes = outs.iter().enumerate().map(|(idx, o)| {
-            let (r, c) = (lit(idx / n), lit(idx % n));
-            quote!(out[(#r, #c)] = #o;)
-        });
+        let writes = matrix_writes(&quote!(out), &outs, n);
         jac_arms.push(quote!(#klit => { #stmts #(#writes)* Ok(()) }));
     }
     quote! {
@@ -142,29 +153,12 @@ pub fn tasks(
         stats.push((format!("{name}_jacobian"), st_jac));
         stats.push((format!("{name}_jacobian_dot_qd"), st_jdq));
 
-        let vec_writes = |outs: &[TokenStream]| -> Vec<TokenStream> {
-            outs.iter()
-                .enumerate()
-                .map(|(i, o)| {
-                    let i = lit(i);
-                    quote!(out[#i] = #o;)
-                })
-                .collect()
-        };
-        let mat_writes = |outs: &[TokenStream]| -> Vec<TokenStream> {
-            outs.iter()
-                .enumerate()
-                .map(|(idx, o)| {
-                    let (r, c) = (lit(idx / n), lit(idx % n));
-                    quote!(out[(#r, #c)] = #o;)
-                })
-                .collect()
-        };
+        let out = quote!(out);
         let (w_val, w_jac, w_jd, w_jdq) = (
-            vec_writes(&o_val),
-            mat_writes(&o_jac),
-            mat_writes(&o_jd),
-            vec_writes(&o_jdq),
+            vector_writes(&out, &o_val),
+            matrix_writes(&out, &o_jac, n),
+            matrix_writes(&out, &o_jd, n),
+            vector_writes(&out, &o_jdq),
         );
         let accessor = format_ident!("{}", t.name);
         let accessor_doc = format!(" The task map `{name}`.");
@@ -250,24 +244,9 @@ pub fn constraints(
     stats.push(("constraint".to_string(), st_phi));
     stats.push(("constraint_jacobian".to_string(), st_jac));
     stats.push(("constraint_bias".to_string(), st_b));
-    let vec_w = |outs: &[TokenStream]| -> Vec<TokenStream> {
-        outs.iter()
-            .enumerate()
-            .map(|(i, o)| {
-                let i = lit(i);
-                quote!(out[#i] = #o;)
-            })
-            .collect()
-    };
-    let mat_w: Vec<TokenStream> = o_jac
-        .iter()
-        .enumerate()
-        .map(|(idx, o)| {
-            let (r, c) = (lit(idx / n), lit(idx % n));
-            quote!(out[(#r, #c)] = #o;)
-        })
-        .collect();
-    let (w_phi, w_b) = (vec_w(&o_phi), vec_w(&o_b));
+    let out = quote!(out);
+    let mat_w = matrix_writes(&out, &o_jac, n);
+    let (w_phi, w_b) = (vector_writes(&out, &o_phi), vector_writes(&out, &o_b));
     let independent = cq.independent.iter().map(|&i| lit(i));
     let n_stages = lit(cq.closed_form.len());
     let mut stage_arms = Vec::new();
@@ -292,14 +271,7 @@ pub fn constraints(
     let actuated = cq.actuated.iter().map(|&i| lit(i));
     let (s_qa, o_qa, st_qa) = straight(model, g, &cq.applied, &["q", "qd"], quote!(&self.params));
     stats.push(("applied_forces".to_string(), st_qa));
-    let w_qa: Vec<TokenStream> = o_qa
-        .iter()
-        .enumerate()
-        .map(|(i, o)| {
-            let i = lit(i);
-            quote!(out[#i] = #o;)
-        })
-        .collect();
+    let w_qa = vector_writes(&out, &o_qa);
     let d = cq.independent.len();
     let dlit = lit(d);
     let lmap: Vec<Id> = cq.reduced_map.iter().flatten().copied().collect();
@@ -311,16 +283,8 @@ pub fn constraints(
     roots.extend([cq.det, cq.det_scale]);
     let (s_ld, o_ld, _) = straight(model, g, &roots, &["q", "qd"], quote!(&self.params));
     stats.push(("reduced_map".to_string(), st_l));
-    let writes = |outs: &[TokenStream]| -> Vec<TokenStream> {
-        outs[..outs.len() - 2]
-            .iter()
-            .enumerate()
-            .map(|(idx, o)| {
-                let (r, c) = (lit(idx / d), lit(idx % d));
-                quote!(out[(#r, #c)] = #o;)
-            })
-            .collect()
-    };
+    // The last two outputs are `det Φ_p` and its scale, for the check.
+    let writes = |outs: &[TokenStream]| matrix_writes(&out, &outs[..outs.len() - 2], d);
     let check = |outs: &[TokenStream]| -> TokenStream {
         let (det, scale) = (&outs[outs.len() - 2], &outs[outs.len() - 1]);
         quote! {
@@ -339,19 +303,10 @@ pub fn constraints(
     let (s_rd, o_rd, st_rd) = straight(model, g, &roots, &["q", "qd"], quote!(&self.params));
     stats.push(("reduced_dynamics".to_string(), st_rd));
     let c_rd = check(&o_rd);
-    let mut w_rd = Vec::new();
-    for (idx, o) in o_rd[..d * d].iter().enumerate() {
-        let (r, c) = (lit(idx / d), lit(idx % d));
-        w_rd.push(quote!(a[(#r, #c)] = #o;));
-    }
-    for (idx, o) in o_rd[d * d..d * d + n * d].iter().enumerate() {
-        let (r, c) = (lit(idx / d), lit(idx % d));
-        w_rd.push(quote!(n1[(#r, #c)] = #o;));
-    }
-    for (idx, o) in o_rd[d * d + n * d..d * d + n * d + d].iter().enumerate() {
-        let r = lit(idx);
-        w_rd.push(quote!(lg[#r] = #o;));
-    }
+    let (nd, dd) = (n * d, d * d);
+    let mut w_rd = matrix_writes(&quote!(a), &o_rd[..dd], d);
+    w_rd.extend(matrix_writes(&quote!(n1), &o_rd[dd..dd + nd], d));
+    w_rd.extend(vector_writes(&quote!(lg), &o_rd[dd + nd..dd + nd + d]));
     let mut output_fns = Vec::new();
     let mut output_names = Vec::new();
     for (name, y, rate) in &cq.outputs {

@@ -990,43 +990,8 @@ fn lower_mechanism(
             });
         }
     }
-    let mut actuated = Vec::new();
-    match &f.actuated {
-        None => actuated.extend(0..n),
-        Some(list) => {
-            for (i, name) in list.iter().enumerate() {
-                match coordinates.iter().position(|c| c == name) {
-                    Some(k) if !actuated.contains(&k) => actuated.push(k),
-                    _ => cx.report(
-                        Diagnostic::error(
-                            "E0071",
-                            format!("`{name}` is not a coordinate (or is listed twice)"),
-                        )
-                        .at(format!("actuated[{i}]"))
-                        .label("not an actuated coordinate"),
-                    ),
-                }
-            }
-        }
-    }
-    let mut outputs = Vec::new();
-    for (name, raw) in &f.outputs.0 {
-        let path = format!("outputs.{name}");
-        if !is_identifier(name) {
-            cx.report(
-                Diagnostic::error(
-                    "E0041",
-                    format!("output name `{name}` is not a valid identifier"),
-                )
-                .at(&path)
-                .located(cx.locator.key(source, &path))
-                .label("not a snake_case identifier"),
-            );
-        }
-        if let Some(e) = cx.expr_with(raw, &path, &coordinates) {
-            outputs.push((name.clone(), e));
-        }
-    }
+    let actuated = lower_actuated(&mut cx, f, &coordinates, "coordinate");
+    let outputs = lower_outputs(&mut cx, f, &coordinates);
     let mut diagnostics = cx.diags;
     diagnostics.sort_by_key(|d| d.location.as_ref().map(|l| (l.line, l.column)));
     let report = Report {
@@ -1323,6 +1288,62 @@ fn lower_rotation_matrix(
         return None;
     }
     Some(Rotation::Matrix(Box::new(r)))
+}
+
+/// The actuated coordinates (all when `actuated` is absent); an unknown or repeated name is
+/// reported (E0071). `noun` names what the coordinates are in the file.
+fn lower_actuated(
+    cx: &mut Ctx<'_>,
+    f: &ast::ModelFile,
+    coordinates: &[String],
+    noun: &str,
+) -> Vec<usize> {
+    let Some(list) = &f.actuated else {
+        return (0..coordinates.len()).collect();
+    };
+    let mut actuated = Vec::new();
+    for (i, name) in list.iter().enumerate() {
+        match coordinates.iter().position(|c| c == name) {
+            Some(k) if !actuated.contains(&k) => actuated.push(k),
+            _ => cx.report(
+                Diagnostic::error(
+                    "E0071",
+                    format!("`{name}` is not a {noun} (or is listed twice)"),
+                )
+                .at(format!("actuated[{i}]"))
+                .label("not an actuated coordinate"),
+            ),
+        }
+    }
+    actuated
+}
+
+/// The named outputs, expressions of the coordinates; their names become methods (E0041).
+fn lower_outputs(
+    cx: &mut Ctx<'_>,
+    f: &ast::ModelFile,
+    coordinates: &[String],
+) -> Vec<(String, Expr)> {
+    let mut outputs = Vec::new();
+    for (name, raw) in &f.outputs.0 {
+        let path = format!("outputs.{name}");
+        if !is_identifier(name) {
+            let loc = cx.locator.key(cx.source, &path);
+            cx.report(
+                Diagnostic::error(
+                    "E0041",
+                    format!("output name `{name}` is not a valid identifier"),
+                )
+                .at(&path)
+                .located(loc)
+                .label("not a snake_case identifier"),
+            );
+        }
+        if let Some(e) = cx.expr_with(raw, &path, coordinates) {
+            outputs.push((name.clone(), e));
+        }
+    }
+    outputs
 }
 
 /// The positions of the independent coordinates among `coordinates`; an unknown or repeated
@@ -1829,31 +1850,8 @@ fn lower_tree_closure(
             loops.push(PointLoop { a, b, axes });
         }
     }
-    let mut outputs = Vec::new();
-    for (name, raw) in &f.outputs.0 {
-        if let Some(e) = cx.expr_with(raw, &format!("outputs.{name}"), &coordinates) {
-            outputs.push((name.clone(), e));
-        }
-    }
-    let mut actuated = Vec::new();
-    match &f.actuated {
-        None => actuated.extend(0..n),
-        Some(list) => {
-            for (i, name) in list.iter().enumerate() {
-                match coordinates.iter().position(|c| c == name) {
-                    Some(k) if !actuated.contains(&k) => actuated.push(k),
-                    _ => cx.report(
-                        Diagnostic::error(
-                            "E0071",
-                            format!("`{name}` is not a joint (or is listed twice)"),
-                        )
-                        .at(format!("actuated[{i}]"))
-                        .label("not an actuated coordinate"),
-                    ),
-                }
-            }
-        }
-    }
+    let outputs = lower_outputs(cx, f, &coordinates);
+    let actuated = lower_actuated(cx, f, &coordinates, "joint");
     Some(Mechanism {
         coordinates,
         independent,

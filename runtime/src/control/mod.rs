@@ -78,6 +78,18 @@ impl ArrayString {
     }
 }
 
+/// Logs `prefix1 … prefixK` for the entries of `v` (up to twelve).
+pub(crate) fn log_vector<const K: usize>(
+    sink: &mut dyn FnMut(&str, f64),
+    prefix: &str,
+    v: &SVector<f64, K>,
+) {
+    let mut name = ArrayString::default();
+    for i in 0..K.min(DIGITS.len()) {
+        sink(name.set(prefix, DIGITS[i]), v[i]);
+    }
+}
+
 /// Logs the triangle of a factor that can be non-zero (`Phi11`, `Phi12`, …): the lower one for
 /// `Φ_Q` (elimination from the tip), the upper one otherwise, so the columns never change.
 pub(crate) fn log_factor<const N: usize>(

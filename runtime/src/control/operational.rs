@@ -285,9 +285,7 @@ where
         use super::DIGITS;
         let d = &self.last;
         let mut name = super::ArrayString::default();
-        for i in 0..M.min(DIGITS.len()) {
-            sink(name.set("ex", DIGITS[i]), d.e[i]);
-        }
+        super::log_vector(sink, "ex", &d.e);
         let pivot = if self.law == Law::Nqv { "D" } else { "N" };
         for i in 0..N.min(DIGITS.len()) {
             for (prefix, v) in [

@@ -10,7 +10,7 @@
 //! are positive, not the relative rank test `project` applies to `A_n`.
 
 use super::finite;
-use super::projector::inertia_inverse;
+use super::projector::complete;
 use crate::control::ControlError;
 use crate::factor::Ldlt;
 use nalgebra::SMatrix;
@@ -89,23 +89,16 @@ pub fn project_with_factor<const N: usize, const P: usize>(
             z[(i, c)] = v;
         }
     }
-    let a_inv_phi_t = z;
-    let inertia = inertia_inverse(&omega).map_err(|e| match e {
-        ControlError::NonFinite => ControlError::NonFinite,
-        _ => ControlError::Singular,
-    })?;
-    let inverse = a_inv_phi_t * inertia;
-    let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
-    if finite(&inertia) && finite(&null_space) {
-        Ok(TaskProjection {
-            omega,
-            inertia,
-            inverse,
-            null_space,
-        })
-    } else {
-        Err(ControlError::NonFinite)
+    if !finite(&omega) {
+        return Err(ControlError::NonFinite);
     }
+    let (inertia, inverse, null_space) = complete(&omega, &z, phi)?;
+    Ok(TaskProjection {
+        omega,
+        inertia,
+        inverse,
+        null_space,
+    })
 }
 
 #[cfg(test)]
@@ -114,19 +107,7 @@ mod tests {
     use super::*;
     use nalgebra::SVector;
 
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-        fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C> {
-            SMatrix::from_fn(|_, _| self.next())
-        }
-    }
+    use crate::smc::test_rng::Lcg;
 
     /// A random `L N Lᵀ` with positive `N` and the matrix it factors.
     fn factor<const N: usize>(rng: &mut Lcg) -> (Ldlt<N>, SMatrix<f64, N, N>) {

@@ -15,6 +15,7 @@ use super::configuration::TaskStep;
 use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::projected::ProjectedTask;
+use super::projector::inertia_inverse;
 use super::{checked, finite, InvalidGain};
 use crate::control::ControlError;
 use nalgebra::{SMatrix, SVector};
@@ -119,12 +120,18 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
         let sigma_x = self.motion_rows * sigma;
         let sigma_f = self.force_rows * sigma + self.h.component_mul(lambda_f);
         let zero = SVector::zeros();
-        let (tx, _) =
-            self.motion
-                .step_sigma(dt, a_n, &(self.motion_rows * jacobian), &sigma_x, &zero)?;
+        // One inverse of A_n for both blocks.
+        let a_inv = inertia_inverse(a_n)?;
+        let (tx, _) = self.motion.step_sigma_inv(
+            dt,
+            a_inv,
+            &(self.motion_rows * jacobian),
+            &sigma_x,
+            &zero,
+        )?;
         let (tf, _) =
             self.force
-                .step_sigma(dt, a_n, &(self.force_rows * jacobian), &sigma_f, &zero)?;
+                .step_sigma_inv(dt, a_inv, &(self.force_rows * jacobian), &sigma_f, &zero)?;
         checked(tx + tf)
     }
 

@@ -50,6 +50,31 @@ pub mod projected;
 pub mod projector;
 pub mod reproduction;
 
+/// A small deterministic generator for the unit tests (the runtime has no test dependencies).
+#[cfg(test)]
+pub(crate) mod test_rng {
+    use nalgebra::SMatrix;
+
+    pub(crate) struct Lcg(pub(crate) u64);
+
+    impl Lcg {
+        pub(crate) fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+        pub(crate) fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C> {
+            SMatrix::from_fn(|_, _| self.next())
+        }
+        pub(crate) fn spd<const N: usize>(&mut self) -> SMatrix<f64, N, N> {
+            let b = self.matrix::<N, N>();
+            b * b.transpose() + SMatrix::identity() * 0.1
+        }
+    }
+}
+
 pub use bilateral::{BilateralManifold, BilateralTask, Motion, SpringDamper};
 pub use configuration::ConfigurationTask;
 pub use constraint::{AffineTaskConstraint, TaskConstraint};
@@ -92,15 +117,4 @@ pub(crate) fn checked<const R: usize>(
     }
 }
 
-/// Logs `prefix1 … prefixK` for the entries of `v` (up to twelve).
-pub(crate) fn log_vector<const K: usize>(
-    sink: &mut dyn FnMut(&str, f64),
-    prefix: &str,
-    v: &SVector<f64, K>,
-) {
-    use crate::control::DIGITS;
-    let mut name = crate::control::ArrayString::default();
-    for i in 0..K.min(DIGITS.len()) {
-        sink(name.set(prefix, DIGITS[i]), v[i]);
-    }
-}
+pub(crate) use crate::control::log_vector;

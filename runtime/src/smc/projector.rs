@@ -149,18 +149,29 @@ pub fn project_with_inverse<const N: usize, const P: usize>(
     let a_inv_phi_t = a_inv * phi.transpose();
     let omega = phi * a_inv_phi_t;
     let omega = (omega + omega.transpose()) * 0.5;
-    let inertia = ldlt_inverse(&omega).map_err(|_| ControlError::Singular)?;
-    let inverse = a_inv_phi_t * inertia;
-    let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
-    let p = Projection {
+    let (inertia, inverse, null_space) = complete(&omega, &a_inv_phi_t, phi)?;
+    Ok(Projection {
         a_inv,
         omega,
         inertia,
         inverse,
         null_space,
-    };
-    if finite(&p.inertia) && finite(&p.null_space) {
-        Ok(p)
+    })
+}
+
+/// The rest of the projection from the symmetric `Ω = Φ A⁻¹ Φᵀ` and `A⁻¹Φᵀ`, however they were
+/// formed: `M_φ = Ω⁻¹`, `Φ^# = A⁻¹Φᵀ M_φ`, `Γ = I − Φ^# Φ`.
+#[allow(clippy::type_complexity)]
+pub(crate) fn complete<const N: usize, const P: usize>(
+    omega: &SMatrix<f64, P, P>,
+    a_inv_phi_t: &SMatrix<f64, N, P>,
+    phi: &SMatrix<f64, P, N>,
+) -> Result<(SMatrix<f64, P, P>, SMatrix<f64, N, P>, SMatrix<f64, N, N>), ControlError> {
+    let inertia = ldlt_inverse(omega).map_err(|_| ControlError::Singular)?;
+    let inverse = a_inv_phi_t * inertia;
+    let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
+    if finite(&inertia) && finite(&null_space) {
+        Ok((inertia, inverse, null_space))
     } else {
         Err(ControlError::NonFinite)
     }
@@ -170,24 +181,7 @@ pub fn project_with_inverse<const N: usize, const P: usize>(
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (the runtime has no test dependencies).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-        fn matrix<const R: usize, const C: usize>(&mut self) -> SMatrix<f64, R, C> {
-            SMatrix::from_fn(|_, _| self.next())
-        }
-        fn spd<const N: usize>(&mut self) -> SMatrix<f64, N, N> {
-            let b = self.matrix::<N, N>();
-            b * b.transpose() + SMatrix::identity() * 0.1
-        }
-    }
+    use crate::smc::test_rng::Lcg;
 
     fn identities<const N: usize, const P: usize>(rng: &mut Lcg) {
         for _ in 0..200 {
