@@ -216,8 +216,13 @@ where
     -(model.constraint_jacobian(q).transpose() * lambda)
 }
 
-/// The first non-positive pivot of `M = L D Lᵀ` (for the error report of a failed Cholesky).
+/// The first non-positive pivot of `M = L D Lᵀ` (for the error report of a failed Cholesky); a
+/// NaN or infinite `M` (e.g. from a non-finite state) is [`ControlError::NonFinite`], never a
+/// bad pivot.
 pub(crate) fn first_bad_pivot<const N: usize>(m: &SMatrix<f64, N, N>) -> ControlError {
+    if m.iter().any(|x| !x.is_finite()) {
+        return ControlError::NonFinite;
+    }
     let mut l = SMatrix::<f64, N, N>::identity();
     let mut d = SVector::<f64, N>::zeros();
     for j in 0..N {
@@ -236,8 +241,27 @@ pub(crate) fn first_bad_pivot<const N: usize>(m: &SMatrix<f64, N, N>) -> Control
     ControlError::NonFinite
 }
 
+/// The longest fixed integration step the runtime accepts, in seconds ([`rk4_step`], the
+/// fixed-step simulators of [`crate::sim`]). Fixed-step RK4 of a mechanism needs steps well
+/// below its fastest time constant (milliseconds for the bundled robots); a step of seconds is
+/// a unit slip or a corrupted input, and its result would be finite nonsense or overflow.
+pub const MAX_FIXED_STEP: f64 = 1.0;
+
+/// Whether `dt` is a valid fixed step: finite, positive and at most [`MAX_FIXED_STEP`]
+/// (subnormal steps are valid; the step count they imply is checked by the simulators).
+#[must_use]
+pub(crate) fn valid_fixed_step(dt: f64) -> bool {
+    dt > 0.0 && dt <= MAX_FIXED_STEP
+}
+
 /// One fixed RK4 step of the constrained motion under a generalized force `u` held over the
 /// step (a sampled-data controller), with Baumgarte stabilisation `stab`.
+///
+/// # Errors
+/// [`ControlError::InvalidStep`] unless `0 < dt ≤ MAX_FIXED_STEP` (NaN included), checked
+/// first; [`ControlError::NonFinite`] for a non-finite state, force or result;
+/// [`ControlError::NotPositiveDefinite`] for an indefinite `M` and [`ControlError::Singular`]
+/// at a dead point, from [`forward_dynamics`] at any stage.
 pub fn rk4_step<const N: usize, const K: usize, M>(
     model: &M,
     q: &SVector<f64, N>,
@@ -249,6 +273,13 @@ pub fn rk4_step<const N: usize, const K: usize, M>(
 where
     M: Dynamics<N> + Constraints<N, K>,
 {
+    if !valid_fixed_step(dt) {
+        return Err(ControlError::InvalidStep { dt });
+    }
+    let all_finite = |v: &SVector<f64, N>| v.iter().all(|x| x.is_finite());
+    if !(all_finite(q) && all_finite(qd) && all_finite(u)) {
+        return Err(ControlError::NonFinite);
+    }
     let acc =
         |q: &SVector<f64, N>, qd: &SVector<f64, N>| -> Result<SVector<f64, N>, ControlError> {
             Ok(forward_dynamics::<N, K, M>(model, q, qd, u, stab)?.qdd)
@@ -263,15 +294,23 @@ where
         acc(&(q + k2.0 * (dt / 2.0)), &(qd + k2.1 * (dt / 2.0)))?,
     );
     let k4 = (qd + k3.1 * dt, acc(&(q + k3.0 * dt), &(qd + k3.1 * dt))?);
-    Ok((
-        q + (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (dt / 6.0),
-        qd + (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0),
-    ))
+    let q_new = q + (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (dt / 6.0);
+    let qd_new = qd + (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0);
+    if !(all_finite(&q_new) && all_finite(&qd_new)) {
+        return Err(ControlError::NonFinite);
+    }
+    Ok((q_new, qd_new))
 }
 
 /// Newton's method on `Φ(Q) = 0` for the dependent coordinates, the independent ones held:
-/// `p = σ(q)` from the guess in `q`. Also the projection of a drifted state back onto the
-/// position manifold. Errors: a singular `Φ_p` (dead point) or no convergence.
+/// `p = σ(q)` from the guess in `q`, until `max |Φ| ≤ tol` within `max_iter` iterations. Also
+/// the projection of a drifted state back onto the position manifold.
+///
+/// # Errors
+/// [`ControlError::InvalidTolerance`] unless `tol` is finite and `≥ 0` (checked first);
+/// [`ControlError::NonFinite`] for a non-finite guess or iterate;
+/// [`ControlError::Singular`] at a dead point (`Φ_p` singular);
+/// [`ControlError::NoConvergence`] if `max_iter` iterations do not reach `tol`.
 pub fn solve_dependent<const N: usize, const K: usize, M>(
     model: &M,
     q: &SVector<f64, N>,
@@ -293,9 +332,18 @@ where
         }
         d
     };
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(ControlError::InvalidTolerance { tol });
+    }
+    if !q.iter().all(|x| x.is_finite()) {
+        return Err(ControlError::NonFinite);
+    }
     let mut q = *q;
     for _ in 0..max_iter {
         let phi = model.constraint(&q);
+        if !phi.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NonFinite);
+        }
         if phi.amax() <= tol {
             return Ok(q);
         }
@@ -313,8 +361,14 @@ where
             return Err(ControlError::NonFinite);
         }
     }
-    // No convergence: report the residual as a non-finite/singular outcome.
-    Err(ControlError::Singular)
+    let residual = model.constraint(&q).amax();
+    if residual <= tol {
+        return Ok(q);
+    }
+    Err(ControlError::NoConvergence {
+        residual,
+        iterations: max_iter,
+    })
 }
 
 /// Removes the velocity component that violates `Φ_Q Q̇ = 0`, in the kinetic-energy metric:

@@ -68,6 +68,10 @@ pub enum TrajectoryError {
         /// Index of the first offending knot.
         index: usize,
     },
+    /// A duration or knot interval too short for the motion (or a time span too long for
+    /// `f64`): a sample's position, velocity or acceleration, or the end time, would overflow
+    /// to infinity or NaN.
+    Overflow,
 }
 
 impl fmt::Display for TrajectoryError {
@@ -82,6 +86,11 @@ impl fmt::Display for TrajectoryError {
                 f,
                 "knot times must be strictly increasing, but knot {index} is not after knot {}",
                 index - 1
+            ),
+            TrajectoryError::Overflow => write!(
+                f,
+                "the trajectory's time span is too short (or too long) for its motion: its \
+                 velocity or acceleration would overflow"
             ),
         }
     }
@@ -114,8 +123,10 @@ impl<const N: usize> Quintic<N> {
     /// A move from `start` (at `t = 0`) to `goal` (at `t = duration`).
     ///
     /// # Errors
+    /// [`TrajectoryError::NonFinite`] if any input is NaN or infinite;
     /// [`TrajectoryError::NonPositiveDuration`] unless `duration > 0`;
-    /// [`TrajectoryError::NonFinite`] if any input is NaN or infinite.
+    /// [`TrajectoryError::Overflow`] if the end time, `q_f − q_i`, the peak velocity or the
+    /// peak acceleration overflows (e.g. a subnormal `duration`: `1/t_f²` is infinite).
     pub fn new(
         start: SVector<f64, N>,
         goal: SVector<f64, N>,
@@ -137,8 +148,17 @@ impl<const N: usize> Quintic<N> {
         if !(t0.is_finite() && duration.is_finite() && all_finite(&start) && all_finite(&goal)) {
             return Err(TrajectoryError::NonFinite);
         }
-        if duration <= 0.0 || !(t0 + duration).is_finite() {
+        if duration <= 0.0 {
             return Err(TrajectoryError::NonPositiveDuration);
+        }
+        // Every sample is bounded by these (|s'| ≤ 1.875, |s''| ≤ 10/√3 < 6).
+        let inv = 1.0 / duration;
+        let distance = (goal - start).amax();
+        if !((t0 + duration).is_finite()
+            && (inv * inv).is_finite()
+            && (distance * 6.0 * inv * inv).is_finite())
+        {
+            return Err(TrajectoryError::Overflow);
         }
         Ok(Self {
             start,
@@ -238,7 +258,10 @@ impl<const N: usize, const K: usize> Polynomial<N, K> {
     ///
     /// # Errors
     /// [`TrajectoryError::NonFinite`] for a non-finite input;
-    /// [`TrajectoryError::NonPositiveDuration`] unless `t1 > t0`.
+    /// [`TrajectoryError::NonPositiveDuration`] unless `t1 > t0`;
+    /// [`TrajectoryError::Overflow`] if `t1 − t0` overflows or the polynomial's value, velocity
+    /// or acceleration can overflow on `[t0, t1]` (bounded by `Σ |c_k| (t1 − t0)^k` and its
+    /// derivatives). Extrapolated values outside the interval are not bounded.
     pub fn new(t0: f64, t1: f64, coefficients: [[f64; K]; N]) -> Result<Self, TrajectoryError> {
         if !(t0.is_finite() && t1.is_finite())
             || coefficients.iter().flatten().any(|c| !c.is_finite())
@@ -247,6 +270,20 @@ impl<const N: usize, const K: usize> Polynomial<N, K> {
         }
         if t1 <= t0 {
             return Err(TrajectoryError::NonPositiveDuration);
+        }
+        let span = t1 - t0;
+        let bounded = coefficients.iter().all(|c| {
+            // Horner on |c| at the far end bounds |p|, |p'| and |p''| over the interval.
+            let (mut p, mut dp, mut ddp) = (0.0_f64, 0.0_f64, 0.0_f64);
+            for k in (0..K).rev() {
+                ddp = ddp * span + dp;
+                dp = dp * span + p;
+                p = p * span + c[k].abs();
+            }
+            p.is_finite() && dp.is_finite() && (2.0 * ddp).is_finite()
+        });
+        if !(span.is_finite() && bounded) {
+            return Err(TrajectoryError::Overflow);
         }
         Ok(Self {
             coefficients,
@@ -339,7 +376,9 @@ impl<const N: usize, const K: usize> CubicSpline<N, K> {
     ///
     /// # Errors
     /// [`TrajectoryError::TooFewKnots`] if `K < 2`, [`TrajectoryError::KnotsNotIncreasing`],
-    /// [`TrajectoryError::NonFinite`].
+    /// [`TrajectoryError::NonFinite`], and [`TrajectoryError::Overflow`] if a knot interval is
+    /// too short (or too long) for the motion: an interval, its reciprocal, a slope or a knot
+    /// acceleration overflows.
     pub fn new(times: [f64; K], positions: [SVector<f64, N>; K]) -> Result<Self, TrajectoryError> {
         Self::with_end_velocities(times, positions, SVector::zeros(), SVector::zeros())
     }
@@ -373,6 +412,13 @@ impl<const N: usize, const K: usize> CubicSpline<N, K> {
         let mut h = [0.0; K];
         for i in 0..K - 1 {
             h[i] = times[i + 1] - times[i];
+            let slope = (positions[i + 1] - positions[i]).amax() / h[i];
+            let scale = positions[i].amax().max(positions[i + 1].amax()) / h[i];
+            if !(h[i].is_finite() && (1.0 / (6.0 * h[i])).is_finite())
+                || !(slope.is_finite() && scale.is_finite())
+            {
+                return Err(TrajectoryError::Overflow);
+            }
         }
         let n = K - 1;
         let mut accelerations = [SVector::<f64, N>::zeros(); K];
@@ -420,6 +466,9 @@ impl<const N: usize, const K: usize> CubicSpline<N, K> {
                 d[i] -= c_prime[i] * d[i + 1];
                 accelerations[i][j] = d[i];
             }
+        }
+        if !accelerations.iter().all(all_finite) {
+            return Err(TrajectoryError::Overflow);
         }
         Ok(Self {
             times,

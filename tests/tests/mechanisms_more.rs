@@ -363,7 +363,10 @@ fn dae_simulation_monitors_and_controls_drift() {
         ..QuickReturnParams::default()
     });
     let r = simulate_constrained::<3, 2, _>(&bad, &mut passive, q0, qd0, 0.1, &coarse);
-    assert!(r.is_err());
+    assert_eq!(
+        r.unwrap_err(),
+        iqv_runtime::sim::SimError::NotPositiveDefinite { t: 0.0 }
+    );
 }
 
 #[test]

@@ -930,13 +930,13 @@ fn controller_failures_are_error_values() {
         "{err:?}"
     );
     // Bad arguments.
-    assert!(matches!(
+    assert_eq!(
         simulate_rk4(&plant, &mut ZeroTorque, z, z, 1.0, 0.0, 0.0),
-        Err(SimError::InvalidArgument(_))
-    ));
+        Err(SimError::InvalidStep { dt: 0.0 })
+    );
     assert!(matches!(
         simulate_rk4(&plant, &mut ZeroTorque, z, z, f64::NAN, 0.01, 0.0),
-        Err(SimError::InvalidArgument(_))
+        Err(SimError::InvalidHorizon { t_end }) if t_end.is_nan()
     ));
     assert_eq!(
         simulate_rk4(
@@ -968,7 +968,7 @@ fn controller_failures_are_error_values() {
     )
     .unwrap_err();
     assert!(
-        matches!(err, SimError::TooManySteps { steps: 5, .. }),
+        matches!(err, SimError::StepBudgetExceeded { steps: 5, .. }),
         "{err:?}"
     );
 }

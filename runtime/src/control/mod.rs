@@ -18,6 +18,26 @@ pub enum ControlError {
     Singular,
     /// An input or intermediate quantity was NaN or infinite.
     NonFinite,
+    /// A sample time or integration step that is out of range: negative, NaN, infinite, or
+    /// zero or above [`MAX_FIXED_STEP`](crate::constrained::MAX_FIXED_STEP) where the function
+    /// says so. Never reported as any other variant.
+    InvalidStep {
+        /// The step.
+        dt: f64,
+    },
+    /// A convergence tolerance that is NaN, infinite or negative.
+    InvalidTolerance {
+        /// The tolerance.
+        tol: f64,
+    },
+    /// An iteration did not reach its tolerance within its iteration budget (the residual is
+    /// what was left; a budget of 0 iterations fails unless the start already meets it).
+    NoConvergence {
+        /// The last residual (`max |Φ|` for [`crate::constrained::solve_dependent`]).
+        residual: f64,
+        /// The iteration budget.
+        iterations: usize,
+    },
 }
 
 impl fmt::Display for ControlError {
@@ -26,6 +46,20 @@ impl fmt::Display for ControlError {
             ControlError::NotPositiveDefinite(e) => e.fmt(f),
             ControlError::Singular => write!(f, "a matrix to be inverted is singular"),
             ControlError::NonFinite => write!(f, "a non-finite value (NaN or infinity) occurred"),
+            ControlError::InvalidStep { dt } => write!(
+                f,
+                "invalid step or sample time dt = {dt:e}: it must be finite and in range"
+            ),
+            ControlError::InvalidTolerance { tol } => {
+                write!(f, "invalid tolerance {tol:e}: it must be finite and >= 0")
+            }
+            ControlError::NoConvergence {
+                residual,
+                iterations,
+            } => write!(
+                f,
+                "no convergence in {iterations} iterations (residual {residual:e})"
+            ),
         }
     }
 }

@@ -2,6 +2,11 @@
 //! drift control — Baumgarte stabilisation and/or projection onto the position and velocity
 //! constraint manifolds — and a drift monitor.
 
+use super::limits::{
+    check_budget, check_horizon, check_rows, check_step, DEFAULT_MAX_FIXED_STEPS,
+    DEFAULT_MAX_LOG_ROWS,
+};
+use super::{SimError, MAX_FIXED_STEP};
 use crate::constrained::{
     forward_dynamics, project_velocity, rk4_step, solve_dependent, Baumgarte, Constraints,
 };
@@ -17,14 +22,22 @@ pub type ControlLaw<'a, const N: usize> = dyn FnMut(f64, &SVector<f64, N>, &SVec
 /// Options of [`simulate_constrained`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DaeOptions {
-    /// Step (the controller's sample period: its input is held over each step).
+    /// Step (the controller's sample period: its input is held over each step): finite,
+    /// positive and at most [`MAX_FIXED_STEP`] ([`SimError::InvalidStep`]).
     pub dt: f64,
-    /// Log every this many steps (≥ 1); the first and last states are always logged.
+    /// Log every this many steps; `0` and `1` log every step. The first and last states are
+    /// always logged.
     pub log_every: usize,
     pub baumgarte: Baumgarte,
     /// Project positions (Newton on the dependent coordinates) and velocities back onto the
     /// manifold every this many steps (`0`: never).
     pub project_every: usize,
+    /// Step budget: a run of more than `max_steps` steps (`t_end / dt`) is refused up front
+    /// ([`SimError::StepBudgetExceeded`]). Default [`DEFAULT_MAX_FIXED_STEPS`].
+    pub max_steps: usize,
+    /// Row limit of the log: a run that would log more rows is refused up front
+    /// ([`SimError::LogTooLarge`]). Default [`DEFAULT_MAX_LOG_ROWS`].
+    pub max_log_rows: usize,
 }
 
 impl Default for DaeOptions {
@@ -34,6 +47,8 @@ impl Default for DaeOptions {
             log_every: 10,
             baumgarte: Baumgarte::default(),
             project_every: 0,
+            max_steps: DEFAULT_MAX_FIXED_STEPS,
+            max_log_rows: DEFAULT_MAX_LOG_ROWS,
         }
     }
 }
@@ -53,9 +68,49 @@ pub struct DaeLog<const N: usize, const K: usize> {
     pub max_velocity_drift: f64,
 }
 
+impl<const N: usize, const K: usize> DaeLog<N, K> {
+    fn with_capacity(rows: usize) -> Self {
+        DaeLog {
+            t: Vec::with_capacity(rows),
+            q: Vec::with_capacity(rows),
+            qd: Vec::with_capacity(rows),
+            u: Vec::with_capacity(rows),
+            lambda: Vec::with_capacity(rows),
+            drift: Vec::with_capacity(rows),
+            max_position_drift: 0.0,
+            max_velocity_drift: 0.0,
+        }
+    }
+}
+
+/// A failure of the constrained dynamics at time `t` as a [`SimError`]: a bad inertia matrix and
+/// a non-finite value keep their own variants, a dead point or a failed projection is
+/// [`SimError::Constraint`], an invalid step [`SimError::InvalidStep`].
+fn at(t: f64, error: ControlError) -> SimError {
+    match error {
+        ControlError::NotPositiveDefinite(_) => SimError::NotPositiveDefinite { t },
+        ControlError::NonFinite => SimError::NonFinite { t },
+        ControlError::InvalidStep { dt } => SimError::InvalidStep { dt },
+        ControlError::Singular
+        | ControlError::InvalidTolerance { .. }
+        | ControlError::NoConvergence { .. } => SimError::Constraint { t, error },
+    }
+}
+
 /// Simulates `model` from `(q0, q̇0)` to `t_end` under `control(t, Q, Q̇) → U` plus the model's
-/// own applied forces `Q_A`. Errors (indefinite `M`, a dead point, a non-finite state) stop the
-/// run with the error value.
+/// own applied forces `Q_A`, with fixed RK4 steps of `dt` ([`rk4_step`]) held input, the last
+/// step shortened to end at `t_end`.
+///
+/// # Errors
+/// Before anything is integrated or allocated: [`SimError::InvalidStep`] unless
+/// `0 < dt ≤ MAX_FIXED_STEP`, [`SimError::InvalidHorizon`] unless `t_end` is finite and `≥ 0`,
+/// [`SimError::NonFinite`] at `t = 0` for a non-finite initial state,
+/// [`SimError::StepBudgetExceeded`] if `t_end / dt` is above `max_steps` and
+/// [`SimError::LogTooLarge`] if the log would have more than `max_log_rows` rows (the log
+/// reserves at most [`RESERVE_ROWS`](super::RESERVE_ROWS) rows up front). Then the run stops at
+/// the first error, with its time: [`SimError::Control`] (the control law),
+/// [`SimError::NotPositiveDefinite`], [`SimError::NonFinite`] (a non-finite input or state) and
+/// [`SimError::Constraint`] (a dead point, or a projection that does not converge).
 pub fn simulate_constrained<const N: usize, const K: usize, M>(
     model: &M,
     control: &mut ControlLaw<'_, N>,
@@ -63,27 +118,51 @@ pub fn simulate_constrained<const N: usize, const K: usize, M>(
     qd0: SVector<f64, N>,
     t_end: f64,
     opts: &DaeOptions,
-) -> Result<DaeLog<N, K>, ControlError>
+) -> Result<DaeLog<N, K>, SimError>
 where
     M: Dynamics<N> + Constraints<N, K>,
 {
-    if !(opts.dt > 0.0 && opts.dt.is_finite() && t_end.is_finite() && t_end >= 0.0) {
-        return Err(ControlError::NonFinite);
+    check_step(opts.dt)?;
+    check_horizon(t_end)?;
+    if !(q0.iter().chain(qd0.iter()).all(|x| x.is_finite())) {
+        return Err(SimError::NonFinite { t: 0.0 });
     }
-    let steps = (t_end / opts.dt).ceil() as usize;
+    // ceil(t_end / dt) steps, minus one if rounding put the start of the last step at t_end
+    // (every step then has a positive length).
+    let mut needed = (t_end / opts.dt).ceil();
+    if needed >= 1.0 && (needed - 1.0) * opts.dt >= t_end {
+        needed -= 1.0;
+    }
+    check_budget(needed, opts.max_steps, opts.dt, t_end)?;
+    // `needed ≤ max_steps` now, so it fits a `usize`.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let steps = needed as usize;
     let every = opts.log_every.max(1);
+    #[allow(clippy::cast_precision_loss)]
+    let rows = (needed / every as f64).floor() + 2.0;
+    #[allow(clippy::cast_precision_loss)]
+    let reserve = check_rows(rows, opts.max_log_rows, opts.dt * every as f64, t_end)?;
     let (mut q, mut qd) = (q0, qd0);
-    let mut log = DaeLog::default();
+    let mut log = DaeLog::with_capacity(reserve);
     for i in 0..=steps {
-        let t = (i as f64 * opts.dt).min(t_end);
-        let u = control(t, &q, &qd)?;
+        #[allow(clippy::cast_precision_loss)]
+        let t = if i == steps {
+            t_end
+        } else {
+            i as f64 * opts.dt
+        };
+        let u = control(t, &q, &qd).map_err(|error| SimError::Control { t, error })?;
         let force = u + model.applied_forces(&q, &qd);
+        if !force.iter().all(|x| x.is_finite()) {
+            return Err(SimError::NonFinite { t });
+        }
         let phi = model.constraint(&q).amax();
         let vel = (model.constraint_jacobian(&q) * qd).amax();
         log.max_position_drift = log.max_position_drift.max(phi);
         log.max_velocity_drift = log.max_velocity_drift.max(vel);
         if i % every == 0 || i == steps {
-            let acc = forward_dynamics::<N, K, M>(model, &q, &qd, &force, opts.baumgarte)?;
+            let acc = forward_dynamics::<N, K, M>(model, &q, &qd, &force, opts.baumgarte)
+                .map_err(|e| at(t, e))?;
             log.t.push(t);
             log.q.push(q);
             log.qd.push(qd);
@@ -94,11 +173,19 @@ where
         if i == steps {
             break;
         }
-        let dt = (t_end - t).min(opts.dt);
-        (q, qd) = rk4_step::<N, K, M>(model, &q, &qd, &force, dt, opts.baumgarte)?;
+        // The last step ends at t_end; it is positive (see `needed`) and exceeds `dt` by at
+        // most rounding, which the clamp keeps within the valid range.
+        let dt = if i + 1 == steps {
+            (t_end - t).min(MAX_FIXED_STEP)
+        } else {
+            opts.dt
+        };
+        (q, qd) = rk4_step::<N, K, M>(model, &q, &qd, &force, dt, opts.baumgarte)
+            .map_err(|e| at(t, e))?;
         if opts.project_every > 0 && (i + 1) % opts.project_every == 0 {
-            q = solve_dependent::<N, K, M>(model, &q, 1e-13, 20)?;
-            qd = project_velocity::<N, K, M>(model, &q, &qd)?;
+            let t1 = t + dt;
+            q = solve_dependent::<N, K, M>(model, &q, 1e-13, 20).map_err(|e| at(t1, e))?;
+            qd = project_velocity::<N, K, M>(model, &q, &qd).map_err(|e| at(t1, e))?;
         }
     }
     Ok(log)

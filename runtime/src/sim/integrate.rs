@@ -1,5 +1,9 @@
 //! Fixed-step RK4 and adaptive Dormand–Prince 5(4) integration of the closed loop.
 
+use super::limits::{
+    check_budget, check_horizon, check_log_interval, check_rows, check_step, fixed_step_count,
+    relative_step_floor, DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS,
+};
 use super::{Log, Plant, SimError};
 use crate::control::Controller;
 use crate::model::Dynamics;
@@ -40,12 +44,22 @@ pub type Channels<const N: usize> = dyn Fn(&Sample<'_, N>, &mut dyn FnMut(&str, 
 /// Options of [`simulate_rk4_with`].
 #[derive(Clone, Copy)]
 pub struct Rk4Options<'a, const N: usize> {
-    /// Step size (the controller's sample period under [`TorqueUpdate::ZeroOrderHold`]).
+    /// Step size (the controller's sample period under [`TorqueUpdate::ZeroOrderHold`]):
+    /// finite, positive and at most [`MAX_FIXED_STEP`](super::MAX_FIXED_STEP)
+    /// ([`SimError::InvalidStep`]).
     pub dt: f64,
     /// Log a row at the first step at or after every multiple of `log_every` (exactly at the
     /// multiples when `log_every` is a multiple of `dt`); `0` logs every step. The initial
-    /// and final states are always logged.
+    /// and final states are always logged. Finite and `≥ 0` ([`SimError::InvalidLogInterval`]).
     pub log_every: f64,
+    /// Step budget: a run of more than `max_steps` steps (`t_end / dt`) is refused up front
+    /// with [`SimError::StepBudgetExceeded`]. Default
+    /// [`DEFAULT_MAX_FIXED_STEPS`](super::DEFAULT_MAX_FIXED_STEPS).
+    pub max_steps: usize,
+    /// Row limit of the log: a log of more rows (known up front from `t_end`, `dt` and
+    /// `log_every`) is refused with [`SimError::LogTooLarge`]. Default
+    /// [`DEFAULT_MAX_LOG_ROWS`](super::DEFAULT_MAX_LOG_ROWS).
+    pub max_log_rows: usize,
     /// Held or per-stage torque.
     pub torque: TorqueUpdate,
     /// Extra log columns.
@@ -53,12 +67,15 @@ pub struct Rk4Options<'a, const N: usize> {
 }
 
 impl<const N: usize> Rk4Options<'_, N> {
-    /// Step `dt`, zero-order hold, logging every step, no user channels.
+    /// Step `dt`, zero-order hold, logging every step, no user channels, the default step
+    /// budget and log limit.
     #[must_use]
     pub fn new(dt: f64) -> Self {
         Self {
             dt,
             log_every: 0.0,
+            max_steps: DEFAULT_MAX_FIXED_STEPS,
+            max_log_rows: DEFAULT_MAX_LOG_ROWS,
             torque: TorqueUpdate::ZeroOrderHold,
             channels: None,
         }
@@ -70,6 +87,8 @@ impl<const N: usize> fmt::Debug for Rk4Options<'_, N> {
         f.debug_struct("Rk4Options")
             .field("dt", &self.dt)
             .field("log_every", &self.log_every)
+            .field("max_steps", &self.max_steps)
+            .field("max_log_rows", &self.max_log_rows)
             .field("torque", &self.torque)
             .field("channels", &self.channels.is_some())
             .finish()
@@ -77,26 +96,37 @@ impl<const N: usize> fmt::Debug for Rk4Options<'_, N> {
 }
 
 /// Options of [`simulate_rk45`]. `Default`: `rtol = 1e-6`, `atol = 1e-9`, automatic initial
-/// step, `h_min = 1e-12`, no maximum step, `max_steps = 1_000_000`, log every accepted step.
+/// step, `h_min = 1e-12`, no maximum step, `max_steps = 1_000_000`, log every accepted step,
+/// at most [`DEFAULT_MAX_LOG_ROWS`](super::DEFAULT_MAX_LOG_ROWS) rows.
 #[derive(Clone, Copy)]
 pub struct Rk45Options<'a, const N: usize> {
-    /// Relative tolerance.
+    /// Relative tolerance (with `atol`: finite, `≥ 0`, not both zero, else
+    /// [`SimError::InvalidTolerance`]).
     pub rtol: f64,
     /// Absolute tolerance (on positions in rad or m and velocities in rad/s or m/s alike).
     pub atol: f64,
     /// First step size; `0` chooses it automatically (Hairer–Nørsett–Wanner's estimate).
+    /// Finite and `≥ 0` ([`SimError::InvalidStepBounds`]).
     pub h_init: f64,
-    /// A rejected step that would shrink below `h_min` is a [`SimError::StepSizeUnderflow`]
-    /// (steps shortened only to land on a log time or `t_end` are exempt).
+    /// A rejected step that would shrink below `max(h_min, 10 ε |t|)` is a
+    /// [`SimError::StepSizeUnderflow`] (steps shortened only to land on a log time or `t_end`
+    /// are exempt). Finite, `≥ 0` and `≤ h_max`; `0` leaves only the relative floor, which
+    /// still guarantees that every step advances `t`.
     pub h_min: f64,
-    /// Largest step size.
+    /// Largest step size (`> 0`, `+∞` allowed).
     pub h_max: f64,
-    /// Limit on accepted plus rejected steps ([`SimError::TooManySteps`]).
+    /// Budget of accepted plus rejected steps ([`SimError::StepBudgetExceeded`]); a run that
+    /// needs more than `max_steps` steps even at `h_max` (or one per log time) is refused up
+    /// front.
     pub max_steps: usize,
     /// Log exactly at every multiple of `log_every` (the integrator shortens steps to land on
     /// them, without letting that shrink the following steps); `0` logs every accepted step.
-    /// The initial and final states are always logged.
+    /// The initial and final states are always logged. Finite and `≥ 0`
+    /// ([`SimError::InvalidLogInterval`]).
     pub log_every: f64,
+    /// Row limit of the log ([`SimError::LogTooLarge`]): refused up front when `log_every > 0`
+    /// fixes the row count, otherwise returned when the limit is reached.
+    pub max_log_rows: usize,
     /// Extra log columns.
     pub channels: Option<&'a Channels<N>>,
 }
@@ -111,6 +141,7 @@ impl<const N: usize> Default for Rk45Options<'_, N> {
             h_max: f64::INFINITY,
             max_steps: 1_000_000,
             log_every: 0.0,
+            max_log_rows: DEFAULT_MAX_LOG_ROWS,
             channels: None,
         }
     }
@@ -126,6 +157,7 @@ impl<const N: usize> fmt::Debug for Rk45Options<'_, N> {
             .field("h_max", &self.h_max)
             .field("max_steps", &self.max_steps)
             .field("log_every", &self.log_every)
+            .field("max_log_rows", &self.max_log_rows)
             .field("channels", &self.channels.is_some())
             .finish()
     }
@@ -141,6 +173,8 @@ struct Loop<'p, 'm, 'c, const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N
     controller: &'c mut C,
     channels: Option<&'p Channels<N>>,
     log: Log,
+    /// Row limit of the log.
+    max_rows: usize,
 }
 
 impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_, '_, '_, N, M, C> {
@@ -174,13 +208,29 @@ impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_
     }
 
     /// Appends a row; the controller's last call must have been at this state.
-    fn record(&mut self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>, tau: &SVector<f64, N>) {
+    ///
+    /// # Errors
+    /// [`SimError::LogTooLarge`] when the log already holds its row limit.
+    fn record(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<(), SimError> {
         let Loop {
             plant,
             controller,
             channels,
             log,
+            max_rows,
         } = self;
+        if log.len() >= *max_rows {
+            return Err(SimError::LogTooLarge {
+                t,
+                max_rows: *max_rows,
+            });
+        }
         let energies = (
             plant.model.kinetic_energy(q, qd),
             plant.model.potential_energy(q),
@@ -193,6 +243,7 @@ impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_
                 ch(&sample, sink);
             }
         });
+        Ok(())
     }
 }
 
@@ -202,16 +253,8 @@ fn check_start<const N: usize>(
     t_end: f64,
     log_every: f64,
 ) -> Result<(), SimError> {
-    if !(t_end.is_finite() && t_end >= 0.0) {
-        return Err(SimError::InvalidArgument(
-            "t_end must be finite and non-negative",
-        ));
-    }
-    if !(log_every.is_finite() && log_every >= 0.0) {
-        return Err(SimError::InvalidArgument(
-            "log_every must be finite and non-negative",
-        ));
-    }
+    check_horizon(t_end)?;
+    check_log_interval(log_every)?;
     if !(finite(q0) && finite(qd0)) {
         return Err(SimError::NonFinite { t: 0.0 });
     }
@@ -220,10 +263,12 @@ fn check_start<const N: usize>(
 
 /// Simulates the closed loop from `(q0, q̇0)` at `t = 0` to `t_end` with fixed-step RK4 of step
 /// `dt`, holding the controller torque over each step ([`TorqueUpdate::ZeroOrderHold`]), and
-/// logs every `log_every` seconds (see [`Rk4Options::log_every`]).
+/// logs every `log_every` seconds (see [`Rk4Options::log_every`]), with the default step budget
+/// and log limit of [`Rk4Options::new`].
 ///
 /// # Errors
-/// See [`SimError`]; the simulation stops at the first error.
+/// The argument checks of [`simulate_rk4_with`], made before anything runs; then see
+/// [`SimError`]: the simulation stops at the first error.
 pub fn simulate_rk4<const N: usize, M, C>(
     plant: &Plant<'_, N, M>,
     controller: &mut C,
@@ -250,7 +295,13 @@ where
 /// `t_end` (a remainder below `1e-9·dt` is absorbed instead).
 ///
 /// # Errors
-/// See [`SimError`]; the simulation stops at the first error.
+/// Before anything is integrated or allocated: [`SimError::InvalidStep`] unless
+/// `0 < dt ≤ MAX_FIXED_STEP`, [`SimError::InvalidHorizon`] unless `t_end` is finite and
+/// `≥ 0`, [`SimError::InvalidLogInterval`] unless `log_every` is, [`SimError::NonFinite`] at
+/// `t = 0` for a non-finite initial state, [`SimError::StepBudgetExceeded`] if the run needs
+/// more than `max_steps` steps and [`SimError::LogTooLarge`] if its log would have more than
+/// `max_log_rows` rows. The log reserves at most [`RESERVE_ROWS`](super::RESERVE_ROWS) rows up
+/// front. Then the simulation stops at the first run-time error (see [`SimError`]).
 pub fn simulate_rk4_with<const N: usize, M, C>(
     plant: &Plant<'_, N, M>,
     controller: &mut C,
@@ -264,33 +315,29 @@ where
     C: Controller<N> + ?Sized,
 {
     let dt = opts.dt;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(SimError::InvalidArgument("dt must be finite and positive"));
-    }
+    check_step(dt)?;
     check_start(&q0, &qd0, t_end, opts.log_every)?;
-    let ratio = t_end / dt;
-    let rounded = ratio.round();
-    let steps = if (ratio - rounded).abs() <= 1e-9 * rounded.max(1.0) {
-        rounded
-    } else {
-        ratio.ceil()
-    };
-    if steps > 1e10 {
-        return Err(SimError::InvalidArgument("t_end / dt is above 1e10 steps"));
-    }
+    let steps = fixed_step_count(t_end, dt);
+    check_budget(steps, opts.max_steps, dt, t_end)?;
+    // `steps ≤ max_steps` now, so it fits a `usize`.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let n = steps as usize;
     let log_every = opts.log_every;
-    let rows = if log_every > 0.0 {
-        ((t_end / log_every).ceil() as usize).min(n) + 2
+    let (rows, interval) = if log_every > 0.0 {
+        (
+            (t_end / log_every).ceil().min(steps) + 2.0,
+            log_every.max(dt),
+        )
     } else {
-        n + 1
+        (steps + 1.0, dt)
     };
+    let reserve = check_rows(rows, opts.max_log_rows, interval, t_end)?;
     let mut lp = Loop {
         plant,
         controller,
         channels: opts.channels,
-        log: Log::new::<N>(rows),
+        log: Log::new::<N>(reserve),
+        max_rows: opts.max_log_rows,
     };
     let per_stage = opts.torque == TorqueUpdate::PerStage;
     let tol = 1e-9 * dt;
@@ -303,7 +350,7 @@ where
         let half = 0.5 * h;
         let tau1 = lp.torque(t, &q, &qd)?;
         if t >= next_log - tol {
-            lp.record(t, &q, &qd, &tau1);
+            lp.record(t, &q, &qd, &tau1)?;
             if log_every > 0.0 {
                 next_log = (((t + tol) / log_every).floor() + 1.0) * log_every;
             }
@@ -342,7 +389,7 @@ where
         lp.log.stats_mut().steps += 1;
     }
     let tau = lp.torque(t_end, &q, &qd)?;
-    lp.record(t_end, &q, &qd, &tau);
+    lp.record(t_end, &q, &qd, &tau)?;
     Ok(lp.log)
 }
 
@@ -535,8 +582,19 @@ impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_
 /// A failure of the plant or the controller at a trial stage is treated like a rejected
 /// step (the step shrinks by 5×); it is returned only once the step would fall below `h_min`.
 ///
+/// Every step advances `t` by more than `10 ε |t|` (with `h_min = 0` too), and the run ends
+/// after at most `max_steps` attempts, with at most `max_log_rows` rows in the log.
+///
 /// # Errors
-/// See [`SimError`].
+/// Before anything is integrated or allocated: [`SimError::InvalidTolerance`],
+/// [`SimError::InvalidStepBounds`], [`SimError::InvalidHorizon`],
+/// [`SimError::InvalidLogInterval`] (see [`Rk45Options`]), [`SimError::NonFinite`] at `t = 0`
+/// for a non-finite initial state, [`SimError::StepBudgetExceeded`] if even steps of `h_max`
+/// (or one step per log time) need more than `max_steps` steps, and [`SimError::LogTooLarge`]
+/// if `log_every > 0` asks for more than `max_log_rows` rows. The log reserves at most
+/// [`RESERVE_ROWS`](super::RESERVE_ROWS) rows up front. During the run:
+/// [`SimError::StepBudgetExceeded`], [`SimError::LogTooLarge`] (logging every step),
+/// [`SimError::StepSizeUnderflow`] and the plant's and controller's errors (see [`SimError`]).
 pub fn simulate_rk45<const N: usize, M, C>(
     plant: &Plant<'_, N, M>,
     controller: &mut C,
@@ -557,37 +615,55 @@ where
         h_max,
         max_steps,
         log_every,
+        max_log_rows,
         channels,
     } = *opts;
-    if !(rtol >= 0.0 && atol >= 0.0 && rtol + atol > 0.0 && (rtol + atol).is_finite()) {
-        return Err(SimError::InvalidArgument(
-            "rtol and atol must be non-negative, finite and not both zero",
-        ));
+    if !(rtol.is_finite() && atol.is_finite() && rtol >= 0.0 && atol >= 0.0 && rtol + atol > 0.0) {
+        return Err(SimError::InvalidTolerance { rtol, atol });
     }
-    if !(h_min >= 0.0 && h_max > 0.0 && h_init >= 0.0 && h_init.is_finite()) {
-        return Err(SimError::InvalidArgument(
-            "need h_min >= 0, h_max > 0 and a finite h_init >= 0",
-        ));
+    if !(h_min.is_finite()
+        && h_min >= 0.0
+        && h_max > 0.0
+        && h_min <= h_max
+        && h_init.is_finite()
+        && h_init >= 0.0)
+    {
+        return Err(SimError::InvalidStepBounds {
+            h_min,
+            h_init,
+            h_max,
+        });
     }
     check_start(&q0, &qd0, t_end, log_every)?;
-    let rows = if log_every > 0.0 && (t_end / log_every) < 1e8 {
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let rows = (t_end / log_every).ceil() as usize + 2;
-        rows
+    // Lower bounds on the work: steps of at most h_max, and one step end per log time.
+    let per_log = if log_every > 0.0 {
+        (t_end / log_every).floor()
     } else {
-        256
+        0.0
+    };
+    let longest = if log_every > 0.0 {
+        h_max.min(log_every)
+    } else {
+        h_max
+    };
+    check_budget((t_end / h_max).max(per_log), max_steps, longest, t_end)?;
+    let reserve = if log_every > 0.0 {
+        check_rows(per_log + 2.0, max_log_rows, log_every, t_end)?
+    } else {
+        max_steps.saturating_add(2).min(max_log_rows)
     };
     let mut lp = Loop {
         plant,
         controller,
         channels,
-        log: Log::new::<N>(rows),
+        log: Log::new::<N>(reserve),
+        max_rows: max_log_rows,
     };
     let mut t = 0.0_f64;
     let (mut q, mut qd) = (q0, qd0);
     let mut tau = lp.torque(t, &q, &qd)?;
     let mut qdd = lp.accel(t, &q, &qd, &tau)?;
-    lp.record(t, &q, &qd, &tau);
+    lp.record(t, &q, &qd, &tau)?;
     if t_end == 0.0 {
         return Ok(lp.log);
     }
@@ -619,7 +695,11 @@ where
             (h, false)
         };
         if attempts >= max_steps {
-            return Err(SimError::TooManySteps { t, steps: attempts });
+            return Err(SimError::StepBudgetExceeded { t, steps: attempts });
+        }
+        if !clipped && step <= relative_step_floor(t) {
+            // Accepted steps may have shrunk below what still moves t (h_min = 0).
+            return Err(SimError::StepSizeUnderflow { t, h: step });
         }
         attempts += 1;
         match lp.dopri_step(t, step, &q, &qd, &qdd, atol, rtol) {
@@ -646,11 +726,11 @@ where
                 h = h_new.min(h_max);
                 last_rejected = false;
                 if t >= t_end {
-                    lp.record(t, &q, &qd, &tau);
+                    lp.record(t, &q, &qd, &tau)?;
                     break;
                 }
                 if log_every == 0.0 || t >= next_log {
-                    lp.record(t, &q, &qd, &tau);
+                    lp.record(t, &q, &qd, &tau)?;
                 }
                 if t >= next_log {
                     m += 1.0;
@@ -668,7 +748,7 @@ where
                 };
                 h = step * fac;
                 last_rejected = true;
-                if h < h_min || t + h <= t || h.is_nan() {
+                if h < h_min || h <= relative_step_floor(t) || t + h <= t || h.is_nan() {
                     return Err(match outcome {
                         Ok(_) => SimError::StepSizeUnderflow { t, h },
                         Err(e) => e,

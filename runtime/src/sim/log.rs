@@ -5,8 +5,9 @@ use std::io::{self, Write as _};
 use std::path::Path;
 use std::string::{String, ToString};
 use std::vec::Vec;
-use std::{format, fs, vec};
+use std::{format, fs};
 
+use super::RESERVE_ROWS;
 use nalgebra::SVector;
 
 /// Integrator bookkeeping, stored with the [`Log`].
@@ -41,8 +42,10 @@ pub struct Log {
 }
 
 impl Log {
-    /// An empty log with the fixed columns of an `N`-DOF simulation, room for `capacity` rows.
+    /// An empty log with the fixed columns of an `N`-DOF simulation, room for `capacity` rows
+    /// but never more than [`RESERVE_ROWS`] (the columns grow from there).
     pub(crate) fn new<const N: usize>(capacity: usize) -> Self {
+        let capacity = capacity.min(RESERVE_ROWS);
         let mut names = Vec::with_capacity(3 * N + 3);
         names.push("t".to_string());
         for prefix in ["q", "qd", "tau"] {
@@ -53,7 +56,8 @@ impl Log {
         names.push("T".to_string());
         names.push("V".to_string());
         let fixed = names.len();
-        let columns = vec![Vec::with_capacity(capacity); fixed];
+        // Not `vec![…; fixed]`: cloning an empty `Vec` does not keep its capacity.
+        let columns = (0..fixed).map(|_| Vec::with_capacity(capacity)).collect();
         Self {
             names,
             columns,
@@ -158,6 +162,13 @@ impl Log {
         self.columns.first().map_or(0, Vec::len)
     }
 
+    /// The rows the columns have room for without reallocating (at most [`RESERVE_ROWS`] until
+    /// the log grows past it).
+    #[must_use]
+    pub fn capacity(&self) -> usize {
+        self.columns.first().map_or(0, Vec::capacity)
+    }
+
     /// Whether the log has no rows.
     #[must_use]
     pub fn is_empty(&self) -> bool {
@@ -232,31 +243,76 @@ impl Log {
         s
     }
 
-    /// Writes [`Log::to_csv_string`] to `path` atomically: the data goes to a temporary file in
-    /// the same directory, which is synced and then renamed over `path`, so a reader never sees
-    /// a half-written file.
+    /// Writes [`Log::to_csv_string`] to `path` atomically: the data goes to a new temporary file
+    /// in the same directory, which is synced and then renamed over `path`, so a reader never
+    /// sees a half-written file. The temporary file is created exclusively (`create_new`: it
+    /// never opens an existing file and never follows a symlink planted under its name) with a
+    /// name made unique by the process id, a counter and the clock.
     ///
     /// # Errors
     /// Any I/O error; the temporary file is removed on failure.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> io::Result<()> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
         let path = path.as_ref();
         let file_name = path.file_name().ok_or_else(|| {
             io::Error::new(io::ErrorKind::InvalidInput, "CSV path has no file name")
         })?;
-        let mut tmp_name = std::ffi::OsString::from(".");
-        tmp_name.push(file_name);
-        tmp_name.push(format!(".{}.tmp", std::process::id()));
-        let tmp = path.with_file_name(tmp_name);
-        let result = (|| {
-            let mut f = fs::File::create(&tmp)?;
-            f.write_all(self.to_csv_string().as_bytes())?;
-            f.sync_all()?;
-            drop(f);
-            fs::rename(&tmp, path)
-        })();
+        let mut attempt = 0;
+        let (tmp, mut f) = loop {
+            let nanos = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.subsec_nanos());
+            let mut tmp_name = std::ffi::OsString::from(".");
+            tmp_name.push(file_name);
+            tmp_name.push(format!(
+                ".{}.{}.{nanos:08x}.tmp",
+                std::process::id(),
+                COUNTER.fetch_add(1, Ordering::Relaxed)
+            ));
+            let tmp = path.with_file_name(tmp_name);
+            match fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+            {
+                Ok(f) => break (tmp, f),
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 16 => {
+                    attempt += 1;
+                }
+                Err(e) => return Err(e),
+            }
+        };
+        let written = f
+            .write_all(self.to_csv_string().as_bytes())
+            .and_then(|()| f.sync_all());
+        drop(f);
+        let result = written.and_then(|()| fs::rename(&tmp, path));
         if result.is_err() {
             let _ = fs::remove_file(&tmp);
         }
         result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reservation_is_capped_and_covers_every_column() {
+        for asked in [0, 1, 100, RESERVE_ROWS, RESERVE_ROWS + 1, usize::MAX] {
+            let log = Log::new::<3>(asked);
+            let expect = asked.min(RESERVE_ROWS);
+            assert_eq!(log.columns.len(), 3 * 3 + 3);
+            for col in &log.columns {
+                assert!(
+                    col.capacity() >= expect && col.capacity() <= RESERVE_ROWS.max(expect),
+                    "asked {asked}: capacity {}",
+                    col.capacity()
+                );
+            }
+            assert_eq!(log.capacity(), log.columns[0].capacity());
+        }
     }
 }

@@ -13,7 +13,16 @@
 //! * [`simulate_rk45`]: adaptive Dormand–Prince 5(4) for the smooth (per-stage) closed loop.
 //!
 //! Integration does not allocate: states are fixed-size vectors on the stack and only the
-//! [`Log`] grows (its columns are reserved up front when the number of samples is known).
+//! [`Log`] grows. Its columns reserve at most [`RESERVE_ROWS`] rows up front and grow from
+//! there, and the log never holds more than the options' `max_log_rows` rows
+//! ([`SimError::LogTooLarge`]).
+//!
+//! Every simulator checks its arguments before it integrates or allocates anything: the step
+//! ([`SimError::InvalidStep`], [`SimError::InvalidStepBounds`]), the end time
+//! ([`SimError::InvalidHorizon`]), the log interval ([`SimError::InvalidLogInterval`]), the
+//! tolerances ([`SimError::InvalidTolerance`]), and, where the count of steps or rows follows
+//! from them, the step budget and the log size. A run therefore returns quickly with an error
+//! value instead of aborting on an allocation or looping without end.
 //!
 //! The controller is called at every stage (per-stage modes) with `&mut self`; controllers that
 //! keep internal state (integrators, filters) should use [`TorqueUpdate::ZeroOrderHold`], where
@@ -23,13 +32,16 @@
 pub mod contact;
 pub mod dae;
 mod integrate;
+mod limits;
 mod log;
 mod plant;
 
+pub use crate::constrained::MAX_FIXED_STEP;
 pub use integrate::{
     simulate_rk4, simulate_rk45, simulate_rk4_with, Channels, Rk45Options, Rk4Options, Sample,
     TorqueUpdate,
 };
+pub use limits::{DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS, RESERVE_ROWS};
 pub use log::{Log, SimStats};
 pub use plant::Plant;
 
@@ -38,16 +50,23 @@ use crate::trajectory::Trajectory;
 use core::fmt;
 use std::vec::Vec;
 
-/// Why a simulation stopped. Every variant carries the simulation time at which it happened.
+/// Why a simulation stopped or refused to start.
+///
+/// Each variant means one thing. The run-time failures carry the simulation time at which they
+/// happened; the `Invalid*` variants are argument checks made before anything is integrated or
+/// allocated, and carry the offending value; [`SimError::StepBudgetExceeded`] and
+/// [`SimError::LogTooLarge`] are limits the caller can raise (in the options of the call).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SimError {
     /// The Cholesky factorization of the plant's `M(q)` failed: the inertia matrix is not
-    /// positive definite at this state (bad parameters).
+    /// positive definite at this state (bad parameters). A NaN or infinite `M` is
+    /// [`SimError::NonFinite`] instead.
     NotPositiveDefinite {
         /// Simulation time.
         t: f64,
     },
-    /// A NaN or infinity appeared in the inertia matrix, a torque, an acceleration or the state.
+    /// A NaN or infinity appeared in the inertia matrix, a torque, an acceleration or the state
+    /// (at `t = 0`: the initial state is not finite).
     NonFinite {
         /// Simulation time.
         t: f64,
@@ -59,22 +78,75 @@ pub enum SimError {
         /// The controller's error.
         error: ControlError,
     },
-    /// The adaptive step size fell below the minimum step.
+    /// The constrained dynamics or the projection onto the constraint manifold failed
+    /// ([`dae::simulate_constrained`]): `error` is [`ControlError::Singular`] at a dead point of
+    /// the linkage or [`ControlError::NoConvergence`] when the position projection does not
+    /// converge.
+    Constraint {
+        /// Simulation time.
+        t: f64,
+        /// What failed.
+        error: ControlError,
+    },
+    /// The adaptive step size fell below the minimum step: `max(h_min, 10 ε |t|)` (the relative
+    /// floor keeps `t` advancing even with `h_min = 0`).
     StepSizeUnderflow {
         /// Simulation time.
         t: f64,
         /// The rejected step size.
         h: f64,
     },
-    /// The adaptive integrator hit its step limit (accepted plus rejected steps).
-    TooManySteps {
-        /// Simulation time reached.
+    /// The step budget (`max_steps` of the options: accepted plus rejected steps) ran out at
+    /// time `t`, before `t_end`. A fixed-step run whose `t_end / dt` is above the budget is
+    /// refused up front, with `t` the time the budget would have reached.
+    StepBudgetExceeded {
+        /// Simulation time reached (or, refused up front, that would be reached).
         t: f64,
-        /// Steps taken.
+        /// The budget.
         steps: usize,
     },
-    /// An argument is out of range (non-positive step, non-finite end time, ...).
-    InvalidArgument(&'static str),
+    /// The log would grow past `max_rows` rows (`max_log_rows` of the options) at about time
+    /// `t`. Refused up front when the number of rows is known from `t_end` and the log
+    /// interval; otherwise returned when the row limit is reached. Raise `max_log_rows` or
+    /// log less often (a larger `log_every`).
+    LogTooLarge {
+        /// Simulation time at which the limit is (or would be) reached.
+        t: f64,
+        /// The limit.
+        max_rows: usize,
+    },
+    /// A fixed step `dt` that is not finite, not positive or above [`MAX_FIXED_STEP`].
+    InvalidStep {
+        /// The step.
+        dt: f64,
+    },
+    /// Adaptive step bounds that are not `0 ≤ h_min ≤ h_max`, `h_max > 0` (`+∞` allowed) and a
+    /// finite `h_init ≥ 0`; NaN anywhere.
+    InvalidStepBounds {
+        /// Minimum step.
+        h_min: f64,
+        /// First step (0: automatic).
+        h_init: f64,
+        /// Maximum step.
+        h_max: f64,
+    },
+    /// An end time that is not finite and non-negative.
+    InvalidHorizon {
+        /// The end time.
+        t_end: f64,
+    },
+    /// A log interval that is not finite and non-negative.
+    InvalidLogInterval {
+        /// The interval.
+        log_every: f64,
+    },
+    /// Error tolerances that are negative, NaN or infinite, or both zero.
+    InvalidTolerance {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -88,13 +160,52 @@ impl fmt::Display for SimError {
             }
             SimError::NonFinite { t } => write!(f, "t = {t}: a NaN or infinite value occurred"),
             SimError::Control { t, error } => write!(f, "t = {t}: controller failed: {error}"),
+            SimError::Constraint { t, error } => {
+                write!(f, "t = {t}: constrained dynamics failed: {error}")
+            }
             SimError::StepSizeUnderflow { t, h } => {
                 write!(f, "t = {t}: step size {h:e} is below the minimum step")
             }
-            SimError::TooManySteps { t, steps } => {
-                write!(f, "t = {t}: step limit of {steps} steps reached")
+            SimError::StepBudgetExceeded { t, steps } => write!(
+                f,
+                "t = {t}: the step budget of {steps} steps is exhausted before t_end \
+                 (raise max_steps in the options, or use a larger step)"
+            ),
+            SimError::LogTooLarge { t, max_rows } => write!(
+                f,
+                "t = {t}: the log would exceed {max_rows} rows \
+                 (raise max_log_rows in the options, or log less often)"
+            ),
+            SimError::InvalidStep { dt } => write!(
+                f,
+                "invalid step dt = {dt:e}: it must be finite, positive and at most \
+                 {MAX_FIXED_STEP} s"
+            ),
+            SimError::InvalidStepBounds {
+                h_min,
+                h_init,
+                h_max,
+            } => write!(
+                f,
+                "invalid step bounds h_min = {h_min:e}, h_init = {h_init:e}, h_max = {h_max:e}: \
+                 need 0 <= h_min <= h_max, h_max > 0 and a finite h_init >= 0"
+            ),
+            SimError::InvalidHorizon { t_end } => {
+                write!(
+                    f,
+                    "invalid end time t_end = {t_end}: it must be finite and >= 0"
+                )
             }
-            SimError::InvalidArgument(what) => write!(f, "invalid argument: {what}"),
+            SimError::InvalidLogInterval { log_every } => write!(
+                f,
+                "invalid log interval log_every = {log_every}: it must be finite and >= 0 \
+                 (0 logs every step)"
+            ),
+            SimError::InvalidTolerance { rtol, atol } => write!(
+                f,
+                "invalid tolerances rtol = {rtol:e}, atol = {atol:e}: they must be finite, \
+                 >= 0 and not both zero"
+            ),
         }
     }
 }
@@ -109,9 +220,15 @@ impl SimError {
             SimError::NotPositiveDefinite { t }
             | SimError::NonFinite { t }
             | SimError::Control { t, .. }
+            | SimError::Constraint { t, .. }
             | SimError::StepSizeUnderflow { t, .. }
-            | SimError::TooManySteps { t, .. } => Some(t),
-            SimError::InvalidArgument(_) => None,
+            | SimError::StepBudgetExceeded { t, .. }
+            | SimError::LogTooLarge { t, .. } => Some(t),
+            SimError::InvalidStep { .. }
+            | SimError::InvalidStepBounds { .. }
+            | SimError::InvalidHorizon { .. }
+            | SimError::InvalidLogInterval { .. }
+            | SimError::InvalidTolerance { .. } => None,
         }
     }
 }

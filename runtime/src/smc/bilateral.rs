@@ -292,7 +292,8 @@ impl BilateralTask {
     ///
     /// # Errors
     /// [`ControlError::NonFinite`] for non-finite inputs, [`ControlError::Singular`] for a
-    /// singular `J_b`.
+    /// singular `J_b`, [`ControlError::InvalidStep`] for a `dt` the observer refuses (negative,
+    /// NaN, infinite; see [`Observer::update`](super::observer::Observer::update)).
     pub fn step_measured(
         &mut self,
         dt: f64,

@@ -107,7 +107,9 @@ impl<const N: usize> ConfigurationTask<N> {
     /// inertia `a_n = A_n(q)` and the errors `e = q − q_ref`, `ė = q̇ − q̇_ref`.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for NaN/∞ inputs or torque.
+    /// [`ControlError::NonFinite`] for NaN/∞ inputs or torque; [`ControlError::InvalidStep`]
+    /// for a `dt` the observer refuses (negative, NaN, infinite; see
+    /// [`Observer::update`](super::observer::Observer::update)).
     pub fn step(
         &mut self,
         dt: f64,

@@ -76,7 +76,9 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
     ///
     /// # Errors
     /// [`ControlError::NonFinite`]; [`ControlError::Singular`] if `J` or `Φ_x` loses rank;
-    /// [`ControlError::NotPositiveDefinite`] for an indefinite `a_n`.
+    /// [`ControlError::NotPositiveDefinite`] for an indefinite `a_n`; [`ControlError::InvalidStep`]
+    /// for a `dt` the observer refuses (see
+    /// [`Observer::update`](super::observer::Observer::update)).
     #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,

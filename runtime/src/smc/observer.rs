@@ -160,14 +160,23 @@ impl<const M: usize> Observer<M> {
     /// inertia `Γ_k⁻¹`, and returns `û_eq,k`. The first call returns the initial estimate.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for a negative or non-finite `dt` or non-finite inputs.
+    /// [`ControlError::InvalidStep`] for a negative, NaN or infinite `dt`, and under
+    /// [`Discretization::ExplicitStep`] for a `dt` with `lᵢ dt ≥ 2` for some `i` (forward Euler
+    /// on the observer is unstable there: use [`Discretization::ZeroOrderHold`] or a shorter
+    /// sample time), checked before anything else (an invalid `dt` leaves the observer
+    /// unchanged); [`ControlError::NonFinite`] for non-finite inputs or estimate.
     pub fn update(
         &mut self,
         dt: f64,
         sigma: &SVector<f64, M>,
         gamma_inv: &SMatrix<f64, M, M>,
     ) -> Result<SVector<f64, M>, ControlError> {
-        if !(dt.is_finite() && dt >= 0.0 && finite(sigma) && finite(gamma_inv)) {
+        let unstable =
+            self.kind == Discretization::ExplicitStep && self.l.iter().any(|l| l * dt >= 2.0);
+        if !(dt.is_finite() && dt >= 0.0) || unstable {
+            return Err(ControlError::InvalidStep { dt });
+        }
+        if !(finite(sigma) && finite(gamma_inv)) {
             return Err(ControlError::NonFinite);
         }
         let drive = self.l.component_mul(&(gamma_inv * sigma));
@@ -397,14 +406,31 @@ mod tests {
         let mut o =
             Observer::new(Vector2::new(1.0, 2.0), Discretization::FilteredDifference).unwrap();
         let gi = Matrix2::identity();
-        assert_eq!(
+        // A bad sample time is an invalid step, never a non-finite value.
+        assert!(matches!(
             o.update(f64::NAN, &Vector2::zeros(), &gi),
-            Err(ControlError::NonFinite)
-        );
+            Err(ControlError::InvalidStep { dt }) if dt.is_nan()
+        ));
+        for dt in [-1.0, f64::INFINITY, f64::NEG_INFINITY, -5e-324] {
+            assert!(matches!(
+                o.update(dt, &Vector2::zeros(), &gi),
+                Err(ControlError::InvalidStep { dt: d }) if d == dt
+            ));
+        }
+        // ... also with non-finite inputs: the step is checked first.
+        assert!(matches!(
+            o.update(-1.0, &Vector2::new(f64::NAN, 0.0), &gi),
+            Err(ControlError::InvalidStep { .. })
+        ));
+        // Forward Euler is refused where it is unstable (l dt ≥ 2), accepted below.
+        let mut explicit =
+            Observer::new(Vector2::new(10.0, 200.0), Discretization::ExplicitStep).unwrap();
         assert_eq!(
-            o.update(-1.0, &Vector2::zeros(), &gi),
-            Err(ControlError::NonFinite)
+            explicit.update(0.01, &Vector2::zeros(), &gi),
+            Err(ControlError::InvalidStep { dt: 0.01 })
         );
+        assert!(explicit.update(0.009, &Vector2::zeros(), &gi).is_ok());
+        assert!(explicit.update(0.009, &Vector2::zeros(), &gi).is_ok());
         assert_eq!(
             o.update(0.0, &Vector2::new(f64::INFINITY, 0.0), &gi),
             Err(ControlError::NonFinite)

@@ -100,8 +100,10 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
     /// torque `tau0`. Returns the torque and the projection it used.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`], [`ControlError::Singular`] (rank-deficient Jacobian) or
-    /// [`ControlError::NotPositiveDefinite`] (indefinite `a_n`).
+    /// [`ControlError::NonFinite`], [`ControlError::Singular`] (rank-deficient Jacobian),
+    /// [`ControlError::NotPositiveDefinite`] (indefinite `a_n`) or [`ControlError::InvalidStep`]
+    /// (a `dt` the observer refuses: negative, NaN, infinite; see
+    /// [`Observer::update`](super::observer::Observer::update)).
     pub fn step(
         &mut self,
         dt: f64,
