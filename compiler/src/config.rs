@@ -1,6 +1,8 @@
 //! The `build.rs` entry point, modelled on `prost_build::Config`.
 
-use crate::{display_path, generate_str, write_if_changed, Error, GenerateOptions, Generated};
+use crate::input::{self, Limits};
+use crate::output::{check_unique_modules, Planned};
+use crate::{display_path, write_if_changed, Error, GenerateOptions, Generated};
 use std::path::{Path, PathBuf};
 
 /// Compiles model files into `$OUT_DIR` (or a chosen directory) from a build script.
@@ -18,6 +20,7 @@ pub struct Config {
     out_dir: Option<PathBuf>,
     bake_parameters: bool,
     cargo_directives: Option<bool>,
+    limits: Limits,
 }
 
 impl Config {
@@ -45,8 +48,23 @@ impl Config {
         self
     }
 
+    /// Raises (or lowers) the size limit of a model file, default
+    /// [`crate::input::MAX_INPUT_BYTES`].
+    pub fn max_input_bytes(&mut self, bytes: u64) -> &mut Config {
+        self.limits.max_input_bytes = bytes;
+        self
+    }
+
+    /// Raises (or lowers) the limit on a model's YAML size after alias expansion, default
+    /// [`crate::input::MAX_YAML_EXPANSION`].
+    pub fn max_yaml_expansion(&mut self, units: u64) -> &mut Config {
+        self.limits.max_yaml_expansion = units;
+        self
+    }
+
     /// Compiles every model. Either all files are written (each only if its bytes changed) or,
     /// if any model has an error, none is and the error lists the diagnostics of all of them.
+    /// Two models with the same `name` (one output file) are an error too (E0090).
     pub fn compile(&self, models: &[impl AsRef<Path>]) -> Result<Vec<Generated>, Error> {
         let out_dir = match &self.out_dir {
             Some(d) => d.clone(),
@@ -71,12 +89,17 @@ impl Config {
             if directives {
                 println!("cargo:rerun-if-changed={}", path.display());
             }
-            let source = std::fs::read_to_string(path).map_err(|source| Error::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            match generate_str(&display_path(path), &source, &opts) {
-                Ok(g) => done.push(g),
+            let file = display_path(path);
+            let source = match input::read_source(path, &self.limits) {
+                Ok(s) => s,
+                Err(Error::Model(reports)) => {
+                    failed.extend(reports);
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            match input::generate_str_with(&file, &source, &opts, &self.limits) {
+                Ok(g) => done.push((file, source, g)),
                 Err(Error::Model(reports)) => failed.extend(reports),
                 Err(e) => return Err(e),
             }
@@ -84,7 +107,16 @@ impl Config {
         if !failed.is_empty() {
             return Err(Error::Model(failed));
         }
-        for g in &done {
+        let planned: Vec<Planned<'_>> = done
+            .iter()
+            .map(|(file, source, g)| Planned {
+                file,
+                source,
+                module: &g.module,
+            })
+            .collect();
+        check_unique_modules(&planned)?;
+        for (_, _, g) in &done {
             if directives {
                 for line in g.warnings.short().lines() {
                     println!("cargo:warning={line}");
@@ -92,6 +124,6 @@ impl Config {
             }
             write_if_changed(&out_dir.join(format!("{}.rs", g.module)), g.code.as_bytes())?;
         }
-        Ok(done)
+        Ok(done.into_iter().map(|(_, _, g)| g).collect())
     }
 }

@@ -10,7 +10,9 @@ pub mod diag;
 pub mod dynamics;
 pub mod emit;
 pub mod expr;
+pub mod input;
 pub mod model;
+pub mod output;
 pub mod parse;
 pub mod regenerate;
 pub mod synthetic;
@@ -20,22 +22,20 @@ pub mod urdf;
 pub use config::Config;
 pub use diag::{Diagnostic, Error, Report, Severity};
 pub use emit::OpStats;
+pub use input::Limits;
+pub use output::write_if_changed;
 
 use std::path::Path;
 
 /// Parses and validates model text. On success the report holds the warnings (possibly none).
+/// Under the default [`Limits`]; see [`input::load_model_str_with`].
 pub fn load_model_str(file_name: &str, source: &str) -> Result<(model::Model, Report), Error> {
-    let parsed = parse::parse(file_name, source).map_err(|r| Error::Model(vec![r]))?;
-    model::lower(file_name, source, &parsed).map_err(|r| Error::Model(vec![r]))
+    input::load_model_str_with(file_name, source, &Limits::default())
 }
 
-/// Reads, parses and validates a model file.
+/// Reads, parses and validates a model file (size-limited, UTF-8 checked: see [`input`]).
 pub fn load_model(path: &Path) -> Result<(model::Model, Report), Error> {
-    let source = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    load_model_str(&display_path(path), &source)
+    input::load_model_with(path, &Limits::default())
 }
 
 /// A path as shown in diagnostics and headers: as given, with `/` separators.
@@ -120,38 +120,6 @@ pub fn generate_model(
 
 /// Reads and compiles a model file.
 pub fn generate(path: &Path, opts: &GenerateOptions) -> Result<Generated, Error> {
-    let source = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let source = input::read_source(path, &Limits::default())?;
     generate_str(&display_path(path), &source, opts)
-}
-
-/// Writes `bytes` to `path` unless the file already holds exactly them. The bytes go to a
-/// temporary file in the same directory first and are renamed into place, so a reader never
-/// sees a half-written file. Returns whether the file changed.
-pub fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<bool, Error> {
-    if std::fs::read(path).is_ok_and(|old| old == bytes) {
-        return Ok(false);
-    }
-    let io = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(io)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })?;
-    Ok(true)
 }

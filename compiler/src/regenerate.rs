@@ -1,6 +1,8 @@
 //! Keeping the checked-in `generated/` crate in step with `models/`.
 
-use crate::{display_path, generate_str, write_if_changed, Error, GenerateOptions};
+use crate::input::{self, Limits};
+use crate::output::{check_unique_modules, Planned};
+use crate::{display_path, write_if_changed, Error, GenerateOptions};
 use std::path::{Path, PathBuf};
 
 /// The command that regenerates `generated/`, quoted in headers and staleness messages.
@@ -50,22 +52,30 @@ pub fn run(root: &Path, check: bool) -> Result<Outcome, Error> {
     let mut generated = Vec::new();
     for model in model_files(root)? {
         // Headers and diagnostics name the model relative to the root: `models/x.yaml`.
-        let rel = model.strip_prefix(root).unwrap_or(&model);
-        let source = std::fs::read_to_string(&model).map_err(|source| Error::Io {
-            path: model.clone(),
-            source,
-        })?;
-        let g = generate_str(
-            &display_path(rel),
+        let rel = display_path(model.strip_prefix(root).unwrap_or(&model));
+        let source = input::read_source(&model, &Limits::default())?;
+        let g = input::generate_str_with(
+            &rel,
             &source,
             &GenerateOptions {
                 bake_parameters: false,
                 regenerate: Some(COMMAND.to_string()),
             },
+            &Limits::default(),
         )?;
-        generated.push(g);
+        generated.push((rel, source, g));
     }
-    for g in generated {
+    // Two models named alike would both be `generated/src/<name>.rs`: refuse before writing.
+    let planned: Vec<Planned<'_>> = generated
+        .iter()
+        .map(|(file, source, g)| Planned {
+            file,
+            source,
+            module: &g.module,
+        })
+        .collect();
+    check_unique_modules(&planned)?;
+    for (_, _, g) in generated {
         let path = src.join(format!("{}.rs", g.module));
         let same = std::fs::read(&path).is_ok_and(|old| old == g.code.as_bytes());
         if !same {

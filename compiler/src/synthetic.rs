@@ -1,6 +1,25 @@
 //! Synthetic serial chains for scaling studies: `n` revolute joints with alternating
 //! perpendicular axes (a spatial chain, so no link decouples), generic COMs and inertias.
 
+use crate::Error;
+
+/// Most links of a synthetic chain (`iqv synth N`, `iqv stats --synthetic N`). Generation time
+/// grows polynomially with the links (a 64-link chain takes seconds, `stats` builds every chain
+/// up to N); the chains exist for scaling studies, where 64 is well past any real arm, so the
+/// bound is fixed rather than configurable.
+pub const MAX_SYNTHETIC_DOF: usize = 64;
+
+/// Checks the size of a synthetic chain: `1..=`[`MAX_SYNTHETIC_DOF`].
+pub fn check_dof(n: usize) -> Result<(), Error> {
+    if (1..=MAX_SYNTHETIC_DOF).contains(&n) {
+        Ok(())
+    } else {
+        Err(Error::Usage(format!(
+            "a synthetic chain has 1 to {MAX_SYNTHETIC_DOF} links, got {n}"
+        )))
+    }
+}
+
 /// Model YAML for an `n`-link synthetic chain named `chain<n>`.
 pub fn chain_yaml(n: usize) -> String {
     let mut s = format!(

@@ -1,7 +1,10 @@
 //! `iqv`: generate, check and inspect mechanism models from the command line.
 
 use clap::{Parser, Subcommand};
-use iqv_compiler::{emit::stats, regenerate, Error, GenerateOptions, Generated};
+use iqv_compiler::input::{self, Limits};
+use iqv_compiler::output::{check_unique_modules, Planned};
+use iqv_compiler::Generated;
+use iqv_compiler::{display_path, emit::stats, regenerate, synthetic, Error, GenerateOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -16,6 +19,12 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Largest input file in bytes (default 8 MiB).
+    #[arg(long, global = true, default_value_t = input::MAX_INPUT_BYTES)]
+    max_input_bytes: u64,
+    /// Largest YAML size after alias expansion, in nodes plus scalar bytes (default 16 Mi).
+    #[arg(long, global = true, default_value_t = input::MAX_YAML_EXPANSION)]
+    max_yaml_expansion: u64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -44,7 +53,7 @@ enum Command {
     Stats {
         /// Model files (YAML).
         models: Vec<PathBuf>,
-        /// Also synthetic chains with 2..=N joints.
+        /// Also synthetic chains with 2..=N joints (N <= 64).
         #[arg(long)]
         synthetic: Option<usize>,
         /// Bake parameters (counts without run-time parameter arithmetic).
@@ -75,13 +84,17 @@ enum Command {
         #[arg(long)]
         tip_link: Option<String>,
     },
-    /// Print the YAML of a synthetic N-link spatial chain (for scaling studies).
+    /// Print the YAML of a synthetic N-link spatial chain (for scaling studies; N <= 64).
     Synth { dof: usize },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli.command) {
+    let limits = Limits {
+        max_input_bytes: cli.max_input_bytes,
+        max_yaml_expansion: cli.max_yaml_expansion,
+    };
+    match run(cli.command, &limits) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("{e}");
@@ -90,7 +103,32 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cmd: Command) -> Result<ExitCode, Error> {
+/// Reads and compiles one model file under `limits`; the file name and text come back for the
+/// duplicate-module check.
+fn compile_file(
+    path: &Path,
+    opts: &GenerateOptions,
+    limits: &Limits,
+) -> Result<(String, String, Generated), Error> {
+    let source = input::read_source(path, limits)?;
+    let file = display_path(path);
+    let g = input::generate_str_with(&file, &source, opts, limits)?;
+    Ok((file, source, g))
+}
+
+fn unique(all: &[(String, String, Generated)]) -> Result<(), Error> {
+    let planned: Vec<Planned<'_>> = all
+        .iter()
+        .map(|(file, source, g)| Planned {
+            file,
+            source,
+            module: &g.module,
+        })
+        .collect();
+    check_unique_modules(&planned)
+}
+
+fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
     match cmd {
         Command::Generate {
             models,
@@ -103,11 +141,15 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
                 regenerate: None,
             };
             let mut all = Vec::new();
+            let mut times = Vec::new();
             let mut failed = Vec::new();
             for m in &models {
                 let t = Instant::now();
-                match iqv_compiler::generate(m, &opts) {
-                    Ok(g) => all.push((g, t.elapsed())),
+                match compile_file(m, &opts, limits) {
+                    Ok(x) => {
+                        all.push(x);
+                        times.push(t.elapsed());
+                    }
                     Err(Error::Model(r)) => failed.extend(r),
                     Err(e) => return Err(e),
                 }
@@ -115,7 +157,9 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
             if !failed.is_empty() {
                 return Err(Error::Model(failed));
             }
-            for (g, elapsed) in &all {
+            // Also for stdout: two modules of one name in one stream are as broken.
+            unique(&all)?;
+            for ((_, _, g), elapsed) in all.iter().zip(&times) {
                 eprint!("{}", g.warnings.render());
                 let dest = match &out_dir {
                     Some(dir) => {
@@ -142,7 +186,7 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
         Command::Check { models } => {
             let mut ok = true;
             for m in &models {
-                match iqv_compiler::load_model(m) {
+                match input::load_model_with(m, limits) {
                     Ok((model, warnings)) => {
                         eprint!("{}", warnings.render());
                         println!(
@@ -184,10 +228,13 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
                 bake_parameters: bake,
                 regenerate: None,
             };
+            if let Some(max) = synthetic {
+                synthetic::check_dof(max)?;
+            }
             let mut rows: Vec<(String, Generated, std::time::Duration)> = Vec::new();
             for m in &models {
                 let t = Instant::now();
-                let g = iqv_compiler::generate(m, &opts)?;
+                let (_, _, g) = compile_file(m, &opts, limits)?;
                 rows.push((m.display().to_string(), g, t.elapsed()));
             }
             if let Some(max) = synthetic {
@@ -195,7 +242,7 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
                     let t = Instant::now();
                     let g = iqv_compiler::generate_str(
                         &format!("chain{n}.yaml"),
-                        &iqv_compiler::synthetic::chain_yaml(n),
+                        &synthetic::chain_yaml(n),
                         &opts,
                     )?;
                     rows.push((format!("synthetic chain{n}"), g, t.elapsed()));
@@ -283,10 +330,7 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
             base_link,
             tip_link,
         } => {
-            let text = std::fs::read_to_string(&urdf).map_err(|source| Error::Io {
-                path: urdf.clone(),
-                source,
-            })?;
+            let text = input::read_source(&urdf, limits)?;
             let opts = iqv_compiler::urdf::ImportOptions {
                 name,
                 base_link,
@@ -306,10 +350,8 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Synth { dof } => {
-            if !(1..=64).contains(&dof) {
-                return Err(Error::Usage(format!("dof must be in 1..=64, got {dof}")));
-            }
-            print!("{}", iqv_compiler::synthetic::chain_yaml(dof));
+            synthetic::check_dof(dof)?;
+            print!("{}", synthetic::chain_yaml(dof));
             Ok(ExitCode::SUCCESS)
         }
     }

@@ -60,18 +60,57 @@ impl<'de> Deserialize<'de> for Parameters {
             }
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Parameters, A::Error> {
                 let mut out = Vec::new();
-                while let Some((k, v)) = map.next_entry::<String, f64>()? {
-                    if !v.is_finite() {
-                        return Err(de::Error::custom(format!(
-                            "parameter `{k}` must be a finite number"
-                        )));
-                    }
+                // The finiteness check runs on the value itself, so serde_yaml locates the
+                // error at the value (`parameters.m2`), not at the start of the mapping.
+                while let Some((k, Finite(v))) = map.next_entry::<String, Finite>()? {
                     out.push((k, v));
                 }
                 Ok(Parameters(out))
             }
         }
         d.deserialize_map(V)
+    }
+}
+
+/// A parameter value: a finite number (`.inf`, `.nan` and `1e999` are refused).
+struct Finite(f64);
+
+impl<'de> Deserialize<'de> for Finite {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Finite, D::Error> {
+        // The check runs inside the visitor, so serde_yaml attaches the value's path and
+        // position to the error.
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Finite;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a finite number")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Finite, E> {
+                if v.is_finite() {
+                    Ok(Finite(v))
+                } else {
+                    Err(E::custom(format!(
+                        "a parameter must be a finite number, found {v}"
+                    )))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Finite, E> {
+                Ok(Finite(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Finite, E> {
+                Ok(Finite(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Finite, E> {
+                // YAML reads `1e999` as a string (no float fits it); say why it is refused.
+                match v.trim().parse::<f64>() {
+                    Ok(x) if !x.is_finite() => Err(E::custom(format!(
+                        "a parameter must be a finite number, `{v}` overflows to {x}"
+                    ))),
+                    _ => Err(E::invalid_type(de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 

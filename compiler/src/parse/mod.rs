@@ -2,9 +2,11 @@
 
 pub mod ast;
 pub mod locate;
+pub mod scan;
 pub mod syntax;
 
 use crate::diag::{Diagnostic, Report};
+use crate::input::Limits;
 pub use locate::Locator;
 
 /// A parsed (not yet validated) model file.
@@ -14,16 +16,38 @@ pub struct Parsed {
     pub locator: Locator,
 }
 
-/// Parses model text. On failure the report holds the YAML or type error with its position.
+/// Parses model text under the default [`Limits`]. On failure the report holds the YAML or
+/// type error with its position.
 pub fn parse(file_name: &str, source: &str) -> Result<Parsed, Report> {
+    parse_with(file_name, source, &Limits::default())
+}
+
+/// Parses model text under `limits`: the event pass of [`scan`] first (alias expansion, several
+/// documents, unclosed brackets), then serde.
+pub fn parse_with(file_name: &str, source: &str, limits: &Limits) -> Result<Parsed, Report> {
+    let report = |d| Report {
+        file: file_name.to_string(),
+        source: source.to_string(),
+        diagnostics: vec![d],
+    };
     let locator = Locator::new(source);
+    let syntax = match scan::scan(source, &locator, limits) {
+        Ok(()) => None,
+        Err(scan::Finding::Error(d)) => return Err(report(d)),
+        Err(scan::Finding::Syntax(d)) => Some(d),
+    };
     match serde_yaml::from_str::<ast::ModelFile>(source) {
+        // The scan's parser and serde's differ at the edges; serde has the last word on success.
         Ok(file) => Ok(Parsed { file, locator }),
-        Err(e) => Err(Report {
-            file: file_name.to_string(),
-            source: source.to_string(),
-            diagnostics: vec![serde_diagnostic(&e, source, &locator)],
-        }),
+        Err(e) => {
+            let d = serde_diagnostic(&e, source, &locator);
+            // serde reports a syntax error only once deserialization reaches it, so a type error
+            // before it would win: the syntax error is the real problem.
+            Err(report(match syntax {
+                Some(s) if d.code != "E0001" => s,
+                _ => d,
+            }))
+        }
     }
 }
 
@@ -41,7 +65,9 @@ fn serde_diagnostic(e: &serde_yaml::Error, source: &str, locator: &Locator) -> D
         Some((p, m)) if !p.contains(' ') && !p.is_empty() => (p.to_string(), m.to_string()),
         _ => (String::new(), text.to_string()),
     };
-    let (code, label) = if message.starts_with("unknown field") {
+    let (code, label) = if message.contains("more than one document") {
+        ("E0006", "a second document")
+    } else if message.starts_with("unknown field") {
         ("E0003", "unknown field")
     } else if message.starts_with("missing field") {
         ("E0004", "missing field")
