@@ -11,15 +11,17 @@ use crate::{generate_model, model, parse, Error, GenerateOptions, Generated};
 use std::io::Read;
 use std::path::Path;
 
-/// Largest model file read, in bytes (8 MiB). The bundled models are under 7 KB and a generated
-/// 64-link chain about 25 KB; the limit only stops runaway inputs such as `/dev/zero`.
-pub const MAX_INPUT_BYTES: u64 = 8 << 20;
+/// Largest input file read, in bytes (1 MiB). The bundled models are under 7 KB and a generated
+/// 64-link chain about 25 KB. A file at the limit still costs seconds: a flat 8 MB list of
+/// numbers took 68 s and 1.5 GB to be refused (debug build), most of it in YAML loading and
+/// position indexing, so the limit is not much above what a real model needs.
+pub const MAX_INPUT_BYTES: u64 = 1 << 20;
 
 /// Largest YAML document after alias expansion, counted as one unit per node plus the bytes of
-/// every scalar (16 Mi units). Without aliases a document's expanded size is about its length in
-/// bytes, so any file under [`MAX_INPUT_BYTES`] that does not multiply itself through aliases
-/// stays below it; 32 KB of nested aliases used to expand to 1.5 GB and 41 s of parsing.
-pub const MAX_YAML_EXPANSION: u64 = 16 << 20;
+/// every scalar (2 Mi units). Without aliases a document's expanded size is at most about its
+/// length in bytes, so a file under [`MAX_INPUT_BYTES`] that does not multiply itself through
+/// aliases stays below it; 31 KB of aliases used to expand to 40 M scalars (46 s, 2.2 GB).
+pub const MAX_YAML_EXPANSION: u64 = 2 << 20;
 
 /// Input limits. [`Limits::default`] uses [`MAX_INPUT_BYTES`] and [`MAX_YAML_EXPANSION`]; raise
 /// them with [`crate::Config::max_input_bytes`] / [`crate::Config::max_yaml_expansion`] or the

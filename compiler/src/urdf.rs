@@ -26,8 +26,12 @@
 //! The output is deterministic (URDF declaration order, depth first) and prints numbers with
 //! `{:?}`, so every value round-trips exactly.
 
+mod scan;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
+
+pub use scan::MAX_URDF_DEPTH;
 
 use urdf_rs::{Inertial, JointType, Robot};
 
@@ -51,6 +55,23 @@ pub enum ImportError {
     /// urdf-rs rejected the text.
     #[error("cannot parse the URDF: {0}")]
     Parse(String),
+    /// The text is not well-formed XML.
+    #[error("the URDF is not well-formed XML at line {line}, column {column}: {message}")]
+    Xml {
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// Elements nest deeper than [`MAX_URDF_DEPTH`].
+    #[error(
+        "the URDF nests elements more than {limit} deep (at line {line}, column {column}); real \
+         URDFs nest about six deep"
+    )]
+    TooDeep {
+        line: usize,
+        column: usize,
+        limit: usize,
+    },
     #[error("the URDF defines no links")]
     NoLinks,
     #[error("link `{0}` is defined twice in the URDF")]
@@ -647,8 +668,11 @@ fn walk(
 
 /// Converts URDF text into iqv model YAML.
 pub fn urdf_to_yaml(urdf_text: &str, opts: &ImportOptions) -> Result<String, ImportError> {
-    let robot =
-        urdf_rs::read_from_string(urdf_text).map_err(|e| ImportError::Parse(e.to_string()))?;
+    let robot = {
+        // urdf-rs's parser recurses per element: check depth and well-formedness first.
+        scan::check(urdf_text)?;
+        urdf_rs::read_from_string(urdf_text).map_err(|e| ImportError::Parse(e.to_string()))?
+    };
     let tree = Tree::new(&robot)?;
     let tip = opts
         .tip_link

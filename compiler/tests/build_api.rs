@@ -103,3 +103,67 @@ fn baked_parameters_fold_into_constants() {
     assert!(!code.contains("self.params"), "baked code reads parameters");
     assert!(code.contains("Parameters are baked in as constants"));
 }
+
+#[test]
+fn two_models_with_one_name_write_nothing() {
+    let out = scratch("build_api_twins");
+    let src = scratch("build_api_twins_src");
+    let planar = std::fs::read_to_string(model("models/planar2.yaml")).unwrap();
+    let b = src.join("copy.yaml");
+    std::fs::write(&b, planar.replace("m2: 1.0", "m2: 3.0")).unwrap();
+    let err = Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .compile(&[
+            model("models/puma560.yaml"),
+            model("models/planar2.yaml"),
+            b.clone(),
+        ])
+        .unwrap_err();
+    let text = err.to_string();
+    assert_eq!(err.reports().len(), 1, "{text}");
+    let d = &err.reports()[0].diagnostics[0];
+    assert_eq!(d.code, "E0090");
+    assert!(
+        text.contains("models/planar2.yaml") && text.contains("copy.yaml"),
+        "{text}"
+    );
+    assert_eq!(
+        d.location.as_ref().map(|l| l.line),
+        Some(planar_name_line(&planar))
+    );
+    // Nothing at all is written, not even the unrelated puma560.
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
+}
+
+fn planar_name_line(text: &str) -> usize {
+    text.lines().position(|l| l.starts_with("name:")).unwrap() + 1
+}
+
+#[test]
+fn limits_can_be_raised_and_lowered() {
+    let out = scratch("build_api_limits");
+    let err = Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .max_input_bytes(64)
+        .compile(&[model("models/planar2.yaml")])
+        .unwrap_err();
+    assert_eq!(err.reports()[0].diagnostics[0].code, "E0008");
+    let err = Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .max_yaml_expansion(100)
+        .compile(&[model("models/planar2.yaml")])
+        .unwrap_err();
+    assert_eq!(err.reports()[0].diagnostics[0].code, "E0009");
+    // Reading goes through the same bounded, UTF-8-checked path as the CLI.
+    let err = Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .max_yaml_expansion(u64::MAX)
+        .compile(&[model("compiler/tests/fixtures/broken/invalid_utf8.yaml")])
+        .unwrap_err();
+    assert_eq!(err.reports()[0].diagnostics[0].code, "E0005");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
+}

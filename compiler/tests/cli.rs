@@ -149,3 +149,152 @@ fn synth_emits_a_valid_chain() {
     assert_eq!(model.dof(), 5);
     assert_eq!(iqv(&["synth", "0"]).status.code(), Some(1));
 }
+
+#[test]
+fn synthetic_sizes_are_bounded() {
+    for args in [
+        &["synth", "65"][..],
+        &["synth", "100000000"][..],
+        &["stats", "--synthetic", "65"][..],
+        &["stats", "--synthetic", "18446744073709551615"][..],
+    ] {
+        let out = iqv(args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains("1 to 64 links"), "{args:?}: {err}");
+    }
+    assert!(iqv(&["synth", "64"]).status.success());
+}
+
+#[cfg(unix)]
+#[test]
+fn check_dev_zero_stops_at_the_input_limit() {
+    let t = std::time::Instant::now();
+    let out = iqv(&["check", "/dev/zero"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("error[E0008]") && err.contains("1048576 bytes"),
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs() < 20, "{:?}", t.elapsed());
+    // The limit can be lowered (and raised) from the command line.
+    let small = iqv(&["check", "--max-input-bytes", "100", "models/planar2.yaml"]);
+    assert!(text(&small.stderr).contains("limit of 100 bytes"));
+}
+
+#[test]
+fn check_locates_invalid_utf8_through_the_file_path() {
+    let out = iqv(&["check", "compiler/tests/fixtures/broken/invalid_utf8.yaml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("error[E0005]"), "{err}");
+    assert!(err.contains("invalid_utf8.yaml:2:10"), "{err}");
+}
+
+/// A scratch workspace with two model files that share one `name`.
+fn twin_models(dir: &Path) -> (PathBuf, PathBuf) {
+    let planar = std::fs::read_to_string(root().join("models/planar2.yaml")).unwrap();
+    std::fs::create_dir_all(dir.join("models")).unwrap();
+    let a = dir.join("models/a.yaml");
+    let b = dir.join("models/b.yaml");
+    std::fs::write(&a, &planar).unwrap();
+    std::fs::write(&b, planar.replace("m1: 1.0", "m1: 2.0")).unwrap();
+    (a, b)
+}
+
+#[test]
+fn generate_refuses_two_models_with_one_name() {
+    let dir = scratch("cli_twins");
+    let (a, b) = twin_models(&dir);
+    let out_dir = dir.join("out");
+    let out = iqv(&[
+        "generate",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "-o",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("error[E0090]"), "{err}");
+    assert!(
+        err.contains("models/a.yaml") && err.contains("models/b.yaml"),
+        "{err}"
+    );
+    assert!(!out_dir.exists(), "something was written");
+    // The same file twice, to stdout: refused too.
+    let out = iqv(&["generate", "models/planar2.yaml", "models/planar2.yaml"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("is given twice"));
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn regenerate_refuses_two_models_with_one_name() {
+    let dir = scratch("cli_twins_regenerate");
+    twin_models(&dir);
+    std::fs::create_dir_all(dir.join("generated/src")).unwrap();
+    std::fs::write(dir.join("generated/src/lib.rs"), "pub mod planar2;\n").unwrap();
+    let out = iqv(&["regenerate", "--root", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("error[E0090]")
+            && err.contains("models/a.yaml")
+            && err.contains("models/b.yaml"),
+        "{err}"
+    );
+    assert!(!dir.join("generated/src/planar2.rs").exists());
+}
+
+#[test]
+fn mutated_bundled_models_never_panic_the_cli() {
+    // One `iqv check` over many mutations (cheap: one process); the in-process property test in
+    // input_output.rs checks codes and locations of each.
+    let dir = scratch("cli_mutations");
+    let mut files = Vec::new();
+    let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let models: Vec<PathBuf> = std::fs::read_dir(root().join("models"))
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+        .collect();
+    let junk = b"[]{}&*:-#\"'\n \xff\xc3\x80!|>";
+    for k in 0..120 {
+        let mut bytes = std::fs::read(&models[k % models.len()]).unwrap();
+        for _ in 0..1 + next() % 3 {
+            let i = (next() % bytes.len() as u64) as usize;
+            let b = junk[(next() % junk.len() as u64) as usize];
+            match next() % 3 {
+                0 => bytes.insert(i, b),
+                1 => {
+                    bytes.remove(i);
+                }
+                _ => bytes[i] = b,
+            }
+        }
+        let p = dir.join(format!("m{k}.yaml"));
+        std::fs::write(&p, bytes).unwrap();
+        files.push(p.to_str().unwrap().to_string());
+    }
+    let mut args = vec!["check"];
+    args.extend(files.iter().map(String::as_str));
+    let out = iqv(&args);
+    let err = text(&out.stderr);
+    assert!(matches!(out.status.code(), Some(0 | 1)), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // Every error line carries a code.
+    for line in err.lines().filter(|l| l.starts_with("error")) {
+        assert!(
+            line.starts_with("error[E") || line.starts_with("error: could not compile"),
+            "{line}"
+        );
+    }
+}

@@ -1,15 +1,18 @@
 //! Every broken fixture gets a diagnostic with a location, a code and (where one exists) a
 //! hint; the rendered reports are snapshots so their wording is reviewed like code.
 
-use iqv_compiler::{load_model_str, Error};
+use iqv_compiler::input::load_model_bytes;
+use iqv_compiler::{load_model_str, Error, Limits};
 use std::path::Path;
 
 fn render(name: &str) -> (String, Error) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/broken")
         .join(name);
-    let source = std::fs::read_to_string(&path).unwrap();
-    let err = load_model_str(&format!("broken/{name}"), &source).expect_err("fixture must fail");
+    // Bytes, not a `&str`: some fixtures are not UTF-8 on purpose.
+    let bytes = std::fs::read(&path).unwrap();
+    let err = load_model_bytes(&format!("broken/{name}"), bytes, &Limits::default())
+        .expect_err("fixture must fail");
     (err.to_string(), err)
 }
 
@@ -60,6 +63,12 @@ const CASES: &[(&str, &str, &str)] = &[
     ("spatial_torque_dimension.yaml", "E0040", "forces[0].torque"),
     ("force_on_ground.yaml", "E0073", "forces[0].body"),
     ("body_duplicate.yaml", "E0020", "bodies[1].name"),
+    ("invalid_utf8.yaml", "E0005", ""),
+    ("multi_document.yaml", "E0006", ""),
+    ("unclosed_bracket.yaml", "E0007", ""),
+    ("unclosed_mapping.yaml", "E0007", ""),
+    ("non_finite_parameter.yaml", "E0002", "parameters.m1"),
+    ("alias_expansion.yaml", "E0009", ""),
 ];
 
 #[test]

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use iqv_compiler::model::{JointKind, Model, NumericModel};
-use iqv_compiler::urdf::{urdf_to_yaml, ImportError, ImportOptions};
+use iqv_compiler::urdf::{urdf_to_yaml, ImportError, ImportOptions, MAX_URDF_DEPTH};
 
 const PLANAR: &str = include_str!("fixtures/urdf/planar2.urdf");
 const ARM3: &str = include_str!("fixtures/urdf/arm3.urdf");
@@ -617,8 +617,16 @@ fn errors_name_the_offending_joint_or_link() {
         "<robot name=\"r\"><link name=\"a\"></robot>",
         &ImportOptions::default(),
     );
-    assert!(matches!(e, ImportError::Parse(_)), "{e:?}");
-    assert!(e.to_string().starts_with("cannot parse the URDF: "), "{e}");
+    // Malformed XML is caught by the streaming pre-pass, with its position.
+    assert!(
+        matches!(e, ImportError::Xml { line: 1, column, .. } if column > 1),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with("the URDF is not well-formed XML at line 1, column "),
+        "{e}"
+    );
 
     let zero_axis = PLANAR.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#, 1);
     let msg = import_err(&zero_axis, &ImportOptions::default()).to_string();
@@ -697,4 +705,88 @@ fn awkward_names_and_inertias_still_load() {
     // The URDF default axis is x.
     assert_eq!(n.joints[0].axis, [1.0, 0.0, 0.0]);
     assert!(model.params.iter().any(|p| p.name == "m_arm_1"));
+}
+
+/// `PLANAR` with `depth` nested unknown elements inside its first link.
+fn nested(depth: usize) -> String {
+    let open = "<extra>".repeat(depth);
+    let close = "</extra>".repeat(depth);
+    let at = PLANAR.find("</link>").expect("a link");
+    format!("{}{open}{close}{}", &PLANAR[..at], &PLANAR[at..])
+}
+
+/// Runs the import on a thread with a small stack: a stack overflow would abort the process.
+fn on_small_stack(text: String) -> Result<String, ImportError> {
+    std::thread::Builder::new()
+        .stack_size(256 * 1024)
+        .spawn(move || urdf_to_yaml(&text, &ImportOptions::default()))
+        .unwrap()
+        .join()
+        .expect("no panic")
+}
+
+#[test]
+fn deeply_nested_urdf_is_refused_with_its_position() {
+    // The issue's case: 30 000 nested unknown elements used to overflow urdf-rs's parser.
+    let e = on_small_stack(nested(30_000)).unwrap_err();
+    let ImportError::TooDeep {
+        line,
+        column,
+        limit,
+    } = e
+    else {
+        panic!("{e:?}");
+    };
+    assert_eq!(limit, MAX_URDF_DEPTH);
+    let text = nested(30_000);
+    let start = text.find("<extra>").unwrap();
+    // The element that passes the limit: the robot and link elements count too.
+    let depth_of_link = 2;
+    let offset = start + "<extra>".len() * (MAX_URDF_DEPTH - depth_of_link);
+    let before = &text[..offset];
+    assert_eq!(line, before.matches('\n').count() + 1);
+    assert_eq!(column, offset - before.rfind('\n').map_or(0, |i| i + 1) + 1);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config {
+        cases: 24,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x0e11),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    })]
+
+    /// Nesting around the limit, on a small stack: at or below it the URDF imports as without
+    /// the extra elements, above it the error names the limit; never a crash.
+    #[test]
+    fn nesting_around_the_limit_never_crashes(extra in 0usize..(2 * MAX_URDF_DEPTH)) {
+        let total = extra + 2;
+        match on_small_stack(nested(extra)) {
+            Ok(yaml) => {
+                proptest::prop_assert!(total <= MAX_URDF_DEPTH);
+                let plain = urdf_to_yaml(PLANAR, &ImportOptions::default()).unwrap();
+                proptest::prop_assert_eq!(yaml, plain);
+            }
+            Err(ImportError::TooDeep { limit, .. }) => {
+                proptest::prop_assert!(total > MAX_URDF_DEPTH);
+                proptest::prop_assert_eq!(limit, MAX_URDF_DEPTH);
+            }
+            Err(e) => proptest::prop_assert!(false, "{e:?}"),
+        }
+    }
+
+    /// Truncated or spliced URDF text: an error (with a position when the XML is malformed),
+    /// never a crash.
+    #[test]
+    fn damaged_urdf_never_crashes(cut in 0usize..4000, junk in "[<>/a-z\"= ]{0,12}") {
+        let text = ARM3;
+        let mut cut = cut.min(text.len());
+        while !text.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        let damaged = format!("{}{junk}{}", &text[..cut], &text[cut..][..(text.len() - cut) / 2]);
+        if let Err(ImportError::Xml { line, column, .. }) = on_small_stack(damaged) {
+            proptest::prop_assert!(line >= 1 && column >= 1);
+        }
+    }
 }

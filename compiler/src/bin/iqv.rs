@@ -19,10 +19,10 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// Largest input file in bytes (default 8 MiB).
+    /// Largest input file in bytes (default 1 MiB).
     #[arg(long, global = true, default_value_t = input::MAX_INPUT_BYTES)]
     max_input_bytes: u64,
-    /// Largest YAML size after alias expansion, in nodes plus scalar bytes (default 16 Mi).
+    /// Largest YAML size after alias expansion, in nodes plus scalar bytes (default 2 Mi).
     #[arg(long, global = true, default_value_t = input::MAX_YAML_EXPANSION)]
     max_yaml_expansion: u64,
 }
