@@ -443,13 +443,17 @@ proptest! {
                     (Some(q), c) if c == q => quote = None,
                     (Some(_), _) => {}
                     (None, '"' | '\'') => quote = Some(c),
-                    (None, '[' | '{') => {
+                    // A flow collection starts a value (`key: [`, `- {`); other brackets are
+                    // prose in a block scalar.
+                    (None, '[' | '{')
+                        if depth > 0 || code[..i].trim_end().ends_with([':', '-']) =>
+                    {
                         if depth == 0 {
                             open = offset + i;
                         }
                         depth += 1;
                     }
-                    (None, ']' | '}') => {
+                    (None, ']' | '}') if depth > 0 => {
                         depth -= 1;
                         if depth == 0 {
                             pairs.push((open, offset + i));
