@@ -33,8 +33,8 @@ pub fn parse_with(file_name: &str, source: &str, limits: &Limits) -> Result<Pars
     let locator = Locator::new(source);
     let syntax = match scan::scan(source, &locator, limits) {
         Ok(()) => None,
-        Err(scan::Finding::Error(d)) => return Err(report(d)),
-        Err(scan::Finding::Syntax(d)) => Some(d),
+        Err(scan::Finding::Error(d)) => return Err(report(*d)),
+        Err(scan::Finding::Syntax(d)) => Some(*d),
     };
     match serde_yaml::from_str::<ast::ModelFile>(source) {
         // The scan's parser and serde's differ at the edges; serde has the last word on success.

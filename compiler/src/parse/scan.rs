@@ -23,9 +23,9 @@ use yaml_rust2::scanner::Marker;
 #[derive(Debug)]
 pub enum Finding {
     /// A diagnostic to report instead of anything serde would say.
-    Error(Diagnostic),
+    Error(Box<Diagnostic>),
     /// A YAML syntax error (E0001) to report if serde's own error is not one.
-    Syntax(Diagnostic),
+    Syntax(Box<Diagnostic>),
 }
 
 /// Nesting depth past which the pass stops and leaves the document to serde_yaml, whose
@@ -62,7 +62,7 @@ pub fn scan(source: &str, locator: &Locator, limits: &Limits) -> Result<(), Find
             Event::DocumentStart => {
                 documents += 1;
                 if documents == 2 {
-                    return Err(Finding::Error(second_document(at(&mark, 3))));
+                    return Err(Finding::Error(Box::new(second_document(at(&mark, 3)))));
                 }
                 None
             }
@@ -105,7 +105,7 @@ pub fn scan(source: &str, locator: &Locator, limits: &Limits) -> Result<(), Find
             total = total.saturating_add(size);
         }
         if total > limits.max_yaml_expansion {
-            return Err(Finding::Error(too_expanded(at(&mark, 1), limits)));
+            return Err(Finding::Error(Box::new(too_expanded(at(&mark, 1), limits))));
         }
     }
 }
@@ -182,12 +182,12 @@ fn syntax_finding(
                     at_error.column,
                     if at_end { " (the end of the file)" } else { "" }
                 ));
-            Finding::Error(d)
+            Finding::Error(Box::new(d))
         }
-        _ => Finding::Syntax(
+        _ => Finding::Syntax(Box::new(
             Diagnostic::error("E0001", e.info().to_string())
                 .located(Some(at_error))
                 .label("YAML syntax error"),
-        ),
+        )),
     }
 }
