@@ -69,6 +69,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("unclosed_mapping.yaml", "E0007", ""),
     ("non_finite_parameter.yaml", "E0002", "parameters.m1"),
     ("alias_expansion.yaml", "E0009", ""),
+    ("deep_nesting.yaml", "E0009", ""),
 ];
 
 #[test]

@@ -347,6 +347,54 @@ proptest! {
 }
 
 #[test]
+fn deep_nesting_is_refused_in_linear_time() {
+    // 100 000 nested `[` (200 KB): libyaml's scanner is quadratic in the depth (about 4 minutes
+    // before); the event pass refuses it first.
+    let text = format!(
+        "name: a\ndoc: {}{}\n",
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
+    let t = std::time::Instant::now();
+    let (rendered, d) = only_error(iqv_compiler::load_model_str("deep.yaml", &text));
+    assert_eq!(d.code, "E0009", "{rendered}");
+    assert!(rendered.contains("more than 128"), "{rendered}");
+    assert!(t.elapsed().as_secs() < 5, "{:?}", t.elapsed());
+}
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// Random mixes of flow sequences, flow mappings and block sequences nested around the
+    /// limit: refused (E0009) exactly when deeper than [`MAX_YAML_DEPTH`] (the top-level mapping
+    /// counts as one level).
+    #[test]
+    fn nesting_is_refused_exactly_above_the_limit(kinds in prop::collection::vec(0u8..3, 100..160)) {
+        let mut open = String::new();
+        let mut close = String::new();
+        let mut block = false;
+        for (i, k) in kinds.iter().enumerate() {
+            if block {
+                // Once in block style, stay there (a block node cannot sit inside a flow one).
+                open.push_str(&format!("\n{}- ", " ".repeat(i + 1)));
+                continue;
+            }
+            match k {
+                0 => { open.push('['); close.insert(0, ']'); }
+                1 => { open.push_str("{a: "); close.insert_str(0, "}"); }
+                _ if close.is_empty() => { block = true; open.push_str(&format!("\n{}- ", " ".repeat(i + 1))); }
+                _ => { open.push('['); close.insert(0, ']'); }
+            }
+        }
+        let text = format!("doc: {open}1{close}\n");
+        let depth = 1 + kinds.len();
+        let got = iqv_compiler::parse::parse("t.yaml", &text);
+        let too_deep = matches!(&got, Err(r) if r.diagnostics[0].code == "E0009");
+        prop_assert_eq!(too_deep, depth > iqv_compiler::parse::scan::MAX_YAML_DEPTH, "depth {} {:?}", depth, got.err().map(|r| r.render()));
+    }
+}
+
+#[test]
 fn the_issue_alias_bomb_is_refused_quickly() {
     // 31 KB: an 8000-number row and 5000 aliases to it (40 M scalars; 46 s and 2.2 GB before).
     let row = vec!["1"; 8000].join(",");

@@ -5,6 +5,8 @@
 //!   so 32 KB of nested aliases became 1.5 GB and 41 s. Here each anchor's expanded size is
 //!   computed once, from its events and the sizes of the aliases inside it, so the pass is linear
 //!   in the text; the document is refused as soon as its total passes the limit.
+//! * **Nesting deeper than [`MAX_YAML_DEPTH`]** (E0009), refused before libyaml's scanner, which
+//!   is quadratic in the depth, reads it all.
 //! * **More than one document** (E0006), located at the second document's start.
 //! * **An unclosed `[` or `{`** (E0007), located at the bracket. serde_yaml reports a syntax
 //!   error only when deserialization reaches it, so an earlier type error used to win.
@@ -28,9 +30,10 @@ pub enum Finding {
     Syntax(Box<Diagnostic>),
 }
 
-/// Nesting depth past which the pass stops and leaves the document to serde_yaml, whose
-/// recursion limit (128) rejects it; this bounds the pass's own stack.
-const MAX_SCAN_DEPTH: usize = 1024;
+/// Deepest YAML nesting accepted: serde_yaml's own recursion limit. It checks only after
+/// libyaml has read the whole text, and libyaml's scanner is quadratic in the flow depth
+/// (100 000 nested `[` took minutes), so the pass refuses deeper nesting first, in linear time.
+pub const MAX_YAML_DEPTH: usize = 128;
 
 struct Open {
     /// Anchor id of the collection (0: none).
@@ -69,9 +72,8 @@ pub fn scan(source: &str, locator: &Locator, limits: &Limits) -> Result<(), Find
             Event::Scalar(ref text, _, anchor, _) => Some((1 + text.len() as u64, anchor)),
             Event::Alias(id) => Some((anchors.get(id).copied().unwrap_or(0), 0)),
             Event::SequenceStart(anchor, _) | Event::MappingStart(anchor, _) => {
-                if stack.len() >= MAX_SCAN_DEPTH {
-                    // serde_yaml refuses nesting deeper than 128 with its own located error.
-                    return Ok(());
+                if stack.len() >= MAX_YAML_DEPTH {
+                    return Err(Finding::Error(Box::new(too_deep(at(&mark, 1)))));
                 }
                 total = total.saturating_add(1);
                 let bracket = locator
@@ -133,6 +135,16 @@ fn second_document(location: Location) -> Diagnostic {
         .help("a model file is one document: remove this `---` line and what follows, or put each model in its own file")
 }
 
+fn too_deep(location: Location) -> Diagnostic {
+    Diagnostic::error(
+        "E0009",
+        format!("the YAML nests more than {MAX_YAML_DEPTH} collections deep"),
+    )
+    .located(Some(location))
+    .label("the nesting passes the limit here")
+    .help("a model nests a few levels deep; check for runaway `[` or `{`")
+}
+
 fn too_expanded(location: Location, limits: &Limits) -> Diagnostic {
     Diagnostic::error(
         "E0009",
@@ -158,6 +170,11 @@ fn syntax_finding(
     let m = e.marker();
     let at_error = locator.at_line_col(source, m.line(), m.col() + 1, 1);
     let at_end = source[at_error.start.min(source.len())..].trim().is_empty();
+    if e.info().contains("recursion limit") {
+        // yaml-rust2's scanner stops at 256 open flow collections, possibly before the parser
+        // has emitted the 128 starts that the depth check counts.
+        return Finding::Error(Box::new(too_deep(at_error)));
+    }
     let open = stack.iter().rev().find_map(|o| o.bracket);
     match open {
         Some((mark, bracket))
