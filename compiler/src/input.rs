@@ -46,6 +46,11 @@ impl Default for Limits {
 
 /// Reads a model file, at most `limits.max_input_bytes` of it, and decodes it as UTF-8.
 pub fn read_source(path: &Path, limits: &Limits) -> Result<String, Error> {
+    read_source_as(path, &crate::display_path(path), limits)
+}
+
+/// [`read_source`], naming the file `file_name` in diagnostics (e.g. relative to a root).
+pub fn read_source_as(path: &Path, file_name: &str, limits: &Limits) -> Result<String, Error> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -56,7 +61,7 @@ pub fn read_source(path: &Path, limits: &Limits) -> Result<String, Error> {
     file.take(limits.max_input_bytes.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(io)?;
-    decode(&crate::display_path(path), bytes, limits)
+    decode(file_name, bytes, limits)
 }
 
 /// Checks the size of model bytes and decodes them as UTF-8; both failures are diagnostics.

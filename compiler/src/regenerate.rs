@@ -53,7 +53,7 @@ pub fn run(root: &Path, check: bool) -> Result<Outcome, Error> {
     for model in model_files(root)? {
         // Headers and diagnostics name the model relative to the root: `models/x.yaml`.
         let rel = display_path(model.strip_prefix(root).unwrap_or(&model));
-        let source = input::read_source(&model, &Limits::default())?;
+        let source = input::read_source_as(&model, &rel, &Limits::default())?;
         let g = input::generate_str_with(
             &rel,
             &source,
