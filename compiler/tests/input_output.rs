@@ -381,7 +381,7 @@ proptest! {
             }
             match k {
                 0 => { open.push('['); close.insert(0, ']'); }
-                1 => { open.push_str("{a: "); close.insert_str(0, "}"); }
+                1 => { open.push_str("{a: "); close.insert(0, '}'); }
                 _ if close.is_empty() => { block = true; open.push_str(&format!("\n{}- ", " ".repeat(i + 1))); }
                 _ => { open.push('['); close.insert(0, ']'); }
             }
