@@ -395,6 +395,25 @@ proptest! {
 }
 
 #[test]
+fn many_collections_on_one_line_cost_linear_time() {
+    // The bracket check looked up every collection's first character by counting from the start
+    // of its line: quadratic on one long line (900 KB took over two minutes). Linear time makes
+    // four times the collections cost about four times as much; quadratic would be sixteen.
+    let time = |n: usize| {
+        let text = format!("name: a\ndoc: [{}]\n", vec!["[]"; n].join(","));
+        (0..2)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                let _ = iqv_compiler::parse::parse("long.yaml", &text);
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (small, large) = (time(20_000), time(80_000));
+    assert!(large < 10.0 * small, "{small} s -> {large} s");
+}
+
+#[test]
 fn the_issue_alias_bomb_is_refused_quickly() {
     // 31 KB: an 8000-number row and 5000 aliases to it (40 M scalars; 46 s and 2.2 GB before).
     let row = vec!["1"; 8000].join(",");

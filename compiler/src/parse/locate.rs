@@ -185,11 +185,6 @@ impl Locator {
             .map_or(self.source_len, |(i, _)| start + i)
     }
 
-    /// The character at a 1-based line and column, if there is one.
-    pub fn char_at(&self, source: &str, line: usize, col: usize) -> Option<char> {
-        source[self.offset(source, line, col)..].chars().next()
-    }
-
     /// Location of a 1-based line and column, covering `len` bytes (at least one character).
     pub fn at_line_col(&self, source: &str, line: usize, col: usize, len: usize) -> Location {
         let start = self.offset(source, line, col);

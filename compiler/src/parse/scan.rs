@@ -53,6 +53,7 @@ pub fn scan(source: &str, locator: &Locator, limits: &Limits) -> Result<(), Find
     // Expanded size of everything seen so far, open collections included.
     let mut total: u64 = 0;
     let mut documents = 0usize;
+    let mut chars = Cursor::new(source);
     let at = |m: &Marker, len: usize| locator.at_line_col(source, m.line(), m.col() + 1, len);
     loop {
         let (event, mark) = match parser.next_token() {
@@ -76,8 +77,8 @@ pub fn scan(source: &str, locator: &Locator, limits: &Limits) -> Result<(), Find
                     return Err(Finding::Error(Box::new(too_deep(at(&mark, 1)))));
                 }
                 total = total.saturating_add(1);
-                let bracket = locator
-                    .char_at(source, mark.line(), mark.col() + 1)
+                let bracket = chars
+                    .at(mark.line(), mark.col())
                     .filter(|c| matches!(c, '[' | '{'))
                     .map(|c| (mark, c));
                 stack.push(Open {
@@ -109,6 +110,43 @@ pub fn scan(source: &str, locator: &Locator, limits: &Limits) -> Result<(), Find
         if total > limits.max_yaml_expansion {
             return Err(Finding::Error(Box::new(too_expanded(at(&mark, 1), limits))));
         }
+    }
+}
+
+/// The character at a marker's line and column. Markers arrive in source order, so the cursor
+/// moves forward along a line instead of counting characters from its start each time (which
+/// was quadratic on one long line of many collections).
+struct Cursor<'a> {
+    source: &'a str,
+    line_starts: Vec<usize>,
+    /// (1-based line, 0-based column in characters, byte offset) of the last lookup.
+    last: (usize, usize, usize),
+}
+
+impl<'a> Cursor<'a> {
+    fn new(source: &'a str) -> Cursor<'a> {
+        let mut line_starts = vec![0];
+        line_starts.extend(source.match_indices('\n').map(|(i, _)| i + 1));
+        Cursor {
+            source,
+            line_starts,
+            last: (0, 0, 0),
+        }
+    }
+
+    fn at(&mut self, line: usize, col: usize) -> Option<char> {
+        let (l, c, b) = self.last;
+        let (mut c, mut b) = if l == line && c <= col {
+            (c, b)
+        } else {
+            (0, *self.line_starts.get(line.checked_sub(1)?)?)
+        };
+        while c < col {
+            b += self.source[b..].chars().next()?.len_utf8();
+            c += 1;
+        }
+        self.last = (line, c, b);
+        self.source[b..].chars().next()
     }
 }
 
