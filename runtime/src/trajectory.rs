@@ -414,9 +414,12 @@ impl<const N: usize, const K: usize> CubicSpline<N, K> {
             h[i] = times[i + 1] - times[i];
             let slope = (positions[i + 1] - positions[i]).amax() / h[i];
             let scale = positions[i].amax().max(positions[i + 1].amax()) / h[i];
-            if !(h[i].is_finite() && (1.0 / (6.0 * h[i])).is_finite())
-                || !(slope.is_finite() && scale.is_finite())
-            {
+            // Sampling forms a³/(6h) with a ≤ h: h³ must be finite too.
+            let finite = (h[i] * h[i] * h[i]).is_finite()
+                && (1.0 / (6.0 * h[i])).is_finite()
+                && slope.is_finite()
+                && scale.is_finite();
+            if !finite {
                 return Err(TrajectoryError::Overflow);
             }
         }
@@ -467,7 +470,12 @@ impl<const N: usize, const K: usize> CubicSpline<N, K> {
                 accelerations[i][j] = d[i];
             }
         }
-        if !accelerations.iter().all(all_finite) {
+        // A segment's terms are bounded by |M| h² (its curvature over the interval).
+        let bounded = (0..n).all(|i| {
+            let m = accelerations[i].amax().max(accelerations[i + 1].amax());
+            (m * h[i] * h[i]).is_finite()
+        });
+        if !(accelerations.iter().all(all_finite) && bounded) {
             return Err(TrajectoryError::Overflow);
         }
         Ok(Self {

@@ -124,7 +124,7 @@ fn rk4_log_reservation_is_bounded() {
     // 20 001 rows, more than the reservation.
     let log = simulate_rk4(&plant, &mut ZeroTorque, q0(), z, 2.0, 1e-4, 0.0).unwrap();
     assert_eq!(log.len(), 20_001);
-    assert!(RESERVE_ROWS < 20_001);
+    const { assert!(RESERVE_ROWS < 20_001) };
     // A short run reserves what it needs (the initial, 11 logged and the final row) or less.
     let log = simulate_rk4(&plant, &mut ZeroTorque, q0(), z, 1.0, 1e-3, 0.1).unwrap();
     assert_eq!(log.len(), 11);
@@ -394,7 +394,7 @@ fn awkward(rng: &mut Rng) -> f64 {
     let pick = (rng.next_u64() % 26) as usize;
     match POOL.get(pick) {
         Some(&x) => x,
-        None if pick % 2 == 0 => 10f64.powf(rng.uniform(-6.0, 1.0)),
+        None if pick.is_multiple_of(2) => 10f64.powf(rng.uniform(-6.0, 1.0)),
         None => -10f64.powf(rng.uniform(-6.0, 1.0)),
     }
 }
@@ -419,7 +419,7 @@ fn valid_time(x: f64) -> bool {
 /// What every successful log must satisfy.
 fn check_log(log: &Log, t_end: f64, max_rows: usize, budget: usize) {
     assert!(log.len() <= max_rows, "{} rows > {max_rows}", log.len());
-    assert!(log.len() >= 1);
+    assert!(!log.is_empty());
     assert!(
         log.capacity() <= RESERVE_ROWS,
         "capacity {}",
@@ -438,7 +438,7 @@ fn rk4_arguments_property() {
     let mut rng = Rng::new(0x11_0a);
     let start = Instant::now();
     let mut outcomes = [0usize; 4];
-    for case in 0..3000 {
+    for case in 0..20_000 {
         let (dt, t_end, log_every) = (awkward(&mut rng), awkward(&mut rng), awkward(&mut rng));
         let opts = Rk4Options {
             log_every,
@@ -508,10 +508,10 @@ fn rk45_arguments_property() {
     let mut rng = Rng::new(0x11_45);
     let start = Instant::now();
     let mut outcomes = [0usize; 5];
-    for case in 0..3000 {
+    for case in 0..20_000 {
         let positive = |rng: &mut Rng| {
             let x = awkward(rng);
-            if rng.next_u64() % 3 == 0 {
+            if rng.next_u64().is_multiple_of(3) {
                 x.abs()
             } else {
                 x
@@ -520,23 +520,23 @@ fn rk45_arguments_property() {
         let opts = Rk45Options {
             rtol: positive(&mut rng),
             atol: positive(&mut rng),
-            h_init: if rng.next_u64() % 2 == 0 {
+            h_init: if rng.next_u64().is_multiple_of(2) {
                 0.0
             } else {
                 positive(&mut rng)
             },
-            h_min: if rng.next_u64() % 2 == 0 {
+            h_min: if rng.next_u64().is_multiple_of(2) {
                 0.0
             } else {
                 positive(&mut rng)
             },
-            h_max: if rng.next_u64() % 2 == 0 {
+            h_max: if rng.next_u64().is_multiple_of(2) {
                 f64::INFINITY
             } else {
                 positive(&mut rng)
             },
             max_steps: small_count(&mut rng),
-            log_every: if rng.next_u64() % 2 == 0 {
+            log_every: if rng.next_u64().is_multiple_of(2) {
                 0.0
             } else {
                 positive(&mut rng)
@@ -622,7 +622,7 @@ fn constrained_arguments_property() {
     let mut rng = Rng::new(0x11_dae);
     let start = Instant::now();
     let mut ok = 0;
-    for case in 0..1500 {
+    for case in 0..6000 {
         let dt = awkward(&mut rng);
         // rk4_step: Ok iff the step is valid; never a bad pivot for this (positive-mass) model.
         let r = rk4_step::<2, 1, _>(&m, &q, &qd, &Vector2::zeros(), dt, Baumgarte::default());
