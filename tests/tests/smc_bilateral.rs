@@ -261,9 +261,10 @@ fn invalid_gains_and_non_finite_inputs_are_errors() {
         task.step_model(0.0, &z, &z, &Motion::new(0.0, f64::NAN), &Motion::default()),
         Err(ControlError::NonFinite)
     );
+    // A negative sample time is an invalid step, not a non-finite value.
     assert_eq!(
         task.step_measured(-1.0, &z, &z, 0.0, 0.0),
-        Err(ControlError::NonFinite)
+        Err(ControlError::InvalidStep { dt: -1.0 })
     );
     // d_h + d_e = 0: J_b singular.
     let rigid = SpringDamper::new(0.0, 100.0).unwrap();
