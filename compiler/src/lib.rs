@@ -73,17 +73,53 @@ pub fn generate_str(
     source: &str,
     opts: &GenerateOptions,
 ) -> Result<Generated, Error> {
-    let (model, warnings) = load_model_str(file_name, source)?;
-    Ok(generate_model(&model, file_name, warnings, opts))
+    guard(file_name, source, || {
+        let (model, warnings) = load_model_str(file_name, source)?;
+        generate_model(&model, file_name, warnings, opts)
+    })
 }
 
-/// Compiles a validated model.
+/// Runs `f`, turning a panic into an internal-compiler-error diagnostic (E0049) on `file_name`:
+/// a user never sees a bare panic, and the message asks for a bug report.
+fn guard(
+    file_name: &str,
+    source: &str,
+    f: impl FnOnce() -> Result<Generated, Error>,
+) -> Result<Generated, Error> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        let what = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("unknown panic");
+        let what = what.trim_start_matches("internal compiler error: ");
+        Err(Error::Model(vec![Report {
+            file: file_name.to_string(),
+            source: source.to_string(),
+            diagnostics: vec![Diagnostic::error(
+                "E0049",
+                format!("internal compiler error: {what}"),
+            )
+            .label("while compiling this model")
+            .help(concat!(
+                "this is a bug in iqv-compiler ",
+                env!("CARGO_PKG_VERSION"),
+                ", not in the model: please report it with the model file attached"
+            ))],
+        }]))
+    })
+}
+
+/// Compiles a validated model. `warnings` is the report of [`load_model_str`] (its source
+/// locates the diagnostics of generation). Fails where the generation-time checks find a
+/// constant that is invalid (a singular mass matrix, constraints that never determine the
+/// dependent coordinates, a non-finite constant) or a function too large to compile.
 pub fn generate_model(
     model: &model::Model,
     file_name: &str,
-    warnings: Report,
+    mut warnings: Report,
     opts: &GenerateOptions,
-) -> Generated {
+) -> Result<Generated, Error> {
     let mut g = expr::Graph::new();
     let qs = dynamics::derive(
         model,
@@ -94,6 +130,20 @@ pub fn generate_model(
     );
     let (m_zero, md_zero) = decompose::patterns(&g, &qs);
     let kernels = decompose::kernels(&m_zero, &md_zero);
+    let mut found = emit::checks::constants(model, &g, &qs);
+    found.extend(emit::checks::non_finite(&g, &qs, &kernels));
+    let fail = |mut warnings: Report, found: Vec<Diagnostic>| {
+        let locator = parse::Locator::new(&warnings.source);
+        for d in found {
+            let loc = locator.node(&warnings.source, &d.path);
+            warnings.diagnostics.push(d.located(loc));
+        }
+        warnings
+    };
+    warnings = fail(warnings, found);
+    if warnings.has_errors() {
+        return Err(Error::Model(vec![warnings]));
+    }
     let emitted = emit::emit(
         model,
         &g,
@@ -107,15 +157,39 @@ pub fn generate_model(
                 .unwrap_or_else(|| "iqv generate".to_string()),
             baked: opts.bake_parameters,
         },
-    );
-    Generated {
+    )
+    .map_err(|found| Error::Model(vec![fail(warnings.clone(), found)]))?;
+    Ok(Generated {
         module: model.name.clone(),
         dof: model.dof(),
         code: emitted.code,
         stats: emitted.stats,
         warnings,
         graph_nodes: g.len(),
-    }
+    })
+}
+
+/// Everything [`generate_str`] checks, without keeping the code: `iqv check` accepts exactly
+/// the models `iqv generate` compiles. On success the report holds the warnings.
+pub fn check_str(file_name: &str, source: &str) -> Result<(model::Model, Report), Error> {
+    let mut model = None;
+    let g = guard(file_name, source, || {
+        let (m, warnings) = load_model_str(file_name, source)?;
+        let g = generate_model(&m, file_name, warnings, &GenerateOptions::default());
+        model = Some(m);
+        g
+    })?;
+    let model = model.expect("internal compiler error: a generated model without a model");
+    Ok((model, g.warnings))
+}
+
+/// Reads a model file and checks it as [`check_str`] does.
+pub fn check(path: &Path) -> Result<(model::Model, Report), Error> {
+    let source = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    check_str(&display_path(path), &source)
 }
 
 /// Reads and compiles a model file.

@@ -142,7 +142,7 @@ fn run(cmd: Command) -> Result<ExitCode, Error> {
         Command::Check { models } => {
             let mut ok = true;
             for m in &models {
-                match iqv_compiler::load_model(m) {
+                match iqv_compiler::check(m) {
                     Ok((model, warnings)) => {
                         eprint!("{}", warnings.render());
                         println!(

@@ -1,6 +1,7 @@
 //! Straight-line function bodies from DAG nodes: one `let` per operation, named temporaries,
 //! `sin_cos` for every angle whose sine and cosine are both needed.
 
+use super::checks::MAX_EXPRESSION_TERMS;
 use super::stats::OpStats;
 use crate::expr::{Func, Graph, Id, Node, Sym};
 use proc_macro2::{Literal, TokenStream};
@@ -45,10 +46,10 @@ pub fn emit(
     let present: HashSet<Id> = order.iter().copied().collect();
     let mut refs: HashMap<Id, TokenStream> = HashMap::with_capacity(order.len());
     let mut body = Body::default();
-    let mut next = 0usize;
-    let mut fresh = || {
-        let id = format_ident!("t{}", next);
-        next += 1;
+    let next = std::cell::Cell::new(0usize);
+    let fresh = || {
+        let id = format_ident!("t{}", next.get());
+        next.set(next.get() + 1);
         id
     };
     for id in order {
@@ -105,7 +106,13 @@ pub fn emit(
                 // `X` has the same children as this node, so it can be emitted right here.
                 let base = unit_product(g, &fs).expect("checked");
                 if !refs.contains_key(&base) {
-                    let rhs = render(g, g.node(base), &refs, &mut body.stats);
+                    let rhs = render(
+                        g,
+                        g.node(base),
+                        &refs,
+                        &mut body.stats,
+                        &mut spill(&mut body.stmts, &fresh),
+                    );
                     let t = fresh();
                     body.stmts.push(quote!(let #t = #rhs;));
                     refs.insert(base, quote!(#t));
@@ -125,7 +132,13 @@ pub fn emit(
                 refs.insert(id, quote!(#t));
             }
             other => {
-                let rhs = render(g, &other, &refs, &mut body.stats);
+                let rhs = render(
+                    g,
+                    &other,
+                    &refs,
+                    &mut body.stats,
+                    &mut spill(&mut body.stmts, &fresh),
+                );
                 let t = fresh();
                 body.stmts.push(quote!(let #t = #rhs;));
                 refs.insert(id, quote!(#t));
@@ -150,11 +163,66 @@ fn partner(g: &Graph, f: Func, a: Id) -> Option<Id> {
     g.find(&Node::Call(other, a))
 }
 
+/// `let tN = expr;` pushed to `stmts`, returning `tN`: how long sums and products are split.
+fn spill<'a>(
+    stmts: &'a mut Vec<TokenStream>,
+    fresh: &'a dyn Fn() -> proc_macro2::Ident,
+) -> impl FnMut(TokenStream) -> TokenStream + 'a {
+    move |e| {
+        let t = fresh();
+        stmts.push(quote!(let #t = #e;));
+        quote!(#t)
+    }
+}
+
+/// `t₀ ± t₁ ± …` of signed terms, the first positive term first.
+fn signed_sum(mut terms: Vec<(TokenStream, f64)>, st: &mut OpStats) -> TokenStream {
+    if let Some(pos) = terms.iter().position(|t| t.1 > 0.0) {
+        let first = terms.remove(pos);
+        terms.insert(0, first);
+    }
+    st.add += terms.len().saturating_sub(1);
+    let mut out = TokenStream::new();
+    for (i, (t, sign)) in terms.into_iter().enumerate() {
+        match (i, sign < 0.0) {
+            (0, false) => out.extend(t),
+            (0, true) => {
+                st.neg += 1;
+                out.extend(quote!(-#t));
+            }
+            (_, false) => out.extend(quote!(+ #t)),
+            (_, true) => out.extend(quote!(- #t)),
+        }
+    }
+    out
+}
+
+/// Splits `items` into `let`s of at most [`MAX_EXPRESSION_TERMS`] each until one expression
+/// of at most that many remains, so no emitted expression nests deeper.
+fn chunked<T>(
+    mut items: Vec<T>,
+    spill: &mut dyn FnMut(TokenStream) -> TokenStream,
+    combine: &mut dyn FnMut(Vec<T>) -> TokenStream,
+    wrap: &dyn Fn(TokenStream) -> T,
+) -> TokenStream {
+    while items.len() > MAX_EXPRESSION_TERMS {
+        let mut next = Vec::new();
+        let mut rest = items.into_iter().peekable();
+        while rest.peek().is_some() {
+            let chunk: Vec<T> = rest.by_ref().take(MAX_EXPRESSION_TERMS).collect();
+            next.push(wrap(spill(combine(chunk))));
+        }
+        items = next;
+    }
+    combine(items)
+}
+
 fn render(
     g: &Graph,
     node: &Node,
     refs: &HashMap<Id, TokenStream>,
     st: &mut OpStats,
+    spill: &mut dyn FnMut(TokenStream) -> TokenStream,
 ) -> TokenStream {
     match node {
         Node::Add(c, ts) => {
@@ -174,24 +242,9 @@ fn render(
             if c.get() != 0.0 {
                 terms.push((float(c.get().abs()), c.get().signum()));
             }
-            if let Some(pos) = terms.iter().position(|t| t.1 > 0.0) {
-                let first = terms.remove(pos);
-                terms.insert(0, first);
-            }
-            st.add += terms.len() - 1;
-            let mut out = TokenStream::new();
-            for (i, (t, sign)) in terms.into_iter().enumerate() {
-                match (i, sign < 0.0) {
-                    (0, false) => out.extend(t),
-                    (0, true) => {
-                        st.neg += 1;
-                        out.extend(quote!(-#t));
-                    }
-                    (_, false) => out.extend(quote!(+ #t)),
-                    (_, true) => out.extend(quote!(- #t)),
-                }
-            }
-            out
+            // Partial sums are spilled whole (with their signs), and added back with `+`.
+            let mut sum = |chunk: Vec<(TokenStream, f64)>| signed_sum(chunk, &mut *st);
+            chunked(terms, spill, &mut sum, &|t| (t, 1.0))
         }
         Node::Mul(c, fs) => {
             let mut num: Vec<TokenStream> = Vec::new();
@@ -214,8 +267,9 @@ fn render(
                 num.push(float(1.0));
             }
             st.mul += num.len() - 1 + den.len().saturating_sub(1);
-            let mut out = product(&num);
-            match den.len() {
+            let n_den = den.len();
+            let mut out = chunked(num, spill, &mut |c| product(&c), &|t| t);
+            match n_den {
                 0 => {}
                 1 => {
                     st.div += 1;
@@ -224,7 +278,7 @@ fn render(
                 }
                 _ => {
                     st.div += 1;
-                    let d = product(&den);
+                    let d = chunked(den, spill, &mut |c| product(&c), &|t| t);
                     out = quote!(#out / (#d));
                 }
             }

@@ -1,8 +1,9 @@
 //! The `Factorizations` impl: the kernels of `decompose` as straight-line functions.
 
-use super::body;
 use super::stats::OpStats;
-use crate::decompose::{Arg, Kernels, Output, Slot};
+use super::{body, checks, doc_attr, lower_discard};
+use crate::decompose::{Arg, Kernel, Kernels, Output, Slot};
+use crate::expr::Id;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -41,7 +42,25 @@ pub fn emit(
             Output::Matrix(v) => v.clone(),
             Output::Ldlt { l, d } => l.iter().chain(d).copied().collect(),
         };
-        roots.extend(k.pivots.iter().map(|p| p.1));
+        // Constant pivots are decided here: a valid one needs no test; the first invalid one
+        // makes the function fail always (only a closed chain gets here: a joint tree with a
+        // constant zero pivot is rejected by `checks::constants`).
+        let g = &kernels.graph;
+        let failing = k
+            .pivots
+            .iter()
+            .position(|p| g.as_const(p.1).is_some_and(|v| !checks::pivot_ok(v)));
+        if let Some(f) = failing {
+            fns.push(always_failing(kernels, k, f, &mat, &ldlt, &mut stats));
+            continue;
+        }
+        let tested: Vec<(usize, Id)> = k
+            .pivots
+            .iter()
+            .copied()
+            .filter(|p| g.as_const(p.1).is_none())
+            .collect();
+        roots.extend(tested.iter().map(|p| p.1));
         let b = body::emit(
             &kernels.graph,
             &roots,
@@ -81,53 +100,33 @@ pub fn emit(
                 }
             }
         }
-        let pivot_refs = &refs[refs.len() - k.pivots.len()..];
-        let checks: Vec<TokenStream> = k
-            .pivots
+        let pivot_refs = &refs[refs.len() - tested.len()..];
+        let checks: Vec<TokenStream> = tested
             .iter()
             .zip(pivot_refs)
             .map(|((joint, _), r)| {
                 let joint = Literal::usize_unsuffixed(*joint);
                 quote! {
-                    let v = #r;
+                    let v: f64 = #r;
                     if !(v > 0.0 && v.is_finite()) {
                         return Err(NotPositiveDefinite { joint: #joint, value: v });
                     }
                 }
             })
             .collect();
-        let args: Vec<TokenStream> = k
-            .args
-            .iter()
-            .map(|(name, arg)| {
-                let id = format_ident!("{}", name);
-                match arg {
-                    Arg::Mat(_) => quote!(#id: &#mat),
-                    Arg::Ldlt(_) => quote!(#id: &#ldlt),
-                }
-            })
-            .collect();
-        let unused: Vec<_> = k
-            .args
-            .iter()
-            .filter(|(name, _)| !b.uses.contains(name))
-            .map(|(name, _)| format_ident!("{}", name))
-            .collect();
-        let discard = match unused.as_slice() {
-            [] => quote!(),
-            [one] => quote!(let _ = #one;),
-            many => quote!(let _ = (#(#many),*);),
-        };
+        let args = arg_list(k, &mat, &ldlt);
+        let names: Vec<&str> = k.args.iter().map(|a| a.0).collect();
+        let discard = lower_discard(&names, &b.uses);
         let out_ty = match k.output {
             Output::Matrix(_) => mat.clone(),
             Output::Ldlt { .. } => ldlt.clone(),
         };
         let fname = format_ident!("{}", k.name);
-        let doc = format!(" {}", k.doc);
+        let doc = doc_attr(k.doc);
         let stmts = &b.stmts;
         let item = if k.pivots.is_empty() {
             quote! {
-                #[doc = #doc]
+                #doc
                 fn #fname(&self, #(#args,)* out: &mut #out_ty) {
                     #discard
                     #(#stmts)*
@@ -136,7 +135,7 @@ pub fn emit(
             }
         } else {
             quote! {
-                #[doc = #doc]
+                #doc
                 fn #fname(&self, #(#args,)* out: &mut #out_ty) -> Result<(), NotPositiveDefinite> {
                     #discard
                     #(#stmts)*
@@ -156,4 +155,82 @@ pub fn emit(
         },
         stats,
     )
+}
+
+fn arg_list(k: &Kernel, mat: &TokenStream, ldlt: &TokenStream) -> Vec<TokenStream> {
+    k.args
+        .iter()
+        .map(|(name, arg)| {
+            let id = format_ident!("{}", name);
+            match arg {
+                Arg::Mat(_) => quote!(#id: &#mat),
+                Arg::Ldlt(_) => quote!(#id: &#ldlt),
+            }
+        })
+        .collect()
+}
+
+/// A kernel whose pivot `failing` is a constant that fails the test: the pivots before it are
+/// tested as usual, then the function returns that pivot's error (nothing is written).
+fn always_failing(
+    kernels: &Kernels,
+    k: &Kernel,
+    failing: usize,
+    mat: &TokenStream,
+    ldlt: &TokenStream,
+    stats: &mut Vec<(String, OpStats)>,
+) -> TokenStream {
+    let g = &kernels.graph;
+    let before: Vec<(usize, Id)> = k.pivots[..failing]
+        .iter()
+        .copied()
+        .filter(|p| g.as_const(p.1).is_none())
+        .collect();
+    let roots: Vec<Id> = before.iter().map(|p| p.1).collect();
+    let b = body::emit(
+        g,
+        &roots,
+        &|_| unreachable!("internal compiler error: parameter in a factorization kernel"),
+        &|slot| {
+            let s = &kernels.slots[slot as usize];
+            (read(s), s.arg)
+        },
+    );
+    stats.push((k.name.trim_end_matches("_into").to_string(), b.stats));
+    let checks = before.iter().zip(&b.outputs).map(|((joint, _), r)| {
+        let joint = Literal::usize_unsuffixed(*joint);
+        quote! {
+            let v: f64 = #r;
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(NotPositiveDefinite { joint: #joint, value: v });
+            }
+        }
+    });
+    let (joint, pivot) = k.pivots[failing];
+    let joint = Literal::usize_unsuffixed(joint);
+    let pivot = g.as_const(pivot).unwrap_or(0.0);
+    let value = body::float(pivot);
+    let mut names: Vec<&str> = k.args.iter().map(|a| a.0).collect();
+    names.push("out");
+    let discard = lower_discard(&names, &b.uses);
+    let args = arg_list(k, mat, ldlt);
+    let out_ty = match k.output {
+        Output::Matrix(_) => mat.clone(),
+        Output::Ldlt { .. } => ldlt.clone(),
+    };
+    let fname = format_ident!("{}", k.name);
+    let doc = doc_attr(&format!(
+        "{}\n\nAlways fails: the pivot of joint {} is the constant {} (see warning E0042).",
+        k.doc, k.pivots[failing].0, pivot
+    ));
+    let stmts = &b.stmts;
+    quote! {
+        #doc
+        fn #fname(&self, #(#args,)* out: &mut #out_ty) -> Result<(), NotPositiveDefinite> {
+            #discard
+            #(#stmts)*
+            #(#checks)*
+            Err(NotPositiveDefinite { joint: #joint, value: #value })
+        }
+    }
 }

@@ -1,8 +1,7 @@
 //! `FrameKinematics` and `TaskMap` impls: link-frame poses, geometric Jacobians and task maps.
 
-use super::body;
 use super::stats::OpStats;
-use super::{camel, lower_discard};
+use super::{body, camel, checks, doc_attr, lower_discard};
 use crate::dynamics::Quantities;
 use crate::expr::{Graph, Id};
 use crate::model::Model;
@@ -137,10 +136,10 @@ pub fn tasks(
         let name = &t.name;
         let coords: Vec<&str> = t.coordinate_text.iter().map(String::as_str).collect();
         let link = &qs.frames[t.joint].name;
-        let doc = format!(
-            " Task `{name}` on link `{link}`: `x = [{}]`.",
+        let doc = doc_attr(&format!(
+            "Task `{name}` on link `{link}`: `x = [{}]`.",
             coords.join(", ")
-        );
+        ));
         let params = quote!(&self.model.params);
 
         let (s_val, o_val, st_val) = straight(model, g, &tq.value, &["q"], params.clone());
@@ -161,15 +160,15 @@ pub fn tasks(
             vector_writes(&out, &o_jdq),
         );
         let accessor = format_ident!("{}", t.name);
-        let accessor_doc = format!(" The task map `{name}`.");
+        let accessor_doc = doc_attr(&format!("The task map `{name}`."));
         accessors.push(quote! {
-            #[doc = #accessor_doc]
+            #accessor_doc
             pub fn #accessor(&self) -> #task_ty<'_> {
                 #task_ty { model: self }
             }
         });
         items.push(quote! {
-            #[doc = #doc]
+            #doc
             #[derive(Clone, Copy, Debug)]
             pub struct #task_ty<'a> {
                 pub model: &'a #ty,
@@ -257,13 +256,21 @@ pub fn constraints(
         let (klit, coord) = (lit(k), lit(st.coordinate));
         // A linear stage has ratio 0 and its two candidates equal.
         let angle = !g.is_zero(st.ratio) || st.candidates[0] != st.candidates[1];
-        stage_arms.push(quote! {
-            #klit => {
-                #body
+        // Constant ratio and scale are tested at generation time (`checks::constants` rejects
+        // a stage that can never succeed).
+        let test = match (g.as_const(st.ratio), g.as_const(st.scale)) {
+            (Some(r), Some(s)) if checks::stage_ok(r, s) => quote!(),
+            _ => quote! {
                 let (ratio, scale): (f64, f64) = (#ratio, #scale);
                 if !(ratio.abs() <= 1.0 && scale != 0.0 && scale.is_finite()) {
                     return None;
                 }
+            },
+        };
+        stage_arms.push(quote! {
+            #klit => {
+                #body
+                #test
                 Some((#coord, [#c0, #c1], #angle))
             }
         });
@@ -285,10 +292,19 @@ pub fn constraints(
     stats.push(("reduced_map".to_string(), st_l));
     // The last two outputs are `det Φ_p` and its scale, for the check.
     let writes = |outs: &[TokenStream]| matrix_writes(&out, &outs[..outs.len() - 2], d);
+    // A constant det and scale are tested at generation time (`checks::constants` rejects a
+    // map that is singular everywhere).
+    let folded = matches!(
+        (g.as_const(cq.det), g.as_const(cq.det_scale)),
+        (Some(d), Some(s)) if checks::det_ok(d, s)
+    );
     let check = |outs: &[TokenStream]| -> TokenStream {
         let (det, scale) = (&outs[outs.len() - 2], &outs[outs.len() - 1]);
+        if folded {
+            return quote!();
+        }
         quote! {
-            let (det, scale) = (#det, #scale);
+            let (det, scale): (f64, f64) = (#det, #scale);
             if !(det.abs() > 1e-9 * scale) {
                 return Err(SingularConfiguration { det, scale });
             }
@@ -315,17 +331,17 @@ pub fn constraints(
         let (f, fr) = (format_ident!("{}", name), format_ident!("{}_rate", name));
         let (y0, r0) = (&o_y[0], &o_r[0]);
         let (doc, doc_r) = (
-            format!(" Output `{name}`."),
-            format!(" Rate of output `{name}`."),
+            doc_attr(&format!("Output `{name}`.")),
+            doc_attr(&format!("Rate of output `{name}`.")),
         );
         output_names.push(name.clone());
         output_fns.push(quote! {
-            #[doc = #doc]
+            #doc
             pub fn #f(&self, q: &SVector<f64, #nlit>) -> f64 {
                 #s_y
                 #y0
             }
-            #[doc = #doc_r]
+            #doc_r
             pub fn #fr(&self, q: &SVector<f64, #nlit>, qd: &SVector<f64, #nlit>) -> f64 {
                 #s_r
                 #r0

@@ -6,6 +6,7 @@
 
 pub mod expr;
 pub(crate) mod inertia;
+pub mod names;
 mod numeric;
 
 pub use expr::Expr;
@@ -210,23 +211,13 @@ impl Model {
     }
 }
 
-/// Words that cannot be field or module names.
-pub(crate) const RUST_KEYWORDS: [&str; 51] = [
-    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for",
-    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
-    "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where",
-    "while", "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro",
-    "override", "priv", "typeof", "unsized", "virtual", "yield", "try",
-];
+/// Most parameters a model may declare: each is a field of the generated parameter struct
+/// (and of its derived `Clone`, `Debug` and `PartialEq`), and the expressions over them are
+/// derived symbolically; far beyond any real mechanism (the bundled ones use at most 76).
+pub const MAX_PARAMETERS: usize = 1000;
 
-/// Whether `s` can be a Rust field or module name.
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_lowercase() || c == '_')
-        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-        && s != "_"
-        && !RUST_KEYWORDS.contains(&s)
-}
+/// Words that cannot be field or module names (all editions).
+pub(crate) use names::KEYWORDS as RUST_KEYWORDS;
 
 struct Ctx<'a> {
     source: &'a str,
@@ -463,29 +454,39 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
         defaults: Vec::new(),
     };
 
-    if !is_identifier(&f.name) {
+    if let Some(why) = names::module_problem(&f.name) {
+        let hint = names::suggest(&f.name, &|_| false);
         cx.report(
             Diagnostic::error(
                 "E0041",
-                format!("model name `{}` is not a valid module name", f.name),
+                format!("model name `{}` is not a valid module name: {why}", f.name),
             )
             .at("name")
-            .label("not a snake_case identifier")
-            .help("use lowercase letters, digits and `_`, starting with a letter, e.g. `my_arm`"),
+            .label("not usable as a Rust module name")
+            .help(format!(
+                "use lowercase ASCII letters, digits and `_`, starting with a letter, not a keyword, e.g. `{hint}`"
+            )),
         );
     }
+
+    names::check_items(&mut cx, f);
 
     // Parameters.
     let mut params = Vec::new();
     for (name, default) in &f.parameters.0 {
         let path = format!("parameters.{name}");
-        if !is_identifier(name) || name == "pi" {
+        let why = names::snake_problem(name)
+            .or_else(|| (name == "pi").then(|| "`pi` is the constant π".to_string()));
+        if let Some(why) = why {
+            let hint = names::suggest(name, &|c| {
+                c == "pi" || f.parameters.0.iter().any(|(n, _)| n == c)
+            });
             cx.report(
-                Diagnostic::error("E0041", format!("parameter name `{name}` is not usable"))
+                Diagnostic::error("E0041", format!("parameter name `{name}` is not usable: {why}"))
                     .at(&path)
                     .located(cx.locator.key(source, &path))
                     .label("not a field name")
-                    .help("parameters become Rust fields: lowercase snake_case, not a keyword, not `pi`"),
+                    .help(format!("parameters become Rust fields: lowercase snake_case starting with a letter, not a keyword, not `pi`, e.g. `{hint}`")),
             );
         }
         if params.iter().any(|p: &Param| &p.name == name) {
@@ -500,6 +501,18 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
             name: name.clone(),
             default: *default,
         });
+    }
+    if params.len() > MAX_PARAMETERS {
+        cx.report(
+            Diagnostic::error(
+                "E0046",
+                format!("{} parameters: at most {MAX_PARAMETERS} are supported", params.len()),
+            )
+            .at("parameters")
+            .located(cx.locator.key(source, "parameters"))
+            .label("too many parameters")
+            .help("write fixed values directly into the expressions instead of naming each one, or split the model"),
+        );
     }
     cx.names = params.iter().map(|p| p.name.clone()).collect();
     cx.defaults = params.iter().map(|p| p.default).collect();
@@ -794,13 +807,42 @@ fn lower_mechanism(
         );
     }
     for (i, c) in coordinates.iter().enumerate() {
-        if !is_identifier(c) || cx.names.contains(c) || coordinates[..i].contains(c) {
+        let why = names::snake_problem(c)
+            .or_else(|| {
+                cx.names
+                    .contains(c)
+                    .then(|| "a parameter has this name".to_string())
+            })
+            .or_else(|| {
+                coordinates[..i]
+                    .contains(c)
+                    .then(|| "it is listed twice".to_string())
+            });
+        if let Some(why) = why {
+            let hint = names::suggest(c, &|x| cx.names.iter().chain(&coordinates).any(|n| n == x));
             cx.report(
-                Diagnostic::error("E0041", format!("coordinate name `{c}` is not usable"))
+                Diagnostic::error("E0041", format!("coordinate name `{c}` is not usable: {why}"))
                     .at(format!("coordinates[{i}]"))
                     .label("invalid, duplicate, or the name of a parameter")
-                    .help("coordinates are lowercase identifiers, distinct from each other and from the parameters"),
+                    .help(format!("coordinates are lowercase identifiers starting with a letter, distinct from each other and from the parameters, e.g. `{hint}`")),
             );
+        }
+        // In forces `<c>_dot` is the rate of `c`: a coordinate of that name would shadow it.
+        if let Some(base) = c
+            .strip_suffix("_dot")
+            .filter(|b| coordinates.iter().any(|o| o == b))
+        {
+            if !f.forces.is_empty() {
+                cx.report(
+                    Diagnostic::error(
+                        "E0082",
+                        format!("coordinate `{c}` has the name of the rate of coordinate `{base}`"),
+                    )
+                    .at(format!("coordinates[{i}]"))
+                    .label("ambiguous in forces")
+                    .help(format!("forces read `{base}_dot` as the rate of `{base}`: rename the coordinate, e.g. `{}`", names::suggest(&format!("{c}_"), &|x| coordinates.iter().any(|n| n == x)))),
+                );
+            }
         }
     }
     let independent = resolve_independent(&mut cx, &f.independent, &coordinates, "coordinate");
@@ -1327,16 +1369,18 @@ fn lower_outputs(
     let mut outputs = Vec::new();
     for (name, raw) in &f.outputs.0 {
         let path = format!("outputs.{name}");
-        if !is_identifier(name) {
+        if let Some(why) = names::snake_problem(name) {
             let loc = cx.locator.key(cx.source, &path);
+            let hint = names::suggest(name, &|c| f.outputs.0.iter().any(|(n, _)| n == c));
             cx.report(
                 Diagnostic::error(
                     "E0041",
-                    format!("output name `{name}` is not a valid identifier"),
+                    format!("output name `{name}` is not a valid identifier: {why}"),
                 )
                 .at(&path)
                 .located(loc)
-                .label("not a snake_case identifier"),
+                .label("not a snake_case identifier")
+                .help(format!("outputs become methods: lowercase snake_case starting with a letter, not a keyword, e.g. `{hint}`")),
             );
         }
         if let Some(e) = cx.expr_with(raw, &path, coordinates) {
@@ -1394,18 +1438,36 @@ fn lower_tasks(cx: &mut Ctx<'_>, f: &ast::ModelFile, link_of: &[Option<usize>]) 
             }
         }
     }
+    if !f.tasks.0.is_empty() {
+        for (i, j) in f.joints.iter().enumerate() {
+            if TASK_VARIABLES.contains(&j.name.as_str()) {
+                let path = format!("joints[{i}].name");
+                cx.report(
+                    Diagnostic::error(
+                        "E0062",
+                        format!("joint `{}` has the name of a task variable", j.name),
+                    )
+                    .at(&path)
+                    .label("ambiguous in task coordinates")
+                    .help(format!("task coordinates read `{}` as the task-frame quantity: rename the joint, e.g. `q_{}`", j.name, j.name)),
+                );
+            }
+        }
+    }
     let mut out = Vec::new();
     for (name, t) in &f.tasks.0 {
         let path = format!("tasks.{name}");
-        if !is_identifier(name) {
+        if let Some(why) = names::snake_problem(name) {
+            let hint = names::suggest(name, &|c| f.tasks.0.iter().any(|(n, _)| n == c));
             cx.report(
                 Diagnostic::error(
                     "E0041",
-                    format!("task name `{name}` is not a valid identifier"),
+                    format!("task name `{name}` is not a valid identifier: {why}"),
                 )
                 .at(&path)
                 .located(cx.locator.key(cx.source, &path))
-                .label("not a snake_case identifier"),
+                .label("not a snake_case identifier")
+                .help(format!("tasks become methods and structs: lowercase snake_case starting with a letter, not a keyword, e.g. `{hint}`")),
             );
         }
         if out.iter().any(|x: &Task| &x.name == name) {

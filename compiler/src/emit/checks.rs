@@ -1,0 +1,227 @@
+//! Checks folded at generation time. Where a run-time test of the emitted code (a pivot, a
+//! determinant, a closed-form stage's ratio and scale) meets a constant, the test is decided
+//! here: a valid constant needs no run-time test (the emitter drops it), an invalid one is a
+//! diagnostic at the part of the model that causes it. Also the resource limits of emission.
+
+use crate::decompose::Kernels;
+use crate::diag::Diagnostic;
+use crate::dynamics::Quantities;
+use crate::expr::{Graph, Id, Node};
+use crate::model::Model;
+
+/// Most statements one generated function may have. rustc compiles straight-line functions of
+/// this size in seconds; the largest bundled function (Panda) has about 4 300.
+pub const MAX_FUNCTION_STATEMENTS: usize = 200_000;
+
+/// Terms of a sum (factors of a product) emitted in one Rust expression; longer ones are split
+/// into a chain of `let`s so that no expression nests deeper than this (rustc, syn and
+/// prettyplease recurse along operator chains).
+pub const MAX_EXPRESSION_TERMS: usize = 256;
+
+/// The pivot test of the factorization kernels: positive and finite.
+pub fn pivot_ok(v: f64) -> bool {
+    v > 0.0 && v.is_finite()
+}
+
+/// The dead-point test of the reduced map: `|det Φ_p|` above `1e-9 ·` the row-norm product.
+pub fn det_ok(det: f64, scale: f64) -> bool {
+    det.abs() > 1e-9 * scale
+}
+
+/// The feasibility test of a closed-form stage.
+pub fn stage_ok(ratio: f64, scale: f64) -> bool {
+    ratio.abs() <= 1.0 && scale != 0.0 && scale.is_finite()
+}
+
+/// YAML path of generalized coordinate `i` (a joint of a tree, or a declared coordinate).
+fn coordinate_path(model: &Model, i: usize) -> String {
+    if model.joints.is_empty() {
+        format!("coordinates[{i}]")
+    } else {
+        format!("joints[{i}]")
+    }
+}
+
+/// Name of generalized coordinate `i`.
+fn coordinate_name(model: &Model, i: usize) -> &str {
+    match &model.mechanism {
+        Some(m) => m.coordinates.get(i).map_or("?", String::as_str),
+        None => model.joints.get(i).map_or("?", |j| j.name.as_str()),
+    }
+}
+
+/// Where the constraint rows come from.
+fn constraints_path(model: &Model) -> &'static str {
+    match &model.mechanism {
+        Some(m) if m.constraints.is_empty() && !m.loops.is_empty() => "loops",
+        _ => "constraints",
+    }
+}
+
+/// Diagnostics of the constant checks (errors and warnings, unlocated: the caller locates them
+/// by path).
+pub fn constants(model: &Model, g: &Graph, qs: &Quantities) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    // A structurally zero diagonal entry of M: the factorization pivots of that coordinate are
+    // the constant 0 and M is singular for every q.
+    for i in 0..qs.dof {
+        if !g.is_zero(qs.mass_matrix[i][i]) {
+            continue;
+        }
+        let name = coordinate_name(model, i);
+        let path = coordinate_path(model, i);
+        let d = if model.mechanism.is_none() {
+            Diagnostic::error(
+                "E0042",
+                format!("the mass matrix is singular for every q: joint `{name}` moves no mass"),
+            )
+            .label("carries no mass or inertia, and neither do the links after it")
+            .help("give this joint (or a link after it) a mass or inertia, or remove the joint")
+        } else {
+            Diagnostic::warning(
+                "E0042",
+                format!(
+                    "the mass matrix is singular for every Q: coordinate `{name}` moves no mass; \
+                     the factorizations of M always return NotPositiveDefinite"
+                ),
+            )
+            .label("carries no mass or inertia")
+            .help("controllers of a closed chain use the reduced inertia A = LᵀML; give a body on this coordinate a mass to factor M")
+        };
+        out.push(d.at(path));
+    }
+    let Some(cq) = &qs.constraints else {
+        return out;
+    };
+    if let (Some(det), Some(scale)) = (g.as_const(cq.det), g.as_const(cq.det_scale)) {
+        if !det_ok(det, scale) {
+            out.push(
+                Diagnostic::error(
+                    "E0043",
+                    format!(
+                        "the constraints never determine the dependent coordinates: det Φ_p is the constant {det}"
+                    ),
+                )
+                .at(constraints_path(model))
+                .label("singular for every Q")
+                .help("each dependent coordinate must appear in the constraints; check `independent` and the constraint equations"),
+            );
+        }
+    }
+    for st in &cq.closed_form {
+        if let (Some(ratio), Some(scale)) = (g.as_const(st.ratio), g.as_const(st.scale)) {
+            if !stage_ok(ratio, scale) {
+                let name = coordinate_name(model, st.coordinate);
+                out.push(
+                    Diagnostic::error(
+                        "E0044",
+                        format!(
+                            "the constraints have no solution for coordinate `{name}` at any Q \
+                             (closed form: ratio {ratio}, scale {scale})"
+                        ),
+                    )
+                    .at(constraints_path(model))
+                    .label("cannot be assembled")
+                    .help("check the lengths in the constraint equations: the loop cannot close"),
+                );
+            }
+        }
+    }
+    out
+}
+
+/// Every node the emitter writes, for [`non_finite`].
+fn roots(qs: &Quantities) -> Vec<Id> {
+    let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<_>>();
+    let mut r = flat(&qs.mass_matrix);
+    r.extend(flat(&qs.mass_matrix_dot));
+    r.extend(flat(&qs.coriolis_matrix));
+    for v in [
+        &qs.coriolis_vector,
+        &qs.gravity,
+        &qs.friction,
+        &qs.inverse_dynamics,
+    ] {
+        r.extend(v);
+    }
+    r.extend([qs.kinetic_energy, qs.potential_energy]);
+    for f in &qs.frames {
+        r.extend(f.rotation.iter().flatten());
+        r.extend(f.position);
+        r.extend(flat(&f.jacobian));
+    }
+    for t in &qs.tasks {
+        r.extend(&t.value);
+        r.extend(flat(&t.jacobian));
+        r.extend(flat(&t.jacobian_dot));
+        r.extend(&t.jacobian_dot_qd);
+    }
+    if let Some(c) = &qs.constraints {
+        r.extend(&c.phi);
+        r.extend(flat(&c.jacobian));
+        r.extend(&c.bias);
+        r.extend(flat(&c.reduced_map));
+        r.extend(flat(&c.reduced_map_dot));
+        r.extend([c.det, c.det_scale]);
+        for (_, y, rate) in &c.outputs {
+            r.extend([*y, *rate]);
+        }
+        r.extend(&c.applied);
+        for s in &c.closed_form {
+            r.extend(s.candidates);
+            r.extend([s.ratio, s.scale]);
+        }
+        r.extend(flat(&c.reduced_inertia));
+        r.extend(flat(&c.n1));
+        r.extend(&c.reduced_gravity);
+    }
+    r
+}
+
+/// A constant that is not a finite number in anything the emitter writes (a folded division by
+/// zero or an overflow): never emitted as `inf`/`NaN`, reported.
+pub fn non_finite(g: &Graph, qs: &Quantities, kernels: &Kernels) -> Option<Diagnostic> {
+    let bad = |g: &Graph, roots: &[Id]| {
+        g.reachable(roots)
+            .into_iter()
+            .find_map(|id| match g.node(id) {
+                Node::Const(c) if !c.get().is_finite() => Some(c.get()),
+                _ => None,
+            })
+    };
+    let kernel_roots: Vec<Id> = kernels
+        .kernels
+        .iter()
+        .flat_map(|k| {
+            let mut v = match &k.output {
+                crate::decompose::Output::Matrix(v) => v.clone(),
+                crate::decompose::Output::Ldlt { l, d } => l.iter().chain(d).copied().collect(),
+            };
+            v.extend(k.pivots.iter().map(|p| p.1));
+            v
+        })
+        .collect();
+    let v = bad(g, &roots(qs)).or_else(|| bad(&kernels.graph, &kernel_roots))?;
+    Some(
+        Diagnostic::error(
+            "E0045",
+            format!("a derived quantity folds to the constant {v} (a division by zero or an overflow of constants)"),
+        )
+        .label("not a finite number")
+        .help("check the model's constant expressions (masses, lengths, inertias) for zero divisors and huge values"),
+    )
+}
+
+/// The statement limit, for a function of `stmts` statements.
+pub fn too_long(function: &str, stmts: usize) -> Option<Diagnostic> {
+    (stmts > MAX_FUNCTION_STATEMENTS).then(|| {
+        Diagnostic::error(
+            "E0047",
+            format!(
+                "the generated function `{function}` would have {stmts} statements, more than the limit of {MAX_FUNCTION_STATEMENTS}"
+            ),
+        )
+        .label("too large to compile")
+        .help("reduce the model: fewer joints or tasks, simpler expressions, or bake the parameters (`--bake`) so constants fold")
+    })
+}
