@@ -229,3 +229,19 @@ pub fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<bool, Error> {
     })?;
     Ok(true)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_in_generation_is_an_internal_compiler_error() {
+        let e = guard("m.yaml", "name: m\n", || panic!("boom {}", 1)).unwrap_err();
+        let d = &e.reports()[0].diagnostics[0];
+        assert_eq!(d.code, "E0049");
+        assert_eq!(d.message, "internal compiler error: boom 1");
+        assert!(d.help.as_deref().unwrap().contains("please report it"));
+        let text = e.to_string();
+        assert!(text.contains("internal compiler error") && text.contains("m.yaml"), "{text}");
+    }
+}

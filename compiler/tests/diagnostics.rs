@@ -1,7 +1,7 @@
 //! Every broken fixture gets a diagnostic with a location, a code and (where one exists) a
 //! hint; the rendered reports are snapshots so their wording is reviewed like code.
 
-use iqv_compiler::{load_model_str, Error};
+use iqv_compiler::{check_str, load_model_str, Error};
 use std::path::Path;
 
 fn render(name: &str) -> (String, Error) {
@@ -9,7 +9,8 @@ fn render(name: &str) -> (String, Error) {
         .join("tests/fixtures/broken")
         .join(name);
     let source = std::fs::read_to_string(&path).unwrap();
-    let err = load_model_str(&format!("broken/{name}"), &source).expect_err("fixture must fail");
+    // `check_str`: validation and the generation-time checks (E0042-E0047), as `iqv check`.
+    let err = check_str(&format!("broken/{name}"), &source).expect_err("fixture must fail");
     (err.to_string(), err)
 }
 
@@ -60,6 +61,16 @@ const CASES: &[(&str, &str, &str)] = &[
     ("spatial_torque_dimension.yaml", "E0040", "forces[0].torque"),
     ("force_on_ground.yaml", "E0073", "forces[0].body"),
     ("body_duplicate.yaml", "E0020", "bodies[1].name"),
+    ("name_leading_underscore.yaml", "E0041", "name"),
+    ("name_keyword_2024.yaml", "E0041", "parameters.gen"),
+    ("massless_joint.yaml", "E0042", "joints[1]"),
+    ("constraints_singular.yaml", "E0043", "constraints"),
+    ("closed_form_no_solution.yaml", "E0044", "constraints"),
+    ("too_many_parameters.yaml", "E0046", "parameters"),
+    ("task_camel_collision.yaml", "E0080", "tasks.a1"),
+    ("output_rate_collision.yaml", "E0080", "outputs.x_rate"),
+    ("joint_named_task_variable.yaml", "E0062", "joints[0].name"),
+    ("coordinate_named_rate.yaml", "E0082", "coordinates[1]"),
 ];
 
 #[test]

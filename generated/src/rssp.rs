@@ -1062,10 +1062,6 @@ impl Constraints<4, 3> for Rssp {
                 let t3 = cos(q[1]);
                 let t4 = p.l * t2 * t3;
                 let t5 = t1 + t4;
-                let (ratio, scale): (f64, f64) = (0.0, -1.0);
-                if !(ratio.abs() <= 1.0 && scale != 0.0 && scale.is_finite()) {
-                    return None;
-                }
                 Some((2, [t5, t5], false))
             }
             _ => None,

@@ -106,8 +106,9 @@ pub fn emit(
             .zip(pivot_refs)
             .map(|((joint, _), r)| {
                 let joint = Literal::usize_unsuffixed(*joint);
+                // Only non-constant pivots are tested, so `v` is never an untyped literal.
                 quote! {
-                    let v: f64 = #r;
+                    let v = #r;
                     if !(v > 0.0 && v.is_finite()) {
                         return Err(NotPositiveDefinite { joint: #joint, value: v });
                     }
@@ -200,7 +201,7 @@ fn always_failing(
     let checks = before.iter().zip(&b.outputs).map(|((joint, _), r)| {
         let joint = Literal::usize_unsuffixed(*joint);
         quote! {
-            let v: f64 = #r;
+            let v = #r;
             if !(v > 0.0 && v.is_finite()) {
                 return Err(NotPositiveDefinite { joint: #joint, value: v });
             }

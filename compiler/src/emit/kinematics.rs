@@ -303,8 +303,14 @@ pub fn constraints(
         if folded {
             return quote!();
         }
+        // A constant det or scale would be an untyped literal: type the pair then.
+        let ty = if g.as_const(cq.det).is_some() || g.as_const(cq.det_scale).is_some() {
+            quote!(: (f64, f64))
+        } else {
+            quote!()
+        };
         quote! {
-            let (det, scale): (f64, f64) = (#det, #scale);
+            let (det, scale) #ty = (#det, #scale);
             if !(det.abs() > 1e-9 * scale) {
                 return Err(SingularConfiguration { det, scale });
             }

@@ -31,9 +31,11 @@ pub const RESERVED_MODULES: [&str; 7] = [
     "iqv_models",
 ];
 
-/// Everything `::iqv_runtime::codegen::*` exports, and the prelude names the generated code
-/// uses. A struct of the generated module with one of these names would shadow them.
-pub const SHADOWED: [&str; 40] = [
+/// Everything `::iqv_runtime::codegen::*` exports, and the prelude types and traits the
+/// generated code uses. A struct of the generated module with one of these names would shadow
+/// them (a struct with named fields lives in the type namespace only, so `Ok`, `Some`, ... do
+/// not clash with the variants the code calls).
+pub const SHADOWED: [&str; 36] = [
     "Constraints",
     "ReducedDynamics",
     "ReducedMap",
@@ -69,10 +71,6 @@ pub const SHADOWED: [&str; 40] = [
     "PartialEq",
     "Result",
     "Option",
-    "Ok",
-    "Err",
-    "Some",
-    "None",
     "Self",
 ];
 
