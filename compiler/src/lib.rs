@@ -242,6 +242,9 @@ mod tests {
         assert_eq!(d.message, "internal compiler error: boom 1");
         assert!(d.help.as_deref().unwrap().contains("please report it"));
         let text = e.to_string();
-        assert!(text.contains("internal compiler error") && text.contains("m.yaml"), "{text}");
+        assert!(
+            text.contains("internal compiler error") && text.contains("m.yaml"),
+            "{text}"
+        );
     }
 }

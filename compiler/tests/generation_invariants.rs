@@ -15,11 +15,54 @@ fn awkward() -> Vec<String> {
     let mut v: Vec<String> = KEYWORDS.iter().map(|s| s.to_string()).collect();
     v.extend(
         [
-            "_", "__", "_1", "_a", "a_", "a_1", "a1", "a__1", "a_1_", "A", "aB", "é", "ä_b", "1a",
-            "a-b", "a b", "", "new", "params", "mass_matrix_into", "constraint", "gravity", "clone",
-            "default", "result", "option", "s_vector", "s_matrix", "ldlt", "dynamics", "core",
-            "std", "iqv_runtime", "self_", "x", "x_rate", "y", "tip", "arm", "m1", "theta",
-            "theta_dot", "union", "raw", "safe", "pi", "arm_params", "tip_rate",
+            "_",
+            "__",
+            "_1",
+            "_a",
+            "a_",
+            "a_1",
+            "a1",
+            "a__1",
+            "a_1_",
+            "A",
+            "aB",
+            "é",
+            "ä_b",
+            "1a",
+            "a-b",
+            "a b",
+            "",
+            "new",
+            "params",
+            "mass_matrix_into",
+            "constraint",
+            "gravity",
+            "clone",
+            "default",
+            "result",
+            "option",
+            "s_vector",
+            "s_matrix",
+            "ldlt",
+            "dynamics",
+            "core",
+            "std",
+            "iqv_runtime",
+            "self_",
+            "x",
+            "x_rate",
+            "y",
+            "tip",
+            "arm",
+            "m1",
+            "theta",
+            "theta_dot",
+            "union",
+            "raw",
+            "safe",
+            "pi",
+            "arm_params",
+            "tip_rate",
         ]
         .map(String::from),
     );
@@ -48,7 +91,10 @@ fn tree_model(model: &str, param: &str, tasks: &[String], doc: &str) -> String {
     if !tasks.is_empty() {
         s.push_str("tasks:\n");
         for t in tasks {
-            s.push_str(&format!("  {}: {{ link: l1, coordinates: [x, y] }}\n", yq(t)));
+            s.push_str(&format!(
+                "  {}: {{ link: l1, coordinates: [x, y] }}\n",
+                yq(t)
+            ));
         }
     }
     s
@@ -77,7 +123,12 @@ fn assert_located(src: &str, err: &Error) {
             if d.code == "E0001" || d.code == "E0002" {
                 continue; // YAML-level (the drawn name broke the file), other stages' concern
             }
-            assert!(d.location.is_some(), "unlocated {}: {}\n{src}", d.code, d.message);
+            assert!(
+                d.location.is_some(),
+                "unlocated {}: {}\n{src}",
+                d.code,
+                d.message
+            );
             if matches!(d.code, "E0041" | "E0080" | "E0062" | "E0082") {
                 assert!(d.help.is_some(), "no hint for {}\n{src}", d.message);
             }
@@ -92,7 +143,10 @@ fn assert_items(code: &str, src: &str) {
     let mut methods: BTreeMap<String, Vec<String>> = BTreeMap::new();
     let check = |id: &syn::Ident| {
         let s = id.to_string();
-        assert!(!KEYWORDS.contains(&s.as_str()), "keyword `{s}` used as a name\n{src}");
+        assert!(
+            !KEYWORDS.contains(&s.as_str()),
+            "keyword `{s}` used as a name\n{src}"
+        );
     };
     for item in &file.items {
         match item {
@@ -119,7 +173,10 @@ fn assert_items(code: &str, src: &str) {
                 for it in &imp.items {
                     if let syn::ImplItem::Fn(f) = it {
                         check(&f.sig.ident);
-                        methods.entry(ty.clone()).or_default().push(f.sig.ident.to_string());
+                        methods
+                            .entry(ty.clone())
+                            .or_default()
+                            .push(f.sig.ident.to_string());
                     }
                 }
             }
@@ -132,13 +189,20 @@ fn assert_items(code: &str, src: &str) {
     sorted.dedup();
     assert_eq!(n, sorted.len(), "duplicate struct in {types:?}\n{src}");
     for t in &types {
-        assert!(!names::SHADOWED.contains(&t.as_str()), "struct `{t}` shadows\n{src}");
+        assert!(
+            !names::SHADOWED.contains(&t.as_str()),
+            "struct `{t}` shadows\n{src}"
+        );
     }
     for (ty, ms) in methods {
         let mut sorted = ms.clone();
         sorted.sort();
         sorted.dedup();
-        assert_eq!(ms.len(), sorted.len(), "duplicate method of {ty}: {ms:?}\n{src}");
+        assert_eq!(
+            ms.len(),
+            sorted.len(),
+            "duplicate method of {ty}: {ms:?}\n{src}"
+        );
     }
 }
 
@@ -164,7 +228,10 @@ fn assert_no_untyped_literal_lets(code: &str, src: &str) {
             .trim_end_matches(')')
             .split(", ")
             .collect();
-        assert!(!parts.iter().any(|p| literal(p)), "untyped literal: `{line}`\n{src}");
+        assert!(
+            !parts.iter().any(|p| literal(p)),
+            "untyped literal: `{line}`\n{src}"
+        );
     }
 }
 
@@ -198,12 +265,44 @@ fn accepted_generates(src: &str) -> bool {
 
 #[test]
 fn awkward_names_are_rejected_or_generate_unique_items() {
-    // Half the draws from usable names (so whole models get accepted and generated), half awkward.
-    let usable: Vec<String> = ["arm", "tip", "base_frame", "m1", "l_2", "a1", "b_c", "union", "gen_"]
-        .map(String::from)
-        .to_vec();
+    // A third of the draws from plain names (so whole models get accepted and generated), a
+    // third from identifiers that clash with generated items or each other, a third awkward.
+    let plain = [
+        "arm",
+        "tip",
+        "base_frame",
+        "m1",
+        "l_2",
+        "b_c",
+        "union",
+        "gen_",
+    ]
+    .map(String::from);
+    let clashing = [
+        "a_1",
+        "a1",
+        "a__1",
+        "new",
+        "params",
+        "x",
+        "x_rate",
+        "tip_rate",
+        "mass_matrix_into",
+        "constraint",
+        "result",
+        "option",
+        "s_vector",
+        "ldlt",
+        "default",
+        "iqv_runtime",
+        "core",
+        "self_",
+        "arm_params",
+    ]
+    .map(String::from);
     let name = prop_oneof![
-        proptest::sample::select(usable),
+        proptest::sample::select(plain.to_vec()),
+        proptest::sample::select(clashing.to_vec()),
         proptest::sample::select(awkward())
     ];
     let tasks = proptest::collection::vec(name.clone(), 0..4);
@@ -237,7 +336,12 @@ fn awkward_names_are_rejected_or_generate_unique_items() {
 #[test]
 fn the_issue_cases_are_rejected_with_a_hint() {
     let t = |tasks: &[&str]| {
-        tree_model("arm", "m", &tasks.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "d")
+        tree_model(
+            "arm",
+            "m",
+            &tasks.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+            "d",
+        )
     };
     let cases = [
         (t(&["a_1", "a1"]), "E0080"),
@@ -249,8 +353,14 @@ fn the_issue_cases_are_rejected_with_a_hint() {
         (tree_model("iqv_runtime", "m", &[], "d"), "E0041"),
         (tree_model("_1", "m", &[], "d"), "E0041"),
         (tree_model("__", "m", &[], "d"), "E0041"),
-        (mechanism_model("crank", ["a", "b"], &["new".into()]), "E0080"),
-        (mechanism_model("crank", ["a", "b"], &["x".into(), "x_rate".into()]), "E0080"),
+        (
+            mechanism_model("crank", ["a", "b"], &["new".into()]),
+            "E0080",
+        ),
+        (
+            mechanism_model("crank", ["a", "b"], &["x".into(), "x_rate".into()]),
+            "E0080",
+        ),
         (mechanism_model("crank", ["a", "a_dot"], &[]), "E0082"),
     ];
     for (src, code) in cases {
@@ -325,10 +435,20 @@ fn constant_checks_fold_or_are_diagnosed() {
         )
         .unwrap();
     let [ok, rejected] = outcomes.get();
-    assert!(ok > 0 && rejected > 0, "{ok} generated, {rejected} rejected");
+    assert!(
+        ok > 0 && rejected > 0,
+        "{ok} generated, {rejected} rejected"
+    );
 
     let constraint = proptest::sample::select(vec![
-        "b - a", "b", "a - 1", "cos(b) - 2", "cos(b) - 0.5", "b*0", "sin(b) + cos(b)", "1 + 0*b",
+        "b - a",
+        "b",
+        "a - 1",
+        "cos(b) - 2",
+        "cos(b) - 0.5",
+        "b*0",
+        "sin(b) + cos(b)",
+        "1 + 0*b",
     ]);
     runner(48)
         .run(&(constraint, any::<bool>(), any::<bool>()), |(c, massless, bake)| {
@@ -396,7 +516,7 @@ fn parameter_and_size_limits() {
         .unwrap();
     assert!(longest < MAX_EXPRESSION_TERMS, "{longest}");
     // One more: E0046 with the number and the limit.
-    let src = src.replacen("parameters: { ", &format!("parameters: {{ extra: 1.0, "), 1);
+    let src = src.replacen("parameters: { ", "parameters: { extra: 1.0, ", 1);
     let e = check_str("many.yaml", &src).unwrap_err();
     let d = &e.reports()[0].diagnostics[0];
     assert_eq!(d.code, "E0046");
@@ -406,5 +526,9 @@ fn parameter_and_size_limits() {
     assert!(iqv_compiler::emit::checks::too_long("f", MAX_FUNCTION_STATEMENTS).is_none());
     let d = iqv_compiler::emit::checks::too_long("mass_matrix_into", MAX_FUNCTION_STATEMENTS + 1)
         .unwrap();
-    assert!(d.message.contains("mass_matrix_into") && d.help.is_some(), "{}", d.message);
+    assert!(
+        d.message.contains("mass_matrix_into") && d.help.is_some(),
+        "{}",
+        d.message
+    );
 }
