@@ -131,7 +131,11 @@ pub fn generate_model(
     let (m_zero, md_zero) = decompose::patterns(&g, &qs);
     let kernels = decompose::kernels(&m_zero, &md_zero);
     let mut found = emit::checks::constants(model, &g, &qs);
-    found.extend(emit::checks::non_finite(&g, &qs, &kernels));
+    // A singular M or Φ_p explains any division by zero that follows from it: report only it.
+    if !found.iter().any(Diagnostic::is_error) {
+        let kernels = (!found.iter().any(|d| d.code == "E0042")).then_some(&kernels);
+        found.extend(emit::checks::non_finite(model, &g, &qs, kernels));
+    }
     let fail = |mut warnings: Report, found: Vec<Diagnostic>| {
         let locator = parse::Locator::new(&warnings.source);
         for d in found {

@@ -71,6 +71,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("output_rate_collision.yaml", "E0080", "outputs.x_rate"),
     ("joint_named_task_variable.yaml", "E0062", "joints[0].name"),
     ("coordinate_named_rate.yaml", "E0082", "coordinates[1]"),
+    ("division_by_cancelled_zero.yaml", "E0045", "tasks.tip"),
 ];
 
 #[test]

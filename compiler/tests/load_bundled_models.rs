@@ -215,7 +215,8 @@ fn every_bundled_model_loads() {
     assert!(!files.is_empty(), "no models in {}", models_dir().display());
     let mut failures = Vec::new();
     for path in &files {
-        match iqv_compiler::load_model(path) {
+        // `check`: validation and the generation-time checks, as `iqv check` runs them.
+        match iqv_compiler::check(path) {
             Err(e) => failures.push(format!("{e}")),
             Ok((model, _)) if model.mechanism.is_some() => {
                 // Closed-chain mechanisms have no joint tree to sanity-check here

@@ -6,7 +6,7 @@
 use crate::decompose::Kernels;
 use crate::diag::Diagnostic;
 use crate::dynamics::Quantities;
-use crate::expr::{Graph, Id, Node};
+use crate::expr::{Func, Graph, Id, Node};
 use crate::model::Model;
 
 /// Most statements one generated function may have. rustc compiles straight-line functions of
@@ -130,43 +130,49 @@ pub fn constants(model: &Model, g: &Graph, qs: &Quantities) -> Vec<Diagnostic> {
     out
 }
 
-/// Every node the emitter writes, for [`non_finite`].
-fn roots(qs: &Quantities) -> Vec<Id> {
+/// The nodes the emitter writes, grouped by the part of the model they come from:
+/// (what, YAML path, roots).
+fn groups(model: &Model, qs: &Quantities) -> Vec<(String, String, Vec<Id>)> {
     let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<_>>();
-    let mut r = flat(&qs.mass_matrix);
-    r.extend(flat(&qs.mass_matrix_dot));
-    r.extend(flat(&qs.coriolis_matrix));
-    for v in [
-        &qs.coriolis_vector,
-        &qs.gravity,
-        &qs.friction,
-        &qs.inverse_dynamics,
-    ] {
-        r.extend(v);
+    let mut dynamics = flat(&qs.mass_matrix);
+    dynamics.extend(flat(&qs.mass_matrix_dot));
+    dynamics.extend(flat(&qs.coriolis_matrix));
+    for v in [&qs.coriolis_vector, &qs.gravity, &qs.inverse_dynamics] {
+        dynamics.extend(v);
     }
-    r.extend([qs.kinetic_energy, qs.potential_energy]);
+    dynamics.extend([qs.kinetic_energy, qs.potential_energy]);
     for f in &qs.frames {
-        r.extend(f.rotation.iter().flatten());
-        r.extend(f.position);
-        r.extend(flat(&f.jacobian));
+        dynamics.extend(f.rotation.iter().flatten());
+        dynamics.extend(f.position);
+        dynamics.extend(flat(&f.jacobian));
     }
-    for t in &qs.tasks {
-        r.extend(&t.value);
-        r.extend(flat(&t.jacobian));
-        r.extend(flat(&t.jacobian_dot));
-        r.extend(&t.jacobian_dot_qd);
+    let bodies = if model.joints.is_empty() {
+        "bodies"
+    } else {
+        "links"
+    };
+    let mut out = vec![
+        ("the dynamics".to_string(), bodies.to_string(), dynamics),
+        (
+            "the friction".to_string(),
+            "friction".to_string(),
+            qs.friction.clone(),
+        ),
+    ];
+    for (t, tq) in model.tasks.iter().zip(&qs.tasks) {
+        let mut r = tq.value.clone();
+        r.extend(flat(&tq.jacobian));
+        r.extend(flat(&tq.jacobian_dot));
+        r.extend(&tq.jacobian_dot_qd);
+        out.push((format!("task `{}`", t.name), format!("tasks.{}", t.name), r));
     }
     if let Some(c) = &qs.constraints {
-        r.extend(&c.phi);
+        let mut r = c.phi.clone();
         r.extend(flat(&c.jacobian));
         r.extend(&c.bias);
         r.extend(flat(&c.reduced_map));
         r.extend(flat(&c.reduced_map_dot));
         r.extend([c.det, c.det_scale]);
-        for (_, y, rate) in &c.outputs {
-            r.extend([*y, *rate]);
-        }
-        r.extend(&c.applied);
         for s in &c.closed_form {
             r.extend(s.candidates);
             r.extend([s.ratio, s.scale]);
@@ -174,41 +180,102 @@ fn roots(qs: &Quantities) -> Vec<Id> {
         r.extend(flat(&c.reduced_inertia));
         r.extend(flat(&c.n1));
         r.extend(&c.reduced_gravity);
+        out.push((
+            "the constraints".to_string(),
+            constraints_path(model).to_string(),
+            r,
+        ));
+        for (name, y, rate) in &c.outputs {
+            out.push((
+                format!("output `{name}`"),
+                format!("outputs.{name}"),
+                vec![*y, *rate],
+            ));
+        }
+        out.push((
+            "the applied forces".to_string(),
+            "forces".to_string(),
+            c.applied.clone(),
+        ));
     }
-    r
+    out
 }
 
-/// A constant that is not a finite number in anything the emitter writes (a folded division by
-/// zero or an overflow): never emitted as `inf`/`NaN`, reported.
-pub fn non_finite(g: &Graph, qs: &Quantities, kernels: &Kernels) -> Option<Diagnostic> {
-    let bad = |g: &Graph, roots: &[Id]| {
-        g.reachable(roots)
-            .into_iter()
-            .find_map(|id| match g.node(id) {
-                Node::Const(c) if !c.get().is_finite() => Some(c.get()),
+/// The first constant that is not a finite number, or a function of a constant whose value is
+/// not (`1/0`, `ln(0)`, `sqrt(-1)` kept unfolded), among the nodes needed for `roots`.
+fn first_non_finite(g: &Graph, roots: &[Id]) -> Option<String> {
+    g.reachable(roots)
+        .into_iter()
+        .find_map(|id| match g.node(id) {
+            Node::Const(c) if !c.get().is_finite() => Some(format!("the constant {}", c.get())),
+            Node::Call(f, a) => g
+                .as_const(*a)
+                .map(|c| (c, f.apply(c)))
+                .filter(|(_, v)| !v.is_finite())
+                .map(|(c, v)| match f {
+                    Func::Recip => format!("`1 / {c}` = {v}"),
+                    _ => format!("`{}({c})` = {v}", f.name()),
+                }),
+            Node::Mul(_, fs) => fs.iter().find_map(|(b, e)| {
+                let c = g.as_const(*b)?;
+                let v = c.powi(*e);
+                (!v.is_finite()).then(|| match e {
+                    -1 => format!("`1 / {c}` = {v}"),
+                    _ => format!("`{c}^{e}` = {v}"),
+                })
+            }),
+            Node::Pow(a, b) => match (g.as_const(*a), g.as_const(*b)) {
+                (Some(x), Some(y)) if !x.powf(y).is_finite() => {
+                    Some(format!("`{x}^{y}` = {}", x.powf(y)))
+                }
                 _ => None,
-            })
-    };
-    let kernel_roots: Vec<Id> = kernels
-        .kernels
-        .iter()
-        .flat_map(|k| {
-            let mut v = match &k.output {
-                crate::decompose::Output::Matrix(v) => v.clone(),
-                crate::decompose::Output::Ldlt { l, d } => l.iter().chain(d).copied().collect(),
-            };
-            v.extend(k.pivots.iter().map(|p| p.1));
-            v
+            },
+            _ => None,
         })
-        .collect();
-    let v = bad(g, &roots(qs)).or_else(|| bad(&kernels.graph, &kernel_roots))?;
+}
+
+/// A value that is not a finite number in anything the emitter writes (a division by a
+/// constant zero, a function of a constant outside its domain, an overflow of constants):
+/// never emitted as `1.0 / 0.0`, `inf` or `NaN`, reported at the part of the model it comes from.
+/// `kernels`: also the factorization kernels (`None` where a warned-about singular `M` makes
+/// some of their divisions constant zeros on purpose).
+pub fn non_finite(
+    model: &Model,
+    g: &Graph,
+    qs: &Quantities,
+    kernels: Option<&Kernels>,
+) -> Option<Diagnostic> {
+    let found = groups(model, qs)
+        .into_iter()
+        .find_map(|(what, path, roots)| first_non_finite(g, &roots).map(|v| (what, path, v)))
+        .or_else(|| {
+            let kernels = kernels?;
+            let roots: Vec<Id> = kernels
+                .kernels
+                .iter()
+                .flat_map(|k| {
+                    let mut v = match &k.output {
+                        crate::decompose::Output::Matrix(v) => v.clone(),
+                        crate::decompose::Output::Ldlt { l, d } => {
+                            l.iter().chain(d).copied().collect()
+                        }
+                    };
+                    v.extend(k.pivots.iter().map(|p| p.1));
+                    v
+                })
+                .collect();
+            first_non_finite(&kernels.graph, &roots)
+                .map(|v| ("the factorizations".to_string(), String::new(), v))
+        });
+    let (what, path, v) = found?;
     Some(
         Diagnostic::error(
             "E0045",
-            format!("a derived quantity folds to the constant {v} (a division by zero or an overflow of constants)"),
+            format!("{what} would compute {v}: not a finite number for any q"),
         )
-        .label("not a finite number")
-        .help("check the model's constant expressions (masses, lengths, inertias) for zero divisors and huge values"),
+        .at(path)
+        .label("a division by zero or a value out of range")
+        .help("check the constant parts of these expressions (a divisor that cancels to 0, ln or sqrt of a constant out of range, huge values)"),
     )
 }
 
