@@ -216,7 +216,8 @@ impl Model {
 /// derived symbolically; far beyond any real mechanism (the bundled ones use at most 76).
 pub const MAX_PARAMETERS: usize = 1000;
 
-/// Words that cannot be field or module names (all editions).
+/// Words that cannot be field or module names (all editions; the URDF importer avoids them).
+#[cfg(feature = "cli")]
 pub(crate) use names::KEYWORDS as RUST_KEYWORDS;
 
 struct Ctx<'a> {
