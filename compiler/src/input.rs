@@ -159,6 +159,32 @@ pub fn generate_str_with(
     opts: &GenerateOptions,
     limits: &Limits,
 ) -> Result<Generated, Error> {
-    let (model, warnings) = load_model_str_with(file_name, source, limits)?;
-    Ok(generate_model(&model, file_name, warnings, opts))
+    crate::guard(file_name, source, || {
+        let (model, warnings) = load_model_str_with(file_name, source, limits)?;
+        generate_model(&model, file_name, warnings, opts)
+    })
+}
+
+/// Everything [`generate_str_with`] checks, without keeping the code: `iqv check` accepts
+/// exactly the models `iqv generate` compiles. On success the report holds the warnings.
+pub fn check_str_with(
+    file_name: &str,
+    source: &str,
+    limits: &Limits,
+) -> Result<(model::Model, Report), Error> {
+    let mut model = None;
+    let g = crate::guard(file_name, source, || {
+        let (m, warnings) = load_model_str_with(file_name, source, limits)?;
+        let g = generate_model(&m, file_name, warnings, &GenerateOptions::default());
+        model = Some(m);
+        g
+    })?;
+    let model = model.expect("internal compiler error: a generated model without a model");
+    Ok((model, g.warnings))
+}
+
+/// Reads a model file (under `limits`) and checks it as [`check_str_with`] does.
+pub fn check_with(path: &Path, limits: &Limits) -> Result<(model::Model, Report), Error> {
+    let source = read_source(path, limits)?;
+    check_str_with(&crate::display_path(path), &source, limits)
 }

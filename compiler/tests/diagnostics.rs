@@ -1,7 +1,7 @@
 //! Every broken fixture gets a diagnostic with a location, a code and (where one exists) a
 //! hint; the rendered reports are snapshots so their wording is reviewed like code.
 
-use iqv_compiler::input::load_model_bytes;
+use iqv_compiler::input::{check_str_with, decode};
 use iqv_compiler::{load_model_str, Error, Limits};
 use std::path::Path;
 
@@ -9,9 +9,13 @@ fn render(name: &str) -> (String, Error) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/broken")
         .join(name);
-    // Bytes, not a `&str`: some fixtures are not UTF-8 on purpose.
+    // Bytes, not a `&str`: some fixtures are not UTF-8 on purpose. Then everything `iqv check`
+    // does: validation and the generation-time checks (E0042-E0047).
     let bytes = std::fs::read(&path).unwrap();
-    let err = load_model_bytes(&format!("broken/{name}"), bytes, &Limits::default())
+    let file = format!("broken/{name}");
+    let limits = Limits::default();
+    let err = decode(&file, bytes, &limits)
+        .and_then(|source| check_str_with(&file, &source, &limits).map(|_| ()))
         .expect_err("fixture must fail");
     (err.to_string(), err)
 }
@@ -70,6 +74,17 @@ const CASES: &[(&str, &str, &str)] = &[
     ("non_finite_parameter.yaml", "E0002", "parameters.m1"),
     ("alias_expansion.yaml", "E0009", ""),
     ("deep_nesting.yaml", "E0009", ""),
+    ("name_leading_underscore.yaml", "E0041", "name"),
+    ("name_keyword_2024.yaml", "E0041", "parameters.gen"),
+    ("massless_joint.yaml", "E0042", "joints[1]"),
+    ("constraints_singular.yaml", "E0043", "constraints"),
+    ("closed_form_no_solution.yaml", "E0044", "constraints"),
+    ("too_many_parameters.yaml", "E0046", "parameters"),
+    ("task_camel_collision.yaml", "E0080", "tasks.a1"),
+    ("output_rate_collision.yaml", "E0080", "outputs.x_rate"),
+    ("joint_named_task_variable.yaml", "E0062", "joints[0].name"),
+    ("coordinate_named_rate.yaml", "E0082", "coordinates[1]"),
+    ("division_by_cancelled_zero.yaml", "E0045", "tasks.tip"),
 ];
 
 #[test]

@@ -186,7 +186,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
         Command::Check { models } => {
             let mut ok = true;
             for m in &models {
-                match input::load_model_with(m, limits) {
+                match input::check_with(m, limits) {
                     Ok((model, warnings)) => {
                         eprint!("{}", warnings.render());
                         println!(
