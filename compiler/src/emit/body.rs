@@ -105,7 +105,7 @@ pub fn emit(
                 // `X` has the same children as this node, so it can be emitted right here.
                 let base = unit_product(g, &fs).expect("checked");
                 if !refs.contains_key(&base) {
-                    let rhs = render(g, g.node(base), &refs, &mut body.stats);
+                    let rhs = render(g, g.node(base), &refs, &mut body, &mut fresh);
                     let t = fresh();
                     body.stmts.push(quote!(let #t = #rhs;));
                     refs.insert(base, quote!(#t));
@@ -125,7 +125,7 @@ pub fn emit(
                 refs.insert(id, quote!(#t));
             }
             other => {
-                let rhs = render(g, &other, &refs, &mut body.stats);
+                let rhs = render(g, &other, &refs, &mut body, &mut fresh);
                 let t = fresh();
                 body.stmts.push(quote!(let #t = #rhs;));
                 refs.insert(id, quote!(#t));
@@ -150,12 +150,21 @@ fn partner(g: &Graph, f: Func, a: Id) -> Option<Id> {
     g.find(&Node::Call(other, a))
 }
 
+/// Operands per emitted `+`/`*` chain: `syn` and `prettyplease` recurse once per operand of
+/// a chain, so a longer one is split into `let` partial results (same left-to-right order, so
+/// the same IEEE value and operation count).
+const MAX_CHAIN: usize = 64;
+
+/// The right-hand side of `node`; partial results of long chains go to `body.stmts` first.
 fn render(
     g: &Graph,
     node: &Node,
     refs: &HashMap<Id, TokenStream>,
-    st: &mut OpStats,
+    body: &mut Body,
+    fresh: &mut dyn FnMut() -> proc_macro2::Ident,
 ) -> TokenStream {
+    let st = &mut body.stats;
+    let stmts = &mut body.stmts;
     match node {
         Node::Add(c, ts) => {
             // Start with a positive term when there is one: `a - b` rather than `-b + a`.
@@ -181,6 +190,9 @@ fn render(
             st.add += terms.len() - 1;
             let mut out = TokenStream::new();
             for (i, (t, sign)) in terms.into_iter().enumerate() {
+                if i > 0 && i % MAX_CHAIN == 0 {
+                    out = partial(out, stmts, fresh);
+                }
                 match (i, sign < 0.0) {
                     (0, false) => out.extend(t),
                     (0, true) => {
@@ -214,7 +226,7 @@ fn render(
                 num.push(float(1.0));
             }
             st.mul += num.len() - 1 + den.len().saturating_sub(1);
-            let mut out = product(&num);
+            let mut out = product(&num, stmts, fresh);
             match den.len() {
                 0 => {}
                 1 => {
@@ -224,7 +236,7 @@ fn render(
                 }
                 _ => {
                     st.div += 1;
-                    let d = product(&den);
+                    let d = product(&den, stmts, fresh);
                     out = quote!(#out / (#d));
                 }
             }
@@ -264,16 +276,34 @@ fn render(
     }
 }
 
-/// `a * b * c`.
-fn product(items: &[TokenStream]) -> TokenStream {
+/// `a * b * c` (long products through `let` partial products, see [`MAX_CHAIN`]).
+fn product(
+    items: &[TokenStream],
+    stmts: &mut Vec<TokenStream>,
+    fresh: &mut dyn FnMut() -> proc_macro2::Ident,
+) -> TokenStream {
     let mut out = TokenStream::new();
     for (i, t) in items.iter().enumerate() {
+        if i > 0 && i % MAX_CHAIN == 0 {
+            out = partial(out, stmts, fresh);
+        }
         if i > 0 {
             out.extend(quote!(*));
         }
         out.extend(t.clone());
     }
     out
+}
+
+/// `let t = <chain so far>;` and `t` to continue the chain with.
+fn partial(
+    chain: TokenStream,
+    stmts: &mut Vec<TokenStream>,
+    fresh: &mut dyn FnMut() -> proc_macro2::Ident,
+) -> TokenStream {
+    let t = fresh();
+    stmts.push(quote!(let #t = #chain;));
+    quote!(#t)
 }
 
 /// Factors of a product: `(base, exponent)`.
