@@ -74,7 +74,7 @@ pub fn generate_str(
     opts: &GenerateOptions,
 ) -> Result<Generated, Error> {
     let (model, warnings) = load_model_str(file_name, source)?;
-    Ok(generate_model(&model, file_name, warnings, opts))
+    generate_model(&model, file_name, warnings, opts)
 }
 
 /// Compiles a validated model.
@@ -83,7 +83,7 @@ pub fn generate_model(
     file_name: &str,
     warnings: Report,
     opts: &GenerateOptions,
-) -> Generated {
+) -> Result<Generated, Error> {
     let mut g = expr::Graph::new();
     let qs = dynamics::derive(
         model,
@@ -92,6 +92,7 @@ pub fn generate_model(
             bake_parameters: opts.bake_parameters,
         },
     );
+    model::expr::fold_fault_error(&g, file_name)?;
     let (m_zero, md_zero) = decompose::patterns(&g, &qs);
     let kernels = decompose::kernels(&m_zero, &md_zero);
     let emitted = emit::emit(
@@ -108,14 +109,14 @@ pub fn generate_model(
             baked: opts.bake_parameters,
         },
     );
-    Generated {
+    Ok(Generated {
         module: model.name.clone(),
         dof: model.dof(),
         code: emitted.code,
         stats: emitted.stats,
         warnings,
         graph_nodes: g.len(),
-    }
+    })
 }
 
 /// Reads and compiles a model file.

@@ -60,6 +60,8 @@ const CASES: &[(&str, &str, &str)] = &[
     ("spatial_torque_dimension.yaml", "E0040", "forces[0].torque"),
     ("force_on_ground.yaml", "E0073", "forces[0].body"),
     ("body_duplicate.yaml", "E0020", "bodies[1].name"),
+    ("fold_overflow.yaml", "E0014", "links[0].mass"),
+    ("division_identically_zero.yaml", "E0013", "joints[0].dh.a"),
 ];
 
 #[test]

@@ -81,6 +81,58 @@ proptest! {
     }
 }
 
+/// `ast` evaluated directly in `f64` (std functions, left-to-right chains): the reference for
+/// how NaN propagates at run time. Names are `x`, `y`, `z` (`vals`) and `pi`.
+fn interpret(a: &syntax::Ast, vals: &[f64; 3]) -> f64 {
+    use syntax::{AstKind, BinOp};
+    let op = |op: BinOp, l: f64, r: f64| match op {
+        BinOp::Add => l + r,
+        BinOp::Sub => l - r,
+        BinOp::Mul => l * r,
+        BinOp::Div => l / r,
+        BinOp::Pow => l.powf(r),
+    };
+    match &a.kind {
+        AstKind::Num(v) => *v,
+        AstKind::Name(n) if n == "pi" => std::f64::consts::PI,
+        AstKind::Name(n) => vals[NAMES.iter().position(|m| m == n).expect("a variable")],
+        AstKind::Neg(x) => -interpret(x, vals),
+        AstKind::Bin(o, l, r) => op(*o, interpret(l, vals), interpret(r, vals)),
+        AstKind::Chain(first, rest) => rest.iter().fold(interpret(first, vals), |acc, (o, x)| {
+            op(*o, acc, interpret(x, vals))
+        }),
+        AstKind::Call(f, args) => {
+            let x = interpret(&args[0], vals);
+            match f.as_str() {
+                "sin" => x.sin(),
+                "cos" => x.cos(),
+                "sqrt" => x.sqrt(),
+                "atan2" => x.atan2(interpret(&args[1], vals)),
+                other => panic!("no {other} in expr_text"),
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(512))]
+
+    /// Issue 11, item 6: the compiler's evaluator says NaN exactly where `f64` does (it said
+    /// `sin(NaN) = 0`, `cos(NaN) = 1`), for a NaN in any variable.
+    #[test]
+    fn the_evaluator_propagates_nan_like_f64(src in expr_text(), which in 0usize..3, y in -2.0f64..2.0) {
+        let names: Vec<String> = NAMES.iter().map(|s| s.to_string()).collect();
+        let mut vals = [y, 0.5 - y, 1.0 + y];
+        vals[which] = f64::NAN;
+        let ast = syntax::parse(&src).expect("generated text parses");
+        let Ok(e) = resolve(&ast, &names, &[1.0, 1.0, 1.0]) else {
+            return Ok(()); // e.g. an identically-zero divisor
+        };
+        let (got, want) = (e.eval(&vals), interpret(&ast, &vals));
+        prop_assert_eq!(got.is_nan(), want.is_nan(), "{}: {} vs f64 {}", src, got, want);
+    }
+}
+
 /// A valid small model to mutate.
 const BASE: &str = include_str!("fixtures/ok/tiny.yaml");
 

@@ -1,4 +1,5 @@
 //! Numeric evaluation of expressions (for validation and tests; generated code never calls it).
+//! Iterative over the arena (no recursion), and NaN propagates as in the generated code.
 
 use super::{Graph, Id, Node, Sym};
 
@@ -14,9 +15,10 @@ impl Graph {
                 Node::Add(c, ts) => ts
                     .iter()
                     .fold(c.get(), |acc, (t, k)| acc + k.get() * val[t.index()]),
-                Node::Mul(c, fs) => fs
-                    .iter()
-                    .fold(c.get(), |acc, (b, e)| acc * val[b.index()].powi(*e)),
+                Node::Mul(c, fs) => fs.iter().fold(c.get(), |acc, (b, e)| match *e {
+                    e if e > 0 => acc * val[b.index()].powi(e),
+                    e => acc / val[b.index()].powi(-e),
+                }),
                 Node::Call(f, a) => f.apply(val[a.index()]),
                 Node::Atan2(y, x) => val[y.index()].atan2(val[x.index()]),
                 Node::Pow(a, b) => val[a.index()].powf(val[b.index()]),

@@ -11,6 +11,11 @@
 //! - constants fold, including `sin`/`cos` at exact multiples of π/2 (so DH twists of ±π/2 give
 //!   structural zeros rather than `6.1e-17`);
 //! - `k·X·sin²a + k·X·cos²a` collapses to `k·X` inside a sum.
+//!
+//! Folding is IEEE arithmetic or nothing: a fold whose value is not a finite `f64` (an
+//! overflowing product of constants, `ln 0`, a division by the constant 0, ...) is recorded as
+//! the graph's [`FoldFault`] and must be reported by the caller (see [`Graph::fold_fault`]);
+//! the graph never silently replaces such a value by another one.
 
 mod diff;
 mod eval;
@@ -108,7 +113,8 @@ impl Func {
         }
     }
 
-    /// Numeric value, `None` where the result is not a finite number.
+    /// Numeric value as `f64` computes it (NaN in, NaN out), except that `sin`/`cos` are exact
+    /// at finite multiples of π/2.
     pub fn apply(self, x: f64) -> f64 {
         match self {
             Func::Sin => exact_trig(x, false).unwrap_or_else(|| x.sin()),
@@ -136,8 +142,12 @@ impl Func {
     }
 }
 
-/// `sin`/`cos` at a multiple of π/2 (to 1e-12 relative), exactly.
+/// `sin`/`cos` at a finite multiple of π/2 (to 1e-12 relative), exactly; `None` otherwise
+/// (so NaN and ±∞ give NaN like `f64::sin`).
 fn exact_trig(x: f64, cos: bool) -> Option<f64> {
+    if !x.is_finite() {
+        return None;
+    }
     let quarter = x / std::f64::consts::FRAC_PI_2;
     let k = quarter.round();
     if (quarter - k).abs() > 1e-12 * k.abs().max(1.0) || k.abs() > 1e9 {
@@ -177,11 +187,19 @@ impl Node {
     }
 }
 
+/// A fold whose value was not a finite `f64`: what overflowed (or was undefined).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FoldFault {
+    /// E.g. "the product of the constants 1e200 and 1e200 overflows f64".
+    pub what: String,
+}
+
 /// The arena of interned expression nodes.
 #[derive(Debug)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
+    fault: Option<FoldFault>,
 }
 
 impl Default for Graph {
@@ -199,6 +217,25 @@ impl Graph {
         Graph {
             nodes: Vec::new(),
             index: HashMap::new(),
+            fault: None,
+        }
+    }
+
+    /// The first fold since the graph was made (or since [`Graph::take_fold_fault`]) whose value
+    /// is not a finite `f64`. While a fault is set, the nodes built since then do not have the
+    /// value their operations define: the caller must refuse them, not emit them.
+    pub fn fold_fault(&self) -> Option<&FoldFault> {
+        self.fault.as_ref()
+    }
+
+    /// Returns and clears the recorded fault.
+    pub fn take_fold_fault(&mut self) -> Option<FoldFault> {
+        self.fault.take()
+    }
+
+    fn fault(&mut self, what: impl FnOnce() -> String) {
+        if self.fault.is_none() {
+            self.fault = Some(FoldFault { what: what() });
         }
     }
 
@@ -330,6 +367,7 @@ impl Graph {
             if v.is_finite() {
                 return self.num(v);
             }
+            self.fault(|| format!("{x:?}^{y:?} is {v}"));
         }
         self.intern(Node::Pow(a, b))
     }
@@ -341,6 +379,7 @@ impl Graph {
             if v.is_finite() {
                 return self.num(v);
             }
+            self.fault(|| format!("{}({x:?}) is {v}", f.name()));
         }
         match (f, self.node(a).clone()) {
             // Odd and even symmetry keep `sin(-x)` and `sin(x)` on one node.
@@ -398,12 +437,30 @@ impl Graph {
             }
             match self.node(id).clone() {
                 Node::Const(v) => {
+                    let before = c;
                     c += k * v.get();
                     c_mag += (k * v.get()).abs();
+                    if !c.is_finite() {
+                        self.fault(|| {
+                            format!(
+                                "the sum of the constants {before:?} and {:?} overflows f64",
+                                k * v.get()
+                            )
+                        });
+                    }
                 }
                 Node::Add(c2, ts) => {
+                    let before = c;
                     c += k * c2.get();
                     c_mag += (k * c2.get()).abs();
+                    if !c.is_finite() {
+                        self.fault(|| {
+                            format!(
+                                "the sum of the constants {before:?} and {:?} overflows f64",
+                                k * c2.get()
+                            )
+                        });
+                    }
                     for (t, k2) in ts.iter() {
                         push(&mut acc, *t, k * k2.get());
                     }
@@ -415,12 +472,19 @@ impl Graph {
                 _ => push(&mut acc, id, k),
             }
         }
-        if c.abs() <= CANCEL_EPS * c_mag {
+        if !c.is_finite() {
+            // Recorded above; keep the node well-formed (the caller refuses the graph).
             c = 0.0;
+        } else if c.abs() <= CANCEL_EPS * c_mag {
+            c = 0.0;
+        }
+        if let Some((_, (k, _))) = acc.iter().find(|(_, (k, _))| !k.is_finite()) {
+            let k = *k;
+            self.fault(|| format!("a coefficient of a sum overflows f64 ({k})"));
         }
         let mut terms: BTreeMap<Id, f64> = acc
             .into_iter()
-            .filter(|(_, (k, mag))| k.abs() > CANCEL_EPS * mag)
+            .filter(|(_, (k, mag))| k.is_finite() && k.abs() > CANCEL_EPS * mag)
             .map(|(t, (k, _))| (t, k))
             .collect();
         if let Some((sin_term, cos_term, rest, k)) = self.pythagorean_pair(&terms) {
@@ -499,26 +563,48 @@ impl Graph {
             if e == 0 {
                 continue;
             }
-            match self.node(id).clone() {
-                Node::Const(v) if v.get() != 0.0 || e > 0 => c *= v.get().powi(e),
+            let k = match self.node(id).clone() {
+                Node::Const(v) if v.get() == 0.0 && e < 0 => {
+                    self.fault(|| "a division by the constant 0".to_string());
+                    *acc.entry(id).or_insert(0) += e;
+                    continue;
+                }
+                Node::Const(v) => v.get(),
                 Node::Mul(c2, fs) => {
-                    c *= c2.get().powi(e);
                     for (b, e2) in fs.iter() {
                         *acc.entry(*b).or_insert(0) += e * e2;
                     }
+                    c2.get()
                 }
-                _ => *acc.entry(id).or_insert(0) += e,
+                _ => {
+                    *acc.entry(id).or_insert(0) += e;
+                    continue;
+                }
+            };
+            let before = c;
+            // `c / k` rather than `c · k⁻¹`, so a folded `a / b` is the IEEE quotient.
+            c = match e {
+                1 => c * k,
+                -1 => c / k,
+                e if e > 0 => c * k.powi(e),
+                e => c / k.powi(-e),
+            };
+            if !c.is_finite() {
+                self.fault(|| {
+                    if e == 1 {
+                        format!("the product of the constants {before:?} and {k:?} overflows f64")
+                    } else {
+                        format!("the constant product {before:?} · {k:?}^{e} is {c}")
+                    }
+                });
             }
         }
         if c == 0.0 {
             return self.num(0.0);
         }
         if !c.is_finite() {
-            // Overflowing constant folding: keep the product unfolded rather than emit inf.
-            return self.intern(Node::Mul(
-                Num::new(1.0),
-                acc.into_iter().filter(|(_, e)| *e != 0).collect(),
-            ));
+            // Recorded above; keep the node well-formed (the caller refuses the graph).
+            c = 1.0;
         }
         let fs: Vec<(Id, i32)> = acc.into_iter().filter(|(_, e)| *e != 0).collect();
         if fs.is_empty() {

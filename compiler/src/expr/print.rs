@@ -3,76 +3,98 @@
 use super::{Graph, Id, Node, Sym};
 use std::fmt::Write;
 
+/// A pending piece of output: a node to render or literal text.
+enum Piece {
+    Node(Id),
+    Text(String),
+}
+
 impl Graph {
     /// Renders `id` as infix text, naming symbols with `name`. Shared nodes are printed in full.
+    /// Iterative (an explicit stack), so a DAG as deep as the arena is long renders too.
     pub fn render(&self, id: Id, name: &dyn Fn(Sym) -> String) -> String {
         let mut out = String::new();
-        self.render_into(id, name, &mut out);
+        let mut stack = vec![Piece::Node(id)];
+        while let Some(piece) = stack.pop() {
+            match piece {
+                Piece::Text(t) => out.push_str(&t),
+                Piece::Node(id) => {
+                    let mut pieces = Vec::new();
+                    self.pieces(id, name, &mut out, &mut pieces);
+                    stack.extend(pieces.into_iter().rev());
+                }
+            }
+        }
         out
     }
 
-    fn render_into(&self, id: Id, name: &dyn Fn(Sym) -> String, out: &mut String) {
+    /// Writes the leaf text of `id` to `out`, or the pieces of an inner node (in order) to `p`.
+    fn pieces(&self, id: Id, name: &dyn Fn(Sym) -> String, out: &mut String, p: &mut Vec<Piece>) {
+        let text = |s: &str| Piece::Text(s.to_string());
         match self.node(id) {
             Node::Const(c) => {
                 let _ = write!(out, "{:?}", c.get());
             }
             Node::Sym(s) => out.push_str(&name(*s)),
             Node::Add(c, ts) => {
-                out.push('(');
+                let mut head = String::from("(");
                 let mut first = true;
                 if c.get() != 0.0 {
-                    let _ = write!(out, "{:?}", c.get());
+                    let _ = write!(head, "{:?}", c.get());
                     first = false;
                 }
+                p.push(Piece::Text(head));
                 for (t, k) in ts.iter() {
                     let k = k.get();
+                    let mut s = String::new();
                     if !first || k < 0.0 {
-                        out.push_str(if k < 0.0 { " - " } else { " + " });
+                        s.push_str(if k < 0.0 { " - " } else { " + " });
                     }
                     first = false;
                     if k.abs() != 1.0 {
-                        let _ = write!(out, "{:?}*", k.abs());
+                        let _ = write!(s, "{:?}*", k.abs());
                     }
-                    self.render_into(*t, name, out);
+                    p.push(Piece::Text(s));
+                    p.push(Piece::Node(*t));
                 }
-                out.push(')');
+                p.push(text(")"));
             }
             Node::Mul(c, fs) => {
-                out.push('(');
+                let mut head = String::from("(");
                 let mut first = true;
                 if c.get() != 1.0 {
-                    let _ = write!(out, "{:?}", c.get());
+                    let _ = write!(head, "{:?}", c.get());
                     first = false;
                 }
+                p.push(Piece::Text(head));
                 for (b, e) in fs.iter() {
                     if !first {
-                        out.push('*');
+                        p.push(text("*"));
                     }
                     first = false;
-                    self.render_into(*b, name, out);
+                    p.push(Piece::Node(*b));
                     if *e != 1 {
-                        let _ = write!(out, "^{e}");
+                        p.push(Piece::Text(format!("^{e}")));
                     }
                 }
-                out.push(')');
+                p.push(text(")"));
             }
             Node::Call(f, a) => {
-                out.push_str(f.name());
-                out.push('(');
-                self.render_into(*a, name, out);
-                out.push(')');
+                p.push(Piece::Text(format!("{}(", f.name())));
+                p.push(Piece::Node(*a));
+                p.push(text(")"));
             }
             Node::Atan2(y, x) => {
-                out.push_str("atan2(");
-                self.render_into(*y, name, out);
-                out.push_str(", ");
-                self.render_into(*x, name, out);
-                out.push(')');
+                p.extend([
+                    text("atan2("),
+                    Piece::Node(*y),
+                    text(", "),
+                    Piece::Node(*x),
+                    text(")"),
+                ]);
             }
             Node::Pow(a, b) => {
-                self.render_into(*a, name, out);
-                out.push('^');
-                self.render_into(*b, name, out);
+                p.extend([Piece::Node(*a), text("^"), Piece::Node(*b)]);
             }
         }
     }

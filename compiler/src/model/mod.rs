@@ -19,12 +19,7 @@ use expr::did_you_mean;
 
 /// Whether an expression refers to a context variable.
 fn uses_vars(e: &Expr) -> bool {
-    match e {
-        Expr::Var(_) => true,
-        Expr::Num(_) | Expr::Param(_) => false,
-        Expr::Neg(a) | Expr::Call(_, a) => uses_vars(a),
-        Expr::Bin(_, a, b) | Expr::Atan2(a, b) => uses_vars(a) || uses_vars(b),
-    }
+    e.uses_vars()
 }
 
 /// A model parameter: a run-time field of the generated struct.

@@ -36,13 +36,18 @@ pub enum BinOp {
     Pow,
 }
 
-/// Expression forms.
+/// Expression forms. Depth is bounded by [`MAX_DEPTH`]; length is not, so every pass over an
+/// `Ast` recurses only into nesting (parentheses, calls, unary minus, `^`), never along a chain.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AstKind {
     Num(f64),
     Name(String),
     Neg(Box<Ast>),
+    /// `x ^ y` (the only binary form the parser builds; `^` nests to the right).
     Bin(BinOp, Box<Ast>, Box<Ast>),
+    /// `first op₁ x₁ op₂ x₂ …`, left-associative: a flat chain of `+`/`-` or of `*`/`/`, so a
+    /// 10⁵-term sum is one node rather than a tree 10⁵ levels deep.
+    Chain(Box<Ast>, Vec<(BinOp, Ast)>),
     Call(String, Vec<Ast>),
 }
 
@@ -150,8 +155,9 @@ struct Parser<'a> {
     depth: usize,
 }
 
-/// Nesting deeper than this is rejected instead of risking the stack.
-const MAX_DEPTH: usize = 200;
+/// Nesting (parentheses, calls, unary signs, `^`) deeper than this is rejected instead of
+/// risking the stack. Operator chains do not nest, so expression length has no limit.
+pub const MAX_DEPTH: usize = 200;
 
 /// Parses an expression string.
 pub fn parse(src: &str) -> Result<Ast, SyntaxError> {
@@ -211,26 +217,26 @@ impl Parser<'_> {
 
     fn expr(&mut self) -> Result<Ast, SyntaxError> {
         self.enter()?;
-        let mut lhs = self.term()?;
+        let first = self.term()?;
+        let mut rest = Vec::new();
         while let Tok::Op(c @ ('+' | '-')) = self.tok {
             self.bump()?;
-            let rhs = self.term()?;
             let op = if c == '+' { BinOp::Add } else { BinOp::Sub };
-            lhs = bin(op, lhs, rhs);
+            rest.push((op, self.term()?));
         }
         self.depth -= 1;
-        Ok(lhs)
+        Ok(chain(first, rest))
     }
 
     fn term(&mut self) -> Result<Ast, SyntaxError> {
-        let mut lhs = self.unary()?;
+        let first = self.unary()?;
+        let mut rest = Vec::new();
         while let Tok::Op(c @ ('*' | '/')) = self.tok {
             self.bump()?;
-            let rhs = self.unary()?;
             let op = if c == '*' { BinOp::Mul } else { BinOp::Div };
-            lhs = bin(op, lhs, rhs);
+            rest.push((op, self.unary()?));
         }
-        Ok(lhs)
+        Ok(chain(first, rest))
     }
 
     fn unary(&mut self) -> Result<Ast, SyntaxError> {
@@ -324,6 +330,21 @@ impl Parser<'_> {
     }
 }
 
+/// `first` alone, or the chain `first op₁ x₁ …`.
+fn chain(first: Ast, rest: Vec<(BinOp, Ast)>) -> Ast {
+    let Some(last) = rest.last() else {
+        return first;
+    };
+    let span = Span {
+        start: first.span.start,
+        end: last.1.span.end,
+    };
+    Ast {
+        kind: AstKind::Chain(Box::new(first), rest),
+        span,
+    }
+}
+
 fn bin(op: BinOp, lhs: Ast, rhs: Ast) -> Ast {
     let span = Span {
         start: lhs.span.start,
@@ -339,21 +360,26 @@ fn bin(op: BinOp, lhs: Ast, rhs: Ast) -> Ast {
 mod tests {
     use super::*;
 
+    fn sym(op: BinOp) -> &'static str {
+        match op {
+            BinOp::Add => "+",
+            BinOp::Sub => "-",
+            BinOp::Mul => "*",
+            BinOp::Div => "/",
+            BinOp::Pow => "^",
+        }
+    }
+
     fn show(a: &Ast) -> String {
         match &a.kind {
             AstKind::Num(v) => format!("{v}"),
             AstKind::Name(n) => n.clone(),
             AstKind::Neg(x) => format!("(-{})", show(x)),
-            AstKind::Bin(op, l, r) => {
-                let o = match op {
-                    BinOp::Add => "+",
-                    BinOp::Sub => "-",
-                    BinOp::Mul => "*",
-                    BinOp::Div => "/",
-                    BinOp::Pow => "^",
-                };
-                format!("({} {o} {})", show(l), show(r))
-            }
+            AstKind::Bin(op, l, r) => format!("({} {} {})", show(l), sym(*op), show(r)),
+            // Left-associative: `a - b - c` shows as `((a - b) - c)`.
+            AstKind::Chain(first, rest) => rest.iter().fold(show(first), |acc, (op, x)| {
+                format!("({acc} {} {})", sym(*op), show(x))
+            }),
             AstKind::Call(f, args) => {
                 let a: Vec<String> = args.iter().map(show).collect();
                 format!("{f}({})", a.join(", "))
@@ -394,9 +420,33 @@ mod tests {
     #[test]
     fn spans_cover_subexpressions() {
         let a = parse("m1 / (l - 2)").unwrap();
-        let AstKind::Bin(BinOp::Div, _, rhs) = a.kind else {
-            panic!("not a division")
+        let AstKind::Chain(_, rest) = a.kind else {
+            panic!("not a chain")
         };
-        assert_eq!(rhs.span, Span { start: 5, end: 12 });
+        assert_eq!(rest[0].0, BinOp::Div);
+        assert_eq!(rest[0].1.span, Span { start: 5, end: 12 });
+    }
+
+    #[test]
+    fn operator_chains_are_flat() {
+        let src = vec!["x"; 50_000].join(" - ");
+        let a = parse(&src).unwrap();
+        let AstKind::Chain(_, rest) = &a.kind else {
+            panic!("not a chain")
+        };
+        assert_eq!(rest.len(), 49_999);
+        assert!(rest
+            .iter()
+            .all(|(op, x)| *op == BinOp::Sub && x.kind == AstKind::Name("x".into())));
+        assert_eq!(
+            a.span,
+            Span {
+                start: 0,
+                end: src.len()
+            }
+        );
+        // `^` and unary signs nest, so they stay under the depth limit.
+        assert!(parse(&vec!["x"; 50_000].join("^")).is_err());
+        assert!(parse(&format!("{}x", "-".repeat(50_000))).is_err());
     }
 }
