@@ -105,6 +105,18 @@ fn an_eleven_thousand_term_chain_of_distinct_terms_compiles_on_a_small_stack() {
 }
 
 #[test]
+fn thousands_of_pythagorean_pairs_in_one_sum_fold_on_a_small_stack() {
+    // Each `sin²a + cos²a` pair collapses to 1 (was one recursion level of `sum_terms` per pair).
+    let n = 4000;
+    let mass = chain(" + ", |i| format!("m*sin(l + {i})^2 + m*cos(l + {i})^2"), n);
+    let (rt, baked) = check_and_generate(model(&mass, "-0.5")).unwrap_or_else(|e| panic!("{e}"));
+    // Every pair folds: the same code as for the mass `4000*m`.
+    let want = check_and_generate(model(&format!("{n}*m"), "-0.5")).unwrap();
+    assert!(rt == want.0, "run-time parameters");
+    assert!(baked == want.1, "baked");
+}
+
+#[test]
 fn a_power_chain_is_refused_by_the_nesting_limit_with_a_location() {
     let src = model(&chain("^", |_| "l".into(), 11_000), "-0.5");
     let (code, path, located, text) = on_small_stack(move || refusal(&src));

@@ -422,6 +422,45 @@ impl Graph {
 
     /// `c + Σ kᵢ·tᵢ`, canonicalised.
     pub fn sum_terms(&mut self, constant: f64, terms: impl IntoIterator<Item = (Id, f64)>) -> Id {
+        let (mut c, mut terms) = self.collect_terms(constant, terms);
+        // A loop over batches of disjoint pairs, not recursion per pair: a sum may hold
+        // thousands of them. k·X·sin² + k·X·cos² = k·X; `X` may be a constant or a sum, so
+        // re-canonicalise (which may expose new pairs).
+        loop {
+            let pairs = self.pythagorean_pairs(&terms);
+            if pairs.is_empty() {
+                break;
+            }
+            let mut rests = Vec::with_capacity(pairs.len());
+            for (sin_term, cos_term, rest, k) in pairs {
+                terms.remove(&sin_term);
+                terms.remove(&cos_term);
+                rests.push((rest, k));
+            }
+            let items: Vec<(Id, f64)> = terms.into_iter().chain(rests).collect();
+            (c, terms) = self.collect_terms(c, items);
+        }
+        if terms.is_empty() {
+            return self.num(c);
+        }
+        if c == 0.0 && terms.len() == 1 {
+            let (&t, &k) = terms.iter().next().expect("one term");
+            return self.scale(t, k);
+        }
+        let node = Node::Add(
+            Num::new(c),
+            terms.into_iter().map(|(t, k)| (t, Num::new(k))).collect(),
+        );
+        self.intern(node)
+    }
+
+    /// The constant and the merged, non-cancelled terms of `c + Σ kᵢ·tᵢ` (sums flattened,
+    /// products split into coefficient and bare product).
+    fn collect_terms(
+        &mut self,
+        constant: f64,
+        terms: impl IntoIterator<Item = (Id, f64)>,
+    ) -> (f64, BTreeMap<Id, f64>) {
         let mut c = constant;
         let mut c_mag = constant.abs();
         // term -> (coefficient, sum of |contributions|) to detect cancellation to rounding noise
@@ -482,45 +521,39 @@ impl Graph {
             let k = *k;
             self.fault(|| format!("a coefficient of a sum overflows f64 ({k})"));
         }
-        let mut terms: BTreeMap<Id, f64> = acc
+        let terms = acc
             .into_iter()
             .filter(|(_, (k, mag))| k.is_finite() && k.abs() > CANCEL_EPS * mag)
             .map(|(t, (k, _))| (t, k))
             .collect();
-        if let Some((sin_term, cos_term, rest, k)) = self.pythagorean_pair(&terms) {
-            // k·X·sin² + k·X·cos² = k·X; `X` may be a constant or a sum, so re-canonicalise.
-            terms.remove(&sin_term);
-            terms.remove(&cos_term);
-            return self.sum_terms(c, terms.into_iter().chain([(rest, k)]));
-        }
-        if terms.is_empty() {
-            return self.num(c);
-        }
-        if c == 0.0 && terms.len() == 1 {
-            let (&t, &k) = terms.iter().next().expect("one term");
-            return self.scale(t, k);
-        }
-        let node = Node::Add(
-            Num::new(c),
-            terms.into_iter().map(|(t, k)| (t, Num::new(k))).collect(),
-        );
-        self.intern(node)
+        (c, terms)
     }
 
-    /// A pair `k·X·sin²a`, `k·X·cos²a` among `terms`: the two terms, `X` and `k`.
-    fn pythagorean_pair(&mut self, terms: &BTreeMap<Id, f64>) -> Option<(Id, Id, Id, f64)> {
+    /// Disjoint pairs `k·X·sin²a`, `k·X·cos²a` among `terms`, in ascending order of the sine
+    /// term: the two terms, `X` and `k`.
+    fn pythagorean_pairs(&mut self, terms: &BTreeMap<Id, f64>) -> Vec<(Id, Id, Id, f64)> {
+        let mut used = std::collections::BTreeSet::new();
+        let mut pairs = Vec::new();
         for (&t, &k) in terms.iter() {
+            if used.contains(&t) {
+                continue;
+            }
             let Some((cos_term, rest)) = self.pythagorean_partner(t) else {
                 continue;
             };
+            if used.contains(&cos_term) {
+                continue;
+            }
             if let Some(&k2) = terms.get(&cos_term) {
                 if (k - k2).abs() <= 1e-12 * k.abs() {
                     let rest = self.product(1.0, rest);
-                    return Some((t, cos_term, rest, k));
+                    used.insert(t);
+                    used.insert(cos_term);
+                    pairs.push((t, cos_term, rest, k));
                 }
             }
         }
-        None
+        pairs
     }
 
     /// For a term `X·sin²a`, the existing node `X·cos²a` and the factors of `X`.

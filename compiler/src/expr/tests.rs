@@ -18,7 +18,10 @@ fn an_overflowing_product_of_constants_is_a_fault() {
     let k = g.num(1e150);
     let p2 = g.prod(&[k, x, k]);
     assert!(g.fold_fault().is_none());
-    assert_eq!(g.node(p2), &Node::Mul(Num::new(1e150 * 1e150), vec![(x, 1)].into()));
+    assert_eq!(
+        g.node(p2),
+        &Node::Mul(Num::new(1e150 * 1e150), vec![(x, 1)].into())
+    );
     let _ = p;
 }
 
