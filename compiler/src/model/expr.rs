@@ -271,15 +271,7 @@ pub fn resolve_with(
         defaults,
         vars,
         g: Graph::new(),
-        params: Vec::new(),
-        var_ids: Vec::new(),
     };
-    r.params = (0..names.len() as u32)
-        .map(|i| r.g.sym(Sym::Param(i)))
-        .collect();
-    r.var_ids = (0..vars.len() as u32)
-        .map(|i| r.g.sym(Sym::Input(i)))
-        .collect();
     r.node(ast).map(|(e, _)| e)
 }
 
@@ -287,10 +279,10 @@ struct Resolver<'a> {
     names: &'a [String],
     defaults: &'a [f64],
     vars: &'a [String],
-    /// Scratch DAG of the expression, for the fold checks.
+    /// Scratch DAG of the expression, for the fold checks: parameter `i` is `Sym::Param(i)`,
+    /// variable `j` is `Sym::Input(j)` (interned when used, so a model with many parameters
+    /// does not pay for all of them in every expression).
     g: Graph,
-    params: Vec<Id>,
-    var_ids: Vec<Id>,
 }
 
 impl Resolver<'_> {
@@ -300,9 +292,9 @@ impl Resolver<'_> {
             AstKind::Num(v) => (Expr::Num(*v), Vec::new()),
             AstKind::Name(n) if n == "pi" => (Expr::Num(std::f64::consts::PI), Vec::new()),
             AstKind::Name(n) => match self.vars.iter().position(|v| v == n) {
-                Some(i) => return Ok((Expr::Var(i), self.var_ids[i])),
+                Some(i) => return Ok((Expr::Var(i), self.g.sym(Sym::Input(i as u32)))),
                 None => match self.names.iter().position(|p| p == n) {
-                    Some(i) => return Ok((Expr::Param(i), self.params[i])),
+                    Some(i) => return Ok((Expr::Param(i), self.g.sym(Sym::Param(i as u32)))),
                     None => return Err(self.unknown(n, ast.span)),
                 },
             },
@@ -337,7 +329,7 @@ impl Resolver<'_> {
         };
         let id = if kids.is_empty() {
             // `Num` or `pi`: finite by the lexer.
-            e.dag(&mut self.g, &self.params, &self.var_ids)
+            e.dag(&mut self.g, &[], &[])
         } else {
             combine(&e, &kids, &mut self.g)
         };
