@@ -232,6 +232,33 @@ fn divisions_by_an_identically_zero_expression_are_refused_and_coordinate_diviso
 }
 
 #[test]
+fn task_coordinates_from_the_issue_divide_consistently() {
+    // Issue 11, item 6, as a model: `x / sin(shoulder + 1)` was rejected and `x / cos(shoulder)`
+    // and `1 / (shoulder - shoulder)` (emitted as `1.0 / 0.0`) accepted.
+    let task = |c: &str| {
+        format!(
+            "name: t\njoints:\n  - {{ name: shoulder, type: revolute, dh: {{ a: 1 }} }}\n\
+             links:\n  - {{ name: link1, joint: shoulder, mass: 1, inertia: {{ xx: 0.1, yy: 0.1, zz: 0.1 }} }}\n\
+             tasks:\n  tip: {{ link: link1, coordinates: [x, \"{c}\"] }}\n"
+        )
+    };
+    for ok in ["x / sin(shoulder + 1)", "x / cos(shoulder)"] {
+        let g = generate_str("t.yaml", &task(ok), &GenerateOptions::default());
+        assert!(
+            g.is_ok(),
+            "{ok}: {}",
+            g.err().map(|e| e.to_string()).unwrap_or_default()
+        );
+    }
+    let (code, path, located, text) = refusal(&task("1 / (shoulder - shoulder)"));
+    assert_eq!(
+        (code.as_str(), path.as_str(), located),
+        ("E0013", "tasks.tip.coordinates[1]", true),
+        "{text}"
+    );
+}
+
+#[test]
 fn the_evaluator_propagates_nan_like_f64() {
     let mut g = Graph::new();
     let x = g.sym(Sym::Q(0));
