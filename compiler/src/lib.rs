@@ -125,6 +125,7 @@ pub fn generate_model(
             bake_parameters: opts.bake_parameters,
         },
     );
+    model::expr::fold_fault_error(&g, file_name)?;
     let (m_zero, md_zero) = decompose::patterns(&g, &qs);
     let kernels = decompose::kernels(&m_zero, &md_zero);
     let mut found = emit::checks::constants(model, &g, &qs);

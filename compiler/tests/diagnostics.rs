@@ -85,6 +85,8 @@ const CASES: &[(&str, &str, &str)] = &[
     ("joint_named_task_variable.yaml", "E0062", "joints[0].name"),
     ("coordinate_named_rate.yaml", "E0082", "coordinates[1]"),
     ("division_by_cancelled_zero.yaml", "E0045", "tasks.tip"),
+    ("fold_overflow.yaml", "E0014", "links[0].mass"),
+    ("division_identically_zero.yaml", "E0013", "joints[0].dh.a"),
 ];
 
 #[test]
