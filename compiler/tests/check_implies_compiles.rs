@@ -11,14 +11,15 @@
 //! reports; code generation adds only LLVM's time.
 //!
 //! Knobs (fixed defaults, so CI is reproducible):
-//! `IQV_INVARIANT_SEED` (decimal or 0x-hex), `IQV_INVARIANT_CASES` (random models, default 100),
-//! `IQV_INVARIANT_FULL=1` (mutate the bundled 6- and 7-DOF arms whole instead of cut to 3 joints).
+//! `IQV_INVARIANT_SEED` (decimal or 0x-hex), `IQV_INVARIANT_CASES` (random models, default 60),
+//! `IQV_INVARIANT_FULL=1` (every mutation of every bundled model and every name in the sweep),
+//! `IQV_INVARIANT_UNCUT=1` (the bundled 6- and 7-DOF arms whole instead of cut to 3 joints).
 //! Failing models are written to `target/invariant-batch/failures/` (YAML and errors).
 
 mod invariant;
 
 use invariant::batch::{self, Batch, Unit};
-use invariant::{models, mutate, Case};
+use invariant::{models, mutate, sweep, Case};
 use iqv_compiler::{generate_str, load_model_str, GenerateOptions};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -27,7 +28,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 const DEFAULT_SEED: u64 = 0x11_c0de;
-const DEFAULT_CASES: usize = 100;
+const DEFAULT_CASES: usize = 60;
 
 fn env_u64(name: &str) -> Option<u64> {
     let v = std::env::var(name).ok()?;
@@ -63,11 +64,30 @@ fn front(case: &Case) -> Front {
     }
     let mut units = Vec::new();
     for (variant, bake) in [("params", false), ("baked", true)] {
-        let opts = GenerateOptions { bake_parameters: bake, regenerate: None };
+        let opts = GenerateOptions {
+            bake_parameters: bake,
+            regenerate: None,
+        };
         match catch_unwind(AssertUnwindSafe(|| generate_str(file, &case.yaml, &opts))) {
-            Err(p) => return Front::Violation(format!("check accepted, generate ({variant}) panicked: {}", panic_text(p))),
-            Ok(Err(e)) => return Front::Violation(format!("check accepted, generate ({variant}) failed:\n{e}")),
-            Ok(Ok(g)) => units.push((variant, Unit { module: g.module, code: g.code })),
+            Err(p) => {
+                return Front::Violation(format!(
+                    "check accepted, generate ({variant}) panicked: {}",
+                    panic_text(p)
+                ))
+            }
+            Ok(Err(e)) => {
+                return Front::Violation(format!(
+                    "check accepted, generate ({variant}) failed:\n{e}"
+                ))
+            }
+            Ok(Ok(_)) if bake && !case.compile_baked => {}
+            Ok(Ok(g)) => units.push((
+                variant,
+                Unit {
+                    module: g.module,
+                    code: g.code,
+                },
+            )),
         }
     }
     Front::Generated(units)
@@ -93,23 +113,31 @@ fn front_all(cases: &[Case]) -> Vec<Front> {
         }
     });
     std::panic::set_hook(hook);
-    results.into_inner().unwrap().into_iter().map(|r| r.expect("every case ran")).collect()
+    results
+        .into_inner()
+        .unwrap()
+        .into_iter()
+        .map(|r| r.expect("every case ran"))
+        .collect()
 }
 
-/// A short class key for a violation: the error code and message with names stripped.
+/// A short class key for a violation: the first line with model-specific names elided (a
+/// quoted word is kept when it is short lowercase, like a method name, or a `{float}` type).
 fn class_of(text: &str) -> String {
     let first = text.lines().next().unwrap_or("");
     let mut out = String::new();
-    let mut in_tick = false;
-    for c in first.chars() {
-        if c == '`' {
-            in_tick = !in_tick;
-            out.push_str(if in_tick { "`…" } else { "`" });
-        } else if !in_tick {
-            out.push(c);
+    for (i, part) in first.split('`').enumerate() {
+        if i % 2 == 0 {
+            out.push_str(part);
+        } else if part.starts_with('{')
+            || (part.len() <= 10 && part.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
+        {
+            out.push_str(&format!("`{part}`"));
+        } else {
+            out.push_str("`…`");
         }
     }
-    out.chars().take(120).collect()
+    out.chars().take(140).collect()
 }
 
 #[test]
@@ -119,8 +147,18 @@ fn check_implies_generate_and_compile() {
     let n_random = env_u64("IQV_INVARIANT_CASES").map_or(DEFAULT_CASES, |n| n as usize);
     let full = std::env::var_os("IQV_INVARIANT_FULL").is_some();
 
-    let mut cases: Vec<Case> = (0..n_random).map(|i| models::random_case(seed, i)).collect();
-    cases.extend(mutate::bundled_cases(&batch::workspace_root().join("models"), seed, full));
+    let mut cases: Vec<Case> = (0..n_random)
+        .map(|i| models::random_case(seed, i))
+        .collect();
+    let uncut = std::env::var_os("IQV_INVARIANT_UNCUT").is_some();
+    cases.extend(mutate::bundled_cases(
+        &batch::workspace_root().join("models"),
+        seed,
+        full,
+        uncut,
+    ));
+    let n_bundled = cases.len() - n_random;
+    cases.extend(sweep::sweep_cases(seed, 4, full));
     let fronts = front_all(&cases);
     let gen_secs = started.elapsed().as_secs_f64();
 
@@ -151,15 +189,19 @@ fn check_implies_generate_and_compile() {
     let outcome = Batch::new(out_dir.join("crates"), "iqv-invariant").check(&units);
     for f in &outcome.failures {
         let (case, variant) = owner[f.unit];
-        violations.push((case, format!("rustc, edition {}, {variant}", f.edition), f.errors.join("\n")));
+        violations.push((
+            case,
+            format!("rustc, edition {}, {variant}", f.edition),
+            f.errors.join("\n"),
+        ));
     }
     violations.sort_by_key(|v| v.0);
 
     eprintln!(
-        "invariant: seed {seed:#x}, {} cases ({n_random} random + {} bundled mutations), {accepted} accepted by check, \
+        "invariant: seed {seed:#x}, {} cases ({n_random} random + {n_bundled} bundled mutations + {} name sweep), {accepted} accepted by check, \
          {} units ({:.1} MB) compiled in 2 editions; generation {gen_secs:.1} s, cargo check {:?} s, total {:.1} s",
         cases.len(),
-        cases.len() - n_random,
+        cases.len() - n_random - n_bundled,
         units.len(),
         bytes as f64 / 1e6,
         outcome.rounds.iter().map(|s| (s * 10.0).round() / 10.0).collect::<Vec<_>>(),
@@ -173,14 +215,19 @@ fn check_implies_generate_and_compile() {
     let mut details = String::new();
     let mut by_case: BTreeMap<usize, Vec<(String, String)>> = BTreeMap::new();
     for (case, stage, text) in &violations {
-        for line in text.lines().filter(|l| !l.starts_with(' ')).take(8) {
+        // rustc errors one per line; a generate failure is one message (its first line).
+        let lines = if stage == "generate" { 1 } else { 8 };
+        for line in text.lines().filter(|l| !l.starts_with(' ')).take(lines) {
             let key = format!("[{}] {}", stage.split(',').next().unwrap(), class_of(line));
             let v = classes.entry(key).or_default();
             if !v.contains(case) {
                 v.push(*case);
             }
         }
-        by_case.entry(*case).or_default().push((stage.clone(), text.clone()));
+        by_case
+            .entry(*case)
+            .or_default()
+            .push((stage.clone(), text.clone()));
     }
     std::fs::create_dir_all(&fail_dir).unwrap();
     for (case, stages) in &by_case {
@@ -194,12 +241,25 @@ fn check_implies_generate_and_compile() {
         }
         std::fs::write(fail_dir.join(format!("case{case:04}.yaml")), &c.yaml).unwrap();
         std::fs::write(fail_dir.join(format!("case{case:04}.txt")), &report).unwrap();
-        let _ = writeln!(details, "{report}  yaml:\n{}", c.yaml.lines().map(|l| format!("    {l}\n")).collect::<String>());
+        let _ = writeln!(
+            details,
+            "{report}  yaml:\n{}",
+            c.yaml
+                .lines()
+                .map(|l| format!("    {l}\n"))
+                .collect::<String>()
+        );
     }
     let mut summary = String::new();
     for (class, cs) in &classes {
         let shown: Vec<String> = cs.iter().take(12).map(|c| c.to_string()).collect();
-        let _ = writeln!(summary, "  {class}  — {} case(s): {}{}", cs.len(), shown.join(", "), if cs.len() > 12 { ", …" } else { "" });
+        let _ = writeln!(
+            summary,
+            "  {class}  — {} case(s): {}{}",
+            cs.len(),
+            shown.join(", "),
+            if cs.len() > 12 { ", …" } else { "" }
+        );
     }
     assert!(
         outcome.unattributed.is_empty(),
@@ -219,23 +279,58 @@ fn check_implies_generate_and_compile() {
 /// issue 11) is blamed on exactly that unit and edition, and its neighbours pass.
 #[test]
 fn batch_attributes_rustc_errors_to_units() {
-    let good = generate_str("m.yaml", include_str!("fixtures/ok/tiny.yaml"), &GenerateOptions::default()).expect("tiny.yaml generates");
+    let good = generate_str(
+        "m.yaml",
+        include_str!("fixtures/ok/tiny.yaml"),
+        &GenerateOptions::default(),
+    )
+    .expect("tiny.yaml generates");
     let bad = Unit {
         module: "broken".into(),
         code: "pub fn f() -> bool {\n    let v = 0.0;\n    v.is_finite()\n}\n".into(),
     };
-    let gen2024 = Unit { module: "kw".into(), code: "pub fn gen() {}\n".into() };
+    let gen2024 = Unit {
+        module: "kw".into(),
+        code: "pub fn gen() {}\n".into(),
+    };
     let units = vec![
-        Unit { module: good.module.clone(), code: good.code.clone() },
+        Unit {
+            module: good.module.clone(),
+            code: good.code.clone(),
+        },
         bad,
-        Unit { module: good.module, code: good.code },
+        Unit {
+            module: good.module,
+            code: good.code,
+        },
         gen2024,
     ];
     let dir = batch::target_root().join("invariant-batch/selftest");
     let outcome = Batch::new(dir, "iqv-invariant-selftest").check(&units);
-    assert!(outcome.unattributed.is_empty(), "{:?}", outcome.unattributed);
-    let blamed: Vec<(usize, &str)> = outcome.failures.iter().map(|f| (f.unit, f.edition)).collect();
-    assert_eq!(blamed, [(1, "2021"), (1, "2024"), (3, "2024")], "{:#?}", outcome.failures);
-    assert!(outcome.failures[0].errors[0].contains("E0689"), "{:#?}", outcome.failures);
-    assert!(outcome.failures[0].errors[0].contains("v.is_finite()"), "{:#?}", outcome.failures);
+    assert!(
+        outcome.unattributed.is_empty(),
+        "{:?}",
+        outcome.unattributed
+    );
+    let blamed: Vec<(usize, &str)> = outcome
+        .failures
+        .iter()
+        .map(|f| (f.unit, f.edition))
+        .collect();
+    assert_eq!(
+        blamed,
+        [(1, "2021"), (1, "2024"), (3, "2024")],
+        "{:#?}",
+        outcome.failures
+    );
+    assert!(
+        outcome.failures[0].errors[0].contains("E0689"),
+        "{:#?}",
+        outcome.failures
+    );
+    assert!(
+        outcome.failures[0].errors[0].contains("v.is_finite()"),
+        "{:#?}",
+        outcome.failures
+    );
 }

@@ -52,7 +52,10 @@ fn write_if_changed(path: &Path, bytes: &[u8]) {
 
 /// The workspace root (the compiler crate's parent).
 pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// `$CARGO_TARGET_DIR` or `<workspace>/target`.
@@ -71,7 +74,10 @@ pub struct Batch {
 
 impl Batch {
     pub fn new(dir: PathBuf, prefix: &str) -> Batch {
-        Batch { dir, prefix: prefix.to_string() }
+        Batch {
+            dir,
+            prefix: prefix.to_string(),
+        }
     }
 
     fn unit_file(i: usize) -> String {
@@ -80,18 +86,27 @@ impl Batch {
 
     /// Writes the workspace, the unit files and each edition's `lib.rs` (without `excluded`).
     /// Returns, per edition, the `lib.rs` line ranges of each unit.
-    fn write(&self, units: &[Unit], excluded: &BTreeMap<&str, Vec<usize>>) -> BTreeMap<&'static str, Vec<(usize, usize, usize)>> {
+    fn write(
+        &self,
+        units: &[Unit],
+        excluded: &BTreeMap<&str, Vec<usize>>,
+    ) -> BTreeMap<&'static str, Vec<(usize, usize, usize)>> {
         let root = workspace_root();
         let members: Vec<String> = EDITIONS.iter().map(|e| format!("\"ed{e}\"")).collect();
         write_if_changed(
             &self.dir.join("Cargo.toml"),
             format!("# Written by compiler/tests/check_implies_compiles.rs.\n[workspace]\nresolver = \"2\"\nmembers = [{}]\n", members.join(", ")).as_bytes(),
         );
-        // The workspace's lock file pins the same dependency versions (cargo drops the entries
-        // the batch does not use; versions already locked are kept).
+        // The workspace's lock file pins the same dependency versions: cargo drops the entries
+        // the batch does not use and keeps the versions of the others (`--locked` would refuse
+        // to drop them, so `unlocked_versions` checks the result instead).
         let lock = std::fs::read(root.join("Cargo.lock")).expect("workspace Cargo.lock");
-        if !self.dir.join("Cargo.lock").exists() {
+        let copy = self.dir.join("workspace.lock");
+        if std::fs::read(&copy).ok().as_deref() != Some(&lock[..])
+            || !self.dir.join("Cargo.lock").exists()
+        {
             write_if_changed(&self.dir.join("Cargo.lock"), &lock);
+            write_if_changed(&copy, &lock);
         }
         let mut spans = BTreeMap::new();
         for ed in EDITIONS {
@@ -122,6 +137,12 @@ impl Batch {
                 ranges.push((first, lib.lines().count(), i));
             }
             write_if_changed(&pkg.join("src/lib.rs"), lib.as_bytes());
+            // Unit files of an earlier, larger run would only confuse a reader of the directory.
+            for i in units.len().. {
+                if std::fs::remove_file(pkg.join("src").join(Self::unit_file(i))).is_err() {
+                    break;
+                }
+            }
             spans.insert(ed, ranges);
         }
         spans
@@ -131,7 +152,13 @@ impl Batch {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let t = std::time::Instant::now();
         let out = Command::new(cargo)
-            .args(["check", "--offline", "--workspace", "--message-format=short", "--manifest-path"])
+            .args([
+                "check",
+                "--offline",
+                "--workspace",
+                "--message-format=short",
+                "--manifest-path",
+            ])
             .arg(self.dir.join("Cargo.toml"))
             .arg("--target-dir")
             .arg(target_root().join("invariant-batch/target"))
@@ -141,7 +168,36 @@ impl Batch {
             .env_remove("CARGO_BUILD_RUSTFLAGS")
             .output()
             .expect("run cargo");
-        (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned(), t.elapsed().as_secs_f64())
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+            t.elapsed().as_secs_f64(),
+        )
+    }
+
+    /// Packages of the batch's lock file whose version the workspace's lock file does not have.
+    fn unlocked_versions(&self) -> Vec<String> {
+        let pairs = |text: &str| -> Vec<String> {
+            let mut out = Vec::new();
+            let mut name = None;
+            for l in text.lines() {
+                if let Some(n) = l.strip_prefix("name = ") {
+                    name = Some(n.to_string());
+                } else if let (Some(v), Some(n)) = (l.strip_prefix("version = "), name.take()) {
+                    out.push(format!("{n} {v}"));
+                }
+            }
+            out
+        };
+        let ws = pairs(
+            &std::fs::read_to_string(workspace_root().join("Cargo.lock")).unwrap_or_default(),
+        );
+        let batch =
+            pairs(&std::fs::read_to_string(self.dir.join("Cargo.lock")).unwrap_or_default());
+        batch
+            .into_iter()
+            .filter(|p| !ws.contains(p) && !p.contains(&self.prefix))
+            .collect()
     }
 
     /// Checks every unit in both editions. A failing unit is excluded and the rest is checked
@@ -154,6 +210,13 @@ impl Batch {
             let spans = self.write(units, &excluded);
             let (ok, stderr, secs) = self.cargo();
             outcome.rounds.push(secs);
+            let unlocked = self.unlocked_versions();
+            if !unlocked.is_empty() {
+                outcome.unattributed.push(format!(
+                    "the batch resolved versions the workspace does not lock: {unlocked:?}"
+                ));
+                return outcome;
+            }
             if ok {
                 outcome.unattributed.clear();
                 return outcome;
@@ -171,17 +234,27 @@ impl Batch {
                 outcome.failures.push(f);
             }
         }
-        outcome.unattributed.push("still failing after 6 rounds of excluding failing units".into());
+        outcome
+            .unattributed
+            .push("still failing after 6 rounds of excluding failing units".into());
         outcome
     }
 
     /// Maps `--message-format=short` lines (`ed2021/src/u0007.rs:12:5: error[E0689]: …`) to units.
-    fn attribute(&self, stderr: &str, spans: &BTreeMap<&'static str, Vec<(usize, usize, usize)>>, units: &[Unit]) -> (Vec<UnitErrors>, Vec<String>) {
+    fn attribute(
+        &self,
+        stderr: &str,
+        spans: &BTreeMap<&'static str, Vec<(usize, usize, usize)>>,
+        units: &[Unit],
+    ) -> (Vec<UnitErrors>, Vec<String>) {
         let mut found: BTreeMap<(&'static str, usize), Vec<String>> = BTreeMap::new();
         let mut unattributed = Vec::new();
         for line in stderr.lines() {
             let Some((loc, msg)) = split_location(line) else {
-                if line.starts_with("error") && !line.starts_with("error: could not compile") && !line.contains("previous error") {
+                if line.starts_with("error")
+                    && !line.starts_with("error: could not compile")
+                    && !line.contains("previous error")
+                {
                     unattributed.push(line.to_string());
                 }
                 continue;
@@ -190,35 +263,61 @@ impl Batch {
                 continue;
             }
             let (file, line_no) = loc;
-            let Some(ed) = EDITIONS.iter().copied().find(|e| file.contains(&format!("ed{e}/"))) else {
+            let Some(ed) = EDITIONS
+                .iter()
+                .copied()
+                .find(|e| file.contains(&format!("ed{e}/")))
+            else {
                 unattributed.push(line.to_string());
                 continue;
             };
-            let name = Path::new(&file).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let unit = if let Some(n) = name.strip_prefix('u').and_then(|n| n.strip_suffix(".rs")).and_then(|n| n.parse::<usize>().ok()) {
+            let name = Path::new(&file)
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let unit = if let Some(n) = name
+                .strip_prefix('u')
+                .and_then(|n| n.strip_suffix(".rs"))
+                .and_then(|n| n.parse::<usize>().ok())
+            {
                 Some(n)
             } else if name == "lib.rs" {
-                spans[ed].iter().find(|(a, b, _)| (*a..=*b).contains(&line_no)).map(|r| r.2)
+                spans[ed]
+                    .iter()
+                    .find(|(a, b, _)| (*a..=*b).contains(&line_no))
+                    .map(|r| r.2)
             } else {
                 None
             };
             match unit.filter(|&u| u < units.len()) {
                 Some(u) => {
                     let src = if name == "lib.rs" {
-                        std::fs::read_to_string(self.dir.join(format!("ed{ed}/src/lib.rs"))).unwrap_or_default()
+                        std::fs::read_to_string(self.dir.join(format!("ed{ed}/src/lib.rs")))
+                            .unwrap_or_default()
                     } else {
                         units[u].code.clone()
                     };
-                    let code_line = src.lines().nth(line_no.saturating_sub(1)).unwrap_or("").trim();
+                    let code_line = src
+                        .lines()
+                        .nth(line_no.saturating_sub(1))
+                        .unwrap_or("")
+                        .trim();
                     let code_line: String = code_line.chars().take(160).collect();
-                    found.entry((ed, u)).or_default().push(format!("{msg}\n        at {name}:{line_no}: {code_line}"));
+                    found
+                        .entry((ed, u))
+                        .or_default()
+                        .push(format!("{msg}\n        at {name}:{line_no}: {code_line}"));
                 }
                 None => unattributed.push(line.to_string()),
             }
         }
         let found = found
             .into_iter()
-            .map(|((edition, unit), errors)| UnitErrors { unit, edition, errors })
+            .map(|((edition, unit), errors)| UnitErrors {
+                unit,
+                edition,
+                errors,
+            })
             .collect();
         (found, unattributed)
     }

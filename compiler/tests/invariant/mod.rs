@@ -7,6 +7,7 @@ pub mod batch;
 pub mod models;
 pub mod mutate;
 pub mod names;
+pub mod sweep;
 
 /// SplitMix64: small, seedable, and identical on every platform (the cases are a function of
 /// the seed alone).
@@ -66,7 +67,9 @@ pub fn q(s: &str) -> String {
             '\n' => out.push_str("\\n"),
             '\r' => out.push_str("\\r"),
             '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 || c == '\u{7f}' => out.push_str(&format!("\\x{:02x}", c as u32)),
+            c if (c as u32) < 0x20 || c == '\u{7f}' => {
+                out.push_str(&format!("\\x{:02x}", c as u32))
+            }
             c => out.push(c),
         }
     }
@@ -86,4 +89,7 @@ pub struct Case {
     /// Where it came from: `random #17 (serial, seed …)` or `ur5.yaml: zero masses`.
     pub label: String,
     pub yaml: String,
+    /// Compile the baked variant too (it is always generated; the name sweep skips compiling
+    /// it in CI, where names, not values, are the point).
+    pub compile_baked: bool,
 }

@@ -10,7 +10,6 @@
 
 use super::names::{self, fresh};
 use super::{q, seq, Case, Rng};
-use std::fmt::Write;
 
 /// Probability that a name slot gets an awkward name.
 const P_AWKWARD: f64 = 0.12;
@@ -34,14 +33,24 @@ impl Gen<'_> {
     /// A non-negative magnitude (length, mass, inertia): a literal, a parameter or an
     /// expression of parameters, sometimes zero, huge or tiny.
     fn magnitude(&mut self) -> String {
-        let lit = ["1", "0.5", "0.1", "2", "0.3", "1.5", "0", "1e-150", "1e150", "1e-300", "4.2e7"];
+        let lit = [
+            "1", "0.5", "0.1", "2", "0.3", "1.5", "0", "1e-150", "1e150", "1e-300", "4.2e7",
+        ];
         match self.rng.below(10) {
             0..=3 => self.rng.pick(&lit).to_string(),
             4..=6 => self.param().unwrap_or_else(|| "0.7".into()),
             _ => match self.param() {
                 None => "2*0.25".into(),
                 Some(p) => {
-                    let forms = ["{p}/2", "{p}*{p}", "{p}^2/12", "2*{p} + 0.1", "sqrt({p})", "abs({p})", "({p} + 1)*(1 + {p})"];
+                    let forms = [
+                        "{p}/2",
+                        "{p}*{p}",
+                        "{p}^2/12",
+                        "2*{p} + 0.1",
+                        "sqrt({p})",
+                        "abs({p})",
+                        "({p} + 1)*(1 + {p})",
+                    ];
                     self.rng.pick(&forms).replace("{p}", &p)
                 }
             },
@@ -81,8 +90,16 @@ impl Gen<'_> {
                 Some(format!("{{ xx: {0}, yy: {0}, zz: {0} }}", q(&k)))
             }
             5 => {
-                let set = self.rng.pick(&[["0.1", "0.2", "0.25"], ["2", "3", "4"], ["1e-6", "1e-6", "1e-6"], ["1e150", "1e150", "1e150"]]);
-                Some(format!("{{ xx: {}, yy: {}, zz: {} }}", set[0], set[1], set[2]))
+                let set = self.rng.pick(&[
+                    ["0.1", "0.2", "0.25"],
+                    ["2", "3", "4"],
+                    ["1e-6", "1e-6", "1e-6"],
+                    ["1e150", "1e150", "1e150"],
+                ]);
+                Some(format!(
+                    "{{ xx: {}, yy: {}, zz: {} }}",
+                    set[0], set[1], set[2]
+                ))
             }
             6 => Some("{ xx: 1, yy: 1, zz: 1, xy: 0.01, xz: -0.02, yz: 0.005 }".into()),
             _ => Some("{ zz: 0 }".into()),
@@ -94,7 +111,14 @@ impl Gen<'_> {
         if let Some(d) = names::doc(self.rng) {
             self.line(format!("doc: {}", q(&d)));
         }
-        let gravity = ["", "[0, 0, -9.81]", "[0, -9.81, 0]", "[0, 0, 0]", "[9.81, 0, 0]", "[0, 0, -1e150]"];
+        let gravity = [
+            "",
+            "[0, 0, -9.81]",
+            "[0, -9.81, 0]",
+            "[0, 0, 0]",
+            "[9.81, 0, 0]",
+            "[0, 0, -1e150]",
+        ];
         let g = *self.rng.pick(&gravity);
         if !g.is_empty() {
             self.line(format!("gravity: {g}"));
@@ -109,7 +133,9 @@ impl Gen<'_> {
         }
         for i in 0..n {
             let name = fresh(self.rng, "p", i, P_AWKWARD, &mut used);
-            let v = *self.rng.pick(&["1", "0.5", "2", "0.25", "0", "1e-150", "1e150", "3.7", "1e-5"]);
+            let v = *self.rng.pick(&[
+                "1", "0.5", "2", "0.25", "0", "1e-150", "1e150", "3.7", "1e-5",
+            ]);
             self.line(format!("  {}: {v}", q(&name)));
             self.params.push(name);
         }
@@ -118,17 +144,26 @@ impl Gen<'_> {
 
 /// Joints and links of a serial chain or tree; returns (joint names, link names).
 fn joints_and_links(g: &mut Gen<'_>, tree: bool) -> (Vec<String>, Vec<String>) {
-    let n = *g.rng.pick(&[1, 1, 2, 2, 2, 3, 3, 4, 5, 6]);
+    // Mostly small: rustc's time grows with the generated size, which grows fast with DOF.
+    let n = *g.rng.pick(&[1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 5, 6]);
     let mut used = Vec::new();
     let mut joints = Vec::new();
     let mut links: Vec<(String, String)> = Vec::new(); // (link, joint)
     g.line("joints:");
     for i in 0..n {
         let name = fresh(g.rng, "j", i, P_AWKWARD, &mut used);
-        let kind = if g.rng.chance(0.75) { "revolute" } else { "prismatic" };
+        let kind = if g.rng.chance(0.75) {
+            "revolute"
+        } else {
+            "prismatic"
+        };
         let mut fields = vec![format!("name: {}", q(&name)), format!("type: {kind}")];
         if tree && i > 0 && g.rng.chance(0.4) && !links.is_empty() {
-            let parent = if g.rng.chance(0.3) { "base".to_string() } else { g.rng.pick(&links).0.clone() };
+            let parent = if g.rng.chance(0.3) {
+                "base".to_string()
+            } else {
+                g.rng.pick(&links).0.clone()
+            };
             fields.push(format!("parent: {}", q(&parent)));
         } else if i == 0 && g.rng.chance(0.3) {
             fields.push("parent: base".into());
@@ -136,12 +171,21 @@ fn joints_and_links(g: &mut Gen<'_>, tree: bool) -> (Vec<String>, Vec<String>) {
         match g.rng.below(3) {
             p @ (0 | 1) => {
                 let mut dh = Vec::new();
-                for (k, v) in [("a", g.coord()), ("alpha", g.angle()), ("d", g.coord()), ("theta", g.angle())] {
+                for (k, v) in [
+                    ("a", g.coord()),
+                    ("alpha", g.angle()),
+                    ("d", g.coord()),
+                    ("theta", g.angle()),
+                ] {
                     if g.rng.chance(0.6) {
                         dh.push(format!("{k}: {}", q(&v)));
                     }
                 }
-                fields.push(format!("{}: {{ {} }}", if p == 0 { "dh" } else { "mdh" }, dh.join(", ")));
+                fields.push(format!(
+                    "{}: {{ {} }}",
+                    if p == 0 { "dh" } else { "mdh" },
+                    dh.join(", ")
+                ));
             }
             _ => {
                 let mut origin = Vec::new();
@@ -153,7 +197,14 @@ fn joints_and_links(g: &mut Gen<'_>, tree: bool) -> (Vec<String>, Vec<String>) {
                     origin.push(format!("rpy: {}", seq(&rpy)));
                 }
                 fields.push(format!("origin: {{ {} }}", origin.join(", ")));
-                let axes = ["[0, 0, 1]", "[0, 1, 0]", "[1, 0, 0]", "[0, 0, -1]", "[0.6, 0.8, 0]", "[0, 0.7071067811865476, 0.7071067811865476]"];
+                let axes = [
+                    "[0, 0, 1]",
+                    "[0, 1, 0]",
+                    "[1, 0, 0]",
+                    "[0, 0, -1]",
+                    "[0.6, 0.8, 0]",
+                    "[0, 0.7071067811865476, 0.7071067811865476]",
+                ];
                 fields.push(format!("axis: {}", g.rng.pick(&axes)));
                 if g.rng.chance(0.3) {
                     fields.push(format!("offset: {}", q(&g.angle())));
@@ -172,8 +223,16 @@ fn joints_and_links(g: &mut Gen<'_>, tree: bool) -> (Vec<String>, Vec<String>) {
         g.line("links:");
     }
     for (lname, joint) in links.clone() {
-        let mass = if g.rng.chance(0.15) { "0".to_string() } else { g.magnitude() };
-        let mut fields = vec![format!("name: {}", q(&lname)), format!("joint: {}", q(&joint)), format!("mass: {}", q(&mass))];
+        let mass = if g.rng.chance(0.15) {
+            "0".to_string()
+        } else {
+            g.magnitude()
+        };
+        let mut fields = vec![
+            format!("name: {}", q(&lname)),
+            format!("joint: {}", q(&joint)),
+            format!("mass: {}", q(&mass)),
+        ];
         if g.rng.chance(0.6) {
             fields.push(format!("com: {}", g.vec3()));
         }
@@ -183,7 +242,15 @@ fn joints_and_links(g: &mut Gen<'_>, tree: bool) -> (Vec<String>, Vec<String>) {
         g.line(format!("  - {{ {} }}", fields.join(", ")));
     }
     if g.rng.chance(0.3) {
-        let v: Vec<String> = (0..n).map(|_| if g.rng.chance(0.3) { "0".into() } else { g.magnitude() }).collect();
+        let v: Vec<String> = (0..n)
+            .map(|_| {
+                if g.rng.chance(0.3) {
+                    "0".into()
+                } else {
+                    g.magnitude()
+                }
+            })
+            .collect();
         let mut fr = vec![format!("viscous: {}", seq(&v))];
         if g.rng.chance(0.5) {
             let c: Vec<String> = (0..n).map(|_| g.magnitude()).collect();
@@ -201,12 +268,27 @@ fn tasks(g: &mut Gen<'_>, joints: &[String], links: &[String]) {
     g.line("tasks:");
     let mut used = Vec::new();
     // CamelCase collisions are the point of a few of these.
-    let pairs = [("a_1", "a1"), ("tip_2", "tip2"), ("x", "x_rate"), ("ab_c", "a_bc")];
+    let pairs = [
+        ("a_1", "a1"),
+        ("tip_2", "tip2"),
+        ("x", "x_rate"),
+        ("ab_c", "a_bc"),
+    ];
     let collide = g.rng.chance(0.1).then(|| *g.rng.pick(&pairs));
-    let n = if collide.is_some() { 2 } else { g.rng.between(1, 3) };
+    let n = if collide.is_some() {
+        2
+    } else {
+        g.rng.between(1, 3)
+    };
     for i in 0..n {
         let name = match collide {
-            Some((a, b)) => if i == 0 { a.to_string() } else { b.to_string() },
+            Some((a, b)) => {
+                if i == 0 {
+                    a.to_string()
+                } else {
+                    b.to_string()
+                }
+            }
             None => fresh(g.rng, "task", i, 0.25, &mut used),
         };
         let link = g.rng.pick(links).clone();
@@ -256,7 +338,11 @@ fn equation(g: &mut Gen<'_>, cs: &[String]) -> String {
         "{p}*cos({a}) + 0.2*cos({b}) - 0.4",
         "0*{a}",
     ];
-    g.rng.pick(&forms).replace("{a}", &a).replace("{b}", &b).replace("{p}", &p)
+    g.rng
+        .pick(&forms)
+        .replace("{a}", &a)
+        .replace("{b}", &b)
+        .replace("{p}", &p)
 }
 
 /// A function of the coordinates (a pose entry): constant, linear or trigonometric.
@@ -264,29 +350,62 @@ fn pose_expr(g: &mut Gen<'_>, cs: &[String]) -> String {
     let a = g.rng.pick(cs).clone();
     let b = g.rng.pick(cs).clone();
     let p = g.magnitude();
-    let forms = ["0", "{p}", "{a}", "-{a}", "{p}*cos({a})", "{p}*sin({a})", "{p}*cos({a}) + 0.3*cos({b})", "{a} + {b}", "{a} - pi/2", "{p}*{a}"];
-    g.rng.pick(&forms).replace("{a}", &a).replace("{b}", &b).replace("{p}", &p)
+    let forms = [
+        "0",
+        "{p}",
+        "{a}",
+        "-{a}",
+        "{p}*cos({a})",
+        "{p}*sin({a})",
+        "{p}*cos({a}) + 0.3*cos({b})",
+        "{a} + {b}",
+        "{a} - pi/2",
+        "{p}*{a}",
+    ];
+    g.rng
+        .pick(&forms)
+        .replace("{a}", &a)
+        .replace("{b}", &b)
+        .replace("{p}", &p)
 }
 
 /// Constraints as equations and as loop closures; `k` rows in all.
-fn closures(g: &mut Gen<'_>, k: usize, vars: &[String], bodies: &[(String, bool)], spatial_points: bool) {
+fn closures(
+    g: &mut Gen<'_>,
+    k: usize,
+    vars: &[String],
+    bodies: &[(String, bool)],
+    spatial_points: bool,
+) {
     let mut eqs = Vec::new();
     let mut loops = Vec::new();
     let mut left = k;
     while left > 0 {
         if !bodies.is_empty() && g.rng.chance(0.4) {
             let (a, sa) = g.rng.pick(bodies).clone();
-            let (b, sb) = if g.rng.chance(0.3) { ("ground".to_string(), false) } else { g.rng.pick(bodies).clone() };
+            let (b, sb) = if g.rng.chance(0.3) {
+                ("ground".to_string(), false)
+            } else {
+                g.rng.pick(bodies).clone()
+            };
             let three = spatial_points || sa || sb;
             let dims = if three { 3 } else { 2 };
             let n = g.rng.between(1, left.min(dims));
             let all = ["x", "y", "z"];
             let axes: Vec<String> = all[..dims].iter().take(n).map(|s| s.to_string()).collect();
-            let pa: Vec<String> = (0..if three || sa { 3 } else { 2 }).map(|_| g.coord()).collect();
-            let pb: Vec<String> = (0..if three || sb { 3 } else { 2 }).map(|_| g.coord()).collect();
+            let pa: Vec<String> = (0..if three || sa { 3 } else { 2 })
+                .map(|_| g.coord())
+                .collect();
+            let pb: Vec<String> = (0..if three || sb { 3 } else { 2 })
+                .map(|_| g.coord())
+                .collect();
             loops.push(format!(
                 "  - {{ a: {{ body: {}, point: {} }}, b: {{ body: {}, point: {} }}, axes: {} }}",
-                q(&a), seq(&pa), q(&b), seq(&pb), seq(&axes)
+                q(&a),
+                seq(&pa),
+                q(&b),
+                seq(&pb),
+                seq(&axes)
             ));
             left -= n;
         } else {
@@ -319,7 +438,9 @@ fn independent_of(g: &mut Gen<'_>, vars: &[String], k: usize) -> Vec<String> {
 fn pose_mechanism(g: &mut Gen<'_>) {
     let n = g.rng.between(1, 4);
     let mut used = Vec::new();
-    let cs: Vec<String> = (0..n).map(|i| fresh(g.rng, "c", i, P_AWKWARD, &mut used)).collect();
+    let cs: Vec<String> = (0..n)
+        .map(|i| fresh(g.rng, "c", i, P_AWKWARD, &mut used))
+        .collect();
     let k = g.rng.below(n.min(4)); // 0..=min(3, n-1) constraints; 0 = no constraints
     let k = k.min(3);
     g.line(format!("coordinates: {}", seq(&cs)));
@@ -331,7 +452,11 @@ fn pose_mechanism(g: &mut Gen<'_>) {
     for i in 0..nb {
         let name = fresh(g.rng, "b", i, P_AWKWARD, &mut used);
         let spatial = g.rng.chance(0.3);
-        let mass = if g.rng.chance(0.15) { "0".to_string() } else { g.magnitude() };
+        let mass = if g.rng.chance(0.15) {
+            "0".to_string()
+        } else {
+            g.magnitude()
+        };
         let mut fields = vec![format!("name: {}", q(&name))];
         if spatial {
             let pos = [pose_expr(g, &cs), pose_expr(g, &cs), pose_expr(g, &cs)];
@@ -340,13 +465,24 @@ fn pose_mechanism(g: &mut Gen<'_>) {
                 0 => {}
                 1 => {
                     let steps: Vec<String> = (0..g.rng.between(1, 3))
-                        .map(|_| format!("{{ {}: {} }}", g.rng.pick(&["x", "y", "z"]), q(&pose_expr(g, &cs))))
+                        .map(|_| {
+                            format!(
+                                "{{ {}: {} }}",
+                                g.rng.pick(&["x", "y", "z"]),
+                                q(&pose_expr(g, &cs))
+                            )
+                        })
                         .collect();
                     pose.push(format!("rotation: [{}]", steps.join(", ")));
                 }
                 _ => {
                     let c = g.rng.pick(&cs).clone();
-                    pose.push(format!("matrix: [[{0}, {1}, 0], [{2}, {0}, 0], [0, 0, 1]]", q(&format!("cos({c})")), q(&format!("-sin({c})")), q(&format!("sin({c})"))));
+                    pose.push(format!(
+                        "matrix: [[{0}, {1}, 0], [{2}, {0}, 0], [0, 0, 1]]",
+                        q(&format!("cos({c})")),
+                        q(&format!("-sin({c})")),
+                        q(&format!("sin({c})"))
+                    ));
                 }
             }
             fields.push(format!("pose: {{ {} }}", pose.join(", ")));
@@ -359,14 +495,23 @@ fn pose_mechanism(g: &mut Gen<'_>) {
             }
         } else {
             let (x, y, a) = (pose_expr(g, &cs), pose_expr(g, &cs), pose_expr(g, &cs));
-            fields.push(format!("pose: {{ x: {}, y: {}, angle: {} }}", q(&x), q(&y), q(&a)));
+            fields.push(format!(
+                "pose: {{ x: {}, y: {}, angle: {} }}",
+                q(&x),
+                q(&y),
+                q(&a)
+            ));
             fields.push(format!("mass: {}", q(&mass)));
             if g.rng.chance(0.5) {
                 let c = [g.coord(), g.coord()];
                 fields.push(format!("com: {}", seq(&c)));
             }
             if g.rng.chance(0.6) {
-                let i = if g.rng.chance(0.2) { "0".to_string() } else { g.magnitude() };
+                let i = if g.rng.chance(0.2) {
+                    "0".to_string()
+                } else {
+                    g.magnitude()
+                };
                 fields.push(format!("inertia: {}", q(&i)));
             }
         }
@@ -444,8 +589,16 @@ pub const KINDS: [&str; 4] = ["serial", "tree", "joint mechanism", "pose mechani
 pub fn random_case(seed: u64, i: usize) -> Case {
     let mut rng = Rng::for_case(seed, i as u64);
     let kind = rng.below(KINDS.len());
-    let name = if rng.chance(0.25) { names::awkward(&mut rng) } else { format!("model{i}") };
-    let mut g = Gen { rng: &mut rng, params: Vec::new(), out: String::new() };
+    let name = if rng.chance(0.25) {
+        names::awkward(&mut rng)
+    } else {
+        format!("model{i}")
+    };
+    let mut g = Gen {
+        rng: &mut rng,
+        params: Vec::new(),
+        out: String::new(),
+    };
     g.header(&name);
     match kind {
         0 | 1 => {
@@ -463,10 +616,10 @@ pub fn random_case(seed: u64, i: usize) -> Case {
         }
         _ => pose_mechanism(&mut g),
     }
-    let mut yaml = g.out;
-    let _ = write!(yaml, "");
+    let yaml = g.out;
     Case {
         label: format!("random #{i} ({}, seed {seed:#x})", KINDS[kind]),
         yaml,
+        compile_baked: true,
     }
 }

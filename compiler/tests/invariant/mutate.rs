@@ -35,7 +35,11 @@ fn names_in(v: &Value, k: &str) -> Vec<String> {
 fn keys_of(v: &Value, k: &str) -> Vec<String> {
     v.get(k)
         .and_then(Value::as_mapping)
-        .map(|m| m.keys().filter_map(|k| k.as_str().map(str::to_string)).collect())
+        .map(|m| {
+            m.keys()
+                .filter_map(|k| k.as_str().map(str::to_string))
+                .collect()
+        })
         .unwrap_or_default()
 }
 
@@ -70,7 +74,9 @@ fn replace_ident(s: &str, from: &str, to: &str) -> String {
 fn rename_everywhere(v: &mut Value, from: &str, to: &str, top: bool) {
     match v {
         Value::String(s) => *s = replace_ident(s, from, to),
-        Value::Sequence(xs) => xs.iter_mut().for_each(|x| rename_everywhere(x, from, to, false)),
+        Value::Sequence(xs) => xs
+            .iter_mut()
+            .for_each(|x| rename_everywhere(x, from, to, false)),
         Value::Mapping(m) => {
             for (k, x) in m.iter_mut() {
                 let named = top && matches!(k.as_str(), Some("parameters" | "tasks" | "outputs"));
@@ -137,7 +143,11 @@ fn truncate_joints(v: &mut Value, n: usize) {
         js.truncate(n);
     }
     if let Some(ls) = seq_mut(v, "links") {
-        ls.retain(|l| l.get("joint").and_then(Value::as_str).is_some_and(|j| kept.iter().any(|k| k == j)));
+        ls.retain(|l| {
+            l.get("joint")
+                .and_then(Value::as_str)
+                .is_some_and(|j| kept.iter().any(|k| k == j))
+        });
     }
     let last_link = names_in(v, "links").last().cloned();
     if let Some(Value::Mapping(f)) = get_mut(v, "friction") {
@@ -155,7 +165,9 @@ fn truncate_joints(v: &mut Value, n: usize) {
                 if let Some(Value::Sequence(cs)) = m.get_mut(key("coordinates")) {
                     cs.retain(|c| {
                         let s = c.as_str().unwrap_or("");
-                        joints[n..].iter().all(|j| replace_ident(s, j, "\u{0}") == s)
+                        joints[n..]
+                            .iter()
+                            .all(|j| replace_ident(s, j, "\u{0}") == s)
                     });
                 }
             }
@@ -167,10 +179,11 @@ fn text(v: &Value) -> String {
     serde_yaml::to_string(v).expect("a Value serializes")
 }
 
-/// Every bundled model and its mutations. Without `full`, models with more than four joints are
+/// Every bundled model and its mutations. Without `uncut`, models with more than four joints are
 /// first cut to three (their full text is compiled by `generated/` already, and a 7-DOF model
-/// costs rustc about as much as forty small ones).
-pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
+/// costs rustc about as much as forty small ones); without `full` (the CI setting) each model
+/// gets three of its mutations.
+pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool, uncut: bool) -> Vec<Case> {
     let mut files: Vec<_> = std::fs::read_dir(models_dir)
         .expect("models/ exists")
         .map(|e| e.expect("readable entry").path())
@@ -183,13 +196,18 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
         let src = std::fs::read_to_string(path).expect("model readable");
         let mut base: Value = serde_yaml::from_str(&src).expect("bundled model is YAML");
         let mut label = file.clone();
-        if !full && names_in(&base, "joints").len() > 4 {
+        if !uncut && names_in(&base, "joints").len() > 4 {
             truncate_joints(&mut base, 3);
             label = format!("{file} cut to 3 joints");
         }
         let mut rng = Rng::for_case(seed ^ 0xb0d1ed, fi as u64);
+        let mut cases = Vec::new();
         let mut push = |what: &str, v: &Value| {
-            out.push(Case { label: format!("{label}: {what}"), yaml: text(v) });
+            cases.push(Case {
+                label: format!("{label}: {what}"),
+                yaml: text(v),
+                compile_baked: true,
+            });
         };
         push("as is", &base);
         let mechanism = base.get("coordinates").is_some();
@@ -230,12 +248,19 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
             }
             push("all links dropped", &v);
         }
-        if let Some(n) = base.get("bodies").and_then(Value::as_sequence).map(Vec::len) {
+        if let Some(n) = base
+            .get("bodies")
+            .and_then(Value::as_sequence)
+            .map(Vec::len)
+        {
             if n > 1 {
                 let mut v = base.clone();
                 let dropped = names_in(&base, "bodies")[n - 1].clone();
                 seq_mut(&mut v, "bodies").unwrap().truncate(n - 1);
-                let on = |x: &Value, k: &str| x.get(k).and_then(|p| p.get("body")).and_then(Value::as_str) == Some(dropped.as_str());
+                let on = |x: &Value, k: &str| {
+                    x.get(k).and_then(|p| p.get("body")).and_then(Value::as_str)
+                        == Some(dropped.as_str())
+                };
                 if let Some(ls) = seq_mut(&mut v, "loops") {
                     ls.retain(|l| !on(l, "a") && !on(l, "b"));
                 }
@@ -249,7 +274,12 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
             // No constraints: every coordinate independent.
             let mut v = base.clone();
             let coords = base.get("coordinates").cloned().unwrap_or_else(|| {
-                Value::Sequence(names_in(&base, "joints").into_iter().map(Value::String).collect())
+                Value::Sequence(
+                    names_in(&base, "joints")
+                        .into_iter()
+                        .map(Value::String)
+                        .collect(),
+                )
             });
             let m = v.as_mapping_mut().unwrap();
             m.remove(key("constraints"));
@@ -261,7 +291,11 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
             // Constant pivots: the first independent coordinate frozen at 0 in every pose, so
             // nothing depends on it and its rows of M are constant.
             let mut v = base.clone();
-            if let Some(c) = base.get("independent").and_then(|s| s.get(0)).and_then(Value::as_str) {
+            if let Some(c) = base
+                .get("independent")
+                .and_then(|s| s.get(0))
+                .and_then(Value::as_str)
+            {
                 if let Some(bs) = get_mut(&mut v, "bodies") {
                     rename_everywhere(bs, c, "0", false);
                 }
@@ -276,21 +310,32 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
             m.insert(key("outputs"), Value::Mapping(outs));
             push("outputs `x`, `x_rate`, `new`", &v);
         }
-        for (factor, what) in [(1e150, "parameters scaled by 1e150"), (1e-150, "parameters scaled by 1e-150")] {
+        for (factor, what) in [
+            (1e150, "parameters scaled by 1e150"),
+            (1e-150, "parameters scaled by 1e-150"),
+        ] {
             let mut v = base.clone();
             scale_parameters(&mut v, factor);
             push(what, &v);
         }
         let mut v = base.clone();
-        v.as_mapping_mut().unwrap().insert(key("gravity"), serde_yaml::from_str("[0, 0, 0]").unwrap());
+        v.as_mapping_mut()
+            .unwrap()
+            .insert(key("gravity"), serde_yaml::from_str("[0, 0, 0]").unwrap());
         push("no gravity", &v);
 
         let mut v = base.clone();
-        v.as_mapping_mut().unwrap().insert(key("doc"), key("carriage\rreturn, \"quotes\", */ and \\"));
+        v.as_mapping_mut()
+            .unwrap()
+            .insert(key("doc"), key("carriage\rreturn, \"quotes\", */ and \\"));
         push("doc with a bare carriage return", &v);
 
         // Awkward renames: the model, a parameter, a joint or coordinate, a task, an output.
-        let model_name = base.get("name").and_then(Value::as_str).unwrap_or("m").to_string();
+        let model_name = base
+            .get("name")
+            .and_then(Value::as_str)
+            .unwrap_or("m")
+            .to_string();
         for _ in 0..2 {
             let to = names::awkward(&mut rng);
             let mut v = base.clone();
@@ -301,7 +346,17 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
         for (what, list) in [
             ("parameter", keys_of(&base, "parameters")),
             ("joint", names_in(&base, "joints")),
-            ("coordinate", base.get("coordinates").and_then(Value::as_sequence).map(|s| s.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()).unwrap_or_default()),
+            (
+                "coordinate",
+                base.get("coordinates")
+                    .and_then(Value::as_sequence)
+                    .map(|s| {
+                        s.iter()
+                            .filter_map(|x| x.as_str().map(str::to_string))
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+            ),
             ("task", keys_of(&base, "tasks")),
             ("output", keys_of(&base, "outputs")),
         ] {
@@ -325,6 +380,20 @@ pub fn bundled_cases(models_dir: &Path, seed: u64, full: bool) -> Vec<Case> {
                 t.insert(key("a1"), task);
             }
             push("tasks `a_1` and `a1`", &v);
+        }
+        if full {
+            out.extend(cases);
+        } else {
+            // The model as is and three of its mutations, a different three for each model, so
+            // that across the bundled models every kind of mutation is compiled.
+            let k = cases.len() - 1;
+            out.extend(
+                cases
+                    .into_iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j == 0 || (j - 1 + k - (3 * fi) % k) % k < 3)
+                    .map(|(_, c)| c),
+            );
         }
     }
     out
