@@ -121,6 +121,29 @@ fn front_all(cases: &[Case]) -> Vec<Front> {
         .collect()
 }
 
+/// The smallest reproducer of each class found so far (`fixtures/invariant/*.yaml`, the first
+/// line says which class), compiled in both variants on every run.
+fn reproducers() -> Vec<Case> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/invariant");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("fixtures/invariant exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| Case {
+            label: format!(
+                "fixtures/invariant/{}",
+                p.file_name().unwrap().to_string_lossy()
+            ),
+            yaml: std::fs::read_to_string(&p).expect("fixture readable"),
+            compile_baked: true,
+        })
+        .collect()
+}
+
 /// A short class key for a violation: the first line with model-specific names elided (a
 /// quoted word is kept when it is short lowercase, like a method name, or a `{float}` type).
 fn class_of(text: &str) -> String {
@@ -159,6 +182,8 @@ fn check_implies_generate_and_compile() {
     ));
     let n_bundled = cases.len() - n_random;
     cases.extend(sweep::sweep_cases(seed, 4, full));
+    let n_sweep = cases.len() - n_random - n_bundled;
+    cases.extend(reproducers());
     let fronts = front_all(&cases);
     let gen_secs = started.elapsed().as_secs_f64();
 
@@ -198,10 +223,10 @@ fn check_implies_generate_and_compile() {
     violations.sort_by_key(|v| v.0);
 
     eprintln!(
-        "invariant: seed {seed:#x}, {} cases ({n_random} random + {n_bundled} bundled mutations + {} name sweep), {accepted} accepted by check, \
+        "invariant: seed {seed:#x}, {} cases ({n_random} random + {n_bundled} bundled mutations + {n_sweep} name sweep + {} reproducers), {accepted} accepted by check, \
          {} units ({:.1} MB) compiled in 2 editions; generation {gen_secs:.1} s, cargo check {:?} s, total {:.1} s",
         cases.len(),
-        cases.len() - n_random - n_bundled,
+        cases.len() - n_random - n_bundled - n_sweep,
         units.len(),
         bytes as f64 / 1e6,
         outcome.rounds.iter().map(|s| (s * 10.0).round() / 10.0).collect::<Vec<_>>(),
