@@ -13,7 +13,8 @@
 //! Knobs (fixed defaults, so CI is reproducible):
 //! `IQV_INVARIANT_SEED` (decimal or 0x-hex), `IQV_INVARIANT_CASES` (random models, default 60),
 //! `IQV_INVARIANT_FULL=1` (every mutation of every bundled model and every name in the sweep),
-//! `IQV_INVARIANT_UNCUT=1` (the bundled 6- and 7-DOF arms whole instead of cut to 3 joints).
+//! `IQV_INVARIANT_UNCUT=1` (the bundled 6- and 7-DOF arms whole instead of cut to 3 joints),
+//! `IQV_INVARIANT_RUSTC=0` (stop after generation, for large local campaigns).
 //! Failing models are written to `target/invariant-batch/failures/` (YAML and errors).
 
 mod invariant;
@@ -211,7 +212,13 @@ fn check_implies_generate_and_compile() {
     let bytes: usize = units.iter().map(|u| u.code.len()).sum();
 
     let out_dir = batch::target_root().join("invariant-batch");
-    let outcome = Batch::new(out_dir.join("crates"), "iqv-invariant").check(&units);
+    // `IQV_INVARIANT_RUSTC=0` stops after generation: a quick local campaign over many more
+    // models for the violations before rustc (generate errors and panics).
+    let outcome = if std::env::var("IQV_INVARIANT_RUSTC").is_ok_and(|v| v == "0") {
+        Default::default()
+    } else {
+        Batch::new(out_dir.join("crates"), "iqv-invariant").check(&units)
+    };
     for f in &outcome.failures {
         let (case, variant) = owner[f.unit];
         violations.push((
