@@ -166,16 +166,19 @@ pub fn generate_str_with(
 }
 
 /// Everything [`generate_str_with`] checks, without keeping the code: `iqv check` accepts
-/// exactly the models `iqv generate` compiles. On success the report holds the warnings.
+/// exactly the models `iqv generate` compiles with the same options (`--bake` folds the
+/// parameter defaults, which can make a quantity singular or overflow that is fine with
+/// run-time parameters). On success the report holds the warnings.
 pub fn check_str_with(
     file_name: &str,
     source: &str,
+    opts: &GenerateOptions,
     limits: &Limits,
 ) -> Result<(model::Model, Report), Error> {
     let mut model = None;
     let g = crate::guard(file_name, source, || {
         let (m, warnings) = load_model_str_with(file_name, source, limits)?;
-        let g = generate_model(&m, file_name, warnings, &GenerateOptions::default());
+        let g = generate_model(&m, file_name, warnings, opts);
         model = Some(m);
         g
     })?;
@@ -184,7 +187,11 @@ pub fn check_str_with(
 }
 
 /// Reads a model file (under `limits`) and checks it as [`check_str_with`] does.
-pub fn check_with(path: &Path, limits: &Limits) -> Result<(model::Model, Report), Error> {
+pub fn check_with(
+    path: &Path,
+    opts: &GenerateOptions,
+    limits: &Limits,
+) -> Result<(model::Model, Report), Error> {
     let source = read_source(path, limits)?;
-    check_str_with(&crate::display_path(path), &source, limits)
+    check_str_with(&crate::display_path(path), &source, opts, limits)
 }

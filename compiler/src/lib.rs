@@ -171,15 +171,21 @@ pub fn generate_model(
     })
 }
 
-/// Everything [`generate_str`] checks, without keeping the code: `iqv check` accepts exactly
-/// the models `iqv generate` compiles. On success the report holds the warnings.
+/// Everything [`generate_str`] checks (with run-time parameters), without keeping the code:
+/// `iqv check` accepts exactly the models `iqv generate` compiles; see
+/// [`input::check_str_with`] for other options. On success the report holds the warnings.
 pub fn check_str(file_name: &str, source: &str) -> Result<(model::Model, Report), Error> {
-    input::check_str_with(file_name, source, &Limits::default())
+    input::check_str_with(
+        file_name,
+        source,
+        &GenerateOptions::default(),
+        &Limits::default(),
+    )
 }
 
 /// Reads a model file and checks it as [`check_str`] does.
 pub fn check(path: &Path) -> Result<(model::Model, Report), Error> {
-    input::check_with(path, &Limits::default())
+    input::check_with(path, &GenerateOptions::default(), &Limits::default())
 }
 
 /// Reads and compiles a model file.

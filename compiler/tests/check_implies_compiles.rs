@@ -1,5 +1,5 @@
-//! The invariant: if `iqv check` accepts a model, `iqv generate` succeeds (no error, no panic)
-//! with run-time parameters and with baked parameters, and its output compiles, with warnings
+//! The invariant: if `iqv check` accepts a model, `iqv generate` with the same options succeeds
+//! (no error, no panic) — with run-time parameters, and with baked parameters (`--bake`) — and its output compiles, with warnings
 //! allowed, in an edition 2021 and an edition 2024 crate.
 //!
 //! The cases are random valid-looking models (`invariant/models.rs`) and mutations of every
@@ -21,7 +21,8 @@ mod invariant;
 
 use invariant::batch::{self, Batch, Unit};
 use invariant::{models, mutate, sweep, Case};
-use iqv_compiler::{generate_str, load_model_str, GenerateOptions};
+use iqv_compiler::input::check_str_with;
+use iqv_compiler::{generate_str, Error, GenerateOptions, Limits};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -56,19 +57,39 @@ fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "(non-string panic payload)".into())
 }
 
+fn internal_error(e: &Error) -> bool {
+    e.reports()
+        .iter()
+        .any(|r| r.diagnostics.iter().any(|d| d.code == "E0049"))
+}
+
 fn front(case: &Case) -> Front {
     let file = "model.yaml";
-    match catch_unwind(AssertUnwindSafe(|| load_model_str(file, &case.yaml))) {
-        Err(p) => return Front::Violation(format!("check panicked: {}", panic_text(p))),
-        Ok(Err(_)) => return Front::Rejected,
-        Ok(Ok(_)) => {}
-    }
     let mut units = Vec::new();
+    let mut accepted = false;
     for (variant, bake) in [("params", false), ("baked", true)] {
         let opts = GenerateOptions {
             bake_parameters: bake,
             regenerate: None,
         };
+        // `check_str_with` is what `iqv check [--bake]` runs (validation and the
+        // generation-time checks for these options). It turns a panic into E0049, so a
+        // rejection with E0049 is a violation, not a rejection.
+        let limits = Limits::default();
+        match catch_unwind(AssertUnwindSafe(|| {
+            check_str_with(file, &case.yaml, &opts, &limits)
+        })) {
+            Err(p) => {
+                return Front::Violation(format!("check ({variant}) panicked: {}", panic_text(p)))
+            }
+            Ok(Err(e)) if internal_error(&e) => {
+                return Front::Violation(format!(
+                    "check ({variant}) reported an internal compiler error:\n{e}"
+                ))
+            }
+            Ok(Err(_)) => continue,
+            Ok(Ok(_)) => accepted = true,
+        }
         match catch_unwind(AssertUnwindSafe(|| generate_str(file, &case.yaml, &opts))) {
             Err(p) => {
                 return Front::Violation(format!(
@@ -90,6 +111,9 @@ fn front(case: &Case) -> Front {
                 },
             )),
         }
+    }
+    if !accepted {
+        return Front::Rejected;
     }
     Front::Generated(units)
 }

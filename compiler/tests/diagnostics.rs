@@ -15,7 +15,7 @@ fn render(name: &str) -> (String, Error) {
     let file = format!("broken/{name}");
     let limits = Limits::default();
     let err = decode(&file, bytes, &limits)
-        .and_then(|source| check_str_with(&file, &source, &limits).map(|_| ()))
+        .and_then(|source| check_str_with(&file, &source, &Default::default(), &limits).map(|_| ()))
         .expect_err("fixture must fail");
     (err.to_string(), err)
 }

@@ -48,6 +48,10 @@ enum Command {
     Check {
         #[arg(required = true)]
         models: Vec<PathBuf>,
+        /// Check for baked parameters, as `generate --bake` compiles them (constants folded with
+        /// the parameter defaults, so e.g. a zero default mass makes M singular).
+        #[arg(long)]
+        bake: bool,
     },
     /// Operation counts per generated function.
     Stats {
@@ -183,10 +187,14 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Check { models } => {
+        Command::Check { models, bake } => {
             let mut ok = true;
+            let opts = GenerateOptions {
+                bake_parameters: bake,
+                ..GenerateOptions::default()
+            };
             for m in &models {
-                match input::check_with(m, limits) {
+                match input::check_with(m, &opts, limits) {
                     Ok((model, warnings)) => {
                         eprint!("{}", warnings.render());
                         println!(
