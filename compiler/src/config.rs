@@ -1,7 +1,7 @@
 //! The `build.rs` entry point, modelled on `prost_build::Config`.
 
 use crate::input::{self, Limits};
-use crate::output::{check_unique_modules, Planned};
+use crate::output::check_unique_generated;
 use crate::{display_path, write_if_changed, Error, GenerateOptions, Generated};
 use std::path::{Path, PathBuf};
 
@@ -107,15 +107,7 @@ impl Config {
         if !failed.is_empty() {
             return Err(Error::Model(failed));
         }
-        let planned: Vec<Planned<'_>> = done
-            .iter()
-            .map(|(file, source, g)| Planned {
-                file,
-                source,
-                module: &g.module,
-            })
-            .collect();
-        check_unique_modules(&planned)?;
+        check_unique_generated(&done)?;
         for (_, _, g) in &done {
             if directives {
                 for line in g.warnings.short().lines() {

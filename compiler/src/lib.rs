@@ -125,7 +125,6 @@ pub fn generate_model(
             bake_parameters: opts.bake_parameters,
         },
     );
-    model::expr::fold_fault_error(&g, file_name)?;
     let (m_zero, md_zero) = decompose::patterns(&g, &qs);
     let kernels = decompose::kernels(&m_zero, &md_zero);
     let mut found = emit::checks::constants(model, &g, &qs);
@@ -146,6 +145,9 @@ pub fn generate_model(
     if warnings.has_errors() {
         return Err(Error::Model(vec![warnings]));
     }
+    // A fold fault that no located check above explains (E0015, e.g. baked values whose
+    // products overflow).
+    model::expr::fold_fault_error(&g, file_name)?;
     let emitted = emit::emit(
         model,
         &g,

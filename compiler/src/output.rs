@@ -3,7 +3,7 @@
 
 use crate::diag::{Diagnostic, Report};
 use crate::parse::Locator;
-use crate::Error;
+use crate::{Error, Generated};
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -74,6 +74,19 @@ pub struct Planned<'a> {
     pub file: &'a str,
     pub source: &'a str,
     pub module: &'a str,
+}
+
+/// [`check_unique_modules`] of a run's generated models, each with its file name and source.
+pub fn check_unique_generated(all: &[(String, String, Generated)]) -> Result<(), Error> {
+    let planned: Vec<Planned<'_>> = all
+        .iter()
+        .map(|(file, source, g)| Planned {
+            file,
+            source,
+            module: &g.module,
+        })
+        .collect();
+    check_unique_modules(&planned)
 }
 
 /// Refuses a run in which two models would write the same `<module>.rs` (E0090), before

@@ -1,7 +1,7 @@
 //! Keeping the checked-in `generated/` crate in step with `models/`.
 
 use crate::input::{self, Limits};
-use crate::output::{check_unique_modules, Planned};
+use crate::output::check_unique_generated;
 use crate::{display_path, write_if_changed, Error, GenerateOptions};
 use std::path::{Path, PathBuf};
 
@@ -66,15 +66,7 @@ pub fn run(root: &Path, check: bool) -> Result<Outcome, Error> {
         generated.push((rel, source, g));
     }
     // Two models named alike would both be `generated/src/<name>.rs`: refuse before writing.
-    let planned: Vec<Planned<'_>> = generated
-        .iter()
-        .map(|(file, source, g)| Planned {
-            file,
-            source,
-            module: &g.module,
-        })
-        .collect();
-    check_unique_modules(&planned)?;
+    check_unique_generated(&generated)?;
     for (_, _, g) in generated {
         let path = src.join(format!("{}.rs", g.module));
         let same = std::fs::read(&path).is_ok_and(|old| old == g.code.as_bytes());

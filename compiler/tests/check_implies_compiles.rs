@@ -1,6 +1,6 @@
 //! The invariant: if `iqv check` accepts a model, `iqv generate` with the same options succeeds
-//! (no error, no panic) — with run-time parameters, and with baked parameters (`--bake`) — and its output compiles, with warnings
-//! allowed, in an edition 2021 and an edition 2024 crate.
+//! (no error, no panic) — with run-time parameters, and with baked parameters (`--bake`) — and
+//! its output compiles, with warnings allowed, in an edition 2021 and an edition 2024 crate.
 //!
 //! The cases are random valid-looking models (`invariant/models.rs`) and mutations of every
 //! bundled model (`invariant/mutate.rs`); every accepted one is compiled in one batch crate per

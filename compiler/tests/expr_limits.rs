@@ -3,9 +3,10 @@
 //! place in the YAML, and NaN propagates through the evaluator like through `f64`.
 
 use iqv_compiler::expr::{Func, Graph, Sym};
+use iqv_compiler::input::{generate_str_with, load_model_str_with};
 use iqv_compiler::model::expr::resolve_with;
 use iqv_compiler::parse::syntax;
-use iqv_compiler::{generate_str, load_model_str, Error, GenerateOptions};
+use iqv_compiler::{generate_str, load_model_str, Error, GenerateOptions, Limits};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -42,7 +43,7 @@ fn model(mass: &str, com: &str) -> String {
 
 /// The one error of a refused model: (code, YAML path, located?, rendered text).
 fn refusal(src: &str) -> (String, String, bool, String) {
-    match load_model_str("m.yaml", src) {
+    match load_model_str_with("m.yaml", src, &big_limits()) {
         Ok(_) => panic!("accepted"),
         Err(Error::Model(reports)) => {
             let d = &reports[0].diagnostics[0];
@@ -57,19 +58,30 @@ fn refusal(src: &str) -> (String, String, bool, String) {
     }
 }
 
+/// Input limits raised past the megabyte expressions: these tests are about expression length;
+/// the input limits have their own tests in input_output.rs.
+fn big_limits() -> Limits {
+    Limits {
+        max_input_bytes: 8 << 20,
+        max_yaml_expansion: 16 << 20,
+    }
+}
+
 /// `check` then `generate` (run-time and baked parameters) of `src`; the code of each.
 fn check_and_generate(src: String) -> Result<(String, String), String> {
     on_small_stack(move || {
-        load_model_str("m.yaml", &src).map_err(|e| format!("{e}"))?;
-        let rt = generate_str("m.yaml", &src, &GenerateOptions::default())
+        let limits = big_limits();
+        load_model_str_with("m.yaml", &src, &limits).map_err(|e| format!("{e}"))?;
+        let rt = generate_str_with("m.yaml", &src, &GenerateOptions::default(), &limits)
             .map_err(|e| format!("{e}"))?;
-        let baked = generate_str(
+        let baked = generate_str_with(
             "m.yaml",
             &src,
             &GenerateOptions {
                 bake_parameters: true,
                 ..Default::default()
             },
+            &limits,
         )
         .map_err(|e| format!("{e}"))?;
         Ok((rt.code, baked.code))
@@ -289,7 +301,8 @@ fn the_evaluator_propagates_nan_like_f64() {
 
 #[test]
 fn the_known_parameters_hint_is_short_for_a_big_model() {
-    let params: String = (0..10_000).map(|i| format!("  p{i}: 1.0\n")).collect();
+    // As many as a model may have (E0046 above 1000).
+    let params: String = (0..990).map(|i| format!("  p{i}: 1.0\n")).collect();
     let src =
         model("zzz_unknown", "-0.5").replace("parameters:\n", &format!("parameters:\n{params}"));
     let (code, _, _, text) = refusal(&src);
@@ -299,7 +312,7 @@ fn the_known_parameters_hint_is_short_for_a_big_model() {
         .find(|l| l.contains("known:"))
         .expect("a known: hint");
     assert!(help.len() < 200, "{help}");
-    assert!(help.contains("and 9995 more"), "{help}");
+    assert!(help.contains("and 985 more"), "{help}");
     // A small model still lists every parameter.
     let (_, _, _, text) = refusal(&model("zzz_unknown", "-0.5"));
     assert!(text.contains("(known: l, m, k)"), "{text}");
@@ -410,10 +423,14 @@ proptest! {
         let accepted = on_small_stack(move || load_model_str("m.yaml", &src2).is_ok());
         if accepted {
             // Generation succeeds, or refuses a fold of the derivation (`m^m^m^m^m / …` is
-            // finite as written but 2^65536 when baked): never a crash or a wrong number.
+            // finite as written but 2^65536 when baked; E0045 located, or E0015): never a
+            // crash or a wrong number.
             let r = check_and_generate(src.clone());
             prop_assert!(
-                r.as_ref().map_or_else(|e| e.contains("error[E0015]"), |_| true),
+                r.as_ref().map_or_else(
+                    |e| e.contains("error[E0015]") || e.contains("error[E0045]"),
+                    |_| true
+                ),
                 "{:?}\n{}", r.err(), &src[..src.len().min(2000)]
             );
         } else {

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use iqv_compiler::input::{self, Limits};
-use iqv_compiler::output::{check_unique_modules, Planned};
+use iqv_compiler::output::check_unique_generated;
 use iqv_compiler::Generated;
 use iqv_compiler::{display_path, emit::stats, regenerate, synthetic, Error, GenerateOptions};
 use std::io::Write;
@@ -120,18 +120,6 @@ fn compile_file(
     Ok((file, source, g))
 }
 
-fn unique(all: &[(String, String, Generated)]) -> Result<(), Error> {
-    let planned: Vec<Planned<'_>> = all
-        .iter()
-        .map(|(file, source, g)| Planned {
-            file,
-            source,
-            module: &g.module,
-        })
-        .collect();
-    check_unique_modules(&planned)
-}
-
 fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
     match cmd {
         Command::Generate {
@@ -162,7 +150,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                 return Err(Error::Model(failed));
             }
             // Also for stdout: two modules of one name in one stream are as broken.
-            unique(&all)?;
+            check_unique_generated(&all)?;
             for ((_, _, g), elapsed) in all.iter().zip(&times) {
                 eprint!("{}", g.warnings.render());
                 let dest = match &out_dir {
