@@ -18,6 +18,7 @@ pub mod factor;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod regressor;
 #[cfg(feature = "std")]
 pub mod sim;
 pub mod smc;
@@ -27,6 +28,7 @@ pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfigur
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
+pub use regressor::{BaseRegressor, StandardRegressor};
 pub use nalgebra;
 
 /// Includes a mechanism module generated into `$OUT_DIR` by `iqv_compiler::Config::compile`.
