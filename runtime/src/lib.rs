@@ -14,7 +14,9 @@ compile_error!("iqv-runtime needs one of the features `std` or `libm` for floati
 pub mod codegen;
 pub mod constrained;
 pub mod control;
+pub mod excitation;
 pub mod factor;
+pub mod identify;
 pub mod kinematics;
 pub mod math;
 pub mod model;
@@ -28,8 +30,8 @@ pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfigur
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
-pub use regressor::{BaseRegressor, StandardRegressor};
 pub use nalgebra;
+pub use regressor::{BaseRegressor, StandardRegressor};
 
 /// Includes a mechanism module generated into `$OUT_DIR` by `iqv_compiler::Config::compile`.
 ///

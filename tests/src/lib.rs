@@ -49,6 +49,7 @@ pub mod planar_oracle;
 pub mod plot_bilateral;
 pub mod plot_fung;
 pub mod plot_sabanovic;
+pub mod regressor_oracle;
 pub mod sabanovic;
 
 /// Maximal runs of `true` in `flags`, as `[t_first, t_last]`.

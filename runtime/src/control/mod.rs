@@ -1,5 +1,6 @@
 //! Controllers: state-feedback laws `τ = u(t, q, q̇)` built on generated model quantities.
 
+pub mod adaptive;
 pub mod fung;
 pub mod joint;
 pub mod operational;

@@ -1,0 +1,279 @@
+//! Adaptive sliding-mode control (Slotine & Li 1987): track a trajectory with a model whose
+//! inertial parameters are unknown or wrong (an unknown payload), and learn them on the way.
+//!
+//! What it does, in plain words: the controller computes the feedforward torque the model
+//! would need for the *reference* motion, with its current parameter estimate, plus a damping
+//! term on the sliding variable; and it moves the estimate in the direction that reduces the
+//! sliding variable's energy. It needs only the base regressor ([`BaseRegressor`]): no mass
+//! matrix, no inverse, no factorization.
+//!
+//! The gains that matter:
+//! - `Λ` (`lambda`): the bandwidth of the sliding surface `s = ė + Λe`; on `s = 0` each joint's
+//!   error decays as `e^{−λt}`. Larger is stiffer and more sensitive to noise and sampling.
+//! - `K_D` (`kd`): the damping that drives `s` to 0 (the Lyapunov function decreases by
+//!   `sᵀ K_D s`). It must dominate what the estimate does not yet know.
+//! - `Γ` (`gamma`, diagonal): the adaptation rate of each base parameter. Too small: the estimate
+//!   barely moves; too large: the discrete update (at the controller's sample time) oscillates
+//!   and the Lyapunov decrease is lost to the sampling error. Scale it to the parameters'
+//!   magnitudes (a mass in kg and an inertia in kg m² are not alike).
+//!
+//! Conventions (those of [`crate::control::joint`]): `e = q_d − q`, `q̇_r = q̇_d + Λe`,
+//! `q̈_r = q̈_d + Λė`, `s = q̇_r − q̇ = ė + Λe`. The law, from the paper:
+//! ```text
+//! τ   = Y_b(q, q̇, q̇_r, q̈_r) π̂ + K_D s (+ τ_switch)                    (Slotine & Li (9))
+//! π̂̇  = Γ Y_bᵀ(q, q̇, q̇_r, q̈_r) s                                      (Slotine & Li (10))
+//! V   = ½ sᵀ M(q) s + ½ π̃ᵀ Γ⁻¹ π̃,   π̃ = π̂ − π
+//! ```
+//! `Y_b π = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)` with the Christoffel `C`, so the closed loop is
+//! `M ṡ + C s + K_D s = −Y_b π̃` and, because `Ṁ − 2C` is skew, `V̇ = −sᵀ K_D s ≤ 0`. (With
+//! `s = q̇ − q̇_r` instead, both `K_D s` and the update change sign.) Friction in `Y_b` is at the
+//! measured `q̇`, as the plant feels it, so it cancels exactly too.
+//!
+//! Discrete time: the estimate is integrated inside the controller by explicit Euler at the
+//! elapsed time between calls, `π̂_k = P(π̂_{k−1} + (t_k − t_{k−1}) Γ Y_{k−1}ᵀ s_{k−1})`, then
+//! the torque of call `k` uses `π̂_k`. A repeated call at the same time changes nothing; a call
+//! back in time is [`ControlError::InvalidStep`]. `P` is the projection onto the box
+//! [`Bounds`]: with a diagonal `Γ` it is the projection in the `Γ⁻¹` metric, so when the true
+//! parameters are inside the box it never increases `π̃ᵀΓ⁻¹π̃`.
+
+use super::joint::Switching;
+use super::{ControlError, Controller};
+use crate::regressor::BaseRegressor;
+use crate::trajectory::Trajectory;
+use nalgebra::{SMatrix, SVector};
+
+/// The gains of [`AdaptiveController`] (all diagonal).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveGains<const N: usize, const B: usize> {
+    /// `Λ`: bandwidth of the sliding surface (1/s), positive.
+    pub lambda: SVector<f64, N>,
+    /// `K_D`: damping on `s`, positive.
+    pub kd: SVector<f64, N>,
+    /// `Γ`: adaptation rate per base parameter, non-negative (0 freezes a parameter).
+    pub gamma: SVector<f64, B>,
+}
+
+/// Box bounds of the parameter projection: `lower ≤ π̂ ≤ upper` (each may be infinite).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds<const B: usize> {
+    pub lower: SVector<f64, B>,
+    pub upper: SVector<f64, B>,
+}
+
+impl<const B: usize> Bounds<B> {
+    /// `center ± width` per parameter (`width ≥ 0`).
+    #[must_use]
+    pub fn around(center: &SVector<f64, B>, width: &SVector<f64, B>) -> Self {
+        Bounds {
+            lower: center - width.abs(),
+            upper: center + width.abs(),
+        }
+    }
+
+    fn project(&self, p: &mut SVector<f64, B>) {
+        for i in 0..B {
+            p[i] = p[i].max(self.lower[i]).min(self.upper[i]);
+        }
+    }
+}
+
+/// What the last step computed, for logs and plots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveDiagnostics<const N: usize> {
+    pub e: SVector<f64, N>,
+    pub s: SVector<f64, N>,
+    pub tau: SVector<f64, N>,
+    /// `‖π̂ − π‖` (NaN without [`AdaptiveController::truth`]).
+    pub parameter_error: f64,
+    /// `½ π̃ᵀ Γ⁻¹ π̃` over the adapted parameters (NaN without the truth).
+    pub parameter_energy: f64,
+    /// `½ sᵀ M s` with the true `M` (`M s` from the regressor at the truth; NaN without it).
+    pub sliding_energy: f64,
+    /// `V` = the two energies above (NaN without the truth).
+    pub lyapunov: f64,
+    /// How many parameters the projection held at a bound in this step.
+    pub projected: usize,
+}
+
+impl<const N: usize> Default for AdaptiveDiagnostics<N> {
+    fn default() -> Self {
+        AdaptiveDiagnostics {
+            e: SVector::zeros(),
+            s: SVector::zeros(),
+            tau: SVector::zeros(),
+            parameter_error: f64::NAN,
+            parameter_energy: f64::NAN,
+            sliding_energy: f64::NAN,
+            lyapunov: f64::NAN,
+            projected: 0,
+        }
+    }
+}
+
+/// Slotine–Li adaptive sliding-mode control on a base regressor `R`.
+#[derive(Clone, Debug)]
+pub struct AdaptiveController<'a, const N: usize, const B: usize, R, T> {
+    pub model: &'a R,
+    pub trajectory: T,
+    pub gains: AdaptiveGains<N, B>,
+    /// Optional switching term, as in the other sliding-mode laws (`+K sat(s/φ)` or `+K sgn s`).
+    pub switching: Switching<N>,
+    /// Projection of the estimate (none: unbounded).
+    pub bounds: Option<Bounds<B>>,
+    /// The true base parameters, when known (simulation): only for the diagnostics.
+    pub truth: Option<SVector<f64, B>>,
+    estimate: SVector<f64, B>,
+    /// `(t, Γ Y_bᵀ s)` of the last call: the rate applied over the next interval.
+    pending: Option<(f64, SVector<f64, B>)>,
+    last: AdaptiveDiagnostics<N>,
+}
+
+impl<'a, const N: usize, const B: usize, R, T> AdaptiveController<'a, N, B, R, T>
+where
+    R: BaseRegressor<N, B>,
+    T: Trajectory<N>,
+{
+    /// A controller starting from the model's own parameters, `π̂(0) = model.base_parameters()`.
+    pub fn new(model: &'a R, trajectory: T, gains: AdaptiveGains<N, B>) -> Self {
+        AdaptiveController {
+            model,
+            trajectory,
+            gains,
+            switching: Switching::None,
+            bounds: None,
+            truth: None,
+            estimate: model.base_parameters(),
+            pending: None,
+            last: AdaptiveDiagnostics::default(),
+        }
+    }
+
+    /// The current estimate `π̂`.
+    pub fn estimate(&self) -> &SVector<f64, B> {
+        &self.estimate
+    }
+
+    /// Restart from `estimate` (projected), forgetting the pending update.
+    pub fn reset(&mut self, estimate: SVector<f64, B>) {
+        self.estimate = estimate;
+        if let Some(b) = &self.bounds {
+            b.project(&mut self.estimate);
+        }
+        self.pending = None;
+    }
+
+    /// The quantities of the last step.
+    pub fn last(&self) -> &AdaptiveDiagnostics<N> {
+        &self.last
+    }
+
+    /// One control step at sample time `t`: applies the pending adaptation over
+    /// `t − t_prev`, then computes the torque with the new estimate.
+    pub fn step(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        if !(t.is_finite() && q.iter().chain(qd.iter()).all(|x| x.is_finite())) {
+            return Err(ControlError::NonFinite);
+        }
+        if let Some((t_prev, _)) = self.pending {
+            if t < t_prev {
+                return Err(ControlError::InvalidStep { dt: t - t_prev });
+            }
+        }
+        let r = self.trajectory.sample(t);
+        let g = &self.gains;
+        let e = r.q - q;
+        let ed = r.qd - qd;
+        let qd_r = r.qd + g.lambda.component_mul(&e);
+        let qdd_r = r.qdd + g.lambda.component_mul(&ed);
+        let s = qd_r - qd;
+
+        // π̂_k = P(π̂_{k−1} + h Γ Y_{k−1}ᵀ s_{k−1}).
+        let mut projected = 0;
+        if let Some((t_prev, rate)) = self.pending {
+            let next = self.estimate + rate * (t - t_prev);
+            self.estimate = next;
+            if let Some(b) = &self.bounds {
+                b.project(&mut self.estimate);
+                projected = (0..B).filter(|&i| self.estimate[i] != next[i]).count();
+            }
+        }
+
+        let mut y = SMatrix::<f64, N, B>::zeros();
+        self.model.base_regressor_into(q, qd, &qd_r, &qdd_r, &mut y);
+        let tau = y * self.estimate + g.kd.component_mul(&s) + self.switching_term(&s);
+        let rate = g.gamma.component_mul(&(y.transpose() * s));
+        if !(tau.iter().chain(rate.iter()).all(|x| x.is_finite())) {
+            return Err(ControlError::NonFinite);
+        }
+        self.pending = Some((t, rate));
+
+        let mut d = AdaptiveDiagnostics {
+            e,
+            s,
+            tau,
+            projected,
+            ..AdaptiveDiagnostics::default()
+        };
+        if let Some(truth) = &self.truth {
+            let err = self.estimate - truth;
+            d.parameter_error = err.norm();
+            d.parameter_energy = 0.5
+                * (0..B)
+                    .filter(|&i| g.gamma[i] > 0.0)
+                    .map(|i| err[i] * err[i] / g.gamma[i])
+                    .sum::<f64>();
+            // M s = Y_b(q, 0, 0, s) π − Y_b(q, 0, 0, 0) π (gravity cancels, F(0) = 0).
+            let zero = SVector::zeros();
+            let ys = self.model.base_regressor(q, &zero, &zero, &s);
+            let y0 = self.model.base_regressor(q, &zero, &zero, &zero);
+            d.sliding_energy = 0.5 * s.dot(&((ys - y0) * truth));
+            d.lyapunov = d.sliding_energy + d.parameter_energy;
+        }
+        self.last = d;
+        Ok(tau)
+    }
+
+    fn switching_term(&self, s: &SVector<f64, N>) -> SVector<f64, N> {
+        match &self.switching {
+            Switching::None => SVector::zeros(),
+            Switching::Sign { gain } => gain.component_mul(&s.map(crate::math::sign)),
+            Switching::Saturation { gain, width } => {
+                let sat = s.zip_map(width, |si, w| (si / w).clamp(-1.0, 1.0));
+                gain.component_mul(&sat)
+            }
+        }
+    }
+}
+
+impl<const N: usize, const B: usize, R, T> Controller<N> for AdaptiveController<'_, N, B, R, T>
+where
+    R: BaseRegressor<N, B>,
+    T: Trajectory<N>,
+{
+    fn torque(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        self.step(t, q, qd)
+    }
+
+    /// `e1…`, `s1…`, the estimate `pi1…` (up to twelve), and with the truth the parameter
+    /// error, the two energies and `lyapunov`.
+    fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
+        let d = &self.last;
+        super::log_vector(sink, "e", &d.e);
+        super::log_vector(sink, "s", &d.s);
+        super::log_vector(sink, "pi", &self.estimate);
+        sink("param_error", d.parameter_error);
+        sink("param_energy", d.parameter_energy);
+        sink("sliding_energy", d.sliding_energy);
+        sink("lyapunov", d.lyapunov);
+        sink("projected", d.projected as f64);
+    }
+}
