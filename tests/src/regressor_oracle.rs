@@ -467,7 +467,7 @@ mod tests {
             // Y(q, q̇, q̇, q̈) π = τ (friction included).
             let tau = o.inverse_dynamics(&q, &qd, &qdd) + o.friction(&qd);
             let y = cols.matrix(&q, &qd, &qd, &qdd);
-            let err = (&y * &pi).column(0) - &tau;
+            let err = (&y * &pi).column(0) - tau;
             assert!(
                 err.amax() < 1e-10 * (1.0 + tau.amax()),
                 "{model}: Y π − τ = {err}"
@@ -480,7 +480,7 @@ mod tests {
                 let c = christoffel_fd(&o, &q, &qd);
                 let want = o.mass_matrix(&q) * qdd_r + c * qd_r + o.gravity(&q) + o.friction(&qd);
                 let got = cols.matrix(&q, &qd, &qd_r, &qdd_r) * &pi;
-                let err = (got.column(0) - &want).amax();
+                let err = (got.column(0) - want).amax();
                 assert!(
                     err < 1e-7 * (1.0 + want.amax()),
                     "{model}: C q̇_r error {err:e}"
@@ -517,8 +517,7 @@ mod tests {
             let want = r.standard_regressor(&q, &qd, &qdd) * r.standard_parameters();
             let got = r.base_regressor(&q, &qd, &qd, &qdd) * pb;
             assert!((got - want).amax() < 1e-9 * (1.0 + want.amax()), "{model}");
-            let ys = DMatrix::from_fn(N, P, |i, j| 0.0 * (i + j) as f64)
-                + r.columns.matrix(&q, &qd, &qd_r, &qdd);
+            let ys = r.columns.matrix(&q, &qd, &qd_r, &qdd);
             let want = ys * DMatrix::from_column_slice(P, 1, r.pi.as_slice());
             let got = r.base_regressor(&q, &qd, &qd_r, &qdd) * pb;
             assert!((got - want.column(0)).amax() < 1e-9 * (1.0 + want.amax()));
