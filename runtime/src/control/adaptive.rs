@@ -20,8 +20,8 @@
 //! Conventions (those of [`crate::control::joint`]): `e = q_d − q`, `q̇_r = q̇_d + Λe`,
 //! `q̈_r = q̈_d + Λė`, `s = q̇_r − q̇ = ė + Λe`. The law, from the paper:
 //! ```text
-//! τ   = Y_b(q, q̇, q̇_r, q̈_r) π̂ + K_D s (+ τ_switch)                    (Slotine & Li (9))
-//! π̂̇  = Γ Y_bᵀ(q, q̇, q̇_r, q̈_r) s                                      (Slotine & Li (10))
+//! τ   = Y_b(q, q̇, q̇_r, q̈_r) π̂ + K_D s (+ τ_switch)          (the control law)
+//! π̂̇  = Γ Y_bᵀ(q, q̇, q̇_r, q̈_r) s                            (the adaptation law)
 //! V   = ½ sᵀ M(q) s + ½ π̃ᵀ Γ⁻¹ π̃,   π̃ = π̂ − π
 //! ```
 //! `Y_b π = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)` with the Christoffel `C`, so the closed loop is
