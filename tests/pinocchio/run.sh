@@ -23,6 +23,10 @@ HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
 TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
 WORK=${PIN_BENCH_DIR:-$TARGET/pinocchio}
+# The slow, rarely changing parts (the venv, ~1 GB, and the two harness binaries, ~20 CPU minutes
+# of g++) live apart from the per-run files, so a rerun, or another checkout pointing
+# PIN_CACHE_DIR at the same directory, rebuilds only the generated side.
+CACHE=${PIN_CACHE_DIR:-$TARGET/pinocchio-cache}
 ROBOTS=${ROBOTS:-"ur5 panda xarm7"}
 ROUNDS=${ROUNDS:-5}      # timing rounds; the table keeps the minimum per quantity
 MS=${MS:-40}             # milliseconds per quantity per round
@@ -45,8 +49,8 @@ urdf_of() {
   esac
 }
 
-mkdir -p "$WORK"
-VENV=$WORK/venv
+mkdir -p "$WORK" "$CACHE"
+VENV=$CACHE/venv
 PY=$VENV/bin/python
 
 # --- 1. Python venv --------------------------------------------------------------------------
@@ -87,8 +91,8 @@ build_harness() {  # OUT [extra flags]: in the background; the pid goes to HARNE
     sha256sum | cut -d' ' -f1)
   if [ ! -x "$out" ] || [ "$(cat "$out.stamp" 2>/dev/null)" != "$stamp" ]; then
     log "building $out in the background (g++ ${*:-})"
-    { g++ "${CXXFLAGS[@]}" "$@" "$HERE/harness.cpp" -o "$out.tmp" "${LDFLAGS[@]}" \
-      >"$WORK/$(basename "$out").build.log" 2>&1 && mv "$out.tmp" "$out" &&
+    { nice -n 10 g++ "${CXXFLAGS[@]}" "$@" "$HERE/harness.cpp" -o "$out.tmp" "${LDFLAGS[@]}" \
+      >"$out.build.log" 2>&1 && mv "$out.tmp" "$out" &&
       echo "$stamp" >"$out.stamp"; } &
     HARNESS_PIDS+=($!)
   fi
@@ -100,8 +104,10 @@ HARNESS_PIDS=()
 # no -march=native, which would change Eigen's alignment and so the layout of the Model and Data
 # that the library reads (see harness.cpp).
 # Each g++ takes minutes and ~2 GB; they run while cargo builds iqv and the generated code.
-build_harness "$WORK/pin_native" -march=native
-build_harness "$WORK/pin_so" -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
+build_harness "$CACHE/pin_native" -march=native
+build_harness "$CACHE/pin_so" -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
+PIN_NATIVE=$CACHE/pin_native
+PIN_SO=$CACHE/pin_so
 
 # --- 3. iqv: import the URDFs and generate the scratch crate ----------------------------------
 log "building iqv (release)"
@@ -144,13 +150,13 @@ GEN=$WORK/crate-target/release/gen_bench
 
 # --- 4. agreement, then timing ----------------------------------------------------------------
 for pid in "${HARNESS_PIDS[@]}"; do
-  wait "$pid" || { cat "$WORK"/pin_*.build.log >&2; echo "the C++ harness did not build" >&2; exit 1; }
+  wait "$pid" || { cat "$CACHE"/pin_*.build.log >&2; echo "the C++ harness did not build" >&2; exit 1; }
 done
 log "agreement (generated vs Pinocchio, same states)"
 for robot in $ROBOTS; do
   urdf=$ROBOT_DIR/$(urdf_of "$robot")
   states=$WORK/data/$robot.states
-  "$WORK/pin_native" values "$WORK/data/$robot.model" "$states" "$WORK/data/$robot.pin.values"
+  "$PIN_NATIVE" values "$WORK/data/$robot.model" "$states" "$WORK/data/$robot.pin.values"
   "$GEN" values "$robot" "$states" "$WORK/data/$robot.gen.values"
   # pipefail: a failed check stops the script here, before any timing.
   "$PY" "$HERE/compare.py" check "$robot" "$urdf" "$WORK/data/$robot.pin.values" \
@@ -167,8 +173,8 @@ for round in $(seq "$ROUNDS"); do
   for robot in $ROBOTS; do
     model=$WORK/data/$robot.model
     states=$WORK/data/$robot.states
-    "$WORK/pin_native" time "$model" "$states" "$MS" >"$ROUNDS_DIR/$robot.$round.pin.txt"
-    "$WORK/pin_so" time "$model" "$states" "$MS" >"$ROUNDS_DIR/$robot.$round.pinso.txt"
+    "$PIN_NATIVE" time "$model" "$states" "$MS" >"$ROUNDS_DIR/$robot.$round.pin.txt"
+    "$PIN_SO" time "$model" "$states" "$MS" >"$ROUNDS_DIR/$robot.$round.pinso.txt"
     "$GEN" time "$robot" "$states" "$MS" >"$ROUNDS_DIR/$robot.$round.gen.txt"
   done
   echo "round $round of $ROUNDS done" >&2
