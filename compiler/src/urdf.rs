@@ -22,11 +22,14 @@
 //!   calibration, safety controllers, visuals and collisions are ignored.
 //! * Every mass, centre-of-mass coordinate and inertia component is a named parameter
 //!   (`m_<link>`, `cx_<link>`, …, `ixx_<link>`, …) so it can be tuned without editing the model.
+//! * Opt-in ([`ImportOptions::snap_angles`], [`snap`]): origin angles close to a multiple of π/2
+//!   become that multiple, each change listed in the doc string.
 //!
 //! The output is deterministic (URDF declaration order, depth first) and prints numbers with
 //! `{:?}`, so every value round-trips exactly.
 
 mod scan;
+pub mod snap;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -36,7 +39,7 @@ pub use scan::MAX_URDF_DEPTH;
 use urdf_rs::{Inertial, JointType, Robot};
 
 /// What to import and how to name it.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ImportOptions {
     /// Model name; default: the URDF robot name. Either way it is turned into a snake_case
     /// identifier (`"UR5e Arm"` → `ur5e_arm`).
@@ -46,6 +49,9 @@ pub struct ImportOptions {
     pub base_link: Option<String>,
     /// Import only the chain from the base link to this link (links off the path are left out).
     pub tip_link: Option<String>,
+    /// Snap joint and inertial origin angles within this many radians of a multiple of π/2 to
+    /// it ([`snap::snap_urdf`]); default: keep every angle as written.
+    pub snap_angles: Option<f64>,
 }
 
 /// Why a URDF could not be imported.
@@ -125,6 +131,12 @@ pub enum ImportError {
     },
     #[error("there is no revolute, continuous or prismatic joint below base link `{base}`")]
     NoMovingJoints { base: String },
+    #[error(
+        "the angle-snapping tolerance must be above 0 and at most {} rad, not {}",
+        snap::MAX_SNAP_TOLERANCE,
+        .0
+    )]
+    SnapTolerance(f64),
 }
 
 fn list(names: &[String]) -> String {
@@ -668,6 +680,15 @@ fn walk(
 
 /// Converts URDF text into iqv model YAML.
 pub fn urdf_to_yaml(urdf_text: &str, opts: &ImportOptions) -> Result<String, ImportError> {
+    let snapped = opts
+        .snap_angles
+        .map(|tol| snap::snap_urdf(urdf_text, tol))
+        .transpose()?;
+    let urdf_text = snapped.as_ref().map_or(urdf_text, |s| s.text.as_str());
+    let snap_doc = match (&snapped, opts.snap_angles) {
+        (Some(s), Some(tol)) => snap::doc_lines(tol, &s.snapped),
+        _ => Vec::new(),
+    };
     let robot = {
         // urdf-rs's parser recurses per element: check depth and well-formedness first.
         scan::check(urdf_text)?;
@@ -715,7 +736,7 @@ pub fn urdf_to_yaml(urdf_text: &str, opts: &ImportOptions) -> Result<String, Imp
             }
         }
     }
-    Ok(write_yaml(&tree, &imported, opts, tip))
+    Ok(write_yaml(&tree, &imported, opts, tip, &snap_doc))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -807,7 +828,13 @@ fn prose(s: &str) -> String {
         .collect()
 }
 
-fn write_yaml(tree: &Tree<'_>, imp: &Imported, opts: &ImportOptions, tip: Option<usize>) -> String {
+fn write_yaml(
+    tree: &Tree<'_>,
+    imp: &Imported,
+    opts: &ImportOptions,
+    tip: Option<usize>,
+    snap_doc: &[String],
+) -> String {
     let robot = tree.robot;
     let lname = |l: usize| prose(tree.link_name(l));
     let jname = |j: usize| prose(&robot.joints[j].name);
@@ -950,6 +977,8 @@ fn write_yaml(tree: &Tree<'_>, imp: &Imported, opts: &ImportOptions, tip: Option
             ));
         }
     }
+
+    doc.extend(snap_doc.iter().map(|l| prose(l)));
 
     let mut y = String::new();
     let _ = writeln!(

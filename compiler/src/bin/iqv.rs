@@ -121,6 +121,14 @@ enum Command {
         /// ...to this link.
         #[arg(long)]
         tip_link: Option<String>,
+        /// Make joint and inertial origin angles within TOL rad of a multiple of π/2 exact
+        /// (e.g. 1e-4; at most 0.01). Changes the model by up to TOL: each change is printed
+        /// and written in the model's doc. Off by default.
+        #[arg(long, value_name = "TOL")]
+        snap_angles: Option<f64>,
+        /// Also write the URDF with the snapped angles here (for other tools to load).
+        #[arg(long, value_name = "PATH", requires = "snap_angles")]
+        snapped_urdf: Option<PathBuf>,
     },
     /// Print the YAML of a synthetic N-link spatial chain (for scaling studies; N <= 64).
     Synth { dof: usize },
@@ -363,15 +371,31 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             name,
             base_link,
             tip_link,
+            snap_angles,
+            snapped_urdf,
         } => {
             let text = input::read_source(&urdf, limits)?;
+            let usage = |e| Error::Usage(format!("{}: {e}", urdf.display()));
+            if let Some(tol) = snap_angles {
+                let s = iqv_compiler::urdf::snap::snap_urdf(&text, tol).map_err(usage)?;
+                for a in &s.snapped {
+                    eprintln!("snapped {a}");
+                }
+                if s.snapped.is_empty() {
+                    eprintln!("no angle is within {tol:e} rad of a multiple of π/2: none snapped");
+                }
+                if let Some(p) = &snapped_urdf {
+                    iqv_compiler::write_if_changed(p, s.text.as_bytes())?;
+                    eprintln!("wrote {}", p.display());
+                }
+            }
             let opts = iqv_compiler::urdf::ImportOptions {
                 name,
                 base_link,
                 tip_link,
+                snap_angles,
             };
-            let yaml = iqv_compiler::urdf::urdf_to_yaml(&text, &opts)
-                .map_err(|e| Error::Usage(format!("{}: {e}", urdf.display())))?;
+            let yaml = iqv_compiler::urdf::urdf_to_yaml(&text, &opts).map_err(usage)?;
             // Validate what we produce before handing it over.
             iqv_compiler::load_model_str("imported.yaml", &yaml)?;
             match output {
