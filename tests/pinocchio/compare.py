@@ -154,6 +154,27 @@ def min_times(rounds_dir, robot, side):
     return best, len(files)
 
 
+def round_times(rounds_dir, robot, side):
+    """{round: {quantity: time}} of one side."""
+    out = {}
+    for path in glob.glob(os.path.join(rounds_dir, f"{robot}.*.{side}.txt")):
+        out[os.path.basename(path).split(".")[-3]] = read_times(path)
+    return out
+
+
+def spread(rounds_dir, robot, pq, gq):
+    """Min and median over the rounds of the per-round ratio (faster Pinocchio build / generated)."""
+    nat, so, gen = (round_times(rounds_dir, robot, s) for s in ("pin", "pinso", "gen"))
+    ratios = sorted(
+        min(nat[r][pq], so.get(r, {}).get(pq, float("inf"))) / gen[r][gq]
+        for r in nat
+        if pq in nat[r] and r in gen and gq in gen[r]
+    )
+    if not ratios:
+        return "–"
+    return f"{ratios[0]:.1f}/{float(np.median(ratios)):.1f}"
+
+
 # (row label, Pinocchio quantity, generated quantity)
 ROWS = [
     ("M (`crba`, upper triangle)", "M", "M"),
@@ -208,13 +229,15 @@ def table(out_path, rounds_dir, data_dir, robots, header):
             rt, bk = gen[f"rt.{gq}"], gen[f"baked.{gq}"]
             md.append(
                 f"| {robot} | {label} | {nat[pq]:.0f} | {so.get(pq, float('nan')):.0f} "
-                f"| {rt:.0f} / {bk:.0f} | {p / rt:.1f}× | {p / bk:.1f}× |"
+                f"| {rt:.0f} / {bk:.0f} | {p / rt:.1f}× ({spread(rounds_dir, robot, pq, f'rt.{gq}')}) "
+                f"| {p / bk:.1f}× ({spread(rounds_dir, robot, pq, f'baked.{gq}')}) |"
             )
     md += [
         "",
         f"Thread CPU time per call, mean over the random states, minimum over {rounds} "
         "interleaved rounds (Pinocchio -march=native, Pinocchio .so, generated, repeated) on a "
-        "shared machine. Ratio = the faster Pinocchio build's time / the generated time.",
+        "shared machine. Ratio = the faster Pinocchio build's time / the generated time (of the "
+        "minima); in brackets the minimum/median over the rounds of the same ratio per round.",
     ] + c_entries(data_dir, robots)
     text = "\n".join(md) + "\n"
     with open(out_path, "w") as f:

@@ -4,7 +4,7 @@
 # Not part of CI and not run by `cargo test`: it downloads Pinocchio from PyPI, takes minutes and
 # its numbers depend on the machine. Run it by hand from anywhere:
 #
-#   tests/pinocchio/run.sh            # ROBOTS="ur5 panda xarm7" ROUNDS=5 MS=40 STATES=64
+#   tests/pinocchio/run.sh            # ROBOTS="ur5 panda xarm7 xarm7_snap talos_arm" ROUNDS=5 MS=40
 #
 # Needs only the Rust toolchain, python3 (with venv) and g++. Steps:
 #   1. a Python venv with `pin` and `example-robot-data` (reused when present);
@@ -27,7 +27,7 @@ WORK=${PIN_BENCH_DIR:-$TARGET/pinocchio}
 # of g++) live apart from the per-run files, so a rerun, or another checkout pointing
 # PIN_CACHE_DIR at the same directory, rebuilds only the generated side.
 CACHE=${PIN_CACHE_DIR:-$TARGET/pinocchio-cache}
-ROBOTS=${ROBOTS:-"ur5 panda xarm7"}
+ROBOTS=${ROBOTS:-"ur5 panda xarm7 xarm7_snap talos_arm"}
 ROUNDS=${ROUNDS:-5}      # timing rounds; the table keeps the minimum per quantity
 MS=${MS:-40}             # milliseconds per quantity per round
 STATES=${STATES:-64}     # random states, cycled through by every timing loop
@@ -37,15 +37,29 @@ PIP_PACKAGES=${PIP_PACKAGES:-"pin==4.1.0 example-robot-data==6.0.0"}
 
 log() { printf '\n== %s\n' "$*" >&2; }
 
-# Fixed-base URDFs from example-robot-data (path under its robots/ directory). The 7-DOF arm is
-# the xArm7: the package has no iiwa, and its Kinova has continuous joints (nq != nv).
+SNAP_TOL=${SNAP_TOL:-1e-4}  # --snap-angles of the xarm7_snap row (radians)
+
+# Fixed-base URDFs from example-robot-data (path under its robots/ directory). The package has no
+# iiwa; its 7-DOF arms are the xArm7 (every joint frame turned by rpy 1.5708, 3.7e-6 from π/2),
+# Baxter's and TIAGo's (quarter turns written 1.57079632679, 4.9e-12 off: beyond the compiler's
+# 1e-12 trig folding too), PR2's (continuous joints: nq != nv in Pinocchio) and TALOS's (exact:
+# every rpy 0, every axis a coordinate axis), which is the talos_arm row.
 urdf_of() {
   case "$1" in
     ur5) echo ur_description/urdf/ur5_robot.urdf ;;
     panda) echo panda_description/urdf/panda.urdf ;;  # 7 arm joints + 2 finger joints
-    xarm7) echo xarm_description/urdf/xarm7.urdf ;;
+    xarm7 | xarm7_snap) echo xarm_description/urdf/xarm7.urdf ;;
     z1) echo z1_description/urdf/z1.urdf ;;  # 6 arm joints + gripper
-    *) echo "unknown robot $1 (known: ur5 panda xarm7 z1)" >&2; return 1 ;;
+    talos_arm) echo talos_data/robots/talos_reduced.urdf ;;  # cut by chain.py (below)
+    *) echo "unknown robot $1 (known: ur5 panda xarm7 xarm7_snap z1 talos_arm)" >&2; return 1 ;;
+  esac
+}
+# Robots that are a chain of a bigger URDF: base link and tip link (chain.py writes that chain as
+# a URDF of its own, which both sides load).
+chain_of() {
+  case "$1" in
+    talos_arm) echo "torso_2_link arm_left_7_link" ;;  # the left arm, 7 joints, no gripper
+    *) echo "" ;;
   esac
 }
 
@@ -130,12 +144,33 @@ quiet() {  # LOG COMMAND...: run, keep the output in LOG, show it on failure
   shift
   "$@" >"$out" 2>&1 || { cat "$out" >&2; echo "failed: $*" >&2; return 1; }
 }
+# The URDF that Pinocchio loads for each robot: example-robot-data's, or one written here (a
+# chain cut out by chain.py; the snapped URDF that `iqv import-urdf --snapped-urdf` writes).
+pin_urdf() {
+  if [ -n "$(chain_of "$1")" ] || [ "$1" = xarm7_snap ]; then
+    echo "$WORK/models/$1.urdf"
+  else
+    echo "$ROBOT_DIR/$(urdf_of "$1")"
+  fi
+}
 for robot in $ROBOTS; do
   urdf=$ROBOT_DIR/$(urdf_of "$robot")
-  log "$robot: import $urdf, generate (run-time parameters and --bake)"
+  import_args=()
+  chain=$(chain_of "$robot")
+  if [ -n "$chain" ]; then
+    # shellcheck disable=SC2086  # two words: base and tip
+    "$PY" "$HERE/chain.py" "$urdf" $chain "$WORK/models/$robot.urdf" >&2
+    urdf=$WORK/models/$robot.urdf
+  fi
+  if [ "$robot" = xarm7_snap ]; then
+    # The same URDF with its quarter turns made exact; Pinocchio loads the snapped file.
+    import_args=(--snap-angles "$SNAP_TOL" --snapped-urdf "$WORK/models/$robot.urdf")
+  fi
+  log "$robot: import $urdf ${import_args[*]}, generate (run-time parameters and --bake)"
   # The summaries (operation counts per function) go to a log; it is printed if a step fails.
   quiet "$WORK/logs/$robot.import.log" "$IQV" import-urdf "$urdf" --name "$robot" \
-    -o "$WORK/models/$robot.yaml"
+    ${import_args[@]+"${import_args[@]}"} -o "$WORK/models/$robot.yaml"
+  urdf=$(pin_urdf "$robot")
   quiet "$WORK/logs/$robot.rt.log" "$IQV" generate "$WORK/models/$robot.yaml" -o "$NEW/rt"
   quiet "$WORK/logs/$robot.bake.log" "$IQV" generate "$WORK/models/$robot.yaml" --bake \
     -o "$NEW/baked"
@@ -154,7 +189,7 @@ for pid in "${HARNESS_PIDS[@]}"; do
 done
 log "agreement (generated vs Pinocchio, same states)"
 for robot in $ROBOTS; do
-  urdf=$ROBOT_DIR/$(urdf_of "$robot")
+  urdf=$(pin_urdf "$robot")
   states=$WORK/data/$robot.states
   "$PIN_NATIVE" values "$WORK/data/$robot.model" "$states" "$WORK/data/$robot.pin.values"
   "$GEN" values "$robot" "$states" "$WORK/data/$robot.gen.values"
