@@ -1,6 +1,8 @@
 //! `import-urdf --snap-angles`: origin angles near a multiple of π/2 become exact, only when
 //! asked, only within the tolerance, and every change is named.
 #![cfg(feature = "cli")]
+// The inexact quarter turns (1.5708, 3.1416, ...) are what this file tests.
+#![allow(clippy::approx_constant)]
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
