@@ -19,11 +19,51 @@ pub(super) struct Body {
     /// the inertia that the joint's motion leaves invariant through it.
     pub(super) e_fixed: M3,
     pub(super) r_fixed: V3,
+    /// The joint's own rotation `E_q` when `e = E_q·e_fixed` is applied as its two factors
+    /// (revolute joints): a fixed rotation that is close to but not exactly a quarter turn
+    /// (URDF `rpy: 1.5708`) then costs its own nonzero entries once per vector, instead of
+    /// filling every entry of `e` with a product of a trigonometric and a constant factor.
+    pub(super) e_motion: Option<M3>,
     pub(super) mass: Id,
     /// First moment `m·c` in body coordinates.
     pub(super) h: V3,
     /// Rotational inertia about the body origin.
     pub(super) ibar: Sym3,
+}
+
+impl Body {
+    /// `E v`: parent → body coordinates.
+    pub(super) fn down(&self, g: &mut Graph, v: V3) -> V3 {
+        match &self.e_motion {
+            Some(m) => {
+                let f = algebra::mul_v(g, &self.e_fixed, v);
+                algebra::mul_v(g, m, f)
+            }
+            None => algebra::mul_v(g, &self.e, v),
+        }
+    }
+
+    /// `Eᵀ v`: body → parent coordinates.
+    pub(super) fn up(&self, g: &mut Graph, v: V3) -> V3 {
+        match &self.e_motion {
+            Some(m) => {
+                let f = algebra::mul_tv(g, m, v);
+                algebra::mul_tv(g, &self.e_fixed, f)
+            }
+            None => algebra::mul_tv(g, &self.e, v),
+        }
+    }
+
+    /// `Eᵀ S E` for a symmetric `S` in body coordinates: the same matrix in parent coordinates.
+    pub(super) fn sym_up(&self, g: &mut Graph, s: &Sym3) -> Sym3 {
+        match &self.e_motion {
+            Some(m) => {
+                let joint = algebra::rotate_sym(g, &algebra::transpose(m), s);
+                algebra::rotate_sym(g, &algebra::transpose(&self.e_fixed), &joint)
+            }
+            None => algebra::rotate_sym(g, &algebra::transpose(&self.e), s),
+        }
+    }
 }
 
 /// Symbol nodes for the inputs.
@@ -94,15 +134,19 @@ pub(super) fn bodies(model: &Model, g: &mut Graph, inp: &Inputs) -> (Vec<Body>, 
         }
         let offset = j.offset.to_dag(g, params);
         let var = g.add(inp.q[i], offset);
-        let (rot, pos) = match j.kind {
+        let (rot, pos, e_motion) = match j.kind {
             JointKind::Revolute => {
                 let rm = algebra::rot_unit(g, u, var);
-                (algebra::mul_m(g, &rf, &rm), pf)
+                // A signed permutation (a DH twist of 0 or ±π/2) is free either way; factored,
+                // it measured ±6 operations of noise on the bundled models.
+                let dense = rf.iter().flatten().filter(|&&x| !g.is_zero(x)).count() > 3;
+                let motion = dense.then(|| algebra::transpose(&rm));
+                (algebra::mul_m(g, &rf, &rm), pf, motion)
             }
             JointKind::Prismatic => {
                 let d = algebra::scale(g, u, var);
                 let moved = algebra::mul_v(g, &rf, d);
-                (rf, algebra::add(g, pf, moved))
+                (rf, algebra::add(g, pf, moved), None)
             }
         };
         // Inertia of the link, moved into the motion frame.
@@ -143,6 +187,7 @@ pub(super) fn bodies(model: &Model, g: &mut Graph, inp: &Inputs) -> (Vec<Body>, 
             r: pos,
             e_fixed: algebra::transpose(&rf),
             r_fixed: pf,
+            e_motion,
             mass,
             h,
             ibar,

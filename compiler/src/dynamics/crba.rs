@@ -7,7 +7,9 @@ use crate::expr::{Graph, Id};
 
 /// Composite inertia `Xᵀ I X` moved from a body to its parent's frame.
 pub(super) fn inertia_up(g: &mut Graph, b: &Body, m: Id, h: V3, ibar: &Sym3) -> (V3, Sym3) {
-    inertia_through(g, &b.e, b.r, m, h, ibar)
+    let y = b.up(g, h);
+    let rot = b.sym_up(g, ibar);
+    shift(g, b.r, m, y, rot)
 }
 
 /// `Xᵀ I X` for the transform of rotation `e` (parent → child) and child origin `r` (parent
@@ -21,10 +23,16 @@ pub(super) fn inertia_through(
     ibar: &Sym3,
 ) -> (V3, Sym3) {
     let y = algebra::mul_tv(g, e, h);
-    let mr = algebra::scale(g, r, m);
-    let h_up = algebra::add(g, mr, y);
     let et = algebra::transpose(e);
     let rot = algebra::rotate_sym(g, &et, ibar);
+    shift(g, r, m, y, rot)
+}
+
+/// The first moment and rotational inertia about the parent's origin of a body of mass `m`
+/// whose first moment `y` and inertia `rot` (about its own origin `r`) are in parent axes.
+fn shift(g: &mut Graph, r: V3, m: Id, y: V3, rot: Sym3) -> (V3, Sym3) {
+    let mr = algebra::scale(g, r, m);
+    let h_up = algebra::add(g, mr, y);
     let rr = algebra::dot(g, &r, &r);
     let ry = algebra::dot(g, &r, &y);
     let mut out = rot;

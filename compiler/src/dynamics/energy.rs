@@ -17,8 +17,8 @@ pub(super) fn kinetic(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) ->
         let (wp, vp) = b.parent.map_or((z3, z3), |p| vel[p]);
         let wr = algebra::cross(g, wp, b.r);
         let lin = algebra::add(g, vp, wr);
-        let mut v = algebra::mul_v(g, &b.e, lin);
-        let mut w = algebra::mul_v(g, &b.e, wp);
+        let mut v = b.down(g, lin);
+        let mut w = b.down(g, wp);
         let qu = algebra::scale(g, b.u, qd[j]);
         if b.revolute {
             w = algebra::add(g, w, qu);
@@ -56,7 +56,7 @@ pub(super) fn potential(g: &mut Graph, bs: &[Body], order: &[usize], gravity: V3
         };
         let gr = algebra::dot(g, &gp, &b.r);
         height[i] = g.add(hp, gr);
-        g_local[i] = algebra::mul_v(g, &b.e, gp);
+        g_local[i] = b.down(g, gp);
         pe_terms.push((g.mul(b.mass, height[i]), -1.0));
         pe_terms.push((algebra::dot(g, &g_local[i], &b.h), -1.0));
     }

@@ -83,14 +83,14 @@ pub(super) fn newton_euler(
             Some(p) => mo[p],
             None => base,
         };
-        let wi = algebra::mul_v(g, &b.e, p.w);
-        let wd_in = algebra::mul_v(g, &b.e, p.wd);
+        let wi = b.down(g, p.w);
+        let wd_in = b.down(g, p.wd);
         let qdu = algebra::scale(g, b.u, qd[j]);
         let qddu = algebra::scale(g, b.u, qdd[j]);
         let coupling = algebra::cross(g, wi, qdu);
         let ur = u_times(g, &p, b.r);
         let vsp = algebra::add(g, p.vd, ur);
-        let mut vd = algebra::mul_v(g, &b.e, vsp);
+        let mut vd = b.down(g, vsp);
         let (w, wd) = if b.revolute {
             let w = algebra::add(g, wi, qdu);
             let wd = algebra::add(g, wd_in, qddu);
@@ -122,8 +122,8 @@ pub(super) fn newton_euler(
         let (force, moment) = f[j];
         tau[j] = algebra::dot(g, &b.u, if b.revolute { &moment } else { &force });
         if let Some(p) = b.parent {
-            let fu = algebra::mul_tv(g, &b.e, force);
-            let nu = algebra::mul_tv(g, &b.e, moment);
+            let fu = b.up(g, force);
+            let nu = b.up(g, moment);
             let rf = algebra::cross(g, b.r, fu);
             let nu = algebra::add(g, nu, rf);
             f[p] = (algebra::add(g, f[p].0, fu), algebra::add(g, f[p].1, nu));
@@ -143,7 +143,7 @@ pub(super) fn gravity_torques(g: &mut Graph, bs: &[Body], order: &[usize], gravi
     let mut gl = vec![down; n];
     for &j in order {
         let gp = bs[j].parent.map_or(down, |p| gl[p]);
-        gl[j] = algebra::mul_v(g, &bs[j].e, gp);
+        gl[j] = bs[j].down(g, gp);
     }
     let mut mass: Vec<Id> = bs.iter().map(|b| b.mass).collect();
     let mut first: Vec<V3> = bs.iter().map(|b| b.h).collect();
@@ -158,7 +158,7 @@ pub(super) fn gravity_torques(g: &mut Graph, bs: &[Body], order: &[usize], gravi
             algebra::dot(g, &b.u, &f)
         };
         if let Some(p) = b.parent {
-            let up = algebra::mul_tv(g, &b.e, first[j]);
+            let up = b.up(g, first[j]);
             let mr = algebra::scale(g, b.r, mass[j]);
             let moved = algebra::add(g, up, mr);
             first[p] = algebra::add(g, first[p], moved);

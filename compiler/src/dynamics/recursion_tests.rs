@@ -59,6 +59,16 @@ pub(super) fn random_tree(g: &mut Graph, rng: &mut Rng, n: usize) -> (Vec<Body>,
         let angle = g.num(3.0 * rng.next());
         let rot = algebra::rot_unit(g, axis, angle);
         let r: V3 = [rng.next(), rng.next(), rng.next()].map(|x| g.num(x));
+        // Half of the bodies keep `E = E_q·E_fixed` factored (as revolute joints do), with a
+        // second random rotation as the joint's part; the reference RNEA reads `e` whole.
+        let (e, e_motion) = if rng.next() < 0.0 {
+            let axis2 = rng.unit().map(|x| g.num(x));
+            let angle2 = g.num(3.0 * rng.next());
+            let m = algebra::rot_unit(g, axis2, angle2);
+            (algebra::mul_m(g, &m, &rot), Some(m))
+        } else {
+            (rot, None)
+        };
         let p = |g: &mut Graph, k: usize| g.sym(Sym::Param((10 * i + k) as u32));
         let mass = p(g, 0);
         let h = [p(g, 1), p(g, 2), p(g, 3)];
@@ -67,10 +77,11 @@ pub(super) fn random_tree(g: &mut Graph, rng: &mut Rng, n: usize) -> (Vec<Body>,
             parent,
             revolute: rng.next() < 0.4,
             u,
-            e: rot,
+            e,
             r,
             e_fixed: rot,
             r_fixed: r,
+            e_motion,
             mass,
             h,
             ibar,
@@ -160,7 +171,7 @@ fn customised_newton_euler_equals_spatial_rnea_on_random_trees() {
 fn random_trees_are_trees_with_both_joint_kinds() {
     // The generator itself: otherwise the test above could pass on chains of one joint kind.
     let mut rng = Rng::new(0x5eed_0001);
-    let (mut branches, mut prismatic, mut revolute) = (0, 0, 0);
+    let (mut branches, mut prismatic, mut revolute, mut factored) = (0, 0, 0, 0);
     for _ in 0..20 {
         let mut g = Graph::new();
         let (bs, _) = random_tree(&mut g, &mut rng, 6);
@@ -168,6 +179,7 @@ fn random_trees_are_trees_with_both_joint_kinds() {
             if i > 0 && b.parent != Some(i - 1) {
                 branches += 1;
             }
+            factored += usize::from(b.e_motion.is_some());
             if b.revolute {
                 revolute += 1;
             } else {
@@ -175,7 +187,7 @@ fn random_trees_are_trees_with_both_joint_kinds() {
             }
         }
     }
-    assert!(branches > 10 && prismatic > 10 && revolute > 10);
+    assert!(branches > 10 && prismatic > 10 && revolute > 10 && factored > 10);
 }
 
 /// A tree with prismatic and revolute joints, arbitrary axes and a branch.
@@ -253,6 +265,28 @@ fn skew_form_and_rates_equal_the_christoffel_sums() {
                 let a = md[i * n + j] - 2.0 * cs[i * n + j];
                 let b = md[j * n + i] - 2.0 * cs[j * n + i];
                 assert!((a + b).abs() < 1e-12, "Mdot - 2C not skew at ({i},{j})");
+            }
+        }
+    }
+}
+
+#[test]
+fn composite_rigid_body_mass_matrix_equals_rnea_columns_on_random_trees() {
+    // Column j of M is the RNEA's joint force at q̇ = 0, q̈ = e_j, without gravity.
+    let mut rng = Rng::new(0x5eed_0003);
+    for n in 1..=7 {
+        for _ in 0..6 {
+            let mut g = Graph::new();
+            let (bs, order) = random_tree(&mut g, &mut rng, n);
+            let m = crba::crba(&mut g, &bs, &order);
+            let zeros = vec![g.zero(); n];
+            let env = random_env(&mut rng, n);
+            for j in 0..n {
+                let mut unit = zeros.clone();
+                unit[j] = g.one();
+                let want = rnea::rnea(&mut g, &bs, &order, &zeros, &unit, None).0;
+                let got: Vec<Id> = (0..n).map(|i| m[i][j]).collect();
+                close(&eval(&g, &got, &env), &eval(&g, &want, &env), "M column");
             }
         }
     }

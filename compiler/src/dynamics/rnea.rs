@@ -4,7 +4,7 @@
 
 use super::algebra::{self, V3};
 use super::bodies::Body;
-use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up, xform_motion, Spatial};
+use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up_whole, xform_motion, Spatial};
 use crate::expr::{Graph, Id};
 
 /// Recursive Newton–Euler; returns the joint forces and the body velocities.
@@ -63,7 +63,7 @@ pub(super) fn rnea(
         let b = &bs[i];
         tau[i] = s_dot(g, b, f[i]);
         if let Some(p) = b.parent {
-            let up = xform_force_up(g, b, f[i]);
+            let up = xform_force_up_whole(g, b, f[i]);
             f[p] = (algebra::add(g, f[p].0, up.0), algebra::add(g, f[p].1, up.1));
         }
     }

@@ -29,6 +29,15 @@ pub(super) fn xform_motion(g: &mut Graph, b: &Body, v: Spatial) -> Spatial {
 
 /// Force transform body → parent (`Xᵀ f`): `[Eᵀ n + r × Eᵀ f; Eᵀ f]`.
 pub(super) fn xform_force_up(g: &mut Graph, b: &Body, f: Spatial) -> Spatial {
+    let fl = b.up(g, f.1);
+    let nl = b.up(g, f.0);
+    let rf = algebra::cross(g, b.r, fl);
+    (algebra::add(g, nl, rf), fl)
+}
+
+/// [`xform_force_up`] from the whole `e` (the reference RNEA only).
+#[cfg(test)]
+pub(super) fn xform_force_up_whole(g: &mut Graph, b: &Body, f: Spatial) -> Spatial {
     let fl = algebra::mul_tv(g, &b.e, f.1);
     let nl = algebra::mul_tv(g, &b.e, f.0);
     let rf = algebra::cross(g, b.r, fl);

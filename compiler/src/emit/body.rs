@@ -5,7 +5,9 @@
 use super::fma::arrange;
 use super::ir::{Ir, Rhs, Style, Term, Val};
 use super::stats::OpStats;
-use super::{common_factor, inline, lower, reciprocal, split, sum_reuse};
+use super::{
+    common_factor, inline, lower, partial_sums, reciprocal, split, squares, sum_reuse, term_reuse,
+};
 use crate::expr::{Func, Graph, Id, Sym};
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -41,7 +43,10 @@ pub type InputFn<'a> = &'a dyn Fn(u32) -> (TokenStream, &'static str);
 #[derive(Copy, Clone, Debug)]
 pub struct Passes {
     pub sum_reuse: bool,
+    pub partial_sums: bool,
     pub reciprocal: bool,
+    pub term_reuse: bool,
+    pub squares: bool,
     pub common_factor: bool,
     pub fma: bool,
 }
@@ -49,14 +54,20 @@ pub struct Passes {
 impl Passes {
     pub const ALL: Passes = Passes {
         sum_reuse: true,
+        partial_sums: true,
         reciprocal: true,
+        term_reuse: true,
+        squares: true,
         common_factor: true,
         fma: true,
     };
     #[cfg(test)]
     pub const NONE: Passes = Passes {
         sum_reuse: false,
+        partial_sums: false,
         reciprocal: false,
+        term_reuse: false,
+        squares: false,
         common_factor: false,
         fma: false,
     };
@@ -68,6 +79,9 @@ pub fn optimize(g: &Graph, roots: &[Id], passes: Passes) -> Ir {
     if passes.sum_reuse {
         sum_reuse::run(&mut ir);
     }
+    if passes.partial_sums {
+        partial_sums::run(&mut ir);
+    }
     if passes.reciprocal {
         reciprocal::run(&mut ir);
     }
@@ -76,6 +90,12 @@ pub fn optimize(g: &Graph, roots: &[Id], passes: Passes) -> Ir {
     }
     if passes.common_factor {
         common_factor::run(&mut ir);
+    }
+    if passes.squares {
+        squares::run(&mut ir);
+    }
+    if passes.term_reuse {
+        term_reuse::run(&mut ir);
     }
     ir
 }

@@ -13,12 +13,15 @@ mod inline;
 mod ir;
 mod kinematics;
 mod lower;
+mod partial_sums;
 #[cfg(test)]
 mod pass_tests;
 mod reciprocal;
 mod split;
+mod squares;
 pub mod stats;
 mod sum_reuse;
+mod term_reuse;
 
 use crate::decompose::Kernels;
 use crate::diag::Diagnostic;

@@ -117,6 +117,70 @@ fn sum_reuse_needs_every_term_with_one_scale() {
 }
 
 #[test]
+fn term_reuse_reads_emitted_products_in_sums() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 4);
+    // t = 4e-5·x₀ is an output (an emitted product); s = x₃ + 4e-5·x₀ multiplies it again
+    // unless its term reads t.
+    let k = g.num(4e-5);
+    let t = g.mul(k, x[0]);
+    let s = g.sum_terms(0.0, [(x[3], 1.0), (x[0], 4e-5)]);
+    // Not a match: the same factor with another coefficient costs one multiplication either way.
+    let other = g.sum_terms(0.0, [(x[3], 1.0), (x[0], 2e-5)]);
+    let roots = [t, s, other];
+    let (_, before) = run(&g, &roots, Passes::NONE);
+    let (text, after) = run(&g, &roots, only(|p| p.term_reuse = true));
+    assert_eq!((before.add, before.mul), (2, 3));
+    assert_eq!((after.add, after.mul), (2, 2));
+    insta::assert_snapshot!(text);
+}
+
+#[test]
+fn term_reuse_takes_a_product_times_one_more_factor() {
+    use super::ir::{Rhs, Stmt, Term, Val};
+    // t0 = 2·a·b; t1 = c + 2·a·b·d (a product inlined into its sum) → t1 = c + t0·d.
+    let [a, b, c, d] = [0, 1, 2, 3].map(|i| Val::Sym(Sym::Q(i)));
+    let mut ir = Ir {
+        stmts: vec![
+            Stmt {
+                dst: 0,
+                rhs: Rhs::Prod {
+                    k: 2.0,
+                    num: vec![a, b],
+                    den: vec![],
+                },
+            },
+            Stmt {
+                dst: 1,
+                rhs: Rhs::Sum {
+                    c: 0.0,
+                    terms: vec![
+                        Term::new(1.0, c),
+                        Term {
+                            k: 2.0,
+                            fs: vec![b, d, a],
+                        },
+                    ],
+                },
+            },
+        ],
+        outputs: vec![Val::Tmp(0), Val::Tmp(1)],
+        next: 2,
+    };
+    let e = env(1);
+    let want = ir.eval(&e);
+    let before = stats(&ir, false);
+    super::term_reuse::run(&mut ir);
+    let got = ir.eval(&e);
+    for (w, v) in want.iter().zip(&got) {
+        assert!((w - v).abs() <= 1e-14 * w.abs().max(1.0));
+    }
+    let after = stats(&ir, false);
+    assert_eq!((before.mul, after.mul), (2 + 3, 2 + 1));
+    assert_eq!(before.add, after.add);
+}
+
+#[test]
 fn one_reciprocal_per_denominator_used_more_than_once() {
     let mut g = Graph::new();
     let x = syms(&mut g, 6);
@@ -248,4 +312,64 @@ fn passes_on_a_two_link_arm() {
     let (before, _) = run(&g, roots, Passes::NONE);
     let (after, _) = run(&g, roots, Passes::ALL);
     insta::assert_snapshot!(format!("before:\n{before}\nafter:\n{after}"));
+}
+
+#[test]
+fn partial_sums_share_the_overlap_of_two_sums() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 6);
+    // s₁ = x₀ + 2x₁ + 3x₂ + x₃; s₂ = x₀ + 2x₁ + 3x₂ + x₄ (shares three terms, not contained);
+    // s₃ = x₀ + 2x₁ + x₅ (shares two of the partial sum's terms: its own, again).
+    let s1 = g.sum_terms(0.0, [(x[0], 1.0), (x[1], 2.0), (x[2], 3.0), (x[3], 1.0)]);
+    let s2 = g.sum_terms(0.0, [(x[0], 1.0), (x[1], 2.0), (x[2], 3.0), (x[4], 1.0)]);
+    let s3 = g.sum_terms(0.0, [(x[0], 1.0), (x[1], 2.0), (x[5], 1.0)]);
+    let roots = [s1, s2, s3];
+    let (_, before) = run(&g, &roots, Passes::NONE);
+    let (text, after) = run(&g, &roots, only(|p| p.partial_sums = true));
+    assert_eq!((before.add, before.mul), (3 + 3 + 2, 2 + 2 + 1));
+    // p = x₀ + 2x₁ + 3x₂ (2 adds, 2 muls), s₁ = p + x₃, s₂ = p + x₄; s₃ shares x₀ + 2x₁ only
+    // with s₁'s old terms, now inside p: s₃ keeps its own sum.
+    assert!(after.add + after.mul < before.add + before.mul, "{text}");
+    insta::assert_snapshot!(text);
+}
+
+#[test]
+fn partial_sums_leave_disjoint_and_contained_sums() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 5);
+    // One shared term only, and a sum whose terms are all in a later one (sum reuse's case).
+    let s1 = g.sum_terms(0.0, [(x[0], 1.0), (x[1], 2.0)]);
+    let s2 = g.sum_terms(0.0, [(x[0], 1.0), (x[2], 2.0)]);
+    let s3 = g.sum_terms(0.0, [(x[3], 1.0), (x[4], 1.0)]);
+    let s4 = g.sum_terms(1.0, [(x[3], 1.0), (x[4], 1.0), (x[2], 1.0)]);
+    let roots = [s1, s2, s3, s4];
+    let (_, before) = run(&g, &roots, Passes::NONE);
+    let (_, after) = run(&g, &roots, only(|p| p.partial_sums = true));
+    assert_eq!(before, after);
+}
+
+#[test]
+fn squares_take_the_root_of_even_products() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 3);
+    // 3·x₀²x₁² (4 muls) → 3·(x₀x₁)² (3 muls); x₀²x₁²x₂² + x₂ reads the same way inside a sum;
+    // x₀²x₁ is not a square and stays.
+    let sq = g.prod(&[x[0], x[0], x[1], x[1]]);
+    let k = g.num(3.0);
+    let p = g.mul(k, sq);
+    let cube = g.prod(&[x[0], x[0], x[1], x[1], x[2], x[2]]);
+    let s = g.sum_terms(0.0, [(cube, 2.0), (x[2], 1.0)]);
+    let odd = g.prod(&[x[0], x[0], x[1]]);
+    let roots = [p, s, odd];
+    let (_, before) = run(&g, &roots, only(|p| p.fma = true));
+    let (text, after) = run(
+        &g,
+        &roots,
+        only(|p| {
+            p.fma = true;
+            p.squares = true;
+        }),
+    );
+    assert!(after.arithmetic() < before.arithmetic(), "{text}");
+    insta::assert_snapshot!(text);
 }
