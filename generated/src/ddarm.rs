@@ -166,68 +166,68 @@ fn prepare(p: &DdarmParams) -> [f64; 32] {
     let t6 = p.cz2 * p.cz2;
     let t7 = t5 + t6;
     let t8 = t4 + t6;
-    let t9 = p.m2 * t8;
-    let t10 = t4 + t5;
-    let t11 = mul_add(-t2, p.cy2, p.jxy2);
-    let t12 = mul_add(-t3, p.cz2, p.jyz2);
-    let t13 = p.m3 * p.cx3;
-    let t14 = p.m3 * p.cy3;
-    let t15 = p.cx3 * p.cx3;
-    let t16 = p.cy3 * p.cy3;
-    let t17 = p.cz3 * p.cz3;
-    let t18 = t16 + t17;
-    let t19 = t15 + t17;
-    let t20 = p.m3 * t19;
-    let t21 = t15 + t16;
-    let t22 = mul_add(p.m3, t21, p.jzz3);
-    let t23 = mul_add(-t13, p.cy3, p.jxy3);
-    let t24 = mul_add(-t13, p.cz3, p.jxz3);
-    let t25 = mul_add(-t14, p.cz3, p.jyz3);
-    let t26 = mul_add(p.m3, t18, p.jxx3 - p.jyy3 - t20);
-    let t27 = p.l2 * p.m3;
-    let t28 = t27 * p.l2;
-    let t29 = p.m2 + p.m3;
-    let t30 = t2 + t27;
-    let t31 = mul_add(p.m2, t10, p.jzz2 + t28);
-    let t32 = mul_add(-t27, p.cz3, mul_add(-t2, p.cz2, p.jxz2));
-    let t33 = mul_add(p.m2, t7, p.jxx2 - p.jyy2 - t9 - t28);
-    let t34 = mul_add(p.m1, t1, p.jyy1 + p.jyy2 + p.jyy3 + t9 + t20 + t28);
+    let t9 = t4 + t5;
+    let t10 = mul_add(-t2, p.cy2, p.jxy2);
+    let t11 = mul_add(-t3, p.cz2, p.jyz2);
+    let t12 = p.m3 * p.cx3;
+    let t13 = p.m3 * p.cy3;
+    let t14 = p.cx3 * p.cx3;
+    let t15 = p.cy3 * p.cy3;
+    let t16 = p.cz3 * p.cz3;
+    let t17 = t15 + t16;
+    let t18 = t14 + t16;
+    let t19 = t14 + t15;
+    let t20 = mul_add(p.m3, t19, p.jzz3);
+    let t21 = mul_add(-t12, p.cy3, p.jxy3);
+    let t22 = mul_add(-t12, p.cz3, p.jxz3);
+    let t23 = mul_add(-t13, p.cz3, p.jyz3);
+    let t24 = mul_add(-p.m3, t18, -p.jyy3);
+    let t25 = mul_add(p.m3, t17, p.jxx3 + t24);
+    let t26 = p.l2 * p.m3;
+    let t27 = t26 * p.l2;
+    let t28 = p.m2 + p.m3;
+    let t29 = t2 + t26;
+    let t30 = mul_add(p.m2, t9, p.jzz2 + t27);
+    let t31 = mul_add(-t26, p.cz3, mul_add(-t2, p.cz2, p.jxz2));
+    let t32 = mul_add(-p.m2, t8, -t27 - p.jyy2);
+    let t33 = mul_add(p.m2, t7, p.jxx2 + t32);
+    let t34 = mul_add(p.m1, t1, p.jyy1 - t32 - t24);
     let t35 = 2.0 * p.l2;
-    let t36 = t31 + t22;
-    let t37 = t27 * p.cy3;
+    let t36 = t30 + t20;
+    let t37 = t26 * p.cy3;
     let t38 = 2.0 * t37;
-    let t39 = t27 * p.cx3;
+    let t39 = t26 * p.cx3;
     let t40 = 2.0 * t39;
     let t41 = 9.81 * t3;
-    let t42 = 9.81 * t30;
-    let t43 = 2.0 * t23;
+    let t42 = 9.81 * t29;
+    let t43 = 2.0 * t21;
     let t44 = 0.5 * t34;
     let t45 = 0.5 * t33;
-    let t46 = 0.5 * t31;
-    let t47 = 0.5 * t26;
-    let t48 = 0.5 * t22;
-    let t49 = mul_add(p.l1, t29, p.m1 * t0);
+    let t46 = 0.5 * t30;
+    let t47 = 0.5 * t25;
+    let t48 = 0.5 * t20;
+    let t49 = mul_add(p.l1, t28, p.m1 * t0);
     let t50 = 9.81 * t49;
     let t51 = -p.l2;
     let t52 = -p.l3;
     [
+        t12,
         t13,
-        t14,
-        t26,
-        t23,
-        t24,
         t25,
+        t21,
+        t22,
+        t23,
         t35,
-        t30,
+        t29,
         t3,
         t33,
         t36,
-        t11,
-        t32,
-        t12,
-        t34,
-        t22,
+        t10,
         t31,
+        t11,
+        t34,
+        t20,
+        t30,
         t38,
         t40,
         t37,
@@ -334,86 +334,87 @@ impl Dynamics<3> for Ddarm {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[2]);
-        let t4 = mul_add(-qd[1], qd[1], -qd[0] * qd[0] * t1 * t1);
-        let t5 = qd[0] * t0 * t3;
-        let t6 = qd[0] * t1 * t2;
-        let t7 = t5 + t6;
-        let t8 = qd[0] * t1 * t3;
-        let t9 = qd[0] * t0 * t2;
-        let t10 = t8 - t9;
-        let t11 = mul_add(t9, qd[0] * t1, t3 * t4);
-        let t12 = p.l2 * t11;
-        let t13 = mul_add(-t2, t4, t5 * qd[0] * t1);
-        let t14 = p.l2 * t13;
-        let t15 = qd[1] + qd[2];
-        let t16 = t8 - t9;
-        let t17 = mul_add(qd[1], t16, qd[2] * t10);
-        let t18 = -t6 - t5;
-        let t19 = mul_add(qd[1], t18, -qd[2] * t7);
-        let t20 = t15 * t15;
-        let t21 = mul_add(-t10, t10, -t20);
-        let t22 = mul_add(-t7, t7, -t20);
-        let t23 = mul_add(t7, t15, -t19);
-        let t24 = mul_add(t10, t15, t17);
-        let t25 = mul_add(t1, prepared[11], t0 * prepared[9]);
-        let t26 = mul_add(qd[0], t25, qd[1] * prepared[12]);
-        let t27 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
-        let t28 = mul_add(t1, prepared[13], t0 * prepared[12]);
-        let t29 = mul_add(qd[0], t28, qd[1] * prepared[16]);
-        let t30 = mul_add(t7, t10 * prepared[1], t21 * prepared[0]);
-        let t31 = mul_add(t22, prepared[1], t7 * t10 * prepared[0]);
-        let t32 = mul_add(t24, prepared[1], t23 * prepared[0]);
-        let t33 = mul_add(t15, prepared[4], mul_add(t10, prepared[3], t7 * prepared[2]));
-        let t34 = mul_add(t15, prepared[5], t7 * prepared[3]);
-        let t35 = mul_add(
-            t15,
-            prepared[15],
-            mul_add(t10, prepared[5], t7 * prepared[4]),
-        );
+        let t4 = t1 * qd[0];
+        let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
+        let t6 = qd[0] * t0 * t3;
+        let t7 = qd[0] * t1 * t2;
+        let t8 = t6 + t7;
+        let t9 = qd[0] * t1 * t3;
+        let t10 = qd[0] * t0 * t2;
+        let t11 = t9 - t10;
+        let t12 = mul_add(t4, t10, t3 * t5);
+        let t13 = p.l2 * t12;
+        let t14 = mul_add(-t2, t5, t4 * t6);
+        let t15 = p.l2 * t14;
+        let t16 = qd[1] + qd[2];
+        let t17 = t9 - t10;
+        let t18 = mul_add(qd[1], t17, qd[2] * t11);
+        let t19 = -t7 - t6;
+        let t20 = mul_add(qd[1], t19, -qd[2] * t8);
+        let t21 = t16 * t16;
+        let t22 = mul_add(-t11, t11, -t21);
+        let t23 = mul_add(-t8, t8, -t21);
+        let t24 = mul_add(t8, t16, -t20);
+        let t25 = mul_add(t11, t16, t18);
+        let t26 = mul_add(t1, prepared[11], t0 * prepared[9]);
+        let t27 = mul_add(qd[0], t26, qd[1] * prepared[12]);
+        let t28 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
+        let t29 = mul_add(t1, prepared[13], t0 * prepared[12]);
+        let t30 = mul_add(qd[0], t29, qd[1] * prepared[16]);
+        let t31 = mul_add(t8, t11 * prepared[1], t22 * prepared[0]);
+        let t32 = mul_add(t23, prepared[1], t8 * t11 * prepared[0]);
+        let t33 = mul_add(t25, prepared[1], t24 * prepared[0]);
+        let t34 = mul_add(t16, prepared[4], mul_add(t11, prepared[3], t8 * prepared[2]));
+        let t35 = mul_add(t16, prepared[5], t8 * prepared[3]);
         let t36 = mul_add(
+            t16,
+            prepared[15],
+            mul_add(t11, prepared[5], t8 * prepared[4]),
+        );
+        let t37 = mul_add(
             qd[0],
             qd[1] * t0 * prepared[17],
             mul_add(
-                -t15,
-                t34,
-                mul_add(t10, t35, mul_add(t19, prepared[3], t17 * prepared[2])),
+                -t16,
+                t35,
+                mul_add(t11, t36, mul_add(t20, prepared[3], t18 * prepared[2])),
             ),
         );
-        let t37 = mul_add(
+        let t38 = mul_add(
             -qd[0],
             qd[1] * t0 * prepared[18],
-            mul_add(-t7, t35, mul_add(t15, t33, t17 * prepared[3])),
+            mul_add(-t8, t36, mul_add(t16, t34, t18 * prepared[3])),
         );
-        let t38 = mul_add(
-            -t12,
+        let t39 = mul_add(
+            -t13,
             prepared[1],
             mul_add(
-                t14,
+                t15,
                 prepared[0],
                 mul_add(
-                    -t10,
-                    t33,
-                    mul_add(t7, t34, mul_add(t19, prepared[5], t17 * prepared[4])),
+                    -t11,
+                    t34,
+                    mul_add(t8, t35, mul_add(t20, prepared[5], t18 * prepared[4])),
                 ),
             ),
         );
-        let t39 = mul_add(t3, t31, t2 * t30);
-        let t40 = mul_add(-t0, prepared[11], t1 * prepared[9]);
-        let t41 = mul_add(qd[1], t40, t1 * t29);
-        let t42 = mul_add(qd[0], t41, mul_add(-t2, t37, mul_add(t3, t36, -qd[1] * t27)));
-        let t43 = mul_add(-t0, t29, qd[1] * t1 * prepared[11]);
-        let t44 = mul_add(
+        let t40 = mul_add(t3, t32, t2 * t31);
+        let t41 = mul_add(-t0, prepared[11], t1 * prepared[9]);
+        let t42 = mul_add(qd[1], t41, t1 * t30);
+        let t43 = mul_add(qd[0], t42, mul_add(-t2, t38, mul_add(t3, t37, -qd[1] * t28)));
+        let t44 = mul_add(-t0, t30, qd[1] * t1 * prepared[11]);
+        let t45 = mul_add(
             qd[0],
-            t43,
-            mul_add(-p.l2, t32, mul_add(t3, t37, mul_add(t2, t36, qd[1] * t26))),
+            t44,
+            mul_add(-p.l2, t33, mul_add(t3, t38, mul_add(t2, t37, qd[1] * t27))),
         );
-        let t45 = mul_add(-t0, prepared[13], t1 * prepared[12]);
-        let t46 = mul_add(qd[1], t45, mul_add(-t1, t26, t0 * t27));
-        let t47 = mul_add(qd[0], t46, mul_add(p.l2, t39, t38));
-        let t48 = mul_add(t1, t44, t0 * t42);
-        out[0] = t48;
-        out[1] = t47;
-        out[2] = t38;
+        let t46 = mul_add(-t0, prepared[13], t1 * prepared[12]);
+        let t47 = mul_add(qd[1], t46, mul_add(-t1, t27, t0 * t28));
+        let t48 = mul_add(qd[0], t47, mul_add(p.l2, t40, t39));
+        let t49 = mul_add(t1, t45, t0 * t43);
+        out[0] = t49;
+        out[1] = t48;
+        out[2] = t39;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
@@ -453,125 +454,130 @@ impl Dynamics<3> for Ddarm {
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[2]);
         let t4 = qd[0] * qd[1] * t0;
-        let t5 = mul_add(-qd[1], qd[1], -qd[0] * qd[0] * t1 * t1);
-        let t6 = mul_add(t1, t2, t0 * t3);
-        let t7 = qd[0] * t6;
-        let t8 = mul_add(-t0, t2, t1 * t3);
-        let t9 = qd[0] * t8;
-        let t10 = qd[1] + qd[2];
-        let t11 = t10 * t10;
-        let t12 = mul_add(-t9, t9, -t11);
-        let t13 = t7 * t9;
-        let t14 = mul_add(-t7, t7, -t11);
-        let t15 = qdd[0] * t1;
-        let t16 = mul_add(qdd[0], t0, qd[0] * qd[1] * t1);
-        let t17 = t15 - t4;
-        let t18 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
-        let t19 = mul_add(2.0, t4, -t15);
-        let t20 = mul_add(p.l2, t5, 9.81 * t0);
-        let t21 = mul_add(p.l2, t18, 9.81 * t1);
-        let t22 = mul_add(t2, t21, t3 * t20);
-        let t23 = mul_add(-t2, t20, t3 * t21);
-        let t24 = qdd[1] + qdd[2];
-        let t25 = mul_add(t2, t17, mul_add(t3, t16, qd[2] * t9));
-        let t26 = mul_add(-t2, t16, mul_add(t3, t17, -qd[2] * t7));
-        let t27 = t13 - t24;
-        let t28 = t13 + t24;
-        let t29 = mul_add(t7, t10, -t26);
-        let t30 = mul_add(t9, t10, t25);
-        let t31 = mul_add(t1, prepared[11], t0 * prepared[9]);
-        let t32 = mul_add(qd[0], t31, qd[1] * prepared[12]);
-        let t33 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
-        let t34 = mul_add(t1, prepared[13], t0 * prepared[12]);
-        let t35 = mul_add(qd[0], t34, qd[1] * prepared[16]);
-        let t36 = mul_add(t10, prepared[4], mul_add(t9, prepared[3], t7 * prepared[2]));
-        let t37 = mul_add(t10, prepared[5], t7 * prepared[3]);
-        let t38 = mul_add(t10, prepared[15], mul_add(t9, prepared[5], t7 * prepared[4]));
-        let t39 = mul_add(t27, prepared[1], t12 * prepared[0]);
-        let t40 = mul_add(t28, prepared[0], t14 * prepared[1]);
-        let t41 = mul_add(t30, prepared[1], t29 * prepared[0]);
-        let t42 = mul_add(
-            t19,
+        let t5 = t1 * qd[0];
+        let t6 = mul_add(-qd[1], qd[1], -t5 * t5);
+        let t7 = mul_add(t1, t2, t0 * t3);
+        let t8 = qd[0] * t7;
+        let t9 = mul_add(-t0, t2, t1 * t3);
+        let t10 = qd[0] * t9;
+        let t11 = qd[1] + qd[2];
+        let t12 = t11 * t11;
+        let t13 = mul_add(-t10, t10, -t12);
+        let t14 = t8 * t10;
+        let t15 = mul_add(-t8, t8, -t12);
+        let t16 = qdd[0] * t1;
+        let t17 = mul_add(qdd[0], t0, t5 * qd[1]);
+        let t18 = t16 - t4;
+        let t19 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
+        let t20 = mul_add(2.0, t4, -t16);
+        let t21 = mul_add(p.l2, t6, 9.81 * t0);
+        let t22 = mul_add(p.l2, t19, 9.81 * t1);
+        let t23 = mul_add(t2, t22, t3 * t21);
+        let t24 = mul_add(-t2, t21, t3 * t22);
+        let t25 = qdd[1] + qdd[2];
+        let t26 = mul_add(t2, t18, mul_add(t3, t17, qd[2] * t10));
+        let t27 = mul_add(-t2, t17, mul_add(t3, t18, -qd[2] * t8));
+        let t28 = t14 - t25;
+        let t29 = t14 + t25;
+        let t30 = mul_add(t8, t11, -t27);
+        let t31 = mul_add(t10, t11, t26);
+        let t32 = mul_add(t1, prepared[11], t0 * prepared[9]);
+        let t33 = mul_add(qd[0], t32, qd[1] * prepared[12]);
+        let t34 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
+        let t35 = mul_add(t1, prepared[13], t0 * prepared[12]);
+        let t36 = mul_add(qd[0], t35, qd[1] * prepared[16]);
+        let t37 = mul_add(t11, prepared[4], mul_add(t10, prepared[3], t8 * prepared[2]));
+        let t38 = mul_add(t11, prepared[5], t8 * prepared[3]);
+        let t39 = mul_add(
+            t11,
+            prepared[15],
+            mul_add(t10, prepared[5], t8 * prepared[4]),
+        );
+        let t40 = mul_add(t28, prepared[1], t13 * prepared[0]);
+        let t41 = mul_add(t29, prepared[0], t15 * prepared[1]);
+        let t42 = mul_add(t31, prepared[1], t30 * prepared[0]);
+        let t43 = mul_add(
+            t20,
             prepared[19],
             mul_add(
-                t24,
+                t25,
                 prepared[4],
                 mul_add(
-                    t26,
+                    t27,
                     prepared[3],
-                    mul_add(t25, prepared[2], mul_add(-t10, t37, t9 * t38)),
+                    mul_add(t26, prepared[2], mul_add(-t11, t38, t10 * t39)),
                 ),
-            ),
-        );
-        let t43 = mul_add(
-            -t19,
-            prepared[20],
-            mul_add(
-                t24,
-                prepared[5],
-                mul_add(t25, prepared[3], mul_add(-t7, t38, t10 * t36)),
             ),
         );
         let t44 = mul_add(
-            -t22,
+            -t20,
+            prepared[20],
+            mul_add(
+                t25,
+                prepared[5],
+                mul_add(t26, prepared[3], mul_add(-t8, t39, t11 * t37)),
+            ),
+        );
+        let t45 = mul_add(
+            -t23,
             prepared[1],
             mul_add(
-                t23,
+                t24,
                 prepared[0],
                 mul_add(
-                    t24,
+                    t25,
                     prepared[15],
                     mul_add(
-                        t26,
+                        t27,
                         prepared[5],
-                        mul_add(t25, prepared[4], mul_add(-t9, t36, t7 * t37)),
+                        mul_add(t26, prepared[4], mul_add(-t10, t37, t8 * t38)),
                     ),
                 ),
             ),
         );
-        let t45 = mul_add(t3, t40, t2 * t39);
-        let t46 = mul_add(
-            -t2,
-            t43,
-            mul_add(
-                t3,
-                t42,
-                mul_add(
-                    qdd[1],
-                    prepared[12],
-                    mul_add(
-                        t17,
-                        prepared[11],
-                        mul_add(t16, prepared[9], mul_add(-qd[1], t33, qd[0] * t1 * t35)),
-                    ),
-                ),
-            ),
-        );
+        let t46 = mul_add(t3, t41, t2 * t40);
         let t47 = mul_add(
-            -p.l2,
-            t41,
+            -t2,
+            t44,
             mul_add(
                 t3,
                 t43,
                 mul_add(
+                    qdd[1],
+                    prepared[12],
+                    mul_add(
+                        t18,
+                        prepared[11],
+                        mul_add(t17, prepared[9], mul_add(-qd[1], t34, t5 * t36)),
+                    ),
+                ),
+            ),
+        );
+        let t48 = mul_add(
+            -p.l2,
+            t42,
+            mul_add(
+                t3,
+                t44,
+                mul_add(
                     t2,
-                    t42,
+                    t43,
                     mul_add(
                         qdd[1],
                         prepared[13],
                         mul_add(
-                            t16,
+                            t17,
                             prepared[11],
-                            mul_add(-qd[0], t0 * t35, qd[1] * t32),
+                            mul_add(-qd[0], t0 * t36, qd[1] * t33),
                         ),
                     ),
                 ),
             ),
         );
-        let t48 = mul_add(-t1, t32, t0 * t33);
-        let t49 = mul_add(
+        let t49 = mul_add(-t1, t33, t0 * t34);
+        let t50 = mul_add(
             qd[0],
-            t48,
+            t49,
             mul_add(
                 t1,
                 prepared[22],
@@ -580,20 +586,20 @@ impl Dynamics<3> for Ddarm {
                     prepared[21],
                     mul_add(
                         p.l2,
-                        t45,
+                        t46,
                         mul_add(
                             qdd[1],
                             prepared[16],
-                            mul_add(t17, prepared[13], mul_add(t16, prepared[12], t44)),
+                            mul_add(t18, prepared[13], mul_add(t17, prepared[12], t45)),
                         ),
                     ),
                 ),
             ),
         );
-        let t50 = mul_add(t1, t47, mul_add(t0, t46, qdd[0] * prepared[14]));
-        out[0] = t50;
-        out[1] = t49;
-        out[2] = t44;
+        let t51 = mul_add(t1, t48, mul_add(t0, t47, qdd[0] * prepared[14]));
+        out[0] = t51;
+        out[1] = t50;
+        out[2] = t45;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
@@ -672,48 +678,49 @@ impl MassMatrixDot<3> for Ddarm {
         let t15 = t8 * t3;
         let t16 = mul_add(t4, prepared[6], mul_add(t2, t10, t13));
         let t17 = t12 - t13 + prepared[9];
-        let t18 = mul_add(-p.l2, t5, t14 + t15 + prepared[11]);
-        let t19 = prepared[12] + t9;
-        let t20 = prepared[13] + t11;
-        let t21 = t0 * t18;
-        let t22 = mul_add(t1, t17, -t21);
-        let t23 = t1 * t18;
-        let t24 = mul_add(-t0, t16, t23);
-        let t25 = mul_add(-t0, t20, t1 * t19);
-        let t26 = mul_add(t0, t17, t23);
-        let t27 = mul_add(t1, t16, t21);
-        let t28 = -t5;
-        let t29 = t1 * t9;
-        let t30 = mul_add(-t0, t11, t29);
-        let t31 = t22 - t27;
-        let t32 = t24 + t26;
-        let t33 = mul_add(t1, t32, t0 * t31);
-        let t34 = -t10;
-        let t35 = t6 * t2;
-        let t36 = prepared[6] * t28;
-        let t37 = mul_add(t3, t10, t14 + t15 - t35 + t36);
-        let t38 = mul_add(t3, t34, t35 - t14 - t15);
-        let t39 = mul_add(-t3, prepared[23], t34);
-        let t40 = mul_add(t2, t39, mul_add(-p.l2, t4, t12));
-        let t41 = mul_add(t0, t38, t1 * t40);
-        let t42 = mul_add(t1, t37, t0 * t40);
-        let t43 = mul_add(t1, t42, t0 * t41);
-        let t44 = -t11;
-        let t45 = mul_add(t0, t44, t29);
-        let t46 = mul_add(qd[2], t43, qd[1] * t33);
-        let t47 = qd[2] * t45;
-        let t48 = mul_add(qd[1], t25, t47);
-        let t49 = mul_add(qd[1], t30, t47);
-        let t50 = t36 * qd[2];
-        let t51 = p.l2 * qd[2] * t28;
-        out[(0, 0)] = t46;
-        out[(1, 0)] = t48;
-        out[(0, 1)] = t48;
-        out[(1, 1)] = t50;
-        out[(2, 0)] = t49;
-        out[(0, 2)] = t49;
-        out[(2, 1)] = t51;
-        out[(1, 2)] = t51;
+        let t18 = t14 + t15;
+        let t19 = mul_add(-p.l2, t5, prepared[11] + t18);
+        let t20 = prepared[12] + t9;
+        let t21 = prepared[13] + t11;
+        let t22 = t0 * t19;
+        let t23 = mul_add(t1, t17, -t22);
+        let t24 = t1 * t19;
+        let t25 = mul_add(-t0, t16, t24);
+        let t26 = mul_add(-t0, t21, t1 * t20);
+        let t27 = mul_add(t0, t17, t24);
+        let t28 = mul_add(t1, t16, t22);
+        let t29 = -t5;
+        let t30 = t1 * t9;
+        let t31 = mul_add(-t0, t11, t30);
+        let t32 = t23 - t28;
+        let t33 = t25 + t27;
+        let t34 = mul_add(t1, t33, t0 * t32);
+        let t35 = -t10;
+        let t36 = t6 * t2;
+        let t37 = prepared[6] * t29;
+        let t38 = mul_add(t3, t10, t37 - t36 + t18);
+        let t39 = mul_add(t3, t35, t36 - t14 - t15);
+        let t40 = mul_add(-t3, prepared[23], t35);
+        let t41 = mul_add(t2, t40, mul_add(-p.l2, t4, t12));
+        let t42 = mul_add(t0, t39, t1 * t41);
+        let t43 = mul_add(t1, t38, t0 * t41);
+        let t44 = mul_add(t1, t43, t0 * t42);
+        let t45 = -t11;
+        let t46 = mul_add(t0, t45, t30);
+        let t47 = mul_add(qd[2], t44, qd[1] * t34);
+        let t48 = qd[2] * t46;
+        let t49 = mul_add(qd[1], t26, t48);
+        let t50 = mul_add(qd[1], t31, t48);
+        let t51 = t37 * qd[2];
+        let t52 = p.l2 * qd[2] * t29;
+        out[(0, 0)] = t47;
+        out[(1, 0)] = t49;
+        out[(0, 1)] = t49;
+        out[(1, 1)] = t51;
+        out[(2, 0)] = t50;
+        out[(0, 2)] = t50;
+        out[(2, 1)] = t52;
+        out[(1, 2)] = t52;
         out[(2, 2)] = 0.0;
     }
 }
@@ -743,68 +750,66 @@ impl CoriolisMatrix<3> for Ddarm {
         let t15 = t8 * t3;
         let t16 = mul_add(t4, prepared[6], mul_add(t2, t10, t13));
         let t17 = t12 - t13 + prepared[9];
-        let t18 = mul_add(-p.l2, t5, t14 + t15 + prepared[11]);
-        let t19 = prepared[12] + t9;
-        let t20 = prepared[13] + t11;
-        let t21 = t0 * t18;
-        let t22 = mul_add(t1, t17, -t21);
-        let t23 = t1 * t18;
-        let t24 = mul_add(-t0, t16, t23);
-        let t25 = mul_add(-t0, t20, t1 * t19);
-        let t26 = mul_add(t0, t17, t23);
-        let t27 = mul_add(t1, t16, t21);
-        let t28 = -t5;
-        let t29 = t1 * t9;
-        let t30 = t0 * t11;
-        let t31 = t29 - t30;
-        let t32 = t22 - t27;
-        let t33 = t24 + t26;
-        let t34 = mul_add(t1, t33, t0 * t32);
-        let t35 = -t10;
-        let t36 = t6 * t2;
-        let t37 = prepared[6] * t28;
-        let t38 = mul_add(t3, t10, t14 + t15 - t36 + t37);
-        let t39 = mul_add(t3, t35, t36 - t14 - t15);
-        let t40 = mul_add(-t3, prepared[23], t35);
-        let t41 = mul_add(t2, t40, mul_add(-p.l2, t4, t12));
-        let t42 = mul_add(t0, t39, t1 * t41);
-        let t43 = mul_add(t1, t38, t0 * t41);
-        let t44 = mul_add(t1, t43, t0 * t42);
-        let t45 = -t11;
-        let t46 = t0 * t45;
-        let t47 = t29 + t46;
-        let t48 = mul_add(qd[2], t44, qd[1] * t34);
-        let t49 = qd[2] * t47;
-        let t50 = qd[1] * t31;
-        let t51 = p.l2 * qd[2] * t28;
-        let t52 = 0.5 * t48;
-        let t53 = qd[0] * t34;
-        let t54 = qd[2] * t31;
-        let t55 = mul_add(2.0, qd[1] * t25, t49 + t53 + t54);
-        let t56 = t49 - t53 - t54;
+        let t18 = t14 + t15;
+        let t19 = mul_add(-p.l2, t5, prepared[11] + t18);
+        let t20 = prepared[12] + t9;
+        let t21 = prepared[13] + t11;
+        let t22 = t0 * t19;
+        let t23 = mul_add(t1, t17, -t22);
+        let t24 = t1 * t19;
+        let t25 = mul_add(-t0, t16, t24);
+        let t26 = mul_add(-t0, t21, t1 * t20);
+        let t27 = mul_add(t0, t17, t24);
+        let t28 = mul_add(t1, t16, t22);
+        let t29 = -t5;
+        let t30 = t1 * t9;
+        let t31 = t0 * t11;
+        let t32 = t30 - t31;
+        let t33 = t23 - t28;
+        let t34 = t25 + t27;
+        let t35 = mul_add(t1, t34, t0 * t33);
+        let t36 = -t10;
+        let t37 = t6 * t2;
+        let t38 = prepared[6] * t29;
+        let t39 = mul_add(t3, t10, t38 - t37 + t18);
+        let t40 = mul_add(t3, t36, t37 - t14 - t15);
+        let t41 = mul_add(-t3, prepared[23], t36);
+        let t42 = mul_add(t2, t41, mul_add(-p.l2, t4, t12));
+        let t43 = mul_add(t0, t40, t1 * t42);
+        let t44 = mul_add(t1, t39, t0 * t42);
+        let t45 = mul_add(t1, t44, t0 * t43);
+        let t46 = -t11;
+        let t47 = t0 * t46;
+        let t48 = t30 + t47;
+        let t49 = mul_add(qd[2], t45, qd[1] * t35);
+        let t50 = qd[2] * t48;
+        let t51 = qd[1] * t32;
+        let t52 = p.l2 * qd[2] * t29;
+        let t53 = 0.5 * t49;
+        let t54 = mul_add(qd[2], t32, qd[0] * t35);
+        let t55 = mul_add(2.0, qd[1] * t26, t50 + t54);
+        let t56 = t50 - t54;
         let t57 = 0.5 * t55;
         let t58 = 0.5 * t56;
-        let t59 = qd[0] * t44;
-        let t60 = qd[1] * t47;
-        let t61 = mul_add(2.0, t49, t50 + t59 + t60);
-        let t62 = t50 - t59 - t60;
+        let t59 = mul_add(qd[1], t48, qd[0] * t45);
+        let t60 = mul_add(2.0, t50, t51 + t59);
+        let t61 = t51 - t59;
+        let t62 = 0.5 * t60;
         let t63 = 0.5 * t61;
-        let t64 = 0.5 * t62;
-        let t65 = t30 + t46;
-        let t66 = qd[0] * t65;
-        let t67 = t37 * qd[1];
-        let t68 = mul_add(2.0, t51, t66 + t67);
-        let t69 = -t66 - t67;
-        let t70 = 0.5 * t68;
-        let t71 = 0.5 * t69;
-        out[(0, 0)] = t52;
+        let t64 = t31 + t47;
+        let t65 = mul_add(t38, qd[1], qd[0] * t64);
+        let t66 = mul_add(2.0, t52, t65);
+        let t67 = -t65;
+        let t68 = 0.5 * t66;
+        let t69 = 0.5 * t67;
+        out[(0, 0)] = t53;
         out[(0, 1)] = t57;
-        out[(0, 2)] = t63;
+        out[(0, 2)] = t62;
         out[(1, 0)] = t58;
-        out[(1, 1)] = t51;
-        out[(1, 2)] = t70;
-        out[(2, 0)] = t64;
-        out[(2, 1)] = t71;
+        out[(1, 1)] = t52;
+        out[(1, 2)] = t68;
+        out[(2, 0)] = t63;
+        out[(2, 1)] = t69;
         out[(2, 2)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -843,88 +848,86 @@ impl CoriolisMatrix<3> for Ddarm {
         let t24 = prepared[8] + t9;
         let t25 = t16 - t17 + prepared[9];
         let t26 = t21 + prepared[10];
-        let t27 = mul_add(-p.l2, t9, t18 + t19 + prepared[11]);
-        let t28 = prepared[12] + t13;
-        let t29 = prepared[13] + t15;
-        let t30 = t0 * t27;
-        let t31 = mul_add(t1, t25, -t30);
-        let t32 = t1 * t27;
-        let t33 = mul_add(-t0, t22, t32);
-        let t34 = mul_add(-t0, t29, t1 * t28);
-        let t35 = mul_add(t0, t25, t32);
-        let t36 = mul_add(t1, t22, t30);
-        let t37 = mul_add(t1, t29, t0 * t28);
-        let t38 = mul_add(t1, t36, mul_add(t0, t35, prepared[14]));
-        let t39 = -t9;
-        let t40 = t20 + prepared[15];
-        let t41 = t1 * t13;
-        let t42 = t0 * t15;
-        let t43 = t41 - t42;
-        let t44 = mul_add(t1, t15, t0 * t13);
-        let t45 = mul_add(-t5, prepared[1], t7 * prepared[0]);
-        let t46 = mul_add(-t0, t24, t1 * t23);
-        let t47 = 9.81 * t46;
-        let t48 = t31 - t36;
-        let t49 = t33 + t35;
-        let t50 = mul_add(t1, t49, t0 * t48);
-        let t51 = -t14;
-        let t52 = t10 * t2;
-        let t53 = prepared[6] * t39;
-        let t54 = mul_add(t3, t14, t18 + t19 - t52 + t53);
-        let t55 = mul_add(t3, t51, t52 - t18 - t19);
-        let t56 = mul_add(-t3, prepared[23], t51);
-        let t57 = mul_add(t2, t56, t16 - t20);
-        let t58 = mul_add(t0, t55, t1 * t57);
-        let t59 = mul_add(t1, t54, t0 * t57);
-        let t60 = mul_add(t1, t59, t0 * t58);
-        let t61 = -t15;
-        let t62 = t0 * t61;
-        let t63 = t41 + t62;
-        let t64 = mul_add(qd[2], t60, qd[1] * t50);
-        let t65 = qd[2] * t63;
-        let t66 = qd[1] * t43;
-        let t67 = p.l2 * qd[2] * t39;
-        let t68 = 0.5 * t64;
-        let t69 = qd[0] * t50;
-        let t70 = qd[2] * t43;
-        let t71 = mul_add(2.0, qd[1] * t34, t65 + t69 + t70);
-        let t72 = t65 - t69 - t70;
+        let t27 = t18 + t19;
+        let t28 = mul_add(-p.l2, t9, prepared[11] + t27);
+        let t29 = prepared[12] + t13;
+        let t30 = prepared[13] + t15;
+        let t31 = t0 * t28;
+        let t32 = mul_add(t1, t25, -t31);
+        let t33 = t1 * t28;
+        let t34 = mul_add(-t0, t22, t33);
+        let t35 = mul_add(-t0, t30, t1 * t29);
+        let t36 = mul_add(t0, t25, t33);
+        let t37 = mul_add(t1, t22, t31);
+        let t38 = mul_add(t1, t30, t0 * t29);
+        let t39 = mul_add(t1, t37, mul_add(t0, t36, prepared[14]));
+        let t40 = -t9;
+        let t41 = t20 + prepared[15];
+        let t42 = t1 * t13;
+        let t43 = t0 * t15;
+        let t44 = t42 - t43;
+        let t45 = mul_add(t1, t15, t0 * t13);
+        let t46 = mul_add(-t5, prepared[1], t7 * prepared[0]);
+        let t47 = mul_add(-t0, t24, t1 * t23);
+        let t48 = 9.81 * t47;
+        let t49 = t32 - t37;
+        let t50 = t34 + t36;
+        let t51 = mul_add(t1, t50, t0 * t49);
+        let t52 = -t14;
+        let t53 = t10 * t2;
+        let t54 = prepared[6] * t40;
+        let t55 = mul_add(t3, t14, t54 - t53 + t27);
+        let t56 = mul_add(t3, t52, t53 - t18 - t19);
+        let t57 = mul_add(-t3, prepared[23], t52);
+        let t58 = mul_add(t2, t57, t16 - t20);
+        let t59 = mul_add(t0, t56, t1 * t58);
+        let t60 = mul_add(t1, t55, t0 * t58);
+        let t61 = mul_add(t1, t60, t0 * t59);
+        let t62 = -t15;
+        let t63 = t0 * t62;
+        let t64 = t42 + t63;
+        let t65 = mul_add(qd[2], t61, qd[1] * t51);
+        let t66 = qd[2] * t64;
+        let t67 = qd[1] * t44;
+        let t68 = p.l2 * qd[2] * t40;
+        let t69 = 0.5 * t65;
+        let t70 = mul_add(qd[2], t44, qd[0] * t51);
+        let t71 = mul_add(2.0, qd[1] * t35, t66 + t70);
+        let t72 = t66 - t70;
         let t73 = 0.5 * t71;
         let t74 = 0.5 * t72;
-        let t75 = qd[0] * t60;
-        let t76 = qd[1] * t63;
-        let t77 = mul_add(2.0, t65, t66 + t75 + t76);
-        let t78 = t66 - t75 - t76;
+        let t75 = mul_add(qd[1], t64, qd[0] * t61);
+        let t76 = mul_add(2.0, t66, t67 + t75);
+        let t77 = t67 - t75;
+        let t78 = 0.5 * t76;
         let t79 = 0.5 * t77;
-        let t80 = 0.5 * t78;
-        let t81 = t42 + t62;
-        let t82 = qd[0] * t81;
-        let t83 = t53 * qd[1];
-        let t84 = mul_add(2.0, t67, t82 + t83);
-        let t85 = -t82 - t83;
-        let t86 = 0.5 * t84;
-        let t87 = 0.5 * t85;
-        m[(0, 0)] = t38;
-        m[(1, 0)] = t37;
-        m[(0, 1)] = t37;
+        let t80 = t43 + t63;
+        let t81 = mul_add(t54, qd[1], qd[0] * t80);
+        let t82 = mul_add(2.0, t68, t81);
+        let t83 = -t81;
+        let t84 = 0.5 * t82;
+        let t85 = 0.5 * t83;
+        m[(0, 0)] = t39;
+        m[(1, 0)] = t38;
+        m[(0, 1)] = t38;
         m[(1, 1)] = t26;
-        m[(2, 0)] = t44;
-        m[(0, 2)] = t44;
-        m[(2, 1)] = t40;
-        m[(1, 2)] = t40;
+        m[(2, 0)] = t45;
+        m[(0, 2)] = t45;
+        m[(2, 1)] = t41;
+        m[(1, 2)] = t41;
         m[(2, 2)] = prepared[15];
-        c[(0, 0)] = t68;
+        c[(0, 0)] = t69;
         c[(0, 1)] = t73;
-        c[(0, 2)] = t79;
+        c[(0, 2)] = t78;
         c[(1, 0)] = t74;
-        c[(1, 1)] = t67;
-        c[(1, 2)] = t86;
-        c[(2, 0)] = t80;
-        c[(2, 1)] = t87;
+        c[(1, 1)] = t68;
+        c[(1, 2)] = t84;
+        c[(2, 0)] = t79;
+        c[(2, 1)] = t85;
         c[(2, 2)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t47;
-        gravity[2] = t45;
+        gravity[1] = t48;
+        gravity[2] = t46;
     }
 }
 impl Factorizations<3> for Ddarm {
@@ -1153,9 +1156,9 @@ impl Factorizations<3> for Ddarm {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
-        let t4 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 2)] * t0, mdot[(2, 0)]);
+        let t4 = mul_add(-t1, phi[(0, 2)], mdot[(2, 0)]);
         let t5 = t0 * t4;
         let t6 = mul_add(-t3, phi[(0, 1)], 0.5 * mdot[(1, 1)]);
         let t7 = 1.0 / phi[(1, 1)];

@@ -100,7 +100,7 @@ fn prepare(p: &FourBarParams) -> [f64; 23] {
     let t18 = 4.905 * p.c * p.m4;
     let t19 = 9.81 * p.m3;
     let t20 = 4.905 * p.b * p.m3;
-    let t21 = mul_add(9.81, p.a * p.m3, 4.905 * t16);
+    let t21 = mul_add(9.81, p.a * p.m3, t17);
     let t22 = -p.c;
     let t23 = p.b * p.c;
     let t24 = p.a * p.c;

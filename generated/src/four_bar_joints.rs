@@ -79,54 +79,53 @@ impl Default for FourBarJoints {
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
 fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
-    let t0 = p.a * p.a * p.m2;
-    let t1 = p.b * p.b;
-    let t2 = t1 * p.m3;
-    let t3 = 0.5 * p.b * p.m3;
-    let t4 = 0.3333333333333333 * t2;
-    let t5 = p.c * p.c;
-    let t6 = 0.3333333333333333 * t5 * p.m4;
-    let t7 = p.a * p.m3;
-    let t8 = t7 * p.a;
-    let t9 = mul_add(0.5, p.a * p.m2, t7);
-    let t10 = t0 + t2;
-    let t11 = mul_add(0.3333333333333333, t10, t8);
-    let t12 = mul_add(0.3333333333333333, t0, t8);
-    let t13 = t7 * p.b;
-    let t14 = 0.5 * t13;
-    let t15 = 4.905 * p.c * p.m4;
-    let t16 = 4.905 * p.b * p.m3;
-    let t17 = -0.5 * t13;
-    let t18 = 9.81 * t9;
-    let t19 = -t13;
-    let t20 = 0.5 * t12;
-    let t21 = 0.16666666666666666 * t5 * p.m4;
-    let t22 = 0.16666666666666666 * t2;
-    let t23 = -p.a;
-    let t24 = -p.c;
-    let t25 = p.b * p.c;
+    let t0 = p.b * p.b;
+    let t1 = t0 * p.m3;
+    let t2 = 0.5 * p.b * p.m3;
+    let t3 = 0.3333333333333333 * t1;
+    let t4 = p.c * p.c;
+    let t5 = 0.3333333333333333 * t4 * p.m4;
+    let t6 = p.a * p.m3;
+    let t7 = mul_add(0.5, p.a * p.m2, t6);
+    let t8 = mul_add(0.3333333333333333, p.a * p.m2, t6);
+    let t9 = p.a * t8;
+    let t10 = t3 + t9;
+    let t11 = t9;
+    let t12 = t6 * p.b;
+    let t13 = 0.5 * t12;
+    let t14 = 4.905 * p.c * p.m4;
+    let t15 = 4.905 * p.b * p.m3;
+    let t16 = -0.5 * t12;
+    let t17 = 9.81 * t7;
+    let t18 = -t12;
+    let t19 = 0.5 * t11;
+    let t20 = 0.16666666666666666 * t4 * p.m4;
+    let t21 = 0.16666666666666666 * t1;
+    let t22 = -p.a;
+    let t23 = -p.c;
+    let t24 = p.b * p.c;
     [
+        t12,
+        t2,
+        t7,
+        t10,
         t13,
         t3,
-        t9,
-        t11,
         t14,
-        t4,
         t15,
-        t16,
-        t12,
-        t6,
-        t18,
-        t19,
+        t11,
+        t5,
         t17,
+        t18,
+        t16,
+        t19,
         t20,
         t21,
         t22,
         t23,
         t24,
-        t25,
-        t1,
-        t5,
+        t0,
+        t4,
     ]
 }
 impl Mechanism<3> for FourBarJoints {
@@ -545,7 +544,7 @@ impl Factorizations<3> for FourBarJoints {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
         let t4 = 1.0 / phi[(1, 1)];
         let t5 = -(t3 * phi[(0, 1)] * t4);

@@ -295,205 +295,205 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t6 = p.c2z * p.c2z;
     let t7 = t5 + t6;
     let t8 = t4 + t6;
-    let t9 = p.m2 * t8;
-    let t10 = t4 + t5;
-    let t11 = mul_add(-t2, p.c2y, p.i2xy);
-    let t12 = mul_add(-t2, p.c2z, p.i2xz);
-    let t13 = mul_add(-t3, p.c2z, p.i2yz);
-    let t14 = p.d3 + p.c3z;
-    let t15 = p.m3 * p.c3x;
-    let t16 = p.m3 * p.c3y;
-    let t17 = p.c3x * p.c3x;
-    let t18 = p.c3y * p.c3y;
-    let t19 = t14 * t14;
-    let t20 = t18 + t19;
-    let t21 = t17 + t19;
-    let t22 = p.m3 * t21;
-    let t23 = t17 + t18;
-    let t24 = p.m4 * p.c4x;
-    let t25 = p.m4 * p.c4y;
-    let t26 = p.m4 * p.c4z;
-    let t27 = p.c4x * p.c4x;
-    let t28 = p.c4y * p.c4y;
-    let t29 = p.c4z * p.c4z;
-    let t30 = t28 + t29;
-    let t31 = t27 + t29;
-    let t32 = p.m4 * t31;
-    let t33 = t27 + t28;
-    let t34 = mul_add(-t24, p.c4z, p.i4xz);
-    let t35 = mul_add(-t25, p.c4z, p.i4yz);
-    let t36 = p.d5 + p.c5z;
-    let t37 = p.m5 * p.c5x;
-    let t38 = p.m5 * p.c5y;
-    let t39 = p.c5x * p.c5x;
-    let t40 = p.c5y * p.c5y;
-    let t41 = t36 * t36;
-    let t42 = t40 + t41;
-    let t43 = t39 + t41;
-    let t44 = p.m5 * t43;
-    let t45 = t39 + t40;
-    let t46 = mul_add(-t37, p.c5y, p.i5xy);
-    let t47 = mul_add(-t37, t36, p.i5xz);
-    let t48 = p.m6 * p.c6x;
-    let t49 = p.m6 * p.c6y;
-    let t50 = p.m6 * p.c6z;
-    let t51 = p.c6x * p.c6x;
-    let t52 = p.c6y * p.c6y;
-    let t53 = p.c6z * p.c6z;
-    let t54 = t52 + t53;
-    let t55 = t51 + t53;
-    let t56 = p.m6 * t55;
-    let t57 = t51 + t52;
-    let t58 = mul_add(-t48, p.c6z, p.i6xz);
-    let t59 = mul_add(-t49, p.c6z, p.i6yz);
-    let t60 = p.m7 * p.c7x;
-    let t61 = p.m7 * p.c7y;
-    let t62 = p.c7x * p.c7x;
-    let t63 = p.c7y * p.c7y;
-    let t64 = p.c7z * p.c7z;
-    let t65 = t63 + t64;
-    let t66 = t62 + t64;
-    let t67 = p.m7 * t66;
-    let t68 = t62 + t63;
-    let t69 = mul_add(p.m7, t68, p.i7zz);
-    let t70 = mul_add(-t60, p.c7y, p.i7xy);
-    let t71 = mul_add(-t60, p.c7z, p.i7xz);
-    let t72 = mul_add(-t61, p.c7z, p.i7yz);
-    let t73 = mul_add(p.m7, t65, p.i7xx - p.i7yy - t67);
+    let t9 = t4 + t5;
+    let t10 = mul_add(-t2, p.c2y, p.i2xy);
+    let t11 = mul_add(-t2, p.c2z, p.i2xz);
+    let t12 = mul_add(-t3, p.c2z, p.i2yz);
+    let t13 = p.d3 + p.c3z;
+    let t14 = p.m3 * p.c3x;
+    let t15 = p.m3 * p.c3y;
+    let t16 = p.c3x * p.c3x;
+    let t17 = p.c3y * p.c3y;
+    let t18 = t13 * t13;
+    let t19 = t17 + t18;
+    let t20 = t16 + t18;
+    let t21 = p.m3 * t20;
+    let t22 = t16 + t17;
+    let t23 = p.m4 * p.c4x;
+    let t24 = p.m4 * p.c4y;
+    let t25 = p.m4 * p.c4z;
+    let t26 = p.c4x * p.c4x;
+    let t27 = p.c4y * p.c4y;
+    let t28 = p.c4z * p.c4z;
+    let t29 = t27 + t28;
+    let t30 = t26 + t28;
+    let t31 = p.m4 * t30;
+    let t32 = t26 + t27;
+    let t33 = mul_add(-t23, p.c4z, p.i4xz);
+    let t34 = mul_add(-t24, p.c4z, p.i4yz);
+    let t35 = p.d5 + p.c5z;
+    let t36 = p.m5 * p.c5x;
+    let t37 = p.m5 * p.c5y;
+    let t38 = p.c5x * p.c5x;
+    let t39 = p.c5y * p.c5y;
+    let t40 = t35 * t35;
+    let t41 = t39 + t40;
+    let t42 = t38 + t40;
+    let t43 = p.m5 * t42;
+    let t44 = t38 + t39;
+    let t45 = mul_add(-t36, p.c5y, p.i5xy);
+    let t46 = mul_add(-t36, t35, p.i5xz);
+    let t47 = p.m6 * p.c6x;
+    let t48 = p.m6 * p.c6y;
+    let t49 = p.m6 * p.c6z;
+    let t50 = p.c6x * p.c6x;
+    let t51 = p.c6y * p.c6y;
+    let t52 = p.c6z * p.c6z;
+    let t53 = t51 + t52;
+    let t54 = t50 + t52;
+    let t55 = p.m6 * t54;
+    let t56 = t50 + t51;
+    let t57 = mul_add(-t47, p.c6z, p.i6xz);
+    let t58 = mul_add(-t48, p.c6z, p.i6yz);
+    let t59 = p.m7 * p.c7x;
+    let t60 = p.m7 * p.c7y;
+    let t61 = p.c7x * p.c7x;
+    let t62 = p.c7y * p.c7y;
+    let t63 = p.c7z * p.c7z;
+    let t64 = t62 + t63;
+    let t65 = t61 + t63;
+    let t66 = p.m7 * t65;
+    let t67 = t61 + t62;
+    let t68 = mul_add(p.m7, t67, p.i7zz);
+    let t69 = mul_add(-t59, p.c7y, p.i7xy);
+    let t70 = mul_add(-t59, p.c7z, p.i7xz);
+    let t71 = mul_add(-t60, p.c7z, p.i7yz);
+    let t72 = -t66 - p.i7yy;
+    let t73 = mul_add(p.m7, t64, p.i7xx + t72);
     let t74 = p.a7 * p.m7;
     let t75 = t74 * p.a7;
     let t76 = p.m6 + p.m7;
-    let t77 = t48 + t74;
-    let t78 = mul_add(-p.m7, p.c7z, t49);
-    let t79 = mul_add(p.m6, t57, p.i6zz + p.i7yy + t67 + t75);
-    let t80 = mul_add(t74, p.c7z, mul_add(-t48, p.c6y, p.i6xy));
-    let t81 = mul_add(p.m6, t54, p.i6xx - p.i6yy + p.i7yy - t56 + t67 - t75);
-    let t82 = p.d5 * t76;
-    let t83 = t82 * p.d5;
-    let t84 = p.m5 + t76;
-    let t85 = t38 - t50;
-    let t86 = mul_add(p.m5, t36, t82);
-    let t87 = mul_add(p.m5, t45, p.i5zz + p.i6yy + t56 + t75);
-    let t88 = mul_add(t50, p.d5, mul_add(-t38, t36, p.i5yz));
-    let t89 = mul_add(p.m5, t42, p.i5xx - p.i5yy + p.i6yy - t44 + t56 + t75);
-    let t90 = p.a5 * t84;
-    let t91 = t90 * p.a5;
-    let t92 = p.m4 + t84;
-    let t93 = t24 + t90;
-    let t94 = t25 + t86;
-    let t95 = mul_add(p.m4, t33, p.i4zz + p.i5yy + t44 + t83 + t91);
-    let t96 = mul_add(-p.a5, t86, mul_add(-t24, p.c4y, p.i4xy));
-    let t97 = mul_add(p.m4, t30, p.i4xx - p.i4yy + p.i5yy - t32 + t44 + t83 - t91);
-    let t98 = p.d3 * t92;
-    let t99 = p.a4 * p.a4;
-    let t100 = p.d3 * p.d3;
-    let t101 = t99 + t100;
-    let t102 = t92 * t101;
-    let t103 = mul_add(p.a4, t92, t15);
-    let t104 = t16 - t26;
-    let t105 = mul_add(p.m3, t14, t98);
-    let t106 = mul_add(t99, t92, mul_add(p.m3, t23, p.i3zz + p.i4yy + t32 + t91));
-    let t107 = mul_add(t26, p.a4, mul_add(-t15, p.c3y, p.i3xy));
-    let t108 = mul_add(-t98, p.a4, mul_add(-t15, t14, p.i3xz));
-    let t109 = mul_add(t26, p.d3, mul_add(-t16, t14, p.i3yz));
-    let t110 = mul_add(
-        t100,
-        t92,
-        mul_add(p.m3, t20, p.i3xx - p.i3yy + p.i4yy - t22 + t32 + t91 - t102),
+    let t77 = t47 + t74;
+    let t78 = mul_add(-p.m7, p.c7z, t48);
+    let t79 = mul_add(p.m6, t56, p.i6zz + t75 - t72);
+    let t80 = mul_add(t74, p.c7z, mul_add(-t47, p.c6y, p.i6xy));
+    let t81 = -t55 - t75 - p.i6yy;
+    let t82 = mul_add(p.m6, t53, p.i6xx + p.i7yy + t66 + t81);
+    let t83 = p.d5 * t76;
+    let t84 = t83 * p.d5;
+    let t85 = p.m5 + t76;
+    let t86 = t37 - t49;
+    let t87 = mul_add(p.m5, t35, t83);
+    let t88 = mul_add(p.m5, t44, p.i5zz - t81);
+    let t89 = mul_add(t49, p.d5, mul_add(-t37, t35, p.i5yz));
+    let t90 = -t43 - p.i5yy;
+    let t91 = mul_add(p.m5, t41, p.i5xx + p.i6yy + t55 + t75 + t90);
+    let t92 = p.a5 * t85;
+    let t93 = t92 * p.a5;
+    let t94 = p.m4 + t85;
+    let t95 = t23 + t92;
+    let t96 = t24 + t87;
+    let t97 = mul_add(p.m4, t32, p.i4zz + t84 + t93 - t90);
+    let t98 = mul_add(-p.a5, t87, mul_add(-t23, p.c4y, p.i4xy));
+    let t99 = -t31 - t93 - p.i4yy;
+    let t100 = mul_add(p.m4, t29, p.i4xx + p.i5yy + t43 + t84 + t99);
+    let t101 = p.d3 * t94;
+    let t102 = p.a4 * p.a4;
+    let t103 = p.d3 * p.d3;
+    let t104 = t102 + t103;
+    let t105 = t94 * t104;
+    let t106 = mul_add(p.a4, t94, t14);
+    let t107 = t15 - t25;
+    let t108 = mul_add(p.m3, t13, t101);
+    let t109 = mul_add(t102, t94, mul_add(p.m3, t22, p.i3zz - t99));
+    let t110 = mul_add(t25, p.a4, mul_add(-t14, p.c3y, p.i3xy));
+    let t111 = mul_add(-t101, p.a4, mul_add(-t14, t13, p.i3xz));
+    let t112 = mul_add(t25, p.d3, mul_add(-t15, t13, p.i3yz));
+    let t113 = -t21 - t105 - p.i3yy;
+    let t114 = mul_add(
+        t103,
+        t94,
+        mul_add(p.m3, t19, p.i3xx + p.i4yy + t31 + t93 + t113),
     );
-    let t111 = p.m2 + p.m3 + t92;
-    let t112 = t3 - t105;
-    let t113 = mul_add(p.m2, t10, p.i2zz + p.i3yy + t22 + t102);
-    let t114 = mul_add(p.m2, t7, p.i2xx - p.i2yy + p.i3yy - t9 + t22 + t102);
-    let t115 = mul_add(p.m1, t1, p.i1zz + p.i2yy + t9);
-    let t116 = -t78;
-    let t117 = 2.0 * p.a7;
-    let t118 = 2.0 * p.d5;
-    let t119 = 2.0 * p.a5;
-    let t120 = 2.0 * p.a4;
-    let t121 = 2.0 * p.d3;
-    let t122 = t3 - t105;
-    let t123 = -t94;
-    let t124 = -t85;
-    let t125 = -t69;
-    let t126 = 9.81 * t104;
-    let t127 = 9.81 * t103;
-    let t128 = 9.81 * t112;
-    let t129 = 9.81 * t2;
-    let t130 = 2.0 * t70;
-    let t131 = 0.5 * t115;
-    let t132 = 0.5 * t114;
-    let t133 = 0.5 * t113;
-    let t134 = 0.5 * t110;
-    let t135 = 0.5 * t106;
-    let t136 = 0.5 * t97;
-    let t137 = 0.5 * t95;
-    let t138 = 0.5 * t89;
-    let t139 = 0.5 * t87;
-    let t140 = 0.5 * t81;
-    let t141 = 0.5 * t79;
-    let t142 = 0.5 * t73;
-    let t143 = 0.5 * t69;
-    let t144 = mul_add(p.d1, t111, p.m1 * t0);
-    let t145 = 9.81 * t144;
-    let t146 = -p.d3;
+    let t115 = p.m2 + p.m3 + t94;
+    let t116 = t3 - t108;
+    let t117 = mul_add(p.m2, t9, p.i2zz - t113);
+    let t118 = mul_add(-p.m2, t8, -p.i2yy);
+    let t119 = mul_add(p.m2, t7, p.i2xx + p.i3yy + t21 + t105 + t118);
+    let t120 = mul_add(p.m1, t1, p.i1zz - t118);
+    let t121 = -t78;
+    let t122 = 2.0 * p.a7;
+    let t123 = 2.0 * p.d5;
+    let t124 = 2.0 * p.a5;
+    let t125 = 2.0 * p.a4;
+    let t126 = 2.0 * p.d3;
+    let t127 = t3 - t108;
+    let t128 = -t96;
+    let t129 = -t86;
+    let t130 = -t68;
+    let t131 = 9.81 * t107;
+    let t132 = 9.81 * t106;
+    let t133 = 9.81 * t116;
+    let t134 = 9.81 * t2;
+    let t135 = 2.0 * t69;
+    let t136 = 0.5 * t120;
+    let t137 = 0.5 * t119;
+    let t138 = 0.5 * t117;
+    let t139 = 0.5 * t114;
+    let t140 = 0.5 * t109;
+    let t141 = 0.5 * t100;
+    let t142 = 0.5 * t97;
+    let t143 = 0.5 * t91;
+    let t144 = 0.5 * t88;
+    let t145 = 0.5 * t82;
+    let t146 = 0.5 * t79;
+    let t147 = 0.5 * t73;
+    let t148 = 0.5 * t68;
+    let t149 = mul_add(p.d1, t115, p.m1 * t0);
+    let t150 = 9.81 * t149;
+    let t151 = -p.d3;
     [
+        t59,
         t60,
-        t61,
         t73,
+        t69,
         t70,
         t71,
-        t72,
-        t117,
-        t69,
+        t122,
+        t68,
         t77,
-        t81,
+        t82,
         t79,
         t80,
+        t57,
         t58,
-        t59,
         t78,
-        t118,
-        t37,
-        t85,
-        t89,
-        t87,
-        t46,
-        t47,
+        t123,
+        t36,
+        t86,
+        t91,
         t88,
-        t119,
-        t93,
-        t94,
-        t97,
+        t45,
+        t46,
+        t89,
+        t124,
         t95,
         t96,
+        t100,
+        t97,
+        t98,
+        t33,
         t34,
-        t35,
-        t120,
-        t121,
-        t103,
-        t104,
-        t110,
-        t106,
-        t107,
-        t108,
-        t109,
-        t2,
-        t122,
-        t114,
-        t113,
-        t11,
-        t12,
-        t13,
-        t115,
-        t123,
-        t124,
-        t116,
         t125,
         t126,
+        t106,
+        t107,
+        t114,
+        t109,
+        t110,
+        t111,
+        t112,
+        t2,
         t127,
+        t119,
+        t117,
+        t10,
+        t11,
+        t12,
+        t120,
         t128,
         t129,
+        t121,
         t130,
         t131,
         t132,
@@ -508,8 +508,13 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t141,
         t142,
         t143,
+        t144,
         t145,
         t146,
+        t147,
+        t148,
+        t150,
+        t151,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -2298,105 +2303,105 @@ impl MassMatrixDot<7> for Panda {
         let t28 = t11 * prepared[5];
         let t29 = t11 * t20;
         let t30 = t19 * t11;
-        let t31 = t10 * t26;
-        let t32 = t10 * t20;
-        let t33 = t14 * prepared[6];
-        let t34 = t33 + prepared[7];
-        let t35 = prepared[8] + t14;
-        let t36 = t29 - t30 + prepared[9];
-        let t37 = prepared[11] - t24;
-        let t38 = mul_add(-p.a7, t17, mul_add(t21, t11, t32 + prepared[12]));
-        let t39 = prepared[13] - t27 - t28;
-        let t40 = t9 * t35;
+        let t31 = t10 * t20;
+        let t32 = t14 * prepared[6];
+        let t33 = t32 + prepared[7];
+        let t34 = prepared[8] + t14;
+        let t35 = t29 - t30 + prepared[9];
+        let t36 = prepared[11] - t24;
+        let t37 = mul_add(-p.a7, t17, mul_add(t21, t11, t31 + prepared[12]));
+        let t38 = -t27 - t28;
+        let t39 = prepared[13] + t38;
+        let t40 = t9 * t34;
         let t41 = t8 * prepared[14];
         let t42 = t40 - t41;
-        let t43 = t8 * t35;
+        let t43 = t8 * t34;
         let t44 = t9 * prepared[14];
         let t45 = t43 + t44;
-        let t46 = t9 * t36;
-        let t47 = t8 * t37;
+        let t46 = t9 * t35;
+        let t47 = t8 * t36;
         let t48 = t46 - t47;
-        let t49 = t9 * t37;
-        let t50 = t8 * t34;
+        let t49 = t9 * t36;
+        let t50 = t8 * t33;
         let t51 = t49 - t50;
-        let t52 = t9 * t38;
+        let t52 = t9 * t37;
         let t53 = t8 * t39;
         let t54 = t52 - t53;
-        let t55 = t8 * t36;
+        let t55 = t8 * t35;
         let t56 = t49 + t55;
-        let t57 = t9 * t34;
+        let t57 = t9 * t33;
         let t58 = t47 + t57;
-        let t59 = t8 * t38;
+        let t59 = t8 * t37;
         let t60 = t9 * t39;
         let t61 = t9 * t48;
         let t62 = t8 * t51;
-        let t63 = t8 * t56;
-        let t64 = t9 * t58;
-        let t65 = t8 * t48;
-        let t66 = t9 * t51;
-        let t67 = t45 * prepared[15];
-        let t68 = t30 + t31 + t33 + prepared[10] + t67;
-        let t69 = prepared[16] + t42;
-        let t70 = prepared[17] - t17;
-        let t71 = t61 - t62 + t67 + prepared[18];
-        let t72 = prepared[20] - t54;
-        let t73 = mul_add(-p.d5, t42, t65 + t66 + prepared[21]);
-        let t74 = mul_add(p.d5, t17, prepared[22] - t59 - t60);
-        let t75 = t7 * t69;
-        let t76 = t6 * t70;
+        let t63 = t8 * t48;
+        let t64 = t9 * t51;
+        let t65 = t45 * prepared[15];
+        let t66 = mul_add(t10, t26, t30 + t32 + prepared[10]);
+        let t67 = t65 + t66;
+        let t68 = prepared[16] + t42;
+        let t69 = prepared[17] - t17;
+        let t70 = t61 - t62 + t65 + prepared[18];
+        let t71 = prepared[20] - t54;
+        let t72 = mul_add(-p.d5, t42, t63 + t64 + prepared[21]);
+        let t73 = -t59 - t60;
+        let t74 = mul_add(p.d5, t17, prepared[22] + t73);
+        let t75 = t7 * t68;
+        let t76 = t6 * t69;
         let t77 = t75 - t76;
-        let t78 = t6 * t69;
-        let t79 = t7 * t70;
+        let t78 = t6 * t68;
+        let t79 = t7 * t69;
         let t80 = -t78 - t79;
-        let t81 = t7 * t71;
-        let t82 = t6 * t72;
+        let t81 = t7 * t70;
+        let t82 = t6 * t71;
         let t83 = t81 - t82;
-        let t84 = t7 * t72;
-        let t85 = t6 * t68;
+        let t84 = t7 * t71;
+        let t85 = t6 * t67;
         let t86 = t84 - t85;
-        let t87 = t7 * t73;
+        let t87 = t7 * t72;
         let t88 = t6 * t74;
         let t89 = t87 - t88;
-        let t90 = t6 * t71;
+        let t90 = t6 * t70;
         let t91 = -t84 - t90;
-        let t92 = t7 * t68;
+        let t92 = t7 * t67;
         let t93 = -t82 - t92;
-        let t94 = t6 * t73;
+        let t94 = t6 * t72;
         let t95 = t7 * t74;
         let t96 = t7 * t83;
         let t97 = t6 * t86;
-        let t98 = t6 * t91;
-        let t99 = t7 * t93;
-        let t100 = t6 * t83;
-        let t101 = t7 * t86;
-        let t102 = t77 * prepared[23];
-        let t103 = t63 + t64 + prepared[19] + t102;
-        let t104 = prepared[24] + t77;
-        let t105 = prepared[25] + t45;
-        let t106 = t96 - t97 + prepared[26];
-        let t107 = mul_add(-p.a5, t45, prepared[28] + t89);
-        let t108 = mul_add(-p.a5, t80, prepared[29] - t100 - t101);
-        let t109 = prepared[30] - t94 - t95;
-        let t110 = t5 * t104;
-        let t111 = t4 * t105;
+        let t98 = t6 * t83;
+        let t99 = t7 * t86;
+        let t100 = t77 * prepared[23];
+        let t101 = mul_add(t9, t58, mul_add(t8, t56, prepared[19]));
+        let t102 = t100 + t101;
+        let t103 = prepared[24] + t77;
+        let t104 = prepared[25] + t45;
+        let t105 = t96 - t97 + prepared[26];
+        let t106 = mul_add(-p.a5, t45, prepared[28] + t89);
+        let t107 = mul_add(-p.a5, t80, prepared[29] - t98 - t99);
+        let t108 = -t94 - t95;
+        let t109 = prepared[30] + t108;
+        let t110 = t5 * t103;
+        let t111 = t4 * t104;
         let t112 = t110 - t111;
-        let t113 = t4 * t104;
-        let t114 = t5 * t105;
+        let t113 = t4 * t103;
+        let t114 = t5 * t104;
         let t115 = t113 + t114;
-        let t116 = t5 * t106;
-        let t117 = t4 * t107;
+        let t116 = t5 * t105;
+        let t117 = t4 * t106;
         let t118 = t116 - t117;
-        let t119 = t5 * t107;
-        let t120 = t4 * t103;
+        let t119 = t5 * t106;
+        let t120 = t4 * t102;
         let t121 = t119 - t120;
-        let t122 = t5 * t108;
+        let t122 = t5 * t107;
         let t123 = t4 * t109;
         let t124 = t122 - t123;
-        let t125 = t4 * t106;
+        let t125 = t4 * t105;
         let t126 = t119 + t125;
-        let t127 = t5 * t103;
+        let t127 = t5 * t102;
         let t128 = t117 + t127;
-        let t129 = t4 * t108;
+        let t129 = t4 * t107;
         let t130 = t5 * t109;
         let t131 = t129 + t130;
         let t132 = t5 * t118;
@@ -2405,501 +2410,478 @@ impl MassMatrixDot<7> for Panda {
         let t135 = t5 * t121;
         let t136 = t112 * prepared[31];
         let t137 = t115 * prepared[32];
-        let t138 = t102 - t98 - t99 + prepared[27] + t136 + t137;
-        let t139 = t132 - t133 + t137 + prepared[35];
-        let t140 = mul_add(t5, t128, mul_add(t4, t126, t136 + prepared[36]));
-        let t141 = mul_add(p.a4, t80, prepared[37] - t124);
-        let t142 = mul_add(
+        let t138 = mul_add(-t7, t93, mul_add(-t6, t91, t100 + prepared[27]));
+        let t139 = t136 + t137 + t138;
+        let t140 = t132 - t133 + t137 + prepared[35];
+        let t141 = mul_add(t5, t128, mul_add(t4, t126, t136 + prepared[36]));
+        let t142 = mul_add(p.a4, t80, prepared[37] - t124);
+        let t143 = mul_add(
             -p.d3,
             t112,
             mul_add(-p.a4, t115, t134 + t135 + prepared[38]),
         );
-        let t143 = mul_add(p.d3, t80, prepared[39] - t131);
-        let t144 = t3 * t139;
-        let t145 = t2 * t141;
-        let t146 = t144 - t145;
-        let t147 = t3 * t141;
-        let t148 = t2 * t138;
-        let t149 = t147 - t148;
-        let t150 = t3 * t142;
-        let t151 = t2 * t143;
-        let t152 = t150 - t151;
-        let t153 = t2 * t139;
-        let t154 = t147 + t153;
-        let t155 = t3 * t138;
-        let t156 = t145 + t155;
-        let t157 = t2 * t142;
-        let t158 = t3 * t143;
-        let t159 = t3 * t146;
-        let t160 = t2 * t149;
-        let t161 = t2 * t146;
-        let t162 = t3 * t149;
-        let t163 = t159 - t160 + prepared[42];
-        let t164 = prepared[44] - t152;
-        let t165 = t161 + t162 + prepared[45];
-        let t166 = prepared[46] - t157 - t158;
-        let t167 = t0 * t164;
-        let t168 = t1 * t164;
-        let t169 = mul_add(-t0, t163, -t168);
-        let t170 = mul_add(-t1, t140, -t167);
-        let t171 = prepared[48] - t45;
-        let t172 = t5 * t171;
-        let t173 = t172 - t113;
-        let t174 = t4 * t171;
-        let t175 = t110 + t174;
-        let t176 = mul_add(
+        let t144 = mul_add(p.d3, t80, prepared[39] - t131);
+        let t145 = t3 * t140;
+        let t146 = t2 * t142;
+        let t147 = t145 - t146;
+        let t148 = t3 * t142;
+        let t149 = t2 * t139;
+        let t150 = t148 - t149;
+        let t151 = t3 * t143;
+        let t152 = t2 * t144;
+        let t153 = t151 - t152;
+        let t154 = t2 * t140;
+        let t155 = t148 + t154;
+        let t156 = t3 * t139;
+        let t157 = t146 + t156;
+        let t158 = t2 * t143;
+        let t159 = t3 * t144;
+        let t160 = t3 * t147;
+        let t161 = t2 * t150;
+        let t162 = t2 * t147;
+        let t163 = t3 * t150;
+        let t164 = t160 - t161 + prepared[42];
+        let t165 = prepared[44] - t153;
+        let t166 = t162 + t163 + prepared[45];
+        let t167 = prepared[46] - t158 - t159;
+        let t168 = t0 * t165;
+        let t169 = t1 * t165;
+        let t170 = mul_add(-t0, t164, -t169);
+        let t171 = mul_add(-t1, t141, -t168);
+        let t172 = prepared[48] - t45;
+        let t173 = t5 * t172;
+        let t174 = t173 - t113;
+        let t175 = t4 * t172;
+        let t176 = t110 + t175;
+        let t177 = mul_add(-p.a4, t176, mul_add(p.d3, t174, -t138));
+        let t178 = t3 * t124;
+        let t179 = t2 * t177;
+        let t180 = t178 - t179;
+        let t181 = prepared[49] + t17;
+        let t182 = t7 * t181;
+        let t183 = t182 - t78;
+        let t184 = t6 * t181;
+        let t185 = -t75 - t184;
+        let t186 = mul_add(-p.a5, t185, t101);
+        let t187 = t5 * t89;
+        let t188 = t4 * t186;
+        let t189 = t4 * t89;
+        let t190 = t5 * t186;
+        let t191 = mul_add(p.d3, t185, t187 - t188);
+        let t192 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t193 = mul_add(t183, t192, -t108);
+        let t194 = mul_add(-p.a4, t185, t189 + t190);
+        let t195 = t3 * t191;
+        let t196 = t2 * t193;
+        let t197 = t195 - t196;
+        let t198 = t9 * prepared[50];
+        let t199 = t198 - t43;
+        let t200 = t8 * prepared[50];
+        let t201 = t40 + t200;
+        let t202 = mul_add(p.d5, t199, -t66);
+        let t203 = t7 * t54;
+        let t204 = t6 * t202;
+        let t205 = t203 - t204;
+        let t206 = t6 * t54;
+        let t207 = t7 * t202;
+        let t208 = mul_add(p.a5, t6 * t199, -t73);
+        let t209 = t5 * t7 * t199;
+        let t210 = t4 * t201;
+        let t211 = t209 - t210;
+        let t212 = t4 * t7 * t199;
+        let t213 = t5 * t201;
+        let t214 = t212 + t213;
+        let t215 = t5 * t205;
+        let t216 = t4 * t208;
+        let t217 = t4 * t205;
+        let t218 = t5 * t208;
+        let t219 = mul_add(-p.d3, t6 * t199, t215 - t216);
+        let t220 = mul_add(
             -p.a4,
-            t175,
-            mul_add(p.d3, t173, t98 + t99 - t102 - prepared[27]),
+            t214,
+            mul_add(p.d3, t211, mul_add(-p.a5, t201, t206 + t207)),
         );
-        let t177 = t3 * t124;
-        let t178 = t2 * t176;
-        let t179 = t177 - t178;
-        let t180 = prepared[49] + t17;
-        let t181 = t7 * t180;
-        let t182 = t181 - t78;
-        let t183 = t6 * t180;
-        let t184 = -t75 - t183;
-        let t185 = mul_add(-p.a5, t184, t63 + t64 + prepared[19]);
-        let t186 = t5 * t89;
-        let t187 = t4 * t185;
-        let t188 = t4 * t89;
-        let t189 = t5 * t185;
-        let t190 = mul_add(p.d3, t184, t186 - t187);
-        let t191 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t192 = mul_add(t182, t191, t94 + t95);
-        let t193 = mul_add(-p.a4, t184, t188 + t189);
-        let t194 = t3 * t190;
-        let t195 = t2 * t192;
-        let t196 = t194 - t195;
-        let t197 = t9 * prepared[50];
-        let t198 = t197 - t43;
-        let t199 = t8 * prepared[50];
-        let t200 = t40 + t199;
-        let t201 = mul_add(p.d5, t198, -t30 - t31 - t33 - prepared[10]);
-        let t202 = t7 * t54;
-        let t203 = t6 * t201;
-        let t204 = t202 - t203;
-        let t205 = t6 * t54;
-        let t206 = t7 * t201;
-        let t207 = mul_add(p.a5, t6 * t198, t59 + t60);
-        let t208 = t5 * t7 * t198;
-        let t209 = t4 * t200;
-        let t210 = t208 - t209;
-        let t211 = t4 * t7 * t198;
-        let t212 = t5 * t200;
-        let t213 = t211 + t212;
-        let t214 = t5 * t204;
-        let t215 = t4 * t207;
-        let t216 = t4 * t204;
-        let t217 = t5 * t207;
-        let t218 = mul_add(-p.d3, t6 * t198, t214 - t215);
-        let t219 = mul_add(
+        let t221 = mul_add(p.a4, t6 * t199, t217 + t218);
+        let t222 = t3 * t219;
+        let t223 = t2 * t220;
+        let t224 = t222 - t223;
+        let t225 = -t17;
+        let t226 = mul_add(-p.a7, t14, prepared[51]);
+        let t227 = t9 * t24;
+        let t228 = t8 * t226;
+        let t229 = t8 * t24;
+        let t230 = t9 * t226;
+        let t231 = mul_add(p.d5, t14, t227 - t228);
+        let t232 = mul_add(p.d5, t9 * t225, t38);
+        let t233 = t7 * t9 * t225;
+        let t234 = t6 * t14;
+        let t235 = t233 + t234;
+        let t236 = t7 * t14;
+        let t237 = t6 * t9 * t225;
+        let t238 = t236 - t237;
+        let t239 = t7 * t231;
+        let t240 = t6 * t232;
+        let t241 = t239 - t240;
+        let t242 = t6 * t231;
+        let t243 = t7 * t232;
+        let t244 = mul_add(-p.a5, t238, t229 + t230);
+        let t245 = t5 * t235;
+        let t246 = t4 * t8 * t225;
+        let t247 = t245 - t246;
+        let t248 = t4 * t235;
+        let t249 = t5 * t8 * t225;
+        let t250 = t248 + t249;
+        let t251 = t5 * t241;
+        let t252 = t4 * t244;
+        let t253 = t4 * t241;
+        let t254 = t5 * t244;
+        let t255 = mul_add(p.d3, t238, t251 - t252);
+        let t256 = mul_add(
             -p.a4,
-            t213,
-            mul_add(p.d3, t210, mul_add(-p.a5, t200, t205 + t206)),
+            t250,
+            mul_add(p.d3, t247, mul_add(-p.a5, t8 * t225, t242 + t243)),
         );
-        let t220 = mul_add(p.a4, t6 * t198, t216 + t217);
-        let t221 = t3 * t218;
-        let t222 = t2 * t219;
-        let t223 = t221 - t222;
-        let t224 = -t17;
-        let t225 = mul_add(-p.a7, t14, prepared[51]);
-        let t226 = t9 * t24;
-        let t227 = t8 * t225;
-        let t228 = t8 * t24;
-        let t229 = t9 * t225;
-        let t230 = mul_add(p.d5, t14, t226 - t227);
-        let t231 = mul_add(p.d5, t9 * t224, -t27 - t28);
-        let t232 = t7 * t9 * t224;
-        let t233 = t6 * t14;
-        let t234 = t232 + t233;
-        let t235 = t7 * t14;
-        let t236 = t6 * t9 * t224;
-        let t237 = t235 - t236;
-        let t238 = t7 * t230;
-        let t239 = t6 * t231;
-        let t240 = t238 - t239;
-        let t241 = t6 * t230;
-        let t242 = t7 * t231;
-        let t243 = mul_add(-p.a5, t237, t228 + t229);
-        let t244 = t5 * t234;
-        let t245 = t4 * t8 * t224;
-        let t246 = t244 - t245;
-        let t247 = t4 * t234;
-        let t248 = t5 * t8 * t224;
-        let t249 = t247 + t248;
-        let t250 = t5 * t240;
-        let t251 = t4 * t243;
-        let t252 = t4 * t240;
-        let t253 = t5 * t243;
-        let t254 = mul_add(p.d3, t237, t250 - t251);
-        let t255 = mul_add(
-            -p.a4,
-            t249,
-            mul_add(p.d3, t246, mul_add(-p.a5, t8 * t224, t241 + t242)),
-        );
-        let t256 = mul_add(-p.a4, t237, t252 + t253);
-        let t257 = t3 * t254;
-        let t258 = t2 * t255;
-        let t259 = t257 - t258;
-        let t260 = -t15 - t16;
-        let t261 = qd[6] * t260;
-        let t262 = t12 - t13;
-        let t263 = qd[6] * t262;
-        let t264 = t21 * qd[6];
-        let t265 = mul_add(-t25, qd[6], -t264);
-        let t266 = t19 * qd[6];
-        let t267 = -t27 - t28;
-        let t268 = qd[6] * t267;
-        let t269 = mul_add(t18, qd[6], -t266);
-        let t270 = t264 * t11;
-        let t271 = t266 * t10;
-        let t272 = qd[6] * t11 * t26;
-        let t273 = t10 * t269;
-        let t274 = mul_add(-t32, qd[6], mul_add(t11, t265, t271 - t270));
-        let t275 = -t268;
+        let t257 = mul_add(-p.a4, t238, t253 + t254);
+        let t258 = t3 * t255;
+        let t259 = t2 * t256;
+        let t260 = t258 - t259;
+        let t261 = -t15 - t16;
+        let t262 = qd[6] * t261;
+        let t263 = t12 - t13;
+        let t264 = qd[6] * t263;
+        let t265 = t21 * qd[6];
+        let t266 = mul_add(-t25, qd[6], -t265);
+        let t267 = t19 * qd[6];
+        let t268 = -t27 - t28;
+        let t269 = qd[6] * t268;
+        let t270 = mul_add(t18, qd[6], -t267);
+        let t271 = t265 * t11;
+        let t272 = t267 * t10;
+        let t273 = t272 - t271;
+        let t274 = mul_add(-t31, qd[6], mul_add(t11, t266, t273));
+        let t275 = -t269;
         let t276 = mul_add(-t10, t11 * prepared[56], t29);
-        let t277 = mul_add(qd[6], t276, mul_add(-p.a7, t263, t10 * t265));
+        let t277 = mul_add(qd[6], t276, mul_add(-p.a7, t264, t10 * t266));
         let t278 = t23 - t22;
         let t279 = qd[6] * t278;
-        let t280 = t9 * t261;
-        let t281 = t43 * qd[5];
-        let t282 = mul_add(-t44, qd[5], t280 - t281);
-        let t283 = t40 * qd[5];
-        let t284 = t8 * t261;
-        let t285 = mul_add(-t41, qd[5], t283 + t284);
-        let t286 = t49 * qd[5];
-        let t287 = t8 * t275;
-        let t288 = mul_add(-t55, qd[5], mul_add(t9, t274, -t286 - t287));
-        let t289 = t9 * t275;
-        let t290 = t47 * qd[5];
-        let t291 = mul_add(-t284, prepared[6], mul_add(-t57, qd[5], t289 - t290));
-        let t292 = -t59 - t60;
-        let t293 = mul_add(qd[5], t292, mul_add(-t8, t279, t9 * t277));
-        let t294 = mul_add(t8, t274, mul_add(t46, qd[5], t289 - t290));
-        let t295 = t280 * p.a7;
-        let t296 = mul_add(t280, prepared[6], mul_add(-t50, qd[5], t286 + t287));
-        let t297 = t52 * qd[5];
-        let t298 = t8 * t277;
-        let t299 = t9 * t279;
-        let t300 = t53 * qd[5];
-        let t301 = qd[5] * t9 * t56;
-        let t302 = t8 * t294;
-        let t303 = t9 * t296;
-        let t304 = qd[5] * t8 * t58;
-        let t305 = prepared[6] * t261;
-        let t306 = prepared[15] * t285;
-        let t307 = t270 - t271 + t272 + t273 + t305 + t306;
-        let t308 = -t263;
-        let t309 = -t65 - t66;
-        let t310 = mul_add(qd[5], t309, mul_add(-t8, t291, mul_add(t9, t288, t306)));
-        let t311 = -t293;
-        let t312 = t61 - t62;
-        let t313 = mul_add(
+        let t280 = t9 * t262;
+        let t281 = mul_add(-t43, qd[5], t280);
+        let t282 = mul_add(-t44, qd[5], t281);
+        let t283 = t8 * t262;
+        let t284 = mul_add(t40, qd[5], t283);
+        let t285 = mul_add(-t41, qd[5], t284);
+        let t286 = mul_add(-t8, t275, -t49 * qd[5]);
+        let t287 = mul_add(-t55, qd[5], mul_add(t9, t274, t286));
+        let t288 = mul_add(-t47, qd[5], t9 * t275);
+        let t289 = mul_add(-t283, prepared[6], mul_add(-t57, qd[5], t288));
+        let t290 = -t59 - t60;
+        let t291 = mul_add(qd[5], t290, mul_add(-t8, t279, t9 * t277));
+        let t292 = mul_add(t8, t274, mul_add(t46, qd[5], t288));
+        let t293 = mul_add(t280, prepared[6], mul_add(-t50, qd[5], -t286));
+        let t294 = t52 * qd[5];
+        let t295 = t8 * t277;
+        let t296 = t9 * t279;
+        let t297 = t53 * qd[5];
+        let t298 = qd[5] * t9 * t56;
+        let t299 = t8 * t292;
+        let t300 = t9 * t293;
+        let t301 = qd[5] * t8 * t58;
+        let t302 = prepared[15] * t285;
+        let t303 = mul_add(prepared[6], t262, mul_add(t10, t270, qd[6] * t11 * t26));
+        let t304 = t302 - t273 + t303;
+        let t305 = -t264;
+        let t306 = -t63 - t64;
+        let t307 = mul_add(qd[5], t306, mul_add(-t8, t289, mul_add(t9, t287, t302)));
+        let t308 = -t291;
+        let t309 = t61 - t62;
+        let t310 = mul_add(
             qd[5],
-            t312,
-            mul_add(-p.d5, t282, mul_add(t9, t291, t8 * t288)),
+            t309,
+            mul_add(-p.d5, t282, mul_add(t9, t289, t8 * t287)),
         );
-        let t314 = mul_add(p.d5, t263, t300 - t297 - t298 - t299);
-        let t315 = t7 * t282;
-        let t316 = t78 * qd[4];
-        let t317 = t6 * t308;
-        let t318 = mul_add(-t79, qd[4], t315 - t316 - t317);
-        let t319 = t75 * qd[4];
-        let t320 = t6 * t282;
-        let t321 = t7 * t308;
-        let t322 = mul_add(t76, qd[4], -t319 - t320 - t321);
-        let t323 = t84 * qd[4];
-        let t324 = t6 * t311;
-        let t325 = mul_add(-t90, qd[4], mul_add(t7, t310, -t323 - t324));
-        let t326 = t7 * t311;
-        let t327 = t82 * qd[4];
-        let t328 = mul_add(-t6, t307, mul_add(-t92, qd[4], t326 - t327));
-        let t329 = t7 * t313;
-        let t330 = t94 * qd[4];
-        let t331 = t95 * qd[4];
-        let t332 = t6 * t314;
-        let t333 = mul_add(-t6, t310, mul_add(-t81, qd[4], t327 - t326));
-        let t334 = mul_add(t85, qd[4], mul_add(-t7, t307, -t323 - t324));
-        let t335 = qd[4] * t7 * t91;
-        let t336 = t6 * t333;
-        let t337 = t7 * t334;
-        let t338 = qd[4] * t6 * t93;
-        let t339 = prepared[23] * t318;
-        let t340 = t301 + t302 + t303 - t304 + t339;
-        let t341 = -t100 - t101;
-        let t342 = mul_add(qd[4], t341, mul_add(-t6, t328, t7 * t325));
-        let t343 = mul_add(-p.a5, t285, t329 - t330 - t331 - t332);
-        let t344 = t97 - t96;
-        let t345 = mul_add(
+        let t311 = t297 - t294 - t295 - t296;
+        let t312 = mul_add(p.d5, t264, t311);
+        let t313 = t6 * t305;
+        let t314 = mul_add(-t78, qd[4], t7 * t282);
+        let t315 = mul_add(-t79, qd[4], t314 - t313);
+        let t316 = t7 * t305;
+        let t317 = mul_add(-t6, t282, -t75 * qd[4]);
+        let t318 = mul_add(t76, qd[4], t317 - t316);
+        let t319 = mul_add(-t6, t308, -t84 * qd[4]);
+        let t320 = mul_add(-t90, qd[4], mul_add(t7, t307, t319));
+        let t321 = mul_add(-t82, qd[4], t7 * t308);
+        let t322 = mul_add(-t6, t304, mul_add(-t92, qd[4], t321));
+        let t323 = mul_add(-t6, t307, mul_add(-t81, qd[4], -t321));
+        let t324 = mul_add(t85, qd[4], mul_add(-t7, t304, t319));
+        let t325 = prepared[23] * t315;
+        let t326 = t298 + t299 + t300 - t301;
+        let t327 = t325 + t326;
+        let t328 = -t98 - t99;
+        let t329 = mul_add(qd[4], t328, mul_add(-t6, t322, t7 * t320));
+        let t330 = -t94 - t95;
+        let t331 = mul_add(qd[4], t330, mul_add(-t6, t312, t7 * t310));
+        let t332 = mul_add(-p.a5, t285, t331);
+        let t333 = t97 - t96;
+        let t334 = mul_add(
             qd[4],
-            t344,
-            mul_add(-p.a5, t322, mul_add(-t7, t328, -t6 * t325)),
+            t333,
+            mul_add(-p.a5, t318, mul_add(-t7, t322, -t6 * t320)),
         );
-        let t346 = t88 - t87;
-        let t347 = mul_add(qd[4], t346, mul_add(-t7, t314, -t6 * t313));
-        let t348 = t5 * t318;
-        let t349 = t113 * qd[3];
-        let t350 = mul_add(-t4, t285, mul_add(-t114, qd[3], t348 - t349));
-        let t351 = t110 * qd[3];
-        let t352 = t4 * t318;
-        let t353 = mul_add(-t111, qd[3], mul_add(t5, t285, t351 + t352));
-        let t354 = t119 * qd[3];
-        let t355 = t4 * t343;
-        let t356 = mul_add(-t125, qd[3], mul_add(t5, t342, -t354 - t355));
-        let t357 = t5 * t343;
-        let t358 = t117 * qd[3];
-        let t359 = mul_add(-t4, t340, mul_add(-t127, qd[3], t357 - t358));
-        let t360 = -t129 - t130;
-        let t361 = mul_add(qd[3], t360, mul_add(-t4, t347, t5 * t345));
-        let t362 = mul_add(t4, t342, mul_add(t116, qd[3], t357 - t358));
-        let t363 = mul_add(-t120, qd[3], mul_add(t5, t340, t354 + t355));
-        let t364 = t122 * qd[3];
-        let t365 = t4 * t345;
-        let t366 = t5 * t347;
-        let t367 = t123 * qd[3];
-        let t368 = prepared[31] * t350;
-        let t369 = prepared[32] * t353;
-        let t370 = t338 - t335 - t336 - t337 + t339 + t368 + t369;
-        let t371 = -t134 - t135;
-        let t372 = mul_add(qd[3], t371, mul_add(-t4, t359, mul_add(t5, t356, t369)));
-        let t373 = mul_add(-t4, t128, t5 * t126);
-        let t374 = mul_add(qd[3], t373, mul_add(t5, t363, mul_add(t4, t362, t368)));
-        let t375 = mul_add(p.a4, t322, -t361);
-        let t376 = t132 - t133;
-        let t377 = mul_add(
+        let t335 = t88 - t87;
+        let t336 = mul_add(qd[4], t335, mul_add(-t7, t312, -t6 * t310));
+        let t337 = mul_add(-t113, qd[3], t5 * t315);
+        let t338 = mul_add(-t4, t285, mul_add(-t114, qd[3], t337));
+        let t339 = mul_add(t4, t315, t110 * qd[3]);
+        let t340 = mul_add(-t111, qd[3], mul_add(t5, t285, t339));
+        let t341 = mul_add(-t4, t332, -t119 * qd[3]);
+        let t342 = mul_add(-t125, qd[3], mul_add(t5, t329, t341));
+        let t343 = mul_add(-t117, qd[3], t5 * t332);
+        let t344 = mul_add(-t4, t327, mul_add(-t127, qd[3], t343));
+        let t345 = -t129 - t130;
+        let t346 = mul_add(qd[3], t345, mul_add(-t4, t336, t5 * t334));
+        let t347 = mul_add(t4, t329, mul_add(t116, qd[3], t343));
+        let t348 = mul_add(-t120, qd[3], mul_add(t5, t327, -t341));
+        let t349 = prepared[31] * t338;
+        let t350 = prepared[32] * t340;
+        let t351 = mul_add(t6, t93, -t7 * t91);
+        let t352 = mul_add(qd[4], t351, mul_add(-t7, t324, mul_add(-t6, t323, t325)));
+        let t353 = t349 + t350 + t352;
+        let t354 = -t134 - t135;
+        let t355 = mul_add(qd[3], t354, mul_add(-t4, t344, mul_add(t5, t342, t350)));
+        let t356 = mul_add(-t4, t128, t5 * t126);
+        let t357 = mul_add(qd[3], t356, mul_add(t5, t348, mul_add(t4, t347, t349)));
+        let t358 = mul_add(p.a4, t318, -t346);
+        let t359 = t132 - t133;
+        let t360 = mul_add(
             qd[3],
-            t376,
-            mul_add(-p.d3, t350, mul_add(-p.a4, t353, mul_add(t5, t359, t4 * t356))),
+            t359,
+            mul_add(-p.d3, t338, mul_add(-p.a4, t340, mul_add(t5, t344, t4 * t342))),
         );
-        let t378 = mul_add(p.d3, t322, t367 - t364 - t365 - t366);
-        let t379 = t147 * qd[2];
-        let t380 = t2 * t375;
-        let t381 = mul_add(-t153, qd[2], mul_add(t3, t372, -t379 - t380));
-        let t382 = t3 * t375;
-        let t383 = t145 * qd[2];
-        let t384 = mul_add(-t2, t370, mul_add(-t155, qd[2], t382 - t383));
-        let t385 = -t157 - t158;
-        let t386 = mul_add(qd[2], t385, mul_add(-t2, t378, t3 * t377));
-        let t387 = -t161 - t162;
-        let t388 = mul_add(qd[2], t387, mul_add(-t2, t384, t3 * t381));
-        let t389 = -t386;
-        let t390 = mul_add(-qd[1], t163, -t389);
-        let t391 = mul_add(t1, t390, mul_add(-t0, t388, t167 * qd[1]));
-        let t392 = t1 * t374;
-        let t393 = qd[1] * t0 * t140;
-        let t394 = mul_add(-t0, t389, mul_add(-t168, qd[1], t393 - t392));
-        let t395 = mul_add(t0, t170, -t1 * t169);
-        let t396 = mul_add(qd[1], t395, mul_add(-t1, t394, -t0 * t391));
-        let t397 = t159 - t160;
-        let t398 = mul_add(qd[2], t397, mul_add(t3, t384, t2 * t381));
-        let t399 = t151 - t150;
-        let t400 = mul_add(qd[2], t399, mul_add(-t3, t378, -t2 * t377));
-        let t401 = mul_add(t0, t166, -t1 * t165);
-        let t402 = mul_add(qd[1], t401, mul_add(-t1, t400, -t0 * t398));
-        let t403 = mul_add(-t0, t386, mul_add(-qd[1], t1 * t152, t392 - t393));
-        let t404 = t338 - t335 - t336 - t337 + t339;
-        let t405 = t364 + t365 + t366 - t367;
-        let t406 = -t285;
-        let t407 = mul_add(-t174, qd[3], mul_add(t5, t406, -t351 - t352));
-        let t408 = mul_add(t4, t406, mul_add(t172, qd[3], t348 - t349));
-        let t409 = mul_add(-p.a4, t408, mul_add(p.d3, t407, -t404));
-        let t410 = mul_add(-qd[2], t176, t361);
-        let t411 = mul_add(-qd[2], t124, -t409);
-        let t412 = mul_add(t2, t411, t3 * t410);
-        let t413 = mul_add(-qd[1], t179, t405);
-        let t414 = mul_add(-qd[1], t131, -t412);
-        let t415 = mul_add(t0, t414, t1 * t413);
-        let t416 = t329 - t330 - t331 - t332;
-        let t417 = mul_add(-t183, qd[4], mul_add(t7, t263, -t319 - t320));
-        let t418 = mul_add(-t6, t263, mul_add(-t181, qd[4], t316 - t315));
-        let t419 = mul_add(-p.a5, t418, t301 + t302 + t303 - t304);
-        let t420 = -t188 - t189;
-        let t421 = mul_add(
+        let t361 = t123 - t122;
+        let t362 = mul_add(qd[3], t361, mul_add(-t5, t336, -t4 * t334));
+        let t363 = mul_add(p.d3, t318, t362);
+        let t364 = mul_add(-t2, t358, -t148 * qd[2]);
+        let t365 = mul_add(-t154, qd[2], mul_add(t3, t355, t364));
+        let t366 = mul_add(-t146, qd[2], t3 * t358);
+        let t367 = mul_add(-t2, t353, mul_add(-t156, qd[2], t366));
+        let t368 = -t158 - t159;
+        let t369 = mul_add(qd[2], t368, mul_add(-t2, t363, t3 * t360));
+        let t370 = -t162 - t163;
+        let t371 = mul_add(qd[2], t370, mul_add(-t2, t367, t3 * t365));
+        let t372 = -t369;
+        let t373 = mul_add(-qd[1], t164, -t372);
+        let t374 = mul_add(t1, t373, mul_add(-t0, t371, t168 * qd[1]));
+        let t375 = mul_add(qd[1], t0 * t141, -t1 * t357);
+        let t376 = mul_add(-t0, t372, mul_add(-t169, qd[1], t375));
+        let t377 = mul_add(t0, t171, -t1 * t170);
+        let t378 = mul_add(qd[1], t377, mul_add(-t1, t376, -t0 * t374));
+        let t379 = t160 - t161;
+        let t380 = mul_add(qd[2], t379, mul_add(t3, t367, t2 * t365));
+        let t381 = t152 - t151;
+        let t382 = mul_add(qd[2], t381, mul_add(-t3, t363, -t2 * t360));
+        let t383 = mul_add(t0, t167, -t1 * t166);
+        let t384 = mul_add(qd[1], t383, mul_add(-t1, t382, -t0 * t380));
+        let t385 = mul_add(-t0, t369, mul_add(-qd[1], t1 * t153, -t375));
+        let t386 = t352;
+        let t387 = -t362;
+        let t388 = -t285;
+        let t389 = mul_add(-t175, qd[3], mul_add(t5, t388, -t339));
+        let t390 = mul_add(t4, t388, mul_add(t173, qd[3], t337));
+        let t391 = mul_add(-p.a4, t390, mul_add(p.d3, t389, -t386));
+        let t392 = mul_add(-qd[2], t177, t346);
+        let t393 = mul_add(-qd[2], t124, -t391);
+        let t394 = mul_add(t2, t393, t3 * t392);
+        let t395 = mul_add(-qd[1], t180, t387);
+        let t396 = mul_add(-qd[1], t131, -t394);
+        let t397 = mul_add(t0, t396, t1 * t395);
+        let t398 = t331;
+        let t399 = mul_add(-t184, qd[4], mul_add(t7, t264, t317));
+        let t400 = mul_add(-t6, t264, mul_add(-t182, qd[4], -t314));
+        let t401 = mul_add(-p.a5, t400, t326);
+        let t402 = -t189 - t190;
+        let t403 = mul_add(
             qd[3],
-            t420,
-            mul_add(p.d3, t418, mul_add(-t4, t419, t5 * t416)),
+            t402,
+            mul_add(p.d3, t400, mul_add(-t4, t401, t5 * t398)),
         );
-        let t422 = mul_add(-qd[3], t4 * t182, t5 * t417);
-        let t423 = mul_add(-t4, t417, -qd[3] * t5 * t182);
-        let t424 = mul_add(p.a4, t423, mul_add(p.d3, t422, -t347));
-        let t425 = t186 - t187;
-        let t426 = mul_add(
+        let t404 = mul_add(-qd[3], t4 * t183, t5 * t399);
+        let t405 = mul_add(-t4, t399, -qd[3] * t5 * t183);
+        let t406 = mul_add(p.a4, t405, mul_add(p.d3, t404, -t336));
+        let t407 = t187 - t188;
+        let t408 = mul_add(
             qd[3],
-            t425,
-            mul_add(-p.a4, t418, mul_add(t5, t419, t4 * t416)),
+            t407,
+            mul_add(-p.a4, t400, mul_add(t5, t401, t4 * t398)),
         );
-        let t427 = mul_add(-qd[2], t192, t421);
-        let t428 = mul_add(-qd[2], t190, -t424);
-        let t429 = mul_add(t2, t428, t3 * t427);
-        let t430 = mul_add(-qd[1], t196, t426);
-        let t431 = mul_add(-qd[1], t193, -t429);
-        let t432 = mul_add(t0, t431, t1 * t430);
-        let t433 = t270 - t271 + t272 + t273 + t305;
-        let t434 = mul_add(-t199, qd[5], -t283 - t284);
-        let t435 = mul_add(t197, qd[5], t280 - t281);
-        let t436 = mul_add(p.d5, t434, -t433);
-        let t437 = -t205 - t206;
-        let t438 = mul_add(qd[4], t437, mul_add(-t6, t436, t7 * t293));
-        let t439 = mul_add(t6, t434, qd[4] * t7 * t198);
-        let t440 = mul_add(p.a5, t439, t297 + t298 + t299 - t300);
-        let t441 = t203 - t202;
-        let t442 = mul_add(
+        let t409 = mul_add(-qd[2], t193, t403);
+        let t410 = mul_add(-qd[2], t191, -t406);
+        let t411 = mul_add(t2, t410, t3 * t409);
+        let t412 = mul_add(-qd[1], t197, t408);
+        let t413 = mul_add(-qd[1], t194, -t411);
+        let t414 = mul_add(t0, t413, t1 * t412);
+        let t415 = t271 - t272 + t303;
+        let t416 = mul_add(-t200, qd[5], -t284);
+        let t417 = mul_add(t198, qd[5], t281);
+        let t418 = mul_add(p.d5, t416, -t415);
+        let t419 = -t206 - t207;
+        let t420 = mul_add(qd[4], t419, mul_add(-t6, t418, t7 * t291));
+        let t421 = mul_add(t6, t416, qd[4] * t7 * t199);
+        let t422 = mul_add(p.a5, t421, -t311);
+        let t423 = t204 - t203;
+        let t424 = mul_add(
             qd[4],
-            t441,
-            mul_add(p.a5, t435, mul_add(-t7, t436, -t6 * t293)),
+            t423,
+            mul_add(p.a5, t417, mul_add(-t7, t418, -t6 * t291)),
         );
-        let t443 = mul_add(-qd[4], t6 * t198, t7 * t434);
-        let t444 = -t211 - t212;
-        let t445 = mul_add(qd[3], t444, mul_add(t5, t443, -t4 * t435));
-        let t446 = t208 - t209;
-        let t447 = mul_add(-qd[4], t6 * t198, t7 * t434);
-        let t448 = mul_add(t4, t447, mul_add(qd[3], t446, t5 * t435));
-        let t449 = -t216 - t217;
-        let t450 = mul_add(-t6, t434, -qd[4] * t7 * t198);
-        let t451 = mul_add(
+        let t425 = mul_add(-qd[4], t6 * t199, t7 * t416);
+        let t426 = -t212 - t213;
+        let t427 = mul_add(qd[3], t426, mul_add(t5, t425, -t4 * t417));
+        let t428 = t209 - t210;
+        let t429 = mul_add(-qd[4], t6 * t199, t7 * t416);
+        let t430 = mul_add(t4, t429, mul_add(qd[3], t428, t5 * t417));
+        let t431 = -t217 - t218;
+        let t432 = mul_add(-t6, t416, -qd[4] * t7 * t199);
+        let t433 = mul_add(
             p.d3,
-            t450,
-            mul_add(qd[3], t449, mul_add(-t4, t440, t5 * t438)),
+            t432,
+            mul_add(qd[3], t431, mul_add(-t4, t422, t5 * t420)),
         );
-        let t452 = mul_add(-p.a4, t448, mul_add(p.d3, t445, -t442));
-        let t453 = t214 - t215;
-        let t454 = mul_add(t6, t434, qd[4] * t7 * t198);
-        let t455 = mul_add(
+        let t434 = mul_add(-p.a4, t430, mul_add(p.d3, t427, -t424));
+        let t435 = t215 - t216;
+        let t436 = mul_add(t6, t416, qd[4] * t7 * t199);
+        let t437 = mul_add(
             p.a4,
-            t454,
-            mul_add(qd[3], t453, mul_add(t5, t440, t4 * t438)),
+            t436,
+            mul_add(qd[3], t435, mul_add(t5, t422, t4 * t420)),
         );
-        let t456 = mul_add(-qd[2], t219, t451);
-        let t457 = mul_add(-qd[2], t218, -t452);
-        let t458 = mul_add(t2, t457, t3 * t456);
-        let t459 = mul_add(-qd[1], t223, t455);
-        let t460 = mul_add(-qd[1], t220, -t458);
-        let t461 = mul_add(t0, t460, t1 * t459);
-        let t462 = -t279;
-        let t463 = t226 * qd[5];
-        let t464 = t8 * t268;
-        let t465 = t227 * qd[5];
-        let t466 = -t228 - t229;
-        let t467 = mul_add(
+        let t438 = mul_add(-qd[2], t220, t433);
+        let t439 = mul_add(-qd[2], t219, -t434);
+        let t440 = mul_add(t2, t439, t3 * t438);
+        let t441 = mul_add(-qd[1], t224, t437);
+        let t442 = mul_add(-qd[1], t221, -t440);
+        let t443 = mul_add(t0, t442, t1 * t441);
+        let t444 = -t279;
+        let t445 = -t229 - t230;
+        let t446 = mul_add(
             qd[5],
-            t466,
-            mul_add(p.d5, t261, mul_add(t9, t268, t284 * p.a7)),
+            t445,
+            mul_add(p.d5, t262, mul_add(t9, t269, t283 * p.a7)),
         );
-        let t468 = mul_add(-qd[5], t8 * t224, t9 * t308);
-        let t469 = mul_add(p.d5, t468, t279);
-        let t470 = t235 - t236;
-        let t471 = mul_add(
+        let t447 = mul_add(-qd[5], t8 * t225, t9 * t305);
+        let t448 = mul_add(p.d5, t447, t279);
+        let t449 = t236 - t237;
+        let t450 = mul_add(
             qd[4],
-            t470,
-            mul_add(t6, t261, mul_add(-qd[5], t7 * t8 * t224, t321 * t9)),
+            t449,
+            mul_add(t6, t262, mul_add(-qd[5], t7 * t8 * t225, t316 * t9)),
         );
-        let t472 = -t233 - t232;
-        let t473 = mul_add(
+        let t451 = -t234 - t233;
+        let t452 = mul_add(
             qd[4],
-            t472,
-            mul_add(qd[5], t6 * t8 * t224, mul_add(-t317, t9, t7 * t261)),
+            t451,
+            mul_add(qd[5], t6 * t8 * t225, mul_add(-t313, t9, t7 * t262)),
         );
-        let t474 = -t241 - t242;
-        let t475 = mul_add(qd[4], t474, mul_add(-t6, t469, t7 * t467));
-        let t476 = mul_add(-p.a5, t473, t463 - t295 + t464 - t465);
-        let t477 = t239 - t238;
-        let t478 = mul_add(t8, t308, qd[5] * t9 * t224);
-        let t479 = mul_add(
+        let t453 = -t242 - t243;
+        let t454 = mul_add(qd[4], t453, mul_add(-t6, t448, t7 * t446));
+        let t455 = t227 - t228;
+        let t456 = mul_add(qd[5], t455, mul_add(t8, t269, -t280 * p.a7));
+        let t457 = mul_add(-p.a5, t452, t456);
+        let t458 = t240 - t239;
+        let t459 = mul_add(t8, t305, qd[5] * t9 * t225);
+        let t460 = mul_add(
             p.a5,
-            t478,
-            mul_add(qd[4], t477, mul_add(-t7, t469, -t6 * t467)),
+            t459,
+            mul_add(qd[4], t458, mul_add(-t7, t448, -t6 * t446)),
         );
-        let t480 = -t247 - t248;
-        let t481 = mul_add(-t8, t308, -qd[5] * t9 * t224);
-        let t482 = mul_add(t4, t481, mul_add(qd[3], t480, t5 * t471));
-        let t483 = t244 - t245;
-        let t484 = mul_add(t8, t308, qd[5] * t9 * t224);
-        let t485 = mul_add(t5, t484, mul_add(qd[3], t483, t4 * t471));
-        let t486 = -t252 - t253;
-        let t487 = mul_add(
+        let t461 = -t248 - t249;
+        let t462 = mul_add(-t8, t305, -qd[5] * t9 * t225);
+        let t463 = mul_add(t4, t462, mul_add(qd[3], t461, t5 * t450));
+        let t464 = t245 - t246;
+        let t465 = mul_add(t8, t305, qd[5] * t9 * t225);
+        let t466 = mul_add(t5, t465, mul_add(qd[3], t464, t4 * t450));
+        let t467 = -t253 - t254;
+        let t468 = mul_add(
             qd[3],
-            t486,
-            mul_add(p.d3, t473, mul_add(-t4, t476, t5 * t475)),
+            t467,
+            mul_add(p.d3, t452, mul_add(-t4, t457, t5 * t454)),
         );
-        let t488 = mul_add(-p.a4, t485, mul_add(p.d3, t482, -t479));
-        let t489 = t250 - t251;
-        let t490 = mul_add(
+        let t469 = mul_add(-p.a4, t466, mul_add(p.d3, t463, -t460));
+        let t470 = t251 - t252;
+        let t471 = mul_add(
             qd[3],
-            t489,
-            mul_add(-p.a4, t473, mul_add(t5, t476, t4 * t475)),
+            t470,
+            mul_add(-p.a4, t452, mul_add(t5, t457, t4 * t454)),
         );
-        let t491 = mul_add(-qd[2], t255, t487);
-        let t492 = mul_add(-qd[2], t254, -t488);
-        let t493 = mul_add(t2, t492, t3 * t491);
-        let t494 = mul_add(-qd[1], t259, t490);
-        let t495 = mul_add(-qd[1], t256, -t493);
-        let t496 = mul_add(t0, t495, t1 * t494);
-        let t497 = mul_add(t2, t372, mul_add(t144, qd[2], t382 - t383));
-        let t498 = mul_add(-t148, qd[2], mul_add(t3, t370, t379 + t380));
-        let t499 = mul_add(-t2, t156, t3 * t154);
-        let t500 = mul_add(qd[2], t499, mul_add(t3, t498, t2 * t497));
-        let t501 = -t400;
-        let t502 = t177 - t178;
-        let t503 = mul_add(qd[2], t502, mul_add(t3, t409, t2 * t361));
-        let t504 = t194 - t195;
-        let t505 = mul_add(qd[2], t504, mul_add(t3, t424, t2 * t421));
-        let t506 = t221 - t222;
-        let t507 = mul_add(qd[2], t506, mul_add(t3, t452, t2 * t451));
-        let t508 = t257 - t258;
-        let t509 = mul_add(qd[2], t508, mul_add(t3, t488, t2 * t487));
-        let t510 = t301 + t302 + t303 - t304;
-        let t511 = t297 + t298 + t299 - t300;
-        let t512 = t463 - t295 + t464 - t465;
-        out[(0, 0)] = t396;
-        out[(1, 0)] = t402;
-        out[(0, 1)] = t402;
-        out[(1, 1)] = t500;
-        out[(2, 0)] = t403;
-        out[(0, 2)] = t403;
-        out[(2, 1)] = t501;
-        out[(1, 2)] = t501;
-        out[(2, 2)] = t374;
-        out[(3, 0)] = t415;
-        out[(0, 3)] = t415;
-        out[(3, 1)] = t503;
-        out[(1, 3)] = t503;
-        out[(3, 2)] = t405;
-        out[(2, 3)] = t405;
-        out[(3, 3)] = t404;
-        out[(4, 0)] = t432;
-        out[(0, 4)] = t432;
-        out[(4, 1)] = t505;
-        out[(1, 4)] = t505;
-        out[(4, 2)] = t426;
-        out[(2, 4)] = t426;
-        out[(4, 3)] = t347;
-        out[(3, 4)] = t347;
-        out[(4, 4)] = t510;
-        out[(5, 0)] = t461;
-        out[(0, 5)] = t461;
-        out[(5, 1)] = t507;
-        out[(1, 5)] = t507;
-        out[(5, 2)] = t455;
-        out[(2, 5)] = t455;
-        out[(5, 3)] = t442;
-        out[(3, 5)] = t442;
-        out[(5, 4)] = t511;
-        out[(4, 5)] = t511;
-        out[(5, 5)] = t433;
-        out[(6, 0)] = t496;
-        out[(0, 6)] = t496;
-        out[(6, 1)] = t509;
-        out[(1, 6)] = t509;
-        out[(6, 2)] = t490;
-        out[(2, 6)] = t490;
-        out[(6, 3)] = t479;
-        out[(3, 6)] = t479;
-        out[(6, 4)] = t512;
-        out[(4, 6)] = t512;
-        out[(6, 5)] = t462;
-        out[(5, 6)] = t462;
+        let t472 = mul_add(-qd[2], t256, t468);
+        let t473 = mul_add(-qd[2], t255, -t469);
+        let t474 = mul_add(t2, t473, t3 * t472);
+        let t475 = mul_add(-qd[1], t260, t471);
+        let t476 = mul_add(-qd[1], t257, -t474);
+        let t477 = mul_add(t0, t476, t1 * t475);
+        let t478 = mul_add(t2, t355, mul_add(t145, qd[2], t366));
+        let t479 = mul_add(-t149, qd[2], mul_add(t3, t353, -t364));
+        let t480 = mul_add(-t2, t157, t3 * t155);
+        let t481 = mul_add(qd[2], t480, mul_add(t3, t479, t2 * t478));
+        let t482 = -t382;
+        let t483 = t178 - t179;
+        let t484 = mul_add(qd[2], t483, mul_add(t3, t391, t2 * t346));
+        let t485 = t195 - t196;
+        let t486 = mul_add(qd[2], t485, mul_add(t3, t406, t2 * t403));
+        let t487 = t222 - t223;
+        let t488 = mul_add(qd[2], t487, mul_add(t3, t434, t2 * t433));
+        let t489 = t258 - t259;
+        let t490 = mul_add(qd[2], t489, mul_add(t3, t469, t2 * t468));
+        let t491 = t298 + t299 + t300 - t301;
+        let t492 = t294 + t295 + t296 - t297;
+        let t493 = t456;
+        out[(0, 0)] = t378;
+        out[(1, 0)] = t384;
+        out[(0, 1)] = t384;
+        out[(1, 1)] = t481;
+        out[(2, 0)] = t385;
+        out[(0, 2)] = t385;
+        out[(2, 1)] = t482;
+        out[(1, 2)] = t482;
+        out[(2, 2)] = t357;
+        out[(3, 0)] = t397;
+        out[(0, 3)] = t397;
+        out[(3, 1)] = t484;
+        out[(1, 3)] = t484;
+        out[(3, 2)] = t387;
+        out[(2, 3)] = t387;
+        out[(3, 3)] = t386;
+        out[(4, 0)] = t414;
+        out[(0, 4)] = t414;
+        out[(4, 1)] = t486;
+        out[(1, 4)] = t486;
+        out[(4, 2)] = t408;
+        out[(2, 4)] = t408;
+        out[(4, 3)] = t336;
+        out[(3, 4)] = t336;
+        out[(4, 4)] = t491;
+        out[(5, 0)] = t443;
+        out[(0, 5)] = t443;
+        out[(5, 1)] = t488;
+        out[(1, 5)] = t488;
+        out[(5, 2)] = t437;
+        out[(2, 5)] = t437;
+        out[(5, 3)] = t424;
+        out[(3, 5)] = t424;
+        out[(5, 4)] = t492;
+        out[(4, 5)] = t492;
+        out[(5, 5)] = t415;
+        out[(6, 0)] = t477;
+        out[(0, 6)] = t477;
+        out[(6, 1)] = t490;
+        out[(1, 6)] = t490;
+        out[(6, 2)] = t471;
+        out[(2, 6)] = t471;
+        out[(6, 3)] = t460;
+        out[(3, 6)] = t460;
+        out[(6, 4)] = t493;
+        out[(4, 6)] = t493;
+        out[(6, 5)] = t444;
+        out[(5, 6)] = t444;
         out[(6, 6)] = 0.0;
     }
 }
@@ -2929,1118 +2911,1173 @@ impl CoriolisMatrix<7> for Panda {
         let t19 = mul_add(t11, prepared[5], t10 * prepared[4]);
         let t20 = t11 * t15;
         let t21 = t14 * t11;
-        let t22 = t10 * t18;
-        let t23 = t10 * t15;
-        let t24 = t16 * t11;
-        let t25 = -t19;
-        let t26 = p.a7 * t12;
-        let t27 = t12 * prepared[6];
-        let t28 = t27 + prepared[7];
-        let t29 = prepared[8] + t12;
-        let t30 = t20 - t21 + prepared[9];
-        let t31 = prepared[11] - t17;
-        let t32 = mul_add(-p.a7, t13, t23 + t24 + prepared[12]);
+        let t22 = t10 * t15;
+        let t23 = t16 * t11;
+        let t24 = -t19;
+        let t25 = p.a7 * t12;
+        let t26 = t12 * prepared[6];
+        let t27 = t26 + prepared[7];
+        let t28 = prepared[8] + t12;
+        let t29 = t20 - t21 + prepared[9];
+        let t30 = prepared[11] - t17;
+        let t31 = t22 + t23;
+        let t32 = mul_add(-p.a7, t13, prepared[12] + t31);
         let t33 = prepared[13] - t19;
-        let t34 = t9 * t29;
+        let t34 = t9 * t28;
         let t35 = mul_add(-t8, prepared[14], t34);
-        let t36 = t8 * t29;
+        let t36 = t8 * t28;
         let t37 = mul_add(t9, prepared[14], t36);
-        let t38 = t8 * t31;
-        let t39 = mul_add(t9, t30, -t38);
-        let t40 = t9 * t31;
-        let t41 = mul_add(-t8, t28, t40);
+        let t38 = t8 * t30;
+        let t39 = mul_add(t9, t29, -t38);
+        let t40 = t9 * t30;
+        let t41 = mul_add(-t8, t27, t40);
         let t42 = mul_add(-t8, t33, t9 * t32);
-        let t43 = mul_add(t8, t30, t40);
-        let t44 = mul_add(t9, t28, t38);
+        let t43 = mul_add(t8, t29, t40);
+        let t44 = mul_add(t9, t27, t38);
         let t45 = mul_add(t9, t33, t8 * t32);
-        let t46 = t9 * t39;
-        let t47 = t8 * t41;
-        let t48 = t8 * t43;
-        let t49 = t9 * t44;
-        let t50 = t8 * t39;
-        let t51 = t9 * t41;
-        let t52 = -t45;
-        let t53 = t37 * prepared[15];
-        let t54 = t21 + t22 + t27 + prepared[10] + t53;
-        let t55 = prepared[16] + t35;
-        let t56 = prepared[17] - t13;
-        let t57 = t46 - t47 + t53 + prepared[18];
-        let t58 = prepared[20] - t42;
-        let t59 = mul_add(-p.d5, t35, t50 + t51 + prepared[21]);
-        let t60 = mul_add(p.d5, t13, prepared[22] - t45);
-        let t61 = t7 * t55;
-        let t62 = mul_add(-t6, t56, t61);
-        let t63 = t6 * t55;
-        let t64 = mul_add(-t7, t56, -t63);
-        let t65 = t6 * t58;
-        let t66 = mul_add(t7, t57, -t65);
-        let t67 = t7 * t58;
-        let t68 = mul_add(-t6, t54, t67);
-        let t69 = mul_add(-t6, t60, t7 * t59);
-        let t70 = mul_add(-t6, t57, -t67);
-        let t71 = mul_add(-t7, t54, -t65);
-        let t72 = mul_add(-t7, t60, -t6 * t59);
-        let t73 = t7 * t66;
-        let t74 = t6 * t68;
-        let t75 = t6 * t70;
-        let t76 = t7 * t71;
-        let t77 = t6 * t66;
-        let t78 = t7 * t68;
-        let t79 = t62 * prepared[23];
-        let t80 = t48 + t49 + prepared[19] + t79;
-        let t81 = prepared[24] + t62;
-        let t82 = prepared[25] + t37;
-        let t83 = t73 - t74 + prepared[26];
-        let t84 = mul_add(-p.a5, t37, prepared[28] + t69);
-        let t85 = mul_add(-p.a5, t64, prepared[29] - t77 - t78);
-        let t86 = prepared[30] + t72;
-        let t87 = t5 * t81;
-        let t88 = mul_add(-t4, t82, t87);
+        let t46 = t8 * t39;
+        let t47 = t9 * t41;
+        let t48 = -t45;
+        let t49 = t37 * prepared[15];
+        let t50 = mul_add(t10, t18, t21 + t26 + prepared[10]);
+        let t51 = t49 + t50;
+        let t52 = prepared[16] + t35;
+        let t53 = prepared[17] - t13;
+        let t54 = mul_add(-t8, t41, t9 * t39);
+        let t55 = t49 + prepared[18] + t54;
+        let t56 = prepared[20] - t42;
+        let t57 = t46 + t47;
+        let t58 = mul_add(-p.d5, t35, prepared[21] + t57);
+        let t59 = mul_add(p.d5, t13, prepared[22] - t45);
+        let t60 = t7 * t52;
+        let t61 = mul_add(-t6, t53, t60);
+        let t62 = t6 * t52;
+        let t63 = mul_add(-t7, t53, -t62);
+        let t64 = t6 * t56;
+        let t65 = mul_add(t7, t55, -t64);
+        let t66 = t7 * t56;
+        let t67 = mul_add(-t6, t51, t66);
+        let t68 = mul_add(-t6, t59, t7 * t58);
+        let t69 = mul_add(-t6, t55, -t66);
+        let t70 = mul_add(-t7, t51, -t64);
+        let t71 = mul_add(-t7, t59, -t6 * t58);
+        let t72 = t6 * t69;
+        let t73 = t7 * t70;
+        let t74 = t61 * prepared[23];
+        let t75 = mul_add(t9, t44, mul_add(t8, t43, prepared[19]));
+        let t76 = t74 + t75;
+        let t77 = prepared[24] + t61;
+        let t78 = prepared[25] + t37;
+        let t79 = mul_add(-t6, t67, t7 * t65);
+        let t80 = prepared[26] + t79;
+        let t81 = mul_add(-p.a5, t37, prepared[28] + t68);
+        let t82 = mul_add(-t7, t67, -t6 * t65);
+        let t83 = mul_add(-p.a5, t63, prepared[29] + t82);
+        let t84 = prepared[30] + t71;
+        let t85 = t5 * t77;
+        let t86 = mul_add(-t4, t78, t85);
+        let t87 = t4 * t77;
+        let t88 = mul_add(t5, t78, t87);
         let t89 = t4 * t81;
-        let t90 = mul_add(t5, t82, t89);
-        let t91 = t4 * t84;
-        let t92 = mul_add(t5, t83, -t91);
-        let t93 = t5 * t84;
-        let t94 = mul_add(-t4, t80, t93);
-        let t95 = mul_add(-t4, t86, t5 * t85);
-        let t96 = mul_add(t4, t83, t93);
-        let t97 = mul_add(t5, t80, t91);
-        let t98 = mul_add(t5, t86, t4 * t85);
-        let t99 = t5 * t92;
-        let t100 = t4 * t94;
-        let t101 = t4 * t92;
-        let t102 = t5 * t94;
-        let t103 = -t98;
-        let t104 = t88 * prepared[31];
-        let t105 = t90 * prepared[32];
-        let t106 = t79 - t75 - t76 + prepared[27] + t104 + t105;
-        let t107 = p.a4 * t64;
-        let t108 = p.d3 * t64;
-        let t109 = t99 - t100 + t105 + prepared[35];
-        let t110 = mul_add(t5, t97, mul_add(t4, t96, t104 + prepared[36]));
-        let t111 = t107 + prepared[37] - t95;
-        let t112 = mul_add(-p.d3, t88, mul_add(-p.a4, t90, t101 + t102 + prepared[38]));
-        let t113 = t108 + prepared[39] - t98;
-        let t114 = t2 * t111;
-        let t115 = mul_add(t3, t109, -t114);
-        let t116 = t3 * t111;
-        let t117 = mul_add(-t2, t106, t116);
-        let t118 = mul_add(-t2, t113, t3 * t112);
-        let t119 = mul_add(t2, t109, t116);
-        let t120 = mul_add(t3, t106, t114);
-        let t121 = mul_add(t3, t113, t2 * t112);
-        let t122 = t3 * t115;
-        let t123 = t2 * t117;
-        let t124 = t2 * t115;
-        let t125 = t3 * t117;
-        let t126 = -t121;
-        let t127 = t122 - t123 + prepared[42];
-        let t128 = prepared[44] - t118;
-        let t129 = t124 + t125 + prepared[45];
-        let t130 = prepared[46] - t121;
-        let t131 = t0 * t128;
-        let t132 = t1 * t128;
-        let t133 = t0 * t110;
-        let t134 = mul_add(-t0, t127, -t132);
-        let t135 = mul_add(-t1, t110, -t131);
-        let t136 = prepared[48] - t37;
-        let t137 = mul_add(t5, t136, -t89);
-        let t138 = mul_add(t4, t136, t87);
-        let t139 = mul_add(
+        let t90 = mul_add(t5, t80, -t89);
+        let t91 = t5 * t81;
+        let t92 = mul_add(-t4, t76, t91);
+        let t93 = mul_add(-t4, t84, t5 * t83);
+        let t94 = mul_add(t4, t80, t91);
+        let t95 = mul_add(t5, t76, t89);
+        let t96 = mul_add(t5, t84, t4 * t83);
+        let t97 = t4 * t90;
+        let t98 = t5 * t92;
+        let t99 = -t96;
+        let t100 = t86 * prepared[31];
+        let t101 = t88 * prepared[32];
+        let t102 = t74 - t72 - t73 + prepared[27];
+        let t103 = t100 + t101 + t102;
+        let t104 = p.a4 * t63;
+        let t105 = p.d3 * t63;
+        let t106 = mul_add(-t4, t92, t5 * t90);
+        let t107 = t101 + prepared[35] + t106;
+        let t108 = mul_add(t5, t95, mul_add(t4, t94, t100 + prepared[36]));
+        let t109 = t104 + prepared[37] - t93;
+        let t110 = t97 + t98;
+        let t111 = mul_add(-p.d3, t86, mul_add(-p.a4, t88, prepared[38] + t110));
+        let t112 = t105 + prepared[39] - t96;
+        let t113 = t2 * t109;
+        let t114 = mul_add(t3, t107, -t113);
+        let t115 = t3 * t109;
+        let t116 = mul_add(-t2, t103, t115);
+        let t117 = mul_add(-t2, t112, t3 * t111);
+        let t118 = mul_add(t2, t107, t115);
+        let t119 = mul_add(t3, t103, t113);
+        let t120 = mul_add(t3, t112, t2 * t111);
+        let t121 = t2 * t114;
+        let t122 = t3 * t116;
+        let t123 = -t120;
+        let t124 = mul_add(-t2, t116, t3 * t114);
+        let t125 = prepared[42] + t124;
+        let t126 = prepared[44] - t117;
+        let t127 = t121 + t122;
+        let t128 = prepared[45] + t127;
+        let t129 = prepared[46] - t120;
+        let t130 = t0 * t126;
+        let t131 = t1 * t126;
+        let t132 = t0 * t108;
+        let t133 = mul_add(-t0, t125, -t131);
+        let t134 = mul_add(-t1, t108, -t130);
+        let t135 = prepared[48] - t37;
+        let t136 = mul_add(t5, t135, -t87);
+        let t137 = mul_add(t4, t135, t85);
+        let t138 = mul_add(-p.a4, t137, mul_add(p.d3, t136, -t102));
+        let t139 = mul_add(-t2, t138, t3 * t93);
+        let t140 = prepared[49] + t13;
+        let t141 = mul_add(t7, t140, -t62);
+        let t142 = mul_add(-t6, t140, -t60);
+        let t143 = mul_add(-p.a5, t142, t75);
+        let t144 = mul_add(-t4, t143, t5 * t68);
+        let t145 = p.d3 * t142;
+        let t146 = p.a4 * t142;
+        let t147 = t145 + t144;
+        let t148 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t149 = mul_add(t141, t148, -t71);
+        let t150 = mul_add(t5, t143, t4 * t68);
+        let t151 = t150 - t146;
+        let t152 = mul_add(-t2, t149, t3 * t147);
+        let t153 = mul_add(t9, prepared[50], -t36);
+        let t154 = mul_add(t8, prepared[50], t34);
+        let t155 = mul_add(p.d5, t153, -t50);
+        let t156 = mul_add(-t6, t155, t7 * t42);
+        let t157 = mul_add(-t7, t155, -t6 * t42);
+        let t158 = mul_add(p.a5, t6 * t153, t45);
+        let t159 = t5 * t7 * t153;
+        let t160 = mul_add(-t4, t154, t159);
+        let t161 = t4 * t7 * t153;
+        let t162 = mul_add(t5, t154, t161);
+        let t163 = mul_add(-t4, t158, t5 * t156);
+        let t164 = p.d3 * t6 * t153;
+        let t165 = p.a4 * t6 * t153;
+        let t166 = t163 - t164;
+        let t167 = mul_add(
             -p.a4,
-            t138,
-            mul_add(p.d3, t137, t75 + t76 - t79 - prepared[27]),
+            t162,
+            mul_add(p.d3, t160, mul_add(-p.a5, t154, -t157)),
         );
-        let t140 = mul_add(-t2, t139, t3 * t95);
-        let t141 = prepared[49] + t13;
-        let t142 = mul_add(t7, t141, -t63);
-        let t143 = mul_add(-t6, t141, -t61);
-        let t144 = mul_add(-p.a5, t143, t48 + t49 + prepared[19]);
-        let t145 = mul_add(-t4, t144, t5 * t69);
-        let t146 = t4 * t69;
-        let t147 = t5 * t144;
-        let t148 = p.d3 * t143;
-        let t149 = p.a4 * t143;
-        let t150 = t148 + t145;
-        let t151 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t152 = mul_add(t142, t151, -t72);
-        let t153 = t146 + t147 - t149;
-        let t154 = mul_add(-t2, t152, t3 * t150);
-        let t155 = mul_add(t9, prepared[50], -t36);
-        let t156 = mul_add(t8, prepared[50], t34);
-        let t157 = mul_add(p.d5, t155, -t21 - t22 - t27 - prepared[10]);
-        let t158 = mul_add(-t6, t157, t7 * t42);
-        let t159 = mul_add(-t7, t157, -t6 * t42);
-        let t160 = mul_add(p.a5, t6 * t155, t45);
-        let t161 = t5 * t7 * t155;
-        let t162 = mul_add(-t4, t156, t161);
-        let t163 = t4 * t7 * t155;
-        let t164 = mul_add(t5, t156, t163);
-        let t165 = mul_add(-t4, t160, t5 * t158);
-        let t166 = t4 * t158;
-        let t167 = t5 * t160;
-        let t168 = p.d3 * t6 * t155;
-        let t169 = p.a4 * t6 * t155;
-        let t170 = t165 - t168;
-        let t171 = mul_add(
-            -p.a4,
-            t164,
-            mul_add(p.d3, t162, mul_add(-p.a5, t156, -t159)),
-        );
-        let t172 = t166 + t167 + t169;
-        let t173 = mul_add(-t2, t171, t3 * t170);
-        let t174 = -t13;
-        let t175 = prepared[51] - t26;
-        let t176 = mul_add(-t8, t175, t9 * t17);
-        let t177 = t8 * t17;
-        let t178 = t9 * t175;
-        let t179 = p.d5 * t12;
-        let t180 = p.d5 * t9 * t174;
-        let t181 = t179 + t176;
-        let t182 = t180 - t19;
-        let t183 = t7 * t9 * t174;
-        let t184 = mul_add(t6, t12, t183);
-        let t185 = t6 * t9 * t174;
-        let t186 = mul_add(t7, t12, -t185);
-        let t187 = mul_add(-t6, t182, t7 * t181);
-        let t188 = mul_add(-t7, t182, -t6 * t181);
-        let t189 = p.a5 * t8 * t174;
-        let t190 = mul_add(-p.a5, t186, t177 + t178);
-        let t191 = t4 * t8 * t174;
-        let t192 = mul_add(t5, t184, -t191);
-        let t193 = t5 * t8 * t174;
-        let t194 = mul_add(t4, t184, t193);
-        let t195 = mul_add(-t4, t190, t5 * t187);
-        let t196 = t4 * t187;
-        let t197 = t5 * t190;
-        let t198 = p.d3 * t186;
-        let t199 = p.a4 * t186;
-        let t200 = t198 + t195;
-        let t201 = mul_add(-p.a4, t194, mul_add(p.d3, t192, -t189 - t188));
-        let t202 = t196 + t197 - t199;
-        let t203 = mul_add(-t2, t201, t3 * t200);
-        let t204 = mul_add(-t1, t127, t131);
-        let t205 = t133 - t132;
-        let t206 = -t134 - t205;
-        let t207 = t135 - t204;
-        let t208 = mul_add(t0, t207, t1 * t206);
-        let t209 = mul_add(t0, t130, -t1 * t129);
-        let t210 = mul_add(-t1, t118, -t133);
-        let t211 = mul_add(-t0, t98, -t1 * t140);
-        let t212 = mul_add(-t0, t153, -t1 * t154);
-        let t213 = mul_add(-t0, t172, -t1 * t173);
-        let t214 = mul_add(-t0, t202, -t1 * t203);
-        let t215 = -t119;
-        let t216 = -t120;
-        let t217 = mul_add(-t2, t216, mul_add(t3, t215, -t124 - t125));
-        let t218 = t1 * t121;
-        let t219 = mul_add(-t0, t217, -t218);
-        let t220 = t218 - t219;
-        let t221 = t0 * t220;
-        let t222 = mul_add(t3, t216, mul_add(t2, t215, t122 - t123));
-        let t223 = -t118;
-        let t224 = mul_add(-t1, t223, -t0 * t222);
-        let t225 = mul_add(-t2, t120, mul_add(t3, t119, t124 + t125));
-        let t226 = mul_add(-t3, t139, -t2 * t95);
-        let t227 = t0 * t226;
-        let t228 = mul_add(-t3, t152, -t2 * t150);
-        let t229 = t0 * t228;
-        let t230 = mul_add(-t3, t171, -t2 * t170);
-        let t231 = t0 * t230;
-        let t232 = mul_add(-t3, t201, -t2 * t200);
-        let t233 = t0 * t232;
-        let t234 = -t90;
-        let t235 = -t96;
-        let t236 = -t97;
-        let t237 = t88 * prepared[32];
-        let t238 = prepared[31] * t234;
-        let t239 = t237 + t238;
-        let t240 = mul_add(-t4, t236, mul_add(t5, t235, t237 - t101 - t102));
-        let t241 = mul_add(-t4, t97, mul_add(t5, t96, t101 + t102 + t238));
-        let t242 = mul_add(
+        let t168 = mul_add(t5, t158, t4 * t156);
+        let t169 = t165 + t168;
+        let t170 = mul_add(-t2, t167, t3 * t166);
+        let t171 = -t13;
+        let t172 = prepared[51] - t25;
+        let t173 = mul_add(-t8, t172, t9 * t17);
+        let t174 = p.d5 * t12;
+        let t175 = p.d5 * t9 * t171;
+        let t176 = t174 + t173;
+        let t177 = t175 - t19;
+        let t178 = t7 * t9 * t171;
+        let t179 = mul_add(t6, t12, t178);
+        let t180 = t6 * t9 * t171;
+        let t181 = mul_add(t7, t12, -t180);
+        let t182 = mul_add(-t6, t177, t7 * t176);
+        let t183 = mul_add(-t7, t177, -t6 * t176);
+        let t184 = p.a5 * t8 * t171;
+        let t185 = mul_add(t9, t172, t8 * t17);
+        let t186 = mul_add(-p.a5, t181, t185);
+        let t187 = t4 * t8 * t171;
+        let t188 = mul_add(t5, t179, -t187);
+        let t189 = t5 * t8 * t171;
+        let t190 = mul_add(t4, t179, t189);
+        let t191 = mul_add(-t4, t186, t5 * t182);
+        let t192 = p.d3 * t181;
+        let t193 = p.a4 * t181;
+        let t194 = t192 + t191;
+        let t195 = mul_add(-p.a4, t190, mul_add(p.d3, t188, -t184 - t183));
+        let t196 = mul_add(t5, t186, t4 * t182);
+        let t197 = t196 - t193;
+        let t198 = mul_add(-t2, t195, t3 * t194);
+        let t199 = mul_add(-t1, t125, t130);
+        let t200 = t132 - t131;
+        let t201 = -t133 - t200;
+        let t202 = t134 - t199;
+        let t203 = mul_add(t0, t202, t1 * t201);
+        let t204 = mul_add(t0, t129, -t1 * t128);
+        let t205 = mul_add(-t1, t117, -t132);
+        let t206 = mul_add(-t0, t96, -t1 * t139);
+        let t207 = mul_add(-t0, t151, -t1 * t152);
+        let t208 = mul_add(-t0, t169, -t1 * t170);
+        let t209 = mul_add(-t0, t197, -t1 * t198);
+        let t210 = -t118;
+        let t211 = -t119;
+        let t212 = mul_add(-t2, t211, mul_add(t3, t210, -t127));
+        let t213 = t1 * t120;
+        let t214 = mul_add(-t0, t212, -t213);
+        let t215 = t213 - t214;
+        let t216 = t0 * t215;
+        let t217 = mul_add(t3, t211, mul_add(t2, t210, t124));
+        let t218 = -t117;
+        let t219 = mul_add(-t1, t218, -t0 * t217);
+        let t220 = mul_add(-t2, t119, mul_add(t3, t118, t121 + t122));
+        let t221 = mul_add(-t3, t138, -t2 * t93);
+        let t222 = t0 * t221;
+        let t223 = mul_add(-t3, t149, -t2 * t147);
+        let t224 = t0 * t223;
+        let t225 = mul_add(-t3, t167, -t2 * t166);
+        let t226 = t0 * t225;
+        let t227 = mul_add(-t3, t195, -t2 * t194);
+        let t228 = t0 * t227;
+        let t229 = -t88;
+        let t230 = -t94;
+        let t231 = -t95;
+        let t232 = t86 * prepared[32];
+        let t233 = prepared[31] * t229;
+        let t234 = t232 + t233;
+        let t235 = mul_add(-t4, t231, mul_add(t5, t230, t232 - t110));
+        let t236 = mul_add(-t4, t95, mul_add(t5, t94, t97 + t98 + t233));
+        let t237 = mul_add(
             -p.d3,
-            t234,
-            mul_add(t5, t236, mul_add(t4, t235, mul_add(-p.a4, t88, t99 - t100))),
+            t229,
+            mul_add(t5, t231, mul_add(t4, t230, mul_add(-p.a4, t86, t106))),
         );
-        let t243 = -t95;
-        let t244 = t2 * t98;
-        let t245 = mul_add(t3, t240, -t244);
-        let t246 = t3 * t98;
-        let t247 = mul_add(-t2, t239, t246);
-        let t248 = mul_add(-t2, t243, t3 * t242);
-        let t249 = mul_add(-t2, t247, t3 * t245);
-        let t250 = -t248;
-        let t251 = mul_add(-t0, t249, -t1 * t250);
-        let t252 = t1 * t241;
-        let t253 = mul_add(-t0, t250, -t252);
-        let t254 = mul_add(-t1, t253, -t0 * t251);
-        let t255 = mul_add(t3, t247, t2 * t245);
-        let t256 = mul_add(-t3, t243, -t2 * t242);
-        let t257 = mul_add(-t1, t256, -t0 * t255);
-        let t258 = mul_add(t2, t240, t246);
-        let t259 = mul_add(t3, t239, t244);
-        let t260 = mul_add(t3, t259, t2 * t258);
-        let t261 = mul_add(-t0, t248, t252);
-        let t262 = -t256;
-        let t263 = -t138;
-        let t264 = mul_add(-p.a4, t137, p.d3 * t263);
-        let t265 = mul_add(-t2, t264, t3 * t103);
-        let t266 = mul_add(-t0, t265, t1 * t95);
-        let t267 = mul_add(t3, t264, t2 * t103);
-        let t268 = -t146 - t147;
-        let t269 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t270 = t142 * t269;
-        let t271 = mul_add(-t2, t270, t3 * t268);
-        let t272 = mul_add(-t0, t271, t1 * t145);
-        let t273 = mul_add(t3, t270, t2 * t268);
-        let t274 = -t164;
-        let t275 = -t166 - t167;
-        let t276 = mul_add(-p.a4, t162, p.d3 * t274);
-        let t277 = mul_add(-t2, t276, t3 * t275);
-        let t278 = mul_add(-t0, t277, t1 * t165);
-        let t279 = mul_add(t3, t276, t2 * t275);
-        let t280 = -t194;
-        let t281 = -t196 - t197;
-        let t282 = mul_add(-p.a4, t192, p.d3 * t280);
-        let t283 = mul_add(-t2, t282, t3 * t281);
-        let t284 = mul_add(-t0, t283, t1 * t195);
-        let t285 = mul_add(t3, t282, t2 * t281);
-        let t286 = -t62;
-        let t287 = -t66;
-        let t288 = -t68;
-        let t289 = t7 * t70;
-        let t290 = t6 * t71;
-        let t291 = t6 * t287;
-        let t292 = t7 * t288;
-        let t293 = t289 - t77 - t78 - t290;
-        let t294 = mul_add(-p.a5, t286, t74 - t73 - t75 - t76);
-        let t295 = -t69;
-        let t296 = t4 * t72;
-        let t297 = mul_add(t5, t293, -t296);
-        let t298 = t5 * t72;
-        let t299 = mul_add(-t4, t64 * prepared[23], t298);
-        let t300 = mul_add(-t4, t295, t5 * t294);
-        let t301 = mul_add(t4, t293, t298);
-        let t302 = mul_add(t5, t64 * prepared[23], t296);
-        let t303 = t4 * t294;
-        let t304 = t5 * t295;
-        let t305 = t4 * t64 * prepared[32];
-        let t306 = t5 * t64 * prepared[31];
-        let t307 = t64 * prepared[23];
-        let t308 = t290 - t289 - t291 - t292 + t305 + t306 + t307;
-        let t309 = mul_add(-t4, t299, mul_add(t5, t297, t305));
-        let t310 = mul_add(t5, t302, mul_add(t4, t301, t306));
-        let t311 = mul_add(p.a4, t286, -t300);
-        let t312 = t297 - t107;
-        let t313 = t299 - t108;
-        let t314 = mul_add(t5, t313, t4 * t312);
-        let t315 = mul_add(p.d3, t286, -t303 - t304);
-        let t316 = t2 * t311;
-        let t317 = mul_add(t3, t309, -t316);
-        let t318 = t3 * t311;
-        let t319 = mul_add(-t2, t308, t318);
-        let t320 = mul_add(-t2, t315, t3 * t314);
-        let t321 = mul_add(-t2, t319, t3 * t317);
-        let t322 = -t320;
-        let t323 = mul_add(-t0, t321, -t1 * t322);
-        let t324 = t1 * t310;
-        let t325 = mul_add(-t0, t322, -t324);
-        let t326 = mul_add(-t1, t325, -t0 * t323);
-        let t327 = mul_add(t3, t319, t2 * t317);
-        let t328 = mul_add(-t3, t315, -t2 * t314);
-        let t329 = mul_add(-t1, t328, -t0 * t327);
-        let t330 = mul_add(t2, t309, t318);
-        let t331 = mul_add(t3, t308, t316);
-        let t332 = mul_add(t3, t331, t2 * t330);
-        let t333 = mul_add(-t0, t320, t324);
-        let t334 = -t328;
-        let t335 = t290 - t289 - t291 - t292 + t307;
-        let t336 = t303 + t304;
-        let t337 = mul_add(-t108, t4, mul_add(-t107, t5, -t335));
-        let t338 = mul_add(-t2, t337, t3 * t300);
-        let t339 = mul_add(-t0, t338, t1 * t336);
-        let t340 = mul_add(t3, t337, t2 * t300);
-        let t341 = -t142;
-        let t342 = mul_add(p.a5, t4, p.d3);
-        let t343 = mul_add(t341, t342, t298);
-        let t344 = mul_add(-t149, t4, mul_add(t148, t5, t69));
-        let t345 = mul_add(-p.a5, t5, -p.a4);
-        let t346 = mul_add(t341, t345, t296);
-        let t347 = mul_add(-t2, t344, t3 * t343);
+        let t238 = -t93;
+        let t239 = t2 * t96;
+        let t240 = mul_add(t3, t235, -t239);
+        let t241 = t3 * t96;
+        let t242 = mul_add(-t2, t234, t241);
+        let t243 = mul_add(-t2, t238, t3 * t237);
+        let t244 = mul_add(-t2, t242, t3 * t240);
+        let t245 = -t243;
+        let t246 = mul_add(-t0, t244, -t1 * t245);
+        let t247 = t1 * t236;
+        let t248 = mul_add(-t0, t245, -t247);
+        let t249 = mul_add(-t1, t248, -t0 * t246);
+        let t250 = mul_add(t3, t242, t2 * t240);
+        let t251 = mul_add(-t3, t238, -t2 * t237);
+        let t252 = mul_add(-t1, t251, -t0 * t250);
+        let t253 = mul_add(t2, t235, t241);
+        let t254 = mul_add(t3, t234, t239);
+        let t255 = mul_add(t3, t254, t2 * t253);
+        let t256 = mul_add(-t0, t243, t247);
+        let t257 = -t251;
+        let t258 = -t137;
+        let t259 = mul_add(-p.a4, t136, p.d3 * t258);
+        let t260 = mul_add(-t2, t259, t3 * t99);
+        let t261 = mul_add(-t0, t260, t1 * t93);
+        let t262 = mul_add(t3, t259, t2 * t99);
+        let t263 = -t150;
+        let t264 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t265 = t141 * t264;
+        let t266 = mul_add(-t2, t265, t3 * t263);
+        let t267 = mul_add(-t0, t266, t1 * t144);
+        let t268 = mul_add(t3, t265, t2 * t263);
+        let t269 = -t162;
+        let t270 = -t168;
+        let t271 = mul_add(-p.a4, t160, p.d3 * t269);
+        let t272 = mul_add(-t2, t271, t3 * t270);
+        let t273 = mul_add(-t0, t272, t1 * t163);
+        let t274 = mul_add(t3, t271, t2 * t270);
+        let t275 = -t190;
+        let t276 = -t196;
+        let t277 = mul_add(-p.a4, t188, p.d3 * t275);
+        let t278 = mul_add(-t2, t277, t3 * t276);
+        let t279 = mul_add(-t0, t278, t1 * t191);
+        let t280 = mul_add(t3, t277, t2 * t276);
+        let t281 = -t61;
+        let t282 = -t65;
+        let t283 = -t67;
+        let t284 = t7 * t69;
+        let t285 = t6 * t70;
+        let t286 = t284 - t285;
+        let t287 = t82 + t286;
+        let t288 = mul_add(-p.a5, t281, -t72 - t73 - t79);
+        let t289 = -t68;
+        let t290 = t4 * t71;
+        let t291 = mul_add(t5, t287, -t290);
+        let t292 = t5 * t71;
+        let t293 = mul_add(-t4, t63 * prepared[23], t292);
+        let t294 = mul_add(-t4, t289, t5 * t288);
+        let t295 = mul_add(t4, t287, t292);
+        let t296 = mul_add(t5, t63 * prepared[23], t290);
+        let t297 = t4 * t63 * prepared[32];
+        let t298 = t5 * t63 * prepared[31];
+        let t299 = mul_add(t63, prepared[23], mul_add(-t7, t283, -t6 * t282));
+        let t300 = t297 + t298 - t286 + t299;
+        let t301 = mul_add(-t4, t293, mul_add(t5, t291, t297));
+        let t302 = mul_add(t5, t296, mul_add(t4, t295, t298));
+        let t303 = mul_add(p.a4, t281, -t294);
+        let t304 = t291 - t104;
+        let t305 = t293 - t105;
+        let t306 = mul_add(t5, t305, t4 * t304);
+        let t307 = mul_add(-t5, t289, -t4 * t288);
+        let t308 = mul_add(p.d3, t281, t307);
+        let t309 = t2 * t303;
+        let t310 = mul_add(t3, t301, -t309);
+        let t311 = t3 * t303;
+        let t312 = mul_add(-t2, t300, t311);
+        let t313 = mul_add(-t2, t308, t3 * t306);
+        let t314 = mul_add(-t2, t312, t3 * t310);
+        let t315 = -t313;
+        let t316 = mul_add(-t0, t314, -t1 * t315);
+        let t317 = t1 * t302;
+        let t318 = mul_add(-t0, t315, -t317);
+        let t319 = mul_add(-t1, t318, -t0 * t316);
+        let t320 = mul_add(t3, t312, t2 * t310);
+        let t321 = mul_add(-t3, t308, -t2 * t306);
+        let t322 = mul_add(-t1, t321, -t0 * t320);
+        let t323 = mul_add(t2, t301, t311);
+        let t324 = mul_add(t3, t300, t309);
+        let t325 = mul_add(t3, t324, t2 * t323);
+        let t326 = mul_add(-t0, t313, t317);
+        let t327 = -t321;
+        let t328 = t285 - t284 + t299;
+        let t329 = -t307;
+        let t330 = mul_add(-t105, t4, mul_add(-t104, t5, -t328));
+        let t331 = mul_add(-t2, t330, t3 * t294);
+        let t332 = mul_add(-t0, t331, t1 * t329);
+        let t333 = mul_add(t3, t330, t2 * t294);
+        let t334 = -t141;
+        let t335 = mul_add(p.a5, t4, p.d3);
+        let t336 = mul_add(t334, t335, t292);
+        let t337 = mul_add(-t146, t4, mul_add(t145, t5, t68));
+        let t338 = mul_add(-p.a5, t5, -p.a4);
+        let t339 = mul_add(t334, t338, t290);
+        let t340 = mul_add(-t2, t337, t3 * t336);
+        let t341 = mul_add(-t0, t340, t1 * t339);
+        let t342 = mul_add(t3, t337, t2 * t336);
+        let t343 = -t156;
+        let t344 = mul_add(-p.d3, t7 * t153, mul_add(-t161, p.a5, t5 * t157));
+        let t345 = mul_add(t165, t4, mul_add(-t164, t5, t156));
+        let t346 = mul_add(p.a4, t7 * t153, mul_add(t159, p.a5, t4 * t157));
+        let t347 = mul_add(-t2, t345, t3 * t344);
         let t348 = mul_add(-t0, t347, t1 * t346);
-        let t349 = mul_add(t3, t344, t2 * t343);
-        let t350 = -t158;
-        let t351 = mul_add(-p.d3, t7 * t155, mul_add(-t163, p.a5, t5 * t159));
-        let t352 = mul_add(t169, t4, mul_add(-t168, t5, t158));
-        let t353 = mul_add(p.a4, t7 * t155, mul_add(t161, p.a5, t4 * t159));
-        let t354 = mul_add(-t2, t352, t3 * t351);
-        let t355 = mul_add(-t0, t354, t1 * t353);
-        let t356 = mul_add(t3, t352, t2 * t351);
-        let t357 = -t184;
-        let t358 = p.a5 * t357;
-        let t359 = -t187;
-        let t360 = t4 * t188;
-        let t361 = t358 * t5;
-        let t362 = p.d3 * t357;
-        let t363 = t198 * t5;
-        let t364 = t199 * t4;
-        let t365 = p.a4 * t357;
-        let t366 = mul_add(t358, t4, mul_add(t5, t188, t362));
-        let t367 = t363 - t364 + t187;
-        let t368 = t360 - t361 - t365;
-        let t369 = mul_add(-t2, t367, t3 * t366);
-        let t370 = mul_add(-t0, t369, t1 * t368);
-        let t371 = mul_add(t3, t367, t2 * t366);
-        let t372 = -t37;
-        let t373 = -t43;
-        let t374 = -t44;
-        let t375 = t9 * t43;
-        let t376 = t8 * t44;
-        let t377 = t35 * prepared[15];
-        let t378 = mul_add(-t8, t374, mul_add(t9, t373, t377 - t50 - t51));
-        let t379 = mul_add(-p.d5, t372, mul_add(t9, t374, mul_add(t8, t373, t46 - t47)));
-        let t380 = -t42;
-        let t381 = t6 * t45;
-        let t382 = mul_add(t7, t378, -t381);
-        let t383 = t7 * t45;
-        let t384 = mul_add(-t377, t6, t383);
-        let t385 = t7 * t379;
-        let t386 = t6 * t380;
-        let t387 = mul_add(-t6, t378, -t383);
-        let t388 = mul_add(-t377, t7, -t381);
-        let t389 = t6 * t387;
-        let t390 = t7 * t388;
-        let t391 = t7 * prepared[23] * t372;
-        let t392 = t50 + t51 + t375 - t376 + t391;
-        let t393 = mul_add(-t6, t384, t7 * t382);
-        let t394 = mul_add(-p.a5, t35, t385 - t386);
-        let t395 = mul_add(p.a5, t372, -t382);
-        let t396 = mul_add(t6, t395, -t7 * t384);
-        let t397 = mul_add(-t7, t380, -t6 * t379);
-        let t398 = t5 * t7 * t372;
-        let t399 = mul_add(-t4, t35, t398);
-        let t400 = t4 * t7 * t372;
-        let t401 = mul_add(t5, t35, t400);
-        let t402 = t4 * t394;
-        let t403 = mul_add(t5, t393, -t402);
-        let t404 = t5 * t394;
-        let t405 = mul_add(-t4, t392, t404);
-        let t406 = mul_add(-t4, t397, t5 * t396);
-        let t407 = mul_add(t4, t393, t404);
-        let t408 = mul_add(t5, t392, t402);
-        let t409 = t4 * t396;
-        let t410 = t5 * t397;
-        let t411 = prepared[31] * t399;
-        let t412 = prepared[32] * t401;
-        let t413 = t391 - t389 - t390 + t411 + t412;
-        let t414 = p.a4 * t6 * t372;
-        let t415 = p.d3 * t6 * t372;
-        let t416 = mul_add(-t4, t405, mul_add(t5, t403, t412));
-        let t417 = mul_add(t5, t408, mul_add(t4, t407, t411));
-        let t418 = -t414 - t406;
-        let t419 = mul_add(
+        let t349 = mul_add(t3, t345, t2 * t344);
+        let t350 = -t179;
+        let t351 = p.a5 * t350;
+        let t352 = -t182;
+        let t353 = p.d3 * t350;
+        let t354 = p.a4 * t350;
+        let t355 = mul_add(t351, t4, mul_add(t5, t183, t353));
+        let t356 = mul_add(-t193, t4, t192 * t5);
+        let t357 = t182 + t356;
+        let t358 = mul_add(-t351, t5, t4 * t183);
+        let t359 = t358 - t354;
+        let t360 = mul_add(-t2, t357, t3 * t355);
+        let t361 = mul_add(-t0, t360, t1 * t359);
+        let t362 = mul_add(t3, t357, t2 * t355);
+        let t363 = -t37;
+        let t364 = -t43;
+        let t365 = -t44;
+        let t366 = t9 * t43;
+        let t367 = t8 * t44;
+        let t368 = t35 * prepared[15];
+        let t369 = mul_add(-t8, t365, mul_add(t9, t364, t368 - t57));
+        let t370 = mul_add(-p.d5, t363, mul_add(t9, t365, mul_add(t8, t364, t54)));
+        let t371 = -t42;
+        let t372 = t6 * t45;
+        let t373 = mul_add(t7, t369, -t372);
+        let t374 = t7 * t45;
+        let t375 = mul_add(-t368, t6, t374);
+        let t376 = mul_add(-t6, t369, -t374);
+        let t377 = mul_add(-t368, t7, -t372);
+        let t378 = t7 * prepared[23] * t363;
+        let t379 = t46 + t47 + t366 - t367;
+        let t380 = t378 + t379;
+        let t381 = mul_add(-t6, t375, t7 * t373);
+        let t382 = mul_add(-t6, t371, t7 * t370);
+        let t383 = mul_add(-p.a5, t35, t382);
+        let t384 = mul_add(p.a5, t363, -t373);
+        let t385 = mul_add(t6, t384, -t7 * t375);
+        let t386 = mul_add(-t7, t371, -t6 * t370);
+        let t387 = t5 * t7 * t363;
+        let t388 = mul_add(-t4, t35, t387);
+        let t389 = t4 * t7 * t363;
+        let t390 = mul_add(t5, t35, t389);
+        let t391 = t4 * t383;
+        let t392 = mul_add(t5, t381, -t391);
+        let t393 = t5 * t383;
+        let t394 = mul_add(-t4, t380, t393);
+        let t395 = mul_add(-t4, t386, t5 * t385);
+        let t396 = mul_add(t4, t381, t393);
+        let t397 = mul_add(t5, t380, t391);
+        let t398 = prepared[31] * t388;
+        let t399 = prepared[32] * t390;
+        let t400 = mul_add(-t7, t377, mul_add(-t6, t376, t378));
+        let t401 = t398 + t399 + t400;
+        let t402 = p.a4 * t6 * t363;
+        let t403 = p.d3 * t6 * t363;
+        let t404 = mul_add(-t4, t394, mul_add(t5, t392, t399));
+        let t405 = mul_add(t5, t397, mul_add(t4, t396, t398));
+        let t406 = -t402 - t395;
+        let t407 = mul_add(
             -p.d3,
-            t399,
-            mul_add(-p.a4, t401, mul_add(t5, t405, t4 * t403)),
+            t388,
+            mul_add(-p.a4, t390, mul_add(t5, t394, t4 * t392)),
         );
-        let t420 = -t409 - t410 - t415;
-        let t421 = t2 * t418;
-        let t422 = mul_add(t3, t416, -t421);
-        let t423 = t3 * t418;
-        let t424 = mul_add(-t2, t413, t423);
-        let t425 = mul_add(-t2, t420, t3 * t419);
-        let t426 = mul_add(-t2, t424, t3 * t422);
-        let t427 = -t425;
-        let t428 = mul_add(-t0, t426, -t1 * t427);
-        let t429 = t1 * t417;
-        let t430 = mul_add(-t0, t427, -t429);
-        let t431 = mul_add(-t1, t430, -t0 * t428);
-        let t432 = mul_add(t3, t424, t2 * t422);
-        let t433 = mul_add(-t3, t420, -t2 * t419);
-        let t434 = mul_add(-t1, t433, -t0 * t432);
-        let t435 = mul_add(t2, t416, t423);
-        let t436 = mul_add(t3, t413, t421);
-        let t437 = mul_add(t3, t436, t2 * t435);
-        let t438 = mul_add(-t0, t425, t429);
-        let t439 = -t433;
-        let t440 = t391 - t389 - t390;
-        let t441 = t409 + t410;
-        let t442 = -t35;
-        let t443 = mul_add(t5, t442, -t400);
-        let t444 = mul_add(t4, t442, t398);
-        let t445 = mul_add(-p.a4, t444, mul_add(p.d3, t443, -t440));
-        let t446 = mul_add(-t2, t445, t3 * t406);
-        let t447 = mul_add(-t0, t446, t1 * t441);
-        let t448 = mul_add(t3, t445, t2 * t406);
-        let t449 = t385 - t386;
-        let t450 = mul_add(p.a5, t7 * t372, t50 + t51 + t375 - t376);
-        let t451 = mul_add(-p.d3, t7 * t372, mul_add(-t4, t450, t5 * t449));
-        let t452 = mul_add(t414, t4, mul_add(-t415, t5, -t397));
-        let t453 = mul_add(p.a4, t7 * t372, mul_add(t5, t450, t4 * t449));
-        let t454 = mul_add(-t2, t452, t3 * t451);
-        let t455 = mul_add(-t0, t454, t1 * t453);
-        let t456 = mul_add(t3, t452, t2 * t451);
-        let t457 = t50 + t51 + t375 - t376;
-        let t458 = -t156;
-        let t459 = mul_add(-p.d5, t6 * t458, t7 * t52);
-        let t460 = mul_add(p.a5, t6 * t458, t42);
-        let t461 = mul_add(p.a5, t155, mul_add(-p.d5, t7 * t458, -t6 * t52));
-        let t462 = mul_add(-t4, t155, t5 * t7 * t458);
-        let t463 = mul_add(t5, t155, t4 * t7 * t458);
-        let t464 = mul_add(-p.d3, t6 * t458, mul_add(-t4, t460, t5 * t459));
-        let t465 = mul_add(-p.a4, t463, mul_add(p.d3, t462, -t461));
-        let t466 = mul_add(p.a4, t6 * t458, mul_add(t5, t460, t4 * t459));
-        let t467 = mul_add(-t2, t465, t3 * t464);
-        let t468 = mul_add(-t0, t467, t1 * t466);
-        let t469 = mul_add(t3, t465, t2 * t464);
-        let t470 = p.d5 * t8 * t174;
-        let t471 = -t177 - t178;
-        let t472 = mul_add(t470, t6, t7 * t471);
-        let t473 = t6 * t471;
-        let t474 = t470 * t7;
-        let t475 = t189 * t6;
-        let t476 = p.a5 * t9 * t174;
-        let t477 = t176 - t475;
-        let t478 = t474 - t473 + t476;
-        let t479 = mul_add(-t4, t9 * t174, -t193 * t7);
-        let t480 = mul_add(t5, t9 * t174, -t191 * t7);
-        let t481 = t4 * t472;
-        let t482 = t5 * t477;
-        let t483 = p.d3 * t6 * t8 * t174;
-        let t484 = p.d3 * t479;
-        let t485 = p.a4 * t480;
-        let t486 = p.a4 * t6 * t8 * t174;
-        let t487 = mul_add(-t4, t477, mul_add(t5, t472, t483));
-        let t488 = t484 - t485 - t478;
-        let t489 = t481 + t482 - t486;
-        let t490 = mul_add(-t2, t488, t3 * t487);
-        let t491 = mul_add(-t0, t490, t1 * t489);
-        let t492 = mul_add(t3, t488, t2 * t487);
-        let t493 = -t18;
-        let t494 = t14 * t10;
-        let t495 = t11 * t18;
-        let t496 = mul_add(t11, t493, t494 - t23 - t24);
-        let t497 = mul_add(-t11, prepared[56], t493);
-        let t498 = mul_add(t10, t497, t20 - t26);
-        let t499 = -t17;
-        let t500 = t8 * t19;
-        let t501 = mul_add(t9, t496, -t500);
-        let t502 = t9 * t19;
-        let t503 = mul_add(-t8, prepared[6] * t174, t502);
-        let t504 = mul_add(-t8, t499, t9 * t498);
-        let t505 = mul_add(t8, t496, t502);
-        let t506 = p.a7 * t9 * t174;
-        let t507 = mul_add(t9, prepared[6] * t174, t500);
-        let t508 = t8 * t498;
-        let t509 = t9 * t499;
-        let t510 = t8 * t505;
-        let t511 = t9 * t507;
-        let t512 = t8 * prepared[15] * t174;
-        let t513 = prepared[6] * t174;
-        let t514 = t23 + t24 - t494 + t495 + t512 + t513;
-        let t515 = -t12;
-        let t516 = mul_add(-t8, t503, mul_add(t9, t501, t512));
-        let t517 = -t504;
-        let t518 = mul_add(t9, t503, mul_add(t8, t501, -t180));
-        let t519 = t179 - t508 - t509;
-        let t520 = t6 * t515;
-        let t521 = t183 - t520;
-        let t522 = t7 * t515;
-        let t523 = -t185 - t522;
-        let t524 = t6 * t517;
-        let t525 = mul_add(t7, t516, -t524);
-        let t526 = t7 * t517;
-        let t527 = mul_add(-t6, t514, t526);
-        let t528 = t7 * t518;
-        let t529 = t6 * t519;
-        let t530 = mul_add(-t6, t516, -t526);
-        let t531 = mul_add(-t7, t514, -t524);
-        let t532 = t6 * t530;
-        let t533 = t7 * t531;
-        let t534 = prepared[23] * t521;
-        let t535 = t510 + t511 + t534;
-        let t536 = mul_add(-t6, t527, t7 * t525);
-        let t537 = t528 - t189 - t529;
-        let t538 = mul_add(-p.a5, t523, mul_add(-t7, t527, -t6 * t525));
-        let t539 = mul_add(-t7, t519, -t6 * t518);
-        let t540 = mul_add(t5, t521, -t191);
-        let t541 = mul_add(t4, t521, t193);
-        let t542 = t4 * t537;
-        let t543 = mul_add(t5, t536, -t542);
-        let t544 = t5 * t537;
-        let t545 = mul_add(-t4, t535, t544);
-        let t546 = mul_add(-t4, t539, t5 * t538);
-        let t547 = mul_add(t4, t536, t544);
-        let t548 = mul_add(t5, t535, t542);
-        let t549 = t4 * t538;
-        let t550 = t5 * t539;
-        let t551 = prepared[31] * t540;
-        let t552 = prepared[32] * t541;
-        let t553 = t534 - t532 - t533 + t551 + t552;
-        let t554 = mul_add(-t4, t545, mul_add(t5, t543, t552));
-        let t555 = mul_add(t5, t548, mul_add(t4, t547, t551));
-        let t556 = mul_add(p.a4, t523, -t546);
-        let t557 = mul_add(
+        let t408 = mul_add(-t5, t386, -t4 * t385);
+        let t409 = t408 - t403;
+        let t410 = t2 * t406;
+        let t411 = mul_add(t3, t404, -t410);
+        let t412 = t3 * t406;
+        let t413 = mul_add(-t2, t401, t412);
+        let t414 = mul_add(-t2, t409, t3 * t407);
+        let t415 = mul_add(-t2, t413, t3 * t411);
+        let t416 = -t414;
+        let t417 = mul_add(-t0, t415, -t1 * t416);
+        let t418 = t1 * t405;
+        let t419 = mul_add(-t0, t416, -t418);
+        let t420 = mul_add(-t1, t419, -t0 * t417);
+        let t421 = mul_add(t3, t413, t2 * t411);
+        let t422 = mul_add(-t3, t409, -t2 * t407);
+        let t423 = mul_add(-t1, t422, -t0 * t421);
+        let t424 = mul_add(t2, t404, t412);
+        let t425 = mul_add(t3, t401, t410);
+        let t426 = mul_add(t3, t425, t2 * t424);
+        let t427 = mul_add(-t0, t414, t418);
+        let t428 = -t422;
+        let t429 = t400;
+        let t430 = -t408;
+        let t431 = -t35;
+        let t432 = mul_add(t5, t431, -t389);
+        let t433 = mul_add(t4, t431, t387);
+        let t434 = mul_add(-p.a4, t433, mul_add(p.d3, t432, -t429));
+        let t435 = mul_add(-t2, t434, t3 * t395);
+        let t436 = mul_add(-t0, t435, t1 * t430);
+        let t437 = mul_add(t3, t434, t2 * t395);
+        let t438 = t382;
+        let t439 = mul_add(p.a5, t7 * t363, t379);
+        let t440 = mul_add(-p.d3, t7 * t363, mul_add(-t4, t439, t5 * t438));
+        let t441 = mul_add(t402, t4, mul_add(-t403, t5, -t386));
+        let t442 = mul_add(p.a4, t7 * t363, mul_add(t5, t439, t4 * t438));
+        let t443 = mul_add(-t2, t441, t3 * t440);
+        let t444 = mul_add(-t0, t443, t1 * t442);
+        let t445 = mul_add(t3, t441, t2 * t440);
+        let t446 = t46 + t47 + t366 - t367;
+        let t447 = -t154;
+        let t448 = mul_add(-p.d5, t6 * t447, t7 * t48);
+        let t449 = mul_add(p.a5, t6 * t447, t42);
+        let t450 = mul_add(p.a5, t153, mul_add(-p.d5, t7 * t447, -t6 * t48));
+        let t451 = mul_add(-t4, t153, t5 * t7 * t447);
+        let t452 = mul_add(t5, t153, t4 * t7 * t447);
+        let t453 = mul_add(-p.d3, t6 * t447, mul_add(-t4, t449, t5 * t448));
+        let t454 = mul_add(-p.a4, t452, mul_add(p.d3, t451, -t450));
+        let t455 = mul_add(p.a4, t6 * t447, mul_add(t5, t449, t4 * t448));
+        let t456 = mul_add(-t2, t454, t3 * t453);
+        let t457 = mul_add(-t0, t456, t1 * t455);
+        let t458 = mul_add(t3, t454, t2 * t453);
+        let t459 = p.d5 * t8 * t171;
+        let t460 = -t185;
+        let t461 = mul_add(t459, t6, t7 * t460);
+        let t462 = t184 * t6;
+        let t463 = p.a5 * t9 * t171;
+        let t464 = t173 - t462;
+        let t465 = mul_add(t459, t7, -t6 * t460);
+        let t466 = t463 + t465;
+        let t467 = mul_add(-t4, t9 * t171, -t189 * t7);
+        let t468 = mul_add(t5, t9 * t171, -t187 * t7);
+        let t469 = p.d3 * t6 * t8 * t171;
+        let t470 = p.a4 * t6 * t8 * t171;
+        let t471 = mul_add(-t4, t464, mul_add(t5, t461, t469));
+        let t472 = mul_add(-p.a4, t468, p.d3 * t467);
+        let t473 = t472 - t466;
+        let t474 = mul_add(t5, t464, t4 * t461);
+        let t475 = t474 - t470;
+        let t476 = mul_add(-t2, t473, t3 * t471);
+        let t477 = mul_add(-t0, t476, t1 * t475);
+        let t478 = mul_add(t3, t473, t2 * t471);
+        let t479 = -t18;
+        let t480 = t14 * t10;
+        let t481 = mul_add(t11, t479, t480 - t31);
+        let t482 = mul_add(-t11, prepared[56], t479);
+        let t483 = mul_add(t10, t482, t20 - t25);
+        let t484 = -t17;
+        let t485 = t8 * t19;
+        let t486 = mul_add(t9, t481, -t485);
+        let t487 = t9 * t19;
+        let t488 = mul_add(-t8, prepared[6] * t171, t487);
+        let t489 = mul_add(-t8, t484, t9 * t483);
+        let t490 = mul_add(t8, t481, t487);
+        let t491 = mul_add(t9, prepared[6] * t171, t485);
+        let t492 = t8 * t483;
+        let t493 = t9 * t484;
+        let t494 = t8 * t490;
+        let t495 = t9 * t491;
+        let t496 = t8 * prepared[15] * t171;
+        let t497 = mul_add(prepared[6], t171, mul_add(t11, t18, t22 + t23 - t480));
+        let t498 = t496 + t497;
+        let t499 = -t12;
+        let t500 = mul_add(-t8, t488, mul_add(t9, t486, t496));
+        let t501 = -t489;
+        let t502 = mul_add(t9, t488, mul_add(t8, t486, -t175));
+        let t503 = -t492 - t493;
+        let t504 = t174 + t503;
+        let t505 = t6 * t499;
+        let t506 = t178 - t505;
+        let t507 = t7 * t499;
+        let t508 = -t180 - t507;
+        let t509 = t6 * t501;
+        let t510 = mul_add(t7, t500, -t509);
+        let t511 = t7 * t501;
+        let t512 = mul_add(-t6, t498, t511);
+        let t513 = mul_add(-t6, t500, -t511);
+        let t514 = mul_add(-t7, t498, -t509);
+        let t515 = prepared[23] * t506;
+        let t516 = t494 + t495;
+        let t517 = t515 + t516;
+        let t518 = mul_add(-t6, t512, t7 * t510);
+        let t519 = mul_add(-t6, t504, t7 * t502);
+        let t520 = t519 - t184;
+        let t521 = mul_add(-p.a5, t508, mul_add(-t7, t512, -t6 * t510));
+        let t522 = mul_add(-t7, t504, -t6 * t502);
+        let t523 = mul_add(t5, t506, -t187);
+        let t524 = mul_add(t4, t506, t189);
+        let t525 = t4 * t520;
+        let t526 = mul_add(t5, t518, -t525);
+        let t527 = t5 * t520;
+        let t528 = mul_add(-t4, t517, t527);
+        let t529 = mul_add(-t4, t522, t5 * t521);
+        let t530 = mul_add(t4, t518, t527);
+        let t531 = mul_add(t5, t517, t525);
+        let t532 = prepared[31] * t523;
+        let t533 = prepared[32] * t524;
+        let t534 = mul_add(-t7, t514, mul_add(-t6, t513, t515));
+        let t535 = t532 + t533 + t534;
+        let t536 = mul_add(-t4, t528, mul_add(t5, t526, t533));
+        let t537 = mul_add(t5, t531, mul_add(t4, t530, t532));
+        let t538 = mul_add(p.a4, t508, -t529);
+        let t539 = mul_add(
             -p.d3,
-            t540,
-            mul_add(-p.a4, t541, mul_add(t5, t545, t4 * t543)),
+            t523,
+            mul_add(-p.a4, t524, mul_add(t5, t528, t4 * t526)),
         );
-        let t558 = mul_add(p.d3, t523, -t549 - t550);
-        let t559 = t2 * t556;
-        let t560 = mul_add(t3, t554, -t559);
-        let t561 = t3 * t556;
-        let t562 = mul_add(-t2, t553, t561);
-        let t563 = mul_add(-t2, t558, t3 * t557);
-        let t564 = mul_add(-t2, t562, t3 * t560);
-        let t565 = -t563;
-        let t566 = mul_add(-t0, t564, -t1 * t565);
-        let t567 = t1 * t555;
-        let t568 = mul_add(-t0, t565, -t567);
-        let t569 = mul_add(-t1, t568, -t0 * t566);
-        let t570 = mul_add(t3, t562, t2 * t560);
-        let t571 = mul_add(-t3, t558, -t2 * t557);
-        let t572 = mul_add(-t1, t571, -t0 * t570);
-        let t573 = mul_add(t2, t554, t561);
-        let t574 = mul_add(t3, t553, t559);
-        let t575 = mul_add(t3, t574, t2 * t573);
-        let t576 = mul_add(-t0, t563, t567);
-        let t577 = -t571;
-        let t578 = t534 - t532 - t533;
-        let t579 = t549 + t550;
-        let t580 = -t541;
-        let t581 = mul_add(p.d3, t580, mul_add(-p.a4, t540, -t578));
-        let t582 = mul_add(-t2, t581, t3 * t546);
-        let t583 = mul_add(-t0, t582, t1 * t579);
-        let t584 = mul_add(t3, t581, t2 * t546);
-        let t585 = t528 - t529;
-        let t586 = t510 - t358 + t511;
-        let t587 = t4 * t585;
-        let t588 = t5 * t586;
-        let t589 = mul_add(-t4, t586, mul_add(t5, t585, t362));
-        let t590 = t363 - t364 - t539;
-        let t591 = t587 - t365 + t588;
-        let t592 = mul_add(-t2, t590, t3 * t589);
-        let t593 = mul_add(-t0, t592, t1 * t591);
-        let t594 = mul_add(t3, t590, t2 * t589);
-        let t595 = t510 + t511;
-        let t596 = t23 + t24 - t494 + t495 + t513;
-        let t597 = -t470 - t596;
-        let t598 = mul_add(-t6, t597, t7 * t504);
-        let t599 = t6 * t504;
-        let t600 = t7 * t597;
-        let t601 = t508 - t475 + t509;
-        let t602 = t476 - t599 - t600;
-        let t603 = t4 * t598;
-        let t604 = t5 * t601;
-        let t605 = mul_add(-t4, t601, mul_add(t5, t598, t483));
-        let t606 = t484 - t485 - t602;
-        let t607 = t603 - t486 + t604;
-        let t608 = mul_add(-t2, t606, t3 * t605);
-        let t609 = mul_add(-t0, t608, t1 * t607);
-        let t610 = mul_add(t3, t606, t2 * t605);
-        let t611 = t508 + t509;
-        let t612 = t8 * t25;
-        let t613 = mul_add(p.a7, t8, p.d5);
-        let t614 = mul_add(t174, t613, t9 * t25);
-        let t615 = mul_add(p.d5, t9 * t515, -t17);
-        let t616 = mul_add(t6, t174, t522 * t9);
-        let t617 = mul_add(-t520, t9, t7 * t174);
-        let t618 = mul_add(-t6, t615, t7 * t614);
-        let t619 = mul_add(-p.a5, t617, t612 - t506);
-        let t620 = mul_add(p.a5, t8 * t515, mul_add(-t7, t615, -t6 * t614));
-        let t621 = mul_add(-t4, t8 * t515, t5 * t616);
-        let t622 = mul_add(t5, t8 * t515, t4 * t616);
-        let t623 = mul_add(p.d3, t617, mul_add(-t4, t619, t5 * t618));
-        let t624 = mul_add(-p.a4, t622, mul_add(p.d3, t621, -t620));
-        let t625 = mul_add(-p.a4, t617, mul_add(t5, t619, t4 * t618));
-        let t626 = mul_add(-t2, t624, t3 * t623);
-        let t627 = mul_add(-t0, t626, t1 * t625);
-        let t628 = mul_add(t3, t624, t2 * t623);
-        let t629 = t612 - t506;
-        let t630 = mul_add(
+        let t540 = mul_add(-t5, t522, -t4 * t521);
+        let t541 = mul_add(p.d3, t508, t540);
+        let t542 = t2 * t538;
+        let t543 = mul_add(t3, t536, -t542);
+        let t544 = t3 * t538;
+        let t545 = mul_add(-t2, t535, t544);
+        let t546 = mul_add(-t2, t541, t3 * t539);
+        let t547 = mul_add(-t2, t545, t3 * t543);
+        let t548 = -t546;
+        let t549 = mul_add(-t0, t547, -t1 * t548);
+        let t550 = t1 * t537;
+        let t551 = mul_add(-t0, t548, -t550);
+        let t552 = mul_add(-t1, t551, -t0 * t549);
+        let t553 = mul_add(t3, t545, t2 * t543);
+        let t554 = mul_add(-t3, t541, -t2 * t539);
+        let t555 = mul_add(-t1, t554, -t0 * t553);
+        let t556 = mul_add(t2, t536, t544);
+        let t557 = mul_add(t3, t535, t542);
+        let t558 = mul_add(t3, t557, t2 * t556);
+        let t559 = mul_add(-t0, t546, t550);
+        let t560 = -t554;
+        let t561 = t534;
+        let t562 = -t540;
+        let t563 = -t524;
+        let t564 = mul_add(p.d3, t563, mul_add(-p.a4, t523, -t561));
+        let t565 = mul_add(-t2, t564, t3 * t529);
+        let t566 = mul_add(-t0, t565, t1 * t562);
+        let t567 = mul_add(t3, t564, t2 * t529);
+        let t568 = t519;
+        let t569 = t516 - t351;
+        let t570 = mul_add(-t4, t569, mul_add(t5, t568, t353));
+        let t571 = t356 - t522;
+        let t572 = mul_add(t5, t569, t4 * t568);
+        let t573 = t572 - t354;
+        let t574 = mul_add(-t2, t571, t3 * t570);
+        let t575 = mul_add(-t0, t574, t1 * t573);
+        let t576 = mul_add(t3, t571, t2 * t570);
+        let t577 = t494 + t495;
+        let t578 = t497;
+        let t579 = -t459 - t578;
+        let t580 = mul_add(-t6, t579, t7 * t489);
+        let t581 = -t462 - t503;
+        let t582 = mul_add(-t7, t579, -t6 * t489);
+        let t583 = t463 + t582;
+        let t584 = mul_add(-t4, t581, mul_add(t5, t580, t469));
+        let t585 = t472 - t583;
+        let t586 = mul_add(t5, t581, t4 * t580);
+        let t587 = t586 - t470;
+        let t588 = mul_add(-t2, t585, t3 * t584);
+        let t589 = mul_add(-t0, t588, t1 * t587);
+        let t590 = mul_add(t3, t585, t2 * t584);
+        let t591 = t492 + t493;
+        let t592 = mul_add(p.a7, t8, p.d5);
+        let t593 = mul_add(t171, t592, t9 * t24);
+        let t594 = mul_add(p.d5, t9 * t499, -t17);
+        let t595 = mul_add(t6, t171, t507 * t9);
+        let t596 = mul_add(-t505, t9, t7 * t171);
+        let t597 = mul_add(-t6, t594, t7 * t593);
+        let t598 = mul_add(t8, t24, -p.a7 * t9 * t171);
+        let t599 = mul_add(-p.a5, t596, t598);
+        let t600 = mul_add(p.a5, t8 * t499, mul_add(-t7, t594, -t6 * t593));
+        let t601 = mul_add(-t4, t8 * t499, t5 * t595);
+        let t602 = mul_add(t5, t8 * t499, t4 * t595);
+        let t603 = mul_add(p.d3, t596, mul_add(-t4, t599, t5 * t597));
+        let t604 = mul_add(-p.a4, t602, mul_add(p.d3, t601, -t600));
+        let t605 = mul_add(-p.a4, t596, mul_add(t5, t599, t4 * t597));
+        let t606 = mul_add(-t2, t604, t3 * t603);
+        let t607 = mul_add(-t0, t606, t1 * t605);
+        let t608 = mul_add(t3, t604, t2 * t603);
+        let t609 = t598;
+        let t610 = mul_add(
             qd[6],
-            t569,
+            t552,
             mul_add(
                 qd[5],
-                t431,
+                t420,
                 mul_add(
                     qd[4],
-                    t326,
-                    mul_add(qd[3], t254, mul_add(qd[2], t221, qd[1] * t208)),
+                    t319,
+                    mul_add(qd[3], t249, mul_add(qd[2], t216, qd[1] * t203)),
                 ),
             ),
         );
-        let t631 = qd[2] * t224;
-        let t632 = qd[3] * t257;
-        let t633 = qd[4] * t329;
-        let t634 = qd[5] * t434;
-        let t635 = qd[6] * t572;
-        let t636 = qd[1] * t210;
-        let t637 = qd[3] * t261;
-        let t638 = qd[4] * t333;
-        let t639 = qd[5] * t438;
-        let t640 = qd[6] * t576;
-        let t641 = qd[1] * t211;
-        let t642 = qd[4] * t339;
-        let t643 = qd[5] * t447;
-        let t644 = qd[6] * t583;
-        let t645 = t227 * qd[2];
-        let t646 = qd[1] * t212;
-        let t647 = qd[3] * t272;
-        let t648 = qd[5] * t455;
-        let t649 = qd[6] * t593;
-        let t650 = t229 * qd[2];
-        let t651 = qd[1] * t213;
-        let t652 = qd[3] * t278;
-        let t653 = qd[4] * t355;
-        let t654 = qd[6] * t609;
-        let t655 = t231 * qd[2];
-        let t656 = qd[1] * t214;
-        let t657 = qd[3] * t284;
-        let t658 = qd[4] * t370;
-        let t659 = qd[5] * t491;
-        let t660 = t233 * qd[2];
-        let t661 = mul_add(
+        let t611 = mul_add(
             qd[6],
-            t575,
+            t558,
             mul_add(
                 qd[5],
-                t437,
-                mul_add(qd[4], t332, mul_add(qd[3], t260, qd[2] * t225)),
+                t426,
+                mul_add(qd[4], t325, mul_add(qd[3], t255, qd[2] * t220)),
             ),
         );
-        let t662 = qd[3] * t262;
-        let t663 = qd[4] * t334;
-        let t664 = qd[5] * t439;
-        let t665 = qd[6] * t577;
-        let t666 = qd[2] * t140;
-        let t667 = qd[4] * t340;
-        let t668 = qd[5] * t448;
-        let t669 = qd[6] * t584;
-        let t670 = qd[2] * t154;
-        let t671 = qd[3] * t273;
-        let t672 = qd[5] * t456;
-        let t673 = qd[6] * t594;
-        let t674 = qd[2] * t173;
-        let t675 = qd[3] * t279;
-        let t676 = qd[4] * t356;
-        let t677 = qd[6] * t610;
-        let t678 = qd[2] * t203;
-        let t679 = qd[3] * t285;
-        let t680 = qd[4] * t371;
-        let t681 = qd[5] * t492;
-        let t682 = mul_add(
+        let t612 = mul_add(
+            qd[6],
+            t537,
+            mul_add(qd[5], t405, mul_add(qd[4], t302, qd[3] * t236)),
+        );
+        let t613 = mul_add(qd[6], t561, mul_add(qd[5], t429, qd[4] * t328));
+        let t614 = mul_add(qd[6], t577, qd[5] * t446);
+        let t615 = qd[6] * t591;
+        let t616 = qd[5] * t173;
+        let t617 = 0.5 * t610;
+        let t618 = mul_add(
+            qd[6],
+            t209,
+            mul_add(
+                qd[5],
+                t208,
+                mul_add(
+                    qd[4],
+                    t207,
+                    mul_add(qd[3], t206, mul_add(qd[2], t205, qd[0] * t203)),
+                ),
+            ),
+        );
+        let t619 = mul_add(
             qd[6],
             t555,
-            mul_add(qd[5], t417, mul_add(qd[4], t310, qd[3] * t241)),
+            mul_add(
+                qd[5],
+                t423,
+                mul_add(qd[4], t322, mul_add(qd[3], t252, qd[2] * t219)),
+            ),
         );
-        let t683 = qd[4] * t336;
-        let t684 = qd[5] * t441;
-        let t685 = qd[6] * t579;
-        let t686 = qd[3] * t145;
-        let t687 = qd[5] * t453;
-        let t688 = qd[6] * t591;
-        let t689 = qd[3] * t165;
-        let t690 = qd[4] * t353;
-        let t691 = qd[6] * t607;
-        let t692 = qd[3] * t195;
-        let t693 = qd[4] * t368;
-        let t694 = qd[5] * t489;
-        let t695 = mul_add(qd[6], t578, mul_add(qd[5], t440, qd[4] * t335));
-        let t696 = qd[5] * t397;
-        let t697 = qd[6] * t539;
-        let t698 = qd[4] * t350;
-        let t699 = qd[6] * t602;
-        let t700 = qd[4] * t359;
-        let t701 = qd[5] * t478;
-        let t702 = mul_add(qd[6], t595, qd[5] * t457);
-        let t703 = qd[6] * t611;
-        let t704 = qd[5] * t176;
-        let t705 = 0.5 * t630;
-        let t706 = qd[0] * t208;
-        let t707 = qd[2] * t210;
-        let t708 = qd[3] * t211;
-        let t709 = qd[4] * t212;
-        let t710 = qd[5] * t213;
-        let t711 = qd[6] * t214;
-        let t712 = mul_add(
-            2.0,
-            qd[1] * t209,
-            t631 + t632 + t633 + t634 + t635 + t706 + t707 + t708 + t709 + t710 + t711,
+        let t620 = mul_add(2.0, qd[1] * t204, t618 + t619);
+        let t621 = t619 - t618;
+        let t622 = 0.5 * t620;
+        let t623 = 0.5 * t621;
+        let t624 = mul_add(
+            -t228,
+            qd[6],
+            mul_add(
+                -t226,
+                qd[5],
+                mul_add(
+                    -t224,
+                    qd[4],
+                    mul_add(-t222, qd[3], mul_add(qd[1], t219, qd[0] * t216)),
+                ),
+            ),
         );
-        let t713 = t631 + t632 + t633 + t634 + t635 - t706 - t707 - t708 - t709 - t710
-            - t711;
+        let t625 = mul_add(
+            qd[6],
+            t559,
+            mul_add(
+                qd[5],
+                t427,
+                mul_add(qd[4], t326, mul_add(qd[3], t256, qd[1] * t205)),
+            ),
+        );
+        let t626 = mul_add(-2.0, qd[2] * t0 * t123, t624 + t625);
+        let t627 = t625 - t624;
+        let t628 = 0.5 * t626;
+        let t629 = 0.5 * t627;
+        let t630 = mul_add(
+            qd[6],
+            t279,
+            mul_add(
+                qd[5],
+                t273,
+                mul_add(
+                    qd[4],
+                    t267,
+                    mul_add(qd[2], t256, mul_add(qd[1], t252, qd[0] * t249)),
+                ),
+            ),
+        );
+        let t631 = mul_add(
+            -t222,
+            qd[2],
+            mul_add(
+                qd[6],
+                t566,
+                mul_add(qd[5], t436, mul_add(qd[4], t332, qd[1] * t206)),
+            ),
+        );
+        let t632 = mul_add(2.0, qd[3] * t261, t630 + t631);
+        let t633 = t631 - t630;
+        let t634 = 0.5 * t632;
+        let t635 = 0.5 * t633;
+        let t636 = mul_add(
+            qd[6],
+            t361,
+            mul_add(
+                qd[5],
+                t348,
+                mul_add(
+                    qd[3],
+                    t332,
+                    mul_add(qd[2], t326, mul_add(qd[1], t322, qd[0] * t319)),
+                ),
+            ),
+        );
+        let t637 = mul_add(
+            -t224,
+            qd[2],
+            mul_add(
+                qd[6],
+                t575,
+                mul_add(qd[5], t444, mul_add(qd[3], t267, qd[1] * t207)),
+            ),
+        );
+        let t638 = mul_add(2.0, qd[4] * t341, t636 + t637);
+        let t639 = t637 - t636;
+        let t640 = 0.5 * t638;
+        let t641 = 0.5 * t639;
+        let t642 = mul_add(
+            qd[6],
+            t477,
+            mul_add(
+                qd[4],
+                t444,
+                mul_add(
+                    qd[3],
+                    t436,
+                    mul_add(qd[2], t427, mul_add(qd[1], t423, qd[0] * t420)),
+                ),
+            ),
+        );
+        let t643 = mul_add(
+            -t226,
+            qd[2],
+            mul_add(
+                qd[6],
+                t589,
+                mul_add(qd[4], t348, mul_add(qd[3], t273, qd[1] * t208)),
+            ),
+        );
+        let t644 = mul_add(2.0, qd[5] * t457, t642 + t643);
+        let t645 = t643 - t642;
+        let t646 = 0.5 * t644;
+        let t647 = 0.5 * t645;
+        let t648 = mul_add(
+            qd[5],
+            t589,
+            mul_add(
+                qd[4],
+                t575,
+                mul_add(
+                    qd[3],
+                    t566,
+                    mul_add(qd[2], t559, mul_add(qd[1], t555, qd[0] * t552)),
+                ),
+            ),
+        );
+        let t649 = mul_add(
+            -t228,
+            qd[2],
+            mul_add(
+                qd[5],
+                t477,
+                mul_add(qd[4], t361, mul_add(qd[3], t279, qd[1] * t209)),
+            ),
+        );
+        let t650 = mul_add(2.0, qd[6] * t607, t648 + t649);
+        let t651 = t649 - t648;
+        let t652 = 0.5 * t650;
+        let t653 = 0.5 * t651;
+        let t654 = 0.5 * t611;
+        let t655 = t219 - t205;
+        let t656 = mul_add(
+            qd[6],
+            t198,
+            mul_add(
+                qd[5],
+                t170,
+                mul_add(
+                    qd[4],
+                    t152,
+                    mul_add(qd[3], t139, mul_add(qd[1], t220, qd[0] * t655)),
+                ),
+            ),
+        );
+        let t657 = mul_add(
+            qd[6],
+            t560,
+            mul_add(qd[5], t428, mul_add(qd[4], t327, qd[3] * t257)),
+        );
+        let t658 = mul_add(2.0, qd[2] * t117, t656 + t657);
+        let t659 = t657 - t656;
+        let t660 = 0.5 * t658;
+        let t661 = 0.5 * t659;
+        let t662 = t252 - t206;
+        let t663 = mul_add(
+            qd[6],
+            t280,
+            mul_add(
+                qd[5],
+                t274,
+                mul_add(
+                    qd[4],
+                    t268,
+                    mul_add(qd[2], t257, mul_add(qd[1], t255, qd[0] * t662)),
+                ),
+            ),
+        );
+        let t664 = mul_add(
+            qd[6],
+            t567,
+            mul_add(qd[5], t437, mul_add(qd[4], t333, qd[2] * t139)),
+        );
+        let t665 = mul_add(2.0, qd[3] * t262, t663 + t664);
+        let t666 = t664 - t663;
+        let t667 = 0.5 * t665;
+        let t668 = 0.5 * t666;
+        let t669 = t322 - t207;
+        let t670 = mul_add(
+            qd[6],
+            t362,
+            mul_add(
+                qd[5],
+                t349,
+                mul_add(
+                    qd[3],
+                    t333,
+                    mul_add(qd[2], t327, mul_add(qd[1], t325, qd[0] * t669)),
+                ),
+            ),
+        );
+        let t671 = mul_add(
+            qd[6],
+            t576,
+            mul_add(qd[5], t445, mul_add(qd[3], t268, qd[2] * t152)),
+        );
+        let t672 = mul_add(2.0, qd[4] * t342, t670 + t671);
+        let t673 = t671 - t670;
+        let t674 = 0.5 * t672;
+        let t675 = 0.5 * t673;
+        let t676 = t423 - t208;
+        let t677 = mul_add(
+            qd[6],
+            t478,
+            mul_add(
+                qd[4],
+                t445,
+                mul_add(
+                    qd[3],
+                    t437,
+                    mul_add(qd[2], t428, mul_add(qd[1], t426, qd[0] * t676)),
+                ),
+            ),
+        );
+        let t678 = mul_add(
+            qd[6],
+            t590,
+            mul_add(qd[4], t349, mul_add(qd[3], t274, qd[2] * t170)),
+        );
+        let t679 = mul_add(2.0, qd[5] * t458, t677 + t678);
+        let t680 = t678 - t677;
+        let t681 = 0.5 * t679;
+        let t682 = 0.5 * t680;
+        let t683 = t555 - t209;
+        let t684 = mul_add(
+            qd[5],
+            t590,
+            mul_add(
+                qd[4],
+                t576,
+                mul_add(
+                    qd[3],
+                    t567,
+                    mul_add(qd[2], t560, mul_add(qd[1], t558, qd[0] * t683)),
+                ),
+            ),
+        );
+        let t685 = mul_add(
+            qd[5],
+            t478,
+            mul_add(qd[4], t362, mul_add(qd[3], t280, qd[2] * t198)),
+        );
+        let t686 = mul_add(2.0, qd[6] * t608, t684 + t685);
+        let t687 = t685 - t684;
+        let t688 = 0.5 * t686;
+        let t689 = 0.5 * t687;
+        let t690 = 0.5 * t612;
+        let t691 = t222 + t256;
+        let t692 = -t139 - t251;
+        let t693 = mul_add(
+            qd[6],
+            t191,
+            mul_add(
+                qd[5],
+                t163,
+                mul_add(
+                    qd[4],
+                    t144,
+                    mul_add(qd[2], t236, mul_add(qd[1], t692, qd[0] * t691)),
+                ),
+            ),
+        );
+        let t694 = mul_add(qd[6], t562, mul_add(qd[5], t430, qd[4] * t329));
+        let t695 = mul_add(2.0, qd[3] * t93, t693 + t694);
+        let t696 = t694 - t693;
+        let t697 = 0.5 * t695;
+        let t698 = 0.5 * t696;
+        let t699 = t224 + t326;
+        let t700 = -t152 - t321;
+        let t701 = mul_add(
+            qd[6],
+            t359,
+            mul_add(
+                qd[5],
+                t346,
+                mul_add(
+                    qd[3],
+                    t329,
+                    mul_add(qd[2], t302, mul_add(qd[1], t700, qd[0] * t699)),
+                ),
+            ),
+        );
+        let t702 = mul_add(qd[6], t573, mul_add(qd[5], t442, qd[3] * t144));
+        let t703 = mul_add(2.0, qd[4] * t339, t701 + t702);
+        let t704 = t702 - t701;
+        let t705 = 0.5 * t703;
+        let t706 = 0.5 * t704;
+        let t707 = t226 + t427;
+        let t708 = -t170 - t422;
+        let t709 = mul_add(
+            qd[6],
+            t475,
+            mul_add(
+                qd[4],
+                t442,
+                mul_add(
+                    qd[3],
+                    t430,
+                    mul_add(qd[2], t405, mul_add(qd[1], t708, qd[0] * t707)),
+                ),
+            ),
+        );
+        let t710 = mul_add(qd[6], t587, mul_add(qd[4], t346, qd[3] * t163));
+        let t711 = mul_add(2.0, qd[5] * t455, t709 + t710);
+        let t712 = t710 - t709;
+        let t713 = 0.5 * t711;
         let t714 = 0.5 * t712;
-        let t715 = 0.5 * t713;
-        let t716 = qd[0] * t221;
-        let t717 = qd[1] * t224;
-        let t718 = t227 * qd[3];
-        let t719 = t229 * qd[4];
-        let t720 = t231 * qd[5];
-        let t721 = t233 * qd[6];
-        let t722 = mul_add(
-            -2.0,
-            qd[2] * t0 * t126,
-            t636 + t637 + t638 + t639 + t640 + t716 + t717 - t718 - t719 - t720 - t721,
+        let t715 = t228 + t559;
+        let t716 = -t198 - t554;
+        let t717 = mul_add(
+            qd[5],
+            t587,
+            mul_add(
+                qd[4],
+                t573,
+                mul_add(
+                    qd[3],
+                    t562,
+                    mul_add(qd[2], t537, mul_add(qd[1], t716, qd[0] * t715)),
+                ),
+            ),
         );
-        let t723 = t636 + t637 + t638 + t639 + t640 - t716 - t717 + t718 + t719 + t720
-            + t721;
-        let t724 = 0.5 * t722;
-        let t725 = 0.5 * t723;
-        let t726 = qd[0] * t254;
-        let t727 = qd[1] * t257;
-        let t728 = qd[2] * t261;
-        let t729 = qd[4] * t272;
-        let t730 = qd[5] * t278;
-        let t731 = qd[6] * t284;
-        let t732 = mul_add(
-            2.0,
-            qd[3] * t266,
-            t641 + t642 + t643 + t644 - t645 + t726 + t727 + t728 + t729 + t730 + t731,
+        let t718 = mul_add(qd[5], t475, mul_add(qd[4], t359, qd[3] * t191));
+        let t719 = mul_add(2.0, qd[6] * t605, t717 + t718);
+        let t720 = t718 - t717;
+        let t721 = 0.5 * t719;
+        let t722 = 0.5 * t720;
+        let t723 = 0.5 * t613;
+        let t724 = t332 - t267;
+        let t725 = t333 - t268;
+        let t726 = t329 - t144;
+        let t727 = mul_add(
+            qd[6],
+            t352,
+            mul_add(
+                qd[5],
+                t343,
+                mul_add(
+                    qd[3],
+                    t328,
+                    mul_add(qd[2], t726, mul_add(qd[1], t725, qd[0] * t724)),
+                ),
+            ),
         );
-        let t733 = t641 + t642 + t643 + t644 - t645 - t726 - t727 - t728 - t729 - t730
-            - t731;
-        let t734 = 0.5 * t732;
-        let t735 = 0.5 * t733;
-        let t736 = qd[0] * t326;
-        let t737 = qd[1] * t329;
-        let t738 = qd[2] * t333;
-        let t739 = qd[3] * t339;
-        let t740 = qd[5] * t355;
-        let t741 = qd[6] * t370;
-        let t742 = mul_add(
-            2.0,
-            qd[4] * t348,
-            t646 + t647 + t648 + t649 - t650 + t736 + t737 + t738 + t739 + t740 + t741,
+        let t728 = mul_add(qd[6], t522, qd[5] * t386);
+        let t729 = mul_add(2.0, qd[4] * t289, t727 + t728);
+        let t730 = t728 - t727;
+        let t731 = 0.5 * t729;
+        let t732 = 0.5 * t730;
+        let t733 = t436 - t273;
+        let t734 = t437 - t274;
+        let t735 = t430 - t163;
+        let t736 = mul_add(
+            qd[6],
+            t466,
+            mul_add(
+                qd[4],
+                t386,
+                mul_add(
+                    qd[3],
+                    t429,
+                    mul_add(qd[2], t735, mul_add(qd[1], t734, qd[0] * t733)),
+                ),
+            ),
         );
-        let t743 = t646 + t647 + t648 + t649 - t650 - t736 - t737 - t738 - t739 - t740
-            - t741;
-        let t744 = 0.5 * t742;
-        let t745 = 0.5 * t743;
-        let t746 = qd[0] * t431;
-        let t747 = qd[1] * t434;
-        let t748 = qd[2] * t438;
-        let t749 = qd[3] * t447;
-        let t750 = qd[4] * t455;
-        let t751 = qd[6] * t491;
-        let t752 = mul_add(
-            2.0,
-            qd[5] * t468,
-            t651 + t652 + t653 + t654 - t655 + t746 + t747 + t748 + t749 + t750 + t751,
+        let t737 = mul_add(qd[6], t583, qd[4] * t343);
+        let t738 = mul_add(2.0, qd[5] * t450, t736 + t737);
+        let t739 = t737 - t736;
+        let t740 = 0.5 * t738;
+        let t741 = 0.5 * t739;
+        let t742 = t566 - t279;
+        let t743 = t567 - t280;
+        let t744 = t562 - t191;
+        let t745 = mul_add(
+            qd[5],
+            t583,
+            mul_add(
+                qd[4],
+                t522,
+                mul_add(
+                    qd[3],
+                    t561,
+                    mul_add(qd[2], t744, mul_add(qd[1], t743, qd[0] * t742)),
+                ),
+            ),
         );
-        let t753 = t651 + t652 + t653 + t654 - t655 - t746 - t747 - t748 - t749 - t750
-            - t751;
-        let t754 = 0.5 * t752;
-        let t755 = 0.5 * t753;
-        let t756 = qd[0] * t569;
-        let t757 = qd[1] * t572;
-        let t758 = qd[2] * t576;
-        let t759 = qd[3] * t583;
-        let t760 = qd[4] * t593;
-        let t761 = qd[5] * t609;
-        let t762 = mul_add(
-            2.0,
-            qd[6] * t627,
-            t656 + t657 + t658 + t659 - t660 + t756 + t757 + t758 + t759 + t760 + t761,
+        let t746 = mul_add(qd[5], t466, qd[4] * t352);
+        let t747 = mul_add(2.0, qd[6] * t600, t745 + t746);
+        let t748 = t746 - t745;
+        let t749 = 0.5 * t747;
+        let t750 = 0.5 * t748;
+        let t751 = 0.5 * t614;
+        let t752 = t444 - t348;
+        let t753 = t445 - t349;
+        let t754 = t442 - t346;
+        let t755 = t156 + t386;
+        let t756 = mul_add(
+            qd[6],
+            t173,
+            mul_add(
+                qd[4],
+                t446,
+                mul_add(
+                    qd[3],
+                    t755,
+                    mul_add(qd[2], t754, mul_add(qd[1], t753, qd[0] * t752)),
+                ),
+            ),
         );
-        let t763 = t656 + t657 + t658 + t659 - t660 - t756 - t757 - t758 - t759 - t760
-            - t761;
-        let t764 = 0.5 * t762;
-        let t765 = 0.5 * t763;
-        let t766 = 0.5 * t661;
-        let t767 = t224 - t210;
-        let t768 = qd[0] * t767;
-        let t769 = qd[1] * t225;
-        let t770 = qd[3] * t140;
-        let t771 = qd[4] * t154;
-        let t772 = qd[5] * t173;
-        let t773 = qd[6] * t203;
-        let t774 = mul_add(
-            2.0,
-            qd[2] * t118,
-            t662 + t663 + t664 + t665 + t768 + t769 + t770 + t771 + t772 + t773,
+        let t757 = mul_add(2.0, qd[5] * t42, t615 + t756);
+        let t758 = t615 - t756;
+        let t759 = 0.5 * t757;
+        let t760 = 0.5 * t758;
+        let t761 = t575 - t361;
+        let t762 = t576 - t362;
+        let t763 = t572 - t358;
+        let t764 = t182 + t522;
+        let t765 = mul_add(
+            qd[5],
+            t591,
+            mul_add(
+                qd[4],
+                t577,
+                mul_add(
+                    qd[3],
+                    t764,
+                    mul_add(qd[2], t763, mul_add(qd[1], t762, qd[0] * t761)),
+                ),
+            ),
         );
-        let t775 = t662 + t663 + t664 + t665 - t768 - t769 - t770 - t771 - t772 - t773;
-        let t776 = 0.5 * t774;
-        let t777 = 0.5 * t775;
-        let t778 = t257 - t211;
-        let t779 = qd[0] * t778;
-        let t780 = qd[1] * t260;
-        let t781 = qd[2] * t262;
-        let t782 = qd[4] * t273;
-        let t783 = qd[5] * t279;
-        let t784 = qd[6] * t285;
-        let t785 = mul_add(
-            2.0,
-            qd[3] * t267,
-            t666 + t667 + t668 + t669 + t779 + t780 + t781 + t782 + t783 + t784,
+        let t766 = mul_add(2.0, qd[6] * t609, t616 + t765);
+        let t767 = t616 - t765;
+        let t768 = 0.5 * t766;
+        let t769 = 0.5 * t767;
+        let t770 = 0.5 * qd[6] * t578;
+        let t771 = t589 - t477;
+        let t772 = t590 - t478;
+        let t773 = t586 - t474;
+        let t774 = t582 - t465;
+        let t775 = t591 - t173;
+        let t776 = mul_add(
+            qd[5],
+            t578,
+            mul_add(
+                qd[4],
+                t775,
+                mul_add(
+                    qd[3],
+                    t774,
+                    mul_add(qd[2], t773, mul_add(qd[1], t772, qd[0] * t771)),
+                ),
+            ),
         );
-        let t786 = t666 + t667 + t668 + t669 - t779 - t780 - t781 - t782 - t783 - t784;
-        let t787 = 0.5 * t785;
-        let t788 = 0.5 * t786;
-        let t789 = t329 - t212;
-        let t790 = qd[0] * t789;
-        let t791 = qd[1] * t332;
-        let t792 = qd[2] * t334;
-        let t793 = qd[3] * t340;
-        let t794 = qd[5] * t356;
-        let t795 = qd[6] * t371;
-        let t796 = mul_add(
-            2.0,
-            qd[4] * t349,
-            t670 + t671 + t672 + t673 + t790 + t791 + t792 + t793 + t794 + t795,
-        );
-        let t797 = t670 + t671 + t672 + t673 - t790 - t791 - t792 - t793 - t794 - t795;
-        let t798 = 0.5 * t796;
-        let t799 = 0.5 * t797;
-        let t800 = t434 - t213;
-        let t801 = qd[0] * t800;
-        let t802 = qd[1] * t437;
-        let t803 = qd[2] * t439;
-        let t804 = qd[3] * t448;
-        let t805 = qd[4] * t456;
-        let t806 = qd[6] * t492;
-        let t807 = mul_add(
-            2.0,
-            qd[5] * t469,
-            t674 + t675 + t676 + t677 + t801 + t802 + t803 + t804 + t805 + t806,
-        );
-        let t808 = t674 + t675 + t676 + t677 - t801 - t802 - t803 - t804 - t805 - t806;
-        let t809 = 0.5 * t807;
-        let t810 = 0.5 * t808;
-        let t811 = t572 - t214;
-        let t812 = qd[0] * t811;
-        let t813 = qd[1] * t575;
-        let t814 = qd[2] * t577;
-        let t815 = qd[3] * t584;
-        let t816 = qd[4] * t594;
-        let t817 = qd[5] * t610;
-        let t818 = mul_add(
-            2.0,
-            qd[6] * t628,
-            t678 + t679 + t680 + t681 + t812 + t813 + t814 + t815 + t816 + t817,
-        );
-        let t819 = t678 + t679 + t680 + t681 - t812 - t813 - t814 - t815 - t816 - t817;
-        let t820 = 0.5 * t818;
-        let t821 = 0.5 * t819;
-        let t822 = 0.5 * t682;
-        let t823 = t227 + t261;
-        let t824 = qd[0] * t823;
-        let t825 = -t140 - t256;
-        let t826 = qd[1] * t825;
-        let t827 = qd[2] * t241;
-        let t828 = qd[4] * t145;
-        let t829 = qd[5] * t165;
-        let t830 = qd[6] * t195;
-        let t831 = mul_add(
-            2.0,
-            qd[3] * t95,
-            t683 + t684 + t685 + t824 + t826 + t827 + t828 + t829 + t830,
-        );
-        let t832 = t683 + t684 + t685 - t824 - t826 - t827 - t828 - t829 - t830;
-        let t833 = 0.5 * t831;
-        let t834 = 0.5 * t832;
-        let t835 = t229 + t333;
-        let t836 = qd[0] * t835;
-        let t837 = -t154 - t328;
-        let t838 = qd[1] * t837;
-        let t839 = qd[2] * t310;
-        let t840 = qd[3] * t336;
-        let t841 = qd[5] * t353;
-        let t842 = qd[6] * t368;
-        let t843 = mul_add(
-            2.0,
-            qd[4] * t346,
-            t686 + t687 + t688 + t836 + t838 + t839 + t840 + t841 + t842,
-        );
-        let t844 = t686 + t687 + t688 - t836 - t838 - t839 - t840 - t841 - t842;
-        let t845 = 0.5 * t843;
-        let t846 = 0.5 * t844;
-        let t847 = t231 + t438;
-        let t848 = qd[0] * t847;
-        let t849 = -t173 - t433;
-        let t850 = qd[1] * t849;
-        let t851 = qd[2] * t417;
-        let t852 = qd[3] * t441;
-        let t853 = qd[4] * t453;
-        let t854 = qd[6] * t489;
-        let t855 = mul_add(
-            2.0,
-            qd[5] * t466,
-            t689 + t690 + t691 + t848 + t850 + t851 + t852 + t853 + t854,
-        );
-        let t856 = t689 + t690 + t691 - t848 - t850 - t851 - t852 - t853 - t854;
-        let t857 = 0.5 * t855;
-        let t858 = 0.5 * t856;
-        let t859 = t233 + t576;
-        let t860 = qd[0] * t859;
-        let t861 = -t203 - t571;
-        let t862 = qd[1] * t861;
-        let t863 = qd[2] * t555;
-        let t864 = qd[3] * t579;
-        let t865 = qd[4] * t591;
-        let t866 = qd[5] * t607;
-        let t867 = mul_add(
-            2.0,
-            qd[6] * t625,
-            t692 + t693 + t694 + t860 + t862 + t863 + t864 + t865 + t866,
-        );
-        let t868 = t692 + t693 + t694 - t860 - t862 - t863 - t864 - t865 - t866;
-        let t869 = 0.5 * t867;
-        let t870 = 0.5 * t868;
-        let t871 = 0.5 * t695;
-        let t872 = t339 - t272;
-        let t873 = qd[0] * t872;
-        let t874 = t340 - t273;
-        let t875 = qd[1] * t874;
-        let t876 = t336 - t145;
-        let t877 = qd[2] * t876;
-        let t878 = qd[3] * t335;
-        let t879 = qd[5] * t350;
-        let t880 = qd[6] * t359;
-        let t881 = mul_add(
-            2.0,
-            qd[4] * t295,
-            t696 + t697 + t873 + t875 + t877 + t878 + t879 + t880,
-        );
-        let t882 = t696 + t697 - t873 - t875 - t877 - t878 - t879 - t880;
-        let t883 = 0.5 * t881;
-        let t884 = 0.5 * t882;
-        let t885 = t447 - t278;
-        let t886 = qd[0] * t885;
-        let t887 = t448 - t279;
-        let t888 = qd[1] * t887;
-        let t889 = t441 - t165;
-        let t890 = qd[2] * t889;
-        let t891 = qd[3] * t440;
-        let t892 = qd[4] * t397;
-        let t893 = qd[6] * t478;
-        let t894 = mul_add(
-            2.0,
-            qd[5] * t461,
-            t698 + t699 + t886 + t888 + t890 + t891 + t892 + t893,
-        );
-        let t895 = t698 + t699 - t886 - t888 - t890 - t891 - t892 - t893;
-        let t896 = 0.5 * t894;
-        let t897 = 0.5 * t895;
-        let t898 = t583 - t284;
-        let t899 = qd[0] * t898;
-        let t900 = t584 - t285;
-        let t901 = qd[1] * t900;
-        let t902 = t579 - t195;
-        let t903 = qd[2] * t902;
-        let t904 = qd[3] * t578;
-        let t905 = qd[4] * t539;
-        let t906 = qd[5] * t602;
-        let t907 = mul_add(
-            2.0,
-            qd[6] * t620,
-            t700 + t701 + t899 + t901 + t903 + t904 + t905 + t906,
-        );
-        let t908 = t700 + t701 - t899 - t901 - t903 - t904 - t905 - t906;
-        let t909 = 0.5 * t907;
-        let t910 = 0.5 * t908;
-        let t911 = 0.5 * t702;
-        let t912 = t455 - t355;
-        let t913 = qd[0] * t912;
-        let t914 = t456 - t356;
-        let t915 = qd[1] * t914;
-        let t916 = t453 - t353;
-        let t917 = qd[2] * t916;
-        let t918 = t158 + t397;
-        let t919 = qd[3] * t918;
-        let t920 = qd[4] * t457;
-        let t921 = qd[6] * t176;
-        let t922 = mul_add(
-            2.0,
-            qd[5] * t42,
-            t703 + t913 + t915 + t917 + t919 + t920 + t921,
-        );
-        let t923 = t703 - t913 - t915 - t917 - t919 - t920 - t921;
-        let t924 = 0.5 * t922;
-        let t925 = 0.5 * t923;
-        let t926 = t593 - t370;
-        let t927 = qd[0] * t926;
-        let t928 = t594 - t371;
-        let t929 = qd[1] * t928;
-        let t930 = t361 - t360 + t587 + t588;
-        let t931 = qd[2] * t930;
-        let t932 = t187 + t539;
-        let t933 = qd[3] * t932;
-        let t934 = qd[4] * t595;
-        let t935 = qd[5] * t611;
-        let t936 = mul_add(
-            2.0,
-            qd[6] * t629,
-            t704 + t927 + t929 + t931 + t933 + t934 + t935,
-        );
-        let t937 = t704 - t927 - t929 - t931 - t933 - t934 - t935;
-        let t938 = 0.5 * t936;
-        let t939 = 0.5 * t937;
-        let t940 = 0.5 * qd[6] * t596;
-        let t941 = t609 - t491;
-        let t942 = qd[0] * t941;
-        let t943 = t610 - t492;
-        let t944 = qd[1] * t943;
-        let t945 = t603 - t481 - t482 + t604;
-        let t946 = qd[2] * t945;
-        let t947 = t473 - t474 - t599 - t600;
-        let t948 = qd[3] * t947;
-        let t949 = t611 - t176;
-        let t950 = qd[4] * t949;
-        let t951 = qd[5] * t596;
-        let t952 = mul_add(2.0, qd[6] * t17, t942 + t944 + t946 + t948 + t950 + t951);
-        let t953 = -t942 - t944 - t946 - t948 - t950 - t951;
-        let t954 = 0.5 * t952;
-        let t955 = 0.5 * t953;
-        out[(0, 0)] = t705;
-        out[(0, 1)] = t714;
-        out[(0, 2)] = t724;
-        out[(0, 3)] = t734;
-        out[(0, 4)] = t744;
-        out[(0, 5)] = t754;
-        out[(0, 6)] = t764;
-        out[(1, 0)] = t715;
-        out[(1, 1)] = t766;
-        out[(1, 2)] = t776;
-        out[(1, 3)] = t787;
-        out[(1, 4)] = t798;
-        out[(1, 5)] = t809;
-        out[(1, 6)] = t820;
-        out[(2, 0)] = t725;
-        out[(2, 1)] = t777;
-        out[(2, 2)] = t822;
-        out[(2, 3)] = t833;
-        out[(2, 4)] = t845;
-        out[(2, 5)] = t857;
-        out[(2, 6)] = t869;
-        out[(3, 0)] = t735;
-        out[(3, 1)] = t788;
-        out[(3, 2)] = t834;
-        out[(3, 3)] = t871;
-        out[(3, 4)] = t883;
-        out[(3, 5)] = t896;
-        out[(3, 6)] = t909;
-        out[(4, 0)] = t745;
-        out[(4, 1)] = t799;
-        out[(4, 2)] = t846;
-        out[(4, 3)] = t884;
-        out[(4, 4)] = t911;
-        out[(4, 5)] = t924;
-        out[(4, 6)] = t938;
-        out[(5, 0)] = t755;
-        out[(5, 1)] = t810;
-        out[(5, 2)] = t858;
-        out[(5, 3)] = t897;
-        out[(5, 4)] = t925;
-        out[(5, 5)] = t940;
-        out[(5, 6)] = t954;
-        out[(6, 0)] = t765;
-        out[(6, 1)] = t821;
-        out[(6, 2)] = t870;
-        out[(6, 3)] = t910;
-        out[(6, 4)] = t939;
-        out[(6, 5)] = t955;
+        let t777 = mul_add(2.0, qd[6] * t17, t776);
+        let t778 = -t776;
+        let t779 = 0.5 * t777;
+        let t780 = 0.5 * t778;
+        out[(0, 0)] = t617;
+        out[(0, 1)] = t622;
+        out[(0, 2)] = t628;
+        out[(0, 3)] = t634;
+        out[(0, 4)] = t640;
+        out[(0, 5)] = t646;
+        out[(0, 6)] = t652;
+        out[(1, 0)] = t623;
+        out[(1, 1)] = t654;
+        out[(1, 2)] = t660;
+        out[(1, 3)] = t667;
+        out[(1, 4)] = t674;
+        out[(1, 5)] = t681;
+        out[(1, 6)] = t688;
+        out[(2, 0)] = t629;
+        out[(2, 1)] = t661;
+        out[(2, 2)] = t690;
+        out[(2, 3)] = t697;
+        out[(2, 4)] = t705;
+        out[(2, 5)] = t713;
+        out[(2, 6)] = t721;
+        out[(3, 0)] = t635;
+        out[(3, 1)] = t668;
+        out[(3, 2)] = t698;
+        out[(3, 3)] = t723;
+        out[(3, 4)] = t731;
+        out[(3, 5)] = t740;
+        out[(3, 6)] = t749;
+        out[(4, 0)] = t641;
+        out[(4, 1)] = t675;
+        out[(4, 2)] = t706;
+        out[(4, 3)] = t732;
+        out[(4, 4)] = t751;
+        out[(4, 5)] = t759;
+        out[(4, 6)] = t768;
+        out[(5, 0)] = t647;
+        out[(5, 1)] = t682;
+        out[(5, 2)] = t714;
+        out[(5, 3)] = t741;
+        out[(5, 4)] = t760;
+        out[(5, 5)] = t770;
+        out[(5, 6)] = t779;
+        out[(6, 0)] = t653;
+        out[(6, 1)] = t689;
+        out[(6, 2)] = t722;
+        out[(6, 3)] = t750;
+        out[(6, 4)] = t769;
+        out[(6, 5)] = t780;
         out[(6, 6)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -4090,1184 +4127,1243 @@ impl CoriolisMatrix<7> for Panda {
         let t39 = t30 - t31 + prepared[9];
         let t40 = mul_add(t10, t28, t31 + t36 + prepared[10]);
         let t41 = prepared[11] - t27;
-        let t42 = mul_add(-p.a7, t23, t32 + t33 + prepared[12]);
-        let t43 = prepared[13] - t29;
-        let t44 = t9 * t38;
-        let t45 = mul_add(-t8, prepared[14], t44);
-        let t46 = t8 * t38;
-        let t47 = mul_add(t9, prepared[14], t46);
-        let t48 = t8 * t41;
-        let t49 = mul_add(t9, t39, -t48);
-        let t50 = t9 * t41;
-        let t51 = mul_add(-t8, t37, t50);
-        let t52 = mul_add(-t8, t43, t9 * t42);
-        let t53 = mul_add(t8, t39, t50);
-        let t54 = mul_add(t9, t37, t48);
-        let t55 = mul_add(t9, t43, t8 * t42);
-        let t56 = t9 * t49;
-        let t57 = t8 * t51;
-        let t58 = t8 * t49;
-        let t59 = t9 * t51;
-        let t60 = -t55;
-        let t61 = t47 * prepared[15];
-        let t62 = t61 + t40;
-        let t63 = prepared[16] + t45;
-        let t64 = prepared[17] - t23;
-        let t65 = t56 - t57 + t61 + prepared[18];
-        let t66 = mul_add(t9, t54, mul_add(t8, t53, prepared[19]));
-        let t67 = prepared[20] - t52;
-        let t68 = mul_add(-p.d5, t45, t58 + t59 + prepared[21]);
-        let t69 = mul_add(p.d5, t23, prepared[22] - t55);
-        let t70 = t7 * t63;
-        let t71 = mul_add(-t6, t64, t70);
-        let t72 = t6 * t63;
-        let t73 = mul_add(-t7, t64, -t72);
-        let t74 = t6 * t67;
-        let t75 = mul_add(t7, t65, -t74);
-        let t76 = t7 * t67;
-        let t77 = mul_add(-t6, t62, t76);
-        let t78 = mul_add(-t6, t69, t7 * t68);
-        let t79 = mul_add(-t6, t65, -t76);
-        let t80 = mul_add(-t7, t62, -t74);
-        let t81 = mul_add(-t7, t69, -t6 * t68);
-        let t82 = t7 * t75;
-        let t83 = t6 * t77;
-        let t84 = t6 * t79;
-        let t85 = t7 * t80;
-        let t86 = t6 * t75;
-        let t87 = t7 * t77;
-        let t88 = t71 * prepared[23];
-        let t89 = t88 + t66;
-        let t90 = prepared[24] + t71;
-        let t91 = prepared[25] + t47;
-        let t92 = t82 - t83 + prepared[26];
-        let t93 = t88 - t84 - t85 + prepared[27];
-        let t94 = mul_add(-p.a5, t47, prepared[28] + t78);
-        let t95 = mul_add(-p.a5, t73, prepared[29] - t86 - t87);
-        let t96 = prepared[30] + t81;
-        let t97 = t5 * t90;
-        let t98 = mul_add(-t4, t91, t97);
-        let t99 = t4 * t90;
-        let t100 = mul_add(t5, t91, t99);
-        let t101 = t4 * t94;
-        let t102 = mul_add(t5, t92, -t101);
-        let t103 = t5 * t94;
-        let t104 = mul_add(-t4, t89, t103);
-        let t105 = mul_add(-t4, t96, t5 * t95);
-        let t106 = mul_add(t4, t92, t103);
-        let t107 = mul_add(t5, t89, t101);
-        let t108 = mul_add(t5, t96, t4 * t95);
-        let t109 = t5 * t102;
-        let t110 = t4 * t104;
-        let t111 = t4 * t102;
-        let t112 = t5 * t104;
-        let t113 = -t108;
-        let t114 = t98 * prepared[31];
-        let t115 = t100 * prepared[32];
-        let t116 = t114 + t115 + t93;
-        let t117 = p.a4 * t73;
-        let t118 = p.d3 * t73;
-        let t119 = prepared[33] + t98;
-        let t120 = prepared[34] - t73;
-        let t121 = t109 - t110 + t115 + prepared[35];
-        let t122 = mul_add(t5, t107, mul_add(t4, t106, t114 + prepared[36]));
-        let t123 = t117 + prepared[37] - t105;
-        let t124 = mul_add(-p.d3, t98, mul_add(-p.a4, t100, t111 + t112 + prepared[38]));
-        let t125 = t118 + prepared[39] - t108;
-        let t126 = t2 * t123;
-        let t127 = mul_add(t3, t121, -t126);
-        let t128 = t3 * t123;
-        let t129 = mul_add(-t2, t116, t128);
-        let t130 = mul_add(-t2, t125, t3 * t124);
-        let t131 = mul_add(t2, t121, t128);
-        let t132 = mul_add(t3, t116, t126);
-        let t133 = mul_add(t3, t125, t2 * t124);
-        let t134 = t3 * t127;
-        let t135 = t2 * t129;
-        let t136 = t2 * t127;
-        let t137 = t3 * t129;
-        let t138 = -t133;
-        let t139 = mul_add(-t2, t120, mul_add(t3, t119, prepared[40]));
-        let t140 = prepared[41] - t100;
-        let t141 = t134 - t135 + prepared[42];
-        let t142 = mul_add(t3, t132, mul_add(t2, t131, prepared[43]));
-        let t143 = prepared[44] - t130;
-        let t144 = t136 + t137 + prepared[45];
-        let t145 = prepared[46] - t133;
-        let t146 = t0 * t143;
-        let t147 = t1 * t143;
-        let t148 = t0 * t122;
-        let t149 = mul_add(-t0, t141, -t147);
-        let t150 = t1 * t122;
-        let t151 = -t146 - t150;
-        let t152 = mul_add(-t1, t145, -t0 * t144);
-        let t153 = mul_add(-t1, t151, mul_add(-t0, t149, prepared[47]));
-        let t154 = mul_add(-t0, t130, t150);
-        let t155 = prepared[48] - t47;
-        let t156 = mul_add(t5, t155, -t99);
-        let t157 = mul_add(t4, t155, t97);
-        let t158 = mul_add(-p.a4, t157, mul_add(p.d3, t156, -t93));
-        let t159 = mul_add(-t2, t158, t3 * t105);
-        let t160 = mul_add(t3, t158, t2 * t105);
-        let t161 = mul_add(-t0, t159, t1 * t108);
-        let t162 = prepared[49] + t23;
-        let t163 = mul_add(t7, t162, -t72);
-        let t164 = mul_add(-t6, t162, -t70);
-        let t165 = mul_add(-p.a5, t164, t66);
-        let t166 = mul_add(-t4, t165, t5 * t78);
-        let t167 = t4 * t78;
-        let t168 = t5 * t165;
-        let t169 = p.d3 * t164;
-        let t170 = p.a4 * t164;
-        let t171 = t169 + t166;
-        let t172 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t173 = mul_add(t163, t172, -t81);
-        let t174 = t167 + t168 - t170;
-        let t175 = mul_add(-t2, t173, t3 * t171);
-        let t176 = mul_add(t3, t173, t2 * t171);
-        let t177 = mul_add(-t0, t175, t1 * t174);
-        let t178 = mul_add(t9, prepared[50], -t46);
-        let t179 = mul_add(t8, prepared[50], t44);
-        let t180 = mul_add(p.d5, t178, -t40);
-        let t181 = mul_add(-t6, t180, t7 * t52);
-        let t182 = mul_add(-t7, t180, -t6 * t52);
-        let t183 = mul_add(p.a5, t6 * t178, t55);
-        let t184 = mul_add(p.a5, t179, t182);
-        let t185 = t5 * t7 * t178;
-        let t186 = mul_add(-t4, t179, t185);
-        let t187 = t4 * t7 * t178;
-        let t188 = mul_add(t5, t179, t187);
-        let t189 = mul_add(-t4, t183, t5 * t181);
-        let t190 = t4 * t181;
-        let t191 = t5 * t183;
-        let t192 = p.d3 * t6 * t178;
-        let t193 = p.a4 * t6 * t178;
-        let t194 = t189 - t192;
-        let t195 = mul_add(-p.a4, t188, mul_add(p.d3, t186, -t184));
-        let t196 = t190 + t191 + t193;
-        let t197 = mul_add(-t2, t195, t3 * t194);
-        let t198 = mul_add(t3, t195, t2 * t194);
-        let t199 = mul_add(-t0, t197, t1 * t196);
-        let t200 = -t23;
-        let t201 = prepared[51] - t35;
-        let t202 = mul_add(-t8, t201, t9 * t27);
-        let t203 = mul_add(t9, t201, t8 * t27);
-        let t204 = p.d5 * t22;
-        let t205 = p.d5 * t9 * t200;
-        let t206 = t204 + t202;
-        let t207 = t205 - t29;
-        let t208 = t7 * t9 * t200;
-        let t209 = mul_add(t6, t22, t208);
-        let t210 = t6 * t9 * t200;
-        let t211 = mul_add(t7, t22, -t210);
-        let t212 = mul_add(-t6, t207, t7 * t206);
-        let t213 = mul_add(-t7, t207, -t6 * t206);
-        let t214 = p.a5 * t8 * t200;
-        let t215 = mul_add(-p.a5, t211, t203);
-        let t216 = t214 + t213;
-        let t217 = t4 * t8 * t200;
-        let t218 = mul_add(t5, t209, -t217);
-        let t219 = t5 * t8 * t200;
-        let t220 = mul_add(t4, t209, t219);
-        let t221 = mul_add(-t4, t215, t5 * t212);
-        let t222 = t4 * t212;
-        let t223 = t5 * t215;
-        let t224 = p.d3 * t211;
-        let t225 = p.a4 * t211;
-        let t226 = t224 + t221;
-        let t227 = mul_add(-p.a4, t220, mul_add(p.d3, t218, -t216));
-        let t228 = t222 + t223 - t225;
-        let t229 = mul_add(-t2, t227, t3 * t226);
-        let t230 = mul_add(t3, t227, t2 * t226);
-        let t231 = mul_add(-t0, t229, t1 * t228);
-        let t232 = mul_add(-t20, prepared[1], t21 * prepared[0]);
-        let t233 = mul_add(-t18, prepared[14], t19 * t38);
-        let t234 = mul_add(-t16, t64, t17 * t63);
-        let t235 = mul_add(-t13, t91, t15 * t90);
-        let t236 = mul_add(t3, t120, t2 * t119);
-        let t237 = t0 * t236;
-        let t238 = 9.81 * t237;
-        let t239 = mul_add(t0, t140, -t1 * t139);
-        let t240 = 9.81 * t239;
-        let t241 = mul_add(-t1, t141, t146);
-        let t242 = t148 - t147;
-        let t243 = -t149 - t242;
-        let t244 = t151 - t241;
-        let t245 = mul_add(t0, t244, t1 * t243);
-        let t246 = mul_add(t0, t145, -t1 * t144);
-        let t247 = mul_add(-t1, t130, -t148);
-        let t248 = mul_add(-t0, t108, -t1 * t159);
-        let t249 = mul_add(-t0, t174, -t1 * t175);
-        let t250 = mul_add(-t0, t196, -t1 * t197);
-        let t251 = mul_add(-t0, t228, -t1 * t229);
-        let t252 = -t131;
-        let t253 = -t132;
-        let t254 = mul_add(-t2, t253, mul_add(t3, t252, -t136 - t137));
-        let t255 = t1 * t133;
-        let t256 = mul_add(-t0, t254, -t255);
-        let t257 = t255 - t256;
-        let t258 = t0 * t257;
-        let t259 = mul_add(t3, t253, mul_add(t2, t252, t134 - t135));
-        let t260 = -t130;
-        let t261 = mul_add(-t1, t260, -t0 * t259);
-        let t262 = mul_add(-t2, t132, mul_add(t3, t131, t136 + t137));
-        let t263 = -t160;
-        let t264 = t0 * t263;
-        let t265 = -t176;
-        let t266 = t0 * t265;
-        let t267 = -t198;
-        let t268 = t0 * t267;
-        let t269 = -t230;
-        let t270 = t0 * t269;
-        let t271 = -t100;
-        let t272 = -t106;
-        let t273 = -t107;
-        let t274 = t98 * prepared[32];
-        let t275 = prepared[31] * t271;
-        let t276 = t274 + t275;
-        let t277 = mul_add(-t4, t273, mul_add(t5, t272, t274 - t111 - t112));
-        let t278 = mul_add(-t4, t107, mul_add(t5, t106, t111 + t112 + t275));
-        let t279 = mul_add(
+        let t42 = t32 + t33;
+        let t43 = mul_add(-p.a7, t23, prepared[12] + t42);
+        let t44 = prepared[13] - t29;
+        let t45 = t9 * t38;
+        let t46 = mul_add(-t8, prepared[14], t45);
+        let t47 = t8 * t38;
+        let t48 = mul_add(t9, prepared[14], t47);
+        let t49 = t8 * t41;
+        let t50 = mul_add(t9, t39, -t49);
+        let t51 = t9 * t41;
+        let t52 = mul_add(-t8, t37, t51);
+        let t53 = mul_add(-t8, t44, t9 * t43);
+        let t54 = mul_add(t8, t39, t51);
+        let t55 = mul_add(t9, t37, t49);
+        let t56 = mul_add(t9, t44, t8 * t43);
+        let t57 = t8 * t50;
+        let t58 = t9 * t52;
+        let t59 = -t56;
+        let t60 = t48 * prepared[15];
+        let t61 = t60 + t40;
+        let t62 = prepared[16] + t46;
+        let t63 = prepared[17] - t23;
+        let t64 = mul_add(-t8, t52, t9 * t50);
+        let t65 = t60 + prepared[18] + t64;
+        let t66 = mul_add(t9, t55, mul_add(t8, t54, prepared[19]));
+        let t67 = prepared[20] - t53;
+        let t68 = t57 + t58;
+        let t69 = mul_add(-p.d5, t46, prepared[21] + t68);
+        let t70 = mul_add(p.d5, t23, prepared[22] - t56);
+        let t71 = t7 * t62;
+        let t72 = mul_add(-t6, t63, t71);
+        let t73 = t6 * t62;
+        let t74 = mul_add(-t7, t63, -t73);
+        let t75 = t6 * t67;
+        let t76 = mul_add(t7, t65, -t75);
+        let t77 = t7 * t67;
+        let t78 = mul_add(-t6, t61, t77);
+        let t79 = mul_add(-t6, t70, t7 * t69);
+        let t80 = mul_add(-t6, t65, -t77);
+        let t81 = mul_add(-t7, t61, -t75);
+        let t82 = mul_add(-t7, t70, -t6 * t69);
+        let t83 = t72 * prepared[23];
+        let t84 = t83 + t66;
+        let t85 = prepared[24] + t72;
+        let t86 = prepared[25] + t48;
+        let t87 = mul_add(-t6, t78, t7 * t76);
+        let t88 = prepared[26] + t87;
+        let t89 = mul_add(-t7, t81, -t6 * t80);
+        let t90 = t83 + prepared[27] + t89;
+        let t91 = mul_add(-p.a5, t48, prepared[28] + t79);
+        let t92 = mul_add(-t7, t78, -t6 * t76);
+        let t93 = mul_add(-p.a5, t74, prepared[29] + t92);
+        let t94 = prepared[30] + t82;
+        let t95 = t5 * t85;
+        let t96 = mul_add(-t4, t86, t95);
+        let t97 = t4 * t85;
+        let t98 = mul_add(t5, t86, t97);
+        let t99 = t4 * t91;
+        let t100 = mul_add(t5, t88, -t99);
+        let t101 = t5 * t91;
+        let t102 = mul_add(-t4, t84, t101);
+        let t103 = mul_add(-t4, t94, t5 * t93);
+        let t104 = mul_add(t4, t88, t101);
+        let t105 = mul_add(t5, t84, t99);
+        let t106 = mul_add(t5, t94, t4 * t93);
+        let t107 = t4 * t100;
+        let t108 = t5 * t102;
+        let t109 = -t106;
+        let t110 = t96 * prepared[31];
+        let t111 = t98 * prepared[32];
+        let t112 = t110 + t111 + t90;
+        let t113 = p.a4 * t74;
+        let t114 = p.d3 * t74;
+        let t115 = prepared[33] + t96;
+        let t116 = prepared[34] - t74;
+        let t117 = mul_add(-t4, t102, t5 * t100);
+        let t118 = t111 + prepared[35] + t117;
+        let t119 = mul_add(t5, t105, mul_add(t4, t104, t110 + prepared[36]));
+        let t120 = t113 + prepared[37] - t103;
+        let t121 = t107 + t108;
+        let t122 = mul_add(-p.d3, t96, mul_add(-p.a4, t98, prepared[38] + t121));
+        let t123 = t114 + prepared[39] - t106;
+        let t124 = t2 * t120;
+        let t125 = mul_add(t3, t118, -t124);
+        let t126 = t3 * t120;
+        let t127 = mul_add(-t2, t112, t126);
+        let t128 = mul_add(-t2, t123, t3 * t122);
+        let t129 = mul_add(t2, t118, t126);
+        let t130 = mul_add(t3, t112, t124);
+        let t131 = mul_add(t3, t123, t2 * t122);
+        let t132 = t2 * t125;
+        let t133 = t3 * t127;
+        let t134 = -t131;
+        let t135 = mul_add(-t2, t116, mul_add(t3, t115, prepared[40]));
+        let t136 = prepared[41] - t98;
+        let t137 = mul_add(-t2, t127, t3 * t125);
+        let t138 = prepared[42] + t137;
+        let t139 = mul_add(t3, t130, mul_add(t2, t129, prepared[43]));
+        let t140 = prepared[44] - t128;
+        let t141 = t132 + t133;
+        let t142 = prepared[45] + t141;
+        let t143 = prepared[46] - t131;
+        let t144 = t0 * t140;
+        let t145 = t1 * t140;
+        let t146 = t0 * t119;
+        let t147 = mul_add(-t0, t138, -t145);
+        let t148 = t1 * t119;
+        let t149 = -t144 - t148;
+        let t150 = mul_add(-t1, t143, -t0 * t142);
+        let t151 = mul_add(-t1, t149, mul_add(-t0, t147, prepared[47]));
+        let t152 = mul_add(-t0, t128, t148);
+        let t153 = prepared[48] - t48;
+        let t154 = mul_add(t5, t153, -t97);
+        let t155 = mul_add(t4, t153, t95);
+        let t156 = mul_add(-p.a4, t155, mul_add(p.d3, t154, -t90));
+        let t157 = mul_add(-t2, t156, t3 * t103);
+        let t158 = mul_add(t3, t156, t2 * t103);
+        let t159 = mul_add(-t0, t157, t1 * t106);
+        let t160 = prepared[49] + t23;
+        let t161 = mul_add(t7, t160, -t73);
+        let t162 = mul_add(-t6, t160, -t71);
+        let t163 = mul_add(-p.a5, t162, t66);
+        let t164 = mul_add(-t4, t163, t5 * t79);
+        let t165 = p.d3 * t162;
+        let t166 = p.a4 * t162;
+        let t167 = t165 + t164;
+        let t168 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t169 = mul_add(t161, t168, -t82);
+        let t170 = mul_add(t5, t163, t4 * t79);
+        let t171 = t170 - t166;
+        let t172 = mul_add(-t2, t169, t3 * t167);
+        let t173 = mul_add(t3, t169, t2 * t167);
+        let t174 = mul_add(-t0, t172, t1 * t171);
+        let t175 = mul_add(t9, prepared[50], -t47);
+        let t176 = mul_add(t8, prepared[50], t45);
+        let t177 = mul_add(p.d5, t175, -t40);
+        let t178 = mul_add(-t6, t177, t7 * t53);
+        let t179 = mul_add(-t7, t177, -t6 * t53);
+        let t180 = mul_add(p.a5, t6 * t175, t56);
+        let t181 = mul_add(p.a5, t176, t179);
+        let t182 = t5 * t7 * t175;
+        let t183 = mul_add(-t4, t176, t182);
+        let t184 = t4 * t7 * t175;
+        let t185 = mul_add(t5, t176, t184);
+        let t186 = mul_add(-t4, t180, t5 * t178);
+        let t187 = p.d3 * t6 * t175;
+        let t188 = p.a4 * t6 * t175;
+        let t189 = t186 - t187;
+        let t190 = mul_add(-p.a4, t185, mul_add(p.d3, t183, -t181));
+        let t191 = mul_add(t5, t180, t4 * t178);
+        let t192 = t188 + t191;
+        let t193 = mul_add(-t2, t190, t3 * t189);
+        let t194 = mul_add(t3, t190, t2 * t189);
+        let t195 = mul_add(-t0, t193, t1 * t192);
+        let t196 = -t23;
+        let t197 = prepared[51] - t35;
+        let t198 = mul_add(-t8, t197, t9 * t27);
+        let t199 = mul_add(t9, t197, t8 * t27);
+        let t200 = p.d5 * t22;
+        let t201 = p.d5 * t9 * t196;
+        let t202 = t200 + t198;
+        let t203 = t201 - t29;
+        let t204 = t7 * t9 * t196;
+        let t205 = mul_add(t6, t22, t204);
+        let t206 = t6 * t9 * t196;
+        let t207 = mul_add(t7, t22, -t206);
+        let t208 = mul_add(-t6, t203, t7 * t202);
+        let t209 = mul_add(-t7, t203, -t6 * t202);
+        let t210 = p.a5 * t8 * t196;
+        let t211 = mul_add(-p.a5, t207, t199);
+        let t212 = t210 + t209;
+        let t213 = t4 * t8 * t196;
+        let t214 = mul_add(t5, t205, -t213);
+        let t215 = t5 * t8 * t196;
+        let t216 = mul_add(t4, t205, t215);
+        let t217 = mul_add(-t4, t211, t5 * t208);
+        let t218 = p.d3 * t207;
+        let t219 = p.a4 * t207;
+        let t220 = t218 + t217;
+        let t221 = mul_add(-p.a4, t216, mul_add(p.d3, t214, -t212));
+        let t222 = mul_add(t5, t211, t4 * t208);
+        let t223 = t222 - t219;
+        let t224 = mul_add(-t2, t221, t3 * t220);
+        let t225 = mul_add(t3, t221, t2 * t220);
+        let t226 = mul_add(-t0, t224, t1 * t223);
+        let t227 = mul_add(-t20, prepared[1], t21 * prepared[0]);
+        let t228 = mul_add(-t18, prepared[14], t19 * t38);
+        let t229 = mul_add(-t16, t63, t17 * t62);
+        let t230 = mul_add(-t13, t86, t15 * t85);
+        let t231 = mul_add(t3, t116, t2 * t115);
+        let t232 = t0 * t231;
+        let t233 = 9.81 * t232;
+        let t234 = mul_add(t0, t136, -t1 * t135);
+        let t235 = 9.81 * t234;
+        let t236 = mul_add(-t1, t138, t144);
+        let t237 = t146 - t145;
+        let t238 = -t147 - t237;
+        let t239 = t149 - t236;
+        let t240 = mul_add(t0, t239, t1 * t238);
+        let t241 = mul_add(t0, t143, -t1 * t142);
+        let t242 = mul_add(-t1, t128, -t146);
+        let t243 = mul_add(-t0, t106, -t1 * t157);
+        let t244 = mul_add(-t0, t171, -t1 * t172);
+        let t245 = mul_add(-t0, t192, -t1 * t193);
+        let t246 = mul_add(-t0, t223, -t1 * t224);
+        let t247 = -t129;
+        let t248 = -t130;
+        let t249 = mul_add(-t2, t248, mul_add(t3, t247, -t141));
+        let t250 = t1 * t131;
+        let t251 = mul_add(-t0, t249, -t250);
+        let t252 = t250 - t251;
+        let t253 = t0 * t252;
+        let t254 = mul_add(t3, t248, mul_add(t2, t247, t137));
+        let t255 = -t128;
+        let t256 = mul_add(-t1, t255, -t0 * t254);
+        let t257 = mul_add(-t2, t130, mul_add(t3, t129, t132 + t133));
+        let t258 = -t158;
+        let t259 = t0 * t258;
+        let t260 = -t173;
+        let t261 = t0 * t260;
+        let t262 = -t194;
+        let t263 = t0 * t262;
+        let t264 = -t225;
+        let t265 = t0 * t264;
+        let t266 = -t98;
+        let t267 = -t104;
+        let t268 = -t105;
+        let t269 = t96 * prepared[32];
+        let t270 = prepared[31] * t266;
+        let t271 = t269 + t270;
+        let t272 = mul_add(-t4, t268, mul_add(t5, t267, t269 - t121));
+        let t273 = mul_add(-t4, t105, mul_add(t5, t104, t107 + t108 + t270));
+        let t274 = mul_add(
             -p.d3,
-            t271,
-            mul_add(t5, t273, mul_add(t4, t272, mul_add(-p.a4, t98, t109 - t110))),
+            t266,
+            mul_add(t5, t268, mul_add(t4, t267, mul_add(-p.a4, t96, t117))),
         );
-        let t280 = -t105;
-        let t281 = t2 * t108;
-        let t282 = mul_add(t3, t277, -t281);
-        let t283 = t3 * t108;
-        let t284 = mul_add(-t2, t276, t283);
-        let t285 = mul_add(-t2, t280, t3 * t279);
-        let t286 = mul_add(-t2, t284, t3 * t282);
-        let t287 = -t285;
-        let t288 = mul_add(-t0, t286, -t1 * t287);
-        let t289 = t1 * t278;
-        let t290 = mul_add(-t0, t287, -t289);
-        let t291 = mul_add(-t1, t290, -t0 * t288);
-        let t292 = mul_add(t3, t284, t2 * t282);
-        let t293 = mul_add(-t3, t280, -t2 * t279);
-        let t294 = mul_add(-t1, t293, -t0 * t292);
-        let t295 = mul_add(t2, t277, t283);
-        let t296 = mul_add(t3, t276, t281);
-        let t297 = mul_add(t3, t296, t2 * t295);
-        let t298 = mul_add(-t0, t285, t289);
-        let t299 = -t293;
-        let t300 = -t157;
-        let t301 = mul_add(-p.a4, t156, p.d3 * t300);
-        let t302 = mul_add(-t2, t301, t3 * t113);
-        let t303 = mul_add(-t0, t302, t1 * t105);
-        let t304 = mul_add(t3, t301, t2 * t113);
-        let t305 = -t167 - t168;
-        let t306 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t307 = t163 * t306;
-        let t308 = mul_add(-t2, t307, t3 * t305);
-        let t309 = mul_add(-t0, t308, t1 * t166);
-        let t310 = mul_add(t3, t307, t2 * t305);
-        let t311 = -t188;
-        let t312 = -t190 - t191;
-        let t313 = mul_add(-p.a4, t186, p.d3 * t311);
-        let t314 = mul_add(-t2, t313, t3 * t312);
-        let t315 = mul_add(-t0, t314, t1 * t189);
-        let t316 = mul_add(t3, t313, t2 * t312);
-        let t317 = -t220;
-        let t318 = -t222 - t223;
-        let t319 = mul_add(-p.a4, t218, p.d3 * t317);
-        let t320 = mul_add(-t2, t319, t3 * t318);
-        let t321 = mul_add(-t0, t320, t1 * t221);
-        let t322 = mul_add(t3, t319, t2 * t318);
-        let t323 = -t71;
-        let t324 = -t75;
-        let t325 = -t77;
-        let t326 = t7 * t79;
-        let t327 = t6 * t80;
-        let t328 = t6 * t324;
-        let t329 = t7 * t325;
-        let t330 = t326 - t86 - t87 - t327;
-        let t331 = mul_add(-p.a5, t323, t83 - t82 - t84 - t85);
-        let t332 = -t78;
-        let t333 = t4 * t81;
-        let t334 = mul_add(t5, t330, -t333);
-        let t335 = t5 * t81;
-        let t336 = mul_add(-t4, t73 * prepared[23], t335);
-        let t337 = mul_add(-t4, t332, t5 * t331);
-        let t338 = mul_add(t4, t330, t335);
-        let t339 = mul_add(t5, t73 * prepared[23], t333);
-        let t340 = t4 * t331;
-        let t341 = t5 * t332;
-        let t342 = t4 * t73 * prepared[32];
-        let t343 = t5 * t73 * prepared[31];
-        let t344 = t73 * prepared[23];
-        let t345 = t327 - t326 - t328 - t329 + t342 + t343 + t344;
-        let t346 = mul_add(-t4, t336, mul_add(t5, t334, t342));
-        let t347 = mul_add(t5, t339, mul_add(t4, t338, t343));
-        let t348 = mul_add(p.a4, t323, -t337);
-        let t349 = t334 - t117;
-        let t350 = t336 - t118;
-        let t351 = mul_add(t5, t350, t4 * t349);
-        let t352 = mul_add(p.d3, t323, -t340 - t341);
-        let t353 = t2 * t348;
-        let t354 = mul_add(t3, t346, -t353);
-        let t355 = t3 * t348;
-        let t356 = mul_add(-t2, t345, t355);
-        let t357 = mul_add(-t2, t352, t3 * t351);
-        let t358 = mul_add(-t2, t356, t3 * t354);
-        let t359 = -t357;
-        let t360 = mul_add(-t0, t358, -t1 * t359);
-        let t361 = t1 * t347;
-        let t362 = mul_add(-t0, t359, -t361);
-        let t363 = mul_add(-t1, t362, -t0 * t360);
-        let t364 = mul_add(t3, t356, t2 * t354);
-        let t365 = mul_add(-t3, t352, -t2 * t351);
-        let t366 = mul_add(-t1, t365, -t0 * t364);
-        let t367 = mul_add(t2, t346, t355);
-        let t368 = mul_add(t3, t345, t353);
-        let t369 = mul_add(t3, t368, t2 * t367);
-        let t370 = mul_add(-t0, t357, t361);
-        let t371 = -t365;
-        let t372 = t327 - t326 - t328 - t329 + t344;
-        let t373 = t340 + t341;
-        let t374 = mul_add(-t118, t4, mul_add(-t117, t5, -t372));
-        let t375 = mul_add(-t2, t374, t3 * t337);
-        let t376 = mul_add(-t0, t375, t1 * t373);
-        let t377 = mul_add(t3, t374, t2 * t337);
-        let t378 = -t163;
-        let t379 = mul_add(p.a5, t4, p.d3);
-        let t380 = mul_add(t378, t379, t335);
-        let t381 = mul_add(-t170, t4, mul_add(t169, t5, t78));
-        let t382 = mul_add(-p.a5, t5, -p.a4);
-        let t383 = mul_add(t378, t382, t333);
-        let t384 = mul_add(-t2, t381, t3 * t380);
+        let t275 = -t103;
+        let t276 = t2 * t106;
+        let t277 = mul_add(t3, t272, -t276);
+        let t278 = t3 * t106;
+        let t279 = mul_add(-t2, t271, t278);
+        let t280 = mul_add(-t2, t275, t3 * t274);
+        let t281 = mul_add(-t2, t279, t3 * t277);
+        let t282 = -t280;
+        let t283 = mul_add(-t0, t281, -t1 * t282);
+        let t284 = t1 * t273;
+        let t285 = mul_add(-t0, t282, -t284);
+        let t286 = mul_add(-t1, t285, -t0 * t283);
+        let t287 = mul_add(t3, t279, t2 * t277);
+        let t288 = mul_add(-t3, t275, -t2 * t274);
+        let t289 = mul_add(-t1, t288, -t0 * t287);
+        let t290 = mul_add(t2, t272, t278);
+        let t291 = mul_add(t3, t271, t276);
+        let t292 = mul_add(t3, t291, t2 * t290);
+        let t293 = mul_add(-t0, t280, t284);
+        let t294 = -t288;
+        let t295 = -t155;
+        let t296 = mul_add(-p.a4, t154, p.d3 * t295);
+        let t297 = mul_add(-t2, t296, t3 * t109);
+        let t298 = mul_add(-t0, t297, t1 * t103);
+        let t299 = mul_add(t3, t296, t2 * t109);
+        let t300 = -t170;
+        let t301 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t302 = t161 * t301;
+        let t303 = mul_add(-t2, t302, t3 * t300);
+        let t304 = mul_add(-t0, t303, t1 * t164);
+        let t305 = mul_add(t3, t302, t2 * t300);
+        let t306 = -t185;
+        let t307 = -t191;
+        let t308 = mul_add(-p.a4, t183, p.d3 * t306);
+        let t309 = mul_add(-t2, t308, t3 * t307);
+        let t310 = mul_add(-t0, t309, t1 * t186);
+        let t311 = mul_add(t3, t308, t2 * t307);
+        let t312 = -t216;
+        let t313 = -t222;
+        let t314 = mul_add(-p.a4, t214, p.d3 * t312);
+        let t315 = mul_add(-t2, t314, t3 * t313);
+        let t316 = mul_add(-t0, t315, t1 * t217);
+        let t317 = mul_add(t3, t314, t2 * t313);
+        let t318 = -t72;
+        let t319 = -t76;
+        let t320 = -t78;
+        let t321 = t7 * t80;
+        let t322 = t6 * t81;
+        let t323 = t321 - t322;
+        let t324 = t92 + t323;
+        let t325 = mul_add(-p.a5, t318, t89 - t87);
+        let t326 = -t79;
+        let t327 = t4 * t82;
+        let t328 = mul_add(t5, t324, -t327);
+        let t329 = t5 * t82;
+        let t330 = mul_add(-t4, t74 * prepared[23], t329);
+        let t331 = mul_add(-t4, t326, t5 * t325);
+        let t332 = mul_add(t4, t324, t329);
+        let t333 = mul_add(t5, t74 * prepared[23], t327);
+        let t334 = t4 * t74 * prepared[32];
+        let t335 = t5 * t74 * prepared[31];
+        let t336 = mul_add(t74, prepared[23], mul_add(-t7, t320, -t6 * t319));
+        let t337 = t334 + t335 - t323 + t336;
+        let t338 = mul_add(-t4, t330, mul_add(t5, t328, t334));
+        let t339 = mul_add(t5, t333, mul_add(t4, t332, t335));
+        let t340 = mul_add(p.a4, t318, -t331);
+        let t341 = t328 - t113;
+        let t342 = t330 - t114;
+        let t343 = mul_add(t5, t342, t4 * t341);
+        let t344 = mul_add(-t5, t326, -t4 * t325);
+        let t345 = mul_add(p.d3, t318, t344);
+        let t346 = t2 * t340;
+        let t347 = mul_add(t3, t338, -t346);
+        let t348 = t3 * t340;
+        let t349 = mul_add(-t2, t337, t348);
+        let t350 = mul_add(-t2, t345, t3 * t343);
+        let t351 = mul_add(-t2, t349, t3 * t347);
+        let t352 = -t350;
+        let t353 = mul_add(-t0, t351, -t1 * t352);
+        let t354 = t1 * t339;
+        let t355 = mul_add(-t0, t352, -t354);
+        let t356 = mul_add(-t1, t355, -t0 * t353);
+        let t357 = mul_add(t3, t349, t2 * t347);
+        let t358 = mul_add(-t3, t345, -t2 * t343);
+        let t359 = mul_add(-t1, t358, -t0 * t357);
+        let t360 = mul_add(t2, t338, t348);
+        let t361 = mul_add(t3, t337, t346);
+        let t362 = mul_add(t3, t361, t2 * t360);
+        let t363 = mul_add(-t0, t350, t354);
+        let t364 = -t358;
+        let t365 = t322 - t321 + t336;
+        let t366 = -t344;
+        let t367 = mul_add(-t114, t4, mul_add(-t113, t5, -t365));
+        let t368 = mul_add(-t2, t367, t3 * t331);
+        let t369 = mul_add(-t0, t368, t1 * t366);
+        let t370 = mul_add(t3, t367, t2 * t331);
+        let t371 = -t161;
+        let t372 = mul_add(p.a5, t4, p.d3);
+        let t373 = mul_add(t371, t372, t329);
+        let t374 = mul_add(-t166, t4, mul_add(t165, t5, t79));
+        let t375 = mul_add(-p.a5, t5, -p.a4);
+        let t376 = mul_add(t371, t375, t327);
+        let t377 = mul_add(-t2, t374, t3 * t373);
+        let t378 = mul_add(-t0, t377, t1 * t376);
+        let t379 = mul_add(t3, t374, t2 * t373);
+        let t380 = -t178;
+        let t381 = mul_add(-p.d3, t7 * t175, mul_add(-t184, p.a5, t5 * t179));
+        let t382 = mul_add(t188, t4, mul_add(-t187, t5, t178));
+        let t383 = mul_add(p.a4, t7 * t175, mul_add(t182, p.a5, t4 * t179));
+        let t384 = mul_add(-t2, t382, t3 * t381);
         let t385 = mul_add(-t0, t384, t1 * t383);
-        let t386 = mul_add(t3, t381, t2 * t380);
-        let t387 = -t181;
-        let t388 = mul_add(-p.d3, t7 * t178, mul_add(-t187, p.a5, t5 * t182));
-        let t389 = mul_add(t193, t4, mul_add(-t192, t5, t181));
-        let t390 = mul_add(p.a4, t7 * t178, mul_add(t185, p.a5, t4 * t182));
-        let t391 = mul_add(-t2, t389, t3 * t388);
-        let t392 = mul_add(-t0, t391, t1 * t390);
-        let t393 = mul_add(t3, t389, t2 * t388);
-        let t394 = -t209;
-        let t395 = p.a5 * t394;
-        let t396 = -t212;
-        let t397 = t4 * t213;
-        let t398 = t395 * t5;
-        let t399 = p.d3 * t394;
-        let t400 = t224 * t5;
-        let t401 = t225 * t4;
-        let t402 = p.a4 * t394;
-        let t403 = mul_add(t395, t4, mul_add(t5, t213, t399));
-        let t404 = t400 - t401 + t212;
-        let t405 = t397 - t398 - t402;
-        let t406 = mul_add(-t2, t404, t3 * t403);
-        let t407 = mul_add(-t0, t406, t1 * t405);
-        let t408 = mul_add(t3, t404, t2 * t403);
-        let t409 = -t47;
-        let t410 = -t53;
-        let t411 = -t54;
-        let t412 = t9 * t53;
-        let t413 = t8 * t54;
-        let t414 = t45 * prepared[15];
-        let t415 = mul_add(-t8, t411, mul_add(t9, t410, t414 - t58 - t59));
-        let t416 = mul_add(-p.d5, t409, mul_add(t9, t411, mul_add(t8, t410, t56 - t57)));
-        let t417 = -t52;
-        let t418 = t6 * t55;
-        let t419 = mul_add(t7, t415, -t418);
-        let t420 = t7 * t55;
-        let t421 = mul_add(-t414, t6, t420);
-        let t422 = t7 * t416;
-        let t423 = t6 * t417;
-        let t424 = mul_add(-t6, t415, -t420);
-        let t425 = mul_add(-t414, t7, -t418);
-        let t426 = t6 * t424;
-        let t427 = t7 * t425;
-        let t428 = t7 * prepared[23] * t409;
-        let t429 = t58 + t59 + t412 - t413 + t428;
-        let t430 = mul_add(-t6, t421, t7 * t419);
-        let t431 = mul_add(-p.a5, t45, t422 - t423);
-        let t432 = mul_add(p.a5, t409, -t419);
-        let t433 = mul_add(t6, t432, -t7 * t421);
-        let t434 = mul_add(-t7, t417, -t6 * t416);
-        let t435 = t5 * t7 * t409;
-        let t436 = mul_add(-t4, t45, t435);
-        let t437 = t4 * t7 * t409;
-        let t438 = mul_add(t5, t45, t437);
-        let t439 = t4 * t431;
-        let t440 = mul_add(t5, t430, -t439);
-        let t441 = t5 * t431;
-        let t442 = mul_add(-t4, t429, t441);
-        let t443 = mul_add(-t4, t434, t5 * t433);
-        let t444 = mul_add(t4, t430, t441);
-        let t445 = mul_add(t5, t429, t439);
-        let t446 = t4 * t433;
-        let t447 = t5 * t434;
-        let t448 = prepared[31] * t436;
-        let t449 = prepared[32] * t438;
-        let t450 = t428 - t426 - t427 + t448 + t449;
-        let t451 = p.a4 * t6 * t409;
-        let t452 = p.d3 * t6 * t409;
-        let t453 = mul_add(-t4, t442, mul_add(t5, t440, t449));
-        let t454 = mul_add(t5, t445, mul_add(t4, t444, t448));
-        let t455 = -t451 - t443;
-        let t456 = mul_add(
+        let t386 = mul_add(t3, t382, t2 * t381);
+        let t387 = -t205;
+        let t388 = p.a5 * t387;
+        let t389 = -t208;
+        let t390 = p.d3 * t387;
+        let t391 = p.a4 * t387;
+        let t392 = mul_add(t388, t4, mul_add(t5, t209, t390));
+        let t393 = mul_add(-t219, t4, t218 * t5);
+        let t394 = t208 + t393;
+        let t395 = mul_add(-t388, t5, t4 * t209);
+        let t396 = t395 - t391;
+        let t397 = mul_add(-t2, t394, t3 * t392);
+        let t398 = mul_add(-t0, t397, t1 * t396);
+        let t399 = mul_add(t3, t394, t2 * t392);
+        let t400 = -t48;
+        let t401 = -t54;
+        let t402 = -t55;
+        let t403 = t9 * t54;
+        let t404 = t8 * t55;
+        let t405 = t46 * prepared[15];
+        let t406 = mul_add(-t8, t402, mul_add(t9, t401, t405 - t68));
+        let t407 = mul_add(-p.d5, t400, mul_add(t9, t402, mul_add(t8, t401, t64)));
+        let t408 = -t53;
+        let t409 = t6 * t56;
+        let t410 = mul_add(t7, t406, -t409);
+        let t411 = t7 * t56;
+        let t412 = mul_add(-t405, t6, t411);
+        let t413 = mul_add(-t6, t406, -t411);
+        let t414 = mul_add(-t405, t7, -t409);
+        let t415 = t7 * prepared[23] * t400;
+        let t416 = t57 + t58 + t403 - t404;
+        let t417 = t415 + t416;
+        let t418 = mul_add(-t6, t412, t7 * t410);
+        let t419 = mul_add(-t6, t408, t7 * t407);
+        let t420 = mul_add(-p.a5, t46, t419);
+        let t421 = mul_add(p.a5, t400, -t410);
+        let t422 = mul_add(t6, t421, -t7 * t412);
+        let t423 = mul_add(-t7, t408, -t6 * t407);
+        let t424 = t5 * t7 * t400;
+        let t425 = mul_add(-t4, t46, t424);
+        let t426 = t4 * t7 * t400;
+        let t427 = mul_add(t5, t46, t426);
+        let t428 = t4 * t420;
+        let t429 = mul_add(t5, t418, -t428);
+        let t430 = t5 * t420;
+        let t431 = mul_add(-t4, t417, t430);
+        let t432 = mul_add(-t4, t423, t5 * t422);
+        let t433 = mul_add(t4, t418, t430);
+        let t434 = mul_add(t5, t417, t428);
+        let t435 = prepared[31] * t425;
+        let t436 = prepared[32] * t427;
+        let t437 = mul_add(-t7, t414, mul_add(-t6, t413, t415));
+        let t438 = t435 + t436 + t437;
+        let t439 = p.a4 * t6 * t400;
+        let t440 = p.d3 * t6 * t400;
+        let t441 = mul_add(-t4, t431, mul_add(t5, t429, t436));
+        let t442 = mul_add(t5, t434, mul_add(t4, t433, t435));
+        let t443 = -t439 - t432;
+        let t444 = mul_add(
             -p.d3,
-            t436,
-            mul_add(-p.a4, t438, mul_add(t5, t442, t4 * t440)),
+            t425,
+            mul_add(-p.a4, t427, mul_add(t5, t431, t4 * t429)),
         );
-        let t457 = -t446 - t447 - t452;
-        let t458 = t2 * t455;
-        let t459 = mul_add(t3, t453, -t458);
-        let t460 = t3 * t455;
-        let t461 = mul_add(-t2, t450, t460);
-        let t462 = mul_add(-t2, t457, t3 * t456);
-        let t463 = mul_add(-t2, t461, t3 * t459);
-        let t464 = -t462;
-        let t465 = mul_add(-t0, t463, -t1 * t464);
-        let t466 = t1 * t454;
-        let t467 = mul_add(-t0, t464, -t466);
-        let t468 = mul_add(-t1, t467, -t0 * t465);
-        let t469 = mul_add(t3, t461, t2 * t459);
-        let t470 = mul_add(-t3, t457, -t2 * t456);
-        let t471 = mul_add(-t1, t470, -t0 * t469);
-        let t472 = mul_add(t2, t453, t460);
-        let t473 = mul_add(t3, t450, t458);
-        let t474 = mul_add(t3, t473, t2 * t472);
-        let t475 = mul_add(-t0, t462, t466);
-        let t476 = -t470;
-        let t477 = t428 - t426 - t427;
-        let t478 = t446 + t447;
-        let t479 = -t45;
-        let t480 = mul_add(t5, t479, -t437);
-        let t481 = mul_add(t4, t479, t435);
-        let t482 = mul_add(-p.a4, t481, mul_add(p.d3, t480, -t477));
-        let t483 = mul_add(-t2, t482, t3 * t443);
-        let t484 = mul_add(-t0, t483, t1 * t478);
-        let t485 = mul_add(t3, t482, t2 * t443);
-        let t486 = t422 - t423;
-        let t487 = mul_add(p.a5, t7 * t409, t58 + t59 + t412 - t413);
-        let t488 = mul_add(-p.d3, t7 * t409, mul_add(-t4, t487, t5 * t486));
-        let t489 = mul_add(t451, t4, mul_add(-t452, t5, -t434));
-        let t490 = mul_add(p.a4, t7 * t409, mul_add(t5, t487, t4 * t486));
-        let t491 = mul_add(-t2, t489, t3 * t488);
-        let t492 = mul_add(-t0, t491, t1 * t490);
-        let t493 = mul_add(t3, t489, t2 * t488);
-        let t494 = t58 + t59 + t412 - t413;
-        let t495 = -t179;
-        let t496 = mul_add(-p.d5, t6 * t495, t7 * t60);
-        let t497 = mul_add(p.a5, t6 * t495, t52);
-        let t498 = mul_add(p.a5, t178, mul_add(-p.d5, t7 * t495, -t6 * t60));
-        let t499 = mul_add(-t4, t178, t5 * t7 * t495);
-        let t500 = mul_add(t5, t178, t4 * t7 * t495);
-        let t501 = mul_add(-p.d3, t6 * t495, mul_add(-t4, t497, t5 * t496));
-        let t502 = mul_add(-p.a4, t500, mul_add(p.d3, t499, -t498));
-        let t503 = mul_add(p.a4, t6 * t495, mul_add(t5, t497, t4 * t496));
-        let t504 = mul_add(-t2, t502, t3 * t501);
-        let t505 = mul_add(-t0, t504, t1 * t503);
-        let t506 = mul_add(t3, t502, t2 * t501);
-        let t507 = p.d5 * t8 * t200;
-        let t508 = -t203;
-        let t509 = mul_add(t507, t6, t7 * t508);
-        let t510 = t6 * t508;
-        let t511 = t507 * t7;
-        let t512 = t214 * t6;
-        let t513 = p.a5 * t9 * t200;
-        let t514 = t202 - t512;
-        let t515 = t511 - t510 + t513;
-        let t516 = mul_add(-t4, t9 * t200, -t219 * t7);
-        let t517 = mul_add(t5, t9 * t200, -t217 * t7);
-        let t518 = t4 * t509;
-        let t519 = t5 * t514;
-        let t520 = p.d3 * t6 * t8 * t200;
-        let t521 = p.d3 * t516;
-        let t522 = p.a4 * t517;
-        let t523 = p.a4 * t6 * t8 * t200;
-        let t524 = mul_add(-t4, t514, mul_add(t5, t509, t520));
-        let t525 = t521 - t522 - t515;
-        let t526 = t518 + t519 - t523;
-        let t527 = mul_add(-t2, t525, t3 * t524);
-        let t528 = mul_add(-t0, t527, t1 * t526);
-        let t529 = mul_add(t3, t525, t2 * t524);
-        let t530 = -t28;
-        let t531 = t24 * t10;
-        let t532 = t11 * t28;
-        let t533 = mul_add(t11, t530, t531 - t32 - t33);
-        let t534 = mul_add(-t11, prepared[56], t530);
-        let t535 = mul_add(t10, t534, t30 - t35);
-        let t536 = -t27;
-        let t537 = t8 * t29;
-        let t538 = mul_add(t9, t533, -t537);
-        let t539 = t9 * t29;
-        let t540 = mul_add(-t8, prepared[6] * t200, t539);
-        let t541 = mul_add(-t8, t536, t9 * t535);
-        let t542 = mul_add(t8, t533, t539);
-        let t543 = p.a7 * t9 * t200;
-        let t544 = mul_add(t9, prepared[6] * t200, t537);
-        let t545 = t8 * t535;
-        let t546 = t9 * t536;
-        let t547 = t8 * t542;
-        let t548 = t9 * t544;
-        let t549 = t8 * prepared[15] * t200;
-        let t550 = prepared[6] * t200;
-        let t551 = t32 + t33 - t531 + t532 + t549 + t550;
-        let t552 = -t22;
-        let t553 = mul_add(-t8, t540, mul_add(t9, t538, t549));
-        let t554 = -t541;
-        let t555 = mul_add(t9, t540, mul_add(t8, t538, -t205));
-        let t556 = t204 - t545 - t546;
-        let t557 = t6 * t552;
-        let t558 = t208 - t557;
-        let t559 = t7 * t552;
-        let t560 = -t210 - t559;
-        let t561 = t6 * t554;
-        let t562 = mul_add(t7, t553, -t561);
-        let t563 = t7 * t554;
-        let t564 = mul_add(-t6, t551, t563);
-        let t565 = t7 * t555;
-        let t566 = t6 * t556;
-        let t567 = mul_add(-t6, t553, -t563);
-        let t568 = mul_add(-t7, t551, -t561);
-        let t569 = t6 * t567;
-        let t570 = t7 * t568;
-        let t571 = prepared[23] * t558;
-        let t572 = t547 + t548 + t571;
-        let t573 = mul_add(-t6, t564, t7 * t562);
-        let t574 = t565 - t214 - t566;
-        let t575 = mul_add(-p.a5, t560, mul_add(-t7, t564, -t6 * t562));
-        let t576 = mul_add(-t7, t556, -t6 * t555);
-        let t577 = mul_add(t5, t558, -t217);
-        let t578 = mul_add(t4, t558, t219);
-        let t579 = t4 * t574;
-        let t580 = mul_add(t5, t573, -t579);
-        let t581 = t5 * t574;
-        let t582 = mul_add(-t4, t572, t581);
-        let t583 = mul_add(-t4, t576, t5 * t575);
-        let t584 = mul_add(t4, t573, t581);
-        let t585 = mul_add(t5, t572, t579);
-        let t586 = t4 * t575;
-        let t587 = t5 * t576;
-        let t588 = prepared[31] * t577;
-        let t589 = prepared[32] * t578;
-        let t590 = t571 - t569 - t570 + t588 + t589;
-        let t591 = mul_add(-t4, t582, mul_add(t5, t580, t589));
-        let t592 = mul_add(t5, t585, mul_add(t4, t584, t588));
-        let t593 = mul_add(p.a4, t560, -t583);
-        let t594 = mul_add(
+        let t445 = mul_add(-t5, t423, -t4 * t422);
+        let t446 = t445 - t440;
+        let t447 = t2 * t443;
+        let t448 = mul_add(t3, t441, -t447);
+        let t449 = t3 * t443;
+        let t450 = mul_add(-t2, t438, t449);
+        let t451 = mul_add(-t2, t446, t3 * t444);
+        let t452 = mul_add(-t2, t450, t3 * t448);
+        let t453 = -t451;
+        let t454 = mul_add(-t0, t452, -t1 * t453);
+        let t455 = t1 * t442;
+        let t456 = mul_add(-t0, t453, -t455);
+        let t457 = mul_add(-t1, t456, -t0 * t454);
+        let t458 = mul_add(t3, t450, t2 * t448);
+        let t459 = mul_add(-t3, t446, -t2 * t444);
+        let t460 = mul_add(-t1, t459, -t0 * t458);
+        let t461 = mul_add(t2, t441, t449);
+        let t462 = mul_add(t3, t438, t447);
+        let t463 = mul_add(t3, t462, t2 * t461);
+        let t464 = mul_add(-t0, t451, t455);
+        let t465 = -t459;
+        let t466 = t437;
+        let t467 = -t445;
+        let t468 = -t46;
+        let t469 = mul_add(t5, t468, -t426);
+        let t470 = mul_add(t4, t468, t424);
+        let t471 = mul_add(-p.a4, t470, mul_add(p.d3, t469, -t466));
+        let t472 = mul_add(-t2, t471, t3 * t432);
+        let t473 = mul_add(-t0, t472, t1 * t467);
+        let t474 = mul_add(t3, t471, t2 * t432);
+        let t475 = t419;
+        let t476 = mul_add(p.a5, t7 * t400, t416);
+        let t477 = mul_add(-p.d3, t7 * t400, mul_add(-t4, t476, t5 * t475));
+        let t478 = mul_add(t439, t4, mul_add(-t440, t5, -t423));
+        let t479 = mul_add(p.a4, t7 * t400, mul_add(t5, t476, t4 * t475));
+        let t480 = mul_add(-t2, t478, t3 * t477);
+        let t481 = mul_add(-t0, t480, t1 * t479);
+        let t482 = mul_add(t3, t478, t2 * t477);
+        let t483 = t57 + t58 + t403 - t404;
+        let t484 = -t176;
+        let t485 = mul_add(-p.d5, t6 * t484, t7 * t59);
+        let t486 = mul_add(p.a5, t6 * t484, t53);
+        let t487 = mul_add(p.a5, t175, mul_add(-p.d5, t7 * t484, -t6 * t59));
+        let t488 = mul_add(-t4, t175, t5 * t7 * t484);
+        let t489 = mul_add(t5, t175, t4 * t7 * t484);
+        let t490 = mul_add(-p.d3, t6 * t484, mul_add(-t4, t486, t5 * t485));
+        let t491 = mul_add(-p.a4, t489, mul_add(p.d3, t488, -t487));
+        let t492 = mul_add(p.a4, t6 * t484, mul_add(t5, t486, t4 * t485));
+        let t493 = mul_add(-t2, t491, t3 * t490);
+        let t494 = mul_add(-t0, t493, t1 * t492);
+        let t495 = mul_add(t3, t491, t2 * t490);
+        let t496 = p.d5 * t8 * t196;
+        let t497 = -t199;
+        let t498 = mul_add(t496, t6, t7 * t497);
+        let t499 = t210 * t6;
+        let t500 = p.a5 * t9 * t196;
+        let t501 = t198 - t499;
+        let t502 = mul_add(t496, t7, -t6 * t497);
+        let t503 = t500 + t502;
+        let t504 = mul_add(-t4, t9 * t196, -t215 * t7);
+        let t505 = mul_add(t5, t9 * t196, -t213 * t7);
+        let t506 = p.d3 * t6 * t8 * t196;
+        let t507 = p.a4 * t6 * t8 * t196;
+        let t508 = mul_add(-t4, t501, mul_add(t5, t498, t506));
+        let t509 = mul_add(-p.a4, t505, p.d3 * t504);
+        let t510 = t509 - t503;
+        let t511 = mul_add(t5, t501, t4 * t498);
+        let t512 = t511 - t507;
+        let t513 = mul_add(-t2, t510, t3 * t508);
+        let t514 = mul_add(-t0, t513, t1 * t512);
+        let t515 = mul_add(t3, t510, t2 * t508);
+        let t516 = -t28;
+        let t517 = t24 * t10;
+        let t518 = mul_add(t11, t516, t517 - t42);
+        let t519 = mul_add(-t11, prepared[56], t516);
+        let t520 = mul_add(t10, t519, t30 - t35);
+        let t521 = -t27;
+        let t522 = t8 * t29;
+        let t523 = mul_add(t9, t518, -t522);
+        let t524 = t9 * t29;
+        let t525 = mul_add(-t8, prepared[6] * t196, t524);
+        let t526 = mul_add(-t8, t521, t9 * t520);
+        let t527 = mul_add(t8, t518, t524);
+        let t528 = mul_add(t9, prepared[6] * t196, t522);
+        let t529 = t8 * t520;
+        let t530 = t9 * t521;
+        let t531 = t8 * t527;
+        let t532 = t9 * t528;
+        let t533 = t8 * prepared[15] * t196;
+        let t534 = mul_add(prepared[6], t196, mul_add(t11, t28, t32 + t33 - t517));
+        let t535 = t533 + t534;
+        let t536 = -t22;
+        let t537 = mul_add(-t8, t525, mul_add(t9, t523, t533));
+        let t538 = -t526;
+        let t539 = mul_add(t9, t525, mul_add(t8, t523, -t201));
+        let t540 = -t529 - t530;
+        let t541 = t200 + t540;
+        let t542 = t6 * t536;
+        let t543 = t204 - t542;
+        let t544 = t7 * t536;
+        let t545 = -t206 - t544;
+        let t546 = t6 * t538;
+        let t547 = mul_add(t7, t537, -t546);
+        let t548 = t7 * t538;
+        let t549 = mul_add(-t6, t535, t548);
+        let t550 = mul_add(-t6, t537, -t548);
+        let t551 = mul_add(-t7, t535, -t546);
+        let t552 = prepared[23] * t543;
+        let t553 = t531 + t532;
+        let t554 = t552 + t553;
+        let t555 = mul_add(-t6, t549, t7 * t547);
+        let t556 = mul_add(-t6, t541, t7 * t539);
+        let t557 = t556 - t210;
+        let t558 = mul_add(-p.a5, t545, mul_add(-t7, t549, -t6 * t547));
+        let t559 = mul_add(-t7, t541, -t6 * t539);
+        let t560 = mul_add(t5, t543, -t213);
+        let t561 = mul_add(t4, t543, t215);
+        let t562 = t4 * t557;
+        let t563 = mul_add(t5, t555, -t562);
+        let t564 = t5 * t557;
+        let t565 = mul_add(-t4, t554, t564);
+        let t566 = mul_add(-t4, t559, t5 * t558);
+        let t567 = mul_add(t4, t555, t564);
+        let t568 = mul_add(t5, t554, t562);
+        let t569 = prepared[31] * t560;
+        let t570 = prepared[32] * t561;
+        let t571 = mul_add(-t7, t551, mul_add(-t6, t550, t552));
+        let t572 = t569 + t570 + t571;
+        let t573 = mul_add(-t4, t565, mul_add(t5, t563, t570));
+        let t574 = mul_add(t5, t568, mul_add(t4, t567, t569));
+        let t575 = mul_add(p.a4, t545, -t566);
+        let t576 = mul_add(
             -p.d3,
-            t577,
-            mul_add(-p.a4, t578, mul_add(t5, t582, t4 * t580)),
+            t560,
+            mul_add(-p.a4, t561, mul_add(t5, t565, t4 * t563)),
         );
-        let t595 = mul_add(p.d3, t560, -t586 - t587);
-        let t596 = t2 * t593;
-        let t597 = mul_add(t3, t591, -t596);
-        let t598 = t3 * t593;
-        let t599 = mul_add(-t2, t590, t598);
-        let t600 = mul_add(-t2, t595, t3 * t594);
-        let t601 = mul_add(-t2, t599, t3 * t597);
-        let t602 = -t600;
-        let t603 = mul_add(-t0, t601, -t1 * t602);
-        let t604 = t1 * t592;
-        let t605 = mul_add(-t0, t602, -t604);
-        let t606 = mul_add(-t1, t605, -t0 * t603);
-        let t607 = mul_add(t3, t599, t2 * t597);
-        let t608 = mul_add(-t3, t595, -t2 * t594);
-        let t609 = mul_add(-t1, t608, -t0 * t607);
-        let t610 = mul_add(t2, t591, t598);
-        let t611 = mul_add(t3, t590, t596);
-        let t612 = mul_add(t3, t611, t2 * t610);
-        let t613 = mul_add(-t0, t600, t604);
-        let t614 = -t608;
-        let t615 = t571 - t569 - t570;
-        let t616 = t586 + t587;
-        let t617 = -t578;
-        let t618 = mul_add(p.d3, t617, mul_add(-p.a4, t577, -t615));
-        let t619 = mul_add(-t2, t618, t3 * t583);
-        let t620 = mul_add(-t0, t619, t1 * t616);
-        let t621 = mul_add(t3, t618, t2 * t583);
-        let t622 = t565 - t566;
-        let t623 = t547 - t395 + t548;
-        let t624 = t4 * t622;
-        let t625 = t5 * t623;
-        let t626 = mul_add(-t4, t623, mul_add(t5, t622, t399));
-        let t627 = t400 - t401 - t576;
-        let t628 = t624 - t402 + t625;
-        let t629 = mul_add(-t2, t627, t3 * t626);
-        let t630 = mul_add(-t0, t629, t1 * t628);
-        let t631 = mul_add(t3, t627, t2 * t626);
-        let t632 = t547 + t548;
-        let t633 = t32 + t33 - t531 + t532 + t550;
-        let t634 = -t507 - t633;
-        let t635 = mul_add(-t6, t634, t7 * t541);
-        let t636 = t6 * t541;
-        let t637 = t7 * t634;
-        let t638 = t545 - t512 + t546;
-        let t639 = t513 - t636 - t637;
-        let t640 = t4 * t635;
-        let t641 = t5 * t638;
-        let t642 = mul_add(-t4, t638, mul_add(t5, t635, t520));
-        let t643 = t521 - t522 - t639;
-        let t644 = t640 - t523 + t641;
-        let t645 = mul_add(-t2, t643, t3 * t642);
-        let t646 = mul_add(-t0, t645, t1 * t644);
-        let t647 = mul_add(t3, t643, t2 * t642);
-        let t648 = t545 + t546;
-        let t649 = t8 * t34;
-        let t650 = mul_add(p.a7, t8, p.d5);
-        let t651 = mul_add(t200, t650, t9 * t34);
-        let t652 = mul_add(p.d5, t9 * t552, -t27);
-        let t653 = mul_add(t6, t200, t559 * t9);
-        let t654 = mul_add(-t557, t9, t7 * t200);
-        let t655 = mul_add(-t6, t652, t7 * t651);
-        let t656 = mul_add(-p.a5, t654, t649 - t543);
-        let t657 = mul_add(p.a5, t8 * t552, mul_add(-t7, t652, -t6 * t651));
-        let t658 = mul_add(-t4, t8 * t552, t5 * t653);
-        let t659 = mul_add(t5, t8 * t552, t4 * t653);
-        let t660 = mul_add(p.d3, t654, mul_add(-t4, t656, t5 * t655));
-        let t661 = mul_add(-p.a4, t659, mul_add(p.d3, t658, -t657));
-        let t662 = mul_add(-p.a4, t654, mul_add(t5, t656, t4 * t655));
-        let t663 = mul_add(-t2, t661, t3 * t660);
-        let t664 = mul_add(-t0, t663, t1 * t662);
-        let t665 = mul_add(t3, t661, t2 * t660);
-        let t666 = t649 - t543;
-        let t667 = mul_add(
+        let t577 = mul_add(-t5, t559, -t4 * t558);
+        let t578 = mul_add(p.d3, t545, t577);
+        let t579 = t2 * t575;
+        let t580 = mul_add(t3, t573, -t579);
+        let t581 = t3 * t575;
+        let t582 = mul_add(-t2, t572, t581);
+        let t583 = mul_add(-t2, t578, t3 * t576);
+        let t584 = mul_add(-t2, t582, t3 * t580);
+        let t585 = -t583;
+        let t586 = mul_add(-t0, t584, -t1 * t585);
+        let t587 = t1 * t574;
+        let t588 = mul_add(-t0, t585, -t587);
+        let t589 = mul_add(-t1, t588, -t0 * t586);
+        let t590 = mul_add(t3, t582, t2 * t580);
+        let t591 = mul_add(-t3, t578, -t2 * t576);
+        let t592 = mul_add(-t1, t591, -t0 * t590);
+        let t593 = mul_add(t2, t573, t581);
+        let t594 = mul_add(t3, t572, t579);
+        let t595 = mul_add(t3, t594, t2 * t593);
+        let t596 = mul_add(-t0, t583, t587);
+        let t597 = -t591;
+        let t598 = t571;
+        let t599 = -t577;
+        let t600 = -t561;
+        let t601 = mul_add(p.d3, t600, mul_add(-p.a4, t560, -t598));
+        let t602 = mul_add(-t2, t601, t3 * t566);
+        let t603 = mul_add(-t0, t602, t1 * t599);
+        let t604 = mul_add(t3, t601, t2 * t566);
+        let t605 = t556;
+        let t606 = t553 - t388;
+        let t607 = mul_add(-t4, t606, mul_add(t5, t605, t390));
+        let t608 = t393 - t559;
+        let t609 = mul_add(t5, t606, t4 * t605);
+        let t610 = t609 - t391;
+        let t611 = mul_add(-t2, t608, t3 * t607);
+        let t612 = mul_add(-t0, t611, t1 * t610);
+        let t613 = mul_add(t3, t608, t2 * t607);
+        let t614 = t531 + t532;
+        let t615 = t534;
+        let t616 = -t496 - t615;
+        let t617 = mul_add(-t6, t616, t7 * t526);
+        let t618 = -t499 - t540;
+        let t619 = mul_add(-t7, t616, -t6 * t526);
+        let t620 = t500 + t619;
+        let t621 = mul_add(-t4, t618, mul_add(t5, t617, t506));
+        let t622 = t509 - t620;
+        let t623 = mul_add(t5, t618, t4 * t617);
+        let t624 = t623 - t507;
+        let t625 = mul_add(-t2, t622, t3 * t621);
+        let t626 = mul_add(-t0, t625, t1 * t624);
+        let t627 = mul_add(t3, t622, t2 * t621);
+        let t628 = t529 + t530;
+        let t629 = mul_add(p.a7, t8, p.d5);
+        let t630 = mul_add(t196, t629, t9 * t34);
+        let t631 = mul_add(p.d5, t9 * t536, -t27);
+        let t632 = mul_add(t6, t196, t544 * t9);
+        let t633 = mul_add(-t542, t9, t7 * t196);
+        let t634 = mul_add(-t6, t631, t7 * t630);
+        let t635 = mul_add(t8, t34, -p.a7 * t9 * t196);
+        let t636 = mul_add(-p.a5, t633, t635);
+        let t637 = mul_add(p.a5, t8 * t536, mul_add(-t7, t631, -t6 * t630));
+        let t638 = mul_add(-t4, t8 * t536, t5 * t632);
+        let t639 = mul_add(t5, t8 * t536, t4 * t632);
+        let t640 = mul_add(p.d3, t633, mul_add(-t4, t636, t5 * t634));
+        let t641 = mul_add(-p.a4, t639, mul_add(p.d3, t638, -t637));
+        let t642 = mul_add(-p.a4, t633, mul_add(t5, t636, t4 * t634));
+        let t643 = mul_add(-t2, t641, t3 * t640);
+        let t644 = mul_add(-t0, t643, t1 * t642);
+        let t645 = mul_add(t3, t641, t2 * t640);
+        let t646 = t635;
+        let t647 = mul_add(
             qd[6],
-            t606,
+            t589,
             mul_add(
                 qd[5],
-                t468,
+                t457,
                 mul_add(
                     qd[4],
-                    t363,
-                    mul_add(qd[3], t291, mul_add(qd[2], t258, qd[1] * t245)),
+                    t356,
+                    mul_add(qd[3], t286, mul_add(qd[2], t253, qd[1] * t240)),
                 ),
             ),
         );
-        let t668 = qd[2] * t261;
-        let t669 = qd[3] * t294;
-        let t670 = qd[4] * t366;
-        let t671 = qd[5] * t471;
-        let t672 = qd[6] * t609;
-        let t673 = qd[1] * t247;
-        let t674 = qd[3] * t298;
-        let t675 = qd[4] * t370;
-        let t676 = qd[5] * t475;
-        let t677 = qd[6] * t613;
-        let t678 = qd[1] * t248;
-        let t679 = qd[4] * t376;
-        let t680 = qd[5] * t484;
-        let t681 = qd[6] * t620;
-        let t682 = t264 * qd[2];
-        let t683 = qd[1] * t249;
-        let t684 = qd[3] * t309;
-        let t685 = qd[5] * t492;
-        let t686 = qd[6] * t630;
-        let t687 = t266 * qd[2];
-        let t688 = qd[1] * t250;
-        let t689 = qd[3] * t315;
-        let t690 = qd[4] * t392;
-        let t691 = qd[6] * t646;
-        let t692 = t268 * qd[2];
-        let t693 = qd[1] * t251;
-        let t694 = qd[3] * t321;
-        let t695 = qd[4] * t407;
-        let t696 = qd[5] * t528;
-        let t697 = t270 * qd[2];
-        let t698 = mul_add(
+        let t648 = mul_add(
             qd[6],
-            t612,
+            t595,
             mul_add(
                 qd[5],
-                t474,
-                mul_add(qd[4], t369, mul_add(qd[3], t297, qd[2] * t262)),
+                t463,
+                mul_add(qd[4], t362, mul_add(qd[3], t292, qd[2] * t257)),
             ),
         );
-        let t699 = qd[3] * t299;
-        let t700 = qd[4] * t371;
-        let t701 = qd[5] * t476;
-        let t702 = qd[6] * t614;
-        let t703 = qd[2] * t159;
-        let t704 = qd[4] * t377;
-        let t705 = qd[5] * t485;
-        let t706 = qd[6] * t621;
-        let t707 = qd[2] * t175;
-        let t708 = qd[3] * t310;
-        let t709 = qd[5] * t493;
-        let t710 = qd[6] * t631;
-        let t711 = qd[2] * t197;
-        let t712 = qd[3] * t316;
-        let t713 = qd[4] * t393;
-        let t714 = qd[6] * t647;
-        let t715 = qd[2] * t229;
-        let t716 = qd[3] * t322;
-        let t717 = qd[4] * t408;
-        let t718 = qd[5] * t529;
-        let t719 = mul_add(
+        let t649 = mul_add(
+            qd[6],
+            t574,
+            mul_add(qd[5], t442, mul_add(qd[4], t339, qd[3] * t273)),
+        );
+        let t650 = mul_add(qd[6], t598, mul_add(qd[5], t466, qd[4] * t365));
+        let t651 = mul_add(qd[6], t614, qd[5] * t483);
+        let t652 = qd[6] * t628;
+        let t653 = qd[5] * t198;
+        let t654 = 0.5 * t647;
+        let t655 = mul_add(
+            qd[6],
+            t246,
+            mul_add(
+                qd[5],
+                t245,
+                mul_add(
+                    qd[4],
+                    t244,
+                    mul_add(qd[3], t243, mul_add(qd[2], t242, qd[0] * t240)),
+                ),
+            ),
+        );
+        let t656 = mul_add(
             qd[6],
             t592,
-            mul_add(qd[5], t454, mul_add(qd[4], t347, qd[3] * t278)),
+            mul_add(
+                qd[5],
+                t460,
+                mul_add(qd[4], t359, mul_add(qd[3], t289, qd[2] * t256)),
+            ),
         );
-        let t720 = qd[4] * t373;
-        let t721 = qd[5] * t478;
-        let t722 = qd[6] * t616;
-        let t723 = qd[3] * t166;
-        let t724 = qd[5] * t490;
-        let t725 = qd[6] * t628;
-        let t726 = qd[3] * t189;
-        let t727 = qd[4] * t390;
-        let t728 = qd[6] * t644;
-        let t729 = qd[3] * t221;
-        let t730 = qd[4] * t405;
-        let t731 = qd[5] * t526;
-        let t732 = mul_add(qd[6], t615, mul_add(qd[5], t477, qd[4] * t372));
-        let t733 = qd[5] * t434;
-        let t734 = qd[6] * t576;
-        let t735 = qd[4] * t387;
-        let t736 = qd[6] * t639;
-        let t737 = qd[4] * t396;
-        let t738 = qd[5] * t515;
-        let t739 = mul_add(qd[6], t632, qd[5] * t494);
-        let t740 = qd[6] * t648;
-        let t741 = qd[5] * t202;
-        let t742 = 0.5 * t667;
-        let t743 = qd[0] * t245;
-        let t744 = qd[2] * t247;
-        let t745 = qd[3] * t248;
-        let t746 = qd[4] * t249;
-        let t747 = qd[5] * t250;
-        let t748 = qd[6] * t251;
-        let t749 = mul_add(
-            2.0,
-            qd[1] * t246,
-            t668 + t669 + t670 + t671 + t672 + t743 + t744 + t745 + t746 + t747 + t748,
+        let t657 = mul_add(2.0, qd[1] * t241, t655 + t656);
+        let t658 = t656 - t655;
+        let t659 = 0.5 * t657;
+        let t660 = 0.5 * t658;
+        let t661 = mul_add(
+            -t265,
+            qd[6],
+            mul_add(
+                -t263,
+                qd[5],
+                mul_add(
+                    -t261,
+                    qd[4],
+                    mul_add(-t259, qd[3], mul_add(qd[1], t256, qd[0] * t253)),
+                ),
+            ),
         );
-        let t750 = t668 + t669 + t670 + t671 + t672 - t743 - t744 - t745 - t746 - t747
-            - t748;
+        let t662 = mul_add(
+            qd[6],
+            t596,
+            mul_add(
+                qd[5],
+                t464,
+                mul_add(qd[4], t363, mul_add(qd[3], t293, qd[1] * t242)),
+            ),
+        );
+        let t663 = mul_add(-2.0, qd[2] * t0 * t134, t661 + t662);
+        let t664 = t662 - t661;
+        let t665 = 0.5 * t663;
+        let t666 = 0.5 * t664;
+        let t667 = mul_add(
+            qd[6],
+            t316,
+            mul_add(
+                qd[5],
+                t310,
+                mul_add(
+                    qd[4],
+                    t304,
+                    mul_add(qd[2], t293, mul_add(qd[1], t289, qd[0] * t286)),
+                ),
+            ),
+        );
+        let t668 = mul_add(
+            -t259,
+            qd[2],
+            mul_add(
+                qd[6],
+                t603,
+                mul_add(qd[5], t473, mul_add(qd[4], t369, qd[1] * t243)),
+            ),
+        );
+        let t669 = mul_add(2.0, qd[3] * t298, t667 + t668);
+        let t670 = t668 - t667;
+        let t671 = 0.5 * t669;
+        let t672 = 0.5 * t670;
+        let t673 = mul_add(
+            qd[6],
+            t398,
+            mul_add(
+                qd[5],
+                t385,
+                mul_add(
+                    qd[3],
+                    t369,
+                    mul_add(qd[2], t363, mul_add(qd[1], t359, qd[0] * t356)),
+                ),
+            ),
+        );
+        let t674 = mul_add(
+            -t261,
+            qd[2],
+            mul_add(
+                qd[6],
+                t612,
+                mul_add(qd[5], t481, mul_add(qd[3], t304, qd[1] * t244)),
+            ),
+        );
+        let t675 = mul_add(2.0, qd[4] * t378, t673 + t674);
+        let t676 = t674 - t673;
+        let t677 = 0.5 * t675;
+        let t678 = 0.5 * t676;
+        let t679 = mul_add(
+            qd[6],
+            t514,
+            mul_add(
+                qd[4],
+                t481,
+                mul_add(
+                    qd[3],
+                    t473,
+                    mul_add(qd[2], t464, mul_add(qd[1], t460, qd[0] * t457)),
+                ),
+            ),
+        );
+        let t680 = mul_add(
+            -t263,
+            qd[2],
+            mul_add(
+                qd[6],
+                t626,
+                mul_add(qd[4], t385, mul_add(qd[3], t310, qd[1] * t245)),
+            ),
+        );
+        let t681 = mul_add(2.0, qd[5] * t494, t679 + t680);
+        let t682 = t680 - t679;
+        let t683 = 0.5 * t681;
+        let t684 = 0.5 * t682;
+        let t685 = mul_add(
+            qd[5],
+            t626,
+            mul_add(
+                qd[4],
+                t612,
+                mul_add(
+                    qd[3],
+                    t603,
+                    mul_add(qd[2], t596, mul_add(qd[1], t592, qd[0] * t589)),
+                ),
+            ),
+        );
+        let t686 = mul_add(
+            -t265,
+            qd[2],
+            mul_add(
+                qd[5],
+                t514,
+                mul_add(qd[4], t398, mul_add(qd[3], t316, qd[1] * t246)),
+            ),
+        );
+        let t687 = mul_add(2.0, qd[6] * t644, t685 + t686);
+        let t688 = t686 - t685;
+        let t689 = 0.5 * t687;
+        let t690 = 0.5 * t688;
+        let t691 = 0.5 * t648;
+        let t692 = t256 - t242;
+        let t693 = mul_add(
+            qd[6],
+            t224,
+            mul_add(
+                qd[5],
+                t193,
+                mul_add(
+                    qd[4],
+                    t172,
+                    mul_add(qd[3], t157, mul_add(qd[1], t257, qd[0] * t692)),
+                ),
+            ),
+        );
+        let t694 = mul_add(
+            qd[6],
+            t597,
+            mul_add(qd[5], t465, mul_add(qd[4], t364, qd[3] * t294)),
+        );
+        let t695 = mul_add(2.0, qd[2] * t128, t693 + t694);
+        let t696 = t694 - t693;
+        let t697 = 0.5 * t695;
+        let t698 = 0.5 * t696;
+        let t699 = t289 - t243;
+        let t700 = mul_add(
+            qd[6],
+            t317,
+            mul_add(
+                qd[5],
+                t311,
+                mul_add(
+                    qd[4],
+                    t305,
+                    mul_add(qd[2], t294, mul_add(qd[1], t292, qd[0] * t699)),
+                ),
+            ),
+        );
+        let t701 = mul_add(
+            qd[6],
+            t604,
+            mul_add(qd[5], t474, mul_add(qd[4], t370, qd[2] * t157)),
+        );
+        let t702 = mul_add(2.0, qd[3] * t299, t700 + t701);
+        let t703 = t701 - t700;
+        let t704 = 0.5 * t702;
+        let t705 = 0.5 * t703;
+        let t706 = t359 - t244;
+        let t707 = mul_add(
+            qd[6],
+            t399,
+            mul_add(
+                qd[5],
+                t386,
+                mul_add(
+                    qd[3],
+                    t370,
+                    mul_add(qd[2], t364, mul_add(qd[1], t362, qd[0] * t706)),
+                ),
+            ),
+        );
+        let t708 = mul_add(
+            qd[6],
+            t613,
+            mul_add(qd[5], t482, mul_add(qd[3], t305, qd[2] * t172)),
+        );
+        let t709 = mul_add(2.0, qd[4] * t379, t707 + t708);
+        let t710 = t708 - t707;
+        let t711 = 0.5 * t709;
+        let t712 = 0.5 * t710;
+        let t713 = t460 - t245;
+        let t714 = mul_add(
+            qd[6],
+            t515,
+            mul_add(
+                qd[4],
+                t482,
+                mul_add(
+                    qd[3],
+                    t474,
+                    mul_add(qd[2], t465, mul_add(qd[1], t463, qd[0] * t713)),
+                ),
+            ),
+        );
+        let t715 = mul_add(
+            qd[6],
+            t627,
+            mul_add(qd[4], t386, mul_add(qd[3], t311, qd[2] * t193)),
+        );
+        let t716 = mul_add(2.0, qd[5] * t495, t714 + t715);
+        let t717 = t715 - t714;
+        let t718 = 0.5 * t716;
+        let t719 = 0.5 * t717;
+        let t720 = t592 - t246;
+        let t721 = mul_add(
+            qd[5],
+            t627,
+            mul_add(
+                qd[4],
+                t613,
+                mul_add(
+                    qd[3],
+                    t604,
+                    mul_add(qd[2], t597, mul_add(qd[1], t595, qd[0] * t720)),
+                ),
+            ),
+        );
+        let t722 = mul_add(
+            qd[5],
+            t515,
+            mul_add(qd[4], t399, mul_add(qd[3], t317, qd[2] * t224)),
+        );
+        let t723 = mul_add(2.0, qd[6] * t645, t721 + t722);
+        let t724 = t722 - t721;
+        let t725 = 0.5 * t723;
+        let t726 = 0.5 * t724;
+        let t727 = 0.5 * t649;
+        let t728 = t259 + t293;
+        let t729 = -t157 - t288;
+        let t730 = mul_add(
+            qd[6],
+            t217,
+            mul_add(
+                qd[5],
+                t186,
+                mul_add(
+                    qd[4],
+                    t164,
+                    mul_add(qd[2], t273, mul_add(qd[1], t729, qd[0] * t728)),
+                ),
+            ),
+        );
+        let t731 = mul_add(qd[6], t599, mul_add(qd[5], t467, qd[4] * t366));
+        let t732 = mul_add(2.0, qd[3] * t103, t730 + t731);
+        let t733 = t731 - t730;
+        let t734 = 0.5 * t732;
+        let t735 = 0.5 * t733;
+        let t736 = t261 + t363;
+        let t737 = -t172 - t358;
+        let t738 = mul_add(
+            qd[6],
+            t396,
+            mul_add(
+                qd[5],
+                t383,
+                mul_add(
+                    qd[3],
+                    t366,
+                    mul_add(qd[2], t339, mul_add(qd[1], t737, qd[0] * t736)),
+                ),
+            ),
+        );
+        let t739 = mul_add(qd[6], t610, mul_add(qd[5], t479, qd[3] * t164));
+        let t740 = mul_add(2.0, qd[4] * t376, t738 + t739);
+        let t741 = t739 - t738;
+        let t742 = 0.5 * t740;
+        let t743 = 0.5 * t741;
+        let t744 = t263 + t464;
+        let t745 = -t193 - t459;
+        let t746 = mul_add(
+            qd[6],
+            t512,
+            mul_add(
+                qd[4],
+                t479,
+                mul_add(
+                    qd[3],
+                    t467,
+                    mul_add(qd[2], t442, mul_add(qd[1], t745, qd[0] * t744)),
+                ),
+            ),
+        );
+        let t747 = mul_add(qd[6], t624, mul_add(qd[4], t383, qd[3] * t186));
+        let t748 = mul_add(2.0, qd[5] * t492, t746 + t747);
+        let t749 = t747 - t746;
+        let t750 = 0.5 * t748;
         let t751 = 0.5 * t749;
-        let t752 = 0.5 * t750;
-        let t753 = qd[0] * t258;
-        let t754 = qd[1] * t261;
-        let t755 = t264 * qd[3];
-        let t756 = t266 * qd[4];
-        let t757 = t268 * qd[5];
-        let t758 = t270 * qd[6];
-        let t759 = mul_add(
-            -2.0,
-            qd[2] * t0 * t138,
-            t673 + t674 + t675 + t676 + t677 + t753 + t754 - t755 - t756 - t757 - t758,
+        let t752 = t265 + t596;
+        let t753 = -t224 - t591;
+        let t754 = mul_add(
+            qd[5],
+            t624,
+            mul_add(
+                qd[4],
+                t610,
+                mul_add(
+                    qd[3],
+                    t599,
+                    mul_add(qd[2], t574, mul_add(qd[1], t753, qd[0] * t752)),
+                ),
+            ),
         );
-        let t760 = t673 + t674 + t675 + t676 + t677 - t753 - t754 + t755 + t756 + t757
-            + t758;
-        let t761 = 0.5 * t759;
-        let t762 = 0.5 * t760;
-        let t763 = qd[0] * t291;
-        let t764 = qd[1] * t294;
-        let t765 = qd[2] * t298;
-        let t766 = qd[4] * t309;
-        let t767 = qd[5] * t315;
-        let t768 = qd[6] * t321;
-        let t769 = mul_add(
-            2.0,
-            qd[3] * t303,
-            t678 + t679 + t680 + t681 - t682 + t763 + t764 + t765 + t766 + t767 + t768,
+        let t755 = mul_add(qd[5], t512, mul_add(qd[4], t396, qd[3] * t217));
+        let t756 = mul_add(2.0, qd[6] * t642, t754 + t755);
+        let t757 = t755 - t754;
+        let t758 = 0.5 * t756;
+        let t759 = 0.5 * t757;
+        let t760 = 0.5 * t650;
+        let t761 = t369 - t304;
+        let t762 = t370 - t305;
+        let t763 = t366 - t164;
+        let t764 = mul_add(
+            qd[6],
+            t389,
+            mul_add(
+                qd[5],
+                t380,
+                mul_add(
+                    qd[3],
+                    t365,
+                    mul_add(qd[2], t763, mul_add(qd[1], t762, qd[0] * t761)),
+                ),
+            ),
         );
-        let t770 = t678 + t679 + t680 + t681 - t682 - t763 - t764 - t765 - t766 - t767
-            - t768;
-        let t771 = 0.5 * t769;
-        let t772 = 0.5 * t770;
-        let t773 = qd[0] * t363;
-        let t774 = qd[1] * t366;
-        let t775 = qd[2] * t370;
-        let t776 = qd[3] * t376;
-        let t777 = qd[5] * t392;
-        let t778 = qd[6] * t407;
-        let t779 = mul_add(
-            2.0,
-            qd[4] * t385,
-            t683 + t684 + t685 + t686 - t687 + t773 + t774 + t775 + t776 + t777 + t778,
+        let t765 = mul_add(qd[6], t559, qd[5] * t423);
+        let t766 = mul_add(2.0, qd[4] * t326, t764 + t765);
+        let t767 = t765 - t764;
+        let t768 = 0.5 * t766;
+        let t769 = 0.5 * t767;
+        let t770 = t473 - t310;
+        let t771 = t474 - t311;
+        let t772 = t467 - t186;
+        let t773 = mul_add(
+            qd[6],
+            t503,
+            mul_add(
+                qd[4],
+                t423,
+                mul_add(
+                    qd[3],
+                    t466,
+                    mul_add(qd[2], t772, mul_add(qd[1], t771, qd[0] * t770)),
+                ),
+            ),
         );
-        let t780 = t683 + t684 + t685 + t686 - t687 - t773 - t774 - t775 - t776 - t777
-            - t778;
-        let t781 = 0.5 * t779;
-        let t782 = 0.5 * t780;
-        let t783 = qd[0] * t468;
-        let t784 = qd[1] * t471;
-        let t785 = qd[2] * t475;
-        let t786 = qd[3] * t484;
-        let t787 = qd[4] * t492;
-        let t788 = qd[6] * t528;
-        let t789 = mul_add(
-            2.0,
-            qd[5] * t505,
-            t688 + t689 + t690 + t691 - t692 + t783 + t784 + t785 + t786 + t787 + t788,
+        let t774 = mul_add(qd[6], t620, qd[4] * t380);
+        let t775 = mul_add(2.0, qd[5] * t487, t773 + t774);
+        let t776 = t774 - t773;
+        let t777 = 0.5 * t775;
+        let t778 = 0.5 * t776;
+        let t779 = t603 - t316;
+        let t780 = t604 - t317;
+        let t781 = t599 - t217;
+        let t782 = mul_add(
+            qd[5],
+            t620,
+            mul_add(
+                qd[4],
+                t559,
+                mul_add(
+                    qd[3],
+                    t598,
+                    mul_add(qd[2], t781, mul_add(qd[1], t780, qd[0] * t779)),
+                ),
+            ),
         );
-        let t790 = t688 + t689 + t690 + t691 - t692 - t783 - t784 - t785 - t786 - t787
-            - t788;
-        let t791 = 0.5 * t789;
-        let t792 = 0.5 * t790;
-        let t793 = qd[0] * t606;
-        let t794 = qd[1] * t609;
-        let t795 = qd[2] * t613;
-        let t796 = qd[3] * t620;
-        let t797 = qd[4] * t630;
-        let t798 = qd[5] * t646;
-        let t799 = mul_add(
-            2.0,
-            qd[6] * t664,
-            t693 + t694 + t695 + t696 - t697 + t793 + t794 + t795 + t796 + t797 + t798,
+        let t783 = mul_add(qd[5], t503, qd[4] * t389);
+        let t784 = mul_add(2.0, qd[6] * t637, t782 + t783);
+        let t785 = t783 - t782;
+        let t786 = 0.5 * t784;
+        let t787 = 0.5 * t785;
+        let t788 = 0.5 * t651;
+        let t789 = t481 - t385;
+        let t790 = t482 - t386;
+        let t791 = t479 - t383;
+        let t792 = t178 + t423;
+        let t793 = mul_add(
+            qd[6],
+            t198,
+            mul_add(
+                qd[4],
+                t483,
+                mul_add(
+                    qd[3],
+                    t792,
+                    mul_add(qd[2], t791, mul_add(qd[1], t790, qd[0] * t789)),
+                ),
+            ),
         );
-        let t800 = t693 + t694 + t695 + t696 - t697 - t793 - t794 - t795 - t796 - t797
-            - t798;
-        let t801 = 0.5 * t799;
-        let t802 = 0.5 * t800;
-        let t803 = 0.5 * t698;
-        let t804 = t261 - t247;
-        let t805 = qd[0] * t804;
-        let t806 = qd[1] * t262;
-        let t807 = qd[3] * t159;
-        let t808 = qd[4] * t175;
-        let t809 = qd[5] * t197;
-        let t810 = qd[6] * t229;
-        let t811 = mul_add(
-            2.0,
-            qd[2] * t130,
-            t699 + t700 + t701 + t702 + t805 + t806 + t807 + t808 + t809 + t810,
+        let t794 = mul_add(2.0, qd[5] * t53, t652 + t793);
+        let t795 = t652 - t793;
+        let t796 = 0.5 * t794;
+        let t797 = 0.5 * t795;
+        let t798 = t612 - t398;
+        let t799 = t613 - t399;
+        let t800 = t609 - t395;
+        let t801 = t208 + t559;
+        let t802 = mul_add(
+            qd[5],
+            t628,
+            mul_add(
+                qd[4],
+                t614,
+                mul_add(
+                    qd[3],
+                    t801,
+                    mul_add(qd[2], t800, mul_add(qd[1], t799, qd[0] * t798)),
+                ),
+            ),
         );
-        let t812 = t699 + t700 + t701 + t702 - t805 - t806 - t807 - t808 - t809 - t810;
-        let t813 = 0.5 * t811;
-        let t814 = 0.5 * t812;
-        let t815 = t294 - t248;
-        let t816 = qd[0] * t815;
-        let t817 = qd[1] * t297;
-        let t818 = qd[2] * t299;
-        let t819 = qd[4] * t310;
-        let t820 = qd[5] * t316;
-        let t821 = qd[6] * t322;
-        let t822 = mul_add(
-            2.0,
-            qd[3] * t304,
-            t703 + t704 + t705 + t706 + t816 + t817 + t818 + t819 + t820 + t821,
+        let t803 = mul_add(2.0, qd[6] * t646, t653 + t802);
+        let t804 = t653 - t802;
+        let t805 = 0.5 * t803;
+        let t806 = 0.5 * t804;
+        let t807 = 0.5 * qd[6] * t615;
+        let t808 = t626 - t514;
+        let t809 = t627 - t515;
+        let t810 = t623 - t511;
+        let t811 = t619 - t502;
+        let t812 = t628 - t198;
+        let t813 = mul_add(
+            qd[5],
+            t615,
+            mul_add(
+                qd[4],
+                t812,
+                mul_add(
+                    qd[3],
+                    t811,
+                    mul_add(qd[2], t810, mul_add(qd[1], t809, qd[0] * t808)),
+                ),
+            ),
         );
-        let t823 = t703 + t704 + t705 + t706 - t816 - t817 - t818 - t819 - t820 - t821;
-        let t824 = 0.5 * t822;
-        let t825 = 0.5 * t823;
-        let t826 = t366 - t249;
-        let t827 = qd[0] * t826;
-        let t828 = qd[1] * t369;
-        let t829 = qd[2] * t371;
-        let t830 = qd[3] * t377;
-        let t831 = qd[5] * t393;
-        let t832 = qd[6] * t408;
-        let t833 = mul_add(
-            2.0,
-            qd[4] * t386,
-            t707 + t708 + t709 + t710 + t827 + t828 + t829 + t830 + t831 + t832,
-        );
-        let t834 = t707 + t708 + t709 + t710 - t827 - t828 - t829 - t830 - t831 - t832;
-        let t835 = 0.5 * t833;
-        let t836 = 0.5 * t834;
-        let t837 = t471 - t250;
-        let t838 = qd[0] * t837;
-        let t839 = qd[1] * t474;
-        let t840 = qd[2] * t476;
-        let t841 = qd[3] * t485;
-        let t842 = qd[4] * t493;
-        let t843 = qd[6] * t529;
-        let t844 = mul_add(
-            2.0,
-            qd[5] * t506,
-            t711 + t712 + t713 + t714 + t838 + t839 + t840 + t841 + t842 + t843,
-        );
-        let t845 = t711 + t712 + t713 + t714 - t838 - t839 - t840 - t841 - t842 - t843;
-        let t846 = 0.5 * t844;
-        let t847 = 0.5 * t845;
-        let t848 = t609 - t251;
-        let t849 = qd[0] * t848;
-        let t850 = qd[1] * t612;
-        let t851 = qd[2] * t614;
-        let t852 = qd[3] * t621;
-        let t853 = qd[4] * t631;
-        let t854 = qd[5] * t647;
-        let t855 = mul_add(
-            2.0,
-            qd[6] * t665,
-            t715 + t716 + t717 + t718 + t849 + t850 + t851 + t852 + t853 + t854,
-        );
-        let t856 = t715 + t716 + t717 + t718 - t849 - t850 - t851 - t852 - t853 - t854;
-        let t857 = 0.5 * t855;
-        let t858 = 0.5 * t856;
-        let t859 = 0.5 * t719;
-        let t860 = t264 + t298;
-        let t861 = qd[0] * t860;
-        let t862 = -t159 - t293;
-        let t863 = qd[1] * t862;
-        let t864 = qd[2] * t278;
-        let t865 = qd[4] * t166;
-        let t866 = qd[5] * t189;
-        let t867 = qd[6] * t221;
-        let t868 = mul_add(
-            2.0,
-            qd[3] * t105,
-            t720 + t721 + t722 + t861 + t863 + t864 + t865 + t866 + t867,
-        );
-        let t869 = t720 + t721 + t722 - t861 - t863 - t864 - t865 - t866 - t867;
-        let t870 = 0.5 * t868;
-        let t871 = 0.5 * t869;
-        let t872 = t266 + t370;
-        let t873 = qd[0] * t872;
-        let t874 = -t175 - t365;
-        let t875 = qd[1] * t874;
-        let t876 = qd[2] * t347;
-        let t877 = qd[3] * t373;
-        let t878 = qd[5] * t390;
-        let t879 = qd[6] * t405;
-        let t880 = mul_add(
-            2.0,
-            qd[4] * t383,
-            t723 + t724 + t725 + t873 + t875 + t876 + t877 + t878 + t879,
-        );
-        let t881 = t723 + t724 + t725 - t873 - t875 - t876 - t877 - t878 - t879;
-        let t882 = 0.5 * t880;
-        let t883 = 0.5 * t881;
-        let t884 = t268 + t475;
-        let t885 = qd[0] * t884;
-        let t886 = -t197 - t470;
-        let t887 = qd[1] * t886;
-        let t888 = qd[2] * t454;
-        let t889 = qd[3] * t478;
-        let t890 = qd[4] * t490;
-        let t891 = qd[6] * t526;
-        let t892 = mul_add(
-            2.0,
-            qd[5] * t503,
-            t726 + t727 + t728 + t885 + t887 + t888 + t889 + t890 + t891,
-        );
-        let t893 = t726 + t727 + t728 - t885 - t887 - t888 - t889 - t890 - t891;
-        let t894 = 0.5 * t892;
-        let t895 = 0.5 * t893;
-        let t896 = t270 + t613;
-        let t897 = qd[0] * t896;
-        let t898 = -t229 - t608;
-        let t899 = qd[1] * t898;
-        let t900 = qd[2] * t592;
-        let t901 = qd[3] * t616;
-        let t902 = qd[4] * t628;
-        let t903 = qd[5] * t644;
-        let t904 = mul_add(
-            2.0,
-            qd[6] * t662,
-            t729 + t730 + t731 + t897 + t899 + t900 + t901 + t902 + t903,
-        );
-        let t905 = t729 + t730 + t731 - t897 - t899 - t900 - t901 - t902 - t903;
-        let t906 = 0.5 * t904;
-        let t907 = 0.5 * t905;
-        let t908 = 0.5 * t732;
-        let t909 = t376 - t309;
-        let t910 = qd[0] * t909;
-        let t911 = t377 - t310;
-        let t912 = qd[1] * t911;
-        let t913 = t373 - t166;
-        let t914 = qd[2] * t913;
-        let t915 = qd[3] * t372;
-        let t916 = qd[5] * t387;
-        let t917 = qd[6] * t396;
-        let t918 = mul_add(
-            2.0,
-            qd[4] * t332,
-            t733 + t734 + t910 + t912 + t914 + t915 + t916 + t917,
-        );
-        let t919 = t733 + t734 - t910 - t912 - t914 - t915 - t916 - t917;
-        let t920 = 0.5 * t918;
-        let t921 = 0.5 * t919;
-        let t922 = t484 - t315;
-        let t923 = qd[0] * t922;
-        let t924 = t485 - t316;
-        let t925 = qd[1] * t924;
-        let t926 = t478 - t189;
-        let t927 = qd[2] * t926;
-        let t928 = qd[3] * t477;
-        let t929 = qd[4] * t434;
-        let t930 = qd[6] * t515;
-        let t931 = mul_add(
-            2.0,
-            qd[5] * t498,
-            t735 + t736 + t923 + t925 + t927 + t928 + t929 + t930,
-        );
-        let t932 = t735 + t736 - t923 - t925 - t927 - t928 - t929 - t930;
-        let t933 = 0.5 * t931;
-        let t934 = 0.5 * t932;
-        let t935 = t620 - t321;
-        let t936 = qd[0] * t935;
-        let t937 = t621 - t322;
-        let t938 = qd[1] * t937;
-        let t939 = t616 - t221;
-        let t940 = qd[2] * t939;
-        let t941 = qd[3] * t615;
-        let t942 = qd[4] * t576;
-        let t943 = qd[5] * t639;
-        let t944 = mul_add(
-            2.0,
-            qd[6] * t657,
-            t737 + t738 + t936 + t938 + t940 + t941 + t942 + t943,
-        );
-        let t945 = t737 + t738 - t936 - t938 - t940 - t941 - t942 - t943;
-        let t946 = 0.5 * t944;
-        let t947 = 0.5 * t945;
-        let t948 = 0.5 * t739;
-        let t949 = t492 - t392;
-        let t950 = qd[0] * t949;
-        let t951 = t493 - t393;
-        let t952 = qd[1] * t951;
-        let t953 = t490 - t390;
-        let t954 = qd[2] * t953;
-        let t955 = t181 + t434;
-        let t956 = qd[3] * t955;
-        let t957 = qd[4] * t494;
-        let t958 = qd[6] * t202;
-        let t959 = mul_add(
-            2.0,
-            qd[5] * t52,
-            t740 + t950 + t952 + t954 + t956 + t957 + t958,
-        );
-        let t960 = t740 - t950 - t952 - t954 - t956 - t957 - t958;
-        let t961 = 0.5 * t959;
-        let t962 = 0.5 * t960;
-        let t963 = t630 - t407;
-        let t964 = qd[0] * t963;
-        let t965 = t631 - t408;
-        let t966 = qd[1] * t965;
-        let t967 = t398 - t397 + t624 + t625;
-        let t968 = qd[2] * t967;
-        let t969 = t212 + t576;
-        let t970 = qd[3] * t969;
-        let t971 = qd[4] * t632;
-        let t972 = qd[5] * t648;
-        let t973 = mul_add(
-            2.0,
-            qd[6] * t666,
-            t741 + t964 + t966 + t968 + t970 + t971 + t972,
-        );
-        let t974 = t741 - t964 - t966 - t968 - t970 - t971 - t972;
-        let t975 = 0.5 * t973;
-        let t976 = 0.5 * t974;
-        let t977 = 0.5 * qd[6] * t633;
-        let t978 = t646 - t528;
-        let t979 = qd[0] * t978;
-        let t980 = t647 - t529;
-        let t981 = qd[1] * t980;
-        let t982 = t640 - t518 - t519 + t641;
-        let t983 = qd[2] * t982;
-        let t984 = t510 - t511 - t636 - t637;
-        let t985 = qd[3] * t984;
-        let t986 = t648 - t202;
-        let t987 = qd[4] * t986;
-        let t988 = qd[5] * t633;
-        let t989 = mul_add(2.0, qd[6] * t27, t979 + t981 + t983 + t985 + t987 + t988);
-        let t990 = -t979 - t981 - t983 - t985 - t987 - t988;
-        let t991 = 0.5 * t989;
-        let t992 = 0.5 * t990;
-        m[(0, 0)] = t153;
-        m[(1, 0)] = t152;
-        m[(0, 1)] = t152;
-        m[(1, 1)] = t142;
-        m[(2, 0)] = t154;
-        m[(0, 2)] = t154;
-        m[(2, 1)] = t133;
-        m[(1, 2)] = t133;
-        m[(2, 2)] = t122;
-        m[(3, 0)] = t161;
-        m[(0, 3)] = t161;
-        m[(3, 1)] = t160;
-        m[(1, 3)] = t160;
-        m[(3, 2)] = t108;
-        m[(2, 3)] = t108;
-        m[(3, 3)] = t93;
-        m[(4, 0)] = t177;
-        m[(0, 4)] = t177;
-        m[(4, 1)] = t176;
-        m[(1, 4)] = t176;
-        m[(4, 2)] = t174;
-        m[(2, 4)] = t174;
-        m[(4, 3)] = t81;
-        m[(3, 4)] = t81;
+        let t814 = mul_add(2.0, qd[6] * t27, t813);
+        let t815 = -t813;
+        let t816 = 0.5 * t814;
+        let t817 = 0.5 * t815;
+        m[(0, 0)] = t151;
+        m[(1, 0)] = t150;
+        m[(0, 1)] = t150;
+        m[(1, 1)] = t139;
+        m[(2, 0)] = t152;
+        m[(0, 2)] = t152;
+        m[(2, 1)] = t131;
+        m[(1, 2)] = t131;
+        m[(2, 2)] = t119;
+        m[(3, 0)] = t159;
+        m[(0, 3)] = t159;
+        m[(3, 1)] = t158;
+        m[(1, 3)] = t158;
+        m[(3, 2)] = t106;
+        m[(2, 3)] = t106;
+        m[(3, 3)] = t90;
+        m[(4, 0)] = t174;
+        m[(0, 4)] = t174;
+        m[(4, 1)] = t173;
+        m[(1, 4)] = t173;
+        m[(4, 2)] = t171;
+        m[(2, 4)] = t171;
+        m[(4, 3)] = t82;
+        m[(3, 4)] = t82;
         m[(4, 4)] = t66;
-        m[(5, 0)] = t199;
-        m[(0, 5)] = t199;
-        m[(5, 1)] = t198;
-        m[(1, 5)] = t198;
-        m[(5, 2)] = t196;
-        m[(2, 5)] = t196;
-        m[(5, 3)] = t184;
-        m[(3, 5)] = t184;
-        m[(5, 4)] = t55;
-        m[(4, 5)] = t55;
+        m[(5, 0)] = t195;
+        m[(0, 5)] = t195;
+        m[(5, 1)] = t194;
+        m[(1, 5)] = t194;
+        m[(5, 2)] = t192;
+        m[(2, 5)] = t192;
+        m[(5, 3)] = t181;
+        m[(3, 5)] = t181;
+        m[(5, 4)] = t56;
+        m[(4, 5)] = t56;
         m[(5, 5)] = t40;
-        m[(6, 0)] = t231;
-        m[(0, 6)] = t231;
-        m[(6, 1)] = t230;
-        m[(1, 6)] = t230;
-        m[(6, 2)] = t228;
-        m[(2, 6)] = t228;
-        m[(6, 3)] = t216;
-        m[(3, 6)] = t216;
-        m[(6, 4)] = t203;
-        m[(4, 6)] = t203;
+        m[(6, 0)] = t226;
+        m[(0, 6)] = t226;
+        m[(6, 1)] = t225;
+        m[(1, 6)] = t225;
+        m[(6, 2)] = t223;
+        m[(2, 6)] = t223;
+        m[(6, 3)] = t212;
+        m[(3, 6)] = t212;
+        m[(6, 4)] = t199;
+        m[(4, 6)] = t199;
         m[(6, 5)] = t29;
         m[(5, 6)] = t29;
         m[(6, 6)] = prepared[7];
-        c[(0, 0)] = t742;
-        c[(0, 1)] = t751;
-        c[(0, 2)] = t761;
-        c[(0, 3)] = t771;
-        c[(0, 4)] = t781;
-        c[(0, 5)] = t791;
-        c[(0, 6)] = t801;
-        c[(1, 0)] = t752;
-        c[(1, 1)] = t803;
-        c[(1, 2)] = t813;
-        c[(1, 3)] = t824;
-        c[(1, 4)] = t835;
-        c[(1, 5)] = t846;
-        c[(1, 6)] = t857;
-        c[(2, 0)] = t762;
-        c[(2, 1)] = t814;
-        c[(2, 2)] = t859;
-        c[(2, 3)] = t870;
-        c[(2, 4)] = t882;
-        c[(2, 5)] = t894;
-        c[(2, 6)] = t906;
-        c[(3, 0)] = t772;
-        c[(3, 1)] = t825;
-        c[(3, 2)] = t871;
-        c[(3, 3)] = t908;
-        c[(3, 4)] = t920;
-        c[(3, 5)] = t933;
-        c[(3, 6)] = t946;
-        c[(4, 0)] = t782;
-        c[(4, 1)] = t836;
-        c[(4, 2)] = t883;
-        c[(4, 3)] = t921;
-        c[(4, 4)] = t948;
-        c[(4, 5)] = t961;
-        c[(4, 6)] = t975;
-        c[(5, 0)] = t792;
-        c[(5, 1)] = t847;
-        c[(5, 2)] = t895;
-        c[(5, 3)] = t934;
-        c[(5, 4)] = t962;
-        c[(5, 5)] = t977;
-        c[(5, 6)] = t991;
-        c[(6, 0)] = t802;
-        c[(6, 1)] = t858;
-        c[(6, 2)] = t907;
-        c[(6, 3)] = t947;
-        c[(6, 4)] = t976;
-        c[(6, 5)] = t992;
+        c[(0, 0)] = t654;
+        c[(0, 1)] = t659;
+        c[(0, 2)] = t665;
+        c[(0, 3)] = t671;
+        c[(0, 4)] = t677;
+        c[(0, 5)] = t683;
+        c[(0, 6)] = t689;
+        c[(1, 0)] = t660;
+        c[(1, 1)] = t691;
+        c[(1, 2)] = t697;
+        c[(1, 3)] = t704;
+        c[(1, 4)] = t711;
+        c[(1, 5)] = t718;
+        c[(1, 6)] = t725;
+        c[(2, 0)] = t666;
+        c[(2, 1)] = t698;
+        c[(2, 2)] = t727;
+        c[(2, 3)] = t734;
+        c[(2, 4)] = t742;
+        c[(2, 5)] = t750;
+        c[(2, 6)] = t758;
+        c[(3, 0)] = t672;
+        c[(3, 1)] = t705;
+        c[(3, 2)] = t735;
+        c[(3, 3)] = t760;
+        c[(3, 4)] = t768;
+        c[(3, 5)] = t777;
+        c[(3, 6)] = t786;
+        c[(4, 0)] = t678;
+        c[(4, 1)] = t712;
+        c[(4, 2)] = t743;
+        c[(4, 3)] = t769;
+        c[(4, 4)] = t788;
+        c[(4, 5)] = t796;
+        c[(4, 6)] = t805;
+        c[(5, 0)] = t684;
+        c[(5, 1)] = t719;
+        c[(5, 2)] = t751;
+        c[(5, 3)] = t778;
+        c[(5, 4)] = t797;
+        c[(5, 5)] = t807;
+        c[(5, 6)] = t816;
+        c[(6, 0)] = t690;
+        c[(6, 1)] = t726;
+        c[(6, 2)] = t759;
+        c[(6, 3)] = t787;
+        c[(6, 4)] = t806;
+        c[(6, 5)] = t817;
         c[(6, 6)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t240;
-        gravity[2] = t238;
-        gravity[3] = t235;
-        gravity[4] = t234;
-        gravity[5] = t233;
-        gravity[6] = t232;
+        gravity[1] = t235;
+        gravity[2] = t233;
+        gravity[3] = t230;
+        gravity[4] = t229;
+        gravity[5] = t228;
+        gravity[6] = t227;
     }
 }
 impl Factorizations<7> for Panda {
@@ -6852,17 +6948,17 @@ impl Factorizations<7> for Panda {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
-        let t4 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 2)] * t0, mdot[(2, 0)]);
+        let t4 = mul_add(-t1, phi[(0, 2)], mdot[(2, 0)]);
         let t5 = t0 * t4;
-        let t6 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 3)] * t0, mdot[(3, 0)]);
+        let t6 = mul_add(-t1, phi[(0, 3)], mdot[(3, 0)]);
         let t7 = t0 * t6;
-        let t8 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 4)] * t0, mdot[(4, 0)]);
+        let t8 = mul_add(-t1, phi[(0, 4)], mdot[(4, 0)]);
         let t9 = t0 * t8;
-        let t10 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 5)] * t0, mdot[(5, 0)]);
+        let t10 = mul_add(-t1, phi[(0, 5)], mdot[(5, 0)]);
         let t11 = t0 * t10;
-        let t12 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 6)] * t0, mdot[(6, 0)]);
+        let t12 = mul_add(-t1, phi[(0, 6)], mdot[(6, 0)]);
         let t13 = t0 * t12;
         let t14 = mul_add(-t3, phi[(0, 1)], 0.5 * mdot[(1, 1)]);
         let t15 = 1.0 / phi[(1, 1)];
@@ -7849,44 +7945,42 @@ impl FrameKinematics<7> for Panda {
                 let t23 = mul_add(t4, t7, -t3 * t6 * t8);
                 let t24 = mul_add(t4, t8, t3 * t6 * t7);
                 let t25 = -(t3 * t5);
-                let t26 = p.a5 * t17;
-                let t27 = p.a5 * t20;
-                let t28 = p.d5 * t18;
-                let t29 = p.d5 * t21;
-                let t30 = mul_add(t9, p.d3, mul_add(p.a4, t12, t26 + t28));
-                let t31 = mul_add(t10, p.d3, mul_add(p.a4, t15, t27 + t29));
-                let t32 = t26 + t28;
-                let t33 = t27 + t29;
-                let t34 = mul_add(p.d5, t24, p.a5 * t23);
-                let t35 = mul_add(t3, t5 * t33, -t16 * t34);
-                let t36 = mul_add(t14, t34, -t3 * t5 * t32);
-                let t37 = mul_add(t16, t32, -t14 * t33);
-                let t38 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t34));
-                let t39 = mul_add(-t4, t31, t10 * t38);
-                let t40 = mul_add(-t9, t38, t4 * t30);
-                let t41 = mul_add(-t10, t30, t9 * t31);
-                let t42 = t1 * t38;
-                let t43 = t0 * t38;
-                let t44 = mul_add(-t0, t31, -t1 * t30);
-                let t45 = -t31;
-                out[(0, 0)] = t45;
-                out[(0, 1)] = t42;
-                out[(0, 2)] = t39;
-                out[(0, 3)] = t35;
+                let t26 = mul_add(p.d5, t18, p.a5 * t17);
+                let t27 = mul_add(t9, p.d3, mul_add(p.a4, t12, t26));
+                let t28 = mul_add(p.d5, t21, p.a5 * t20);
+                let t29 = mul_add(t10, p.d3, mul_add(p.a4, t15, t28));
+                let t30 = t26;
+                let t31 = t28;
+                let t32 = mul_add(p.d5, t24, p.a5 * t23);
+                let t33 = mul_add(-t25, t31, -t16 * t32);
+                let t34 = mul_add(t14, t32, t25 * t30);
+                let t35 = mul_add(t16, t30, -t14 * t31);
+                let t36 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t32));
+                let t37 = mul_add(-t4, t29, t10 * t36);
+                let t38 = mul_add(-t9, t36, t4 * t27);
+                let t39 = mul_add(-t10, t27, t9 * t29);
+                let t40 = t1 * t36;
+                let t41 = t0 * t36;
+                let t42 = mul_add(-t0, t29, -t1 * t27);
+                let t43 = -t29;
+                out[(0, 0)] = t43;
+                out[(0, 1)] = t40;
+                out[(0, 2)] = t37;
+                out[(0, 3)] = t33;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t30;
-                out[(1, 1)] = t43;
-                out[(1, 2)] = t40;
-                out[(1, 3)] = t36;
+                out[(1, 0)] = t27;
+                out[(1, 1)] = t41;
+                out[(1, 2)] = t38;
+                out[(1, 3)] = t34;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(1, 6)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t44;
-                out[(2, 2)] = t41;
-                out[(2, 3)] = t37;
+                out[(2, 1)] = t42;
+                out[(2, 2)] = t39;
+                out[(2, 3)] = t35;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
                 out[(2, 6)] = 0.0;
@@ -7940,48 +8034,46 @@ impl FrameKinematics<7> for Panda {
                 let t27 = -(t3 * t5);
                 let t28 = mul_add(-t9, t19, t10 * t16);
                 let t29 = mul_add(-t9, t22, t10 * t18);
-                let t30 = mul_add(-t9, t25, t3 * t5 * t10);
-                let t31 = p.a5 * t19;
-                let t32 = p.a5 * t22;
-                let t33 = -t28;
-                let t34 = -t29;
-                let t35 = -t30;
-                let t36 = p.d5 * t20;
-                let t37 = p.d5 * t23;
-                let t38 = mul_add(t11, p.d3, mul_add(p.a4, t14, t31 + t36));
-                let t39 = mul_add(t12, p.d3, mul_add(p.a4, t17, t32 + t37));
-                let t40 = t31 + t36;
-                let t41 = t32 + t37;
-                let t42 = mul_add(p.d5, t26, p.a5 * t25);
-                let t43 = mul_add(t3, t5 * t41, -t18 * t42);
-                let t44 = mul_add(t16, t42, -t3 * t5 * t40);
-                let t45 = mul_add(t18, t40, -t16 * t41);
-                let t46 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t42));
-                let t47 = mul_add(-t4, t39, t12 * t46);
-                let t48 = mul_add(-t11, t46, t4 * t38);
-                let t49 = mul_add(-t12, t38, t11 * t39);
-                let t50 = t1 * t46;
-                let t51 = t0 * t46;
-                let t52 = mul_add(-t0, t39, -t1 * t38);
-                let t53 = -t39;
-                out[(0, 0)] = t53;
-                out[(0, 1)] = t50;
-                out[(0, 2)] = t47;
-                out[(0, 3)] = t43;
+                let t30 = mul_add(-t9, t25, -t27 * t10);
+                let t31 = -t28;
+                let t32 = -t29;
+                let t33 = -t30;
+                let t34 = mul_add(p.d5, t20, p.a5 * t19);
+                let t35 = mul_add(t11, p.d3, mul_add(p.a4, t14, t34));
+                let t36 = mul_add(p.d5, t23, p.a5 * t22);
+                let t37 = mul_add(t12, p.d3, mul_add(p.a4, t17, t36));
+                let t38 = t34;
+                let t39 = t36;
+                let t40 = mul_add(p.d5, t26, p.a5 * t25);
+                let t41 = mul_add(-t27, t39, -t18 * t40);
+                let t42 = mul_add(t16, t40, t27 * t38);
+                let t43 = mul_add(t18, t38, -t16 * t39);
+                let t44 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t40));
+                let t45 = mul_add(-t4, t37, t12 * t44);
+                let t46 = mul_add(-t11, t44, t4 * t35);
+                let t47 = mul_add(-t12, t35, t11 * t37);
+                let t48 = t1 * t44;
+                let t49 = t0 * t44;
+                let t50 = mul_add(-t0, t37, -t1 * t35);
+                let t51 = -t37;
+                out[(0, 0)] = t51;
+                out[(0, 1)] = t48;
+                out[(0, 2)] = t45;
+                out[(0, 3)] = t41;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t38;
-                out[(1, 1)] = t51;
-                out[(1, 2)] = t48;
-                out[(1, 3)] = t44;
+                out[(1, 0)] = t35;
+                out[(1, 1)] = t49;
+                out[(1, 2)] = t46;
+                out[(1, 3)] = t42;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(1, 6)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t52;
-                out[(2, 2)] = t49;
-                out[(2, 3)] = t45;
+                out[(2, 1)] = t50;
+                out[(2, 2)] = t47;
+                out[(2, 3)] = t43;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
                 out[(2, 6)] = 0.0;
@@ -7990,21 +8082,21 @@ impl FrameKinematics<7> for Panda {
                 out[(3, 2)] = t11;
                 out[(3, 3)] = t21;
                 out[(3, 4)] = t20;
-                out[(3, 5)] = t33;
+                out[(3, 5)] = t31;
                 out[(3, 6)] = 0.0;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t1;
                 out[(4, 2)] = t12;
                 out[(4, 3)] = t24;
                 out[(4, 4)] = t23;
-                out[(4, 5)] = t34;
+                out[(4, 5)] = t32;
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = t4;
                 out[(5, 3)] = t27;
                 out[(5, 4)] = t26;
-                out[(5, 5)] = t35;
+                out[(5, 5)] = t33;
                 out[(5, 6)] = 0.0;
                 Ok(())
             }
@@ -8038,8 +8130,8 @@ impl FrameKinematics<7> for Panda {
                 let t31 = mul_add(-t9, t21, t10 * t18);
                 let t32 = mul_add(t9, t20, t10 * t24);
                 let t33 = mul_add(-t9, t24, t10 * t20);
-                let t34 = mul_add(t10, t27, t3 * t5 * t9);
-                let t35 = mul_add(-t9, t27, t3 * t5 * t10);
+                let t34 = mul_add(t10, t27, -t29 * t9);
+                let t35 = mul_add(-t9, t27, -t29 * t10);
                 let t36 = p.a5 * t21;
                 let t37 = p.a5 * t24;
                 let t38 = mul_add(t11, t22, t12 * t30);
@@ -8051,38 +8143,38 @@ impl FrameKinematics<7> for Panda {
                 let t44 = mul_add(t11, t28, t12 * t34);
                 let t45 = mul_add(-t11, t34, t12 * t28);
                 let t46 = -t35;
-                let t47 = p.d5 * t22;
-                let t48 = p.d5 * t25;
-                let t49 = -t39;
-                let t50 = -t42;
-                let t51 = -t45;
-                let t52 = p.a7 * t38;
-                let t53 = p.a7 * t41;
-                let t54 = p.a7 * t44;
-                let t55 = mul_add(t13, p.d3, mul_add(p.a4, t16, t36 + t47 + t52));
-                let t56 = mul_add(t14, p.d3, mul_add(p.a4, t19, t37 + t48 + t53));
-                let t57 = mul_add(t53, t35, -t54 * t33);
-                let t58 = mul_add(t54, t31, -t52 * t35);
-                let t59 = mul_add(t52, t33, -t53 * t31);
-                let t60 = t47 + t52;
-                let t61 = t48 + t53;
-                let t62 = mul_add(p.d5, t28, t54);
+                let t47 = -t39;
+                let t48 = -t42;
+                let t49 = -t45;
+                let t50 = p.a7 * t38;
+                let t51 = p.a7 * t41;
+                let t52 = p.a7 * t44;
+                let t53 = mul_add(p.d5, t22, t50);
+                let t54 = mul_add(t13, p.d3, mul_add(p.a4, t16, t36 + t53));
+                let t55 = mul_add(p.d5, t25, t51);
+                let t56 = mul_add(t14, p.d3, mul_add(p.a4, t19, t37 + t55));
+                let t57 = mul_add(t51, t35, -t52 * t33);
+                let t58 = mul_add(t52, t31, -t50 * t35);
+                let t59 = mul_add(t50, t33, -t51 * t31);
+                let t60 = t53;
+                let t61 = t55;
+                let t62 = mul_add(p.d5, t28, t52);
                 let t63 = mul_add(-t28, t61, t25 * t62);
                 let t64 = mul_add(-t22, t62, t28 * t60);
                 let t65 = mul_add(-t25, t60, t22 * t61);
                 let t66 = t36 + t60;
                 let t67 = t37 + t61;
                 let t68 = mul_add(p.a5, t27, t62);
-                let t69 = mul_add(t3, t5 * t67, -t20 * t68);
-                let t70 = mul_add(t18, t68, -t3 * t5 * t66);
+                let t69 = mul_add(-t29, t67, -t20 * t68);
+                let t70 = mul_add(t18, t68, t29 * t66);
                 let t71 = mul_add(t20, t66, -t18 * t67);
                 let t72 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t68));
                 let t73 = mul_add(-t4, t56, t14 * t72);
-                let t74 = mul_add(-t13, t72, t4 * t55);
-                let t75 = mul_add(-t14, t55, t13 * t56);
+                let t74 = mul_add(-t13, t72, t4 * t54);
+                let t75 = mul_add(-t14, t54, t13 * t56);
                 let t76 = t1 * t72;
                 let t77 = t0 * t72;
-                let t78 = mul_add(-t0, t56, -t1 * t55);
+                let t78 = mul_add(-t0, t56, -t1 * t54);
                 let t79 = -t56;
                 out[(0, 0)] = t79;
                 out[(0, 1)] = t76;
@@ -8091,7 +8183,7 @@ impl FrameKinematics<7> for Panda {
                 out[(0, 4)] = t63;
                 out[(0, 5)] = t57;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t55;
+                out[(1, 0)] = t54;
                 out[(1, 1)] = t77;
                 out[(1, 2)] = t74;
                 out[(1, 3)] = t70;
@@ -8111,21 +8203,21 @@ impl FrameKinematics<7> for Panda {
                 out[(3, 3)] = t23;
                 out[(3, 4)] = t22;
                 out[(3, 5)] = t40;
-                out[(3, 6)] = t49;
+                out[(3, 6)] = t47;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t1;
                 out[(4, 2)] = t14;
                 out[(4, 3)] = t26;
                 out[(4, 4)] = t25;
                 out[(4, 5)] = t43;
-                out[(4, 6)] = t50;
+                out[(4, 6)] = t48;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = t4;
                 out[(5, 3)] = t29;
                 out[(5, 4)] = t28;
                 out[(5, 5)] = t46;
-                out[(5, 6)] = t51;
+                out[(5, 6)] = t49;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -8935,48 +9027,47 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let t333 = -t42;
         let t334 = t9 * t129;
         let t335 = t334 - t18;
-        let t336 = p.a5 * t129;
-        let t337 = t10 * t333;
-        let t338 = mul_add(t11, t335, t337);
-        let t339 = p.d5 * t333;
-        let t340 = mul_add(p.a7, t338, t20 - t21 + t336 + t339);
-        let t341 = mul_add(t133, t7, t3 * t5 * t8);
-        let t342 = mul_add(-t15, t4 * t10, t11 * t341);
-        let t343 = mul_add(-t15, p.d5, mul_add(t17, p.a5, p.a4 * t3));
-        let t344 = mul_add(t4, t343, p.a7 * t342);
-        let t345 = -t120;
-        let t346 = mul_add(t10, t345, t135 * t9);
-        let t347 = mul_add(p.a7, t346, mul_add(p.d5, t345, p.a5 * t121));
-        let t348 = mul_add(qd[5], t136, qd[4] * t11 * t134);
-        let t349 = mul_add(
+        let t336 = t10 * t333;
+        let t337 = mul_add(t11, t335, t336);
+        let t338 = mul_add(p.d5, t333, p.a5 * t129);
+        let t339 = mul_add(p.a7, t337, t20 - t21 + t338);
+        let t340 = mul_add(t133, t7, t3 * t5 * t8);
+        let t341 = mul_add(-t15, t4 * t10, t11 * t340);
+        let t342 = mul_add(-t15, p.d5, mul_add(t17, p.a5, p.a4 * t3));
+        let t343 = mul_add(t4, t342, p.a7 * t341);
+        let t344 = -t120;
+        let t345 = mul_add(t10, t344, t135 * t9);
+        let t346 = mul_add(p.a7, t345, mul_add(p.d5, t344, p.a5 * t121));
+        let t347 = mul_add(qd[5], t136, qd[4] * t11 * t134);
+        let t348 = mul_add(
             p.a7,
-            t348,
-            mul_add(qd[3], t347, mul_add(qd[2], t344, qd[1] * t340)),
+            t347,
+            mul_add(qd[3], t346, mul_add(qd[2], t343, qd[1] * t339)),
         );
-        let t350 = mul_add(t14, t9, -t18);
-        let t351 = mul_add(-t16, t10, t11 * t350);
-        let t352 = mul_add(p.a7, t351, mul_add(-t16, p.d5, mul_add(t14, p.a5, t20)));
-        let t353 = mul_add(-t118, t4 * t10, -t142 * t9);
-        let t354 = mul_add(-t118, p.d5, -t117 * p.a5);
-        let t355 = mul_add(t4, t354, p.a7 * t353);
-        let t356 = mul_add(qd[5], t143, qd[4] * t11 * t141);
-        let t357 = mul_add(
+        let t349 = mul_add(t14, t9, -t18);
+        let t350 = mul_add(-t16, t10, t11 * t349);
+        let t351 = mul_add(p.a7, t350, mul_add(-t16, p.d5, mul_add(t14, p.a5, t20)));
+        let t352 = mul_add(-t118, t4 * t10, -t142 * t9);
+        let t353 = mul_add(-t118, p.d5, -t117 * p.a5);
+        let t354 = mul_add(t4, t353, p.a7 * t352);
+        let t355 = mul_add(qd[5], t143, qd[4] * t11 * t141);
+        let t356 = mul_add(
             p.a7,
-            t356,
-            mul_add(qd[3], t355, mul_add(qd[2], t352, qd[1] * t344)),
+            t355,
+            mul_add(qd[3], t354, mul_add(qd[2], t351, qd[1] * t343)),
         );
-        let t358 = mul_add(t334, t11, t337);
-        let t359 = mul_add(p.a7, t358, t336 + t339);
-        let t360 = mul_add(-t65, qd[4] * t8, qd[5] * t147);
-        let t361 = mul_add(
+        let t357 = mul_add(t334, t11, t336);
+        let t358 = mul_add(p.a7, t357, t338);
+        let t359 = mul_add(-t65, qd[4] * t8, qd[5] * t147);
+        let t360 = mul_add(
             p.a7,
-            t360,
-            mul_add(qd[3], t359, mul_add(qd[2], t355, qd[1] * t347)),
+            t359,
+            mul_add(qd[3], t358, mul_add(qd[2], t354, qd[1] * t346)),
         );
-        let t362 = mul_add(qd[4], t151, mul_add(qd[2], t141, qd[1] * t134));
-        let t363 = mul_add(t11, t362, mul_add(-qd[5], t10 * t54, -t65 * qd[3] * t8));
-        let t364 = p.a7 * t363;
-        let t365 = mul_add(
+        let t361 = mul_add(qd[4], t151, mul_add(qd[2], t141, qd[1] * t134));
+        let t362 = mul_add(t11, t361, mul_add(-qd[5], t10 * t54, -t65 * qd[3] * t8));
+        let t363 = p.a7 * t362;
+        let t364 = mul_add(
             -qd[4],
             t10 * t54,
             mul_add(
@@ -8985,1093 +9076,1031 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
                 mul_add(qd[3], t147, mul_add(qd[2], t143, qd[1] * t136)),
             ),
         );
-        let t366 = p.a7 * t365;
-        let t367 = t66 * t136;
-        let t368 = mul_add(t78, t138, t367);
-        let t369 = 2.0 * t368;
-        let t370 = t8 * t129;
-        let t371 = -t19 - t370;
-        let t372 = t11 * t333;
-        let t373 = mul_add(-t10, t335, t372);
-        let t374 = mul_add(-t13, t371, -t12 * t338);
-        let t375 = mul_add(t78, t373, -t66 * t374);
-        let t376 = 1.0 / t132;
-        let t377 = 1.0 / (t132 * t132);
-        let t378 = mul_add(-t139, t369 * t377, t375 * t376);
-        let t379 = t66 * t143;
-        let t380 = mul_add(t78, t145, t379);
-        let t381 = 2.0 * t380;
-        let t382 = mul_add(-t119, t7, t3 * t5 * t9);
-        let t383 = mul_add(-t10, t341, -t15 * t4 * t11);
-        let t384 = mul_add(-t13, t382, -t12 * t342);
-        let t385 = t138 * t143;
-        let t386 = t66 * t384;
-        let t387 = t136 * t145;
-        let t388 = t78 * t383;
-        let t389 = t387 - t385 - t386 + t388;
-        let t390 = mul_add(-t139, t381 * t377, t389 * t376);
-        let t391 = t66 * t147;
-        let t392 = mul_add(t78, t149, t391);
-        let t393 = 2.0 * t392;
-        let t394 = mul_add(-t123, t9, t11 * t345);
-        let t395 = mul_add(t8, t13 * t121, -t12 * t346);
-        let t396 = t138 * t147;
-        let t397 = t66 * t395;
-        let t398 = t136 * t149;
-        let t399 = t78 * t394;
-        let t400 = t398 - t396 - t397 + t399;
-        let t401 = mul_add(-t139, t393 * t377, t400 * t376);
-        let t402 = t10 * t54 * t66;
-        let t403 = mul_add(t78, t153, -t402);
-        let t404 = 2.0 * t403;
-        let t405 = -t122;
-        let t406 = mul_add(-t13, t405, -t171 * t11);
-        let t407 = t66 * t406;
-        let t408 = t10 * t54 * t138;
-        let t409 = t136 * t153;
-        let t410 = t10 * t78 * t134;
-        let t411 = t408 - t407 + t409 - t410;
-        let t412 = mul_add(-t139, t404 * t377, t411 * t376);
-        let t413 = t66 * t155;
-        let t414 = mul_add(-t12, t66 * t78, t413);
-        let t415 = 2.0 * t414;
-        let t416 = -t124;
-        let t417 = t138 * t155;
-        let t418 = t78 * t416;
-        let t419 = t418 - t417;
-        let t420 = mul_add(-t139, t415 * t377, t419 * t376);
-        let t421 = -t172;
-        let t422 = t66 * t421;
-        let t423 = t136 * t157;
-        let t424 = t423 - t422;
-        let t425 = mul_add(-2.0, t78 * t139 * t157 * t377, t424 * t376);
-        let t426 = mul_add(
+        let t365 = p.a7 * t364;
+        let t366 = t66 * t136;
+        let t367 = mul_add(t78, t138, t366);
+        let t368 = 2.0 * t367;
+        let t369 = t8 * t129;
+        let t370 = -t19 - t369;
+        let t371 = t11 * t333;
+        let t372 = mul_add(-t10, t335, t371);
+        let t373 = mul_add(-t13, t370, -t12 * t337);
+        let t374 = mul_add(t78, t372, -t66 * t373);
+        let t375 = 1.0 / t132;
+        let t376 = 1.0 / (t132 * t132);
+        let t377 = mul_add(-t139, t368 * t376, t374 * t375);
+        let t378 = t66 * t143;
+        let t379 = mul_add(t78, t145, t378);
+        let t380 = 2.0 * t379;
+        let t381 = mul_add(-t119, t7, t3 * t5 * t9);
+        let t382 = mul_add(-t10, t340, -t15 * t4 * t11);
+        let t383 = mul_add(-t13, t381, -t12 * t341);
+        let t384 = mul_add(t136, t145, -t138 * t143);
+        let t385 = mul_add(t78, t382, -t66 * t383);
+        let t386 = t384 + t385;
+        let t387 = mul_add(-t139, t380 * t376, t386 * t375);
+        let t388 = t66 * t147;
+        let t389 = mul_add(t78, t149, t388);
+        let t390 = 2.0 * t389;
+        let t391 = mul_add(-t123, t9, t11 * t344);
+        let t392 = mul_add(t8, t13 * t121, -t12 * t345);
+        let t393 = mul_add(t136, t149, -t138 * t147);
+        let t394 = mul_add(t78, t391, -t66 * t392);
+        let t395 = t393 + t394;
+        let t396 = mul_add(-t139, t390 * t376, t395 * t375);
+        let t397 = t10 * t54 * t66;
+        let t398 = mul_add(t78, t153, -t397);
+        let t399 = 2.0 * t398;
+        let t400 = -t122;
+        let t401 = mul_add(-t13, t400, -t171 * t11);
+        let t402 = mul_add(t136, t153, t10 * t54 * t138);
+        let t403 = mul_add(-t10, t78 * t134, -t66 * t401);
+        let t404 = t402 + t403;
+        let t405 = mul_add(-t139, t399 * t376, t404 * t375);
+        let t406 = t66 * t155;
+        let t407 = mul_add(-t12, t66 * t78, t406);
+        let t408 = 2.0 * t407;
+        let t409 = -t124;
+        let t410 = t138 * t155;
+        let t411 = t78 * t409;
+        let t412 = t411 - t410;
+        let t413 = mul_add(-t139, t408 * t376, t412 * t375);
+        let t414 = -t172;
+        let t415 = t66 * t414;
+        let t416 = t136 * t157;
+        let t417 = t416 - t415;
+        let t418 = mul_add(-2.0, t78 * t139 * t157 * t376, t417 * t375);
+        let t419 = mul_add(
             qd[6],
-            t425,
+            t418,
             mul_add(
                 qd[5],
-                t420,
+                t413,
                 mul_add(
                     qd[4],
-                    t412,
-                    mul_add(qd[3], t401, mul_add(qd[2], t390, qd[1] * t378)),
+                    t405,
+                    mul_add(qd[3], t396, mul_add(qd[2], t387, qd[1] * t377)),
                 ),
             ),
         );
-        let t427 = t385 - t386 - t387 + t388;
-        let t428 = mul_add(-t146, t369 * t377, t427 * t376);
-        let t429 = mul_add(-t14, t8, -t19);
-        let t430 = mul_add(-t10, t350, -t16 * t11);
-        let t431 = mul_add(-t13, t429, -t12 * t351);
-        let t432 = mul_add(t78, t430, -t66 * t431);
-        let t433 = mul_add(-t146, t381 * t377, t432 * t376);
-        let t434 = mul_add(t127, t9, -t118 * t4 * t11);
-        let t435 = mul_add(-t18, t6 * t13, -t12 * t353);
-        let t436 = t145 * t147;
-        let t437 = t66 * t435;
-        let t438 = t143 * t149;
-        let t439 = t78 * t434;
-        let t440 = t438 - t436 - t437 + t439;
-        let t441 = mul_add(-t146, t393 * t377, t440 * t376);
-        let t442 = -t126;
-        let t443 = mul_add(-t13, t442, -t182 * t11);
-        let t444 = t66 * t443;
-        let t445 = t10 * t54 * t145;
-        let t446 = t143 * t153;
-        let t447 = t10 * t78 * t141;
-        let t448 = t445 - t444 + t446 - t447;
-        let t449 = mul_add(-t146, t404 * t377, t448 * t376);
-        let t450 = -t128;
-        let t451 = t145 * t155;
-        let t452 = t78 * t450;
-        let t453 = t452 - t451;
-        let t454 = mul_add(-t146, t415 * t377, t453 * t376);
-        let t455 = -t183;
-        let t456 = t66 * t455;
-        let t457 = t143 * t157;
-        let t458 = t457 - t456;
-        let t459 = mul_add(-2.0, t78 * t146 * t157 * t377, t458 * t376);
-        let t460 = mul_add(
+        let t420 = t385 - t384;
+        let t421 = mul_add(-t146, t368 * t376, t420 * t375);
+        let t422 = mul_add(-t14, t8, -t19);
+        let t423 = mul_add(-t10, t349, -t16 * t11);
+        let t424 = mul_add(-t13, t422, -t12 * t350);
+        let t425 = mul_add(t78, t423, -t66 * t424);
+        let t426 = mul_add(-t146, t380 * t376, t425 * t375);
+        let t427 = mul_add(t127, t9, -t118 * t4 * t11);
+        let t428 = mul_add(-t18, t6 * t13, -t12 * t352);
+        let t429 = mul_add(t143, t149, -t145 * t147);
+        let t430 = mul_add(t78, t427, -t66 * t428);
+        let t431 = t429 + t430;
+        let t432 = mul_add(-t146, t390 * t376, t431 * t375);
+        let t433 = -t126;
+        let t434 = mul_add(-t13, t433, -t182 * t11);
+        let t435 = mul_add(t143, t153, t10 * t54 * t145);
+        let t436 = mul_add(-t10, t78 * t141, -t66 * t434);
+        let t437 = t435 + t436;
+        let t438 = mul_add(-t146, t399 * t376, t437 * t375);
+        let t439 = -t128;
+        let t440 = t145 * t155;
+        let t441 = t78 * t439;
+        let t442 = t441 - t440;
+        let t443 = mul_add(-t146, t408 * t376, t442 * t375);
+        let t444 = -t183;
+        let t445 = t66 * t444;
+        let t446 = t143 * t157;
+        let t447 = t446 - t445;
+        let t448 = mul_add(-2.0, t78 * t146 * t157 * t376, t447 * t375);
+        let t449 = mul_add(
             qd[6],
-            t459,
+            t448,
             mul_add(
                 qd[5],
-                t454,
+                t443,
                 mul_add(
                     qd[4],
-                    t449,
-                    mul_add(qd[3], t441, mul_add(qd[2], t433, qd[1] * t428)),
+                    t438,
+                    mul_add(qd[3], t432, mul_add(qd[2], t426, qd[1] * t421)),
                 ),
             ),
         );
-        let t461 = t396 - t397 - t398 + t399;
-        let t462 = mul_add(-t150, t369 * t377, t461 * t376);
-        let t463 = t436 - t437 - t438 + t439;
-        let t464 = mul_add(-t150, t381 * t377, t463 * t376);
-        let t465 = mul_add(-t334, t10, t372);
-        let t466 = mul_add(t370, t13, -t12 * t358);
-        let t467 = mul_add(t78, t465, -t66 * t466);
-        let t468 = mul_add(-t150, t393 * t377, t467 * t376);
-        let t469 = mul_add(t9, t13 * t42, t190 * t11);
-        let t470 = t66 * t469;
-        let t471 = t10 * t54 * t149;
-        let t472 = t147 * t153;
-        let t473 = t63 * t8 * t78;
-        let t474 = t471 - t470 + t472 + t473;
-        let t475 = mul_add(-t150, t404 * t377, t474 * t376);
-        let t476 = -t130;
-        let t477 = t149 * t155;
-        let t478 = t78 * t476;
-        let t479 = t478 - t477;
-        let t480 = mul_add(-t150, t415 * t377, t479 * t376);
-        let t481 = -t191;
-        let t482 = t66 * t481;
-        let t483 = t147 * t157;
-        let t484 = t483 - t482;
-        let t485 = mul_add(-2.0, t78 * t150 * t157 * t377, t484 * t376);
-        let t486 = mul_add(
+        let t450 = t394 - t393;
+        let t451 = mul_add(-t150, t368 * t376, t450 * t375);
+        let t452 = t430 - t429;
+        let t453 = mul_add(-t150, t380 * t376, t452 * t375);
+        let t454 = mul_add(-t334, t10, t371);
+        let t455 = mul_add(t369, t13, -t12 * t357);
+        let t456 = mul_add(t78, t454, -t66 * t455);
+        let t457 = mul_add(-t150, t390 * t376, t456 * t375);
+        let t458 = mul_add(t9, t13 * t42, t190 * t11);
+        let t459 = mul_add(t147, t153, t10 * t54 * t149);
+        let t460 = mul_add(t63, t8 * t78, -t66 * t458);
+        let t461 = t459 + t460;
+        let t462 = mul_add(-t150, t399 * t376, t461 * t375);
+        let t463 = -t130;
+        let t464 = t149 * t155;
+        let t465 = t78 * t463;
+        let t466 = t465 - t464;
+        let t467 = mul_add(-t150, t408 * t376, t466 * t375);
+        let t468 = -t191;
+        let t469 = t66 * t468;
+        let t470 = t147 * t157;
+        let t471 = t470 - t469;
+        let t472 = mul_add(-2.0, t78 * t150 * t157 * t376, t471 * t375);
+        let t473 = mul_add(
             qd[6],
-            t485,
+            t472,
             mul_add(
                 qd[5],
-                t480,
+                t467,
                 mul_add(
                     qd[4],
-                    t475,
-                    mul_add(qd[3], t468, mul_add(qd[2], t464, qd[1] * t462)),
+                    t462,
+                    mul_add(qd[3], t457, mul_add(qd[2], t453, qd[1] * t451)),
                 ),
             ),
         );
-        let t487 = -t407 - t408 - t409 - t410;
-        let t488 = mul_add(-t154, t369 * t377, t487 * t376);
-        let t489 = -t444 - t445 - t446 - t447;
-        let t490 = mul_add(-t154, t381 * t377, t489 * t376);
-        let t491 = t473 - t470 - t471 - t472;
-        let t492 = mul_add(-t154, t393 * t377, t491 * t376);
-        let t493 = -t54;
-        let t494 = mul_add(-t13, t493, -t200 * t11);
-        let t495 = mul_add(-t66, t494, -t10 * t78 * t151);
-        let t496 = mul_add(-t154, t404 * t377, t495 * t376);
-        let t497 = t11 * t54 * t78;
-        let t498 = t153 * t155;
-        let t499 = -t497 - t498;
-        let t500 = mul_add(-t154, t415 * t377, t499 * t376);
-        let t501 = -t201;
-        let t502 = t10 * t54 * t157;
-        let t503 = t66 * t501;
-        let t504 = -t502 - t503;
-        let t505 = mul_add(-2.0, t78 * t154 * t157 * t377, t504 * t376);
-        let t506 = mul_add(
+        let t474 = t403 - t402;
+        let t475 = mul_add(-t154, t368 * t376, t474 * t375);
+        let t476 = t436 - t435;
+        let t477 = mul_add(-t154, t380 * t376, t476 * t375);
+        let t478 = t460 - t459;
+        let t479 = mul_add(-t154, t390 * t376, t478 * t375);
+        let t480 = -t54;
+        let t481 = mul_add(-t13, t480, -t200 * t11);
+        let t482 = mul_add(-t66, t481, -t10 * t78 * t151);
+        let t483 = mul_add(-t154, t399 * t376, t482 * t375);
+        let t484 = t11 * t54 * t78;
+        let t485 = t153 * t155;
+        let t486 = -t484 - t485;
+        let t487 = mul_add(-t154, t408 * t376, t486 * t375);
+        let t488 = -t201;
+        let t489 = t10 * t54 * t157;
+        let t490 = t66 * t488;
+        let t491 = -t489 - t490;
+        let t492 = mul_add(-2.0, t78 * t154 * t157 * t376, t491 * t375);
+        let t493 = mul_add(
             qd[6],
-            t505,
+            t492,
             mul_add(
                 qd[5],
-                t500,
+                t487,
                 mul_add(
                     qd[4],
-                    t496,
-                    mul_add(qd[3], t492, mul_add(qd[2], t490, qd[1] * t488)),
+                    t483,
+                    mul_add(qd[3], t479, mul_add(qd[2], t477, qd[1] * t475)),
                 ),
             ),
         );
-        let t507 = mul_add(2.0, t367 * t12, t417 + t418);
-        let t508 = mul_add(-t156, t369 * t377, t507 * t376);
-        let t509 = mul_add(2.0, t379 * t12, t451 + t452);
-        let t510 = mul_add(-t156, t381 * t377, t509 * t376);
-        let t511 = mul_add(2.0, t391 * t12, t477 + t478);
-        let t512 = mul_add(-t156, t393 * t377, t511 * t376);
-        let t513 = mul_add(-2.0, t402 * t12, t498 - t497);
-        let t514 = mul_add(-t156, t404 * t377, t513 * t376);
-        let t515 = -t66;
-        let t516 = mul_add(t78, t515, t413 * t12);
-        let t517 = mul_add(-t156, t415 * t377, t516 * t376);
-        let t518 = t131 * t13;
-        let t519 = t155 * t157;
-        let t520 = t518 + t519;
-        let t521 = mul_add(-2.0, t78 * t156 * t157 * t377, t520 * t376);
-        let t522 = mul_add(
+        let t494 = mul_add(2.0, t366 * t12, t410 + t411);
+        let t495 = mul_add(-t156, t368 * t376, t494 * t375);
+        let t496 = mul_add(2.0, t378 * t12, t440 + t441);
+        let t497 = mul_add(-t156, t380 * t376, t496 * t375);
+        let t498 = mul_add(2.0, t388 * t12, t464 + t465);
+        let t499 = mul_add(-t156, t390 * t376, t498 * t375);
+        let t500 = mul_add(-2.0, t397 * t12, t485 - t484);
+        let t501 = mul_add(-t156, t399 * t376, t500 * t375);
+        let t502 = -t66;
+        let t503 = mul_add(t78, t502, t406 * t12);
+        let t504 = mul_add(-t156, t408 * t376, t503 * t375);
+        let t505 = t131 * t13;
+        let t506 = t155 * t157;
+        let t507 = t505 + t506;
+        let t508 = mul_add(-2.0, t78 * t156 * t157 * t376, t507 * t375);
+        let t509 = mul_add(
             qd[6],
-            t521,
+            t508,
             mul_add(
                 qd[5],
-                t517,
+                t504,
                 mul_add(
                     qd[4],
-                    t514,
-                    mul_add(qd[3], t512, mul_add(qd[2], t510, qd[1] * t508)),
+                    t501,
+                    mul_add(qd[3], t499, mul_add(qd[2], t497, qd[1] * t495)),
                 ),
             ),
         );
-        let t523 = -t423 - t422;
-        let t524 = mul_add(t376, t523, t66 * t157 * t369 * t377);
-        let t525 = -t457 - t456;
-        let t526 = mul_add(t376, t525, t66 * t157 * t381 * t377);
-        let t527 = -t483 - t482;
-        let t528 = mul_add(t376, t527, t66 * t157 * t393 * t377);
-        let t529 = t502 - t503;
-        let t530 = mul_add(t376, t529, t66 * t157 * t404 * t377);
-        let t531 = t518 - t519;
-        let t532 = mul_add(t376, t531, t66 * t157 * t415 * t377);
-        let t533 = -t78;
-        let t534 = mul_add(-t533, t376, 2.0 * t78 * t157 * t157 * t377);
-        let t535 = t66 * t534;
-        let t536 = mul_add(
+        let t510 = -t416 - t415;
+        let t511 = mul_add(t375, t510, t66 * t157 * t368 * t376);
+        let t512 = -t446 - t445;
+        let t513 = mul_add(t375, t512, t66 * t157 * t380 * t376);
+        let t514 = -t470 - t469;
+        let t515 = mul_add(t375, t514, t66 * t157 * t390 * t376);
+        let t516 = t489 - t490;
+        let t517 = mul_add(t375, t516, t66 * t157 * t399 * t376);
+        let t518 = t505 - t506;
+        let t519 = mul_add(t375, t518, t66 * t157 * t408 * t376);
+        let t520 = -t78;
+        let t521 = mul_add(-t520, t375, 2.0 * t78 * t157 * t157 * t376);
+        let t522 = t66 * t521;
+        let t523 = mul_add(
             qd[6],
-            t535,
+            t522,
             mul_add(
                 qd[5],
-                t532,
+                t519,
                 mul_add(
                     qd[4],
-                    t530,
-                    mul_add(qd[3], t528, mul_add(qd[2], t526, qd[1] * t524)),
+                    t517,
+                    mul_add(qd[3], t515, mul_add(qd[2], t513, qd[1] * t511)),
                 ),
             ),
         );
-        let t537 = t9 * t234;
-        let t538 = mul_add(-t8, t236, t537);
-        let t539 = mul_add(-t12, t538, t13 * t242);
-        let t540 = mul_add(t68, t539, mul_add(t160, t160, t79 + t214));
-        let t541 = 2.0 * t540;
-        let t542 = 1.0 / (t81 * t81 * t81 * t164);
-        let t543 = 1.0 / (t81 * t164);
-        let t544 = 1.0 / (t81 * t164 * t164);
-        let t545 = mul_add(-t163, t163 * t544, t541 * t543);
-        let t546 = mul_add(0.5, t545, -0.25 * t163 * t163 * t542);
-        let t547 = t76 * t546;
-        let t548 = mul_add(-t8, t244, -t167);
-        let t549 = mul_add(-t12, t548, t13 * t247);
-        let t550 = mul_add(t68, t549, mul_add(t160, t169, t216 + t217));
-        let t551 = 2.0 * t550;
-        let t552 = mul_add(2.0, t76 * t172, t175);
-        let t553 = mul_add(-t76, t552 * t544, t172 * t543);
-        let t554 = mul_add(t163, t553, t76 * t551 * t543);
-        let t555 = mul_add(0.5, t554, -0.25 * t76 * t163 * t175 * t542);
-        let t556 = mul_add(-t89, t7, t9 * t30);
-        let t557 = mul_add(-t12, t556, t13 * t251);
-        let t558 = mul_add(t68, t557, mul_add(t160, t180, t219 + t220));
-        let t559 = 2.0 * t558;
-        let t560 = mul_add(2.0, t76 * t183, t186);
-        let t561 = mul_add(-t76, t560 * t544, t183 * t543);
-        let t562 = mul_add(t163, t561, t76 * t559 * t543);
-        let t563 = mul_add(0.5, t562, -0.25 * t76 * t163 * t186 * t542);
-        let t564 = mul_add(t8, t12 * t87, t13 * t255);
-        let t565 = mul_add(t68, t564, mul_add(t160, t188, t222 + t223));
-        let t566 = 2.0 * t565;
-        let t567 = mul_add(2.0, t76 * t191, t194);
-        let t568 = mul_add(-t76, t567 * t544, t191 * t543);
-        let t569 = mul_add(t163, t568, t76 * t566 * t543);
-        let t570 = mul_add(0.5, t569, -0.25 * t76 * t163 * t194 * t542);
-        let t571 = -t90;
-        let t572 = mul_add(-t12, t571, t11 * t13 * t159);
-        let t573 = mul_add(t68, t572, mul_add(t160, t198, t225 + t226));
-        let t574 = 2.0 * t573;
-        let t575 = mul_add(2.0, t76 * t201, t204);
-        let t576 = mul_add(-t76, t575 * t544, t201 * t543);
-        let t577 = mul_add(t163, t576, t76 * t574 * t543);
-        let t578 = mul_add(0.5, t577, -0.25 * t76 * t163 * t204 * t542);
-        let t579 = mul_add(t68, t257, t58 * t160);
-        let t580 = mul_add(t13, t579, t228 + t229);
-        let t581 = 2.0 * t580;
-        let t582 = mul_add(2.0, t13 * t66 * t76, t208);
-        let t583 = mul_add(-t76, t582 * t544, t13 * t66 * t543);
-        let t584 = mul_add(t163, t583, t76 * t581 * t543);
-        let t585 = mul_add(0.5, t584, -0.25 * t76 * t163 * t208 * t542);
-        let t586 = mul_add(-t13, t159, -t12 * t91);
-        let t587 = mul_add(t68, t586, mul_add(t70, t160, t231 + t232));
-        let t588 = 2.0 * t587;
-        let t589 = mul_add(2.0, t76 * t78, t212);
-        let t590 = mul_add(-t76, t589 * t544, t78 * t543);
-        let t591 = mul_add(t163, t590, t76 * t588 * t543);
-        let t592 = mul_add(0.5, t591, -0.25 * t76 * t163 * t212 * t542);
-        let t593 = mul_add(
+        let t524 = t9 * t234;
+        let t525 = mul_add(-t8, t236, t524);
+        let t526 = mul_add(-t12, t525, t13 * t242);
+        let t527 = mul_add(t68, t526, mul_add(t160, t160, t79 + t214));
+        let t528 = 2.0 * t527;
+        let t529 = 1.0 / (t81 * t81 * t81 * t164);
+        let t530 = 1.0 / (t81 * t164);
+        let t531 = 1.0 / (t81 * t164 * t164);
+        let t532 = mul_add(-t163, t163 * t531, t528 * t530);
+        let t533 = mul_add(0.5, t532, -0.25 * t163 * t163 * t529);
+        let t534 = t76 * t533;
+        let t535 = mul_add(-t8, t244, -t167);
+        let t536 = mul_add(-t12, t535, t13 * t247);
+        let t537 = mul_add(t68, t536, mul_add(t160, t169, t216 + t217));
+        let t538 = 2.0 * t537;
+        let t539 = mul_add(2.0, t76 * t172, t175);
+        let t540 = mul_add(-t76, t539 * t531, t172 * t530);
+        let t541 = mul_add(t163, t540, t76 * t538 * t530);
+        let t542 = mul_add(0.5, t541, -0.25 * t76 * t163 * t175 * t529);
+        let t543 = mul_add(-t89, t7, t9 * t30);
+        let t544 = mul_add(-t12, t543, t13 * t251);
+        let t545 = mul_add(t68, t544, mul_add(t160, t180, t219 + t220));
+        let t546 = 2.0 * t545;
+        let t547 = mul_add(2.0, t76 * t183, t186);
+        let t548 = mul_add(-t76, t547 * t531, t183 * t530);
+        let t549 = mul_add(t163, t548, t76 * t546 * t530);
+        let t550 = mul_add(0.5, t549, -0.25 * t76 * t163 * t186 * t529);
+        let t551 = mul_add(t8, t12 * t87, t13 * t255);
+        let t552 = mul_add(t68, t551, mul_add(t160, t188, t222 + t223));
+        let t553 = 2.0 * t552;
+        let t554 = mul_add(2.0, t76 * t191, t194);
+        let t555 = mul_add(-t76, t554 * t531, t191 * t530);
+        let t556 = mul_add(t163, t555, t76 * t553 * t530);
+        let t557 = mul_add(0.5, t556, -0.25 * t76 * t163 * t194 * t529);
+        let t558 = -t90;
+        let t559 = mul_add(-t12, t558, t11 * t13 * t159);
+        let t560 = mul_add(t68, t559, mul_add(t160, t198, t225 + t226));
+        let t561 = 2.0 * t560;
+        let t562 = mul_add(2.0, t76 * t201, t204);
+        let t563 = mul_add(-t76, t562 * t531, t201 * t530);
+        let t564 = mul_add(t163, t563, t76 * t561 * t530);
+        let t565 = mul_add(0.5, t564, -0.25 * t76 * t163 * t204 * t529);
+        let t566 = mul_add(t68, t257, t58 * t160);
+        let t567 = mul_add(t13, t566, t228 + t229);
+        let t568 = 2.0 * t567;
+        let t569 = mul_add(2.0, t13 * t66 * t76, t208);
+        let t570 = mul_add(-t76, t569 * t531, t13 * t66 * t530);
+        let t571 = mul_add(t163, t570, t76 * t568 * t530);
+        let t572 = mul_add(0.5, t571, -0.25 * t76 * t163 * t208 * t529);
+        let t573 = mul_add(-t13, t159, -t12 * t91);
+        let t574 = mul_add(t68, t573, mul_add(t70, t160, t231 + t232));
+        let t575 = 2.0 * t574;
+        let t576 = mul_add(2.0, t76 * t78, t212);
+        let t577 = mul_add(-t76, t576 * t531, t78 * t530);
+        let t578 = mul_add(t163, t577, t76 * t575 * t530);
+        let t579 = mul_add(0.5, t578, -0.25 * t76 * t163 * t212 * t529);
+        let t580 = mul_add(
             qd[6],
-            t592,
+            t579,
             mul_add(
                 qd[5],
-                t585,
+                t572,
                 mul_add(
                     qd[4],
-                    t578,
+                    t565,
                     mul_add(
                         qd[3],
-                        t570,
-                        mul_add(qd[2], t563, mul_add(qd[1], t555, qd[0] * t547)),
+                        t557,
+                        mul_add(qd[2], t550, mul_add(qd[1], t542, qd[0] * t534)),
                     ),
                 ),
             ),
         );
-        let t594 = 1.0 / (t81 * t81 * t81);
-        let t595 = mul_add(t76, t551, -t163 * t172);
-        let t596 = t176 * t595;
-        let t597 = mul_add(0.5, t596, -0.25 * t76 * t163 * t175 * t594);
-        let t598 = 1.0 / t164;
-        let t599 = 1.0 / (t164 * t164);
-        let t600 = mul_add(-t163, t177 * t599, t597 * t598);
-        let t601 = mul_add(-t8, t260, t25 * t9);
-        let t602 = mul_add(-t8, t298, t31 * t9);
-        let t603 = mul_add(-t12, t601, t13 * t263);
-        let t604 = mul_add(-t12, t602, t13 * t301);
-        let t605 = mul_add(-t12, t371, t13 * t338);
-        let t606 = mul_add(
+        let t581 = 1.0 / (t81 * t81 * t81);
+        let t582 = mul_add(t76, t538, -t163 * t172);
+        let t583 = t176 * t582;
+        let t584 = mul_add(0.5, t583, -0.25 * t76 * t163 * t175 * t581);
+        let t585 = 1.0 / t164;
+        let t586 = 1.0 / (t164 * t164);
+        let t587 = mul_add(-t163, t177 * t586, t584 * t585);
+        let t588 = mul_add(-t8, t260, t25 * t9);
+        let t589 = mul_add(-t8, t298, t31 * t9);
+        let t590 = mul_add(-t12, t588, t13 * t263);
+        let t591 = mul_add(-t12, t589, t13 * t301);
+        let t592 = mul_add(-t12, t370, t13 * t337);
+        let t593 = mul_add(
             t72,
-            t604,
-            mul_add(t170, t170, mul_add(t68, t603, t169 * t169)),
+            t591,
+            mul_add(t170, t170, mul_add(t68, t590, t169 * t169)),
         );
-        let t607 = 2.0 * t606;
-        let t608 = mul_add(-0.25, t175 * t175 * t594, 0.5 * t607 * t176);
-        let t609 = mul_add(t76, t608, -t81 * t605);
-        let t610 = mul_add(-t177, t552 * t599, t609 * t598);
-        let t611 = mul_add(-t95, t7, t140 * t1);
-        let t612 = mul_add(-t110, t7, t140 * t0);
-        let t613 = mul_add(-t12, t611, t13 * t266);
-        let t614 = mul_add(-t12, t612, t13 * t304);
-        let t615 = mul_add(-t12, t382, t13 * t342);
-        let t616 = mul_add(
+        let t594 = 2.0 * t593;
+        let t595 = mul_add(-0.25, t175 * t175 * t581, 0.5 * t594 * t176);
+        let t596 = mul_add(t76, t595, -t81 * t592);
+        let t597 = mul_add(-t177, t539 * t586, t596 * t585);
+        let t598 = mul_add(-t95, t7, t140 * t1);
+        let t599 = mul_add(-t110, t7, t140 * t0);
+        let t600 = mul_add(-t12, t598, t13 * t266);
+        let t601 = mul_add(-t12, t599, t13 * t304);
+        let t602 = mul_add(-t12, t381, t13 * t341);
+        let t603 = mul_add(
             t72,
-            t614,
-            mul_add(t170, t181, mul_add(t68, t613, t169 * t180)),
+            t601,
+            mul_add(t170, t181, mul_add(t68, t600, t169 * t180)),
         );
-        let t617 = 2.0 * t616;
-        let t618 = t81 * t615;
-        let t619 = t172 * t186 * t176;
-        let t620 = t175 * t183 * t176;
-        let t621 = t76 * t617 * t176;
-        let t622 = t76 * t175 * t186 * t594;
-        let t623 = t620 - t619 + t621;
-        let t624 = mul_add(0.5, t623, mul_add(-0.25, t622, -t618));
-        let t625 = mul_add(-t177, t560 * t599, t624 * t598);
-        let t626 = mul_add(t8, t12 * t94, t13 * t270);
-        let t627 = mul_add(t8, t12 * t109, t13 * t307);
-        let t628 = mul_add(t8, t12 * t121, t13 * t346);
+        let t604 = 2.0 * t603;
+        let t605 = mul_add(-0.25, t175 * t186 * t581, 0.5 * t604 * t176);
+        let t606 = mul_add(t76, t605, -t81 * t602);
+        let t607 = mul_add(t175, t183, -t172 * t186);
+        let t608 = t176 * t607;
+        let t609 = 0.5 * t608;
+        let t610 = t606 + t609;
+        let t611 = mul_add(-t177, t547 * t586, t610 * t585);
+        let t612 = mul_add(t8, t12 * t94, t13 * t270);
+        let t613 = mul_add(t8, t12 * t109, t13 * t307);
+        let t614 = mul_add(t8, t12 * t121, t13 * t345);
+        let t615 = mul_add(
+            t72,
+            t613,
+            mul_add(t170, t189, mul_add(t68, t612, t169 * t188)),
+        );
+        let t616 = 2.0 * t615;
+        let t617 = mul_add(-0.25, t175 * t194 * t581, 0.5 * t616 * t176);
+        let t618 = mul_add(t76, t617, -t81 * t614);
+        let t619 = mul_add(t175, t191, -t172 * t194);
+        let t620 = t176 * t619;
+        let t621 = 0.5 * t620;
+        let t622 = t618 + t621;
+        let t623 = mul_add(-t177, t554 * t586, t622 * t585);
+        let t624 = -t96;
+        let t625 = -t111;
+        let t626 = mul_add(-t12, t624, t11 * t13 * t166);
+        let t627 = mul_add(-t12, t625, t11 * t13 * t168);
+        let t628 = mul_add(-t12, t400, t137 * t11);
         let t629 = mul_add(
             t72,
             t627,
-            mul_add(t170, t189, mul_add(t68, t626, t169 * t188)),
+            mul_add(t170, t199, mul_add(t68, t626, t169 * t198)),
         );
         let t630 = 2.0 * t629;
-        let t631 = t81 * t628;
-        let t632 = t172 * t194 * t176;
-        let t633 = t175 * t191 * t176;
-        let t634 = t76 * t630 * t176;
-        let t635 = t76 * t175 * t194 * t594;
-        let t636 = t633 - t632 + t634;
-        let t637 = mul_add(0.5, t636, mul_add(-0.25, t635, -t631));
-        let t638 = mul_add(-t177, t567 * t599, t637 * t598);
-        let t639 = -t96;
-        let t640 = -t111;
-        let t641 = mul_add(-t12, t639, t11 * t13 * t166);
-        let t642 = mul_add(-t12, t640, t11 * t13 * t168);
-        let t643 = mul_add(-t12, t405, t137 * t11);
-        let t644 = mul_add(
-            t72,
-            t642,
-            mul_add(t170, t199, mul_add(t68, t641, t169 * t198)),
-        );
-        let t645 = 2.0 * t644;
-        let t646 = t81 * t643;
-        let t647 = t172 * t204 * t176;
-        let t648 = t175 * t201 * t176;
-        let t649 = t76 * t645 * t176;
-        let t650 = t76 * t175 * t204 * t594;
-        let t651 = t648 - t647 + t649;
-        let t652 = mul_add(0.5, t651, mul_add(-0.25, t650, -t646));
-        let t653 = mul_add(-t177, t575 * t599, t652 * t598);
-        let t654 = mul_add(
+        let t631 = mul_add(-0.25, t175 * t204 * t581, 0.5 * t630 * t176);
+        let t632 = mul_add(t76, t631, -t81 * t628);
+        let t633 = mul_add(t175, t201, -t172 * t204);
+        let t634 = t176 * t633;
+        let t635 = 0.5 * t634;
+        let t636 = t632 + t635;
+        let t637 = mul_add(-t177, t562 * t586, t636 * t585);
+        let t638 = mul_add(
             t72,
             t309,
             mul_add(t62, t170, mul_add(t68, t272, t58 * t169)),
         );
-        let t655 = t13 * t654;
-        let t656 = 2.0 * t655;
-        let t657 = t13 * t81 * t136;
-        let t658 = t172 * t208 * t176;
-        let t659 = t13 * t66 * t175 * t176;
-        let t660 = t76 * t656 * t176;
-        let t661 = t76 * t175 * t208 * t594;
-        let t662 = t659 - t658 + t660;
-        let t663 = mul_add(0.5, t662, mul_add(-0.25, t661, -t657));
-        let t664 = mul_add(-t177, t582 * t599, t663 * t598);
-        let t665 = mul_add(-t13, t166, -t12 * t97);
-        let t666 = mul_add(-t13, t168, -t12 * t112);
-        let t667 = mul_add(
+        let t639 = t13 * t638;
+        let t640 = 2.0 * t639;
+        let t641 = mul_add(-0.25, t175 * t208 * t581, 0.5 * t640 * t176);
+        let t642 = mul_add(t76, t641, -t13 * t81 * t136);
+        let t643 = mul_add(t13, t66 * t175, -t172 * t208);
+        let t644 = t176 * t643;
+        let t645 = 0.5 * t644;
+        let t646 = t642 + t645;
+        let t647 = mul_add(-t177, t569 * t586, t646 * t585);
+        let t648 = mul_add(-t13, t166, -t12 * t97);
+        let t649 = mul_add(-t13, t168, -t12 * t112);
+        let t650 = mul_add(
             t72,
-            t666,
-            mul_add(t74, t170, mul_add(t68, t665, t70 * t169)),
+            t649,
+            mul_add(t74, t170, mul_add(t68, t648, t70 * t169)),
         );
-        let t668 = 2.0 * t667;
-        let t669 = t81 * t138;
-        let t670 = t172 * t212 * t176;
-        let t671 = t78 * t175 * t176;
-        let t672 = t76 * t668 * t176;
-        let t673 = t76 * t175 * t212 * t594;
-        let t674 = t671 - t670 + t672;
-        let t675 = mul_add(0.5, t674, mul_add(-0.25, t673, -t669));
-        let t676 = mul_add(-t177, t589 * t599, t675 * t598);
-        let t677 = mul_add(
+        let t651 = 2.0 * t650;
+        let t652 = mul_add(-0.25, t175 * t212 * t581, 0.5 * t651 * t176);
+        let t653 = mul_add(t76, t652, -t81 * t138);
+        let t654 = mul_add(t78, t175, -t172 * t212);
+        let t655 = t176 * t654;
+        let t656 = 0.5 * t655;
+        let t657 = t653 + t656;
+        let t658 = mul_add(-t177, t576 * t586, t657 * t585);
+        let t659 = mul_add(
             qd[6],
-            t676,
+            t658,
             mul_add(
                 qd[5],
-                t664,
+                t647,
                 mul_add(
                     qd[4],
-                    t653,
+                    t637,
                     mul_add(
                         qd[3],
-                        t638,
-                        mul_add(qd[2], t625, mul_add(qd[1], t610, qd[0] * t600)),
+                        t623,
+                        mul_add(qd[2], t611, mul_add(qd[1], t597, qd[0] * t587)),
                     ),
                 ),
             ),
         );
-        let t678 = mul_add(t76, t559, -t163 * t183);
-        let t679 = t176 * t678;
-        let t680 = mul_add(0.5, t679, -0.25 * t76 * t163 * t186 * t594);
-        let t681 = mul_add(-t163, t187 * t599, t680 * t598);
-        let t682 = t619 - t620 + t621;
-        let t683 = mul_add(0.5, t682, mul_add(-0.25, t622, -t618));
-        let t684 = mul_add(-t187, t552 * t599, t683 * t598);
-        let t685 = mul_add(-t235, t8, t537);
-        let t686 = mul_add(-t84, t8, t158);
-        let t687 = mul_add(-t12, t685, t13 * t276);
-        let t688 = mul_add(-t12, t686, t13 * t313);
-        let t689 = mul_add(-t12, t429, t13 * t351);
-        let t690 = mul_add(
+        let t660 = mul_add(t76, t546, -t163 * t183);
+        let t661 = t176 * t660;
+        let t662 = mul_add(0.5, t661, -0.25 * t76 * t163 * t186 * t581);
+        let t663 = mul_add(-t163, t187 * t586, t662 * t585);
+        let t664 = t606 - t609;
+        let t665 = mul_add(-t187, t539 * t586, t664 * t585);
+        let t666 = mul_add(-t235, t8, t524);
+        let t667 = mul_add(-t84, t8, t158);
+        let t668 = mul_add(-t12, t666, t13 * t276);
+        let t669 = mul_add(-t12, t667, t13 * t313);
+        let t670 = mul_add(-t12, t422, t13 * t350);
+        let t671 = mul_add(
             t72,
-            t688,
-            mul_add(t181, t181, mul_add(t68, t687, t180 * t180)),
+            t669,
+            mul_add(t181, t181, mul_add(t68, t668, t180 * t180)),
         );
-        let t691 = 2.0 * t690;
-        let t692 = mul_add(-0.25, t186 * t186 * t594, 0.5 * t691 * t176);
-        let t693 = mul_add(t76, t692, -t81 * t689);
-        let t694 = mul_add(-t187, t560 * t599, t693 * t598);
-        let t695 = mul_add(-t45, t6 * t12, t13 * t278);
-        let t696 = mul_add(-t49, t6 * t12, t13 * t315);
-        let t697 = mul_add(-t18, t6 * t12, t13 * t353);
-        let t698 = mul_add(
+        let t672 = 2.0 * t671;
+        let t673 = mul_add(-0.25, t186 * t186 * t581, 0.5 * t672 * t176);
+        let t674 = mul_add(t76, t673, -t81 * t670);
+        let t675 = mul_add(-t187, t547 * t586, t674 * t585);
+        let t676 = mul_add(-t45, t6 * t12, t13 * t278);
+        let t677 = mul_add(-t49, t6 * t12, t13 * t315);
+        let t678 = mul_add(-t18, t6 * t12, t13 * t352);
+        let t679 = mul_add(
             t72,
-            t696,
-            mul_add(t181, t189, mul_add(t68, t695, t180 * t188)),
+            t677,
+            mul_add(t181, t189, mul_add(t68, t676, t180 * t188)),
         );
-        let t699 = 2.0 * t698;
-        let t700 = t81 * t697;
-        let t701 = t183 * t194 * t176;
-        let t702 = t186 * t191 * t176;
-        let t703 = t76 * t699 * t176;
-        let t704 = t76 * t186 * t194 * t594;
-        let t705 = t702 - t701 + t703;
-        let t706 = mul_add(0.5, t705, mul_add(-0.25, t704, -t700));
-        let t707 = mul_add(-t187, t567 * t599, t706 * t598);
-        let t708 = -t101;
-        let t709 = -t113;
-        let t710 = mul_add(-t12, t708, t11 * t13 * t178);
-        let t711 = mul_add(-t12, t709, t11 * t13 * t179);
-        let t712 = mul_add(-t12, t442, t144 * t11);
-        let t713 = mul_add(
+        let t680 = 2.0 * t679;
+        let t681 = mul_add(-0.25, t186 * t194 * t581, 0.5 * t680 * t176);
+        let t682 = mul_add(t76, t681, -t81 * t678);
+        let t683 = mul_add(t186, t191, -t183 * t194);
+        let t684 = t176 * t683;
+        let t685 = 0.5 * t684;
+        let t686 = t682 + t685;
+        let t687 = mul_add(-t187, t554 * t586, t686 * t585);
+        let t688 = -t101;
+        let t689 = -t113;
+        let t690 = mul_add(-t12, t688, t11 * t13 * t178);
+        let t691 = mul_add(-t12, t689, t11 * t13 * t179);
+        let t692 = mul_add(-t12, t433, t144 * t11);
+        let t693 = mul_add(
             t72,
-            t711,
-            mul_add(t181, t199, mul_add(t68, t710, t180 * t198)),
+            t691,
+            mul_add(t181, t199, mul_add(t68, t690, t180 * t198)),
         );
-        let t714 = 2.0 * t713;
-        let t715 = t81 * t712;
-        let t716 = t183 * t204 * t176;
-        let t717 = t186 * t201 * t176;
-        let t718 = t76 * t714 * t176;
-        let t719 = t76 * t186 * t204 * t594;
-        let t720 = t717 - t716 + t718;
-        let t721 = mul_add(0.5, t720, mul_add(-0.25, t719, -t715));
-        let t722 = mul_add(-t187, t575 * t599, t721 * t598);
-        let t723 = mul_add(
+        let t694 = 2.0 * t693;
+        let t695 = mul_add(-0.25, t186 * t204 * t581, 0.5 * t694 * t176);
+        let t696 = mul_add(t76, t695, -t81 * t692);
+        let t697 = mul_add(t186, t201, -t183 * t204);
+        let t698 = t176 * t697;
+        let t699 = 0.5 * t698;
+        let t700 = t696 + t699;
+        let t701 = mul_add(-t187, t562 * t586, t700 * t585);
+        let t702 = mul_add(
             t72,
             t318,
             mul_add(t62, t181, mul_add(t68, t281, t58 * t180)),
         );
-        let t724 = t13 * t723;
-        let t725 = 2.0 * t724;
-        let t726 = t13 * t81 * t143;
-        let t727 = t183 * t208 * t176;
-        let t728 = t13 * t66 * t186 * t176;
-        let t729 = t76 * t725 * t176;
-        let t730 = t76 * t186 * t208 * t594;
-        let t731 = t728 - t727 + t729;
-        let t732 = mul_add(0.5, t731, mul_add(-0.25, t730, -t726));
-        let t733 = mul_add(-t187, t582 * t599, t732 * t598);
-        let t734 = mul_add(-t13, t178, -t12 * t102);
-        let t735 = mul_add(-t13, t179, -t12 * t114);
-        let t736 = mul_add(
+        let t703 = t13 * t702;
+        let t704 = 2.0 * t703;
+        let t705 = mul_add(-0.25, t186 * t208 * t581, 0.5 * t704 * t176);
+        let t706 = mul_add(t76, t705, -t13 * t81 * t143);
+        let t707 = mul_add(t13, t66 * t186, -t183 * t208);
+        let t708 = t176 * t707;
+        let t709 = 0.5 * t708;
+        let t710 = t706 + t709;
+        let t711 = mul_add(-t187, t569 * t586, t710 * t585);
+        let t712 = mul_add(-t13, t178, -t12 * t102);
+        let t713 = mul_add(-t13, t179, -t12 * t114);
+        let t714 = mul_add(
             t72,
-            t735,
-            mul_add(t74, t181, mul_add(t68, t734, t70 * t180)),
+            t713,
+            mul_add(t74, t181, mul_add(t68, t712, t70 * t180)),
         );
-        let t737 = 2.0 * t736;
-        let t738 = t81 * t145;
-        let t739 = t183 * t212 * t176;
-        let t740 = t78 * t186 * t176;
-        let t741 = t76 * t737 * t176;
-        let t742 = t76 * t186 * t212 * t594;
-        let t743 = t740 - t739 + t741;
-        let t744 = mul_add(0.5, t743, mul_add(-0.25, t742, -t738));
-        let t745 = mul_add(-t187, t589 * t599, t744 * t598);
-        let t746 = mul_add(
+        let t715 = 2.0 * t714;
+        let t716 = mul_add(-0.25, t186 * t212 * t581, 0.5 * t715 * t176);
+        let t717 = mul_add(t76, t716, -t81 * t145);
+        let t718 = mul_add(t78, t186, -t183 * t212);
+        let t719 = t176 * t718;
+        let t720 = 0.5 * t719;
+        let t721 = t717 + t720;
+        let t722 = mul_add(-t187, t576 * t586, t721 * t585);
+        let t723 = mul_add(
             qd[6],
-            t745,
+            t722,
             mul_add(
                 qd[5],
-                t733,
+                t711,
                 mul_add(
                     qd[4],
-                    t722,
+                    t701,
                     mul_add(
                         qd[3],
-                        t707,
-                        mul_add(qd[2], t694, mul_add(qd[1], t684, qd[0] * t681)),
+                        t687,
+                        mul_add(qd[2], t675, mul_add(qd[1], t665, qd[0] * t663)),
                     ),
                 ),
             ),
         );
-        let t747 = mul_add(t76, t566, -t163 * t191);
+        let t724 = mul_add(t76, t553, -t163 * t191);
+        let t725 = t176 * t724;
+        let t726 = mul_add(0.5, t725, -0.25 * t76 * t163 * t194 * t581);
+        let t727 = mul_add(-t163, t195 * t586, t726 * t585);
+        let t728 = t618 - t621;
+        let t729 = mul_add(-t195, t539 * t586, t728 * t585);
+        let t730 = t682 - t685;
+        let t731 = mul_add(-t195, t547 * t586, t730 * t585);
+        let t732 = mul_add(t8, t12 * t105, t13 * t285);
+        let t733 = mul_add(t8, t12 * t115, t13 * t322);
+        let t734 = mul_add(t369, t12, t13 * t357);
+        let t735 = mul_add(
+            t72,
+            t733,
+            mul_add(t189, t189, mul_add(t68, t732, t188 * t188)),
+        );
+        let t736 = 2.0 * t735;
+        let t737 = mul_add(-0.25, t194 * t194 * t581, 0.5 * t736 * t176);
+        let t738 = mul_add(t76, t737, -t81 * t734);
+        let t739 = mul_add(-t195, t554 * t586, t738 * t585);
+        let t740 = mul_add(t9, t12 * t36, -t57 * t8 * t13);
+        let t741 = mul_add(t9, t12 * t40, -t61 * t8 * t13);
+        let t742 = mul_add(t9, t12 * t42, -t148 * t11);
+        let t743 = mul_add(
+            t72,
+            t741,
+            mul_add(t189, t199, mul_add(t68, t740, t188 * t198)),
+        );
+        let t744 = 2.0 * t743;
+        let t745 = mul_add(-0.25, t194 * t204 * t581, 0.5 * t744 * t176);
+        let t746 = mul_add(t76, t745, -t81 * t742);
+        let t747 = mul_add(t194, t201, -t191 * t204);
         let t748 = t176 * t747;
-        let t749 = mul_add(0.5, t748, -0.25 * t76 * t163 * t194 * t594);
-        let t750 = mul_add(-t163, t195 * t599, t749 * t598);
-        let t751 = t632 - t633 + t634;
-        let t752 = mul_add(0.5, t751, mul_add(-0.25, t635, -t631));
-        let t753 = mul_add(-t195, t552 * t599, t752 * t598);
-        let t754 = t701 - t702 + t703;
-        let t755 = mul_add(0.5, t754, mul_add(-0.25, t704, -t700));
-        let t756 = mul_add(-t195, t560 * t599, t755 * t598);
-        let t757 = mul_add(t8, t12 * t105, t13 * t285);
-        let t758 = mul_add(t8, t12 * t115, t13 * t322);
-        let t759 = mul_add(t370, t12, t13 * t358);
-        let t760 = mul_add(
-            t72,
-            t758,
-            mul_add(t189, t189, mul_add(t68, t757, t188 * t188)),
-        );
-        let t761 = 2.0 * t760;
-        let t762 = mul_add(-0.25, t194 * t194 * t594, 0.5 * t761 * t176);
-        let t763 = mul_add(t76, t762, -t81 * t759);
-        let t764 = mul_add(-t195, t567 * t599, t763 * t598);
-        let t765 = mul_add(t9, t12 * t36, -t57 * t8 * t13);
-        let t766 = mul_add(t9, t12 * t40, -t61 * t8 * t13);
-        let t767 = mul_add(t9, t12 * t42, -t148 * t11);
-        let t768 = mul_add(
-            t72,
-            t766,
-            mul_add(t189, t199, mul_add(t68, t765, t188 * t198)),
-        );
-        let t769 = 2.0 * t768;
-        let t770 = t81 * t767;
-        let t771 = t191 * t204 * t176;
-        let t772 = t194 * t201 * t176;
-        let t773 = t76 * t769 * t176;
-        let t774 = t76 * t194 * t204 * t594;
-        let t775 = t772 - t771 + t773;
-        let t776 = mul_add(0.5, t775, mul_add(-0.25, t774, -t770));
-        let t777 = mul_add(-t195, t575 * t599, t776 * t598);
-        let t778 = mul_add(
+        let t749 = 0.5 * t748;
+        let t750 = t746 + t749;
+        let t751 = mul_add(-t195, t562 * t586, t750 * t585);
+        let t752 = mul_add(
             t72,
             t324,
             mul_add(t62, t189, mul_add(t68, t287, t58 * t188)),
         );
-        let t779 = t13 * t778;
-        let t780 = 2.0 * t779;
-        let t781 = t13 * t81 * t147;
-        let t782 = t191 * t208 * t176;
-        let t783 = t13 * t66 * t194 * t176;
-        let t784 = t76 * t780 * t176;
-        let t785 = t76 * t194 * t208 * t594;
-        let t786 = t783 - t782 + t784;
-        let t787 = mul_add(0.5, t786, mul_add(-0.25, t785, -t781));
-        let t788 = mul_add(-t195, t582 * t599, t787 * t598);
-        let t789 = mul_add(t8, t13 * t36, -t12 * t106);
-        let t790 = mul_add(t8, t13 * t40, -t12 * t116);
-        let t791 = mul_add(
+        let t753 = t13 * t752;
+        let t754 = 2.0 * t753;
+        let t755 = mul_add(-0.25, t194 * t208 * t581, 0.5 * t754 * t176);
+        let t756 = mul_add(t76, t755, -t13 * t81 * t147);
+        let t757 = mul_add(t13, t66 * t194, -t191 * t208);
+        let t758 = t176 * t757;
+        let t759 = 0.5 * t758;
+        let t760 = t756 + t759;
+        let t761 = mul_add(-t195, t569 * t586, t760 * t585);
+        let t762 = mul_add(t8, t13 * t36, -t12 * t106);
+        let t763 = mul_add(t8, t13 * t40, -t12 * t116);
+        let t764 = mul_add(
             t72,
-            t790,
-            mul_add(t74, t189, mul_add(t68, t789, t70 * t188)),
+            t763,
+            mul_add(t74, t189, mul_add(t68, t762, t70 * t188)),
         );
-        let t792 = 2.0 * t791;
-        let t793 = t81 * t149;
-        let t794 = t191 * t212 * t176;
-        let t795 = t78 * t194 * t176;
-        let t796 = t76 * t792 * t176;
-        let t797 = t76 * t194 * t212 * t594;
-        let t798 = t795 - t794 + t796;
-        let t799 = mul_add(0.5, t798, mul_add(-0.25, t797, -t793));
-        let t800 = mul_add(-t195, t589 * t599, t799 * t598);
-        let t801 = mul_add(
+        let t765 = 2.0 * t764;
+        let t766 = mul_add(-0.25, t194 * t212 * t581, 0.5 * t765 * t176);
+        let t767 = mul_add(t76, t766, -t81 * t149);
+        let t768 = mul_add(t78, t194, -t191 * t212);
+        let t769 = t176 * t768;
+        let t770 = 0.5 * t769;
+        let t771 = t767 + t770;
+        let t772 = mul_add(-t195, t576 * t586, t771 * t585);
+        let t773 = mul_add(
             qd[6],
-            t800,
+            t772,
             mul_add(
                 qd[5],
-                t788,
+                t761,
                 mul_add(
                     qd[4],
-                    t777,
+                    t751,
                     mul_add(
                         qd[3],
-                        t764,
-                        mul_add(qd[2], t756, mul_add(qd[1], t753, qd[0] * t750)),
+                        t739,
+                        mul_add(qd[2], t731, mul_add(qd[1], t729, qd[0] * t727)),
                     ),
                 ),
             ),
         );
-        let t802 = mul_add(t76, t574, -t163 * t201);
-        let t803 = t176 * t802;
-        let t804 = mul_add(0.5, t803, -0.25 * t76 * t163 * t204 * t594);
-        let t805 = mul_add(-t163, t205 * t599, t804 * t598);
-        let t806 = t647 - t648 + t649;
-        let t807 = mul_add(0.5, t806, mul_add(-0.25, t650, -t646));
-        let t808 = mul_add(-t205, t552 * t599, t807 * t598);
-        let t809 = t716 - t717 + t718;
-        let t810 = mul_add(0.5, t809, mul_add(-0.25, t719, -t715));
-        let t811 = mul_add(-t205, t560 * t599, t810 * t598);
-        let t812 = t771 - t772 + t773;
-        let t813 = mul_add(0.5, t812, mul_add(-0.25, t774, -t770));
-        let t814 = mul_add(-t205, t567 * t599, t813 * t598);
-        let t815 = -t48;
-        let t816 = -t52;
-        let t817 = mul_add(-t12, t815, t11 * t13 * t196);
-        let t818 = mul_add(-t12, t816, t11 * t13 * t197);
-        let t819 = mul_add(-t12, t493, t152 * t11);
-        let t820 = mul_add(
+        let t774 = mul_add(t76, t561, -t163 * t201);
+        let t775 = t176 * t774;
+        let t776 = mul_add(0.5, t775, -0.25 * t76 * t163 * t204 * t581);
+        let t777 = mul_add(-t163, t205 * t586, t776 * t585);
+        let t778 = t632 - t635;
+        let t779 = mul_add(-t205, t539 * t586, t778 * t585);
+        let t780 = t696 - t699;
+        let t781 = mul_add(-t205, t547 * t586, t780 * t585);
+        let t782 = t746 - t749;
+        let t783 = mul_add(-t205, t554 * t586, t782 * t585);
+        let t784 = -t48;
+        let t785 = -t52;
+        let t786 = mul_add(-t12, t784, t11 * t13 * t196);
+        let t787 = mul_add(-t12, t785, t11 * t13 * t197);
+        let t788 = mul_add(-t12, t480, t152 * t11);
+        let t789 = mul_add(
             t72,
-            t818,
-            mul_add(t199, t199, mul_add(t68, t817, t198 * t198)),
+            t787,
+            mul_add(t199, t199, mul_add(t68, t786, t198 * t198)),
         );
-        let t821 = 2.0 * t820;
-        let t822 = mul_add(-0.25, t204 * t204 * t594, 0.5 * t821 * t176);
-        let t823 = mul_add(t76, t822, -t81 * t819);
-        let t824 = mul_add(-t205, t575 * t599, t823 * t598);
-        let t825 = mul_add(t62, t199, t58 * t198);
-        let t826 = mul_add(-t73, t72, -t69 * t68);
-        let t827 = mul_add(t10, t826, t13 * t825);
-        let t828 = 2.0 * t827;
-        let t829 = t201 * t208 * t176;
-        let t830 = t77 * t10 * t81;
-        let t831 = t13 * t66 * t204 * t176;
-        let t832 = t76 * t828 * t176;
-        let t833 = t76 * t204 * t208 * t594;
-        let t834 = t831 - t829 + t832;
-        let t835 = mul_add(0.5, t834, mul_add(-0.25, t833, t830));
-        let t836 = mul_add(-t205, t582 * t599, t835 * t598);
-        let t837 = mul_add(-t13, t196, -t67 * t11);
-        let t838 = mul_add(-t13, t197, -t71 * t11);
-        let t839 = mul_add(
+        let t790 = 2.0 * t789;
+        let t791 = mul_add(-0.25, t204 * t204 * t581, 0.5 * t790 * t176);
+        let t792 = mul_add(t76, t791, -t81 * t788);
+        let t793 = mul_add(-t205, t562 * t586, t792 * t585);
+        let t794 = mul_add(t62, t199, t58 * t198);
+        let t795 = mul_add(-t73, t72, -t69 * t68);
+        let t796 = mul_add(t10, t795, t13 * t794);
+        let t797 = 2.0 * t796;
+        let t798 = mul_add(-0.25, t204 * t208 * t581, 0.5 * t797 * t176);
+        let t799 = mul_add(t76, t798, t77 * t10 * t81);
+        let t800 = mul_add(t13, t66 * t204, -t201 * t208);
+        let t801 = t176 * t800;
+        let t802 = 0.5 * t801;
+        let t803 = t799 + t802;
+        let t804 = mul_add(-t205, t569 * t586, t803 * t585);
+        let t805 = mul_add(-t13, t196, -t67 * t11);
+        let t806 = mul_add(-t13, t197, -t71 * t11);
+        let t807 = mul_add(
             t72,
-            t838,
-            mul_add(t74, t199, mul_add(t68, t837, t70 * t198)),
+            t806,
+            mul_add(t74, t199, mul_add(t68, t805, t70 * t198)),
         );
-        let t840 = 2.0 * t839;
-        let t841 = t81 * t153;
-        let t842 = t201 * t212 * t176;
-        let t843 = t78 * t204 * t176;
-        let t844 = t76 * t840 * t176;
-        let t845 = t76 * t204 * t212 * t594;
-        let t846 = t843 - t842 + t844;
-        let t847 = mul_add(0.5, t846, mul_add(-0.25, t845, -t841));
-        let t848 = mul_add(-t205, t589 * t599, t847 * t598);
-        let t849 = mul_add(
+        let t808 = 2.0 * t807;
+        let t809 = mul_add(-0.25, t204 * t212 * t581, 0.5 * t808 * t176);
+        let t810 = mul_add(t76, t809, -t81 * t153);
+        let t811 = mul_add(t78, t204, -t201 * t212);
+        let t812 = t176 * t811;
+        let t813 = 0.5 * t812;
+        let t814 = t810 + t813;
+        let t815 = mul_add(-t205, t576 * t586, t814 * t585);
+        let t816 = mul_add(
             qd[6],
-            t848,
+            t815,
             mul_add(
                 qd[5],
-                t836,
+                t804,
                 mul_add(
                     qd[4],
-                    t824,
+                    t793,
                     mul_add(
                         qd[3],
-                        t814,
-                        mul_add(qd[2], t811, mul_add(qd[1], t808, qd[0] * t805)),
+                        t783,
+                        mul_add(qd[2], t781, mul_add(qd[1], t779, qd[0] * t777)),
                     ),
                 ),
             ),
         );
-        let t850 = mul_add(t76, t581, -t13 * t66 * t163);
-        let t851 = t176 * t850;
-        let t852 = mul_add(0.5, t851, -0.25 * t76 * t163 * t208 * t594);
-        let t853 = mul_add(-t163, t209 * t599, t852 * t598);
-        let t854 = t658 - t659 + t660;
-        let t855 = mul_add(0.5, t854, mul_add(-0.25, t661, -t657));
-        let t856 = mul_add(-t209, t552 * t599, t855 * t598);
-        let t857 = t727 - t728 + t729;
-        let t858 = mul_add(0.5, t857, mul_add(-0.25, t730, -t726));
-        let t859 = mul_add(-t209, t560 * t599, t858 * t598);
-        let t860 = t782 - t783 + t784;
-        let t861 = mul_add(0.5, t860, mul_add(-0.25, t785, -t781));
-        let t862 = mul_add(-t209, t567 * t599, t861 * t598);
-        let t863 = t829 - t831 + t832;
-        let t864 = mul_add(0.5, t863, mul_add(-0.25, t833, t830));
-        let t865 = mul_add(-t209, t575 * t599, t864 * t598);
-        let t866 = mul_add(t62, t62, t58 * t58);
-        let t867 = mul_add(t13, t866, mul_add(t72, t330, t68 * t293));
-        let t868 = t13 * t867;
-        let t869 = 2.0 * t868;
-        let t870 = mul_add(-0.25, t208 * t208 * t594, 0.5 * t869 * t176);
-        let t871 = mul_add(t76, t870, -t13 * t81 * t155);
-        let t872 = mul_add(-t209, t582 * t599, t871 * t598);
-        let t873 = mul_add(t62, t74, t58 * t70);
-        let t874 = mul_add(-t62, t72, -t58 * t68);
-        let t875 = mul_add(t12, t874, t13 * t873);
-        let t876 = 2.0 * t875;
-        let t877 = t12 * t66 * t81;
-        let t878 = t13 * t66 * t212 * t176;
-        let t879 = t78 * t208 * t176;
-        let t880 = t76 * t876 * t176;
-        let t881 = t76 * t208 * t212 * t594;
-        let t882 = t879 - t878 + t880;
-        let t883 = mul_add(0.5, t882, mul_add(-0.25, t881, t877));
-        let t884 = mul_add(-t209, t589 * t599, t883 * t598);
-        let t885 = mul_add(
+        let t817 = mul_add(t76, t568, -t13 * t66 * t163);
+        let t818 = t176 * t817;
+        let t819 = mul_add(0.5, t818, -0.25 * t76 * t163 * t208 * t581);
+        let t820 = mul_add(-t163, t209 * t586, t819 * t585);
+        let t821 = t642 - t645;
+        let t822 = mul_add(-t209, t539 * t586, t821 * t585);
+        let t823 = t706 - t709;
+        let t824 = mul_add(-t209, t547 * t586, t823 * t585);
+        let t825 = t756 - t759;
+        let t826 = mul_add(-t209, t554 * t586, t825 * t585);
+        let t827 = t799 - t802;
+        let t828 = mul_add(-t209, t562 * t586, t827 * t585);
+        let t829 = mul_add(t62, t62, t58 * t58);
+        let t830 = mul_add(t13, t829, mul_add(t72, t330, t68 * t293));
+        let t831 = t13 * t830;
+        let t832 = 2.0 * t831;
+        let t833 = mul_add(-0.25, t208 * t208 * t581, 0.5 * t832 * t176);
+        let t834 = mul_add(t76, t833, -t13 * t81 * t155);
+        let t835 = mul_add(-t209, t569 * t586, t834 * t585);
+        let t836 = mul_add(t62, t74, t58 * t70);
+        let t837 = mul_add(-t62, t72, -t58 * t68);
+        let t838 = mul_add(t12, t837, t13 * t836);
+        let t839 = 2.0 * t838;
+        let t840 = mul_add(-0.25, t208 * t212 * t581, 0.5 * t839 * t176);
+        let t841 = mul_add(t76, t840, t12 * t66 * t81);
+        let t842 = mul_add(t78, t208, -t13 * t66 * t212);
+        let t843 = t176 * t842;
+        let t844 = 0.5 * t843;
+        let t845 = t841 + t844;
+        let t846 = mul_add(-t209, t576 * t586, t845 * t585);
+        let t847 = mul_add(
             qd[6],
-            t884,
+            t846,
             mul_add(
                 qd[5],
-                t872,
+                t835,
                 mul_add(
                     qd[4],
-                    t865,
+                    t828,
                     mul_add(
                         qd[3],
-                        t862,
-                        mul_add(qd[2], t859, mul_add(qd[1], t856, qd[0] * t853)),
+                        t826,
+                        mul_add(qd[2], t824, mul_add(qd[1], t822, qd[0] * t820)),
                     ),
                 ),
             ),
         );
-        let t886 = mul_add(t76, t588, -t78 * t163);
-        let t887 = t176 * t886;
-        let t888 = mul_add(0.5, t887, -0.25 * t76 * t163 * t212 * t594);
-        let t889 = mul_add(-t163, t213 * t599, t888 * t598);
-        let t890 = t670 - t671 + t672;
-        let t891 = mul_add(0.5, t890, mul_add(-0.25, t673, -t669));
-        let t892 = mul_add(-t213, t552 * t599, t891 * t598);
-        let t893 = t739 - t740 + t741;
-        let t894 = mul_add(0.5, t893, mul_add(-0.25, t742, -t738));
-        let t895 = mul_add(-t213, t560 * t599, t894 * t598);
-        let t896 = t794 - t795 + t796;
-        let t897 = mul_add(0.5, t896, mul_add(-0.25, t797, -t793));
-        let t898 = mul_add(-t213, t567 * t599, t897 * t598);
-        let t899 = t842 - t843 + t844;
-        let t900 = mul_add(0.5, t899, mul_add(-0.25, t845, -t841));
-        let t901 = mul_add(-t213, t575 * t599, t900 * t598);
-        let t902 = t878 - t879 + t880;
-        let t903 = mul_add(0.5, t902, mul_add(-0.25, t881, t877));
-        let t904 = mul_add(-t213, t582 * t599, t903 * t598);
-        let t905 = -t68;
-        let t906 = -t72;
-        let t907 = mul_add(t72, t906, mul_add(t74, t74, mul_add(t68, t905, t70 * t70)));
-        let t908 = 2.0 * t907;
-        let t909 = mul_add(-0.25, t212 * t212 * t594, 0.5 * t908 * t176);
-        let t910 = mul_add(t76, t909, -t81 * t157);
-        let t911 = mul_add(-t213, t589 * t599, t910 * t598);
-        let t912 = mul_add(
+        let t848 = mul_add(t76, t575, -t78 * t163);
+        let t849 = t176 * t848;
+        let t850 = mul_add(0.5, t849, -0.25 * t76 * t163 * t212 * t581);
+        let t851 = mul_add(-t163, t213 * t586, t850 * t585);
+        let t852 = t653 - t656;
+        let t853 = mul_add(-t213, t539 * t586, t852 * t585);
+        let t854 = t717 - t720;
+        let t855 = mul_add(-t213, t547 * t586, t854 * t585);
+        let t856 = t767 - t770;
+        let t857 = mul_add(-t213, t554 * t586, t856 * t585);
+        let t858 = t810 - t813;
+        let t859 = mul_add(-t213, t562 * t586, t858 * t585);
+        let t860 = t841 - t844;
+        let t861 = mul_add(-t213, t569 * t586, t860 * t585);
+        let t862 = -t68;
+        let t863 = -t72;
+        let t864 = mul_add(t72, t863, mul_add(t74, t74, mul_add(t68, t862, t70 * t70)));
+        let t865 = 2.0 * t864;
+        let t866 = mul_add(-0.25, t212 * t212 * t581, 0.5 * t865 * t176);
+        let t867 = mul_add(t76, t866, -t81 * t157);
+        let t868 = mul_add(-t213, t576 * t586, t867 * t585);
+        let t869 = mul_add(
             qd[6],
-            t911,
+            t868,
             mul_add(
                 qd[5],
-                t904,
+                t861,
                 mul_add(
                     qd[4],
-                    t901,
+                    t859,
                     mul_add(
                         qd[3],
-                        t898,
-                        mul_add(qd[2], t895, mul_add(qd[1], t892, qd[0] * t889)),
+                        t857,
+                        mul_add(qd[2], t855, mul_add(qd[1], t853, qd[0] * t851)),
                     ),
                 ),
             ),
         );
-        let t913 = mul_add(-t72, t539, t161);
-        let t914 = 1.0 / t80;
-        let t915 = 1.0 / (t80 * t80);
-        let t916 = mul_add(-t163, t215 * t915, t913 * t914);
-        let t917 = t160 * t170;
-        let t918 = t72 * t549;
-        let t919 = mul_add(2.0, t173, -t917 - t918);
-        let t920 = mul_add(-t175, t215 * t915, t919 * t914);
-        let t921 = t160 * t181;
-        let t922 = t72 * t557;
-        let t923 = mul_add(2.0, t184, -t921 - t922);
-        let t924 = mul_add(-t186, t215 * t915, t923 * t914);
-        let t925 = t160 * t189;
-        let t926 = t72 * t564;
-        let t927 = mul_add(2.0, t192, -t925 - t926);
-        let t928 = mul_add(-t194, t215 * t915, t927 * t914);
-        let t929 = t160 * t199;
-        let t930 = t72 * t572;
-        let t931 = mul_add(2.0, t202, -t929 - t930);
-        let t932 = mul_add(-t204, t215 * t915, t931 * t914);
-        let t933 = t13 * t62 * t160;
-        let t934 = t13 * t72 * t257;
-        let t935 = mul_add(2.0, t206, -t933 - t934);
-        let t936 = mul_add(-t208, t215 * t915, t935 * t914);
-        let t937 = t74 * t160;
-        let t938 = t72 * t586;
-        let t939 = mul_add(2.0, t210, -t937 - t938);
-        let t940 = mul_add(-t212, t215 * t915, t939 * t914);
-        let t941 = mul_add(
+        let t870 = mul_add(-t72, t526, t161);
+        let t871 = 1.0 / t80;
+        let t872 = 1.0 / (t80 * t80);
+        let t873 = mul_add(-t163, t215 * t872, t870 * t871);
+        let t874 = t160 * t170;
+        let t875 = t72 * t536;
+        let t876 = mul_add(2.0, t173, -t874 - t875);
+        let t877 = mul_add(-t175, t215 * t872, t876 * t871);
+        let t878 = t160 * t181;
+        let t879 = t72 * t544;
+        let t880 = mul_add(2.0, t184, -t878 - t879);
+        let t881 = mul_add(-t186, t215 * t872, t880 * t871);
+        let t882 = t160 * t189;
+        let t883 = t72 * t551;
+        let t884 = mul_add(2.0, t192, -t882 - t883);
+        let t885 = mul_add(-t194, t215 * t872, t884 * t871);
+        let t886 = t160 * t199;
+        let t887 = t72 * t559;
+        let t888 = mul_add(2.0, t202, -t886 - t887);
+        let t889 = mul_add(-t204, t215 * t872, t888 * t871);
+        let t890 = t13 * t62 * t160;
+        let t891 = t13 * t72 * t257;
+        let t892 = mul_add(2.0, t206, -t890 - t891);
+        let t893 = mul_add(-t208, t215 * t872, t892 * t871);
+        let t894 = t74 * t160;
+        let t895 = t72 * t573;
+        let t896 = mul_add(2.0, t210, -t894 - t895);
+        let t897 = mul_add(-t212, t215 * t872, t896 * t871);
+        let t898 = mul_add(
             qd[6],
-            t940,
+            t897,
             mul_add(
                 qd[5],
-                t936,
+                t893,
                 mul_add(
                     qd[4],
-                    t932,
+                    t889,
                     mul_add(
                         qd[3],
-                        t928,
-                        mul_add(qd[2], t924, mul_add(qd[1], t920, qd[0] * t916)),
+                        t885,
+                        mul_add(qd[2], t881, mul_add(qd[1], t877, qd[0] * t873)),
                     ),
                 ),
             ),
         );
-        let t942 = t917 - t918;
-        let t943 = mul_add(-t163, t218 * t915, t942 * t914);
-        let t944 = mul_add(-t72, t603, t68 * t604);
-        let t945 = mul_add(-t175, t218 * t915, t944 * t914);
-        let t946 = t170 * t180;
-        let t947 = t68 * t614;
-        let t948 = t169 * t181;
-        let t949 = t72 * t613;
-        let t950 = t946 + t947 - t948 - t949;
-        let t951 = mul_add(-t186, t218 * t915, t950 * t914);
-        let t952 = t170 * t188;
-        let t953 = t68 * t627;
-        let t954 = t169 * t189;
-        let t955 = t72 * t626;
-        let t956 = t952 + t953 - t954 - t955;
-        let t957 = mul_add(-t194, t218 * t915, t956 * t914);
-        let t958 = t170 * t198;
-        let t959 = t68 * t642;
-        let t960 = t169 * t199;
-        let t961 = t72 * t641;
-        let t962 = t958 + t959 - t960 - t961;
-        let t963 = mul_add(-t204, t218 * t915, t962 * t914);
-        let t964 = t13 * t58 * t170;
-        let t965 = t13 * t68 * t309;
-        let t966 = t13 * t62 * t169;
-        let t967 = t13 * t72 * t272;
-        let t968 = t964 + t965 - t966 - t967;
-        let t969 = mul_add(-t208, t218 * t915, t968 * t914);
-        let t970 = t70 * t170;
-        let t971 = t68 * t666;
-        let t972 = t74 * t169;
-        let t973 = t72 * t665;
-        let t974 = t970 + t971 - t972 - t973;
-        let t975 = mul_add(-t212, t218 * t915, t974 * t914);
-        let t976 = mul_add(
+        let t899 = t874 - t875;
+        let t900 = mul_add(-t163, t218 * t872, t899 * t871);
+        let t901 = mul_add(-t72, t590, t68 * t591);
+        let t902 = mul_add(-t175, t218 * t872, t901 * t871);
+        let t903 = mul_add(-t169, t181, t170 * t180);
+        let t904 = mul_add(-t72, t600, t68 * t601);
+        let t905 = t903 + t904;
+        let t906 = mul_add(-t186, t218 * t872, t905 * t871);
+        let t907 = mul_add(-t169, t189, t170 * t188);
+        let t908 = mul_add(-t72, t612, t68 * t613);
+        let t909 = t907 + t908;
+        let t910 = mul_add(-t194, t218 * t872, t909 * t871);
+        let t911 = mul_add(-t169, t199, t170 * t198);
+        let t912 = mul_add(-t72, t626, t68 * t627);
+        let t913 = t911 + t912;
+        let t914 = mul_add(-t204, t218 * t872, t913 * t871);
+        let t915 = mul_add(-t62, t169, t58 * t170);
+        let t916 = t13 * t915;
+        let t917 = mul_add(-t72, t272, t68 * t309);
+        let t918 = t13 * t917;
+        let t919 = t916 + t918;
+        let t920 = mul_add(-t208, t218 * t872, t919 * t871);
+        let t921 = mul_add(-t74, t169, t70 * t170);
+        let t922 = mul_add(-t72, t648, t68 * t649);
+        let t923 = t921 + t922;
+        let t924 = mul_add(-t212, t218 * t872, t923 * t871);
+        let t925 = mul_add(
             qd[6],
-            t975,
+            t924,
             mul_add(
                 qd[5],
-                t969,
+                t920,
                 mul_add(
                     qd[4],
-                    t963,
+                    t914,
                     mul_add(
                         qd[3],
-                        t957,
-                        mul_add(qd[2], t951, mul_add(qd[1], t945, qd[0] * t943)),
+                        t910,
+                        mul_add(qd[2], t906, mul_add(qd[1], t902, qd[0] * t900)),
                     ),
                 ),
             ),
         );
-        let t977 = t921 - t922;
-        let t978 = mul_add(-t163, t221 * t915, t977 * t914);
-        let t979 = t947 - t946 + t948 - t949;
-        let t980 = mul_add(-t175, t221 * t915, t979 * t914);
-        let t981 = mul_add(-t72, t687, t68 * t688);
-        let t982 = mul_add(-t186, t221 * t915, t981 * t914);
-        let t983 = t181 * t188;
-        let t984 = t68 * t696;
-        let t985 = t180 * t189;
-        let t986 = t72 * t695;
-        let t987 = t983 + t984 - t985 - t986;
-        let t988 = mul_add(-t194, t221 * t915, t987 * t914);
-        let t989 = t181 * t198;
-        let t990 = t68 * t711;
-        let t991 = t180 * t199;
-        let t992 = t72 * t710;
-        let t993 = t989 + t990 - t991 - t992;
-        let t994 = mul_add(-t204, t221 * t915, t993 * t914);
-        let t995 = t13 * t58 * t181;
-        let t996 = t13 * t68 * t318;
-        let t997 = t13 * t62 * t180;
-        let t998 = t13 * t72 * t281;
-        let t999 = t995 + t996 - t997 - t998;
-        let t1000 = mul_add(-t208, t221 * t915, t999 * t914);
-        let t1001 = t70 * t181;
-        let t1002 = t68 * t735;
-        let t1003 = t74 * t180;
-        let t1004 = t72 * t734;
-        let t1005 = t1001 + t1002 - t1003 - t1004;
-        let t1006 = mul_add(-t212, t221 * t915, t1005 * t914);
-        let t1007 = mul_add(
+        let t926 = t878 - t879;
+        let t927 = mul_add(-t163, t221 * t872, t926 * t871);
+        let t928 = t904 - t903;
+        let t929 = mul_add(-t175, t221 * t872, t928 * t871);
+        let t930 = mul_add(-t72, t668, t68 * t669);
+        let t931 = mul_add(-t186, t221 * t872, t930 * t871);
+        let t932 = mul_add(-t180, t189, t181 * t188);
+        let t933 = mul_add(-t72, t676, t68 * t677);
+        let t934 = t932 + t933;
+        let t935 = mul_add(-t194, t221 * t872, t934 * t871);
+        let t936 = mul_add(-t180, t199, t181 * t198);
+        let t937 = mul_add(-t72, t690, t68 * t691);
+        let t938 = t936 + t937;
+        let t939 = mul_add(-t204, t221 * t872, t938 * t871);
+        let t940 = mul_add(-t62, t180, t58 * t181);
+        let t941 = t13 * t940;
+        let t942 = mul_add(-t72, t281, t68 * t318);
+        let t943 = t13 * t942;
+        let t944 = t941 + t943;
+        let t945 = mul_add(-t208, t221 * t872, t944 * t871);
+        let t946 = mul_add(-t74, t180, t70 * t181);
+        let t947 = mul_add(-t72, t712, t68 * t713);
+        let t948 = t946 + t947;
+        let t949 = mul_add(-t212, t221 * t872, t948 * t871);
+        let t950 = mul_add(
             qd[6],
-            t1006,
+            t949,
             mul_add(
                 qd[5],
-                t1000,
+                t945,
                 mul_add(
                     qd[4],
-                    t994,
+                    t939,
                     mul_add(
                         qd[3],
-                        t988,
-                        mul_add(qd[2], t982, mul_add(qd[1], t980, qd[0] * t978)),
+                        t935,
+                        mul_add(qd[2], t931, mul_add(qd[1], t929, qd[0] * t927)),
                     ),
                 ),
             ),
         );
-        let t1008 = t925 - t926;
-        let t1009 = mul_add(-t163, t224 * t915, t1008 * t914);
-        let t1010 = t953 - t952 + t954 - t955;
-        let t1011 = mul_add(-t175, t224 * t915, t1010 * t914);
-        let t1012 = t984 - t983 + t985 - t986;
-        let t1013 = mul_add(-t186, t224 * t915, t1012 * t914);
-        let t1014 = mul_add(-t72, t757, t68 * t758);
-        let t1015 = mul_add(-t194, t224 * t915, t1014 * t914);
-        let t1016 = t189 * t198;
-        let t1017 = t68 * t766;
-        let t1018 = t188 * t199;
-        let t1019 = t72 * t765;
-        let t1020 = t1016 + t1017 - t1018 - t1019;
-        let t1021 = mul_add(-t204, t224 * t915, t1020 * t914);
-        let t1022 = t13 * t58 * t189;
-        let t1023 = t13 * t68 * t324;
-        let t1024 = t13 * t62 * t188;
-        let t1025 = t13 * t72 * t287;
-        let t1026 = t1022 + t1023 - t1024 - t1025;
-        let t1027 = mul_add(-t208, t224 * t915, t1026 * t914);
-        let t1028 = t70 * t189;
-        let t1029 = t68 * t790;
-        let t1030 = t74 * t188;
-        let t1031 = t72 * t789;
-        let t1032 = t1028 + t1029 - t1030 - t1031;
-        let t1033 = mul_add(-t212, t224 * t915, t1032 * t914);
-        let t1034 = mul_add(
+        let t951 = t882 - t883;
+        let t952 = mul_add(-t163, t224 * t872, t951 * t871);
+        let t953 = t908 - t907;
+        let t954 = mul_add(-t175, t224 * t872, t953 * t871);
+        let t955 = t933 - t932;
+        let t956 = mul_add(-t186, t224 * t872, t955 * t871);
+        let t957 = mul_add(-t72, t732, t68 * t733);
+        let t958 = mul_add(-t194, t224 * t872, t957 * t871);
+        let t959 = mul_add(-t188, t199, t189 * t198);
+        let t960 = mul_add(-t72, t740, t68 * t741);
+        let t961 = t959 + t960;
+        let t962 = mul_add(-t204, t224 * t872, t961 * t871);
+        let t963 = mul_add(-t62, t188, t58 * t189);
+        let t964 = t13 * t963;
+        let t965 = mul_add(-t72, t287, t68 * t324);
+        let t966 = t13 * t965;
+        let t967 = t964 + t966;
+        let t968 = mul_add(-t208, t224 * t872, t967 * t871);
+        let t969 = mul_add(-t74, t188, t70 * t189);
+        let t970 = mul_add(-t72, t762, t68 * t763);
+        let t971 = t969 + t970;
+        let t972 = mul_add(-t212, t224 * t872, t971 * t871);
+        let t973 = mul_add(
             qd[6],
-            t1033,
+            t972,
             mul_add(
                 qd[5],
-                t1027,
+                t968,
                 mul_add(
                     qd[4],
-                    t1021,
+                    t962,
                     mul_add(
                         qd[3],
-                        t1015,
-                        mul_add(qd[2], t1013, mul_add(qd[1], t1011, qd[0] * t1009)),
+                        t958,
+                        mul_add(qd[2], t956, mul_add(qd[1], t954, qd[0] * t952)),
                     ),
                 ),
             ),
         );
-        let t1035 = t929 - t930;
-        let t1036 = mul_add(-t163, t227 * t915, t1035 * t914);
-        let t1037 = t959 - t958 + t960 - t961;
-        let t1038 = mul_add(-t175, t227 * t915, t1037 * t914);
-        let t1039 = t990 - t989 + t991 - t992;
-        let t1040 = mul_add(-t186, t227 * t915, t1039 * t914);
-        let t1041 = t1017 - t1016 + t1018 - t1019;
-        let t1042 = mul_add(-t194, t227 * t915, t1041 * t914);
-        let t1043 = mul_add(-t72, t817, t68 * t818);
-        let t1044 = mul_add(-t204, t227 * t915, t1043 * t914);
-        let t1045 = t13 * t58 * t199;
-        let t1046 = t73 * t10 * t68;
-        let t1047 = t13 * t62 * t198;
-        let t1048 = t69 * t10 * t72;
-        let t1049 = t1045 - t1046 - t1047 + t1048;
-        let t1050 = mul_add(-t208, t227 * t915, t1049 * t914);
-        let t1051 = t70 * t199;
-        let t1052 = t68 * t838;
-        let t1053 = t74 * t198;
-        let t1054 = t72 * t837;
-        let t1055 = t1051 + t1052 - t1053 - t1054;
-        let t1056 = mul_add(-t212, t227 * t915, t1055 * t914);
-        let t1057 = mul_add(
+        let t974 = t886 - t887;
+        let t975 = mul_add(-t163, t227 * t872, t974 * t871);
+        let t976 = t912 - t911;
+        let t977 = mul_add(-t175, t227 * t872, t976 * t871);
+        let t978 = t937 - t936;
+        let t979 = mul_add(-t186, t227 * t872, t978 * t871);
+        let t980 = t960 - t959;
+        let t981 = mul_add(-t194, t227 * t872, t980 * t871);
+        let t982 = mul_add(-t72, t786, t68 * t787);
+        let t983 = mul_add(-t204, t227 * t872, t982 * t871);
+        let t984 = mul_add(-t62, t198, t58 * t199);
+        let t985 = t13 * t984;
+        let t986 = mul_add(t69, t72, -t73 * t68);
+        let t987 = t10 * t986;
+        let t988 = t985 + t987;
+        let t989 = mul_add(-t208, t227 * t872, t988 * t871);
+        let t990 = mul_add(-t74, t198, t70 * t199);
+        let t991 = mul_add(-t72, t805, t68 * t806);
+        let t992 = t990 + t991;
+        let t993 = mul_add(-t212, t227 * t872, t992 * t871);
+        let t994 = mul_add(
             qd[6],
-            t1056,
+            t993,
             mul_add(
                 qd[5],
-                t1050,
+                t989,
                 mul_add(
                     qd[4],
-                    t1044,
+                    t983,
                     mul_add(
                         qd[3],
-                        t1042,
-                        mul_add(qd[2], t1040, mul_add(qd[1], t1038, qd[0] * t1036)),
+                        t981,
+                        mul_add(qd[2], t979, mul_add(qd[1], t977, qd[0] * t975)),
                     ),
                 ),
             ),
         );
-        let t1058 = t933 - t934;
-        let t1059 = mul_add(-t163, t230 * t915, t1058 * t914);
-        let t1060 = t965 - t964 + t966 - t967;
-        let t1061 = mul_add(-t175, t230 * t915, t1060 * t914);
-        let t1062 = t996 - t995 + t997 - t998;
-        let t1063 = mul_add(-t186, t230 * t915, t1062 * t914);
-        let t1064 = t1023 - t1022 + t1024 - t1025;
-        let t1065 = mul_add(-t194, t230 * t915, t1064 * t914);
-        let t1066 = t1047 - t1045 - t1046 + t1048;
-        let t1067 = mul_add(-t204, t230 * t915, t1066 * t914);
-        let t1068 = mul_add(-t72, t293, t68 * t330);
-        let t1069 = t13 * t1068;
-        let t1070 = mul_add(-t208, t230 * t915, t1069 * t914);
-        let t1071 = t13 * t62 * t70;
-        let t1072 = t12 * t62 * t68;
-        let t1073 = t13 * t58 * t74;
-        let t1074 = t12 * t58 * t72;
-        let t1075 = t1071 - t1072 - t1073 + t1074;
-        let t1076 = mul_add(-t212, t230 * t915, t1075 * t914);
-        let t1077 = mul_add(
+        let t995 = t890 - t891;
+        let t996 = mul_add(-t163, t230 * t872, t995 * t871);
+        let t997 = t918 - t916;
+        let t998 = mul_add(-t175, t230 * t872, t997 * t871);
+        let t999 = t943 - t941;
+        let t1000 = mul_add(-t186, t230 * t872, t999 * t871);
+        let t1001 = t966 - t964;
+        let t1002 = mul_add(-t194, t230 * t872, t1001 * t871);
+        let t1003 = t987 - t985;
+        let t1004 = mul_add(-t204, t230 * t872, t1003 * t871);
+        let t1005 = mul_add(-t72, t293, t68 * t330);
+        let t1006 = t13 * t1005;
+        let t1007 = mul_add(-t208, t230 * t872, t1006 * t871);
+        let t1008 = mul_add(-t58, t74, t62 * t70);
+        let t1009 = t13 * t1008;
+        let t1010 = mul_add(t58, t72, -t62 * t68);
+        let t1011 = t12 * t1010;
+        let t1012 = t1009 + t1011;
+        let t1013 = mul_add(-t212, t230 * t872, t1012 * t871);
+        let t1014 = mul_add(
             qd[6],
-            t1076,
+            t1013,
             mul_add(
                 qd[5],
-                t1070,
+                t1007,
                 mul_add(
                     qd[4],
-                    t1067,
+                    t1004,
                     mul_add(
                         qd[3],
-                        t1065,
-                        mul_add(qd[2], t1063, mul_add(qd[1], t1061, qd[0] * t1059)),
+                        t1002,
+                        mul_add(qd[2], t1000, mul_add(qd[1], t998, qd[0] * t996)),
                     ),
                 ),
             ),
         );
-        let t1078 = t937 - t938;
-        let t1079 = mul_add(-t163, t233 * t915, t1078 * t914);
-        let t1080 = t971 - t970 + t972 - t973;
-        let t1081 = mul_add(-t175, t233 * t915, t1080 * t914);
-        let t1082 = t1002 - t1001 + t1003 - t1004;
-        let t1083 = mul_add(-t186, t233 * t915, t1082 * t914);
-        let t1084 = t1029 - t1028 + t1030 - t1031;
-        let t1085 = mul_add(-t194, t233 * t915, t1084 * t914);
-        let t1086 = t1052 - t1051 + t1053 - t1054;
-        let t1087 = mul_add(-t204, t233 * t915, t1086 * t914);
-        let t1088 = t1073 - t1071 - t1072 + t1074;
-        let t1089 = mul_add(-t208, t233 * t915, t1088 * t914);
-        let t1090 = mul_add(-t72, t905, t68 * t906);
-        let t1091 = mul_add(-t212, t233 * t915, t1090 * t914);
-        let t1092 = mul_add(
+        let t1015 = t894 - t895;
+        let t1016 = mul_add(-t163, t233 * t872, t1015 * t871);
+        let t1017 = t922 - t921;
+        let t1018 = mul_add(-t175, t233 * t872, t1017 * t871);
+        let t1019 = t947 - t946;
+        let t1020 = mul_add(-t186, t233 * t872, t1019 * t871);
+        let t1021 = t970 - t969;
+        let t1022 = mul_add(-t194, t233 * t872, t1021 * t871);
+        let t1023 = t991 - t990;
+        let t1024 = mul_add(-t204, t233 * t872, t1023 * t871);
+        let t1025 = t1011 - t1009;
+        let t1026 = mul_add(-t208, t233 * t872, t1025 * t871);
+        let t1027 = mul_add(-t72, t862, t68 * t863);
+        let t1028 = mul_add(-t212, t233 * t872, t1027 * t871);
+        let t1029 = mul_add(
             qd[6],
-            t1091,
+            t1028,
             mul_add(
                 qd[5],
-                t1089,
+                t1026,
                 mul_add(
                     qd[4],
-                    t1087,
+                    t1024,
                     mul_add(
                         qd[3],
-                        t1085,
-                        mul_add(qd[2], t1083, mul_add(qd[1], t1081, qd[0] * t1079)),
+                        t1022,
+                        mul_add(qd[2], t1020, mul_add(qd[1], t1018, qd[0] * t1016)),
                     ),
                 ),
             ),
@@ -10091,33 +10120,33 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         out[(1, 5)] = t332;
         out[(1, 6)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t349;
-        out[(2, 2)] = t357;
-        out[(2, 3)] = t361;
-        out[(2, 4)] = t364;
-        out[(2, 5)] = t366;
+        out[(2, 1)] = t348;
+        out[(2, 2)] = t356;
+        out[(2, 3)] = t360;
+        out[(2, 4)] = t363;
+        out[(2, 5)] = t365;
         out[(2, 6)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t426;
-        out[(3, 2)] = t460;
-        out[(3, 3)] = t486;
-        out[(3, 4)] = t506;
-        out[(3, 5)] = t522;
-        out[(3, 6)] = t536;
-        out[(4, 0)] = t593;
-        out[(4, 1)] = t677;
-        out[(4, 2)] = t746;
-        out[(4, 3)] = t801;
-        out[(4, 4)] = t849;
-        out[(4, 5)] = t885;
-        out[(4, 6)] = t912;
-        out[(5, 0)] = t941;
-        out[(5, 1)] = t976;
-        out[(5, 2)] = t1007;
-        out[(5, 3)] = t1034;
-        out[(5, 4)] = t1057;
-        out[(5, 5)] = t1077;
-        out[(5, 6)] = t1092;
+        out[(3, 1)] = t419;
+        out[(3, 2)] = t449;
+        out[(3, 3)] = t473;
+        out[(3, 4)] = t493;
+        out[(3, 5)] = t509;
+        out[(3, 6)] = t523;
+        out[(4, 0)] = t580;
+        out[(4, 1)] = t659;
+        out[(4, 2)] = t723;
+        out[(4, 3)] = t773;
+        out[(4, 4)] = t816;
+        out[(4, 5)] = t847;
+        out[(4, 6)] = t869;
+        out[(5, 0)] = t898;
+        out[(5, 1)] = t925;
+        out[(5, 2)] = t950;
+        out[(5, 3)] = t973;
+        out[(5, 4)] = t994;
+        out[(5, 5)] = t1014;
+        out[(5, 6)] = t1029;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -10559,48 +10588,47 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let t333 = -t42;
         let t334 = t9 * t129;
         let t335 = t334 - t18;
-        let t336 = p.a5 * t129;
-        let t337 = t10 * t333;
-        let t338 = mul_add(t11, t335, t337);
-        let t339 = p.d5 * t333;
-        let t340 = mul_add(p.a7, t338, t20 - t21 + t336 + t339);
-        let t341 = mul_add(t133, t7, t3 * t5 * t8);
-        let t342 = mul_add(-t15, t4 * t10, t11 * t341);
-        let t343 = mul_add(-t15, p.d5, mul_add(t17, p.a5, p.a4 * t3));
-        let t344 = mul_add(t4, t343, p.a7 * t342);
-        let t345 = -t120;
-        let t346 = mul_add(t10, t345, t135 * t9);
-        let t347 = mul_add(p.a7, t346, mul_add(p.d5, t345, p.a5 * t121));
-        let t348 = mul_add(qd[5], t136, qd[4] * t11 * t134);
-        let t349 = mul_add(
+        let t336 = t10 * t333;
+        let t337 = mul_add(t11, t335, t336);
+        let t338 = mul_add(p.d5, t333, p.a5 * t129);
+        let t339 = mul_add(p.a7, t337, t20 - t21 + t338);
+        let t340 = mul_add(t133, t7, t3 * t5 * t8);
+        let t341 = mul_add(-t15, t4 * t10, t11 * t340);
+        let t342 = mul_add(-t15, p.d5, mul_add(t17, p.a5, p.a4 * t3));
+        let t343 = mul_add(t4, t342, p.a7 * t341);
+        let t344 = -t120;
+        let t345 = mul_add(t10, t344, t135 * t9);
+        let t346 = mul_add(p.a7, t345, mul_add(p.d5, t344, p.a5 * t121));
+        let t347 = mul_add(qd[5], t136, qd[4] * t11 * t134);
+        let t348 = mul_add(
             p.a7,
-            t348,
-            mul_add(qd[3], t347, mul_add(qd[2], t344, qd[1] * t340)),
+            t347,
+            mul_add(qd[3], t346, mul_add(qd[2], t343, qd[1] * t339)),
         );
-        let t350 = mul_add(t14, t9, -t18);
-        let t351 = mul_add(-t16, t10, t11 * t350);
-        let t352 = mul_add(p.a7, t351, mul_add(-t16, p.d5, mul_add(t14, p.a5, t20)));
-        let t353 = mul_add(-t118, t4 * t10, -t142 * t9);
-        let t354 = mul_add(-t118, p.d5, -t117 * p.a5);
-        let t355 = mul_add(t4, t354, p.a7 * t353);
-        let t356 = mul_add(qd[5], t143, qd[4] * t11 * t141);
-        let t357 = mul_add(
+        let t349 = mul_add(t14, t9, -t18);
+        let t350 = mul_add(-t16, t10, t11 * t349);
+        let t351 = mul_add(p.a7, t350, mul_add(-t16, p.d5, mul_add(t14, p.a5, t20)));
+        let t352 = mul_add(-t118, t4 * t10, -t142 * t9);
+        let t353 = mul_add(-t118, p.d5, -t117 * p.a5);
+        let t354 = mul_add(t4, t353, p.a7 * t352);
+        let t355 = mul_add(qd[5], t143, qd[4] * t11 * t141);
+        let t356 = mul_add(
             p.a7,
-            t356,
-            mul_add(qd[3], t355, mul_add(qd[2], t352, qd[1] * t344)),
+            t355,
+            mul_add(qd[3], t354, mul_add(qd[2], t351, qd[1] * t343)),
         );
-        let t358 = mul_add(t334, t11, t337);
-        let t359 = mul_add(p.a7, t358, t336 + t339);
-        let t360 = mul_add(-t65, qd[4] * t8, qd[5] * t147);
-        let t361 = mul_add(
+        let t357 = mul_add(t334, t11, t336);
+        let t358 = mul_add(p.a7, t357, t338);
+        let t359 = mul_add(-t65, qd[4] * t8, qd[5] * t147);
+        let t360 = mul_add(
             p.a7,
-            t360,
-            mul_add(qd[3], t359, mul_add(qd[2], t355, qd[1] * t347)),
+            t359,
+            mul_add(qd[3], t358, mul_add(qd[2], t354, qd[1] * t346)),
         );
-        let t362 = mul_add(qd[4], t151, mul_add(qd[2], t141, qd[1] * t134));
-        let t363 = mul_add(t11, t362, mul_add(-qd[5], t10 * t54, -t65 * qd[3] * t8));
-        let t364 = p.a7 * t363;
-        let t365 = mul_add(
+        let t361 = mul_add(qd[4], t151, mul_add(qd[2], t141, qd[1] * t134));
+        let t362 = mul_add(t11, t361, mul_add(-qd[5], t10 * t54, -t65 * qd[3] * t8));
+        let t363 = p.a7 * t362;
+        let t364 = mul_add(
             -qd[4],
             t10 * t54,
             mul_add(
@@ -10609,1098 +10637,1036 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
                 mul_add(qd[3], t147, mul_add(qd[2], t143, qd[1] * t136)),
             ),
         );
-        let t366 = p.a7 * t365;
-        let t367 = t66 * t136;
-        let t368 = mul_add(t78, t138, t367);
-        let t369 = 2.0 * t368;
-        let t370 = t8 * t129;
-        let t371 = -t19 - t370;
-        let t372 = t11 * t333;
-        let t373 = mul_add(-t10, t335, t372);
-        let t374 = mul_add(-t13, t371, -t12 * t338);
-        let t375 = mul_add(t78, t373, -t66 * t374);
-        let t376 = 1.0 / t132;
-        let t377 = 1.0 / (t132 * t132);
-        let t378 = mul_add(-t139, t369 * t377, t375 * t376);
-        let t379 = t66 * t143;
-        let t380 = mul_add(t78, t145, t379);
-        let t381 = 2.0 * t380;
-        let t382 = mul_add(-t119, t7, t3 * t5 * t9);
-        let t383 = mul_add(-t10, t341, -t15 * t4 * t11);
-        let t384 = mul_add(-t13, t382, -t12 * t342);
-        let t385 = t138 * t143;
-        let t386 = t66 * t384;
-        let t387 = t136 * t145;
-        let t388 = t78 * t383;
-        let t389 = t387 - t385 - t386 + t388;
-        let t390 = mul_add(-t139, t381 * t377, t389 * t376);
-        let t391 = t66 * t147;
-        let t392 = mul_add(t78, t149, t391);
-        let t393 = 2.0 * t392;
-        let t394 = mul_add(-t123, t9, t11 * t345);
-        let t395 = mul_add(t8, t13 * t121, -t12 * t346);
-        let t396 = t138 * t147;
-        let t397 = t66 * t395;
-        let t398 = t136 * t149;
-        let t399 = t78 * t394;
-        let t400 = t398 - t396 - t397 + t399;
-        let t401 = mul_add(-t139, t393 * t377, t400 * t376);
-        let t402 = t10 * t54 * t66;
-        let t403 = mul_add(t78, t153, -t402);
-        let t404 = 2.0 * t403;
-        let t405 = -t122;
-        let t406 = mul_add(-t13, t405, -t171 * t11);
-        let t407 = t66 * t406;
-        let t408 = t10 * t54 * t138;
-        let t409 = t136 * t153;
-        let t410 = t10 * t78 * t134;
-        let t411 = t408 - t407 + t409 - t410;
-        let t412 = mul_add(-t139, t404 * t377, t411 * t376);
-        let t413 = t66 * t155;
-        let t414 = mul_add(-t12, t66 * t78, t413);
-        let t415 = 2.0 * t414;
-        let t416 = -t124;
-        let t417 = t138 * t155;
-        let t418 = t78 * t416;
-        let t419 = t418 - t417;
-        let t420 = mul_add(-t139, t415 * t377, t419 * t376);
-        let t421 = -t172;
-        let t422 = t66 * t421;
-        let t423 = t136 * t157;
-        let t424 = t423 - t422;
-        let t425 = mul_add(-2.0, t78 * t139 * t157 * t377, t424 * t376);
-        let t426 = mul_add(
+        let t365 = p.a7 * t364;
+        let t366 = t66 * t136;
+        let t367 = mul_add(t78, t138, t366);
+        let t368 = 2.0 * t367;
+        let t369 = t8 * t129;
+        let t370 = -t19 - t369;
+        let t371 = t11 * t333;
+        let t372 = mul_add(-t10, t335, t371);
+        let t373 = mul_add(-t13, t370, -t12 * t337);
+        let t374 = mul_add(t78, t372, -t66 * t373);
+        let t375 = 1.0 / t132;
+        let t376 = 1.0 / (t132 * t132);
+        let t377 = mul_add(-t139, t368 * t376, t374 * t375);
+        let t378 = t66 * t143;
+        let t379 = mul_add(t78, t145, t378);
+        let t380 = 2.0 * t379;
+        let t381 = mul_add(-t119, t7, t3 * t5 * t9);
+        let t382 = mul_add(-t10, t340, -t15 * t4 * t11);
+        let t383 = mul_add(-t13, t381, -t12 * t341);
+        let t384 = mul_add(t136, t145, -t138 * t143);
+        let t385 = mul_add(t78, t382, -t66 * t383);
+        let t386 = t384 + t385;
+        let t387 = mul_add(-t139, t380 * t376, t386 * t375);
+        let t388 = t66 * t147;
+        let t389 = mul_add(t78, t149, t388);
+        let t390 = 2.0 * t389;
+        let t391 = mul_add(-t123, t9, t11 * t344);
+        let t392 = mul_add(t8, t13 * t121, -t12 * t345);
+        let t393 = mul_add(t136, t149, -t138 * t147);
+        let t394 = mul_add(t78, t391, -t66 * t392);
+        let t395 = t393 + t394;
+        let t396 = mul_add(-t139, t390 * t376, t395 * t375);
+        let t397 = t10 * t54 * t66;
+        let t398 = mul_add(t78, t153, -t397);
+        let t399 = 2.0 * t398;
+        let t400 = -t122;
+        let t401 = mul_add(-t13, t400, -t171 * t11);
+        let t402 = mul_add(t136, t153, t10 * t54 * t138);
+        let t403 = mul_add(-t10, t78 * t134, -t66 * t401);
+        let t404 = t402 + t403;
+        let t405 = mul_add(-t139, t399 * t376, t404 * t375);
+        let t406 = t66 * t155;
+        let t407 = mul_add(-t12, t66 * t78, t406);
+        let t408 = 2.0 * t407;
+        let t409 = -t124;
+        let t410 = t138 * t155;
+        let t411 = t78 * t409;
+        let t412 = t411 - t410;
+        let t413 = mul_add(-t139, t408 * t376, t412 * t375);
+        let t414 = -t172;
+        let t415 = t66 * t414;
+        let t416 = t136 * t157;
+        let t417 = t416 - t415;
+        let t418 = mul_add(-2.0, t78 * t139 * t157 * t376, t417 * t375);
+        let t419 = mul_add(
             qd[6],
-            t425,
+            t418,
             mul_add(
                 qd[5],
-                t420,
+                t413,
                 mul_add(
                     qd[4],
-                    t412,
-                    mul_add(qd[3], t401, mul_add(qd[2], t390, qd[1] * t378)),
+                    t405,
+                    mul_add(qd[3], t396, mul_add(qd[2], t387, qd[1] * t377)),
                 ),
             ),
         );
-        let t427 = t385 - t386 - t387 + t388;
-        let t428 = mul_add(-t146, t369 * t377, t427 * t376);
-        let t429 = mul_add(-t14, t8, -t19);
-        let t430 = mul_add(-t10, t350, -t16 * t11);
-        let t431 = mul_add(-t13, t429, -t12 * t351);
-        let t432 = mul_add(t78, t430, -t66 * t431);
-        let t433 = mul_add(-t146, t381 * t377, t432 * t376);
-        let t434 = mul_add(t127, t9, -t118 * t4 * t11);
-        let t435 = mul_add(-t18, t6 * t13, -t12 * t353);
-        let t436 = t145 * t147;
-        let t437 = t66 * t435;
-        let t438 = t143 * t149;
-        let t439 = t78 * t434;
-        let t440 = t438 - t436 - t437 + t439;
-        let t441 = mul_add(-t146, t393 * t377, t440 * t376);
-        let t442 = -t126;
-        let t443 = mul_add(-t13, t442, -t182 * t11);
-        let t444 = t66 * t443;
-        let t445 = t10 * t54 * t145;
-        let t446 = t143 * t153;
-        let t447 = t10 * t78 * t141;
-        let t448 = t445 - t444 + t446 - t447;
-        let t449 = mul_add(-t146, t404 * t377, t448 * t376);
-        let t450 = -t128;
-        let t451 = t145 * t155;
-        let t452 = t78 * t450;
-        let t453 = t452 - t451;
-        let t454 = mul_add(-t146, t415 * t377, t453 * t376);
-        let t455 = -t183;
-        let t456 = t66 * t455;
-        let t457 = t143 * t157;
-        let t458 = t457 - t456;
-        let t459 = mul_add(-2.0, t78 * t146 * t157 * t377, t458 * t376);
-        let t460 = mul_add(
+        let t420 = t385 - t384;
+        let t421 = mul_add(-t146, t368 * t376, t420 * t375);
+        let t422 = mul_add(-t14, t8, -t19);
+        let t423 = mul_add(-t10, t349, -t16 * t11);
+        let t424 = mul_add(-t13, t422, -t12 * t350);
+        let t425 = mul_add(t78, t423, -t66 * t424);
+        let t426 = mul_add(-t146, t380 * t376, t425 * t375);
+        let t427 = mul_add(t127, t9, -t118 * t4 * t11);
+        let t428 = mul_add(-t18, t6 * t13, -t12 * t352);
+        let t429 = mul_add(t143, t149, -t145 * t147);
+        let t430 = mul_add(t78, t427, -t66 * t428);
+        let t431 = t429 + t430;
+        let t432 = mul_add(-t146, t390 * t376, t431 * t375);
+        let t433 = -t126;
+        let t434 = mul_add(-t13, t433, -t182 * t11);
+        let t435 = mul_add(t143, t153, t10 * t54 * t145);
+        let t436 = mul_add(-t10, t78 * t141, -t66 * t434);
+        let t437 = t435 + t436;
+        let t438 = mul_add(-t146, t399 * t376, t437 * t375);
+        let t439 = -t128;
+        let t440 = t145 * t155;
+        let t441 = t78 * t439;
+        let t442 = t441 - t440;
+        let t443 = mul_add(-t146, t408 * t376, t442 * t375);
+        let t444 = -t183;
+        let t445 = t66 * t444;
+        let t446 = t143 * t157;
+        let t447 = t446 - t445;
+        let t448 = mul_add(-2.0, t78 * t146 * t157 * t376, t447 * t375);
+        let t449 = mul_add(
             qd[6],
-            t459,
+            t448,
             mul_add(
                 qd[5],
-                t454,
+                t443,
                 mul_add(
                     qd[4],
-                    t449,
-                    mul_add(qd[3], t441, mul_add(qd[2], t433, qd[1] * t428)),
+                    t438,
+                    mul_add(qd[3], t432, mul_add(qd[2], t426, qd[1] * t421)),
                 ),
             ),
         );
-        let t461 = t396 - t397 - t398 + t399;
-        let t462 = mul_add(-t150, t369 * t377, t461 * t376);
-        let t463 = t436 - t437 - t438 + t439;
-        let t464 = mul_add(-t150, t381 * t377, t463 * t376);
-        let t465 = mul_add(-t334, t10, t372);
-        let t466 = mul_add(t370, t13, -t12 * t358);
-        let t467 = mul_add(t78, t465, -t66 * t466);
-        let t468 = mul_add(-t150, t393 * t377, t467 * t376);
-        let t469 = mul_add(t9, t13 * t42, t190 * t11);
-        let t470 = t66 * t469;
-        let t471 = t10 * t54 * t149;
-        let t472 = t147 * t153;
-        let t473 = t63 * t8 * t78;
-        let t474 = t471 - t470 + t472 + t473;
-        let t475 = mul_add(-t150, t404 * t377, t474 * t376);
-        let t476 = -t130;
-        let t477 = t149 * t155;
-        let t478 = t78 * t476;
-        let t479 = t478 - t477;
-        let t480 = mul_add(-t150, t415 * t377, t479 * t376);
-        let t481 = -t191;
-        let t482 = t66 * t481;
-        let t483 = t147 * t157;
-        let t484 = t483 - t482;
-        let t485 = mul_add(-2.0, t78 * t150 * t157 * t377, t484 * t376);
-        let t486 = mul_add(
+        let t450 = t394 - t393;
+        let t451 = mul_add(-t150, t368 * t376, t450 * t375);
+        let t452 = t430 - t429;
+        let t453 = mul_add(-t150, t380 * t376, t452 * t375);
+        let t454 = mul_add(-t334, t10, t371);
+        let t455 = mul_add(t369, t13, -t12 * t357);
+        let t456 = mul_add(t78, t454, -t66 * t455);
+        let t457 = mul_add(-t150, t390 * t376, t456 * t375);
+        let t458 = mul_add(t9, t13 * t42, t190 * t11);
+        let t459 = mul_add(t147, t153, t10 * t54 * t149);
+        let t460 = mul_add(t63, t8 * t78, -t66 * t458);
+        let t461 = t459 + t460;
+        let t462 = mul_add(-t150, t399 * t376, t461 * t375);
+        let t463 = -t130;
+        let t464 = t149 * t155;
+        let t465 = t78 * t463;
+        let t466 = t465 - t464;
+        let t467 = mul_add(-t150, t408 * t376, t466 * t375);
+        let t468 = -t191;
+        let t469 = t66 * t468;
+        let t470 = t147 * t157;
+        let t471 = t470 - t469;
+        let t472 = mul_add(-2.0, t78 * t150 * t157 * t376, t471 * t375);
+        let t473 = mul_add(
             qd[6],
-            t485,
+            t472,
             mul_add(
                 qd[5],
-                t480,
+                t467,
                 mul_add(
                     qd[4],
-                    t475,
-                    mul_add(qd[3], t468, mul_add(qd[2], t464, qd[1] * t462)),
+                    t462,
+                    mul_add(qd[3], t457, mul_add(qd[2], t453, qd[1] * t451)),
                 ),
             ),
         );
-        let t487 = -t407 - t408 - t409 - t410;
-        let t488 = mul_add(-t154, t369 * t377, t487 * t376);
-        let t489 = -t444 - t445 - t446 - t447;
-        let t490 = mul_add(-t154, t381 * t377, t489 * t376);
-        let t491 = t473 - t470 - t471 - t472;
-        let t492 = mul_add(-t154, t393 * t377, t491 * t376);
-        let t493 = -t54;
-        let t494 = mul_add(-t13, t493, -t200 * t11);
-        let t495 = mul_add(-t66, t494, -t10 * t78 * t151);
-        let t496 = mul_add(-t154, t404 * t377, t495 * t376);
-        let t497 = t11 * t54 * t78;
-        let t498 = t153 * t155;
-        let t499 = -t497 - t498;
-        let t500 = mul_add(-t154, t415 * t377, t499 * t376);
-        let t501 = -t201;
-        let t502 = t10 * t54 * t157;
-        let t503 = t66 * t501;
-        let t504 = -t502 - t503;
-        let t505 = mul_add(-2.0, t78 * t154 * t157 * t377, t504 * t376);
-        let t506 = mul_add(
+        let t474 = t403 - t402;
+        let t475 = mul_add(-t154, t368 * t376, t474 * t375);
+        let t476 = t436 - t435;
+        let t477 = mul_add(-t154, t380 * t376, t476 * t375);
+        let t478 = t460 - t459;
+        let t479 = mul_add(-t154, t390 * t376, t478 * t375);
+        let t480 = -t54;
+        let t481 = mul_add(-t13, t480, -t200 * t11);
+        let t482 = mul_add(-t66, t481, -t10 * t78 * t151);
+        let t483 = mul_add(-t154, t399 * t376, t482 * t375);
+        let t484 = t11 * t54 * t78;
+        let t485 = t153 * t155;
+        let t486 = -t484 - t485;
+        let t487 = mul_add(-t154, t408 * t376, t486 * t375);
+        let t488 = -t201;
+        let t489 = t10 * t54 * t157;
+        let t490 = t66 * t488;
+        let t491 = -t489 - t490;
+        let t492 = mul_add(-2.0, t78 * t154 * t157 * t376, t491 * t375);
+        let t493 = mul_add(
             qd[6],
-            t505,
+            t492,
             mul_add(
                 qd[5],
-                t500,
+                t487,
                 mul_add(
                     qd[4],
-                    t496,
-                    mul_add(qd[3], t492, mul_add(qd[2], t490, qd[1] * t488)),
+                    t483,
+                    mul_add(qd[3], t479, mul_add(qd[2], t477, qd[1] * t475)),
                 ),
             ),
         );
-        let t507 = mul_add(2.0, t367 * t12, t417 + t418);
-        let t508 = mul_add(-t156, t369 * t377, t507 * t376);
-        let t509 = mul_add(2.0, t379 * t12, t451 + t452);
-        let t510 = mul_add(-t156, t381 * t377, t509 * t376);
-        let t511 = mul_add(2.0, t391 * t12, t477 + t478);
-        let t512 = mul_add(-t156, t393 * t377, t511 * t376);
-        let t513 = mul_add(-2.0, t402 * t12, t498 - t497);
-        let t514 = mul_add(-t156, t404 * t377, t513 * t376);
-        let t515 = -t66;
-        let t516 = mul_add(t78, t515, t413 * t12);
-        let t517 = mul_add(-t156, t415 * t377, t516 * t376);
-        let t518 = t131 * t13;
-        let t519 = t155 * t157;
-        let t520 = t518 + t519;
-        let t521 = mul_add(-2.0, t78 * t156 * t157 * t377, t520 * t376);
-        let t522 = mul_add(
+        let t494 = mul_add(2.0, t366 * t12, t410 + t411);
+        let t495 = mul_add(-t156, t368 * t376, t494 * t375);
+        let t496 = mul_add(2.0, t378 * t12, t440 + t441);
+        let t497 = mul_add(-t156, t380 * t376, t496 * t375);
+        let t498 = mul_add(2.0, t388 * t12, t464 + t465);
+        let t499 = mul_add(-t156, t390 * t376, t498 * t375);
+        let t500 = mul_add(-2.0, t397 * t12, t485 - t484);
+        let t501 = mul_add(-t156, t399 * t376, t500 * t375);
+        let t502 = -t66;
+        let t503 = mul_add(t78, t502, t406 * t12);
+        let t504 = mul_add(-t156, t408 * t376, t503 * t375);
+        let t505 = t131 * t13;
+        let t506 = t155 * t157;
+        let t507 = t505 + t506;
+        let t508 = mul_add(-2.0, t78 * t156 * t157 * t376, t507 * t375);
+        let t509 = mul_add(
             qd[6],
-            t521,
+            t508,
             mul_add(
                 qd[5],
-                t517,
+                t504,
                 mul_add(
                     qd[4],
-                    t514,
-                    mul_add(qd[3], t512, mul_add(qd[2], t510, qd[1] * t508)),
+                    t501,
+                    mul_add(qd[3], t499, mul_add(qd[2], t497, qd[1] * t495)),
                 ),
             ),
         );
-        let t523 = -t423 - t422;
-        let t524 = mul_add(t376, t523, t66 * t157 * t369 * t377);
-        let t525 = -t457 - t456;
-        let t526 = mul_add(t376, t525, t66 * t157 * t381 * t377);
-        let t527 = -t483 - t482;
-        let t528 = mul_add(t376, t527, t66 * t157 * t393 * t377);
-        let t529 = t502 - t503;
-        let t530 = mul_add(t376, t529, t66 * t157 * t404 * t377);
-        let t531 = t518 - t519;
-        let t532 = mul_add(t376, t531, t66 * t157 * t415 * t377);
-        let t533 = -t78;
-        let t534 = mul_add(-t533, t376, 2.0 * t78 * t157 * t157 * t377);
-        let t535 = t66 * t534;
-        let t536 = mul_add(
+        let t510 = -t416 - t415;
+        let t511 = mul_add(t375, t510, t66 * t157 * t368 * t376);
+        let t512 = -t446 - t445;
+        let t513 = mul_add(t375, t512, t66 * t157 * t380 * t376);
+        let t514 = -t470 - t469;
+        let t515 = mul_add(t375, t514, t66 * t157 * t390 * t376);
+        let t516 = t489 - t490;
+        let t517 = mul_add(t375, t516, t66 * t157 * t399 * t376);
+        let t518 = t505 - t506;
+        let t519 = mul_add(t375, t518, t66 * t157 * t408 * t376);
+        let t520 = -t78;
+        let t521 = mul_add(-t520, t375, 2.0 * t78 * t157 * t157 * t376);
+        let t522 = t66 * t521;
+        let t523 = mul_add(
             qd[6],
-            t535,
+            t522,
             mul_add(
                 qd[5],
-                t532,
+                t519,
                 mul_add(
                     qd[4],
-                    t530,
-                    mul_add(qd[3], t528, mul_add(qd[2], t526, qd[1] * t524)),
+                    t517,
+                    mul_add(qd[3], t515, mul_add(qd[2], t513, qd[1] * t511)),
                 ),
             ),
         );
-        let t537 = t9 * t234;
-        let t538 = mul_add(-t8, t236, t537);
-        let t539 = mul_add(-t12, t538, t13 * t242);
-        let t540 = mul_add(t68, t539, mul_add(t160, t160, t79 + t214));
-        let t541 = 2.0 * t540;
-        let t542 = 1.0 / (t81 * t81 * t81 * t164);
-        let t543 = 1.0 / (t81 * t164);
-        let t544 = 1.0 / (t81 * t164 * t164);
-        let t545 = mul_add(-t163, t163 * t544, t541 * t543);
-        let t546 = mul_add(0.5, t545, -0.25 * t163 * t163 * t542);
-        let t547 = t76 * t546;
-        let t548 = mul_add(-t8, t244, -t167);
-        let t549 = mul_add(-t12, t548, t13 * t247);
-        let t550 = mul_add(t68, t549, mul_add(t160, t169, t216 + t217));
-        let t551 = 2.0 * t550;
-        let t552 = mul_add(2.0, t76 * t172, t175);
-        let t553 = mul_add(-t76, t552 * t544, t172 * t543);
-        let t554 = mul_add(t163, t553, t76 * t551 * t543);
-        let t555 = mul_add(0.5, t554, -0.25 * t76 * t163 * t175 * t542);
-        let t556 = mul_add(-t89, t7, t9 * t30);
-        let t557 = mul_add(-t12, t556, t13 * t251);
-        let t558 = mul_add(t68, t557, mul_add(t160, t180, t219 + t220));
-        let t559 = 2.0 * t558;
-        let t560 = mul_add(2.0, t76 * t183, t186);
-        let t561 = mul_add(-t76, t560 * t544, t183 * t543);
-        let t562 = mul_add(t163, t561, t76 * t559 * t543);
-        let t563 = mul_add(0.5, t562, -0.25 * t76 * t163 * t186 * t542);
-        let t564 = mul_add(t8, t12 * t87, t13 * t255);
-        let t565 = mul_add(t68, t564, mul_add(t160, t188, t222 + t223));
-        let t566 = 2.0 * t565;
-        let t567 = mul_add(2.0, t76 * t191, t194);
-        let t568 = mul_add(-t76, t567 * t544, t191 * t543);
-        let t569 = mul_add(t163, t568, t76 * t566 * t543);
-        let t570 = mul_add(0.5, t569, -0.25 * t76 * t163 * t194 * t542);
-        let t571 = -t90;
-        let t572 = mul_add(-t12, t571, t11 * t13 * t159);
-        let t573 = mul_add(t68, t572, mul_add(t160, t198, t225 + t226));
-        let t574 = 2.0 * t573;
-        let t575 = mul_add(2.0, t76 * t201, t204);
-        let t576 = mul_add(-t76, t575 * t544, t201 * t543);
-        let t577 = mul_add(t163, t576, t76 * t574 * t543);
-        let t578 = mul_add(0.5, t577, -0.25 * t76 * t163 * t204 * t542);
-        let t579 = mul_add(t68, t257, t58 * t160);
-        let t580 = mul_add(t13, t579, t228 + t229);
-        let t581 = 2.0 * t580;
-        let t582 = mul_add(2.0, t13 * t66 * t76, t208);
-        let t583 = mul_add(-t76, t582 * t544, t13 * t66 * t543);
-        let t584 = mul_add(t163, t583, t76 * t581 * t543);
-        let t585 = mul_add(0.5, t584, -0.25 * t76 * t163 * t208 * t542);
-        let t586 = mul_add(-t13, t159, -t12 * t91);
-        let t587 = mul_add(t68, t586, mul_add(t70, t160, t231 + t232));
-        let t588 = 2.0 * t587;
-        let t589 = mul_add(2.0, t76 * t78, t212);
-        let t590 = mul_add(-t76, t589 * t544, t78 * t543);
-        let t591 = mul_add(t163, t590, t76 * t588 * t543);
-        let t592 = mul_add(0.5, t591, -0.25 * t76 * t163 * t212 * t542);
-        let t593 = mul_add(
+        let t524 = t9 * t234;
+        let t525 = mul_add(-t8, t236, t524);
+        let t526 = mul_add(-t12, t525, t13 * t242);
+        let t527 = mul_add(t68, t526, mul_add(t160, t160, t79 + t214));
+        let t528 = 2.0 * t527;
+        let t529 = 1.0 / (t81 * t81 * t81 * t164);
+        let t530 = 1.0 / (t81 * t164);
+        let t531 = 1.0 / (t81 * t164 * t164);
+        let t532 = mul_add(-t163, t163 * t531, t528 * t530);
+        let t533 = mul_add(0.5, t532, -0.25 * t163 * t163 * t529);
+        let t534 = t76 * t533;
+        let t535 = mul_add(-t8, t244, -t167);
+        let t536 = mul_add(-t12, t535, t13 * t247);
+        let t537 = mul_add(t68, t536, mul_add(t160, t169, t216 + t217));
+        let t538 = 2.0 * t537;
+        let t539 = mul_add(2.0, t76 * t172, t175);
+        let t540 = mul_add(-t76, t539 * t531, t172 * t530);
+        let t541 = mul_add(t163, t540, t76 * t538 * t530);
+        let t542 = mul_add(0.5, t541, -0.25 * t76 * t163 * t175 * t529);
+        let t543 = mul_add(-t89, t7, t9 * t30);
+        let t544 = mul_add(-t12, t543, t13 * t251);
+        let t545 = mul_add(t68, t544, mul_add(t160, t180, t219 + t220));
+        let t546 = 2.0 * t545;
+        let t547 = mul_add(2.0, t76 * t183, t186);
+        let t548 = mul_add(-t76, t547 * t531, t183 * t530);
+        let t549 = mul_add(t163, t548, t76 * t546 * t530);
+        let t550 = mul_add(0.5, t549, -0.25 * t76 * t163 * t186 * t529);
+        let t551 = mul_add(t8, t12 * t87, t13 * t255);
+        let t552 = mul_add(t68, t551, mul_add(t160, t188, t222 + t223));
+        let t553 = 2.0 * t552;
+        let t554 = mul_add(2.0, t76 * t191, t194);
+        let t555 = mul_add(-t76, t554 * t531, t191 * t530);
+        let t556 = mul_add(t163, t555, t76 * t553 * t530);
+        let t557 = mul_add(0.5, t556, -0.25 * t76 * t163 * t194 * t529);
+        let t558 = -t90;
+        let t559 = mul_add(-t12, t558, t11 * t13 * t159);
+        let t560 = mul_add(t68, t559, mul_add(t160, t198, t225 + t226));
+        let t561 = 2.0 * t560;
+        let t562 = mul_add(2.0, t76 * t201, t204);
+        let t563 = mul_add(-t76, t562 * t531, t201 * t530);
+        let t564 = mul_add(t163, t563, t76 * t561 * t530);
+        let t565 = mul_add(0.5, t564, -0.25 * t76 * t163 * t204 * t529);
+        let t566 = mul_add(t68, t257, t58 * t160);
+        let t567 = mul_add(t13, t566, t228 + t229);
+        let t568 = 2.0 * t567;
+        let t569 = mul_add(2.0, t13 * t66 * t76, t208);
+        let t570 = mul_add(-t76, t569 * t531, t13 * t66 * t530);
+        let t571 = mul_add(t163, t570, t76 * t568 * t530);
+        let t572 = mul_add(0.5, t571, -0.25 * t76 * t163 * t208 * t529);
+        let t573 = mul_add(-t13, t159, -t12 * t91);
+        let t574 = mul_add(t68, t573, mul_add(t70, t160, t231 + t232));
+        let t575 = 2.0 * t574;
+        let t576 = mul_add(2.0, t76 * t78, t212);
+        let t577 = mul_add(-t76, t576 * t531, t78 * t530);
+        let t578 = mul_add(t163, t577, t76 * t575 * t530);
+        let t579 = mul_add(0.5, t578, -0.25 * t76 * t163 * t212 * t529);
+        let t580 = mul_add(
             qd[6],
-            t592,
+            t579,
             mul_add(
                 qd[5],
-                t585,
+                t572,
                 mul_add(
                     qd[4],
-                    t578,
+                    t565,
                     mul_add(
                         qd[3],
-                        t570,
-                        mul_add(qd[2], t563, mul_add(qd[1], t555, qd[0] * t547)),
+                        t557,
+                        mul_add(qd[2], t550, mul_add(qd[1], t542, qd[0] * t534)),
                     ),
                 ),
             ),
         );
-        let t594 = 1.0 / (t81 * t81 * t81);
-        let t595 = mul_add(t76, t551, -t163 * t172);
-        let t596 = t176 * t595;
-        let t597 = mul_add(0.5, t596, -0.25 * t76 * t163 * t175 * t594);
-        let t598 = 1.0 / t164;
-        let t599 = 1.0 / (t164 * t164);
-        let t600 = mul_add(-t163, t177 * t599, t597 * t598);
-        let t601 = mul_add(-t8, t260, t25 * t9);
-        let t602 = mul_add(-t8, t298, t31 * t9);
-        let t603 = mul_add(-t12, t601, t13 * t263);
-        let t604 = mul_add(-t12, t602, t13 * t301);
-        let t605 = mul_add(-t12, t371, t13 * t338);
-        let t606 = mul_add(
+        let t581 = 1.0 / (t81 * t81 * t81);
+        let t582 = mul_add(t76, t538, -t163 * t172);
+        let t583 = t176 * t582;
+        let t584 = mul_add(0.5, t583, -0.25 * t76 * t163 * t175 * t581);
+        let t585 = 1.0 / t164;
+        let t586 = 1.0 / (t164 * t164);
+        let t587 = mul_add(-t163, t177 * t586, t584 * t585);
+        let t588 = mul_add(-t8, t260, t25 * t9);
+        let t589 = mul_add(-t8, t298, t31 * t9);
+        let t590 = mul_add(-t12, t588, t13 * t263);
+        let t591 = mul_add(-t12, t589, t13 * t301);
+        let t592 = mul_add(-t12, t370, t13 * t337);
+        let t593 = mul_add(
             t72,
-            t604,
-            mul_add(t170, t170, mul_add(t68, t603, t169 * t169)),
+            t591,
+            mul_add(t170, t170, mul_add(t68, t590, t169 * t169)),
         );
-        let t607 = 2.0 * t606;
-        let t608 = mul_add(-0.25, t175 * t175 * t594, 0.5 * t607 * t176);
-        let t609 = mul_add(t76, t608, -t81 * t605);
-        let t610 = mul_add(-t177, t552 * t599, t609 * t598);
-        let t611 = mul_add(-t95, t7, t140 * t1);
-        let t612 = mul_add(-t110, t7, t140 * t0);
-        let t613 = mul_add(-t12, t611, t13 * t266);
-        let t614 = mul_add(-t12, t612, t13 * t304);
-        let t615 = mul_add(-t12, t382, t13 * t342);
-        let t616 = mul_add(
+        let t594 = 2.0 * t593;
+        let t595 = mul_add(-0.25, t175 * t175 * t581, 0.5 * t594 * t176);
+        let t596 = mul_add(t76, t595, -t81 * t592);
+        let t597 = mul_add(-t177, t539 * t586, t596 * t585);
+        let t598 = mul_add(-t95, t7, t140 * t1);
+        let t599 = mul_add(-t110, t7, t140 * t0);
+        let t600 = mul_add(-t12, t598, t13 * t266);
+        let t601 = mul_add(-t12, t599, t13 * t304);
+        let t602 = mul_add(-t12, t381, t13 * t341);
+        let t603 = mul_add(
             t72,
-            t614,
-            mul_add(t170, t181, mul_add(t68, t613, t169 * t180)),
+            t601,
+            mul_add(t170, t181, mul_add(t68, t600, t169 * t180)),
         );
-        let t617 = 2.0 * t616;
-        let t618 = t81 * t615;
-        let t619 = t172 * t186 * t176;
-        let t620 = t175 * t183 * t176;
-        let t621 = t76 * t617 * t176;
-        let t622 = t76 * t175 * t186 * t594;
-        let t623 = t620 - t619 + t621;
-        let t624 = mul_add(0.5, t623, mul_add(-0.25, t622, -t618));
-        let t625 = mul_add(-t177, t560 * t599, t624 * t598);
-        let t626 = mul_add(t8, t12 * t94, t13 * t270);
-        let t627 = mul_add(t8, t12 * t109, t13 * t307);
-        let t628 = mul_add(t8, t12 * t121, t13 * t346);
+        let t604 = 2.0 * t603;
+        let t605 = mul_add(-0.25, t175 * t186 * t581, 0.5 * t604 * t176);
+        let t606 = mul_add(t76, t605, -t81 * t602);
+        let t607 = mul_add(t175, t183, -t172 * t186);
+        let t608 = t176 * t607;
+        let t609 = 0.5 * t608;
+        let t610 = t606 + t609;
+        let t611 = mul_add(-t177, t547 * t586, t610 * t585);
+        let t612 = mul_add(t8, t12 * t94, t13 * t270);
+        let t613 = mul_add(t8, t12 * t109, t13 * t307);
+        let t614 = mul_add(t8, t12 * t121, t13 * t345);
+        let t615 = mul_add(
+            t72,
+            t613,
+            mul_add(t170, t189, mul_add(t68, t612, t169 * t188)),
+        );
+        let t616 = 2.0 * t615;
+        let t617 = mul_add(-0.25, t175 * t194 * t581, 0.5 * t616 * t176);
+        let t618 = mul_add(t76, t617, -t81 * t614);
+        let t619 = mul_add(t175, t191, -t172 * t194);
+        let t620 = t176 * t619;
+        let t621 = 0.5 * t620;
+        let t622 = t618 + t621;
+        let t623 = mul_add(-t177, t554 * t586, t622 * t585);
+        let t624 = -t96;
+        let t625 = -t111;
+        let t626 = mul_add(-t12, t624, t11 * t13 * t166);
+        let t627 = mul_add(-t12, t625, t11 * t13 * t168);
+        let t628 = mul_add(-t12, t400, t137 * t11);
         let t629 = mul_add(
             t72,
             t627,
-            mul_add(t170, t189, mul_add(t68, t626, t169 * t188)),
+            mul_add(t170, t199, mul_add(t68, t626, t169 * t198)),
         );
         let t630 = 2.0 * t629;
-        let t631 = t81 * t628;
-        let t632 = t172 * t194 * t176;
-        let t633 = t175 * t191 * t176;
-        let t634 = t76 * t630 * t176;
-        let t635 = t76 * t175 * t194 * t594;
-        let t636 = t633 - t632 + t634;
-        let t637 = mul_add(0.5, t636, mul_add(-0.25, t635, -t631));
-        let t638 = mul_add(-t177, t567 * t599, t637 * t598);
-        let t639 = -t96;
-        let t640 = -t111;
-        let t641 = mul_add(-t12, t639, t11 * t13 * t166);
-        let t642 = mul_add(-t12, t640, t11 * t13 * t168);
-        let t643 = mul_add(-t12, t405, t137 * t11);
-        let t644 = mul_add(
-            t72,
-            t642,
-            mul_add(t170, t199, mul_add(t68, t641, t169 * t198)),
-        );
-        let t645 = 2.0 * t644;
-        let t646 = t81 * t643;
-        let t647 = t172 * t204 * t176;
-        let t648 = t175 * t201 * t176;
-        let t649 = t76 * t645 * t176;
-        let t650 = t76 * t175 * t204 * t594;
-        let t651 = t648 - t647 + t649;
-        let t652 = mul_add(0.5, t651, mul_add(-0.25, t650, -t646));
-        let t653 = mul_add(-t177, t575 * t599, t652 * t598);
-        let t654 = mul_add(
+        let t631 = mul_add(-0.25, t175 * t204 * t581, 0.5 * t630 * t176);
+        let t632 = mul_add(t76, t631, -t81 * t628);
+        let t633 = mul_add(t175, t201, -t172 * t204);
+        let t634 = t176 * t633;
+        let t635 = 0.5 * t634;
+        let t636 = t632 + t635;
+        let t637 = mul_add(-t177, t562 * t586, t636 * t585);
+        let t638 = mul_add(
             t72,
             t309,
             mul_add(t62, t170, mul_add(t68, t272, t58 * t169)),
         );
-        let t655 = t13 * t654;
-        let t656 = 2.0 * t655;
-        let t657 = t13 * t81 * t136;
-        let t658 = t172 * t208 * t176;
-        let t659 = t13 * t66 * t175 * t176;
-        let t660 = t76 * t656 * t176;
-        let t661 = t76 * t175 * t208 * t594;
-        let t662 = t659 - t658 + t660;
-        let t663 = mul_add(0.5, t662, mul_add(-0.25, t661, -t657));
-        let t664 = mul_add(-t177, t582 * t599, t663 * t598);
-        let t665 = mul_add(-t13, t166, -t12 * t97);
-        let t666 = mul_add(-t13, t168, -t12 * t112);
-        let t667 = mul_add(
+        let t639 = t13 * t638;
+        let t640 = 2.0 * t639;
+        let t641 = mul_add(-0.25, t175 * t208 * t581, 0.5 * t640 * t176);
+        let t642 = mul_add(t76, t641, -t13 * t81 * t136);
+        let t643 = mul_add(t13, t66 * t175, -t172 * t208);
+        let t644 = t176 * t643;
+        let t645 = 0.5 * t644;
+        let t646 = t642 + t645;
+        let t647 = mul_add(-t177, t569 * t586, t646 * t585);
+        let t648 = mul_add(-t13, t166, -t12 * t97);
+        let t649 = mul_add(-t13, t168, -t12 * t112);
+        let t650 = mul_add(
             t72,
-            t666,
-            mul_add(t74, t170, mul_add(t68, t665, t70 * t169)),
+            t649,
+            mul_add(t74, t170, mul_add(t68, t648, t70 * t169)),
         );
-        let t668 = 2.0 * t667;
-        let t669 = t81 * t138;
-        let t670 = t172 * t212 * t176;
-        let t671 = t78 * t175 * t176;
-        let t672 = t76 * t668 * t176;
-        let t673 = t76 * t175 * t212 * t594;
-        let t674 = t671 - t670 + t672;
-        let t675 = mul_add(0.5, t674, mul_add(-0.25, t673, -t669));
-        let t676 = mul_add(-t177, t589 * t599, t675 * t598);
-        let t677 = mul_add(
+        let t651 = 2.0 * t650;
+        let t652 = mul_add(-0.25, t175 * t212 * t581, 0.5 * t651 * t176);
+        let t653 = mul_add(t76, t652, -t81 * t138);
+        let t654 = mul_add(t78, t175, -t172 * t212);
+        let t655 = t176 * t654;
+        let t656 = 0.5 * t655;
+        let t657 = t653 + t656;
+        let t658 = mul_add(-t177, t576 * t586, t657 * t585);
+        let t659 = mul_add(
             qd[6],
-            t676,
+            t658,
             mul_add(
                 qd[5],
-                t664,
+                t647,
                 mul_add(
                     qd[4],
-                    t653,
+                    t637,
                     mul_add(
                         qd[3],
-                        t638,
-                        mul_add(qd[2], t625, mul_add(qd[1], t610, qd[0] * t600)),
+                        t623,
+                        mul_add(qd[2], t611, mul_add(qd[1], t597, qd[0] * t587)),
                     ),
                 ),
             ),
         );
-        let t678 = mul_add(t76, t559, -t163 * t183);
-        let t679 = t176 * t678;
-        let t680 = mul_add(0.5, t679, -0.25 * t76 * t163 * t186 * t594);
-        let t681 = mul_add(-t163, t187 * t599, t680 * t598);
-        let t682 = t619 - t620 + t621;
-        let t683 = mul_add(0.5, t682, mul_add(-0.25, t622, -t618));
-        let t684 = mul_add(-t187, t552 * t599, t683 * t598);
-        let t685 = mul_add(-t235, t8, t537);
-        let t686 = mul_add(-t84, t8, t158);
-        let t687 = mul_add(-t12, t685, t13 * t276);
-        let t688 = mul_add(-t12, t686, t13 * t313);
-        let t689 = mul_add(-t12, t429, t13 * t351);
-        let t690 = mul_add(
+        let t660 = mul_add(t76, t546, -t163 * t183);
+        let t661 = t176 * t660;
+        let t662 = mul_add(0.5, t661, -0.25 * t76 * t163 * t186 * t581);
+        let t663 = mul_add(-t163, t187 * t586, t662 * t585);
+        let t664 = t606 - t609;
+        let t665 = mul_add(-t187, t539 * t586, t664 * t585);
+        let t666 = mul_add(-t235, t8, t524);
+        let t667 = mul_add(-t84, t8, t158);
+        let t668 = mul_add(-t12, t666, t13 * t276);
+        let t669 = mul_add(-t12, t667, t13 * t313);
+        let t670 = mul_add(-t12, t422, t13 * t350);
+        let t671 = mul_add(
             t72,
-            t688,
-            mul_add(t181, t181, mul_add(t68, t687, t180 * t180)),
+            t669,
+            mul_add(t181, t181, mul_add(t68, t668, t180 * t180)),
         );
-        let t691 = 2.0 * t690;
-        let t692 = mul_add(-0.25, t186 * t186 * t594, 0.5 * t691 * t176);
-        let t693 = mul_add(t76, t692, -t81 * t689);
-        let t694 = mul_add(-t187, t560 * t599, t693 * t598);
-        let t695 = mul_add(-t45, t6 * t12, t13 * t278);
-        let t696 = mul_add(-t49, t6 * t12, t13 * t315);
-        let t697 = mul_add(-t18, t6 * t12, t13 * t353);
-        let t698 = mul_add(
+        let t672 = 2.0 * t671;
+        let t673 = mul_add(-0.25, t186 * t186 * t581, 0.5 * t672 * t176);
+        let t674 = mul_add(t76, t673, -t81 * t670);
+        let t675 = mul_add(-t187, t547 * t586, t674 * t585);
+        let t676 = mul_add(-t45, t6 * t12, t13 * t278);
+        let t677 = mul_add(-t49, t6 * t12, t13 * t315);
+        let t678 = mul_add(-t18, t6 * t12, t13 * t352);
+        let t679 = mul_add(
             t72,
-            t696,
-            mul_add(t181, t189, mul_add(t68, t695, t180 * t188)),
+            t677,
+            mul_add(t181, t189, mul_add(t68, t676, t180 * t188)),
         );
-        let t699 = 2.0 * t698;
-        let t700 = t81 * t697;
-        let t701 = t183 * t194 * t176;
-        let t702 = t186 * t191 * t176;
-        let t703 = t76 * t699 * t176;
-        let t704 = t76 * t186 * t194 * t594;
-        let t705 = t702 - t701 + t703;
-        let t706 = mul_add(0.5, t705, mul_add(-0.25, t704, -t700));
-        let t707 = mul_add(-t187, t567 * t599, t706 * t598);
-        let t708 = -t101;
-        let t709 = -t113;
-        let t710 = mul_add(-t12, t708, t11 * t13 * t178);
-        let t711 = mul_add(-t12, t709, t11 * t13 * t179);
-        let t712 = mul_add(-t12, t442, t144 * t11);
-        let t713 = mul_add(
+        let t680 = 2.0 * t679;
+        let t681 = mul_add(-0.25, t186 * t194 * t581, 0.5 * t680 * t176);
+        let t682 = mul_add(t76, t681, -t81 * t678);
+        let t683 = mul_add(t186, t191, -t183 * t194);
+        let t684 = t176 * t683;
+        let t685 = 0.5 * t684;
+        let t686 = t682 + t685;
+        let t687 = mul_add(-t187, t554 * t586, t686 * t585);
+        let t688 = -t101;
+        let t689 = -t113;
+        let t690 = mul_add(-t12, t688, t11 * t13 * t178);
+        let t691 = mul_add(-t12, t689, t11 * t13 * t179);
+        let t692 = mul_add(-t12, t433, t144 * t11);
+        let t693 = mul_add(
             t72,
-            t711,
-            mul_add(t181, t199, mul_add(t68, t710, t180 * t198)),
+            t691,
+            mul_add(t181, t199, mul_add(t68, t690, t180 * t198)),
         );
-        let t714 = 2.0 * t713;
-        let t715 = t81 * t712;
-        let t716 = t183 * t204 * t176;
-        let t717 = t186 * t201 * t176;
-        let t718 = t76 * t714 * t176;
-        let t719 = t76 * t186 * t204 * t594;
-        let t720 = t717 - t716 + t718;
-        let t721 = mul_add(0.5, t720, mul_add(-0.25, t719, -t715));
-        let t722 = mul_add(-t187, t575 * t599, t721 * t598);
-        let t723 = mul_add(
+        let t694 = 2.0 * t693;
+        let t695 = mul_add(-0.25, t186 * t204 * t581, 0.5 * t694 * t176);
+        let t696 = mul_add(t76, t695, -t81 * t692);
+        let t697 = mul_add(t186, t201, -t183 * t204);
+        let t698 = t176 * t697;
+        let t699 = 0.5 * t698;
+        let t700 = t696 + t699;
+        let t701 = mul_add(-t187, t562 * t586, t700 * t585);
+        let t702 = mul_add(
             t72,
             t318,
             mul_add(t62, t181, mul_add(t68, t281, t58 * t180)),
         );
-        let t724 = t13 * t723;
-        let t725 = 2.0 * t724;
-        let t726 = t13 * t81 * t143;
-        let t727 = t183 * t208 * t176;
-        let t728 = t13 * t66 * t186 * t176;
-        let t729 = t76 * t725 * t176;
-        let t730 = t76 * t186 * t208 * t594;
-        let t731 = t728 - t727 + t729;
-        let t732 = mul_add(0.5, t731, mul_add(-0.25, t730, -t726));
-        let t733 = mul_add(-t187, t582 * t599, t732 * t598);
-        let t734 = mul_add(-t13, t178, -t12 * t102);
-        let t735 = mul_add(-t13, t179, -t12 * t114);
-        let t736 = mul_add(
+        let t703 = t13 * t702;
+        let t704 = 2.0 * t703;
+        let t705 = mul_add(-0.25, t186 * t208 * t581, 0.5 * t704 * t176);
+        let t706 = mul_add(t76, t705, -t13 * t81 * t143);
+        let t707 = mul_add(t13, t66 * t186, -t183 * t208);
+        let t708 = t176 * t707;
+        let t709 = 0.5 * t708;
+        let t710 = t706 + t709;
+        let t711 = mul_add(-t187, t569 * t586, t710 * t585);
+        let t712 = mul_add(-t13, t178, -t12 * t102);
+        let t713 = mul_add(-t13, t179, -t12 * t114);
+        let t714 = mul_add(
             t72,
-            t735,
-            mul_add(t74, t181, mul_add(t68, t734, t70 * t180)),
+            t713,
+            mul_add(t74, t181, mul_add(t68, t712, t70 * t180)),
         );
-        let t737 = 2.0 * t736;
-        let t738 = t81 * t145;
-        let t739 = t183 * t212 * t176;
-        let t740 = t78 * t186 * t176;
-        let t741 = t76 * t737 * t176;
-        let t742 = t76 * t186 * t212 * t594;
-        let t743 = t740 - t739 + t741;
-        let t744 = mul_add(0.5, t743, mul_add(-0.25, t742, -t738));
-        let t745 = mul_add(-t187, t589 * t599, t744 * t598);
-        let t746 = mul_add(
+        let t715 = 2.0 * t714;
+        let t716 = mul_add(-0.25, t186 * t212 * t581, 0.5 * t715 * t176);
+        let t717 = mul_add(t76, t716, -t81 * t145);
+        let t718 = mul_add(t78, t186, -t183 * t212);
+        let t719 = t176 * t718;
+        let t720 = 0.5 * t719;
+        let t721 = t717 + t720;
+        let t722 = mul_add(-t187, t576 * t586, t721 * t585);
+        let t723 = mul_add(
             qd[6],
-            t745,
+            t722,
             mul_add(
                 qd[5],
-                t733,
+                t711,
                 mul_add(
                     qd[4],
-                    t722,
+                    t701,
                     mul_add(
                         qd[3],
-                        t707,
-                        mul_add(qd[2], t694, mul_add(qd[1], t684, qd[0] * t681)),
+                        t687,
+                        mul_add(qd[2], t675, mul_add(qd[1], t665, qd[0] * t663)),
                     ),
                 ),
             ),
         );
-        let t747 = mul_add(t76, t566, -t163 * t191);
+        let t724 = mul_add(t76, t553, -t163 * t191);
+        let t725 = t176 * t724;
+        let t726 = mul_add(0.5, t725, -0.25 * t76 * t163 * t194 * t581);
+        let t727 = mul_add(-t163, t195 * t586, t726 * t585);
+        let t728 = t618 - t621;
+        let t729 = mul_add(-t195, t539 * t586, t728 * t585);
+        let t730 = t682 - t685;
+        let t731 = mul_add(-t195, t547 * t586, t730 * t585);
+        let t732 = mul_add(t8, t12 * t105, t13 * t285);
+        let t733 = mul_add(t8, t12 * t115, t13 * t322);
+        let t734 = mul_add(t369, t12, t13 * t357);
+        let t735 = mul_add(
+            t72,
+            t733,
+            mul_add(t189, t189, mul_add(t68, t732, t188 * t188)),
+        );
+        let t736 = 2.0 * t735;
+        let t737 = mul_add(-0.25, t194 * t194 * t581, 0.5 * t736 * t176);
+        let t738 = mul_add(t76, t737, -t81 * t734);
+        let t739 = mul_add(-t195, t554 * t586, t738 * t585);
+        let t740 = mul_add(t9, t12 * t36, -t57 * t8 * t13);
+        let t741 = mul_add(t9, t12 * t40, -t61 * t8 * t13);
+        let t742 = mul_add(t9, t12 * t42, -t148 * t11);
+        let t743 = mul_add(
+            t72,
+            t741,
+            mul_add(t189, t199, mul_add(t68, t740, t188 * t198)),
+        );
+        let t744 = 2.0 * t743;
+        let t745 = mul_add(-0.25, t194 * t204 * t581, 0.5 * t744 * t176);
+        let t746 = mul_add(t76, t745, -t81 * t742);
+        let t747 = mul_add(t194, t201, -t191 * t204);
         let t748 = t176 * t747;
-        let t749 = mul_add(0.5, t748, -0.25 * t76 * t163 * t194 * t594);
-        let t750 = mul_add(-t163, t195 * t599, t749 * t598);
-        let t751 = t632 - t633 + t634;
-        let t752 = mul_add(0.5, t751, mul_add(-0.25, t635, -t631));
-        let t753 = mul_add(-t195, t552 * t599, t752 * t598);
-        let t754 = t701 - t702 + t703;
-        let t755 = mul_add(0.5, t754, mul_add(-0.25, t704, -t700));
-        let t756 = mul_add(-t195, t560 * t599, t755 * t598);
-        let t757 = mul_add(t8, t12 * t105, t13 * t285);
-        let t758 = mul_add(t8, t12 * t115, t13 * t322);
-        let t759 = mul_add(t370, t12, t13 * t358);
-        let t760 = mul_add(
-            t72,
-            t758,
-            mul_add(t189, t189, mul_add(t68, t757, t188 * t188)),
-        );
-        let t761 = 2.0 * t760;
-        let t762 = mul_add(-0.25, t194 * t194 * t594, 0.5 * t761 * t176);
-        let t763 = mul_add(t76, t762, -t81 * t759);
-        let t764 = mul_add(-t195, t567 * t599, t763 * t598);
-        let t765 = mul_add(t9, t12 * t36, -t57 * t8 * t13);
-        let t766 = mul_add(t9, t12 * t40, -t61 * t8 * t13);
-        let t767 = mul_add(t9, t12 * t42, -t148 * t11);
-        let t768 = mul_add(
-            t72,
-            t766,
-            mul_add(t189, t199, mul_add(t68, t765, t188 * t198)),
-        );
-        let t769 = 2.0 * t768;
-        let t770 = t81 * t767;
-        let t771 = t191 * t204 * t176;
-        let t772 = t194 * t201 * t176;
-        let t773 = t76 * t769 * t176;
-        let t774 = t76 * t194 * t204 * t594;
-        let t775 = t772 - t771 + t773;
-        let t776 = mul_add(0.5, t775, mul_add(-0.25, t774, -t770));
-        let t777 = mul_add(-t195, t575 * t599, t776 * t598);
-        let t778 = mul_add(
+        let t749 = 0.5 * t748;
+        let t750 = t746 + t749;
+        let t751 = mul_add(-t195, t562 * t586, t750 * t585);
+        let t752 = mul_add(
             t72,
             t324,
             mul_add(t62, t189, mul_add(t68, t287, t58 * t188)),
         );
-        let t779 = t13 * t778;
-        let t780 = 2.0 * t779;
-        let t781 = t13 * t81 * t147;
-        let t782 = t191 * t208 * t176;
-        let t783 = t13 * t66 * t194 * t176;
-        let t784 = t76 * t780 * t176;
-        let t785 = t76 * t194 * t208 * t594;
-        let t786 = t783 - t782 + t784;
-        let t787 = mul_add(0.5, t786, mul_add(-0.25, t785, -t781));
-        let t788 = mul_add(-t195, t582 * t599, t787 * t598);
-        let t789 = mul_add(t8, t13 * t36, -t12 * t106);
-        let t790 = mul_add(t8, t13 * t40, -t12 * t116);
-        let t791 = mul_add(
+        let t753 = t13 * t752;
+        let t754 = 2.0 * t753;
+        let t755 = mul_add(-0.25, t194 * t208 * t581, 0.5 * t754 * t176);
+        let t756 = mul_add(t76, t755, -t13 * t81 * t147);
+        let t757 = mul_add(t13, t66 * t194, -t191 * t208);
+        let t758 = t176 * t757;
+        let t759 = 0.5 * t758;
+        let t760 = t756 + t759;
+        let t761 = mul_add(-t195, t569 * t586, t760 * t585);
+        let t762 = mul_add(t8, t13 * t36, -t12 * t106);
+        let t763 = mul_add(t8, t13 * t40, -t12 * t116);
+        let t764 = mul_add(
             t72,
-            t790,
-            mul_add(t74, t189, mul_add(t68, t789, t70 * t188)),
+            t763,
+            mul_add(t74, t189, mul_add(t68, t762, t70 * t188)),
         );
-        let t792 = 2.0 * t791;
-        let t793 = t81 * t149;
-        let t794 = t191 * t212 * t176;
-        let t795 = t78 * t194 * t176;
-        let t796 = t76 * t792 * t176;
-        let t797 = t76 * t194 * t212 * t594;
-        let t798 = t795 - t794 + t796;
-        let t799 = mul_add(0.5, t798, mul_add(-0.25, t797, -t793));
-        let t800 = mul_add(-t195, t589 * t599, t799 * t598);
-        let t801 = mul_add(
+        let t765 = 2.0 * t764;
+        let t766 = mul_add(-0.25, t194 * t212 * t581, 0.5 * t765 * t176);
+        let t767 = mul_add(t76, t766, -t81 * t149);
+        let t768 = mul_add(t78, t194, -t191 * t212);
+        let t769 = t176 * t768;
+        let t770 = 0.5 * t769;
+        let t771 = t767 + t770;
+        let t772 = mul_add(-t195, t576 * t586, t771 * t585);
+        let t773 = mul_add(
             qd[6],
-            t800,
+            t772,
             mul_add(
                 qd[5],
-                t788,
+                t761,
                 mul_add(
                     qd[4],
-                    t777,
+                    t751,
                     mul_add(
                         qd[3],
-                        t764,
-                        mul_add(qd[2], t756, mul_add(qd[1], t753, qd[0] * t750)),
+                        t739,
+                        mul_add(qd[2], t731, mul_add(qd[1], t729, qd[0] * t727)),
                     ),
                 ),
             ),
         );
-        let t802 = mul_add(t76, t574, -t163 * t201);
-        let t803 = t176 * t802;
-        let t804 = mul_add(0.5, t803, -0.25 * t76 * t163 * t204 * t594);
-        let t805 = mul_add(-t163, t205 * t599, t804 * t598);
-        let t806 = t647 - t648 + t649;
-        let t807 = mul_add(0.5, t806, mul_add(-0.25, t650, -t646));
-        let t808 = mul_add(-t205, t552 * t599, t807 * t598);
-        let t809 = t716 - t717 + t718;
-        let t810 = mul_add(0.5, t809, mul_add(-0.25, t719, -t715));
-        let t811 = mul_add(-t205, t560 * t599, t810 * t598);
-        let t812 = t771 - t772 + t773;
-        let t813 = mul_add(0.5, t812, mul_add(-0.25, t774, -t770));
-        let t814 = mul_add(-t205, t567 * t599, t813 * t598);
-        let t815 = -t48;
-        let t816 = -t52;
-        let t817 = mul_add(-t12, t815, t11 * t13 * t196);
-        let t818 = mul_add(-t12, t816, t11 * t13 * t197);
-        let t819 = mul_add(-t12, t493, t152 * t11);
-        let t820 = mul_add(
+        let t774 = mul_add(t76, t561, -t163 * t201);
+        let t775 = t176 * t774;
+        let t776 = mul_add(0.5, t775, -0.25 * t76 * t163 * t204 * t581);
+        let t777 = mul_add(-t163, t205 * t586, t776 * t585);
+        let t778 = t632 - t635;
+        let t779 = mul_add(-t205, t539 * t586, t778 * t585);
+        let t780 = t696 - t699;
+        let t781 = mul_add(-t205, t547 * t586, t780 * t585);
+        let t782 = t746 - t749;
+        let t783 = mul_add(-t205, t554 * t586, t782 * t585);
+        let t784 = -t48;
+        let t785 = -t52;
+        let t786 = mul_add(-t12, t784, t11 * t13 * t196);
+        let t787 = mul_add(-t12, t785, t11 * t13 * t197);
+        let t788 = mul_add(-t12, t480, t152 * t11);
+        let t789 = mul_add(
             t72,
-            t818,
-            mul_add(t199, t199, mul_add(t68, t817, t198 * t198)),
+            t787,
+            mul_add(t199, t199, mul_add(t68, t786, t198 * t198)),
         );
-        let t821 = 2.0 * t820;
-        let t822 = mul_add(-0.25, t204 * t204 * t594, 0.5 * t821 * t176);
-        let t823 = mul_add(t76, t822, -t81 * t819);
-        let t824 = mul_add(-t205, t575 * t599, t823 * t598);
-        let t825 = mul_add(t62, t199, t58 * t198);
-        let t826 = mul_add(-t73, t72, -t69 * t68);
-        let t827 = mul_add(t10, t826, t13 * t825);
-        let t828 = 2.0 * t827;
-        let t829 = t201 * t208 * t176;
-        let t830 = t77 * t10 * t81;
-        let t831 = t13 * t66 * t204 * t176;
-        let t832 = t76 * t828 * t176;
-        let t833 = t76 * t204 * t208 * t594;
-        let t834 = t831 - t829 + t832;
-        let t835 = mul_add(0.5, t834, mul_add(-0.25, t833, t830));
-        let t836 = mul_add(-t205, t582 * t599, t835 * t598);
-        let t837 = mul_add(-t13, t196, -t67 * t11);
-        let t838 = mul_add(-t13, t197, -t71 * t11);
-        let t839 = mul_add(
+        let t790 = 2.0 * t789;
+        let t791 = mul_add(-0.25, t204 * t204 * t581, 0.5 * t790 * t176);
+        let t792 = mul_add(t76, t791, -t81 * t788);
+        let t793 = mul_add(-t205, t562 * t586, t792 * t585);
+        let t794 = mul_add(t62, t199, t58 * t198);
+        let t795 = mul_add(-t73, t72, -t69 * t68);
+        let t796 = mul_add(t10, t795, t13 * t794);
+        let t797 = 2.0 * t796;
+        let t798 = mul_add(-0.25, t204 * t208 * t581, 0.5 * t797 * t176);
+        let t799 = mul_add(t76, t798, t77 * t10 * t81);
+        let t800 = mul_add(t13, t66 * t204, -t201 * t208);
+        let t801 = t176 * t800;
+        let t802 = 0.5 * t801;
+        let t803 = t799 + t802;
+        let t804 = mul_add(-t205, t569 * t586, t803 * t585);
+        let t805 = mul_add(-t13, t196, -t67 * t11);
+        let t806 = mul_add(-t13, t197, -t71 * t11);
+        let t807 = mul_add(
             t72,
-            t838,
-            mul_add(t74, t199, mul_add(t68, t837, t70 * t198)),
+            t806,
+            mul_add(t74, t199, mul_add(t68, t805, t70 * t198)),
         );
-        let t840 = 2.0 * t839;
-        let t841 = t81 * t153;
-        let t842 = t201 * t212 * t176;
-        let t843 = t78 * t204 * t176;
-        let t844 = t76 * t840 * t176;
-        let t845 = t76 * t204 * t212 * t594;
-        let t846 = t843 - t842 + t844;
-        let t847 = mul_add(0.5, t846, mul_add(-0.25, t845, -t841));
-        let t848 = mul_add(-t205, t589 * t599, t847 * t598);
-        let t849 = mul_add(
+        let t808 = 2.0 * t807;
+        let t809 = mul_add(-0.25, t204 * t212 * t581, 0.5 * t808 * t176);
+        let t810 = mul_add(t76, t809, -t81 * t153);
+        let t811 = mul_add(t78, t204, -t201 * t212);
+        let t812 = t176 * t811;
+        let t813 = 0.5 * t812;
+        let t814 = t810 + t813;
+        let t815 = mul_add(-t205, t576 * t586, t814 * t585);
+        let t816 = mul_add(
             qd[6],
-            t848,
+            t815,
             mul_add(
                 qd[5],
-                t836,
+                t804,
                 mul_add(
                     qd[4],
-                    t824,
+                    t793,
                     mul_add(
                         qd[3],
-                        t814,
-                        mul_add(qd[2], t811, mul_add(qd[1], t808, qd[0] * t805)),
+                        t783,
+                        mul_add(qd[2], t781, mul_add(qd[1], t779, qd[0] * t777)),
                     ),
                 ),
             ),
         );
-        let t850 = mul_add(t76, t581, -t13 * t66 * t163);
-        let t851 = t176 * t850;
-        let t852 = mul_add(0.5, t851, -0.25 * t76 * t163 * t208 * t594);
-        let t853 = mul_add(-t163, t209 * t599, t852 * t598);
-        let t854 = t658 - t659 + t660;
-        let t855 = mul_add(0.5, t854, mul_add(-0.25, t661, -t657));
-        let t856 = mul_add(-t209, t552 * t599, t855 * t598);
-        let t857 = t727 - t728 + t729;
-        let t858 = mul_add(0.5, t857, mul_add(-0.25, t730, -t726));
-        let t859 = mul_add(-t209, t560 * t599, t858 * t598);
-        let t860 = t782 - t783 + t784;
-        let t861 = mul_add(0.5, t860, mul_add(-0.25, t785, -t781));
-        let t862 = mul_add(-t209, t567 * t599, t861 * t598);
-        let t863 = t829 - t831 + t832;
-        let t864 = mul_add(0.5, t863, mul_add(-0.25, t833, t830));
-        let t865 = mul_add(-t209, t575 * t599, t864 * t598);
-        let t866 = mul_add(t62, t62, t58 * t58);
-        let t867 = mul_add(t13, t866, mul_add(t72, t330, t68 * t293));
-        let t868 = t13 * t867;
-        let t869 = 2.0 * t868;
-        let t870 = mul_add(-0.25, t208 * t208 * t594, 0.5 * t869 * t176);
-        let t871 = mul_add(t76, t870, -t13 * t81 * t155);
-        let t872 = mul_add(-t209, t582 * t599, t871 * t598);
-        let t873 = mul_add(t62, t74, t58 * t70);
-        let t874 = mul_add(-t62, t72, -t58 * t68);
-        let t875 = mul_add(t12, t874, t13 * t873);
-        let t876 = 2.0 * t875;
-        let t877 = t12 * t66 * t81;
-        let t878 = t13 * t66 * t212 * t176;
-        let t879 = t78 * t208 * t176;
-        let t880 = t76 * t876 * t176;
-        let t881 = t76 * t208 * t212 * t594;
-        let t882 = t879 - t878 + t880;
-        let t883 = mul_add(0.5, t882, mul_add(-0.25, t881, t877));
-        let t884 = mul_add(-t209, t589 * t599, t883 * t598);
-        let t885 = mul_add(
+        let t817 = mul_add(t76, t568, -t13 * t66 * t163);
+        let t818 = t176 * t817;
+        let t819 = mul_add(0.5, t818, -0.25 * t76 * t163 * t208 * t581);
+        let t820 = mul_add(-t163, t209 * t586, t819 * t585);
+        let t821 = t642 - t645;
+        let t822 = mul_add(-t209, t539 * t586, t821 * t585);
+        let t823 = t706 - t709;
+        let t824 = mul_add(-t209, t547 * t586, t823 * t585);
+        let t825 = t756 - t759;
+        let t826 = mul_add(-t209, t554 * t586, t825 * t585);
+        let t827 = t799 - t802;
+        let t828 = mul_add(-t209, t562 * t586, t827 * t585);
+        let t829 = mul_add(t62, t62, t58 * t58);
+        let t830 = mul_add(t13, t829, mul_add(t72, t330, t68 * t293));
+        let t831 = t13 * t830;
+        let t832 = 2.0 * t831;
+        let t833 = mul_add(-0.25, t208 * t208 * t581, 0.5 * t832 * t176);
+        let t834 = mul_add(t76, t833, -t13 * t81 * t155);
+        let t835 = mul_add(-t209, t569 * t586, t834 * t585);
+        let t836 = mul_add(t62, t74, t58 * t70);
+        let t837 = mul_add(-t62, t72, -t58 * t68);
+        let t838 = mul_add(t12, t837, t13 * t836);
+        let t839 = 2.0 * t838;
+        let t840 = mul_add(-0.25, t208 * t212 * t581, 0.5 * t839 * t176);
+        let t841 = mul_add(t76, t840, t12 * t66 * t81);
+        let t842 = mul_add(t78, t208, -t13 * t66 * t212);
+        let t843 = t176 * t842;
+        let t844 = 0.5 * t843;
+        let t845 = t841 + t844;
+        let t846 = mul_add(-t209, t576 * t586, t845 * t585);
+        let t847 = mul_add(
             qd[6],
-            t884,
+            t846,
             mul_add(
                 qd[5],
-                t872,
+                t835,
                 mul_add(
                     qd[4],
-                    t865,
+                    t828,
                     mul_add(
                         qd[3],
-                        t862,
-                        mul_add(qd[2], t859, mul_add(qd[1], t856, qd[0] * t853)),
+                        t826,
+                        mul_add(qd[2], t824, mul_add(qd[1], t822, qd[0] * t820)),
                     ),
                 ),
             ),
         );
-        let t886 = mul_add(t76, t588, -t78 * t163);
-        let t887 = t176 * t886;
-        let t888 = mul_add(0.5, t887, -0.25 * t76 * t163 * t212 * t594);
-        let t889 = mul_add(-t163, t213 * t599, t888 * t598);
-        let t890 = t670 - t671 + t672;
-        let t891 = mul_add(0.5, t890, mul_add(-0.25, t673, -t669));
-        let t892 = mul_add(-t213, t552 * t599, t891 * t598);
-        let t893 = t739 - t740 + t741;
-        let t894 = mul_add(0.5, t893, mul_add(-0.25, t742, -t738));
-        let t895 = mul_add(-t213, t560 * t599, t894 * t598);
-        let t896 = t794 - t795 + t796;
-        let t897 = mul_add(0.5, t896, mul_add(-0.25, t797, -t793));
-        let t898 = mul_add(-t213, t567 * t599, t897 * t598);
-        let t899 = t842 - t843 + t844;
-        let t900 = mul_add(0.5, t899, mul_add(-0.25, t845, -t841));
-        let t901 = mul_add(-t213, t575 * t599, t900 * t598);
-        let t902 = t878 - t879 + t880;
-        let t903 = mul_add(0.5, t902, mul_add(-0.25, t881, t877));
-        let t904 = mul_add(-t213, t582 * t599, t903 * t598);
-        let t905 = -t68;
-        let t906 = -t72;
-        let t907 = mul_add(t72, t906, mul_add(t74, t74, mul_add(t68, t905, t70 * t70)));
-        let t908 = 2.0 * t907;
-        let t909 = mul_add(-0.25, t212 * t212 * t594, 0.5 * t908 * t176);
-        let t910 = mul_add(t76, t909, -t81 * t157);
-        let t911 = mul_add(-t213, t589 * t599, t910 * t598);
-        let t912 = mul_add(
+        let t848 = mul_add(t76, t575, -t78 * t163);
+        let t849 = t176 * t848;
+        let t850 = mul_add(0.5, t849, -0.25 * t76 * t163 * t212 * t581);
+        let t851 = mul_add(-t163, t213 * t586, t850 * t585);
+        let t852 = t653 - t656;
+        let t853 = mul_add(-t213, t539 * t586, t852 * t585);
+        let t854 = t717 - t720;
+        let t855 = mul_add(-t213, t547 * t586, t854 * t585);
+        let t856 = t767 - t770;
+        let t857 = mul_add(-t213, t554 * t586, t856 * t585);
+        let t858 = t810 - t813;
+        let t859 = mul_add(-t213, t562 * t586, t858 * t585);
+        let t860 = t841 - t844;
+        let t861 = mul_add(-t213, t569 * t586, t860 * t585);
+        let t862 = -t68;
+        let t863 = -t72;
+        let t864 = mul_add(t72, t863, mul_add(t74, t74, mul_add(t68, t862, t70 * t70)));
+        let t865 = 2.0 * t864;
+        let t866 = mul_add(-0.25, t212 * t212 * t581, 0.5 * t865 * t176);
+        let t867 = mul_add(t76, t866, -t81 * t157);
+        let t868 = mul_add(-t213, t576 * t586, t867 * t585);
+        let t869 = mul_add(
             qd[6],
-            t911,
+            t868,
             mul_add(
                 qd[5],
-                t904,
+                t861,
                 mul_add(
                     qd[4],
-                    t901,
+                    t859,
                     mul_add(
                         qd[3],
-                        t898,
-                        mul_add(qd[2], t895, mul_add(qd[1], t892, qd[0] * t889)),
+                        t857,
+                        mul_add(qd[2], t855, mul_add(qd[1], t853, qd[0] * t851)),
                     ),
                 ),
             ),
         );
-        let t913 = mul_add(-t72, t539, t161);
-        let t914 = 1.0 / t80;
-        let t915 = 1.0 / (t80 * t80);
-        let t916 = mul_add(-t163, t215 * t915, t913 * t914);
-        let t917 = t160 * t170;
-        let t918 = t72 * t549;
-        let t919 = mul_add(2.0, t173, -t917 - t918);
-        let t920 = mul_add(-t175, t215 * t915, t919 * t914);
-        let t921 = t160 * t181;
-        let t922 = t72 * t557;
-        let t923 = mul_add(2.0, t184, -t921 - t922);
-        let t924 = mul_add(-t186, t215 * t915, t923 * t914);
-        let t925 = t160 * t189;
-        let t926 = t72 * t564;
-        let t927 = mul_add(2.0, t192, -t925 - t926);
-        let t928 = mul_add(-t194, t215 * t915, t927 * t914);
-        let t929 = t160 * t199;
-        let t930 = t72 * t572;
-        let t931 = mul_add(2.0, t202, -t929 - t930);
-        let t932 = mul_add(-t204, t215 * t915, t931 * t914);
-        let t933 = t13 * t62 * t160;
-        let t934 = t13 * t72 * t257;
-        let t935 = mul_add(2.0, t206, -t933 - t934);
-        let t936 = mul_add(-t208, t215 * t915, t935 * t914);
-        let t937 = t74 * t160;
-        let t938 = t72 * t586;
-        let t939 = mul_add(2.0, t210, -t937 - t938);
-        let t940 = mul_add(-t212, t215 * t915, t939 * t914);
-        let t941 = mul_add(
+        let t870 = mul_add(-t72, t526, t161);
+        let t871 = 1.0 / t80;
+        let t872 = 1.0 / (t80 * t80);
+        let t873 = mul_add(-t163, t215 * t872, t870 * t871);
+        let t874 = t160 * t170;
+        let t875 = t72 * t536;
+        let t876 = mul_add(2.0, t173, -t874 - t875);
+        let t877 = mul_add(-t175, t215 * t872, t876 * t871);
+        let t878 = t160 * t181;
+        let t879 = t72 * t544;
+        let t880 = mul_add(2.0, t184, -t878 - t879);
+        let t881 = mul_add(-t186, t215 * t872, t880 * t871);
+        let t882 = t160 * t189;
+        let t883 = t72 * t551;
+        let t884 = mul_add(2.0, t192, -t882 - t883);
+        let t885 = mul_add(-t194, t215 * t872, t884 * t871);
+        let t886 = t160 * t199;
+        let t887 = t72 * t559;
+        let t888 = mul_add(2.0, t202, -t886 - t887);
+        let t889 = mul_add(-t204, t215 * t872, t888 * t871);
+        let t890 = t13 * t62 * t160;
+        let t891 = t13 * t72 * t257;
+        let t892 = mul_add(2.0, t206, -t890 - t891);
+        let t893 = mul_add(-t208, t215 * t872, t892 * t871);
+        let t894 = t74 * t160;
+        let t895 = t72 * t573;
+        let t896 = mul_add(2.0, t210, -t894 - t895);
+        let t897 = mul_add(-t212, t215 * t872, t896 * t871);
+        let t898 = mul_add(
             qd[6],
-            t940,
+            t897,
             mul_add(
                 qd[5],
-                t936,
+                t893,
                 mul_add(
                     qd[4],
-                    t932,
+                    t889,
                     mul_add(
                         qd[3],
-                        t928,
-                        mul_add(qd[2], t924, mul_add(qd[1], t920, qd[0] * t916)),
+                        t885,
+                        mul_add(qd[2], t881, mul_add(qd[1], t877, qd[0] * t873)),
                     ),
                 ),
             ),
         );
-        let t942 = t917 - t918;
-        let t943 = mul_add(-t163, t218 * t915, t942 * t914);
-        let t944 = mul_add(-t72, t603, t68 * t604);
-        let t945 = mul_add(-t175, t218 * t915, t944 * t914);
-        let t946 = t170 * t180;
-        let t947 = t68 * t614;
-        let t948 = t169 * t181;
-        let t949 = t72 * t613;
-        let t950 = t946 + t947 - t948 - t949;
-        let t951 = mul_add(-t186, t218 * t915, t950 * t914);
-        let t952 = t170 * t188;
-        let t953 = t68 * t627;
-        let t954 = t169 * t189;
-        let t955 = t72 * t626;
-        let t956 = t952 + t953 - t954 - t955;
-        let t957 = mul_add(-t194, t218 * t915, t956 * t914);
-        let t958 = t170 * t198;
-        let t959 = t68 * t642;
-        let t960 = t169 * t199;
-        let t961 = t72 * t641;
-        let t962 = t958 + t959 - t960 - t961;
-        let t963 = mul_add(-t204, t218 * t915, t962 * t914);
-        let t964 = t13 * t58 * t170;
-        let t965 = t13 * t68 * t309;
-        let t966 = t13 * t62 * t169;
-        let t967 = t13 * t72 * t272;
-        let t968 = t964 + t965 - t966 - t967;
-        let t969 = mul_add(-t208, t218 * t915, t968 * t914);
-        let t970 = t70 * t170;
-        let t971 = t68 * t666;
-        let t972 = t74 * t169;
-        let t973 = t72 * t665;
-        let t974 = t970 + t971 - t972 - t973;
-        let t975 = mul_add(-t212, t218 * t915, t974 * t914);
-        let t976 = mul_add(
+        let t899 = t874 - t875;
+        let t900 = mul_add(-t163, t218 * t872, t899 * t871);
+        let t901 = mul_add(-t72, t590, t68 * t591);
+        let t902 = mul_add(-t175, t218 * t872, t901 * t871);
+        let t903 = mul_add(-t169, t181, t170 * t180);
+        let t904 = mul_add(-t72, t600, t68 * t601);
+        let t905 = t903 + t904;
+        let t906 = mul_add(-t186, t218 * t872, t905 * t871);
+        let t907 = mul_add(-t169, t189, t170 * t188);
+        let t908 = mul_add(-t72, t612, t68 * t613);
+        let t909 = t907 + t908;
+        let t910 = mul_add(-t194, t218 * t872, t909 * t871);
+        let t911 = mul_add(-t169, t199, t170 * t198);
+        let t912 = mul_add(-t72, t626, t68 * t627);
+        let t913 = t911 + t912;
+        let t914 = mul_add(-t204, t218 * t872, t913 * t871);
+        let t915 = mul_add(-t62, t169, t58 * t170);
+        let t916 = t13 * t915;
+        let t917 = mul_add(-t72, t272, t68 * t309);
+        let t918 = t13 * t917;
+        let t919 = t916 + t918;
+        let t920 = mul_add(-t208, t218 * t872, t919 * t871);
+        let t921 = mul_add(-t74, t169, t70 * t170);
+        let t922 = mul_add(-t72, t648, t68 * t649);
+        let t923 = t921 + t922;
+        let t924 = mul_add(-t212, t218 * t872, t923 * t871);
+        let t925 = mul_add(
             qd[6],
-            t975,
+            t924,
             mul_add(
                 qd[5],
-                t969,
+                t920,
                 mul_add(
                     qd[4],
-                    t963,
+                    t914,
                     mul_add(
                         qd[3],
-                        t957,
-                        mul_add(qd[2], t951, mul_add(qd[1], t945, qd[0] * t943)),
+                        t910,
+                        mul_add(qd[2], t906, mul_add(qd[1], t902, qd[0] * t900)),
                     ),
                 ),
             ),
         );
-        let t977 = t921 - t922;
-        let t978 = mul_add(-t163, t221 * t915, t977 * t914);
-        let t979 = t947 - t946 + t948 - t949;
-        let t980 = mul_add(-t175, t221 * t915, t979 * t914);
-        let t981 = mul_add(-t72, t687, t68 * t688);
-        let t982 = mul_add(-t186, t221 * t915, t981 * t914);
-        let t983 = t181 * t188;
-        let t984 = t68 * t696;
-        let t985 = t180 * t189;
-        let t986 = t72 * t695;
-        let t987 = t983 + t984 - t985 - t986;
-        let t988 = mul_add(-t194, t221 * t915, t987 * t914);
-        let t989 = t181 * t198;
-        let t990 = t68 * t711;
-        let t991 = t180 * t199;
-        let t992 = t72 * t710;
-        let t993 = t989 + t990 - t991 - t992;
-        let t994 = mul_add(-t204, t221 * t915, t993 * t914);
-        let t995 = t13 * t58 * t181;
-        let t996 = t13 * t68 * t318;
-        let t997 = t13 * t62 * t180;
-        let t998 = t13 * t72 * t281;
-        let t999 = t995 + t996 - t997 - t998;
-        let t1000 = mul_add(-t208, t221 * t915, t999 * t914);
-        let t1001 = t70 * t181;
-        let t1002 = t68 * t735;
-        let t1003 = t74 * t180;
-        let t1004 = t72 * t734;
-        let t1005 = t1001 + t1002 - t1003 - t1004;
-        let t1006 = mul_add(-t212, t221 * t915, t1005 * t914);
-        let t1007 = mul_add(
+        let t926 = t878 - t879;
+        let t927 = mul_add(-t163, t221 * t872, t926 * t871);
+        let t928 = t904 - t903;
+        let t929 = mul_add(-t175, t221 * t872, t928 * t871);
+        let t930 = mul_add(-t72, t668, t68 * t669);
+        let t931 = mul_add(-t186, t221 * t872, t930 * t871);
+        let t932 = mul_add(-t180, t189, t181 * t188);
+        let t933 = mul_add(-t72, t676, t68 * t677);
+        let t934 = t932 + t933;
+        let t935 = mul_add(-t194, t221 * t872, t934 * t871);
+        let t936 = mul_add(-t180, t199, t181 * t198);
+        let t937 = mul_add(-t72, t690, t68 * t691);
+        let t938 = t936 + t937;
+        let t939 = mul_add(-t204, t221 * t872, t938 * t871);
+        let t940 = mul_add(-t62, t180, t58 * t181);
+        let t941 = t13 * t940;
+        let t942 = mul_add(-t72, t281, t68 * t318);
+        let t943 = t13 * t942;
+        let t944 = t941 + t943;
+        let t945 = mul_add(-t208, t221 * t872, t944 * t871);
+        let t946 = mul_add(-t74, t180, t70 * t181);
+        let t947 = mul_add(-t72, t712, t68 * t713);
+        let t948 = t946 + t947;
+        let t949 = mul_add(-t212, t221 * t872, t948 * t871);
+        let t950 = mul_add(
             qd[6],
-            t1006,
+            t949,
             mul_add(
                 qd[5],
-                t1000,
+                t945,
                 mul_add(
                     qd[4],
-                    t994,
+                    t939,
                     mul_add(
                         qd[3],
-                        t988,
-                        mul_add(qd[2], t982, mul_add(qd[1], t980, qd[0] * t978)),
+                        t935,
+                        mul_add(qd[2], t931, mul_add(qd[1], t929, qd[0] * t927)),
                     ),
                 ),
             ),
         );
-        let t1008 = t925 - t926;
-        let t1009 = mul_add(-t163, t224 * t915, t1008 * t914);
-        let t1010 = t953 - t952 + t954 - t955;
-        let t1011 = mul_add(-t175, t224 * t915, t1010 * t914);
-        let t1012 = t984 - t983 + t985 - t986;
-        let t1013 = mul_add(-t186, t224 * t915, t1012 * t914);
-        let t1014 = mul_add(-t72, t757, t68 * t758);
-        let t1015 = mul_add(-t194, t224 * t915, t1014 * t914);
-        let t1016 = t189 * t198;
-        let t1017 = t68 * t766;
-        let t1018 = t188 * t199;
-        let t1019 = t72 * t765;
-        let t1020 = t1016 + t1017 - t1018 - t1019;
-        let t1021 = mul_add(-t204, t224 * t915, t1020 * t914);
-        let t1022 = t13 * t58 * t189;
-        let t1023 = t13 * t68 * t324;
-        let t1024 = t13 * t62 * t188;
-        let t1025 = t13 * t72 * t287;
-        let t1026 = t1022 + t1023 - t1024 - t1025;
-        let t1027 = mul_add(-t208, t224 * t915, t1026 * t914);
-        let t1028 = t70 * t189;
-        let t1029 = t68 * t790;
-        let t1030 = t74 * t188;
-        let t1031 = t72 * t789;
-        let t1032 = t1028 + t1029 - t1030 - t1031;
-        let t1033 = mul_add(-t212, t224 * t915, t1032 * t914);
-        let t1034 = mul_add(
+        let t951 = t882 - t883;
+        let t952 = mul_add(-t163, t224 * t872, t951 * t871);
+        let t953 = t908 - t907;
+        let t954 = mul_add(-t175, t224 * t872, t953 * t871);
+        let t955 = t933 - t932;
+        let t956 = mul_add(-t186, t224 * t872, t955 * t871);
+        let t957 = mul_add(-t72, t732, t68 * t733);
+        let t958 = mul_add(-t194, t224 * t872, t957 * t871);
+        let t959 = mul_add(-t188, t199, t189 * t198);
+        let t960 = mul_add(-t72, t740, t68 * t741);
+        let t961 = t959 + t960;
+        let t962 = mul_add(-t204, t224 * t872, t961 * t871);
+        let t963 = mul_add(-t62, t188, t58 * t189);
+        let t964 = t13 * t963;
+        let t965 = mul_add(-t72, t287, t68 * t324);
+        let t966 = t13 * t965;
+        let t967 = t964 + t966;
+        let t968 = mul_add(-t208, t224 * t872, t967 * t871);
+        let t969 = mul_add(-t74, t188, t70 * t189);
+        let t970 = mul_add(-t72, t762, t68 * t763);
+        let t971 = t969 + t970;
+        let t972 = mul_add(-t212, t224 * t872, t971 * t871);
+        let t973 = mul_add(
             qd[6],
-            t1033,
+            t972,
             mul_add(
                 qd[5],
-                t1027,
+                t968,
                 mul_add(
                     qd[4],
-                    t1021,
+                    t962,
                     mul_add(
                         qd[3],
-                        t1015,
-                        mul_add(qd[2], t1013, mul_add(qd[1], t1011, qd[0] * t1009)),
+                        t958,
+                        mul_add(qd[2], t956, mul_add(qd[1], t954, qd[0] * t952)),
                     ),
                 ),
             ),
         );
-        let t1035 = t929 - t930;
-        let t1036 = mul_add(-t163, t227 * t915, t1035 * t914);
-        let t1037 = t959 - t958 + t960 - t961;
-        let t1038 = mul_add(-t175, t227 * t915, t1037 * t914);
-        let t1039 = t990 - t989 + t991 - t992;
-        let t1040 = mul_add(-t186, t227 * t915, t1039 * t914);
-        let t1041 = t1017 - t1016 + t1018 - t1019;
-        let t1042 = mul_add(-t194, t227 * t915, t1041 * t914);
-        let t1043 = mul_add(-t72, t817, t68 * t818);
-        let t1044 = mul_add(-t204, t227 * t915, t1043 * t914);
-        let t1045 = t13 * t58 * t199;
-        let t1046 = t73 * t10 * t68;
-        let t1047 = t13 * t62 * t198;
-        let t1048 = t69 * t10 * t72;
-        let t1049 = t1045 - t1046 - t1047 + t1048;
-        let t1050 = mul_add(-t208, t227 * t915, t1049 * t914);
-        let t1051 = t70 * t199;
-        let t1052 = t68 * t838;
-        let t1053 = t74 * t198;
-        let t1054 = t72 * t837;
-        let t1055 = t1051 + t1052 - t1053 - t1054;
-        let t1056 = mul_add(-t212, t227 * t915, t1055 * t914);
-        let t1057 = mul_add(
+        let t974 = t886 - t887;
+        let t975 = mul_add(-t163, t227 * t872, t974 * t871);
+        let t976 = t912 - t911;
+        let t977 = mul_add(-t175, t227 * t872, t976 * t871);
+        let t978 = t937 - t936;
+        let t979 = mul_add(-t186, t227 * t872, t978 * t871);
+        let t980 = t960 - t959;
+        let t981 = mul_add(-t194, t227 * t872, t980 * t871);
+        let t982 = mul_add(-t72, t786, t68 * t787);
+        let t983 = mul_add(-t204, t227 * t872, t982 * t871);
+        let t984 = mul_add(-t62, t198, t58 * t199);
+        let t985 = t13 * t984;
+        let t986 = mul_add(t69, t72, -t73 * t68);
+        let t987 = t10 * t986;
+        let t988 = t985 + t987;
+        let t989 = mul_add(-t208, t227 * t872, t988 * t871);
+        let t990 = mul_add(-t74, t198, t70 * t199);
+        let t991 = mul_add(-t72, t805, t68 * t806);
+        let t992 = t990 + t991;
+        let t993 = mul_add(-t212, t227 * t872, t992 * t871);
+        let t994 = mul_add(
             qd[6],
-            t1056,
+            t993,
             mul_add(
                 qd[5],
-                t1050,
+                t989,
                 mul_add(
                     qd[4],
-                    t1044,
+                    t983,
                     mul_add(
                         qd[3],
-                        t1042,
-                        mul_add(qd[2], t1040, mul_add(qd[1], t1038, qd[0] * t1036)),
+                        t981,
+                        mul_add(qd[2], t979, mul_add(qd[1], t977, qd[0] * t975)),
                     ),
                 ),
             ),
         );
-        let t1058 = t933 - t934;
-        let t1059 = mul_add(-t163, t230 * t915, t1058 * t914);
-        let t1060 = t965 - t964 + t966 - t967;
-        let t1061 = mul_add(-t175, t230 * t915, t1060 * t914);
-        let t1062 = t996 - t995 + t997 - t998;
-        let t1063 = mul_add(-t186, t230 * t915, t1062 * t914);
-        let t1064 = t1023 - t1022 + t1024 - t1025;
-        let t1065 = mul_add(-t194, t230 * t915, t1064 * t914);
-        let t1066 = t1047 - t1045 - t1046 + t1048;
-        let t1067 = mul_add(-t204, t230 * t915, t1066 * t914);
-        let t1068 = mul_add(-t72, t293, t68 * t330);
-        let t1069 = t13 * t1068;
-        let t1070 = mul_add(-t208, t230 * t915, t1069 * t914);
-        let t1071 = t13 * t62 * t70;
-        let t1072 = t12 * t62 * t68;
-        let t1073 = t13 * t58 * t74;
-        let t1074 = t12 * t58 * t72;
-        let t1075 = t1071 - t1072 - t1073 + t1074;
-        let t1076 = mul_add(-t212, t230 * t915, t1075 * t914);
-        let t1077 = mul_add(
+        let t995 = t890 - t891;
+        let t996 = mul_add(-t163, t230 * t872, t995 * t871);
+        let t997 = t918 - t916;
+        let t998 = mul_add(-t175, t230 * t872, t997 * t871);
+        let t999 = t943 - t941;
+        let t1000 = mul_add(-t186, t230 * t872, t999 * t871);
+        let t1001 = t966 - t964;
+        let t1002 = mul_add(-t194, t230 * t872, t1001 * t871);
+        let t1003 = t987 - t985;
+        let t1004 = mul_add(-t204, t230 * t872, t1003 * t871);
+        let t1005 = mul_add(-t72, t293, t68 * t330);
+        let t1006 = t13 * t1005;
+        let t1007 = mul_add(-t208, t230 * t872, t1006 * t871);
+        let t1008 = mul_add(-t58, t74, t62 * t70);
+        let t1009 = t13 * t1008;
+        let t1010 = mul_add(t58, t72, -t62 * t68);
+        let t1011 = t12 * t1010;
+        let t1012 = t1009 + t1011;
+        let t1013 = mul_add(-t212, t230 * t872, t1012 * t871);
+        let t1014 = mul_add(
             qd[6],
-            t1076,
+            t1013,
             mul_add(
                 qd[5],
-                t1070,
+                t1007,
                 mul_add(
                     qd[4],
-                    t1067,
+                    t1004,
                     mul_add(
                         qd[3],
-                        t1065,
-                        mul_add(qd[2], t1063, mul_add(qd[1], t1061, qd[0] * t1059)),
+                        t1002,
+                        mul_add(qd[2], t1000, mul_add(qd[1], t998, qd[0] * t996)),
                     ),
                 ),
             ),
         );
-        let t1078 = t937 - t938;
-        let t1079 = mul_add(-t163, t233 * t915, t1078 * t914);
-        let t1080 = t971 - t970 + t972 - t973;
-        let t1081 = mul_add(-t175, t233 * t915, t1080 * t914);
-        let t1082 = t1002 - t1001 + t1003 - t1004;
-        let t1083 = mul_add(-t186, t233 * t915, t1082 * t914);
-        let t1084 = t1029 - t1028 + t1030 - t1031;
-        let t1085 = mul_add(-t194, t233 * t915, t1084 * t914);
-        let t1086 = t1052 - t1051 + t1053 - t1054;
-        let t1087 = mul_add(-t204, t233 * t915, t1086 * t914);
-        let t1088 = t1073 - t1071 - t1072 + t1074;
-        let t1089 = mul_add(-t208, t233 * t915, t1088 * t914);
-        let t1090 = mul_add(-t72, t905, t68 * t906);
-        let t1091 = mul_add(-t212, t233 * t915, t1090 * t914);
-        let t1092 = mul_add(
+        let t1015 = t894 - t895;
+        let t1016 = mul_add(-t163, t233 * t872, t1015 * t871);
+        let t1017 = t922 - t921;
+        let t1018 = mul_add(-t175, t233 * t872, t1017 * t871);
+        let t1019 = t947 - t946;
+        let t1020 = mul_add(-t186, t233 * t872, t1019 * t871);
+        let t1021 = t970 - t969;
+        let t1022 = mul_add(-t194, t233 * t872, t1021 * t871);
+        let t1023 = t991 - t990;
+        let t1024 = mul_add(-t204, t233 * t872, t1023 * t871);
+        let t1025 = t1011 - t1009;
+        let t1026 = mul_add(-t208, t233 * t872, t1025 * t871);
+        let t1027 = mul_add(-t72, t862, t68 * t863);
+        let t1028 = mul_add(-t212, t233 * t872, t1027 * t871);
+        let t1029 = mul_add(
             qd[6],
-            t1091,
+            t1028,
             mul_add(
                 qd[5],
-                t1089,
+                t1026,
                 mul_add(
                     qd[4],
-                    t1087,
+                    t1024,
                     mul_add(
                         qd[3],
-                        t1085,
-                        mul_add(qd[2], t1083, mul_add(qd[1], t1081, qd[0] * t1079)),
+                        t1022,
+                        mul_add(qd[2], t1020, mul_add(qd[1], t1018, qd[0] * t1016)),
                     ),
                 ),
             ),
         );
-        let t1093 = mul_add(
+        let t1030 = mul_add(
             qd[5],
             t295,
             mul_add(
@@ -11713,7 +11679,7 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
                 ),
             ),
         );
-        let t1094 = mul_add(
+        let t1031 = mul_add(
             qd[5],
             t332,
             mul_add(
@@ -11726,67 +11692,67 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
                 ),
             ),
         );
-        let t1095 = mul_add(
+        let t1032 = mul_add(
             qd[5],
-            t366,
+            t365,
             mul_add(
                 qd[4],
-                t364,
-                mul_add(qd[3], t361, mul_add(qd[2], t357, qd[1] * t349)),
+                t363,
+                mul_add(qd[3], t360, mul_add(qd[2], t356, qd[1] * t348)),
             ),
         );
-        let t1096 = mul_add(
+        let t1033 = mul_add(
             qd[6],
-            t536,
+            t523,
             mul_add(
                 qd[5],
-                t522,
+                t509,
                 mul_add(
                     qd[4],
-                    t506,
-                    mul_add(qd[3], t486, mul_add(qd[2], t460, qd[1] * t426)),
+                    t493,
+                    mul_add(qd[3], t473, mul_add(qd[2], t449, qd[1] * t419)),
                 ),
             ),
         );
-        let t1097 = mul_add(
+        let t1034 = mul_add(
             qd[6],
-            t912,
+            t869,
             mul_add(
                 qd[5],
-                t885,
+                t847,
                 mul_add(
                     qd[4],
-                    t849,
+                    t816,
                     mul_add(
                         qd[3],
-                        t801,
-                        mul_add(qd[2], t746, mul_add(qd[1], t677, qd[0] * t593)),
+                        t773,
+                        mul_add(qd[2], t723, mul_add(qd[1], t659, qd[0] * t580)),
                     ),
                 ),
             ),
         );
-        let t1098 = mul_add(
+        let t1035 = mul_add(
             qd[6],
-            t1092,
+            t1029,
             mul_add(
                 qd[5],
-                t1077,
+                t1014,
                 mul_add(
                     qd[4],
-                    t1057,
+                    t994,
                     mul_add(
                         qd[3],
-                        t1034,
-                        mul_add(qd[2], t1007, mul_add(qd[1], t976, qd[0] * t941)),
+                        t973,
+                        mul_add(qd[2], t950, mul_add(qd[1], t925, qd[0] * t898)),
                     ),
                 ),
             ),
         );
-        out[0] = t1093;
-        out[1] = t1094;
-        out[2] = t1095;
-        out[3] = t1096;
-        out[4] = t1097;
-        out[5] = t1098;
+        out[0] = t1030;
+        out[1] = t1031;
+        out[2] = t1032;
+        out[3] = t1033;
+        out[4] = t1034;
+        out[5] = t1035;
     }
 }

@@ -83,25 +83,24 @@ impl Default for Planar2 {
 /// change (`new`, `set_params`, `with_params`).
 fn prepare(p: &Planar2Params) -> [f64; 15] {
     let t0 = p.m1 * p.lc1;
-    let t1 = t0 * p.lc1;
-    let t2 = p.m2 * p.lc2;
-    let t3 = mul_add(t2, p.lc2, p.i2);
-    let t4 = p.l1 * p.m2;
-    let t5 = t4 * p.l1;
-    let t6 = t0 + t4;
-    let t7 = p.i1 + t1 + t5 + t3;
-    let t8 = p.i1 + t1 + t5;
-    let t9 = t4 * p.lc2;
-    let t10 = 2.0 * t9;
-    let t11 = 9.81 * t2;
-    let t12 = 9.81 * t6;
-    let t13 = -2.0 * t9;
-    let t14 = -t9;
-    let t15 = 0.5 * t8;
-    let t16 = 0.5 * t3;
-    let t17 = -p.l1;
-    let t18 = -p.l2;
-    [t2, t9, t6, t10, t7, t3, t11, t8, t12, t13, t14, t15, t16, t17, t18]
+    let t1 = p.m2 * p.lc2;
+    let t2 = mul_add(t1, p.lc2, p.i2);
+    let t3 = p.l1 * p.m2;
+    let t4 = t0 + t3;
+    let t5 = mul_add(t3, p.l1, mul_add(t0, p.lc1, p.i1));
+    let t6 = t2 + t5;
+    let t7 = t5;
+    let t8 = t3 * p.lc2;
+    let t9 = 2.0 * t8;
+    let t10 = 9.81 * t1;
+    let t11 = 9.81 * t4;
+    let t12 = -2.0 * t8;
+    let t13 = -t8;
+    let t14 = 0.5 * t7;
+    let t15 = 0.5 * t2;
+    let t16 = -p.l1;
+    let t17 = -p.l2;
+    [t1, t8, t4, t9, t6, t2, t10, t7, t11, t12, t13, t14, t15, t16, t17]
 }
 impl Mechanism<2> for Planar2 {
     const NAME: &'static str = "planar2";
@@ -424,7 +423,7 @@ impl Factorizations<2> for Planar2 {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
         let t4 = 1.0 / phi[(1, 1)];
         let t5 = -(t3 * phi[(0, 1)] * t4);

@@ -70,21 +70,22 @@ impl Default for Planar2Contact {
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
 fn prepare(p: &Planar2ContactParams) -> [f64; 12] {
-    let t0 = p.l1 * p.l1 * p.m1;
-    let t1 = p.l2 * p.m2;
-    let t2 = t1 * p.l2;
-    let t3 = p.l1 * p.l1 * p.m2;
-    let t4 = t0 + t2 + t3;
-    let t5 = t0 + t3;
-    let t6 = t1 * p.l1;
-    let t7 = 2.0 * t6;
-    let t8 = -2.0 * t6;
-    let t9 = -t6;
-    let t10 = 0.5 * t5;
-    let t11 = 0.5 * t2;
-    let t12 = -p.l1;
-    let t13 = -p.l2;
-    [t6, t7, t4, t2, t1, t5, t8, t9, t10, t11, t12, t13]
+    let t0 = p.l2 * p.m2;
+    let t1 = t0 * p.l2;
+    let t2 = p.m1 + p.m2;
+    let t3 = p.l1 * t2;
+    let t4 = p.l1 * t3;
+    let t5 = t1 + t4;
+    let t6 = t4;
+    let t7 = t0 * p.l1;
+    let t8 = 2.0 * t7;
+    let t9 = -2.0 * t7;
+    let t10 = -t7;
+    let t11 = 0.5 * t6;
+    let t12 = 0.5 * t1;
+    let t13 = -p.l1;
+    let t14 = -p.l2;
+    [t7, t8, t5, t1, t0, t6, t9, t10, t11, t12, t13, t14]
 }
 impl Mechanism<2> for Planar2Contact {
     const NAME: &'static str = "planar2_contact";
@@ -372,7 +373,7 @@ impl Factorizations<2> for Planar2Contact {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
         let t4 = 1.0 / phi[(1, 1)];
         let t5 = -(t3 * phi[(0, 1)] * t4);

@@ -209,179 +209,175 @@ fn prepare(p: &Puma560Params) -> [f64; 65] {
     let t7 = p.c2z * p.c2z;
     let t8 = t6 + t7;
     let t9 = t5 + t7;
-    let t10 = p.m2 * t9;
-    let t11 = t5 + t6;
-    let t12 = t4 * t2;
-    let t13 = t4 * p.c2z;
-    let t14 = p.a3 + p.c3x;
-    let t15 = p.d3 - p.c3y;
-    let t16 = p.m3 * t14;
-    let t17 = p.m3 * p.c3z;
-    let t18 = t14 * t14;
-    let t19 = p.c3z * p.c3z;
-    let t20 = t15 * t15;
-    let t21 = t19 + t20;
-    let t22 = t18 + t20;
-    let t23 = p.m3 * t22;
-    let t24 = t18 + t19;
-    let t25 = p.d4 + p.c4y;
-    let t26 = p.m4 * p.c4x;
-    let t27 = p.m4 * t25;
-    let t28 = p.c4x * p.c4x;
-    let t29 = p.c4z * p.c4z;
-    let t30 = t25 * t25;
-    let t31 = t29 + t30;
-    let t32 = t28 + t30;
-    let t33 = p.m4 * t32;
-    let t34 = t28 + t29;
-    let t35 = t26 * p.c4z;
-    let t36 = t26 * t25;
-    let t37 = p.m5 * p.c5x;
-    let t38 = p.m5 * p.c5z;
-    let t39 = p.c5x * p.c5x;
-    let t40 = p.c5z * p.c5z;
-    let t41 = p.c5y * p.c5y;
-    let t42 = t40 + t41;
-    let t43 = t39 + t41;
-    let t44 = p.m5 * t43;
-    let t45 = t39 + t40;
-    let t46 = t37 * p.c5z;
-    let t47 = t37 * p.c5y;
-    let t48 = t38 * p.c5y;
-    let t49 = p.m6 * p.c6x;
-    let t50 = p.m6 * p.c6y;
-    let t51 = p.c6x * p.c6x;
-    let t52 = p.c6y * p.c6y;
-    let t53 = p.c6z * p.c6z;
-    let t54 = t52 + t53;
-    let t55 = t51 + t53;
-    let t56 = p.m6 * t55;
-    let t57 = t51 + t52;
-    let t58 = mul_add(p.m6, t57, p.i6zz);
-    let t59 = t49 * p.c6y;
-    let t60 = t49 * p.c6z;
-    let t61 = t50 * p.c6z;
-    let t62 = mul_add(p.m6, t54, p.i6xx - p.i6yy - t56);
-    let t63 = p.m5 + p.m6;
-    let t64 = mul_add(p.m6, p.c6z, t38);
-    let t65 = p.m5 * p.c5y;
-    let t66 = mul_add(p.m5, t45, p.i5yy + p.i6yy + t56);
-    let t67 = mul_add(p.m5, t42, p.i5xx - p.i5zz + p.i6yy - t44 + t56);
-    let t68 = p.d4 * t63;
+    let t10 = t5 + t6;
+    let t11 = t4 * t2;
+    let t12 = t4 * p.c2z;
+    let t13 = p.a3 + p.c3x;
+    let t14 = p.d3 - p.c3y;
+    let t15 = p.m3 * t13;
+    let t16 = p.m3 * p.c3z;
+    let t17 = t13 * t13;
+    let t18 = p.c3z * p.c3z;
+    let t19 = t14 * t14;
+    let t20 = t18 + t19;
+    let t21 = t17 + t19;
+    let t22 = t17 + t18;
+    let t23 = p.d4 + p.c4y;
+    let t24 = p.m4 * p.c4x;
+    let t25 = p.m4 * t23;
+    let t26 = p.c4x * p.c4x;
+    let t27 = p.c4z * p.c4z;
+    let t28 = t23 * t23;
+    let t29 = t27 + t28;
+    let t30 = t26 + t28;
+    let t31 = p.m4 * t30;
+    let t32 = t26 + t27;
+    let t33 = t24 * p.c4z;
+    let t34 = t24 * t23;
+    let t35 = p.m5 * p.c5x;
+    let t36 = p.m5 * p.c5z;
+    let t37 = p.c5x * p.c5x;
+    let t38 = p.c5z * p.c5z;
+    let t39 = p.c5y * p.c5y;
+    let t40 = t38 + t39;
+    let t41 = t37 + t39;
+    let t42 = p.m5 * t41;
+    let t43 = t37 + t38;
+    let t44 = t35 * p.c5z;
+    let t45 = t35 * p.c5y;
+    let t46 = t36 * p.c5y;
+    let t47 = p.m6 * p.c6x;
+    let t48 = p.m6 * p.c6y;
+    let t49 = p.c6x * p.c6x;
+    let t50 = p.c6y * p.c6y;
+    let t51 = p.c6z * p.c6z;
+    let t52 = t50 + t51;
+    let t53 = t49 + t51;
+    let t54 = p.m6 * t53;
+    let t55 = t49 + t50;
+    let t56 = mul_add(p.m6, t55, p.i6zz);
+    let t57 = t47 * p.c6y;
+    let t58 = t47 * p.c6z;
+    let t59 = t48 * p.c6z;
+    let t60 = -t54 - p.i6yy;
+    let t61 = mul_add(p.m6, t52, p.i6xx + t60);
+    let t62 = p.m5 + p.m6;
+    let t63 = mul_add(p.m6, p.c6z, t36);
+    let t64 = p.m5 * p.c5y;
+    let t65 = mul_add(p.m5, t43, p.i5yy - t60);
+    let t66 = -t42 - p.i5zz;
+    let t67 = mul_add(p.m5, t40, p.i5xx + p.i6yy + t54 + t66);
+    let t68 = p.d4 * t62;
     let t69 = t68 * p.d4;
-    let t70 = p.m4 + t63;
-    let t71 = mul_add(-p.m4, p.c4z, t65);
-    let t72 = t27 + t68;
-    let t73 = mul_add(p.m4, t34, p.i4yy + p.i5zz + t44);
-    let t74 = mul_add(-t65, p.d4, t27 * p.c4z);
-    let t75 = mul_add(p.m4, t31, p.i4xx - p.i4zz + p.i5zz - t33 + t44);
-    let t76 = p.d3 * t70;
-    let t77 = p.a3 * p.a3;
-    let t78 = p.d3 * p.d3;
-    let t79 = t77 + t78;
-    let t80 = t70 * t79;
+    let t70 = p.m4 + t62;
+    let t71 = mul_add(-p.m4, p.c4z, t64);
+    let t72 = t25 + t68;
+    let t73 = mul_add(p.m4, t32, p.i4yy - t66);
+    let t74 = mul_add(-t64, p.d4, t25 * p.c4z);
+    let t75 = -t31 - p.i4zz;
+    let t76 = mul_add(p.m4, t29, p.i4xx + p.i5zz + t42 + t75);
+    let t77 = p.d3 * t70;
+    let t78 = p.a3 * p.a3;
+    let t79 = p.d3 * p.d3;
+    let t80 = t78 + t79;
     let t81 = p.m3 + t70;
-    let t82 = mul_add(p.a3, t70, t16);
-    let t83 = t17 + t72;
-    let t84 = mul_add(p.m3, t15, t76);
-    let t85 = mul_add(t77, t70, mul_add(p.m3, t24, p.i3yy + p.i4zz + t33 + t69));
-    let t86 = mul_add(-p.a3, t72, -t17 * t14);
-    let t87 = mul_add(-t76, p.a3, -t16 * t15);
-    let t88 = mul_add(-p.d3, t72, -t17 * t15);
-    let t89 = mul_add(
-        t78,
-        t70,
-        mul_add(p.m3, t21, p.i3xx - p.i3zz + p.i4zz - t23 + t33 + t69 - t80),
-    );
-    let t90 = p.a2 * t81;
-    let t91 = t90 * p.a2;
-    let t92 = p.m2 + t81;
-    let t93 = t3 + t90;
-    let t94 = mul_add(p.m2, t11, p.i2zz + t91);
-    let t95 = mul_add(-p.a2, t84, -t3 * p.c2z);
-    let t96 = mul_add(p.m2, t8, p.i2xx - p.i2yy - t10 - t91);
-    let t97 = mul_add(p.m1, t1, p.i1yy + p.i2yy + p.i3zz + t10 + t23 + t80 + t91);
-    let t98 = -t64;
-    let t99 = 2.0 * p.d4;
-    let t100 = 2.0 * p.a3;
-    let t101 = 2.0 * p.d3;
-    let t102 = 2.0 * p.a2;
-    let t103 = t85 + t94;
-    let t104 = -t83;
-    let t105 = -t71;
-    let t106 = p.a2 * t83;
-    let t107 = 2.0 * t106;
-    let t108 = p.a2 * t82;
+    let t82 = mul_add(p.a3, t70, t15);
+    let t83 = t16 + t72;
+    let t84 = mul_add(p.m3, t14, t77);
+    let t85 = mul_add(t78, t70, mul_add(p.m3, t22, p.i3yy + t69 - t75));
+    let t86 = mul_add(-p.a3, t72, -t16 * t13);
+    let t87 = mul_add(-t77, p.a3, -t15 * t14);
+    let t88 = mul_add(-p.d3, t72, -t16 * t14);
+    let t89 = mul_add(-t70, t80, mul_add(-p.m3, t21, -p.i3zz));
+    let t90 = mul_add(t79, t70, mul_add(p.m3, t20, p.i3xx + p.i4zz + t31 + t69 + t89));
+    let t91 = p.a2 * t81;
+    let t92 = t91 * p.a2;
+    let t93 = p.m2 + t81;
+    let t94 = t3 + t91;
+    let t95 = mul_add(p.m2, t10, p.i2zz + t92);
+    let t96 = mul_add(-p.a2, t84, -t3 * p.c2z);
+    let t97 = mul_add(-p.m2, t9, -t92 - p.i2yy);
+    let t98 = mul_add(p.m2, t8, p.i2xx + t97);
+    let t99 = mul_add(p.m1, t1, p.i1yy - t97 - t89);
+    let t100 = -t63;
+    let t101 = 2.0 * p.d4;
+    let t102 = 2.0 * p.a3;
+    let t103 = 2.0 * p.d3;
+    let t104 = 2.0 * p.a2;
+    let t105 = t85 + t95;
+    let t106 = -t83;
+    let t107 = -t71;
+    let t108 = p.a2 * t83;
     let t109 = 2.0 * t108;
-    let t110 = 9.81 * t4;
-    let t111 = 9.81 * t93;
-    let t112 = 2.0 * t59;
-    let t113 = 0.5 * t97;
-    let t114 = 0.5 * t96;
-    let t115 = 0.5 * t94;
-    let t116 = 0.5 * t89;
-    let t117 = 0.5 * t85;
-    let t118 = 0.5 * t75;
-    let t119 = 0.5 * t73;
-    let t120 = 0.5 * t67;
-    let t121 = 0.5 * t66;
-    let t122 = 0.5 * t62;
-    let t123 = 0.5 * t58;
-    let t124 = mul_add(p.d1, t92, p.m1 * t0);
-    let t125 = 9.81 * t124;
-    let t126 = -p.a2;
-    let t127 = -p.a3;
+    let t110 = p.a2 * t82;
+    let t111 = 2.0 * t110;
+    let t112 = 9.81 * t4;
+    let t113 = 9.81 * t94;
+    let t114 = 2.0 * t57;
+    let t115 = 0.5 * t99;
+    let t116 = 0.5 * t98;
+    let t117 = 0.5 * t95;
+    let t118 = 0.5 * t90;
+    let t119 = 0.5 * t85;
+    let t120 = 0.5 * t76;
+    let t121 = 0.5 * t73;
+    let t122 = 0.5 * t67;
+    let t123 = 0.5 * t65;
+    let t124 = 0.5 * t61;
+    let t125 = 0.5 * t56;
+    let t126 = mul_add(p.d1, t93, p.m1 * t0);
+    let t127 = 9.81 * t126;
+    let t128 = -p.a2;
+    let t129 = -p.a3;
     [
-        t49,
-        t50,
-        t62,
-        t59,
-        t61,
-        t60,
-        t37,
-        t67,
-        t66,
-        t46,
         t47,
         t48,
-        t64,
+        t61,
+        t57,
+        t59,
         t58,
-        t99,
-        t26,
-        t71,
-        t75,
-        t73,
         t35,
-        t36,
-        t74,
-        t100,
+        t67,
+        t65,
+        t44,
+        t45,
+        t46,
+        t63,
+        t56,
         t101,
+        t24,
+        t71,
+        t76,
+        t73,
+        t33,
+        t34,
+        t74,
+        t102,
+        t103,
         t82,
         t83,
-        t89,
+        t90,
         t85,
         t86,
         t87,
         t88,
-        t102,
-        t93,
-        t4,
-        t96,
-        t103,
-        t12,
-        t95,
-        t13,
-        t97,
         t104,
-        t105,
-        t98,
         t94,
-        t107,
-        t109,
+        t4,
+        t98,
+        t105,
+        t11,
+        t96,
+        t12,
+        t99,
         t106,
+        t107,
+        t100,
+        t95,
+        t109,
+        t111,
         t108,
         t110,
-        t111,
         t112,
         t113,
         t114,
@@ -394,9 +390,11 @@ fn prepare(p: &Puma560Params) -> [f64; 65] {
         t121,
         t122,
         t123,
+        t124,
         t125,
-        t126,
         t127,
+        t128,
+        t129,
     ]
 }
 impl Mechanism<6> for Puma560 {
@@ -462,169 +460,167 @@ impl Dynamics<6> for Puma560 {
         let (t4, t5) = sin_cos(q[3]);
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
-        let t10 = t9 * prepared[0];
-        let t11 = t8 * prepared[1];
-        let t12 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
-        let t13 = t8 * prepared[3];
-        let t14 = mul_add(t9, prepared[2], t13);
-        let t15 = t9 * prepared[3];
-        let t16 = mul_add(-t9, prepared[5], t8 * prepared[4]);
-        let t17 = mul_add(-t8, prepared[2], t15);
-        let t18 = mul_add(t9, prepared[4], t8 * prepared[5]);
-        let t19 = t13 * t9;
-        let t20 = t10 - t11 + prepared[6];
-        let t21 = mul_add(t9, t14, t19 + prepared[7]);
-        let t22 = mul_add(-t8, t17, prepared[8] - t19);
-        let t23 = t16 - prepared[9];
-        let t24 = mul_add(-t8, t14, mul_add(t15, t9, prepared[10]));
-        let t25 = prepared[11] + t18;
-        let t26 = t7 * t20;
-        let t27 = mul_add(-t6, prepared[12], t26);
-        let t28 = t6 * t20;
-        let t29 = mul_add(t7, prepared[12], t28);
-        let t30 = t6 * t23;
-        let t31 = mul_add(t7, t21, -t30);
-        let t32 = t7 * t23;
-        let t33 = t6 * prepared[13];
-        let t34 = t32 - t33;
-        let t35 = mul_add(-t6, t25, t7 * t24);
-        let t36 = mul_add(t6, t21, t32);
-        let t37 = t7 * prepared[13];
-        let t38 = t30 + t37;
-        let t39 = mul_add(t7, t25, t6 * t24);
-        let t40 = t29 * prepared[14];
-        let t41 = t40 + t22;
-        let t42 = p.d4 * t12;
-        let t43 = prepared[15] + t27;
-        let t44 = prepared[16] - t12;
-        let t45 = mul_add(-t6, t34, mul_add(t7, t31, t40 + prepared[17]));
-        let t46 = mul_add(t7, t38, mul_add(t6, t36, prepared[18]));
-        let t47 = prepared[19] - t35;
-        let t48 = mul_add(-p.d4, t27, mul_add(t7, t34, mul_add(t6, t31, -prepared[20])));
-        let t49 = t42 + prepared[21] - t39;
-        let t50 = t5 * t43;
-        let t51 = mul_add(-t4, t44, t50);
-        let t52 = t4 * t43;
-        let t53 = mul_add(-t5, t44, -t52);
-        let t54 = t4 * t47;
-        let t55 = mul_add(t5, t45, -t54);
-        let t56 = t5 * t47;
-        let t57 = mul_add(-t4, t41, t56);
-        let t58 = mul_add(-t4, t49, t5 * t48);
-        let t59 = mul_add(-t4, t45, -t56);
-        let t60 = mul_add(-t5, t41, -t54);
-        let t61 = mul_add(-t5, t49, -t4 * t48);
-        let t62 = t4 * t59;
-        let t63 = t5 * t60;
-        let t64 = t51 * prepared[22];
-        let t65 = t53 * prepared[23];
-        let t66 = t64 + t65 + t46;
-        let t67 = prepared[24] + t51;
-        let t68 = prepared[25] + t29;
-        let t69 = mul_add(-t4, t57, mul_add(t5, t55, t65 + prepared[26]));
-        let t70 = t64 - t62 - t63 + prepared[27];
-        let t71 = mul_add(-p.a3, t29, prepared[28] + t58);
-        let t72 = mul_add(
+        let t10 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t11 = t8 * prepared[3];
+        let t12 = mul_add(t9, prepared[2], t11);
+        let t13 = t9 * prepared[3];
+        let t14 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t15 = mul_add(-t8, prepared[2], t13);
+        let t16 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t17 = t11 * t9;
+        let t18 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t19 = prepared[6] + t18;
+        let t20 = mul_add(t9, t12, t17 + prepared[7]);
+        let t21 = mul_add(-t8, t15, prepared[8] - t17);
+        let t22 = t14 - prepared[9];
+        let t23 = mul_add(-t8, t12, mul_add(t13, t9, prepared[10]));
+        let t24 = prepared[11] + t16;
+        let t25 = t7 * t19;
+        let t26 = mul_add(-t6, prepared[12], t25);
+        let t27 = t6 * t19;
+        let t28 = mul_add(t7, prepared[12], t27);
+        let t29 = t6 * t22;
+        let t30 = mul_add(t7, t20, -t29);
+        let t31 = t7 * t22;
+        let t32 = t6 * prepared[13];
+        let t33 = t31 - t32;
+        let t34 = mul_add(-t6, t24, t7 * t23);
+        let t35 = mul_add(t6, t20, t31);
+        let t36 = t7 * prepared[13];
+        let t37 = t29 + t36;
+        let t38 = mul_add(t7, t24, t6 * t23);
+        let t39 = t28 * prepared[14];
+        let t40 = t39 + t21;
+        let t41 = p.d4 * t10;
+        let t42 = prepared[15] + t26;
+        let t43 = prepared[16] - t10;
+        let t44 = mul_add(-t6, t33, mul_add(t7, t30, t39 + prepared[17]));
+        let t45 = mul_add(t7, t37, mul_add(t6, t35, prepared[18]));
+        let t46 = prepared[19] - t34;
+        let t47 = mul_add(-p.d4, t26, mul_add(t7, t33, mul_add(t6, t30, -prepared[20])));
+        let t48 = t41 + prepared[21] - t38;
+        let t49 = t5 * t42;
+        let t50 = mul_add(-t4, t43, t49);
+        let t51 = t4 * t42;
+        let t52 = mul_add(-t5, t43, -t51);
+        let t53 = t4 * t46;
+        let t54 = mul_add(t5, t44, -t53);
+        let t55 = t5 * t46;
+        let t56 = mul_add(-t4, t40, t55);
+        let t57 = mul_add(-t4, t48, t5 * t47);
+        let t58 = mul_add(-t4, t44, -t55);
+        let t59 = mul_add(-t5, t40, -t53);
+        let t60 = mul_add(-t5, t48, -t4 * t47);
+        let t61 = t50 * prepared[22];
+        let t62 = t52 * prepared[23];
+        let t63 = t61 + t62 + t45;
+        let t64 = prepared[24] + t50;
+        let t65 = prepared[25] + t28;
+        let t66 = mul_add(-t4, t56, mul_add(t5, t54, t62 + prepared[26]));
+        let t67 = mul_add(-t5, t59, mul_add(-t4, t58, t61));
+        let t68 = prepared[27] + t67;
+        let t69 = mul_add(-p.a3, t28, prepared[28] + t57);
+        let t70 = mul_add(
             -p.d3,
-            t51,
-            mul_add(-p.a3, t53, mul_add(-t5, t57, mul_add(-t4, t55, prepared[29]))),
+            t50,
+            mul_add(-p.a3, t52, mul_add(-t5, t56, mul_add(-t4, t54, prepared[29]))),
         );
-        let t73 = mul_add(-p.d3, t29, prepared[30] + t61);
-        let t74 = t3 * t67;
-        let t75 = mul_add(-t2, t68, t74);
-        let t76 = mul_add(t3, t68, t2 * t67);
-        let t77 = t2 * t71;
-        let t78 = mul_add(t3, t69, -t77);
-        let t79 = t3 * t71;
-        let t80 = mul_add(-t2, t66, t79);
-        let t81 = mul_add(-t2, t73, t3 * t72);
-        let t82 = mul_add(t2, t69, t79);
-        let t83 = mul_add(t3, t66, t77);
-        let t84 = mul_add(t3, t73, t2 * t72);
-        let t85 = t75 * prepared[31];
-        let t86 = mul_add(t3, t83, mul_add(t2, t82, t85));
-        let t87 = mul_add(-t2, t80, mul_add(t3, t78, prepared[34]));
-        let t88 = t64 - t62 - t63 + t85 + prepared[35];
-        let t89 = mul_add(-p.a2, t76, mul_add(t3, t80, mul_add(t2, t78, -prepared[36])));
-        let t90 = mul_add(-p.a2, t53, prepared[37] + t81);
-        let t91 = t84 - prepared[38];
-        let t92 = mul_add(t0, t87, t1 * t89);
-        let t93 = mul_add(t1, t86, t0 * t89);
-        let t94 = mul_add(t1, t91, t0 * t90);
-        let t95 = mul_add(t1, t93, mul_add(t0, t92, prepared[39]));
-        let t96 = prepared[40] - t29;
-        let t97 = mul_add(t2, t96, t74);
-        let t98 = mul_add(p.a2, t97, t70);
-        let t99 = mul_add(t1, t84, t0 * t81);
-        let t100 = prepared[41] + t12;
-        let t101 = mul_add(t5, t100, -t52);
-        let t102 = mul_add(-t4, t100, -t50);
-        let t103 = mul_add(-p.a3, t102, mul_add(p.d3, t101, t46));
-        let t104 = mul_add(-t2, t103, t3 * t58);
-        let t105 = mul_add(-p.a2, t102, mul_add(t3, t103, t2 * t58));
-        let t106 = mul_add(p.a2, t2 * t101, t61);
-        let t107 = mul_add(t1, t105, t0 * t104);
-        let t108 = mul_add(t7, prepared[42], -t28);
-        let t109 = mul_add(t6, prepared[42], t26);
-        let t110 = mul_add(p.d4, t108, -t22);
-        let t111 = mul_add(-p.d3, t109, mul_add(-t4, t110, t5 * t35));
-        let t112 = mul_add(p.a3, t4, p.d3 * t5);
-        let t113 = mul_add(t108, t112, t39);
-        let t114 = mul_add(p.a3, t109, mul_add(-t5, t110, -t4 * t35));
-        let t115 = mul_add(t3, t109, t2 * t5 * t108);
-        let t116 = mul_add(-t2, t113, t3 * t111);
-        let t117 = mul_add(p.a2, t4 * t108, mul_add(t3, t113, t2 * t111));
-        let t118 = mul_add(p.a2, t115, t114);
-        let t119 = mul_add(t1, t117, t0 * t116);
-        let t120 = t11 - t10;
-        let t121 = mul_add(t6, t16, t37);
-        let t122 = mul_add(p.d4, t120, mul_add(t7, t16, -t33));
-        let t123 = mul_add(t42, t7, -t18);
-        let t124 = mul_add(t4, t120, t5 * t7 * t12);
-        let t125 = mul_add(-t4, t7 * t12, t5 * t120);
-        let t126 = mul_add(-p.d3, t6 * t12, mul_add(-t4, t123, t5 * t122));
-        let t127 = mul_add(-p.a3, t125, mul_add(p.d3, t124, t121));
-        let t128 = mul_add(p.a3, t6 * t12, mul_add(-t5, t123, -t4 * t122));
-        let t129 = mul_add(t3, t6 * t12, t2 * t124);
-        let t130 = mul_add(-t2, t127, t3 * t126);
-        let t131 = mul_add(-p.a2, t125, mul_add(t3, t127, t2 * t126));
-        let t132 = mul_add(p.a2, t129, t128);
-        let t133 = mul_add(t1, t131, t0 * t130);
-        out[(0, 0)] = t95;
-        out[(1, 0)] = t94;
-        out[(0, 1)] = t94;
-        out[(1, 1)] = t88;
-        out[(2, 0)] = t99;
-        out[(0, 2)] = t99;
-        out[(2, 1)] = t98;
-        out[(1, 2)] = t98;
-        out[(2, 2)] = t70;
-        out[(3, 0)] = t107;
-        out[(0, 3)] = t107;
-        out[(3, 1)] = t106;
-        out[(1, 3)] = t106;
-        out[(3, 2)] = t61;
-        out[(2, 3)] = t61;
-        out[(3, 3)] = t46;
-        out[(4, 0)] = t119;
-        out[(0, 4)] = t119;
-        out[(4, 1)] = t118;
-        out[(1, 4)] = t118;
-        out[(4, 2)] = t114;
-        out[(2, 4)] = t114;
-        out[(4, 3)] = t39;
-        out[(3, 4)] = t39;
-        out[(4, 4)] = t22;
-        out[(5, 0)] = t133;
-        out[(0, 5)] = t133;
-        out[(5, 1)] = t132;
-        out[(1, 5)] = t132;
-        out[(5, 2)] = t128;
-        out[(2, 5)] = t128;
-        out[(5, 3)] = t121;
-        out[(3, 5)] = t121;
-        out[(5, 4)] = t18;
-        out[(4, 5)] = t18;
+        let t71 = mul_add(-p.d3, t28, prepared[30] + t60);
+        let t72 = t3 * t64;
+        let t73 = mul_add(-t2, t65, t72);
+        let t74 = mul_add(t3, t65, t2 * t64);
+        let t75 = t2 * t69;
+        let t76 = mul_add(t3, t66, -t75);
+        let t77 = t3 * t69;
+        let t78 = mul_add(-t2, t63, t77);
+        let t79 = mul_add(-t2, t71, t3 * t70);
+        let t80 = mul_add(t2, t66, t77);
+        let t81 = mul_add(t3, t63, t75);
+        let t82 = mul_add(t3, t71, t2 * t70);
+        let t83 = t73 * prepared[31];
+        let t84 = mul_add(t3, t81, mul_add(t2, t80, t83));
+        let t85 = mul_add(-t2, t78, mul_add(t3, t76, prepared[34]));
+        let t86 = t83 + prepared[35] + t67;
+        let t87 = mul_add(-p.a2, t74, mul_add(t3, t78, mul_add(t2, t76, -prepared[36])));
+        let t88 = mul_add(-p.a2, t52, prepared[37] + t79);
+        let t89 = t82 - prepared[38];
+        let t90 = mul_add(t0, t85, t1 * t87);
+        let t91 = mul_add(t1, t84, t0 * t87);
+        let t92 = mul_add(t1, t89, t0 * t88);
+        let t93 = mul_add(t1, t91, mul_add(t0, t90, prepared[39]));
+        let t94 = prepared[40] - t28;
+        let t95 = mul_add(t2, t94, t72);
+        let t96 = mul_add(p.a2, t95, t68);
+        let t97 = mul_add(t1, t82, t0 * t79);
+        let t98 = prepared[41] + t10;
+        let t99 = mul_add(t5, t98, -t51);
+        let t100 = mul_add(-t4, t98, -t49);
+        let t101 = mul_add(-p.a3, t100, mul_add(p.d3, t99, t45));
+        let t102 = mul_add(-t2, t101, t3 * t57);
+        let t103 = mul_add(-p.a2, t100, mul_add(t3, t101, t2 * t57));
+        let t104 = mul_add(p.a2, t2 * t99, t60);
+        let t105 = mul_add(t1, t103, t0 * t102);
+        let t106 = mul_add(t7, prepared[42], -t27);
+        let t107 = mul_add(t6, prepared[42], t25);
+        let t108 = mul_add(p.d4, t106, -t21);
+        let t109 = mul_add(-p.d3, t107, mul_add(-t4, t108, t5 * t34));
+        let t110 = mul_add(p.a3, t4, p.d3 * t5);
+        let t111 = mul_add(t106, t110, t38);
+        let t112 = mul_add(p.a3, t107, mul_add(-t5, t108, -t4 * t34));
+        let t113 = mul_add(t3, t107, t2 * t5 * t106);
+        let t114 = mul_add(-t2, t111, t3 * t109);
+        let t115 = mul_add(p.a2, t4 * t106, mul_add(t3, t111, t2 * t109));
+        let t116 = mul_add(p.a2, t113, t112);
+        let t117 = mul_add(t1, t115, t0 * t114);
+        let t118 = -t18;
+        let t119 = mul_add(t6, t14, t36);
+        let t120 = mul_add(p.d4, t118, mul_add(t7, t14, -t32));
+        let t121 = mul_add(t41, t7, -t16);
+        let t122 = mul_add(t4, t118, t5 * t7 * t10);
+        let t123 = mul_add(-t4, t7 * t10, t5 * t118);
+        let t124 = mul_add(-p.d3, t6 * t10, mul_add(-t4, t121, t5 * t120));
+        let t125 = mul_add(-p.a3, t123, mul_add(p.d3, t122, t119));
+        let t126 = mul_add(p.a3, t6 * t10, mul_add(-t5, t121, -t4 * t120));
+        let t127 = mul_add(t3, t6 * t10, t2 * t122);
+        let t128 = mul_add(-t2, t125, t3 * t124);
+        let t129 = mul_add(-p.a2, t123, mul_add(t3, t125, t2 * t124));
+        let t130 = mul_add(p.a2, t127, t126);
+        let t131 = mul_add(t1, t129, t0 * t128);
+        out[(0, 0)] = t93;
+        out[(1, 0)] = t92;
+        out[(0, 1)] = t92;
+        out[(1, 1)] = t86;
+        out[(2, 0)] = t97;
+        out[(0, 2)] = t97;
+        out[(2, 1)] = t96;
+        out[(1, 2)] = t96;
+        out[(2, 2)] = t68;
+        out[(3, 0)] = t105;
+        out[(0, 3)] = t105;
+        out[(3, 1)] = t104;
+        out[(1, 3)] = t104;
+        out[(3, 2)] = t60;
+        out[(2, 3)] = t60;
+        out[(3, 3)] = t45;
+        out[(4, 0)] = t117;
+        out[(0, 4)] = t117;
+        out[(4, 1)] = t116;
+        out[(1, 4)] = t116;
+        out[(4, 2)] = t112;
+        out[(2, 4)] = t112;
+        out[(4, 3)] = t38;
+        out[(3, 4)] = t38;
+        out[(4, 4)] = t21;
+        out[(5, 0)] = t131;
+        out[(0, 5)] = t131;
+        out[(5, 1)] = t130;
+        out[(1, 5)] = t130;
+        out[(5, 2)] = t126;
+        out[(2, 5)] = t126;
+        out[(5, 3)] = t119;
+        out[(3, 5)] = t119;
+        out[(5, 4)] = t16;
+        out[(4, 5)] = t16;
         out[(5, 5)] = prepared[13];
     }
     /// `C(q, q̇) q̇` (recursive Newton–Euler without gravity).
@@ -641,352 +637,353 @@ impl Dynamics<6> for Puma560 {
         let (t4, t5) = sin_cos(q[3]);
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
-        let t10 = mul_add(-qd[1], qd[1], -qd[0] * qd[0] * t1 * t1);
-        let t11 = qd[0] * t0 * t3;
-        let t12 = qd[0] * t1 * t2;
-        let t13 = t11 + t12;
-        let t14 = qd[0] * t1 * t3;
-        let t15 = qd[0] * t0 * t2;
-        let t16 = t14 - t15;
-        let t17 = mul_add(t15, qd[0] * t1, t3 * t10);
-        let t18 = p.a2 * t17;
-        let t19 = mul_add(-t2, t10, t11 * qd[0] * t1);
-        let t20 = p.a2 * t19;
-        let t21 = qd[1] + qd[2];
-        let t22 = t14 - t15;
-        let t23 = mul_add(qd[1], t22, qd[2] * t16);
-        let t24 = -t12 - t11;
-        let t25 = mul_add(qd[1], t24, -qd[2] * t13);
-        let t26 = t16 * t16;
-        let t27 = t21 * t21;
-        let t28 = -t26 - t27;
-        let t29 = t13 * t13;
-        let t30 = -t27 - t29;
-        let t31 = t13 * t21;
-        let t32 = t31 - t25;
-        let t33 = t16 * t21;
-        let t34 = t33 + t23;
-        let t35 = mul_add(-t4, t21, t5 * t13);
-        let t36 = mul_add(-t5, t21, -t4 * t13);
-        let t37 = t31 + t25;
-        let t38 = t33 - t23;
-        let t39 = -t26 - t29;
-        let t40 = mul_add(p.d3, t37, mul_add(p.a3, t28, t18));
-        let t41 = mul_add(p.d3, t38, mul_add(p.a3, t13 * t16, t20));
-        let t42 = qd[3] + t16;
-        let t43 = mul_add(qd[3], t36, t5 * t23);
-        let t44 = mul_add(-qd[3], t35, -t4 * t23);
-        let t45 = t36 * t36;
-        let t46 = t42 * t42;
-        let t47 = -t45 - t46;
-        let t48 = t35 * t36;
-        let t49 = t48 - t25;
-        let t50 = t48 + t25;
-        let t51 = t35 * t35;
-        let t52 = -t46 - t51;
-        let t53 = t35 * t42;
-        let t54 = t53 - t44;
-        let t55 = t36 * t42;
-        let t56 = t55 + t43;
-        let t57 = mul_add(t6, t42, t7 * t35);
-        let t58 = mul_add(-t6, t35, t7 * t42);
-        let t59 = t53 + t44;
-        let t60 = t55 - t43;
-        let t61 = -t45 - t51;
-        let t62 = mul_add(p.d4, t61, t41);
-        let t63 = qd[4] - t36;
-        let t64 = mul_add(qd[4], t58, mul_add(t6, t25, t7 * t43));
-        let t65 = mul_add(-qd[4], t57, mul_add(-t6, t43, t7 * t25));
-        let t66 = t63 * t63;
-        let t67 = mul_add(-t58, t58, -t66);
-        let t68 = t57 * t58;
-        let t69 = t44 + t68;
-        let t70 = t68 - t44;
-        let t71 = mul_add(-t57, t57, -t66);
-        let t72 = mul_add(t57, t63, -t65);
-        let t73 = mul_add(t58, t63, t64);
-        let t74 = mul_add(-t8, t63, t9 * t57);
-        let t75 = mul_add(-t9, t63, -t8 * t57);
-        let t76 = qd[5] + t58;
-        let t77 = mul_add(qd[5], t75, mul_add(t8, t44, t9 * t64));
-        let t78 = mul_add(-qd[5], t74, mul_add(-t8, t64, t9 * t44));
-        let t79 = t76 * t76;
-        let t80 = mul_add(-t75, t75, -t79);
-        let t81 = t74 * t75;
-        let t82 = t81 - t65;
-        let t83 = t81 + t65;
-        let t84 = mul_add(-t74, t74, -t79);
-        let t85 = mul_add(t74, t76, -t78);
-        let t86 = mul_add(t75, t76, t77);
-        let t87 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t88 = mul_add(qd[0], t87, qd[1] * prepared[37]);
-        let t89 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t90 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t91 = mul_add(qd[0], t90, qd[1] * prepared[43]);
-        let t92 = mul_add(
-            t21,
+        let t10 = t1 * qd[0];
+        let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
+        let t12 = qd[0] * t0 * t3;
+        let t13 = qd[0] * t1 * t2;
+        let t14 = t12 + t13;
+        let t15 = qd[0] * t1 * t3;
+        let t16 = qd[0] * t0 * t2;
+        let t17 = t15 - t16;
+        let t18 = mul_add(t10, t16, t3 * t11);
+        let t19 = p.a2 * t18;
+        let t20 = mul_add(-t2, t11, t10 * t12);
+        let t21 = p.a2 * t20;
+        let t22 = qd[1] + qd[2];
+        let t23 = t15 - t16;
+        let t24 = mul_add(qd[1], t23, qd[2] * t17);
+        let t25 = -t13 - t12;
+        let t26 = mul_add(qd[1], t25, -qd[2] * t14);
+        let t27 = t17 * t17;
+        let t28 = t22 * t22;
+        let t29 = -t27 - t28;
+        let t30 = t14 * t14;
+        let t31 = -t28 - t30;
+        let t32 = t14 * t22;
+        let t33 = t32 - t26;
+        let t34 = t17 * t22;
+        let t35 = t34 + t24;
+        let t36 = mul_add(-t4, t22, t5 * t14);
+        let t37 = mul_add(-t5, t22, -t4 * t14);
+        let t38 = t32 + t26;
+        let t39 = t34 - t24;
+        let t40 = -t27 - t30;
+        let t41 = mul_add(p.d3, t38, mul_add(p.a3, t29, t19));
+        let t42 = mul_add(p.d3, t39, mul_add(p.a3, t14 * t17, t21));
+        let t43 = qd[3] + t17;
+        let t44 = mul_add(qd[3], t37, t5 * t24);
+        let t45 = mul_add(-qd[3], t36, -t4 * t24);
+        let t46 = t37 * t37;
+        let t47 = t43 * t43;
+        let t48 = -t46 - t47;
+        let t49 = t36 * t37;
+        let t50 = t49 - t26;
+        let t51 = t49 + t26;
+        let t52 = t36 * t36;
+        let t53 = -t47 - t52;
+        let t54 = t36 * t43;
+        let t55 = t54 - t45;
+        let t56 = t37 * t43;
+        let t57 = t56 + t44;
+        let t58 = mul_add(t6, t43, t7 * t36);
+        let t59 = mul_add(-t6, t36, t7 * t43);
+        let t60 = t54 + t45;
+        let t61 = t56 - t44;
+        let t62 = -t46 - t52;
+        let t63 = mul_add(p.d4, t62, t42);
+        let t64 = qd[4] - t37;
+        let t65 = mul_add(qd[4], t59, mul_add(t6, t26, t7 * t44));
+        let t66 = mul_add(-qd[4], t58, mul_add(-t6, t44, t7 * t26));
+        let t67 = t64 * t64;
+        let t68 = mul_add(-t59, t59, -t67);
+        let t69 = t58 * t59;
+        let t70 = t45 + t69;
+        let t71 = t69 - t45;
+        let t72 = mul_add(-t58, t58, -t67);
+        let t73 = mul_add(t58, t64, -t66);
+        let t74 = mul_add(t59, t64, t65);
+        let t75 = mul_add(-t8, t64, t9 * t58);
+        let t76 = mul_add(-t9, t64, -t8 * t58);
+        let t77 = qd[5] + t59;
+        let t78 = mul_add(qd[5], t76, mul_add(t8, t45, t9 * t65));
+        let t79 = mul_add(-qd[5], t75, mul_add(-t8, t65, t9 * t45));
+        let t80 = t77 * t77;
+        let t81 = mul_add(-t76, t76, -t80);
+        let t82 = t75 * t76;
+        let t83 = t82 - t66;
+        let t84 = t82 + t66;
+        let t85 = mul_add(-t75, t75, -t80);
+        let t86 = mul_add(t75, t77, -t79);
+        let t87 = mul_add(t76, t77, t78);
+        let t88 = mul_add(-t1, prepared[36], t0 * prepared[34]);
+        let t89 = mul_add(qd[0], t88, qd[1] * prepared[37]);
+        let t90 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
+        let t91 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t92 = mul_add(qd[0], t91, qd[1] * prepared[43]);
+        let t93 = mul_add(
+            t22,
             prepared[29],
-            mul_add(t16, prepared[28], t13 * prepared[26]),
+            mul_add(t17, prepared[28], t14 * prepared[26]),
         );
-        let t93 = mul_add(t21, prepared[30], t13 * prepared[28]);
-        let t94 = mul_add(
-            t21,
-            prepared[27],
-            mul_add(t16, prepared[30], t13 * prepared[29]),
-        );
+        let t94 = mul_add(t22, prepared[30], t14 * prepared[28]);
         let t95 = mul_add(
+            t22,
+            prepared[27],
+            mul_add(t17, prepared[30], t14 * prepared[29]),
+        );
+        let t96 = mul_add(
             qd[0],
             qd[1] * t0 * prepared[31],
-            mul_add(p.d3, t39, p.a3 * t32),
+            mul_add(p.d3, t40, p.a3 * t33),
         );
-        let t96 = mul_add(-t4, t95, t5 * t40);
-        let t97 = mul_add(-t5, t95, -t4 * t40);
-        let t98 = mul_add(
-            -t42,
+        let t97 = mul_add(-t4, t96, t5 * t41);
+        let t98 = mul_add(-t5, t96, -t4 * t41);
+        let t99 = mul_add(
+            -t43,
             prepared[20],
-            mul_add(t36, prepared[19], t35 * prepared[17]),
+            mul_add(t37, prepared[19], t36 * prepared[17]),
         );
-        let t99 = mul_add(t42, prepared[21], t35 * prepared[19]);
-        let t100 = mul_add(
-            -t35,
+        let t100 = mul_add(t43, prepared[21], t36 * prepared[19]);
+        let t101 = mul_add(
+            -t36,
             prepared[20],
-            mul_add(t42, prepared[18], t36 * prepared[21]),
+            mul_add(t43, prepared[18], t37 * prepared[21]),
         );
-        let t101 = mul_add(p.d4, t59, t96);
         let t102 = mul_add(p.d4, t60, t97);
-        let t103 = mul_add(t7, t101, t6 * t62);
-        let t104 = mul_add(-t6, t101, t7 * t62);
-        let t105 = mul_add(
-            -t58,
+        let t103 = mul_add(p.d4, t61, t98);
+        let t104 = mul_add(t7, t102, t6 * t63);
+        let t105 = mul_add(-t6, t102, t7 * t63);
+        let t106 = mul_add(
+            -t59,
             prepared[9],
-            mul_add(t63, prepared[10], t57 * prepared[7]),
+            mul_add(t64, prepared[10], t58 * prepared[7]),
         );
-        let t106 = mul_add(-t57, prepared[9], t63 * prepared[11]);
-        let t107 = mul_add(
-            t63,
+        let t107 = mul_add(-t58, prepared[9], t64 * prepared[11]);
+        let t108 = mul_add(
+            t64,
             prepared[8],
-            mul_add(t58, prepared[11], t57 * prepared[10]),
+            mul_add(t59, prepared[11], t58 * prepared[10]),
         );
-        let t108 = mul_add(t8, t102, t9 * t103);
-        let t109 = mul_add(-t8, t103, t9 * t102);
-        let t110 = mul_add(t82, prepared[1], t80 * prepared[0]);
-        let t111 = mul_add(t84, prepared[1], t83 * prepared[0]);
-        let t112 = mul_add(
-            -t76,
+        let t109 = mul_add(t8, t103, t9 * t104);
+        let t110 = mul_add(-t8, t104, t9 * t103);
+        let t111 = mul_add(t83, prepared[1], t81 * prepared[0]);
+        let t112 = mul_add(t85, prepared[1], t84 * prepared[0]);
+        let t113 = mul_add(
+            -t77,
             prepared[5],
-            mul_add(-t75, prepared[3], t74 * prepared[2]),
+            mul_add(-t76, prepared[3], t75 * prepared[2]),
         );
-        let t113 = mul_add(-t76, prepared[4], -t74 * prepared[3]);
-        let t114 = mul_add(
-            -t75,
-            prepared[4],
-            mul_add(-t74, prepared[5], t76 * prepared[13]),
-        );
+        let t114 = mul_add(-t77, prepared[4], -t75 * prepared[3]);
         let t115 = mul_add(
-            prepared[1],
-            t104,
-            mul_add(
-                -t76,
-                t113,
-                mul_add(
-                    t75,
-                    t114,
-                    mul_add(
-                        -t65,
-                        prepared[5],
-                        mul_add(-t78, prepared[3], t77 * prepared[2]),
-                    ),
-                ),
-            ),
+            -t76,
+            prepared[4],
+            mul_add(-t75, prepared[5], t77 * prepared[13]),
         );
         let t116 = mul_add(
-            -prepared[0],
-            t104,
+            prepared[1],
+            t105,
             mul_add(
-                -t74,
+                -t77,
                 t114,
-                mul_add(t76, t112, mul_add(-t65, prepared[4], -t77 * prepared[3])),
+                mul_add(
+                    t76,
+                    t115,
+                    mul_add(
+                        -t66,
+                        prepared[5],
+                        mul_add(-t79, prepared[3], t78 * prepared[2]),
+                    ),
+                ),
             ),
         );
         let t117 = mul_add(
-            -prepared[1],
-            t108,
+            -prepared[0],
+            t105,
             mul_add(
-                prepared[0],
-                t109,
-                mul_add(
-                    -t75,
-                    t112,
-                    mul_add(
-                        t74,
-                        t113,
-                        mul_add(
-                            -t78,
-                            prepared[4],
-                            mul_add(-t77, prepared[5], t65 * prepared[13]),
-                        ),
-                    ),
-                ),
+                -t75,
+                t115,
+                mul_add(t77, t113, mul_add(-t66, prepared[4], -t78 * prepared[3])),
             ),
         );
         let t118 = mul_add(
-            -t8,
-            t111,
-            mul_add(t9, t110, mul_add(t69, prepared[12], t67 * prepared[6])),
-        );
-        let t119 = mul_add(
-            t86,
-            prepared[1],
-            mul_add(t85, prepared[0], mul_add(t71, prepared[12], t70 * prepared[6])),
-        );
-        let t120 = mul_add(
-            -t9,
-            t111,
-            mul_add(-t8, t110, mul_add(t73, prepared[12], t72 * prepared[6])),
-        );
-        let t121 = mul_add(
-            -t8,
-            t116,
+            -prepared[1],
+            t109,
             mul_add(
-                t9,
-                t115,
+                prepared[0],
+                t110,
                 mul_add(
-                    -prepared[12],
-                    t102,
+                    -t76,
+                    t113,
                     mul_add(
-                        -t63,
-                        t106,
+                        t75,
+                        t114,
                         mul_add(
-                            t58,
-                            t107,
-                            mul_add(
-                                -t44,
-                                prepared[10],
-                                mul_add(-t65, prepared[9], t64 * prepared[7]),
-                            ),
+                            -t79,
+                            prepared[4],
+                            mul_add(-t78, prepared[5], t66 * prepared[13]),
                         ),
                     ),
                 ),
             ),
         );
-        let t122 = mul_add(
-            prepared[6],
-            t102,
-            mul_add(
-                -t57,
-                t107,
-                mul_add(
-                    t63,
-                    t105,
-                    mul_add(-t44, prepared[11], mul_add(-t64, prepared[9], t117)),
-                ),
-            ),
+        let t119 = mul_add(
+            -t8,
+            t112,
+            mul_add(t9, t111, mul_add(t70, prepared[12], t68 * prepared[6])),
         );
-        let t123 = mul_add(
+        let t120 = mul_add(
+            t87,
+            prepared[1],
+            mul_add(t86, prepared[0], mul_add(t72, prepared[12], t71 * prepared[6])),
+        );
+        let t121 = mul_add(
             -t9,
-            t116,
+            t112,
+            mul_add(-t8, t111, mul_add(t74, prepared[12], t73 * prepared[6])),
+        );
+        let t122 = mul_add(
+            -t8,
+            t117,
             mul_add(
-                -t8,
-                t115,
+                t9,
+                t116,
                 mul_add(
                     -prepared[12],
                     t103,
                     mul_add(
-                        prepared[6],
-                        t104,
+                        -t64,
+                        t107,
                         mul_add(
-                            -t58,
-                            t105,
+                            t59,
+                            t108,
                             mul_add(
-                                t57,
-                                t106,
-                                mul_add(
-                                    -t44,
-                                    prepared[8],
-                                    mul_add(t65, prepared[11], t64 * prepared[10]),
-                                ),
+                                -t45,
+                                prepared[10],
+                                mul_add(-t66, prepared[9], t65 * prepared[7]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t124 = mul_add(-t6, t119, t7 * t118);
-        let t125 = mul_add(t49, prepared[16], mul_add(t47, prepared[15], t124));
-        let t126 = mul_add(t52, prepared[16], mul_add(t50, prepared[15], -t120));
-        let t127 = mul_add(
-            t7,
-            t119,
-            mul_add(t6, t118, mul_add(t56, prepared[16], t54 * prepared[15])),
-        );
-        let t128 = mul_add(
-            p.d4,
-            t120,
+        let t123 = mul_add(
+            prepared[6],
+            t103,
             mul_add(
-                -t6,
-                t122,
+                -t58,
+                t108,
                 mul_add(
-                    t7,
-                    t121,
+                    t64,
+                    t106,
+                    mul_add(-t45, prepared[11], mul_add(-t65, prepared[9], t118)),
+                ),
+            ),
+        );
+        let t124 = mul_add(
+            -t9,
+            t117,
+            mul_add(
+                -t8,
+                t116,
+                mul_add(
+                    -prepared[12],
+                    t104,
                     mul_add(
-                        t41,
-                        prepared[16],
+                        prepared[6],
+                        t105,
                         mul_add(
-                            -t42,
-                            t99,
+                            -t59,
+                            t106,
                             mul_add(
-                                t36,
-                                t100,
+                                t58,
+                                t107,
                                 mul_add(
-                                    -t25,
-                                    prepared[20],
-                                    mul_add(t44, prepared[19], t43 * prepared[17]),
+                                    -t45,
+                                    prepared[8],
+                                    mul_add(t66, prepared[11], t65 * prepared[10]),
                                 ),
                             ),
                         ),
                     ),
                 ),
             ),
+        );
+        let t125 = mul_add(-t6, t120, t7 * t119);
+        let t126 = mul_add(t50, prepared[16], mul_add(t48, prepared[15], t125));
+        let t127 = mul_add(t53, prepared[16], mul_add(t51, prepared[15], -t121));
+        let t128 = mul_add(
+            t7,
+            t120,
+            mul_add(t6, t119, mul_add(t57, prepared[16], t55 * prepared[15])),
         );
         let t129 = mul_add(
             p.d4,
-            t124,
+            t121,
             mul_add(
-                -t41,
-                prepared[15],
+                -t6,
+                t123,
                 mul_add(
-                    -t35,
-                    t100,
+                    t7,
+                    t122,
                     mul_add(
                         t42,
-                        t98,
-                        mul_add(t25, prepared[21], mul_add(t43, prepared[19], -t123)),
+                        prepared[16],
+                        mul_add(
+                            -t43,
+                            t100,
+                            mul_add(
+                                t37,
+                                t101,
+                                mul_add(
+                                    -t26,
+                                    prepared[20],
+                                    mul_add(t45, prepared[19], t44 * prepared[17]),
+                                ),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t130 = mul_add(
+            p.d4,
+            t125,
+            mul_add(
+                -t42,
+                prepared[15],
+                mul_add(
+                    -t36,
+                    t101,
+                    mul_add(
+                        t43,
+                        t99,
+                        mul_add(t26, prepared[21], mul_add(t44, prepared[19], -t124)),
+                    ),
+                ),
+            ),
+        );
+        let t131 = mul_add(
             t7,
-            t122,
+            t123,
             mul_add(
                 t6,
-                t121,
+                t122,
                 mul_add(
                     -prepared[16],
-                    t96,
+                    t97,
                     mul_add(
                         prepared[15],
-                        t97,
+                        t98,
                         mul_add(
-                            -t36,
-                            t98,
+                            -t37,
+                            t99,
                             mul_add(
-                                t35,
-                                t99,
+                                t36,
+                                t100,
                                 mul_add(
-                                    -t43,
+                                    -t44,
                                     prepared[20],
-                                    mul_add(t25, prepared[18], t44 * prepared[21]),
+                                    mul_add(t26, prepared[18], t45 * prepared[21]),
                                 ),
                             ),
                         ),
@@ -994,75 +991,75 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t131 = mul_add(-t4, t126, t5 * t125);
-        let t132 = mul_add(-t5, t126, -t4 * t125);
-        let t133 = mul_add(t13, t16 * prepared[25], mul_add(t28, prepared[24], t131));
-        let t134 = mul_add(t30, prepared[25], mul_add(t13, t16 * prepared[24], t127));
-        let t135 = mul_add(t34, prepared[25], mul_add(t32, prepared[24], t132));
-        let t136 = mul_add(
+        let t132 = mul_add(-t4, t127, t5 * t126);
+        let t133 = mul_add(-t5, t127, -t4 * t126);
+        let t134 = mul_add(t14, t17 * prepared[25], mul_add(t29, prepared[24], t132));
+        let t135 = mul_add(t31, prepared[25], mul_add(t14, t17 * prepared[24], t128));
+        let t136 = mul_add(t35, prepared[25], mul_add(t33, prepared[24], t133));
+        let t137 = mul_add(
             qd[0],
             qd[1] * t0 * prepared[44],
             mul_add(
                 -p.d3,
-                t127,
+                t128,
                 mul_add(
                     -t4,
-                    t129,
+                    t130,
                     mul_add(
                         t5,
-                        t128,
+                        t129,
                         mul_add(
-                            -t21,
-                            t93,
+                            -t22,
+                            t94,
                             mul_add(
-                                t16,
-                                t94,
-                                mul_add(t25, prepared[28], t23 * prepared[26]),
+                                t17,
+                                t95,
+                                mul_add(t26, prepared[28], t24 * prepared[26]),
                             ),
                         ),
-                    ),
-                ),
-            ),
-        );
-        let t137 = mul_add(
-            -qd[0],
-            qd[1] * t0 * prepared[45],
-            mul_add(
-                -p.a3,
-                t132,
-                mul_add(
-                    p.d3,
-                    t131,
-                    mul_add(
-                        -t13,
-                        t94,
-                        mul_add(t21, t92, mul_add(t23, prepared[28], t130)),
                     ),
                 ),
             ),
         );
         let t138 = mul_add(
+            -qd[0],
+            qd[1] * t0 * prepared[45],
+            mul_add(
+                -p.a3,
+                t133,
+                mul_add(
+                    p.d3,
+                    t132,
+                    mul_add(
+                        -t14,
+                        t95,
+                        mul_add(t22, t93, mul_add(t24, prepared[28], t131)),
+                    ),
+                ),
+            ),
+        );
+        let t139 = mul_add(
             p.a3,
-            t127,
+            t128,
             mul_add(
                 -t5,
-                t129,
+                t130,
                 mul_add(
                     -t4,
-                    t128,
+                    t129,
                     mul_add(
-                        -t18,
+                        -t19,
                         prepared[25],
                         mul_add(
-                            t20,
+                            t21,
                             prepared[24],
                             mul_add(
-                                -t16,
-                                t92,
+                                -t17,
+                                t93,
                                 mul_add(
-                                    t13,
-                                    t93,
-                                    mul_add(t25, prepared[30], t23 * prepared[29]),
+                                    t14,
+                                    t94,
+                                    mul_add(t26, prepared[30], t24 * prepared[29]),
                                 ),
                             ),
                         ),
@@ -1070,30 +1067,30 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t139 = mul_add(t3, t134, t2 * t133);
-        let t140 = mul_add(t0, prepared[36], t1 * prepared[34]);
-        let t141 = mul_add(qd[1], t140, t1 * t91);
-        let t142 = mul_add(
+        let t140 = mul_add(t3, t135, t2 * t134);
+        let t141 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t142 = mul_add(qd[1], t141, t1 * t92);
+        let t143 = mul_add(
             qd[0],
-            t141,
-            mul_add(-t2, t137, mul_add(t3, t136, -qd[1] * t89)),
+            t142,
+            mul_add(-t2, t138, mul_add(t3, t137, -qd[1] * t90)),
         );
-        let t143 = mul_add(-t0, t91, -qd[1] * t1 * prepared[36]);
-        let t144 = mul_add(
+        let t144 = mul_add(-t0, t92, -qd[1] * t1 * prepared[36]);
+        let t145 = mul_add(
             qd[0],
-            t143,
-            mul_add(-p.a2, t135, mul_add(t3, t137, mul_add(t2, t136, qd[1] * t88))),
+            t144,
+            mul_add(-p.a2, t136, mul_add(t3, t138, mul_add(t2, t137, qd[1] * t89))),
         );
-        let t145 = mul_add(t0, prepared[38], t1 * prepared[37]);
-        let t146 = mul_add(qd[1], t145, mul_add(-t1, t88, t0 * t89));
-        let t147 = mul_add(qd[0], t146, mul_add(p.a2, t139, t138));
-        let t148 = mul_add(t1, t144, t0 * t142);
-        out[0] = t148;
-        out[1] = t147;
-        out[2] = t138;
-        out[3] = t130;
-        out[4] = t123;
-        out[5] = t117;
+        let t146 = mul_add(t0, prepared[38], t1 * prepared[37]);
+        let t147 = mul_add(qd[1], t146, mul_add(-t1, t89, t0 * t90));
+        let t148 = mul_add(qd[0], t147, mul_add(p.a2, t140, t139));
+        let t149 = mul_add(t1, t145, t0 * t143);
+        out[0] = t149;
+        out[1] = t148;
+        out[2] = t139;
+        out[3] = t131;
+        out[4] = t124;
+        out[5] = t118;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
@@ -1158,408 +1155,409 @@ impl Dynamics<6> for Puma560 {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let t10 = qd[0] * qd[1] * t0;
-        let t11 = mul_add(-qd[1], qd[1], -qd[0] * qd[0] * t1 * t1);
-        let t12 = mul_add(t1, t2, t0 * t3);
-        let t13 = qd[0] * t12;
-        let t14 = mul_add(-t0, t2, t1 * t3);
-        let t15 = qd[0] * t14;
-        let t16 = qd[1] + qd[2];
-        let t17 = t15 * t15;
+        let t11 = t1 * qd[0];
+        let t12 = mul_add(-qd[1], qd[1], -t11 * t11);
+        let t13 = mul_add(t1, t2, t0 * t3);
+        let t14 = qd[0] * t13;
+        let t15 = mul_add(-t0, t2, t1 * t3);
+        let t16 = qd[0] * t15;
+        let t17 = qd[1] + qd[2];
         let t18 = t16 * t16;
-        let t19 = -t17 - t18;
-        let t20 = t13 * t15;
-        let t21 = t13 * t13;
-        let t22 = -t18 - t21;
-        let t23 = t13 * t16;
-        let t24 = t15 * t16;
-        let t25 = mul_add(-t4, t16, t5 * t13);
-        let t26 = mul_add(-t5, t16, -t4 * t13);
-        let t27 = -t17 - t21;
-        let t28 = qd[3] + t15;
-        let t29 = t26 * t26;
-        let t30 = t28 * t28;
-        let t31 = -t29 - t30;
-        let t32 = t25 * t26;
-        let t33 = t25 * t25;
-        let t34 = -t30 - t33;
-        let t35 = t25 * t28;
-        let t36 = t26 * t28;
-        let t37 = mul_add(t6, t28, t7 * t25);
-        let t38 = mul_add(-t6, t25, t7 * t28);
-        let t39 = -t29 - t33;
-        let t40 = qd[4] - t26;
-        let t41 = t40 * t40;
-        let t42 = mul_add(-t38, t38, -t41);
-        let t43 = t37 * t38;
-        let t44 = mul_add(-t37, t37, -t41);
-        let t45 = mul_add(-t8, t40, t9 * t37);
-        let t46 = mul_add(-t9, t40, -t8 * t37);
-        let t47 = qd[5] + t38;
-        let t48 = t47 * t47;
-        let t49 = mul_add(-t46, t46, -t48);
-        let t50 = t45 * t46;
-        let t51 = mul_add(-t45, t45, -t48);
-        let t52 = qdd[0] * t1;
-        let t53 = mul_add(qdd[0], t0, qd[0] * qd[1] * t1);
-        let t54 = t52 - t10;
-        let t55 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
-        let t56 = mul_add(2.0, t10, -t52);
-        let t57 = mul_add(p.a2, t11, 9.81 * t0);
-        let t58 = mul_add(p.a2, t55, 9.81 * t1);
-        let t59 = mul_add(t2, t58, t3 * t57);
-        let t60 = mul_add(-t2, t57, t3 * t58);
-        let t61 = qdd[1] + qdd[2];
-        let t62 = mul_add(t2, t54, mul_add(t3, t53, qd[2] * t15));
-        let t63 = mul_add(-t2, t53, mul_add(t3, t54, -qd[2] * t13));
-        let t64 = t20 - t61;
-        let t65 = t20 + t61;
-        let t66 = t23 - t63;
-        let t67 = t24 + t62;
-        let t68 = t23 + t63;
-        let t69 = t24 - t62;
-        let t70 = mul_add(p.d3, t68, mul_add(p.a3, t19, t59));
-        let t71 = mul_add(p.d3, t69, mul_add(p.a3, t65, t60));
-        let t72 = mul_add(p.a3, t66, mul_add(p.a2, t56, p.d3 * t27));
-        let t73 = mul_add(-t4, t72, t5 * t70);
-        let t74 = mul_add(-t5, t72, -t4 * t70);
-        let t75 = qdd[3] + t63;
-        let t76 = mul_add(-t4, t61, mul_add(t5, t62, qd[3] * t26));
-        let t77 = mul_add(-t5, t61, mul_add(-t4, t62, -qd[3] * t25));
-        let t78 = t32 - t75;
-        let t79 = t32 + t75;
-        let t80 = t35 - t77;
-        let t81 = t36 + t76;
-        let t82 = t35 + t77;
-        let t83 = t36 - t76;
-        let t84 = mul_add(p.d4, t82, t73);
+        let t19 = t17 * t17;
+        let t20 = -t18 - t19;
+        let t21 = t14 * t16;
+        let t22 = t14 * t14;
+        let t23 = -t19 - t22;
+        let t24 = t14 * t17;
+        let t25 = t16 * t17;
+        let t26 = mul_add(-t4, t17, t5 * t14);
+        let t27 = mul_add(-t5, t17, -t4 * t14);
+        let t28 = -t18 - t22;
+        let t29 = qd[3] + t16;
+        let t30 = t27 * t27;
+        let t31 = t29 * t29;
+        let t32 = -t30 - t31;
+        let t33 = t26 * t27;
+        let t34 = t26 * t26;
+        let t35 = -t31 - t34;
+        let t36 = t26 * t29;
+        let t37 = t27 * t29;
+        let t38 = mul_add(t6, t29, t7 * t26);
+        let t39 = mul_add(-t6, t26, t7 * t29);
+        let t40 = -t30 - t34;
+        let t41 = qd[4] - t27;
+        let t42 = t41 * t41;
+        let t43 = mul_add(-t39, t39, -t42);
+        let t44 = t38 * t39;
+        let t45 = mul_add(-t38, t38, -t42);
+        let t46 = mul_add(-t8, t41, t9 * t38);
+        let t47 = mul_add(-t9, t41, -t8 * t38);
+        let t48 = qd[5] + t39;
+        let t49 = t48 * t48;
+        let t50 = mul_add(-t47, t47, -t49);
+        let t51 = t46 * t47;
+        let t52 = mul_add(-t46, t46, -t49);
+        let t53 = qdd[0] * t1;
+        let t54 = mul_add(qdd[0], t0, t11 * qd[1]);
+        let t55 = t53 - t10;
+        let t56 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
+        let t57 = mul_add(2.0, t10, -t53);
+        let t58 = mul_add(p.a2, t12, 9.81 * t0);
+        let t59 = mul_add(p.a2, t56, 9.81 * t1);
+        let t60 = mul_add(t2, t59, t3 * t58);
+        let t61 = mul_add(-t2, t58, t3 * t59);
+        let t62 = qdd[1] + qdd[2];
+        let t63 = mul_add(t2, t55, mul_add(t3, t54, qd[2] * t16));
+        let t64 = mul_add(-t2, t54, mul_add(t3, t55, -qd[2] * t14));
+        let t65 = t21 - t62;
+        let t66 = t21 + t62;
+        let t67 = t24 - t64;
+        let t68 = t25 + t63;
+        let t69 = t24 + t64;
+        let t70 = t25 - t63;
+        let t71 = mul_add(p.d3, t69, mul_add(p.a3, t20, t60));
+        let t72 = mul_add(p.d3, t70, mul_add(p.a3, t66, t61));
+        let t73 = mul_add(p.a3, t67, mul_add(p.a2, t57, p.d3 * t28));
+        let t74 = mul_add(-t4, t73, t5 * t71);
+        let t75 = mul_add(-t5, t73, -t4 * t71);
+        let t76 = qdd[3] + t64;
+        let t77 = mul_add(-t4, t62, mul_add(t5, t63, qd[3] * t27));
+        let t78 = mul_add(-t5, t62, mul_add(-t4, t63, -qd[3] * t26));
+        let t79 = t33 - t76;
+        let t80 = t33 + t76;
+        let t81 = t36 - t78;
+        let t82 = t37 + t77;
+        let t83 = t36 + t78;
+        let t84 = t37 - t77;
         let t85 = mul_add(p.d4, t83, t74);
-        let t86 = mul_add(p.d4, t39, t71);
-        let t87 = mul_add(t6, t86, t7 * t84);
-        let t88 = mul_add(-t6, t84, t7 * t86);
-        let t89 = qdd[4] - t77;
-        let t90 = mul_add(t6, t75, mul_add(t7, t76, qd[4] * t38));
-        let t91 = mul_add(-t6, t76, mul_add(t7, t75, -qd[4] * t37));
-        let t92 = t43 - t89;
-        let t93 = t43 + t89;
-        let t94 = mul_add(t37, t40, -t91);
-        let t95 = mul_add(t38, t40, t90);
-        let t96 = mul_add(t8, t85, t9 * t87);
-        let t97 = mul_add(-t8, t87, t9 * t85);
-        let t98 = qdd[5] + t91;
-        let t99 = mul_add(-t8, t89, mul_add(t9, t90, qd[5] * t46));
-        let t100 = mul_add(-t9, t89, mul_add(-t8, t90, -qd[5] * t45));
-        let t101 = t50 - t98;
-        let t102 = t50 + t98;
-        let t103 = mul_add(t45, t47, -t100);
-        let t104 = mul_add(t46, t47, t99);
-        let t105 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t106 = mul_add(qd[0], t105, qd[1] * prepared[37]);
-        let t107 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t108 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t109 = mul_add(qd[0], t108, qd[1] * prepared[43]);
-        let t110 = mul_add(
-            t16,
+        let t86 = mul_add(p.d4, t84, t75);
+        let t87 = mul_add(p.d4, t40, t72);
+        let t88 = mul_add(t6, t87, t7 * t85);
+        let t89 = mul_add(-t6, t85, t7 * t87);
+        let t90 = qdd[4] - t78;
+        let t91 = mul_add(t6, t76, mul_add(t7, t77, qd[4] * t39));
+        let t92 = mul_add(-t6, t77, mul_add(t7, t76, -qd[4] * t38));
+        let t93 = t44 - t90;
+        let t94 = t44 + t90;
+        let t95 = mul_add(t38, t41, -t92);
+        let t96 = mul_add(t39, t41, t91);
+        let t97 = mul_add(t8, t86, t9 * t88);
+        let t98 = mul_add(-t8, t88, t9 * t86);
+        let t99 = qdd[5] + t92;
+        let t100 = mul_add(-t8, t90, mul_add(t9, t91, qd[5] * t47));
+        let t101 = mul_add(-t9, t90, mul_add(-t8, t91, -qd[5] * t46));
+        let t102 = t51 - t99;
+        let t103 = t51 + t99;
+        let t104 = mul_add(t46, t48, -t101);
+        let t105 = mul_add(t47, t48, t100);
+        let t106 = mul_add(-t1, prepared[36], t0 * prepared[34]);
+        let t107 = mul_add(qd[0], t106, qd[1] * prepared[37]);
+        let t108 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
+        let t109 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t110 = mul_add(qd[0], t109, qd[1] * prepared[43]);
+        let t111 = mul_add(
+            t17,
             prepared[29],
-            mul_add(t15, prepared[28], t13 * prepared[26]),
+            mul_add(t16, prepared[28], t14 * prepared[26]),
         );
-        let t111 = mul_add(t16, prepared[30], t13 * prepared[28]);
-        let t112 = mul_add(
-            t16,
-            prepared[27],
-            mul_add(t15, prepared[30], t13 * prepared[29]),
-        );
+        let t112 = mul_add(t17, prepared[30], t14 * prepared[28]);
         let t113 = mul_add(
-            -t28,
-            prepared[20],
-            mul_add(t26, prepared[19], t25 * prepared[17]),
+            t17,
+            prepared[27],
+            mul_add(t16, prepared[30], t14 * prepared[29]),
         );
-        let t114 = mul_add(t28, prepared[21], t25 * prepared[19]);
-        let t115 = mul_add(
-            -t25,
+        let t114 = mul_add(
+            -t29,
             prepared[20],
-            mul_add(t28, prepared[18], t26 * prepared[21]),
+            mul_add(t27, prepared[19], t26 * prepared[17]),
         );
+        let t115 = mul_add(t29, prepared[21], t26 * prepared[19]);
         let t116 = mul_add(
-            -t38,
+            -t26,
+            prepared[20],
+            mul_add(t29, prepared[18], t27 * prepared[21]),
+        );
+        let t117 = mul_add(
+            -t39,
             prepared[9],
-            mul_add(t40, prepared[10], t37 * prepared[7]),
+            mul_add(t41, prepared[10], t38 * prepared[7]),
         );
-        let t117 = mul_add(-t37, prepared[9], t40 * prepared[11]);
-        let t118 = mul_add(
-            t40,
-            prepared[8],
-            mul_add(t38, prepared[11], t37 * prepared[10]),
-        );
+        let t118 = mul_add(-t38, prepared[9], t41 * prepared[11]);
         let t119 = mul_add(
-            -t47,
+            t41,
+            prepared[8],
+            mul_add(t39, prepared[11], t38 * prepared[10]),
+        );
+        let t120 = mul_add(
+            -t48,
             prepared[5],
-            mul_add(-t46, prepared[3], t45 * prepared[2]),
+            mul_add(-t47, prepared[3], t46 * prepared[2]),
         );
-        let t120 = mul_add(-t47, prepared[4], -t45 * prepared[3]);
-        let t121 = mul_add(
-            -t46,
+        let t121 = mul_add(-t48, prepared[4], -t46 * prepared[3]);
+        let t122 = mul_add(
+            -t47,
             prepared[4],
-            mul_add(-t45, prepared[5], t47 * prepared[13]),
+            mul_add(-t46, prepared[5], t48 * prepared[13]),
         );
-        let t122 = mul_add(t101, prepared[1], t49 * prepared[0]);
-        let t123 = mul_add(t102, prepared[0], t51 * prepared[1]);
-        let t124 = mul_add(
-            t88,
+        let t123 = mul_add(t102, prepared[1], t50 * prepared[0]);
+        let t124 = mul_add(t103, prepared[0], t52 * prepared[1]);
+        let t125 = mul_add(
+            t89,
             prepared[1],
             mul_add(
-                -t98,
+                -t99,
                 prepared[5],
                 mul_add(
-                    -t100,
+                    -t101,
                     prepared[3],
-                    mul_add(t99, prepared[2], mul_add(-t47, t120, t46 * t121)),
+                    mul_add(t100, prepared[2], mul_add(-t48, t121, t47 * t122)),
                 ),
-            ),
-        );
-        let t125 = mul_add(
-            -t88,
-            prepared[0],
-            mul_add(
-                -t98,
-                prepared[4],
-                mul_add(-t99, prepared[3], mul_add(-t45, t121, t47 * t119)),
             ),
         );
         let t126 = mul_add(
-            -t96,
-            prepared[1],
+            -t89,
+            prepared[0],
             mul_add(
-                t97,
-                prepared[0],
-                mul_add(
-                    -t100,
-                    prepared[4],
-                    mul_add(
-                        -t99,
-                        prepared[5],
-                        mul_add(t98, prepared[13], mul_add(-t46, t119, t45 * t120)),
-                    ),
-                ),
+                -t99,
+                prepared[4],
+                mul_add(-t100, prepared[3], mul_add(-t46, t122, t48 * t120)),
             ),
         );
         let t127 = mul_add(
-            -t8,
-            t123,
-            mul_add(t9, t122, mul_add(t92, prepared[12], t42 * prepared[6])),
-        );
-        let t128 = mul_add(
-            t104,
+            -t97,
             prepared[1],
-            mul_add(t103, prepared[0], mul_add(t93, prepared[6], t44 * prepared[12])),
-        );
-        let t129 = mul_add(
-            -t9,
-            t123,
-            mul_add(-t8, t122, mul_add(t95, prepared[12], t94 * prepared[6])),
-        );
-        let t130 = mul_add(
-            -t8,
-            t125,
             mul_add(
-                t9,
-                t124,
+                t98,
+                prepared[0],
                 mul_add(
-                    -t85,
-                    prepared[12],
+                    -t101,
+                    prepared[4],
                     mul_add(
-                        -t91,
-                        prepared[9],
-                        mul_add(
-                            t89,
-                            prepared[10],
-                            mul_add(t90, prepared[7], mul_add(-t40, t117, t38 * t118)),
-                        ),
+                        -t100,
+                        prepared[5],
+                        mul_add(t99, prepared[13], mul_add(-t47, t120, t46 * t121)),
                     ),
                 ),
             ),
         );
+        let t128 = mul_add(
+            -t8,
+            t124,
+            mul_add(t9, t123, mul_add(t93, prepared[12], t43 * prepared[6])),
+        );
+        let t129 = mul_add(
+            t105,
+            prepared[1],
+            mul_add(t104, prepared[0], mul_add(t94, prepared[6], t45 * prepared[12])),
+        );
+        let t130 = mul_add(
+            -t9,
+            t124,
+            mul_add(-t8, t123, mul_add(t96, prepared[12], t95 * prepared[6])),
+        );
         let t131 = mul_add(
-            t85,
-            prepared[6],
+            -t8,
+            t126,
             mul_add(
-                -t90,
-                prepared[9],
-                mul_add(t89, prepared[11], mul_add(-t37, t118, mul_add(t40, t116, t126))),
+                t9,
+                t125,
+                mul_add(
+                    -t86,
+                    prepared[12],
+                    mul_add(
+                        -t92,
+                        prepared[9],
+                        mul_add(
+                            t90,
+                            prepared[10],
+                            mul_add(t91, prepared[7], mul_add(-t41, t118, t39 * t119)),
+                        ),
+                    ),
+                ),
             ),
         );
         let t132 = mul_add(
+            t86,
+            prepared[6],
+            mul_add(
+                -t91,
+                prepared[9],
+                mul_add(t90, prepared[11], mul_add(-t38, t119, mul_add(t41, t117, t127))),
+            ),
+        );
+        let t133 = mul_add(
             -t9,
-            t125,
+            t126,
             mul_add(
                 -t8,
-                t124,
+                t125,
                 mul_add(
-                    -t87,
+                    -t88,
                     prepared[12],
                     mul_add(
-                        t88,
+                        t89,
                         prepared[6],
                         mul_add(
-                            t89,
+                            t90,
                             prepared[8],
                             mul_add(
-                                t91,
+                                t92,
                                 prepared[11],
-                                mul_add(t90, prepared[10], mul_add(-t38, t116, t37 * t117)),
+                                mul_add(t91, prepared[10], mul_add(-t39, t117, t38 * t118)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t133 = mul_add(-t6, t128, t7 * t127);
-        let t134 = mul_add(t78, prepared[16], mul_add(t31, prepared[15], t133));
-        let t135 = mul_add(t79, prepared[15], mul_add(t34, prepared[16], -t129));
-        let t136 = mul_add(
-            t7,
-            t128,
-            mul_add(t6, t127, mul_add(t81, prepared[16], t80 * prepared[15])),
-        );
+        let t134 = mul_add(-t6, t129, t7 * t128);
+        let t135 = mul_add(t79, prepared[16], mul_add(t32, prepared[15], t134));
+        let t136 = mul_add(t80, prepared[15], mul_add(t35, prepared[16], -t130));
         let t137 = mul_add(
-            p.d4,
+            t7,
             t129,
-            mul_add(
-                -t6,
-                t131,
-                mul_add(
-                    t7,
-                    t130,
-                    mul_add(
-                        t71,
-                        prepared[16],
-                        mul_add(
-                            -t75,
-                            prepared[20],
-                            mul_add(
-                                t77,
-                                prepared[19],
-                                mul_add(t76, prepared[17], mul_add(-t28, t114, t26 * t115)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(t6, t128, mul_add(t82, prepared[16], t81 * prepared[15])),
         );
         let t138 = mul_add(
             p.d4,
-            t133,
+            t130,
             mul_add(
-                -t71,
-                prepared[15],
+                -t6,
+                t132,
                 mul_add(
-                    t75,
-                    prepared[21],
+                    t7,
+                    t131,
                     mul_add(
-                        t76,
-                        prepared[19],
-                        mul_add(-t25, t115, mul_add(t28, t113, -t132)),
+                        t72,
+                        prepared[16],
+                        mul_add(
+                            -t76,
+                            prepared[20],
+                            mul_add(
+                                t78,
+                                prepared[19],
+                                mul_add(t77, prepared[17], mul_add(-t29, t115, t27 * t116)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t139 = mul_add(
+            p.d4,
+            t134,
+            mul_add(
+                -t72,
+                prepared[15],
+                mul_add(
+                    t76,
+                    prepared[21],
+                    mul_add(
+                        t77,
+                        prepared[19],
+                        mul_add(-t26, t116, mul_add(t29, t114, -t133)),
+                    ),
+                ),
+            ),
+        );
+        let t140 = mul_add(
             t7,
-            t131,
+            t132,
             mul_add(
                 t6,
-                t130,
+                t131,
                 mul_add(
-                    -t73,
+                    -t74,
                     prepared[16],
                     mul_add(
-                        t74,
+                        t75,
                         prepared[15],
                         mul_add(
-                            -t76,
+                            -t77,
                             prepared[20],
                             mul_add(
-                                t75,
+                                t76,
                                 prepared[18],
-                                mul_add(t77, prepared[21], mul_add(-t26, t113, t25 * t114)),
+                                mul_add(t78, prepared[21], mul_add(-t27, t114, t26 * t115)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t140 = mul_add(-t4, t135, t5 * t134);
-        let t141 = mul_add(-t5, t135, -t4 * t134);
-        let t142 = mul_add(t64, prepared[25], mul_add(t19, prepared[24], t140));
-        let t143 = mul_add(t65, prepared[24], mul_add(t22, prepared[25], t136));
-        let t144 = mul_add(t67, prepared[25], mul_add(t66, prepared[24], t141));
-        let t145 = mul_add(
+        let t141 = mul_add(-t4, t136, t5 * t135);
+        let t142 = mul_add(-t5, t136, -t4 * t135);
+        let t143 = mul_add(t65, prepared[25], mul_add(t20, prepared[24], t141));
+        let t144 = mul_add(t66, prepared[24], mul_add(t23, prepared[25], t137));
+        let t145 = mul_add(t68, prepared[25], mul_add(t67, prepared[24], t142));
+        let t146 = mul_add(
             -p.d3,
-            t136,
+            t137,
             mul_add(
                 -t4,
-                t138,
+                t139,
                 mul_add(
                     t5,
-                    t137,
+                    t138,
                     mul_add(
-                        t56,
+                        t57,
                         prepared[46],
                         mul_add(
-                            t61,
+                            t62,
                             prepared[29],
                             mul_add(
-                                t63,
+                                t64,
                                 prepared[28],
-                                mul_add(t62, prepared[26], mul_add(-t16, t111, t15 * t112)),
+                                mul_add(t63, prepared[26], mul_add(-t17, t112, t16 * t113)),
                             ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t146 = mul_add(
-            -p.a3,
-            t141,
-            mul_add(
-                p.d3,
-                t140,
-                mul_add(
-                    -t56,
-                    prepared[47],
-                    mul_add(
-                        t61,
-                        prepared[30],
-                        mul_add(
-                            t62,
-                            prepared[28],
-                            mul_add(-t13, t112, mul_add(t16, t110, t139)),
                         ),
                     ),
                 ),
             ),
         );
         let t147 = mul_add(
+            -p.a3,
+            t142,
+            mul_add(
+                p.d3,
+                t141,
+                mul_add(
+                    -t57,
+                    prepared[47],
+                    mul_add(
+                        t62,
+                        prepared[30],
+                        mul_add(
+                            t63,
+                            prepared[28],
+                            mul_add(-t14, t113, mul_add(t17, t111, t140)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t148 = mul_add(
             p.a3,
-            t136,
+            t137,
             mul_add(
                 -t5,
-                t138,
+                t139,
                 mul_add(
                     -t4,
-                    t137,
+                    t138,
                     mul_add(
-                        -t59,
+                        -t60,
                         prepared[25],
                         mul_add(
-                            t60,
+                            t61,
                             prepared[24],
                             mul_add(
-                                t61,
+                                t62,
                                 prepared[27],
                                 mul_add(
-                                    t63,
+                                    t64,
                                     prepared[30],
-                                    mul_add(t62, prepared[29], mul_add(-t15, t110, t13 * t111)),
+                                    mul_add(t63, prepared[29], mul_add(-t16, t111, t14 * t112)),
                                 ),
                             ),
                         ),
@@ -1567,53 +1565,49 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t148 = mul_add(t3, t143, t2 * t142);
-        let t149 = mul_add(
-            -t2,
-            t146,
-            mul_add(
-                t3,
-                t145,
-                mul_add(
-                    -t54,
-                    prepared[36],
-                    mul_add(
-                        qdd[1],
-                        prepared[37],
-                        mul_add(
-                            t53,
-                            prepared[34],
-                            mul_add(-qd[1], t107, qd[0] * t1 * t109),
-                        ),
-                    ),
-                ),
-            ),
-        );
+        let t149 = mul_add(t3, t144, t2 * t143);
         let t150 = mul_add(
-            -p.a2,
-            t144,
+            -t2,
+            t147,
             mul_add(
                 t3,
                 t146,
                 mul_add(
+                    -t55,
+                    prepared[36],
+                    mul_add(
+                        qdd[1],
+                        prepared[37],
+                        mul_add(t54, prepared[34], mul_add(-qd[1], t108, t11 * t110)),
+                    ),
+                ),
+            ),
+        );
+        let t151 = mul_add(
+            -p.a2,
+            t145,
+            mul_add(
+                t3,
+                t147,
+                mul_add(
                     t2,
-                    t145,
+                    t146,
                     mul_add(
                         -qdd[1],
                         prepared[38],
                         mul_add(
-                            -t53,
+                            -t54,
                             prepared[36],
-                            mul_add(-qd[0], t0 * t109, qd[1] * t106),
+                            mul_add(-qd[0], t0 * t110, qd[1] * t107),
                         ),
                     ),
                 ),
             ),
         );
-        let t151 = mul_add(-t1, t106, t0 * t107);
-        let t152 = mul_add(
+        let t152 = mul_add(-t1, t107, t0 * t108);
+        let t153 = mul_add(
             qd[0],
-            t151,
+            t152,
             mul_add(
                 t1,
                 prepared[49],
@@ -1622,27 +1616,27 @@ impl Dynamics<6> for Puma560 {
                     prepared[48],
                     mul_add(
                         p.a2,
-                        t148,
+                        t149,
                         mul_add(
-                            -t54,
+                            -t55,
                             prepared[38],
                             mul_add(
                                 qdd[1],
                                 prepared[43],
-                                mul_add(t53, prepared[37], t147),
+                                mul_add(t54, prepared[37], t148),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t153 = mul_add(t1, t150, mul_add(t0, t149, qdd[0] * prepared[39]));
-        out[0] = t153;
-        out[1] = t152;
-        out[2] = t147;
-        out[3] = t139;
-        out[4] = t132;
-        out[5] = t126;
+        let t154 = mul_add(t1, t151, mul_add(t0, t150, qdd[0] * prepared[39]));
+        out[0] = t154;
+        out[1] = t153;
+        out[2] = t148;
+        out[3] = t140;
+        out[4] = t133;
+        out[5] = t127;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
@@ -1864,443 +1858,438 @@ impl MassMatrixDot<6> for Puma560 {
         let t25 = t9 * prepared[4];
         let t26 = t9 * t17;
         let t27 = t16 * t9;
-        let t28 = t8 * t23;
-        let t29 = t8 * t17;
-        let t30 = t10 - t11 + prepared[6];
+        let t28 = t8 * t17;
+        let t29 = t10 - t11;
+        let t30 = prepared[6] + t29;
         let t31 = t26 + t27 + prepared[7];
         let t32 = t21 - prepared[9];
-        let t33 = mul_add(t18, t9, prepared[10] - t29);
-        let t34 = t24 + t25 + prepared[11];
-        let t35 = t7 * t30;
-        let t36 = t6 * prepared[12];
-        let t37 = t35 - t36;
-        let t38 = t6 * t30;
-        let t39 = t7 * prepared[12];
-        let t40 = t38 + t39;
-        let t41 = t7 * t31;
-        let t42 = t6 * t32;
-        let t43 = t41 - t42;
-        let t44 = t7 * t32;
-        let t45 = t6 * prepared[13];
-        let t46 = t44 - t45;
-        let t47 = t7 * t33;
-        let t48 = t6 * t34;
-        let t49 = t47 - t48;
-        let t50 = t6 * t31;
-        let t51 = t44 + t50;
-        let t52 = t7 * prepared[13];
-        let t53 = t42 + t52;
-        let t54 = t6 * t33;
-        let t55 = t7 * t34;
-        let t56 = t7 * t43;
-        let t57 = t6 * t46;
-        let t58 = t6 * t51;
-        let t59 = t7 * t53;
-        let t60 = t6 * t43;
-        let t61 = t7 * t46;
-        let t62 = t40 * prepared[14];
-        let t63 = prepared[8] - t27 - t28 + t62;
+        let t33 = mul_add(t18, t9, prepared[10] - t28);
+        let t34 = t24 + t25;
+        let t35 = prepared[11] + t34;
+        let t36 = t7 * t30;
+        let t37 = t6 * prepared[12];
+        let t38 = t36 - t37;
+        let t39 = t6 * t30;
+        let t40 = t7 * prepared[12];
+        let t41 = t39 + t40;
+        let t42 = t7 * t31;
+        let t43 = t6 * t32;
+        let t44 = t42 - t43;
+        let t45 = t7 * t32;
+        let t46 = t6 * prepared[13];
+        let t47 = t45 - t46;
+        let t48 = t7 * t33;
+        let t49 = t6 * t35;
+        let t50 = t48 - t49;
+        let t51 = t6 * t31;
+        let t52 = t45 + t51;
+        let t53 = t7 * prepared[13];
+        let t54 = t43 + t53;
+        let t55 = t6 * t33;
+        let t56 = t7 * t35;
+        let t57 = t7 * t44;
+        let t58 = t6 * t47;
+        let t59 = t6 * t44;
+        let t60 = t7 * t47;
+        let t61 = t41 * prepared[14];
+        let t62 = mul_add(-t8, t23, prepared[8] - t27);
+        let t63 = t61 + t62;
         let t64 = p.d4 * t14;
-        let t65 = prepared[15] + t37;
+        let t65 = prepared[15] + t38;
         let t66 = prepared[16] - t14;
-        let t67 = t56 - t57 + t62 + prepared[17];
-        let t68 = prepared[19] - t49;
-        let t69 = mul_add(-p.d4, t37, t60 + t61 - prepared[20]);
-        let t70 = t64 - t54 - t55 + prepared[21];
-        let t71 = t5 * t65;
-        let t72 = t4 * t66;
-        let t73 = t71 - t72;
-        let t74 = t4 * t65;
-        let t75 = t5 * t66;
-        let t76 = -t74 - t75;
-        let t77 = t5 * t67;
-        let t78 = t4 * t68;
-        let t79 = t77 - t78;
-        let t80 = t5 * t68;
-        let t81 = t4 * t63;
-        let t82 = t80 - t81;
-        let t83 = t5 * t69;
-        let t84 = t4 * t70;
-        let t85 = t83 - t84;
-        let t86 = t4 * t67;
-        let t87 = -t80 - t86;
-        let t88 = t5 * t63;
-        let t89 = -t78 - t88;
-        let t90 = t4 * t69;
-        let t91 = t5 * t70;
-        let t92 = t5 * t79;
-        let t93 = t4 * t82;
-        let t94 = t4 * t79;
-        let t95 = t5 * t82;
-        let t96 = t76 * prepared[23];
-        let t97 = mul_add(t73, prepared[22], t58 + t59 + prepared[18] + t96);
-        let t98 = prepared[24] + t73;
-        let t99 = prepared[25] + t40;
-        let t100 = t92 - t93 + t96 + prepared[26];
-        let t101 = mul_add(-p.a3, t40, prepared[28] + t85);
-        let t102 = mul_add(-p.d3, t73, mul_add(-p.a3, t76, prepared[29] - t94 - t95));
-        let t103 = mul_add(-p.d3, t40, prepared[30] - t90 - t91);
-        let t104 = t3 * t98;
-        let t105 = t2 * t99;
-        let t106 = t104 - t105;
-        let t107 = t2 * t98;
-        let t108 = t3 * t99;
-        let t109 = t107 + t108;
-        let t110 = t3 * t100;
-        let t111 = t2 * t101;
-        let t112 = t110 - t111;
-        let t113 = t3 * t101;
-        let t114 = t2 * t97;
-        let t115 = t113 - t114;
-        let t116 = t3 * t102;
-        let t117 = t2 * t103;
-        let t118 = t116 - t117;
-        let t119 = t2 * t100;
-        let t120 = t113 + t119;
-        let t121 = t3 * t97;
-        let t122 = t111 + t121;
-        let t123 = t2 * t102;
-        let t124 = t3 * t103;
-        let t125 = t123 + t124;
-        let t126 = t3 * t112;
-        let t127 = t2 * t115;
-        let t128 = t2 * t112;
-        let t129 = t3 * t115;
-        let t130 = mul_add(t106, prepared[31], mul_add(t3, t122, t2 * t120));
-        let t131 = t126 - t127 + prepared[34];
-        let t132 = mul_add(-p.a2, t109, t128 + t129 - prepared[36]);
-        let t133 = mul_add(-p.a2, t76, prepared[37] + t118);
-        let t134 = t125 - prepared[38];
-        let t135 = t0 * t132;
-        let t136 = t1 * t132;
-        let t137 = mul_add(t0, t131, t136);
-        let t138 = mul_add(t1, t130, t135);
-        let t139 = prepared[40] - t40;
-        let t140 = prepared[41] + t14;
-        let t141 = t5 * t140;
-        let t142 = t141 - t74;
-        let t143 = t4 * t140;
-        let t144 = -t71 - t143;
-        let t145 = mul_add(-p.a3, t144, mul_add(p.d3, t142, t58 + t59 + prepared[18]));
-        let t146 = t3 * t85;
-        let t147 = t2 * t145;
-        let t148 = t146 - t147;
-        let t149 = t2 * t85;
-        let t150 = t3 * t145;
-        let t151 = mul_add(-p.a2, t144, t149 + t150);
-        let t152 = t7 * prepared[42];
-        let t153 = t152 - t38;
-        let t154 = t6 * prepared[42];
-        let t155 = t35 + t154;
-        let t156 = mul_add(p.d4, t153, t27 + t28 - prepared[8]);
-        let t157 = t5 * t49;
-        let t158 = t4 * t156;
-        let t159 = mul_add(-p.d3, t155, t157 - t158);
-        let t160 = mul_add(p.a3, t4, p.d3 * t5);
-        let t161 = mul_add(t153, t160, t54 + t55);
-        let t162 = t3 * t159;
-        let t163 = t2 * t161;
-        let t164 = t162 - t163;
-        let t165 = t2 * t159;
-        let t166 = t3 * t161;
-        let t167 = mul_add(p.a2, t4 * t153, t165 + t166);
-        let t168 = t11 - t10;
-        let t169 = t7 * t21;
-        let t170 = t6 * t21;
-        let t171 = mul_add(p.d4, t168, t169 - t45);
-        let t172 = mul_add(t64, t7, -t24 - t25);
-        let t173 = t5 * t7 * t14;
-        let t174 = t4 * t168;
-        let t175 = t173 + t174;
-        let t176 = t5 * t168;
-        let t177 = t4 * t7 * t14;
-        let t178 = t176 - t177;
-        let t179 = t5 * t171;
-        let t180 = t4 * t172;
-        let t181 = mul_add(-p.d3, t6 * t14, t179 - t180);
-        let t182 = mul_add(-p.a3, t178, mul_add(p.d3, t175, t52 + t170));
-        let t183 = t3 * t181;
-        let t184 = t2 * t182;
-        let t185 = t183 - t184;
-        let t186 = t2 * t181;
-        let t187 = t3 * t182;
-        let t188 = mul_add(-p.a2, t178, t186 + t187);
-        let t189 = t11 - t10;
-        let t190 = qd[5] * t189;
-        let t191 = t18 * qd[5];
-        let t192 = mul_add(-t22, qd[5], t191);
-        let t193 = t16 * qd[5];
-        let t194 = mul_add(-t15, qd[5], -t193);
-        let t195 = t191 * t9;
-        let t196 = t193 * t8;
-        let t197 = qd[5] * t9 * t23;
-        let t198 = t8 * t194;
+        let t67 = t57 - t58 + t61 + prepared[17];
+        let t68 = prepared[19] - t50;
+        let t69 = mul_add(-p.d4, t38, t59 + t60 - prepared[20]);
+        let t70 = -t55 - t56;
+        let t71 = t64 + prepared[21] + t70;
+        let t72 = t5 * t65;
+        let t73 = t4 * t66;
+        let t74 = t72 - t73;
+        let t75 = t4 * t65;
+        let t76 = t5 * t66;
+        let t77 = -t75 - t76;
+        let t78 = t5 * t67;
+        let t79 = t4 * t68;
+        let t80 = t78 - t79;
+        let t81 = t5 * t68;
+        let t82 = t4 * t63;
+        let t83 = t81 - t82;
+        let t84 = t5 * t69;
+        let t85 = t4 * t71;
+        let t86 = t84 - t85;
+        let t87 = t4 * t67;
+        let t88 = -t81 - t87;
+        let t89 = t5 * t63;
+        let t90 = -t79 - t89;
+        let t91 = t4 * t69;
+        let t92 = t5 * t71;
+        let t93 = t5 * t80;
+        let t94 = t4 * t83;
+        let t95 = t4 * t80;
+        let t96 = t5 * t83;
+        let t97 = t77 * prepared[23];
+        let t98 = mul_add(t7, t54, mul_add(t6, t52, prepared[18]));
+        let t99 = mul_add(t74, prepared[22], t97 + t98);
+        let t100 = prepared[24] + t74;
+        let t101 = prepared[25] + t41;
+        let t102 = t93 - t94 + t97 + prepared[26];
+        let t103 = mul_add(-p.a3, t41, prepared[28] + t86);
+        let t104 = mul_add(-p.d3, t74, mul_add(-p.a3, t77, prepared[29] - t95 - t96));
+        let t105 = mul_add(-p.d3, t41, prepared[30] - t91 - t92);
+        let t106 = t3 * t100;
+        let t107 = t2 * t101;
+        let t108 = t106 - t107;
+        let t109 = t2 * t100;
+        let t110 = t3 * t101;
+        let t111 = t109 + t110;
+        let t112 = t3 * t102;
+        let t113 = t2 * t103;
+        let t114 = t112 - t113;
+        let t115 = t3 * t103;
+        let t116 = t2 * t99;
+        let t117 = t115 - t116;
+        let t118 = t3 * t104;
+        let t119 = t2 * t105;
+        let t120 = t118 - t119;
+        let t121 = t2 * t102;
+        let t122 = t115 + t121;
+        let t123 = t3 * t99;
+        let t124 = t113 + t123;
+        let t125 = t2 * t104;
+        let t126 = t3 * t105;
+        let t127 = t125 + t126;
+        let t128 = t3 * t114;
+        let t129 = t2 * t117;
+        let t130 = t2 * t114;
+        let t131 = t3 * t117;
+        let t132 = mul_add(t108, prepared[31], mul_add(t3, t124, t2 * t122));
+        let t133 = t128 - t129 + prepared[34];
+        let t134 = mul_add(-p.a2, t111, t130 + t131 - prepared[36]);
+        let t135 = mul_add(-p.a2, t77, prepared[37] + t120);
+        let t136 = t127 - prepared[38];
+        let t137 = t0 * t134;
+        let t138 = t1 * t134;
+        let t139 = mul_add(t0, t133, t138);
+        let t140 = mul_add(t1, t132, t137);
+        let t141 = prepared[40] - t41;
+        let t142 = prepared[41] + t14;
+        let t143 = t5 * t142;
+        let t144 = t143 - t75;
+        let t145 = t4 * t142;
+        let t146 = -t72 - t145;
+        let t147 = mul_add(-p.a3, t146, mul_add(p.d3, t144, t98));
+        let t148 = t3 * t86;
+        let t149 = t2 * t147;
+        let t150 = t148 - t149;
+        let t151 = t2 * t86;
+        let t152 = t3 * t147;
+        let t153 = mul_add(-p.a2, t146, t151 + t152);
+        let t154 = t7 * prepared[42];
+        let t155 = t154 - t39;
+        let t156 = t6 * prepared[42];
+        let t157 = t36 + t156;
+        let t158 = mul_add(p.d4, t155, -t62);
+        let t159 = t5 * t50;
+        let t160 = t4 * t158;
+        let t161 = mul_add(-p.d3, t157, t159 - t160);
+        let t162 = mul_add(p.a3, t4, p.d3 * t5);
+        let t163 = mul_add(t155, t162, -t70);
+        let t164 = t3 * t161;
+        let t165 = t2 * t163;
+        let t166 = t164 - t165;
+        let t167 = t2 * t161;
+        let t168 = t3 * t163;
+        let t169 = mul_add(p.a2, t4 * t155, t167 + t168);
+        let t170 = -t29;
+        let t171 = t7 * t21;
+        let t172 = t6 * t21;
+        let t173 = mul_add(p.d4, t170, t171 - t46);
+        let t174 = mul_add(t64, t7, -t34);
+        let t175 = t5 * t7 * t14;
+        let t176 = t4 * t170;
+        let t177 = t175 + t176;
+        let t178 = t5 * t170;
+        let t179 = t4 * t7 * t14;
+        let t180 = t178 - t179;
+        let t181 = t5 * t173;
+        let t182 = t4 * t174;
+        let t183 = mul_add(-p.d3, t6 * t14, t181 - t182);
+        let t184 = mul_add(-p.a3, t180, mul_add(p.d3, t177, t53 + t172));
+        let t185 = t3 * t183;
+        let t186 = t2 * t184;
+        let t187 = t185 - t186;
+        let t188 = t2 * t183;
+        let t189 = t3 * t184;
+        let t190 = mul_add(-p.a2, t180, t188 + t189);
+        let t191 = t11 - t10;
+        let t192 = qd[5] * t191;
+        let t193 = t18 * qd[5];
+        let t194 = mul_add(-t22, qd[5], t193);
+        let t195 = t16 * qd[5];
+        let t196 = mul_add(-t15, qd[5], -t195);
+        let t197 = t193 * t9;
+        let t198 = t195 * t8;
         let t199 = -t12 - t13;
         let t200 = qd[5] * t199;
-        let t201 = mul_add(-t29, qd[5], mul_add(t9, t192, t195 - t196));
-        let t202 = t25 + t24;
-        let t203 = qd[5] * t202;
-        let t204 = mul_add(-t8, t9 * prepared[50], -t26);
-        let t205 = mul_add(qd[5], t204, -t8 * t192);
-        let t206 = t20 - t19;
-        let t207 = qd[5] * t206;
-        let t208 = t7 * t200;
-        let t209 = t38 * qd[4];
-        let t210 = mul_add(-t39, qd[4], t208 - t209);
-        let t211 = t35 * qd[4];
-        let t212 = t6 * t200;
-        let t213 = mul_add(-t36, qd[4], t211 + t212);
-        let t214 = t44 * qd[4];
-        let t215 = t6 * t203;
-        let t216 = mul_add(-t50, qd[4], mul_add(t7, t201, -t214 - t215));
-        let t217 = t7 * t203;
-        let t218 = t42 * qd[4];
-        let t219 = t52 * qd[4];
-        let t220 = t217 - t218 - t219;
-        let t221 = -t54 - t55;
-        let t222 = mul_add(qd[4], t221, mul_add(-t6, t207, t7 * t205));
-        let t223 = mul_add(t6, t201, mul_add(t41, qd[4], t217 - t218));
-        let t224 = t45 * qd[4];
-        let t225 = t214 + t215 - t224;
-        let t226 = t47 * qd[4];
-        let t227 = t6 * t205;
-        let t228 = t7 * t207;
-        let t229 = t48 * qd[4];
-        let t230 = qd[4] * t7 * t51;
-        let t231 = t6 * t223;
-        let t232 = t7 * t225;
-        let t233 = qd[4] * t6 * t53;
-        let t234 = prepared[14] * t213;
-        let t235 = t196 - t195 - t197 - t198 + t234;
-        let t236 = p.d4 * t190;
-        let t237 = -t190;
-        let t238 = -t60 - t61;
-        let t239 = mul_add(qd[4], t238, mul_add(-t6, t220, mul_add(t7, t216, t234)));
-        let t240 = -t222;
-        let t241 = t56 - t57;
+        let t201 = t197 - t198;
+        let t202 = mul_add(-t28, qd[5], mul_add(t9, t194, t201));
+        let t203 = t25 + t24;
+        let t204 = qd[5] * t203;
+        let t205 = mul_add(-t8, t9 * prepared[50], -t26);
+        let t206 = mul_add(qd[5], t205, -t8 * t194);
+        let t207 = t20 - t19;
+        let t208 = qd[5] * t207;
+        let t209 = mul_add(-t39, qd[4], t7 * t200);
+        let t210 = mul_add(-t40, qd[4], t209);
+        let t211 = mul_add(t6, t200, t36 * qd[4]);
+        let t212 = mul_add(-t37, qd[4], t211);
+        let t213 = t6 * t204;
+        let t214 = mul_add(-t45, qd[4], -t213);
+        let t215 = mul_add(-t51, qd[4], mul_add(t7, t202, t214));
+        let t216 = t7 * t204;
+        let t217 = t53 * qd[4];
+        let t218 = mul_add(-t43, qd[4], t216);
+        let t219 = t218 - t217;
+        let t220 = -t55 - t56;
+        let t221 = mul_add(qd[4], t220, mul_add(-t6, t208, t7 * t206));
+        let t222 = mul_add(t6, t202, mul_add(t42, qd[4], t218));
+        let t223 = t46 * qd[4];
+        let t224 = -t223 - t214;
+        let t225 = t48 * qd[4];
+        let t226 = t6 * t206;
+        let t227 = t7 * t208;
+        let t228 = t49 * qd[4];
+        let t229 = qd[4] * t7 * t52;
+        let t230 = t6 * t222;
+        let t231 = t7 * t224;
+        let t232 = qd[4] * t6 * t54;
+        let t233 = prepared[14] * t212;
+        let t234 = mul_add(-t8, t196, -qd[5] * t9 * t23);
+        let t235 = t233 - t201 + t234;
+        let t236 = p.d4 * t192;
+        let t237 = -t192;
+        let t238 = -t59 - t60;
+        let t239 = mul_add(qd[4], t238, mul_add(-t6, t219, mul_add(t7, t215, t233)));
+        let t240 = -t221;
+        let t241 = t57 - t58;
         let t242 = mul_add(
             qd[4],
             t241,
-            mul_add(-p.d4, t210, mul_add(t7, t220, t6 * t216)),
+            mul_add(-p.d4, t210, mul_add(t7, t219, t6 * t215)),
         );
-        let t243 = t229 - t226 - t227 - t228 + t236;
-        let t244 = t5 * t210;
-        let t245 = t74 * qd[3];
-        let t246 = mul_add(-t4, t237, mul_add(-t75, qd[3], t244 - t245));
-        let t247 = t71 * qd[3];
-        let t248 = t4 * t210;
-        let t249 = mul_add(t72, qd[3], mul_add(-t5, t237, -t247 - t248));
-        let t250 = t80 * qd[3];
-        let t251 = t4 * t240;
-        let t252 = mul_add(-t86, qd[3], mul_add(t5, t239, -t250 - t251));
-        let t253 = t5 * t240;
-        let t254 = t78 * qd[3];
-        let t255 = mul_add(-t4, t235, mul_add(-t88, qd[3], t253 - t254));
-        let t256 = t5 * t242;
-        let t257 = t90 * qd[3];
-        let t258 = t91 * qd[3];
-        let t259 = t4 * t243;
-        let t260 = prepared[22] * t246;
-        let t261 = prepared[23] * t249;
-        let t262 = t230 + t231 + t232 - t233 + t260 + t261;
-        let t263 = -t94 - t95;
-        let t264 = mul_add(qd[3], t263, mul_add(-t4, t255, mul_add(t5, t252, t261)));
-        let t265 = mul_add(-p.a3, t213, t256 - t257 - t258 - t259);
-        let t266 = t3 * t246;
-        let t267 = t107 * qd[2];
-        let t268 = mul_add(-t2, t213, mul_add(-t108, qd[2], t266 - t267));
-        let t269 = t104 - t105;
-        let t270 = mul_add(qd[2], t269, mul_add(t3, t213, t2 * t246));
-        let t271 = t113 * qd[2];
-        let t272 = t2 * t265;
-        let t273 = mul_add(-t119, qd[2], mul_add(t3, t264, -t271 - t272));
-        let t274 = t3 * t265;
-        let t275 = t111 * qd[2];
-        let t276 = mul_add(-t2, t262, mul_add(-t121, qd[2], t274 - t275));
-        let t277 = mul_add(t2, t264, mul_add(t110, qd[2], t274 - t275));
-        let t278 = mul_add(-t114, qd[2], mul_add(t3, t262, t271 + t272));
-        let t279 = prepared[31] * t268;
-        let t280 = mul_add(-t2, t122, t3 * t120);
-        let t281 = mul_add(qd[2], t280, mul_add(t3, t278, mul_add(t2, t277, t279)));
-        let t282 = -t128 - t129;
-        let t283 = mul_add(qd[2], t282, mul_add(-t2, t276, t3 * t273));
-        let t284 = t126 - t127;
-        let t285 = mul_add(
+        let t243 = t228 - t225 - t226 - t227;
+        let t244 = t236 + t243;
+        let t245 = mul_add(-t75, qd[3], t5 * t210);
+        let t246 = mul_add(-t4, t237, mul_add(-t76, qd[3], t245));
+        let t247 = mul_add(-t4, t210, -t72 * qd[3]);
+        let t248 = mul_add(t73, qd[3], mul_add(-t5, t237, t247));
+        let t249 = mul_add(-t4, t240, -t81 * qd[3]);
+        let t250 = mul_add(-t87, qd[3], mul_add(t5, t239, t249));
+        let t251 = mul_add(-t79, qd[3], t5 * t240);
+        let t252 = mul_add(-t4, t235, mul_add(-t89, qd[3], t251));
+        let t253 = prepared[22] * t246;
+        let t254 = prepared[23] * t248;
+        let t255 = t229 + t230 + t231 - t232;
+        let t256 = t253 + t254 + t255;
+        let t257 = -t95 - t96;
+        let t258 = mul_add(qd[3], t257, mul_add(-t4, t252, mul_add(t5, t250, t254)));
+        let t259 = -t91 - t92;
+        let t260 = mul_add(qd[3], t259, mul_add(-t4, t244, t5 * t242));
+        let t261 = mul_add(-p.a3, t212, t260);
+        let t262 = mul_add(-t109, qd[2], t3 * t246);
+        let t263 = mul_add(-t2, t212, mul_add(-t110, qd[2], t262));
+        let t264 = t106 - t107;
+        let t265 = mul_add(qd[2], t264, mul_add(t3, t212, t2 * t246));
+        let t266 = mul_add(-t2, t261, -t115 * qd[2]);
+        let t267 = mul_add(-t121, qd[2], mul_add(t3, t258, t266));
+        let t268 = mul_add(-t113, qd[2], t3 * t261);
+        let t269 = mul_add(-t2, t256, mul_add(-t123, qd[2], t268));
+        let t270 = mul_add(t2, t258, mul_add(t112, qd[2], t268));
+        let t271 = mul_add(-t116, qd[2], mul_add(t3, t256, -t266));
+        let t272 = prepared[31] * t263;
+        let t273 = mul_add(-t2, t124, t3 * t122);
+        let t274 = mul_add(qd[2], t273, mul_add(t3, t271, mul_add(t2, t270, t272)));
+        let t275 = -t130 - t131;
+        let t276 = mul_add(qd[2], t275, mul_add(-t2, t269, t3 * t267));
+        let t277 = t128 - t129;
+        let t278 = mul_add(
             qd[2],
-            t284,
-            mul_add(-p.a2, t270, mul_add(t3, t276, t2 * t273)),
+            t277,
+            mul_add(-p.a2, t265, mul_add(t3, t269, t2 * t267)),
         );
-        let t286 = mul_add(qd[1], t131, t285);
-        let t287 = mul_add(t1, t286, mul_add(t0, t283, -t135 * qd[1]));
-        let t288 = mul_add(-t0, t130, t136);
-        let t289 = mul_add(qd[1], t288, mul_add(t1, t281, t0 * t285));
-        let t290 = mul_add(-t0, t138, t1 * t137);
-        let t291 = mul_add(qd[1], t290, mul_add(t1, t289, t0 * t287));
-        let t292 = t83 * qd[3];
-        let t293 = t4 * t242;
-        let t294 = t5 * t243;
-        let t295 = t84 * qd[3];
-        let t296 = t93 - t92;
-        let t297 = mul_add(
+        let t279 = mul_add(qd[1], t133, t278);
+        let t280 = mul_add(t1, t279, mul_add(t0, t276, -t137 * qd[1]));
+        let t281 = mul_add(-t0, t132, t138);
+        let t282 = mul_add(qd[1], t281, mul_add(t1, t274, t0 * t278));
+        let t283 = mul_add(-t0, t140, t1 * t139);
+        let t284 = mul_add(qd[1], t283, mul_add(t1, t282, t0 * t280));
+        let t285 = t84 * qd[3];
+        let t286 = t4 * t242;
+        let t287 = t5 * t244;
+        let t288 = t85 * qd[3];
+        let t289 = t94 - t93;
+        let t290 = mul_add(
             qd[3],
-            t296,
-            mul_add(-p.d3, t246, mul_add(-p.a3, t249, mul_add(-t5, t255, -t4 * t252))),
+            t289,
+            mul_add(-p.d3, t246, mul_add(-p.a3, t248, mul_add(-t5, t252, -t4 * t250))),
         );
-        let t298 = mul_add(-p.d3, t213, t295 - t292 - t293 - t294);
-        let t299 = t3 * t297;
-        let t300 = t123 * qd[2];
-        let t301 = t124 * qd[2];
-        let t302 = t2 * t298;
-        let t303 = mul_add(-p.a2, t249, t299 - t300 - t301 - t302);
-        let t304 = t116 - t117;
-        let t305 = mul_add(qd[2], t304, mul_add(t3, t298, t2 * t297));
-        let t306 = t1 * t305;
-        let t307 = mul_add(-t0, t134, t1 * t133);
-        let t308 = mul_add(qd[1], t307, mul_add(t0, t303, t306));
-        let t309 = t299 - t300 - t301 - t302;
-        let t310 = mul_add(-t0, t125, t1 * t118);
-        let t311 = mul_add(qd[1], t310, mul_add(t0, t309, t306));
-        let t312 = t256 - t257 - t258 - t259;
-        let t313 = t5 * t190;
-        let t314 = mul_add(-t143, qd[3], t313 - t247 - t248);
-        let t315 = t4 * t190;
-        let t316 = mul_add(-t141, qd[3], t245 - t244 - t315);
-        let t317 = mul_add(-p.a3, t316, mul_add(p.d3, t314, t230 + t231 + t232 - t233));
-        let t318 = -t149 - t150;
-        let t319 = mul_add(qd[2], t318, mul_add(-t2, t317, t3 * t312));
-        let t320 = t146 - t147;
-        let t321 = mul_add(
+        let t291 = t288 - t285 - t286 - t287;
+        let t292 = mul_add(-p.d3, t212, t291);
+        let t293 = -t125 - t126;
+        let t294 = mul_add(qd[2], t293, mul_add(-t2, t292, t3 * t290));
+        let t295 = mul_add(-p.a2, t248, t294);
+        let t296 = t118 - t119;
+        let t297 = mul_add(qd[2], t296, mul_add(t3, t292, t2 * t290));
+        let t298 = t1 * t297;
+        let t299 = mul_add(-t0, t136, t1 * t135);
+        let t300 = mul_add(qd[1], t299, mul_add(t0, t295, t298));
+        let t301 = t294;
+        let t302 = mul_add(-t0, t127, t1 * t120);
+        let t303 = mul_add(qd[1], t302, mul_add(t0, t301, t298));
+        let t304 = t260;
+        let t305 = t5 * t192;
+        let t306 = mul_add(-t145, qd[3], t305 + t247);
+        let t307 = t4 * t192;
+        let t308 = mul_add(-t143, qd[3], -t307 - t245);
+        let t309 = mul_add(-p.a3, t308, mul_add(p.d3, t306, t255));
+        let t310 = -t151 - t152;
+        let t311 = mul_add(qd[2], t310, mul_add(-t2, t309, t3 * t304));
+        let t312 = t148 - t149;
+        let t313 = mul_add(
             qd[2],
-            t320,
-            mul_add(-p.a2, t316, mul_add(t3, t317, t2 * t312)),
+            t312,
+            mul_add(-p.a2, t308, mul_add(t3, t309, t2 * t304)),
         );
-        let t322 = mul_add(-t0, t151, t1 * t148);
-        let t323 = mul_add(qd[1], t322, mul_add(t1, t321, t0 * t319));
-        let t324 = t196 - t195 - t197 - t198;
-        let t325 = mul_add(-t154, qd[4], -t211 - t212);
-        let t326 = mul_add(t152, qd[4], t208 - t209);
-        let t327 = mul_add(p.d4, t325, -t324);
-        let t328 = mul_add(-qd[3], t156, t222);
-        let t329 = mul_add(-qd[3], t49, -t327);
-        let t330 = mul_add(t4, t329, mul_add(t5, t328, -p.d3 * t326));
-        let t331 = mul_add(-qd[3], t4 * t153, t5 * t325);
-        let t332 = mul_add(t4, t325, qd[3] * t5 * t153);
-        let t333 = mul_add(p.a3, t332, mul_add(p.d3, t331, t226 + t227 + t228 - t229));
-        let t334 = -t165 - t166;
-        let t335 = mul_add(qd[2], t334, mul_add(-t2, t333, t3 * t330));
-        let t336 = t162 - t163;
-        let t337 = mul_add(t4, t325, qd[3] * t5 * t153);
-        let t338 = mul_add(
+        let t314 = mul_add(-t0, t153, t1 * t150);
+        let t315 = mul_add(qd[1], t314, mul_add(t1, t313, t0 * t311));
+        let t316 = t198 - t197 + t234;
+        let t317 = mul_add(-t156, qd[4], -t211);
+        let t318 = mul_add(t154, qd[4], t209);
+        let t319 = mul_add(p.d4, t317, -t316);
+        let t320 = mul_add(-qd[3], t158, t221);
+        let t321 = mul_add(-qd[3], t50, -t319);
+        let t322 = mul_add(t4, t321, mul_add(t5, t320, -p.d3 * t318));
+        let t323 = mul_add(-qd[3], t4 * t155, t5 * t317);
+        let t324 = mul_add(t4, t317, qd[3] * t5 * t155);
+        let t325 = mul_add(p.a3, t324, mul_add(p.d3, t323, -t243));
+        let t326 = -t167 - t168;
+        let t327 = mul_add(qd[2], t326, mul_add(-t2, t325, t3 * t322));
+        let t328 = t164 - t165;
+        let t329 = mul_add(t4, t317, qd[3] * t5 * t155);
+        let t330 = mul_add(
             p.a2,
-            t337,
-            mul_add(qd[2], t336, mul_add(t3, t333, t2 * t330)),
+            t329,
+            mul_add(qd[2], t328, mul_add(t3, t325, t2 * t322)),
         );
-        let t339 = mul_add(-t0, t167, t1 * t164);
-        let t340 = mul_add(qd[1], t339, mul_add(t1, t338, t0 * t335));
-        let t341 = -t200;
-        let t342 = t169 * qd[4];
-        let t343 = mul_add(p.d4, t341, mul_add(-t170, qd[4], t217 - t219));
-        let t344 = mul_add(-t64, qd[4] * t6, mul_add(t236, t7, -t207));
-        let t345 = t176 - t177;
-        let t346 = mul_add(
+        let t331 = mul_add(-t0, t169, t1 * t166);
+        let t332 = mul_add(qd[1], t331, mul_add(t1, t330, t0 * t327));
+        let t333 = -t200;
+        let t334 = mul_add(p.d4, t333, mul_add(-t172, qd[4], t216 - t217));
+        let t335 = mul_add(-t64, qd[4] * t6, mul_add(t236, t7, -t208));
+        let t336 = t178 - t179;
+        let t337 = mul_add(
             qd[3],
-            t345,
-            mul_add(t4, t341, mul_add(-qd[4], t5 * t6 * t14, t313 * t7)),
+            t336,
+            mul_add(t4, t333, mul_add(-qd[4], t5 * t6 * t14, t305 * t7)),
         );
-        let t347 = -t174 - t173;
-        let t348 = mul_add(
+        let t338 = -t176 - t175;
+        let t339 = mul_add(
             qd[3],
-            t347,
-            mul_add(qd[4], t4 * t6 * t14, mul_add(-t315, t7, t5 * t341)),
+            t338,
+            mul_add(qd[4], t4 * t6 * t14, mul_add(-t307, t7, t5 * t333)),
         );
-        let t349 = mul_add(-qd[3], t172, t343);
-        let t350 = mul_add(-qd[3], t171, -t344);
-        let t351 = mul_add(-t6, t190, -qd[4] * t7 * t14);
-        let t352 = mul_add(p.d3, t351, mul_add(t4, t350, t5 * t349));
-        let t353 = mul_add(-p.a3, t348, mul_add(p.d3, t346, t215 - t224 + t342));
-        let t354 = -t186 - t187;
-        let t355 = mul_add(qd[2], t354, mul_add(-t2, t353, t3 * t352));
-        let t356 = t183 - t184;
-        let t357 = mul_add(
+        let t340 = mul_add(-qd[3], t174, t334);
+        let t341 = mul_add(-qd[3], t173, -t335);
+        let t342 = mul_add(-t6, t192, -qd[4] * t7 * t14);
+        let t343 = mul_add(p.d3, t342, mul_add(t4, t341, t5 * t340));
+        let t344 = mul_add(t171, qd[4], t213 - t223);
+        let t345 = mul_add(-p.a3, t339, mul_add(p.d3, t337, t344));
+        let t346 = -t188 - t189;
+        let t347 = mul_add(qd[2], t346, mul_add(-t2, t345, t3 * t343));
+        let t348 = t185 - t186;
+        let t349 = mul_add(
             qd[2],
-            t356,
-            mul_add(-p.a2, t348, mul_add(t3, t353, t2 * t352)),
+            t348,
+            mul_add(-p.a2, t339, mul_add(t3, t345, t2 * t343)),
         );
-        let t358 = mul_add(-t0, t188, t1 * t185);
-        let t359 = mul_add(qd[1], t358, mul_add(t1, t357, t0 * t355));
-        let t360 = mul_add(-t4, t239, mul_add(-t77, qd[3], t254 - t253));
-        let t361 = mul_add(t81, qd[3], mul_add(-t5, t235, -t250 - t251));
-        let t362 = qd[3] * t5 * t87;
-        let t363 = t4 * t360;
-        let t364 = t5 * t361;
-        let t365 = qd[3] * t4 * t89;
-        let t366 = t260 + t279 - t362 - t363 - t364 + t365;
-        let t367 = -t213;
-        let t368 = mul_add(t2, t367, mul_add(qd[2], t3 * t139, t266 - t267));
-        let t369 = mul_add(p.a2, t368, t260 - t362 - t363 - t364 + t365);
-        let t370 = mul_add(t2, t314, qd[2] * t3 * t142);
-        let t371 = mul_add(p.a2, t370, t295 - t292 - t293 - t294);
-        let t372 = t157 * qd[3];
-        let t373 = t4 * t222;
-        let t374 = t5 * t327;
-        let t375 = t158 * qd[3];
-        let t376 = p.a3 * t326;
-        let t377 = mul_add(-qd[2], t155, mul_add(-qd[3], t4 * t153, t5 * t325));
-        let t378 = mul_add(qd[2], t5 * t153, t326);
-        let t379 = mul_add(t3, t378, t2 * t377);
-        let t380 = mul_add(p.a2, t379, t375 - t372 - t373 - t374 + t376);
-        let t381 = t179 * qd[3];
-        let t382 = t4 * t343;
-        let t383 = t5 * t344;
-        let t384 = t180 * qd[3];
-        let t385 = p.a3 * qd[4] * t7 * t14;
-        let t386 = p.a3 * t6 * t190;
-        let t387 = mul_add(t6, t190, mul_add(qd[4], t7 * t14, qd[2] * t175));
-        let t388 = mul_add(-qd[2], t6 * t14, t346);
-        let t389 = mul_add(t2, t388, t3 * t387);
-        let t390 = mul_add(p.a2, t389, t384 - t381 - t382 - t383 + t385 + t386);
-        let t391 = t260 - t362 - t363 - t364 + t365;
-        let t392 = t295 - t292 - t293 - t294;
-        let t393 = t375 - t372 - t373 - t374 + t376;
-        let t394 = t384 - t381 - t382 - t383 + t385 + t386;
-        let t395 = t230 + t231 + t232 - t233;
-        let t396 = t226 + t227 + t228 - t229;
-        let t397 = t215 - t224 + t342;
-        out[(0, 0)] = t291;
-        out[(1, 0)] = t308;
-        out[(0, 1)] = t308;
-        out[(1, 1)] = t366;
-        out[(2, 0)] = t311;
-        out[(0, 2)] = t311;
-        out[(2, 1)] = t369;
-        out[(1, 2)] = t369;
-        out[(2, 2)] = t391;
-        out[(3, 0)] = t323;
-        out[(0, 3)] = t323;
-        out[(3, 1)] = t371;
-        out[(1, 3)] = t371;
-        out[(3, 2)] = t392;
-        out[(2, 3)] = t392;
-        out[(3, 3)] = t395;
-        out[(4, 0)] = t340;
-        out[(0, 4)] = t340;
-        out[(4, 1)] = t380;
-        out[(1, 4)] = t380;
-        out[(4, 2)] = t393;
-        out[(2, 4)] = t393;
-        out[(4, 3)] = t396;
-        out[(3, 4)] = t396;
-        out[(4, 4)] = t324;
-        out[(5, 0)] = t359;
-        out[(0, 5)] = t359;
-        out[(5, 1)] = t390;
-        out[(1, 5)] = t390;
-        out[(5, 2)] = t394;
-        out[(2, 5)] = t394;
-        out[(5, 3)] = t397;
-        out[(3, 5)] = t397;
-        out[(5, 4)] = t207;
-        out[(4, 5)] = t207;
+        let t350 = mul_add(-t0, t190, t1 * t187);
+        let t351 = mul_add(qd[1], t350, mul_add(t1, t349, t0 * t347));
+        let t352 = mul_add(-t4, t239, mul_add(-t78, qd[3], -t251));
+        let t353 = mul_add(t82, qd[3], mul_add(-t5, t235, t249));
+        let t354 = qd[3] * t5 * t88;
+        let t355 = t4 * t352;
+        let t356 = t5 * t353;
+        let t357 = qd[3] * t4 * t90;
+        let t358 = t253 - t354 - t355 - t356 + t357;
+        let t359 = t272 + t358;
+        let t360 = -t212;
+        let t361 = mul_add(t2, t360, mul_add(qd[2], t3 * t141, t262));
+        let t362 = mul_add(p.a2, t361, t358);
+        let t363 = mul_add(t2, t306, qd[2] * t3 * t144);
+        let t364 = mul_add(p.a2, t363, t291);
+        let t365 = mul_add(-qd[2], t157, mul_add(-qd[3], t4 * t155, t5 * t317));
+        let t366 = mul_add(qd[2], t5 * t155, t318);
+        let t367 = mul_add(t3, t366, t2 * t365);
+        let t368 = t160 - t159;
+        let t369 = mul_add(
+            qd[3],
+            t368,
+            mul_add(p.a3, t318, mul_add(-t5, t319, -t4 * t221)),
+        );
+        let t370 = mul_add(p.a2, t367, t369);
+        let t371 = mul_add(t6, t192, mul_add(qd[4], t7 * t14, qd[2] * t177));
+        let t372 = mul_add(-qd[2], t6 * t14, t337);
+        let t373 = mul_add(t2, t372, t3 * t371);
+        let t374 = t182 - t181;
+        let t375 = mul_add(t6, t192, qd[4] * t7 * t14);
+        let t376 = mul_add(
+            p.a3,
+            t375,
+            mul_add(qd[3], t374, mul_add(-t5, t335, -t4 * t334)),
+        );
+        let t377 = mul_add(p.a2, t373, t376);
+        let t378 = t253 - t354 - t355 - t356 + t357;
+        let t379 = t288 - t285 - t286 - t287;
+        let t380 = t369;
+        let t381 = t376;
+        let t382 = t229 + t230 + t231 - t232;
+        let t383 = t225 + t226 + t227 - t228;
+        let t384 = t344;
+        out[(0, 0)] = t284;
+        out[(1, 0)] = t300;
+        out[(0, 1)] = t300;
+        out[(1, 1)] = t359;
+        out[(2, 0)] = t303;
+        out[(0, 2)] = t303;
+        out[(2, 1)] = t362;
+        out[(1, 2)] = t362;
+        out[(2, 2)] = t378;
+        out[(3, 0)] = t315;
+        out[(0, 3)] = t315;
+        out[(3, 1)] = t364;
+        out[(1, 3)] = t364;
+        out[(3, 2)] = t379;
+        out[(2, 3)] = t379;
+        out[(3, 3)] = t382;
+        out[(4, 0)] = t332;
+        out[(0, 4)] = t332;
+        out[(4, 1)] = t370;
+        out[(1, 4)] = t370;
+        out[(4, 2)] = t380;
+        out[(2, 4)] = t380;
+        out[(4, 3)] = t383;
+        out[(3, 4)] = t383;
+        out[(4, 4)] = t316;
+        out[(5, 0)] = t351;
+        out[(0, 5)] = t351;
+        out[(5, 1)] = t377;
+        out[(1, 5)] = t377;
+        out[(5, 2)] = t381;
+        out[(2, 5)] = t381;
+        out[(5, 3)] = t384;
+        out[(3, 5)] = t384;
+        out[(5, 4)] = t208;
+        out[(4, 5)] = t208;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2331,388 +2320,388 @@ impl CoriolisMatrix<6> for Puma560 {
         let t19 = t12 * t9;
         let t20 = t8 * t16;
         let t21 = t14 * t9;
-        let t22 = t8 * t13;
-        let t23 = prepared[6] + t10;
-        let t24 = t18 + t19 + prepared[7];
-        let t25 = t15 - prepared[9];
-        let t26 = t21 - t22 + prepared[10];
+        let t22 = prepared[6] + t10;
+        let t23 = t18 + t19 + prepared[7];
+        let t24 = t15 - prepared[9];
+        let t25 = mul_add(-t8, t13, t21);
+        let t26 = prepared[10] + t25;
         let t27 = prepared[11] + t17;
-        let t28 = t7 * t23;
+        let t28 = t7 * t22;
         let t29 = mul_add(-t6, prepared[12], t28);
-        let t30 = t6 * t23;
+        let t30 = t6 * t22;
         let t31 = mul_add(t7, prepared[12], t30);
-        let t32 = t6 * t25;
-        let t33 = mul_add(t7, t24, -t32);
-        let t34 = t7 * t25;
+        let t32 = t6 * t24;
+        let t33 = mul_add(t7, t23, -t32);
+        let t34 = t7 * t24;
         let t35 = t6 * prepared[13];
         let t36 = t34 - t35;
         let t37 = mul_add(-t6, t27, t7 * t26);
-        let t38 = mul_add(t6, t24, t34);
+        let t38 = mul_add(t6, t23, t34);
         let t39 = t7 * prepared[13];
         let t40 = t32 + t39;
         let t41 = mul_add(t7, t27, t6 * t26);
-        let t42 = t7 * t33;
-        let t43 = t6 * t36;
-        let t44 = t6 * t38;
-        let t45 = t7 * t40;
-        let t46 = t6 * t33;
-        let t47 = t7 * t36;
-        let t48 = -t41;
-        let t49 = t31 * prepared[14];
-        let t50 = prepared[8] - t19 - t20 + t49;
-        let t51 = p.d4 * t11;
-        let t52 = prepared[15] + t29;
-        let t53 = prepared[16] - t11;
-        let t54 = t42 - t43 + t49 + prepared[17];
-        let t55 = prepared[19] - t37;
-        let t56 = mul_add(-p.d4, t29, t46 + t47 - prepared[20]);
-        let t57 = t51 + prepared[21] - t41;
-        let t58 = t5 * t52;
-        let t59 = mul_add(-t4, t53, t58);
-        let t60 = t4 * t52;
-        let t61 = mul_add(-t5, t53, -t60);
-        let t62 = t4 * t55;
-        let t63 = mul_add(t5, t54, -t62);
-        let t64 = t5 * t55;
-        let t65 = mul_add(-t4, t50, t64);
-        let t66 = mul_add(-t4, t57, t5 * t56);
-        let t67 = mul_add(-t4, t54, -t64);
-        let t68 = mul_add(-t5, t50, -t62);
-        let t69 = mul_add(-t5, t57, -t4 * t56);
-        let t70 = t5 * t63;
-        let t71 = t4 * t65;
-        let t72 = t4 * t63;
-        let t73 = t5 * t65;
-        let t74 = t61 * prepared[23];
-        let t75 = mul_add(t59, prepared[22], t44 + t45 + prepared[18] + t74);
-        let t76 = prepared[24] + t59;
-        let t77 = prepared[25] + t31;
-        let t78 = t70 - t71 + t74 + prepared[26];
-        let t79 = mul_add(-p.a3, t31, prepared[28] + t66);
-        let t80 = mul_add(-p.d3, t59, mul_add(-p.a3, t61, prepared[29] - t72 - t73));
-        let t81 = mul_add(-p.d3, t31, prepared[30] + t69);
-        let t82 = mul_add(-t2, t77, t3 * t76);
+        let t42 = t6 * t33;
+        let t43 = t7 * t36;
+        let t44 = -t41;
+        let t45 = t31 * prepared[14];
+        let t46 = prepared[8] - t19 - t20;
+        let t47 = t45 + t46;
+        let t48 = p.d4 * t11;
+        let t49 = prepared[15] + t29;
+        let t50 = prepared[16] - t11;
+        let t51 = mul_add(-t6, t36, t7 * t33);
+        let t52 = t45 + prepared[17] + t51;
+        let t53 = prepared[19] - t37;
+        let t54 = t42 + t43;
+        let t55 = mul_add(-p.d4, t29, t54 - prepared[20]);
+        let t56 = t48 + prepared[21] - t41;
+        let t57 = t5 * t49;
+        let t58 = mul_add(-t4, t50, t57);
+        let t59 = t4 * t49;
+        let t60 = mul_add(-t5, t50, -t59);
+        let t61 = t4 * t53;
+        let t62 = mul_add(t5, t52, -t61);
+        let t63 = t5 * t53;
+        let t64 = mul_add(-t4, t47, t63);
+        let t65 = mul_add(-t4, t56, t5 * t55);
+        let t66 = mul_add(-t4, t52, -t63);
+        let t67 = mul_add(-t5, t47, -t61);
+        let t68 = mul_add(-t5, t56, -t4 * t55);
+        let t69 = t60 * prepared[23];
+        let t70 = mul_add(t7, t40, mul_add(t6, t38, prepared[18]));
+        let t71 = mul_add(t58, prepared[22], t69 + t70);
+        let t72 = prepared[24] + t58;
+        let t73 = prepared[25] + t31;
+        let t74 = mul_add(-t4, t64, t5 * t62);
+        let t75 = t69 + prepared[26] + t74;
+        let t76 = mul_add(-p.a3, t31, prepared[28] + t65);
+        let t77 = mul_add(-t5, t64, -t4 * t62);
+        let t78 = mul_add(-p.d3, t58, mul_add(-p.a3, t60, prepared[29] + t77));
+        let t79 = mul_add(-p.d3, t31, prepared[30] + t68);
+        let t80 = mul_add(-t2, t73, t3 * t72);
+        let t81 = t2 * t72;
+        let t82 = mul_add(t3, t73, t81);
         let t83 = t2 * t76;
-        let t84 = mul_add(t3, t77, t83);
-        let t85 = t2 * t79;
-        let t86 = mul_add(t3, t78, -t85);
-        let t87 = t3 * t79;
-        let t88 = mul_add(-t2, t75, t87);
-        let t89 = mul_add(-t2, t81, t3 * t80);
-        let t90 = mul_add(t2, t78, t87);
-        let t91 = mul_add(t3, t75, t85);
-        let t92 = mul_add(t3, t81, t2 * t80);
-        let t93 = t3 * t86;
-        let t94 = t2 * t88;
-        let t95 = t2 * t86;
-        let t96 = t3 * t88;
-        let t97 = mul_add(t82, prepared[31], mul_add(t3, t91, t2 * t90));
-        let t98 = p.a2 * t61;
-        let t99 = t93 - t94 + prepared[34];
-        let t100 = mul_add(-p.a2, t84, t95 + t96 - prepared[36]);
-        let t101 = prepared[37] - t98 + t89;
-        let t102 = t92 - prepared[38];
-        let t103 = t0 * t100;
-        let t104 = mul_add(t1, t99, -t103);
-        let t105 = t1 * t100;
-        let t106 = mul_add(-t0, t97, t105);
-        let t107 = mul_add(-t0, t102, t1 * t101);
-        let t108 = mul_add(t0, t99, t105);
-        let t109 = mul_add(t1, t97, t103);
-        let t110 = prepared[40] - t31;
-        let t111 = mul_add(t3, t110, -t83);
-        let t112 = t1 * t89;
-        let t113 = t0 * t92;
-        let t114 = t112 - t113;
-        let t115 = prepared[41] + t11;
-        let t116 = mul_add(t5, t115, -t60);
-        let t117 = mul_add(-t4, t115, -t58);
-        let t118 = mul_add(-p.a3, t117, mul_add(p.d3, t116, t44 + t45 + prepared[18]));
-        let t119 = mul_add(-t2, t118, t3 * t66);
-        let t120 = t2 * t66;
-        let t121 = t3 * t118;
-        let t122 = p.a2 * t117;
-        let t123 = t120 + t121 - t122;
-        let t124 = t1 * t119;
-        let t125 = mul_add(-t0, t123, t124);
-        let t126 = mul_add(t7, prepared[42], -t30);
-        let t127 = mul_add(t6, prepared[42], t28);
-        let t128 = mul_add(p.d4, t126, t19 + t20 - prepared[8]);
-        let t129 = t5 * t37;
-        let t130 = t4 * t128;
-        let t131 = mul_add(-t5, t128, -t4 * t37);
-        let t132 = mul_add(-p.d3, t127, t129 - t130);
-        let t133 = mul_add(p.a3, t4, p.d3 * t5);
-        let t134 = mul_add(t126, t133, t41);
-        let t135 = mul_add(-t2, t127, t3 * t5 * t126);
-        let t136 = mul_add(-t2, t134, t3 * t132);
-        let t137 = t2 * t132;
-        let t138 = t3 * t134;
-        let t139 = p.a2 * t4 * t126;
-        let t140 = t137 + t138 + t139;
-        let t141 = t1 * t136;
-        let t142 = mul_add(-t0, t140, t141);
-        let t143 = -t10;
-        let t144 = mul_add(t7, t15, -t35);
-        let t145 = t6 * t15;
-        let t146 = p.d4 * t143;
-        let t147 = t51 * t7;
-        let t148 = t146 + t144;
-        let t149 = t147 - t17;
-        let t150 = t5 * t7 * t11;
-        let t151 = t4 * t143;
-        let t152 = t150 + t151;
-        let t153 = t5 * t143;
-        let t154 = t4 * t7 * t11;
-        let t155 = t153 - t154;
-        let t156 = t5 * t148;
-        let t157 = t4 * t149;
-        let t158 = mul_add(-t5, t149, -t4 * t148);
-        let t159 = p.d3 * t6 * t11;
-        let t160 = p.a3 * t6 * t11;
-        let t161 = t156 - t157 - t159;
-        let t162 = mul_add(-p.a3, t155, mul_add(p.d3, t152, t39 + t145));
-        let t163 = t2 * t6 * t11;
-        let t164 = mul_add(t3, t152, -t163);
-        let t165 = mul_add(-t2, t162, t3 * t161);
-        let t166 = t2 * t161;
-        let t167 = t3 * t162;
-        let t168 = p.a2 * t155;
-        let t169 = t166 + t167 - t168;
-        let t170 = t1 * t165;
-        let t171 = mul_add(-t0, t169, t170);
-        let t172 = t104 - t109;
-        let t173 = t106 + t108;
-        let t174 = mul_add(t1, t173, t0 * t172);
-        let t175 = -t84;
-        let t176 = -t90;
-        let t177 = -t91;
-        let t178 = prepared[31] * t175;
-        let t179 = mul_add(-t2, t91, mul_add(t3, t90, t95 + t96 + t178));
-        let t180 = mul_add(-t2, t177, mul_add(t3, t176, -t95 - t96));
-        let t181 = mul_add(t3, t177, mul_add(t2, t176, mul_add(-p.a2, t82, t93 - t94)));
-        let t182 = mul_add(t0, t180, t1 * t181);
-        let t183 = mul_add(t1, t179, t0 * t181);
-        let t184 = mul_add(t1, t183, t0 * t182);
-        let t185 = -t92;
-        let t186 = t0 * t185;
-        let t187 = t112 + t186;
-        let t188 = -t120 - t121;
-        let t189 = mul_add(t0, t188, t124);
-        let t190 = p.a2 * t3 * t116;
-        let t191 = -t137 - t138;
-        let t192 = mul_add(t0, t191, t141);
-        let t193 = p.a2 * t135;
-        let t194 = -t166 - t167;
-        let t195 = mul_add(t0, t194, t170);
-        let t196 = p.a2 * t164;
-        let t197 = -t59;
-        let t198 = t5 * t67;
-        let t199 = t4 * t68;
-        let t200 = t61 * prepared[22];
-        let t201 = prepared[23] * t197;
-        let t202 = t200 + t201;
-        let t203 = t198 - t72 - t73 - t199 + t201;
-        let t204 = t2 * t69;
-        let t205 = mul_add(t3, t203, -t204);
-        let t206 = t3 * t69;
-        let t207 = mul_add(-t2, t202, t206);
-        let t208 = mul_add(t2, t203, t206);
-        let t209 = mul_add(t3, t202, t204);
-        let t210 = t3 * t61 * prepared[31];
-        let t211 = mul_add(t3, t209, mul_add(t2, t208, t210));
-        let t212 = mul_add(-t2, t207, t3 * t205);
-        let t213 = t205 - t98;
-        let t214 = mul_add(t2, t213, t3 * t207);
-        let t215 = mul_add(t0, t212, t1 * t214);
-        let t216 = mul_add(t1, t211, t0 * t214);
-        let t217 = mul_add(t1, t216, t0 * t215);
-        let t218 = mul_add(
+        let t84 = mul_add(t3, t75, -t83);
+        let t85 = t3 * t76;
+        let t86 = mul_add(-t2, t71, t85);
+        let t87 = mul_add(-t2, t79, t3 * t78);
+        let t88 = mul_add(t2, t75, t85);
+        let t89 = mul_add(t3, t71, t83);
+        let t90 = mul_add(t3, t79, t2 * t78);
+        let t91 = t2 * t84;
+        let t92 = t3 * t86;
+        let t93 = mul_add(t80, prepared[31], mul_add(t3, t89, t2 * t88));
+        let t94 = p.a2 * t60;
+        let t95 = mul_add(-t2, t86, t3 * t84);
+        let t96 = prepared[34] + t95;
+        let t97 = t91 + t92;
+        let t98 = mul_add(-p.a2, t82, t97 - prepared[36]);
+        let t99 = prepared[37] - t94 + t87;
+        let t100 = t90 - prepared[38];
+        let t101 = t0 * t98;
+        let t102 = mul_add(t1, t96, -t101);
+        let t103 = t1 * t98;
+        let t104 = mul_add(-t0, t93, t103);
+        let t105 = mul_add(-t0, t100, t1 * t99);
+        let t106 = mul_add(t0, t96, t103);
+        let t107 = mul_add(t1, t93, t101);
+        let t108 = prepared[40] - t31;
+        let t109 = mul_add(t3, t108, -t81);
+        let t110 = t1 * t87;
+        let t111 = t0 * t90;
+        let t112 = t110 - t111;
+        let t113 = prepared[41] + t11;
+        let t114 = mul_add(t5, t113, -t59);
+        let t115 = mul_add(-t4, t113, -t57);
+        let t116 = mul_add(-p.a3, t115, mul_add(p.d3, t114, t70));
+        let t117 = mul_add(-t2, t116, t3 * t65);
+        let t118 = p.a2 * t115;
+        let t119 = mul_add(t3, t116, t2 * t65);
+        let t120 = t119 - t118;
+        let t121 = t1 * t117;
+        let t122 = mul_add(-t0, t120, t121);
+        let t123 = mul_add(t7, prepared[42], -t30);
+        let t124 = mul_add(t6, prepared[42], t28);
+        let t125 = mul_add(p.d4, t123, -t46);
+        let t126 = t5 * t37;
+        let t127 = t4 * t125;
+        let t128 = mul_add(-t5, t125, -t4 * t37);
+        let t129 = t126 - t127;
+        let t130 = mul_add(-p.d3, t124, t129);
+        let t131 = mul_add(p.a3, t4, p.d3 * t5);
+        let t132 = mul_add(t123, t131, t41);
+        let t133 = mul_add(-t2, t124, t3 * t5 * t123);
+        let t134 = mul_add(-t2, t132, t3 * t130);
+        let t135 = p.a2 * t4 * t123;
+        let t136 = mul_add(t3, t132, t2 * t130);
+        let t137 = t135 + t136;
+        let t138 = t1 * t134;
+        let t139 = mul_add(-t0, t137, t138);
+        let t140 = -t10;
+        let t141 = mul_add(t7, t15, -t35);
+        let t142 = p.d4 * t140;
+        let t143 = t48 * t7;
+        let t144 = t142 + t141;
+        let t145 = t143 - t17;
+        let t146 = t5 * t7 * t11;
+        let t147 = t4 * t140;
+        let t148 = t146 + t147;
+        let t149 = t5 * t140;
+        let t150 = t4 * t7 * t11;
+        let t151 = t149 - t150;
+        let t152 = t5 * t144;
+        let t153 = t4 * t145;
+        let t154 = mul_add(-t5, t145, -t4 * t144);
+        let t155 = p.d3 * t6 * t11;
+        let t156 = p.a3 * t6 * t11;
+        let t157 = t152 - t153;
+        let t158 = t157 - t155;
+        let t159 = mul_add(t6, t15, t39);
+        let t160 = mul_add(-p.a3, t151, mul_add(p.d3, t148, t159));
+        let t161 = t2 * t6 * t11;
+        let t162 = mul_add(t3, t148, -t161);
+        let t163 = mul_add(-t2, t160, t3 * t158);
+        let t164 = p.a2 * t151;
+        let t165 = mul_add(t3, t160, t2 * t158);
+        let t166 = t165 - t164;
+        let t167 = t1 * t163;
+        let t168 = mul_add(-t0, t166, t167);
+        let t169 = t102 - t107;
+        let t170 = t104 + t106;
+        let t171 = mul_add(t1, t170, t0 * t169);
+        let t172 = -t82;
+        let t173 = -t88;
+        let t174 = -t89;
+        let t175 = prepared[31] * t172;
+        let t176 = mul_add(-t2, t89, mul_add(t3, t88, t175 + t97));
+        let t177 = mul_add(-t2, t174, mul_add(t3, t173, -t91 - t92));
+        let t178 = mul_add(t3, t174, mul_add(t2, t173, mul_add(-p.a2, t80, t95)));
+        let t179 = mul_add(t0, t177, t1 * t178);
+        let t180 = mul_add(t1, t176, t0 * t178);
+        let t181 = mul_add(t1, t180, t0 * t179);
+        let t182 = -t90;
+        let t183 = t0 * t182;
+        let t184 = t110 + t183;
+        let t185 = -t119;
+        let t186 = mul_add(t0, t185, t121);
+        let t187 = p.a2 * t3 * t114;
+        let t188 = -t136;
+        let t189 = mul_add(t0, t188, t138);
+        let t190 = p.a2 * t133;
+        let t191 = -t165;
+        let t192 = mul_add(t0, t191, t167);
+        let t193 = p.a2 * t162;
+        let t194 = -t58;
+        let t195 = t5 * t66;
+        let t196 = t4 * t67;
+        let t197 = t60 * prepared[22];
+        let t198 = prepared[23] * t194;
+        let t199 = t197 + t198;
+        let t200 = t195 - t196;
+        let t201 = t198 + t77 + t200;
+        let t202 = t2 * t68;
+        let t203 = mul_add(t3, t201, -t202);
+        let t204 = t3 * t68;
+        let t205 = mul_add(-t2, t199, t204);
+        let t206 = mul_add(t2, t201, t204);
+        let t207 = mul_add(t3, t199, t202);
+        let t208 = t3 * t60 * prepared[31];
+        let t209 = mul_add(t3, t207, mul_add(t2, t206, t208));
+        let t210 = mul_add(-t2, t205, t3 * t203);
+        let t211 = t203 - t94;
+        let t212 = mul_add(t2, t211, t3 * t205);
+        let t213 = mul_add(t0, t210, t1 * t212);
+        let t214 = mul_add(t1, t209, t0 * t212);
+        let t215 = mul_add(t1, t214, t0 * t213);
+        let t216 = mul_add(
             -p.a3,
-            t197,
-            mul_add(-p.d3, t61, mul_add(-t5, t68, mul_add(-t4, t67, t71 - t70))),
+            t194,
+            mul_add(-p.d3, t60, mul_add(-t5, t67, mul_add(-t4, t66, -t74))),
         );
-        let t219 = -t66;
-        let t220 = t3 * t218;
-        let t221 = t2 * t219;
-        let t222 = mul_add(-p.a2, t197, t220 - t221);
-        let t223 = mul_add(t3, t219, t2 * t218);
-        let t224 = t1 * t223;
-        let t225 = mul_add(t0, t222, t224);
-        let t226 = -t63;
-        let t227 = -t65;
-        let t228 = t4 * t226;
-        let t229 = t5 * t227;
-        let t230 = t199 - t198 + t200 + t210 - t228 - t229;
-        let t231 = t220 - t221;
-        let t232 = mul_add(t0, t231, t224);
-        let t233 = mul_add(t98, t3, t199 - t198 + t200 - t228 - t229);
-        let t234 = t199 - t198 + t200 - t228 - t229;
-        let t235 = -t116;
-        let t236 = mul_add(-p.a3, t235, p.d3 * t117);
-        let t237 = mul_add(-t2, t236, t206);
-        let t238 = mul_add(-p.a2, t235, mul_add(t3, t236, t204));
-        let t239 = mul_add(t1, t238, t0 * t237);
-        let t240 = mul_add(t122, t2, -t66);
-        let t241 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t242 = t126 * t241;
-        let t243 = mul_add(-t2, t242, t3 * t131);
-        let t244 = mul_add(p.a2, t5 * t126, mul_add(t3, t242, t2 * t131));
-        let t245 = mul_add(t1, t244, t0 * t243);
-        let t246 = mul_add(-t139, t2, t130 - t129);
-        let t247 = t130 - t129;
-        let t248 = -t152;
-        let t249 = mul_add(-p.a3, t248, p.d3 * t155);
-        let t250 = mul_add(-t2, t249, t3 * t158);
-        let t251 = p.a2 * t248;
-        let t252 = mul_add(t3, t249, mul_add(t2, t158, -t251));
-        let t253 = mul_add(t1, t252, t0 * t250);
-        let t254 = t168 * t2;
-        let t255 = t157 - t156 + t254;
-        let t256 = t157 - t156;
-        let t257 = -t31;
-        let t258 = -t38;
-        let t259 = -t40;
-        let t260 = t7 * t38;
-        let t261 = t6 * t40;
-        let t262 = t29 * prepared[14];
-        let t263 = mul_add(-t6, t259, mul_add(t7, t258, t262 - t46 - t47));
-        let t264 = mul_add(-p.d4, t257, mul_add(t7, t259, mul_add(t6, t258, t42 - t43)));
-        let t265 = -t37;
-        let t266 = t4 * t41;
-        let t267 = mul_add(t5, t263, -t266);
-        let t268 = t5 * t41;
-        let t269 = mul_add(-t262, t4, t268);
-        let t270 = t5 * t264;
-        let t271 = t4 * t265;
-        let t272 = t4 * prepared[23] * t257;
-        let t273 = t5 * prepared[22] * t257;
-        let t274 = t46 + t47 + t260 - t261 - t272 + t273;
-        let t275 = mul_add(-t4, t269, mul_add(t5, t267, -t272));
-        let t276 = mul_add(-p.a3, t29, t270 - t271);
-        let t277 = t3 * t5 * t257;
-        let t278 = mul_add(-t2, t29, t277);
-        let t279 = mul_add(t3, t29, t2 * t5 * t257);
-        let t280 = t2 * t276;
-        let t281 = mul_add(t3, t275, -t280);
-        let t282 = t3 * t276;
-        let t283 = mul_add(-t2, t274, t282);
-        let t284 = mul_add(t2, t275, t282);
-        let t285 = mul_add(t3, t274, t280);
-        let t286 = prepared[31] * t278;
-        let t287 = mul_add(t3, t285, mul_add(t2, t284, t286));
-        let t288 = mul_add(-t2, t283, t3 * t281);
-        let t289 = mul_add(-p.a2, t279, mul_add(t3, t283, t2 * t281));
-        let t290 = mul_add(t0, t288, t1 * t289);
-        let t291 = mul_add(t1, t287, t0 * t289);
-        let t292 = mul_add(t1, t291, t0 * t290);
-        let t293 = t4 * t264;
-        let t294 = t5 * t265;
-        let t295 = mul_add(p.a3, t257, -t267);
-        let t296 = mul_add(-p.d3, t257, -t269);
-        let t297 = mul_add(t5, t296, t4 * t295);
-        let t298 = mul_add(-p.d3, t29, -t293 - t294);
-        let t299 = t3 * t297;
-        let t300 = t2 * t298;
-        let t301 = p.a2 * t4 * t257;
-        let t302 = t299 - t300 + t301;
-        let t303 = mul_add(t3, t298, t2 * t297);
-        let t304 = t1 * t303;
-        let t305 = mul_add(t0, t302, t304);
-        let t306 = mul_add(-t4, t263, -t268);
-        let t307 = mul_add(-t262, t5, -t266);
-        let t308 = t4 * t306;
-        let t309 = t5 * t307;
-        let t310 = t273 + t286 - t308 - t309;
-        let t311 = t299 - t300;
-        let t312 = mul_add(t0, t311, t304);
+        let t217 = -t65;
+        let t218 = mul_add(-t2, t217, t3 * t216);
+        let t219 = mul_add(-p.a2, t194, t218);
+        let t220 = mul_add(t3, t217, t2 * t216);
+        let t221 = t1 * t220;
+        let t222 = mul_add(t0, t219, t221);
+        let t223 = -t62;
+        let t224 = -t64;
+        let t225 = t4 * t223;
+        let t226 = t5 * t224;
+        let t227 = t197 - t225 - t226;
+        let t228 = t208 - t200 + t227;
+        let t229 = t218;
+        let t230 = mul_add(t0, t229, t221);
+        let t231 = t196 - t195;
+        let t232 = mul_add(t94, t3, t227 + t231);
+        let t233 = t197 - t225 - t226 + t231;
+        let t234 = -t114;
+        let t235 = mul_add(-p.a3, t234, p.d3 * t115);
+        let t236 = mul_add(-t2, t235, t204);
+        let t237 = mul_add(-p.a2, t234, mul_add(t3, t235, t202));
+        let t238 = mul_add(t1, t237, t0 * t236);
+        let t239 = mul_add(t118, t2, -t65);
+        let t240 = mul_add(p.a3, t5, -p.d3 * t4);
+        let t241 = t123 * t240;
+        let t242 = mul_add(-t2, t241, t3 * t128);
+        let t243 = mul_add(p.a2, t5 * t123, mul_add(t3, t241, t2 * t128));
+        let t244 = mul_add(t1, t243, t0 * t242);
+        let t245 = mul_add(-t135, t2, -t129);
+        let t246 = t127 - t126;
+        let t247 = -t148;
+        let t248 = mul_add(-p.a3, t247, p.d3 * t151);
+        let t249 = mul_add(-t2, t248, t3 * t154);
+        let t250 = p.a2 * t247;
+        let t251 = mul_add(t3, t248, mul_add(t2, t154, -t250));
+        let t252 = mul_add(t1, t251, t0 * t249);
+        let t253 = t164 * t2;
+        let t254 = t253 - t157;
+        let t255 = t153 - t152;
+        let t256 = -t31;
+        let t257 = -t38;
+        let t258 = -t40;
+        let t259 = t7 * t38;
+        let t260 = t6 * t40;
+        let t261 = t29 * prepared[14];
+        let t262 = mul_add(-t6, t258, mul_add(t7, t257, t261 - t54));
+        let t263 = mul_add(-p.d4, t256, mul_add(t7, t258, mul_add(t6, t257, t51)));
+        let t264 = -t37;
+        let t265 = t4 * t41;
+        let t266 = mul_add(t5, t262, -t265);
+        let t267 = t5 * t41;
+        let t268 = mul_add(-t261, t4, t267);
+        let t269 = t4 * prepared[23] * t256;
+        let t270 = t5 * prepared[22] * t256;
+        let t271 = t42 + t43 + t259 - t260;
+        let t272 = t270 - t269 + t271;
+        let t273 = mul_add(-t4, t268, mul_add(t5, t266, -t269));
+        let t274 = mul_add(-t4, t264, t5 * t263);
+        let t275 = mul_add(-p.a3, t29, t274);
+        let t276 = t3 * t5 * t256;
+        let t277 = mul_add(-t2, t29, t276);
+        let t278 = mul_add(t3, t29, t2 * t5 * t256);
+        let t279 = t2 * t275;
+        let t280 = mul_add(t3, t273, -t279);
+        let t281 = t3 * t275;
+        let t282 = mul_add(-t2, t272, t281);
+        let t283 = mul_add(t2, t273, t281);
+        let t284 = mul_add(t3, t272, t279);
+        let t285 = prepared[31] * t277;
+        let t286 = mul_add(t3, t284, mul_add(t2, t283, t285));
+        let t287 = mul_add(-t2, t282, t3 * t280);
+        let t288 = mul_add(-p.a2, t278, mul_add(t3, t282, t2 * t280));
+        let t289 = mul_add(t0, t287, t1 * t288);
+        let t290 = mul_add(t1, t286, t0 * t288);
+        let t291 = mul_add(t1, t290, t0 * t289);
+        let t292 = t4 * t263;
+        let t293 = t5 * t264;
+        let t294 = mul_add(p.a3, t256, -t266);
+        let t295 = mul_add(-p.d3, t256, -t268);
+        let t296 = mul_add(t5, t295, t4 * t294);
+        let t297 = -t292 - t293;
+        let t298 = mul_add(-p.d3, t29, t297);
+        let t299 = p.a2 * t4 * t256;
+        let t300 = mul_add(-t2, t298, t3 * t296);
+        let t301 = t299 + t300;
+        let t302 = mul_add(t3, t298, t2 * t296);
+        let t303 = t1 * t302;
+        let t304 = mul_add(t0, t301, t303);
+        let t305 = mul_add(-t4, t262, -t267);
+        let t306 = mul_add(-t261, t5, -t265);
+        let t307 = t4 * t305;
+        let t308 = t5 * t306;
+        let t309 = t270 - t307 - t308;
+        let t310 = t285 + t309;
+        let t311 = t300;
+        let t312 = mul_add(t0, t311, t303);
         let t313 = -t29;
-        let t314 = mul_add(t2, t313, t277);
-        let t315 = mul_add(p.a2, t314, t273 - t308 - t309);
-        let t316 = t273 - t308 - t309;
-        let t317 = t270 - t271;
+        let t314 = mul_add(t2, t313, t276);
+        let t315 = mul_add(p.a2, t314, t309);
+        let t316 = t270 - t307 - t308;
+        let t317 = t274;
         let t318 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t319 = mul_add(t257, t318, t46 + t47 + t260 - t261);
+        let t319 = mul_add(t256, t318, t271);
         let t320 = mul_add(-t2, t319, t3 * t317);
-        let t321 = mul_add(p.a2, t5 * t257, mul_add(t3, t319, t2 * t317));
+        let t321 = mul_add(p.a2, t5 * t256, mul_add(t3, t319, t2 * t317));
         let t322 = mul_add(t1, t321, t0 * t320);
-        let t323 = mul_add(-t301, t2, -t293 - t294);
-        let t324 = -t293 - t294;
-        let t325 = t46 + t47 + t260 - t261;
-        let t326 = -t127;
-        let t327 = mul_add(-p.d3, t126, mul_add(-p.d4, t4 * t326, t5 * t48));
+        let t323 = mul_add(-t299, t2, t297);
+        let t324 = -t292 - t293;
+        let t325 = t42 + t43 + t259 - t260;
+        let t326 = -t124;
+        let t327 = mul_add(-p.d3, t123, mul_add(-p.d4, t4 * t326, t5 * t44));
         let t328 = mul_add(p.a3, t4, p.d3 * t5);
         let t329 = mul_add(t326, t328, t37);
         let t330 = mul_add(-t2, t329, t3 * t327);
         let t331 = mul_add(p.a2, t4 * t326, mul_add(t3, t329, t2 * t327));
         let t332 = mul_add(t1, t331, t0 * t330);
-        let t333 = t4 * t48;
-        let t334 = p.d4 * t5 * t326;
-        let t335 = p.a3 * t126;
-        let t336 = mul_add(t3, t126, t2 * t5 * t326);
-        let t337 = mul_add(p.a2, t336, t335 - t333 - t334);
-        let t338 = t335 - t333 - t334;
-        let t339 = t51 * t6;
-        let t340 = -t39 - t145;
-        let t341 = p.d3 * t7 * t11;
-        let t342 = t159 * t5;
-        let t343 = t160 * t4;
-        let t344 = mul_add(t339, t4, mul_add(t5, t340, -t341));
-        let t345 = t144 - t342 - t343;
-        let t346 = mul_add(-t2, t345, t3 * t344);
-        let t347 = p.a2 * t4 * t6 * t11;
-        let t348 = mul_add(t3, t345, mul_add(t2, t344, -t347));
-        let t349 = mul_add(t1, t348, t0 * t346);
-        let t350 = t4 * t340;
-        let t351 = t339 * t5;
-        let t352 = p.a3 * t7 * t11;
-        let t353 = mul_add(t3, t7 * t11, -t163 * t5);
-        let t354 = p.a2 * t353;
-        let t355 = t351 - t350 + t352 + t354;
-        let t356 = t351 - t350 + t352;
-        let t357 = -t13;
-        let t358 = t9 * t16;
-        let t359 = t12 * t8;
-        let t360 = t8 * t357;
-        let t361 = t21 - t22 + t358 - t359;
-        let t362 = mul_add(-t8, t9 * prepared[50], -t18 - t20);
-        let t363 = -t15;
-        let t364 = t6 * t17;
-        let t365 = mul_add(t7, t361, -t364);
-        let t366 = t7 * t17;
-        let t367 = mul_add(-t6, t363, t7 * t362);
-        let t368 = mul_add(t6, t361, t366);
-        let t369 = t6 * t362;
-        let t370 = t7 * t363;
-        let t371 = t364 * t7;
-        let t372 = t6 * t368;
-        let t373 = t6 * t11 * prepared[14];
-        let t374 = t359 - t21 - t358 - t360 + t373;
-        let t375 = mul_add(t7, t365, t373 - t371);
-        let t376 = -t367;
-        let t377 = mul_add(t366, t7, mul_add(t6, t365, -t147));
-        let t378 = t146 - t369 - t370;
-        let t379 = mul_add(-t4, t10, t150);
-        let t380 = mul_add(-t5, t10, -t154);
-        let t381 = t4 * t376;
-        let t382 = mul_add(t5, t375, -t381);
-        let t383 = t5 * t376;
-        let t384 = mul_add(-t4, t374, t383);
-        let t385 = t5 * t377;
-        let t386 = t4 * t378;
-        let t387 = prepared[22] * t379;
-        let t388 = prepared[23] * t380;
-        let t389 = t371 + t372 + t387 + t388;
-        let t390 = mul_add(-t4, t384, mul_add(t5, t382, t388));
-        let t391 = t385 - t160 - t386;
-        let t392 = mul_add(t3, t379, -t163);
+        let t333 = mul_add(t3, t123, t2 * t5 * t326);
+        let t334 = mul_add(p.a3, t123, mul_add(-p.d4, t5 * t326, -t4 * t44));
+        let t335 = mul_add(p.a2, t333, t334);
+        let t336 = t334;
+        let t337 = t48 * t6;
+        let t338 = -t159;
+        let t339 = p.d3 * t7 * t11;
+        let t340 = mul_add(t337, t4, mul_add(t5, t338, -t339));
+        let t341 = mul_add(-t156, t4, -t155 * t5);
+        let t342 = t141 + t341;
+        let t343 = mul_add(-t2, t342, t3 * t340);
+        let t344 = p.a2 * t4 * t6 * t11;
+        let t345 = mul_add(t3, t342, mul_add(t2, t340, -t344));
+        let t346 = mul_add(t1, t345, t0 * t343);
+        let t347 = t4 * t338;
+        let t348 = t337 * t5;
+        let t349 = p.a3 * t7 * t11;
+        let t350 = mul_add(t3, t7 * t11, -t161 * t5);
+        let t351 = p.a2 * t350;
+        let t352 = t348 - t347 + t349;
+        let t353 = t351 + t352;
+        let t354 = t352;
+        let t355 = -t13;
+        let t356 = t9 * t16;
+        let t357 = t12 * t8;
+        let t358 = t356 - t357;
+        let t359 = t25 + t358;
+        let t360 = mul_add(-t8, t9 * prepared[50], -t18 - t20);
+        let t361 = -t15;
+        let t362 = t6 * t17;
+        let t363 = mul_add(t7, t359, -t362);
+        let t364 = t7 * t17;
+        let t365 = mul_add(-t6, t361, t7 * t360);
+        let t366 = mul_add(t6, t359, t364);
+        let t367 = t6 * t360;
+        let t368 = t7 * t361;
+        let t369 = t362 * t7;
+        let t370 = t6 * t366;
+        let t371 = t6 * t11 * prepared[14];
+        let t372 = mul_add(-t8, t355, -t21);
+        let t373 = t371 - t358 + t372;
+        let t374 = mul_add(t7, t363, t371 - t369);
+        let t375 = -t365;
+        let t376 = mul_add(t364, t7, mul_add(t6, t363, -t143));
+        let t377 = -t367 - t368;
+        let t378 = t142 + t377;
+        let t379 = mul_add(-t4, t10, t146);
+        let t380 = mul_add(-t5, t10, -t150);
+        let t381 = t4 * t375;
+        let t382 = mul_add(t5, t374, -t381);
+        let t383 = t5 * t375;
+        let t384 = mul_add(-t4, t373, t383);
+        let t385 = prepared[22] * t379;
+        let t386 = prepared[23] * t380;
+        let t387 = t369 + t370;
+        let t388 = t385 + t386 + t387;
+        let t389 = mul_add(-t4, t384, mul_add(t5, t382, t386));
+        let t390 = mul_add(-t4, t378, t5 * t376);
+        let t391 = t390 - t156;
+        let t392 = mul_add(t3, t379, -t161);
         let t393 = mul_add(t2, t379, t3 * t6 * t11);
         let t394 = t2 * t391;
-        let t395 = mul_add(t3, t390, -t394);
+        let t395 = mul_add(t3, t389, -t394);
         let t396 = t3 * t391;
-        let t397 = mul_add(-t2, t389, t396);
-        let t398 = mul_add(t2, t390, t396);
-        let t399 = mul_add(t3, t389, t394);
+        let t397 = mul_add(-t2, t388, t396);
+        let t398 = mul_add(t2, t389, t396);
+        let t399 = mul_add(t3, t388, t394);
         let t400 = prepared[31] * t392;
         let t401 = mul_add(t3, t399, mul_add(t2, t398, t400));
         let t402 = mul_add(-t2, t397, t3 * t395);
@@ -2720,362 +2709,363 @@ impl CoriolisMatrix<6> for Puma560 {
         let t404 = mul_add(t0, t402, t1 * t403);
         let t405 = mul_add(t1, t401, t0 * t403);
         let t406 = mul_add(t1, t405, t0 * t404);
-        let t407 = t4 * t377;
+        let t407 = t4 * t376;
         let t408 = t5 * t378;
         let t409 = mul_add(
             -p.d3,
             t379,
             mul_add(-p.a3, t380, mul_add(-t5, t384, -t4 * t382)),
         );
-        let t410 = -t159 - t407 - t408;
-        let t411 = t3 * t409;
-        let t412 = t2 * t410;
-        let t413 = mul_add(-p.a2, t380, t411 - t412);
-        let t414 = mul_add(t3, t410, t2 * t409);
+        let t410 = -t407 - t408;
+        let t411 = t410 - t155;
+        let t412 = mul_add(-t2, t411, t3 * t409);
+        let t413 = mul_add(-p.a2, t380, t412);
+        let t414 = mul_add(t3, t411, t2 * t409);
         let t415 = t1 * t414;
         let t416 = mul_add(t0, t413, t415);
-        let t417 = mul_add(-t4, t375, -t383);
-        let t418 = mul_add(-t5, t374, -t381);
+        let t417 = mul_add(-t4, t374, -t383);
+        let t418 = mul_add(-t5, t373, -t381);
         let t419 = t4 * t417;
         let t420 = t5 * t418;
-        let t421 = t387 + t400 - t419 - t420;
-        let t422 = t411 - t412;
-        let t423 = mul_add(t0, t422, t415);
-        let t424 = mul_add(p.a2, t392, t387 - t419 - t420);
-        let t425 = t387 - t419 - t420;
-        let t426 = t385 - t386;
-        let t427 = t371 + t372 + t249;
-        let t428 = mul_add(-t2, t427, t3 * t426);
-        let t429 = mul_add(t3, t427, mul_add(t2, t426, -t251));
-        let t430 = mul_add(t1, t429, t0 * t428);
-        let t431 = t254 - t407 - t408;
-        let t432 = -t407 - t408;
-        let t433 = t371 + t372;
-        let t434 = t359 - t21 - t358 - t360;
-        let t435 = -t339 - t434;
-        let t436 = mul_add(-t4, t435, mul_add(t5, t367, -t341));
-        let t437 = t369 - t342 - t343 + t370;
-        let t438 = mul_add(-t2, t437, t3 * t436);
-        let t439 = mul_add(t3, t437, mul_add(t2, t436, -t347));
-        let t440 = mul_add(t1, t439, t0 * t438);
-        let t441 = t4 * t367;
-        let t442 = t5 * t435;
-        let t443 = t352 + t354 - t441 - t442;
-        let t444 = t352 - t441 - t442;
-        let t445 = t369 + t370;
-        let t446 = -t11;
-        let t447 = mul_add(p.d4, t446, t366);
-        let t448 = mul_add(t146, t7, t15);
-        let t449 = mul_add(t4, t446, t153 * t7);
-        let t450 = mul_add(-t151, t7, t5 * t446);
-        let t451 = mul_add(-p.d3, t6 * t143, mul_add(-t4, t448, t5 * t447));
-        let t452 = mul_add(-p.a3, t450, mul_add(p.d3, t449, t364));
-        let t453 = mul_add(-t2, t452, t3 * t451);
-        let t454 = mul_add(-p.a2, t450, mul_add(t3, t452, t2 * t451));
-        let t455 = mul_add(t1, t454, t0 * t453);
-        let t456 = t4 * t447;
-        let t457 = t5 * t448;
-        let t458 = p.a3 * t6 * t143;
-        let t459 = mul_add(t3, t6 * t143, t2 * t449);
-        let t460 = mul_add(p.a2, t459, t458 - t456 - t457);
-        let t461 = t458 - t456 - t457;
+        let t421 = t385 - t419 - t420;
+        let t422 = t400 + t421;
+        let t423 = t412;
+        let t424 = mul_add(t0, t423, t415);
+        let t425 = mul_add(p.a2, t392, t421);
+        let t426 = t385 - t419 - t420;
+        let t427 = t390;
+        let t428 = t248 + t387;
+        let t429 = mul_add(-t2, t428, t3 * t427);
+        let t430 = mul_add(t3, t428, mul_add(t2, t427, -t250));
+        let t431 = mul_add(t1, t430, t0 * t429);
+        let t432 = t253 + t410;
+        let t433 = -t407 - t408;
+        let t434 = t369 + t370;
+        let t435 = t357 - t356 + t372;
+        let t436 = -t337 - t435;
+        let t437 = mul_add(-t4, t436, mul_add(t5, t365, -t339));
+        let t438 = t341 - t377;
+        let t439 = mul_add(-t2, t438, t3 * t437);
+        let t440 = mul_add(t3, t438, mul_add(t2, t437, -t344));
+        let t441 = mul_add(t1, t440, t0 * t439);
+        let t442 = t4 * t365;
+        let t443 = t5 * t436;
+        let t444 = t349 - t442 - t443;
+        let t445 = t351 + t444;
+        let t446 = t444;
+        let t447 = t367 + t368;
+        let t448 = -t11;
+        let t449 = mul_add(p.d4, t448, t364);
+        let t450 = mul_add(t142, t7, t15);
+        let t451 = mul_add(t4, t448, t149 * t7);
+        let t452 = mul_add(-t147, t7, t5 * t448);
+        let t453 = mul_add(-p.d3, t6 * t140, mul_add(-t4, t450, t5 * t449));
+        let t454 = mul_add(-p.a3, t452, mul_add(p.d3, t451, t362));
+        let t455 = mul_add(-t2, t454, t3 * t453);
+        let t456 = mul_add(-p.a2, t452, mul_add(t3, t454, t2 * t453));
+        let t457 = mul_add(t1, t456, t0 * t455);
+        let t458 = mul_add(t3, t6 * t140, t2 * t451);
+        let t459 = mul_add(p.a3, t6 * t140, mul_add(-t5, t450, -t4 * t449));
+        let t460 = mul_add(p.a2, t458, t459);
+        let t461 = t459;
         let t462 = mul_add(
             qd[5],
             t406,
             mul_add(
                 qd[4],
-                t292,
-                mul_add(qd[3], t217, mul_add(qd[2], t184, qd[1] * t174)),
+                t291,
+                mul_add(qd[3], t215, mul_add(qd[2], t181, qd[1] * t171)),
             ),
         );
-        let t463 = qd[2] * t187;
-        let t464 = qd[3] * t225;
-        let t465 = qd[4] * t305;
-        let t466 = qd[5] * t416;
-        let t467 = qd[1] * t114;
-        let t468 = qd[3] * t232;
-        let t469 = qd[4] * t312;
-        let t470 = qd[5] * t423;
-        let t471 = qd[1] * t125;
-        let t472 = qd[2] * t189;
-        let t473 = qd[4] * t322;
-        let t474 = qd[5] * t430;
-        let t475 = qd[1] * t142;
-        let t476 = qd[2] * t192;
-        let t477 = qd[3] * t245;
-        let t478 = qd[5] * t440;
-        let t479 = qd[1] * t171;
-        let t480 = qd[2] * t195;
-        let t481 = qd[3] * t253;
-        let t482 = qd[4] * t349;
-        let t483 = mul_add(
-            t178,
+        let t463 = qd[2] * t184;
+        let t464 = mul_add(
+            t175,
             qd[2],
-            mul_add(qd[5], t421, mul_add(qd[4], t310, qd[3] * t230)),
+            mul_add(qd[5], t422, mul_add(qd[4], t310, qd[3] * t228)),
         );
-        let t484 = qd[3] * t233;
-        let t485 = qd[4] * t315;
-        let t486 = qd[5] * t424;
-        let t487 = t190 * qd[2];
-        let t488 = qd[4] * t323;
-        let t489 = qd[5] * t431;
-        let t490 = t193 * qd[2];
-        let t491 = qd[3] * t246;
-        let t492 = qd[5] * t443;
-        let t493 = t196 * qd[2];
-        let t494 = qd[3] * t255;
-        let t495 = qd[4] * t355;
-        let t496 = mul_add(qd[5], t425, mul_add(qd[4], t316, qd[3] * t234));
-        let t497 = qd[4] * t324;
-        let t498 = qd[5] * t432;
-        let t499 = qd[3] * t247;
-        let t500 = qd[5] * t444;
-        let t501 = qd[3] * t256;
-        let t502 = qd[4] * t356;
-        let t503 = mul_add(qd[5], t433, qd[4] * t325);
-        let t504 = qd[5] * t445;
-        let t505 = qd[4] * t144;
-        let t506 = 0.5 * t462;
-        let t507 = qd[0] * t174;
-        let t508 = qd[2] * t114;
-        let t509 = qd[3] * t125;
-        let t510 = qd[4] * t142;
-        let t511 = qd[5] * t171;
-        let t512 = mul_add(
-            2.0,
-            qd[1] * t107,
-            t463 + t464 + t465 + t466 + t507 + t508 + t509 + t510 + t511,
+        let t465 = mul_add(qd[5], t426, mul_add(qd[4], t316, qd[3] * t233));
+        let t466 = mul_add(qd[5], t434, qd[4] * t325);
+        let t467 = qd[5] * t447;
+        let t468 = qd[4] * t141;
+        let t469 = 0.5 * t462;
+        let t470 = mul_add(
+            qd[5],
+            t168,
+            mul_add(
+                qd[4],
+                t139,
+                mul_add(qd[3], t122, mul_add(qd[2], t112, qd[0] * t171)),
+            ),
         );
-        let t513 = t463 + t464 + t465 + t466 - t507 - t508 - t509 - t510 - t511;
+        let t471 = mul_add(
+            qd[5],
+            t416,
+            mul_add(qd[4], t304, mul_add(qd[3], t222, t463)),
+        );
+        let t472 = mul_add(2.0, qd[1] * t105, t470 + t471);
+        let t473 = t471 - t470;
+        let t474 = 0.5 * t472;
+        let t475 = 0.5 * t473;
+        let t476 = mul_add(
+            qd[5],
+            t192,
+            mul_add(
+                qd[4],
+                t189,
+                mul_add(qd[3], t186, mul_add(qd[1], t184, qd[0] * t181)),
+            ),
+        );
+        let t477 = mul_add(
+            qd[5],
+            t424,
+            mul_add(qd[4], t312, mul_add(qd[3], t230, qd[1] * t112)),
+        );
+        let t478 = mul_add(2.0, t463, t476 + t477);
+        let t479 = t477 - t476;
+        let t480 = 0.5 * t478;
+        let t481 = 0.5 * t479;
+        let t482 = mul_add(
+            qd[5],
+            t252,
+            mul_add(
+                qd[4],
+                t244,
+                mul_add(qd[2], t230, mul_add(qd[1], t222, qd[0] * t215)),
+            ),
+        );
+        let t483 = mul_add(
+            qd[5],
+            t431,
+            mul_add(qd[4], t322, mul_add(qd[2], t186, qd[1] * t122)),
+        );
+        let t484 = mul_add(2.0, qd[3] * t238, t482 + t483);
+        let t485 = t483 - t482;
+        let t486 = 0.5 * t484;
+        let t487 = 0.5 * t485;
+        let t488 = mul_add(
+            qd[5],
+            t346,
+            mul_add(
+                qd[3],
+                t322,
+                mul_add(qd[2], t312, mul_add(qd[1], t304, qd[0] * t291)),
+            ),
+        );
+        let t489 = mul_add(
+            qd[5],
+            t441,
+            mul_add(qd[3], t244, mul_add(qd[2], t189, qd[1] * t139)),
+        );
+        let t490 = mul_add(2.0, qd[4] * t332, t488 + t489);
+        let t491 = t489 - t488;
+        let t492 = 0.5 * t490;
+        let t493 = 0.5 * t491;
+        let t494 = mul_add(
+            qd[4],
+            t441,
+            mul_add(
+                qd[3],
+                t431,
+                mul_add(qd[2], t424, mul_add(qd[1], t416, qd[0] * t406)),
+            ),
+        );
+        let t495 = mul_add(
+            qd[4],
+            t346,
+            mul_add(qd[3], t252, mul_add(qd[2], t192, qd[1] * t168)),
+        );
+        let t496 = mul_add(2.0, qd[5] * t457, t494 + t495);
+        let t497 = t495 - t494;
+        let t498 = 0.5 * t496;
+        let t499 = 0.5 * t497;
+        let t500 = 0.5 * t464;
+        let t501 = t111 + t183;
+        let t502 = mul_add(
+            t175,
+            qd[1],
+            mul_add(
+                t193,
+                qd[5],
+                mul_add(t190, qd[4], mul_add(t187, qd[3], qd[0] * t501)),
+            ),
+        );
+        let t503 = mul_add(qd[5], t425, mul_add(qd[4], t315, qd[3] * t232));
+        let t504 = mul_add(2.0, p.a2 * qd[2] * t109, t502 + t503);
+        let t505 = t503 - t502;
+        let t506 = 0.5 * t504;
+        let t507 = 0.5 * t505;
+        let t508 = t222 - t122;
+        let t509 = mul_add(
+            qd[5],
+            t254,
+            mul_add(
+                qd[4],
+                t245,
+                mul_add(qd[2], t232, mul_add(qd[1], t228, qd[0] * t508)),
+            ),
+        );
+        let t510 = mul_add(qd[5], t432, mul_add(qd[4], t323, t187 * qd[2]));
+        let t511 = mul_add(2.0, qd[3] * t239, t509 + t510);
+        let t512 = t510 - t509;
+        let t513 = 0.5 * t511;
         let t514 = 0.5 * t512;
-        let t515 = 0.5 * t513;
-        let t516 = qd[0] * t184;
-        let t517 = qd[1] * t187;
-        let t518 = qd[3] * t189;
-        let t519 = qd[4] * t192;
-        let t520 = qd[5] * t195;
-        let t521 = mul_add(
-            2.0,
-            t463,
-            t467 + t468 + t469 + t470 + t516 + t517 + t518 + t519 + t520,
+        let t515 = t304 - t139;
+        let t516 = mul_add(
+            qd[5],
+            t353,
+            mul_add(
+                qd[3],
+                t323,
+                mul_add(qd[2], t315, mul_add(qd[1], t310, qd[0] * t515)),
+            ),
         );
-        let t522 = t467 + t468 + t469 + t470 - t516 - t517 - t518 - t519 - t520;
-        let t523 = 0.5 * t521;
-        let t524 = 0.5 * t522;
-        let t525 = qd[0] * t217;
-        let t526 = qd[1] * t225;
-        let t527 = qd[2] * t232;
-        let t528 = qd[4] * t245;
-        let t529 = qd[5] * t253;
-        let t530 = mul_add(
-            2.0,
-            qd[3] * t239,
-            t471 + t472 + t473 + t474 + t525 + t526 + t527 + t528 + t529,
+        let t517 = mul_add(qd[5], t445, mul_add(qd[3], t245, t190 * qd[2]));
+        let t518 = mul_add(2.0, qd[4] * t335, t516 + t517);
+        let t519 = t517 - t516;
+        let t520 = 0.5 * t518;
+        let t521 = 0.5 * t519;
+        let t522 = t416 - t168;
+        let t523 = mul_add(
+            qd[4],
+            t445,
+            mul_add(
+                qd[3],
+                t432,
+                mul_add(qd[2], t425, mul_add(qd[1], t422, qd[0] * t522)),
+            ),
         );
-        let t531 = t471 + t472 + t473 + t474 - t525 - t526 - t527 - t528 - t529;
-        let t532 = 0.5 * t530;
-        let t533 = 0.5 * t531;
-        let t534 = qd[0] * t292;
-        let t535 = qd[1] * t305;
-        let t536 = qd[2] * t312;
-        let t537 = qd[3] * t322;
-        let t538 = qd[5] * t349;
-        let t539 = mul_add(
-            2.0,
-            qd[4] * t332,
-            t475 + t476 + t477 + t478 + t534 + t535 + t536 + t537 + t538,
+        let t524 = mul_add(qd[4], t353, mul_add(qd[3], t254, t193 * qd[2]));
+        let t525 = mul_add(2.0, qd[5] * t460, t523 + t524);
+        let t526 = t524 - t523;
+        let t527 = 0.5 * t525;
+        let t528 = 0.5 * t526;
+        let t529 = 0.5 * t465;
+        let t530 = t230 - t186;
+        let t531 = t232 - t187;
+        let t532 = mul_add(
+            qd[5],
+            t255,
+            mul_add(
+                qd[4],
+                t246,
+                mul_add(qd[2], t233, mul_add(qd[1], t531, qd[0] * t530)),
+            ),
         );
-        let t540 = t475 + t476 + t477 + t478 - t534 - t535 - t536 - t537 - t538;
-        let t541 = 0.5 * t539;
-        let t542 = 0.5 * t540;
-        let t543 = qd[0] * t406;
-        let t544 = qd[1] * t416;
-        let t545 = qd[2] * t423;
-        let t546 = qd[3] * t430;
-        let t547 = qd[4] * t440;
+        let t533 = mul_add(qd[5], t433, qd[4] * t324);
+        let t534 = mul_add(2.0, qd[3] * t217, t532 + t533);
+        let t535 = t533 - t532;
+        let t536 = 0.5 * t534;
+        let t537 = 0.5 * t535;
+        let t538 = t312 - t189;
+        let t539 = t315 - t190;
+        let t540 = mul_add(
+            qd[5],
+            t354,
+            mul_add(
+                qd[3],
+                t324,
+                mul_add(qd[2], t316, mul_add(qd[1], t539, qd[0] * t538)),
+            ),
+        );
+        let t541 = mul_add(qd[5], t446, qd[3] * t246);
+        let t542 = mul_add(2.0, qd[4] * t336, t540 + t541);
+        let t543 = t541 - t540;
+        let t544 = 0.5 * t542;
+        let t545 = 0.5 * t543;
+        let t546 = t424 - t192;
+        let t547 = t425 - t193;
         let t548 = mul_add(
-            2.0,
-            qd[5] * t455,
-            t479 + t480 + t481 + t482 + t543 + t544 + t545 + t546 + t547,
+            qd[4],
+            t446,
+            mul_add(
+                qd[3],
+                t433,
+                mul_add(qd[2], t426, mul_add(qd[1], t547, qd[0] * t546)),
+            ),
         );
-        let t549 = t479 + t480 + t481 + t482 - t543 - t544 - t545 - t546 - t547;
-        let t550 = 0.5 * t548;
-        let t551 = 0.5 * t549;
-        let t552 = 0.5 * t483;
-        let t553 = t113 + t186;
-        let t554 = qd[0] * t553;
-        let t555 = t190 * qd[3];
-        let t556 = t193 * qd[4];
-        let t557 = t196 * qd[5];
-        let t558 = t178 * qd[1];
-        let t559 = mul_add(
-            2.0,
-            p.a2 * qd[2] * t111,
-            t484 + t485 + t486 + t554 + t555 + t556 + t557 + t558,
+        let t549 = mul_add(qd[4], t354, qd[3] * t255);
+        let t550 = mul_add(2.0, qd[5] * t461, t548 + t549);
+        let t551 = t549 - t548;
+        let t552 = 0.5 * t550;
+        let t553 = 0.5 * t551;
+        let t554 = 0.5 * t466;
+        let t555 = t322 - t244;
+        let t556 = t323 - t245;
+        let t557 = t324 - t246;
+        let t558 = mul_add(
+            qd[5],
+            t141,
+            mul_add(
+                qd[3],
+                t325,
+                mul_add(qd[2], t557, mul_add(qd[1], t556, qd[0] * t555)),
+            ),
         );
-        let t560 = t484 + t485 + t486 - t554 - t555 - t556 - t557 - t558;
+        let t559 = mul_add(2.0, qd[4] * t37, t467 + t558);
+        let t560 = t467 - t558;
         let t561 = 0.5 * t559;
         let t562 = 0.5 * t560;
-        let t563 = t225 - t125;
-        let t564 = qd[0] * t563;
-        let t565 = qd[1] * t230;
-        let t566 = qd[2] * t233;
-        let t567 = qd[4] * t246;
-        let t568 = qd[5] * t255;
-        let t569 = mul_add(
-            2.0,
-            qd[3] * t240,
-            t487 + t488 + t489 + t564 + t565 + t566 + t567 + t568,
+        let t563 = t431 - t252;
+        let t564 = t433 - t255;
+        let t565 = qd[1] + qd[2];
+        let t566 = mul_add(
+            t564,
+            t565,
+            mul_add(qd[4], t447, mul_add(qd[3], t434, qd[0] * t563)),
         );
-        let t570 = t487 + t488 + t489 - t564 - t565 - t566 - t567 - t568;
-        let t571 = 0.5 * t569;
-        let t572 = 0.5 * t570;
-        let t573 = t305 - t142;
-        let t574 = qd[0] * t573;
-        let t575 = qd[1] * t310;
-        let t576 = qd[2] * t315;
-        let t577 = qd[3] * t323;
-        let t578 = qd[5] * t355;
-        let t579 = mul_add(
-            2.0,
-            qd[4] * t337,
-            t490 + t491 + t492 + t574 + t575 + t576 + t577 + t578,
+        let t567 = mul_add(2.0, t362 * qd[5], t468 + t566);
+        let t568 = t468 - t566;
+        let t569 = 0.5 * t567;
+        let t570 = 0.5 * t568;
+        let t571 = 0.5 * qd[5] * t435;
+        let t572 = t441 - t346;
+        let t573 = t347 - t348 - t442 - t443;
+        let t574 = t447 - t141;
+        let t575 = qd[1] + qd[2];
+        let t576 = mul_add(
+            t573,
+            t575,
+            mul_add(qd[4], t435, mul_add(qd[3], t574, qd[0] * t572)),
         );
-        let t580 = t490 + t491 + t492 - t574 - t575 - t576 - t577 - t578;
-        let t581 = 0.5 * t579;
-        let t582 = 0.5 * t580;
-        let t583 = t416 - t171;
-        let t584 = qd[0] * t583;
-        let t585 = qd[1] * t421;
-        let t586 = qd[2] * t424;
-        let t587 = qd[3] * t431;
-        let t588 = qd[4] * t443;
-        let t589 = mul_add(
-            2.0,
-            qd[5] * t460,
-            t493 + t494 + t495 + t584 + t585 + t586 + t587 + t588,
-        );
-        let t590 = t493 + t494 + t495 - t584 - t585 - t586 - t587 - t588;
-        let t591 = 0.5 * t589;
-        let t592 = 0.5 * t590;
-        let t593 = 0.5 * t496;
-        let t594 = t232 - t189;
-        let t595 = qd[0] * t594;
-        let t596 = t233 - t190;
-        let t597 = qd[1] * t596;
-        let t598 = qd[2] * t234;
-        let t599 = qd[4] * t247;
-        let t600 = qd[5] * t256;
-        let t601 = mul_add(
-            2.0,
-            qd[3] * t219,
-            t497 + t498 + t595 + t597 + t598 + t599 + t600,
-        );
-        let t602 = t497 + t498 - t595 - t597 - t598 - t599 - t600;
-        let t603 = 0.5 * t601;
-        let t604 = 0.5 * t602;
-        let t605 = t312 - t192;
-        let t606 = qd[0] * t605;
-        let t607 = t315 - t193;
-        let t608 = qd[1] * t607;
-        let t609 = qd[2] * t316;
-        let t610 = qd[3] * t324;
-        let t611 = qd[5] * t356;
-        let t612 = mul_add(
-            2.0,
-            qd[4] * t338,
-            t499 + t500 + t606 + t608 + t609 + t610 + t611,
-        );
-        let t613 = t499 + t500 - t606 - t608 - t609 - t610 - t611;
-        let t614 = 0.5 * t612;
-        let t615 = 0.5 * t613;
-        let t616 = t423 - t195;
-        let t617 = qd[0] * t616;
-        let t618 = t424 - t196;
-        let t619 = qd[1] * t618;
-        let t620 = qd[2] * t425;
-        let t621 = qd[3] * t432;
-        let t622 = qd[4] * t444;
-        let t623 = mul_add(
-            2.0,
-            qd[5] * t461,
-            t501 + t502 + t617 + t619 + t620 + t621 + t622,
-        );
-        let t624 = t501 + t502 - t617 - t619 - t620 - t621 - t622;
-        let t625 = 0.5 * t623;
-        let t626 = 0.5 * t624;
-        let t627 = 0.5 * t503;
-        let t628 = t322 - t245;
-        let t629 = qd[0] * t628;
-        let t630 = t323 - t246;
-        let t631 = qd[1] * t630;
-        let t632 = t324 - t247;
-        let t633 = qd[2] * t632;
-        let t634 = qd[3] * t325;
-        let t635 = qd[5] * t144;
-        let t636 = mul_add(2.0, qd[4] * t37, t504 + t629 + t631 + t633 + t634 + t635);
-        let t637 = t504 - t629 - t631 - t633 - t634 - t635;
-        let t638 = 0.5 * t636;
-        let t639 = 0.5 * t637;
-        let t640 = t430 - t253;
-        let t641 = qd[0] * t640;
-        let t642 = t432 - t256;
-        let t643 = qd[1] * t642;
-        let t644 = qd[2] * t642;
-        let t645 = qd[3] * t433;
-        let t646 = qd[4] * t445;
-        let t647 = mul_add(2.0, t364 * qd[5], t505 + t641 + t643 + t644 + t645 + t646);
-        let t648 = t505 - t641 - t643 - t644 - t645 - t646;
-        let t649 = 0.5 * t647;
-        let t650 = 0.5 * t648;
-        let t651 = 0.5 * qd[5] * t434;
-        let t652 = t440 - t349;
-        let t653 = qd[0] * t652;
-        let t654 = t350 - t351 - t441 - t442;
-        let t655 = qd[1] * t654;
-        let t656 = qd[2] * t654;
-        let t657 = t445 - t144;
-        let t658 = qd[3] * t657;
-        let t659 = qd[4] * t434;
-        let t660 = mul_add(2.0, qd[5] * t363, t653 + t655 + t656 + t658 + t659);
-        let t661 = -t653 - t655 - t656 - t658 - t659;
-        let t662 = 0.5 * t660;
-        let t663 = 0.5 * t661;
-        out[(0, 0)] = t506;
-        out[(0, 1)] = t514;
-        out[(0, 2)] = t523;
-        out[(0, 3)] = t532;
-        out[(0, 4)] = t541;
-        out[(0, 5)] = t550;
-        out[(1, 0)] = t515;
-        out[(1, 1)] = t552;
-        out[(1, 2)] = t561;
-        out[(1, 3)] = t571;
-        out[(1, 4)] = t581;
-        out[(1, 5)] = t591;
-        out[(2, 0)] = t524;
-        out[(2, 1)] = t562;
-        out[(2, 2)] = t593;
-        out[(2, 3)] = t603;
-        out[(2, 4)] = t614;
-        out[(2, 5)] = t625;
-        out[(3, 0)] = t533;
-        out[(3, 1)] = t572;
-        out[(3, 2)] = t604;
-        out[(3, 3)] = t627;
-        out[(3, 4)] = t638;
-        out[(3, 5)] = t649;
-        out[(4, 0)] = t542;
-        out[(4, 1)] = t582;
-        out[(4, 2)] = t615;
-        out[(4, 3)] = t639;
-        out[(4, 4)] = t651;
-        out[(4, 5)] = t662;
-        out[(5, 0)] = t551;
-        out[(5, 1)] = t592;
-        out[(5, 2)] = t626;
-        out[(5, 3)] = t650;
-        out[(5, 4)] = t663;
+        let t577 = mul_add(2.0, qd[5] * t361, t576);
+        let t578 = -t576;
+        let t579 = 0.5 * t577;
+        let t580 = 0.5 * t578;
+        out[(0, 0)] = t469;
+        out[(0, 1)] = t474;
+        out[(0, 2)] = t480;
+        out[(0, 3)] = t486;
+        out[(0, 4)] = t492;
+        out[(0, 5)] = t498;
+        out[(1, 0)] = t475;
+        out[(1, 1)] = t500;
+        out[(1, 2)] = t506;
+        out[(1, 3)] = t513;
+        out[(1, 4)] = t520;
+        out[(1, 5)] = t527;
+        out[(2, 0)] = t481;
+        out[(2, 1)] = t507;
+        out[(2, 2)] = t529;
+        out[(2, 3)] = t536;
+        out[(2, 4)] = t544;
+        out[(2, 5)] = t552;
+        out[(3, 0)] = t487;
+        out[(3, 1)] = t514;
+        out[(3, 2)] = t537;
+        out[(3, 3)] = t554;
+        out[(3, 4)] = t561;
+        out[(3, 5)] = t569;
+        out[(4, 0)] = t493;
+        out[(4, 1)] = t521;
+        out[(4, 2)] = t545;
+        out[(4, 3)] = t562;
+        out[(4, 4)] = t571;
+        out[(4, 5)] = t579;
+        out[(5, 0)] = t499;
+        out[(5, 1)] = t528;
+        out[(5, 2)] = t553;
+        out[(5, 3)] = t570;
+        out[(5, 4)] = t580;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3114,307 +3104,303 @@ impl CoriolisMatrix<6> for Puma560 {
         let t27 = t20 * t9;
         let t28 = t8 * t24;
         let t29 = t22 * t9;
-        let t30 = t8 * t21;
-        let t31 = prepared[6] + t18;
-        let t32 = t26 + t27 + prepared[7];
-        let t33 = prepared[8] - t27 - t28;
-        let t34 = t23 - prepared[9];
-        let t35 = t29 - t30 + prepared[10];
+        let t30 = prepared[6] + t18;
+        let t31 = t26 + t27 + prepared[7];
+        let t32 = prepared[8] - t27 - t28;
+        let t33 = t23 - prepared[9];
+        let t34 = mul_add(-t8, t21, t29);
+        let t35 = prepared[10] + t34;
         let t36 = prepared[11] + t25;
-        let t37 = t7 * t31;
+        let t37 = t7 * t30;
         let t38 = mul_add(-t6, prepared[12], t37);
-        let t39 = t6 * t31;
+        let t39 = t6 * t30;
         let t40 = mul_add(t7, prepared[12], t39);
-        let t41 = t6 * t34;
-        let t42 = mul_add(t7, t32, -t41);
-        let t43 = t7 * t34;
+        let t41 = t6 * t33;
+        let t42 = mul_add(t7, t31, -t41);
+        let t43 = t7 * t33;
         let t44 = t6 * prepared[13];
         let t45 = t43 - t44;
         let t46 = mul_add(-t6, t36, t7 * t35);
-        let t47 = mul_add(t6, t32, t43);
+        let t47 = mul_add(t6, t31, t43);
         let t48 = t7 * prepared[13];
         let t49 = t41 + t48;
         let t50 = mul_add(t7, t36, t6 * t35);
-        let t51 = t7 * t42;
-        let t52 = t6 * t45;
-        let t53 = t6 * t42;
-        let t54 = t7 * t45;
-        let t55 = -t50;
-        let t56 = t40 * prepared[14];
-        let t57 = t56 + t33;
-        let t58 = p.d4 * t19;
-        let t59 = prepared[15] + t38;
-        let t60 = prepared[16] - t19;
-        let t61 = t51 - t52 + t56 + prepared[17];
-        let t62 = mul_add(t7, t49, mul_add(t6, t47, prepared[18]));
-        let t63 = prepared[19] - t46;
-        let t64 = mul_add(-p.d4, t38, t53 + t54 - prepared[20]);
-        let t65 = t58 + prepared[21] - t50;
-        let t66 = t5 * t59;
-        let t67 = mul_add(-t4, t60, t66);
-        let t68 = t4 * t59;
-        let t69 = t5 * t60;
+        let t51 = t6 * t42;
+        let t52 = t7 * t45;
+        let t53 = -t50;
+        let t54 = t40 * prepared[14];
+        let t55 = t54 + t32;
+        let t56 = p.d4 * t19;
+        let t57 = prepared[15] + t38;
+        let t58 = prepared[16] - t19;
+        let t59 = mul_add(-t6, t45, t7 * t42);
+        let t60 = t54 + prepared[17] + t59;
+        let t61 = mul_add(t7, t49, mul_add(t6, t47, prepared[18]));
+        let t62 = prepared[19] - t46;
+        let t63 = t51 + t52;
+        let t64 = mul_add(-p.d4, t38, t63 - prepared[20]);
+        let t65 = t56 + prepared[21] - t50;
+        let t66 = t5 * t57;
+        let t67 = mul_add(-t4, t58, t66);
+        let t68 = t4 * t57;
+        let t69 = t5 * t58;
         let t70 = -t68 - t69;
-        let t71 = t4 * t63;
-        let t72 = mul_add(t5, t61, -t71);
-        let t73 = t5 * t63;
-        let t74 = mul_add(-t4, t57, t73);
+        let t71 = t4 * t62;
+        let t72 = mul_add(t5, t60, -t71);
+        let t73 = t5 * t62;
+        let t74 = mul_add(-t4, t55, t73);
         let t75 = mul_add(-t4, t65, t5 * t64);
-        let t76 = mul_add(-t4, t61, -t73);
-        let t77 = mul_add(-t5, t57, -t71);
+        let t76 = mul_add(-t4, t60, -t73);
+        let t77 = mul_add(-t5, t55, -t71);
         let t78 = mul_add(-t5, t65, -t4 * t64);
-        let t79 = t5 * t72;
-        let t80 = t4 * t74;
-        let t81 = t4 * t76;
-        let t82 = t5 * t77;
-        let t83 = t4 * t72;
-        let t84 = t5 * t74;
-        let t85 = t67 * prepared[22];
-        let t86 = t70 * prepared[23];
-        let t87 = t85 + t86 + t62;
-        let t88 = prepared[24] + t67;
-        let t89 = prepared[25] + t40;
-        let t90 = t79 - t80 + t86 + prepared[26];
-        let t91 = t85 - t81 - t82 + prepared[27];
-        let t92 = mul_add(-p.a3, t40, prepared[28] + t75);
-        let t93 = mul_add(-p.d3, t67, mul_add(-p.a3, t70, prepared[29] - t83 - t84));
-        let t94 = mul_add(-p.d3, t40, prepared[30] + t78);
-        let t95 = t3 * t88;
-        let t96 = mul_add(-t2, t89, t95);
-        let t97 = t2 * t88;
-        let t98 = mul_add(t3, t89, t97);
-        let t99 = t2 * t92;
-        let t100 = mul_add(t3, t90, -t99);
-        let t101 = t3 * t92;
-        let t102 = mul_add(-t2, t87, t101);
-        let t103 = mul_add(-t2, t94, t3 * t93);
-        let t104 = mul_add(t2, t90, t101);
-        let t105 = mul_add(t3, t87, t99);
-        let t106 = mul_add(t3, t94, t2 * t93);
-        let t107 = t3 * t100;
-        let t108 = t2 * t102;
-        let t109 = t2 * t100;
-        let t110 = t3 * t102;
-        let t111 = t96 * prepared[31];
-        let t112 = mul_add(t3, t105, mul_add(t2, t104, t111));
-        let t113 = p.a2 * t70;
-        let t114 = prepared[32] + t96;
-        let t115 = prepared[33] + t98;
-        let t116 = t107 - t108 + prepared[34];
-        let t117 = t85 - t81 - t82 + t111 + prepared[35];
-        let t118 = mul_add(-p.a2, t98, t109 + t110 - prepared[36]);
-        let t119 = prepared[37] - t113 + t103;
-        let t120 = t106 - prepared[38];
-        let t121 = t0 * t118;
-        let t122 = mul_add(t1, t116, -t121);
-        let t123 = t1 * t118;
-        let t124 = mul_add(-t0, t112, t123);
-        let t125 = mul_add(-t0, t120, t1 * t119);
-        let t126 = mul_add(t0, t116, t123);
-        let t127 = mul_add(t1, t112, t121);
-        let t128 = mul_add(t1, t120, t0 * t119);
-        let t129 = mul_add(t1, t127, mul_add(t0, t126, prepared[39]));
-        let t130 = prepared[40] - t40;
-        let t131 = mul_add(t3, t130, -t97);
-        let t132 = mul_add(t2, t130, t95);
-        let t133 = mul_add(p.a2, t132, t91);
-        let t134 = t1 * t103;
-        let t135 = t0 * t106;
-        let t136 = t134 - t135;
-        let t137 = mul_add(t1, t106, t0 * t103);
-        let t138 = prepared[41] + t19;
-        let t139 = mul_add(t5, t138, -t68);
-        let t140 = mul_add(-t4, t138, -t66);
-        let t141 = mul_add(-p.a3, t140, mul_add(p.d3, t139, t62));
-        let t142 = mul_add(-t2, t141, t3 * t75);
-        let t143 = t2 * t75;
-        let t144 = t3 * t141;
-        let t145 = p.a2 * t140;
-        let t146 = t143 + t144 - t145;
-        let t147 = mul_add(p.a2, t2 * t139, t78);
-        let t148 = t1 * t142;
-        let t149 = mul_add(-t0, t146, t148);
-        let t150 = mul_add(t1, t146, t0 * t142);
-        let t151 = mul_add(t7, prepared[42], -t39);
-        let t152 = mul_add(t6, prepared[42], t37);
-        let t153 = mul_add(p.d4, t151, -t33);
-        let t154 = t5 * t46;
-        let t155 = t4 * t153;
-        let t156 = mul_add(-t5, t153, -t4 * t46);
-        let t157 = mul_add(-p.d3, t152, t154 - t155);
-        let t158 = mul_add(p.a3, t4, p.d3 * t5);
-        let t159 = mul_add(t151, t158, t50);
-        let t160 = mul_add(p.a3, t152, t156);
-        let t161 = mul_add(-t2, t152, t3 * t5 * t151);
-        let t162 = mul_add(t3, t152, t2 * t5 * t151);
-        let t163 = mul_add(-t2, t159, t3 * t157);
-        let t164 = t2 * t157;
-        let t165 = t3 * t159;
-        let t166 = p.a2 * t4 * t151;
-        let t167 = t164 + t165 + t166;
-        let t168 = mul_add(p.a2, t162, t160);
-        let t169 = t1 * t163;
-        let t170 = mul_add(-t0, t167, t169);
-        let t171 = mul_add(t1, t167, t0 * t163);
-        let t172 = -t18;
-        let t173 = mul_add(t7, t23, -t44);
-        let t174 = mul_add(t6, t23, t48);
-        let t175 = p.d4 * t172;
-        let t176 = t58 * t7;
-        let t177 = t175 + t173;
-        let t178 = t176 - t25;
-        let t179 = t5 * t7 * t19;
-        let t180 = t4 * t172;
-        let t181 = t179 + t180;
-        let t182 = t5 * t172;
-        let t183 = t4 * t7 * t19;
-        let t184 = t182 - t183;
-        let t185 = t5 * t177;
-        let t186 = t4 * t178;
-        let t187 = mul_add(-t5, t178, -t4 * t177);
-        let t188 = p.d3 * t6 * t19;
-        let t189 = p.a3 * t6 * t19;
-        let t190 = t185 - t186 - t188;
-        let t191 = mul_add(-p.a3, t184, mul_add(p.d3, t181, t174));
-        let t192 = t189 + t187;
-        let t193 = t2 * t6 * t19;
-        let t194 = mul_add(t3, t181, -t193);
-        let t195 = t3 * t6 * t19;
-        let t196 = mul_add(t2, t181, t195);
-        let t197 = mul_add(-t2, t191, t3 * t190);
-        let t198 = t2 * t190;
-        let t199 = t3 * t191;
-        let t200 = p.a2 * t184;
-        let t201 = t198 + t199 - t200;
-        let t202 = mul_add(p.a2, t196, t192);
-        let t203 = t1 * t197;
-        let t204 = mul_add(-t0, t201, t203);
-        let t205 = mul_add(t1, t201, t0 * t197);
-        let t206 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t207 = mul_add(-t14, prepared[12], t15 * t31);
-        let t208 = -t69 - t68;
-        let t209 = t11 * t208;
-        let t210 = mul_add(-t11, t89, t13 * t88);
-        let t211 = mul_add(-t0, t115, t1 * t114);
-        let t212 = 9.81 * t211;
-        let t213 = t122 - t127;
-        let t214 = t124 + t126;
-        let t215 = mul_add(t1, t214, t0 * t213);
-        let t216 = -t98;
-        let t217 = -t104;
-        let t218 = -t105;
-        let t219 = prepared[31] * t216;
-        let t220 = mul_add(-t2, t105, mul_add(t3, t104, t109 + t110 + t219));
-        let t221 = mul_add(-t2, t218, mul_add(t3, t217, -t109 - t110));
-        let t222 = mul_add(
-            t3,
-            t218,
-            mul_add(t2, t217, mul_add(-p.a2, t96, t107 - t108)),
-        );
-        let t223 = mul_add(t0, t221, t1 * t222);
-        let t224 = mul_add(t1, t220, t0 * t222);
-        let t225 = mul_add(t1, t224, t0 * t223);
-        let t226 = -t106;
-        let t227 = t0 * t226;
-        let t228 = t134 + t227;
-        let t229 = -t143 - t144;
-        let t230 = mul_add(t0, t229, t148);
-        let t231 = p.a2 * t3 * t139;
-        let t232 = -t164 - t165;
-        let t233 = mul_add(t0, t232, t169);
-        let t234 = p.a2 * t161;
-        let t235 = -t198 - t199;
-        let t236 = mul_add(t0, t235, t203);
-        let t237 = p.a2 * t194;
-        let t238 = -t67;
-        let t239 = t5 * t76;
-        let t240 = t4 * t77;
-        let t241 = t70 * prepared[22];
-        let t242 = prepared[23] * t238;
-        let t243 = t241 + t242;
-        let t244 = t239 - t83 - t84 - t240 + t242;
-        let t245 = t2 * t78;
-        let t246 = mul_add(t3, t244, -t245);
-        let t247 = t3 * t78;
-        let t248 = mul_add(-t2, t243, t247);
-        let t249 = mul_add(t2, t244, t247);
-        let t250 = mul_add(t3, t243, t245);
-        let t251 = t3 * t70 * prepared[31];
-        let t252 = mul_add(t3, t250, mul_add(t2, t249, t251));
-        let t253 = mul_add(-t2, t248, t3 * t246);
-        let t254 = t246 - t113;
-        let t255 = mul_add(t2, t254, t3 * t248);
-        let t256 = mul_add(t0, t253, t1 * t255);
-        let t257 = mul_add(t1, t252, t0 * t255);
-        let t258 = mul_add(t1, t257, t0 * t256);
-        let t259 = mul_add(-p.a3, t238, mul_add(-p.d3, t70, t80 - t79 - t81 - t82));
-        let t260 = -t75;
-        let t261 = t3 * t259;
-        let t262 = t2 * t260;
-        let t263 = mul_add(-p.a2, t238, t261 - t262);
-        let t264 = mul_add(t3, t260, t2 * t259);
-        let t265 = t1 * t264;
-        let t266 = mul_add(t0, t263, t265);
-        let t267 = -t72;
-        let t268 = -t74;
-        let t269 = t4 * t267;
-        let t270 = t5 * t268;
-        let t271 = t240 - t239 + t241 + t251 - t269 - t270;
-        let t272 = t261 - t262;
-        let t273 = mul_add(t0, t272, t265);
-        let t274 = mul_add(t113, t3, t240 - t239 + t241 - t269 - t270);
-        let t275 = t240 - t239 + t241 - t269 - t270;
-        let t276 = -t139;
-        let t277 = mul_add(-p.a3, t276, p.d3 * t140);
-        let t278 = mul_add(-t2, t277, t247);
-        let t279 = mul_add(-p.a2, t276, mul_add(t3, t277, t245));
+        let t79 = t4 * t76;
+        let t80 = t5 * t77;
+        let t81 = t67 * prepared[22];
+        let t82 = t70 * prepared[23];
+        let t83 = t81 + t82 + t61;
+        let t84 = prepared[24] + t67;
+        let t85 = prepared[25] + t40;
+        let t86 = mul_add(-t4, t74, t5 * t72);
+        let t87 = t82 + prepared[26] + t86;
+        let t88 = t81 - t79 - t80;
+        let t89 = prepared[27] + t88;
+        let t90 = mul_add(-p.a3, t40, prepared[28] + t75);
+        let t91 = mul_add(-t5, t74, -t4 * t72);
+        let t92 = mul_add(-p.d3, t67, mul_add(-p.a3, t70, prepared[29] + t91));
+        let t93 = mul_add(-p.d3, t40, prepared[30] + t78);
+        let t94 = t3 * t84;
+        let t95 = mul_add(-t2, t85, t94);
+        let t96 = t2 * t84;
+        let t97 = mul_add(t3, t85, t96);
+        let t98 = t2 * t90;
+        let t99 = mul_add(t3, t87, -t98);
+        let t100 = t3 * t90;
+        let t101 = mul_add(-t2, t83, t100);
+        let t102 = mul_add(-t2, t93, t3 * t92);
+        let t103 = mul_add(t2, t87, t100);
+        let t104 = mul_add(t3, t83, t98);
+        let t105 = mul_add(t3, t93, t2 * t92);
+        let t106 = t2 * t99;
+        let t107 = t3 * t101;
+        let t108 = t95 * prepared[31];
+        let t109 = mul_add(t3, t104, mul_add(t2, t103, t108));
+        let t110 = p.a2 * t70;
+        let t111 = prepared[32] + t95;
+        let t112 = prepared[33] + t97;
+        let t113 = mul_add(-t2, t101, t3 * t99);
+        let t114 = prepared[34] + t113;
+        let t115 = t108 + prepared[35] + t88;
+        let t116 = t106 + t107;
+        let t117 = mul_add(-p.a2, t97, t116 - prepared[36]);
+        let t118 = prepared[37] - t110 + t102;
+        let t119 = t105 - prepared[38];
+        let t120 = t0 * t117;
+        let t121 = mul_add(t1, t114, -t120);
+        let t122 = t1 * t117;
+        let t123 = mul_add(-t0, t109, t122);
+        let t124 = mul_add(-t0, t119, t1 * t118);
+        let t125 = mul_add(t0, t114, t122);
+        let t126 = mul_add(t1, t109, t120);
+        let t127 = mul_add(t1, t119, t0 * t118);
+        let t128 = mul_add(t1, t126, mul_add(t0, t125, prepared[39]));
+        let t129 = prepared[40] - t40;
+        let t130 = mul_add(t3, t129, -t96);
+        let t131 = mul_add(t2, t129, t94);
+        let t132 = mul_add(p.a2, t131, t89);
+        let t133 = t1 * t102;
+        let t134 = t0 * t105;
+        let t135 = t133 - t134;
+        let t136 = mul_add(t1, t105, t0 * t102);
+        let t137 = prepared[41] + t19;
+        let t138 = mul_add(t5, t137, -t68);
+        let t139 = mul_add(-t4, t137, -t66);
+        let t140 = mul_add(-p.a3, t139, mul_add(p.d3, t138, t61));
+        let t141 = mul_add(-t2, t140, t3 * t75);
+        let t142 = p.a2 * t139;
+        let t143 = mul_add(t3, t140, t2 * t75);
+        let t144 = t143 - t142;
+        let t145 = mul_add(p.a2, t2 * t138, t78);
+        let t146 = t1 * t141;
+        let t147 = mul_add(-t0, t144, t146);
+        let t148 = mul_add(t1, t144, t0 * t141);
+        let t149 = mul_add(t7, prepared[42], -t39);
+        let t150 = mul_add(t6, prepared[42], t37);
+        let t151 = mul_add(p.d4, t149, -t32);
+        let t152 = t5 * t46;
+        let t153 = t4 * t151;
+        let t154 = mul_add(-t5, t151, -t4 * t46);
+        let t155 = t152 - t153;
+        let t156 = mul_add(-p.d3, t150, t155);
+        let t157 = mul_add(p.a3, t4, p.d3 * t5);
+        let t158 = mul_add(t149, t157, t50);
+        let t159 = mul_add(p.a3, t150, t154);
+        let t160 = mul_add(-t2, t150, t3 * t5 * t149);
+        let t161 = mul_add(t3, t150, t2 * t5 * t149);
+        let t162 = mul_add(-t2, t158, t3 * t156);
+        let t163 = p.a2 * t4 * t149;
+        let t164 = mul_add(t3, t158, t2 * t156);
+        let t165 = t163 + t164;
+        let t166 = mul_add(p.a2, t161, t159);
+        let t167 = t1 * t162;
+        let t168 = mul_add(-t0, t165, t167);
+        let t169 = mul_add(t1, t165, t0 * t162);
+        let t170 = -t18;
+        let t171 = mul_add(t7, t23, -t44);
+        let t172 = mul_add(t6, t23, t48);
+        let t173 = p.d4 * t170;
+        let t174 = t56 * t7;
+        let t175 = t173 + t171;
+        let t176 = t174 - t25;
+        let t177 = t5 * t7 * t19;
+        let t178 = t4 * t170;
+        let t179 = t177 + t178;
+        let t180 = t5 * t170;
+        let t181 = t4 * t7 * t19;
+        let t182 = t180 - t181;
+        let t183 = t5 * t175;
+        let t184 = t4 * t176;
+        let t185 = mul_add(-t5, t176, -t4 * t175);
+        let t186 = p.d3 * t6 * t19;
+        let t187 = p.a3 * t6 * t19;
+        let t188 = t183 - t184;
+        let t189 = t188 - t186;
+        let t190 = mul_add(-p.a3, t182, mul_add(p.d3, t179, t172));
+        let t191 = t187 + t185;
+        let t192 = t2 * t6 * t19;
+        let t193 = mul_add(t3, t179, -t192);
+        let t194 = t3 * t6 * t19;
+        let t195 = mul_add(t2, t179, t194);
+        let t196 = mul_add(-t2, t190, t3 * t189);
+        let t197 = p.a2 * t182;
+        let t198 = mul_add(t3, t190, t2 * t189);
+        let t199 = t198 - t197;
+        let t200 = mul_add(p.a2, t195, t191);
+        let t201 = t1 * t196;
+        let t202 = mul_add(-t0, t199, t201);
+        let t203 = mul_add(t1, t199, t0 * t196);
+        let t204 = mul_add(-t16, prepared[1], t17 * prepared[0]);
+        let t205 = mul_add(-t14, prepared[12], t15 * t30);
+        let t206 = -t69 - t68;
+        let t207 = t11 * t206;
+        let t208 = mul_add(-t11, t85, t13 * t84);
+        let t209 = mul_add(-t0, t112, t1 * t111);
+        let t210 = 9.81 * t209;
+        let t211 = t121 - t126;
+        let t212 = t123 + t125;
+        let t213 = mul_add(t1, t212, t0 * t211);
+        let t214 = -t97;
+        let t215 = -t103;
+        let t216 = -t104;
+        let t217 = prepared[31] * t214;
+        let t218 = mul_add(-t2, t104, mul_add(t3, t103, t217 + t116));
+        let t219 = mul_add(-t2, t216, mul_add(t3, t215, -t106 - t107));
+        let t220 = mul_add(t3, t216, mul_add(t2, t215, mul_add(-p.a2, t95, t113)));
+        let t221 = mul_add(t0, t219, t1 * t220);
+        let t222 = mul_add(t1, t218, t0 * t220);
+        let t223 = mul_add(t1, t222, t0 * t221);
+        let t224 = -t105;
+        let t225 = t0 * t224;
+        let t226 = t133 + t225;
+        let t227 = -t143;
+        let t228 = mul_add(t0, t227, t146);
+        let t229 = p.a2 * t3 * t138;
+        let t230 = -t164;
+        let t231 = mul_add(t0, t230, t167);
+        let t232 = p.a2 * t160;
+        let t233 = -t198;
+        let t234 = mul_add(t0, t233, t201);
+        let t235 = p.a2 * t193;
+        let t236 = -t67;
+        let t237 = t5 * t76;
+        let t238 = t4 * t77;
+        let t239 = t70 * prepared[22];
+        let t240 = prepared[23] * t236;
+        let t241 = t239 + t240;
+        let t242 = t237 - t238;
+        let t243 = t240 + t91 + t242;
+        let t244 = t2 * t78;
+        let t245 = mul_add(t3, t243, -t244);
+        let t246 = t3 * t78;
+        let t247 = mul_add(-t2, t241, t246);
+        let t248 = mul_add(t2, t243, t246);
+        let t249 = mul_add(t3, t241, t244);
+        let t250 = t3 * t70 * prepared[31];
+        let t251 = mul_add(t3, t249, mul_add(t2, t248, t250));
+        let t252 = mul_add(-t2, t247, t3 * t245);
+        let t253 = t245 - t110;
+        let t254 = mul_add(t2, t253, t3 * t247);
+        let t255 = mul_add(t0, t252, t1 * t254);
+        let t256 = mul_add(t1, t251, t0 * t254);
+        let t257 = mul_add(t1, t256, t0 * t255);
+        let t258 = mul_add(-p.a3, t236, mul_add(-p.d3, t70, -t79 - t80 - t86));
+        let t259 = -t75;
+        let t260 = mul_add(-t2, t259, t3 * t258);
+        let t261 = mul_add(-p.a2, t236, t260);
+        let t262 = mul_add(t3, t259, t2 * t258);
+        let t263 = t1 * t262;
+        let t264 = mul_add(t0, t261, t263);
+        let t265 = -t72;
+        let t266 = -t74;
+        let t267 = t4 * t265;
+        let t268 = t5 * t266;
+        let t269 = t239 - t267 - t268;
+        let t270 = t250 - t242 + t269;
+        let t271 = t260;
+        let t272 = mul_add(t0, t271, t263);
+        let t273 = t238 - t237;
+        let t274 = mul_add(t110, t3, t269 + t273);
+        let t275 = t239 - t267 - t268 + t273;
+        let t276 = -t138;
+        let t277 = mul_add(-p.a3, t276, p.d3 * t139);
+        let t278 = mul_add(-t2, t277, t246);
+        let t279 = mul_add(-p.a2, t276, mul_add(t3, t277, t244));
         let t280 = mul_add(t1, t279, t0 * t278);
-        let t281 = mul_add(t145, t2, -t75);
+        let t281 = mul_add(t142, t2, -t75);
         let t282 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t283 = t151 * t282;
-        let t284 = mul_add(-t2, t283, t3 * t156);
-        let t285 = mul_add(p.a2, t5 * t151, mul_add(t3, t283, t2 * t156));
+        let t283 = t149 * t282;
+        let t284 = mul_add(-t2, t283, t3 * t154);
+        let t285 = mul_add(p.a2, t5 * t149, mul_add(t3, t283, t2 * t154));
         let t286 = mul_add(t1, t285, t0 * t284);
-        let t287 = mul_add(-t166, t2, t155 - t154);
-        let t288 = t155 - t154;
-        let t289 = -t181;
-        let t290 = mul_add(-p.a3, t289, p.d3 * t184);
-        let t291 = mul_add(-t2, t290, t3 * t187);
+        let t287 = mul_add(-t163, t2, -t155);
+        let t288 = t153 - t152;
+        let t289 = -t179;
+        let t290 = mul_add(-p.a3, t289, p.d3 * t182);
+        let t291 = mul_add(-t2, t290, t3 * t185);
         let t292 = p.a2 * t289;
-        let t293 = mul_add(t3, t290, mul_add(t2, t187, -t292));
+        let t293 = mul_add(t3, t290, mul_add(t2, t185, -t292));
         let t294 = mul_add(t1, t293, t0 * t291);
-        let t295 = t200 * t2;
-        let t296 = t186 - t185 + t295;
-        let t297 = t186 - t185;
+        let t295 = t197 * t2;
+        let t296 = t295 - t188;
+        let t297 = t184 - t183;
         let t298 = -t40;
         let t299 = -t47;
         let t300 = -t49;
         let t301 = t7 * t47;
         let t302 = t6 * t49;
         let t303 = t38 * prepared[14];
-        let t304 = mul_add(-t6, t300, mul_add(t7, t299, t303 - t53 - t54));
-        let t305 = mul_add(-p.d4, t298, mul_add(t7, t300, mul_add(t6, t299, t51 - t52)));
+        let t304 = mul_add(-t6, t300, mul_add(t7, t299, t303 - t63));
+        let t305 = mul_add(-p.d4, t298, mul_add(t7, t300, mul_add(t6, t299, t59)));
         let t306 = -t46;
         let t307 = t4 * t50;
         let t308 = mul_add(t5, t304, -t307);
         let t309 = t5 * t50;
         let t310 = mul_add(-t303, t4, t309);
-        let t311 = t5 * t305;
-        let t312 = t4 * t306;
-        let t313 = t4 * prepared[23] * t298;
-        let t314 = t5 * prepared[22] * t298;
-        let t315 = t53 + t54 + t301 - t302 - t313 + t314;
-        let t316 = mul_add(-t4, t310, mul_add(t5, t308, -t313));
-        let t317 = mul_add(-p.a3, t38, t311 - t312);
+        let t311 = t4 * prepared[23] * t298;
+        let t312 = t5 * prepared[22] * t298;
+        let t313 = t51 + t52 + t301 - t302;
+        let t314 = t312 - t311 + t313;
+        let t315 = mul_add(-t4, t310, mul_add(t5, t308, -t311));
+        let t316 = mul_add(-t4, t306, t5 * t305);
+        let t317 = mul_add(-p.a3, t38, t316);
         let t318 = t3 * t5 * t298;
         let t319 = mul_add(-t2, t38, t318);
         let t320 = mul_add(t3, t38, t2 * t5 * t298);
         let t321 = t2 * t317;
-        let t322 = mul_add(t3, t316, -t321);
+        let t322 = mul_add(t3, t315, -t321);
         let t323 = t3 * t317;
-        let t324 = mul_add(-t2, t315, t323);
-        let t325 = mul_add(t2, t316, t323);
-        let t326 = mul_add(t3, t315, t321);
+        let t324 = mul_add(-t2, t314, t323);
+        let t325 = mul_add(t2, t315, t323);
+        let t326 = mul_add(t3, t314, t321);
         let t327 = prepared[31] * t319;
         let t328 = mul_add(t3, t326, mul_add(t2, t325, t327));
         let t329 = mul_add(-t2, t324, t3 * t322);
@@ -3427,514 +3413,516 @@ impl CoriolisMatrix<6> for Puma560 {
         let t336 = mul_add(p.a3, t298, -t308);
         let t337 = mul_add(-p.d3, t298, -t310);
         let t338 = mul_add(t5, t337, t4 * t336);
-        let t339 = mul_add(-p.d3, t38, -t334 - t335);
-        let t340 = t3 * t338;
-        let t341 = t2 * t339;
-        let t342 = p.a2 * t4 * t298;
-        let t343 = t340 - t341 + t342;
-        let t344 = mul_add(t3, t339, t2 * t338);
+        let t339 = -t334 - t335;
+        let t340 = mul_add(-p.d3, t38, t339);
+        let t341 = p.a2 * t4 * t298;
+        let t342 = mul_add(-t2, t340, t3 * t338);
+        let t343 = t341 + t342;
+        let t344 = mul_add(t3, t340, t2 * t338);
         let t345 = t1 * t344;
         let t346 = mul_add(t0, t343, t345);
         let t347 = mul_add(-t4, t304, -t309);
         let t348 = mul_add(-t303, t5, -t307);
         let t349 = t4 * t347;
         let t350 = t5 * t348;
-        let t351 = t314 + t327 - t349 - t350;
-        let t352 = t340 - t341;
-        let t353 = mul_add(t0, t352, t345);
-        let t354 = -t38;
-        let t355 = mul_add(t2, t354, t318);
-        let t356 = mul_add(p.a2, t355, t314 - t349 - t350);
-        let t357 = t314 - t349 - t350;
-        let t358 = t311 - t312;
-        let t359 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t360 = mul_add(t298, t359, t53 + t54 + t301 - t302);
-        let t361 = mul_add(-t2, t360, t3 * t358);
-        let t362 = mul_add(p.a2, t5 * t298, mul_add(t3, t360, t2 * t358));
-        let t363 = mul_add(t1, t362, t0 * t361);
-        let t364 = mul_add(-t342, t2, -t334 - t335);
-        let t365 = -t334 - t335;
-        let t366 = t53 + t54 + t301 - t302;
-        let t367 = -t152;
-        let t368 = mul_add(-p.d3, t151, mul_add(-p.d4, t4 * t367, t5 * t55));
-        let t369 = mul_add(p.a3, t4, p.d3 * t5);
-        let t370 = mul_add(t367, t369, t46);
-        let t371 = mul_add(-t2, t370, t3 * t368);
-        let t372 = mul_add(p.a2, t4 * t367, mul_add(t3, t370, t2 * t368));
-        let t373 = mul_add(t1, t372, t0 * t371);
-        let t374 = t4 * t55;
-        let t375 = p.d4 * t5 * t367;
-        let t376 = p.a3 * t151;
-        let t377 = mul_add(t3, t151, t2 * t5 * t367);
-        let t378 = mul_add(p.a2, t377, t376 - t374 - t375);
-        let t379 = t376 - t374 - t375;
-        let t380 = t58 * t6;
-        let t381 = -t174;
-        let t382 = p.d3 * t7 * t19;
-        let t383 = t188 * t5;
-        let t384 = t189 * t4;
-        let t385 = mul_add(t380, t4, mul_add(t5, t381, -t382));
-        let t386 = t173 - t383 - t384;
-        let t387 = mul_add(-t2, t386, t3 * t385);
-        let t388 = p.a2 * t4 * t6 * t19;
-        let t389 = mul_add(t3, t386, mul_add(t2, t385, -t388));
-        let t390 = mul_add(t1, t389, t0 * t387);
-        let t391 = t4 * t381;
-        let t392 = t380 * t5;
-        let t393 = p.a3 * t7 * t19;
-        let t394 = mul_add(t3, t7 * t19, -t193 * t5);
-        let t395 = p.a2 * t394;
-        let t396 = t392 - t391 + t393 + t395;
-        let t397 = t392 - t391 + t393;
-        let t398 = -t21;
-        let t399 = t9 * t24;
-        let t400 = t20 * t8;
-        let t401 = t8 * t398;
-        let t402 = t29 - t30 + t399 - t400;
-        let t403 = mul_add(-t8, t9 * prepared[50], -t26 - t28);
-        let t404 = -t23;
-        let t405 = t6 * t25;
-        let t406 = mul_add(t7, t402, -t405);
-        let t407 = t7 * t25;
-        let t408 = mul_add(-t6, t404, t7 * t403);
-        let t409 = mul_add(t6, t402, t407);
-        let t410 = t6 * t403;
-        let t411 = t7 * t404;
-        let t412 = t405 * t7;
-        let t413 = t6 * t409;
-        let t414 = t6 * t19 * prepared[14];
-        let t415 = t400 - t29 - t399 - t401 + t414;
-        let t416 = mul_add(t7, t406, t414 - t412);
-        let t417 = -t408;
-        let t418 = mul_add(t407, t7, mul_add(t6, t406, -t176));
-        let t419 = t175 - t410 - t411;
-        let t420 = mul_add(-t4, t18, t179);
-        let t421 = mul_add(-t5, t18, -t183);
-        let t422 = t4 * t417;
-        let t423 = mul_add(t5, t416, -t422);
-        let t424 = t5 * t417;
-        let t425 = mul_add(-t4, t415, t424);
-        let t426 = t5 * t418;
-        let t427 = t4 * t419;
-        let t428 = prepared[22] * t420;
-        let t429 = prepared[23] * t421;
-        let t430 = t412 + t413 + t428 + t429;
-        let t431 = mul_add(-t4, t425, mul_add(t5, t423, t429));
-        let t432 = t426 - t189 - t427;
-        let t433 = mul_add(t3, t420, -t193);
-        let t434 = mul_add(t2, t420, t195);
-        let t435 = t2 * t432;
-        let t436 = mul_add(t3, t431, -t435);
-        let t437 = t3 * t432;
-        let t438 = mul_add(-t2, t430, t437);
-        let t439 = mul_add(t2, t431, t437);
-        let t440 = mul_add(t3, t430, t435);
-        let t441 = prepared[31] * t433;
-        let t442 = mul_add(t3, t440, mul_add(t2, t439, t441));
-        let t443 = mul_add(-t2, t438, t3 * t436);
-        let t444 = mul_add(-p.a2, t434, mul_add(t3, t438, t2 * t436));
-        let t445 = mul_add(t0, t443, t1 * t444);
-        let t446 = mul_add(t1, t442, t0 * t444);
-        let t447 = mul_add(t1, t446, t0 * t445);
-        let t448 = t4 * t418;
-        let t449 = t5 * t419;
-        let t450 = mul_add(
+        let t351 = t312 - t349 - t350;
+        let t352 = t327 + t351;
+        let t353 = t342;
+        let t354 = mul_add(t0, t353, t345);
+        let t355 = -t38;
+        let t356 = mul_add(t2, t355, t318);
+        let t357 = mul_add(p.a2, t356, t351);
+        let t358 = t312 - t349 - t350;
+        let t359 = t316;
+        let t360 = mul_add(-p.d3, t4, p.a3 * t5);
+        let t361 = mul_add(t298, t360, t313);
+        let t362 = mul_add(-t2, t361, t3 * t359);
+        let t363 = mul_add(p.a2, t5 * t298, mul_add(t3, t361, t2 * t359));
+        let t364 = mul_add(t1, t363, t0 * t362);
+        let t365 = mul_add(-t341, t2, t339);
+        let t366 = -t334 - t335;
+        let t367 = t51 + t52 + t301 - t302;
+        let t368 = -t150;
+        let t369 = mul_add(-p.d3, t149, mul_add(-p.d4, t4 * t368, t5 * t53));
+        let t370 = mul_add(p.a3, t4, p.d3 * t5);
+        let t371 = mul_add(t368, t370, t46);
+        let t372 = mul_add(-t2, t371, t3 * t369);
+        let t373 = mul_add(p.a2, t4 * t368, mul_add(t3, t371, t2 * t369));
+        let t374 = mul_add(t1, t373, t0 * t372);
+        let t375 = mul_add(t3, t149, t2 * t5 * t368);
+        let t376 = mul_add(p.a3, t149, mul_add(-p.d4, t5 * t368, -t4 * t53));
+        let t377 = mul_add(p.a2, t375, t376);
+        let t378 = t376;
+        let t379 = t56 * t6;
+        let t380 = -t172;
+        let t381 = p.d3 * t7 * t19;
+        let t382 = mul_add(t379, t4, mul_add(t5, t380, -t381));
+        let t383 = mul_add(-t187, t4, -t186 * t5);
+        let t384 = t171 + t383;
+        let t385 = mul_add(-t2, t384, t3 * t382);
+        let t386 = p.a2 * t4 * t6 * t19;
+        let t387 = mul_add(t3, t384, mul_add(t2, t382, -t386));
+        let t388 = mul_add(t1, t387, t0 * t385);
+        let t389 = t4 * t380;
+        let t390 = t379 * t5;
+        let t391 = p.a3 * t7 * t19;
+        let t392 = mul_add(t3, t7 * t19, -t192 * t5);
+        let t393 = p.a2 * t392;
+        let t394 = t390 - t389 + t391;
+        let t395 = t393 + t394;
+        let t396 = t394;
+        let t397 = -t21;
+        let t398 = t9 * t24;
+        let t399 = t20 * t8;
+        let t400 = t398 - t399;
+        let t401 = t34 + t400;
+        let t402 = mul_add(-t8, t9 * prepared[50], -t26 - t28);
+        let t403 = -t23;
+        let t404 = t6 * t25;
+        let t405 = mul_add(t7, t401, -t404);
+        let t406 = t7 * t25;
+        let t407 = mul_add(-t6, t403, t7 * t402);
+        let t408 = mul_add(t6, t401, t406);
+        let t409 = t6 * t402;
+        let t410 = t7 * t403;
+        let t411 = t404 * t7;
+        let t412 = t6 * t408;
+        let t413 = t6 * t19 * prepared[14];
+        let t414 = mul_add(-t8, t397, -t29);
+        let t415 = t413 - t400 + t414;
+        let t416 = mul_add(t7, t405, t413 - t411);
+        let t417 = -t407;
+        let t418 = mul_add(t406, t7, mul_add(t6, t405, -t174));
+        let t419 = -t409 - t410;
+        let t420 = t173 + t419;
+        let t421 = mul_add(-t4, t18, t177);
+        let t422 = mul_add(-t5, t18, -t181);
+        let t423 = t4 * t417;
+        let t424 = mul_add(t5, t416, -t423);
+        let t425 = t5 * t417;
+        let t426 = mul_add(-t4, t415, t425);
+        let t427 = prepared[22] * t421;
+        let t428 = prepared[23] * t422;
+        let t429 = t411 + t412;
+        let t430 = t427 + t428 + t429;
+        let t431 = mul_add(-t4, t426, mul_add(t5, t424, t428));
+        let t432 = mul_add(-t4, t420, t5 * t418);
+        let t433 = t432 - t187;
+        let t434 = mul_add(t3, t421, -t192);
+        let t435 = mul_add(t2, t421, t194);
+        let t436 = t2 * t433;
+        let t437 = mul_add(t3, t431, -t436);
+        let t438 = t3 * t433;
+        let t439 = mul_add(-t2, t430, t438);
+        let t440 = mul_add(t2, t431, t438);
+        let t441 = mul_add(t3, t430, t436);
+        let t442 = prepared[31] * t434;
+        let t443 = mul_add(t3, t441, mul_add(t2, t440, t442));
+        let t444 = mul_add(-t2, t439, t3 * t437);
+        let t445 = mul_add(-p.a2, t435, mul_add(t3, t439, t2 * t437));
+        let t446 = mul_add(t0, t444, t1 * t445);
+        let t447 = mul_add(t1, t443, t0 * t445);
+        let t448 = mul_add(t1, t447, t0 * t446);
+        let t449 = t4 * t418;
+        let t450 = t5 * t420;
+        let t451 = mul_add(
             -p.d3,
-            t420,
-            mul_add(-p.a3, t421, mul_add(-t5, t425, -t4 * t423)),
+            t421,
+            mul_add(-p.a3, t422, mul_add(-t5, t426, -t4 * t424)),
         );
-        let t451 = -t188 - t448 - t449;
-        let t452 = t3 * t450;
-        let t453 = t2 * t451;
-        let t454 = mul_add(-p.a2, t421, t452 - t453);
-        let t455 = mul_add(t3, t451, t2 * t450);
-        let t456 = t1 * t455;
-        let t457 = mul_add(t0, t454, t456);
-        let t458 = mul_add(-t4, t416, -t424);
-        let t459 = mul_add(-t5, t415, -t422);
-        let t460 = t4 * t458;
-        let t461 = t5 * t459;
-        let t462 = t428 + t441 - t460 - t461;
-        let t463 = t452 - t453;
-        let t464 = mul_add(t0, t463, t456);
-        let t465 = mul_add(p.a2, t433, t428 - t460 - t461);
-        let t466 = t428 - t460 - t461;
-        let t467 = t426 - t427;
-        let t468 = t412 + t413 + t290;
-        let t469 = mul_add(-t2, t468, t3 * t467);
-        let t470 = mul_add(t3, t468, mul_add(t2, t467, -t292));
-        let t471 = mul_add(t1, t470, t0 * t469);
-        let t472 = t295 - t448 - t449;
-        let t473 = -t448 - t449;
-        let t474 = t412 + t413;
-        let t475 = t400 - t29 - t399 - t401;
-        let t476 = -t380 - t475;
-        let t477 = mul_add(-t4, t476, mul_add(t5, t408, -t382));
-        let t478 = t410 - t383 - t384 + t411;
-        let t479 = mul_add(-t2, t478, t3 * t477);
-        let t480 = mul_add(t3, t478, mul_add(t2, t477, -t388));
-        let t481 = mul_add(t1, t480, t0 * t479);
-        let t482 = t4 * t408;
-        let t483 = t5 * t476;
-        let t484 = t393 + t395 - t482 - t483;
-        let t485 = t393 - t482 - t483;
-        let t486 = t410 + t411;
-        let t487 = -t19;
-        let t488 = mul_add(p.d4, t487, t407);
-        let t489 = mul_add(t175, t7, t23);
-        let t490 = mul_add(t4, t487, t182 * t7);
-        let t491 = mul_add(-t180, t7, t5 * t487);
-        let t492 = mul_add(-p.d3, t6 * t172, mul_add(-t4, t489, t5 * t488));
-        let t493 = mul_add(-p.a3, t491, mul_add(p.d3, t490, t405));
-        let t494 = mul_add(-t2, t493, t3 * t492);
-        let t495 = mul_add(-p.a2, t491, mul_add(t3, t493, t2 * t492));
-        let t496 = mul_add(t1, t495, t0 * t494);
-        let t497 = t4 * t488;
-        let t498 = t5 * t489;
-        let t499 = p.a3 * t6 * t172;
-        let t500 = mul_add(t3, t6 * t172, t2 * t490);
-        let t501 = mul_add(p.a2, t500, t499 - t497 - t498);
-        let t502 = t499 - t497 - t498;
-        let t503 = mul_add(
+        let t452 = -t449 - t450;
+        let t453 = t452 - t186;
+        let t454 = mul_add(-t2, t453, t3 * t451);
+        let t455 = mul_add(-p.a2, t422, t454);
+        let t456 = mul_add(t3, t453, t2 * t451);
+        let t457 = t1 * t456;
+        let t458 = mul_add(t0, t455, t457);
+        let t459 = mul_add(-t4, t416, -t425);
+        let t460 = mul_add(-t5, t415, -t423);
+        let t461 = t4 * t459;
+        let t462 = t5 * t460;
+        let t463 = t427 - t461 - t462;
+        let t464 = t442 + t463;
+        let t465 = t454;
+        let t466 = mul_add(t0, t465, t457);
+        let t467 = mul_add(p.a2, t434, t463);
+        let t468 = t427 - t461 - t462;
+        let t469 = t432;
+        let t470 = t290 + t429;
+        let t471 = mul_add(-t2, t470, t3 * t469);
+        let t472 = mul_add(t3, t470, mul_add(t2, t469, -t292));
+        let t473 = mul_add(t1, t472, t0 * t471);
+        let t474 = t295 + t452;
+        let t475 = -t449 - t450;
+        let t476 = t411 + t412;
+        let t477 = t399 - t398 + t414;
+        let t478 = -t379 - t477;
+        let t479 = mul_add(-t4, t478, mul_add(t5, t407, -t381));
+        let t480 = t383 - t419;
+        let t481 = mul_add(-t2, t480, t3 * t479);
+        let t482 = mul_add(t3, t480, mul_add(t2, t479, -t386));
+        let t483 = mul_add(t1, t482, t0 * t481);
+        let t484 = t4 * t407;
+        let t485 = t5 * t478;
+        let t486 = t391 - t484 - t485;
+        let t487 = t393 + t486;
+        let t488 = t486;
+        let t489 = t409 + t410;
+        let t490 = -t19;
+        let t491 = mul_add(p.d4, t490, t406);
+        let t492 = mul_add(t173, t7, t23);
+        let t493 = mul_add(t4, t490, t180 * t7);
+        let t494 = mul_add(-t178, t7, t5 * t490);
+        let t495 = mul_add(-p.d3, t6 * t170, mul_add(-t4, t492, t5 * t491));
+        let t496 = mul_add(-p.a3, t494, mul_add(p.d3, t493, t404));
+        let t497 = mul_add(-t2, t496, t3 * t495);
+        let t498 = mul_add(-p.a2, t494, mul_add(t3, t496, t2 * t495));
+        let t499 = mul_add(t1, t498, t0 * t497);
+        let t500 = mul_add(t3, t6 * t170, t2 * t493);
+        let t501 = mul_add(p.a3, t6 * t170, mul_add(-t5, t492, -t4 * t491));
+        let t502 = mul_add(p.a2, t500, t501);
+        let t503 = t501;
+        let t504 = mul_add(
             qd[5],
-            t447,
+            t448,
             mul_add(
                 qd[4],
                 t333,
-                mul_add(qd[3], t258, mul_add(qd[2], t225, qd[1] * t215)),
+                mul_add(qd[3], t257, mul_add(qd[2], t223, qd[1] * t213)),
             ),
         );
-        let t504 = qd[2] * t228;
-        let t505 = qd[3] * t266;
-        let t506 = qd[4] * t346;
-        let t507 = qd[5] * t457;
-        let t508 = qd[1] * t136;
-        let t509 = qd[3] * t273;
-        let t510 = qd[4] * t353;
-        let t511 = qd[5] * t464;
-        let t512 = qd[1] * t149;
-        let t513 = qd[2] * t230;
-        let t514 = qd[4] * t363;
-        let t515 = qd[5] * t471;
-        let t516 = qd[1] * t170;
-        let t517 = qd[2] * t233;
-        let t518 = qd[3] * t286;
-        let t519 = qd[5] * t481;
-        let t520 = qd[1] * t204;
-        let t521 = qd[2] * t236;
-        let t522 = qd[3] * t294;
-        let t523 = qd[4] * t390;
-        let t524 = mul_add(
-            t219,
+        let t505 = qd[2] * t226;
+        let t506 = mul_add(
+            t217,
             qd[2],
-            mul_add(qd[5], t462, mul_add(qd[4], t351, qd[3] * t271)),
+            mul_add(qd[5], t464, mul_add(qd[4], t352, qd[3] * t270)),
         );
-        let t525 = qd[3] * t274;
-        let t526 = qd[4] * t356;
-        let t527 = qd[5] * t465;
-        let t528 = t231 * qd[2];
-        let t529 = qd[4] * t364;
-        let t530 = qd[5] * t472;
-        let t531 = t234 * qd[2];
-        let t532 = qd[3] * t287;
-        let t533 = qd[5] * t484;
-        let t534 = t237 * qd[2];
-        let t535 = qd[3] * t296;
-        let t536 = qd[4] * t396;
-        let t537 = mul_add(qd[5], t466, mul_add(qd[4], t357, qd[3] * t275));
-        let t538 = qd[4] * t365;
-        let t539 = qd[5] * t473;
-        let t540 = qd[3] * t288;
-        let t541 = qd[5] * t485;
-        let t542 = qd[3] * t297;
-        let t543 = qd[4] * t397;
-        let t544 = mul_add(qd[5], t474, qd[4] * t366);
-        let t545 = qd[5] * t486;
-        let t546 = qd[4] * t173;
-        let t547 = 0.5 * t503;
-        let t548 = qd[0] * t215;
-        let t549 = qd[2] * t136;
-        let t550 = qd[3] * t149;
-        let t551 = qd[4] * t170;
-        let t552 = qd[5] * t204;
-        let t553 = mul_add(
-            2.0,
-            qd[1] * t125,
-            t504 + t505 + t506 + t507 + t548 + t549 + t550 + t551 + t552,
+        let t507 = mul_add(qd[5], t468, mul_add(qd[4], t358, qd[3] * t275));
+        let t508 = mul_add(qd[5], t476, qd[4] * t367);
+        let t509 = qd[5] * t489;
+        let t510 = qd[4] * t171;
+        let t511 = 0.5 * t504;
+        let t512 = mul_add(
+            qd[5],
+            t202,
+            mul_add(
+                qd[4],
+                t168,
+                mul_add(qd[3], t147, mul_add(qd[2], t135, qd[0] * t213)),
+            ),
         );
-        let t554 = t504 + t505 + t506 + t507 - t548 - t549 - t550 - t551 - t552;
+        let t513 = mul_add(
+            qd[5],
+            t458,
+            mul_add(qd[4], t346, mul_add(qd[3], t264, t505)),
+        );
+        let t514 = mul_add(2.0, qd[1] * t124, t512 + t513);
+        let t515 = t513 - t512;
+        let t516 = 0.5 * t514;
+        let t517 = 0.5 * t515;
+        let t518 = mul_add(
+            qd[5],
+            t234,
+            mul_add(
+                qd[4],
+                t231,
+                mul_add(qd[3], t228, mul_add(qd[1], t226, qd[0] * t223)),
+            ),
+        );
+        let t519 = mul_add(
+            qd[5],
+            t466,
+            mul_add(qd[4], t354, mul_add(qd[3], t272, qd[1] * t135)),
+        );
+        let t520 = mul_add(2.0, t505, t518 + t519);
+        let t521 = t519 - t518;
+        let t522 = 0.5 * t520;
+        let t523 = 0.5 * t521;
+        let t524 = mul_add(
+            qd[5],
+            t294,
+            mul_add(
+                qd[4],
+                t286,
+                mul_add(qd[2], t272, mul_add(qd[1], t264, qd[0] * t257)),
+            ),
+        );
+        let t525 = mul_add(
+            qd[5],
+            t473,
+            mul_add(qd[4], t364, mul_add(qd[2], t228, qd[1] * t147)),
+        );
+        let t526 = mul_add(2.0, qd[3] * t280, t524 + t525);
+        let t527 = t525 - t524;
+        let t528 = 0.5 * t526;
+        let t529 = 0.5 * t527;
+        let t530 = mul_add(
+            qd[5],
+            t388,
+            mul_add(
+                qd[3],
+                t364,
+                mul_add(qd[2], t354, mul_add(qd[1], t346, qd[0] * t333)),
+            ),
+        );
+        let t531 = mul_add(
+            qd[5],
+            t483,
+            mul_add(qd[3], t286, mul_add(qd[2], t231, qd[1] * t168)),
+        );
+        let t532 = mul_add(2.0, qd[4] * t374, t530 + t531);
+        let t533 = t531 - t530;
+        let t534 = 0.5 * t532;
+        let t535 = 0.5 * t533;
+        let t536 = mul_add(
+            qd[4],
+            t483,
+            mul_add(
+                qd[3],
+                t473,
+                mul_add(qd[2], t466, mul_add(qd[1], t458, qd[0] * t448)),
+            ),
+        );
+        let t537 = mul_add(
+            qd[4],
+            t388,
+            mul_add(qd[3], t294, mul_add(qd[2], t234, qd[1] * t202)),
+        );
+        let t538 = mul_add(2.0, qd[5] * t499, t536 + t537);
+        let t539 = t537 - t536;
+        let t540 = 0.5 * t538;
+        let t541 = 0.5 * t539;
+        let t542 = 0.5 * t506;
+        let t543 = t134 + t225;
+        let t544 = mul_add(
+            t217,
+            qd[1],
+            mul_add(
+                t235,
+                qd[5],
+                mul_add(t232, qd[4], mul_add(t229, qd[3], qd[0] * t543)),
+            ),
+        );
+        let t545 = mul_add(qd[5], t467, mul_add(qd[4], t357, qd[3] * t274));
+        let t546 = mul_add(2.0, p.a2 * qd[2] * t130, t544 + t545);
+        let t547 = t545 - t544;
+        let t548 = 0.5 * t546;
+        let t549 = 0.5 * t547;
+        let t550 = t264 - t147;
+        let t551 = mul_add(
+            qd[5],
+            t296,
+            mul_add(
+                qd[4],
+                t287,
+                mul_add(qd[2], t274, mul_add(qd[1], t270, qd[0] * t550)),
+            ),
+        );
+        let t552 = mul_add(qd[5], t474, mul_add(qd[4], t365, t229 * qd[2]));
+        let t553 = mul_add(2.0, qd[3] * t281, t551 + t552);
+        let t554 = t552 - t551;
         let t555 = 0.5 * t553;
         let t556 = 0.5 * t554;
-        let t557 = qd[0] * t225;
-        let t558 = qd[1] * t228;
-        let t559 = qd[3] * t230;
-        let t560 = qd[4] * t233;
-        let t561 = qd[5] * t236;
-        let t562 = mul_add(
-            2.0,
-            t504,
-            t508 + t509 + t510 + t511 + t557 + t558 + t559 + t560 + t561,
+        let t557 = t346 - t168;
+        let t558 = mul_add(
+            qd[5],
+            t395,
+            mul_add(
+                qd[3],
+                t365,
+                mul_add(qd[2], t357, mul_add(qd[1], t352, qd[0] * t557)),
+            ),
         );
-        let t563 = t508 + t509 + t510 + t511 - t557 - t558 - t559 - t560 - t561;
-        let t564 = 0.5 * t562;
-        let t565 = 0.5 * t563;
-        let t566 = qd[0] * t258;
-        let t567 = qd[1] * t266;
-        let t568 = qd[2] * t273;
-        let t569 = qd[4] * t286;
-        let t570 = qd[5] * t294;
-        let t571 = mul_add(
-            2.0,
-            qd[3] * t280,
-            t512 + t513 + t514 + t515 + t566 + t567 + t568 + t569 + t570,
+        let t559 = mul_add(qd[5], t487, mul_add(qd[3], t287, t232 * qd[2]));
+        let t560 = mul_add(2.0, qd[4] * t377, t558 + t559);
+        let t561 = t559 - t558;
+        let t562 = 0.5 * t560;
+        let t563 = 0.5 * t561;
+        let t564 = t458 - t202;
+        let t565 = mul_add(
+            qd[4],
+            t487,
+            mul_add(
+                qd[3],
+                t474,
+                mul_add(qd[2], t467, mul_add(qd[1], t464, qd[0] * t564)),
+            ),
         );
-        let t572 = t512 + t513 + t514 + t515 - t566 - t567 - t568 - t569 - t570;
-        let t573 = 0.5 * t571;
-        let t574 = 0.5 * t572;
-        let t575 = qd[0] * t333;
-        let t576 = qd[1] * t346;
-        let t577 = qd[2] * t353;
-        let t578 = qd[3] * t363;
-        let t579 = qd[5] * t390;
-        let t580 = mul_add(
-            2.0,
-            qd[4] * t373,
-            t516 + t517 + t518 + t519 + t575 + t576 + t577 + t578 + t579,
+        let t566 = mul_add(qd[4], t395, mul_add(qd[3], t296, t235 * qd[2]));
+        let t567 = mul_add(2.0, qd[5] * t502, t565 + t566);
+        let t568 = t566 - t565;
+        let t569 = 0.5 * t567;
+        let t570 = 0.5 * t568;
+        let t571 = 0.5 * t507;
+        let t572 = t272 - t228;
+        let t573 = t274 - t229;
+        let t574 = mul_add(
+            qd[5],
+            t297,
+            mul_add(
+                qd[4],
+                t288,
+                mul_add(qd[2], t275, mul_add(qd[1], t573, qd[0] * t572)),
+            ),
         );
-        let t581 = t516 + t517 + t518 + t519 - t575 - t576 - t577 - t578 - t579;
-        let t582 = 0.5 * t580;
-        let t583 = 0.5 * t581;
-        let t584 = qd[0] * t447;
-        let t585 = qd[1] * t457;
-        let t586 = qd[2] * t464;
-        let t587 = qd[3] * t471;
-        let t588 = qd[4] * t481;
-        let t589 = mul_add(
-            2.0,
-            qd[5] * t496,
-            t520 + t521 + t522 + t523 + t584 + t585 + t586 + t587 + t588,
+        let t575 = mul_add(qd[5], t475, qd[4] * t366);
+        let t576 = mul_add(2.0, qd[3] * t259, t574 + t575);
+        let t577 = t575 - t574;
+        let t578 = 0.5 * t576;
+        let t579 = 0.5 * t577;
+        let t580 = t354 - t231;
+        let t581 = t357 - t232;
+        let t582 = mul_add(
+            qd[5],
+            t396,
+            mul_add(
+                qd[3],
+                t366,
+                mul_add(qd[2], t358, mul_add(qd[1], t581, qd[0] * t580)),
+            ),
         );
-        let t590 = t520 + t521 + t522 + t523 - t584 - t585 - t586 - t587 - t588;
-        let t591 = 0.5 * t589;
-        let t592 = 0.5 * t590;
-        let t593 = 0.5 * t524;
-        let t594 = t135 + t227;
-        let t595 = qd[0] * t594;
-        let t596 = t231 * qd[3];
-        let t597 = t234 * qd[4];
-        let t598 = t237 * qd[5];
-        let t599 = t219 * qd[1];
+        let t583 = mul_add(qd[5], t488, qd[3] * t288);
+        let t584 = mul_add(2.0, qd[4] * t378, t582 + t583);
+        let t585 = t583 - t582;
+        let t586 = 0.5 * t584;
+        let t587 = 0.5 * t585;
+        let t588 = t466 - t234;
+        let t589 = t467 - t235;
+        let t590 = mul_add(
+            qd[4],
+            t488,
+            mul_add(
+                qd[3],
+                t475,
+                mul_add(qd[2], t468, mul_add(qd[1], t589, qd[0] * t588)),
+            ),
+        );
+        let t591 = mul_add(qd[4], t396, qd[3] * t297);
+        let t592 = mul_add(2.0, qd[5] * t503, t590 + t591);
+        let t593 = t591 - t590;
+        let t594 = 0.5 * t592;
+        let t595 = 0.5 * t593;
+        let t596 = 0.5 * t508;
+        let t597 = t364 - t286;
+        let t598 = t365 - t287;
+        let t599 = t366 - t288;
         let t600 = mul_add(
-            2.0,
-            p.a2 * qd[2] * t131,
-            t525 + t526 + t527 + t595 + t596 + t597 + t598 + t599,
+            qd[5],
+            t171,
+            mul_add(
+                qd[3],
+                t367,
+                mul_add(qd[2], t599, mul_add(qd[1], t598, qd[0] * t597)),
+            ),
         );
-        let t601 = t525 + t526 + t527 - t595 - t596 - t597 - t598 - t599;
-        let t602 = 0.5 * t600;
+        let t601 = mul_add(2.0, qd[4] * t46, t509 + t600);
+        let t602 = t509 - t600;
         let t603 = 0.5 * t601;
-        let t604 = t266 - t149;
-        let t605 = qd[0] * t604;
-        let t606 = qd[1] * t271;
-        let t607 = qd[2] * t274;
-        let t608 = qd[4] * t287;
-        let t609 = qd[5] * t296;
-        let t610 = mul_add(
-            2.0,
-            qd[3] * t281,
-            t528 + t529 + t530 + t605 + t606 + t607 + t608 + t609,
+        let t604 = 0.5 * t602;
+        let t605 = t473 - t294;
+        let t606 = t475 - t297;
+        let t607 = qd[1] + qd[2];
+        let t608 = mul_add(
+            t606,
+            t607,
+            mul_add(qd[4], t489, mul_add(qd[3], t476, qd[0] * t605)),
         );
-        let t611 = t528 + t529 + t530 - t605 - t606 - t607 - t608 - t609;
+        let t609 = mul_add(2.0, t404 * qd[5], t510 + t608);
+        let t610 = t510 - t608;
+        let t611 = 0.5 * t609;
         let t612 = 0.5 * t610;
-        let t613 = 0.5 * t611;
-        let t614 = t346 - t170;
-        let t615 = qd[0] * t614;
-        let t616 = qd[1] * t351;
-        let t617 = qd[2] * t356;
-        let t618 = qd[3] * t364;
-        let t619 = qd[5] * t396;
-        let t620 = mul_add(
-            2.0,
-            qd[4] * t378,
-            t531 + t532 + t533 + t615 + t616 + t617 + t618 + t619,
+        let t613 = 0.5 * qd[5] * t477;
+        let t614 = t483 - t388;
+        let t615 = t389 - t390 - t484 - t485;
+        let t616 = t489 - t171;
+        let t617 = qd[1] + qd[2];
+        let t618 = mul_add(
+            t615,
+            t617,
+            mul_add(qd[4], t477, mul_add(qd[3], t616, qd[0] * t614)),
         );
-        let t621 = t531 + t532 + t533 - t615 - t616 - t617 - t618 - t619;
+        let t619 = mul_add(2.0, qd[5] * t403, t618);
+        let t620 = -t618;
+        let t621 = 0.5 * t619;
         let t622 = 0.5 * t620;
-        let t623 = 0.5 * t621;
-        let t624 = t457 - t204;
-        let t625 = qd[0] * t624;
-        let t626 = qd[1] * t462;
-        let t627 = qd[2] * t465;
-        let t628 = qd[3] * t472;
-        let t629 = qd[4] * t484;
-        let t630 = mul_add(
-            2.0,
-            qd[5] * t501,
-            t534 + t535 + t536 + t625 + t626 + t627 + t628 + t629,
-        );
-        let t631 = t534 + t535 + t536 - t625 - t626 - t627 - t628 - t629;
-        let t632 = 0.5 * t630;
-        let t633 = 0.5 * t631;
-        let t634 = 0.5 * t537;
-        let t635 = t273 - t230;
-        let t636 = qd[0] * t635;
-        let t637 = t274 - t231;
-        let t638 = qd[1] * t637;
-        let t639 = qd[2] * t275;
-        let t640 = qd[4] * t288;
-        let t641 = qd[5] * t297;
-        let t642 = mul_add(
-            2.0,
-            qd[3] * t260,
-            t538 + t539 + t636 + t638 + t639 + t640 + t641,
-        );
-        let t643 = t538 + t539 - t636 - t638 - t639 - t640 - t641;
-        let t644 = 0.5 * t642;
-        let t645 = 0.5 * t643;
-        let t646 = t353 - t233;
-        let t647 = qd[0] * t646;
-        let t648 = t356 - t234;
-        let t649 = qd[1] * t648;
-        let t650 = qd[2] * t357;
-        let t651 = qd[3] * t365;
-        let t652 = qd[5] * t397;
-        let t653 = mul_add(
-            2.0,
-            qd[4] * t379,
-            t540 + t541 + t647 + t649 + t650 + t651 + t652,
-        );
-        let t654 = t540 + t541 - t647 - t649 - t650 - t651 - t652;
-        let t655 = 0.5 * t653;
-        let t656 = 0.5 * t654;
-        let t657 = t464 - t236;
-        let t658 = qd[0] * t657;
-        let t659 = t465 - t237;
-        let t660 = qd[1] * t659;
-        let t661 = qd[2] * t466;
-        let t662 = qd[3] * t473;
-        let t663 = qd[4] * t485;
-        let t664 = mul_add(
-            2.0,
-            qd[5] * t502,
-            t542 + t543 + t658 + t660 + t661 + t662 + t663,
-        );
-        let t665 = t542 + t543 - t658 - t660 - t661 - t662 - t663;
-        let t666 = 0.5 * t664;
-        let t667 = 0.5 * t665;
-        let t668 = 0.5 * t544;
-        let t669 = t363 - t286;
-        let t670 = qd[0] * t669;
-        let t671 = t364 - t287;
-        let t672 = qd[1] * t671;
-        let t673 = t365 - t288;
-        let t674 = qd[2] * t673;
-        let t675 = qd[3] * t366;
-        let t676 = qd[5] * t173;
-        let t677 = mul_add(2.0, qd[4] * t46, t545 + t670 + t672 + t674 + t675 + t676);
-        let t678 = t545 - t670 - t672 - t674 - t675 - t676;
-        let t679 = 0.5 * t677;
-        let t680 = 0.5 * t678;
-        let t681 = t471 - t294;
-        let t682 = qd[0] * t681;
-        let t683 = t473 - t297;
-        let t684 = qd[1] * t683;
-        let t685 = qd[2] * t683;
-        let t686 = qd[3] * t474;
-        let t687 = qd[4] * t486;
-        let t688 = mul_add(2.0, t405 * qd[5], t546 + t682 + t684 + t685 + t686 + t687);
-        let t689 = t546 - t682 - t684 - t685 - t686 - t687;
-        let t690 = 0.5 * t688;
-        let t691 = 0.5 * t689;
-        let t692 = 0.5 * qd[5] * t475;
-        let t693 = t481 - t390;
-        let t694 = qd[0] * t693;
-        let t695 = t391 - t392 - t482 - t483;
-        let t696 = qd[1] * t695;
-        let t697 = qd[2] * t695;
-        let t698 = t486 - t173;
-        let t699 = qd[3] * t698;
-        let t700 = qd[4] * t475;
-        let t701 = mul_add(2.0, qd[5] * t404, t694 + t696 + t697 + t699 + t700);
-        let t702 = -t694 - t696 - t697 - t699 - t700;
-        let t703 = 0.5 * t701;
-        let t704 = 0.5 * t702;
-        m[(0, 0)] = t129;
-        m[(1, 0)] = t128;
-        m[(0, 1)] = t128;
-        m[(1, 1)] = t117;
-        m[(2, 0)] = t137;
-        m[(0, 2)] = t137;
-        m[(2, 1)] = t133;
-        m[(1, 2)] = t133;
-        m[(2, 2)] = t91;
-        m[(3, 0)] = t150;
-        m[(0, 3)] = t150;
-        m[(3, 1)] = t147;
-        m[(1, 3)] = t147;
+        m[(0, 0)] = t128;
+        m[(1, 0)] = t127;
+        m[(0, 1)] = t127;
+        m[(1, 1)] = t115;
+        m[(2, 0)] = t136;
+        m[(0, 2)] = t136;
+        m[(2, 1)] = t132;
+        m[(1, 2)] = t132;
+        m[(2, 2)] = t89;
+        m[(3, 0)] = t148;
+        m[(0, 3)] = t148;
+        m[(3, 1)] = t145;
+        m[(1, 3)] = t145;
         m[(3, 2)] = t78;
         m[(2, 3)] = t78;
-        m[(3, 3)] = t62;
-        m[(4, 0)] = t171;
-        m[(0, 4)] = t171;
-        m[(4, 1)] = t168;
-        m[(1, 4)] = t168;
-        m[(4, 2)] = t160;
-        m[(2, 4)] = t160;
+        m[(3, 3)] = t61;
+        m[(4, 0)] = t169;
+        m[(0, 4)] = t169;
+        m[(4, 1)] = t166;
+        m[(1, 4)] = t166;
+        m[(4, 2)] = t159;
+        m[(2, 4)] = t159;
         m[(4, 3)] = t50;
         m[(3, 4)] = t50;
-        m[(4, 4)] = t33;
-        m[(5, 0)] = t205;
-        m[(0, 5)] = t205;
-        m[(5, 1)] = t202;
-        m[(1, 5)] = t202;
-        m[(5, 2)] = t192;
-        m[(2, 5)] = t192;
-        m[(5, 3)] = t174;
-        m[(3, 5)] = t174;
+        m[(4, 4)] = t32;
+        m[(5, 0)] = t203;
+        m[(0, 5)] = t203;
+        m[(5, 1)] = t200;
+        m[(1, 5)] = t200;
+        m[(5, 2)] = t191;
+        m[(2, 5)] = t191;
+        m[(5, 3)] = t172;
+        m[(3, 5)] = t172;
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[13];
-        c[(0, 0)] = t547;
-        c[(0, 1)] = t555;
-        c[(0, 2)] = t564;
-        c[(0, 3)] = t573;
-        c[(0, 4)] = t582;
-        c[(0, 5)] = t591;
-        c[(1, 0)] = t556;
-        c[(1, 1)] = t593;
-        c[(1, 2)] = t602;
-        c[(1, 3)] = t612;
-        c[(1, 4)] = t622;
-        c[(1, 5)] = t632;
-        c[(2, 0)] = t565;
-        c[(2, 1)] = t603;
-        c[(2, 2)] = t634;
-        c[(2, 3)] = t644;
-        c[(2, 4)] = t655;
-        c[(2, 5)] = t666;
-        c[(3, 0)] = t574;
-        c[(3, 1)] = t613;
-        c[(3, 2)] = t645;
-        c[(3, 3)] = t668;
-        c[(3, 4)] = t679;
-        c[(3, 5)] = t690;
-        c[(4, 0)] = t583;
-        c[(4, 1)] = t623;
-        c[(4, 2)] = t656;
-        c[(4, 3)] = t680;
-        c[(4, 4)] = t692;
-        c[(4, 5)] = t703;
-        c[(5, 0)] = t592;
-        c[(5, 1)] = t633;
-        c[(5, 2)] = t667;
-        c[(5, 3)] = t691;
-        c[(5, 4)] = t704;
+        c[(0, 0)] = t511;
+        c[(0, 1)] = t516;
+        c[(0, 2)] = t522;
+        c[(0, 3)] = t528;
+        c[(0, 4)] = t534;
+        c[(0, 5)] = t540;
+        c[(1, 0)] = t517;
+        c[(1, 1)] = t542;
+        c[(1, 2)] = t548;
+        c[(1, 3)] = t555;
+        c[(1, 4)] = t562;
+        c[(1, 5)] = t569;
+        c[(2, 0)] = t523;
+        c[(2, 1)] = t549;
+        c[(2, 2)] = t571;
+        c[(2, 3)] = t578;
+        c[(2, 4)] = t586;
+        c[(2, 5)] = t594;
+        c[(3, 0)] = t529;
+        c[(3, 1)] = t556;
+        c[(3, 2)] = t579;
+        c[(3, 3)] = t596;
+        c[(3, 4)] = t603;
+        c[(3, 5)] = t611;
+        c[(4, 0)] = t535;
+        c[(4, 1)] = t563;
+        c[(4, 2)] = t587;
+        c[(4, 3)] = t604;
+        c[(4, 4)] = t613;
+        c[(4, 5)] = t621;
+        c[(5, 0)] = t541;
+        c[(5, 1)] = t570;
+        c[(5, 2)] = t595;
+        c[(5, 3)] = t612;
+        c[(5, 4)] = t622;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t212;
-        gravity[2] = t210;
-        gravity[3] = t209;
-        gravity[4] = t207;
-        gravity[5] = t206;
+        gravity[1] = t210;
+        gravity[2] = t208;
+        gravity[3] = t207;
+        gravity[4] = t205;
+        gravity[5] = t204;
     }
 }
 impl Factorizations<6> for Puma560 {
@@ -4958,15 +4946,15 @@ impl Factorizations<6> for Puma560 {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
-        let t4 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 2)] * t0, mdot[(2, 0)]);
+        let t4 = mul_add(-t1, phi[(0, 2)], mdot[(2, 0)]);
         let t5 = t0 * t4;
-        let t6 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 3)] * t0, mdot[(3, 0)]);
+        let t6 = mul_add(-t1, phi[(0, 3)], mdot[(3, 0)]);
         let t7 = t0 * t6;
-        let t8 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 4)] * t0, mdot[(4, 0)]);
+        let t8 = mul_add(-t1, phi[(0, 4)], mdot[(4, 0)]);
         let t9 = t0 * t8;
-        let t10 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 5)] * t0, mdot[(5, 0)]);
+        let t10 = mul_add(-t1, phi[(0, 5)], mdot[(5, 0)]);
         let t11 = t0 * t10;
         let t12 = mul_add(-t3, phi[(0, 1)], 0.5 * mdot[(1, 1)]);
         let t13 = 1.0 / phi[(1, 1)];
@@ -5668,40 +5656,36 @@ impl FrameKinematics<6> for Puma560 {
                 let t18 = t0 * t17;
                 let t19 = t6 + t7;
                 let t20 = t9 - t8;
-                let t21 = p.a3 * t12;
-                let t22 = p.d3 * t0;
-                let t23 = p.a3 * t16;
-                let t24 = p.d3 * t1;
-                let t25 = p.d4 * t14;
-                let t26 = p.d4 * t18;
-                let t27 = mul_add(p.a2, t1 * t3, t21 + t22 + t25);
-                let t28 = mul_add(p.a2, t0 * t3, t23 - t24 + t26);
-                let t29 = t21 + t22 + t25;
-                let t30 = t23 - t24 + t26;
-                let t31 = mul_add(p.d4, t20, p.a3 * t19);
+                let t21 = mul_add(p.d4, t14, mul_add(p.d3, t0, p.a3 * t12));
+                let t22 = mul_add(p.a2, t1 * t3, t21);
+                let t23 = mul_add(p.d4, t18, mul_add(-p.d3, t1, p.a3 * t16));
+                let t24 = mul_add(p.a2, t0 * t3, t23);
+                let t25 = t21;
+                let t26 = t23;
+                let t27 = mul_add(p.d4, t20, p.a3 * t19);
+                let t28 = -(t1 * t27);
+                let t29 = -(t0 * t27);
+                let t30 = mul_add(t1, t25, t0 * t26);
+                let t31 = mul_add(p.a2, t2, t27);
                 let t32 = -(t1 * t31);
                 let t33 = -(t0 * t31);
-                let t34 = mul_add(t1, t29, t0 * t30);
-                let t35 = mul_add(p.a2, t2, t31);
-                let t36 = -(t1 * t35);
-                let t37 = -(t0 * t35);
-                let t38 = mul_add(t1, t27, t0 * t28);
-                let t39 = -t28;
-                out[(0, 0)] = t39;
-                out[(0, 1)] = t36;
-                out[(0, 2)] = t32;
+                let t34 = mul_add(t1, t22, t0 * t24);
+                let t35 = -t24;
+                out[(0, 0)] = t35;
+                out[(0, 1)] = t32;
+                out[(0, 2)] = t28;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t27;
-                out[(1, 1)] = t37;
-                out[(1, 2)] = t33;
+                out[(1, 0)] = t22;
+                out[(1, 1)] = t33;
+                out[(1, 2)] = t29;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t38;
-                out[(2, 2)] = t34;
+                out[(2, 1)] = t34;
+                out[(2, 2)] = t30;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5749,42 +5733,38 @@ impl FrameKinematics<6> for Puma560 {
                 let t23 = mul_add(-t0, t7, -t6 * t14);
                 let t24 = mul_add(-t6, t18, t1 * t7);
                 let t25 = t6 * t21;
-                let t26 = p.a3 * t14;
-                let t27 = p.d3 * t0;
-                let t28 = p.a3 * t18;
-                let t29 = p.d3 * t1;
-                let t30 = -t23;
-                let t31 = -t24;
-                let t32 = p.d4 * t16;
-                let t33 = p.d4 * t20;
-                let t34 = mul_add(p.a2, t1 * t3, t26 + t27 + t32);
-                let t35 = mul_add(p.a2, t0 * t3, t28 - t29 + t33);
-                let t36 = t26 + t27 + t32;
-                let t37 = t28 - t29 + t33;
-                let t38 = mul_add(p.d4, t22, p.a3 * t21);
+                let t26 = -t23;
+                let t27 = -t24;
+                let t28 = mul_add(p.d4, t16, mul_add(p.d3, t0, p.a3 * t14));
+                let t29 = mul_add(p.a2, t1 * t3, t28);
+                let t30 = mul_add(p.d4, t20, mul_add(-p.d3, t1, p.a3 * t18));
+                let t31 = mul_add(p.a2, t0 * t3, t30);
+                let t32 = t28;
+                let t33 = t30;
+                let t34 = mul_add(p.d4, t22, p.a3 * t21);
+                let t35 = -(t1 * t34);
+                let t36 = -(t0 * t34);
+                let t37 = mul_add(t1, t32, t0 * t33);
+                let t38 = mul_add(p.a2, t2, t34);
                 let t39 = -(t1 * t38);
                 let t40 = -(t0 * t38);
-                let t41 = mul_add(t1, t36, t0 * t37);
-                let t42 = mul_add(p.a2, t2, t38);
-                let t43 = -(t1 * t42);
-                let t44 = -(t0 * t42);
-                let t45 = mul_add(t1, t34, t0 * t35);
-                let t46 = -t35;
-                out[(0, 0)] = t46;
-                out[(0, 1)] = t43;
-                out[(0, 2)] = t39;
+                let t41 = mul_add(t1, t29, t0 * t31);
+                let t42 = -t31;
+                out[(0, 0)] = t42;
+                out[(0, 1)] = t39;
+                out[(0, 2)] = t35;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t34;
-                out[(1, 1)] = t44;
-                out[(1, 2)] = t40;
+                out[(1, 0)] = t29;
+                out[(1, 1)] = t40;
+                out[(1, 2)] = t36;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t45;
-                out[(2, 2)] = t41;
+                out[(2, 1)] = t41;
+                out[(2, 2)] = t37;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5792,13 +5772,13 @@ impl FrameKinematics<6> for Puma560 {
                 out[(3, 1)] = t0;
                 out[(3, 2)] = t0;
                 out[(3, 3)] = t16;
-                out[(3, 4)] = t30;
+                out[(3, 4)] = t26;
                 out[(3, 5)] = 0.0;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t12;
                 out[(4, 2)] = t12;
                 out[(4, 3)] = t20;
-                out[(4, 4)] = t31;
+                out[(4, 4)] = t27;
                 out[(4, 5)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
@@ -5835,45 +5815,41 @@ impl FrameKinematics<6> for Puma560 {
                 let t27 = mul_add(t1, t6, t7 * t20);
                 let t28 = mul_add(-t6, t20, t1 * t7);
                 let t29 = t6 * t23;
-                let t30 = p.a3 * t16;
-                let t31 = p.d3 * t0;
-                let t32 = p.a3 * t20;
-                let t33 = p.d3 * t1;
-                let t34 = mul_add(-t8, t25, t9 * t18);
-                let t35 = -t26;
-                let t36 = mul_add(-t8, t27, t9 * t22);
-                let t37 = -t28;
-                let t38 = mul_add(-t7, t8 * t23, t9 * t24);
-                let t39 = p.d4 * t18;
-                let t40 = p.d4 * t22;
-                let t41 = mul_add(p.a2, t1 * t3, t30 + t31 + t39);
-                let t42 = mul_add(p.a2, t0 * t3, t32 - t33 + t40);
-                let t43 = t30 + t31 + t39;
-                let t44 = t32 - t33 + t40;
-                let t45 = mul_add(p.d4, t24, p.a3 * t23);
+                let t30 = mul_add(-t8, t25, t9 * t18);
+                let t31 = -t26;
+                let t32 = mul_add(-t8, t27, t9 * t22);
+                let t33 = -t28;
+                let t34 = mul_add(-t7, t8 * t23, t9 * t24);
+                let t35 = mul_add(p.d4, t18, mul_add(p.d3, t0, p.a3 * t16));
+                let t36 = mul_add(p.a2, t1 * t3, t35);
+                let t37 = mul_add(p.d4, t22, mul_add(-p.d3, t1, p.a3 * t20));
+                let t38 = mul_add(p.a2, t0 * t3, t37);
+                let t39 = t35;
+                let t40 = t37;
+                let t41 = mul_add(p.d4, t24, p.a3 * t23);
+                let t42 = -(t1 * t41);
+                let t43 = -(t0 * t41);
+                let t44 = mul_add(t1, t39, t0 * t40);
+                let t45 = mul_add(p.a2, t2, t41);
                 let t46 = -(t1 * t45);
                 let t47 = -(t0 * t45);
-                let t48 = mul_add(t1, t43, t0 * t44);
-                let t49 = mul_add(p.a2, t2, t45);
-                let t50 = -(t1 * t49);
-                let t51 = -(t0 * t49);
-                let t52 = mul_add(t1, t41, t0 * t42);
-                let t53 = -t42;
-                out[(0, 0)] = t53;
-                out[(0, 1)] = t50;
-                out[(0, 2)] = t46;
+                let t48 = mul_add(t1, t36, t0 * t38);
+                let t49 = -t38;
+                out[(0, 0)] = t49;
+                out[(0, 1)] = t46;
+                out[(0, 2)] = t42;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t41;
-                out[(1, 1)] = t51;
-                out[(1, 2)] = t47;
+                out[(1, 0)] = t36;
+                out[(1, 1)] = t47;
+                out[(1, 2)] = t43;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t52;
-                out[(2, 2)] = t48;
+                out[(2, 1)] = t48;
+                out[(2, 2)] = t44;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5881,20 +5857,20 @@ impl FrameKinematics<6> for Puma560 {
                 out[(3, 1)] = t0;
                 out[(3, 2)] = t0;
                 out[(3, 3)] = t18;
-                out[(3, 4)] = t35;
-                out[(3, 5)] = t34;
+                out[(3, 4)] = t31;
+                out[(3, 5)] = t30;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t14;
                 out[(4, 2)] = t14;
                 out[(4, 3)] = t22;
-                out[(4, 4)] = t37;
-                out[(4, 5)] = t36;
+                out[(4, 4)] = t33;
+                out[(4, 5)] = t32;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = 0.0;
                 out[(5, 3)] = t24;
                 out[(5, 4)] = t29;
-                out[(5, 5)] = t38;
+                out[(5, 5)] = t34;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -6037,121 +6013,118 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
             mul_add(p.a3, t56, mul_add(p.d3, t1, -p.a2 * t0 * t3)),
         );
         let t59 = -t17;
-        let t60 = p.a3 * t19;
-        let t61 = p.d4 * t59;
-        let t62 = mul_add(-p.a2, t1 * t2, t60 + t61);
-        let t63 = t60 + t61;
-        let t64 = p.a3 * t23;
-        let t65 = p.d4 * t56;
-        let t66 = mul_add(-p.a2, t0 * t2, t64 + t65);
-        let t67 = t64 + t65;
-        let t68 = -t24;
-        let t69 = p.a3 * t25;
-        let t70 = p.d4 * t68;
-        let t71 = mul_add(p.a2, t3, t69 + t70);
-        let t72 = t69 + t70;
-        let t73 = t41 * t41;
-        let t74 = mul_add(t52, t52, t73);
-        let t75 = mul_add(t8, t68, t40 * t7);
-        let t76 = mul_add(-t38, t7, t9 * t68);
-        let t77 = mul_add(-t6, t11 * t25, -t10 * t75);
-        let t78 = mul_add(-t52, t76, t41 * t77);
-        let t79 = 1.0 / t74;
-        let t80 = t78 * t79;
-        let t81 = mul_add(-t7, t11 * t24, t49 * t9);
-        let t82 = mul_add(-t6, t8 * t24 * t52, t41 * t81);
-        let t83 = t82 * t79;
-        let t84 = -t39;
-        let t85 = mul_add(-t73, t10, -t52 * t84);
-        let t86 = t85 * t79;
-        let t87 = -t50;
-        let t88 = t41 * t87 * t79;
-        let t89 = mul_add(t7, t56, -t28);
-        let t90 = mul_add(-t6, t56, -t30);
-        let t91 = mul_add(t8, t57, t9 * t89);
-        let t92 = mul_add(t10, t90, t11 * t91);
-        let t93 = t92 + t46;
-        let t94 = t43 * t93;
-        let t95 = 2.0 * t94;
-        let t96 = mul_add(t50, t50, t55 * t55);
-        let t97 = 0.5 * t50 * t95 / (t55 * t96);
-        let t98 = mul_add(t8, t59, t33 * t7);
-        let t99 = mul_add(t8, t56, t36 * t7);
-        let t100 = mul_add(-t6, t10 * t19, t11 * t98);
-        let t101 = mul_add(-t6, t10 * t23, t11 * t99);
-        let t102 = mul_add(-t6, t10 * t25, t11 * t75);
-        let t103 = mul_add(t46, t101, t43 * t100);
-        let t104 = 2.0 * t103;
-        let t105 = 1.0 / t55;
-        let t106 = mul_add(0.5, t50 * t104 * t105, -t55 * t102);
-        let t107 = 1.0 / t96;
-        let t108 = t106 * t107;
-        let t109 = -t26;
-        let t110 = -t29;
-        let t111 = mul_add(t10, t109, t44 * t9);
-        let t112 = mul_add(t10, t110, t47 * t9);
-        let t113 = mul_add(-t7, t10 * t24, -t51 * t9);
-        let t114 = mul_add(t46, t112, t43 * t111);
-        let t115 = 2.0 * t114;
-        let t116 = mul_add(0.5, t50 * t115 * t105, -t55 * t113);
-        let t117 = t116 * t107;
-        let t118 = mul_add(t37, t46, t34 * t43);
-        let t119 = t11 * t118;
-        let t120 = 2.0 * t119;
-        let t121 = mul_add(0.5, t50 * t120 * t105, -t11 * t41 * t55);
-        let t122 = t121 * t107;
-        let t123 = mul_add(t46, t48, t43 * t45);
-        let t124 = 2.0 * t123;
-        let t125 = mul_add(0.5, t50 * t124 * t105, -t52 * t55);
-        let t126 = t125 * t107;
-        let t127 = mul_add(-t46, t92, t53);
-        let t128 = 1.0 / t54;
-        let t129 = t127 * t128;
-        let t130 = mul_add(-t46, t100, t43 * t101);
-        let t131 = t130 * t128;
-        let t132 = mul_add(-t46, t111, t43 * t112);
-        let t133 = t132 * t128;
-        let t134 = mul_add(-t34, t46, t37 * t43);
-        let t135 = t11 * t134;
-        let t136 = t135 * t128;
-        let t137 = mul_add(-t45, t46, t43 * t48);
-        let t138 = t137 * t128;
+        let t60 = mul_add(p.d4, t59, p.a3 * t19);
+        let t61 = mul_add(-p.a2, t1 * t2, t60);
+        let t62 = t60;
+        let t63 = mul_add(p.d4, t56, p.a3 * t23);
+        let t64 = mul_add(-p.a2, t0 * t2, t63);
+        let t65 = t63;
+        let t66 = -t24;
+        let t67 = mul_add(p.d4, t66, p.a3 * t25);
+        let t68 = mul_add(p.a2, t3, t67);
+        let t69 = t67;
+        let t70 = t41 * t41;
+        let t71 = mul_add(t52, t52, t70);
+        let t72 = mul_add(t8, t66, t40 * t7);
+        let t73 = mul_add(-t38, t7, t9 * t66);
+        let t74 = mul_add(-t6, t11 * t25, -t10 * t72);
+        let t75 = mul_add(-t52, t73, t41 * t74);
+        let t76 = 1.0 / t71;
+        let t77 = t75 * t76;
+        let t78 = mul_add(-t7, t11 * t24, t49 * t9);
+        let t79 = mul_add(-t6, t8 * t24 * t52, t41 * t78);
+        let t80 = t79 * t76;
+        let t81 = -t39;
+        let t82 = mul_add(-t70, t10, -t52 * t81);
+        let t83 = t82 * t76;
+        let t84 = -t50;
+        let t85 = t41 * t84 * t76;
+        let t86 = mul_add(t7, t56, -t28);
+        let t87 = mul_add(-t6, t56, -t30);
+        let t88 = mul_add(t8, t57, t9 * t86);
+        let t89 = mul_add(t10, t87, t11 * t88);
+        let t90 = t89 + t46;
+        let t91 = t43 * t90;
+        let t92 = 2.0 * t91;
+        let t93 = mul_add(t50, t50, t55 * t55);
+        let t94 = 0.5 * t50 * t92 / (t55 * t93);
+        let t95 = mul_add(t8, t59, t33 * t7);
+        let t96 = mul_add(t8, t56, t36 * t7);
+        let t97 = mul_add(-t6, t10 * t19, t11 * t95);
+        let t98 = mul_add(-t6, t10 * t23, t11 * t96);
+        let t99 = mul_add(-t6, t10 * t25, t11 * t72);
+        let t100 = mul_add(t46, t98, t43 * t97);
+        let t101 = 2.0 * t100;
+        let t102 = 1.0 / t55;
+        let t103 = mul_add(0.5, t50 * t101 * t102, -t55 * t99);
+        let t104 = 1.0 / t93;
+        let t105 = t103 * t104;
+        let t106 = -t26;
+        let t107 = -t29;
+        let t108 = mul_add(t10, t106, t44 * t9);
+        let t109 = mul_add(t10, t107, t47 * t9);
+        let t110 = mul_add(-t7, t10 * t24, -t51 * t9);
+        let t111 = mul_add(t46, t109, t43 * t108);
+        let t112 = 2.0 * t111;
+        let t113 = mul_add(0.5, t50 * t112 * t102, -t55 * t110);
+        let t114 = t113 * t104;
+        let t115 = mul_add(t37, t46, t34 * t43);
+        let t116 = t11 * t115;
+        let t117 = 2.0 * t116;
+        let t118 = mul_add(0.5, t50 * t117 * t102, -t11 * t41 * t55);
+        let t119 = t118 * t104;
+        let t120 = mul_add(t46, t48, t43 * t45);
+        let t121 = 2.0 * t120;
+        let t122 = mul_add(0.5, t50 * t121 * t102, -t52 * t55);
+        let t123 = t122 * t104;
+        let t124 = mul_add(-t46, t89, t53);
+        let t125 = 1.0 / t54;
+        let t126 = t124 * t125;
+        let t127 = mul_add(-t46, t97, t43 * t98);
+        let t128 = t127 * t125;
+        let t129 = mul_add(-t46, t108, t43 * t109);
+        let t130 = t129 * t125;
+        let t131 = mul_add(-t34, t46, t37 * t43);
+        let t132 = t11 * t131;
+        let t133 = t132 * t125;
+        let t134 = mul_add(-t45, t46, t43 * t48);
+        let t135 = t134 * t125;
         out[(0, 0)] = t58;
-        out[(0, 1)] = t62;
-        out[(0, 2)] = t63;
+        out[(0, 1)] = t61;
+        out[(0, 2)] = t62;
         out[(0, 3)] = 0.0;
         out[(0, 4)] = 0.0;
         out[(0, 5)] = 0.0;
         out[(1, 0)] = t42;
-        out[(1, 1)] = t66;
-        out[(1, 2)] = t67;
+        out[(1, 1)] = t64;
+        out[(1, 2)] = t65;
         out[(1, 3)] = 0.0;
         out[(1, 4)] = 0.0;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t71;
-        out[(2, 2)] = t72;
+        out[(2, 1)] = t68;
+        out[(2, 2)] = t69;
         out[(2, 3)] = 0.0;
         out[(2, 4)] = 0.0;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t80;
-        out[(3, 2)] = t80;
-        out[(3, 3)] = t83;
-        out[(3, 4)] = t86;
-        out[(3, 5)] = t88;
-        out[(4, 0)] = t97;
-        out[(4, 1)] = t108;
-        out[(4, 2)] = t108;
-        out[(4, 3)] = t117;
-        out[(4, 4)] = t122;
-        out[(4, 5)] = t126;
-        out[(5, 0)] = t129;
-        out[(5, 1)] = t131;
-        out[(5, 2)] = t131;
-        out[(5, 3)] = t133;
-        out[(5, 4)] = t136;
-        out[(5, 5)] = t138;
+        out[(3, 1)] = t77;
+        out[(3, 2)] = t77;
+        out[(3, 3)] = t80;
+        out[(3, 4)] = t83;
+        out[(3, 5)] = t85;
+        out[(4, 0)] = t94;
+        out[(4, 1)] = t105;
+        out[(4, 2)] = t105;
+        out[(4, 3)] = t114;
+        out[(4, 4)] = t119;
+        out[(4, 5)] = t123;
+        out[(5, 0)] = t126;
+        out[(5, 1)] = t128;
+        out[(5, 2)] = t128;
+        out[(5, 3)] = t130;
+        out[(5, 4)] = t133;
+        out[(5, 5)] = t135;
     }
     fn jacobian_dot_into(
         &self,
@@ -6181,680 +6154,657 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t24 = t0 * t23;
         let t25 = t12 + t13;
         let t26 = t15 - t14;
-        let t27 = p.a2 * t1 * t3;
-        let t28 = p.a2 * t0 * t3;
-        let t29 = t0 * t6;
-        let t30 = mul_add(t7, t18, -t29);
-        let t31 = t0 * t7;
-        let t32 = mul_add(-t6, t18, -t31);
-        let t33 = t1 * t6;
-        let t34 = mul_add(t7, t22, t33);
-        let t35 = t1 * t7;
-        let t36 = mul_add(-t6, t22, t35);
-        let t37 = t8 * t20;
-        let t38 = mul_add(t9, t30, t37);
-        let t39 = t9 * t20;
-        let t40 = mul_add(-t8, t30, t39);
-        let t41 = t8 * t24;
-        let t42 = mul_add(t9, t34, t41);
-        let t43 = t9 * t24;
-        let t44 = mul_add(-t8, t34, t43);
-        let t45 = t7 * t9 * t25;
-        let t46 = t8 * t26;
-        let t47 = t45 + t46;
-        let t48 = t9 * t26;
-        let t49 = t7 * t8 * t25;
-        let t50 = t48 - t49;
-        let t51 = t10 * t32;
-        let t52 = mul_add(t11, t38, t51);
-        let t53 = t11 * t32;
-        let t54 = mul_add(-t10, t38, t53);
-        let t55 = t10 * t36;
-        let t56 = mul_add(t11, t42, t55);
-        let t57 = t11 * t36;
-        let t58 = mul_add(-t10, t42, t57);
-        let t59 = t6 * t10 * t25;
-        let t60 = mul_add(t11, t47, -t59);
-        let t61 = t6 * t11 * t25;
-        let t62 = mul_add(-t10, t47, -t61);
-        let t63 = t52 * t52;
-        let t64 = mul_add(t56, t56, t63);
-        let t65 = sqrt(t64);
-        let t66 = -t22;
-        let t67 = -t24;
-        let t68 = p.a3 * t66;
-        let t69 = p.d4 * t67;
-        let t70 = mul_add(p.d3, t1, t68 - t28 + t69);
-        let t71 = -t18;
-        let t72 = p.a3 * t20;
-        let t73 = p.d4 * t71;
-        let t74 = mul_add(-t16, t1, t72 + t73);
-        let t75 = t72 + t73;
-        let t76 = -t25;
-        let t77 = t50 * t50;
-        let t78 = mul_add(t62, t62, t77);
-        let t79 = t8 * t76;
-        let t80 = mul_add(t48, t7, t79);
-        let t81 = t9 * t76;
-        let t82 = mul_add(-t46, t7, t81);
-        let t83 = t6 * t11 * t26;
-        let t84 = mul_add(-t10, t80, -t83);
-        let t85 = mul_add(-t62, t82, t50 * t84);
-        let t86 = mul_add(-t7, t11 * t25, t59 * t9);
-        let t87 = mul_add(-t6, t8 * t25 * t62, t50 * t86);
-        let t88 = -t47;
-        let t89 = mul_add(-t77, t10, -t62 * t88);
-        let t90 = -t60;
-        let t91 = t7 * t66;
-        let t92 = t91 - t33;
-        let t93 = t6 * t66;
-        let t94 = -t35 - t93;
-        let t95 = t8 * t67;
-        let t96 = mul_add(t9, t92, t95);
-        let t97 = mul_add(t10, t94, t11 * t96);
-        let t98 = t52 * t97;
-        let t99 = mul_add(t52, t56, t98);
-        let t100 = 2.0 * t99;
-        let t101 = mul_add(t60, t60, t65 * t65);
-        let t102 = mul_add(t8, t71, t39 * t7);
-        let t103 = mul_add(t8, t66, t43 * t7);
-        let t104 = mul_add(-t6, t10 * t20, t11 * t102);
-        let t105 = mul_add(-t6, t10 * t24, t11 * t103);
-        let t106 = t6 * t10 * t26;
-        let t107 = mul_add(t11, t80, -t106);
-        let t108 = t52 * t104;
-        let t109 = mul_add(t56, t105, t108);
-        let t110 = 2.0 * t109;
-        let t111 = 1.0 / t65;
-        let t112 = mul_add(0.5, t60 * t110 * t111, -t65 * t107);
-        let t113 = -t30;
-        let t114 = -t34;
-        let t115 = mul_add(t10, t113, t53 * t9);
-        let t116 = mul_add(t10, t114, t57 * t9);
-        let t117 = mul_add(-t7, t10 * t25, -t61 * t9);
-        let t118 = t52 * t115;
-        let t119 = mul_add(t56, t116, t118);
-        let t120 = 2.0 * t119;
-        let t121 = mul_add(0.5, t60 * t120 * t111, -t65 * t117);
-        let t122 = t11 * t40 * t52;
-        let t123 = mul_add(t11, t44 * t56, t122);
-        let t124 = 2.0 * t123;
-        let t125 = mul_add(0.5, t60 * t124 * t111, -t11 * t50 * t65);
-        let t126 = t52 * t54;
-        let t127 = mul_add(t56, t58, t126);
-        let t128 = 2.0 * t127;
-        let t129 = mul_add(0.5, t60 * t128 * t111, -t62 * t65);
-        let t130 = t56 * t97;
-        let t131 = t63 - t130;
-        let t132 = t52 * t105;
-        let t133 = t56 * t104;
-        let t134 = t132 - t133;
-        let t135 = t52 * t116;
-        let t136 = t56 * t115;
-        let t137 = t135 - t136;
-        let t138 = t11 * t44 * t52;
-        let t139 = t11 * t40 * t56;
-        let t140 = t138 - t139;
-        let t141 = t52 * t58;
-        let t142 = t54 * t56;
-        let t143 = t141 - t142;
-        let t144 = -t20;
-        let t145 = p.a3 * t71;
-        let t146 = p.d4 * t144;
-        let t147 = mul_add(-p.d3, t0, t145 - t27 + t146);
-        let t148 = p.a3 * t67;
-        let t149 = p.d4 * t22;
-        let t150 = mul_add(t16, t0, t148 + t149);
-        let t151 = t148 + t149;
-        let t152 = mul_add(qd[2], t151, mul_add(qd[1], t150, qd[0] * t147));
-        let t153 = t145 - t27 + t146;
-        let t154 = t145 + t146;
-        let t155 = qd[2] * t154;
-        let t156 = mul_add(qd[1], t153, mul_add(qd[0], t150, t155));
-        let t157 = mul_add(qd[1], t154, mul_add(qd[0], t151, t155));
-        let t158 = mul_add(qd[2], t75, mul_add(qd[1], t74, qd[0] * t70));
-        let t159 = t68 - t28 + t69;
-        let t160 = t68 + t69;
-        let t161 = qd[2] * t160;
-        let t162 = mul_add(qd[1], t159, mul_add(qd[0], t74, t161));
-        let t163 = mul_add(qd[1], t160, mul_add(qd[0], t75, t161));
-        let t164 = -t26;
-        let t165 = p.a3 * t76;
-        let t166 = p.d4 * t164;
-        let t167 = t165 - t16 + t166;
-        let t168 = t165 + t166;
-        let t169 = qd[2] * t168;
-        let t170 = mul_add(qd[1], t167, t169);
-        let t171 = mul_add(qd[1], t168, t169);
-        let t172 = t50 * t82;
-        let t173 = mul_add(t62, t84, t172);
-        let t174 = 2.0 * t173;
-        let t175 = mul_add(t8, t164, t81 * t7);
-        let t176 = mul_add(-t79, t7, t9 * t164);
-        let t177 = mul_add(-t6, t11 * t76, -t10 * t175);
-        let t178 = mul_add(-t62, t176, t50 * t177);
-        let t179 = 1.0 / t78;
-        let t180 = 1.0 / (t78 * t78);
-        let t181 = mul_add(-t85, t174 * t180, t178 * t179);
-        let t182 = t6 * t8 * t25 * t50;
-        let t183 = mul_add(t62, t86, t182);
-        let t184 = 2.0 * t183;
-        let t185 = mul_add(-t7, t11 * t26, t106 * t9);
-        let t186 = t6 * t8 * t25 * t84;
-        let t187 = t50 * t185;
-        let t188 = t82 * t86;
-        let t189 = t46 * t6 * t62;
-        let t190 = t186 + t187 - t188 - t189;
-        let t191 = mul_add(-t85, t184 * t180, t190 * t179);
-        let t192 = t50 * t88;
-        let t193 = mul_add(-t10, t50 * t62, t192);
-        let t194 = 2.0 * t193;
-        let t195 = -t80;
-        let t196 = t84 * t88;
-        let t197 = t62 * t195;
+        let t27 = t0 * t6;
+        let t28 = mul_add(t7, t18, -t27);
+        let t29 = t0 * t7;
+        let t30 = mul_add(-t6, t18, -t29);
+        let t31 = t1 * t6;
+        let t32 = mul_add(t7, t22, t31);
+        let t33 = t1 * t7;
+        let t34 = mul_add(-t6, t22, t33);
+        let t35 = t8 * t20;
+        let t36 = mul_add(t9, t28, t35);
+        let t37 = t9 * t20;
+        let t38 = mul_add(-t8, t28, t37);
+        let t39 = t8 * t24;
+        let t40 = mul_add(t9, t32, t39);
+        let t41 = t9 * t24;
+        let t42 = mul_add(-t8, t32, t41);
+        let t43 = t7 * t9 * t25;
+        let t44 = t8 * t26;
+        let t45 = t43 + t44;
+        let t46 = t9 * t26;
+        let t47 = t7 * t8 * t25;
+        let t48 = t46 - t47;
+        let t49 = t10 * t30;
+        let t50 = mul_add(t11, t36, t49);
+        let t51 = t11 * t30;
+        let t52 = mul_add(-t10, t36, t51);
+        let t53 = t10 * t34;
+        let t54 = mul_add(t11, t40, t53);
+        let t55 = t11 * t34;
+        let t56 = mul_add(-t10, t40, t55);
+        let t57 = t6 * t10 * t25;
+        let t58 = mul_add(t11, t45, -t57);
+        let t59 = t6 * t11 * t25;
+        let t60 = mul_add(-t10, t45, -t59);
+        let t61 = t50 * t50;
+        let t62 = mul_add(t54, t54, t61);
+        let t63 = sqrt(t62);
+        let t64 = -t22;
+        let t65 = -t24;
+        let t66 = p.a3 * t64;
+        let t67 = p.d4 * t65;
+        let t68 = mul_add(-p.a2, t0 * t3, t66 + t67);
+        let t69 = mul_add(p.d3, t1, t68);
+        let t70 = -t18;
+        let t71 = mul_add(p.d4, t70, p.a3 * t20);
+        let t72 = mul_add(-t16, t1, t71);
+        let t73 = t71;
+        let t74 = -t25;
+        let t75 = t48 * t48;
+        let t76 = mul_add(t60, t60, t75);
+        let t77 = t8 * t74;
+        let t78 = mul_add(t46, t7, t77);
+        let t79 = t9 * t74;
+        let t80 = mul_add(-t44, t7, t79);
+        let t81 = t6 * t11 * t26;
+        let t82 = mul_add(-t10, t78, -t81);
+        let t83 = mul_add(-t60, t80, t48 * t82);
+        let t84 = mul_add(-t7, t11 * t25, t57 * t9);
+        let t85 = mul_add(-t6, t8 * t25 * t60, t48 * t84);
+        let t86 = -t45;
+        let t87 = mul_add(-t75, t10, -t60 * t86);
+        let t88 = -t58;
+        let t89 = t7 * t64;
+        let t90 = t89 - t31;
+        let t91 = t6 * t64;
+        let t92 = -t33 - t91;
+        let t93 = t8 * t65;
+        let t94 = mul_add(t9, t90, t93);
+        let t95 = mul_add(t10, t92, t11 * t94);
+        let t96 = t50 * t95;
+        let t97 = mul_add(t50, t54, t96);
+        let t98 = 2.0 * t97;
+        let t99 = mul_add(t58, t58, t63 * t63);
+        let t100 = mul_add(t8, t70, t37 * t7);
+        let t101 = mul_add(t8, t64, t41 * t7);
+        let t102 = mul_add(-t6, t10 * t20, t11 * t100);
+        let t103 = mul_add(-t6, t10 * t24, t11 * t101);
+        let t104 = t6 * t10 * t26;
+        let t105 = mul_add(t11, t78, -t104);
+        let t106 = t50 * t102;
+        let t107 = mul_add(t54, t103, t106);
+        let t108 = 2.0 * t107;
+        let t109 = 1.0 / t63;
+        let t110 = mul_add(0.5, t58 * t108 * t109, -t63 * t105);
+        let t111 = -t28;
+        let t112 = -t32;
+        let t113 = mul_add(t10, t111, t51 * t9);
+        let t114 = mul_add(t10, t112, t55 * t9);
+        let t115 = mul_add(-t7, t10 * t25, -t59 * t9);
+        let t116 = t50 * t113;
+        let t117 = mul_add(t54, t114, t116);
+        let t118 = 2.0 * t117;
+        let t119 = mul_add(0.5, t58 * t118 * t109, -t63 * t115);
+        let t120 = t11 * t38 * t50;
+        let t121 = mul_add(t11, t42 * t54, t120);
+        let t122 = 2.0 * t121;
+        let t123 = mul_add(0.5, t58 * t122 * t109, -t11 * t48 * t63);
+        let t124 = t50 * t52;
+        let t125 = mul_add(t54, t56, t124);
+        let t126 = 2.0 * t125;
+        let t127 = mul_add(0.5, t58 * t126 * t109, -t60 * t63);
+        let t128 = t54 * t95;
+        let t129 = t61 - t128;
+        let t130 = t50 * t103;
+        let t131 = t54 * t102;
+        let t132 = t130 - t131;
+        let t133 = t50 * t114;
+        let t134 = t54 * t113;
+        let t135 = t133 - t134;
+        let t136 = t11 * t42 * t50;
+        let t137 = t11 * t38 * t54;
+        let t138 = t136 - t137;
+        let t139 = t50 * t56;
+        let t140 = t52 * t54;
+        let t141 = t139 - t140;
+        let t142 = -t20;
+        let t143 = p.a3 * t70;
+        let t144 = p.d4 * t142;
+        let t145 = mul_add(-p.a2, t1 * t3, t143 + t144);
+        let t146 = mul_add(-p.d3, t0, t145);
+        let t147 = mul_add(p.d4, t22, p.a3 * t65);
+        let t148 = mul_add(t16, t0, t147);
+        let t149 = t147;
+        let t150 = mul_add(qd[2], t149, mul_add(qd[1], t148, qd[0] * t146));
+        let t151 = t145;
+        let t152 = t143 + t144;
+        let t153 = qd[2] * t152;
+        let t154 = mul_add(qd[1], t151, mul_add(qd[0], t148, t153));
+        let t155 = mul_add(qd[1], t152, mul_add(qd[0], t149, t153));
+        let t156 = mul_add(qd[2], t73, mul_add(qd[1], t72, qd[0] * t69));
+        let t157 = t68;
+        let t158 = t66 + t67;
+        let t159 = qd[2] * t158;
+        let t160 = mul_add(qd[1], t157, mul_add(qd[0], t72, t159));
+        let t161 = mul_add(qd[1], t158, mul_add(qd[0], t73, t159));
+        let t162 = -t26;
+        let t163 = mul_add(p.d4, t162, p.a3 * t74);
+        let t164 = t163 - t16;
+        let t165 = t163;
+        let t166 = qd[2] * t165;
+        let t167 = mul_add(qd[1], t164, t166);
+        let t168 = mul_add(qd[1], t165, t166);
+        let t169 = t48 * t80;
+        let t170 = mul_add(t60, t82, t169);
+        let t171 = 2.0 * t170;
+        let t172 = mul_add(t8, t162, t79 * t7);
+        let t173 = mul_add(-t77, t7, t9 * t162);
+        let t174 = mul_add(-t6, t11 * t74, -t10 * t172);
+        let t175 = mul_add(-t60, t173, t48 * t174);
+        let t176 = 1.0 / t76;
+        let t177 = 1.0 / (t76 * t76);
+        let t178 = mul_add(-t83, t171 * t177, t175 * t176);
+        let t179 = t6 * t8 * t25 * t48;
+        let t180 = mul_add(t60, t84, t179);
+        let t181 = 2.0 * t180;
+        let t182 = mul_add(-t7, t11 * t26, t104 * t9);
+        let t183 = mul_add(-t80, t84, t6 * t8 * t25 * t82);
+        let t184 = mul_add(-t44, t6 * t60, t48 * t182);
+        let t185 = t183 + t184;
+        let t186 = mul_add(-t83, t181 * t177, t185 * t176);
+        let t187 = t48 * t86;
+        let t188 = mul_add(-t10, t48 * t60, t187);
+        let t189 = 2.0 * t188;
+        let t190 = -t78;
+        let t191 = t82 * t86;
+        let t192 = t60 * t190;
+        let t193 = t191 - t192;
+        let t194 = mul_add(-t83, t189 * t177, t193 * t176);
+        let t195 = -t105;
+        let t196 = t48 * t195;
+        let t197 = t80 * t88;
         let t198 = t196 - t197;
-        let t199 = mul_add(-t85, t194 * t180, t198 * t179);
-        let t200 = -t107;
-        let t201 = t50 * t200;
-        let t202 = t82 * t90;
-        let t203 = t201 - t202;
-        let t204 = mul_add(-2.0, t62 * t85 * t90 * t180, t203 * t179);
-        let t205 = qd[1] + qd[2];
-        let t206 = mul_add(
-            t181,
-            t205,
-            mul_add(qd[5], t204, mul_add(qd[4], t199, qd[3] * t191)),
+        let t199 = mul_add(-2.0, t60 * t83 * t88 * t177, t198 * t176);
+        let t200 = qd[1] + qd[2];
+        let t201 = mul_add(
+            t178,
+            t200,
+            mul_add(qd[5], t199, mul_add(qd[4], t194, qd[3] * t186)),
         );
-        let t207 = t187 - t186 + t188 - t189;
-        let t208 = mul_add(-t87, t174 * t180, t207 * t179);
-        let t209 = mul_add(t45, t10, t61);
-        let t210 = mul_add(-t49, t62, t50 * t209);
-        let t211 = mul_add(-t87, t184 * t180, t210 * t179);
-        let t212 = t86 * t88;
-        let t213 = t6 * t9 * t25 * t62;
+        let t202 = t184 - t183;
+        let t203 = mul_add(-t85, t171 * t177, t202 * t176);
+        let t204 = mul_add(t43, t10, t59);
+        let t205 = mul_add(-t47, t60, t48 * t204);
+        let t206 = mul_add(-t85, t181 * t177, t205 * t176);
+        let t207 = t84 * t86;
+        let t208 = t6 * t9 * t25 * t60;
+        let t209 = t207 - t208;
+        let t210 = mul_add(-t85, t189 * t177, t209 * t176);
+        let t211 = -t115;
+        let t212 = t48 * t211;
+        let t213 = t6 * t8 * t25 * t88;
         let t214 = t212 - t213;
-        let t215 = mul_add(-t87, t194 * t180, t214 * t179);
-        let t216 = -t117;
-        let t217 = t50 * t216;
-        let t218 = t6 * t8 * t25 * t90;
-        let t219 = t217 - t218;
-        let t220 = mul_add(-2.0, t62 * t87 * t90 * t180, t219 * t179);
-        let t221 = qd[1] + qd[2];
-        let t222 = mul_add(
-            t208,
-            t221,
-            mul_add(qd[5], t220, mul_add(qd[4], t215, qd[3] * t211)),
+        let t215 = mul_add(-2.0, t60 * t85 * t88 * t177, t214 * t176);
+        let t216 = qd[1] + qd[2];
+        let t217 = mul_add(
+            t203,
+            t216,
+            mul_add(qd[5], t215, mul_add(qd[4], t210, qd[3] * t206)),
         );
-        let t223 = mul_add(-2.0, t172 * t10, -t196 - t197);
-        let t224 = mul_add(-t89, t174 * t180, t223 * t179);
-        let t225 = mul_add(-2.0, t182 * t10, -t212 - t213);
-        let t226 = mul_add(-t89, t184 * t180, t225 * t179);
-        let t227 = -t50;
-        let t228 = mul_add(-t192, t10, -t62 * t227);
-        let t229 = mul_add(-t89, t194 * t180, t228 * t179);
-        let t230 = t88 * t90;
-        let t231 = t77 * t11;
-        let t232 = -t230 - t231;
-        let t233 = mul_add(-2.0, t62 * t89 * t90 * t180, t232 * t179);
-        let t234 = qd[1] + qd[2];
-        let t235 = mul_add(
-            t224,
-            t234,
-            mul_add(qd[5], t233, mul_add(qd[4], t229, qd[3] * t226)),
+        let t218 = mul_add(-2.0, t169 * t10, -t191 - t192);
+        let t219 = mul_add(-t87, t171 * t177, t218 * t176);
+        let t220 = mul_add(-2.0, t179 * t10, -t207 - t208);
+        let t221 = mul_add(-t87, t181 * t177, t220 * t176);
+        let t222 = -t48;
+        let t223 = mul_add(-t187, t10, -t60 * t222);
+        let t224 = mul_add(-t87, t189 * t177, t223 * t176);
+        let t225 = t86 * t88;
+        let t226 = t75 * t11;
+        let t227 = -t225 - t226;
+        let t228 = mul_add(-2.0, t60 * t87 * t88 * t177, t227 * t176);
+        let t229 = qd[1] + qd[2];
+        let t230 = mul_add(
+            t219,
+            t229,
+            mul_add(qd[5], t228, mul_add(qd[4], t224, qd[3] * t221)),
         );
-        let t236 = t202 + t201;
-        let t237 = mul_add(t179, t236, -t50 * t90 * t174 * t180);
-        let t238 = t218 + t217;
-        let t239 = mul_add(t179, t238, -t50 * t90 * t184 * t180);
-        let t240 = t230 - t231;
-        let t241 = mul_add(t179, t240, -t50 * t90 * t194 * t180);
-        let t242 = -t62;
-        let t243 = mul_add(-2.0, t62 * t90 * t90 * t180, t242 * t179);
-        let t244 = t50 * t243;
-        let t245 = qd[1] + qd[2];
-        let t246 = mul_add(
-            t237,
-            t245,
-            mul_add(qd[5], t244, mul_add(qd[4], t241, qd[3] * t239)),
+        let t231 = t197 + t196;
+        let t232 = mul_add(t176, t231, -t48 * t88 * t171 * t177);
+        let t233 = t213 + t212;
+        let t234 = mul_add(t176, t233, -t48 * t88 * t181 * t177);
+        let t235 = t225 - t226;
+        let t236 = mul_add(t176, t235, -t48 * t88 * t189 * t177);
+        let t237 = -t60;
+        let t238 = mul_add(-2.0, t60 * t88 * t88 * t177, t237 * t176);
+        let t239 = t48 * t238;
+        let t240 = qd[1] + qd[2];
+        let t241 = mul_add(
+            t232,
+            t240,
+            mul_add(qd[5], t239, mul_add(qd[4], t236, qd[3] * t234)),
         );
-        let t247 = t7 * t71;
-        let t248 = t29 + t247;
-        let t249 = t6 * t71;
-        let t250 = t31 - t249;
-        let t251 = t8 * t144;
-        let t252 = mul_add(t9, t248, t251);
-        let t253 = mul_add(t10, t250, t11 * t252);
-        let t254 = mul_add(t52, t253, mul_add(t97, t97, t63 + t130));
-        let t255 = 2.0 * t254;
-        let t256 = 1.0 / (t65 * t65 * t65 * t101);
-        let t257 = 1.0 / (t65 * t101);
-        let t258 = 1.0 / (t65 * t101 * t101);
-        let t259 = mul_add(-t100, t100 * t258, t255 * t257);
-        let t260 = mul_add(0.5, t259, -0.25 * t100 * t100 * t256);
-        let t261 = t60 * t260;
-        let t262 = mul_add(t8, t22, t7 * t9 * t67);
-        let t263 = mul_add(-t6, t10 * t67, t11 * t262);
-        let t264 = mul_add(t52, t263, mul_add(t97, t104, t132 + t133));
-        let t265 = 2.0 * t264;
-        let t266 = mul_add(2.0, t60 * t107, t110);
-        let t267 = mul_add(-t60, t266 * t258, t107 * t257);
-        let t268 = mul_add(t100, t267, t60 * t265 * t257);
-        let t269 = mul_add(0.5, t268, -0.25 * t60 * t100 * t110 * t256);
-        let t270 = -t92;
-        let t271 = mul_add(t10, t270, t9 * t11 * t94);
-        let t272 = mul_add(t52, t271, mul_add(t97, t115, t135 + t136));
-        let t273 = 2.0 * t272;
-        let t274 = mul_add(2.0, t60 * t117, t120);
-        let t275 = mul_add(-t60, t274 * t258, t117 * t257);
-        let t276 = mul_add(t100, t275, t60 * t273 * t257);
-        let t277 = mul_add(0.5, t276, -0.25 * t60 * t100 * t120 * t256);
-        let t278 = mul_add(t9, t67, -t8 * t92);
-        let t279 = mul_add(t52, t278, t40 * t97);
-        let t280 = mul_add(t11, t279, t138 + t139);
-        let t281 = 2.0 * t280;
-        let t282 = mul_add(2.0, t11 * t50 * t60, t124);
-        let t283 = mul_add(-t60, t282 * t258, t11 * t50 * t257);
-        let t284 = mul_add(t100, t283, t60 * t281 * t257);
-        let t285 = mul_add(0.5, t284, -0.25 * t60 * t100 * t124 * t256);
-        let t286 = mul_add(t11, t94, -t10 * t96);
-        let t287 = mul_add(t52, t286, mul_add(t54, t97, t141 + t142));
-        let t288 = 2.0 * t287;
-        let t289 = mul_add(2.0, t60 * t62, t128);
-        let t290 = mul_add(-t60, t289 * t258, t62 * t257);
-        let t291 = mul_add(t100, t290, t60 * t288 * t257);
-        let t292 = mul_add(0.5, t291, -0.25 * t60 * t100 * t128 * t256);
-        let t293 = qd[1] + qd[2];
-        let t294 = mul_add(
-            t269,
-            t293,
+        let t242 = t7 * t70;
+        let t243 = t27 + t242;
+        let t244 = t6 * t70;
+        let t245 = t29 - t244;
+        let t246 = t8 * t142;
+        let t247 = mul_add(t9, t243, t246);
+        let t248 = mul_add(t10, t245, t11 * t247);
+        let t249 = mul_add(t50, t248, mul_add(t95, t95, t61 + t128));
+        let t250 = 2.0 * t249;
+        let t251 = 1.0 / (t63 * t63 * t63 * t99);
+        let t252 = 1.0 / (t63 * t99);
+        let t253 = 1.0 / (t63 * t99 * t99);
+        let t254 = mul_add(-t98, t98 * t253, t250 * t252);
+        let t255 = mul_add(0.5, t254, -0.25 * t98 * t98 * t251);
+        let t256 = t58 * t255;
+        let t257 = mul_add(t8, t22, t7 * t9 * t65);
+        let t258 = mul_add(-t6, t10 * t65, t11 * t257);
+        let t259 = mul_add(t50, t258, mul_add(t95, t102, t130 + t131));
+        let t260 = 2.0 * t259;
+        let t261 = mul_add(2.0, t58 * t105, t108);
+        let t262 = mul_add(-t58, t261 * t253, t105 * t252);
+        let t263 = mul_add(t98, t262, t58 * t260 * t252);
+        let t264 = mul_add(0.5, t263, -0.25 * t58 * t98 * t108 * t251);
+        let t265 = -t90;
+        let t266 = mul_add(t10, t265, t9 * t11 * t92);
+        let t267 = mul_add(t50, t266, mul_add(t95, t113, t133 + t134));
+        let t268 = 2.0 * t267;
+        let t269 = mul_add(2.0, t58 * t115, t118);
+        let t270 = mul_add(-t58, t269 * t253, t115 * t252);
+        let t271 = mul_add(t98, t270, t58 * t268 * t252);
+        let t272 = mul_add(0.5, t271, -0.25 * t58 * t98 * t118 * t251);
+        let t273 = mul_add(t9, t65, -t8 * t90);
+        let t274 = mul_add(t50, t273, t38 * t95);
+        let t275 = mul_add(t11, t274, t136 + t137);
+        let t276 = 2.0 * t275;
+        let t277 = mul_add(2.0, t11 * t48 * t58, t122);
+        let t278 = mul_add(-t58, t277 * t253, t11 * t48 * t252);
+        let t279 = mul_add(t98, t278, t58 * t276 * t252);
+        let t280 = mul_add(0.5, t279, -0.25 * t58 * t98 * t122 * t251);
+        let t281 = mul_add(t11, t92, -t10 * t94);
+        let t282 = mul_add(t50, t281, mul_add(t52, t95, t139 + t140));
+        let t283 = 2.0 * t282;
+        let t284 = mul_add(2.0, t58 * t60, t126);
+        let t285 = mul_add(-t58, t284 * t253, t60 * t252);
+        let t286 = mul_add(t98, t285, t58 * t283 * t252);
+        let t287 = mul_add(0.5, t286, -0.25 * t58 * t98 * t126 * t251);
+        let t288 = qd[1] + qd[2];
+        let t289 = mul_add(
+            t264,
+            t288,
             mul_add(
                 qd[5],
-                t292,
-                mul_add(qd[4], t285, mul_add(qd[3], t277, qd[0] * t261)),
+                t287,
+                mul_add(qd[4], t280, mul_add(qd[3], t272, qd[0] * t256)),
             ),
         );
-        let t295 = 1.0 / (t65 * t65 * t65);
-        let t296 = mul_add(t60, t265, -t100 * t107);
-        let t297 = t111 * t296;
-        let t298 = mul_add(0.5, t297, -0.25 * t60 * t100 * t110 * t295);
-        let t299 = 1.0 / t101;
-        let t300 = 1.0 / (t101 * t101);
-        let t301 = mul_add(-t100, t112 * t300, t298 * t299);
-        let t302 = mul_add(t247, t9, t251);
-        let t303 = mul_add(t91, t9, t95);
-        let t304 = mul_add(-t249, t10, t11 * t302);
-        let t305 = mul_add(-t93, t10, t11 * t303);
-        let t306 = mul_add(-t6, t10 * t76, t11 * t175);
-        let t307 = mul_add(
-            t56,
-            t305,
-            mul_add(t105, t105, mul_add(t52, t304, t104 * t104)),
+        let t290 = 1.0 / (t63 * t63 * t63);
+        let t291 = mul_add(t58, t260, -t98 * t105);
+        let t292 = t109 * t291;
+        let t293 = mul_add(0.5, t292, -0.25 * t58 * t98 * t108 * t290);
+        let t294 = 1.0 / t99;
+        let t295 = 1.0 / (t99 * t99);
+        let t296 = mul_add(-t98, t110 * t295, t293 * t294);
+        let t297 = mul_add(t242, t9, t246);
+        let t298 = mul_add(t89, t9, t93);
+        let t299 = mul_add(-t244, t10, t11 * t297);
+        let t300 = mul_add(-t91, t10, t11 * t298);
+        let t301 = mul_add(-t6, t10 * t74, t11 * t172);
+        let t302 = mul_add(
+            t54,
+            t300,
+            mul_add(t103, t103, mul_add(t50, t299, t102 * t102)),
         );
-        let t308 = 2.0 * t307;
-        let t309 = mul_add(-0.25, t110 * t110 * t295, 0.5 * t308 * t111);
-        let t310 = mul_add(t60, t309, -t65 * t306);
-        let t311 = mul_add(-t112, t266 * t300, t310 * t299);
-        let t312 = mul_add(-t7, t10 * t20, -t39 * t6 * t11);
-        let t313 = mul_add(-t7, t10 * t24, -t43 * t6 * t11);
-        let t314 = mul_add(-t7, t10 * t26, -t83 * t9);
-        let t315 = mul_add(
-            t56,
-            t313,
-            mul_add(t105, t116, mul_add(t52, t312, t104 * t115)),
+        let t303 = 2.0 * t302;
+        let t304 = mul_add(-0.25, t108 * t108 * t290, 0.5 * t303 * t109);
+        let t305 = mul_add(t58, t304, -t63 * t301);
+        let t306 = mul_add(-t110, t261 * t295, t305 * t294);
+        let t307 = mul_add(-t7, t10 * t20, -t37 * t6 * t11);
+        let t308 = mul_add(-t7, t10 * t24, -t41 * t6 * t11);
+        let t309 = mul_add(-t7, t10 * t26, -t81 * t9);
+        let t310 = mul_add(
+            t54,
+            t308,
+            mul_add(t103, t114, mul_add(t50, t307, t102 * t113)),
         );
-        let t316 = 2.0 * t315;
-        let t317 = t65 * t314;
-        let t318 = t107 * t120 * t111;
-        let t319 = t110 * t117 * t111;
-        let t320 = t60 * t316 * t111;
-        let t321 = t60 * t110 * t120 * t295;
-        let t322 = t319 - t318 + t320;
-        let t323 = mul_add(0.5, t322, mul_add(-0.25, t321, -t317));
-        let t324 = mul_add(-t112, t274 * t300, t323 * t299);
-        let t325 = mul_add(t9, t71, -t37 * t7);
-        let t326 = mul_add(t9, t66, -t41 * t7);
-        let t327 = mul_add(
-            t56,
-            t326,
-            mul_add(t44, t105, mul_add(t52, t325, t40 * t104)),
+        let t311 = 2.0 * t310;
+        let t312 = mul_add(-0.25, t108 * t118 * t290, 0.5 * t311 * t109);
+        let t313 = mul_add(t58, t312, -t63 * t309);
+        let t314 = mul_add(t108, t115, -t105 * t118);
+        let t315 = t109 * t314;
+        let t316 = 0.5 * t315;
+        let t317 = t313 + t316;
+        let t318 = mul_add(-t110, t269 * t295, t317 * t294);
+        let t319 = mul_add(t9, t70, -t35 * t7);
+        let t320 = mul_add(t9, t64, -t39 * t7);
+        let t321 = mul_add(
+            t54,
+            t320,
+            mul_add(t42, t103, mul_add(t50, t319, t38 * t102)),
         );
-        let t328 = t11 * t327;
-        let t329 = 2.0 * t328;
-        let t330 = t11 * t65 * t82;
-        let t331 = t107 * t124 * t111;
-        let t332 = t11 * t50 * t110 * t111;
-        let t333 = t60 * t329 * t111;
-        let t334 = t60 * t110 * t124 * t295;
-        let t335 = t332 - t331 + t333;
-        let t336 = mul_add(0.5, t335, mul_add(-0.25, t334, -t330));
-        let t337 = mul_add(-t112, t282 * t300, t336 * t299);
-        let t338 = mul_add(-t6, t11 * t20, -t10 * t102);
-        let t339 = mul_add(-t6, t11 * t24, -t10 * t103);
-        let t340 = mul_add(
-            t56,
-            t339,
-            mul_add(t58, t105, mul_add(t52, t338, t54 * t104)),
+        let t322 = t11 * t321;
+        let t323 = 2.0 * t322;
+        let t324 = mul_add(-0.25, t108 * t122 * t290, 0.5 * t323 * t109);
+        let t325 = mul_add(t58, t324, -t11 * t63 * t80);
+        let t326 = mul_add(t11, t48 * t108, -t105 * t122);
+        let t327 = t109 * t326;
+        let t328 = 0.5 * t327;
+        let t329 = t325 + t328;
+        let t330 = mul_add(-t110, t277 * t295, t329 * t294);
+        let t331 = mul_add(-t6, t11 * t20, -t10 * t100);
+        let t332 = mul_add(-t6, t11 * t24, -t10 * t101);
+        let t333 = mul_add(
+            t54,
+            t332,
+            mul_add(t56, t103, mul_add(t50, t331, t52 * t102)),
         );
-        let t341 = 2.0 * t340;
-        let t342 = t65 * t84;
-        let t343 = t107 * t128 * t111;
-        let t344 = t62 * t110 * t111;
-        let t345 = t60 * t341 * t111;
-        let t346 = t60 * t110 * t128 * t295;
-        let t347 = t344 - t343 + t345;
-        let t348 = mul_add(0.5, t347, mul_add(-0.25, t346, -t342));
-        let t349 = mul_add(-t112, t289 * t300, t348 * t299);
-        let t350 = qd[1] + qd[2];
-        let t351 = mul_add(
-            t311,
-            t350,
+        let t334 = 2.0 * t333;
+        let t335 = mul_add(-0.25, t108 * t126 * t290, 0.5 * t334 * t109);
+        let t336 = mul_add(t58, t335, -t63 * t82);
+        let t337 = mul_add(t60, t108, -t105 * t126);
+        let t338 = t109 * t337;
+        let t339 = 0.5 * t338;
+        let t340 = t336 + t339;
+        let t341 = mul_add(-t110, t284 * t295, t340 * t294);
+        let t342 = qd[1] + qd[2];
+        let t343 = mul_add(
+            t306,
+            t342,
             mul_add(
                 qd[5],
-                t349,
-                mul_add(qd[4], t337, mul_add(qd[3], t324, qd[0] * t301)),
+                t341,
+                mul_add(qd[4], t330, mul_add(qd[3], t318, qd[0] * t296)),
             ),
         );
-        let t352 = mul_add(t60, t273, -t100 * t117);
-        let t353 = t111 * t352;
-        let t354 = mul_add(0.5, t353, -0.25 * t60 * t100 * t120 * t295);
-        let t355 = mul_add(-t100, t121 * t300, t354 * t299);
-        let t356 = t318 - t319 + t320;
-        let t357 = mul_add(0.5, t356, mul_add(-0.25, t321, -t317));
-        let t358 = mul_add(-t121, t266 * t300, t357 * t299);
-        let t359 = -t32;
-        let t360 = -t36;
-        let t361 = mul_add(t10, t359, t9 * t11 * t113);
-        let t362 = mul_add(t10, t360, t9 * t11 * t114);
-        let t363 = mul_add(-t45, t11, t59);
-        let t364 = mul_add(
-            t56,
-            t362,
-            mul_add(t116, t116, mul_add(t52, t361, t115 * t115)),
+        let t344 = mul_add(t58, t268, -t98 * t115);
+        let t345 = t109 * t344;
+        let t346 = mul_add(0.5, t345, -0.25 * t58 * t98 * t118 * t290);
+        let t347 = mul_add(-t98, t119 * t295, t346 * t294);
+        let t348 = t313 - t316;
+        let t349 = mul_add(-t119, t261 * t295, t348 * t294);
+        let t350 = -t30;
+        let t351 = -t34;
+        let t352 = mul_add(t10, t350, t9 * t11 * t111);
+        let t353 = mul_add(t10, t351, t9 * t11 * t112);
+        let t354 = mul_add(-t43, t11, t57);
+        let t355 = mul_add(
+            t54,
+            t353,
+            mul_add(t114, t114, mul_add(t50, t352, t113 * t113)),
         );
-        let t365 = 2.0 * t364;
-        let t366 = mul_add(-0.25, t120 * t120 * t295, 0.5 * t365 * t111);
-        let t367 = mul_add(t60, t366, -t65 * t363);
-        let t368 = mul_add(-t121, t274 * t300, t367 * t299);
-        let t369 = mul_add(t44, t116, t40 * t115);
-        let t370 = mul_add(-t57, t56, -t53 * t52);
-        let t371 = mul_add(t8, t370, t11 * t369);
-        let t372 = 2.0 * t371;
-        let t373 = t61 * t8 * t65;
-        let t374 = t117 * t124 * t111;
-        let t375 = t11 * t50 * t120 * t111;
-        let t376 = t60 * t372 * t111;
-        let t377 = t60 * t120 * t124 * t295;
-        let t378 = t375 - t374 + t376;
-        let t379 = mul_add(0.5, t378, mul_add(-0.25, t377, -t373));
-        let t380 = mul_add(-t121, t282 * t300, t379 * t299);
-        let t381 = mul_add(t11, t113, -t51 * t9);
-        let t382 = mul_add(t11, t114, -t55 * t9);
+        let t356 = 2.0 * t355;
+        let t357 = mul_add(-0.25, t118 * t118 * t290, 0.5 * t356 * t109);
+        let t358 = mul_add(t58, t357, -t63 * t354);
+        let t359 = mul_add(-t119, t269 * t295, t358 * t294);
+        let t360 = mul_add(t42, t114, t38 * t113);
+        let t361 = mul_add(-t55, t54, -t51 * t50);
+        let t362 = mul_add(t8, t361, t11 * t360);
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(-0.25, t118 * t122 * t290, 0.5 * t363 * t109);
+        let t365 = mul_add(t58, t364, -t59 * t8 * t63);
+        let t366 = mul_add(t11, t48 * t118, -t115 * t122);
+        let t367 = t109 * t366;
+        let t368 = 0.5 * t367;
+        let t369 = t365 + t368;
+        let t370 = mul_add(-t119, t277 * t295, t369 * t294);
+        let t371 = mul_add(t11, t111, -t49 * t9);
+        let t372 = mul_add(t11, t112, -t53 * t9);
+        let t373 = mul_add(
+            t54,
+            t372,
+            mul_add(t56, t114, mul_add(t50, t371, t52 * t113)),
+        );
+        let t374 = 2.0 * t373;
+        let t375 = mul_add(-0.25, t118 * t126 * t290, 0.5 * t374 * t109);
+        let t376 = mul_add(t58, t375, -t63 * t84);
+        let t377 = mul_add(t60, t118, -t115 * t126);
+        let t378 = t109 * t377;
+        let t379 = 0.5 * t378;
+        let t380 = t376 + t379;
+        let t381 = mul_add(-t119, t284 * t295, t380 * t294);
+        let t382 = qd[1] + qd[2];
         let t383 = mul_add(
-            t56,
+            t349,
             t382,
-            mul_add(t58, t116, mul_add(t52, t381, t54 * t115)),
-        );
-        let t384 = 2.0 * t383;
-        let t385 = t65 * t86;
-        let t386 = t117 * t128 * t111;
-        let t387 = t62 * t120 * t111;
-        let t388 = t60 * t384 * t111;
-        let t389 = t60 * t120 * t128 * t295;
-        let t390 = t387 - t386 + t388;
-        let t391 = mul_add(0.5, t390, mul_add(-0.25, t389, -t385));
-        let t392 = mul_add(-t121, t289 * t300, t391 * t299);
-        let t393 = qd[1] + qd[2];
-        let t394 = mul_add(
-            t358,
-            t393,
             mul_add(
                 qd[5],
-                t392,
-                mul_add(qd[4], t380, mul_add(qd[3], t368, qd[0] * t355)),
+                t381,
+                mul_add(qd[4], t370, mul_add(qd[3], t359, qd[0] * t347)),
             ),
         );
-        let t395 = mul_add(t60, t281, -t11 * t50 * t100);
-        let t396 = t111 * t395;
-        let t397 = mul_add(0.5, t396, -0.25 * t60 * t100 * t124 * t295);
-        let t398 = mul_add(-t100, t125 * t300, t397 * t299);
-        let t399 = t331 - t332 + t333;
-        let t400 = mul_add(0.5, t399, mul_add(-0.25, t334, -t330));
-        let t401 = mul_add(-t125, t266 * t300, t400 * t299);
-        let t402 = t374 - t375 + t376;
-        let t403 = mul_add(0.5, t402, mul_add(-0.25, t377, -t373));
-        let t404 = mul_add(-t125, t274 * t300, t403 * t299);
-        let t405 = -t38;
-        let t406 = -t42;
-        let t407 = mul_add(t44, t44, t40 * t40);
-        let t408 = mul_add(t11, t407, mul_add(t56, t406, t52 * t405));
-        let t409 = t11 * t408;
-        let t410 = 2.0 * t409;
-        let t411 = mul_add(-0.25, t124 * t124 * t295, 0.5 * t410 * t111);
-        let t412 = mul_add(t60, t411, -t11 * t65 * t88);
-        let t413 = mul_add(-t125, t282 * t300, t412 * t299);
-        let t414 = mul_add(t44, t58, t40 * t54);
-        let t415 = mul_add(-t44, t56, -t40 * t52);
-        let t416 = mul_add(t10, t415, t11 * t414);
-        let t417 = 2.0 * t416;
-        let t418 = t10 * t50 * t65;
-        let t419 = t11 * t50 * t128 * t111;
-        let t420 = t62 * t124 * t111;
-        let t421 = t60 * t417 * t111;
-        let t422 = t60 * t124 * t128 * t295;
-        let t423 = t420 - t419 + t421;
-        let t424 = mul_add(0.5, t423, mul_add(-0.25, t422, t418));
-        let t425 = mul_add(-t125, t289 * t300, t424 * t299);
-        let t426 = qd[1] + qd[2];
-        let t427 = mul_add(
-            t401,
-            t426,
+        let t384 = mul_add(t58, t276, -t11 * t48 * t98);
+        let t385 = t109 * t384;
+        let t386 = mul_add(0.5, t385, -0.25 * t58 * t98 * t122 * t290);
+        let t387 = mul_add(-t98, t123 * t295, t386 * t294);
+        let t388 = t325 - t328;
+        let t389 = mul_add(-t123, t261 * t295, t388 * t294);
+        let t390 = t365 - t368;
+        let t391 = mul_add(-t123, t269 * t295, t390 * t294);
+        let t392 = -t36;
+        let t393 = -t40;
+        let t394 = mul_add(t42, t42, t38 * t38);
+        let t395 = mul_add(t11, t394, mul_add(t54, t393, t50 * t392));
+        let t396 = t11 * t395;
+        let t397 = 2.0 * t396;
+        let t398 = mul_add(-0.25, t122 * t122 * t290, 0.5 * t397 * t109);
+        let t399 = mul_add(t58, t398, -t11 * t63 * t86);
+        let t400 = mul_add(-t123, t277 * t295, t399 * t294);
+        let t401 = mul_add(t42, t56, t38 * t52);
+        let t402 = mul_add(-t42, t54, -t38 * t50);
+        let t403 = mul_add(t10, t402, t11 * t401);
+        let t404 = 2.0 * t403;
+        let t405 = mul_add(-0.25, t122 * t126 * t290, 0.5 * t404 * t109);
+        let t406 = mul_add(t58, t405, t10 * t48 * t63);
+        let t407 = mul_add(t60, t122, -t11 * t48 * t126);
+        let t408 = t109 * t407;
+        let t409 = 0.5 * t408;
+        let t410 = t406 + t409;
+        let t411 = mul_add(-t123, t284 * t295, t410 * t294);
+        let t412 = qd[1] + qd[2];
+        let t413 = mul_add(
+            t389,
+            t412,
             mul_add(
                 qd[5],
-                t425,
-                mul_add(qd[4], t413, mul_add(qd[3], t404, qd[0] * t398)),
+                t411,
+                mul_add(qd[4], t400, mul_add(qd[3], t391, qd[0] * t387)),
             ),
         );
-        let t428 = mul_add(t60, t288, -t62 * t100);
-        let t429 = t111 * t428;
-        let t430 = mul_add(0.5, t429, -0.25 * t60 * t100 * t128 * t295);
-        let t431 = mul_add(-t100, t129 * t300, t430 * t299);
-        let t432 = t343 - t344 + t345;
-        let t433 = mul_add(0.5, t432, mul_add(-0.25, t346, -t342));
-        let t434 = mul_add(-t129, t266 * t300, t433 * t299);
-        let t435 = t386 - t387 + t388;
-        let t436 = mul_add(0.5, t435, mul_add(-0.25, t389, -t385));
-        let t437 = mul_add(-t129, t274 * t300, t436 * t299);
-        let t438 = t419 - t420 + t421;
-        let t439 = mul_add(0.5, t438, mul_add(-0.25, t422, t418));
-        let t440 = mul_add(-t129, t282 * t300, t439 * t299);
-        let t441 = -t52;
-        let t442 = -t56;
-        let t443 = mul_add(t56, t442, mul_add(t58, t58, mul_add(t52, t441, t54 * t54)));
-        let t444 = 2.0 * t443;
-        let t445 = mul_add(-0.25, t128 * t128 * t295, 0.5 * t444 * t111);
-        let t446 = mul_add(t60, t445, -t65 * t90);
-        let t447 = mul_add(-t129, t289 * t300, t446 * t299);
-        let t448 = qd[1] + qd[2];
-        let t449 = mul_add(
-            t434,
-            t448,
+        let t414 = mul_add(t58, t283, -t60 * t98);
+        let t415 = t109 * t414;
+        let t416 = mul_add(0.5, t415, -0.25 * t58 * t98 * t126 * t290);
+        let t417 = mul_add(-t98, t127 * t295, t416 * t294);
+        let t418 = t336 - t339;
+        let t419 = mul_add(-t127, t261 * t295, t418 * t294);
+        let t420 = t376 - t379;
+        let t421 = mul_add(-t127, t269 * t295, t420 * t294);
+        let t422 = t406 - t409;
+        let t423 = mul_add(-t127, t277 * t295, t422 * t294);
+        let t424 = -t50;
+        let t425 = -t54;
+        let t426 = mul_add(t54, t425, mul_add(t56, t56, mul_add(t50, t424, t52 * t52)));
+        let t427 = 2.0 * t426;
+        let t428 = mul_add(-0.25, t126 * t126 * t290, 0.5 * t427 * t109);
+        let t429 = mul_add(t58, t428, -t63 * t88);
+        let t430 = mul_add(-t127, t284 * t295, t429 * t294);
+        let t431 = qd[1] + qd[2];
+        let t432 = mul_add(
+            t419,
+            t431,
             mul_add(
                 qd[5],
-                t447,
-                mul_add(qd[4], t440, mul_add(qd[3], t437, qd[0] * t431)),
+                t430,
+                mul_add(qd[4], t423, mul_add(qd[3], t421, qd[0] * t417)),
             ),
         );
-        let t450 = mul_add(-t56, t253, t98);
-        let t451 = 1.0 / t64;
-        let t452 = 1.0 / (t64 * t64);
-        let t453 = mul_add(-t100, t131 * t452, t450 * t451);
-        let t454 = t97 * t105;
-        let t455 = t56 * t263;
-        let t456 = mul_add(2.0, t108, -t454 - t455);
-        let t457 = mul_add(-t110, t131 * t452, t456 * t451);
-        let t458 = t97 * t116;
-        let t459 = t56 * t271;
-        let t460 = mul_add(2.0, t118, -t458 - t459);
-        let t461 = mul_add(-t120, t131 * t452, t460 * t451);
-        let t462 = t11 * t44 * t97;
-        let t463 = t11 * t56 * t278;
-        let t464 = mul_add(2.0, t122, -t462 - t463);
-        let t465 = mul_add(-t124, t131 * t452, t464 * t451);
-        let t466 = t58 * t97;
-        let t467 = t56 * t286;
-        let t468 = mul_add(2.0, t126, -t466 - t467);
-        let t469 = mul_add(-t128, t131 * t452, t468 * t451);
-        let t470 = qd[1] + qd[2];
-        let t471 = mul_add(
-            t457,
-            t470,
+        let t433 = mul_add(-t54, t248, t96);
+        let t434 = 1.0 / t62;
+        let t435 = 1.0 / (t62 * t62);
+        let t436 = mul_add(-t98, t129 * t435, t433 * t434);
+        let t437 = t95 * t103;
+        let t438 = t54 * t258;
+        let t439 = mul_add(2.0, t106, -t437 - t438);
+        let t440 = mul_add(-t108, t129 * t435, t439 * t434);
+        let t441 = t95 * t114;
+        let t442 = t54 * t266;
+        let t443 = mul_add(2.0, t116, -t441 - t442);
+        let t444 = mul_add(-t118, t129 * t435, t443 * t434);
+        let t445 = t11 * t42 * t95;
+        let t446 = t11 * t54 * t273;
+        let t447 = mul_add(2.0, t120, -t445 - t446);
+        let t448 = mul_add(-t122, t129 * t435, t447 * t434);
+        let t449 = t56 * t95;
+        let t450 = t54 * t281;
+        let t451 = mul_add(2.0, t124, -t449 - t450);
+        let t452 = mul_add(-t126, t129 * t435, t451 * t434);
+        let t453 = qd[1] + qd[2];
+        let t454 = mul_add(
+            t440,
+            t453,
             mul_add(
                 qd[5],
-                t469,
-                mul_add(qd[4], t465, mul_add(qd[3], t461, qd[0] * t453)),
+                t452,
+                mul_add(qd[4], t448, mul_add(qd[3], t444, qd[0] * t436)),
             ),
         );
-        let t472 = t454 - t455;
-        let t473 = mul_add(-t100, t134 * t452, t472 * t451);
-        let t474 = mul_add(-t56, t304, t52 * t305);
-        let t475 = mul_add(-t110, t134 * t452, t474 * t451);
-        let t476 = t105 * t115;
-        let t477 = t52 * t313;
-        let t478 = t104 * t116;
-        let t479 = t56 * t312;
-        let t480 = t476 + t477 - t478 - t479;
-        let t481 = mul_add(-t120, t134 * t452, t480 * t451);
-        let t482 = t11 * t40 * t105;
-        let t483 = t11 * t52 * t326;
-        let t484 = t11 * t44 * t104;
-        let t485 = t11 * t56 * t325;
-        let t486 = t482 + t483 - t484 - t485;
-        let t487 = mul_add(-t124, t134 * t452, t486 * t451);
-        let t488 = t54 * t105;
-        let t489 = t52 * t339;
-        let t490 = t58 * t104;
-        let t491 = t56 * t338;
-        let t492 = t488 + t489 - t490 - t491;
-        let t493 = mul_add(-t128, t134 * t452, t492 * t451);
-        let t494 = qd[1] + qd[2];
-        let t495 = mul_add(
-            t475,
-            t494,
+        let t455 = t437 - t438;
+        let t456 = mul_add(-t98, t132 * t435, t455 * t434);
+        let t457 = mul_add(-t54, t299, t50 * t300);
+        let t458 = mul_add(-t108, t132 * t435, t457 * t434);
+        let t459 = mul_add(-t102, t114, t103 * t113);
+        let t460 = mul_add(-t54, t307, t50 * t308);
+        let t461 = t459 + t460;
+        let t462 = mul_add(-t118, t132 * t435, t461 * t434);
+        let t463 = mul_add(-t42, t102, t38 * t103);
+        let t464 = t11 * t463;
+        let t465 = mul_add(-t54, t319, t50 * t320);
+        let t466 = t11 * t465;
+        let t467 = t464 + t466;
+        let t468 = mul_add(-t122, t132 * t435, t467 * t434);
+        let t469 = mul_add(-t56, t102, t52 * t103);
+        let t470 = mul_add(-t54, t331, t50 * t332);
+        let t471 = t469 + t470;
+        let t472 = mul_add(-t126, t132 * t435, t471 * t434);
+        let t473 = qd[1] + qd[2];
+        let t474 = mul_add(
+            t458,
+            t473,
             mul_add(
                 qd[5],
-                t493,
-                mul_add(qd[4], t487, mul_add(qd[3], t481, qd[0] * t473)),
+                t472,
+                mul_add(qd[4], t468, mul_add(qd[3], t462, qd[0] * t456)),
             ),
         );
-        let t496 = t458 - t459;
-        let t497 = mul_add(-t100, t137 * t452, t496 * t451);
-        let t498 = t477 - t476 + t478 - t479;
-        let t499 = mul_add(-t110, t137 * t452, t498 * t451);
-        let t500 = mul_add(-t56, t361, t52 * t362);
-        let t501 = mul_add(-t120, t137 * t452, t500 * t451);
-        let t502 = t11 * t40 * t116;
-        let t503 = t57 * t8 * t52;
-        let t504 = t11 * t44 * t115;
-        let t505 = t53 * t8 * t56;
-        let t506 = t502 - t503 - t504 + t505;
-        let t507 = mul_add(-t124, t137 * t452, t506 * t451);
-        let t508 = t54 * t116;
-        let t509 = t52 * t382;
-        let t510 = t58 * t115;
-        let t511 = t56 * t381;
-        let t512 = t508 + t509 - t510 - t511;
-        let t513 = mul_add(-t128, t137 * t452, t512 * t451);
-        let t514 = qd[1] + qd[2];
-        let t515 = mul_add(
-            t499,
-            t514,
+        let t475 = t441 - t442;
+        let t476 = mul_add(-t98, t135 * t435, t475 * t434);
+        let t477 = t460 - t459;
+        let t478 = mul_add(-t108, t135 * t435, t477 * t434);
+        let t479 = mul_add(-t54, t352, t50 * t353);
+        let t480 = mul_add(-t118, t135 * t435, t479 * t434);
+        let t481 = mul_add(-t42, t113, t38 * t114);
+        let t482 = t11 * t481;
+        let t483 = mul_add(t51, t54, -t55 * t50);
+        let t484 = t8 * t483;
+        let t485 = t482 + t484;
+        let t486 = mul_add(-t122, t135 * t435, t485 * t434);
+        let t487 = mul_add(-t56, t113, t52 * t114);
+        let t488 = mul_add(-t54, t371, t50 * t372);
+        let t489 = t487 + t488;
+        let t490 = mul_add(-t126, t135 * t435, t489 * t434);
+        let t491 = qd[1] + qd[2];
+        let t492 = mul_add(
+            t478,
+            t491,
             mul_add(
                 qd[5],
-                t513,
-                mul_add(qd[4], t507, mul_add(qd[3], t501, qd[0] * t497)),
+                t490,
+                mul_add(qd[4], t486, mul_add(qd[3], t480, qd[0] * t476)),
             ),
         );
-        let t516 = t462 - t463;
-        let t517 = mul_add(-t100, t140 * t452, t516 * t451);
-        let t518 = t483 - t482 + t484 - t485;
-        let t519 = mul_add(-t110, t140 * t452, t518 * t451);
-        let t520 = t504 - t502 - t503 + t505;
-        let t521 = mul_add(-t120, t140 * t452, t520 * t451);
-        let t522 = mul_add(-t56, t405, t52 * t406);
-        let t523 = t11 * t522;
-        let t524 = mul_add(-t124, t140 * t452, t523 * t451);
-        let t525 = t11 * t44 * t54;
-        let t526 = t10 * t44 * t52;
-        let t527 = t11 * t40 * t58;
-        let t528 = t10 * t40 * t56;
-        let t529 = t525 - t526 - t527 + t528;
-        let t530 = mul_add(-t128, t140 * t452, t529 * t451);
-        let t531 = qd[1] + qd[2];
-        let t532 = mul_add(
-            t519,
-            t531,
+        let t493 = t445 - t446;
+        let t494 = mul_add(-t98, t138 * t435, t493 * t434);
+        let t495 = t466 - t464;
+        let t496 = mul_add(-t108, t138 * t435, t495 * t434);
+        let t497 = t484 - t482;
+        let t498 = mul_add(-t118, t138 * t435, t497 * t434);
+        let t499 = mul_add(-t54, t392, t50 * t393);
+        let t500 = t11 * t499;
+        let t501 = mul_add(-t122, t138 * t435, t500 * t434);
+        let t502 = mul_add(-t38, t56, t42 * t52);
+        let t503 = t11 * t502;
+        let t504 = mul_add(t38, t54, -t42 * t50);
+        let t505 = t10 * t504;
+        let t506 = t503 + t505;
+        let t507 = mul_add(-t126, t138 * t435, t506 * t434);
+        let t508 = qd[1] + qd[2];
+        let t509 = mul_add(
+            t496,
+            t508,
             mul_add(
                 qd[5],
-                t530,
-                mul_add(qd[4], t524, mul_add(qd[3], t521, qd[0] * t517)),
+                t507,
+                mul_add(qd[4], t501, mul_add(qd[3], t498, qd[0] * t494)),
             ),
         );
-        let t533 = t466 - t467;
-        let t534 = mul_add(-t100, t143 * t452, t533 * t451);
-        let t535 = t489 - t488 + t490 - t491;
-        let t536 = mul_add(-t110, t143 * t452, t535 * t451);
-        let t537 = t509 - t508 + t510 - t511;
-        let t538 = mul_add(-t120, t143 * t452, t537 * t451);
-        let t539 = t527 - t525 - t526 + t528;
-        let t540 = mul_add(-t124, t143 * t452, t539 * t451);
-        let t541 = mul_add(-t56, t441, t52 * t442);
-        let t542 = mul_add(-t128, t143 * t452, t541 * t451);
-        let t543 = qd[1] + qd[2];
-        let t544 = mul_add(
-            t536,
-            t543,
+        let t510 = t449 - t450;
+        let t511 = mul_add(-t98, t141 * t435, t510 * t434);
+        let t512 = t470 - t469;
+        let t513 = mul_add(-t108, t141 * t435, t512 * t434);
+        let t514 = t488 - t487;
+        let t515 = mul_add(-t118, t141 * t435, t514 * t434);
+        let t516 = t505 - t503;
+        let t517 = mul_add(-t122, t141 * t435, t516 * t434);
+        let t518 = mul_add(-t54, t424, t50 * t425);
+        let t519 = mul_add(-t126, t141 * t435, t518 * t434);
+        let t520 = qd[1] + qd[2];
+        let t521 = mul_add(
+            t513,
+            t520,
             mul_add(
                 qd[5],
-                t542,
-                mul_add(qd[4], t540, mul_add(qd[3], t538, qd[0] * t534)),
+                t519,
+                mul_add(qd[4], t517, mul_add(qd[3], t515, qd[0] * t511)),
             ),
         );
-        out[(0, 0)] = t152;
-        out[(0, 1)] = t156;
-        out[(0, 2)] = t157;
+        out[(0, 0)] = t150;
+        out[(0, 1)] = t154;
+        out[(0, 2)] = t155;
         out[(0, 3)] = 0.0;
         out[(0, 4)] = 0.0;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t158;
-        out[(1, 1)] = t162;
-        out[(1, 2)] = t163;
+        out[(1, 0)] = t156;
+        out[(1, 1)] = t160;
+        out[(1, 2)] = t161;
         out[(1, 3)] = 0.0;
         out[(1, 4)] = 0.0;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t170;
-        out[(2, 2)] = t171;
+        out[(2, 1)] = t167;
+        out[(2, 2)] = t168;
         out[(2, 3)] = 0.0;
         out[(2, 4)] = 0.0;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t206;
-        out[(3, 2)] = t206;
-        out[(3, 3)] = t222;
-        out[(3, 4)] = t235;
-        out[(3, 5)] = t246;
-        out[(4, 0)] = t294;
-        out[(4, 1)] = t351;
-        out[(4, 2)] = t351;
-        out[(4, 3)] = t394;
-        out[(4, 4)] = t427;
-        out[(4, 5)] = t449;
-        out[(5, 0)] = t471;
-        out[(5, 1)] = t495;
-        out[(5, 2)] = t495;
-        out[(5, 3)] = t515;
-        out[(5, 4)] = t532;
-        out[(5, 5)] = t544;
+        out[(3, 1)] = t201;
+        out[(3, 2)] = t201;
+        out[(3, 3)] = t217;
+        out[(3, 4)] = t230;
+        out[(3, 5)] = t241;
+        out[(4, 0)] = t289;
+        out[(4, 1)] = t343;
+        out[(4, 2)] = t343;
+        out[(4, 3)] = t383;
+        out[(4, 4)] = t413;
+        out[(4, 5)] = t432;
+        out[(5, 0)] = t454;
+        out[(5, 1)] = t474;
+        out[(5, 2)] = t474;
+        out[(5, 3)] = t492;
+        out[(5, 4)] = t509;
+        out[(5, 5)] = t521;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -6884,678 +6834,655 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t24 = t0 * t23;
         let t25 = t12 + t13;
         let t26 = t15 - t14;
-        let t27 = p.a2 * t1 * t3;
-        let t28 = p.a2 * t0 * t3;
-        let t29 = t0 * t6;
-        let t30 = mul_add(t7, t18, -t29);
-        let t31 = t0 * t7;
-        let t32 = mul_add(-t6, t18, -t31);
-        let t33 = t1 * t6;
-        let t34 = mul_add(t7, t22, t33);
-        let t35 = t1 * t7;
-        let t36 = mul_add(-t6, t22, t35);
-        let t37 = t8 * t20;
-        let t38 = mul_add(t9, t30, t37);
-        let t39 = t9 * t20;
-        let t40 = mul_add(-t8, t30, t39);
-        let t41 = t8 * t24;
-        let t42 = mul_add(t9, t34, t41);
-        let t43 = t9 * t24;
-        let t44 = mul_add(-t8, t34, t43);
-        let t45 = t7 * t9 * t25;
-        let t46 = t8 * t26;
-        let t47 = t45 + t46;
-        let t48 = t9 * t26;
-        let t49 = t7 * t8 * t25;
-        let t50 = t48 - t49;
-        let t51 = t10 * t32;
-        let t52 = mul_add(t11, t38, t51);
-        let t53 = t11 * t32;
-        let t54 = mul_add(-t10, t38, t53);
-        let t55 = t10 * t36;
-        let t56 = mul_add(t11, t42, t55);
-        let t57 = t11 * t36;
-        let t58 = mul_add(-t10, t42, t57);
-        let t59 = t6 * t10 * t25;
-        let t60 = mul_add(t11, t47, -t59);
-        let t61 = t6 * t11 * t25;
-        let t62 = mul_add(-t10, t47, -t61);
-        let t63 = t52 * t52;
-        let t64 = mul_add(t56, t56, t63);
-        let t65 = sqrt(t64);
-        let t66 = -t22;
-        let t67 = -t24;
-        let t68 = p.a3 * t66;
-        let t69 = p.d4 * t67;
-        let t70 = mul_add(p.d3, t1, t68 - t28 + t69);
-        let t71 = -t18;
-        let t72 = p.a3 * t20;
-        let t73 = p.d4 * t71;
-        let t74 = mul_add(-t16, t1, t72 + t73);
-        let t75 = t72 + t73;
-        let t76 = -t25;
-        let t77 = t50 * t50;
-        let t78 = mul_add(t62, t62, t77);
-        let t79 = t8 * t76;
-        let t80 = mul_add(t48, t7, t79);
-        let t81 = t9 * t76;
-        let t82 = mul_add(-t46, t7, t81);
-        let t83 = t6 * t11 * t26;
-        let t84 = mul_add(-t10, t80, -t83);
-        let t85 = mul_add(-t62, t82, t50 * t84);
-        let t86 = mul_add(-t7, t11 * t25, t59 * t9);
-        let t87 = mul_add(-t6, t8 * t25 * t62, t50 * t86);
-        let t88 = -t47;
-        let t89 = mul_add(-t77, t10, -t62 * t88);
-        let t90 = -t60;
-        let t91 = t7 * t66;
-        let t92 = t91 - t33;
-        let t93 = t6 * t66;
-        let t94 = -t35 - t93;
-        let t95 = t8 * t67;
-        let t96 = mul_add(t9, t92, t95);
-        let t97 = mul_add(t10, t94, t11 * t96);
-        let t98 = t52 * t97;
-        let t99 = mul_add(t52, t56, t98);
-        let t100 = 2.0 * t99;
-        let t101 = mul_add(t60, t60, t65 * t65);
-        let t102 = mul_add(t8, t71, t39 * t7);
-        let t103 = mul_add(t8, t66, t43 * t7);
-        let t104 = mul_add(-t6, t10 * t20, t11 * t102);
-        let t105 = mul_add(-t6, t10 * t24, t11 * t103);
-        let t106 = t6 * t10 * t26;
-        let t107 = mul_add(t11, t80, -t106);
-        let t108 = t52 * t104;
-        let t109 = mul_add(t56, t105, t108);
-        let t110 = 2.0 * t109;
-        let t111 = 1.0 / t65;
-        let t112 = mul_add(0.5, t60 * t110 * t111, -t65 * t107);
-        let t113 = -t30;
-        let t114 = -t34;
-        let t115 = mul_add(t10, t113, t53 * t9);
-        let t116 = mul_add(t10, t114, t57 * t9);
-        let t117 = mul_add(-t7, t10 * t25, -t61 * t9);
-        let t118 = t52 * t115;
-        let t119 = mul_add(t56, t116, t118);
-        let t120 = 2.0 * t119;
-        let t121 = mul_add(0.5, t60 * t120 * t111, -t65 * t117);
-        let t122 = t11 * t40 * t52;
-        let t123 = mul_add(t11, t44 * t56, t122);
-        let t124 = 2.0 * t123;
-        let t125 = mul_add(0.5, t60 * t124 * t111, -t11 * t50 * t65);
-        let t126 = t52 * t54;
-        let t127 = mul_add(t56, t58, t126);
-        let t128 = 2.0 * t127;
-        let t129 = mul_add(0.5, t60 * t128 * t111, -t62 * t65);
-        let t130 = t56 * t97;
-        let t131 = t63 - t130;
-        let t132 = t52 * t105;
-        let t133 = t56 * t104;
-        let t134 = t132 - t133;
-        let t135 = t52 * t116;
-        let t136 = t56 * t115;
-        let t137 = t135 - t136;
-        let t138 = t11 * t44 * t52;
-        let t139 = t11 * t40 * t56;
-        let t140 = t138 - t139;
-        let t141 = t52 * t58;
-        let t142 = t54 * t56;
-        let t143 = t141 - t142;
-        let t144 = -t20;
-        let t145 = p.a3 * t71;
-        let t146 = p.d4 * t144;
-        let t147 = mul_add(-p.d3, t0, t145 - t27 + t146);
-        let t148 = p.a3 * t67;
-        let t149 = p.d4 * t22;
-        let t150 = mul_add(t16, t0, t148 + t149);
-        let t151 = t148 + t149;
-        let t152 = mul_add(qd[2], t151, mul_add(qd[1], t150, qd[0] * t147));
-        let t153 = t145 - t27 + t146;
-        let t154 = t145 + t146;
-        let t155 = qd[2] * t154;
-        let t156 = mul_add(qd[1], t153, mul_add(qd[0], t150, t155));
-        let t157 = mul_add(qd[1], t154, mul_add(qd[0], t151, t155));
-        let t158 = mul_add(qd[2], t75, mul_add(qd[1], t74, qd[0] * t70));
-        let t159 = t68 - t28 + t69;
-        let t160 = t68 + t69;
-        let t161 = qd[2] * t160;
-        let t162 = mul_add(qd[1], t159, mul_add(qd[0], t74, t161));
-        let t163 = mul_add(qd[1], t160, mul_add(qd[0], t75, t161));
-        let t164 = -t26;
-        let t165 = p.a3 * t76;
-        let t166 = p.d4 * t164;
-        let t167 = t165 - t16 + t166;
-        let t168 = t165 + t166;
-        let t169 = qd[2] * t168;
-        let t170 = mul_add(qd[1], t167, t169);
-        let t171 = mul_add(qd[1], t168, t169);
-        let t172 = t50 * t82;
-        let t173 = mul_add(t62, t84, t172);
-        let t174 = 2.0 * t173;
-        let t175 = mul_add(t8, t164, t81 * t7);
-        let t176 = mul_add(-t79, t7, t9 * t164);
-        let t177 = mul_add(-t6, t11 * t76, -t10 * t175);
-        let t178 = mul_add(-t62, t176, t50 * t177);
-        let t179 = 1.0 / t78;
-        let t180 = 1.0 / (t78 * t78);
-        let t181 = mul_add(-t85, t174 * t180, t178 * t179);
-        let t182 = t6 * t8 * t25 * t50;
-        let t183 = mul_add(t62, t86, t182);
-        let t184 = 2.0 * t183;
-        let t185 = mul_add(-t7, t11 * t26, t106 * t9);
-        let t186 = t6 * t8 * t25 * t84;
-        let t187 = t50 * t185;
-        let t188 = t82 * t86;
-        let t189 = t46 * t6 * t62;
-        let t190 = t186 + t187 - t188 - t189;
-        let t191 = mul_add(-t85, t184 * t180, t190 * t179);
-        let t192 = t50 * t88;
-        let t193 = mul_add(-t10, t50 * t62, t192);
-        let t194 = 2.0 * t193;
-        let t195 = -t80;
-        let t196 = t84 * t88;
-        let t197 = t62 * t195;
+        let t27 = t0 * t6;
+        let t28 = mul_add(t7, t18, -t27);
+        let t29 = t0 * t7;
+        let t30 = mul_add(-t6, t18, -t29);
+        let t31 = t1 * t6;
+        let t32 = mul_add(t7, t22, t31);
+        let t33 = t1 * t7;
+        let t34 = mul_add(-t6, t22, t33);
+        let t35 = t8 * t20;
+        let t36 = mul_add(t9, t28, t35);
+        let t37 = t9 * t20;
+        let t38 = mul_add(-t8, t28, t37);
+        let t39 = t8 * t24;
+        let t40 = mul_add(t9, t32, t39);
+        let t41 = t9 * t24;
+        let t42 = mul_add(-t8, t32, t41);
+        let t43 = t7 * t9 * t25;
+        let t44 = t8 * t26;
+        let t45 = t43 + t44;
+        let t46 = t9 * t26;
+        let t47 = t7 * t8 * t25;
+        let t48 = t46 - t47;
+        let t49 = t10 * t30;
+        let t50 = mul_add(t11, t36, t49);
+        let t51 = t11 * t30;
+        let t52 = mul_add(-t10, t36, t51);
+        let t53 = t10 * t34;
+        let t54 = mul_add(t11, t40, t53);
+        let t55 = t11 * t34;
+        let t56 = mul_add(-t10, t40, t55);
+        let t57 = t6 * t10 * t25;
+        let t58 = mul_add(t11, t45, -t57);
+        let t59 = t6 * t11 * t25;
+        let t60 = mul_add(-t10, t45, -t59);
+        let t61 = t50 * t50;
+        let t62 = mul_add(t54, t54, t61);
+        let t63 = sqrt(t62);
+        let t64 = -t22;
+        let t65 = -t24;
+        let t66 = p.a3 * t64;
+        let t67 = p.d4 * t65;
+        let t68 = mul_add(-p.a2, t0 * t3, t66 + t67);
+        let t69 = mul_add(p.d3, t1, t68);
+        let t70 = -t18;
+        let t71 = mul_add(p.d4, t70, p.a3 * t20);
+        let t72 = mul_add(-t16, t1, t71);
+        let t73 = t71;
+        let t74 = -t25;
+        let t75 = t48 * t48;
+        let t76 = mul_add(t60, t60, t75);
+        let t77 = t8 * t74;
+        let t78 = mul_add(t46, t7, t77);
+        let t79 = t9 * t74;
+        let t80 = mul_add(-t44, t7, t79);
+        let t81 = t6 * t11 * t26;
+        let t82 = mul_add(-t10, t78, -t81);
+        let t83 = mul_add(-t60, t80, t48 * t82);
+        let t84 = mul_add(-t7, t11 * t25, t57 * t9);
+        let t85 = mul_add(-t6, t8 * t25 * t60, t48 * t84);
+        let t86 = -t45;
+        let t87 = mul_add(-t75, t10, -t60 * t86);
+        let t88 = -t58;
+        let t89 = t7 * t64;
+        let t90 = t89 - t31;
+        let t91 = t6 * t64;
+        let t92 = -t33 - t91;
+        let t93 = t8 * t65;
+        let t94 = mul_add(t9, t90, t93);
+        let t95 = mul_add(t10, t92, t11 * t94);
+        let t96 = t50 * t95;
+        let t97 = mul_add(t50, t54, t96);
+        let t98 = 2.0 * t97;
+        let t99 = mul_add(t58, t58, t63 * t63);
+        let t100 = mul_add(t8, t70, t37 * t7);
+        let t101 = mul_add(t8, t64, t41 * t7);
+        let t102 = mul_add(-t6, t10 * t20, t11 * t100);
+        let t103 = mul_add(-t6, t10 * t24, t11 * t101);
+        let t104 = t6 * t10 * t26;
+        let t105 = mul_add(t11, t78, -t104);
+        let t106 = t50 * t102;
+        let t107 = mul_add(t54, t103, t106);
+        let t108 = 2.0 * t107;
+        let t109 = 1.0 / t63;
+        let t110 = mul_add(0.5, t58 * t108 * t109, -t63 * t105);
+        let t111 = -t28;
+        let t112 = -t32;
+        let t113 = mul_add(t10, t111, t51 * t9);
+        let t114 = mul_add(t10, t112, t55 * t9);
+        let t115 = mul_add(-t7, t10 * t25, -t59 * t9);
+        let t116 = t50 * t113;
+        let t117 = mul_add(t54, t114, t116);
+        let t118 = 2.0 * t117;
+        let t119 = mul_add(0.5, t58 * t118 * t109, -t63 * t115);
+        let t120 = t11 * t38 * t50;
+        let t121 = mul_add(t11, t42 * t54, t120);
+        let t122 = 2.0 * t121;
+        let t123 = mul_add(0.5, t58 * t122 * t109, -t11 * t48 * t63);
+        let t124 = t50 * t52;
+        let t125 = mul_add(t54, t56, t124);
+        let t126 = 2.0 * t125;
+        let t127 = mul_add(0.5, t58 * t126 * t109, -t60 * t63);
+        let t128 = t54 * t95;
+        let t129 = t61 - t128;
+        let t130 = t50 * t103;
+        let t131 = t54 * t102;
+        let t132 = t130 - t131;
+        let t133 = t50 * t114;
+        let t134 = t54 * t113;
+        let t135 = t133 - t134;
+        let t136 = t11 * t42 * t50;
+        let t137 = t11 * t38 * t54;
+        let t138 = t136 - t137;
+        let t139 = t50 * t56;
+        let t140 = t52 * t54;
+        let t141 = t139 - t140;
+        let t142 = -t20;
+        let t143 = p.a3 * t70;
+        let t144 = p.d4 * t142;
+        let t145 = mul_add(-p.a2, t1 * t3, t143 + t144);
+        let t146 = mul_add(-p.d3, t0, t145);
+        let t147 = mul_add(p.d4, t22, p.a3 * t65);
+        let t148 = mul_add(t16, t0, t147);
+        let t149 = t147;
+        let t150 = mul_add(qd[2], t149, mul_add(qd[1], t148, qd[0] * t146));
+        let t151 = t145;
+        let t152 = t143 + t144;
+        let t153 = qd[2] * t152;
+        let t154 = mul_add(qd[1], t151, mul_add(qd[0], t148, t153));
+        let t155 = mul_add(qd[1], t152, mul_add(qd[0], t149, t153));
+        let t156 = mul_add(qd[2], t73, mul_add(qd[1], t72, qd[0] * t69));
+        let t157 = t68;
+        let t158 = t66 + t67;
+        let t159 = qd[2] * t158;
+        let t160 = mul_add(qd[1], t157, mul_add(qd[0], t72, t159));
+        let t161 = mul_add(qd[1], t158, mul_add(qd[0], t73, t159));
+        let t162 = -t26;
+        let t163 = mul_add(p.d4, t162, p.a3 * t74);
+        let t164 = t163 - t16;
+        let t165 = t163;
+        let t166 = qd[2] * t165;
+        let t167 = mul_add(qd[1], t164, t166);
+        let t168 = mul_add(qd[1], t165, t166);
+        let t169 = t48 * t80;
+        let t170 = mul_add(t60, t82, t169);
+        let t171 = 2.0 * t170;
+        let t172 = mul_add(t8, t162, t79 * t7);
+        let t173 = mul_add(-t77, t7, t9 * t162);
+        let t174 = mul_add(-t6, t11 * t74, -t10 * t172);
+        let t175 = mul_add(-t60, t173, t48 * t174);
+        let t176 = 1.0 / t76;
+        let t177 = 1.0 / (t76 * t76);
+        let t178 = mul_add(-t83, t171 * t177, t175 * t176);
+        let t179 = t6 * t8 * t25 * t48;
+        let t180 = mul_add(t60, t84, t179);
+        let t181 = 2.0 * t180;
+        let t182 = mul_add(-t7, t11 * t26, t104 * t9);
+        let t183 = mul_add(-t80, t84, t6 * t8 * t25 * t82);
+        let t184 = mul_add(-t44, t6 * t60, t48 * t182);
+        let t185 = t183 + t184;
+        let t186 = mul_add(-t83, t181 * t177, t185 * t176);
+        let t187 = t48 * t86;
+        let t188 = mul_add(-t10, t48 * t60, t187);
+        let t189 = 2.0 * t188;
+        let t190 = -t78;
+        let t191 = t82 * t86;
+        let t192 = t60 * t190;
+        let t193 = t191 - t192;
+        let t194 = mul_add(-t83, t189 * t177, t193 * t176);
+        let t195 = -t105;
+        let t196 = t48 * t195;
+        let t197 = t80 * t88;
         let t198 = t196 - t197;
-        let t199 = mul_add(-t85, t194 * t180, t198 * t179);
-        let t200 = -t107;
-        let t201 = t50 * t200;
-        let t202 = t82 * t90;
-        let t203 = t201 - t202;
-        let t204 = mul_add(-2.0, t62 * t85 * t90 * t180, t203 * t179);
-        let t205 = qd[1] + qd[2];
-        let t206 = mul_add(
-            t181,
-            t205,
-            mul_add(qd[5], t204, mul_add(qd[4], t199, qd[3] * t191)),
+        let t199 = mul_add(-2.0, t60 * t83 * t88 * t177, t198 * t176);
+        let t200 = qd[1] + qd[2];
+        let t201 = mul_add(
+            t178,
+            t200,
+            mul_add(qd[5], t199, mul_add(qd[4], t194, qd[3] * t186)),
         );
-        let t207 = t187 - t186 + t188 - t189;
-        let t208 = mul_add(-t87, t174 * t180, t207 * t179);
-        let t209 = mul_add(t45, t10, t61);
-        let t210 = mul_add(-t49, t62, t50 * t209);
-        let t211 = mul_add(-t87, t184 * t180, t210 * t179);
-        let t212 = t86 * t88;
-        let t213 = t6 * t9 * t25 * t62;
+        let t202 = t184 - t183;
+        let t203 = mul_add(-t85, t171 * t177, t202 * t176);
+        let t204 = mul_add(t43, t10, t59);
+        let t205 = mul_add(-t47, t60, t48 * t204);
+        let t206 = mul_add(-t85, t181 * t177, t205 * t176);
+        let t207 = t84 * t86;
+        let t208 = t6 * t9 * t25 * t60;
+        let t209 = t207 - t208;
+        let t210 = mul_add(-t85, t189 * t177, t209 * t176);
+        let t211 = -t115;
+        let t212 = t48 * t211;
+        let t213 = t6 * t8 * t25 * t88;
         let t214 = t212 - t213;
-        let t215 = mul_add(-t87, t194 * t180, t214 * t179);
-        let t216 = -t117;
-        let t217 = t50 * t216;
-        let t218 = t6 * t8 * t25 * t90;
-        let t219 = t217 - t218;
-        let t220 = mul_add(-2.0, t62 * t87 * t90 * t180, t219 * t179);
-        let t221 = qd[1] + qd[2];
-        let t222 = mul_add(
-            t208,
-            t221,
-            mul_add(qd[5], t220, mul_add(qd[4], t215, qd[3] * t211)),
+        let t215 = mul_add(-2.0, t60 * t85 * t88 * t177, t214 * t176);
+        let t216 = qd[1] + qd[2];
+        let t217 = mul_add(
+            t203,
+            t216,
+            mul_add(qd[5], t215, mul_add(qd[4], t210, qd[3] * t206)),
         );
-        let t223 = mul_add(-2.0, t172 * t10, -t196 - t197);
-        let t224 = mul_add(-t89, t174 * t180, t223 * t179);
-        let t225 = mul_add(-2.0, t182 * t10, -t212 - t213);
-        let t226 = mul_add(-t89, t184 * t180, t225 * t179);
-        let t227 = -t50;
-        let t228 = mul_add(-t192, t10, -t62 * t227);
-        let t229 = mul_add(-t89, t194 * t180, t228 * t179);
-        let t230 = t88 * t90;
-        let t231 = t77 * t11;
-        let t232 = -t230 - t231;
-        let t233 = mul_add(-2.0, t62 * t89 * t90 * t180, t232 * t179);
-        let t234 = qd[1] + qd[2];
-        let t235 = mul_add(
-            t224,
-            t234,
-            mul_add(qd[5], t233, mul_add(qd[4], t229, qd[3] * t226)),
+        let t218 = mul_add(-2.0, t169 * t10, -t191 - t192);
+        let t219 = mul_add(-t87, t171 * t177, t218 * t176);
+        let t220 = mul_add(-2.0, t179 * t10, -t207 - t208);
+        let t221 = mul_add(-t87, t181 * t177, t220 * t176);
+        let t222 = -t48;
+        let t223 = mul_add(-t187, t10, -t60 * t222);
+        let t224 = mul_add(-t87, t189 * t177, t223 * t176);
+        let t225 = t86 * t88;
+        let t226 = t75 * t11;
+        let t227 = -t225 - t226;
+        let t228 = mul_add(-2.0, t60 * t87 * t88 * t177, t227 * t176);
+        let t229 = qd[1] + qd[2];
+        let t230 = mul_add(
+            t219,
+            t229,
+            mul_add(qd[5], t228, mul_add(qd[4], t224, qd[3] * t221)),
         );
-        let t236 = t202 + t201;
-        let t237 = mul_add(t179, t236, -t50 * t90 * t174 * t180);
-        let t238 = t218 + t217;
-        let t239 = mul_add(t179, t238, -t50 * t90 * t184 * t180);
-        let t240 = t230 - t231;
-        let t241 = mul_add(t179, t240, -t50 * t90 * t194 * t180);
-        let t242 = -t62;
-        let t243 = mul_add(-2.0, t62 * t90 * t90 * t180, t242 * t179);
-        let t244 = t50 * t243;
-        let t245 = qd[1] + qd[2];
-        let t246 = mul_add(
-            t237,
-            t245,
-            mul_add(qd[5], t244, mul_add(qd[4], t241, qd[3] * t239)),
+        let t231 = t197 + t196;
+        let t232 = mul_add(t176, t231, -t48 * t88 * t171 * t177);
+        let t233 = t213 + t212;
+        let t234 = mul_add(t176, t233, -t48 * t88 * t181 * t177);
+        let t235 = t225 - t226;
+        let t236 = mul_add(t176, t235, -t48 * t88 * t189 * t177);
+        let t237 = -t60;
+        let t238 = mul_add(-2.0, t60 * t88 * t88 * t177, t237 * t176);
+        let t239 = t48 * t238;
+        let t240 = qd[1] + qd[2];
+        let t241 = mul_add(
+            t232,
+            t240,
+            mul_add(qd[5], t239, mul_add(qd[4], t236, qd[3] * t234)),
         );
-        let t247 = t7 * t71;
-        let t248 = t29 + t247;
-        let t249 = t6 * t71;
-        let t250 = t31 - t249;
-        let t251 = t8 * t144;
-        let t252 = mul_add(t9, t248, t251);
-        let t253 = mul_add(t10, t250, t11 * t252);
-        let t254 = mul_add(t52, t253, mul_add(t97, t97, t63 + t130));
-        let t255 = 2.0 * t254;
-        let t256 = 1.0 / (t65 * t65 * t65 * t101);
-        let t257 = 1.0 / (t65 * t101);
-        let t258 = 1.0 / (t65 * t101 * t101);
-        let t259 = mul_add(-t100, t100 * t258, t255 * t257);
-        let t260 = mul_add(0.5, t259, -0.25 * t100 * t100 * t256);
-        let t261 = t60 * t260;
-        let t262 = mul_add(t8, t22, t7 * t9 * t67);
-        let t263 = mul_add(-t6, t10 * t67, t11 * t262);
-        let t264 = mul_add(t52, t263, mul_add(t97, t104, t132 + t133));
-        let t265 = 2.0 * t264;
-        let t266 = mul_add(2.0, t60 * t107, t110);
-        let t267 = mul_add(-t60, t266 * t258, t107 * t257);
-        let t268 = mul_add(t100, t267, t60 * t265 * t257);
-        let t269 = mul_add(0.5, t268, -0.25 * t60 * t100 * t110 * t256);
-        let t270 = -t92;
-        let t271 = mul_add(t10, t270, t9 * t11 * t94);
-        let t272 = mul_add(t52, t271, mul_add(t97, t115, t135 + t136));
-        let t273 = 2.0 * t272;
-        let t274 = mul_add(2.0, t60 * t117, t120);
-        let t275 = mul_add(-t60, t274 * t258, t117 * t257);
-        let t276 = mul_add(t100, t275, t60 * t273 * t257);
-        let t277 = mul_add(0.5, t276, -0.25 * t60 * t100 * t120 * t256);
-        let t278 = mul_add(t9, t67, -t8 * t92);
-        let t279 = mul_add(t52, t278, t40 * t97);
-        let t280 = mul_add(t11, t279, t138 + t139);
-        let t281 = 2.0 * t280;
-        let t282 = mul_add(2.0, t11 * t50 * t60, t124);
-        let t283 = mul_add(-t60, t282 * t258, t11 * t50 * t257);
-        let t284 = mul_add(t100, t283, t60 * t281 * t257);
-        let t285 = mul_add(0.5, t284, -0.25 * t60 * t100 * t124 * t256);
-        let t286 = mul_add(t11, t94, -t10 * t96);
-        let t287 = mul_add(t52, t286, mul_add(t54, t97, t141 + t142));
-        let t288 = 2.0 * t287;
-        let t289 = mul_add(2.0, t60 * t62, t128);
-        let t290 = mul_add(-t60, t289 * t258, t62 * t257);
-        let t291 = mul_add(t100, t290, t60 * t288 * t257);
-        let t292 = mul_add(0.5, t291, -0.25 * t60 * t100 * t128 * t256);
-        let t293 = qd[1] + qd[2];
-        let t294 = mul_add(
-            t269,
-            t293,
+        let t242 = t7 * t70;
+        let t243 = t27 + t242;
+        let t244 = t6 * t70;
+        let t245 = t29 - t244;
+        let t246 = t8 * t142;
+        let t247 = mul_add(t9, t243, t246);
+        let t248 = mul_add(t10, t245, t11 * t247);
+        let t249 = mul_add(t50, t248, mul_add(t95, t95, t61 + t128));
+        let t250 = 2.0 * t249;
+        let t251 = 1.0 / (t63 * t63 * t63 * t99);
+        let t252 = 1.0 / (t63 * t99);
+        let t253 = 1.0 / (t63 * t99 * t99);
+        let t254 = mul_add(-t98, t98 * t253, t250 * t252);
+        let t255 = mul_add(0.5, t254, -0.25 * t98 * t98 * t251);
+        let t256 = t58 * t255;
+        let t257 = mul_add(t8, t22, t7 * t9 * t65);
+        let t258 = mul_add(-t6, t10 * t65, t11 * t257);
+        let t259 = mul_add(t50, t258, mul_add(t95, t102, t130 + t131));
+        let t260 = 2.0 * t259;
+        let t261 = mul_add(2.0, t58 * t105, t108);
+        let t262 = mul_add(-t58, t261 * t253, t105 * t252);
+        let t263 = mul_add(t98, t262, t58 * t260 * t252);
+        let t264 = mul_add(0.5, t263, -0.25 * t58 * t98 * t108 * t251);
+        let t265 = -t90;
+        let t266 = mul_add(t10, t265, t9 * t11 * t92);
+        let t267 = mul_add(t50, t266, mul_add(t95, t113, t133 + t134));
+        let t268 = 2.0 * t267;
+        let t269 = mul_add(2.0, t58 * t115, t118);
+        let t270 = mul_add(-t58, t269 * t253, t115 * t252);
+        let t271 = mul_add(t98, t270, t58 * t268 * t252);
+        let t272 = mul_add(0.5, t271, -0.25 * t58 * t98 * t118 * t251);
+        let t273 = mul_add(t9, t65, -t8 * t90);
+        let t274 = mul_add(t50, t273, t38 * t95);
+        let t275 = mul_add(t11, t274, t136 + t137);
+        let t276 = 2.0 * t275;
+        let t277 = mul_add(2.0, t11 * t48 * t58, t122);
+        let t278 = mul_add(-t58, t277 * t253, t11 * t48 * t252);
+        let t279 = mul_add(t98, t278, t58 * t276 * t252);
+        let t280 = mul_add(0.5, t279, -0.25 * t58 * t98 * t122 * t251);
+        let t281 = mul_add(t11, t92, -t10 * t94);
+        let t282 = mul_add(t50, t281, mul_add(t52, t95, t139 + t140));
+        let t283 = 2.0 * t282;
+        let t284 = mul_add(2.0, t58 * t60, t126);
+        let t285 = mul_add(-t58, t284 * t253, t60 * t252);
+        let t286 = mul_add(t98, t285, t58 * t283 * t252);
+        let t287 = mul_add(0.5, t286, -0.25 * t58 * t98 * t126 * t251);
+        let t288 = qd[1] + qd[2];
+        let t289 = mul_add(
+            t264,
+            t288,
             mul_add(
                 qd[5],
-                t292,
-                mul_add(qd[4], t285, mul_add(qd[3], t277, qd[0] * t261)),
+                t287,
+                mul_add(qd[4], t280, mul_add(qd[3], t272, qd[0] * t256)),
             ),
         );
-        let t295 = 1.0 / (t65 * t65 * t65);
-        let t296 = mul_add(t60, t265, -t100 * t107);
-        let t297 = t111 * t296;
-        let t298 = mul_add(0.5, t297, -0.25 * t60 * t100 * t110 * t295);
-        let t299 = 1.0 / t101;
-        let t300 = 1.0 / (t101 * t101);
-        let t301 = mul_add(-t100, t112 * t300, t298 * t299);
-        let t302 = mul_add(t247, t9, t251);
-        let t303 = mul_add(t91, t9, t95);
-        let t304 = mul_add(-t249, t10, t11 * t302);
-        let t305 = mul_add(-t93, t10, t11 * t303);
-        let t306 = mul_add(-t6, t10 * t76, t11 * t175);
-        let t307 = mul_add(
-            t56,
-            t305,
-            mul_add(t105, t105, mul_add(t52, t304, t104 * t104)),
+        let t290 = 1.0 / (t63 * t63 * t63);
+        let t291 = mul_add(t58, t260, -t98 * t105);
+        let t292 = t109 * t291;
+        let t293 = mul_add(0.5, t292, -0.25 * t58 * t98 * t108 * t290);
+        let t294 = 1.0 / t99;
+        let t295 = 1.0 / (t99 * t99);
+        let t296 = mul_add(-t98, t110 * t295, t293 * t294);
+        let t297 = mul_add(t242, t9, t246);
+        let t298 = mul_add(t89, t9, t93);
+        let t299 = mul_add(-t244, t10, t11 * t297);
+        let t300 = mul_add(-t91, t10, t11 * t298);
+        let t301 = mul_add(-t6, t10 * t74, t11 * t172);
+        let t302 = mul_add(
+            t54,
+            t300,
+            mul_add(t103, t103, mul_add(t50, t299, t102 * t102)),
         );
-        let t308 = 2.0 * t307;
-        let t309 = mul_add(-0.25, t110 * t110 * t295, 0.5 * t308 * t111);
-        let t310 = mul_add(t60, t309, -t65 * t306);
-        let t311 = mul_add(-t112, t266 * t300, t310 * t299);
-        let t312 = mul_add(-t7, t10 * t20, -t39 * t6 * t11);
-        let t313 = mul_add(-t7, t10 * t24, -t43 * t6 * t11);
-        let t314 = mul_add(-t7, t10 * t26, -t83 * t9);
-        let t315 = mul_add(
-            t56,
-            t313,
-            mul_add(t105, t116, mul_add(t52, t312, t104 * t115)),
+        let t303 = 2.0 * t302;
+        let t304 = mul_add(-0.25, t108 * t108 * t290, 0.5 * t303 * t109);
+        let t305 = mul_add(t58, t304, -t63 * t301);
+        let t306 = mul_add(-t110, t261 * t295, t305 * t294);
+        let t307 = mul_add(-t7, t10 * t20, -t37 * t6 * t11);
+        let t308 = mul_add(-t7, t10 * t24, -t41 * t6 * t11);
+        let t309 = mul_add(-t7, t10 * t26, -t81 * t9);
+        let t310 = mul_add(
+            t54,
+            t308,
+            mul_add(t103, t114, mul_add(t50, t307, t102 * t113)),
         );
-        let t316 = 2.0 * t315;
-        let t317 = t65 * t314;
-        let t318 = t107 * t120 * t111;
-        let t319 = t110 * t117 * t111;
-        let t320 = t60 * t316 * t111;
-        let t321 = t60 * t110 * t120 * t295;
-        let t322 = t319 - t318 + t320;
-        let t323 = mul_add(0.5, t322, mul_add(-0.25, t321, -t317));
-        let t324 = mul_add(-t112, t274 * t300, t323 * t299);
-        let t325 = mul_add(t9, t71, -t37 * t7);
-        let t326 = mul_add(t9, t66, -t41 * t7);
-        let t327 = mul_add(
-            t56,
-            t326,
-            mul_add(t44, t105, mul_add(t52, t325, t40 * t104)),
+        let t311 = 2.0 * t310;
+        let t312 = mul_add(-0.25, t108 * t118 * t290, 0.5 * t311 * t109);
+        let t313 = mul_add(t58, t312, -t63 * t309);
+        let t314 = mul_add(t108, t115, -t105 * t118);
+        let t315 = t109 * t314;
+        let t316 = 0.5 * t315;
+        let t317 = t313 + t316;
+        let t318 = mul_add(-t110, t269 * t295, t317 * t294);
+        let t319 = mul_add(t9, t70, -t35 * t7);
+        let t320 = mul_add(t9, t64, -t39 * t7);
+        let t321 = mul_add(
+            t54,
+            t320,
+            mul_add(t42, t103, mul_add(t50, t319, t38 * t102)),
         );
-        let t328 = t11 * t327;
-        let t329 = 2.0 * t328;
-        let t330 = t11 * t65 * t82;
-        let t331 = t107 * t124 * t111;
-        let t332 = t11 * t50 * t110 * t111;
-        let t333 = t60 * t329 * t111;
-        let t334 = t60 * t110 * t124 * t295;
-        let t335 = t332 - t331 + t333;
-        let t336 = mul_add(0.5, t335, mul_add(-0.25, t334, -t330));
-        let t337 = mul_add(-t112, t282 * t300, t336 * t299);
-        let t338 = mul_add(-t6, t11 * t20, -t10 * t102);
-        let t339 = mul_add(-t6, t11 * t24, -t10 * t103);
-        let t340 = mul_add(
-            t56,
-            t339,
-            mul_add(t58, t105, mul_add(t52, t338, t54 * t104)),
+        let t322 = t11 * t321;
+        let t323 = 2.0 * t322;
+        let t324 = mul_add(-0.25, t108 * t122 * t290, 0.5 * t323 * t109);
+        let t325 = mul_add(t58, t324, -t11 * t63 * t80);
+        let t326 = mul_add(t11, t48 * t108, -t105 * t122);
+        let t327 = t109 * t326;
+        let t328 = 0.5 * t327;
+        let t329 = t325 + t328;
+        let t330 = mul_add(-t110, t277 * t295, t329 * t294);
+        let t331 = mul_add(-t6, t11 * t20, -t10 * t100);
+        let t332 = mul_add(-t6, t11 * t24, -t10 * t101);
+        let t333 = mul_add(
+            t54,
+            t332,
+            mul_add(t56, t103, mul_add(t50, t331, t52 * t102)),
         );
-        let t341 = 2.0 * t340;
-        let t342 = t65 * t84;
-        let t343 = t107 * t128 * t111;
-        let t344 = t62 * t110 * t111;
-        let t345 = t60 * t341 * t111;
-        let t346 = t60 * t110 * t128 * t295;
-        let t347 = t344 - t343 + t345;
-        let t348 = mul_add(0.5, t347, mul_add(-0.25, t346, -t342));
-        let t349 = mul_add(-t112, t289 * t300, t348 * t299);
-        let t350 = qd[1] + qd[2];
-        let t351 = mul_add(
-            t311,
-            t350,
+        let t334 = 2.0 * t333;
+        let t335 = mul_add(-0.25, t108 * t126 * t290, 0.5 * t334 * t109);
+        let t336 = mul_add(t58, t335, -t63 * t82);
+        let t337 = mul_add(t60, t108, -t105 * t126);
+        let t338 = t109 * t337;
+        let t339 = 0.5 * t338;
+        let t340 = t336 + t339;
+        let t341 = mul_add(-t110, t284 * t295, t340 * t294);
+        let t342 = qd[1] + qd[2];
+        let t343 = mul_add(
+            t306,
+            t342,
             mul_add(
                 qd[5],
-                t349,
-                mul_add(qd[4], t337, mul_add(qd[3], t324, qd[0] * t301)),
+                t341,
+                mul_add(qd[4], t330, mul_add(qd[3], t318, qd[0] * t296)),
             ),
         );
-        let t352 = mul_add(t60, t273, -t100 * t117);
-        let t353 = t111 * t352;
-        let t354 = mul_add(0.5, t353, -0.25 * t60 * t100 * t120 * t295);
-        let t355 = mul_add(-t100, t121 * t300, t354 * t299);
-        let t356 = t318 - t319 + t320;
-        let t357 = mul_add(0.5, t356, mul_add(-0.25, t321, -t317));
-        let t358 = mul_add(-t121, t266 * t300, t357 * t299);
-        let t359 = -t32;
-        let t360 = -t36;
-        let t361 = mul_add(t10, t359, t9 * t11 * t113);
-        let t362 = mul_add(t10, t360, t9 * t11 * t114);
-        let t363 = mul_add(-t45, t11, t59);
-        let t364 = mul_add(
-            t56,
-            t362,
-            mul_add(t116, t116, mul_add(t52, t361, t115 * t115)),
+        let t344 = mul_add(t58, t268, -t98 * t115);
+        let t345 = t109 * t344;
+        let t346 = mul_add(0.5, t345, -0.25 * t58 * t98 * t118 * t290);
+        let t347 = mul_add(-t98, t119 * t295, t346 * t294);
+        let t348 = t313 - t316;
+        let t349 = mul_add(-t119, t261 * t295, t348 * t294);
+        let t350 = -t30;
+        let t351 = -t34;
+        let t352 = mul_add(t10, t350, t9 * t11 * t111);
+        let t353 = mul_add(t10, t351, t9 * t11 * t112);
+        let t354 = mul_add(-t43, t11, t57);
+        let t355 = mul_add(
+            t54,
+            t353,
+            mul_add(t114, t114, mul_add(t50, t352, t113 * t113)),
         );
-        let t365 = 2.0 * t364;
-        let t366 = mul_add(-0.25, t120 * t120 * t295, 0.5 * t365 * t111);
-        let t367 = mul_add(t60, t366, -t65 * t363);
-        let t368 = mul_add(-t121, t274 * t300, t367 * t299);
-        let t369 = mul_add(t44, t116, t40 * t115);
-        let t370 = mul_add(-t57, t56, -t53 * t52);
-        let t371 = mul_add(t8, t370, t11 * t369);
-        let t372 = 2.0 * t371;
-        let t373 = t61 * t8 * t65;
-        let t374 = t117 * t124 * t111;
-        let t375 = t11 * t50 * t120 * t111;
-        let t376 = t60 * t372 * t111;
-        let t377 = t60 * t120 * t124 * t295;
-        let t378 = t375 - t374 + t376;
-        let t379 = mul_add(0.5, t378, mul_add(-0.25, t377, -t373));
-        let t380 = mul_add(-t121, t282 * t300, t379 * t299);
-        let t381 = mul_add(t11, t113, -t51 * t9);
-        let t382 = mul_add(t11, t114, -t55 * t9);
+        let t356 = 2.0 * t355;
+        let t357 = mul_add(-0.25, t118 * t118 * t290, 0.5 * t356 * t109);
+        let t358 = mul_add(t58, t357, -t63 * t354);
+        let t359 = mul_add(-t119, t269 * t295, t358 * t294);
+        let t360 = mul_add(t42, t114, t38 * t113);
+        let t361 = mul_add(-t55, t54, -t51 * t50);
+        let t362 = mul_add(t8, t361, t11 * t360);
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(-0.25, t118 * t122 * t290, 0.5 * t363 * t109);
+        let t365 = mul_add(t58, t364, -t59 * t8 * t63);
+        let t366 = mul_add(t11, t48 * t118, -t115 * t122);
+        let t367 = t109 * t366;
+        let t368 = 0.5 * t367;
+        let t369 = t365 + t368;
+        let t370 = mul_add(-t119, t277 * t295, t369 * t294);
+        let t371 = mul_add(t11, t111, -t49 * t9);
+        let t372 = mul_add(t11, t112, -t53 * t9);
+        let t373 = mul_add(
+            t54,
+            t372,
+            mul_add(t56, t114, mul_add(t50, t371, t52 * t113)),
+        );
+        let t374 = 2.0 * t373;
+        let t375 = mul_add(-0.25, t118 * t126 * t290, 0.5 * t374 * t109);
+        let t376 = mul_add(t58, t375, -t63 * t84);
+        let t377 = mul_add(t60, t118, -t115 * t126);
+        let t378 = t109 * t377;
+        let t379 = 0.5 * t378;
+        let t380 = t376 + t379;
+        let t381 = mul_add(-t119, t284 * t295, t380 * t294);
+        let t382 = qd[1] + qd[2];
         let t383 = mul_add(
-            t56,
+            t349,
             t382,
-            mul_add(t58, t116, mul_add(t52, t381, t54 * t115)),
-        );
-        let t384 = 2.0 * t383;
-        let t385 = t65 * t86;
-        let t386 = t117 * t128 * t111;
-        let t387 = t62 * t120 * t111;
-        let t388 = t60 * t384 * t111;
-        let t389 = t60 * t120 * t128 * t295;
-        let t390 = t387 - t386 + t388;
-        let t391 = mul_add(0.5, t390, mul_add(-0.25, t389, -t385));
-        let t392 = mul_add(-t121, t289 * t300, t391 * t299);
-        let t393 = qd[1] + qd[2];
-        let t394 = mul_add(
-            t358,
-            t393,
             mul_add(
                 qd[5],
-                t392,
-                mul_add(qd[4], t380, mul_add(qd[3], t368, qd[0] * t355)),
+                t381,
+                mul_add(qd[4], t370, mul_add(qd[3], t359, qd[0] * t347)),
             ),
         );
-        let t395 = mul_add(t60, t281, -t11 * t50 * t100);
-        let t396 = t111 * t395;
-        let t397 = mul_add(0.5, t396, -0.25 * t60 * t100 * t124 * t295);
-        let t398 = mul_add(-t100, t125 * t300, t397 * t299);
-        let t399 = t331 - t332 + t333;
-        let t400 = mul_add(0.5, t399, mul_add(-0.25, t334, -t330));
-        let t401 = mul_add(-t125, t266 * t300, t400 * t299);
-        let t402 = t374 - t375 + t376;
-        let t403 = mul_add(0.5, t402, mul_add(-0.25, t377, -t373));
-        let t404 = mul_add(-t125, t274 * t300, t403 * t299);
-        let t405 = -t38;
-        let t406 = -t42;
-        let t407 = mul_add(t44, t44, t40 * t40);
-        let t408 = mul_add(t11, t407, mul_add(t56, t406, t52 * t405));
-        let t409 = t11 * t408;
-        let t410 = 2.0 * t409;
-        let t411 = mul_add(-0.25, t124 * t124 * t295, 0.5 * t410 * t111);
-        let t412 = mul_add(t60, t411, -t11 * t65 * t88);
-        let t413 = mul_add(-t125, t282 * t300, t412 * t299);
-        let t414 = mul_add(t44, t58, t40 * t54);
-        let t415 = mul_add(-t44, t56, -t40 * t52);
-        let t416 = mul_add(t10, t415, t11 * t414);
-        let t417 = 2.0 * t416;
-        let t418 = t10 * t50 * t65;
-        let t419 = t11 * t50 * t128 * t111;
-        let t420 = t62 * t124 * t111;
-        let t421 = t60 * t417 * t111;
-        let t422 = t60 * t124 * t128 * t295;
-        let t423 = t420 - t419 + t421;
-        let t424 = mul_add(0.5, t423, mul_add(-0.25, t422, t418));
-        let t425 = mul_add(-t125, t289 * t300, t424 * t299);
-        let t426 = qd[1] + qd[2];
-        let t427 = mul_add(
-            t401,
-            t426,
+        let t384 = mul_add(t58, t276, -t11 * t48 * t98);
+        let t385 = t109 * t384;
+        let t386 = mul_add(0.5, t385, -0.25 * t58 * t98 * t122 * t290);
+        let t387 = mul_add(-t98, t123 * t295, t386 * t294);
+        let t388 = t325 - t328;
+        let t389 = mul_add(-t123, t261 * t295, t388 * t294);
+        let t390 = t365 - t368;
+        let t391 = mul_add(-t123, t269 * t295, t390 * t294);
+        let t392 = -t36;
+        let t393 = -t40;
+        let t394 = mul_add(t42, t42, t38 * t38);
+        let t395 = mul_add(t11, t394, mul_add(t54, t393, t50 * t392));
+        let t396 = t11 * t395;
+        let t397 = 2.0 * t396;
+        let t398 = mul_add(-0.25, t122 * t122 * t290, 0.5 * t397 * t109);
+        let t399 = mul_add(t58, t398, -t11 * t63 * t86);
+        let t400 = mul_add(-t123, t277 * t295, t399 * t294);
+        let t401 = mul_add(t42, t56, t38 * t52);
+        let t402 = mul_add(-t42, t54, -t38 * t50);
+        let t403 = mul_add(t10, t402, t11 * t401);
+        let t404 = 2.0 * t403;
+        let t405 = mul_add(-0.25, t122 * t126 * t290, 0.5 * t404 * t109);
+        let t406 = mul_add(t58, t405, t10 * t48 * t63);
+        let t407 = mul_add(t60, t122, -t11 * t48 * t126);
+        let t408 = t109 * t407;
+        let t409 = 0.5 * t408;
+        let t410 = t406 + t409;
+        let t411 = mul_add(-t123, t284 * t295, t410 * t294);
+        let t412 = qd[1] + qd[2];
+        let t413 = mul_add(
+            t389,
+            t412,
             mul_add(
                 qd[5],
-                t425,
-                mul_add(qd[4], t413, mul_add(qd[3], t404, qd[0] * t398)),
+                t411,
+                mul_add(qd[4], t400, mul_add(qd[3], t391, qd[0] * t387)),
             ),
         );
-        let t428 = mul_add(t60, t288, -t62 * t100);
-        let t429 = t111 * t428;
-        let t430 = mul_add(0.5, t429, -0.25 * t60 * t100 * t128 * t295);
-        let t431 = mul_add(-t100, t129 * t300, t430 * t299);
-        let t432 = t343 - t344 + t345;
-        let t433 = mul_add(0.5, t432, mul_add(-0.25, t346, -t342));
-        let t434 = mul_add(-t129, t266 * t300, t433 * t299);
-        let t435 = t386 - t387 + t388;
-        let t436 = mul_add(0.5, t435, mul_add(-0.25, t389, -t385));
-        let t437 = mul_add(-t129, t274 * t300, t436 * t299);
-        let t438 = t419 - t420 + t421;
-        let t439 = mul_add(0.5, t438, mul_add(-0.25, t422, t418));
-        let t440 = mul_add(-t129, t282 * t300, t439 * t299);
-        let t441 = -t52;
-        let t442 = -t56;
-        let t443 = mul_add(t56, t442, mul_add(t58, t58, mul_add(t52, t441, t54 * t54)));
-        let t444 = 2.0 * t443;
-        let t445 = mul_add(-0.25, t128 * t128 * t295, 0.5 * t444 * t111);
-        let t446 = mul_add(t60, t445, -t65 * t90);
-        let t447 = mul_add(-t129, t289 * t300, t446 * t299);
-        let t448 = qd[1] + qd[2];
-        let t449 = mul_add(
-            t434,
-            t448,
+        let t414 = mul_add(t58, t283, -t60 * t98);
+        let t415 = t109 * t414;
+        let t416 = mul_add(0.5, t415, -0.25 * t58 * t98 * t126 * t290);
+        let t417 = mul_add(-t98, t127 * t295, t416 * t294);
+        let t418 = t336 - t339;
+        let t419 = mul_add(-t127, t261 * t295, t418 * t294);
+        let t420 = t376 - t379;
+        let t421 = mul_add(-t127, t269 * t295, t420 * t294);
+        let t422 = t406 - t409;
+        let t423 = mul_add(-t127, t277 * t295, t422 * t294);
+        let t424 = -t50;
+        let t425 = -t54;
+        let t426 = mul_add(t54, t425, mul_add(t56, t56, mul_add(t50, t424, t52 * t52)));
+        let t427 = 2.0 * t426;
+        let t428 = mul_add(-0.25, t126 * t126 * t290, 0.5 * t427 * t109);
+        let t429 = mul_add(t58, t428, -t63 * t88);
+        let t430 = mul_add(-t127, t284 * t295, t429 * t294);
+        let t431 = qd[1] + qd[2];
+        let t432 = mul_add(
+            t419,
+            t431,
             mul_add(
                 qd[5],
-                t447,
-                mul_add(qd[4], t440, mul_add(qd[3], t437, qd[0] * t431)),
+                t430,
+                mul_add(qd[4], t423, mul_add(qd[3], t421, qd[0] * t417)),
             ),
         );
-        let t450 = mul_add(-t56, t253, t98);
-        let t451 = 1.0 / t64;
-        let t452 = 1.0 / (t64 * t64);
-        let t453 = mul_add(-t100, t131 * t452, t450 * t451);
-        let t454 = t97 * t105;
-        let t455 = t56 * t263;
-        let t456 = mul_add(2.0, t108, -t454 - t455);
-        let t457 = mul_add(-t110, t131 * t452, t456 * t451);
-        let t458 = t97 * t116;
-        let t459 = t56 * t271;
-        let t460 = mul_add(2.0, t118, -t458 - t459);
-        let t461 = mul_add(-t120, t131 * t452, t460 * t451);
-        let t462 = t11 * t44 * t97;
-        let t463 = t11 * t56 * t278;
-        let t464 = mul_add(2.0, t122, -t462 - t463);
-        let t465 = mul_add(-t124, t131 * t452, t464 * t451);
-        let t466 = t58 * t97;
-        let t467 = t56 * t286;
-        let t468 = mul_add(2.0, t126, -t466 - t467);
-        let t469 = mul_add(-t128, t131 * t452, t468 * t451);
-        let t470 = qd[1] + qd[2];
-        let t471 = mul_add(
-            t457,
-            t470,
+        let t433 = mul_add(-t54, t248, t96);
+        let t434 = 1.0 / t62;
+        let t435 = 1.0 / (t62 * t62);
+        let t436 = mul_add(-t98, t129 * t435, t433 * t434);
+        let t437 = t95 * t103;
+        let t438 = t54 * t258;
+        let t439 = mul_add(2.0, t106, -t437 - t438);
+        let t440 = mul_add(-t108, t129 * t435, t439 * t434);
+        let t441 = t95 * t114;
+        let t442 = t54 * t266;
+        let t443 = mul_add(2.0, t116, -t441 - t442);
+        let t444 = mul_add(-t118, t129 * t435, t443 * t434);
+        let t445 = t11 * t42 * t95;
+        let t446 = t11 * t54 * t273;
+        let t447 = mul_add(2.0, t120, -t445 - t446);
+        let t448 = mul_add(-t122, t129 * t435, t447 * t434);
+        let t449 = t56 * t95;
+        let t450 = t54 * t281;
+        let t451 = mul_add(2.0, t124, -t449 - t450);
+        let t452 = mul_add(-t126, t129 * t435, t451 * t434);
+        let t453 = qd[1] + qd[2];
+        let t454 = mul_add(
+            t440,
+            t453,
             mul_add(
                 qd[5],
-                t469,
-                mul_add(qd[4], t465, mul_add(qd[3], t461, qd[0] * t453)),
+                t452,
+                mul_add(qd[4], t448, mul_add(qd[3], t444, qd[0] * t436)),
             ),
         );
-        let t472 = t454 - t455;
-        let t473 = mul_add(-t100, t134 * t452, t472 * t451);
-        let t474 = mul_add(-t56, t304, t52 * t305);
-        let t475 = mul_add(-t110, t134 * t452, t474 * t451);
-        let t476 = t105 * t115;
-        let t477 = t52 * t313;
-        let t478 = t104 * t116;
-        let t479 = t56 * t312;
-        let t480 = t476 + t477 - t478 - t479;
-        let t481 = mul_add(-t120, t134 * t452, t480 * t451);
-        let t482 = t11 * t40 * t105;
-        let t483 = t11 * t52 * t326;
-        let t484 = t11 * t44 * t104;
-        let t485 = t11 * t56 * t325;
-        let t486 = t482 + t483 - t484 - t485;
-        let t487 = mul_add(-t124, t134 * t452, t486 * t451);
-        let t488 = t54 * t105;
-        let t489 = t52 * t339;
-        let t490 = t58 * t104;
-        let t491 = t56 * t338;
-        let t492 = t488 + t489 - t490 - t491;
-        let t493 = mul_add(-t128, t134 * t452, t492 * t451);
-        let t494 = qd[1] + qd[2];
-        let t495 = mul_add(
-            t475,
-            t494,
+        let t455 = t437 - t438;
+        let t456 = mul_add(-t98, t132 * t435, t455 * t434);
+        let t457 = mul_add(-t54, t299, t50 * t300);
+        let t458 = mul_add(-t108, t132 * t435, t457 * t434);
+        let t459 = mul_add(-t102, t114, t103 * t113);
+        let t460 = mul_add(-t54, t307, t50 * t308);
+        let t461 = t459 + t460;
+        let t462 = mul_add(-t118, t132 * t435, t461 * t434);
+        let t463 = mul_add(-t42, t102, t38 * t103);
+        let t464 = t11 * t463;
+        let t465 = mul_add(-t54, t319, t50 * t320);
+        let t466 = t11 * t465;
+        let t467 = t464 + t466;
+        let t468 = mul_add(-t122, t132 * t435, t467 * t434);
+        let t469 = mul_add(-t56, t102, t52 * t103);
+        let t470 = mul_add(-t54, t331, t50 * t332);
+        let t471 = t469 + t470;
+        let t472 = mul_add(-t126, t132 * t435, t471 * t434);
+        let t473 = qd[1] + qd[2];
+        let t474 = mul_add(
+            t458,
+            t473,
             mul_add(
                 qd[5],
-                t493,
-                mul_add(qd[4], t487, mul_add(qd[3], t481, qd[0] * t473)),
+                t472,
+                mul_add(qd[4], t468, mul_add(qd[3], t462, qd[0] * t456)),
             ),
         );
-        let t496 = t458 - t459;
-        let t497 = mul_add(-t100, t137 * t452, t496 * t451);
-        let t498 = t477 - t476 + t478 - t479;
-        let t499 = mul_add(-t110, t137 * t452, t498 * t451);
-        let t500 = mul_add(-t56, t361, t52 * t362);
-        let t501 = mul_add(-t120, t137 * t452, t500 * t451);
-        let t502 = t11 * t40 * t116;
-        let t503 = t57 * t8 * t52;
-        let t504 = t11 * t44 * t115;
-        let t505 = t53 * t8 * t56;
-        let t506 = t502 - t503 - t504 + t505;
-        let t507 = mul_add(-t124, t137 * t452, t506 * t451);
-        let t508 = t54 * t116;
-        let t509 = t52 * t382;
-        let t510 = t58 * t115;
-        let t511 = t56 * t381;
-        let t512 = t508 + t509 - t510 - t511;
-        let t513 = mul_add(-t128, t137 * t452, t512 * t451);
-        let t514 = qd[1] + qd[2];
-        let t515 = mul_add(
-            t499,
-            t514,
+        let t475 = t441 - t442;
+        let t476 = mul_add(-t98, t135 * t435, t475 * t434);
+        let t477 = t460 - t459;
+        let t478 = mul_add(-t108, t135 * t435, t477 * t434);
+        let t479 = mul_add(-t54, t352, t50 * t353);
+        let t480 = mul_add(-t118, t135 * t435, t479 * t434);
+        let t481 = mul_add(-t42, t113, t38 * t114);
+        let t482 = t11 * t481;
+        let t483 = mul_add(t51, t54, -t55 * t50);
+        let t484 = t8 * t483;
+        let t485 = t482 + t484;
+        let t486 = mul_add(-t122, t135 * t435, t485 * t434);
+        let t487 = mul_add(-t56, t113, t52 * t114);
+        let t488 = mul_add(-t54, t371, t50 * t372);
+        let t489 = t487 + t488;
+        let t490 = mul_add(-t126, t135 * t435, t489 * t434);
+        let t491 = qd[1] + qd[2];
+        let t492 = mul_add(
+            t478,
+            t491,
             mul_add(
                 qd[5],
-                t513,
-                mul_add(qd[4], t507, mul_add(qd[3], t501, qd[0] * t497)),
+                t490,
+                mul_add(qd[4], t486, mul_add(qd[3], t480, qd[0] * t476)),
             ),
         );
-        let t516 = t462 - t463;
-        let t517 = mul_add(-t100, t140 * t452, t516 * t451);
-        let t518 = t483 - t482 + t484 - t485;
-        let t519 = mul_add(-t110, t140 * t452, t518 * t451);
-        let t520 = t504 - t502 - t503 + t505;
-        let t521 = mul_add(-t120, t140 * t452, t520 * t451);
-        let t522 = mul_add(-t56, t405, t52 * t406);
-        let t523 = t11 * t522;
-        let t524 = mul_add(-t124, t140 * t452, t523 * t451);
-        let t525 = t11 * t44 * t54;
-        let t526 = t10 * t44 * t52;
-        let t527 = t11 * t40 * t58;
-        let t528 = t10 * t40 * t56;
-        let t529 = t525 - t526 - t527 + t528;
-        let t530 = mul_add(-t128, t140 * t452, t529 * t451);
-        let t531 = qd[1] + qd[2];
-        let t532 = mul_add(
-            t519,
-            t531,
+        let t493 = t445 - t446;
+        let t494 = mul_add(-t98, t138 * t435, t493 * t434);
+        let t495 = t466 - t464;
+        let t496 = mul_add(-t108, t138 * t435, t495 * t434);
+        let t497 = t484 - t482;
+        let t498 = mul_add(-t118, t138 * t435, t497 * t434);
+        let t499 = mul_add(-t54, t392, t50 * t393);
+        let t500 = t11 * t499;
+        let t501 = mul_add(-t122, t138 * t435, t500 * t434);
+        let t502 = mul_add(-t38, t56, t42 * t52);
+        let t503 = t11 * t502;
+        let t504 = mul_add(t38, t54, -t42 * t50);
+        let t505 = t10 * t504;
+        let t506 = t503 + t505;
+        let t507 = mul_add(-t126, t138 * t435, t506 * t434);
+        let t508 = qd[1] + qd[2];
+        let t509 = mul_add(
+            t496,
+            t508,
             mul_add(
                 qd[5],
-                t530,
-                mul_add(qd[4], t524, mul_add(qd[3], t521, qd[0] * t517)),
+                t507,
+                mul_add(qd[4], t501, mul_add(qd[3], t498, qd[0] * t494)),
             ),
         );
-        let t533 = t466 - t467;
-        let t534 = mul_add(-t100, t143 * t452, t533 * t451);
-        let t535 = t489 - t488 + t490 - t491;
-        let t536 = mul_add(-t110, t143 * t452, t535 * t451);
-        let t537 = t509 - t508 + t510 - t511;
-        let t538 = mul_add(-t120, t143 * t452, t537 * t451);
-        let t539 = t527 - t525 - t526 + t528;
-        let t540 = mul_add(-t124, t143 * t452, t539 * t451);
-        let t541 = mul_add(-t56, t441, t52 * t442);
-        let t542 = mul_add(-t128, t143 * t452, t541 * t451);
-        let t543 = qd[1] + qd[2];
-        let t544 = mul_add(
-            t536,
-            t543,
+        let t510 = t449 - t450;
+        let t511 = mul_add(-t98, t141 * t435, t510 * t434);
+        let t512 = t470 - t469;
+        let t513 = mul_add(-t108, t141 * t435, t512 * t434);
+        let t514 = t488 - t487;
+        let t515 = mul_add(-t118, t141 * t435, t514 * t434);
+        let t516 = t505 - t503;
+        let t517 = mul_add(-t122, t141 * t435, t516 * t434);
+        let t518 = mul_add(-t54, t424, t50 * t425);
+        let t519 = mul_add(-t126, t141 * t435, t518 * t434);
+        let t520 = qd[1] + qd[2];
+        let t521 = mul_add(
+            t513,
+            t520,
             mul_add(
                 qd[5],
-                t542,
-                mul_add(qd[4], t540, mul_add(qd[3], t538, qd[0] * t534)),
+                t519,
+                mul_add(qd[4], t517, mul_add(qd[3], t515, qd[0] * t511)),
             ),
         );
-        let t545 = mul_add(qd[2], t157, mul_add(qd[1], t156, qd[0] * t152));
-        let t546 = mul_add(qd[2], t163, mul_add(qd[1], t162, qd[0] * t158));
-        let t547 = mul_add(qd[2], t171, qd[1] * t170);
-        let t548 = qd[1] + qd[2];
-        let t549 = mul_add(
-            t206,
-            t548,
-            mul_add(qd[5], t246, mul_add(qd[4], t235, qd[3] * t222)),
+        let t522 = mul_add(qd[2], t155, mul_add(qd[1], t154, qd[0] * t150));
+        let t523 = mul_add(qd[2], t161, mul_add(qd[1], t160, qd[0] * t156));
+        let t524 = mul_add(qd[2], t168, qd[1] * t167);
+        let t525 = qd[1] + qd[2];
+        let t526 = mul_add(
+            t201,
+            t525,
+            mul_add(qd[5], t241, mul_add(qd[4], t230, qd[3] * t217)),
         );
-        let t550 = qd[1] + qd[2];
-        let t551 = mul_add(
-            t351,
-            t550,
+        let t527 = qd[1] + qd[2];
+        let t528 = mul_add(
+            t343,
+            t527,
             mul_add(
                 qd[5],
-                t449,
-                mul_add(qd[4], t427, mul_add(qd[3], t394, qd[0] * t294)),
+                t432,
+                mul_add(qd[4], t413, mul_add(qd[3], t383, qd[0] * t289)),
             ),
         );
-        let t552 = qd[1] + qd[2];
-        let t553 = mul_add(
-            t495,
-            t552,
+        let t529 = qd[1] + qd[2];
+        let t530 = mul_add(
+            t474,
+            t529,
             mul_add(
                 qd[5],
-                t544,
-                mul_add(qd[4], t532, mul_add(qd[3], t515, qd[0] * t471)),
+                t521,
+                mul_add(qd[4], t509, mul_add(qd[3], t492, qd[0] * t454)),
             ),
         );
-        out[0] = t545;
-        out[1] = t546;
-        out[2] = t547;
-        out[3] = t549;
-        out[4] = t551;
-        out[5] = t553;
+        out[0] = t522;
+        out[1] = t523;
+        out[2] = t524;
+        out[3] = t526;
+        out[4] = t528;
+        out[5] = t530;
     }
 }

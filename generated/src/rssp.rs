@@ -115,7 +115,7 @@ fn prepare(p: &RsspParams) -> [f64; 38] {
     let t27 = 9.81 * p.e * p.m3;
     let t28 = 4.905 * p.l * p.m2;
     let t29 = -4.905 * p.l * p.m2;
-    let t30 = mul_add(9.81, p.r * p.m2, 4.905 * t24);
+    let t30 = mul_add(9.81, p.r * p.m2, t25);
     let t31 = -0.6666666666666666 * t3 * p.m2;
     let t32 = -0.3333333333333333 * t3 * p.m2;
     let t33 = 0.6666666666666666 * t3 * p.m2;
@@ -353,17 +353,18 @@ impl Dynamics<4> for Rssp {
             qd[1] * t5 * t5 * prepared[7],
             mul_add(t9, t9, t7 * t7),
         );
-        let t11 = mul_add(qd[1], qd[1], qd[0] * qd[0] * t5 * t5);
-        let t12 = mul_add(
+        let t11 = t5 * qd[0];
+        let t12 = mul_add(qd[1], qd[1], t11 * t11);
+        let t13 = mul_add(
             prepared[8],
-            t11,
+            t12,
             mul_add(
                 t10,
                 prepared[11],
                 mul_add(qd[3], qd[3] * prepared[10], qd[2] * qd[2] * prepared[9]),
             ),
         );
-        t12
+        t13
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 4>) -> f64 {
@@ -828,7 +829,7 @@ impl Factorizations<4> for Rssp {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 3)] * t0, mdot[(3, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 3)], mdot[(3, 0)]);
         let t3 = t0 * t2;
         let t4 = 1.0 / phi[(1, 1)];
         let t5 = mdot[(3, 1)] * t4;
@@ -879,31 +880,35 @@ impl ReducedMap<4, 1> for Rssp {
         let (t4, t5) = sin_cos(q[1]);
         let t6 = t5 * t5 * prepared[4];
         let t7 = t3 * t5 * t5 * prepared[22];
-        let t8 = mul_add(t3, t3 * t4 * t4, t2 * t2 * t5 * t5);
-        let t9 = mul_add(prepared[4], t8, mul_add(t0, t0 * prepared[0], 1.0));
-        let t10 = sqrt(t9);
-        let t11 = mul_add(t2, t2 * t4 * t4, t3 * t3 * t5 * t5);
-        let t12 = mul_add(prepared[4], t11, t1 * t1 * prepared[0]);
-        let t13 = sqrt(t12);
-        let t14 = sqrt(t6);
-        let t15 = t10 * t13 * t14;
-        let t16 = 1.0 / t7;
-        let t17 = t1 * t5 * t16 * prepared[23];
-        let t18 = mul_add(-t0, t3, t1 * t2);
-        let t19 = prepared[24] * t18;
-        let t20 = t5 * t19;
-        let t21 = t5 * t20;
-        let t22 = -(t16 * t21);
-        let (det, scale) = (t7, t15);
+        let t8 = t2 * t5;
+        let t9 = t3 * t4;
+        let t10 = mul_add(t9, t9, t8 * t8);
+        let t11 = mul_add(prepared[4], t10, mul_add(t0, t0 * prepared[0], 1.0));
+        let t12 = sqrt(t11);
+        let t13 = t3 * t5;
+        let t14 = t2 * t4;
+        let t15 = mul_add(t14, t14, t13 * t13);
+        let t16 = mul_add(prepared[4], t15, t1 * t1 * prepared[0]);
+        let t17 = sqrt(t16);
+        let t18 = sqrt(t6);
+        let t19 = t12 * t17 * t18;
+        let t20 = 1.0 / t7;
+        let t21 = t1 * t5 * t20 * prepared[23];
+        let t22 = mul_add(-t0, t3, t1 * t2);
+        let t23 = prepared[24] * t22;
+        let t24 = t5 * t23;
+        let t25 = t5 * t24;
+        let t26 = -(t20 * t25);
+        let (det, scale) = (t7, t19);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        out[(0, 0)] = t17;
+        out[(0, 0)] = t21;
         out[(1, 0)] = 0.0;
-        out[(2, 0)] = t22;
+        out[(2, 0)] = t26;
         out[(3, 0)] = 1.0;
         Ok(())
     }
@@ -920,54 +925,58 @@ impl ReducedMap<4, 1> for Rssp {
         let (t4, t5) = sin_cos(q[1]);
         let t6 = t5 * t5 * prepared[4];
         let t7 = t3 * t5 * t5 * prepared[22];
-        let t8 = mul_add(t3, t3 * t4 * t4, t2 * t2 * t5 * t5);
-        let t9 = mul_add(prepared[4], t8, mul_add(t0, t0 * prepared[0], 1.0));
-        let t10 = sqrt(t9);
-        let t11 = mul_add(t2, t2 * t4 * t4, t3 * t3 * t5 * t5);
-        let t12 = mul_add(prepared[4], t11, t1 * t1 * prepared[0]);
-        let t13 = sqrt(t12);
-        let t14 = sqrt(t6);
-        let t15 = t10 * t13 * t14;
-        let t16 = 1.0 / t7;
-        let t17 = mul_add(-t0, t3, t1 * t2);
-        let t18 = prepared[24] * t17;
-        let t19 = t5 * t18;
-        let t20 = t5 * t19;
-        let t21 = mul_add(-t3, t5 * t5 * t16 * prepared[25], -prepared[23]);
-        let t22 = t16 * t21;
-        let t23 = t4 * t22;
-        let t24 = t1 * t23;
-        let t25 = mul_add(
+        let t8 = t2 * t5;
+        let t9 = t3 * t4;
+        let t10 = mul_add(t9, t9, t8 * t8);
+        let t11 = mul_add(prepared[4], t10, mul_add(t0, t0 * prepared[0], 1.0));
+        let t12 = sqrt(t11);
+        let t13 = t3 * t5;
+        let t14 = t2 * t4;
+        let t15 = mul_add(t14, t14, t13 * t13);
+        let t16 = mul_add(prepared[4], t15, t1 * t1 * prepared[0]);
+        let t17 = sqrt(t16);
+        let t18 = sqrt(t6);
+        let t19 = t12 * t17 * t18;
+        let t20 = 1.0 / t7;
+        let t21 = mul_add(-t0, t3, t1 * t2);
+        let t22 = prepared[24] * t21;
+        let t23 = t5 * t22;
+        let t24 = t5 * t23;
+        let t25 = mul_add(-t3, t5 * t5 * t20 * prepared[25], -prepared[23]);
+        let t26 = t20 * t25;
+        let t27 = t4 * t26;
+        let t28 = t1 * t27;
+        let t29 = mul_add(
             -qd[3],
             t0 * prepared[23],
-            -qd[0] * t1 * t2 * t5 * t5 * t16 * prepared[26],
+            -qd[0] * t1 * t2 * t5 * t5 * t20 * prepared[26],
         );
-        let t26 = t16 * t25;
-        let t27 = mul_add(t5, t26, qd[1] * t24);
-        let t28 = mul_add(t0, t2, t1 * t3);
-        let t29 = prepared[24] * t28;
-        let t30 = t5 * t29;
-        let t31 = t5 * t30;
-        let t32 = mul_add(t6, t2 * t16 * t20, -t31);
-        let t33 = t16 * t32;
-        let t34 = mul_add(-t1, t2, t0 * t3);
-        let t35 = prepared[27] * t34;
-        let t36 = t5 * t35;
-        let t37 = t4 * t36;
-        let t38 = mul_add(t3, t4 * t5 * t16 * t20 * prepared[28], -t37);
-        let t39 = t16 * t38;
-        let t40 = -t31;
-        let t41 = mul_add(-qd[3], t16 * t40, mul_add(qd[1], t39, qd[0] * t33));
-        let (det, scale) = (t7, t15);
+        let t30 = t20 * t29;
+        let t31 = mul_add(t5, t30, qd[1] * t28);
+        let t32 = mul_add(t0, t2, t1 * t3);
+        let t33 = prepared[24] * t32;
+        let t34 = t5 * t33;
+        let t35 = t5 * t34;
+        let t36 = mul_add(t6, t2 * t20 * t24, -t35);
+        let t37 = t20 * t36;
+        let t38 = mul_add(-t1, t2, t0 * t3);
+        let t39 = prepared[27] * t38;
+        let t40 = t5 * t39;
+        let t41 = t4 * t40;
+        let t42 = mul_add(t3, t4 * t5 * t20 * t24 * prepared[28], -t41);
+        let t43 = t20 * t42;
+        let t44 = -t35;
+        let t45 = mul_add(-qd[3], t20 * t44, mul_add(qd[1], t43, qd[0] * t37));
+        let (det, scale) = (t7, t19);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        out[(0, 0)] = t27;
+        out[(0, 0)] = t31;
         out[(1, 0)] = 0.0;
-        out[(2, 0)] = t41;
+        out[(2, 0)] = t45;
         out[(3, 0)] = 0.0;
         Ok(())
     }
@@ -1003,74 +1012,78 @@ impl ReducedDynamics<4, 1> for Rssp {
         let t19 = mul_add(qd[1], t16, qd[0] * t13);
         let t20 = p.m2 * t19;
         let t21 = t3 * t5 * t5 * prepared[22];
-        let t22 = mul_add(t3, t3 * t4 * t4, t2 * t2 * t5 * t5);
-        let t23 = mul_add(prepared[4], t22, mul_add(t0, t0 * prepared[0], 1.0));
-        let t24 = sqrt(t23);
-        let t25 = mul_add(t2, t2 * t4 * t4, t3 * t3 * t5 * t5);
-        let t26 = mul_add(prepared[4], t25, t1 * t1 * prepared[0]);
-        let t27 = sqrt(t26);
-        let t28 = sqrt(t6);
-        let t29 = t24 * t27 * t28;
-        let t30 = 1.0 / t21;
-        let t31 = mul_add(-t0, t3, t1 * t2);
-        let t32 = prepared[24] * t31;
-        let t33 = t5 * t32;
-        let t34 = t5 * t33;
-        let t35 = mul_add(-t3, t5 * t5 * t30 * prepared[25], -prepared[23]);
-        let t36 = t30 * t35;
-        let t37 = t4 * t36;
-        let t38 = t1 * t37;
-        let t39 = mul_add(
+        let t22 = t2 * t5;
+        let t23 = t3 * t4;
+        let t24 = mul_add(t23, t23, t22 * t22);
+        let t25 = mul_add(prepared[4], t24, mul_add(t0, t0 * prepared[0], 1.0));
+        let t26 = sqrt(t25);
+        let t27 = t3 * t5;
+        let t28 = t2 * t4;
+        let t29 = mul_add(t28, t28, t27 * t27);
+        let t30 = mul_add(prepared[4], t29, t1 * t1 * prepared[0]);
+        let t31 = sqrt(t30);
+        let t32 = sqrt(t6);
+        let t33 = t26 * t31 * t32;
+        let t34 = 1.0 / t21;
+        let t35 = mul_add(-t0, t3, t1 * t2);
+        let t36 = prepared[24] * t35;
+        let t37 = t5 * t36;
+        let t38 = t5 * t37;
+        let t39 = mul_add(-t3, t5 * t5 * t34 * prepared[25], -prepared[23]);
+        let t40 = t34 * t39;
+        let t41 = t4 * t40;
+        let t42 = t1 * t41;
+        let t43 = mul_add(
             -qd[3],
             t0 * prepared[23],
-            -qd[0] * t1 * t2 * t5 * t5 * t30 * prepared[26],
+            -qd[0] * t1 * t2 * t5 * t5 * t34 * prepared[26],
         );
-        let t40 = t30 * t39;
-        let t41 = mul_add(t5, t40, qd[1] * t38);
-        let t42 = mul_add(t0, t2, t1 * t3);
-        let t43 = prepared[24] * t42;
-        let t44 = t5 * t43;
-        let t45 = t5 * t44;
-        let t46 = mul_add(t6, t2 * t30 * t34, -t45);
-        let t47 = t30 * t46;
-        let t48 = mul_add(-t1, t2, t0 * t3);
-        let t49 = prepared[27] * t48;
-        let t50 = t5 * t49;
-        let t51 = t4 * t50;
-        let t52 = mul_add(t3, t4 * t5 * t30 * t34 * prepared[28], -t51);
-        let t53 = t30 * t52;
-        let t54 = -t45;
-        let t55 = mul_add(-qd[3], t30 * t54, mul_add(qd[1], t53, qd[0] * t47));
-        let t56 = mul_add(t1, t5 * t5 * t5 * t30 * prepared[31], t10);
-        let t57 = mul_add(prepared[23], t56, t9 * prepared[32]);
-        let t58 = t5 * t57;
-        let t59 = mul_add(t1, t58, p.m3 * t30 * t34 * t34);
-        let t60 = mul_add(t30, t59, prepared[21]);
-        let t61 = mul_add(prepared[5], t41, -qd[1] * t1 * t4 * t30 * prepared[31]);
+        let t44 = t34 * t43;
+        let t45 = mul_add(t5, t44, qd[1] * t42);
+        let t46 = mul_add(t0, t2, t1 * t3);
+        let t47 = prepared[24] * t46;
+        let t48 = t5 * t47;
+        let t49 = t5 * t48;
+        let t50 = mul_add(t6, t2 * t34 * t38, -t49);
+        let t51 = t34 * t50;
+        let t52 = mul_add(-t1, t2, t0 * t3);
+        let t53 = prepared[27] * t52;
+        let t54 = t5 * t53;
+        let t55 = t4 * t54;
+        let t56 = mul_add(t3, t4 * t5 * t34 * t38 * prepared[28], -t55);
+        let t57 = t34 * t56;
+        let t58 = -t49;
+        let t59 = mul_add(-qd[3], t34 * t58, mul_add(qd[1], t57, qd[0] * t51));
+        let t60 = mul_add(t1, t5 * t5 * t5 * t34 * prepared[31], t10);
+        let t61 = mul_add(prepared[23], t60, t9 * prepared[32]);
         let t62 = t5 * t61;
-        let t63 = mul_add(t5, t62, p.m2 * qd[3] * t17);
-        let t64 = mul_add(
+        let t63 = mul_add(t1, t62, p.m3 * t34 * t38 * t38);
+        let t64 = mul_add(t34, t63, prepared[21]);
+        let t65 = mul_add(prepared[5], t45, -qd[1] * t1 * t4 * t34 * prepared[31]);
+        let t66 = t5 * t65;
+        let t67 = mul_add(t5, t66, p.m2 * qd[3] * t17);
+        let t68 = mul_add(
             qd[0],
-            t1 * t4 * t5 * t5 * t30 * prepared[31],
+            t1 * t4 * t5 * t5 * t34 * prepared[31],
             p.m2 * qd[3] * t18,
         );
-        let t65 = p.m3 * t55;
-        let t66 = mul_add(t1, t5 * t20 * t30 * prepared[23], t10 * t41);
-        let t67 = mul_add(t3, t5 * t5 * t30 * prepared[33], prepared[17]);
-        let t68 = t1 * t67;
-        let (det, scale) = (t21, t29);
+        let t69 = p.m3 * t59;
+        let t70 = mul_add(t1, t5 * t20 * t34 * prepared[23], t10 * t45);
+        let t71 = mul_add(t3, t5 * t5 * t34 * prepared[33], prepared[17]);
+        let t72 = t1 * t71;
+        let (det, scale) = (t21, t33);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t60;
-        n1[(0, 0)] = t63;
-        n1[(1, 0)] = t64;
-        n1[(2, 0)] = t65;
-        n1[(3, 0)] = t66;
-        lg[0] = t68;
+        a[(0, 0)] = t64;
+        n1[(0, 0)] = t67;
+        n1[(1, 0)] = t68;
+        n1[(2, 0)] = t69;
+        n1[(3, 0)] = t70;
+        lg[0] = t72;
         Ok(())
     }
 }

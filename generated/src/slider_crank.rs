@@ -515,7 +515,7 @@ impl Factorizations<2> for SliderCrank {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
         let t4 = mul_add(-t3, phi[(0, 1)], 0.5 * mdot[(1, 1)]);
         let t5 = 1.0 / phi[(1, 1)];

@@ -823,11 +823,11 @@ impl Factorizations<3> for Toggle {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 2)] * t0, mdot[(2, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 2)], mdot[(2, 0)]);
         let t3 = t0 * t2;
         let t4 = 1.0 / phi[(1, 1)];
         let t5 = 0.5 * mdot[(1, 1)] * t4;
-        let t6 = mul_add(-0.5, mdot[(1, 1)] * phi[(1, 2)] * t4, mdot[(2, 1)]);
+        let t6 = mul_add(-t5, phi[(1, 2)], mdot[(2, 1)]);
         let t7 = t4 * t6;
         let t8 = mul_add(
             -t7,

@@ -233,166 +233,166 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
     let t46 = p.d5 - p.c5y;
     let t47 = p.r5 * p.r5;
     let t48 = mul_add(p.h5, p.h5, 3.0 * t47);
-    let t49 = p.m5 * t48;
-    let t50 = p.m5 * p.c5x;
-    let t51 = p.m5 * p.c5z;
-    let t52 = p.c5x * p.c5x;
-    let t53 = p.c5z * p.c5z;
-    let t54 = t46 * t46;
-    let t55 = t53 + t54;
-    let t56 = t52 + t54;
-    let t57 = p.m5 * t56;
-    let t58 = t52 + t53;
-    let t59 = t50 * p.c5z;
-    let t60 = t50 * t46;
-    let t61 = p.d6 + p.c6z;
-    let t62 = p.r6 * p.r6;
-    let t63 = mul_add(p.h6, p.h6, 3.0 * t62);
-    let t64 = p.m6 * t63;
-    let t65 = p.m6 * p.c6x;
-    let t66 = p.m6 * p.c6y;
-    let t67 = p.c6x * p.c6x;
-    let t68 = p.c6y * p.c6y;
-    let t69 = t61 * t61;
-    let t70 = t68 + t69;
-    let t71 = t67 + t69;
-    let t72 = p.m6 * t71;
-    let t73 = t67 + t68;
-    let t74 = mul_add(0.5, t62, t73);
-    let t75 = p.m6 * t74;
-    let t76 = t65 * p.c6y;
-    let t77 = t65 * t61;
-    let t78 = t66 * t61;
-    let t79 = mul_add(p.m6, t70, -t72);
-    let t80 = p.d5 * p.m6;
-    let t81 = t80 * p.d5;
-    let t82 = p.m5 + p.m6;
-    let t83 = mul_add(p.m6, t61, t51);
-    let t84 = mul_add(p.m5, t46, t80);
-    let t85 = mul_add(0.5, t47, t58);
-    let t86 = mul_add(p.m5, t85, mul_add(0.08333333333333333, t64, t72));
-    let t87 = mul_add(-t80, t61, -t51 * t46);
-    let t88 = mul_add(0.08333333333333333, t64, mul_add(p.m5, t55, t72 - t57));
-    let t89 = p.d4 * t82;
-    let t90 = p.m4 + t82;
-    let t91 = p.m4 * p.c4z;
-    let t92 = -t84 - t91;
-    let t93 = t36 + t89;
-    let t94 = mul_add(0.5, t33, t43);
-    let t95 = mul_add(p.m4, t94, mul_add(0.08333333333333333, t49, t57 + t81));
-    let t96 = mul_add(p.d4, t84, t36 * p.c4z);
-    let t97 = mul_add(0.08333333333333333, t49, mul_add(p.m4, t40, t57 - t42 + t81));
-    let t98 = p.a3 * t90;
-    let t99 = t98 * p.a3;
-    let t100 = p.m3 + t90;
-    let t101 = mul_add(p.m3, t17, t98);
-    let t102 = t22 + t93;
-    let t103 = mul_add(p.m3, t29, mul_add(0.08333333333333333, t20, t99));
-    let t104 = mul_add(-p.a3, t93, -t22 * t17);
+    let t49 = p.m5 * p.c5x;
+    let t50 = p.m5 * p.c5z;
+    let t51 = p.c5x * p.c5x;
+    let t52 = p.c5z * p.c5z;
+    let t53 = t46 * t46;
+    let t54 = t52 + t53;
+    let t55 = t51 + t53;
+    let t56 = p.m5 * t55;
+    let t57 = t51 + t52;
+    let t58 = t49 * p.c5z;
+    let t59 = t49 * t46;
+    let t60 = p.d6 + p.c6z;
+    let t61 = p.r6 * p.r6;
+    let t62 = mul_add(p.h6, p.h6, 3.0 * t61);
+    let t63 = p.m6 * p.c6x;
+    let t64 = p.m6 * p.c6y;
+    let t65 = p.c6x * p.c6x;
+    let t66 = p.c6y * p.c6y;
+    let t67 = t60 * t60;
+    let t68 = t66 + t67;
+    let t69 = t65 + t67;
+    let t70 = p.m6 * t69;
+    let t71 = t65 + t66;
+    let t72 = mul_add(0.5, t61, t71);
+    let t73 = p.m6 * t72;
+    let t74 = t63 * p.c6y;
+    let t75 = t63 * t60;
+    let t76 = t64 * t60;
+    let t77 = mul_add(p.m6, t68, -t70);
+    let t78 = p.d5 * p.m6;
+    let t79 = p.m5 + p.m6;
+    let t80 = mul_add(p.m6, t60, t50);
+    let t81 = mul_add(p.m5, t46, t78);
+    let t82 = mul_add(0.08333333333333333, p.m6 * t62, t70);
+    let t83 = mul_add(0.5, t47, t57);
+    let t84 = mul_add(p.m5, t83, t82);
+    let t85 = mul_add(-t78, t60, -t50 * t46);
+    let t86 = mul_add(p.m5, t54, t82 - t56);
+    let t87 = p.d4 * t79;
+    let t88 = p.m4 + t79;
+    let t89 = p.m4 * p.c4z;
+    let t90 = -t81 - t89;
+    let t91 = t36 + t87;
+    let t92 = mul_add(t78, p.d5, mul_add(0.08333333333333333, p.m5 * t48, t56));
+    let t93 = mul_add(0.5, t33, t43);
+    let t94 = mul_add(p.m4, t93, t92);
+    let t95 = mul_add(p.d4, t81, t36 * p.c4z);
+    let t96 = mul_add(p.m4, t40, t92 - t42);
+    let t97 = p.a3 * t88;
+    let t98 = t97 * p.a3;
+    let t99 = p.m3 + t88;
+    let t100 = mul_add(p.m3, t17, t97);
+    let t101 = t22 + t91;
+    let t102 = mul_add(0.08333333333333333, t20, t98);
+    let t103 = mul_add(p.m3, t29, t102);
+    let t104 = mul_add(-p.a3, t91, -t22 * t17);
     let t105 = mul_add(0.5, t18, t26);
-    let t106 = mul_add(p.m3, t105, mul_add(-0.08333333333333333, t20, -t28 - t99));
-    let t107 = p.a2 * t100;
+    let t106 = mul_add(p.m3, t105, -t28 - t102);
+    let t107 = p.a2 * t99;
     let t108 = t107 * p.a2;
-    let t109 = p.m2 + t100;
+    let t109 = p.m2 + t99;
     let t110 = t6 + t107;
-    let t111 = mul_add(p.m2, t14, mul_add(0.08333333333333333, t5, t108));
-    let t112 = mul_add(-p.a2, t102, -t6 * p.c2z);
-    let t113 = mul_add(0.5, t3, t11);
-    let t114 = mul_add(p.m2, t113, mul_add(-0.08333333333333333, t5, -t13 - t108));
-    let t115 = mul_add(p.m4, t34, t5 + t20);
-    let t116 = mul_add(0.5, p.r1 * p.r1, t1);
-    let t117 = mul_add(
+    let t111 = mul_add(0.08333333333333333, t5, t108);
+    let t112 = mul_add(p.m2, t14, t111);
+    let t113 = mul_add(-p.a2, t101, -t6 * p.c2z);
+    let t114 = mul_add(0.5, t3, t11);
+    let t115 = mul_add(p.m2, t114, -t13 - t111);
+    let t116 = mul_add(p.m4, t34, t5 + t20);
+    let t117 = mul_add(0.5, p.r1 * p.r1, t1);
+    let t118 = mul_add(
         p.m1,
-        t116,
+        t117,
         mul_add(
             0.08333333333333333,
-            t115,
-            mul_add(t89, p.d4, t13 + t28 + t42 + t99 + t108),
+            t116,
+            mul_add(t87, p.d4, t13 + t28 + t42 + t98 + t108),
         ),
     );
-    let t118 = -t83;
-    let t119 = 2.0 * p.d5;
-    let t120 = 2.0 * p.d4;
-    let t121 = -t91 - t84;
-    let t122 = 2.0 * p.a3;
-    let t123 = t95 + t103;
-    let t124 = 2.0 * p.a2;
-    let t125 = t123 + t111;
-    let t126 = -t121;
-    let t127 = t21 * p.a2;
-    let t128 = 2.0 * t127;
-    let t129 = p.a2 * t101;
-    let t130 = 2.0 * t129;
-    let t131 = 9.81 * t7;
-    let t132 = 9.81 * t110;
-    let t133 = 2.0 * t76;
-    let t134 = 0.5 * t117;
-    let t135 = 0.5 * t114;
-    let t136 = 0.5 * t111;
-    let t137 = 0.5 * t106;
-    let t138 = 0.5 * t103;
-    let t139 = 0.5 * t97;
-    let t140 = 0.5 * t95;
-    let t141 = 0.5 * t88;
+    let t119 = -t80;
+    let t120 = 2.0 * p.d5;
+    let t121 = 2.0 * p.d4;
+    let t122 = -t89 - t81;
+    let t123 = 2.0 * p.a3;
+    let t124 = t94 + t103;
+    let t125 = 2.0 * p.a2;
+    let t126 = t124 + t112;
+    let t127 = -t122;
+    let t128 = t21 * p.a2;
+    let t129 = 2.0 * t128;
+    let t130 = p.a2 * t100;
+    let t131 = 2.0 * t130;
+    let t132 = 9.81 * t7;
+    let t133 = 9.81 * t110;
+    let t134 = 2.0 * t74;
+    let t135 = 0.5 * t118;
+    let t136 = 0.5 * t115;
+    let t137 = 0.5 * t112;
+    let t138 = 0.5 * t106;
+    let t139 = 0.5 * t103;
+    let t140 = 0.5 * t96;
+    let t141 = 0.5 * t94;
     let t142 = 0.5 * t86;
-    let t143 = 0.5 * t79;
-    let t144 = 0.5 * t75;
-    let t145 = mul_add(p.d1, t109, p.m1 * t0);
-    let t146 = 9.81 * t145;
-    let t147 = -p.a2;
-    let t148 = -p.a3;
-    let t149 = -p.d6;
+    let t143 = 0.5 * t84;
+    let t144 = 0.5 * t77;
+    let t145 = 0.5 * t73;
+    let t146 = mul_add(p.d1, t109, p.m1 * t0);
+    let t147 = 9.81 * t146;
+    let t148 = -p.a2;
+    let t149 = -p.a3;
+    let t150 = -p.d6;
     [
-        t65,
-        t66,
-        t79,
-        t76,
-        t78,
+        t63,
+        t64,
         t77,
-        t119,
+        t74,
+        t76,
         t75,
-        t50,
-        t88,
-        t86,
-        t59,
-        t60,
-        t87,
-        t83,
         t120,
-        t35,
+        t73,
+        t49,
+        t86,
+        t84,
+        t58,
+        t59,
+        t85,
+        t80,
         t121,
-        t97,
-        t95,
+        t35,
+        t122,
+        t96,
+        t94,
         t44,
         t45,
-        t96,
-        t122,
-        t101,
+        t95,
+        t123,
+        t100,
         t21,
         t106,
-        t123,
+        t124,
         t30,
         t104,
         t31,
-        t124,
+        t125,
         t110,
         t7,
-        t114,
-        t125,
-        t15,
-        t112,
-        t16,
-        t117,
+        t115,
         t126,
+        t15,
+        t113,
+        t16,
         t118,
-        t111,
-        t103,
-        t92,
-        t128,
-        t130,
         t127,
+        t119,
+        t112,
+        t103,
+        t90,
         t129,
         t131,
+        t128,
+        t130,
         t132,
         t133,
         t134,
@@ -406,10 +406,11 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         t142,
         t143,
         t144,
-        t146,
+        t145,
         t147,
         t148,
         t149,
+        t150,
     ]
 }
 impl Mechanism<6> for Ur5 {
@@ -511,126 +512,127 @@ impl Dynamics<6> for Ur5 {
         let t44 = prepared[16] + t28;
         let t45 = prepared[17] - t11;
         let t46 = mul_add(-t6, t34, mul_add(t7, t32, t41 + prepared[18]));
-        let t47 = t39 + t40 + prepared[19];
-        let t48 = prepared[20] - t35;
-        let t49 = mul_add(-p.d4, t28, mul_add(t7, t34, mul_add(t6, t32, -prepared[21])));
-        let t50 = t43 + prepared[22] - t38;
-        let t51 = t5 * t44;
-        let t52 = mul_add(-t4, t45, t51);
-        let t53 = t4 * t44;
-        let t54 = mul_add(t5, t45, t53);
-        let t55 = t4 * t48;
-        let t56 = mul_add(t5, t46, -t55);
-        let t57 = t5 * t48;
-        let t58 = mul_add(-t4, t42, t57);
-        let t59 = mul_add(-t4, t50, t5 * t49);
-        let t60 = mul_add(t4, t46, t57);
-        let t61 = mul_add(t5, t42, t55);
-        let t62 = mul_add(t5, t50, t4 * t49);
-        let t63 = t52 * prepared[23];
-        let t64 = mul_add(t5, t61, mul_add(t4, t60, t63));
-        let t65 = prepared[24] + t52;
-        let t66 = prepared[25] + t54;
-        let t67 = mul_add(-t4, t58, mul_add(t5, t56, prepared[26]));
-        let t68 = t39 + t40 + t63 + prepared[27];
-        let t69 = mul_add(-p.a3, t54, mul_add(t5, t58, mul_add(t4, t56, -prepared[28])));
-        let t70 = mul_add(-p.a3, t30, prepared[29] + t59);
-        let t71 = t62 - prepared[30];
-        let t72 = t3 * t65;
-        let t73 = mul_add(-t2, t66, t72);
-        let t74 = mul_add(t3, t66, t2 * t65);
-        let t75 = t2 * t69;
-        let t76 = mul_add(t3, t67, -t75);
-        let t77 = t3 * t69;
-        let t78 = mul_add(-t2, t64, t77);
-        let t79 = mul_add(-t2, t71, t3 * t70);
-        let t80 = mul_add(t2, t67, t77);
-        let t81 = mul_add(t3, t64, t75);
-        let t82 = mul_add(t3, t71, t2 * t70);
-        let t83 = t73 * prepared[31];
-        let t84 = mul_add(t3, t81, mul_add(t2, t80, t83));
-        let t85 = mul_add(-t2, t78, mul_add(t3, t76, prepared[34]));
-        let t86 = t39 + t40 + t63 + t83 + prepared[35];
-        let t87 = mul_add(-p.a2, t74, mul_add(t3, t78, mul_add(t2, t76, -prepared[36])));
-        let t88 = mul_add(-p.a2, t30, prepared[37] + t79);
-        let t89 = t82 - prepared[38];
-        let t90 = mul_add(t0, t85, t1 * t87);
-        let t91 = mul_add(t1, t84, t0 * t87);
-        let t92 = mul_add(t1, t89, t0 * t88);
-        let t93 = mul_add(t1, t91, mul_add(t0, t90, prepared[39]));
-        let t94 = -t66;
-        let t95 = mul_add(t2, t94, t72);
-        let t96 = mul_add(p.a2, t95, t68);
-        let t97 = mul_add(t1, t82, t0 * t79);
-        let t98 = prepared[40] + t11;
-        let t99 = mul_add(t5, t98, -t53);
-        let t100 = mul_add(t4, t98, t51);
-        let t101 = mul_add(p.a3, t100, t47);
-        let t102 = mul_add(t3, t100, t2 * t99);
-        let t103 = mul_add(-t2, t62, t3 * t59);
-        let t104 = mul_add(t3, t62, t2 * t59);
-        let t105 = mul_add(p.a2, t102, t101);
-        let t106 = mul_add(t1, t104, t0 * t103);
-        let t107 = mul_add(t7, prepared[41], -t29);
-        let t108 = mul_add(t6, prepared[41], t27);
-        let t109 = mul_add(p.d4, t107, -t23);
-        let t110 = mul_add(-t4, t109, t5 * t35);
-        let t111 = mul_add(-p.a3, t108, mul_add(t5, t109, t4 * t35));
-        let t112 = mul_add(p.a3, t4 * t107, t38);
-        let t113 = mul_add(t3, t4, t2 * t5);
-        let t114 = t107 * t113;
-        let t115 = mul_add(-t2, t111, t3 * t110);
-        let t116 = mul_add(-p.a2, t108, mul_add(t3, t111, t2 * t110));
-        let t117 = mul_add(p.a2, t114, t112);
-        let t118 = mul_add(t1, t116, t0 * t115);
-        let t119 = -t10;
-        let t120 = mul_add(p.d5, t11, prepared[7]);
-        let t121 = mul_add(t7, t120, t6 * t15);
-        let t122 = mul_add(p.d4, t119, mul_add(-t6, t120, t7 * t15));
-        let t123 = mul_add(t43, t7, -t17);
-        let t124 = mul_add(t4, t119, t5 * t7 * t11);
-        let t125 = mul_add(-t5, t119, t4 * t7 * t11);
-        let t126 = mul_add(-t4, t123, t5 * t122);
-        let t127 = mul_add(-p.a3, t6 * t11, mul_add(t5, t123, t4 * t122));
-        let t128 = mul_add(p.a3, t125, t121);
-        let t129 = mul_add(t3, t125, t2 * t124);
-        let t130 = mul_add(-t2, t127, t3 * t126);
-        let t131 = mul_add(-p.a2, t6 * t11, mul_add(t3, t127, t2 * t126));
-        let t132 = mul_add(p.a2, t129, t128);
-        let t133 = mul_add(t1, t131, t0 * t130);
-        out[(0, 0)] = t93;
-        out[(1, 0)] = t92;
-        out[(0, 1)] = t92;
-        out[(1, 1)] = t86;
-        out[(2, 0)] = t97;
-        out[(0, 2)] = t97;
-        out[(2, 1)] = t96;
-        out[(1, 2)] = t96;
-        out[(2, 2)] = t68;
-        out[(3, 0)] = t106;
-        out[(0, 3)] = t106;
-        out[(3, 1)] = t105;
-        out[(1, 3)] = t105;
-        out[(3, 2)] = t101;
-        out[(2, 3)] = t101;
-        out[(3, 3)] = t47;
-        out[(4, 0)] = t118;
-        out[(0, 4)] = t118;
-        out[(4, 1)] = t117;
-        out[(1, 4)] = t117;
-        out[(4, 2)] = t112;
-        out[(2, 4)] = t112;
+        let t47 = t39 + t40;
+        let t48 = prepared[19] + t47;
+        let t49 = prepared[20] - t35;
+        let t50 = mul_add(-p.d4, t28, mul_add(t7, t34, mul_add(t6, t32, -prepared[21])));
+        let t51 = t43 + prepared[22] - t38;
+        let t52 = t5 * t44;
+        let t53 = mul_add(-t4, t45, t52);
+        let t54 = t4 * t44;
+        let t55 = mul_add(t5, t45, t54);
+        let t56 = t4 * t49;
+        let t57 = mul_add(t5, t46, -t56);
+        let t58 = t5 * t49;
+        let t59 = mul_add(-t4, t42, t58);
+        let t60 = mul_add(-t4, t51, t5 * t50);
+        let t61 = mul_add(t4, t46, t58);
+        let t62 = mul_add(t5, t42, t56);
+        let t63 = mul_add(t5, t51, t4 * t50);
+        let t64 = t53 * prepared[23];
+        let t65 = mul_add(t5, t62, mul_add(t4, t61, t64));
+        let t66 = prepared[24] + t53;
+        let t67 = prepared[25] + t55;
+        let t68 = mul_add(-t4, t59, mul_add(t5, t57, prepared[26]));
+        let t69 = t64 + prepared[27] + t47;
+        let t70 = mul_add(-p.a3, t55, mul_add(t5, t59, mul_add(t4, t57, -prepared[28])));
+        let t71 = mul_add(-p.a3, t30, prepared[29] + t60);
+        let t72 = t63 - prepared[30];
+        let t73 = t3 * t66;
+        let t74 = mul_add(-t2, t67, t73);
+        let t75 = mul_add(t3, t67, t2 * t66);
+        let t76 = t2 * t70;
+        let t77 = mul_add(t3, t68, -t76);
+        let t78 = t3 * t70;
+        let t79 = mul_add(-t2, t65, t78);
+        let t80 = mul_add(-t2, t72, t3 * t71);
+        let t81 = mul_add(t2, t68, t78);
+        let t82 = mul_add(t3, t65, t76);
+        let t83 = mul_add(t3, t72, t2 * t71);
+        let t84 = t74 * prepared[31];
+        let t85 = mul_add(t3, t82, mul_add(t2, t81, t84));
+        let t86 = mul_add(-t2, t79, mul_add(t3, t77, prepared[34]));
+        let t87 = t39 + t40 + t64 + t84 + prepared[35];
+        let t88 = mul_add(-p.a2, t75, mul_add(t3, t79, mul_add(t2, t77, -prepared[36])));
+        let t89 = mul_add(-p.a2, t30, prepared[37] + t80);
+        let t90 = t83 - prepared[38];
+        let t91 = mul_add(t0, t86, t1 * t88);
+        let t92 = mul_add(t1, t85, t0 * t88);
+        let t93 = mul_add(t1, t90, t0 * t89);
+        let t94 = mul_add(t1, t92, mul_add(t0, t91, prepared[39]));
+        let t95 = -t67;
+        let t96 = mul_add(t2, t95, t73);
+        let t97 = mul_add(p.a2, t96, t69);
+        let t98 = mul_add(t1, t83, t0 * t80);
+        let t99 = prepared[40] + t11;
+        let t100 = mul_add(t5, t99, -t54);
+        let t101 = mul_add(t4, t99, t52);
+        let t102 = mul_add(p.a3, t101, t48);
+        let t103 = mul_add(t3, t101, t2 * t100);
+        let t104 = mul_add(-t2, t63, t3 * t60);
+        let t105 = mul_add(t3, t63, t2 * t60);
+        let t106 = mul_add(p.a2, t103, t102);
+        let t107 = mul_add(t1, t105, t0 * t104);
+        let t108 = mul_add(t7, prepared[41], -t29);
+        let t109 = mul_add(t6, prepared[41], t27);
+        let t110 = mul_add(p.d4, t108, -t23);
+        let t111 = mul_add(-t4, t110, t5 * t35);
+        let t112 = mul_add(-p.a3, t109, mul_add(t5, t110, t4 * t35));
+        let t113 = mul_add(p.a3, t4 * t108, t38);
+        let t114 = mul_add(t3, t4, t2 * t5);
+        let t115 = t108 * t114;
+        let t116 = mul_add(-t2, t112, t3 * t111);
+        let t117 = mul_add(-p.a2, t109, mul_add(t3, t112, t2 * t111));
+        let t118 = mul_add(p.a2, t115, t113);
+        let t119 = mul_add(t1, t117, t0 * t116);
+        let t120 = -t10;
+        let t121 = mul_add(p.d5, t11, prepared[7]);
+        let t122 = mul_add(t7, t121, t6 * t15);
+        let t123 = mul_add(p.d4, t120, mul_add(-t6, t121, t7 * t15));
+        let t124 = mul_add(t43, t7, -t17);
+        let t125 = mul_add(t4, t120, t5 * t7 * t11);
+        let t126 = mul_add(-t5, t120, t4 * t7 * t11);
+        let t127 = mul_add(-t4, t124, t5 * t123);
+        let t128 = mul_add(-p.a3, t6 * t11, mul_add(t5, t124, t4 * t123));
+        let t129 = mul_add(p.a3, t126, t122);
+        let t130 = mul_add(t3, t126, t2 * t125);
+        let t131 = mul_add(-t2, t128, t3 * t127);
+        let t132 = mul_add(-p.a2, t6 * t11, mul_add(t3, t128, t2 * t127));
+        let t133 = mul_add(p.a2, t130, t129);
+        let t134 = mul_add(t1, t132, t0 * t131);
+        out[(0, 0)] = t94;
+        out[(1, 0)] = t93;
+        out[(0, 1)] = t93;
+        out[(1, 1)] = t87;
+        out[(2, 0)] = t98;
+        out[(0, 2)] = t98;
+        out[(2, 1)] = t97;
+        out[(1, 2)] = t97;
+        out[(2, 2)] = t69;
+        out[(3, 0)] = t107;
+        out[(0, 3)] = t107;
+        out[(3, 1)] = t106;
+        out[(1, 3)] = t106;
+        out[(3, 2)] = t102;
+        out[(2, 3)] = t102;
+        out[(3, 3)] = t48;
+        out[(4, 0)] = t119;
+        out[(0, 4)] = t119;
+        out[(4, 1)] = t118;
+        out[(1, 4)] = t118;
+        out[(4, 2)] = t113;
+        out[(2, 4)] = t113;
         out[(4, 3)] = t38;
         out[(3, 4)] = t38;
         out[(4, 4)] = t23;
-        out[(5, 0)] = t133;
-        out[(0, 5)] = t133;
-        out[(5, 1)] = t132;
-        out[(1, 5)] = t132;
-        out[(5, 2)] = t128;
-        out[(2, 5)] = t128;
-        out[(5, 3)] = t121;
-        out[(3, 5)] = t121;
+        out[(5, 0)] = t134;
+        out[(0, 5)] = t134;
+        out[(5, 1)] = t133;
+        out[(1, 5)] = t133;
+        out[(5, 2)] = t129;
+        out[(2, 5)] = t129;
+        out[(5, 3)] = t122;
+        out[(3, 5)] = t122;
         out[(5, 4)] = t17;
         out[(4, 5)] = t17;
         out[(5, 5)] = prepared[7];
@@ -649,267 +651,268 @@ impl Dynamics<6> for Ur5 {
         let (t4, t5) = sin_cos(q[3]);
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
-        let t10 = mul_add(-qd[1], qd[1], -qd[0] * qd[0] * t1 * t1);
-        let t11 = qd[0] * t0 * t3;
-        let t12 = qd[0] * t1 * t2;
-        let t13 = t11 + t12;
-        let t14 = qd[0] * t1 * t3;
-        let t15 = qd[0] * t0 * t2;
-        let t16 = t14 - t15;
-        let t17 = mul_add(t15, qd[0] * t1, t3 * t10);
-        let t18 = p.a2 * t17;
-        let t19 = mul_add(-t2, t10, t11 * qd[0] * t1);
-        let t20 = p.a2 * t19;
-        let t21 = qd[1] + qd[2];
-        let t22 = t14 - t15;
-        let t23 = mul_add(qd[1], t22, qd[2] * t16);
-        let t24 = -t12 - t11;
-        let t25 = mul_add(qd[1], t24, -qd[2] * t13);
-        let t26 = t21 * t21;
-        let t27 = mul_add(-t16, t16, -t26);
-        let t28 = mul_add(-t13, t13, -t26);
-        let t29 = mul_add(t13, t21, -t25);
-        let t30 = mul_add(t16, t21, t23);
-        let t31 = mul_add(t4, t16, t5 * t13);
-        let t32 = mul_add(-t4, t13, t5 * t16);
-        let t33 = mul_add(p.a3, t27, t18);
-        let t34 = mul_add(p.a3, t13 * t16, t20);
-        let t35 = mul_add(t4, t34, t5 * t33);
-        let t36 = mul_add(-t4, t33, t5 * t34);
-        let t37 = qd[3] + t21;
-        let t38 = mul_add(qd[3], t32, mul_add(t4, t25, t5 * t23));
-        let t39 = mul_add(-qd[3], t31, mul_add(-t4, t23, t5 * t25));
-        let t40 = t32 * t32;
-        let t41 = t37 * t37;
-        let t42 = -t40 - t41;
-        let t43 = t31 * t31;
-        let t44 = -t41 - t43;
-        let t45 = t31 * t37;
-        let t46 = t45 - t39;
-        let t47 = t32 * t37;
-        let t48 = t47 + t38;
-        let t49 = mul_add(t6, t37, t7 * t31);
-        let t50 = mul_add(-t6, t31, t7 * t37);
-        let t51 = t45 + t39;
-        let t52 = t47 - t38;
-        let t53 = -t40 - t43;
-        let t54 = mul_add(p.d4, t51, t35);
+        let t10 = t1 * qd[0];
+        let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
+        let t12 = qd[0] * t0 * t3;
+        let t13 = qd[0] * t1 * t2;
+        let t14 = t12 + t13;
+        let t15 = qd[0] * t1 * t3;
+        let t16 = qd[0] * t0 * t2;
+        let t17 = t15 - t16;
+        let t18 = mul_add(t10, t16, t3 * t11);
+        let t19 = p.a2 * t18;
+        let t20 = mul_add(-t2, t11, t10 * t12);
+        let t21 = p.a2 * t20;
+        let t22 = qd[1] + qd[2];
+        let t23 = t15 - t16;
+        let t24 = mul_add(qd[1], t23, qd[2] * t17);
+        let t25 = -t13 - t12;
+        let t26 = mul_add(qd[1], t25, -qd[2] * t14);
+        let t27 = t22 * t22;
+        let t28 = mul_add(-t17, t17, -t27);
+        let t29 = mul_add(-t14, t14, -t27);
+        let t30 = mul_add(t14, t22, -t26);
+        let t31 = mul_add(t17, t22, t24);
+        let t32 = mul_add(t4, t17, t5 * t14);
+        let t33 = mul_add(-t4, t14, t5 * t17);
+        let t34 = mul_add(p.a3, t28, t19);
+        let t35 = mul_add(p.a3, t14 * t17, t21);
+        let t36 = mul_add(t4, t35, t5 * t34);
+        let t37 = mul_add(-t4, t34, t5 * t35);
+        let t38 = qd[3] + t22;
+        let t39 = mul_add(qd[3], t33, mul_add(t4, t26, t5 * t24));
+        let t40 = mul_add(-qd[3], t32, mul_add(-t4, t24, t5 * t26));
+        let t41 = t33 * t33;
+        let t42 = t38 * t38;
+        let t43 = -t41 - t42;
+        let t44 = t32 * t32;
+        let t45 = -t42 - t44;
+        let t46 = t32 * t38;
+        let t47 = t46 - t40;
+        let t48 = t33 * t38;
+        let t49 = t48 + t39;
+        let t50 = mul_add(t6, t38, t7 * t32);
+        let t51 = mul_add(-t6, t32, t7 * t38);
+        let t52 = t46 + t40;
+        let t53 = t48 - t39;
+        let t54 = -t41 - t44;
         let t55 = mul_add(p.d4, t52, t36);
-        let t56 = qd[4] - t32;
-        let t57 = mul_add(qd[4], t50, t7 * t38);
-        let t58 = mul_add(-qd[4], t49, -t6 * t38);
-        let t59 = t50 * t50;
-        let t60 = t56 * t56;
-        let t61 = -t59 - t60;
-        let t62 = t49 * t50;
-        let t63 = t39 + t62;
-        let t64 = t62 - t39;
-        let t65 = t49 * t49;
-        let t66 = -t60 - t65;
-        let t67 = t49 * t56;
-        let t68 = t67 - t58;
-        let t69 = t50 * t56;
-        let t70 = t69 + t57;
-        let t71 = mul_add(-t8, t56, t9 * t49);
-        let t72 = mul_add(-t9, t56, -t8 * t49);
-        let t73 = t67 + t58;
-        let t74 = t69 - t57;
-        let t75 = -t59 - t65;
-        let t76 = qd[5] + t50;
-        let t77 = mul_add(qd[5], t72, mul_add(t8, t39, t9 * t57));
-        let t78 = mul_add(-qd[5], t71, mul_add(-t8, t57, t9 * t39));
-        let t79 = t76 * t76;
-        let t80 = mul_add(-t72, t72, -t79);
-        let t81 = t71 * t72;
-        let t82 = t81 - t58;
-        let t83 = t81 + t58;
-        let t84 = mul_add(-t71, t71, -t79);
-        let t85 = mul_add(t71, t76, -t78);
-        let t86 = mul_add(t72, t76, t77);
-        let t87 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t88 = mul_add(qd[0], t87, qd[1] * prepared[37]);
-        let t89 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t90 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t91 = mul_add(qd[0], t90, qd[1] * prepared[42]);
-        let t92 = mul_add(
-            -t16,
+        let t56 = mul_add(p.d4, t53, t37);
+        let t57 = qd[4] - t33;
+        let t58 = mul_add(qd[4], t51, t7 * t39);
+        let t59 = mul_add(-qd[4], t50, -t6 * t39);
+        let t60 = t51 * t51;
+        let t61 = t57 * t57;
+        let t62 = -t60 - t61;
+        let t63 = t50 * t51;
+        let t64 = t40 + t63;
+        let t65 = t63 - t40;
+        let t66 = t50 * t50;
+        let t67 = -t61 - t66;
+        let t68 = t50 * t57;
+        let t69 = t68 - t59;
+        let t70 = t51 * t57;
+        let t71 = t70 + t58;
+        let t72 = mul_add(-t8, t57, t9 * t50);
+        let t73 = mul_add(-t9, t57, -t8 * t50);
+        let t74 = t68 + t59;
+        let t75 = t70 - t58;
+        let t76 = -t60 - t66;
+        let t77 = qd[5] + t51;
+        let t78 = mul_add(qd[5], t73, mul_add(t8, t40, t9 * t58));
+        let t79 = mul_add(-qd[5], t72, mul_add(-t8, t58, t9 * t40));
+        let t80 = t77 * t77;
+        let t81 = mul_add(-t73, t73, -t80);
+        let t82 = t72 * t73;
+        let t83 = t82 - t59;
+        let t84 = t82 + t59;
+        let t85 = mul_add(-t72, t72, -t80);
+        let t86 = mul_add(t72, t77, -t79);
+        let t87 = mul_add(t73, t77, t78);
+        let t88 = mul_add(-t1, prepared[36], t0 * prepared[34]);
+        let t89 = mul_add(qd[0], t88, qd[1] * prepared[37]);
+        let t90 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
+        let t91 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t92 = mul_add(qd[0], t91, qd[1] * prepared[42]);
+        let t93 = mul_add(
+            -t17,
             prepared[28],
-            mul_add(t21, prepared[29], t13 * prepared[26]),
+            mul_add(t22, prepared[29], t14 * prepared[26]),
         );
-        let t93 = mul_add(-t21, prepared[30], -t13 * prepared[28]);
-        let t94 = mul_add(
-            -t16,
+        let t94 = mul_add(-t22, prepared[30], -t14 * prepared[28]);
+        let t95 = mul_add(
+            -t17,
             prepared[30],
-            mul_add(t21, prepared[43], t13 * prepared[29]),
+            mul_add(t22, prepared[43], t14 * prepared[29]),
         );
-        let t95 = mul_add(qd[0], qd[1] * t0 * prepared[31], p.a3 * t29);
-        let t96 = mul_add(
-            -t37,
+        let t96 = mul_add(qd[0], qd[1] * t0 * prepared[31], p.a3 * t30);
+        let t97 = mul_add(
+            -t38,
             prepared[21],
-            mul_add(t32, prepared[20], t31 * prepared[18]),
+            mul_add(t33, prepared[20], t32 * prepared[18]),
         );
-        let t97 = mul_add(t37, prepared[22], t31 * prepared[20]);
-        let t98 = mul_add(
-            -t31,
+        let t98 = mul_add(t38, prepared[22], t32 * prepared[20]);
+        let t99 = mul_add(
+            -t32,
             prepared[21],
-            mul_add(t37, prepared[19], t32 * prepared[22]),
+            mul_add(t38, prepared[19], t33 * prepared[22]),
         );
-        let t99 = mul_add(p.d4, t53, t95);
-        let t100 = mul_add(t6, t99, t7 * t54);
-        let t101 = mul_add(t7, t99, -t6 * t54);
-        let t102 = mul_add(
-            -t56,
+        let t100 = mul_add(p.d4, t54, t96);
+        let t101 = mul_add(t6, t100, t7 * t55);
+        let t102 = mul_add(t7, t100, -t6 * t55);
+        let t103 = mul_add(
+            -t57,
             prepared[12],
-            mul_add(-t50, prepared[11], t49 * prepared[9]),
+            mul_add(-t51, prepared[11], t50 * prepared[9]),
         );
-        let t103 = mul_add(-t49, prepared[11], t56 * prepared[13]);
-        let t104 = mul_add(
-            -t49,
+        let t104 = mul_add(-t50, prepared[11], t57 * prepared[13]);
+        let t105 = mul_add(
+            -t50,
             prepared[12],
-            mul_add(t56, prepared[10], t50 * prepared[13]),
+            mul_add(t57, prepared[10], t51 * prepared[13]),
         );
-        let t105 = mul_add(p.d5, t73, t100);
         let t106 = mul_add(p.d5, t74, t101);
-        let t107 = mul_add(p.d5, t75, -t55);
-        let t108 = mul_add(-t8, t107, t9 * t105);
-        let t109 = mul_add(-t9, t107, -t8 * t105);
-        let t110 = mul_add(t82, prepared[1], t80 * prepared[0]);
-        let t111 = mul_add(t84, prepared[1], t83 * prepared[0]);
-        let t112 = mul_add(t86, prepared[1], t85 * prepared[0]);
-        let t113 = mul_add(
-            -t76,
+        let t107 = mul_add(p.d5, t75, t102);
+        let t108 = mul_add(p.d5, t76, -t56);
+        let t109 = mul_add(-t8, t108, t9 * t106);
+        let t110 = mul_add(-t9, t108, -t8 * t106);
+        let t111 = mul_add(t83, prepared[1], t81 * prepared[0]);
+        let t112 = mul_add(t85, prepared[1], t84 * prepared[0]);
+        let t113 = mul_add(t87, prepared[1], t86 * prepared[0]);
+        let t114 = mul_add(
+            -t77,
             prepared[5],
-            mul_add(-t72, prepared[3], t71 * prepared[2]),
+            mul_add(-t73, prepared[3], t72 * prepared[2]),
         );
-        let t114 = mul_add(-t76, prepared[4], -t71 * prepared[3]);
-        let t115 = mul_add(
-            -t72,
-            prepared[4],
-            mul_add(-t71, prepared[5], t76 * prepared[7]),
-        );
+        let t115 = mul_add(-t77, prepared[4], -t72 * prepared[3]);
         let t116 = mul_add(
-            prepared[1],
-            t106,
-            mul_add(
-                -t76,
-                t114,
-                mul_add(
-                    t72,
-                    t115,
-                    mul_add(
-                        -t58,
-                        prepared[5],
-                        mul_add(-t78, prepared[3], t77 * prepared[2]),
-                    ),
-                ),
-            ),
+            -t73,
+            prepared[4],
+            mul_add(-t72, prepared[5], t77 * prepared[7]),
         );
         let t117 = mul_add(
-            -prepared[0],
-            t106,
+            prepared[1],
+            t107,
             mul_add(
-                -t71,
+                -t77,
                 t115,
-                mul_add(t76, t113, mul_add(-t58, prepared[4], -t77 * prepared[3])),
+                mul_add(
+                    t73,
+                    t116,
+                    mul_add(
+                        -t59,
+                        prepared[5],
+                        mul_add(-t79, prepared[3], t78 * prepared[2]),
+                    ),
+                ),
             ),
         );
         let t118 = mul_add(
+            -prepared[0],
+            t107,
+            mul_add(
+                -t72,
+                t116,
+                mul_add(t77, t114, mul_add(-t59, prepared[4], -t78 * prepared[3])),
+            ),
+        );
+        let t119 = mul_add(
             -prepared[1],
-            t108,
+            t109,
             mul_add(
                 prepared[0],
-                t109,
+                t110,
                 mul_add(
-                    -t72,
-                    t113,
+                    -t73,
+                    t114,
                     mul_add(
-                        t71,
-                        t114,
+                        t72,
+                        t115,
                         mul_add(
-                            -t78,
+                            -t79,
                             prepared[4],
-                            mul_add(-t77, prepared[5], t58 * prepared[7]),
+                            mul_add(-t78, prepared[5], t59 * prepared[7]),
                         ),
                     ),
                 ),
             ),
         );
-        let t119 = mul_add(-t8, t111, t9 * t110);
-        let t120 = mul_add(t63, prepared[14], mul_add(t61, prepared[8], t119));
-        let t121 = mul_add(t66, prepared[14], mul_add(t64, prepared[8], t112));
-        let t122 = mul_add(
-            -t9,
-            t111,
-            mul_add(-t8, t110, mul_add(t70, prepared[14], t68 * prepared[8])),
-        );
+        let t120 = mul_add(-t8, t112, t9 * t111);
+        let t121 = mul_add(t64, prepared[14], mul_add(t62, prepared[8], t120));
+        let t122 = mul_add(t67, prepared[14], mul_add(t65, prepared[8], t113));
         let t123 = mul_add(
-            -p.d5,
+            -t9,
             t112,
+            mul_add(-t8, t111, mul_add(t71, prepared[14], t69 * prepared[8])),
+        );
+        let t124 = mul_add(
+            -p.d5,
+            t113,
             mul_add(
                 -t8,
-                t117,
+                t118,
                 mul_add(
                     t9,
-                    t116,
+                    t117,
                     mul_add(
-                        -t55,
+                        -t56,
                         prepared[14],
                         mul_add(
-                            -t56,
-                            t103,
+                            -t57,
+                            t104,
                             mul_add(
-                                t50,
-                                t104,
+                                t51,
+                                t105,
                                 mul_add(
-                                    -t58,
+                                    -t59,
                                     prepared[11],
-                                    mul_add(t39, prepared[12], t57 * prepared[9]),
+                                    mul_add(t40, prepared[12], t58 * prepared[9]),
                                 ),
                             ),
                         ),
-                    ),
-                ),
-            ),
-        );
-        let t124 = mul_add(
-            p.d5,
-            t119,
-            mul_add(
-                t55,
-                prepared[8],
-                mul_add(
-                    -t49,
-                    t104,
-                    mul_add(
-                        t56,
-                        t102,
-                        mul_add(-t39, prepared[13], mul_add(-t57, prepared[11], t118)),
                     ),
                 ),
             ),
         );
         let t125 = mul_add(
+            p.d5,
+            t120,
+            mul_add(
+                t56,
+                prepared[8],
+                mul_add(
+                    -t50,
+                    t105,
+                    mul_add(
+                        t57,
+                        t103,
+                        mul_add(-t40, prepared[13], mul_add(-t58, prepared[11], t119)),
+                    ),
+                ),
+            ),
+        );
+        let t126 = mul_add(
             -t9,
-            t117,
+            t118,
             mul_add(
                 -t8,
-                t116,
+                t117,
                 mul_add(
                     -prepared[14],
-                    t100,
+                    t101,
                     mul_add(
                         prepared[8],
-                        t101,
+                        t102,
                         mul_add(
-                            -t50,
-                            t102,
+                            -t51,
+                            t103,
                             mul_add(
-                                t49,
-                                t103,
+                                t50,
+                                t104,
                                 mul_add(
-                                    -t39,
+                                    -t40,
                                     prepared[10],
-                                    mul_add(-t57, prepared[12], t58 * prepared[13]),
+                                    mul_add(-t58, prepared[12], t59 * prepared[13]),
                                 ),
                             ),
                         ),
@@ -917,164 +920,164 @@ impl Dynamics<6> for Ur5 {
                 ),
             ),
         );
-        let t126 = mul_add(-t6, t121, t7 * t120);
-        let t127 = mul_add(t31, t32 * prepared[44], mul_add(t42, prepared[16], t126));
-        let t128 = mul_add(t44, prepared[44], mul_add(t31, t32 * prepared[16], -t122));
-        let t129 = mul_add(
-            t7,
-            t121,
-            mul_add(t6, t120, mul_add(t48, prepared[44], t46 * prepared[16])),
-        );
+        let t127 = mul_add(-t6, t122, t7 * t121);
+        let t128 = mul_add(t32, t33 * prepared[44], mul_add(t43, prepared[16], t127));
+        let t129 = mul_add(t45, prepared[44], mul_add(t32, t33 * prepared[16], -t123));
         let t130 = mul_add(
-            p.d4,
+            t7,
             t122,
+            mul_add(t6, t121, mul_add(t49, prepared[44], t47 * prepared[16])),
+        );
+        let t131 = mul_add(
+            p.d4,
+            t123,
             mul_add(
                 -t6,
-                t124,
+                t125,
                 mul_add(
                     t7,
-                    t123,
+                    t124,
                     mul_add(
-                        t95,
+                        t96,
                         prepared[44],
                         mul_add(
-                            -t37,
+                            -t38,
+                            t98,
+                            mul_add(
+                                t33,
+                                t99,
+                                mul_add(t40, prepared[20], t39 * prepared[18]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t132 = mul_add(
+            p.d4,
+            t127,
+            mul_add(
+                -prepared[16],
+                t96,
+                mul_add(-t32, t99, mul_add(t38, t97, mul_add(t39, prepared[20], -t126))),
+            ),
+        );
+        let t133 = mul_add(
+            t7,
+            t125,
+            mul_add(
+                t6,
+                t124,
+                mul_add(
+                    -t36,
+                    prepared[44],
+                    mul_add(
+                        t37,
+                        prepared[16],
+                        mul_add(
+                            -t33,
                             t97,
                             mul_add(
                                 t32,
                                 t98,
-                                mul_add(t39, prepared[20], t38 * prepared[18]),
+                                mul_add(-t39, prepared[21], t40 * prepared[22]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t131 = mul_add(
-            p.d4,
-            t126,
-            mul_add(
-                -prepared[16],
-                t95,
-                mul_add(-t31, t98, mul_add(t37, t96, mul_add(t38, prepared[20], -t125))),
-            ),
-        );
-        let t132 = mul_add(
-            t7,
-            t124,
-            mul_add(
-                t6,
-                t123,
-                mul_add(
-                    -t35,
-                    prepared[44],
-                    mul_add(
-                        t36,
-                        prepared[16],
-                        mul_add(
-                            -t32,
-                            t96,
-                            mul_add(
-                                t31,
-                                t97,
-                                mul_add(-t38, prepared[21], t39 * prepared[22]),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t133 = mul_add(t5, t128, t4 * t127);
-        let t134 = mul_add(
+        let t134 = mul_add(t5, t129, t4 * t128);
+        let t135 = mul_add(
             -t4,
-            t128,
-            mul_add(t5, t127, mul_add(t13, t16 * prepared[25], t27 * prepared[24])),
+            t129,
+            mul_add(t5, t128, mul_add(t14, t17 * prepared[25], t28 * prepared[24])),
         );
-        let t135 = mul_add(t28, prepared[25], mul_add(t13, t16 * prepared[24], t133));
-        let t136 = mul_add(t30, prepared[25], mul_add(t29, prepared[24], t129));
-        let t137 = mul_add(
+        let t136 = mul_add(t29, prepared[25], mul_add(t14, t17 * prepared[24], t134));
+        let t137 = mul_add(t31, prepared[25], mul_add(t30, prepared[24], t130));
+        let t138 = mul_add(
             qd[0],
             qd[1] * t0 * prepared[45],
             mul_add(
                 -t4,
-                t131,
-                mul_add(
-                    t5,
-                    t130,
-                    mul_add(
-                        -t21,
-                        t93,
-                        mul_add(
-                            t16,
-                            t94,
-                            mul_add(-t25, prepared[28], t23 * prepared[26]),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t138 = mul_add(
-            -qd[0],
-            qd[1] * t0 * prepared[46],
-            mul_add(
-                -p.a3,
-                t129,
+                t132,
                 mul_add(
                     t5,
                     t131,
                     mul_add(
-                        t4,
-                        t130,
-                        mul_add(-t13, t94, mul_add(t21, t92, -t23 * prepared[28])),
+                        -t22,
+                        t94,
+                        mul_add(
+                            t17,
+                            t95,
+                            mul_add(-t26, prepared[28], t24 * prepared[26]),
+                        ),
                     ),
                 ),
             ),
         );
         let t139 = mul_add(
-            p.a3,
-            t133,
+            -qd[0],
+            qd[1] * t0 * prepared[46],
             mul_add(
-                -t18,
+                -p.a3,
+                t130,
+                mul_add(
+                    t5,
+                    t132,
+                    mul_add(
+                        t4,
+                        t131,
+                        mul_add(-t14, t95, mul_add(t22, t93, -t24 * prepared[28])),
+                    ),
+                ),
+            ),
+        );
+        let t140 = mul_add(
+            p.a3,
+            t134,
+            mul_add(
+                -t19,
                 prepared[25],
                 mul_add(
-                    t20,
+                    t21,
                     prepared[24],
                     mul_add(
-                        -t16,
-                        t92,
+                        -t17,
+                        t93,
                         mul_add(
-                            t13,
-                            t93,
-                            mul_add(-t25, prepared[30], mul_add(t23, prepared[29], t132)),
+                            t14,
+                            t94,
+                            mul_add(-t26, prepared[30], mul_add(t24, prepared[29], t133)),
                         ),
                     ),
                 ),
             ),
         );
-        let t140 = mul_add(t3, t135, t2 * t134);
-        let t141 = mul_add(t0, prepared[36], t1 * prepared[34]);
-        let t142 = mul_add(qd[1], t141, t1 * t91);
-        let t143 = mul_add(
+        let t141 = mul_add(t3, t136, t2 * t135);
+        let t142 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t143 = mul_add(qd[1], t142, t1 * t92);
+        let t144 = mul_add(
             qd[0],
-            t142,
-            mul_add(-t2, t138, mul_add(t3, t137, -qd[1] * t89)),
+            t143,
+            mul_add(-t2, t139, mul_add(t3, t138, -qd[1] * t90)),
         );
-        let t144 = mul_add(-t0, t91, -qd[1] * t1 * prepared[36]);
-        let t145 = mul_add(
+        let t145 = mul_add(-t0, t92, -qd[1] * t1 * prepared[36]);
+        let t146 = mul_add(
             qd[0],
-            t144,
-            mul_add(-p.a2, t136, mul_add(t3, t138, mul_add(t2, t137, qd[1] * t88))),
+            t145,
+            mul_add(-p.a2, t137, mul_add(t3, t139, mul_add(t2, t138, qd[1] * t89))),
         );
-        let t146 = mul_add(t0, prepared[38], t1 * prepared[37]);
-        let t147 = mul_add(qd[1], t146, mul_add(-t1, t88, t0 * t89));
-        let t148 = mul_add(qd[0], t147, mul_add(p.a2, t140, t139));
-        let t149 = mul_add(t1, t145, t0 * t143);
-        out[0] = t149;
-        out[1] = t148;
-        out[2] = t139;
-        out[3] = t132;
-        out[4] = t125;
-        out[5] = t118;
+        let t147 = mul_add(t0, prepared[38], t1 * prepared[37]);
+        let t148 = mul_add(qd[1], t147, mul_add(-t1, t89, t0 * t90));
+        let t149 = mul_add(qd[0], t148, mul_add(p.a2, t141, t140));
+        let t150 = mul_add(t1, t146, t0 * t144);
+        out[0] = t150;
+        out[1] = t149;
+        out[2] = t140;
+        out[3] = t133;
+        out[4] = t126;
+        out[5] = t119;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
@@ -1139,466 +1142,463 @@ impl Dynamics<6> for Ur5 {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let t10 = qd[0] * qd[1] * t0;
-        let t11 = mul_add(-qd[1], qd[1], -qd[0] * qd[0] * t1 * t1);
-        let t12 = mul_add(t1, t2, t0 * t3);
-        let t13 = qd[0] * t12;
-        let t14 = mul_add(-t0, t2, t1 * t3);
-        let t15 = qd[0] * t14;
-        let t16 = qd[1] + qd[2];
-        let t17 = t16 * t16;
-        let t18 = mul_add(-t15, t15, -t17);
-        let t19 = t13 * t15;
-        let t20 = mul_add(-t13, t13, -t17);
-        let t21 = mul_add(t4, t15, t5 * t13);
-        let t22 = mul_add(-t4, t13, t5 * t15);
-        let t23 = qd[3] + t16;
-        let t24 = t22 * t22;
+        let t11 = t1 * qd[0];
+        let t12 = mul_add(-qd[1], qd[1], -t11 * t11);
+        let t13 = mul_add(t1, t2, t0 * t3);
+        let t14 = qd[0] * t13;
+        let t15 = mul_add(-t0, t2, t1 * t3);
+        let t16 = qd[0] * t15;
+        let t17 = qd[1] + qd[2];
+        let t18 = t17 * t17;
+        let t19 = mul_add(-t16, t16, -t18);
+        let t20 = t14 * t16;
+        let t21 = mul_add(-t14, t14, -t18);
+        let t22 = mul_add(t4, t16, t5 * t14);
+        let t23 = mul_add(-t4, t14, t5 * t16);
+        let t24 = qd[3] + t17;
         let t25 = t23 * t23;
-        let t26 = -t24 - t25;
-        let t27 = t21 * t22;
-        let t28 = t21 * t21;
-        let t29 = -t25 - t28;
-        let t30 = t21 * t23;
-        let t31 = t22 * t23;
-        let t32 = mul_add(t6, t23, t7 * t21);
-        let t33 = mul_add(-t6, t21, t7 * t23);
-        let t34 = -t24 - t28;
-        let t35 = qd[4] - t22;
-        let t36 = t33 * t33;
-        let t37 = t35 * t35;
-        let t38 = -t36 - t37;
-        let t39 = t32 * t33;
-        let t40 = t32 * t32;
-        let t41 = -t37 - t40;
-        let t42 = t32 * t35;
-        let t43 = t33 * t35;
-        let t44 = mul_add(-t8, t35, t9 * t32);
-        let t45 = mul_add(-t9, t35, -t8 * t32);
-        let t46 = -t36 - t40;
-        let t47 = qd[5] + t33;
-        let t48 = t47 * t47;
-        let t49 = mul_add(-t45, t45, -t48);
-        let t50 = t44 * t45;
-        let t51 = mul_add(-t44, t44, -t48);
-        let t52 = qdd[0] * t1;
-        let t53 = mul_add(qdd[0], t0, qd[0] * qd[1] * t1);
-        let t54 = t52 - t10;
-        let t55 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
-        let t56 = mul_add(2.0, t10, -t52);
-        let t57 = mul_add(p.a2, t11, 9.81 * t0);
-        let t58 = mul_add(p.a2, t55, 9.81 * t1);
-        let t59 = mul_add(t2, t58, t3 * t57);
-        let t60 = mul_add(-t2, t57, t3 * t58);
-        let t61 = qdd[1] + qdd[2];
-        let t62 = mul_add(t2, t54, mul_add(t3, t53, qd[2] * t15));
-        let t63 = mul_add(-t2, t53, mul_add(t3, t54, -qd[2] * t13));
-        let t64 = t19 - t61;
-        let t65 = t19 + t61;
-        let t66 = mul_add(t13, t16, -t63);
-        let t67 = mul_add(t15, t16, t62);
-        let t68 = mul_add(p.a3, t18, t59);
-        let t69 = mul_add(p.a3, t65, t60);
-        let t70 = mul_add(p.a3, t66, p.a2 * t56);
-        let t71 = mul_add(t4, t69, t5 * t68);
-        let t72 = mul_add(-t4, t68, t5 * t69);
-        let t73 = qdd[3] + t61;
-        let t74 = mul_add(t4, t63, mul_add(t5, t62, qd[3] * t22));
-        let t75 = mul_add(-t4, t62, mul_add(t5, t63, -qd[3] * t21));
-        let t76 = t27 - t73;
-        let t77 = t27 + t73;
-        let t78 = t30 - t75;
-        let t79 = t31 + t74;
-        let t80 = t30 + t75;
-        let t81 = t31 - t74;
-        let t82 = mul_add(p.d4, t80, t71);
+        let t26 = t24 * t24;
+        let t27 = -t25 - t26;
+        let t28 = t22 * t23;
+        let t29 = t22 * t22;
+        let t30 = -t26 - t29;
+        let t31 = t22 * t24;
+        let t32 = t23 * t24;
+        let t33 = mul_add(t6, t24, t7 * t22);
+        let t34 = mul_add(-t6, t22, t7 * t24);
+        let t35 = -t25 - t29;
+        let t36 = qd[4] - t23;
+        let t37 = t34 * t34;
+        let t38 = t36 * t36;
+        let t39 = -t37 - t38;
+        let t40 = t33 * t34;
+        let t41 = t33 * t33;
+        let t42 = -t38 - t41;
+        let t43 = t33 * t36;
+        let t44 = t34 * t36;
+        let t45 = mul_add(-t8, t36, t9 * t33);
+        let t46 = mul_add(-t9, t36, -t8 * t33);
+        let t47 = -t37 - t41;
+        let t48 = qd[5] + t34;
+        let t49 = t48 * t48;
+        let t50 = mul_add(-t46, t46, -t49);
+        let t51 = t45 * t46;
+        let t52 = mul_add(-t45, t45, -t49);
+        let t53 = qdd[0] * t1;
+        let t54 = mul_add(qdd[0], t0, t11 * qd[1]);
+        let t55 = t53 - t10;
+        let t56 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
+        let t57 = mul_add(2.0, t10, -t53);
+        let t58 = mul_add(p.a2, t12, 9.81 * t0);
+        let t59 = mul_add(p.a2, t56, 9.81 * t1);
+        let t60 = mul_add(t2, t59, t3 * t58);
+        let t61 = mul_add(-t2, t58, t3 * t59);
+        let t62 = qdd[1] + qdd[2];
+        let t63 = mul_add(t2, t55, mul_add(t3, t54, qd[2] * t16));
+        let t64 = mul_add(-t2, t54, mul_add(t3, t55, -qd[2] * t14));
+        let t65 = t20 - t62;
+        let t66 = t20 + t62;
+        let t67 = mul_add(t14, t17, -t64);
+        let t68 = mul_add(t16, t17, t63);
+        let t69 = mul_add(p.a3, t19, t60);
+        let t70 = mul_add(p.a3, t66, t61);
+        let t71 = mul_add(p.a3, t67, p.a2 * t57);
+        let t72 = mul_add(t4, t70, t5 * t69);
+        let t73 = mul_add(-t4, t69, t5 * t70);
+        let t74 = qdd[3] + t62;
+        let t75 = mul_add(t4, t64, mul_add(t5, t63, qd[3] * t23));
+        let t76 = mul_add(-t4, t63, mul_add(t5, t64, -qd[3] * t22));
+        let t77 = t28 - t74;
+        let t78 = t28 + t74;
+        let t79 = t31 - t76;
+        let t80 = t32 + t75;
+        let t81 = t31 + t76;
+        let t82 = t32 - t75;
         let t83 = mul_add(p.d4, t81, t72);
-        let t84 = mul_add(p.d4, t34, t70);
-        let t85 = mul_add(t6, t84, t7 * t82);
-        let t86 = mul_add(-t6, t82, t7 * t84);
-        let t87 = qdd[4] - t75;
-        let t88 = mul_add(t6, t73, mul_add(t7, t74, qd[4] * t33));
-        let t89 = mul_add(-t6, t74, mul_add(t7, t73, -qd[4] * t32));
-        let t90 = t39 - t87;
-        let t91 = t39 + t87;
-        let t92 = t42 - t89;
-        let t93 = t43 + t88;
-        let t94 = t42 + t89;
-        let t95 = t43 - t88;
-        let t96 = mul_add(p.d5, t94, t85);
+        let t84 = mul_add(p.d4, t82, t73);
+        let t85 = mul_add(p.d4, t35, t71);
+        let t86 = mul_add(t6, t85, t7 * t83);
+        let t87 = mul_add(-t6, t83, t7 * t85);
+        let t88 = qdd[4] - t76;
+        let t89 = mul_add(t6, t74, mul_add(t7, t75, qd[4] * t34));
+        let t90 = mul_add(-t6, t75, mul_add(t7, t74, -qd[4] * t33));
+        let t91 = t40 - t88;
+        let t92 = t40 + t88;
+        let t93 = t43 - t90;
+        let t94 = t44 + t89;
+        let t95 = t43 + t90;
+        let t96 = t44 - t89;
         let t97 = mul_add(p.d5, t95, t86);
-        let t98 = qdd[5] + t89;
-        let t99 = mul_add(-t8, t87, mul_add(t9, t88, qd[5] * t45));
-        let t100 = mul_add(-t9, t87, mul_add(-t8, t88, -qd[5] * t44));
-        let t101 = t50 - t98;
-        let t102 = t50 + t98;
-        let t103 = mul_add(t44, t47, -t100);
-        let t104 = mul_add(t45, t47, t99);
-        let t105 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t106 = mul_add(qd[0], t105, qd[1] * prepared[37]);
-        let t107 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t108 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t109 = mul_add(qd[0], t108, qd[1] * prepared[42]);
-        let t110 = mul_add(
-            -t15,
+        let t98 = mul_add(p.d5, t96, t87);
+        let t99 = qdd[5] + t90;
+        let t100 = mul_add(-t8, t88, mul_add(t9, t89, qd[5] * t46));
+        let t101 = mul_add(-t9, t88, mul_add(-t8, t89, -qd[5] * t45));
+        let t102 = t51 - t99;
+        let t103 = t51 + t99;
+        let t104 = mul_add(t45, t48, -t101);
+        let t105 = mul_add(t46, t48, t100);
+        let t106 = mul_add(-t1, prepared[36], t0 * prepared[34]);
+        let t107 = mul_add(qd[0], t106, qd[1] * prepared[37]);
+        let t108 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
+        let t109 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t110 = mul_add(qd[0], t109, qd[1] * prepared[42]);
+        let t111 = mul_add(
+            -t16,
             prepared[28],
-            mul_add(t16, prepared[29], t13 * prepared[26]),
+            mul_add(t17, prepared[29], t14 * prepared[26]),
         );
-        let t111 = mul_add(-t16, prepared[30], -t13 * prepared[28]);
-        let t112 = mul_add(
-            -t15,
-            prepared[30],
-            mul_add(t16, prepared[43], t13 * prepared[29]),
-        );
+        let t112 = mul_add(-t17, prepared[30], -t14 * prepared[28]);
         let t113 = mul_add(
-            -t23,
-            prepared[21],
-            mul_add(t22, prepared[20], t21 * prepared[18]),
+            -t16,
+            prepared[30],
+            mul_add(t17, prepared[43], t14 * prepared[29]),
         );
-        let t114 = mul_add(t23, prepared[22], t21 * prepared[20]);
-        let t115 = mul_add(
-            -t21,
+        let t114 = mul_add(
+            -t24,
             prepared[21],
-            mul_add(t23, prepared[19], t22 * prepared[22]),
+            mul_add(t23, prepared[20], t22 * prepared[18]),
         );
+        let t115 = mul_add(t24, prepared[22], t22 * prepared[20]);
         let t116 = mul_add(
-            -t35,
-            prepared[12],
-            mul_add(-t33, prepared[11], t32 * prepared[9]),
+            -t22,
+            prepared[21],
+            mul_add(t24, prepared[19], t23 * prepared[22]),
         );
-        let t117 = mul_add(-t32, prepared[11], t35 * prepared[13]);
-        let t118 = mul_add(
-            -t32,
+        let t117 = mul_add(
+            -t36,
             prepared[12],
-            mul_add(t35, prepared[10], t33 * prepared[13]),
+            mul_add(-t34, prepared[11], t33 * prepared[9]),
         );
+        let t118 = mul_add(-t33, prepared[11], t36 * prepared[13]);
         let t119 = mul_add(
-            -t47,
+            -t33,
+            prepared[12],
+            mul_add(t36, prepared[10], t34 * prepared[13]),
+        );
+        let t120 = mul_add(
+            -t48,
             prepared[5],
-            mul_add(-t45, prepared[3], t44 * prepared[2]),
+            mul_add(-t46, prepared[3], t45 * prepared[2]),
         );
-        let t120 = mul_add(-t47, prepared[4], -t44 * prepared[3]);
-        let t121 = mul_add(
-            -t45,
+        let t121 = mul_add(-t48, prepared[4], -t45 * prepared[3]);
+        let t122 = mul_add(
+            -t46,
             prepared[4],
-            mul_add(-t44, prepared[5], t47 * prepared[7]),
+            mul_add(-t45, prepared[5], t48 * prepared[7]),
         );
-        let t122 = mul_add(p.d5, t46, -t83);
-        let t123 = mul_add(-t8, t122, t9 * t96);
-        let t124 = mul_add(-t9, t122, -t8 * t96);
-        let t125 = mul_add(t101, prepared[1], t49 * prepared[0]);
-        let t126 = mul_add(t102, prepared[0], t51 * prepared[1]);
-        let t127 = mul_add(t104, prepared[1], t103 * prepared[0]);
-        let t128 = mul_add(
-            t97,
+        let t123 = mul_add(p.d5, t47, -t84);
+        let t124 = mul_add(-t8, t123, t9 * t97);
+        let t125 = mul_add(-t9, t123, -t8 * t97);
+        let t126 = mul_add(t102, prepared[1], t50 * prepared[0]);
+        let t127 = mul_add(t103, prepared[0], t52 * prepared[1]);
+        let t128 = mul_add(t105, prepared[1], t104 * prepared[0]);
+        let t129 = mul_add(
+            t98,
             prepared[1],
             mul_add(
-                -t98,
+                -t99,
                 prepared[5],
                 mul_add(
-                    -t100,
+                    -t101,
                     prepared[3],
-                    mul_add(t99, prepared[2], mul_add(-t47, t120, t45 * t121)),
+                    mul_add(t100, prepared[2], mul_add(-t48, t121, t46 * t122)),
                 ),
-            ),
-        );
-        let t129 = mul_add(
-            -t97,
-            prepared[0],
-            mul_add(
-                -t98,
-                prepared[4],
-                mul_add(-t99, prepared[3], mul_add(-t44, t121, t47 * t119)),
             ),
         );
         let t130 = mul_add(
+            -t98,
+            prepared[0],
+            mul_add(
+                -t99,
+                prepared[4],
+                mul_add(-t100, prepared[3], mul_add(-t45, t122, t48 * t120)),
+            ),
+        );
+        let t131 = mul_add(
             -prepared[1],
-            t123,
+            t124,
             mul_add(
                 prepared[0],
-                t124,
+                t125,
                 mul_add(
-                    -t100,
+                    -t101,
                     prepared[4],
                     mul_add(
-                        -t99,
+                        -t100,
                         prepared[5],
-                        mul_add(t98, prepared[7], mul_add(-t45, t119, t44 * t120)),
+                        mul_add(t99, prepared[7], mul_add(-t46, t120, t45 * t121)),
                     ),
                 ),
             ),
         );
-        let t131 = mul_add(-t8, t126, t9 * t125);
-        let t132 = mul_add(t90, prepared[14], mul_add(t38, prepared[8], t131));
-        let t133 = mul_add(t91, prepared[8], mul_add(t41, prepared[14], t127));
-        let t134 = mul_add(
-            -t9,
-            t126,
-            mul_add(-t8, t125, mul_add(t93, prepared[14], t92 * prepared[8])),
-        );
+        let t132 = mul_add(-t8, t127, t9 * t126);
+        let t133 = mul_add(t91, prepared[14], mul_add(t39, prepared[8], t132));
+        let t134 = mul_add(t92, prepared[8], mul_add(t42, prepared[14], t128));
         let t135 = mul_add(
-            -p.d5,
+            -t9,
             t127,
-            mul_add(
-                -t8,
-                t129,
-                mul_add(
-                    t9,
-                    t128,
-                    mul_add(
-                        -t83,
-                        prepared[14],
-                        mul_add(
-                            -t87,
-                            prepared[12],
-                            mul_add(
-                                -t89,
-                                prepared[11],
-                                mul_add(t88, prepared[9], mul_add(-t35, t117, t33 * t118)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(-t8, t126, mul_add(t94, prepared[14], t93 * prepared[8])),
         );
         let t136 = mul_add(
-            p.d5,
-            t131,
+            -p.d5,
+            t128,
             mul_add(
-                t83,
-                prepared[8],
+                -t8,
+                t130,
                 mul_add(
-                    -t88,
-                    prepared[11],
+                    t9,
+                    t129,
                     mul_add(
-                        t87,
-                        prepared[13],
-                        mul_add(-t32, t118, mul_add(t35, t116, t130)),
+                        -t84,
+                        prepared[14],
+                        mul_add(
+                            -t88,
+                            prepared[12],
+                            mul_add(
+                                -t90,
+                                prepared[11],
+                                mul_add(t89, prepared[9], mul_add(-t36, t118, t34 * t119)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t137 = mul_add(
+            p.d5,
+            t132,
+            mul_add(
+                t84,
+                prepared[8],
+                mul_add(
+                    -t89,
+                    prepared[11],
+                    mul_add(
+                        t88,
+                        prepared[13],
+                        mul_add(-t33, t119, mul_add(t36, t117, t131)),
+                    ),
+                ),
+            ),
+        );
+        let t138 = mul_add(
             -t9,
-            t129,
+            t130,
             mul_add(
                 -t8,
-                t128,
+                t129,
                 mul_add(
-                    -t85,
+                    -t86,
                     prepared[14],
                     mul_add(
-                        t86,
+                        t87,
                         prepared[8],
                         mul_add(
-                            -t88,
+                            -t89,
                             prepared[12],
                             mul_add(
-                                t87,
+                                t88,
                                 prepared[10],
-                                mul_add(t89, prepared[13], mul_add(-t33, t116, t32 * t117)),
+                                mul_add(t90, prepared[13], mul_add(-t34, t117, t33 * t118)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t138 = mul_add(-t6, t133, t7 * t132);
-        let t139 = mul_add(t76, prepared[44], mul_add(t26, prepared[16], t138));
-        let t140 = mul_add(t77, prepared[16], mul_add(t29, prepared[44], -t134));
-        let t141 = mul_add(
-            t7,
-            t133,
-            mul_add(t6, t132, mul_add(t79, prepared[44], t78 * prepared[16])),
-        );
+        let t139 = mul_add(-t6, t134, t7 * t133);
+        let t140 = mul_add(t77, prepared[44], mul_add(t27, prepared[16], t139));
+        let t141 = mul_add(t78, prepared[16], mul_add(t30, prepared[44], -t135));
         let t142 = mul_add(
-            p.d4,
+            t7,
             t134,
-            mul_add(
-                -t6,
-                t136,
-                mul_add(
-                    t7,
-                    t135,
-                    mul_add(
-                        t70,
-                        prepared[44],
-                        mul_add(
-                            -t73,
-                            prepared[21],
-                            mul_add(
-                                t75,
-                                prepared[20],
-                                mul_add(t74, prepared[18], mul_add(-t23, t114, t22 * t115)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(t6, t133, mul_add(t80, prepared[44], t79 * prepared[16])),
         );
         let t143 = mul_add(
             p.d4,
-            t138,
+            t135,
             mul_add(
-                -t70,
-                prepared[16],
+                -t6,
+                t137,
                 mul_add(
-                    t73,
-                    prepared[22],
+                    t7,
+                    t136,
                     mul_add(
-                        t74,
-                        prepared[20],
-                        mul_add(-t21, t115, mul_add(t23, t113, -t137)),
+                        t71,
+                        prepared[44],
+                        mul_add(
+                            -t74,
+                            prepared[21],
+                            mul_add(
+                                t76,
+                                prepared[20],
+                                mul_add(t75, prepared[18], mul_add(-t24, t115, t23 * t116)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t144 = mul_add(
+            p.d4,
+            t139,
+            mul_add(
+                -t71,
+                prepared[16],
+                mul_add(
+                    t74,
+                    prepared[22],
+                    mul_add(
+                        t75,
+                        prepared[20],
+                        mul_add(-t22, t116, mul_add(t24, t114, -t138)),
+                    ),
+                ),
+            ),
+        );
+        let t145 = mul_add(
             t7,
-            t136,
+            t137,
             mul_add(
                 t6,
-                t135,
+                t136,
                 mul_add(
-                    -t71,
+                    -t72,
                     prepared[44],
                     mul_add(
-                        t72,
+                        t73,
                         prepared[16],
                         mul_add(
-                            -t74,
+                            -t75,
                             prepared[21],
                             mul_add(
-                                t73,
+                                t74,
                                 prepared[19],
-                                mul_add(t75, prepared[22], mul_add(-t22, t113, t21 * t114)),
+                                mul_add(t76, prepared[22], mul_add(-t23, t114, t22 * t115)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t145 = mul_add(t5, t140, t4 * t139);
-        let t146 = mul_add(
+        let t146 = mul_add(t5, t141, t4 * t140);
+        let t147 = mul_add(
             -t4,
-            t140,
-            mul_add(t5, t139, mul_add(t64, prepared[25], t18 * prepared[24])),
-        );
-        let t147 = mul_add(t65, prepared[24], mul_add(t20, prepared[25], t145));
-        let t148 = mul_add(t67, prepared[25], mul_add(t66, prepared[24], t141));
-        let t149 = mul_add(
-            -t4,
-            t143,
-            mul_add(
-                t5,
-                t142,
-                mul_add(
-                    t56,
-                    prepared[47],
-                    mul_add(
-                        -t63,
-                        prepared[28],
-                        mul_add(
-                            t61,
-                            prepared[29],
-                            mul_add(t62, prepared[26], mul_add(-t16, t111, t15 * t112)),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t150 = mul_add(
-            -p.a3,
             t141,
+            mul_add(t5, t140, mul_add(t65, prepared[25], t19 * prepared[24])),
+        );
+        let t148 = mul_add(t66, prepared[24], mul_add(t21, prepared[25], t146));
+        let t149 = mul_add(t68, prepared[25], mul_add(t67, prepared[24], t142));
+        let t150 = mul_add(
+            -t4,
+            t144,
             mul_add(
                 t5,
                 t143,
                 mul_add(
-                    t4,
-                    t142,
+                    t57,
+                    prepared[47],
                     mul_add(
-                        -t56,
-                        prepared[48],
+                        -t64,
+                        prepared[28],
                         mul_add(
-                            -t61,
-                            prepared[30],
-                            mul_add(-t62, prepared[28], mul_add(-t13, t112, t16 * t110)),
+                            t62,
+                            prepared[29],
+                            mul_add(t63, prepared[26], mul_add(-t17, t112, t16 * t113)),
                         ),
                     ),
                 ),
             ),
         );
         let t151 = mul_add(
-            p.a3,
-            t145,
+            -p.a3,
+            t142,
             mul_add(
-                -t59,
+                t5,
+                t144,
+                mul_add(
+                    t4,
+                    t143,
+                    mul_add(
+                        -t57,
+                        prepared[48],
+                        mul_add(
+                            -t62,
+                            prepared[30],
+                            mul_add(-t63, prepared[28], mul_add(-t14, t113, t17 * t111)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t152 = mul_add(
+            p.a3,
+            t146,
+            mul_add(
+                -t60,
                 prepared[25],
                 mul_add(
-                    t60,
+                    t61,
                     prepared[24],
                     mul_add(
-                        -t63,
+                        -t64,
                         prepared[30],
                         mul_add(
-                            t61,
+                            t62,
                             prepared[43],
                             mul_add(
-                                t62,
+                                t63,
                                 prepared[29],
-                                mul_add(-t15, t110, mul_add(t13, t111, t144)),
+                                mul_add(-t16, t111, mul_add(t14, t112, t145)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t152 = mul_add(t3, t147, t2 * t146);
-        let t153 = mul_add(
-            -t2,
-            t150,
-            mul_add(
-                t3,
-                t149,
-                mul_add(
-                    -t54,
-                    prepared[36],
-                    mul_add(
-                        qdd[1],
-                        prepared[37],
-                        mul_add(
-                            t53,
-                            prepared[34],
-                            mul_add(-qd[1], t107, qd[0] * t1 * t109),
-                        ),
-                    ),
-                ),
-            ),
-        );
+        let t153 = mul_add(t3, t148, t2 * t147);
         let t154 = mul_add(
-            -p.a2,
-            t148,
+            -t2,
+            t151,
             mul_add(
                 t3,
                 t150,
                 mul_add(
+                    -t55,
+                    prepared[36],
+                    mul_add(
+                        qdd[1],
+                        prepared[37],
+                        mul_add(t54, prepared[34], mul_add(-qd[1], t108, t11 * t110)),
+                    ),
+                ),
+            ),
+        );
+        let t155 = mul_add(
+            -p.a2,
+            t149,
+            mul_add(
+                t3,
+                t151,
+                mul_add(
                     t2,
-                    t149,
+                    t150,
                     mul_add(
                         -qdd[1],
                         prepared[38],
                         mul_add(
-                            -t53,
+                            -t54,
                             prepared[36],
-                            mul_add(-qd[0], t0 * t109, qd[1] * t106),
+                            mul_add(-qd[0], t0 * t110, qd[1] * t107),
                         ),
                     ),
                 ),
             ),
         );
-        let t155 = mul_add(-t1, t106, t0 * t107);
-        let t156 = mul_add(
+        let t156 = mul_add(-t1, t107, t0 * t108);
+        let t157 = mul_add(
             qd[0],
-            t155,
+            t156,
             mul_add(
                 t1,
                 prepared[50],
@@ -1607,27 +1607,27 @@ impl Dynamics<6> for Ur5 {
                     prepared[49],
                     mul_add(
                         p.a2,
-                        t152,
+                        t153,
                         mul_add(
-                            -t54,
+                            -t55,
                             prepared[38],
                             mul_add(
                                 qdd[1],
                                 prepared[42],
-                                mul_add(t53, prepared[37], t151),
+                                mul_add(t54, prepared[37], t152),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t157 = mul_add(t1, t154, mul_add(t0, t153, qdd[0] * prepared[39]));
-        out[0] = t157;
-        out[1] = t156;
-        out[2] = t151;
-        out[3] = t144;
-        out[4] = t137;
-        out[5] = t130;
+        let t158 = mul_add(t1, t155, mul_add(t0, t154, qdd[0] * prepared[39]));
+        out[0] = t158;
+        out[1] = t157;
+        out[2] = t152;
+        out[3] = t145;
+        out[4] = t138;
+        out[5] = t131;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
@@ -1851,171 +1851,171 @@ impl MassMatrixDot<6> for Ur5 {
         let t26 = t9 * prepared[4];
         let t27 = t9 * t18;
         let t28 = t17 * t9;
-        let t29 = t8 * t24;
-        let t30 = t8 * t18;
-        let t31 = t15 * prepared[6];
-        let t32 = t31 + prepared[7];
-        let t33 = prepared[8] + t12;
-        let t34 = t27 + t28 + t31 + prepared[9];
-        let t35 = t22 - prepared[11];
-        let t36 = mul_add(-p.d5, t12, mul_add(t19, t9, -t30 - prepared[12]));
-        let t37 = t25 + t26 + prepared[13];
-        let t38 = t7 * t33;
+        let t29 = t8 * t18;
+        let t30 = t15 * prepared[6];
+        let t31 = t30 + prepared[7];
+        let t32 = prepared[8] + t12;
+        let t33 = t27 + t28 + t30 + prepared[9];
+        let t34 = t22 - prepared[11];
+        let t35 = mul_add(-p.d5, t12, mul_add(t19, t9, -t29 - prepared[12]));
+        let t36 = t25 + t26;
+        let t37 = prepared[13] + t36;
+        let t38 = t7 * t32;
         let t39 = t6 * prepared[14];
         let t40 = t38 - t39;
-        let t41 = t6 * t33;
+        let t41 = t6 * t32;
         let t42 = t7 * prepared[14];
         let t43 = t41 + t42;
-        let t44 = t7 * t34;
-        let t45 = t6 * t35;
+        let t44 = t7 * t33;
+        let t45 = t6 * t34;
         let t46 = t44 - t45;
-        let t47 = t7 * t35;
-        let t48 = t6 * t32;
+        let t47 = t7 * t34;
+        let t48 = t6 * t31;
         let t49 = t47 - t48;
-        let t50 = t7 * t36;
+        let t50 = t7 * t35;
         let t51 = t6 * t37;
         let t52 = t50 - t51;
-        let t53 = t6 * t34;
+        let t53 = t6 * t33;
         let t54 = t47 + t53;
-        let t55 = t7 * t32;
+        let t55 = t7 * t31;
         let t56 = t45 + t55;
-        let t57 = t6 * t36;
+        let t57 = t6 * t35;
         let t58 = t7 * t37;
         let t59 = t7 * t46;
         let t60 = t6 * t49;
         let t61 = t6 * t46;
         let t62 = t7 * t49;
         let t63 = t43 * prepared[15];
-        let t64 = prepared[10] - t28 - t29 + t63;
-        let t65 = p.d4 * t15;
-        let t66 = prepared[16] + t40;
-        let t67 = prepared[17] - t15;
-        let t68 = t59 - t60 + t63 + prepared[18];
-        let t69 = prepared[20] - t52;
-        let t70 = mul_add(-p.d4, t40, t61 + t62 - prepared[21]);
-        let t71 = t65 - t57 - t58 + prepared[22];
-        let t72 = t5 * t66;
-        let t73 = t4 * t67;
-        let t74 = t72 - t73;
-        let t75 = t4 * t66;
-        let t76 = t5 * t67;
-        let t77 = t75 + t76;
-        let t78 = t5 * t68;
-        let t79 = t4 * t69;
-        let t80 = t78 - t79;
-        let t81 = t5 * t69;
-        let t82 = t4 * t64;
-        let t83 = t81 - t82;
-        let t84 = t5 * t70;
-        let t85 = t4 * t71;
-        let t86 = t84 - t85;
-        let t87 = t4 * t68;
-        let t88 = t81 + t87;
-        let t89 = t5 * t64;
-        let t90 = t79 + t89;
-        let t91 = t4 * t70;
-        let t92 = t5 * t71;
-        let t93 = t91 + t92;
-        let t94 = t5 * t80;
-        let t95 = t4 * t83;
-        let t96 = t4 * t80;
-        let t97 = t5 * t83;
-        let t98 = mul_add(t74, prepared[23], mul_add(t5, t90, t4 * t88));
-        let t99 = prepared[24] + t74;
-        let t100 = prepared[25] + t77;
-        let t101 = t94 - t95 + prepared[26];
-        let t102 = mul_add(-p.a3, t77, t96 + t97 - prepared[28]);
-        let t103 = mul_add(-p.a3, t43, prepared[29] + t86);
-        let t104 = t93 - prepared[30];
-        let t105 = t3 * t99;
-        let t106 = t2 * t100;
-        let t107 = t105 - t106;
-        let t108 = t2 * t99;
-        let t109 = t3 * t100;
-        let t110 = t108 + t109;
-        let t111 = t3 * t101;
-        let t112 = t2 * t102;
-        let t113 = t111 - t112;
-        let t114 = t3 * t102;
-        let t115 = t2 * t98;
-        let t116 = t114 - t115;
-        let t117 = t3 * t103;
-        let t118 = t2 * t104;
-        let t119 = t117 - t118;
-        let t120 = t2 * t101;
-        let t121 = t114 + t120;
-        let t122 = t3 * t98;
-        let t123 = t112 + t122;
-        let t124 = t2 * t103;
-        let t125 = t3 * t104;
-        let t126 = t124 + t125;
-        let t127 = t3 * t113;
-        let t128 = t2 * t116;
-        let t129 = t2 * t113;
-        let t130 = t3 * t116;
-        let t131 = mul_add(t107, prepared[31], mul_add(t3, t123, t2 * t121));
-        let t132 = t127 - t128 + prepared[34];
-        let t133 = mul_add(-p.a2, t110, t129 + t130 - prepared[36]);
-        let t134 = mul_add(-p.a2, t43, prepared[37] + t119);
-        let t135 = t126 - prepared[38];
-        let t136 = t0 * t133;
-        let t137 = t1 * t133;
-        let t138 = mul_add(t0, t132, t137);
-        let t139 = mul_add(t1, t131, t136);
-        let t140 = -t100;
-        let t141 = prepared[40] + t15;
-        let t142 = t5 * t141;
-        let t143 = t142 - t75;
-        let t144 = t4 * t141;
-        let t145 = t72 + t144;
-        let t146 = t3 * t86;
-        let t147 = t2 * t93;
-        let t148 = t146 - t147;
-        let t149 = t2 * t86;
-        let t150 = t3 * t93;
-        let t151 = t149 + t150;
-        let t152 = t7 * prepared[41];
-        let t153 = t152 - t41;
-        let t154 = t6 * prepared[41];
-        let t155 = t38 + t154;
-        let t156 = mul_add(p.d4, t153, t28 + t29 - prepared[10]);
-        let t157 = t5 * t52;
-        let t158 = t4 * t156;
-        let t159 = t157 - t158;
-        let t160 = t4 * t52;
-        let t161 = t5 * t156;
-        let t162 = mul_add(-p.a3, t155, t160 + t161);
-        let t163 = t3 * t159;
-        let t164 = t2 * t162;
-        let t165 = t163 - t164;
-        let t166 = t2 * t159;
-        let t167 = t3 * t162;
-        let t168 = mul_add(-p.a2, t155, t166 + t167);
-        let t169 = -t12;
-        let t170 = mul_add(p.d5, t15, prepared[7]);
-        let t171 = t7 * t22;
-        let t172 = t6 * t170;
-        let t173 = mul_add(p.d4, t169, t171 - t172);
-        let t174 = mul_add(t65, t7, -t25 - t26);
-        let t175 = t5 * t7 * t15;
-        let t176 = t4 * t169;
-        let t177 = t175 + t176;
-        let t178 = t4 * t7 * t15;
-        let t179 = t5 * t169;
-        let t180 = t178 - t179;
-        let t181 = t5 * t173;
-        let t182 = t4 * t174;
-        let t183 = t181 - t182;
-        let t184 = t4 * t173;
-        let t185 = t5 * t174;
-        let t186 = mul_add(-p.a3, t6 * t15, t184 + t185);
-        let t187 = t3 * t183;
-        let t188 = t2 * t186;
-        let t189 = t187 - t188;
-        let t190 = t2 * t183;
-        let t191 = t3 * t186;
-        let t192 = mul_add(-p.a2, t6 * t15, t190 + t191);
-        let t193 = p.a3 * qd[3] * t5 * t153;
+        let t64 = mul_add(-t8, t24, prepared[10] - t28);
+        let t65 = t63 + t64;
+        let t66 = p.d4 * t15;
+        let t67 = prepared[16] + t40;
+        let t68 = prepared[17] - t15;
+        let t69 = t59 - t60 + t63 + prepared[18];
+        let t70 = prepared[20] - t52;
+        let t71 = mul_add(-p.d4, t40, t61 + t62 - prepared[21]);
+        let t72 = t66 - t57 - t58 + prepared[22];
+        let t73 = t5 * t67;
+        let t74 = t4 * t68;
+        let t75 = t73 - t74;
+        let t76 = t4 * t67;
+        let t77 = t5 * t68;
+        let t78 = t76 + t77;
+        let t79 = t5 * t69;
+        let t80 = t4 * t70;
+        let t81 = t79 - t80;
+        let t82 = t5 * t70;
+        let t83 = t4 * t65;
+        let t84 = t82 - t83;
+        let t85 = t5 * t71;
+        let t86 = t4 * t72;
+        let t87 = t85 - t86;
+        let t88 = t4 * t69;
+        let t89 = t82 + t88;
+        let t90 = t5 * t65;
+        let t91 = t80 + t90;
+        let t92 = t4 * t71;
+        let t93 = t5 * t72;
+        let t94 = t92 + t93;
+        let t95 = t5 * t81;
+        let t96 = t4 * t84;
+        let t97 = t4 * t81;
+        let t98 = t5 * t84;
+        let t99 = mul_add(t75, prepared[23], mul_add(t5, t91, t4 * t89));
+        let t100 = prepared[24] + t75;
+        let t101 = prepared[25] + t78;
+        let t102 = t95 - t96 + prepared[26];
+        let t103 = mul_add(-p.a3, t78, t97 + t98 - prepared[28]);
+        let t104 = mul_add(-p.a3, t43, prepared[29] + t87);
+        let t105 = t94 - prepared[30];
+        let t106 = t3 * t100;
+        let t107 = t2 * t101;
+        let t108 = t106 - t107;
+        let t109 = t2 * t100;
+        let t110 = t3 * t101;
+        let t111 = t109 + t110;
+        let t112 = t3 * t102;
+        let t113 = t2 * t103;
+        let t114 = t112 - t113;
+        let t115 = t3 * t103;
+        let t116 = t2 * t99;
+        let t117 = t115 - t116;
+        let t118 = t3 * t104;
+        let t119 = t2 * t105;
+        let t120 = t118 - t119;
+        let t121 = t2 * t102;
+        let t122 = t115 + t121;
+        let t123 = t3 * t99;
+        let t124 = t113 + t123;
+        let t125 = t2 * t104;
+        let t126 = t3 * t105;
+        let t127 = t125 + t126;
+        let t128 = t3 * t114;
+        let t129 = t2 * t117;
+        let t130 = t2 * t114;
+        let t131 = t3 * t117;
+        let t132 = mul_add(t108, prepared[31], mul_add(t3, t124, t2 * t122));
+        let t133 = t128 - t129 + prepared[34];
+        let t134 = mul_add(-p.a2, t111, t130 + t131 - prepared[36]);
+        let t135 = mul_add(-p.a2, t43, prepared[37] + t120);
+        let t136 = t127 - prepared[38];
+        let t137 = t0 * t134;
+        let t138 = t1 * t134;
+        let t139 = mul_add(t0, t133, t138);
+        let t140 = mul_add(t1, t132, t137);
+        let t141 = -t101;
+        let t142 = prepared[40] + t15;
+        let t143 = t5 * t142;
+        let t144 = t143 - t76;
+        let t145 = t4 * t142;
+        let t146 = t73 + t145;
+        let t147 = t3 * t87;
+        let t148 = t2 * t94;
+        let t149 = t147 - t148;
+        let t150 = t2 * t87;
+        let t151 = t3 * t94;
+        let t152 = t150 + t151;
+        let t153 = t7 * prepared[41];
+        let t154 = t153 - t41;
+        let t155 = t6 * prepared[41];
+        let t156 = t38 + t155;
+        let t157 = mul_add(p.d4, t154, -t64);
+        let t158 = t5 * t52;
+        let t159 = t4 * t157;
+        let t160 = t158 - t159;
+        let t161 = t4 * t52;
+        let t162 = t5 * t157;
+        let t163 = mul_add(-p.a3, t156, t161 + t162);
+        let t164 = t3 * t160;
+        let t165 = t2 * t163;
+        let t166 = t164 - t165;
+        let t167 = t2 * t160;
+        let t168 = t3 * t163;
+        let t169 = mul_add(-p.a2, t156, t167 + t168);
+        let t170 = -t12;
+        let t171 = mul_add(p.d5, t15, prepared[7]);
+        let t172 = t7 * t22;
+        let t173 = t6 * t171;
+        let t174 = mul_add(p.d4, t170, t172 - t173);
+        let t175 = mul_add(t66, t7, -t36);
+        let t176 = t5 * t7 * t15;
+        let t177 = t4 * t170;
+        let t178 = t176 + t177;
+        let t179 = t4 * t7 * t15;
+        let t180 = t5 * t170;
+        let t181 = t179 - t180;
+        let t182 = t5 * t174;
+        let t183 = t4 * t175;
+        let t184 = t182 - t183;
+        let t185 = t4 * t174;
+        let t186 = t5 * t175;
+        let t187 = mul_add(-p.a3, t6 * t15, t185 + t186);
+        let t188 = t3 * t184;
+        let t189 = t2 * t187;
+        let t190 = t188 - t189;
+        let t191 = t2 * t184;
+        let t192 = t3 * t187;
+        let t193 = mul_add(-p.a2, t6 * t15, t191 + t192);
         let t194 = -t13 - t14;
         let t195 = qd[5] * t194;
         let t196 = t11 - t10;
@@ -2026,267 +2026,261 @@ impl MassMatrixDot<6> for Ur5 {
         let t201 = mul_add(-t16, qd[5], -t200);
         let t202 = t198 * t9;
         let t203 = t200 * t8;
-        let t204 = qd[5] * t9 * t24;
-        let t205 = t8 * t201;
-        let t206 = prepared[6] * t197;
-        let t207 = mul_add(-t30, qd[5], mul_add(t9, t199, t202 - t203 + t206));
-        let t208 = t26 + t25;
-        let t209 = qd[5] * t208;
-        let t210 = mul_add(-t8, t9 * prepared[51], -t27);
-        let t211 = mul_add(qd[5], t210, mul_add(-p.d5, t195, -t8 * t199));
-        let t212 = t21 - t20;
-        let t213 = qd[5] * t212;
-        let t214 = t7 * t195;
-        let t215 = t41 * qd[4];
-        let t216 = t38 * qd[4];
-        let t217 = t6 * t195;
-        let t218 = mul_add(-t39, qd[4], t216 + t217);
-        let t219 = t47 * qd[4];
-        let t220 = t6 * t209;
-        let t221 = mul_add(-t53, qd[4], mul_add(t7, t207, -t219 - t220));
-        let t222 = t7 * t209;
-        let t223 = t45 * qd[4];
-        let t224 = mul_add(-t206, t6, mul_add(-t55, qd[4], t222 - t223));
-        let t225 = -t57 - t58;
-        let t226 = mul_add(qd[4], t225, mul_add(-t6, t213, t7 * t211));
-        let t227 = prepared[15] * t218;
-        let t228 = t203 - t202 - t204 - t205 + t227;
-        let t229 = mul_add(-t42, qd[4], t214 - t215);
-        let t230 = -t197;
-        let t231 = -t61 - t62;
-        let t232 = mul_add(qd[4], t231, mul_add(-t6, t224, mul_add(t7, t221, t227)));
-        let t233 = -t226;
-        let t234 = t5 * t229;
-        let t235 = t75 * qd[3];
-        let t236 = mul_add(-t4, t230, mul_add(-t76, qd[3], t234 - t235));
-        let t237 = t72 * qd[3];
-        let t238 = t4 * t229;
-        let t239 = mul_add(-t73, qd[3], mul_add(t5, t230, t237 + t238));
-        let t240 = t81 * qd[3];
-        let t241 = t4 * t233;
-        let t242 = mul_add(-t87, qd[3], mul_add(t5, t232, -t240 - t241));
-        let t243 = t5 * t233;
-        let t244 = t79 * qd[3];
-        let t245 = mul_add(-t4, t228, mul_add(-t89, qd[3], t243 - t244));
-        let t246 = mul_add(t4, t232, mul_add(t78, qd[3], t243 - t244));
-        let t247 = mul_add(-t82, qd[3], mul_add(t5, t228, t240 + t241));
-        let t248 = prepared[23] * t236;
-        let t249 = mul_add(-t4, t90, t5 * t88);
-        let t250 = mul_add(qd[3], t249, mul_add(t5, t247, mul_add(t4, t246, t248)));
-        let t251 = -t96 - t97;
-        let t252 = mul_add(qd[3], t251, mul_add(-t4, t245, t5 * t242));
-        let t253 = t94 - t95;
-        let t254 = mul_add(
+        let t204 = prepared[6] * t197;
+        let t205 = t202 - t203;
+        let t206 = mul_add(-t29, qd[5], mul_add(t9, t199, t204 + t205));
+        let t207 = t26 + t25;
+        let t208 = qd[5] * t207;
+        let t209 = mul_add(-t8, t9 * prepared[51], -t27);
+        let t210 = mul_add(qd[5], t209, mul_add(-p.d5, t195, -t8 * t199));
+        let t211 = t21 - t20;
+        let t212 = qd[5] * t211;
+        let t213 = mul_add(t6, t195, t38 * qd[4]);
+        let t214 = mul_add(-t39, qd[4], t213);
+        let t215 = t6 * t208;
+        let t216 = mul_add(-t47, qd[4], -t215);
+        let t217 = mul_add(-t53, qd[4], mul_add(t7, t206, t216));
+        let t218 = t7 * t208;
+        let t219 = mul_add(-t45, qd[4], t218);
+        let t220 = mul_add(-t204, t6, mul_add(-t55, qd[4], t219));
+        let t221 = -t57 - t58;
+        let t222 = mul_add(qd[4], t221, mul_add(-t6, t212, t7 * t210));
+        let t223 = prepared[15] * t214;
+        let t224 = mul_add(-t8, t201, -qd[5] * t9 * t24);
+        let t225 = t223 - t205 + t224;
+        let t226 = mul_add(-t41, qd[4], t7 * t195);
+        let t227 = mul_add(-t42, qd[4], t226);
+        let t228 = -t197;
+        let t229 = -t61 - t62;
+        let t230 = mul_add(qd[4], t229, mul_add(-t6, t220, mul_add(t7, t217, t223)));
+        let t231 = -t222;
+        let t232 = mul_add(-t76, qd[3], t5 * t227);
+        let t233 = mul_add(-t4, t228, mul_add(-t77, qd[3], t232));
+        let t234 = mul_add(t4, t227, t73 * qd[3]);
+        let t235 = mul_add(-t74, qd[3], mul_add(t5, t228, t234));
+        let t236 = mul_add(-t4, t231, -t82 * qd[3]);
+        let t237 = mul_add(-t88, qd[3], mul_add(t5, t230, t236));
+        let t238 = mul_add(-t80, qd[3], t5 * t231);
+        let t239 = mul_add(-t4, t225, mul_add(-t90, qd[3], t238));
+        let t240 = mul_add(t4, t230, mul_add(t79, qd[3], t238));
+        let t241 = mul_add(-t83, qd[3], mul_add(t5, t225, -t236));
+        let t242 = prepared[23] * t233;
+        let t243 = mul_add(-t4, t91, t5 * t89);
+        let t244 = mul_add(qd[3], t243, mul_add(t5, t241, mul_add(t4, t240, t242)));
+        let t245 = -t97 - t98;
+        let t246 = mul_add(qd[3], t245, mul_add(-t4, t239, t5 * t237));
+        let t247 = t95 - t96;
+        let t248 = mul_add(
             qd[3],
-            t253,
-            mul_add(-p.a3, t239, mul_add(t5, t245, t4 * t242)),
+            t247,
+            mul_add(-p.a3, t235, mul_add(t5, t239, t4 * t237)),
         );
-        let t255 = t3 * t236;
-        let t256 = t108 * qd[2];
-        let t257 = mul_add(-t2, t239, mul_add(-t109, qd[2], t255 - t256));
-        let t258 = t105 - t106;
-        let t259 = mul_add(qd[2], t258, mul_add(t3, t239, t2 * t236));
-        let t260 = t114 * qd[2];
-        let t261 = t2 * t254;
-        let t262 = mul_add(-t120, qd[2], mul_add(t3, t252, -t260 - t261));
-        let t263 = t3 * t254;
-        let t264 = t112 * qd[2];
-        let t265 = mul_add(-t2, t250, mul_add(-t122, qd[2], t263 - t264));
-        let t266 = mul_add(t2, t252, mul_add(t111, qd[2], t263 - t264));
-        let t267 = mul_add(-t115, qd[2], mul_add(t3, t250, t260 + t261));
-        let t268 = prepared[31] * t257;
-        let t269 = mul_add(-t2, t123, t3 * t121);
-        let t270 = mul_add(qd[2], t269, mul_add(t3, t267, mul_add(t2, t266, t268)));
-        let t271 = -t129 - t130;
-        let t272 = mul_add(qd[2], t271, mul_add(-t2, t265, t3 * t262));
-        let t273 = t127 - t128;
-        let t274 = mul_add(
+        let t249 = mul_add(-t109, qd[2], t3 * t233);
+        let t250 = mul_add(-t2, t235, mul_add(-t110, qd[2], t249));
+        let t251 = t106 - t107;
+        let t252 = mul_add(qd[2], t251, mul_add(t3, t235, t2 * t233));
+        let t253 = mul_add(-t2, t248, -t115 * qd[2]);
+        let t254 = mul_add(-t121, qd[2], mul_add(t3, t246, t253));
+        let t255 = mul_add(-t113, qd[2], t3 * t248);
+        let t256 = mul_add(-t2, t244, mul_add(-t123, qd[2], t255));
+        let t257 = mul_add(t2, t246, mul_add(t112, qd[2], t255));
+        let t258 = mul_add(-t116, qd[2], mul_add(t3, t244, -t253));
+        let t259 = prepared[31] * t250;
+        let t260 = mul_add(-t2, t124, t3 * t122);
+        let t261 = mul_add(qd[2], t260, mul_add(t3, t258, mul_add(t2, t257, t259)));
+        let t262 = -t130 - t131;
+        let t263 = mul_add(qd[2], t262, mul_add(-t2, t256, t3 * t254));
+        let t264 = t128 - t129;
+        let t265 = mul_add(
             qd[2],
-            t273,
-            mul_add(-p.a2, t259, mul_add(t3, t265, t2 * t262)),
+            t264,
+            mul_add(-p.a2, t252, mul_add(t3, t256, t2 * t254)),
         );
-        let t275 = mul_add(qd[1], t132, t274);
-        let t276 = mul_add(t1, t275, mul_add(t0, t272, -t136 * qd[1]));
-        let t277 = mul_add(-t0, t131, t137);
-        let t278 = mul_add(qd[1], t277, mul_add(t1, t270, t0 * t274));
-        let t279 = mul_add(-t0, t139, t1 * t138);
-        let t280 = mul_add(qd[1], t279, mul_add(t1, t278, t0 * t276));
-        let t281 = t50 * qd[4];
-        let t282 = t6 * t211;
-        let t283 = t7 * t213;
-        let t284 = t51 * qd[4];
-        let t285 = p.d4 * t197;
-        let t286 = t59 - t60;
-        let t287 = mul_add(
+        let t266 = mul_add(qd[1], t133, t265);
+        let t267 = mul_add(t1, t266, mul_add(t0, t263, -t137 * qd[1]));
+        let t268 = mul_add(-t0, t132, t138);
+        let t269 = mul_add(qd[1], t268, mul_add(t1, t261, t0 * t265));
+        let t270 = mul_add(-t0, t140, t1 * t139);
+        let t271 = mul_add(qd[1], t270, mul_add(t1, t269, t0 * t267));
+        let t272 = t50 * qd[4];
+        let t273 = t6 * t210;
+        let t274 = t7 * t212;
+        let t275 = t51 * qd[4];
+        let t276 = p.d4 * t197;
+        let t277 = t59 - t60;
+        let t278 = mul_add(
             qd[4],
-            t286,
-            mul_add(-p.d4, t229, mul_add(t7, t224, t6 * t221)),
+            t277,
+            mul_add(-p.d4, t227, mul_add(t7, t220, t6 * t217)),
         );
-        let t288 = t284 - t281 - t282 - t283 + t285;
-        let t289 = t5 * t287;
-        let t290 = t91 * qd[3];
-        let t291 = t92 * qd[3];
-        let t292 = t4 * t288;
-        let t293 = mul_add(-p.a3, t218, t289 - t290 - t291 - t292);
-        let t294 = t84 - t85;
-        let t295 = mul_add(qd[3], t294, mul_add(t5, t288, t4 * t287));
-        let t296 = t3 * t293;
-        let t297 = t124 * qd[2];
-        let t298 = t125 * qd[2];
-        let t299 = t2 * t295;
-        let t300 = t3 * t295;
-        let t301 = mul_add(-p.a2, t218, t296 - t297 - t298 - t299);
-        let t302 = t117 - t118;
-        let t303 = mul_add(qd[2], t302, mul_add(t2, t293, t300));
-        let t304 = t1 * t303;
-        let t305 = mul_add(-t0, t135, t1 * t134);
-        let t306 = mul_add(qd[1], t305, mul_add(t0, t301, t304));
-        let t307 = t296 - t297 - t298 - t299;
-        let t308 = mul_add(-t0, t126, t1 * t119);
-        let t309 = mul_add(qd[1], t308, mul_add(t0, t307, t304));
-        let t310 = t289 - t290 - t291 - t292;
-        let t311 = -t149 - t150;
-        let t312 = mul_add(qd[2], t311, mul_add(t3, t310, -t299));
-        let t313 = t146 - t147;
-        let t314 = mul_add(qd[2], t313, mul_add(t2, t310, t300));
-        let t315 = mul_add(-t0, t151, t1 * t148);
-        let t316 = mul_add(qd[1], t315, mul_add(t1, t314, t0 * t312));
-        let t317 = t203 - t202 - t204 - t205;
-        let t318 = mul_add(-t154, qd[4], -t216 - t217);
-        let t319 = mul_add(t152, qd[4], t214 - t215);
-        let t320 = mul_add(p.d4, t318, -t317);
-        let t321 = -t160 - t161;
-        let t322 = mul_add(qd[3], t321, mul_add(-t4, t320, t5 * t226));
-        let t323 = t157 - t158;
-        let t324 = mul_add(
+        let t279 = t275 - t272 - t273 - t274;
+        let t280 = t276 + t279;
+        let t281 = -t92 - t93;
+        let t282 = mul_add(qd[3], t281, mul_add(-t4, t280, t5 * t278));
+        let t283 = mul_add(-p.a3, t214, t282);
+        let t284 = t85 - t86;
+        let t285 = mul_add(qd[3], t284, mul_add(t5, t280, t4 * t278));
+        let t286 = t2 * t285;
+        let t287 = t3 * t285;
+        let t288 = -t125 - t126;
+        let t289 = mul_add(qd[2], t288, mul_add(t3, t283, -t286));
+        let t290 = mul_add(-p.a2, t214, t289);
+        let t291 = t118 - t119;
+        let t292 = mul_add(qd[2], t291, mul_add(t2, t283, t287));
+        let t293 = t1 * t292;
+        let t294 = mul_add(-t0, t136, t1 * t135);
+        let t295 = mul_add(qd[1], t294, mul_add(t0, t290, t293));
+        let t296 = t289;
+        let t297 = mul_add(-t0, t127, t1 * t120);
+        let t298 = mul_add(qd[1], t297, mul_add(t0, t296, t293));
+        let t299 = t282;
+        let t300 = -t150 - t151;
+        let t301 = mul_add(qd[2], t300, mul_add(t3, t299, -t286));
+        let t302 = t147 - t148;
+        let t303 = mul_add(qd[2], t302, mul_add(t2, t299, t287));
+        let t304 = mul_add(-t0, t152, t1 * t149);
+        let t305 = mul_add(qd[1], t304, mul_add(t1, t303, t0 * t301));
+        let t306 = t203 - t202 + t224;
+        let t307 = mul_add(-t155, qd[4], -t213);
+        let t308 = mul_add(t153, qd[4], t226);
+        let t309 = mul_add(p.d4, t307, -t306);
+        let t310 = -t161 - t162;
+        let t311 = mul_add(qd[3], t310, mul_add(-t4, t309, t5 * t222));
+        let t312 = t158 - t159;
+        let t313 = mul_add(
             qd[3],
-            t323,
-            mul_add(-p.a3, t319, mul_add(t5, t320, t4 * t226)),
+            t312,
+            mul_add(-p.a3, t308, mul_add(t5, t309, t4 * t222)),
         );
-        let t325 = -t166 - t167;
-        let t326 = mul_add(qd[2], t325, mul_add(-t2, t324, t3 * t322));
-        let t327 = t163 - t164;
-        let t328 = mul_add(
+        let t314 = -t167 - t168;
+        let t315 = mul_add(qd[2], t314, mul_add(-t2, t313, t3 * t311));
+        let t316 = t164 - t165;
+        let t317 = mul_add(
             qd[2],
-            t327,
-            mul_add(-p.a2, t319, mul_add(t3, t324, t2 * t322)),
+            t316,
+            mul_add(-p.a2, t308, mul_add(t3, t313, t2 * t311)),
         );
-        let t329 = mul_add(-t0, t168, t1 * t165);
-        let t330 = mul_add(qd[1], t329, mul_add(t1, t328, t0 * t326));
-        let t331 = -t195;
-        let t332 = mul_add(-qd[4], t22, -p.d5 * t197);
-        let t333 = mul_add(
+        let t318 = mul_add(-t0, t169, t1 * t166);
+        let t319 = mul_add(qd[1], t318, mul_add(t1, t317, t0 * t315));
+        let t320 = -t195;
+        let t321 = mul_add(-qd[4], t22, -p.d5 * t197);
+        let t322 = mul_add(
             t6,
-            t332,
-            mul_add(p.d4, t331, mul_add(-qd[4], t7 * t170, t222)),
+            t321,
+            mul_add(p.d4, t320, mul_add(-qd[4], t7 * t171, t218)),
         );
-        let t334 = mul_add(-t65, qd[4] * t6, mul_add(t285, t7, -t213));
-        let t335 = -t184 - t185;
-        let t336 = mul_add(qd[3], t335, mul_add(-t4, t334, t5 * t333));
-        let t337 = t181 - t182;
-        let t338 = mul_add(-t6, t197, -qd[4] * t7 * t15);
-        let t339 = mul_add(
+        let t323 = mul_add(-t66, qd[4] * t6, mul_add(t276, t7, -t212));
+        let t324 = -t185 - t186;
+        let t325 = mul_add(qd[3], t324, mul_add(-t4, t323, t5 * t322));
+        let t326 = t182 - t183;
+        let t327 = mul_add(-t6, t197, -qd[4] * t7 * t15);
+        let t328 = mul_add(
             p.a3,
-            t338,
-            mul_add(qd[3], t337, mul_add(t5, t334, t4 * t333)),
+            t327,
+            mul_add(qd[3], t326, mul_add(t5, t323, t4 * t322)),
         );
-        let t340 = -t190 - t191;
-        let t341 = mul_add(qd[2], t340, mul_add(-t2, t339, t3 * t336));
-        let t342 = t187 - t188;
-        let t343 = mul_add(-t6, t197, -qd[4] * t7 * t15);
-        let t344 = mul_add(
+        let t329 = -t191 - t192;
+        let t330 = mul_add(qd[2], t329, mul_add(-t2, t328, t3 * t325));
+        let t331 = t188 - t189;
+        let t332 = mul_add(-t6, t197, -qd[4] * t7 * t15);
+        let t333 = mul_add(
             p.a2,
-            t343,
-            mul_add(qd[2], t342, mul_add(t3, t339, t2 * t336)),
+            t332,
+            mul_add(qd[2], t331, mul_add(t3, t328, t2 * t325)),
         );
-        let t345 = mul_add(-t0, t192, t1 * t189);
-        let t346 = mul_add(qd[1], t345, mul_add(t1, t344, t0 * t341));
-        let t347 = mul_add(t6, t207, mul_add(t44, qd[4], t222 - t223));
-        let t348 = p.d5 * t7 * t197;
-        let t349 = mul_add(t206, t7, mul_add(-t48, qd[4], t219 + t220));
-        let t350 = qd[4] * t7 * t54;
-        let t351 = t6 * t347;
-        let t352 = t7 * t349;
-        let t353 = qd[4] * t6 * t56;
-        let t354 = t248 + t268 + t350 + t351 + t352 - t353;
-        let t355 = -t239;
-        let t356 = mul_add(t2, t355, mul_add(qd[2], t3 * t140, t255 - t256));
-        let t357 = mul_add(p.a2, t356, t248 + t350 + t351 + t352 - t353);
-        let t358 = t5 * t197;
-        let t359 = mul_add(-t144, qd[3], t358 - t237 - t238);
-        let t360 = t4 * t197;
-        let t361 = mul_add(t142, qd[3], t234 - t235 + t360);
-        let t362 = p.a3 * t361;
-        let t363 = mul_add(-t2, t145, t3 * t143);
-        let t364 = mul_add(qd[2], t363, mul_add(t3, t361, t2 * t359));
-        let t365 = mul_add(p.a2, t364, t350 + t351 + t352 - t353 + t362);
-        let t366 = p.a3 * t4 * t318;
-        let t367 = mul_add(-t2, t4, t3 * t5);
-        let t368 = mul_add(t3, t5, -t2 * t4);
-        let t369 = mul_add(qd[3], t368, qd[2] * t367);
-        let t370 = mul_add(t3, t4, t2 * t5);
-        let t371 = mul_add(t318, t370, t153 * t369);
-        let t372 = mul_add(p.a2, t371, t193 + t281 + t282 + t283 - t284 + t366);
-        let t373 = t171 * qd[4];
-        let t374 = t172 * qd[4];
-        let t375 = t179 - t178;
-        let t376 = mul_add(
+        let t334 = mul_add(-t0, t193, t1 * t190);
+        let t335 = mul_add(qd[1], t334, mul_add(t1, t333, t0 * t330));
+        let t336 = mul_add(t6, t206, mul_add(t44, qd[4], t219));
+        let t337 = p.d5 * t7 * t197;
+        let t338 = mul_add(t204, t7, mul_add(-t48, qd[4], -t216));
+        let t339 = qd[4] * t7 * t54;
+        let t340 = t6 * t336;
+        let t341 = t7 * t338;
+        let t342 = qd[4] * t6 * t56;
+        let t343 = t242 + t339 + t340 + t341 - t342;
+        let t344 = t259 + t343;
+        let t345 = -t235;
+        let t346 = mul_add(t2, t345, mul_add(qd[2], t3 * t141, t249));
+        let t347 = mul_add(p.a2, t346, t343);
+        let t348 = t5 * t197;
+        let t349 = mul_add(-t145, qd[3], t348 - t234);
+        let t350 = t4 * t197;
+        let t351 = mul_add(t143, qd[3], t350 + t232);
+        let t352 = p.a3 * t351;
+        let t353 = mul_add(-t2, t146, t3 * t144);
+        let t354 = mul_add(qd[2], t353, mul_add(t3, t351, t2 * t349));
+        let t355 = t339 + t340 + t341 - t342;
+        let t356 = mul_add(p.a2, t354, t352 + t355);
+        let t357 = mul_add(-t2, t4, t3 * t5);
+        let t358 = mul_add(t3, t5, -t2 * t4);
+        let t359 = mul_add(qd[3], t358, qd[2] * t357);
+        let t360 = mul_add(t3, t4, t2 * t5);
+        let t361 = mul_add(t307, t360, t154 * t359);
+        let t362 = mul_add(t4, t307, qd[3] * t5 * t154);
+        let t363 = p.a3 * t362;
+        let t364 = mul_add(p.a2, t361, t363 - t279);
+        let t365 = t172 * qd[4];
+        let t366 = t173 * qd[4];
+        let t367 = t180 - t179;
+        let t368 = mul_add(
             qd[3],
-            t375,
-            mul_add(t4, t331, mul_add(-qd[4], t5 * t6 * t15, t358 * t7)),
+            t367,
+            mul_add(t4, t320, mul_add(-qd[4], t5 * t6 * t15, t348 * t7)),
         );
-        let t377 = t175 + t176;
-        let t378 = mul_add(
+        let t369 = t176 + t177;
+        let t370 = mul_add(
             qd[3],
-            t377,
-            mul_add(-t5, t331, mul_add(-qd[4], t4 * t6 * t15, t360 * t7)),
+            t369,
+            mul_add(-t5, t320, mul_add(-qd[4], t4 * t6 * t15, t350 * t7)),
         );
-        let t379 = p.a3 * t378;
-        let t380 = mul_add(-t2, t180, t3 * t177);
-        let t381 = mul_add(qd[2], t380, mul_add(t3, t378, t2 * t376));
-        let t382 = mul_add(p.a2, t381, t220 + t348 + t373 - t374 + t379);
-        let t383 = t248 + t350 + t351 + t352 - t353;
-        let t384 = t350 + t351 + t352 - t353 + t362;
-        let t385 = t193 + t281 + t282 + t283 - t284 + t366;
-        let t386 = t220 + t348 + t373 - t374 + t379;
-        let t387 = t350 + t351 + t352 - t353;
-        let t388 = t281 + t282 + t283 - t284;
-        let t389 = t220 + t348 + t373 - t374;
-        out[(0, 0)] = t280;
-        out[(1, 0)] = t306;
-        out[(0, 1)] = t306;
-        out[(1, 1)] = t354;
-        out[(2, 0)] = t309;
-        out[(0, 2)] = t309;
-        out[(2, 1)] = t357;
-        out[(1, 2)] = t357;
-        out[(2, 2)] = t383;
-        out[(3, 0)] = t316;
-        out[(0, 3)] = t316;
-        out[(3, 1)] = t365;
-        out[(1, 3)] = t365;
-        out[(3, 2)] = t384;
-        out[(2, 3)] = t384;
-        out[(3, 3)] = t387;
-        out[(4, 0)] = t330;
-        out[(0, 4)] = t330;
-        out[(4, 1)] = t372;
-        out[(1, 4)] = t372;
-        out[(4, 2)] = t385;
-        out[(2, 4)] = t385;
-        out[(4, 3)] = t388;
-        out[(3, 4)] = t388;
-        out[(4, 4)] = t317;
-        out[(5, 0)] = t346;
-        out[(0, 5)] = t346;
-        out[(5, 1)] = t382;
-        out[(1, 5)] = t382;
-        out[(5, 2)] = t386;
-        out[(2, 5)] = t386;
-        out[(5, 3)] = t389;
-        out[(3, 5)] = t389;
-        out[(5, 4)] = t213;
-        out[(4, 5)] = t213;
+        let t371 = mul_add(-t2, t181, t3 * t178);
+        let t372 = mul_add(qd[2], t371, mul_add(t3, t370, t2 * t368));
+        let t373 = mul_add(p.a3, t370, t215 + t337 + t365 - t366);
+        let t374 = mul_add(p.a2, t372, t373);
+        let t375 = t242 + t355;
+        let t376 = t339 + t340 + t341 - t342;
+        let t377 = t352 + t376;
+        let t378 = t272 + t273 + t274 - t275;
+        let t379 = t363 + t378;
+        let t380 = t373;
+        let t381 = t376;
+        let t382 = t378;
+        let t383 = t215 + t337 + t365 - t366;
+        out[(0, 0)] = t271;
+        out[(1, 0)] = t295;
+        out[(0, 1)] = t295;
+        out[(1, 1)] = t344;
+        out[(2, 0)] = t298;
+        out[(0, 2)] = t298;
+        out[(2, 1)] = t347;
+        out[(1, 2)] = t347;
+        out[(2, 2)] = t375;
+        out[(3, 0)] = t305;
+        out[(0, 3)] = t305;
+        out[(3, 1)] = t356;
+        out[(1, 3)] = t356;
+        out[(3, 2)] = t377;
+        out[(2, 3)] = t377;
+        out[(3, 3)] = t381;
+        out[(4, 0)] = t319;
+        out[(0, 4)] = t319;
+        out[(4, 1)] = t364;
+        out[(1, 4)] = t364;
+        out[(4, 2)] = t379;
+        out[(2, 4)] = t379;
+        out[(4, 3)] = t382;
+        out[(3, 4)] = t382;
+        out[(4, 4)] = t306;
+        out[(5, 0)] = t335;
+        out[(0, 5)] = t335;
+        out[(5, 1)] = t374;
+        out[(1, 5)] = t374;
+        out[(5, 2)] = t380;
+        out[(2, 5)] = t380;
+        out[(5, 3)] = t383;
+        out[(3, 5)] = t383;
+        out[(5, 4)] = t212;
+        out[(4, 5)] = t212;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2317,128 +2311,128 @@ impl CoriolisMatrix<6> for Ur5 {
         let t19 = t12 * t9;
         let t20 = t8 * t16;
         let t21 = t14 * t9;
-        let t22 = t8 * t13;
-        let t23 = p.d5 * t11;
-        let t24 = t11 * prepared[6];
-        let t25 = t24 + prepared[7];
-        let t26 = prepared[8] + t10;
-        let t27 = t18 + t19 + t24 + prepared[9];
-        let t28 = t15 - prepared[11];
-        let t29 = mul_add(-p.d5, t10, t21 - t22 - prepared[12]);
+        let t22 = p.d5 * t11;
+        let t23 = t11 * prepared[6];
+        let t24 = t23 + prepared[7];
+        let t25 = prepared[8] + t10;
+        let t26 = t18 + t19 + t23 + prepared[9];
+        let t27 = t15 - prepared[11];
+        let t28 = mul_add(-t8, t13, t21);
+        let t29 = mul_add(-p.d5, t10, t28 - prepared[12]);
         let t30 = prepared[13] + t17;
-        let t31 = t7 * t26;
+        let t31 = t7 * t25;
         let t32 = mul_add(-t6, prepared[14], t31);
-        let t33 = t6 * t26;
+        let t33 = t6 * t25;
         let t34 = mul_add(t7, prepared[14], t33);
-        let t35 = t6 * t28;
-        let t36 = mul_add(t7, t27, -t35);
-        let t37 = t7 * t28;
-        let t38 = mul_add(-t6, t25, t37);
+        let t35 = t6 * t27;
+        let t36 = mul_add(t7, t26, -t35);
+        let t37 = t7 * t27;
+        let t38 = mul_add(-t6, t24, t37);
         let t39 = mul_add(-t6, t30, t7 * t29);
-        let t40 = mul_add(t6, t27, t37);
-        let t41 = mul_add(t7, t25, t35);
+        let t40 = mul_add(t6, t26, t37);
+        let t41 = mul_add(t7, t24, t35);
         let t42 = mul_add(t7, t30, t6 * t29);
-        let t43 = t7 * t36;
-        let t44 = t6 * t38;
-        let t45 = t6 * t36;
-        let t46 = t7 * t38;
-        let t47 = -t42;
-        let t48 = t34 * prepared[15];
-        let t49 = prepared[10] - t19 - t20 + t48;
-        let t50 = p.d4 * t11;
-        let t51 = prepared[16] + t32;
-        let t52 = prepared[17] - t11;
-        let t53 = t43 - t44 + t48 + prepared[18];
+        let t43 = t6 * t36;
+        let t44 = t7 * t38;
+        let t45 = -t42;
+        let t46 = t34 * prepared[15];
+        let t47 = prepared[10] - t19 - t20;
+        let t48 = t46 + t47;
+        let t49 = p.d4 * t11;
+        let t50 = prepared[16] + t32;
+        let t51 = prepared[17] - t11;
+        let t52 = mul_add(-t6, t38, t7 * t36);
+        let t53 = t46 + prepared[18] + t52;
         let t54 = prepared[20] - t39;
-        let t55 = mul_add(-p.d4, t32, t45 + t46 - prepared[21]);
-        let t56 = t50 + prepared[22] - t42;
-        let t57 = t5 * t51;
-        let t58 = mul_add(-t4, t52, t57);
-        let t59 = t4 * t51;
-        let t60 = mul_add(t5, t52, t59);
-        let t61 = t4 * t54;
-        let t62 = mul_add(t5, t53, -t61);
-        let t63 = t5 * t54;
-        let t64 = mul_add(-t4, t49, t63);
-        let t65 = mul_add(-t4, t56, t5 * t55);
-        let t66 = mul_add(t4, t53, t63);
-        let t67 = mul_add(t5, t49, t61);
-        let t68 = mul_add(t5, t56, t4 * t55);
-        let t69 = t5 * t62;
-        let t70 = t4 * t64;
-        let t71 = t4 * t62;
-        let t72 = t5 * t64;
-        let t73 = mul_add(t58, prepared[23], mul_add(t5, t67, t4 * t66));
-        let t74 = prepared[24] + t58;
-        let t75 = prepared[25] + t60;
-        let t76 = t69 - t70 + prepared[26];
-        let t77 = mul_add(-p.a3, t60, t71 + t72 - prepared[28]);
-        let t78 = mul_add(-p.a3, t34, prepared[29] + t65);
-        let t79 = t68 - prepared[30];
-        let t80 = mul_add(-t2, t75, t3 * t74);
-        let t81 = t2 * t74;
-        let t82 = mul_add(t3, t75, t81);
-        let t83 = t2 * t77;
-        let t84 = mul_add(t3, t76, -t83);
-        let t85 = t3 * t77;
-        let t86 = mul_add(-t2, t73, t85);
-        let t87 = mul_add(-t2, t79, t3 * t78);
-        let t88 = mul_add(t2, t76, t85);
-        let t89 = mul_add(t3, t73, t83);
-        let t90 = mul_add(t3, t79, t2 * t78);
-        let t91 = t3 * t84;
-        let t92 = t2 * t86;
-        let t93 = t2 * t84;
-        let t94 = t3 * t86;
-        let t95 = mul_add(t80, prepared[31], mul_add(t3, t89, t2 * t88));
-        let t96 = t91 - t92 + prepared[34];
-        let t97 = mul_add(-p.a2, t82, t93 + t94 - prepared[36]);
-        let t98 = mul_add(-p.a2, t34, prepared[37] + t87);
-        let t99 = t90 - prepared[38];
-        let t100 = t0 * t97;
-        let t101 = mul_add(t1, t96, -t100);
-        let t102 = t1 * t97;
-        let t103 = mul_add(-t0, t95, t102);
-        let t104 = mul_add(-t0, t99, t1 * t98);
-        let t105 = mul_add(t0, t96, t102);
-        let t106 = mul_add(t1, t95, t100);
-        let t107 = -t75;
-        let t108 = mul_add(t3, t107, -t81);
-        let t109 = t1 * t87;
-        let t110 = t0 * t90;
-        let t111 = t109 - t110;
-        let t112 = prepared[40] + t11;
-        let t113 = mul_add(t5, t112, -t59);
-        let t114 = mul_add(t4, t112, t57);
-        let t115 = t3 * t113;
-        let t116 = mul_add(-t2, t114, t115);
-        let t117 = t3 * t65;
-        let t118 = mul_add(-t2, t68, t117);
-        let t119 = t2 * t65;
-        let t120 = mul_add(t3, t68, t119);
-        let t121 = t1 * t118;
-        let t122 = mul_add(-t0, t120, t121);
-        let t123 = mul_add(t7, prepared[41], -t33);
-        let t124 = mul_add(t6, prepared[41], t31);
-        let t125 = mul_add(p.d4, t123, t19 + t20 - prepared[10]);
-        let t126 = mul_add(-t4, t125, t5 * t39);
-        let t127 = t4 * t39;
-        let t128 = t5 * t125;
-        let t129 = mul_add(-p.a3, t124, t127 + t128);
+        let t55 = t43 + t44;
+        let t56 = mul_add(-p.d4, t32, t55 - prepared[21]);
+        let t57 = t49 + prepared[22] - t42;
+        let t58 = t5 * t50;
+        let t59 = mul_add(-t4, t51, t58);
+        let t60 = t4 * t50;
+        let t61 = mul_add(t5, t51, t60);
+        let t62 = t4 * t54;
+        let t63 = mul_add(t5, t53, -t62);
+        let t64 = t5 * t54;
+        let t65 = mul_add(-t4, t48, t64);
+        let t66 = mul_add(-t4, t57, t5 * t56);
+        let t67 = mul_add(t4, t53, t64);
+        let t68 = mul_add(t5, t48, t62);
+        let t69 = mul_add(t5, t57, t4 * t56);
+        let t70 = t4 * t63;
+        let t71 = t5 * t65;
+        let t72 = mul_add(t59, prepared[23], mul_add(t5, t68, t4 * t67));
+        let t73 = prepared[24] + t59;
+        let t74 = prepared[25] + t61;
+        let t75 = mul_add(-t4, t65, t5 * t63);
+        let t76 = prepared[26] + t75;
+        let t77 = t70 + t71;
+        let t78 = mul_add(-p.a3, t61, t77 - prepared[28]);
+        let t79 = mul_add(-p.a3, t34, prepared[29] + t66);
+        let t80 = t69 - prepared[30];
+        let t81 = mul_add(-t2, t74, t3 * t73);
+        let t82 = t2 * t73;
+        let t83 = mul_add(t3, t74, t82);
+        let t84 = t2 * t78;
+        let t85 = mul_add(t3, t76, -t84);
+        let t86 = t3 * t78;
+        let t87 = mul_add(-t2, t72, t86);
+        let t88 = mul_add(-t2, t80, t3 * t79);
+        let t89 = mul_add(t2, t76, t86);
+        let t90 = mul_add(t3, t72, t84);
+        let t91 = mul_add(t3, t80, t2 * t79);
+        let t92 = t2 * t85;
+        let t93 = t3 * t87;
+        let t94 = mul_add(t81, prepared[31], mul_add(t3, t90, t2 * t89));
+        let t95 = mul_add(-t2, t87, t3 * t85);
+        let t96 = prepared[34] + t95;
+        let t97 = t92 + t93;
+        let t98 = mul_add(-p.a2, t83, t97 - prepared[36]);
+        let t99 = mul_add(-p.a2, t34, prepared[37] + t88);
+        let t100 = t91 - prepared[38];
+        let t101 = t0 * t98;
+        let t102 = mul_add(t1, t96, -t101);
+        let t103 = t1 * t98;
+        let t104 = mul_add(-t0, t94, t103);
+        let t105 = mul_add(-t0, t100, t1 * t99);
+        let t106 = mul_add(t0, t96, t103);
+        let t107 = mul_add(t1, t94, t101);
+        let t108 = -t74;
+        let t109 = mul_add(t3, t108, -t82);
+        let t110 = t1 * t88;
+        let t111 = t0 * t91;
+        let t112 = t110 - t111;
+        let t113 = prepared[40] + t11;
+        let t114 = mul_add(t5, t113, -t60);
+        let t115 = mul_add(t4, t113, t58);
+        let t116 = t3 * t114;
+        let t117 = mul_add(-t2, t115, t116);
+        let t118 = t3 * t66;
+        let t119 = mul_add(-t2, t69, t118);
+        let t120 = t2 * t66;
+        let t121 = mul_add(t3, t69, t120);
+        let t122 = t1 * t119;
+        let t123 = mul_add(-t0, t121, t122);
+        let t124 = mul_add(t7, prepared[41], -t33);
+        let t125 = mul_add(t6, prepared[41], t31);
+        let t126 = mul_add(p.d4, t124, -t47);
+        let t127 = mul_add(-t4, t126, t5 * t39);
+        let t128 = mul_add(t5, t126, t4 * t39);
+        let t129 = mul_add(-p.a3, t125, t128);
         let t130 = mul_add(-t2, t4, t3 * t5);
-        let t131 = t123 * t130;
-        let t132 = t3 * t126;
+        let t131 = t124 * t130;
+        let t132 = t3 * t127;
         let t133 = mul_add(-t2, t129, t132);
-        let t134 = t2 * t126;
-        let t135 = t3 * t129;
-        let t136 = mul_add(-p.a2, t124, t134 + t135);
+        let t134 = t2 * t127;
+        let t135 = mul_add(t3, t129, t134);
+        let t136 = mul_add(-p.a2, t125, t135);
         let t137 = t1 * t133;
         let t138 = mul_add(-t0, t136, t137);
         let t139 = -t10;
-        let t140 = t23 + prepared[7];
+        let t140 = t22 + prepared[7];
         let t141 = mul_add(-t6, t140, t7 * t15);
         let t142 = p.d4 * t139;
-        let t143 = t50 * t7;
+        let t143 = t49 * t7;
         let t144 = t142 + t141;
         let t145 = t143 - t17;
         let t146 = t5 * t7 * t11;
@@ -2448,581 +2442,576 @@ impl CoriolisMatrix<6> for Ur5 {
         let t150 = t5 * t139;
         let t151 = t149 - t150;
         let t152 = mul_add(-t4, t145, t5 * t144);
-        let t153 = t4 * t144;
-        let t154 = t5 * t145;
-        let t155 = p.a3 * t6 * t11;
-        let t156 = t153 + t154 - t155;
-        let t157 = t3 * t148;
-        let t158 = mul_add(-t2, t151, t157);
-        let t159 = t3 * t152;
-        let t160 = mul_add(-t2, t156, t159);
-        let t161 = t2 * t152;
-        let t162 = t3 * t156;
-        let t163 = p.a2 * t6 * t11;
-        let t164 = t161 + t162 - t163;
-        let t165 = t1 * t160;
-        let t166 = mul_add(-t0, t164, t165);
-        let t167 = t101 - t106;
-        let t168 = t103 + t105;
-        let t169 = mul_add(t1, t168, t0 * t167);
-        let t170 = -t82;
-        let t171 = -t88;
-        let t172 = -t89;
-        let t173 = prepared[31] * t170;
-        let t174 = mul_add(-t2, t89, mul_add(t3, t88, t93 + t94 + t173));
-        let t175 = mul_add(-t2, t172, mul_add(t3, t171, -t93 - t94));
-        let t176 = mul_add(t3, t172, mul_add(t2, t171, mul_add(-p.a2, t80, t91 - t92)));
-        let t177 = mul_add(t0, t175, t1 * t176);
-        let t178 = mul_add(t1, t174, t0 * t176);
-        let t179 = mul_add(t1, t178, t0 * t177);
-        let t180 = -t90;
-        let t181 = t0 * t180;
-        let t182 = t109 + t181;
-        let t183 = -t120;
-        let t184 = mul_add(t0, t183, t121);
-        let t185 = p.a2 * t116;
-        let t186 = -t134 - t135;
-        let t187 = mul_add(t0, t186, t137);
-        let t188 = p.a2 * t131;
-        let t189 = -t161 - t162;
-        let t190 = mul_add(t0, t189, t165);
-        let t191 = p.a2 * t158;
-        let t192 = -t60;
-        let t193 = -t66;
-        let t194 = -t67;
-        let t195 = prepared[23] * t192;
-        let t196 = mul_add(-t4, t67, mul_add(t5, t66, t71 + t72 + t195));
-        let t197 = mul_add(-t4, t194, mul_add(t5, t193, -t71 - t72));
-        let t198 = mul_add(t5, t194, mul_add(t4, t193, mul_add(-p.a3, t58, t69 - t70)));
-        let t199 = t3 * t192;
-        let t200 = mul_add(-t2, t58, t199);
-        let t201 = mul_add(t3, t58, t2 * t192);
-        let t202 = t2 * t198;
-        let t203 = mul_add(t3, t197, -t202);
-        let t204 = t3 * t198;
-        let t205 = mul_add(-t2, t196, t204);
-        let t206 = mul_add(t2, t197, t204);
-        let t207 = mul_add(t3, t196, t202);
-        let t208 = prepared[31] * t200;
-        let t209 = mul_add(t3, t207, mul_add(t2, t206, t208));
-        let t210 = mul_add(-t2, t205, t3 * t203);
-        let t211 = mul_add(-p.a2, t201, mul_add(t3, t205, t2 * t203));
-        let t212 = mul_add(t0, t210, t1 * t211);
-        let t213 = mul_add(t1, t209, t0 * t211);
-        let t214 = mul_add(t1, t213, t0 * t212);
-        let t215 = -t68;
-        let t216 = mul_add(t3, t215, -t119);
-        let t217 = mul_add(t2, t215, t117);
-        let t218 = mul_add(t1, t217, t0 * t216);
-        let t219 = t195 + t208;
-        let t220 = -t58;
-        let t221 = mul_add(t2, t220, t199);
-        let t222 = mul_add(p.a2, t221, t195);
-        let t223 = -t114;
-        let t224 = p.a3 * t113;
-        let t225 = mul_add(t2, t223, t115);
-        let t226 = mul_add(p.a2, t225, t224);
-        let t227 = -t127 - t128;
-        let t228 = mul_add(t3, t227, -t134);
-        let t229 = mul_add(t2, t227, t132);
-        let t230 = mul_add(t1, t229, t0 * t228);
-        let t231 = p.a3 * t5 * t123;
-        let t232 = t188 + t231;
-        let t233 = -t153 - t154;
-        let t234 = mul_add(t3, t233, -t161);
-        let t235 = mul_add(t2, t233, t159);
-        let t236 = mul_add(t1, t235, t0 * t234);
-        let t237 = -t151;
-        let t238 = p.a3 * t148;
-        let t239 = mul_add(t2, t237, t157);
-        let t240 = mul_add(p.a2, t239, t238);
-        let t241 = -t40;
-        let t242 = -t41;
-        let t243 = -t34;
-        let t244 = t32 * prepared[15];
-        let t245 = mul_add(-t6, t242, mul_add(t7, t241, t244 - t45 - t46));
-        let t246 = t4 * t42;
-        let t247 = mul_add(t5, t245, -t246);
-        let t248 = t5 * t42;
-        let t249 = mul_add(-t244, t4, t248);
-        let t250 = mul_add(t4, t245, t248);
-        let t251 = mul_add(t244, t5, t246);
-        let t252 = p.a3 * t5 * t243;
-        let t253 = t5 * prepared[23] * t243;
-        let t254 = mul_add(t5, t251, mul_add(t4, t250, t253));
-        let t255 = mul_add(-t4, t249, t5 * t247);
-        let t256 = mul_add(-p.a3, t243, t247);
-        let t257 = mul_add(t4, t256, t5 * t249);
-        let t258 = mul_add(-t2, t4, t3 * t5);
-        let t259 = t243 * t258;
-        let t260 = mul_add(t3, t4, t2 * t5);
-        let t261 = t243 * t260;
-        let t262 = t2 * t257;
-        let t263 = mul_add(t3, t255, -t262);
-        let t264 = t3 * t257;
-        let t265 = mul_add(-t2, t254, t264);
-        let t266 = mul_add(t2, t255, t264);
-        let t267 = mul_add(t3, t254, t262);
-        let t268 = p.a2 * t259;
-        let t269 = prepared[31] * t259;
-        let t270 = mul_add(t3, t267, mul_add(t2, t266, t269));
-        let t271 = mul_add(-t2, t265, t3 * t263);
-        let t272 = mul_add(-p.a2, t261, mul_add(t3, t265, t2 * t263));
-        let t273 = mul_add(t0, t271, t1 * t272);
-        let t274 = mul_add(t1, t270, t0 * t272);
-        let t275 = mul_add(t1, t274, t0 * t273);
-        let t276 = mul_add(-p.d4, t243, mul_add(t7, t242, mul_add(t6, t241, t43 - t44)));
-        let t277 = -t39;
-        let t278 = t5 * t276;
-        let t279 = t4 * t277;
-        let t280 = mul_add(-p.a3, t32, t278 - t279);
-        let t281 = mul_add(t5, t277, t4 * t276);
-        let t282 = t3 * t280;
-        let t283 = t2 * t281;
-        let t284 = t3 * t281;
-        let t285 = mul_add(-p.a2, t32, t282 - t283);
-        let t286 = mul_add(t2, t280, t284);
-        let t287 = t1 * t286;
-        let t288 = mul_add(t0, t285, t287);
-        let t289 = t7 * t40;
-        let t290 = t6 * t41;
-        let t291 = t45 + t46 + t253 + t269 + t289 - t290;
-        let t292 = t282 - t283;
-        let t293 = mul_add(t0, t292, t287);
-        let t294 = t45 + t46 + t253 + t268 + t289 - t290;
-        let t295 = t45 + t46 + t253 + t289 - t290;
-        let t296 = t278 - t279;
-        let t297 = mul_add(t3, t296, -t283);
-        let t298 = mul_add(t2, t296, t284);
+        let t153 = p.a3 * t6 * t11;
+        let t154 = mul_add(t5, t145, t4 * t144);
+        let t155 = t154 - t153;
+        let t156 = t3 * t148;
+        let t157 = mul_add(-t2, t151, t156);
+        let t158 = t3 * t152;
+        let t159 = mul_add(-t2, t155, t158);
+        let t160 = t2 * t152;
+        let t161 = p.a2 * t6 * t11;
+        let t162 = mul_add(t3, t155, t160);
+        let t163 = t162 - t161;
+        let t164 = t1 * t159;
+        let t165 = mul_add(-t0, t163, t164);
+        let t166 = t102 - t107;
+        let t167 = t104 + t106;
+        let t168 = mul_add(t1, t167, t0 * t166);
+        let t169 = -t83;
+        let t170 = -t89;
+        let t171 = -t90;
+        let t172 = prepared[31] * t169;
+        let t173 = mul_add(-t2, t90, mul_add(t3, t89, t172 + t97));
+        let t174 = mul_add(-t2, t171, mul_add(t3, t170, -t92 - t93));
+        let t175 = mul_add(t3, t171, mul_add(t2, t170, mul_add(-p.a2, t81, t95)));
+        let t176 = mul_add(t0, t174, t1 * t175);
+        let t177 = mul_add(t1, t173, t0 * t175);
+        let t178 = mul_add(t1, t177, t0 * t176);
+        let t179 = -t91;
+        let t180 = t0 * t179;
+        let t181 = t110 + t180;
+        let t182 = -t121;
+        let t183 = mul_add(t0, t182, t122);
+        let t184 = p.a2 * t117;
+        let t185 = -t135;
+        let t186 = mul_add(t0, t185, t137);
+        let t187 = p.a2 * t131;
+        let t188 = -t162;
+        let t189 = mul_add(t0, t188, t164);
+        let t190 = p.a2 * t157;
+        let t191 = -t61;
+        let t192 = -t67;
+        let t193 = -t68;
+        let t194 = prepared[23] * t191;
+        let t195 = mul_add(-t4, t68, mul_add(t5, t67, t194 + t77));
+        let t196 = mul_add(-t4, t193, mul_add(t5, t192, -t70 - t71));
+        let t197 = mul_add(t5, t193, mul_add(t4, t192, mul_add(-p.a3, t59, t75)));
+        let t198 = t3 * t191;
+        let t199 = mul_add(-t2, t59, t198);
+        let t200 = mul_add(t3, t59, t2 * t191);
+        let t201 = t2 * t197;
+        let t202 = mul_add(t3, t196, -t201);
+        let t203 = t3 * t197;
+        let t204 = mul_add(-t2, t195, t203);
+        let t205 = mul_add(t2, t196, t203);
+        let t206 = mul_add(t3, t195, t201);
+        let t207 = prepared[31] * t199;
+        let t208 = mul_add(t3, t206, mul_add(t2, t205, t207));
+        let t209 = mul_add(-t2, t204, t3 * t202);
+        let t210 = mul_add(-p.a2, t200, mul_add(t3, t204, t2 * t202));
+        let t211 = mul_add(t0, t209, t1 * t210);
+        let t212 = mul_add(t1, t208, t0 * t210);
+        let t213 = mul_add(t1, t212, t0 * t211);
+        let t214 = -t69;
+        let t215 = mul_add(t3, t214, -t120);
+        let t216 = mul_add(t2, t214, t118);
+        let t217 = mul_add(t1, t216, t0 * t215);
+        let t218 = t194 + t207;
+        let t219 = -t59;
+        let t220 = mul_add(t2, t219, t198);
+        let t221 = mul_add(p.a2, t220, t194);
+        let t222 = -t115;
+        let t223 = p.a3 * t114;
+        let t224 = mul_add(t2, t222, t116);
+        let t225 = mul_add(p.a2, t224, t223);
+        let t226 = -t128;
+        let t227 = mul_add(t3, t226, -t134);
+        let t228 = mul_add(t2, t226, t132);
+        let t229 = mul_add(t1, t228, t0 * t227);
+        let t230 = p.a3 * t5 * t124;
+        let t231 = t187 + t230;
+        let t232 = -t154;
+        let t233 = mul_add(t3, t232, -t160);
+        let t234 = mul_add(t2, t232, t158);
+        let t235 = mul_add(t1, t234, t0 * t233);
+        let t236 = -t151;
+        let t237 = p.a3 * t148;
+        let t238 = mul_add(t2, t236, t156);
+        let t239 = mul_add(p.a2, t238, t237);
+        let t240 = -t40;
+        let t241 = -t41;
+        let t242 = -t34;
+        let t243 = t32 * prepared[15];
+        let t244 = mul_add(-t6, t241, mul_add(t7, t240, t243 - t55));
+        let t245 = t4 * t42;
+        let t246 = mul_add(t5, t244, -t245);
+        let t247 = t5 * t42;
+        let t248 = mul_add(-t243, t4, t247);
+        let t249 = mul_add(t4, t244, t247);
+        let t250 = mul_add(t243, t5, t245);
+        let t251 = p.a3 * t5 * t242;
+        let t252 = t5 * prepared[23] * t242;
+        let t253 = mul_add(t5, t250, mul_add(t4, t249, t252));
+        let t254 = mul_add(-t4, t248, t5 * t246);
+        let t255 = mul_add(-p.a3, t242, t246);
+        let t256 = mul_add(t4, t255, t5 * t248);
+        let t257 = mul_add(-t2, t4, t3 * t5);
+        let t258 = t242 * t257;
+        let t259 = mul_add(t3, t4, t2 * t5);
+        let t260 = t242 * t259;
+        let t261 = t2 * t256;
+        let t262 = mul_add(t3, t254, -t261);
+        let t263 = t3 * t256;
+        let t264 = mul_add(-t2, t253, t263);
+        let t265 = mul_add(t2, t254, t263);
+        let t266 = mul_add(t3, t253, t261);
+        let t267 = p.a2 * t258;
+        let t268 = prepared[31] * t258;
+        let t269 = mul_add(t3, t266, mul_add(t2, t265, t268));
+        let t270 = mul_add(-t2, t264, t3 * t262);
+        let t271 = mul_add(-p.a2, t260, mul_add(t3, t264, t2 * t262));
+        let t272 = mul_add(t0, t270, t1 * t271);
+        let t273 = mul_add(t1, t269, t0 * t271);
+        let t274 = mul_add(t1, t273, t0 * t272);
+        let t275 = mul_add(-p.d4, t242, mul_add(t7, t241, mul_add(t6, t240, t52)));
+        let t276 = -t39;
+        let t277 = mul_add(-t4, t276, t5 * t275);
+        let t278 = mul_add(-p.a3, t32, t277);
+        let t279 = mul_add(t5, t276, t4 * t275);
+        let t280 = t2 * t279;
+        let t281 = t3 * t279;
+        let t282 = mul_add(t3, t278, -t280);
+        let t283 = mul_add(-p.a2, t32, t282);
+        let t284 = mul_add(t2, t278, t281);
+        let t285 = t1 * t284;
+        let t286 = mul_add(t0, t283, t285);
+        let t287 = t7 * t40;
+        let t288 = t6 * t41;
+        let t289 = t43 + t44 + t252 + t287 - t288;
+        let t290 = t268 + t289;
+        let t291 = t282;
+        let t292 = mul_add(t0, t291, t285);
+        let t293 = t267 + t289;
+        let t294 = t43 + t44 + t287 - t288;
+        let t295 = t252 + t294;
+        let t296 = t277;
+        let t297 = mul_add(t3, t296, -t280);
+        let t298 = mul_add(t2, t296, t281);
         let t299 = mul_add(t1, t298, t0 * t297);
-        let t300 = t45 + t46 + t252 + t268 + t289 - t290;
-        let t301 = t45 + t46 + t252 + t289 - t290;
-        let t302 = t45 + t46 + t289 - t290;
-        let t303 = -t124;
-        let t304 = mul_add(-p.d4, t4 * t303, t5 * t47);
-        let t305 = mul_add(-p.a3, t123, mul_add(p.d4, t5 * t303, t4 * t47));
-        let t306 = mul_add(-t2, t305, t3 * t304);
-        let t307 = mul_add(-p.a2, t123, mul_add(t3, t305, t2 * t304));
-        let t308 = mul_add(t1, t307, t0 * t306);
-        let t309 = p.a3 * t4 * t303;
+        let t300 = t251 + t267 + t294;
+        let t301 = t43 + t44 + t287 - t288;
+        let t302 = t251 + t301;
+        let t303 = t301;
+        let t304 = -t125;
+        let t305 = mul_add(-p.d4, t4 * t304, t5 * t45);
+        let t306 = mul_add(-p.a3, t124, mul_add(p.d4, t5 * t304, t4 * t45));
+        let t307 = mul_add(-t2, t306, t3 * t305);
+        let t308 = mul_add(-p.a2, t124, mul_add(t3, t306, t2 * t305));
+        let t309 = mul_add(t1, t308, t0 * t307);
         let t310 = mul_add(t3, t4, t2 * t5);
-        let t311 = t303 * t310;
-        let t312 = mul_add(p.a2, t311, t309 + t39);
-        let t313 = t309 + t39;
-        let t314 = t50 * t6;
-        let t315 = mul_add(-t7, t140, -t6 * t15);
-        let t316 = mul_add(t314, t4, t5 * t315);
-        let t317 = p.a3 * t7 * t11;
-        let t318 = mul_add(-t314, t5, mul_add(t4, t315, -t317));
-        let t319 = mul_add(-t2, t318, t3 * t316);
-        let t320 = p.a2 * t7 * t11;
-        let t321 = mul_add(t3, t318, mul_add(t2, t316, -t320));
-        let t322 = mul_add(t1, t321, t0 * t319);
-        let t323 = t155 * t4;
-        let t324 = mul_add(-t3, t4, -t2 * t5);
-        let t325 = t11 * t324;
-        let t326 = t6 * t325;
-        let t327 = p.a2 * t326;
-        let t328 = t327 - t323 + t141;
-        let t329 = t141 - t323;
-        let t330 = -t13;
-        let t331 = t9 * t16;
-        let t332 = t12 * t8;
-        let t333 = t8 * t330;
-        let t334 = prepared[6] * t139;
-        let t335 = t21 - t22 + t331 - t332 + t334;
-        let t336 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t23);
-        let t337 = -t15;
-        let t338 = t6 * t17;
-        let t339 = mul_add(t7, t335, -t338);
-        let t340 = t7 * t17;
-        let t341 = mul_add(-t334, t6, t340);
-        let t342 = mul_add(-t6, t337, t7 * t336);
-        let t343 = t6 * t11 * prepared[15];
-        let t344 = t332 - t21 - t331 - t333 + t343;
-        let t345 = mul_add(-t6, t341, mul_add(t7, t339, t343));
-        let t346 = -t342;
-        let t347 = mul_add(-t4, t10, t146);
-        let t348 = mul_add(t5, t10, t149);
-        let t349 = t4 * t346;
-        let t350 = mul_add(t5, t345, -t349);
-        let t351 = t5 * t346;
-        let t352 = mul_add(-t4, t344, t351);
-        let t353 = mul_add(t4, t345, t351);
-        let t354 = mul_add(t5, t344, t349);
-        let t355 = prepared[23] * t347;
-        let t356 = mul_add(t5, t354, mul_add(t4, t353, t355));
-        let t357 = mul_add(-t4, t352, t5 * t350);
-        let t358 = mul_add(-p.a3, t348, mul_add(t5, t352, t4 * t350));
-        let t359 = t3 * t347;
-        let t360 = mul_add(-t2, t348, t359);
-        let t361 = mul_add(t3, t348, t2 * t347);
-        let t362 = t2 * t358;
-        let t363 = mul_add(t3, t357, -t362);
-        let t364 = t3 * t358;
-        let t365 = mul_add(-t2, t356, t364);
-        let t366 = mul_add(t2, t357, t364);
-        let t367 = mul_add(t3, t356, t362);
-        let t368 = prepared[31] * t360;
-        let t369 = mul_add(t3, t367, mul_add(t2, t366, t368));
-        let t370 = mul_add(-t2, t365, t3 * t363);
-        let t371 = mul_add(-p.a2, t361, mul_add(t3, t365, t2 * t363));
-        let t372 = mul_add(t0, t370, t1 * t371);
-        let t373 = mul_add(t1, t369, t0 * t371);
-        let t374 = mul_add(t1, t373, t0 * t372);
-        let t375 = t6 * t336;
-        let t376 = t7 * t337;
-        let t377 = mul_add(t7, t341, mul_add(t6, t339, -t143));
-        let t378 = t142 - t375 - t376;
-        let t379 = t5 * t377;
-        let t380 = t4 * t378;
-        let t381 = t379 - t155 - t380;
-        let t382 = mul_add(t5, t378, t4 * t377);
-        let t383 = t3 * t381;
-        let t384 = t2 * t382;
-        let t385 = t3 * t382;
-        let t386 = t383 - t163 - t384;
-        let t387 = mul_add(t2, t381, t385);
-        let t388 = t1 * t387;
-        let t389 = mul_add(t0, t386, t388);
-        let t390 = mul_add(t6, t335, t340);
-        let t391 = p.d5 * t7 * t139;
-        let t392 = mul_add(t334, t7, t338);
-        let t393 = t6 * t390;
-        let t394 = t7 * t392;
-        let t395 = t355 + t368 + t393 + t394;
-        let t396 = t383 - t384;
-        let t397 = mul_add(t0, t396, t388);
-        let t398 = -t348;
-        let t399 = mul_add(t2, t398, t359);
-        let t400 = mul_add(p.a2, t399, t355 + t393 + t394);
-        let t401 = t355 + t393 + t394;
-        let t402 = t379 - t380;
-        let t403 = mul_add(t3, t402, -t384);
-        let t404 = mul_add(t2, t402, t385);
-        let t405 = mul_add(t1, t404, t0 * t403);
-        let t406 = t393 + t394 + t240;
-        let t407 = t238 + t393 + t394;
-        let t408 = t393 + t394;
-        let t409 = t332 - t21 - t331 - t333;
-        let t410 = -t314 - t409;
-        let t411 = mul_add(-t4, t410, t5 * t342);
-        let t412 = mul_add(t5, t410, mul_add(t4, t342, -t317));
-        let t413 = mul_add(-t2, t412, t3 * t411);
-        let t414 = mul_add(t3, t412, mul_add(t2, t411, -t320));
-        let t415 = mul_add(t1, t414, t0 * t413);
-        let t416 = t327 - t323 + t375 + t376;
-        let t417 = t375 - t323 + t376;
-        let t418 = t375 + t376;
-        let t419 = -t11;
-        let t420 = mul_add(p.d4, t419, mul_add(-p.d5, t6 * t139, t340));
-        let t421 = mul_add(t142, t7, t15);
-        let t422 = mul_add(-t4, t421, t5 * t420);
-        let t423 = mul_add(-p.a3, t6 * t139, mul_add(t5, t421, t4 * t420));
-        let t424 = mul_add(-t2, t423, t3 * t422);
-        let t425 = mul_add(-p.a2, t6 * t139, mul_add(t3, t423, t2 * t422));
-        let t426 = mul_add(t1, t425, t0 * t424);
-        let t427 = mul_add(t4, t419, t150 * t7);
-        let t428 = mul_add(-t5, t419, t147 * t7);
-        let t429 = p.a3 * t428;
-        let t430 = mul_add(t3, t428, t2 * t427);
-        let t431 = mul_add(p.a2, t430, t338 + t391 + t429);
-        let t432 = t338 + t391 + t429;
-        let t433 = t338 + t391;
-        let t434 = mul_add(
+        let t311 = t304 * t310;
+        let t312 = mul_add(p.a3, t4 * t304, t39);
+        let t313 = mul_add(p.a2, t311, t312);
+        let t314 = t312;
+        let t315 = t49 * t6;
+        let t316 = mul_add(-t7, t140, -t6 * t15);
+        let t317 = mul_add(t315, t4, t5 * t316);
+        let t318 = p.a3 * t7 * t11;
+        let t319 = mul_add(-t315, t5, mul_add(t4, t316, -t318));
+        let t320 = mul_add(-t2, t319, t3 * t317);
+        let t321 = p.a2 * t7 * t11;
+        let t322 = mul_add(t3, t319, mul_add(t2, t317, -t321));
+        let t323 = mul_add(t1, t322, t0 * t320);
+        let t324 = t153 * t4;
+        let t325 = mul_add(-t3, t4, -t2 * t5);
+        let t326 = t11 * t325;
+        let t327 = t6 * t326;
+        let t328 = p.a2 * t327;
+        let t329 = t141 - t324;
+        let t330 = t328 + t329;
+        let t331 = t329;
+        let t332 = -t13;
+        let t333 = t9 * t16;
+        let t334 = t12 * t8;
+        let t335 = prepared[6] * t139;
+        let t336 = t333 - t334;
+        let t337 = t335 + t28 + t336;
+        let t338 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t22);
+        let t339 = -t15;
+        let t340 = t6 * t17;
+        let t341 = mul_add(t7, t337, -t340);
+        let t342 = t7 * t17;
+        let t343 = mul_add(-t335, t6, t342);
+        let t344 = mul_add(-t6, t339, t7 * t338);
+        let t345 = t6 * t11 * prepared[15];
+        let t346 = mul_add(-t8, t332, -t21);
+        let t347 = t345 - t336 + t346;
+        let t348 = mul_add(-t6, t343, mul_add(t7, t341, t345));
+        let t349 = -t344;
+        let t350 = mul_add(-t4, t10, t146);
+        let t351 = mul_add(t5, t10, t149);
+        let t352 = t4 * t349;
+        let t353 = mul_add(t5, t348, -t352);
+        let t354 = t5 * t349;
+        let t355 = mul_add(-t4, t347, t354);
+        let t356 = mul_add(t4, t348, t354);
+        let t357 = mul_add(t5, t347, t352);
+        let t358 = prepared[23] * t350;
+        let t359 = mul_add(t5, t357, mul_add(t4, t356, t358));
+        let t360 = mul_add(-t4, t355, t5 * t353);
+        let t361 = mul_add(-p.a3, t351, mul_add(t5, t355, t4 * t353));
+        let t362 = t3 * t350;
+        let t363 = mul_add(-t2, t351, t362);
+        let t364 = mul_add(t3, t351, t2 * t350);
+        let t365 = t2 * t361;
+        let t366 = mul_add(t3, t360, -t365);
+        let t367 = t3 * t361;
+        let t368 = mul_add(-t2, t359, t367);
+        let t369 = mul_add(t2, t360, t367);
+        let t370 = mul_add(t3, t359, t365);
+        let t371 = prepared[31] * t363;
+        let t372 = mul_add(t3, t370, mul_add(t2, t369, t371));
+        let t373 = mul_add(-t2, t368, t3 * t366);
+        let t374 = mul_add(-p.a2, t364, mul_add(t3, t368, t2 * t366));
+        let t375 = mul_add(t0, t373, t1 * t374);
+        let t376 = mul_add(t1, t372, t0 * t374);
+        let t377 = mul_add(t1, t376, t0 * t375);
+        let t378 = t6 * t338;
+        let t379 = t7 * t339;
+        let t380 = mul_add(t7, t343, mul_add(t6, t341, -t143));
+        let t381 = -t378 - t379;
+        let t382 = t142 + t381;
+        let t383 = mul_add(-t4, t382, t5 * t380);
+        let t384 = t383 - t153;
+        let t385 = mul_add(t5, t382, t4 * t380);
+        let t386 = t2 * t385;
+        let t387 = t3 * t385;
+        let t388 = mul_add(t3, t384, -t386);
+        let t389 = t388 - t161;
+        let t390 = mul_add(t2, t384, t387);
+        let t391 = t1 * t390;
+        let t392 = mul_add(t0, t389, t391);
+        let t393 = mul_add(t6, t337, t342);
+        let t394 = p.d5 * t7 * t139;
+        let t395 = mul_add(t335, t7, t340);
+        let t396 = t6 * t393;
+        let t397 = t7 * t395;
+        let t398 = t358 + t396 + t397;
+        let t399 = t371 + t398;
+        let t400 = t388;
+        let t401 = mul_add(t0, t400, t391);
+        let t402 = -t351;
+        let t403 = mul_add(t2, t402, t362);
+        let t404 = mul_add(p.a2, t403, t398);
+        let t405 = t396 + t397;
+        let t406 = t358 + t405;
+        let t407 = t383;
+        let t408 = mul_add(t3, t407, -t386);
+        let t409 = mul_add(t2, t407, t387);
+        let t410 = mul_add(t1, t409, t0 * t408);
+        let t411 = t239 + t405;
+        let t412 = t396 + t397;
+        let t413 = t237 + t412;
+        let t414 = t412;
+        let t415 = t334 - t333 + t346;
+        let t416 = -t315 - t415;
+        let t417 = mul_add(-t4, t416, t5 * t344);
+        let t418 = mul_add(t5, t416, mul_add(t4, t344, -t318));
+        let t419 = mul_add(-t2, t418, t3 * t417);
+        let t420 = mul_add(t3, t418, mul_add(t2, t417, -t321));
+        let t421 = mul_add(t1, t420, t0 * t419);
+        let t422 = t328 - t324 - t381;
+        let t423 = t378 + t379;
+        let t424 = t423 - t324;
+        let t425 = t423;
+        let t426 = -t11;
+        let t427 = mul_add(p.d4, t426, mul_add(-p.d5, t6 * t139, t342));
+        let t428 = mul_add(t142, t7, t15);
+        let t429 = mul_add(-t4, t428, t5 * t427);
+        let t430 = mul_add(-p.a3, t6 * t139, mul_add(t5, t428, t4 * t427));
+        let t431 = mul_add(-t2, t430, t3 * t429);
+        let t432 = mul_add(-p.a2, t6 * t139, mul_add(t3, t430, t2 * t429));
+        let t433 = mul_add(t1, t432, t0 * t431);
+        let t434 = mul_add(t4, t426, t150 * t7);
+        let t435 = mul_add(-t5, t426, t147 * t7);
+        let t436 = mul_add(t3, t435, t2 * t434);
+        let t437 = mul_add(p.a3, t435, t340 + t394);
+        let t438 = mul_add(p.a2, t436, t437);
+        let t439 = t437;
+        let t440 = t340 + t394;
+        let t441 = mul_add(
             qd[5],
-            t374,
+            t377,
             mul_add(
                 qd[4],
-                t275,
-                mul_add(qd[3], t214, mul_add(qd[2], t179, qd[1] * t169)),
+                t274,
+                mul_add(qd[3], t213, mul_add(qd[2], t178, qd[1] * t168)),
             ),
         );
-        let t435 = qd[2] * t182;
-        let t436 = qd[3] * t218;
-        let t437 = qd[4] * t288;
-        let t438 = qd[5] * t389;
-        let t439 = qd[1] * t111;
-        let t440 = qd[4] * t293;
-        let t441 = qd[5] * t397;
-        let t442 = qd[1] * t122;
-        let t443 = qd[2] * t184;
-        let t444 = qd[4] * t299;
-        let t445 = qd[5] * t405;
-        let t446 = qd[1] * t138;
-        let t447 = qd[2] * t187;
-        let t448 = qd[3] * t230;
-        let t449 = qd[5] * t415;
-        let t450 = qd[1] * t166;
-        let t451 = qd[2] * t190;
-        let t452 = qd[3] * t236;
-        let t453 = qd[4] * t322;
-        let t454 = mul_add(
-            t173,
+        let t442 = qd[2] * t181;
+        let t443 = qd[3] * t217;
+        let t444 = mul_add(
+            t172,
             qd[2],
-            mul_add(qd[5], t395, mul_add(qd[4], t291, qd[3] * t219)),
+            mul_add(qd[5], t399, mul_add(qd[4], t290, qd[3] * t218)),
         );
-        let t455 = qd[3] * t222;
-        let t456 = qd[4] * t294;
-        let t457 = qd[5] * t400;
-        let t458 = t185 * qd[2];
-        let t459 = qd[4] * t300;
-        let t460 = qd[5] * t406;
-        let t461 = t188 * qd[2];
-        let t462 = qd[3] * t232;
-        let t463 = qd[5] * t416;
-        let t464 = t191 * qd[2];
-        let t465 = qd[3] * t240;
-        let t466 = qd[4] * t328;
-        let t467 = mul_add(t195, qd[3], mul_add(qd[5], t401, qd[4] * t295));
-        let t468 = qd[4] * t301;
-        let t469 = qd[5] * t407;
-        let t470 = t231 * qd[3];
-        let t471 = qd[5] * t417;
-        let t472 = t238 * qd[3];
-        let t473 = qd[4] * t329;
-        let t474 = mul_add(qd[5], t408, qd[4] * t302);
-        let t475 = qd[5] * t418;
-        let t476 = qd[4] * t141;
-        let t477 = 0.5 * t434;
-        let t478 = qd[0] * t169;
-        let t479 = qd[2] * t111;
-        let t480 = qd[3] * t122;
-        let t481 = qd[4] * t138;
-        let t482 = qd[5] * t166;
+        let t445 = mul_add(t194, qd[3], mul_add(qd[5], t406, qd[4] * t295));
+        let t446 = mul_add(qd[5], t414, qd[4] * t303);
+        let t447 = qd[5] * t425;
+        let t448 = qd[4] * t141;
+        let t449 = 0.5 * t441;
+        let t450 = mul_add(
+            qd[5],
+            t165,
+            mul_add(
+                qd[4],
+                t138,
+                mul_add(qd[3], t123, mul_add(qd[2], t112, qd[0] * t168)),
+            ),
+        );
+        let t451 = mul_add(qd[5], t392, mul_add(qd[4], t286, t442 + t443));
+        let t452 = mul_add(2.0, qd[1] * t105, t450 + t451);
+        let t453 = t451 - t450;
+        let t454 = 0.5 * t452;
+        let t455 = 0.5 * t453;
+        let t456 = mul_add(
+            qd[5],
+            t189,
+            mul_add(
+                qd[4],
+                t186,
+                mul_add(qd[3], t183, mul_add(qd[1], t181, qd[0] * t178)),
+            ),
+        );
+        let t457 = mul_add(
+            qd[5],
+            t401,
+            mul_add(qd[4], t292, mul_add(qd[1], t112, t443)),
+        );
+        let t458 = mul_add(2.0, t442, t456 + t457);
+        let t459 = t457 - t456;
+        let t460 = 0.5 * t458;
+        let t461 = 0.5 * t459;
+        let t462 = qd[1] + qd[2];
+        let t463 = mul_add(
+            t217,
+            t462,
+            mul_add(qd[5], t235, mul_add(qd[4], t229, qd[0] * t213)),
+        );
+        let t464 = mul_add(
+            qd[5],
+            t410,
+            mul_add(qd[4], t299, mul_add(qd[2], t183, qd[1] * t123)),
+        );
+        let t465 = mul_add(2.0, t443, t463 + t464);
+        let t466 = t464 - t463;
+        let t467 = 0.5 * t465;
+        let t468 = 0.5 * t466;
+        let t469 = mul_add(
+            qd[5],
+            t323,
+            mul_add(
+                qd[3],
+                t299,
+                mul_add(qd[2], t292, mul_add(qd[1], t286, qd[0] * t274)),
+            ),
+        );
+        let t470 = mul_add(
+            qd[5],
+            t421,
+            mul_add(qd[3], t229, mul_add(qd[2], t186, qd[1] * t138)),
+        );
+        let t471 = mul_add(2.0, qd[4] * t309, t469 + t470);
+        let t472 = t470 - t469;
+        let t473 = 0.5 * t471;
+        let t474 = 0.5 * t472;
+        let t475 = mul_add(
+            qd[4],
+            t421,
+            mul_add(
+                qd[3],
+                t410,
+                mul_add(qd[2], t401, mul_add(qd[1], t392, qd[0] * t377)),
+            ),
+        );
+        let t476 = mul_add(
+            qd[4],
+            t323,
+            mul_add(qd[3], t235, mul_add(qd[2], t189, qd[1] * t165)),
+        );
+        let t477 = mul_add(2.0, qd[5] * t433, t475 + t476);
+        let t478 = t476 - t475;
+        let t479 = 0.5 * t477;
+        let t480 = 0.5 * t478;
+        let t481 = 0.5 * t444;
+        let t482 = t111 + t180;
         let t483 = mul_add(
-            2.0,
-            qd[1] * t104,
-            t435 + t436 + t437 + t438 + t478 + t479 + t480 + t481 + t482,
+            t172,
+            qd[1],
+            mul_add(
+                t190,
+                qd[5],
+                mul_add(t187, qd[4], mul_add(t184, qd[3], qd[0] * t482)),
+            ),
         );
-        let t484 = t435 + t436 + t437 + t438 - t478 - t479 - t480 - t481 - t482;
-        let t485 = 0.5 * t483;
-        let t486 = 0.5 * t484;
-        let t487 = qd[0] * t179;
-        let t488 = qd[1] * t182;
-        let t489 = qd[3] * t184;
-        let t490 = qd[4] * t187;
-        let t491 = qd[5] * t190;
-        let t492 = mul_add(
-            2.0,
-            t435,
-            t436 + t439 + t440 + t441 + t487 + t488 + t489 + t490 + t491,
+        let t484 = mul_add(qd[5], t404, mul_add(qd[4], t293, qd[3] * t221));
+        let t485 = mul_add(2.0, p.a2 * qd[2] * t109, t483 + t484);
+        let t486 = t484 - t483;
+        let t487 = 0.5 * t485;
+        let t488 = 0.5 * t486;
+        let t489 = t217 - t123;
+        let t490 = mul_add(
+            qd[5],
+            t239,
+            mul_add(
+                qd[4],
+                t231,
+                mul_add(qd[2], t221, mul_add(qd[1], t218, qd[0] * t489)),
+            ),
         );
-        let t493 = t436 + t439 + t440 + t441 - t487 - t488 - t489 - t490 - t491;
+        let t491 = mul_add(qd[5], t411, mul_add(qd[4], t300, t184 * qd[2]));
+        let t492 = mul_add(2.0, qd[3] * t225, t490 + t491);
+        let t493 = t491 - t490;
         let t494 = 0.5 * t492;
         let t495 = 0.5 * t493;
-        let t496 = qd[0] * t214;
-        let t497 = qd[1] * t218;
-        let t498 = qd[2] * t218;
-        let t499 = qd[4] * t230;
-        let t500 = qd[5] * t236;
-        let t501 = mul_add(
-            2.0,
-            t436,
-            t442 + t443 + t444 + t445 + t496 + t497 + t498 + t499 + t500,
+        let t496 = t286 - t138;
+        let t497 = mul_add(
+            qd[5],
+            t330,
+            mul_add(
+                qd[3],
+                t300,
+                mul_add(qd[2], t293, mul_add(qd[1], t290, qd[0] * t496)),
+            ),
         );
-        let t502 = t442 + t443 + t444 + t445 - t496 - t497 - t498 - t499 - t500;
-        let t503 = 0.5 * t501;
-        let t504 = 0.5 * t502;
-        let t505 = qd[0] * t275;
-        let t506 = qd[1] * t288;
-        let t507 = qd[2] * t293;
-        let t508 = qd[3] * t299;
-        let t509 = qd[5] * t322;
-        let t510 = mul_add(
-            2.0,
-            qd[4] * t308,
-            t446 + t447 + t448 + t449 + t505 + t506 + t507 + t508 + t509,
+        let t498 = mul_add(qd[5], t422, mul_add(qd[3], t231, t187 * qd[2]));
+        let t499 = mul_add(2.0, qd[4] * t313, t497 + t498);
+        let t500 = t498 - t497;
+        let t501 = 0.5 * t499;
+        let t502 = 0.5 * t500;
+        let t503 = t392 - t165;
+        let t504 = mul_add(
+            qd[4],
+            t422,
+            mul_add(
+                qd[3],
+                t411,
+                mul_add(qd[2], t404, mul_add(qd[1], t399, qd[0] * t503)),
+            ),
         );
-        let t511 = t446 + t447 + t448 + t449 - t505 - t506 - t507 - t508 - t509;
-        let t512 = 0.5 * t510;
-        let t513 = 0.5 * t511;
-        let t514 = qd[0] * t374;
-        let t515 = qd[1] * t389;
-        let t516 = qd[2] * t397;
-        let t517 = qd[3] * t405;
-        let t518 = qd[4] * t415;
-        let t519 = mul_add(
-            2.0,
-            qd[5] * t426,
-            t450 + t451 + t452 + t453 + t514 + t515 + t516 + t517 + t518,
+        let t505 = mul_add(qd[4], t330, mul_add(qd[3], t239, t190 * qd[2]));
+        let t506 = mul_add(2.0, qd[5] * t438, t504 + t505);
+        let t507 = t505 - t504;
+        let t508 = 0.5 * t506;
+        let t509 = 0.5 * t507;
+        let t510 = 0.5 * t445;
+        let t511 = t217 - t183;
+        let t512 = t221 - t184;
+        let t513 = mul_add(
+            t194,
+            qd[2],
+            mul_add(
+                t237,
+                qd[5],
+                mul_add(t230, qd[4], mul_add(qd[1], t512, qd[0] * t511)),
+            ),
         );
-        let t520 = t450 + t451 + t452 + t453 - t514 - t515 - t516 - t517 - t518;
-        let t521 = 0.5 * t519;
-        let t522 = 0.5 * t520;
-        let t523 = 0.5 * t454;
-        let t524 = t110 + t181;
-        let t525 = qd[0] * t524;
-        let t526 = t185 * qd[3];
-        let t527 = t188 * qd[4];
-        let t528 = t191 * qd[5];
-        let t529 = t173 * qd[1];
-        let t530 = mul_add(
-            2.0,
-            p.a2 * qd[2] * t108,
-            t455 + t456 + t457 + t525 + t526 + t527 + t528 + t529,
+        let t514 = mul_add(qd[5], t413, qd[4] * t302);
+        let t515 = mul_add(2.0, t223 * qd[3], t513 + t514);
+        let t516 = t514 - t513;
+        let t517 = 0.5 * t515;
+        let t518 = 0.5 * t516;
+        let t519 = t292 - t186;
+        let t520 = t293 - t187;
+        let t521 = mul_add(
+            qd[5],
+            t331,
+            mul_add(
+                qd[3],
+                t302,
+                mul_add(qd[2], t295, mul_add(qd[1], t520, qd[0] * t519)),
+            ),
         );
-        let t531 = t455 + t456 + t457 - t525 - t526 - t527 - t528 - t529;
-        let t532 = 0.5 * t530;
+        let t522 = mul_add(qd[5], t424, t230 * qd[3]);
+        let t523 = mul_add(2.0, qd[4] * t314, t521 + t522);
+        let t524 = t522 - t521;
+        let t525 = 0.5 * t523;
+        let t526 = 0.5 * t524;
+        let t527 = t401 - t189;
+        let t528 = t404 - t190;
+        let t529 = mul_add(
+            qd[4],
+            t424,
+            mul_add(
+                qd[3],
+                t413,
+                mul_add(qd[2], t406, mul_add(qd[1], t528, qd[0] * t527)),
+            ),
+        );
+        let t530 = mul_add(qd[4], t331, t237 * qd[3]);
+        let t531 = mul_add(2.0, qd[5] * t439, t529 + t530);
+        let t532 = t530 - t529;
         let t533 = 0.5 * t531;
-        let t534 = t218 - t122;
-        let t535 = qd[0] * t534;
-        let t536 = qd[1] * t219;
-        let t537 = qd[2] * t222;
-        let t538 = qd[4] * t232;
-        let t539 = qd[5] * t240;
-        let t540 = mul_add(
-            2.0,
-            qd[3] * t226,
-            t458 + t459 + t460 + t535 + t536 + t537 + t538 + t539,
+        let t534 = 0.5 * t532;
+        let t535 = 0.5 * t446;
+        let t536 = t299 - t229;
+        let t537 = t300 - t231;
+        let t538 = t302 - t230;
+        let t539 = mul_add(
+            qd[5],
+            t141,
+            mul_add(
+                qd[3],
+                t303,
+                mul_add(qd[2], t538, mul_add(qd[1], t537, qd[0] * t536)),
+            ),
         );
-        let t541 = t458 + t459 + t460 - t535 - t536 - t537 - t538 - t539;
+        let t540 = mul_add(2.0, qd[4] * t39, t447 + t539);
+        let t541 = t447 - t539;
         let t542 = 0.5 * t540;
         let t543 = 0.5 * t541;
-        let t544 = t288 - t138;
-        let t545 = qd[0] * t544;
-        let t546 = qd[1] * t291;
-        let t547 = qd[2] * t294;
-        let t548 = qd[3] * t300;
-        let t549 = qd[5] * t328;
-        let t550 = mul_add(
-            2.0,
-            qd[4] * t312,
-            t461 + t462 + t463 + t545 + t546 + t547 + t548 + t549,
-        );
-        let t551 = t461 + t462 + t463 - t545 - t546 - t547 - t548 - t549;
-        let t552 = 0.5 * t550;
-        let t553 = 0.5 * t551;
-        let t554 = t389 - t166;
-        let t555 = qd[0] * t554;
-        let t556 = qd[1] * t395;
-        let t557 = qd[2] * t400;
-        let t558 = qd[3] * t406;
-        let t559 = qd[4] * t416;
-        let t560 = mul_add(
-            2.0,
-            qd[5] * t431,
-            t464 + t465 + t466 + t555 + t556 + t557 + t558 + t559,
-        );
-        let t561 = t464 + t465 + t466 - t555 - t556 - t557 - t558 - t559;
-        let t562 = 0.5 * t560;
-        let t563 = 0.5 * t561;
-        let t564 = 0.5 * t467;
-        let t565 = t218 - t184;
-        let t566 = qd[0] * t565;
-        let t567 = t222 - t185;
-        let t568 = qd[1] * t567;
-        let t569 = t231 * qd[4];
-        let t570 = t238 * qd[5];
-        let t571 = t195 * qd[2];
-        let t572 = mul_add(
-            2.0,
-            t224 * qd[3],
-            t468 + t469 + t566 + t568 + t569 + t570 + t571,
-        );
-        let t573 = t468 + t469 - t566 - t568 - t569 - t570 - t571;
-        let t574 = 0.5 * t572;
-        let t575 = 0.5 * t573;
-        let t576 = t293 - t187;
-        let t577 = qd[0] * t576;
-        let t578 = t294 - t188;
-        let t579 = qd[1] * t578;
-        let t580 = qd[2] * t295;
-        let t581 = qd[3] * t301;
-        let t582 = qd[5] * t329;
-        let t583 = mul_add(
-            2.0,
-            qd[4] * t313,
-            t470 + t471 + t577 + t579 + t580 + t581 + t582,
-        );
-        let t584 = t470 + t471 - t577 - t579 - t580 - t581 - t582;
-        let t585 = 0.5 * t583;
-        let t586 = 0.5 * t584;
-        let t587 = t397 - t190;
-        let t588 = qd[0] * t587;
-        let t589 = t400 - t191;
-        let t590 = qd[1] * t589;
-        let t591 = qd[2] * t401;
-        let t592 = qd[3] * t407;
-        let t593 = qd[4] * t417;
-        let t594 = mul_add(
-            2.0,
-            qd[5] * t432,
-            t472 + t473 + t588 + t590 + t591 + t592 + t593,
-        );
-        let t595 = t472 + t473 - t588 - t590 - t591 - t592 - t593;
-        let t596 = 0.5 * t594;
-        let t597 = 0.5 * t595;
-        let t598 = 0.5 * t474;
-        let t599 = t299 - t230;
-        let t600 = qd[0] * t599;
-        let t601 = t300 - t232;
-        let t602 = qd[1] * t601;
-        let t603 = t301 - t231;
-        let t604 = qd[2] * t603;
-        let t605 = qd[3] * t302;
-        let t606 = qd[5] * t141;
-        let t607 = mul_add(2.0, qd[4] * t39, t475 + t600 + t602 + t604 + t605 + t606);
-        let t608 = t475 - t600 - t602 - t604 - t605 - t606;
-        let t609 = 0.5 * t607;
-        let t610 = 0.5 * t608;
-        let t611 = t405 - t236;
-        let t612 = qd[0] * t611;
-        let t613 = qd[1] * t408;
-        let t614 = qd[2] * t408;
-        let t615 = qd[3] * t408;
-        let t616 = qd[4] * t418;
-        let t617 = mul_add(2.0, qd[5] * t433, t476 + t612 + t613 + t614 + t615 + t616);
-        let t618 = t476 - t612 - t613 - t614 - t615 - t616;
-        let t619 = 0.5 * t617;
-        let t620 = 0.5 * t618;
-        let t621 = 0.5 * qd[5] * t409;
-        let t622 = t415 - t322;
-        let t623 = qd[0] * t622;
-        let t624 = t418 - t141;
-        let t625 = qd[1] * t624;
-        let t626 = qd[2] * t624;
-        let t627 = qd[3] * t624;
-        let t628 = qd[4] * t409;
-        let t629 = mul_add(2.0, qd[5] * t337, t623 + t625 + t626 + t627 + t628);
-        let t630 = -t623 - t625 - t626 - t627 - t628;
-        let t631 = 0.5 * t629;
-        let t632 = 0.5 * t630;
-        out[(0, 0)] = t477;
-        out[(0, 1)] = t485;
-        out[(0, 2)] = t494;
-        out[(0, 3)] = t503;
-        out[(0, 4)] = t512;
-        out[(0, 5)] = t521;
-        out[(1, 0)] = t486;
-        out[(1, 1)] = t523;
-        out[(1, 2)] = t532;
-        out[(1, 3)] = t542;
-        out[(1, 4)] = t552;
-        out[(1, 5)] = t562;
-        out[(2, 0)] = t495;
-        out[(2, 1)] = t533;
-        out[(2, 2)] = t564;
-        out[(2, 3)] = t574;
-        out[(2, 4)] = t585;
-        out[(2, 5)] = t596;
-        out[(3, 0)] = t504;
-        out[(3, 1)] = t543;
-        out[(3, 2)] = t575;
-        out[(3, 3)] = t598;
-        out[(3, 4)] = t609;
-        out[(3, 5)] = t619;
-        out[(4, 0)] = t513;
-        out[(4, 1)] = t553;
-        out[(4, 2)] = t586;
-        out[(4, 3)] = t610;
-        out[(4, 4)] = t621;
-        out[(4, 5)] = t631;
-        out[(5, 0)] = t522;
-        out[(5, 1)] = t563;
-        out[(5, 2)] = t597;
-        out[(5, 3)] = t620;
-        out[(5, 4)] = t632;
+        let t544 = t410 - t235;
+        let t545 = qd[1] + qd[2] + qd[3];
+        let t546 = mul_add(t414, t545, mul_add(qd[4], t425, qd[0] * t544));
+        let t547 = mul_add(2.0, qd[5] * t440, t448 + t546);
+        let t548 = t448 - t546;
+        let t549 = 0.5 * t547;
+        let t550 = 0.5 * t548;
+        let t551 = 0.5 * qd[5] * t415;
+        let t552 = t421 - t323;
+        let t553 = t425 - t141;
+        let t554 = qd[1] + qd[2] + qd[3];
+        let t555 = mul_add(t553, t554, mul_add(qd[4], t415, qd[0] * t552));
+        let t556 = mul_add(2.0, qd[5] * t339, t555);
+        let t557 = -t555;
+        let t558 = 0.5 * t556;
+        let t559 = 0.5 * t557;
+        out[(0, 0)] = t449;
+        out[(0, 1)] = t454;
+        out[(0, 2)] = t460;
+        out[(0, 3)] = t467;
+        out[(0, 4)] = t473;
+        out[(0, 5)] = t479;
+        out[(1, 0)] = t455;
+        out[(1, 1)] = t481;
+        out[(1, 2)] = t487;
+        out[(1, 3)] = t494;
+        out[(1, 4)] = t501;
+        out[(1, 5)] = t508;
+        out[(2, 0)] = t461;
+        out[(2, 1)] = t488;
+        out[(2, 2)] = t510;
+        out[(2, 3)] = t517;
+        out[(2, 4)] = t525;
+        out[(2, 5)] = t533;
+        out[(3, 0)] = t468;
+        out[(3, 1)] = t495;
+        out[(3, 2)] = t518;
+        out[(3, 3)] = t535;
+        out[(3, 4)] = t542;
+        out[(3, 5)] = t549;
+        out[(4, 0)] = t474;
+        out[(4, 1)] = t502;
+        out[(4, 2)] = t526;
+        out[(4, 3)] = t543;
+        out[(4, 4)] = t551;
+        out[(4, 5)] = t558;
+        out[(5, 0)] = t480;
+        out[(5, 1)] = t509;
+        out[(5, 2)] = t534;
+        out[(5, 3)] = t550;
+        out[(5, 4)] = t559;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3061,155 +3050,155 @@ impl CoriolisMatrix<6> for Ur5 {
         let t27 = t20 * t9;
         let t28 = t8 * t24;
         let t29 = t22 * t9;
-        let t30 = t8 * t21;
-        let t31 = p.d5 * t19;
-        let t32 = t19 * prepared[6];
-        let t33 = t32 + prepared[7];
-        let t34 = prepared[8] + t18;
-        let t35 = t26 + t27 + t32 + prepared[9];
-        let t36 = prepared[10] - t27 - t28;
-        let t37 = t23 - prepared[11];
-        let t38 = mul_add(-p.d5, t18, t29 - t30 - prepared[12]);
+        let t30 = p.d5 * t19;
+        let t31 = t19 * prepared[6];
+        let t32 = t31 + prepared[7];
+        let t33 = prepared[8] + t18;
+        let t34 = t26 + t27 + t31 + prepared[9];
+        let t35 = prepared[10] - t27 - t28;
+        let t36 = t23 - prepared[11];
+        let t37 = mul_add(-t8, t21, t29);
+        let t38 = mul_add(-p.d5, t18, t37 - prepared[12]);
         let t39 = prepared[13] + t25;
-        let t40 = t7 * t34;
+        let t40 = t7 * t33;
         let t41 = mul_add(-t6, prepared[14], t40);
-        let t42 = t6 * t34;
+        let t42 = t6 * t33;
         let t43 = t7 * prepared[14];
         let t44 = t42 + t43;
-        let t45 = t6 * t37;
-        let t46 = mul_add(t7, t35, -t45);
-        let t47 = t7 * t37;
-        let t48 = mul_add(-t6, t33, t47);
+        let t45 = t6 * t36;
+        let t46 = mul_add(t7, t34, -t45);
+        let t47 = t7 * t36;
+        let t48 = mul_add(-t6, t32, t47);
         let t49 = mul_add(-t6, t39, t7 * t38);
-        let t50 = mul_add(t6, t35, t47);
-        let t51 = mul_add(t7, t33, t45);
+        let t50 = mul_add(t6, t34, t47);
+        let t51 = mul_add(t7, t32, t45);
         let t52 = mul_add(t7, t39, t6 * t38);
-        let t53 = t7 * t46;
-        let t54 = t6 * t48;
-        let t55 = t6 * t50;
-        let t56 = t7 * t51;
-        let t57 = t6 * t46;
-        let t58 = t7 * t48;
-        let t59 = -t52;
-        let t60 = t44 * prepared[15];
-        let t61 = t60 + t36;
-        let t62 = p.d4 * t19;
-        let t63 = prepared[16] + t41;
-        let t64 = prepared[17] - t19;
-        let t65 = t53 - t54 + t60 + prepared[18];
-        let t66 = t55 + t56 + prepared[19];
+        let t53 = t6 * t50;
+        let t54 = t7 * t51;
+        let t55 = t6 * t46;
+        let t56 = t7 * t48;
+        let t57 = -t52;
+        let t58 = t44 * prepared[15];
+        let t59 = t58 + t35;
+        let t60 = p.d4 * t19;
+        let t61 = prepared[16] + t41;
+        let t62 = prepared[17] - t19;
+        let t63 = mul_add(-t6, t48, t7 * t46);
+        let t64 = t58 + prepared[18] + t63;
+        let t65 = t53 + t54;
+        let t66 = prepared[19] + t65;
         let t67 = prepared[20] - t49;
-        let t68 = mul_add(-p.d4, t41, t57 + t58 - prepared[21]);
-        let t69 = t62 + prepared[22] - t52;
-        let t70 = t5 * t63;
-        let t71 = mul_add(-t4, t64, t70);
-        let t72 = t4 * t63;
-        let t73 = mul_add(t5, t64, t72);
-        let t74 = t4 * t67;
-        let t75 = mul_add(t5, t65, -t74);
-        let t76 = t5 * t67;
-        let t77 = mul_add(-t4, t61, t76);
-        let t78 = mul_add(-t4, t69, t5 * t68);
-        let t79 = mul_add(t4, t65, t76);
-        let t80 = mul_add(t5, t61, t74);
-        let t81 = mul_add(t5, t69, t4 * t68);
-        let t82 = t5 * t75;
-        let t83 = t4 * t77;
-        let t84 = t4 * t75;
-        let t85 = t5 * t77;
-        let t86 = t71 * prepared[23];
-        let t87 = mul_add(t5, t80, mul_add(t4, t79, t86));
-        let t88 = prepared[24] + t71;
-        let t89 = prepared[25] + t73;
-        let t90 = t82 - t83 + prepared[26];
-        let t91 = t55 + t56 + t86 + prepared[27];
-        let t92 = mul_add(-p.a3, t73, t84 + t85 - prepared[28]);
-        let t93 = mul_add(-p.a3, t44, prepared[29] + t78);
-        let t94 = t81 - prepared[30];
-        let t95 = t3 * t88;
-        let t96 = mul_add(-t2, t89, t95);
-        let t97 = t2 * t88;
-        let t98 = mul_add(t3, t89, t97);
-        let t99 = t2 * t92;
-        let t100 = mul_add(t3, t90, -t99);
-        let t101 = t3 * t92;
-        let t102 = mul_add(-t2, t87, t101);
-        let t103 = mul_add(-t2, t94, t3 * t93);
-        let t104 = mul_add(t2, t90, t101);
-        let t105 = mul_add(t3, t87, t99);
-        let t106 = mul_add(t3, t94, t2 * t93);
-        let t107 = t3 * t100;
-        let t108 = t2 * t102;
-        let t109 = t2 * t100;
-        let t110 = t3 * t102;
-        let t111 = t96 * prepared[31];
-        let t112 = mul_add(t3, t105, mul_add(t2, t104, t111));
-        let t113 = prepared[32] + t96;
-        let t114 = prepared[33] + t98;
-        let t115 = t107 - t108 + prepared[34];
-        let t116 = t55 + t56 + t86 + t111 + prepared[35];
-        let t117 = mul_add(-p.a2, t98, t109 + t110 - prepared[36]);
-        let t118 = mul_add(-p.a2, t44, prepared[37] + t103);
-        let t119 = t106 - prepared[38];
-        let t120 = t0 * t117;
-        let t121 = mul_add(t1, t115, -t120);
-        let t122 = t1 * t117;
-        let t123 = mul_add(-t0, t112, t122);
-        let t124 = mul_add(-t0, t119, t1 * t118);
-        let t125 = mul_add(t0, t115, t122);
-        let t126 = mul_add(t1, t112, t120);
-        let t127 = mul_add(t1, t119, t0 * t118);
-        let t128 = mul_add(t1, t126, mul_add(t0, t125, prepared[39]));
-        let t129 = -t89;
-        let t130 = mul_add(t3, t129, -t97);
-        let t131 = mul_add(t2, t129, t95);
-        let t132 = mul_add(p.a2, t131, t91);
-        let t133 = t1 * t103;
-        let t134 = t0 * t106;
-        let t135 = t133 - t134;
-        let t136 = mul_add(t1, t106, t0 * t103);
-        let t137 = prepared[40] + t19;
-        let t138 = mul_add(t5, t137, -t72);
-        let t139 = mul_add(t4, t137, t70);
-        let t140 = mul_add(p.a3, t139, t66);
-        let t141 = t3 * t138;
-        let t142 = mul_add(-t2, t139, t141);
-        let t143 = mul_add(t3, t139, t2 * t138);
-        let t144 = t3 * t78;
-        let t145 = mul_add(-t2, t81, t144);
-        let t146 = t2 * t78;
-        let t147 = mul_add(t3, t81, t146);
-        let t148 = mul_add(p.a2, t143, t140);
-        let t149 = t1 * t145;
-        let t150 = mul_add(-t0, t147, t149);
-        let t151 = mul_add(t1, t147, t0 * t145);
-        let t152 = mul_add(t7, prepared[41], -t42);
-        let t153 = mul_add(t6, prepared[41], t40);
-        let t154 = mul_add(p.d4, t152, -t36);
-        let t155 = mul_add(-t4, t154, t5 * t49);
-        let t156 = t4 * t49;
-        let t157 = t5 * t154;
-        let t158 = mul_add(-p.a3, t153, t156 + t157);
-        let t159 = mul_add(p.a3, t4 * t152, t52);
+        let t68 = t55 + t56;
+        let t69 = mul_add(-p.d4, t41, t68 - prepared[21]);
+        let t70 = t60 + prepared[22] - t52;
+        let t71 = t5 * t61;
+        let t72 = mul_add(-t4, t62, t71);
+        let t73 = t4 * t61;
+        let t74 = mul_add(t5, t62, t73);
+        let t75 = t4 * t67;
+        let t76 = mul_add(t5, t64, -t75);
+        let t77 = t5 * t67;
+        let t78 = mul_add(-t4, t59, t77);
+        let t79 = mul_add(-t4, t70, t5 * t69);
+        let t80 = mul_add(t4, t64, t77);
+        let t81 = mul_add(t5, t59, t75);
+        let t82 = mul_add(t5, t70, t4 * t69);
+        let t83 = t4 * t76;
+        let t84 = t5 * t78;
+        let t85 = t72 * prepared[23];
+        let t86 = mul_add(t5, t81, mul_add(t4, t80, t85));
+        let t87 = prepared[24] + t72;
+        let t88 = prepared[25] + t74;
+        let t89 = mul_add(-t4, t78, t5 * t76);
+        let t90 = prepared[26] + t89;
+        let t91 = t85 + prepared[27] + t65;
+        let t92 = t83 + t84;
+        let t93 = mul_add(-p.a3, t74, t92 - prepared[28]);
+        let t94 = mul_add(-p.a3, t44, prepared[29] + t79);
+        let t95 = t82 - prepared[30];
+        let t96 = t3 * t87;
+        let t97 = mul_add(-t2, t88, t96);
+        let t98 = t2 * t87;
+        let t99 = mul_add(t3, t88, t98);
+        let t100 = t2 * t93;
+        let t101 = mul_add(t3, t90, -t100);
+        let t102 = t3 * t93;
+        let t103 = mul_add(-t2, t86, t102);
+        let t104 = mul_add(-t2, t95, t3 * t94);
+        let t105 = mul_add(t2, t90, t102);
+        let t106 = mul_add(t3, t86, t100);
+        let t107 = mul_add(t3, t95, t2 * t94);
+        let t108 = t2 * t101;
+        let t109 = t3 * t103;
+        let t110 = t97 * prepared[31];
+        let t111 = mul_add(t3, t106, mul_add(t2, t105, t110));
+        let t112 = prepared[32] + t97;
+        let t113 = prepared[33] + t99;
+        let t114 = mul_add(-t2, t103, t3 * t101);
+        let t115 = prepared[34] + t114;
+        let t116 = t53 + t54 + t85 + t110 + prepared[35];
+        let t117 = t108 + t109;
+        let t118 = mul_add(-p.a2, t99, t117 - prepared[36]);
+        let t119 = mul_add(-p.a2, t44, prepared[37] + t104);
+        let t120 = t107 - prepared[38];
+        let t121 = t0 * t118;
+        let t122 = mul_add(t1, t115, -t121);
+        let t123 = t1 * t118;
+        let t124 = mul_add(-t0, t111, t123);
+        let t125 = mul_add(-t0, t120, t1 * t119);
+        let t126 = mul_add(t0, t115, t123);
+        let t127 = mul_add(t1, t111, t121);
+        let t128 = mul_add(t1, t120, t0 * t119);
+        let t129 = mul_add(t1, t127, mul_add(t0, t126, prepared[39]));
+        let t130 = -t88;
+        let t131 = mul_add(t3, t130, -t98);
+        let t132 = mul_add(t2, t130, t96);
+        let t133 = mul_add(p.a2, t132, t91);
+        let t134 = t1 * t104;
+        let t135 = t0 * t107;
+        let t136 = t134 - t135;
+        let t137 = mul_add(t1, t107, t0 * t104);
+        let t138 = prepared[40] + t19;
+        let t139 = mul_add(t5, t138, -t73);
+        let t140 = mul_add(t4, t138, t71);
+        let t141 = mul_add(p.a3, t140, t66);
+        let t142 = t3 * t139;
+        let t143 = mul_add(-t2, t140, t142);
+        let t144 = mul_add(t3, t140, t2 * t139);
+        let t145 = t3 * t79;
+        let t146 = mul_add(-t2, t82, t145);
+        let t147 = t2 * t79;
+        let t148 = mul_add(t3, t82, t147);
+        let t149 = mul_add(p.a2, t144, t141);
+        let t150 = t1 * t146;
+        let t151 = mul_add(-t0, t148, t150);
+        let t152 = mul_add(t1, t148, t0 * t146);
+        let t153 = mul_add(t7, prepared[41], -t42);
+        let t154 = mul_add(t6, prepared[41], t40);
+        let t155 = mul_add(p.d4, t153, -t35);
+        let t156 = mul_add(-t4, t155, t5 * t49);
+        let t157 = mul_add(t5, t155, t4 * t49);
+        let t158 = mul_add(-p.a3, t154, t157);
+        let t159 = mul_add(p.a3, t4 * t153, t52);
         let t160 = mul_add(-t2, t4, t3 * t5);
-        let t161 = t152 * t160;
+        let t161 = t153 * t160;
         let t162 = mul_add(t3, t4, t2 * t5);
-        let t163 = t152 * t162;
-        let t164 = t3 * t155;
+        let t163 = t153 * t162;
+        let t164 = t3 * t156;
         let t165 = mul_add(-t2, t158, t164);
-        let t166 = t2 * t155;
-        let t167 = t3 * t158;
-        let t168 = mul_add(-p.a2, t153, t166 + t167);
+        let t166 = t2 * t156;
+        let t167 = mul_add(t3, t158, t166);
+        let t168 = mul_add(-p.a2, t154, t167);
         let t169 = mul_add(p.a2, t163, t159);
         let t170 = t1 * t165;
         let t171 = mul_add(-t0, t168, t170);
         let t172 = mul_add(t1, t168, t0 * t165);
         let t173 = -t18;
-        let t174 = t31 + prepared[7];
+        let t174 = t30 + prepared[7];
         let t175 = mul_add(-t6, t174, t7 * t23);
         let t176 = mul_add(t7, t174, t6 * t23);
         let t177 = p.d4 * t173;
-        let t178 = t62 * t7;
+        let t178 = t60 * t7;
         let t179 = t177 + t175;
         let t180 = t178 - t25;
         let t181 = t5 * t7 * t19;
@@ -3219,576 +3208,567 @@ impl CoriolisMatrix<6> for Ur5 {
         let t185 = t5 * t173;
         let t186 = t184 - t185;
         let t187 = mul_add(-t4, t180, t5 * t179);
-        let t188 = t4 * t179;
-        let t189 = t5 * t180;
-        let t190 = p.a3 * t6 * t19;
-        let t191 = t188 + t189 - t190;
-        let t192 = mul_add(p.a3, t186, t176);
-        let t193 = t3 * t183;
-        let t194 = mul_add(-t2, t186, t193);
-        let t195 = mul_add(t3, t186, t2 * t183);
-        let t196 = t3 * t187;
-        let t197 = mul_add(-t2, t191, t196);
-        let t198 = t2 * t187;
-        let t199 = t3 * t191;
-        let t200 = p.a2 * t6 * t19;
-        let t201 = t198 + t199 - t200;
-        let t202 = mul_add(p.a2, t195, t192);
-        let t203 = t1 * t197;
-        let t204 = mul_add(-t0, t201, t203);
-        let t205 = mul_add(t1, t201, t0 * t197);
-        let t206 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t207 = -t43 - t42;
-        let t208 = t14 * t207;
-        let t209 = mul_add(-t14, t64, t15 * t63);
-        let t210 = mul_add(-t11, t89, t13 * t88);
-        let t211 = mul_add(-t0, t114, t1 * t113);
-        let t212 = 9.81 * t211;
-        let t213 = t121 - t126;
-        let t214 = t123 + t125;
-        let t215 = mul_add(t1, t214, t0 * t213);
-        let t216 = -t98;
-        let t217 = -t104;
-        let t218 = -t105;
-        let t219 = prepared[31] * t216;
-        let t220 = mul_add(-t2, t105, mul_add(t3, t104, t109 + t110 + t219));
-        let t221 = mul_add(-t2, t218, mul_add(t3, t217, -t109 - t110));
-        let t222 = mul_add(
-            t3,
-            t218,
-            mul_add(t2, t217, mul_add(-p.a2, t96, t107 - t108)),
-        );
-        let t223 = mul_add(t0, t221, t1 * t222);
-        let t224 = mul_add(t1, t220, t0 * t222);
-        let t225 = mul_add(t1, t224, t0 * t223);
-        let t226 = -t106;
-        let t227 = t0 * t226;
-        let t228 = t133 + t227;
-        let t229 = -t147;
-        let t230 = mul_add(t0, t229, t149);
-        let t231 = p.a2 * t142;
-        let t232 = -t166 - t167;
-        let t233 = mul_add(t0, t232, t170);
-        let t234 = p.a2 * t161;
-        let t235 = -t198 - t199;
-        let t236 = mul_add(t0, t235, t203);
-        let t237 = p.a2 * t194;
-        let t238 = -t73;
-        let t239 = -t79;
-        let t240 = -t80;
-        let t241 = prepared[23] * t238;
-        let t242 = mul_add(-t4, t80, mul_add(t5, t79, t84 + t85 + t241));
-        let t243 = mul_add(-t4, t240, mul_add(t5, t239, -t84 - t85));
-        let t244 = mul_add(t5, t240, mul_add(t4, t239, mul_add(-p.a3, t71, t82 - t83)));
-        let t245 = t3 * t238;
-        let t246 = mul_add(-t2, t71, t245);
-        let t247 = mul_add(t3, t71, t2 * t238);
-        let t248 = t2 * t244;
-        let t249 = mul_add(t3, t243, -t248);
-        let t250 = t3 * t244;
-        let t251 = mul_add(-t2, t242, t250);
-        let t252 = mul_add(t2, t243, t250);
-        let t253 = mul_add(t3, t242, t248);
-        let t254 = prepared[31] * t246;
-        let t255 = mul_add(t3, t253, mul_add(t2, t252, t254));
-        let t256 = mul_add(-t2, t251, t3 * t249);
-        let t257 = mul_add(-p.a2, t247, mul_add(t3, t251, t2 * t249));
-        let t258 = mul_add(t0, t256, t1 * t257);
-        let t259 = mul_add(t1, t255, t0 * t257);
-        let t260 = mul_add(t1, t259, t0 * t258);
-        let t261 = -t81;
-        let t262 = mul_add(t3, t261, -t146);
-        let t263 = mul_add(t2, t261, t144);
-        let t264 = mul_add(t1, t263, t0 * t262);
-        let t265 = t241 + t254;
-        let t266 = -t71;
-        let t267 = mul_add(t2, t266, t245);
-        let t268 = mul_add(p.a2, t267, t241);
-        let t269 = -t139;
-        let t270 = p.a3 * t138;
-        let t271 = mul_add(t2, t269, t141);
-        let t272 = mul_add(p.a2, t271, t270);
-        let t273 = -t156 - t157;
-        let t274 = mul_add(t3, t273, -t166);
-        let t275 = mul_add(t2, t273, t164);
-        let t276 = mul_add(t1, t275, t0 * t274);
-        let t277 = p.a3 * t5 * t152;
-        let t278 = t234 + t277;
-        let t279 = -t188 - t189;
-        let t280 = mul_add(t3, t279, -t198);
-        let t281 = mul_add(t2, t279, t196);
-        let t282 = mul_add(t1, t281, t0 * t280);
-        let t283 = -t186;
-        let t284 = p.a3 * t183;
-        let t285 = mul_add(t2, t283, t193);
-        let t286 = mul_add(p.a2, t285, t284);
-        let t287 = -t50;
-        let t288 = -t51;
-        let t289 = -t44;
-        let t290 = t41 * prepared[15];
-        let t291 = mul_add(-t6, t288, mul_add(t7, t287, t290 - t57 - t58));
-        let t292 = t4 * t52;
-        let t293 = mul_add(t5, t291, -t292);
-        let t294 = t5 * t52;
-        let t295 = mul_add(-t290, t4, t294);
-        let t296 = mul_add(t4, t291, t294);
-        let t297 = mul_add(t290, t5, t292);
-        let t298 = p.a3 * t5 * t289;
-        let t299 = t5 * prepared[23] * t289;
-        let t300 = mul_add(t5, t297, mul_add(t4, t296, t299));
-        let t301 = mul_add(-t4, t295, t5 * t293);
-        let t302 = mul_add(-p.a3, t289, t293);
-        let t303 = mul_add(t4, t302, t5 * t295);
-        let t304 = mul_add(-t2, t4, t3 * t5);
-        let t305 = t289 * t304;
-        let t306 = mul_add(t3, t4, t2 * t5);
-        let t307 = t289 * t306;
-        let t308 = t2 * t303;
-        let t309 = mul_add(t3, t301, -t308);
-        let t310 = t3 * t303;
-        let t311 = mul_add(-t2, t300, t310);
-        let t312 = mul_add(t2, t301, t310);
-        let t313 = mul_add(t3, t300, t308);
-        let t314 = p.a2 * t305;
-        let t315 = prepared[31] * t305;
-        let t316 = mul_add(t3, t313, mul_add(t2, t312, t315));
-        let t317 = mul_add(-t2, t311, t3 * t309);
-        let t318 = mul_add(-p.a2, t307, mul_add(t3, t311, t2 * t309));
-        let t319 = mul_add(t0, t317, t1 * t318);
-        let t320 = mul_add(t1, t316, t0 * t318);
-        let t321 = mul_add(t1, t320, t0 * t319);
-        let t322 = mul_add(-p.d4, t289, mul_add(t7, t288, mul_add(t6, t287, t53 - t54)));
-        let t323 = -t49;
-        let t324 = t5 * t322;
-        let t325 = t4 * t323;
-        let t326 = mul_add(-p.a3, t41, t324 - t325);
-        let t327 = mul_add(t5, t323, t4 * t322);
-        let t328 = t3 * t326;
-        let t329 = t2 * t327;
-        let t330 = t3 * t327;
-        let t331 = mul_add(-p.a2, t41, t328 - t329);
-        let t332 = mul_add(t2, t326, t330);
-        let t333 = t1 * t332;
-        let t334 = mul_add(t0, t331, t333);
-        let t335 = t7 * t50;
-        let t336 = t6 * t51;
-        let t337 = t57 + t58 + t299 + t315 + t335 - t336;
-        let t338 = t328 - t329;
-        let t339 = mul_add(t0, t338, t333);
-        let t340 = t57 + t58 + t299 + t314 + t335 - t336;
-        let t341 = t57 + t58 + t299 + t335 - t336;
-        let t342 = t324 - t325;
-        let t343 = mul_add(t3, t342, -t329);
-        let t344 = mul_add(t2, t342, t330);
+        let t188 = p.a3 * t6 * t19;
+        let t189 = mul_add(t5, t180, t4 * t179);
+        let t190 = t189 - t188;
+        let t191 = mul_add(p.a3, t186, t176);
+        let t192 = t3 * t183;
+        let t193 = mul_add(-t2, t186, t192);
+        let t194 = mul_add(t3, t186, t2 * t183);
+        let t195 = t3 * t187;
+        let t196 = mul_add(-t2, t190, t195);
+        let t197 = t2 * t187;
+        let t198 = p.a2 * t6 * t19;
+        let t199 = mul_add(t3, t190, t197);
+        let t200 = t199 - t198;
+        let t201 = mul_add(p.a2, t194, t191);
+        let t202 = t1 * t196;
+        let t203 = mul_add(-t0, t200, t202);
+        let t204 = mul_add(t1, t200, t0 * t196);
+        let t205 = mul_add(-t16, prepared[1], t17 * prepared[0]);
+        let t206 = -t43 - t42;
+        let t207 = t14 * t206;
+        let t208 = mul_add(-t14, t62, t15 * t61);
+        let t209 = mul_add(-t11, t88, t13 * t87);
+        let t210 = mul_add(-t0, t113, t1 * t112);
+        let t211 = 9.81 * t210;
+        let t212 = t122 - t127;
+        let t213 = t124 + t126;
+        let t214 = mul_add(t1, t213, t0 * t212);
+        let t215 = -t99;
+        let t216 = -t105;
+        let t217 = -t106;
+        let t218 = prepared[31] * t215;
+        let t219 = mul_add(-t2, t106, mul_add(t3, t105, t218 + t117));
+        let t220 = mul_add(-t2, t217, mul_add(t3, t216, -t108 - t109));
+        let t221 = mul_add(t3, t217, mul_add(t2, t216, mul_add(-p.a2, t97, t114)));
+        let t222 = mul_add(t0, t220, t1 * t221);
+        let t223 = mul_add(t1, t219, t0 * t221);
+        let t224 = mul_add(t1, t223, t0 * t222);
+        let t225 = -t107;
+        let t226 = t0 * t225;
+        let t227 = t134 + t226;
+        let t228 = -t148;
+        let t229 = mul_add(t0, t228, t150);
+        let t230 = p.a2 * t143;
+        let t231 = -t167;
+        let t232 = mul_add(t0, t231, t170);
+        let t233 = p.a2 * t161;
+        let t234 = -t199;
+        let t235 = mul_add(t0, t234, t202);
+        let t236 = p.a2 * t193;
+        let t237 = -t74;
+        let t238 = -t80;
+        let t239 = -t81;
+        let t240 = prepared[23] * t237;
+        let t241 = mul_add(-t4, t81, mul_add(t5, t80, t240 + t92));
+        let t242 = mul_add(-t4, t239, mul_add(t5, t238, -t83 - t84));
+        let t243 = mul_add(t5, t239, mul_add(t4, t238, mul_add(-p.a3, t72, t89)));
+        let t244 = t3 * t237;
+        let t245 = mul_add(-t2, t72, t244);
+        let t246 = mul_add(t3, t72, t2 * t237);
+        let t247 = t2 * t243;
+        let t248 = mul_add(t3, t242, -t247);
+        let t249 = t3 * t243;
+        let t250 = mul_add(-t2, t241, t249);
+        let t251 = mul_add(t2, t242, t249);
+        let t252 = mul_add(t3, t241, t247);
+        let t253 = prepared[31] * t245;
+        let t254 = mul_add(t3, t252, mul_add(t2, t251, t253));
+        let t255 = mul_add(-t2, t250, t3 * t248);
+        let t256 = mul_add(-p.a2, t246, mul_add(t3, t250, t2 * t248));
+        let t257 = mul_add(t0, t255, t1 * t256);
+        let t258 = mul_add(t1, t254, t0 * t256);
+        let t259 = mul_add(t1, t258, t0 * t257);
+        let t260 = -t82;
+        let t261 = mul_add(t3, t260, -t147);
+        let t262 = mul_add(t2, t260, t145);
+        let t263 = mul_add(t1, t262, t0 * t261);
+        let t264 = t240 + t253;
+        let t265 = -t72;
+        let t266 = mul_add(t2, t265, t244);
+        let t267 = mul_add(p.a2, t266, t240);
+        let t268 = -t140;
+        let t269 = p.a3 * t139;
+        let t270 = mul_add(t2, t268, t142);
+        let t271 = mul_add(p.a2, t270, t269);
+        let t272 = -t157;
+        let t273 = mul_add(t3, t272, -t166);
+        let t274 = mul_add(t2, t272, t164);
+        let t275 = mul_add(t1, t274, t0 * t273);
+        let t276 = p.a3 * t5 * t153;
+        let t277 = t233 + t276;
+        let t278 = -t189;
+        let t279 = mul_add(t3, t278, -t197);
+        let t280 = mul_add(t2, t278, t195);
+        let t281 = mul_add(t1, t280, t0 * t279);
+        let t282 = -t186;
+        let t283 = p.a3 * t183;
+        let t284 = mul_add(t2, t282, t192);
+        let t285 = mul_add(p.a2, t284, t283);
+        let t286 = -t50;
+        let t287 = -t51;
+        let t288 = -t44;
+        let t289 = t41 * prepared[15];
+        let t290 = mul_add(-t6, t287, mul_add(t7, t286, t289 - t68));
+        let t291 = t4 * t52;
+        let t292 = mul_add(t5, t290, -t291);
+        let t293 = t5 * t52;
+        let t294 = mul_add(-t289, t4, t293);
+        let t295 = mul_add(t4, t290, t293);
+        let t296 = mul_add(t289, t5, t291);
+        let t297 = p.a3 * t5 * t288;
+        let t298 = t5 * prepared[23] * t288;
+        let t299 = mul_add(t5, t296, mul_add(t4, t295, t298));
+        let t300 = mul_add(-t4, t294, t5 * t292);
+        let t301 = mul_add(-p.a3, t288, t292);
+        let t302 = mul_add(t4, t301, t5 * t294);
+        let t303 = mul_add(-t2, t4, t3 * t5);
+        let t304 = t288 * t303;
+        let t305 = mul_add(t3, t4, t2 * t5);
+        let t306 = t288 * t305;
+        let t307 = t2 * t302;
+        let t308 = mul_add(t3, t300, -t307);
+        let t309 = t3 * t302;
+        let t310 = mul_add(-t2, t299, t309);
+        let t311 = mul_add(t2, t300, t309);
+        let t312 = mul_add(t3, t299, t307);
+        let t313 = p.a2 * t304;
+        let t314 = prepared[31] * t304;
+        let t315 = mul_add(t3, t312, mul_add(t2, t311, t314));
+        let t316 = mul_add(-t2, t310, t3 * t308);
+        let t317 = mul_add(-p.a2, t306, mul_add(t3, t310, t2 * t308));
+        let t318 = mul_add(t0, t316, t1 * t317);
+        let t319 = mul_add(t1, t315, t0 * t317);
+        let t320 = mul_add(t1, t319, t0 * t318);
+        let t321 = mul_add(-p.d4, t288, mul_add(t7, t287, mul_add(t6, t286, t63)));
+        let t322 = -t49;
+        let t323 = mul_add(-t4, t322, t5 * t321);
+        let t324 = mul_add(-p.a3, t41, t323);
+        let t325 = mul_add(t5, t322, t4 * t321);
+        let t326 = t2 * t325;
+        let t327 = t3 * t325;
+        let t328 = mul_add(t3, t324, -t326);
+        let t329 = mul_add(-p.a2, t41, t328);
+        let t330 = mul_add(t2, t324, t327);
+        let t331 = t1 * t330;
+        let t332 = mul_add(t0, t329, t331);
+        let t333 = t7 * t50;
+        let t334 = t6 * t51;
+        let t335 = t55 + t56 + t298 + t333 - t334;
+        let t336 = t314 + t335;
+        let t337 = t328;
+        let t338 = mul_add(t0, t337, t331);
+        let t339 = t313 + t335;
+        let t340 = t55 + t56 + t333 - t334;
+        let t341 = t298 + t340;
+        let t342 = t323;
+        let t343 = mul_add(t3, t342, -t326);
+        let t344 = mul_add(t2, t342, t327);
         let t345 = mul_add(t1, t344, t0 * t343);
-        let t346 = t57 + t58 + t298 + t314 + t335 - t336;
-        let t347 = t57 + t58 + t298 + t335 - t336;
-        let t348 = t57 + t58 + t335 - t336;
-        let t349 = -t153;
-        let t350 = mul_add(-p.d4, t4 * t349, t5 * t59);
-        let t351 = mul_add(-p.a3, t152, mul_add(p.d4, t5 * t349, t4 * t59));
-        let t352 = mul_add(-t2, t351, t3 * t350);
-        let t353 = mul_add(-p.a2, t152, mul_add(t3, t351, t2 * t350));
-        let t354 = mul_add(t1, t353, t0 * t352);
-        let t355 = p.a3 * t4 * t349;
+        let t346 = t297 + t313 + t340;
+        let t347 = t55 + t56 + t333 - t334;
+        let t348 = t297 + t347;
+        let t349 = t347;
+        let t350 = -t154;
+        let t351 = mul_add(-p.d4, t4 * t350, t5 * t57);
+        let t352 = mul_add(-p.a3, t153, mul_add(p.d4, t5 * t350, t4 * t57));
+        let t353 = mul_add(-t2, t352, t3 * t351);
+        let t354 = mul_add(-p.a2, t153, mul_add(t3, t352, t2 * t351));
+        let t355 = mul_add(t1, t354, t0 * t353);
         let t356 = mul_add(t3, t4, t2 * t5);
-        let t357 = t349 * t356;
-        let t358 = mul_add(p.a2, t357, t355 + t49);
-        let t359 = t355 + t49;
-        let t360 = t62 * t6;
-        let t361 = -t176;
-        let t362 = mul_add(t360, t4, t5 * t361);
-        let t363 = p.a3 * t7 * t19;
-        let t364 = mul_add(-t360, t5, mul_add(t4, t361, -t363));
-        let t365 = mul_add(-t2, t364, t3 * t362);
-        let t366 = p.a2 * t7 * t19;
-        let t367 = mul_add(t3, t364, mul_add(t2, t362, -t366));
-        let t368 = mul_add(t1, t367, t0 * t365);
-        let t369 = t190 * t4;
-        let t370 = mul_add(-t3, t4, -t2 * t5);
-        let t371 = t19 * t370;
-        let t372 = t6 * t371;
-        let t373 = p.a2 * t372;
-        let t374 = t373 - t369 + t175;
-        let t375 = t175 - t369;
-        let t376 = -t21;
-        let t377 = t9 * t24;
-        let t378 = t20 * t8;
-        let t379 = t8 * t376;
-        let t380 = prepared[6] * t173;
-        let t381 = t29 - t30 + t377 - t378 + t380;
-        let t382 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t31);
-        let t383 = -t23;
-        let t384 = t6 * t25;
-        let t385 = mul_add(t7, t381, -t384);
-        let t386 = t7 * t25;
-        let t387 = mul_add(-t380, t6, t386);
-        let t388 = mul_add(-t6, t383, t7 * t382);
-        let t389 = t6 * t19 * prepared[15];
-        let t390 = t378 - t29 - t377 - t379 + t389;
-        let t391 = mul_add(-t6, t387, mul_add(t7, t385, t389));
-        let t392 = -t388;
-        let t393 = mul_add(-t4, t18, t181);
-        let t394 = mul_add(t5, t18, t184);
-        let t395 = t4 * t392;
-        let t396 = mul_add(t5, t391, -t395);
-        let t397 = t5 * t392;
-        let t398 = mul_add(-t4, t390, t397);
-        let t399 = mul_add(t4, t391, t397);
-        let t400 = mul_add(t5, t390, t395);
-        let t401 = prepared[23] * t393;
-        let t402 = mul_add(t5, t400, mul_add(t4, t399, t401));
-        let t403 = mul_add(-t4, t398, t5 * t396);
-        let t404 = mul_add(-p.a3, t394, mul_add(t5, t398, t4 * t396));
-        let t405 = t3 * t393;
-        let t406 = mul_add(-t2, t394, t405);
-        let t407 = mul_add(t3, t394, t2 * t393);
-        let t408 = t2 * t404;
-        let t409 = mul_add(t3, t403, -t408);
-        let t410 = t3 * t404;
-        let t411 = mul_add(-t2, t402, t410);
-        let t412 = mul_add(t2, t403, t410);
-        let t413 = mul_add(t3, t402, t408);
-        let t414 = prepared[31] * t406;
-        let t415 = mul_add(t3, t413, mul_add(t2, t412, t414));
-        let t416 = mul_add(-t2, t411, t3 * t409);
-        let t417 = mul_add(-p.a2, t407, mul_add(t3, t411, t2 * t409));
-        let t418 = mul_add(t0, t416, t1 * t417);
-        let t419 = mul_add(t1, t415, t0 * t417);
-        let t420 = mul_add(t1, t419, t0 * t418);
-        let t421 = t6 * t382;
-        let t422 = t7 * t383;
-        let t423 = mul_add(t7, t387, mul_add(t6, t385, -t178));
-        let t424 = t177 - t421 - t422;
-        let t425 = t5 * t423;
-        let t426 = t4 * t424;
-        let t427 = t425 - t190 - t426;
-        let t428 = mul_add(t5, t424, t4 * t423);
-        let t429 = t3 * t427;
-        let t430 = t2 * t428;
-        let t431 = t3 * t428;
-        let t432 = t429 - t200 - t430;
-        let t433 = mul_add(t2, t427, t431);
-        let t434 = t1 * t433;
-        let t435 = mul_add(t0, t432, t434);
-        let t436 = mul_add(t6, t381, t386);
-        let t437 = p.d5 * t7 * t173;
-        let t438 = mul_add(t380, t7, t384);
-        let t439 = t6 * t436;
-        let t440 = t7 * t438;
-        let t441 = t401 + t414 + t439 + t440;
-        let t442 = t429 - t430;
-        let t443 = mul_add(t0, t442, t434);
-        let t444 = -t394;
-        let t445 = mul_add(t2, t444, t405);
-        let t446 = mul_add(p.a2, t445, t401 + t439 + t440);
-        let t447 = t401 + t439 + t440;
-        let t448 = t425 - t426;
-        let t449 = mul_add(t3, t448, -t430);
-        let t450 = mul_add(t2, t448, t431);
-        let t451 = mul_add(t1, t450, t0 * t449);
-        let t452 = t439 + t440 + t286;
-        let t453 = t284 + t439 + t440;
-        let t454 = t439 + t440;
-        let t455 = t378 - t29 - t377 - t379;
-        let t456 = -t360 - t455;
-        let t457 = mul_add(-t4, t456, t5 * t388);
-        let t458 = mul_add(t5, t456, mul_add(t4, t388, -t363));
-        let t459 = mul_add(-t2, t458, t3 * t457);
-        let t460 = mul_add(t3, t458, mul_add(t2, t457, -t366));
-        let t461 = mul_add(t1, t460, t0 * t459);
-        let t462 = t373 - t369 + t421 + t422;
-        let t463 = t421 - t369 + t422;
-        let t464 = t421 + t422;
-        let t465 = -t19;
-        let t466 = mul_add(p.d4, t465, mul_add(-p.d5, t6 * t173, t386));
-        let t467 = mul_add(t177, t7, t23);
-        let t468 = mul_add(-t4, t467, t5 * t466);
-        let t469 = mul_add(-p.a3, t6 * t173, mul_add(t5, t467, t4 * t466));
-        let t470 = mul_add(-t2, t469, t3 * t468);
-        let t471 = mul_add(-p.a2, t6 * t173, mul_add(t3, t469, t2 * t468));
-        let t472 = mul_add(t1, t471, t0 * t470);
-        let t473 = mul_add(t4, t465, t185 * t7);
-        let t474 = mul_add(-t5, t465, t182 * t7);
-        let t475 = p.a3 * t474;
-        let t476 = mul_add(t3, t474, t2 * t473);
-        let t477 = mul_add(p.a2, t476, t384 + t437 + t475);
-        let t478 = t384 + t437 + t475;
-        let t479 = t384 + t437;
-        let t480 = mul_add(
+        let t357 = t350 * t356;
+        let t358 = mul_add(p.a3, t4 * t350, t49);
+        let t359 = mul_add(p.a2, t357, t358);
+        let t360 = t358;
+        let t361 = t60 * t6;
+        let t362 = -t176;
+        let t363 = mul_add(t361, t4, t5 * t362);
+        let t364 = p.a3 * t7 * t19;
+        let t365 = mul_add(-t361, t5, mul_add(t4, t362, -t364));
+        let t366 = mul_add(-t2, t365, t3 * t363);
+        let t367 = p.a2 * t7 * t19;
+        let t368 = mul_add(t3, t365, mul_add(t2, t363, -t367));
+        let t369 = mul_add(t1, t368, t0 * t366);
+        let t370 = t188 * t4;
+        let t371 = mul_add(-t3, t4, -t2 * t5);
+        let t372 = t19 * t371;
+        let t373 = t6 * t372;
+        let t374 = p.a2 * t373;
+        let t375 = t175 - t370;
+        let t376 = t374 + t375;
+        let t377 = t375;
+        let t378 = -t21;
+        let t379 = t9 * t24;
+        let t380 = t20 * t8;
+        let t381 = prepared[6] * t173;
+        let t382 = t379 - t380;
+        let t383 = t381 + t37 + t382;
+        let t384 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t30);
+        let t385 = -t23;
+        let t386 = t6 * t25;
+        let t387 = mul_add(t7, t383, -t386);
+        let t388 = t7 * t25;
+        let t389 = mul_add(-t381, t6, t388);
+        let t390 = mul_add(-t6, t385, t7 * t384);
+        let t391 = t6 * t19 * prepared[15];
+        let t392 = mul_add(-t8, t378, -t29);
+        let t393 = t391 - t382 + t392;
+        let t394 = mul_add(-t6, t389, mul_add(t7, t387, t391));
+        let t395 = -t390;
+        let t396 = mul_add(-t4, t18, t181);
+        let t397 = mul_add(t5, t18, t184);
+        let t398 = t4 * t395;
+        let t399 = mul_add(t5, t394, -t398);
+        let t400 = t5 * t395;
+        let t401 = mul_add(-t4, t393, t400);
+        let t402 = mul_add(t4, t394, t400);
+        let t403 = mul_add(t5, t393, t398);
+        let t404 = prepared[23] * t396;
+        let t405 = mul_add(t5, t403, mul_add(t4, t402, t404));
+        let t406 = mul_add(-t4, t401, t5 * t399);
+        let t407 = mul_add(-p.a3, t397, mul_add(t5, t401, t4 * t399));
+        let t408 = t3 * t396;
+        let t409 = mul_add(-t2, t397, t408);
+        let t410 = mul_add(t3, t397, t2 * t396);
+        let t411 = t2 * t407;
+        let t412 = mul_add(t3, t406, -t411);
+        let t413 = t3 * t407;
+        let t414 = mul_add(-t2, t405, t413);
+        let t415 = mul_add(t2, t406, t413);
+        let t416 = mul_add(t3, t405, t411);
+        let t417 = prepared[31] * t409;
+        let t418 = mul_add(t3, t416, mul_add(t2, t415, t417));
+        let t419 = mul_add(-t2, t414, t3 * t412);
+        let t420 = mul_add(-p.a2, t410, mul_add(t3, t414, t2 * t412));
+        let t421 = mul_add(t0, t419, t1 * t420);
+        let t422 = mul_add(t1, t418, t0 * t420);
+        let t423 = mul_add(t1, t422, t0 * t421);
+        let t424 = t6 * t384;
+        let t425 = t7 * t385;
+        let t426 = mul_add(t7, t389, mul_add(t6, t387, -t178));
+        let t427 = -t424 - t425;
+        let t428 = t177 + t427;
+        let t429 = mul_add(-t4, t428, t5 * t426);
+        let t430 = t429 - t188;
+        let t431 = mul_add(t5, t428, t4 * t426);
+        let t432 = t2 * t431;
+        let t433 = t3 * t431;
+        let t434 = mul_add(t3, t430, -t432);
+        let t435 = t434 - t198;
+        let t436 = mul_add(t2, t430, t433);
+        let t437 = t1 * t436;
+        let t438 = mul_add(t0, t435, t437);
+        let t439 = mul_add(t6, t383, t388);
+        let t440 = p.d5 * t7 * t173;
+        let t441 = mul_add(t381, t7, t386);
+        let t442 = t6 * t439;
+        let t443 = t7 * t441;
+        let t444 = t404 + t442 + t443;
+        let t445 = t417 + t444;
+        let t446 = t434;
+        let t447 = mul_add(t0, t446, t437);
+        let t448 = -t397;
+        let t449 = mul_add(t2, t448, t408);
+        let t450 = mul_add(p.a2, t449, t444);
+        let t451 = t442 + t443;
+        let t452 = t404 + t451;
+        let t453 = t429;
+        let t454 = mul_add(t3, t453, -t432);
+        let t455 = mul_add(t2, t453, t433);
+        let t456 = mul_add(t1, t455, t0 * t454);
+        let t457 = t285 + t451;
+        let t458 = t442 + t443;
+        let t459 = t283 + t458;
+        let t460 = t458;
+        let t461 = t380 - t379 + t392;
+        let t462 = -t361 - t461;
+        let t463 = mul_add(-t4, t462, t5 * t390);
+        let t464 = mul_add(t5, t462, mul_add(t4, t390, -t364));
+        let t465 = mul_add(-t2, t464, t3 * t463);
+        let t466 = mul_add(t3, t464, mul_add(t2, t463, -t367));
+        let t467 = mul_add(t1, t466, t0 * t465);
+        let t468 = t374 - t370 - t427;
+        let t469 = t424 + t425;
+        let t470 = t469 - t370;
+        let t471 = t469;
+        let t472 = -t19;
+        let t473 = mul_add(p.d4, t472, mul_add(-p.d5, t6 * t173, t388));
+        let t474 = mul_add(t177, t7, t23);
+        let t475 = mul_add(-t4, t474, t5 * t473);
+        let t476 = mul_add(-p.a3, t6 * t173, mul_add(t5, t474, t4 * t473));
+        let t477 = mul_add(-t2, t476, t3 * t475);
+        let t478 = mul_add(-p.a2, t6 * t173, mul_add(t3, t476, t2 * t475));
+        let t479 = mul_add(t1, t478, t0 * t477);
+        let t480 = mul_add(t4, t472, t185 * t7);
+        let t481 = mul_add(-t5, t472, t182 * t7);
+        let t482 = mul_add(t3, t481, t2 * t480);
+        let t483 = mul_add(p.a3, t481, t386 + t440);
+        let t484 = mul_add(p.a2, t482, t483);
+        let t485 = t483;
+        let t486 = t386 + t440;
+        let t487 = mul_add(
             qd[5],
-            t420,
+            t423,
             mul_add(
                 qd[4],
-                t321,
-                mul_add(qd[3], t260, mul_add(qd[2], t225, qd[1] * t215)),
+                t320,
+                mul_add(qd[3], t259, mul_add(qd[2], t224, qd[1] * t214)),
             ),
         );
-        let t481 = qd[2] * t228;
-        let t482 = qd[3] * t264;
-        let t483 = qd[4] * t334;
-        let t484 = qd[5] * t435;
-        let t485 = qd[1] * t135;
-        let t486 = qd[4] * t339;
-        let t487 = qd[5] * t443;
-        let t488 = qd[1] * t150;
-        let t489 = qd[2] * t230;
-        let t490 = qd[4] * t345;
-        let t491 = qd[5] * t451;
-        let t492 = qd[1] * t171;
-        let t493 = qd[2] * t233;
-        let t494 = qd[3] * t276;
-        let t495 = qd[5] * t461;
-        let t496 = qd[1] * t204;
-        let t497 = qd[2] * t236;
-        let t498 = qd[3] * t282;
-        let t499 = qd[4] * t368;
-        let t500 = mul_add(
-            t219,
+        let t488 = qd[2] * t227;
+        let t489 = qd[3] * t263;
+        let t490 = mul_add(
+            t218,
             qd[2],
-            mul_add(qd[5], t441, mul_add(qd[4], t337, qd[3] * t265)),
+            mul_add(qd[5], t445, mul_add(qd[4], t336, qd[3] * t264)),
         );
-        let t501 = qd[3] * t268;
-        let t502 = qd[4] * t340;
-        let t503 = qd[5] * t446;
-        let t504 = t231 * qd[2];
-        let t505 = qd[4] * t346;
-        let t506 = qd[5] * t452;
-        let t507 = t234 * qd[2];
-        let t508 = qd[3] * t278;
-        let t509 = qd[5] * t462;
-        let t510 = t237 * qd[2];
-        let t511 = qd[3] * t286;
-        let t512 = qd[4] * t374;
-        let t513 = mul_add(t241, qd[3], mul_add(qd[5], t447, qd[4] * t341));
-        let t514 = qd[4] * t347;
-        let t515 = qd[5] * t453;
-        let t516 = t277 * qd[3];
-        let t517 = qd[5] * t463;
-        let t518 = t284 * qd[3];
-        let t519 = qd[4] * t375;
-        let t520 = mul_add(qd[5], t454, qd[4] * t348);
-        let t521 = qd[5] * t464;
-        let t522 = qd[4] * t175;
-        let t523 = 0.5 * t480;
-        let t524 = qd[0] * t215;
-        let t525 = qd[2] * t135;
-        let t526 = qd[3] * t150;
-        let t527 = qd[4] * t171;
-        let t528 = qd[5] * t204;
+        let t491 = mul_add(t240, qd[3], mul_add(qd[5], t452, qd[4] * t341));
+        let t492 = mul_add(qd[5], t460, qd[4] * t349);
+        let t493 = qd[5] * t471;
+        let t494 = qd[4] * t175;
+        let t495 = 0.5 * t487;
+        let t496 = mul_add(
+            qd[5],
+            t203,
+            mul_add(
+                qd[4],
+                t171,
+                mul_add(qd[3], t151, mul_add(qd[2], t136, qd[0] * t214)),
+            ),
+        );
+        let t497 = mul_add(qd[5], t438, mul_add(qd[4], t332, t488 + t489));
+        let t498 = mul_add(2.0, qd[1] * t125, t496 + t497);
+        let t499 = t497 - t496;
+        let t500 = 0.5 * t498;
+        let t501 = 0.5 * t499;
+        let t502 = mul_add(
+            qd[5],
+            t235,
+            mul_add(
+                qd[4],
+                t232,
+                mul_add(qd[3], t229, mul_add(qd[1], t227, qd[0] * t224)),
+            ),
+        );
+        let t503 = mul_add(
+            qd[5],
+            t447,
+            mul_add(qd[4], t338, mul_add(qd[1], t136, t489)),
+        );
+        let t504 = mul_add(2.0, t488, t502 + t503);
+        let t505 = t503 - t502;
+        let t506 = 0.5 * t504;
+        let t507 = 0.5 * t505;
+        let t508 = qd[1] + qd[2];
+        let t509 = mul_add(
+            t263,
+            t508,
+            mul_add(qd[5], t281, mul_add(qd[4], t275, qd[0] * t259)),
+        );
+        let t510 = mul_add(
+            qd[5],
+            t456,
+            mul_add(qd[4], t345, mul_add(qd[2], t229, qd[1] * t151)),
+        );
+        let t511 = mul_add(2.0, t489, t509 + t510);
+        let t512 = t510 - t509;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t512;
+        let t515 = mul_add(
+            qd[5],
+            t369,
+            mul_add(
+                qd[3],
+                t345,
+                mul_add(qd[2], t338, mul_add(qd[1], t332, qd[0] * t320)),
+            ),
+        );
+        let t516 = mul_add(
+            qd[5],
+            t467,
+            mul_add(qd[3], t275, mul_add(qd[2], t232, qd[1] * t171)),
+        );
+        let t517 = mul_add(2.0, qd[4] * t355, t515 + t516);
+        let t518 = t516 - t515;
+        let t519 = 0.5 * t517;
+        let t520 = 0.5 * t518;
+        let t521 = mul_add(
+            qd[4],
+            t467,
+            mul_add(
+                qd[3],
+                t456,
+                mul_add(qd[2], t447, mul_add(qd[1], t438, qd[0] * t423)),
+            ),
+        );
+        let t522 = mul_add(
+            qd[4],
+            t369,
+            mul_add(qd[3], t281, mul_add(qd[2], t235, qd[1] * t203)),
+        );
+        let t523 = mul_add(2.0, qd[5] * t479, t521 + t522);
+        let t524 = t522 - t521;
+        let t525 = 0.5 * t523;
+        let t526 = 0.5 * t524;
+        let t527 = 0.5 * t490;
+        let t528 = t135 + t226;
         let t529 = mul_add(
-            2.0,
-            qd[1] * t124,
-            t481 + t482 + t483 + t484 + t524 + t525 + t526 + t527 + t528,
+            t218,
+            qd[1],
+            mul_add(
+                t236,
+                qd[5],
+                mul_add(t233, qd[4], mul_add(t230, qd[3], qd[0] * t528)),
+            ),
         );
-        let t530 = t481 + t482 + t483 + t484 - t524 - t525 - t526 - t527 - t528;
-        let t531 = 0.5 * t529;
-        let t532 = 0.5 * t530;
-        let t533 = qd[0] * t225;
-        let t534 = qd[1] * t228;
-        let t535 = qd[3] * t230;
-        let t536 = qd[4] * t233;
-        let t537 = qd[5] * t236;
-        let t538 = mul_add(
-            2.0,
-            t481,
-            t482 + t485 + t486 + t487 + t533 + t534 + t535 + t536 + t537,
+        let t530 = mul_add(qd[5], t450, mul_add(qd[4], t339, qd[3] * t267));
+        let t531 = mul_add(2.0, p.a2 * qd[2] * t131, t529 + t530);
+        let t532 = t530 - t529;
+        let t533 = 0.5 * t531;
+        let t534 = 0.5 * t532;
+        let t535 = t263 - t151;
+        let t536 = mul_add(
+            qd[5],
+            t285,
+            mul_add(
+                qd[4],
+                t277,
+                mul_add(qd[2], t267, mul_add(qd[1], t264, qd[0] * t535)),
+            ),
         );
-        let t539 = t482 + t485 + t486 + t487 - t533 - t534 - t535 - t536 - t537;
+        let t537 = mul_add(qd[5], t457, mul_add(qd[4], t346, t230 * qd[2]));
+        let t538 = mul_add(2.0, qd[3] * t271, t536 + t537);
+        let t539 = t537 - t536;
         let t540 = 0.5 * t538;
         let t541 = 0.5 * t539;
-        let t542 = qd[0] * t260;
-        let t543 = qd[1] * t264;
-        let t544 = qd[2] * t264;
-        let t545 = qd[4] * t276;
-        let t546 = qd[5] * t282;
-        let t547 = mul_add(
-            2.0,
-            t482,
-            t488 + t489 + t490 + t491 + t542 + t543 + t544 + t545 + t546,
+        let t542 = t332 - t171;
+        let t543 = mul_add(
+            qd[5],
+            t376,
+            mul_add(
+                qd[3],
+                t346,
+                mul_add(qd[2], t339, mul_add(qd[1], t336, qd[0] * t542)),
+            ),
         );
-        let t548 = t488 + t489 + t490 + t491 - t542 - t543 - t544 - t545 - t546;
-        let t549 = 0.5 * t547;
-        let t550 = 0.5 * t548;
-        let t551 = qd[0] * t321;
-        let t552 = qd[1] * t334;
-        let t553 = qd[2] * t339;
-        let t554 = qd[3] * t345;
-        let t555 = qd[5] * t368;
-        let t556 = mul_add(
-            2.0,
-            qd[4] * t354,
-            t492 + t493 + t494 + t495 + t551 + t552 + t553 + t554 + t555,
+        let t544 = mul_add(qd[5], t468, mul_add(qd[3], t277, t233 * qd[2]));
+        let t545 = mul_add(2.0, qd[4] * t359, t543 + t544);
+        let t546 = t544 - t543;
+        let t547 = 0.5 * t545;
+        let t548 = 0.5 * t546;
+        let t549 = t438 - t203;
+        let t550 = mul_add(
+            qd[4],
+            t468,
+            mul_add(
+                qd[3],
+                t457,
+                mul_add(qd[2], t450, mul_add(qd[1], t445, qd[0] * t549)),
+            ),
         );
-        let t557 = t492 + t493 + t494 + t495 - t551 - t552 - t553 - t554 - t555;
-        let t558 = 0.5 * t556;
-        let t559 = 0.5 * t557;
-        let t560 = qd[0] * t420;
-        let t561 = qd[1] * t435;
-        let t562 = qd[2] * t443;
-        let t563 = qd[3] * t451;
-        let t564 = qd[4] * t461;
-        let t565 = mul_add(
-            2.0,
-            qd[5] * t472,
-            t496 + t497 + t498 + t499 + t560 + t561 + t562 + t563 + t564,
+        let t551 = mul_add(qd[4], t376, mul_add(qd[3], t285, t236 * qd[2]));
+        let t552 = mul_add(2.0, qd[5] * t484, t550 + t551);
+        let t553 = t551 - t550;
+        let t554 = 0.5 * t552;
+        let t555 = 0.5 * t553;
+        let t556 = 0.5 * t491;
+        let t557 = t263 - t229;
+        let t558 = t267 - t230;
+        let t559 = mul_add(
+            t240,
+            qd[2],
+            mul_add(
+                t283,
+                qd[5],
+                mul_add(t276, qd[4], mul_add(qd[1], t558, qd[0] * t557)),
+            ),
         );
-        let t566 = t496 + t497 + t498 + t499 - t560 - t561 - t562 - t563 - t564;
-        let t567 = 0.5 * t565;
-        let t568 = 0.5 * t566;
-        let t569 = 0.5 * t500;
-        let t570 = t134 + t227;
-        let t571 = qd[0] * t570;
-        let t572 = t231 * qd[3];
-        let t573 = t234 * qd[4];
-        let t574 = t237 * qd[5];
-        let t575 = t219 * qd[1];
-        let t576 = mul_add(
-            2.0,
-            p.a2 * qd[2] * t130,
-            t501 + t502 + t503 + t571 + t572 + t573 + t574 + t575,
+        let t560 = mul_add(qd[5], t459, qd[4] * t348);
+        let t561 = mul_add(2.0, t269 * qd[3], t559 + t560);
+        let t562 = t560 - t559;
+        let t563 = 0.5 * t561;
+        let t564 = 0.5 * t562;
+        let t565 = t338 - t232;
+        let t566 = t339 - t233;
+        let t567 = mul_add(
+            qd[5],
+            t377,
+            mul_add(
+                qd[3],
+                t348,
+                mul_add(qd[2], t341, mul_add(qd[1], t566, qd[0] * t565)),
+            ),
         );
-        let t577 = t501 + t502 + t503 - t571 - t572 - t573 - t574 - t575;
-        let t578 = 0.5 * t576;
+        let t568 = mul_add(qd[5], t470, t276 * qd[3]);
+        let t569 = mul_add(2.0, qd[4] * t360, t567 + t568);
+        let t570 = t568 - t567;
+        let t571 = 0.5 * t569;
+        let t572 = 0.5 * t570;
+        let t573 = t447 - t235;
+        let t574 = t450 - t236;
+        let t575 = mul_add(
+            qd[4],
+            t470,
+            mul_add(
+                qd[3],
+                t459,
+                mul_add(qd[2], t452, mul_add(qd[1], t574, qd[0] * t573)),
+            ),
+        );
+        let t576 = mul_add(qd[4], t377, t283 * qd[3]);
+        let t577 = mul_add(2.0, qd[5] * t485, t575 + t576);
+        let t578 = t576 - t575;
         let t579 = 0.5 * t577;
-        let t580 = t264 - t150;
-        let t581 = qd[0] * t580;
-        let t582 = qd[1] * t265;
-        let t583 = qd[2] * t268;
-        let t584 = qd[4] * t278;
-        let t585 = qd[5] * t286;
-        let t586 = mul_add(
-            2.0,
-            qd[3] * t272,
-            t504 + t505 + t506 + t581 + t582 + t583 + t584 + t585,
+        let t580 = 0.5 * t578;
+        let t581 = 0.5 * t492;
+        let t582 = t345 - t275;
+        let t583 = t346 - t277;
+        let t584 = t348 - t276;
+        let t585 = mul_add(
+            qd[5],
+            t175,
+            mul_add(
+                qd[3],
+                t349,
+                mul_add(qd[2], t584, mul_add(qd[1], t583, qd[0] * t582)),
+            ),
         );
-        let t587 = t504 + t505 + t506 - t581 - t582 - t583 - t584 - t585;
+        let t586 = mul_add(2.0, qd[4] * t49, t493 + t585);
+        let t587 = t493 - t585;
         let t588 = 0.5 * t586;
         let t589 = 0.5 * t587;
-        let t590 = t334 - t171;
-        let t591 = qd[0] * t590;
-        let t592 = qd[1] * t337;
-        let t593 = qd[2] * t340;
-        let t594 = qd[3] * t346;
-        let t595 = qd[5] * t374;
-        let t596 = mul_add(
-            2.0,
-            qd[4] * t358,
-            t507 + t508 + t509 + t591 + t592 + t593 + t594 + t595,
-        );
-        let t597 = t507 + t508 + t509 - t591 - t592 - t593 - t594 - t595;
-        let t598 = 0.5 * t596;
-        let t599 = 0.5 * t597;
-        let t600 = t435 - t204;
-        let t601 = qd[0] * t600;
-        let t602 = qd[1] * t441;
-        let t603 = qd[2] * t446;
-        let t604 = qd[3] * t452;
-        let t605 = qd[4] * t462;
-        let t606 = mul_add(
-            2.0,
-            qd[5] * t477,
-            t510 + t511 + t512 + t601 + t602 + t603 + t604 + t605,
-        );
-        let t607 = t510 + t511 + t512 - t601 - t602 - t603 - t604 - t605;
-        let t608 = 0.5 * t606;
-        let t609 = 0.5 * t607;
-        let t610 = 0.5 * t513;
-        let t611 = t264 - t230;
-        let t612 = qd[0] * t611;
-        let t613 = t268 - t231;
-        let t614 = qd[1] * t613;
-        let t615 = t277 * qd[4];
-        let t616 = t284 * qd[5];
-        let t617 = t241 * qd[2];
-        let t618 = mul_add(
-            2.0,
-            t270 * qd[3],
-            t514 + t515 + t612 + t614 + t615 + t616 + t617,
-        );
-        let t619 = t514 + t515 - t612 - t614 - t615 - t616 - t617;
-        let t620 = 0.5 * t618;
-        let t621 = 0.5 * t619;
-        let t622 = t339 - t233;
-        let t623 = qd[0] * t622;
-        let t624 = t340 - t234;
-        let t625 = qd[1] * t624;
-        let t626 = qd[2] * t341;
-        let t627 = qd[3] * t347;
-        let t628 = qd[5] * t375;
-        let t629 = mul_add(
-            2.0,
-            qd[4] * t359,
-            t516 + t517 + t623 + t625 + t626 + t627 + t628,
-        );
-        let t630 = t516 + t517 - t623 - t625 - t626 - t627 - t628;
-        let t631 = 0.5 * t629;
-        let t632 = 0.5 * t630;
-        let t633 = t443 - t236;
-        let t634 = qd[0] * t633;
-        let t635 = t446 - t237;
-        let t636 = qd[1] * t635;
-        let t637 = qd[2] * t447;
-        let t638 = qd[3] * t453;
-        let t639 = qd[4] * t463;
-        let t640 = mul_add(
-            2.0,
-            qd[5] * t478,
-            t518 + t519 + t634 + t636 + t637 + t638 + t639,
-        );
-        let t641 = t518 + t519 - t634 - t636 - t637 - t638 - t639;
-        let t642 = 0.5 * t640;
-        let t643 = 0.5 * t641;
-        let t644 = 0.5 * t520;
-        let t645 = t345 - t276;
-        let t646 = qd[0] * t645;
-        let t647 = t346 - t278;
-        let t648 = qd[1] * t647;
-        let t649 = t347 - t277;
-        let t650 = qd[2] * t649;
-        let t651 = qd[3] * t348;
-        let t652 = qd[5] * t175;
-        let t653 = mul_add(2.0, qd[4] * t49, t521 + t646 + t648 + t650 + t651 + t652);
-        let t654 = t521 - t646 - t648 - t650 - t651 - t652;
-        let t655 = 0.5 * t653;
-        let t656 = 0.5 * t654;
-        let t657 = t451 - t282;
-        let t658 = qd[0] * t657;
-        let t659 = qd[1] * t454;
-        let t660 = qd[2] * t454;
-        let t661 = qd[3] * t454;
-        let t662 = qd[4] * t464;
-        let t663 = mul_add(2.0, qd[5] * t479, t522 + t658 + t659 + t660 + t661 + t662);
-        let t664 = t522 - t658 - t659 - t660 - t661 - t662;
-        let t665 = 0.5 * t663;
-        let t666 = 0.5 * t664;
-        let t667 = 0.5 * qd[5] * t455;
-        let t668 = t461 - t368;
-        let t669 = qd[0] * t668;
-        let t670 = t464 - t175;
-        let t671 = qd[1] * t670;
-        let t672 = qd[2] * t670;
-        let t673 = qd[3] * t670;
-        let t674 = qd[4] * t455;
-        let t675 = mul_add(2.0, qd[5] * t383, t669 + t671 + t672 + t673 + t674);
-        let t676 = -t669 - t671 - t672 - t673 - t674;
-        let t677 = 0.5 * t675;
-        let t678 = 0.5 * t676;
-        m[(0, 0)] = t128;
-        m[(1, 0)] = t127;
-        m[(0, 1)] = t127;
+        let t590 = t456 - t281;
+        let t591 = qd[1] + qd[2] + qd[3];
+        let t592 = mul_add(t460, t591, mul_add(qd[4], t471, qd[0] * t590));
+        let t593 = mul_add(2.0, qd[5] * t486, t494 + t592);
+        let t594 = t494 - t592;
+        let t595 = 0.5 * t593;
+        let t596 = 0.5 * t594;
+        let t597 = 0.5 * qd[5] * t461;
+        let t598 = t467 - t369;
+        let t599 = t471 - t175;
+        let t600 = qd[1] + qd[2] + qd[3];
+        let t601 = mul_add(t599, t600, mul_add(qd[4], t461, qd[0] * t598));
+        let t602 = mul_add(2.0, qd[5] * t385, t601);
+        let t603 = -t601;
+        let t604 = 0.5 * t602;
+        let t605 = 0.5 * t603;
+        m[(0, 0)] = t129;
+        m[(1, 0)] = t128;
+        m[(0, 1)] = t128;
         m[(1, 1)] = t116;
-        m[(2, 0)] = t136;
-        m[(0, 2)] = t136;
-        m[(2, 1)] = t132;
-        m[(1, 2)] = t132;
+        m[(2, 0)] = t137;
+        m[(0, 2)] = t137;
+        m[(2, 1)] = t133;
+        m[(1, 2)] = t133;
         m[(2, 2)] = t91;
-        m[(3, 0)] = t151;
-        m[(0, 3)] = t151;
-        m[(3, 1)] = t148;
-        m[(1, 3)] = t148;
-        m[(3, 2)] = t140;
-        m[(2, 3)] = t140;
+        m[(3, 0)] = t152;
+        m[(0, 3)] = t152;
+        m[(3, 1)] = t149;
+        m[(1, 3)] = t149;
+        m[(3, 2)] = t141;
+        m[(2, 3)] = t141;
         m[(3, 3)] = t66;
         m[(4, 0)] = t172;
         m[(0, 4)] = t172;
@@ -3798,60 +3778,60 @@ impl CoriolisMatrix<6> for Ur5 {
         m[(2, 4)] = t159;
         m[(4, 3)] = t52;
         m[(3, 4)] = t52;
-        m[(4, 4)] = t36;
-        m[(5, 0)] = t205;
-        m[(0, 5)] = t205;
-        m[(5, 1)] = t202;
-        m[(1, 5)] = t202;
-        m[(5, 2)] = t192;
-        m[(2, 5)] = t192;
+        m[(4, 4)] = t35;
+        m[(5, 0)] = t204;
+        m[(0, 5)] = t204;
+        m[(5, 1)] = t201;
+        m[(1, 5)] = t201;
+        m[(5, 2)] = t191;
+        m[(2, 5)] = t191;
         m[(5, 3)] = t176;
         m[(3, 5)] = t176;
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[7];
-        c[(0, 0)] = t523;
-        c[(0, 1)] = t531;
-        c[(0, 2)] = t540;
-        c[(0, 3)] = t549;
-        c[(0, 4)] = t558;
-        c[(0, 5)] = t567;
-        c[(1, 0)] = t532;
-        c[(1, 1)] = t569;
-        c[(1, 2)] = t578;
-        c[(1, 3)] = t588;
-        c[(1, 4)] = t598;
-        c[(1, 5)] = t608;
-        c[(2, 0)] = t541;
-        c[(2, 1)] = t579;
-        c[(2, 2)] = t610;
-        c[(2, 3)] = t620;
-        c[(2, 4)] = t631;
-        c[(2, 5)] = t642;
-        c[(3, 0)] = t550;
-        c[(3, 1)] = t589;
-        c[(3, 2)] = t621;
-        c[(3, 3)] = t644;
-        c[(3, 4)] = t655;
-        c[(3, 5)] = t665;
-        c[(4, 0)] = t559;
-        c[(4, 1)] = t599;
-        c[(4, 2)] = t632;
-        c[(4, 3)] = t656;
-        c[(4, 4)] = t667;
-        c[(4, 5)] = t677;
-        c[(5, 0)] = t568;
-        c[(5, 1)] = t609;
-        c[(5, 2)] = t643;
-        c[(5, 3)] = t666;
-        c[(5, 4)] = t678;
+        c[(0, 0)] = t495;
+        c[(0, 1)] = t500;
+        c[(0, 2)] = t506;
+        c[(0, 3)] = t513;
+        c[(0, 4)] = t519;
+        c[(0, 5)] = t525;
+        c[(1, 0)] = t501;
+        c[(1, 1)] = t527;
+        c[(1, 2)] = t533;
+        c[(1, 3)] = t540;
+        c[(1, 4)] = t547;
+        c[(1, 5)] = t554;
+        c[(2, 0)] = t507;
+        c[(2, 1)] = t534;
+        c[(2, 2)] = t556;
+        c[(2, 3)] = t563;
+        c[(2, 4)] = t571;
+        c[(2, 5)] = t579;
+        c[(3, 0)] = t514;
+        c[(3, 1)] = t541;
+        c[(3, 2)] = t564;
+        c[(3, 3)] = t581;
+        c[(3, 4)] = t588;
+        c[(3, 5)] = t595;
+        c[(4, 0)] = t520;
+        c[(4, 1)] = t548;
+        c[(4, 2)] = t572;
+        c[(4, 3)] = t589;
+        c[(4, 4)] = t597;
+        c[(4, 5)] = t604;
+        c[(5, 0)] = t526;
+        c[(5, 1)] = t555;
+        c[(5, 2)] = t580;
+        c[(5, 3)] = t596;
+        c[(5, 4)] = t605;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t212;
-        gravity[2] = t210;
-        gravity[3] = t209;
-        gravity[4] = t208;
-        gravity[5] = t206;
+        gravity[1] = t211;
+        gravity[2] = t209;
+        gravity[3] = t208;
+        gravity[4] = t207;
+        gravity[5] = t205;
     }
 }
 impl Factorizations<6> for Ur5 {
@@ -4875,15 +4855,15 @@ impl Factorizations<6> for Ur5 {
     ) {
         let t0 = 1.0 / phi[(0, 0)];
         let t1 = 0.5 * mdot[(0, 0)] * t0;
-        let t2 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 1)] * t0, mdot[(1, 0)]);
+        let t2 = mul_add(-t1, phi[(0, 1)], mdot[(1, 0)]);
         let t3 = t0 * t2;
-        let t4 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 2)] * t0, mdot[(2, 0)]);
+        let t4 = mul_add(-t1, phi[(0, 2)], mdot[(2, 0)]);
         let t5 = t0 * t4;
-        let t6 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 3)] * t0, mdot[(3, 0)]);
+        let t6 = mul_add(-t1, phi[(0, 3)], mdot[(3, 0)]);
         let t7 = t0 * t6;
-        let t8 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 4)] * t0, mdot[(4, 0)]);
+        let t8 = mul_add(-t1, phi[(0, 4)], mdot[(4, 0)]);
         let t9 = t0 * t8;
-        let t10 = mul_add(-0.5, mdot[(0, 0)] * phi[(0, 5)] * t0, mdot[(5, 0)]);
+        let t10 = mul_add(-t1, phi[(0, 5)], mdot[(5, 0)]);
         let t11 = t0 * t10;
         let t12 = mul_add(-t3, phi[(0, 1)], 0.5 * mdot[(1, 1)]);
         let t13 = 1.0 / phi[(1, 1)];
@@ -5384,8 +5364,8 @@ impl FrameKinematics<6> for Ur5 {
                     ),
                 );
                 let t45 = mul_add(
-                    -p.d6,
-                    t8 * t30,
+                    t36,
+                    p.d6,
                     mul_add(-p.d5, t31, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1))),
                 );
                 rotation[(0, 0)] = t37;
@@ -5577,37 +5557,35 @@ impl FrameKinematics<6> for Ur5 {
                 let t9 = mul_add(-t2, t4, t3 * t5);
                 let t10 = t0 * t9;
                 let t11 = mul_add(t3, t4, t2 * t5);
-                let t12 = p.a3 * t8;
-                let t13 = p.a3 * t10;
-                let t14 = p.d4 * t0;
-                let t15 = p.d4 * t1;
-                let t16 = mul_add(p.a2, t1 * t3, t12 + t14);
-                let t17 = mul_add(p.a2, t0 * t3, t13 - t15);
-                let t18 = mul_add(p.a3, t11, p.a2 * t2);
-                let t19 = -(t1 * t18);
-                let t20 = -(t0 * t18);
-                let t21 = t12 + t14;
-                let t22 = t13 - t15;
-                let t23 = mul_add(t1, t21, t0 * t22);
-                let t24 = mul_add(t1, t16, t0 * t17);
-                let t25 = -t17;
-                let t26 = t1 * t11 * prepared[65];
-                let t27 = t0 * t11 * prepared[65];
-                out[(0, 0)] = t25;
-                out[(0, 1)] = t19;
-                out[(0, 2)] = t26;
+                let t12 = mul_add(p.d4, t0, p.a3 * t8);
+                let t13 = mul_add(p.a2, t1 * t3, t12);
+                let t14 = mul_add(-p.d4, t1, p.a3 * t10);
+                let t15 = mul_add(p.a2, t0 * t3, t14);
+                let t16 = mul_add(p.a3, t11, p.a2 * t2);
+                let t17 = -(t1 * t16);
+                let t18 = -(t0 * t16);
+                let t19 = t12;
+                let t20 = t14;
+                let t21 = mul_add(t1, t19, t0 * t20);
+                let t22 = mul_add(t1, t13, t0 * t15);
+                let t23 = -t15;
+                let t24 = t1 * t11 * prepared[65];
+                let t25 = t0 * t11 * prepared[65];
+                out[(0, 0)] = t23;
+                out[(0, 1)] = t17;
+                out[(0, 2)] = t24;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t16;
-                out[(1, 1)] = t20;
-                out[(1, 2)] = t27;
+                out[(1, 0)] = t13;
+                out[(1, 1)] = t18;
+                out[(1, 2)] = t25;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t24;
-                out[(2, 2)] = t23;
+                out[(2, 1)] = t22;
+                out[(2, 2)] = t21;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5660,45 +5638,43 @@ impl FrameKinematics<6> for Ur5 {
                 let t28 = -t23;
                 let t29 = -t24;
                 let t30 = -t25;
-                let t31 = p.d4 * t0;
-                let t32 = p.d4 * t1;
-                let t33 = p.d5 * t23;
-                let t34 = p.d5 * t24;
-                let t35 = p.d5 * t25;
-                let t36 = mul_add(p.a2, t1 * t3, t26 + t31 - t33);
-                let t37 = mul_add(p.a2, t0 * t3, t27 - t32 - t34);
-                let t38 = t31 - t33;
-                let t39 = -t32 - t34;
-                let t40 = t35 * t1;
-                let t41 = t35 * t0;
-                let t42 = mul_add(t1, t38, t0 * t39);
-                let t43 = t26 + t38;
-                let t44 = t27 + t39;
-                let t45 = mul_add(p.a3, t21, -t35);
-                let t46 = -(t1 * t45);
-                let t47 = -(t0 * t45);
-                let t48 = mul_add(t1, t43, t0 * t44);
-                let t49 = mul_add(p.a2, t2, t45);
-                let t50 = -(t1 * t49);
-                let t51 = -(t0 * t49);
-                let t52 = mul_add(t1, t36, t0 * t37);
-                let t53 = -t37;
-                out[(0, 0)] = t53;
-                out[(0, 1)] = t50;
-                out[(0, 2)] = t46;
-                out[(0, 3)] = t40;
+                let t31 = p.d5 * t25;
+                let t32 = mul_add(-p.d5, t23, p.d4 * t0);
+                let t33 = mul_add(p.a2, t1 * t3, t26 + t32);
+                let t34 = mul_add(-p.d5, t24, -p.d4 * t1);
+                let t35 = mul_add(p.a2, t0 * t3, t27 + t34);
+                let t36 = t32;
+                let t37 = t34;
+                let t38 = t31 * t1;
+                let t39 = t31 * t0;
+                let t40 = mul_add(t1, t36, t0 * t37);
+                let t41 = t26 + t36;
+                let t42 = t27 + t37;
+                let t43 = mul_add(p.a3, t21, -t31);
+                let t44 = -(t1 * t43);
+                let t45 = -(t0 * t43);
+                let t46 = mul_add(t1, t41, t0 * t42);
+                let t47 = mul_add(p.a2, t2, t43);
+                let t48 = -(t1 * t47);
+                let t49 = -(t0 * t47);
+                let t50 = mul_add(t1, t33, t0 * t35);
+                let t51 = -t35;
+                out[(0, 0)] = t51;
+                out[(0, 1)] = t48;
+                out[(0, 2)] = t44;
+                out[(0, 3)] = t38;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t36;
-                out[(1, 1)] = t51;
-                out[(1, 2)] = t47;
-                out[(1, 3)] = t41;
+                out[(1, 0)] = t33;
+                out[(1, 1)] = t49;
+                out[(1, 2)] = t45;
+                out[(1, 3)] = t39;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t52;
-                out[(2, 2)] = t48;
-                out[(2, 3)] = t42;
+                out[(2, 1)] = t50;
+                out[(2, 2)] = t46;
+                out[(2, 3)] = t40;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
                 out[(3, 0)] = 0.0;
@@ -5759,51 +5735,49 @@ impl FrameKinematics<6> for Ur5 {
                 let t38 = -t30;
                 let t39 = p.d4 * t0;
                 let t40 = p.d4 * t1;
-                let t41 = p.d5 * t26;
-                let t42 = p.d5 * t28;
-                let t43 = p.d6 * t33;
-                let t44 = p.d6 * t35;
-                let t45 = mul_add(p.a2, t1 * t3, t31 + t39 - t41 + t43);
-                let t46 = mul_add(p.a2, t0 * t3, t32 - t40 - t42 + t44);
-                let t47 = t43 - t41;
-                let t48 = t44 - t42;
-                let t49 = mul_add(-p.d6, t8 * t29, -p.d5 * t30);
-                let t50 = mul_add(t30, t48, -t28 * t49);
-                let t51 = mul_add(t26, t49, -t30 * t47);
-                let t52 = mul_add(t28, t47, -t26 * t48);
-                let t53 = t39 + t47;
-                let t54 = t48 - t40;
-                let t55 = -(t1 * t49);
-                let t56 = -(t0 * t49);
-                let t57 = mul_add(t1, t53, t0 * t54);
-                let t58 = t31 + t53;
-                let t59 = t32 + t54;
-                let t60 = mul_add(p.a3, t23, t49);
-                let t61 = -(t1 * t60);
-                let t62 = -(t0 * t60);
-                let t63 = mul_add(t1, t58, t0 * t59);
-                let t64 = mul_add(p.a2, t2, t60);
-                let t65 = -(t1 * t64);
-                let t66 = -(t0 * t64);
-                let t67 = mul_add(t1, t45, t0 * t46);
-                let t68 = -t46;
-                out[(0, 0)] = t68;
-                out[(0, 1)] = t65;
-                out[(0, 2)] = t61;
-                out[(0, 3)] = t55;
-                out[(0, 4)] = t50;
+                let t41 = mul_add(p.d6, t33, -p.d5 * t26);
+                let t42 = mul_add(p.a2, t1 * t3, t31 + t39 + t41);
+                let t43 = mul_add(p.d6, t35, -p.d5 * t28);
+                let t44 = mul_add(p.a2, t0 * t3, t32 - t40 + t43);
+                let t45 = t41;
+                let t46 = t43;
+                let t47 = mul_add(t37, p.d6, -p.d5 * t30);
+                let t48 = mul_add(t30, t46, -t28 * t47);
+                let t49 = mul_add(t26, t47, -t30 * t45);
+                let t50 = mul_add(t28, t45, -t26 * t46);
+                let t51 = t39 + t45;
+                let t52 = t46 - t40;
+                let t53 = -(t1 * t47);
+                let t54 = -(t0 * t47);
+                let t55 = mul_add(t1, t51, t0 * t52);
+                let t56 = t31 + t51;
+                let t57 = t32 + t52;
+                let t58 = mul_add(p.a3, t23, t47);
+                let t59 = -(t1 * t58);
+                let t60 = -(t0 * t58);
+                let t61 = mul_add(t1, t56, t0 * t57);
+                let t62 = mul_add(p.a2, t2, t58);
+                let t63 = -(t1 * t62);
+                let t64 = -(t0 * t62);
+                let t65 = mul_add(t1, t42, t0 * t44);
+                let t66 = -t44;
+                out[(0, 0)] = t66;
+                out[(0, 1)] = t63;
+                out[(0, 2)] = t59;
+                out[(0, 3)] = t53;
+                out[(0, 4)] = t48;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t45;
-                out[(1, 1)] = t66;
-                out[(1, 2)] = t62;
-                out[(1, 3)] = t56;
-                out[(1, 4)] = t51;
+                out[(1, 0)] = t42;
+                out[(1, 1)] = t64;
+                out[(1, 2)] = t60;
+                out[(1, 3)] = t54;
+                out[(1, 4)] = t49;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t67;
-                out[(2, 2)] = t63;
-                out[(2, 3)] = t57;
-                out[(2, 4)] = t52;
+                out[(2, 1)] = t65;
+                out[(2, 2)] = t61;
+                out[(2, 3)] = t55;
+                out[(2, 4)] = t50;
                 out[(2, 5)] = 0.0;
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t0;
@@ -5891,8 +5865,8 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, p.a2 * t0 * t3))),
         );
         let t43 = mul_add(
-            -p.d6,
-            t8 * t30,
+            t36,
+            p.d6,
             mul_add(-p.d5, t31, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1))),
         );
         let t44 = atan2(t38, t37);
@@ -5982,132 +5956,127 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t66 = -t17;
         let t67 = mul_add(t6, t66, t28);
         let t68 = mul_add(t7, t66, -t26);
-        let t69 = p.a3 * t19;
-        let t70 = p.d5 * t68;
-        let t71 = p.d6 * t8 * t67;
-        let t72 = mul_add(-p.a2, t1 * t2, t69 - t70 - t71);
-        let t73 = t69 - t70 - t71;
-        let t74 = -t27;
-        let t75 = mul_add(-p.d6, t8 * t29, -p.d5 * t74);
-        let t76 = -t38;
-        let t77 = p.d6 * t76;
-        let t78 = t32 + t62;
-        let t79 = t60 - t30;
-        let t80 = p.a3 * t23;
-        let t81 = p.d5 * t79;
-        let t82 = p.d6 * t8 * t78;
-        let t83 = mul_add(-p.a2, t0 * t2, t80 - t81 - t82);
-        let t84 = t80 - t81 - t82;
-        let t85 = -t31;
-        let t86 = mul_add(-p.d6, t8 * t33, -p.d5 * t85);
-        let t87 = -t41;
-        let t88 = p.d6 * t87;
-        let t89 = -t24;
-        let t90 = mul_add(t6, t89, t36);
-        let t91 = mul_add(t7, t89, -t34);
-        let t92 = p.a3 * t25;
-        let t93 = p.d5 * t91;
-        let t94 = p.d6 * t8 * t90;
-        let t95 = mul_add(p.a2, t3, t92 - t93 - t94);
-        let t96 = t92 - t93 - t94;
-        let t97 = -t35;
-        let t98 = mul_add(-p.d6, t8 * t37, -p.d5 * t97);
-        let t99 = t8 * t8 * t35 * t35;
-        let t100 = mul_add(t53, t53, t99);
-        let t101 = mul_add(-t9, t10 * t90, t11 * t91);
-        let t102 = mul_add(t53, t90, -t35 * t101);
+        let t69 = mul_add(-p.d6, t8 * t67, mul_add(-p.d5, t68, p.a3 * t19));
+        let t70 = mul_add(-p.a2, t1 * t2, t69);
+        let t71 = t69;
+        let t72 = -t27;
+        let t73 = mul_add(-p.d6, t8 * t29, -p.d5 * t72);
+        let t74 = -t38;
+        let t75 = p.d6 * t74;
+        let t76 = t32 + t62;
+        let t77 = t60 - t30;
+        let t78 = mul_add(-p.d6, t8 * t76, mul_add(-p.d5, t77, p.a3 * t23));
+        let t79 = mul_add(-p.a2, t0 * t2, t78);
+        let t80 = t78;
+        let t81 = -t31;
+        let t82 = mul_add(-p.d6, t8 * t33, -p.d5 * t81);
+        let t83 = -t41;
+        let t84 = p.d6 * t83;
+        let t85 = -t24;
+        let t86 = mul_add(t6, t85, t36);
+        let t87 = mul_add(t7, t85, -t34);
+        let t88 = mul_add(-p.d6, t8 * t86, mul_add(-p.d5, t87, p.a3 * t25));
+        let t89 = mul_add(p.a2, t3, t88);
+        let t90 = t88;
+        let t91 = -t35;
+        let t92 = mul_add(-p.d6, t8 * t37, -p.d5 * t91);
+        let t93 = t8 * t35;
+        let t94 = t93 * t93;
+        let t95 = mul_add(t53, t53, t94);
+        let t96 = mul_add(-t9, t10 * t86, t11 * t87);
+        let t97 = mul_add(t53, t86, -t35 * t96);
+        let t98 = t8 * t97;
+        let t99 = 1.0 / t95;
+        let t100 = t98 * t99;
+        let t101 = mul_add(-t50, t9, t11 * t91);
+        let t102 = mul_add(t37, t53, -t35 * t101);
         let t103 = t8 * t102;
-        let t104 = 1.0 / t100;
-        let t105 = t103 * t104;
-        let t106 = mul_add(-t50, t9, t11 * t97);
-        let t107 = mul_add(t37, t53, -t35 * t106);
-        let t108 = t8 * t107;
-        let t109 = t108 * t104;
-        let t110 = mul_add(t9, t35 * t53, -t99 * t10);
-        let t111 = t110 * t104;
-        let t112 = -t51;
-        let t113 = -(t8 * t35 * t112 * t104);
-        let t114 = mul_add(t9, t61, t40);
-        let t115 = mul_add(t10, t63, t11 * t114);
-        let t116 = t115 + t47;
-        let t117 = t44 * t116;
-        let t118 = 2.0 * t117;
-        let t119 = mul_add(t51, t51, t57 * t57);
-        let t120 = 0.5 * t51 * t118 / (t57 * t119);
-        let t121 = mul_add(t10, t68, t9 * t11 * t67);
-        let t122 = mul_add(t10, t79, t9 * t11 * t78);
-        let t123 = mul_add(t10, t91, t9 * t11 * t90);
-        let t124 = mul_add(t47, t122, t44 * t121);
-        let t125 = 2.0 * t124;
-        let t126 = 1.0 / t57;
-        let t127 = mul_add(0.5, t51 * t125 * t126, -t57 * t123);
-        let t128 = 1.0 / t119;
-        let t129 = t127 * t128;
-        let t130 = mul_add(t10, t74, t45 * t9);
-        let t131 = mul_add(t10, t85, t48 * t9);
-        let t132 = mul_add(t10, t97, t52 * t9);
-        let t133 = mul_add(t47, t131, t44 * t130);
+        let t104 = t103 * t99;
+        let t105 = mul_add(t9, t35 * t53, -t94 * t10);
+        let t106 = t105 * t99;
+        let t107 = -t51;
+        let t108 = -(t8 * t35 * t107 * t99);
+        let t109 = mul_add(t9, t61, t40);
+        let t110 = mul_add(t10, t63, t11 * t109);
+        let t111 = t110 + t47;
+        let t112 = t44 * t111;
+        let t113 = 2.0 * t112;
+        let t114 = mul_add(t51, t51, t57 * t57);
+        let t115 = 0.5 * t51 * t113 / (t57 * t114);
+        let t116 = mul_add(t10, t68, t9 * t11 * t67);
+        let t117 = mul_add(t10, t77, t9 * t11 * t76);
+        let t118 = mul_add(t10, t87, t9 * t11 * t86);
+        let t119 = mul_add(t47, t117, t44 * t116);
+        let t120 = 2.0 * t119;
+        let t121 = 1.0 / t57;
+        let t122 = mul_add(0.5, t51 * t120 * t121, -t57 * t118);
+        let t123 = 1.0 / t114;
+        let t124 = t122 * t123;
+        let t125 = mul_add(t10, t72, t45 * t9);
+        let t126 = mul_add(t10, t81, t48 * t9);
+        let t127 = mul_add(t10, t91, t52 * t9);
+        let t128 = mul_add(t47, t126, t44 * t125);
+        let t129 = 2.0 * t128;
+        let t130 = mul_add(0.5, t51 * t129 * t121, -t57 * t127);
+        let t131 = t130 * t123;
+        let t132 = mul_add(t43, t47, t39 * t44);
+        let t133 = t11 * t132;
         let t134 = 2.0 * t133;
-        let t135 = mul_add(0.5, t51 * t134 * t126, -t57 * t132);
-        let t136 = t135 * t128;
-        let t137 = mul_add(t43, t47, t39 * t44);
-        let t138 = t11 * t137;
-        let t139 = 2.0 * t138;
-        let t140 = mul_add(0.5, t51 * t139 * t126, t8 * t11 * t35 * t57);
-        let t141 = t140 * t128;
-        let t142 = mul_add(t47, t49, t44 * t46);
-        let t143 = 2.0 * t142;
-        let t144 = mul_add(0.5, t51 * t143 * t126, -t53 * t57);
-        let t145 = t144 * t128;
-        let t146 = mul_add(-t47, t115, t55);
-        let t147 = 1.0 / t56;
-        let t148 = t146 * t147;
-        let t149 = mul_add(-t47, t121, t44 * t122);
-        let t150 = t149 * t147;
-        let t151 = mul_add(-t47, t130, t44 * t131);
-        let t152 = t151 * t147;
-        let t153 = mul_add(-t39, t47, t43 * t44);
-        let t154 = t11 * t153;
-        let t155 = t154 * t147;
-        let t156 = mul_add(-t46, t47, t44 * t49);
-        let t157 = t156 * t147;
-        let t158 = t9 * t35 * prepared[66];
+        let t135 = mul_add(0.5, t51 * t134 * t121, t8 * t11 * t35 * t57);
+        let t136 = t135 * t123;
+        let t137 = mul_add(t47, t49, t44 * t46);
+        let t138 = 2.0 * t137;
+        let t139 = mul_add(0.5, t51 * t138 * t121, -t53 * t57);
+        let t140 = t139 * t123;
+        let t141 = mul_add(-t47, t110, t55);
+        let t142 = 1.0 / t56;
+        let t143 = t141 * t142;
+        let t144 = mul_add(-t47, t116, t44 * t117);
+        let t145 = t144 * t142;
+        let t146 = mul_add(-t47, t125, t44 * t126);
+        let t147 = t146 * t142;
+        let t148 = mul_add(-t39, t47, t43 * t44);
+        let t149 = t11 * t148;
+        let t150 = t149 * t142;
+        let t151 = mul_add(-t46, t47, t44 * t49);
+        let t152 = t151 * t142;
+        let t153 = t9 * t35 * prepared[66];
         out[(0, 0)] = t65;
-        out[(0, 1)] = t72;
-        out[(0, 2)] = t73;
-        out[(0, 3)] = t75;
-        out[(0, 4)] = t77;
+        out[(0, 1)] = t70;
+        out[(0, 2)] = t71;
+        out[(0, 3)] = t73;
+        out[(0, 4)] = t75;
         out[(0, 5)] = 0.0;
         out[(1, 0)] = t54;
-        out[(1, 1)] = t83;
-        out[(1, 2)] = t84;
-        out[(1, 3)] = t86;
-        out[(1, 4)] = t88;
+        out[(1, 1)] = t79;
+        out[(1, 2)] = t80;
+        out[(1, 3)] = t82;
+        out[(1, 4)] = t84;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t95;
-        out[(2, 2)] = t96;
-        out[(2, 3)] = t98;
-        out[(2, 4)] = t158;
+        out[(2, 1)] = t89;
+        out[(2, 2)] = t90;
+        out[(2, 3)] = t92;
+        out[(2, 4)] = t153;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t105;
-        out[(3, 2)] = t105;
-        out[(3, 3)] = t109;
-        out[(3, 4)] = t111;
-        out[(3, 5)] = t113;
-        out[(4, 0)] = t120;
-        out[(4, 1)] = t129;
-        out[(4, 2)] = t129;
-        out[(4, 3)] = t136;
-        out[(4, 4)] = t141;
-        out[(4, 5)] = t145;
-        out[(5, 0)] = t148;
-        out[(5, 1)] = t150;
-        out[(5, 2)] = t150;
-        out[(5, 3)] = t152;
-        out[(5, 4)] = t155;
-        out[(5, 5)] = t157;
+        out[(3, 1)] = t100;
+        out[(3, 2)] = t100;
+        out[(3, 3)] = t104;
+        out[(3, 4)] = t106;
+        out[(3, 5)] = t108;
+        out[(4, 0)] = t115;
+        out[(4, 1)] = t124;
+        out[(4, 2)] = t124;
+        out[(4, 3)] = t131;
+        out[(4, 4)] = t136;
+        out[(4, 5)] = t140;
+        out[(5, 0)] = t143;
+        out[(5, 1)] = t145;
+        out[(5, 2)] = t145;
+        out[(5, 3)] = t147;
+        out[(5, 4)] = t150;
+        out[(5, 5)] = t152;
     }
     fn jacobian_dot_into(
         &self,
@@ -6137,752 +6106,724 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t24 = t0 * t23;
         let t25 = t12 + t13;
         let t26 = t15 - t14;
-        let t27 = p.a2 * t1 * t3;
-        let t28 = p.a2 * t0 * t3;
-        let t29 = t6 * t20;
-        let t30 = mul_add(t7, t18, t29);
-        let t31 = t7 * t20;
-        let t32 = mul_add(-t6, t18, t31);
-        let t33 = t7 * t22;
-        let t34 = t6 * t24;
-        let t35 = t33 + t34;
-        let t36 = t7 * t24;
-        let t37 = t6 * t22;
-        let t38 = t36 - t37;
-        let t39 = t6 * t26;
-        let t40 = mul_add(t7, t25, t39);
-        let t41 = t7 * t26;
-        let t42 = mul_add(-t6, t25, t41);
-        let t43 = t0 * t8;
-        let t44 = mul_add(t9, t30, t43);
-        let t45 = t0 * t9;
-        let t46 = mul_add(-t8, t30, t45);
-        let t47 = t1 * t8;
-        let t48 = mul_add(t9, t35, -t47);
-        let t49 = t1 * t9;
-        let t50 = mul_add(-t8, t35, -t49);
-        let t51 = t10 * t32;
-        let t52 = mul_add(t11, t44, t51);
-        let t53 = t11 * t32;
-        let t54 = mul_add(-t10, t44, t53);
-        let t55 = t10 * t38;
-        let t56 = mul_add(t11, t48, t55);
-        let t57 = t11 * t38;
-        let t58 = mul_add(-t10, t48, t57);
-        let t59 = t9 * t11 * t40;
-        let t60 = t10 * t42;
-        let t61 = t59 + t60;
-        let t62 = t11 * t42;
-        let t63 = mul_add(-t9, t10 * t40, t62);
-        let t64 = t52 * t52;
-        let t65 = mul_add(t56, t56, t64);
-        let t66 = sqrt(t65);
-        let t67 = -t22;
-        let t68 = -t24;
-        let t69 = t7 * t67;
-        let t70 = t6 * t68;
-        let t71 = t69 + t70;
-        let t72 = t7 * t68;
-        let t73 = t6 * t67;
-        let t74 = t72 - t73;
-        let t75 = p.a3 * t67;
-        let t76 = t8 * t71;
-        let t77 = t49 - t76;
-        let t78 = p.d5 * t74;
-        let t79 = mul_add(p.d6, t77, mul_add(p.d4, t1, t75 - t28 - t78));
-        let t80 = -t18;
-        let t81 = t6 * t80;
-        let t82 = t31 + t81;
-        let t83 = t7 * t80;
-        let t84 = t83 - t29;
-        let t85 = p.a3 * t20;
-        let t86 = p.d5 * t84;
-        let t87 = p.d6 * t8 * t82;
-        let t88 = mul_add(-t16, t1, t85 - t86 - t87);
-        let t89 = t85 - t86 - t87;
-        let t90 = -t30;
-        let t91 = mul_add(-p.d6, t8 * t32, -p.d5 * t90);
-        let t92 = -t44;
-        let t93 = t36 + t73;
-        let t94 = t69 - t34;
-        let t95 = -t35;
-        let t96 = -t48;
-        let t97 = -t25;
-        let t98 = t6 * t97;
-        let t99 = t41 + t98;
-        let t100 = t7 * t97;
-        let t101 = t100 - t39;
-        let t102 = -t40;
-        let t103 = t8 * t8 * t40 * t40;
-        let t104 = mul_add(t63, t63, t103);
-        let t105 = t11 * t101;
-        let t106 = mul_add(-t9, t10 * t99, t105);
-        let t107 = mul_add(t63, t99, -t40 * t106);
-        let t108 = t8 * t107;
-        let t109 = t11 * t102;
-        let t110 = mul_add(-t60, t9, t109);
-        let t111 = mul_add(t42, t63, -t40 * t110);
-        let t112 = t8 * t111;
-        let t113 = mul_add(t9, t40 * t63, -t103 * t10);
-        let t114 = -t61;
-        let t115 = t9 * t71;
-        let t116 = t47 + t115;
-        let t117 = t10 * t74;
-        let t118 = mul_add(t11, t116, t117);
-        let t119 = t52 * t118;
-        let t120 = mul_add(t52, t56, t119);
-        let t121 = 2.0 * t120;
-        let t122 = mul_add(t61, t61, t66 * t66);
-        let t123 = mul_add(t10, t84, t9 * t11 * t82);
-        let t124 = mul_add(t10, t94, t9 * t11 * t93);
-        let t125 = t10 * t101;
-        let t126 = mul_add(t9, t11 * t99, t125);
-        let t127 = t52 * t123;
-        let t128 = mul_add(t56, t124, t127);
-        let t129 = 2.0 * t128;
-        let t130 = 1.0 / t66;
-        let t131 = mul_add(0.5, t61 * t129 * t130, -t66 * t126);
-        let t132 = mul_add(t10, t90, t53 * t9);
-        let t133 = mul_add(t10, t95, t57 * t9);
-        let t134 = t10 * t102;
-        let t135 = mul_add(t62, t9, t134);
-        let t136 = t52 * t132;
-        let t137 = mul_add(t56, t133, t136);
-        let t138 = 2.0 * t137;
-        let t139 = mul_add(0.5, t61 * t138 * t130, -t66 * t135);
-        let t140 = t11 * t46 * t52;
-        let t141 = mul_add(t11, t50 * t56, t140);
-        let t142 = 2.0 * t141;
-        let t143 = mul_add(0.5, t61 * t142 * t130, t8 * t11 * t40 * t66);
-        let t144 = t52 * t54;
-        let t145 = mul_add(t56, t58, t144);
-        let t146 = 2.0 * t145;
-        let t147 = mul_add(0.5, t61 * t146 * t130, -t63 * t66);
-        let t148 = t56 * t118;
-        let t149 = t64 - t148;
-        let t150 = t52 * t124;
-        let t151 = t56 * t123;
-        let t152 = t150 - t151;
-        let t153 = t52 * t133;
-        let t154 = t56 * t132;
-        let t155 = t153 - t154;
-        let t156 = t11 * t50 * t52;
-        let t157 = t11 * t46 * t56;
-        let t158 = t156 - t157;
-        let t159 = t52 * t58;
-        let t160 = t54 * t56;
-        let t161 = t159 - t160;
-        let t162 = -t20;
-        let t163 = mul_add(t6, t162, t83);
-        let t164 = mul_add(t7, t162, -t81);
-        let t165 = p.a3 * t80;
-        let t166 = t8 * t163;
-        let t167 = -t45 - t166;
-        let t168 = p.d5 * t164;
-        let t169 = mul_add(p.d6, t167, mul_add(-p.d4, t0, t165 - t27 - t168));
-        let t170 = t37 + t72;
-        let t171 = t33 - t70;
-        let t172 = p.a3 * t68;
-        let t173 = p.d5 * t171;
-        let t174 = p.d6 * t8 * t170;
-        let t175 = mul_add(t16, t0, t172 - t173 - t174);
-        let t176 = t172 - t173 - t174;
-        let t177 = -t71;
-        let t178 = mul_add(-p.d6, t8 * t74, -p.d5 * t177);
-        let t179 = -t116;
-        let t180 = mul_add(
+        let t27 = t6 * t20;
+        let t28 = mul_add(t7, t18, t27);
+        let t29 = t7 * t20;
+        let t30 = mul_add(-t6, t18, t29);
+        let t31 = t7 * t22;
+        let t32 = t6 * t24;
+        let t33 = t31 + t32;
+        let t34 = t7 * t24;
+        let t35 = t6 * t22;
+        let t36 = t34 - t35;
+        let t37 = t6 * t26;
+        let t38 = mul_add(t7, t25, t37);
+        let t39 = t7 * t26;
+        let t40 = mul_add(-t6, t25, t39);
+        let t41 = t0 * t8;
+        let t42 = mul_add(t9, t28, t41);
+        let t43 = t0 * t9;
+        let t44 = mul_add(-t8, t28, t43);
+        let t45 = t1 * t8;
+        let t46 = mul_add(t9, t33, -t45);
+        let t47 = t1 * t9;
+        let t48 = mul_add(-t8, t33, -t47);
+        let t49 = t10 * t30;
+        let t50 = mul_add(t11, t42, t49);
+        let t51 = t11 * t30;
+        let t52 = mul_add(-t10, t42, t51);
+        let t53 = t10 * t36;
+        let t54 = mul_add(t11, t46, t53);
+        let t55 = t11 * t36;
+        let t56 = mul_add(-t10, t46, t55);
+        let t57 = t9 * t11 * t38;
+        let t58 = t10 * t40;
+        let t59 = t57 + t58;
+        let t60 = t11 * t40;
+        let t61 = mul_add(-t9, t10 * t38, t60);
+        let t62 = t50 * t50;
+        let t63 = mul_add(t54, t54, t62);
+        let t64 = sqrt(t63);
+        let t65 = -t22;
+        let t66 = -t24;
+        let t67 = t7 * t65;
+        let t68 = t6 * t66;
+        let t69 = t67 + t68;
+        let t70 = t7 * t66;
+        let t71 = t6 * t65;
+        let t72 = t70 - t71;
+        let t73 = p.a3 * t65;
+        let t74 = t8 * t69;
+        let t75 = t47 - t74;
+        let t76 = p.d5 * t72;
+        let t77 = mul_add(-p.a2, t0 * t3, t73 - t76);
+        let t78 = mul_add(p.d6, t75, mul_add(p.d4, t1, t77));
+        let t79 = -t18;
+        let t80 = t6 * t79;
+        let t81 = t29 + t80;
+        let t82 = t7 * t79;
+        let t83 = t82 - t27;
+        let t84 = mul_add(-p.d6, t8 * t81, mul_add(-p.d5, t83, p.a3 * t20));
+        let t85 = mul_add(-t16, t1, t84);
+        let t86 = t84;
+        let t87 = -t28;
+        let t88 = mul_add(-p.d6, t8 * t30, -p.d5 * t87);
+        let t89 = -t42;
+        let t90 = t34 + t71;
+        let t91 = t67 - t32;
+        let t92 = -t33;
+        let t93 = -t46;
+        let t94 = -t25;
+        let t95 = t6 * t94;
+        let t96 = t39 + t95;
+        let t97 = t7 * t94;
+        let t98 = t97 - t37;
+        let t99 = -t38;
+        let t100 = t8 * t38;
+        let t101 = t100 * t100;
+        let t102 = mul_add(t61, t61, t101);
+        let t103 = t11 * t98;
+        let t104 = mul_add(-t9, t10 * t96, t103);
+        let t105 = mul_add(t61, t96, -t38 * t104);
+        let t106 = t8 * t105;
+        let t107 = t11 * t99;
+        let t108 = mul_add(-t58, t9, t107);
+        let t109 = mul_add(t40, t61, -t38 * t108);
+        let t110 = t8 * t109;
+        let t111 = mul_add(t9, t38 * t61, -t101 * t10);
+        let t112 = -t59;
+        let t113 = t9 * t69;
+        let t114 = t45 + t113;
+        let t115 = t10 * t72;
+        let t116 = mul_add(t11, t114, t115);
+        let t117 = t50 * t116;
+        let t118 = mul_add(t50, t54, t117);
+        let t119 = 2.0 * t118;
+        let t120 = mul_add(t59, t59, t64 * t64);
+        let t121 = mul_add(t10, t83, t9 * t11 * t81);
+        let t122 = mul_add(t10, t91, t9 * t11 * t90);
+        let t123 = t10 * t98;
+        let t124 = mul_add(t9, t11 * t96, t123);
+        let t125 = t50 * t121;
+        let t126 = mul_add(t54, t122, t125);
+        let t127 = 2.0 * t126;
+        let t128 = 1.0 / t64;
+        let t129 = mul_add(0.5, t59 * t127 * t128, -t64 * t124);
+        let t130 = mul_add(t10, t87, t51 * t9);
+        let t131 = mul_add(t10, t92, t55 * t9);
+        let t132 = t10 * t99;
+        let t133 = mul_add(t60, t9, t132);
+        let t134 = t50 * t130;
+        let t135 = mul_add(t54, t131, t134);
+        let t136 = 2.0 * t135;
+        let t137 = mul_add(0.5, t59 * t136 * t128, -t64 * t133);
+        let t138 = t11 * t44 * t50;
+        let t139 = mul_add(t11, t48 * t54, t138);
+        let t140 = 2.0 * t139;
+        let t141 = mul_add(0.5, t59 * t140 * t128, t8 * t11 * t38 * t64);
+        let t142 = t50 * t52;
+        let t143 = mul_add(t54, t56, t142);
+        let t144 = 2.0 * t143;
+        let t145 = mul_add(0.5, t59 * t144 * t128, -t61 * t64);
+        let t146 = t54 * t116;
+        let t147 = t62 - t146;
+        let t148 = t50 * t122;
+        let t149 = t54 * t121;
+        let t150 = t148 - t149;
+        let t151 = t50 * t131;
+        let t152 = t54 * t130;
+        let t153 = t151 - t152;
+        let t154 = t11 * t48 * t50;
+        let t155 = t11 * t44 * t54;
+        let t156 = t154 - t155;
+        let t157 = t50 * t56;
+        let t158 = t52 * t54;
+        let t159 = t157 - t158;
+        let t160 = -t20;
+        let t161 = mul_add(t6, t160, t82);
+        let t162 = mul_add(t7, t160, -t80);
+        let t163 = p.a3 * t79;
+        let t164 = t8 * t161;
+        let t165 = -t43 - t164;
+        let t166 = p.d5 * t162;
+        let t167 = mul_add(-p.a2, t1 * t3, t163 - t166);
+        let t168 = mul_add(p.d6, t165, mul_add(-p.d4, t0, t167));
+        let t169 = t35 + t70;
+        let t170 = t31 - t68;
+        let t171 = mul_add(-p.d6, t8 * t169, mul_add(-p.d5, t170, p.a3 * t66));
+        let t172 = mul_add(t16, t0, t171);
+        let t173 = t171;
+        let t174 = -t69;
+        let t175 = mul_add(-p.d6, t8 * t72, -p.d5 * t174);
+        let t176 = -t114;
+        let t177 = mul_add(
             p.d6,
-            qd[4] * t179,
+            qd[4] * t176,
             mul_add(
                 qd[3],
-                t178,
-                mul_add(qd[2], t176, mul_add(qd[1], t175, qd[0] * t169)),
+                t175,
+                mul_add(qd[2], t173, mul_add(qd[1], t172, qd[0] * t168)),
             ),
         );
-        let t181 = t166 * p.d6;
-        let t182 = t165 - t27 - t168 - t181;
-        let t183 = t165 - t168 - t181;
-        let t184 = qd[2] * t183;
-        let t185 = -t82;
-        let t186 = mul_add(-p.d6, t8 * t84, -p.d5 * t185);
-        let t187 = qd[3] * t186;
-        let t188 = p.d6 * qd[4] * t9 * t82;
-        let t189 = mul_add(qd[1], t182, mul_add(qd[0], t175, t184 + t187 - t188));
-        let t190 = mul_add(qd[1], t183, mul_add(qd[0], t176, t184 + t187 - t188));
-        let t191 = -t32;
-        let t192 = mul_add(-p.d6, t8 * t90, -p.d5 * t191);
-        let t193 = qd[1] + qd[2];
-        let t194 = mul_add(
-            t186,
-            t193,
-            mul_add(-p.d6, qd[4] * t9 * t32, mul_add(qd[3], t192, qd[0] * t178)),
+        let t178 = t164 * p.d6;
+        let t179 = t167 - t178;
+        let t180 = t163 - t166 - t178;
+        let t181 = -t81;
+        let t182 = mul_add(-p.d6, t8 * t83, -p.d5 * t181);
+        let t183 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t182, qd[2] * t180));
+        let t184 = mul_add(qd[1], t179, mul_add(qd[0], t172, t183));
+        let t185 = mul_add(qd[1], t180, mul_add(qd[0], t173, t183));
+        let t186 = -t30;
+        let t187 = mul_add(-p.d6, t8 * t87, -p.d5 * t186);
+        let t188 = qd[1] + qd[2];
+        let t189 = mul_add(
+            t182,
+            t188,
+            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t187, qd[0] * t175)),
         );
-        let t195 = -t46;
-        let t196 = -qd[1] - qd[2];
-        let t197 = mul_add(t82, t196, -qd[3] * t32);
-        let t198 = mul_add(t9, t197, mul_add(qd[4], t195, qd[0] * t179));
-        let t199 = p.d6 * t198;
-        let t200 = mul_add(
+        let t190 = -t44;
+        let t191 = -qd[1] - qd[2];
+        let t192 = mul_add(t81, t191, -qd[3] * t30);
+        let t193 = mul_add(t9, t192, mul_add(qd[4], t190, qd[0] * t176));
+        let t194 = p.d6 * t193;
+        let t195 = mul_add(
             p.d6,
-            qd[4] * t92,
-            mul_add(qd[3], t91, mul_add(qd[2], t89, mul_add(qd[1], t88, qd[0] * t79))),
+            qd[4] * t89,
+            mul_add(qd[3], t88, mul_add(qd[2], t86, mul_add(qd[1], t85, qd[0] * t78))),
         );
-        let t201 = t76 * p.d6;
-        let t202 = t75 - t28 - t78 - t201;
-        let t203 = t75 - t78 - t201;
-        let t204 = qd[2] * t203;
-        let t205 = -t93;
-        let t206 = mul_add(-p.d6, t8 * t94, -p.d5 * t205);
-        let t207 = qd[3] * t206;
-        let t208 = p.d6 * qd[4] * t9 * t93;
-        let t209 = mul_add(qd[1], t202, mul_add(qd[0], t88, t204 + t207 - t208));
-        let t210 = mul_add(qd[1], t203, mul_add(qd[0], t89, t204 + t207 - t208));
-        let t211 = -t38;
-        let t212 = mul_add(-p.d6, t8 * t95, -p.d5 * t211);
-        let t213 = qd[1] + qd[2];
-        let t214 = mul_add(
+        let t196 = t74 * p.d6;
+        let t197 = t77 - t196;
+        let t198 = t73 - t76 - t196;
+        let t199 = -t90;
+        let t200 = mul_add(-p.d6, t8 * t91, -p.d5 * t199);
+        let t201 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t200, qd[2] * t198));
+        let t202 = mul_add(qd[1], t197, mul_add(qd[0], t85, t201));
+        let t203 = mul_add(qd[1], t198, mul_add(qd[0], t86, t201));
+        let t204 = -t36;
+        let t205 = mul_add(-p.d6, t8 * t92, -p.d5 * t204);
+        let t206 = qd[1] + qd[2];
+        let t207 = mul_add(
+            t200,
             t206,
-            t213,
-            mul_add(-p.d6, qd[4] * t9 * t38, mul_add(qd[3], t212, qd[0] * t91)),
+            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t205, qd[0] * t88)),
         );
-        let t215 = -t50;
-        let t216 = -qd[1] - qd[2];
-        let t217 = mul_add(t93, t216, -qd[3] * t38);
-        let t218 = mul_add(t9, t217, mul_add(qd[4], t215, qd[0] * t92));
-        let t219 = p.d6 * t218;
-        let t220 = -t26;
-        let t221 = mul_add(t6, t220, t100);
-        let t222 = mul_add(t7, t220, -t98);
-        let t223 = p.a3 * t97;
-        let t224 = p.d5 * t222;
-        let t225 = p.d6 * t8 * t221;
-        let t226 = t223 - t16 - t224 - t225;
-        let t227 = t223 - t224 - t225;
-        let t228 = qd[2] * t227;
-        let t229 = -t99;
-        let t230 = mul_add(-p.d6, t8 * t101, -p.d5 * t229);
-        let t231 = qd[3] * t230;
-        let t232 = p.d6 * qd[4] * t9 * t99;
-        let t233 = mul_add(qd[1], t226, t228 + t231 - t232);
-        let t234 = mul_add(qd[1], t227, t228 + t231 - t232);
-        let t235 = -t42;
-        let t236 = mul_add(-p.d6, t8 * t102, -p.d5 * t235);
-        let t237 = qd[1] + qd[2];
-        let t238 = mul_add(t230, t237, mul_add(-p.d6, qd[4] * t9 * t42, qd[3] * t236));
-        let t239 = -qd[1] - qd[2];
-        let t240 = mul_add(t99, t239, -qd[3] * t42);
-        let t241 = mul_add(t9, t240, qd[4] * t8 * t40);
-        let t242 = p.d6 * t241;
-        let t243 = t8 * t8 * t40 * t99;
-        let t244 = mul_add(t63, t106, t243);
-        let t245 = 2.0 * t244;
-        let t246 = mul_add(-t9, t10 * t221, t11 * t222);
-        let t247 = mul_add(t63, t221, -t40 * t246);
+        let t208 = -t48;
+        let t209 = -qd[1] - qd[2];
+        let t210 = mul_add(t90, t209, -qd[3] * t36);
+        let t211 = mul_add(t9, t210, mul_add(qd[4], t208, qd[0] * t89));
+        let t212 = p.d6 * t211;
+        let t213 = -t26;
+        let t214 = mul_add(t6, t213, t97);
+        let t215 = mul_add(t7, t213, -t95);
+        let t216 = mul_add(-p.d6, t8 * t214, mul_add(-p.d5, t215, p.a3 * t94));
+        let t217 = t216 - t16;
+        let t218 = t216;
+        let t219 = -t96;
+        let t220 = mul_add(-p.d6, t8 * t98, -p.d5 * t219);
+        let t221 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t220, qd[2] * t218));
+        let t222 = mul_add(qd[1], t217, t221);
+        let t223 = mul_add(qd[1], t218, t221);
+        let t224 = -t40;
+        let t225 = mul_add(-p.d6, t8 * t99, -p.d5 * t224);
+        let t226 = qd[1] + qd[2];
+        let t227 = mul_add(t220, t226, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t225));
+        let t228 = -qd[1] - qd[2];
+        let t229 = mul_add(t96, t228, -qd[3] * t40);
+        let t230 = mul_add(t9, t229, t100 * qd[4]);
+        let t231 = p.d6 * t230;
+        let t232 = t8 * t8 * t38 * t96;
+        let t233 = mul_add(t61, t104, t232);
+        let t234 = 2.0 * t233;
+        let t235 = mul_add(-t9, t10 * t214, t11 * t215);
+        let t236 = mul_add(t61, t214, -t38 * t235);
+        let t237 = t8 * t236;
+        let t238 = 1.0 / t102;
+        let t239 = 1.0 / (t102 * t102);
+        let t240 = mul_add(-t106, t234 * t239, t237 * t238);
+        let t241 = t8 * t8 * t38 * t40;
+        let t242 = mul_add(t61, t108, t241);
+        let t243 = 2.0 * t242;
+        let t244 = mul_add(-t123, t9, t11 * t219);
+        let t245 = mul_add(t96, t108, -t40 * t104);
+        let t246 = t8 * t245;
+        let t247 = mul_add(t61, t98, -t38 * t244);
         let t248 = t8 * t247;
-        let t249 = 1.0 / t104;
-        let t250 = 1.0 / (t104 * t104);
-        let t251 = mul_add(-t108, t245 * t250, t248 * t249);
-        let t252 = t8 * t8 * t40 * t42;
-        let t253 = mul_add(t63, t110, t252);
-        let t254 = 2.0 * t253;
-        let t255 = mul_add(-t125, t9, t11 * t229);
-        let t256 = t8 * t42 * t106;
-        let t257 = t8 * t40 * t255;
-        let t258 = t8 * t99 * t110;
-        let t259 = t8 * t63 * t101;
-        let t260 = t258 - t256 - t257 + t259;
-        let t261 = mul_add(-t108, t254 * t250, t260 * t249);
-        let t262 = t8 * t9 * t40 * t40;
-        let t263 = mul_add(t8, t10 * t40 * t63, t262);
-        let t264 = 2.0 * t263;
-        let t265 = t9 * t40 * t106;
-        let t266 = t9 * t63 * t99;
-        let t267 = t266 - t265;
-        let t268 = mul_add(-t108, t264 * t250, t267 * t249);
-        let t269 = -t126;
-        let t270 = t8 * t40 * t269;
-        let t271 = t8 * t99 * t114;
-        let t272 = t271 - t270;
-        let t273 = mul_add(-2.0, t63 * t108 * t114 * t250, t272 * t249);
-        let t274 = qd[1] + qd[2];
-        let t275 = mul_add(
-            t251,
-            t274,
-            mul_add(qd[5], t273, mul_add(qd[4], t268, qd[3] * t261)),
+        let t249 = t246 + t248;
+        let t250 = mul_add(-t106, t243 * t239, t249 * t238);
+        let t251 = t8 * t9 * t38 * t38;
+        let t252 = mul_add(t8, t10 * t38 * t61, t251);
+        let t253 = 2.0 * t252;
+        let t254 = t9 * t38 * t104;
+        let t255 = t9 * t61 * t96;
+        let t256 = t255 - t254;
+        let t257 = mul_add(-t106, t253 * t239, t256 * t238);
+        let t258 = -t124;
+        let t259 = t8 * t38 * t258;
+        let t260 = t8 * t96 * t112;
+        let t261 = t260 - t259;
+        let t262 = mul_add(-2.0, t61 * t106 * t112 * t239, t261 * t238);
+        let t263 = qd[1] + qd[2];
+        let t264 = mul_add(
+            t240,
+            t263,
+            mul_add(qd[5], t262, mul_add(qd[4], t257, qd[3] * t250)),
         );
-        let t276 = t256 - t257 - t258 + t259;
-        let t277 = mul_add(-t112, t245 * t250, t276 * t249);
-        let t278 = mul_add(-t134, t9, t11 * t235);
-        let t279 = mul_add(t63, t102, -t40 * t278);
-        let t280 = t8 * t279;
-        let t281 = mul_add(-t112, t254 * t250, t280 * t249);
-        let t282 = t9 * t40 * t110;
-        let t283 = t9 * t42 * t63;
-        let t284 = t283 - t282;
-        let t285 = mul_add(-t112, t264 * t250, t284 * t249);
-        let t286 = -t135;
-        let t287 = t8 * t40 * t286;
-        let t288 = t8 * t42 * t114;
-        let t289 = t288 - t287;
-        let t290 = mul_add(-2.0, t63 * t112 * t114 * t250, t289 * t249);
-        let t291 = qd[1] + qd[2];
-        let t292 = mul_add(
-            t277,
-            t291,
-            mul_add(qd[5], t290, mul_add(qd[4], t285, qd[3] * t281)),
+        let t265 = t248 - t246;
+        let t266 = mul_add(-t110, t234 * t239, t265 * t238);
+        let t267 = mul_add(-t132, t9, t11 * t224);
+        let t268 = mul_add(t61, t99, -t38 * t267);
+        let t269 = t8 * t268;
+        let t270 = mul_add(-t110, t243 * t239, t269 * t238);
+        let t271 = t9 * t38 * t108;
+        let t272 = t9 * t40 * t61;
+        let t273 = t272 - t271;
+        let t274 = mul_add(-t110, t253 * t239, t273 * t238);
+        let t275 = -t133;
+        let t276 = t8 * t38 * t275;
+        let t277 = t8 * t40 * t112;
+        let t278 = t277 - t276;
+        let t279 = mul_add(-2.0, t61 * t110 * t112 * t239, t278 * t238);
+        let t280 = qd[1] + qd[2];
+        let t281 = mul_add(
+            t266,
+            t280,
+            mul_add(qd[5], t279, mul_add(qd[4], t274, qd[3] * t270)),
         );
-        let t293 = mul_add(-2.0, t243 * t10, t265 + t266);
-        let t294 = mul_add(-t113, t245 * t250, t293 * t249);
-        let t295 = mul_add(-2.0, t252 * t10, t282 + t283);
-        let t296 = mul_add(-t113, t254 * t250, t295 * t249);
-        let t297 = t8 * t40 * t63;
-        let t298 = mul_add(-t262, t10, -t297);
-        let t299 = mul_add(-t113, t264 * t250, t298 * t249);
-        let t300 = t103 * t11;
-        let t301 = t9 * t40 * t114;
-        let t302 = t301 - t300;
-        let t303 = mul_add(-2.0, t63 * t113 * t114 * t250, t302 * t249);
-        let t304 = qd[1] + qd[2];
-        let t305 = mul_add(
-            t294,
-            t304,
-            mul_add(qd[5], t303, mul_add(qd[4], t299, qd[3] * t296)),
+        let t282 = mul_add(-2.0, t232 * t10, t254 + t255);
+        let t283 = mul_add(-t111, t234 * t239, t282 * t238);
+        let t284 = mul_add(-2.0, t241 * t10, t271 + t272);
+        let t285 = mul_add(-t111, t243 * t239, t284 * t238);
+        let t286 = t8 * t38 * t61;
+        let t287 = mul_add(-t251, t10, -t286);
+        let t288 = mul_add(-t111, t253 * t239, t287 * t238);
+        let t289 = t101 * t11;
+        let t290 = t9 * t38 * t112;
+        let t291 = t290 - t289;
+        let t292 = mul_add(-2.0, t61 * t111 * t112 * t239, t291 * t238);
+        let t293 = qd[1] + qd[2];
+        let t294 = mul_add(
+            t283,
+            t293,
+            mul_add(qd[5], t292, mul_add(qd[4], t288, qd[3] * t285)),
         );
-        let t306 = -t271 - t270;
-        let t307 = mul_add(t249, t306, t8 * t40 * t114 * t245 * t250);
-        let t308 = -t288 - t287;
-        let t309 = mul_add(t249, t308, t8 * t40 * t114 * t254 * t250);
-        let t310 = -t301 - t300;
-        let t311 = mul_add(t249, t310, t8 * t40 * t114 * t264 * t250);
-        let t312 = -t63;
-        let t313 = mul_add(-t8, t40 * t312 * t249, 2.0 * t297 * t114 * t114 * t250);
-        let t314 = qd[1] + qd[2];
-        let t315 = mul_add(
-            t307,
-            t314,
-            mul_add(qd[5], t313, mul_add(qd[4], t311, qd[3] * t309)),
+        let t295 = -t260 - t259;
+        let t296 = mul_add(t238, t295, t8 * t38 * t112 * t234 * t239);
+        let t297 = -t277 - t276;
+        let t298 = mul_add(t238, t297, t8 * t38 * t112 * t243 * t239);
+        let t299 = -t290 - t289;
+        let t300 = mul_add(t238, t299, t8 * t38 * t112 * t253 * t239);
+        let t301 = -t61;
+        let t302 = mul_add(-t8, t38 * t301 * t238, 2.0 * t286 * t112 * t112 * t239);
+        let t303 = qd[1] + qd[2];
+        let t304 = mul_add(
+            t296,
+            t303,
+            mul_add(qd[5], t302, mul_add(qd[4], t300, qd[3] * t298)),
         );
-        let t316 = t9 * t163;
-        let t317 = t316 - t43;
-        let t318 = t10 * t164;
-        let t319 = mul_add(t11, t317, t318);
-        let t320 = mul_add(t52, t319, mul_add(t118, t118, t64 + t148));
-        let t321 = 2.0 * t320;
-        let t322 = 1.0 / (t66 * t66 * t66 * t122);
-        let t323 = 1.0 / (t66 * t122);
-        let t324 = 1.0 / (t66 * t122 * t122);
-        let t325 = mul_add(-t121, t121 * t324, t321 * t323);
-        let t326 = mul_add(0.5, t325, -0.25 * t121 * t121 * t322);
-        let t327 = t61 * t326;
-        let t328 = mul_add(t10, t171, t9 * t11 * t170);
-        let t329 = mul_add(t52, t328, mul_add(t118, t123, t150 + t151));
-        let t330 = 2.0 * t329;
-        let t331 = mul_add(2.0, t61 * t126, t129);
-        let t332 = mul_add(-t61, t331 * t324, t126 * t323);
-        let t333 = mul_add(t121, t332, t61 * t330 * t323);
-        let t334 = mul_add(0.5, t333, -0.25 * t61 * t121 * t129 * t322);
-        let t335 = mul_add(t10, t177, t9 * t11 * t74);
-        let t336 = mul_add(t52, t335, mul_add(t118, t132, t153 + t154));
-        let t337 = 2.0 * t336;
-        let t338 = mul_add(2.0, t61 * t135, t138);
-        let t339 = mul_add(-t61, t338 * t324, t135 * t323);
-        let t340 = mul_add(t121, t339, t61 * t337 * t323);
-        let t341 = mul_add(0.5, t340, -0.25 * t61 * t121 * t138 * t322);
-        let t342 = mul_add(t52, t77, t46 * t118);
-        let t343 = mul_add(t11, t342, t156 + t157);
-        let t344 = 2.0 * t343;
-        let t345 = mul_add(-2.0, t8 * t11 * t40 * t61, t142);
-        let t346 = mul_add(-t61, t345 * t324, -t8 * t11 * t40 * t323);
-        let t347 = mul_add(t121, t346, t61 * t344 * t323);
-        let t348 = mul_add(0.5, t347, -0.25 * t61 * t121 * t142 * t322);
-        let t349 = mul_add(t11, t74, -t10 * t116);
-        let t350 = mul_add(t52, t349, mul_add(t54, t118, t159 + t160));
-        let t351 = 2.0 * t350;
-        let t352 = mul_add(2.0, t61 * t63, t146);
-        let t353 = mul_add(-t61, t352 * t324, t63 * t323);
-        let t354 = mul_add(t121, t353, t61 * t351 * t323);
-        let t355 = mul_add(0.5, t354, -0.25 * t61 * t121 * t146 * t322);
-        let t356 = qd[1] + qd[2];
+        let t305 = t9 * t161;
+        let t306 = t305 - t41;
+        let t307 = t10 * t162;
+        let t308 = mul_add(t11, t306, t307);
+        let t309 = mul_add(t50, t308, mul_add(t116, t116, t62 + t146));
+        let t310 = 2.0 * t309;
+        let t311 = 1.0 / (t64 * t64 * t64 * t120);
+        let t312 = 1.0 / (t64 * t120);
+        let t313 = 1.0 / (t64 * t120 * t120);
+        let t314 = mul_add(-t119, t119 * t313, t310 * t312);
+        let t315 = mul_add(0.5, t314, -0.25 * t119 * t119 * t311);
+        let t316 = t59 * t315;
+        let t317 = mul_add(t10, t170, t9 * t11 * t169);
+        let t318 = mul_add(t50, t317, mul_add(t116, t121, t148 + t149));
+        let t319 = 2.0 * t318;
+        let t320 = mul_add(2.0, t59 * t124, t127);
+        let t321 = mul_add(-t59, t320 * t313, t124 * t312);
+        let t322 = mul_add(t119, t321, t59 * t319 * t312);
+        let t323 = mul_add(0.5, t322, -0.25 * t59 * t119 * t127 * t311);
+        let t324 = mul_add(t10, t174, t9 * t11 * t72);
+        let t325 = mul_add(t50, t324, mul_add(t116, t130, t151 + t152));
+        let t326 = 2.0 * t325;
+        let t327 = mul_add(2.0, t59 * t133, t136);
+        let t328 = mul_add(-t59, t327 * t313, t133 * t312);
+        let t329 = mul_add(t119, t328, t59 * t326 * t312);
+        let t330 = mul_add(0.5, t329, -0.25 * t59 * t119 * t136 * t311);
+        let t331 = mul_add(t50, t75, t44 * t116);
+        let t332 = mul_add(t11, t331, t154 + t155);
+        let t333 = 2.0 * t332;
+        let t334 = mul_add(-2.0, t8 * t11 * t38 * t59, t140);
+        let t335 = mul_add(-t59, t334 * t313, -t8 * t11 * t38 * t312);
+        let t336 = mul_add(t119, t335, t59 * t333 * t312);
+        let t337 = mul_add(0.5, t336, -0.25 * t59 * t119 * t140 * t311);
+        let t338 = mul_add(t11, t72, -t10 * t114);
+        let t339 = mul_add(t50, t338, mul_add(t52, t116, t157 + t158));
+        let t340 = 2.0 * t339;
+        let t341 = mul_add(2.0, t59 * t61, t144);
+        let t342 = mul_add(-t59, t341 * t313, t61 * t312);
+        let t343 = mul_add(t119, t342, t59 * t340 * t312);
+        let t344 = mul_add(0.5, t343, -0.25 * t59 * t119 * t144 * t311);
+        let t345 = qd[1] + qd[2];
+        let t346 = mul_add(
+            t323,
+            t345,
+            mul_add(
+                qd[5],
+                t344,
+                mul_add(qd[4], t337, mul_add(qd[3], t330, qd[0] * t316)),
+            ),
+        );
+        let t347 = 1.0 / (t64 * t64 * t64);
+        let t348 = mul_add(t59, t319, -t119 * t124);
+        let t349 = t128 * t348;
+        let t350 = mul_add(0.5, t349, -0.25 * t59 * t119 * t127 * t347);
+        let t351 = 1.0 / t120;
+        let t352 = 1.0 / (t120 * t120);
+        let t353 = mul_add(-t119, t129 * t352, t350 * t351);
+        let t354 = mul_add(t305, t11, t307);
+        let t355 = mul_add(t113, t11, t115);
+        let t356 = mul_add(t10, t215, t9 * t11 * t214);
         let t357 = mul_add(
-            t334,
-            t356,
-            mul_add(
-                qd[5],
-                t355,
-                mul_add(qd[4], t348, mul_add(qd[3], t341, qd[0] * t327)),
-            ),
+            t54,
+            t355,
+            mul_add(t122, t122, mul_add(t50, t354, t121 * t121)),
         );
-        let t358 = 1.0 / (t66 * t66 * t66);
-        let t359 = mul_add(t61, t330, -t121 * t126);
-        let t360 = t130 * t359;
-        let t361 = mul_add(0.5, t360, -0.25 * t61 * t121 * t129 * t358);
-        let t362 = 1.0 / t122;
-        let t363 = 1.0 / (t122 * t122);
-        let t364 = mul_add(-t121, t131 * t363, t361 * t362);
-        let t365 = mul_add(t316, t11, t318);
-        let t366 = mul_add(t115, t11, t117);
-        let t367 = mul_add(t10, t222, t9 * t11 * t221);
-        let t368 = mul_add(
-            t56,
-            t366,
-            mul_add(t124, t124, mul_add(t52, t365, t123 * t123)),
+        let t358 = 2.0 * t357;
+        let t359 = mul_add(-0.25, t127 * t127 * t347, 0.5 * t358 * t128);
+        let t360 = mul_add(t59, t359, -t64 * t356);
+        let t361 = mul_add(-t129, t320 * t352, t360 * t351);
+        let t362 = mul_add(t10, t181, t9 * t11 * t83);
+        let t363 = mul_add(t10, t199, t9 * t11 * t91);
+        let t364 = mul_add(t10, t219, t103 * t9);
+        let t365 = mul_add(
+            t54,
+            t363,
+            mul_add(t122, t131, mul_add(t50, t362, t121 * t130)),
         );
-        let t369 = 2.0 * t368;
-        let t370 = mul_add(-0.25, t129 * t129 * t358, 0.5 * t369 * t130);
-        let t371 = mul_add(t61, t370, -t66 * t367);
-        let t372 = mul_add(-t131, t331 * t363, t371 * t362);
-        let t373 = mul_add(t10, t185, t9 * t11 * t84);
-        let t374 = mul_add(t10, t205, t9 * t11 * t94);
-        let t375 = mul_add(t10, t229, t105 * t9);
-        let t376 = mul_add(
-            t56,
-            t374,
-            mul_add(t124, t133, mul_add(t52, t373, t123 * t132)),
-        );
+        let t366 = 2.0 * t365;
+        let t367 = mul_add(-0.25, t127 * t136 * t347, 0.5 * t366 * t128);
+        let t368 = mul_add(t59, t367, -t64 * t364);
+        let t369 = mul_add(t127, t133, -t124 * t136);
+        let t370 = t128 * t369;
+        let t371 = 0.5 * t370;
+        let t372 = t368 + t371;
+        let t373 = mul_add(-t129, t327 * t352, t372 * t351);
+        let t374 = mul_add(-t54, t90, -t50 * t81);
+        let t375 = mul_add(t8, t374, mul_add(t48, t122, t44 * t121));
+        let t376 = t11 * t375;
         let t377 = 2.0 * t376;
-        let t378 = t66 * t375;
-        let t379 = t126 * t138 * t130;
-        let t380 = t129 * t135 * t130;
-        let t381 = t61 * t377 * t130;
-        let t382 = t61 * t129 * t138 * t358;
-        let t383 = t380 - t379 + t381;
-        let t384 = mul_add(0.5, t383, mul_add(-0.25, t382, -t378));
-        let t385 = mul_add(-t131, t338 * t363, t384 * t362);
-        let t386 = mul_add(-t56, t93, -t52 * t82);
-        let t387 = mul_add(t8, t386, mul_add(t50, t124, t46 * t123));
-        let t388 = t11 * t387;
-        let t389 = 2.0 * t388;
-        let t390 = t126 * t142 * t130;
-        let t391 = t8 * t11 * t66 * t99;
-        let t392 = t61 * t389 * t130;
-        let t393 = t8 * t11 * t40 * t129 * t130;
-        let t394 = t61 * t129 * t142 * t358;
-        let t395 = t392 - t390 - t393;
-        let t396 = mul_add(0.5, t395, mul_add(-0.25, t394, t391));
-        let t397 = mul_add(-t131, t345 * t363, t396 * t362);
-        let t398 = mul_add(t11, t84, -t9 * t10 * t82);
-        let t399 = mul_add(t11, t94, -t9 * t10 * t93);
-        let t400 = mul_add(
-            t56,
-            t399,
-            mul_add(t58, t124, mul_add(t52, t398, t54 * t123)),
+        let t378 = mul_add(-0.25, t127 * t140 * t347, 0.5 * t377 * t128);
+        let t379 = mul_add(t59, t378, t8 * t11 * t64 * t96);
+        let t380 = mul_add(-t8, t11 * t38 * t127, -t124 * t140);
+        let t381 = t128 * t380;
+        let t382 = 0.5 * t381;
+        let t383 = t379 + t382;
+        let t384 = mul_add(-t129, t334 * t352, t383 * t351);
+        let t385 = mul_add(t11, t83, -t9 * t10 * t81);
+        let t386 = mul_add(t11, t91, -t9 * t10 * t90);
+        let t387 = mul_add(
+            t54,
+            t386,
+            mul_add(t56, t122, mul_add(t50, t385, t52 * t121)),
         );
-        let t401 = 2.0 * t400;
-        let t402 = t66 * t106;
-        let t403 = t126 * t146 * t130;
-        let t404 = t63 * t129 * t130;
-        let t405 = t61 * t401 * t130;
-        let t406 = t61 * t129 * t146 * t358;
-        let t407 = t404 - t403 + t405;
-        let t408 = mul_add(0.5, t407, mul_add(-0.25, t406, -t402));
-        let t409 = mul_add(-t131, t352 * t363, t408 * t362);
-        let t410 = qd[1] + qd[2];
-        let t411 = mul_add(
-            t372,
-            t410,
+        let t388 = 2.0 * t387;
+        let t389 = mul_add(-0.25, t127 * t144 * t347, 0.5 * t388 * t128);
+        let t390 = mul_add(t59, t389, -t64 * t104);
+        let t391 = mul_add(t61, t127, -t124 * t144);
+        let t392 = t128 * t391;
+        let t393 = 0.5 * t392;
+        let t394 = t390 + t393;
+        let t395 = mul_add(-t129, t341 * t352, t394 * t351);
+        let t396 = qd[1] + qd[2];
+        let t397 = mul_add(
+            t361,
+            t396,
             mul_add(
                 qd[5],
-                t409,
-                mul_add(qd[4], t397, mul_add(qd[3], t385, qd[0] * t364)),
+                t395,
+                mul_add(qd[4], t384, mul_add(qd[3], t373, qd[0] * t353)),
             ),
         );
-        let t412 = mul_add(t61, t337, -t121 * t135);
-        let t413 = t130 * t412;
-        let t414 = mul_add(0.5, t413, -0.25 * t61 * t121 * t138 * t358);
-        let t415 = mul_add(-t121, t139 * t363, t414 * t362);
-        let t416 = t379 - t380 + t381;
-        let t417 = mul_add(0.5, t416, mul_add(-0.25, t382, -t378));
-        let t418 = mul_add(-t139, t331 * t363, t417 * t362);
-        let t419 = mul_add(t10, t191, t9 * t11 * t90);
-        let t420 = mul_add(t10, t211, t9 * t11 * t95);
-        let t421 = mul_add(t10, t235, t109 * t9);
-        let t422 = mul_add(
-            t56,
-            t420,
-            mul_add(t133, t133, mul_add(t52, t419, t132 * t132)),
+        let t398 = mul_add(t59, t326, -t119 * t133);
+        let t399 = t128 * t398;
+        let t400 = mul_add(0.5, t399, -0.25 * t59 * t119 * t136 * t347);
+        let t401 = mul_add(-t119, t137 * t352, t400 * t351);
+        let t402 = t368 - t371;
+        let t403 = mul_add(-t137, t320 * t352, t402 * t351);
+        let t404 = mul_add(t10, t186, t9 * t11 * t87);
+        let t405 = mul_add(t10, t204, t9 * t11 * t92);
+        let t406 = mul_add(t10, t224, t107 * t9);
+        let t407 = mul_add(
+            t54,
+            t405,
+            mul_add(t131, t131, mul_add(t50, t404, t130 * t130)),
         );
-        let t423 = 2.0 * t422;
-        let t424 = mul_add(-0.25, t138 * t138 * t358, 0.5 * t423 * t130);
-        let t425 = mul_add(t61, t424, -t66 * t421);
-        let t426 = mul_add(-t139, t338 * t363, t425 * t362);
-        let t427 = mul_add(t50, t133, t46 * t132);
-        let t428 = mul_add(-t57, t56, -t53 * t52);
-        let t429 = mul_add(t8, t428, t11 * t427);
-        let t430 = 2.0 * t429;
-        let t431 = t135 * t142 * t130;
-        let t432 = t62 * t8 * t66;
-        let t433 = t61 * t430 * t130;
-        let t434 = t8 * t11 * t40 * t138 * t130;
-        let t435 = t61 * t138 * t142 * t358;
-        let t436 = t433 - t431 - t434;
-        let t437 = mul_add(0.5, t436, mul_add(-0.25, t435, t432));
-        let t438 = mul_add(-t139, t345 * t363, t437 * t362);
-        let t439 = mul_add(t11, t90, -t51 * t9);
-        let t440 = mul_add(t11, t95, -t55 * t9);
-        let t441 = mul_add(
-            t56,
-            t440,
-            mul_add(t58, t133, mul_add(t52, t439, t54 * t132)),
+        let t408 = 2.0 * t407;
+        let t409 = mul_add(-0.25, t136 * t136 * t347, 0.5 * t408 * t128);
+        let t410 = mul_add(t59, t409, -t64 * t406);
+        let t411 = mul_add(-t137, t327 * t352, t410 * t351);
+        let t412 = mul_add(t48, t131, t44 * t130);
+        let t413 = mul_add(-t55, t54, -t51 * t50);
+        let t414 = mul_add(t8, t413, t11 * t412);
+        let t415 = 2.0 * t414;
+        let t416 = mul_add(-0.25, t136 * t140 * t347, 0.5 * t415 * t128);
+        let t417 = mul_add(t59, t416, t60 * t8 * t64);
+        let t418 = mul_add(-t8, t11 * t38 * t136, -t133 * t140);
+        let t419 = t128 * t418;
+        let t420 = 0.5 * t419;
+        let t421 = t417 + t420;
+        let t422 = mul_add(-t137, t334 * t352, t421 * t351);
+        let t423 = mul_add(t11, t87, -t49 * t9);
+        let t424 = mul_add(t11, t92, -t53 * t9);
+        let t425 = mul_add(
+            t54,
+            t424,
+            mul_add(t56, t131, mul_add(t50, t423, t52 * t130)),
         );
-        let t442 = 2.0 * t441;
-        let t443 = t66 * t110;
-        let t444 = t135 * t146 * t130;
-        let t445 = t63 * t138 * t130;
-        let t446 = t61 * t442 * t130;
-        let t447 = t61 * t138 * t146 * t358;
-        let t448 = t445 - t444 + t446;
-        let t449 = mul_add(0.5, t448, mul_add(-0.25, t447, -t443));
-        let t450 = mul_add(-t139, t352 * t363, t449 * t362);
-        let t451 = qd[1] + qd[2];
-        let t452 = mul_add(
-            t418,
-            t451,
+        let t426 = 2.0 * t425;
+        let t427 = mul_add(-0.25, t136 * t144 * t347, 0.5 * t426 * t128);
+        let t428 = mul_add(t59, t427, -t64 * t108);
+        let t429 = mul_add(t61, t136, -t133 * t144);
+        let t430 = t128 * t429;
+        let t431 = 0.5 * t430;
+        let t432 = t428 + t431;
+        let t433 = mul_add(-t137, t341 * t352, t432 * t351);
+        let t434 = qd[1] + qd[2];
+        let t435 = mul_add(
+            t403,
+            t434,
             mul_add(
                 qd[5],
-                t450,
-                mul_add(qd[4], t438, mul_add(qd[3], t426, qd[0] * t415)),
+                t433,
+                mul_add(qd[4], t422, mul_add(qd[3], t411, qd[0] * t401)),
             ),
         );
-        let t453 = mul_add(t61, t344, t8 * t11 * t40 * t121);
-        let t454 = t130 * t453;
-        let t455 = mul_add(0.5, t454, -0.25 * t61 * t121 * t142 * t358);
-        let t456 = mul_add(-t121, t143 * t363, t455 * t362);
-        let t457 = t390 + t392 + t393;
-        let t458 = mul_add(0.5, t457, mul_add(-0.25, t394, t391));
-        let t459 = mul_add(-t143, t331 * t363, t458 * t362);
-        let t460 = t431 + t433 + t434;
-        let t461 = mul_add(0.5, t460, mul_add(-0.25, t435, t432));
-        let t462 = mul_add(-t143, t338 * t363, t461 * t362);
-        let t463 = mul_add(t50, t50, t46 * t46);
-        let t464 = mul_add(t11, t463, mul_add(t56, t96, t52 * t92));
-        let t465 = t11 * t464;
-        let t466 = 2.0 * t465;
-        let t467 = mul_add(-0.25, t142 * t142 * t358, 0.5 * t466 * t130);
-        let t468 = mul_add(t61, t467, t59 * t66);
-        let t469 = mul_add(-t143, t345 * t363, t468 * t362);
-        let t470 = mul_add(t50, t58, t46 * t54);
-        let t471 = mul_add(-t50, t56, -t46 * t52);
-        let t472 = mul_add(t10, t471, t11 * t470);
-        let t473 = 2.0 * t472;
-        let t474 = t8 * t10 * t40 * t66;
-        let t475 = t8 * t11 * t40 * t146 * t130;
-        let t476 = t63 * t142 * t130;
-        let t477 = t61 * t473 * t130;
-        let t478 = t61 * t142 * t146 * t358;
-        let t479 = t475 + t476 + t477;
-        let t480 = mul_add(0.5, t479, mul_add(-0.25, t478, -t474));
-        let t481 = mul_add(-t143, t352 * t363, t480 * t362);
-        let t482 = qd[1] + qd[2];
-        let t483 = mul_add(
-            t459,
-            t482,
+        let t436 = mul_add(t59, t333, t8 * t11 * t38 * t119);
+        let t437 = t128 * t436;
+        let t438 = mul_add(0.5, t437, -0.25 * t59 * t119 * t140 * t347);
+        let t439 = mul_add(-t119, t141 * t352, t438 * t351);
+        let t440 = t379 - t382;
+        let t441 = mul_add(-t141, t320 * t352, t440 * t351);
+        let t442 = t417 - t420;
+        let t443 = mul_add(-t141, t327 * t352, t442 * t351);
+        let t444 = mul_add(t48, t48, t44 * t44);
+        let t445 = mul_add(t11, t444, mul_add(t54, t93, t50 * t89));
+        let t446 = t11 * t445;
+        let t447 = 2.0 * t446;
+        let t448 = mul_add(-0.25, t140 * t140 * t347, 0.5 * t447 * t128);
+        let t449 = mul_add(t59, t448, t57 * t64);
+        let t450 = mul_add(-t141, t334 * t352, t449 * t351);
+        let t451 = mul_add(t48, t56, t44 * t52);
+        let t452 = mul_add(-t48, t54, -t44 * t50);
+        let t453 = mul_add(t10, t452, t11 * t451);
+        let t454 = 2.0 * t453;
+        let t455 = mul_add(-0.25, t140 * t144 * t347, 0.5 * t454 * t128);
+        let t456 = mul_add(t59, t455, -t8 * t10 * t38 * t64);
+        let t457 = mul_add(t61, t140, t8 * t11 * t38 * t144);
+        let t458 = t128 * t457;
+        let t459 = 0.5 * t458;
+        let t460 = t456 + t459;
+        let t461 = mul_add(-t141, t341 * t352, t460 * t351);
+        let t462 = qd[1] + qd[2];
+        let t463 = mul_add(
+            t441,
+            t462,
             mul_add(
                 qd[5],
-                t481,
-                mul_add(qd[4], t469, mul_add(qd[3], t462, qd[0] * t456)),
+                t461,
+                mul_add(qd[4], t450, mul_add(qd[3], t443, qd[0] * t439)),
             ),
         );
-        let t484 = mul_add(t61, t351, -t63 * t121);
-        let t485 = t130 * t484;
-        let t486 = mul_add(0.5, t485, -0.25 * t61 * t121 * t146 * t358);
-        let t487 = mul_add(-t121, t147 * t363, t486 * t362);
-        let t488 = t403 - t404 + t405;
-        let t489 = mul_add(0.5, t488, mul_add(-0.25, t406, -t402));
-        let t490 = mul_add(-t147, t331 * t363, t489 * t362);
-        let t491 = t444 - t445 + t446;
-        let t492 = mul_add(0.5, t491, mul_add(-0.25, t447, -t443));
-        let t493 = mul_add(-t147, t338 * t363, t492 * t362);
-        let t494 = t477 - t475 - t476;
-        let t495 = mul_add(0.5, t494, mul_add(-0.25, t478, -t474));
-        let t496 = mul_add(-t147, t345 * t363, t495 * t362);
-        let t497 = -t52;
-        let t498 = -t56;
-        let t499 = mul_add(t56, t498, mul_add(t58, t58, mul_add(t52, t497, t54 * t54)));
-        let t500 = 2.0 * t499;
-        let t501 = mul_add(-0.25, t146 * t146 * t358, 0.5 * t500 * t130);
-        let t502 = mul_add(t61, t501, -t66 * t114);
-        let t503 = mul_add(-t147, t352 * t363, t502 * t362);
-        let t504 = qd[1] + qd[2];
-        let t505 = mul_add(
+        let t464 = mul_add(t59, t340, -t61 * t119);
+        let t465 = t128 * t464;
+        let t466 = mul_add(0.5, t465, -0.25 * t59 * t119 * t144 * t347);
+        let t467 = mul_add(-t119, t145 * t352, t466 * t351);
+        let t468 = t390 - t393;
+        let t469 = mul_add(-t145, t320 * t352, t468 * t351);
+        let t470 = t428 - t431;
+        let t471 = mul_add(-t145, t327 * t352, t470 * t351);
+        let t472 = t456 - t459;
+        let t473 = mul_add(-t145, t334 * t352, t472 * t351);
+        let t474 = -t50;
+        let t475 = -t54;
+        let t476 = mul_add(t54, t475, mul_add(t56, t56, mul_add(t50, t474, t52 * t52)));
+        let t477 = 2.0 * t476;
+        let t478 = mul_add(-0.25, t144 * t144 * t347, 0.5 * t477 * t128);
+        let t479 = mul_add(t59, t478, -t64 * t112);
+        let t480 = mul_add(-t145, t341 * t352, t479 * t351);
+        let t481 = qd[1] + qd[2];
+        let t482 = mul_add(
+            t469,
+            t481,
+            mul_add(
+                qd[5],
+                t480,
+                mul_add(qd[4], t473, mul_add(qd[3], t471, qd[0] * t467)),
+            ),
+        );
+        let t483 = mul_add(-t54, t308, t117);
+        let t484 = 1.0 / t63;
+        let t485 = 1.0 / (t63 * t63);
+        let t486 = mul_add(-t119, t147 * t485, t483 * t484);
+        let t487 = t116 * t122;
+        let t488 = t54 * t317;
+        let t489 = mul_add(2.0, t125, -t487 - t488);
+        let t490 = mul_add(-t127, t147 * t485, t489 * t484);
+        let t491 = t116 * t131;
+        let t492 = t54 * t324;
+        let t493 = mul_add(2.0, t134, -t491 - t492);
+        let t494 = mul_add(-t136, t147 * t485, t493 * t484);
+        let t495 = t11 * t48 * t116;
+        let t496 = t11 * t54 * t75;
+        let t497 = mul_add(2.0, t138, -t495 - t496);
+        let t498 = mul_add(-t140, t147 * t485, t497 * t484);
+        let t499 = t56 * t116;
+        let t500 = t54 * t338;
+        let t501 = mul_add(2.0, t142, -t499 - t500);
+        let t502 = mul_add(-t144, t147 * t485, t501 * t484);
+        let t503 = qd[1] + qd[2];
+        let t504 = mul_add(
             t490,
-            t504,
+            t503,
             mul_add(
                 qd[5],
-                t503,
-                mul_add(qd[4], t496, mul_add(qd[3], t493, qd[0] * t487)),
+                t502,
+                mul_add(qd[4], t498, mul_add(qd[3], t494, qd[0] * t486)),
             ),
         );
-        let t506 = mul_add(-t56, t319, t119);
-        let t507 = 1.0 / t65;
-        let t508 = 1.0 / (t65 * t65);
-        let t509 = mul_add(-t121, t149 * t508, t506 * t507);
-        let t510 = t118 * t124;
-        let t511 = t56 * t328;
-        let t512 = mul_add(2.0, t127, -t510 - t511);
-        let t513 = mul_add(-t129, t149 * t508, t512 * t507);
-        let t514 = t118 * t133;
-        let t515 = t56 * t335;
-        let t516 = mul_add(2.0, t136, -t514 - t515);
-        let t517 = mul_add(-t138, t149 * t508, t516 * t507);
-        let t518 = t11 * t50 * t118;
-        let t519 = t11 * t56 * t77;
-        let t520 = mul_add(2.0, t140, -t518 - t519);
-        let t521 = mul_add(-t142, t149 * t508, t520 * t507);
-        let t522 = t58 * t118;
-        let t523 = t56 * t349;
-        let t524 = mul_add(2.0, t144, -t522 - t523);
-        let t525 = mul_add(-t146, t149 * t508, t524 * t507);
-        let t526 = qd[1] + qd[2];
-        let t527 = mul_add(
-            t513,
-            t526,
+        let t505 = t487 - t488;
+        let t506 = mul_add(-t119, t150 * t485, t505 * t484);
+        let t507 = mul_add(-t54, t354, t50 * t355);
+        let t508 = mul_add(-t127, t150 * t485, t507 * t484);
+        let t509 = mul_add(-t121, t131, t122 * t130);
+        let t510 = mul_add(-t54, t362, t50 * t363);
+        let t511 = t509 + t510;
+        let t512 = mul_add(-t136, t150 * t485, t511 * t484);
+        let t513 = mul_add(-t48, t121, t44 * t122);
+        let t514 = t11 * t513;
+        let t515 = mul_add(t54, t81, -t50 * t90);
+        let t516 = t11 * t515;
+        let t517 = t8 * t516;
+        let t518 = t514 + t517;
+        let t519 = mul_add(-t140, t150 * t485, t518 * t484);
+        let t520 = mul_add(-t56, t121, t52 * t122);
+        let t521 = mul_add(-t54, t385, t50 * t386);
+        let t522 = t520 + t521;
+        let t523 = mul_add(-t144, t150 * t485, t522 * t484);
+        let t524 = qd[1] + qd[2];
+        let t525 = mul_add(
+            t508,
+            t524,
             mul_add(
                 qd[5],
-                t525,
-                mul_add(qd[4], t521, mul_add(qd[3], t517, qd[0] * t509)),
+                t523,
+                mul_add(qd[4], t519, mul_add(qd[3], t512, qd[0] * t506)),
             ),
         );
-        let t528 = t510 - t511;
-        let t529 = mul_add(-t121, t152 * t508, t528 * t507);
-        let t530 = mul_add(-t56, t365, t52 * t366);
-        let t531 = mul_add(-t129, t152 * t508, t530 * t507);
-        let t532 = t124 * t132;
-        let t533 = t52 * t374;
-        let t534 = t123 * t133;
-        let t535 = t56 * t373;
-        let t536 = t532 + t533 - t534 - t535;
-        let t537 = mul_add(-t138, t152 * t508, t536 * t507);
-        let t538 = t11 * t46 * t124;
-        let t539 = t8 * t11 * t52 * t93;
-        let t540 = t11 * t50 * t123;
-        let t541 = t8 * t11 * t56 * t82;
-        let t542 = t538 - t539 - t540 + t541;
-        let t543 = mul_add(-t142, t152 * t508, t542 * t507);
-        let t544 = t54 * t124;
-        let t545 = t52 * t399;
-        let t546 = t58 * t123;
-        let t547 = t56 * t398;
-        let t548 = t544 + t545 - t546 - t547;
-        let t549 = mul_add(-t146, t152 * t508, t548 * t507);
-        let t550 = qd[1] + qd[2];
-        let t551 = mul_add(
-            t531,
-            t550,
+        let t526 = t491 - t492;
+        let t527 = mul_add(-t119, t153 * t485, t526 * t484);
+        let t528 = t510 - t509;
+        let t529 = mul_add(-t127, t153 * t485, t528 * t484);
+        let t530 = mul_add(-t54, t404, t50 * t405);
+        let t531 = mul_add(-t136, t153 * t485, t530 * t484);
+        let t532 = mul_add(-t48, t130, t44 * t131);
+        let t533 = t11 * t532;
+        let t534 = mul_add(t51, t54, -t55 * t50);
+        let t535 = t8 * t534;
+        let t536 = t533 + t535;
+        let t537 = mul_add(-t140, t153 * t485, t536 * t484);
+        let t538 = mul_add(-t56, t130, t52 * t131);
+        let t539 = mul_add(-t54, t423, t50 * t424);
+        let t540 = t538 + t539;
+        let t541 = mul_add(-t144, t153 * t485, t540 * t484);
+        let t542 = qd[1] + qd[2];
+        let t543 = mul_add(
+            t529,
+            t542,
             mul_add(
                 qd[5],
-                t549,
-                mul_add(qd[4], t543, mul_add(qd[3], t537, qd[0] * t529)),
+                t541,
+                mul_add(qd[4], t537, mul_add(qd[3], t531, qd[0] * t527)),
             ),
         );
-        let t552 = t514 - t515;
-        let t553 = mul_add(-t121, t155 * t508, t552 * t507);
-        let t554 = t533 - t532 + t534 - t535;
-        let t555 = mul_add(-t129, t155 * t508, t554 * t507);
-        let t556 = mul_add(-t56, t419, t52 * t420);
-        let t557 = mul_add(-t138, t155 * t508, t556 * t507);
-        let t558 = t11 * t46 * t133;
-        let t559 = t57 * t8 * t52;
-        let t560 = t11 * t50 * t132;
-        let t561 = t53 * t8 * t56;
-        let t562 = t558 - t559 - t560 + t561;
-        let t563 = mul_add(-t142, t155 * t508, t562 * t507);
-        let t564 = t54 * t133;
-        let t565 = t52 * t440;
-        let t566 = t58 * t132;
-        let t567 = t56 * t439;
-        let t568 = t564 + t565 - t566 - t567;
-        let t569 = mul_add(-t146, t155 * t508, t568 * t507);
-        let t570 = qd[1] + qd[2];
-        let t571 = mul_add(
-            t555,
-            t570,
+        let t544 = t495 - t496;
+        let t545 = mul_add(-t119, t156 * t485, t544 * t484);
+        let t546 = t517 - t514;
+        let t547 = mul_add(-t127, t156 * t485, t546 * t484);
+        let t548 = t535 - t533;
+        let t549 = mul_add(-t136, t156 * t485, t548 * t484);
+        let t550 = mul_add(-t54, t89, t50 * t93);
+        let t551 = t11 * t550;
+        let t552 = mul_add(-t140, t156 * t485, t551 * t484);
+        let t553 = mul_add(-t44, t56, t48 * t52);
+        let t554 = t11 * t553;
+        let t555 = mul_add(t44, t54, -t48 * t50);
+        let t556 = t10 * t555;
+        let t557 = t554 + t556;
+        let t558 = mul_add(-t144, t156 * t485, t557 * t484);
+        let t559 = qd[1] + qd[2];
+        let t560 = mul_add(
+            t547,
+            t559,
             mul_add(
                 qd[5],
-                t569,
-                mul_add(qd[4], t563, mul_add(qd[3], t557, qd[0] * t553)),
+                t558,
+                mul_add(qd[4], t552, mul_add(qd[3], t549, qd[0] * t545)),
             ),
         );
-        let t572 = t518 - t519;
-        let t573 = mul_add(-t121, t158 * t508, t572 * t507);
-        let t574 = t540 - t538 - t539 + t541;
-        let t575 = mul_add(-t129, t158 * t508, t574 * t507);
-        let t576 = t560 - t558 - t559 + t561;
-        let t577 = mul_add(-t138, t158 * t508, t576 * t507);
-        let t578 = mul_add(-t56, t92, t52 * t96);
-        let t579 = t11 * t578;
-        let t580 = mul_add(-t142, t158 * t508, t579 * t507);
-        let t581 = t11 * t50 * t54;
-        let t582 = t10 * t50 * t52;
-        let t583 = t11 * t46 * t58;
-        let t584 = t10 * t46 * t56;
-        let t585 = t581 - t582 - t583 + t584;
-        let t586 = mul_add(-t146, t158 * t508, t585 * t507);
-        let t587 = qd[1] + qd[2];
-        let t588 = mul_add(
-            t575,
-            t587,
+        let t561 = t499 - t500;
+        let t562 = mul_add(-t119, t159 * t485, t561 * t484);
+        let t563 = t521 - t520;
+        let t564 = mul_add(-t127, t159 * t485, t563 * t484);
+        let t565 = t539 - t538;
+        let t566 = mul_add(-t136, t159 * t485, t565 * t484);
+        let t567 = t556 - t554;
+        let t568 = mul_add(-t140, t159 * t485, t567 * t484);
+        let t569 = mul_add(-t54, t474, t50 * t475);
+        let t570 = mul_add(-t144, t159 * t485, t569 * t484);
+        let t571 = qd[1] + qd[2];
+        let t572 = mul_add(
+            t564,
+            t571,
             mul_add(
                 qd[5],
-                t586,
-                mul_add(qd[4], t580, mul_add(qd[3], t577, qd[0] * t573)),
+                t570,
+                mul_add(qd[4], t568, mul_add(qd[3], t566, qd[0] * t562)),
             ),
         );
-        let t589 = t522 - t523;
-        let t590 = mul_add(-t121, t161 * t508, t589 * t507);
-        let t591 = t545 - t544 + t546 - t547;
-        let t592 = mul_add(-t129, t161 * t508, t591 * t507);
-        let t593 = t565 - t564 + t566 - t567;
-        let t594 = mul_add(-t138, t161 * t508, t593 * t507);
-        let t595 = t583 - t581 - t582 + t584;
-        let t596 = mul_add(-t142, t161 * t508, t595 * t507);
-        let t597 = mul_add(-t56, t497, t52 * t498);
-        let t598 = mul_add(-t146, t161 * t508, t597 * t507);
-        let t599 = qd[1] + qd[2];
-        let t600 = mul_add(
-            t592,
-            t599,
-            mul_add(
-                qd[5],
-                t598,
-                mul_add(qd[4], t596, mul_add(qd[3], t594, qd[0] * t590)),
-            ),
-        );
-        out[(0, 0)] = t180;
-        out[(0, 1)] = t189;
-        out[(0, 2)] = t190;
-        out[(0, 3)] = t194;
-        out[(0, 4)] = t199;
+        out[(0, 0)] = t177;
+        out[(0, 1)] = t184;
+        out[(0, 2)] = t185;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t194;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t200;
-        out[(1, 1)] = t209;
-        out[(1, 2)] = t210;
-        out[(1, 3)] = t214;
-        out[(1, 4)] = t219;
+        out[(1, 0)] = t195;
+        out[(1, 1)] = t202;
+        out[(1, 2)] = t203;
+        out[(1, 3)] = t207;
+        out[(1, 4)] = t212;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t233;
-        out[(2, 2)] = t234;
-        out[(2, 3)] = t238;
-        out[(2, 4)] = t242;
+        out[(2, 1)] = t222;
+        out[(2, 2)] = t223;
+        out[(2, 3)] = t227;
+        out[(2, 4)] = t231;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t275;
-        out[(3, 2)] = t275;
-        out[(3, 3)] = t292;
-        out[(3, 4)] = t305;
-        out[(3, 5)] = t315;
-        out[(4, 0)] = t357;
-        out[(4, 1)] = t411;
-        out[(4, 2)] = t411;
-        out[(4, 3)] = t452;
-        out[(4, 4)] = t483;
-        out[(4, 5)] = t505;
-        out[(5, 0)] = t527;
-        out[(5, 1)] = t551;
-        out[(5, 2)] = t551;
-        out[(5, 3)] = t571;
-        out[(5, 4)] = t588;
-        out[(5, 5)] = t600;
+        out[(3, 1)] = t264;
+        out[(3, 2)] = t264;
+        out[(3, 3)] = t281;
+        out[(3, 4)] = t294;
+        out[(3, 5)] = t304;
+        out[(4, 0)] = t346;
+        out[(4, 1)] = t397;
+        out[(4, 2)] = t397;
+        out[(4, 3)] = t435;
+        out[(4, 4)] = t463;
+        out[(4, 5)] = t482;
+        out[(5, 0)] = t504;
+        out[(5, 1)] = t525;
+        out[(5, 2)] = t525;
+        out[(5, 3)] = t543;
+        out[(5, 4)] = t560;
+        out[(5, 5)] = t572;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -6912,770 +6853,742 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t24 = t0 * t23;
         let t25 = t12 + t13;
         let t26 = t15 - t14;
-        let t27 = p.a2 * t1 * t3;
-        let t28 = p.a2 * t0 * t3;
-        let t29 = t6 * t20;
-        let t30 = mul_add(t7, t18, t29);
-        let t31 = t7 * t20;
-        let t32 = mul_add(-t6, t18, t31);
-        let t33 = t7 * t22;
-        let t34 = t6 * t24;
-        let t35 = t33 + t34;
-        let t36 = t7 * t24;
-        let t37 = t6 * t22;
-        let t38 = t36 - t37;
-        let t39 = t6 * t26;
-        let t40 = mul_add(t7, t25, t39);
-        let t41 = t7 * t26;
-        let t42 = mul_add(-t6, t25, t41);
-        let t43 = t0 * t8;
-        let t44 = mul_add(t9, t30, t43);
-        let t45 = t0 * t9;
-        let t46 = mul_add(-t8, t30, t45);
-        let t47 = t1 * t8;
-        let t48 = mul_add(t9, t35, -t47);
-        let t49 = t1 * t9;
-        let t50 = mul_add(-t8, t35, -t49);
-        let t51 = t10 * t32;
-        let t52 = mul_add(t11, t44, t51);
-        let t53 = t11 * t32;
-        let t54 = mul_add(-t10, t44, t53);
-        let t55 = t10 * t38;
-        let t56 = mul_add(t11, t48, t55);
-        let t57 = t11 * t38;
-        let t58 = mul_add(-t10, t48, t57);
-        let t59 = t9 * t11 * t40;
-        let t60 = t10 * t42;
-        let t61 = t59 + t60;
-        let t62 = t11 * t42;
-        let t63 = mul_add(-t9, t10 * t40, t62);
-        let t64 = t52 * t52;
-        let t65 = mul_add(t56, t56, t64);
-        let t66 = sqrt(t65);
-        let t67 = -t22;
-        let t68 = -t24;
-        let t69 = t7 * t67;
-        let t70 = t6 * t68;
-        let t71 = t69 + t70;
-        let t72 = t7 * t68;
-        let t73 = t6 * t67;
-        let t74 = t72 - t73;
-        let t75 = p.a3 * t67;
-        let t76 = t8 * t71;
-        let t77 = t49 - t76;
-        let t78 = p.d5 * t74;
-        let t79 = mul_add(p.d6, t77, mul_add(p.d4, t1, t75 - t28 - t78));
-        let t80 = -t18;
-        let t81 = t6 * t80;
-        let t82 = t31 + t81;
-        let t83 = t7 * t80;
-        let t84 = t83 - t29;
-        let t85 = p.a3 * t20;
-        let t86 = p.d5 * t84;
-        let t87 = p.d6 * t8 * t82;
-        let t88 = mul_add(-t16, t1, t85 - t86 - t87);
-        let t89 = t85 - t86 - t87;
-        let t90 = -t30;
-        let t91 = mul_add(-p.d6, t8 * t32, -p.d5 * t90);
-        let t92 = -t44;
-        let t93 = t36 + t73;
-        let t94 = t69 - t34;
-        let t95 = -t35;
-        let t96 = -t48;
-        let t97 = -t25;
-        let t98 = t6 * t97;
-        let t99 = t41 + t98;
-        let t100 = t7 * t97;
-        let t101 = t100 - t39;
-        let t102 = -t40;
-        let t103 = t8 * t8 * t40 * t40;
-        let t104 = mul_add(t63, t63, t103);
-        let t105 = t11 * t101;
-        let t106 = mul_add(-t9, t10 * t99, t105);
-        let t107 = mul_add(t63, t99, -t40 * t106);
-        let t108 = t8 * t107;
-        let t109 = t11 * t102;
-        let t110 = mul_add(-t60, t9, t109);
-        let t111 = mul_add(t42, t63, -t40 * t110);
-        let t112 = t8 * t111;
-        let t113 = mul_add(t9, t40 * t63, -t103 * t10);
-        let t114 = -t61;
-        let t115 = t9 * t71;
-        let t116 = t47 + t115;
-        let t117 = t10 * t74;
-        let t118 = mul_add(t11, t116, t117);
-        let t119 = t52 * t118;
-        let t120 = mul_add(t52, t56, t119);
-        let t121 = 2.0 * t120;
-        let t122 = mul_add(t61, t61, t66 * t66);
-        let t123 = mul_add(t10, t84, t9 * t11 * t82);
-        let t124 = mul_add(t10, t94, t9 * t11 * t93);
-        let t125 = t10 * t101;
-        let t126 = mul_add(t9, t11 * t99, t125);
-        let t127 = t52 * t123;
-        let t128 = mul_add(t56, t124, t127);
-        let t129 = 2.0 * t128;
-        let t130 = 1.0 / t66;
-        let t131 = mul_add(0.5, t61 * t129 * t130, -t66 * t126);
-        let t132 = mul_add(t10, t90, t53 * t9);
-        let t133 = mul_add(t10, t95, t57 * t9);
-        let t134 = t10 * t102;
-        let t135 = mul_add(t62, t9, t134);
-        let t136 = t52 * t132;
-        let t137 = mul_add(t56, t133, t136);
-        let t138 = 2.0 * t137;
-        let t139 = mul_add(0.5, t61 * t138 * t130, -t66 * t135);
-        let t140 = t11 * t46 * t52;
-        let t141 = mul_add(t11, t50 * t56, t140);
-        let t142 = 2.0 * t141;
-        let t143 = mul_add(0.5, t61 * t142 * t130, t8 * t11 * t40 * t66);
-        let t144 = t52 * t54;
-        let t145 = mul_add(t56, t58, t144);
-        let t146 = 2.0 * t145;
-        let t147 = mul_add(0.5, t61 * t146 * t130, -t63 * t66);
-        let t148 = t56 * t118;
-        let t149 = t64 - t148;
-        let t150 = t52 * t124;
-        let t151 = t56 * t123;
-        let t152 = t150 - t151;
-        let t153 = t52 * t133;
-        let t154 = t56 * t132;
-        let t155 = t153 - t154;
-        let t156 = t11 * t50 * t52;
-        let t157 = t11 * t46 * t56;
-        let t158 = t156 - t157;
-        let t159 = t52 * t58;
-        let t160 = t54 * t56;
-        let t161 = t159 - t160;
-        let t162 = -t20;
-        let t163 = mul_add(t6, t162, t83);
-        let t164 = mul_add(t7, t162, -t81);
-        let t165 = p.a3 * t80;
-        let t166 = t8 * t163;
-        let t167 = -t45 - t166;
-        let t168 = p.d5 * t164;
-        let t169 = mul_add(p.d6, t167, mul_add(-p.d4, t0, t165 - t27 - t168));
-        let t170 = t37 + t72;
-        let t171 = t33 - t70;
-        let t172 = p.a3 * t68;
-        let t173 = p.d5 * t171;
-        let t174 = p.d6 * t8 * t170;
-        let t175 = mul_add(t16, t0, t172 - t173 - t174);
-        let t176 = t172 - t173 - t174;
-        let t177 = -t71;
-        let t178 = mul_add(-p.d6, t8 * t74, -p.d5 * t177);
-        let t179 = -t116;
-        let t180 = mul_add(
+        let t27 = t6 * t20;
+        let t28 = mul_add(t7, t18, t27);
+        let t29 = t7 * t20;
+        let t30 = mul_add(-t6, t18, t29);
+        let t31 = t7 * t22;
+        let t32 = t6 * t24;
+        let t33 = t31 + t32;
+        let t34 = t7 * t24;
+        let t35 = t6 * t22;
+        let t36 = t34 - t35;
+        let t37 = t6 * t26;
+        let t38 = mul_add(t7, t25, t37);
+        let t39 = t7 * t26;
+        let t40 = mul_add(-t6, t25, t39);
+        let t41 = t0 * t8;
+        let t42 = mul_add(t9, t28, t41);
+        let t43 = t0 * t9;
+        let t44 = mul_add(-t8, t28, t43);
+        let t45 = t1 * t8;
+        let t46 = mul_add(t9, t33, -t45);
+        let t47 = t1 * t9;
+        let t48 = mul_add(-t8, t33, -t47);
+        let t49 = t10 * t30;
+        let t50 = mul_add(t11, t42, t49);
+        let t51 = t11 * t30;
+        let t52 = mul_add(-t10, t42, t51);
+        let t53 = t10 * t36;
+        let t54 = mul_add(t11, t46, t53);
+        let t55 = t11 * t36;
+        let t56 = mul_add(-t10, t46, t55);
+        let t57 = t9 * t11 * t38;
+        let t58 = t10 * t40;
+        let t59 = t57 + t58;
+        let t60 = t11 * t40;
+        let t61 = mul_add(-t9, t10 * t38, t60);
+        let t62 = t50 * t50;
+        let t63 = mul_add(t54, t54, t62);
+        let t64 = sqrt(t63);
+        let t65 = -t22;
+        let t66 = -t24;
+        let t67 = t7 * t65;
+        let t68 = t6 * t66;
+        let t69 = t67 + t68;
+        let t70 = t7 * t66;
+        let t71 = t6 * t65;
+        let t72 = t70 - t71;
+        let t73 = p.a3 * t65;
+        let t74 = t8 * t69;
+        let t75 = t47 - t74;
+        let t76 = p.d5 * t72;
+        let t77 = mul_add(-p.a2, t0 * t3, t73 - t76);
+        let t78 = mul_add(p.d6, t75, mul_add(p.d4, t1, t77));
+        let t79 = -t18;
+        let t80 = t6 * t79;
+        let t81 = t29 + t80;
+        let t82 = t7 * t79;
+        let t83 = t82 - t27;
+        let t84 = mul_add(-p.d6, t8 * t81, mul_add(-p.d5, t83, p.a3 * t20));
+        let t85 = mul_add(-t16, t1, t84);
+        let t86 = t84;
+        let t87 = -t28;
+        let t88 = mul_add(-p.d6, t8 * t30, -p.d5 * t87);
+        let t89 = -t42;
+        let t90 = t34 + t71;
+        let t91 = t67 - t32;
+        let t92 = -t33;
+        let t93 = -t46;
+        let t94 = -t25;
+        let t95 = t6 * t94;
+        let t96 = t39 + t95;
+        let t97 = t7 * t94;
+        let t98 = t97 - t37;
+        let t99 = -t38;
+        let t100 = t8 * t38;
+        let t101 = t100 * t100;
+        let t102 = mul_add(t61, t61, t101);
+        let t103 = t11 * t98;
+        let t104 = mul_add(-t9, t10 * t96, t103);
+        let t105 = mul_add(t61, t96, -t38 * t104);
+        let t106 = t8 * t105;
+        let t107 = t11 * t99;
+        let t108 = mul_add(-t58, t9, t107);
+        let t109 = mul_add(t40, t61, -t38 * t108);
+        let t110 = t8 * t109;
+        let t111 = mul_add(t9, t38 * t61, -t101 * t10);
+        let t112 = -t59;
+        let t113 = t9 * t69;
+        let t114 = t45 + t113;
+        let t115 = t10 * t72;
+        let t116 = mul_add(t11, t114, t115);
+        let t117 = t50 * t116;
+        let t118 = mul_add(t50, t54, t117);
+        let t119 = 2.0 * t118;
+        let t120 = mul_add(t59, t59, t64 * t64);
+        let t121 = mul_add(t10, t83, t9 * t11 * t81);
+        let t122 = mul_add(t10, t91, t9 * t11 * t90);
+        let t123 = t10 * t98;
+        let t124 = mul_add(t9, t11 * t96, t123);
+        let t125 = t50 * t121;
+        let t126 = mul_add(t54, t122, t125);
+        let t127 = 2.0 * t126;
+        let t128 = 1.0 / t64;
+        let t129 = mul_add(0.5, t59 * t127 * t128, -t64 * t124);
+        let t130 = mul_add(t10, t87, t51 * t9);
+        let t131 = mul_add(t10, t92, t55 * t9);
+        let t132 = t10 * t99;
+        let t133 = mul_add(t60, t9, t132);
+        let t134 = t50 * t130;
+        let t135 = mul_add(t54, t131, t134);
+        let t136 = 2.0 * t135;
+        let t137 = mul_add(0.5, t59 * t136 * t128, -t64 * t133);
+        let t138 = t11 * t44 * t50;
+        let t139 = mul_add(t11, t48 * t54, t138);
+        let t140 = 2.0 * t139;
+        let t141 = mul_add(0.5, t59 * t140 * t128, t8 * t11 * t38 * t64);
+        let t142 = t50 * t52;
+        let t143 = mul_add(t54, t56, t142);
+        let t144 = 2.0 * t143;
+        let t145 = mul_add(0.5, t59 * t144 * t128, -t61 * t64);
+        let t146 = t54 * t116;
+        let t147 = t62 - t146;
+        let t148 = t50 * t122;
+        let t149 = t54 * t121;
+        let t150 = t148 - t149;
+        let t151 = t50 * t131;
+        let t152 = t54 * t130;
+        let t153 = t151 - t152;
+        let t154 = t11 * t48 * t50;
+        let t155 = t11 * t44 * t54;
+        let t156 = t154 - t155;
+        let t157 = t50 * t56;
+        let t158 = t52 * t54;
+        let t159 = t157 - t158;
+        let t160 = -t20;
+        let t161 = mul_add(t6, t160, t82);
+        let t162 = mul_add(t7, t160, -t80);
+        let t163 = p.a3 * t79;
+        let t164 = t8 * t161;
+        let t165 = -t43 - t164;
+        let t166 = p.d5 * t162;
+        let t167 = mul_add(-p.a2, t1 * t3, t163 - t166);
+        let t168 = mul_add(p.d6, t165, mul_add(-p.d4, t0, t167));
+        let t169 = t35 + t70;
+        let t170 = t31 - t68;
+        let t171 = mul_add(-p.d6, t8 * t169, mul_add(-p.d5, t170, p.a3 * t66));
+        let t172 = mul_add(t16, t0, t171);
+        let t173 = t171;
+        let t174 = -t69;
+        let t175 = mul_add(-p.d6, t8 * t72, -p.d5 * t174);
+        let t176 = -t114;
+        let t177 = mul_add(
             p.d6,
-            qd[4] * t179,
+            qd[4] * t176,
             mul_add(
                 qd[3],
-                t178,
-                mul_add(qd[2], t176, mul_add(qd[1], t175, qd[0] * t169)),
+                t175,
+                mul_add(qd[2], t173, mul_add(qd[1], t172, qd[0] * t168)),
             ),
         );
-        let t181 = t166 * p.d6;
-        let t182 = t165 - t27 - t168 - t181;
-        let t183 = t165 - t168 - t181;
-        let t184 = qd[2] * t183;
-        let t185 = -t82;
-        let t186 = mul_add(-p.d6, t8 * t84, -p.d5 * t185);
-        let t187 = qd[3] * t186;
-        let t188 = p.d6 * qd[4] * t9 * t82;
-        let t189 = mul_add(qd[1], t182, mul_add(qd[0], t175, t184 + t187 - t188));
-        let t190 = mul_add(qd[1], t183, mul_add(qd[0], t176, t184 + t187 - t188));
-        let t191 = -t32;
-        let t192 = mul_add(-p.d6, t8 * t90, -p.d5 * t191);
-        let t193 = qd[1] + qd[2];
-        let t194 = mul_add(
-            t186,
-            t193,
-            mul_add(-p.d6, qd[4] * t9 * t32, mul_add(qd[3], t192, qd[0] * t178)),
+        let t178 = t164 * p.d6;
+        let t179 = t167 - t178;
+        let t180 = t163 - t166 - t178;
+        let t181 = -t81;
+        let t182 = mul_add(-p.d6, t8 * t83, -p.d5 * t181);
+        let t183 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t182, qd[2] * t180));
+        let t184 = mul_add(qd[1], t179, mul_add(qd[0], t172, t183));
+        let t185 = mul_add(qd[1], t180, mul_add(qd[0], t173, t183));
+        let t186 = -t30;
+        let t187 = mul_add(-p.d6, t8 * t87, -p.d5 * t186);
+        let t188 = qd[1] + qd[2];
+        let t189 = mul_add(
+            t182,
+            t188,
+            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t187, qd[0] * t175)),
         );
-        let t195 = -t46;
-        let t196 = -qd[1] - qd[2];
-        let t197 = mul_add(t82, t196, -qd[3] * t32);
-        let t198 = mul_add(t9, t197, mul_add(qd[4], t195, qd[0] * t179));
-        let t199 = p.d6 * t198;
-        let t200 = mul_add(
+        let t190 = -t44;
+        let t191 = -qd[1] - qd[2];
+        let t192 = mul_add(t81, t191, -qd[3] * t30);
+        let t193 = mul_add(t9, t192, mul_add(qd[4], t190, qd[0] * t176));
+        let t194 = p.d6 * t193;
+        let t195 = mul_add(
             p.d6,
-            qd[4] * t92,
-            mul_add(qd[3], t91, mul_add(qd[2], t89, mul_add(qd[1], t88, qd[0] * t79))),
+            qd[4] * t89,
+            mul_add(qd[3], t88, mul_add(qd[2], t86, mul_add(qd[1], t85, qd[0] * t78))),
         );
-        let t201 = t76 * p.d6;
-        let t202 = t75 - t28 - t78 - t201;
-        let t203 = t75 - t78 - t201;
-        let t204 = qd[2] * t203;
-        let t205 = -t93;
-        let t206 = mul_add(-p.d6, t8 * t94, -p.d5 * t205);
-        let t207 = qd[3] * t206;
-        let t208 = p.d6 * qd[4] * t9 * t93;
-        let t209 = mul_add(qd[1], t202, mul_add(qd[0], t88, t204 + t207 - t208));
-        let t210 = mul_add(qd[1], t203, mul_add(qd[0], t89, t204 + t207 - t208));
-        let t211 = -t38;
-        let t212 = mul_add(-p.d6, t8 * t95, -p.d5 * t211);
-        let t213 = qd[1] + qd[2];
-        let t214 = mul_add(
+        let t196 = t74 * p.d6;
+        let t197 = t77 - t196;
+        let t198 = t73 - t76 - t196;
+        let t199 = -t90;
+        let t200 = mul_add(-p.d6, t8 * t91, -p.d5 * t199);
+        let t201 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t200, qd[2] * t198));
+        let t202 = mul_add(qd[1], t197, mul_add(qd[0], t85, t201));
+        let t203 = mul_add(qd[1], t198, mul_add(qd[0], t86, t201));
+        let t204 = -t36;
+        let t205 = mul_add(-p.d6, t8 * t92, -p.d5 * t204);
+        let t206 = qd[1] + qd[2];
+        let t207 = mul_add(
+            t200,
             t206,
-            t213,
-            mul_add(-p.d6, qd[4] * t9 * t38, mul_add(qd[3], t212, qd[0] * t91)),
+            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t205, qd[0] * t88)),
         );
-        let t215 = -t50;
-        let t216 = -qd[1] - qd[2];
-        let t217 = mul_add(t93, t216, -qd[3] * t38);
-        let t218 = mul_add(t9, t217, mul_add(qd[4], t215, qd[0] * t92));
-        let t219 = p.d6 * t218;
-        let t220 = -t26;
-        let t221 = mul_add(t6, t220, t100);
-        let t222 = mul_add(t7, t220, -t98);
-        let t223 = p.a3 * t97;
-        let t224 = p.d5 * t222;
-        let t225 = p.d6 * t8 * t221;
-        let t226 = t223 - t16 - t224 - t225;
-        let t227 = t223 - t224 - t225;
-        let t228 = qd[2] * t227;
-        let t229 = -t99;
-        let t230 = mul_add(-p.d6, t8 * t101, -p.d5 * t229);
-        let t231 = qd[3] * t230;
-        let t232 = p.d6 * qd[4] * t9 * t99;
-        let t233 = mul_add(qd[1], t226, t228 + t231 - t232);
-        let t234 = mul_add(qd[1], t227, t228 + t231 - t232);
-        let t235 = -t42;
-        let t236 = mul_add(-p.d6, t8 * t102, -p.d5 * t235);
-        let t237 = qd[1] + qd[2];
-        let t238 = mul_add(t230, t237, mul_add(-p.d6, qd[4] * t9 * t42, qd[3] * t236));
-        let t239 = -qd[1] - qd[2];
-        let t240 = mul_add(t99, t239, -qd[3] * t42);
-        let t241 = mul_add(t9, t240, qd[4] * t8 * t40);
-        let t242 = p.d6 * t241;
-        let t243 = t8 * t8 * t40 * t99;
-        let t244 = mul_add(t63, t106, t243);
-        let t245 = 2.0 * t244;
-        let t246 = mul_add(-t9, t10 * t221, t11 * t222);
-        let t247 = mul_add(t63, t221, -t40 * t246);
+        let t208 = -t48;
+        let t209 = -qd[1] - qd[2];
+        let t210 = mul_add(t90, t209, -qd[3] * t36);
+        let t211 = mul_add(t9, t210, mul_add(qd[4], t208, qd[0] * t89));
+        let t212 = p.d6 * t211;
+        let t213 = -t26;
+        let t214 = mul_add(t6, t213, t97);
+        let t215 = mul_add(t7, t213, -t95);
+        let t216 = mul_add(-p.d6, t8 * t214, mul_add(-p.d5, t215, p.a3 * t94));
+        let t217 = t216 - t16;
+        let t218 = t216;
+        let t219 = -t96;
+        let t220 = mul_add(-p.d6, t8 * t98, -p.d5 * t219);
+        let t221 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t220, qd[2] * t218));
+        let t222 = mul_add(qd[1], t217, t221);
+        let t223 = mul_add(qd[1], t218, t221);
+        let t224 = -t40;
+        let t225 = mul_add(-p.d6, t8 * t99, -p.d5 * t224);
+        let t226 = qd[1] + qd[2];
+        let t227 = mul_add(t220, t226, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t225));
+        let t228 = -qd[1] - qd[2];
+        let t229 = mul_add(t96, t228, -qd[3] * t40);
+        let t230 = mul_add(t9, t229, t100 * qd[4]);
+        let t231 = p.d6 * t230;
+        let t232 = t8 * t8 * t38 * t96;
+        let t233 = mul_add(t61, t104, t232);
+        let t234 = 2.0 * t233;
+        let t235 = mul_add(-t9, t10 * t214, t11 * t215);
+        let t236 = mul_add(t61, t214, -t38 * t235);
+        let t237 = t8 * t236;
+        let t238 = 1.0 / t102;
+        let t239 = 1.0 / (t102 * t102);
+        let t240 = mul_add(-t106, t234 * t239, t237 * t238);
+        let t241 = t8 * t8 * t38 * t40;
+        let t242 = mul_add(t61, t108, t241);
+        let t243 = 2.0 * t242;
+        let t244 = mul_add(-t123, t9, t11 * t219);
+        let t245 = mul_add(t96, t108, -t40 * t104);
+        let t246 = t8 * t245;
+        let t247 = mul_add(t61, t98, -t38 * t244);
         let t248 = t8 * t247;
-        let t249 = 1.0 / t104;
-        let t250 = 1.0 / (t104 * t104);
-        let t251 = mul_add(-t108, t245 * t250, t248 * t249);
-        let t252 = t8 * t8 * t40 * t42;
-        let t253 = mul_add(t63, t110, t252);
-        let t254 = 2.0 * t253;
-        let t255 = mul_add(-t125, t9, t11 * t229);
-        let t256 = t8 * t42 * t106;
-        let t257 = t8 * t40 * t255;
-        let t258 = t8 * t99 * t110;
-        let t259 = t8 * t63 * t101;
-        let t260 = t258 - t256 - t257 + t259;
-        let t261 = mul_add(-t108, t254 * t250, t260 * t249);
-        let t262 = t8 * t9 * t40 * t40;
-        let t263 = mul_add(t8, t10 * t40 * t63, t262);
-        let t264 = 2.0 * t263;
-        let t265 = t9 * t40 * t106;
-        let t266 = t9 * t63 * t99;
-        let t267 = t266 - t265;
-        let t268 = mul_add(-t108, t264 * t250, t267 * t249);
-        let t269 = -t126;
-        let t270 = t8 * t40 * t269;
-        let t271 = t8 * t99 * t114;
-        let t272 = t271 - t270;
-        let t273 = mul_add(-2.0, t63 * t108 * t114 * t250, t272 * t249);
-        let t274 = qd[1] + qd[2];
-        let t275 = mul_add(
-            t251,
-            t274,
-            mul_add(qd[5], t273, mul_add(qd[4], t268, qd[3] * t261)),
+        let t249 = t246 + t248;
+        let t250 = mul_add(-t106, t243 * t239, t249 * t238);
+        let t251 = t8 * t9 * t38 * t38;
+        let t252 = mul_add(t8, t10 * t38 * t61, t251);
+        let t253 = 2.0 * t252;
+        let t254 = t9 * t38 * t104;
+        let t255 = t9 * t61 * t96;
+        let t256 = t255 - t254;
+        let t257 = mul_add(-t106, t253 * t239, t256 * t238);
+        let t258 = -t124;
+        let t259 = t8 * t38 * t258;
+        let t260 = t8 * t96 * t112;
+        let t261 = t260 - t259;
+        let t262 = mul_add(-2.0, t61 * t106 * t112 * t239, t261 * t238);
+        let t263 = qd[1] + qd[2];
+        let t264 = mul_add(
+            t240,
+            t263,
+            mul_add(qd[5], t262, mul_add(qd[4], t257, qd[3] * t250)),
         );
-        let t276 = t256 - t257 - t258 + t259;
-        let t277 = mul_add(-t112, t245 * t250, t276 * t249);
-        let t278 = mul_add(-t134, t9, t11 * t235);
-        let t279 = mul_add(t63, t102, -t40 * t278);
-        let t280 = t8 * t279;
-        let t281 = mul_add(-t112, t254 * t250, t280 * t249);
-        let t282 = t9 * t40 * t110;
-        let t283 = t9 * t42 * t63;
-        let t284 = t283 - t282;
-        let t285 = mul_add(-t112, t264 * t250, t284 * t249);
-        let t286 = -t135;
-        let t287 = t8 * t40 * t286;
-        let t288 = t8 * t42 * t114;
-        let t289 = t288 - t287;
-        let t290 = mul_add(-2.0, t63 * t112 * t114 * t250, t289 * t249);
-        let t291 = qd[1] + qd[2];
-        let t292 = mul_add(
-            t277,
-            t291,
-            mul_add(qd[5], t290, mul_add(qd[4], t285, qd[3] * t281)),
+        let t265 = t248 - t246;
+        let t266 = mul_add(-t110, t234 * t239, t265 * t238);
+        let t267 = mul_add(-t132, t9, t11 * t224);
+        let t268 = mul_add(t61, t99, -t38 * t267);
+        let t269 = t8 * t268;
+        let t270 = mul_add(-t110, t243 * t239, t269 * t238);
+        let t271 = t9 * t38 * t108;
+        let t272 = t9 * t40 * t61;
+        let t273 = t272 - t271;
+        let t274 = mul_add(-t110, t253 * t239, t273 * t238);
+        let t275 = -t133;
+        let t276 = t8 * t38 * t275;
+        let t277 = t8 * t40 * t112;
+        let t278 = t277 - t276;
+        let t279 = mul_add(-2.0, t61 * t110 * t112 * t239, t278 * t238);
+        let t280 = qd[1] + qd[2];
+        let t281 = mul_add(
+            t266,
+            t280,
+            mul_add(qd[5], t279, mul_add(qd[4], t274, qd[3] * t270)),
         );
-        let t293 = mul_add(-2.0, t243 * t10, t265 + t266);
-        let t294 = mul_add(-t113, t245 * t250, t293 * t249);
-        let t295 = mul_add(-2.0, t252 * t10, t282 + t283);
-        let t296 = mul_add(-t113, t254 * t250, t295 * t249);
-        let t297 = t8 * t40 * t63;
-        let t298 = mul_add(-t262, t10, -t297);
-        let t299 = mul_add(-t113, t264 * t250, t298 * t249);
-        let t300 = t103 * t11;
-        let t301 = t9 * t40 * t114;
-        let t302 = t301 - t300;
-        let t303 = mul_add(-2.0, t63 * t113 * t114 * t250, t302 * t249);
-        let t304 = qd[1] + qd[2];
-        let t305 = mul_add(
-            t294,
-            t304,
-            mul_add(qd[5], t303, mul_add(qd[4], t299, qd[3] * t296)),
+        let t282 = mul_add(-2.0, t232 * t10, t254 + t255);
+        let t283 = mul_add(-t111, t234 * t239, t282 * t238);
+        let t284 = mul_add(-2.0, t241 * t10, t271 + t272);
+        let t285 = mul_add(-t111, t243 * t239, t284 * t238);
+        let t286 = t8 * t38 * t61;
+        let t287 = mul_add(-t251, t10, -t286);
+        let t288 = mul_add(-t111, t253 * t239, t287 * t238);
+        let t289 = t101 * t11;
+        let t290 = t9 * t38 * t112;
+        let t291 = t290 - t289;
+        let t292 = mul_add(-2.0, t61 * t111 * t112 * t239, t291 * t238);
+        let t293 = qd[1] + qd[2];
+        let t294 = mul_add(
+            t283,
+            t293,
+            mul_add(qd[5], t292, mul_add(qd[4], t288, qd[3] * t285)),
         );
-        let t306 = -t271 - t270;
-        let t307 = mul_add(t249, t306, t8 * t40 * t114 * t245 * t250);
-        let t308 = -t288 - t287;
-        let t309 = mul_add(t249, t308, t8 * t40 * t114 * t254 * t250);
-        let t310 = -t301 - t300;
-        let t311 = mul_add(t249, t310, t8 * t40 * t114 * t264 * t250);
-        let t312 = -t63;
-        let t313 = mul_add(-t8, t40 * t312 * t249, 2.0 * t297 * t114 * t114 * t250);
-        let t314 = qd[1] + qd[2];
-        let t315 = mul_add(
-            t307,
-            t314,
-            mul_add(qd[5], t313, mul_add(qd[4], t311, qd[3] * t309)),
+        let t295 = -t260 - t259;
+        let t296 = mul_add(t238, t295, t8 * t38 * t112 * t234 * t239);
+        let t297 = -t277 - t276;
+        let t298 = mul_add(t238, t297, t8 * t38 * t112 * t243 * t239);
+        let t299 = -t290 - t289;
+        let t300 = mul_add(t238, t299, t8 * t38 * t112 * t253 * t239);
+        let t301 = -t61;
+        let t302 = mul_add(-t8, t38 * t301 * t238, 2.0 * t286 * t112 * t112 * t239);
+        let t303 = qd[1] + qd[2];
+        let t304 = mul_add(
+            t296,
+            t303,
+            mul_add(qd[5], t302, mul_add(qd[4], t300, qd[3] * t298)),
         );
-        let t316 = t9 * t163;
-        let t317 = t316 - t43;
-        let t318 = t10 * t164;
-        let t319 = mul_add(t11, t317, t318);
-        let t320 = mul_add(t52, t319, mul_add(t118, t118, t64 + t148));
-        let t321 = 2.0 * t320;
-        let t322 = 1.0 / (t66 * t66 * t66 * t122);
-        let t323 = 1.0 / (t66 * t122);
-        let t324 = 1.0 / (t66 * t122 * t122);
-        let t325 = mul_add(-t121, t121 * t324, t321 * t323);
-        let t326 = mul_add(0.5, t325, -0.25 * t121 * t121 * t322);
-        let t327 = t61 * t326;
-        let t328 = mul_add(t10, t171, t9 * t11 * t170);
-        let t329 = mul_add(t52, t328, mul_add(t118, t123, t150 + t151));
-        let t330 = 2.0 * t329;
-        let t331 = mul_add(2.0, t61 * t126, t129);
-        let t332 = mul_add(-t61, t331 * t324, t126 * t323);
-        let t333 = mul_add(t121, t332, t61 * t330 * t323);
-        let t334 = mul_add(0.5, t333, -0.25 * t61 * t121 * t129 * t322);
-        let t335 = mul_add(t10, t177, t9 * t11 * t74);
-        let t336 = mul_add(t52, t335, mul_add(t118, t132, t153 + t154));
-        let t337 = 2.0 * t336;
-        let t338 = mul_add(2.0, t61 * t135, t138);
-        let t339 = mul_add(-t61, t338 * t324, t135 * t323);
-        let t340 = mul_add(t121, t339, t61 * t337 * t323);
-        let t341 = mul_add(0.5, t340, -0.25 * t61 * t121 * t138 * t322);
-        let t342 = mul_add(t52, t77, t46 * t118);
-        let t343 = mul_add(t11, t342, t156 + t157);
-        let t344 = 2.0 * t343;
-        let t345 = mul_add(-2.0, t8 * t11 * t40 * t61, t142);
-        let t346 = mul_add(-t61, t345 * t324, -t8 * t11 * t40 * t323);
-        let t347 = mul_add(t121, t346, t61 * t344 * t323);
-        let t348 = mul_add(0.5, t347, -0.25 * t61 * t121 * t142 * t322);
-        let t349 = mul_add(t11, t74, -t10 * t116);
-        let t350 = mul_add(t52, t349, mul_add(t54, t118, t159 + t160));
-        let t351 = 2.0 * t350;
-        let t352 = mul_add(2.0, t61 * t63, t146);
-        let t353 = mul_add(-t61, t352 * t324, t63 * t323);
-        let t354 = mul_add(t121, t353, t61 * t351 * t323);
-        let t355 = mul_add(0.5, t354, -0.25 * t61 * t121 * t146 * t322);
-        let t356 = qd[1] + qd[2];
+        let t305 = t9 * t161;
+        let t306 = t305 - t41;
+        let t307 = t10 * t162;
+        let t308 = mul_add(t11, t306, t307);
+        let t309 = mul_add(t50, t308, mul_add(t116, t116, t62 + t146));
+        let t310 = 2.0 * t309;
+        let t311 = 1.0 / (t64 * t64 * t64 * t120);
+        let t312 = 1.0 / (t64 * t120);
+        let t313 = 1.0 / (t64 * t120 * t120);
+        let t314 = mul_add(-t119, t119 * t313, t310 * t312);
+        let t315 = mul_add(0.5, t314, -0.25 * t119 * t119 * t311);
+        let t316 = t59 * t315;
+        let t317 = mul_add(t10, t170, t9 * t11 * t169);
+        let t318 = mul_add(t50, t317, mul_add(t116, t121, t148 + t149));
+        let t319 = 2.0 * t318;
+        let t320 = mul_add(2.0, t59 * t124, t127);
+        let t321 = mul_add(-t59, t320 * t313, t124 * t312);
+        let t322 = mul_add(t119, t321, t59 * t319 * t312);
+        let t323 = mul_add(0.5, t322, -0.25 * t59 * t119 * t127 * t311);
+        let t324 = mul_add(t10, t174, t9 * t11 * t72);
+        let t325 = mul_add(t50, t324, mul_add(t116, t130, t151 + t152));
+        let t326 = 2.0 * t325;
+        let t327 = mul_add(2.0, t59 * t133, t136);
+        let t328 = mul_add(-t59, t327 * t313, t133 * t312);
+        let t329 = mul_add(t119, t328, t59 * t326 * t312);
+        let t330 = mul_add(0.5, t329, -0.25 * t59 * t119 * t136 * t311);
+        let t331 = mul_add(t50, t75, t44 * t116);
+        let t332 = mul_add(t11, t331, t154 + t155);
+        let t333 = 2.0 * t332;
+        let t334 = mul_add(-2.0, t8 * t11 * t38 * t59, t140);
+        let t335 = mul_add(-t59, t334 * t313, -t8 * t11 * t38 * t312);
+        let t336 = mul_add(t119, t335, t59 * t333 * t312);
+        let t337 = mul_add(0.5, t336, -0.25 * t59 * t119 * t140 * t311);
+        let t338 = mul_add(t11, t72, -t10 * t114);
+        let t339 = mul_add(t50, t338, mul_add(t52, t116, t157 + t158));
+        let t340 = 2.0 * t339;
+        let t341 = mul_add(2.0, t59 * t61, t144);
+        let t342 = mul_add(-t59, t341 * t313, t61 * t312);
+        let t343 = mul_add(t119, t342, t59 * t340 * t312);
+        let t344 = mul_add(0.5, t343, -0.25 * t59 * t119 * t144 * t311);
+        let t345 = qd[1] + qd[2];
+        let t346 = mul_add(
+            t323,
+            t345,
+            mul_add(
+                qd[5],
+                t344,
+                mul_add(qd[4], t337, mul_add(qd[3], t330, qd[0] * t316)),
+            ),
+        );
+        let t347 = 1.0 / (t64 * t64 * t64);
+        let t348 = mul_add(t59, t319, -t119 * t124);
+        let t349 = t128 * t348;
+        let t350 = mul_add(0.5, t349, -0.25 * t59 * t119 * t127 * t347);
+        let t351 = 1.0 / t120;
+        let t352 = 1.0 / (t120 * t120);
+        let t353 = mul_add(-t119, t129 * t352, t350 * t351);
+        let t354 = mul_add(t305, t11, t307);
+        let t355 = mul_add(t113, t11, t115);
+        let t356 = mul_add(t10, t215, t9 * t11 * t214);
         let t357 = mul_add(
-            t334,
-            t356,
-            mul_add(
-                qd[5],
-                t355,
-                mul_add(qd[4], t348, mul_add(qd[3], t341, qd[0] * t327)),
-            ),
+            t54,
+            t355,
+            mul_add(t122, t122, mul_add(t50, t354, t121 * t121)),
         );
-        let t358 = 1.0 / (t66 * t66 * t66);
-        let t359 = mul_add(t61, t330, -t121 * t126);
-        let t360 = t130 * t359;
-        let t361 = mul_add(0.5, t360, -0.25 * t61 * t121 * t129 * t358);
-        let t362 = 1.0 / t122;
-        let t363 = 1.0 / (t122 * t122);
-        let t364 = mul_add(-t121, t131 * t363, t361 * t362);
-        let t365 = mul_add(t316, t11, t318);
-        let t366 = mul_add(t115, t11, t117);
-        let t367 = mul_add(t10, t222, t9 * t11 * t221);
-        let t368 = mul_add(
-            t56,
-            t366,
-            mul_add(t124, t124, mul_add(t52, t365, t123 * t123)),
+        let t358 = 2.0 * t357;
+        let t359 = mul_add(-0.25, t127 * t127 * t347, 0.5 * t358 * t128);
+        let t360 = mul_add(t59, t359, -t64 * t356);
+        let t361 = mul_add(-t129, t320 * t352, t360 * t351);
+        let t362 = mul_add(t10, t181, t9 * t11 * t83);
+        let t363 = mul_add(t10, t199, t9 * t11 * t91);
+        let t364 = mul_add(t10, t219, t103 * t9);
+        let t365 = mul_add(
+            t54,
+            t363,
+            mul_add(t122, t131, mul_add(t50, t362, t121 * t130)),
         );
-        let t369 = 2.0 * t368;
-        let t370 = mul_add(-0.25, t129 * t129 * t358, 0.5 * t369 * t130);
-        let t371 = mul_add(t61, t370, -t66 * t367);
-        let t372 = mul_add(-t131, t331 * t363, t371 * t362);
-        let t373 = mul_add(t10, t185, t9 * t11 * t84);
-        let t374 = mul_add(t10, t205, t9 * t11 * t94);
-        let t375 = mul_add(t10, t229, t105 * t9);
-        let t376 = mul_add(
-            t56,
-            t374,
-            mul_add(t124, t133, mul_add(t52, t373, t123 * t132)),
-        );
+        let t366 = 2.0 * t365;
+        let t367 = mul_add(-0.25, t127 * t136 * t347, 0.5 * t366 * t128);
+        let t368 = mul_add(t59, t367, -t64 * t364);
+        let t369 = mul_add(t127, t133, -t124 * t136);
+        let t370 = t128 * t369;
+        let t371 = 0.5 * t370;
+        let t372 = t368 + t371;
+        let t373 = mul_add(-t129, t327 * t352, t372 * t351);
+        let t374 = mul_add(-t54, t90, -t50 * t81);
+        let t375 = mul_add(t8, t374, mul_add(t48, t122, t44 * t121));
+        let t376 = t11 * t375;
         let t377 = 2.0 * t376;
-        let t378 = t66 * t375;
-        let t379 = t126 * t138 * t130;
-        let t380 = t129 * t135 * t130;
-        let t381 = t61 * t377 * t130;
-        let t382 = t61 * t129 * t138 * t358;
-        let t383 = t380 - t379 + t381;
-        let t384 = mul_add(0.5, t383, mul_add(-0.25, t382, -t378));
-        let t385 = mul_add(-t131, t338 * t363, t384 * t362);
-        let t386 = mul_add(-t56, t93, -t52 * t82);
-        let t387 = mul_add(t8, t386, mul_add(t50, t124, t46 * t123));
-        let t388 = t11 * t387;
-        let t389 = 2.0 * t388;
-        let t390 = t126 * t142 * t130;
-        let t391 = t8 * t11 * t66 * t99;
-        let t392 = t61 * t389 * t130;
-        let t393 = t8 * t11 * t40 * t129 * t130;
-        let t394 = t61 * t129 * t142 * t358;
-        let t395 = t392 - t390 - t393;
-        let t396 = mul_add(0.5, t395, mul_add(-0.25, t394, t391));
-        let t397 = mul_add(-t131, t345 * t363, t396 * t362);
-        let t398 = mul_add(t11, t84, -t9 * t10 * t82);
-        let t399 = mul_add(t11, t94, -t9 * t10 * t93);
-        let t400 = mul_add(
-            t56,
-            t399,
-            mul_add(t58, t124, mul_add(t52, t398, t54 * t123)),
+        let t378 = mul_add(-0.25, t127 * t140 * t347, 0.5 * t377 * t128);
+        let t379 = mul_add(t59, t378, t8 * t11 * t64 * t96);
+        let t380 = mul_add(-t8, t11 * t38 * t127, -t124 * t140);
+        let t381 = t128 * t380;
+        let t382 = 0.5 * t381;
+        let t383 = t379 + t382;
+        let t384 = mul_add(-t129, t334 * t352, t383 * t351);
+        let t385 = mul_add(t11, t83, -t9 * t10 * t81);
+        let t386 = mul_add(t11, t91, -t9 * t10 * t90);
+        let t387 = mul_add(
+            t54,
+            t386,
+            mul_add(t56, t122, mul_add(t50, t385, t52 * t121)),
         );
-        let t401 = 2.0 * t400;
-        let t402 = t66 * t106;
-        let t403 = t126 * t146 * t130;
-        let t404 = t63 * t129 * t130;
-        let t405 = t61 * t401 * t130;
-        let t406 = t61 * t129 * t146 * t358;
-        let t407 = t404 - t403 + t405;
-        let t408 = mul_add(0.5, t407, mul_add(-0.25, t406, -t402));
-        let t409 = mul_add(-t131, t352 * t363, t408 * t362);
-        let t410 = qd[1] + qd[2];
-        let t411 = mul_add(
-            t372,
-            t410,
+        let t388 = 2.0 * t387;
+        let t389 = mul_add(-0.25, t127 * t144 * t347, 0.5 * t388 * t128);
+        let t390 = mul_add(t59, t389, -t64 * t104);
+        let t391 = mul_add(t61, t127, -t124 * t144);
+        let t392 = t128 * t391;
+        let t393 = 0.5 * t392;
+        let t394 = t390 + t393;
+        let t395 = mul_add(-t129, t341 * t352, t394 * t351);
+        let t396 = qd[1] + qd[2];
+        let t397 = mul_add(
+            t361,
+            t396,
             mul_add(
                 qd[5],
-                t409,
-                mul_add(qd[4], t397, mul_add(qd[3], t385, qd[0] * t364)),
+                t395,
+                mul_add(qd[4], t384, mul_add(qd[3], t373, qd[0] * t353)),
             ),
         );
-        let t412 = mul_add(t61, t337, -t121 * t135);
-        let t413 = t130 * t412;
-        let t414 = mul_add(0.5, t413, -0.25 * t61 * t121 * t138 * t358);
-        let t415 = mul_add(-t121, t139 * t363, t414 * t362);
-        let t416 = t379 - t380 + t381;
-        let t417 = mul_add(0.5, t416, mul_add(-0.25, t382, -t378));
-        let t418 = mul_add(-t139, t331 * t363, t417 * t362);
-        let t419 = mul_add(t10, t191, t9 * t11 * t90);
-        let t420 = mul_add(t10, t211, t9 * t11 * t95);
-        let t421 = mul_add(t10, t235, t109 * t9);
-        let t422 = mul_add(
-            t56,
-            t420,
-            mul_add(t133, t133, mul_add(t52, t419, t132 * t132)),
+        let t398 = mul_add(t59, t326, -t119 * t133);
+        let t399 = t128 * t398;
+        let t400 = mul_add(0.5, t399, -0.25 * t59 * t119 * t136 * t347);
+        let t401 = mul_add(-t119, t137 * t352, t400 * t351);
+        let t402 = t368 - t371;
+        let t403 = mul_add(-t137, t320 * t352, t402 * t351);
+        let t404 = mul_add(t10, t186, t9 * t11 * t87);
+        let t405 = mul_add(t10, t204, t9 * t11 * t92);
+        let t406 = mul_add(t10, t224, t107 * t9);
+        let t407 = mul_add(
+            t54,
+            t405,
+            mul_add(t131, t131, mul_add(t50, t404, t130 * t130)),
         );
-        let t423 = 2.0 * t422;
-        let t424 = mul_add(-0.25, t138 * t138 * t358, 0.5 * t423 * t130);
-        let t425 = mul_add(t61, t424, -t66 * t421);
-        let t426 = mul_add(-t139, t338 * t363, t425 * t362);
-        let t427 = mul_add(t50, t133, t46 * t132);
-        let t428 = mul_add(-t57, t56, -t53 * t52);
-        let t429 = mul_add(t8, t428, t11 * t427);
-        let t430 = 2.0 * t429;
-        let t431 = t135 * t142 * t130;
-        let t432 = t62 * t8 * t66;
-        let t433 = t61 * t430 * t130;
-        let t434 = t8 * t11 * t40 * t138 * t130;
-        let t435 = t61 * t138 * t142 * t358;
-        let t436 = t433 - t431 - t434;
-        let t437 = mul_add(0.5, t436, mul_add(-0.25, t435, t432));
-        let t438 = mul_add(-t139, t345 * t363, t437 * t362);
-        let t439 = mul_add(t11, t90, -t51 * t9);
-        let t440 = mul_add(t11, t95, -t55 * t9);
-        let t441 = mul_add(
-            t56,
-            t440,
-            mul_add(t58, t133, mul_add(t52, t439, t54 * t132)),
+        let t408 = 2.0 * t407;
+        let t409 = mul_add(-0.25, t136 * t136 * t347, 0.5 * t408 * t128);
+        let t410 = mul_add(t59, t409, -t64 * t406);
+        let t411 = mul_add(-t137, t327 * t352, t410 * t351);
+        let t412 = mul_add(t48, t131, t44 * t130);
+        let t413 = mul_add(-t55, t54, -t51 * t50);
+        let t414 = mul_add(t8, t413, t11 * t412);
+        let t415 = 2.0 * t414;
+        let t416 = mul_add(-0.25, t136 * t140 * t347, 0.5 * t415 * t128);
+        let t417 = mul_add(t59, t416, t60 * t8 * t64);
+        let t418 = mul_add(-t8, t11 * t38 * t136, -t133 * t140);
+        let t419 = t128 * t418;
+        let t420 = 0.5 * t419;
+        let t421 = t417 + t420;
+        let t422 = mul_add(-t137, t334 * t352, t421 * t351);
+        let t423 = mul_add(t11, t87, -t49 * t9);
+        let t424 = mul_add(t11, t92, -t53 * t9);
+        let t425 = mul_add(
+            t54,
+            t424,
+            mul_add(t56, t131, mul_add(t50, t423, t52 * t130)),
         );
-        let t442 = 2.0 * t441;
-        let t443 = t66 * t110;
-        let t444 = t135 * t146 * t130;
-        let t445 = t63 * t138 * t130;
-        let t446 = t61 * t442 * t130;
-        let t447 = t61 * t138 * t146 * t358;
-        let t448 = t445 - t444 + t446;
-        let t449 = mul_add(0.5, t448, mul_add(-0.25, t447, -t443));
-        let t450 = mul_add(-t139, t352 * t363, t449 * t362);
-        let t451 = qd[1] + qd[2];
-        let t452 = mul_add(
-            t418,
-            t451,
+        let t426 = 2.0 * t425;
+        let t427 = mul_add(-0.25, t136 * t144 * t347, 0.5 * t426 * t128);
+        let t428 = mul_add(t59, t427, -t64 * t108);
+        let t429 = mul_add(t61, t136, -t133 * t144);
+        let t430 = t128 * t429;
+        let t431 = 0.5 * t430;
+        let t432 = t428 + t431;
+        let t433 = mul_add(-t137, t341 * t352, t432 * t351);
+        let t434 = qd[1] + qd[2];
+        let t435 = mul_add(
+            t403,
+            t434,
             mul_add(
                 qd[5],
-                t450,
-                mul_add(qd[4], t438, mul_add(qd[3], t426, qd[0] * t415)),
+                t433,
+                mul_add(qd[4], t422, mul_add(qd[3], t411, qd[0] * t401)),
             ),
         );
-        let t453 = mul_add(t61, t344, t8 * t11 * t40 * t121);
-        let t454 = t130 * t453;
-        let t455 = mul_add(0.5, t454, -0.25 * t61 * t121 * t142 * t358);
-        let t456 = mul_add(-t121, t143 * t363, t455 * t362);
-        let t457 = t390 + t392 + t393;
-        let t458 = mul_add(0.5, t457, mul_add(-0.25, t394, t391));
-        let t459 = mul_add(-t143, t331 * t363, t458 * t362);
-        let t460 = t431 + t433 + t434;
-        let t461 = mul_add(0.5, t460, mul_add(-0.25, t435, t432));
-        let t462 = mul_add(-t143, t338 * t363, t461 * t362);
-        let t463 = mul_add(t50, t50, t46 * t46);
-        let t464 = mul_add(t11, t463, mul_add(t56, t96, t52 * t92));
-        let t465 = t11 * t464;
-        let t466 = 2.0 * t465;
-        let t467 = mul_add(-0.25, t142 * t142 * t358, 0.5 * t466 * t130);
-        let t468 = mul_add(t61, t467, t59 * t66);
-        let t469 = mul_add(-t143, t345 * t363, t468 * t362);
-        let t470 = mul_add(t50, t58, t46 * t54);
-        let t471 = mul_add(-t50, t56, -t46 * t52);
-        let t472 = mul_add(t10, t471, t11 * t470);
-        let t473 = 2.0 * t472;
-        let t474 = t8 * t10 * t40 * t66;
-        let t475 = t8 * t11 * t40 * t146 * t130;
-        let t476 = t63 * t142 * t130;
-        let t477 = t61 * t473 * t130;
-        let t478 = t61 * t142 * t146 * t358;
-        let t479 = t475 + t476 + t477;
-        let t480 = mul_add(0.5, t479, mul_add(-0.25, t478, -t474));
-        let t481 = mul_add(-t143, t352 * t363, t480 * t362);
-        let t482 = qd[1] + qd[2];
-        let t483 = mul_add(
-            t459,
-            t482,
+        let t436 = mul_add(t59, t333, t8 * t11 * t38 * t119);
+        let t437 = t128 * t436;
+        let t438 = mul_add(0.5, t437, -0.25 * t59 * t119 * t140 * t347);
+        let t439 = mul_add(-t119, t141 * t352, t438 * t351);
+        let t440 = t379 - t382;
+        let t441 = mul_add(-t141, t320 * t352, t440 * t351);
+        let t442 = t417 - t420;
+        let t443 = mul_add(-t141, t327 * t352, t442 * t351);
+        let t444 = mul_add(t48, t48, t44 * t44);
+        let t445 = mul_add(t11, t444, mul_add(t54, t93, t50 * t89));
+        let t446 = t11 * t445;
+        let t447 = 2.0 * t446;
+        let t448 = mul_add(-0.25, t140 * t140 * t347, 0.5 * t447 * t128);
+        let t449 = mul_add(t59, t448, t57 * t64);
+        let t450 = mul_add(-t141, t334 * t352, t449 * t351);
+        let t451 = mul_add(t48, t56, t44 * t52);
+        let t452 = mul_add(-t48, t54, -t44 * t50);
+        let t453 = mul_add(t10, t452, t11 * t451);
+        let t454 = 2.0 * t453;
+        let t455 = mul_add(-0.25, t140 * t144 * t347, 0.5 * t454 * t128);
+        let t456 = mul_add(t59, t455, -t8 * t10 * t38 * t64);
+        let t457 = mul_add(t61, t140, t8 * t11 * t38 * t144);
+        let t458 = t128 * t457;
+        let t459 = 0.5 * t458;
+        let t460 = t456 + t459;
+        let t461 = mul_add(-t141, t341 * t352, t460 * t351);
+        let t462 = qd[1] + qd[2];
+        let t463 = mul_add(
+            t441,
+            t462,
             mul_add(
                 qd[5],
-                t481,
-                mul_add(qd[4], t469, mul_add(qd[3], t462, qd[0] * t456)),
+                t461,
+                mul_add(qd[4], t450, mul_add(qd[3], t443, qd[0] * t439)),
             ),
         );
-        let t484 = mul_add(t61, t351, -t63 * t121);
-        let t485 = t130 * t484;
-        let t486 = mul_add(0.5, t485, -0.25 * t61 * t121 * t146 * t358);
-        let t487 = mul_add(-t121, t147 * t363, t486 * t362);
-        let t488 = t403 - t404 + t405;
-        let t489 = mul_add(0.5, t488, mul_add(-0.25, t406, -t402));
-        let t490 = mul_add(-t147, t331 * t363, t489 * t362);
-        let t491 = t444 - t445 + t446;
-        let t492 = mul_add(0.5, t491, mul_add(-0.25, t447, -t443));
-        let t493 = mul_add(-t147, t338 * t363, t492 * t362);
-        let t494 = t477 - t475 - t476;
-        let t495 = mul_add(0.5, t494, mul_add(-0.25, t478, -t474));
-        let t496 = mul_add(-t147, t345 * t363, t495 * t362);
-        let t497 = -t52;
-        let t498 = -t56;
-        let t499 = mul_add(t56, t498, mul_add(t58, t58, mul_add(t52, t497, t54 * t54)));
-        let t500 = 2.0 * t499;
-        let t501 = mul_add(-0.25, t146 * t146 * t358, 0.5 * t500 * t130);
-        let t502 = mul_add(t61, t501, -t66 * t114);
-        let t503 = mul_add(-t147, t352 * t363, t502 * t362);
-        let t504 = qd[1] + qd[2];
-        let t505 = mul_add(
+        let t464 = mul_add(t59, t340, -t61 * t119);
+        let t465 = t128 * t464;
+        let t466 = mul_add(0.5, t465, -0.25 * t59 * t119 * t144 * t347);
+        let t467 = mul_add(-t119, t145 * t352, t466 * t351);
+        let t468 = t390 - t393;
+        let t469 = mul_add(-t145, t320 * t352, t468 * t351);
+        let t470 = t428 - t431;
+        let t471 = mul_add(-t145, t327 * t352, t470 * t351);
+        let t472 = t456 - t459;
+        let t473 = mul_add(-t145, t334 * t352, t472 * t351);
+        let t474 = -t50;
+        let t475 = -t54;
+        let t476 = mul_add(t54, t475, mul_add(t56, t56, mul_add(t50, t474, t52 * t52)));
+        let t477 = 2.0 * t476;
+        let t478 = mul_add(-0.25, t144 * t144 * t347, 0.5 * t477 * t128);
+        let t479 = mul_add(t59, t478, -t64 * t112);
+        let t480 = mul_add(-t145, t341 * t352, t479 * t351);
+        let t481 = qd[1] + qd[2];
+        let t482 = mul_add(
+            t469,
+            t481,
+            mul_add(
+                qd[5],
+                t480,
+                mul_add(qd[4], t473, mul_add(qd[3], t471, qd[0] * t467)),
+            ),
+        );
+        let t483 = mul_add(-t54, t308, t117);
+        let t484 = 1.0 / t63;
+        let t485 = 1.0 / (t63 * t63);
+        let t486 = mul_add(-t119, t147 * t485, t483 * t484);
+        let t487 = t116 * t122;
+        let t488 = t54 * t317;
+        let t489 = mul_add(2.0, t125, -t487 - t488);
+        let t490 = mul_add(-t127, t147 * t485, t489 * t484);
+        let t491 = t116 * t131;
+        let t492 = t54 * t324;
+        let t493 = mul_add(2.0, t134, -t491 - t492);
+        let t494 = mul_add(-t136, t147 * t485, t493 * t484);
+        let t495 = t11 * t48 * t116;
+        let t496 = t11 * t54 * t75;
+        let t497 = mul_add(2.0, t138, -t495 - t496);
+        let t498 = mul_add(-t140, t147 * t485, t497 * t484);
+        let t499 = t56 * t116;
+        let t500 = t54 * t338;
+        let t501 = mul_add(2.0, t142, -t499 - t500);
+        let t502 = mul_add(-t144, t147 * t485, t501 * t484);
+        let t503 = qd[1] + qd[2];
+        let t504 = mul_add(
             t490,
-            t504,
+            t503,
             mul_add(
                 qd[5],
-                t503,
-                mul_add(qd[4], t496, mul_add(qd[3], t493, qd[0] * t487)),
+                t502,
+                mul_add(qd[4], t498, mul_add(qd[3], t494, qd[0] * t486)),
             ),
         );
-        let t506 = mul_add(-t56, t319, t119);
-        let t507 = 1.0 / t65;
-        let t508 = 1.0 / (t65 * t65);
-        let t509 = mul_add(-t121, t149 * t508, t506 * t507);
-        let t510 = t118 * t124;
-        let t511 = t56 * t328;
-        let t512 = mul_add(2.0, t127, -t510 - t511);
-        let t513 = mul_add(-t129, t149 * t508, t512 * t507);
-        let t514 = t118 * t133;
-        let t515 = t56 * t335;
-        let t516 = mul_add(2.0, t136, -t514 - t515);
-        let t517 = mul_add(-t138, t149 * t508, t516 * t507);
-        let t518 = t11 * t50 * t118;
-        let t519 = t11 * t56 * t77;
-        let t520 = mul_add(2.0, t140, -t518 - t519);
-        let t521 = mul_add(-t142, t149 * t508, t520 * t507);
-        let t522 = t58 * t118;
-        let t523 = t56 * t349;
-        let t524 = mul_add(2.0, t144, -t522 - t523);
-        let t525 = mul_add(-t146, t149 * t508, t524 * t507);
-        let t526 = qd[1] + qd[2];
-        let t527 = mul_add(
-            t513,
-            t526,
+        let t505 = t487 - t488;
+        let t506 = mul_add(-t119, t150 * t485, t505 * t484);
+        let t507 = mul_add(-t54, t354, t50 * t355);
+        let t508 = mul_add(-t127, t150 * t485, t507 * t484);
+        let t509 = mul_add(-t121, t131, t122 * t130);
+        let t510 = mul_add(-t54, t362, t50 * t363);
+        let t511 = t509 + t510;
+        let t512 = mul_add(-t136, t150 * t485, t511 * t484);
+        let t513 = mul_add(-t48, t121, t44 * t122);
+        let t514 = t11 * t513;
+        let t515 = mul_add(t54, t81, -t50 * t90);
+        let t516 = t11 * t515;
+        let t517 = t8 * t516;
+        let t518 = t514 + t517;
+        let t519 = mul_add(-t140, t150 * t485, t518 * t484);
+        let t520 = mul_add(-t56, t121, t52 * t122);
+        let t521 = mul_add(-t54, t385, t50 * t386);
+        let t522 = t520 + t521;
+        let t523 = mul_add(-t144, t150 * t485, t522 * t484);
+        let t524 = qd[1] + qd[2];
+        let t525 = mul_add(
+            t508,
+            t524,
             mul_add(
                 qd[5],
-                t525,
-                mul_add(qd[4], t521, mul_add(qd[3], t517, qd[0] * t509)),
+                t523,
+                mul_add(qd[4], t519, mul_add(qd[3], t512, qd[0] * t506)),
             ),
         );
-        let t528 = t510 - t511;
-        let t529 = mul_add(-t121, t152 * t508, t528 * t507);
-        let t530 = mul_add(-t56, t365, t52 * t366);
-        let t531 = mul_add(-t129, t152 * t508, t530 * t507);
-        let t532 = t124 * t132;
-        let t533 = t52 * t374;
-        let t534 = t123 * t133;
-        let t535 = t56 * t373;
-        let t536 = t532 + t533 - t534 - t535;
-        let t537 = mul_add(-t138, t152 * t508, t536 * t507);
-        let t538 = t11 * t46 * t124;
-        let t539 = t8 * t11 * t52 * t93;
-        let t540 = t11 * t50 * t123;
-        let t541 = t8 * t11 * t56 * t82;
-        let t542 = t538 - t539 - t540 + t541;
-        let t543 = mul_add(-t142, t152 * t508, t542 * t507);
-        let t544 = t54 * t124;
-        let t545 = t52 * t399;
-        let t546 = t58 * t123;
-        let t547 = t56 * t398;
-        let t548 = t544 + t545 - t546 - t547;
-        let t549 = mul_add(-t146, t152 * t508, t548 * t507);
-        let t550 = qd[1] + qd[2];
-        let t551 = mul_add(
-            t531,
-            t550,
+        let t526 = t491 - t492;
+        let t527 = mul_add(-t119, t153 * t485, t526 * t484);
+        let t528 = t510 - t509;
+        let t529 = mul_add(-t127, t153 * t485, t528 * t484);
+        let t530 = mul_add(-t54, t404, t50 * t405);
+        let t531 = mul_add(-t136, t153 * t485, t530 * t484);
+        let t532 = mul_add(-t48, t130, t44 * t131);
+        let t533 = t11 * t532;
+        let t534 = mul_add(t51, t54, -t55 * t50);
+        let t535 = t8 * t534;
+        let t536 = t533 + t535;
+        let t537 = mul_add(-t140, t153 * t485, t536 * t484);
+        let t538 = mul_add(-t56, t130, t52 * t131);
+        let t539 = mul_add(-t54, t423, t50 * t424);
+        let t540 = t538 + t539;
+        let t541 = mul_add(-t144, t153 * t485, t540 * t484);
+        let t542 = qd[1] + qd[2];
+        let t543 = mul_add(
+            t529,
+            t542,
             mul_add(
                 qd[5],
-                t549,
-                mul_add(qd[4], t543, mul_add(qd[3], t537, qd[0] * t529)),
+                t541,
+                mul_add(qd[4], t537, mul_add(qd[3], t531, qd[0] * t527)),
             ),
         );
-        let t552 = t514 - t515;
-        let t553 = mul_add(-t121, t155 * t508, t552 * t507);
-        let t554 = t533 - t532 + t534 - t535;
-        let t555 = mul_add(-t129, t155 * t508, t554 * t507);
-        let t556 = mul_add(-t56, t419, t52 * t420);
-        let t557 = mul_add(-t138, t155 * t508, t556 * t507);
-        let t558 = t11 * t46 * t133;
-        let t559 = t57 * t8 * t52;
-        let t560 = t11 * t50 * t132;
-        let t561 = t53 * t8 * t56;
-        let t562 = t558 - t559 - t560 + t561;
-        let t563 = mul_add(-t142, t155 * t508, t562 * t507);
-        let t564 = t54 * t133;
-        let t565 = t52 * t440;
-        let t566 = t58 * t132;
-        let t567 = t56 * t439;
-        let t568 = t564 + t565 - t566 - t567;
-        let t569 = mul_add(-t146, t155 * t508, t568 * t507);
-        let t570 = qd[1] + qd[2];
-        let t571 = mul_add(
-            t555,
-            t570,
+        let t544 = t495 - t496;
+        let t545 = mul_add(-t119, t156 * t485, t544 * t484);
+        let t546 = t517 - t514;
+        let t547 = mul_add(-t127, t156 * t485, t546 * t484);
+        let t548 = t535 - t533;
+        let t549 = mul_add(-t136, t156 * t485, t548 * t484);
+        let t550 = mul_add(-t54, t89, t50 * t93);
+        let t551 = t11 * t550;
+        let t552 = mul_add(-t140, t156 * t485, t551 * t484);
+        let t553 = mul_add(-t44, t56, t48 * t52);
+        let t554 = t11 * t553;
+        let t555 = mul_add(t44, t54, -t48 * t50);
+        let t556 = t10 * t555;
+        let t557 = t554 + t556;
+        let t558 = mul_add(-t144, t156 * t485, t557 * t484);
+        let t559 = qd[1] + qd[2];
+        let t560 = mul_add(
+            t547,
+            t559,
             mul_add(
                 qd[5],
-                t569,
-                mul_add(qd[4], t563, mul_add(qd[3], t557, qd[0] * t553)),
+                t558,
+                mul_add(qd[4], t552, mul_add(qd[3], t549, qd[0] * t545)),
             ),
         );
-        let t572 = t518 - t519;
-        let t573 = mul_add(-t121, t158 * t508, t572 * t507);
-        let t574 = t540 - t538 - t539 + t541;
-        let t575 = mul_add(-t129, t158 * t508, t574 * t507);
-        let t576 = t560 - t558 - t559 + t561;
-        let t577 = mul_add(-t138, t158 * t508, t576 * t507);
-        let t578 = mul_add(-t56, t92, t52 * t96);
-        let t579 = t11 * t578;
-        let t580 = mul_add(-t142, t158 * t508, t579 * t507);
-        let t581 = t11 * t50 * t54;
-        let t582 = t10 * t50 * t52;
-        let t583 = t11 * t46 * t58;
-        let t584 = t10 * t46 * t56;
-        let t585 = t581 - t582 - t583 + t584;
-        let t586 = mul_add(-t146, t158 * t508, t585 * t507);
-        let t587 = qd[1] + qd[2];
-        let t588 = mul_add(
-            t575,
-            t587,
+        let t561 = t499 - t500;
+        let t562 = mul_add(-t119, t159 * t485, t561 * t484);
+        let t563 = t521 - t520;
+        let t564 = mul_add(-t127, t159 * t485, t563 * t484);
+        let t565 = t539 - t538;
+        let t566 = mul_add(-t136, t159 * t485, t565 * t484);
+        let t567 = t556 - t554;
+        let t568 = mul_add(-t140, t159 * t485, t567 * t484);
+        let t569 = mul_add(-t54, t474, t50 * t475);
+        let t570 = mul_add(-t144, t159 * t485, t569 * t484);
+        let t571 = qd[1] + qd[2];
+        let t572 = mul_add(
+            t564,
+            t571,
             mul_add(
                 qd[5],
-                t586,
-                mul_add(qd[4], t580, mul_add(qd[3], t577, qd[0] * t573)),
+                t570,
+                mul_add(qd[4], t568, mul_add(qd[3], t566, qd[0] * t562)),
             ),
         );
-        let t589 = t522 - t523;
-        let t590 = mul_add(-t121, t161 * t508, t589 * t507);
-        let t591 = t545 - t544 + t546 - t547;
-        let t592 = mul_add(-t129, t161 * t508, t591 * t507);
-        let t593 = t565 - t564 + t566 - t567;
-        let t594 = mul_add(-t138, t161 * t508, t593 * t507);
-        let t595 = t583 - t581 - t582 + t584;
-        let t596 = mul_add(-t142, t161 * t508, t595 * t507);
-        let t597 = mul_add(-t56, t497, t52 * t498);
-        let t598 = mul_add(-t146, t161 * t508, t597 * t507);
-        let t599 = qd[1] + qd[2];
-        let t600 = mul_add(
-            t592,
-            t599,
-            mul_add(
-                qd[5],
-                t598,
-                mul_add(qd[4], t596, mul_add(qd[3], t594, qd[0] * t590)),
-            ),
-        );
-        let t601 = mul_add(
+        let t573 = mul_add(
             qd[4],
-            t199,
+            t194,
             mul_add(
                 qd[3],
-                t194,
-                mul_add(qd[2], t190, mul_add(qd[1], t189, qd[0] * t180)),
+                t189,
+                mul_add(qd[2], t185, mul_add(qd[1], t184, qd[0] * t177)),
             ),
         );
-        let t602 = mul_add(
+        let t574 = mul_add(
             qd[4],
-            t219,
+            t212,
             mul_add(
                 qd[3],
-                t214,
-                mul_add(qd[2], t210, mul_add(qd[1], t209, qd[0] * t200)),
+                t207,
+                mul_add(qd[2], t203, mul_add(qd[1], t202, qd[0] * t195)),
             ),
         );
-        let t603 = mul_add(
+        let t575 = mul_add(
             qd[4],
-            t242,
-            mul_add(qd[3], t238, mul_add(qd[2], t234, qd[1] * t233)),
+            t231,
+            mul_add(qd[3], t227, mul_add(qd[2], t223, qd[1] * t222)),
         );
-        let t604 = qd[1] + qd[2];
-        let t605 = mul_add(
-            t275,
-            t604,
-            mul_add(qd[5], t315, mul_add(qd[4], t305, qd[3] * t292)),
+        let t576 = qd[1] + qd[2];
+        let t577 = mul_add(
+            t264,
+            t576,
+            mul_add(qd[5], t304, mul_add(qd[4], t294, qd[3] * t281)),
         );
-        let t606 = qd[1] + qd[2];
-        let t607 = mul_add(
-            t411,
-            t606,
+        let t578 = qd[1] + qd[2];
+        let t579 = mul_add(
+            t397,
+            t578,
             mul_add(
                 qd[5],
-                t505,
-                mul_add(qd[4], t483, mul_add(qd[3], t452, qd[0] * t357)),
+                t482,
+                mul_add(qd[4], t463, mul_add(qd[3], t435, qd[0] * t346)),
             ),
         );
-        let t608 = qd[1] + qd[2];
-        let t609 = mul_add(
-            t551,
-            t608,
+        let t580 = qd[1] + qd[2];
+        let t581 = mul_add(
+            t525,
+            t580,
             mul_add(
                 qd[5],
-                t600,
-                mul_add(qd[4], t588, mul_add(qd[3], t571, qd[0] * t527)),
+                t572,
+                mul_add(qd[4], t560, mul_add(qd[3], t543, qd[0] * t504)),
             ),
         );
-        out[0] = t601;
-        out[1] = t602;
-        out[2] = t603;
-        out[3] = t605;
-        out[4] = t607;
-        out[5] = t609;
+        out[0] = t573;
+        out[1] = t574;
+        out[2] = t575;
+        out[3] = t577;
+        out[4] = t579;
+        out[5] = t581;
     }
 }
