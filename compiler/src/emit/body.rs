@@ -81,6 +81,10 @@ pub fn optimize(g: &Graph, roots: &[Id], passes: Passes) -> Ir {
     }
     if passes.partial_sums {
         partial_sums::run(&mut ir);
+        if passes.sum_reuse {
+            // Later sums may now contain a partial sum (or a sum it shortened) whole.
+            sum_reuse::run(&mut ir);
+        }
     }
     if passes.reciprocal {
         reciprocal::run(&mut ir);
