@@ -307,193 +307,189 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t18 = t13 * t13;
     let t19 = t17 + t18;
     let t20 = t16 + t18;
-    let t21 = p.m3 * t20;
-    let t22 = t16 + t17;
-    let t23 = p.m4 * p.c4x;
-    let t24 = p.m4 * p.c4y;
-    let t25 = p.m4 * p.c4z;
-    let t26 = p.c4x * p.c4x;
-    let t27 = p.c4y * p.c4y;
-    let t28 = p.c4z * p.c4z;
-    let t29 = t27 + t28;
-    let t30 = t26 + t28;
-    let t31 = p.m4 * t30;
-    let t32 = t26 + t27;
-    let t33 = mul_add(-t23, p.c4z, p.i4xz);
-    let t34 = mul_add(-t24, p.c4z, p.i4yz);
-    let t35 = p.d5 + p.c5z;
-    let t36 = p.m5 * p.c5x;
-    let t37 = p.m5 * p.c5y;
-    let t38 = p.c5x * p.c5x;
-    let t39 = p.c5y * p.c5y;
-    let t40 = t35 * t35;
-    let t41 = t39 + t40;
-    let t42 = t38 + t40;
-    let t43 = p.m5 * t42;
-    let t44 = t38 + t39;
-    let t45 = mul_add(-t36, p.c5y, p.i5xy);
-    let t46 = mul_add(-t36, t35, p.i5xz);
-    let t47 = p.m6 * p.c6x;
-    let t48 = p.m6 * p.c6y;
-    let t49 = p.m6 * p.c6z;
-    let t50 = p.c6x * p.c6x;
-    let t51 = p.c6y * p.c6y;
-    let t52 = p.c6z * p.c6z;
-    let t53 = t51 + t52;
-    let t54 = t50 + t52;
-    let t55 = p.m6 * t54;
-    let t56 = t50 + t51;
-    let t57 = mul_add(-t47, p.c6z, p.i6xz);
-    let t58 = mul_add(-t48, p.c6z, p.i6yz);
-    let t59 = p.m7 * p.c7x;
-    let t60 = p.m7 * p.c7y;
-    let t61 = p.c7x * p.c7x;
-    let t62 = p.c7y * p.c7y;
-    let t63 = p.c7z * p.c7z;
-    let t64 = t62 + t63;
-    let t65 = t61 + t63;
-    let t66 = p.m7 * t65;
-    let t67 = t61 + t62;
-    let t68 = mul_add(p.m7, t67, p.i7zz);
-    let t69 = mul_add(-t59, p.c7y, p.i7xy);
-    let t70 = mul_add(-t59, p.c7z, p.i7xz);
-    let t71 = mul_add(-t60, p.c7z, p.i7yz);
-    let t72 = -t66 - p.i7yy;
-    let t73 = mul_add(p.m7, t64, p.i7xx + t72);
-    let t74 = p.a7 * p.m7;
-    let t75 = t74 * p.a7;
-    let t76 = p.m6 + p.m7;
-    let t77 = t47 + t74;
-    let t78 = mul_add(-p.m7, p.c7z, t48);
-    let t79 = mul_add(p.m6, t56, p.i6zz + t75 - t72);
-    let t80 = mul_add(t74, p.c7z, mul_add(-t47, p.c6y, p.i6xy));
-    let t81 = -t55 - t75 - p.i6yy;
-    let t82 = mul_add(p.m6, t53, p.i6xx + p.i7yy + t66 + t81);
-    let t83 = p.d5 * t76;
-    let t84 = t83 * p.d5;
-    let t85 = p.m5 + t76;
-    let t86 = t37 - t49;
-    let t87 = mul_add(p.m5, t35, t83);
-    let t88 = mul_add(p.m5, t44, p.i5zz - t81);
-    let t89 = mul_add(t49, p.d5, mul_add(-t37, t35, p.i5yz));
-    let t90 = -t43 - p.i5yy;
-    let t91 = mul_add(p.m5, t41, p.i5xx + p.i6yy + t55 + t75 + t90);
-    let t92 = p.a5 * t85;
-    let t93 = t92 * p.a5;
-    let t94 = p.m4 + t85;
-    let t95 = t23 + t92;
-    let t96 = t24 + t87;
-    let t97 = mul_add(p.m4, t32, p.i4zz + t84 + t93 - t90);
-    let t98 = mul_add(-p.a5, t87, mul_add(-t23, p.c4y, p.i4xy));
-    let t99 = -t31 - t93 - p.i4yy;
-    let t100 = mul_add(p.m4, t29, p.i4xx + p.i5yy + t43 + t84 + t99);
-    let t101 = p.d3 * t94;
-    let t102 = p.a4 * p.a4;
-    let t103 = p.d3 * p.d3;
-    let t104 = t102 + t103;
-    let t105 = t94 * t104;
-    let t106 = mul_add(p.a4, t94, t14);
-    let t107 = t15 - t25;
-    let t108 = mul_add(p.m3, t13, t101);
-    let t109 = mul_add(t102, t94, mul_add(p.m3, t22, p.i3zz - t99));
-    let t110 = mul_add(t25, p.a4, mul_add(-t14, p.c3y, p.i3xy));
-    let t111 = mul_add(-t101, p.a4, mul_add(-t14, t13, p.i3xz));
-    let t112 = mul_add(t25, p.d3, mul_add(-t15, t13, p.i3yz));
-    let t113 = -t21 - t105 - p.i3yy;
-    let t114 = mul_add(
-        t103,
-        t94,
-        mul_add(p.m3, t19, p.i3xx + p.i4yy + t31 + t93 + t113),
-    );
-    let t115 = p.m2 + p.m3 + t94;
-    let t116 = t3 - t108;
-    let t117 = mul_add(p.m2, t9, p.i2zz - t113);
-    let t118 = mul_add(-p.m2, t8, -p.i2yy);
-    let t119 = mul_add(p.m2, t7, p.i2xx + p.i3yy + t21 + t105 + t118);
-    let t120 = mul_add(p.m1, t1, p.i1zz - t118);
-    let t121 = -t78;
-    let t122 = 2.0 * p.a7;
-    let t123 = 2.0 * p.d5;
-    let t124 = 2.0 * p.a5;
-    let t125 = 2.0 * p.a4;
-    let t126 = 2.0 * p.d3;
-    let t127 = t3 - t108;
-    let t128 = -t96;
-    let t129 = -t86;
-    let t130 = -t68;
-    let t131 = 9.81 * t107;
-    let t132 = 9.81 * t106;
-    let t133 = 9.81 * t116;
-    let t134 = 9.81 * t2;
-    let t135 = 2.0 * t69;
-    let t136 = 0.5 * t120;
-    let t137 = 0.5 * t119;
-    let t138 = 0.5 * t117;
-    let t139 = 0.5 * t114;
-    let t140 = 0.5 * t109;
-    let t141 = 0.5 * t100;
-    let t142 = 0.5 * t97;
-    let t143 = 0.5 * t91;
-    let t144 = 0.5 * t88;
-    let t145 = 0.5 * t82;
-    let t146 = 0.5 * t79;
-    let t147 = 0.5 * t73;
-    let t148 = 0.5 * t68;
-    let t149 = mul_add(p.d1, t115, p.m1 * t0);
-    let t150 = 9.81 * t149;
-    let t151 = -p.d3;
+    let t21 = t16 + t17;
+    let t22 = p.m4 * p.c4x;
+    let t23 = p.m4 * p.c4y;
+    let t24 = p.m4 * p.c4z;
+    let t25 = p.c4x * p.c4x;
+    let t26 = p.c4y * p.c4y;
+    let t27 = p.c4z * p.c4z;
+    let t28 = t26 + t27;
+    let t29 = t25 + t27;
+    let t30 = t25 + t26;
+    let t31 = mul_add(-t22, p.c4z, p.i4xz);
+    let t32 = mul_add(-t23, p.c4z, p.i4yz);
+    let t33 = p.d5 + p.c5z;
+    let t34 = p.m5 * p.c5x;
+    let t35 = p.m5 * p.c5y;
+    let t36 = p.c5x * p.c5x;
+    let t37 = p.c5y * p.c5y;
+    let t38 = t33 * t33;
+    let t39 = t37 + t38;
+    let t40 = t36 + t38;
+    let t41 = t36 + t37;
+    let t42 = mul_add(-t34, p.c5y, p.i5xy);
+    let t43 = mul_add(-t34, t33, p.i5xz);
+    let t44 = p.m6 * p.c6x;
+    let t45 = p.m6 * p.c6y;
+    let t46 = p.m6 * p.c6z;
+    let t47 = p.c6x * p.c6x;
+    let t48 = p.c6y * p.c6y;
+    let t49 = p.c6z * p.c6z;
+    let t50 = t48 + t49;
+    let t51 = t47 + t49;
+    let t52 = t47 + t48;
+    let t53 = mul_add(-t44, p.c6z, p.i6xz);
+    let t54 = mul_add(-t45, p.c6z, p.i6yz);
+    let t55 = p.m7 * p.c7x;
+    let t56 = p.m7 * p.c7y;
+    let t57 = p.c7x * p.c7x;
+    let t58 = p.c7y * p.c7y;
+    let t59 = p.c7z * p.c7z;
+    let t60 = t58 + t59;
+    let t61 = t57 + t59;
+    let t62 = t57 + t58;
+    let t63 = mul_add(p.m7, t62, p.i7zz);
+    let t64 = mul_add(-t55, p.c7y, p.i7xy);
+    let t65 = mul_add(-t55, p.c7z, p.i7xz);
+    let t66 = mul_add(-t56, p.c7z, p.i7yz);
+    let t67 = mul_add(-p.m7, t61, -p.i7yy);
+    let t68 = mul_add(p.m7, t60, p.i7xx + t67);
+    let t69 = p.a7 * p.m7;
+    let t70 = t69 * p.a7;
+    let t71 = p.m6 + p.m7;
+    let t72 = t44 + t69;
+    let t73 = mul_add(-p.m7, p.c7z, t45);
+    let t74 = mul_add(p.m6, t52, p.i6zz + t70 - t67);
+    let t75 = mul_add(t69, p.c7z, mul_add(-t44, p.c6y, p.i6xy));
+    let t76 = mul_add(-p.m6, t51, -t70 - p.i6yy);
+    let t77 = mul_add(p.m6, t50, p.i6xx + t76 - t67);
+    let t78 = p.d5 * t71;
+    let t79 = t78 * p.d5;
+    let t80 = p.m5 + t71;
+    let t81 = t35 - t46;
+    let t82 = mul_add(p.m5, t33, t78);
+    let t83 = mul_add(p.m5, t41, p.i5zz - t76);
+    let t84 = mul_add(t46, p.d5, mul_add(-t35, t33, p.i5yz));
+    let t85 = mul_add(-p.m5, t40, -p.i5yy);
+    let t86 = mul_add(p.m5, t39, p.i5xx + t85 - t76);
+    let t87 = p.a5 * t80;
+    let t88 = t87 * p.a5;
+    let t89 = p.m4 + t80;
+    let t90 = t22 + t87;
+    let t91 = t23 + t82;
+    let t92 = mul_add(p.m4, t30, p.i4zz + t79 + t88 - t85);
+    let t93 = mul_add(-p.a5, t82, mul_add(-t22, p.c4y, p.i4xy));
+    let t94 = mul_add(-p.m4, t29, -t88 - p.i4yy);
+    let t95 = mul_add(p.m4, t28, p.i4xx + t79 + t94 - t85);
+    let t96 = p.d3 * t89;
+    let t97 = p.a4 * p.a4;
+    let t98 = p.d3 * p.d3;
+    let t99 = t97 + t98;
+    let t100 = mul_add(p.a4, t89, t14);
+    let t101 = t15 - t24;
+    let t102 = mul_add(p.m3, t13, t96);
+    let t103 = mul_add(t97, t89, mul_add(p.m3, t21, p.i3zz - t94));
+    let t104 = mul_add(t24, p.a4, mul_add(-t14, p.c3y, p.i3xy));
+    let t105 = mul_add(-t96, p.a4, mul_add(-t14, t13, p.i3xz));
+    let t106 = mul_add(t24, p.d3, mul_add(-t15, t13, p.i3yz));
+    let t107 = mul_add(-t89, t99, mul_add(-p.m3, t20, -p.i3yy));
+    let t108 = mul_add(t98, t89, mul_add(p.m3, t19, p.i3xx + t107 - t94));
+    let t109 = p.m2 + p.m3 + t89;
+    let t110 = t3 - t102;
+    let t111 = mul_add(p.m2, t9, p.i2zz - t107);
+    let t112 = mul_add(-p.m2, t8, -p.i2yy);
+    let t113 = mul_add(p.m2, t7, p.i2xx + t112 - t107);
+    let t114 = mul_add(p.m1, t1, p.i1zz - t112);
+    let t115 = -t73;
+    let t116 = 2.0 * p.a7;
+    let t117 = 2.0 * p.d5;
+    let t118 = 2.0 * p.a5;
+    let t119 = 2.0 * p.a4;
+    let t120 = 2.0 * p.d3;
+    let t121 = t110;
+    let t122 = -t91;
+    let t123 = -t81;
+    let t124 = -t63;
+    let t125 = 9.81 * t101;
+    let t126 = 9.81 * t100;
+    let t127 = 9.81 * t110;
+    let t128 = 9.81 * t2;
+    let t129 = 2.0 * t64;
+    let t130 = 0.5 * t114;
+    let t131 = 0.5 * t113;
+    let t132 = 0.5 * t111;
+    let t133 = 0.5 * t108;
+    let t134 = 0.5 * t103;
+    let t135 = 0.5 * t95;
+    let t136 = 0.5 * t92;
+    let t137 = 0.5 * t86;
+    let t138 = 0.5 * t83;
+    let t139 = 0.5 * t77;
+    let t140 = 0.5 * t74;
+    let t141 = 0.5 * t68;
+    let t142 = 0.5 * t63;
+    let t143 = mul_add(p.d1, t109, p.m1 * t0);
+    let t144 = 9.81 * t143;
+    let t145 = -p.d3;
     [
-        t59,
-        t60,
-        t73,
-        t69,
-        t70,
-        t71,
-        t122,
+        t55,
+        t56,
         t68,
+        t64,
+        t65,
+        t66,
+        t116,
+        t63,
+        t72,
         t77,
-        t82,
-        t79,
-        t80,
-        t57,
-        t58,
-        t78,
-        t123,
-        t36,
-        t86,
-        t91,
-        t88,
-        t45,
-        t46,
-        t89,
-        t124,
-        t95,
-        t96,
-        t100,
-        t97,
-        t98,
-        t33,
-        t34,
-        t125,
-        t126,
-        t106,
-        t107,
-        t114,
-        t109,
-        t110,
-        t111,
-        t112,
-        t2,
-        t127,
-        t119,
+        t74,
+        t75,
+        t53,
+        t54,
+        t73,
         t117,
+        t34,
+        t81,
+        t86,
+        t83,
+        t42,
+        t43,
+        t84,
+        t118,
+        t90,
+        t91,
+        t95,
+        t92,
+        t93,
+        t31,
+        t32,
+        t119,
+        t120,
+        t100,
+        t101,
+        t108,
+        t103,
+        t104,
+        t105,
+        t106,
+        t2,
+        t121,
+        t113,
+        t111,
         t10,
         t11,
         t12,
-        t120,
+        t114,
+        t122,
+        t123,
+        t115,
+        t124,
+        t125,
+        t126,
+        t127,
         t128,
         t129,
-        t121,
         t130,
         t131,
         t132,
@@ -507,14 +503,8 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t140,
         t141,
         t142,
-        t143,
         t144,
         t145,
-        t146,
-        t147,
-        t148,
-        t150,
-        t151,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -2555,333 +2545,325 @@ impl MassMatrixDot<7> for Panda {
         let t268 = -t27 - t28;
         let t269 = qd[6] * t268;
         let t270 = mul_add(t18, qd[6], -t267);
-        let t271 = t265 * t11;
-        let t272 = t267 * t10;
-        let t273 = t272 - t271;
-        let t274 = mul_add(-t31, qd[6], mul_add(t11, t266, t273));
-        let t275 = -t269;
-        let t276 = mul_add(-t10, t11 * prepared[56], t29);
-        let t277 = mul_add(qd[6], t276, mul_add(-p.a7, t264, t10 * t266));
-        let t278 = t23 - t22;
-        let t279 = qd[6] * t278;
-        let t280 = t9 * t262;
-        let t281 = mul_add(-t43, qd[5], t280);
-        let t282 = mul_add(-t44, qd[5], t281);
-        let t283 = t8 * t262;
-        let t284 = mul_add(t40, qd[5], t283);
-        let t285 = mul_add(-t41, qd[5], t284);
-        let t286 = mul_add(-t8, t275, -t49 * qd[5]);
-        let t287 = mul_add(-t55, qd[5], mul_add(t9, t274, t286));
-        let t288 = mul_add(-t47, qd[5], t9 * t275);
-        let t289 = mul_add(-t283, prepared[6], mul_add(-t57, qd[5], t288));
-        let t290 = -t59 - t60;
-        let t291 = mul_add(qd[5], t290, mul_add(-t8, t279, t9 * t277));
-        let t292 = mul_add(t8, t274, mul_add(t46, qd[5], t288));
-        let t293 = mul_add(t280, prepared[6], mul_add(-t50, qd[5], -t286));
-        let t294 = t52 * qd[5];
-        let t295 = t8 * t277;
-        let t296 = t9 * t279;
-        let t297 = t53 * qd[5];
-        let t298 = qd[5] * t9 * t56;
-        let t299 = t8 * t292;
-        let t300 = t9 * t293;
-        let t301 = qd[5] * t8 * t58;
-        let t302 = prepared[15] * t285;
-        let t303 = mul_add(prepared[6], t262, mul_add(t10, t270, qd[6] * t11 * t26));
-        let t304 = t302 - t273 + t303;
-        let t305 = -t264;
-        let t306 = -t63 - t64;
-        let t307 = mul_add(qd[5], t306, mul_add(-t8, t289, mul_add(t9, t287, t302)));
-        let t308 = -t291;
-        let t309 = t61 - t62;
-        let t310 = mul_add(
+        let t271 = mul_add(t267, t10, -t265 * t11);
+        let t272 = mul_add(-t31, qd[6], mul_add(t11, t266, t271));
+        let t273 = -t269;
+        let t274 = mul_add(-t10, t11 * prepared[56], t29);
+        let t275 = mul_add(qd[6], t274, mul_add(-p.a7, t264, t10 * t266));
+        let t276 = t23 - t22;
+        let t277 = qd[6] * t276;
+        let t278 = t9 * t262;
+        let t279 = mul_add(-t43, qd[5], t278);
+        let t280 = mul_add(-t44, qd[5], t279);
+        let t281 = t8 * t262;
+        let t282 = mul_add(t40, qd[5], t281);
+        let t283 = mul_add(-t41, qd[5], t282);
+        let t284 = mul_add(-t8, t273, -t49 * qd[5]);
+        let t285 = mul_add(-t55, qd[5], mul_add(t9, t272, t284));
+        let t286 = mul_add(-t47, qd[5], t9 * t273);
+        let t287 = mul_add(-t281, prepared[6], mul_add(-t57, qd[5], t286));
+        let t288 = -t59 - t60;
+        let t289 = mul_add(qd[5], t288, mul_add(-t8, t277, t9 * t275));
+        let t290 = mul_add(t8, t272, mul_add(t46, qd[5], t286));
+        let t291 = mul_add(t278, prepared[6], mul_add(-t50, qd[5], -t284));
+        let t292 = prepared[15] * t283;
+        let t293 = mul_add(prepared[6], t262, mul_add(t10, t270, qd[6] * t11 * t26));
+        let t294 = t292 - t271 + t293;
+        let t295 = -t264;
+        let t296 = -t63 - t64;
+        let t297 = mul_add(qd[5], t296, mul_add(-t8, t287, mul_add(t9, t285, t292)));
+        let t298 = -t289;
+        let t299 = t61 - t62;
+        let t300 = mul_add(
             qd[5],
-            t309,
-            mul_add(-p.d5, t282, mul_add(t9, t289, t8 * t287)),
+            t299,
+            mul_add(-p.d5, t280, mul_add(t9, t287, t8 * t285)),
         );
-        let t311 = t297 - t294 - t295 - t296;
-        let t312 = mul_add(p.d5, t264, t311);
-        let t313 = t6 * t305;
-        let t314 = mul_add(-t78, qd[4], t7 * t282);
-        let t315 = mul_add(-t79, qd[4], t314 - t313);
-        let t316 = t7 * t305;
-        let t317 = mul_add(-t6, t282, -t75 * qd[4]);
-        let t318 = mul_add(t76, qd[4], t317 - t316);
-        let t319 = mul_add(-t6, t308, -t84 * qd[4]);
-        let t320 = mul_add(-t90, qd[4], mul_add(t7, t307, t319));
-        let t321 = mul_add(-t82, qd[4], t7 * t308);
-        let t322 = mul_add(-t6, t304, mul_add(-t92, qd[4], t321));
-        let t323 = mul_add(-t6, t307, mul_add(-t81, qd[4], -t321));
-        let t324 = mul_add(t85, qd[4], mul_add(-t7, t304, t319));
-        let t325 = prepared[23] * t315;
-        let t326 = t298 + t299 + t300 - t301;
-        let t327 = t325 + t326;
-        let t328 = -t98 - t99;
-        let t329 = mul_add(qd[4], t328, mul_add(-t6, t322, t7 * t320));
-        let t330 = -t94 - t95;
-        let t331 = mul_add(qd[4], t330, mul_add(-t6, t312, t7 * t310));
-        let t332 = mul_add(-p.a5, t285, t331);
-        let t333 = t97 - t96;
-        let t334 = mul_add(
+        let t301 = t53 - t52;
+        let t302 = mul_add(qd[5], t301, mul_add(-t9, t277, -t8 * t275));
+        let t303 = mul_add(p.d5, t264, t302);
+        let t304 = t6 * t295;
+        let t305 = mul_add(-t78, qd[4], t7 * t280);
+        let t306 = mul_add(-t79, qd[4], t305 - t304);
+        let t307 = t7 * t295;
+        let t308 = mul_add(-t6, t280, -t75 * qd[4]);
+        let t309 = mul_add(t76, qd[4], t308 - t307);
+        let t310 = mul_add(-t6, t298, -t84 * qd[4]);
+        let t311 = mul_add(-t90, qd[4], mul_add(t7, t297, t310));
+        let t312 = mul_add(-t82, qd[4], t7 * t298);
+        let t313 = mul_add(-t6, t294, mul_add(-t92, qd[4], t312));
+        let t314 = mul_add(-t6, t297, mul_add(-t81, qd[4], -t312));
+        let t315 = mul_add(t85, qd[4], mul_add(-t7, t294, t310));
+        let t316 = prepared[23] * t306;
+        let t317 = mul_add(-t8, t58, t9 * t56);
+        let t318 = mul_add(qd[5], t317, mul_add(t9, t291, t8 * t290));
+        let t319 = t316 + t318;
+        let t320 = -t98 - t99;
+        let t321 = mul_add(qd[4], t320, mul_add(-t6, t313, t7 * t311));
+        let t322 = -t94 - t95;
+        let t323 = mul_add(qd[4], t322, mul_add(-t6, t303, t7 * t300));
+        let t324 = mul_add(-p.a5, t283, t323);
+        let t325 = t97 - t96;
+        let t326 = mul_add(
             qd[4],
-            t333,
-            mul_add(-p.a5, t318, mul_add(-t7, t322, -t6 * t320)),
+            t325,
+            mul_add(-p.a5, t309, mul_add(-t7, t313, -t6 * t311)),
         );
-        let t335 = t88 - t87;
-        let t336 = mul_add(qd[4], t335, mul_add(-t7, t312, -t6 * t310));
-        let t337 = mul_add(-t113, qd[3], t5 * t315);
-        let t338 = mul_add(-t4, t285, mul_add(-t114, qd[3], t337));
-        let t339 = mul_add(t4, t315, t110 * qd[3]);
-        let t340 = mul_add(-t111, qd[3], mul_add(t5, t285, t339));
-        let t341 = mul_add(-t4, t332, -t119 * qd[3]);
-        let t342 = mul_add(-t125, qd[3], mul_add(t5, t329, t341));
-        let t343 = mul_add(-t117, qd[3], t5 * t332);
-        let t344 = mul_add(-t4, t327, mul_add(-t127, qd[3], t343));
-        let t345 = -t129 - t130;
-        let t346 = mul_add(qd[3], t345, mul_add(-t4, t336, t5 * t334));
-        let t347 = mul_add(t4, t329, mul_add(t116, qd[3], t343));
-        let t348 = mul_add(-t120, qd[3], mul_add(t5, t327, -t341));
-        let t349 = prepared[31] * t338;
-        let t350 = prepared[32] * t340;
-        let t351 = mul_add(t6, t93, -t7 * t91);
-        let t352 = mul_add(qd[4], t351, mul_add(-t7, t324, mul_add(-t6, t323, t325)));
-        let t353 = t349 + t350 + t352;
-        let t354 = -t134 - t135;
-        let t355 = mul_add(qd[3], t354, mul_add(-t4, t344, mul_add(t5, t342, t350)));
-        let t356 = mul_add(-t4, t128, t5 * t126);
-        let t357 = mul_add(qd[3], t356, mul_add(t5, t348, mul_add(t4, t347, t349)));
-        let t358 = mul_add(p.a4, t318, -t346);
-        let t359 = t132 - t133;
-        let t360 = mul_add(
+        let t327 = t88 - t87;
+        let t328 = mul_add(qd[4], t327, mul_add(-t7, t303, -t6 * t300));
+        let t329 = mul_add(-t113, qd[3], t5 * t306);
+        let t330 = mul_add(-t4, t283, mul_add(-t114, qd[3], t329));
+        let t331 = mul_add(t4, t306, t110 * qd[3]);
+        let t332 = mul_add(-t111, qd[3], mul_add(t5, t283, t331));
+        let t333 = mul_add(-t4, t324, -t119 * qd[3]);
+        let t334 = mul_add(-t125, qd[3], mul_add(t5, t321, t333));
+        let t335 = mul_add(-t117, qd[3], t5 * t324);
+        let t336 = mul_add(-t4, t319, mul_add(-t127, qd[3], t335));
+        let t337 = -t129 - t130;
+        let t338 = mul_add(qd[3], t337, mul_add(-t4, t328, t5 * t326));
+        let t339 = mul_add(t4, t321, mul_add(t116, qd[3], t335));
+        let t340 = mul_add(-t120, qd[3], mul_add(t5, t319, -t333));
+        let t341 = prepared[31] * t330;
+        let t342 = prepared[32] * t332;
+        let t343 = mul_add(t6, t93, -t7 * t91);
+        let t344 = mul_add(qd[4], t343, mul_add(-t7, t315, mul_add(-t6, t314, t316)));
+        let t345 = t341 + t342 + t344;
+        let t346 = -t134 - t135;
+        let t347 = mul_add(qd[3], t346, mul_add(-t4, t336, mul_add(t5, t334, t342)));
+        let t348 = mul_add(-t4, t128, t5 * t126);
+        let t349 = mul_add(qd[3], t348, mul_add(t5, t340, mul_add(t4, t339, t341)));
+        let t350 = mul_add(p.a4, t309, -t338);
+        let t351 = t132 - t133;
+        let t352 = mul_add(
             qd[3],
-            t359,
-            mul_add(-p.d3, t338, mul_add(-p.a4, t340, mul_add(t5, t344, t4 * t342))),
+            t351,
+            mul_add(-p.d3, t330, mul_add(-p.a4, t332, mul_add(t5, t336, t4 * t334))),
         );
-        let t361 = t123 - t122;
-        let t362 = mul_add(qd[3], t361, mul_add(-t5, t336, -t4 * t334));
-        let t363 = mul_add(p.d3, t318, t362);
-        let t364 = mul_add(-t2, t358, -t148 * qd[2]);
-        let t365 = mul_add(-t154, qd[2], mul_add(t3, t355, t364));
-        let t366 = mul_add(-t146, qd[2], t3 * t358);
-        let t367 = mul_add(-t2, t353, mul_add(-t156, qd[2], t366));
-        let t368 = -t158 - t159;
-        let t369 = mul_add(qd[2], t368, mul_add(-t2, t363, t3 * t360));
-        let t370 = -t162 - t163;
-        let t371 = mul_add(qd[2], t370, mul_add(-t2, t367, t3 * t365));
-        let t372 = -t369;
-        let t373 = mul_add(-qd[1], t164, -t372);
-        let t374 = mul_add(t1, t373, mul_add(-t0, t371, t168 * qd[1]));
-        let t375 = mul_add(qd[1], t0 * t141, -t1 * t357);
-        let t376 = mul_add(-t0, t372, mul_add(-t169, qd[1], t375));
-        let t377 = mul_add(t0, t171, -t1 * t170);
-        let t378 = mul_add(qd[1], t377, mul_add(-t1, t376, -t0 * t374));
-        let t379 = t160 - t161;
-        let t380 = mul_add(qd[2], t379, mul_add(t3, t367, t2 * t365));
-        let t381 = t152 - t151;
-        let t382 = mul_add(qd[2], t381, mul_add(-t3, t363, -t2 * t360));
-        let t383 = mul_add(t0, t167, -t1 * t166);
-        let t384 = mul_add(qd[1], t383, mul_add(-t1, t382, -t0 * t380));
-        let t385 = mul_add(-t0, t369, mul_add(-qd[1], t1 * t153, -t375));
-        let t386 = t352;
-        let t387 = -t362;
-        let t388 = -t285;
-        let t389 = mul_add(-t175, qd[3], mul_add(t5, t388, -t339));
-        let t390 = mul_add(t4, t388, mul_add(t173, qd[3], t337));
-        let t391 = mul_add(-p.a4, t390, mul_add(p.d3, t389, -t386));
-        let t392 = mul_add(-qd[2], t177, t346);
-        let t393 = mul_add(-qd[2], t124, -t391);
-        let t394 = mul_add(t2, t393, t3 * t392);
-        let t395 = mul_add(-qd[1], t180, t387);
-        let t396 = mul_add(-qd[1], t131, -t394);
-        let t397 = mul_add(t0, t396, t1 * t395);
-        let t398 = t331;
-        let t399 = mul_add(-t184, qd[4], mul_add(t7, t264, t317));
-        let t400 = mul_add(-t6, t264, mul_add(-t182, qd[4], -t314));
-        let t401 = mul_add(-p.a5, t400, t326);
-        let t402 = -t189 - t190;
-        let t403 = mul_add(
+        let t353 = t123 - t122;
+        let t354 = mul_add(qd[3], t353, mul_add(-t5, t328, -t4 * t326));
+        let t355 = mul_add(p.d3, t309, t354);
+        let t356 = mul_add(-t2, t350, -t148 * qd[2]);
+        let t357 = mul_add(-t154, qd[2], mul_add(t3, t347, t356));
+        let t358 = mul_add(-t146, qd[2], t3 * t350);
+        let t359 = mul_add(-t2, t345, mul_add(-t156, qd[2], t358));
+        let t360 = -t158 - t159;
+        let t361 = mul_add(qd[2], t360, mul_add(-t2, t355, t3 * t352));
+        let t362 = -t162 - t163;
+        let t363 = mul_add(qd[2], t362, mul_add(-t2, t359, t3 * t357));
+        let t364 = -t361;
+        let t365 = mul_add(-qd[1], t164, -t364);
+        let t366 = mul_add(t1, t365, mul_add(-t0, t363, t168 * qd[1]));
+        let t367 = mul_add(qd[1], t0 * t141, -t1 * t349);
+        let t368 = mul_add(-t0, t364, mul_add(-t169, qd[1], t367));
+        let t369 = mul_add(t0, t171, -t1 * t170);
+        let t370 = mul_add(qd[1], t369, mul_add(-t1, t368, -t0 * t366));
+        let t371 = t160 - t161;
+        let t372 = mul_add(qd[2], t371, mul_add(t3, t359, t2 * t357));
+        let t373 = t152 - t151;
+        let t374 = mul_add(qd[2], t373, mul_add(-t3, t355, -t2 * t352));
+        let t375 = mul_add(t0, t167, -t1 * t166);
+        let t376 = mul_add(qd[1], t375, mul_add(-t1, t374, -t0 * t372));
+        let t377 = mul_add(-t0, t361, mul_add(-qd[1], t1 * t153, -t367));
+        let t378 = t344;
+        let t379 = -t354;
+        let t380 = -t283;
+        let t381 = mul_add(-t175, qd[3], mul_add(t5, t380, -t331));
+        let t382 = mul_add(t4, t380, mul_add(t173, qd[3], t329));
+        let t383 = mul_add(-p.a4, t382, mul_add(p.d3, t381, -t378));
+        let t384 = mul_add(-qd[2], t177, t338);
+        let t385 = mul_add(-qd[2], t124, -t383);
+        let t386 = mul_add(t2, t385, t3 * t384);
+        let t387 = mul_add(-qd[1], t180, t379);
+        let t388 = mul_add(-qd[1], t131, -t386);
+        let t389 = mul_add(t0, t388, t1 * t387);
+        let t390 = t323;
+        let t391 = mul_add(-t184, qd[4], mul_add(t7, t264, t308));
+        let t392 = mul_add(-t6, t264, mul_add(-t182, qd[4], -t305));
+        let t393 = mul_add(-p.a5, t392, t318);
+        let t394 = -t189 - t190;
+        let t395 = mul_add(
             qd[3],
-            t402,
-            mul_add(p.d3, t400, mul_add(-t4, t401, t5 * t398)),
+            t394,
+            mul_add(p.d3, t392, mul_add(-t4, t393, t5 * t390)),
         );
-        let t404 = mul_add(-qd[3], t4 * t183, t5 * t399);
-        let t405 = mul_add(-t4, t399, -qd[3] * t5 * t183);
-        let t406 = mul_add(p.a4, t405, mul_add(p.d3, t404, -t336));
-        let t407 = t187 - t188;
-        let t408 = mul_add(
+        let t396 = mul_add(-qd[3], t4 * t183, t5 * t391);
+        let t397 = mul_add(-t4, t391, -qd[3] * t5 * t183);
+        let t398 = mul_add(p.a4, t397, mul_add(p.d3, t396, -t328));
+        let t399 = t187 - t188;
+        let t400 = mul_add(
             qd[3],
-            t407,
-            mul_add(-p.a4, t400, mul_add(t5, t401, t4 * t398)),
+            t399,
+            mul_add(-p.a4, t392, mul_add(t5, t393, t4 * t390)),
         );
-        let t409 = mul_add(-qd[2], t193, t403);
-        let t410 = mul_add(-qd[2], t191, -t406);
-        let t411 = mul_add(t2, t410, t3 * t409);
-        let t412 = mul_add(-qd[1], t197, t408);
-        let t413 = mul_add(-qd[1], t194, -t411);
-        let t414 = mul_add(t0, t413, t1 * t412);
-        let t415 = t271 - t272 + t303;
-        let t416 = mul_add(-t200, qd[5], -t284);
-        let t417 = mul_add(t198, qd[5], t281);
-        let t418 = mul_add(p.d5, t416, -t415);
-        let t419 = -t206 - t207;
-        let t420 = mul_add(qd[4], t419, mul_add(-t6, t418, t7 * t291));
-        let t421 = mul_add(t6, t416, qd[4] * t7 * t199);
-        let t422 = mul_add(p.a5, t421, -t311);
-        let t423 = t204 - t203;
-        let t424 = mul_add(
+        let t401 = mul_add(-qd[2], t193, t395);
+        let t402 = mul_add(-qd[2], t191, -t398);
+        let t403 = mul_add(t2, t402, t3 * t401);
+        let t404 = mul_add(-qd[1], t197, t400);
+        let t405 = mul_add(-qd[1], t194, -t403);
+        let t406 = mul_add(t0, t405, t1 * t404);
+        let t407 = t293 - t271;
+        let t408 = mul_add(-t200, qd[5], -t282);
+        let t409 = mul_add(t198, qd[5], t279);
+        let t410 = mul_add(p.d5, t408, -t407);
+        let t411 = -t206 - t207;
+        let t412 = mul_add(qd[4], t411, mul_add(-t6, t410, t7 * t289));
+        let t413 = mul_add(t6, t408, qd[4] * t7 * t199);
+        let t414 = mul_add(p.a5, t413, -t302);
+        let t415 = t204 - t203;
+        let t416 = mul_add(
             qd[4],
-            t423,
-            mul_add(p.a5, t417, mul_add(-t7, t418, -t6 * t291)),
+            t415,
+            mul_add(p.a5, t409, mul_add(-t7, t410, -t6 * t289)),
         );
-        let t425 = mul_add(-qd[4], t6 * t199, t7 * t416);
-        let t426 = -t212 - t213;
-        let t427 = mul_add(qd[3], t426, mul_add(t5, t425, -t4 * t417));
-        let t428 = t209 - t210;
-        let t429 = mul_add(-qd[4], t6 * t199, t7 * t416);
-        let t430 = mul_add(t4, t429, mul_add(qd[3], t428, t5 * t417));
-        let t431 = -t217 - t218;
-        let t432 = mul_add(-t6, t416, -qd[4] * t7 * t199);
-        let t433 = mul_add(
+        let t417 = mul_add(-qd[4], t6 * t199, t7 * t408);
+        let t418 = -t212 - t213;
+        let t419 = mul_add(qd[3], t418, mul_add(t5, t417, -t4 * t409));
+        let t420 = t209 - t210;
+        let t421 = mul_add(-qd[4], t6 * t199, t7 * t408);
+        let t422 = mul_add(t4, t421, mul_add(qd[3], t420, t5 * t409));
+        let t423 = -t217 - t218;
+        let t424 = mul_add(-t6, t408, -qd[4] * t7 * t199);
+        let t425 = mul_add(
             p.d3,
-            t432,
-            mul_add(qd[3], t431, mul_add(-t4, t422, t5 * t420)),
+            t424,
+            mul_add(qd[3], t423, mul_add(-t4, t414, t5 * t412)),
         );
-        let t434 = mul_add(-p.a4, t430, mul_add(p.d3, t427, -t424));
-        let t435 = t215 - t216;
-        let t436 = mul_add(t6, t416, qd[4] * t7 * t199);
-        let t437 = mul_add(
+        let t426 = mul_add(-p.a4, t422, mul_add(p.d3, t419, -t416));
+        let t427 = t215 - t216;
+        let t428 = mul_add(t6, t408, qd[4] * t7 * t199);
+        let t429 = mul_add(
             p.a4,
-            t436,
-            mul_add(qd[3], t435, mul_add(t5, t422, t4 * t420)),
+            t428,
+            mul_add(qd[3], t427, mul_add(t5, t414, t4 * t412)),
         );
-        let t438 = mul_add(-qd[2], t220, t433);
-        let t439 = mul_add(-qd[2], t219, -t434);
-        let t440 = mul_add(t2, t439, t3 * t438);
-        let t441 = mul_add(-qd[1], t224, t437);
-        let t442 = mul_add(-qd[1], t221, -t440);
-        let t443 = mul_add(t0, t442, t1 * t441);
-        let t444 = -t279;
-        let t445 = -t229 - t230;
-        let t446 = mul_add(
+        let t430 = mul_add(-qd[2], t220, t425);
+        let t431 = mul_add(-qd[2], t219, -t426);
+        let t432 = mul_add(t2, t431, t3 * t430);
+        let t433 = mul_add(-qd[1], t224, t429);
+        let t434 = mul_add(-qd[1], t221, -t432);
+        let t435 = mul_add(t0, t434, t1 * t433);
+        let t436 = -t277;
+        let t437 = -t229 - t230;
+        let t438 = mul_add(
             qd[5],
-            t445,
-            mul_add(p.d5, t262, mul_add(t9, t269, t283 * p.a7)),
+            t437,
+            mul_add(p.d5, t262, mul_add(t9, t269, t281 * p.a7)),
         );
-        let t447 = mul_add(-qd[5], t8 * t225, t9 * t305);
-        let t448 = mul_add(p.d5, t447, t279);
-        let t449 = t236 - t237;
-        let t450 = mul_add(
+        let t439 = mul_add(-qd[5], t8 * t225, t9 * t295);
+        let t440 = mul_add(p.d5, t439, t277);
+        let t441 = t236 - t237;
+        let t442 = mul_add(
             qd[4],
-            t449,
-            mul_add(t6, t262, mul_add(-qd[5], t7 * t8 * t225, t316 * t9)),
+            t441,
+            mul_add(t6, t262, mul_add(-qd[5], t7 * t8 * t225, t307 * t9)),
         );
-        let t451 = -t234 - t233;
+        let t443 = -t234 - t233;
+        let t444 = mul_add(
+            qd[4],
+            t443,
+            mul_add(qd[5], t6 * t8 * t225, mul_add(-t304, t9, t7 * t262)),
+        );
+        let t445 = -t242 - t243;
+        let t446 = mul_add(qd[4], t445, mul_add(-t6, t440, t7 * t438));
+        let t447 = t227 - t228;
+        let t448 = mul_add(qd[5], t447, mul_add(t8, t269, -t278 * p.a7));
+        let t449 = mul_add(-p.a5, t444, t448);
+        let t450 = t240 - t239;
+        let t451 = mul_add(t8, t295, qd[5] * t9 * t225);
         let t452 = mul_add(
-            qd[4],
-            t451,
-            mul_add(qd[5], t6 * t8 * t225, mul_add(-t313, t9, t7 * t262)),
-        );
-        let t453 = -t242 - t243;
-        let t454 = mul_add(qd[4], t453, mul_add(-t6, t448, t7 * t446));
-        let t455 = t227 - t228;
-        let t456 = mul_add(qd[5], t455, mul_add(t8, t269, -t280 * p.a7));
-        let t457 = mul_add(-p.a5, t452, t456);
-        let t458 = t240 - t239;
-        let t459 = mul_add(t8, t305, qd[5] * t9 * t225);
-        let t460 = mul_add(
             p.a5,
+            t451,
+            mul_add(qd[4], t450, mul_add(-t7, t440, -t6 * t438)),
+        );
+        let t453 = -t248 - t249;
+        let t454 = mul_add(-t8, t295, -qd[5] * t9 * t225);
+        let t455 = mul_add(t4, t454, mul_add(qd[3], t453, t5 * t442));
+        let t456 = t245 - t246;
+        let t457 = mul_add(t8, t295, qd[5] * t9 * t225);
+        let t458 = mul_add(t5, t457, mul_add(qd[3], t456, t4 * t442));
+        let t459 = -t253 - t254;
+        let t460 = mul_add(
+            qd[3],
             t459,
-            mul_add(qd[4], t458, mul_add(-t7, t448, -t6 * t446)),
+            mul_add(p.d3, t444, mul_add(-t4, t449, t5 * t446)),
         );
-        let t461 = -t248 - t249;
-        let t462 = mul_add(-t8, t305, -qd[5] * t9 * t225);
-        let t463 = mul_add(t4, t462, mul_add(qd[3], t461, t5 * t450));
-        let t464 = t245 - t246;
-        let t465 = mul_add(t8, t305, qd[5] * t9 * t225);
-        let t466 = mul_add(t5, t465, mul_add(qd[3], t464, t4 * t450));
-        let t467 = -t253 - t254;
-        let t468 = mul_add(
+        let t461 = mul_add(-p.a4, t458, mul_add(p.d3, t455, -t452));
+        let t462 = t251 - t252;
+        let t463 = mul_add(
             qd[3],
-            t467,
-            mul_add(p.d3, t452, mul_add(-t4, t457, t5 * t454)),
+            t462,
+            mul_add(-p.a4, t444, mul_add(t5, t449, t4 * t446)),
         );
-        let t469 = mul_add(-p.a4, t466, mul_add(p.d3, t463, -t460));
-        let t470 = t251 - t252;
-        let t471 = mul_add(
-            qd[3],
-            t470,
-            mul_add(-p.a4, t452, mul_add(t5, t457, t4 * t454)),
-        );
-        let t472 = mul_add(-qd[2], t256, t468);
-        let t473 = mul_add(-qd[2], t255, -t469);
-        let t474 = mul_add(t2, t473, t3 * t472);
-        let t475 = mul_add(-qd[1], t260, t471);
-        let t476 = mul_add(-qd[1], t257, -t474);
-        let t477 = mul_add(t0, t476, t1 * t475);
-        let t478 = mul_add(t2, t355, mul_add(t145, qd[2], t366));
-        let t479 = mul_add(-t149, qd[2], mul_add(t3, t353, -t364));
-        let t480 = mul_add(-t2, t157, t3 * t155);
-        let t481 = mul_add(qd[2], t480, mul_add(t3, t479, t2 * t478));
-        let t482 = -t382;
-        let t483 = t178 - t179;
-        let t484 = mul_add(qd[2], t483, mul_add(t3, t391, t2 * t346));
-        let t485 = t195 - t196;
-        let t486 = mul_add(qd[2], t485, mul_add(t3, t406, t2 * t403));
-        let t487 = t222 - t223;
-        let t488 = mul_add(qd[2], t487, mul_add(t3, t434, t2 * t433));
-        let t489 = t258 - t259;
-        let t490 = mul_add(qd[2], t489, mul_add(t3, t469, t2 * t468));
-        let t491 = t298 + t299 + t300 - t301;
-        let t492 = t294 + t295 + t296 - t297;
-        let t493 = t456;
-        out[(0, 0)] = t378;
-        out[(1, 0)] = t384;
-        out[(0, 1)] = t384;
-        out[(1, 1)] = t481;
-        out[(2, 0)] = t385;
-        out[(0, 2)] = t385;
-        out[(2, 1)] = t482;
-        out[(1, 2)] = t482;
-        out[(2, 2)] = t357;
-        out[(3, 0)] = t397;
-        out[(0, 3)] = t397;
-        out[(3, 1)] = t484;
-        out[(1, 3)] = t484;
-        out[(3, 2)] = t387;
-        out[(2, 3)] = t387;
-        out[(3, 3)] = t386;
-        out[(4, 0)] = t414;
-        out[(0, 4)] = t414;
-        out[(4, 1)] = t486;
-        out[(1, 4)] = t486;
-        out[(4, 2)] = t408;
-        out[(2, 4)] = t408;
-        out[(4, 3)] = t336;
-        out[(3, 4)] = t336;
-        out[(4, 4)] = t491;
-        out[(5, 0)] = t443;
-        out[(0, 5)] = t443;
-        out[(5, 1)] = t488;
-        out[(1, 5)] = t488;
-        out[(5, 2)] = t437;
-        out[(2, 5)] = t437;
-        out[(5, 3)] = t424;
-        out[(3, 5)] = t424;
-        out[(5, 4)] = t492;
-        out[(4, 5)] = t492;
-        out[(5, 5)] = t415;
-        out[(6, 0)] = t477;
-        out[(0, 6)] = t477;
-        out[(6, 1)] = t490;
-        out[(1, 6)] = t490;
-        out[(6, 2)] = t471;
-        out[(2, 6)] = t471;
-        out[(6, 3)] = t460;
-        out[(3, 6)] = t460;
-        out[(6, 4)] = t493;
-        out[(4, 6)] = t493;
-        out[(6, 5)] = t444;
-        out[(5, 6)] = t444;
+        let t464 = mul_add(-qd[2], t256, t460);
+        let t465 = mul_add(-qd[2], t255, -t461);
+        let t466 = mul_add(t2, t465, t3 * t464);
+        let t467 = mul_add(-qd[1], t260, t463);
+        let t468 = mul_add(-qd[1], t257, -t466);
+        let t469 = mul_add(t0, t468, t1 * t467);
+        let t470 = mul_add(t2, t347, mul_add(t145, qd[2], t358));
+        let t471 = mul_add(-t149, qd[2], mul_add(t3, t345, -t356));
+        let t472 = mul_add(-t2, t157, t3 * t155);
+        let t473 = mul_add(qd[2], t472, mul_add(t3, t471, t2 * t470));
+        let t474 = -t374;
+        let t475 = t178 - t179;
+        let t476 = mul_add(qd[2], t475, mul_add(t3, t383, t2 * t338));
+        let t477 = t195 - t196;
+        let t478 = mul_add(qd[2], t477, mul_add(t3, t398, t2 * t395));
+        let t479 = t222 - t223;
+        let t480 = mul_add(qd[2], t479, mul_add(t3, t426, t2 * t425));
+        let t481 = t258 - t259;
+        let t482 = mul_add(qd[2], t481, mul_add(t3, t461, t2 * t460));
+        let t483 = t318;
+        let t484 = -t302;
+        let t485 = t448;
+        out[(0, 0)] = t370;
+        out[(1, 0)] = t376;
+        out[(0, 1)] = t376;
+        out[(1, 1)] = t473;
+        out[(2, 0)] = t377;
+        out[(0, 2)] = t377;
+        out[(2, 1)] = t474;
+        out[(1, 2)] = t474;
+        out[(2, 2)] = t349;
+        out[(3, 0)] = t389;
+        out[(0, 3)] = t389;
+        out[(3, 1)] = t476;
+        out[(1, 3)] = t476;
+        out[(3, 2)] = t379;
+        out[(2, 3)] = t379;
+        out[(3, 3)] = t378;
+        out[(4, 0)] = t406;
+        out[(0, 4)] = t406;
+        out[(4, 1)] = t478;
+        out[(1, 4)] = t478;
+        out[(4, 2)] = t400;
+        out[(2, 4)] = t400;
+        out[(4, 3)] = t328;
+        out[(3, 4)] = t328;
+        out[(4, 4)] = t483;
+        out[(5, 0)] = t435;
+        out[(0, 5)] = t435;
+        out[(5, 1)] = t480;
+        out[(1, 5)] = t480;
+        out[(5, 2)] = t429;
+        out[(2, 5)] = t429;
+        out[(5, 3)] = t416;
+        out[(3, 5)] = t416;
+        out[(5, 4)] = t484;
+        out[(4, 5)] = t484;
+        out[(5, 5)] = t407;
+        out[(6, 0)] = t469;
+        out[(0, 6)] = t469;
+        out[(6, 1)] = t482;
+        out[(1, 6)] = t482;
+        out[(6, 2)] = t463;
+        out[(2, 6)] = t463;
+        out[(6, 3)] = t452;
+        out[(3, 6)] = t452;
+        out[(6, 4)] = t485;
+        out[(4, 6)] = t485;
+        out[(6, 5)] = t436;
+        out[(5, 6)] = t436;
         out[(6, 6)] = 0.0;
     }
 }
@@ -2911,1173 +2893,1157 @@ impl CoriolisMatrix<7> for Panda {
         let t19 = mul_add(t11, prepared[5], t10 * prepared[4]);
         let t20 = t11 * t15;
         let t21 = t14 * t11;
-        let t22 = t10 * t15;
-        let t23 = t16 * t11;
-        let t24 = -t19;
-        let t25 = p.a7 * t12;
-        let t26 = t12 * prepared[6];
-        let t27 = t26 + prepared[7];
-        let t28 = prepared[8] + t12;
-        let t29 = t20 - t21 + prepared[9];
-        let t30 = prepared[11] - t17;
-        let t31 = t22 + t23;
-        let t32 = mul_add(-p.a7, t13, prepared[12] + t31);
-        let t33 = prepared[13] - t19;
-        let t34 = t9 * t28;
-        let t35 = mul_add(-t8, prepared[14], t34);
+        let t22 = -t19;
+        let t23 = p.a7 * t12;
+        let t24 = t12 * prepared[6];
+        let t25 = t24 + prepared[7];
+        let t26 = prepared[8] + t12;
+        let t27 = t20 - t21 + prepared[9];
+        let t28 = prepared[11] - t17;
+        let t29 = mul_add(t16, t11, t10 * t15);
+        let t30 = mul_add(-p.a7, t13, prepared[12] + t29);
+        let t31 = prepared[13] - t19;
+        let t32 = t9 * t26;
+        let t33 = mul_add(-t8, prepared[14], t32);
+        let t34 = t8 * t26;
+        let t35 = mul_add(t9, prepared[14], t34);
         let t36 = t8 * t28;
-        let t37 = mul_add(t9, prepared[14], t36);
-        let t38 = t8 * t30;
-        let t39 = mul_add(t9, t29, -t38);
-        let t40 = t9 * t30;
-        let t41 = mul_add(-t8, t27, t40);
-        let t42 = mul_add(-t8, t33, t9 * t32);
-        let t43 = mul_add(t8, t29, t40);
-        let t44 = mul_add(t9, t27, t38);
-        let t45 = mul_add(t9, t33, t8 * t32);
-        let t46 = t8 * t39;
-        let t47 = t9 * t41;
-        let t48 = -t45;
-        let t49 = t37 * prepared[15];
-        let t50 = mul_add(t10, t18, t21 + t26 + prepared[10]);
-        let t51 = t49 + t50;
-        let t52 = prepared[16] + t35;
-        let t53 = prepared[17] - t13;
-        let t54 = mul_add(-t8, t41, t9 * t39);
-        let t55 = t49 + prepared[18] + t54;
-        let t56 = prepared[20] - t42;
-        let t57 = t46 + t47;
-        let t58 = mul_add(-p.d5, t35, prepared[21] + t57);
-        let t59 = mul_add(p.d5, t13, prepared[22] - t45);
-        let t60 = t7 * t52;
-        let t61 = mul_add(-t6, t53, t60);
-        let t62 = t6 * t52;
-        let t63 = mul_add(-t7, t53, -t62);
-        let t64 = t6 * t56;
-        let t65 = mul_add(t7, t55, -t64);
-        let t66 = t7 * t56;
-        let t67 = mul_add(-t6, t51, t66);
-        let t68 = mul_add(-t6, t59, t7 * t58);
-        let t69 = mul_add(-t6, t55, -t66);
-        let t70 = mul_add(-t7, t51, -t64);
-        let t71 = mul_add(-t7, t59, -t6 * t58);
-        let t72 = t6 * t69;
-        let t73 = t7 * t70;
-        let t74 = t61 * prepared[23];
-        let t75 = mul_add(t9, t44, mul_add(t8, t43, prepared[19]));
-        let t76 = t74 + t75;
-        let t77 = prepared[24] + t61;
-        let t78 = prepared[25] + t37;
-        let t79 = mul_add(-t6, t67, t7 * t65);
-        let t80 = prepared[26] + t79;
-        let t81 = mul_add(-p.a5, t37, prepared[28] + t68);
-        let t82 = mul_add(-t7, t67, -t6 * t65);
-        let t83 = mul_add(-p.a5, t63, prepared[29] + t82);
-        let t84 = prepared[30] + t71;
-        let t85 = t5 * t77;
-        let t86 = mul_add(-t4, t78, t85);
-        let t87 = t4 * t77;
-        let t88 = mul_add(t5, t78, t87);
-        let t89 = t4 * t81;
-        let t90 = mul_add(t5, t80, -t89);
-        let t91 = t5 * t81;
-        let t92 = mul_add(-t4, t76, t91);
-        let t93 = mul_add(-t4, t84, t5 * t83);
-        let t94 = mul_add(t4, t80, t91);
-        let t95 = mul_add(t5, t76, t89);
-        let t96 = mul_add(t5, t84, t4 * t83);
-        let t97 = t4 * t90;
-        let t98 = t5 * t92;
-        let t99 = -t96;
-        let t100 = t86 * prepared[31];
-        let t101 = t88 * prepared[32];
-        let t102 = t74 - t72 - t73 + prepared[27];
-        let t103 = t100 + t101 + t102;
-        let t104 = p.a4 * t63;
-        let t105 = p.d3 * t63;
-        let t106 = mul_add(-t4, t92, t5 * t90);
-        let t107 = t101 + prepared[35] + t106;
-        let t108 = mul_add(t5, t95, mul_add(t4, t94, t100 + prepared[36]));
-        let t109 = t104 + prepared[37] - t93;
-        let t110 = t97 + t98;
-        let t111 = mul_add(-p.d3, t86, mul_add(-p.a4, t88, prepared[38] + t110));
-        let t112 = t105 + prepared[39] - t96;
-        let t113 = t2 * t109;
-        let t114 = mul_add(t3, t107, -t113);
-        let t115 = t3 * t109;
-        let t116 = mul_add(-t2, t103, t115);
-        let t117 = mul_add(-t2, t112, t3 * t111);
-        let t118 = mul_add(t2, t107, t115);
-        let t119 = mul_add(t3, t103, t113);
-        let t120 = mul_add(t3, t112, t2 * t111);
-        let t121 = t2 * t114;
-        let t122 = t3 * t116;
-        let t123 = -t120;
-        let t124 = mul_add(-t2, t116, t3 * t114);
-        let t125 = prepared[42] + t124;
-        let t126 = prepared[44] - t117;
-        let t127 = t121 + t122;
-        let t128 = prepared[45] + t127;
-        let t129 = prepared[46] - t120;
-        let t130 = t0 * t126;
-        let t131 = t1 * t126;
-        let t132 = t0 * t108;
-        let t133 = mul_add(-t0, t125, -t131);
-        let t134 = mul_add(-t1, t108, -t130);
-        let t135 = prepared[48] - t37;
-        let t136 = mul_add(t5, t135, -t87);
-        let t137 = mul_add(t4, t135, t85);
-        let t138 = mul_add(-p.a4, t137, mul_add(p.d3, t136, -t102));
-        let t139 = mul_add(-t2, t138, t3 * t93);
-        let t140 = prepared[49] + t13;
-        let t141 = mul_add(t7, t140, -t62);
-        let t142 = mul_add(-t6, t140, -t60);
-        let t143 = mul_add(-p.a5, t142, t75);
-        let t144 = mul_add(-t4, t143, t5 * t68);
-        let t145 = p.d3 * t142;
-        let t146 = p.a4 * t142;
-        let t147 = t145 + t144;
-        let t148 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t149 = mul_add(t141, t148, -t71);
-        let t150 = mul_add(t5, t143, t4 * t68);
-        let t151 = t150 - t146;
-        let t152 = mul_add(-t2, t149, t3 * t147);
-        let t153 = mul_add(t9, prepared[50], -t36);
-        let t154 = mul_add(t8, prepared[50], t34);
-        let t155 = mul_add(p.d5, t153, -t50);
-        let t156 = mul_add(-t6, t155, t7 * t42);
-        let t157 = mul_add(-t7, t155, -t6 * t42);
-        let t158 = mul_add(p.a5, t6 * t153, t45);
-        let t159 = t5 * t7 * t153;
-        let t160 = mul_add(-t4, t154, t159);
-        let t161 = t4 * t7 * t153;
-        let t162 = mul_add(t5, t154, t161);
-        let t163 = mul_add(-t4, t158, t5 * t156);
-        let t164 = p.d3 * t6 * t153;
-        let t165 = p.a4 * t6 * t153;
-        let t166 = t163 - t164;
-        let t167 = mul_add(
+        let t37 = mul_add(t9, t27, -t36);
+        let t38 = t9 * t28;
+        let t39 = mul_add(-t8, t25, t38);
+        let t40 = mul_add(-t8, t31, t9 * t30);
+        let t41 = mul_add(t8, t27, t38);
+        let t42 = mul_add(t9, t25, t36);
+        let t43 = mul_add(t9, t31, t8 * t30);
+        let t44 = -t43;
+        let t45 = t35 * prepared[15];
+        let t46 = mul_add(t10, t18, t21 + t24 + prepared[10]);
+        let t47 = t45 + t46;
+        let t48 = prepared[16] + t33;
+        let t49 = prepared[17] - t13;
+        let t50 = mul_add(-t8, t39, t9 * t37);
+        let t51 = t45 + prepared[18] + t50;
+        let t52 = prepared[20] - t40;
+        let t53 = mul_add(t9, t39, t8 * t37);
+        let t54 = mul_add(-p.d5, t33, prepared[21] + t53);
+        let t55 = mul_add(p.d5, t13, prepared[22] - t43);
+        let t56 = t7 * t48;
+        let t57 = mul_add(-t6, t49, t56);
+        let t58 = t6 * t48;
+        let t59 = mul_add(-t7, t49, -t58);
+        let t60 = t6 * t52;
+        let t61 = mul_add(t7, t51, -t60);
+        let t62 = t7 * t52;
+        let t63 = mul_add(-t6, t47, t62);
+        let t64 = mul_add(-t6, t55, t7 * t54);
+        let t65 = mul_add(-t6, t51, -t62);
+        let t66 = mul_add(-t7, t47, -t60);
+        let t67 = mul_add(-t7, t55, -t6 * t54);
+        let t68 = t6 * t65;
+        let t69 = t7 * t66;
+        let t70 = t57 * prepared[23];
+        let t71 = mul_add(t9, t42, mul_add(t8, t41, prepared[19]));
+        let t72 = t70 + t71;
+        let t73 = prepared[24] + t57;
+        let t74 = prepared[25] + t35;
+        let t75 = mul_add(-t6, t63, t7 * t61);
+        let t76 = prepared[26] + t75;
+        let t77 = mul_add(-p.a5, t35, prepared[28] + t64);
+        let t78 = mul_add(-t7, t63, -t6 * t61);
+        let t79 = mul_add(-p.a5, t59, prepared[29] + t78);
+        let t80 = prepared[30] + t67;
+        let t81 = t5 * t73;
+        let t82 = mul_add(-t4, t74, t81);
+        let t83 = t4 * t73;
+        let t84 = mul_add(t5, t74, t83);
+        let t85 = t4 * t77;
+        let t86 = mul_add(t5, t76, -t85);
+        let t87 = t5 * t77;
+        let t88 = mul_add(-t4, t72, t87);
+        let t89 = mul_add(-t4, t80, t5 * t79);
+        let t90 = mul_add(t4, t76, t87);
+        let t91 = mul_add(t5, t72, t85);
+        let t92 = mul_add(t5, t80, t4 * t79);
+        let t93 = -t92;
+        let t94 = t82 * prepared[31];
+        let t95 = t84 * prepared[32];
+        let t96 = t70 - t68 - t69 + prepared[27];
+        let t97 = t94 + t95 + t96;
+        let t98 = p.a4 * t59;
+        let t99 = p.d3 * t59;
+        let t100 = mul_add(-t4, t88, t5 * t86);
+        let t101 = t95 + prepared[35] + t100;
+        let t102 = mul_add(t5, t91, mul_add(t4, t90, t94 + prepared[36]));
+        let t103 = t98 + prepared[37] - t89;
+        let t104 = mul_add(t5, t88, t4 * t86);
+        let t105 = mul_add(-p.d3, t82, mul_add(-p.a4, t84, prepared[38] + t104));
+        let t106 = t99 + prepared[39] - t92;
+        let t107 = t2 * t103;
+        let t108 = mul_add(t3, t101, -t107);
+        let t109 = t3 * t103;
+        let t110 = mul_add(-t2, t97, t109);
+        let t111 = mul_add(-t2, t106, t3 * t105);
+        let t112 = mul_add(t2, t101, t109);
+        let t113 = mul_add(t3, t97, t107);
+        let t114 = mul_add(t3, t106, t2 * t105);
+        let t115 = -t114;
+        let t116 = mul_add(-t2, t110, t3 * t108);
+        let t117 = prepared[42] + t116;
+        let t118 = prepared[44] - t111;
+        let t119 = mul_add(t3, t110, t2 * t108);
+        let t120 = prepared[45] + t119;
+        let t121 = prepared[46] - t114;
+        let t122 = t0 * t118;
+        let t123 = t1 * t118;
+        let t124 = t0 * t102;
+        let t125 = mul_add(-t0, t117, -t123);
+        let t126 = mul_add(-t1, t102, -t122);
+        let t127 = prepared[48] - t35;
+        let t128 = mul_add(t5, t127, -t83);
+        let t129 = mul_add(t4, t127, t81);
+        let t130 = mul_add(-p.a4, t129, mul_add(p.d3, t128, -t96));
+        let t131 = mul_add(-t2, t130, t3 * t89);
+        let t132 = prepared[49] + t13;
+        let t133 = mul_add(t7, t132, -t58);
+        let t134 = mul_add(-t6, t132, -t56);
+        let t135 = mul_add(-p.a5, t134, t71);
+        let t136 = mul_add(-t4, t135, t5 * t64);
+        let t137 = p.d3 * t134;
+        let t138 = p.a4 * t134;
+        let t139 = t137 + t136;
+        let t140 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t141 = mul_add(t133, t140, -t67);
+        let t142 = mul_add(t5, t135, t4 * t64);
+        let t143 = t142 - t138;
+        let t144 = mul_add(-t2, t141, t3 * t139);
+        let t145 = mul_add(t9, prepared[50], -t34);
+        let t146 = mul_add(t8, prepared[50], t32);
+        let t147 = mul_add(p.d5, t145, -t46);
+        let t148 = mul_add(-t6, t147, t7 * t40);
+        let t149 = mul_add(-t7, t147, -t6 * t40);
+        let t150 = mul_add(p.a5, t6 * t145, t43);
+        let t151 = t5 * t7 * t145;
+        let t152 = mul_add(-t4, t146, t151);
+        let t153 = t4 * t7 * t145;
+        let t154 = mul_add(t5, t146, t153);
+        let t155 = mul_add(-t4, t150, t5 * t148);
+        let t156 = p.d3 * t6 * t145;
+        let t157 = p.a4 * t6 * t145;
+        let t158 = t155 - t156;
+        let t159 = mul_add(
             -p.a4,
-            t162,
-            mul_add(p.d3, t160, mul_add(-p.a5, t154, -t157)),
+            t154,
+            mul_add(p.d3, t152, mul_add(-p.a5, t146, -t149)),
         );
-        let t168 = mul_add(t5, t158, t4 * t156);
-        let t169 = t165 + t168;
-        let t170 = mul_add(-t2, t167, t3 * t166);
-        let t171 = -t13;
-        let t172 = prepared[51] - t25;
-        let t173 = mul_add(-t8, t172, t9 * t17);
-        let t174 = p.d5 * t12;
-        let t175 = p.d5 * t9 * t171;
-        let t176 = t174 + t173;
-        let t177 = t175 - t19;
-        let t178 = t7 * t9 * t171;
-        let t179 = mul_add(t6, t12, t178);
-        let t180 = t6 * t9 * t171;
-        let t181 = mul_add(t7, t12, -t180);
-        let t182 = mul_add(-t6, t177, t7 * t176);
-        let t183 = mul_add(-t7, t177, -t6 * t176);
-        let t184 = p.a5 * t8 * t171;
-        let t185 = mul_add(t9, t172, t8 * t17);
-        let t186 = mul_add(-p.a5, t181, t185);
-        let t187 = t4 * t8 * t171;
-        let t188 = mul_add(t5, t179, -t187);
-        let t189 = t5 * t8 * t171;
-        let t190 = mul_add(t4, t179, t189);
-        let t191 = mul_add(-t4, t186, t5 * t182);
-        let t192 = p.d3 * t181;
-        let t193 = p.a4 * t181;
-        let t194 = t192 + t191;
-        let t195 = mul_add(-p.a4, t190, mul_add(p.d3, t188, -t184 - t183));
-        let t196 = mul_add(t5, t186, t4 * t182);
-        let t197 = t196 - t193;
-        let t198 = mul_add(-t2, t195, t3 * t194);
-        let t199 = mul_add(-t1, t125, t130);
-        let t200 = t132 - t131;
-        let t201 = -t133 - t200;
-        let t202 = t134 - t199;
-        let t203 = mul_add(t0, t202, t1 * t201);
-        let t204 = mul_add(t0, t129, -t1 * t128);
-        let t205 = mul_add(-t1, t117, -t132);
-        let t206 = mul_add(-t0, t96, -t1 * t139);
-        let t207 = mul_add(-t0, t151, -t1 * t152);
-        let t208 = mul_add(-t0, t169, -t1 * t170);
-        let t209 = mul_add(-t0, t197, -t1 * t198);
-        let t210 = -t118;
-        let t211 = -t119;
-        let t212 = mul_add(-t2, t211, mul_add(t3, t210, -t127));
-        let t213 = t1 * t120;
-        let t214 = mul_add(-t0, t212, -t213);
-        let t215 = t213 - t214;
+        let t160 = mul_add(t5, t150, t4 * t148);
+        let t161 = t157 + t160;
+        let t162 = mul_add(-t2, t159, t3 * t158);
+        let t163 = -t13;
+        let t164 = prepared[51] - t23;
+        let t165 = mul_add(-t8, t164, t9 * t17);
+        let t166 = p.d5 * t12;
+        let t167 = p.d5 * t9 * t163;
+        let t168 = t166 + t165;
+        let t169 = t167 - t19;
+        let t170 = t7 * t9 * t163;
+        let t171 = mul_add(t6, t12, t170);
+        let t172 = t6 * t9 * t163;
+        let t173 = mul_add(t7, t12, -t172);
+        let t174 = mul_add(-t6, t169, t7 * t168);
+        let t175 = mul_add(-t7, t169, -t6 * t168);
+        let t176 = p.a5 * t8 * t163;
+        let t177 = mul_add(t9, t164, t8 * t17);
+        let t178 = mul_add(-p.a5, t173, t177);
+        let t179 = t4 * t8 * t163;
+        let t180 = mul_add(t5, t171, -t179);
+        let t181 = t5 * t8 * t163;
+        let t182 = mul_add(t4, t171, t181);
+        let t183 = mul_add(-t4, t178, t5 * t174);
+        let t184 = p.d3 * t173;
+        let t185 = p.a4 * t173;
+        let t186 = t184 + t183;
+        let t187 = mul_add(-p.a4, t182, mul_add(p.d3, t180, -t176 - t175));
+        let t188 = mul_add(t5, t178, t4 * t174);
+        let t189 = t188 - t185;
+        let t190 = mul_add(-t2, t187, t3 * t186);
+        let t191 = mul_add(-t1, t117, t122);
+        let t192 = t124 - t123;
+        let t193 = -t125 - t192;
+        let t194 = t126 - t191;
+        let t195 = mul_add(t0, t194, t1 * t193);
+        let t196 = mul_add(t0, t121, -t1 * t120);
+        let t197 = mul_add(-t1, t111, -t124);
+        let t198 = mul_add(-t0, t92, -t1 * t131);
+        let t199 = mul_add(-t0, t143, -t1 * t144);
+        let t200 = mul_add(-t0, t161, -t1 * t162);
+        let t201 = mul_add(-t0, t189, -t1 * t190);
+        let t202 = -t112;
+        let t203 = -t113;
+        let t204 = mul_add(-t2, t203, mul_add(t3, t202, -t119));
+        let t205 = t1 * t114;
+        let t206 = mul_add(-t0, t204, -t205);
+        let t207 = t205 - t206;
+        let t208 = t0 * t207;
+        let t209 = mul_add(t3, t203, mul_add(t2, t202, t116));
+        let t210 = -t111;
+        let t211 = mul_add(-t1, t210, -t0 * t209);
+        let t212 = mul_add(-t2, t113, mul_add(t3, t112, t119));
+        let t213 = mul_add(-t3, t130, -t2 * t89);
+        let t214 = t0 * t213;
+        let t215 = mul_add(-t3, t141, -t2 * t139);
         let t216 = t0 * t215;
-        let t217 = mul_add(t3, t211, mul_add(t2, t210, t124));
-        let t218 = -t117;
-        let t219 = mul_add(-t1, t218, -t0 * t217);
-        let t220 = mul_add(-t2, t119, mul_add(t3, t118, t121 + t122));
-        let t221 = mul_add(-t3, t138, -t2 * t93);
-        let t222 = t0 * t221;
-        let t223 = mul_add(-t3, t149, -t2 * t147);
-        let t224 = t0 * t223;
-        let t225 = mul_add(-t3, t167, -t2 * t166);
-        let t226 = t0 * t225;
-        let t227 = mul_add(-t3, t195, -t2 * t194);
-        let t228 = t0 * t227;
-        let t229 = -t88;
-        let t230 = -t94;
-        let t231 = -t95;
-        let t232 = t86 * prepared[32];
-        let t233 = prepared[31] * t229;
-        let t234 = t232 + t233;
-        let t235 = mul_add(-t4, t231, mul_add(t5, t230, t232 - t110));
-        let t236 = mul_add(-t4, t95, mul_add(t5, t94, t97 + t98 + t233));
-        let t237 = mul_add(
+        let t217 = mul_add(-t3, t159, -t2 * t158);
+        let t218 = t0 * t217;
+        let t219 = mul_add(-t3, t187, -t2 * t186);
+        let t220 = t0 * t219;
+        let t221 = -t84;
+        let t222 = -t90;
+        let t223 = -t91;
+        let t224 = t82 * prepared[32];
+        let t225 = prepared[31] * t221;
+        let t226 = t224 + t225;
+        let t227 = mul_add(-t4, t223, mul_add(t5, t222, t224 - t104));
+        let t228 = mul_add(-t4, t91, mul_add(t5, t90, t225 + t104));
+        let t229 = mul_add(
             -p.d3,
-            t229,
-            mul_add(t5, t231, mul_add(t4, t230, mul_add(-p.a4, t86, t106))),
+            t221,
+            mul_add(t5, t223, mul_add(t4, t222, mul_add(-p.a4, t82, t100))),
         );
-        let t238 = -t93;
-        let t239 = t2 * t96;
-        let t240 = mul_add(t3, t235, -t239);
-        let t241 = t3 * t96;
-        let t242 = mul_add(-t2, t234, t241);
-        let t243 = mul_add(-t2, t238, t3 * t237);
-        let t244 = mul_add(-t2, t242, t3 * t240);
-        let t245 = -t243;
-        let t246 = mul_add(-t0, t244, -t1 * t245);
-        let t247 = t1 * t236;
-        let t248 = mul_add(-t0, t245, -t247);
-        let t249 = mul_add(-t1, t248, -t0 * t246);
-        let t250 = mul_add(t3, t242, t2 * t240);
-        let t251 = mul_add(-t3, t238, -t2 * t237);
-        let t252 = mul_add(-t1, t251, -t0 * t250);
-        let t253 = mul_add(t2, t235, t241);
-        let t254 = mul_add(t3, t234, t239);
-        let t255 = mul_add(t3, t254, t2 * t253);
-        let t256 = mul_add(-t0, t243, t247);
-        let t257 = -t251;
-        let t258 = -t137;
-        let t259 = mul_add(-p.a4, t136, p.d3 * t258);
-        let t260 = mul_add(-t2, t259, t3 * t99);
-        let t261 = mul_add(-t0, t260, t1 * t93);
-        let t262 = mul_add(t3, t259, t2 * t99);
-        let t263 = -t150;
-        let t264 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t265 = t141 * t264;
-        let t266 = mul_add(-t2, t265, t3 * t263);
-        let t267 = mul_add(-t0, t266, t1 * t144);
-        let t268 = mul_add(t3, t265, t2 * t263);
-        let t269 = -t162;
-        let t270 = -t168;
-        let t271 = mul_add(-p.a4, t160, p.d3 * t269);
-        let t272 = mul_add(-t2, t271, t3 * t270);
-        let t273 = mul_add(-t0, t272, t1 * t163);
-        let t274 = mul_add(t3, t271, t2 * t270);
-        let t275 = -t190;
-        let t276 = -t196;
-        let t277 = mul_add(-p.a4, t188, p.d3 * t275);
-        let t278 = mul_add(-t2, t277, t3 * t276);
-        let t279 = mul_add(-t0, t278, t1 * t191);
-        let t280 = mul_add(t3, t277, t2 * t276);
-        let t281 = -t61;
-        let t282 = -t65;
-        let t283 = -t67;
-        let t284 = t7 * t69;
-        let t285 = t6 * t70;
-        let t286 = t284 - t285;
-        let t287 = t82 + t286;
-        let t288 = mul_add(-p.a5, t281, -t72 - t73 - t79);
-        let t289 = -t68;
-        let t290 = t4 * t71;
-        let t291 = mul_add(t5, t287, -t290);
-        let t292 = t5 * t71;
-        let t293 = mul_add(-t4, t63 * prepared[23], t292);
-        let t294 = mul_add(-t4, t289, t5 * t288);
-        let t295 = mul_add(t4, t287, t292);
-        let t296 = mul_add(t5, t63 * prepared[23], t290);
-        let t297 = t4 * t63 * prepared[32];
-        let t298 = t5 * t63 * prepared[31];
-        let t299 = mul_add(t63, prepared[23], mul_add(-t7, t283, -t6 * t282));
-        let t300 = t297 + t298 - t286 + t299;
-        let t301 = mul_add(-t4, t293, mul_add(t5, t291, t297));
-        let t302 = mul_add(t5, t296, mul_add(t4, t295, t298));
-        let t303 = mul_add(p.a4, t281, -t294);
-        let t304 = t291 - t104;
-        let t305 = t293 - t105;
-        let t306 = mul_add(t5, t305, t4 * t304);
-        let t307 = mul_add(-t5, t289, -t4 * t288);
-        let t308 = mul_add(p.d3, t281, t307);
-        let t309 = t2 * t303;
-        let t310 = mul_add(t3, t301, -t309);
-        let t311 = t3 * t303;
-        let t312 = mul_add(-t2, t300, t311);
-        let t313 = mul_add(-t2, t308, t3 * t306);
-        let t314 = mul_add(-t2, t312, t3 * t310);
-        let t315 = -t313;
-        let t316 = mul_add(-t0, t314, -t1 * t315);
-        let t317 = t1 * t302;
-        let t318 = mul_add(-t0, t315, -t317);
-        let t319 = mul_add(-t1, t318, -t0 * t316);
-        let t320 = mul_add(t3, t312, t2 * t310);
-        let t321 = mul_add(-t3, t308, -t2 * t306);
-        let t322 = mul_add(-t1, t321, -t0 * t320);
-        let t323 = mul_add(t2, t301, t311);
-        let t324 = mul_add(t3, t300, t309);
-        let t325 = mul_add(t3, t324, t2 * t323);
-        let t326 = mul_add(-t0, t313, t317);
-        let t327 = -t321;
-        let t328 = t285 - t284 + t299;
-        let t329 = -t307;
-        let t330 = mul_add(-t105, t4, mul_add(-t104, t5, -t328));
-        let t331 = mul_add(-t2, t330, t3 * t294);
-        let t332 = mul_add(-t0, t331, t1 * t329);
-        let t333 = mul_add(t3, t330, t2 * t294);
-        let t334 = -t141;
-        let t335 = mul_add(p.a5, t4, p.d3);
-        let t336 = mul_add(t334, t335, t292);
-        let t337 = mul_add(-t146, t4, mul_add(t145, t5, t68));
-        let t338 = mul_add(-p.a5, t5, -p.a4);
-        let t339 = mul_add(t334, t338, t290);
-        let t340 = mul_add(-t2, t337, t3 * t336);
-        let t341 = mul_add(-t0, t340, t1 * t339);
-        let t342 = mul_add(t3, t337, t2 * t336);
-        let t343 = -t156;
-        let t344 = mul_add(-p.d3, t7 * t153, mul_add(-t161, p.a5, t5 * t157));
-        let t345 = mul_add(t165, t4, mul_add(-t164, t5, t156));
-        let t346 = mul_add(p.a4, t7 * t153, mul_add(t159, p.a5, t4 * t157));
-        let t347 = mul_add(-t2, t345, t3 * t344);
-        let t348 = mul_add(-t0, t347, t1 * t346);
-        let t349 = mul_add(t3, t345, t2 * t344);
-        let t350 = -t179;
-        let t351 = p.a5 * t350;
-        let t352 = -t182;
-        let t353 = p.d3 * t350;
-        let t354 = p.a4 * t350;
-        let t355 = mul_add(t351, t4, mul_add(t5, t183, t353));
-        let t356 = mul_add(-t193, t4, t192 * t5);
-        let t357 = t182 + t356;
-        let t358 = mul_add(-t351, t5, t4 * t183);
-        let t359 = t358 - t354;
-        let t360 = mul_add(-t2, t357, t3 * t355);
-        let t361 = mul_add(-t0, t360, t1 * t359);
-        let t362 = mul_add(t3, t357, t2 * t355);
-        let t363 = -t37;
-        let t364 = -t43;
-        let t365 = -t44;
-        let t366 = t9 * t43;
-        let t367 = t8 * t44;
-        let t368 = t35 * prepared[15];
-        let t369 = mul_add(-t8, t365, mul_add(t9, t364, t368 - t57));
-        let t370 = mul_add(-p.d5, t363, mul_add(t9, t365, mul_add(t8, t364, t54)));
-        let t371 = -t42;
-        let t372 = t6 * t45;
-        let t373 = mul_add(t7, t369, -t372);
-        let t374 = t7 * t45;
-        let t375 = mul_add(-t368, t6, t374);
-        let t376 = mul_add(-t6, t369, -t374);
-        let t377 = mul_add(-t368, t7, -t372);
-        let t378 = t7 * prepared[23] * t363;
-        let t379 = t46 + t47 + t366 - t367;
-        let t380 = t378 + t379;
-        let t381 = mul_add(-t6, t375, t7 * t373);
-        let t382 = mul_add(-t6, t371, t7 * t370);
-        let t383 = mul_add(-p.a5, t35, t382);
-        let t384 = mul_add(p.a5, t363, -t373);
-        let t385 = mul_add(t6, t384, -t7 * t375);
-        let t386 = mul_add(-t7, t371, -t6 * t370);
-        let t387 = t5 * t7 * t363;
-        let t388 = mul_add(-t4, t35, t387);
-        let t389 = t4 * t7 * t363;
-        let t390 = mul_add(t5, t35, t389);
-        let t391 = t4 * t383;
-        let t392 = mul_add(t5, t381, -t391);
-        let t393 = t5 * t383;
-        let t394 = mul_add(-t4, t380, t393);
-        let t395 = mul_add(-t4, t386, t5 * t385);
-        let t396 = mul_add(t4, t381, t393);
-        let t397 = mul_add(t5, t380, t391);
-        let t398 = prepared[31] * t388;
-        let t399 = prepared[32] * t390;
-        let t400 = mul_add(-t7, t377, mul_add(-t6, t376, t378));
-        let t401 = t398 + t399 + t400;
-        let t402 = p.a4 * t6 * t363;
-        let t403 = p.d3 * t6 * t363;
-        let t404 = mul_add(-t4, t394, mul_add(t5, t392, t399));
-        let t405 = mul_add(t5, t397, mul_add(t4, t396, t398));
-        let t406 = -t402 - t395;
-        let t407 = mul_add(
+        let t230 = -t89;
+        let t231 = t2 * t92;
+        let t232 = mul_add(t3, t227, -t231);
+        let t233 = t3 * t92;
+        let t234 = mul_add(-t2, t226, t233);
+        let t235 = mul_add(-t2, t230, t3 * t229);
+        let t236 = mul_add(-t2, t234, t3 * t232);
+        let t237 = -t235;
+        let t238 = mul_add(-t0, t236, -t1 * t237);
+        let t239 = t1 * t228;
+        let t240 = mul_add(-t0, t237, -t239);
+        let t241 = mul_add(-t1, t240, -t0 * t238);
+        let t242 = mul_add(t3, t234, t2 * t232);
+        let t243 = mul_add(-t3, t230, -t2 * t229);
+        let t244 = mul_add(-t1, t243, -t0 * t242);
+        let t245 = mul_add(t2, t227, t233);
+        let t246 = mul_add(t3, t226, t231);
+        let t247 = mul_add(t3, t246, t2 * t245);
+        let t248 = mul_add(-t0, t235, t239);
+        let t249 = -t243;
+        let t250 = -t129;
+        let t251 = mul_add(-p.a4, t128, p.d3 * t250);
+        let t252 = mul_add(-t2, t251, t3 * t93);
+        let t253 = mul_add(-t0, t252, t1 * t89);
+        let t254 = mul_add(t3, t251, t2 * t93);
+        let t255 = -t142;
+        let t256 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t257 = t133 * t256;
+        let t258 = mul_add(-t2, t257, t3 * t255);
+        let t259 = mul_add(-t0, t258, t1 * t136);
+        let t260 = mul_add(t3, t257, t2 * t255);
+        let t261 = -t154;
+        let t262 = -t160;
+        let t263 = mul_add(-p.a4, t152, p.d3 * t261);
+        let t264 = mul_add(-t2, t263, t3 * t262);
+        let t265 = mul_add(-t0, t264, t1 * t155);
+        let t266 = mul_add(t3, t263, t2 * t262);
+        let t267 = -t182;
+        let t268 = -t188;
+        let t269 = mul_add(-p.a4, t180, p.d3 * t267);
+        let t270 = mul_add(-t2, t269, t3 * t268);
+        let t271 = mul_add(-t0, t270, t1 * t183);
+        let t272 = mul_add(t3, t269, t2 * t268);
+        let t273 = -t57;
+        let t274 = -t61;
+        let t275 = -t63;
+        let t276 = mul_add(-t6, t66, t7 * t65);
+        let t277 = t78 + t276;
+        let t278 = mul_add(-p.a5, t273, -t68 - t69 - t75);
+        let t279 = -t64;
+        let t280 = t4 * t67;
+        let t281 = mul_add(t5, t277, -t280);
+        let t282 = t5 * t67;
+        let t283 = mul_add(-t4, t59 * prepared[23], t282);
+        let t284 = mul_add(-t4, t279, t5 * t278);
+        let t285 = mul_add(t4, t277, t282);
+        let t286 = mul_add(t5, t59 * prepared[23], t280);
+        let t287 = t4 * t59 * prepared[32];
+        let t288 = t5 * t59 * prepared[31];
+        let t289 = mul_add(t59, prepared[23], mul_add(-t7, t275, -t6 * t274));
+        let t290 = t287 + t288 - t276 + t289;
+        let t291 = mul_add(-t4, t283, mul_add(t5, t281, t287));
+        let t292 = mul_add(t5, t286, mul_add(t4, t285, t288));
+        let t293 = mul_add(p.a4, t273, -t284);
+        let t294 = t281 - t98;
+        let t295 = t283 - t99;
+        let t296 = mul_add(t5, t295, t4 * t294);
+        let t297 = mul_add(-t5, t279, -t4 * t278);
+        let t298 = mul_add(p.d3, t273, t297);
+        let t299 = t2 * t293;
+        let t300 = mul_add(t3, t291, -t299);
+        let t301 = t3 * t293;
+        let t302 = mul_add(-t2, t290, t301);
+        let t303 = mul_add(-t2, t298, t3 * t296);
+        let t304 = mul_add(-t2, t302, t3 * t300);
+        let t305 = -t303;
+        let t306 = mul_add(-t0, t304, -t1 * t305);
+        let t307 = t1 * t292;
+        let t308 = mul_add(-t0, t305, -t307);
+        let t309 = mul_add(-t1, t308, -t0 * t306);
+        let t310 = mul_add(t3, t302, t2 * t300);
+        let t311 = mul_add(-t3, t298, -t2 * t296);
+        let t312 = mul_add(-t1, t311, -t0 * t310);
+        let t313 = mul_add(t2, t291, t301);
+        let t314 = mul_add(t3, t290, t299);
+        let t315 = mul_add(t3, t314, t2 * t313);
+        let t316 = mul_add(-t0, t303, t307);
+        let t317 = -t311;
+        let t318 = t289 - t276;
+        let t319 = -t297;
+        let t320 = mul_add(-t99, t4, mul_add(-t98, t5, -t318));
+        let t321 = mul_add(-t2, t320, t3 * t284);
+        let t322 = mul_add(-t0, t321, t1 * t319);
+        let t323 = mul_add(t3, t320, t2 * t284);
+        let t324 = -t133;
+        let t325 = mul_add(p.a5, t4, p.d3);
+        let t326 = mul_add(t324, t325, t282);
+        let t327 = mul_add(-t138, t4, mul_add(t137, t5, t64));
+        let t328 = mul_add(-p.a5, t5, -p.a4);
+        let t329 = mul_add(t324, t328, t280);
+        let t330 = mul_add(-t2, t327, t3 * t326);
+        let t331 = mul_add(-t0, t330, t1 * t329);
+        let t332 = mul_add(t3, t327, t2 * t326);
+        let t333 = -t148;
+        let t334 = mul_add(-p.d3, t7 * t145, mul_add(-t153, p.a5, t5 * t149));
+        let t335 = mul_add(t157, t4, mul_add(-t156, t5, t148));
+        let t336 = mul_add(p.a4, t7 * t145, mul_add(t151, p.a5, t4 * t149));
+        let t337 = mul_add(-t2, t335, t3 * t334);
+        let t338 = mul_add(-t0, t337, t1 * t336);
+        let t339 = mul_add(t3, t335, t2 * t334);
+        let t340 = -t171;
+        let t341 = p.a5 * t340;
+        let t342 = -t174;
+        let t343 = p.d3 * t340;
+        let t344 = p.a4 * t340;
+        let t345 = mul_add(t341, t4, mul_add(t5, t175, t343));
+        let t346 = mul_add(-t185, t4, t184 * t5);
+        let t347 = t174 + t346;
+        let t348 = mul_add(-t341, t5, t4 * t175);
+        let t349 = t348 - t344;
+        let t350 = mul_add(-t2, t347, t3 * t345);
+        let t351 = mul_add(-t0, t350, t1 * t349);
+        let t352 = mul_add(t3, t347, t2 * t345);
+        let t353 = -t35;
+        let t354 = -t41;
+        let t355 = -t42;
+        let t356 = t33 * prepared[15];
+        let t357 = mul_add(-t8, t355, mul_add(t9, t354, t356 - t53));
+        let t358 = mul_add(-p.d5, t353, mul_add(t9, t355, mul_add(t8, t354, t50)));
+        let t359 = -t40;
+        let t360 = t6 * t43;
+        let t361 = mul_add(t7, t357, -t360);
+        let t362 = t7 * t43;
+        let t363 = mul_add(-t356, t6, t362);
+        let t364 = mul_add(-t6, t357, -t362);
+        let t365 = mul_add(-t356, t7, -t360);
+        let t366 = t7 * prepared[23] * t353;
+        let t367 = mul_add(-t8, t42, mul_add(t9, t41, t53));
+        let t368 = t366 + t367;
+        let t369 = mul_add(-t6, t363, t7 * t361);
+        let t370 = mul_add(-t6, t359, t7 * t358);
+        let t371 = mul_add(-p.a5, t33, t370);
+        let t372 = mul_add(p.a5, t353, -t361);
+        let t373 = mul_add(t6, t372, -t7 * t363);
+        let t374 = mul_add(-t7, t359, -t6 * t358);
+        let t375 = t5 * t7 * t353;
+        let t376 = mul_add(-t4, t33, t375);
+        let t377 = t4 * t7 * t353;
+        let t378 = mul_add(t5, t33, t377);
+        let t379 = t4 * t371;
+        let t380 = mul_add(t5, t369, -t379);
+        let t381 = t5 * t371;
+        let t382 = mul_add(-t4, t368, t381);
+        let t383 = mul_add(-t4, t374, t5 * t373);
+        let t384 = mul_add(t4, t369, t381);
+        let t385 = mul_add(t5, t368, t379);
+        let t386 = prepared[31] * t376;
+        let t387 = prepared[32] * t378;
+        let t388 = mul_add(-t7, t365, mul_add(-t6, t364, t366));
+        let t389 = t386 + t387 + t388;
+        let t390 = p.a4 * t6 * t353;
+        let t391 = p.d3 * t6 * t353;
+        let t392 = mul_add(-t4, t382, mul_add(t5, t380, t387));
+        let t393 = mul_add(t5, t385, mul_add(t4, t384, t386));
+        let t394 = -t390 - t383;
+        let t395 = mul_add(
             -p.d3,
-            t388,
-            mul_add(-p.a4, t390, mul_add(t5, t394, t4 * t392)),
+            t376,
+            mul_add(-p.a4, t378, mul_add(t5, t382, t4 * t380)),
         );
-        let t408 = mul_add(-t5, t386, -t4 * t385);
-        let t409 = t408 - t403;
-        let t410 = t2 * t406;
-        let t411 = mul_add(t3, t404, -t410);
-        let t412 = t3 * t406;
-        let t413 = mul_add(-t2, t401, t412);
-        let t414 = mul_add(-t2, t409, t3 * t407);
-        let t415 = mul_add(-t2, t413, t3 * t411);
-        let t416 = -t414;
-        let t417 = mul_add(-t0, t415, -t1 * t416);
-        let t418 = t1 * t405;
-        let t419 = mul_add(-t0, t416, -t418);
-        let t420 = mul_add(-t1, t419, -t0 * t417);
-        let t421 = mul_add(t3, t413, t2 * t411);
-        let t422 = mul_add(-t3, t409, -t2 * t407);
-        let t423 = mul_add(-t1, t422, -t0 * t421);
-        let t424 = mul_add(t2, t404, t412);
-        let t425 = mul_add(t3, t401, t410);
-        let t426 = mul_add(t3, t425, t2 * t424);
-        let t427 = mul_add(-t0, t414, t418);
-        let t428 = -t422;
-        let t429 = t400;
-        let t430 = -t408;
-        let t431 = -t35;
-        let t432 = mul_add(t5, t431, -t389);
-        let t433 = mul_add(t4, t431, t387);
-        let t434 = mul_add(-p.a4, t433, mul_add(p.d3, t432, -t429));
-        let t435 = mul_add(-t2, t434, t3 * t395);
-        let t436 = mul_add(-t0, t435, t1 * t430);
-        let t437 = mul_add(t3, t434, t2 * t395);
-        let t438 = t382;
-        let t439 = mul_add(p.a5, t7 * t363, t379);
-        let t440 = mul_add(-p.d3, t7 * t363, mul_add(-t4, t439, t5 * t438));
-        let t441 = mul_add(t402, t4, mul_add(-t403, t5, -t386));
-        let t442 = mul_add(p.a4, t7 * t363, mul_add(t5, t439, t4 * t438));
-        let t443 = mul_add(-t2, t441, t3 * t440);
-        let t444 = mul_add(-t0, t443, t1 * t442);
-        let t445 = mul_add(t3, t441, t2 * t440);
-        let t446 = t46 + t47 + t366 - t367;
-        let t447 = -t154;
-        let t448 = mul_add(-p.d5, t6 * t447, t7 * t48);
-        let t449 = mul_add(p.a5, t6 * t447, t42);
-        let t450 = mul_add(p.a5, t153, mul_add(-p.d5, t7 * t447, -t6 * t48));
-        let t451 = mul_add(-t4, t153, t5 * t7 * t447);
-        let t452 = mul_add(t5, t153, t4 * t7 * t447);
-        let t453 = mul_add(-p.d3, t6 * t447, mul_add(-t4, t449, t5 * t448));
-        let t454 = mul_add(-p.a4, t452, mul_add(p.d3, t451, -t450));
-        let t455 = mul_add(p.a4, t6 * t447, mul_add(t5, t449, t4 * t448));
-        let t456 = mul_add(-t2, t454, t3 * t453);
-        let t457 = mul_add(-t0, t456, t1 * t455);
-        let t458 = mul_add(t3, t454, t2 * t453);
-        let t459 = p.d5 * t8 * t171;
-        let t460 = -t185;
-        let t461 = mul_add(t459, t6, t7 * t460);
-        let t462 = t184 * t6;
-        let t463 = p.a5 * t9 * t171;
-        let t464 = t173 - t462;
-        let t465 = mul_add(t459, t7, -t6 * t460);
-        let t466 = t463 + t465;
-        let t467 = mul_add(-t4, t9 * t171, -t189 * t7);
-        let t468 = mul_add(t5, t9 * t171, -t187 * t7);
-        let t469 = p.d3 * t6 * t8 * t171;
-        let t470 = p.a4 * t6 * t8 * t171;
-        let t471 = mul_add(-t4, t464, mul_add(t5, t461, t469));
-        let t472 = mul_add(-p.a4, t468, p.d3 * t467);
-        let t473 = t472 - t466;
-        let t474 = mul_add(t5, t464, t4 * t461);
-        let t475 = t474 - t470;
-        let t476 = mul_add(-t2, t473, t3 * t471);
-        let t477 = mul_add(-t0, t476, t1 * t475);
-        let t478 = mul_add(t3, t473, t2 * t471);
-        let t479 = -t18;
-        let t480 = t14 * t10;
-        let t481 = mul_add(t11, t479, t480 - t31);
-        let t482 = mul_add(-t11, prepared[56], t479);
-        let t483 = mul_add(t10, t482, t20 - t25);
-        let t484 = -t17;
-        let t485 = t8 * t19;
-        let t486 = mul_add(t9, t481, -t485);
-        let t487 = t9 * t19;
-        let t488 = mul_add(-t8, prepared[6] * t171, t487);
-        let t489 = mul_add(-t8, t484, t9 * t483);
-        let t490 = mul_add(t8, t481, t487);
-        let t491 = mul_add(t9, prepared[6] * t171, t485);
-        let t492 = t8 * t483;
-        let t493 = t9 * t484;
-        let t494 = t8 * t490;
-        let t495 = t9 * t491;
-        let t496 = t8 * prepared[15] * t171;
-        let t497 = mul_add(prepared[6], t171, mul_add(t11, t18, t22 + t23 - t480));
-        let t498 = t496 + t497;
-        let t499 = -t12;
-        let t500 = mul_add(-t8, t488, mul_add(t9, t486, t496));
-        let t501 = -t489;
-        let t502 = mul_add(t9, t488, mul_add(t8, t486, -t175));
-        let t503 = -t492 - t493;
-        let t504 = t174 + t503;
-        let t505 = t6 * t499;
-        let t506 = t178 - t505;
-        let t507 = t7 * t499;
-        let t508 = -t180 - t507;
-        let t509 = t6 * t501;
-        let t510 = mul_add(t7, t500, -t509);
-        let t511 = t7 * t501;
-        let t512 = mul_add(-t6, t498, t511);
-        let t513 = mul_add(-t6, t500, -t511);
-        let t514 = mul_add(-t7, t498, -t509);
-        let t515 = prepared[23] * t506;
-        let t516 = t494 + t495;
-        let t517 = t515 + t516;
-        let t518 = mul_add(-t6, t512, t7 * t510);
-        let t519 = mul_add(-t6, t504, t7 * t502);
-        let t520 = t519 - t184;
-        let t521 = mul_add(-p.a5, t508, mul_add(-t7, t512, -t6 * t510));
-        let t522 = mul_add(-t7, t504, -t6 * t502);
-        let t523 = mul_add(t5, t506, -t187);
-        let t524 = mul_add(t4, t506, t189);
-        let t525 = t4 * t520;
-        let t526 = mul_add(t5, t518, -t525);
-        let t527 = t5 * t520;
-        let t528 = mul_add(-t4, t517, t527);
-        let t529 = mul_add(-t4, t522, t5 * t521);
-        let t530 = mul_add(t4, t518, t527);
-        let t531 = mul_add(t5, t517, t525);
-        let t532 = prepared[31] * t523;
-        let t533 = prepared[32] * t524;
-        let t534 = mul_add(-t7, t514, mul_add(-t6, t513, t515));
-        let t535 = t532 + t533 + t534;
-        let t536 = mul_add(-t4, t528, mul_add(t5, t526, t533));
-        let t537 = mul_add(t5, t531, mul_add(t4, t530, t532));
-        let t538 = mul_add(p.a4, t508, -t529);
-        let t539 = mul_add(
+        let t396 = mul_add(-t5, t374, -t4 * t373);
+        let t397 = t396 - t391;
+        let t398 = t2 * t394;
+        let t399 = mul_add(t3, t392, -t398);
+        let t400 = t3 * t394;
+        let t401 = mul_add(-t2, t389, t400);
+        let t402 = mul_add(-t2, t397, t3 * t395);
+        let t403 = mul_add(-t2, t401, t3 * t399);
+        let t404 = -t402;
+        let t405 = mul_add(-t0, t403, -t1 * t404);
+        let t406 = t1 * t393;
+        let t407 = mul_add(-t0, t404, -t406);
+        let t408 = mul_add(-t1, t407, -t0 * t405);
+        let t409 = mul_add(t3, t401, t2 * t399);
+        let t410 = mul_add(-t3, t397, -t2 * t395);
+        let t411 = mul_add(-t1, t410, -t0 * t409);
+        let t412 = mul_add(t2, t392, t400);
+        let t413 = mul_add(t3, t389, t398);
+        let t414 = mul_add(t3, t413, t2 * t412);
+        let t415 = mul_add(-t0, t402, t406);
+        let t416 = -t410;
+        let t417 = t388;
+        let t418 = -t396;
+        let t419 = -t33;
+        let t420 = mul_add(t5, t419, -t377);
+        let t421 = mul_add(t4, t419, t375);
+        let t422 = mul_add(-p.a4, t421, mul_add(p.d3, t420, -t417));
+        let t423 = mul_add(-t2, t422, t3 * t383);
+        let t424 = mul_add(-t0, t423, t1 * t418);
+        let t425 = mul_add(t3, t422, t2 * t383);
+        let t426 = t370;
+        let t427 = mul_add(p.a5, t7 * t353, t367);
+        let t428 = mul_add(-p.d3, t7 * t353, mul_add(-t4, t427, t5 * t426));
+        let t429 = mul_add(t390, t4, mul_add(-t391, t5, -t374));
+        let t430 = mul_add(p.a4, t7 * t353, mul_add(t5, t427, t4 * t426));
+        let t431 = mul_add(-t2, t429, t3 * t428);
+        let t432 = mul_add(-t0, t431, t1 * t430);
+        let t433 = mul_add(t3, t429, t2 * t428);
+        let t434 = t367;
+        let t435 = -t146;
+        let t436 = mul_add(-p.d5, t6 * t435, t7 * t44);
+        let t437 = mul_add(p.a5, t6 * t435, t40);
+        let t438 = mul_add(p.a5, t145, mul_add(-p.d5, t7 * t435, -t6 * t44));
+        let t439 = mul_add(-t4, t145, t5 * t7 * t435);
+        let t440 = mul_add(t5, t145, t4 * t7 * t435);
+        let t441 = mul_add(-p.d3, t6 * t435, mul_add(-t4, t437, t5 * t436));
+        let t442 = mul_add(-p.a4, t440, mul_add(p.d3, t439, -t438));
+        let t443 = mul_add(p.a4, t6 * t435, mul_add(t5, t437, t4 * t436));
+        let t444 = mul_add(-t2, t442, t3 * t441);
+        let t445 = mul_add(-t0, t444, t1 * t443);
+        let t446 = mul_add(t3, t442, t2 * t441);
+        let t447 = p.d5 * t8 * t163;
+        let t448 = -t177;
+        let t449 = mul_add(t447, t6, t7 * t448);
+        let t450 = t176 * t6;
+        let t451 = p.a5 * t9 * t163;
+        let t452 = t165 - t450;
+        let t453 = mul_add(t447, t7, -t6 * t448);
+        let t454 = t451 + t453;
+        let t455 = mul_add(-t4, t9 * t163, -t181 * t7);
+        let t456 = mul_add(t5, t9 * t163, -t179 * t7);
+        let t457 = p.d3 * t6 * t8 * t163;
+        let t458 = p.a4 * t6 * t8 * t163;
+        let t459 = mul_add(-t4, t452, mul_add(t5, t449, t457));
+        let t460 = mul_add(-p.a4, t456, p.d3 * t455);
+        let t461 = t460 - t454;
+        let t462 = mul_add(t5, t452, t4 * t449);
+        let t463 = t462 - t458;
+        let t464 = mul_add(-t2, t461, t3 * t459);
+        let t465 = mul_add(-t0, t464, t1 * t463);
+        let t466 = mul_add(t3, t461, t2 * t459);
+        let t467 = -t18;
+        let t468 = t14 * t10;
+        let t469 = mul_add(t11, t467, t468 - t29);
+        let t470 = mul_add(-t11, prepared[56], t467);
+        let t471 = mul_add(t10, t470, t20 - t23);
+        let t472 = -t17;
+        let t473 = t8 * t19;
+        let t474 = mul_add(t9, t469, -t473);
+        let t475 = t9 * t19;
+        let t476 = mul_add(-t8, prepared[6] * t163, t475);
+        let t477 = mul_add(-t8, t472, t9 * t471);
+        let t478 = mul_add(t8, t469, t475);
+        let t479 = mul_add(t9, prepared[6] * t163, t473);
+        let t480 = t8 * prepared[15] * t163;
+        let t481 = mul_add(prepared[6], t163, mul_add(t11, t18, t29 - t468));
+        let t482 = t480 + t481;
+        let t483 = -t12;
+        let t484 = mul_add(-t8, t476, mul_add(t9, t474, t480));
+        let t485 = -t477;
+        let t486 = mul_add(t9, t476, mul_add(t8, t474, -t167));
+        let t487 = mul_add(-t9, t472, -t8 * t471);
+        let t488 = t166 + t487;
+        let t489 = t6 * t483;
+        let t490 = t170 - t489;
+        let t491 = t7 * t483;
+        let t492 = -t172 - t491;
+        let t493 = t6 * t485;
+        let t494 = mul_add(t7, t484, -t493);
+        let t495 = t7 * t485;
+        let t496 = mul_add(-t6, t482, t495);
+        let t497 = mul_add(-t6, t484, -t495);
+        let t498 = mul_add(-t7, t482, -t493);
+        let t499 = prepared[23] * t490;
+        let t500 = mul_add(t9, t479, t8 * t478);
+        let t501 = t499 + t500;
+        let t502 = mul_add(-t6, t496, t7 * t494);
+        let t503 = mul_add(-t6, t488, t7 * t486);
+        let t504 = t503 - t176;
+        let t505 = mul_add(-p.a5, t492, mul_add(-t7, t496, -t6 * t494));
+        let t506 = mul_add(-t7, t488, -t6 * t486);
+        let t507 = mul_add(t5, t490, -t179);
+        let t508 = mul_add(t4, t490, t181);
+        let t509 = t4 * t504;
+        let t510 = mul_add(t5, t502, -t509);
+        let t511 = t5 * t504;
+        let t512 = mul_add(-t4, t501, t511);
+        let t513 = mul_add(-t4, t506, t5 * t505);
+        let t514 = mul_add(t4, t502, t511);
+        let t515 = mul_add(t5, t501, t509);
+        let t516 = prepared[31] * t507;
+        let t517 = prepared[32] * t508;
+        let t518 = mul_add(-t7, t498, mul_add(-t6, t497, t499));
+        let t519 = t516 + t517 + t518;
+        let t520 = mul_add(-t4, t512, mul_add(t5, t510, t517));
+        let t521 = mul_add(t5, t515, mul_add(t4, t514, t516));
+        let t522 = mul_add(p.a4, t492, -t513);
+        let t523 = mul_add(
             -p.d3,
-            t523,
-            mul_add(-p.a4, t524, mul_add(t5, t528, t4 * t526)),
+            t507,
+            mul_add(-p.a4, t508, mul_add(t5, t512, t4 * t510)),
         );
-        let t540 = mul_add(-t5, t522, -t4 * t521);
-        let t541 = mul_add(p.d3, t508, t540);
-        let t542 = t2 * t538;
-        let t543 = mul_add(t3, t536, -t542);
-        let t544 = t3 * t538;
-        let t545 = mul_add(-t2, t535, t544);
-        let t546 = mul_add(-t2, t541, t3 * t539);
-        let t547 = mul_add(-t2, t545, t3 * t543);
-        let t548 = -t546;
-        let t549 = mul_add(-t0, t547, -t1 * t548);
-        let t550 = t1 * t537;
-        let t551 = mul_add(-t0, t548, -t550);
-        let t552 = mul_add(-t1, t551, -t0 * t549);
-        let t553 = mul_add(t3, t545, t2 * t543);
-        let t554 = mul_add(-t3, t541, -t2 * t539);
-        let t555 = mul_add(-t1, t554, -t0 * t553);
-        let t556 = mul_add(t2, t536, t544);
-        let t557 = mul_add(t3, t535, t542);
-        let t558 = mul_add(t3, t557, t2 * t556);
-        let t559 = mul_add(-t0, t546, t550);
-        let t560 = -t554;
-        let t561 = t534;
-        let t562 = -t540;
-        let t563 = -t524;
-        let t564 = mul_add(p.d3, t563, mul_add(-p.a4, t523, -t561));
-        let t565 = mul_add(-t2, t564, t3 * t529);
-        let t566 = mul_add(-t0, t565, t1 * t562);
-        let t567 = mul_add(t3, t564, t2 * t529);
-        let t568 = t519;
-        let t569 = t516 - t351;
-        let t570 = mul_add(-t4, t569, mul_add(t5, t568, t353));
-        let t571 = t356 - t522;
-        let t572 = mul_add(t5, t569, t4 * t568);
-        let t573 = t572 - t354;
-        let t574 = mul_add(-t2, t571, t3 * t570);
-        let t575 = mul_add(-t0, t574, t1 * t573);
-        let t576 = mul_add(t3, t571, t2 * t570);
-        let t577 = t494 + t495;
-        let t578 = t497;
-        let t579 = -t459 - t578;
-        let t580 = mul_add(-t6, t579, t7 * t489);
-        let t581 = -t462 - t503;
-        let t582 = mul_add(-t7, t579, -t6 * t489);
-        let t583 = t463 + t582;
-        let t584 = mul_add(-t4, t581, mul_add(t5, t580, t469));
-        let t585 = t472 - t583;
-        let t586 = mul_add(t5, t581, t4 * t580);
-        let t587 = t586 - t470;
-        let t588 = mul_add(-t2, t585, t3 * t584);
-        let t589 = mul_add(-t0, t588, t1 * t587);
-        let t590 = mul_add(t3, t585, t2 * t584);
-        let t591 = t492 + t493;
-        let t592 = mul_add(p.a7, t8, p.d5);
-        let t593 = mul_add(t171, t592, t9 * t24);
-        let t594 = mul_add(p.d5, t9 * t499, -t17);
-        let t595 = mul_add(t6, t171, t507 * t9);
-        let t596 = mul_add(-t505, t9, t7 * t171);
-        let t597 = mul_add(-t6, t594, t7 * t593);
-        let t598 = mul_add(t8, t24, -p.a7 * t9 * t171);
-        let t599 = mul_add(-p.a5, t596, t598);
-        let t600 = mul_add(p.a5, t8 * t499, mul_add(-t7, t594, -t6 * t593));
-        let t601 = mul_add(-t4, t8 * t499, t5 * t595);
-        let t602 = mul_add(t5, t8 * t499, t4 * t595);
-        let t603 = mul_add(p.d3, t596, mul_add(-t4, t599, t5 * t597));
-        let t604 = mul_add(-p.a4, t602, mul_add(p.d3, t601, -t600));
-        let t605 = mul_add(-p.a4, t596, mul_add(t5, t599, t4 * t597));
-        let t606 = mul_add(-t2, t604, t3 * t603);
-        let t607 = mul_add(-t0, t606, t1 * t605);
-        let t608 = mul_add(t3, t604, t2 * t603);
-        let t609 = t598;
-        let t610 = mul_add(
+        let t524 = mul_add(-t5, t506, -t4 * t505);
+        let t525 = mul_add(p.d3, t492, t524);
+        let t526 = t2 * t522;
+        let t527 = mul_add(t3, t520, -t526);
+        let t528 = t3 * t522;
+        let t529 = mul_add(-t2, t519, t528);
+        let t530 = mul_add(-t2, t525, t3 * t523);
+        let t531 = mul_add(-t2, t529, t3 * t527);
+        let t532 = -t530;
+        let t533 = mul_add(-t0, t531, -t1 * t532);
+        let t534 = t1 * t521;
+        let t535 = mul_add(-t0, t532, -t534);
+        let t536 = mul_add(-t1, t535, -t0 * t533);
+        let t537 = mul_add(t3, t529, t2 * t527);
+        let t538 = mul_add(-t3, t525, -t2 * t523);
+        let t539 = mul_add(-t1, t538, -t0 * t537);
+        let t540 = mul_add(t2, t520, t528);
+        let t541 = mul_add(t3, t519, t526);
+        let t542 = mul_add(t3, t541, t2 * t540);
+        let t543 = mul_add(-t0, t530, t534);
+        let t544 = -t538;
+        let t545 = t518;
+        let t546 = -t524;
+        let t547 = -t508;
+        let t548 = mul_add(p.d3, t547, mul_add(-p.a4, t507, -t545));
+        let t549 = mul_add(-t2, t548, t3 * t513);
+        let t550 = mul_add(-t0, t549, t1 * t546);
+        let t551 = mul_add(t3, t548, t2 * t513);
+        let t552 = t503;
+        let t553 = t500 - t341;
+        let t554 = mul_add(-t4, t553, mul_add(t5, t552, t343));
+        let t555 = t346 - t506;
+        let t556 = mul_add(t5, t553, t4 * t552);
+        let t557 = t556 - t344;
+        let t558 = mul_add(-t2, t555, t3 * t554);
+        let t559 = mul_add(-t0, t558, t1 * t557);
+        let t560 = mul_add(t3, t555, t2 * t554);
+        let t561 = t500;
+        let t562 = t481;
+        let t563 = -t447 - t562;
+        let t564 = mul_add(-t6, t563, t7 * t477);
+        let t565 = -t450 - t487;
+        let t566 = mul_add(-t7, t563, -t6 * t477);
+        let t567 = t451 + t566;
+        let t568 = mul_add(-t4, t565, mul_add(t5, t564, t457));
+        let t569 = t460 - t567;
+        let t570 = mul_add(t5, t565, t4 * t564);
+        let t571 = t570 - t458;
+        let t572 = mul_add(-t2, t569, t3 * t568);
+        let t573 = mul_add(-t0, t572, t1 * t571);
+        let t574 = mul_add(t3, t569, t2 * t568);
+        let t575 = -t487;
+        let t576 = mul_add(p.a7, t8, p.d5);
+        let t577 = mul_add(t163, t576, t9 * t22);
+        let t578 = mul_add(p.d5, t9 * t483, -t17);
+        let t579 = mul_add(t6, t163, t491 * t9);
+        let t580 = mul_add(-t489, t9, t7 * t163);
+        let t581 = mul_add(-t6, t578, t7 * t577);
+        let t582 = mul_add(t8, t22, -p.a7 * t9 * t163);
+        let t583 = mul_add(-p.a5, t580, t582);
+        let t584 = mul_add(p.a5, t8 * t483, mul_add(-t7, t578, -t6 * t577));
+        let t585 = mul_add(-t4, t8 * t483, t5 * t579);
+        let t586 = mul_add(t5, t8 * t483, t4 * t579);
+        let t587 = mul_add(p.d3, t580, mul_add(-t4, t583, t5 * t581));
+        let t588 = mul_add(-p.a4, t586, mul_add(p.d3, t585, -t584));
+        let t589 = mul_add(-p.a4, t580, mul_add(t5, t583, t4 * t581));
+        let t590 = mul_add(-t2, t588, t3 * t587);
+        let t591 = mul_add(-t0, t590, t1 * t589);
+        let t592 = mul_add(t3, t588, t2 * t587);
+        let t593 = t582;
+        let t594 = mul_add(
             qd[6],
-            t552,
+            t536,
             mul_add(
                 qd[5],
-                t420,
+                t408,
                 mul_add(
                     qd[4],
-                    t319,
-                    mul_add(qd[3], t249, mul_add(qd[2], t216, qd[1] * t203)),
+                    t309,
+                    mul_add(qd[3], t241, mul_add(qd[2], t208, qd[1] * t195)),
                 ),
             ),
         );
-        let t611 = mul_add(
+        let t595 = mul_add(
             qd[6],
-            t558,
+            t542,
             mul_add(
                 qd[5],
-                t426,
-                mul_add(qd[4], t325, mul_add(qd[3], t255, qd[2] * t220)),
+                t414,
+                mul_add(qd[4], t315, mul_add(qd[3], t247, qd[2] * t212)),
             ),
         );
-        let t612 = mul_add(
+        let t596 = mul_add(
             qd[6],
-            t537,
-            mul_add(qd[5], t405, mul_add(qd[4], t302, qd[3] * t236)),
+            t521,
+            mul_add(qd[5], t393, mul_add(qd[4], t292, qd[3] * t228)),
         );
-        let t613 = mul_add(qd[6], t561, mul_add(qd[5], t429, qd[4] * t328));
-        let t614 = mul_add(qd[6], t577, qd[5] * t446);
-        let t615 = qd[6] * t591;
-        let t616 = qd[5] * t173;
-        let t617 = 0.5 * t610;
-        let t618 = mul_add(
+        let t597 = mul_add(qd[6], t545, mul_add(qd[5], t417, qd[4] * t318));
+        let t598 = mul_add(qd[6], t561, qd[5] * t434);
+        let t599 = qd[6] * t575;
+        let t600 = qd[5] * t165;
+        let t601 = 0.5 * t594;
+        let t602 = mul_add(
             qd[6],
-            t209,
+            t201,
             mul_add(
                 qd[5],
-                t208,
+                t200,
                 mul_add(
                     qd[4],
-                    t207,
-                    mul_add(qd[3], t206, mul_add(qd[2], t205, qd[0] * t203)),
+                    t199,
+                    mul_add(qd[3], t198, mul_add(qd[2], t197, qd[0] * t195)),
                 ),
             ),
         );
-        let t619 = mul_add(
+        let t603 = mul_add(
             qd[6],
-            t555,
+            t539,
             mul_add(
                 qd[5],
-                t423,
-                mul_add(qd[4], t322, mul_add(qd[3], t252, qd[2] * t219)),
+                t411,
+                mul_add(qd[4], t312, mul_add(qd[3], t244, qd[2] * t211)),
             ),
         );
-        let t620 = mul_add(2.0, qd[1] * t204, t618 + t619);
-        let t621 = t619 - t618;
-        let t622 = 0.5 * t620;
-        let t623 = 0.5 * t621;
-        let t624 = mul_add(
-            -t228,
+        let t604 = mul_add(2.0, qd[1] * t196, t602 + t603);
+        let t605 = t603 - t602;
+        let t606 = 0.5 * t604;
+        let t607 = 0.5 * t605;
+        let t608 = mul_add(
+            -t220,
             qd[6],
             mul_add(
-                -t226,
+                -t218,
                 qd[5],
                 mul_add(
-                    -t224,
+                    -t216,
                     qd[4],
-                    mul_add(-t222, qd[3], mul_add(qd[1], t219, qd[0] * t216)),
+                    mul_add(-t214, qd[3], mul_add(qd[1], t211, qd[0] * t208)),
                 ),
             ),
         );
-        let t625 = mul_add(
+        let t609 = mul_add(
             qd[6],
-            t559,
+            t543,
             mul_add(
                 qd[5],
-                t427,
-                mul_add(qd[4], t326, mul_add(qd[3], t256, qd[1] * t205)),
+                t415,
+                mul_add(qd[4], t316, mul_add(qd[3], t248, qd[1] * t197)),
             ),
         );
-        let t626 = mul_add(-2.0, qd[2] * t0 * t123, t624 + t625);
-        let t627 = t625 - t624;
-        let t628 = 0.5 * t626;
-        let t629 = 0.5 * t627;
-        let t630 = mul_add(
+        let t610 = mul_add(-2.0, qd[2] * t0 * t115, t608 + t609);
+        let t611 = t609 - t608;
+        let t612 = 0.5 * t610;
+        let t613 = 0.5 * t611;
+        let t614 = mul_add(
             qd[6],
-            t279,
+            t271,
             mul_add(
                 qd[5],
-                t273,
+                t265,
                 mul_add(
                     qd[4],
-                    t267,
-                    mul_add(qd[2], t256, mul_add(qd[1], t252, qd[0] * t249)),
+                    t259,
+                    mul_add(qd[2], t248, mul_add(qd[1], t244, qd[0] * t241)),
                 ),
             ),
         );
-        let t631 = mul_add(
-            -t222,
+        let t615 = mul_add(
+            -t214,
             qd[2],
             mul_add(
                 qd[6],
-                t566,
-                mul_add(qd[5], t436, mul_add(qd[4], t332, qd[1] * t206)),
+                t550,
+                mul_add(qd[5], t424, mul_add(qd[4], t322, qd[1] * t198)),
             ),
         );
-        let t632 = mul_add(2.0, qd[3] * t261, t630 + t631);
-        let t633 = t631 - t630;
-        let t634 = 0.5 * t632;
-        let t635 = 0.5 * t633;
-        let t636 = mul_add(
+        let t616 = mul_add(2.0, qd[3] * t253, t614 + t615);
+        let t617 = t615 - t614;
+        let t618 = 0.5 * t616;
+        let t619 = 0.5 * t617;
+        let t620 = mul_add(
             qd[6],
-            t361,
+            t351,
             mul_add(
                 qd[5],
-                t348,
+                t338,
                 mul_add(
                     qd[3],
-                    t332,
-                    mul_add(qd[2], t326, mul_add(qd[1], t322, qd[0] * t319)),
+                    t322,
+                    mul_add(qd[2], t316, mul_add(qd[1], t312, qd[0] * t309)),
                 ),
             ),
         );
-        let t637 = mul_add(
-            -t224,
+        let t621 = mul_add(
+            -t216,
             qd[2],
             mul_add(
                 qd[6],
-                t575,
-                mul_add(qd[5], t444, mul_add(qd[3], t267, qd[1] * t207)),
+                t559,
+                mul_add(qd[5], t432, mul_add(qd[3], t259, qd[1] * t199)),
             ),
         );
-        let t638 = mul_add(2.0, qd[4] * t341, t636 + t637);
-        let t639 = t637 - t636;
-        let t640 = 0.5 * t638;
-        let t641 = 0.5 * t639;
-        let t642 = mul_add(
+        let t622 = mul_add(2.0, qd[4] * t331, t620 + t621);
+        let t623 = t621 - t620;
+        let t624 = 0.5 * t622;
+        let t625 = 0.5 * t623;
+        let t626 = mul_add(
             qd[6],
-            t477,
+            t465,
             mul_add(
                 qd[4],
-                t444,
+                t432,
                 mul_add(
                     qd[3],
-                    t436,
-                    mul_add(qd[2], t427, mul_add(qd[1], t423, qd[0] * t420)),
+                    t424,
+                    mul_add(qd[2], t415, mul_add(qd[1], t411, qd[0] * t408)),
                 ),
             ),
         );
-        let t643 = mul_add(
-            -t226,
+        let t627 = mul_add(
+            -t218,
             qd[2],
             mul_add(
                 qd[6],
-                t589,
-                mul_add(qd[4], t348, mul_add(qd[3], t273, qd[1] * t208)),
+                t573,
+                mul_add(qd[4], t338, mul_add(qd[3], t265, qd[1] * t200)),
             ),
         );
-        let t644 = mul_add(2.0, qd[5] * t457, t642 + t643);
-        let t645 = t643 - t642;
-        let t646 = 0.5 * t644;
-        let t647 = 0.5 * t645;
-        let t648 = mul_add(
+        let t628 = mul_add(2.0, qd[5] * t445, t626 + t627);
+        let t629 = t627 - t626;
+        let t630 = 0.5 * t628;
+        let t631 = 0.5 * t629;
+        let t632 = mul_add(
             qd[5],
-            t589,
+            t573,
             mul_add(
                 qd[4],
-                t575,
+                t559,
                 mul_add(
                     qd[3],
-                    t566,
-                    mul_add(qd[2], t559, mul_add(qd[1], t555, qd[0] * t552)),
+                    t550,
+                    mul_add(qd[2], t543, mul_add(qd[1], t539, qd[0] * t536)),
                 ),
             ),
         );
-        let t649 = mul_add(
-            -t228,
+        let t633 = mul_add(
+            -t220,
             qd[2],
             mul_add(
                 qd[5],
-                t477,
-                mul_add(qd[4], t361, mul_add(qd[3], t279, qd[1] * t209)),
+                t465,
+                mul_add(qd[4], t351, mul_add(qd[3], t271, qd[1] * t201)),
             ),
         );
-        let t650 = mul_add(2.0, qd[6] * t607, t648 + t649);
-        let t651 = t649 - t648;
-        let t652 = 0.5 * t650;
-        let t653 = 0.5 * t651;
-        let t654 = 0.5 * t611;
-        let t655 = t219 - t205;
-        let t656 = mul_add(
+        let t634 = mul_add(2.0, qd[6] * t591, t632 + t633);
+        let t635 = t633 - t632;
+        let t636 = 0.5 * t634;
+        let t637 = 0.5 * t635;
+        let t638 = 0.5 * t595;
+        let t639 = t211 - t197;
+        let t640 = mul_add(
             qd[6],
-            t198,
+            t190,
             mul_add(
                 qd[5],
-                t170,
-                mul_add(
-                    qd[4],
-                    t152,
-                    mul_add(qd[3], t139, mul_add(qd[1], t220, qd[0] * t655)),
-                ),
-            ),
-        );
-        let t657 = mul_add(
-            qd[6],
-            t560,
-            mul_add(qd[5], t428, mul_add(qd[4], t327, qd[3] * t257)),
-        );
-        let t658 = mul_add(2.0, qd[2] * t117, t656 + t657);
-        let t659 = t657 - t656;
-        let t660 = 0.5 * t658;
-        let t661 = 0.5 * t659;
-        let t662 = t252 - t206;
-        let t663 = mul_add(
-            qd[6],
-            t280,
-            mul_add(
-                qd[5],
-                t274,
-                mul_add(
-                    qd[4],
-                    t268,
-                    mul_add(qd[2], t257, mul_add(qd[1], t255, qd[0] * t662)),
-                ),
-            ),
-        );
-        let t664 = mul_add(
-            qd[6],
-            t567,
-            mul_add(qd[5], t437, mul_add(qd[4], t333, qd[2] * t139)),
-        );
-        let t665 = mul_add(2.0, qd[3] * t262, t663 + t664);
-        let t666 = t664 - t663;
-        let t667 = 0.5 * t665;
-        let t668 = 0.5 * t666;
-        let t669 = t322 - t207;
-        let t670 = mul_add(
-            qd[6],
-            t362,
-            mul_add(
-                qd[5],
-                t349,
-                mul_add(
-                    qd[3],
-                    t333,
-                    mul_add(qd[2], t327, mul_add(qd[1], t325, qd[0] * t669)),
-                ),
-            ),
-        );
-        let t671 = mul_add(
-            qd[6],
-            t576,
-            mul_add(qd[5], t445, mul_add(qd[3], t268, qd[2] * t152)),
-        );
-        let t672 = mul_add(2.0, qd[4] * t342, t670 + t671);
-        let t673 = t671 - t670;
-        let t674 = 0.5 * t672;
-        let t675 = 0.5 * t673;
-        let t676 = t423 - t208;
-        let t677 = mul_add(
-            qd[6],
-            t478,
-            mul_add(
-                qd[4],
-                t445,
-                mul_add(
-                    qd[3],
-                    t437,
-                    mul_add(qd[2], t428, mul_add(qd[1], t426, qd[0] * t676)),
-                ),
-            ),
-        );
-        let t678 = mul_add(
-            qd[6],
-            t590,
-            mul_add(qd[4], t349, mul_add(qd[3], t274, qd[2] * t170)),
-        );
-        let t679 = mul_add(2.0, qd[5] * t458, t677 + t678);
-        let t680 = t678 - t677;
-        let t681 = 0.5 * t679;
-        let t682 = 0.5 * t680;
-        let t683 = t555 - t209;
-        let t684 = mul_add(
-            qd[5],
-            t590,
-            mul_add(
-                qd[4],
-                t576,
-                mul_add(
-                    qd[3],
-                    t567,
-                    mul_add(qd[2], t560, mul_add(qd[1], t558, qd[0] * t683)),
-                ),
-            ),
-        );
-        let t685 = mul_add(
-            qd[5],
-            t478,
-            mul_add(qd[4], t362, mul_add(qd[3], t280, qd[2] * t198)),
-        );
-        let t686 = mul_add(2.0, qd[6] * t608, t684 + t685);
-        let t687 = t685 - t684;
-        let t688 = 0.5 * t686;
-        let t689 = 0.5 * t687;
-        let t690 = 0.5 * t612;
-        let t691 = t222 + t256;
-        let t692 = -t139 - t251;
-        let t693 = mul_add(
-            qd[6],
-            t191,
-            mul_add(
-                qd[5],
-                t163,
+                t162,
                 mul_add(
                     qd[4],
                     t144,
-                    mul_add(qd[2], t236, mul_add(qd[1], t692, qd[0] * t691)),
+                    mul_add(qd[3], t131, mul_add(qd[1], t212, qd[0] * t639)),
                 ),
             ),
         );
-        let t694 = mul_add(qd[6], t562, mul_add(qd[5], t430, qd[4] * t329));
-        let t695 = mul_add(2.0, qd[3] * t93, t693 + t694);
-        let t696 = t694 - t693;
-        let t697 = 0.5 * t695;
-        let t698 = 0.5 * t696;
-        let t699 = t224 + t326;
-        let t700 = -t152 - t321;
-        let t701 = mul_add(
+        let t641 = mul_add(
             qd[6],
-            t359,
+            t544,
+            mul_add(qd[5], t416, mul_add(qd[4], t317, qd[3] * t249)),
+        );
+        let t642 = mul_add(2.0, qd[2] * t111, t640 + t641);
+        let t643 = t641 - t640;
+        let t644 = 0.5 * t642;
+        let t645 = 0.5 * t643;
+        let t646 = t244 - t198;
+        let t647 = mul_add(
+            qd[6],
+            t272,
             mul_add(
                 qd[5],
-                t346,
+                t266,
                 mul_add(
-                    qd[3],
-                    t329,
-                    mul_add(qd[2], t302, mul_add(qd[1], t700, qd[0] * t699)),
+                    qd[4],
+                    t260,
+                    mul_add(qd[2], t249, mul_add(qd[1], t247, qd[0] * t646)),
                 ),
             ),
         );
-        let t702 = mul_add(qd[6], t573, mul_add(qd[5], t442, qd[3] * t144));
-        let t703 = mul_add(2.0, qd[4] * t339, t701 + t702);
-        let t704 = t702 - t701;
-        let t705 = 0.5 * t703;
-        let t706 = 0.5 * t704;
-        let t707 = t226 + t427;
-        let t708 = -t170 - t422;
-        let t709 = mul_add(
+        let t648 = mul_add(
             qd[6],
-            t475,
-            mul_add(
-                qd[4],
-                t442,
-                mul_add(
-                    qd[3],
-                    t430,
-                    mul_add(qd[2], t405, mul_add(qd[1], t708, qd[0] * t707)),
-                ),
-            ),
+            t551,
+            mul_add(qd[5], t425, mul_add(qd[4], t323, qd[2] * t131)),
         );
-        let t710 = mul_add(qd[6], t587, mul_add(qd[4], t346, qd[3] * t163));
-        let t711 = mul_add(2.0, qd[5] * t455, t709 + t710);
-        let t712 = t710 - t709;
-        let t713 = 0.5 * t711;
-        let t714 = 0.5 * t712;
-        let t715 = t228 + t559;
-        let t716 = -t198 - t554;
-        let t717 = mul_add(
-            qd[5],
-            t587,
-            mul_add(
-                qd[4],
-                t573,
-                mul_add(
-                    qd[3],
-                    t562,
-                    mul_add(qd[2], t537, mul_add(qd[1], t716, qd[0] * t715)),
-                ),
-            ),
-        );
-        let t718 = mul_add(qd[5], t475, mul_add(qd[4], t359, qd[3] * t191));
-        let t719 = mul_add(2.0, qd[6] * t605, t717 + t718);
-        let t720 = t718 - t717;
-        let t721 = 0.5 * t719;
-        let t722 = 0.5 * t720;
-        let t723 = 0.5 * t613;
-        let t724 = t332 - t267;
-        let t725 = t333 - t268;
-        let t726 = t329 - t144;
-        let t727 = mul_add(
+        let t649 = mul_add(2.0, qd[3] * t254, t647 + t648);
+        let t650 = t648 - t647;
+        let t651 = 0.5 * t649;
+        let t652 = 0.5 * t650;
+        let t653 = t312 - t199;
+        let t654 = mul_add(
             qd[6],
             t352,
             mul_add(
                 qd[5],
-                t343,
+                t339,
                 mul_add(
                     qd[3],
-                    t328,
-                    mul_add(qd[2], t726, mul_add(qd[1], t725, qd[0] * t724)),
+                    t323,
+                    mul_add(qd[2], t317, mul_add(qd[1], t315, qd[0] * t653)),
                 ),
             ),
         );
-        let t728 = mul_add(qd[6], t522, qd[5] * t386);
-        let t729 = mul_add(2.0, qd[4] * t289, t727 + t728);
-        let t730 = t728 - t727;
-        let t731 = 0.5 * t729;
-        let t732 = 0.5 * t730;
-        let t733 = t436 - t273;
-        let t734 = t437 - t274;
-        let t735 = t430 - t163;
-        let t736 = mul_add(
+        let t655 = mul_add(
+            qd[6],
+            t560,
+            mul_add(qd[5], t433, mul_add(qd[3], t260, qd[2] * t144)),
+        );
+        let t656 = mul_add(2.0, qd[4] * t332, t654 + t655);
+        let t657 = t655 - t654;
+        let t658 = 0.5 * t656;
+        let t659 = 0.5 * t657;
+        let t660 = t411 - t200;
+        let t661 = mul_add(
             qd[6],
             t466,
             mul_add(
                 qd[4],
-                t386,
+                t433,
                 mul_add(
                     qd[3],
-                    t429,
-                    mul_add(qd[2], t735, mul_add(qd[1], t734, qd[0] * t733)),
+                    t425,
+                    mul_add(qd[2], t416, mul_add(qd[1], t414, qd[0] * t660)),
                 ),
             ),
         );
-        let t737 = mul_add(qd[6], t583, qd[4] * t343);
-        let t738 = mul_add(2.0, qd[5] * t450, t736 + t737);
-        let t739 = t737 - t736;
-        let t740 = 0.5 * t738;
-        let t741 = 0.5 * t739;
-        let t742 = t566 - t279;
-        let t743 = t567 - t280;
-        let t744 = t562 - t191;
-        let t745 = mul_add(
-            qd[5],
-            t583,
-            mul_add(
-                qd[4],
-                t522,
-                mul_add(
-                    qd[3],
-                    t561,
-                    mul_add(qd[2], t744, mul_add(qd[1], t743, qd[0] * t742)),
-                ),
-            ),
-        );
-        let t746 = mul_add(qd[5], t466, qd[4] * t352);
-        let t747 = mul_add(2.0, qd[6] * t600, t745 + t746);
-        let t748 = t746 - t745;
-        let t749 = 0.5 * t747;
-        let t750 = 0.5 * t748;
-        let t751 = 0.5 * t614;
-        let t752 = t444 - t348;
-        let t753 = t445 - t349;
-        let t754 = t442 - t346;
-        let t755 = t156 + t386;
-        let t756 = mul_add(
+        let t662 = mul_add(
             qd[6],
-            t173,
-            mul_add(
-                qd[4],
-                t446,
-                mul_add(
-                    qd[3],
-                    t755,
-                    mul_add(qd[2], t754, mul_add(qd[1], t753, qd[0] * t752)),
-                ),
-            ),
+            t574,
+            mul_add(qd[4], t339, mul_add(qd[3], t266, qd[2] * t162)),
         );
-        let t757 = mul_add(2.0, qd[5] * t42, t615 + t756);
-        let t758 = t615 - t756;
-        let t759 = 0.5 * t757;
-        let t760 = 0.5 * t758;
-        let t761 = t575 - t361;
-        let t762 = t576 - t362;
-        let t763 = t572 - t358;
-        let t764 = t182 + t522;
-        let t765 = mul_add(
+        let t663 = mul_add(2.0, qd[5] * t446, t661 + t662);
+        let t664 = t662 - t661;
+        let t665 = 0.5 * t663;
+        let t666 = 0.5 * t664;
+        let t667 = t539 - t201;
+        let t668 = mul_add(
             qd[5],
-            t591,
+            t574,
             mul_add(
                 qd[4],
-                t577,
+                t560,
                 mul_add(
                     qd[3],
-                    t764,
-                    mul_add(qd[2], t763, mul_add(qd[1], t762, qd[0] * t761)),
+                    t551,
+                    mul_add(qd[2], t544, mul_add(qd[1], t542, qd[0] * t667)),
                 ),
             ),
         );
-        let t766 = mul_add(2.0, qd[6] * t609, t616 + t765);
-        let t767 = t616 - t765;
-        let t768 = 0.5 * t766;
-        let t769 = 0.5 * t767;
-        let t770 = 0.5 * qd[6] * t578;
-        let t771 = t589 - t477;
-        let t772 = t590 - t478;
-        let t773 = t586 - t474;
-        let t774 = t582 - t465;
-        let t775 = t591 - t173;
-        let t776 = mul_add(
+        let t669 = mul_add(
             qd[5],
-            t578,
+            t466,
+            mul_add(qd[4], t352, mul_add(qd[3], t272, qd[2] * t190)),
+        );
+        let t670 = mul_add(2.0, qd[6] * t592, t668 + t669);
+        let t671 = t669 - t668;
+        let t672 = 0.5 * t670;
+        let t673 = 0.5 * t671;
+        let t674 = 0.5 * t596;
+        let t675 = t214 + t248;
+        let t676 = -t131 - t243;
+        let t677 = mul_add(
+            qd[6],
+            t183,
             mul_add(
-                qd[4],
-                t775,
+                qd[5],
+                t155,
                 mul_add(
-                    qd[3],
-                    t774,
-                    mul_add(qd[2], t773, mul_add(qd[1], t772, qd[0] * t771)),
+                    qd[4],
+                    t136,
+                    mul_add(qd[2], t228, mul_add(qd[1], t676, qd[0] * t675)),
                 ),
             ),
         );
-        let t777 = mul_add(2.0, qd[6] * t17, t776);
-        let t778 = -t776;
-        let t779 = 0.5 * t777;
-        let t780 = 0.5 * t778;
-        out[(0, 0)] = t617;
-        out[(0, 1)] = t622;
-        out[(0, 2)] = t628;
-        out[(0, 3)] = t634;
-        out[(0, 4)] = t640;
-        out[(0, 5)] = t646;
-        out[(0, 6)] = t652;
-        out[(1, 0)] = t623;
-        out[(1, 1)] = t654;
-        out[(1, 2)] = t660;
-        out[(1, 3)] = t667;
-        out[(1, 4)] = t674;
-        out[(1, 5)] = t681;
-        out[(1, 6)] = t688;
-        out[(2, 0)] = t629;
-        out[(2, 1)] = t661;
-        out[(2, 2)] = t690;
-        out[(2, 3)] = t697;
-        out[(2, 4)] = t705;
-        out[(2, 5)] = t713;
-        out[(2, 6)] = t721;
-        out[(3, 0)] = t635;
-        out[(3, 1)] = t668;
-        out[(3, 2)] = t698;
-        out[(3, 3)] = t723;
-        out[(3, 4)] = t731;
-        out[(3, 5)] = t740;
-        out[(3, 6)] = t749;
-        out[(4, 0)] = t641;
-        out[(4, 1)] = t675;
-        out[(4, 2)] = t706;
-        out[(4, 3)] = t732;
-        out[(4, 4)] = t751;
-        out[(4, 5)] = t759;
-        out[(4, 6)] = t768;
-        out[(5, 0)] = t647;
-        out[(5, 1)] = t682;
-        out[(5, 2)] = t714;
-        out[(5, 3)] = t741;
-        out[(5, 4)] = t760;
-        out[(5, 5)] = t770;
-        out[(5, 6)] = t779;
-        out[(6, 0)] = t653;
-        out[(6, 1)] = t689;
-        out[(6, 2)] = t722;
-        out[(6, 3)] = t750;
-        out[(6, 4)] = t769;
-        out[(6, 5)] = t780;
+        let t678 = mul_add(qd[6], t546, mul_add(qd[5], t418, qd[4] * t319));
+        let t679 = mul_add(2.0, qd[3] * t89, t677 + t678);
+        let t680 = t678 - t677;
+        let t681 = 0.5 * t679;
+        let t682 = 0.5 * t680;
+        let t683 = t216 + t316;
+        let t684 = -t144 - t311;
+        let t685 = mul_add(
+            qd[6],
+            t349,
+            mul_add(
+                qd[5],
+                t336,
+                mul_add(
+                    qd[3],
+                    t319,
+                    mul_add(qd[2], t292, mul_add(qd[1], t684, qd[0] * t683)),
+                ),
+            ),
+        );
+        let t686 = mul_add(qd[6], t557, mul_add(qd[5], t430, qd[3] * t136));
+        let t687 = mul_add(2.0, qd[4] * t329, t685 + t686);
+        let t688 = t686 - t685;
+        let t689 = 0.5 * t687;
+        let t690 = 0.5 * t688;
+        let t691 = t218 + t415;
+        let t692 = -t162 - t410;
+        let t693 = mul_add(
+            qd[6],
+            t463,
+            mul_add(
+                qd[4],
+                t430,
+                mul_add(
+                    qd[3],
+                    t418,
+                    mul_add(qd[2], t393, mul_add(qd[1], t692, qd[0] * t691)),
+                ),
+            ),
+        );
+        let t694 = mul_add(qd[6], t571, mul_add(qd[4], t336, qd[3] * t155));
+        let t695 = mul_add(2.0, qd[5] * t443, t693 + t694);
+        let t696 = t694 - t693;
+        let t697 = 0.5 * t695;
+        let t698 = 0.5 * t696;
+        let t699 = t220 + t543;
+        let t700 = -t190 - t538;
+        let t701 = mul_add(
+            qd[5],
+            t571,
+            mul_add(
+                qd[4],
+                t557,
+                mul_add(
+                    qd[3],
+                    t546,
+                    mul_add(qd[2], t521, mul_add(qd[1], t700, qd[0] * t699)),
+                ),
+            ),
+        );
+        let t702 = mul_add(qd[5], t463, mul_add(qd[4], t349, qd[3] * t183));
+        let t703 = mul_add(2.0, qd[6] * t589, t701 + t702);
+        let t704 = t702 - t701;
+        let t705 = 0.5 * t703;
+        let t706 = 0.5 * t704;
+        let t707 = 0.5 * t597;
+        let t708 = t322 - t259;
+        let t709 = t323 - t260;
+        let t710 = t319 - t136;
+        let t711 = mul_add(
+            qd[6],
+            t342,
+            mul_add(
+                qd[5],
+                t333,
+                mul_add(
+                    qd[3],
+                    t318,
+                    mul_add(qd[2], t710, mul_add(qd[1], t709, qd[0] * t708)),
+                ),
+            ),
+        );
+        let t712 = mul_add(qd[6], t506, qd[5] * t374);
+        let t713 = mul_add(2.0, qd[4] * t279, t711 + t712);
+        let t714 = t712 - t711;
+        let t715 = 0.5 * t713;
+        let t716 = 0.5 * t714;
+        let t717 = t424 - t265;
+        let t718 = t425 - t266;
+        let t719 = t418 - t155;
+        let t720 = mul_add(
+            qd[6],
+            t454,
+            mul_add(
+                qd[4],
+                t374,
+                mul_add(
+                    qd[3],
+                    t417,
+                    mul_add(qd[2], t719, mul_add(qd[1], t718, qd[0] * t717)),
+                ),
+            ),
+        );
+        let t721 = mul_add(qd[6], t567, qd[4] * t333);
+        let t722 = mul_add(2.0, qd[5] * t438, t720 + t721);
+        let t723 = t721 - t720;
+        let t724 = 0.5 * t722;
+        let t725 = 0.5 * t723;
+        let t726 = t550 - t271;
+        let t727 = t551 - t272;
+        let t728 = t546 - t183;
+        let t729 = mul_add(
+            qd[5],
+            t567,
+            mul_add(
+                qd[4],
+                t506,
+                mul_add(
+                    qd[3],
+                    t545,
+                    mul_add(qd[2], t728, mul_add(qd[1], t727, qd[0] * t726)),
+                ),
+            ),
+        );
+        let t730 = mul_add(qd[5], t454, qd[4] * t342);
+        let t731 = mul_add(2.0, qd[6] * t584, t729 + t730);
+        let t732 = t730 - t729;
+        let t733 = 0.5 * t731;
+        let t734 = 0.5 * t732;
+        let t735 = 0.5 * t598;
+        let t736 = t432 - t338;
+        let t737 = t433 - t339;
+        let t738 = t430 - t336;
+        let t739 = t148 + t374;
+        let t740 = mul_add(
+            qd[6],
+            t165,
+            mul_add(
+                qd[4],
+                t434,
+                mul_add(
+                    qd[3],
+                    t739,
+                    mul_add(qd[2], t738, mul_add(qd[1], t737, qd[0] * t736)),
+                ),
+            ),
+        );
+        let t741 = mul_add(2.0, qd[5] * t40, t599 + t740);
+        let t742 = t599 - t740;
+        let t743 = 0.5 * t741;
+        let t744 = 0.5 * t742;
+        let t745 = t559 - t351;
+        let t746 = t560 - t352;
+        let t747 = t556 - t348;
+        let t748 = t174 + t506;
+        let t749 = mul_add(
+            qd[5],
+            t575,
+            mul_add(
+                qd[4],
+                t561,
+                mul_add(
+                    qd[3],
+                    t748,
+                    mul_add(qd[2], t747, mul_add(qd[1], t746, qd[0] * t745)),
+                ),
+            ),
+        );
+        let t750 = mul_add(2.0, qd[6] * t593, t600 + t749);
+        let t751 = t600 - t749;
+        let t752 = 0.5 * t750;
+        let t753 = 0.5 * t751;
+        let t754 = 0.5 * qd[6] * t562;
+        let t755 = t573 - t465;
+        let t756 = t574 - t466;
+        let t757 = t570 - t462;
+        let t758 = t566 - t453;
+        let t759 = t575 - t165;
+        let t760 = mul_add(
+            qd[5],
+            t562,
+            mul_add(
+                qd[4],
+                t759,
+                mul_add(
+                    qd[3],
+                    t758,
+                    mul_add(qd[2], t757, mul_add(qd[1], t756, qd[0] * t755)),
+                ),
+            ),
+        );
+        let t761 = mul_add(2.0, qd[6] * t17, t760);
+        let t762 = -t760;
+        let t763 = 0.5 * t761;
+        let t764 = 0.5 * t762;
+        out[(0, 0)] = t601;
+        out[(0, 1)] = t606;
+        out[(0, 2)] = t612;
+        out[(0, 3)] = t618;
+        out[(0, 4)] = t624;
+        out[(0, 5)] = t630;
+        out[(0, 6)] = t636;
+        out[(1, 0)] = t607;
+        out[(1, 1)] = t638;
+        out[(1, 2)] = t644;
+        out[(1, 3)] = t651;
+        out[(1, 4)] = t658;
+        out[(1, 5)] = t665;
+        out[(1, 6)] = t672;
+        out[(2, 0)] = t613;
+        out[(2, 1)] = t645;
+        out[(2, 2)] = t674;
+        out[(2, 3)] = t681;
+        out[(2, 4)] = t689;
+        out[(2, 5)] = t697;
+        out[(2, 6)] = t705;
+        out[(3, 0)] = t619;
+        out[(3, 1)] = t652;
+        out[(3, 2)] = t682;
+        out[(3, 3)] = t707;
+        out[(3, 4)] = t715;
+        out[(3, 5)] = t724;
+        out[(3, 6)] = t733;
+        out[(4, 0)] = t625;
+        out[(4, 1)] = t659;
+        out[(4, 2)] = t690;
+        out[(4, 3)] = t716;
+        out[(4, 4)] = t735;
+        out[(4, 5)] = t743;
+        out[(4, 6)] = t752;
+        out[(5, 0)] = t631;
+        out[(5, 1)] = t666;
+        out[(5, 2)] = t698;
+        out[(5, 3)] = t725;
+        out[(5, 4)] = t744;
+        out[(5, 5)] = t754;
+        out[(5, 6)] = t763;
+        out[(6, 0)] = t637;
+        out[(6, 1)] = t673;
+        out[(6, 2)] = t706;
+        out[(6, 3)] = t734;
+        out[(6, 4)] = t753;
+        out[(6, 5)] = t764;
         out[(6, 6)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -4117,1253 +4083,1237 @@ impl CoriolisMatrix<7> for Panda {
         let t29 = mul_add(t11, prepared[5], t10 * prepared[4]);
         let t30 = t11 * t25;
         let t31 = t24 * t11;
-        let t32 = t10 * t25;
-        let t33 = t26 * t11;
-        let t34 = -t29;
-        let t35 = p.a7 * t22;
-        let t36 = t22 * prepared[6];
-        let t37 = t36 + prepared[7];
-        let t38 = prepared[8] + t22;
-        let t39 = t30 - t31 + prepared[9];
-        let t40 = mul_add(t10, t28, t31 + t36 + prepared[10]);
-        let t41 = prepared[11] - t27;
-        let t42 = t32 + t33;
-        let t43 = mul_add(-p.a7, t23, prepared[12] + t42);
-        let t44 = prepared[13] - t29;
-        let t45 = t9 * t38;
-        let t46 = mul_add(-t8, prepared[14], t45);
-        let t47 = t8 * t38;
-        let t48 = mul_add(t9, prepared[14], t47);
-        let t49 = t8 * t41;
-        let t50 = mul_add(t9, t39, -t49);
-        let t51 = t9 * t41;
-        let t52 = mul_add(-t8, t37, t51);
-        let t53 = mul_add(-t8, t44, t9 * t43);
-        let t54 = mul_add(t8, t39, t51);
-        let t55 = mul_add(t9, t37, t49);
-        let t56 = mul_add(t9, t44, t8 * t43);
-        let t57 = t8 * t50;
-        let t58 = t9 * t52;
-        let t59 = -t56;
-        let t60 = t48 * prepared[15];
-        let t61 = t60 + t40;
-        let t62 = prepared[16] + t46;
-        let t63 = prepared[17] - t23;
-        let t64 = mul_add(-t8, t52, t9 * t50);
-        let t65 = t60 + prepared[18] + t64;
-        let t66 = mul_add(t9, t55, mul_add(t8, t54, prepared[19]));
-        let t67 = prepared[20] - t53;
-        let t68 = t57 + t58;
-        let t69 = mul_add(-p.d5, t46, prepared[21] + t68);
-        let t70 = mul_add(p.d5, t23, prepared[22] - t56);
-        let t71 = t7 * t62;
-        let t72 = mul_add(-t6, t63, t71);
-        let t73 = t6 * t62;
-        let t74 = mul_add(-t7, t63, -t73);
-        let t75 = t6 * t67;
-        let t76 = mul_add(t7, t65, -t75);
-        let t77 = t7 * t67;
-        let t78 = mul_add(-t6, t61, t77);
-        let t79 = mul_add(-t6, t70, t7 * t69);
-        let t80 = mul_add(-t6, t65, -t77);
-        let t81 = mul_add(-t7, t61, -t75);
-        let t82 = mul_add(-t7, t70, -t6 * t69);
-        let t83 = t72 * prepared[23];
-        let t84 = t83 + t66;
-        let t85 = prepared[24] + t72;
-        let t86 = prepared[25] + t48;
-        let t87 = mul_add(-t6, t78, t7 * t76);
-        let t88 = prepared[26] + t87;
-        let t89 = mul_add(-t7, t81, -t6 * t80);
-        let t90 = t83 + prepared[27] + t89;
-        let t91 = mul_add(-p.a5, t48, prepared[28] + t79);
-        let t92 = mul_add(-t7, t78, -t6 * t76);
-        let t93 = mul_add(-p.a5, t74, prepared[29] + t92);
-        let t94 = prepared[30] + t82;
-        let t95 = t5 * t85;
-        let t96 = mul_add(-t4, t86, t95);
-        let t97 = t4 * t85;
-        let t98 = mul_add(t5, t86, t97);
-        let t99 = t4 * t91;
-        let t100 = mul_add(t5, t88, -t99);
-        let t101 = t5 * t91;
-        let t102 = mul_add(-t4, t84, t101);
-        let t103 = mul_add(-t4, t94, t5 * t93);
-        let t104 = mul_add(t4, t88, t101);
-        let t105 = mul_add(t5, t84, t99);
-        let t106 = mul_add(t5, t94, t4 * t93);
-        let t107 = t4 * t100;
-        let t108 = t5 * t102;
-        let t109 = -t106;
-        let t110 = t96 * prepared[31];
-        let t111 = t98 * prepared[32];
-        let t112 = t110 + t111 + t90;
-        let t113 = p.a4 * t74;
-        let t114 = p.d3 * t74;
-        let t115 = prepared[33] + t96;
-        let t116 = prepared[34] - t74;
-        let t117 = mul_add(-t4, t102, t5 * t100);
-        let t118 = t111 + prepared[35] + t117;
-        let t119 = mul_add(t5, t105, mul_add(t4, t104, t110 + prepared[36]));
-        let t120 = t113 + prepared[37] - t103;
-        let t121 = t107 + t108;
-        let t122 = mul_add(-p.d3, t96, mul_add(-p.a4, t98, prepared[38] + t121));
-        let t123 = t114 + prepared[39] - t106;
-        let t124 = t2 * t120;
-        let t125 = mul_add(t3, t118, -t124);
-        let t126 = t3 * t120;
-        let t127 = mul_add(-t2, t112, t126);
-        let t128 = mul_add(-t2, t123, t3 * t122);
-        let t129 = mul_add(t2, t118, t126);
-        let t130 = mul_add(t3, t112, t124);
-        let t131 = mul_add(t3, t123, t2 * t122);
-        let t132 = t2 * t125;
-        let t133 = t3 * t127;
-        let t134 = -t131;
-        let t135 = mul_add(-t2, t116, mul_add(t3, t115, prepared[40]));
-        let t136 = prepared[41] - t98;
-        let t137 = mul_add(-t2, t127, t3 * t125);
-        let t138 = prepared[42] + t137;
-        let t139 = mul_add(t3, t130, mul_add(t2, t129, prepared[43]));
-        let t140 = prepared[44] - t128;
-        let t141 = t132 + t133;
-        let t142 = prepared[45] + t141;
-        let t143 = prepared[46] - t131;
-        let t144 = t0 * t140;
-        let t145 = t1 * t140;
-        let t146 = t0 * t119;
-        let t147 = mul_add(-t0, t138, -t145);
-        let t148 = t1 * t119;
-        let t149 = -t144 - t148;
-        let t150 = mul_add(-t1, t143, -t0 * t142);
-        let t151 = mul_add(-t1, t149, mul_add(-t0, t147, prepared[47]));
-        let t152 = mul_add(-t0, t128, t148);
-        let t153 = prepared[48] - t48;
-        let t154 = mul_add(t5, t153, -t97);
-        let t155 = mul_add(t4, t153, t95);
-        let t156 = mul_add(-p.a4, t155, mul_add(p.d3, t154, -t90));
-        let t157 = mul_add(-t2, t156, t3 * t103);
-        let t158 = mul_add(t3, t156, t2 * t103);
-        let t159 = mul_add(-t0, t157, t1 * t106);
-        let t160 = prepared[49] + t23;
-        let t161 = mul_add(t7, t160, -t73);
-        let t162 = mul_add(-t6, t160, -t71);
-        let t163 = mul_add(-p.a5, t162, t66);
-        let t164 = mul_add(-t4, t163, t5 * t79);
-        let t165 = p.d3 * t162;
-        let t166 = p.a4 * t162;
-        let t167 = t165 + t164;
-        let t168 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t169 = mul_add(t161, t168, -t82);
-        let t170 = mul_add(t5, t163, t4 * t79);
-        let t171 = t170 - t166;
-        let t172 = mul_add(-t2, t169, t3 * t167);
-        let t173 = mul_add(t3, t169, t2 * t167);
-        let t174 = mul_add(-t0, t172, t1 * t171);
-        let t175 = mul_add(t9, prepared[50], -t47);
-        let t176 = mul_add(t8, prepared[50], t45);
-        let t177 = mul_add(p.d5, t175, -t40);
-        let t178 = mul_add(-t6, t177, t7 * t53);
-        let t179 = mul_add(-t7, t177, -t6 * t53);
-        let t180 = mul_add(p.a5, t6 * t175, t56);
-        let t181 = mul_add(p.a5, t176, t179);
-        let t182 = t5 * t7 * t175;
-        let t183 = mul_add(-t4, t176, t182);
-        let t184 = t4 * t7 * t175;
-        let t185 = mul_add(t5, t176, t184);
-        let t186 = mul_add(-t4, t180, t5 * t178);
-        let t187 = p.d3 * t6 * t175;
-        let t188 = p.a4 * t6 * t175;
-        let t189 = t186 - t187;
-        let t190 = mul_add(-p.a4, t185, mul_add(p.d3, t183, -t181));
-        let t191 = mul_add(t5, t180, t4 * t178);
-        let t192 = t188 + t191;
-        let t193 = mul_add(-t2, t190, t3 * t189);
-        let t194 = mul_add(t3, t190, t2 * t189);
-        let t195 = mul_add(-t0, t193, t1 * t192);
-        let t196 = -t23;
-        let t197 = prepared[51] - t35;
-        let t198 = mul_add(-t8, t197, t9 * t27);
-        let t199 = mul_add(t9, t197, t8 * t27);
-        let t200 = p.d5 * t22;
-        let t201 = p.d5 * t9 * t196;
-        let t202 = t200 + t198;
-        let t203 = t201 - t29;
-        let t204 = t7 * t9 * t196;
-        let t205 = mul_add(t6, t22, t204);
-        let t206 = t6 * t9 * t196;
-        let t207 = mul_add(t7, t22, -t206);
-        let t208 = mul_add(-t6, t203, t7 * t202);
-        let t209 = mul_add(-t7, t203, -t6 * t202);
-        let t210 = p.a5 * t8 * t196;
-        let t211 = mul_add(-p.a5, t207, t199);
+        let t32 = -t29;
+        let t33 = p.a7 * t22;
+        let t34 = t22 * prepared[6];
+        let t35 = t34 + prepared[7];
+        let t36 = prepared[8] + t22;
+        let t37 = t30 - t31 + prepared[9];
+        let t38 = mul_add(t10, t28, t31 + t34 + prepared[10]);
+        let t39 = prepared[11] - t27;
+        let t40 = mul_add(t26, t11, t10 * t25);
+        let t41 = mul_add(-p.a7, t23, prepared[12] + t40);
+        let t42 = prepared[13] - t29;
+        let t43 = t9 * t36;
+        let t44 = mul_add(-t8, prepared[14], t43);
+        let t45 = t8 * t36;
+        let t46 = mul_add(t9, prepared[14], t45);
+        let t47 = t8 * t39;
+        let t48 = mul_add(t9, t37, -t47);
+        let t49 = t9 * t39;
+        let t50 = mul_add(-t8, t35, t49);
+        let t51 = mul_add(-t8, t42, t9 * t41);
+        let t52 = mul_add(t8, t37, t49);
+        let t53 = mul_add(t9, t35, t47);
+        let t54 = mul_add(t9, t42, t8 * t41);
+        let t55 = -t54;
+        let t56 = t46 * prepared[15];
+        let t57 = t56 + t38;
+        let t58 = prepared[16] + t44;
+        let t59 = prepared[17] - t23;
+        let t60 = mul_add(-t8, t50, t9 * t48);
+        let t61 = t56 + prepared[18] + t60;
+        let t62 = mul_add(t9, t53, mul_add(t8, t52, prepared[19]));
+        let t63 = prepared[20] - t51;
+        let t64 = mul_add(t9, t50, t8 * t48);
+        let t65 = mul_add(-p.d5, t44, prepared[21] + t64);
+        let t66 = mul_add(p.d5, t23, prepared[22] - t54);
+        let t67 = t7 * t58;
+        let t68 = mul_add(-t6, t59, t67);
+        let t69 = t6 * t58;
+        let t70 = mul_add(-t7, t59, -t69);
+        let t71 = t6 * t63;
+        let t72 = mul_add(t7, t61, -t71);
+        let t73 = t7 * t63;
+        let t74 = mul_add(-t6, t57, t73);
+        let t75 = mul_add(-t6, t66, t7 * t65);
+        let t76 = mul_add(-t6, t61, -t73);
+        let t77 = mul_add(-t7, t57, -t71);
+        let t78 = mul_add(-t7, t66, -t6 * t65);
+        let t79 = t68 * prepared[23];
+        let t80 = t79 + t62;
+        let t81 = prepared[24] + t68;
+        let t82 = prepared[25] + t46;
+        let t83 = mul_add(-t6, t74, t7 * t72);
+        let t84 = prepared[26] + t83;
+        let t85 = mul_add(-t7, t77, -t6 * t76);
+        let t86 = t79 + prepared[27] + t85;
+        let t87 = mul_add(-p.a5, t46, prepared[28] + t75);
+        let t88 = mul_add(-t7, t74, -t6 * t72);
+        let t89 = mul_add(-p.a5, t70, prepared[29] + t88);
+        let t90 = prepared[30] + t78;
+        let t91 = t5 * t81;
+        let t92 = mul_add(-t4, t82, t91);
+        let t93 = t4 * t81;
+        let t94 = mul_add(t5, t82, t93);
+        let t95 = t4 * t87;
+        let t96 = mul_add(t5, t84, -t95);
+        let t97 = t5 * t87;
+        let t98 = mul_add(-t4, t80, t97);
+        let t99 = mul_add(-t4, t90, t5 * t89);
+        let t100 = mul_add(t4, t84, t97);
+        let t101 = mul_add(t5, t80, t95);
+        let t102 = mul_add(t5, t90, t4 * t89);
+        let t103 = -t102;
+        let t104 = t92 * prepared[31];
+        let t105 = t94 * prepared[32];
+        let t106 = t104 + t105 + t86;
+        let t107 = p.a4 * t70;
+        let t108 = p.d3 * t70;
+        let t109 = prepared[33] + t92;
+        let t110 = prepared[34] - t70;
+        let t111 = mul_add(-t4, t98, t5 * t96);
+        let t112 = t105 + prepared[35] + t111;
+        let t113 = mul_add(t5, t101, mul_add(t4, t100, t104 + prepared[36]));
+        let t114 = t107 + prepared[37] - t99;
+        let t115 = mul_add(t5, t98, t4 * t96);
+        let t116 = mul_add(-p.d3, t92, mul_add(-p.a4, t94, prepared[38] + t115));
+        let t117 = t108 + prepared[39] - t102;
+        let t118 = t2 * t114;
+        let t119 = mul_add(t3, t112, -t118);
+        let t120 = t3 * t114;
+        let t121 = mul_add(-t2, t106, t120);
+        let t122 = mul_add(-t2, t117, t3 * t116);
+        let t123 = mul_add(t2, t112, t120);
+        let t124 = mul_add(t3, t106, t118);
+        let t125 = mul_add(t3, t117, t2 * t116);
+        let t126 = -t125;
+        let t127 = mul_add(-t2, t110, mul_add(t3, t109, prepared[40]));
+        let t128 = prepared[41] - t94;
+        let t129 = mul_add(-t2, t121, t3 * t119);
+        let t130 = prepared[42] + t129;
+        let t131 = mul_add(t3, t124, mul_add(t2, t123, prepared[43]));
+        let t132 = prepared[44] - t122;
+        let t133 = mul_add(t3, t121, t2 * t119);
+        let t134 = prepared[45] + t133;
+        let t135 = prepared[46] - t125;
+        let t136 = t0 * t132;
+        let t137 = t1 * t132;
+        let t138 = t0 * t113;
+        let t139 = mul_add(-t0, t130, -t137);
+        let t140 = t1 * t113;
+        let t141 = -t136 - t140;
+        let t142 = mul_add(-t1, t135, -t0 * t134);
+        let t143 = mul_add(-t1, t141, mul_add(-t0, t139, prepared[47]));
+        let t144 = mul_add(-t0, t122, t140);
+        let t145 = prepared[48] - t46;
+        let t146 = mul_add(t5, t145, -t93);
+        let t147 = mul_add(t4, t145, t91);
+        let t148 = mul_add(-p.a4, t147, mul_add(p.d3, t146, -t86));
+        let t149 = mul_add(-t2, t148, t3 * t99);
+        let t150 = mul_add(t3, t148, t2 * t99);
+        let t151 = mul_add(-t0, t149, t1 * t102);
+        let t152 = prepared[49] + t23;
+        let t153 = mul_add(t7, t152, -t69);
+        let t154 = mul_add(-t6, t152, -t67);
+        let t155 = mul_add(-p.a5, t154, t62);
+        let t156 = mul_add(-t4, t155, t5 * t75);
+        let t157 = p.d3 * t154;
+        let t158 = p.a4 * t154;
+        let t159 = t157 + t156;
+        let t160 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t161 = mul_add(t153, t160, -t78);
+        let t162 = mul_add(t5, t155, t4 * t75);
+        let t163 = t162 - t158;
+        let t164 = mul_add(-t2, t161, t3 * t159);
+        let t165 = mul_add(t3, t161, t2 * t159);
+        let t166 = mul_add(-t0, t164, t1 * t163);
+        let t167 = mul_add(t9, prepared[50], -t45);
+        let t168 = mul_add(t8, prepared[50], t43);
+        let t169 = mul_add(p.d5, t167, -t38);
+        let t170 = mul_add(-t6, t169, t7 * t51);
+        let t171 = mul_add(-t7, t169, -t6 * t51);
+        let t172 = mul_add(p.a5, t6 * t167, t54);
+        let t173 = mul_add(p.a5, t168, t171);
+        let t174 = t5 * t7 * t167;
+        let t175 = mul_add(-t4, t168, t174);
+        let t176 = t4 * t7 * t167;
+        let t177 = mul_add(t5, t168, t176);
+        let t178 = mul_add(-t4, t172, t5 * t170);
+        let t179 = p.d3 * t6 * t167;
+        let t180 = p.a4 * t6 * t167;
+        let t181 = t178 - t179;
+        let t182 = mul_add(-p.a4, t177, mul_add(p.d3, t175, -t173));
+        let t183 = mul_add(t5, t172, t4 * t170);
+        let t184 = t180 + t183;
+        let t185 = mul_add(-t2, t182, t3 * t181);
+        let t186 = mul_add(t3, t182, t2 * t181);
+        let t187 = mul_add(-t0, t185, t1 * t184);
+        let t188 = -t23;
+        let t189 = prepared[51] - t33;
+        let t190 = mul_add(-t8, t189, t9 * t27);
+        let t191 = mul_add(t9, t189, t8 * t27);
+        let t192 = p.d5 * t22;
+        let t193 = p.d5 * t9 * t188;
+        let t194 = t192 + t190;
+        let t195 = t193 - t29;
+        let t196 = t7 * t9 * t188;
+        let t197 = mul_add(t6, t22, t196);
+        let t198 = t6 * t9 * t188;
+        let t199 = mul_add(t7, t22, -t198);
+        let t200 = mul_add(-t6, t195, t7 * t194);
+        let t201 = mul_add(-t7, t195, -t6 * t194);
+        let t202 = p.a5 * t8 * t188;
+        let t203 = mul_add(-p.a5, t199, t191);
+        let t204 = t202 + t201;
+        let t205 = t4 * t8 * t188;
+        let t206 = mul_add(t5, t197, -t205);
+        let t207 = t5 * t8 * t188;
+        let t208 = mul_add(t4, t197, t207);
+        let t209 = mul_add(-t4, t203, t5 * t200);
+        let t210 = p.d3 * t199;
+        let t211 = p.a4 * t199;
         let t212 = t210 + t209;
-        let t213 = t4 * t8 * t196;
-        let t214 = mul_add(t5, t205, -t213);
-        let t215 = t5 * t8 * t196;
-        let t216 = mul_add(t4, t205, t215);
-        let t217 = mul_add(-t4, t211, t5 * t208);
-        let t218 = p.d3 * t207;
-        let t219 = p.a4 * t207;
-        let t220 = t218 + t217;
-        let t221 = mul_add(-p.a4, t216, mul_add(p.d3, t214, -t212));
-        let t222 = mul_add(t5, t211, t4 * t208);
-        let t223 = t222 - t219;
-        let t224 = mul_add(-t2, t221, t3 * t220);
-        let t225 = mul_add(t3, t221, t2 * t220);
-        let t226 = mul_add(-t0, t224, t1 * t223);
-        let t227 = mul_add(-t20, prepared[1], t21 * prepared[0]);
-        let t228 = mul_add(-t18, prepared[14], t19 * t38);
-        let t229 = mul_add(-t16, t63, t17 * t62);
-        let t230 = mul_add(-t13, t86, t15 * t85);
-        let t231 = mul_add(t3, t116, t2 * t115);
-        let t232 = t0 * t231;
-        let t233 = 9.81 * t232;
-        let t234 = mul_add(t0, t136, -t1 * t135);
-        let t235 = 9.81 * t234;
-        let t236 = mul_add(-t1, t138, t144);
-        let t237 = t146 - t145;
-        let t238 = -t147 - t237;
-        let t239 = t149 - t236;
-        let t240 = mul_add(t0, t239, t1 * t238);
-        let t241 = mul_add(t0, t143, -t1 * t142);
-        let t242 = mul_add(-t1, t128, -t146);
-        let t243 = mul_add(-t0, t106, -t1 * t157);
-        let t244 = mul_add(-t0, t171, -t1 * t172);
-        let t245 = mul_add(-t0, t192, -t1 * t193);
-        let t246 = mul_add(-t0, t223, -t1 * t224);
-        let t247 = -t129;
-        let t248 = -t130;
-        let t249 = mul_add(-t2, t248, mul_add(t3, t247, -t141));
-        let t250 = t1 * t131;
-        let t251 = mul_add(-t0, t249, -t250);
-        let t252 = t250 - t251;
+        let t213 = mul_add(-p.a4, t208, mul_add(p.d3, t206, -t204));
+        let t214 = mul_add(t5, t203, t4 * t200);
+        let t215 = t214 - t211;
+        let t216 = mul_add(-t2, t213, t3 * t212);
+        let t217 = mul_add(t3, t213, t2 * t212);
+        let t218 = mul_add(-t0, t216, t1 * t215);
+        let t219 = mul_add(-t20, prepared[1], t21 * prepared[0]);
+        let t220 = mul_add(-t18, prepared[14], t19 * t36);
+        let t221 = mul_add(-t16, t59, t17 * t58);
+        let t222 = mul_add(-t13, t82, t15 * t81);
+        let t223 = mul_add(t3, t110, t2 * t109);
+        let t224 = t0 * t223;
+        let t225 = 9.81 * t224;
+        let t226 = mul_add(t0, t128, -t1 * t127);
+        let t227 = 9.81 * t226;
+        let t228 = mul_add(-t1, t130, t136);
+        let t229 = t138 - t137;
+        let t230 = -t139 - t229;
+        let t231 = t141 - t228;
+        let t232 = mul_add(t0, t231, t1 * t230);
+        let t233 = mul_add(t0, t135, -t1 * t134);
+        let t234 = mul_add(-t1, t122, -t138);
+        let t235 = mul_add(-t0, t102, -t1 * t149);
+        let t236 = mul_add(-t0, t163, -t1 * t164);
+        let t237 = mul_add(-t0, t184, -t1 * t185);
+        let t238 = mul_add(-t0, t215, -t1 * t216);
+        let t239 = -t123;
+        let t240 = -t124;
+        let t241 = mul_add(-t2, t240, mul_add(t3, t239, -t133));
+        let t242 = t1 * t125;
+        let t243 = mul_add(-t0, t241, -t242);
+        let t244 = t242 - t243;
+        let t245 = t0 * t244;
+        let t246 = mul_add(t3, t240, mul_add(t2, t239, t129));
+        let t247 = -t122;
+        let t248 = mul_add(-t1, t247, -t0 * t246);
+        let t249 = mul_add(-t2, t124, mul_add(t3, t123, t133));
+        let t250 = -t150;
+        let t251 = t0 * t250;
+        let t252 = -t165;
         let t253 = t0 * t252;
-        let t254 = mul_add(t3, t248, mul_add(t2, t247, t137));
-        let t255 = -t128;
-        let t256 = mul_add(-t1, t255, -t0 * t254);
-        let t257 = mul_add(-t2, t130, mul_add(t3, t129, t132 + t133));
-        let t258 = -t158;
-        let t259 = t0 * t258;
-        let t260 = -t173;
-        let t261 = t0 * t260;
-        let t262 = -t194;
-        let t263 = t0 * t262;
-        let t264 = -t225;
-        let t265 = t0 * t264;
-        let t266 = -t98;
-        let t267 = -t104;
-        let t268 = -t105;
-        let t269 = t96 * prepared[32];
-        let t270 = prepared[31] * t266;
-        let t271 = t269 + t270;
-        let t272 = mul_add(-t4, t268, mul_add(t5, t267, t269 - t121));
-        let t273 = mul_add(-t4, t105, mul_add(t5, t104, t107 + t108 + t270));
-        let t274 = mul_add(
+        let t254 = -t186;
+        let t255 = t0 * t254;
+        let t256 = -t217;
+        let t257 = t0 * t256;
+        let t258 = -t94;
+        let t259 = -t100;
+        let t260 = -t101;
+        let t261 = t92 * prepared[32];
+        let t262 = prepared[31] * t258;
+        let t263 = t261 + t262;
+        let t264 = mul_add(-t4, t260, mul_add(t5, t259, t261 - t115));
+        let t265 = mul_add(-t4, t101, mul_add(t5, t100, t262 + t115));
+        let t266 = mul_add(
             -p.d3,
-            t266,
-            mul_add(t5, t268, mul_add(t4, t267, mul_add(-p.a4, t96, t117))),
+            t258,
+            mul_add(t5, t260, mul_add(t4, t259, mul_add(-p.a4, t92, t111))),
         );
-        let t275 = -t103;
-        let t276 = t2 * t106;
-        let t277 = mul_add(t3, t272, -t276);
-        let t278 = t3 * t106;
-        let t279 = mul_add(-t2, t271, t278);
-        let t280 = mul_add(-t2, t275, t3 * t274);
-        let t281 = mul_add(-t2, t279, t3 * t277);
-        let t282 = -t280;
-        let t283 = mul_add(-t0, t281, -t1 * t282);
-        let t284 = t1 * t273;
-        let t285 = mul_add(-t0, t282, -t284);
-        let t286 = mul_add(-t1, t285, -t0 * t283);
-        let t287 = mul_add(t3, t279, t2 * t277);
-        let t288 = mul_add(-t3, t275, -t2 * t274);
-        let t289 = mul_add(-t1, t288, -t0 * t287);
-        let t290 = mul_add(t2, t272, t278);
-        let t291 = mul_add(t3, t271, t276);
-        let t292 = mul_add(t3, t291, t2 * t290);
-        let t293 = mul_add(-t0, t280, t284);
-        let t294 = -t288;
-        let t295 = -t155;
-        let t296 = mul_add(-p.a4, t154, p.d3 * t295);
-        let t297 = mul_add(-t2, t296, t3 * t109);
-        let t298 = mul_add(-t0, t297, t1 * t103);
-        let t299 = mul_add(t3, t296, t2 * t109);
-        let t300 = -t170;
-        let t301 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t302 = t161 * t301;
-        let t303 = mul_add(-t2, t302, t3 * t300);
-        let t304 = mul_add(-t0, t303, t1 * t164);
-        let t305 = mul_add(t3, t302, t2 * t300);
-        let t306 = -t185;
-        let t307 = -t191;
-        let t308 = mul_add(-p.a4, t183, p.d3 * t306);
-        let t309 = mul_add(-t2, t308, t3 * t307);
-        let t310 = mul_add(-t0, t309, t1 * t186);
-        let t311 = mul_add(t3, t308, t2 * t307);
-        let t312 = -t216;
-        let t313 = -t222;
-        let t314 = mul_add(-p.a4, t214, p.d3 * t312);
-        let t315 = mul_add(-t2, t314, t3 * t313);
-        let t316 = mul_add(-t0, t315, t1 * t217);
-        let t317 = mul_add(t3, t314, t2 * t313);
-        let t318 = -t72;
-        let t319 = -t76;
-        let t320 = -t78;
-        let t321 = t7 * t80;
-        let t322 = t6 * t81;
-        let t323 = t321 - t322;
-        let t324 = t92 + t323;
-        let t325 = mul_add(-p.a5, t318, t89 - t87);
-        let t326 = -t79;
-        let t327 = t4 * t82;
-        let t328 = mul_add(t5, t324, -t327);
-        let t329 = t5 * t82;
-        let t330 = mul_add(-t4, t74 * prepared[23], t329);
-        let t331 = mul_add(-t4, t326, t5 * t325);
-        let t332 = mul_add(t4, t324, t329);
-        let t333 = mul_add(t5, t74 * prepared[23], t327);
-        let t334 = t4 * t74 * prepared[32];
-        let t335 = t5 * t74 * prepared[31];
-        let t336 = mul_add(t74, prepared[23], mul_add(-t7, t320, -t6 * t319));
-        let t337 = t334 + t335 - t323 + t336;
-        let t338 = mul_add(-t4, t330, mul_add(t5, t328, t334));
-        let t339 = mul_add(t5, t333, mul_add(t4, t332, t335));
-        let t340 = mul_add(p.a4, t318, -t331);
-        let t341 = t328 - t113;
-        let t342 = t330 - t114;
-        let t343 = mul_add(t5, t342, t4 * t341);
-        let t344 = mul_add(-t5, t326, -t4 * t325);
-        let t345 = mul_add(p.d3, t318, t344);
-        let t346 = t2 * t340;
-        let t347 = mul_add(t3, t338, -t346);
-        let t348 = t3 * t340;
-        let t349 = mul_add(-t2, t337, t348);
-        let t350 = mul_add(-t2, t345, t3 * t343);
-        let t351 = mul_add(-t2, t349, t3 * t347);
-        let t352 = -t350;
-        let t353 = mul_add(-t0, t351, -t1 * t352);
-        let t354 = t1 * t339;
-        let t355 = mul_add(-t0, t352, -t354);
-        let t356 = mul_add(-t1, t355, -t0 * t353);
-        let t357 = mul_add(t3, t349, t2 * t347);
-        let t358 = mul_add(-t3, t345, -t2 * t343);
-        let t359 = mul_add(-t1, t358, -t0 * t357);
-        let t360 = mul_add(t2, t338, t348);
-        let t361 = mul_add(t3, t337, t346);
-        let t362 = mul_add(t3, t361, t2 * t360);
-        let t363 = mul_add(-t0, t350, t354);
-        let t364 = -t358;
-        let t365 = t322 - t321 + t336;
-        let t366 = -t344;
-        let t367 = mul_add(-t114, t4, mul_add(-t113, t5, -t365));
-        let t368 = mul_add(-t2, t367, t3 * t331);
-        let t369 = mul_add(-t0, t368, t1 * t366);
-        let t370 = mul_add(t3, t367, t2 * t331);
-        let t371 = -t161;
-        let t372 = mul_add(p.a5, t4, p.d3);
-        let t373 = mul_add(t371, t372, t329);
-        let t374 = mul_add(-t166, t4, mul_add(t165, t5, t79));
-        let t375 = mul_add(-p.a5, t5, -p.a4);
-        let t376 = mul_add(t371, t375, t327);
-        let t377 = mul_add(-t2, t374, t3 * t373);
-        let t378 = mul_add(-t0, t377, t1 * t376);
-        let t379 = mul_add(t3, t374, t2 * t373);
-        let t380 = -t178;
-        let t381 = mul_add(-p.d3, t7 * t175, mul_add(-t184, p.a5, t5 * t179));
-        let t382 = mul_add(t188, t4, mul_add(-t187, t5, t178));
-        let t383 = mul_add(p.a4, t7 * t175, mul_add(t182, p.a5, t4 * t179));
-        let t384 = mul_add(-t2, t382, t3 * t381);
-        let t385 = mul_add(-t0, t384, t1 * t383);
-        let t386 = mul_add(t3, t382, t2 * t381);
-        let t387 = -t205;
-        let t388 = p.a5 * t387;
-        let t389 = -t208;
-        let t390 = p.d3 * t387;
-        let t391 = p.a4 * t387;
-        let t392 = mul_add(t388, t4, mul_add(t5, t209, t390));
-        let t393 = mul_add(-t219, t4, t218 * t5);
-        let t394 = t208 + t393;
-        let t395 = mul_add(-t388, t5, t4 * t209);
-        let t396 = t395 - t391;
-        let t397 = mul_add(-t2, t394, t3 * t392);
-        let t398 = mul_add(-t0, t397, t1 * t396);
-        let t399 = mul_add(t3, t394, t2 * t392);
-        let t400 = -t48;
-        let t401 = -t54;
-        let t402 = -t55;
-        let t403 = t9 * t54;
-        let t404 = t8 * t55;
-        let t405 = t46 * prepared[15];
-        let t406 = mul_add(-t8, t402, mul_add(t9, t401, t405 - t68));
-        let t407 = mul_add(-p.d5, t400, mul_add(t9, t402, mul_add(t8, t401, t64)));
-        let t408 = -t53;
-        let t409 = t6 * t56;
-        let t410 = mul_add(t7, t406, -t409);
-        let t411 = t7 * t56;
-        let t412 = mul_add(-t405, t6, t411);
-        let t413 = mul_add(-t6, t406, -t411);
-        let t414 = mul_add(-t405, t7, -t409);
-        let t415 = t7 * prepared[23] * t400;
-        let t416 = t57 + t58 + t403 - t404;
-        let t417 = t415 + t416;
-        let t418 = mul_add(-t6, t412, t7 * t410);
-        let t419 = mul_add(-t6, t408, t7 * t407);
-        let t420 = mul_add(-p.a5, t46, t419);
-        let t421 = mul_add(p.a5, t400, -t410);
-        let t422 = mul_add(t6, t421, -t7 * t412);
-        let t423 = mul_add(-t7, t408, -t6 * t407);
-        let t424 = t5 * t7 * t400;
-        let t425 = mul_add(-t4, t46, t424);
-        let t426 = t4 * t7 * t400;
-        let t427 = mul_add(t5, t46, t426);
-        let t428 = t4 * t420;
-        let t429 = mul_add(t5, t418, -t428);
-        let t430 = t5 * t420;
-        let t431 = mul_add(-t4, t417, t430);
-        let t432 = mul_add(-t4, t423, t5 * t422);
-        let t433 = mul_add(t4, t418, t430);
-        let t434 = mul_add(t5, t417, t428);
-        let t435 = prepared[31] * t425;
-        let t436 = prepared[32] * t427;
-        let t437 = mul_add(-t7, t414, mul_add(-t6, t413, t415));
-        let t438 = t435 + t436 + t437;
-        let t439 = p.a4 * t6 * t400;
-        let t440 = p.d3 * t6 * t400;
-        let t441 = mul_add(-t4, t431, mul_add(t5, t429, t436));
-        let t442 = mul_add(t5, t434, mul_add(t4, t433, t435));
-        let t443 = -t439 - t432;
-        let t444 = mul_add(
+        let t267 = -t99;
+        let t268 = t2 * t102;
+        let t269 = mul_add(t3, t264, -t268);
+        let t270 = t3 * t102;
+        let t271 = mul_add(-t2, t263, t270);
+        let t272 = mul_add(-t2, t267, t3 * t266);
+        let t273 = mul_add(-t2, t271, t3 * t269);
+        let t274 = -t272;
+        let t275 = mul_add(-t0, t273, -t1 * t274);
+        let t276 = t1 * t265;
+        let t277 = mul_add(-t0, t274, -t276);
+        let t278 = mul_add(-t1, t277, -t0 * t275);
+        let t279 = mul_add(t3, t271, t2 * t269);
+        let t280 = mul_add(-t3, t267, -t2 * t266);
+        let t281 = mul_add(-t1, t280, -t0 * t279);
+        let t282 = mul_add(t2, t264, t270);
+        let t283 = mul_add(t3, t263, t268);
+        let t284 = mul_add(t3, t283, t2 * t282);
+        let t285 = mul_add(-t0, t272, t276);
+        let t286 = -t280;
+        let t287 = -t147;
+        let t288 = mul_add(-p.a4, t146, p.d3 * t287);
+        let t289 = mul_add(-t2, t288, t3 * t103);
+        let t290 = mul_add(-t0, t289, t1 * t99);
+        let t291 = mul_add(t3, t288, t2 * t103);
+        let t292 = -t162;
+        let t293 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t294 = t153 * t293;
+        let t295 = mul_add(-t2, t294, t3 * t292);
+        let t296 = mul_add(-t0, t295, t1 * t156);
+        let t297 = mul_add(t3, t294, t2 * t292);
+        let t298 = -t177;
+        let t299 = -t183;
+        let t300 = mul_add(-p.a4, t175, p.d3 * t298);
+        let t301 = mul_add(-t2, t300, t3 * t299);
+        let t302 = mul_add(-t0, t301, t1 * t178);
+        let t303 = mul_add(t3, t300, t2 * t299);
+        let t304 = -t208;
+        let t305 = -t214;
+        let t306 = mul_add(-p.a4, t206, p.d3 * t304);
+        let t307 = mul_add(-t2, t306, t3 * t305);
+        let t308 = mul_add(-t0, t307, t1 * t209);
+        let t309 = mul_add(t3, t306, t2 * t305);
+        let t310 = -t68;
+        let t311 = -t72;
+        let t312 = -t74;
+        let t313 = mul_add(-t6, t77, t7 * t76);
+        let t314 = t88 + t313;
+        let t315 = mul_add(-p.a5, t310, t85 - t83);
+        let t316 = -t75;
+        let t317 = t4 * t78;
+        let t318 = mul_add(t5, t314, -t317);
+        let t319 = t5 * t78;
+        let t320 = mul_add(-t4, t70 * prepared[23], t319);
+        let t321 = mul_add(-t4, t316, t5 * t315);
+        let t322 = mul_add(t4, t314, t319);
+        let t323 = mul_add(t5, t70 * prepared[23], t317);
+        let t324 = t4 * t70 * prepared[32];
+        let t325 = t5 * t70 * prepared[31];
+        let t326 = mul_add(t70, prepared[23], mul_add(-t7, t312, -t6 * t311));
+        let t327 = t324 + t325 - t313 + t326;
+        let t328 = mul_add(-t4, t320, mul_add(t5, t318, t324));
+        let t329 = mul_add(t5, t323, mul_add(t4, t322, t325));
+        let t330 = mul_add(p.a4, t310, -t321);
+        let t331 = t318 - t107;
+        let t332 = t320 - t108;
+        let t333 = mul_add(t5, t332, t4 * t331);
+        let t334 = mul_add(-t5, t316, -t4 * t315);
+        let t335 = mul_add(p.d3, t310, t334);
+        let t336 = t2 * t330;
+        let t337 = mul_add(t3, t328, -t336);
+        let t338 = t3 * t330;
+        let t339 = mul_add(-t2, t327, t338);
+        let t340 = mul_add(-t2, t335, t3 * t333);
+        let t341 = mul_add(-t2, t339, t3 * t337);
+        let t342 = -t340;
+        let t343 = mul_add(-t0, t341, -t1 * t342);
+        let t344 = t1 * t329;
+        let t345 = mul_add(-t0, t342, -t344);
+        let t346 = mul_add(-t1, t345, -t0 * t343);
+        let t347 = mul_add(t3, t339, t2 * t337);
+        let t348 = mul_add(-t3, t335, -t2 * t333);
+        let t349 = mul_add(-t1, t348, -t0 * t347);
+        let t350 = mul_add(t2, t328, t338);
+        let t351 = mul_add(t3, t327, t336);
+        let t352 = mul_add(t3, t351, t2 * t350);
+        let t353 = mul_add(-t0, t340, t344);
+        let t354 = -t348;
+        let t355 = t326 - t313;
+        let t356 = -t334;
+        let t357 = mul_add(-t108, t4, mul_add(-t107, t5, -t355));
+        let t358 = mul_add(-t2, t357, t3 * t321);
+        let t359 = mul_add(-t0, t358, t1 * t356);
+        let t360 = mul_add(t3, t357, t2 * t321);
+        let t361 = -t153;
+        let t362 = mul_add(p.a5, t4, p.d3);
+        let t363 = mul_add(t361, t362, t319);
+        let t364 = mul_add(-t158, t4, mul_add(t157, t5, t75));
+        let t365 = mul_add(-p.a5, t5, -p.a4);
+        let t366 = mul_add(t361, t365, t317);
+        let t367 = mul_add(-t2, t364, t3 * t363);
+        let t368 = mul_add(-t0, t367, t1 * t366);
+        let t369 = mul_add(t3, t364, t2 * t363);
+        let t370 = -t170;
+        let t371 = mul_add(-p.d3, t7 * t167, mul_add(-t176, p.a5, t5 * t171));
+        let t372 = mul_add(t180, t4, mul_add(-t179, t5, t170));
+        let t373 = mul_add(p.a4, t7 * t167, mul_add(t174, p.a5, t4 * t171));
+        let t374 = mul_add(-t2, t372, t3 * t371);
+        let t375 = mul_add(-t0, t374, t1 * t373);
+        let t376 = mul_add(t3, t372, t2 * t371);
+        let t377 = -t197;
+        let t378 = p.a5 * t377;
+        let t379 = -t200;
+        let t380 = p.d3 * t377;
+        let t381 = p.a4 * t377;
+        let t382 = mul_add(t378, t4, mul_add(t5, t201, t380));
+        let t383 = mul_add(-t211, t4, t210 * t5);
+        let t384 = t200 + t383;
+        let t385 = mul_add(-t378, t5, t4 * t201);
+        let t386 = t385 - t381;
+        let t387 = mul_add(-t2, t384, t3 * t382);
+        let t388 = mul_add(-t0, t387, t1 * t386);
+        let t389 = mul_add(t3, t384, t2 * t382);
+        let t390 = -t46;
+        let t391 = -t52;
+        let t392 = -t53;
+        let t393 = t44 * prepared[15];
+        let t394 = mul_add(-t8, t392, mul_add(t9, t391, t393 - t64));
+        let t395 = mul_add(-p.d5, t390, mul_add(t9, t392, mul_add(t8, t391, t60)));
+        let t396 = -t51;
+        let t397 = t6 * t54;
+        let t398 = mul_add(t7, t394, -t397);
+        let t399 = t7 * t54;
+        let t400 = mul_add(-t393, t6, t399);
+        let t401 = mul_add(-t6, t394, -t399);
+        let t402 = mul_add(-t393, t7, -t397);
+        let t403 = t7 * prepared[23] * t390;
+        let t404 = mul_add(-t8, t53, mul_add(t9, t52, t64));
+        let t405 = t403 + t404;
+        let t406 = mul_add(-t6, t400, t7 * t398);
+        let t407 = mul_add(-t6, t396, t7 * t395);
+        let t408 = mul_add(-p.a5, t44, t407);
+        let t409 = mul_add(p.a5, t390, -t398);
+        let t410 = mul_add(t6, t409, -t7 * t400);
+        let t411 = mul_add(-t7, t396, -t6 * t395);
+        let t412 = t5 * t7 * t390;
+        let t413 = mul_add(-t4, t44, t412);
+        let t414 = t4 * t7 * t390;
+        let t415 = mul_add(t5, t44, t414);
+        let t416 = t4 * t408;
+        let t417 = mul_add(t5, t406, -t416);
+        let t418 = t5 * t408;
+        let t419 = mul_add(-t4, t405, t418);
+        let t420 = mul_add(-t4, t411, t5 * t410);
+        let t421 = mul_add(t4, t406, t418);
+        let t422 = mul_add(t5, t405, t416);
+        let t423 = prepared[31] * t413;
+        let t424 = prepared[32] * t415;
+        let t425 = mul_add(-t7, t402, mul_add(-t6, t401, t403));
+        let t426 = t423 + t424 + t425;
+        let t427 = p.a4 * t6 * t390;
+        let t428 = p.d3 * t6 * t390;
+        let t429 = mul_add(-t4, t419, mul_add(t5, t417, t424));
+        let t430 = mul_add(t5, t422, mul_add(t4, t421, t423));
+        let t431 = -t427 - t420;
+        let t432 = mul_add(
             -p.d3,
-            t425,
-            mul_add(-p.a4, t427, mul_add(t5, t431, t4 * t429)),
+            t413,
+            mul_add(-p.a4, t415, mul_add(t5, t419, t4 * t417)),
         );
-        let t445 = mul_add(-t5, t423, -t4 * t422);
-        let t446 = t445 - t440;
-        let t447 = t2 * t443;
-        let t448 = mul_add(t3, t441, -t447);
-        let t449 = t3 * t443;
-        let t450 = mul_add(-t2, t438, t449);
-        let t451 = mul_add(-t2, t446, t3 * t444);
-        let t452 = mul_add(-t2, t450, t3 * t448);
-        let t453 = -t451;
-        let t454 = mul_add(-t0, t452, -t1 * t453);
-        let t455 = t1 * t442;
-        let t456 = mul_add(-t0, t453, -t455);
-        let t457 = mul_add(-t1, t456, -t0 * t454);
-        let t458 = mul_add(t3, t450, t2 * t448);
-        let t459 = mul_add(-t3, t446, -t2 * t444);
-        let t460 = mul_add(-t1, t459, -t0 * t458);
-        let t461 = mul_add(t2, t441, t449);
-        let t462 = mul_add(t3, t438, t447);
-        let t463 = mul_add(t3, t462, t2 * t461);
-        let t464 = mul_add(-t0, t451, t455);
-        let t465 = -t459;
-        let t466 = t437;
-        let t467 = -t445;
-        let t468 = -t46;
-        let t469 = mul_add(t5, t468, -t426);
-        let t470 = mul_add(t4, t468, t424);
-        let t471 = mul_add(-p.a4, t470, mul_add(p.d3, t469, -t466));
-        let t472 = mul_add(-t2, t471, t3 * t432);
-        let t473 = mul_add(-t0, t472, t1 * t467);
-        let t474 = mul_add(t3, t471, t2 * t432);
-        let t475 = t419;
-        let t476 = mul_add(p.a5, t7 * t400, t416);
-        let t477 = mul_add(-p.d3, t7 * t400, mul_add(-t4, t476, t5 * t475));
-        let t478 = mul_add(t439, t4, mul_add(-t440, t5, -t423));
-        let t479 = mul_add(p.a4, t7 * t400, mul_add(t5, t476, t4 * t475));
-        let t480 = mul_add(-t2, t478, t3 * t477);
-        let t481 = mul_add(-t0, t480, t1 * t479);
-        let t482 = mul_add(t3, t478, t2 * t477);
-        let t483 = t57 + t58 + t403 - t404;
-        let t484 = -t176;
-        let t485 = mul_add(-p.d5, t6 * t484, t7 * t59);
-        let t486 = mul_add(p.a5, t6 * t484, t53);
-        let t487 = mul_add(p.a5, t175, mul_add(-p.d5, t7 * t484, -t6 * t59));
-        let t488 = mul_add(-t4, t175, t5 * t7 * t484);
-        let t489 = mul_add(t5, t175, t4 * t7 * t484);
-        let t490 = mul_add(-p.d3, t6 * t484, mul_add(-t4, t486, t5 * t485));
-        let t491 = mul_add(-p.a4, t489, mul_add(p.d3, t488, -t487));
-        let t492 = mul_add(p.a4, t6 * t484, mul_add(t5, t486, t4 * t485));
-        let t493 = mul_add(-t2, t491, t3 * t490);
-        let t494 = mul_add(-t0, t493, t1 * t492);
-        let t495 = mul_add(t3, t491, t2 * t490);
-        let t496 = p.d5 * t8 * t196;
-        let t497 = -t199;
-        let t498 = mul_add(t496, t6, t7 * t497);
-        let t499 = t210 * t6;
-        let t500 = p.a5 * t9 * t196;
-        let t501 = t198 - t499;
-        let t502 = mul_add(t496, t7, -t6 * t497);
-        let t503 = t500 + t502;
-        let t504 = mul_add(-t4, t9 * t196, -t215 * t7);
-        let t505 = mul_add(t5, t9 * t196, -t213 * t7);
-        let t506 = p.d3 * t6 * t8 * t196;
-        let t507 = p.a4 * t6 * t8 * t196;
-        let t508 = mul_add(-t4, t501, mul_add(t5, t498, t506));
-        let t509 = mul_add(-p.a4, t505, p.d3 * t504);
-        let t510 = t509 - t503;
-        let t511 = mul_add(t5, t501, t4 * t498);
-        let t512 = t511 - t507;
-        let t513 = mul_add(-t2, t510, t3 * t508);
-        let t514 = mul_add(-t0, t513, t1 * t512);
-        let t515 = mul_add(t3, t510, t2 * t508);
-        let t516 = -t28;
-        let t517 = t24 * t10;
-        let t518 = mul_add(t11, t516, t517 - t42);
-        let t519 = mul_add(-t11, prepared[56], t516);
-        let t520 = mul_add(t10, t519, t30 - t35);
-        let t521 = -t27;
-        let t522 = t8 * t29;
-        let t523 = mul_add(t9, t518, -t522);
-        let t524 = t9 * t29;
-        let t525 = mul_add(-t8, prepared[6] * t196, t524);
-        let t526 = mul_add(-t8, t521, t9 * t520);
-        let t527 = mul_add(t8, t518, t524);
-        let t528 = mul_add(t9, prepared[6] * t196, t522);
-        let t529 = t8 * t520;
-        let t530 = t9 * t521;
-        let t531 = t8 * t527;
-        let t532 = t9 * t528;
-        let t533 = t8 * prepared[15] * t196;
-        let t534 = mul_add(prepared[6], t196, mul_add(t11, t28, t32 + t33 - t517));
-        let t535 = t533 + t534;
-        let t536 = -t22;
-        let t537 = mul_add(-t8, t525, mul_add(t9, t523, t533));
-        let t538 = -t526;
-        let t539 = mul_add(t9, t525, mul_add(t8, t523, -t201));
-        let t540 = -t529 - t530;
-        let t541 = t200 + t540;
-        let t542 = t6 * t536;
-        let t543 = t204 - t542;
-        let t544 = t7 * t536;
-        let t545 = -t206 - t544;
-        let t546 = t6 * t538;
-        let t547 = mul_add(t7, t537, -t546);
-        let t548 = t7 * t538;
-        let t549 = mul_add(-t6, t535, t548);
-        let t550 = mul_add(-t6, t537, -t548);
-        let t551 = mul_add(-t7, t535, -t546);
-        let t552 = prepared[23] * t543;
-        let t553 = t531 + t532;
-        let t554 = t552 + t553;
-        let t555 = mul_add(-t6, t549, t7 * t547);
-        let t556 = mul_add(-t6, t541, t7 * t539);
-        let t557 = t556 - t210;
-        let t558 = mul_add(-p.a5, t545, mul_add(-t7, t549, -t6 * t547));
-        let t559 = mul_add(-t7, t541, -t6 * t539);
-        let t560 = mul_add(t5, t543, -t213);
-        let t561 = mul_add(t4, t543, t215);
-        let t562 = t4 * t557;
-        let t563 = mul_add(t5, t555, -t562);
-        let t564 = t5 * t557;
-        let t565 = mul_add(-t4, t554, t564);
-        let t566 = mul_add(-t4, t559, t5 * t558);
-        let t567 = mul_add(t4, t555, t564);
-        let t568 = mul_add(t5, t554, t562);
-        let t569 = prepared[31] * t560;
-        let t570 = prepared[32] * t561;
-        let t571 = mul_add(-t7, t551, mul_add(-t6, t550, t552));
-        let t572 = t569 + t570 + t571;
-        let t573 = mul_add(-t4, t565, mul_add(t5, t563, t570));
-        let t574 = mul_add(t5, t568, mul_add(t4, t567, t569));
-        let t575 = mul_add(p.a4, t545, -t566);
-        let t576 = mul_add(
+        let t433 = mul_add(-t5, t411, -t4 * t410);
+        let t434 = t433 - t428;
+        let t435 = t2 * t431;
+        let t436 = mul_add(t3, t429, -t435);
+        let t437 = t3 * t431;
+        let t438 = mul_add(-t2, t426, t437);
+        let t439 = mul_add(-t2, t434, t3 * t432);
+        let t440 = mul_add(-t2, t438, t3 * t436);
+        let t441 = -t439;
+        let t442 = mul_add(-t0, t440, -t1 * t441);
+        let t443 = t1 * t430;
+        let t444 = mul_add(-t0, t441, -t443);
+        let t445 = mul_add(-t1, t444, -t0 * t442);
+        let t446 = mul_add(t3, t438, t2 * t436);
+        let t447 = mul_add(-t3, t434, -t2 * t432);
+        let t448 = mul_add(-t1, t447, -t0 * t446);
+        let t449 = mul_add(t2, t429, t437);
+        let t450 = mul_add(t3, t426, t435);
+        let t451 = mul_add(t3, t450, t2 * t449);
+        let t452 = mul_add(-t0, t439, t443);
+        let t453 = -t447;
+        let t454 = t425;
+        let t455 = -t433;
+        let t456 = -t44;
+        let t457 = mul_add(t5, t456, -t414);
+        let t458 = mul_add(t4, t456, t412);
+        let t459 = mul_add(-p.a4, t458, mul_add(p.d3, t457, -t454));
+        let t460 = mul_add(-t2, t459, t3 * t420);
+        let t461 = mul_add(-t0, t460, t1 * t455);
+        let t462 = mul_add(t3, t459, t2 * t420);
+        let t463 = t407;
+        let t464 = mul_add(p.a5, t7 * t390, t404);
+        let t465 = mul_add(-p.d3, t7 * t390, mul_add(-t4, t464, t5 * t463));
+        let t466 = mul_add(t427, t4, mul_add(-t428, t5, -t411));
+        let t467 = mul_add(p.a4, t7 * t390, mul_add(t5, t464, t4 * t463));
+        let t468 = mul_add(-t2, t466, t3 * t465);
+        let t469 = mul_add(-t0, t468, t1 * t467);
+        let t470 = mul_add(t3, t466, t2 * t465);
+        let t471 = t404;
+        let t472 = -t168;
+        let t473 = mul_add(-p.d5, t6 * t472, t7 * t55);
+        let t474 = mul_add(p.a5, t6 * t472, t51);
+        let t475 = mul_add(p.a5, t167, mul_add(-p.d5, t7 * t472, -t6 * t55));
+        let t476 = mul_add(-t4, t167, t5 * t7 * t472);
+        let t477 = mul_add(t5, t167, t4 * t7 * t472);
+        let t478 = mul_add(-p.d3, t6 * t472, mul_add(-t4, t474, t5 * t473));
+        let t479 = mul_add(-p.a4, t477, mul_add(p.d3, t476, -t475));
+        let t480 = mul_add(p.a4, t6 * t472, mul_add(t5, t474, t4 * t473));
+        let t481 = mul_add(-t2, t479, t3 * t478);
+        let t482 = mul_add(-t0, t481, t1 * t480);
+        let t483 = mul_add(t3, t479, t2 * t478);
+        let t484 = p.d5 * t8 * t188;
+        let t485 = -t191;
+        let t486 = mul_add(t484, t6, t7 * t485);
+        let t487 = t202 * t6;
+        let t488 = p.a5 * t9 * t188;
+        let t489 = t190 - t487;
+        let t490 = mul_add(t484, t7, -t6 * t485);
+        let t491 = t488 + t490;
+        let t492 = mul_add(-t4, t9 * t188, -t207 * t7);
+        let t493 = mul_add(t5, t9 * t188, -t205 * t7);
+        let t494 = p.d3 * t6 * t8 * t188;
+        let t495 = p.a4 * t6 * t8 * t188;
+        let t496 = mul_add(-t4, t489, mul_add(t5, t486, t494));
+        let t497 = mul_add(-p.a4, t493, p.d3 * t492);
+        let t498 = t497 - t491;
+        let t499 = mul_add(t5, t489, t4 * t486);
+        let t500 = t499 - t495;
+        let t501 = mul_add(-t2, t498, t3 * t496);
+        let t502 = mul_add(-t0, t501, t1 * t500);
+        let t503 = mul_add(t3, t498, t2 * t496);
+        let t504 = -t28;
+        let t505 = t24 * t10;
+        let t506 = mul_add(t11, t504, t505 - t40);
+        let t507 = mul_add(-t11, prepared[56], t504);
+        let t508 = mul_add(t10, t507, t30 - t33);
+        let t509 = -t27;
+        let t510 = t8 * t29;
+        let t511 = mul_add(t9, t506, -t510);
+        let t512 = t9 * t29;
+        let t513 = mul_add(-t8, prepared[6] * t188, t512);
+        let t514 = mul_add(-t8, t509, t9 * t508);
+        let t515 = mul_add(t8, t506, t512);
+        let t516 = mul_add(t9, prepared[6] * t188, t510);
+        let t517 = t8 * prepared[15] * t188;
+        let t518 = mul_add(prepared[6], t188, mul_add(t11, t28, t40 - t505));
+        let t519 = t517 + t518;
+        let t520 = -t22;
+        let t521 = mul_add(-t8, t513, mul_add(t9, t511, t517));
+        let t522 = -t514;
+        let t523 = mul_add(t9, t513, mul_add(t8, t511, -t193));
+        let t524 = mul_add(-t9, t509, -t8 * t508);
+        let t525 = t192 + t524;
+        let t526 = t6 * t520;
+        let t527 = t196 - t526;
+        let t528 = t7 * t520;
+        let t529 = -t198 - t528;
+        let t530 = t6 * t522;
+        let t531 = mul_add(t7, t521, -t530);
+        let t532 = t7 * t522;
+        let t533 = mul_add(-t6, t519, t532);
+        let t534 = mul_add(-t6, t521, -t532);
+        let t535 = mul_add(-t7, t519, -t530);
+        let t536 = prepared[23] * t527;
+        let t537 = mul_add(t9, t516, t8 * t515);
+        let t538 = t536 + t537;
+        let t539 = mul_add(-t6, t533, t7 * t531);
+        let t540 = mul_add(-t6, t525, t7 * t523);
+        let t541 = t540 - t202;
+        let t542 = mul_add(-p.a5, t529, mul_add(-t7, t533, -t6 * t531));
+        let t543 = mul_add(-t7, t525, -t6 * t523);
+        let t544 = mul_add(t5, t527, -t205);
+        let t545 = mul_add(t4, t527, t207);
+        let t546 = t4 * t541;
+        let t547 = mul_add(t5, t539, -t546);
+        let t548 = t5 * t541;
+        let t549 = mul_add(-t4, t538, t548);
+        let t550 = mul_add(-t4, t543, t5 * t542);
+        let t551 = mul_add(t4, t539, t548);
+        let t552 = mul_add(t5, t538, t546);
+        let t553 = prepared[31] * t544;
+        let t554 = prepared[32] * t545;
+        let t555 = mul_add(-t7, t535, mul_add(-t6, t534, t536));
+        let t556 = t553 + t554 + t555;
+        let t557 = mul_add(-t4, t549, mul_add(t5, t547, t554));
+        let t558 = mul_add(t5, t552, mul_add(t4, t551, t553));
+        let t559 = mul_add(p.a4, t529, -t550);
+        let t560 = mul_add(
             -p.d3,
-            t560,
-            mul_add(-p.a4, t561, mul_add(t5, t565, t4 * t563)),
+            t544,
+            mul_add(-p.a4, t545, mul_add(t5, t549, t4 * t547)),
         );
-        let t577 = mul_add(-t5, t559, -t4 * t558);
-        let t578 = mul_add(p.d3, t545, t577);
-        let t579 = t2 * t575;
-        let t580 = mul_add(t3, t573, -t579);
-        let t581 = t3 * t575;
-        let t582 = mul_add(-t2, t572, t581);
-        let t583 = mul_add(-t2, t578, t3 * t576);
-        let t584 = mul_add(-t2, t582, t3 * t580);
-        let t585 = -t583;
-        let t586 = mul_add(-t0, t584, -t1 * t585);
-        let t587 = t1 * t574;
-        let t588 = mul_add(-t0, t585, -t587);
-        let t589 = mul_add(-t1, t588, -t0 * t586);
-        let t590 = mul_add(t3, t582, t2 * t580);
-        let t591 = mul_add(-t3, t578, -t2 * t576);
-        let t592 = mul_add(-t1, t591, -t0 * t590);
-        let t593 = mul_add(t2, t573, t581);
-        let t594 = mul_add(t3, t572, t579);
-        let t595 = mul_add(t3, t594, t2 * t593);
-        let t596 = mul_add(-t0, t583, t587);
-        let t597 = -t591;
-        let t598 = t571;
-        let t599 = -t577;
-        let t600 = -t561;
-        let t601 = mul_add(p.d3, t600, mul_add(-p.a4, t560, -t598));
-        let t602 = mul_add(-t2, t601, t3 * t566);
-        let t603 = mul_add(-t0, t602, t1 * t599);
-        let t604 = mul_add(t3, t601, t2 * t566);
-        let t605 = t556;
-        let t606 = t553 - t388;
-        let t607 = mul_add(-t4, t606, mul_add(t5, t605, t390));
-        let t608 = t393 - t559;
-        let t609 = mul_add(t5, t606, t4 * t605);
-        let t610 = t609 - t391;
-        let t611 = mul_add(-t2, t608, t3 * t607);
-        let t612 = mul_add(-t0, t611, t1 * t610);
-        let t613 = mul_add(t3, t608, t2 * t607);
-        let t614 = t531 + t532;
-        let t615 = t534;
-        let t616 = -t496 - t615;
-        let t617 = mul_add(-t6, t616, t7 * t526);
-        let t618 = -t499 - t540;
-        let t619 = mul_add(-t7, t616, -t6 * t526);
-        let t620 = t500 + t619;
-        let t621 = mul_add(-t4, t618, mul_add(t5, t617, t506));
-        let t622 = t509 - t620;
-        let t623 = mul_add(t5, t618, t4 * t617);
-        let t624 = t623 - t507;
-        let t625 = mul_add(-t2, t622, t3 * t621);
-        let t626 = mul_add(-t0, t625, t1 * t624);
-        let t627 = mul_add(t3, t622, t2 * t621);
-        let t628 = t529 + t530;
-        let t629 = mul_add(p.a7, t8, p.d5);
-        let t630 = mul_add(t196, t629, t9 * t34);
-        let t631 = mul_add(p.d5, t9 * t536, -t27);
-        let t632 = mul_add(t6, t196, t544 * t9);
-        let t633 = mul_add(-t542, t9, t7 * t196);
-        let t634 = mul_add(-t6, t631, t7 * t630);
-        let t635 = mul_add(t8, t34, -p.a7 * t9 * t196);
-        let t636 = mul_add(-p.a5, t633, t635);
-        let t637 = mul_add(p.a5, t8 * t536, mul_add(-t7, t631, -t6 * t630));
-        let t638 = mul_add(-t4, t8 * t536, t5 * t632);
-        let t639 = mul_add(t5, t8 * t536, t4 * t632);
-        let t640 = mul_add(p.d3, t633, mul_add(-t4, t636, t5 * t634));
-        let t641 = mul_add(-p.a4, t639, mul_add(p.d3, t638, -t637));
-        let t642 = mul_add(-p.a4, t633, mul_add(t5, t636, t4 * t634));
-        let t643 = mul_add(-t2, t641, t3 * t640);
-        let t644 = mul_add(-t0, t643, t1 * t642);
-        let t645 = mul_add(t3, t641, t2 * t640);
-        let t646 = t635;
-        let t647 = mul_add(
+        let t561 = mul_add(-t5, t543, -t4 * t542);
+        let t562 = mul_add(p.d3, t529, t561);
+        let t563 = t2 * t559;
+        let t564 = mul_add(t3, t557, -t563);
+        let t565 = t3 * t559;
+        let t566 = mul_add(-t2, t556, t565);
+        let t567 = mul_add(-t2, t562, t3 * t560);
+        let t568 = mul_add(-t2, t566, t3 * t564);
+        let t569 = -t567;
+        let t570 = mul_add(-t0, t568, -t1 * t569);
+        let t571 = t1 * t558;
+        let t572 = mul_add(-t0, t569, -t571);
+        let t573 = mul_add(-t1, t572, -t0 * t570);
+        let t574 = mul_add(t3, t566, t2 * t564);
+        let t575 = mul_add(-t3, t562, -t2 * t560);
+        let t576 = mul_add(-t1, t575, -t0 * t574);
+        let t577 = mul_add(t2, t557, t565);
+        let t578 = mul_add(t3, t556, t563);
+        let t579 = mul_add(t3, t578, t2 * t577);
+        let t580 = mul_add(-t0, t567, t571);
+        let t581 = -t575;
+        let t582 = t555;
+        let t583 = -t561;
+        let t584 = -t545;
+        let t585 = mul_add(p.d3, t584, mul_add(-p.a4, t544, -t582));
+        let t586 = mul_add(-t2, t585, t3 * t550);
+        let t587 = mul_add(-t0, t586, t1 * t583);
+        let t588 = mul_add(t3, t585, t2 * t550);
+        let t589 = t540;
+        let t590 = t537 - t378;
+        let t591 = mul_add(-t4, t590, mul_add(t5, t589, t380));
+        let t592 = t383 - t543;
+        let t593 = mul_add(t5, t590, t4 * t589);
+        let t594 = t593 - t381;
+        let t595 = mul_add(-t2, t592, t3 * t591);
+        let t596 = mul_add(-t0, t595, t1 * t594);
+        let t597 = mul_add(t3, t592, t2 * t591);
+        let t598 = t537;
+        let t599 = t518;
+        let t600 = -t484 - t599;
+        let t601 = mul_add(-t6, t600, t7 * t514);
+        let t602 = -t487 - t524;
+        let t603 = mul_add(-t7, t600, -t6 * t514);
+        let t604 = t488 + t603;
+        let t605 = mul_add(-t4, t602, mul_add(t5, t601, t494));
+        let t606 = t497 - t604;
+        let t607 = mul_add(t5, t602, t4 * t601);
+        let t608 = t607 - t495;
+        let t609 = mul_add(-t2, t606, t3 * t605);
+        let t610 = mul_add(-t0, t609, t1 * t608);
+        let t611 = mul_add(t3, t606, t2 * t605);
+        let t612 = -t524;
+        let t613 = mul_add(p.a7, t8, p.d5);
+        let t614 = mul_add(t188, t613, t9 * t32);
+        let t615 = mul_add(p.d5, t9 * t520, -t27);
+        let t616 = mul_add(t6, t188, t528 * t9);
+        let t617 = mul_add(-t526, t9, t7 * t188);
+        let t618 = mul_add(-t6, t615, t7 * t614);
+        let t619 = mul_add(t8, t32, -p.a7 * t9 * t188);
+        let t620 = mul_add(-p.a5, t617, t619);
+        let t621 = mul_add(p.a5, t8 * t520, mul_add(-t7, t615, -t6 * t614));
+        let t622 = mul_add(-t4, t8 * t520, t5 * t616);
+        let t623 = mul_add(t5, t8 * t520, t4 * t616);
+        let t624 = mul_add(p.d3, t617, mul_add(-t4, t620, t5 * t618));
+        let t625 = mul_add(-p.a4, t623, mul_add(p.d3, t622, -t621));
+        let t626 = mul_add(-p.a4, t617, mul_add(t5, t620, t4 * t618));
+        let t627 = mul_add(-t2, t625, t3 * t624);
+        let t628 = mul_add(-t0, t627, t1 * t626);
+        let t629 = mul_add(t3, t625, t2 * t624);
+        let t630 = t619;
+        let t631 = mul_add(
             qd[6],
-            t589,
+            t573,
             mul_add(
                 qd[5],
-                t457,
+                t445,
                 mul_add(
                     qd[4],
-                    t356,
-                    mul_add(qd[3], t286, mul_add(qd[2], t253, qd[1] * t240)),
+                    t346,
+                    mul_add(qd[3], t278, mul_add(qd[2], t245, qd[1] * t232)),
                 ),
             ),
         );
-        let t648 = mul_add(
+        let t632 = mul_add(
             qd[6],
-            t595,
+            t579,
             mul_add(
                 qd[5],
-                t463,
-                mul_add(qd[4], t362, mul_add(qd[3], t292, qd[2] * t257)),
+                t451,
+                mul_add(qd[4], t352, mul_add(qd[3], t284, qd[2] * t249)),
             ),
         );
-        let t649 = mul_add(
+        let t633 = mul_add(
             qd[6],
-            t574,
-            mul_add(qd[5], t442, mul_add(qd[4], t339, qd[3] * t273)),
+            t558,
+            mul_add(qd[5], t430, mul_add(qd[4], t329, qd[3] * t265)),
         );
-        let t650 = mul_add(qd[6], t598, mul_add(qd[5], t466, qd[4] * t365));
-        let t651 = mul_add(qd[6], t614, qd[5] * t483);
-        let t652 = qd[6] * t628;
-        let t653 = qd[5] * t198;
-        let t654 = 0.5 * t647;
-        let t655 = mul_add(
+        let t634 = mul_add(qd[6], t582, mul_add(qd[5], t454, qd[4] * t355));
+        let t635 = mul_add(qd[6], t598, qd[5] * t471);
+        let t636 = qd[6] * t612;
+        let t637 = qd[5] * t190;
+        let t638 = 0.5 * t631;
+        let t639 = mul_add(
             qd[6],
-            t246,
+            t238,
             mul_add(
                 qd[5],
-                t245,
+                t237,
                 mul_add(
                     qd[4],
-                    t244,
-                    mul_add(qd[3], t243, mul_add(qd[2], t242, qd[0] * t240)),
+                    t236,
+                    mul_add(qd[3], t235, mul_add(qd[2], t234, qd[0] * t232)),
                 ),
             ),
         );
-        let t656 = mul_add(
+        let t640 = mul_add(
             qd[6],
-            t592,
+            t576,
             mul_add(
                 qd[5],
-                t460,
-                mul_add(qd[4], t359, mul_add(qd[3], t289, qd[2] * t256)),
+                t448,
+                mul_add(qd[4], t349, mul_add(qd[3], t281, qd[2] * t248)),
             ),
         );
-        let t657 = mul_add(2.0, qd[1] * t241, t655 + t656);
-        let t658 = t656 - t655;
-        let t659 = 0.5 * t657;
-        let t660 = 0.5 * t658;
-        let t661 = mul_add(
-            -t265,
+        let t641 = mul_add(2.0, qd[1] * t233, t639 + t640);
+        let t642 = t640 - t639;
+        let t643 = 0.5 * t641;
+        let t644 = 0.5 * t642;
+        let t645 = mul_add(
+            -t257,
             qd[6],
             mul_add(
-                -t263,
+                -t255,
                 qd[5],
                 mul_add(
-                    -t261,
+                    -t253,
                     qd[4],
-                    mul_add(-t259, qd[3], mul_add(qd[1], t256, qd[0] * t253)),
+                    mul_add(-t251, qd[3], mul_add(qd[1], t248, qd[0] * t245)),
                 ),
             ),
         );
-        let t662 = mul_add(
+        let t646 = mul_add(
             qd[6],
-            t596,
+            t580,
             mul_add(
                 qd[5],
-                t464,
-                mul_add(qd[4], t363, mul_add(qd[3], t293, qd[1] * t242)),
+                t452,
+                mul_add(qd[4], t353, mul_add(qd[3], t285, qd[1] * t234)),
             ),
         );
-        let t663 = mul_add(-2.0, qd[2] * t0 * t134, t661 + t662);
-        let t664 = t662 - t661;
-        let t665 = 0.5 * t663;
-        let t666 = 0.5 * t664;
-        let t667 = mul_add(
+        let t647 = mul_add(-2.0, qd[2] * t0 * t126, t645 + t646);
+        let t648 = t646 - t645;
+        let t649 = 0.5 * t647;
+        let t650 = 0.5 * t648;
+        let t651 = mul_add(
             qd[6],
-            t316,
+            t308,
             mul_add(
                 qd[5],
-                t310,
+                t302,
                 mul_add(
                     qd[4],
-                    t304,
-                    mul_add(qd[2], t293, mul_add(qd[1], t289, qd[0] * t286)),
+                    t296,
+                    mul_add(qd[2], t285, mul_add(qd[1], t281, qd[0] * t278)),
                 ),
             ),
         );
-        let t668 = mul_add(
-            -t259,
+        let t652 = mul_add(
+            -t251,
             qd[2],
             mul_add(
                 qd[6],
-                t603,
-                mul_add(qd[5], t473, mul_add(qd[4], t369, qd[1] * t243)),
+                t587,
+                mul_add(qd[5], t461, mul_add(qd[4], t359, qd[1] * t235)),
             ),
         );
-        let t669 = mul_add(2.0, qd[3] * t298, t667 + t668);
-        let t670 = t668 - t667;
-        let t671 = 0.5 * t669;
-        let t672 = 0.5 * t670;
-        let t673 = mul_add(
+        let t653 = mul_add(2.0, qd[3] * t290, t651 + t652);
+        let t654 = t652 - t651;
+        let t655 = 0.5 * t653;
+        let t656 = 0.5 * t654;
+        let t657 = mul_add(
             qd[6],
-            t398,
+            t388,
             mul_add(
                 qd[5],
-                t385,
+                t375,
                 mul_add(
                     qd[3],
-                    t369,
-                    mul_add(qd[2], t363, mul_add(qd[1], t359, qd[0] * t356)),
+                    t359,
+                    mul_add(qd[2], t353, mul_add(qd[1], t349, qd[0] * t346)),
                 ),
             ),
         );
-        let t674 = mul_add(
-            -t261,
+        let t658 = mul_add(
+            -t253,
             qd[2],
             mul_add(
                 qd[6],
-                t612,
-                mul_add(qd[5], t481, mul_add(qd[3], t304, qd[1] * t244)),
+                t596,
+                mul_add(qd[5], t469, mul_add(qd[3], t296, qd[1] * t236)),
             ),
         );
-        let t675 = mul_add(2.0, qd[4] * t378, t673 + t674);
-        let t676 = t674 - t673;
-        let t677 = 0.5 * t675;
-        let t678 = 0.5 * t676;
-        let t679 = mul_add(
+        let t659 = mul_add(2.0, qd[4] * t368, t657 + t658);
+        let t660 = t658 - t657;
+        let t661 = 0.5 * t659;
+        let t662 = 0.5 * t660;
+        let t663 = mul_add(
             qd[6],
-            t514,
+            t502,
             mul_add(
                 qd[4],
-                t481,
+                t469,
                 mul_add(
                     qd[3],
-                    t473,
-                    mul_add(qd[2], t464, mul_add(qd[1], t460, qd[0] * t457)),
+                    t461,
+                    mul_add(qd[2], t452, mul_add(qd[1], t448, qd[0] * t445)),
                 ),
             ),
         );
-        let t680 = mul_add(
-            -t263,
+        let t664 = mul_add(
+            -t255,
             qd[2],
             mul_add(
                 qd[6],
-                t626,
-                mul_add(qd[4], t385, mul_add(qd[3], t310, qd[1] * t245)),
+                t610,
+                mul_add(qd[4], t375, mul_add(qd[3], t302, qd[1] * t237)),
             ),
         );
-        let t681 = mul_add(2.0, qd[5] * t494, t679 + t680);
-        let t682 = t680 - t679;
-        let t683 = 0.5 * t681;
-        let t684 = 0.5 * t682;
-        let t685 = mul_add(
+        let t665 = mul_add(2.0, qd[5] * t482, t663 + t664);
+        let t666 = t664 - t663;
+        let t667 = 0.5 * t665;
+        let t668 = 0.5 * t666;
+        let t669 = mul_add(
             qd[5],
-            t626,
+            t610,
             mul_add(
                 qd[4],
-                t612,
+                t596,
                 mul_add(
                     qd[3],
-                    t603,
-                    mul_add(qd[2], t596, mul_add(qd[1], t592, qd[0] * t589)),
+                    t587,
+                    mul_add(qd[2], t580, mul_add(qd[1], t576, qd[0] * t573)),
                 ),
             ),
         );
-        let t686 = mul_add(
-            -t265,
+        let t670 = mul_add(
+            -t257,
             qd[2],
             mul_add(
                 qd[5],
-                t514,
-                mul_add(qd[4], t398, mul_add(qd[3], t316, qd[1] * t246)),
+                t502,
+                mul_add(qd[4], t388, mul_add(qd[3], t308, qd[1] * t238)),
             ),
         );
-        let t687 = mul_add(2.0, qd[6] * t644, t685 + t686);
-        let t688 = t686 - t685;
-        let t689 = 0.5 * t687;
-        let t690 = 0.5 * t688;
-        let t691 = 0.5 * t648;
-        let t692 = t256 - t242;
-        let t693 = mul_add(
+        let t671 = mul_add(2.0, qd[6] * t628, t669 + t670);
+        let t672 = t670 - t669;
+        let t673 = 0.5 * t671;
+        let t674 = 0.5 * t672;
+        let t675 = 0.5 * t632;
+        let t676 = t248 - t234;
+        let t677 = mul_add(
             qd[6],
-            t224,
+            t216,
             mul_add(
                 qd[5],
-                t193,
-                mul_add(
-                    qd[4],
-                    t172,
-                    mul_add(qd[3], t157, mul_add(qd[1], t257, qd[0] * t692)),
-                ),
-            ),
-        );
-        let t694 = mul_add(
-            qd[6],
-            t597,
-            mul_add(qd[5], t465, mul_add(qd[4], t364, qd[3] * t294)),
-        );
-        let t695 = mul_add(2.0, qd[2] * t128, t693 + t694);
-        let t696 = t694 - t693;
-        let t697 = 0.5 * t695;
-        let t698 = 0.5 * t696;
-        let t699 = t289 - t243;
-        let t700 = mul_add(
-            qd[6],
-            t317,
-            mul_add(
-                qd[5],
-                t311,
-                mul_add(
-                    qd[4],
-                    t305,
-                    mul_add(qd[2], t294, mul_add(qd[1], t292, qd[0] * t699)),
-                ),
-            ),
-        );
-        let t701 = mul_add(
-            qd[6],
-            t604,
-            mul_add(qd[5], t474, mul_add(qd[4], t370, qd[2] * t157)),
-        );
-        let t702 = mul_add(2.0, qd[3] * t299, t700 + t701);
-        let t703 = t701 - t700;
-        let t704 = 0.5 * t702;
-        let t705 = 0.5 * t703;
-        let t706 = t359 - t244;
-        let t707 = mul_add(
-            qd[6],
-            t399,
-            mul_add(
-                qd[5],
-                t386,
-                mul_add(
-                    qd[3],
-                    t370,
-                    mul_add(qd[2], t364, mul_add(qd[1], t362, qd[0] * t706)),
-                ),
-            ),
-        );
-        let t708 = mul_add(
-            qd[6],
-            t613,
-            mul_add(qd[5], t482, mul_add(qd[3], t305, qd[2] * t172)),
-        );
-        let t709 = mul_add(2.0, qd[4] * t379, t707 + t708);
-        let t710 = t708 - t707;
-        let t711 = 0.5 * t709;
-        let t712 = 0.5 * t710;
-        let t713 = t460 - t245;
-        let t714 = mul_add(
-            qd[6],
-            t515,
-            mul_add(
-                qd[4],
-                t482,
-                mul_add(
-                    qd[3],
-                    t474,
-                    mul_add(qd[2], t465, mul_add(qd[1], t463, qd[0] * t713)),
-                ),
-            ),
-        );
-        let t715 = mul_add(
-            qd[6],
-            t627,
-            mul_add(qd[4], t386, mul_add(qd[3], t311, qd[2] * t193)),
-        );
-        let t716 = mul_add(2.0, qd[5] * t495, t714 + t715);
-        let t717 = t715 - t714;
-        let t718 = 0.5 * t716;
-        let t719 = 0.5 * t717;
-        let t720 = t592 - t246;
-        let t721 = mul_add(
-            qd[5],
-            t627,
-            mul_add(
-                qd[4],
-                t613,
-                mul_add(
-                    qd[3],
-                    t604,
-                    mul_add(qd[2], t597, mul_add(qd[1], t595, qd[0] * t720)),
-                ),
-            ),
-        );
-        let t722 = mul_add(
-            qd[5],
-            t515,
-            mul_add(qd[4], t399, mul_add(qd[3], t317, qd[2] * t224)),
-        );
-        let t723 = mul_add(2.0, qd[6] * t645, t721 + t722);
-        let t724 = t722 - t721;
-        let t725 = 0.5 * t723;
-        let t726 = 0.5 * t724;
-        let t727 = 0.5 * t649;
-        let t728 = t259 + t293;
-        let t729 = -t157 - t288;
-        let t730 = mul_add(
-            qd[6],
-            t217,
-            mul_add(
-                qd[5],
-                t186,
+                t185,
                 mul_add(
                     qd[4],
                     t164,
-                    mul_add(qd[2], t273, mul_add(qd[1], t729, qd[0] * t728)),
+                    mul_add(qd[3], t149, mul_add(qd[1], t249, qd[0] * t676)),
                 ),
             ),
         );
-        let t731 = mul_add(qd[6], t599, mul_add(qd[5], t467, qd[4] * t366));
-        let t732 = mul_add(2.0, qd[3] * t103, t730 + t731);
-        let t733 = t731 - t730;
-        let t734 = 0.5 * t732;
-        let t735 = 0.5 * t733;
-        let t736 = t261 + t363;
-        let t737 = -t172 - t358;
-        let t738 = mul_add(
+        let t678 = mul_add(
             qd[6],
-            t396,
+            t581,
+            mul_add(qd[5], t453, mul_add(qd[4], t354, qd[3] * t286)),
+        );
+        let t679 = mul_add(2.0, qd[2] * t122, t677 + t678);
+        let t680 = t678 - t677;
+        let t681 = 0.5 * t679;
+        let t682 = 0.5 * t680;
+        let t683 = t281 - t235;
+        let t684 = mul_add(
+            qd[6],
+            t309,
             mul_add(
                 qd[5],
-                t383,
+                t303,
                 mul_add(
-                    qd[3],
-                    t366,
-                    mul_add(qd[2], t339, mul_add(qd[1], t737, qd[0] * t736)),
+                    qd[4],
+                    t297,
+                    mul_add(qd[2], t286, mul_add(qd[1], t284, qd[0] * t683)),
                 ),
             ),
         );
-        let t739 = mul_add(qd[6], t610, mul_add(qd[5], t479, qd[3] * t164));
-        let t740 = mul_add(2.0, qd[4] * t376, t738 + t739);
-        let t741 = t739 - t738;
-        let t742 = 0.5 * t740;
-        let t743 = 0.5 * t741;
-        let t744 = t263 + t464;
-        let t745 = -t193 - t459;
-        let t746 = mul_add(
+        let t685 = mul_add(
             qd[6],
-            t512,
-            mul_add(
-                qd[4],
-                t479,
-                mul_add(
-                    qd[3],
-                    t467,
-                    mul_add(qd[2], t442, mul_add(qd[1], t745, qd[0] * t744)),
-                ),
-            ),
+            t588,
+            mul_add(qd[5], t462, mul_add(qd[4], t360, qd[2] * t149)),
         );
-        let t747 = mul_add(qd[6], t624, mul_add(qd[4], t383, qd[3] * t186));
-        let t748 = mul_add(2.0, qd[5] * t492, t746 + t747);
-        let t749 = t747 - t746;
-        let t750 = 0.5 * t748;
-        let t751 = 0.5 * t749;
-        let t752 = t265 + t596;
-        let t753 = -t224 - t591;
-        let t754 = mul_add(
-            qd[5],
-            t624,
-            mul_add(
-                qd[4],
-                t610,
-                mul_add(
-                    qd[3],
-                    t599,
-                    mul_add(qd[2], t574, mul_add(qd[1], t753, qd[0] * t752)),
-                ),
-            ),
-        );
-        let t755 = mul_add(qd[5], t512, mul_add(qd[4], t396, qd[3] * t217));
-        let t756 = mul_add(2.0, qd[6] * t642, t754 + t755);
-        let t757 = t755 - t754;
-        let t758 = 0.5 * t756;
-        let t759 = 0.5 * t757;
-        let t760 = 0.5 * t650;
-        let t761 = t369 - t304;
-        let t762 = t370 - t305;
-        let t763 = t366 - t164;
-        let t764 = mul_add(
+        let t686 = mul_add(2.0, qd[3] * t291, t684 + t685);
+        let t687 = t685 - t684;
+        let t688 = 0.5 * t686;
+        let t689 = 0.5 * t687;
+        let t690 = t349 - t236;
+        let t691 = mul_add(
             qd[6],
             t389,
             mul_add(
                 qd[5],
-                t380,
+                t376,
                 mul_add(
                     qd[3],
-                    t365,
-                    mul_add(qd[2], t763, mul_add(qd[1], t762, qd[0] * t761)),
+                    t360,
+                    mul_add(qd[2], t354, mul_add(qd[1], t352, qd[0] * t690)),
                 ),
             ),
         );
-        let t765 = mul_add(qd[6], t559, qd[5] * t423);
-        let t766 = mul_add(2.0, qd[4] * t326, t764 + t765);
-        let t767 = t765 - t764;
-        let t768 = 0.5 * t766;
-        let t769 = 0.5 * t767;
-        let t770 = t473 - t310;
-        let t771 = t474 - t311;
-        let t772 = t467 - t186;
-        let t773 = mul_add(
+        let t692 = mul_add(
+            qd[6],
+            t597,
+            mul_add(qd[5], t470, mul_add(qd[3], t297, qd[2] * t164)),
+        );
+        let t693 = mul_add(2.0, qd[4] * t369, t691 + t692);
+        let t694 = t692 - t691;
+        let t695 = 0.5 * t693;
+        let t696 = 0.5 * t694;
+        let t697 = t448 - t237;
+        let t698 = mul_add(
             qd[6],
             t503,
             mul_add(
                 qd[4],
-                t423,
+                t470,
                 mul_add(
                     qd[3],
-                    t466,
-                    mul_add(qd[2], t772, mul_add(qd[1], t771, qd[0] * t770)),
+                    t462,
+                    mul_add(qd[2], t453, mul_add(qd[1], t451, qd[0] * t697)),
                 ),
             ),
         );
-        let t774 = mul_add(qd[6], t620, qd[4] * t380);
-        let t775 = mul_add(2.0, qd[5] * t487, t773 + t774);
-        let t776 = t774 - t773;
-        let t777 = 0.5 * t775;
-        let t778 = 0.5 * t776;
-        let t779 = t603 - t316;
-        let t780 = t604 - t317;
-        let t781 = t599 - t217;
-        let t782 = mul_add(
-            qd[5],
-            t620,
-            mul_add(
-                qd[4],
-                t559,
-                mul_add(
-                    qd[3],
-                    t598,
-                    mul_add(qd[2], t781, mul_add(qd[1], t780, qd[0] * t779)),
-                ),
-            ),
-        );
-        let t783 = mul_add(qd[5], t503, qd[4] * t389);
-        let t784 = mul_add(2.0, qd[6] * t637, t782 + t783);
-        let t785 = t783 - t782;
-        let t786 = 0.5 * t784;
-        let t787 = 0.5 * t785;
-        let t788 = 0.5 * t651;
-        let t789 = t481 - t385;
-        let t790 = t482 - t386;
-        let t791 = t479 - t383;
-        let t792 = t178 + t423;
-        let t793 = mul_add(
+        let t699 = mul_add(
             qd[6],
-            t198,
-            mul_add(
-                qd[4],
-                t483,
-                mul_add(
-                    qd[3],
-                    t792,
-                    mul_add(qd[2], t791, mul_add(qd[1], t790, qd[0] * t789)),
-                ),
-            ),
+            t611,
+            mul_add(qd[4], t376, mul_add(qd[3], t303, qd[2] * t185)),
         );
-        let t794 = mul_add(2.0, qd[5] * t53, t652 + t793);
-        let t795 = t652 - t793;
-        let t796 = 0.5 * t794;
-        let t797 = 0.5 * t795;
-        let t798 = t612 - t398;
-        let t799 = t613 - t399;
-        let t800 = t609 - t395;
-        let t801 = t208 + t559;
-        let t802 = mul_add(
+        let t700 = mul_add(2.0, qd[5] * t483, t698 + t699);
+        let t701 = t699 - t698;
+        let t702 = 0.5 * t700;
+        let t703 = 0.5 * t701;
+        let t704 = t576 - t238;
+        let t705 = mul_add(
             qd[5],
-            t628,
+            t611,
             mul_add(
                 qd[4],
-                t614,
+                t597,
                 mul_add(
                     qd[3],
-                    t801,
-                    mul_add(qd[2], t800, mul_add(qd[1], t799, qd[0] * t798)),
+                    t588,
+                    mul_add(qd[2], t581, mul_add(qd[1], t579, qd[0] * t704)),
                 ),
             ),
         );
-        let t803 = mul_add(2.0, qd[6] * t646, t653 + t802);
-        let t804 = t653 - t802;
-        let t805 = 0.5 * t803;
-        let t806 = 0.5 * t804;
-        let t807 = 0.5 * qd[6] * t615;
-        let t808 = t626 - t514;
-        let t809 = t627 - t515;
-        let t810 = t623 - t511;
-        let t811 = t619 - t502;
-        let t812 = t628 - t198;
-        let t813 = mul_add(
+        let t706 = mul_add(
             qd[5],
-            t615,
+            t503,
+            mul_add(qd[4], t389, mul_add(qd[3], t309, qd[2] * t216)),
+        );
+        let t707 = mul_add(2.0, qd[6] * t629, t705 + t706);
+        let t708 = t706 - t705;
+        let t709 = 0.5 * t707;
+        let t710 = 0.5 * t708;
+        let t711 = 0.5 * t633;
+        let t712 = t251 + t285;
+        let t713 = -t149 - t280;
+        let t714 = mul_add(
+            qd[6],
+            t209,
             mul_add(
-                qd[4],
-                t812,
+                qd[5],
+                t178,
                 mul_add(
-                    qd[3],
-                    t811,
-                    mul_add(qd[2], t810, mul_add(qd[1], t809, qd[0] * t808)),
+                    qd[4],
+                    t156,
+                    mul_add(qd[2], t265, mul_add(qd[1], t713, qd[0] * t712)),
                 ),
             ),
         );
-        let t814 = mul_add(2.0, qd[6] * t27, t813);
-        let t815 = -t813;
-        let t816 = 0.5 * t814;
-        let t817 = 0.5 * t815;
-        m[(0, 0)] = t151;
-        m[(1, 0)] = t150;
-        m[(0, 1)] = t150;
-        m[(1, 1)] = t139;
-        m[(2, 0)] = t152;
-        m[(0, 2)] = t152;
-        m[(2, 1)] = t131;
-        m[(1, 2)] = t131;
-        m[(2, 2)] = t119;
-        m[(3, 0)] = t159;
-        m[(0, 3)] = t159;
-        m[(3, 1)] = t158;
-        m[(1, 3)] = t158;
-        m[(3, 2)] = t106;
-        m[(2, 3)] = t106;
-        m[(3, 3)] = t90;
-        m[(4, 0)] = t174;
-        m[(0, 4)] = t174;
-        m[(4, 1)] = t173;
-        m[(1, 4)] = t173;
-        m[(4, 2)] = t171;
-        m[(2, 4)] = t171;
-        m[(4, 3)] = t82;
-        m[(3, 4)] = t82;
-        m[(4, 4)] = t66;
-        m[(5, 0)] = t195;
-        m[(0, 5)] = t195;
-        m[(5, 1)] = t194;
-        m[(1, 5)] = t194;
-        m[(5, 2)] = t192;
-        m[(2, 5)] = t192;
-        m[(5, 3)] = t181;
-        m[(3, 5)] = t181;
-        m[(5, 4)] = t56;
-        m[(4, 5)] = t56;
-        m[(5, 5)] = t40;
-        m[(6, 0)] = t226;
-        m[(0, 6)] = t226;
-        m[(6, 1)] = t225;
-        m[(1, 6)] = t225;
-        m[(6, 2)] = t223;
-        m[(2, 6)] = t223;
-        m[(6, 3)] = t212;
-        m[(3, 6)] = t212;
-        m[(6, 4)] = t199;
-        m[(4, 6)] = t199;
+        let t715 = mul_add(qd[6], t583, mul_add(qd[5], t455, qd[4] * t356));
+        let t716 = mul_add(2.0, qd[3] * t99, t714 + t715);
+        let t717 = t715 - t714;
+        let t718 = 0.5 * t716;
+        let t719 = 0.5 * t717;
+        let t720 = t253 + t353;
+        let t721 = -t164 - t348;
+        let t722 = mul_add(
+            qd[6],
+            t386,
+            mul_add(
+                qd[5],
+                t373,
+                mul_add(
+                    qd[3],
+                    t356,
+                    mul_add(qd[2], t329, mul_add(qd[1], t721, qd[0] * t720)),
+                ),
+            ),
+        );
+        let t723 = mul_add(qd[6], t594, mul_add(qd[5], t467, qd[3] * t156));
+        let t724 = mul_add(2.0, qd[4] * t366, t722 + t723);
+        let t725 = t723 - t722;
+        let t726 = 0.5 * t724;
+        let t727 = 0.5 * t725;
+        let t728 = t255 + t452;
+        let t729 = -t185 - t447;
+        let t730 = mul_add(
+            qd[6],
+            t500,
+            mul_add(
+                qd[4],
+                t467,
+                mul_add(
+                    qd[3],
+                    t455,
+                    mul_add(qd[2], t430, mul_add(qd[1], t729, qd[0] * t728)),
+                ),
+            ),
+        );
+        let t731 = mul_add(qd[6], t608, mul_add(qd[4], t373, qd[3] * t178));
+        let t732 = mul_add(2.0, qd[5] * t480, t730 + t731);
+        let t733 = t731 - t730;
+        let t734 = 0.5 * t732;
+        let t735 = 0.5 * t733;
+        let t736 = t257 + t580;
+        let t737 = -t216 - t575;
+        let t738 = mul_add(
+            qd[5],
+            t608,
+            mul_add(
+                qd[4],
+                t594,
+                mul_add(
+                    qd[3],
+                    t583,
+                    mul_add(qd[2], t558, mul_add(qd[1], t737, qd[0] * t736)),
+                ),
+            ),
+        );
+        let t739 = mul_add(qd[5], t500, mul_add(qd[4], t386, qd[3] * t209));
+        let t740 = mul_add(2.0, qd[6] * t626, t738 + t739);
+        let t741 = t739 - t738;
+        let t742 = 0.5 * t740;
+        let t743 = 0.5 * t741;
+        let t744 = 0.5 * t634;
+        let t745 = t359 - t296;
+        let t746 = t360 - t297;
+        let t747 = t356 - t156;
+        let t748 = mul_add(
+            qd[6],
+            t379,
+            mul_add(
+                qd[5],
+                t370,
+                mul_add(
+                    qd[3],
+                    t355,
+                    mul_add(qd[2], t747, mul_add(qd[1], t746, qd[0] * t745)),
+                ),
+            ),
+        );
+        let t749 = mul_add(qd[6], t543, qd[5] * t411);
+        let t750 = mul_add(2.0, qd[4] * t316, t748 + t749);
+        let t751 = t749 - t748;
+        let t752 = 0.5 * t750;
+        let t753 = 0.5 * t751;
+        let t754 = t461 - t302;
+        let t755 = t462 - t303;
+        let t756 = t455 - t178;
+        let t757 = mul_add(
+            qd[6],
+            t491,
+            mul_add(
+                qd[4],
+                t411,
+                mul_add(
+                    qd[3],
+                    t454,
+                    mul_add(qd[2], t756, mul_add(qd[1], t755, qd[0] * t754)),
+                ),
+            ),
+        );
+        let t758 = mul_add(qd[6], t604, qd[4] * t370);
+        let t759 = mul_add(2.0, qd[5] * t475, t757 + t758);
+        let t760 = t758 - t757;
+        let t761 = 0.5 * t759;
+        let t762 = 0.5 * t760;
+        let t763 = t587 - t308;
+        let t764 = t588 - t309;
+        let t765 = t583 - t209;
+        let t766 = mul_add(
+            qd[5],
+            t604,
+            mul_add(
+                qd[4],
+                t543,
+                mul_add(
+                    qd[3],
+                    t582,
+                    mul_add(qd[2], t765, mul_add(qd[1], t764, qd[0] * t763)),
+                ),
+            ),
+        );
+        let t767 = mul_add(qd[5], t491, qd[4] * t379);
+        let t768 = mul_add(2.0, qd[6] * t621, t766 + t767);
+        let t769 = t767 - t766;
+        let t770 = 0.5 * t768;
+        let t771 = 0.5 * t769;
+        let t772 = 0.5 * t635;
+        let t773 = t469 - t375;
+        let t774 = t470 - t376;
+        let t775 = t467 - t373;
+        let t776 = t170 + t411;
+        let t777 = mul_add(
+            qd[6],
+            t190,
+            mul_add(
+                qd[4],
+                t471,
+                mul_add(
+                    qd[3],
+                    t776,
+                    mul_add(qd[2], t775, mul_add(qd[1], t774, qd[0] * t773)),
+                ),
+            ),
+        );
+        let t778 = mul_add(2.0, qd[5] * t51, t636 + t777);
+        let t779 = t636 - t777;
+        let t780 = 0.5 * t778;
+        let t781 = 0.5 * t779;
+        let t782 = t596 - t388;
+        let t783 = t597 - t389;
+        let t784 = t593 - t385;
+        let t785 = t200 + t543;
+        let t786 = mul_add(
+            qd[5],
+            t612,
+            mul_add(
+                qd[4],
+                t598,
+                mul_add(
+                    qd[3],
+                    t785,
+                    mul_add(qd[2], t784, mul_add(qd[1], t783, qd[0] * t782)),
+                ),
+            ),
+        );
+        let t787 = mul_add(2.0, qd[6] * t630, t637 + t786);
+        let t788 = t637 - t786;
+        let t789 = 0.5 * t787;
+        let t790 = 0.5 * t788;
+        let t791 = 0.5 * qd[6] * t599;
+        let t792 = t610 - t502;
+        let t793 = t611 - t503;
+        let t794 = t607 - t499;
+        let t795 = t603 - t490;
+        let t796 = t612 - t190;
+        let t797 = mul_add(
+            qd[5],
+            t599,
+            mul_add(
+                qd[4],
+                t796,
+                mul_add(
+                    qd[3],
+                    t795,
+                    mul_add(qd[2], t794, mul_add(qd[1], t793, qd[0] * t792)),
+                ),
+            ),
+        );
+        let t798 = mul_add(2.0, qd[6] * t27, t797);
+        let t799 = -t797;
+        let t800 = 0.5 * t798;
+        let t801 = 0.5 * t799;
+        m[(0, 0)] = t143;
+        m[(1, 0)] = t142;
+        m[(0, 1)] = t142;
+        m[(1, 1)] = t131;
+        m[(2, 0)] = t144;
+        m[(0, 2)] = t144;
+        m[(2, 1)] = t125;
+        m[(1, 2)] = t125;
+        m[(2, 2)] = t113;
+        m[(3, 0)] = t151;
+        m[(0, 3)] = t151;
+        m[(3, 1)] = t150;
+        m[(1, 3)] = t150;
+        m[(3, 2)] = t102;
+        m[(2, 3)] = t102;
+        m[(3, 3)] = t86;
+        m[(4, 0)] = t166;
+        m[(0, 4)] = t166;
+        m[(4, 1)] = t165;
+        m[(1, 4)] = t165;
+        m[(4, 2)] = t163;
+        m[(2, 4)] = t163;
+        m[(4, 3)] = t78;
+        m[(3, 4)] = t78;
+        m[(4, 4)] = t62;
+        m[(5, 0)] = t187;
+        m[(0, 5)] = t187;
+        m[(5, 1)] = t186;
+        m[(1, 5)] = t186;
+        m[(5, 2)] = t184;
+        m[(2, 5)] = t184;
+        m[(5, 3)] = t173;
+        m[(3, 5)] = t173;
+        m[(5, 4)] = t54;
+        m[(4, 5)] = t54;
+        m[(5, 5)] = t38;
+        m[(6, 0)] = t218;
+        m[(0, 6)] = t218;
+        m[(6, 1)] = t217;
+        m[(1, 6)] = t217;
+        m[(6, 2)] = t215;
+        m[(2, 6)] = t215;
+        m[(6, 3)] = t204;
+        m[(3, 6)] = t204;
+        m[(6, 4)] = t191;
+        m[(4, 6)] = t191;
         m[(6, 5)] = t29;
         m[(5, 6)] = t29;
         m[(6, 6)] = prepared[7];
-        c[(0, 0)] = t654;
-        c[(0, 1)] = t659;
-        c[(0, 2)] = t665;
-        c[(0, 3)] = t671;
-        c[(0, 4)] = t677;
-        c[(0, 5)] = t683;
-        c[(0, 6)] = t689;
-        c[(1, 0)] = t660;
-        c[(1, 1)] = t691;
-        c[(1, 2)] = t697;
-        c[(1, 3)] = t704;
-        c[(1, 4)] = t711;
-        c[(1, 5)] = t718;
-        c[(1, 6)] = t725;
-        c[(2, 0)] = t666;
-        c[(2, 1)] = t698;
-        c[(2, 2)] = t727;
-        c[(2, 3)] = t734;
-        c[(2, 4)] = t742;
-        c[(2, 5)] = t750;
-        c[(2, 6)] = t758;
-        c[(3, 0)] = t672;
-        c[(3, 1)] = t705;
-        c[(3, 2)] = t735;
-        c[(3, 3)] = t760;
-        c[(3, 4)] = t768;
-        c[(3, 5)] = t777;
-        c[(3, 6)] = t786;
-        c[(4, 0)] = t678;
-        c[(4, 1)] = t712;
-        c[(4, 2)] = t743;
-        c[(4, 3)] = t769;
-        c[(4, 4)] = t788;
-        c[(4, 5)] = t796;
-        c[(4, 6)] = t805;
-        c[(5, 0)] = t684;
-        c[(5, 1)] = t719;
-        c[(5, 2)] = t751;
-        c[(5, 3)] = t778;
-        c[(5, 4)] = t797;
-        c[(5, 5)] = t807;
-        c[(5, 6)] = t816;
-        c[(6, 0)] = t690;
-        c[(6, 1)] = t726;
-        c[(6, 2)] = t759;
-        c[(6, 3)] = t787;
-        c[(6, 4)] = t806;
-        c[(6, 5)] = t817;
+        c[(0, 0)] = t638;
+        c[(0, 1)] = t643;
+        c[(0, 2)] = t649;
+        c[(0, 3)] = t655;
+        c[(0, 4)] = t661;
+        c[(0, 5)] = t667;
+        c[(0, 6)] = t673;
+        c[(1, 0)] = t644;
+        c[(1, 1)] = t675;
+        c[(1, 2)] = t681;
+        c[(1, 3)] = t688;
+        c[(1, 4)] = t695;
+        c[(1, 5)] = t702;
+        c[(1, 6)] = t709;
+        c[(2, 0)] = t650;
+        c[(2, 1)] = t682;
+        c[(2, 2)] = t711;
+        c[(2, 3)] = t718;
+        c[(2, 4)] = t726;
+        c[(2, 5)] = t734;
+        c[(2, 6)] = t742;
+        c[(3, 0)] = t656;
+        c[(3, 1)] = t689;
+        c[(3, 2)] = t719;
+        c[(3, 3)] = t744;
+        c[(3, 4)] = t752;
+        c[(3, 5)] = t761;
+        c[(3, 6)] = t770;
+        c[(4, 0)] = t662;
+        c[(4, 1)] = t696;
+        c[(4, 2)] = t727;
+        c[(4, 3)] = t753;
+        c[(4, 4)] = t772;
+        c[(4, 5)] = t780;
+        c[(4, 6)] = t789;
+        c[(5, 0)] = t668;
+        c[(5, 1)] = t703;
+        c[(5, 2)] = t735;
+        c[(5, 3)] = t762;
+        c[(5, 4)] = t781;
+        c[(5, 5)] = t791;
+        c[(5, 6)] = t800;
+        c[(6, 0)] = t674;
+        c[(6, 1)] = t710;
+        c[(6, 2)] = t743;
+        c[(6, 3)] = t771;
+        c[(6, 4)] = t790;
+        c[(6, 5)] = t801;
         c[(6, 6)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t235;
-        gravity[2] = t233;
-        gravity[3] = t230;
-        gravity[4] = t229;
-        gravity[5] = t228;
-        gravity[6] = t227;
+        gravity[1] = t227;
+        gravity[2] = t225;
+        gravity[3] = t222;
+        gravity[4] = t221;
+        gravity[5] = t220;
+        gravity[6] = t219;
     }
 }
 impl Factorizations<7> for Panda {

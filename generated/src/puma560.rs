@@ -230,154 +230,154 @@ fn prepare(p: &Puma560Params) -> [f64; 65] {
     let t28 = t23 * t23;
     let t29 = t27 + t28;
     let t30 = t26 + t28;
-    let t31 = p.m4 * t30;
-    let t32 = t26 + t27;
-    let t33 = t24 * p.c4z;
-    let t34 = t24 * t23;
-    let t35 = p.m5 * p.c5x;
-    let t36 = p.m5 * p.c5z;
-    let t37 = p.c5x * p.c5x;
-    let t38 = p.c5z * p.c5z;
-    let t39 = p.c5y * p.c5y;
-    let t40 = t38 + t39;
-    let t41 = t37 + t39;
-    let t42 = p.m5 * t41;
-    let t43 = t37 + t38;
-    let t44 = t35 * p.c5z;
-    let t45 = t35 * p.c5y;
-    let t46 = t36 * p.c5y;
-    let t47 = p.m6 * p.c6x;
-    let t48 = p.m6 * p.c6y;
-    let t49 = p.c6x * p.c6x;
-    let t50 = p.c6y * p.c6y;
-    let t51 = p.c6z * p.c6z;
-    let t52 = t50 + t51;
-    let t53 = t49 + t51;
-    let t54 = p.m6 * t53;
-    let t55 = t49 + t50;
-    let t56 = mul_add(p.m6, t55, p.i6zz);
-    let t57 = t47 * p.c6y;
-    let t58 = t47 * p.c6z;
-    let t59 = t48 * p.c6z;
-    let t60 = -t54 - p.i6yy;
-    let t61 = mul_add(p.m6, t52, p.i6xx + t60);
-    let t62 = p.m5 + p.m6;
-    let t63 = mul_add(p.m6, p.c6z, t36);
-    let t64 = p.m5 * p.c5y;
-    let t65 = mul_add(p.m5, t43, p.i5yy - t60);
-    let t66 = -t42 - p.i5zz;
-    let t67 = mul_add(p.m5, t40, p.i5xx + p.i6yy + t54 + t66);
-    let t68 = p.d4 * t62;
-    let t69 = t68 * p.d4;
-    let t70 = p.m4 + t62;
-    let t71 = mul_add(-p.m4, p.c4z, t64);
-    let t72 = t25 + t68;
-    let t73 = mul_add(p.m4, t32, p.i4yy - t66);
-    let t74 = mul_add(-t64, p.d4, t25 * p.c4z);
-    let t75 = -t31 - p.i4zz;
-    let t76 = mul_add(p.m4, t29, p.i4xx + p.i5zz + t42 + t75);
-    let t77 = p.d3 * t70;
-    let t78 = p.a3 * p.a3;
-    let t79 = p.d3 * p.d3;
-    let t80 = t78 + t79;
-    let t81 = p.m3 + t70;
-    let t82 = mul_add(p.a3, t70, t15);
-    let t83 = t16 + t72;
-    let t84 = mul_add(p.m3, t14, t77);
-    let t85 = mul_add(t78, t70, mul_add(p.m3, t22, p.i3yy + t69 - t75));
-    let t86 = mul_add(-p.a3, t72, -t16 * t13);
-    let t87 = mul_add(-t77, p.a3, -t15 * t14);
-    let t88 = mul_add(-p.d3, t72, -t16 * t14);
-    let t89 = mul_add(-t70, t80, mul_add(-p.m3, t21, -p.i3zz));
-    let t90 = mul_add(t79, t70, mul_add(p.m3, t20, p.i3xx + p.i4zz + t31 + t69 + t89));
-    let t91 = p.a2 * t81;
-    let t92 = t91 * p.a2;
-    let t93 = p.m2 + t81;
-    let t94 = t3 + t91;
-    let t95 = mul_add(p.m2, t10, p.i2zz + t92);
-    let t96 = mul_add(-p.a2, t84, -t3 * p.c2z);
-    let t97 = mul_add(-p.m2, t9, -t92 - p.i2yy);
-    let t98 = mul_add(p.m2, t8, p.i2xx + t97);
-    let t99 = mul_add(p.m1, t1, p.i1yy - t97 - t89);
-    let t100 = -t63;
-    let t101 = 2.0 * p.d4;
-    let t102 = 2.0 * p.a3;
-    let t103 = 2.0 * p.d3;
-    let t104 = 2.0 * p.a2;
-    let t105 = t85 + t95;
-    let t106 = -t83;
-    let t107 = -t71;
-    let t108 = p.a2 * t83;
-    let t109 = 2.0 * t108;
-    let t110 = p.a2 * t82;
-    let t111 = 2.0 * t110;
-    let t112 = 9.81 * t4;
-    let t113 = 9.81 * t94;
-    let t114 = 2.0 * t57;
-    let t115 = 0.5 * t99;
-    let t116 = 0.5 * t98;
-    let t117 = 0.5 * t95;
-    let t118 = 0.5 * t90;
-    let t119 = 0.5 * t85;
-    let t120 = 0.5 * t76;
-    let t121 = 0.5 * t73;
-    let t122 = 0.5 * t67;
-    let t123 = 0.5 * t65;
-    let t124 = 0.5 * t61;
-    let t125 = 0.5 * t56;
-    let t126 = mul_add(p.d1, t93, p.m1 * t0);
-    let t127 = 9.81 * t126;
-    let t128 = -p.a2;
-    let t129 = -p.a3;
+    let t31 = t26 + t27;
+    let t32 = t24 * p.c4z;
+    let t33 = t24 * t23;
+    let t34 = p.m5 * p.c5x;
+    let t35 = p.m5 * p.c5z;
+    let t36 = p.c5x * p.c5x;
+    let t37 = p.c5z * p.c5z;
+    let t38 = p.c5y * p.c5y;
+    let t39 = t37 + t38;
+    let t40 = t36 + t38;
+    let t41 = t36 + t37;
+    let t42 = t34 * p.c5z;
+    let t43 = t34 * p.c5y;
+    let t44 = t35 * p.c5y;
+    let t45 = p.m6 * p.c6x;
+    let t46 = p.m6 * p.c6y;
+    let t47 = p.c6x * p.c6x;
+    let t48 = p.c6y * p.c6y;
+    let t49 = p.c6z * p.c6z;
+    let t50 = t48 + t49;
+    let t51 = t47 + t49;
+    let t52 = t47 + t48;
+    let t53 = mul_add(p.m6, t52, p.i6zz);
+    let t54 = t45 * p.c6y;
+    let t55 = t45 * p.c6z;
+    let t56 = t46 * p.c6z;
+    let t57 = mul_add(-p.m6, t51, -p.i6yy);
+    let t58 = mul_add(p.m6, t50, p.i6xx + t57);
+    let t59 = p.m5 + p.m6;
+    let t60 = mul_add(p.m6, p.c6z, t35);
+    let t61 = p.m5 * p.c5y;
+    let t62 = mul_add(p.m5, t41, p.i5yy - t57);
+    let t63 = mul_add(-p.m5, t40, -p.i5zz);
+    let t64 = mul_add(p.m5, t39, p.i5xx + t63 - t57);
+    let t65 = p.d4 * t59;
+    let t66 = t65 * p.d4;
+    let t67 = p.m4 + t59;
+    let t68 = mul_add(-p.m4, p.c4z, t61);
+    let t69 = t25 + t65;
+    let t70 = mul_add(p.m4, t31, p.i4yy - t63);
+    let t71 = mul_add(-t61, p.d4, t25 * p.c4z);
+    let t72 = mul_add(-p.m4, t30, -p.i4zz);
+    let t73 = mul_add(p.m4, t29, p.i4xx + t72 - t63);
+    let t74 = p.d3 * t67;
+    let t75 = p.a3 * p.a3;
+    let t76 = p.d3 * p.d3;
+    let t77 = t75 + t76;
+    let t78 = p.m3 + t67;
+    let t79 = mul_add(p.a3, t67, t15);
+    let t80 = t16 + t69;
+    let t81 = mul_add(p.m3, t14, t74);
+    let t82 = mul_add(t75, t67, mul_add(p.m3, t22, p.i3yy + t66 - t72));
+    let t83 = mul_add(-p.a3, t69, -t16 * t13);
+    let t84 = mul_add(-t74, p.a3, -t15 * t14);
+    let t85 = mul_add(-p.d3, t69, -t16 * t14);
+    let t86 = mul_add(-t67, t77, mul_add(-p.m3, t21, -p.i3zz));
+    let t87 = mul_add(t76, t67, mul_add(p.m3, t20, p.i3xx + t66 + t86 - t72));
+    let t88 = p.a2 * t78;
+    let t89 = t88 * p.a2;
+    let t90 = p.m2 + t78;
+    let t91 = t3 + t88;
+    let t92 = mul_add(p.m2, t10, p.i2zz + t89);
+    let t93 = mul_add(-p.a2, t81, -t3 * p.c2z);
+    let t94 = mul_add(-p.m2, t9, -t89 - p.i2yy);
+    let t95 = mul_add(p.m2, t8, p.i2xx + t94);
+    let t96 = mul_add(p.m1, t1, p.i1yy - t94 - t86);
+    let t97 = -t60;
+    let t98 = 2.0 * p.d4;
+    let t99 = 2.0 * p.a3;
+    let t100 = 2.0 * p.d3;
+    let t101 = 2.0 * p.a2;
+    let t102 = t82 + t92;
+    let t103 = -t80;
+    let t104 = -t68;
+    let t105 = p.a2 * t80;
+    let t106 = 2.0 * t105;
+    let t107 = p.a2 * t79;
+    let t108 = 2.0 * t107;
+    let t109 = 9.81 * t4;
+    let t110 = 9.81 * t91;
+    let t111 = 2.0 * t54;
+    let t112 = 0.5 * t96;
+    let t113 = 0.5 * t95;
+    let t114 = 0.5 * t92;
+    let t115 = 0.5 * t87;
+    let t116 = 0.5 * t82;
+    let t117 = 0.5 * t73;
+    let t118 = 0.5 * t70;
+    let t119 = 0.5 * t64;
+    let t120 = 0.5 * t62;
+    let t121 = 0.5 * t58;
+    let t122 = 0.5 * t53;
+    let t123 = mul_add(p.d1, t90, p.m1 * t0);
+    let t124 = 9.81 * t123;
+    let t125 = -p.a2;
+    let t126 = -p.a3;
     [
-        t47,
-        t48,
-        t61,
-        t57,
-        t59,
-        t58,
-        t35,
-        t67,
-        t65,
-        t44,
         t45,
         t46,
-        t63,
+        t58,
+        t54,
         t56,
-        t101,
-        t24,
-        t71,
-        t76,
-        t73,
-        t33,
+        t55,
         t34,
-        t74,
-        t102,
-        t103,
+        t64,
+        t62,
+        t42,
+        t43,
+        t44,
+        t60,
+        t53,
+        t98,
+        t24,
+        t68,
+        t73,
+        t70,
+        t32,
+        t33,
+        t71,
+        t99,
+        t100,
+        t79,
+        t80,
+        t87,
         t82,
         t83,
-        t90,
+        t84,
         t85,
-        t86,
-        t87,
-        t88,
-        t104,
-        t94,
+        t101,
+        t91,
         t4,
-        t98,
-        t105,
-        t11,
-        t96,
-        t12,
-        t99,
-        t106,
-        t107,
-        t100,
         t95,
-        t109,
-        t111,
+        t102,
+        t11,
+        t93,
+        t12,
+        t96,
+        t103,
+        t104,
+        t97,
+        t92,
+        t106,
         t108,
+        t105,
+        t107,
+        t109,
         t110,
+        t111,
         t112,
         t113,
         t114,
@@ -389,12 +389,9 @@ fn prepare(p: &Puma560Params) -> [f64; 65] {
         t120,
         t121,
         t122,
-        t123,
         t124,
         t125,
-        t127,
-        t128,
-        t129,
+        t126,
     ]
 }
 impl Mechanism<6> for Puma560 {
@@ -2027,269 +2024,255 @@ impl MassMatrixDot<6> for Puma560 {
         let t194 = mul_add(-t22, qd[5], t193);
         let t195 = t16 * qd[5];
         let t196 = mul_add(-t15, qd[5], -t195);
-        let t197 = t193 * t9;
-        let t198 = t195 * t8;
-        let t199 = -t12 - t13;
-        let t200 = qd[5] * t199;
-        let t201 = t197 - t198;
-        let t202 = mul_add(-t28, qd[5], mul_add(t9, t194, t201));
-        let t203 = t25 + t24;
-        let t204 = qd[5] * t203;
-        let t205 = mul_add(-t8, t9 * prepared[50], -t26);
-        let t206 = mul_add(qd[5], t205, -t8 * t194);
-        let t207 = t20 - t19;
-        let t208 = qd[5] * t207;
-        let t209 = mul_add(-t39, qd[4], t7 * t200);
-        let t210 = mul_add(-t40, qd[4], t209);
-        let t211 = mul_add(t6, t200, t36 * qd[4]);
-        let t212 = mul_add(-t37, qd[4], t211);
-        let t213 = t6 * t204;
-        let t214 = mul_add(-t45, qd[4], -t213);
-        let t215 = mul_add(-t51, qd[4], mul_add(t7, t202, t214));
-        let t216 = t7 * t204;
-        let t217 = t53 * qd[4];
-        let t218 = mul_add(-t43, qd[4], t216);
-        let t219 = t218 - t217;
-        let t220 = -t55 - t56;
-        let t221 = mul_add(qd[4], t220, mul_add(-t6, t208, t7 * t206));
-        let t222 = mul_add(t6, t202, mul_add(t42, qd[4], t218));
-        let t223 = t46 * qd[4];
-        let t224 = -t223 - t214;
-        let t225 = t48 * qd[4];
-        let t226 = t6 * t206;
-        let t227 = t7 * t208;
-        let t228 = t49 * qd[4];
-        let t229 = qd[4] * t7 * t52;
-        let t230 = t6 * t222;
-        let t231 = t7 * t224;
-        let t232 = qd[4] * t6 * t54;
-        let t233 = prepared[14] * t212;
-        let t234 = mul_add(-t8, t196, -qd[5] * t9 * t23);
-        let t235 = t233 - t201 + t234;
-        let t236 = p.d4 * t192;
-        let t237 = -t192;
-        let t238 = -t59 - t60;
-        let t239 = mul_add(qd[4], t238, mul_add(-t6, t219, mul_add(t7, t215, t233)));
-        let t240 = -t221;
-        let t241 = t57 - t58;
-        let t242 = mul_add(
+        let t197 = -t12 - t13;
+        let t198 = qd[5] * t197;
+        let t199 = mul_add(-t195, t8, t193 * t9);
+        let t200 = mul_add(-t28, qd[5], mul_add(t9, t194, t199));
+        let t201 = t25 + t24;
+        let t202 = qd[5] * t201;
+        let t203 = mul_add(-t8, t9 * prepared[50], -t26);
+        let t204 = mul_add(qd[5], t203, -t8 * t194);
+        let t205 = t20 - t19;
+        let t206 = qd[5] * t205;
+        let t207 = mul_add(-t39, qd[4], t7 * t198);
+        let t208 = mul_add(-t40, qd[4], t207);
+        let t209 = mul_add(t6, t198, t36 * qd[4]);
+        let t210 = mul_add(-t37, qd[4], t209);
+        let t211 = t6 * t202;
+        let t212 = mul_add(-t45, qd[4], -t211);
+        let t213 = mul_add(-t51, qd[4], mul_add(t7, t200, t212));
+        let t214 = t7 * t202;
+        let t215 = t53 * qd[4];
+        let t216 = mul_add(-t43, qd[4], t214);
+        let t217 = t216 - t215;
+        let t218 = -t55 - t56;
+        let t219 = mul_add(qd[4], t218, mul_add(-t6, t206, t7 * t204));
+        let t220 = mul_add(t6, t200, mul_add(t42, qd[4], t216));
+        let t221 = t46 * qd[4];
+        let t222 = -t221 - t212;
+        let t223 = prepared[14] * t210;
+        let t224 = mul_add(-t8, t196, -qd[5] * t9 * t23);
+        let t225 = t223 - t199 + t224;
+        let t226 = p.d4 * t192;
+        let t227 = -t192;
+        let t228 = -t59 - t60;
+        let t229 = mul_add(qd[4], t228, mul_add(-t6, t217, mul_add(t7, t213, t223)));
+        let t230 = -t219;
+        let t231 = t57 - t58;
+        let t232 = mul_add(
             qd[4],
-            t241,
-            mul_add(-p.d4, t210, mul_add(t7, t219, t6 * t215)),
+            t231,
+            mul_add(-p.d4, t208, mul_add(t7, t217, t6 * t213)),
         );
-        let t243 = t228 - t225 - t226 - t227;
-        let t244 = t236 + t243;
-        let t245 = mul_add(-t75, qd[3], t5 * t210);
-        let t246 = mul_add(-t4, t237, mul_add(-t76, qd[3], t245));
-        let t247 = mul_add(-t4, t210, -t72 * qd[3]);
-        let t248 = mul_add(t73, qd[3], mul_add(-t5, t237, t247));
-        let t249 = mul_add(-t4, t240, -t81 * qd[3]);
-        let t250 = mul_add(-t87, qd[3], mul_add(t5, t239, t249));
-        let t251 = mul_add(-t79, qd[3], t5 * t240);
-        let t252 = mul_add(-t4, t235, mul_add(-t89, qd[3], t251));
-        let t253 = prepared[22] * t246;
-        let t254 = prepared[23] * t248;
-        let t255 = t229 + t230 + t231 - t232;
-        let t256 = t253 + t254 + t255;
-        let t257 = -t95 - t96;
-        let t258 = mul_add(qd[3], t257, mul_add(-t4, t252, mul_add(t5, t250, t254)));
-        let t259 = -t91 - t92;
-        let t260 = mul_add(qd[3], t259, mul_add(-t4, t244, t5 * t242));
-        let t261 = mul_add(-p.a3, t212, t260);
-        let t262 = mul_add(-t109, qd[2], t3 * t246);
-        let t263 = mul_add(-t2, t212, mul_add(-t110, qd[2], t262));
-        let t264 = t106 - t107;
-        let t265 = mul_add(qd[2], t264, mul_add(t3, t212, t2 * t246));
-        let t266 = mul_add(-t2, t261, -t115 * qd[2]);
-        let t267 = mul_add(-t121, qd[2], mul_add(t3, t258, t266));
-        let t268 = mul_add(-t113, qd[2], t3 * t261);
-        let t269 = mul_add(-t2, t256, mul_add(-t123, qd[2], t268));
-        let t270 = mul_add(t2, t258, mul_add(t112, qd[2], t268));
-        let t271 = mul_add(-t116, qd[2], mul_add(t3, t256, -t266));
-        let t272 = prepared[31] * t263;
-        let t273 = mul_add(-t2, t124, t3 * t122);
-        let t274 = mul_add(qd[2], t273, mul_add(t3, t271, mul_add(t2, t270, t272)));
-        let t275 = -t130 - t131;
-        let t276 = mul_add(qd[2], t275, mul_add(-t2, t269, t3 * t267));
-        let t277 = t128 - t129;
+        let t233 = t49 - t48;
+        let t234 = mul_add(qd[4], t233, mul_add(-t7, t206, -t6 * t204));
+        let t235 = t226 + t234;
+        let t236 = mul_add(-t75, qd[3], t5 * t208);
+        let t237 = mul_add(-t4, t227, mul_add(-t76, qd[3], t236));
+        let t238 = mul_add(-t4, t208, -t72 * qd[3]);
+        let t239 = mul_add(t73, qd[3], mul_add(-t5, t227, t238));
+        let t240 = mul_add(-t4, t230, -t81 * qd[3]);
+        let t241 = mul_add(-t87, qd[3], mul_add(t5, t229, t240));
+        let t242 = mul_add(-t79, qd[3], t5 * t230);
+        let t243 = mul_add(-t4, t225, mul_add(-t89, qd[3], t242));
+        let t244 = prepared[22] * t237;
+        let t245 = prepared[23] * t239;
+        let t246 = mul_add(-t6, t54, t7 * t52);
+        let t247 = mul_add(qd[4], t246, mul_add(t7, t222, t6 * t220));
+        let t248 = t244 + t245 + t247;
+        let t249 = -t95 - t96;
+        let t250 = mul_add(qd[3], t249, mul_add(-t4, t243, mul_add(t5, t241, t245)));
+        let t251 = -t91 - t92;
+        let t252 = mul_add(qd[3], t251, mul_add(-t4, t235, t5 * t232));
+        let t253 = mul_add(-p.a3, t210, t252);
+        let t254 = mul_add(-t109, qd[2], t3 * t237);
+        let t255 = mul_add(-t2, t210, mul_add(-t110, qd[2], t254));
+        let t256 = t106 - t107;
+        let t257 = mul_add(qd[2], t256, mul_add(t3, t210, t2 * t237));
+        let t258 = mul_add(-t2, t253, -t115 * qd[2]);
+        let t259 = mul_add(-t121, qd[2], mul_add(t3, t250, t258));
+        let t260 = mul_add(-t113, qd[2], t3 * t253);
+        let t261 = mul_add(-t2, t248, mul_add(-t123, qd[2], t260));
+        let t262 = mul_add(t2, t250, mul_add(t112, qd[2], t260));
+        let t263 = mul_add(-t116, qd[2], mul_add(t3, t248, -t258));
+        let t264 = prepared[31] * t255;
+        let t265 = mul_add(-t2, t124, t3 * t122);
+        let t266 = mul_add(qd[2], t265, mul_add(t3, t263, mul_add(t2, t262, t264)));
+        let t267 = -t130 - t131;
+        let t268 = mul_add(qd[2], t267, mul_add(-t2, t261, t3 * t259));
+        let t269 = t128 - t129;
+        let t270 = mul_add(
+            qd[2],
+            t269,
+            mul_add(-p.a2, t257, mul_add(t3, t261, t2 * t259)),
+        );
+        let t271 = mul_add(qd[1], t133, t270);
+        let t272 = mul_add(t1, t271, mul_add(t0, t268, -t137 * qd[1]));
+        let t273 = mul_add(-t0, t132, t138);
+        let t274 = mul_add(qd[1], t273, mul_add(t1, t266, t0 * t270));
+        let t275 = mul_add(-t0, t140, t1 * t139);
+        let t276 = mul_add(qd[1], t275, mul_add(t1, t274, t0 * t272));
+        let t277 = t94 - t93;
         let t278 = mul_add(
-            qd[2],
+            qd[3],
             t277,
-            mul_add(-p.a2, t265, mul_add(t3, t269, t2 * t267)),
+            mul_add(-p.d3, t237, mul_add(-p.a3, t239, mul_add(-t5, t243, -t4 * t241))),
         );
-        let t279 = mul_add(qd[1], t133, t278);
-        let t280 = mul_add(t1, t279, mul_add(t0, t276, -t137 * qd[1]));
-        let t281 = mul_add(-t0, t132, t138);
-        let t282 = mul_add(qd[1], t281, mul_add(t1, t274, t0 * t278));
-        let t283 = mul_add(-t0, t140, t1 * t139);
-        let t284 = mul_add(qd[1], t283, mul_add(t1, t282, t0 * t280));
-        let t285 = t84 * qd[3];
-        let t286 = t4 * t242;
-        let t287 = t5 * t244;
-        let t288 = t85 * qd[3];
-        let t289 = t94 - t93;
-        let t290 = mul_add(
-            qd[3],
-            t289,
-            mul_add(-p.d3, t246, mul_add(-p.a3, t248, mul_add(-t5, t252, -t4 * t250))),
-        );
-        let t291 = t288 - t285 - t286 - t287;
-        let t292 = mul_add(-p.d3, t212, t291);
-        let t293 = -t125 - t126;
-        let t294 = mul_add(qd[2], t293, mul_add(-t2, t292, t3 * t290));
-        let t295 = mul_add(-p.a2, t248, t294);
-        let t296 = t118 - t119;
-        let t297 = mul_add(qd[2], t296, mul_add(t3, t292, t2 * t290));
-        let t298 = t1 * t297;
-        let t299 = mul_add(-t0, t136, t1 * t135);
-        let t300 = mul_add(qd[1], t299, mul_add(t0, t295, t298));
-        let t301 = t294;
-        let t302 = mul_add(-t0, t127, t1 * t120);
-        let t303 = mul_add(qd[1], t302, mul_add(t0, t301, t298));
-        let t304 = t260;
-        let t305 = t5 * t192;
-        let t306 = mul_add(-t145, qd[3], t305 + t247);
-        let t307 = t4 * t192;
-        let t308 = mul_add(-t143, qd[3], -t307 - t245);
-        let t309 = mul_add(-p.a3, t308, mul_add(p.d3, t306, t255));
-        let t310 = -t151 - t152;
-        let t311 = mul_add(qd[2], t310, mul_add(-t2, t309, t3 * t304));
-        let t312 = t148 - t149;
-        let t313 = mul_add(
+        let t279 = t85 - t84;
+        let t280 = mul_add(qd[3], t279, mul_add(-t5, t235, -t4 * t232));
+        let t281 = mul_add(-p.d3, t210, t280);
+        let t282 = -t125 - t126;
+        let t283 = mul_add(qd[2], t282, mul_add(-t2, t281, t3 * t278));
+        let t284 = mul_add(-p.a2, t239, t283);
+        let t285 = t118 - t119;
+        let t286 = mul_add(qd[2], t285, mul_add(t3, t281, t2 * t278));
+        let t287 = t1 * t286;
+        let t288 = mul_add(-t0, t136, t1 * t135);
+        let t289 = mul_add(qd[1], t288, mul_add(t0, t284, t287));
+        let t290 = t283;
+        let t291 = mul_add(-t0, t127, t1 * t120);
+        let t292 = mul_add(qd[1], t291, mul_add(t0, t290, t287));
+        let t293 = t252;
+        let t294 = t5 * t192;
+        let t295 = mul_add(-t145, qd[3], t294 + t238);
+        let t296 = t4 * t192;
+        let t297 = mul_add(-t143, qd[3], -t296 - t236);
+        let t298 = mul_add(-p.a3, t297, mul_add(p.d3, t295, t247));
+        let t299 = -t151 - t152;
+        let t300 = mul_add(qd[2], t299, mul_add(-t2, t298, t3 * t293));
+        let t301 = t148 - t149;
+        let t302 = mul_add(
             qd[2],
-            t312,
-            mul_add(-p.a2, t308, mul_add(t3, t309, t2 * t304)),
+            t301,
+            mul_add(-p.a2, t297, mul_add(t3, t298, t2 * t293)),
         );
-        let t314 = mul_add(-t0, t153, t1 * t150);
-        let t315 = mul_add(qd[1], t314, mul_add(t1, t313, t0 * t311));
-        let t316 = t198 - t197 + t234;
-        let t317 = mul_add(-t156, qd[4], -t211);
-        let t318 = mul_add(t154, qd[4], t209);
-        let t319 = mul_add(p.d4, t317, -t316);
-        let t320 = mul_add(-qd[3], t158, t221);
-        let t321 = mul_add(-qd[3], t50, -t319);
-        let t322 = mul_add(t4, t321, mul_add(t5, t320, -p.d3 * t318));
-        let t323 = mul_add(-qd[3], t4 * t155, t5 * t317);
-        let t324 = mul_add(t4, t317, qd[3] * t5 * t155);
-        let t325 = mul_add(p.a3, t324, mul_add(p.d3, t323, -t243));
-        let t326 = -t167 - t168;
-        let t327 = mul_add(qd[2], t326, mul_add(-t2, t325, t3 * t322));
-        let t328 = t164 - t165;
-        let t329 = mul_add(t4, t317, qd[3] * t5 * t155);
-        let t330 = mul_add(
+        let t303 = mul_add(-t0, t153, t1 * t150);
+        let t304 = mul_add(qd[1], t303, mul_add(t1, t302, t0 * t300));
+        let t305 = t224 - t199;
+        let t306 = mul_add(-t156, qd[4], -t209);
+        let t307 = mul_add(t154, qd[4], t207);
+        let t308 = mul_add(p.d4, t306, -t305);
+        let t309 = mul_add(-qd[3], t158, t219);
+        let t310 = mul_add(-qd[3], t50, -t308);
+        let t311 = mul_add(t4, t310, mul_add(t5, t309, -p.d3 * t307));
+        let t312 = mul_add(-qd[3], t4 * t155, t5 * t306);
+        let t313 = mul_add(t4, t306, qd[3] * t5 * t155);
+        let t314 = mul_add(p.a3, t313, mul_add(p.d3, t312, -t234));
+        let t315 = -t167 - t168;
+        let t316 = mul_add(qd[2], t315, mul_add(-t2, t314, t3 * t311));
+        let t317 = t164 - t165;
+        let t318 = mul_add(t4, t306, qd[3] * t5 * t155);
+        let t319 = mul_add(
             p.a2,
-            t329,
-            mul_add(qd[2], t328, mul_add(t3, t325, t2 * t322)),
+            t318,
+            mul_add(qd[2], t317, mul_add(t3, t314, t2 * t311)),
         );
-        let t331 = mul_add(-t0, t169, t1 * t166);
-        let t332 = mul_add(qd[1], t331, mul_add(t1, t330, t0 * t327));
-        let t333 = -t200;
-        let t334 = mul_add(p.d4, t333, mul_add(-t172, qd[4], t216 - t217));
-        let t335 = mul_add(-t64, qd[4] * t6, mul_add(t236, t7, -t208));
-        let t336 = t178 - t179;
-        let t337 = mul_add(
+        let t320 = mul_add(-t0, t169, t1 * t166);
+        let t321 = mul_add(qd[1], t320, mul_add(t1, t319, t0 * t316));
+        let t322 = -t198;
+        let t323 = mul_add(p.d4, t322, mul_add(-t172, qd[4], t214 - t215));
+        let t324 = mul_add(-t64, qd[4] * t6, mul_add(t226, t7, -t206));
+        let t325 = t178 - t179;
+        let t326 = mul_add(
             qd[3],
-            t336,
-            mul_add(t4, t333, mul_add(-qd[4], t5 * t6 * t14, t305 * t7)),
+            t325,
+            mul_add(t4, t322, mul_add(-qd[4], t5 * t6 * t14, t294 * t7)),
         );
-        let t338 = -t176 - t175;
-        let t339 = mul_add(
+        let t327 = -t176 - t175;
+        let t328 = mul_add(
             qd[3],
-            t338,
-            mul_add(qd[4], t4 * t6 * t14, mul_add(-t307, t7, t5 * t333)),
+            t327,
+            mul_add(qd[4], t4 * t6 * t14, mul_add(-t296, t7, t5 * t322)),
         );
-        let t340 = mul_add(-qd[3], t174, t334);
-        let t341 = mul_add(-qd[3], t173, -t335);
-        let t342 = mul_add(-t6, t192, -qd[4] * t7 * t14);
-        let t343 = mul_add(p.d3, t342, mul_add(t4, t341, t5 * t340));
-        let t344 = mul_add(t171, qd[4], t213 - t223);
-        let t345 = mul_add(-p.a3, t339, mul_add(p.d3, t337, t344));
-        let t346 = -t188 - t189;
-        let t347 = mul_add(qd[2], t346, mul_add(-t2, t345, t3 * t343));
-        let t348 = t185 - t186;
-        let t349 = mul_add(
+        let t329 = mul_add(-qd[3], t174, t323);
+        let t330 = mul_add(-qd[3], t173, -t324);
+        let t331 = mul_add(-t6, t192, -qd[4] * t7 * t14);
+        let t332 = mul_add(p.d3, t331, mul_add(t4, t330, t5 * t329));
+        let t333 = mul_add(t171, qd[4], t211 - t221);
+        let t334 = mul_add(-p.a3, t328, mul_add(p.d3, t326, t333));
+        let t335 = -t188 - t189;
+        let t336 = mul_add(qd[2], t335, mul_add(-t2, t334, t3 * t332));
+        let t337 = t185 - t186;
+        let t338 = mul_add(
             qd[2],
-            t348,
-            mul_add(-p.a2, t339, mul_add(t3, t345, t2 * t343)),
+            t337,
+            mul_add(-p.a2, t328, mul_add(t3, t334, t2 * t332)),
         );
-        let t350 = mul_add(-t0, t190, t1 * t187);
-        let t351 = mul_add(qd[1], t350, mul_add(t1, t349, t0 * t347));
-        let t352 = mul_add(-t4, t239, mul_add(-t78, qd[3], -t251));
-        let t353 = mul_add(t82, qd[3], mul_add(-t5, t235, t249));
-        let t354 = qd[3] * t5 * t88;
-        let t355 = t4 * t352;
-        let t356 = t5 * t353;
-        let t357 = qd[3] * t4 * t90;
-        let t358 = t253 - t354 - t355 - t356 + t357;
-        let t359 = t272 + t358;
-        let t360 = -t212;
-        let t361 = mul_add(t2, t360, mul_add(qd[2], t3 * t141, t262));
-        let t362 = mul_add(p.a2, t361, t358);
-        let t363 = mul_add(t2, t306, qd[2] * t3 * t144);
-        let t364 = mul_add(p.a2, t363, t291);
-        let t365 = mul_add(-qd[2], t157, mul_add(-qd[3], t4 * t155, t5 * t317));
-        let t366 = mul_add(qd[2], t5 * t155, t318);
-        let t367 = mul_add(t3, t366, t2 * t365);
-        let t368 = t160 - t159;
-        let t369 = mul_add(
+        let t339 = mul_add(-t0, t190, t1 * t187);
+        let t340 = mul_add(qd[1], t339, mul_add(t1, t338, t0 * t336));
+        let t341 = mul_add(-t4, t229, mul_add(-t78, qd[3], -t242));
+        let t342 = mul_add(t82, qd[3], mul_add(-t5, t225, t240));
+        let t343 = mul_add(t4, t90, -t5 * t88);
+        let t344 = mul_add(qd[3], t343, mul_add(-t5, t342, mul_add(-t4, t341, t244)));
+        let t345 = t264 + t344;
+        let t346 = -t210;
+        let t347 = mul_add(t2, t346, mul_add(qd[2], t3 * t141, t254));
+        let t348 = mul_add(p.a2, t347, t344);
+        let t349 = mul_add(t2, t295, qd[2] * t3 * t144);
+        let t350 = mul_add(p.a2, t349, t280);
+        let t351 = mul_add(-qd[2], t157, mul_add(-qd[3], t4 * t155, t5 * t306));
+        let t352 = mul_add(qd[2], t5 * t155, t307);
+        let t353 = mul_add(t3, t352, t2 * t351);
+        let t354 = t160 - t159;
+        let t355 = mul_add(
             qd[3],
-            t368,
-            mul_add(p.a3, t318, mul_add(-t5, t319, -t4 * t221)),
+            t354,
+            mul_add(p.a3, t307, mul_add(-t5, t308, -t4 * t219)),
         );
-        let t370 = mul_add(p.a2, t367, t369);
-        let t371 = mul_add(t6, t192, mul_add(qd[4], t7 * t14, qd[2] * t177));
-        let t372 = mul_add(-qd[2], t6 * t14, t337);
-        let t373 = mul_add(t2, t372, t3 * t371);
-        let t374 = t182 - t181;
-        let t375 = mul_add(t6, t192, qd[4] * t7 * t14);
-        let t376 = mul_add(
+        let t356 = mul_add(p.a2, t353, t355);
+        let t357 = mul_add(t6, t192, mul_add(qd[4], t7 * t14, qd[2] * t177));
+        let t358 = mul_add(-qd[2], t6 * t14, t326);
+        let t359 = mul_add(t2, t358, t3 * t357);
+        let t360 = t182 - t181;
+        let t361 = mul_add(t6, t192, qd[4] * t7 * t14);
+        let t362 = mul_add(
             p.a3,
-            t375,
-            mul_add(qd[3], t374, mul_add(-t5, t335, -t4 * t334)),
+            t361,
+            mul_add(qd[3], t360, mul_add(-t5, t324, -t4 * t323)),
         );
-        let t377 = mul_add(p.a2, t373, t376);
-        let t378 = t253 - t354 - t355 - t356 + t357;
-        let t379 = t288 - t285 - t286 - t287;
-        let t380 = t369;
-        let t381 = t376;
-        let t382 = t229 + t230 + t231 - t232;
-        let t383 = t225 + t226 + t227 - t228;
-        let t384 = t344;
-        out[(0, 0)] = t284;
-        out[(1, 0)] = t300;
-        out[(0, 1)] = t300;
-        out[(1, 1)] = t359;
-        out[(2, 0)] = t303;
-        out[(0, 2)] = t303;
-        out[(2, 1)] = t362;
-        out[(1, 2)] = t362;
-        out[(2, 2)] = t378;
-        out[(3, 0)] = t315;
-        out[(0, 3)] = t315;
-        out[(3, 1)] = t364;
-        out[(1, 3)] = t364;
-        out[(3, 2)] = t379;
-        out[(2, 3)] = t379;
-        out[(3, 3)] = t382;
-        out[(4, 0)] = t332;
-        out[(0, 4)] = t332;
-        out[(4, 1)] = t370;
-        out[(1, 4)] = t370;
-        out[(4, 2)] = t380;
-        out[(2, 4)] = t380;
-        out[(4, 3)] = t383;
-        out[(3, 4)] = t383;
-        out[(4, 4)] = t316;
-        out[(5, 0)] = t351;
-        out[(0, 5)] = t351;
-        out[(5, 1)] = t377;
-        out[(1, 5)] = t377;
-        out[(5, 2)] = t381;
-        out[(2, 5)] = t381;
-        out[(5, 3)] = t384;
-        out[(3, 5)] = t384;
-        out[(5, 4)] = t208;
-        out[(4, 5)] = t208;
+        let t363 = mul_add(p.a2, t359, t362);
+        let t364 = t344;
+        let t365 = t280;
+        let t366 = t355;
+        let t367 = t362;
+        let t368 = t247;
+        let t369 = -t234;
+        let t370 = t333;
+        out[(0, 0)] = t276;
+        out[(1, 0)] = t289;
+        out[(0, 1)] = t289;
+        out[(1, 1)] = t345;
+        out[(2, 0)] = t292;
+        out[(0, 2)] = t292;
+        out[(2, 1)] = t348;
+        out[(1, 2)] = t348;
+        out[(2, 2)] = t364;
+        out[(3, 0)] = t304;
+        out[(0, 3)] = t304;
+        out[(3, 1)] = t350;
+        out[(1, 3)] = t350;
+        out[(3, 2)] = t365;
+        out[(2, 3)] = t365;
+        out[(3, 3)] = t368;
+        out[(4, 0)] = t321;
+        out[(0, 4)] = t321;
+        out[(4, 1)] = t356;
+        out[(1, 4)] = t356;
+        out[(4, 2)] = t366;
+        out[(2, 4)] = t366;
+        out[(4, 3)] = t369;
+        out[(3, 4)] = t369;
+        out[(4, 4)] = t305;
+        out[(5, 0)] = t340;
+        out[(0, 5)] = t340;
+        out[(5, 1)] = t363;
+        out[(1, 5)] = t363;
+        out[(5, 2)] = t367;
+        out[(2, 5)] = t367;
+        out[(5, 3)] = t370;
+        out[(3, 5)] = t370;
+        out[(5, 4)] = t206;
+        out[(4, 5)] = t206;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2340,732 +2323,705 @@ impl CoriolisMatrix<6> for Puma560 {
         let t39 = t7 * prepared[13];
         let t40 = t32 + t39;
         let t41 = mul_add(t7, t27, t6 * t26);
-        let t42 = t6 * t33;
-        let t43 = t7 * t36;
-        let t44 = -t41;
-        let t45 = t31 * prepared[14];
-        let t46 = prepared[8] - t19 - t20;
-        let t47 = t45 + t46;
-        let t48 = p.d4 * t11;
-        let t49 = prepared[15] + t29;
-        let t50 = prepared[16] - t11;
-        let t51 = mul_add(-t6, t36, t7 * t33);
-        let t52 = t45 + prepared[17] + t51;
-        let t53 = prepared[19] - t37;
-        let t54 = t42 + t43;
-        let t55 = mul_add(-p.d4, t29, t54 - prepared[20]);
-        let t56 = t48 + prepared[21] - t41;
-        let t57 = t5 * t49;
-        let t58 = mul_add(-t4, t50, t57);
-        let t59 = t4 * t49;
-        let t60 = mul_add(-t5, t50, -t59);
-        let t61 = t4 * t53;
-        let t62 = mul_add(t5, t52, -t61);
-        let t63 = t5 * t53;
-        let t64 = mul_add(-t4, t47, t63);
-        let t65 = mul_add(-t4, t56, t5 * t55);
-        let t66 = mul_add(-t4, t52, -t63);
-        let t67 = mul_add(-t5, t47, -t61);
-        let t68 = mul_add(-t5, t56, -t4 * t55);
-        let t69 = t60 * prepared[23];
-        let t70 = mul_add(t7, t40, mul_add(t6, t38, prepared[18]));
-        let t71 = mul_add(t58, prepared[22], t69 + t70);
-        let t72 = prepared[24] + t58;
-        let t73 = prepared[25] + t31;
-        let t74 = mul_add(-t4, t64, t5 * t62);
-        let t75 = t69 + prepared[26] + t74;
-        let t76 = mul_add(-p.a3, t31, prepared[28] + t65);
-        let t77 = mul_add(-t5, t64, -t4 * t62);
-        let t78 = mul_add(-p.d3, t58, mul_add(-p.a3, t60, prepared[29] + t77));
-        let t79 = mul_add(-p.d3, t31, prepared[30] + t68);
-        let t80 = mul_add(-t2, t73, t3 * t72);
-        let t81 = t2 * t72;
-        let t82 = mul_add(t3, t73, t81);
-        let t83 = t2 * t76;
-        let t84 = mul_add(t3, t75, -t83);
-        let t85 = t3 * t76;
-        let t86 = mul_add(-t2, t71, t85);
-        let t87 = mul_add(-t2, t79, t3 * t78);
-        let t88 = mul_add(t2, t75, t85);
-        let t89 = mul_add(t3, t71, t83);
-        let t90 = mul_add(t3, t79, t2 * t78);
-        let t91 = t2 * t84;
-        let t92 = t3 * t86;
-        let t93 = mul_add(t80, prepared[31], mul_add(t3, t89, t2 * t88));
-        let t94 = p.a2 * t60;
-        let t95 = mul_add(-t2, t86, t3 * t84);
-        let t96 = prepared[34] + t95;
-        let t97 = t91 + t92;
-        let t98 = mul_add(-p.a2, t82, t97 - prepared[36]);
-        let t99 = prepared[37] - t94 + t87;
-        let t100 = t90 - prepared[38];
-        let t101 = t0 * t98;
-        let t102 = mul_add(t1, t96, -t101);
-        let t103 = t1 * t98;
-        let t104 = mul_add(-t0, t93, t103);
-        let t105 = mul_add(-t0, t100, t1 * t99);
-        let t106 = mul_add(t0, t96, t103);
-        let t107 = mul_add(t1, t93, t101);
-        let t108 = prepared[40] - t31;
-        let t109 = mul_add(t3, t108, -t81);
-        let t110 = t1 * t87;
-        let t111 = t0 * t90;
-        let t112 = t110 - t111;
-        let t113 = prepared[41] + t11;
-        let t114 = mul_add(t5, t113, -t59);
-        let t115 = mul_add(-t4, t113, -t57);
-        let t116 = mul_add(-p.a3, t115, mul_add(p.d3, t114, t70));
-        let t117 = mul_add(-t2, t116, t3 * t65);
-        let t118 = p.a2 * t115;
-        let t119 = mul_add(t3, t116, t2 * t65);
-        let t120 = t119 - t118;
-        let t121 = t1 * t117;
-        let t122 = mul_add(-t0, t120, t121);
-        let t123 = mul_add(t7, prepared[42], -t30);
-        let t124 = mul_add(t6, prepared[42], t28);
-        let t125 = mul_add(p.d4, t123, -t46);
-        let t126 = t5 * t37;
-        let t127 = t4 * t125;
-        let t128 = mul_add(-t5, t125, -t4 * t37);
-        let t129 = t126 - t127;
-        let t130 = mul_add(-p.d3, t124, t129);
-        let t131 = mul_add(p.a3, t4, p.d3 * t5);
-        let t132 = mul_add(t123, t131, t41);
-        let t133 = mul_add(-t2, t124, t3 * t5 * t123);
-        let t134 = mul_add(-t2, t132, t3 * t130);
-        let t135 = p.a2 * t4 * t123;
-        let t136 = mul_add(t3, t132, t2 * t130);
-        let t137 = t135 + t136;
-        let t138 = t1 * t134;
-        let t139 = mul_add(-t0, t137, t138);
-        let t140 = -t10;
-        let t141 = mul_add(t7, t15, -t35);
-        let t142 = p.d4 * t140;
-        let t143 = t48 * t7;
-        let t144 = t142 + t141;
-        let t145 = t143 - t17;
-        let t146 = t5 * t7 * t11;
-        let t147 = t4 * t140;
-        let t148 = t146 + t147;
-        let t149 = t5 * t140;
-        let t150 = t4 * t7 * t11;
-        let t151 = t149 - t150;
-        let t152 = t5 * t144;
-        let t153 = t4 * t145;
-        let t154 = mul_add(-t5, t145, -t4 * t144);
-        let t155 = p.d3 * t6 * t11;
-        let t156 = p.a3 * t6 * t11;
-        let t157 = t152 - t153;
-        let t158 = t157 - t155;
-        let t159 = mul_add(t6, t15, t39);
-        let t160 = mul_add(-p.a3, t151, mul_add(p.d3, t148, t159));
-        let t161 = t2 * t6 * t11;
-        let t162 = mul_add(t3, t148, -t161);
-        let t163 = mul_add(-t2, t160, t3 * t158);
-        let t164 = p.a2 * t151;
-        let t165 = mul_add(t3, t160, t2 * t158);
-        let t166 = t165 - t164;
-        let t167 = t1 * t163;
-        let t168 = mul_add(-t0, t166, t167);
-        let t169 = t102 - t107;
-        let t170 = t104 + t106;
-        let t171 = mul_add(t1, t170, t0 * t169);
-        let t172 = -t82;
-        let t173 = -t88;
-        let t174 = -t89;
-        let t175 = prepared[31] * t172;
-        let t176 = mul_add(-t2, t89, mul_add(t3, t88, t175 + t97));
-        let t177 = mul_add(-t2, t174, mul_add(t3, t173, -t91 - t92));
-        let t178 = mul_add(t3, t174, mul_add(t2, t173, mul_add(-p.a2, t80, t95)));
-        let t179 = mul_add(t0, t177, t1 * t178);
-        let t180 = mul_add(t1, t176, t0 * t178);
-        let t181 = mul_add(t1, t180, t0 * t179);
-        let t182 = -t90;
-        let t183 = t0 * t182;
-        let t184 = t110 + t183;
-        let t185 = -t119;
-        let t186 = mul_add(t0, t185, t121);
-        let t187 = p.a2 * t3 * t114;
-        let t188 = -t136;
-        let t189 = mul_add(t0, t188, t138);
-        let t190 = p.a2 * t133;
-        let t191 = -t165;
-        let t192 = mul_add(t0, t191, t167);
-        let t193 = p.a2 * t162;
-        let t194 = -t58;
-        let t195 = t5 * t66;
-        let t196 = t4 * t67;
-        let t197 = t60 * prepared[22];
-        let t198 = prepared[23] * t194;
-        let t199 = t197 + t198;
-        let t200 = t195 - t196;
-        let t201 = t198 + t77 + t200;
-        let t202 = t2 * t68;
-        let t203 = mul_add(t3, t201, -t202);
-        let t204 = t3 * t68;
-        let t205 = mul_add(-t2, t199, t204);
-        let t206 = mul_add(t2, t201, t204);
-        let t207 = mul_add(t3, t199, t202);
-        let t208 = t3 * t60 * prepared[31];
-        let t209 = mul_add(t3, t207, mul_add(t2, t206, t208));
-        let t210 = mul_add(-t2, t205, t3 * t203);
-        let t211 = t203 - t94;
-        let t212 = mul_add(t2, t211, t3 * t205);
-        let t213 = mul_add(t0, t210, t1 * t212);
-        let t214 = mul_add(t1, t209, t0 * t212);
-        let t215 = mul_add(t1, t214, t0 * t213);
-        let t216 = mul_add(
+        let t42 = -t41;
+        let t43 = t31 * prepared[14];
+        let t44 = prepared[8] - t19 - t20;
+        let t45 = t43 + t44;
+        let t46 = p.d4 * t11;
+        let t47 = prepared[15] + t29;
+        let t48 = prepared[16] - t11;
+        let t49 = mul_add(-t6, t36, t7 * t33);
+        let t50 = t43 + prepared[17] + t49;
+        let t51 = prepared[19] - t37;
+        let t52 = mul_add(t7, t36, t6 * t33);
+        let t53 = mul_add(-p.d4, t29, t52 - prepared[20]);
+        let t54 = t46 + prepared[21] - t41;
+        let t55 = t5 * t47;
+        let t56 = mul_add(-t4, t48, t55);
+        let t57 = t4 * t47;
+        let t58 = mul_add(-t5, t48, -t57);
+        let t59 = t4 * t51;
+        let t60 = mul_add(t5, t50, -t59);
+        let t61 = t5 * t51;
+        let t62 = mul_add(-t4, t45, t61);
+        let t63 = mul_add(-t4, t54, t5 * t53);
+        let t64 = mul_add(-t4, t50, -t61);
+        let t65 = mul_add(-t5, t45, -t59);
+        let t66 = mul_add(-t5, t54, -t4 * t53);
+        let t67 = t58 * prepared[23];
+        let t68 = mul_add(t7, t40, mul_add(t6, t38, prepared[18]));
+        let t69 = mul_add(t56, prepared[22], t67 + t68);
+        let t70 = prepared[24] + t56;
+        let t71 = prepared[25] + t31;
+        let t72 = mul_add(-t4, t62, t5 * t60);
+        let t73 = t67 + prepared[26] + t72;
+        let t74 = mul_add(-p.a3, t31, prepared[28] + t63);
+        let t75 = mul_add(-t5, t62, -t4 * t60);
+        let t76 = mul_add(-p.d3, t56, mul_add(-p.a3, t58, prepared[29] + t75));
+        let t77 = mul_add(-p.d3, t31, prepared[30] + t66);
+        let t78 = mul_add(-t2, t71, t3 * t70);
+        let t79 = t2 * t70;
+        let t80 = mul_add(t3, t71, t79);
+        let t81 = t2 * t74;
+        let t82 = mul_add(t3, t73, -t81);
+        let t83 = t3 * t74;
+        let t84 = mul_add(-t2, t69, t83);
+        let t85 = mul_add(-t2, t77, t3 * t76);
+        let t86 = mul_add(t2, t73, t83);
+        let t87 = mul_add(t3, t69, t81);
+        let t88 = mul_add(t3, t77, t2 * t76);
+        let t89 = mul_add(t78, prepared[31], mul_add(t3, t87, t2 * t86));
+        let t90 = p.a2 * t58;
+        let t91 = mul_add(-t2, t84, t3 * t82);
+        let t92 = prepared[34] + t91;
+        let t93 = mul_add(t3, t84, t2 * t82);
+        let t94 = mul_add(-p.a2, t80, t93 - prepared[36]);
+        let t95 = prepared[37] - t90 + t85;
+        let t96 = t88 - prepared[38];
+        let t97 = t0 * t94;
+        let t98 = mul_add(t1, t92, -t97);
+        let t99 = t1 * t94;
+        let t100 = mul_add(-t0, t89, t99);
+        let t101 = mul_add(-t0, t96, t1 * t95);
+        let t102 = mul_add(t0, t92, t99);
+        let t103 = mul_add(t1, t89, t97);
+        let t104 = prepared[40] - t31;
+        let t105 = mul_add(t3, t104, -t79);
+        let t106 = t1 * t85;
+        let t107 = t0 * t88;
+        let t108 = t106 - t107;
+        let t109 = prepared[41] + t11;
+        let t110 = mul_add(t5, t109, -t57);
+        let t111 = mul_add(-t4, t109, -t55);
+        let t112 = mul_add(-p.a3, t111, mul_add(p.d3, t110, t68));
+        let t113 = mul_add(-t2, t112, t3 * t63);
+        let t114 = p.a2 * t111;
+        let t115 = mul_add(t3, t112, t2 * t63);
+        let t116 = t115 - t114;
+        let t117 = t1 * t113;
+        let t118 = mul_add(-t0, t116, t117);
+        let t119 = mul_add(t7, prepared[42], -t30);
+        let t120 = mul_add(t6, prepared[42], t28);
+        let t121 = mul_add(p.d4, t119, -t44);
+        let t122 = mul_add(-t5, t121, -t4 * t37);
+        let t123 = mul_add(-t4, t121, t5 * t37);
+        let t124 = mul_add(-p.d3, t120, t123);
+        let t125 = mul_add(p.a3, t4, p.d3 * t5);
+        let t126 = mul_add(t119, t125, t41);
+        let t127 = mul_add(-t2, t120, t3 * t5 * t119);
+        let t128 = mul_add(-t2, t126, t3 * t124);
+        let t129 = p.a2 * t4 * t119;
+        let t130 = mul_add(t3, t126, t2 * t124);
+        let t131 = t129 + t130;
+        let t132 = t1 * t128;
+        let t133 = mul_add(-t0, t131, t132);
+        let t134 = -t10;
+        let t135 = mul_add(t7, t15, -t35);
+        let t136 = p.d4 * t134;
+        let t137 = t46 * t7;
+        let t138 = t136 + t135;
+        let t139 = t137 - t17;
+        let t140 = t5 * t7 * t11;
+        let t141 = t4 * t134;
+        let t142 = t140 + t141;
+        let t143 = t5 * t134;
+        let t144 = t4 * t7 * t11;
+        let t145 = t143 - t144;
+        let t146 = mul_add(-t5, t139, -t4 * t138);
+        let t147 = p.d3 * t6 * t11;
+        let t148 = p.a3 * t6 * t11;
+        let t149 = mul_add(-t4, t139, t5 * t138);
+        let t150 = t149 - t147;
+        let t151 = mul_add(t6, t15, t39);
+        let t152 = mul_add(-p.a3, t145, mul_add(p.d3, t142, t151));
+        let t153 = t2 * t6 * t11;
+        let t154 = mul_add(t3, t142, -t153);
+        let t155 = mul_add(-t2, t152, t3 * t150);
+        let t156 = p.a2 * t145;
+        let t157 = mul_add(t3, t152, t2 * t150);
+        let t158 = t157 - t156;
+        let t159 = t1 * t155;
+        let t160 = mul_add(-t0, t158, t159);
+        let t161 = t98 - t103;
+        let t162 = t100 + t102;
+        let t163 = mul_add(t1, t162, t0 * t161);
+        let t164 = -t80;
+        let t165 = -t86;
+        let t166 = -t87;
+        let t167 = prepared[31] * t164;
+        let t168 = mul_add(-t2, t87, mul_add(t3, t86, t167 + t93));
+        let t169 = mul_add(-t2, t166, mul_add(t3, t165, -t93));
+        let t170 = mul_add(t3, t166, mul_add(t2, t165, mul_add(-p.a2, t78, t91)));
+        let t171 = mul_add(t0, t169, t1 * t170);
+        let t172 = mul_add(t1, t168, t0 * t170);
+        let t173 = mul_add(t1, t172, t0 * t171);
+        let t174 = -t88;
+        let t175 = t0 * t174;
+        let t176 = t106 + t175;
+        let t177 = -t115;
+        let t178 = mul_add(t0, t177, t117);
+        let t179 = p.a2 * t3 * t110;
+        let t180 = -t130;
+        let t181 = mul_add(t0, t180, t132);
+        let t182 = p.a2 * t127;
+        let t183 = -t157;
+        let t184 = mul_add(t0, t183, t159);
+        let t185 = p.a2 * t154;
+        let t186 = -t56;
+        let t187 = t58 * prepared[22];
+        let t188 = prepared[23] * t186;
+        let t189 = t187 + t188;
+        let t190 = mul_add(-t4, t65, t5 * t64);
+        let t191 = t188 + t75 + t190;
+        let t192 = t2 * t66;
+        let t193 = mul_add(t3, t191, -t192);
+        let t194 = t3 * t66;
+        let t195 = mul_add(-t2, t189, t194);
+        let t196 = mul_add(t2, t191, t194);
+        let t197 = mul_add(t3, t189, t192);
+        let t198 = t3 * t58 * prepared[31];
+        let t199 = mul_add(t3, t197, mul_add(t2, t196, t198));
+        let t200 = mul_add(-t2, t195, t3 * t193);
+        let t201 = t193 - t90;
+        let t202 = mul_add(t2, t201, t3 * t195);
+        let t203 = mul_add(t0, t200, t1 * t202);
+        let t204 = mul_add(t1, t199, t0 * t202);
+        let t205 = mul_add(t1, t204, t0 * t203);
+        let t206 = mul_add(
             -p.a3,
-            t194,
-            mul_add(-p.d3, t60, mul_add(-t5, t67, mul_add(-t4, t66, -t74))),
+            t186,
+            mul_add(-p.d3, t58, mul_add(-t5, t65, mul_add(-t4, t64, -t72))),
         );
-        let t217 = -t65;
-        let t218 = mul_add(-t2, t217, t3 * t216);
-        let t219 = mul_add(-p.a2, t194, t218);
-        let t220 = mul_add(t3, t217, t2 * t216);
-        let t221 = t1 * t220;
-        let t222 = mul_add(t0, t219, t221);
-        let t223 = -t62;
-        let t224 = -t64;
-        let t225 = t4 * t223;
-        let t226 = t5 * t224;
-        let t227 = t197 - t225 - t226;
-        let t228 = t208 - t200 + t227;
-        let t229 = t218;
-        let t230 = mul_add(t0, t229, t221);
-        let t231 = t196 - t195;
-        let t232 = mul_add(t94, t3, t227 + t231);
-        let t233 = t197 - t225 - t226 + t231;
-        let t234 = -t114;
-        let t235 = mul_add(-p.a3, t234, p.d3 * t115);
-        let t236 = mul_add(-t2, t235, t204);
-        let t237 = mul_add(-p.a2, t234, mul_add(t3, t235, t202));
-        let t238 = mul_add(t1, t237, t0 * t236);
-        let t239 = mul_add(t118, t2, -t65);
-        let t240 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t241 = t123 * t240;
-        let t242 = mul_add(-t2, t241, t3 * t128);
-        let t243 = mul_add(p.a2, t5 * t123, mul_add(t3, t241, t2 * t128));
-        let t244 = mul_add(t1, t243, t0 * t242);
-        let t245 = mul_add(-t135, t2, -t129);
-        let t246 = t127 - t126;
-        let t247 = -t148;
-        let t248 = mul_add(-p.a3, t247, p.d3 * t151);
-        let t249 = mul_add(-t2, t248, t3 * t154);
-        let t250 = p.a2 * t247;
-        let t251 = mul_add(t3, t248, mul_add(t2, t154, -t250));
-        let t252 = mul_add(t1, t251, t0 * t249);
-        let t253 = t164 * t2;
-        let t254 = t253 - t157;
-        let t255 = t153 - t152;
-        let t256 = -t31;
-        let t257 = -t38;
-        let t258 = -t40;
-        let t259 = t7 * t38;
-        let t260 = t6 * t40;
-        let t261 = t29 * prepared[14];
-        let t262 = mul_add(-t6, t258, mul_add(t7, t257, t261 - t54));
-        let t263 = mul_add(-p.d4, t256, mul_add(t7, t258, mul_add(t6, t257, t51)));
-        let t264 = -t37;
-        let t265 = t4 * t41;
-        let t266 = mul_add(t5, t262, -t265);
-        let t267 = t5 * t41;
-        let t268 = mul_add(-t261, t4, t267);
-        let t269 = t4 * prepared[23] * t256;
-        let t270 = t5 * prepared[22] * t256;
-        let t271 = t42 + t43 + t259 - t260;
-        let t272 = t270 - t269 + t271;
-        let t273 = mul_add(-t4, t268, mul_add(t5, t266, -t269));
-        let t274 = mul_add(-t4, t264, t5 * t263);
-        let t275 = mul_add(-p.a3, t29, t274);
-        let t276 = t3 * t5 * t256;
-        let t277 = mul_add(-t2, t29, t276);
-        let t278 = mul_add(t3, t29, t2 * t5 * t256);
-        let t279 = t2 * t275;
-        let t280 = mul_add(t3, t273, -t279);
-        let t281 = t3 * t275;
-        let t282 = mul_add(-t2, t272, t281);
-        let t283 = mul_add(t2, t273, t281);
-        let t284 = mul_add(t3, t272, t279);
-        let t285 = prepared[31] * t277;
-        let t286 = mul_add(t3, t284, mul_add(t2, t283, t285));
-        let t287 = mul_add(-t2, t282, t3 * t280);
-        let t288 = mul_add(-p.a2, t278, mul_add(t3, t282, t2 * t280));
-        let t289 = mul_add(t0, t287, t1 * t288);
-        let t290 = mul_add(t1, t286, t0 * t288);
-        let t291 = mul_add(t1, t290, t0 * t289);
-        let t292 = t4 * t263;
-        let t293 = t5 * t264;
-        let t294 = mul_add(p.a3, t256, -t266);
-        let t295 = mul_add(-p.d3, t256, -t268);
-        let t296 = mul_add(t5, t295, t4 * t294);
-        let t297 = -t292 - t293;
-        let t298 = mul_add(-p.d3, t29, t297);
-        let t299 = p.a2 * t4 * t256;
-        let t300 = mul_add(-t2, t298, t3 * t296);
-        let t301 = t299 + t300;
-        let t302 = mul_add(t3, t298, t2 * t296);
-        let t303 = t1 * t302;
-        let t304 = mul_add(t0, t301, t303);
-        let t305 = mul_add(-t4, t262, -t267);
-        let t306 = mul_add(-t261, t5, -t265);
-        let t307 = t4 * t305;
-        let t308 = t5 * t306;
-        let t309 = t270 - t307 - t308;
-        let t310 = t285 + t309;
-        let t311 = t300;
-        let t312 = mul_add(t0, t311, t303);
-        let t313 = -t29;
-        let t314 = mul_add(t2, t313, t276);
-        let t315 = mul_add(p.a2, t314, t309);
-        let t316 = t270 - t307 - t308;
-        let t317 = t274;
-        let t318 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t319 = mul_add(t256, t318, t271);
-        let t320 = mul_add(-t2, t319, t3 * t317);
-        let t321 = mul_add(p.a2, t5 * t256, mul_add(t3, t319, t2 * t317));
-        let t322 = mul_add(t1, t321, t0 * t320);
-        let t323 = mul_add(-t299, t2, t297);
-        let t324 = -t292 - t293;
-        let t325 = t42 + t43 + t259 - t260;
-        let t326 = -t124;
-        let t327 = mul_add(-p.d3, t123, mul_add(-p.d4, t4 * t326, t5 * t44));
-        let t328 = mul_add(p.a3, t4, p.d3 * t5);
-        let t329 = mul_add(t326, t328, t37);
-        let t330 = mul_add(-t2, t329, t3 * t327);
-        let t331 = mul_add(p.a2, t4 * t326, mul_add(t3, t329, t2 * t327));
-        let t332 = mul_add(t1, t331, t0 * t330);
-        let t333 = mul_add(t3, t123, t2 * t5 * t326);
-        let t334 = mul_add(p.a3, t123, mul_add(-p.d4, t5 * t326, -t4 * t44));
-        let t335 = mul_add(p.a2, t333, t334);
+        let t207 = -t63;
+        let t208 = mul_add(-t2, t207, t3 * t206);
+        let t209 = mul_add(-p.a2, t186, t208);
+        let t210 = mul_add(t3, t207, t2 * t206);
+        let t211 = t1 * t210;
+        let t212 = mul_add(t0, t209, t211);
+        let t213 = -t60;
+        let t214 = -t62;
+        let t215 = mul_add(-t5, t214, mul_add(-t4, t213, t187));
+        let t216 = t198 - t190 + t215;
+        let t217 = t208;
+        let t218 = mul_add(t0, t217, t211);
+        let t219 = -t190;
+        let t220 = mul_add(t90, t3, t215 + t219);
+        let t221 = t219 + t215;
+        let t222 = -t110;
+        let t223 = mul_add(-p.a3, t222, p.d3 * t111);
+        let t224 = mul_add(-t2, t223, t194);
+        let t225 = mul_add(-p.a2, t222, mul_add(t3, t223, t192));
+        let t226 = mul_add(t1, t225, t0 * t224);
+        let t227 = mul_add(t114, t2, -t63);
+        let t228 = mul_add(p.a3, t5, -p.d3 * t4);
+        let t229 = t119 * t228;
+        let t230 = mul_add(-t2, t229, t3 * t122);
+        let t231 = mul_add(p.a2, t5 * t119, mul_add(t3, t229, t2 * t122));
+        let t232 = mul_add(t1, t231, t0 * t230);
+        let t233 = mul_add(-t129, t2, -t123);
+        let t234 = -t123;
+        let t235 = -t142;
+        let t236 = mul_add(-p.a3, t235, p.d3 * t145);
+        let t237 = mul_add(-t2, t236, t3 * t146);
+        let t238 = p.a2 * t235;
+        let t239 = mul_add(t3, t236, mul_add(t2, t146, -t238));
+        let t240 = mul_add(t1, t239, t0 * t237);
+        let t241 = t156 * t2;
+        let t242 = t241 - t149;
+        let t243 = -t149;
+        let t244 = -t31;
+        let t245 = -t38;
+        let t246 = -t40;
+        let t247 = t29 * prepared[14];
+        let t248 = mul_add(-t6, t246, mul_add(t7, t245, t247 - t52));
+        let t249 = mul_add(-p.d4, t244, mul_add(t7, t246, mul_add(t6, t245, t49)));
+        let t250 = -t37;
+        let t251 = t4 * t41;
+        let t252 = mul_add(t5, t248, -t251);
+        let t253 = t5 * t41;
+        let t254 = mul_add(-t247, t4, t253);
+        let t255 = t4 * prepared[23] * t244;
+        let t256 = t5 * prepared[22] * t244;
+        let t257 = mul_add(-t6, t40, mul_add(t7, t38, t52));
+        let t258 = t256 - t255 + t257;
+        let t259 = mul_add(-t4, t254, mul_add(t5, t252, -t255));
+        let t260 = mul_add(-t4, t250, t5 * t249);
+        let t261 = mul_add(-p.a3, t29, t260);
+        let t262 = t3 * t5 * t244;
+        let t263 = mul_add(-t2, t29, t262);
+        let t264 = mul_add(t3, t29, t2 * t5 * t244);
+        let t265 = t2 * t261;
+        let t266 = mul_add(t3, t259, -t265);
+        let t267 = t3 * t261;
+        let t268 = mul_add(-t2, t258, t267);
+        let t269 = mul_add(t2, t259, t267);
+        let t270 = mul_add(t3, t258, t265);
+        let t271 = prepared[31] * t263;
+        let t272 = mul_add(t3, t270, mul_add(t2, t269, t271));
+        let t273 = mul_add(-t2, t268, t3 * t266);
+        let t274 = mul_add(-p.a2, t264, mul_add(t3, t268, t2 * t266));
+        let t275 = mul_add(t0, t273, t1 * t274);
+        let t276 = mul_add(t1, t272, t0 * t274);
+        let t277 = mul_add(t1, t276, t0 * t275);
+        let t278 = mul_add(p.a3, t244, -t252);
+        let t279 = mul_add(-p.d3, t244, -t254);
+        let t280 = mul_add(t5, t279, t4 * t278);
+        let t281 = mul_add(-t5, t250, -t4 * t249);
+        let t282 = mul_add(-p.d3, t29, t281);
+        let t283 = p.a2 * t4 * t244;
+        let t284 = mul_add(-t2, t282, t3 * t280);
+        let t285 = t283 + t284;
+        let t286 = mul_add(t3, t282, t2 * t280);
+        let t287 = t1 * t286;
+        let t288 = mul_add(t0, t285, t287);
+        let t289 = mul_add(-t4, t248, -t253);
+        let t290 = mul_add(-t247, t5, -t251);
+        let t291 = mul_add(-t5, t290, mul_add(-t4, t289, t256));
+        let t292 = t271 + t291;
+        let t293 = t284;
+        let t294 = mul_add(t0, t293, t287);
+        let t295 = -t29;
+        let t296 = mul_add(t2, t295, t262);
+        let t297 = mul_add(p.a2, t296, t291);
+        let t298 = t291;
+        let t299 = t260;
+        let t300 = mul_add(-p.d3, t4, p.a3 * t5);
+        let t301 = mul_add(t244, t300, t257);
+        let t302 = mul_add(-t2, t301, t3 * t299);
+        let t303 = mul_add(p.a2, t5 * t244, mul_add(t3, t301, t2 * t299));
+        let t304 = mul_add(t1, t303, t0 * t302);
+        let t305 = mul_add(-t283, t2, t281);
+        let t306 = t281;
+        let t307 = t257;
+        let t308 = -t120;
+        let t309 = mul_add(-p.d3, t119, mul_add(-p.d4, t4 * t308, t5 * t42));
+        let t310 = mul_add(p.a3, t4, p.d3 * t5);
+        let t311 = mul_add(t308, t310, t37);
+        let t312 = mul_add(-t2, t311, t3 * t309);
+        let t313 = mul_add(p.a2, t4 * t308, mul_add(t3, t311, t2 * t309));
+        let t314 = mul_add(t1, t313, t0 * t312);
+        let t315 = mul_add(t3, t119, t2 * t5 * t308);
+        let t316 = mul_add(p.a3, t119, mul_add(-p.d4, t5 * t308, -t4 * t42));
+        let t317 = mul_add(p.a2, t315, t316);
+        let t318 = t316;
+        let t319 = t46 * t6;
+        let t320 = -t151;
+        let t321 = p.d3 * t7 * t11;
+        let t322 = mul_add(t319, t4, mul_add(t5, t320, -t321));
+        let t323 = mul_add(-t148, t4, -t147 * t5);
+        let t324 = t135 + t323;
+        let t325 = mul_add(-t2, t324, t3 * t322);
+        let t326 = p.a2 * t4 * t6 * t11;
+        let t327 = mul_add(t3, t324, mul_add(t2, t322, -t326));
+        let t328 = mul_add(t1, t327, t0 * t325);
+        let t329 = t4 * t320;
+        let t330 = t319 * t5;
+        let t331 = p.a3 * t7 * t11;
+        let t332 = mul_add(t3, t7 * t11, -t153 * t5);
+        let t333 = p.a2 * t332;
+        let t334 = t330 - t329 + t331;
+        let t335 = t333 + t334;
         let t336 = t334;
-        let t337 = t48 * t6;
-        let t338 = -t159;
-        let t339 = p.d3 * t7 * t11;
-        let t340 = mul_add(t337, t4, mul_add(t5, t338, -t339));
-        let t341 = mul_add(-t156, t4, -t155 * t5);
-        let t342 = t141 + t341;
-        let t343 = mul_add(-t2, t342, t3 * t340);
-        let t344 = p.a2 * t4 * t6 * t11;
-        let t345 = mul_add(t3, t342, mul_add(t2, t340, -t344));
-        let t346 = mul_add(t1, t345, t0 * t343);
-        let t347 = t4 * t338;
-        let t348 = t337 * t5;
-        let t349 = p.a3 * t7 * t11;
-        let t350 = mul_add(t3, t7 * t11, -t161 * t5);
-        let t351 = p.a2 * t350;
-        let t352 = t348 - t347 + t349;
-        let t353 = t351 + t352;
-        let t354 = t352;
-        let t355 = -t13;
-        let t356 = t9 * t16;
-        let t357 = t12 * t8;
-        let t358 = t356 - t357;
-        let t359 = t25 + t358;
-        let t360 = mul_add(-t8, t9 * prepared[50], -t18 - t20);
-        let t361 = -t15;
-        let t362 = t6 * t17;
-        let t363 = mul_add(t7, t359, -t362);
-        let t364 = t7 * t17;
-        let t365 = mul_add(-t6, t361, t7 * t360);
-        let t366 = mul_add(t6, t359, t364);
-        let t367 = t6 * t360;
-        let t368 = t7 * t361;
-        let t369 = t362 * t7;
-        let t370 = t6 * t366;
-        let t371 = t6 * t11 * prepared[14];
-        let t372 = mul_add(-t8, t355, -t21);
-        let t373 = t371 - t358 + t372;
-        let t374 = mul_add(t7, t363, t371 - t369);
-        let t375 = -t365;
-        let t376 = mul_add(t364, t7, mul_add(t6, t363, -t143));
-        let t377 = -t367 - t368;
-        let t378 = t142 + t377;
-        let t379 = mul_add(-t4, t10, t146);
-        let t380 = mul_add(-t5, t10, -t150);
-        let t381 = t4 * t375;
-        let t382 = mul_add(t5, t374, -t381);
-        let t383 = t5 * t375;
-        let t384 = mul_add(-t4, t373, t383);
-        let t385 = prepared[22] * t379;
-        let t386 = prepared[23] * t380;
-        let t387 = t369 + t370;
-        let t388 = t385 + t386 + t387;
-        let t389 = mul_add(-t4, t384, mul_add(t5, t382, t386));
-        let t390 = mul_add(-t4, t378, t5 * t376);
-        let t391 = t390 - t156;
-        let t392 = mul_add(t3, t379, -t161);
-        let t393 = mul_add(t2, t379, t3 * t6 * t11);
-        let t394 = t2 * t391;
-        let t395 = mul_add(t3, t389, -t394);
-        let t396 = t3 * t391;
-        let t397 = mul_add(-t2, t388, t396);
-        let t398 = mul_add(t2, t389, t396);
-        let t399 = mul_add(t3, t388, t394);
-        let t400 = prepared[31] * t392;
-        let t401 = mul_add(t3, t399, mul_add(t2, t398, t400));
-        let t402 = mul_add(-t2, t397, t3 * t395);
-        let t403 = mul_add(-p.a2, t393, mul_add(t3, t397, t2 * t395));
-        let t404 = mul_add(t0, t402, t1 * t403);
-        let t405 = mul_add(t1, t401, t0 * t403);
-        let t406 = mul_add(t1, t405, t0 * t404);
-        let t407 = t4 * t376;
-        let t408 = t5 * t378;
-        let t409 = mul_add(
+        let t337 = -t13;
+        let t338 = mul_add(-t12, t8, t9 * t16);
+        let t339 = t25 + t338;
+        let t340 = mul_add(-t8, t9 * prepared[50], -t18 - t20);
+        let t341 = -t15;
+        let t342 = t6 * t17;
+        let t343 = mul_add(t7, t339, -t342);
+        let t344 = t7 * t17;
+        let t345 = mul_add(-t6, t341, t7 * t340);
+        let t346 = mul_add(t6, t339, t344);
+        let t347 = t342 * t7;
+        let t348 = t6 * t11 * prepared[14];
+        let t349 = mul_add(-t8, t337, -t21);
+        let t350 = t348 - t338 + t349;
+        let t351 = mul_add(t7, t343, t348 - t347);
+        let t352 = -t345;
+        let t353 = mul_add(t344, t7, mul_add(t6, t343, -t137));
+        let t354 = mul_add(-t7, t341, -t6 * t340);
+        let t355 = t136 + t354;
+        let t356 = mul_add(-t4, t10, t140);
+        let t357 = mul_add(-t5, t10, -t144);
+        let t358 = t4 * t352;
+        let t359 = mul_add(t5, t351, -t358);
+        let t360 = t5 * t352;
+        let t361 = mul_add(-t4, t350, t360);
+        let t362 = prepared[22] * t356;
+        let t363 = prepared[23] * t357;
+        let t364 = mul_add(t6, t346, t347);
+        let t365 = t362 + t363 + t364;
+        let t366 = mul_add(-t4, t361, mul_add(t5, t359, t363));
+        let t367 = mul_add(-t4, t355, t5 * t353);
+        let t368 = t367 - t148;
+        let t369 = mul_add(t3, t356, -t153);
+        let t370 = mul_add(t2, t356, t3 * t6 * t11);
+        let t371 = t2 * t368;
+        let t372 = mul_add(t3, t366, -t371);
+        let t373 = t3 * t368;
+        let t374 = mul_add(-t2, t365, t373);
+        let t375 = mul_add(t2, t366, t373);
+        let t376 = mul_add(t3, t365, t371);
+        let t377 = prepared[31] * t369;
+        let t378 = mul_add(t3, t376, mul_add(t2, t375, t377));
+        let t379 = mul_add(-t2, t374, t3 * t372);
+        let t380 = mul_add(-p.a2, t370, mul_add(t3, t374, t2 * t372));
+        let t381 = mul_add(t0, t379, t1 * t380);
+        let t382 = mul_add(t1, t378, t0 * t380);
+        let t383 = mul_add(t1, t382, t0 * t381);
+        let t384 = mul_add(
             -p.d3,
-            t379,
-            mul_add(-p.a3, t380, mul_add(-t5, t384, -t4 * t382)),
+            t356,
+            mul_add(-p.a3, t357, mul_add(-t5, t361, -t4 * t359)),
         );
-        let t410 = -t407 - t408;
-        let t411 = t410 - t155;
-        let t412 = mul_add(-t2, t411, t3 * t409);
-        let t413 = mul_add(-p.a2, t380, t412);
-        let t414 = mul_add(t3, t411, t2 * t409);
-        let t415 = t1 * t414;
-        let t416 = mul_add(t0, t413, t415);
-        let t417 = mul_add(-t4, t374, -t383);
-        let t418 = mul_add(-t5, t373, -t381);
-        let t419 = t4 * t417;
-        let t420 = t5 * t418;
-        let t421 = t385 - t419 - t420;
-        let t422 = t400 + t421;
-        let t423 = t412;
-        let t424 = mul_add(t0, t423, t415);
-        let t425 = mul_add(p.a2, t392, t421);
-        let t426 = t385 - t419 - t420;
-        let t427 = t390;
-        let t428 = t248 + t387;
-        let t429 = mul_add(-t2, t428, t3 * t427);
-        let t430 = mul_add(t3, t428, mul_add(t2, t427, -t250));
-        let t431 = mul_add(t1, t430, t0 * t429);
-        let t432 = t253 + t410;
-        let t433 = -t407 - t408;
-        let t434 = t369 + t370;
-        let t435 = t357 - t356 + t372;
-        let t436 = -t337 - t435;
-        let t437 = mul_add(-t4, t436, mul_add(t5, t365, -t339));
-        let t438 = t341 - t377;
-        let t439 = mul_add(-t2, t438, t3 * t437);
-        let t440 = mul_add(t3, t438, mul_add(t2, t437, -t344));
-        let t441 = mul_add(t1, t440, t0 * t439);
-        let t442 = t4 * t365;
-        let t443 = t5 * t436;
-        let t444 = t349 - t442 - t443;
-        let t445 = t351 + t444;
-        let t446 = t444;
-        let t447 = t367 + t368;
-        let t448 = -t11;
-        let t449 = mul_add(p.d4, t448, t364);
-        let t450 = mul_add(t142, t7, t15);
-        let t451 = mul_add(t4, t448, t149 * t7);
-        let t452 = mul_add(-t147, t7, t5 * t448);
-        let t453 = mul_add(-p.d3, t6 * t140, mul_add(-t4, t450, t5 * t449));
-        let t454 = mul_add(-p.a3, t452, mul_add(p.d3, t451, t362));
-        let t455 = mul_add(-t2, t454, t3 * t453);
-        let t456 = mul_add(-p.a2, t452, mul_add(t3, t454, t2 * t453));
-        let t457 = mul_add(t1, t456, t0 * t455);
-        let t458 = mul_add(t3, t6 * t140, t2 * t451);
-        let t459 = mul_add(p.a3, t6 * t140, mul_add(-t5, t450, -t4 * t449));
-        let t460 = mul_add(p.a2, t458, t459);
-        let t461 = t459;
+        let t385 = mul_add(-t5, t355, -t4 * t353);
+        let t386 = t385 - t147;
+        let t387 = mul_add(-t2, t386, t3 * t384);
+        let t388 = mul_add(-p.a2, t357, t387);
+        let t389 = mul_add(t3, t386, t2 * t384);
+        let t390 = t1 * t389;
+        let t391 = mul_add(t0, t388, t390);
+        let t392 = mul_add(-t4, t351, -t360);
+        let t393 = mul_add(-t5, t350, -t358);
+        let t394 = mul_add(-t5, t393, mul_add(-t4, t392, t362));
+        let t395 = t377 + t394;
+        let t396 = t387;
+        let t397 = mul_add(t0, t396, t390);
+        let t398 = mul_add(p.a2, t369, t394);
+        let t399 = t394;
+        let t400 = t367;
+        let t401 = t236 + t364;
+        let t402 = mul_add(-t2, t401, t3 * t400);
+        let t403 = mul_add(t3, t401, mul_add(t2, t400, -t238));
+        let t404 = mul_add(t1, t403, t0 * t402);
+        let t405 = t241 + t385;
+        let t406 = t385;
+        let t407 = t364;
+        let t408 = t349 - t338;
+        let t409 = -t319 - t408;
+        let t410 = mul_add(-t4, t409, mul_add(t5, t345, -t321));
+        let t411 = t323 - t354;
+        let t412 = mul_add(-t2, t411, t3 * t410);
+        let t413 = mul_add(t3, t411, mul_add(t2, t410, -t326));
+        let t414 = mul_add(t1, t413, t0 * t412);
+        let t415 = t4 * t345;
+        let t416 = t5 * t409;
+        let t417 = t331 - t415 - t416;
+        let t418 = t333 + t417;
+        let t419 = t417;
+        let t420 = -t354;
+        let t421 = -t11;
+        let t422 = mul_add(p.d4, t421, t344);
+        let t423 = mul_add(t136, t7, t15);
+        let t424 = mul_add(t4, t421, t143 * t7);
+        let t425 = mul_add(-t141, t7, t5 * t421);
+        let t426 = mul_add(-p.d3, t6 * t134, mul_add(-t4, t423, t5 * t422));
+        let t427 = mul_add(-p.a3, t425, mul_add(p.d3, t424, t342));
+        let t428 = mul_add(-t2, t427, t3 * t426);
+        let t429 = mul_add(-p.a2, t425, mul_add(t3, t427, t2 * t426));
+        let t430 = mul_add(t1, t429, t0 * t428);
+        let t431 = mul_add(t3, t6 * t134, t2 * t424);
+        let t432 = mul_add(p.a3, t6 * t134, mul_add(-t5, t423, -t4 * t422));
+        let t433 = mul_add(p.a2, t431, t432);
+        let t434 = t432;
+        let t435 = mul_add(
+            qd[5],
+            t383,
+            mul_add(
+                qd[4],
+                t277,
+                mul_add(qd[3], t205, mul_add(qd[2], t173, qd[1] * t163)),
+            ),
+        );
+        let t436 = qd[2] * t176;
+        let t437 = mul_add(
+            t167,
+            qd[2],
+            mul_add(qd[5], t395, mul_add(qd[4], t292, qd[3] * t216)),
+        );
+        let t438 = mul_add(qd[5], t399, mul_add(qd[4], t298, qd[3] * t221));
+        let t439 = mul_add(qd[5], t407, qd[4] * t307);
+        let t440 = qd[5] * t420;
+        let t441 = qd[4] * t135;
+        let t442 = 0.5 * t435;
+        let t443 = mul_add(
+            qd[5],
+            t160,
+            mul_add(
+                qd[4],
+                t133,
+                mul_add(qd[3], t118, mul_add(qd[2], t108, qd[0] * t163)),
+            ),
+        );
+        let t444 = mul_add(
+            qd[5],
+            t391,
+            mul_add(qd[4], t288, mul_add(qd[3], t212, t436)),
+        );
+        let t445 = mul_add(2.0, qd[1] * t101, t443 + t444);
+        let t446 = t444 - t443;
+        let t447 = 0.5 * t445;
+        let t448 = 0.5 * t446;
+        let t449 = mul_add(
+            qd[5],
+            t184,
+            mul_add(
+                qd[4],
+                t181,
+                mul_add(qd[3], t178, mul_add(qd[1], t176, qd[0] * t173)),
+            ),
+        );
+        let t450 = mul_add(
+            qd[5],
+            t397,
+            mul_add(qd[4], t294, mul_add(qd[3], t218, qd[1] * t108)),
+        );
+        let t451 = mul_add(2.0, t436, t449 + t450);
+        let t452 = t450 - t449;
+        let t453 = 0.5 * t451;
+        let t454 = 0.5 * t452;
+        let t455 = mul_add(
+            qd[5],
+            t240,
+            mul_add(
+                qd[4],
+                t232,
+                mul_add(qd[2], t218, mul_add(qd[1], t212, qd[0] * t205)),
+            ),
+        );
+        let t456 = mul_add(
+            qd[5],
+            t404,
+            mul_add(qd[4], t304, mul_add(qd[2], t178, qd[1] * t118)),
+        );
+        let t457 = mul_add(2.0, qd[3] * t226, t455 + t456);
+        let t458 = t456 - t455;
+        let t459 = 0.5 * t457;
+        let t460 = 0.5 * t458;
+        let t461 = mul_add(
+            qd[5],
+            t328,
+            mul_add(
+                qd[3],
+                t304,
+                mul_add(qd[2], t294, mul_add(qd[1], t288, qd[0] * t277)),
+            ),
+        );
         let t462 = mul_add(
             qd[5],
-            t406,
+            t414,
+            mul_add(qd[3], t232, mul_add(qd[2], t181, qd[1] * t133)),
+        );
+        let t463 = mul_add(2.0, qd[4] * t314, t461 + t462);
+        let t464 = t462 - t461;
+        let t465 = 0.5 * t463;
+        let t466 = 0.5 * t464;
+        let t467 = mul_add(
+            qd[4],
+            t414,
             mul_add(
-                qd[4],
-                t291,
-                mul_add(qd[3], t215, mul_add(qd[2], t181, qd[1] * t171)),
+                qd[3],
+                t404,
+                mul_add(qd[2], t397, mul_add(qd[1], t391, qd[0] * t383)),
             ),
         );
-        let t463 = qd[2] * t184;
-        let t464 = mul_add(
-            t175,
-            qd[2],
-            mul_add(qd[5], t422, mul_add(qd[4], t310, qd[3] * t228)),
+        let t468 = mul_add(
+            qd[4],
+            t328,
+            mul_add(qd[3], t240, mul_add(qd[2], t184, qd[1] * t160)),
         );
-        let t465 = mul_add(qd[5], t426, mul_add(qd[4], t316, qd[3] * t233));
-        let t466 = mul_add(qd[5], t434, qd[4] * t325);
-        let t467 = qd[5] * t447;
-        let t468 = qd[4] * t141;
-        let t469 = 0.5 * t462;
-        let t470 = mul_add(
-            qd[5],
-            t168,
+        let t469 = mul_add(2.0, qd[5] * t430, t467 + t468);
+        let t470 = t468 - t467;
+        let t471 = 0.5 * t469;
+        let t472 = 0.5 * t470;
+        let t473 = 0.5 * t437;
+        let t474 = t107 + t175;
+        let t475 = mul_add(
+            t167,
+            qd[1],
             mul_add(
-                qd[4],
-                t139,
-                mul_add(qd[3], t122, mul_add(qd[2], t112, qd[0] * t171)),
+                t185,
+                qd[5],
+                mul_add(t182, qd[4], mul_add(t179, qd[3], qd[0] * t474)),
             ),
         );
-        let t471 = mul_add(
-            qd[5],
-            t416,
-            mul_add(qd[4], t304, mul_add(qd[3], t222, t463)),
-        );
-        let t472 = mul_add(2.0, qd[1] * t105, t470 + t471);
-        let t473 = t471 - t470;
-        let t474 = 0.5 * t472;
-        let t475 = 0.5 * t473;
-        let t476 = mul_add(
-            qd[5],
-            t192,
-            mul_add(
-                qd[4],
-                t189,
-                mul_add(qd[3], t186, mul_add(qd[1], t184, qd[0] * t181)),
-            ),
-        );
-        let t477 = mul_add(
-            qd[5],
-            t424,
-            mul_add(qd[4], t312, mul_add(qd[3], t230, qd[1] * t112)),
-        );
-        let t478 = mul_add(2.0, t463, t476 + t477);
-        let t479 = t477 - t476;
+        let t476 = mul_add(qd[5], t398, mul_add(qd[4], t297, qd[3] * t220));
+        let t477 = mul_add(2.0, p.a2 * qd[2] * t105, t475 + t476);
+        let t478 = t476 - t475;
+        let t479 = 0.5 * t477;
         let t480 = 0.5 * t478;
-        let t481 = 0.5 * t479;
+        let t481 = t212 - t118;
         let t482 = mul_add(
             qd[5],
-            t252,
+            t242,
             mul_add(
                 qd[4],
-                t244,
-                mul_add(qd[2], t230, mul_add(qd[1], t222, qd[0] * t215)),
+                t233,
+                mul_add(qd[2], t220, mul_add(qd[1], t216, qd[0] * t481)),
             ),
         );
-        let t483 = mul_add(
-            qd[5],
-            t431,
-            mul_add(qd[4], t322, mul_add(qd[2], t186, qd[1] * t122)),
-        );
-        let t484 = mul_add(2.0, qd[3] * t238, t482 + t483);
+        let t483 = mul_add(qd[5], t405, mul_add(qd[4], t305, t179 * qd[2]));
+        let t484 = mul_add(2.0, qd[3] * t227, t482 + t483);
         let t485 = t483 - t482;
         let t486 = 0.5 * t484;
         let t487 = 0.5 * t485;
-        let t488 = mul_add(
-            qd[5],
-            t346,
-            mul_add(
-                qd[3],
-                t322,
-                mul_add(qd[2], t312, mul_add(qd[1], t304, qd[0] * t291)),
-            ),
-        );
+        let t488 = t288 - t133;
         let t489 = mul_add(
             qd[5],
-            t441,
-            mul_add(qd[3], t244, mul_add(qd[2], t189, qd[1] * t139)),
+            t335,
+            mul_add(
+                qd[3],
+                t305,
+                mul_add(qd[2], t297, mul_add(qd[1], t292, qd[0] * t488)),
+            ),
         );
-        let t490 = mul_add(2.0, qd[4] * t332, t488 + t489);
-        let t491 = t489 - t488;
-        let t492 = 0.5 * t490;
+        let t490 = mul_add(qd[5], t418, mul_add(qd[3], t233, t182 * qd[2]));
+        let t491 = mul_add(2.0, qd[4] * t317, t489 + t490);
+        let t492 = t490 - t489;
         let t493 = 0.5 * t491;
-        let t494 = mul_add(
+        let t494 = 0.5 * t492;
+        let t495 = t391 - t160;
+        let t496 = mul_add(
             qd[4],
-            t441,
+            t418,
             mul_add(
                 qd[3],
-                t431,
-                mul_add(qd[2], t424, mul_add(qd[1], t416, qd[0] * t406)),
+                t405,
+                mul_add(qd[2], t398, mul_add(qd[1], t395, qd[0] * t495)),
             ),
         );
-        let t495 = mul_add(
-            qd[4],
-            t346,
-            mul_add(qd[3], t252, mul_add(qd[2], t192, qd[1] * t168)),
-        );
-        let t496 = mul_add(2.0, qd[5] * t457, t494 + t495);
-        let t497 = t495 - t494;
-        let t498 = 0.5 * t496;
-        let t499 = 0.5 * t497;
-        let t500 = 0.5 * t464;
-        let t501 = t111 + t183;
-        let t502 = mul_add(
-            t175,
-            qd[1],
-            mul_add(
-                t193,
-                qd[5],
-                mul_add(t190, qd[4], mul_add(t187, qd[3], qd[0] * t501)),
-            ),
-        );
-        let t503 = mul_add(qd[5], t425, mul_add(qd[4], t315, qd[3] * t232));
-        let t504 = mul_add(2.0, p.a2 * qd[2] * t109, t502 + t503);
-        let t505 = t503 - t502;
-        let t506 = 0.5 * t504;
-        let t507 = 0.5 * t505;
-        let t508 = t222 - t122;
-        let t509 = mul_add(
+        let t497 = mul_add(qd[4], t335, mul_add(qd[3], t242, t185 * qd[2]));
+        let t498 = mul_add(2.0, qd[5] * t433, t496 + t497);
+        let t499 = t497 - t496;
+        let t500 = 0.5 * t498;
+        let t501 = 0.5 * t499;
+        let t502 = 0.5 * t438;
+        let t503 = t218 - t178;
+        let t504 = t220 - t179;
+        let t505 = mul_add(
             qd[5],
-            t254,
+            t243,
             mul_add(
                 qd[4],
-                t245,
-                mul_add(qd[2], t232, mul_add(qd[1], t228, qd[0] * t508)),
+                t234,
+                mul_add(qd[2], t221, mul_add(qd[1], t504, qd[0] * t503)),
             ),
         );
-        let t510 = mul_add(qd[5], t432, mul_add(qd[4], t323, t187 * qd[2]));
-        let t511 = mul_add(2.0, qd[3] * t239, t509 + t510);
-        let t512 = t510 - t509;
-        let t513 = 0.5 * t511;
-        let t514 = 0.5 * t512;
-        let t515 = t304 - t139;
-        let t516 = mul_add(
+        let t506 = mul_add(qd[5], t406, qd[4] * t306);
+        let t507 = mul_add(2.0, qd[3] * t207, t505 + t506);
+        let t508 = t506 - t505;
+        let t509 = 0.5 * t507;
+        let t510 = 0.5 * t508;
+        let t511 = t294 - t181;
+        let t512 = t297 - t182;
+        let t513 = mul_add(
             qd[5],
-            t353,
+            t336,
             mul_add(
                 qd[3],
-                t323,
-                mul_add(qd[2], t315, mul_add(qd[1], t310, qd[0] * t515)),
+                t306,
+                mul_add(qd[2], t298, mul_add(qd[1], t512, qd[0] * t511)),
             ),
         );
-        let t517 = mul_add(qd[5], t445, mul_add(qd[3], t245, t190 * qd[2]));
-        let t518 = mul_add(2.0, qd[4] * t335, t516 + t517);
-        let t519 = t517 - t516;
-        let t520 = 0.5 * t518;
-        let t521 = 0.5 * t519;
-        let t522 = t416 - t168;
-        let t523 = mul_add(
+        let t514 = mul_add(qd[5], t419, qd[3] * t234);
+        let t515 = mul_add(2.0, qd[4] * t318, t513 + t514);
+        let t516 = t514 - t513;
+        let t517 = 0.5 * t515;
+        let t518 = 0.5 * t516;
+        let t519 = t397 - t184;
+        let t520 = t398 - t185;
+        let t521 = mul_add(
             qd[4],
-            t445,
+            t419,
             mul_add(
                 qd[3],
-                t432,
-                mul_add(qd[2], t425, mul_add(qd[1], t422, qd[0] * t522)),
+                t406,
+                mul_add(qd[2], t399, mul_add(qd[1], t520, qd[0] * t519)),
             ),
         );
-        let t524 = mul_add(qd[4], t353, mul_add(qd[3], t254, t193 * qd[2]));
-        let t525 = mul_add(2.0, qd[5] * t460, t523 + t524);
-        let t526 = t524 - t523;
-        let t527 = 0.5 * t525;
-        let t528 = 0.5 * t526;
-        let t529 = 0.5 * t465;
-        let t530 = t230 - t186;
-        let t531 = t232 - t187;
-        let t532 = mul_add(
+        let t522 = mul_add(qd[4], t336, qd[3] * t243);
+        let t523 = mul_add(2.0, qd[5] * t434, t521 + t522);
+        let t524 = t522 - t521;
+        let t525 = 0.5 * t523;
+        let t526 = 0.5 * t524;
+        let t527 = 0.5 * t439;
+        let t528 = t304 - t232;
+        let t529 = t305 - t233;
+        let t530 = t306 - t234;
+        let t531 = mul_add(
             qd[5],
-            t255,
-            mul_add(
-                qd[4],
-                t246,
-                mul_add(qd[2], t233, mul_add(qd[1], t531, qd[0] * t530)),
-            ),
-        );
-        let t533 = mul_add(qd[5], t433, qd[4] * t324);
-        let t534 = mul_add(2.0, qd[3] * t217, t532 + t533);
-        let t535 = t533 - t532;
-        let t536 = 0.5 * t534;
-        let t537 = 0.5 * t535;
-        let t538 = t312 - t189;
-        let t539 = t315 - t190;
-        let t540 = mul_add(
-            qd[5],
-            t354,
+            t135,
             mul_add(
                 qd[3],
-                t324,
-                mul_add(qd[2], t316, mul_add(qd[1], t539, qd[0] * t538)),
+                t307,
+                mul_add(qd[2], t530, mul_add(qd[1], t529, qd[0] * t528)),
             ),
         );
-        let t541 = mul_add(qd[5], t446, qd[3] * t246);
-        let t542 = mul_add(2.0, qd[4] * t336, t540 + t541);
-        let t543 = t541 - t540;
-        let t544 = 0.5 * t542;
-        let t545 = 0.5 * t543;
-        let t546 = t424 - t192;
-        let t547 = t425 - t193;
-        let t548 = mul_add(
-            qd[4],
-            t446,
-            mul_add(
-                qd[3],
-                t433,
-                mul_add(qd[2], t426, mul_add(qd[1], t547, qd[0] * t546)),
-            ),
+        let t532 = mul_add(2.0, qd[4] * t37, t440 + t531);
+        let t533 = t440 - t531;
+        let t534 = 0.5 * t532;
+        let t535 = 0.5 * t533;
+        let t536 = t404 - t240;
+        let t537 = t406 - t243;
+        let t538 = qd[1] + qd[2];
+        let t539 = mul_add(
+            t537,
+            t538,
+            mul_add(qd[4], t420, mul_add(qd[3], t407, qd[0] * t536)),
         );
-        let t549 = mul_add(qd[4], t354, qd[3] * t255);
-        let t550 = mul_add(2.0, qd[5] * t461, t548 + t549);
-        let t551 = t549 - t548;
+        let t540 = mul_add(2.0, t342 * qd[5], t441 + t539);
+        let t541 = t441 - t539;
+        let t542 = 0.5 * t540;
+        let t543 = 0.5 * t541;
+        let t544 = 0.5 * qd[5] * t408;
+        let t545 = t414 - t328;
+        let t546 = t329 - t330 - t415 - t416;
+        let t547 = t420 - t135;
+        let t548 = qd[1] + qd[2];
+        let t549 = mul_add(
+            t546,
+            t548,
+            mul_add(qd[4], t408, mul_add(qd[3], t547, qd[0] * t545)),
+        );
+        let t550 = mul_add(2.0, qd[5] * t341, t549);
+        let t551 = -t549;
         let t552 = 0.5 * t550;
         let t553 = 0.5 * t551;
-        let t554 = 0.5 * t466;
-        let t555 = t322 - t244;
-        let t556 = t323 - t245;
-        let t557 = t324 - t246;
-        let t558 = mul_add(
-            qd[5],
-            t141,
-            mul_add(
-                qd[3],
-                t325,
-                mul_add(qd[2], t557, mul_add(qd[1], t556, qd[0] * t555)),
-            ),
-        );
-        let t559 = mul_add(2.0, qd[4] * t37, t467 + t558);
-        let t560 = t467 - t558;
-        let t561 = 0.5 * t559;
-        let t562 = 0.5 * t560;
-        let t563 = t431 - t252;
-        let t564 = t433 - t255;
-        let t565 = qd[1] + qd[2];
-        let t566 = mul_add(
-            t564,
-            t565,
-            mul_add(qd[4], t447, mul_add(qd[3], t434, qd[0] * t563)),
-        );
-        let t567 = mul_add(2.0, t362 * qd[5], t468 + t566);
-        let t568 = t468 - t566;
-        let t569 = 0.5 * t567;
-        let t570 = 0.5 * t568;
-        let t571 = 0.5 * qd[5] * t435;
-        let t572 = t441 - t346;
-        let t573 = t347 - t348 - t442 - t443;
-        let t574 = t447 - t141;
-        let t575 = qd[1] + qd[2];
-        let t576 = mul_add(
-            t573,
-            t575,
-            mul_add(qd[4], t435, mul_add(qd[3], t574, qd[0] * t572)),
-        );
-        let t577 = mul_add(2.0, qd[5] * t361, t576);
-        let t578 = -t576;
-        let t579 = 0.5 * t577;
-        let t580 = 0.5 * t578;
-        out[(0, 0)] = t469;
-        out[(0, 1)] = t474;
-        out[(0, 2)] = t480;
-        out[(0, 3)] = t486;
-        out[(0, 4)] = t492;
-        out[(0, 5)] = t498;
-        out[(1, 0)] = t475;
-        out[(1, 1)] = t500;
-        out[(1, 2)] = t506;
-        out[(1, 3)] = t513;
-        out[(1, 4)] = t520;
-        out[(1, 5)] = t527;
-        out[(2, 0)] = t481;
-        out[(2, 1)] = t507;
-        out[(2, 2)] = t529;
-        out[(2, 3)] = t536;
-        out[(2, 4)] = t544;
-        out[(2, 5)] = t552;
-        out[(3, 0)] = t487;
-        out[(3, 1)] = t514;
-        out[(3, 2)] = t537;
-        out[(3, 3)] = t554;
-        out[(3, 4)] = t561;
-        out[(3, 5)] = t569;
-        out[(4, 0)] = t493;
-        out[(4, 1)] = t521;
-        out[(4, 2)] = t545;
-        out[(4, 3)] = t562;
-        out[(4, 4)] = t571;
-        out[(4, 5)] = t579;
-        out[(5, 0)] = t499;
-        out[(5, 1)] = t528;
-        out[(5, 2)] = t553;
-        out[(5, 3)] = t570;
-        out[(5, 4)] = t580;
+        out[(0, 0)] = t442;
+        out[(0, 1)] = t447;
+        out[(0, 2)] = t453;
+        out[(0, 3)] = t459;
+        out[(0, 4)] = t465;
+        out[(0, 5)] = t471;
+        out[(1, 0)] = t448;
+        out[(1, 1)] = t473;
+        out[(1, 2)] = t479;
+        out[(1, 3)] = t486;
+        out[(1, 4)] = t493;
+        out[(1, 5)] = t500;
+        out[(2, 0)] = t454;
+        out[(2, 1)] = t480;
+        out[(2, 2)] = t502;
+        out[(2, 3)] = t509;
+        out[(2, 4)] = t517;
+        out[(2, 5)] = t525;
+        out[(3, 0)] = t460;
+        out[(3, 1)] = t487;
+        out[(3, 2)] = t510;
+        out[(3, 3)] = t527;
+        out[(3, 4)] = t534;
+        out[(3, 5)] = t542;
+        out[(4, 0)] = t466;
+        out[(4, 1)] = t494;
+        out[(4, 2)] = t518;
+        out[(4, 3)] = t535;
+        out[(4, 4)] = t544;
+        out[(4, 5)] = t552;
+        out[(5, 0)] = t472;
+        out[(5, 1)] = t501;
+        out[(5, 2)] = t526;
+        out[(5, 3)] = t543;
+        out[(5, 4)] = t553;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3125,804 +3081,777 @@ impl CoriolisMatrix<6> for Puma560 {
         let t48 = t7 * prepared[13];
         let t49 = t41 + t48;
         let t50 = mul_add(t7, t36, t6 * t35);
-        let t51 = t6 * t42;
-        let t52 = t7 * t45;
-        let t53 = -t50;
-        let t54 = t40 * prepared[14];
-        let t55 = t54 + t32;
-        let t56 = p.d4 * t19;
-        let t57 = prepared[15] + t38;
-        let t58 = prepared[16] - t19;
-        let t59 = mul_add(-t6, t45, t7 * t42);
-        let t60 = t54 + prepared[17] + t59;
-        let t61 = mul_add(t7, t49, mul_add(t6, t47, prepared[18]));
-        let t62 = prepared[19] - t46;
-        let t63 = t51 + t52;
-        let t64 = mul_add(-p.d4, t38, t63 - prepared[20]);
-        let t65 = t56 + prepared[21] - t50;
-        let t66 = t5 * t57;
-        let t67 = mul_add(-t4, t58, t66);
-        let t68 = t4 * t57;
-        let t69 = t5 * t58;
-        let t70 = -t68 - t69;
-        let t71 = t4 * t62;
-        let t72 = mul_add(t5, t60, -t71);
-        let t73 = t5 * t62;
-        let t74 = mul_add(-t4, t55, t73);
-        let t75 = mul_add(-t4, t65, t5 * t64);
-        let t76 = mul_add(-t4, t60, -t73);
-        let t77 = mul_add(-t5, t55, -t71);
-        let t78 = mul_add(-t5, t65, -t4 * t64);
-        let t79 = t4 * t76;
-        let t80 = t5 * t77;
-        let t81 = t67 * prepared[22];
-        let t82 = t70 * prepared[23];
-        let t83 = t81 + t82 + t61;
-        let t84 = prepared[24] + t67;
-        let t85 = prepared[25] + t40;
-        let t86 = mul_add(-t4, t74, t5 * t72);
-        let t87 = t82 + prepared[26] + t86;
-        let t88 = t81 - t79 - t80;
-        let t89 = prepared[27] + t88;
-        let t90 = mul_add(-p.a3, t40, prepared[28] + t75);
-        let t91 = mul_add(-t5, t74, -t4 * t72);
-        let t92 = mul_add(-p.d3, t67, mul_add(-p.a3, t70, prepared[29] + t91));
-        let t93 = mul_add(-p.d3, t40, prepared[30] + t78);
-        let t94 = t3 * t84;
-        let t95 = mul_add(-t2, t85, t94);
-        let t96 = t2 * t84;
-        let t97 = mul_add(t3, t85, t96);
-        let t98 = t2 * t90;
-        let t99 = mul_add(t3, t87, -t98);
-        let t100 = t3 * t90;
-        let t101 = mul_add(-t2, t83, t100);
-        let t102 = mul_add(-t2, t93, t3 * t92);
-        let t103 = mul_add(t2, t87, t100);
-        let t104 = mul_add(t3, t83, t98);
-        let t105 = mul_add(t3, t93, t2 * t92);
-        let t106 = t2 * t99;
-        let t107 = t3 * t101;
-        let t108 = t95 * prepared[31];
-        let t109 = mul_add(t3, t104, mul_add(t2, t103, t108));
-        let t110 = p.a2 * t70;
-        let t111 = prepared[32] + t95;
-        let t112 = prepared[33] + t97;
-        let t113 = mul_add(-t2, t101, t3 * t99);
-        let t114 = prepared[34] + t113;
-        let t115 = t108 + prepared[35] + t88;
-        let t116 = t106 + t107;
-        let t117 = mul_add(-p.a2, t97, t116 - prepared[36]);
-        let t118 = prepared[37] - t110 + t102;
-        let t119 = t105 - prepared[38];
-        let t120 = t0 * t117;
-        let t121 = mul_add(t1, t114, -t120);
-        let t122 = t1 * t117;
-        let t123 = mul_add(-t0, t109, t122);
-        let t124 = mul_add(-t0, t119, t1 * t118);
-        let t125 = mul_add(t0, t114, t122);
-        let t126 = mul_add(t1, t109, t120);
-        let t127 = mul_add(t1, t119, t0 * t118);
-        let t128 = mul_add(t1, t126, mul_add(t0, t125, prepared[39]));
-        let t129 = prepared[40] - t40;
-        let t130 = mul_add(t3, t129, -t96);
-        let t131 = mul_add(t2, t129, t94);
-        let t132 = mul_add(p.a2, t131, t89);
-        let t133 = t1 * t102;
-        let t134 = t0 * t105;
-        let t135 = t133 - t134;
-        let t136 = mul_add(t1, t105, t0 * t102);
-        let t137 = prepared[41] + t19;
-        let t138 = mul_add(t5, t137, -t68);
-        let t139 = mul_add(-t4, t137, -t66);
-        let t140 = mul_add(-p.a3, t139, mul_add(p.d3, t138, t61));
-        let t141 = mul_add(-t2, t140, t3 * t75);
-        let t142 = p.a2 * t139;
-        let t143 = mul_add(t3, t140, t2 * t75);
-        let t144 = t143 - t142;
-        let t145 = mul_add(p.a2, t2 * t138, t78);
-        let t146 = t1 * t141;
-        let t147 = mul_add(-t0, t144, t146);
-        let t148 = mul_add(t1, t144, t0 * t141);
-        let t149 = mul_add(t7, prepared[42], -t39);
-        let t150 = mul_add(t6, prepared[42], t37);
-        let t151 = mul_add(p.d4, t149, -t32);
-        let t152 = t5 * t46;
-        let t153 = t4 * t151;
-        let t154 = mul_add(-t5, t151, -t4 * t46);
-        let t155 = t152 - t153;
-        let t156 = mul_add(-p.d3, t150, t155);
-        let t157 = mul_add(p.a3, t4, p.d3 * t5);
-        let t158 = mul_add(t149, t157, t50);
-        let t159 = mul_add(p.a3, t150, t154);
-        let t160 = mul_add(-t2, t150, t3 * t5 * t149);
-        let t161 = mul_add(t3, t150, t2 * t5 * t149);
-        let t162 = mul_add(-t2, t158, t3 * t156);
-        let t163 = p.a2 * t4 * t149;
-        let t164 = mul_add(t3, t158, t2 * t156);
-        let t165 = t163 + t164;
-        let t166 = mul_add(p.a2, t161, t159);
-        let t167 = t1 * t162;
-        let t168 = mul_add(-t0, t165, t167);
-        let t169 = mul_add(t1, t165, t0 * t162);
-        let t170 = -t18;
-        let t171 = mul_add(t7, t23, -t44);
-        let t172 = mul_add(t6, t23, t48);
-        let t173 = p.d4 * t170;
-        let t174 = t56 * t7;
-        let t175 = t173 + t171;
-        let t176 = t174 - t25;
-        let t177 = t5 * t7 * t19;
-        let t178 = t4 * t170;
-        let t179 = t177 + t178;
-        let t180 = t5 * t170;
-        let t181 = t4 * t7 * t19;
-        let t182 = t180 - t181;
-        let t183 = t5 * t175;
-        let t184 = t4 * t176;
-        let t185 = mul_add(-t5, t176, -t4 * t175);
-        let t186 = p.d3 * t6 * t19;
-        let t187 = p.a3 * t6 * t19;
-        let t188 = t183 - t184;
-        let t189 = t188 - t186;
-        let t190 = mul_add(-p.a3, t182, mul_add(p.d3, t179, t172));
-        let t191 = t187 + t185;
-        let t192 = t2 * t6 * t19;
-        let t193 = mul_add(t3, t179, -t192);
-        let t194 = t3 * t6 * t19;
-        let t195 = mul_add(t2, t179, t194);
-        let t196 = mul_add(-t2, t190, t3 * t189);
-        let t197 = p.a2 * t182;
-        let t198 = mul_add(t3, t190, t2 * t189);
-        let t199 = t198 - t197;
-        let t200 = mul_add(p.a2, t195, t191);
-        let t201 = t1 * t196;
-        let t202 = mul_add(-t0, t199, t201);
-        let t203 = mul_add(t1, t199, t0 * t196);
-        let t204 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t205 = mul_add(-t14, prepared[12], t15 * t30);
-        let t206 = -t69 - t68;
-        let t207 = t11 * t206;
-        let t208 = mul_add(-t11, t85, t13 * t84);
-        let t209 = mul_add(-t0, t112, t1 * t111);
-        let t210 = 9.81 * t209;
-        let t211 = t121 - t126;
-        let t212 = t123 + t125;
-        let t213 = mul_add(t1, t212, t0 * t211);
-        let t214 = -t97;
-        let t215 = -t103;
-        let t216 = -t104;
-        let t217 = prepared[31] * t214;
-        let t218 = mul_add(-t2, t104, mul_add(t3, t103, t217 + t116));
-        let t219 = mul_add(-t2, t216, mul_add(t3, t215, -t106 - t107));
-        let t220 = mul_add(t3, t216, mul_add(t2, t215, mul_add(-p.a2, t95, t113)));
-        let t221 = mul_add(t0, t219, t1 * t220);
-        let t222 = mul_add(t1, t218, t0 * t220);
-        let t223 = mul_add(t1, t222, t0 * t221);
-        let t224 = -t105;
-        let t225 = t0 * t224;
-        let t226 = t133 + t225;
-        let t227 = -t143;
-        let t228 = mul_add(t0, t227, t146);
-        let t229 = p.a2 * t3 * t138;
-        let t230 = -t164;
-        let t231 = mul_add(t0, t230, t167);
-        let t232 = p.a2 * t160;
-        let t233 = -t198;
-        let t234 = mul_add(t0, t233, t201);
-        let t235 = p.a2 * t193;
-        let t236 = -t67;
-        let t237 = t5 * t76;
-        let t238 = t4 * t77;
-        let t239 = t70 * prepared[22];
-        let t240 = prepared[23] * t236;
-        let t241 = t239 + t240;
-        let t242 = t237 - t238;
-        let t243 = t240 + t91 + t242;
-        let t244 = t2 * t78;
-        let t245 = mul_add(t3, t243, -t244);
-        let t246 = t3 * t78;
-        let t247 = mul_add(-t2, t241, t246);
-        let t248 = mul_add(t2, t243, t246);
-        let t249 = mul_add(t3, t241, t244);
-        let t250 = t3 * t70 * prepared[31];
-        let t251 = mul_add(t3, t249, mul_add(t2, t248, t250));
-        let t252 = mul_add(-t2, t247, t3 * t245);
-        let t253 = t245 - t110;
-        let t254 = mul_add(t2, t253, t3 * t247);
-        let t255 = mul_add(t0, t252, t1 * t254);
-        let t256 = mul_add(t1, t251, t0 * t254);
-        let t257 = mul_add(t1, t256, t0 * t255);
-        let t258 = mul_add(-p.a3, t236, mul_add(-p.d3, t70, -t79 - t80 - t86));
-        let t259 = -t75;
-        let t260 = mul_add(-t2, t259, t3 * t258);
-        let t261 = mul_add(-p.a2, t236, t260);
-        let t262 = mul_add(t3, t259, t2 * t258);
-        let t263 = t1 * t262;
-        let t264 = mul_add(t0, t261, t263);
-        let t265 = -t72;
-        let t266 = -t74;
-        let t267 = t4 * t265;
-        let t268 = t5 * t266;
-        let t269 = t239 - t267 - t268;
-        let t270 = t250 - t242 + t269;
-        let t271 = t260;
-        let t272 = mul_add(t0, t271, t263);
-        let t273 = t238 - t237;
-        let t274 = mul_add(t110, t3, t269 + t273);
-        let t275 = t239 - t267 - t268 + t273;
-        let t276 = -t138;
-        let t277 = mul_add(-p.a3, t276, p.d3 * t139);
-        let t278 = mul_add(-t2, t277, t246);
-        let t279 = mul_add(-p.a2, t276, mul_add(t3, t277, t244));
-        let t280 = mul_add(t1, t279, t0 * t278);
-        let t281 = mul_add(t142, t2, -t75);
-        let t282 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t283 = t149 * t282;
-        let t284 = mul_add(-t2, t283, t3 * t154);
-        let t285 = mul_add(p.a2, t5 * t149, mul_add(t3, t283, t2 * t154));
-        let t286 = mul_add(t1, t285, t0 * t284);
-        let t287 = mul_add(-t163, t2, -t155);
-        let t288 = t153 - t152;
-        let t289 = -t179;
-        let t290 = mul_add(-p.a3, t289, p.d3 * t182);
-        let t291 = mul_add(-t2, t290, t3 * t185);
-        let t292 = p.a2 * t289;
-        let t293 = mul_add(t3, t290, mul_add(t2, t185, -t292));
-        let t294 = mul_add(t1, t293, t0 * t291);
-        let t295 = t197 * t2;
-        let t296 = t295 - t188;
-        let t297 = t184 - t183;
-        let t298 = -t40;
-        let t299 = -t47;
-        let t300 = -t49;
-        let t301 = t7 * t47;
-        let t302 = t6 * t49;
-        let t303 = t38 * prepared[14];
-        let t304 = mul_add(-t6, t300, mul_add(t7, t299, t303 - t63));
-        let t305 = mul_add(-p.d4, t298, mul_add(t7, t300, mul_add(t6, t299, t59)));
-        let t306 = -t46;
-        let t307 = t4 * t50;
-        let t308 = mul_add(t5, t304, -t307);
-        let t309 = t5 * t50;
-        let t310 = mul_add(-t303, t4, t309);
-        let t311 = t4 * prepared[23] * t298;
-        let t312 = t5 * prepared[22] * t298;
-        let t313 = t51 + t52 + t301 - t302;
-        let t314 = t312 - t311 + t313;
-        let t315 = mul_add(-t4, t310, mul_add(t5, t308, -t311));
-        let t316 = mul_add(-t4, t306, t5 * t305);
-        let t317 = mul_add(-p.a3, t38, t316);
-        let t318 = t3 * t5 * t298;
-        let t319 = mul_add(-t2, t38, t318);
-        let t320 = mul_add(t3, t38, t2 * t5 * t298);
-        let t321 = t2 * t317;
-        let t322 = mul_add(t3, t315, -t321);
-        let t323 = t3 * t317;
-        let t324 = mul_add(-t2, t314, t323);
-        let t325 = mul_add(t2, t315, t323);
-        let t326 = mul_add(t3, t314, t321);
-        let t327 = prepared[31] * t319;
-        let t328 = mul_add(t3, t326, mul_add(t2, t325, t327));
-        let t329 = mul_add(-t2, t324, t3 * t322);
-        let t330 = mul_add(-p.a2, t320, mul_add(t3, t324, t2 * t322));
-        let t331 = mul_add(t0, t329, t1 * t330);
-        let t332 = mul_add(t1, t328, t0 * t330);
-        let t333 = mul_add(t1, t332, t0 * t331);
-        let t334 = t4 * t305;
-        let t335 = t5 * t306;
-        let t336 = mul_add(p.a3, t298, -t308);
-        let t337 = mul_add(-p.d3, t298, -t310);
-        let t338 = mul_add(t5, t337, t4 * t336);
-        let t339 = -t334 - t335;
-        let t340 = mul_add(-p.d3, t38, t339);
-        let t341 = p.a2 * t4 * t298;
-        let t342 = mul_add(-t2, t340, t3 * t338);
-        let t343 = t341 + t342;
-        let t344 = mul_add(t3, t340, t2 * t338);
-        let t345 = t1 * t344;
-        let t346 = mul_add(t0, t343, t345);
-        let t347 = mul_add(-t4, t304, -t309);
-        let t348 = mul_add(-t303, t5, -t307);
-        let t349 = t4 * t347;
-        let t350 = t5 * t348;
-        let t351 = t312 - t349 - t350;
-        let t352 = t327 + t351;
-        let t353 = t342;
-        let t354 = mul_add(t0, t353, t345);
-        let t355 = -t38;
-        let t356 = mul_add(t2, t355, t318);
-        let t357 = mul_add(p.a2, t356, t351);
-        let t358 = t312 - t349 - t350;
-        let t359 = t316;
-        let t360 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t361 = mul_add(t298, t360, t313);
-        let t362 = mul_add(-t2, t361, t3 * t359);
-        let t363 = mul_add(p.a2, t5 * t298, mul_add(t3, t361, t2 * t359));
-        let t364 = mul_add(t1, t363, t0 * t362);
-        let t365 = mul_add(-t341, t2, t339);
-        let t366 = -t334 - t335;
-        let t367 = t51 + t52 + t301 - t302;
-        let t368 = -t150;
-        let t369 = mul_add(-p.d3, t149, mul_add(-p.d4, t4 * t368, t5 * t53));
-        let t370 = mul_add(p.a3, t4, p.d3 * t5);
-        let t371 = mul_add(t368, t370, t46);
-        let t372 = mul_add(-t2, t371, t3 * t369);
-        let t373 = mul_add(p.a2, t4 * t368, mul_add(t3, t371, t2 * t369));
-        let t374 = mul_add(t1, t373, t0 * t372);
-        let t375 = mul_add(t3, t149, t2 * t5 * t368);
-        let t376 = mul_add(p.a3, t149, mul_add(-p.d4, t5 * t368, -t4 * t53));
-        let t377 = mul_add(p.a2, t375, t376);
+        let t51 = -t50;
+        let t52 = t40 * prepared[14];
+        let t53 = t52 + t32;
+        let t54 = p.d4 * t19;
+        let t55 = prepared[15] + t38;
+        let t56 = prepared[16] - t19;
+        let t57 = mul_add(-t6, t45, t7 * t42);
+        let t58 = t52 + prepared[17] + t57;
+        let t59 = mul_add(t7, t49, mul_add(t6, t47, prepared[18]));
+        let t60 = prepared[19] - t46;
+        let t61 = mul_add(t7, t45, t6 * t42);
+        let t62 = mul_add(-p.d4, t38, t61 - prepared[20]);
+        let t63 = t54 + prepared[21] - t50;
+        let t64 = t5 * t55;
+        let t65 = mul_add(-t4, t56, t64);
+        let t66 = t4 * t55;
+        let t67 = t5 * t56;
+        let t68 = -t66 - t67;
+        let t69 = t4 * t60;
+        let t70 = mul_add(t5, t58, -t69);
+        let t71 = t5 * t60;
+        let t72 = mul_add(-t4, t53, t71);
+        let t73 = mul_add(-t4, t63, t5 * t62);
+        let t74 = mul_add(-t4, t58, -t71);
+        let t75 = mul_add(-t5, t53, -t69);
+        let t76 = mul_add(-t5, t63, -t4 * t62);
+        let t77 = t4 * t74;
+        let t78 = t5 * t75;
+        let t79 = t65 * prepared[22];
+        let t80 = t68 * prepared[23];
+        let t81 = t79 + t80 + t59;
+        let t82 = prepared[24] + t65;
+        let t83 = prepared[25] + t40;
+        let t84 = mul_add(-t4, t72, t5 * t70);
+        let t85 = t80 + prepared[26] + t84;
+        let t86 = t79 - t77 - t78;
+        let t87 = prepared[27] + t86;
+        let t88 = mul_add(-p.a3, t40, prepared[28] + t73);
+        let t89 = mul_add(-t5, t72, -t4 * t70);
+        let t90 = mul_add(-p.d3, t65, mul_add(-p.a3, t68, prepared[29] + t89));
+        let t91 = mul_add(-p.d3, t40, prepared[30] + t76);
+        let t92 = t3 * t82;
+        let t93 = mul_add(-t2, t83, t92);
+        let t94 = t2 * t82;
+        let t95 = mul_add(t3, t83, t94);
+        let t96 = t2 * t88;
+        let t97 = mul_add(t3, t85, -t96);
+        let t98 = t3 * t88;
+        let t99 = mul_add(-t2, t81, t98);
+        let t100 = mul_add(-t2, t91, t3 * t90);
+        let t101 = mul_add(t2, t85, t98);
+        let t102 = mul_add(t3, t81, t96);
+        let t103 = mul_add(t3, t91, t2 * t90);
+        let t104 = t93 * prepared[31];
+        let t105 = mul_add(t3, t102, mul_add(t2, t101, t104));
+        let t106 = p.a2 * t68;
+        let t107 = prepared[32] + t93;
+        let t108 = prepared[33] + t95;
+        let t109 = mul_add(-t2, t99, t3 * t97);
+        let t110 = prepared[34] + t109;
+        let t111 = t104 + prepared[35] + t86;
+        let t112 = mul_add(t3, t99, t2 * t97);
+        let t113 = mul_add(-p.a2, t95, t112 - prepared[36]);
+        let t114 = prepared[37] - t106 + t100;
+        let t115 = t103 - prepared[38];
+        let t116 = t0 * t113;
+        let t117 = mul_add(t1, t110, -t116);
+        let t118 = t1 * t113;
+        let t119 = mul_add(-t0, t105, t118);
+        let t120 = mul_add(-t0, t115, t1 * t114);
+        let t121 = mul_add(t0, t110, t118);
+        let t122 = mul_add(t1, t105, t116);
+        let t123 = mul_add(t1, t115, t0 * t114);
+        let t124 = mul_add(t1, t122, mul_add(t0, t121, prepared[39]));
+        let t125 = prepared[40] - t40;
+        let t126 = mul_add(t3, t125, -t94);
+        let t127 = mul_add(t2, t125, t92);
+        let t128 = mul_add(p.a2, t127, t87);
+        let t129 = t1 * t100;
+        let t130 = t0 * t103;
+        let t131 = t129 - t130;
+        let t132 = mul_add(t1, t103, t0 * t100);
+        let t133 = prepared[41] + t19;
+        let t134 = mul_add(t5, t133, -t66);
+        let t135 = mul_add(-t4, t133, -t64);
+        let t136 = mul_add(-p.a3, t135, mul_add(p.d3, t134, t59));
+        let t137 = mul_add(-t2, t136, t3 * t73);
+        let t138 = p.a2 * t135;
+        let t139 = mul_add(t3, t136, t2 * t73);
+        let t140 = t139 - t138;
+        let t141 = mul_add(p.a2, t2 * t134, t76);
+        let t142 = t1 * t137;
+        let t143 = mul_add(-t0, t140, t142);
+        let t144 = mul_add(t1, t140, t0 * t137);
+        let t145 = mul_add(t7, prepared[42], -t39);
+        let t146 = mul_add(t6, prepared[42], t37);
+        let t147 = mul_add(p.d4, t145, -t32);
+        let t148 = mul_add(-t5, t147, -t4 * t46);
+        let t149 = mul_add(-t4, t147, t5 * t46);
+        let t150 = mul_add(-p.d3, t146, t149);
+        let t151 = mul_add(p.a3, t4, p.d3 * t5);
+        let t152 = mul_add(t145, t151, t50);
+        let t153 = mul_add(p.a3, t146, t148);
+        let t154 = mul_add(-t2, t146, t3 * t5 * t145);
+        let t155 = mul_add(t3, t146, t2 * t5 * t145);
+        let t156 = mul_add(-t2, t152, t3 * t150);
+        let t157 = p.a2 * t4 * t145;
+        let t158 = mul_add(t3, t152, t2 * t150);
+        let t159 = t157 + t158;
+        let t160 = mul_add(p.a2, t155, t153);
+        let t161 = t1 * t156;
+        let t162 = mul_add(-t0, t159, t161);
+        let t163 = mul_add(t1, t159, t0 * t156);
+        let t164 = -t18;
+        let t165 = mul_add(t7, t23, -t44);
+        let t166 = mul_add(t6, t23, t48);
+        let t167 = p.d4 * t164;
+        let t168 = t54 * t7;
+        let t169 = t167 + t165;
+        let t170 = t168 - t25;
+        let t171 = t5 * t7 * t19;
+        let t172 = t4 * t164;
+        let t173 = t171 + t172;
+        let t174 = t5 * t164;
+        let t175 = t4 * t7 * t19;
+        let t176 = t174 - t175;
+        let t177 = mul_add(-t5, t170, -t4 * t169);
+        let t178 = p.d3 * t6 * t19;
+        let t179 = p.a3 * t6 * t19;
+        let t180 = mul_add(-t4, t170, t5 * t169);
+        let t181 = t180 - t178;
+        let t182 = mul_add(-p.a3, t176, mul_add(p.d3, t173, t166));
+        let t183 = t179 + t177;
+        let t184 = t2 * t6 * t19;
+        let t185 = mul_add(t3, t173, -t184);
+        let t186 = t3 * t6 * t19;
+        let t187 = mul_add(t2, t173, t186);
+        let t188 = mul_add(-t2, t182, t3 * t181);
+        let t189 = p.a2 * t176;
+        let t190 = mul_add(t3, t182, t2 * t181);
+        let t191 = t190 - t189;
+        let t192 = mul_add(p.a2, t187, t183);
+        let t193 = t1 * t188;
+        let t194 = mul_add(-t0, t191, t193);
+        let t195 = mul_add(t1, t191, t0 * t188);
+        let t196 = mul_add(-t16, prepared[1], t17 * prepared[0]);
+        let t197 = mul_add(-t14, prepared[12], t15 * t30);
+        let t198 = -t67 - t66;
+        let t199 = t11 * t198;
+        let t200 = mul_add(-t11, t83, t13 * t82);
+        let t201 = mul_add(-t0, t108, t1 * t107);
+        let t202 = 9.81 * t201;
+        let t203 = t117 - t122;
+        let t204 = t119 + t121;
+        let t205 = mul_add(t1, t204, t0 * t203);
+        let t206 = -t95;
+        let t207 = -t101;
+        let t208 = -t102;
+        let t209 = prepared[31] * t206;
+        let t210 = mul_add(-t2, t102, mul_add(t3, t101, t209 + t112));
+        let t211 = mul_add(-t2, t208, mul_add(t3, t207, -t112));
+        let t212 = mul_add(t3, t208, mul_add(t2, t207, mul_add(-p.a2, t93, t109)));
+        let t213 = mul_add(t0, t211, t1 * t212);
+        let t214 = mul_add(t1, t210, t0 * t212);
+        let t215 = mul_add(t1, t214, t0 * t213);
+        let t216 = -t103;
+        let t217 = t0 * t216;
+        let t218 = t129 + t217;
+        let t219 = -t139;
+        let t220 = mul_add(t0, t219, t142);
+        let t221 = p.a2 * t3 * t134;
+        let t222 = -t158;
+        let t223 = mul_add(t0, t222, t161);
+        let t224 = p.a2 * t154;
+        let t225 = -t190;
+        let t226 = mul_add(t0, t225, t193);
+        let t227 = p.a2 * t185;
+        let t228 = -t65;
+        let t229 = t68 * prepared[22];
+        let t230 = prepared[23] * t228;
+        let t231 = t229 + t230;
+        let t232 = mul_add(-t4, t75, t5 * t74);
+        let t233 = t230 + t89 + t232;
+        let t234 = t2 * t76;
+        let t235 = mul_add(t3, t233, -t234);
+        let t236 = t3 * t76;
+        let t237 = mul_add(-t2, t231, t236);
+        let t238 = mul_add(t2, t233, t236);
+        let t239 = mul_add(t3, t231, t234);
+        let t240 = t3 * t68 * prepared[31];
+        let t241 = mul_add(t3, t239, mul_add(t2, t238, t240));
+        let t242 = mul_add(-t2, t237, t3 * t235);
+        let t243 = t235 - t106;
+        let t244 = mul_add(t2, t243, t3 * t237);
+        let t245 = mul_add(t0, t242, t1 * t244);
+        let t246 = mul_add(t1, t241, t0 * t244);
+        let t247 = mul_add(t1, t246, t0 * t245);
+        let t248 = mul_add(-p.a3, t228, mul_add(-p.d3, t68, -t77 - t78 - t84));
+        let t249 = -t73;
+        let t250 = mul_add(-t2, t249, t3 * t248);
+        let t251 = mul_add(-p.a2, t228, t250);
+        let t252 = mul_add(t3, t249, t2 * t248);
+        let t253 = t1 * t252;
+        let t254 = mul_add(t0, t251, t253);
+        let t255 = -t70;
+        let t256 = -t72;
+        let t257 = mul_add(-t5, t256, mul_add(-t4, t255, t229));
+        let t258 = t240 - t232 + t257;
+        let t259 = t250;
+        let t260 = mul_add(t0, t259, t253);
+        let t261 = -t232;
+        let t262 = mul_add(t106, t3, t257 + t261);
+        let t263 = t261 + t257;
+        let t264 = -t134;
+        let t265 = mul_add(-p.a3, t264, p.d3 * t135);
+        let t266 = mul_add(-t2, t265, t236);
+        let t267 = mul_add(-p.a2, t264, mul_add(t3, t265, t234));
+        let t268 = mul_add(t1, t267, t0 * t266);
+        let t269 = mul_add(t138, t2, -t73);
+        let t270 = mul_add(p.a3, t5, -p.d3 * t4);
+        let t271 = t145 * t270;
+        let t272 = mul_add(-t2, t271, t3 * t148);
+        let t273 = mul_add(p.a2, t5 * t145, mul_add(t3, t271, t2 * t148));
+        let t274 = mul_add(t1, t273, t0 * t272);
+        let t275 = mul_add(-t157, t2, -t149);
+        let t276 = -t149;
+        let t277 = -t173;
+        let t278 = mul_add(-p.a3, t277, p.d3 * t176);
+        let t279 = mul_add(-t2, t278, t3 * t177);
+        let t280 = p.a2 * t277;
+        let t281 = mul_add(t3, t278, mul_add(t2, t177, -t280));
+        let t282 = mul_add(t1, t281, t0 * t279);
+        let t283 = t189 * t2;
+        let t284 = t283 - t180;
+        let t285 = -t180;
+        let t286 = -t40;
+        let t287 = -t47;
+        let t288 = -t49;
+        let t289 = t38 * prepared[14];
+        let t290 = mul_add(-t6, t288, mul_add(t7, t287, t289 - t61));
+        let t291 = mul_add(-p.d4, t286, mul_add(t7, t288, mul_add(t6, t287, t57)));
+        let t292 = -t46;
+        let t293 = t4 * t50;
+        let t294 = mul_add(t5, t290, -t293);
+        let t295 = t5 * t50;
+        let t296 = mul_add(-t289, t4, t295);
+        let t297 = t4 * prepared[23] * t286;
+        let t298 = t5 * prepared[22] * t286;
+        let t299 = mul_add(-t6, t49, mul_add(t7, t47, t61));
+        let t300 = t298 - t297 + t299;
+        let t301 = mul_add(-t4, t296, mul_add(t5, t294, -t297));
+        let t302 = mul_add(-t4, t292, t5 * t291);
+        let t303 = mul_add(-p.a3, t38, t302);
+        let t304 = t3 * t5 * t286;
+        let t305 = mul_add(-t2, t38, t304);
+        let t306 = mul_add(t3, t38, t2 * t5 * t286);
+        let t307 = t2 * t303;
+        let t308 = mul_add(t3, t301, -t307);
+        let t309 = t3 * t303;
+        let t310 = mul_add(-t2, t300, t309);
+        let t311 = mul_add(t2, t301, t309);
+        let t312 = mul_add(t3, t300, t307);
+        let t313 = prepared[31] * t305;
+        let t314 = mul_add(t3, t312, mul_add(t2, t311, t313));
+        let t315 = mul_add(-t2, t310, t3 * t308);
+        let t316 = mul_add(-p.a2, t306, mul_add(t3, t310, t2 * t308));
+        let t317 = mul_add(t0, t315, t1 * t316);
+        let t318 = mul_add(t1, t314, t0 * t316);
+        let t319 = mul_add(t1, t318, t0 * t317);
+        let t320 = mul_add(p.a3, t286, -t294);
+        let t321 = mul_add(-p.d3, t286, -t296);
+        let t322 = mul_add(t5, t321, t4 * t320);
+        let t323 = mul_add(-t5, t292, -t4 * t291);
+        let t324 = mul_add(-p.d3, t38, t323);
+        let t325 = p.a2 * t4 * t286;
+        let t326 = mul_add(-t2, t324, t3 * t322);
+        let t327 = t325 + t326;
+        let t328 = mul_add(t3, t324, t2 * t322);
+        let t329 = t1 * t328;
+        let t330 = mul_add(t0, t327, t329);
+        let t331 = mul_add(-t4, t290, -t295);
+        let t332 = mul_add(-t289, t5, -t293);
+        let t333 = mul_add(-t5, t332, mul_add(-t4, t331, t298));
+        let t334 = t313 + t333;
+        let t335 = t326;
+        let t336 = mul_add(t0, t335, t329);
+        let t337 = -t38;
+        let t338 = mul_add(t2, t337, t304);
+        let t339 = mul_add(p.a2, t338, t333);
+        let t340 = t333;
+        let t341 = t302;
+        let t342 = mul_add(-p.d3, t4, p.a3 * t5);
+        let t343 = mul_add(t286, t342, t299);
+        let t344 = mul_add(-t2, t343, t3 * t341);
+        let t345 = mul_add(p.a2, t5 * t286, mul_add(t3, t343, t2 * t341));
+        let t346 = mul_add(t1, t345, t0 * t344);
+        let t347 = mul_add(-t325, t2, t323);
+        let t348 = t323;
+        let t349 = t299;
+        let t350 = -t146;
+        let t351 = mul_add(-p.d3, t145, mul_add(-p.d4, t4 * t350, t5 * t51));
+        let t352 = mul_add(p.a3, t4, p.d3 * t5);
+        let t353 = mul_add(t350, t352, t46);
+        let t354 = mul_add(-t2, t353, t3 * t351);
+        let t355 = mul_add(p.a2, t4 * t350, mul_add(t3, t353, t2 * t351));
+        let t356 = mul_add(t1, t355, t0 * t354);
+        let t357 = mul_add(t3, t145, t2 * t5 * t350);
+        let t358 = mul_add(p.a3, t145, mul_add(-p.d4, t5 * t350, -t4 * t51));
+        let t359 = mul_add(p.a2, t357, t358);
+        let t360 = t358;
+        let t361 = t54 * t6;
+        let t362 = -t166;
+        let t363 = p.d3 * t7 * t19;
+        let t364 = mul_add(t361, t4, mul_add(t5, t362, -t363));
+        let t365 = mul_add(-t179, t4, -t178 * t5);
+        let t366 = t165 + t365;
+        let t367 = mul_add(-t2, t366, t3 * t364);
+        let t368 = p.a2 * t4 * t6 * t19;
+        let t369 = mul_add(t3, t366, mul_add(t2, t364, -t368));
+        let t370 = mul_add(t1, t369, t0 * t367);
+        let t371 = t4 * t362;
+        let t372 = t361 * t5;
+        let t373 = p.a3 * t7 * t19;
+        let t374 = mul_add(t3, t7 * t19, -t184 * t5);
+        let t375 = p.a2 * t374;
+        let t376 = t372 - t371 + t373;
+        let t377 = t375 + t376;
         let t378 = t376;
-        let t379 = t56 * t6;
-        let t380 = -t172;
-        let t381 = p.d3 * t7 * t19;
-        let t382 = mul_add(t379, t4, mul_add(t5, t380, -t381));
-        let t383 = mul_add(-t187, t4, -t186 * t5);
-        let t384 = t171 + t383;
-        let t385 = mul_add(-t2, t384, t3 * t382);
-        let t386 = p.a2 * t4 * t6 * t19;
-        let t387 = mul_add(t3, t384, mul_add(t2, t382, -t386));
-        let t388 = mul_add(t1, t387, t0 * t385);
-        let t389 = t4 * t380;
-        let t390 = t379 * t5;
-        let t391 = p.a3 * t7 * t19;
-        let t392 = mul_add(t3, t7 * t19, -t192 * t5);
-        let t393 = p.a2 * t392;
-        let t394 = t390 - t389 + t391;
-        let t395 = t393 + t394;
-        let t396 = t394;
-        let t397 = -t21;
-        let t398 = t9 * t24;
-        let t399 = t20 * t8;
-        let t400 = t398 - t399;
-        let t401 = t34 + t400;
-        let t402 = mul_add(-t8, t9 * prepared[50], -t26 - t28);
-        let t403 = -t23;
-        let t404 = t6 * t25;
-        let t405 = mul_add(t7, t401, -t404);
-        let t406 = t7 * t25;
-        let t407 = mul_add(-t6, t403, t7 * t402);
-        let t408 = mul_add(t6, t401, t406);
-        let t409 = t6 * t402;
-        let t410 = t7 * t403;
-        let t411 = t404 * t7;
-        let t412 = t6 * t408;
-        let t413 = t6 * t19 * prepared[14];
-        let t414 = mul_add(-t8, t397, -t29);
-        let t415 = t413 - t400 + t414;
-        let t416 = mul_add(t7, t405, t413 - t411);
-        let t417 = -t407;
-        let t418 = mul_add(t406, t7, mul_add(t6, t405, -t174));
-        let t419 = -t409 - t410;
-        let t420 = t173 + t419;
-        let t421 = mul_add(-t4, t18, t177);
-        let t422 = mul_add(-t5, t18, -t181);
-        let t423 = t4 * t417;
-        let t424 = mul_add(t5, t416, -t423);
-        let t425 = t5 * t417;
-        let t426 = mul_add(-t4, t415, t425);
-        let t427 = prepared[22] * t421;
-        let t428 = prepared[23] * t422;
-        let t429 = t411 + t412;
-        let t430 = t427 + t428 + t429;
-        let t431 = mul_add(-t4, t426, mul_add(t5, t424, t428));
-        let t432 = mul_add(-t4, t420, t5 * t418);
-        let t433 = t432 - t187;
-        let t434 = mul_add(t3, t421, -t192);
-        let t435 = mul_add(t2, t421, t194);
-        let t436 = t2 * t433;
-        let t437 = mul_add(t3, t431, -t436);
-        let t438 = t3 * t433;
-        let t439 = mul_add(-t2, t430, t438);
-        let t440 = mul_add(t2, t431, t438);
-        let t441 = mul_add(t3, t430, t436);
-        let t442 = prepared[31] * t434;
-        let t443 = mul_add(t3, t441, mul_add(t2, t440, t442));
-        let t444 = mul_add(-t2, t439, t3 * t437);
-        let t445 = mul_add(-p.a2, t435, mul_add(t3, t439, t2 * t437));
-        let t446 = mul_add(t0, t444, t1 * t445);
-        let t447 = mul_add(t1, t443, t0 * t445);
-        let t448 = mul_add(t1, t447, t0 * t446);
-        let t449 = t4 * t418;
-        let t450 = t5 * t420;
-        let t451 = mul_add(
+        let t379 = -t21;
+        let t380 = mul_add(-t20, t8, t9 * t24);
+        let t381 = t34 + t380;
+        let t382 = mul_add(-t8, t9 * prepared[50], -t26 - t28);
+        let t383 = -t23;
+        let t384 = t6 * t25;
+        let t385 = mul_add(t7, t381, -t384);
+        let t386 = t7 * t25;
+        let t387 = mul_add(-t6, t383, t7 * t382);
+        let t388 = mul_add(t6, t381, t386);
+        let t389 = t384 * t7;
+        let t390 = t6 * t19 * prepared[14];
+        let t391 = mul_add(-t8, t379, -t29);
+        let t392 = t390 - t380 + t391;
+        let t393 = mul_add(t7, t385, t390 - t389);
+        let t394 = -t387;
+        let t395 = mul_add(t386, t7, mul_add(t6, t385, -t168));
+        let t396 = mul_add(-t7, t383, -t6 * t382);
+        let t397 = t167 + t396;
+        let t398 = mul_add(-t4, t18, t171);
+        let t399 = mul_add(-t5, t18, -t175);
+        let t400 = t4 * t394;
+        let t401 = mul_add(t5, t393, -t400);
+        let t402 = t5 * t394;
+        let t403 = mul_add(-t4, t392, t402);
+        let t404 = prepared[22] * t398;
+        let t405 = prepared[23] * t399;
+        let t406 = mul_add(t6, t388, t389);
+        let t407 = t404 + t405 + t406;
+        let t408 = mul_add(-t4, t403, mul_add(t5, t401, t405));
+        let t409 = mul_add(-t4, t397, t5 * t395);
+        let t410 = t409 - t179;
+        let t411 = mul_add(t3, t398, -t184);
+        let t412 = mul_add(t2, t398, t186);
+        let t413 = t2 * t410;
+        let t414 = mul_add(t3, t408, -t413);
+        let t415 = t3 * t410;
+        let t416 = mul_add(-t2, t407, t415);
+        let t417 = mul_add(t2, t408, t415);
+        let t418 = mul_add(t3, t407, t413);
+        let t419 = prepared[31] * t411;
+        let t420 = mul_add(t3, t418, mul_add(t2, t417, t419));
+        let t421 = mul_add(-t2, t416, t3 * t414);
+        let t422 = mul_add(-p.a2, t412, mul_add(t3, t416, t2 * t414));
+        let t423 = mul_add(t0, t421, t1 * t422);
+        let t424 = mul_add(t1, t420, t0 * t422);
+        let t425 = mul_add(t1, t424, t0 * t423);
+        let t426 = mul_add(
             -p.d3,
-            t421,
-            mul_add(-p.a3, t422, mul_add(-t5, t426, -t4 * t424)),
+            t398,
+            mul_add(-p.a3, t399, mul_add(-t5, t403, -t4 * t401)),
         );
-        let t452 = -t449 - t450;
-        let t453 = t452 - t186;
-        let t454 = mul_add(-t2, t453, t3 * t451);
-        let t455 = mul_add(-p.a2, t422, t454);
-        let t456 = mul_add(t3, t453, t2 * t451);
-        let t457 = t1 * t456;
-        let t458 = mul_add(t0, t455, t457);
-        let t459 = mul_add(-t4, t416, -t425);
-        let t460 = mul_add(-t5, t415, -t423);
-        let t461 = t4 * t459;
-        let t462 = t5 * t460;
-        let t463 = t427 - t461 - t462;
-        let t464 = t442 + t463;
-        let t465 = t454;
-        let t466 = mul_add(t0, t465, t457);
-        let t467 = mul_add(p.a2, t434, t463);
-        let t468 = t427 - t461 - t462;
-        let t469 = t432;
-        let t470 = t290 + t429;
-        let t471 = mul_add(-t2, t470, t3 * t469);
-        let t472 = mul_add(t3, t470, mul_add(t2, t469, -t292));
-        let t473 = mul_add(t1, t472, t0 * t471);
-        let t474 = t295 + t452;
-        let t475 = -t449 - t450;
-        let t476 = t411 + t412;
-        let t477 = t399 - t398 + t414;
-        let t478 = -t379 - t477;
-        let t479 = mul_add(-t4, t478, mul_add(t5, t407, -t381));
-        let t480 = t383 - t419;
-        let t481 = mul_add(-t2, t480, t3 * t479);
-        let t482 = mul_add(t3, t480, mul_add(t2, t479, -t386));
-        let t483 = mul_add(t1, t482, t0 * t481);
-        let t484 = t4 * t407;
-        let t485 = t5 * t478;
-        let t486 = t391 - t484 - t485;
-        let t487 = t393 + t486;
-        let t488 = t486;
-        let t489 = t409 + t410;
-        let t490 = -t19;
-        let t491 = mul_add(p.d4, t490, t406);
-        let t492 = mul_add(t173, t7, t23);
-        let t493 = mul_add(t4, t490, t180 * t7);
-        let t494 = mul_add(-t178, t7, t5 * t490);
-        let t495 = mul_add(-p.d3, t6 * t170, mul_add(-t4, t492, t5 * t491));
-        let t496 = mul_add(-p.a3, t494, mul_add(p.d3, t493, t404));
-        let t497 = mul_add(-t2, t496, t3 * t495);
-        let t498 = mul_add(-p.a2, t494, mul_add(t3, t496, t2 * t495));
-        let t499 = mul_add(t1, t498, t0 * t497);
-        let t500 = mul_add(t3, t6 * t170, t2 * t493);
-        let t501 = mul_add(p.a3, t6 * t170, mul_add(-t5, t492, -t4 * t491));
-        let t502 = mul_add(p.a2, t500, t501);
-        let t503 = t501;
+        let t427 = mul_add(-t5, t397, -t4 * t395);
+        let t428 = t427 - t178;
+        let t429 = mul_add(-t2, t428, t3 * t426);
+        let t430 = mul_add(-p.a2, t399, t429);
+        let t431 = mul_add(t3, t428, t2 * t426);
+        let t432 = t1 * t431;
+        let t433 = mul_add(t0, t430, t432);
+        let t434 = mul_add(-t4, t393, -t402);
+        let t435 = mul_add(-t5, t392, -t400);
+        let t436 = mul_add(-t5, t435, mul_add(-t4, t434, t404));
+        let t437 = t419 + t436;
+        let t438 = t429;
+        let t439 = mul_add(t0, t438, t432);
+        let t440 = mul_add(p.a2, t411, t436);
+        let t441 = t436;
+        let t442 = t409;
+        let t443 = t278 + t406;
+        let t444 = mul_add(-t2, t443, t3 * t442);
+        let t445 = mul_add(t3, t443, mul_add(t2, t442, -t280));
+        let t446 = mul_add(t1, t445, t0 * t444);
+        let t447 = t283 + t427;
+        let t448 = t427;
+        let t449 = t406;
+        let t450 = t391 - t380;
+        let t451 = -t361 - t450;
+        let t452 = mul_add(-t4, t451, mul_add(t5, t387, -t363));
+        let t453 = t365 - t396;
+        let t454 = mul_add(-t2, t453, t3 * t452);
+        let t455 = mul_add(t3, t453, mul_add(t2, t452, -t368));
+        let t456 = mul_add(t1, t455, t0 * t454);
+        let t457 = t4 * t387;
+        let t458 = t5 * t451;
+        let t459 = t373 - t457 - t458;
+        let t460 = t375 + t459;
+        let t461 = t459;
+        let t462 = -t396;
+        let t463 = -t19;
+        let t464 = mul_add(p.d4, t463, t386);
+        let t465 = mul_add(t167, t7, t23);
+        let t466 = mul_add(t4, t463, t174 * t7);
+        let t467 = mul_add(-t172, t7, t5 * t463);
+        let t468 = mul_add(-p.d3, t6 * t164, mul_add(-t4, t465, t5 * t464));
+        let t469 = mul_add(-p.a3, t467, mul_add(p.d3, t466, t384));
+        let t470 = mul_add(-t2, t469, t3 * t468);
+        let t471 = mul_add(-p.a2, t467, mul_add(t3, t469, t2 * t468));
+        let t472 = mul_add(t1, t471, t0 * t470);
+        let t473 = mul_add(t3, t6 * t164, t2 * t466);
+        let t474 = mul_add(p.a3, t6 * t164, mul_add(-t5, t465, -t4 * t464));
+        let t475 = mul_add(p.a2, t473, t474);
+        let t476 = t474;
+        let t477 = mul_add(
+            qd[5],
+            t425,
+            mul_add(
+                qd[4],
+                t319,
+                mul_add(qd[3], t247, mul_add(qd[2], t215, qd[1] * t205)),
+            ),
+        );
+        let t478 = qd[2] * t218;
+        let t479 = mul_add(
+            t209,
+            qd[2],
+            mul_add(qd[5], t437, mul_add(qd[4], t334, qd[3] * t258)),
+        );
+        let t480 = mul_add(qd[5], t441, mul_add(qd[4], t340, qd[3] * t263));
+        let t481 = mul_add(qd[5], t449, qd[4] * t349);
+        let t482 = qd[5] * t462;
+        let t483 = qd[4] * t165;
+        let t484 = 0.5 * t477;
+        let t485 = mul_add(
+            qd[5],
+            t194,
+            mul_add(
+                qd[4],
+                t162,
+                mul_add(qd[3], t143, mul_add(qd[2], t131, qd[0] * t205)),
+            ),
+        );
+        let t486 = mul_add(
+            qd[5],
+            t433,
+            mul_add(qd[4], t330, mul_add(qd[3], t254, t478)),
+        );
+        let t487 = mul_add(2.0, qd[1] * t120, t485 + t486);
+        let t488 = t486 - t485;
+        let t489 = 0.5 * t487;
+        let t490 = 0.5 * t488;
+        let t491 = mul_add(
+            qd[5],
+            t226,
+            mul_add(
+                qd[4],
+                t223,
+                mul_add(qd[3], t220, mul_add(qd[1], t218, qd[0] * t215)),
+            ),
+        );
+        let t492 = mul_add(
+            qd[5],
+            t439,
+            mul_add(qd[4], t336, mul_add(qd[3], t260, qd[1] * t131)),
+        );
+        let t493 = mul_add(2.0, t478, t491 + t492);
+        let t494 = t492 - t491;
+        let t495 = 0.5 * t493;
+        let t496 = 0.5 * t494;
+        let t497 = mul_add(
+            qd[5],
+            t282,
+            mul_add(
+                qd[4],
+                t274,
+                mul_add(qd[2], t260, mul_add(qd[1], t254, qd[0] * t247)),
+            ),
+        );
+        let t498 = mul_add(
+            qd[5],
+            t446,
+            mul_add(qd[4], t346, mul_add(qd[2], t220, qd[1] * t143)),
+        );
+        let t499 = mul_add(2.0, qd[3] * t268, t497 + t498);
+        let t500 = t498 - t497;
+        let t501 = 0.5 * t499;
+        let t502 = 0.5 * t500;
+        let t503 = mul_add(
+            qd[5],
+            t370,
+            mul_add(
+                qd[3],
+                t346,
+                mul_add(qd[2], t336, mul_add(qd[1], t330, qd[0] * t319)),
+            ),
+        );
         let t504 = mul_add(
             qd[5],
-            t448,
+            t456,
+            mul_add(qd[3], t274, mul_add(qd[2], t223, qd[1] * t162)),
+        );
+        let t505 = mul_add(2.0, qd[4] * t356, t503 + t504);
+        let t506 = t504 - t503;
+        let t507 = 0.5 * t505;
+        let t508 = 0.5 * t506;
+        let t509 = mul_add(
+            qd[4],
+            t456,
             mul_add(
-                qd[4],
-                t333,
-                mul_add(qd[3], t257, mul_add(qd[2], t223, qd[1] * t213)),
+                qd[3],
+                t446,
+                mul_add(qd[2], t439, mul_add(qd[1], t433, qd[0] * t425)),
             ),
         );
-        let t505 = qd[2] * t226;
-        let t506 = mul_add(
-            t217,
-            qd[2],
-            mul_add(qd[5], t464, mul_add(qd[4], t352, qd[3] * t270)),
+        let t510 = mul_add(
+            qd[4],
+            t370,
+            mul_add(qd[3], t282, mul_add(qd[2], t226, qd[1] * t194)),
         );
-        let t507 = mul_add(qd[5], t468, mul_add(qd[4], t358, qd[3] * t275));
-        let t508 = mul_add(qd[5], t476, qd[4] * t367);
-        let t509 = qd[5] * t489;
-        let t510 = qd[4] * t171;
-        let t511 = 0.5 * t504;
-        let t512 = mul_add(
-            qd[5],
-            t202,
+        let t511 = mul_add(2.0, qd[5] * t472, t509 + t510);
+        let t512 = t510 - t509;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t512;
+        let t515 = 0.5 * t479;
+        let t516 = t130 + t217;
+        let t517 = mul_add(
+            t209,
+            qd[1],
             mul_add(
-                qd[4],
-                t168,
-                mul_add(qd[3], t147, mul_add(qd[2], t135, qd[0] * t213)),
+                t227,
+                qd[5],
+                mul_add(t224, qd[4], mul_add(t221, qd[3], qd[0] * t516)),
             ),
         );
-        let t513 = mul_add(
-            qd[5],
-            t458,
-            mul_add(qd[4], t346, mul_add(qd[3], t264, t505)),
-        );
-        let t514 = mul_add(2.0, qd[1] * t124, t512 + t513);
-        let t515 = t513 - t512;
-        let t516 = 0.5 * t514;
-        let t517 = 0.5 * t515;
-        let t518 = mul_add(
-            qd[5],
-            t234,
-            mul_add(
-                qd[4],
-                t231,
-                mul_add(qd[3], t228, mul_add(qd[1], t226, qd[0] * t223)),
-            ),
-        );
-        let t519 = mul_add(
-            qd[5],
-            t466,
-            mul_add(qd[4], t354, mul_add(qd[3], t272, qd[1] * t135)),
-        );
-        let t520 = mul_add(2.0, t505, t518 + t519);
-        let t521 = t519 - t518;
+        let t518 = mul_add(qd[5], t440, mul_add(qd[4], t339, qd[3] * t262));
+        let t519 = mul_add(2.0, p.a2 * qd[2] * t126, t517 + t518);
+        let t520 = t518 - t517;
+        let t521 = 0.5 * t519;
         let t522 = 0.5 * t520;
-        let t523 = 0.5 * t521;
+        let t523 = t254 - t143;
         let t524 = mul_add(
             qd[5],
-            t294,
+            t284,
             mul_add(
                 qd[4],
-                t286,
-                mul_add(qd[2], t272, mul_add(qd[1], t264, qd[0] * t257)),
+                t275,
+                mul_add(qd[2], t262, mul_add(qd[1], t258, qd[0] * t523)),
             ),
         );
-        let t525 = mul_add(
-            qd[5],
-            t473,
-            mul_add(qd[4], t364, mul_add(qd[2], t228, qd[1] * t147)),
-        );
-        let t526 = mul_add(2.0, qd[3] * t280, t524 + t525);
+        let t525 = mul_add(qd[5], t447, mul_add(qd[4], t347, t221 * qd[2]));
+        let t526 = mul_add(2.0, qd[3] * t269, t524 + t525);
         let t527 = t525 - t524;
         let t528 = 0.5 * t526;
         let t529 = 0.5 * t527;
-        let t530 = mul_add(
-            qd[5],
-            t388,
-            mul_add(
-                qd[3],
-                t364,
-                mul_add(qd[2], t354, mul_add(qd[1], t346, qd[0] * t333)),
-            ),
-        );
+        let t530 = t330 - t162;
         let t531 = mul_add(
             qd[5],
-            t483,
-            mul_add(qd[3], t286, mul_add(qd[2], t231, qd[1] * t168)),
+            t377,
+            mul_add(
+                qd[3],
+                t347,
+                mul_add(qd[2], t339, mul_add(qd[1], t334, qd[0] * t530)),
+            ),
         );
-        let t532 = mul_add(2.0, qd[4] * t374, t530 + t531);
-        let t533 = t531 - t530;
-        let t534 = 0.5 * t532;
+        let t532 = mul_add(qd[5], t460, mul_add(qd[3], t275, t224 * qd[2]));
+        let t533 = mul_add(2.0, qd[4] * t359, t531 + t532);
+        let t534 = t532 - t531;
         let t535 = 0.5 * t533;
-        let t536 = mul_add(
+        let t536 = 0.5 * t534;
+        let t537 = t433 - t194;
+        let t538 = mul_add(
             qd[4],
-            t483,
+            t460,
             mul_add(
                 qd[3],
-                t473,
-                mul_add(qd[2], t466, mul_add(qd[1], t458, qd[0] * t448)),
+                t447,
+                mul_add(qd[2], t440, mul_add(qd[1], t437, qd[0] * t537)),
             ),
         );
-        let t537 = mul_add(
-            qd[4],
-            t388,
-            mul_add(qd[3], t294, mul_add(qd[2], t234, qd[1] * t202)),
-        );
-        let t538 = mul_add(2.0, qd[5] * t499, t536 + t537);
-        let t539 = t537 - t536;
-        let t540 = 0.5 * t538;
-        let t541 = 0.5 * t539;
-        let t542 = 0.5 * t506;
-        let t543 = t134 + t225;
-        let t544 = mul_add(
-            t217,
-            qd[1],
-            mul_add(
-                t235,
-                qd[5],
-                mul_add(t232, qd[4], mul_add(t229, qd[3], qd[0] * t543)),
-            ),
-        );
-        let t545 = mul_add(qd[5], t467, mul_add(qd[4], t357, qd[3] * t274));
-        let t546 = mul_add(2.0, p.a2 * qd[2] * t130, t544 + t545);
-        let t547 = t545 - t544;
-        let t548 = 0.5 * t546;
-        let t549 = 0.5 * t547;
-        let t550 = t264 - t147;
-        let t551 = mul_add(
+        let t539 = mul_add(qd[4], t377, mul_add(qd[3], t284, t227 * qd[2]));
+        let t540 = mul_add(2.0, qd[5] * t475, t538 + t539);
+        let t541 = t539 - t538;
+        let t542 = 0.5 * t540;
+        let t543 = 0.5 * t541;
+        let t544 = 0.5 * t480;
+        let t545 = t260 - t220;
+        let t546 = t262 - t221;
+        let t547 = mul_add(
             qd[5],
-            t296,
+            t285,
             mul_add(
                 qd[4],
-                t287,
-                mul_add(qd[2], t274, mul_add(qd[1], t270, qd[0] * t550)),
+                t276,
+                mul_add(qd[2], t263, mul_add(qd[1], t546, qd[0] * t545)),
             ),
         );
-        let t552 = mul_add(qd[5], t474, mul_add(qd[4], t365, t229 * qd[2]));
-        let t553 = mul_add(2.0, qd[3] * t281, t551 + t552);
-        let t554 = t552 - t551;
-        let t555 = 0.5 * t553;
-        let t556 = 0.5 * t554;
-        let t557 = t346 - t168;
-        let t558 = mul_add(
+        let t548 = mul_add(qd[5], t448, qd[4] * t348);
+        let t549 = mul_add(2.0, qd[3] * t249, t547 + t548);
+        let t550 = t548 - t547;
+        let t551 = 0.5 * t549;
+        let t552 = 0.5 * t550;
+        let t553 = t336 - t223;
+        let t554 = t339 - t224;
+        let t555 = mul_add(
             qd[5],
-            t395,
+            t378,
             mul_add(
                 qd[3],
-                t365,
-                mul_add(qd[2], t357, mul_add(qd[1], t352, qd[0] * t557)),
+                t348,
+                mul_add(qd[2], t340, mul_add(qd[1], t554, qd[0] * t553)),
             ),
         );
-        let t559 = mul_add(qd[5], t487, mul_add(qd[3], t287, t232 * qd[2]));
-        let t560 = mul_add(2.0, qd[4] * t377, t558 + t559);
-        let t561 = t559 - t558;
-        let t562 = 0.5 * t560;
-        let t563 = 0.5 * t561;
-        let t564 = t458 - t202;
-        let t565 = mul_add(
+        let t556 = mul_add(qd[5], t461, qd[3] * t276);
+        let t557 = mul_add(2.0, qd[4] * t360, t555 + t556);
+        let t558 = t556 - t555;
+        let t559 = 0.5 * t557;
+        let t560 = 0.5 * t558;
+        let t561 = t439 - t226;
+        let t562 = t440 - t227;
+        let t563 = mul_add(
             qd[4],
-            t487,
+            t461,
             mul_add(
                 qd[3],
-                t474,
-                mul_add(qd[2], t467, mul_add(qd[1], t464, qd[0] * t564)),
+                t448,
+                mul_add(qd[2], t441, mul_add(qd[1], t562, qd[0] * t561)),
             ),
         );
-        let t566 = mul_add(qd[4], t395, mul_add(qd[3], t296, t235 * qd[2]));
-        let t567 = mul_add(2.0, qd[5] * t502, t565 + t566);
-        let t568 = t566 - t565;
-        let t569 = 0.5 * t567;
-        let t570 = 0.5 * t568;
-        let t571 = 0.5 * t507;
-        let t572 = t272 - t228;
-        let t573 = t274 - t229;
-        let t574 = mul_add(
+        let t564 = mul_add(qd[4], t378, qd[3] * t285);
+        let t565 = mul_add(2.0, qd[5] * t476, t563 + t564);
+        let t566 = t564 - t563;
+        let t567 = 0.5 * t565;
+        let t568 = 0.5 * t566;
+        let t569 = 0.5 * t481;
+        let t570 = t346 - t274;
+        let t571 = t347 - t275;
+        let t572 = t348 - t276;
+        let t573 = mul_add(
             qd[5],
-            t297,
-            mul_add(
-                qd[4],
-                t288,
-                mul_add(qd[2], t275, mul_add(qd[1], t573, qd[0] * t572)),
-            ),
-        );
-        let t575 = mul_add(qd[5], t475, qd[4] * t366);
-        let t576 = mul_add(2.0, qd[3] * t259, t574 + t575);
-        let t577 = t575 - t574;
-        let t578 = 0.5 * t576;
-        let t579 = 0.5 * t577;
-        let t580 = t354 - t231;
-        let t581 = t357 - t232;
-        let t582 = mul_add(
-            qd[5],
-            t396,
+            t165,
             mul_add(
                 qd[3],
-                t366,
-                mul_add(qd[2], t358, mul_add(qd[1], t581, qd[0] * t580)),
+                t349,
+                mul_add(qd[2], t572, mul_add(qd[1], t571, qd[0] * t570)),
             ),
         );
-        let t583 = mul_add(qd[5], t488, qd[3] * t288);
-        let t584 = mul_add(2.0, qd[4] * t378, t582 + t583);
-        let t585 = t583 - t582;
-        let t586 = 0.5 * t584;
-        let t587 = 0.5 * t585;
-        let t588 = t466 - t234;
-        let t589 = t467 - t235;
-        let t590 = mul_add(
-            qd[4],
-            t488,
-            mul_add(
-                qd[3],
-                t475,
-                mul_add(qd[2], t468, mul_add(qd[1], t589, qd[0] * t588)),
-            ),
+        let t574 = mul_add(2.0, qd[4] * t46, t482 + t573);
+        let t575 = t482 - t573;
+        let t576 = 0.5 * t574;
+        let t577 = 0.5 * t575;
+        let t578 = t446 - t282;
+        let t579 = t448 - t285;
+        let t580 = qd[1] + qd[2];
+        let t581 = mul_add(
+            t579,
+            t580,
+            mul_add(qd[4], t462, mul_add(qd[3], t449, qd[0] * t578)),
         );
-        let t591 = mul_add(qd[4], t396, qd[3] * t297);
-        let t592 = mul_add(2.0, qd[5] * t503, t590 + t591);
-        let t593 = t591 - t590;
+        let t582 = mul_add(2.0, t384 * qd[5], t483 + t581);
+        let t583 = t483 - t581;
+        let t584 = 0.5 * t582;
+        let t585 = 0.5 * t583;
+        let t586 = 0.5 * qd[5] * t450;
+        let t587 = t456 - t370;
+        let t588 = t371 - t372 - t457 - t458;
+        let t589 = t462 - t165;
+        let t590 = qd[1] + qd[2];
+        let t591 = mul_add(
+            t588,
+            t590,
+            mul_add(qd[4], t450, mul_add(qd[3], t589, qd[0] * t587)),
+        );
+        let t592 = mul_add(2.0, qd[5] * t383, t591);
+        let t593 = -t591;
         let t594 = 0.5 * t592;
         let t595 = 0.5 * t593;
-        let t596 = 0.5 * t508;
-        let t597 = t364 - t286;
-        let t598 = t365 - t287;
-        let t599 = t366 - t288;
-        let t600 = mul_add(
-            qd[5],
-            t171,
-            mul_add(
-                qd[3],
-                t367,
-                mul_add(qd[2], t599, mul_add(qd[1], t598, qd[0] * t597)),
-            ),
-        );
-        let t601 = mul_add(2.0, qd[4] * t46, t509 + t600);
-        let t602 = t509 - t600;
-        let t603 = 0.5 * t601;
-        let t604 = 0.5 * t602;
-        let t605 = t473 - t294;
-        let t606 = t475 - t297;
-        let t607 = qd[1] + qd[2];
-        let t608 = mul_add(
-            t606,
-            t607,
-            mul_add(qd[4], t489, mul_add(qd[3], t476, qd[0] * t605)),
-        );
-        let t609 = mul_add(2.0, t404 * qd[5], t510 + t608);
-        let t610 = t510 - t608;
-        let t611 = 0.5 * t609;
-        let t612 = 0.5 * t610;
-        let t613 = 0.5 * qd[5] * t477;
-        let t614 = t483 - t388;
-        let t615 = t389 - t390 - t484 - t485;
-        let t616 = t489 - t171;
-        let t617 = qd[1] + qd[2];
-        let t618 = mul_add(
-            t615,
-            t617,
-            mul_add(qd[4], t477, mul_add(qd[3], t616, qd[0] * t614)),
-        );
-        let t619 = mul_add(2.0, qd[5] * t403, t618);
-        let t620 = -t618;
-        let t621 = 0.5 * t619;
-        let t622 = 0.5 * t620;
-        m[(0, 0)] = t128;
-        m[(1, 0)] = t127;
-        m[(0, 1)] = t127;
-        m[(1, 1)] = t115;
-        m[(2, 0)] = t136;
-        m[(0, 2)] = t136;
-        m[(2, 1)] = t132;
-        m[(1, 2)] = t132;
-        m[(2, 2)] = t89;
-        m[(3, 0)] = t148;
-        m[(0, 3)] = t148;
-        m[(3, 1)] = t145;
-        m[(1, 3)] = t145;
-        m[(3, 2)] = t78;
-        m[(2, 3)] = t78;
-        m[(3, 3)] = t61;
-        m[(4, 0)] = t169;
-        m[(0, 4)] = t169;
-        m[(4, 1)] = t166;
-        m[(1, 4)] = t166;
-        m[(4, 2)] = t159;
-        m[(2, 4)] = t159;
+        m[(0, 0)] = t124;
+        m[(1, 0)] = t123;
+        m[(0, 1)] = t123;
+        m[(1, 1)] = t111;
+        m[(2, 0)] = t132;
+        m[(0, 2)] = t132;
+        m[(2, 1)] = t128;
+        m[(1, 2)] = t128;
+        m[(2, 2)] = t87;
+        m[(3, 0)] = t144;
+        m[(0, 3)] = t144;
+        m[(3, 1)] = t141;
+        m[(1, 3)] = t141;
+        m[(3, 2)] = t76;
+        m[(2, 3)] = t76;
+        m[(3, 3)] = t59;
+        m[(4, 0)] = t163;
+        m[(0, 4)] = t163;
+        m[(4, 1)] = t160;
+        m[(1, 4)] = t160;
+        m[(4, 2)] = t153;
+        m[(2, 4)] = t153;
         m[(4, 3)] = t50;
         m[(3, 4)] = t50;
         m[(4, 4)] = t32;
-        m[(5, 0)] = t203;
-        m[(0, 5)] = t203;
-        m[(5, 1)] = t200;
-        m[(1, 5)] = t200;
-        m[(5, 2)] = t191;
-        m[(2, 5)] = t191;
-        m[(5, 3)] = t172;
-        m[(3, 5)] = t172;
+        m[(5, 0)] = t195;
+        m[(0, 5)] = t195;
+        m[(5, 1)] = t192;
+        m[(1, 5)] = t192;
+        m[(5, 2)] = t183;
+        m[(2, 5)] = t183;
+        m[(5, 3)] = t166;
+        m[(3, 5)] = t166;
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[13];
-        c[(0, 0)] = t511;
-        c[(0, 1)] = t516;
-        c[(0, 2)] = t522;
-        c[(0, 3)] = t528;
-        c[(0, 4)] = t534;
-        c[(0, 5)] = t540;
-        c[(1, 0)] = t517;
-        c[(1, 1)] = t542;
-        c[(1, 2)] = t548;
-        c[(1, 3)] = t555;
-        c[(1, 4)] = t562;
-        c[(1, 5)] = t569;
-        c[(2, 0)] = t523;
-        c[(2, 1)] = t549;
-        c[(2, 2)] = t571;
-        c[(2, 3)] = t578;
-        c[(2, 4)] = t586;
-        c[(2, 5)] = t594;
-        c[(3, 0)] = t529;
-        c[(3, 1)] = t556;
-        c[(3, 2)] = t579;
-        c[(3, 3)] = t596;
-        c[(3, 4)] = t603;
-        c[(3, 5)] = t611;
-        c[(4, 0)] = t535;
-        c[(4, 1)] = t563;
-        c[(4, 2)] = t587;
-        c[(4, 3)] = t604;
-        c[(4, 4)] = t613;
-        c[(4, 5)] = t621;
-        c[(5, 0)] = t541;
-        c[(5, 1)] = t570;
-        c[(5, 2)] = t595;
-        c[(5, 3)] = t612;
-        c[(5, 4)] = t622;
+        c[(0, 0)] = t484;
+        c[(0, 1)] = t489;
+        c[(0, 2)] = t495;
+        c[(0, 3)] = t501;
+        c[(0, 4)] = t507;
+        c[(0, 5)] = t513;
+        c[(1, 0)] = t490;
+        c[(1, 1)] = t515;
+        c[(1, 2)] = t521;
+        c[(1, 3)] = t528;
+        c[(1, 4)] = t535;
+        c[(1, 5)] = t542;
+        c[(2, 0)] = t496;
+        c[(2, 1)] = t522;
+        c[(2, 2)] = t544;
+        c[(2, 3)] = t551;
+        c[(2, 4)] = t559;
+        c[(2, 5)] = t567;
+        c[(3, 0)] = t502;
+        c[(3, 1)] = t529;
+        c[(3, 2)] = t552;
+        c[(3, 3)] = t569;
+        c[(3, 4)] = t576;
+        c[(3, 5)] = t584;
+        c[(4, 0)] = t508;
+        c[(4, 1)] = t536;
+        c[(4, 2)] = t560;
+        c[(4, 3)] = t577;
+        c[(4, 4)] = t586;
+        c[(4, 5)] = t594;
+        c[(5, 0)] = t514;
+        c[(5, 1)] = t543;
+        c[(5, 2)] = t568;
+        c[(5, 3)] = t585;
+        c[(5, 4)] = t595;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t210;
-        gravity[2] = t208;
-        gravity[3] = t207;
-        gravity[4] = t205;
-        gravity[5] = t204;
+        gravity[1] = t202;
+        gravity[2] = t200;
+        gravity[3] = t199;
+        gravity[4] = t197;
+        gravity[5] = t196;
     }
 }
 impl Factorizations<6> for Puma560 {

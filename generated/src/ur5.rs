@@ -189,210 +189,210 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
     let t2 = p.a2 + p.c2x;
     let t3 = p.r2 * p.r2;
     let t4 = mul_add(p.h2, p.h2, 3.0 * t3);
-    let t5 = p.m2 * t4;
-    let t6 = p.m2 * t2;
-    let t7 = p.m2 * p.c2y;
-    let t8 = t2 * t2;
-    let t9 = p.c2y * p.c2y;
-    let t10 = p.c2z * p.c2z;
-    let t11 = t9 + t10;
-    let t12 = t8 + t10;
-    let t13 = p.m2 * t12;
-    let t14 = t8 + t9;
-    let t15 = t7 * t2;
-    let t16 = t7 * p.c2z;
-    let t17 = p.a3 + p.c3x;
-    let t18 = p.r3 * p.r3;
-    let t19 = mul_add(p.h3, p.h3, 3.0 * t18);
-    let t20 = p.m3 * t19;
-    let t21 = p.m3 * p.c3y;
-    let t22 = p.m3 * p.c3z;
-    let t23 = t17 * t17;
-    let t24 = p.c3y * p.c3y;
-    let t25 = p.c3z * p.c3z;
-    let t26 = t24 + t25;
-    let t27 = t23 + t25;
-    let t28 = p.m3 * t27;
-    let t29 = t23 + t24;
-    let t30 = t21 * t17;
-    let t31 = t21 * p.c3z;
-    let t32 = p.d4 + p.c4y;
-    let t33 = p.r4 * p.r4;
-    let t34 = mul_add(p.h4, p.h4, 3.0 * t33);
-    let t35 = p.m4 * p.c4x;
-    let t36 = p.m4 * t32;
-    let t37 = p.c4x * p.c4x;
-    let t38 = p.c4z * p.c4z;
-    let t39 = t32 * t32;
-    let t40 = t38 + t39;
-    let t41 = t37 + t39;
-    let t42 = p.m4 * t41;
-    let t43 = t37 + t38;
-    let t44 = t35 * p.c4z;
-    let t45 = t35 * t32;
-    let t46 = p.d5 - p.c5y;
-    let t47 = p.r5 * p.r5;
-    let t48 = mul_add(p.h5, p.h5, 3.0 * t47);
-    let t49 = p.m5 * p.c5x;
-    let t50 = p.m5 * p.c5z;
-    let t51 = p.c5x * p.c5x;
-    let t52 = p.c5z * p.c5z;
-    let t53 = t46 * t46;
-    let t54 = t52 + t53;
-    let t55 = t51 + t53;
-    let t56 = p.m5 * t55;
-    let t57 = t51 + t52;
-    let t58 = t49 * p.c5z;
-    let t59 = t49 * t46;
-    let t60 = p.d6 + p.c6z;
-    let t61 = p.r6 * p.r6;
-    let t62 = mul_add(p.h6, p.h6, 3.0 * t61);
-    let t63 = p.m6 * p.c6x;
-    let t64 = p.m6 * p.c6y;
-    let t65 = p.c6x * p.c6x;
-    let t66 = p.c6y * p.c6y;
-    let t67 = t60 * t60;
-    let t68 = t66 + t67;
-    let t69 = t65 + t67;
-    let t70 = p.m6 * t69;
-    let t71 = t65 + t66;
-    let t72 = mul_add(0.5, t61, t71);
-    let t73 = p.m6 * t72;
-    let t74 = t63 * p.c6y;
-    let t75 = t63 * t60;
-    let t76 = t64 * t60;
-    let t77 = mul_add(p.m6, t68, -t70);
-    let t78 = p.d5 * p.m6;
-    let t79 = p.m5 + p.m6;
-    let t80 = mul_add(p.m6, t60, t50);
-    let t81 = mul_add(p.m5, t46, t78);
-    let t82 = mul_add(0.08333333333333333, p.m6 * t62, t70);
-    let t83 = mul_add(0.5, t47, t57);
-    let t84 = mul_add(p.m5, t83, t82);
-    let t85 = mul_add(-t78, t60, -t50 * t46);
-    let t86 = mul_add(p.m5, t54, t82 - t56);
-    let t87 = p.d4 * t79;
-    let t88 = p.m4 + t79;
-    let t89 = p.m4 * p.c4z;
-    let t90 = -t81 - t89;
-    let t91 = t36 + t87;
-    let t92 = mul_add(t78, p.d5, mul_add(0.08333333333333333, p.m5 * t48, t56));
-    let t93 = mul_add(0.5, t33, t43);
-    let t94 = mul_add(p.m4, t93, t92);
-    let t95 = mul_add(p.d4, t81, t36 * p.c4z);
-    let t96 = mul_add(p.m4, t40, t92 - t42);
-    let t97 = p.a3 * t88;
-    let t98 = t97 * p.a3;
-    let t99 = p.m3 + t88;
-    let t100 = mul_add(p.m3, t17, t97);
-    let t101 = t22 + t91;
-    let t102 = mul_add(0.08333333333333333, t20, t98);
-    let t103 = mul_add(p.m3, t29, t102);
-    let t104 = mul_add(-p.a3, t91, -t22 * t17);
-    let t105 = mul_add(0.5, t18, t26);
-    let t106 = mul_add(p.m3, t105, -t28 - t102);
-    let t107 = p.a2 * t99;
-    let t108 = t107 * p.a2;
-    let t109 = p.m2 + t99;
-    let t110 = t6 + t107;
-    let t111 = mul_add(0.08333333333333333, t5, t108);
-    let t112 = mul_add(p.m2, t14, t111);
-    let t113 = mul_add(-p.a2, t101, -t6 * p.c2z);
-    let t114 = mul_add(0.5, t3, t11);
-    let t115 = mul_add(p.m2, t114, -t13 - t111);
-    let t116 = mul_add(p.m4, t34, t5 + t20);
-    let t117 = mul_add(0.5, p.r1 * p.r1, t1);
-    let t118 = mul_add(
+    let t5 = p.m2 * t2;
+    let t6 = p.m2 * p.c2y;
+    let t7 = t2 * t2;
+    let t8 = p.c2y * p.c2y;
+    let t9 = p.c2z * p.c2z;
+    let t10 = t8 + t9;
+    let t11 = t7 + t9;
+    let t12 = p.m2 * t11;
+    let t13 = t7 + t8;
+    let t14 = t6 * t2;
+    let t15 = t6 * p.c2z;
+    let t16 = p.a3 + p.c3x;
+    let t17 = p.r3 * p.r3;
+    let t18 = mul_add(p.h3, p.h3, 3.0 * t17);
+    let t19 = p.m3 * p.c3y;
+    let t20 = p.m3 * p.c3z;
+    let t21 = t16 * t16;
+    let t22 = p.c3y * p.c3y;
+    let t23 = p.c3z * p.c3z;
+    let t24 = t22 + t23;
+    let t25 = t21 + t23;
+    let t26 = p.m3 * t25;
+    let t27 = t21 + t22;
+    let t28 = t19 * t16;
+    let t29 = t19 * p.c3z;
+    let t30 = p.d4 + p.c4y;
+    let t31 = p.r4 * p.r4;
+    let t32 = mul_add(p.h4, p.h4, 3.0 * t31);
+    let t33 = p.m4 * p.c4x;
+    let t34 = p.m4 * t30;
+    let t35 = p.c4x * p.c4x;
+    let t36 = p.c4z * p.c4z;
+    let t37 = t30 * t30;
+    let t38 = t36 + t37;
+    let t39 = t35 + t37;
+    let t40 = p.m4 * t39;
+    let t41 = t35 + t36;
+    let t42 = t33 * p.c4z;
+    let t43 = t33 * t30;
+    let t44 = p.d5 - p.c5y;
+    let t45 = p.r5 * p.r5;
+    let t46 = mul_add(p.h5, p.h5, 3.0 * t45);
+    let t47 = p.m5 * p.c5x;
+    let t48 = p.m5 * p.c5z;
+    let t49 = p.c5x * p.c5x;
+    let t50 = p.c5z * p.c5z;
+    let t51 = t44 * t44;
+    let t52 = t50 + t51;
+    let t53 = t49 + t51;
+    let t54 = p.m5 * t53;
+    let t55 = t49 + t50;
+    let t56 = t47 * p.c5z;
+    let t57 = t47 * t44;
+    let t58 = p.d6 + p.c6z;
+    let t59 = p.r6 * p.r6;
+    let t60 = mul_add(p.h6, p.h6, 3.0 * t59);
+    let t61 = p.m6 * p.c6x;
+    let t62 = p.m6 * p.c6y;
+    let t63 = p.c6x * p.c6x;
+    let t64 = p.c6y * p.c6y;
+    let t65 = t58 * t58;
+    let t66 = t64 + t65;
+    let t67 = t63 + t65;
+    let t68 = p.m6 * t67;
+    let t69 = t63 + t64;
+    let t70 = mul_add(0.5, t59, t69);
+    let t71 = p.m6 * t70;
+    let t72 = t61 * p.c6y;
+    let t73 = t61 * t58;
+    let t74 = t62 * t58;
+    let t75 = mul_add(p.m6, t66, -t68);
+    let t76 = p.d5 * p.m6;
+    let t77 = p.m5 + p.m6;
+    let t78 = mul_add(p.m6, t58, t48);
+    let t79 = mul_add(p.m5, t44, t76);
+    let t80 = mul_add(0.08333333333333333, p.m6 * t60, t68);
+    let t81 = mul_add(0.5, t45, t55);
+    let t82 = mul_add(p.m5, t81, t80);
+    let t83 = mul_add(-t76, t58, -t48 * t44);
+    let t84 = mul_add(p.m5, t52, t80 - t54);
+    let t85 = p.d4 * t77;
+    let t86 = p.m4 + t77;
+    let t87 = mul_add(-p.m4, p.c4z, -t79);
+    let t88 = t34 + t85;
+    let t89 = mul_add(t76, p.d5, mul_add(0.08333333333333333, p.m5 * t46, t54));
+    let t90 = mul_add(0.5, t31, t41);
+    let t91 = mul_add(p.m4, t90, t89);
+    let t92 = mul_add(p.d4, t79, t34 * p.c4z);
+    let t93 = mul_add(p.m4, t38, t89 - t40);
+    let t94 = p.a3 * t86;
+    let t95 = p.m3 + t86;
+    let t96 = mul_add(p.m3, t16, t94);
+    let t97 = t20 + t88;
+    let t98 = mul_add(t94, p.a3, 0.08333333333333333 * p.m3 * t18);
+    let t99 = mul_add(p.m3, t27, t98);
+    let t100 = mul_add(-p.a3, t88, -t20 * t16);
+    let t101 = mul_add(0.5, t17, t24);
+    let t102 = mul_add(p.m3, t101, -t26 - t98);
+    let t103 = p.a2 * t95;
+    let t104 = p.m2 + t95;
+    let t105 = t5 + t103;
+    let t106 = mul_add(t103, p.a2, 0.08333333333333333 * p.m2 * t4);
+    let t107 = mul_add(p.m2, t13, t106);
+    let t108 = mul_add(-p.a2, t97, -t5 * p.c2z);
+    let t109 = mul_add(0.5, t3, t10);
+    let t110 = mul_add(p.m2, t109, -t12 - t106);
+    let t111 = mul_add(0.5, p.r1 * p.r1, t1);
+    let t112 = mul_add(
         p.m1,
-        t117,
+        t111,
         mul_add(
-            0.08333333333333333,
-            t116,
-            mul_add(t87, p.d4, t13 + t28 + t42 + t98 + t108),
+            t85,
+            p.d4,
+            mul_add(0.08333333333333333, p.m4 * t32, t12 + t26 + t40 + t106 + t98),
         ),
     );
-    let t119 = -t80;
-    let t120 = 2.0 * p.d5;
-    let t121 = 2.0 * p.d4;
-    let t122 = -t89 - t81;
-    let t123 = 2.0 * p.a3;
-    let t124 = t94 + t103;
-    let t125 = 2.0 * p.a2;
-    let t126 = t124 + t112;
-    let t127 = -t122;
-    let t128 = t21 * p.a2;
-    let t129 = 2.0 * t128;
-    let t130 = p.a2 * t100;
-    let t131 = 2.0 * t130;
-    let t132 = 9.81 * t7;
-    let t133 = 9.81 * t110;
-    let t134 = 2.0 * t74;
-    let t135 = 0.5 * t118;
-    let t136 = 0.5 * t115;
-    let t137 = 0.5 * t112;
-    let t138 = 0.5 * t106;
-    let t139 = 0.5 * t103;
-    let t140 = 0.5 * t96;
-    let t141 = 0.5 * t94;
-    let t142 = 0.5 * t86;
-    let t143 = 0.5 * t84;
-    let t144 = 0.5 * t77;
-    let t145 = 0.5 * t73;
-    let t146 = mul_add(p.d1, t109, p.m1 * t0);
-    let t147 = 9.81 * t146;
-    let t148 = -p.a2;
-    let t149 = -p.a3;
-    let t150 = -p.d6;
+    let t113 = -t78;
+    let t114 = 2.0 * p.d5;
+    let t115 = 2.0 * p.d4;
+    let t116 = t87;
+    let t117 = 2.0 * p.a3;
+    let t118 = t91 + t99;
+    let t119 = 2.0 * p.a2;
+    let t120 = t118 + t107;
+    let t121 = -t116;
+    let t122 = t19 * p.a2;
+    let t123 = 2.0 * t122;
+    let t124 = p.a2 * t96;
+    let t125 = 2.0 * t124;
+    let t126 = 9.81 * t6;
+    let t127 = 9.81 * t105;
+    let t128 = 2.0 * t72;
+    let t129 = 0.5 * t112;
+    let t130 = 0.5 * t110;
+    let t131 = 0.5 * t107;
+    let t132 = 0.5 * t102;
+    let t133 = 0.5 * t99;
+    let t134 = 0.5 * t93;
+    let t135 = 0.5 * t91;
+    let t136 = 0.5 * t84;
+    let t137 = 0.5 * t82;
+    let t138 = 0.5 * t75;
+    let t139 = 0.5 * t71;
+    let t140 = mul_add(p.d1, t104, p.m1 * t0);
+    let t141 = 9.81 * t140;
+    let t142 = -p.a2;
+    let t143 = -p.a3;
+    let t144 = -p.d6;
     [
-        t63,
-        t64,
-        t77,
-        t74,
-        t76,
+        t61,
+        t62,
         t75,
-        t120,
+        t72,
+        t74,
         t73,
-        t49,
-        t86,
+        t114,
+        t71,
+        t47,
         t84,
-        t58,
-        t59,
-        t85,
-        t80,
-        t121,
-        t35,
-        t122,
-        t96,
-        t94,
-        t44,
-        t45,
-        t95,
-        t123,
-        t100,
-        t21,
-        t106,
-        t124,
-        t30,
-        t104,
-        t31,
-        t125,
-        t110,
-        t7,
+        t82,
+        t56,
+        t57,
+        t83,
+        t78,
         t115,
-        t126,
-        t15,
-        t113,
-        t16,
+        t33,
+        t116,
+        t93,
+        t91,
+        t42,
+        t43,
+        t92,
+        t117,
+        t96,
+        t19,
+        t102,
         t118,
-        t127,
+        t28,
+        t100,
+        t29,
         t119,
+        t105,
+        t6,
+        t110,
+        t120,
+        t14,
+        t108,
+        t15,
         t112,
-        t103,
-        t90,
-        t129,
-        t131,
+        t121,
+        t113,
+        t107,
+        t99,
+        t87,
+        t123,
+        t125,
+        t122,
+        t124,
+        t126,
+        t127,
         t128,
+        t129,
         t130,
+        t131,
         t132,
         t133,
         t134,
@@ -401,16 +401,10 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         t137,
         t138,
         t139,
-        t140,
         t141,
         t142,
         t143,
         t144,
-        t145,
-        t147,
-        t148,
-        t149,
-        t150,
     ]
 }
 impl Mechanism<6> for Ur5 {
@@ -504,135 +498,133 @@ impl Dynamics<6> for Ur5 {
         let t36 = mul_add(t6, t22, t33);
         let t37 = mul_add(t7, t20, t31);
         let t38 = mul_add(t7, t26, t6 * t25);
-        let t39 = t6 * t36;
-        let t40 = t7 * t37;
-        let t41 = t30 * prepared[15];
-        let t42 = t41 + t23;
-        let t43 = p.d4 * t11;
-        let t44 = prepared[16] + t28;
-        let t45 = prepared[17] - t11;
-        let t46 = mul_add(-t6, t34, mul_add(t7, t32, t41 + prepared[18]));
-        let t47 = t39 + t40;
-        let t48 = prepared[19] + t47;
-        let t49 = prepared[20] - t35;
-        let t50 = mul_add(-p.d4, t28, mul_add(t7, t34, mul_add(t6, t32, -prepared[21])));
-        let t51 = t43 + prepared[22] - t38;
-        let t52 = t5 * t44;
-        let t53 = mul_add(-t4, t45, t52);
-        let t54 = t4 * t44;
-        let t55 = mul_add(t5, t45, t54);
-        let t56 = t4 * t49;
-        let t57 = mul_add(t5, t46, -t56);
-        let t58 = t5 * t49;
-        let t59 = mul_add(-t4, t42, t58);
-        let t60 = mul_add(-t4, t51, t5 * t50);
-        let t61 = mul_add(t4, t46, t58);
-        let t62 = mul_add(t5, t42, t56);
-        let t63 = mul_add(t5, t51, t4 * t50);
-        let t64 = t53 * prepared[23];
-        let t65 = mul_add(t5, t62, mul_add(t4, t61, t64));
-        let t66 = prepared[24] + t53;
-        let t67 = prepared[25] + t55;
-        let t68 = mul_add(-t4, t59, mul_add(t5, t57, prepared[26]));
-        let t69 = t64 + prepared[27] + t47;
-        let t70 = mul_add(-p.a3, t55, mul_add(t5, t59, mul_add(t4, t57, -prepared[28])));
-        let t71 = mul_add(-p.a3, t30, prepared[29] + t60);
-        let t72 = t63 - prepared[30];
-        let t73 = t3 * t66;
-        let t74 = mul_add(-t2, t67, t73);
-        let t75 = mul_add(t3, t67, t2 * t66);
-        let t76 = t2 * t70;
-        let t77 = mul_add(t3, t68, -t76);
-        let t78 = t3 * t70;
-        let t79 = mul_add(-t2, t65, t78);
-        let t80 = mul_add(-t2, t72, t3 * t71);
-        let t81 = mul_add(t2, t68, t78);
-        let t82 = mul_add(t3, t65, t76);
-        let t83 = mul_add(t3, t72, t2 * t71);
-        let t84 = t74 * prepared[31];
-        let t85 = mul_add(t3, t82, mul_add(t2, t81, t84));
-        let t86 = mul_add(-t2, t79, mul_add(t3, t77, prepared[34]));
-        let t87 = t39 + t40 + t64 + t84 + prepared[35];
-        let t88 = mul_add(-p.a2, t75, mul_add(t3, t79, mul_add(t2, t77, -prepared[36])));
-        let t89 = mul_add(-p.a2, t30, prepared[37] + t80);
-        let t90 = t83 - prepared[38];
-        let t91 = mul_add(t0, t86, t1 * t88);
-        let t92 = mul_add(t1, t85, t0 * t88);
-        let t93 = mul_add(t1, t90, t0 * t89);
-        let t94 = mul_add(t1, t92, mul_add(t0, t91, prepared[39]));
-        let t95 = -t67;
-        let t96 = mul_add(t2, t95, t73);
-        let t97 = mul_add(p.a2, t96, t69);
-        let t98 = mul_add(t1, t83, t0 * t80);
-        let t99 = prepared[40] + t11;
-        let t100 = mul_add(t5, t99, -t54);
-        let t101 = mul_add(t4, t99, t52);
-        let t102 = mul_add(p.a3, t101, t48);
-        let t103 = mul_add(t3, t101, t2 * t100);
-        let t104 = mul_add(-t2, t63, t3 * t60);
-        let t105 = mul_add(t3, t63, t2 * t60);
-        let t106 = mul_add(p.a2, t103, t102);
-        let t107 = mul_add(t1, t105, t0 * t104);
-        let t108 = mul_add(t7, prepared[41], -t29);
-        let t109 = mul_add(t6, prepared[41], t27);
-        let t110 = mul_add(p.d4, t108, -t23);
-        let t111 = mul_add(-t4, t110, t5 * t35);
-        let t112 = mul_add(-p.a3, t109, mul_add(t5, t110, t4 * t35));
-        let t113 = mul_add(p.a3, t4 * t108, t38);
-        let t114 = mul_add(t3, t4, t2 * t5);
-        let t115 = t108 * t114;
-        let t116 = mul_add(-t2, t112, t3 * t111);
-        let t117 = mul_add(-p.a2, t109, mul_add(t3, t112, t2 * t111));
-        let t118 = mul_add(p.a2, t115, t113);
-        let t119 = mul_add(t1, t117, t0 * t116);
-        let t120 = -t10;
-        let t121 = mul_add(p.d5, t11, prepared[7]);
-        let t122 = mul_add(t7, t121, t6 * t15);
-        let t123 = mul_add(p.d4, t120, mul_add(-t6, t121, t7 * t15));
-        let t124 = mul_add(t43, t7, -t17);
-        let t125 = mul_add(t4, t120, t5 * t7 * t11);
-        let t126 = mul_add(-t5, t120, t4 * t7 * t11);
-        let t127 = mul_add(-t4, t124, t5 * t123);
-        let t128 = mul_add(-p.a3, t6 * t11, mul_add(t5, t124, t4 * t123));
-        let t129 = mul_add(p.a3, t126, t122);
-        let t130 = mul_add(t3, t126, t2 * t125);
-        let t131 = mul_add(-t2, t128, t3 * t127);
-        let t132 = mul_add(-p.a2, t6 * t11, mul_add(t3, t128, t2 * t127));
-        let t133 = mul_add(p.a2, t130, t129);
-        let t134 = mul_add(t1, t132, t0 * t131);
-        out[(0, 0)] = t94;
-        out[(1, 0)] = t93;
-        out[(0, 1)] = t93;
-        out[(1, 1)] = t87;
-        out[(2, 0)] = t98;
-        out[(0, 2)] = t98;
-        out[(2, 1)] = t97;
-        out[(1, 2)] = t97;
-        out[(2, 2)] = t69;
-        out[(3, 0)] = t107;
-        out[(0, 3)] = t107;
-        out[(3, 1)] = t106;
-        out[(1, 3)] = t106;
-        out[(3, 2)] = t102;
-        out[(2, 3)] = t102;
-        out[(3, 3)] = t48;
-        out[(4, 0)] = t119;
-        out[(0, 4)] = t119;
-        out[(4, 1)] = t118;
-        out[(1, 4)] = t118;
-        out[(4, 2)] = t113;
-        out[(2, 4)] = t113;
+        let t39 = t30 * prepared[15];
+        let t40 = t39 + t23;
+        let t41 = p.d4 * t11;
+        let t42 = prepared[16] + t28;
+        let t43 = prepared[17] - t11;
+        let t44 = mul_add(-t6, t34, mul_add(t7, t32, t39 + prepared[18]));
+        let t45 = mul_add(t7, t37, t6 * t36);
+        let t46 = prepared[19] + t45;
+        let t47 = prepared[20] - t35;
+        let t48 = mul_add(-p.d4, t28, mul_add(t7, t34, mul_add(t6, t32, -prepared[21])));
+        let t49 = t41 + prepared[22] - t38;
+        let t50 = t5 * t42;
+        let t51 = mul_add(-t4, t43, t50);
+        let t52 = t4 * t42;
+        let t53 = mul_add(t5, t43, t52);
+        let t54 = t4 * t47;
+        let t55 = mul_add(t5, t44, -t54);
+        let t56 = t5 * t47;
+        let t57 = mul_add(-t4, t40, t56);
+        let t58 = mul_add(-t4, t49, t5 * t48);
+        let t59 = mul_add(t4, t44, t56);
+        let t60 = mul_add(t5, t40, t54);
+        let t61 = mul_add(t5, t49, t4 * t48);
+        let t62 = t51 * prepared[23];
+        let t63 = mul_add(t5, t60, mul_add(t4, t59, t62));
+        let t64 = prepared[24] + t51;
+        let t65 = prepared[25] + t53;
+        let t66 = mul_add(-t4, t57, mul_add(t5, t55, prepared[26]));
+        let t67 = t62 + prepared[27] + t45;
+        let t68 = mul_add(-p.a3, t53, mul_add(t5, t57, mul_add(t4, t55, -prepared[28])));
+        let t69 = mul_add(-p.a3, t30, prepared[29] + t58);
+        let t70 = t61 - prepared[30];
+        let t71 = t3 * t64;
+        let t72 = mul_add(-t2, t65, t71);
+        let t73 = mul_add(t3, t65, t2 * t64);
+        let t74 = t2 * t68;
+        let t75 = mul_add(t3, t66, -t74);
+        let t76 = t3 * t68;
+        let t77 = mul_add(-t2, t63, t76);
+        let t78 = mul_add(-t2, t70, t3 * t69);
+        let t79 = mul_add(t2, t66, t76);
+        let t80 = mul_add(t3, t63, t74);
+        let t81 = mul_add(t3, t70, t2 * t69);
+        let t82 = t72 * prepared[31];
+        let t83 = mul_add(t3, t80, mul_add(t2, t79, t82));
+        let t84 = mul_add(-t2, t77, mul_add(t3, t75, prepared[34]));
+        let t85 = t62 + t82 + prepared[35] + t45;
+        let t86 = mul_add(-p.a2, t73, mul_add(t3, t77, mul_add(t2, t75, -prepared[36])));
+        let t87 = mul_add(-p.a2, t30, prepared[37] + t78);
+        let t88 = t81 - prepared[38];
+        let t89 = mul_add(t0, t84, t1 * t86);
+        let t90 = mul_add(t1, t83, t0 * t86);
+        let t91 = mul_add(t1, t88, t0 * t87);
+        let t92 = mul_add(t1, t90, mul_add(t0, t89, prepared[39]));
+        let t93 = -t65;
+        let t94 = mul_add(t2, t93, t71);
+        let t95 = mul_add(p.a2, t94, t67);
+        let t96 = mul_add(t1, t81, t0 * t78);
+        let t97 = prepared[40] + t11;
+        let t98 = mul_add(t5, t97, -t52);
+        let t99 = mul_add(t4, t97, t50);
+        let t100 = mul_add(p.a3, t99, t46);
+        let t101 = mul_add(t3, t99, t2 * t98);
+        let t102 = mul_add(-t2, t61, t3 * t58);
+        let t103 = mul_add(t3, t61, t2 * t58);
+        let t104 = mul_add(p.a2, t101, t100);
+        let t105 = mul_add(t1, t103, t0 * t102);
+        let t106 = mul_add(t7, prepared[41], -t29);
+        let t107 = mul_add(t6, prepared[41], t27);
+        let t108 = mul_add(p.d4, t106, -t23);
+        let t109 = mul_add(-t4, t108, t5 * t35);
+        let t110 = mul_add(-p.a3, t107, mul_add(t5, t108, t4 * t35));
+        let t111 = mul_add(p.a3, t4 * t106, t38);
+        let t112 = mul_add(t3, t4, t2 * t5);
+        let t113 = t106 * t112;
+        let t114 = mul_add(-t2, t110, t3 * t109);
+        let t115 = mul_add(-p.a2, t107, mul_add(t3, t110, t2 * t109));
+        let t116 = mul_add(p.a2, t113, t111);
+        let t117 = mul_add(t1, t115, t0 * t114);
+        let t118 = -t10;
+        let t119 = mul_add(p.d5, t11, prepared[7]);
+        let t120 = mul_add(t7, t119, t6 * t15);
+        let t121 = mul_add(p.d4, t118, mul_add(-t6, t119, t7 * t15));
+        let t122 = mul_add(t41, t7, -t17);
+        let t123 = mul_add(t4, t118, t5 * t7 * t11);
+        let t124 = mul_add(-t5, t118, t4 * t7 * t11);
+        let t125 = mul_add(-t4, t122, t5 * t121);
+        let t126 = mul_add(-p.a3, t6 * t11, mul_add(t5, t122, t4 * t121));
+        let t127 = mul_add(p.a3, t124, t120);
+        let t128 = mul_add(t3, t124, t2 * t123);
+        let t129 = mul_add(-t2, t126, t3 * t125);
+        let t130 = mul_add(-p.a2, t6 * t11, mul_add(t3, t126, t2 * t125));
+        let t131 = mul_add(p.a2, t128, t127);
+        let t132 = mul_add(t1, t130, t0 * t129);
+        out[(0, 0)] = t92;
+        out[(1, 0)] = t91;
+        out[(0, 1)] = t91;
+        out[(1, 1)] = t85;
+        out[(2, 0)] = t96;
+        out[(0, 2)] = t96;
+        out[(2, 1)] = t95;
+        out[(1, 2)] = t95;
+        out[(2, 2)] = t67;
+        out[(3, 0)] = t105;
+        out[(0, 3)] = t105;
+        out[(3, 1)] = t104;
+        out[(1, 3)] = t104;
+        out[(3, 2)] = t100;
+        out[(2, 3)] = t100;
+        out[(3, 3)] = t46;
+        out[(4, 0)] = t117;
+        out[(0, 4)] = t117;
+        out[(4, 1)] = t116;
+        out[(1, 4)] = t116;
+        out[(4, 2)] = t111;
+        out[(2, 4)] = t111;
         out[(4, 3)] = t38;
         out[(3, 4)] = t38;
         out[(4, 4)] = t23;
-        out[(5, 0)] = t134;
-        out[(0, 5)] = t134;
-        out[(5, 1)] = t133;
-        out[(1, 5)] = t133;
-        out[(5, 2)] = t129;
-        out[(2, 5)] = t129;
-        out[(5, 3)] = t122;
-        out[(3, 5)] = t122;
+        out[(5, 0)] = t132;
+        out[(0, 5)] = t132;
+        out[(5, 1)] = t131;
+        out[(1, 5)] = t131;
+        out[(5, 2)] = t127;
+        out[(2, 5)] = t127;
+        out[(5, 3)] = t120;
+        out[(3, 5)] = t120;
         out[(5, 4)] = t17;
         out[(4, 5)] = t17;
         out[(5, 5)] = prepared[7];
@@ -2024,263 +2016,258 @@ impl MassMatrixDot<6> for Ur5 {
         let t199 = mul_add(-t23, qd[5], t198);
         let t200 = t17 * qd[5];
         let t201 = mul_add(-t16, qd[5], -t200);
-        let t202 = t198 * t9;
-        let t203 = t200 * t8;
-        let t204 = prepared[6] * t197;
-        let t205 = t202 - t203;
-        let t206 = mul_add(-t29, qd[5], mul_add(t9, t199, t204 + t205));
-        let t207 = t26 + t25;
-        let t208 = qd[5] * t207;
-        let t209 = mul_add(-t8, t9 * prepared[51], -t27);
-        let t210 = mul_add(qd[5], t209, mul_add(-p.d5, t195, -t8 * t199));
-        let t211 = t21 - t20;
-        let t212 = qd[5] * t211;
-        let t213 = mul_add(t6, t195, t38 * qd[4]);
-        let t214 = mul_add(-t39, qd[4], t213);
-        let t215 = t6 * t208;
-        let t216 = mul_add(-t47, qd[4], -t215);
-        let t217 = mul_add(-t53, qd[4], mul_add(t7, t206, t216));
-        let t218 = t7 * t208;
-        let t219 = mul_add(-t45, qd[4], t218);
-        let t220 = mul_add(-t204, t6, mul_add(-t55, qd[4], t219));
-        let t221 = -t57 - t58;
-        let t222 = mul_add(qd[4], t221, mul_add(-t6, t212, t7 * t210));
-        let t223 = prepared[15] * t214;
-        let t224 = mul_add(-t8, t201, -qd[5] * t9 * t24);
-        let t225 = t223 - t205 + t224;
-        let t226 = mul_add(-t41, qd[4], t7 * t195);
-        let t227 = mul_add(-t42, qd[4], t226);
-        let t228 = -t197;
-        let t229 = -t61 - t62;
-        let t230 = mul_add(qd[4], t229, mul_add(-t6, t220, mul_add(t7, t217, t223)));
-        let t231 = -t222;
-        let t232 = mul_add(-t76, qd[3], t5 * t227);
-        let t233 = mul_add(-t4, t228, mul_add(-t77, qd[3], t232));
-        let t234 = mul_add(t4, t227, t73 * qd[3]);
-        let t235 = mul_add(-t74, qd[3], mul_add(t5, t228, t234));
-        let t236 = mul_add(-t4, t231, -t82 * qd[3]);
-        let t237 = mul_add(-t88, qd[3], mul_add(t5, t230, t236));
-        let t238 = mul_add(-t80, qd[3], t5 * t231);
-        let t239 = mul_add(-t4, t225, mul_add(-t90, qd[3], t238));
-        let t240 = mul_add(t4, t230, mul_add(t79, qd[3], t238));
-        let t241 = mul_add(-t83, qd[3], mul_add(t5, t225, -t236));
-        let t242 = prepared[23] * t233;
-        let t243 = mul_add(-t4, t91, t5 * t89);
-        let t244 = mul_add(qd[3], t243, mul_add(t5, t241, mul_add(t4, t240, t242)));
-        let t245 = -t97 - t98;
-        let t246 = mul_add(qd[3], t245, mul_add(-t4, t239, t5 * t237));
-        let t247 = t95 - t96;
-        let t248 = mul_add(
+        let t202 = prepared[6] * t197;
+        let t203 = mul_add(-t200, t8, t198 * t9);
+        let t204 = mul_add(-t29, qd[5], mul_add(t9, t199, t202 + t203));
+        let t205 = t26 + t25;
+        let t206 = qd[5] * t205;
+        let t207 = mul_add(-t8, t9 * prepared[51], -t27);
+        let t208 = mul_add(qd[5], t207, mul_add(-p.d5, t195, -t8 * t199));
+        let t209 = t21 - t20;
+        let t210 = qd[5] * t209;
+        let t211 = mul_add(t6, t195, t38 * qd[4]);
+        let t212 = mul_add(-t39, qd[4], t211);
+        let t213 = t6 * t206;
+        let t214 = mul_add(-t47, qd[4], -t213);
+        let t215 = mul_add(-t53, qd[4], mul_add(t7, t204, t214));
+        let t216 = t7 * t206;
+        let t217 = mul_add(-t45, qd[4], t216);
+        let t218 = mul_add(-t202, t6, mul_add(-t55, qd[4], t217));
+        let t219 = -t57 - t58;
+        let t220 = mul_add(qd[4], t219, mul_add(-t6, t210, t7 * t208));
+        let t221 = prepared[15] * t212;
+        let t222 = mul_add(-t8, t201, -qd[5] * t9 * t24);
+        let t223 = t221 - t203 + t222;
+        let t224 = mul_add(-t41, qd[4], t7 * t195);
+        let t225 = mul_add(-t42, qd[4], t224);
+        let t226 = -t197;
+        let t227 = -t61 - t62;
+        let t228 = mul_add(qd[4], t227, mul_add(-t6, t218, mul_add(t7, t215, t221)));
+        let t229 = -t220;
+        let t230 = mul_add(-t76, qd[3], t5 * t225);
+        let t231 = mul_add(-t4, t226, mul_add(-t77, qd[3], t230));
+        let t232 = mul_add(t4, t225, t73 * qd[3]);
+        let t233 = mul_add(-t74, qd[3], mul_add(t5, t226, t232));
+        let t234 = mul_add(-t4, t229, -t82 * qd[3]);
+        let t235 = mul_add(-t88, qd[3], mul_add(t5, t228, t234));
+        let t236 = mul_add(-t80, qd[3], t5 * t229);
+        let t237 = mul_add(-t4, t223, mul_add(-t90, qd[3], t236));
+        let t238 = mul_add(t4, t228, mul_add(t79, qd[3], t236));
+        let t239 = mul_add(-t83, qd[3], mul_add(t5, t223, -t234));
+        let t240 = prepared[23] * t231;
+        let t241 = mul_add(-t4, t91, t5 * t89);
+        let t242 = mul_add(qd[3], t241, mul_add(t5, t239, mul_add(t4, t238, t240)));
+        let t243 = -t97 - t98;
+        let t244 = mul_add(qd[3], t243, mul_add(-t4, t237, t5 * t235));
+        let t245 = t95 - t96;
+        let t246 = mul_add(
             qd[3],
-            t247,
-            mul_add(-p.a3, t235, mul_add(t5, t239, t4 * t237)),
+            t245,
+            mul_add(-p.a3, t233, mul_add(t5, t237, t4 * t235)),
         );
-        let t249 = mul_add(-t109, qd[2], t3 * t233);
-        let t250 = mul_add(-t2, t235, mul_add(-t110, qd[2], t249));
-        let t251 = t106 - t107;
-        let t252 = mul_add(qd[2], t251, mul_add(t3, t235, t2 * t233));
-        let t253 = mul_add(-t2, t248, -t115 * qd[2]);
-        let t254 = mul_add(-t121, qd[2], mul_add(t3, t246, t253));
-        let t255 = mul_add(-t113, qd[2], t3 * t248);
-        let t256 = mul_add(-t2, t244, mul_add(-t123, qd[2], t255));
-        let t257 = mul_add(t2, t246, mul_add(t112, qd[2], t255));
-        let t258 = mul_add(-t116, qd[2], mul_add(t3, t244, -t253));
-        let t259 = prepared[31] * t250;
-        let t260 = mul_add(-t2, t124, t3 * t122);
-        let t261 = mul_add(qd[2], t260, mul_add(t3, t258, mul_add(t2, t257, t259)));
-        let t262 = -t130 - t131;
-        let t263 = mul_add(qd[2], t262, mul_add(-t2, t256, t3 * t254));
-        let t264 = t128 - t129;
-        let t265 = mul_add(
+        let t247 = mul_add(-t109, qd[2], t3 * t231);
+        let t248 = mul_add(-t2, t233, mul_add(-t110, qd[2], t247));
+        let t249 = t106 - t107;
+        let t250 = mul_add(qd[2], t249, mul_add(t3, t233, t2 * t231));
+        let t251 = mul_add(-t2, t246, -t115 * qd[2]);
+        let t252 = mul_add(-t121, qd[2], mul_add(t3, t244, t251));
+        let t253 = mul_add(-t113, qd[2], t3 * t246);
+        let t254 = mul_add(-t2, t242, mul_add(-t123, qd[2], t253));
+        let t255 = mul_add(t2, t244, mul_add(t112, qd[2], t253));
+        let t256 = mul_add(-t116, qd[2], mul_add(t3, t242, -t251));
+        let t257 = prepared[31] * t248;
+        let t258 = mul_add(-t2, t124, t3 * t122);
+        let t259 = mul_add(qd[2], t258, mul_add(t3, t256, mul_add(t2, t255, t257)));
+        let t260 = -t130 - t131;
+        let t261 = mul_add(qd[2], t260, mul_add(-t2, t254, t3 * t252));
+        let t262 = t128 - t129;
+        let t263 = mul_add(
             qd[2],
-            t264,
-            mul_add(-p.a2, t252, mul_add(t3, t256, t2 * t254)),
+            t262,
+            mul_add(-p.a2, t250, mul_add(t3, t254, t2 * t252)),
         );
-        let t266 = mul_add(qd[1], t133, t265);
-        let t267 = mul_add(t1, t266, mul_add(t0, t263, -t137 * qd[1]));
-        let t268 = mul_add(-t0, t132, t138);
-        let t269 = mul_add(qd[1], t268, mul_add(t1, t261, t0 * t265));
-        let t270 = mul_add(-t0, t140, t1 * t139);
-        let t271 = mul_add(qd[1], t270, mul_add(t1, t269, t0 * t267));
-        let t272 = t50 * qd[4];
-        let t273 = t6 * t210;
-        let t274 = t7 * t212;
-        let t275 = t51 * qd[4];
-        let t276 = p.d4 * t197;
-        let t277 = t59 - t60;
-        let t278 = mul_add(
+        let t264 = mul_add(qd[1], t133, t263);
+        let t265 = mul_add(t1, t264, mul_add(t0, t261, -t137 * qd[1]));
+        let t266 = mul_add(-t0, t132, t138);
+        let t267 = mul_add(qd[1], t266, mul_add(t1, t259, t0 * t263));
+        let t268 = mul_add(-t0, t140, t1 * t139);
+        let t269 = mul_add(qd[1], t268, mul_add(t1, t267, t0 * t265));
+        let t270 = p.d4 * t197;
+        let t271 = t59 - t60;
+        let t272 = mul_add(
             qd[4],
-            t277,
-            mul_add(-p.d4, t227, mul_add(t7, t220, t6 * t217)),
+            t271,
+            mul_add(-p.d4, t225, mul_add(t7, t218, t6 * t215)),
         );
-        let t279 = t275 - t272 - t273 - t274;
-        let t280 = t276 + t279;
-        let t281 = -t92 - t93;
-        let t282 = mul_add(qd[3], t281, mul_add(-t4, t280, t5 * t278));
-        let t283 = mul_add(-p.a3, t214, t282);
-        let t284 = t85 - t86;
-        let t285 = mul_add(qd[3], t284, mul_add(t5, t280, t4 * t278));
-        let t286 = t2 * t285;
-        let t287 = t3 * t285;
-        let t288 = -t125 - t126;
-        let t289 = mul_add(qd[2], t288, mul_add(t3, t283, -t286));
-        let t290 = mul_add(-p.a2, t214, t289);
-        let t291 = t118 - t119;
-        let t292 = mul_add(qd[2], t291, mul_add(t2, t283, t287));
-        let t293 = t1 * t292;
-        let t294 = mul_add(-t0, t136, t1 * t135);
-        let t295 = mul_add(qd[1], t294, mul_add(t0, t290, t293));
-        let t296 = t289;
-        let t297 = mul_add(-t0, t127, t1 * t120);
-        let t298 = mul_add(qd[1], t297, mul_add(t0, t296, t293));
-        let t299 = t282;
-        let t300 = -t150 - t151;
-        let t301 = mul_add(qd[2], t300, mul_add(t3, t299, -t286));
-        let t302 = t147 - t148;
-        let t303 = mul_add(qd[2], t302, mul_add(t2, t299, t287));
-        let t304 = mul_add(-t0, t152, t1 * t149);
-        let t305 = mul_add(qd[1], t304, mul_add(t1, t303, t0 * t301));
-        let t306 = t203 - t202 + t224;
-        let t307 = mul_add(-t155, qd[4], -t213);
-        let t308 = mul_add(t153, qd[4], t226);
-        let t309 = mul_add(p.d4, t307, -t306);
-        let t310 = -t161 - t162;
-        let t311 = mul_add(qd[3], t310, mul_add(-t4, t309, t5 * t222));
-        let t312 = t158 - t159;
-        let t313 = mul_add(
+        let t273 = t51 - t50;
+        let t274 = mul_add(qd[4], t273, mul_add(-t7, t210, -t6 * t208));
+        let t275 = t270 + t274;
+        let t276 = -t92 - t93;
+        let t277 = mul_add(qd[3], t276, mul_add(-t4, t275, t5 * t272));
+        let t278 = mul_add(-p.a3, t212, t277);
+        let t279 = t85 - t86;
+        let t280 = mul_add(qd[3], t279, mul_add(t5, t275, t4 * t272));
+        let t281 = t2 * t280;
+        let t282 = t3 * t280;
+        let t283 = -t125 - t126;
+        let t284 = mul_add(qd[2], t283, mul_add(t3, t278, -t281));
+        let t285 = mul_add(-p.a2, t212, t284);
+        let t286 = t118 - t119;
+        let t287 = mul_add(qd[2], t286, mul_add(t2, t278, t282));
+        let t288 = t1 * t287;
+        let t289 = mul_add(-t0, t136, t1 * t135);
+        let t290 = mul_add(qd[1], t289, mul_add(t0, t285, t288));
+        let t291 = t284;
+        let t292 = mul_add(-t0, t127, t1 * t120);
+        let t293 = mul_add(qd[1], t292, mul_add(t0, t291, t288));
+        let t294 = t277;
+        let t295 = -t150 - t151;
+        let t296 = mul_add(qd[2], t295, mul_add(t3, t294, -t281));
+        let t297 = t147 - t148;
+        let t298 = mul_add(qd[2], t297, mul_add(t2, t294, t282));
+        let t299 = mul_add(-t0, t152, t1 * t149);
+        let t300 = mul_add(qd[1], t299, mul_add(t1, t298, t0 * t296));
+        let t301 = t222 - t203;
+        let t302 = mul_add(-t155, qd[4], -t211);
+        let t303 = mul_add(t153, qd[4], t224);
+        let t304 = mul_add(p.d4, t302, -t301);
+        let t305 = -t161 - t162;
+        let t306 = mul_add(qd[3], t305, mul_add(-t4, t304, t5 * t220));
+        let t307 = t158 - t159;
+        let t308 = mul_add(
             qd[3],
-            t312,
-            mul_add(-p.a3, t308, mul_add(t5, t309, t4 * t222)),
+            t307,
+            mul_add(-p.a3, t303, mul_add(t5, t304, t4 * t220)),
         );
-        let t314 = -t167 - t168;
-        let t315 = mul_add(qd[2], t314, mul_add(-t2, t313, t3 * t311));
-        let t316 = t164 - t165;
-        let t317 = mul_add(
+        let t309 = -t167 - t168;
+        let t310 = mul_add(qd[2], t309, mul_add(-t2, t308, t3 * t306));
+        let t311 = t164 - t165;
+        let t312 = mul_add(
             qd[2],
-            t316,
-            mul_add(-p.a2, t308, mul_add(t3, t313, t2 * t311)),
+            t311,
+            mul_add(-p.a2, t303, mul_add(t3, t308, t2 * t306)),
         );
-        let t318 = mul_add(-t0, t169, t1 * t166);
-        let t319 = mul_add(qd[1], t318, mul_add(t1, t317, t0 * t315));
-        let t320 = -t195;
-        let t321 = mul_add(-qd[4], t22, -p.d5 * t197);
-        let t322 = mul_add(
+        let t313 = mul_add(-t0, t169, t1 * t166);
+        let t314 = mul_add(qd[1], t313, mul_add(t1, t312, t0 * t310));
+        let t315 = -t195;
+        let t316 = mul_add(-qd[4], t22, -p.d5 * t197);
+        let t317 = mul_add(
             t6,
-            t321,
-            mul_add(p.d4, t320, mul_add(-qd[4], t7 * t171, t218)),
+            t316,
+            mul_add(p.d4, t315, mul_add(-qd[4], t7 * t171, t216)),
         );
-        let t323 = mul_add(-t66, qd[4] * t6, mul_add(t276, t7, -t212));
-        let t324 = -t185 - t186;
-        let t325 = mul_add(qd[3], t324, mul_add(-t4, t323, t5 * t322));
-        let t326 = t182 - t183;
+        let t318 = mul_add(-t66, qd[4] * t6, mul_add(t270, t7, -t210));
+        let t319 = -t185 - t186;
+        let t320 = mul_add(qd[3], t319, mul_add(-t4, t318, t5 * t317));
+        let t321 = t182 - t183;
+        let t322 = mul_add(-t6, t197, -qd[4] * t7 * t15);
+        let t323 = mul_add(
+            p.a3,
+            t322,
+            mul_add(qd[3], t321, mul_add(t5, t318, t4 * t317)),
+        );
+        let t324 = -t191 - t192;
+        let t325 = mul_add(qd[2], t324, mul_add(-t2, t323, t3 * t320));
+        let t326 = t188 - t189;
         let t327 = mul_add(-t6, t197, -qd[4] * t7 * t15);
         let t328 = mul_add(
-            p.a3,
-            t327,
-            mul_add(qd[3], t326, mul_add(t5, t323, t4 * t322)),
-        );
-        let t329 = -t191 - t192;
-        let t330 = mul_add(qd[2], t329, mul_add(-t2, t328, t3 * t325));
-        let t331 = t188 - t189;
-        let t332 = mul_add(-t6, t197, -qd[4] * t7 * t15);
-        let t333 = mul_add(
             p.a2,
-            t332,
-            mul_add(qd[2], t331, mul_add(t3, t328, t2 * t325)),
+            t327,
+            mul_add(qd[2], t326, mul_add(t3, t323, t2 * t320)),
         );
-        let t334 = mul_add(-t0, t193, t1 * t190);
-        let t335 = mul_add(qd[1], t334, mul_add(t1, t333, t0 * t330));
-        let t336 = mul_add(t6, t206, mul_add(t44, qd[4], t219));
-        let t337 = p.d5 * t7 * t197;
-        let t338 = mul_add(t204, t7, mul_add(-t48, qd[4], -t216));
-        let t339 = qd[4] * t7 * t54;
-        let t340 = t6 * t336;
-        let t341 = t7 * t338;
-        let t342 = qd[4] * t6 * t56;
-        let t343 = t242 + t339 + t340 + t341 - t342;
-        let t344 = t259 + t343;
-        let t345 = -t235;
-        let t346 = mul_add(t2, t345, mul_add(qd[2], t3 * t141, t249));
-        let t347 = mul_add(p.a2, t346, t343);
-        let t348 = t5 * t197;
-        let t349 = mul_add(-t145, qd[3], t348 - t234);
-        let t350 = t4 * t197;
-        let t351 = mul_add(t143, qd[3], t350 + t232);
-        let t352 = p.a3 * t351;
-        let t353 = mul_add(-t2, t146, t3 * t144);
-        let t354 = mul_add(qd[2], t353, mul_add(t3, t351, t2 * t349));
-        let t355 = t339 + t340 + t341 - t342;
-        let t356 = mul_add(p.a2, t354, t352 + t355);
-        let t357 = mul_add(-t2, t4, t3 * t5);
-        let t358 = mul_add(t3, t5, -t2 * t4);
-        let t359 = mul_add(qd[3], t358, qd[2] * t357);
-        let t360 = mul_add(t3, t4, t2 * t5);
-        let t361 = mul_add(t307, t360, t154 * t359);
-        let t362 = mul_add(t4, t307, qd[3] * t5 * t154);
-        let t363 = p.a3 * t362;
-        let t364 = mul_add(p.a2, t361, t363 - t279);
-        let t365 = t172 * qd[4];
-        let t366 = t173 * qd[4];
-        let t367 = t180 - t179;
-        let t368 = mul_add(
+        let t329 = mul_add(-t0, t193, t1 * t190);
+        let t330 = mul_add(qd[1], t329, mul_add(t1, t328, t0 * t325));
+        let t331 = mul_add(t6, t204, mul_add(t44, qd[4], t217));
+        let t332 = p.d5 * t7 * t197;
+        let t333 = mul_add(t202, t7, mul_add(-t48, qd[4], -t214));
+        let t334 = qd[4] * t7 * t54;
+        let t335 = t6 * t331;
+        let t336 = t7 * t333;
+        let t337 = qd[4] * t6 * t56;
+        let t338 = t240 + t334 + t335 + t336 - t337;
+        let t339 = t257 + t338;
+        let t340 = -t233;
+        let t341 = mul_add(t2, t340, mul_add(qd[2], t3 * t141, t247));
+        let t342 = mul_add(p.a2, t341, t338);
+        let t343 = t5 * t197;
+        let t344 = mul_add(-t145, qd[3], t343 - t232);
+        let t345 = t4 * t197;
+        let t346 = mul_add(t143, qd[3], t345 + t230);
+        let t347 = p.a3 * t346;
+        let t348 = mul_add(-t2, t146, t3 * t144);
+        let t349 = mul_add(qd[2], t348, mul_add(t3, t346, t2 * t344));
+        let t350 = t334 + t335 + t336 - t337;
+        let t351 = mul_add(p.a2, t349, t347 + t350);
+        let t352 = mul_add(-t2, t4, t3 * t5);
+        let t353 = mul_add(t3, t5, -t2 * t4);
+        let t354 = mul_add(qd[3], t353, qd[2] * t352);
+        let t355 = mul_add(t3, t4, t2 * t5);
+        let t356 = mul_add(t302, t355, t154 * t354);
+        let t357 = mul_add(t4, t302, qd[3] * t5 * t154);
+        let t358 = p.a3 * t357;
+        let t359 = mul_add(p.a2, t356, t358 - t274);
+        let t360 = t172 * qd[4];
+        let t361 = t173 * qd[4];
+        let t362 = t180 - t179;
+        let t363 = mul_add(
             qd[3],
-            t367,
-            mul_add(t4, t320, mul_add(-qd[4], t5 * t6 * t15, t348 * t7)),
+            t362,
+            mul_add(t4, t315, mul_add(-qd[4], t5 * t6 * t15, t343 * t7)),
         );
-        let t369 = t176 + t177;
-        let t370 = mul_add(
+        let t364 = t176 + t177;
+        let t365 = mul_add(
             qd[3],
-            t369,
-            mul_add(-t5, t320, mul_add(-qd[4], t4 * t6 * t15, t350 * t7)),
+            t364,
+            mul_add(-t5, t315, mul_add(-qd[4], t4 * t6 * t15, t345 * t7)),
         );
-        let t371 = mul_add(-t2, t181, t3 * t178);
-        let t372 = mul_add(qd[2], t371, mul_add(t3, t370, t2 * t368));
-        let t373 = mul_add(p.a3, t370, t215 + t337 + t365 - t366);
-        let t374 = mul_add(p.a2, t372, t373);
-        let t375 = t242 + t355;
-        let t376 = t339 + t340 + t341 - t342;
-        let t377 = t352 + t376;
-        let t378 = t272 + t273 + t274 - t275;
-        let t379 = t363 + t378;
-        let t380 = t373;
-        let t381 = t376;
-        let t382 = t378;
-        let t383 = t215 + t337 + t365 - t366;
-        out[(0, 0)] = t271;
-        out[(1, 0)] = t295;
-        out[(0, 1)] = t295;
-        out[(1, 1)] = t344;
-        out[(2, 0)] = t298;
-        out[(0, 2)] = t298;
-        out[(2, 1)] = t347;
-        out[(1, 2)] = t347;
-        out[(2, 2)] = t375;
-        out[(3, 0)] = t305;
-        out[(0, 3)] = t305;
-        out[(3, 1)] = t356;
-        out[(1, 3)] = t356;
-        out[(3, 2)] = t377;
-        out[(2, 3)] = t377;
-        out[(3, 3)] = t381;
-        out[(4, 0)] = t319;
-        out[(0, 4)] = t319;
-        out[(4, 1)] = t364;
-        out[(1, 4)] = t364;
-        out[(4, 2)] = t379;
-        out[(2, 4)] = t379;
-        out[(4, 3)] = t382;
-        out[(3, 4)] = t382;
-        out[(4, 4)] = t306;
-        out[(5, 0)] = t335;
-        out[(0, 5)] = t335;
-        out[(5, 1)] = t374;
-        out[(1, 5)] = t374;
-        out[(5, 2)] = t380;
-        out[(2, 5)] = t380;
-        out[(5, 3)] = t383;
-        out[(3, 5)] = t383;
-        out[(5, 4)] = t212;
-        out[(4, 5)] = t212;
+        let t366 = mul_add(-t2, t181, t3 * t178);
+        let t367 = mul_add(qd[2], t366, mul_add(t3, t365, t2 * t363));
+        let t368 = mul_add(p.a3, t365, t213 + t332 + t360 - t361);
+        let t369 = mul_add(p.a2, t367, t368);
+        let t370 = t240 + t350;
+        let t371 = t350;
+        let t372 = t347 + t371;
+        let t373 = -t274;
+        let t374 = t358 + t373;
+        let t375 = t368;
+        let t376 = t371;
+        let t377 = t373;
+        let t378 = t213 + t332 + t360 - t361;
+        out[(0, 0)] = t269;
+        out[(1, 0)] = t290;
+        out[(0, 1)] = t290;
+        out[(1, 1)] = t339;
+        out[(2, 0)] = t293;
+        out[(0, 2)] = t293;
+        out[(2, 1)] = t342;
+        out[(1, 2)] = t342;
+        out[(2, 2)] = t370;
+        out[(3, 0)] = t300;
+        out[(0, 3)] = t300;
+        out[(3, 1)] = t351;
+        out[(1, 3)] = t351;
+        out[(3, 2)] = t372;
+        out[(2, 3)] = t372;
+        out[(3, 3)] = t376;
+        out[(4, 0)] = t314;
+        out[(0, 4)] = t314;
+        out[(4, 1)] = t359;
+        out[(1, 4)] = t359;
+        out[(4, 2)] = t374;
+        out[(2, 4)] = t374;
+        out[(4, 3)] = t377;
+        out[(3, 4)] = t377;
+        out[(4, 4)] = t301;
+        out[(5, 0)] = t330;
+        out[(0, 5)] = t330;
+        out[(5, 1)] = t369;
+        out[(1, 5)] = t369;
+        out[(5, 2)] = t375;
+        out[(2, 5)] = t375;
+        out[(5, 3)] = t378;
+        out[(3, 5)] = t378;
+        out[(5, 4)] = t210;
+        out[(4, 5)] = t210;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2332,686 +2319,676 @@ impl CoriolisMatrix<6> for Ur5 {
         let t40 = mul_add(t6, t26, t37);
         let t41 = mul_add(t7, t24, t35);
         let t42 = mul_add(t7, t30, t6 * t29);
-        let t43 = t6 * t36;
-        let t44 = t7 * t38;
-        let t45 = -t42;
-        let t46 = t34 * prepared[15];
-        let t47 = prepared[10] - t19 - t20;
-        let t48 = t46 + t47;
-        let t49 = p.d4 * t11;
-        let t50 = prepared[16] + t32;
-        let t51 = prepared[17] - t11;
-        let t52 = mul_add(-t6, t38, t7 * t36);
-        let t53 = t46 + prepared[18] + t52;
-        let t54 = prepared[20] - t39;
-        let t55 = t43 + t44;
-        let t56 = mul_add(-p.d4, t32, t55 - prepared[21]);
-        let t57 = t49 + prepared[22] - t42;
-        let t58 = t5 * t50;
-        let t59 = mul_add(-t4, t51, t58);
-        let t60 = t4 * t50;
-        let t61 = mul_add(t5, t51, t60);
-        let t62 = t4 * t54;
-        let t63 = mul_add(t5, t53, -t62);
-        let t64 = t5 * t54;
-        let t65 = mul_add(-t4, t48, t64);
-        let t66 = mul_add(-t4, t57, t5 * t56);
-        let t67 = mul_add(t4, t53, t64);
-        let t68 = mul_add(t5, t48, t62);
-        let t69 = mul_add(t5, t57, t4 * t56);
-        let t70 = t4 * t63;
-        let t71 = t5 * t65;
-        let t72 = mul_add(t59, prepared[23], mul_add(t5, t68, t4 * t67));
-        let t73 = prepared[24] + t59;
-        let t74 = prepared[25] + t61;
-        let t75 = mul_add(-t4, t65, t5 * t63);
-        let t76 = prepared[26] + t75;
-        let t77 = t70 + t71;
-        let t78 = mul_add(-p.a3, t61, t77 - prepared[28]);
-        let t79 = mul_add(-p.a3, t34, prepared[29] + t66);
-        let t80 = t69 - prepared[30];
-        let t81 = mul_add(-t2, t74, t3 * t73);
-        let t82 = t2 * t73;
-        let t83 = mul_add(t3, t74, t82);
-        let t84 = t2 * t78;
-        let t85 = mul_add(t3, t76, -t84);
-        let t86 = t3 * t78;
-        let t87 = mul_add(-t2, t72, t86);
-        let t88 = mul_add(-t2, t80, t3 * t79);
-        let t89 = mul_add(t2, t76, t86);
-        let t90 = mul_add(t3, t72, t84);
-        let t91 = mul_add(t3, t80, t2 * t79);
-        let t92 = t2 * t85;
-        let t93 = t3 * t87;
-        let t94 = mul_add(t81, prepared[31], mul_add(t3, t90, t2 * t89));
-        let t95 = mul_add(-t2, t87, t3 * t85);
-        let t96 = prepared[34] + t95;
-        let t97 = t92 + t93;
-        let t98 = mul_add(-p.a2, t83, t97 - prepared[36]);
-        let t99 = mul_add(-p.a2, t34, prepared[37] + t88);
-        let t100 = t91 - prepared[38];
-        let t101 = t0 * t98;
-        let t102 = mul_add(t1, t96, -t101);
-        let t103 = t1 * t98;
-        let t104 = mul_add(-t0, t94, t103);
-        let t105 = mul_add(-t0, t100, t1 * t99);
-        let t106 = mul_add(t0, t96, t103);
-        let t107 = mul_add(t1, t94, t101);
-        let t108 = -t74;
-        let t109 = mul_add(t3, t108, -t82);
-        let t110 = t1 * t88;
-        let t111 = t0 * t91;
-        let t112 = t110 - t111;
-        let t113 = prepared[40] + t11;
-        let t114 = mul_add(t5, t113, -t60);
-        let t115 = mul_add(t4, t113, t58);
-        let t116 = t3 * t114;
-        let t117 = mul_add(-t2, t115, t116);
-        let t118 = t3 * t66;
-        let t119 = mul_add(-t2, t69, t118);
-        let t120 = t2 * t66;
-        let t121 = mul_add(t3, t69, t120);
-        let t122 = t1 * t119;
-        let t123 = mul_add(-t0, t121, t122);
-        let t124 = mul_add(t7, prepared[41], -t33);
-        let t125 = mul_add(t6, prepared[41], t31);
-        let t126 = mul_add(p.d4, t124, -t47);
-        let t127 = mul_add(-t4, t126, t5 * t39);
-        let t128 = mul_add(t5, t126, t4 * t39);
-        let t129 = mul_add(-p.a3, t125, t128);
-        let t130 = mul_add(-t2, t4, t3 * t5);
-        let t131 = t124 * t130;
-        let t132 = t3 * t127;
-        let t133 = mul_add(-t2, t129, t132);
-        let t134 = t2 * t127;
-        let t135 = mul_add(t3, t129, t134);
-        let t136 = mul_add(-p.a2, t125, t135);
-        let t137 = t1 * t133;
-        let t138 = mul_add(-t0, t136, t137);
-        let t139 = -t10;
-        let t140 = t22 + prepared[7];
-        let t141 = mul_add(-t6, t140, t7 * t15);
-        let t142 = p.d4 * t139;
-        let t143 = t49 * t7;
-        let t144 = t142 + t141;
-        let t145 = t143 - t17;
-        let t146 = t5 * t7 * t11;
-        let t147 = t4 * t139;
-        let t148 = t146 + t147;
-        let t149 = t4 * t7 * t11;
-        let t150 = t5 * t139;
-        let t151 = t149 - t150;
-        let t152 = mul_add(-t4, t145, t5 * t144);
-        let t153 = p.a3 * t6 * t11;
-        let t154 = mul_add(t5, t145, t4 * t144);
-        let t155 = t154 - t153;
-        let t156 = t3 * t148;
-        let t157 = mul_add(-t2, t151, t156);
-        let t158 = t3 * t152;
-        let t159 = mul_add(-t2, t155, t158);
-        let t160 = t2 * t152;
-        let t161 = p.a2 * t6 * t11;
-        let t162 = mul_add(t3, t155, t160);
-        let t163 = t162 - t161;
-        let t164 = t1 * t159;
-        let t165 = mul_add(-t0, t163, t164);
-        let t166 = t102 - t107;
-        let t167 = t104 + t106;
-        let t168 = mul_add(t1, t167, t0 * t166);
-        let t169 = -t83;
-        let t170 = -t89;
-        let t171 = -t90;
-        let t172 = prepared[31] * t169;
-        let t173 = mul_add(-t2, t90, mul_add(t3, t89, t172 + t97));
-        let t174 = mul_add(-t2, t171, mul_add(t3, t170, -t92 - t93));
-        let t175 = mul_add(t3, t171, mul_add(t2, t170, mul_add(-p.a2, t81, t95)));
-        let t176 = mul_add(t0, t174, t1 * t175);
-        let t177 = mul_add(t1, t173, t0 * t175);
-        let t178 = mul_add(t1, t177, t0 * t176);
-        let t179 = -t91;
-        let t180 = t0 * t179;
-        let t181 = t110 + t180;
-        let t182 = -t121;
-        let t183 = mul_add(t0, t182, t122);
-        let t184 = p.a2 * t117;
-        let t185 = -t135;
-        let t186 = mul_add(t0, t185, t137);
-        let t187 = p.a2 * t131;
-        let t188 = -t162;
-        let t189 = mul_add(t0, t188, t164);
-        let t190 = p.a2 * t157;
-        let t191 = -t61;
-        let t192 = -t67;
-        let t193 = -t68;
-        let t194 = prepared[23] * t191;
-        let t195 = mul_add(-t4, t68, mul_add(t5, t67, t194 + t77));
-        let t196 = mul_add(-t4, t193, mul_add(t5, t192, -t70 - t71));
-        let t197 = mul_add(t5, t193, mul_add(t4, t192, mul_add(-p.a3, t59, t75)));
-        let t198 = t3 * t191;
-        let t199 = mul_add(-t2, t59, t198);
-        let t200 = mul_add(t3, t59, t2 * t191);
-        let t201 = t2 * t197;
-        let t202 = mul_add(t3, t196, -t201);
-        let t203 = t3 * t197;
-        let t204 = mul_add(-t2, t195, t203);
-        let t205 = mul_add(t2, t196, t203);
-        let t206 = mul_add(t3, t195, t201);
-        let t207 = prepared[31] * t199;
-        let t208 = mul_add(t3, t206, mul_add(t2, t205, t207));
-        let t209 = mul_add(-t2, t204, t3 * t202);
-        let t210 = mul_add(-p.a2, t200, mul_add(t3, t204, t2 * t202));
-        let t211 = mul_add(t0, t209, t1 * t210);
-        let t212 = mul_add(t1, t208, t0 * t210);
-        let t213 = mul_add(t1, t212, t0 * t211);
-        let t214 = -t69;
-        let t215 = mul_add(t3, t214, -t120);
-        let t216 = mul_add(t2, t214, t118);
-        let t217 = mul_add(t1, t216, t0 * t215);
-        let t218 = t194 + t207;
-        let t219 = -t59;
-        let t220 = mul_add(t2, t219, t198);
-        let t221 = mul_add(p.a2, t220, t194);
-        let t222 = -t115;
-        let t223 = p.a3 * t114;
-        let t224 = mul_add(t2, t222, t116);
-        let t225 = mul_add(p.a2, t224, t223);
-        let t226 = -t128;
-        let t227 = mul_add(t3, t226, -t134);
-        let t228 = mul_add(t2, t226, t132);
+        let t43 = -t42;
+        let t44 = t34 * prepared[15];
+        let t45 = prepared[10] - t19 - t20;
+        let t46 = t44 + t45;
+        let t47 = p.d4 * t11;
+        let t48 = prepared[16] + t32;
+        let t49 = prepared[17] - t11;
+        let t50 = mul_add(-t6, t38, t7 * t36);
+        let t51 = t44 + prepared[18] + t50;
+        let t52 = prepared[20] - t39;
+        let t53 = mul_add(t7, t38, t6 * t36);
+        let t54 = mul_add(-p.d4, t32, t53 - prepared[21]);
+        let t55 = t47 + prepared[22] - t42;
+        let t56 = t5 * t48;
+        let t57 = mul_add(-t4, t49, t56);
+        let t58 = t4 * t48;
+        let t59 = mul_add(t5, t49, t58);
+        let t60 = t4 * t52;
+        let t61 = mul_add(t5, t51, -t60);
+        let t62 = t5 * t52;
+        let t63 = mul_add(-t4, t46, t62);
+        let t64 = mul_add(-t4, t55, t5 * t54);
+        let t65 = mul_add(t4, t51, t62);
+        let t66 = mul_add(t5, t46, t60);
+        let t67 = mul_add(t5, t55, t4 * t54);
+        let t68 = mul_add(t57, prepared[23], mul_add(t5, t66, t4 * t65));
+        let t69 = prepared[24] + t57;
+        let t70 = prepared[25] + t59;
+        let t71 = mul_add(-t4, t63, t5 * t61);
+        let t72 = prepared[26] + t71;
+        let t73 = mul_add(t5, t63, t4 * t61);
+        let t74 = mul_add(-p.a3, t59, t73 - prepared[28]);
+        let t75 = mul_add(-p.a3, t34, prepared[29] + t64);
+        let t76 = t67 - prepared[30];
+        let t77 = mul_add(-t2, t70, t3 * t69);
+        let t78 = t2 * t69;
+        let t79 = mul_add(t3, t70, t78);
+        let t80 = t2 * t74;
+        let t81 = mul_add(t3, t72, -t80);
+        let t82 = t3 * t74;
+        let t83 = mul_add(-t2, t68, t82);
+        let t84 = mul_add(-t2, t76, t3 * t75);
+        let t85 = mul_add(t2, t72, t82);
+        let t86 = mul_add(t3, t68, t80);
+        let t87 = mul_add(t3, t76, t2 * t75);
+        let t88 = mul_add(t77, prepared[31], mul_add(t3, t86, t2 * t85));
+        let t89 = mul_add(-t2, t83, t3 * t81);
+        let t90 = prepared[34] + t89;
+        let t91 = mul_add(t3, t83, t2 * t81);
+        let t92 = mul_add(-p.a2, t79, t91 - prepared[36]);
+        let t93 = mul_add(-p.a2, t34, prepared[37] + t84);
+        let t94 = t87 - prepared[38];
+        let t95 = t0 * t92;
+        let t96 = mul_add(t1, t90, -t95);
+        let t97 = t1 * t92;
+        let t98 = mul_add(-t0, t88, t97);
+        let t99 = mul_add(-t0, t94, t1 * t93);
+        let t100 = mul_add(t0, t90, t97);
+        let t101 = mul_add(t1, t88, t95);
+        let t102 = -t70;
+        let t103 = mul_add(t3, t102, -t78);
+        let t104 = t1 * t84;
+        let t105 = t0 * t87;
+        let t106 = t104 - t105;
+        let t107 = prepared[40] + t11;
+        let t108 = mul_add(t5, t107, -t58);
+        let t109 = mul_add(t4, t107, t56);
+        let t110 = t3 * t108;
+        let t111 = mul_add(-t2, t109, t110);
+        let t112 = t3 * t64;
+        let t113 = mul_add(-t2, t67, t112);
+        let t114 = t2 * t64;
+        let t115 = mul_add(t3, t67, t114);
+        let t116 = t1 * t113;
+        let t117 = mul_add(-t0, t115, t116);
+        let t118 = mul_add(t7, prepared[41], -t33);
+        let t119 = mul_add(t6, prepared[41], t31);
+        let t120 = mul_add(p.d4, t118, -t45);
+        let t121 = mul_add(-t4, t120, t5 * t39);
+        let t122 = mul_add(t5, t120, t4 * t39);
+        let t123 = mul_add(-p.a3, t119, t122);
+        let t124 = mul_add(-t2, t4, t3 * t5);
+        let t125 = t118 * t124;
+        let t126 = t3 * t121;
+        let t127 = mul_add(-t2, t123, t126);
+        let t128 = t2 * t121;
+        let t129 = mul_add(t3, t123, t128);
+        let t130 = mul_add(-p.a2, t119, t129);
+        let t131 = t1 * t127;
+        let t132 = mul_add(-t0, t130, t131);
+        let t133 = -t10;
+        let t134 = t22 + prepared[7];
+        let t135 = mul_add(-t6, t134, t7 * t15);
+        let t136 = p.d4 * t133;
+        let t137 = t47 * t7;
+        let t138 = t136 + t135;
+        let t139 = t137 - t17;
+        let t140 = t5 * t7 * t11;
+        let t141 = t4 * t133;
+        let t142 = t140 + t141;
+        let t143 = t4 * t7 * t11;
+        let t144 = t5 * t133;
+        let t145 = t143 - t144;
+        let t146 = mul_add(-t4, t139, t5 * t138);
+        let t147 = p.a3 * t6 * t11;
+        let t148 = mul_add(t5, t139, t4 * t138);
+        let t149 = t148 - t147;
+        let t150 = t3 * t142;
+        let t151 = mul_add(-t2, t145, t150);
+        let t152 = t3 * t146;
+        let t153 = mul_add(-t2, t149, t152);
+        let t154 = t2 * t146;
+        let t155 = p.a2 * t6 * t11;
+        let t156 = mul_add(t3, t149, t154);
+        let t157 = t156 - t155;
+        let t158 = t1 * t153;
+        let t159 = mul_add(-t0, t157, t158);
+        let t160 = t96 - t101;
+        let t161 = t98 + t100;
+        let t162 = mul_add(t1, t161, t0 * t160);
+        let t163 = -t79;
+        let t164 = -t85;
+        let t165 = -t86;
+        let t166 = prepared[31] * t163;
+        let t167 = mul_add(-t2, t86, mul_add(t3, t85, t166 + t91));
+        let t168 = mul_add(-t2, t165, mul_add(t3, t164, -t91));
+        let t169 = mul_add(t3, t165, mul_add(t2, t164, mul_add(-p.a2, t77, t89)));
+        let t170 = mul_add(t0, t168, t1 * t169);
+        let t171 = mul_add(t1, t167, t0 * t169);
+        let t172 = mul_add(t1, t171, t0 * t170);
+        let t173 = -t87;
+        let t174 = t0 * t173;
+        let t175 = t104 + t174;
+        let t176 = -t115;
+        let t177 = mul_add(t0, t176, t116);
+        let t178 = p.a2 * t111;
+        let t179 = -t129;
+        let t180 = mul_add(t0, t179, t131);
+        let t181 = p.a2 * t125;
+        let t182 = -t156;
+        let t183 = mul_add(t0, t182, t158);
+        let t184 = p.a2 * t151;
+        let t185 = -t59;
+        let t186 = -t65;
+        let t187 = -t66;
+        let t188 = prepared[23] * t185;
+        let t189 = mul_add(-t4, t66, mul_add(t5, t65, t188 + t73));
+        let t190 = mul_add(-t4, t187, mul_add(t5, t186, -t73));
+        let t191 = mul_add(t5, t187, mul_add(t4, t186, mul_add(-p.a3, t57, t71)));
+        let t192 = t3 * t185;
+        let t193 = mul_add(-t2, t57, t192);
+        let t194 = mul_add(t3, t57, t2 * t185);
+        let t195 = t2 * t191;
+        let t196 = mul_add(t3, t190, -t195);
+        let t197 = t3 * t191;
+        let t198 = mul_add(-t2, t189, t197);
+        let t199 = mul_add(t2, t190, t197);
+        let t200 = mul_add(t3, t189, t195);
+        let t201 = prepared[31] * t193;
+        let t202 = mul_add(t3, t200, mul_add(t2, t199, t201));
+        let t203 = mul_add(-t2, t198, t3 * t196);
+        let t204 = mul_add(-p.a2, t194, mul_add(t3, t198, t2 * t196));
+        let t205 = mul_add(t0, t203, t1 * t204);
+        let t206 = mul_add(t1, t202, t0 * t204);
+        let t207 = mul_add(t1, t206, t0 * t205);
+        let t208 = -t67;
+        let t209 = mul_add(t3, t208, -t114);
+        let t210 = mul_add(t2, t208, t112);
+        let t211 = mul_add(t1, t210, t0 * t209);
+        let t212 = t188 + t201;
+        let t213 = -t57;
+        let t214 = mul_add(t2, t213, t192);
+        let t215 = mul_add(p.a2, t214, t188);
+        let t216 = -t109;
+        let t217 = p.a3 * t108;
+        let t218 = mul_add(t2, t216, t110);
+        let t219 = mul_add(p.a2, t218, t217);
+        let t220 = -t122;
+        let t221 = mul_add(t3, t220, -t128);
+        let t222 = mul_add(t2, t220, t126);
+        let t223 = mul_add(t1, t222, t0 * t221);
+        let t224 = p.a3 * t5 * t118;
+        let t225 = t181 + t224;
+        let t226 = -t148;
+        let t227 = mul_add(t3, t226, -t154);
+        let t228 = mul_add(t2, t226, t152);
         let t229 = mul_add(t1, t228, t0 * t227);
-        let t230 = p.a3 * t5 * t124;
-        let t231 = t187 + t230;
-        let t232 = -t154;
-        let t233 = mul_add(t3, t232, -t160);
-        let t234 = mul_add(t2, t232, t158);
-        let t235 = mul_add(t1, t234, t0 * t233);
-        let t236 = -t151;
-        let t237 = p.a3 * t148;
-        let t238 = mul_add(t2, t236, t156);
-        let t239 = mul_add(p.a2, t238, t237);
-        let t240 = -t40;
-        let t241 = -t41;
-        let t242 = -t34;
-        let t243 = t32 * prepared[15];
-        let t244 = mul_add(-t6, t241, mul_add(t7, t240, t243 - t55));
-        let t245 = t4 * t42;
-        let t246 = mul_add(t5, t244, -t245);
-        let t247 = t5 * t42;
-        let t248 = mul_add(-t243, t4, t247);
-        let t249 = mul_add(t4, t244, t247);
-        let t250 = mul_add(t243, t5, t245);
-        let t251 = p.a3 * t5 * t242;
-        let t252 = t5 * prepared[23] * t242;
-        let t253 = mul_add(t5, t250, mul_add(t4, t249, t252));
-        let t254 = mul_add(-t4, t248, t5 * t246);
-        let t255 = mul_add(-p.a3, t242, t246);
-        let t256 = mul_add(t4, t255, t5 * t248);
-        let t257 = mul_add(-t2, t4, t3 * t5);
-        let t258 = t242 * t257;
-        let t259 = mul_add(t3, t4, t2 * t5);
-        let t260 = t242 * t259;
-        let t261 = t2 * t256;
-        let t262 = mul_add(t3, t254, -t261);
-        let t263 = t3 * t256;
-        let t264 = mul_add(-t2, t253, t263);
-        let t265 = mul_add(t2, t254, t263);
-        let t266 = mul_add(t3, t253, t261);
-        let t267 = p.a2 * t258;
-        let t268 = prepared[31] * t258;
-        let t269 = mul_add(t3, t266, mul_add(t2, t265, t268));
-        let t270 = mul_add(-t2, t264, t3 * t262);
-        let t271 = mul_add(-p.a2, t260, mul_add(t3, t264, t2 * t262));
-        let t272 = mul_add(t0, t270, t1 * t271);
-        let t273 = mul_add(t1, t269, t0 * t271);
-        let t274 = mul_add(t1, t273, t0 * t272);
-        let t275 = mul_add(-p.d4, t242, mul_add(t7, t241, mul_add(t6, t240, t52)));
-        let t276 = -t39;
-        let t277 = mul_add(-t4, t276, t5 * t275);
-        let t278 = mul_add(-p.a3, t32, t277);
-        let t279 = mul_add(t5, t276, t4 * t275);
-        let t280 = t2 * t279;
-        let t281 = t3 * t279;
-        let t282 = mul_add(t3, t278, -t280);
-        let t283 = mul_add(-p.a2, t32, t282);
-        let t284 = mul_add(t2, t278, t281);
-        let t285 = t1 * t284;
-        let t286 = mul_add(t0, t283, t285);
-        let t287 = t7 * t40;
-        let t288 = t6 * t41;
-        let t289 = t43 + t44 + t252 + t287 - t288;
-        let t290 = t268 + t289;
-        let t291 = t282;
-        let t292 = mul_add(t0, t291, t285);
-        let t293 = t267 + t289;
-        let t294 = t43 + t44 + t287 - t288;
-        let t295 = t252 + t294;
-        let t296 = t277;
-        let t297 = mul_add(t3, t296, -t280);
-        let t298 = mul_add(t2, t296, t281);
-        let t299 = mul_add(t1, t298, t0 * t297);
-        let t300 = t251 + t267 + t294;
-        let t301 = t43 + t44 + t287 - t288;
-        let t302 = t251 + t301;
-        let t303 = t301;
-        let t304 = -t125;
-        let t305 = mul_add(-p.d4, t4 * t304, t5 * t45);
-        let t306 = mul_add(-p.a3, t124, mul_add(p.d4, t5 * t304, t4 * t45));
-        let t307 = mul_add(-t2, t306, t3 * t305);
-        let t308 = mul_add(-p.a2, t124, mul_add(t3, t306, t2 * t305));
-        let t309 = mul_add(t1, t308, t0 * t307);
-        let t310 = mul_add(t3, t4, t2 * t5);
-        let t311 = t304 * t310;
-        let t312 = mul_add(p.a3, t4 * t304, t39);
-        let t313 = mul_add(p.a2, t311, t312);
-        let t314 = t312;
-        let t315 = t49 * t6;
-        let t316 = mul_add(-t7, t140, -t6 * t15);
-        let t317 = mul_add(t315, t4, t5 * t316);
-        let t318 = p.a3 * t7 * t11;
-        let t319 = mul_add(-t315, t5, mul_add(t4, t316, -t318));
-        let t320 = mul_add(-t2, t319, t3 * t317);
-        let t321 = p.a2 * t7 * t11;
-        let t322 = mul_add(t3, t319, mul_add(t2, t317, -t321));
-        let t323 = mul_add(t1, t322, t0 * t320);
-        let t324 = t153 * t4;
-        let t325 = mul_add(-t3, t4, -t2 * t5);
-        let t326 = t11 * t325;
-        let t327 = t6 * t326;
-        let t328 = p.a2 * t327;
-        let t329 = t141 - t324;
-        let t330 = t328 + t329;
-        let t331 = t329;
-        let t332 = -t13;
-        let t333 = t9 * t16;
-        let t334 = t12 * t8;
-        let t335 = prepared[6] * t139;
-        let t336 = t333 - t334;
-        let t337 = t335 + t28 + t336;
-        let t338 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t22);
-        let t339 = -t15;
-        let t340 = t6 * t17;
-        let t341 = mul_add(t7, t337, -t340);
-        let t342 = t7 * t17;
-        let t343 = mul_add(-t335, t6, t342);
-        let t344 = mul_add(-t6, t339, t7 * t338);
-        let t345 = t6 * t11 * prepared[15];
-        let t346 = mul_add(-t8, t332, -t21);
-        let t347 = t345 - t336 + t346;
-        let t348 = mul_add(-t6, t343, mul_add(t7, t341, t345));
-        let t349 = -t344;
-        let t350 = mul_add(-t4, t10, t146);
-        let t351 = mul_add(t5, t10, t149);
-        let t352 = t4 * t349;
-        let t353 = mul_add(t5, t348, -t352);
-        let t354 = t5 * t349;
-        let t355 = mul_add(-t4, t347, t354);
-        let t356 = mul_add(t4, t348, t354);
-        let t357 = mul_add(t5, t347, t352);
-        let t358 = prepared[23] * t350;
-        let t359 = mul_add(t5, t357, mul_add(t4, t356, t358));
-        let t360 = mul_add(-t4, t355, t5 * t353);
-        let t361 = mul_add(-p.a3, t351, mul_add(t5, t355, t4 * t353));
-        let t362 = t3 * t350;
-        let t363 = mul_add(-t2, t351, t362);
-        let t364 = mul_add(t3, t351, t2 * t350);
-        let t365 = t2 * t361;
-        let t366 = mul_add(t3, t360, -t365);
-        let t367 = t3 * t361;
-        let t368 = mul_add(-t2, t359, t367);
-        let t369 = mul_add(t2, t360, t367);
-        let t370 = mul_add(t3, t359, t365);
-        let t371 = prepared[31] * t363;
-        let t372 = mul_add(t3, t370, mul_add(t2, t369, t371));
-        let t373 = mul_add(-t2, t368, t3 * t366);
-        let t374 = mul_add(-p.a2, t364, mul_add(t3, t368, t2 * t366));
-        let t375 = mul_add(t0, t373, t1 * t374);
-        let t376 = mul_add(t1, t372, t0 * t374);
-        let t377 = mul_add(t1, t376, t0 * t375);
-        let t378 = t6 * t338;
-        let t379 = t7 * t339;
-        let t380 = mul_add(t7, t343, mul_add(t6, t341, -t143));
-        let t381 = -t378 - t379;
-        let t382 = t142 + t381;
-        let t383 = mul_add(-t4, t382, t5 * t380);
-        let t384 = t383 - t153;
-        let t385 = mul_add(t5, t382, t4 * t380);
-        let t386 = t2 * t385;
-        let t387 = t3 * t385;
-        let t388 = mul_add(t3, t384, -t386);
-        let t389 = t388 - t161;
-        let t390 = mul_add(t2, t384, t387);
-        let t391 = t1 * t390;
-        let t392 = mul_add(t0, t389, t391);
-        let t393 = mul_add(t6, t337, t342);
-        let t394 = p.d5 * t7 * t139;
-        let t395 = mul_add(t335, t7, t340);
-        let t396 = t6 * t393;
-        let t397 = t7 * t395;
-        let t398 = t358 + t396 + t397;
-        let t399 = t371 + t398;
-        let t400 = t388;
-        let t401 = mul_add(t0, t400, t391);
-        let t402 = -t351;
-        let t403 = mul_add(t2, t402, t362);
-        let t404 = mul_add(p.a2, t403, t398);
-        let t405 = t396 + t397;
-        let t406 = t358 + t405;
-        let t407 = t383;
-        let t408 = mul_add(t3, t407, -t386);
-        let t409 = mul_add(t2, t407, t387);
-        let t410 = mul_add(t1, t409, t0 * t408);
-        let t411 = t239 + t405;
-        let t412 = t396 + t397;
-        let t413 = t237 + t412;
-        let t414 = t412;
-        let t415 = t334 - t333 + t346;
-        let t416 = -t315 - t415;
-        let t417 = mul_add(-t4, t416, t5 * t344);
-        let t418 = mul_add(t5, t416, mul_add(t4, t344, -t318));
-        let t419 = mul_add(-t2, t418, t3 * t417);
-        let t420 = mul_add(t3, t418, mul_add(t2, t417, -t321));
-        let t421 = mul_add(t1, t420, t0 * t419);
-        let t422 = t328 - t324 - t381;
-        let t423 = t378 + t379;
-        let t424 = t423 - t324;
-        let t425 = t423;
-        let t426 = -t11;
-        let t427 = mul_add(p.d4, t426, mul_add(-p.d5, t6 * t139, t342));
-        let t428 = mul_add(t142, t7, t15);
-        let t429 = mul_add(-t4, t428, t5 * t427);
-        let t430 = mul_add(-p.a3, t6 * t139, mul_add(t5, t428, t4 * t427));
-        let t431 = mul_add(-t2, t430, t3 * t429);
-        let t432 = mul_add(-p.a2, t6 * t139, mul_add(t3, t430, t2 * t429));
-        let t433 = mul_add(t1, t432, t0 * t431);
-        let t434 = mul_add(t4, t426, t150 * t7);
-        let t435 = mul_add(-t5, t426, t147 * t7);
-        let t436 = mul_add(t3, t435, t2 * t434);
-        let t437 = mul_add(p.a3, t435, t340 + t394);
-        let t438 = mul_add(p.a2, t436, t437);
-        let t439 = t437;
-        let t440 = t340 + t394;
-        let t441 = mul_add(
+        let t230 = -t145;
+        let t231 = p.a3 * t142;
+        let t232 = mul_add(t2, t230, t150);
+        let t233 = mul_add(p.a2, t232, t231);
+        let t234 = -t40;
+        let t235 = -t41;
+        let t236 = -t34;
+        let t237 = t32 * prepared[15];
+        let t238 = mul_add(-t6, t235, mul_add(t7, t234, t237 - t53));
+        let t239 = t4 * t42;
+        let t240 = mul_add(t5, t238, -t239);
+        let t241 = t5 * t42;
+        let t242 = mul_add(-t237, t4, t241);
+        let t243 = mul_add(t4, t238, t241);
+        let t244 = mul_add(t237, t5, t239);
+        let t245 = p.a3 * t5 * t236;
+        let t246 = t5 * prepared[23] * t236;
+        let t247 = mul_add(t5, t244, mul_add(t4, t243, t246));
+        let t248 = mul_add(-t4, t242, t5 * t240);
+        let t249 = mul_add(-p.a3, t236, t240);
+        let t250 = mul_add(t4, t249, t5 * t242);
+        let t251 = mul_add(-t2, t4, t3 * t5);
+        let t252 = t236 * t251;
+        let t253 = mul_add(t3, t4, t2 * t5);
+        let t254 = t236 * t253;
+        let t255 = t2 * t250;
+        let t256 = mul_add(t3, t248, -t255);
+        let t257 = t3 * t250;
+        let t258 = mul_add(-t2, t247, t257);
+        let t259 = mul_add(t2, t248, t257);
+        let t260 = mul_add(t3, t247, t255);
+        let t261 = p.a2 * t252;
+        let t262 = prepared[31] * t252;
+        let t263 = mul_add(t3, t260, mul_add(t2, t259, t262));
+        let t264 = mul_add(-t2, t258, t3 * t256);
+        let t265 = mul_add(-p.a2, t254, mul_add(t3, t258, t2 * t256));
+        let t266 = mul_add(t0, t264, t1 * t265);
+        let t267 = mul_add(t1, t263, t0 * t265);
+        let t268 = mul_add(t1, t267, t0 * t266);
+        let t269 = mul_add(-p.d4, t236, mul_add(t7, t235, mul_add(t6, t234, t50)));
+        let t270 = -t39;
+        let t271 = mul_add(-t4, t270, t5 * t269);
+        let t272 = mul_add(-p.a3, t32, t271);
+        let t273 = mul_add(t5, t270, t4 * t269);
+        let t274 = t2 * t273;
+        let t275 = t3 * t273;
+        let t276 = mul_add(t3, t272, -t274);
+        let t277 = mul_add(-p.a2, t32, t276);
+        let t278 = mul_add(t2, t272, t275);
+        let t279 = t1 * t278;
+        let t280 = mul_add(t0, t277, t279);
+        let t281 = t7 * t40;
+        let t282 = t6 * t41;
+        let t283 = t246 + t281 - t282 + t53;
+        let t284 = t262 + t283;
+        let t285 = t276;
+        let t286 = mul_add(t0, t285, t279);
+        let t287 = t261 + t283;
+        let t288 = t281 - t282 + t53;
+        let t289 = t246 + t288;
+        let t290 = t271;
+        let t291 = mul_add(t3, t290, -t274);
+        let t292 = mul_add(t2, t290, t275);
+        let t293 = mul_add(t1, t292, t0 * t291);
+        let t294 = t245 + t261 + t288;
+        let t295 = t288;
+        let t296 = t245 + t295;
+        let t297 = t295;
+        let t298 = -t119;
+        let t299 = mul_add(-p.d4, t4 * t298, t5 * t43);
+        let t300 = mul_add(-p.a3, t118, mul_add(p.d4, t5 * t298, t4 * t43));
+        let t301 = mul_add(-t2, t300, t3 * t299);
+        let t302 = mul_add(-p.a2, t118, mul_add(t3, t300, t2 * t299));
+        let t303 = mul_add(t1, t302, t0 * t301);
+        let t304 = mul_add(t3, t4, t2 * t5);
+        let t305 = t298 * t304;
+        let t306 = mul_add(p.a3, t4 * t298, t39);
+        let t307 = mul_add(p.a2, t305, t306);
+        let t308 = t306;
+        let t309 = t47 * t6;
+        let t310 = mul_add(-t7, t134, -t6 * t15);
+        let t311 = mul_add(t309, t4, t5 * t310);
+        let t312 = p.a3 * t7 * t11;
+        let t313 = mul_add(-t309, t5, mul_add(t4, t310, -t312));
+        let t314 = mul_add(-t2, t313, t3 * t311);
+        let t315 = p.a2 * t7 * t11;
+        let t316 = mul_add(t3, t313, mul_add(t2, t311, -t315));
+        let t317 = mul_add(t1, t316, t0 * t314);
+        let t318 = t147 * t4;
+        let t319 = mul_add(-t3, t4, -t2 * t5);
+        let t320 = t11 * t319;
+        let t321 = t6 * t320;
+        let t322 = p.a2 * t321;
+        let t323 = t135 - t318;
+        let t324 = t322 + t323;
+        let t325 = t323;
+        let t326 = -t13;
+        let t327 = prepared[6] * t133;
+        let t328 = mul_add(-t12, t8, t9 * t16);
+        let t329 = t327 + t28 + t328;
+        let t330 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t22);
+        let t331 = -t15;
+        let t332 = t6 * t17;
+        let t333 = mul_add(t7, t329, -t332);
+        let t334 = t7 * t17;
+        let t335 = mul_add(-t327, t6, t334);
+        let t336 = mul_add(-t6, t331, t7 * t330);
+        let t337 = t6 * t11 * prepared[15];
+        let t338 = mul_add(-t8, t326, -t21);
+        let t339 = t337 - t328 + t338;
+        let t340 = mul_add(-t6, t335, mul_add(t7, t333, t337));
+        let t341 = -t336;
+        let t342 = mul_add(-t4, t10, t140);
+        let t343 = mul_add(t5, t10, t143);
+        let t344 = t4 * t341;
+        let t345 = mul_add(t5, t340, -t344);
+        let t346 = t5 * t341;
+        let t347 = mul_add(-t4, t339, t346);
+        let t348 = mul_add(t4, t340, t346);
+        let t349 = mul_add(t5, t339, t344);
+        let t350 = prepared[23] * t342;
+        let t351 = mul_add(t5, t349, mul_add(t4, t348, t350));
+        let t352 = mul_add(-t4, t347, t5 * t345);
+        let t353 = mul_add(-p.a3, t343, mul_add(t5, t347, t4 * t345));
+        let t354 = t3 * t342;
+        let t355 = mul_add(-t2, t343, t354);
+        let t356 = mul_add(t3, t343, t2 * t342);
+        let t357 = t2 * t353;
+        let t358 = mul_add(t3, t352, -t357);
+        let t359 = t3 * t353;
+        let t360 = mul_add(-t2, t351, t359);
+        let t361 = mul_add(t2, t352, t359);
+        let t362 = mul_add(t3, t351, t357);
+        let t363 = prepared[31] * t355;
+        let t364 = mul_add(t3, t362, mul_add(t2, t361, t363));
+        let t365 = mul_add(-t2, t360, t3 * t358);
+        let t366 = mul_add(-p.a2, t356, mul_add(t3, t360, t2 * t358));
+        let t367 = mul_add(t0, t365, t1 * t366);
+        let t368 = mul_add(t1, t364, t0 * t366);
+        let t369 = mul_add(t1, t368, t0 * t367);
+        let t370 = mul_add(t7, t335, mul_add(t6, t333, -t137));
+        let t371 = mul_add(-t7, t331, -t6 * t330);
+        let t372 = t136 + t371;
+        let t373 = mul_add(-t4, t372, t5 * t370);
+        let t374 = t373 - t147;
+        let t375 = mul_add(t5, t372, t4 * t370);
+        let t376 = t2 * t375;
+        let t377 = t3 * t375;
+        let t378 = mul_add(t3, t374, -t376);
+        let t379 = t378 - t155;
+        let t380 = mul_add(t2, t374, t377);
+        let t381 = t1 * t380;
+        let t382 = mul_add(t0, t379, t381);
+        let t383 = mul_add(t6, t329, t334);
+        let t384 = p.d5 * t7 * t133;
+        let t385 = mul_add(t327, t7, t332);
+        let t386 = t6 * t383;
+        let t387 = t7 * t385;
+        let t388 = t350 + t386 + t387;
+        let t389 = t363 + t388;
+        let t390 = t378;
+        let t391 = mul_add(t0, t390, t381);
+        let t392 = -t343;
+        let t393 = mul_add(t2, t392, t354);
+        let t394 = mul_add(p.a2, t393, t388);
+        let t395 = t386 + t387;
+        let t396 = t350 + t395;
+        let t397 = t373;
+        let t398 = mul_add(t3, t397, -t376);
+        let t399 = mul_add(t2, t397, t377);
+        let t400 = mul_add(t1, t399, t0 * t398);
+        let t401 = t233 + t395;
+        let t402 = t395;
+        let t403 = t231 + t402;
+        let t404 = t402;
+        let t405 = t338 - t328;
+        let t406 = -t309 - t405;
+        let t407 = mul_add(-t4, t406, t5 * t336);
+        let t408 = mul_add(t5, t406, mul_add(t4, t336, -t312));
+        let t409 = mul_add(-t2, t408, t3 * t407);
+        let t410 = mul_add(t3, t408, mul_add(t2, t407, -t315));
+        let t411 = mul_add(t1, t410, t0 * t409);
+        let t412 = t322 - t318 - t371;
+        let t413 = -t371;
+        let t414 = t413 - t318;
+        let t415 = t413;
+        let t416 = -t11;
+        let t417 = mul_add(p.d4, t416, mul_add(-p.d5, t6 * t133, t334));
+        let t418 = mul_add(t136, t7, t15);
+        let t419 = mul_add(-t4, t418, t5 * t417);
+        let t420 = mul_add(-p.a3, t6 * t133, mul_add(t5, t418, t4 * t417));
+        let t421 = mul_add(-t2, t420, t3 * t419);
+        let t422 = mul_add(-p.a2, t6 * t133, mul_add(t3, t420, t2 * t419));
+        let t423 = mul_add(t1, t422, t0 * t421);
+        let t424 = mul_add(t4, t416, t144 * t7);
+        let t425 = mul_add(-t5, t416, t141 * t7);
+        let t426 = mul_add(t3, t425, t2 * t424);
+        let t427 = mul_add(p.a3, t425, t332 + t384);
+        let t428 = mul_add(p.a2, t426, t427);
+        let t429 = t427;
+        let t430 = t332 + t384;
+        let t431 = mul_add(
             qd[5],
-            t377,
+            t369,
             mul_add(
                 qd[4],
-                t274,
-                mul_add(qd[3], t213, mul_add(qd[2], t178, qd[1] * t168)),
+                t268,
+                mul_add(qd[3], t207, mul_add(qd[2], t172, qd[1] * t162)),
             ),
         );
-        let t442 = qd[2] * t181;
-        let t443 = qd[3] * t217;
-        let t444 = mul_add(
-            t172,
+        let t432 = qd[2] * t175;
+        let t433 = qd[3] * t211;
+        let t434 = mul_add(
+            t166,
             qd[2],
-            mul_add(qd[5], t399, mul_add(qd[4], t290, qd[3] * t218)),
+            mul_add(qd[5], t389, mul_add(qd[4], t284, qd[3] * t212)),
         );
-        let t445 = mul_add(t194, qd[3], mul_add(qd[5], t406, qd[4] * t295));
-        let t446 = mul_add(qd[5], t414, qd[4] * t303);
-        let t447 = qd[5] * t425;
-        let t448 = qd[4] * t141;
-        let t449 = 0.5 * t441;
-        let t450 = mul_add(
+        let t435 = mul_add(t188, qd[3], mul_add(qd[5], t396, qd[4] * t289));
+        let t436 = mul_add(qd[5], t404, qd[4] * t297);
+        let t437 = qd[5] * t415;
+        let t438 = qd[4] * t135;
+        let t439 = 0.5 * t431;
+        let t440 = mul_add(
             qd[5],
-            t165,
+            t159,
             mul_add(
                 qd[4],
-                t138,
-                mul_add(qd[3], t123, mul_add(qd[2], t112, qd[0] * t168)),
+                t132,
+                mul_add(qd[3], t117, mul_add(qd[2], t106, qd[0] * t162)),
             ),
         );
-        let t451 = mul_add(qd[5], t392, mul_add(qd[4], t286, t442 + t443));
-        let t452 = mul_add(2.0, qd[1] * t105, t450 + t451);
-        let t453 = t451 - t450;
-        let t454 = 0.5 * t452;
-        let t455 = 0.5 * t453;
-        let t456 = mul_add(
+        let t441 = mul_add(qd[5], t382, mul_add(qd[4], t280, t432 + t433));
+        let t442 = mul_add(2.0, qd[1] * t99, t440 + t441);
+        let t443 = t441 - t440;
+        let t444 = 0.5 * t442;
+        let t445 = 0.5 * t443;
+        let t446 = mul_add(
             qd[5],
-            t189,
+            t183,
             mul_add(
                 qd[4],
-                t186,
-                mul_add(qd[3], t183, mul_add(qd[1], t181, qd[0] * t178)),
+                t180,
+                mul_add(qd[3], t177, mul_add(qd[1], t175, qd[0] * t172)),
             ),
         );
-        let t457 = mul_add(
+        let t447 = mul_add(
             qd[5],
-            t401,
-            mul_add(qd[4], t292, mul_add(qd[1], t112, t443)),
+            t391,
+            mul_add(qd[4], t286, mul_add(qd[1], t106, t433)),
         );
-        let t458 = mul_add(2.0, t442, t456 + t457);
-        let t459 = t457 - t456;
-        let t460 = 0.5 * t458;
-        let t461 = 0.5 * t459;
-        let t462 = qd[1] + qd[2];
-        let t463 = mul_add(
-            t217,
-            t462,
-            mul_add(qd[5], t235, mul_add(qd[4], t229, qd[0] * t213)),
+        let t448 = mul_add(2.0, t432, t446 + t447);
+        let t449 = t447 - t446;
+        let t450 = 0.5 * t448;
+        let t451 = 0.5 * t449;
+        let t452 = qd[1] + qd[2];
+        let t453 = mul_add(
+            t211,
+            t452,
+            mul_add(qd[5], t229, mul_add(qd[4], t223, qd[0] * t207)),
         );
-        let t464 = mul_add(
+        let t454 = mul_add(
             qd[5],
-            t410,
-            mul_add(qd[4], t299, mul_add(qd[2], t183, qd[1] * t123)),
+            t400,
+            mul_add(qd[4], t293, mul_add(qd[2], t177, qd[1] * t117)),
         );
-        let t465 = mul_add(2.0, t443, t463 + t464);
-        let t466 = t464 - t463;
-        let t467 = 0.5 * t465;
-        let t468 = 0.5 * t466;
-        let t469 = mul_add(
+        let t455 = mul_add(2.0, t433, t453 + t454);
+        let t456 = t454 - t453;
+        let t457 = 0.5 * t455;
+        let t458 = 0.5 * t456;
+        let t459 = mul_add(
             qd[5],
-            t323,
+            t317,
             mul_add(
                 qd[3],
-                t299,
-                mul_add(qd[2], t292, mul_add(qd[1], t286, qd[0] * t274)),
+                t293,
+                mul_add(qd[2], t286, mul_add(qd[1], t280, qd[0] * t268)),
             ),
         );
-        let t470 = mul_add(
+        let t460 = mul_add(
             qd[5],
-            t421,
-            mul_add(qd[3], t229, mul_add(qd[2], t186, qd[1] * t138)),
+            t411,
+            mul_add(qd[3], t223, mul_add(qd[2], t180, qd[1] * t132)),
         );
-        let t471 = mul_add(2.0, qd[4] * t309, t469 + t470);
-        let t472 = t470 - t469;
-        let t473 = 0.5 * t471;
-        let t474 = 0.5 * t472;
-        let t475 = mul_add(
+        let t461 = mul_add(2.0, qd[4] * t303, t459 + t460);
+        let t462 = t460 - t459;
+        let t463 = 0.5 * t461;
+        let t464 = 0.5 * t462;
+        let t465 = mul_add(
             qd[4],
-            t421,
+            t411,
             mul_add(
                 qd[3],
-                t410,
-                mul_add(qd[2], t401, mul_add(qd[1], t392, qd[0] * t377)),
+                t400,
+                mul_add(qd[2], t391, mul_add(qd[1], t382, qd[0] * t369)),
             ),
         );
-        let t476 = mul_add(
+        let t466 = mul_add(
             qd[4],
-            t323,
-            mul_add(qd[3], t235, mul_add(qd[2], t189, qd[1] * t165)),
+            t317,
+            mul_add(qd[3], t229, mul_add(qd[2], t183, qd[1] * t159)),
         );
-        let t477 = mul_add(2.0, qd[5] * t433, t475 + t476);
-        let t478 = t476 - t475;
-        let t479 = 0.5 * t477;
-        let t480 = 0.5 * t478;
-        let t481 = 0.5 * t444;
-        let t482 = t111 + t180;
-        let t483 = mul_add(
-            t172,
+        let t467 = mul_add(2.0, qd[5] * t423, t465 + t466);
+        let t468 = t466 - t465;
+        let t469 = 0.5 * t467;
+        let t470 = 0.5 * t468;
+        let t471 = 0.5 * t434;
+        let t472 = t105 + t174;
+        let t473 = mul_add(
+            t166,
             qd[1],
             mul_add(
-                t190,
+                t184,
                 qd[5],
-                mul_add(t187, qd[4], mul_add(t184, qd[3], qd[0] * t482)),
+                mul_add(t181, qd[4], mul_add(t178, qd[3], qd[0] * t472)),
             ),
         );
-        let t484 = mul_add(qd[5], t404, mul_add(qd[4], t293, qd[3] * t221));
-        let t485 = mul_add(2.0, p.a2 * qd[2] * t109, t483 + t484);
-        let t486 = t484 - t483;
-        let t487 = 0.5 * t485;
-        let t488 = 0.5 * t486;
-        let t489 = t217 - t123;
-        let t490 = mul_add(
+        let t474 = mul_add(qd[5], t394, mul_add(qd[4], t287, qd[3] * t215));
+        let t475 = mul_add(2.0, p.a2 * qd[2] * t103, t473 + t474);
+        let t476 = t474 - t473;
+        let t477 = 0.5 * t475;
+        let t478 = 0.5 * t476;
+        let t479 = t211 - t117;
+        let t480 = mul_add(
             qd[5],
-            t239,
+            t233,
             mul_add(
                 qd[4],
-                t231,
-                mul_add(qd[2], t221, mul_add(qd[1], t218, qd[0] * t489)),
+                t225,
+                mul_add(qd[2], t215, mul_add(qd[1], t212, qd[0] * t479)),
             ),
         );
-        let t491 = mul_add(qd[5], t411, mul_add(qd[4], t300, t184 * qd[2]));
-        let t492 = mul_add(2.0, qd[3] * t225, t490 + t491);
-        let t493 = t491 - t490;
-        let t494 = 0.5 * t492;
-        let t495 = 0.5 * t493;
-        let t496 = t286 - t138;
-        let t497 = mul_add(
+        let t481 = mul_add(qd[5], t401, mul_add(qd[4], t294, t178 * qd[2]));
+        let t482 = mul_add(2.0, qd[3] * t219, t480 + t481);
+        let t483 = t481 - t480;
+        let t484 = 0.5 * t482;
+        let t485 = 0.5 * t483;
+        let t486 = t280 - t132;
+        let t487 = mul_add(
             qd[5],
-            t330,
+            t324,
             mul_add(
                 qd[3],
-                t300,
-                mul_add(qd[2], t293, mul_add(qd[1], t290, qd[0] * t496)),
+                t294,
+                mul_add(qd[2], t287, mul_add(qd[1], t284, qd[0] * t486)),
             ),
         );
-        let t498 = mul_add(qd[5], t422, mul_add(qd[3], t231, t187 * qd[2]));
-        let t499 = mul_add(2.0, qd[4] * t313, t497 + t498);
-        let t500 = t498 - t497;
-        let t501 = 0.5 * t499;
-        let t502 = 0.5 * t500;
-        let t503 = t392 - t165;
-        let t504 = mul_add(
+        let t488 = mul_add(qd[5], t412, mul_add(qd[3], t225, t181 * qd[2]));
+        let t489 = mul_add(2.0, qd[4] * t307, t487 + t488);
+        let t490 = t488 - t487;
+        let t491 = 0.5 * t489;
+        let t492 = 0.5 * t490;
+        let t493 = t382 - t159;
+        let t494 = mul_add(
             qd[4],
-            t422,
+            t412,
             mul_add(
                 qd[3],
-                t411,
-                mul_add(qd[2], t404, mul_add(qd[1], t399, qd[0] * t503)),
+                t401,
+                mul_add(qd[2], t394, mul_add(qd[1], t389, qd[0] * t493)),
             ),
         );
-        let t505 = mul_add(qd[4], t330, mul_add(qd[3], t239, t190 * qd[2]));
-        let t506 = mul_add(2.0, qd[5] * t438, t504 + t505);
-        let t507 = t505 - t504;
-        let t508 = 0.5 * t506;
-        let t509 = 0.5 * t507;
-        let t510 = 0.5 * t445;
-        let t511 = t217 - t183;
-        let t512 = t221 - t184;
-        let t513 = mul_add(
-            t194,
+        let t495 = mul_add(qd[4], t324, mul_add(qd[3], t233, t184 * qd[2]));
+        let t496 = mul_add(2.0, qd[5] * t428, t494 + t495);
+        let t497 = t495 - t494;
+        let t498 = 0.5 * t496;
+        let t499 = 0.5 * t497;
+        let t500 = 0.5 * t435;
+        let t501 = t211 - t177;
+        let t502 = t215 - t178;
+        let t503 = mul_add(
+            t188,
             qd[2],
             mul_add(
-                t237,
+                t231,
                 qd[5],
-                mul_add(t230, qd[4], mul_add(qd[1], t512, qd[0] * t511)),
+                mul_add(t224, qd[4], mul_add(qd[1], t502, qd[0] * t501)),
             ),
         );
-        let t514 = mul_add(qd[5], t413, qd[4] * t302);
-        let t515 = mul_add(2.0, t223 * qd[3], t513 + t514);
-        let t516 = t514 - t513;
-        let t517 = 0.5 * t515;
-        let t518 = 0.5 * t516;
-        let t519 = t292 - t186;
-        let t520 = t293 - t187;
-        let t521 = mul_add(
+        let t504 = mul_add(qd[5], t403, qd[4] * t296);
+        let t505 = mul_add(2.0, t217 * qd[3], t503 + t504);
+        let t506 = t504 - t503;
+        let t507 = 0.5 * t505;
+        let t508 = 0.5 * t506;
+        let t509 = t286 - t180;
+        let t510 = t287 - t181;
+        let t511 = mul_add(
             qd[5],
-            t331,
+            t325,
             mul_add(
                 qd[3],
-                t302,
-                mul_add(qd[2], t295, mul_add(qd[1], t520, qd[0] * t519)),
+                t296,
+                mul_add(qd[2], t289, mul_add(qd[1], t510, qd[0] * t509)),
             ),
         );
-        let t522 = mul_add(qd[5], t424, t230 * qd[3]);
-        let t523 = mul_add(2.0, qd[4] * t314, t521 + t522);
-        let t524 = t522 - t521;
-        let t525 = 0.5 * t523;
-        let t526 = 0.5 * t524;
-        let t527 = t401 - t189;
-        let t528 = t404 - t190;
-        let t529 = mul_add(
+        let t512 = mul_add(qd[5], t414, t224 * qd[3]);
+        let t513 = mul_add(2.0, qd[4] * t308, t511 + t512);
+        let t514 = t512 - t511;
+        let t515 = 0.5 * t513;
+        let t516 = 0.5 * t514;
+        let t517 = t391 - t183;
+        let t518 = t394 - t184;
+        let t519 = mul_add(
             qd[4],
-            t424,
+            t414,
             mul_add(
                 qd[3],
-                t413,
-                mul_add(qd[2], t406, mul_add(qd[1], t528, qd[0] * t527)),
+                t403,
+                mul_add(qd[2], t396, mul_add(qd[1], t518, qd[0] * t517)),
             ),
         );
-        let t530 = mul_add(qd[4], t331, t237 * qd[3]);
-        let t531 = mul_add(2.0, qd[5] * t439, t529 + t530);
-        let t532 = t530 - t529;
-        let t533 = 0.5 * t531;
-        let t534 = 0.5 * t532;
-        let t535 = 0.5 * t446;
-        let t536 = t299 - t229;
-        let t537 = t300 - t231;
-        let t538 = t302 - t230;
-        let t539 = mul_add(
+        let t520 = mul_add(qd[4], t325, t231 * qd[3]);
+        let t521 = mul_add(2.0, qd[5] * t429, t519 + t520);
+        let t522 = t520 - t519;
+        let t523 = 0.5 * t521;
+        let t524 = 0.5 * t522;
+        let t525 = 0.5 * t436;
+        let t526 = t293 - t223;
+        let t527 = t294 - t225;
+        let t528 = t296 - t224;
+        let t529 = mul_add(
             qd[5],
-            t141,
+            t135,
             mul_add(
                 qd[3],
-                t303,
-                mul_add(qd[2], t538, mul_add(qd[1], t537, qd[0] * t536)),
+                t297,
+                mul_add(qd[2], t528, mul_add(qd[1], t527, qd[0] * t526)),
             ),
         );
-        let t540 = mul_add(2.0, qd[4] * t39, t447 + t539);
-        let t541 = t447 - t539;
-        let t542 = 0.5 * t540;
-        let t543 = 0.5 * t541;
-        let t544 = t410 - t235;
-        let t545 = qd[1] + qd[2] + qd[3];
-        let t546 = mul_add(t414, t545, mul_add(qd[4], t425, qd[0] * t544));
-        let t547 = mul_add(2.0, qd[5] * t440, t448 + t546);
-        let t548 = t448 - t546;
+        let t530 = mul_add(2.0, qd[4] * t39, t437 + t529);
+        let t531 = t437 - t529;
+        let t532 = 0.5 * t530;
+        let t533 = 0.5 * t531;
+        let t534 = t400 - t229;
+        let t535 = qd[1] + qd[2] + qd[3];
+        let t536 = mul_add(t404, t535, mul_add(qd[4], t415, qd[0] * t534));
+        let t537 = mul_add(2.0, qd[5] * t430, t438 + t536);
+        let t538 = t438 - t536;
+        let t539 = 0.5 * t537;
+        let t540 = 0.5 * t538;
+        let t541 = 0.5 * qd[5] * t405;
+        let t542 = t411 - t317;
+        let t543 = t415 - t135;
+        let t544 = qd[1] + qd[2] + qd[3];
+        let t545 = mul_add(t543, t544, mul_add(qd[4], t405, qd[0] * t542));
+        let t546 = mul_add(2.0, qd[5] * t331, t545);
+        let t547 = -t545;
+        let t548 = 0.5 * t546;
         let t549 = 0.5 * t547;
-        let t550 = 0.5 * t548;
-        let t551 = 0.5 * qd[5] * t415;
-        let t552 = t421 - t323;
-        let t553 = t425 - t141;
-        let t554 = qd[1] + qd[2] + qd[3];
-        let t555 = mul_add(t553, t554, mul_add(qd[4], t415, qd[0] * t552));
-        let t556 = mul_add(2.0, qd[5] * t339, t555);
-        let t557 = -t555;
-        let t558 = 0.5 * t556;
-        let t559 = 0.5 * t557;
-        out[(0, 0)] = t449;
-        out[(0, 1)] = t454;
-        out[(0, 2)] = t460;
-        out[(0, 3)] = t467;
-        out[(0, 4)] = t473;
-        out[(0, 5)] = t479;
-        out[(1, 0)] = t455;
-        out[(1, 1)] = t481;
-        out[(1, 2)] = t487;
-        out[(1, 3)] = t494;
-        out[(1, 4)] = t501;
-        out[(1, 5)] = t508;
-        out[(2, 0)] = t461;
-        out[(2, 1)] = t488;
-        out[(2, 2)] = t510;
-        out[(2, 3)] = t517;
-        out[(2, 4)] = t525;
-        out[(2, 5)] = t533;
-        out[(3, 0)] = t468;
-        out[(3, 1)] = t495;
-        out[(3, 2)] = t518;
-        out[(3, 3)] = t535;
-        out[(3, 4)] = t542;
-        out[(3, 5)] = t549;
-        out[(4, 0)] = t474;
-        out[(4, 1)] = t502;
-        out[(4, 2)] = t526;
-        out[(4, 3)] = t543;
-        out[(4, 4)] = t551;
-        out[(4, 5)] = t558;
-        out[(5, 0)] = t480;
-        out[(5, 1)] = t509;
-        out[(5, 2)] = t534;
-        out[(5, 3)] = t550;
-        out[(5, 4)] = t559;
+        out[(0, 0)] = t439;
+        out[(0, 1)] = t444;
+        out[(0, 2)] = t450;
+        out[(0, 3)] = t457;
+        out[(0, 4)] = t463;
+        out[(0, 5)] = t469;
+        out[(1, 0)] = t445;
+        out[(1, 1)] = t471;
+        out[(1, 2)] = t477;
+        out[(1, 3)] = t484;
+        out[(1, 4)] = t491;
+        out[(1, 5)] = t498;
+        out[(2, 0)] = t451;
+        out[(2, 1)] = t478;
+        out[(2, 2)] = t500;
+        out[(2, 3)] = t507;
+        out[(2, 4)] = t515;
+        out[(2, 5)] = t523;
+        out[(3, 0)] = t458;
+        out[(3, 1)] = t485;
+        out[(3, 2)] = t508;
+        out[(3, 3)] = t525;
+        out[(3, 4)] = t532;
+        out[(3, 5)] = t539;
+        out[(4, 0)] = t464;
+        out[(4, 1)] = t492;
+        out[(4, 2)] = t516;
+        out[(4, 3)] = t533;
+        out[(4, 4)] = t541;
+        out[(4, 5)] = t548;
+        out[(5, 0)] = t470;
+        out[(5, 1)] = t499;
+        out[(5, 2)] = t524;
+        out[(5, 3)] = t540;
+        out[(5, 4)] = t549;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3073,765 +3050,753 @@ impl CoriolisMatrix<6> for Ur5 {
         let t50 = mul_add(t6, t34, t47);
         let t51 = mul_add(t7, t32, t45);
         let t52 = mul_add(t7, t39, t6 * t38);
-        let t53 = t6 * t50;
-        let t54 = t7 * t51;
-        let t55 = t6 * t46;
-        let t56 = t7 * t48;
-        let t57 = -t52;
-        let t58 = t44 * prepared[15];
-        let t59 = t58 + t35;
-        let t60 = p.d4 * t19;
-        let t61 = prepared[16] + t41;
-        let t62 = prepared[17] - t19;
-        let t63 = mul_add(-t6, t48, t7 * t46);
-        let t64 = t58 + prepared[18] + t63;
-        let t65 = t53 + t54;
-        let t66 = prepared[19] + t65;
-        let t67 = prepared[20] - t49;
-        let t68 = t55 + t56;
-        let t69 = mul_add(-p.d4, t41, t68 - prepared[21]);
-        let t70 = t60 + prepared[22] - t52;
-        let t71 = t5 * t61;
-        let t72 = mul_add(-t4, t62, t71);
-        let t73 = t4 * t61;
-        let t74 = mul_add(t5, t62, t73);
-        let t75 = t4 * t67;
-        let t76 = mul_add(t5, t64, -t75);
-        let t77 = t5 * t67;
-        let t78 = mul_add(-t4, t59, t77);
-        let t79 = mul_add(-t4, t70, t5 * t69);
-        let t80 = mul_add(t4, t64, t77);
-        let t81 = mul_add(t5, t59, t75);
-        let t82 = mul_add(t5, t70, t4 * t69);
-        let t83 = t4 * t76;
-        let t84 = t5 * t78;
-        let t85 = t72 * prepared[23];
-        let t86 = mul_add(t5, t81, mul_add(t4, t80, t85));
-        let t87 = prepared[24] + t72;
-        let t88 = prepared[25] + t74;
-        let t89 = mul_add(-t4, t78, t5 * t76);
-        let t90 = prepared[26] + t89;
-        let t91 = t85 + prepared[27] + t65;
-        let t92 = t83 + t84;
-        let t93 = mul_add(-p.a3, t74, t92 - prepared[28]);
-        let t94 = mul_add(-p.a3, t44, prepared[29] + t79);
-        let t95 = t82 - prepared[30];
+        let t53 = -t52;
+        let t54 = t44 * prepared[15];
+        let t55 = t54 + t35;
+        let t56 = p.d4 * t19;
+        let t57 = prepared[16] + t41;
+        let t58 = prepared[17] - t19;
+        let t59 = mul_add(-t6, t48, t7 * t46);
+        let t60 = t54 + prepared[18] + t59;
+        let t61 = mul_add(t7, t51, t6 * t50);
+        let t62 = prepared[19] + t61;
+        let t63 = prepared[20] - t49;
+        let t64 = mul_add(t7, t48, t6 * t46);
+        let t65 = mul_add(-p.d4, t41, t64 - prepared[21]);
+        let t66 = t56 + prepared[22] - t52;
+        let t67 = t5 * t57;
+        let t68 = mul_add(-t4, t58, t67);
+        let t69 = t4 * t57;
+        let t70 = mul_add(t5, t58, t69);
+        let t71 = t4 * t63;
+        let t72 = mul_add(t5, t60, -t71);
+        let t73 = t5 * t63;
+        let t74 = mul_add(-t4, t55, t73);
+        let t75 = mul_add(-t4, t66, t5 * t65);
+        let t76 = mul_add(t4, t60, t73);
+        let t77 = mul_add(t5, t55, t71);
+        let t78 = mul_add(t5, t66, t4 * t65);
+        let t79 = t68 * prepared[23];
+        let t80 = mul_add(t5, t77, mul_add(t4, t76, t79));
+        let t81 = prepared[24] + t68;
+        let t82 = prepared[25] + t70;
+        let t83 = mul_add(-t4, t74, t5 * t72);
+        let t84 = prepared[26] + t83;
+        let t85 = t79 + prepared[27] + t61;
+        let t86 = mul_add(t5, t74, t4 * t72);
+        let t87 = mul_add(-p.a3, t70, t86 - prepared[28]);
+        let t88 = mul_add(-p.a3, t44, prepared[29] + t75);
+        let t89 = t78 - prepared[30];
+        let t90 = t3 * t81;
+        let t91 = mul_add(-t2, t82, t90);
+        let t92 = t2 * t81;
+        let t93 = mul_add(t3, t82, t92);
+        let t94 = t2 * t87;
+        let t95 = mul_add(t3, t84, -t94);
         let t96 = t3 * t87;
-        let t97 = mul_add(-t2, t88, t96);
-        let t98 = t2 * t87;
-        let t99 = mul_add(t3, t88, t98);
-        let t100 = t2 * t93;
-        let t101 = mul_add(t3, t90, -t100);
-        let t102 = t3 * t93;
-        let t103 = mul_add(-t2, t86, t102);
-        let t104 = mul_add(-t2, t95, t3 * t94);
-        let t105 = mul_add(t2, t90, t102);
-        let t106 = mul_add(t3, t86, t100);
-        let t107 = mul_add(t3, t95, t2 * t94);
-        let t108 = t2 * t101;
-        let t109 = t3 * t103;
-        let t110 = t97 * prepared[31];
-        let t111 = mul_add(t3, t106, mul_add(t2, t105, t110));
-        let t112 = prepared[32] + t97;
-        let t113 = prepared[33] + t99;
-        let t114 = mul_add(-t2, t103, t3 * t101);
-        let t115 = prepared[34] + t114;
-        let t116 = t53 + t54 + t85 + t110 + prepared[35];
-        let t117 = t108 + t109;
-        let t118 = mul_add(-p.a2, t99, t117 - prepared[36]);
-        let t119 = mul_add(-p.a2, t44, prepared[37] + t104);
-        let t120 = t107 - prepared[38];
-        let t121 = t0 * t118;
-        let t122 = mul_add(t1, t115, -t121);
-        let t123 = t1 * t118;
-        let t124 = mul_add(-t0, t111, t123);
-        let t125 = mul_add(-t0, t120, t1 * t119);
-        let t126 = mul_add(t0, t115, t123);
-        let t127 = mul_add(t1, t111, t121);
-        let t128 = mul_add(t1, t120, t0 * t119);
-        let t129 = mul_add(t1, t127, mul_add(t0, t126, prepared[39]));
-        let t130 = -t88;
-        let t131 = mul_add(t3, t130, -t98);
-        let t132 = mul_add(t2, t130, t96);
-        let t133 = mul_add(p.a2, t132, t91);
-        let t134 = t1 * t104;
-        let t135 = t0 * t107;
-        let t136 = t134 - t135;
-        let t137 = mul_add(t1, t107, t0 * t104);
-        let t138 = prepared[40] + t19;
-        let t139 = mul_add(t5, t138, -t73);
-        let t140 = mul_add(t4, t138, t71);
-        let t141 = mul_add(p.a3, t140, t66);
-        let t142 = t3 * t139;
-        let t143 = mul_add(-t2, t140, t142);
-        let t144 = mul_add(t3, t140, t2 * t139);
-        let t145 = t3 * t79;
-        let t146 = mul_add(-t2, t82, t145);
-        let t147 = t2 * t79;
-        let t148 = mul_add(t3, t82, t147);
-        let t149 = mul_add(p.a2, t144, t141);
-        let t150 = t1 * t146;
-        let t151 = mul_add(-t0, t148, t150);
-        let t152 = mul_add(t1, t148, t0 * t146);
-        let t153 = mul_add(t7, prepared[41], -t42);
-        let t154 = mul_add(t6, prepared[41], t40);
-        let t155 = mul_add(p.d4, t153, -t35);
-        let t156 = mul_add(-t4, t155, t5 * t49);
-        let t157 = mul_add(t5, t155, t4 * t49);
-        let t158 = mul_add(-p.a3, t154, t157);
-        let t159 = mul_add(p.a3, t4 * t153, t52);
-        let t160 = mul_add(-t2, t4, t3 * t5);
-        let t161 = t153 * t160;
-        let t162 = mul_add(t3, t4, t2 * t5);
-        let t163 = t153 * t162;
-        let t164 = t3 * t156;
-        let t165 = mul_add(-t2, t158, t164);
-        let t166 = t2 * t156;
-        let t167 = mul_add(t3, t158, t166);
-        let t168 = mul_add(-p.a2, t154, t167);
-        let t169 = mul_add(p.a2, t163, t159);
-        let t170 = t1 * t165;
-        let t171 = mul_add(-t0, t168, t170);
-        let t172 = mul_add(t1, t168, t0 * t165);
-        let t173 = -t18;
-        let t174 = t30 + prepared[7];
-        let t175 = mul_add(-t6, t174, t7 * t23);
-        let t176 = mul_add(t7, t174, t6 * t23);
-        let t177 = p.d4 * t173;
-        let t178 = t60 * t7;
-        let t179 = t177 + t175;
-        let t180 = t178 - t25;
-        let t181 = t5 * t7 * t19;
-        let t182 = t4 * t173;
-        let t183 = t181 + t182;
-        let t184 = t4 * t7 * t19;
-        let t185 = t5 * t173;
-        let t186 = t184 - t185;
-        let t187 = mul_add(-t4, t180, t5 * t179);
-        let t188 = p.a3 * t6 * t19;
-        let t189 = mul_add(t5, t180, t4 * t179);
-        let t190 = t189 - t188;
-        let t191 = mul_add(p.a3, t186, t176);
-        let t192 = t3 * t183;
-        let t193 = mul_add(-t2, t186, t192);
-        let t194 = mul_add(t3, t186, t2 * t183);
-        let t195 = t3 * t187;
-        let t196 = mul_add(-t2, t190, t195);
-        let t197 = t2 * t187;
-        let t198 = p.a2 * t6 * t19;
-        let t199 = mul_add(t3, t190, t197);
-        let t200 = t199 - t198;
-        let t201 = mul_add(p.a2, t194, t191);
-        let t202 = t1 * t196;
-        let t203 = mul_add(-t0, t200, t202);
-        let t204 = mul_add(t1, t200, t0 * t196);
-        let t205 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t206 = -t43 - t42;
-        let t207 = t14 * t206;
-        let t208 = mul_add(-t14, t62, t15 * t61);
-        let t209 = mul_add(-t11, t88, t13 * t87);
-        let t210 = mul_add(-t0, t113, t1 * t112);
-        let t211 = 9.81 * t210;
-        let t212 = t122 - t127;
-        let t213 = t124 + t126;
-        let t214 = mul_add(t1, t213, t0 * t212);
-        let t215 = -t99;
-        let t216 = -t105;
-        let t217 = -t106;
-        let t218 = prepared[31] * t215;
-        let t219 = mul_add(-t2, t106, mul_add(t3, t105, t218 + t117));
-        let t220 = mul_add(-t2, t217, mul_add(t3, t216, -t108 - t109));
-        let t221 = mul_add(t3, t217, mul_add(t2, t216, mul_add(-p.a2, t97, t114)));
-        let t222 = mul_add(t0, t220, t1 * t221);
-        let t223 = mul_add(t1, t219, t0 * t221);
-        let t224 = mul_add(t1, t223, t0 * t222);
-        let t225 = -t107;
-        let t226 = t0 * t225;
-        let t227 = t134 + t226;
-        let t228 = -t148;
-        let t229 = mul_add(t0, t228, t150);
-        let t230 = p.a2 * t143;
-        let t231 = -t167;
-        let t232 = mul_add(t0, t231, t170);
-        let t233 = p.a2 * t161;
-        let t234 = -t199;
-        let t235 = mul_add(t0, t234, t202);
-        let t236 = p.a2 * t193;
-        let t237 = -t74;
-        let t238 = -t80;
-        let t239 = -t81;
-        let t240 = prepared[23] * t237;
-        let t241 = mul_add(-t4, t81, mul_add(t5, t80, t240 + t92));
-        let t242 = mul_add(-t4, t239, mul_add(t5, t238, -t83 - t84));
-        let t243 = mul_add(t5, t239, mul_add(t4, t238, mul_add(-p.a3, t72, t89)));
-        let t244 = t3 * t237;
-        let t245 = mul_add(-t2, t72, t244);
-        let t246 = mul_add(t3, t72, t2 * t237);
-        let t247 = t2 * t243;
-        let t248 = mul_add(t3, t242, -t247);
-        let t249 = t3 * t243;
-        let t250 = mul_add(-t2, t241, t249);
-        let t251 = mul_add(t2, t242, t249);
-        let t252 = mul_add(t3, t241, t247);
-        let t253 = prepared[31] * t245;
-        let t254 = mul_add(t3, t252, mul_add(t2, t251, t253));
-        let t255 = mul_add(-t2, t250, t3 * t248);
-        let t256 = mul_add(-p.a2, t246, mul_add(t3, t250, t2 * t248));
-        let t257 = mul_add(t0, t255, t1 * t256);
-        let t258 = mul_add(t1, t254, t0 * t256);
-        let t259 = mul_add(t1, t258, t0 * t257);
-        let t260 = -t82;
-        let t261 = mul_add(t3, t260, -t147);
-        let t262 = mul_add(t2, t260, t145);
-        let t263 = mul_add(t1, t262, t0 * t261);
-        let t264 = t240 + t253;
-        let t265 = -t72;
-        let t266 = mul_add(t2, t265, t244);
-        let t267 = mul_add(p.a2, t266, t240);
-        let t268 = -t140;
-        let t269 = p.a3 * t139;
-        let t270 = mul_add(t2, t268, t142);
-        let t271 = mul_add(p.a2, t270, t269);
-        let t272 = -t157;
-        let t273 = mul_add(t3, t272, -t166);
-        let t274 = mul_add(t2, t272, t164);
-        let t275 = mul_add(t1, t274, t0 * t273);
-        let t276 = p.a3 * t5 * t153;
-        let t277 = t233 + t276;
-        let t278 = -t189;
-        let t279 = mul_add(t3, t278, -t197);
-        let t280 = mul_add(t2, t278, t195);
-        let t281 = mul_add(t1, t280, t0 * t279);
-        let t282 = -t186;
-        let t283 = p.a3 * t183;
-        let t284 = mul_add(t2, t282, t192);
-        let t285 = mul_add(p.a2, t284, t283);
-        let t286 = -t50;
-        let t287 = -t51;
-        let t288 = -t44;
-        let t289 = t41 * prepared[15];
-        let t290 = mul_add(-t6, t287, mul_add(t7, t286, t289 - t68));
-        let t291 = t4 * t52;
-        let t292 = mul_add(t5, t290, -t291);
-        let t293 = t5 * t52;
-        let t294 = mul_add(-t289, t4, t293);
-        let t295 = mul_add(t4, t290, t293);
-        let t296 = mul_add(t289, t5, t291);
-        let t297 = p.a3 * t5 * t288;
-        let t298 = t5 * prepared[23] * t288;
-        let t299 = mul_add(t5, t296, mul_add(t4, t295, t298));
-        let t300 = mul_add(-t4, t294, t5 * t292);
-        let t301 = mul_add(-p.a3, t288, t292);
-        let t302 = mul_add(t4, t301, t5 * t294);
-        let t303 = mul_add(-t2, t4, t3 * t5);
-        let t304 = t288 * t303;
-        let t305 = mul_add(t3, t4, t2 * t5);
-        let t306 = t288 * t305;
-        let t307 = t2 * t302;
-        let t308 = mul_add(t3, t300, -t307);
-        let t309 = t3 * t302;
-        let t310 = mul_add(-t2, t299, t309);
-        let t311 = mul_add(t2, t300, t309);
-        let t312 = mul_add(t3, t299, t307);
-        let t313 = p.a2 * t304;
-        let t314 = prepared[31] * t304;
-        let t315 = mul_add(t3, t312, mul_add(t2, t311, t314));
-        let t316 = mul_add(-t2, t310, t3 * t308);
-        let t317 = mul_add(-p.a2, t306, mul_add(t3, t310, t2 * t308));
-        let t318 = mul_add(t0, t316, t1 * t317);
-        let t319 = mul_add(t1, t315, t0 * t317);
-        let t320 = mul_add(t1, t319, t0 * t318);
-        let t321 = mul_add(-p.d4, t288, mul_add(t7, t287, mul_add(t6, t286, t63)));
-        let t322 = -t49;
-        let t323 = mul_add(-t4, t322, t5 * t321);
-        let t324 = mul_add(-p.a3, t41, t323);
-        let t325 = mul_add(t5, t322, t4 * t321);
-        let t326 = t2 * t325;
-        let t327 = t3 * t325;
-        let t328 = mul_add(t3, t324, -t326);
-        let t329 = mul_add(-p.a2, t41, t328);
-        let t330 = mul_add(t2, t324, t327);
-        let t331 = t1 * t330;
-        let t332 = mul_add(t0, t329, t331);
-        let t333 = t7 * t50;
-        let t334 = t6 * t51;
-        let t335 = t55 + t56 + t298 + t333 - t334;
-        let t336 = t314 + t335;
-        let t337 = t328;
-        let t338 = mul_add(t0, t337, t331);
-        let t339 = t313 + t335;
-        let t340 = t55 + t56 + t333 - t334;
-        let t341 = t298 + t340;
-        let t342 = t323;
-        let t343 = mul_add(t3, t342, -t326);
-        let t344 = mul_add(t2, t342, t327);
-        let t345 = mul_add(t1, t344, t0 * t343);
-        let t346 = t297 + t313 + t340;
-        let t347 = t55 + t56 + t333 - t334;
-        let t348 = t297 + t347;
-        let t349 = t347;
-        let t350 = -t154;
-        let t351 = mul_add(-p.d4, t4 * t350, t5 * t57);
-        let t352 = mul_add(-p.a3, t153, mul_add(p.d4, t5 * t350, t4 * t57));
-        let t353 = mul_add(-t2, t352, t3 * t351);
-        let t354 = mul_add(-p.a2, t153, mul_add(t3, t352, t2 * t351));
-        let t355 = mul_add(t1, t354, t0 * t353);
-        let t356 = mul_add(t3, t4, t2 * t5);
-        let t357 = t350 * t356;
-        let t358 = mul_add(p.a3, t4 * t350, t49);
-        let t359 = mul_add(p.a2, t357, t358);
-        let t360 = t358;
-        let t361 = t60 * t6;
-        let t362 = -t176;
-        let t363 = mul_add(t361, t4, t5 * t362);
-        let t364 = p.a3 * t7 * t19;
-        let t365 = mul_add(-t361, t5, mul_add(t4, t362, -t364));
-        let t366 = mul_add(-t2, t365, t3 * t363);
-        let t367 = p.a2 * t7 * t19;
-        let t368 = mul_add(t3, t365, mul_add(t2, t363, -t367));
-        let t369 = mul_add(t1, t368, t0 * t366);
-        let t370 = t188 * t4;
-        let t371 = mul_add(-t3, t4, -t2 * t5);
-        let t372 = t19 * t371;
-        let t373 = t6 * t372;
-        let t374 = p.a2 * t373;
-        let t375 = t175 - t370;
-        let t376 = t374 + t375;
-        let t377 = t375;
-        let t378 = -t21;
-        let t379 = t9 * t24;
-        let t380 = t20 * t8;
-        let t381 = prepared[6] * t173;
-        let t382 = t379 - t380;
-        let t383 = t381 + t37 + t382;
-        let t384 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t30);
-        let t385 = -t23;
-        let t386 = t6 * t25;
-        let t387 = mul_add(t7, t383, -t386);
-        let t388 = t7 * t25;
-        let t389 = mul_add(-t381, t6, t388);
-        let t390 = mul_add(-t6, t385, t7 * t384);
-        let t391 = t6 * t19 * prepared[15];
-        let t392 = mul_add(-t8, t378, -t29);
-        let t393 = t391 - t382 + t392;
-        let t394 = mul_add(-t6, t389, mul_add(t7, t387, t391));
-        let t395 = -t390;
-        let t396 = mul_add(-t4, t18, t181);
-        let t397 = mul_add(t5, t18, t184);
-        let t398 = t4 * t395;
-        let t399 = mul_add(t5, t394, -t398);
-        let t400 = t5 * t395;
-        let t401 = mul_add(-t4, t393, t400);
-        let t402 = mul_add(t4, t394, t400);
-        let t403 = mul_add(t5, t393, t398);
-        let t404 = prepared[23] * t396;
-        let t405 = mul_add(t5, t403, mul_add(t4, t402, t404));
-        let t406 = mul_add(-t4, t401, t5 * t399);
-        let t407 = mul_add(-p.a3, t397, mul_add(t5, t401, t4 * t399));
-        let t408 = t3 * t396;
-        let t409 = mul_add(-t2, t397, t408);
-        let t410 = mul_add(t3, t397, t2 * t396);
-        let t411 = t2 * t407;
-        let t412 = mul_add(t3, t406, -t411);
-        let t413 = t3 * t407;
-        let t414 = mul_add(-t2, t405, t413);
-        let t415 = mul_add(t2, t406, t413);
-        let t416 = mul_add(t3, t405, t411);
-        let t417 = prepared[31] * t409;
-        let t418 = mul_add(t3, t416, mul_add(t2, t415, t417));
-        let t419 = mul_add(-t2, t414, t3 * t412);
-        let t420 = mul_add(-p.a2, t410, mul_add(t3, t414, t2 * t412));
-        let t421 = mul_add(t0, t419, t1 * t420);
-        let t422 = mul_add(t1, t418, t0 * t420);
-        let t423 = mul_add(t1, t422, t0 * t421);
-        let t424 = t6 * t384;
-        let t425 = t7 * t385;
-        let t426 = mul_add(t7, t389, mul_add(t6, t387, -t178));
-        let t427 = -t424 - t425;
-        let t428 = t177 + t427;
-        let t429 = mul_add(-t4, t428, t5 * t426);
-        let t430 = t429 - t188;
-        let t431 = mul_add(t5, t428, t4 * t426);
-        let t432 = t2 * t431;
-        let t433 = t3 * t431;
-        let t434 = mul_add(t3, t430, -t432);
-        let t435 = t434 - t198;
-        let t436 = mul_add(t2, t430, t433);
-        let t437 = t1 * t436;
-        let t438 = mul_add(t0, t435, t437);
-        let t439 = mul_add(t6, t383, t388);
-        let t440 = p.d5 * t7 * t173;
-        let t441 = mul_add(t381, t7, t386);
-        let t442 = t6 * t439;
-        let t443 = t7 * t441;
-        let t444 = t404 + t442 + t443;
-        let t445 = t417 + t444;
-        let t446 = t434;
-        let t447 = mul_add(t0, t446, t437);
-        let t448 = -t397;
-        let t449 = mul_add(t2, t448, t408);
-        let t450 = mul_add(p.a2, t449, t444);
-        let t451 = t442 + t443;
-        let t452 = t404 + t451;
-        let t453 = t429;
-        let t454 = mul_add(t3, t453, -t432);
-        let t455 = mul_add(t2, t453, t433);
-        let t456 = mul_add(t1, t455, t0 * t454);
-        let t457 = t285 + t451;
-        let t458 = t442 + t443;
-        let t459 = t283 + t458;
-        let t460 = t458;
-        let t461 = t380 - t379 + t392;
-        let t462 = -t361 - t461;
-        let t463 = mul_add(-t4, t462, t5 * t390);
-        let t464 = mul_add(t5, t462, mul_add(t4, t390, -t364));
+        let t97 = mul_add(-t2, t80, t96);
+        let t98 = mul_add(-t2, t89, t3 * t88);
+        let t99 = mul_add(t2, t84, t96);
+        let t100 = mul_add(t3, t80, t94);
+        let t101 = mul_add(t3, t89, t2 * t88);
+        let t102 = t91 * prepared[31];
+        let t103 = mul_add(t3, t100, mul_add(t2, t99, t102));
+        let t104 = prepared[32] + t91;
+        let t105 = prepared[33] + t93;
+        let t106 = mul_add(-t2, t97, t3 * t95);
+        let t107 = prepared[34] + t106;
+        let t108 = t79 + t102 + prepared[35] + t61;
+        let t109 = mul_add(t3, t97, t2 * t95);
+        let t110 = mul_add(-p.a2, t93, t109 - prepared[36]);
+        let t111 = mul_add(-p.a2, t44, prepared[37] + t98);
+        let t112 = t101 - prepared[38];
+        let t113 = t0 * t110;
+        let t114 = mul_add(t1, t107, -t113);
+        let t115 = t1 * t110;
+        let t116 = mul_add(-t0, t103, t115);
+        let t117 = mul_add(-t0, t112, t1 * t111);
+        let t118 = mul_add(t0, t107, t115);
+        let t119 = mul_add(t1, t103, t113);
+        let t120 = mul_add(t1, t112, t0 * t111);
+        let t121 = mul_add(t1, t119, mul_add(t0, t118, prepared[39]));
+        let t122 = -t82;
+        let t123 = mul_add(t3, t122, -t92);
+        let t124 = mul_add(t2, t122, t90);
+        let t125 = mul_add(p.a2, t124, t85);
+        let t126 = t1 * t98;
+        let t127 = t0 * t101;
+        let t128 = t126 - t127;
+        let t129 = mul_add(t1, t101, t0 * t98);
+        let t130 = prepared[40] + t19;
+        let t131 = mul_add(t5, t130, -t69);
+        let t132 = mul_add(t4, t130, t67);
+        let t133 = mul_add(p.a3, t132, t62);
+        let t134 = t3 * t131;
+        let t135 = mul_add(-t2, t132, t134);
+        let t136 = mul_add(t3, t132, t2 * t131);
+        let t137 = t3 * t75;
+        let t138 = mul_add(-t2, t78, t137);
+        let t139 = t2 * t75;
+        let t140 = mul_add(t3, t78, t139);
+        let t141 = mul_add(p.a2, t136, t133);
+        let t142 = t1 * t138;
+        let t143 = mul_add(-t0, t140, t142);
+        let t144 = mul_add(t1, t140, t0 * t138);
+        let t145 = mul_add(t7, prepared[41], -t42);
+        let t146 = mul_add(t6, prepared[41], t40);
+        let t147 = mul_add(p.d4, t145, -t35);
+        let t148 = mul_add(-t4, t147, t5 * t49);
+        let t149 = mul_add(t5, t147, t4 * t49);
+        let t150 = mul_add(-p.a3, t146, t149);
+        let t151 = mul_add(p.a3, t4 * t145, t52);
+        let t152 = mul_add(-t2, t4, t3 * t5);
+        let t153 = t145 * t152;
+        let t154 = mul_add(t3, t4, t2 * t5);
+        let t155 = t145 * t154;
+        let t156 = t3 * t148;
+        let t157 = mul_add(-t2, t150, t156);
+        let t158 = t2 * t148;
+        let t159 = mul_add(t3, t150, t158);
+        let t160 = mul_add(-p.a2, t146, t159);
+        let t161 = mul_add(p.a2, t155, t151);
+        let t162 = t1 * t157;
+        let t163 = mul_add(-t0, t160, t162);
+        let t164 = mul_add(t1, t160, t0 * t157);
+        let t165 = -t18;
+        let t166 = t30 + prepared[7];
+        let t167 = mul_add(-t6, t166, t7 * t23);
+        let t168 = mul_add(t7, t166, t6 * t23);
+        let t169 = p.d4 * t165;
+        let t170 = t56 * t7;
+        let t171 = t169 + t167;
+        let t172 = t170 - t25;
+        let t173 = t5 * t7 * t19;
+        let t174 = t4 * t165;
+        let t175 = t173 + t174;
+        let t176 = t4 * t7 * t19;
+        let t177 = t5 * t165;
+        let t178 = t176 - t177;
+        let t179 = mul_add(-t4, t172, t5 * t171);
+        let t180 = p.a3 * t6 * t19;
+        let t181 = mul_add(t5, t172, t4 * t171);
+        let t182 = t181 - t180;
+        let t183 = mul_add(p.a3, t178, t168);
+        let t184 = t3 * t175;
+        let t185 = mul_add(-t2, t178, t184);
+        let t186 = mul_add(t3, t178, t2 * t175);
+        let t187 = t3 * t179;
+        let t188 = mul_add(-t2, t182, t187);
+        let t189 = t2 * t179;
+        let t190 = p.a2 * t6 * t19;
+        let t191 = mul_add(t3, t182, t189);
+        let t192 = t191 - t190;
+        let t193 = mul_add(p.a2, t186, t183);
+        let t194 = t1 * t188;
+        let t195 = mul_add(-t0, t192, t194);
+        let t196 = mul_add(t1, t192, t0 * t188);
+        let t197 = mul_add(-t16, prepared[1], t17 * prepared[0]);
+        let t198 = -t43 - t42;
+        let t199 = t14 * t198;
+        let t200 = mul_add(-t14, t58, t15 * t57);
+        let t201 = mul_add(-t11, t82, t13 * t81);
+        let t202 = mul_add(-t0, t105, t1 * t104);
+        let t203 = 9.81 * t202;
+        let t204 = t114 - t119;
+        let t205 = t116 + t118;
+        let t206 = mul_add(t1, t205, t0 * t204);
+        let t207 = -t93;
+        let t208 = -t99;
+        let t209 = -t100;
+        let t210 = prepared[31] * t207;
+        let t211 = mul_add(-t2, t100, mul_add(t3, t99, t210 + t109));
+        let t212 = mul_add(-t2, t209, mul_add(t3, t208, -t109));
+        let t213 = mul_add(t3, t209, mul_add(t2, t208, mul_add(-p.a2, t91, t106)));
+        let t214 = mul_add(t0, t212, t1 * t213);
+        let t215 = mul_add(t1, t211, t0 * t213);
+        let t216 = mul_add(t1, t215, t0 * t214);
+        let t217 = -t101;
+        let t218 = t0 * t217;
+        let t219 = t126 + t218;
+        let t220 = -t140;
+        let t221 = mul_add(t0, t220, t142);
+        let t222 = p.a2 * t135;
+        let t223 = -t159;
+        let t224 = mul_add(t0, t223, t162);
+        let t225 = p.a2 * t153;
+        let t226 = -t191;
+        let t227 = mul_add(t0, t226, t194);
+        let t228 = p.a2 * t185;
+        let t229 = -t70;
+        let t230 = -t76;
+        let t231 = -t77;
+        let t232 = prepared[23] * t229;
+        let t233 = mul_add(-t4, t77, mul_add(t5, t76, t232 + t86));
+        let t234 = mul_add(-t4, t231, mul_add(t5, t230, -t86));
+        let t235 = mul_add(t5, t231, mul_add(t4, t230, mul_add(-p.a3, t68, t83)));
+        let t236 = t3 * t229;
+        let t237 = mul_add(-t2, t68, t236);
+        let t238 = mul_add(t3, t68, t2 * t229);
+        let t239 = t2 * t235;
+        let t240 = mul_add(t3, t234, -t239);
+        let t241 = t3 * t235;
+        let t242 = mul_add(-t2, t233, t241);
+        let t243 = mul_add(t2, t234, t241);
+        let t244 = mul_add(t3, t233, t239);
+        let t245 = prepared[31] * t237;
+        let t246 = mul_add(t3, t244, mul_add(t2, t243, t245));
+        let t247 = mul_add(-t2, t242, t3 * t240);
+        let t248 = mul_add(-p.a2, t238, mul_add(t3, t242, t2 * t240));
+        let t249 = mul_add(t0, t247, t1 * t248);
+        let t250 = mul_add(t1, t246, t0 * t248);
+        let t251 = mul_add(t1, t250, t0 * t249);
+        let t252 = -t78;
+        let t253 = mul_add(t3, t252, -t139);
+        let t254 = mul_add(t2, t252, t137);
+        let t255 = mul_add(t1, t254, t0 * t253);
+        let t256 = t232 + t245;
+        let t257 = -t68;
+        let t258 = mul_add(t2, t257, t236);
+        let t259 = mul_add(p.a2, t258, t232);
+        let t260 = -t132;
+        let t261 = p.a3 * t131;
+        let t262 = mul_add(t2, t260, t134);
+        let t263 = mul_add(p.a2, t262, t261);
+        let t264 = -t149;
+        let t265 = mul_add(t3, t264, -t158);
+        let t266 = mul_add(t2, t264, t156);
+        let t267 = mul_add(t1, t266, t0 * t265);
+        let t268 = p.a3 * t5 * t145;
+        let t269 = t225 + t268;
+        let t270 = -t181;
+        let t271 = mul_add(t3, t270, -t189);
+        let t272 = mul_add(t2, t270, t187);
+        let t273 = mul_add(t1, t272, t0 * t271);
+        let t274 = -t178;
+        let t275 = p.a3 * t175;
+        let t276 = mul_add(t2, t274, t184);
+        let t277 = mul_add(p.a2, t276, t275);
+        let t278 = -t50;
+        let t279 = -t51;
+        let t280 = -t44;
+        let t281 = t41 * prepared[15];
+        let t282 = mul_add(-t6, t279, mul_add(t7, t278, t281 - t64));
+        let t283 = t4 * t52;
+        let t284 = mul_add(t5, t282, -t283);
+        let t285 = t5 * t52;
+        let t286 = mul_add(-t281, t4, t285);
+        let t287 = mul_add(t4, t282, t285);
+        let t288 = mul_add(t281, t5, t283);
+        let t289 = p.a3 * t5 * t280;
+        let t290 = t5 * prepared[23] * t280;
+        let t291 = mul_add(t5, t288, mul_add(t4, t287, t290));
+        let t292 = mul_add(-t4, t286, t5 * t284);
+        let t293 = mul_add(-p.a3, t280, t284);
+        let t294 = mul_add(t4, t293, t5 * t286);
+        let t295 = mul_add(-t2, t4, t3 * t5);
+        let t296 = t280 * t295;
+        let t297 = mul_add(t3, t4, t2 * t5);
+        let t298 = t280 * t297;
+        let t299 = t2 * t294;
+        let t300 = mul_add(t3, t292, -t299);
+        let t301 = t3 * t294;
+        let t302 = mul_add(-t2, t291, t301);
+        let t303 = mul_add(t2, t292, t301);
+        let t304 = mul_add(t3, t291, t299);
+        let t305 = p.a2 * t296;
+        let t306 = prepared[31] * t296;
+        let t307 = mul_add(t3, t304, mul_add(t2, t303, t306));
+        let t308 = mul_add(-t2, t302, t3 * t300);
+        let t309 = mul_add(-p.a2, t298, mul_add(t3, t302, t2 * t300));
+        let t310 = mul_add(t0, t308, t1 * t309);
+        let t311 = mul_add(t1, t307, t0 * t309);
+        let t312 = mul_add(t1, t311, t0 * t310);
+        let t313 = mul_add(-p.d4, t280, mul_add(t7, t279, mul_add(t6, t278, t59)));
+        let t314 = -t49;
+        let t315 = mul_add(-t4, t314, t5 * t313);
+        let t316 = mul_add(-p.a3, t41, t315);
+        let t317 = mul_add(t5, t314, t4 * t313);
+        let t318 = t2 * t317;
+        let t319 = t3 * t317;
+        let t320 = mul_add(t3, t316, -t318);
+        let t321 = mul_add(-p.a2, t41, t320);
+        let t322 = mul_add(t2, t316, t319);
+        let t323 = t1 * t322;
+        let t324 = mul_add(t0, t321, t323);
+        let t325 = t7 * t50;
+        let t326 = t6 * t51;
+        let t327 = t290 + t325 - t326 + t64;
+        let t328 = t306 + t327;
+        let t329 = t320;
+        let t330 = mul_add(t0, t329, t323);
+        let t331 = t305 + t327;
+        let t332 = t325 - t326 + t64;
+        let t333 = t290 + t332;
+        let t334 = t315;
+        let t335 = mul_add(t3, t334, -t318);
+        let t336 = mul_add(t2, t334, t319);
+        let t337 = mul_add(t1, t336, t0 * t335);
+        let t338 = t289 + t305 + t332;
+        let t339 = t332;
+        let t340 = t289 + t339;
+        let t341 = t339;
+        let t342 = -t146;
+        let t343 = mul_add(-p.d4, t4 * t342, t5 * t53);
+        let t344 = mul_add(-p.a3, t145, mul_add(p.d4, t5 * t342, t4 * t53));
+        let t345 = mul_add(-t2, t344, t3 * t343);
+        let t346 = mul_add(-p.a2, t145, mul_add(t3, t344, t2 * t343));
+        let t347 = mul_add(t1, t346, t0 * t345);
+        let t348 = mul_add(t3, t4, t2 * t5);
+        let t349 = t342 * t348;
+        let t350 = mul_add(p.a3, t4 * t342, t49);
+        let t351 = mul_add(p.a2, t349, t350);
+        let t352 = t350;
+        let t353 = t56 * t6;
+        let t354 = -t168;
+        let t355 = mul_add(t353, t4, t5 * t354);
+        let t356 = p.a3 * t7 * t19;
+        let t357 = mul_add(-t353, t5, mul_add(t4, t354, -t356));
+        let t358 = mul_add(-t2, t357, t3 * t355);
+        let t359 = p.a2 * t7 * t19;
+        let t360 = mul_add(t3, t357, mul_add(t2, t355, -t359));
+        let t361 = mul_add(t1, t360, t0 * t358);
+        let t362 = t180 * t4;
+        let t363 = mul_add(-t3, t4, -t2 * t5);
+        let t364 = t19 * t363;
+        let t365 = t6 * t364;
+        let t366 = p.a2 * t365;
+        let t367 = t167 - t362;
+        let t368 = t366 + t367;
+        let t369 = t367;
+        let t370 = -t21;
+        let t371 = prepared[6] * t165;
+        let t372 = mul_add(-t20, t8, t9 * t24);
+        let t373 = t371 + t37 + t372;
+        let t374 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t30);
+        let t375 = -t23;
+        let t376 = t6 * t25;
+        let t377 = mul_add(t7, t373, -t376);
+        let t378 = t7 * t25;
+        let t379 = mul_add(-t371, t6, t378);
+        let t380 = mul_add(-t6, t375, t7 * t374);
+        let t381 = t6 * t19 * prepared[15];
+        let t382 = mul_add(-t8, t370, -t29);
+        let t383 = t381 - t372 + t382;
+        let t384 = mul_add(-t6, t379, mul_add(t7, t377, t381));
+        let t385 = -t380;
+        let t386 = mul_add(-t4, t18, t173);
+        let t387 = mul_add(t5, t18, t176);
+        let t388 = t4 * t385;
+        let t389 = mul_add(t5, t384, -t388);
+        let t390 = t5 * t385;
+        let t391 = mul_add(-t4, t383, t390);
+        let t392 = mul_add(t4, t384, t390);
+        let t393 = mul_add(t5, t383, t388);
+        let t394 = prepared[23] * t386;
+        let t395 = mul_add(t5, t393, mul_add(t4, t392, t394));
+        let t396 = mul_add(-t4, t391, t5 * t389);
+        let t397 = mul_add(-p.a3, t387, mul_add(t5, t391, t4 * t389));
+        let t398 = t3 * t386;
+        let t399 = mul_add(-t2, t387, t398);
+        let t400 = mul_add(t3, t387, t2 * t386);
+        let t401 = t2 * t397;
+        let t402 = mul_add(t3, t396, -t401);
+        let t403 = t3 * t397;
+        let t404 = mul_add(-t2, t395, t403);
+        let t405 = mul_add(t2, t396, t403);
+        let t406 = mul_add(t3, t395, t401);
+        let t407 = prepared[31] * t399;
+        let t408 = mul_add(t3, t406, mul_add(t2, t405, t407));
+        let t409 = mul_add(-t2, t404, t3 * t402);
+        let t410 = mul_add(-p.a2, t400, mul_add(t3, t404, t2 * t402));
+        let t411 = mul_add(t0, t409, t1 * t410);
+        let t412 = mul_add(t1, t408, t0 * t410);
+        let t413 = mul_add(t1, t412, t0 * t411);
+        let t414 = mul_add(t7, t379, mul_add(t6, t377, -t170));
+        let t415 = mul_add(-t7, t375, -t6 * t374);
+        let t416 = t169 + t415;
+        let t417 = mul_add(-t4, t416, t5 * t414);
+        let t418 = t417 - t180;
+        let t419 = mul_add(t5, t416, t4 * t414);
+        let t420 = t2 * t419;
+        let t421 = t3 * t419;
+        let t422 = mul_add(t3, t418, -t420);
+        let t423 = t422 - t190;
+        let t424 = mul_add(t2, t418, t421);
+        let t425 = t1 * t424;
+        let t426 = mul_add(t0, t423, t425);
+        let t427 = mul_add(t6, t373, t378);
+        let t428 = p.d5 * t7 * t165;
+        let t429 = mul_add(t371, t7, t376);
+        let t430 = t6 * t427;
+        let t431 = t7 * t429;
+        let t432 = t394 + t430 + t431;
+        let t433 = t407 + t432;
+        let t434 = t422;
+        let t435 = mul_add(t0, t434, t425);
+        let t436 = -t387;
+        let t437 = mul_add(t2, t436, t398);
+        let t438 = mul_add(p.a2, t437, t432);
+        let t439 = t430 + t431;
+        let t440 = t394 + t439;
+        let t441 = t417;
+        let t442 = mul_add(t3, t441, -t420);
+        let t443 = mul_add(t2, t441, t421);
+        let t444 = mul_add(t1, t443, t0 * t442);
+        let t445 = t277 + t439;
+        let t446 = t439;
+        let t447 = t275 + t446;
+        let t448 = t446;
+        let t449 = t382 - t372;
+        let t450 = -t353 - t449;
+        let t451 = mul_add(-t4, t450, t5 * t380);
+        let t452 = mul_add(t5, t450, mul_add(t4, t380, -t356));
+        let t453 = mul_add(-t2, t452, t3 * t451);
+        let t454 = mul_add(t3, t452, mul_add(t2, t451, -t359));
+        let t455 = mul_add(t1, t454, t0 * t453);
+        let t456 = t366 - t362 - t415;
+        let t457 = -t415;
+        let t458 = t457 - t362;
+        let t459 = t457;
+        let t460 = -t19;
+        let t461 = mul_add(p.d4, t460, mul_add(-p.d5, t6 * t165, t378));
+        let t462 = mul_add(t169, t7, t23);
+        let t463 = mul_add(-t4, t462, t5 * t461);
+        let t464 = mul_add(-p.a3, t6 * t165, mul_add(t5, t462, t4 * t461));
         let t465 = mul_add(-t2, t464, t3 * t463);
-        let t466 = mul_add(t3, t464, mul_add(t2, t463, -t367));
+        let t466 = mul_add(-p.a2, t6 * t165, mul_add(t3, t464, t2 * t463));
         let t467 = mul_add(t1, t466, t0 * t465);
-        let t468 = t374 - t370 - t427;
-        let t469 = t424 + t425;
-        let t470 = t469 - t370;
-        let t471 = t469;
-        let t472 = -t19;
-        let t473 = mul_add(p.d4, t472, mul_add(-p.d5, t6 * t173, t388));
-        let t474 = mul_add(t177, t7, t23);
-        let t475 = mul_add(-t4, t474, t5 * t473);
-        let t476 = mul_add(-p.a3, t6 * t173, mul_add(t5, t474, t4 * t473));
-        let t477 = mul_add(-t2, t476, t3 * t475);
-        let t478 = mul_add(-p.a2, t6 * t173, mul_add(t3, t476, t2 * t475));
-        let t479 = mul_add(t1, t478, t0 * t477);
-        let t480 = mul_add(t4, t472, t185 * t7);
-        let t481 = mul_add(-t5, t472, t182 * t7);
-        let t482 = mul_add(t3, t481, t2 * t480);
-        let t483 = mul_add(p.a3, t481, t386 + t440);
-        let t484 = mul_add(p.a2, t482, t483);
-        let t485 = t483;
-        let t486 = t386 + t440;
-        let t487 = mul_add(
+        let t468 = mul_add(t4, t460, t177 * t7);
+        let t469 = mul_add(-t5, t460, t174 * t7);
+        let t470 = mul_add(t3, t469, t2 * t468);
+        let t471 = mul_add(p.a3, t469, t376 + t428);
+        let t472 = mul_add(p.a2, t470, t471);
+        let t473 = t471;
+        let t474 = t376 + t428;
+        let t475 = mul_add(
             qd[5],
-            t423,
+            t413,
             mul_add(
                 qd[4],
-                t320,
-                mul_add(qd[3], t259, mul_add(qd[2], t224, qd[1] * t214)),
+                t312,
+                mul_add(qd[3], t251, mul_add(qd[2], t216, qd[1] * t206)),
             ),
         );
-        let t488 = qd[2] * t227;
-        let t489 = qd[3] * t263;
-        let t490 = mul_add(
-            t218,
+        let t476 = qd[2] * t219;
+        let t477 = qd[3] * t255;
+        let t478 = mul_add(
+            t210,
             qd[2],
-            mul_add(qd[5], t445, mul_add(qd[4], t336, qd[3] * t264)),
+            mul_add(qd[5], t433, mul_add(qd[4], t328, qd[3] * t256)),
         );
-        let t491 = mul_add(t240, qd[3], mul_add(qd[5], t452, qd[4] * t341));
-        let t492 = mul_add(qd[5], t460, qd[4] * t349);
-        let t493 = qd[5] * t471;
-        let t494 = qd[4] * t175;
-        let t495 = 0.5 * t487;
-        let t496 = mul_add(
+        let t479 = mul_add(t232, qd[3], mul_add(qd[5], t440, qd[4] * t333));
+        let t480 = mul_add(qd[5], t448, qd[4] * t341);
+        let t481 = qd[5] * t459;
+        let t482 = qd[4] * t167;
+        let t483 = 0.5 * t475;
+        let t484 = mul_add(
             qd[5],
-            t203,
+            t195,
             mul_add(
                 qd[4],
-                t171,
-                mul_add(qd[3], t151, mul_add(qd[2], t136, qd[0] * t214)),
+                t163,
+                mul_add(qd[3], t143, mul_add(qd[2], t128, qd[0] * t206)),
             ),
         );
-        let t497 = mul_add(qd[5], t438, mul_add(qd[4], t332, t488 + t489));
-        let t498 = mul_add(2.0, qd[1] * t125, t496 + t497);
-        let t499 = t497 - t496;
-        let t500 = 0.5 * t498;
+        let t485 = mul_add(qd[5], t426, mul_add(qd[4], t324, t476 + t477));
+        let t486 = mul_add(2.0, qd[1] * t117, t484 + t485);
+        let t487 = t485 - t484;
+        let t488 = 0.5 * t486;
+        let t489 = 0.5 * t487;
+        let t490 = mul_add(
+            qd[5],
+            t227,
+            mul_add(
+                qd[4],
+                t224,
+                mul_add(qd[3], t221, mul_add(qd[1], t219, qd[0] * t216)),
+            ),
+        );
+        let t491 = mul_add(
+            qd[5],
+            t435,
+            mul_add(qd[4], t330, mul_add(qd[1], t128, t477)),
+        );
+        let t492 = mul_add(2.0, t476, t490 + t491);
+        let t493 = t491 - t490;
+        let t494 = 0.5 * t492;
+        let t495 = 0.5 * t493;
+        let t496 = qd[1] + qd[2];
+        let t497 = mul_add(
+            t255,
+            t496,
+            mul_add(qd[5], t273, mul_add(qd[4], t267, qd[0] * t251)),
+        );
+        let t498 = mul_add(
+            qd[5],
+            t444,
+            mul_add(qd[4], t337, mul_add(qd[2], t221, qd[1] * t143)),
+        );
+        let t499 = mul_add(2.0, t477, t497 + t498);
+        let t500 = t498 - t497;
         let t501 = 0.5 * t499;
-        let t502 = mul_add(
-            qd[5],
-            t235,
-            mul_add(
-                qd[4],
-                t232,
-                mul_add(qd[3], t229, mul_add(qd[1], t227, qd[0] * t224)),
-            ),
-        );
+        let t502 = 0.5 * t500;
         let t503 = mul_add(
             qd[5],
-            t447,
-            mul_add(qd[4], t338, mul_add(qd[1], t136, t489)),
+            t361,
+            mul_add(
+                qd[3],
+                t337,
+                mul_add(qd[2], t330, mul_add(qd[1], t324, qd[0] * t312)),
+            ),
         );
-        let t504 = mul_add(2.0, t488, t502 + t503);
-        let t505 = t503 - t502;
-        let t506 = 0.5 * t504;
+        let t504 = mul_add(
+            qd[5],
+            t455,
+            mul_add(qd[3], t267, mul_add(qd[2], t224, qd[1] * t163)),
+        );
+        let t505 = mul_add(2.0, qd[4] * t347, t503 + t504);
+        let t506 = t504 - t503;
         let t507 = 0.5 * t505;
-        let t508 = qd[1] + qd[2];
+        let t508 = 0.5 * t506;
         let t509 = mul_add(
-            t263,
-            t508,
-            mul_add(qd[5], t281, mul_add(qd[4], t275, qd[0] * t259)),
+            qd[4],
+            t455,
+            mul_add(
+                qd[3],
+                t444,
+                mul_add(qd[2], t435, mul_add(qd[1], t426, qd[0] * t413)),
+            ),
         );
         let t510 = mul_add(
-            qd[5],
-            t456,
-            mul_add(qd[4], t345, mul_add(qd[2], t229, qd[1] * t151)),
+            qd[4],
+            t361,
+            mul_add(qd[3], t273, mul_add(qd[2], t227, qd[1] * t195)),
         );
-        let t511 = mul_add(2.0, t489, t509 + t510);
+        let t511 = mul_add(2.0, qd[5] * t467, t509 + t510);
         let t512 = t510 - t509;
         let t513 = 0.5 * t511;
         let t514 = 0.5 * t512;
-        let t515 = mul_add(
-            qd[5],
-            t369,
-            mul_add(
-                qd[3],
-                t345,
-                mul_add(qd[2], t338, mul_add(qd[1], t332, qd[0] * t320)),
-            ),
-        );
-        let t516 = mul_add(
-            qd[5],
-            t467,
-            mul_add(qd[3], t275, mul_add(qd[2], t232, qd[1] * t171)),
-        );
-        let t517 = mul_add(2.0, qd[4] * t355, t515 + t516);
-        let t518 = t516 - t515;
-        let t519 = 0.5 * t517;
-        let t520 = 0.5 * t518;
-        let t521 = mul_add(
-            qd[4],
-            t467,
-            mul_add(
-                qd[3],
-                t456,
-                mul_add(qd[2], t447, mul_add(qd[1], t438, qd[0] * t423)),
-            ),
-        );
-        let t522 = mul_add(
-            qd[4],
-            t369,
-            mul_add(qd[3], t281, mul_add(qd[2], t235, qd[1] * t203)),
-        );
-        let t523 = mul_add(2.0, qd[5] * t479, t521 + t522);
-        let t524 = t522 - t521;
-        let t525 = 0.5 * t523;
-        let t526 = 0.5 * t524;
-        let t527 = 0.5 * t490;
-        let t528 = t135 + t226;
-        let t529 = mul_add(
-            t218,
+        let t515 = 0.5 * t478;
+        let t516 = t127 + t218;
+        let t517 = mul_add(
+            t210,
             qd[1],
             mul_add(
-                t236,
+                t228,
                 qd[5],
-                mul_add(t233, qd[4], mul_add(t230, qd[3], qd[0] * t528)),
+                mul_add(t225, qd[4], mul_add(t222, qd[3], qd[0] * t516)),
             ),
         );
-        let t530 = mul_add(qd[5], t450, mul_add(qd[4], t339, qd[3] * t267));
-        let t531 = mul_add(2.0, p.a2 * qd[2] * t131, t529 + t530);
-        let t532 = t530 - t529;
-        let t533 = 0.5 * t531;
-        let t534 = 0.5 * t532;
-        let t535 = t263 - t151;
-        let t536 = mul_add(
+        let t518 = mul_add(qd[5], t438, mul_add(qd[4], t331, qd[3] * t259));
+        let t519 = mul_add(2.0, p.a2 * qd[2] * t123, t517 + t518);
+        let t520 = t518 - t517;
+        let t521 = 0.5 * t519;
+        let t522 = 0.5 * t520;
+        let t523 = t255 - t143;
+        let t524 = mul_add(
             qd[5],
-            t285,
+            t277,
             mul_add(
                 qd[4],
-                t277,
-                mul_add(qd[2], t267, mul_add(qd[1], t264, qd[0] * t535)),
+                t269,
+                mul_add(qd[2], t259, mul_add(qd[1], t256, qd[0] * t523)),
             ),
         );
-        let t537 = mul_add(qd[5], t457, mul_add(qd[4], t346, t230 * qd[2]));
-        let t538 = mul_add(2.0, qd[3] * t271, t536 + t537);
-        let t539 = t537 - t536;
-        let t540 = 0.5 * t538;
-        let t541 = 0.5 * t539;
-        let t542 = t332 - t171;
-        let t543 = mul_add(
+        let t525 = mul_add(qd[5], t445, mul_add(qd[4], t338, t222 * qd[2]));
+        let t526 = mul_add(2.0, qd[3] * t263, t524 + t525);
+        let t527 = t525 - t524;
+        let t528 = 0.5 * t526;
+        let t529 = 0.5 * t527;
+        let t530 = t324 - t163;
+        let t531 = mul_add(
             qd[5],
-            t376,
+            t368,
             mul_add(
                 qd[3],
-                t346,
-                mul_add(qd[2], t339, mul_add(qd[1], t336, qd[0] * t542)),
+                t338,
+                mul_add(qd[2], t331, mul_add(qd[1], t328, qd[0] * t530)),
             ),
         );
-        let t544 = mul_add(qd[5], t468, mul_add(qd[3], t277, t233 * qd[2]));
-        let t545 = mul_add(2.0, qd[4] * t359, t543 + t544);
-        let t546 = t544 - t543;
-        let t547 = 0.5 * t545;
-        let t548 = 0.5 * t546;
-        let t549 = t438 - t203;
-        let t550 = mul_add(
+        let t532 = mul_add(qd[5], t456, mul_add(qd[3], t269, t225 * qd[2]));
+        let t533 = mul_add(2.0, qd[4] * t351, t531 + t532);
+        let t534 = t532 - t531;
+        let t535 = 0.5 * t533;
+        let t536 = 0.5 * t534;
+        let t537 = t426 - t195;
+        let t538 = mul_add(
             qd[4],
-            t468,
+            t456,
             mul_add(
                 qd[3],
-                t457,
-                mul_add(qd[2], t450, mul_add(qd[1], t445, qd[0] * t549)),
+                t445,
+                mul_add(qd[2], t438, mul_add(qd[1], t433, qd[0] * t537)),
             ),
         );
-        let t551 = mul_add(qd[4], t376, mul_add(qd[3], t285, t236 * qd[2]));
-        let t552 = mul_add(2.0, qd[5] * t484, t550 + t551);
-        let t553 = t551 - t550;
-        let t554 = 0.5 * t552;
-        let t555 = 0.5 * t553;
-        let t556 = 0.5 * t491;
-        let t557 = t263 - t229;
-        let t558 = t267 - t230;
-        let t559 = mul_add(
-            t240,
+        let t539 = mul_add(qd[4], t368, mul_add(qd[3], t277, t228 * qd[2]));
+        let t540 = mul_add(2.0, qd[5] * t472, t538 + t539);
+        let t541 = t539 - t538;
+        let t542 = 0.5 * t540;
+        let t543 = 0.5 * t541;
+        let t544 = 0.5 * t479;
+        let t545 = t255 - t221;
+        let t546 = t259 - t222;
+        let t547 = mul_add(
+            t232,
             qd[2],
             mul_add(
-                t283,
+                t275,
                 qd[5],
-                mul_add(t276, qd[4], mul_add(qd[1], t558, qd[0] * t557)),
+                mul_add(t268, qd[4], mul_add(qd[1], t546, qd[0] * t545)),
             ),
         );
-        let t560 = mul_add(qd[5], t459, qd[4] * t348);
-        let t561 = mul_add(2.0, t269 * qd[3], t559 + t560);
-        let t562 = t560 - t559;
-        let t563 = 0.5 * t561;
-        let t564 = 0.5 * t562;
-        let t565 = t338 - t232;
-        let t566 = t339 - t233;
-        let t567 = mul_add(
+        let t548 = mul_add(qd[5], t447, qd[4] * t340);
+        let t549 = mul_add(2.0, t261 * qd[3], t547 + t548);
+        let t550 = t548 - t547;
+        let t551 = 0.5 * t549;
+        let t552 = 0.5 * t550;
+        let t553 = t330 - t224;
+        let t554 = t331 - t225;
+        let t555 = mul_add(
             qd[5],
-            t377,
+            t369,
             mul_add(
                 qd[3],
-                t348,
-                mul_add(qd[2], t341, mul_add(qd[1], t566, qd[0] * t565)),
+                t340,
+                mul_add(qd[2], t333, mul_add(qd[1], t554, qd[0] * t553)),
             ),
         );
-        let t568 = mul_add(qd[5], t470, t276 * qd[3]);
-        let t569 = mul_add(2.0, qd[4] * t360, t567 + t568);
-        let t570 = t568 - t567;
-        let t571 = 0.5 * t569;
-        let t572 = 0.5 * t570;
-        let t573 = t447 - t235;
-        let t574 = t450 - t236;
-        let t575 = mul_add(
+        let t556 = mul_add(qd[5], t458, t268 * qd[3]);
+        let t557 = mul_add(2.0, qd[4] * t352, t555 + t556);
+        let t558 = t556 - t555;
+        let t559 = 0.5 * t557;
+        let t560 = 0.5 * t558;
+        let t561 = t435 - t227;
+        let t562 = t438 - t228;
+        let t563 = mul_add(
             qd[4],
-            t470,
+            t458,
             mul_add(
                 qd[3],
-                t459,
-                mul_add(qd[2], t452, mul_add(qd[1], t574, qd[0] * t573)),
+                t447,
+                mul_add(qd[2], t440, mul_add(qd[1], t562, qd[0] * t561)),
             ),
         );
-        let t576 = mul_add(qd[4], t377, t283 * qd[3]);
-        let t577 = mul_add(2.0, qd[5] * t485, t575 + t576);
-        let t578 = t576 - t575;
-        let t579 = 0.5 * t577;
-        let t580 = 0.5 * t578;
-        let t581 = 0.5 * t492;
-        let t582 = t345 - t275;
-        let t583 = t346 - t277;
-        let t584 = t348 - t276;
-        let t585 = mul_add(
+        let t564 = mul_add(qd[4], t369, t275 * qd[3]);
+        let t565 = mul_add(2.0, qd[5] * t473, t563 + t564);
+        let t566 = t564 - t563;
+        let t567 = 0.5 * t565;
+        let t568 = 0.5 * t566;
+        let t569 = 0.5 * t480;
+        let t570 = t337 - t267;
+        let t571 = t338 - t269;
+        let t572 = t340 - t268;
+        let t573 = mul_add(
             qd[5],
-            t175,
+            t167,
             mul_add(
                 qd[3],
-                t349,
-                mul_add(qd[2], t584, mul_add(qd[1], t583, qd[0] * t582)),
+                t341,
+                mul_add(qd[2], t572, mul_add(qd[1], t571, qd[0] * t570)),
             ),
         );
-        let t586 = mul_add(2.0, qd[4] * t49, t493 + t585);
-        let t587 = t493 - t585;
-        let t588 = 0.5 * t586;
-        let t589 = 0.5 * t587;
-        let t590 = t456 - t281;
-        let t591 = qd[1] + qd[2] + qd[3];
-        let t592 = mul_add(t460, t591, mul_add(qd[4], t471, qd[0] * t590));
-        let t593 = mul_add(2.0, qd[5] * t486, t494 + t592);
-        let t594 = t494 - t592;
-        let t595 = 0.5 * t593;
-        let t596 = 0.5 * t594;
-        let t597 = 0.5 * qd[5] * t461;
-        let t598 = t467 - t369;
-        let t599 = t471 - t175;
-        let t600 = qd[1] + qd[2] + qd[3];
-        let t601 = mul_add(t599, t600, mul_add(qd[4], t461, qd[0] * t598));
-        let t602 = mul_add(2.0, qd[5] * t385, t601);
-        let t603 = -t601;
-        let t604 = 0.5 * t602;
-        let t605 = 0.5 * t603;
-        m[(0, 0)] = t129;
-        m[(1, 0)] = t128;
-        m[(0, 1)] = t128;
-        m[(1, 1)] = t116;
-        m[(2, 0)] = t137;
-        m[(0, 2)] = t137;
-        m[(2, 1)] = t133;
-        m[(1, 2)] = t133;
-        m[(2, 2)] = t91;
-        m[(3, 0)] = t152;
-        m[(0, 3)] = t152;
-        m[(3, 1)] = t149;
-        m[(1, 3)] = t149;
-        m[(3, 2)] = t141;
-        m[(2, 3)] = t141;
-        m[(3, 3)] = t66;
-        m[(4, 0)] = t172;
-        m[(0, 4)] = t172;
-        m[(4, 1)] = t169;
-        m[(1, 4)] = t169;
-        m[(4, 2)] = t159;
-        m[(2, 4)] = t159;
+        let t574 = mul_add(2.0, qd[4] * t49, t481 + t573);
+        let t575 = t481 - t573;
+        let t576 = 0.5 * t574;
+        let t577 = 0.5 * t575;
+        let t578 = t444 - t273;
+        let t579 = qd[1] + qd[2] + qd[3];
+        let t580 = mul_add(t448, t579, mul_add(qd[4], t459, qd[0] * t578));
+        let t581 = mul_add(2.0, qd[5] * t474, t482 + t580);
+        let t582 = t482 - t580;
+        let t583 = 0.5 * t581;
+        let t584 = 0.5 * t582;
+        let t585 = 0.5 * qd[5] * t449;
+        let t586 = t455 - t361;
+        let t587 = t459 - t167;
+        let t588 = qd[1] + qd[2] + qd[3];
+        let t589 = mul_add(t587, t588, mul_add(qd[4], t449, qd[0] * t586));
+        let t590 = mul_add(2.0, qd[5] * t375, t589);
+        let t591 = -t589;
+        let t592 = 0.5 * t590;
+        let t593 = 0.5 * t591;
+        m[(0, 0)] = t121;
+        m[(1, 0)] = t120;
+        m[(0, 1)] = t120;
+        m[(1, 1)] = t108;
+        m[(2, 0)] = t129;
+        m[(0, 2)] = t129;
+        m[(2, 1)] = t125;
+        m[(1, 2)] = t125;
+        m[(2, 2)] = t85;
+        m[(3, 0)] = t144;
+        m[(0, 3)] = t144;
+        m[(3, 1)] = t141;
+        m[(1, 3)] = t141;
+        m[(3, 2)] = t133;
+        m[(2, 3)] = t133;
+        m[(3, 3)] = t62;
+        m[(4, 0)] = t164;
+        m[(0, 4)] = t164;
+        m[(4, 1)] = t161;
+        m[(1, 4)] = t161;
+        m[(4, 2)] = t151;
+        m[(2, 4)] = t151;
         m[(4, 3)] = t52;
         m[(3, 4)] = t52;
         m[(4, 4)] = t35;
-        m[(5, 0)] = t204;
-        m[(0, 5)] = t204;
-        m[(5, 1)] = t201;
-        m[(1, 5)] = t201;
-        m[(5, 2)] = t191;
-        m[(2, 5)] = t191;
-        m[(5, 3)] = t176;
-        m[(3, 5)] = t176;
+        m[(5, 0)] = t196;
+        m[(0, 5)] = t196;
+        m[(5, 1)] = t193;
+        m[(1, 5)] = t193;
+        m[(5, 2)] = t183;
+        m[(2, 5)] = t183;
+        m[(5, 3)] = t168;
+        m[(3, 5)] = t168;
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[7];
-        c[(0, 0)] = t495;
-        c[(0, 1)] = t500;
-        c[(0, 2)] = t506;
-        c[(0, 3)] = t513;
-        c[(0, 4)] = t519;
-        c[(0, 5)] = t525;
-        c[(1, 0)] = t501;
-        c[(1, 1)] = t527;
-        c[(1, 2)] = t533;
-        c[(1, 3)] = t540;
-        c[(1, 4)] = t547;
-        c[(1, 5)] = t554;
-        c[(2, 0)] = t507;
-        c[(2, 1)] = t534;
-        c[(2, 2)] = t556;
-        c[(2, 3)] = t563;
-        c[(2, 4)] = t571;
-        c[(2, 5)] = t579;
-        c[(3, 0)] = t514;
-        c[(3, 1)] = t541;
-        c[(3, 2)] = t564;
-        c[(3, 3)] = t581;
-        c[(3, 4)] = t588;
-        c[(3, 5)] = t595;
-        c[(4, 0)] = t520;
-        c[(4, 1)] = t548;
-        c[(4, 2)] = t572;
-        c[(4, 3)] = t589;
-        c[(4, 4)] = t597;
-        c[(4, 5)] = t604;
-        c[(5, 0)] = t526;
-        c[(5, 1)] = t555;
-        c[(5, 2)] = t580;
-        c[(5, 3)] = t596;
-        c[(5, 4)] = t605;
+        c[(0, 0)] = t483;
+        c[(0, 1)] = t488;
+        c[(0, 2)] = t494;
+        c[(0, 3)] = t501;
+        c[(0, 4)] = t507;
+        c[(0, 5)] = t513;
+        c[(1, 0)] = t489;
+        c[(1, 1)] = t515;
+        c[(1, 2)] = t521;
+        c[(1, 3)] = t528;
+        c[(1, 4)] = t535;
+        c[(1, 5)] = t542;
+        c[(2, 0)] = t495;
+        c[(2, 1)] = t522;
+        c[(2, 2)] = t544;
+        c[(2, 3)] = t551;
+        c[(2, 4)] = t559;
+        c[(2, 5)] = t567;
+        c[(3, 0)] = t502;
+        c[(3, 1)] = t529;
+        c[(3, 2)] = t552;
+        c[(3, 3)] = t569;
+        c[(3, 4)] = t576;
+        c[(3, 5)] = t583;
+        c[(4, 0)] = t508;
+        c[(4, 1)] = t536;
+        c[(4, 2)] = t560;
+        c[(4, 3)] = t577;
+        c[(4, 4)] = t585;
+        c[(4, 5)] = t592;
+        c[(5, 0)] = t514;
+        c[(5, 1)] = t543;
+        c[(5, 2)] = t568;
+        c[(5, 3)] = t584;
+        c[(5, 4)] = t593;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t211;
-        gravity[2] = t209;
-        gravity[3] = t208;
-        gravity[4] = t207;
-        gravity[5] = t205;
+        gravity[1] = t203;
+        gravity[2] = t201;
+        gravity[3] = t200;
+        gravity[4] = t199;
+        gravity[5] = t197;
     }
 }
 impl Factorizations<6> for Ur5 {
