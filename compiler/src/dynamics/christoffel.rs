@@ -8,36 +8,22 @@
 //! exact arithmetic). Both forms of each are built and the one with fewer operations is kept:
 //! small mechanisms favour the Christoffel sums and the partial sums.
 
-use super::bodies::Inputs;
+use super::bodies::{Body, Inputs};
+use super::coriolis;
 use super::partials::q_sym;
 use super::rates::Rates;
-use crate::expr::{Differentiator, Graph, Id, Node};
+use crate::expr::{Differentiator, Graph, Id};
 
-/// `a + k·b` as one addition of two already-built values. The sum constructor flattens a sum
-/// given as a term (re-adding all of its terms) but keeps the base of a scaled product `c·X`
-/// whole, so passing `−(−a)` keeps a sum `a` as one term.
-pub(super) fn add_whole(g: &mut Graph, a: Id, b: Id, k: f64) -> Id {
-    let (na, nb) = (g.neg(a), g.neg(b));
-    g.sum_terms(0.0, [(na, -1.0), (nb, -k)])
+/// `a + k·b` as one addition of two already-built values (not re-adding their terms).
+fn add_whole(g: &mut Graph, a: Id, b: Id, k: f64) -> Id {
+    g.sum_terms_whole(0.0, [(a, 1.0), (b, k)])
 }
 
-/// Additions and multiplications to evaluate `roots` as the emitter writes them (each node
-/// once; a proxy that ignores the emitter's sub-product reuse), to choose between two forms.
-fn cost(g: &Graph, roots: &[Id]) -> usize {
-    g.reachable(roots)
-        .into_iter()
-        .map(|id| match g.node(id) {
-            Node::Add(c, ts) => {
-                let scaled = ts.iter().filter(|t| t.1.get().abs() != 1.0).count();
-                ts.len() - 1 + usize::from(c.get() != 0.0) + scaled
-            }
-            Node::Mul(c, fs) => {
-                let f: usize = fs.iter().map(|f| f.1.unsigned_abs() as usize).sum();
-                f - 1 + usize::from(c.get().abs() != 1.0)
-            }
-            _ => 0,
-        })
-        .sum()
+/// Operations of `roots` as the emitter would write them (parameter-only work moved to
+/// parameter time first, as the pipeline does), to choose between equal forms.
+fn cost(g: &mut Graph, roots: &[Id]) -> usize {
+    let (roots, _) = crate::prepare::rewrite(g, roots);
+    crate::emit::arithmetic(g, &roots)
 }
 
 /// `Ṁ` and the Christoffel `C(q, q̇)` from `M`, each in whichever of two forms costs less for
@@ -45,6 +31,29 @@ fn cost(g: &Graph, roots: &[Id]) -> usize {
 pub(super) fn christoffel(
     g: &mut Graph,
     mass_matrix: &[Vec<Id>],
+    inp: &Inputs,
+    dm: &mut Differentiator,
+) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    build(g, mass_matrix, None, inp, dm)
+}
+
+/// [`christoffel`] for a joint tree, where the recursive `C` ([`super::coriolis`]) and
+/// `Ṁ = C + Cᵀ` from it are candidates too.
+pub(super) fn christoffel_tree(
+    g: &mut Graph,
+    mass_matrix: &[Vec<Id>],
+    bs: &[Body],
+    order: &[usize],
+    inp: &Inputs,
+    dm: &mut Differentiator,
+) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    build(g, mass_matrix, Some((bs, order)), inp, dm)
+}
+
+fn build(
+    g: &mut Graph,
+    mass_matrix: &[Vec<Id>],
+    tree: Option<(&[Body], &[usize])>,
     inp: &Inputs,
     dm: &mut Differentiator,
 ) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
@@ -66,14 +75,27 @@ pub(super) fn christoffel(
         .iter()
         .map(|row| row.iter().map(|&m| rates.rate(g, dm, m)).collect())
         .collect();
-    let mass_matrix_dot = cheaper(g, sums, rated);
+    let mut mass_matrix_dot = cheaper(g, sums, rated);
     let skew = skew_form(g, &dmdq, &inp.qd);
     let classic = christoffel_sums(g, &dmdq, &inp.qd);
-    (mass_matrix_dot, cheaper(g, skew, classic))
+    let mut c = cheaper(g, skew, classic);
+    if let Some((bs, order)) = tree {
+        let rec = coriolis::coriolis(g, bs, order, &inp.qd);
+        let sym: Vec<Vec<Id>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| add_whole(g, rec[i][j], rec[j][i], 1.0))
+                    .collect()
+            })
+            .collect();
+        mass_matrix_dot = cheaper(g, mass_matrix_dot, sym);
+        c = cheaper(g, c, rec);
+    }
+    (mass_matrix_dot, c)
 }
 
 /// The cheaper of two matrices (the first on a tie).
-fn cheaper(g: &Graph, a: Vec<Vec<Id>>, b: Vec<Vec<Id>>) -> Vec<Vec<Id>> {
+fn cheaper(g: &mut Graph, a: Vec<Vec<Id>>, b: Vec<Vec<Id>>) -> Vec<Vec<Id>> {
     let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<Id>>();
     if cost(g, &flat(&b)) < cost(g, &flat(&a)) {
         b

@@ -10,7 +10,8 @@
 //!   reference the tests compare them with (it measured more operations for every quantity);
 //! - `crba`: the composite-rigid-body algorithm for `M`;
 //! - `christoffel`: `Ṁ` and the skew form `C = ½(Ṁ + S)` from memoised partial derivatives
-//!   `∂M/∂q_k` (`partials`) or one forward-mode rate pass (`rates`), whichever costs less;
+//!   `∂M/∂q_k` (`partials`) or one forward-mode rate pass (`rates`), or `C` by the recursion
+//!   over the tree (`coriolis`) and `Ṁ = C + Cᵀ`, whichever costs less;
 //! - `energy`: kinetic energy from classical origin velocities, potential energy;
 //! - `frames`, `tasks`: link-frame poses, geometric Jacobians and task maps;
 //! - `mechanism`, `pose_body`, `constraints`: closed chains from first principles.
@@ -23,6 +24,9 @@ mod algebra;
 mod bodies;
 mod christoffel;
 mod constraints;
+mod coriolis;
+#[cfg(test)]
+mod coriolis_tests;
 mod crba;
 mod energy;
 mod frames;
@@ -208,7 +212,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     let (mass_matrix_dot, coriolis_matrix) = if opts.skip_christoffel {
         (Vec::new(), Vec::new())
     } else {
-        christoffel::christoffel(g, &mass_matrix, &inp, &mut dm)
+        christoffel::christoffel_tree(g, &mass_matrix, &bs, order, &inp, &mut dm)
     };
 
     let kinetic_energy = energy::kinetic(g, &bs, order, &inp.qd);

@@ -212,6 +212,28 @@ fn prepare_fn(
     }
 }
 
+/// Additions, multiplications and divisions (a fused multiply-add as two) of the body that
+/// would be emitted for `roots`, as `iqv stats` counts them (the passes never change with the
+/// printing's fma choice): for choosing between equivalent forms of a quantity.
+pub fn arithmetic(g: &Graph, roots: &[Id]) -> usize {
+    let ir = body::optimize(g, roots, body::Passes::ALL);
+    ir.stmts
+        .iter()
+        .map(|s| match &s.rhs {
+            ir::Rhs::Sum { c, terms } => {
+                let muls: usize = terms.iter().map(|t| t.muls()).sum();
+                (terms.len() + usize::from(*c != 0.0)).saturating_sub(1) + muls
+            }
+            ir::Rhs::Prod { k, num, den } => {
+                let muls = (num.len() + usize::from(k.abs() != 1.0)).saturating_sub(1);
+                muls + if den.is_empty() { 0 } else { den.len() }
+            }
+            ir::Rhs::Call(crate::expr::Func::Recip, _) => 1,
+            _ => 0,
+        })
+        .sum()
+}
+
 /// Emits the module for `model` with its derived `quantities` (roots rewritten by
 /// [`crate::prepare`] with the definitions `prepared`). Fails (unlocated diagnostics, E0047)
 /// when a function would exceed [`checks::MAX_FUNCTION_STATEMENTS`].

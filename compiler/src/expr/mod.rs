@@ -166,7 +166,8 @@ pub enum Node {
     Const(Num),
     Sym(Sym),
     /// `c + Σ kᵢ·tᵢ`: at least one term, or two when `c = 0` or `k₀ ≠ 1`. Terms are sorted, never
-    /// constants or sums, never products with a coefficient other than 1.
+    /// constants, never products with a coefficient other than 1, and never sums unless a sum
+    /// was added whole ([`Graph::sum_terms_whole`]: an addition of already-built sums).
     Add(Num, Box<[(Id, Num)]>),
     /// `c · Π bᵢ^eᵢ`: sorted bases that are never constants or products; exponents non-zero.
     Mul(Num, Box<[(Id, i32)]>),
@@ -425,7 +426,27 @@ impl Graph {
 
     /// `c + Σ kᵢ·tᵢ`, canonicalised.
     pub fn sum_terms(&mut self, constant: f64, terms: impl IntoIterator<Item = (Id, f64)>) -> Id {
-        let (mut c, mut terms) = self.collect_terms(constant, terms);
+        self.sum_with(constant, terms, true)
+    }
+
+    /// `c + Σ kᵢ·tᵢ` like [`Graph::sum_terms`], except that a term that is itself a sum stays one
+    /// term instead of contributing its terms: an addition of values that are already built
+    /// (and read elsewhere), not a re-addition of everything they sum.
+    pub fn sum_terms_whole(
+        &mut self,
+        constant: f64,
+        terms: impl IntoIterator<Item = (Id, f64)>,
+    ) -> Id {
+        self.sum_with(constant, terms, false)
+    }
+
+    fn sum_with(
+        &mut self,
+        constant: f64,
+        terms: impl IntoIterator<Item = (Id, f64)>,
+        flatten: bool,
+    ) -> Id {
+        let (mut c, mut terms) = self.collect_terms(constant, terms, flatten);
         // A loop over batches of disjoint pairs, not recursion per pair: a sum may hold
         // thousands of them. k·X·sin² + k·X·cos² = k·X; `X` may be a constant or a sum, so
         // re-canonicalise (which may expose new pairs).
@@ -441,7 +462,7 @@ impl Graph {
                 rests.push((rest, k));
             }
             let items: Vec<(Id, f64)> = terms.into_iter().chain(rests).collect();
-            (c, terms) = self.collect_terms(c, items);
+            (c, terms) = self.collect_terms(c, items, flatten);
         }
         if terms.is_empty() {
             return self.num(c);
@@ -457,12 +478,13 @@ impl Graph {
         self.intern(node)
     }
 
-    /// The constant and the merged, non-cancelled terms of `c + Σ kᵢ·tᵢ` (sums flattened,
-    /// products split into coefficient and bare product).
+    /// The constant and the merged, non-cancelled terms of `c + Σ kᵢ·tᵢ` (sums flattened if
+    /// `flatten`, products split into coefficient and bare product).
     fn collect_terms(
         &mut self,
         constant: f64,
         terms: impl IntoIterator<Item = (Id, f64)>,
+        flatten: bool,
     ) -> (f64, BTreeMap<Id, f64>) {
         let mut c = constant;
         let mut c_mag = constant.abs();
@@ -491,7 +513,7 @@ impl Graph {
                         });
                     }
                 }
-                Node::Add(c2, ts) => {
+                Node::Add(c2, ts) if flatten => {
                     let before = c;
                     c += k * c2.get();
                     c_mag += (k * c2.get()).abs();
