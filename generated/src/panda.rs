@@ -248,12 +248,12 @@ impl Default for PandaParams {
 ///
 /// `panda`: 7 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6, q7]` (modified DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 72 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 83 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panda {
     params: PandaParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 72],
+    prepared: [f64; 83],
 }
 impl Panda {
     /// Number of generalized coordinates.
@@ -285,7 +285,7 @@ impl Default for Panda {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &PandaParams) -> [f64; 72] {
+fn prepare(p: &PandaParams) -> [f64; 83] {
     let t0 = p.d1 + p.c1z;
     let t1 = mul_add(p.c1y, p.c1y, p.c1x * p.c1x);
     let t2 = p.m2 * p.c2x;
@@ -412,31 +412,42 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t119 = 2.0 * p.a5;
     let t120 = 2.0 * p.a4;
     let t121 = 2.0 * p.d3;
-    let t122 = t3 - t105;
-    let t123 = -t94;
-    let t124 = -t85;
-    let t125 = -t69;
-    let t126 = 9.81 * t104;
-    let t127 = 9.81 * t103;
-    let t128 = 9.81 * t112;
-    let t129 = 9.81 * t2;
-    let t130 = 2.0 * t70;
-    let t131 = 0.5 * t115;
-    let t132 = 0.5 * t114;
-    let t133 = 0.5 * t113;
-    let t134 = 0.5 * t110;
-    let t135 = 0.5 * t106;
-    let t136 = 0.5 * t97;
-    let t137 = 0.5 * t95;
-    let t138 = 0.5 * t89;
-    let t139 = 0.5 * t87;
-    let t140 = 0.5 * t81;
-    let t141 = 0.5 * t79;
-    let t142 = 0.5 * t73;
-    let t143 = 0.5 * t69;
-    let t144 = mul_add(p.d1, t111, p.m1 * t0);
-    let t145 = 9.81 * t144;
-    let t146 = -p.d3;
+    let t122 = -t94;
+    let t123 = -t85;
+    let t124 = -t69;
+    let t125 = 2.0 * t70;
+    let t126 = 0.5 * p.a5;
+    let t127 = 0.5 * p.a4;
+    let t128 = 2.0 * t70;
+    let t129 = 2.0 * t80;
+    let t130 = 2.0 * t46;
+    let t131 = 2.0 * t96;
+    let t132 = 2.0 * t107;
+    let t133 = 2.0 * t11;
+    let t134 = 2.0 * t61;
+    let t135 = 2.0 * t60;
+    let t136 = 0.5 * p.a7;
+    let t137 = t3 - t105;
+    let t138 = 9.81 * t104;
+    let t139 = 9.81 * t103;
+    let t140 = 9.81 * t112;
+    let t141 = 9.81 * t2;
+    let t142 = 0.5 * t115;
+    let t143 = 0.5 * t114;
+    let t144 = 0.5 * t113;
+    let t145 = 0.5 * t110;
+    let t146 = 0.5 * t106;
+    let t147 = 0.5 * t97;
+    let t148 = 0.5 * t95;
+    let t149 = 0.5 * t89;
+    let t150 = 0.5 * t87;
+    let t151 = 0.5 * t81;
+    let t152 = 0.5 * t79;
+    let t153 = 0.5 * t73;
+    let t154 = 0.5 * t69;
+    let t155 = mul_add(p.d1, t111, p.m1 * t0);
+    let t156 = 9.81 * t155;
+    let t157 = -p.d3;
     [
         t60,
         t61,
@@ -479,37 +490,48 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t108,
         t109,
         t2,
-        t122,
+        t137,
         t114,
         t113,
         t11,
         t12,
         t13,
         t115,
+        t122,
         t123,
-        t124,
         t116,
+        t124,
+        t138,
+        t139,
+        t140,
+        t141,
         t125,
-        t126,
-        t127,
         t128,
         t129,
         t130,
         t131,
         t132,
         t133,
+        t127,
+        t126,
         t134,
         t135,
         t136,
-        t137,
-        t138,
-        t139,
-        t140,
-        t141,
         t142,
         t143,
+        t144,
         t145,
         t146,
+        t147,
+        t148,
+        t149,
+        t150,
+        t151,
+        t152,
+        t153,
+        t154,
+        t156,
+        t157,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -637,169 +659,169 @@ impl Dynamics<7> for Panda {
         let t37 = mul_add(-t8, t28, t9 * t27);
         let t38 = mul_add(t8, t24, t35);
         let t39 = mul_add(t9, t22, t33);
-        let t40 = mul_add(t9, t28, t8 * t27);
-        let t41 = t32 * prepared[15];
-        let t42 = t41 + t25;
-        let t43 = prepared[16] + t30;
-        let t44 = prepared[17] - t13;
-        let t45 = mul_add(-t8, t36, mul_add(t9, t34, t41 + prepared[18]));
-        let t46 = mul_add(t9, t39, mul_add(t8, t38, prepared[19]));
-        let t47 = prepared[20] - t37;
-        let t48 = mul_add(-p.d5, t30, mul_add(t9, t36, mul_add(t8, t34, prepared[21])));
-        let t49 = mul_add(p.d5, t13, prepared[22] - t40);
-        let t50 = t7 * t43;
-        let t51 = mul_add(-t6, t44, t50);
-        let t52 = t6 * t43;
-        let t53 = mul_add(-t7, t44, -t52);
-        let t54 = t6 * t47;
-        let t55 = mul_add(t7, t45, -t54);
-        let t56 = t7 * t47;
-        let t57 = mul_add(-t6, t42, t56);
-        let t58 = mul_add(-t6, t49, t7 * t48);
-        let t59 = mul_add(-t6, t45, -t56);
-        let t60 = mul_add(-t7, t42, -t54);
-        let t61 = mul_add(-t7, t49, -t6 * t48);
-        let t62 = t51 * prepared[23];
-        let t63 = t62 + t46;
-        let t64 = prepared[24] + t51;
-        let t65 = prepared[25] + t32;
-        let t66 = mul_add(-t6, t57, mul_add(t7, t55, prepared[26]));
-        let t67 = mul_add(-t7, t60, mul_add(-t6, t59, t62 + prepared[27]));
-        let t68 = mul_add(-p.a5, t32, prepared[28] + t58);
-        let t69 = mul_add(
-            -p.a5,
-            t53,
-            mul_add(-t7, t57, mul_add(-t6, t55, prepared[29])),
+        let t40 = t32 * prepared[15];
+        let t41 = t40 + t25;
+        let t42 = prepared[16] + t30;
+        let t43 = prepared[17] - t13;
+        let t44 = mul_add(-t8, t36, mul_add(t9, t34, t40 + prepared[18]));
+        let t45 = t7 * t42;
+        let t46 = mul_add(-t6, t43, t45);
+        let t47 = t6 * t42;
+        let t48 = mul_add(-t7, t43, -t47);
+        let t49 = prepared[24] + t46;
+        let t50 = prepared[25] + t32;
+        let t51 = t5 * t49;
+        let t52 = mul_add(-t4, t50, t51);
+        let t53 = t4 * t49;
+        let t54 = mul_add(t5, t50, t53);
+        let t55 = t52 * prepared[31];
+        let t56 = t54 * prepared[32];
+        let t57 = -t13;
+        let t58 = mul_add(p.d5, t9 * t57, -t19);
+        let t59 = mul_add(t6, t12, t7 * t9 * t57);
+        let t60 = mul_add(-t6, t9 * t57, t7 * t12);
+        let t61 = mul_add(-t4, t8 * t57, t5 * t59);
+        let t62 = mul_add(t5, t8 * t57, t4 * t59);
+        let t63 = mul_add(t9, t28, t8 * t27);
+        let t64 = mul_add(t9, t39, mul_add(t8, t38, prepared[19]));
+        let t65 = prepared[20] - t37;
+        let t66 = mul_add(-p.d5, t30, mul_add(t9, t36, mul_add(t8, t34, prepared[21])));
+        let t67 = mul_add(p.d5, t13, prepared[22] - t63);
+        let t68 = t6 * t65;
+        let t69 = mul_add(t7, t44, -t68);
+        let t70 = t7 * t65;
+        let t71 = mul_add(-t6, t41, t70);
+        let t72 = mul_add(-t6, t67, t7 * t66);
+        let t73 = mul_add(-t6, t44, -t70);
+        let t74 = mul_add(-t7, t41, -t68);
+        let t75 = mul_add(-t7, t67, -t6 * t66);
+        let t76 = t46 * prepared[23];
+        let t77 = t76 + t64;
+        let t78 = mul_add(-t6, t71, mul_add(t7, t69, prepared[26]));
+        let t79 = mul_add(-t7, t74, mul_add(-t6, t73, prepared[27] + t76));
+        let t80 = mul_add(-p.a5, t32, prepared[28] + t72);
+        let t81 = mul_add(
+            -t7,
+            t71,
+            mul_add(-t6, t69, mul_add(-p.a5, t48, prepared[29])),
         );
-        let t70 = prepared[30] + t61;
-        let t71 = t5 * t64;
-        let t72 = mul_add(-t4, t65, t71);
-        let t73 = t4 * t64;
-        let t74 = mul_add(t5, t65, t73);
-        let t75 = t4 * t68;
-        let t76 = mul_add(t5, t66, -t75);
-        let t77 = t5 * t68;
-        let t78 = mul_add(-t4, t63, t77);
-        let t79 = mul_add(-t4, t70, t5 * t69);
-        let t80 = mul_add(t4, t66, t77);
-        let t81 = mul_add(t5, t63, t75);
-        let t82 = mul_add(t5, t70, t4 * t69);
-        let t83 = t72 * prepared[31];
-        let t84 = t74 * prepared[32];
-        let t85 = t83 + t84 + t67;
-        let t86 = mul_add(-t4, t78, mul_add(t5, t76, t84 + prepared[35]));
-        let t87 = mul_add(t5, t81, mul_add(t4, t80, t83 + prepared[36]));
-        let t88 = mul_add(p.a4, t53, prepared[37] - t79);
-        let t89 = mul_add(
-            -p.d3,
-            t72,
-            mul_add(-p.a4, t74, mul_add(t5, t78, mul_add(t4, t76, prepared[38]))),
+        let t82 = prepared[30] + t75;
+        let t83 = t4 * t80;
+        let t84 = mul_add(t5, t78, -t83);
+        let t85 = t5 * t80;
+        let t86 = mul_add(-t4, t77, t85);
+        let t87 = mul_add(-t4, t82, t5 * t81);
+        let t88 = mul_add(t4, t78, t85);
+        let t89 = mul_add(t5, t77, t83);
+        let t90 = mul_add(t5, t82, t4 * t81);
+        let t91 = t55 + t56 + t79;
+        let t92 = mul_add(-t4, t86, mul_add(t5, t84, t56 + prepared[35]));
+        let t93 = mul_add(t5, t89, mul_add(t4, t88, t55 + prepared[36]));
+        let t94 = mul_add(p.a4, t48, prepared[37] - t87);
+        let t95 = mul_add(
+            t5,
+            t86,
+            mul_add(t4, t84, mul_add(-p.d3, t52, mul_add(-p.a4, t54, prepared[38]))),
         );
-        let t90 = mul_add(p.d3, t53, prepared[39] - t82);
-        let t91 = t2 * t88;
-        let t92 = mul_add(t3, t86, -t91);
-        let t93 = t3 * t88;
-        let t94 = mul_add(-t2, t85, t93);
-        let t95 = mul_add(-t2, t90, t3 * t89);
-        let t96 = mul_add(t2, t86, t93);
-        let t97 = mul_add(t3, t85, t91);
-        let t98 = mul_add(t3, t90, t2 * t89);
-        let t99 = mul_add(-t2, t94, mul_add(t3, t92, prepared[42]));
-        let t100 = mul_add(t3, t97, mul_add(t2, t96, prepared[43]));
-        let t101 = prepared[44] - t95;
-        let t102 = mul_add(t3, t94, mul_add(t2, t92, prepared[45]));
-        let t103 = prepared[46] - t98;
-        let t104 = mul_add(-t0, t99, -t1 * t101);
-        let t105 = t1 * t87;
-        let t106 = mul_add(-t0, t101, -t105);
-        let t107 = mul_add(-t1, t103, -t0 * t102);
-        let t108 = mul_add(-t1, t106, mul_add(-t0, t104, prepared[47]));
-        let t109 = mul_add(-t0, t95, t105);
-        let t110 = prepared[48] - t32;
-        let t111 = mul_add(t5, t110, -t73);
-        let t112 = mul_add(t4, t110, t71);
-        let t113 = mul_add(-p.a4, t112, mul_add(p.d3, t111, -t67));
-        let t114 = mul_add(-t2, t113, t3 * t79);
-        let t115 = mul_add(t3, t113, t2 * t79);
-        let t116 = mul_add(-t0, t114, t1 * t82);
-        let t117 = prepared[49] + t13;
-        let t118 = mul_add(t7, t117, -t52);
-        let t119 = mul_add(-t6, t117, -t50);
-        let t120 = mul_add(-p.a5, t119, t46);
-        let t121 = mul_add(p.d3, t119, mul_add(-t4, t120, t5 * t58));
-        let t122 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t123 = mul_add(t118, t122, -t61);
-        let t124 = mul_add(-p.a4, t119, mul_add(t5, t120, t4 * t58));
-        let t125 = mul_add(-t2, t123, t3 * t121);
-        let t126 = mul_add(t3, t123, t2 * t121);
-        let t127 = mul_add(-t0, t125, t1 * t124);
-        let t128 = mul_add(t9, prepared[50], -t31);
-        let t129 = mul_add(t8, prepared[50], t29);
-        let t130 = mul_add(p.d5, t128, -t25);
-        let t131 = mul_add(-t6, t130, t7 * t37);
-        let t132 = mul_add(p.a5, t6 * t128, t40);
-        let t133 = mul_add(p.a5, t129, mul_add(-t7, t130, -t6 * t37));
-        let t134 = mul_add(-t4, t129, t5 * t7 * t128);
-        let t135 = mul_add(t5, t129, t4 * t7 * t128);
-        let t136 = mul_add(-p.d3, t6 * t128, mul_add(-t4, t132, t5 * t131));
-        let t137 = mul_add(-p.a4, t135, mul_add(p.d3, t134, -t133));
-        let t138 = mul_add(p.a4, t6 * t128, mul_add(t5, t132, t4 * t131));
-        let t139 = mul_add(-t2, t137, t3 * t136);
-        let t140 = mul_add(t3, t137, t2 * t136);
-        let t141 = mul_add(-t0, t139, t1 * t138);
-        let t142 = -t13;
-        let t143 = mul_add(-p.a7, t12, prepared[51]);
-        let t144 = mul_add(t9, t143, t8 * t17);
-        let t145 = mul_add(p.d5, t12, mul_add(-t8, t143, t9 * t17));
-        let t146 = mul_add(p.d5, t9 * t142, -t19);
-        let t147 = mul_add(t6, t12, t7 * t9 * t142);
-        let t148 = mul_add(-t6, t9 * t142, t7 * t12);
-        let t149 = mul_add(-t6, t146, t7 * t145);
-        let t150 = mul_add(-p.a5, t148, t144);
-        let t151 = mul_add(p.a5, t8 * t142, mul_add(-t7, t146, -t6 * t145));
-        let t152 = mul_add(-t4, t8 * t142, t5 * t147);
-        let t153 = mul_add(t5, t8 * t142, t4 * t147);
-        let t154 = mul_add(p.d3, t148, mul_add(-t4, t150, t5 * t149));
-        let t155 = mul_add(-p.a4, t153, mul_add(p.d3, t152, -t151));
-        let t156 = mul_add(-p.a4, t148, mul_add(t5, t150, t4 * t149));
+        let t96 = mul_add(p.d3, t48, prepared[39] - t90);
+        let t97 = t2 * t94;
+        let t98 = mul_add(t3, t92, -t97);
+        let t99 = t3 * t94;
+        let t100 = mul_add(-t2, t91, t99);
+        let t101 = mul_add(-t2, t96, t3 * t95);
+        let t102 = mul_add(t2, t92, t99);
+        let t103 = mul_add(t3, t91, t97);
+        let t104 = mul_add(t3, t96, t2 * t95);
+        let t105 = mul_add(-t2, t100, mul_add(t3, t98, prepared[42]));
+        let t106 = mul_add(t3, t103, mul_add(t2, t102, prepared[43]));
+        let t107 = prepared[44] - t101;
+        let t108 = mul_add(t3, t100, mul_add(t2, t98, prepared[45]));
+        let t109 = prepared[46] - t104;
+        let t110 = mul_add(-t0, t105, -t1 * t107);
+        let t111 = t1 * t93;
+        let t112 = mul_add(-t0, t107, -t111);
+        let t113 = mul_add(-t1, t109, -t0 * t108);
+        let t114 = mul_add(-t1, t112, mul_add(-t0, t110, prepared[47]));
+        let t115 = mul_add(-t0, t101, t111);
+        let t116 = prepared[48] - t32;
+        let t117 = mul_add(t5, t116, -t53);
+        let t118 = mul_add(t4, t116, t51);
+        let t119 = mul_add(-p.a4, t118, mul_add(p.d3, t117, -t79));
+        let t120 = mul_add(-t2, t119, t3 * t87);
+        let t121 = mul_add(t3, t119, t2 * t87);
+        let t122 = mul_add(-t0, t120, t1 * t90);
+        let t123 = prepared[49] + t13;
+        let t124 = mul_add(t7, t123, -t47);
+        let t125 = mul_add(-t6, t123, -t45);
+        let t126 = mul_add(-p.a5, t125, t64);
+        let t127 = mul_add(p.d3, t125, mul_add(-t4, t126, t5 * t72));
+        let t128 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t129 = mul_add(t124, t128, -t75);
+        let t130 = mul_add(-p.a4, t125, mul_add(t5, t126, t4 * t72));
+        let t131 = mul_add(-t2, t129, t3 * t127);
+        let t132 = mul_add(t3, t129, t2 * t127);
+        let t133 = mul_add(-t0, t131, t1 * t130);
+        let t134 = mul_add(t9, prepared[50], -t31);
+        let t135 = mul_add(t8, prepared[50], t29);
+        let t136 = mul_add(p.d5, t134, -t25);
+        let t137 = mul_add(-t6, t136, t7 * t37);
+        let t138 = mul_add(p.a5, t6 * t134, t63);
+        let t139 = mul_add(p.a5, t135, mul_add(-t7, t136, -t6 * t37));
+        let t140 = mul_add(-t4, t135, t5 * t7 * t134);
+        let t141 = mul_add(t5, t135, t4 * t7 * t134);
+        let t142 = mul_add(-p.d3, t6 * t134, mul_add(-t4, t138, t5 * t137));
+        let t143 = mul_add(-p.a4, t141, mul_add(p.d3, t140, -t139));
+        let t144 = mul_add(p.a4, t6 * t134, mul_add(t5, t138, t4 * t137));
+        let t145 = mul_add(-t2, t143, t3 * t142);
+        let t146 = mul_add(t3, t143, t2 * t142);
+        let t147 = mul_add(-t0, t145, t1 * t144);
+        let t148 = mul_add(-p.a7, t12, prepared[51]);
+        let t149 = mul_add(t9, t148, t8 * t17);
+        let t150 = mul_add(-t8, t148, mul_add(p.d5, t12, t9 * t17));
+        let t151 = mul_add(t7, t150, -t6 * t58);
+        let t152 = mul_add(-p.a5, t60, t149);
+        let t153 = mul_add(-t6, t150, mul_add(p.a5, t8 * t57, -t7 * t58));
+        let t154 = mul_add(-t4, t152, mul_add(t5, t151, p.d3 * t60));
+        let t155 = mul_add(-p.a4, t62, mul_add(p.d3, t61, -t153));
+        let t156 = mul_add(t5, t152, mul_add(t4, t151, -p.a4 * t60));
         let t157 = mul_add(-t2, t155, t3 * t154);
         let t158 = mul_add(t3, t155, t2 * t154);
         let t159 = mul_add(-t0, t157, t1 * t156);
-        out[(0, 0)] = t108;
-        out[(1, 0)] = t107;
-        out[(0, 1)] = t107;
-        out[(1, 1)] = t100;
-        out[(2, 0)] = t109;
-        out[(0, 2)] = t109;
-        out[(2, 1)] = t98;
-        out[(1, 2)] = t98;
-        out[(2, 2)] = t87;
-        out[(3, 0)] = t116;
-        out[(0, 3)] = t116;
-        out[(3, 1)] = t115;
-        out[(1, 3)] = t115;
-        out[(3, 2)] = t82;
-        out[(2, 3)] = t82;
-        out[(3, 3)] = t67;
-        out[(4, 0)] = t127;
-        out[(0, 4)] = t127;
-        out[(4, 1)] = t126;
-        out[(1, 4)] = t126;
-        out[(4, 2)] = t124;
-        out[(2, 4)] = t124;
-        out[(4, 3)] = t61;
-        out[(3, 4)] = t61;
-        out[(4, 4)] = t46;
-        out[(5, 0)] = t141;
-        out[(0, 5)] = t141;
-        out[(5, 1)] = t140;
-        out[(1, 5)] = t140;
-        out[(5, 2)] = t138;
-        out[(2, 5)] = t138;
-        out[(5, 3)] = t133;
-        out[(3, 5)] = t133;
-        out[(5, 4)] = t40;
-        out[(4, 5)] = t40;
+        out[(0, 0)] = t114;
+        out[(1, 0)] = t113;
+        out[(0, 1)] = t113;
+        out[(1, 1)] = t106;
+        out[(2, 0)] = t115;
+        out[(0, 2)] = t115;
+        out[(2, 1)] = t104;
+        out[(1, 2)] = t104;
+        out[(2, 2)] = t93;
+        out[(3, 0)] = t122;
+        out[(0, 3)] = t122;
+        out[(3, 1)] = t121;
+        out[(1, 3)] = t121;
+        out[(3, 2)] = t90;
+        out[(2, 3)] = t90;
+        out[(3, 3)] = t79;
+        out[(4, 0)] = t133;
+        out[(0, 4)] = t133;
+        out[(4, 1)] = t132;
+        out[(1, 4)] = t132;
+        out[(4, 2)] = t130;
+        out[(2, 4)] = t130;
+        out[(4, 3)] = t75;
+        out[(3, 4)] = t75;
+        out[(4, 4)] = t64;
+        out[(5, 0)] = t147;
+        out[(0, 5)] = t147;
+        out[(5, 1)] = t146;
+        out[(1, 5)] = t146;
+        out[(5, 2)] = t144;
+        out[(2, 5)] = t144;
+        out[(5, 3)] = t139;
+        out[(3, 5)] = t139;
+        out[(5, 4)] = t63;
+        out[(4, 5)] = t63;
         out[(5, 5)] = t25;
         out[(6, 0)] = t159;
         out[(0, 6)] = t159;
@@ -807,10 +829,10 @@ impl Dynamics<7> for Panda {
         out[(1, 6)] = t158;
         out[(6, 2)] = t156;
         out[(2, 6)] = t156;
-        out[(6, 3)] = t151;
-        out[(3, 6)] = t151;
-        out[(6, 4)] = t144;
-        out[(4, 6)] = t144;
+        out[(6, 3)] = t153;
+        out[(3, 6)] = t153;
+        out[(6, 4)] = t149;
+        out[(4, 6)] = t149;
         out[(6, 5)] = t19;
         out[(5, 6)] = t19;
         out[(6, 6)] = prepared[7];
@@ -985,9 +1007,9 @@ impl Dynamics<7> for Panda {
         let t124 = mul_add(t93, prepared[1], t92 * prepared[0]);
         let t125 = mul_add(t95, prepared[1], t94 * prepared[0]);
         let t126 = mul_add(
-            t85,
-            prepared[4],
-            mul_add(t84, prepared[3], t83 * prepared[2]),
+            t84,
+            prepared[3],
+            mul_add(t85, prepared[4], t83 * prepared[2]),
         );
         let t127 = mul_add(t85, prepared[5], t83 * prepared[3]);
         let t128 = mul_add(
@@ -1609,9 +1631,9 @@ impl Dynamics<7> for Panda {
             mul_add(t41, prepared[13], t40 * prepared[12]),
         );
         let t117 = mul_add(
-            t50,
-            prepared[4],
-            mul_add(t49, prepared[3], t48 * prepared[2]),
+            t49,
+            prepared[3],
+            mul_add(t50, prepared[4], t48 * prepared[2]),
         );
         let t118 = mul_add(t50, prepared[5], t48 * prepared[3]);
         let t119 = mul_add(
@@ -2062,92 +2084,92 @@ impl Dynamics<7> for Panda {
         let t25 = mul_add(t10, t24, t11 * t22);
         let t26 = mul_add(-t10, t22, t11 * t24);
         let t27 = qd[6] - t23;
-        let t28 = mul_add(-p.d3, t13, p.a4 * t15);
+        let t28 = mul_add(p.a4, t15, -p.d3 * t13);
         let t29 = mul_add(-p.a4, t4, p.d3 * t5);
         let t30 = t14 * t29;
         let t31 = mul_add(-p.a4, t5, -p.d3 * t4);
         let t32 = t14 * t31;
         let t33 = mul_add(p.a5, t18, t32);
-        let t34 = mul_add(-t17, prepared[24], t16 * prepared[25]);
-        let t35 = mul_add(-p.a5, t17, -t28);
-        let t36 = mul_add(-t6, t35, t7 * t30);
-        let t37 = mul_add(-t7, t35, -t6 * t30);
-        let t38 = mul_add(-t20, prepared[16], t19 * prepared[17]);
-        let t39 = mul_add(p.d5, t20, t36);
-        let t40 = mul_add(-p.d5, t19, t37);
-        let t41 = mul_add(t9, t39, t8 * t33);
-        let t42 = mul_add(-t8, t39, t9 * t33);
-        let t43 = mul_add(-t23, prepared[8], t22 * prepared[14]);
-        let t44 = mul_add(p.a7, t24, t42);
-        let t45 = mul_add(-p.a7, t23, -t40);
-        let t46 = mul_add(t10, t45, t11 * t41);
-        let t47 = mul_add(-t10, t41, t11 * t45);
-        let t48 = mul_add(-t26, prepared[0], t25 * prepared[1]);
+        let t34 = mul_add(-p.a5, t17, -t28);
+        let t35 = mul_add(-t6, t34, t7 * t30);
+        let t36 = mul_add(-t7, t34, -t6 * t30);
+        let t37 = mul_add(p.d5, t20, t35);
+        let t38 = mul_add(-p.d5, t19, t36);
+        let t39 = mul_add(t9, t37, t8 * t33);
+        let t40 = mul_add(-t8, t37, t9 * t33);
+        let t41 = mul_add(p.a7, t24, t40);
+        let t42 = mul_add(-p.a7, t23, -t38);
+        let t43 = mul_add(t10, t42, t11 * t39);
+        let t44 = mul_add(-t10, t39, t11 * t42);
+        let t45 = mul_add(t25, prepared[1], -t26 * prepared[0]);
+        let t46 = mul_add(-t17, prepared[24], t16 * prepared[25]);
+        let t47 = mul_add(-t20, prepared[16], t19 * prepared[17]);
+        let t48 = mul_add(-t23, prepared[8], t22 * prepared[14]);
         let t49 = mul_add(
             t18,
-            prepared[63],
+            prepared[74],
             mul_add(
                 t17,
                 prepared[30],
                 mul_add(
                     t16,
                     prepared[29],
-                    mul_add(-t30, prepared[25], t32 * prepared[24]),
+                    mul_add(-prepared[25], t30, prepared[24] * t32),
                 ),
             ),
         );
         let t50 = mul_add(
             t21,
-            prepared[65],
+            prepared[76],
             mul_add(
                 t20,
                 prepared[22],
                 mul_add(
                     t19,
                     prepared[21],
-                    mul_add(-prepared[17], t36, prepared[16] * t37),
+                    mul_add(-prepared[17], t35, prepared[16] * t36),
                 ),
             ),
         );
         let t51 = mul_add(
             t24,
-            prepared[67],
+            prepared[78],
             mul_add(
                 t23,
                 prepared[13],
                 mul_add(
                     t22,
                     prepared[12],
-                    mul_add(-prepared[14], t41, prepared[8] * t42),
+                    mul_add(-prepared[14], t39, prepared[8] * t40),
                 ),
             ),
         );
         let t52 = mul_add(
             t27,
-            prepared[69],
+            prepared[80],
             mul_add(
                 t26,
                 prepared[5],
-                mul_add(t25, prepared[4], mul_add(-prepared[1], t46, prepared[0] * t47)),
+                mul_add(t25, prepared[4], mul_add(-prepared[1], t43, prepared[0] * t44)),
             ),
         );
         let t53 = mul_add(
             qd[0],
-            t0 * prepared[58],
+            t0 * prepared[69],
             mul_add(-qd[1], prepared[45], t12 * prepared[44]),
         );
-        let t54 = mul_add(t0, t53, qd[0] * prepared[57]);
+        let t54 = mul_add(t0, t53, qd[0] * prepared[68]);
         let t55 = mul_add(
             t13,
-            prepared[60],
+            prepared[71],
             mul_add(t15, prepared[38], t14 * prepared[37]),
         );
-        let t56 = mul_add(t15, prepared[61], t14 * prepared[39]);
-        let t57 = mul_add(t16, prepared[62], t17 * prepared[28]);
-        let t58 = mul_add(t19, prepared[64], t20 * prepared[20]);
-        let t59 = mul_add(t22, prepared[66], t23 * prepared[11]);
-        let t60 = mul_add(t25, prepared[68], t26 * prepared[3]);
-        let t61 = mul_add(qd[1], prepared[59], -t12 * prepared[46]);
+        let t56 = mul_add(t15, prepared[72], t14 * prepared[39]);
+        let t57 = mul_add(t16, prepared[73], t17 * prepared[28]);
+        let t58 = mul_add(t19, prepared[75], t20 * prepared[20]);
+        let t59 = mul_add(t22, prepared[77], t23 * prepared[11]);
+        let t60 = mul_add(t25, prepared[79], t26 * prepared[3]);
+        let t61 = mul_add(qd[1], prepared[70], -t12 * prepared[46]);
         let t62 = mul_add(
             qd[1],
             t61,
@@ -2185,9 +2207,9 @@ impl Dynamics<7> for Panda {
                                                         t18,
                                                         t49,
                                                         mul_add(
-                                                            -t44,
-                                                            t48,
-                                                            mul_add(-t40, t43, mul_add(t33, t38, -t28 * t34)),
+                                                            -t41,
+                                                            t45,
+                                                            mul_add(-t38, t48, mul_add(t33, t47, -t28 * t46)),
                                                         ),
                                                     ),
                                                 ),
@@ -2230,27 +2252,27 @@ impl Dynamics<7> for Panda {
                 -t1,
                 prepared[54],
                 mul_add(
-                    -t21,
-                    prepared[1],
+                    -prepared[1],
+                    t21,
                     mul_add(
-                        -t20,
-                        prepared[0],
+                        -prepared[0],
+                        t20,
                         mul_add(
-                            -t19,
-                            prepared[14],
+                            -prepared[14],
+                            t19,
                             mul_add(
-                                -t18,
-                                prepared[8],
+                                -prepared[8],
+                                t18,
                                 mul_add(
-                                    -t17,
-                                    prepared[17],
+                                    -prepared[17],
+                                    t17,
                                     mul_add(
-                                        -t16,
-                                        prepared[16],
+                                        -prepared[16],
+                                        t16,
                                         mul_add(
-                                            -t15,
-                                            prepared[25],
-                                            mul_add(-t13, prepared[24], prepared[70]),
+                                            -prepared[25],
+                                            t15,
+                                            mul_add(-prepared[24], t13, prepared[81]),
                                         ),
                                     ),
                                 ),
@@ -2339,567 +2361,560 @@ impl MassMatrixDot<7> for Panda {
         let t69 = prepared[16] + t42;
         let t70 = prepared[17] - t17;
         let t71 = t61 - t62 + t67 + prepared[18];
-        let t72 = prepared[20] - t54;
-        let t73 = mul_add(-p.d5, t42, t65 + t66 + prepared[21]);
-        let t74 = mul_add(p.d5, t17, prepared[22] - t59 - t60);
-        let t75 = t7 * t69;
-        let t76 = t6 * t70;
-        let t77 = t75 - t76;
-        let t78 = t6 * t69;
-        let t79 = t7 * t70;
-        let t80 = -t78 - t79;
-        let t81 = t7 * t71;
-        let t82 = t6 * t72;
-        let t83 = t81 - t82;
-        let t84 = t7 * t72;
-        let t85 = t6 * t68;
+        let t72 = t7 * t69;
+        let t73 = t6 * t70;
+        let t74 = t72 - t73;
+        let t75 = t6 * t69;
+        let t76 = t7 * t70;
+        let t77 = -t75 - t76;
+        let t78 = t7 * t71;
+        let t79 = t6 * t68;
+        let t80 = t6 * t71;
+        let t81 = t7 * t68;
+        let t82 = prepared[24] + t74;
+        let t83 = prepared[25] + t45;
+        let t84 = t5 * t82;
+        let t85 = t4 * t83;
         let t86 = t84 - t85;
-        let t87 = t7 * t73;
-        let t88 = t6 * t74;
-        let t89 = t87 - t88;
-        let t90 = t6 * t71;
-        let t91 = -t84 - t90;
-        let t92 = t7 * t68;
-        let t93 = -t82 - t92;
-        let t94 = t6 * t73;
-        let t95 = t7 * t74;
-        let t96 = t7 * t83;
-        let t97 = t6 * t86;
-        let t98 = t6 * t91;
-        let t99 = t7 * t93;
-        let t100 = t6 * t83;
-        let t101 = t7 * t86;
-        let t102 = t77 * prepared[23];
-        let t103 = t63 + t64 + prepared[19] + t102;
-        let t104 = prepared[24] + t77;
-        let t105 = prepared[25] + t45;
-        let t106 = t96 - t97 + prepared[26];
-        let t107 = mul_add(-p.a5, t45, prepared[28] + t89);
-        let t108 = mul_add(-p.a5, t80, prepared[29] - t100 - t101);
-        let t109 = prepared[30] - t94 - t95;
-        let t110 = t5 * t104;
-        let t111 = t4 * t105;
-        let t112 = t110 - t111;
-        let t113 = t4 * t104;
-        let t114 = t5 * t105;
-        let t115 = t113 + t114;
-        let t116 = t5 * t106;
-        let t117 = t4 * t107;
-        let t118 = t116 - t117;
-        let t119 = t5 * t107;
-        let t120 = t4 * t103;
-        let t121 = t119 - t120;
-        let t122 = t5 * t108;
-        let t123 = t4 * t109;
-        let t124 = t122 - t123;
-        let t125 = t4 * t106;
-        let t126 = t119 + t125;
-        let t127 = t5 * t103;
-        let t128 = t117 + t127;
-        let t129 = t4 * t108;
-        let t130 = t5 * t109;
-        let t131 = t129 + t130;
-        let t132 = t5 * t118;
-        let t133 = t4 * t121;
-        let t134 = t4 * t118;
-        let t135 = t5 * t121;
-        let t136 = t112 * prepared[31];
-        let t137 = t115 * prepared[32];
-        let t138 = t102 - t98 - t99 + prepared[27] + t136 + t137;
-        let t139 = t132 - t133 + t137 + prepared[35];
-        let t140 = mul_add(t5, t128, mul_add(t4, t126, t136 + prepared[36]));
-        let t141 = mul_add(p.a4, t80, prepared[37] - t124);
-        let t142 = mul_add(
-            -p.d3,
-            t112,
-            mul_add(-p.a4, t115, t134 + t135 + prepared[38]),
+        let t87 = t4 * t82;
+        let t88 = t5 * t83;
+        let t89 = t87 + t88;
+        let t90 = t86 * prepared[31];
+        let t91 = t89 * prepared[32];
+        let t92 = t7 * t54;
+        let t93 = t6 * t54;
+        let t94 = -t17;
+        let t95 = t9 * t24;
+        let t96 = t8 * t24;
+        let t97 = mul_add(p.d5, t9 * t94, -t27 - t28);
+        let t98 = t7 * t9 * t94;
+        let t99 = t6 * t14;
+        let t100 = t98 + t99;
+        let t101 = t7 * t14;
+        let t102 = t6 * t9 * t94;
+        let t103 = t101 - t102;
+        let t104 = t6 * t97;
+        let t105 = t7 * t97;
+        let t106 = t5 * t100;
+        let t107 = t4 * t8 * t94;
+        let t108 = t106 - t107;
+        let t109 = t4 * t100;
+        let t110 = t5 * t8 * t94;
+        let t111 = t109 + t110;
+        let t112 = -t15 - t16;
+        let t113 = qd[6] * t112;
+        let t114 = t12 - t13;
+        let t115 = qd[6] * t114;
+        let t116 = t21 * qd[6];
+        let t117 = mul_add(-t25, qd[6], -t116);
+        let t118 = t19 * qd[6];
+        let t119 = -t27 - t28;
+        let t120 = qd[6] * t119;
+        let t121 = mul_add(t18, qd[6], -t118);
+        let t122 = t116 * t11;
+        let t123 = t118 * t10;
+        let t124 = qd[6] * t11 * t26;
+        let t125 = t10 * t121;
+        let t126 = mul_add(-t32, qd[6], mul_add(t11, t117, t123 - t122));
+        let t127 = -t120;
+        let t128 = t23 - t22;
+        let t129 = qd[6] * t128;
+        let t130 = t9 * t113;
+        let t131 = t43 * qd[5];
+        let t132 = mul_add(-t44, qd[5], t130 - t131);
+        let t133 = t40 * qd[5];
+        let t134 = t8 * t113;
+        let t135 = mul_add(-t41, qd[5], t133 + t134);
+        let t136 = t49 * qd[5];
+        let t137 = t8 * t127;
+        let t138 = mul_add(-t55, qd[5], mul_add(t9, t126, -t136 - t137));
+        let t139 = t9 * t127;
+        let t140 = t47 * qd[5];
+        let t141 = mul_add(-t134, prepared[6], mul_add(-t57, qd[5], t139 - t140));
+        let t142 = mul_add(t8, t126, mul_add(t46, qd[5], t139 - t140));
+        let t143 = t130 * p.a7;
+        let t144 = mul_add(t130, prepared[6], mul_add(-t50, qd[5], t136 + t137));
+        let t145 = t52 * qd[5];
+        let t146 = t9 * t129;
+        let t147 = t53 * qd[5];
+        let t148 = prepared[6] * t113;
+        let t149 = prepared[15] * t135;
+        let t150 = t122 - t123 + t124 + t125 + t148 + t149;
+        let t151 = -t115;
+        let t152 = -t65 - t66;
+        let t153 = mul_add(qd[5], t152, mul_add(-t8, t141, mul_add(t9, t138, t149)));
+        let t154 = t61 - t62;
+        let t155 = mul_add(
+            qd[5],
+            t154,
+            mul_add(-p.d5, t132, mul_add(t9, t141, t8 * t138)),
         );
-        let t143 = mul_add(p.d3, t80, prepared[39] - t131);
-        let t144 = t3 * t139;
-        let t145 = t2 * t141;
-        let t146 = t144 - t145;
-        let t147 = t3 * t141;
-        let t148 = t2 * t138;
-        let t149 = t147 - t148;
-        let t150 = t3 * t142;
-        let t151 = t2 * t143;
-        let t152 = t150 - t151;
-        let t153 = t2 * t139;
-        let t154 = t147 + t153;
-        let t155 = t3 * t138;
-        let t156 = t145 + t155;
-        let t157 = t2 * t142;
-        let t158 = t3 * t143;
-        let t159 = t3 * t146;
-        let t160 = t2 * t149;
-        let t161 = t2 * t146;
-        let t162 = t3 * t149;
-        let t163 = t159 - t160 + prepared[42];
-        let t164 = prepared[44] - t152;
-        let t165 = t161 + t162 + prepared[45];
-        let t166 = prepared[46] - t157 - t158;
-        let t167 = t0 * t164;
-        let t168 = t1 * t164;
-        let t169 = mul_add(-t0, t163, -t168);
-        let t170 = mul_add(-t1, t140, -t167);
-        let t171 = prepared[48] - t45;
-        let t172 = t5 * t171;
-        let t173 = t172 - t113;
-        let t174 = t4 * t171;
-        let t175 = t110 + t174;
-        let t176 = mul_add(
-            -p.a4,
-            t175,
-            mul_add(p.d3, t173, t98 + t99 - t102 - prepared[27]),
+        let t156 = t7 * t132;
+        let t157 = t75 * qd[4];
+        let t158 = t6 * t151;
+        let t159 = mul_add(-t76, qd[4], t156 - t157 - t158);
+        let t160 = t72 * qd[4];
+        let t161 = t6 * t132;
+        let t162 = t7 * t151;
+        let t163 = mul_add(t73, qd[4], -t160 - t161 - t162);
+        let t164 = t7 * t155;
+        let t165 = t5 * t159;
+        let t166 = t87 * qd[3];
+        let t167 = mul_add(-t4, t135, mul_add(-t88, qd[3], t165 - t166));
+        let t168 = t84 * qd[3];
+        let t169 = t4 * t159;
+        let t170 = mul_add(-t85, qd[3], mul_add(t5, t135, t168 + t169));
+        let t171 = prepared[31] * t167;
+        let t172 = prepared[32] * t170;
+        let t173 = -t135;
+        let t174 = t122 - t123 + t124 + t125 + t148;
+        let t175 = -t129;
+        let t176 = t95 * qd[5];
+        let t177 = t8 * t120;
+        let t178 = mul_add(-qd[5], t8 * t94, t9 * t151);
+        let t179 = mul_add(p.d5, t178, t129);
+        let t180 = t101 - t102;
+        let t181 = mul_add(
+            qd[4],
+            t180,
+            mul_add(t6, t113, mul_add(-qd[5], t7 * t8 * t94, t162 * t9)),
         );
-        let t177 = t3 * t124;
-        let t178 = t2 * t176;
-        let t179 = t177 - t178;
-        let t180 = prepared[49] + t17;
-        let t181 = t7 * t180;
-        let t182 = t181 - t78;
-        let t183 = t6 * t180;
-        let t184 = -t75 - t183;
-        let t185 = mul_add(-p.a5, t184, t63 + t64 + prepared[19]);
-        let t186 = t5 * t89;
-        let t187 = t4 * t185;
-        let t188 = t4 * t89;
-        let t189 = t5 * t185;
-        let t190 = mul_add(p.d3, t184, t186 - t187);
-        let t191 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t192 = mul_add(t182, t191, t94 + t95);
-        let t193 = mul_add(-p.a4, t184, t188 + t189);
-        let t194 = t3 * t190;
-        let t195 = t2 * t192;
-        let t196 = t194 - t195;
-        let t197 = t9 * prepared[50];
-        let t198 = t197 - t43;
-        let t199 = t8 * prepared[50];
-        let t200 = t40 + t199;
-        let t201 = mul_add(p.d5, t198, -t30 - t31 - t33 - prepared[10]);
-        let t202 = t7 * t54;
-        let t203 = t6 * t201;
-        let t204 = t202 - t203;
-        let t205 = t6 * t54;
-        let t206 = t7 * t201;
-        let t207 = mul_add(p.a5, t6 * t198, t59 + t60);
-        let t208 = t5 * t7 * t198;
-        let t209 = t4 * t200;
-        let t210 = t208 - t209;
-        let t211 = t4 * t7 * t198;
-        let t212 = t5 * t200;
-        let t213 = t211 + t212;
-        let t214 = t5 * t204;
-        let t215 = t4 * t207;
-        let t216 = t4 * t204;
-        let t217 = t5 * t207;
-        let t218 = mul_add(-p.d3, t6 * t198, t214 - t215);
-        let t219 = mul_add(
-            -p.a4,
-            t213,
-            mul_add(p.d3, t210, mul_add(-p.a5, t200, t205 + t206)),
+        let t182 = -t99 - t98;
+        let t183 = mul_add(
+            qd[4],
+            t182,
+            mul_add(qd[5], t6 * t8 * t94, mul_add(-t158, t9, t7 * t113)),
         );
-        let t220 = mul_add(p.a4, t6 * t198, t216 + t217);
-        let t221 = t3 * t218;
-        let t222 = t2 * t219;
+        let t184 = -t109 - t110;
+        let t185 = mul_add(-t8, t151, -qd[5] * t9 * t94);
+        let t186 = mul_add(t4, t185, mul_add(qd[3], t184, t5 * t181));
+        let t187 = t106 - t107;
+        let t188 = mul_add(t8, t151, qd[5] * t9 * t94);
+        let t189 = mul_add(t5, t188, mul_add(qd[3], t187, t4 * t181));
+        let t190 = mul_add(-t8, t58, t9 * t56);
+        let t191 = mul_add(qd[5], t190, mul_add(t9, t144, t8 * t142));
+        let t192 = prepared[20] - t54;
+        let t193 = mul_add(-p.d5, t42, t65 + t66 + prepared[21]);
+        let t194 = mul_add(p.d5, t17, prepared[22] - t59 - t60);
+        let t195 = t6 * t192;
+        let t196 = t78 - t195;
+        let t197 = t7 * t192;
+        let t198 = t197 - t79;
+        let t199 = t7 * t193;
+        let t200 = t6 * t194;
+        let t201 = t199 - t200;
+        let t202 = -t80 - t197;
+        let t203 = -t81 - t195;
+        let t204 = t6 * t193;
+        let t205 = t7 * t194;
+        let t206 = t7 * t196;
+        let t207 = t6 * t198;
+        let t208 = t6 * t202;
+        let t209 = t7 * t203;
+        let t210 = t6 * t196;
+        let t211 = t7 * t198;
+        let t212 = t74 * prepared[23];
+        let t213 = t63 + t64 + prepared[19] + t212;
+        let t214 = prepared[26] + t206 - t207;
+        let t215 = mul_add(-p.a5, t45, prepared[28] + t201);
+        let t216 = mul_add(-p.a5, t77, prepared[29] - t210 - t211);
+        let t217 = prepared[30] - t204 - t205;
+        let t218 = t5 * t214;
+        let t219 = t4 * t215;
+        let t220 = t218 - t219;
+        let t221 = t5 * t215;
+        let t222 = t4 * t213;
         let t223 = t221 - t222;
-        let t224 = -t17;
-        let t225 = mul_add(-p.a7, t14, prepared[51]);
-        let t226 = t9 * t24;
-        let t227 = t8 * t225;
-        let t228 = t8 * t24;
-        let t229 = t9 * t225;
-        let t230 = mul_add(p.d5, t14, t226 - t227);
-        let t231 = mul_add(p.d5, t9 * t224, -t27 - t28);
-        let t232 = t7 * t9 * t224;
-        let t233 = t6 * t14;
-        let t234 = t232 + t233;
-        let t235 = t7 * t14;
-        let t236 = t6 * t9 * t224;
-        let t237 = t235 - t236;
-        let t238 = t7 * t230;
-        let t239 = t6 * t231;
-        let t240 = t238 - t239;
-        let t241 = t6 * t230;
-        let t242 = t7 * t231;
-        let t243 = mul_add(-p.a5, t237, t228 + t229);
-        let t244 = t5 * t234;
-        let t245 = t4 * t8 * t224;
-        let t246 = t244 - t245;
-        let t247 = t4 * t234;
-        let t248 = t5 * t8 * t224;
-        let t249 = t247 + t248;
-        let t250 = t5 * t240;
-        let t251 = t4 * t243;
-        let t252 = t4 * t240;
-        let t253 = t5 * t243;
-        let t254 = mul_add(p.d3, t237, t250 - t251);
-        let t255 = mul_add(
+        let t224 = t5 * t216;
+        let t225 = t4 * t217;
+        let t226 = t224 - t225;
+        let t227 = t4 * t214;
+        let t228 = t221 + t227;
+        let t229 = t5 * t213;
+        let t230 = t219 + t229;
+        let t231 = t4 * t216;
+        let t232 = t5 * t217;
+        let t233 = t231 + t232;
+        let t234 = t5 * t220;
+        let t235 = t4 * t223;
+        let t236 = t4 * t220;
+        let t237 = t5 * t223;
+        let t238 = prepared[27] + t90 + t91 - t208 - t209 + t212;
+        let t239 = t2 * t238;
+        let t240 = t3 * t238;
+        let t241 = t3 * t226;
+        let t242 = t5 * t201;
+        let t243 = t4 * t201;
+        let t244 = t91 + prepared[35] + t234 - t235;
+        let t245 = mul_add(t5, t230, mul_add(t4, t228, t90 + prepared[36]));
+        let t246 = mul_add(p.a4, t77, prepared[37] - t226);
+        let t247 = mul_add(-p.d3, t86, mul_add(-p.a4, t89, prepared[38] + t236 + t237));
+        let t248 = mul_add(p.d3, t77, prepared[39] - t233);
+        let t249 = t3 * t244;
+        let t250 = t2 * t246;
+        let t251 = t249 - t250;
+        let t252 = t3 * t246;
+        let t253 = t252 - t239;
+        let t254 = t3 * t247;
+        let t255 = t2 * t248;
+        let t256 = t254 - t255;
+        let t257 = t2 * t244;
+        let t258 = t252 + t257;
+        let t259 = t240 + t250;
+        let t260 = t2 * t247;
+        let t261 = t3 * t248;
+        let t262 = t3 * t251;
+        let t263 = t2 * t253;
+        let t264 = t2 * t251;
+        let t265 = t3 * t253;
+        let t266 = prepared[42] + t262 - t263;
+        let t267 = prepared[44] - t256;
+        let t268 = prepared[45] + t264 + t265;
+        let t269 = prepared[46] - t260 - t261;
+        let t270 = t0 * t267;
+        let t271 = t1 * t267;
+        let t272 = mul_add(-t0, t266, -t271);
+        let t273 = mul_add(-t1, t245, -t270);
+        let t274 = prepared[48] - t45;
+        let t275 = t5 * t274;
+        let t276 = t275 - t87;
+        let t277 = t4 * t274;
+        let t278 = t84 + t277;
+        let t279 = mul_add(
             -p.a4,
-            t249,
-            mul_add(p.d3, t246, mul_add(-p.a5, t8 * t224, t241 + t242)),
+            t278,
+            mul_add(p.d3, t276, t208 - prepared[27] + t209 - t212),
         );
-        let t256 = mul_add(-p.a4, t237, t252 + t253);
-        let t257 = t3 * t254;
-        let t258 = t2 * t255;
-        let t259 = t257 - t258;
-        let t260 = -t15 - t16;
-        let t261 = qd[6] * t260;
-        let t262 = t12 - t13;
-        let t263 = qd[6] * t262;
-        let t264 = t21 * qd[6];
-        let t265 = mul_add(-t25, qd[6], -t264);
-        let t266 = t19 * qd[6];
-        let t267 = -t27 - t28;
-        let t268 = qd[6] * t267;
-        let t269 = mul_add(t18, qd[6], -t266);
-        let t270 = t264 * t11;
-        let t271 = t266 * t10;
-        let t272 = qd[6] * t11 * t26;
-        let t273 = t10 * t269;
-        let t274 = mul_add(-t32, qd[6], mul_add(t11, t265, t271 - t270));
-        let t275 = -t268;
-        let t276 = mul_add(-t10, t11 * prepared[56], t29);
-        let t277 = mul_add(qd[6], t276, mul_add(-p.a7, t263, t10 * t265));
-        let t278 = t23 - t22;
-        let t279 = qd[6] * t278;
-        let t280 = t9 * t261;
-        let t281 = t43 * qd[5];
-        let t282 = mul_add(-t44, qd[5], t280 - t281);
-        let t283 = t40 * qd[5];
-        let t284 = t8 * t261;
-        let t285 = mul_add(-t41, qd[5], t283 + t284);
-        let t286 = t49 * qd[5];
-        let t287 = t8 * t275;
-        let t288 = mul_add(-t55, qd[5], mul_add(t9, t274, -t286 - t287));
-        let t289 = t9 * t275;
-        let t290 = t47 * qd[5];
-        let t291 = mul_add(-t284, prepared[6], mul_add(-t57, qd[5], t289 - t290));
-        let t292 = -t59 - t60;
-        let t293 = mul_add(qd[5], t292, mul_add(-t8, t279, t9 * t277));
-        let t294 = mul_add(t8, t274, mul_add(t46, qd[5], t289 - t290));
-        let t295 = t280 * p.a7;
-        let t296 = mul_add(t280, prepared[6], mul_add(-t50, qd[5], t286 + t287));
-        let t297 = t52 * qd[5];
-        let t298 = t8 * t277;
-        let t299 = t9 * t279;
-        let t300 = t53 * qd[5];
-        let t301 = qd[5] * t9 * t56;
-        let t302 = t8 * t294;
-        let t303 = t9 * t296;
-        let t304 = qd[5] * t8 * t58;
-        let t305 = prepared[6] * t261;
-        let t306 = prepared[15] * t285;
-        let t307 = t270 - t271 + t272 + t273 + t305 + t306;
-        let t308 = -t263;
-        let t309 = -t65 - t66;
-        let t310 = mul_add(qd[5], t309, mul_add(-t8, t291, mul_add(t9, t288, t306)));
-        let t311 = -t293;
-        let t312 = t61 - t62;
-        let t313 = mul_add(
-            qd[5],
-            t312,
-            mul_add(-p.d5, t282, mul_add(t9, t291, t8 * t288)),
+        let t280 = t2 * t279;
+        let t281 = t241 - t280;
+        let t282 = prepared[49] + t17;
+        let t283 = t7 * t282;
+        let t284 = t283 - t75;
+        let t285 = t6 * t282;
+        let t286 = -t72 - t285;
+        let t287 = mul_add(-p.a5, t286, t63 + t64 + prepared[19]);
+        let t288 = t4 * t287;
+        let t289 = t5 * t287;
+        let t290 = mul_add(p.d3, t286, t242 - t288);
+        let t291 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t292 = mul_add(t284, t291, t204 + t205);
+        let t293 = mul_add(-p.a4, t286, t243 + t289);
+        let t294 = t3 * t290;
+        let t295 = t2 * t292;
+        let t296 = t294 - t295;
+        let t297 = t9 * prepared[50];
+        let t298 = t297 - t43;
+        let t299 = t8 * prepared[50];
+        let t300 = t40 + t299;
+        let t301 = mul_add(p.d5, t298, -t30 - t31 - t33 - prepared[10]);
+        let t302 = t6 * t301;
+        let t303 = t92 - t302;
+        let t304 = t7 * t301;
+        let t305 = mul_add(p.a5, t6 * t298, t59 + t60);
+        let t306 = t5 * t7 * t298;
+        let t307 = t4 * t300;
+        let t308 = t306 - t307;
+        let t309 = t4 * t7 * t298;
+        let t310 = t5 * t300;
+        let t311 = t309 + t310;
+        let t312 = t5 * t303;
+        let t313 = t4 * t305;
+        let t314 = t4 * t303;
+        let t315 = t5 * t305;
+        let t316 = mul_add(-p.d3, t6 * t298, t312 - t313);
+        let t317 = mul_add(
+            -p.a4,
+            t311,
+            mul_add(p.d3, t308, mul_add(-p.a5, t300, t93 + t304)),
         );
-        let t314 = mul_add(p.d5, t263, t300 - t297 - t298 - t299);
-        let t315 = t7 * t282;
-        let t316 = t78 * qd[4];
-        let t317 = t6 * t308;
-        let t318 = mul_add(-t79, qd[4], t315 - t316 - t317);
-        let t319 = t75 * qd[4];
-        let t320 = t6 * t282;
-        let t321 = t7 * t308;
-        let t322 = mul_add(t76, qd[4], -t319 - t320 - t321);
-        let t323 = t84 * qd[4];
-        let t324 = t6 * t311;
-        let t325 = mul_add(-t90, qd[4], mul_add(t7, t310, -t323 - t324));
-        let t326 = t7 * t311;
-        let t327 = t82 * qd[4];
-        let t328 = mul_add(-t6, t307, mul_add(-t92, qd[4], t326 - t327));
-        let t329 = t7 * t313;
-        let t330 = t94 * qd[4];
-        let t331 = t95 * qd[4];
-        let t332 = t6 * t314;
-        let t333 = mul_add(-t6, t310, mul_add(-t81, qd[4], t327 - t326));
-        let t334 = mul_add(t85, qd[4], mul_add(-t7, t307, -t323 - t324));
-        let t335 = qd[4] * t7 * t91;
-        let t336 = t6 * t333;
-        let t337 = t7 * t334;
-        let t338 = qd[4] * t6 * t93;
-        let t339 = prepared[23] * t318;
-        let t340 = t301 + t302 + t303 - t304 + t339;
-        let t341 = -t100 - t101;
-        let t342 = mul_add(qd[4], t341, mul_add(-t6, t328, t7 * t325));
-        let t343 = mul_add(-p.a5, t285, t329 - t330 - t331 - t332);
-        let t344 = t97 - t96;
-        let t345 = mul_add(
+        let t318 = mul_add(p.a4, t6 * t298, t314 + t315);
+        let t319 = t3 * t316;
+        let t320 = t2 * t317;
+        let t321 = t319 - t320;
+        let t322 = mul_add(-p.a7, t14, prepared[51]);
+        let t323 = t8 * t322;
+        let t324 = t9 * t322;
+        let t325 = mul_add(p.d5, t14, t95 - t323);
+        let t326 = t7 * t325;
+        let t327 = t326 - t104;
+        let t328 = t6 * t325;
+        let t329 = mul_add(-p.a5, t103, t96 + t324);
+        let t330 = t5 * t327;
+        let t331 = t4 * t329;
+        let t332 = t4 * t327;
+        let t333 = t5 * t329;
+        let t334 = mul_add(p.d3, t103, t330 - t331);
+        let t335 = mul_add(
+            -p.a4,
+            t111,
+            mul_add(p.d3, t108, mul_add(-p.a5, t8 * t94, t105 + t328)),
+        );
+        let t336 = mul_add(-p.a4, t103, t332 + t333);
+        let t337 = t3 * t334;
+        let t338 = t2 * t335;
+        let t339 = t337 - t338;
+        let t340 = mul_add(-t10, t11 * prepared[56], t29);
+        let t341 = mul_add(qd[6], t340, mul_add(-p.a7, t115, t10 * t117));
+        let t342 = -t59 - t60;
+        let t343 = mul_add(qd[5], t342, mul_add(t9, t341, -t8 * t129));
+        let t344 = t8 * t341;
+        let t345 = -t343;
+        let t346 = mul_add(p.d5, t115, t147 - t145 - t146 - t344);
+        let t347 = t197 * qd[4];
+        let t348 = t6 * t345;
+        let t349 = mul_add(-t80, qd[4], mul_add(t7, t153, -t347 - t348));
+        let t350 = t7 * t345;
+        let t351 = t195 * qd[4];
+        let t352 = mul_add(-t6, t150, mul_add(-t81, qd[4], t350 - t351));
+        let t353 = t204 * qd[4];
+        let t354 = t205 * qd[4];
+        let t355 = t6 * t346;
+        let t356 = mul_add(-t6, t153, mul_add(-t78, qd[4], t351 - t350));
+        let t357 = mul_add(t79, qd[4], mul_add(-t7, t150, -t347 - t348));
+        let t358 = qd[4] * t7 * t202;
+        let t359 = t6 * t356;
+        let t360 = t7 * t357;
+        let t361 = qd[4] * t6 * t203;
+        let t362 = prepared[23] * t159;
+        let t363 = t362 + t191;
+        let t364 = -t210 - t211;
+        let t365 = mul_add(qd[4], t364, mul_add(-t6, t352, t7 * t349));
+        let t366 = mul_add(-p.a5, t135, t164 - t353 - t354 - t355);
+        let t367 = t207 - t206;
+        let t368 = mul_add(
             qd[4],
-            t344,
-            mul_add(-p.a5, t322, mul_add(-t7, t328, -t6 * t325)),
+            t367,
+            mul_add(-t7, t352, mul_add(-t6, t349, -p.a5 * t163)),
         );
-        let t346 = t88 - t87;
-        let t347 = mul_add(qd[4], t346, mul_add(-t7, t314, -t6 * t313));
-        let t348 = t5 * t318;
-        let t349 = t113 * qd[3];
-        let t350 = mul_add(-t4, t285, mul_add(-t114, qd[3], t348 - t349));
-        let t351 = t110 * qd[3];
-        let t352 = t4 * t318;
-        let t353 = mul_add(-t111, qd[3], mul_add(t5, t285, t351 + t352));
-        let t354 = t119 * qd[3];
-        let t355 = t4 * t343;
-        let t356 = mul_add(-t125, qd[3], mul_add(t5, t342, -t354 - t355));
-        let t357 = t5 * t343;
-        let t358 = t117 * qd[3];
-        let t359 = mul_add(-t4, t340, mul_add(-t127, qd[3], t357 - t358));
-        let t360 = -t129 - t130;
-        let t361 = mul_add(qd[3], t360, mul_add(-t4, t347, t5 * t345));
-        let t362 = mul_add(t4, t342, mul_add(t116, qd[3], t357 - t358));
-        let t363 = mul_add(-t120, qd[3], mul_add(t5, t340, t354 + t355));
-        let t364 = t122 * qd[3];
-        let t365 = t4 * t345;
-        let t366 = t5 * t347;
-        let t367 = t123 * qd[3];
-        let t368 = prepared[31] * t350;
-        let t369 = prepared[32] * t353;
-        let t370 = t338 - t335 - t336 - t337 + t339 + t368 + t369;
-        let t371 = -t134 - t135;
-        let t372 = mul_add(qd[3], t371, mul_add(-t4, t359, mul_add(t5, t356, t369)));
-        let t373 = mul_add(-t4, t128, t5 * t126);
-        let t374 = mul_add(qd[3], t373, mul_add(t5, t363, mul_add(t4, t362, t368)));
-        let t375 = mul_add(p.a4, t322, -t361);
-        let t376 = t132 - t133;
-        let t377 = mul_add(
+        let t369 = t200 - t199;
+        let t370 = mul_add(qd[4], t369, mul_add(-t7, t346, -t6 * t155));
+        let t371 = t221 * qd[3];
+        let t372 = t4 * t366;
+        let t373 = mul_add(-t227, qd[3], mul_add(t5, t365, -t371 - t372));
+        let t374 = t5 * t366;
+        let t375 = t219 * qd[3];
+        let t376 = mul_add(-t4, t363, mul_add(-t229, qd[3], t374 - t375));
+        let t377 = -t231 - t232;
+        let t378 = mul_add(qd[3], t377, mul_add(-t4, t370, t5 * t368));
+        let t379 = mul_add(t4, t365, mul_add(t218, qd[3], t374 - t375));
+        let t380 = mul_add(-t222, qd[3], mul_add(t5, t363, t371 + t372));
+        let t381 = t224 * qd[3];
+        let t382 = t4 * t368;
+        let t383 = t5 * t370;
+        let t384 = t225 * qd[3];
+        let t385 = t171 + t172 - t358 - t359 - t360 + t361 + t362;
+        let t386 = -t236 - t237;
+        let t387 = mul_add(qd[3], t386, mul_add(-t4, t376, mul_add(t5, t373, t172)));
+        let t388 = mul_add(-t4, t230, t5 * t228);
+        let t389 = mul_add(qd[3], t388, mul_add(t5, t380, mul_add(t4, t379, t171)));
+        let t390 = mul_add(p.a4, t163, -t378);
+        let t391 = t234 - t235;
+        let t392 = mul_add(
             qd[3],
-            t376,
-            mul_add(-p.d3, t350, mul_add(-p.a4, t353, mul_add(t5, t359, t4 * t356))),
+            t391,
+            mul_add(t5, t376, mul_add(t4, t373, mul_add(-p.d3, t167, -p.a4 * t170))),
         );
-        let t378 = mul_add(p.d3, t322, t367 - t364 - t365 - t366);
-        let t379 = t147 * qd[2];
-        let t380 = t2 * t375;
-        let t381 = mul_add(-t153, qd[2], mul_add(t3, t372, -t379 - t380));
-        let t382 = t3 * t375;
-        let t383 = t145 * qd[2];
-        let t384 = mul_add(-t2, t370, mul_add(-t155, qd[2], t382 - t383));
-        let t385 = -t157 - t158;
-        let t386 = mul_add(qd[2], t385, mul_add(-t2, t378, t3 * t377));
-        let t387 = -t161 - t162;
-        let t388 = mul_add(qd[2], t387, mul_add(-t2, t384, t3 * t381));
-        let t389 = -t386;
-        let t390 = mul_add(-qd[1], t163, -t389);
-        let t391 = mul_add(t1, t390, mul_add(-t0, t388, t167 * qd[1]));
-        let t392 = t1 * t374;
-        let t393 = qd[1] * t0 * t140;
-        let t394 = mul_add(-t0, t389, mul_add(-t168, qd[1], t393 - t392));
-        let t395 = mul_add(t0, t170, -t1 * t169);
-        let t396 = mul_add(qd[1], t395, mul_add(-t1, t394, -t0 * t391));
-        let t397 = t159 - t160;
-        let t398 = mul_add(qd[2], t397, mul_add(t3, t384, t2 * t381));
-        let t399 = t151 - t150;
-        let t400 = mul_add(qd[2], t399, mul_add(-t3, t378, -t2 * t377));
-        let t401 = mul_add(t0, t166, -t1 * t165);
-        let t402 = mul_add(qd[1], t401, mul_add(-t1, t400, -t0 * t398));
-        let t403 = mul_add(-t0, t386, mul_add(-qd[1], t1 * t152, t392 - t393));
-        let t404 = t338 - t335 - t336 - t337 + t339;
-        let t405 = t364 + t365 + t366 - t367;
-        let t406 = -t285;
-        let t407 = mul_add(-t174, qd[3], mul_add(t5, t406, -t351 - t352));
-        let t408 = mul_add(t4, t406, mul_add(t172, qd[3], t348 - t349));
-        let t409 = mul_add(-p.a4, t408, mul_add(p.d3, t407, -t404));
-        let t410 = mul_add(-qd[2], t176, t361);
-        let t411 = mul_add(-qd[2], t124, -t409);
-        let t412 = mul_add(t2, t411, t3 * t410);
-        let t413 = mul_add(-qd[1], t179, t405);
-        let t414 = mul_add(-qd[1], t131, -t412);
-        let t415 = mul_add(t0, t414, t1 * t413);
-        let t416 = t329 - t330 - t331 - t332;
-        let t417 = mul_add(-t183, qd[4], mul_add(t7, t263, -t319 - t320));
-        let t418 = mul_add(-t6, t263, mul_add(-t181, qd[4], t316 - t315));
-        let t419 = mul_add(-p.a5, t418, t301 + t302 + t303 - t304);
-        let t420 = -t188 - t189;
-        let t421 = mul_add(
+        let t393 = mul_add(p.d3, t163, t384 - t381 - t382 - t383);
+        let t394 = t252 * qd[2];
+        let t395 = t2 * t390;
+        let t396 = mul_add(-t257, qd[2], mul_add(t3, t387, -t394 - t395));
+        let t397 = t3 * t390;
+        let t398 = t250 * qd[2];
+        let t399 = mul_add(-t2, t385, mul_add(-t240, qd[2], t397 - t398));
+        let t400 = -t260 - t261;
+        let t401 = mul_add(qd[2], t400, mul_add(-t2, t393, t3 * t392));
+        let t402 = -t264 - t265;
+        let t403 = mul_add(qd[2], t402, mul_add(-t2, t399, t3 * t396));
+        let t404 = -t401;
+        let t405 = mul_add(-qd[1], t266, -t404);
+        let t406 = mul_add(t1, t405, mul_add(-t0, t403, t270 * qd[1]));
+        let t407 = t1 * t389;
+        let t408 = qd[1] * t0 * t245;
+        let t409 = mul_add(-t0, t404, mul_add(-t271, qd[1], t408 - t407));
+        let t410 = mul_add(t0, t273, -t1 * t272);
+        let t411 = mul_add(qd[1], t410, mul_add(-t1, t409, -t0 * t406));
+        let t412 = t262 - t263;
+        let t413 = mul_add(qd[2], t412, mul_add(t3, t399, t2 * t396));
+        let t414 = t255 - t254;
+        let t415 = mul_add(qd[2], t414, mul_add(-t3, t393, -t2 * t392));
+        let t416 = mul_add(t0, t269, -t1 * t268);
+        let t417 = mul_add(qd[1], t416, mul_add(-t1, t415, -t0 * t413));
+        let t418 = mul_add(-t0, t401, mul_add(-qd[1], t1 * t256, t407 - t408));
+        let t419 = t361 - t358 - t359 - t360 + t362;
+        let t420 = t381 + t382 + t383 - t384;
+        let t421 = mul_add(-t277, qd[3], mul_add(t5, t173, -t168 - t169));
+        let t422 = mul_add(t275, qd[3], mul_add(t4, t173, t165 - t166));
+        let t423 = mul_add(-p.a4, t422, mul_add(p.d3, t421, -t419));
+        let t424 = mul_add(-qd[2], t279, t378);
+        let t425 = mul_add(-qd[2], t226, -t423);
+        let t426 = mul_add(t2, t425, t3 * t424);
+        let t427 = mul_add(-qd[1], t281, t420);
+        let t428 = mul_add(-qd[1], t233, -t426);
+        let t429 = mul_add(t0, t428, t1 * t427);
+        let t430 = t164 - t353 - t354 - t355;
+        let t431 = mul_add(-t285, qd[4], mul_add(t7, t115, -t160 - t161));
+        let t432 = mul_add(-t283, qd[4], mul_add(-t6, t115, t157 - t156));
+        let t433 = mul_add(-p.a5, t432, t191);
+        let t434 = -t243 - t289;
+        let t435 = mul_add(
             qd[3],
-            t420,
-            mul_add(p.d3, t418, mul_add(-t4, t419, t5 * t416)),
+            t434,
+            mul_add(p.d3, t432, mul_add(-t4, t433, t5 * t430)),
         );
-        let t422 = mul_add(-qd[3], t4 * t182, t5 * t417);
-        let t423 = mul_add(-t4, t417, -qd[3] * t5 * t182);
-        let t424 = mul_add(p.a4, t423, mul_add(p.d3, t422, -t347));
-        let t425 = t186 - t187;
-        let t426 = mul_add(
+        let t436 = mul_add(-qd[3], t4 * t284, t5 * t431);
+        let t437 = mul_add(-t4, t431, -qd[3] * t5 * t284);
+        let t438 = mul_add(p.a4, t437, mul_add(p.d3, t436, -t370));
+        let t439 = t242 - t288;
+        let t440 = mul_add(
             qd[3],
-            t425,
-            mul_add(-p.a4, t418, mul_add(t5, t419, t4 * t416)),
+            t439,
+            mul_add(-p.a4, t432, mul_add(t5, t433, t4 * t430)),
         );
-        let t427 = mul_add(-qd[2], t192, t421);
-        let t428 = mul_add(-qd[2], t190, -t424);
-        let t429 = mul_add(t2, t428, t3 * t427);
-        let t430 = mul_add(-qd[1], t196, t426);
-        let t431 = mul_add(-qd[1], t193, -t429);
-        let t432 = mul_add(t0, t431, t1 * t430);
-        let t433 = t270 - t271 + t272 + t273 + t305;
-        let t434 = mul_add(-t199, qd[5], -t283 - t284);
-        let t435 = mul_add(t197, qd[5], t280 - t281);
-        let t436 = mul_add(p.d5, t434, -t433);
-        let t437 = -t205 - t206;
-        let t438 = mul_add(qd[4], t437, mul_add(-t6, t436, t7 * t293));
-        let t439 = mul_add(t6, t434, qd[4] * t7 * t198);
-        let t440 = mul_add(p.a5, t439, t297 + t298 + t299 - t300);
-        let t441 = t203 - t202;
-        let t442 = mul_add(
-            qd[4],
-            t441,
-            mul_add(p.a5, t435, mul_add(-t7, t436, -t6 * t293)),
-        );
-        let t443 = mul_add(-qd[4], t6 * t198, t7 * t434);
-        let t444 = -t211 - t212;
-        let t445 = mul_add(qd[3], t444, mul_add(t5, t443, -t4 * t435));
-        let t446 = t208 - t209;
-        let t447 = mul_add(-qd[4], t6 * t198, t7 * t434);
-        let t448 = mul_add(t4, t447, mul_add(qd[3], t446, t5 * t435));
-        let t449 = -t216 - t217;
-        let t450 = mul_add(-t6, t434, -qd[4] * t7 * t198);
-        let t451 = mul_add(
-            p.d3,
-            t450,
-            mul_add(qd[3], t449, mul_add(-t4, t440, t5 * t438)),
-        );
-        let t452 = mul_add(-p.a4, t448, mul_add(p.d3, t445, -t442));
-        let t453 = t214 - t215;
-        let t454 = mul_add(t6, t434, qd[4] * t7 * t198);
+        let t441 = mul_add(-qd[2], t292, t435);
+        let t442 = mul_add(-qd[2], t290, -t438);
+        let t443 = mul_add(t2, t442, t3 * t441);
+        let t444 = mul_add(-qd[1], t296, t440);
+        let t445 = mul_add(-qd[1], t293, -t443);
+        let t446 = mul_add(t0, t445, t1 * t444);
+        let t447 = mul_add(-t299, qd[5], -t133 - t134);
+        let t448 = mul_add(t297, qd[5], t130 - t131);
+        let t449 = mul_add(p.d5, t447, -t174);
+        let t450 = -t93 - t304;
+        let t451 = mul_add(qd[4], t450, mul_add(-t6, t449, t7 * t343));
+        let t452 = mul_add(t6, t447, qd[4] * t7 * t298);
+        let t453 = mul_add(p.a5, t452, t145 + t146 - t147 + t344);
+        let t454 = t302 - t92;
         let t455 = mul_add(
-            p.a4,
+            qd[4],
             t454,
-            mul_add(qd[3], t453, mul_add(t5, t440, t4 * t438)),
+            mul_add(p.a5, t448, mul_add(-t7, t449, -t6 * t343)),
         );
-        let t456 = mul_add(-qd[2], t219, t451);
-        let t457 = mul_add(-qd[2], t218, -t452);
-        let t458 = mul_add(t2, t457, t3 * t456);
-        let t459 = mul_add(-qd[1], t223, t455);
-        let t460 = mul_add(-qd[1], t220, -t458);
-        let t461 = mul_add(t0, t460, t1 * t459);
-        let t462 = -t279;
-        let t463 = t226 * qd[5];
-        let t464 = t8 * t268;
-        let t465 = t227 * qd[5];
-        let t466 = -t228 - t229;
-        let t467 = mul_add(
+        let t456 = mul_add(-qd[4], t6 * t298, t7 * t447);
+        let t457 = -t309 - t310;
+        let t458 = mul_add(qd[3], t457, mul_add(t5, t456, -t4 * t448));
+        let t459 = t306 - t307;
+        let t460 = mul_add(-qd[4], t6 * t298, t7 * t447);
+        let t461 = mul_add(t4, t460, mul_add(qd[3], t459, t5 * t448));
+        let t462 = -t314 - t315;
+        let t463 = mul_add(-t6, t447, -qd[4] * t7 * t298);
+        let t464 = mul_add(
+            p.d3,
+            t463,
+            mul_add(qd[3], t462, mul_add(-t4, t453, t5 * t451)),
+        );
+        let t465 = mul_add(-p.a4, t461, mul_add(p.d3, t458, -t455));
+        let t466 = t312 - t313;
+        let t467 = mul_add(t6, t447, qd[4] * t7 * t298);
+        let t468 = mul_add(
+            p.a4,
+            t467,
+            mul_add(qd[3], t466, mul_add(t5, t453, t4 * t451)),
+        );
+        let t469 = mul_add(-qd[2], t317, t464);
+        let t470 = mul_add(-qd[2], t316, -t465);
+        let t471 = mul_add(t2, t470, t3 * t469);
+        let t472 = mul_add(-qd[1], t321, t468);
+        let t473 = mul_add(-qd[1], t318, -t471);
+        let t474 = mul_add(t0, t473, t1 * t472);
+        let t475 = t323 * qd[5];
+        let t476 = -t96 - t324;
+        let t477 = mul_add(
             qd[5],
-            t466,
-            mul_add(p.d5, t261, mul_add(t9, t268, t284 * p.a7)),
+            t476,
+            mul_add(p.d5, t113, mul_add(t9, t120, t134 * p.a7)),
         );
-        let t468 = mul_add(-qd[5], t8 * t224, t9 * t308);
-        let t469 = mul_add(p.d5, t468, t279);
-        let t470 = t235 - t236;
-        let t471 = mul_add(
-            qd[4],
-            t470,
-            mul_add(t6, t261, mul_add(-qd[5], t7 * t8 * t224, t321 * t9)),
-        );
-        let t472 = -t233 - t232;
-        let t473 = mul_add(
-            qd[4],
-            t472,
-            mul_add(qd[5], t6 * t8 * t224, mul_add(-t317, t9, t7 * t261)),
-        );
-        let t474 = -t241 - t242;
-        let t475 = mul_add(qd[4], t474, mul_add(-t6, t469, t7 * t467));
-        let t476 = mul_add(-p.a5, t473, t463 - t295 + t464 - t465);
-        let t477 = t239 - t238;
-        let t478 = mul_add(t8, t308, qd[5] * t9 * t224);
-        let t479 = mul_add(
+        let t478 = -t105 - t328;
+        let t479 = mul_add(qd[4], t478, mul_add(t7, t477, -t6 * t179));
+        let t480 = mul_add(-p.a5, t183, t176 - t143 + t177 - t475);
+        let t481 = t104 - t326;
+        let t482 = mul_add(t8, t151, qd[5] * t9 * t94);
+        let t483 = mul_add(
             p.a5,
-            t478,
-            mul_add(qd[4], t477, mul_add(-t7, t469, -t6 * t467)),
+            t482,
+            mul_add(qd[4], t481, mul_add(-t6, t477, -t7 * t179)),
         );
-        let t480 = -t247 - t248;
-        let t481 = mul_add(-t8, t308, -qd[5] * t9 * t224);
-        let t482 = mul_add(t4, t481, mul_add(qd[3], t480, t5 * t471));
-        let t483 = t244 - t245;
-        let t484 = mul_add(t8, t308, qd[5] * t9 * t224);
-        let t485 = mul_add(t5, t484, mul_add(qd[3], t483, t4 * t471));
-        let t486 = -t252 - t253;
-        let t487 = mul_add(
+        let t484 = -t332 - t333;
+        let t485 = mul_add(
             qd[3],
-            t486,
-            mul_add(p.d3, t473, mul_add(-t4, t476, t5 * t475)),
+            t484,
+            mul_add(-t4, t480, mul_add(t5, t479, p.d3 * t183)),
         );
-        let t488 = mul_add(-p.a4, t485, mul_add(p.d3, t482, -t479));
-        let t489 = t250 - t251;
-        let t490 = mul_add(
+        let t486 = mul_add(-p.a4, t189, mul_add(p.d3, t186, -t483));
+        let t487 = t330 - t331;
+        let t488 = mul_add(
             qd[3],
-            t489,
-            mul_add(-p.a4, t473, mul_add(t5, t476, t4 * t475)),
+            t487,
+            mul_add(t5, t480, mul_add(t4, t479, -p.a4 * t183)),
         );
-        let t491 = mul_add(-qd[2], t255, t487);
-        let t492 = mul_add(-qd[2], t254, -t488);
-        let t493 = mul_add(t2, t492, t3 * t491);
-        let t494 = mul_add(-qd[1], t259, t490);
-        let t495 = mul_add(-qd[1], t256, -t493);
-        let t496 = mul_add(t0, t495, t1 * t494);
-        let t497 = mul_add(t2, t372, mul_add(t144, qd[2], t382 - t383));
-        let t498 = mul_add(-t148, qd[2], mul_add(t3, t370, t379 + t380));
-        let t499 = mul_add(-t2, t156, t3 * t154);
-        let t500 = mul_add(qd[2], t499, mul_add(t3, t498, t2 * t497));
-        let t501 = -t400;
-        let t502 = t177 - t178;
-        let t503 = mul_add(qd[2], t502, mul_add(t3, t409, t2 * t361));
-        let t504 = t194 - t195;
-        let t505 = mul_add(qd[2], t504, mul_add(t3, t424, t2 * t421));
-        let t506 = t221 - t222;
-        let t507 = mul_add(qd[2], t506, mul_add(t3, t452, t2 * t451));
-        let t508 = t257 - t258;
-        let t509 = mul_add(qd[2], t508, mul_add(t3, t488, t2 * t487));
-        let t510 = t301 + t302 + t303 - t304;
-        let t511 = t297 + t298 + t299 - t300;
-        let t512 = t463 - t295 + t464 - t465;
-        out[(0, 0)] = t396;
-        out[(1, 0)] = t402;
-        out[(0, 1)] = t402;
-        out[(1, 1)] = t500;
-        out[(2, 0)] = t403;
-        out[(0, 2)] = t403;
-        out[(2, 1)] = t501;
-        out[(1, 2)] = t501;
-        out[(2, 2)] = t374;
-        out[(3, 0)] = t415;
-        out[(0, 3)] = t415;
-        out[(3, 1)] = t503;
-        out[(1, 3)] = t503;
-        out[(3, 2)] = t405;
-        out[(2, 3)] = t405;
-        out[(3, 3)] = t404;
-        out[(4, 0)] = t432;
-        out[(0, 4)] = t432;
-        out[(4, 1)] = t505;
-        out[(1, 4)] = t505;
-        out[(4, 2)] = t426;
-        out[(2, 4)] = t426;
-        out[(4, 3)] = t347;
-        out[(3, 4)] = t347;
-        out[(4, 4)] = t510;
-        out[(5, 0)] = t461;
-        out[(0, 5)] = t461;
-        out[(5, 1)] = t507;
-        out[(1, 5)] = t507;
-        out[(5, 2)] = t455;
-        out[(2, 5)] = t455;
-        out[(5, 3)] = t442;
-        out[(3, 5)] = t442;
-        out[(5, 4)] = t511;
-        out[(4, 5)] = t511;
-        out[(5, 5)] = t433;
-        out[(6, 0)] = t496;
-        out[(0, 6)] = t496;
-        out[(6, 1)] = t509;
-        out[(1, 6)] = t509;
-        out[(6, 2)] = t490;
-        out[(2, 6)] = t490;
-        out[(6, 3)] = t479;
-        out[(3, 6)] = t479;
-        out[(6, 4)] = t512;
-        out[(4, 6)] = t512;
-        out[(6, 5)] = t462;
-        out[(5, 6)] = t462;
+        let t489 = mul_add(-qd[2], t335, t485);
+        let t490 = mul_add(-qd[2], t334, -t486);
+        let t491 = mul_add(t2, t490, t3 * t489);
+        let t492 = mul_add(-qd[1], t339, t488);
+        let t493 = mul_add(-qd[1], t336, -t491);
+        let t494 = mul_add(t0, t493, t1 * t492);
+        let t495 = mul_add(t2, t387, mul_add(t249, qd[2], t397 - t398));
+        let t496 = mul_add(-t239, qd[2], mul_add(t3, t385, t394 + t395));
+        let t497 = mul_add(-t2, t259, t3 * t258);
+        let t498 = mul_add(qd[2], t497, mul_add(t3, t496, t2 * t495));
+        let t499 = -t415;
+        let t500 = t241 - t280;
+        let t501 = mul_add(qd[2], t500, mul_add(t3, t423, t2 * t378));
+        let t502 = t294 - t295;
+        let t503 = mul_add(qd[2], t502, mul_add(t3, t438, t2 * t435));
+        let t504 = t319 - t320;
+        let t505 = mul_add(qd[2], t504, mul_add(t3, t465, t2 * t464));
+        let t506 = t337 - t338;
+        let t507 = mul_add(qd[2], t506, mul_add(t3, t486, t2 * t485));
+        let t508 = t145 + t146 - t147 + t344;
+        let t509 = t176 - t143 + t177 - t475;
+        out[(0, 0)] = t411;
+        out[(1, 0)] = t417;
+        out[(0, 1)] = t417;
+        out[(1, 1)] = t498;
+        out[(2, 0)] = t418;
+        out[(0, 2)] = t418;
+        out[(2, 1)] = t499;
+        out[(1, 2)] = t499;
+        out[(2, 2)] = t389;
+        out[(3, 0)] = t429;
+        out[(0, 3)] = t429;
+        out[(3, 1)] = t501;
+        out[(1, 3)] = t501;
+        out[(3, 2)] = t420;
+        out[(2, 3)] = t420;
+        out[(3, 3)] = t419;
+        out[(4, 0)] = t446;
+        out[(0, 4)] = t446;
+        out[(4, 1)] = t503;
+        out[(1, 4)] = t503;
+        out[(4, 2)] = t440;
+        out[(2, 4)] = t440;
+        out[(4, 3)] = t370;
+        out[(3, 4)] = t370;
+        out[(4, 4)] = t191;
+        out[(5, 0)] = t474;
+        out[(0, 5)] = t474;
+        out[(5, 1)] = t505;
+        out[(1, 5)] = t505;
+        out[(5, 2)] = t468;
+        out[(2, 5)] = t468;
+        out[(5, 3)] = t455;
+        out[(3, 5)] = t455;
+        out[(5, 4)] = t508;
+        out[(4, 5)] = t508;
+        out[(5, 5)] = t174;
+        out[(6, 0)] = t494;
+        out[(0, 6)] = t494;
+        out[(6, 1)] = t507;
+        out[(1, 6)] = t507;
+        out[(6, 2)] = t488;
+        out[(2, 6)] = t488;
+        out[(6, 3)] = t483;
+        out[(3, 6)] = t483;
+        out[(6, 4)] = t509;
+        out[(4, 6)] = t509;
+        out[(6, 5)] = t175;
+        out[(5, 6)] = t175;
         out[(6, 6)] = 0.0;
     }
 }
@@ -2919,1129 +2934,975 @@ impl CoriolisMatrix<7> for Panda {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
-        let t12 = mul_add(-t10, prepared[1], t11 * prepared[0]);
-        let t13 = mul_add(t11, prepared[1], t10 * prepared[0]);
-        let t14 = t10 * prepared[3];
-        let t15 = mul_add(t11, prepared[2], -t14);
-        let t16 = t11 * prepared[3];
-        let t17 = mul_add(-t10, prepared[5], t11 * prepared[4]);
-        let t18 = mul_add(t10, prepared[2], t16);
-        let t19 = mul_add(t11, prepared[5], t10 * prepared[4]);
-        let t20 = t11 * t15;
-        let t21 = t14 * t11;
-        let t22 = t10 * t18;
-        let t23 = t10 * t15;
-        let t24 = t16 * t11;
-        let t25 = -t19;
-        let t26 = p.a7 * t12;
-        let t27 = t12 * prepared[6];
-        let t28 = t27 + prepared[7];
-        let t29 = prepared[8] + t12;
-        let t30 = t20 - t21 + prepared[9];
-        let t31 = prepared[11] - t17;
-        let t32 = mul_add(-p.a7, t13, t23 + t24 + prepared[12]);
-        let t33 = prepared[13] - t19;
-        let t34 = t9 * t29;
-        let t35 = mul_add(-t8, prepared[14], t34);
-        let t36 = t8 * t29;
-        let t37 = mul_add(t9, prepared[14], t36);
-        let t38 = t8 * t31;
-        let t39 = mul_add(t9, t30, -t38);
-        let t40 = t9 * t31;
-        let t41 = mul_add(-t8, t28, t40);
-        let t42 = mul_add(-t8, t33, t9 * t32);
-        let t43 = mul_add(t8, t30, t40);
-        let t44 = mul_add(t9, t28, t38);
-        let t45 = mul_add(t9, t33, t8 * t32);
-        let t46 = t9 * t39;
-        let t47 = t8 * t41;
-        let t48 = t8 * t43;
-        let t49 = t9 * t44;
-        let t50 = t8 * t39;
-        let t51 = t9 * t41;
-        let t52 = -t45;
-        let t53 = t37 * prepared[15];
-        let t54 = t21 + t22 + t27 + prepared[10] + t53;
-        let t55 = prepared[16] + t35;
-        let t56 = prepared[17] - t13;
-        let t57 = t46 - t47 + t53 + prepared[18];
-        let t58 = prepared[20] - t42;
-        let t59 = mul_add(-p.d5, t35, t50 + t51 + prepared[21]);
-        let t60 = mul_add(p.d5, t13, prepared[22] - t45);
-        let t61 = t7 * t55;
-        let t62 = mul_add(-t6, t56, t61);
-        let t63 = t6 * t55;
-        let t64 = mul_add(-t7, t56, -t63);
-        let t65 = t6 * t58;
-        let t66 = mul_add(t7, t57, -t65);
-        let t67 = t7 * t58;
-        let t68 = mul_add(-t6, t54, t67);
-        let t69 = mul_add(-t6, t60, t7 * t59);
-        let t70 = mul_add(-t6, t57, -t67);
-        let t71 = mul_add(-t7, t54, -t65);
-        let t72 = mul_add(-t7, t60, -t6 * t59);
-        let t73 = t7 * t66;
-        let t74 = t6 * t68;
-        let t75 = t6 * t70;
-        let t76 = t7 * t71;
-        let t77 = t6 * t66;
-        let t78 = t7 * t68;
-        let t79 = t62 * prepared[23];
-        let t80 = t48 + t49 + prepared[19] + t79;
-        let t81 = prepared[24] + t62;
-        let t82 = prepared[25] + t37;
-        let t83 = t73 - t74 + prepared[26];
-        let t84 = mul_add(-p.a5, t37, prepared[28] + t69);
-        let t85 = mul_add(-p.a5, t64, prepared[29] - t77 - t78);
-        let t86 = prepared[30] + t72;
-        let t87 = t5 * t81;
-        let t88 = mul_add(-t4, t82, t87);
-        let t89 = t4 * t81;
-        let t90 = mul_add(t5, t82, t89);
-        let t91 = t4 * t84;
-        let t92 = mul_add(t5, t83, -t91);
-        let t93 = t5 * t84;
-        let t94 = mul_add(-t4, t80, t93);
-        let t95 = mul_add(-t4, t86, t5 * t85);
-        let t96 = mul_add(t4, t83, t93);
-        let t97 = mul_add(t5, t80, t91);
-        let t98 = mul_add(t5, t86, t4 * t85);
-        let t99 = t5 * t92;
-        let t100 = t4 * t94;
-        let t101 = t4 * t92;
-        let t102 = t5 * t94;
-        let t103 = -t98;
-        let t104 = t88 * prepared[31];
-        let t105 = t90 * prepared[32];
-        let t106 = t79 - t75 - t76 + prepared[27] + t104 + t105;
-        let t107 = p.a4 * t64;
-        let t108 = p.d3 * t64;
-        let t109 = t99 - t100 + t105 + prepared[35];
-        let t110 = mul_add(t5, t97, mul_add(t4, t96, t104 + prepared[36]));
-        let t111 = t107 + prepared[37] - t95;
-        let t112 = mul_add(-p.d3, t88, mul_add(-p.a4, t90, t101 + t102 + prepared[38]));
-        let t113 = t108 + prepared[39] - t98;
-        let t114 = t2 * t111;
-        let t115 = mul_add(t3, t109, -t114);
-        let t116 = t3 * t111;
-        let t117 = mul_add(-t2, t106, t116);
-        let t118 = mul_add(-t2, t113, t3 * t112);
-        let t119 = mul_add(t2, t109, t116);
-        let t120 = mul_add(t3, t106, t114);
-        let t121 = mul_add(t3, t113, t2 * t112);
-        let t122 = t3 * t115;
-        let t123 = t2 * t117;
-        let t124 = t2 * t115;
-        let t125 = t3 * t117;
-        let t126 = -t121;
-        let t127 = t122 - t123 + prepared[42];
-        let t128 = prepared[44] - t118;
-        let t129 = t124 + t125 + prepared[45];
-        let t130 = prepared[46] - t121;
-        let t131 = t0 * t128;
-        let t132 = t1 * t128;
-        let t133 = t0 * t110;
-        let t134 = mul_add(-t0, t127, -t132);
-        let t135 = mul_add(-t1, t110, -t131);
-        let t136 = prepared[48] - t37;
-        let t137 = mul_add(t5, t136, -t89);
-        let t138 = mul_add(t4, t136, t87);
-        let t139 = mul_add(
+        let t12 = qd[0] * t1;
+        let t13 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
+        let t14 = mul_add(qd[1], t3, qd[0] * t0 * t2);
+        let t15 = qd[2] + t12;
+        let t16 = mul_add(t4, t15, t5 * t13);
+        let t17 = mul_add(-t4, t13, t5 * t15);
+        let t18 = qd[3] - t14;
+        let t19 = mul_add(-t6, t18, t7 * t16);
+        let t20 = mul_add(-t7, t18, -t6 * t16);
+        let t21 = qd[4] + t17;
+        let t22 = mul_add(t8, t21, t9 * t19);
+        let t23 = mul_add(-t8, t19, t9 * t21);
+        let t24 = qd[5] - t20;
+        let t25 = mul_add(t10, t24, t11 * t22);
+        let t26 = mul_add(-t10, t22, t11 * t24);
+        let t27 = qd[6] - t23;
+        let t28 = t11 * prepared[0];
+        let t29 = t10 * prepared[1];
+        let t30 = t28 - t29;
+        let t31 = t10 * prepared[0];
+        let t32 = t11 * prepared[1];
+        let t33 = t31 + t32;
+        let t34 = t11 * prepared[2];
+        let t35 = t10 * prepared[3];
+        let t36 = t34 - t35;
+        let t37 = t11 * prepared[3];
+        let t38 = t11 * prepared[4];
+        let t39 = t10 * prepared[5];
+        let t40 = t38 - t39;
+        let t41 = t10 * prepared[2];
+        let t42 = t37 + t41;
+        let t43 = t10 * prepared[4];
+        let t44 = t11 * prepared[5];
+        let t45 = t35 * t11;
+        let t46 = t30 * prepared[6];
+        let t47 = t46 + prepared[7];
+        let t48 = prepared[8] + t30;
+        let t49 = mul_add(t11, t36, prepared[9] - t45);
+        let t50 = mul_add(t10, t42, t45 + t46 + prepared[10]);
+        let t51 = prepared[11] - t40;
+        let t52 = mul_add(
+            -p.a7,
+            t33,
+            mul_add(t37, t11, mul_add(t10, t36, prepared[12])),
+        );
+        let t53 = prepared[13] - t43 - t44;
+        let t54 = t9 * t48;
+        let t55 = mul_add(-t8, prepared[14], t54);
+        let t56 = t8 * t48;
+        let t57 = mul_add(t9, prepared[14], t56);
+        let t58 = t8 * t51;
+        let t59 = mul_add(t9, t49, -t58);
+        let t60 = t9 * t51;
+        let t61 = mul_add(-t8, t47, t60);
+        let t62 = mul_add(-t8, t53, t9 * t52);
+        let t63 = mul_add(t8, t49, t60);
+        let t64 = mul_add(t9, t47, t58);
+        let t65 = t8 * t52;
+        let t66 = t9 * t53;
+        let t67 = t9 * t59;
+        let t68 = t8 * t61;
+        let t69 = t57 * prepared[15];
+        let t70 = t69 + t50;
+        let t71 = prepared[16] + t55;
+        let t72 = prepared[17] - t33;
+        let t73 = t67 - t68 + t69 + prepared[18];
+        let t74 = t7 * t71;
+        let t75 = mul_add(-t6, t72, t74);
+        let t76 = t6 * t71;
+        let t77 = mul_add(-t7, t72, -t76);
+        let t78 = prepared[24] + t75;
+        let t79 = prepared[25] + t57;
+        let t80 = t5 * t78;
+        let t81 = mul_add(-t4, t79, t80);
+        let t82 = t4 * t78;
+        let t83 = mul_add(t5, t79, t82);
+        let t84 = t81 * prepared[31];
+        let t85 = t83 * prepared[32];
+        let t86 = -t33;
+        let t87 = mul_add(p.d5, t9 * t86, -t43 - t44);
+        let t88 = mul_add(t6, t30, t7 * t9 * t86);
+        let t89 = mul_add(-t6, t9 * t86, t7 * t30);
+        let t90 = mul_add(-t4, t8 * t86, t5 * t88);
+        let t91 = mul_add(t5, t8 * t86, t4 * t88);
+        let t92 = -t31 - t32;
+        let t93 = qd[6] * t92;
+        let t94 = t28 - t29;
+        let t95 = qd[6] * t94;
+        let t96 = t41 * qd[6];
+        let t97 = t43 * qd[6];
+        let t98 = t44 * qd[6];
+        let t99 = t34 * qd[6];
+        let t100 = t38 * qd[6];
+        let t101 = t39 * qd[6];
+        let t102 = p.a7 * t95;
+        let t103 = prepared[6] * t93;
+        let t104 = p.d5 * t95;
+        let t105 = -t13;
+        let t106 = mul_add(p.a4, t15, -p.d3 * t13);
+        let t107 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t108 = t14 * t107;
+        let t109 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t110 = t14 * t109;
+        let t111 = -t16;
+        let t112 = -t108;
+        let t113 = mul_add(p.a5, t18, t110);
+        let t114 = -t19;
+        let t115 = -t22;
+        let t116 = -t25;
+        let t117 = mul_add(t9, t64, mul_add(t8, t63, prepared[19]));
+        let t118 = prepared[20] - t62;
+        let t119 = mul_add(-p.d5, t55, mul_add(t9, t61, mul_add(t8, t59, prepared[21])));
+        let t120 = mul_add(p.d5, t33, prepared[22] - t65 - t66);
+        let t121 = t6 * t118;
+        let t122 = mul_add(t7, t73, -t121);
+        let t123 = t7 * t118;
+        let t124 = mul_add(-t6, t70, t123);
+        let t125 = mul_add(-t6, t120, t7 * t119);
+        let t126 = mul_add(-t6, t73, -t123);
+        let t127 = mul_add(-t7, t70, -t121);
+        let t128 = t6 * t119;
+        let t129 = t7 * t120;
+        let t130 = t75 * prepared[23];
+        let t131 = t130 + t117;
+        let t132 = mul_add(-t6, t124, mul_add(t7, t122, prepared[26]));
+        let t133 = mul_add(-t7, t127, mul_add(-t6, t126, prepared[27] + t130));
+        let t134 = mul_add(-p.a5, t57, prepared[28] + t125);
+        let t135 = mul_add(
+            -t7,
+            t124,
+            mul_add(-t6, t122, mul_add(-p.a5, t77, prepared[29])),
+        );
+        let t136 = prepared[30] - t128 - t129;
+        let t137 = t4 * t134;
+        let t138 = mul_add(t5, t132, -t137);
+        let t139 = t5 * t134;
+        let t140 = mul_add(-t4, t131, t139);
+        let t141 = mul_add(-t4, t136, t5 * t135);
+        let t142 = mul_add(t4, t132, t139);
+        let t143 = mul_add(t5, t131, t137);
+        let t144 = mul_add(t5, t136, t4 * t135);
+        let t145 = t5 * t138;
+        let t146 = t4 * t140;
+        let t147 = t84 + t85 + t133;
+        let t148 = t25 * prepared[2];
+        let t149 = t25 * prepared[3];
+        let t150 = mul_add(-p.a5, t17, -t106);
+        let t151 = mul_add(-t6, t150, t7 * t108);
+        let t152 = mul_add(-t7, t150, -t6 * t108);
+        let t153 = -t151;
+        let t154 = mul_add(p.d5, t20, t151);
+        let t155 = mul_add(-p.d5, t19, t152);
+        let t156 = mul_add(t9, t154, t8 * t113);
+        let t157 = mul_add(-t8, t154, t9 * t113);
+        let t158 = -t156;
+        let t159 = mul_add(p.a7, t24, t157);
+        let t160 = mul_add(-p.a7, t23, -t155);
+        let t161 = mul_add(t10, t160, t11 * t156);
+        let t162 = mul_add(-t10, t156, t11 * t160);
+        let t163 = -t161;
+        let t164 = qd[6] * prepared[7];
+        let t165 = qd[5] * t52;
+        let t166 = qd[5] * t53;
+        let t167 = qd[5] * t50;
+        let t168 = t100 - t101 + t165;
+        let t169 = t166 - t102 - t164;
+        let t170 = t9 * t168;
+        let t171 = t8 * t169;
+        let t172 = t8 * t168;
+        let t173 = t9 * t169;
+        let t174 = qd[4] * t119;
+        let t175 = qd[4] * t120;
+        let t176 = qd[4] * t117;
+        let t177 = t104 + t170 - t171 + t174;
+        let t178 = mul_add(qd[4], t71, -t95);
+        let t179 = t7 * t177;
+        let t180 = t6 * t177;
+        let t181 = qd[3] * t135;
+        let t182 = qd[3] * t136;
+        let t183 = qd[3] * t133;
+        let t184 = t49 - t47;
+        let t185 = mul_add(qd[5], t184, t97 + t98);
+        let t186 = t101 - t100 + t165;
+        let t187 = t8 * t185;
+        let t188 = t9 * t185;
+        let t189 = t9 * t186;
+        let t190 = t67 - t68 + prepared[18] - t50;
+        let t191 = t132 - t131;
+        let t192 = t105 * t147;
+        let t193 = t14 * t147;
+        let t194 = t17 * t133;
+        let t195 = t16 * t133;
+        let t196 = t16 * t136;
+        let t197 = t78 * t108;
+        let t198 = t16 * t78;
+        let t199 = t17 * t132;
+        let t200 = t111 * t134;
+        let t201 = t17 * t134;
+        let t202 = t111 * t131;
+        let t203 = t111 * t136;
+        let t204 = t77 * t112;
+        let t205 = t78 * t112;
+        let t206 = t79 * t110;
+        let t207 = t78 * t111;
+        let t208 = t17 * t79;
+        let t209 = t16 * t132;
+        let t210 = t16 * t134;
+        let t211 = t17 * t131;
+        let t212 = t79 * t106;
+        let t213 = t77 * t108;
+        let t214 = t18 * t79;
+        let t215 = -t111 - t16;
+        let t216 = t77 * t215;
+        let t217 = t20 * t117;
+        let t218 = t19 * t117;
+        let t219 = t19 * t120;
+        let t220 = t71 * t151;
+        let t221 = t19 * t71;
+        let t222 = t20 * t73;
+        let t223 = t114 * t118;
+        let t224 = t20 * t118;
+        let t225 = t70 * t114;
+        let t226 = t114 * t120;
+        let t227 = t57 * t153;
+        let t228 = t71 * t153;
+        let t229 = t72 * t152;
+        let t230 = t57 * t114;
+        let t231 = t71 * t114;
+        let t232 = t20 * t72;
+        let t233 = t19 * t73;
+        let t234 = t19 * t118;
+        let t235 = t20 * t70;
+        let t236 = t72 * t113;
+        let t237 = t57 * t151;
+        let t238 = t21 * t72;
+        let t239 = t19 * t57;
+        let t240 = mul_add(-t21, t71, t95);
+        let t241 = mul_add(2.0, t240, t230 + t239);
+        let t242 = -t230 - t239;
+        let t243 = t23 * t50;
+        let t244 = t22 * t50;
+        let t245 = t22 * t53;
+        let t246 = t48 * t156;
+        let t247 = t22 * t48;
+        let t248 = t23 * t49;
+        let t249 = t51 * t115;
+        let t250 = t23 * t51;
+        let t251 = t47 * t115;
+        let t252 = t53 * t115;
+        let t253 = t33 * t158;
+        let t254 = t48 * t158;
+        let t255 = prepared[14] * t157;
+        let t256 = t33 * t115;
+        let t257 = t48 * t115;
+        let t258 = t23 * prepared[14];
+        let t259 = t22 * t49;
+        let t260 = t22 * t51;
+        let t261 = t23 * t47;
+        let t262 = prepared[14] * t155;
+        let t263 = t33 * t156;
+        let t264 = t24 * prepared[14];
+        let t265 = t22 * t33;
+        let t266 = mul_add(-2.0, t24 * t48, t256 + t265);
+        let t267 = -t256 - t265;
+        let t268 = t26 * prepared[7];
+        let t269 = t25 * prepared[7];
+        let t270 = t25 * prepared[5];
+        let t271 = prepared[0] * t161;
+        let t272 = t25 * prepared[0];
+        let t273 = t26 * prepared[2];
+        let t274 = prepared[3] * t116;
+        let t275 = prepared[5] * t116;
+        let t276 = prepared[0] * t163;
+        let t277 = prepared[0] * t116;
+        let t278 = mul_add(-2.0, t27 * prepared[5], t268 - t149 + t273 + t274);
+        let t279 = t270 + t271 + t275 + t276;
+        let t280 = mul_add(2.0, t26 * prepared[1], t272 - t277);
+        let t281 = mul_add(2.0, prepared[0] * t159, t149 + t268 - t273 - t274);
+        let t282 = mul_add(prepared[1], t162, -t26 * prepared[4]);
+        let t283 = mul_add(2.0, t282, t270 + t271 - t275 - t276);
+        let t284 = t272 + t277;
+        let t285 = t10 * t281;
+        let t286 = t9 * t283;
+        let t287 = mul_add(t4, t9, t5 * t7 * t8);
+        let t288 = t284 * t287;
+        let t289 = mul_add(-t5, t9, t4 * t7 * t8);
+        let t290 = t284 * t289;
+        let t291 = 0.5 * t279;
+        let t292 = t85 + prepared[35] + t145 - t146;
+        let t293 = mul_add(t5, t143, mul_add(t4, t142, t84 + prepared[36]));
+        let t294 = mul_add(p.a4, t77, prepared[37] - t141);
+        let t295 = mul_add(
+            t5,
+            t140,
+            mul_add(t4, t138, mul_add(-p.d3, t81, mul_add(-p.a4, t83, prepared[38]))),
+        );
+        let t296 = mul_add(p.d3, t77, prepared[39] - t144);
+        let t297 = t2 * t294;
+        let t298 = mul_add(t3, t292, -t297);
+        let t299 = t3 * t294;
+        let t300 = mul_add(-t2, t147, t299);
+        let t301 = mul_add(-t2, t296, t3 * t295);
+        let t302 = mul_add(t2, t292, t299);
+        let t303 = mul_add(t3, t147, t297);
+        let t304 = mul_add(-t2, t300, mul_add(t3, t298, prepared[42]));
+        let t305 = mul_add(t3, t303, mul_add(t2, t302, prepared[43]));
+        let t306 = prepared[44] - t301;
+        let t307 = mul_add(t3, t300, mul_add(t2, t298, prepared[45]));
+        let t308 = mul_add(-t3, t296, mul_add(-t2, t295, prepared[46]));
+        let t309 = prepared[48] - t57;
+        let t310 = mul_add(t5, t309, -t82);
+        let t311 = mul_add(t4, t309, t80);
+        let t312 = mul_add(-p.a4, t311, mul_add(p.d3, t310, -t133));
+        let t313 = mul_add(-t2, t312, t3 * t141);
+        let t314 = prepared[49] + t33;
+        let t315 = mul_add(t7, t314, -t76);
+        let t316 = mul_add(-t6, t314, -t74);
+        let t317 = mul_add(-p.a5, t316, t117);
+        let t318 = mul_add(p.d3, t316, mul_add(-t4, t317, t5 * t125));
+        let t319 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t320 = mul_add(t315, t319, t128 + t129);
+        let t321 = mul_add(-p.a4, t316, mul_add(t5, t317, t4 * t125));
+        let t322 = mul_add(-t2, t320, t3 * t318);
+        let t323 = mul_add(t9, prepared[50], -t56);
+        let t324 = mul_add(t8, prepared[50], t54);
+        let t325 = mul_add(p.d5, t323, -t50);
+        let t326 = mul_add(-t6, t325, t7 * t62);
+        let t327 = mul_add(p.a5, t6 * t323, t65 + t66);
+        let t328 = mul_add(-t4, t324, t5 * t7 * t323);
+        let t329 = mul_add(t5, t324, t4 * t7 * t323);
+        let t330 = mul_add(-p.d3, t6 * t323, mul_add(-t4, t327, t5 * t326));
+        let t331 = mul_add(
             -p.a4,
-            t138,
-            mul_add(p.d3, t137, t75 + t76 - t79 - prepared[27]),
+            t329,
+            mul_add(p.d3, t328, mul_add(-p.a5, t324, mul_add(t7, t325, t6 * t62))),
         );
-        let t140 = mul_add(-t2, t139, t3 * t95);
-        let t141 = prepared[49] + t13;
-        let t142 = mul_add(t7, t141, -t63);
-        let t143 = mul_add(-t6, t141, -t61);
-        let t144 = mul_add(-p.a5, t143, t48 + t49 + prepared[19]);
-        let t145 = mul_add(-t4, t144, t5 * t69);
-        let t146 = t4 * t69;
-        let t147 = t5 * t144;
-        let t148 = p.d3 * t143;
-        let t149 = p.a4 * t143;
-        let t150 = t148 + t145;
-        let t151 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t152 = mul_add(t142, t151, -t72);
-        let t153 = t146 + t147 - t149;
-        let t154 = mul_add(-t2, t152, t3 * t150);
-        let t155 = mul_add(t9, prepared[50], -t36);
-        let t156 = mul_add(t8, prepared[50], t34);
-        let t157 = mul_add(p.d5, t155, -t21 - t22 - t27 - prepared[10]);
-        let t158 = mul_add(-t6, t157, t7 * t42);
-        let t159 = mul_add(-t7, t157, -t6 * t42);
-        let t160 = mul_add(p.a5, t6 * t155, t45);
-        let t161 = t5 * t7 * t155;
-        let t162 = mul_add(-t4, t156, t161);
-        let t163 = t4 * t7 * t155;
-        let t164 = mul_add(t5, t156, t163);
-        let t165 = mul_add(-t4, t160, t5 * t158);
-        let t166 = t4 * t158;
-        let t167 = t5 * t160;
-        let t168 = p.d3 * t6 * t155;
-        let t169 = p.a4 * t6 * t155;
-        let t170 = t165 - t168;
-        let t171 = mul_add(
+        let t332 = mul_add(p.a4, t6 * t323, mul_add(t5, t327, t4 * t326));
+        let t333 = mul_add(-t2, t331, t3 * t330);
+        let t334 = mul_add(-p.a7, t30, prepared[51]);
+        let t335 = mul_add(-t8, t334, mul_add(p.d5, t30, t9 * t40));
+        let t336 = mul_add(t7, t335, -t6 * t87);
+        let t337 = mul_add(t9, t334, mul_add(-p.a5, t89, t8 * t40));
+        let t338 = mul_add(-t4, t337, mul_add(t5, t336, p.d3 * t89));
+        let t339 = mul_add(
+            t6,
+            t335,
+            mul_add(-p.a4, t91, mul_add(p.d3, t90, mul_add(-p.a5, t8 * t86, t7 * t87))),
+        );
+        let t340 = mul_add(t5, t337, mul_add(t4, t336, -p.a4 * t89));
+        let t341 = mul_add(-t2, t339, t3 * t338);
+        let t342 = mul_add(qd[5], prepared[50], t93);
+        let t343 = mul_add(t9, t342, -t56 * qd[5]);
+        let t344 = mul_add(t8, t342, t54 * qd[5]);
+        let t345 = p.d5 * t343;
+        let t346 = t175 - t97 - t98 - t167 + t345;
+        let t347 = mul_add(qd[4], t314, t343);
+        let t348 = mul_add(t7, t347, -t6 * t178);
+        let t349 = mul_add(-t6, t347, -t7 * t178);
+        let t350 = t6 * t346;
+        let t351 = t7 * t346;
+        let t352 = p.a5 * t349;
+        let t353 = p.a5 * t344;
+        let t354 = t179 + t181 - t350;
+        let t355 = t172 + t173 + t176 + t182 - t352;
+        let t356 = mul_add(qd[3], t309, t348);
+        let t357 = mul_add(qd[3], t78, t344);
+        let t358 = mul_add(-t4, t357, t5 * t356);
+        let t359 = mul_add(t5, t357, t4 * t356);
+        let t360 = t5 * t354;
+        let t361 = t4 * t355;
+        let t362 = t4 * t354;
+        let t363 = t5 * t355;
+        let t364 = p.d3 * t349;
+        let t365 = p.d3 * t358;
+        let t366 = p.a4 * t359;
+        let t367 = p.a4 * t349;
+        let t368 = qd[2] * t295;
+        let t369 = qd[2] * t296;
+        let t370 = qd[2] * t293;
+        let t371 = t360 - t361 + t364 + t368;
+        let t372 = t180 - t183 + t351 - t353 + t365 - t366 + t369;
+        let t373 = t3 * t371;
+        let t374 = t2 * t372;
+        let t375 = mul_add(-qd[6], t11 * prepared[56], -t96);
+        let t376 = mul_add(-qd[6], t10 * prepared[57], t99);
+        let t377 = mul_add(-qd[6], t10 * prepared[56], t99);
+        let t378 = mul_add(qd[6], t11 * prepared[57], t96);
+        let t379 = t10 * t377;
+        let t380 = t11 * t378;
+        let t381 = t10 * t375;
+        let t382 = t11 * t376;
+        let t383 = mul_add(-2.0, t40, prepared[58]);
+        let t384 = mul_add(-t10, t376, mul_add(t11, t375, -2.0 * qd[5] * t51));
+        let t385 = mul_add(qd[5], t383, t103);
+        let t386 = t381 - t102 - t166 + t382;
+        let t387 = mul_add(t9, t384, -t187);
+        let t388 = mul_add(-t8, t385, t188);
+        let t389 = mul_add(t8, t384, t188);
+        let t390 = mul_add(t9, t385, t187);
+        let t391 = t8 * t386;
+        let t392 = t8 * t389;
+        let t393 = t9 * t390;
+        let t394 = t8 * t387;
+        let t395 = t9 * t388;
+        let t396 = mul_add(-2.0, t62, prepared[59]);
+        let t397 = prepared[15] * t344;
+        let t398 = mul_add(
+            -t8,
+            t388,
+            mul_add(t9, t387, mul_add(-2.0, qd[4] * t118, t397)),
+        );
+        let t399 = mul_add(qd[4], t396, t103 + t379 + t380 + t397);
+        let t400 = mul_add(-t9, t386, mul_add(qd[4], t190, t8 * t186));
+        let t401 = t394 - t175 - t345 + t395;
+        let t402 = t104 + t174 - t189 - t391;
+        let t403 = t6 * t400;
+        let t404 = mul_add(t7, t398, -t403);
+        let t405 = t7 * t400;
+        let t406 = mul_add(-t6, t399, t405);
+        let t407 = mul_add(-t6, t398, -t405);
+        let t408 = mul_add(-t7, t399, -t403);
+        let t409 = t6 * t401;
+        let t410 = t7 * t402;
+        let t411 = t6 * t407;
+        let t412 = t7 * t408;
+        let t413 = t6 * t404;
+        let t414 = t7 * t406;
+        let t415 = mul_add(2.0, t125, mul_add(-t57, prepared[23], prepared[60]));
+        let t416 = mul_add(-t6, t406, mul_add(t7, t404, -2.0 * qd[3] * t134));
+        let t417 = prepared[23] * t348;
+        let t418 = mul_add(qd[3], t415, t392 + t393 + t417);
+        let t419 = mul_add(-t6, t402, mul_add(t7, t401, mul_add(qd[3], t191, -t353)));
+        let t420 = -t182 - t352 - t413 - t414;
+        let t421 = t181 - t409 - t410;
+        let t422 = t4 * t419;
+        let t423 = mul_add(t5, t416, -t422);
+        let t424 = t5 * t419;
+        let t425 = mul_add(-t4, t418, t424);
+        let t426 = mul_add(t4, t416, t424);
+        let t427 = mul_add(t5, t418, t422);
+        let t428 = t4 * t420;
+        let t429 = t5 * t421;
+        let t430 = t4 * t426;
+        let t431 = t5 * t427;
+        let t432 = t4 * t423;
+        let t433 = t5 * t425;
+        let t434 = mul_add(-2.0, t141, mul_add(t77, prepared[31], prepared[61]));
+        let t435 = prepared[35] - t84 + t145 - t146 - t133;
+        let t436 = prepared[32] * t359;
+        let t437 = mul_add(
+            -2.0,
+            qd[2] * t294,
+            mul_add(-t4, t425, mul_add(t5, t423, t436)),
+        );
+        let t438 = prepared[31] * t358;
+        let t439 = mul_add(qd[2], t434, t417 - t411 - t412 + t436 + t438);
+        let t440 = mul_add(qd[2], t435, mul_add(t4, t421, mul_add(-t5, t420, t367)));
+        let t441 = t432 - t365 - t366 - t369 + t433;
+        let t442 = t364 + t368 - t428 - t429;
+        let t443 = t2 * t440;
+        let t444 = mul_add(t3, t437, -t443);
+        let t445 = t3 * t440;
+        let t446 = mul_add(-t2, t439, t445);
+        let t447 = mul_add(t2, t437, t445);
+        let t448 = mul_add(t3, t439, t443);
+        let t449 = t2 * t441;
+        let t450 = t3 * t442;
+        let t451 = t2 * t444;
+        let t452 = t3 * t446;
+        let t453 = mul_add(-2.0, t301, prepared[62]);
+        let t454 = t304 - t293;
+        let t455 = mul_add(-2.0, qd[1] * t306, mul_add(-t2, t446, t3 * t444));
+        let t456 = mul_add(qd[1], t453, t430 + t431 + t438);
+        let t457 = mul_add(qd[1], t454, mul_add(t2, t442, -t3 * t441));
+        let t458 = mul_add(-t0, t455, -t1 * t457);
+        let t459 = mul_add(-t1, t456, -t0 * t457);
+        let t460 = mul_add(-t1, t459, -t0 * t458);
+        let t461 = t12 * t305;
+        let t462 = qd[0] * t0 * t305;
+        let t463 = qd[0] * t0 * t306;
+        let t464 = t12 * t304;
+        let t465 = qd[0] * t0 * t293;
+        let t466 = t12 * t306;
+        let t467 = qd[0] * t0 * t304;
+        let t468 = t12 * t293;
+        let t469 = mul_add(-qd[1], t308, t463);
+        let t470 = mul_add(
+            2.0,
+            t469,
+            t362 + t363 - t367 + t370 + t451 + t452 - t461 - t464 + t468,
+        );
+        let t471 = mul_add(qd[1], t307, -t466);
+        let t472 = mul_add(2.0, t471, t373 - t374 - t449 - t450 + t462 + t465 - t467);
+        let t473 = mul_add(t3, t448, t2 * t447);
+        let t474 = mul_add(
+            -2.0,
+            t463,
+            t367 - t362 - t363 - t370 + t451 + t452 - t461 + t464 - t468,
+        );
+        let t475 = mul_add(2.0, t466, t374 - t373 - t449 - t450 + t462 - t465 + t467);
+        let t476 = t14 * t293;
+        let t477 = t13 * t293;
+        let t478 = t13 * t296;
+        let t479 = t14 * t292;
+        let t480 = t105 * t294;
+        let t481 = t14 * t294;
+        let t482 = t105 * t296;
+        let t483 = t13 * t292;
+        let t484 = t13 * t294;
+        let t485 = mul_add(-t15, t296, -t365);
+        let t486 = mul_add(
+            2.0,
+            t485,
+            t183 - t180 - t193 - t351 + t353 + t432 + t433 + t476 + t479 + t480 - t484,
+        );
+        let t487 = mul_add(t15, t295, t364 + t481);
+        let t488 = mul_add(2.0, t487, t192 + t360 - t361 - t428 - t429 - t477 + t483);
+        let t489 = t430 + t431 + t438 + t478 + t482;
+        let t490 = mul_add(
+            -2.0,
+            t366,
+            t180 - t183 + t193 + t351 - t353 + t432 + t433 + t476 - t479 - t480 + t484,
+        );
+        let t491 = mul_add(-2.0, t481, t361 - t192 - t360 - t428 - t429 - t477 - t483);
+        let t492 = mul_add(-2.0, t14 * t295, t430 + t431 + t438 + t478 - t482);
+        let t493 = t106 * t309;
+        let t494 = t110 * t309;
+        let t495 = t18 * t309;
+        let t496 = t17 * t309;
+        let t497 = mul_add(
+            -2.0,
+            t18 * t136,
+            t194 - t172 - t173 - t176 + t199 + t200 - t204 - t210 - t211 - t213 - t413
+                - t414,
+        );
+        let t498 = mul_add(t18, t135, t201);
+        let t499 = mul_add(
+            2.0,
+            t498,
+            t179 - t195 + t202 + t209 - t212 - t350 - t409 - t410 - t493,
+        );
+        let t500 = t196 + t197 + t203 + t205 - t206 - t411 - t412 + t417 - t494;
+        let t501 = mul_add(-t18, t78, -t344);
+        let t502 = mul_add(2.0, t501, -t216);
+        let t503 = mul_add(2.0, t348, t495 - t214);
+        let t504 = t198 - t207 + t208 - t496;
+        let t505 = mul_add(t78, t106, -t352);
+        let t506 = mul_add(
+            2.0,
+            t505,
+            t172 + t173 + t176 + t194 - t199 - t200 + t204 + t210 + t211 + t213 - t413
+                - t414,
+        );
+        let t507 = mul_add(
+            -2.0,
+            t201,
+            t212 - t179 - t195 - t202 - t209 + t350 - t409 - t410 - t493,
+        );
+        let t508 = t214 + t495;
+        let t509 = t198 + t207 - t208 - t496;
+        let t510 = t113 * t314;
+        let t511 = t152 * t314;
+        let t512 = t21 * t314;
+        let t513 = t20 * t314;
+        let t514 = mul_add(-t21, t120, -t345);
+        let t515 = mul_add(
+            2.0,
+            t514,
+            t97 + t98 + t167 + t217 + t222 + t223 - t227 - t234 - t235 - t237 + t394
+                + t395,
+        );
+        let t516 = mul_add(t21, t119, t104 + t224);
+        let t517 = mul_add(
+            2.0,
+            t516,
+            t170 - t171 - t189 - t218 + t225 + t233 + t236 - t391 + t510,
+        );
+        let t518 = t219 + t220 + t226 + t228 - t229 + t392 + t393 - t511;
+        let t519 = mul_add(2.0, t343, t512 - t238);
+        let t520 = t221 - t231 + t232 - t513;
+        let t521 = mul_add(
+            -2.0,
+            t71 * t113,
+            t217 - t97 - t98 - t167 - t222 - t223 + t227 + t234 + t235 + t237 + t394
+                + t395,
+        );
+        let t522 = mul_add(
+            -2.0,
+            t224,
+            t171 - t170 - t189 - t218 - t225 - t233 - t236 - t391 + t510,
+        );
+        let t523 = t238 + t512;
+        let t524 = t221 + t231 - t232 - t513;
+        let t525 = prepared[50] * t155;
+        let t526 = prepared[50] * t157;
+        let t527 = t24 * prepared[50];
+        let t528 = t23 * prepared[50];
+        let t529 = mul_add(
+            -2.0,
+            t24 * t53,
+            t164 + t243 + t248 + t249 - t253 - t260 - t261 - t263 + t381 + t382,
+        );
+        let t530 = mul_add(t24, t52, t250);
+        let t531 = mul_add(2.0, t530, t251 - t244 + t259 - t262 - t525);
+        let t532 = t103 + t245 + t246 + t252 + t254 - t255 + t379 + t380 - t526;
+        let t533 = mul_add(2.0, t93, t527 - t264);
+        let t534 = t247 - t257 + t258 - t528;
+        let t535 = mul_add(t48, t155, -t102);
+        let t536 = mul_add(
+            2.0,
+            t535,
+            t243 - t164 - t248 - t249 + t253 + t260 + t261 + t263 + t381 + t382,
+        );
+        let t537 = t101 - t100 - t250;
+        let t538 = mul_add(2.0, t537, t262 - t244 - t251 - t259 - t525);
+        let t539 = t264 + t527;
+        let t540 = t247 + t257 - t258 - t528;
+        let t541 = t26 * prepared[56];
+        let t542 = mul_add(2.0, t27 * prepared[4], t148 - t269 + t541);
+        let t543 = mul_add(2.0, prepared[1] * t159, -t148 - t269 - t541);
+        let t544 = 0.5 * t460;
+        let t545 = 0.5 * t473;
+        let t546 = mul_add(-t1, t472, -t0 * t470);
+        let t547 = 0.5 * t546;
+        let t548 = mul_add(-t1, t475, -t0 * t474);
+        let t549 = 0.5 * t548;
+        let t550 = 0.5 * t489;
+        let t551 = mul_add(-t2, t488, t3 * t486);
+        let t552 = mul_add(t3, t488, t2 * t486);
+        let t553 = mul_add(-t2, t491, t3 * t490);
+        let t554 = 0.5 * t552;
+        let t555 = mul_add(t3, t491, t2 * t490);
+        let t556 = mul_add(0.5, t555, mul_add(-t12, t301, -t465));
+        let t557 = mul_add(-t0, t551, t1 * t489);
+        let t558 = 0.5 * t557;
+        let t559 = mul_add(-t0, t553, t1 * t492);
+        let t560 = 0.5 * t559;
+        let t561 = 0.5 * t500;
+        let t562 = mul_add(-t4, t503, t5 * t502);
+        let t563 = mul_add(t5, t503, t4 * t502);
+        let t564 = mul_add(p.d3, t504, mul_add(-t4, t499, t5 * t497));
+        let t565 = mul_add(-p.a4, t563, mul_add(p.d3, t562, -t500));
+        let t566 = mul_add(-p.a4, t504, mul_add(t5, t499, t4 * t497));
+        let t567 = mul_add(-t4, t508, t5 * t216);
+        let t568 = mul_add(t5, t508, t4 * t216);
+        let t569 = t4 * t506;
+        let t570 = t5 * t507;
+        let t571 = mul_add(p.d3, t509, mul_add(-t4, t507, t5 * t506));
+        let t572 = mul_add(
             -p.a4,
-            t164,
-            mul_add(p.d3, t162, mul_add(-p.a5, t156, -t159)),
-        );
-        let t172 = t166 + t167 + t169;
-        let t173 = mul_add(-t2, t171, t3 * t170);
-        let t174 = -t13;
-        let t175 = prepared[51] - t26;
-        let t176 = mul_add(-t8, t175, t9 * t17);
-        let t177 = t8 * t17;
-        let t178 = t9 * t175;
-        let t179 = p.d5 * t12;
-        let t180 = p.d5 * t9 * t174;
-        let t181 = t179 + t176;
-        let t182 = t180 - t19;
-        let t183 = t7 * t9 * t174;
-        let t184 = mul_add(t6, t12, t183);
-        let t185 = t6 * t9 * t174;
-        let t186 = mul_add(t7, t12, -t185);
-        let t187 = mul_add(-t6, t182, t7 * t181);
-        let t188 = mul_add(-t7, t182, -t6 * t181);
-        let t189 = p.a5 * t8 * t174;
-        let t190 = mul_add(-p.a5, t186, t177 + t178);
-        let t191 = t4 * t8 * t174;
-        let t192 = mul_add(t5, t184, -t191);
-        let t193 = t5 * t8 * t174;
-        let t194 = mul_add(t4, t184, t193);
-        let t195 = mul_add(-t4, t190, t5 * t187);
-        let t196 = t4 * t187;
-        let t197 = t5 * t190;
-        let t198 = p.d3 * t186;
-        let t199 = p.a4 * t186;
-        let t200 = t198 + t195;
-        let t201 = mul_add(-p.a4, t194, mul_add(p.d3, t192, -t189 - t188));
-        let t202 = t196 + t197 - t199;
-        let t203 = mul_add(-t2, t201, t3 * t200);
-        let t204 = mul_add(-t1, t127, t131);
-        let t205 = t133 - t132;
-        let t206 = -t134 - t205;
-        let t207 = t135 - t204;
-        let t208 = mul_add(t0, t207, t1 * t206);
-        let t209 = mul_add(t0, t130, -t1 * t129);
-        let t210 = mul_add(-t1, t118, -t133);
-        let t211 = mul_add(-t0, t98, -t1 * t140);
-        let t212 = mul_add(-t0, t153, -t1 * t154);
-        let t213 = mul_add(-t0, t172, -t1 * t173);
-        let t214 = mul_add(-t0, t202, -t1 * t203);
-        let t215 = -t119;
-        let t216 = -t120;
-        let t217 = mul_add(-t2, t216, mul_add(t3, t215, -t124 - t125));
-        let t218 = t1 * t121;
-        let t219 = mul_add(-t0, t217, -t218);
-        let t220 = t218 - t219;
-        let t221 = t0 * t220;
-        let t222 = mul_add(t3, t216, mul_add(t2, t215, t122 - t123));
-        let t223 = -t118;
-        let t224 = mul_add(-t1, t223, -t0 * t222);
-        let t225 = mul_add(-t2, t120, mul_add(t3, t119, t124 + t125));
-        let t226 = mul_add(-t3, t139, -t2 * t95);
-        let t227 = t0 * t226;
-        let t228 = mul_add(-t3, t152, -t2 * t150);
-        let t229 = t0 * t228;
-        let t230 = mul_add(-t3, t171, -t2 * t170);
-        let t231 = t0 * t230;
-        let t232 = mul_add(-t3, t201, -t2 * t200);
-        let t233 = t0 * t232;
-        let t234 = -t90;
-        let t235 = -t96;
-        let t236 = -t97;
-        let t237 = t88 * prepared[32];
-        let t238 = prepared[31] * t234;
-        let t239 = t237 + t238;
-        let t240 = mul_add(-t4, t236, mul_add(t5, t235, t237 - t101 - t102));
-        let t241 = mul_add(-t4, t97, mul_add(t5, t96, t101 + t102 + t238));
-        let t242 = mul_add(
-            -p.d3,
-            t234,
-            mul_add(t5, t236, mul_add(t4, t235, mul_add(-p.a4, t88, t99 - t100))),
-        );
-        let t243 = -t95;
-        let t244 = t2 * t98;
-        let t245 = mul_add(t3, t240, -t244);
-        let t246 = t3 * t98;
-        let t247 = mul_add(-t2, t239, t246);
-        let t248 = mul_add(-t2, t243, t3 * t242);
-        let t249 = mul_add(-t2, t247, t3 * t245);
-        let t250 = -t248;
-        let t251 = mul_add(-t0, t249, -t1 * t250);
-        let t252 = t1 * t241;
-        let t253 = mul_add(-t0, t250, -t252);
-        let t254 = mul_add(-t1, t253, -t0 * t251);
-        let t255 = mul_add(t3, t247, t2 * t245);
-        let t256 = mul_add(-t3, t243, -t2 * t242);
-        let t257 = mul_add(-t1, t256, -t0 * t255);
-        let t258 = mul_add(t2, t240, t246);
-        let t259 = mul_add(t3, t239, t244);
-        let t260 = mul_add(t3, t259, t2 * t258);
-        let t261 = mul_add(-t0, t248, t252);
-        let t262 = -t256;
-        let t263 = -t138;
-        let t264 = mul_add(-p.a4, t137, p.d3 * t263);
-        let t265 = mul_add(-t2, t264, t3 * t103);
-        let t266 = mul_add(-t0, t265, t1 * t95);
-        let t267 = mul_add(t3, t264, t2 * t103);
-        let t268 = -t146 - t147;
-        let t269 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t270 = t142 * t269;
-        let t271 = mul_add(-t2, t270, t3 * t268);
-        let t272 = mul_add(-t0, t271, t1 * t145);
-        let t273 = mul_add(t3, t270, t2 * t268);
-        let t274 = -t164;
-        let t275 = -t166 - t167;
-        let t276 = mul_add(-p.a4, t162, p.d3 * t274);
-        let t277 = mul_add(-t2, t276, t3 * t275);
-        let t278 = mul_add(-t0, t277, t1 * t165);
-        let t279 = mul_add(t3, t276, t2 * t275);
-        let t280 = -t194;
-        let t281 = -t196 - t197;
-        let t282 = mul_add(-p.a4, t192, p.d3 * t280);
-        let t283 = mul_add(-t2, t282, t3 * t281);
-        let t284 = mul_add(-t0, t283, t1 * t195);
-        let t285 = mul_add(t3, t282, t2 * t281);
-        let t286 = -t62;
-        let t287 = -t66;
-        let t288 = -t68;
-        let t289 = t7 * t70;
-        let t290 = t6 * t71;
-        let t291 = t6 * t287;
-        let t292 = t7 * t288;
-        let t293 = t289 - t77 - t78 - t290;
-        let t294 = mul_add(-p.a5, t286, t74 - t73 - t75 - t76);
-        let t295 = -t69;
-        let t296 = t4 * t72;
-        let t297 = mul_add(t5, t293, -t296);
-        let t298 = t5 * t72;
-        let t299 = mul_add(-t4, t64 * prepared[23], t298);
-        let t300 = mul_add(-t4, t295, t5 * t294);
-        let t301 = mul_add(t4, t293, t298);
-        let t302 = mul_add(t5, t64 * prepared[23], t296);
-        let t303 = t4 * t294;
-        let t304 = t5 * t295;
-        let t305 = t4 * t64 * prepared[32];
-        let t306 = t5 * t64 * prepared[31];
-        let t307 = t64 * prepared[23];
-        let t308 = t290 - t289 - t291 - t292 + t305 + t306 + t307;
-        let t309 = mul_add(-t4, t299, mul_add(t5, t297, t305));
-        let t310 = mul_add(t5, t302, mul_add(t4, t301, t306));
-        let t311 = mul_add(p.a4, t286, -t300);
-        let t312 = t297 - t107;
-        let t313 = t299 - t108;
-        let t314 = mul_add(t5, t313, t4 * t312);
-        let t315 = mul_add(p.d3, t286, -t303 - t304);
-        let t316 = t2 * t311;
-        let t317 = mul_add(t3, t309, -t316);
-        let t318 = t3 * t311;
-        let t319 = mul_add(-t2, t308, t318);
-        let t320 = mul_add(-t2, t315, t3 * t314);
-        let t321 = mul_add(-t2, t319, t3 * t317);
-        let t322 = -t320;
-        let t323 = mul_add(-t0, t321, -t1 * t322);
-        let t324 = t1 * t310;
-        let t325 = mul_add(-t0, t322, -t324);
-        let t326 = mul_add(-t1, t325, -t0 * t323);
-        let t327 = mul_add(t3, t319, t2 * t317);
-        let t328 = mul_add(-t3, t315, -t2 * t314);
-        let t329 = mul_add(-t1, t328, -t0 * t327);
-        let t330 = mul_add(t2, t309, t318);
-        let t331 = mul_add(t3, t308, t316);
-        let t332 = mul_add(t3, t331, t2 * t330);
-        let t333 = mul_add(-t0, t320, t324);
-        let t334 = -t328;
-        let t335 = t290 - t289 - t291 - t292 + t307;
-        let t336 = t303 + t304;
-        let t337 = mul_add(-t108, t4, mul_add(-t107, t5, -t335));
-        let t338 = mul_add(-t2, t337, t3 * t300);
-        let t339 = mul_add(-t0, t338, t1 * t336);
-        let t340 = mul_add(t3, t337, t2 * t300);
-        let t341 = -t142;
-        let t342 = mul_add(p.a5, t4, p.d3);
-        let t343 = mul_add(t341, t342, t298);
-        let t344 = mul_add(-t149, t4, mul_add(t148, t5, t69));
-        let t345 = mul_add(-p.a5, t5, -p.a4);
-        let t346 = mul_add(t341, t345, t296);
-        let t347 = mul_add(-t2, t344, t3 * t343);
-        let t348 = mul_add(-t0, t347, t1 * t346);
-        let t349 = mul_add(t3, t344, t2 * t343);
-        let t350 = -t158;
-        let t351 = mul_add(-p.d3, t7 * t155, mul_add(-t163, p.a5, t5 * t159));
-        let t352 = mul_add(t169, t4, mul_add(-t168, t5, t158));
-        let t353 = mul_add(p.a4, t7 * t155, mul_add(t161, p.a5, t4 * t159));
-        let t354 = mul_add(-t2, t352, t3 * t351);
-        let t355 = mul_add(-t0, t354, t1 * t353);
-        let t356 = mul_add(t3, t352, t2 * t351);
-        let t357 = -t184;
-        let t358 = p.a5 * t357;
-        let t359 = -t187;
-        let t360 = t4 * t188;
-        let t361 = t358 * t5;
-        let t362 = p.d3 * t357;
-        let t363 = t198 * t5;
-        let t364 = t199 * t4;
-        let t365 = p.a4 * t357;
-        let t366 = mul_add(t358, t4, mul_add(t5, t188, t362));
-        let t367 = t363 - t364 + t187;
-        let t368 = t360 - t361 - t365;
-        let t369 = mul_add(-t2, t367, t3 * t366);
-        let t370 = mul_add(-t0, t369, t1 * t368);
-        let t371 = mul_add(t3, t367, t2 * t366);
-        let t372 = -t37;
-        let t373 = -t43;
-        let t374 = -t44;
-        let t375 = t9 * t43;
-        let t376 = t8 * t44;
-        let t377 = t35 * prepared[15];
-        let t378 = mul_add(-t8, t374, mul_add(t9, t373, t377 - t50 - t51));
-        let t379 = mul_add(-p.d5, t372, mul_add(t9, t374, mul_add(t8, t373, t46 - t47)));
-        let t380 = -t42;
-        let t381 = t6 * t45;
-        let t382 = mul_add(t7, t378, -t381);
-        let t383 = t7 * t45;
-        let t384 = mul_add(-t377, t6, t383);
-        let t385 = t7 * t379;
-        let t386 = t6 * t380;
-        let t387 = mul_add(-t6, t378, -t383);
-        let t388 = mul_add(-t377, t7, -t381);
-        let t389 = t6 * t387;
-        let t390 = t7 * t388;
-        let t391 = t7 * prepared[23] * t372;
-        let t392 = t50 + t51 + t375 - t376 + t391;
-        let t393 = mul_add(-t6, t384, t7 * t382);
-        let t394 = mul_add(-p.a5, t35, t385 - t386);
-        let t395 = mul_add(p.a5, t372, -t382);
-        let t396 = mul_add(t6, t395, -t7 * t384);
-        let t397 = mul_add(-t7, t380, -t6 * t379);
-        let t398 = t5 * t7 * t372;
-        let t399 = mul_add(-t4, t35, t398);
-        let t400 = t4 * t7 * t372;
-        let t401 = mul_add(t5, t35, t400);
-        let t402 = t4 * t394;
-        let t403 = mul_add(t5, t393, -t402);
-        let t404 = t5 * t394;
-        let t405 = mul_add(-t4, t392, t404);
-        let t406 = mul_add(-t4, t397, t5 * t396);
-        let t407 = mul_add(t4, t393, t404);
-        let t408 = mul_add(t5, t392, t402);
-        let t409 = t4 * t396;
-        let t410 = t5 * t397;
-        let t411 = prepared[31] * t399;
-        let t412 = prepared[32] * t401;
-        let t413 = t391 - t389 - t390 + t411 + t412;
-        let t414 = p.a4 * t6 * t372;
-        let t415 = p.d3 * t6 * t372;
-        let t416 = mul_add(-t4, t405, mul_add(t5, t403, t412));
-        let t417 = mul_add(t5, t408, mul_add(t4, t407, t411));
-        let t418 = -t414 - t406;
-        let t419 = mul_add(
-            -p.d3,
-            t399,
-            mul_add(-p.a4, t401, mul_add(t5, t405, t4 * t403)),
-        );
-        let t420 = -t409 - t410 - t415;
-        let t421 = t2 * t418;
-        let t422 = mul_add(t3, t416, -t421);
-        let t423 = t3 * t418;
-        let t424 = mul_add(-t2, t413, t423);
-        let t425 = mul_add(-t2, t420, t3 * t419);
-        let t426 = mul_add(-t2, t424, t3 * t422);
-        let t427 = -t425;
-        let t428 = mul_add(-t0, t426, -t1 * t427);
-        let t429 = t1 * t417;
-        let t430 = mul_add(-t0, t427, -t429);
-        let t431 = mul_add(-t1, t430, -t0 * t428);
-        let t432 = mul_add(t3, t424, t2 * t422);
-        let t433 = mul_add(-t3, t420, -t2 * t419);
-        let t434 = mul_add(-t1, t433, -t0 * t432);
-        let t435 = mul_add(t2, t416, t423);
-        let t436 = mul_add(t3, t413, t421);
-        let t437 = mul_add(t3, t436, t2 * t435);
-        let t438 = mul_add(-t0, t425, t429);
-        let t439 = -t433;
-        let t440 = t391 - t389 - t390;
-        let t441 = t409 + t410;
-        let t442 = -t35;
-        let t443 = mul_add(t5, t442, -t400);
-        let t444 = mul_add(t4, t442, t398);
-        let t445 = mul_add(-p.a4, t444, mul_add(p.d3, t443, -t440));
-        let t446 = mul_add(-t2, t445, t3 * t406);
-        let t447 = mul_add(-t0, t446, t1 * t441);
-        let t448 = mul_add(t3, t445, t2 * t406);
-        let t449 = t385 - t386;
-        let t450 = mul_add(p.a5, t7 * t372, t50 + t51 + t375 - t376);
-        let t451 = mul_add(-p.d3, t7 * t372, mul_add(-t4, t450, t5 * t449));
-        let t452 = mul_add(t414, t4, mul_add(-t415, t5, -t397));
-        let t453 = mul_add(p.a4, t7 * t372, mul_add(t5, t450, t4 * t449));
-        let t454 = mul_add(-t2, t452, t3 * t451);
-        let t455 = mul_add(-t0, t454, t1 * t453);
-        let t456 = mul_add(t3, t452, t2 * t451);
-        let t457 = t50 + t51 + t375 - t376;
-        let t458 = -t156;
-        let t459 = mul_add(-p.d5, t6 * t458, t7 * t52);
-        let t460 = mul_add(p.a5, t6 * t458, t42);
-        let t461 = mul_add(p.a5, t155, mul_add(-p.d5, t7 * t458, -t6 * t52));
-        let t462 = mul_add(-t4, t155, t5 * t7 * t458);
-        let t463 = mul_add(t5, t155, t4 * t7 * t458);
-        let t464 = mul_add(-p.d3, t6 * t458, mul_add(-t4, t460, t5 * t459));
-        let t465 = mul_add(-p.a4, t463, mul_add(p.d3, t462, -t461));
-        let t466 = mul_add(p.a4, t6 * t458, mul_add(t5, t460, t4 * t459));
-        let t467 = mul_add(-t2, t465, t3 * t464);
-        let t468 = mul_add(-t0, t467, t1 * t466);
-        let t469 = mul_add(t3, t465, t2 * t464);
-        let t470 = p.d5 * t8 * t174;
-        let t471 = -t177 - t178;
-        let t472 = mul_add(t470, t6, t7 * t471);
-        let t473 = t6 * t471;
-        let t474 = t470 * t7;
-        let t475 = t189 * t6;
-        let t476 = p.a5 * t9 * t174;
-        let t477 = t176 - t475;
-        let t478 = t474 - t473 + t476;
-        let t479 = mul_add(-t4, t9 * t174, -t193 * t7);
-        let t480 = mul_add(t5, t9 * t174, -t191 * t7);
-        let t481 = t4 * t472;
-        let t482 = t5 * t477;
-        let t483 = p.d3 * t6 * t8 * t174;
-        let t484 = p.d3 * t479;
-        let t485 = p.a4 * t480;
-        let t486 = p.a4 * t6 * t8 * t174;
-        let t487 = mul_add(-t4, t477, mul_add(t5, t472, t483));
-        let t488 = t484 - t485 - t478;
-        let t489 = t481 + t482 - t486;
-        let t490 = mul_add(-t2, t488, t3 * t487);
-        let t491 = mul_add(-t0, t490, t1 * t489);
-        let t492 = mul_add(t3, t488, t2 * t487);
-        let t493 = -t18;
-        let t494 = t14 * t10;
-        let t495 = t11 * t18;
-        let t496 = mul_add(t11, t493, t494 - t23 - t24);
-        let t497 = mul_add(-t11, prepared[56], t493);
-        let t498 = mul_add(t10, t497, t20 - t26);
-        let t499 = -t17;
-        let t500 = t8 * t19;
-        let t501 = mul_add(t9, t496, -t500);
-        let t502 = t9 * t19;
-        let t503 = mul_add(-t8, prepared[6] * t174, t502);
-        let t504 = mul_add(-t8, t499, t9 * t498);
-        let t505 = mul_add(t8, t496, t502);
-        let t506 = p.a7 * t9 * t174;
-        let t507 = mul_add(t9, prepared[6] * t174, t500);
-        let t508 = t8 * t498;
-        let t509 = t9 * t499;
-        let t510 = t8 * t505;
-        let t511 = t9 * t507;
-        let t512 = t8 * prepared[15] * t174;
-        let t513 = prepared[6] * t174;
-        let t514 = t23 + t24 - t494 + t495 + t512 + t513;
-        let t515 = -t12;
-        let t516 = mul_add(-t8, t503, mul_add(t9, t501, t512));
-        let t517 = -t504;
-        let t518 = mul_add(t9, t503, mul_add(t8, t501, -t180));
-        let t519 = t179 - t508 - t509;
-        let t520 = t6 * t515;
-        let t521 = t183 - t520;
-        let t522 = t7 * t515;
-        let t523 = -t185 - t522;
-        let t524 = t6 * t517;
-        let t525 = mul_add(t7, t516, -t524);
-        let t526 = t7 * t517;
-        let t527 = mul_add(-t6, t514, t526);
-        let t528 = t7 * t518;
-        let t529 = t6 * t519;
-        let t530 = mul_add(-t6, t516, -t526);
-        let t531 = mul_add(-t7, t514, -t524);
-        let t532 = t6 * t530;
-        let t533 = t7 * t531;
-        let t534 = prepared[23] * t521;
-        let t535 = t510 + t511 + t534;
-        let t536 = mul_add(-t6, t527, t7 * t525);
-        let t537 = t528 - t189 - t529;
-        let t538 = mul_add(-p.a5, t523, mul_add(-t7, t527, -t6 * t525));
-        let t539 = mul_add(-t7, t519, -t6 * t518);
-        let t540 = mul_add(t5, t521, -t191);
-        let t541 = mul_add(t4, t521, t193);
-        let t542 = t4 * t537;
-        let t543 = mul_add(t5, t536, -t542);
-        let t544 = t5 * t537;
-        let t545 = mul_add(-t4, t535, t544);
-        let t546 = mul_add(-t4, t539, t5 * t538);
-        let t547 = mul_add(t4, t536, t544);
-        let t548 = mul_add(t5, t535, t542);
-        let t549 = t4 * t538;
-        let t550 = t5 * t539;
-        let t551 = prepared[31] * t540;
-        let t552 = prepared[32] * t541;
-        let t553 = t534 - t532 - t533 + t551 + t552;
-        let t554 = mul_add(-t4, t545, mul_add(t5, t543, t552));
-        let t555 = mul_add(t5, t548, mul_add(t4, t547, t551));
-        let t556 = mul_add(p.a4, t523, -t546);
-        let t557 = mul_add(
-            -p.d3,
-            t540,
-            mul_add(-p.a4, t541, mul_add(t5, t545, t4 * t543)),
-        );
-        let t558 = mul_add(p.d3, t523, -t549 - t550);
-        let t559 = t2 * t556;
-        let t560 = mul_add(t3, t554, -t559);
-        let t561 = t3 * t556;
-        let t562 = mul_add(-t2, t553, t561);
-        let t563 = mul_add(-t2, t558, t3 * t557);
-        let t564 = mul_add(-t2, t562, t3 * t560);
-        let t565 = -t563;
-        let t566 = mul_add(-t0, t564, -t1 * t565);
-        let t567 = t1 * t555;
-        let t568 = mul_add(-t0, t565, -t567);
-        let t569 = mul_add(-t1, t568, -t0 * t566);
-        let t570 = mul_add(t3, t562, t2 * t560);
-        let t571 = mul_add(-t3, t558, -t2 * t557);
-        let t572 = mul_add(-t1, t571, -t0 * t570);
-        let t573 = mul_add(t2, t554, t561);
-        let t574 = mul_add(t3, t553, t559);
-        let t575 = mul_add(t3, t574, t2 * t573);
-        let t576 = mul_add(-t0, t563, t567);
-        let t577 = -t571;
-        let t578 = t534 - t532 - t533;
-        let t579 = t549 + t550;
-        let t580 = -t541;
-        let t581 = mul_add(p.d3, t580, mul_add(-p.a4, t540, -t578));
-        let t582 = mul_add(-t2, t581, t3 * t546);
-        let t583 = mul_add(-t0, t582, t1 * t579);
-        let t584 = mul_add(t3, t581, t2 * t546);
-        let t585 = t528 - t529;
-        let t586 = t510 - t358 + t511;
-        let t587 = t4 * t585;
-        let t588 = t5 * t586;
-        let t589 = mul_add(-t4, t586, mul_add(t5, t585, t362));
-        let t590 = t363 - t364 - t539;
-        let t591 = t587 - t365 + t588;
-        let t592 = mul_add(-t2, t590, t3 * t589);
-        let t593 = mul_add(-t0, t592, t1 * t591);
-        let t594 = mul_add(t3, t590, t2 * t589);
-        let t595 = t510 + t511;
-        let t596 = t23 + t24 - t494 + t495 + t513;
-        let t597 = -t470 - t596;
-        let t598 = mul_add(-t6, t597, t7 * t504);
-        let t599 = t6 * t504;
-        let t600 = t7 * t597;
-        let t601 = t508 - t475 + t509;
-        let t602 = t476 - t599 - t600;
-        let t603 = t4 * t598;
-        let t604 = t5 * t601;
-        let t605 = mul_add(-t4, t601, mul_add(t5, t598, t483));
-        let t606 = t484 - t485 - t602;
-        let t607 = t603 - t486 + t604;
-        let t608 = mul_add(-t2, t606, t3 * t605);
-        let t609 = mul_add(-t0, t608, t1 * t607);
-        let t610 = mul_add(t3, t606, t2 * t605);
-        let t611 = t508 + t509;
-        let t612 = t8 * t25;
-        let t613 = mul_add(p.a7, t8, p.d5);
-        let t614 = mul_add(t174, t613, t9 * t25);
-        let t615 = mul_add(p.d5, t9 * t515, -t17);
-        let t616 = mul_add(t6, t174, t522 * t9);
-        let t617 = mul_add(-t520, t9, t7 * t174);
-        let t618 = mul_add(-t6, t615, t7 * t614);
-        let t619 = mul_add(-p.a5, t617, t612 - t506);
-        let t620 = mul_add(p.a5, t8 * t515, mul_add(-t7, t615, -t6 * t614));
-        let t621 = mul_add(-t4, t8 * t515, t5 * t616);
-        let t622 = mul_add(t5, t8 * t515, t4 * t616);
-        let t623 = mul_add(p.d3, t617, mul_add(-t4, t619, t5 * t618));
-        let t624 = mul_add(-p.a4, t622, mul_add(p.d3, t621, -t620));
-        let t625 = mul_add(-p.a4, t617, mul_add(t5, t619, t4 * t618));
-        let t626 = mul_add(-t2, t624, t3 * t623);
-        let t627 = mul_add(-t0, t626, t1 * t625);
-        let t628 = mul_add(t3, t624, t2 * t623);
-        let t629 = t612 - t506;
-        let t630 = mul_add(
-            qd[6],
-            t569,
+            t568,
             mul_add(
-                qd[5],
-                t431,
+                p.d3,
+                t567,
                 mul_add(
-                    qd[4],
-                    t326,
-                    mul_add(qd[3], t254, mul_add(qd[2], t221, qd[1] * t208)),
+                    2.0,
+                    t17 * t135,
+                    t203 - t196 - t197 + t205 - t206 + t411 + t412 - t417 + t494,
                 ),
             ),
         );
-        let t631 = qd[2] * t224;
-        let t632 = qd[3] * t257;
-        let t633 = qd[4] * t329;
-        let t634 = qd[5] * t434;
-        let t635 = qd[6] * t572;
-        let t636 = qd[1] * t210;
-        let t637 = qd[3] * t261;
-        let t638 = qd[4] * t333;
-        let t639 = qd[5] * t438;
-        let t640 = qd[6] * t576;
-        let t641 = qd[1] * t211;
-        let t642 = qd[4] * t339;
-        let t643 = qd[5] * t447;
-        let t644 = qd[6] * t583;
-        let t645 = t227 * qd[2];
-        let t646 = qd[1] * t212;
-        let t647 = qd[3] * t272;
-        let t648 = qd[5] * t455;
-        let t649 = qd[6] * t593;
-        let t650 = t229 * qd[2];
-        let t651 = qd[1] * t213;
-        let t652 = qd[3] * t278;
-        let t653 = qd[4] * t355;
-        let t654 = qd[6] * t609;
-        let t655 = t231 * qd[2];
-        let t656 = qd[1] * t214;
-        let t657 = qd[3] * t284;
-        let t658 = qd[4] * t370;
-        let t659 = qd[5] * t491;
-        let t660 = t233 * qd[2];
-        let t661 = mul_add(
-            qd[6],
+        let t573 = mul_add(-p.a4, t509, t569 + t570);
+        let t574 = 0.5 * t566;
+        let t575 = t569 + t570;
+        let t576 = mul_add(
+            0.5,
             t575,
+            mul_add(-t509, prepared[63], mul_add(t105, t312, t14 * t141)),
+        );
+        let t577 = mul_add(-t2, t565, t3 * t564);
+        let t578 = mul_add(t3, t565, t2 * t564);
+        let t579 = mul_add(-t2, t572, t3 * t571);
+        let t580 = 0.5 * t578;
+        let t581 = mul_add(t3, t572, t2 * t571);
+        let t582 = mul_add(0.5, t581, mul_add(-t12, t313, -qd[0] * t0 * t144));
+        let t583 = mul_add(-t0, t577, t1 * t566);
+        let t584 = 0.5 * t583;
+        let t585 = mul_add(-t0, t579, t1 * t573);
+        let t586 = 0.5 * t585;
+        let t587 = 0.5 * t518;
+        let t588 = mul_add(-t6, t519, t7 * t241);
+        let t589 = mul_add(-t7, t519, -t6 * t241);
+        let t590 = mul_add(-t6, t517, t7 * t515);
+        let t591 = mul_add(-p.a5, t589, t518);
+        let t592 = mul_add(p.a5, t520, mul_add(-t7, t517, -t6 * t515));
+        let t593 = mul_add(-t6, t523, t7 * t242);
+        let t594 = mul_add(-t7, t523, -t6 * t242);
+        let t595 = mul_add(-t6, t522, t7 * t521);
+        let t596 = t6 * t521;
+        let t597 = t7 * t522;
+        let t598 = mul_add(
+            -p.a5,
+            t594,
             mul_add(
-                qd[5],
-                t437,
-                mul_add(qd[4], t332, mul_add(qd[3], t260, qd[2] * t225)),
+                -2.0,
+                t20 * t119,
+                t219 + t220 - t226 - t228 + t229 + t392 + t393 - t511,
             ),
         );
-        let t662 = qd[3] * t262;
-        let t663 = qd[4] * t334;
-        let t664 = qd[5] * t439;
-        let t665 = qd[6] * t577;
-        let t666 = qd[2] * t140;
-        let t667 = qd[4] * t340;
-        let t668 = qd[5] * t448;
-        let t669 = qd[6] * t584;
-        let t670 = qd[2] * t154;
-        let t671 = qd[3] * t273;
-        let t672 = qd[5] * t456;
-        let t673 = qd[6] * t594;
-        let t674 = qd[2] * t173;
-        let t675 = qd[3] * t279;
-        let t676 = qd[4] * t356;
-        let t677 = qd[6] * t610;
-        let t678 = qd[2] * t203;
-        let t679 = qd[3] * t285;
-        let t680 = qd[4] * t371;
-        let t681 = qd[5] * t492;
-        let t682 = mul_add(
-            qd[6],
-            t555,
-            mul_add(qd[5], t417, mul_add(qd[4], t310, qd[3] * t241)),
+        let t599 = 0.5 * t592;
+        let t600 = -t596 - t597;
+        let t601 = mul_add(
+            0.5,
+            t600,
+            mul_add(
+                t524,
+                prepared[64],
+                mul_add(t110, t315, mul_add(t111, t317, t17 * t125)),
+            ),
         );
-        let t683 = qd[4] * t336;
-        let t684 = qd[5] * t441;
-        let t685 = qd[6] * t579;
-        let t686 = qd[3] * t145;
-        let t687 = qd[5] * t453;
-        let t688 = qd[6] * t591;
-        let t689 = qd[3] * t165;
-        let t690 = qd[4] * t353;
-        let t691 = qd[6] * t607;
-        let t692 = qd[3] * t195;
-        let t693 = qd[4] * t368;
-        let t694 = qd[5] * t489;
-        let t695 = mul_add(qd[6], t578, mul_add(qd[5], t440, qd[4] * t335));
-        let t696 = qd[5] * t397;
-        let t697 = qd[6] * t539;
-        let t698 = qd[4] * t350;
-        let t699 = qd[6] * t602;
-        let t700 = qd[4] * t359;
-        let t701 = qd[5] * t478;
-        let t702 = mul_add(qd[6], t595, qd[5] * t457);
-        let t703 = qd[6] * t611;
-        let t704 = qd[5] * t176;
-        let t705 = 0.5 * t630;
-        let t706 = qd[0] * t208;
-        let t707 = qd[2] * t210;
-        let t708 = qd[3] * t211;
-        let t709 = qd[4] * t212;
-        let t710 = qd[5] * t213;
-        let t711 = qd[6] * t214;
-        let t712 = mul_add(
-            2.0,
-            qd[1] * t209,
-            t631 + t632 + t633 + t634 + t635 + t706 + t707 + t708 + t709 + t710 + t711,
+        let t602 = mul_add(-t4, t520, t5 * t588);
+        let t603 = mul_add(t5, t520, t4 * t588);
+        let t604 = mul_add(p.d3, t589, mul_add(-t4, t591, t5 * t590));
+        let t605 = mul_add(-p.a4, t603, mul_add(p.d3, t602, -t592));
+        let t606 = mul_add(-p.a4, t589, mul_add(t5, t591, t4 * t590));
+        let t607 = mul_add(-t4, t524, t5 * t593);
+        let t608 = mul_add(t5, t524, t4 * t593);
+        let t609 = t4 * t595;
+        let t610 = t5 * t598;
+        let t611 = mul_add(p.d3, t594, mul_add(-t4, t598, t5 * t595));
+        let t612 = mul_add(
+            -p.a4,
+            t608,
+            mul_add(p.d3, t607, mul_add(-p.a5, t524, t596 + t597)),
         );
-        let t713 = t631 + t632 + t633 + t634 + t635 - t706 - t707 - t708 - t709 - t710
-            - t711;
-        let t714 = 0.5 * t712;
-        let t715 = 0.5 * t713;
-        let t716 = qd[0] * t221;
-        let t717 = qd[1] * t224;
-        let t718 = t227 * qd[3];
-        let t719 = t229 * qd[4];
-        let t720 = t231 * qd[5];
-        let t721 = t233 * qd[6];
-        let t722 = mul_add(
-            -2.0,
-            qd[2] * t0 * t126,
-            t636 + t637 + t638 + t639 + t640 + t716 + t717 - t718 - t719 - t720 - t721,
+        let t613 = mul_add(-p.a4, t594, t609 + t610);
+        let t614 = 0.5 * t606;
+        let t615 = t609 + t610;
+        let t616 = mul_add(
+            0.5,
+            t615,
+            mul_add(-prepared[63], t594, mul_add(t105, t320, t14 * t318)),
         );
-        let t723 = t636 + t637 + t638 + t639 + t640 - t716 - t717 + t718 + t719 + t720
-            + t721;
-        let t724 = 0.5 * t722;
-        let t725 = 0.5 * t723;
-        let t726 = qd[0] * t254;
-        let t727 = qd[1] * t257;
-        let t728 = qd[2] * t261;
-        let t729 = qd[4] * t272;
-        let t730 = qd[5] * t278;
-        let t731 = qd[6] * t284;
-        let t732 = mul_add(
-            2.0,
-            qd[3] * t266,
-            t641 + t642 + t643 + t644 - t645 + t726 + t727 + t728 + t729 + t730 + t731,
+        let t617 = mul_add(-t2, t605, t3 * t604);
+        let t618 = mul_add(t3, t605, t2 * t604);
+        let t619 = mul_add(-t2, t612, t3 * t611);
+        let t620 = 0.5 * t618;
+        let t621 = mul_add(t3, t612, t2 * t611);
+        let t622 = mul_add(0.5, t621, mul_add(-qd[0], t0 * t321, -t12 * t322));
+        let t623 = mul_add(-t0, t617, t1 * t606);
+        let t624 = 0.5 * t623;
+        let t625 = mul_add(-t0, t619, t1 * t613);
+        let t626 = 0.5 * t625;
+        let t627 = 0.5 * t532;
+        let t628 = mul_add(-t8, t533, t9 * t266);
+        let t629 = mul_add(t9, t533, t8 * t266);
+        let t630 = mul_add(t9, t531, t8 * t529);
+        let t631 = mul_add(p.d5, t534, mul_add(-t8, t531, t9 * t529));
+        let t632 = mul_add(p.d5, t628, -t532);
+        let t633 = mul_add(-t8, t539, t9 * t267);
+        let t634 = mul_add(t9, t539, t8 * t267);
+        let t635 = t8 * t536;
+        let t636 = t9 * t538;
+        let t637 = mul_add(p.d5, t540, mul_add(-t8, t538, t9 * t536));
+        let t638 = mul_add(
+            p.d5,
+            t633,
+            mul_add(
+                2.0,
+                t23 * t52,
+                t252 - t103 - t245 - t246 + t254 - t255 - t379 - t380 + t526,
+            ),
         );
-        let t733 = t641 + t642 + t643 + t644 - t645 - t726 - t727 - t728 - t729 - t730
-            - t731;
-        let t734 = 0.5 * t732;
-        let t735 = 0.5 * t733;
-        let t736 = qd[0] * t326;
-        let t737 = qd[1] * t329;
-        let t738 = qd[2] * t333;
-        let t739 = qd[3] * t339;
-        let t740 = qd[5] * t355;
-        let t741 = qd[6] * t370;
-        let t742 = mul_add(
-            2.0,
-            qd[4] * t348,
-            t646 + t647 + t648 + t649 - t650 + t736 + t737 + t738 + t739 + t740 + t741,
+        let t639 = 0.5 * t630;
+        let t640 = t635 + t636;
+        let t641 = mul_add(
+            0.5,
+            t640,
+            mul_add(t152, t323, mul_add(t114, t325, t20 * t62)),
         );
-        let t743 = t646 + t647 + t648 + t649 - t650 - t736 - t737 - t738 - t739 - t740
-            - t741;
-        let t744 = 0.5 * t742;
-        let t745 = 0.5 * t743;
-        let t746 = qd[0] * t431;
-        let t747 = qd[1] * t434;
-        let t748 = qd[2] * t438;
-        let t749 = qd[3] * t447;
-        let t750 = qd[4] * t455;
-        let t751 = qd[6] * t491;
-        let t752 = mul_add(
-            2.0,
-            qd[5] * t468,
-            t651 + t652 + t653 + t654 - t655 + t746 + t747 + t748 + t749 + t750 + t751,
+        let t642 = mul_add(t6, t534, t7 * t628);
+        let t643 = mul_add(-t6, t628, t7 * t534);
+        let t644 = mul_add(-t6, t632, t7 * t631);
+        let t645 = mul_add(-p.a5, t643, t630);
+        let t646 = mul_add(p.a5, t629, mul_add(-t7, t632, -t6 * t631));
+        let t647 = mul_add(t6, t540, t7 * t633);
+        let t648 = mul_add(-t6, t633, t7 * t540);
+        let t649 = mul_add(-t6, t638, t7 * t637);
+        let t650 = t6 * t637;
+        let t651 = t7 * t638;
+        let t652 = mul_add(-p.a5, t648, t635 + t636);
+        let t653 = 0.5 * t646;
+        let t654 = -t650 - t651;
+        let t655 = mul_add(
+            0.5,
+            t654,
+            mul_add(
+                prepared[64],
+                t634,
+                mul_add(
+                    t112,
+                    t324,
+                    mul_add(t7, t110 * t323, mul_add(t111, t327, t17 * t326)),
+                ),
+            ),
         );
-        let t753 = t651 + t652 + t653 + t654 - t655 - t746 - t747 - t748 - t749 - t750
-            - t751;
-        let t754 = 0.5 * t752;
-        let t755 = 0.5 * t753;
-        let t756 = qd[0] * t569;
-        let t757 = qd[1] * t572;
-        let t758 = qd[2] * t576;
-        let t759 = qd[3] * t583;
-        let t760 = qd[4] * t593;
-        let t761 = qd[5] * t609;
-        let t762 = mul_add(
-            2.0,
-            qd[6] * t627,
-            t656 + t657 + t658 + t659 - t660 + t756 + t757 + t758 + t759 + t760 + t761,
+        let t656 = mul_add(-t4, t629, t5 * t642);
+        let t657 = mul_add(t5, t629, t4 * t642);
+        let t658 = mul_add(p.d3, t643, mul_add(-t4, t645, t5 * t644));
+        let t659 = mul_add(-p.a4, t657, mul_add(p.d3, t656, -t646));
+        let t660 = mul_add(-p.a4, t643, mul_add(t5, t645, t4 * t644));
+        let t661 = mul_add(-t4, t634, t5 * t647);
+        let t662 = mul_add(t5, t634, t4 * t647);
+        let t663 = t4 * t649;
+        let t664 = t5 * t652;
+        let t665 = mul_add(p.d3, t648, mul_add(-t4, t652, t5 * t649));
+        let t666 = mul_add(
+            -p.a4,
+            t662,
+            mul_add(p.d3, t661, mul_add(-p.a5, t634, t650 + t651)),
         );
-        let t763 = t656 + t657 + t658 + t659 - t660 - t756 - t757 - t758 - t759 - t760
-            - t761;
-        let t764 = 0.5 * t762;
-        let t765 = 0.5 * t763;
-        let t766 = 0.5 * t661;
-        let t767 = t224 - t210;
-        let t768 = qd[0] * t767;
-        let t769 = qd[1] * t225;
-        let t770 = qd[3] * t140;
-        let t771 = qd[4] * t154;
-        let t772 = qd[5] * t173;
-        let t773 = qd[6] * t203;
-        let t774 = mul_add(
-            2.0,
-            qd[2] * t118,
-            t662 + t663 + t664 + t665 + t768 + t769 + t770 + t771 + t772 + t773,
+        let t667 = mul_add(-p.a4, t648, t663 + t664);
+        let t668 = 0.5 * t660;
+        let t669 = t663 + t664;
+        let t670 = mul_add(
+            0.5,
+            t669,
+            mul_add(-prepared[63], t648, mul_add(t105, t331, t14 * t330)),
         );
-        let t775 = t662 + t663 + t664 + t665 - t768 - t769 - t770 - t771 - t772 - t773;
-        let t776 = 0.5 * t774;
-        let t777 = 0.5 * t775;
-        let t778 = t257 - t211;
-        let t779 = qd[0] * t778;
-        let t780 = qd[1] * t260;
-        let t781 = qd[2] * t262;
-        let t782 = qd[4] * t273;
-        let t783 = qd[5] * t279;
-        let t784 = qd[6] * t285;
-        let t785 = mul_add(
-            2.0,
-            qd[3] * t267,
-            t666 + t667 + t668 + t669 + t779 + t780 + t781 + t782 + t783 + t784,
+        let t671 = mul_add(-t2, t659, t3 * t658);
+        let t672 = mul_add(t3, t659, t2 * t658);
+        let t673 = mul_add(-t2, t666, t3 * t665);
+        let t674 = 0.5 * t672;
+        let t675 = mul_add(t3, t666, t2 * t665);
+        let t676 = mul_add(0.5, t675, mul_add(-qd[0], t0 * t332, -t12 * t333));
+        let t677 = mul_add(-t0, t671, t1 * t660);
+        let t678 = 0.5 * t677;
+        let t679 = mul_add(-t0, t673, t1 * t667);
+        let t680 = 0.5 * t679;
+        let t681 = mul_add(-t11, prepared[66], t10 * prepared[65]);
+        let t682 = t27 * t681;
+        let t683 = mul_add(-t11, prepared[65], -t10 * prepared[66]);
+        let t684 = t27 * t683;
+        let t685 = mul_add(-t10, t542, t11 * t278);
+        let t686 = mul_add(-p.a7, t684, -t279);
+        let t687 = mul_add(t11, t542, mul_add(-p.a7, t280, t10 * t278));
+        let t688 = mul_add(-t10, t543, t11 * t281);
+        let t689 = t11 * t543;
+        let t690 = 0.5 * t687;
+        let t691 = t285 + t689;
+        let t692 = mul_add(
+            0.5,
+            t691,
+            mul_add(
+                -t284,
+                prepared[67],
+                mul_add(t115, t334, mul_add(t86, t157, t23 * t40)),
+            ),
         );
-        let t786 = t666 + t667 + t668 + t669 - t779 - t780 - t781 - t782 - t783 - t784;
-        let t787 = 0.5 * t785;
-        let t788 = 0.5 * t786;
-        let t789 = t329 - t212;
-        let t790 = qd[0] * t789;
-        let t791 = qd[1] * t332;
-        let t792 = qd[2] * t334;
-        let t793 = qd[3] * t340;
-        let t794 = qd[5] * t356;
-        let t795 = qd[6] * t371;
-        let t796 = mul_add(
-            2.0,
-            qd[4] * t349,
-            t670 + t671 + t672 + t673 + t790 + t791 + t792 + t793 + t794 + t795,
+        let t693 = mul_add(t9, t682, t8 * t280);
+        let t694 = mul_add(t8, t682, -t9 * t280);
+        let t695 = mul_add(t9, t686, t8 * t685);
+        let t696 = mul_add(p.d5, t684, mul_add(-t8, t686, t9 * t685));
+        let t697 = mul_add(p.d5, t693, -t687);
+        let t698 = mul_add(t9, t688, t8 * t283);
+        let t699 = t8 * t688;
+        let t700 = mul_add(p.d5, t8, p.a7);
+        let t701 = mul_add(t284, t700, -t285 - t689);
+        let t702 = 0.5 * t695;
+        let t703 = t699 - t286;
+        let t704 = mul_add(
+            0.5,
+            t703,
+            mul_add(t20, t335, mul_add(-t30, t153, mul_add(t9, t86 * t152, t87 * t114))),
         );
-        let t797 = t670 + t671 + t672 + t673 - t790 - t791 - t792 - t793 - t794 - t795;
-        let t798 = 0.5 * t796;
-        let t799 = 0.5 * t797;
-        let t800 = t434 - t213;
-        let t801 = qd[0] * t800;
-        let t802 = qd[1] * t437;
-        let t803 = qd[2] * t439;
-        let t804 = qd[3] * t448;
-        let t805 = qd[4] * t456;
-        let t806 = qd[6] * t492;
-        let t807 = mul_add(
-            2.0,
-            qd[5] * t469,
-            t674 + t675 + t676 + t677 + t801 + t802 + t803 + t804 + t805 + t806,
+        let t705 = mul_add(t6, t684, t7 * t693);
+        let t706 = mul_add(-t6, t693, t7 * t684);
+        let t707 = mul_add(-t6, t697, t7 * t696);
+        let t708 = mul_add(-p.a5, t706, t695);
+        let t709 = mul_add(p.a5, t694, mul_add(-t7, t697, -t6 * t696));
+        let t710 = mul_add(-t6, t701, t7 * t698);
+        let t711 = t6 * t698;
+        let t712 = t7 * t701;
+        let t713 = mul_add(p.a5, t6 * t8 * t284, t699 - t286);
+        let t714 = 0.5 * t709;
+        let t715 = -t711 - t712;
+        let t716 = mul_add(
+            0.5,
+            t715,
+            mul_add(
+                -t9,
+                t284 * prepared[64],
+                mul_add(
+                    t111,
+                    t337,
+                    mul_add(t17, t336, mul_add(t8, t86 * t112, t88 * t110)),
+                ),
+            ),
         );
-        let t808 = t674 + t675 + t676 + t677 - t801 - t802 - t803 - t804 - t805 - t806;
-        let t809 = 0.5 * t807;
-        let t810 = 0.5 * t808;
-        let t811 = t572 - t214;
-        let t812 = qd[0] * t811;
-        let t813 = qd[1] * t575;
-        let t814 = qd[2] * t577;
-        let t815 = qd[3] * t584;
-        let t816 = qd[4] * t594;
-        let t817 = qd[5] * t610;
-        let t818 = mul_add(
-            2.0,
-            qd[6] * t628,
-            t678 + t679 + t680 + t681 + t812 + t813 + t814 + t815 + t816 + t817,
+        let t717 = mul_add(-t4, t694, t5 * t705);
+        let t718 = mul_add(t5, t694, t4 * t705);
+        let t719 = mul_add(p.d3, t706, mul_add(-t4, t708, t5 * t707));
+        let t720 = mul_add(-p.a4, t718, mul_add(p.d3, t717, -t709));
+        let t721 = mul_add(-p.a4, t706, mul_add(t5, t708, t4 * t707));
+        let t722 = t4 * t710;
+        let t723 = t5 * t713;
+        let t724 = mul_add(-t4, t713, mul_add(t5, t710, -p.d3 * t6 * t8 * t284));
+        let t725 = mul_add(
+            -p.a4,
+            t290,
+            mul_add(p.d3, t288, mul_add(p.a5, t9 * t284, t711 + t712)),
         );
-        let t819 = t678 + t679 + t680 + t681 - t812 - t813 - t814 - t815 - t816 - t817;
-        let t820 = 0.5 * t818;
-        let t821 = 0.5 * t819;
-        let t822 = 0.5 * t682;
-        let t823 = t227 + t261;
-        let t824 = qd[0] * t823;
-        let t825 = -t140 - t256;
-        let t826 = qd[1] * t825;
-        let t827 = qd[2] * t241;
-        let t828 = qd[4] * t145;
-        let t829 = qd[5] * t165;
-        let t830 = qd[6] * t195;
-        let t831 = mul_add(
-            2.0,
-            qd[3] * t95,
-            t683 + t684 + t685 + t824 + t826 + t827 + t828 + t829 + t830,
+        let t726 = mul_add(p.a4, t6 * t8 * t284, t722 + t723);
+        let t727 = 0.5 * t721;
+        let t728 = t722 + t723;
+        let t729 = mul_add(
+            0.5,
+            t728,
+            mul_add(t6, t8 * t284 * prepared[63], mul_add(t105, t339, t14 * t338)),
         );
-        let t832 = t683 + t684 + t685 - t824 - t826 - t827 - t828 - t829 - t830;
-        let t833 = 0.5 * t831;
-        let t834 = 0.5 * t832;
-        let t835 = t229 + t333;
-        let t836 = qd[0] * t835;
-        let t837 = -t154 - t328;
-        let t838 = qd[1] * t837;
-        let t839 = qd[2] * t310;
-        let t840 = qd[3] * t336;
-        let t841 = qd[5] * t353;
-        let t842 = qd[6] * t368;
-        let t843 = mul_add(
-            2.0,
-            qd[4] * t346,
-            t686 + t687 + t688 + t836 + t838 + t839 + t840 + t841 + t842,
-        );
-        let t844 = t686 + t687 + t688 - t836 - t838 - t839 - t840 - t841 - t842;
-        let t845 = 0.5 * t843;
-        let t846 = 0.5 * t844;
-        let t847 = t231 + t438;
-        let t848 = qd[0] * t847;
-        let t849 = -t173 - t433;
-        let t850 = qd[1] * t849;
-        let t851 = qd[2] * t417;
-        let t852 = qd[3] * t441;
-        let t853 = qd[4] * t453;
-        let t854 = qd[6] * t489;
-        let t855 = mul_add(
-            2.0,
-            qd[5] * t466,
-            t689 + t690 + t691 + t848 + t850 + t851 + t852 + t853 + t854,
-        );
-        let t856 = t689 + t690 + t691 - t848 - t850 - t851 - t852 - t853 - t854;
-        let t857 = 0.5 * t855;
-        let t858 = 0.5 * t856;
-        let t859 = t233 + t576;
-        let t860 = qd[0] * t859;
-        let t861 = -t203 - t571;
-        let t862 = qd[1] * t861;
-        let t863 = qd[2] * t555;
-        let t864 = qd[3] * t579;
-        let t865 = qd[4] * t591;
-        let t866 = qd[5] * t607;
-        let t867 = mul_add(
-            2.0,
-            qd[6] * t625,
-            t692 + t693 + t694 + t860 + t862 + t863 + t864 + t865 + t866,
-        );
-        let t868 = t692 + t693 + t694 - t860 - t862 - t863 - t864 - t865 - t866;
-        let t869 = 0.5 * t867;
-        let t870 = 0.5 * t868;
-        let t871 = 0.5 * t695;
-        let t872 = t339 - t272;
-        let t873 = qd[0] * t872;
-        let t874 = t340 - t273;
-        let t875 = qd[1] * t874;
-        let t876 = t336 - t145;
-        let t877 = qd[2] * t876;
-        let t878 = qd[3] * t335;
-        let t879 = qd[5] * t350;
-        let t880 = qd[6] * t359;
-        let t881 = mul_add(
-            2.0,
-            qd[4] * t295,
-            t696 + t697 + t873 + t875 + t877 + t878 + t879 + t880,
-        );
-        let t882 = t696 + t697 - t873 - t875 - t877 - t878 - t879 - t880;
-        let t883 = 0.5 * t881;
-        let t884 = 0.5 * t882;
-        let t885 = t447 - t278;
-        let t886 = qd[0] * t885;
-        let t887 = t448 - t279;
-        let t888 = qd[1] * t887;
-        let t889 = t441 - t165;
-        let t890 = qd[2] * t889;
-        let t891 = qd[3] * t440;
-        let t892 = qd[4] * t397;
-        let t893 = qd[6] * t478;
-        let t894 = mul_add(
-            2.0,
-            qd[5] * t461,
-            t698 + t699 + t886 + t888 + t890 + t891 + t892 + t893,
-        );
-        let t895 = t698 + t699 - t886 - t888 - t890 - t891 - t892 - t893;
-        let t896 = 0.5 * t894;
-        let t897 = 0.5 * t895;
-        let t898 = t583 - t284;
-        let t899 = qd[0] * t898;
-        let t900 = t584 - t285;
-        let t901 = qd[1] * t900;
-        let t902 = t579 - t195;
-        let t903 = qd[2] * t902;
-        let t904 = qd[3] * t578;
-        let t905 = qd[4] * t539;
-        let t906 = qd[5] * t602;
-        let t907 = mul_add(
-            2.0,
-            qd[6] * t620,
-            t700 + t701 + t899 + t901 + t903 + t904 + t905 + t906,
-        );
-        let t908 = t700 + t701 - t899 - t901 - t903 - t904 - t905 - t906;
-        let t909 = 0.5 * t907;
-        let t910 = 0.5 * t908;
-        let t911 = 0.5 * t702;
-        let t912 = t455 - t355;
-        let t913 = qd[0] * t912;
-        let t914 = t456 - t356;
-        let t915 = qd[1] * t914;
-        let t916 = t453 - t353;
-        let t917 = qd[2] * t916;
-        let t918 = t158 + t397;
-        let t919 = qd[3] * t918;
-        let t920 = qd[4] * t457;
-        let t921 = qd[6] * t176;
-        let t922 = mul_add(
-            2.0,
-            qd[5] * t42,
-            t703 + t913 + t915 + t917 + t919 + t920 + t921,
-        );
-        let t923 = t703 - t913 - t915 - t917 - t919 - t920 - t921;
-        let t924 = 0.5 * t922;
-        let t925 = 0.5 * t923;
-        let t926 = t593 - t370;
-        let t927 = qd[0] * t926;
-        let t928 = t594 - t371;
-        let t929 = qd[1] * t928;
-        let t930 = t361 - t360 + t587 + t588;
-        let t931 = qd[2] * t930;
-        let t932 = t187 + t539;
-        let t933 = qd[3] * t932;
-        let t934 = qd[4] * t595;
-        let t935 = qd[5] * t611;
-        let t936 = mul_add(
-            2.0,
-            qd[6] * t629,
-            t704 + t927 + t929 + t931 + t933 + t934 + t935,
-        );
-        let t937 = t704 - t927 - t929 - t931 - t933 - t934 - t935;
-        let t938 = 0.5 * t936;
-        let t939 = 0.5 * t937;
-        let t940 = 0.5 * qd[6] * t596;
-        let t941 = t609 - t491;
-        let t942 = qd[0] * t941;
-        let t943 = t610 - t492;
-        let t944 = qd[1] * t943;
-        let t945 = t603 - t481 - t482 + t604;
-        let t946 = qd[2] * t945;
-        let t947 = t473 - t474 - t599 - t600;
-        let t948 = qd[3] * t947;
-        let t949 = t611 - t176;
-        let t950 = qd[4] * t949;
-        let t951 = qd[5] * t596;
-        let t952 = mul_add(2.0, qd[6] * t17, t942 + t944 + t946 + t948 + t950 + t951);
-        let t953 = -t942 - t944 - t946 - t948 - t950 - t951;
-        let t954 = 0.5 * t952;
-        let t955 = 0.5 * t953;
-        out[(0, 0)] = t705;
-        out[(0, 1)] = t714;
-        out[(0, 2)] = t724;
-        out[(0, 3)] = t734;
-        out[(0, 4)] = t744;
-        out[(0, 5)] = t754;
-        out[(0, 6)] = t764;
-        out[(1, 0)] = t715;
-        out[(1, 1)] = t766;
-        out[(1, 2)] = t776;
-        out[(1, 3)] = t787;
-        out[(1, 4)] = t798;
-        out[(1, 5)] = t809;
-        out[(1, 6)] = t820;
-        out[(2, 0)] = t725;
-        out[(2, 1)] = t777;
-        out[(2, 2)] = t822;
-        out[(2, 3)] = t833;
-        out[(2, 4)] = t845;
-        out[(2, 5)] = t857;
-        out[(2, 6)] = t869;
-        out[(3, 0)] = t735;
-        out[(3, 1)] = t788;
-        out[(3, 2)] = t834;
-        out[(3, 3)] = t871;
-        out[(3, 4)] = t883;
-        out[(3, 5)] = t896;
-        out[(3, 6)] = t909;
-        out[(4, 0)] = t745;
-        out[(4, 1)] = t799;
-        out[(4, 2)] = t846;
-        out[(4, 3)] = t884;
-        out[(4, 4)] = t911;
-        out[(4, 5)] = t924;
-        out[(4, 6)] = t938;
-        out[(5, 0)] = t755;
-        out[(5, 1)] = t810;
-        out[(5, 2)] = t858;
-        out[(5, 3)] = t897;
-        out[(5, 4)] = t925;
-        out[(5, 5)] = t940;
-        out[(5, 6)] = t954;
-        out[(6, 0)] = t765;
-        out[(6, 1)] = t821;
-        out[(6, 2)] = t870;
-        out[(6, 3)] = t910;
-        out[(6, 4)] = t939;
-        out[(6, 5)] = t955;
-        out[(6, 6)] = 0.0;
+        let t730 = mul_add(-t2, t720, t3 * t719);
+        let t731 = mul_add(t3, t720, t2 * t719);
+        let t732 = mul_add(-t2, t725, t3 * t724);
+        let t733 = 0.5 * t731;
+        let t734 = mul_add(t3, t725, t2 * t724);
+        let t735 = mul_add(0.5, t734, mul_add(-qd[0], t0 * t340, -t12 * t341));
+        let t736 = mul_add(-t0, t730, t1 * t721);
+        let t737 = 0.5 * t736;
+        let t738 = mul_add(-t0, t732, t1 * t726);
+        let t739 = 0.5 * t738;
+        out[(0, 0)] = t544;
+        out[(0, 1)] = t547;
+        out[(0, 2)] = t558;
+        out[(0, 3)] = t584;
+        out[(0, 4)] = t624;
+        out[(0, 5)] = t678;
+        out[(0, 6)] = t737;
+        out[(1, 0)] = t549;
+        out[(1, 1)] = t545;
+        out[(1, 2)] = t554;
+        out[(1, 3)] = t580;
+        out[(1, 4)] = t620;
+        out[(1, 5)] = t674;
+        out[(1, 6)] = t733;
+        out[(2, 0)] = t560;
+        out[(2, 1)] = t556;
+        out[(2, 2)] = t550;
+        out[(2, 3)] = t574;
+        out[(2, 4)] = t614;
+        out[(2, 5)] = t668;
+        out[(2, 6)] = t727;
+        out[(3, 0)] = t586;
+        out[(3, 1)] = t582;
+        out[(3, 2)] = t576;
+        out[(3, 3)] = t561;
+        out[(3, 4)] = t599;
+        out[(3, 5)] = t653;
+        out[(3, 6)] = t714;
+        out[(4, 0)] = t626;
+        out[(4, 1)] = t622;
+        out[(4, 2)] = t616;
+        out[(4, 3)] = t601;
+        out[(4, 4)] = t587;
+        out[(4, 5)] = t639;
+        out[(4, 6)] = t702;
+        out[(5, 0)] = t680;
+        out[(5, 1)] = t676;
+        out[(5, 2)] = t670;
+        out[(5, 3)] = t655;
+        out[(5, 4)] = t641;
+        out[(5, 5)] = t627;
+        out[(5, 6)] = t690;
+        out[(6, 0)] = t739;
+        out[(6, 1)] = t735;
+        out[(6, 2)] = t729;
+        out[(6, 3)] = t716;
+        out[(6, 4)] = t704;
+        out[(6, 5)] = t692;
+        out[(6, 6)] = t291;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
     fn joint_space_terms_into(
@@ -4070,1204 +3931,1055 @@ impl CoriolisMatrix<7> for Panda {
         let t19 = mul_add(-t8, t16, t9 * t15);
         let t20 = mul_add(-t10, t17, t11 * t18);
         let t21 = mul_add(-t11, t17, -t10 * t18);
-        let t22 = mul_add(-t10, prepared[1], t11 * prepared[0]);
-        let t23 = mul_add(t11, prepared[1], t10 * prepared[0]);
-        let t24 = t10 * prepared[3];
-        let t25 = mul_add(t11, prepared[2], -t24);
-        let t26 = t11 * prepared[3];
-        let t27 = mul_add(-t10, prepared[5], t11 * prepared[4]);
-        let t28 = mul_add(t10, prepared[2], t26);
-        let t29 = mul_add(t11, prepared[5], t10 * prepared[4]);
-        let t30 = t11 * t25;
-        let t31 = t24 * t11;
-        let t32 = t10 * t25;
-        let t33 = t26 * t11;
-        let t34 = -t29;
-        let t35 = p.a7 * t22;
-        let t36 = t22 * prepared[6];
-        let t37 = t36 + prepared[7];
-        let t38 = prepared[8] + t22;
-        let t39 = t30 - t31 + prepared[9];
-        let t40 = mul_add(t10, t28, t31 + t36 + prepared[10]);
-        let t41 = prepared[11] - t27;
-        let t42 = mul_add(-p.a7, t23, t32 + t33 + prepared[12]);
-        let t43 = prepared[13] - t29;
-        let t44 = t9 * t38;
-        let t45 = mul_add(-t8, prepared[14], t44);
-        let t46 = t8 * t38;
-        let t47 = mul_add(t9, prepared[14], t46);
-        let t48 = t8 * t41;
-        let t49 = mul_add(t9, t39, -t48);
-        let t50 = t9 * t41;
-        let t51 = mul_add(-t8, t37, t50);
-        let t52 = mul_add(-t8, t43, t9 * t42);
-        let t53 = mul_add(t8, t39, t50);
-        let t54 = mul_add(t9, t37, t48);
-        let t55 = mul_add(t9, t43, t8 * t42);
-        let t56 = t9 * t49;
-        let t57 = t8 * t51;
-        let t58 = t8 * t49;
-        let t59 = t9 * t51;
-        let t60 = -t55;
-        let t61 = t47 * prepared[15];
-        let t62 = t61 + t40;
-        let t63 = prepared[16] + t45;
-        let t64 = prepared[17] - t23;
-        let t65 = t56 - t57 + t61 + prepared[18];
-        let t66 = mul_add(t9, t54, mul_add(t8, t53, prepared[19]));
-        let t67 = prepared[20] - t52;
-        let t68 = mul_add(-p.d5, t45, t58 + t59 + prepared[21]);
-        let t69 = mul_add(p.d5, t23, prepared[22] - t55);
-        let t70 = t7 * t63;
-        let t71 = mul_add(-t6, t64, t70);
-        let t72 = t6 * t63;
-        let t73 = mul_add(-t7, t64, -t72);
-        let t74 = t6 * t67;
-        let t75 = mul_add(t7, t65, -t74);
-        let t76 = t7 * t67;
-        let t77 = mul_add(-t6, t62, t76);
-        let t78 = mul_add(-t6, t69, t7 * t68);
-        let t79 = mul_add(-t6, t65, -t76);
-        let t80 = mul_add(-t7, t62, -t74);
-        let t81 = mul_add(-t7, t69, -t6 * t68);
-        let t82 = t7 * t75;
-        let t83 = t6 * t77;
-        let t84 = t6 * t79;
-        let t85 = t7 * t80;
-        let t86 = t6 * t75;
-        let t87 = t7 * t77;
-        let t88 = t71 * prepared[23];
-        let t89 = t88 + t66;
-        let t90 = prepared[24] + t71;
-        let t91 = prepared[25] + t47;
-        let t92 = t82 - t83 + prepared[26];
-        let t93 = t88 - t84 - t85 + prepared[27];
-        let t94 = mul_add(-p.a5, t47, prepared[28] + t78);
-        let t95 = mul_add(-p.a5, t73, prepared[29] - t86 - t87);
-        let t96 = prepared[30] + t81;
-        let t97 = t5 * t90;
-        let t98 = mul_add(-t4, t91, t97);
-        let t99 = t4 * t90;
-        let t100 = mul_add(t5, t91, t99);
-        let t101 = t4 * t94;
-        let t102 = mul_add(t5, t92, -t101);
-        let t103 = t5 * t94;
-        let t104 = mul_add(-t4, t89, t103);
-        let t105 = mul_add(-t4, t96, t5 * t95);
-        let t106 = mul_add(t4, t92, t103);
-        let t107 = mul_add(t5, t89, t101);
-        let t108 = mul_add(t5, t96, t4 * t95);
-        let t109 = t5 * t102;
-        let t110 = t4 * t104;
-        let t111 = t4 * t102;
-        let t112 = t5 * t104;
-        let t113 = -t108;
-        let t114 = t98 * prepared[31];
-        let t115 = t100 * prepared[32];
-        let t116 = t114 + t115 + t93;
-        let t117 = p.a4 * t73;
-        let t118 = p.d3 * t73;
-        let t119 = prepared[33] + t98;
-        let t120 = prepared[34] - t73;
-        let t121 = t109 - t110 + t115 + prepared[35];
-        let t122 = mul_add(t5, t107, mul_add(t4, t106, t114 + prepared[36]));
-        let t123 = t117 + prepared[37] - t105;
-        let t124 = mul_add(-p.d3, t98, mul_add(-p.a4, t100, t111 + t112 + prepared[38]));
-        let t125 = t118 + prepared[39] - t108;
-        let t126 = t2 * t123;
-        let t127 = mul_add(t3, t121, -t126);
-        let t128 = t3 * t123;
-        let t129 = mul_add(-t2, t116, t128);
-        let t130 = mul_add(-t2, t125, t3 * t124);
-        let t131 = mul_add(t2, t121, t128);
-        let t132 = mul_add(t3, t116, t126);
-        let t133 = mul_add(t3, t125, t2 * t124);
-        let t134 = t3 * t127;
-        let t135 = t2 * t129;
-        let t136 = t2 * t127;
-        let t137 = t3 * t129;
-        let t138 = -t133;
-        let t139 = mul_add(-t2, t120, mul_add(t3, t119, prepared[40]));
-        let t140 = prepared[41] - t100;
-        let t141 = t134 - t135 + prepared[42];
-        let t142 = mul_add(t3, t132, mul_add(t2, t131, prepared[43]));
-        let t143 = prepared[44] - t130;
-        let t144 = t136 + t137 + prepared[45];
-        let t145 = prepared[46] - t133;
-        let t146 = t0 * t143;
-        let t147 = t1 * t143;
-        let t148 = t0 * t122;
-        let t149 = mul_add(-t0, t141, -t147);
-        let t150 = t1 * t122;
-        let t151 = -t146 - t150;
-        let t152 = mul_add(-t1, t145, -t0 * t144);
-        let t153 = mul_add(-t1, t151, mul_add(-t0, t149, prepared[47]));
-        let t154 = mul_add(-t0, t130, t150);
-        let t155 = prepared[48] - t47;
-        let t156 = mul_add(t5, t155, -t99);
-        let t157 = mul_add(t4, t155, t97);
-        let t158 = mul_add(-p.a4, t157, mul_add(p.d3, t156, -t93));
-        let t159 = mul_add(-t2, t158, t3 * t105);
-        let t160 = mul_add(t3, t158, t2 * t105);
-        let t161 = mul_add(-t0, t159, t1 * t108);
-        let t162 = prepared[49] + t23;
-        let t163 = mul_add(t7, t162, -t72);
-        let t164 = mul_add(-t6, t162, -t70);
-        let t165 = mul_add(-p.a5, t164, t66);
-        let t166 = mul_add(-t4, t165, t5 * t78);
-        let t167 = t4 * t78;
-        let t168 = t5 * t165;
-        let t169 = p.d3 * t164;
-        let t170 = p.a4 * t164;
-        let t171 = t169 + t166;
-        let t172 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t173 = mul_add(t163, t172, -t81);
-        let t174 = t167 + t168 - t170;
-        let t175 = mul_add(-t2, t173, t3 * t171);
-        let t176 = mul_add(t3, t173, t2 * t171);
-        let t177 = mul_add(-t0, t175, t1 * t174);
-        let t178 = mul_add(t9, prepared[50], -t46);
-        let t179 = mul_add(t8, prepared[50], t44);
-        let t180 = mul_add(p.d5, t178, -t40);
-        let t181 = mul_add(-t6, t180, t7 * t52);
-        let t182 = mul_add(-t7, t180, -t6 * t52);
-        let t183 = mul_add(p.a5, t6 * t178, t55);
-        let t184 = mul_add(p.a5, t179, t182);
-        let t185 = t5 * t7 * t178;
-        let t186 = mul_add(-t4, t179, t185);
-        let t187 = t4 * t7 * t178;
-        let t188 = mul_add(t5, t179, t187);
-        let t189 = mul_add(-t4, t183, t5 * t181);
-        let t190 = t4 * t181;
-        let t191 = t5 * t183;
-        let t192 = p.d3 * t6 * t178;
-        let t193 = p.a4 * t6 * t178;
-        let t194 = t189 - t192;
-        let t195 = mul_add(-p.a4, t188, mul_add(p.d3, t186, -t184));
-        let t196 = t190 + t191 + t193;
-        let t197 = mul_add(-t2, t195, t3 * t194);
-        let t198 = mul_add(t3, t195, t2 * t194);
-        let t199 = mul_add(-t0, t197, t1 * t196);
-        let t200 = -t23;
-        let t201 = prepared[51] - t35;
-        let t202 = mul_add(-t8, t201, t9 * t27);
-        let t203 = mul_add(t9, t201, t8 * t27);
-        let t204 = p.d5 * t22;
-        let t205 = p.d5 * t9 * t200;
-        let t206 = t204 + t202;
-        let t207 = t205 - t29;
-        let t208 = t7 * t9 * t200;
-        let t209 = mul_add(t6, t22, t208);
-        let t210 = t6 * t9 * t200;
-        let t211 = mul_add(t7, t22, -t210);
-        let t212 = mul_add(-t6, t207, t7 * t206);
-        let t213 = mul_add(-t7, t207, -t6 * t206);
-        let t214 = p.a5 * t8 * t200;
-        let t215 = mul_add(-p.a5, t211, t203);
-        let t216 = t214 + t213;
-        let t217 = t4 * t8 * t200;
-        let t218 = mul_add(t5, t209, -t217);
-        let t219 = t5 * t8 * t200;
-        let t220 = mul_add(t4, t209, t219);
-        let t221 = mul_add(-t4, t215, t5 * t212);
-        let t222 = t4 * t212;
-        let t223 = t5 * t215;
-        let t224 = p.d3 * t211;
-        let t225 = p.a4 * t211;
-        let t226 = t224 + t221;
-        let t227 = mul_add(-p.a4, t220, mul_add(p.d3, t218, -t216));
-        let t228 = t222 + t223 - t225;
-        let t229 = mul_add(-t2, t227, t3 * t226);
-        let t230 = mul_add(t3, t227, t2 * t226);
-        let t231 = mul_add(-t0, t229, t1 * t228);
-        let t232 = mul_add(-t20, prepared[1], t21 * prepared[0]);
-        let t233 = mul_add(-t18, prepared[14], t19 * t38);
-        let t234 = mul_add(-t16, t64, t17 * t63);
-        let t235 = mul_add(-t13, t91, t15 * t90);
-        let t236 = mul_add(t3, t120, t2 * t119);
-        let t237 = t0 * t236;
-        let t238 = 9.81 * t237;
-        let t239 = mul_add(t0, t140, -t1 * t139);
-        let t240 = 9.81 * t239;
-        let t241 = mul_add(-t1, t141, t146);
-        let t242 = t148 - t147;
-        let t243 = -t149 - t242;
-        let t244 = t151 - t241;
-        let t245 = mul_add(t0, t244, t1 * t243);
-        let t246 = mul_add(t0, t145, -t1 * t144);
-        let t247 = mul_add(-t1, t130, -t148);
-        let t248 = mul_add(-t0, t108, -t1 * t159);
-        let t249 = mul_add(-t0, t174, -t1 * t175);
-        let t250 = mul_add(-t0, t196, -t1 * t197);
-        let t251 = mul_add(-t0, t228, -t1 * t229);
-        let t252 = -t131;
-        let t253 = -t132;
-        let t254 = mul_add(-t2, t253, mul_add(t3, t252, -t136 - t137));
-        let t255 = t1 * t133;
-        let t256 = mul_add(-t0, t254, -t255);
-        let t257 = t255 - t256;
-        let t258 = t0 * t257;
-        let t259 = mul_add(t3, t253, mul_add(t2, t252, t134 - t135));
-        let t260 = -t130;
-        let t261 = mul_add(-t1, t260, -t0 * t259);
-        let t262 = mul_add(-t2, t132, mul_add(t3, t131, t136 + t137));
-        let t263 = -t160;
-        let t264 = t0 * t263;
-        let t265 = -t176;
-        let t266 = t0 * t265;
-        let t267 = -t198;
-        let t268 = t0 * t267;
-        let t269 = -t230;
-        let t270 = t0 * t269;
-        let t271 = -t100;
-        let t272 = -t106;
-        let t273 = -t107;
-        let t274 = t98 * prepared[32];
-        let t275 = prepared[31] * t271;
-        let t276 = t274 + t275;
-        let t277 = mul_add(-t4, t273, mul_add(t5, t272, t274 - t111 - t112));
-        let t278 = mul_add(-t4, t107, mul_add(t5, t106, t111 + t112 + t275));
-        let t279 = mul_add(
-            -p.d3,
-            t271,
-            mul_add(t5, t273, mul_add(t4, t272, mul_add(-p.a4, t98, t109 - t110))),
+        let t22 = qd[0] * t1;
+        let t23 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
+        let t24 = mul_add(qd[1], t3, qd[0] * t0 * t2);
+        let t25 = qd[2] + t22;
+        let t26 = mul_add(t4, t25, t5 * t23);
+        let t27 = mul_add(-t4, t23, t5 * t25);
+        let t28 = qd[3] - t24;
+        let t29 = mul_add(-t6, t28, t7 * t26);
+        let t30 = mul_add(-t7, t28, -t6 * t26);
+        let t31 = qd[4] + t27;
+        let t32 = mul_add(t8, t31, t9 * t29);
+        let t33 = mul_add(-t8, t29, t9 * t31);
+        let t34 = qd[5] - t30;
+        let t35 = mul_add(t10, t34, t11 * t32);
+        let t36 = mul_add(-t10, t32, t11 * t34);
+        let t37 = qd[6] - t33;
+        let t38 = t11 * prepared[0];
+        let t39 = t10 * prepared[1];
+        let t40 = t38 - t39;
+        let t41 = t10 * prepared[0];
+        let t42 = t11 * prepared[1];
+        let t43 = t41 + t42;
+        let t44 = t11 * prepared[2];
+        let t45 = t10 * prepared[3];
+        let t46 = t44 - t45;
+        let t47 = t11 * prepared[3];
+        let t48 = t11 * prepared[4];
+        let t49 = t10 * prepared[5];
+        let t50 = t48 - t49;
+        let t51 = t10 * prepared[2];
+        let t52 = t47 + t51;
+        let t53 = t10 * prepared[4];
+        let t54 = t11 * prepared[5];
+        let t55 = t53 + t54;
+        let t56 = t45 * t11;
+        let t57 = t40 * prepared[6];
+        let t58 = t57 + prepared[7];
+        let t59 = prepared[8] + t40;
+        let t60 = mul_add(t11, t46, prepared[9] - t56);
+        let t61 = mul_add(t10, t52, t56 + t57 + prepared[10]);
+        let t62 = prepared[11] - t50;
+        let t63 = mul_add(
+            -p.a7,
+            t43,
+            mul_add(t47, t11, mul_add(t10, t46, prepared[12])),
         );
-        let t280 = -t105;
-        let t281 = t2 * t108;
-        let t282 = mul_add(t3, t277, -t281);
-        let t283 = t3 * t108;
-        let t284 = mul_add(-t2, t276, t283);
-        let t285 = mul_add(-t2, t280, t3 * t279);
-        let t286 = mul_add(-t2, t284, t3 * t282);
-        let t287 = -t285;
-        let t288 = mul_add(-t0, t286, -t1 * t287);
-        let t289 = t1 * t278;
-        let t290 = mul_add(-t0, t287, -t289);
-        let t291 = mul_add(-t1, t290, -t0 * t288);
-        let t292 = mul_add(t3, t284, t2 * t282);
-        let t293 = mul_add(-t3, t280, -t2 * t279);
-        let t294 = mul_add(-t1, t293, -t0 * t292);
-        let t295 = mul_add(t2, t277, t283);
-        let t296 = mul_add(t3, t276, t281);
-        let t297 = mul_add(t3, t296, t2 * t295);
-        let t298 = mul_add(-t0, t285, t289);
-        let t299 = -t293;
-        let t300 = -t157;
-        let t301 = mul_add(-p.a4, t156, p.d3 * t300);
-        let t302 = mul_add(-t2, t301, t3 * t113);
-        let t303 = mul_add(-t0, t302, t1 * t105);
-        let t304 = mul_add(t3, t301, t2 * t113);
-        let t305 = -t167 - t168;
-        let t306 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t307 = t163 * t306;
-        let t308 = mul_add(-t2, t307, t3 * t305);
-        let t309 = mul_add(-t0, t308, t1 * t166);
-        let t310 = mul_add(t3, t307, t2 * t305);
-        let t311 = -t188;
-        let t312 = -t190 - t191;
-        let t313 = mul_add(-p.a4, t186, p.d3 * t311);
-        let t314 = mul_add(-t2, t313, t3 * t312);
-        let t315 = mul_add(-t0, t314, t1 * t189);
-        let t316 = mul_add(t3, t313, t2 * t312);
-        let t317 = -t220;
-        let t318 = -t222 - t223;
-        let t319 = mul_add(-p.a4, t218, p.d3 * t317);
-        let t320 = mul_add(-t2, t319, t3 * t318);
-        let t321 = mul_add(-t0, t320, t1 * t221);
-        let t322 = mul_add(t3, t319, t2 * t318);
-        let t323 = -t71;
-        let t324 = -t75;
-        let t325 = -t77;
-        let t326 = t7 * t79;
-        let t327 = t6 * t80;
-        let t328 = t6 * t324;
-        let t329 = t7 * t325;
-        let t330 = t326 - t86 - t87 - t327;
-        let t331 = mul_add(-p.a5, t323, t83 - t82 - t84 - t85);
-        let t332 = -t78;
-        let t333 = t4 * t81;
-        let t334 = mul_add(t5, t330, -t333);
-        let t335 = t5 * t81;
-        let t336 = mul_add(-t4, t73 * prepared[23], t335);
-        let t337 = mul_add(-t4, t332, t5 * t331);
-        let t338 = mul_add(t4, t330, t335);
-        let t339 = mul_add(t5, t73 * prepared[23], t333);
-        let t340 = t4 * t331;
-        let t341 = t5 * t332;
-        let t342 = t4 * t73 * prepared[32];
-        let t343 = t5 * t73 * prepared[31];
-        let t344 = t73 * prepared[23];
-        let t345 = t327 - t326 - t328 - t329 + t342 + t343 + t344;
-        let t346 = mul_add(-t4, t336, mul_add(t5, t334, t342));
-        let t347 = mul_add(t5, t339, mul_add(t4, t338, t343));
-        let t348 = mul_add(p.a4, t323, -t337);
-        let t349 = t334 - t117;
-        let t350 = t336 - t118;
-        let t351 = mul_add(t5, t350, t4 * t349);
-        let t352 = mul_add(p.d3, t323, -t340 - t341);
-        let t353 = t2 * t348;
-        let t354 = mul_add(t3, t346, -t353);
-        let t355 = t3 * t348;
-        let t356 = mul_add(-t2, t345, t355);
-        let t357 = mul_add(-t2, t352, t3 * t351);
-        let t358 = mul_add(-t2, t356, t3 * t354);
-        let t359 = -t357;
-        let t360 = mul_add(-t0, t358, -t1 * t359);
-        let t361 = t1 * t347;
-        let t362 = mul_add(-t0, t359, -t361);
-        let t363 = mul_add(-t1, t362, -t0 * t360);
-        let t364 = mul_add(t3, t356, t2 * t354);
-        let t365 = mul_add(-t3, t352, -t2 * t351);
-        let t366 = mul_add(-t1, t365, -t0 * t364);
-        let t367 = mul_add(t2, t346, t355);
-        let t368 = mul_add(t3, t345, t353);
-        let t369 = mul_add(t3, t368, t2 * t367);
-        let t370 = mul_add(-t0, t357, t361);
-        let t371 = -t365;
-        let t372 = t327 - t326 - t328 - t329 + t344;
-        let t373 = t340 + t341;
-        let t374 = mul_add(-t118, t4, mul_add(-t117, t5, -t372));
-        let t375 = mul_add(-t2, t374, t3 * t337);
-        let t376 = mul_add(-t0, t375, t1 * t373);
-        let t377 = mul_add(t3, t374, t2 * t337);
-        let t378 = -t163;
-        let t379 = mul_add(p.a5, t4, p.d3);
-        let t380 = mul_add(t378, t379, t335);
-        let t381 = mul_add(-t170, t4, mul_add(t169, t5, t78));
-        let t382 = mul_add(-p.a5, t5, -p.a4);
-        let t383 = mul_add(t378, t382, t333);
-        let t384 = mul_add(-t2, t381, t3 * t380);
-        let t385 = mul_add(-t0, t384, t1 * t383);
-        let t386 = mul_add(t3, t381, t2 * t380);
-        let t387 = -t181;
-        let t388 = mul_add(-p.d3, t7 * t178, mul_add(-t187, p.a5, t5 * t182));
-        let t389 = mul_add(t193, t4, mul_add(-t192, t5, t181));
-        let t390 = mul_add(p.a4, t7 * t178, mul_add(t185, p.a5, t4 * t182));
-        let t391 = mul_add(-t2, t389, t3 * t388);
-        let t392 = mul_add(-t0, t391, t1 * t390);
-        let t393 = mul_add(t3, t389, t2 * t388);
-        let t394 = -t209;
-        let t395 = p.a5 * t394;
-        let t396 = -t212;
-        let t397 = t4 * t213;
-        let t398 = t395 * t5;
-        let t399 = p.d3 * t394;
-        let t400 = t224 * t5;
-        let t401 = t225 * t4;
-        let t402 = p.a4 * t394;
-        let t403 = mul_add(t395, t4, mul_add(t5, t213, t399));
-        let t404 = t400 - t401 + t212;
-        let t405 = t397 - t398 - t402;
-        let t406 = mul_add(-t2, t404, t3 * t403);
-        let t407 = mul_add(-t0, t406, t1 * t405);
-        let t408 = mul_add(t3, t404, t2 * t403);
-        let t409 = -t47;
-        let t410 = -t53;
-        let t411 = -t54;
-        let t412 = t9 * t53;
-        let t413 = t8 * t54;
-        let t414 = t45 * prepared[15];
-        let t415 = mul_add(-t8, t411, mul_add(t9, t410, t414 - t58 - t59));
-        let t416 = mul_add(-p.d5, t409, mul_add(t9, t411, mul_add(t8, t410, t56 - t57)));
-        let t417 = -t52;
-        let t418 = t6 * t55;
-        let t419 = mul_add(t7, t415, -t418);
-        let t420 = t7 * t55;
-        let t421 = mul_add(-t414, t6, t420);
-        let t422 = t7 * t416;
-        let t423 = t6 * t417;
-        let t424 = mul_add(-t6, t415, -t420);
-        let t425 = mul_add(-t414, t7, -t418);
-        let t426 = t6 * t424;
-        let t427 = t7 * t425;
-        let t428 = t7 * prepared[23] * t409;
-        let t429 = t58 + t59 + t412 - t413 + t428;
-        let t430 = mul_add(-t6, t421, t7 * t419);
-        let t431 = mul_add(-p.a5, t45, t422 - t423);
-        let t432 = mul_add(p.a5, t409, -t419);
-        let t433 = mul_add(t6, t432, -t7 * t421);
-        let t434 = mul_add(-t7, t417, -t6 * t416);
-        let t435 = t5 * t7 * t409;
-        let t436 = mul_add(-t4, t45, t435);
-        let t437 = t4 * t7 * t409;
-        let t438 = mul_add(t5, t45, t437);
-        let t439 = t4 * t431;
-        let t440 = mul_add(t5, t430, -t439);
-        let t441 = t5 * t431;
-        let t442 = mul_add(-t4, t429, t441);
-        let t443 = mul_add(-t4, t434, t5 * t433);
-        let t444 = mul_add(t4, t430, t441);
-        let t445 = mul_add(t5, t429, t439);
-        let t446 = t4 * t433;
-        let t447 = t5 * t434;
-        let t448 = prepared[31] * t436;
-        let t449 = prepared[32] * t438;
-        let t450 = t428 - t426 - t427 + t448 + t449;
-        let t451 = p.a4 * t6 * t409;
-        let t452 = p.d3 * t6 * t409;
-        let t453 = mul_add(-t4, t442, mul_add(t5, t440, t449));
-        let t454 = mul_add(t5, t445, mul_add(t4, t444, t448));
-        let t455 = -t451 - t443;
-        let t456 = mul_add(
-            -p.d3,
-            t436,
-            mul_add(-p.a4, t438, mul_add(t5, t442, t4 * t440)),
+        let t64 = prepared[13] - t55;
+        let t65 = t9 * t59;
+        let t66 = mul_add(-t8, prepared[14], t65);
+        let t67 = t8 * t59;
+        let t68 = mul_add(t9, prepared[14], t67);
+        let t69 = t8 * t62;
+        let t70 = mul_add(t9, t60, -t69);
+        let t71 = t9 * t62;
+        let t72 = mul_add(-t8, t58, t71);
+        let t73 = mul_add(-t8, t64, t9 * t63);
+        let t74 = mul_add(t8, t60, t71);
+        let t75 = mul_add(t9, t58, t69);
+        let t76 = t9 * t70;
+        let t77 = t8 * t72;
+        let t78 = t68 * prepared[15];
+        let t79 = t78 + t61;
+        let t80 = prepared[16] + t66;
+        let t81 = prepared[17] - t43;
+        let t82 = t76 - t77 + t78 + prepared[18];
+        let t83 = t7 * t80;
+        let t84 = mul_add(-t6, t81, t83);
+        let t85 = t6 * t80;
+        let t86 = mul_add(-t7, t81, -t85);
+        let t87 = prepared[24] + t84;
+        let t88 = prepared[25] + t68;
+        let t89 = t5 * t87;
+        let t90 = mul_add(-t4, t88, t89);
+        let t91 = t4 * t87;
+        let t92 = mul_add(t5, t88, t91);
+        let t93 = t90 * prepared[31];
+        let t94 = t92 * prepared[32];
+        let t95 = -t43;
+        let t96 = mul_add(p.d5, t9 * t95, -t55);
+        let t97 = mul_add(t6, t40, t7 * t9 * t95);
+        let t98 = mul_add(-t6, t9 * t95, t7 * t40);
+        let t99 = mul_add(-t4, t8 * t95, t5 * t97);
+        let t100 = mul_add(t5, t8 * t95, t4 * t97);
+        let t101 = -t41 - t42;
+        let t102 = qd[6] * t101;
+        let t103 = t38 - t39;
+        let t104 = qd[6] * t103;
+        let t105 = t51 * qd[6];
+        let t106 = t53 * qd[6];
+        let t107 = t54 * qd[6];
+        let t108 = t44 * qd[6];
+        let t109 = t48 * qd[6];
+        let t110 = t49 * qd[6];
+        let t111 = p.a7 * t104;
+        let t112 = prepared[6] * t102;
+        let t113 = p.d5 * t104;
+        let t114 = mul_add(t9, t64, t8 * t63);
+        let t115 = -t23;
+        let t116 = mul_add(p.a4, t25, -p.d3 * t23);
+        let t117 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t118 = t24 * t117;
+        let t119 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t120 = t24 * t119;
+        let t121 = -t26;
+        let t122 = -t118;
+        let t123 = mul_add(p.a5, t28, t120);
+        let t124 = -t29;
+        let t125 = -t32;
+        let t126 = -t35;
+        let t127 = mul_add(t9, t75, mul_add(t8, t74, prepared[19]));
+        let t128 = prepared[20] - t73;
+        let t129 = mul_add(-p.d5, t66, mul_add(t9, t72, mul_add(t8, t70, prepared[21])));
+        let t130 = mul_add(p.d5, t43, prepared[22] - t114);
+        let t131 = t6 * t128;
+        let t132 = mul_add(t7, t82, -t131);
+        let t133 = t7 * t128;
+        let t134 = mul_add(-t6, t79, t133);
+        let t135 = mul_add(-t6, t130, t7 * t129);
+        let t136 = mul_add(-t6, t82, -t133);
+        let t137 = mul_add(-t7, t79, -t131);
+        let t138 = mul_add(-t7, t130, -t6 * t129);
+        let t139 = t84 * prepared[23];
+        let t140 = t139 + t127;
+        let t141 = mul_add(-t6, t134, mul_add(t7, t132, prepared[26]));
+        let t142 = mul_add(-t7, t137, mul_add(-t6, t136, prepared[27] + t139));
+        let t143 = mul_add(-p.a5, t68, prepared[28] + t135);
+        let t144 = mul_add(
+            -t7,
+            t134,
+            mul_add(-t6, t132, mul_add(-p.a5, t86, prepared[29])),
         );
-        let t457 = -t446 - t447 - t452;
-        let t458 = t2 * t455;
-        let t459 = mul_add(t3, t453, -t458);
-        let t460 = t3 * t455;
-        let t461 = mul_add(-t2, t450, t460);
-        let t462 = mul_add(-t2, t457, t3 * t456);
-        let t463 = mul_add(-t2, t461, t3 * t459);
-        let t464 = -t462;
-        let t465 = mul_add(-t0, t463, -t1 * t464);
-        let t466 = t1 * t454;
-        let t467 = mul_add(-t0, t464, -t466);
-        let t468 = mul_add(-t1, t467, -t0 * t465);
-        let t469 = mul_add(t3, t461, t2 * t459);
-        let t470 = mul_add(-t3, t457, -t2 * t456);
-        let t471 = mul_add(-t1, t470, -t0 * t469);
-        let t472 = mul_add(t2, t453, t460);
-        let t473 = mul_add(t3, t450, t458);
-        let t474 = mul_add(t3, t473, t2 * t472);
-        let t475 = mul_add(-t0, t462, t466);
-        let t476 = -t470;
-        let t477 = t428 - t426 - t427;
-        let t478 = t446 + t447;
-        let t479 = -t45;
-        let t480 = mul_add(t5, t479, -t437);
-        let t481 = mul_add(t4, t479, t435);
-        let t482 = mul_add(-p.a4, t481, mul_add(p.d3, t480, -t477));
-        let t483 = mul_add(-t2, t482, t3 * t443);
-        let t484 = mul_add(-t0, t483, t1 * t478);
-        let t485 = mul_add(t3, t482, t2 * t443);
-        let t486 = t422 - t423;
-        let t487 = mul_add(p.a5, t7 * t409, t58 + t59 + t412 - t413);
-        let t488 = mul_add(-p.d3, t7 * t409, mul_add(-t4, t487, t5 * t486));
-        let t489 = mul_add(t451, t4, mul_add(-t452, t5, -t434));
-        let t490 = mul_add(p.a4, t7 * t409, mul_add(t5, t487, t4 * t486));
-        let t491 = mul_add(-t2, t489, t3 * t488);
-        let t492 = mul_add(-t0, t491, t1 * t490);
-        let t493 = mul_add(t3, t489, t2 * t488);
-        let t494 = t58 + t59 + t412 - t413;
-        let t495 = -t179;
-        let t496 = mul_add(-p.d5, t6 * t495, t7 * t60);
-        let t497 = mul_add(p.a5, t6 * t495, t52);
-        let t498 = mul_add(p.a5, t178, mul_add(-p.d5, t7 * t495, -t6 * t60));
-        let t499 = mul_add(-t4, t178, t5 * t7 * t495);
-        let t500 = mul_add(t5, t178, t4 * t7 * t495);
-        let t501 = mul_add(-p.d3, t6 * t495, mul_add(-t4, t497, t5 * t496));
-        let t502 = mul_add(-p.a4, t500, mul_add(p.d3, t499, -t498));
-        let t503 = mul_add(p.a4, t6 * t495, mul_add(t5, t497, t4 * t496));
-        let t504 = mul_add(-t2, t502, t3 * t501);
-        let t505 = mul_add(-t0, t504, t1 * t503);
-        let t506 = mul_add(t3, t502, t2 * t501);
-        let t507 = p.d5 * t8 * t200;
-        let t508 = -t203;
-        let t509 = mul_add(t507, t6, t7 * t508);
-        let t510 = t6 * t508;
-        let t511 = t507 * t7;
-        let t512 = t214 * t6;
-        let t513 = p.a5 * t9 * t200;
-        let t514 = t202 - t512;
-        let t515 = t511 - t510 + t513;
-        let t516 = mul_add(-t4, t9 * t200, -t219 * t7);
-        let t517 = mul_add(t5, t9 * t200, -t217 * t7);
-        let t518 = t4 * t509;
-        let t519 = t5 * t514;
-        let t520 = p.d3 * t6 * t8 * t200;
-        let t521 = p.d3 * t516;
-        let t522 = p.a4 * t517;
-        let t523 = p.a4 * t6 * t8 * t200;
-        let t524 = mul_add(-t4, t514, mul_add(t5, t509, t520));
-        let t525 = t521 - t522 - t515;
-        let t526 = t518 + t519 - t523;
-        let t527 = mul_add(-t2, t525, t3 * t524);
-        let t528 = mul_add(-t0, t527, t1 * t526);
-        let t529 = mul_add(t3, t525, t2 * t524);
-        let t530 = -t28;
-        let t531 = t24 * t10;
-        let t532 = t11 * t28;
-        let t533 = mul_add(t11, t530, t531 - t32 - t33);
-        let t534 = mul_add(-t11, prepared[56], t530);
-        let t535 = mul_add(t10, t534, t30 - t35);
-        let t536 = -t27;
-        let t537 = t8 * t29;
-        let t538 = mul_add(t9, t533, -t537);
-        let t539 = t9 * t29;
-        let t540 = mul_add(-t8, prepared[6] * t200, t539);
-        let t541 = mul_add(-t8, t536, t9 * t535);
-        let t542 = mul_add(t8, t533, t539);
-        let t543 = p.a7 * t9 * t200;
-        let t544 = mul_add(t9, prepared[6] * t200, t537);
-        let t545 = t8 * t535;
-        let t546 = t9 * t536;
-        let t547 = t8 * t542;
-        let t548 = t9 * t544;
-        let t549 = t8 * prepared[15] * t200;
-        let t550 = prepared[6] * t200;
-        let t551 = t32 + t33 - t531 + t532 + t549 + t550;
-        let t552 = -t22;
-        let t553 = mul_add(-t8, t540, mul_add(t9, t538, t549));
-        let t554 = -t541;
-        let t555 = mul_add(t9, t540, mul_add(t8, t538, -t205));
-        let t556 = t204 - t545 - t546;
-        let t557 = t6 * t552;
-        let t558 = t208 - t557;
-        let t559 = t7 * t552;
-        let t560 = -t210 - t559;
-        let t561 = t6 * t554;
-        let t562 = mul_add(t7, t553, -t561);
-        let t563 = t7 * t554;
-        let t564 = mul_add(-t6, t551, t563);
-        let t565 = t7 * t555;
-        let t566 = t6 * t556;
-        let t567 = mul_add(-t6, t553, -t563);
-        let t568 = mul_add(-t7, t551, -t561);
-        let t569 = t6 * t567;
-        let t570 = t7 * t568;
-        let t571 = prepared[23] * t558;
-        let t572 = t547 + t548 + t571;
-        let t573 = mul_add(-t6, t564, t7 * t562);
-        let t574 = t565 - t214 - t566;
-        let t575 = mul_add(-p.a5, t560, mul_add(-t7, t564, -t6 * t562));
-        let t576 = mul_add(-t7, t556, -t6 * t555);
-        let t577 = mul_add(t5, t558, -t217);
-        let t578 = mul_add(t4, t558, t219);
-        let t579 = t4 * t574;
-        let t580 = mul_add(t5, t573, -t579);
-        let t581 = t5 * t574;
-        let t582 = mul_add(-t4, t572, t581);
-        let t583 = mul_add(-t4, t576, t5 * t575);
-        let t584 = mul_add(t4, t573, t581);
-        let t585 = mul_add(t5, t572, t579);
-        let t586 = t4 * t575;
-        let t587 = t5 * t576;
-        let t588 = prepared[31] * t577;
-        let t589 = prepared[32] * t578;
-        let t590 = t571 - t569 - t570 + t588 + t589;
-        let t591 = mul_add(-t4, t582, mul_add(t5, t580, t589));
-        let t592 = mul_add(t5, t585, mul_add(t4, t584, t588));
-        let t593 = mul_add(p.a4, t560, -t583);
-        let t594 = mul_add(
-            -p.d3,
+        let t145 = prepared[30] + t138;
+        let t146 = t4 * t143;
+        let t147 = mul_add(t5, t141, -t146);
+        let t148 = t5 * t143;
+        let t149 = mul_add(-t4, t140, t148);
+        let t150 = mul_add(-t4, t145, t5 * t144);
+        let t151 = mul_add(t4, t141, t148);
+        let t152 = mul_add(t5, t140, t146);
+        let t153 = mul_add(t5, t145, t4 * t144);
+        let t154 = t5 * t147;
+        let t155 = t4 * t149;
+        let t156 = t93 + t94 + t142;
+        let t157 = t35 * prepared[2];
+        let t158 = t35 * prepared[3];
+        let t159 = mul_add(-p.a5, t27, -t116);
+        let t160 = mul_add(-t6, t159, t7 * t118);
+        let t161 = mul_add(-t7, t159, -t6 * t118);
+        let t162 = -t160;
+        let t163 = mul_add(p.d5, t30, t160);
+        let t164 = mul_add(-p.d5, t29, t161);
+        let t165 = mul_add(t9, t163, t8 * t123);
+        let t166 = mul_add(-t8, t163, t9 * t123);
+        let t167 = -t165;
+        let t168 = mul_add(p.a7, t34, t166);
+        let t169 = mul_add(-p.a7, t33, -t164);
+        let t170 = mul_add(t10, t169, t11 * t165);
+        let t171 = mul_add(-t10, t165, t11 * t169);
+        let t172 = -t170;
+        let t173 = qd[6] * prepared[7];
+        let t174 = qd[5] * t63;
+        let t175 = qd[5] * t64;
+        let t176 = qd[5] * t61;
+        let t177 = t109 - t110 + t174;
+        let t178 = t175 - t111 - t173;
+        let t179 = t9 * t177;
+        let t180 = t8 * t178;
+        let t181 = t8 * t177;
+        let t182 = t9 * t178;
+        let t183 = qd[4] * t129;
+        let t184 = qd[4] * t130;
+        let t185 = qd[4] * t127;
+        let t186 = t113 + t179 - t180 + t183;
+        let t187 = mul_add(qd[4], t80, -t104);
+        let t188 = t7 * t186;
+        let t189 = t6 * t186;
+        let t190 = qd[3] * t144;
+        let t191 = qd[3] * t145;
+        let t192 = qd[3] * t142;
+        let t193 = t60 - t58;
+        let t194 = mul_add(qd[5], t193, t106 + t107);
+        let t195 = t110 - t109 + t174;
+        let t196 = t8 * t194;
+        let t197 = t9 * t194;
+        let t198 = t9 * t195;
+        let t199 = t76 - t77 + prepared[18] - t61;
+        let t200 = t141 - t140;
+        let t201 = t115 * t156;
+        let t202 = t24 * t156;
+        let t203 = t27 * t142;
+        let t204 = t26 * t142;
+        let t205 = t26 * t145;
+        let t206 = t87 * t118;
+        let t207 = t26 * t87;
+        let t208 = t27 * t141;
+        let t209 = t121 * t143;
+        let t210 = t27 * t143;
+        let t211 = t121 * t140;
+        let t212 = t121 * t145;
+        let t213 = t86 * t122;
+        let t214 = t87 * t122;
+        let t215 = t88 * t120;
+        let t216 = t87 * t121;
+        let t217 = t27 * t88;
+        let t218 = t26 * t141;
+        let t219 = t26 * t143;
+        let t220 = t27 * t140;
+        let t221 = t88 * t116;
+        let t222 = t86 * t118;
+        let t223 = t28 * t88;
+        let t224 = -t121 - t26;
+        let t225 = t86 * t224;
+        let t226 = t30 * t127;
+        let t227 = t29 * t127;
+        let t228 = t29 * t130;
+        let t229 = t80 * t160;
+        let t230 = t29 * t80;
+        let t231 = t30 * t82;
+        let t232 = t124 * t128;
+        let t233 = t30 * t128;
+        let t234 = t79 * t124;
+        let t235 = t124 * t130;
+        let t236 = t68 * t162;
+        let t237 = t80 * t162;
+        let t238 = t81 * t161;
+        let t239 = t68 * t124;
+        let t240 = t80 * t124;
+        let t241 = t30 * t81;
+        let t242 = t29 * t82;
+        let t243 = t29 * t128;
+        let t244 = t30 * t79;
+        let t245 = t81 * t123;
+        let t246 = t68 * t160;
+        let t247 = t31 * t81;
+        let t248 = t29 * t68;
+        let t249 = mul_add(-t31, t80, t104);
+        let t250 = mul_add(2.0, t249, t239 + t248);
+        let t251 = -t239 - t248;
+        let t252 = t33 * t61;
+        let t253 = t32 * t61;
+        let t254 = t32 * t64;
+        let t255 = t59 * t165;
+        let t256 = t32 * t59;
+        let t257 = t33 * t60;
+        let t258 = t62 * t125;
+        let t259 = t33 * t62;
+        let t260 = t58 * t125;
+        let t261 = t64 * t125;
+        let t262 = t43 * t167;
+        let t263 = t59 * t167;
+        let t264 = prepared[14] * t166;
+        let t265 = t43 * t125;
+        let t266 = t59 * t125;
+        let t267 = t33 * prepared[14];
+        let t268 = t32 * t60;
+        let t269 = t32 * t62;
+        let t270 = t33 * t58;
+        let t271 = prepared[14] * t164;
+        let t272 = t43 * t165;
+        let t273 = t34 * prepared[14];
+        let t274 = t32 * t43;
+        let t275 = mul_add(-2.0, t34 * t59, t265 + t274);
+        let t276 = -t265 - t274;
+        let t277 = t36 * prepared[7];
+        let t278 = t35 * prepared[7];
+        let t279 = t35 * prepared[5];
+        let t280 = prepared[0] * t170;
+        let t281 = t35 * prepared[0];
+        let t282 = t36 * prepared[2];
+        let t283 = prepared[3] * t126;
+        let t284 = prepared[5] * t126;
+        let t285 = prepared[0] * t172;
+        let t286 = prepared[0] * t126;
+        let t287 = mul_add(-2.0, t37 * prepared[5], t277 - t158 + t282 + t283);
+        let t288 = t279 + t280 + t284 + t285;
+        let t289 = mul_add(2.0, t36 * prepared[1], t281 - t286);
+        let t290 = mul_add(2.0, prepared[0] * t168, t158 + t277 - t282 - t283);
+        let t291 = mul_add(prepared[1], t171, -t36 * prepared[4]);
+        let t292 = mul_add(2.0, t291, t279 + t280 - t284 - t285);
+        let t293 = t281 + t286;
+        let t294 = t10 * t290;
+        let t295 = t9 * t292;
+        let t296 = mul_add(t4, t9, t5 * t7 * t8);
+        let t297 = t293 * t296;
+        let t298 = mul_add(-t5, t9, t4 * t7 * t8);
+        let t299 = t293 * t298;
+        let t300 = 0.5 * t288;
+        let t301 = prepared[33] + t90;
+        let t302 = prepared[34] - t86;
+        let t303 = t94 + prepared[35] + t154 - t155;
+        let t304 = mul_add(t5, t152, mul_add(t4, t151, t93 + prepared[36]));
+        let t305 = mul_add(p.a4, t86, prepared[37] - t150);
+        let t306 = mul_add(
+            t5,
+            t149,
+            mul_add(t4, t147, mul_add(-p.d3, t90, mul_add(-p.a4, t92, prepared[38]))),
+        );
+        let t307 = mul_add(p.d3, t86, prepared[39] - t153);
+        let t308 = t2 * t305;
+        let t309 = mul_add(t3, t303, -t308);
+        let t310 = t3 * t305;
+        let t311 = mul_add(-t2, t156, t310);
+        let t312 = mul_add(-t2, t307, t3 * t306);
+        let t313 = mul_add(t2, t303, t310);
+        let t314 = mul_add(t3, t156, t308);
+        let t315 = mul_add(t3, t307, t2 * t306);
+        let t316 = mul_add(-t2, t302, mul_add(t3, t301, prepared[40]));
+        let t317 = prepared[41] - t92;
+        let t318 = mul_add(-t2, t311, mul_add(t3, t309, prepared[42]));
+        let t319 = mul_add(t3, t314, mul_add(t2, t313, prepared[43]));
+        let t320 = prepared[44] - t312;
+        let t321 = mul_add(t3, t311, mul_add(t2, t309, prepared[45]));
+        let t322 = prepared[46] - t315;
+        let t323 = t0 * t320;
+        let t324 = t0 * t318;
+        let t325 = mul_add(-t1, t320, -t324);
+        let t326 = t1 * t304;
+        let t327 = -t323 - t326;
+        let t328 = mul_add(-t1, t322, -t0 * t321);
+        let t329 = mul_add(-t1, t327, mul_add(-t0, t325, prepared[47]));
+        let t330 = mul_add(-t0, t312, t326);
+        let t331 = prepared[48] - t68;
+        let t332 = mul_add(t5, t331, -t91);
+        let t333 = mul_add(t4, t331, t89);
+        let t334 = mul_add(-p.a4, t333, mul_add(p.d3, t332, -t142));
+        let t335 = mul_add(-t2, t334, t3 * t150);
+        let t336 = mul_add(t3, t334, t2 * t150);
+        let t337 = mul_add(-t0, t335, t1 * t153);
+        let t338 = prepared[49] + t43;
+        let t339 = mul_add(t7, t338, -t85);
+        let t340 = mul_add(-t6, t338, -t83);
+        let t341 = mul_add(-p.a5, t340, t127);
+        let t342 = mul_add(p.d3, t340, mul_add(-t4, t341, t5 * t135));
+        let t343 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t344 = mul_add(t339, t343, -t138);
+        let t345 = mul_add(-p.a4, t340, mul_add(t5, t341, t4 * t135));
+        let t346 = mul_add(-t2, t344, t3 * t342);
+        let t347 = mul_add(t3, t344, t2 * t342);
+        let t348 = mul_add(-t0, t346, t1 * t345);
+        let t349 = mul_add(t9, prepared[50], -t67);
+        let t350 = mul_add(t8, prepared[50], t65);
+        let t351 = mul_add(p.d5, t349, -t61);
+        let t352 = mul_add(-t6, t351, t7 * t73);
+        let t353 = mul_add(p.a5, t6 * t349, t114);
+        let t354 = mul_add(p.a5, t350, mul_add(-t7, t351, -t6 * t73));
+        let t355 = mul_add(-t4, t350, t5 * t7 * t349);
+        let t356 = mul_add(t5, t350, t4 * t7 * t349);
+        let t357 = mul_add(-p.d3, t6 * t349, mul_add(-t4, t353, t5 * t352));
+        let t358 = mul_add(-p.a4, t356, mul_add(p.d3, t355, -t354));
+        let t359 = mul_add(p.a4, t6 * t349, mul_add(t5, t353, t4 * t352));
+        let t360 = mul_add(-t2, t358, t3 * t357);
+        let t361 = mul_add(t3, t358, t2 * t357);
+        let t362 = mul_add(-t0, t360, t1 * t359);
+        let t363 = mul_add(-p.a7, t40, prepared[51]);
+        let t364 = mul_add(t9, t363, t8 * t50);
+        let t365 = mul_add(-t8, t363, mul_add(p.d5, t40, t9 * t50));
+        let t366 = mul_add(t7, t365, -t6 * t96);
+        let t367 = mul_add(-p.a5, t98, t364);
+        let t368 = mul_add(-t6, t365, mul_add(p.a5, t8 * t95, -t7 * t96));
+        let t369 = mul_add(-t4, t367, mul_add(t5, t366, p.d3 * t98));
+        let t370 = mul_add(-p.a4, t100, mul_add(p.d3, t99, -t368));
+        let t371 = mul_add(t5, t367, mul_add(t4, t366, -p.a4 * t98));
+        let t372 = mul_add(-t2, t370, t3 * t369);
+        let t373 = mul_add(t3, t370, t2 * t369);
+        let t374 = mul_add(-t0, t372, t1 * t371);
+        let t375 = mul_add(-t20, prepared[1], t21 * prepared[0]);
+        let t376 = mul_add(-t18, prepared[14], t19 * t59);
+        let t377 = mul_add(-t16, t81, t17 * t80);
+        let t378 = mul_add(-t13, t88, t15 * t87);
+        let t379 = mul_add(t3, t302, t2 * t301);
+        let t380 = t0 * t379;
+        let t381 = 9.81 * t380;
+        let t382 = mul_add(t0, t317, -t1 * t316);
+        let t383 = 9.81 * t382;
+        let t384 = mul_add(qd[5], prepared[50], t102);
+        let t385 = mul_add(t9, t384, -t67 * qd[5]);
+        let t386 = mul_add(t8, t384, t65 * qd[5]);
+        let t387 = p.d5 * t385;
+        let t388 = t184 - t106 - t107 - t176 + t387;
+        let t389 = mul_add(qd[4], t338, t385);
+        let t390 = mul_add(t7, t389, -t6 * t187);
+        let t391 = mul_add(-t6, t389, -t7 * t187);
+        let t392 = t6 * t388;
+        let t393 = t7 * t388;
+        let t394 = p.a5 * t391;
+        let t395 = p.a5 * t386;
+        let t396 = t188 + t190 - t392;
+        let t397 = t181 + t182 + t185 + t191 - t394;
+        let t398 = mul_add(qd[3], t331, t390);
+        let t399 = mul_add(qd[3], t87, t386);
+        let t400 = mul_add(-t4, t399, t5 * t398);
+        let t401 = mul_add(t5, t399, t4 * t398);
+        let t402 = t5 * t396;
+        let t403 = t4 * t397;
+        let t404 = t4 * t396;
+        let t405 = t5 * t397;
+        let t406 = p.d3 * t391;
+        let t407 = p.d3 * t400;
+        let t408 = p.a4 * t401;
+        let t409 = p.a4 * t391;
+        let t410 = qd[2] * t306;
+        let t411 = qd[2] * t307;
+        let t412 = qd[2] * t304;
+        let t413 = t402 - t403 + t406 + t410;
+        let t414 = t189 - t192 + t393 - t395 + t407 - t408 + t411;
+        let t415 = t3 * t413;
+        let t416 = t2 * t414;
+        let t417 = mul_add(-qd[6], t11 * prepared[56], -t105);
+        let t418 = mul_add(-qd[6], t10 * prepared[57], t108);
+        let t419 = mul_add(-qd[6], t10 * prepared[56], t108);
+        let t420 = mul_add(qd[6], t11 * prepared[57], t105);
+        let t421 = t10 * t419;
+        let t422 = t11 * t420;
+        let t423 = t10 * t417;
+        let t424 = t11 * t418;
+        let t425 = mul_add(-2.0, t50, prepared[58]);
+        let t426 = mul_add(-t10, t418, mul_add(t11, t417, -2.0 * qd[5] * t62));
+        let t427 = mul_add(qd[5], t425, t112);
+        let t428 = t423 - t111 - t175 + t424;
+        let t429 = mul_add(t9, t426, -t196);
+        let t430 = mul_add(-t8, t427, t197);
+        let t431 = mul_add(t8, t426, t197);
+        let t432 = mul_add(t9, t427, t196);
+        let t433 = t8 * t428;
+        let t434 = t8 * t431;
+        let t435 = t9 * t432;
+        let t436 = t8 * t429;
+        let t437 = t9 * t430;
+        let t438 = mul_add(-2.0, t73, prepared[59]);
+        let t439 = prepared[15] * t386;
+        let t440 = mul_add(
+            -t8,
+            t430,
+            mul_add(t9, t429, mul_add(-2.0, qd[4] * t128, t439)),
+        );
+        let t441 = mul_add(qd[4], t438, t112 + t421 + t422 + t439);
+        let t442 = mul_add(-t9, t428, mul_add(qd[4], t199, t8 * t195));
+        let t443 = t436 - t184 - t387 + t437;
+        let t444 = t113 + t183 - t198 - t433;
+        let t445 = t6 * t442;
+        let t446 = mul_add(t7, t440, -t445);
+        let t447 = t7 * t442;
+        let t448 = mul_add(-t6, t441, t447);
+        let t449 = mul_add(-t6, t440, -t447);
+        let t450 = mul_add(-t7, t441, -t445);
+        let t451 = t6 * t443;
+        let t452 = t7 * t444;
+        let t453 = t6 * t449;
+        let t454 = t7 * t450;
+        let t455 = t6 * t446;
+        let t456 = t7 * t448;
+        let t457 = mul_add(2.0, t135, mul_add(-t68, prepared[23], prepared[60]));
+        let t458 = mul_add(-t6, t448, mul_add(t7, t446, -2.0 * qd[3] * t143));
+        let t459 = prepared[23] * t390;
+        let t460 = mul_add(qd[3], t457, t434 + t435 + t459);
+        let t461 = mul_add(-t6, t444, mul_add(t7, t443, mul_add(qd[3], t200, -t395)));
+        let t462 = -t191 - t394 - t455 - t456;
+        let t463 = t190 - t451 - t452;
+        let t464 = t4 * t461;
+        let t465 = mul_add(t5, t458, -t464);
+        let t466 = t5 * t461;
+        let t467 = mul_add(-t4, t460, t466);
+        let t468 = mul_add(t4, t458, t466);
+        let t469 = mul_add(t5, t460, t464);
+        let t470 = t4 * t462;
+        let t471 = t5 * t463;
+        let t472 = t4 * t468;
+        let t473 = t5 * t469;
+        let t474 = t4 * t465;
+        let t475 = t5 * t467;
+        let t476 = mul_add(-2.0, t150, mul_add(t86, prepared[31], prepared[61]));
+        let t477 = prepared[35] - t93 + t154 - t155 - t142;
+        let t478 = prepared[32] * t401;
+        let t479 = mul_add(
+            -2.0,
+            qd[2] * t305,
+            mul_add(-t4, t467, mul_add(t5, t465, t478)),
+        );
+        let t480 = prepared[31] * t400;
+        let t481 = mul_add(qd[2], t476, t459 - t453 - t454 + t478 + t480);
+        let t482 = mul_add(qd[2], t477, mul_add(t4, t463, mul_add(-t5, t462, t409)));
+        let t483 = t474 - t407 - t408 - t411 + t475;
+        let t484 = t406 + t410 - t470 - t471;
+        let t485 = t2 * t482;
+        let t486 = mul_add(t3, t479, -t485);
+        let t487 = t3 * t482;
+        let t488 = mul_add(-t2, t481, t487);
+        let t489 = mul_add(t2, t479, t487);
+        let t490 = mul_add(t3, t481, t485);
+        let t491 = t2 * t483;
+        let t492 = t3 * t484;
+        let t493 = t2 * t486;
+        let t494 = t3 * t488;
+        let t495 = mul_add(-2.0, t312, prepared[62]);
+        let t496 = t318 - t304;
+        let t497 = mul_add(-2.0, qd[1] * t320, mul_add(-t2, t488, t3 * t486));
+        let t498 = mul_add(qd[1], t495, t472 + t473 + t480);
+        let t499 = mul_add(qd[1], t496, mul_add(t2, t484, -t3 * t483));
+        let t500 = mul_add(-t0, t497, -t1 * t499);
+        let t501 = mul_add(-t1, t498, -t0 * t499);
+        let t502 = mul_add(-t1, t501, -t0 * t500);
+        let t503 = t22 * t319;
+        let t504 = qd[0] * t0 * t319;
+        let t505 = t323 * qd[0];
+        let t506 = t22 * t318;
+        let t507 = qd[0] * t0 * t304;
+        let t508 = t22 * t320;
+        let t509 = t324 * qd[0];
+        let t510 = t22 * t304;
+        let t511 = mul_add(-qd[1], t322, t505);
+        let t512 = mul_add(
+            2.0,
+            t511,
+            t404 + t405 - t409 + t412 + t493 + t494 - t503 - t506 + t510,
+        );
+        let t513 = mul_add(qd[1], t321, -t508);
+        let t514 = mul_add(2.0, t513, t415 - t416 - t491 - t492 + t504 + t507 - t509);
+        let t515 = mul_add(t3, t490, t2 * t489);
+        let t516 = mul_add(
+            -2.0,
+            t505,
+            t409 - t404 - t405 - t412 + t493 + t494 - t503 + t506 - t510,
+        );
+        let t517 = mul_add(2.0, t508, t416 - t415 - t491 - t492 + t504 - t507 + t509);
+        let t518 = t24 * t304;
+        let t519 = t23 * t304;
+        let t520 = t23 * t307;
+        let t521 = t24 * t303;
+        let t522 = t115 * t305;
+        let t523 = t24 * t305;
+        let t524 = t115 * t307;
+        let t525 = t23 * t303;
+        let t526 = t23 * t305;
+        let t527 = mul_add(-t25, t307, -t407);
+        let t528 = mul_add(
+            2.0,
+            t527,
+            t192 - t189 - t202 - t393 + t395 + t474 + t475 + t518 + t521 + t522 - t526,
+        );
+        let t529 = mul_add(t25, t306, t406 + t523);
+        let t530 = mul_add(2.0, t529, t201 + t402 - t403 - t470 - t471 - t519 + t525);
+        let t531 = t472 + t473 + t480 + t520 + t524;
+        let t532 = mul_add(
+            -2.0,
+            t408,
+            t189 - t192 + t202 + t393 - t395 + t474 + t475 + t518 - t521 - t522 + t526,
+        );
+        let t533 = mul_add(-2.0, t523, t403 - t201 - t402 - t470 - t471 - t519 - t525);
+        let t534 = mul_add(-2.0, t24 * t306, t472 + t473 + t480 + t520 - t524);
+        let t535 = t116 * t331;
+        let t536 = t120 * t331;
+        let t537 = t28 * t331;
+        let t538 = t27 * t331;
+        let t539 = mul_add(
+            -2.0,
+            t28 * t145,
+            t203 - t181 - t182 - t185 + t208 + t209 - t213 - t219 - t220 - t222 - t455
+                - t456,
+        );
+        let t540 = mul_add(t28, t144, t210);
+        let t541 = mul_add(
+            2.0,
+            t540,
+            t188 - t204 + t211 + t218 - t221 - t392 - t451 - t452 - t535,
+        );
+        let t542 = t205 + t206 + t212 + t214 - t215 - t453 - t454 + t459 - t536;
+        let t543 = mul_add(-t28, t87, -t386);
+        let t544 = mul_add(2.0, t543, -t225);
+        let t545 = mul_add(2.0, t390, t537 - t223);
+        let t546 = t207 - t216 + t217 - t538;
+        let t547 = mul_add(t87, t116, -t394);
+        let t548 = mul_add(
+            2.0,
+            t547,
+            t181 + t182 + t185 + t203 - t208 - t209 + t213 + t219 + t220 + t222 - t455
+                - t456,
+        );
+        let t549 = mul_add(
+            -2.0,
+            t210,
+            t221 - t188 - t204 - t211 - t218 + t392 - t451 - t452 - t535,
+        );
+        let t550 = t223 + t537;
+        let t551 = t207 + t216 - t217 - t538;
+        let t552 = t123 * t338;
+        let t553 = t161 * t338;
+        let t554 = t31 * t338;
+        let t555 = t30 * t338;
+        let t556 = mul_add(-t31, t130, -t387);
+        let t557 = mul_add(
+            2.0,
+            t556,
+            t106 + t107 + t176 + t226 + t231 + t232 - t236 - t243 - t244 - t246 + t436
+                + t437,
+        );
+        let t558 = mul_add(t31, t129, t113 + t233);
+        let t559 = mul_add(
+            2.0,
+            t558,
+            t179 - t180 - t198 - t227 + t234 + t242 + t245 - t433 + t552,
+        );
+        let t560 = t228 + t229 + t235 + t237 - t238 + t434 + t435 - t553;
+        let t561 = mul_add(2.0, t385, t554 - t247);
+        let t562 = t230 - t240 + t241 - t555;
+        let t563 = mul_add(
+            -2.0,
+            t80 * t123,
+            t226 - t106 - t107 - t176 - t231 - t232 + t236 + t243 + t244 + t246 + t436
+                + t437,
+        );
+        let t564 = mul_add(
+            -2.0,
+            t233,
+            t180 - t179 - t198 - t227 - t234 - t242 - t245 - t433 + t552,
+        );
+        let t565 = t247 + t554;
+        let t566 = t230 + t240 - t241 - t555;
+        let t567 = prepared[50] * t164;
+        let t568 = prepared[50] * t166;
+        let t569 = t34 * prepared[50];
+        let t570 = t33 * prepared[50];
+        let t571 = mul_add(
+            -2.0,
+            t34 * t64,
+            t173 + t252 + t257 + t258 - t262 - t269 - t270 - t272 + t423 + t424,
+        );
+        let t572 = mul_add(t34, t63, t259);
+        let t573 = mul_add(2.0, t572, t260 - t253 + t268 - t271 - t567);
+        let t574 = t112 + t254 + t255 + t261 + t263 - t264 + t421 + t422 - t568;
+        let t575 = mul_add(2.0, t102, t569 - t273);
+        let t576 = t256 - t266 + t267 - t570;
+        let t577 = mul_add(t59, t164, -t111);
+        let t578 = mul_add(
+            2.0,
             t577,
-            mul_add(-p.a4, t578, mul_add(t5, t582, t4 * t580)),
+            t252 - t173 - t257 - t258 + t262 + t269 + t270 + t272 + t423 + t424,
         );
-        let t595 = mul_add(p.d3, t560, -t586 - t587);
-        let t596 = t2 * t593;
-        let t597 = mul_add(t3, t591, -t596);
-        let t598 = t3 * t593;
-        let t599 = mul_add(-t2, t590, t598);
-        let t600 = mul_add(-t2, t595, t3 * t594);
-        let t601 = mul_add(-t2, t599, t3 * t597);
-        let t602 = -t600;
-        let t603 = mul_add(-t0, t601, -t1 * t602);
-        let t604 = t1 * t592;
-        let t605 = mul_add(-t0, t602, -t604);
-        let t606 = mul_add(-t1, t605, -t0 * t603);
-        let t607 = mul_add(t3, t599, t2 * t597);
-        let t608 = mul_add(-t3, t595, -t2 * t594);
-        let t609 = mul_add(-t1, t608, -t0 * t607);
-        let t610 = mul_add(t2, t591, t598);
-        let t611 = mul_add(t3, t590, t596);
-        let t612 = mul_add(t3, t611, t2 * t610);
-        let t613 = mul_add(-t0, t600, t604);
-        let t614 = -t608;
-        let t615 = t571 - t569 - t570;
-        let t616 = t586 + t587;
-        let t617 = -t578;
-        let t618 = mul_add(p.d3, t617, mul_add(-p.a4, t577, -t615));
-        let t619 = mul_add(-t2, t618, t3 * t583);
-        let t620 = mul_add(-t0, t619, t1 * t616);
-        let t621 = mul_add(t3, t618, t2 * t583);
-        let t622 = t565 - t566;
-        let t623 = t547 - t395 + t548;
-        let t624 = t4 * t622;
-        let t625 = t5 * t623;
-        let t626 = mul_add(-t4, t623, mul_add(t5, t622, t399));
-        let t627 = t400 - t401 - t576;
-        let t628 = t624 - t402 + t625;
-        let t629 = mul_add(-t2, t627, t3 * t626);
-        let t630 = mul_add(-t0, t629, t1 * t628);
-        let t631 = mul_add(t3, t627, t2 * t626);
-        let t632 = t547 + t548;
-        let t633 = t32 + t33 - t531 + t532 + t550;
-        let t634 = -t507 - t633;
-        let t635 = mul_add(-t6, t634, t7 * t541);
-        let t636 = t6 * t541;
-        let t637 = t7 * t634;
-        let t638 = t545 - t512 + t546;
-        let t639 = t513 - t636 - t637;
-        let t640 = t4 * t635;
-        let t641 = t5 * t638;
-        let t642 = mul_add(-t4, t638, mul_add(t5, t635, t520));
-        let t643 = t521 - t522 - t639;
-        let t644 = t640 - t523 + t641;
-        let t645 = mul_add(-t2, t643, t3 * t642);
-        let t646 = mul_add(-t0, t645, t1 * t644);
-        let t647 = mul_add(t3, t643, t2 * t642);
-        let t648 = t545 + t546;
-        let t649 = t8 * t34;
-        let t650 = mul_add(p.a7, t8, p.d5);
-        let t651 = mul_add(t200, t650, t9 * t34);
-        let t652 = mul_add(p.d5, t9 * t552, -t27);
-        let t653 = mul_add(t6, t200, t559 * t9);
-        let t654 = mul_add(-t557, t9, t7 * t200);
-        let t655 = mul_add(-t6, t652, t7 * t651);
-        let t656 = mul_add(-p.a5, t654, t649 - t543);
-        let t657 = mul_add(p.a5, t8 * t552, mul_add(-t7, t652, -t6 * t651));
-        let t658 = mul_add(-t4, t8 * t552, t5 * t653);
-        let t659 = mul_add(t5, t8 * t552, t4 * t653);
-        let t660 = mul_add(p.d3, t654, mul_add(-t4, t656, t5 * t655));
-        let t661 = mul_add(-p.a4, t659, mul_add(p.d3, t658, -t657));
-        let t662 = mul_add(-p.a4, t654, mul_add(t5, t656, t4 * t655));
-        let t663 = mul_add(-t2, t661, t3 * t660);
-        let t664 = mul_add(-t0, t663, t1 * t662);
-        let t665 = mul_add(t3, t661, t2 * t660);
-        let t666 = t649 - t543;
-        let t667 = mul_add(
-            qd[6],
-            t606,
+        let t579 = t110 - t109 - t259;
+        let t580 = mul_add(2.0, t579, t271 - t253 - t260 - t268 - t567);
+        let t581 = t273 + t569;
+        let t582 = t256 + t266 - t267 - t570;
+        let t583 = t36 * prepared[56];
+        let t584 = mul_add(2.0, t37 * prepared[4], t157 - t278 + t583);
+        let t585 = mul_add(2.0, prepared[1] * t168, -t157 - t278 - t583);
+        let t586 = 0.5 * t502;
+        let t587 = 0.5 * t515;
+        let t588 = mul_add(-t1, t514, -t0 * t512);
+        let t589 = 0.5 * t588;
+        let t590 = mul_add(-t1, t517, -t0 * t516);
+        let t591 = 0.5 * t590;
+        let t592 = 0.5 * t531;
+        let t593 = mul_add(-t2, t530, t3 * t528);
+        let t594 = mul_add(t3, t530, t2 * t528);
+        let t595 = mul_add(-t2, t533, t3 * t532);
+        let t596 = 0.5 * t594;
+        let t597 = mul_add(t3, t533, t2 * t532);
+        let t598 = mul_add(0.5, t597, mul_add(-t22, t312, -t507));
+        let t599 = mul_add(-t0, t593, t1 * t531);
+        let t600 = 0.5 * t599;
+        let t601 = mul_add(-t0, t595, t1 * t534);
+        let t602 = 0.5 * t601;
+        let t603 = 0.5 * t542;
+        let t604 = mul_add(-t4, t545, t5 * t544);
+        let t605 = mul_add(t5, t545, t4 * t544);
+        let t606 = mul_add(p.d3, t546, mul_add(-t4, t541, t5 * t539));
+        let t607 = mul_add(-p.a4, t605, mul_add(p.d3, t604, -t542));
+        let t608 = mul_add(-p.a4, t546, mul_add(t5, t541, t4 * t539));
+        let t609 = mul_add(-t4, t550, t5 * t225);
+        let t610 = mul_add(t5, t550, t4 * t225);
+        let t611 = t4 * t548;
+        let t612 = t5 * t549;
+        let t613 = mul_add(p.d3, t551, mul_add(-t4, t549, t5 * t548));
+        let t614 = mul_add(
+            -p.a4,
+            t610,
             mul_add(
-                qd[5],
-                t468,
+                p.d3,
+                t609,
                 mul_add(
-                    qd[4],
-                    t363,
-                    mul_add(qd[3], t291, mul_add(qd[2], t258, qd[1] * t245)),
+                    2.0,
+                    t27 * t144,
+                    t212 - t205 - t206 + t214 - t215 + t453 + t454 - t459 + t536,
                 ),
             ),
         );
-        let t668 = qd[2] * t261;
-        let t669 = qd[3] * t294;
-        let t670 = qd[4] * t366;
-        let t671 = qd[5] * t471;
-        let t672 = qd[6] * t609;
-        let t673 = qd[1] * t247;
-        let t674 = qd[3] * t298;
-        let t675 = qd[4] * t370;
-        let t676 = qd[5] * t475;
-        let t677 = qd[6] * t613;
-        let t678 = qd[1] * t248;
-        let t679 = qd[4] * t376;
-        let t680 = qd[5] * t484;
-        let t681 = qd[6] * t620;
-        let t682 = t264 * qd[2];
-        let t683 = qd[1] * t249;
-        let t684 = qd[3] * t309;
-        let t685 = qd[5] * t492;
-        let t686 = qd[6] * t630;
-        let t687 = t266 * qd[2];
-        let t688 = qd[1] * t250;
-        let t689 = qd[3] * t315;
-        let t690 = qd[4] * t392;
-        let t691 = qd[6] * t646;
-        let t692 = t268 * qd[2];
-        let t693 = qd[1] * t251;
-        let t694 = qd[3] * t321;
-        let t695 = qd[4] * t407;
-        let t696 = qd[5] * t528;
-        let t697 = t270 * qd[2];
-        let t698 = mul_add(
-            qd[6],
-            t612,
+        let t615 = mul_add(-p.a4, t551, t611 + t612);
+        let t616 = 0.5 * t608;
+        let t617 = t611 + t612;
+        let t618 = mul_add(
+            0.5,
+            t617,
+            mul_add(-t551, prepared[63], mul_add(t115, t334, t24 * t150)),
+        );
+        let t619 = mul_add(-t2, t607, t3 * t606);
+        let t620 = mul_add(t3, t607, t2 * t606);
+        let t621 = mul_add(-t2, t614, t3 * t613);
+        let t622 = 0.5 * t620;
+        let t623 = mul_add(t3, t614, t2 * t613);
+        let t624 = mul_add(0.5, t623, mul_add(-t22, t335, -qd[0] * t0 * t153));
+        let t625 = mul_add(-t0, t619, t1 * t608);
+        let t626 = 0.5 * t625;
+        let t627 = mul_add(-t0, t621, t1 * t615);
+        let t628 = 0.5 * t627;
+        let t629 = 0.5 * t560;
+        let t630 = mul_add(-t6, t561, t7 * t250);
+        let t631 = mul_add(-t7, t561, -t6 * t250);
+        let t632 = mul_add(-t6, t559, t7 * t557);
+        let t633 = mul_add(-p.a5, t631, t560);
+        let t634 = mul_add(p.a5, t562, mul_add(-t7, t559, -t6 * t557));
+        let t635 = mul_add(-t6, t565, t7 * t251);
+        let t636 = mul_add(-t7, t565, -t6 * t251);
+        let t637 = mul_add(-t6, t564, t7 * t563);
+        let t638 = t6 * t563;
+        let t639 = t7 * t564;
+        let t640 = mul_add(
+            -p.a5,
+            t636,
             mul_add(
-                qd[5],
-                t474,
-                mul_add(qd[4], t369, mul_add(qd[3], t297, qd[2] * t262)),
+                -2.0,
+                t30 * t129,
+                t228 + t229 - t235 - t237 + t238 + t434 + t435 - t553,
             ),
         );
-        let t699 = qd[3] * t299;
-        let t700 = qd[4] * t371;
-        let t701 = qd[5] * t476;
-        let t702 = qd[6] * t614;
-        let t703 = qd[2] * t159;
-        let t704 = qd[4] * t377;
-        let t705 = qd[5] * t485;
-        let t706 = qd[6] * t621;
-        let t707 = qd[2] * t175;
-        let t708 = qd[3] * t310;
-        let t709 = qd[5] * t493;
-        let t710 = qd[6] * t631;
-        let t711 = qd[2] * t197;
-        let t712 = qd[3] * t316;
-        let t713 = qd[4] * t393;
-        let t714 = qd[6] * t647;
-        let t715 = qd[2] * t229;
-        let t716 = qd[3] * t322;
-        let t717 = qd[4] * t408;
-        let t718 = qd[5] * t529;
-        let t719 = mul_add(
-            qd[6],
-            t592,
-            mul_add(qd[5], t454, mul_add(qd[4], t347, qd[3] * t278)),
+        let t641 = 0.5 * t634;
+        let t642 = -t638 - t639;
+        let t643 = mul_add(
+            0.5,
+            t642,
+            mul_add(
+                t566,
+                prepared[64],
+                mul_add(t120, t339, mul_add(t121, t341, t27 * t135)),
+            ),
         );
-        let t720 = qd[4] * t373;
-        let t721 = qd[5] * t478;
-        let t722 = qd[6] * t616;
-        let t723 = qd[3] * t166;
-        let t724 = qd[5] * t490;
-        let t725 = qd[6] * t628;
-        let t726 = qd[3] * t189;
-        let t727 = qd[4] * t390;
-        let t728 = qd[6] * t644;
-        let t729 = qd[3] * t221;
-        let t730 = qd[4] * t405;
-        let t731 = qd[5] * t526;
-        let t732 = mul_add(qd[6], t615, mul_add(qd[5], t477, qd[4] * t372));
-        let t733 = qd[5] * t434;
-        let t734 = qd[6] * t576;
-        let t735 = qd[4] * t387;
-        let t736 = qd[6] * t639;
-        let t737 = qd[4] * t396;
-        let t738 = qd[5] * t515;
-        let t739 = mul_add(qd[6], t632, qd[5] * t494);
-        let t740 = qd[6] * t648;
-        let t741 = qd[5] * t202;
-        let t742 = 0.5 * t667;
-        let t743 = qd[0] * t245;
-        let t744 = qd[2] * t247;
-        let t745 = qd[3] * t248;
-        let t746 = qd[4] * t249;
-        let t747 = qd[5] * t250;
-        let t748 = qd[6] * t251;
-        let t749 = mul_add(
-            2.0,
-            qd[1] * t246,
-            t668 + t669 + t670 + t671 + t672 + t743 + t744 + t745 + t746 + t747 + t748,
+        let t644 = mul_add(-t4, t562, t5 * t630);
+        let t645 = mul_add(t5, t562, t4 * t630);
+        let t646 = mul_add(p.d3, t631, mul_add(-t4, t633, t5 * t632));
+        let t647 = mul_add(-p.a4, t645, mul_add(p.d3, t644, -t634));
+        let t648 = mul_add(-p.a4, t631, mul_add(t5, t633, t4 * t632));
+        let t649 = mul_add(-t4, t566, t5 * t635);
+        let t650 = mul_add(t5, t566, t4 * t635);
+        let t651 = t4 * t637;
+        let t652 = t5 * t640;
+        let t653 = mul_add(p.d3, t636, mul_add(-t4, t640, t5 * t637));
+        let t654 = mul_add(
+            -p.a4,
+            t650,
+            mul_add(p.d3, t649, mul_add(-p.a5, t566, t638 + t639)),
         );
-        let t750 = t668 + t669 + t670 + t671 + t672 - t743 - t744 - t745 - t746 - t747
-            - t748;
-        let t751 = 0.5 * t749;
-        let t752 = 0.5 * t750;
-        let t753 = qd[0] * t258;
-        let t754 = qd[1] * t261;
-        let t755 = t264 * qd[3];
-        let t756 = t266 * qd[4];
-        let t757 = t268 * qd[5];
-        let t758 = t270 * qd[6];
-        let t759 = mul_add(
-            -2.0,
-            qd[2] * t0 * t138,
-            t673 + t674 + t675 + t676 + t677 + t753 + t754 - t755 - t756 - t757 - t758,
+        let t655 = mul_add(-p.a4, t636, t651 + t652);
+        let t656 = 0.5 * t648;
+        let t657 = t651 + t652;
+        let t658 = mul_add(
+            0.5,
+            t657,
+            mul_add(-prepared[63], t636, mul_add(t115, t344, t24 * t342)),
         );
-        let t760 = t673 + t674 + t675 + t676 + t677 - t753 - t754 + t755 + t756 + t757
-            + t758;
-        let t761 = 0.5 * t759;
-        let t762 = 0.5 * t760;
-        let t763 = qd[0] * t291;
-        let t764 = qd[1] * t294;
-        let t765 = qd[2] * t298;
-        let t766 = qd[4] * t309;
-        let t767 = qd[5] * t315;
-        let t768 = qd[6] * t321;
-        let t769 = mul_add(
-            2.0,
-            qd[3] * t303,
-            t678 + t679 + t680 + t681 - t682 + t763 + t764 + t765 + t766 + t767 + t768,
+        let t659 = mul_add(-t2, t647, t3 * t646);
+        let t660 = mul_add(t3, t647, t2 * t646);
+        let t661 = mul_add(-t2, t654, t3 * t653);
+        let t662 = 0.5 * t660;
+        let t663 = mul_add(t3, t654, t2 * t653);
+        let t664 = mul_add(0.5, t663, mul_add(-qd[0], t0 * t345, -t22 * t346));
+        let t665 = mul_add(-t0, t659, t1 * t648);
+        let t666 = 0.5 * t665;
+        let t667 = mul_add(-t0, t661, t1 * t655);
+        let t668 = 0.5 * t667;
+        let t669 = 0.5 * t574;
+        let t670 = mul_add(-t8, t575, t9 * t275);
+        let t671 = mul_add(t9, t575, t8 * t275);
+        let t672 = mul_add(t9, t573, t8 * t571);
+        let t673 = mul_add(p.d5, t576, mul_add(-t8, t573, t9 * t571));
+        let t674 = mul_add(p.d5, t670, -t574);
+        let t675 = mul_add(-t8, t581, t9 * t276);
+        let t676 = mul_add(t9, t581, t8 * t276);
+        let t677 = t8 * t578;
+        let t678 = t9 * t580;
+        let t679 = mul_add(p.d5, t582, mul_add(-t8, t580, t9 * t578));
+        let t680 = mul_add(
+            p.d5,
+            t675,
+            mul_add(
+                2.0,
+                t33 * t63,
+                t261 - t112 - t254 - t255 + t263 - t264 - t421 - t422 + t568,
+            ),
         );
-        let t770 = t678 + t679 + t680 + t681 - t682 - t763 - t764 - t765 - t766 - t767
-            - t768;
-        let t771 = 0.5 * t769;
-        let t772 = 0.5 * t770;
-        let t773 = qd[0] * t363;
-        let t774 = qd[1] * t366;
-        let t775 = qd[2] * t370;
-        let t776 = qd[3] * t376;
-        let t777 = qd[5] * t392;
-        let t778 = qd[6] * t407;
-        let t779 = mul_add(
-            2.0,
-            qd[4] * t385,
-            t683 + t684 + t685 + t686 - t687 + t773 + t774 + t775 + t776 + t777 + t778,
+        let t681 = 0.5 * t672;
+        let t682 = t677 + t678;
+        let t683 = mul_add(
+            0.5,
+            t682,
+            mul_add(t161, t349, mul_add(t124, t351, t30 * t73)),
         );
-        let t780 = t683 + t684 + t685 + t686 - t687 - t773 - t774 - t775 - t776 - t777
-            - t778;
-        let t781 = 0.5 * t779;
-        let t782 = 0.5 * t780;
-        let t783 = qd[0] * t468;
-        let t784 = qd[1] * t471;
-        let t785 = qd[2] * t475;
-        let t786 = qd[3] * t484;
-        let t787 = qd[4] * t492;
-        let t788 = qd[6] * t528;
-        let t789 = mul_add(
-            2.0,
-            qd[5] * t505,
-            t688 + t689 + t690 + t691 - t692 + t783 + t784 + t785 + t786 + t787 + t788,
+        let t684 = mul_add(t6, t576, t7 * t670);
+        let t685 = mul_add(-t6, t670, t7 * t576);
+        let t686 = mul_add(-t6, t674, t7 * t673);
+        let t687 = mul_add(-p.a5, t685, t672);
+        let t688 = mul_add(p.a5, t671, mul_add(-t7, t674, -t6 * t673));
+        let t689 = mul_add(t6, t582, t7 * t675);
+        let t690 = mul_add(-t6, t675, t7 * t582);
+        let t691 = mul_add(-t6, t680, t7 * t679);
+        let t692 = t6 * t679;
+        let t693 = t7 * t680;
+        let t694 = mul_add(-p.a5, t690, t677 + t678);
+        let t695 = 0.5 * t688;
+        let t696 = -t692 - t693;
+        let t697 = mul_add(
+            0.5,
+            t696,
+            mul_add(
+                prepared[64],
+                t676,
+                mul_add(
+                    t122,
+                    t350,
+                    mul_add(t7, t120 * t349, mul_add(t121, t353, t27 * t352)),
+                ),
+            ),
         );
-        let t790 = t688 + t689 + t690 + t691 - t692 - t783 - t784 - t785 - t786 - t787
-            - t788;
-        let t791 = 0.5 * t789;
-        let t792 = 0.5 * t790;
-        let t793 = qd[0] * t606;
-        let t794 = qd[1] * t609;
-        let t795 = qd[2] * t613;
-        let t796 = qd[3] * t620;
-        let t797 = qd[4] * t630;
-        let t798 = qd[5] * t646;
-        let t799 = mul_add(
-            2.0,
-            qd[6] * t664,
-            t693 + t694 + t695 + t696 - t697 + t793 + t794 + t795 + t796 + t797 + t798,
+        let t698 = mul_add(-t4, t671, t5 * t684);
+        let t699 = mul_add(t5, t671, t4 * t684);
+        let t700 = mul_add(p.d3, t685, mul_add(-t4, t687, t5 * t686));
+        let t701 = mul_add(-p.a4, t699, mul_add(p.d3, t698, -t688));
+        let t702 = mul_add(-p.a4, t685, mul_add(t5, t687, t4 * t686));
+        let t703 = mul_add(-t4, t676, t5 * t689);
+        let t704 = mul_add(t5, t676, t4 * t689);
+        let t705 = t4 * t691;
+        let t706 = t5 * t694;
+        let t707 = mul_add(p.d3, t690, mul_add(-t4, t694, t5 * t691));
+        let t708 = mul_add(
+            -p.a4,
+            t704,
+            mul_add(p.d3, t703, mul_add(-p.a5, t676, t692 + t693)),
         );
-        let t800 = t693 + t694 + t695 + t696 - t697 - t793 - t794 - t795 - t796 - t797
-            - t798;
-        let t801 = 0.5 * t799;
-        let t802 = 0.5 * t800;
-        let t803 = 0.5 * t698;
-        let t804 = t261 - t247;
-        let t805 = qd[0] * t804;
-        let t806 = qd[1] * t262;
-        let t807 = qd[3] * t159;
-        let t808 = qd[4] * t175;
-        let t809 = qd[5] * t197;
-        let t810 = qd[6] * t229;
-        let t811 = mul_add(
-            2.0,
-            qd[2] * t130,
-            t699 + t700 + t701 + t702 + t805 + t806 + t807 + t808 + t809 + t810,
+        let t709 = mul_add(-p.a4, t690, t705 + t706);
+        let t710 = 0.5 * t702;
+        let t711 = t705 + t706;
+        let t712 = mul_add(
+            0.5,
+            t711,
+            mul_add(-prepared[63], t690, mul_add(t115, t358, t24 * t357)),
         );
-        let t812 = t699 + t700 + t701 + t702 - t805 - t806 - t807 - t808 - t809 - t810;
-        let t813 = 0.5 * t811;
-        let t814 = 0.5 * t812;
-        let t815 = t294 - t248;
-        let t816 = qd[0] * t815;
-        let t817 = qd[1] * t297;
-        let t818 = qd[2] * t299;
-        let t819 = qd[4] * t310;
-        let t820 = qd[5] * t316;
-        let t821 = qd[6] * t322;
-        let t822 = mul_add(
-            2.0,
-            qd[3] * t304,
-            t703 + t704 + t705 + t706 + t816 + t817 + t818 + t819 + t820 + t821,
+        let t713 = mul_add(-t2, t701, t3 * t700);
+        let t714 = mul_add(t3, t701, t2 * t700);
+        let t715 = mul_add(-t2, t708, t3 * t707);
+        let t716 = 0.5 * t714;
+        let t717 = mul_add(t3, t708, t2 * t707);
+        let t718 = mul_add(0.5, t717, mul_add(-qd[0], t0 * t359, -t22 * t360));
+        let t719 = mul_add(-t0, t713, t1 * t702);
+        let t720 = 0.5 * t719;
+        let t721 = mul_add(-t0, t715, t1 * t709);
+        let t722 = 0.5 * t721;
+        let t723 = mul_add(-t11, prepared[66], t10 * prepared[65]);
+        let t724 = t37 * t723;
+        let t725 = mul_add(-t11, prepared[65], -t10 * prepared[66]);
+        let t726 = t37 * t725;
+        let t727 = mul_add(-t10, t584, t11 * t287);
+        let t728 = mul_add(-p.a7, t726, -t288);
+        let t729 = mul_add(t11, t584, mul_add(-p.a7, t289, t10 * t287));
+        let t730 = mul_add(-t10, t585, t11 * t290);
+        let t731 = t11 * t585;
+        let t732 = 0.5 * t729;
+        let t733 = t294 + t731;
+        let t734 = mul_add(
+            0.5,
+            t733,
+            mul_add(
+                -t293,
+                prepared[67],
+                mul_add(t125, t363, mul_add(t95, t166, t33 * t50)),
+            ),
         );
-        let t823 = t703 + t704 + t705 + t706 - t816 - t817 - t818 - t819 - t820 - t821;
-        let t824 = 0.5 * t822;
-        let t825 = 0.5 * t823;
-        let t826 = t366 - t249;
-        let t827 = qd[0] * t826;
-        let t828 = qd[1] * t369;
-        let t829 = qd[2] * t371;
-        let t830 = qd[3] * t377;
-        let t831 = qd[5] * t393;
-        let t832 = qd[6] * t408;
-        let t833 = mul_add(
-            2.0,
-            qd[4] * t386,
-            t707 + t708 + t709 + t710 + t827 + t828 + t829 + t830 + t831 + t832,
+        let t735 = mul_add(t9, t724, t8 * t289);
+        let t736 = mul_add(t8, t724, -t9 * t289);
+        let t737 = mul_add(t9, t728, t8 * t727);
+        let t738 = mul_add(p.d5, t726, mul_add(-t8, t728, t9 * t727));
+        let t739 = mul_add(p.d5, t735, -t729);
+        let t740 = mul_add(t9, t730, t8 * t292);
+        let t741 = t8 * t730;
+        let t742 = mul_add(p.d5, t8, p.a7);
+        let t743 = mul_add(t293, t742, -t294 - t731);
+        let t744 = 0.5 * t737;
+        let t745 = t741 - t295;
+        let t746 = mul_add(
+            0.5,
+            t745,
+            mul_add(t30, t365, mul_add(-t40, t162, mul_add(t9, t95 * t161, t96 * t124))),
         );
-        let t834 = t707 + t708 + t709 + t710 - t827 - t828 - t829 - t830 - t831 - t832;
-        let t835 = 0.5 * t833;
-        let t836 = 0.5 * t834;
-        let t837 = t471 - t250;
-        let t838 = qd[0] * t837;
-        let t839 = qd[1] * t474;
-        let t840 = qd[2] * t476;
-        let t841 = qd[3] * t485;
-        let t842 = qd[4] * t493;
-        let t843 = qd[6] * t529;
-        let t844 = mul_add(
-            2.0,
-            qd[5] * t506,
-            t711 + t712 + t713 + t714 + t838 + t839 + t840 + t841 + t842 + t843,
+        let t747 = mul_add(t6, t726, t7 * t735);
+        let t748 = mul_add(-t6, t735, t7 * t726);
+        let t749 = mul_add(-t6, t739, t7 * t738);
+        let t750 = mul_add(-p.a5, t748, t737);
+        let t751 = mul_add(p.a5, t736, mul_add(-t7, t739, -t6 * t738));
+        let t752 = mul_add(-t6, t743, t7 * t740);
+        let t753 = t6 * t740;
+        let t754 = t7 * t743;
+        let t755 = mul_add(p.a5, t6 * t8 * t293, t741 - t295);
+        let t756 = 0.5 * t751;
+        let t757 = -t753 - t754;
+        let t758 = mul_add(
+            0.5,
+            t757,
+            mul_add(
+                -t9,
+                t293 * prepared[64],
+                mul_add(
+                    t121,
+                    t367,
+                    mul_add(t27, t366, mul_add(t8, t95 * t122, t97 * t120)),
+                ),
+            ),
         );
-        let t845 = t711 + t712 + t713 + t714 - t838 - t839 - t840 - t841 - t842 - t843;
-        let t846 = 0.5 * t844;
-        let t847 = 0.5 * t845;
-        let t848 = t609 - t251;
-        let t849 = qd[0] * t848;
-        let t850 = qd[1] * t612;
-        let t851 = qd[2] * t614;
-        let t852 = qd[3] * t621;
-        let t853 = qd[4] * t631;
-        let t854 = qd[5] * t647;
-        let t855 = mul_add(
-            2.0,
-            qd[6] * t665,
-            t715 + t716 + t717 + t718 + t849 + t850 + t851 + t852 + t853 + t854,
+        let t759 = mul_add(-t4, t736, t5 * t747);
+        let t760 = mul_add(t5, t736, t4 * t747);
+        let t761 = mul_add(p.d3, t748, mul_add(-t4, t750, t5 * t749));
+        let t762 = mul_add(-p.a4, t760, mul_add(p.d3, t759, -t751));
+        let t763 = mul_add(-p.a4, t748, mul_add(t5, t750, t4 * t749));
+        let t764 = t4 * t752;
+        let t765 = t5 * t755;
+        let t766 = mul_add(-t4, t755, mul_add(t5, t752, -p.d3 * t6 * t8 * t293));
+        let t767 = mul_add(
+            -p.a4,
+            t299,
+            mul_add(p.d3, t297, mul_add(p.a5, t9 * t293, t753 + t754)),
         );
-        let t856 = t715 + t716 + t717 + t718 - t849 - t850 - t851 - t852 - t853 - t854;
-        let t857 = 0.5 * t855;
-        let t858 = 0.5 * t856;
-        let t859 = 0.5 * t719;
-        let t860 = t264 + t298;
-        let t861 = qd[0] * t860;
-        let t862 = -t159 - t293;
-        let t863 = qd[1] * t862;
-        let t864 = qd[2] * t278;
-        let t865 = qd[4] * t166;
-        let t866 = qd[5] * t189;
-        let t867 = qd[6] * t221;
-        let t868 = mul_add(
-            2.0,
-            qd[3] * t105,
-            t720 + t721 + t722 + t861 + t863 + t864 + t865 + t866 + t867,
+        let t768 = mul_add(p.a4, t6 * t8 * t293, t764 + t765);
+        let t769 = 0.5 * t763;
+        let t770 = t764 + t765;
+        let t771 = mul_add(
+            0.5,
+            t770,
+            mul_add(t6, t8 * t293 * prepared[63], mul_add(t115, t370, t24 * t369)),
         );
-        let t869 = t720 + t721 + t722 - t861 - t863 - t864 - t865 - t866 - t867;
-        let t870 = 0.5 * t868;
-        let t871 = 0.5 * t869;
-        let t872 = t266 + t370;
-        let t873 = qd[0] * t872;
-        let t874 = -t175 - t365;
-        let t875 = qd[1] * t874;
-        let t876 = qd[2] * t347;
-        let t877 = qd[3] * t373;
-        let t878 = qd[5] * t390;
-        let t879 = qd[6] * t405;
-        let t880 = mul_add(
-            2.0,
-            qd[4] * t383,
-            t723 + t724 + t725 + t873 + t875 + t876 + t877 + t878 + t879,
-        );
-        let t881 = t723 + t724 + t725 - t873 - t875 - t876 - t877 - t878 - t879;
-        let t882 = 0.5 * t880;
-        let t883 = 0.5 * t881;
-        let t884 = t268 + t475;
-        let t885 = qd[0] * t884;
-        let t886 = -t197 - t470;
-        let t887 = qd[1] * t886;
-        let t888 = qd[2] * t454;
-        let t889 = qd[3] * t478;
-        let t890 = qd[4] * t490;
-        let t891 = qd[6] * t526;
-        let t892 = mul_add(
-            2.0,
-            qd[5] * t503,
-            t726 + t727 + t728 + t885 + t887 + t888 + t889 + t890 + t891,
-        );
-        let t893 = t726 + t727 + t728 - t885 - t887 - t888 - t889 - t890 - t891;
-        let t894 = 0.5 * t892;
-        let t895 = 0.5 * t893;
-        let t896 = t270 + t613;
-        let t897 = qd[0] * t896;
-        let t898 = -t229 - t608;
-        let t899 = qd[1] * t898;
-        let t900 = qd[2] * t592;
-        let t901 = qd[3] * t616;
-        let t902 = qd[4] * t628;
-        let t903 = qd[5] * t644;
-        let t904 = mul_add(
-            2.0,
-            qd[6] * t662,
-            t729 + t730 + t731 + t897 + t899 + t900 + t901 + t902 + t903,
-        );
-        let t905 = t729 + t730 + t731 - t897 - t899 - t900 - t901 - t902 - t903;
-        let t906 = 0.5 * t904;
-        let t907 = 0.5 * t905;
-        let t908 = 0.5 * t732;
-        let t909 = t376 - t309;
-        let t910 = qd[0] * t909;
-        let t911 = t377 - t310;
-        let t912 = qd[1] * t911;
-        let t913 = t373 - t166;
-        let t914 = qd[2] * t913;
-        let t915 = qd[3] * t372;
-        let t916 = qd[5] * t387;
-        let t917 = qd[6] * t396;
-        let t918 = mul_add(
-            2.0,
-            qd[4] * t332,
-            t733 + t734 + t910 + t912 + t914 + t915 + t916 + t917,
-        );
-        let t919 = t733 + t734 - t910 - t912 - t914 - t915 - t916 - t917;
-        let t920 = 0.5 * t918;
-        let t921 = 0.5 * t919;
-        let t922 = t484 - t315;
-        let t923 = qd[0] * t922;
-        let t924 = t485 - t316;
-        let t925 = qd[1] * t924;
-        let t926 = t478 - t189;
-        let t927 = qd[2] * t926;
-        let t928 = qd[3] * t477;
-        let t929 = qd[4] * t434;
-        let t930 = qd[6] * t515;
-        let t931 = mul_add(
-            2.0,
-            qd[5] * t498,
-            t735 + t736 + t923 + t925 + t927 + t928 + t929 + t930,
-        );
-        let t932 = t735 + t736 - t923 - t925 - t927 - t928 - t929 - t930;
-        let t933 = 0.5 * t931;
-        let t934 = 0.5 * t932;
-        let t935 = t620 - t321;
-        let t936 = qd[0] * t935;
-        let t937 = t621 - t322;
-        let t938 = qd[1] * t937;
-        let t939 = t616 - t221;
-        let t940 = qd[2] * t939;
-        let t941 = qd[3] * t615;
-        let t942 = qd[4] * t576;
-        let t943 = qd[5] * t639;
-        let t944 = mul_add(
-            2.0,
-            qd[6] * t657,
-            t737 + t738 + t936 + t938 + t940 + t941 + t942 + t943,
-        );
-        let t945 = t737 + t738 - t936 - t938 - t940 - t941 - t942 - t943;
-        let t946 = 0.5 * t944;
-        let t947 = 0.5 * t945;
-        let t948 = 0.5 * t739;
-        let t949 = t492 - t392;
-        let t950 = qd[0] * t949;
-        let t951 = t493 - t393;
-        let t952 = qd[1] * t951;
-        let t953 = t490 - t390;
-        let t954 = qd[2] * t953;
-        let t955 = t181 + t434;
-        let t956 = qd[3] * t955;
-        let t957 = qd[4] * t494;
-        let t958 = qd[6] * t202;
-        let t959 = mul_add(
-            2.0,
-            qd[5] * t52,
-            t740 + t950 + t952 + t954 + t956 + t957 + t958,
-        );
-        let t960 = t740 - t950 - t952 - t954 - t956 - t957 - t958;
-        let t961 = 0.5 * t959;
-        let t962 = 0.5 * t960;
-        let t963 = t630 - t407;
-        let t964 = qd[0] * t963;
-        let t965 = t631 - t408;
-        let t966 = qd[1] * t965;
-        let t967 = t398 - t397 + t624 + t625;
-        let t968 = qd[2] * t967;
-        let t969 = t212 + t576;
-        let t970 = qd[3] * t969;
-        let t971 = qd[4] * t632;
-        let t972 = qd[5] * t648;
-        let t973 = mul_add(
-            2.0,
-            qd[6] * t666,
-            t741 + t964 + t966 + t968 + t970 + t971 + t972,
-        );
-        let t974 = t741 - t964 - t966 - t968 - t970 - t971 - t972;
-        let t975 = 0.5 * t973;
-        let t976 = 0.5 * t974;
-        let t977 = 0.5 * qd[6] * t633;
-        let t978 = t646 - t528;
-        let t979 = qd[0] * t978;
-        let t980 = t647 - t529;
-        let t981 = qd[1] * t980;
-        let t982 = t640 - t518 - t519 + t641;
-        let t983 = qd[2] * t982;
-        let t984 = t510 - t511 - t636 - t637;
-        let t985 = qd[3] * t984;
-        let t986 = t648 - t202;
-        let t987 = qd[4] * t986;
-        let t988 = qd[5] * t633;
-        let t989 = mul_add(2.0, qd[6] * t27, t979 + t981 + t983 + t985 + t987 + t988);
-        let t990 = -t979 - t981 - t983 - t985 - t987 - t988;
-        let t991 = 0.5 * t989;
-        let t992 = 0.5 * t990;
-        m[(0, 0)] = t153;
-        m[(1, 0)] = t152;
-        m[(0, 1)] = t152;
-        m[(1, 1)] = t142;
-        m[(2, 0)] = t154;
-        m[(0, 2)] = t154;
-        m[(2, 1)] = t133;
-        m[(1, 2)] = t133;
-        m[(2, 2)] = t122;
-        m[(3, 0)] = t161;
-        m[(0, 3)] = t161;
-        m[(3, 1)] = t160;
-        m[(1, 3)] = t160;
-        m[(3, 2)] = t108;
-        m[(2, 3)] = t108;
-        m[(3, 3)] = t93;
-        m[(4, 0)] = t177;
-        m[(0, 4)] = t177;
-        m[(4, 1)] = t176;
-        m[(1, 4)] = t176;
-        m[(4, 2)] = t174;
-        m[(2, 4)] = t174;
-        m[(4, 3)] = t81;
-        m[(3, 4)] = t81;
-        m[(4, 4)] = t66;
-        m[(5, 0)] = t199;
-        m[(0, 5)] = t199;
-        m[(5, 1)] = t198;
-        m[(1, 5)] = t198;
-        m[(5, 2)] = t196;
-        m[(2, 5)] = t196;
-        m[(5, 3)] = t184;
-        m[(3, 5)] = t184;
-        m[(5, 4)] = t55;
-        m[(4, 5)] = t55;
-        m[(5, 5)] = t40;
-        m[(6, 0)] = t231;
-        m[(0, 6)] = t231;
-        m[(6, 1)] = t230;
-        m[(1, 6)] = t230;
-        m[(6, 2)] = t228;
-        m[(2, 6)] = t228;
-        m[(6, 3)] = t216;
-        m[(3, 6)] = t216;
-        m[(6, 4)] = t203;
-        m[(4, 6)] = t203;
-        m[(6, 5)] = t29;
-        m[(5, 6)] = t29;
+        let t772 = mul_add(-t2, t762, t3 * t761);
+        let t773 = mul_add(t3, t762, t2 * t761);
+        let t774 = mul_add(-t2, t767, t3 * t766);
+        let t775 = 0.5 * t773;
+        let t776 = mul_add(t3, t767, t2 * t766);
+        let t777 = mul_add(0.5, t776, mul_add(-qd[0], t0 * t371, -t22 * t372));
+        let t778 = mul_add(-t0, t772, t1 * t763);
+        let t779 = 0.5 * t778;
+        let t780 = mul_add(-t0, t774, t1 * t768);
+        let t781 = 0.5 * t780;
+        m[(0, 0)] = t329;
+        m[(1, 0)] = t328;
+        m[(0, 1)] = t328;
+        m[(1, 1)] = t319;
+        m[(2, 0)] = t330;
+        m[(0, 2)] = t330;
+        m[(2, 1)] = t315;
+        m[(1, 2)] = t315;
+        m[(2, 2)] = t304;
+        m[(3, 0)] = t337;
+        m[(0, 3)] = t337;
+        m[(3, 1)] = t336;
+        m[(1, 3)] = t336;
+        m[(3, 2)] = t153;
+        m[(2, 3)] = t153;
+        m[(3, 3)] = t142;
+        m[(4, 0)] = t348;
+        m[(0, 4)] = t348;
+        m[(4, 1)] = t347;
+        m[(1, 4)] = t347;
+        m[(4, 2)] = t345;
+        m[(2, 4)] = t345;
+        m[(4, 3)] = t138;
+        m[(3, 4)] = t138;
+        m[(4, 4)] = t127;
+        m[(5, 0)] = t362;
+        m[(0, 5)] = t362;
+        m[(5, 1)] = t361;
+        m[(1, 5)] = t361;
+        m[(5, 2)] = t359;
+        m[(2, 5)] = t359;
+        m[(5, 3)] = t354;
+        m[(3, 5)] = t354;
+        m[(5, 4)] = t114;
+        m[(4, 5)] = t114;
+        m[(5, 5)] = t61;
+        m[(6, 0)] = t374;
+        m[(0, 6)] = t374;
+        m[(6, 1)] = t373;
+        m[(1, 6)] = t373;
+        m[(6, 2)] = t371;
+        m[(2, 6)] = t371;
+        m[(6, 3)] = t368;
+        m[(3, 6)] = t368;
+        m[(6, 4)] = t364;
+        m[(4, 6)] = t364;
+        m[(6, 5)] = t55;
+        m[(5, 6)] = t55;
         m[(6, 6)] = prepared[7];
-        c[(0, 0)] = t742;
-        c[(0, 1)] = t751;
-        c[(0, 2)] = t761;
-        c[(0, 3)] = t771;
-        c[(0, 4)] = t781;
-        c[(0, 5)] = t791;
-        c[(0, 6)] = t801;
-        c[(1, 0)] = t752;
-        c[(1, 1)] = t803;
-        c[(1, 2)] = t813;
-        c[(1, 3)] = t824;
-        c[(1, 4)] = t835;
-        c[(1, 5)] = t846;
-        c[(1, 6)] = t857;
-        c[(2, 0)] = t762;
-        c[(2, 1)] = t814;
-        c[(2, 2)] = t859;
-        c[(2, 3)] = t870;
-        c[(2, 4)] = t882;
-        c[(2, 5)] = t894;
-        c[(2, 6)] = t906;
-        c[(3, 0)] = t772;
-        c[(3, 1)] = t825;
-        c[(3, 2)] = t871;
-        c[(3, 3)] = t908;
-        c[(3, 4)] = t920;
-        c[(3, 5)] = t933;
-        c[(3, 6)] = t946;
-        c[(4, 0)] = t782;
-        c[(4, 1)] = t836;
-        c[(4, 2)] = t883;
-        c[(4, 3)] = t921;
-        c[(4, 4)] = t948;
-        c[(4, 5)] = t961;
-        c[(4, 6)] = t975;
-        c[(5, 0)] = t792;
-        c[(5, 1)] = t847;
-        c[(5, 2)] = t895;
-        c[(5, 3)] = t934;
-        c[(5, 4)] = t962;
-        c[(5, 5)] = t977;
-        c[(5, 6)] = t991;
-        c[(6, 0)] = t802;
-        c[(6, 1)] = t858;
-        c[(6, 2)] = t907;
-        c[(6, 3)] = t947;
-        c[(6, 4)] = t976;
-        c[(6, 5)] = t992;
-        c[(6, 6)] = 0.0;
+        c[(0, 0)] = t586;
+        c[(0, 1)] = t589;
+        c[(0, 2)] = t600;
+        c[(0, 3)] = t626;
+        c[(0, 4)] = t666;
+        c[(0, 5)] = t720;
+        c[(0, 6)] = t779;
+        c[(1, 0)] = t591;
+        c[(1, 1)] = t587;
+        c[(1, 2)] = t596;
+        c[(1, 3)] = t622;
+        c[(1, 4)] = t662;
+        c[(1, 5)] = t716;
+        c[(1, 6)] = t775;
+        c[(2, 0)] = t602;
+        c[(2, 1)] = t598;
+        c[(2, 2)] = t592;
+        c[(2, 3)] = t616;
+        c[(2, 4)] = t656;
+        c[(2, 5)] = t710;
+        c[(2, 6)] = t769;
+        c[(3, 0)] = t628;
+        c[(3, 1)] = t624;
+        c[(3, 2)] = t618;
+        c[(3, 3)] = t603;
+        c[(3, 4)] = t641;
+        c[(3, 5)] = t695;
+        c[(3, 6)] = t756;
+        c[(4, 0)] = t668;
+        c[(4, 1)] = t664;
+        c[(4, 2)] = t658;
+        c[(4, 3)] = t643;
+        c[(4, 4)] = t629;
+        c[(4, 5)] = t681;
+        c[(4, 6)] = t744;
+        c[(5, 0)] = t722;
+        c[(5, 1)] = t718;
+        c[(5, 2)] = t712;
+        c[(5, 3)] = t697;
+        c[(5, 4)] = t683;
+        c[(5, 5)] = t669;
+        c[(5, 6)] = t732;
+        c[(6, 0)] = t781;
+        c[(6, 1)] = t777;
+        c[(6, 2)] = t771;
+        c[(6, 3)] = t758;
+        c[(6, 4)] = t746;
+        c[(6, 5)] = t734;
+        c[(6, 6)] = t300;
         gravity[0] = 0.0;
-        gravity[1] = t240;
-        gravity[2] = t238;
-        gravity[3] = t235;
-        gravity[4] = t234;
-        gravity[5] = t233;
-        gravity[6] = t232;
+        gravity[1] = t383;
+        gravity[2] = t381;
+        gravity[3] = t378;
+        gravity[4] = t377;
+        gravity[5] = t376;
+        gravity[6] = t375;
     }
 }
 impl Factorizations<7> for Panda {
@@ -7708,8 +7420,8 @@ impl FrameKinematics<7> for Panda {
                 let t7 = t5 * p.d3;
                 let t8 = p.d3 * t1 * t4;
                 let t9 = p.d3 * t0 * t4;
-                let t10 = t3 * prepared[71];
-                let t11 = t6 * prepared[71];
+                let t10 = t3 * prepared[82];
+                let t11 = t6 * prepared[82];
                 out[(0, 0)] = t11;
                 out[(0, 1)] = t8;
                 out[(0, 2)] = 0.0;

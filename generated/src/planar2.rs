@@ -92,16 +92,16 @@ fn prepare(p: &Planar2Params) -> [f64; 15] {
     let t7 = p.i1 + t1 + t5 + t3;
     let t8 = p.i1 + t1 + t5;
     let t9 = t4 * p.lc2;
-    let t10 = 2.0 * t9;
-    let t11 = 9.81 * t2;
-    let t12 = 9.81 * t6;
-    let t13 = -2.0 * t9;
-    let t14 = -t9;
+    let t10 = -2.0 * t9;
+    let t11 = -t9;
+    let t12 = 2.0 * t9;
+    let t13 = 9.81 * t2;
+    let t14 = 9.81 * t6;
     let t15 = 0.5 * t8;
     let t16 = 0.5 * t3;
     let t17 = -p.l1;
     let t18 = -p.l2;
-    [t2, t9, t6, t10, t7, t3, t11, t8, t12, t13, t14, t15, t16, t17, t18]
+    [t2, t9, t6, t12, t7, t3, t13, t8, t14, t10, t11, t15, t16, t17, t18]
 }
 impl Mechanism<2> for Planar2 {
     const NAME: &'static str = "planar2";
@@ -208,7 +208,7 @@ impl Dynamics<2> for Planar2 {
         let (t2, t3) = sin_cos(q[1]);
         let t4 = mul_add(-t1, t2, -t0 * t3);
         let t5 = 9.81 * t4;
-        let t6 = mul_add(t0, prepared[8], -t5 * prepared[0]);
+        let t6 = mul_add(t0, prepared[8], -prepared[0] * t5);
         t6
     }
 }
@@ -240,12 +240,12 @@ impl CoriolisMatrix<2> for Planar2 {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[10];
-        let t2 = qd[0] * t0 * prepared[1];
-        let t3 = mul_add(-qd[1], t0 * prepared[1], -t2);
-        out[(0, 0)] = t1;
+        let t1 = qd[0] * t0 * prepared[1];
+        let t2 = qd[1] * t0 * prepared[10];
+        let t3 = mul_add(-qd[1], t0 * prepared[1], -t1);
+        out[(0, 0)] = t2;
         out[(0, 1)] = t3;
-        out[(1, 0)] = t2;
+        out[(1, 0)] = t1;
         out[(1, 1)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -263,24 +263,24 @@ impl CoriolisMatrix<2> for Planar2 {
         let t4 = t0 * t2;
         let t5 = mul_add(t1, t3, -t4);
         let t6 = 9.81 * t5;
-        let t7 = mul_add(t3, prepared[0], prepared[2]);
-        let t8 = mul_add(t3, prepared[3], prepared[4]);
-        let t9 = mul_add(t3, prepared[1], prepared[5]);
-        let t10 = t6 * prepared[0];
-        let t11 = mul_add(-t4, prepared[6], 9.81 * t1 * t7);
-        let t12 = qd[1] * t2 * prepared[10];
-        let t13 = qd[0] * t2 * prepared[1];
-        let t14 = mul_add(-qd[1], t2 * prepared[1], -t13);
-        m[(0, 0)] = t8;
-        m[(1, 0)] = t9;
-        m[(0, 1)] = t9;
+        let t7 = qd[0] * t2 * prepared[1];
+        let t8 = mul_add(t3, prepared[0], prepared[2]);
+        let t9 = mul_add(t3, prepared[3], prepared[4]);
+        let t10 = mul_add(t3, prepared[1], prepared[5]);
+        let t11 = t6 * prepared[0];
+        let t12 = mul_add(-t4, prepared[6], 9.81 * t1 * t8);
+        let t13 = qd[1] * t2 * prepared[10];
+        let t14 = mul_add(-qd[1], t2 * prepared[1], -t7);
+        m[(0, 0)] = t9;
+        m[(1, 0)] = t10;
+        m[(0, 1)] = t10;
         m[(1, 1)] = prepared[5];
-        c[(0, 0)] = t12;
+        c[(0, 0)] = t13;
         c[(0, 1)] = t14;
-        c[(1, 0)] = t13;
+        c[(1, 0)] = t7;
         c[(1, 1)] = 0.0;
-        gravity[0] = t11;
-        gravity[1] = t10;
+        gravity[0] = t12;
+        gravity[1] = t11;
     }
 }
 impl Factorizations<2> for Planar2 {

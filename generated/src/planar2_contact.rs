@@ -77,14 +77,14 @@ fn prepare(p: &Planar2ContactParams) -> [f64; 12] {
     let t4 = t0 + t2 + t3;
     let t5 = t0 + t3;
     let t6 = t1 * p.l1;
-    let t7 = 2.0 * t6;
-    let t8 = -2.0 * t6;
-    let t9 = -t6;
+    let t7 = -2.0 * t6;
+    let t8 = -t6;
+    let t9 = 2.0 * t6;
     let t10 = 0.5 * t5;
     let t11 = 0.5 * t2;
     let t12 = -p.l1;
     let t13 = -p.l2;
-    [t6, t7, t4, t2, t1, t5, t8, t9, t10, t11, t12, t13]
+    [t6, t9, t4, t2, t1, t5, t7, t8, t10, t11, t12, t13]
 }
 impl Mechanism<2> for Planar2Contact {
     const NAME: &'static str = "planar2_contact";
@@ -195,12 +195,12 @@ impl CoriolisMatrix<2> for Planar2Contact {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[7];
-        let t2 = qd[0] * t0 * prepared[0];
-        let t3 = mul_add(-qd[1], t0 * prepared[0], -t2);
-        out[(0, 0)] = t1;
-        out[(0, 1)] = t3;
-        out[(1, 0)] = t2;
+        let t1 = qd[0] * t0 * prepared[0];
+        let t2 = mul_add(-qd[1], t0 * prepared[0], -t1);
+        let t3 = qd[1] * t0 * prepared[7];
+        out[(0, 0)] = t3;
+        out[(0, 1)] = t2;
+        out[(1, 0)] = t1;
         out[(1, 1)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -214,18 +214,18 @@ impl CoriolisMatrix<2> for Planar2Contact {
     ) {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
-        let t2 = mul_add(t1, prepared[1], prepared[2]);
-        let t3 = mul_add(t1, prepared[0], prepared[3]);
-        let t4 = qd[1] * t0 * prepared[7];
-        let t5 = qd[0] * t0 * prepared[0];
-        let t6 = mul_add(-qd[1], t0 * prepared[0], -t5);
-        m[(0, 0)] = t2;
-        m[(1, 0)] = t3;
-        m[(0, 1)] = t3;
+        let t2 = qd[0] * t0 * prepared[0];
+        let t3 = mul_add(-qd[1], t0 * prepared[0], -t2);
+        let t4 = mul_add(t1, prepared[1], prepared[2]);
+        let t5 = mul_add(t1, prepared[0], prepared[3]);
+        let t6 = qd[1] * t0 * prepared[7];
+        m[(0, 0)] = t4;
+        m[(1, 0)] = t5;
+        m[(0, 1)] = t5;
         m[(1, 1)] = prepared[3];
-        c[(0, 0)] = t4;
-        c[(0, 1)] = t6;
-        c[(1, 0)] = t5;
+        c[(0, 0)] = t6;
+        c[(0, 1)] = t3;
+        c[(1, 0)] = t2;
         c[(1, 1)] = 0.0;
         gravity[0] = 0.0;
         gravity[1] = 0.0;

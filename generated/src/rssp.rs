@@ -93,80 +93,80 @@ fn prepare(p: &RsspParams) -> [f64; 38] {
     let t5 = 0.25 * t3;
     let t6 = 0.3333333333333333 * t3 * p.m2;
     let t7 = mul_add(t0, p.m2, mul_add(0.3333333333333333, t1, 1e-5));
-    let t8 = abs(p.l);
-    let t9 = atan2(p.l, 0.0);
-    let t10 = p.h / t8;
-    let t11 = acos(t10);
-    let t12 = t9 + t11;
-    let t13 = t9 - t11;
-    let t14 = -p.c3;
-    let t15 = -p.b1;
-    let t16 = -p.l;
-    let t17 = -p.r;
-    let t18 = p.r * p.l;
-    let t19 = 0.5 * t18;
-    let t20 = 0.041666666666666664 * t3 * p.m2;
-    let t21 = 0.5 * p.m3;
-    let t22 = mul_add(0.5, t2, 0.125 * t1);
-    let t23 = 0.5 * p.m2;
-    let t24 = p.r * p.m1;
-    let t25 = 4.905 * t24;
-    let t26 = 9.81 * p.m2;
-    let t27 = 9.81 * p.e * p.m3;
-    let t28 = 4.905 * p.l * p.m2;
-    let t29 = -4.905 * p.l * p.m2;
-    let t30 = mul_add(9.81, p.r * p.m2, 4.905 * t24);
-    let t31 = -0.6666666666666666 * t3 * p.m2;
-    let t32 = -0.3333333333333333 * t3 * p.m2;
+    let t8 = -0.6666666666666666 * t3 * p.m2;
+    let t9 = p.r * p.l;
+    let t10 = 0.5 * t9;
+    let t11 = -0.3333333333333333 * t3 * p.m2;
+    let t12 = abs(p.l);
+    let t13 = atan2(p.l, 0.0);
+    let t14 = p.h / t12;
+    let t15 = acos(t14);
+    let t16 = t13 + t15;
+    let t17 = t13 - t15;
+    let t18 = -p.c3;
+    let t19 = -p.b1;
+    let t20 = -p.l;
+    let t21 = -p.r;
+    let t22 = 0.041666666666666664 * t3 * p.m2;
+    let t23 = 0.5 * p.m3;
+    let t24 = mul_add(0.5, t2, 0.125 * t1);
+    let t25 = 0.5 * p.m2;
+    let t26 = p.r * p.m1;
+    let t27 = 4.905 * t26;
+    let t28 = 9.81 * p.m2;
+    let t29 = 9.81 * p.e * p.m3;
+    let t30 = 4.905 * p.l * p.m2;
+    let t31 = -4.905 * p.l * p.m2;
+    let t32 = mul_add(9.81, p.r * p.m2, 4.905 * t26);
     let t33 = 0.6666666666666666 * t3 * p.m2;
     let t34 = -t3;
-    let t35 = t18 * p.l;
+    let t35 = t9 * p.l;
     let t36 = t35 * p.l;
     let t37 = 2.0 * t36;
     let t38 = 2.0 * t35;
     let t39 = 2.0 * t3;
     let t40 = 0.3333333333333333 * t36 * p.m2;
-    let t41 = t18 * p.m2;
+    let t41 = t9 * p.m2;
     let t42 = 4.905 * t35 * p.m2;
     [
         t0,
         t4,
-        t16,
-        t17,
-        t3,
-        t6,
-        t19,
-        t5,
         t20,
         t21,
+        t3,
+        t6,
+        t10,
+        t5,
         t22,
         t23,
+        t24,
         t25,
-        t26,
         t27,
         t28,
         t29,
         t30,
         t31,
         t32,
+        t8,
+        t11,
         t33,
         t7,
         t34,
-        t18,
+        t9,
         t35,
         t37,
         t36,
         t38,
         t39,
-        t14,
-        t15,
+        t18,
+        t19,
         t40,
         t41,
         t42,
+        t16,
+        t17,
+        t14,
         t12,
-        t13,
-        t10,
-        t8,
     ]
 }
 impl Mechanism<4> for Rssp {

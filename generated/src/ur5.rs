@@ -315,17 +315,17 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
     let t120 = 2.0 * p.d4;
     let t121 = -t91 - t84;
     let t122 = 2.0 * p.a3;
-    let t123 = t95 + t103;
-    let t124 = 2.0 * p.a2;
-    let t125 = t123 + t111;
-    let t126 = -t121;
-    let t127 = t21 * p.a2;
-    let t128 = 2.0 * t127;
-    let t129 = p.a2 * t101;
-    let t130 = 2.0 * t129;
-    let t131 = 9.81 * t7;
-    let t132 = 9.81 * t110;
-    let t133 = 2.0 * t76;
+    let t123 = 2.0 * p.a2;
+    let t124 = -t121;
+    let t125 = 2.0 * t76;
+    let t126 = t95 + t103;
+    let t127 = t126 + t111;
+    let t128 = t21 * p.a2;
+    let t129 = 2.0 * t128;
+    let t130 = p.a2 * t101;
+    let t131 = 2.0 * t130;
+    let t132 = 9.81 * t7;
+    let t133 = 9.81 * t110;
     let t134 = 0.5 * t117;
     let t135 = 0.5 * t114;
     let t136 = 0.5 * t111;
@@ -370,31 +370,31 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         t101,
         t21,
         t106,
-        t123,
+        t126,
         t30,
         t104,
         t31,
-        t124,
+        t123,
         t110,
         t7,
         t114,
-        t125,
+        t127,
         t15,
         t112,
         t16,
         t117,
-        t126,
+        t124,
         t118,
         t111,
         t103,
         t92,
-        t128,
-        t130,
-        t127,
         t129,
         t131,
+        t128,
+        t130,
         t132,
         t133,
+        t125,
         t134,
         t135,
         t136,
@@ -502,135 +502,139 @@ impl Dynamics<6> for Ur5 {
         let t35 = mul_add(-t6, t26, t7 * t25);
         let t36 = mul_add(t6, t22, t33);
         let t37 = mul_add(t7, t20, t31);
-        let t38 = mul_add(t7, t26, t6 * t25);
-        let t39 = t6 * t36;
-        let t40 = t7 * t37;
-        let t41 = t30 * prepared[15];
-        let t42 = t41 + t23;
-        let t43 = p.d4 * t11;
-        let t44 = prepared[16] + t28;
-        let t45 = prepared[17] - t11;
-        let t46 = mul_add(-t6, t34, mul_add(t7, t32, t41 + prepared[18]));
-        let t47 = t39 + t40 + prepared[19];
-        let t48 = prepared[20] - t35;
-        let t49 = mul_add(-p.d4, t28, mul_add(t7, t34, mul_add(t6, t32, -prepared[21])));
-        let t50 = t43 + prepared[22] - t38;
-        let t51 = t5 * t44;
-        let t52 = mul_add(-t4, t45, t51);
-        let t53 = t4 * t44;
-        let t54 = mul_add(t5, t45, t53);
-        let t55 = t4 * t48;
-        let t56 = mul_add(t5, t46, -t55);
-        let t57 = t5 * t48;
-        let t58 = mul_add(-t4, t42, t57);
-        let t59 = mul_add(-t4, t50, t5 * t49);
-        let t60 = mul_add(t4, t46, t57);
-        let t61 = mul_add(t5, t42, t55);
-        let t62 = mul_add(t5, t50, t4 * t49);
-        let t63 = t52 * prepared[23];
-        let t64 = mul_add(t5, t61, mul_add(t4, t60, t63));
-        let t65 = prepared[24] + t52;
-        let t66 = prepared[25] + t54;
-        let t67 = mul_add(-t4, t58, mul_add(t5, t56, prepared[26]));
-        let t68 = t39 + t40 + t63 + prepared[27];
-        let t69 = mul_add(-p.a3, t54, mul_add(t5, t58, mul_add(t4, t56, -prepared[28])));
-        let t70 = mul_add(-p.a3, t30, prepared[29] + t59);
-        let t71 = t62 - prepared[30];
-        let t72 = t3 * t65;
-        let t73 = mul_add(-t2, t66, t72);
-        let t74 = mul_add(t3, t66, t2 * t65);
-        let t75 = t2 * t69;
-        let t76 = mul_add(t3, t67, -t75);
-        let t77 = t3 * t69;
-        let t78 = mul_add(-t2, t64, t77);
-        let t79 = mul_add(-t2, t71, t3 * t70);
-        let t80 = mul_add(t2, t67, t77);
-        let t81 = mul_add(t3, t64, t75);
-        let t82 = mul_add(t3, t71, t2 * t70);
-        let t83 = t73 * prepared[31];
-        let t84 = mul_add(t3, t81, mul_add(t2, t80, t83));
-        let t85 = mul_add(-t2, t78, mul_add(t3, t76, prepared[34]));
-        let t86 = t39 + t40 + t63 + t83 + prepared[35];
-        let t87 = mul_add(-p.a2, t74, mul_add(t3, t78, mul_add(t2, t76, -prepared[36])));
-        let t88 = mul_add(-p.a2, t30, prepared[37] + t79);
-        let t89 = t82 - prepared[38];
-        let t90 = mul_add(t0, t85, t1 * t87);
-        let t91 = mul_add(t1, t84, t0 * t87);
-        let t92 = mul_add(t1, t89, t0 * t88);
-        let t93 = mul_add(t1, t91, mul_add(t0, t90, prepared[39]));
-        let t94 = -t66;
-        let t95 = mul_add(t2, t94, t72);
-        let t96 = mul_add(p.a2, t95, t68);
-        let t97 = mul_add(t1, t82, t0 * t79);
-        let t98 = prepared[40] + t11;
-        let t99 = mul_add(t5, t98, -t53);
-        let t100 = mul_add(t4, t98, t51);
-        let t101 = mul_add(p.a3, t100, t47);
-        let t102 = mul_add(t3, t100, t2 * t99);
-        let t103 = mul_add(-t2, t62, t3 * t59);
-        let t104 = mul_add(t3, t62, t2 * t59);
-        let t105 = mul_add(p.a2, t102, t101);
-        let t106 = mul_add(t1, t104, t0 * t103);
-        let t107 = mul_add(t7, prepared[41], -t29);
-        let t108 = mul_add(t6, prepared[41], t27);
-        let t109 = mul_add(p.d4, t107, -t23);
-        let t110 = mul_add(-t4, t109, t5 * t35);
-        let t111 = mul_add(-p.a3, t108, mul_add(t5, t109, t4 * t35));
-        let t112 = mul_add(p.a3, t4 * t107, t38);
-        let t113 = mul_add(t3, t4, t2 * t5);
-        let t114 = t107 * t113;
-        let t115 = mul_add(-t2, t111, t3 * t110);
-        let t116 = mul_add(-p.a2, t108, mul_add(t3, t111, t2 * t110));
-        let t117 = mul_add(p.a2, t114, t112);
-        let t118 = mul_add(t1, t116, t0 * t115);
-        let t119 = -t10;
-        let t120 = mul_add(p.d5, t11, prepared[7]);
-        let t121 = mul_add(t7, t120, t6 * t15);
-        let t122 = mul_add(p.d4, t119, mul_add(-t6, t120, t7 * t15));
-        let t123 = mul_add(t43, t7, -t17);
-        let t124 = mul_add(t4, t119, t5 * t7 * t11);
-        let t125 = mul_add(-t5, t119, t4 * t7 * t11);
-        let t126 = mul_add(-t4, t123, t5 * t122);
-        let t127 = mul_add(-p.a3, t6 * t11, mul_add(t5, t123, t4 * t122));
-        let t128 = mul_add(p.a3, t125, t121);
-        let t129 = mul_add(t3, t125, t2 * t124);
-        let t130 = mul_add(-t2, t127, t3 * t126);
-        let t131 = mul_add(-p.a2, t6 * t11, mul_add(t3, t127, t2 * t126));
-        let t132 = mul_add(p.a2, t129, t128);
-        let t133 = mul_add(t1, t131, t0 * t130);
-        out[(0, 0)] = t93;
-        out[(1, 0)] = t92;
-        out[(0, 1)] = t92;
-        out[(1, 1)] = t86;
-        out[(2, 0)] = t97;
-        out[(0, 2)] = t97;
-        out[(2, 1)] = t96;
-        out[(1, 2)] = t96;
-        out[(2, 2)] = t68;
-        out[(3, 0)] = t106;
-        out[(0, 3)] = t106;
-        out[(3, 1)] = t105;
-        out[(1, 3)] = t105;
-        out[(3, 2)] = t101;
-        out[(2, 3)] = t101;
-        out[(3, 3)] = t47;
-        out[(4, 0)] = t118;
-        out[(0, 4)] = t118;
-        out[(4, 1)] = t117;
-        out[(1, 4)] = t117;
-        out[(4, 2)] = t112;
-        out[(2, 4)] = t112;
-        out[(4, 3)] = t38;
-        out[(3, 4)] = t38;
+        let t38 = t30 * prepared[15];
+        let t39 = t38 + t23;
+        let t40 = p.d4 * t11;
+        let t41 = prepared[16] + t28;
+        let t42 = prepared[17] - t11;
+        let t43 = mul_add(-t6, t34, mul_add(t7, t32, t38 + prepared[18]));
+        let t44 = t5 * t41;
+        let t45 = mul_add(-t4, t42, t44);
+        let t46 = t4 * t41;
+        let t47 = mul_add(t5, t42, t46);
+        let t48 = -t10;
+        let t49 = mul_add(p.d5, t11, prepared[7]);
+        let t50 = mul_add(p.d4, t48, mul_add(-t6, t49, t7 * t15));
+        let t51 = mul_add(t40, t7, -t17);
+        let t52 = mul_add(t4, t48, t5 * t7 * t11);
+        let t53 = mul_add(-t5, t48, t4 * t7 * t11);
+        let t54 = mul_add(-t4, t51, t5 * t50);
+        let t55 = mul_add(-p.a3, t6 * t11, mul_add(t5, t51, t4 * t50));
+        let t56 = mul_add(-t2, t55, t3 * t54);
+        let t57 = mul_add(-p.a2, t6 * t11, mul_add(t3, t55, t2 * t54));
+        let t58 = mul_add(t7, t26, t6 * t25);
+        let t59 = t6 * t36;
+        let t60 = t7 * t37;
+        let t61 = prepared[19] + t59 + t60;
+        let t62 = prepared[20] - t35;
+        let t63 = mul_add(-p.d4, t28, mul_add(t7, t34, mul_add(t6, t32, -prepared[21])));
+        let t64 = t40 + prepared[22] - t58;
+        let t65 = t4 * t62;
+        let t66 = mul_add(t5, t43, -t65);
+        let t67 = t5 * t62;
+        let t68 = mul_add(-t4, t39, t67);
+        let t69 = mul_add(-t4, t64, t5 * t63);
+        let t70 = mul_add(t4, t43, t67);
+        let t71 = mul_add(t5, t39, t65);
+        let t72 = mul_add(t5, t64, t4 * t63);
+        let t73 = t45 * prepared[23];
+        let t74 = mul_add(t5, t71, mul_add(t4, t70, t73));
+        let t75 = prepared[24] + t45;
+        let t76 = prepared[25] + t47;
+        let t77 = mul_add(-t4, t68, mul_add(t5, t66, prepared[26]));
+        let t78 = prepared[27] + t59 + t60 + t73;
+        let t79 = mul_add(t5, t68, mul_add(t4, t66, mul_add(-p.a3, t47, -prepared[28])));
+        let t80 = mul_add(-p.a3, t30, prepared[29] + t69);
+        let t81 = t72 - prepared[30];
+        let t82 = t3 * t75;
+        let t83 = mul_add(-t2, t76, t82);
+        let t84 = mul_add(t3, t76, t2 * t75);
+        let t85 = t2 * t79;
+        let t86 = mul_add(t3, t77, -t85);
+        let t87 = t3 * t79;
+        let t88 = mul_add(-t2, t74, t87);
+        let t89 = mul_add(-t2, t81, t3 * t80);
+        let t90 = mul_add(t2, t77, t87);
+        let t91 = mul_add(t3, t74, t85);
+        let t92 = mul_add(t3, t81, t2 * t80);
+        let t93 = prepared[31] * t83;
+        let t94 = mul_add(t3, t91, mul_add(t2, t90, t93));
+        let t95 = -t76;
+        let t96 = mul_add(-t2, t72, t3 * t69);
+        let t97 = mul_add(t3, t72, t2 * t69);
+        let t98 = mul_add(-t2, t88, mul_add(t3, t86, prepared[34]));
+        let t99 = prepared[35] + t59 + t60 + t73 + t93;
+        let t100 = mul_add(
+            -p.a2,
+            t84,
+            mul_add(t3, t88, mul_add(t2, t86, -prepared[36])),
+        );
+        let t101 = mul_add(-p.a2, t30, prepared[37] + t89);
+        let t102 = t92 - prepared[38];
+        let t103 = mul_add(t0, t98, t1 * t100);
+        let t104 = mul_add(t1, t94, t0 * t100);
+        let t105 = mul_add(t1, t102, t0 * t101);
+        let t106 = mul_add(t1, t104, mul_add(t0, t103, prepared[39]));
+        let t107 = mul_add(t2, t95, t82);
+        let t108 = mul_add(p.a2, t107, t78);
+        let t109 = mul_add(t1, t92, t0 * t89);
+        let t110 = prepared[40] + t11;
+        let t111 = mul_add(t5, t110, -t46);
+        let t112 = mul_add(t4, t110, t44);
+        let t113 = mul_add(p.a3, t112, t61);
+        let t114 = mul_add(t3, t112, t2 * t111);
+        let t115 = mul_add(p.a2, t114, t113);
+        let t116 = mul_add(t1, t97, t0 * t96);
+        let t117 = mul_add(t7, prepared[41], -t29);
+        let t118 = mul_add(t6, prepared[41], t27);
+        let t119 = mul_add(p.d4, t117, -t23);
+        let t120 = mul_add(-t4, t119, t5 * t35);
+        let t121 = mul_add(-p.a3, t118, mul_add(t5, t119, t4 * t35));
+        let t122 = mul_add(p.a3, t4 * t117, t58);
+        let t123 = mul_add(t3, t4, t2 * t5);
+        let t124 = t117 * t123;
+        let t125 = mul_add(-t2, t121, t3 * t120);
+        let t126 = mul_add(-p.a2, t118, mul_add(t3, t121, t2 * t120));
+        let t127 = mul_add(p.a2, t124, t122);
+        let t128 = mul_add(t1, t126, t0 * t125);
+        let t129 = mul_add(t7, t49, t6 * t15);
+        let t130 = mul_add(p.a3, t53, t129);
+        let t131 = mul_add(t3, t53, t2 * t52);
+        let t132 = mul_add(p.a2, t131, t130);
+        let t133 = mul_add(t1, t57, t0 * t56);
+        out[(0, 0)] = t106;
+        out[(1, 0)] = t105;
+        out[(0, 1)] = t105;
+        out[(1, 1)] = t99;
+        out[(2, 0)] = t109;
+        out[(0, 2)] = t109;
+        out[(2, 1)] = t108;
+        out[(1, 2)] = t108;
+        out[(2, 2)] = t78;
+        out[(3, 0)] = t116;
+        out[(0, 3)] = t116;
+        out[(3, 1)] = t115;
+        out[(1, 3)] = t115;
+        out[(3, 2)] = t113;
+        out[(2, 3)] = t113;
+        out[(3, 3)] = t61;
+        out[(4, 0)] = t128;
+        out[(0, 4)] = t128;
+        out[(4, 1)] = t127;
+        out[(1, 4)] = t127;
+        out[(4, 2)] = t122;
+        out[(2, 4)] = t122;
+        out[(4, 3)] = t58;
+        out[(3, 4)] = t58;
         out[(4, 4)] = t23;
         out[(5, 0)] = t133;
         out[(0, 5)] = t133;
         out[(5, 1)] = t132;
         out[(1, 5)] = t132;
-        out[(5, 2)] = t128;
-        out[(2, 5)] = t128;
-        out[(5, 3)] = t121;
-        out[(3, 5)] = t121;
+        out[(5, 2)] = t130;
+        out[(2, 5)] = t130;
+        out[(5, 3)] = t129;
+        out[(3, 5)] = t129;
         out[(5, 4)] = t17;
         out[(4, 5)] = t17;
         out[(5, 5)] = prepared[7];
@@ -777,9 +781,9 @@ impl Dynamics<6> for Ur5 {
         let t111 = mul_add(t84, prepared[1], t83 * prepared[0]);
         let t112 = mul_add(t86, prepared[1], t85 * prepared[0]);
         let t113 = mul_add(
-            -t76,
-            prepared[5],
-            mul_add(-t72, prepared[3], t71 * prepared[2]),
+            -t72,
+            prepared[3],
+            mul_add(-t76, prepared[5], t71 * prepared[2]),
         );
         let t114 = mul_add(-t76, prepared[4], -t71 * prepared[3]);
         let t115 = mul_add(
@@ -935,8 +939,8 @@ impl Dynamics<6> for Ur5 {
                     t7,
                     t123,
                     mul_add(
-                        t95,
                         prepared[44],
+                        t95,
                         mul_add(
                             -t37,
                             t97,
@@ -1272,9 +1276,9 @@ impl Dynamics<6> for Ur5 {
             mul_add(t35, prepared[10], t33 * prepared[13]),
         );
         let t119 = mul_add(
-            -t47,
-            prepared[5],
-            mul_add(-t45, prepared[3], t44 * prepared[2]),
+            -t45,
+            prepared[3],
+            mul_add(-t47, prepared[5], t44 * prepared[2]),
         );
         let t120 = mul_add(-t47, prepared[4], -t44 * prepared[3]);
         let t121 = mul_add(
@@ -1665,10 +1669,10 @@ impl Dynamics<6> for Ur5 {
         let t34 = mul_add(-p.d5, t18, t32);
         let t35 = mul_add(t8, t30, t9 * t33);
         let t36 = mul_add(-t8, t33, t9 * t30);
-        let t37 = mul_add(-t13, prepared[24], t11 * prepared[25]);
-        let t38 = mul_add(-t16, prepared[16], t15 * prepared[44]);
-        let t39 = mul_add(-t19, prepared[8], t18 * prepared[14]);
-        let t40 = mul_add(-t22, prepared[0], t21 * prepared[1]);
+        let t37 = mul_add(t21, prepared[1], -t22 * prepared[0]);
+        let t38 = mul_add(-t13, prepared[24], t11 * prepared[25]);
+        let t39 = mul_add(-t16, prepared[16], t15 * prepared[44]);
+        let t40 = mul_add(-t19, prepared[8], t18 * prepared[14]);
         let t41 = mul_add(t0, prepared[53], -t1 * prepared[36]);
         let t42 = mul_add(qd[0], t41, qd[1] * prepared[37]);
         let t43 = mul_add(
@@ -1691,7 +1695,7 @@ impl Dynamics<6> for Ur5 {
                 mul_add(
                     t16,
                     prepared[22],
-                    mul_add(-t27, prepared[44], t28 * prepared[16]),
+                    mul_add(-t27, prepared[44], prepared[16] * t28),
                 ),
             ),
         );
@@ -1704,7 +1708,7 @@ impl Dynamics<6> for Ur5 {
                 mul_add(
                     t19,
                     prepared[13],
-                    mul_add(-t31, prepared[14], t32 * prepared[8]),
+                    mul_add(-prepared[14], t31, prepared[8] * t32),
                 ),
             ),
         );
@@ -1714,7 +1718,7 @@ impl Dynamics<6> for Ur5 {
             mul_add(
                 -t22,
                 prepared[4],
-                mul_add(-t21, prepared[5], mul_add(-t35, prepared[1], t36 * prepared[0])),
+                mul_add(-t21, prepared[5], mul_add(-prepared[1], t35, prepared[0] * t36)),
             ),
         );
         let t49 = mul_add(t15, prepared[57], t16 * prepared[20]);
@@ -1753,8 +1757,8 @@ impl Dynamics<6> for Ur5 {
                                                 qd[1] * prepared[54],
                                                 mul_add(
                                                     t34,
-                                                    t40,
-                                                    mul_add(-t30, t39, mul_add(t26, t38, -t24 * t37)),
+                                                    t37,
+                                                    mul_add(-t30, t40, mul_add(t26, t39, -t24 * t38)),
                                                 ),
                                             ),
                                         ),
@@ -1795,18 +1799,18 @@ impl Dynamics<6> for Ur5 {
                     t0,
                     prepared[50],
                     mul_add(
-                        -t17,
-                        prepared[1],
+                        -prepared[1],
+                        t17,
                         mul_add(
-                            -t16,
-                            prepared[0],
+                            -prepared[0],
+                            t16,
                             mul_add(
-                                -t15,
-                                prepared[44],
+                                -prepared[44],
+                                t15,
                                 mul_add(
-                                    -t13,
-                                    prepared[25],
-                                    mul_add(-t11, prepared[24], prepared[63]),
+                                    -prepared[25],
+                                    t13,
+                                    mul_add(-prepared[24], t11, prepared[63]),
                                 ),
                             ),
                         ),
@@ -1891,402 +1895,399 @@ impl MassMatrixDot<6> for Ur5 {
         let t66 = prepared[16] + t40;
         let t67 = prepared[17] - t15;
         let t68 = t59 - t60 + t63 + prepared[18];
-        let t69 = prepared[20] - t52;
-        let t70 = mul_add(-p.d4, t40, t61 + t62 - prepared[21]);
-        let t71 = t65 - t57 - t58 + prepared[22];
-        let t72 = t5 * t66;
-        let t73 = t4 * t67;
-        let t74 = t72 - t73;
-        let t75 = t4 * t66;
-        let t76 = t5 * t67;
-        let t77 = t75 + t76;
-        let t78 = t5 * t68;
-        let t79 = t4 * t69;
-        let t80 = t78 - t79;
-        let t81 = t5 * t69;
-        let t82 = t4 * t64;
-        let t83 = t81 - t82;
-        let t84 = t5 * t70;
-        let t85 = t4 * t71;
-        let t86 = t84 - t85;
-        let t87 = t4 * t68;
-        let t88 = t81 + t87;
-        let t89 = t5 * t64;
-        let t90 = t79 + t89;
-        let t91 = t4 * t70;
-        let t92 = t5 * t71;
-        let t93 = t91 + t92;
-        let t94 = t5 * t80;
-        let t95 = t4 * t83;
-        let t96 = t4 * t80;
-        let t97 = t5 * t83;
-        let t98 = mul_add(t74, prepared[23], mul_add(t5, t90, t4 * t88));
-        let t99 = prepared[24] + t74;
-        let t100 = prepared[25] + t77;
-        let t101 = t94 - t95 + prepared[26];
-        let t102 = mul_add(-p.a3, t77, t96 + t97 - prepared[28]);
-        let t103 = mul_add(-p.a3, t43, prepared[29] + t86);
-        let t104 = t93 - prepared[30];
-        let t105 = t3 * t99;
-        let t106 = t2 * t100;
-        let t107 = t105 - t106;
-        let t108 = t2 * t99;
-        let t109 = t3 * t100;
-        let t110 = t108 + t109;
-        let t111 = t3 * t101;
-        let t112 = t2 * t102;
-        let t113 = t111 - t112;
-        let t114 = t3 * t102;
-        let t115 = t2 * t98;
-        let t116 = t114 - t115;
-        let t117 = t3 * t103;
-        let t118 = t2 * t104;
-        let t119 = t117 - t118;
-        let t120 = t2 * t101;
-        let t121 = t114 + t120;
-        let t122 = t3 * t98;
-        let t123 = t112 + t122;
-        let t124 = t2 * t103;
-        let t125 = t3 * t104;
-        let t126 = t124 + t125;
-        let t127 = t3 * t113;
-        let t128 = t2 * t116;
-        let t129 = t2 * t113;
-        let t130 = t3 * t116;
-        let t131 = mul_add(t107, prepared[31], mul_add(t3, t123, t2 * t121));
-        let t132 = t127 - t128 + prepared[34];
-        let t133 = mul_add(-p.a2, t110, t129 + t130 - prepared[36]);
-        let t134 = mul_add(-p.a2, t43, prepared[37] + t119);
-        let t135 = t126 - prepared[38];
-        let t136 = t0 * t133;
-        let t137 = t1 * t133;
-        let t138 = mul_add(t0, t132, t137);
-        let t139 = mul_add(t1, t131, t136);
-        let t140 = -t100;
-        let t141 = prepared[40] + t15;
-        let t142 = t5 * t141;
-        let t143 = t142 - t75;
-        let t144 = t4 * t141;
-        let t145 = t72 + t144;
-        let t146 = t3 * t86;
-        let t147 = t2 * t93;
-        let t148 = t146 - t147;
-        let t149 = t2 * t86;
-        let t150 = t3 * t93;
-        let t151 = t149 + t150;
-        let t152 = t7 * prepared[41];
-        let t153 = t152 - t41;
-        let t154 = t6 * prepared[41];
-        let t155 = t38 + t154;
-        let t156 = mul_add(p.d4, t153, t28 + t29 - prepared[10]);
-        let t157 = t5 * t52;
-        let t158 = t4 * t156;
-        let t159 = t157 - t158;
-        let t160 = t4 * t52;
-        let t161 = t5 * t156;
-        let t162 = mul_add(-p.a3, t155, t160 + t161);
-        let t163 = t3 * t159;
-        let t164 = t2 * t162;
-        let t165 = t163 - t164;
-        let t166 = t2 * t159;
-        let t167 = t3 * t162;
-        let t168 = mul_add(-p.a2, t155, t166 + t167);
-        let t169 = -t12;
-        let t170 = mul_add(p.d5, t15, prepared[7]);
-        let t171 = t7 * t22;
-        let t172 = t6 * t170;
-        let t173 = mul_add(p.d4, t169, t171 - t172);
-        let t174 = mul_add(t65, t7, -t25 - t26);
-        let t175 = t5 * t7 * t15;
-        let t176 = t4 * t169;
-        let t177 = t175 + t176;
-        let t178 = t4 * t7 * t15;
-        let t179 = t5 * t169;
-        let t180 = t178 - t179;
-        let t181 = t5 * t173;
-        let t182 = t4 * t174;
-        let t183 = t181 - t182;
-        let t184 = t4 * t173;
-        let t185 = t5 * t174;
-        let t186 = mul_add(-p.a3, t6 * t15, t184 + t185);
-        let t187 = t3 * t183;
-        let t188 = t2 * t186;
-        let t189 = t187 - t188;
-        let t190 = t2 * t183;
-        let t191 = t3 * t186;
-        let t192 = mul_add(-p.a2, t6 * t15, t190 + t191);
-        let t193 = p.a3 * qd[3] * t5 * t153;
-        let t194 = -t13 - t14;
-        let t195 = qd[5] * t194;
-        let t196 = t11 - t10;
-        let t197 = qd[5] * t196;
-        let t198 = t19 * qd[5];
-        let t199 = mul_add(-t23, qd[5], t198);
-        let t200 = t17 * qd[5];
-        let t201 = mul_add(-t16, qd[5], -t200);
-        let t202 = t198 * t9;
-        let t203 = t200 * t8;
-        let t204 = qd[5] * t9 * t24;
-        let t205 = t8 * t201;
-        let t206 = prepared[6] * t197;
-        let t207 = mul_add(-t30, qd[5], mul_add(t9, t199, t202 - t203 + t206));
-        let t208 = t26 + t25;
-        let t209 = qd[5] * t208;
-        let t210 = mul_add(-t8, t9 * prepared[51], -t27);
-        let t211 = mul_add(qd[5], t210, mul_add(-p.d5, t195, -t8 * t199));
-        let t212 = t21 - t20;
-        let t213 = qd[5] * t212;
-        let t214 = t7 * t195;
-        let t215 = t41 * qd[4];
-        let t216 = t38 * qd[4];
-        let t217 = t6 * t195;
-        let t218 = mul_add(-t39, qd[4], t216 + t217);
-        let t219 = t47 * qd[4];
-        let t220 = t6 * t209;
-        let t221 = mul_add(-t53, qd[4], mul_add(t7, t207, -t219 - t220));
-        let t222 = t7 * t209;
-        let t223 = t45 * qd[4];
-        let t224 = mul_add(-t206, t6, mul_add(-t55, qd[4], t222 - t223));
-        let t225 = -t57 - t58;
-        let t226 = mul_add(qd[4], t225, mul_add(-t6, t213, t7 * t211));
-        let t227 = prepared[15] * t218;
-        let t228 = t203 - t202 - t204 - t205 + t227;
-        let t229 = mul_add(-t42, qd[4], t214 - t215);
-        let t230 = -t197;
-        let t231 = -t61 - t62;
-        let t232 = mul_add(qd[4], t231, mul_add(-t6, t224, mul_add(t7, t221, t227)));
-        let t233 = -t226;
-        let t234 = t5 * t229;
-        let t235 = t75 * qd[3];
-        let t236 = mul_add(-t4, t230, mul_add(-t76, qd[3], t234 - t235));
-        let t237 = t72 * qd[3];
-        let t238 = t4 * t229;
-        let t239 = mul_add(-t73, qd[3], mul_add(t5, t230, t237 + t238));
-        let t240 = t81 * qd[3];
-        let t241 = t4 * t233;
-        let t242 = mul_add(-t87, qd[3], mul_add(t5, t232, -t240 - t241));
-        let t243 = t5 * t233;
-        let t244 = t79 * qd[3];
-        let t245 = mul_add(-t4, t228, mul_add(-t89, qd[3], t243 - t244));
-        let t246 = mul_add(t4, t232, mul_add(t78, qd[3], t243 - t244));
-        let t247 = mul_add(-t82, qd[3], mul_add(t5, t228, t240 + t241));
-        let t248 = prepared[23] * t236;
-        let t249 = mul_add(-t4, t90, t5 * t88);
-        let t250 = mul_add(qd[3], t249, mul_add(t5, t247, mul_add(t4, t246, t248)));
-        let t251 = -t96 - t97;
-        let t252 = mul_add(qd[3], t251, mul_add(-t4, t245, t5 * t242));
-        let t253 = t94 - t95;
-        let t254 = mul_add(
-            qd[3],
-            t253,
-            mul_add(-p.a3, t239, mul_add(t5, t245, t4 * t242)),
-        );
-        let t255 = t3 * t236;
-        let t256 = t108 * qd[2];
-        let t257 = mul_add(-t2, t239, mul_add(-t109, qd[2], t255 - t256));
-        let t258 = t105 - t106;
-        let t259 = mul_add(qd[2], t258, mul_add(t3, t239, t2 * t236));
-        let t260 = t114 * qd[2];
-        let t261 = t2 * t254;
-        let t262 = mul_add(-t120, qd[2], mul_add(t3, t252, -t260 - t261));
-        let t263 = t3 * t254;
-        let t264 = t112 * qd[2];
-        let t265 = mul_add(-t2, t250, mul_add(-t122, qd[2], t263 - t264));
-        let t266 = mul_add(t2, t252, mul_add(t111, qd[2], t263 - t264));
-        let t267 = mul_add(-t115, qd[2], mul_add(t3, t250, t260 + t261));
-        let t268 = prepared[31] * t257;
-        let t269 = mul_add(-t2, t123, t3 * t121);
-        let t270 = mul_add(qd[2], t269, mul_add(t3, t267, mul_add(t2, t266, t268)));
-        let t271 = -t129 - t130;
-        let t272 = mul_add(qd[2], t271, mul_add(-t2, t265, t3 * t262));
-        let t273 = t127 - t128;
-        let t274 = mul_add(
-            qd[2],
-            t273,
-            mul_add(-p.a2, t259, mul_add(t3, t265, t2 * t262)),
-        );
-        let t275 = mul_add(qd[1], t132, t274);
-        let t276 = mul_add(t1, t275, mul_add(t0, t272, -t136 * qd[1]));
-        let t277 = mul_add(-t0, t131, t137);
-        let t278 = mul_add(qd[1], t277, mul_add(t1, t270, t0 * t274));
-        let t279 = mul_add(-t0, t139, t1 * t138);
-        let t280 = mul_add(qd[1], t279, mul_add(t1, t278, t0 * t276));
-        let t281 = t50 * qd[4];
-        let t282 = t6 * t211;
-        let t283 = t7 * t213;
-        let t284 = t51 * qd[4];
-        let t285 = p.d4 * t197;
-        let t286 = t59 - t60;
-        let t287 = mul_add(
+        let t69 = t5 * t66;
+        let t70 = t4 * t67;
+        let t71 = t69 - t70;
+        let t72 = t4 * t66;
+        let t73 = t5 * t67;
+        let t74 = t72 + t73;
+        let t75 = t5 * t68;
+        let t76 = t4 * t64;
+        let t77 = t4 * t68;
+        let t78 = t5 * t64;
+        let t79 = t5 * t52;
+        let t80 = t4 * t52;
+        let t81 = -t12;
+        let t82 = mul_add(p.d5, t15, prepared[7]);
+        let t83 = t7 * t22;
+        let t84 = t6 * t82;
+        let t85 = mul_add(p.d4, t81, t83 - t84);
+        let t86 = mul_add(t65, t7, -t25 - t26);
+        let t87 = t5 * t7 * t15;
+        let t88 = t4 * t81;
+        let t89 = t87 + t88;
+        let t90 = t4 * t7 * t15;
+        let t91 = t5 * t81;
+        let t92 = t90 - t91;
+        let t93 = t5 * t85;
+        let t94 = t4 * t86;
+        let t95 = t93 - t94;
+        let t96 = t4 * t85;
+        let t97 = t5 * t86;
+        let t98 = mul_add(-p.a3, t6 * t15, t96 + t97);
+        let t99 = t3 * t95;
+        let t100 = t2 * t98;
+        let t101 = t99 - t100;
+        let t102 = t2 * t95;
+        let t103 = t3 * t98;
+        let t104 = mul_add(-p.a2, t6 * t15, t102 + t103);
+        let t105 = -t13 - t14;
+        let t106 = qd[5] * t105;
+        let t107 = t11 - t10;
+        let t108 = qd[5] * t107;
+        let t109 = t19 * qd[5];
+        let t110 = mul_add(-t23, qd[5], t109);
+        let t111 = t17 * qd[5];
+        let t112 = mul_add(-t16, qd[5], -t111);
+        let t113 = t109 * t9;
+        let t114 = t111 * t8;
+        let t115 = qd[5] * t9 * t24;
+        let t116 = t8 * t112;
+        let t117 = prepared[6] * t108;
+        let t118 = mul_add(-t30, qd[5], mul_add(t9, t110, t113 - t114 + t117));
+        let t119 = t26 + t25;
+        let t120 = qd[5] * t119;
+        let t121 = t21 - t20;
+        let t122 = qd[5] * t121;
+        let t123 = t7 * t106;
+        let t124 = t41 * qd[4];
+        let t125 = t38 * qd[4];
+        let t126 = t6 * t106;
+        let t127 = mul_add(-t39, qd[4], t125 + t126);
+        let t128 = t47 * qd[4];
+        let t129 = t6 * t120;
+        let t130 = mul_add(-t53, qd[4], mul_add(t7, t118, -t128 - t129));
+        let t131 = t7 * t120;
+        let t132 = t45 * qd[4];
+        let t133 = mul_add(-t117, t6, mul_add(-t55, qd[4], t131 - t132));
+        let t134 = prepared[15] * t127;
+        let t135 = t114 - t113 - t115 - t116 + t134;
+        let t136 = mul_add(-t42, qd[4], t123 - t124);
+        let t137 = -t108;
+        let t138 = -t61 - t62;
+        let t139 = mul_add(qd[4], t138, mul_add(-t6, t133, mul_add(t7, t130, t134)));
+        let t140 = t5 * t136;
+        let t141 = t72 * qd[3];
+        let t142 = mul_add(-t4, t137, mul_add(-t73, qd[3], t140 - t141));
+        let t143 = t69 * qd[3];
+        let t144 = t4 * t136;
+        let t145 = mul_add(-t70, qd[3], mul_add(t5, t137, t143 + t144));
+        let t146 = t3 * t142;
+        let t147 = t50 * qd[4];
+        let t148 = t7 * t122;
+        let t149 = t51 * qd[4];
+        let t150 = p.d4 * t108;
+        let t151 = t59 - t60;
+        let t152 = mul_add(
             qd[4],
-            t286,
-            mul_add(-p.d4, t229, mul_add(t7, t224, t6 * t221)),
+            t151,
+            mul_add(-p.d4, t136, mul_add(t7, t133, t6 * t130)),
         );
-        let t288 = t284 - t281 - t282 - t283 + t285;
-        let t289 = t5 * t287;
-        let t290 = t91 * qd[3];
-        let t291 = t92 * qd[3];
-        let t292 = t4 * t288;
-        let t293 = mul_add(-p.a3, t218, t289 - t290 - t291 - t292);
-        let t294 = t84 - t85;
-        let t295 = mul_add(qd[3], t294, mul_add(t5, t288, t4 * t287));
-        let t296 = t3 * t293;
-        let t297 = t124 * qd[2];
-        let t298 = t125 * qd[2];
-        let t299 = t2 * t295;
-        let t300 = t3 * t295;
-        let t301 = mul_add(-p.a2, t218, t296 - t297 - t298 - t299);
-        let t302 = t117 - t118;
-        let t303 = mul_add(qd[2], t302, mul_add(t2, t293, t300));
-        let t304 = t1 * t303;
-        let t305 = mul_add(-t0, t135, t1 * t134);
-        let t306 = mul_add(qd[1], t305, mul_add(t0, t301, t304));
-        let t307 = t296 - t297 - t298 - t299;
-        let t308 = mul_add(-t0, t126, t1 * t119);
-        let t309 = mul_add(qd[1], t308, mul_add(t0, t307, t304));
-        let t310 = t289 - t290 - t291 - t292;
-        let t311 = -t149 - t150;
-        let t312 = mul_add(qd[2], t311, mul_add(t3, t310, -t299));
-        let t313 = t146 - t147;
-        let t314 = mul_add(qd[2], t313, mul_add(t2, t310, t300));
-        let t315 = mul_add(-t0, t151, t1 * t148);
-        let t316 = mul_add(qd[1], t315, mul_add(t1, t314, t0 * t312));
-        let t317 = t203 - t202 - t204 - t205;
-        let t318 = mul_add(-t154, qd[4], -t216 - t217);
-        let t319 = mul_add(t152, qd[4], t214 - t215);
-        let t320 = mul_add(p.d4, t318, -t317);
-        let t321 = -t160 - t161;
-        let t322 = mul_add(qd[3], t321, mul_add(-t4, t320, t5 * t226));
-        let t323 = t157 - t158;
-        let t324 = mul_add(
-            qd[3],
-            t323,
-            mul_add(-p.a3, t319, mul_add(t5, t320, t4 * t226)),
-        );
-        let t325 = -t166 - t167;
-        let t326 = mul_add(qd[2], t325, mul_add(-t2, t324, t3 * t322));
-        let t327 = t163 - t164;
-        let t328 = mul_add(
-            qd[2],
-            t327,
-            mul_add(-p.a2, t319, mul_add(t3, t324, t2 * t322)),
-        );
-        let t329 = mul_add(-t0, t168, t1 * t165);
-        let t330 = mul_add(qd[1], t329, mul_add(t1, t328, t0 * t326));
-        let t331 = -t195;
-        let t332 = mul_add(-qd[4], t22, -p.d5 * t197);
-        let t333 = mul_add(
+        let t153 = t5 * t152;
+        let t154 = t114 - t113 - t115 - t116;
+        let t155 = -t106;
+        let t156 = mul_add(-qd[4], t22, -p.d5 * t108);
+        let t157 = mul_add(
             t6,
-            t332,
-            mul_add(p.d4, t331, mul_add(-qd[4], t7 * t170, t222)),
+            t156,
+            mul_add(p.d4, t155, mul_add(-qd[4], t7 * t82, t131)),
         );
-        let t334 = mul_add(-t65, qd[4] * t6, mul_add(t285, t7, -t213));
-        let t335 = -t184 - t185;
-        let t336 = mul_add(qd[3], t335, mul_add(-t4, t334, t5 * t333));
-        let t337 = t181 - t182;
-        let t338 = mul_add(-t6, t197, -qd[4] * t7 * t15);
-        let t339 = mul_add(
+        let t158 = mul_add(-t65, qd[4] * t6, mul_add(t150, t7, -t122));
+        let t159 = -t96 - t97;
+        let t160 = mul_add(qd[3], t159, mul_add(-t4, t158, t5 * t157));
+        let t161 = t93 - t94;
+        let t162 = mul_add(-t6, t108, -qd[4] * t7 * t15);
+        let t163 = mul_add(
             p.a3,
-            t338,
-            mul_add(qd[3], t337, mul_add(t5, t334, t4 * t333)),
+            t162,
+            mul_add(qd[3], t161, mul_add(t5, t158, t4 * t157)),
         );
-        let t340 = -t190 - t191;
-        let t341 = mul_add(qd[2], t340, mul_add(-t2, t339, t3 * t336));
-        let t342 = t187 - t188;
-        let t343 = mul_add(-t6, t197, -qd[4] * t7 * t15);
-        let t344 = mul_add(
+        let t164 = -t102 - t103;
+        let t165 = mul_add(qd[2], t164, mul_add(-t2, t163, t3 * t160));
+        let t166 = t99 - t100;
+        let t167 = mul_add(-t6, t108, -qd[4] * t7 * t15);
+        let t168 = mul_add(
             p.a2,
-            t343,
-            mul_add(qd[2], t342, mul_add(t3, t339, t2 * t336)),
+            t167,
+            mul_add(qd[2], t166, mul_add(t3, t163, t2 * t160)),
         );
-        let t345 = mul_add(-t0, t192, t1 * t189);
-        let t346 = mul_add(qd[1], t345, mul_add(t1, t344, t0 * t341));
-        let t347 = mul_add(t6, t207, mul_add(t44, qd[4], t222 - t223));
-        let t348 = p.d5 * t7 * t197;
-        let t349 = mul_add(t206, t7, mul_add(-t48, qd[4], t219 + t220));
-        let t350 = qd[4] * t7 * t54;
-        let t351 = t6 * t347;
-        let t352 = t7 * t349;
-        let t353 = qd[4] * t6 * t56;
-        let t354 = t248 + t268 + t350 + t351 + t352 - t353;
-        let t355 = -t239;
-        let t356 = mul_add(t2, t355, mul_add(qd[2], t3 * t140, t255 - t256));
-        let t357 = mul_add(p.a2, t356, t248 + t350 + t351 + t352 - t353);
-        let t358 = t5 * t197;
-        let t359 = mul_add(-t144, qd[3], t358 - t237 - t238);
-        let t360 = t4 * t197;
-        let t361 = mul_add(t142, qd[3], t234 - t235 + t360);
-        let t362 = p.a3 * t361;
-        let t363 = mul_add(-t2, t145, t3 * t143);
-        let t364 = mul_add(qd[2], t363, mul_add(t3, t361, t2 * t359));
-        let t365 = mul_add(p.a2, t364, t350 + t351 + t352 - t353 + t362);
-        let t366 = p.a3 * t4 * t318;
-        let t367 = mul_add(-t2, t4, t3 * t5);
-        let t368 = mul_add(t3, t5, -t2 * t4);
-        let t369 = mul_add(qd[3], t368, qd[2] * t367);
-        let t370 = mul_add(t3, t4, t2 * t5);
-        let t371 = mul_add(t318, t370, t153 * t369);
-        let t372 = mul_add(p.a2, t371, t193 + t281 + t282 + t283 - t284 + t366);
-        let t373 = t171 * qd[4];
-        let t374 = t172 * qd[4];
-        let t375 = t179 - t178;
-        let t376 = mul_add(
+        let t169 = mul_add(-t0, t104, t1 * t101);
+        let t170 = mul_add(qd[1], t169, mul_add(t1, t168, t0 * t165));
+        let t171 = mul_add(t6, t118, mul_add(t44, qd[4], t131 - t132));
+        let t172 = p.d5 * t7 * t108;
+        let t173 = mul_add(t117, t7, mul_add(-t48, qd[4], t128 + t129));
+        let t174 = -t145;
+        let t175 = t5 * t108;
+        let t176 = t4 * t108;
+        let t177 = t83 * qd[4];
+        let t178 = t84 * qd[4];
+        let t179 = t91 - t90;
+        let t180 = mul_add(
             qd[3],
-            t375,
-            mul_add(t4, t331, mul_add(-qd[4], t5 * t6 * t15, t358 * t7)),
+            t179,
+            mul_add(t4, t155, mul_add(-qd[4], t5 * t6 * t15, t175 * t7)),
         );
-        let t377 = t175 + t176;
-        let t378 = mul_add(
+        let t181 = t87 + t88;
+        let t182 = mul_add(
             qd[3],
-            t377,
-            mul_add(-t5, t331, mul_add(-qd[4], t4 * t6 * t15, t360 * t7)),
+            t181,
+            mul_add(-t5, t155, mul_add(-qd[4], t4 * t6 * t15, t176 * t7)),
         );
-        let t379 = p.a3 * t378;
-        let t380 = mul_add(-t2, t180, t3 * t177);
-        let t381 = mul_add(qd[2], t380, mul_add(t3, t378, t2 * t376));
-        let t382 = mul_add(p.a2, t381, t220 + t348 + t373 - t374 + t379);
-        let t383 = t248 + t350 + t351 + t352 - t353;
-        let t384 = t350 + t351 + t352 - t353 + t362;
-        let t385 = t193 + t281 + t282 + t283 - t284 + t366;
-        let t386 = t220 + t348 + t373 - t374 + t379;
-        let t387 = t350 + t351 + t352 - t353;
-        let t388 = t281 + t282 + t283 - t284;
-        let t389 = t220 + t348 + t373 - t374;
-        out[(0, 0)] = t280;
-        out[(1, 0)] = t306;
-        out[(0, 1)] = t306;
-        out[(1, 1)] = t354;
-        out[(2, 0)] = t309;
-        out[(0, 2)] = t309;
-        out[(2, 1)] = t357;
-        out[(1, 2)] = t357;
+        let t183 = p.a3 * t182;
+        let t184 = mul_add(-t2, t92, t3 * t89);
+        let t185 = mul_add(qd[2], t184, mul_add(t3, t182, t2 * t180));
+        let t186 = mul_add(p.a2, t185, t129 + t172 + t177 - t178 + t183);
+        let t187 = t129 + t172 + t177 - t178 + t183;
+        let t188 = mul_add(-t6, t56, t7 * t54);
+        let t189 = mul_add(qd[4], t188, mul_add(t7, t173, t6 * t171));
+        let t190 = t129 + t172 + t177 - t178;
+        let t191 = prepared[20] - t52;
+        let t192 = mul_add(-p.d4, t40, t61 + t62 - prepared[21]);
+        let t193 = t65 - t57 - t58 + prepared[22];
+        let t194 = t4 * t191;
+        let t195 = t75 - t194;
+        let t196 = t5 * t191;
+        let t197 = t196 - t76;
+        let t198 = t5 * t192;
+        let t199 = t4 * t193;
+        let t200 = t198 - t199;
+        let t201 = t77 + t196;
+        let t202 = t78 + t194;
+        let t203 = t4 * t192;
+        let t204 = t5 * t193;
+        let t205 = t203 + t204;
+        let t206 = t5 * t195;
+        let t207 = t4 * t197;
+        let t208 = t4 * t195;
+        let t209 = t5 * t197;
+        let t210 = mul_add(t71, prepared[23], mul_add(t5, t202, t4 * t201));
+        let t211 = prepared[24] + t71;
+        let t212 = prepared[25] + t74;
+        let t213 = prepared[26] + t206 - t207;
+        let t214 = mul_add(-p.a3, t74, t208 - prepared[28] + t209);
+        let t215 = mul_add(-p.a3, t43, prepared[29] + t200);
+        let t216 = t205 - prepared[30];
+        let t217 = t3 * t211;
+        let t218 = t2 * t212;
+        let t219 = t217 - t218;
+        let t220 = t2 * t211;
+        let t221 = t3 * t212;
+        let t222 = t220 + t221;
+        let t223 = t3 * t213;
+        let t224 = t2 * t214;
+        let t225 = t223 - t224;
+        let t226 = t3 * t214;
+        let t227 = t2 * t210;
+        let t228 = t226 - t227;
+        let t229 = t3 * t215;
+        let t230 = t2 * t216;
+        let t231 = t229 - t230;
+        let t232 = t2 * t213;
+        let t233 = t226 + t232;
+        let t234 = t3 * t210;
+        let t235 = t224 + t234;
+        let t236 = t2 * t215;
+        let t237 = t3 * t216;
+        let t238 = t236 + t237;
+        let t239 = t3 * t225;
+        let t240 = t2 * t228;
+        let t241 = t2 * t225;
+        let t242 = t3 * t228;
+        let t243 = mul_add(prepared[31], t219, mul_add(t3, t235, t2 * t233));
+        let t244 = -t212;
+        let t245 = t3 * t200;
+        let t246 = t2 * t205;
+        let t247 = t245 - t246;
+        let t248 = t2 * t200;
+        let t249 = t3 * t205;
+        let t250 = t248 + t249;
+        let t251 = prepared[34] + t239 - t240;
+        let t252 = mul_add(-p.a2, t222, t241 - prepared[36] + t242);
+        let t253 = mul_add(-p.a2, t43, prepared[37] + t231);
+        let t254 = t238 - prepared[38];
+        let t255 = t0 * t252;
+        let t256 = t1 * t252;
+        let t257 = mul_add(t0, t251, t256);
+        let t258 = mul_add(t1, t243, t255);
+        let t259 = prepared[40] + t15;
+        let t260 = t5 * t259;
+        let t261 = t260 - t72;
+        let t262 = t4 * t259;
+        let t263 = t69 + t262;
+        let t264 = t7 * prepared[41];
+        let t265 = t264 - t41;
+        let t266 = t6 * prepared[41];
+        let t267 = t38 + t266;
+        let t268 = mul_add(p.d4, t265, t28 + t29 - prepared[10]);
+        let t269 = t4 * t268;
+        let t270 = t79 - t269;
+        let t271 = t5 * t268;
+        let t272 = mul_add(-p.a3, t267, t80 + t271);
+        let t273 = t3 * t270;
+        let t274 = t2 * t272;
+        let t275 = t273 - t274;
+        let t276 = t2 * t270;
+        let t277 = t3 * t272;
+        let t278 = mul_add(-p.a2, t267, t276 + t277);
+        let t279 = p.a3 * qd[3] * t5 * t265;
+        let t280 = mul_add(-t8, t9 * prepared[51], -t27);
+        let t281 = mul_add(qd[5], t280, mul_add(-p.d5, t106, -t8 * t110));
+        let t282 = -t57 - t58;
+        let t283 = mul_add(qd[4], t282, mul_add(t7, t281, -t6 * t122));
+        let t284 = -t283;
+        let t285 = t196 * qd[3];
+        let t286 = t4 * t284;
+        let t287 = mul_add(-t77, qd[3], mul_add(t5, t139, -t285 - t286));
+        let t288 = t5 * t284;
+        let t289 = t194 * qd[3];
+        let t290 = mul_add(-t4, t135, mul_add(-t78, qd[3], t288 - t289));
+        let t291 = mul_add(t4, t139, mul_add(t75, qd[3], t288 - t289));
+        let t292 = mul_add(-t76, qd[3], mul_add(t5, t135, t285 + t286));
+        let t293 = prepared[23] * t142;
+        let t294 = mul_add(-t4, t202, t5 * t201);
+        let t295 = mul_add(qd[3], t294, mul_add(t5, t292, mul_add(t4, t291, t293)));
+        let t296 = -t208 - t209;
+        let t297 = mul_add(qd[3], t296, mul_add(-t4, t290, t5 * t287));
+        let t298 = t206 - t207;
+        let t299 = mul_add(
+            qd[3],
+            t298,
+            mul_add(t5, t290, mul_add(t4, t287, -p.a3 * t145)),
+        );
+        let t300 = t220 * qd[2];
+        let t301 = mul_add(-t221, qd[2], mul_add(-t2, t145, t146 - t300));
+        let t302 = t217 - t218;
+        let t303 = mul_add(qd[2], t302, mul_add(t3, t145, t2 * t142));
+        let t304 = t226 * qd[2];
+        let t305 = t2 * t299;
+        let t306 = mul_add(-t232, qd[2], mul_add(t3, t297, -t304 - t305));
+        let t307 = t3 * t299;
+        let t308 = t224 * qd[2];
+        let t309 = mul_add(-t2, t295, mul_add(-t234, qd[2], t307 - t308));
+        let t310 = mul_add(t2, t297, mul_add(t223, qd[2], t307 - t308));
+        let t311 = mul_add(-t227, qd[2], mul_add(t3, t295, t304 + t305));
+        let t312 = prepared[31] * t301;
+        let t313 = mul_add(-t2, t235, t3 * t233);
+        let t314 = mul_add(qd[2], t313, mul_add(t3, t311, mul_add(t2, t310, t312)));
+        let t315 = -t241 - t242;
+        let t316 = mul_add(qd[2], t315, mul_add(-t2, t309, t3 * t306));
+        let t317 = t239 - t240;
+        let t318 = mul_add(
+            qd[2],
+            t317,
+            mul_add(-p.a2, t303, mul_add(t3, t309, t2 * t306)),
+        );
+        let t319 = mul_add(qd[1], t251, t318);
+        let t320 = mul_add(t1, t319, mul_add(t0, t316, -t255 * qd[1]));
+        let t321 = mul_add(-t0, t243, t256);
+        let t322 = mul_add(qd[1], t321, mul_add(t1, t314, t0 * t318));
+        let t323 = mul_add(-t0, t258, t1 * t257);
+        let t324 = mul_add(qd[1], t323, mul_add(t1, t322, t0 * t320));
+        let t325 = t6 * t281;
+        let t326 = t149 - t147 - t148 + t150 - t325;
+        let t327 = t203 * qd[3];
+        let t328 = t204 * qd[3];
+        let t329 = t4 * t326;
+        let t330 = mul_add(-p.a3, t127, t153 - t327 - t328 - t329);
+        let t331 = t198 - t199;
+        let t332 = mul_add(qd[3], t331, mul_add(t5, t326, t4 * t152));
+        let t333 = t3 * t330;
+        let t334 = t236 * qd[2];
+        let t335 = t237 * qd[2];
+        let t336 = t2 * t332;
+        let t337 = t3 * t332;
+        let t338 = mul_add(-p.a2, t127, t333 - t334 - t335 - t336);
+        let t339 = t229 - t230;
+        let t340 = mul_add(qd[2], t339, mul_add(t2, t330, t337));
+        let t341 = t1 * t340;
+        let t342 = mul_add(-t0, t254, t1 * t253);
+        let t343 = mul_add(qd[1], t342, mul_add(t0, t338, t341));
+        let t344 = t333 - t334 - t335 - t336;
+        let t345 = mul_add(-t0, t238, t1 * t231);
+        let t346 = mul_add(qd[1], t345, mul_add(t0, t344, t341));
+        let t347 = t153 - t327 - t328 - t329;
+        let t348 = -t248 - t249;
+        let t349 = mul_add(qd[2], t348, mul_add(t3, t347, -t336));
+        let t350 = t245 - t246;
+        let t351 = mul_add(qd[2], t350, mul_add(t2, t347, t337));
+        let t352 = mul_add(-t0, t250, t1 * t247);
+        let t353 = mul_add(qd[1], t352, mul_add(t1, t351, t0 * t349));
+        let t354 = mul_add(-t266, qd[4], -t125 - t126);
+        let t355 = mul_add(t264, qd[4], t123 - t124);
+        let t356 = mul_add(p.d4, t354, -t154);
+        let t357 = -t80 - t271;
+        let t358 = mul_add(qd[3], t357, mul_add(-t4, t356, t5 * t283));
+        let t359 = t79 - t269;
+        let t360 = mul_add(
+            qd[3],
+            t359,
+            mul_add(-p.a3, t355, mul_add(t5, t356, t4 * t283)),
+        );
+        let t361 = -t276 - t277;
+        let t362 = mul_add(qd[2], t361, mul_add(-t2, t360, t3 * t358));
+        let t363 = t273 - t274;
+        let t364 = mul_add(
+            qd[2],
+            t363,
+            mul_add(-p.a2, t355, mul_add(t3, t360, t2 * t358)),
+        );
+        let t365 = mul_add(-t0, t278, t1 * t275);
+        let t366 = mul_add(qd[1], t365, mul_add(t1, t364, t0 * t362));
+        let t367 = t293 + t312 + t189;
+        let t368 = mul_add(qd[2], t3 * t244, mul_add(t2, t174, t146 - t300));
+        let t369 = mul_add(p.a2, t368, t293 + t189);
+        let t370 = mul_add(-t262, qd[3], t175 - t143 - t144);
+        let t371 = mul_add(t260, qd[3], t140 - t141 + t176);
+        let t372 = p.a3 * t371;
+        let t373 = mul_add(-t2, t263, t3 * t261);
+        let t374 = mul_add(qd[2], t373, mul_add(t3, t371, t2 * t370));
+        let t375 = mul_add(p.a2, t374, t372 + t189);
+        let t376 = p.a3 * t4 * t354;
+        let t377 = mul_add(-t2, t4, t3 * t5);
+        let t378 = mul_add(t3, t5, -t2 * t4);
+        let t379 = mul_add(qd[3], t378, qd[2] * t377);
+        let t380 = mul_add(t3, t4, t2 * t5);
+        let t381 = mul_add(t354, t380, t265 * t379);
+        let t382 = mul_add(p.a2, t381, t147 + t148 - t149 + t279 + t325 + t376);
+        let t383 = t293 + t189;
+        let t384 = t372 + t189;
+        let t385 = t147 + t148 - t149 + t279 + t325 + t376;
+        let t386 = t147 + t148 - t149 + t325;
+        out[(0, 0)] = t324;
+        out[(1, 0)] = t343;
+        out[(0, 1)] = t343;
+        out[(1, 1)] = t367;
+        out[(2, 0)] = t346;
+        out[(0, 2)] = t346;
+        out[(2, 1)] = t369;
+        out[(1, 2)] = t369;
         out[(2, 2)] = t383;
-        out[(3, 0)] = t316;
-        out[(0, 3)] = t316;
-        out[(3, 1)] = t365;
-        out[(1, 3)] = t365;
+        out[(3, 0)] = t353;
+        out[(0, 3)] = t353;
+        out[(3, 1)] = t375;
+        out[(1, 3)] = t375;
         out[(3, 2)] = t384;
         out[(2, 3)] = t384;
-        out[(3, 3)] = t387;
-        out[(4, 0)] = t330;
-        out[(0, 4)] = t330;
-        out[(4, 1)] = t372;
-        out[(1, 4)] = t372;
+        out[(3, 3)] = t189;
+        out[(4, 0)] = t366;
+        out[(0, 4)] = t366;
+        out[(4, 1)] = t382;
+        out[(1, 4)] = t382;
         out[(4, 2)] = t385;
         out[(2, 4)] = t385;
-        out[(4, 3)] = t388;
-        out[(3, 4)] = t388;
-        out[(4, 4)] = t317;
-        out[(5, 0)] = t346;
-        out[(0, 5)] = t346;
-        out[(5, 1)] = t382;
-        out[(1, 5)] = t382;
-        out[(5, 2)] = t386;
-        out[(2, 5)] = t386;
-        out[(5, 3)] = t389;
-        out[(3, 5)] = t389;
-        out[(5, 4)] = t213;
-        out[(4, 5)] = t213;
+        out[(4, 3)] = t386;
+        out[(3, 4)] = t386;
+        out[(4, 4)] = t154;
+        out[(5, 0)] = t170;
+        out[(0, 5)] = t170;
+        out[(5, 1)] = t186;
+        out[(1, 5)] = t186;
+        out[(5, 2)] = t187;
+        out[(2, 5)] = t187;
+        out[(5, 3)] = t190;
+        out[(3, 5)] = t190;
+        out[(5, 4)] = t122;
+        out[(4, 5)] = t122;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2337,692 +2338,702 @@ impl CoriolisMatrix<6> for Ur5 {
         let t39 = mul_add(-t6, t30, t7 * t29);
         let t40 = mul_add(t6, t27, t37);
         let t41 = mul_add(t7, t25, t35);
-        let t42 = mul_add(t7, t30, t6 * t29);
-        let t43 = t7 * t36;
-        let t44 = t6 * t38;
-        let t45 = t6 * t36;
-        let t46 = t7 * t38;
-        let t47 = -t42;
-        let t48 = t34 * prepared[15];
-        let t49 = prepared[10] - t19 - t20 + t48;
-        let t50 = p.d4 * t11;
-        let t51 = prepared[16] + t32;
-        let t52 = prepared[17] - t11;
-        let t53 = t43 - t44 + t48 + prepared[18];
-        let t54 = prepared[20] - t39;
-        let t55 = mul_add(-p.d4, t32, t45 + t46 - prepared[21]);
-        let t56 = t50 + prepared[22] - t42;
-        let t57 = t5 * t51;
-        let t58 = mul_add(-t4, t52, t57);
-        let t59 = t4 * t51;
-        let t60 = mul_add(t5, t52, t59);
-        let t61 = t4 * t54;
-        let t62 = mul_add(t5, t53, -t61);
-        let t63 = t5 * t54;
-        let t64 = mul_add(-t4, t49, t63);
-        let t65 = mul_add(-t4, t56, t5 * t55);
-        let t66 = mul_add(t4, t53, t63);
-        let t67 = mul_add(t5, t49, t61);
-        let t68 = mul_add(t5, t56, t4 * t55);
-        let t69 = t5 * t62;
-        let t70 = t4 * t64;
-        let t71 = t4 * t62;
-        let t72 = t5 * t64;
-        let t73 = mul_add(t58, prepared[23], mul_add(t5, t67, t4 * t66));
-        let t74 = prepared[24] + t58;
-        let t75 = prepared[25] + t60;
-        let t76 = t69 - t70 + prepared[26];
-        let t77 = mul_add(-p.a3, t60, t71 + t72 - prepared[28]);
-        let t78 = mul_add(-p.a3, t34, prepared[29] + t65);
-        let t79 = t68 - prepared[30];
-        let t80 = mul_add(-t2, t75, t3 * t74);
-        let t81 = t2 * t74;
-        let t82 = mul_add(t3, t75, t81);
-        let t83 = t2 * t77;
-        let t84 = mul_add(t3, t76, -t83);
-        let t85 = t3 * t77;
-        let t86 = mul_add(-t2, t73, t85);
-        let t87 = mul_add(-t2, t79, t3 * t78);
-        let t88 = mul_add(t2, t76, t85);
-        let t89 = mul_add(t3, t73, t83);
-        let t90 = mul_add(t3, t79, t2 * t78);
-        let t91 = t3 * t84;
-        let t92 = t2 * t86;
-        let t93 = t2 * t84;
-        let t94 = t3 * t86;
-        let t95 = mul_add(t80, prepared[31], mul_add(t3, t89, t2 * t88));
-        let t96 = t91 - t92 + prepared[34];
-        let t97 = mul_add(-p.a2, t82, t93 + t94 - prepared[36]);
-        let t98 = mul_add(-p.a2, t34, prepared[37] + t87);
-        let t99 = t90 - prepared[38];
-        let t100 = t0 * t97;
-        let t101 = mul_add(t1, t96, -t100);
-        let t102 = t1 * t97;
-        let t103 = mul_add(-t0, t95, t102);
-        let t104 = mul_add(-t0, t99, t1 * t98);
-        let t105 = mul_add(t0, t96, t102);
-        let t106 = mul_add(t1, t95, t100);
-        let t107 = -t75;
-        let t108 = mul_add(t3, t107, -t81);
-        let t109 = t1 * t87;
-        let t110 = t0 * t90;
-        let t111 = t109 - t110;
-        let t112 = prepared[40] + t11;
-        let t113 = mul_add(t5, t112, -t59);
-        let t114 = mul_add(t4, t112, t57);
-        let t115 = t3 * t113;
-        let t116 = mul_add(-t2, t114, t115);
-        let t117 = t3 * t65;
-        let t118 = mul_add(-t2, t68, t117);
-        let t119 = t2 * t65;
-        let t120 = mul_add(t3, t68, t119);
-        let t121 = t1 * t118;
-        let t122 = mul_add(-t0, t120, t121);
-        let t123 = mul_add(t7, prepared[41], -t33);
-        let t124 = mul_add(t6, prepared[41], t31);
-        let t125 = mul_add(p.d4, t123, t19 + t20 - prepared[10]);
-        let t126 = mul_add(-t4, t125, t5 * t39);
-        let t127 = t4 * t39;
-        let t128 = t5 * t125;
-        let t129 = mul_add(-p.a3, t124, t127 + t128);
-        let t130 = mul_add(-t2, t4, t3 * t5);
-        let t131 = t123 * t130;
-        let t132 = t3 * t126;
-        let t133 = mul_add(-t2, t129, t132);
-        let t134 = t2 * t126;
-        let t135 = t3 * t129;
-        let t136 = mul_add(-p.a2, t124, t134 + t135);
-        let t137 = t1 * t133;
-        let t138 = mul_add(-t0, t136, t137);
-        let t139 = -t10;
-        let t140 = t23 + prepared[7];
-        let t141 = mul_add(-t6, t140, t7 * t15);
-        let t142 = p.d4 * t139;
-        let t143 = t50 * t7;
-        let t144 = t142 + t141;
-        let t145 = t143 - t17;
-        let t146 = t5 * t7 * t11;
-        let t147 = t4 * t139;
-        let t148 = t146 + t147;
-        let t149 = t4 * t7 * t11;
-        let t150 = t5 * t139;
-        let t151 = t149 - t150;
-        let t152 = mul_add(-t4, t145, t5 * t144);
-        let t153 = t4 * t144;
-        let t154 = t5 * t145;
-        let t155 = p.a3 * t6 * t11;
-        let t156 = t153 + t154 - t155;
-        let t157 = t3 * t148;
-        let t158 = mul_add(-t2, t151, t157);
-        let t159 = t3 * t152;
-        let t160 = mul_add(-t2, t156, t159);
-        let t161 = t2 * t152;
-        let t162 = t3 * t156;
-        let t163 = p.a2 * t6 * t11;
-        let t164 = t161 + t162 - t163;
-        let t165 = t1 * t160;
-        let t166 = mul_add(-t0, t164, t165);
-        let t167 = t101 - t106;
-        let t168 = t103 + t105;
-        let t169 = mul_add(t1, t168, t0 * t167);
-        let t170 = -t82;
-        let t171 = -t88;
-        let t172 = -t89;
-        let t173 = prepared[31] * t170;
-        let t174 = mul_add(-t2, t89, mul_add(t3, t88, t93 + t94 + t173));
-        let t175 = mul_add(-t2, t172, mul_add(t3, t171, -t93 - t94));
-        let t176 = mul_add(t3, t172, mul_add(t2, t171, mul_add(-p.a2, t80, t91 - t92)));
-        let t177 = mul_add(t0, t175, t1 * t176);
-        let t178 = mul_add(t1, t174, t0 * t176);
-        let t179 = mul_add(t1, t178, t0 * t177);
-        let t180 = -t90;
-        let t181 = t0 * t180;
-        let t182 = t109 + t181;
-        let t183 = -t120;
-        let t184 = mul_add(t0, t183, t121);
-        let t185 = p.a2 * t116;
-        let t186 = -t134 - t135;
-        let t187 = mul_add(t0, t186, t137);
-        let t188 = p.a2 * t131;
-        let t189 = -t161 - t162;
-        let t190 = mul_add(t0, t189, t165);
-        let t191 = p.a2 * t158;
-        let t192 = -t60;
-        let t193 = -t66;
-        let t194 = -t67;
-        let t195 = prepared[23] * t192;
-        let t196 = mul_add(-t4, t67, mul_add(t5, t66, t71 + t72 + t195));
-        let t197 = mul_add(-t4, t194, mul_add(t5, t193, -t71 - t72));
-        let t198 = mul_add(t5, t194, mul_add(t4, t193, mul_add(-p.a3, t58, t69 - t70)));
-        let t199 = t3 * t192;
-        let t200 = mul_add(-t2, t58, t199);
-        let t201 = mul_add(t3, t58, t2 * t192);
-        let t202 = t2 * t198;
-        let t203 = mul_add(t3, t197, -t202);
-        let t204 = t3 * t198;
-        let t205 = mul_add(-t2, t196, t204);
-        let t206 = mul_add(t2, t197, t204);
-        let t207 = mul_add(t3, t196, t202);
-        let t208 = prepared[31] * t200;
-        let t209 = mul_add(t3, t207, mul_add(t2, t206, t208));
-        let t210 = mul_add(-t2, t205, t3 * t203);
-        let t211 = mul_add(-p.a2, t201, mul_add(t3, t205, t2 * t203));
-        let t212 = mul_add(t0, t210, t1 * t211);
-        let t213 = mul_add(t1, t209, t0 * t211);
-        let t214 = mul_add(t1, t213, t0 * t212);
-        let t215 = -t68;
-        let t216 = mul_add(t3, t215, -t119);
-        let t217 = mul_add(t2, t215, t117);
-        let t218 = mul_add(t1, t217, t0 * t216);
-        let t219 = t195 + t208;
-        let t220 = -t58;
-        let t221 = mul_add(t2, t220, t199);
-        let t222 = mul_add(p.a2, t221, t195);
-        let t223 = -t114;
-        let t224 = p.a3 * t113;
-        let t225 = mul_add(t2, t223, t115);
-        let t226 = mul_add(p.a2, t225, t224);
-        let t227 = -t127 - t128;
-        let t228 = mul_add(t3, t227, -t134);
-        let t229 = mul_add(t2, t227, t132);
-        let t230 = mul_add(t1, t229, t0 * t228);
-        let t231 = p.a3 * t5 * t123;
-        let t232 = t188 + t231;
-        let t233 = -t153 - t154;
-        let t234 = mul_add(t3, t233, -t161);
-        let t235 = mul_add(t2, t233, t159);
-        let t236 = mul_add(t1, t235, t0 * t234);
-        let t237 = -t151;
-        let t238 = p.a3 * t148;
-        let t239 = mul_add(t2, t237, t157);
-        let t240 = mul_add(p.a2, t239, t238);
-        let t241 = -t40;
-        let t242 = -t41;
-        let t243 = -t34;
-        let t244 = t32 * prepared[15];
-        let t245 = mul_add(-t6, t242, mul_add(t7, t241, t244 - t45 - t46));
-        let t246 = t4 * t42;
-        let t247 = mul_add(t5, t245, -t246);
-        let t248 = t5 * t42;
-        let t249 = mul_add(-t244, t4, t248);
-        let t250 = mul_add(t4, t245, t248);
-        let t251 = mul_add(t244, t5, t246);
-        let t252 = p.a3 * t5 * t243;
-        let t253 = t5 * prepared[23] * t243;
-        let t254 = mul_add(t5, t251, mul_add(t4, t250, t253));
-        let t255 = mul_add(-t4, t249, t5 * t247);
-        let t256 = mul_add(-p.a3, t243, t247);
-        let t257 = mul_add(t4, t256, t5 * t249);
-        let t258 = mul_add(-t2, t4, t3 * t5);
-        let t259 = t243 * t258;
-        let t260 = mul_add(t3, t4, t2 * t5);
-        let t261 = t243 * t260;
-        let t262 = t2 * t257;
-        let t263 = mul_add(t3, t255, -t262);
-        let t264 = t3 * t257;
-        let t265 = mul_add(-t2, t254, t264);
-        let t266 = mul_add(t2, t255, t264);
-        let t267 = mul_add(t3, t254, t262);
-        let t268 = p.a2 * t259;
-        let t269 = prepared[31] * t259;
-        let t270 = mul_add(t3, t267, mul_add(t2, t266, t269));
-        let t271 = mul_add(-t2, t265, t3 * t263);
-        let t272 = mul_add(-p.a2, t261, mul_add(t3, t265, t2 * t263));
-        let t273 = mul_add(t0, t271, t1 * t272);
-        let t274 = mul_add(t1, t270, t0 * t272);
-        let t275 = mul_add(t1, t274, t0 * t273);
-        let t276 = mul_add(-p.d4, t243, mul_add(t7, t242, mul_add(t6, t241, t43 - t44)));
-        let t277 = -t39;
-        let t278 = t5 * t276;
-        let t279 = t4 * t277;
-        let t280 = mul_add(-p.a3, t32, t278 - t279);
-        let t281 = mul_add(t5, t277, t4 * t276);
-        let t282 = t3 * t280;
-        let t283 = t2 * t281;
-        let t284 = t3 * t281;
-        let t285 = mul_add(-p.a2, t32, t282 - t283);
-        let t286 = mul_add(t2, t280, t284);
-        let t287 = t1 * t286;
-        let t288 = mul_add(t0, t285, t287);
-        let t289 = t7 * t40;
-        let t290 = t6 * t41;
-        let t291 = t45 + t46 + t253 + t269 + t289 - t290;
-        let t292 = t282 - t283;
-        let t293 = mul_add(t0, t292, t287);
-        let t294 = t45 + t46 + t253 + t268 + t289 - t290;
-        let t295 = t45 + t46 + t253 + t289 - t290;
-        let t296 = t278 - t279;
-        let t297 = mul_add(t3, t296, -t283);
-        let t298 = mul_add(t2, t296, t284);
-        let t299 = mul_add(t1, t298, t0 * t297);
-        let t300 = t45 + t46 + t252 + t268 + t289 - t290;
-        let t301 = t45 + t46 + t252 + t289 - t290;
-        let t302 = t45 + t46 + t289 - t290;
-        let t303 = -t124;
-        let t304 = mul_add(-p.d4, t4 * t303, t5 * t47);
-        let t305 = mul_add(-p.a3, t123, mul_add(p.d4, t5 * t303, t4 * t47));
-        let t306 = mul_add(-t2, t305, t3 * t304);
-        let t307 = mul_add(-p.a2, t123, mul_add(t3, t305, t2 * t304));
-        let t308 = mul_add(t1, t307, t0 * t306);
-        let t309 = p.a3 * t4 * t303;
-        let t310 = mul_add(t3, t4, t2 * t5);
-        let t311 = t303 * t310;
-        let t312 = mul_add(p.a2, t311, t309 + t39);
-        let t313 = t309 + t39;
-        let t314 = t50 * t6;
-        let t315 = mul_add(-t7, t140, -t6 * t15);
-        let t316 = mul_add(t314, t4, t5 * t315);
-        let t317 = p.a3 * t7 * t11;
-        let t318 = mul_add(-t314, t5, mul_add(t4, t315, -t317));
-        let t319 = mul_add(-t2, t318, t3 * t316);
-        let t320 = p.a2 * t7 * t11;
-        let t321 = mul_add(t3, t318, mul_add(t2, t316, -t320));
-        let t322 = mul_add(t1, t321, t0 * t319);
-        let t323 = t155 * t4;
-        let t324 = mul_add(-t3, t4, -t2 * t5);
-        let t325 = t11 * t324;
-        let t326 = t6 * t325;
-        let t327 = p.a2 * t326;
-        let t328 = t327 - t323 + t141;
-        let t329 = t141 - t323;
-        let t330 = -t13;
-        let t331 = t9 * t16;
-        let t332 = t12 * t8;
-        let t333 = t8 * t330;
-        let t334 = prepared[6] * t139;
-        let t335 = t21 - t22 + t331 - t332 + t334;
-        let t336 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t23);
-        let t337 = -t15;
-        let t338 = t6 * t17;
-        let t339 = mul_add(t7, t335, -t338);
-        let t340 = t7 * t17;
-        let t341 = mul_add(-t334, t6, t340);
-        let t342 = mul_add(-t6, t337, t7 * t336);
-        let t343 = t6 * t11 * prepared[15];
-        let t344 = t332 - t21 - t331 - t333 + t343;
-        let t345 = mul_add(-t6, t341, mul_add(t7, t339, t343));
-        let t346 = -t342;
-        let t347 = mul_add(-t4, t10, t146);
-        let t348 = mul_add(t5, t10, t149);
-        let t349 = t4 * t346;
-        let t350 = mul_add(t5, t345, -t349);
-        let t351 = t5 * t346;
-        let t352 = mul_add(-t4, t344, t351);
-        let t353 = mul_add(t4, t345, t351);
-        let t354 = mul_add(t5, t344, t349);
-        let t355 = prepared[23] * t347;
-        let t356 = mul_add(t5, t354, mul_add(t4, t353, t355));
-        let t357 = mul_add(-t4, t352, t5 * t350);
-        let t358 = mul_add(-p.a3, t348, mul_add(t5, t352, t4 * t350));
-        let t359 = t3 * t347;
-        let t360 = mul_add(-t2, t348, t359);
-        let t361 = mul_add(t3, t348, t2 * t347);
-        let t362 = t2 * t358;
-        let t363 = mul_add(t3, t357, -t362);
-        let t364 = t3 * t358;
-        let t365 = mul_add(-t2, t356, t364);
-        let t366 = mul_add(t2, t357, t364);
-        let t367 = mul_add(t3, t356, t362);
-        let t368 = prepared[31] * t360;
-        let t369 = mul_add(t3, t367, mul_add(t2, t366, t368));
-        let t370 = mul_add(-t2, t365, t3 * t363);
-        let t371 = mul_add(-p.a2, t361, mul_add(t3, t365, t2 * t363));
-        let t372 = mul_add(t0, t370, t1 * t371);
-        let t373 = mul_add(t1, t369, t0 * t371);
-        let t374 = mul_add(t1, t373, t0 * t372);
-        let t375 = t6 * t336;
-        let t376 = t7 * t337;
-        let t377 = mul_add(t7, t341, mul_add(t6, t339, -t143));
-        let t378 = t142 - t375 - t376;
-        let t379 = t5 * t377;
-        let t380 = t4 * t378;
-        let t381 = t379 - t155 - t380;
-        let t382 = mul_add(t5, t378, t4 * t377);
-        let t383 = t3 * t381;
-        let t384 = t2 * t382;
-        let t385 = t3 * t382;
-        let t386 = t383 - t163 - t384;
-        let t387 = mul_add(t2, t381, t385);
-        let t388 = t1 * t387;
-        let t389 = mul_add(t0, t386, t388);
-        let t390 = mul_add(t6, t335, t340);
-        let t391 = p.d5 * t7 * t139;
-        let t392 = mul_add(t334, t7, t338);
-        let t393 = t6 * t390;
-        let t394 = t7 * t392;
-        let t395 = t355 + t368 + t393 + t394;
-        let t396 = t383 - t384;
-        let t397 = mul_add(t0, t396, t388);
-        let t398 = -t348;
-        let t399 = mul_add(t2, t398, t359);
-        let t400 = mul_add(p.a2, t399, t355 + t393 + t394);
-        let t401 = t355 + t393 + t394;
-        let t402 = t379 - t380;
-        let t403 = mul_add(t3, t402, -t384);
-        let t404 = mul_add(t2, t402, t385);
-        let t405 = mul_add(t1, t404, t0 * t403);
-        let t406 = t393 + t394 + t240;
-        let t407 = t238 + t393 + t394;
-        let t408 = t393 + t394;
-        let t409 = t332 - t21 - t331 - t333;
-        let t410 = -t314 - t409;
-        let t411 = mul_add(-t4, t410, t5 * t342);
-        let t412 = mul_add(t5, t410, mul_add(t4, t342, -t317));
-        let t413 = mul_add(-t2, t412, t3 * t411);
-        let t414 = mul_add(t3, t412, mul_add(t2, t411, -t320));
-        let t415 = mul_add(t1, t414, t0 * t413);
-        let t416 = t327 - t323 + t375 + t376;
-        let t417 = t375 - t323 + t376;
-        let t418 = t375 + t376;
-        let t419 = -t11;
-        let t420 = mul_add(p.d4, t419, mul_add(-p.d5, t6 * t139, t340));
-        let t421 = mul_add(t142, t7, t15);
-        let t422 = mul_add(-t4, t421, t5 * t420);
-        let t423 = mul_add(-p.a3, t6 * t139, mul_add(t5, t421, t4 * t420));
-        let t424 = mul_add(-t2, t423, t3 * t422);
-        let t425 = mul_add(-p.a2, t6 * t139, mul_add(t3, t423, t2 * t422));
-        let t426 = mul_add(t1, t425, t0 * t424);
-        let t427 = mul_add(t4, t419, t150 * t7);
-        let t428 = mul_add(-t5, t419, t147 * t7);
-        let t429 = p.a3 * t428;
-        let t430 = mul_add(t3, t428, t2 * t427);
-        let t431 = mul_add(p.a2, t430, t338 + t391 + t429);
-        let t432 = t338 + t391 + t429;
-        let t433 = t338 + t391;
-        let t434 = mul_add(
+        let t42 = t7 * t36;
+        let t43 = t6 * t38;
+        let t44 = t6 * t36;
+        let t45 = t7 * t38;
+        let t46 = t34 * prepared[15];
+        let t47 = prepared[10] - t19 - t20 + t46;
+        let t48 = p.d4 * t11;
+        let t49 = prepared[16] + t32;
+        let t50 = prepared[17] - t11;
+        let t51 = t42 - t43 + t46 + prepared[18];
+        let t52 = t5 * t49;
+        let t53 = mul_add(-t4, t50, t52);
+        let t54 = t4 * t49;
+        let t55 = mul_add(t5, t50, t54);
+        let t56 = t4 * t39;
+        let t57 = -t10;
+        let t58 = t23 + prepared[7];
+        let t59 = t7 * t15;
+        let t60 = t6 * t58;
+        let t61 = p.d4 * t57;
+        let t62 = t48 * t7;
+        let t63 = t59 - t60 + t61;
+        let t64 = t62 - t17;
+        let t65 = t5 * t7 * t11;
+        let t66 = t4 * t57;
+        let t67 = t65 + t66;
+        let t68 = t4 * t7 * t11;
+        let t69 = t5 * t57;
+        let t70 = t68 - t69;
+        let t71 = mul_add(-t4, t64, t5 * t63);
+        let t72 = t4 * t63;
+        let t73 = t5 * t64;
+        let t74 = p.a3 * t6 * t11;
+        let t75 = t72 + t73 - t74;
+        let t76 = t3 * t71;
+        let t77 = mul_add(-t2, t75, t76);
+        let t78 = t2 * t71;
+        let t79 = t3 * t75;
+        let t80 = p.a2 * t6 * t11;
+        let t81 = t78 + t79 - t80;
+        let t82 = mul_add(t7, t30, t6 * t29);
+        let t83 = -t82;
+        let t84 = t59 - t60;
+        let t85 = t3 * t67;
+        let t86 = mul_add(-t2, t70, t85);
+        let t87 = t1 * t77;
+        let t88 = mul_add(-t0, t81, t87);
+        let t89 = -t78 - t79;
+        let t90 = mul_add(t0, t89, t87);
+        let t91 = -t55;
+        let t92 = t3 * t91;
+        let t93 = mul_add(-t2, t53, t92);
+        let t94 = mul_add(t3, t53, t2 * t91);
+        let t95 = -t53;
+        let t96 = mul_add(t2, t95, t92);
+        let t97 = -t72 - t73;
+        let t98 = mul_add(t3, t97, -t78);
+        let t99 = mul_add(t2, t97, t76);
+        let t100 = mul_add(t1, t99, t0 * t98);
+        let t101 = -t70;
+        let t102 = p.a3 * t67;
+        let t103 = mul_add(t2, t101, t85);
+        let t104 = mul_add(p.a2, t103, t102);
+        let t105 = -t40;
+        let t106 = -t41;
+        let t107 = -t34;
+        let t108 = t32 * prepared[15];
+        let t109 = mul_add(-t6, t106, mul_add(t7, t105, t108 - t44 - t45));
+        let t110 = t4 * t82;
+        let t111 = mul_add(t5, t109, -t110);
+        let t112 = t5 * t82;
+        let t113 = mul_add(-t108, t4, t112);
+        let t114 = mul_add(t4, t109, t112);
+        let t115 = mul_add(t108, t5, t110);
+        let t116 = p.a3 * t5 * t107;
+        let t117 = mul_add(-t4, t113, t5 * t111);
+        let t118 = mul_add(-p.a3, t107, t111);
+        let t119 = mul_add(t4, t118, t5 * t113);
+        let t120 = mul_add(-t2, t4, t3 * t5);
+        let t121 = t107 * t120;
+        let t122 = mul_add(t3, t4, t2 * t5);
+        let t123 = t107 * t122;
+        let t124 = t2 * t119;
+        let t125 = mul_add(t3, t117, -t124);
+        let t126 = t3 * t119;
+        let t127 = mul_add(t2, t117, t126);
+        let t128 = p.a2 * t121;
+        let t129 = mul_add(-p.d4, t107, mul_add(t7, t106, mul_add(t6, t105, t42 - t43)));
+        let t130 = -t39;
+        let t131 = t5 * t129;
+        let t132 = t4 * t130;
+        let t133 = mul_add(-p.a3, t32, t131 - t132);
+        let t134 = mul_add(t5, t130, t4 * t129);
+        let t135 = t3 * t133;
+        let t136 = t2 * t134;
+        let t137 = t3 * t134;
+        let t138 = mul_add(-p.a2, t32, t135 - t136);
+        let t139 = mul_add(t2, t133, t137);
+        let t140 = t1 * t139;
+        let t141 = mul_add(t0, t138, t140);
+        let t142 = t7 * t40;
+        let t143 = t6 * t41;
+        let t144 = t135 - t136;
+        let t145 = mul_add(t0, t144, t140);
+        let t146 = t131 - t132;
+        let t147 = mul_add(t3, t146, -t136);
+        let t148 = mul_add(t2, t146, t137);
+        let t149 = mul_add(t1, t148, t0 * t147);
+        let t150 = t44 + t45 + t116 + t128 + t142 - t143;
+        let t151 = t44 + t45 + t116 + t142 - t143;
+        let t152 = t44 + t45 + t142 - t143;
+        let t153 = t48 * t6;
+        let t154 = mul_add(-t7, t58, -t6 * t15);
+        let t155 = mul_add(t153, t4, t5 * t154);
+        let t156 = p.a3 * t7 * t11;
+        let t157 = mul_add(-t153, t5, mul_add(t4, t154, -t156));
+        let t158 = mul_add(-t2, t157, t3 * t155);
+        let t159 = p.a2 * t7 * t11;
+        let t160 = mul_add(t3, t157, mul_add(t2, t155, -t159));
+        let t161 = mul_add(t1, t160, t0 * t158);
+        let t162 = t74 * t4;
+        let t163 = mul_add(-t3, t4, -t2 * t5);
+        let t164 = t11 * t163;
+        let t165 = t6 * t164;
+        let t166 = p.a2 * t165;
+        let t167 = t166 - t162 + t84;
+        let t168 = t84 - t162;
+        let t169 = -t13;
+        let t170 = t9 * t16;
+        let t171 = t12 * t8;
+        let t172 = t8 * t169;
+        let t173 = prepared[6] * t57;
+        let t174 = t21 - t22 + t170 - t171 + t173;
+        let t175 = -t15;
+        let t176 = t6 * t17;
+        let t177 = mul_add(t7, t174, -t176);
+        let t178 = t7 * t17;
+        let t179 = mul_add(-t173, t6, t178);
+        let t180 = t6 * t11 * prepared[15];
+        let t181 = t171 - t21 - t170 - t172 + t180;
+        let t182 = mul_add(-t6, t179, mul_add(t7, t177, t180));
+        let t183 = mul_add(-t4, t10, t65);
+        let t184 = mul_add(t5, t10, t68);
+        let t185 = t3 * t183;
+        let t186 = mul_add(-t2, t184, t185);
+        let t187 = mul_add(t3, t184, t2 * t183);
+        let t188 = t7 * t175;
+        let t189 = mul_add(t7, t179, mul_add(t6, t177, -t62));
+        let t190 = t5 * t189;
+        let t191 = mul_add(t6, t174, t178);
+        let t192 = p.d5 * t7 * t57;
+        let t193 = mul_add(t173, t7, t176);
+        let t194 = t6 * t191;
+        let t195 = t7 * t193;
+        let t196 = -t184;
+        let t197 = mul_add(t2, t196, t185);
+        let t198 = t194 + t195 + t104;
+        let t199 = t102 + t194 + t195;
+        let t200 = t194 + t195;
+        let t201 = t171 - t21 - t170 - t172;
+        let t202 = -t153 - t201;
+        let t203 = -t11;
+        let t204 = mul_add(p.d4, t203, mul_add(-p.d5, t6 * t57, t178));
+        let t205 = mul_add(t61, t7, t15);
+        let t206 = mul_add(-t4, t205, t5 * t204);
+        let t207 = mul_add(-p.a3, t6 * t57, mul_add(t5, t205, t4 * t204));
+        let t208 = mul_add(-t2, t207, t3 * t206);
+        let t209 = mul_add(-p.a2, t6 * t57, mul_add(t3, t207, t2 * t206));
+        let t210 = mul_add(t1, t209, t0 * t208);
+        let t211 = mul_add(t4, t203, t69 * t7);
+        let t212 = mul_add(-t5, t203, t66 * t7);
+        let t213 = p.a3 * t212;
+        let t214 = mul_add(t3, t212, t2 * t211);
+        let t215 = mul_add(p.a2, t214, t176 + t192 + t213);
+        let t216 = t176 + t192 + t213;
+        let t217 = t176 + t192;
+        let t218 = qd[4] * t141;
+        let t219 = qd[4] * t145;
+        let t220 = qd[4] * t149;
+        let t221 = qd[1] * t88;
+        let t222 = qd[2] * t90;
+        let t223 = qd[3] * t100;
+        let t224 = qd[4] * t161;
+        let t225 = qd[4] * t150;
+        let t226 = qd[5] * t198;
+        let t227 = p.a2 * qd[2] * t86;
+        let t228 = qd[3] * t104;
+        let t229 = qd[4] * t167;
+        let t230 = qd[4] * t151;
+        let t231 = qd[5] * t199;
+        let t232 = t102 * qd[3];
+        let t233 = qd[4] * t168;
+        let t234 = mul_add(qd[5], t200, qd[4] * t152);
+        let t235 = qd[4] * t84;
+        let t236 = p.a2 * t86;
+        let t237 = qd[5] * t88;
+        let t238 = qd[5] * t90;
+        let t239 = qd[5] * t100;
+        let t240 = qd[1] * t141;
+        let t241 = qd[2] * t145;
+        let t242 = qd[3] * t149;
+        let t243 = qd[5] * t161;
+        let t244 = t236 * qd[5];
+        let t245 = qd[5] * t104;
+        let t246 = qd[3] * t150;
+        let t247 = qd[5] * t167;
+        let t248 = qd[3] * t198;
+        let t249 = t102 * qd[5];
+        let t250 = qd[3] * t151;
+        let t251 = qd[5] * t168;
+        let t252 = qd[3] * t199;
+        let t253 = 0.5 * t234;
+        let t254 = qd[3] * t152;
+        let t255 = qd[5] * t84;
+        let t256 = qd[1] * t200;
+        let t257 = qd[2] * t200;
+        let t258 = qd[3] * t200;
+        let t259 = 0.5 * qd[5] * t201;
+        let t260 = qd[4] * t201;
+        let t261 = prepared[20] - t39;
+        let t262 = mul_add(-p.d4, t32, t44 + t45 - prepared[21]);
+        let t263 = t48 + prepared[22] - t82;
+        let t264 = t4 * t261;
+        let t265 = mul_add(t5, t51, -t264);
+        let t266 = t5 * t261;
+        let t267 = mul_add(-t4, t47, t266);
+        let t268 = mul_add(-t4, t263, t5 * t262);
+        let t269 = mul_add(t4, t51, t266);
+        let t270 = mul_add(t5, t47, t264);
+        let t271 = mul_add(t5, t263, t4 * t262);
+        let t272 = t5 * t265;
+        let t273 = t4 * t267;
+        let t274 = t4 * t265;
+        let t275 = t5 * t267;
+        let t276 = mul_add(t53, prepared[23], mul_add(t5, t270, t4 * t269));
+        let t277 = prepared[24] + t53;
+        let t278 = prepared[25] + t55;
+        let t279 = prepared[26] + t272 - t273;
+        let t280 = mul_add(-p.a3, t55, t274 - prepared[28] + t275);
+        let t281 = mul_add(-p.a3, t34, prepared[29] + t268);
+        let t282 = t271 - prepared[30];
+        let t283 = mul_add(-t2, t278, t3 * t277);
+        let t284 = t2 * t277;
+        let t285 = mul_add(t3, t278, t284);
+        let t286 = t2 * t280;
+        let t287 = mul_add(t3, t279, -t286);
+        let t288 = t3 * t280;
+        let t289 = mul_add(-t2, t276, t288);
+        let t290 = mul_add(-t2, t282, t3 * t281);
+        let t291 = mul_add(t2, t279, t288);
+        let t292 = mul_add(t3, t276, t286);
+        let t293 = mul_add(t3, t282, t2 * t281);
+        let t294 = t3 * t287;
+        let t295 = t2 * t289;
+        let t296 = t2 * t287;
+        let t297 = t3 * t289;
+        let t298 = mul_add(prepared[31], t283, mul_add(t3, t292, t2 * t291));
+        let t299 = -t278;
+        let t300 = t3 * t268;
+        let t301 = mul_add(-t2, t271, t300);
+        let t302 = t2 * t268;
+        let t303 = mul_add(t3, t271, t302);
+        let t304 = prepared[34] + t294 - t295;
+        let t305 = mul_add(-p.a2, t285, t296 - prepared[36] + t297);
+        let t306 = mul_add(-p.a2, t34, prepared[37] + t290);
+        let t307 = t293 - prepared[38];
+        let t308 = t0 * t305;
+        let t309 = mul_add(t1, t304, -t308);
+        let t310 = t1 * t305;
+        let t311 = mul_add(-t0, t298, t310);
+        let t312 = mul_add(-t0, t307, t1 * t306);
+        let t313 = mul_add(t0, t304, t310);
+        let t314 = mul_add(t1, t298, t308);
+        let t315 = mul_add(t3, t299, -t284);
+        let t316 = t1 * t290;
+        let t317 = t0 * t293;
+        let t318 = t316 - t317;
+        let t319 = prepared[40] + t11;
+        let t320 = mul_add(t5, t319, -t54);
+        let t321 = mul_add(t4, t319, t52);
+        let t322 = t3 * t320;
+        let t323 = mul_add(-t2, t321, t322);
+        let t324 = t1 * t301;
+        let t325 = mul_add(-t0, t303, t324);
+        let t326 = mul_add(t7, prepared[41], -t33);
+        let t327 = mul_add(t6, prepared[41], t31);
+        let t328 = mul_add(p.d4, t326, t19 + t20 - prepared[10]);
+        let t329 = mul_add(-t4, t328, t5 * t39);
+        let t330 = t5 * t328;
+        let t331 = mul_add(-p.a3, t327, t56 + t330);
+        let t332 = mul_add(-t2, t4, t3 * t5);
+        let t333 = t326 * t332;
+        let t334 = t3 * t329;
+        let t335 = mul_add(-t2, t331, t334);
+        let t336 = t2 * t329;
+        let t337 = t3 * t331;
+        let t338 = mul_add(-p.a2, t327, t336 + t337);
+        let t339 = t1 * t335;
+        let t340 = mul_add(-t0, t338, t339);
+        let t341 = t309 - t314;
+        let t342 = t311 + t313;
+        let t343 = mul_add(t1, t342, t0 * t341);
+        let t344 = -t285;
+        let t345 = -t291;
+        let t346 = -t292;
+        let t347 = prepared[31] * t344;
+        let t348 = mul_add(-t2, t292, mul_add(t3, t291, t296 + t297 + t347));
+        let t349 = mul_add(-t2, t346, mul_add(t3, t345, -t296 - t297));
+        let t350 = mul_add(
+            t3,
+            t346,
+            mul_add(t2, t345, mul_add(-p.a2, t283, t294 - t295)),
+        );
+        let t351 = mul_add(t0, t349, t1 * t350);
+        let t352 = mul_add(t1, t348, t0 * t350);
+        let t353 = mul_add(t1, t352, t0 * t351);
+        let t354 = -t293;
+        let t355 = t0 * t354;
+        let t356 = t316 + t355;
+        let t357 = -t303;
+        let t358 = mul_add(t0, t357, t324);
+        let t359 = p.a2 * t323;
+        let t360 = -t336 - t337;
+        let t361 = mul_add(t0, t360, t339);
+        let t362 = p.a2 * t333;
+        let t363 = -t269;
+        let t364 = -t270;
+        let t365 = prepared[23] * t91;
+        let t366 = mul_add(-t4, t270, mul_add(t5, t269, t274 + t275 + t365));
+        let t367 = mul_add(-t4, t364, mul_add(t5, t363, -t274 - t275));
+        let t368 = mul_add(
+            t5,
+            t364,
+            mul_add(t4, t363, mul_add(-p.a3, t53, t272 - t273)),
+        );
+        let t369 = t2 * t368;
+        let t370 = mul_add(t3, t367, -t369);
+        let t371 = t3 * t368;
+        let t372 = mul_add(-t2, t366, t371);
+        let t373 = mul_add(t2, t367, t371);
+        let t374 = mul_add(t3, t366, t369);
+        let t375 = prepared[31] * t93;
+        let t376 = mul_add(t3, t374, mul_add(t2, t373, t375));
+        let t377 = mul_add(-t2, t372, t3 * t370);
+        let t378 = mul_add(t3, t372, mul_add(t2, t370, -p.a2 * t94));
+        let t379 = mul_add(t0, t377, t1 * t378);
+        let t380 = mul_add(t1, t376, t0 * t378);
+        let t381 = mul_add(t1, t380, t0 * t379);
+        let t382 = -t271;
+        let t383 = mul_add(t3, t382, -t302);
+        let t384 = mul_add(t2, t382, t300);
+        let t385 = mul_add(t1, t384, t0 * t383);
+        let t386 = t365 + t375;
+        let t387 = mul_add(p.a2, t96, t365);
+        let t388 = -t321;
+        let t389 = p.a3 * t320;
+        let t390 = mul_add(t2, t388, t322);
+        let t391 = mul_add(p.a2, t390, t389);
+        let t392 = -t56 - t330;
+        let t393 = mul_add(t3, t392, -t336);
+        let t394 = mul_add(t2, t392, t334);
+        let t395 = mul_add(t1, t394, t0 * t393);
+        let t396 = p.a3 * t5 * t326;
+        let t397 = t362 + t396;
+        let t398 = t5 * prepared[23] * t107;
+        let t399 = mul_add(t5, t115, mul_add(t4, t114, t398));
+        let t400 = mul_add(-t2, t399, t126);
+        let t401 = mul_add(t3, t399, t124);
+        let t402 = prepared[31] * t121;
+        let t403 = mul_add(t3, t401, mul_add(t2, t127, t402));
+        let t404 = mul_add(-t2, t400, t3 * t125);
+        let t405 = mul_add(t3, t400, mul_add(-p.a2, t123, t2 * t125));
+        let t406 = mul_add(t0, t404, t1 * t405);
+        let t407 = mul_add(t1, t403, t0 * t405);
+        let t408 = mul_add(t1, t407, t0 * t406);
+        let t409 = t398 + t402 + t152;
+        let t410 = t128 + t398 + t152;
+        let t411 = t398 + t152;
+        let t412 = -t327;
+        let t413 = mul_add(-p.d4, t4 * t412, t5 * t83);
+        let t414 = mul_add(-p.a3, t326, mul_add(p.d4, t5 * t412, t4 * t83));
+        let t415 = mul_add(-t2, t414, t3 * t413);
+        let t416 = mul_add(-p.a2, t326, mul_add(t3, t414, t2 * t413));
+        let t417 = mul_add(t1, t416, t0 * t415);
+        let t418 = p.a3 * t4 * t412;
+        let t419 = mul_add(t3, t4, t2 * t5);
+        let t420 = t412 * t419;
+        let t421 = mul_add(p.a2, t420, t418 + t39);
+        let t422 = t418 + t39;
+        let t423 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t23);
+        let t424 = mul_add(t7, t423, -t6 * t175);
+        let t425 = -t424;
+        let t426 = t4 * t425;
+        let t427 = mul_add(t5, t182, -t426);
+        let t428 = t5 * t425;
+        let t429 = mul_add(-t4, t181, t428);
+        let t430 = mul_add(t4, t182, t428);
+        let t431 = mul_add(t5, t181, t426);
+        let t432 = prepared[23] * t183;
+        let t433 = mul_add(t5, t431, mul_add(t4, t430, t432));
+        let t434 = mul_add(-t4, t429, t5 * t427);
+        let t435 = mul_add(t5, t429, mul_add(t4, t427, -p.a3 * t184));
+        let t436 = t2 * t435;
+        let t437 = mul_add(t3, t434, -t436);
+        let t438 = t3 * t435;
+        let t439 = mul_add(-t2, t433, t438);
+        let t440 = mul_add(t2, t434, t438);
+        let t441 = mul_add(t3, t433, t436);
+        let t442 = prepared[31] * t186;
+        let t443 = mul_add(t3, t441, mul_add(t2, t440, t442));
+        let t444 = mul_add(-t2, t439, t3 * t437);
+        let t445 = mul_add(t3, t439, mul_add(t2, t437, -p.a2 * t187));
+        let t446 = mul_add(t0, t444, t1 * t445);
+        let t447 = mul_add(t1, t443, t0 * t445);
+        let t448 = mul_add(t1, t447, t0 * t446);
+        let t449 = t6 * t423;
+        let t450 = t61 - t188 - t449;
+        let t451 = t4 * t450;
+        let t452 = t190 - t74 - t451;
+        let t453 = mul_add(t5, t450, t4 * t189);
+        let t454 = t3 * t452;
+        let t455 = t2 * t453;
+        let t456 = t3 * t453;
+        let t457 = t454 - t80 - t455;
+        let t458 = mul_add(t2, t452, t456);
+        let t459 = t1 * t458;
+        let t460 = mul_add(t0, t457, t459);
+        let t461 = t432 + t442 + t200;
+        let t462 = t454 - t455;
+        let t463 = mul_add(t0, t462, t459);
+        let t464 = mul_add(p.a2, t197, t432 + t200);
+        let t465 = t432 + t200;
+        let t466 = t190 - t451;
+        let t467 = mul_add(t3, t466, -t455);
+        let t468 = mul_add(t2, t466, t456);
+        let t469 = mul_add(t1, t468, t0 * t467);
+        let t470 = mul_add(t5, t424, -t4 * t202);
+        let t471 = mul_add(t4, t424, mul_add(t5, t202, -t156));
+        let t472 = mul_add(-t2, t471, t3 * t470);
+        let t473 = mul_add(t3, t471, mul_add(t2, t470, -t159));
+        let t474 = mul_add(t1, t473, t0 * t472);
+        let t475 = t166 - t162 + t188 + t449;
+        let t476 = t188 - t162 + t449;
+        let t477 = t188 + t449;
+        let t478 = mul_add(
             qd[5],
-            t374,
+            t448,
             mul_add(
                 qd[4],
-                t275,
-                mul_add(qd[3], t214, mul_add(qd[2], t179, qd[1] * t169)),
+                t408,
+                mul_add(qd[3], t381, mul_add(qd[2], t353, qd[1] * t343)),
             ),
         );
-        let t435 = qd[2] * t182;
-        let t436 = qd[3] * t218;
-        let t437 = qd[4] * t288;
-        let t438 = qd[5] * t389;
-        let t439 = qd[1] * t111;
-        let t440 = qd[4] * t293;
-        let t441 = qd[5] * t397;
-        let t442 = qd[1] * t122;
-        let t443 = qd[2] * t184;
-        let t444 = qd[4] * t299;
-        let t445 = qd[5] * t405;
-        let t446 = qd[1] * t138;
-        let t447 = qd[2] * t187;
-        let t448 = qd[3] * t230;
-        let t449 = qd[5] * t415;
-        let t450 = qd[1] * t166;
-        let t451 = qd[2] * t190;
-        let t452 = qd[3] * t236;
-        let t453 = qd[4] * t322;
-        let t454 = mul_add(
-            t173,
+        let t479 = qd[2] * t356;
+        let t480 = qd[3] * t385;
+        let t481 = qd[5] * t460;
+        let t482 = qd[1] * t318;
+        let t483 = qd[5] * t463;
+        let t484 = qd[1] * t325;
+        let t485 = qd[2] * t358;
+        let t486 = qd[5] * t469;
+        let t487 = qd[1] * t340;
+        let t488 = qd[2] * t361;
+        let t489 = qd[3] * t395;
+        let t490 = qd[5] * t474;
+        let t491 = mul_add(
+            t347,
             qd[2],
-            mul_add(qd[5], t395, mul_add(qd[4], t291, qd[3] * t219)),
+            mul_add(qd[5], t461, mul_add(qd[4], t409, qd[3] * t386)),
         );
-        let t455 = qd[3] * t222;
-        let t456 = qd[4] * t294;
-        let t457 = qd[5] * t400;
-        let t458 = t185 * qd[2];
-        let t459 = qd[4] * t300;
-        let t460 = qd[5] * t406;
-        let t461 = t188 * qd[2];
-        let t462 = qd[3] * t232;
-        let t463 = qd[5] * t416;
-        let t464 = t191 * qd[2];
-        let t465 = qd[3] * t240;
-        let t466 = qd[4] * t328;
-        let t467 = mul_add(t195, qd[3], mul_add(qd[5], t401, qd[4] * t295));
-        let t468 = qd[4] * t301;
-        let t469 = qd[5] * t407;
-        let t470 = t231 * qd[3];
-        let t471 = qd[5] * t417;
-        let t472 = t238 * qd[3];
-        let t473 = qd[4] * t329;
-        let t474 = mul_add(qd[5], t408, qd[4] * t302);
-        let t475 = qd[5] * t418;
-        let t476 = qd[4] * t141;
-        let t477 = 0.5 * t434;
-        let t478 = qd[0] * t169;
-        let t479 = qd[2] * t111;
-        let t480 = qd[3] * t122;
-        let t481 = qd[4] * t138;
-        let t482 = qd[5] * t166;
-        let t483 = mul_add(
+        let t492 = qd[3] * t387;
+        let t493 = qd[4] * t410;
+        let t494 = qd[5] * t464;
+        let t495 = t359 * qd[2];
+        let t496 = t362 * qd[2];
+        let t497 = qd[3] * t397;
+        let t498 = qd[5] * t475;
+        let t499 = mul_add(t365, qd[3], mul_add(qd[5], t465, qd[4] * t411));
+        let t500 = t396 * qd[3];
+        let t501 = qd[5] * t476;
+        let t502 = qd[5] * t477;
+        let t503 = 0.5 * t478;
+        let t504 = qd[0] * t343;
+        let t505 = qd[2] * t318;
+        let t506 = qd[3] * t325;
+        let t507 = qd[4] * t340;
+        let t508 = mul_add(
             2.0,
-            qd[1] * t104,
-            t435 + t436 + t437 + t438 + t478 + t479 + t480 + t481 + t482,
+            qd[1] * t312,
+            t218 + t237 + t479 + t480 + t481 + t504 + t505 + t506 + t507,
         );
-        let t484 = t435 + t436 + t437 + t438 - t478 - t479 - t480 - t481 - t482;
-        let t485 = 0.5 * t483;
-        let t486 = 0.5 * t484;
-        let t487 = qd[0] * t179;
-        let t488 = qd[1] * t182;
-        let t489 = qd[3] * t184;
-        let t490 = qd[4] * t187;
-        let t491 = qd[5] * t190;
-        let t492 = mul_add(
+        let t509 = t218 - t237 + t479 + t480 + t481 - t504 - t505 - t506 - t507;
+        let t510 = 0.5 * t508;
+        let t511 = 0.5 * t509;
+        let t512 = qd[0] * t353;
+        let t513 = qd[1] * t356;
+        let t514 = qd[3] * t358;
+        let t515 = qd[4] * t361;
+        let t516 = mul_add(
             2.0,
-            t435,
-            t436 + t439 + t440 + t441 + t487 + t488 + t489 + t490 + t491,
+            t479,
+            t219 + t238 + t480 + t482 + t483 + t512 + t513 + t514 + t515,
         );
-        let t493 = t436 + t439 + t440 + t441 - t487 - t488 - t489 - t490 - t491;
-        let t494 = 0.5 * t492;
-        let t495 = 0.5 * t493;
-        let t496 = qd[0] * t214;
-        let t497 = qd[1] * t218;
-        let t498 = qd[2] * t218;
-        let t499 = qd[4] * t230;
-        let t500 = qd[5] * t236;
-        let t501 = mul_add(
+        let t517 = t219 - t238 + t480 + t482 + t483 - t512 - t513 - t514 - t515;
+        let t518 = 0.5 * t516;
+        let t519 = 0.5 * t517;
+        let t520 = qd[0] * t381;
+        let t521 = qd[1] * t385;
+        let t522 = qd[2] * t385;
+        let t523 = qd[4] * t395;
+        let t524 = mul_add(
             2.0,
-            t436,
-            t442 + t443 + t444 + t445 + t496 + t497 + t498 + t499 + t500,
+            t480,
+            t220 + t239 + t484 + t485 + t486 + t520 + t521 + t522 + t523,
         );
-        let t502 = t442 + t443 + t444 + t445 - t496 - t497 - t498 - t499 - t500;
-        let t503 = 0.5 * t501;
-        let t504 = 0.5 * t502;
-        let t505 = qd[0] * t275;
-        let t506 = qd[1] * t288;
-        let t507 = qd[2] * t293;
-        let t508 = qd[3] * t299;
-        let t509 = qd[5] * t322;
-        let t510 = mul_add(
+        let t525 = t220 - t239 + t484 + t485 + t486 - t520 - t521 - t522 - t523;
+        let t526 = 0.5 * t524;
+        let t527 = 0.5 * t525;
+        let t528 = qd[0] * t408;
+        let t529 = mul_add(
             2.0,
-            qd[4] * t308,
-            t446 + t447 + t448 + t449 + t505 + t506 + t507 + t508 + t509,
+            qd[4] * t417,
+            t240 + t241 + t242 + t243 + t487 + t488 + t489 + t490 + t528,
         );
-        let t511 = t446 + t447 + t448 + t449 - t505 - t506 - t507 - t508 - t509;
-        let t512 = 0.5 * t510;
-        let t513 = 0.5 * t511;
-        let t514 = qd[0] * t374;
-        let t515 = qd[1] * t389;
-        let t516 = qd[2] * t397;
-        let t517 = qd[3] * t405;
-        let t518 = qd[4] * t415;
-        let t519 = mul_add(
-            2.0,
-            qd[5] * t426,
-            t450 + t451 + t452 + t453 + t514 + t515 + t516 + t517 + t518,
-        );
-        let t520 = t450 + t451 + t452 + t453 - t514 - t515 - t516 - t517 - t518;
-        let t521 = 0.5 * t519;
-        let t522 = 0.5 * t520;
-        let t523 = 0.5 * t454;
-        let t524 = t110 + t181;
-        let t525 = qd[0] * t524;
-        let t526 = t185 * qd[3];
-        let t527 = t188 * qd[4];
-        let t528 = t191 * qd[5];
-        let t529 = t173 * qd[1];
-        let t530 = mul_add(
-            2.0,
-            p.a2 * qd[2] * t108,
-            t455 + t456 + t457 + t525 + t526 + t527 + t528 + t529,
-        );
-        let t531 = t455 + t456 + t457 - t525 - t526 - t527 - t528 - t529;
+        let t530 = t487 - t240 - t241 - t242 - t243 + t488 + t489 + t490 - t528;
+        let t531 = 0.5 * t529;
         let t532 = 0.5 * t530;
-        let t533 = 0.5 * t531;
-        let t534 = t218 - t122;
-        let t535 = qd[0] * t534;
-        let t536 = qd[1] * t219;
-        let t537 = qd[2] * t222;
-        let t538 = qd[4] * t232;
-        let t539 = qd[5] * t240;
-        let t540 = mul_add(
+        let t533 = qd[0] * t448;
+        let t534 = qd[1] * t460;
+        let t535 = qd[2] * t463;
+        let t536 = qd[3] * t469;
+        let t537 = qd[4] * t474;
+        let t538 = mul_add(
             2.0,
-            qd[3] * t226,
-            t458 + t459 + t460 + t535 + t536 + t537 + t538 + t539,
+            qd[5] * t210,
+            t221 + t222 + t223 + t224 + t533 + t534 + t535 + t536 + t537,
         );
-        let t541 = t458 + t459 + t460 - t535 - t536 - t537 - t538 - t539;
-        let t542 = 0.5 * t540;
-        let t543 = 0.5 * t541;
-        let t544 = t288 - t138;
-        let t545 = qd[0] * t544;
-        let t546 = qd[1] * t291;
-        let t547 = qd[2] * t294;
-        let t548 = qd[3] * t300;
-        let t549 = qd[5] * t328;
-        let t550 = mul_add(
+        let t539 = t221 + t222 + t223 + t224 - t533 - t534 - t535 - t536 - t537;
+        let t540 = 0.5 * t538;
+        let t541 = 0.5 * t539;
+        let t542 = 0.5 * t491;
+        let t543 = t317 + t355;
+        let t544 = qd[0] * t543;
+        let t545 = t359 * qd[3];
+        let t546 = t362 * qd[4];
+        let t547 = t347 * qd[1];
+        let t548 = mul_add(
             2.0,
-            qd[4] * t312,
-            t461 + t462 + t463 + t545 + t546 + t547 + t548 + t549,
+            p.a2 * qd[2] * t315,
+            t244 + t492 + t493 + t494 + t544 + t545 + t546 + t547,
         );
-        let t551 = t461 + t462 + t463 - t545 - t546 - t547 - t548 - t549;
-        let t552 = 0.5 * t550;
-        let t553 = 0.5 * t551;
-        let t554 = t389 - t166;
-        let t555 = qd[0] * t554;
-        let t556 = qd[1] * t395;
-        let t557 = qd[2] * t400;
-        let t558 = qd[3] * t406;
-        let t559 = qd[4] * t416;
-        let t560 = mul_add(
+        let t549 = t492 - t244 + t493 + t494 - t544 - t545 - t546 - t547;
+        let t550 = 0.5 * t548;
+        let t551 = 0.5 * t549;
+        let t552 = t385 - t325;
+        let t553 = qd[0] * t552;
+        let t554 = qd[1] * t386;
+        let t555 = qd[2] * t387;
+        let t556 = qd[4] * t397;
+        let t557 = mul_add(
             2.0,
-            qd[5] * t431,
-            t464 + t465 + t466 + t555 + t556 + t557 + t558 + t559,
+            qd[3] * t391,
+            t225 + t226 + t245 + t495 + t553 + t554 + t555 + t556,
         );
-        let t561 = t464 + t465 + t466 - t555 - t556 - t557 - t558 - t559;
-        let t562 = 0.5 * t560;
-        let t563 = 0.5 * t561;
-        let t564 = 0.5 * t467;
-        let t565 = t218 - t184;
-        let t566 = qd[0] * t565;
-        let t567 = t222 - t185;
-        let t568 = qd[1] * t567;
-        let t569 = t231 * qd[4];
-        let t570 = t238 * qd[5];
-        let t571 = t195 * qd[2];
-        let t572 = mul_add(
+        let t558 = t225 + t226 - t245 + t495 - t553 - t554 - t555 - t556;
+        let t559 = 0.5 * t557;
+        let t560 = 0.5 * t558;
+        let t561 = t141 - t340;
+        let t562 = qd[0] * t561;
+        let t563 = qd[1] * t409;
+        let t564 = qd[2] * t410;
+        let t565 = mul_add(
             2.0,
-            t224 * qd[3],
-            t468 + t469 + t566 + t568 + t569 + t570 + t571,
+            qd[4] * t421,
+            t246 + t247 + t496 + t497 + t498 + t562 + t563 + t564,
         );
-        let t573 = t468 + t469 - t566 - t568 - t569 - t570 - t571;
-        let t574 = 0.5 * t572;
-        let t575 = 0.5 * t573;
-        let t576 = t293 - t187;
-        let t577 = qd[0] * t576;
-        let t578 = t294 - t188;
-        let t579 = qd[1] * t578;
-        let t580 = qd[2] * t295;
-        let t581 = qd[3] * t301;
-        let t582 = qd[5] * t329;
-        let t583 = mul_add(
+        let t566 = t496 - t246 - t247 + t497 + t498 - t562 - t563 - t564;
+        let t567 = 0.5 * t565;
+        let t568 = 0.5 * t566;
+        let t569 = t460 - t88;
+        let t570 = qd[0] * t569;
+        let t571 = qd[1] * t461;
+        let t572 = qd[2] * t464;
+        let t573 = qd[4] * t475;
+        let t574 = mul_add(
             2.0,
-            qd[4] * t313,
-            t470 + t471 + t577 + t579 + t580 + t581 + t582,
+            qd[5] * t215,
+            t227 + t228 + t229 + t248 + t570 + t571 + t572 + t573,
         );
-        let t584 = t470 + t471 - t577 - t579 - t580 - t581 - t582;
-        let t585 = 0.5 * t583;
-        let t586 = 0.5 * t584;
-        let t587 = t397 - t190;
-        let t588 = qd[0] * t587;
-        let t589 = t400 - t191;
-        let t590 = qd[1] * t589;
-        let t591 = qd[2] * t401;
-        let t592 = qd[3] * t407;
-        let t593 = qd[4] * t417;
+        let t575 = t227 + t228 + t229 - t248 - t570 - t571 - t572 - t573;
+        let t576 = 0.5 * t574;
+        let t577 = 0.5 * t575;
+        let t578 = 0.5 * t499;
+        let t579 = t385 - t358;
+        let t580 = qd[0] * t579;
+        let t581 = t387 - t359;
+        let t582 = qd[1] * t581;
+        let t583 = t396 * qd[4];
+        let t584 = t365 * qd[2];
+        let t585 = mul_add(
+            2.0,
+            t389 * qd[3],
+            t230 + t231 + t249 + t580 + t582 + t583 + t584,
+        );
+        let t586 = t230 + t231 - t249 - t580 - t582 - t583 - t584;
+        let t587 = 0.5 * t585;
+        let t588 = 0.5 * t586;
+        let t589 = t145 - t361;
+        let t590 = qd[0] * t589;
+        let t591 = t410 - t362;
+        let t592 = qd[1] * t591;
+        let t593 = qd[2] * t411;
         let t594 = mul_add(
             2.0,
-            qd[5] * t432,
-            t472 + t473 + t588 + t590 + t591 + t592 + t593,
+            qd[4] * t422,
+            t250 + t251 + t500 + t501 + t590 + t592 + t593,
         );
-        let t595 = t472 + t473 - t588 - t590 - t591 - t592 - t593;
+        let t595 = t500 - t250 - t251 + t501 - t590 - t592 - t593;
         let t596 = 0.5 * t594;
         let t597 = 0.5 * t595;
-        let t598 = 0.5 * t474;
-        let t599 = t299 - t230;
-        let t600 = qd[0] * t599;
-        let t601 = t300 - t232;
-        let t602 = qd[1] * t601;
-        let t603 = t301 - t231;
-        let t604 = qd[2] * t603;
-        let t605 = qd[3] * t302;
-        let t606 = qd[5] * t141;
-        let t607 = mul_add(2.0, qd[4] * t39, t475 + t600 + t602 + t604 + t605 + t606);
-        let t608 = t475 - t600 - t602 - t604 - t605 - t606;
-        let t609 = 0.5 * t607;
-        let t610 = 0.5 * t608;
-        let t611 = t405 - t236;
-        let t612 = qd[0] * t611;
-        let t613 = qd[1] * t408;
-        let t614 = qd[2] * t408;
-        let t615 = qd[3] * t408;
-        let t616 = qd[4] * t418;
-        let t617 = mul_add(2.0, qd[5] * t433, t476 + t612 + t613 + t614 + t615 + t616);
-        let t618 = t476 - t612 - t613 - t614 - t615 - t616;
-        let t619 = 0.5 * t617;
-        let t620 = 0.5 * t618;
-        let t621 = 0.5 * qd[5] * t409;
-        let t622 = t415 - t322;
-        let t623 = qd[0] * t622;
-        let t624 = t418 - t141;
-        let t625 = qd[1] * t624;
-        let t626 = qd[2] * t624;
-        let t627 = qd[3] * t624;
-        let t628 = qd[4] * t409;
-        let t629 = mul_add(2.0, qd[5] * t337, t623 + t625 + t626 + t627 + t628);
-        let t630 = -t623 - t625 - t626 - t627 - t628;
-        let t631 = 0.5 * t629;
-        let t632 = 0.5 * t630;
-        out[(0, 0)] = t477;
-        out[(0, 1)] = t485;
-        out[(0, 2)] = t494;
-        out[(0, 3)] = t503;
-        out[(0, 4)] = t512;
-        out[(0, 5)] = t521;
-        out[(1, 0)] = t486;
-        out[(1, 1)] = t523;
-        out[(1, 2)] = t532;
-        out[(1, 3)] = t542;
-        out[(1, 4)] = t552;
-        out[(1, 5)] = t562;
-        out[(2, 0)] = t495;
-        out[(2, 1)] = t533;
-        out[(2, 2)] = t564;
-        out[(2, 3)] = t574;
-        out[(2, 4)] = t585;
-        out[(2, 5)] = t596;
-        out[(3, 0)] = t504;
-        out[(3, 1)] = t543;
-        out[(3, 2)] = t575;
-        out[(3, 3)] = t598;
-        out[(3, 4)] = t609;
-        out[(3, 5)] = t619;
-        out[(4, 0)] = t513;
-        out[(4, 1)] = t553;
-        out[(4, 2)] = t586;
-        out[(4, 3)] = t610;
-        out[(4, 4)] = t621;
-        out[(4, 5)] = t631;
-        out[(5, 0)] = t522;
-        out[(5, 1)] = t563;
-        out[(5, 2)] = t597;
-        out[(5, 3)] = t620;
-        out[(5, 4)] = t632;
+        let t598 = t463 - t90;
+        let t599 = qd[0] * t598;
+        let t600 = t464 - t236;
+        let t601 = qd[1] * t600;
+        let t602 = qd[2] * t465;
+        let t603 = qd[4] * t476;
+        let t604 = mul_add(
+            2.0,
+            qd[5] * t216,
+            t232 + t233 + t252 + t599 + t601 + t602 + t603,
+        );
+        let t605 = t232 + t233 - t252 - t599 - t601 - t602 - t603;
+        let t606 = 0.5 * t604;
+        let t607 = 0.5 * t605;
+        let t608 = t149 - t395;
+        let t609 = qd[0] * t608;
+        let t610 = t150 - t397;
+        let t611 = qd[1] * t610;
+        let t612 = t151 - t396;
+        let t613 = qd[2] * t612;
+        let t614 = mul_add(2.0, qd[4] * t39, t254 + t255 + t502 + t609 + t611 + t613);
+        let t615 = t502 - t254 - t255 - t609 - t611 - t613;
+        let t616 = 0.5 * t614;
+        let t617 = 0.5 * t615;
+        let t618 = t469 - t100;
+        let t619 = qd[0] * t618;
+        let t620 = qd[4] * t477;
+        let t621 = mul_add(2.0, qd[5] * t217, t235 + t256 + t257 + t258 + t619 + t620);
+        let t622 = t235 - t256 - t257 - t258 - t619 - t620;
+        let t623 = 0.5 * t621;
+        let t624 = 0.5 * t622;
+        let t625 = t474 - t161;
+        let t626 = qd[0] * t625;
+        let t627 = t477 - t84;
+        let t628 = qd[1] * t627;
+        let t629 = qd[2] * t627;
+        let t630 = qd[3] * t627;
+        let t631 = mul_add(2.0, qd[5] * t175, t260 + t626 + t628 + t629 + t630);
+        let t632 = -t260 - t626 - t628 - t629 - t630;
+        let t633 = 0.5 * t631;
+        let t634 = 0.5 * t632;
+        out[(0, 0)] = t503;
+        out[(0, 1)] = t510;
+        out[(0, 2)] = t518;
+        out[(0, 3)] = t526;
+        out[(0, 4)] = t531;
+        out[(0, 5)] = t540;
+        out[(1, 0)] = t511;
+        out[(1, 1)] = t542;
+        out[(1, 2)] = t550;
+        out[(1, 3)] = t559;
+        out[(1, 4)] = t567;
+        out[(1, 5)] = t576;
+        out[(2, 0)] = t519;
+        out[(2, 1)] = t551;
+        out[(2, 2)] = t578;
+        out[(2, 3)] = t587;
+        out[(2, 4)] = t596;
+        out[(2, 5)] = t606;
+        out[(3, 0)] = t527;
+        out[(3, 1)] = t560;
+        out[(3, 2)] = t588;
+        out[(3, 3)] = t253;
+        out[(3, 4)] = t616;
+        out[(3, 5)] = t623;
+        out[(4, 0)] = t532;
+        out[(4, 1)] = t568;
+        out[(4, 2)] = t597;
+        out[(4, 3)] = t617;
+        out[(4, 4)] = t259;
+        out[(4, 5)] = t633;
+        out[(5, 0)] = t541;
+        out[(5, 1)] = t577;
+        out[(5, 2)] = t607;
+        out[(5, 3)] = t624;
+        out[(5, 4)] = t634;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3083,775 +3094,781 @@ impl CoriolisMatrix<6> for Ur5 {
         let t49 = mul_add(-t6, t39, t7 * t38);
         let t50 = mul_add(t6, t35, t47);
         let t51 = mul_add(t7, t33, t45);
-        let t52 = mul_add(t7, t39, t6 * t38);
-        let t53 = t7 * t46;
-        let t54 = t6 * t48;
-        let t55 = t6 * t50;
-        let t56 = t7 * t51;
-        let t57 = t6 * t46;
-        let t58 = t7 * t48;
-        let t59 = -t52;
-        let t60 = t44 * prepared[15];
-        let t61 = t60 + t36;
-        let t62 = p.d4 * t19;
-        let t63 = prepared[16] + t41;
-        let t64 = prepared[17] - t19;
-        let t65 = t53 - t54 + t60 + prepared[18];
-        let t66 = t55 + t56 + prepared[19];
-        let t67 = prepared[20] - t49;
-        let t68 = mul_add(-p.d4, t41, t57 + t58 - prepared[21]);
-        let t69 = t62 + prepared[22] - t52;
-        let t70 = t5 * t63;
-        let t71 = mul_add(-t4, t64, t70);
-        let t72 = t4 * t63;
-        let t73 = mul_add(t5, t64, t72);
-        let t74 = t4 * t67;
-        let t75 = mul_add(t5, t65, -t74);
-        let t76 = t5 * t67;
-        let t77 = mul_add(-t4, t61, t76);
-        let t78 = mul_add(-t4, t69, t5 * t68);
-        let t79 = mul_add(t4, t65, t76);
-        let t80 = mul_add(t5, t61, t74);
-        let t81 = mul_add(t5, t69, t4 * t68);
-        let t82 = t5 * t75;
-        let t83 = t4 * t77;
-        let t84 = t4 * t75;
-        let t85 = t5 * t77;
-        let t86 = t71 * prepared[23];
-        let t87 = mul_add(t5, t80, mul_add(t4, t79, t86));
-        let t88 = prepared[24] + t71;
-        let t89 = prepared[25] + t73;
-        let t90 = t82 - t83 + prepared[26];
-        let t91 = t55 + t56 + t86 + prepared[27];
-        let t92 = mul_add(-p.a3, t73, t84 + t85 - prepared[28]);
-        let t93 = mul_add(-p.a3, t44, prepared[29] + t78);
-        let t94 = t81 - prepared[30];
-        let t95 = t3 * t88;
-        let t96 = mul_add(-t2, t89, t95);
-        let t97 = t2 * t88;
-        let t98 = mul_add(t3, t89, t97);
-        let t99 = t2 * t92;
-        let t100 = mul_add(t3, t90, -t99);
-        let t101 = t3 * t92;
-        let t102 = mul_add(-t2, t87, t101);
-        let t103 = mul_add(-t2, t94, t3 * t93);
-        let t104 = mul_add(t2, t90, t101);
-        let t105 = mul_add(t3, t87, t99);
-        let t106 = mul_add(t3, t94, t2 * t93);
-        let t107 = t3 * t100;
-        let t108 = t2 * t102;
-        let t109 = t2 * t100;
-        let t110 = t3 * t102;
-        let t111 = t96 * prepared[31];
-        let t112 = mul_add(t3, t105, mul_add(t2, t104, t111));
-        let t113 = prepared[32] + t96;
-        let t114 = prepared[33] + t98;
-        let t115 = t107 - t108 + prepared[34];
-        let t116 = t55 + t56 + t86 + t111 + prepared[35];
-        let t117 = mul_add(-p.a2, t98, t109 + t110 - prepared[36]);
-        let t118 = mul_add(-p.a2, t44, prepared[37] + t103);
-        let t119 = t106 - prepared[38];
-        let t120 = t0 * t117;
-        let t121 = mul_add(t1, t115, -t120);
-        let t122 = t1 * t117;
-        let t123 = mul_add(-t0, t112, t122);
-        let t124 = mul_add(-t0, t119, t1 * t118);
-        let t125 = mul_add(t0, t115, t122);
-        let t126 = mul_add(t1, t112, t120);
-        let t127 = mul_add(t1, t119, t0 * t118);
-        let t128 = mul_add(t1, t126, mul_add(t0, t125, prepared[39]));
-        let t129 = -t89;
-        let t130 = mul_add(t3, t129, -t97);
-        let t131 = mul_add(t2, t129, t95);
-        let t132 = mul_add(p.a2, t131, t91);
-        let t133 = t1 * t103;
-        let t134 = t0 * t106;
-        let t135 = t133 - t134;
-        let t136 = mul_add(t1, t106, t0 * t103);
-        let t137 = prepared[40] + t19;
-        let t138 = mul_add(t5, t137, -t72);
-        let t139 = mul_add(t4, t137, t70);
-        let t140 = mul_add(p.a3, t139, t66);
-        let t141 = t3 * t138;
-        let t142 = mul_add(-t2, t139, t141);
-        let t143 = mul_add(t3, t139, t2 * t138);
-        let t144 = t3 * t78;
-        let t145 = mul_add(-t2, t81, t144);
-        let t146 = t2 * t78;
-        let t147 = mul_add(t3, t81, t146);
-        let t148 = mul_add(p.a2, t143, t140);
-        let t149 = t1 * t145;
-        let t150 = mul_add(-t0, t147, t149);
-        let t151 = mul_add(t1, t147, t0 * t145);
-        let t152 = mul_add(t7, prepared[41], -t42);
-        let t153 = mul_add(t6, prepared[41], t40);
-        let t154 = mul_add(p.d4, t152, -t36);
-        let t155 = mul_add(-t4, t154, t5 * t49);
-        let t156 = t4 * t49;
-        let t157 = t5 * t154;
-        let t158 = mul_add(-p.a3, t153, t156 + t157);
-        let t159 = mul_add(p.a3, t4 * t152, t52);
-        let t160 = mul_add(-t2, t4, t3 * t5);
-        let t161 = t152 * t160;
-        let t162 = mul_add(t3, t4, t2 * t5);
-        let t163 = t152 * t162;
-        let t164 = t3 * t155;
-        let t165 = mul_add(-t2, t158, t164);
-        let t166 = t2 * t155;
-        let t167 = t3 * t158;
-        let t168 = mul_add(-p.a2, t153, t166 + t167);
-        let t169 = mul_add(p.a2, t163, t159);
-        let t170 = t1 * t165;
-        let t171 = mul_add(-t0, t168, t170);
-        let t172 = mul_add(t1, t168, t0 * t165);
-        let t173 = -t18;
-        let t174 = t31 + prepared[7];
-        let t175 = mul_add(-t6, t174, t7 * t23);
-        let t176 = mul_add(t7, t174, t6 * t23);
-        let t177 = p.d4 * t173;
-        let t178 = t62 * t7;
-        let t179 = t177 + t175;
-        let t180 = t178 - t25;
-        let t181 = t5 * t7 * t19;
-        let t182 = t4 * t173;
-        let t183 = t181 + t182;
-        let t184 = t4 * t7 * t19;
-        let t185 = t5 * t173;
-        let t186 = t184 - t185;
-        let t187 = mul_add(-t4, t180, t5 * t179);
-        let t188 = t4 * t179;
-        let t189 = t5 * t180;
-        let t190 = p.a3 * t6 * t19;
-        let t191 = t188 + t189 - t190;
-        let t192 = mul_add(p.a3, t186, t176);
-        let t193 = t3 * t183;
-        let t194 = mul_add(-t2, t186, t193);
-        let t195 = mul_add(t3, t186, t2 * t183);
-        let t196 = t3 * t187;
-        let t197 = mul_add(-t2, t191, t196);
-        let t198 = t2 * t187;
-        let t199 = t3 * t191;
-        let t200 = p.a2 * t6 * t19;
-        let t201 = t198 + t199 - t200;
-        let t202 = mul_add(p.a2, t195, t192);
-        let t203 = t1 * t197;
-        let t204 = mul_add(-t0, t201, t203);
-        let t205 = mul_add(t1, t201, t0 * t197);
-        let t206 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t207 = -t43 - t42;
-        let t208 = t14 * t207;
-        let t209 = mul_add(-t14, t64, t15 * t63);
-        let t210 = mul_add(-t11, t89, t13 * t88);
-        let t211 = mul_add(-t0, t114, t1 * t113);
-        let t212 = 9.81 * t211;
-        let t213 = t121 - t126;
-        let t214 = t123 + t125;
-        let t215 = mul_add(t1, t214, t0 * t213);
-        let t216 = -t98;
-        let t217 = -t104;
-        let t218 = -t105;
-        let t219 = prepared[31] * t216;
-        let t220 = mul_add(-t2, t105, mul_add(t3, t104, t109 + t110 + t219));
-        let t221 = mul_add(-t2, t218, mul_add(t3, t217, -t109 - t110));
-        let t222 = mul_add(
-            t3,
-            t218,
-            mul_add(t2, t217, mul_add(-p.a2, t96, t107 - t108)),
-        );
-        let t223 = mul_add(t0, t221, t1 * t222);
-        let t224 = mul_add(t1, t220, t0 * t222);
-        let t225 = mul_add(t1, t224, t0 * t223);
-        let t226 = -t106;
-        let t227 = t0 * t226;
-        let t228 = t133 + t227;
-        let t229 = -t147;
-        let t230 = mul_add(t0, t229, t149);
-        let t231 = p.a2 * t142;
-        let t232 = -t166 - t167;
-        let t233 = mul_add(t0, t232, t170);
-        let t234 = p.a2 * t161;
-        let t235 = -t198 - t199;
-        let t236 = mul_add(t0, t235, t203);
-        let t237 = p.a2 * t194;
-        let t238 = -t73;
-        let t239 = -t79;
-        let t240 = -t80;
-        let t241 = prepared[23] * t238;
-        let t242 = mul_add(-t4, t80, mul_add(t5, t79, t84 + t85 + t241));
-        let t243 = mul_add(-t4, t240, mul_add(t5, t239, -t84 - t85));
-        let t244 = mul_add(t5, t240, mul_add(t4, t239, mul_add(-p.a3, t71, t82 - t83)));
-        let t245 = t3 * t238;
-        let t246 = mul_add(-t2, t71, t245);
-        let t247 = mul_add(t3, t71, t2 * t238);
-        let t248 = t2 * t244;
-        let t249 = mul_add(t3, t243, -t248);
-        let t250 = t3 * t244;
-        let t251 = mul_add(-t2, t242, t250);
-        let t252 = mul_add(t2, t243, t250);
-        let t253 = mul_add(t3, t242, t248);
-        let t254 = prepared[31] * t246;
-        let t255 = mul_add(t3, t253, mul_add(t2, t252, t254));
-        let t256 = mul_add(-t2, t251, t3 * t249);
-        let t257 = mul_add(-p.a2, t247, mul_add(t3, t251, t2 * t249));
-        let t258 = mul_add(t0, t256, t1 * t257);
-        let t259 = mul_add(t1, t255, t0 * t257);
-        let t260 = mul_add(t1, t259, t0 * t258);
-        let t261 = -t81;
-        let t262 = mul_add(t3, t261, -t146);
-        let t263 = mul_add(t2, t261, t144);
-        let t264 = mul_add(t1, t263, t0 * t262);
-        let t265 = t241 + t254;
-        let t266 = -t71;
-        let t267 = mul_add(t2, t266, t245);
-        let t268 = mul_add(p.a2, t267, t241);
-        let t269 = -t139;
-        let t270 = p.a3 * t138;
-        let t271 = mul_add(t2, t269, t141);
-        let t272 = mul_add(p.a2, t271, t270);
-        let t273 = -t156 - t157;
-        let t274 = mul_add(t3, t273, -t166);
-        let t275 = mul_add(t2, t273, t164);
-        let t276 = mul_add(t1, t275, t0 * t274);
-        let t277 = p.a3 * t5 * t152;
-        let t278 = t234 + t277;
-        let t279 = -t188 - t189;
-        let t280 = mul_add(t3, t279, -t198);
-        let t281 = mul_add(t2, t279, t196);
-        let t282 = mul_add(t1, t281, t0 * t280);
-        let t283 = -t186;
-        let t284 = p.a3 * t183;
-        let t285 = mul_add(t2, t283, t193);
-        let t286 = mul_add(p.a2, t285, t284);
-        let t287 = -t50;
-        let t288 = -t51;
-        let t289 = -t44;
-        let t290 = t41 * prepared[15];
-        let t291 = mul_add(-t6, t288, mul_add(t7, t287, t290 - t57 - t58));
-        let t292 = t4 * t52;
-        let t293 = mul_add(t5, t291, -t292);
-        let t294 = t5 * t52;
-        let t295 = mul_add(-t290, t4, t294);
-        let t296 = mul_add(t4, t291, t294);
-        let t297 = mul_add(t290, t5, t292);
-        let t298 = p.a3 * t5 * t289;
-        let t299 = t5 * prepared[23] * t289;
-        let t300 = mul_add(t5, t297, mul_add(t4, t296, t299));
-        let t301 = mul_add(-t4, t295, t5 * t293);
-        let t302 = mul_add(-p.a3, t289, t293);
-        let t303 = mul_add(t4, t302, t5 * t295);
-        let t304 = mul_add(-t2, t4, t3 * t5);
-        let t305 = t289 * t304;
-        let t306 = mul_add(t3, t4, t2 * t5);
-        let t307 = t289 * t306;
-        let t308 = t2 * t303;
-        let t309 = mul_add(t3, t301, -t308);
+        let t52 = t7 * t46;
+        let t53 = t6 * t48;
+        let t54 = t6 * t46;
+        let t55 = t7 * t48;
+        let t56 = t44 * prepared[15];
+        let t57 = t56 + t36;
+        let t58 = p.d4 * t19;
+        let t59 = prepared[16] + t41;
+        let t60 = prepared[17] - t19;
+        let t61 = t52 - t53 + t56 + prepared[18];
+        let t62 = t5 * t59;
+        let t63 = mul_add(-t4, t60, t62);
+        let t64 = t4 * t59;
+        let t65 = mul_add(t5, t60, t64);
+        let t66 = t4 * t49;
+        let t67 = -t18;
+        let t68 = t31 + prepared[7];
+        let t69 = t7 * t23;
+        let t70 = t6 * t68;
+        let t71 = p.d4 * t67;
+        let t72 = t58 * t7;
+        let t73 = t69 - t70 + t71;
+        let t74 = t72 - t25;
+        let t75 = t5 * t7 * t19;
+        let t76 = t4 * t67;
+        let t77 = t75 + t76;
+        let t78 = t4 * t7 * t19;
+        let t79 = t5 * t67;
+        let t80 = t78 - t79;
+        let t81 = mul_add(-t4, t74, t5 * t73);
+        let t82 = t4 * t73;
+        let t83 = t5 * t74;
+        let t84 = p.a3 * t6 * t19;
+        let t85 = t82 + t83 - t84;
+        let t86 = t3 * t81;
+        let t87 = mul_add(-t2, t85, t86);
+        let t88 = t2 * t81;
+        let t89 = t3 * t85;
+        let t90 = p.a2 * t6 * t19;
+        let t91 = t88 + t89 - t90;
+        let t92 = mul_add(t7, t39, t6 * t38);
+        let t93 = -t92;
+        let t94 = t69 - t70;
+        let t95 = t3 * t77;
+        let t96 = mul_add(-t2, t80, t95);
+        let t97 = t1 * t87;
+        let t98 = mul_add(-t0, t91, t97);
+        let t99 = -t88 - t89;
+        let t100 = mul_add(t0, t99, t97);
+        let t101 = -t65;
+        let t102 = t3 * t101;
+        let t103 = mul_add(-t2, t63, t102);
+        let t104 = mul_add(t3, t63, t2 * t101);
+        let t105 = -t63;
+        let t106 = mul_add(t2, t105, t102);
+        let t107 = -t82 - t83;
+        let t108 = mul_add(t3, t107, -t88);
+        let t109 = mul_add(t2, t107, t86);
+        let t110 = mul_add(t1, t109, t0 * t108);
+        let t111 = -t80;
+        let t112 = p.a3 * t77;
+        let t113 = mul_add(t2, t111, t95);
+        let t114 = mul_add(p.a2, t113, t112);
+        let t115 = -t50;
+        let t116 = -t51;
+        let t117 = -t44;
+        let t118 = t41 * prepared[15];
+        let t119 = mul_add(-t6, t116, mul_add(t7, t115, t118 - t54 - t55));
+        let t120 = t4 * t92;
+        let t121 = mul_add(t5, t119, -t120);
+        let t122 = t5 * t92;
+        let t123 = mul_add(-t118, t4, t122);
+        let t124 = mul_add(t4, t119, t122);
+        let t125 = mul_add(t118, t5, t120);
+        let t126 = p.a3 * t5 * t117;
+        let t127 = mul_add(-t4, t123, t5 * t121);
+        let t128 = mul_add(-p.a3, t117, t121);
+        let t129 = mul_add(t4, t128, t5 * t123);
+        let t130 = mul_add(-t2, t4, t3 * t5);
+        let t131 = t117 * t130;
+        let t132 = mul_add(t3, t4, t2 * t5);
+        let t133 = t117 * t132;
+        let t134 = t2 * t129;
+        let t135 = mul_add(t3, t127, -t134);
+        let t136 = t3 * t129;
+        let t137 = mul_add(t2, t127, t136);
+        let t138 = p.a2 * t131;
+        let t139 = mul_add(-p.d4, t117, mul_add(t7, t116, mul_add(t6, t115, t52 - t53)));
+        let t140 = -t49;
+        let t141 = t5 * t139;
+        let t142 = t4 * t140;
+        let t143 = mul_add(-p.a3, t41, t141 - t142);
+        let t144 = mul_add(t5, t140, t4 * t139);
+        let t145 = t3 * t143;
+        let t146 = t2 * t144;
+        let t147 = t3 * t144;
+        let t148 = mul_add(-p.a2, t41, t145 - t146);
+        let t149 = mul_add(t2, t143, t147);
+        let t150 = t1 * t149;
+        let t151 = mul_add(t0, t148, t150);
+        let t152 = t7 * t50;
+        let t153 = t6 * t51;
+        let t154 = t145 - t146;
+        let t155 = mul_add(t0, t154, t150);
+        let t156 = t141 - t142;
+        let t157 = mul_add(t3, t156, -t146);
+        let t158 = mul_add(t2, t156, t147);
+        let t159 = mul_add(t1, t158, t0 * t157);
+        let t160 = t54 + t55 + t126 + t138 + t152 - t153;
+        let t161 = t54 + t55 + t126 + t152 - t153;
+        let t162 = t54 + t55 + t152 - t153;
+        let t163 = t58 * t6;
+        let t164 = mul_add(-t7, t68, -t6 * t23);
+        let t165 = mul_add(t163, t4, t5 * t164);
+        let t166 = p.a3 * t7 * t19;
+        let t167 = mul_add(-t163, t5, mul_add(t4, t164, -t166));
+        let t168 = mul_add(-t2, t167, t3 * t165);
+        let t169 = p.a2 * t7 * t19;
+        let t170 = mul_add(t3, t167, mul_add(t2, t165, -t169));
+        let t171 = mul_add(t1, t170, t0 * t168);
+        let t172 = t84 * t4;
+        let t173 = mul_add(-t3, t4, -t2 * t5);
+        let t174 = t19 * t173;
+        let t175 = t6 * t174;
+        let t176 = p.a2 * t175;
+        let t177 = t176 - t172 + t94;
+        let t178 = t94 - t172;
+        let t179 = -t21;
+        let t180 = t9 * t24;
+        let t181 = t20 * t8;
+        let t182 = t8 * t179;
+        let t183 = prepared[6] * t67;
+        let t184 = t29 - t30 + t180 - t181 + t183;
+        let t185 = -t23;
+        let t186 = t6 * t25;
+        let t187 = mul_add(t7, t184, -t186);
+        let t188 = t7 * t25;
+        let t189 = mul_add(-t183, t6, t188);
+        let t190 = t6 * t19 * prepared[15];
+        let t191 = t181 - t29 - t180 - t182 + t190;
+        let t192 = mul_add(-t6, t189, mul_add(t7, t187, t190));
+        let t193 = mul_add(-t4, t18, t75);
+        let t194 = mul_add(t5, t18, t78);
+        let t195 = t3 * t193;
+        let t196 = mul_add(-t2, t194, t195);
+        let t197 = mul_add(t3, t194, t2 * t193);
+        let t198 = t7 * t185;
+        let t199 = mul_add(t7, t189, mul_add(t6, t187, -t72));
+        let t200 = t5 * t199;
+        let t201 = mul_add(t6, t184, t188);
+        let t202 = p.d5 * t7 * t67;
+        let t203 = mul_add(t183, t7, t186);
+        let t204 = t6 * t201;
+        let t205 = t7 * t203;
+        let t206 = -t194;
+        let t207 = mul_add(t2, t206, t195);
+        let t208 = t204 + t205 + t114;
+        let t209 = t112 + t204 + t205;
+        let t210 = t204 + t205;
+        let t211 = t181 - t29 - t180 - t182;
+        let t212 = -t163 - t211;
+        let t213 = -t19;
+        let t214 = mul_add(p.d4, t213, mul_add(-p.d5, t6 * t67, t188));
+        let t215 = mul_add(t71, t7, t23);
+        let t216 = mul_add(-t4, t215, t5 * t214);
+        let t217 = mul_add(-p.a3, t6 * t67, mul_add(t5, t215, t4 * t214));
+        let t218 = mul_add(-t2, t217, t3 * t216);
+        let t219 = mul_add(-p.a2, t6 * t67, mul_add(t3, t217, t2 * t216));
+        let t220 = mul_add(t1, t219, t0 * t218);
+        let t221 = mul_add(t4, t213, t79 * t7);
+        let t222 = mul_add(-t5, t213, t76 * t7);
+        let t223 = p.a3 * t222;
+        let t224 = mul_add(t3, t222, t2 * t221);
+        let t225 = mul_add(p.a2, t224, t186 + t202 + t223);
+        let t226 = t186 + t202 + t223;
+        let t227 = t186 + t202;
+        let t228 = qd[4] * t151;
+        let t229 = qd[4] * t155;
+        let t230 = qd[4] * t159;
+        let t231 = qd[1] * t98;
+        let t232 = qd[2] * t100;
+        let t233 = qd[3] * t110;
+        let t234 = qd[4] * t171;
+        let t235 = qd[4] * t160;
+        let t236 = qd[5] * t208;
+        let t237 = p.a2 * qd[2] * t96;
+        let t238 = qd[3] * t114;
+        let t239 = qd[4] * t177;
+        let t240 = qd[4] * t161;
+        let t241 = qd[5] * t209;
+        let t242 = t112 * qd[3];
+        let t243 = qd[4] * t178;
+        let t244 = mul_add(qd[5], t210, qd[4] * t162);
+        let t245 = qd[4] * t94;
+        let t246 = p.a2 * t96;
+        let t247 = qd[5] * t98;
+        let t248 = qd[5] * t100;
+        let t249 = qd[5] * t110;
+        let t250 = qd[1] * t151;
+        let t251 = qd[2] * t155;
+        let t252 = qd[3] * t159;
+        let t253 = qd[5] * t171;
+        let t254 = t246 * qd[5];
+        let t255 = qd[5] * t114;
+        let t256 = qd[3] * t160;
+        let t257 = qd[5] * t177;
+        let t258 = qd[3] * t208;
+        let t259 = t112 * qd[5];
+        let t260 = qd[3] * t161;
+        let t261 = qd[5] * t178;
+        let t262 = qd[3] * t209;
+        let t263 = 0.5 * t244;
+        let t264 = qd[3] * t162;
+        let t265 = qd[5] * t94;
+        let t266 = qd[1] * t210;
+        let t267 = qd[2] * t210;
+        let t268 = qd[3] * t210;
+        let t269 = 0.5 * qd[5] * t211;
+        let t270 = qd[4] * t211;
+        let t271 = t6 * t50;
+        let t272 = t7 * t51;
+        let t273 = prepared[19] + t271 + t272;
+        let t274 = prepared[20] - t49;
+        let t275 = mul_add(-p.d4, t41, t54 + t55 - prepared[21]);
+        let t276 = t58 + prepared[22] - t92;
+        let t277 = t4 * t274;
+        let t278 = mul_add(t5, t61, -t277);
+        let t279 = t5 * t274;
+        let t280 = mul_add(-t4, t57, t279);
+        let t281 = mul_add(-t4, t276, t5 * t275);
+        let t282 = mul_add(t4, t61, t279);
+        let t283 = mul_add(t5, t57, t277);
+        let t284 = mul_add(t5, t276, t4 * t275);
+        let t285 = t5 * t278;
+        let t286 = t4 * t280;
+        let t287 = t4 * t278;
+        let t288 = t5 * t280;
+        let t289 = t63 * prepared[23];
+        let t290 = mul_add(t5, t283, mul_add(t4, t282, t289));
+        let t291 = prepared[24] + t63;
+        let t292 = prepared[25] + t65;
+        let t293 = prepared[26] + t285 - t286;
+        let t294 = prepared[27] + t271 + t272 + t289;
+        let t295 = mul_add(-p.a3, t65, t287 - prepared[28] + t288);
+        let t296 = mul_add(-p.a3, t44, prepared[29] + t281);
+        let t297 = t284 - prepared[30];
+        let t298 = t3 * t291;
+        let t299 = mul_add(-t2, t292, t298);
+        let t300 = t2 * t291;
+        let t301 = mul_add(t3, t292, t300);
+        let t302 = t2 * t295;
+        let t303 = mul_add(t3, t293, -t302);
+        let t304 = t3 * t295;
+        let t305 = mul_add(-t2, t290, t304);
+        let t306 = mul_add(-t2, t297, t3 * t296);
+        let t307 = mul_add(t2, t293, t304);
+        let t308 = mul_add(t3, t290, t302);
+        let t309 = mul_add(t3, t297, t2 * t296);
         let t310 = t3 * t303;
-        let t311 = mul_add(-t2, t300, t310);
-        let t312 = mul_add(t2, t301, t310);
-        let t313 = mul_add(t3, t300, t308);
-        let t314 = p.a2 * t305;
-        let t315 = prepared[31] * t305;
-        let t316 = mul_add(t3, t313, mul_add(t2, t312, t315));
-        let t317 = mul_add(-t2, t311, t3 * t309);
-        let t318 = mul_add(-p.a2, t307, mul_add(t3, t311, t2 * t309));
-        let t319 = mul_add(t0, t317, t1 * t318);
-        let t320 = mul_add(t1, t316, t0 * t318);
-        let t321 = mul_add(t1, t320, t0 * t319);
-        let t322 = mul_add(-p.d4, t289, mul_add(t7, t288, mul_add(t6, t287, t53 - t54)));
-        let t323 = -t49;
-        let t324 = t5 * t322;
-        let t325 = t4 * t323;
-        let t326 = mul_add(-p.a3, t41, t324 - t325);
-        let t327 = mul_add(t5, t323, t4 * t322);
-        let t328 = t3 * t326;
-        let t329 = t2 * t327;
-        let t330 = t3 * t327;
-        let t331 = mul_add(-p.a2, t41, t328 - t329);
-        let t332 = mul_add(t2, t326, t330);
-        let t333 = t1 * t332;
-        let t334 = mul_add(t0, t331, t333);
-        let t335 = t7 * t50;
-        let t336 = t6 * t51;
-        let t337 = t57 + t58 + t299 + t315 + t335 - t336;
-        let t338 = t328 - t329;
-        let t339 = mul_add(t0, t338, t333);
-        let t340 = t57 + t58 + t299 + t314 + t335 - t336;
-        let t341 = t57 + t58 + t299 + t335 - t336;
-        let t342 = t324 - t325;
-        let t343 = mul_add(t3, t342, -t329);
-        let t344 = mul_add(t2, t342, t330);
-        let t345 = mul_add(t1, t344, t0 * t343);
-        let t346 = t57 + t58 + t298 + t314 + t335 - t336;
-        let t347 = t57 + t58 + t298 + t335 - t336;
-        let t348 = t57 + t58 + t335 - t336;
-        let t349 = -t153;
-        let t350 = mul_add(-p.d4, t4 * t349, t5 * t59);
-        let t351 = mul_add(-p.a3, t152, mul_add(p.d4, t5 * t349, t4 * t59));
-        let t352 = mul_add(-t2, t351, t3 * t350);
-        let t353 = mul_add(-p.a2, t152, mul_add(t3, t351, t2 * t350));
-        let t354 = mul_add(t1, t353, t0 * t352);
-        let t355 = p.a3 * t4 * t349;
-        let t356 = mul_add(t3, t4, t2 * t5);
-        let t357 = t349 * t356;
-        let t358 = mul_add(p.a2, t357, t355 + t49);
-        let t359 = t355 + t49;
-        let t360 = t62 * t6;
-        let t361 = -t176;
-        let t362 = mul_add(t360, t4, t5 * t361);
-        let t363 = p.a3 * t7 * t19;
-        let t364 = mul_add(-t360, t5, mul_add(t4, t361, -t363));
-        let t365 = mul_add(-t2, t364, t3 * t362);
-        let t366 = p.a2 * t7 * t19;
-        let t367 = mul_add(t3, t364, mul_add(t2, t362, -t366));
-        let t368 = mul_add(t1, t367, t0 * t365);
-        let t369 = t190 * t4;
-        let t370 = mul_add(-t3, t4, -t2 * t5);
-        let t371 = t19 * t370;
-        let t372 = t6 * t371;
-        let t373 = p.a2 * t372;
-        let t374 = t373 - t369 + t175;
-        let t375 = t175 - t369;
-        let t376 = -t21;
-        let t377 = t9 * t24;
-        let t378 = t20 * t8;
-        let t379 = t8 * t376;
-        let t380 = prepared[6] * t173;
-        let t381 = t29 - t30 + t377 - t378 + t380;
-        let t382 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t31);
-        let t383 = -t23;
-        let t384 = t6 * t25;
-        let t385 = mul_add(t7, t381, -t384);
-        let t386 = t7 * t25;
-        let t387 = mul_add(-t380, t6, t386);
-        let t388 = mul_add(-t6, t383, t7 * t382);
-        let t389 = t6 * t19 * prepared[15];
-        let t390 = t378 - t29 - t377 - t379 + t389;
-        let t391 = mul_add(-t6, t387, mul_add(t7, t385, t389));
-        let t392 = -t388;
-        let t393 = mul_add(-t4, t18, t181);
-        let t394 = mul_add(t5, t18, t184);
-        let t395 = t4 * t392;
-        let t396 = mul_add(t5, t391, -t395);
-        let t397 = t5 * t392;
-        let t398 = mul_add(-t4, t390, t397);
-        let t399 = mul_add(t4, t391, t397);
-        let t400 = mul_add(t5, t390, t395);
-        let t401 = prepared[23] * t393;
-        let t402 = mul_add(t5, t400, mul_add(t4, t399, t401));
-        let t403 = mul_add(-t4, t398, t5 * t396);
-        let t404 = mul_add(-p.a3, t394, mul_add(t5, t398, t4 * t396));
-        let t405 = t3 * t393;
-        let t406 = mul_add(-t2, t394, t405);
-        let t407 = mul_add(t3, t394, t2 * t393);
-        let t408 = t2 * t404;
-        let t409 = mul_add(t3, t403, -t408);
-        let t410 = t3 * t404;
-        let t411 = mul_add(-t2, t402, t410);
-        let t412 = mul_add(t2, t403, t410);
-        let t413 = mul_add(t3, t402, t408);
-        let t414 = prepared[31] * t406;
-        let t415 = mul_add(t3, t413, mul_add(t2, t412, t414));
-        let t416 = mul_add(-t2, t411, t3 * t409);
-        let t417 = mul_add(-p.a2, t407, mul_add(t3, t411, t2 * t409));
-        let t418 = mul_add(t0, t416, t1 * t417);
-        let t419 = mul_add(t1, t415, t0 * t417);
-        let t420 = mul_add(t1, t419, t0 * t418);
-        let t421 = t6 * t382;
-        let t422 = t7 * t383;
-        let t423 = mul_add(t7, t387, mul_add(t6, t385, -t178));
-        let t424 = t177 - t421 - t422;
-        let t425 = t5 * t423;
-        let t426 = t4 * t424;
-        let t427 = t425 - t190 - t426;
-        let t428 = mul_add(t5, t424, t4 * t423);
-        let t429 = t3 * t427;
-        let t430 = t2 * t428;
-        let t431 = t3 * t428;
-        let t432 = t429 - t200 - t430;
-        let t433 = mul_add(t2, t427, t431);
-        let t434 = t1 * t433;
-        let t435 = mul_add(t0, t432, t434);
-        let t436 = mul_add(t6, t381, t386);
-        let t437 = p.d5 * t7 * t173;
-        let t438 = mul_add(t380, t7, t384);
-        let t439 = t6 * t436;
-        let t440 = t7 * t438;
-        let t441 = t401 + t414 + t439 + t440;
-        let t442 = t429 - t430;
-        let t443 = mul_add(t0, t442, t434);
-        let t444 = -t394;
-        let t445 = mul_add(t2, t444, t405);
-        let t446 = mul_add(p.a2, t445, t401 + t439 + t440);
-        let t447 = t401 + t439 + t440;
-        let t448 = t425 - t426;
-        let t449 = mul_add(t3, t448, -t430);
-        let t450 = mul_add(t2, t448, t431);
-        let t451 = mul_add(t1, t450, t0 * t449);
-        let t452 = t439 + t440 + t286;
-        let t453 = t284 + t439 + t440;
-        let t454 = t439 + t440;
-        let t455 = t378 - t29 - t377 - t379;
-        let t456 = -t360 - t455;
-        let t457 = mul_add(-t4, t456, t5 * t388);
-        let t458 = mul_add(t5, t456, mul_add(t4, t388, -t363));
-        let t459 = mul_add(-t2, t458, t3 * t457);
-        let t460 = mul_add(t3, t458, mul_add(t2, t457, -t366));
-        let t461 = mul_add(t1, t460, t0 * t459);
-        let t462 = t373 - t369 + t421 + t422;
-        let t463 = t421 - t369 + t422;
-        let t464 = t421 + t422;
-        let t465 = -t19;
-        let t466 = mul_add(p.d4, t465, mul_add(-p.d5, t6 * t173, t386));
-        let t467 = mul_add(t177, t7, t23);
-        let t468 = mul_add(-t4, t467, t5 * t466);
-        let t469 = mul_add(-p.a3, t6 * t173, mul_add(t5, t467, t4 * t466));
-        let t470 = mul_add(-t2, t469, t3 * t468);
-        let t471 = mul_add(-p.a2, t6 * t173, mul_add(t3, t469, t2 * t468));
-        let t472 = mul_add(t1, t471, t0 * t470);
-        let t473 = mul_add(t4, t465, t185 * t7);
-        let t474 = mul_add(-t5, t465, t182 * t7);
-        let t475 = p.a3 * t474;
-        let t476 = mul_add(t3, t474, t2 * t473);
-        let t477 = mul_add(p.a2, t476, t384 + t437 + t475);
-        let t478 = t384 + t437 + t475;
-        let t479 = t384 + t437;
-        let t480 = mul_add(
+        let t311 = t2 * t305;
+        let t312 = t2 * t303;
+        let t313 = t3 * t305;
+        let t314 = prepared[31] * t299;
+        let t315 = mul_add(t3, t308, mul_add(t2, t307, t314));
+        let t316 = -t292;
+        let t317 = t3 * t281;
+        let t318 = mul_add(-t2, t284, t317);
+        let t319 = t2 * t281;
+        let t320 = mul_add(t3, t284, t319);
+        let t321 = prepared[32] + t299;
+        let t322 = prepared[33] + t301;
+        let t323 = prepared[34] + t310 - t311;
+        let t324 = prepared[35] + t271 + t272 + t289 + t314;
+        let t325 = mul_add(-p.a2, t301, t312 - prepared[36] + t313);
+        let t326 = mul_add(-p.a2, t44, prepared[37] + t306);
+        let t327 = t309 - prepared[38];
+        let t328 = t0 * t325;
+        let t329 = mul_add(t1, t323, -t328);
+        let t330 = t1 * t325;
+        let t331 = mul_add(-t0, t315, t330);
+        let t332 = mul_add(-t0, t327, t1 * t326);
+        let t333 = mul_add(t0, t323, t330);
+        let t334 = mul_add(t1, t315, t328);
+        let t335 = mul_add(t1, t327, t0 * t326);
+        let t336 = mul_add(t1, t334, mul_add(t0, t333, prepared[39]));
+        let t337 = mul_add(t3, t316, -t300);
+        let t338 = mul_add(t2, t316, t298);
+        let t339 = mul_add(p.a2, t338, t294);
+        let t340 = t1 * t306;
+        let t341 = t0 * t309;
+        let t342 = t340 - t341;
+        let t343 = mul_add(t1, t309, t0 * t306);
+        let t344 = prepared[40] + t19;
+        let t345 = mul_add(t5, t344, -t64);
+        let t346 = mul_add(t4, t344, t62);
+        let t347 = mul_add(p.a3, t346, t273);
+        let t348 = t3 * t345;
+        let t349 = mul_add(-t2, t346, t348);
+        let t350 = mul_add(t3, t346, t2 * t345);
+        let t351 = mul_add(p.a2, t350, t347);
+        let t352 = t1 * t318;
+        let t353 = mul_add(-t0, t320, t352);
+        let t354 = mul_add(t1, t320, t0 * t318);
+        let t355 = mul_add(t7, prepared[41], -t42);
+        let t356 = mul_add(t6, prepared[41], t40);
+        let t357 = mul_add(p.d4, t355, -t36);
+        let t358 = mul_add(-t4, t357, t5 * t49);
+        let t359 = t5 * t357;
+        let t360 = mul_add(-p.a3, t356, t66 + t359);
+        let t361 = mul_add(p.a3, t4 * t355, t92);
+        let t362 = mul_add(-t2, t4, t3 * t5);
+        let t363 = t355 * t362;
+        let t364 = mul_add(t3, t4, t2 * t5);
+        let t365 = t355 * t364;
+        let t366 = t3 * t358;
+        let t367 = mul_add(-t2, t360, t366);
+        let t368 = t2 * t358;
+        let t369 = t3 * t360;
+        let t370 = mul_add(-p.a2, t356, t368 + t369);
+        let t371 = mul_add(p.a2, t365, t361);
+        let t372 = t1 * t367;
+        let t373 = mul_add(-t0, t370, t372);
+        let t374 = mul_add(t1, t370, t0 * t367);
+        let t375 = -t164;
+        let t376 = mul_add(p.a3, t80, -t164);
+        let t377 = mul_add(t3, t80, t2 * t77);
+        let t378 = mul_add(p.a2, t377, t376);
+        let t379 = mul_add(t1, t91, t0 * t87);
+        let t380 = mul_add(-t16, prepared[1], t17 * prepared[0]);
+        let t381 = -t43 - t42;
+        let t382 = t14 * t381;
+        let t383 = mul_add(-t14, t60, t15 * t59);
+        let t384 = mul_add(-t11, t292, t13 * t291);
+        let t385 = mul_add(-t0, t322, t1 * t321);
+        let t386 = 9.81 * t385;
+        let t387 = t329 - t334;
+        let t388 = t331 + t333;
+        let t389 = mul_add(t1, t388, t0 * t387);
+        let t390 = -t301;
+        let t391 = -t307;
+        let t392 = -t308;
+        let t393 = prepared[31] * t390;
+        let t394 = mul_add(-t2, t308, mul_add(t3, t307, t312 + t313 + t393));
+        let t395 = mul_add(-t2, t392, mul_add(t3, t391, -t312 - t313));
+        let t396 = mul_add(
+            t3,
+            t392,
+            mul_add(t2, t391, mul_add(-p.a2, t299, t310 - t311)),
+        );
+        let t397 = mul_add(t0, t395, t1 * t396);
+        let t398 = mul_add(t1, t394, t0 * t396);
+        let t399 = mul_add(t1, t398, t0 * t397);
+        let t400 = -t309;
+        let t401 = t0 * t400;
+        let t402 = t340 + t401;
+        let t403 = -t320;
+        let t404 = mul_add(t0, t403, t352);
+        let t405 = p.a2 * t349;
+        let t406 = -t368 - t369;
+        let t407 = mul_add(t0, t406, t372);
+        let t408 = p.a2 * t363;
+        let t409 = -t282;
+        let t410 = -t283;
+        let t411 = prepared[23] * t101;
+        let t412 = mul_add(-t4, t283, mul_add(t5, t282, t287 + t288 + t411));
+        let t413 = mul_add(-t4, t410, mul_add(t5, t409, -t287 - t288));
+        let t414 = mul_add(
+            t5,
+            t410,
+            mul_add(t4, t409, mul_add(-p.a3, t63, t285 - t286)),
+        );
+        let t415 = t2 * t414;
+        let t416 = mul_add(t3, t413, -t415);
+        let t417 = t3 * t414;
+        let t418 = mul_add(-t2, t412, t417);
+        let t419 = mul_add(t2, t413, t417);
+        let t420 = mul_add(t3, t412, t415);
+        let t421 = prepared[31] * t103;
+        let t422 = mul_add(t3, t420, mul_add(t2, t419, t421));
+        let t423 = mul_add(-t2, t418, t3 * t416);
+        let t424 = mul_add(t3, t418, mul_add(t2, t416, -p.a2 * t104));
+        let t425 = mul_add(t0, t423, t1 * t424);
+        let t426 = mul_add(t1, t422, t0 * t424);
+        let t427 = mul_add(t1, t426, t0 * t425);
+        let t428 = -t284;
+        let t429 = mul_add(t3, t428, -t319);
+        let t430 = mul_add(t2, t428, t317);
+        let t431 = mul_add(t1, t430, t0 * t429);
+        let t432 = t411 + t421;
+        let t433 = mul_add(p.a2, t106, t411);
+        let t434 = -t346;
+        let t435 = p.a3 * t345;
+        let t436 = mul_add(t2, t434, t348);
+        let t437 = mul_add(p.a2, t436, t435);
+        let t438 = -t66 - t359;
+        let t439 = mul_add(t3, t438, -t368);
+        let t440 = mul_add(t2, t438, t366);
+        let t441 = mul_add(t1, t440, t0 * t439);
+        let t442 = p.a3 * t5 * t355;
+        let t443 = t408 + t442;
+        let t444 = t5 * prepared[23] * t117;
+        let t445 = mul_add(t5, t125, mul_add(t4, t124, t444));
+        let t446 = mul_add(-t2, t445, t136);
+        let t447 = mul_add(t3, t445, t134);
+        let t448 = prepared[31] * t131;
+        let t449 = mul_add(t3, t447, mul_add(t2, t137, t448));
+        let t450 = mul_add(-t2, t446, t3 * t135);
+        let t451 = mul_add(t3, t446, mul_add(-p.a2, t133, t2 * t135));
+        let t452 = mul_add(t0, t450, t1 * t451);
+        let t453 = mul_add(t1, t449, t0 * t451);
+        let t454 = mul_add(t1, t453, t0 * t452);
+        let t455 = t444 + t448 + t162;
+        let t456 = t138 + t444 + t162;
+        let t457 = t444 + t162;
+        let t458 = -t356;
+        let t459 = mul_add(-p.d4, t4 * t458, t5 * t93);
+        let t460 = mul_add(-p.a3, t355, mul_add(p.d4, t5 * t458, t4 * t93));
+        let t461 = mul_add(-t2, t460, t3 * t459);
+        let t462 = mul_add(-p.a2, t355, mul_add(t3, t460, t2 * t459));
+        let t463 = mul_add(t1, t462, t0 * t461);
+        let t464 = p.a3 * t4 * t458;
+        let t465 = mul_add(t3, t4, t2 * t5);
+        let t466 = t458 * t465;
+        let t467 = mul_add(p.a2, t466, t464 + t49);
+        let t468 = t464 + t49;
+        let t469 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t31);
+        let t470 = mul_add(t7, t469, -t6 * t185);
+        let t471 = -t470;
+        let t472 = t4 * t471;
+        let t473 = mul_add(t5, t192, -t472);
+        let t474 = t5 * t471;
+        let t475 = mul_add(-t4, t191, t474);
+        let t476 = mul_add(t4, t192, t474);
+        let t477 = mul_add(t5, t191, t472);
+        let t478 = prepared[23] * t193;
+        let t479 = mul_add(t5, t477, mul_add(t4, t476, t478));
+        let t480 = mul_add(-t4, t475, t5 * t473);
+        let t481 = mul_add(t5, t475, mul_add(t4, t473, -p.a3 * t194));
+        let t482 = t2 * t481;
+        let t483 = mul_add(t3, t480, -t482);
+        let t484 = t3 * t481;
+        let t485 = mul_add(-t2, t479, t484);
+        let t486 = mul_add(t2, t480, t484);
+        let t487 = mul_add(t3, t479, t482);
+        let t488 = prepared[31] * t196;
+        let t489 = mul_add(t3, t487, mul_add(t2, t486, t488));
+        let t490 = mul_add(-t2, t485, t3 * t483);
+        let t491 = mul_add(t3, t485, mul_add(t2, t483, -p.a2 * t197));
+        let t492 = mul_add(t0, t490, t1 * t491);
+        let t493 = mul_add(t1, t489, t0 * t491);
+        let t494 = mul_add(t1, t493, t0 * t492);
+        let t495 = t6 * t469;
+        let t496 = t71 - t198 - t495;
+        let t497 = t4 * t496;
+        let t498 = t200 - t84 - t497;
+        let t499 = mul_add(t5, t496, t4 * t199);
+        let t500 = t3 * t498;
+        let t501 = t2 * t499;
+        let t502 = t3 * t499;
+        let t503 = t500 - t90 - t501;
+        let t504 = mul_add(t2, t498, t502);
+        let t505 = t1 * t504;
+        let t506 = mul_add(t0, t503, t505);
+        let t507 = t478 + t488 + t210;
+        let t508 = t500 - t501;
+        let t509 = mul_add(t0, t508, t505);
+        let t510 = mul_add(p.a2, t207, t478 + t210);
+        let t511 = t478 + t210;
+        let t512 = t200 - t497;
+        let t513 = mul_add(t3, t512, -t501);
+        let t514 = mul_add(t2, t512, t502);
+        let t515 = mul_add(t1, t514, t0 * t513);
+        let t516 = mul_add(t5, t470, -t4 * t212);
+        let t517 = mul_add(t4, t470, mul_add(t5, t212, -t166));
+        let t518 = mul_add(-t2, t517, t3 * t516);
+        let t519 = mul_add(t3, t517, mul_add(t2, t516, -t169));
+        let t520 = mul_add(t1, t519, t0 * t518);
+        let t521 = t176 - t172 + t198 + t495;
+        let t522 = t198 - t172 + t495;
+        let t523 = t198 + t495;
+        let t524 = mul_add(
             qd[5],
-            t420,
+            t494,
             mul_add(
                 qd[4],
-                t321,
-                mul_add(qd[3], t260, mul_add(qd[2], t225, qd[1] * t215)),
+                t454,
+                mul_add(qd[3], t427, mul_add(qd[2], t399, qd[1] * t389)),
             ),
         );
-        let t481 = qd[2] * t228;
-        let t482 = qd[3] * t264;
-        let t483 = qd[4] * t334;
-        let t484 = qd[5] * t435;
-        let t485 = qd[1] * t135;
-        let t486 = qd[4] * t339;
-        let t487 = qd[5] * t443;
-        let t488 = qd[1] * t150;
-        let t489 = qd[2] * t230;
-        let t490 = qd[4] * t345;
-        let t491 = qd[5] * t451;
-        let t492 = qd[1] * t171;
-        let t493 = qd[2] * t233;
-        let t494 = qd[3] * t276;
-        let t495 = qd[5] * t461;
-        let t496 = qd[1] * t204;
-        let t497 = qd[2] * t236;
-        let t498 = qd[3] * t282;
-        let t499 = qd[4] * t368;
-        let t500 = mul_add(
-            t219,
+        let t525 = qd[2] * t402;
+        let t526 = qd[3] * t431;
+        let t527 = qd[5] * t506;
+        let t528 = qd[1] * t342;
+        let t529 = qd[5] * t509;
+        let t530 = qd[1] * t353;
+        let t531 = qd[2] * t404;
+        let t532 = qd[5] * t515;
+        let t533 = qd[1] * t373;
+        let t534 = qd[2] * t407;
+        let t535 = qd[3] * t441;
+        let t536 = qd[5] * t520;
+        let t537 = mul_add(
+            t393,
             qd[2],
-            mul_add(qd[5], t441, mul_add(qd[4], t337, qd[3] * t265)),
+            mul_add(qd[5], t507, mul_add(qd[4], t455, qd[3] * t432)),
         );
-        let t501 = qd[3] * t268;
-        let t502 = qd[4] * t340;
-        let t503 = qd[5] * t446;
-        let t504 = t231 * qd[2];
-        let t505 = qd[4] * t346;
-        let t506 = qd[5] * t452;
-        let t507 = t234 * qd[2];
-        let t508 = qd[3] * t278;
-        let t509 = qd[5] * t462;
-        let t510 = t237 * qd[2];
-        let t511 = qd[3] * t286;
-        let t512 = qd[4] * t374;
-        let t513 = mul_add(t241, qd[3], mul_add(qd[5], t447, qd[4] * t341));
-        let t514 = qd[4] * t347;
-        let t515 = qd[5] * t453;
-        let t516 = t277 * qd[3];
-        let t517 = qd[5] * t463;
-        let t518 = t284 * qd[3];
-        let t519 = qd[4] * t375;
-        let t520 = mul_add(qd[5], t454, qd[4] * t348);
-        let t521 = qd[5] * t464;
-        let t522 = qd[4] * t175;
-        let t523 = 0.5 * t480;
-        let t524 = qd[0] * t215;
-        let t525 = qd[2] * t135;
-        let t526 = qd[3] * t150;
-        let t527 = qd[4] * t171;
-        let t528 = qd[5] * t204;
-        let t529 = mul_add(
+        let t538 = qd[3] * t433;
+        let t539 = qd[4] * t456;
+        let t540 = qd[5] * t510;
+        let t541 = t405 * qd[2];
+        let t542 = t408 * qd[2];
+        let t543 = qd[3] * t443;
+        let t544 = qd[5] * t521;
+        let t545 = mul_add(t411, qd[3], mul_add(qd[5], t511, qd[4] * t457));
+        let t546 = t442 * qd[3];
+        let t547 = qd[5] * t522;
+        let t548 = qd[5] * t523;
+        let t549 = 0.5 * t524;
+        let t550 = qd[0] * t389;
+        let t551 = qd[2] * t342;
+        let t552 = qd[3] * t353;
+        let t553 = qd[4] * t373;
+        let t554 = mul_add(
             2.0,
-            qd[1] * t124,
-            t481 + t482 + t483 + t484 + t524 + t525 + t526 + t527 + t528,
+            qd[1] * t332,
+            t228 + t247 + t525 + t526 + t527 + t550 + t551 + t552 + t553,
         );
-        let t530 = t481 + t482 + t483 + t484 - t524 - t525 - t526 - t527 - t528;
-        let t531 = 0.5 * t529;
-        let t532 = 0.5 * t530;
-        let t533 = qd[0] * t225;
-        let t534 = qd[1] * t228;
-        let t535 = qd[3] * t230;
-        let t536 = qd[4] * t233;
-        let t537 = qd[5] * t236;
-        let t538 = mul_add(
+        let t555 = t228 - t247 + t525 + t526 + t527 - t550 - t551 - t552 - t553;
+        let t556 = 0.5 * t554;
+        let t557 = 0.5 * t555;
+        let t558 = qd[0] * t399;
+        let t559 = qd[1] * t402;
+        let t560 = qd[3] * t404;
+        let t561 = qd[4] * t407;
+        let t562 = mul_add(
             2.0,
-            t481,
-            t482 + t485 + t486 + t487 + t533 + t534 + t535 + t536 + t537,
+            t525,
+            t229 + t248 + t526 + t528 + t529 + t558 + t559 + t560 + t561,
         );
-        let t539 = t482 + t485 + t486 + t487 - t533 - t534 - t535 - t536 - t537;
-        let t540 = 0.5 * t538;
-        let t541 = 0.5 * t539;
-        let t542 = qd[0] * t260;
-        let t543 = qd[1] * t264;
-        let t544 = qd[2] * t264;
-        let t545 = qd[4] * t276;
-        let t546 = qd[5] * t282;
-        let t547 = mul_add(
+        let t563 = t229 - t248 + t526 + t528 + t529 - t558 - t559 - t560 - t561;
+        let t564 = 0.5 * t562;
+        let t565 = 0.5 * t563;
+        let t566 = qd[0] * t427;
+        let t567 = qd[1] * t431;
+        let t568 = qd[2] * t431;
+        let t569 = qd[4] * t441;
+        let t570 = mul_add(
             2.0,
-            t482,
-            t488 + t489 + t490 + t491 + t542 + t543 + t544 + t545 + t546,
+            t526,
+            t230 + t249 + t530 + t531 + t532 + t566 + t567 + t568 + t569,
         );
-        let t548 = t488 + t489 + t490 + t491 - t542 - t543 - t544 - t545 - t546;
-        let t549 = 0.5 * t547;
-        let t550 = 0.5 * t548;
-        let t551 = qd[0] * t321;
-        let t552 = qd[1] * t334;
-        let t553 = qd[2] * t339;
-        let t554 = qd[3] * t345;
-        let t555 = qd[5] * t368;
-        let t556 = mul_add(
+        let t571 = t230 - t249 + t530 + t531 + t532 - t566 - t567 - t568 - t569;
+        let t572 = 0.5 * t570;
+        let t573 = 0.5 * t571;
+        let t574 = qd[0] * t454;
+        let t575 = mul_add(
             2.0,
-            qd[4] * t354,
-            t492 + t493 + t494 + t495 + t551 + t552 + t553 + t554 + t555,
+            qd[4] * t463,
+            t250 + t251 + t252 + t253 + t533 + t534 + t535 + t536 + t574,
         );
-        let t557 = t492 + t493 + t494 + t495 - t551 - t552 - t553 - t554 - t555;
-        let t558 = 0.5 * t556;
-        let t559 = 0.5 * t557;
-        let t560 = qd[0] * t420;
-        let t561 = qd[1] * t435;
-        let t562 = qd[2] * t443;
-        let t563 = qd[3] * t451;
-        let t564 = qd[4] * t461;
-        let t565 = mul_add(
-            2.0,
-            qd[5] * t472,
-            t496 + t497 + t498 + t499 + t560 + t561 + t562 + t563 + t564,
-        );
-        let t566 = t496 + t497 + t498 + t499 - t560 - t561 - t562 - t563 - t564;
-        let t567 = 0.5 * t565;
-        let t568 = 0.5 * t566;
-        let t569 = 0.5 * t500;
-        let t570 = t134 + t227;
-        let t571 = qd[0] * t570;
-        let t572 = t231 * qd[3];
-        let t573 = t234 * qd[4];
-        let t574 = t237 * qd[5];
-        let t575 = t219 * qd[1];
-        let t576 = mul_add(
-            2.0,
-            p.a2 * qd[2] * t130,
-            t501 + t502 + t503 + t571 + t572 + t573 + t574 + t575,
-        );
-        let t577 = t501 + t502 + t503 - t571 - t572 - t573 - t574 - t575;
+        let t576 = t533 - t250 - t251 - t252 - t253 + t534 + t535 + t536 - t574;
+        let t577 = 0.5 * t575;
         let t578 = 0.5 * t576;
-        let t579 = 0.5 * t577;
-        let t580 = t264 - t150;
-        let t581 = qd[0] * t580;
-        let t582 = qd[1] * t265;
-        let t583 = qd[2] * t268;
-        let t584 = qd[4] * t278;
-        let t585 = qd[5] * t286;
-        let t586 = mul_add(
+        let t579 = qd[0] * t494;
+        let t580 = qd[1] * t506;
+        let t581 = qd[2] * t509;
+        let t582 = qd[3] * t515;
+        let t583 = qd[4] * t520;
+        let t584 = mul_add(
             2.0,
-            qd[3] * t272,
-            t504 + t505 + t506 + t581 + t582 + t583 + t584 + t585,
+            qd[5] * t220,
+            t231 + t232 + t233 + t234 + t579 + t580 + t581 + t582 + t583,
         );
-        let t587 = t504 + t505 + t506 - t581 - t582 - t583 - t584 - t585;
-        let t588 = 0.5 * t586;
-        let t589 = 0.5 * t587;
-        let t590 = t334 - t171;
-        let t591 = qd[0] * t590;
-        let t592 = qd[1] * t337;
-        let t593 = qd[2] * t340;
-        let t594 = qd[3] * t346;
-        let t595 = qd[5] * t374;
-        let t596 = mul_add(
+        let t585 = t231 + t232 + t233 + t234 - t579 - t580 - t581 - t582 - t583;
+        let t586 = 0.5 * t584;
+        let t587 = 0.5 * t585;
+        let t588 = 0.5 * t537;
+        let t589 = t341 + t401;
+        let t590 = qd[0] * t589;
+        let t591 = t405 * qd[3];
+        let t592 = t408 * qd[4];
+        let t593 = t393 * qd[1];
+        let t594 = mul_add(
             2.0,
-            qd[4] * t358,
-            t507 + t508 + t509 + t591 + t592 + t593 + t594 + t595,
+            p.a2 * qd[2] * t337,
+            t254 + t538 + t539 + t540 + t590 + t591 + t592 + t593,
         );
-        let t597 = t507 + t508 + t509 - t591 - t592 - t593 - t594 - t595;
-        let t598 = 0.5 * t596;
-        let t599 = 0.5 * t597;
-        let t600 = t435 - t204;
-        let t601 = qd[0] * t600;
-        let t602 = qd[1] * t441;
-        let t603 = qd[2] * t446;
-        let t604 = qd[3] * t452;
-        let t605 = qd[4] * t462;
-        let t606 = mul_add(
+        let t595 = t538 - t254 + t539 + t540 - t590 - t591 - t592 - t593;
+        let t596 = 0.5 * t594;
+        let t597 = 0.5 * t595;
+        let t598 = t431 - t353;
+        let t599 = qd[0] * t598;
+        let t600 = qd[1] * t432;
+        let t601 = qd[2] * t433;
+        let t602 = qd[4] * t443;
+        let t603 = mul_add(
             2.0,
-            qd[5] * t477,
-            t510 + t511 + t512 + t601 + t602 + t603 + t604 + t605,
+            qd[3] * t437,
+            t235 + t236 + t255 + t541 + t599 + t600 + t601 + t602,
         );
-        let t607 = t510 + t511 + t512 - t601 - t602 - t603 - t604 - t605;
-        let t608 = 0.5 * t606;
-        let t609 = 0.5 * t607;
-        let t610 = 0.5 * t513;
-        let t611 = t264 - t230;
-        let t612 = qd[0] * t611;
-        let t613 = t268 - t231;
-        let t614 = qd[1] * t613;
-        let t615 = t277 * qd[4];
-        let t616 = t284 * qd[5];
-        let t617 = t241 * qd[2];
-        let t618 = mul_add(
+        let t604 = t235 + t236 - t255 + t541 - t599 - t600 - t601 - t602;
+        let t605 = 0.5 * t603;
+        let t606 = 0.5 * t604;
+        let t607 = t151 - t373;
+        let t608 = qd[0] * t607;
+        let t609 = qd[1] * t455;
+        let t610 = qd[2] * t456;
+        let t611 = mul_add(
             2.0,
-            t270 * qd[3],
-            t514 + t515 + t612 + t614 + t615 + t616 + t617,
+            qd[4] * t467,
+            t256 + t257 + t542 + t543 + t544 + t608 + t609 + t610,
         );
-        let t619 = t514 + t515 - t612 - t614 - t615 - t616 - t617;
-        let t620 = 0.5 * t618;
-        let t621 = 0.5 * t619;
-        let t622 = t339 - t233;
-        let t623 = qd[0] * t622;
-        let t624 = t340 - t234;
-        let t625 = qd[1] * t624;
-        let t626 = qd[2] * t341;
-        let t627 = qd[3] * t347;
-        let t628 = qd[5] * t375;
-        let t629 = mul_add(
+        let t612 = t542 - t256 - t257 + t543 + t544 - t608 - t609 - t610;
+        let t613 = 0.5 * t611;
+        let t614 = 0.5 * t612;
+        let t615 = t506 - t98;
+        let t616 = qd[0] * t615;
+        let t617 = qd[1] * t507;
+        let t618 = qd[2] * t510;
+        let t619 = qd[4] * t521;
+        let t620 = mul_add(
             2.0,
-            qd[4] * t359,
-            t516 + t517 + t623 + t625 + t626 + t627 + t628,
+            qd[5] * t225,
+            t237 + t238 + t239 + t258 + t616 + t617 + t618 + t619,
         );
-        let t630 = t516 + t517 - t623 - t625 - t626 - t627 - t628;
-        let t631 = 0.5 * t629;
-        let t632 = 0.5 * t630;
-        let t633 = t443 - t236;
-        let t634 = qd[0] * t633;
-        let t635 = t446 - t237;
-        let t636 = qd[1] * t635;
-        let t637 = qd[2] * t447;
-        let t638 = qd[3] * t453;
-        let t639 = qd[4] * t463;
+        let t621 = t237 + t238 + t239 - t258 - t616 - t617 - t618 - t619;
+        let t622 = 0.5 * t620;
+        let t623 = 0.5 * t621;
+        let t624 = 0.5 * t545;
+        let t625 = t431 - t404;
+        let t626 = qd[0] * t625;
+        let t627 = t433 - t405;
+        let t628 = qd[1] * t627;
+        let t629 = t442 * qd[4];
+        let t630 = t411 * qd[2];
+        let t631 = mul_add(
+            2.0,
+            t435 * qd[3],
+            t240 + t241 + t259 + t626 + t628 + t629 + t630,
+        );
+        let t632 = t240 + t241 - t259 - t626 - t628 - t629 - t630;
+        let t633 = 0.5 * t631;
+        let t634 = 0.5 * t632;
+        let t635 = t155 - t407;
+        let t636 = qd[0] * t635;
+        let t637 = t456 - t408;
+        let t638 = qd[1] * t637;
+        let t639 = qd[2] * t457;
         let t640 = mul_add(
             2.0,
-            qd[5] * t478,
-            t518 + t519 + t634 + t636 + t637 + t638 + t639,
+            qd[4] * t468,
+            t260 + t261 + t546 + t547 + t636 + t638 + t639,
         );
-        let t641 = t518 + t519 - t634 - t636 - t637 - t638 - t639;
+        let t641 = t546 - t260 - t261 + t547 - t636 - t638 - t639;
         let t642 = 0.5 * t640;
         let t643 = 0.5 * t641;
-        let t644 = 0.5 * t520;
-        let t645 = t345 - t276;
-        let t646 = qd[0] * t645;
-        let t647 = t346 - t278;
-        let t648 = qd[1] * t647;
-        let t649 = t347 - t277;
-        let t650 = qd[2] * t649;
-        let t651 = qd[3] * t348;
-        let t652 = qd[5] * t175;
-        let t653 = mul_add(2.0, qd[4] * t49, t521 + t646 + t648 + t650 + t651 + t652);
-        let t654 = t521 - t646 - t648 - t650 - t651 - t652;
-        let t655 = 0.5 * t653;
-        let t656 = 0.5 * t654;
-        let t657 = t451 - t282;
-        let t658 = qd[0] * t657;
-        let t659 = qd[1] * t454;
-        let t660 = qd[2] * t454;
-        let t661 = qd[3] * t454;
-        let t662 = qd[4] * t464;
-        let t663 = mul_add(2.0, qd[5] * t479, t522 + t658 + t659 + t660 + t661 + t662);
-        let t664 = t522 - t658 - t659 - t660 - t661 - t662;
-        let t665 = 0.5 * t663;
-        let t666 = 0.5 * t664;
-        let t667 = 0.5 * qd[5] * t455;
-        let t668 = t461 - t368;
-        let t669 = qd[0] * t668;
-        let t670 = t464 - t175;
-        let t671 = qd[1] * t670;
-        let t672 = qd[2] * t670;
-        let t673 = qd[3] * t670;
-        let t674 = qd[4] * t455;
-        let t675 = mul_add(2.0, qd[5] * t383, t669 + t671 + t672 + t673 + t674);
-        let t676 = -t669 - t671 - t672 - t673 - t674;
-        let t677 = 0.5 * t675;
-        let t678 = 0.5 * t676;
-        m[(0, 0)] = t128;
-        m[(1, 0)] = t127;
-        m[(0, 1)] = t127;
-        m[(1, 1)] = t116;
-        m[(2, 0)] = t136;
-        m[(0, 2)] = t136;
-        m[(2, 1)] = t132;
-        m[(1, 2)] = t132;
-        m[(2, 2)] = t91;
-        m[(3, 0)] = t151;
-        m[(0, 3)] = t151;
-        m[(3, 1)] = t148;
-        m[(1, 3)] = t148;
-        m[(3, 2)] = t140;
-        m[(2, 3)] = t140;
-        m[(3, 3)] = t66;
-        m[(4, 0)] = t172;
-        m[(0, 4)] = t172;
-        m[(4, 1)] = t169;
-        m[(1, 4)] = t169;
-        m[(4, 2)] = t159;
-        m[(2, 4)] = t159;
-        m[(4, 3)] = t52;
-        m[(3, 4)] = t52;
+        let t644 = t509 - t100;
+        let t645 = qd[0] * t644;
+        let t646 = t510 - t246;
+        let t647 = qd[1] * t646;
+        let t648 = qd[2] * t511;
+        let t649 = qd[4] * t522;
+        let t650 = mul_add(
+            2.0,
+            qd[5] * t226,
+            t242 + t243 + t262 + t645 + t647 + t648 + t649,
+        );
+        let t651 = t242 + t243 - t262 - t645 - t647 - t648 - t649;
+        let t652 = 0.5 * t650;
+        let t653 = 0.5 * t651;
+        let t654 = t159 - t441;
+        let t655 = qd[0] * t654;
+        let t656 = t160 - t443;
+        let t657 = qd[1] * t656;
+        let t658 = t161 - t442;
+        let t659 = qd[2] * t658;
+        let t660 = mul_add(2.0, qd[4] * t49, t264 + t265 + t548 + t655 + t657 + t659);
+        let t661 = t548 - t264 - t265 - t655 - t657 - t659;
+        let t662 = 0.5 * t660;
+        let t663 = 0.5 * t661;
+        let t664 = t515 - t110;
+        let t665 = qd[0] * t664;
+        let t666 = qd[4] * t523;
+        let t667 = mul_add(2.0, qd[5] * t227, t245 + t266 + t267 + t268 + t665 + t666);
+        let t668 = t245 - t266 - t267 - t268 - t665 - t666;
+        let t669 = 0.5 * t667;
+        let t670 = 0.5 * t668;
+        let t671 = t520 - t171;
+        let t672 = qd[0] * t671;
+        let t673 = t523 - t94;
+        let t674 = qd[1] * t673;
+        let t675 = qd[2] * t673;
+        let t676 = qd[3] * t673;
+        let t677 = mul_add(2.0, qd[5] * t185, t270 + t672 + t674 + t675 + t676);
+        let t678 = -t270 - t672 - t674 - t675 - t676;
+        let t679 = 0.5 * t677;
+        let t680 = 0.5 * t678;
+        m[(0, 0)] = t336;
+        m[(1, 0)] = t335;
+        m[(0, 1)] = t335;
+        m[(1, 1)] = t324;
+        m[(2, 0)] = t343;
+        m[(0, 2)] = t343;
+        m[(2, 1)] = t339;
+        m[(1, 2)] = t339;
+        m[(2, 2)] = t294;
+        m[(3, 0)] = t354;
+        m[(0, 3)] = t354;
+        m[(3, 1)] = t351;
+        m[(1, 3)] = t351;
+        m[(3, 2)] = t347;
+        m[(2, 3)] = t347;
+        m[(3, 3)] = t273;
+        m[(4, 0)] = t374;
+        m[(0, 4)] = t374;
+        m[(4, 1)] = t371;
+        m[(1, 4)] = t371;
+        m[(4, 2)] = t361;
+        m[(2, 4)] = t361;
+        m[(4, 3)] = t92;
+        m[(3, 4)] = t92;
         m[(4, 4)] = t36;
-        m[(5, 0)] = t205;
-        m[(0, 5)] = t205;
-        m[(5, 1)] = t202;
-        m[(1, 5)] = t202;
-        m[(5, 2)] = t192;
-        m[(2, 5)] = t192;
-        m[(5, 3)] = t176;
-        m[(3, 5)] = t176;
+        m[(5, 0)] = t379;
+        m[(0, 5)] = t379;
+        m[(5, 1)] = t378;
+        m[(1, 5)] = t378;
+        m[(5, 2)] = t376;
+        m[(2, 5)] = t376;
+        m[(5, 3)] = t375;
+        m[(3, 5)] = t375;
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[7];
-        c[(0, 0)] = t523;
-        c[(0, 1)] = t531;
-        c[(0, 2)] = t540;
-        c[(0, 3)] = t549;
-        c[(0, 4)] = t558;
-        c[(0, 5)] = t567;
-        c[(1, 0)] = t532;
-        c[(1, 1)] = t569;
-        c[(1, 2)] = t578;
-        c[(1, 3)] = t588;
-        c[(1, 4)] = t598;
-        c[(1, 5)] = t608;
-        c[(2, 0)] = t541;
-        c[(2, 1)] = t579;
-        c[(2, 2)] = t610;
-        c[(2, 3)] = t620;
-        c[(2, 4)] = t631;
-        c[(2, 5)] = t642;
-        c[(3, 0)] = t550;
-        c[(3, 1)] = t589;
-        c[(3, 2)] = t621;
-        c[(3, 3)] = t644;
-        c[(3, 4)] = t655;
-        c[(3, 5)] = t665;
-        c[(4, 0)] = t559;
-        c[(4, 1)] = t599;
-        c[(4, 2)] = t632;
-        c[(4, 3)] = t656;
-        c[(4, 4)] = t667;
-        c[(4, 5)] = t677;
-        c[(5, 0)] = t568;
-        c[(5, 1)] = t609;
-        c[(5, 2)] = t643;
-        c[(5, 3)] = t666;
-        c[(5, 4)] = t678;
+        c[(0, 0)] = t549;
+        c[(0, 1)] = t556;
+        c[(0, 2)] = t564;
+        c[(0, 3)] = t572;
+        c[(0, 4)] = t577;
+        c[(0, 5)] = t586;
+        c[(1, 0)] = t557;
+        c[(1, 1)] = t588;
+        c[(1, 2)] = t596;
+        c[(1, 3)] = t605;
+        c[(1, 4)] = t613;
+        c[(1, 5)] = t622;
+        c[(2, 0)] = t565;
+        c[(2, 1)] = t597;
+        c[(2, 2)] = t624;
+        c[(2, 3)] = t633;
+        c[(2, 4)] = t642;
+        c[(2, 5)] = t652;
+        c[(3, 0)] = t573;
+        c[(3, 1)] = t606;
+        c[(3, 2)] = t634;
+        c[(3, 3)] = t263;
+        c[(3, 4)] = t662;
+        c[(3, 5)] = t669;
+        c[(4, 0)] = t578;
+        c[(4, 1)] = t614;
+        c[(4, 2)] = t643;
+        c[(4, 3)] = t663;
+        c[(4, 4)] = t269;
+        c[(4, 5)] = t679;
+        c[(5, 0)] = t587;
+        c[(5, 1)] = t623;
+        c[(5, 2)] = t653;
+        c[(5, 3)] = t670;
+        c[(5, 4)] = t680;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t212;
-        gravity[2] = t210;
-        gravity[3] = t209;
-        gravity[4] = t208;
-        gravity[5] = t206;
+        gravity[1] = t386;
+        gravity[2] = t384;
+        gravity[3] = t383;
+        gravity[4] = t382;
+        gravity[5] = t380;
     }
 }
 impl Factorizations<6> for Ur5 {

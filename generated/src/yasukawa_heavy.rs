@@ -202,14 +202,14 @@ fn prepare(p: &YasukawaHeavyParams) -> [f64; 32] {
     let t33 = mul_add(p.m2, t7, p.jxx2 - p.jyy2 - t9 - t28);
     let t34 = mul_add(p.m1, t1, p.jyy1 + p.jyy2 + p.jyy3 + t9 + t20 + t28);
     let t35 = 2.0 * p.l2;
-    let t36 = t31 + t22;
-    let t37 = t27 * p.cy3;
-    let t38 = 2.0 * t37;
-    let t39 = t27 * p.cx3;
+    let t36 = 2.0 * t23;
+    let t37 = t31 + t22;
+    let t38 = t27 * p.cx3;
+    let t39 = t27 * p.cy3;
     let t40 = 2.0 * t39;
-    let t41 = 9.81 * t3;
-    let t42 = 9.81 * t30;
-    let t43 = 2.0 * t23;
+    let t41 = 2.0 * t38;
+    let t42 = 9.81 * t3;
+    let t43 = 9.81 * t30;
     let t44 = 0.5 * t34;
     let t45 = 0.5 * t33;
     let t46 = 0.5 * t31;
@@ -230,20 +230,20 @@ fn prepare(p: &YasukawaHeavyParams) -> [f64; 32] {
         t30,
         t3,
         t33,
-        t36,
+        t37,
         t11,
         t32,
         t12,
         t34,
         t22,
         t31,
-        t38,
         t40,
-        t37,
-        t39,
         t41,
+        t39,
+        t38,
         t42,
         t43,
+        t36,
         t44,
         t45,
         t46,
@@ -320,7 +320,7 @@ impl Dynamics<3> for YasukawaHeavy {
         let t18 = prepared[12] + t9;
         let t19 = prepared[13] + t11;
         let t20 = mul_add(t0, t15, t1 * t17);
-        let t21 = mul_add(t1, t14, t0 * t17);
+        let t21 = mul_add(t0, t17, t1 * t14);
         let t22 = mul_add(t1, t19, t0 * t18);
         let t23 = mul_add(t1, t21, mul_add(t0, t20, prepared[14]));
         let t24 = mul_add(p.l2, t4, prepared[15]);
@@ -375,7 +375,7 @@ impl Dynamics<3> for YasukawaHeavy {
         let t30 = mul_add(t7, t10 * prepared[1], t21 * prepared[0]);
         let t31 = mul_add(t22, prepared[1], t7 * t10 * prepared[0]);
         let t32 = mul_add(t24, prepared[1], t23 * prepared[0]);
-        let t33 = mul_add(t15, prepared[4], mul_add(t10, prepared[3], t7 * prepared[2]));
+        let t33 = mul_add(t10, prepared[3], mul_add(t15, prepared[4], t7 * prepared[2]));
         let t34 = mul_add(t15, prepared[5], t7 * prepared[3]);
         let t35 = mul_add(
             t15,
@@ -499,7 +499,7 @@ impl Dynamics<3> for YasukawaHeavy {
         let t33 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
         let t34 = mul_add(t1, prepared[13], t0 * prepared[12]);
         let t35 = mul_add(qd[0], t34, qd[1] * prepared[16]);
-        let t36 = mul_add(t10, prepared[4], mul_add(t9, prepared[3], t7 * prepared[2]));
+        let t36 = mul_add(t9, prepared[3], mul_add(t10, prepared[4], t7 * prepared[2]));
         let t37 = mul_add(t10, prepared[5], t7 * prepared[3]);
         let t38 = mul_add(t10, prepared[15], mul_add(t9, prepared[5], t7 * prepared[4]));
         let t39 = t7 * t37;
@@ -628,7 +628,7 @@ impl Dynamics<3> for YasukawaHeavy {
         let t6 = mul_add(-t0, t2, t1 * t3);
         let t7 = qd[0] * t6;
         let t8 = qd[1] + qd[2];
-        let t9 = mul_add(-t7, prepared[0], t5 * prepared[1]);
+        let t9 = mul_add(t5, prepared[1], -t7 * prepared[0]);
         let t10 = mul_add(t0, prepared[25], t1 * prepared[11]);
         let t11 = mul_add(t0, t10, prepared[24]);
         let t12 = mul_add(t1, prepared[13], t0 * prepared[12]);
@@ -662,7 +662,7 @@ impl Dynamics<3> for YasukawaHeavy {
             mul_add(
                 t0,
                 prepared[22],
-                mul_add(-t7, prepared[1], mul_add(-t5, prepared[0], prepared[29])),
+                mul_add(-prepared[1], t7, mul_add(-prepared[0], t5, prepared[29])),
             ),
         );
         t8
@@ -693,49 +693,49 @@ impl MassMatrixDot<3> for YasukawaHeavy {
         let t14 = t2 * t7;
         let t15 = t8 * t3;
         let t16 = mul_add(t4, prepared[6], mul_add(t2, t10, t13));
-        let t17 = t12 - t13 + prepared[9];
-        let t18 = mul_add(-p.l2, t5, t14 + t15 + prepared[11]);
-        let t19 = prepared[12] + t9;
-        let t20 = prepared[13] + t11;
-        let t21 = t0 * t18;
-        let t22 = mul_add(t1, t17, -t21);
-        let t23 = t1 * t18;
-        let t24 = mul_add(-t0, t16, t23);
-        let t25 = mul_add(-t0, t20, t1 * t19);
-        let t26 = mul_add(t0, t17, t23);
-        let t27 = mul_add(t1, t16, t21);
-        let t28 = -t5;
-        let t29 = t1 * t9;
-        let t30 = mul_add(-t0, t11, t29);
-        let t31 = t22 - t27;
-        let t32 = t24 + t26;
-        let t33 = mul_add(t1, t32, t0 * t31);
-        let t34 = -t10;
-        let t35 = t6 * t2;
-        let t36 = prepared[6] * t28;
-        let t37 = mul_add(t3, t10, t14 + t15 - t35 + t36);
-        let t38 = mul_add(t3, t34, t35 - t14 - t15);
-        let t39 = mul_add(-t3, prepared[23], t34);
-        let t40 = mul_add(t2, t39, mul_add(-p.l2, t4, t12));
-        let t41 = mul_add(t0, t38, t1 * t40);
-        let t42 = mul_add(t1, t37, t0 * t40);
-        let t43 = mul_add(t1, t42, t0 * t41);
-        let t44 = -t11;
-        let t45 = mul_add(t0, t44, t29);
-        let t46 = mul_add(qd[2], t43, qd[1] * t33);
-        let t47 = qd[2] * t45;
-        let t48 = mul_add(qd[1], t25, t47);
-        let t49 = mul_add(qd[1], t30, t47);
-        let t50 = t36 * qd[2];
-        let t51 = p.l2 * qd[2] * t28;
-        out[(0, 0)] = t46;
-        out[(1, 0)] = t48;
-        out[(0, 1)] = t48;
-        out[(1, 1)] = t50;
-        out[(2, 0)] = t49;
-        out[(0, 2)] = t49;
-        out[(2, 1)] = t51;
-        out[(1, 2)] = t51;
+        let t17 = -t5;
+        let t18 = t1 * t9;
+        let t19 = mul_add(-t0, t11, t18);
+        let t20 = -t10;
+        let t21 = t6 * t2;
+        let t22 = prepared[6] * t17;
+        let t23 = mul_add(t3, t10, t14 + t15 - t21 + t22);
+        let t24 = mul_add(t3, t20, t21 - t14 - t15);
+        let t25 = -t11;
+        let t26 = mul_add(t0, t25, t18);
+        let t27 = qd[2] * t26;
+        let t28 = mul_add(qd[1], t19, t27);
+        let t29 = t22 * qd[2];
+        let t30 = p.l2 * qd[2] * t17;
+        let t31 = t12 - t13 + prepared[9];
+        let t32 = mul_add(-p.l2, t5, t14 + t15 + prepared[11]);
+        let t33 = prepared[12] + t9;
+        let t34 = prepared[13] + t11;
+        let t35 = t0 * t32;
+        let t36 = mul_add(t1, t31, -t35);
+        let t37 = t1 * t32;
+        let t38 = mul_add(-t0, t16, t37);
+        let t39 = mul_add(-t0, t34, t1 * t33);
+        let t40 = mul_add(t0, t31, t37);
+        let t41 = mul_add(t1, t16, t35);
+        let t42 = t36 - t41;
+        let t43 = t38 + t40;
+        let t44 = mul_add(t1, t43, t0 * t42);
+        let t45 = mul_add(-t3, prepared[23], t20);
+        let t46 = mul_add(t2, t45, mul_add(-p.l2, t4, t12));
+        let t47 = mul_add(t1, t46, t0 * t24);
+        let t48 = mul_add(t0, t46, t1 * t23);
+        let t49 = mul_add(t1, t48, t0 * t47);
+        let t50 = mul_add(qd[2], t49, qd[1] * t44);
+        let t51 = mul_add(qd[1], t39, t27);
+        out[(0, 0)] = t50;
+        out[(1, 0)] = t51;
+        out[(0, 1)] = t51;
+        out[(1, 1)] = t29;
+        out[(2, 0)] = t28;
+        out[(0, 2)] = t28;
+        out[(2, 1)] = t30;
+        out[(1, 2)] = t30;
         out[(2, 2)] = 0.0;
     }
 }
@@ -764,69 +764,61 @@ impl CoriolisMatrix<3> for YasukawaHeavy {
         let t14 = t2 * t7;
         let t15 = t8 * t3;
         let t16 = mul_add(t4, prepared[6], mul_add(t2, t10, t13));
-        let t17 = t12 - t13 + prepared[9];
-        let t18 = mul_add(-p.l2, t5, t14 + t15 + prepared[11]);
-        let t19 = prepared[12] + t9;
-        let t20 = prepared[13] + t11;
-        let t21 = t0 * t18;
-        let t22 = mul_add(t1, t17, -t21);
-        let t23 = t1 * t18;
-        let t24 = mul_add(-t0, t16, t23);
-        let t25 = mul_add(-t0, t20, t1 * t19);
-        let t26 = mul_add(t0, t17, t23);
-        let t27 = mul_add(t1, t16, t21);
-        let t28 = -t5;
-        let t29 = t1 * t9;
-        let t30 = t0 * t11;
-        let t31 = t29 - t30;
-        let t32 = t22 - t27;
-        let t33 = t24 + t26;
-        let t34 = mul_add(t1, t33, t0 * t32);
-        let t35 = -t10;
-        let t36 = t6 * t2;
-        let t37 = prepared[6] * t28;
-        let t38 = mul_add(t3, t10, t14 + t15 - t36 + t37);
-        let t39 = mul_add(t3, t35, t36 - t14 - t15);
-        let t40 = mul_add(-t3, prepared[23], t35);
-        let t41 = mul_add(t2, t40, mul_add(-p.l2, t4, t12));
-        let t42 = mul_add(t0, t39, t1 * t41);
-        let t43 = mul_add(t1, t38, t0 * t41);
-        let t44 = mul_add(t1, t43, t0 * t42);
-        let t45 = -t11;
-        let t46 = t0 * t45;
-        let t47 = t29 + t46;
-        let t48 = mul_add(qd[2], t44, qd[1] * t34);
-        let t49 = qd[2] * t47;
-        let t50 = qd[1] * t31;
-        let t51 = p.l2 * qd[2] * t28;
-        let t52 = 0.5 * t48;
-        let t53 = qd[0] * t34;
-        let t54 = qd[2] * t31;
-        let t55 = mul_add(2.0, qd[1] * t25, t49 + t53 + t54);
-        let t56 = t49 - t53 - t54;
-        let t57 = 0.5 * t55;
-        let t58 = 0.5 * t56;
-        let t59 = qd[0] * t44;
-        let t60 = qd[1] * t47;
-        let t61 = mul_add(2.0, t49, t50 + t59 + t60);
-        let t62 = t50 - t59 - t60;
-        let t63 = 0.5 * t61;
-        let t64 = 0.5 * t62;
-        let t65 = t30 + t46;
-        let t66 = qd[0] * t65;
-        let t67 = t37 * qd[1];
-        let t68 = mul_add(2.0, t51, t66 + t67);
-        let t69 = -t66 - t67;
-        let t70 = 0.5 * t68;
-        let t71 = 0.5 * t69;
-        out[(0, 0)] = t52;
-        out[(0, 1)] = t57;
-        out[(0, 2)] = t63;
-        out[(1, 0)] = t58;
-        out[(1, 1)] = t51;
-        out[(1, 2)] = t70;
-        out[(2, 0)] = t64;
-        out[(2, 1)] = t71;
+        let t17 = -t5;
+        let t18 = t1 * t9;
+        let t19 = t0 * t11;
+        let t20 = -t10;
+        let t21 = t6 * t2;
+        let t22 = mul_add(prepared[6], t17, mul_add(t3, t10, t14 + t15 - t21));
+        let t23 = mul_add(t3, t20, t21 - t14 - t15);
+        let t24 = -t11;
+        let t25 = t0 * t24;
+        let t26 = t18 + t25;
+        let t27 = p.l2 * qd[2] * t17;
+        let t28 = p.l2 * qd[1] * t17;
+        let t29 = t25 - t19;
+        let t30 = mul_add(0.5, t29, t18);
+        let t31 = t19 + t25;
+        let t32 = 0.5 * t31;
+        let t33 = mul_add(qd[0], t32, t27 + t28);
+        let t34 = -t32;
+        let t35 = mul_add(qd[0], t34, -t28);
+        let t36 = t12 - t13 + prepared[9];
+        let t37 = mul_add(-p.l2, t5, t14 + t15 + prepared[11]);
+        let t38 = prepared[12] + t9;
+        let t39 = prepared[13] + t11;
+        let t40 = t0 * t37;
+        let t41 = mul_add(t1, t36, -t40);
+        let t42 = t1 * t37;
+        let t43 = mul_add(-t0, t16, t42);
+        let t44 = mul_add(-t0, t39, t1 * t38);
+        let t45 = mul_add(t0, t36, t42);
+        let t46 = mul_add(t1, t16, t40);
+        let t47 = mul_add(-t3, prepared[23], t20);
+        let t48 = mul_add(t2, t47, mul_add(-p.l2, t4, t12));
+        let t49 = mul_add(t1, t48, t0 * t23);
+        let t50 = mul_add(t0, t48, t1 * t22);
+        let t51 = t41 - t46;
+        let t52 = t43 + t45;
+        let t53 = mul_add(t1, t52, t0 * t51);
+        let t54 = 0.5 * t53;
+        let t55 = mul_add(t1, t50, t0 * t49);
+        let t56 = 0.5 * t55;
+        let t57 = mul_add(qd[2], t56, qd[1] * t54);
+        let t58 = mul_add(qd[0], t54, mul_add(qd[1], t44, qd[2] * t30));
+        let t59 = mul_add(qd[0], t56, mul_add(qd[1], t30, qd[2] * t26));
+        let t60 = -t54;
+        let t61 = mul_add(qd[0], t60, qd[2] * t32);
+        let t62 = -t56;
+        let t63 = mul_add(qd[0], t62, qd[1] * t34);
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t58;
+        out[(0, 2)] = t59;
+        out[(1, 0)] = t61;
+        out[(1, 1)] = t27;
+        out[(1, 2)] = t33;
+        out[(2, 0)] = t63;
+        out[(2, 1)] = t35;
         out[(2, 2)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -858,95 +850,87 @@ impl CoriolisMatrix<3> for YasukawaHeavy {
         let t17 = t10 * t3;
         let t18 = t2 * t11;
         let t19 = t12 * t3;
-        let t20 = p.l2 * t8;
-        let t21 = t8 * prepared[6];
-        let t22 = mul_add(t2, t14, t17 + t21);
-        let t23 = prepared[7] + t8;
-        let t24 = prepared[8] + t9;
-        let t25 = t16 - t17 + prepared[9];
-        let t26 = t21 + prepared[10];
-        let t27 = mul_add(-p.l2, t9, t18 + t19 + prepared[11]);
-        let t28 = prepared[12] + t13;
-        let t29 = prepared[13] + t15;
-        let t30 = t0 * t27;
-        let t31 = mul_add(t1, t25, -t30);
-        let t32 = t1 * t27;
-        let t33 = mul_add(-t0, t22, t32);
-        let t34 = mul_add(-t0, t29, t1 * t28);
-        let t35 = mul_add(t0, t25, t32);
-        let t36 = mul_add(t1, t22, t30);
-        let t37 = mul_add(t1, t29, t0 * t28);
-        let t38 = mul_add(t1, t36, mul_add(t0, t35, prepared[14]));
-        let t39 = -t9;
-        let t40 = t20 + prepared[15];
-        let t41 = t1 * t13;
-        let t42 = t0 * t15;
-        let t43 = t41 - t42;
-        let t44 = mul_add(t1, t15, t0 * t13);
-        let t45 = mul_add(-t5, prepared[1], t7 * prepared[0]);
-        let t46 = mul_add(-t0, t24, t1 * t23);
-        let t47 = 9.81 * t46;
-        let t48 = t31 - t36;
-        let t49 = t33 + t35;
-        let t50 = mul_add(t1, t49, t0 * t48);
-        let t51 = -t14;
-        let t52 = t10 * t2;
-        let t53 = prepared[6] * t39;
-        let t54 = mul_add(t3, t14, t18 + t19 - t52 + t53);
-        let t55 = mul_add(t3, t51, t52 - t18 - t19);
-        let t56 = mul_add(-t3, prepared[23], t51);
-        let t57 = mul_add(t2, t56, t16 - t20);
-        let t58 = mul_add(t0, t55, t1 * t57);
-        let t59 = mul_add(t1, t54, t0 * t57);
-        let t60 = mul_add(t1, t59, t0 * t58);
-        let t61 = -t15;
-        let t62 = t0 * t61;
-        let t63 = t41 + t62;
-        let t64 = mul_add(qd[2], t60, qd[1] * t50);
-        let t65 = qd[2] * t63;
-        let t66 = qd[1] * t43;
-        let t67 = p.l2 * qd[2] * t39;
-        let t68 = 0.5 * t64;
-        let t69 = qd[0] * t50;
-        let t70 = qd[2] * t43;
-        let t71 = mul_add(2.0, qd[1] * t34, t65 + t69 + t70);
-        let t72 = t65 - t69 - t70;
-        let t73 = 0.5 * t71;
-        let t74 = 0.5 * t72;
-        let t75 = qd[0] * t60;
-        let t76 = qd[1] * t63;
-        let t77 = mul_add(2.0, t65, t66 + t75 + t76);
-        let t78 = t66 - t75 - t76;
-        let t79 = 0.5 * t77;
-        let t80 = 0.5 * t78;
-        let t81 = t42 + t62;
-        let t82 = qd[0] * t81;
-        let t83 = t53 * qd[1];
-        let t84 = mul_add(2.0, t67, t82 + t83);
-        let t85 = -t82 - t83;
-        let t86 = 0.5 * t84;
-        let t87 = 0.5 * t85;
-        m[(0, 0)] = t38;
-        m[(1, 0)] = t37;
-        m[(0, 1)] = t37;
-        m[(1, 1)] = t26;
-        m[(2, 0)] = t44;
-        m[(0, 2)] = t44;
-        m[(2, 1)] = t40;
-        m[(1, 2)] = t40;
+        let t20 = t8 * prepared[6];
+        let t21 = mul_add(t2, t14, t17 + t20);
+        let t22 = p.l2 * t8;
+        let t23 = -t9;
+        let t24 = t1 * t13;
+        let t25 = t0 * t15;
+        let t26 = -t14;
+        let t27 = t10 * t2;
+        let t28 = mul_add(prepared[6], t23, mul_add(t3, t14, t18 + t19 - t27));
+        let t29 = mul_add(t3, t26, t27 - t18 - t19);
+        let t30 = -t15;
+        let t31 = t0 * t30;
+        let t32 = t24 + t31;
+        let t33 = p.l2 * qd[2] * t23;
+        let t34 = p.l2 * qd[1] * t23;
+        let t35 = t31 - t25;
+        let t36 = mul_add(0.5, t35, t24);
+        let t37 = t25 + t31;
+        let t38 = 0.5 * t37;
+        let t39 = mul_add(qd[0], t38, t33 + t34);
+        let t40 = -t38;
+        let t41 = mul_add(qd[0], t40, -t34);
+        let t42 = prepared[7] + t8;
+        let t43 = prepared[8] + t9;
+        let t44 = t16 - t17 + prepared[9];
+        let t45 = t20 + prepared[10];
+        let t46 = mul_add(-p.l2, t9, t18 + t19 + prepared[11]);
+        let t47 = prepared[12] + t13;
+        let t48 = prepared[13] + t15;
+        let t49 = t0 * t46;
+        let t50 = mul_add(t1, t44, -t49);
+        let t51 = t1 * t46;
+        let t52 = mul_add(-t0, t21, t51);
+        let t53 = mul_add(-t0, t48, t1 * t47);
+        let t54 = mul_add(t0, t44, t51);
+        let t55 = mul_add(t1, t21, t49);
+        let t56 = mul_add(t1, t48, t0 * t47);
+        let t57 = mul_add(t1, t55, mul_add(t0, t54, prepared[14]));
+        let t58 = t22 + prepared[15];
+        let t59 = mul_add(t1, t15, t0 * t13);
+        let t60 = mul_add(-t5, prepared[1], t7 * prepared[0]);
+        let t61 = mul_add(-t0, t43, t1 * t42);
+        let t62 = 9.81 * t61;
+        let t63 = mul_add(-t3, prepared[23], t26);
+        let t64 = mul_add(t2, t63, t16 - t22);
+        let t65 = mul_add(t1, t64, t0 * t29);
+        let t66 = mul_add(t0, t64, t1 * t28);
+        let t67 = t50 - t55;
+        let t68 = t52 + t54;
+        let t69 = mul_add(t1, t68, t0 * t67);
+        let t70 = 0.5 * t69;
+        let t71 = mul_add(t1, t66, t0 * t65);
+        let t72 = 0.5 * t71;
+        let t73 = mul_add(qd[2], t72, qd[1] * t70);
+        let t74 = mul_add(qd[0], t70, mul_add(qd[1], t53, qd[2] * t36));
+        let t75 = mul_add(qd[0], t72, mul_add(qd[1], t36, qd[2] * t32));
+        let t76 = -t70;
+        let t77 = mul_add(qd[0], t76, qd[2] * t38);
+        let t78 = -t72;
+        let t79 = mul_add(qd[0], t78, qd[1] * t40);
+        m[(0, 0)] = t57;
+        m[(1, 0)] = t56;
+        m[(0, 1)] = t56;
+        m[(1, 1)] = t45;
+        m[(2, 0)] = t59;
+        m[(0, 2)] = t59;
+        m[(2, 1)] = t58;
+        m[(1, 2)] = t58;
         m[(2, 2)] = prepared[15];
-        c[(0, 0)] = t68;
-        c[(0, 1)] = t73;
-        c[(0, 2)] = t79;
-        c[(1, 0)] = t74;
-        c[(1, 1)] = t67;
-        c[(1, 2)] = t86;
-        c[(2, 0)] = t80;
-        c[(2, 1)] = t87;
+        c[(0, 0)] = t73;
+        c[(0, 1)] = t74;
+        c[(0, 2)] = t75;
+        c[(1, 0)] = t77;
+        c[(1, 1)] = t33;
+        c[(1, 2)] = t39;
+        c[(2, 0)] = t79;
+        c[(2, 1)] = t41;
         c[(2, 2)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t47;
-        gravity[2] = t45;
+        gravity[1] = t62;
+        gravity[2] = t60;
     }
 }
 impl Factorizations<3> for YasukawaHeavy {
