@@ -5,8 +5,12 @@
 //! antisymmetric, so only the upper triangle of either is formed, and `C_ji = ½(Ṁ_ij − S_ij)`
 //! reuses both sums: with the `Ṁ` it is built on, `Ṁ − 2C = −S` is skew term by term. The
 //! emitted `Ṁ` is either those partial sums or one forward-mode rate pass (`rates`; equal in
-//! exact arithmetic). Both forms of each are built and the one with fewer operations is kept:
-//! small mechanisms favour the Christoffel sums and the partial sums.
+//! exact arithmetic). For a joint tree the recursive `C` (`coriolis`) and `Ṁ = C + Cᵀ` from it
+//! are candidates too. Every candidate is built and the one the emitter writes with the fewest
+//! operations is kept (counted exactly: the prepare rewrite, then the emitter's passes; the
+//! node-count proxy used before misjudged four_bar_joints and would have taken xArm7's
+//! `C + Cᵀ` at 7175 against 5017). Where `Ṁ` and `C` come from different forms (Panda, xArm7),
+//! `Ṁ − 2C` is skew in exact arithmetic but no longer term by term (to rounding).
 
 use super::bodies::{Body, Inputs};
 use super::coriolis;
