@@ -18,6 +18,7 @@ pub mod factor;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod physical;
 pub mod regressor;
 #[cfg(feature = "std")]
 pub mod sim;

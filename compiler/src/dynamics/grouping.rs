@@ -184,12 +184,12 @@ fn perpendicular(g: &mut Graph, u: &V3) -> Option<V3> {
 /// [`BaseParameter::component`] and the regressor symbols use.
 pub const INERTIAL_NAMES: [&str; 10] = ["M", "MX", "MY", "MZ", "XX", "YY", "ZZ", "XY", "XZ", "YZ"];
 
-fn inertial_values(b: &Body) -> [Id; 10] {
+pub(super) fn inertial_values(b: &Body) -> [Id; 10] {
     let (h, i) = (b.h, b.ibar);
     [b.mass, h[0], h[1], h[2], i[0], i[1], i[2], i[3], i[4], i[5]]
 }
 
-fn set_inertial_values(b: &mut Body, v: [Id; 10]) {
+pub(super) fn set_inertial_values(b: &mut Body, v: [Id; 10]) {
     b.mass = v[0];
     b.h = [v[1], v[2], v[3]];
     b.ibar = [v[4], v[5], v[6], v[7], v[8], v[9]];

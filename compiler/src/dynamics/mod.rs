@@ -27,6 +27,7 @@ mod crba;
 mod energy;
 mod frames;
 pub mod grouping;
+pub mod regressor;
 mod mechanism;
 mod newton_euler;
 mod partials;

@@ -16,6 +16,7 @@ mod lower;
 #[cfg(test)]
 mod pass_tests;
 mod reciprocal;
+pub mod regressor;
 mod split;
 pub mod stats;
 mod sum_reuse;
@@ -391,6 +392,16 @@ pub fn emit(
         tell("tasks");
     }
     let task_items = kinematics::tasks(&tasks_model, g, &tasks_qs, &quote!(#ty), &mut stats);
+    // The regressor on a graph of its own (selection rejects it for closed chains, E0102).
+    let regressor_items = match sel.regressor {
+        true => {
+            tell("regressor");
+            crate::dynamics::regressor::derive(model, opts.baked)
+                .map(|r| regressor::emit(model, &r, &ty, &params_ty, &mut stats))
+                .unwrap_or_default()
+        }
+        false => quote!(),
+    };
     let dynamics_impl = if sel.dynamics {
         quote!(impl Dynamics<#nlit> for #ty { #(#fns)* })
     } else {
@@ -575,6 +586,8 @@ pub fn emit(
         #constraints_impl
 
         #task_items
+
+        #regressor_items
     };
     tell("formatting");
     let parsed: syn::File = syn::parse2(file.clone()).unwrap_or_else(|e| {
