@@ -34,6 +34,7 @@ doc: >-
   (d = 0.107 m), the hand and motor inertias are not included. Friction is left out: the paper
   identifies a sigmoidal friction model that has no exact viscous + Coulomb form. Gravity -9.81
   along base z.
+generate: [all, regressor]   # the default groups plus the opt-in regressor (issue 12)
 parameters:
   # modified DH lengths [m]
   d1: 0.333

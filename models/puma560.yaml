@@ -23,6 +23,7 @@
 #    referred to the link frame.
 #  * Link 3: the published moments violate the triangle inequality (0.066 + 0.0125 < 0.086). They
 #    are kept as published; `checks: { triangle_inequality: warn }` turns the error into a warning.
+generate: [all, regressor]   # the default groups plus the opt-in regressor (issue 12)
 #  * Not included: motor armature inertia (Corke's Jm, G) and friction (Corke's B and Tc are
 #    motor-side and asymmetric); joint-side equivalents are listed in MODELS.md.
 #  * Products of inertia are published as zero and omitted (they default to 0).

@@ -125,7 +125,9 @@ pub fn link_from_standard(
             return Err(err(NonPhysicalKind::TriangleInequality));
         }
     }
-    Ok([m, c[0], c[1], c[2], ic[0], ic[1], ic[2], ic[3], ic[4], ic[5]])
+    Ok([
+        m, c[0], c[1], c[2], ic[0], ic[1], ic[2], ic[3], ic[4], ic[5],
+    ])
 }
 
 /// Whether the model's fields `have` (recomputed from the new parameters) reproduce `want`, to
@@ -177,9 +179,15 @@ mod tests {
         nan[7] = f64::NAN;
         assert_eq!(kind(&nan, true), NonPhysicalKind::NotFinite);
         let massless = [0.0, 0.1, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0];
-        assert_eq!(kind(&massless, true), NonPhysicalKind::MasslessWithFirstMoment);
+        assert_eq!(
+            kind(&massless, true),
+            NonPhysicalKind::MasslessWithFirstMoment
+        );
         let indefinite = standard(1.0, [0.0; 3], [1.0, 1.0, -0.1, 0.0, 0.0, 0.0]);
-        assert_eq!(kind(&indefinite, true), NonPhysicalKind::NotPositiveSemidefinite);
+        assert_eq!(
+            kind(&indefinite, true),
+            NonPhysicalKind::NotPositiveSemidefinite
+        );
         // 0.066 + 0.0125 < 0.086 (PUMA link 3 as published): PSD, but no rigid body.
         let tri = standard(4.8, [0.0; 3], [0.066, 0.086, 0.0125, 0.0, 0.0, 0.0]);
         assert_eq!(kind(&tri, true), NonPhysicalKind::TriangleInequality);

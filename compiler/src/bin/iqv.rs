@@ -32,7 +32,7 @@ struct Cli {
 struct Select {
     /// Generate only these (comma-separated), replacing the model's `generate:` list:
     /// dynamics, mass_matrix_dot, coriolis_matrix, factorizations, frames, tasks, constraints,
-    /// frame:<link>, task:<name>.
+    /// all (every default group), regressor (opt-in), frame:<link>, task:<name>.
     #[arg(long, value_delimiter = ',', value_name = "QUANTITIES")]
     only: Option<Vec<String>>,
     /// Leave these out (comma-separated, same names).
@@ -124,6 +124,59 @@ enum Command {
     },
     /// Print the YAML of a synthetic N-link spatial chain (for scaling studies; N <= 64).
     Synth { dof: usize },
+    /// Print a joint tree's standard parameters and base-parameter grouping (issue 12).
+    BaseParams {
+        /// Model files (YAML).
+        #[arg(required = true)]
+        models: Vec<PathBuf>,
+        /// Coefficients from the parameter defaults (numbers) instead of expressions.
+        #[arg(long)]
+        bake: bool,
+    },
+}
+
+/// `iqv base-params`: the standard parameters (with the model's values) and every base
+/// parameter as a combination of them.
+fn base_params(models: &[PathBuf], bake: bool, limits: &Limits) -> Result<ExitCode, Error> {
+    use iqv_compiler::expr::Sym;
+    let mut ok = true;
+    for m in models {
+        let (model, warnings) = input::load_model_with(m, limits)?;
+        eprint!("{}", warnings.render());
+        let Some(r) = iqv_compiler::dynamics::regressor::derive(&model, bake) else {
+            eprintln!(
+                "error[E0102]: {}: the regressor is not available for a closed-chain mechanism",
+                m.display()
+            );
+            ok = false;
+            continue;
+        };
+        let defaults: Vec<f64> = model.params.iter().map(|p| p.default).collect();
+        let pi = r.graph.eval(&r.standard_values, &|s| match s {
+            Sym::Param(i) => defaults.get(i as usize).copied().unwrap_or(0.0),
+            _ => 0.0,
+        });
+        println!(
+            "{}: {} DOF, p = {} standard parameters, b = {} base parameters",
+            model.name,
+            model.dof(),
+            r.standard_values.len(),
+            r.base.len()
+        );
+        println!("standard parameters (link frame, about its origin; model values):");
+        for (k, (name, v)) in r.standard_names.iter().zip(&pi).enumerate() {
+            println!("  π[{k:>3}] {name:<16} {v:>14.6e}");
+        }
+        println!("base parameters (grouped values in each joint's motion frame):");
+        for l in iqv_compiler::emit::regressor::base_parameter_lines(&model, &r) {
+            println!("  {l}");
+        }
+    }
+    Ok(if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
 fn main() -> ExitCode {
@@ -156,6 +209,7 @@ fn compile_file(
 
 fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
     match cmd {
+        Command::BaseParams { models, bake } => base_params(&models, bake, limits),
         Command::Generate {
             models,
             out_dir,

@@ -27,7 +27,6 @@ mod crba;
 mod energy;
 mod frames;
 pub mod grouping;
-pub mod regressor;
 mod mechanism;
 mod newton_euler;
 mod partials;
@@ -35,6 +34,7 @@ mod pose_body;
 mod rates;
 #[cfg(test)]
 mod recursion_tests;
+pub mod regressor;
 #[cfg(test)]
 mod rnea;
 mod spatial;

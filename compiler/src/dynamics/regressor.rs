@@ -35,7 +35,9 @@ use crate::expr::{Differentiator, Func, Graph, Id, Sym};
 use crate::model::Model;
 
 /// Names of the ten standard parameters of a link, in `π`'s order.
-pub const STANDARD_NAMES: [&str; 10] = ["m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz"];
+pub const STANDARD_NAMES: [&str; 10] = [
+    "m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz",
+];
 
 /// One base parameter: a grouped inertial value of one body (in its joint's motion frame), or a
 /// friction coefficient.
@@ -164,12 +166,19 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
         let Some(l) = &j.link else { continue };
         let m = l.mass.to_dag(&mut g, &inp.params);
         let c = expr3(&mut g, &l.com, &inp.params);
-        let ic: Vec<Id> = l.inertia.iter().map(|e| e.to_dag(&mut g, &inp.params)).collect();
+        let ic: Vec<Id> = l
+            .inertia
+            .iter()
+            .map(|e| e.to_dag(&mut g, &inp.params))
+            .collect();
         let h = algebra::scale(&mut g, c, m);
         let cc = algebra::dot(&mut g, &c, &c);
         // Ī = I_c + m (|c|² 1 − c cᵀ), [xx, yy, zz, xy, xz, yz]
         let mut ibar = [g.zero(); 6];
-        for (k, (a, b)) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)].into_iter().enumerate() {
+        for (k, (a, b)) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
+            .into_iter()
+            .enumerate()
+        {
             let ab = g.mul(c[a], c[b]);
             let shift = if a == b { g.sub(cc, ab) } else { g.neg(ab) };
             let shift = g.mul(m, shift);
@@ -178,10 +187,15 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
         links.push(LinkFields {
             name: l.name.clone(),
             start: standard_values.len(),
-            fields: [m, c[0], c[1], c[2], ic[0], ic[1], ic[2], ic[3], ic[4], ic[5]].to_vec(),
+            fields: [
+                m, c[0], c[1], c[2], ic[0], ic[1], ic[2], ic[3], ic[4], ic[5],
+            ]
+            .to_vec(),
             friction: false,
         });
-        standard_values.extend([m, h[0], h[1], h[2], ibar[0], ibar[3], ibar[1], ibar[4], ibar[5], ibar[2]]);
+        standard_values.extend([
+            m, h[0], h[1], h[2], ibar[0], ibar[3], ibar[1], ibar[4], ibar[5], ibar[2],
+        ]);
         standard_names.extend(STANDARD_NAMES.iter().map(|s| format!("{}.{s}", l.name)));
         let v: Vec<f64> = l.inertia.iter().map(|e| e.eval(&defaults(model))).collect();
         triangle &= obeys_triangle(&v);
@@ -206,13 +220,16 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
         standard_values.extend(fcs);
         standard_names.extend(model.joints.iter().map(|j| format!("{}.fc", j.name)));
     }
-    let pi_syms: Vec<Sym> = (0..n_inertial).map(|k| Sym::Param(pi_start + idx(k))).collect();
+    let pi_syms: Vec<Sym> = (0..n_inertial)
+        .map(|k| Sym::Param(pi_start + idx(k)))
+        .collect();
     let gravity = expr3(&mut g, &model.gravity, &inp.params);
     let mut d = Differentiator::new();
 
     // Standard regressor.
     let bs = symbolic_bodies(model, &mut g, &inp, pi_start);
-    let tau = newton_euler::newton_euler(&mut g, &bs, &model.order, &inp.qd, &inp.qdd, Some(gravity));
+    let tau =
+        newton_euler::newton_euler(&mut g, &bs, &model.order, &inp.qd, &inp.qdd, Some(gravity));
     let mut standard = jacobian(&mut g, &mut d, &tau, &pi_syms);
     let fric_cols = |g: &mut Graph, i: usize| -> [Vec<Id>; 2] {
         let z = g.zero();
@@ -222,7 +239,11 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
         c[i] = g.call(Func::Sign, inp.qd[i]);
         [v, c]
     };
-    let friction_cols: Vec<[Vec<Id>; 2]> = if friction { (0..n).map(|i| fric_cols(&mut g, i)).collect() } else { Vec::new() };
+    let friction_cols: Vec<[Vec<Id>; 2]> = if friction {
+        (0..n).map(|i| fric_cols(&mut g, i)).collect()
+    } else {
+        Vec::new()
+    };
     let append_friction = |rows: &mut Vec<Vec<Id>>, zero: Option<Id>| {
         for kind in 0..2 {
             for cols in &friction_cols {
@@ -252,8 +273,12 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
     }
     let half = |g: &mut Graph, a: Id, b: Id, k: f64| g.sum_terms(0.0, [(a, 0.5), (b, 0.5 * k)]);
     let qd_r: Vec<Id> = (0..n).map(|i| g.sym(Sym::Input(idx(i)))).collect();
-    let plus: Vec<Id> = (0..n).map(|i| half(&mut g, inp.qd[i], qd_r[i], 1.0)).collect();
-    let minus: Vec<Id> = (0..n).map(|i| half(&mut g, inp.qd[i], qd_r[i], -1.0)).collect();
+    let plus: Vec<Id> = (0..n)
+        .map(|i| half(&mut g, inp.qd[i], qd_r[i], 1.0))
+        .collect();
+    let minus: Vec<Id> = (0..n)
+        .map(|i| half(&mut g, inp.qd[i], qd_r[i], -1.0))
+        .collect();
     let zeros = vec![g.zero(); n];
     let y1 = newton_euler::newton_euler(&mut g, &bs, &model.order, &plus, &inp.qdd, Some(gravity));
     let y2 = newton_euler::newton_euler(&mut g, &bs, &model.order, &minus, &zeros, None);

@@ -109,16 +109,20 @@ fn matrix_fn(
 fn coefficient(model: &Model, g: &Graph, c: Id) -> String {
     match g.as_const(c) {
         Some(v) => format!("{v}"),
-        None => format!(
-            "({})",
-            g.render(c, &|s| match s {
+        None => {
+            let t = g.render(c, &|s| match s {
                 Sym::Param(i) => model
                     .params
                     .get(i as usize)
                     .map_or_else(|| format!("π{i}"), |p| p.name.clone()),
                 other => format!("{other:?}"),
-            })
-        ),
+            });
+            if t.starts_with('(') {
+                t
+            } else {
+                format!("({t})")
+            }
+        }
     }
 }
 
@@ -128,19 +132,23 @@ pub fn base_parameter_lines(model: &Model, r: &Regressors) -> Vec<String> {
         .iter()
         .enumerate()
         .map(|(k, b)| {
-            let terms: Vec<String> = b
-                .combines
-                .iter()
-                .map(|&(i, c)| {
-                    let name = &r.standard_names[i];
-                    match r.graph.as_const(c) {
-                        Some(v) if v == 1.0 => name.clone(),
-                        Some(v) if v == -1.0 => format!("−{name}"),
-                        _ => format!("{}·{name}", coefficient(model, &r.graph, c)),
-                    }
-                })
-                .collect();
-            format!("π_b[{k}] = {} = {}", b.name, terms.join(" + "))
+            let mut text = String::new();
+            for (t, &(i, c)) in b.combines.iter().enumerate() {
+                let name = &r.standard_names[i];
+                let (neg, term) = match r.graph.as_const(c) {
+                    Some(v) if v.abs() == 1.0 => (v < 0.0, name.clone()),
+                    Some(v) => (v < 0.0, format!("{}·{name}", v.abs())),
+                    None => (false, format!("{}·{name}", coefficient(model, &r.graph, c))),
+                };
+                text.push_str(match (t, neg) {
+                    (0, false) => "",
+                    (0, true) => "−",
+                    (_, false) => " + ",
+                    (_, true) => " − ",
+                });
+                text.push_str(&term);
+            }
+            format!("π_b[{k}] = {} = {text}", b.name)
         })
         .collect()
 }
