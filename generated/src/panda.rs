@@ -11790,3 +11790,4311 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         out[5] = t1098;
     }
 }
+/// The model-file fields behind the standard parameters (mass, centre of mass, inertia
+/// about it per link; viscous, Coulomb per joint) at the parameters `p`.
+fn standard_fields(p: &PandaParams) -> [f64; 70] {
+    [
+        p.m1,
+        p.c1x,
+        p.c1y,
+        p.c1z,
+        p.i1xx,
+        p.i1yy,
+        p.i1zz,
+        p.i1xy,
+        p.i1xz,
+        p.i1yz,
+        p.m2,
+        p.c2x,
+        p.c2y,
+        p.c2z,
+        p.i2xx,
+        p.i2yy,
+        p.i2zz,
+        p.i2xy,
+        p.i2xz,
+        p.i2yz,
+        p.m3,
+        p.c3x,
+        p.c3y,
+        p.c3z,
+        p.i3xx,
+        p.i3yy,
+        p.i3zz,
+        p.i3xy,
+        p.i3xz,
+        p.i3yz,
+        p.m4,
+        p.c4x,
+        p.c4y,
+        p.c4z,
+        p.i4xx,
+        p.i4yy,
+        p.i4zz,
+        p.i4xy,
+        p.i4xz,
+        p.i4yz,
+        p.m5,
+        p.c5x,
+        p.c5y,
+        p.c5z,
+        p.i5xx,
+        p.i5yy,
+        p.i5zz,
+        p.i5xy,
+        p.i5xz,
+        p.i5yz,
+        p.m6,
+        p.c6x,
+        p.c6y,
+        p.c6z,
+        p.i6xx,
+        p.i6yy,
+        p.i6zz,
+        p.i6xy,
+        p.i6xz,
+        p.i6yz,
+        p.m7,
+        p.c7x,
+        p.c7y,
+        p.c7z,
+        p.i7xx,
+        p.i7yy,
+        p.i7zz,
+        p.i7xy,
+        p.i7xz,
+        p.i7yz,
+    ]
+}
+impl Panda {
+    /// The 70 standard parameters: per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`, first moments and inertia about the origin of the frame in which the model file gives the link's `com` and `inertia`, in that frame.
+    pub const STANDARD_PARAMETER_NAMES: [&'static str; 70] = [
+        "link1.m",
+        "link1.mcx",
+        "link1.mcy",
+        "link1.mcz",
+        "link1.ixx",
+        "link1.ixy",
+        "link1.iyy",
+        "link1.ixz",
+        "link1.iyz",
+        "link1.izz",
+        "link2.m",
+        "link2.mcx",
+        "link2.mcy",
+        "link2.mcz",
+        "link2.ixx",
+        "link2.ixy",
+        "link2.iyy",
+        "link2.ixz",
+        "link2.iyz",
+        "link2.izz",
+        "link3.m",
+        "link3.mcx",
+        "link3.mcy",
+        "link3.mcz",
+        "link3.ixx",
+        "link3.ixy",
+        "link3.iyy",
+        "link3.ixz",
+        "link3.iyz",
+        "link3.izz",
+        "link4.m",
+        "link4.mcx",
+        "link4.mcy",
+        "link4.mcz",
+        "link4.ixx",
+        "link4.ixy",
+        "link4.iyy",
+        "link4.ixz",
+        "link4.iyz",
+        "link4.izz",
+        "link5.m",
+        "link5.mcx",
+        "link5.mcy",
+        "link5.mcz",
+        "link5.ixx",
+        "link5.ixy",
+        "link5.iyy",
+        "link5.ixz",
+        "link5.iyz",
+        "link5.izz",
+        "link6.m",
+        "link6.mcx",
+        "link6.mcy",
+        "link6.mcz",
+        "link6.ixx",
+        "link6.ixy",
+        "link6.iyy",
+        "link6.ixz",
+        "link6.iyz",
+        "link6.izz",
+        "link7.m",
+        "link7.mcx",
+        "link7.mcy",
+        "link7.mcz",
+        "link7.ixx",
+        "link7.ixy",
+        "link7.iyy",
+        "link7.ixz",
+        "link7.iyz",
+        "link7.izz",
+    ];
+    /// The 43 base parameters (the minimal identifiable set, Gautier–Khalil grouping, exact: each grouped part leaves the Lagrangian unchanged), each a grouped inertial value of one joint's body in that joint's motion frame (`XX` … `M` as in SYMORO, an `R` value when grouped), as combinations of the standard parameters:
+    ///
+    /// - `π_b[0] = q1:ZZ = link1.izz + link2.iyy`
+    /// - `π_b[1] = q2:MX = link2.mcx`
+    /// - `π_b[2] = q2:MY = link2.mcy + (-1.0*d3)·link3.m − link3.mcz + (-1.0*d3)·link4.m + (-1.0*d3)·link5.m + (-1.0*d3)·link6.m + (-1.0*d3)·link7.m`
+    /// - `π_b[3] = q2:XX = link2.ixx − link2.iyy + (d3^2)·link3.m + (2.0*d3)·link3.mcz + link3.iyy + ((d3^2) + (a4^2))·link4.m + ((d3^2) + (a4^2))·link5.m + ((d3^2) + (a4^2))·link6.m + ((d3^2) + (a4^2))·link7.m`
+    /// - `π_b[4] = q2:ZZ = link2.izz + (d3^2)·link3.m + (2.0*d3)·link3.mcz + link3.iyy + ((d3^2) + (a4^2))·link4.m + ((d3^2) + (a4^2))·link5.m + ((d3^2) + (a4^2))·link6.m + ((d3^2) + (a4^2))·link7.m`
+    /// - `π_b[5] = q2:XY = link2.ixy`
+    /// - `π_b[6] = q2:XZ = link2.ixz`
+    /// - `π_b[7] = q2:YZ = link2.iyz`
+    /// - `π_b[8] = q3:MX = link3.mcx + (a4)·link4.m + (a4)·link5.m + (a4)·link6.m + (a4)·link7.m`
+    /// - `π_b[9] = q3:MY = link3.mcy − link4.mcz`
+    /// - `π_b[10] = q3:XX = link3.ixx − link3.iyy + (-1.0*a4^2)·link4.m + link4.iyy + ((a5^2) - (a4^2))·link5.m + ((a5^2) - (a4^2))·link6.m + ((a5^2) - (a4^2))·link7.m`
+    /// - `π_b[11] = q3:ZZ = link3.izz + (a4^2)·link4.m + link4.iyy + ((a5^2) + (a4^2))·link5.m + ((a5^2) + (a4^2))·link6.m + ((a5^2) + (a4^2))·link7.m`
+    /// - `π_b[12] = q3:XY = link3.ixy + (a4)·link4.mcz`
+    /// - `π_b[13] = q3:XZ = (-1.0*d3)·link3.mcx + link3.ixz + (-1.0*d3*a4)·link4.m + (-1.0*d3*a4)·link5.m + (-1.0*d3*a4)·link6.m + (-1.0*d3*a4)·link7.m`
+    /// - `π_b[14] = q3:YZ = (-1.0*d3)·link3.mcy + link3.iyz + (d3)·link4.mcz`
+    /// - `π_b[15] = q4:MX = link4.mcx + (a5)·link5.m + (a5)·link6.m + (a5)·link7.m`
+    /// - `π_b[16] = q4:MY = link4.mcy + (d5)·link5.m + link5.mcz + (d5)·link6.m + (d5)·link7.m`
+    /// - `π_b[17] = q4:XX = link4.ixx − link4.iyy + ((d5^2) - (a5^2))·link5.m + (2.0*d5)·link5.mcz + link5.iyy + ((d5^2) - (a5^2))·link6.m + ((d5^2) - (a5^2))·link7.m`
+    /// - `π_b[18] = q4:ZZ = link4.izz + ((d5^2) + (a5^2))·link5.m + (2.0*d5)·link5.mcz + link5.iyy + ((d5^2) + (a5^2))·link6.m + ((d5^2) + (a5^2))·link7.m`
+    /// - `π_b[19] = q4:XY = link4.ixy + (-1.0*a5*d5)·link5.m + (-1.0*a5)·link5.mcz + (-1.0*a5*d5)·link6.m + (-1.0*a5*d5)·link7.m`
+    /// - `π_b[20] = q4:XZ = link4.ixz`
+    /// - `π_b[21] = q4:YZ = link4.iyz`
+    /// - `π_b[22] = q5:MX = link5.mcx`
+    /// - `π_b[23] = q5:MY = link5.mcy − link6.mcz`
+    /// - `π_b[24] = q5:XX = link5.ixx − link5.iyy + link6.iyy + (a7^2)·link7.m`
+    /// - `π_b[25] = q5:ZZ = link5.izz + link6.iyy + (a7^2)·link7.m`
+    /// - `π_b[26] = q5:XY = link5.ixy`
+    /// - `π_b[27] = q5:XZ = (-1.0*d5)·link5.mcx + link5.ixz`
+    /// - `π_b[28] = q5:YZ = (-1.0*d5)·link5.mcy + link5.iyz + (d5)·link6.mcz`
+    /// - `π_b[29] = q6:MX = link6.mcx + (a7)·link7.m`
+    /// - `π_b[30] = q6:MY = link6.mcy − link7.mcz`
+    /// - `π_b[31] = q6:XX = link6.ixx − link6.iyy + (-1.0*a7^2)·link7.m + link7.iyy`
+    /// - `π_b[32] = q6:ZZ = link6.izz + (a7^2)·link7.m + link7.iyy`
+    /// - `π_b[33] = q6:XY = link6.ixy + (a7)·link7.mcz`
+    /// - `π_b[34] = q6:XZ = link6.ixz`
+    /// - `π_b[35] = q6:YZ = link6.iyz`
+    /// - `π_b[36] = q7:MX = link7.mcx`
+    /// - `π_b[37] = q7:MY = link7.mcy`
+    /// - `π_b[38] = q7:XX = link7.ixx − link7.iyy`
+    /// - `π_b[39] = q7:ZZ = link7.izz`
+    /// - `π_b[40] = q7:XY = link7.ixy`
+    /// - `π_b[41] = q7:XZ = link7.ixz`
+    /// - `π_b[42] = q7:YZ = link7.iyz`
+    pub const BASE_PARAMETER_NAMES: [&'static str; 43] = [
+        "q1:ZZ",
+        "q2:MX",
+        "q2:MY",
+        "q2:XX",
+        "q2:ZZ",
+        "q2:XY",
+        "q2:XZ",
+        "q2:YZ",
+        "q3:MX",
+        "q3:MY",
+        "q3:XX",
+        "q3:ZZ",
+        "q3:XY",
+        "q3:XZ",
+        "q3:YZ",
+        "q4:MX",
+        "q4:MY",
+        "q4:XX",
+        "q4:ZZ",
+        "q4:XY",
+        "q4:XZ",
+        "q4:YZ",
+        "q5:MX",
+        "q5:MY",
+        "q5:XX",
+        "q5:ZZ",
+        "q5:XY",
+        "q5:XZ",
+        "q5:YZ",
+        "q6:MX",
+        "q6:MY",
+        "q6:XX",
+        "q6:ZZ",
+        "q6:XY",
+        "q6:XZ",
+        "q6:YZ",
+        "q7:MX",
+        "q7:MY",
+        "q7:XX",
+        "q7:ZZ",
+        "q7:XY",
+        "q7:XZ",
+        "q7:YZ",
+    ];
+    /// `π_b` of the standard parameters `pi` (the map of [`Self::BASE_PARAMETER_NAMES`]).
+    pub fn base_parameters_of(&self, pi: &SVector<f64, 70>) -> SVector<f64, 43> {
+        let p = &self.params;
+        let t0 = p.d3 * p.d3;
+        let t1 = p.d3 * pi[23];
+        let t2 = t0 * pi[20];
+        let t3 = p.d5 * pi[40];
+        let t4 = p.d5 * pi[43];
+        let t5 = t3 * p.d5;
+        let t6 = mul_add(-p.d5, pi[41], pi[47]);
+        let t7 = pi[64] - pi[66];
+        let t8 = p.a7 * pi[60];
+        let t9 = t8 * p.a7;
+        let t10 = pi[50] + pi[60];
+        let t11 = pi[51] + t8;
+        let t12 = pi[52] - pi[63];
+        let t13 = pi[59] + pi[66] + t9;
+        let t14 = mul_add(p.a7, pi[63], pi[55]);
+        let t15 = pi[54] - pi[56] + pi[66] - t9;
+        let t16 = p.d5 * t10;
+        let t17 = t16 * p.d5;
+        let t18 = pi[40] + t10;
+        let t19 = pi[42] - pi[53];
+        let t20 = pi[43] + t3 + t16;
+        let t21 = pi[49] + pi[56] + t9;
+        let t22 = pi[53] - pi[42];
+        let t23 = mul_add(p.d5, t22, pi[48]);
+        let t24 = pi[44] - pi[46] + pi[56] + t9;
+        let t25 = p.a5 * t18;
+        let t26 = t25 * p.a5;
+        let t27 = pi[30] + t18;
+        let t28 = pi[31] + t25;
+        let t29 = pi[32] + t20;
+        let t30 = mul_add(2.0, t4, pi[39] + pi[46] + t5 + t17 + t26);
+        let t31 = mul_add(-p.a5, t20, pi[35]);
+        let t32 = mul_add(2.0, t4, pi[34] - pi[36] + pi[46] + t5 + t17 - t26);
+        let t33 = p.d3 * t27;
+        let t34 = p.a4 * p.a4;
+        let t35 = t0 + t34;
+        let t36 = t27 * t35;
+        let t37 = mul_add(p.a4, t27, pi[21]);
+        let t38 = pi[22] - pi[33];
+        let t39 = mul_add(p.d3, pi[20], pi[23] + t33);
+        let t40 = mul_add(t34, t27, pi[29] + pi[36] + t26);
+        let t41 = mul_add(p.a4, pi[33], pi[25]);
+        let t42 = mul_add(-t33, p.a4, mul_add(-p.d3, pi[21], pi[27]));
+        let t43 = pi[33] - pi[22];
+        let t44 = mul_add(p.d3, t43, pi[28]);
+        let t45 = mul_add(t0, t27, pi[24] - pi[26] + pi[36] + t26 - t36);
+        let t46 = pi[12] - t39;
+        let t47 = mul_add(2.0, t1, pi[19] + pi[26] + t2 + t36);
+        let t48 = mul_add(2.0, t1, pi[14] - pi[16] + pi[26] + t2 + t36);
+        let t49 = pi[9] + pi[16];
+        SVector::from([
+            t49,
+            pi[11],
+            t46,
+            t48,
+            t47,
+            pi[15],
+            pi[17],
+            pi[18],
+            t37,
+            t38,
+            t45,
+            t40,
+            t41,
+            t42,
+            t44,
+            t28,
+            t29,
+            t32,
+            t30,
+            t31,
+            pi[37],
+            pi[38],
+            pi[41],
+            t19,
+            t24,
+            t21,
+            pi[45],
+            t6,
+            t23,
+            t11,
+            t12,
+            t15,
+            t13,
+            t14,
+            pi[57],
+            pi[58],
+            pi[61],
+            pi[62],
+            t7,
+            pi[69],
+            pi[65],
+            pi[67],
+            pi[68],
+        ])
+    }
+    /// The model with the link inertias (and friction) of the standard parameters `pi`,
+    /// every other parameter as in `self`. Fails, naming the link, when a block of `pi` is
+    /// not a rigid body (negative mass, `m = 0` with `m c ≠ 0`, inertia about the centre
+    /// of mass not positive semi-definite or violating the triangle inequality — unless
+    /// the model file's own values violate it), a friction coefficient is negative, or the
+    /// model file fixes a field (a constant, a shared or compound expression, a baked
+    /// parameter) that `pi` would change.
+    pub fn with_standard_parameters(
+        &self,
+        pi: &SVector<f64, 70>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        let mut p = self.params.clone();
+        let want0 = link_from_standard(
+            "link1",
+            &[pi[0], pi[1], pi[2], pi[3], pi[4], pi[5], pi[6], pi[7], pi[8], pi[9]],
+            true,
+        )?;
+        p.m1 = want0[0];
+        p.c1x = want0[1];
+        p.c1y = want0[2];
+        p.c1z = want0[3];
+        p.i1xx = want0[4];
+        p.i1yy = want0[5];
+        p.i1zz = want0[6];
+        p.i1xy = want0[7];
+        p.i1xz = want0[8];
+        p.i1yz = want0[9];
+        let want1 = link_from_standard(
+            "link2",
+            &[
+                pi[10],
+                pi[11],
+                pi[12],
+                pi[13],
+                pi[14],
+                pi[15],
+                pi[16],
+                pi[17],
+                pi[18],
+                pi[19],
+            ],
+            true,
+        )?;
+        p.m2 = want1[0];
+        p.c2x = want1[1];
+        p.c2y = want1[2];
+        p.c2z = want1[3];
+        p.i2xx = want1[4];
+        p.i2yy = want1[5];
+        p.i2zz = want1[6];
+        p.i2xy = want1[7];
+        p.i2xz = want1[8];
+        p.i2yz = want1[9];
+        let want2 = link_from_standard(
+            "link3",
+            &[
+                pi[20],
+                pi[21],
+                pi[22],
+                pi[23],
+                pi[24],
+                pi[25],
+                pi[26],
+                pi[27],
+                pi[28],
+                pi[29],
+            ],
+            true,
+        )?;
+        p.m3 = want2[0];
+        p.c3x = want2[1];
+        p.c3y = want2[2];
+        p.c3z = want2[3];
+        p.i3xx = want2[4];
+        p.i3yy = want2[5];
+        p.i3zz = want2[6];
+        p.i3xy = want2[7];
+        p.i3xz = want2[8];
+        p.i3yz = want2[9];
+        let want3 = link_from_standard(
+            "link4",
+            &[
+                pi[30],
+                pi[31],
+                pi[32],
+                pi[33],
+                pi[34],
+                pi[35],
+                pi[36],
+                pi[37],
+                pi[38],
+                pi[39],
+            ],
+            true,
+        )?;
+        p.m4 = want3[0];
+        p.c4x = want3[1];
+        p.c4y = want3[2];
+        p.c4z = want3[3];
+        p.i4xx = want3[4];
+        p.i4yy = want3[5];
+        p.i4zz = want3[6];
+        p.i4xy = want3[7];
+        p.i4xz = want3[8];
+        p.i4yz = want3[9];
+        let want4 = link_from_standard(
+            "link5",
+            &[
+                pi[40],
+                pi[41],
+                pi[42],
+                pi[43],
+                pi[44],
+                pi[45],
+                pi[46],
+                pi[47],
+                pi[48],
+                pi[49],
+            ],
+            true,
+        )?;
+        p.m5 = want4[0];
+        p.c5x = want4[1];
+        p.c5y = want4[2];
+        p.c5z = want4[3];
+        p.i5xx = want4[4];
+        p.i5yy = want4[5];
+        p.i5zz = want4[6];
+        p.i5xy = want4[7];
+        p.i5xz = want4[8];
+        p.i5yz = want4[9];
+        let want5 = link_from_standard(
+            "link6",
+            &[
+                pi[50],
+                pi[51],
+                pi[52],
+                pi[53],
+                pi[54],
+                pi[55],
+                pi[56],
+                pi[57],
+                pi[58],
+                pi[59],
+            ],
+            true,
+        )?;
+        p.m6 = want5[0];
+        p.c6x = want5[1];
+        p.c6y = want5[2];
+        p.c6z = want5[3];
+        p.i6xx = want5[4];
+        p.i6yy = want5[5];
+        p.i6zz = want5[6];
+        p.i6xy = want5[7];
+        p.i6xz = want5[8];
+        p.i6yz = want5[9];
+        let want6 = link_from_standard(
+            "link7",
+            &[
+                pi[60],
+                pi[61],
+                pi[62],
+                pi[63],
+                pi[64],
+                pi[65],
+                pi[66],
+                pi[67],
+                pi[68],
+                pi[69],
+            ],
+            true,
+        )?;
+        p.m7 = want6[0];
+        p.c7x = want6[1];
+        p.c7y = want6[2];
+        p.c7z = want6[3];
+        p.i7xx = want6[4];
+        p.i7yy = want6[5];
+        p.i7zz = want6[6];
+        p.i7xy = want6[7];
+        p.i7xz = want6[8];
+        p.i7yz = want6[9];
+        let have = standard_fields(&p);
+        if !reproduces(&have[0..1], &want0[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[1..4], &want0[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[4..10], &want0[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[10..11], &want1[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[11..14], &want1[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[14..20], &want1[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[20..21], &want2[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[21..24], &want2[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[24..30], &want2[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[30..31], &want3[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[31..34], &want3[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[34..40], &want3[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[40..41], &want4[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[41..44], &want4[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[44..50], &want4[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[50..51], &want5[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[51..54], &want5[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[54..60], &want5[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[60..61], &want6[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link7",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[61..64], &want6[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link7",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[64..70], &want6[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link7",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        Ok(Self::new(p))
+    }
+    /// [`Self::with_standard_parameters`] from the model file's values.
+    pub fn from_standard_parameters(
+        pi: &SVector<f64, 70>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        Self::default().with_standard_parameters(pi)
+    }
+    /// The base regressor of `C(q, q̇) q̇ + G(q)` alone (friction columns zero).
+    pub fn coriolis_gravity_regressor_into(
+        &self,
+        q: &SVector<f64, 7>,
+        qd: &SVector<f64, 7>,
+        out: &mut SMatrix<f64, 7, 43>,
+    ) {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let (t10, t11) = sin_cos(q[6]);
+        let t12 = qd[0] * t1;
+        let t13 = qd[0] * qd[1] * t0;
+        let t14 = -t13;
+        let t15 = -9.81 * t1;
+        let t16 = t12 * t12;
+        let t17 = qd[1] * qd[1];
+        let t18 = qd[0] * qd[0] * t0 * t0;
+        let t19 = qd[1] * t2;
+        let t20 = mul_add(-qd[0], t0 * t3, t19);
+        let t21 = qd[1] * t3;
+        let t22 = mul_add(qd[0], t0 * t2, t21);
+        let t23 = t0 * t3;
+        let t24 = t0 * t2;
+        let t25 = 9.81 * t24;
+        let t26 = qd[2] + t12;
+        let t27 = t22 * t22;
+        let t28 = t26 * t26;
+        let t29 = -t27 - t28;
+        let t30 = t20 * t22;
+        let t31 = t20 * t26;
+        let t32 = t20 * t20;
+        let t33 = t22 * t26;
+        let t34 = -t27 - t32;
+        let t35 = mul_add(t4, t26, t5 * t20);
+        let t36 = mul_add(-t4, t20, t5 * t26);
+        let t37 = qd[3] - t22;
+        let t38 = t36 * t36;
+        let t39 = t37 * t37;
+        let t40 = -t38 - t39;
+        let t41 = t35 * t36;
+        let t42 = t35 * t37;
+        let t43 = t35 * t35;
+        let t44 = -t39 - t43;
+        let t45 = t36 * t37;
+        let t46 = mul_add(-t6, t37, t7 * t35);
+        let t47 = mul_add(-t7, t37, -t6 * t35);
+        let t48 = qd[4] + t36;
+        let t49 = t47 * t47;
+        let t50 = t48 * t48;
+        let t51 = -t49 - t50;
+        let t52 = t46 * t47;
+        let t53 = t46 * t48;
+        let t54 = t46 * t46;
+        let t55 = -t50 - t54;
+        let t56 = t47 * t48;
+        let t57 = -t49 - t54;
+        let t58 = mul_add(t8, t48, t9 * t46);
+        let t59 = mul_add(-t8, t46, t9 * t48);
+        let t60 = qd[5] - t47;
+        let t61 = t59 * t59;
+        let t62 = t60 * t60;
+        let t63 = -t61 - t62;
+        let t64 = t58 * t59;
+        let t65 = t58 * t60;
+        let t66 = t58 * t58;
+        let t67 = -t62 - t66;
+        let t68 = t59 * t60;
+        let t69 = mul_add(t10, t60, t11 * t58);
+        let t70 = mul_add(-t10, t58, t11 * t60);
+        let t71 = qd[6] * t69;
+        let t72 = qd[6] - t59;
+        let t73 = t70 * t70;
+        let t74 = t72 * t72;
+        let t75 = -t73 - t74;
+        let t76 = t69 * t70;
+        let t77 = t69 * t72;
+        let t78 = t69 * t69;
+        let t79 = -t74 - t78;
+        let t80 = t70 * t72;
+        let t81 = t13 * t1;
+        let t82 = -(t12 * qd[0] * t0);
+        let t83 = t17 - t18;
+        let t84 = t16 - t17;
+        let t85 = -t30;
+        let t86 = t31 * t2;
+        let t87 = t32 - t27;
+        let t88 = -t87;
+        let t89 = t28 - t32;
+        let t90 = t27 - t28;
+        let t91 = mul_add(t33, t3, t86);
+        let t92 = -t41;
+        let t93 = t42 * t4;
+        let t94 = t42 * t5;
+        let t95 = t43 - t38;
+        let t96 = -t95;
+        let t97 = t39 - t43;
+        let t98 = t38 - t39;
+        let t99 = mul_add(t45, t5, t93);
+        let t100 = mul_add(t45, t4, -t94);
+        let t101 = -t100;
+        let t102 = t53 * t6;
+        let t103 = t53 * t7;
+        let t104 = -t52;
+        let t105 = t54 - t49;
+        let t106 = t50 - t54;
+        let t107 = t49 - t50;
+        let t108 = mul_add(t56, t7, t102);
+        let t109 = mul_add(-t56, t6, t103);
+        let t110 = -t109;
+        let t111 = -t64;
+        let t112 = t65 * t8;
+        let t113 = t65 * t9;
+        let t114 = t66 - t61;
+        let t115 = -t114;
+        let t116 = t62 - t66;
+        let t117 = t61 - t62;
+        let t118 = mul_add(t68, t9, t112);
+        let t119 = mul_add(t68, t8, -t113);
+        let t120 = -t76;
+        let t121 = t77 * t10;
+        let t122 = t77 * t11;
+        let t123 = t78 - t73;
+        let t124 = -t123;
+        let t125 = t74 - t78;
+        let t126 = t73 - t74;
+        let t127 = mul_add(t80, t11, t121);
+        let t128 = mul_add(t80, t10, -t122);
+        let t129 = -t128;
+        let t130 = 9.81 * t0;
+        let t131 = t18 - t16;
+        let t132 = t31 * t3;
+        let t133 = mul_add(t33, t2, -t132);
+        let t134 = mul_add(-t12, t21, qd[2] * t22);
+        let t135 = mul_add(t12, t19, -qd[2] * t20);
+        let t136 = t30 - t13;
+        let t137 = t31 - t135;
+        let t138 = t33 + t134;
+        let t139 = t31 + t135;
+        let t140 = t33 - t134;
+        let t141 = mul_add(p.d3, t139, mul_add(p.a4, t29, -9.81 * t23));
+        let t142 = mul_add(p.d3, t140, mul_add(p.a4, t136, 9.81 * t24));
+        let t143 = mul_add(p.a4, t137, mul_add(p.d3, t34, 9.81 * t1));
+        let t144 = t5 * t141;
+        let t145 = t4 * t143;
+        let t146 = mul_add(-t4, t141, t5 * t143);
+        let t147 = mul_add(-t13, t4, mul_add(t5, t134, qd[3] * t36));
+        let t148 = mul_add(-t13, t5, mul_add(-t4, t134, -qd[3] * t35));
+        let t149 = t41 + t135;
+        let t150 = t41 - t135;
+        let t151 = t42 - t148;
+        let t152 = t45 + t147;
+        let t153 = mul_add(p.a5, t40, t144 + t145);
+        let t154 = mul_add(p.a5, t150, t146);
+        let t155 = mul_add(p.a5, t151, -t142);
+        let t156 = t7 * t153;
+        let t157 = t6 * t155;
+        let t158 = mul_add(-t7, t155, -t6 * t153);
+        let t159 = mul_add(t6, t135, mul_add(t7, t147, qd[4] * t47));
+        let t160 = mul_add(-t6, t147, mul_add(t7, t135, -qd[4] * t46));
+        let t161 = t52 - t148;
+        let t162 = t52 + t148;
+        let t163 = t53 - t160;
+        let t164 = t56 + t159;
+        let t165 = t53 + t160;
+        let t166 = t56 - t159;
+        let t167 = mul_add(p.d5, t165, t156 - t157);
+        let t168 = mul_add(p.d5, t166, t158);
+        let t169 = mul_add(p.d5, t57, t154);
+        let t170 = t9 * t167;
+        let t171 = t8 * t169;
+        let t172 = mul_add(-t8, t167, t9 * t169);
+        let t173 = mul_add(t8, t148, mul_add(t9, t159, qd[5] * t59));
+        let t174 = mul_add(-t8, t159, mul_add(t9, t148, -qd[5] * t58));
+        let t175 = t64 + t160;
+        let t176 = t64 - t160;
+        let t177 = t65 - t174;
+        let t178 = t68 + t173;
+        let t179 = t10 * t173;
+        let t180 = t11 * t160;
+        let t181 = mul_add(p.a7, t63, t170 + t171);
+        let t182 = mul_add(p.a7, t176, t172);
+        let t183 = mul_add(p.a7, t177, -t168);
+        let t184 = mul_add(-t10, t181, t11 * t183);
+        let t185 = mul_add(-t10, t160, mul_add(t11, t173, qd[6] * t70));
+        let t186 = t76 + t174;
+        let t187 = t76 - t174;
+        let t188 = t71 + t77 + t179 + t180;
+        let t189 = t80 + t185;
+        let t190 = 9.81 * t23;
+        let t191 = 9.81 * t1 * t2;
+        let t192 = -9.81 * t1 * t3;
+        let t193 = 2.0 * t81;
+        let t194 = mul_add(t12, qd[1] * t1, -t13 * t0);
+        let t195 = 2.0 * t194;
+        let t196 = -t83 - t18;
+        let t197 = t1 * t196;
+        let t198 = t16 - t84;
+        let t199 = t0 * t198;
+        let t200 = mul_add(t3, t134, -t86);
+        let t201 = mul_add(-t0, t200, -t30 * t1);
+        let t202 = mul_add(-t0, t91, -t81);
+        let t203 = -t137;
+        let t204 = mul_add(-t2, t138, t3 * t203);
+        let t205 = mul_add(-t0, t204, -t1 * t88);
+        let t206 = -t140;
+        let t207 = mul_add(t3, t136, -t2 * t89);
+        let t208 = mul_add(-t1, t140, -t0 * t207);
+        let t209 = -t13 - t30;
+        let t210 = mul_add(-t2, t209, t3 * t90);
+        let t211 = -t139;
+        let t212 = mul_add(-t1, t211, -t0 * t210);
+        let t213 = mul_add(-t4, t150, t5 * t40);
+        let t214 = mul_add(t5, t150, t4 * t40);
+        let t215 = mul_add(p.d3, t151, -t4 * t142);
+        let t216 = mul_add(-p.a4, t214, mul_add(p.d3, t213, -t146));
+        let t217 = mul_add(-p.a4, t151, t5 * t142);
+        let t218 = mul_add(-t2, t216, t3 * t215);
+        let t219 = -t217;
+        let t220 = mul_add(-t1, t219, -t0 * t218);
+        let t221 = -t142;
+        let t222 = -t144 - t145;
+        let t223 = mul_add(t5, t149, -t4 * t44);
+        let t224 = mul_add(t4, t149, t5 * t44);
+        let t225 = mul_add(p.d3, t152, t5 * t221);
+        let t226 = mul_add(-p.a4, t224, mul_add(p.d3, t223, -t222));
+        let t227 = mul_add(-p.a4, t152, t4 * t221);
+        let t228 = mul_add(-t2, t226, t3 * t225);
+        let t229 = -t227;
+        let t230 = mul_add(-t1, t229, -t0 * t228);
+        let t231 = mul_add(t5, t147, -t93);
+        let t232 = mul_add(t4, t147, t94);
+        let t233 = mul_add(t3, t231, -t41 * t2);
+        let t234 = -t232;
+        let t235 = mul_add(-t1, t234, -t0 * t233);
+        let t236 = -t135;
+        let t237 = mul_add(-t2, t135, t3 * t99);
+        let t238 = mul_add(-t0, t237, -t1 * t101);
+        let t239 = -t151;
+        let t240 = mul_add(-t4, t152, t5 * t239);
+        let t241 = mul_add(t5, t152, t4 * t239);
+        let t242 = mul_add(t3, t240, -t2 * t96);
+        let t243 = -t241;
+        let t244 = mul_add(-t1, t243, -t0 * t242);
+        let t245 = t41 - t135;
+        let t246 = t147 - t45;
+        let t247 = mul_add(t5, t245, -t4 * t97);
+        let t248 = -t246;
+        let t249 = mul_add(t4, t245, t5 * t97);
+        let t250 = mul_add(-t2, t248, t3 * t247);
+        let t251 = -t249;
+        let t252 = mul_add(-t1, t251, -t0 * t250);
+        let t253 = -t41 - t135;
+        let t254 = t42 + t148;
+        let t255 = mul_add(-t4, t253, t5 * t98);
+        let t256 = -t254;
+        let t257 = mul_add(t5, t253, t4 * t98);
+        let t258 = mul_add(-t2, t256, t3 * t255);
+        let t259 = -t257;
+        let t260 = mul_add(-t1, t259, -t0 * t258);
+        let t261 = -t154;
+        let t262 = t6 * t162;
+        let t263 = t7 * t162;
+        let t264 = mul_add(-t6, t51, -t263);
+        let t265 = mul_add(t7, t51, -t262);
+        let t266 = mul_add(-p.a5, t264, t158);
+        let t267 = mul_add(p.a5, t163, -t7 * t261);
+        let t268 = mul_add(-t4, t163, t5 * t265);
+        let t269 = mul_add(t5, t163, t4 * t265);
+        let t270 = mul_add(p.d3, t264, mul_add(-t4, t266, -t5 * t6 * t261));
+        let t271 = mul_add(-p.a4, t269, mul_add(p.d3, t268, -t267));
+        let t272 = mul_add(-p.a4, t264, mul_add(t5, t266, -t4 * t6 * t261));
+        let t273 = mul_add(-t2, t271, t3 * t270);
+        let t274 = -t272;
+        let t275 = mul_add(-t1, t274, -t0 * t273);
+        let t276 = mul_add(-t6, t161, -t7 * t55);
+        let t277 = mul_add(t7, t161, -t6 * t55);
+        let t278 = mul_add(-p.a5, t276, t157 - t156);
+        let t279 = mul_add(p.a5, t164, -t6 * t154);
+        let t280 = mul_add(-t4, t164, t5 * t277);
+        let t281 = mul_add(t5, t164, t4 * t277);
+        let t282 = mul_add(p.d3, t276, mul_add(-t4, t278, t5 * t7 * t154));
+        let t283 = mul_add(-p.a4, t281, mul_add(p.d3, t280, -t279));
+        let t284 = mul_add(-p.a4, t276, mul_add(t5, t278, t4 * t7 * t154));
+        let t285 = mul_add(-t2, t283, t3 * t282);
+        let t286 = -t284;
+        let t287 = mul_add(-t1, t286, -t0 * t285);
+        let t288 = mul_add(t7, t159, -t102);
+        let t289 = mul_add(-t6, t159, -t103);
+        let t290 = mul_add(t5, t288, t52 * t4);
+        let t291 = -t289;
+        let t292 = mul_add(t4, t288, -t52 * t5);
+        let t293 = mul_add(-t2, t291, t3 * t290);
+        let t294 = -t292;
+        let t295 = mul_add(-t1, t294, -t0 * t293);
+        let t296 = mul_add(-t4, t148, t5 * t108);
+        let t297 = mul_add(t5, t148, t4 * t108);
+        let t298 = mul_add(t3, t296, -t2 * t110);
+        let t299 = -t297;
+        let t300 = mul_add(-t1, t299, -t0 * t298);
+        let t301 = -t163;
+        let t302 = mul_add(-t6, t164, t7 * t301);
+        let t303 = mul_add(-t7, t164, -t6 * t301);
+        let t304 = mul_add(t5, t302, -t4 * t105);
+        let t305 = -t303;
+        let t306 = mul_add(t4, t302, t5 * t105);
+        let t307 = mul_add(-t2, t305, t3 * t304);
+        let t308 = -t306;
+        let t309 = mul_add(-t1, t308, -t0 * t307);
+        let t310 = mul_add(-t6, t106, t263);
+        let t311 = -t166;
+        let t312 = mul_add(-t7, t106, -t262);
+        let t313 = mul_add(-t4, t311, t5 * t310);
+        let t314 = -t312;
+        let t315 = mul_add(t5, t311, t4 * t310);
+        let t316 = mul_add(-t2, t314, t3 * t313);
+        let t317 = -t315;
+        let t318 = mul_add(-t1, t317, -t0 * t316);
+        let t319 = -t161;
+        let t320 = mul_add(-t6, t319, t7 * t107);
+        let t321 = mul_add(-t7, t319, -t6 * t107);
+        let t322 = mul_add(-t4, t165, t5 * t320);
+        let t323 = -t321;
+        let t324 = mul_add(t5, t165, t4 * t320);
+        let t325 = mul_add(-t2, t323, t3 * t322);
+        let t326 = -t324;
+        let t327 = mul_add(-t1, t326, -t0 * t325);
+        let t328 = mul_add(-t8, t176, t9 * t63);
+        let t329 = t9 * t168;
+        let t330 = -t177;
+        let t331 = mul_add(t9, t176, t8 * t63);
+        let t332 = mul_add(p.d5, t177, -t8 * t168);
+        let t333 = mul_add(p.d5, t328, -t172);
+        let t334 = mul_add(-t7, t330, -t6 * t328);
+        let t335 = mul_add(-t6, t330, t7 * t328);
+        let t336 = mul_add(-t6, t333, t7 * t332);
+        let t337 = mul_add(-p.a5, t334, t329);
+        let t338 = mul_add(p.a5, t331, mul_add(-t7, t333, -t6 * t332));
+        let t339 = mul_add(-t4, t331, t5 * t335);
+        let t340 = mul_add(t5, t331, t4 * t335);
+        let t341 = mul_add(p.d3, t334, mul_add(-t4, t337, t5 * t336));
+        let t342 = mul_add(-p.a4, t340, mul_add(p.d3, t339, -t338));
+        let t343 = mul_add(-p.a4, t334, mul_add(t5, t337, t4 * t336));
+        let t344 = mul_add(-t2, t342, t3 * t341);
+        let t345 = -t343;
+        let t346 = mul_add(-t1, t345, -t0 * t344);
+        let t347 = -t168;
+        let t348 = -t170 - t171;
+        let t349 = mul_add(t9, t175, -t8 * t67);
+        let t350 = t8 * t347;
+        let t351 = -t178;
+        let t352 = mul_add(t8, t175, t9 * t67);
+        let t353 = mul_add(p.d5, t178, t9 * t347);
+        let t354 = mul_add(p.d5, t349, -t348);
+        let t355 = mul_add(-t7, t351, -t6 * t349);
+        let t356 = mul_add(-t6, t351, t7 * t349);
+        let t357 = mul_add(-t6, t354, t7 * t353);
+        let t358 = mul_add(-p.a5, t355, t350);
+        let t359 = mul_add(p.a5, t352, mul_add(-t7, t354, -t6 * t353));
+        let t360 = mul_add(-t4, t352, t5 * t356);
+        let t361 = mul_add(t5, t352, t4 * t356);
+        let t362 = mul_add(p.d3, t355, mul_add(-t4, t358, t5 * t357));
+        let t363 = mul_add(-p.a4, t361, mul_add(p.d3, t360, -t359));
+        let t364 = mul_add(-p.a4, t355, mul_add(t5, t358, t4 * t357));
+        let t365 = mul_add(-t2, t363, t3 * t362);
+        let t366 = -t364;
+        let t367 = mul_add(-t1, t366, -t0 * t365);
+        let t368 = mul_add(t9, t173, -t112);
+        let t369 = mul_add(t7, t368, -t64 * t6);
+        let t370 = mul_add(t8, t173, t113);
+        let t371 = mul_add(-t6, t368, -t64 * t7);
+        let t372 = mul_add(-t4, t370, t5 * t369);
+        let t373 = -t371;
+        let t374 = mul_add(t5, t370, t4 * t369);
+        let t375 = mul_add(-t2, t373, t3 * t372);
+        let t376 = -t374;
+        let t377 = mul_add(-t1, t376, -t0 * t375);
+        let t378 = -t160;
+        let t379 = mul_add(-t6, t160, t7 * t118);
+        let t380 = mul_add(-t7, t160, -t6 * t118);
+        let t381 = mul_add(t5, t379, -t4 * t119);
+        let t382 = -t380;
+        let t383 = mul_add(t4, t379, t5 * t119);
+        let t384 = mul_add(-t2, t382, t3 * t381);
+        let t385 = -t383;
+        let t386 = mul_add(-t1, t385, -t0 * t384);
+        let t387 = mul_add(-t8, t178, t9 * t330);
+        let t388 = mul_add(t7, t387, -t6 * t115);
+        let t389 = mul_add(t9, t178, t8 * t330);
+        let t390 = mul_add(-t6, t387, -t7 * t115);
+        let t391 = mul_add(-t4, t389, t5 * t388);
+        let t392 = -t390;
+        let t393 = mul_add(t5, t389, t4 * t388);
+        let t394 = mul_add(-t2, t392, t3 * t391);
+        let t395 = -t393;
+        let t396 = mul_add(-t1, t395, -t0 * t394);
+        let t397 = t64 - t160;
+        let t398 = t173 - t68;
+        let t399 = mul_add(t9, t397, -t8 * t116);
+        let t400 = -t398;
+        let t401 = mul_add(-t6, t400, t7 * t399);
+        let t402 = mul_add(t8, t397, t9 * t116);
+        let t403 = mul_add(-t7, t400, -t6 * t399);
+        let t404 = mul_add(-t4, t402, t5 * t401);
+        let t405 = -t403;
+        let t406 = mul_add(t5, t402, t4 * t401);
+        let t407 = mul_add(-t2, t405, t3 * t404);
+        let t408 = -t406;
+        let t409 = mul_add(-t1, t408, -t0 * t407);
+        let t410 = -t64 - t160;
+        let t411 = t65 + t174;
+        let t412 = mul_add(-t8, t410, t9 * t117);
+        let t413 = -t411;
+        let t414 = mul_add(-t6, t413, t7 * t412);
+        let t415 = mul_add(t9, t410, t8 * t117);
+        let t416 = mul_add(-t7, t413, -t6 * t412);
+        let t417 = mul_add(-t4, t415, t5 * t414);
+        let t418 = -t416;
+        let t419 = mul_add(t5, t415, t4 * t414);
+        let t420 = mul_add(-t2, t418, t3 * t417);
+        let t421 = -t419;
+        let t422 = mul_add(-t1, t421, -t0 * t420);
+        let t423 = mul_add(t11, t187, t10 * t75);
+        let t424 = mul_add(-t10, t187, t11 * t75);
+        let t425 = -t188;
+        let t426 = mul_add(-p.a7, t423, -t184);
+        let t427 = mul_add(-p.a7, t188, t11 * t182);
+        let t428 = mul_add(-t8, t425, t9 * t424);
+        let t429 = t8 * t10 * t182;
+        let t430 = t9 * t426;
+        let t431 = -t423;
+        let t432 = mul_add(t9, t425, t8 * t424);
+        let t433 = mul_add(p.d5, t423, mul_add(-t8, t426, -t9 * t10 * t182));
+        let t434 = mul_add(p.d5, t428, -t427);
+        let t435 = mul_add(-t7, t431, -t6 * t428);
+        let t436 = mul_add(-t6, t431, t7 * t428);
+        let t437 = mul_add(-t6, t434, t7 * t433);
+        let t438 = mul_add(-p.a5, t435, t430 - t429);
+        let t439 = mul_add(p.a5, t432, mul_add(-t7, t434, -t6 * t433));
+        let t440 = mul_add(-t4, t432, t5 * t436);
+        let t441 = mul_add(t5, t432, t4 * t436);
+        let t442 = mul_add(p.d3, t435, mul_add(-t4, t438, t5 * t437));
+        let t443 = mul_add(-p.a4, t441, mul_add(p.d3, t440, -t439));
+        let t444 = mul_add(-p.a4, t435, mul_add(t5, t438, t4 * t437));
+        let t445 = mul_add(-t2, t443, t3 * t442);
+        let t446 = -t444;
+        let t447 = mul_add(-t1, t446, -t0 * t445);
+        let t448 = -t182;
+        let t449 = mul_add(-t10, t183, -t11 * t181);
+        let t450 = mul_add(t10, t186, t11 * t79);
+        let t451 = mul_add(t11, t186, -t10 * t79);
+        let t452 = -t189;
+        let t453 = mul_add(-p.a7, t450, -t449);
+        let t454 = mul_add(-p.a7, t189, t10 * t448);
+        let t455 = mul_add(-t8, t452, t9 * t451);
+        let t456 = t8 * t11 * t448;
+        let t457 = t9 * t453;
+        let t458 = -t450;
+        let t459 = mul_add(t9, t452, t8 * t451);
+        let t460 = mul_add(p.d5, t450, mul_add(-t8, t453, t9 * t11 * t448));
+        let t461 = mul_add(p.d5, t455, -t454);
+        let t462 = mul_add(-t7, t458, -t6 * t455);
+        let t463 = mul_add(-t6, t458, t7 * t455);
+        let t464 = mul_add(-t6, t461, t7 * t460);
+        let t465 = mul_add(-p.a5, t462, t456 + t457);
+        let t466 = mul_add(p.a5, t459, mul_add(-t7, t461, -t6 * t460));
+        let t467 = mul_add(-t4, t459, t5 * t463);
+        let t468 = mul_add(t5, t459, t4 * t463);
+        let t469 = mul_add(p.d3, t462, mul_add(-t4, t465, t5 * t464));
+        let t470 = mul_add(-p.a4, t468, mul_add(p.d3, t467, -t466));
+        let t471 = mul_add(-p.a4, t462, mul_add(t5, t465, t4 * t464));
+        let t472 = mul_add(-t2, t470, t3 * t469);
+        let t473 = -t471;
+        let t474 = mul_add(-t1, t473, -t0 * t472);
+        let t475 = mul_add(t11, t185, -t121);
+        let t476 = mul_add(t10, t185, t122);
+        let t477 = mul_add(t9, t475, -t76 * t8);
+        let t478 = -t476;
+        let t479 = mul_add(-t6, t478, t7 * t477);
+        let t480 = mul_add(t8, t475, t76 * t9);
+        let t481 = mul_add(-t7, t478, -t6 * t477);
+        let t482 = mul_add(-t4, t480, t5 * t479);
+        let t483 = -t481;
+        let t484 = mul_add(t5, t480, t4 * t479);
+        let t485 = mul_add(-t2, t483, t3 * t482);
+        let t486 = -t484;
+        let t487 = mul_add(-t1, t486, -t0 * t485);
+        let t488 = -t174;
+        let t489 = mul_add(-t8, t174, t9 * t127);
+        let t490 = mul_add(t7, t489, -t6 * t129);
+        let t491 = mul_add(t9, t174, t8 * t127);
+        let t492 = mul_add(-t6, t489, -t7 * t129);
+        let t493 = mul_add(-t4, t491, t5 * t490);
+        let t494 = -t492;
+        let t495 = mul_add(t5, t491, t4 * t490);
+        let t496 = mul_add(-t2, t494, t3 * t493);
+        let t497 = -t495;
+        let t498 = mul_add(-t1, t497, -t0 * t496);
+        let t499 = mul_add(-t10, t189, t11 * t425);
+        let t500 = mul_add(t11, t189, t10 * t425);
+        let t501 = mul_add(t9, t499, -t8 * t124);
+        let t502 = -t500;
+        let t503 = mul_add(-t6, t502, t7 * t501);
+        let t504 = mul_add(t8, t499, t9 * t124);
+        let t505 = mul_add(-t7, t502, -t6 * t501);
+        let t506 = mul_add(-t4, t504, t5 * t503);
+        let t507 = -t505;
+        let t508 = mul_add(t5, t504, t4 * t503);
+        let t509 = mul_add(-t2, t507, t3 * t506);
+        let t510 = -t508;
+        let t511 = mul_add(-t1, t510, -t0 * t509);
+        let t512 = t76 - t174;
+        let t513 = t185 - t80;
+        let t514 = mul_add(t11, t512, -t10 * t125);
+        let t515 = -t513;
+        let t516 = mul_add(t10, t512, t11 * t125);
+        let t517 = mul_add(-t8, t515, t9 * t514);
+        let t518 = -t516;
+        let t519 = mul_add(-t6, t518, t7 * t517);
+        let t520 = mul_add(t9, t515, t8 * t514);
+        let t521 = mul_add(-t7, t518, -t6 * t517);
+        let t522 = mul_add(-t4, t520, t5 * t519);
+        let t523 = -t521;
+        let t524 = mul_add(t5, t520, t4 * t519);
+        let t525 = mul_add(-t2, t523, t3 * t522);
+        let t526 = -t524;
+        let t527 = mul_add(-t1, t526, -t0 * t525);
+        let t528 = -t76 - t174;
+        let t529 = t77 - t71 - t179 - t180;
+        let t530 = mul_add(-t10, t528, t11 * t126);
+        let t531 = -t529;
+        let t532 = mul_add(t11, t528, t10 * t126);
+        let t533 = mul_add(-t8, t531, t9 * t530);
+        let t534 = -t532;
+        let t535 = mul_add(-t6, t534, t7 * t533);
+        let t536 = mul_add(t9, t531, t8 * t530);
+        let t537 = mul_add(-t7, t534, -t6 * t533);
+        let t538 = mul_add(-t4, t536, t5 * t535);
+        let t539 = -t537;
+        let t540 = mul_add(t5, t536, t4 * t535);
+        let t541 = mul_add(-t2, t539, t3 * t538);
+        let t542 = -t540;
+        let t543 = mul_add(-t1, t542, -t0 * t541);
+        let t544 = mul_add(t2, t134, t132);
+        let t545 = mul_add(t3, t138, t2 * t203);
+        let t546 = mul_add(t2, t136, t3 * t89);
+        let t547 = mul_add(t3, t209, t2 * t90);
+        let t548 = mul_add(t3, t216, t2 * t215);
+        let t549 = mul_add(t3, t226, t2 * t225);
+        let t550 = mul_add(t2, t231, t41 * t3);
+        let t551 = mul_add(t3, t135, t2 * t99);
+        let t552 = mul_add(t2, t240, t3 * t96);
+        let t553 = mul_add(t3, t248, t2 * t247);
+        let t554 = mul_add(t3, t256, t2 * t255);
+        let t555 = mul_add(t3, t271, t2 * t270);
+        let t556 = mul_add(t3, t283, t2 * t282);
+        let t557 = mul_add(t3, t291, t2 * t290);
+        let t558 = mul_add(t2, t296, t3 * t110);
+        let t559 = mul_add(t3, t305, t2 * t304);
+        let t560 = mul_add(t3, t314, t2 * t313);
+        let t561 = mul_add(t3, t323, t2 * t322);
+        let t562 = mul_add(t3, t342, t2 * t341);
+        let t563 = mul_add(t3, t363, t2 * t362);
+        let t564 = mul_add(t3, t373, t2 * t372);
+        let t565 = mul_add(t3, t382, t2 * t381);
+        let t566 = mul_add(t3, t392, t2 * t391);
+        let t567 = mul_add(t3, t405, t2 * t404);
+        let t568 = mul_add(t3, t418, t2 * t417);
+        let t569 = mul_add(t3, t443, t2 * t442);
+        let t570 = mul_add(t3, t470, t2 * t469);
+        let t571 = mul_add(t3, t483, t2 * t482);
+        let t572 = mul_add(t3, t494, t2 * t493);
+        let t573 = mul_add(t3, t507, t2 * t506);
+        let t574 = mul_add(t3, t523, t2 * t522);
+        let t575 = mul_add(t3, t539, t2 * t538);
+        let t576 = t157 - t156;
+        let t577 = t430 - t429;
+        let t578 = t456 + t457;
+        *out = SMatrix::zeros();
+        out[(0, 3)] = t193;
+        out[(0, 5)] = t195;
+        out[(0, 6)] = t197;
+        out[(0, 7)] = t199;
+        out[(0, 10)] = t201;
+        out[(0, 11)] = t202;
+        out[(0, 12)] = t205;
+        out[(0, 13)] = t208;
+        out[(0, 14)] = t212;
+        out[(0, 15)] = t220;
+        out[(0, 16)] = t230;
+        out[(0, 17)] = t235;
+        out[(0, 18)] = t238;
+        out[(0, 19)] = t244;
+        out[(0, 20)] = t252;
+        out[(0, 21)] = t260;
+        out[(0, 22)] = t275;
+        out[(0, 23)] = t287;
+        out[(0, 24)] = t295;
+        out[(0, 25)] = t300;
+        out[(0, 26)] = t309;
+        out[(0, 27)] = t318;
+        out[(0, 28)] = t327;
+        out[(0, 29)] = t346;
+        out[(0, 30)] = t367;
+        out[(0, 31)] = t377;
+        out[(0, 32)] = t386;
+        out[(0, 33)] = t396;
+        out[(0, 34)] = t409;
+        out[(0, 35)] = t422;
+        out[(0, 36)] = t447;
+        out[(0, 37)] = t474;
+        out[(0, 38)] = t487;
+        out[(0, 39)] = t498;
+        out[(0, 40)] = t511;
+        out[(0, 41)] = t527;
+        out[(0, 42)] = t543;
+        out[(1, 1)] = t15;
+        out[(1, 2)] = t130;
+        out[(1, 3)] = t82;
+        out[(1, 5)] = t131;
+        out[(1, 8)] = t192;
+        out[(1, 9)] = t191;
+        out[(1, 10)] = t544;
+        out[(1, 11)] = t133;
+        out[(1, 12)] = t545;
+        out[(1, 13)] = t546;
+        out[(1, 14)] = t547;
+        out[(1, 15)] = t548;
+        out[(1, 16)] = t549;
+        out[(1, 17)] = t550;
+        out[(1, 18)] = t551;
+        out[(1, 19)] = t552;
+        out[(1, 20)] = t553;
+        out[(1, 21)] = t554;
+        out[(1, 22)] = t555;
+        out[(1, 23)] = t556;
+        out[(1, 24)] = t557;
+        out[(1, 25)] = t558;
+        out[(1, 26)] = t559;
+        out[(1, 27)] = t560;
+        out[(1, 28)] = t561;
+        out[(1, 29)] = t562;
+        out[(1, 30)] = t563;
+        out[(1, 31)] = t564;
+        out[(1, 32)] = t565;
+        out[(1, 33)] = t566;
+        out[(1, 34)] = t567;
+        out[(1, 35)] = t568;
+        out[(1, 36)] = t569;
+        out[(1, 37)] = t570;
+        out[(1, 38)] = t571;
+        out[(1, 39)] = t572;
+        out[(1, 40)] = t573;
+        out[(1, 41)] = t574;
+        out[(1, 42)] = t575;
+        out[(2, 8)] = t25;
+        out[(2, 9)] = t190;
+        out[(2, 10)] = t85;
+        out[(2, 11)] = t14;
+        out[(2, 12)] = t87;
+        out[(2, 13)] = t206;
+        out[(2, 14)] = t139;
+        out[(2, 15)] = t217;
+        out[(2, 16)] = t227;
+        out[(2, 17)] = t232;
+        out[(2, 18)] = t100;
+        out[(2, 19)] = t241;
+        out[(2, 20)] = t249;
+        out[(2, 21)] = t257;
+        out[(2, 22)] = t272;
+        out[(2, 23)] = t284;
+        out[(2, 24)] = t292;
+        out[(2, 25)] = t297;
+        out[(2, 26)] = t306;
+        out[(2, 27)] = t315;
+        out[(2, 28)] = t324;
+        out[(2, 29)] = t343;
+        out[(2, 30)] = t364;
+        out[(2, 31)] = t374;
+        out[(2, 32)] = t383;
+        out[(2, 33)] = t393;
+        out[(2, 34)] = t406;
+        out[(2, 35)] = t419;
+        out[(2, 36)] = t444;
+        out[(2, 37)] = t471;
+        out[(2, 38)] = t484;
+        out[(2, 39)] = t495;
+        out[(2, 40)] = t508;
+        out[(2, 41)] = t524;
+        out[(2, 42)] = t540;
+        out[(3, 15)] = t146;
+        out[(3, 16)] = t222;
+        out[(3, 17)] = t92;
+        out[(3, 18)] = t236;
+        out[(3, 19)] = t95;
+        out[(3, 20)] = t246;
+        out[(3, 21)] = t254;
+        out[(3, 22)] = t267;
+        out[(3, 23)] = t279;
+        out[(3, 24)] = t289;
+        out[(3, 25)] = t109;
+        out[(3, 26)] = t303;
+        out[(3, 27)] = t312;
+        out[(3, 28)] = t321;
+        out[(3, 29)] = t338;
+        out[(3, 30)] = t359;
+        out[(3, 31)] = t371;
+        out[(3, 32)] = t380;
+        out[(3, 33)] = t390;
+        out[(3, 34)] = t403;
+        out[(3, 35)] = t416;
+        out[(3, 36)] = t439;
+        out[(3, 37)] = t466;
+        out[(3, 38)] = t481;
+        out[(3, 39)] = t492;
+        out[(3, 40)] = t505;
+        out[(3, 41)] = t521;
+        out[(3, 42)] = t537;
+        out[(4, 22)] = t158;
+        out[(4, 23)] = t576;
+        out[(4, 24)] = t104;
+        out[(4, 25)] = t148;
+        out[(4, 26)] = t105;
+        out[(4, 27)] = t311;
+        out[(4, 28)] = t165;
+        out[(4, 29)] = t329;
+        out[(4, 30)] = t350;
+        out[(4, 31)] = t370;
+        out[(4, 32)] = t119;
+        out[(4, 33)] = t389;
+        out[(4, 34)] = t402;
+        out[(4, 35)] = t415;
+        out[(4, 36)] = t577;
+        out[(4, 37)] = t578;
+        out[(4, 38)] = t480;
+        out[(4, 39)] = t491;
+        out[(4, 40)] = t504;
+        out[(4, 41)] = t520;
+        out[(4, 42)] = t536;
+        out[(5, 29)] = t172;
+        out[(5, 30)] = t348;
+        out[(5, 31)] = t111;
+        out[(5, 32)] = t378;
+        out[(5, 33)] = t114;
+        out[(5, 34)] = t398;
+        out[(5, 35)] = t411;
+        out[(5, 36)] = t427;
+        out[(5, 37)] = t454;
+        out[(5, 38)] = t476;
+        out[(5, 39)] = t128;
+        out[(5, 40)] = t500;
+        out[(5, 41)] = t516;
+        out[(5, 42)] = t532;
+        out[(6, 36)] = t184;
+        out[(6, 37)] = t449;
+        out[(6, 38)] = t120;
+        out[(6, 39)] = t488;
+        out[(6, 40)] = t123;
+        out[(6, 41)] = t513;
+        out[(6, 42)] = t529;
+    }
+    /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
+    /// energy of the parts grouped into the fixed base), for energy-based identification.
+    pub fn energy_regressor(
+        &self,
+        q: &SVector<f64, 7>,
+        qd: &SVector<f64, 7>,
+    ) -> SVector<f64, 43> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let (t10, t11) = sin_cos(q[6]);
+        let t12 = qd[0] * t1;
+        let t13 = -(t12 * qd[1]);
+        let t14 = -(qd[0] * qd[1] * t0);
+        let t15 = -9.81 * t0;
+        let t16 = -9.81 * t1;
+        let t17 = t12 * qd[0] * t0;
+        let t18 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
+        let t19 = mul_add(qd[1], t3, qd[0] * t0 * t2);
+        let t20 = -9.81 * t0 * t3;
+        let t21 = 9.81 * t0 * t2;
+        let t22 = qd[2] + t12;
+        let t23 = t18 * t19;
+        let t24 = t18 * t22;
+        let t25 = t19 * t22;
+        let t26 = mul_add(t4, t22, t5 * t18);
+        let t27 = mul_add(-t4, t18, t5 * t22);
+        let t28 = qd[3] - t19;
+        let t29 = t26 * t27;
+        let t30 = t26 * t28;
+        let t31 = t27 * t28;
+        let t32 = mul_add(-t6, t28, t7 * t26);
+        let t33 = mul_add(-t7, t28, -t6 * t26);
+        let t34 = qd[4] + t27;
+        let t35 = t32 * t33;
+        let t36 = t32 * t34;
+        let t37 = t33 * t34;
+        let t38 = mul_add(t8, t34, t9 * t32);
+        let t39 = mul_add(-t8, t32, t9 * t34);
+        let t40 = qd[5] - t33;
+        let t41 = t38 * t39;
+        let t42 = t38 * t40;
+        let t43 = t39 * t40;
+        let t44 = mul_add(t10, t40, t11 * t38);
+        let t45 = mul_add(-t10, t38, t11 * t40);
+        let t46 = qd[6] - t39;
+        let t47 = t44 * t45;
+        let t48 = t44 * t46;
+        let t49 = t45 * t46;
+        let t50 = mul_add(p.a4, t22, -p.d3 * t18);
+        let t51 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t52 = t19 * t51;
+        let t53 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t54 = t19 * t53;
+        let t55 = mul_add(p.a5, t28, t54);
+        let t56 = mul_add(-p.a5, t27, -t50);
+        let t57 = mul_add(-t6, t56, t7 * t52);
+        let t58 = mul_add(-t7, t56, -t6 * t52);
+        let t59 = mul_add(p.d5, t33, t57);
+        let t60 = mul_add(-p.d5, t32, t58);
+        let t61 = mul_add(t8, t55, t9 * t59);
+        let t62 = mul_add(-t8, t59, t9 * t55);
+        let t63 = mul_add(p.a7, t40, t62);
+        let t64 = mul_add(-p.a7, t39, -t60);
+        let t65 = mul_add(t10, t64, t11 * t61);
+        let t66 = mul_add(-t10, t61, t11 * t64);
+        let t67 = mul_add(-t1, t4, t0 * t3 * t5);
+        let t68 = 9.81 * t67;
+        let t69 = mul_add(-t1, t5, -t0 * t3 * t4);
+        let t70 = 9.81 * t69;
+        let t71 = mul_add(-9.81, t0 * t2 * t6, t7 * t68);
+        let t72 = mul_add(-9.81, t0 * t2 * t7, -t6 * t68);
+        let t73 = mul_add(t8, t70, t9 * t71);
+        let t74 = 0.5 * qd[0] * qd[0];
+        let t75 = 0.5 * qd[0] * qd[0] * t0 * t0;
+        let t76 = 0.5 * qd[1] * qd[1];
+        let t77 = 0.5 * t18 * t18;
+        let t78 = 0.5 * t22 * t22;
+        let t79 = -t27;
+        let t80 = mul_add(-t50, t79, mul_add(t28, t54, -t68));
+        let t81 = mul_add(-t26, t50, mul_add(-t28, t52, -t70));
+        let t82 = 0.5 * t26 * t26;
+        let t83 = 0.5 * t28 * t28;
+        let t84 = -t33;
+        let t85 = mul_add(t55, t84, mul_add(t34, t58, -t71));
+        let t86 = mul_add(-t34, t57, mul_add(t32, t55, -t72));
+        let t87 = 0.5 * t32 * t32;
+        let t88 = 0.5 * t34 * t34;
+        let t89 = -t39;
+        let t90 = mul_add(-t60, t89, mul_add(t40, t62, -t73));
+        let t91 = mul_add(-t38, t60, mul_add(-t40, t61, mul_add(t8, t71, -t9 * t70)));
+        let t92 = 0.5 * t38 * t38;
+        let t93 = 0.5 * t40 * t40;
+        let t94 = -t45;
+        let t95 = mul_add(-t63, t94, mul_add(t46, t66, mul_add(t10, t72, -t11 * t73)));
+        let t96 = mul_add(-t44, t63, mul_add(-t46, t65, mul_add(t11, t72, t10 * t73)));
+        let t97 = 0.5 * t44 * t44;
+        let t98 = 0.5 * t46 * t46;
+        SVector::from([
+            t74,
+            t15,
+            t16,
+            t75,
+            t76,
+            t17,
+            t14,
+            t13,
+            t20,
+            t21,
+            t77,
+            t78,
+            t23,
+            t24,
+            t25,
+            t80,
+            t81,
+            t82,
+            t83,
+            t29,
+            t30,
+            t31,
+            t85,
+            t86,
+            t87,
+            t88,
+            t35,
+            t36,
+            t37,
+            t90,
+            t91,
+            t92,
+            t93,
+            t41,
+            t42,
+            t43,
+            t95,
+            t96,
+            t97,
+            t98,
+            t47,
+            t48,
+            t49,
+        ])
+    }
+}
+impl StandardRegressor<7, 70> for Panda {
+    fn standard_parameters(&self) -> SVector<f64, 70> {
+        let p = &self.params;
+        let t0 = p.m1 * p.c1x;
+        let t1 = p.m1 * p.c1y;
+        let t2 = p.m1 * p.c1z;
+        let t3 = p.c1x * p.c1x;
+        let t4 = p.c1y * p.c1y;
+        let t5 = p.c1z * p.c1z;
+        let t6 = t4 + t5;
+        let t7 = mul_add(p.m1, t6, p.i1xx);
+        let t8 = t3 + t5;
+        let t9 = mul_add(p.m1, t8, p.i1yy);
+        let t10 = t3 + t4;
+        let t11 = mul_add(p.m1, t10, p.i1zz);
+        let t12 = mul_add(-t0, p.c1y, p.i1xy);
+        let t13 = mul_add(-t0, p.c1z, p.i1xz);
+        let t14 = mul_add(-t1, p.c1z, p.i1yz);
+        let t15 = p.m2 * p.c2x;
+        let t16 = p.m2 * p.c2y;
+        let t17 = p.m2 * p.c2z;
+        let t18 = p.c2x * p.c2x;
+        let t19 = p.c2y * p.c2y;
+        let t20 = p.c2z * p.c2z;
+        let t21 = t19 + t20;
+        let t22 = mul_add(p.m2, t21, p.i2xx);
+        let t23 = t18 + t20;
+        let t24 = mul_add(p.m2, t23, p.i2yy);
+        let t25 = t18 + t19;
+        let t26 = mul_add(p.m2, t25, p.i2zz);
+        let t27 = mul_add(-t15, p.c2y, p.i2xy);
+        let t28 = mul_add(-t15, p.c2z, p.i2xz);
+        let t29 = mul_add(-t16, p.c2z, p.i2yz);
+        let t30 = p.m3 * p.c3x;
+        let t31 = p.m3 * p.c3y;
+        let t32 = p.m3 * p.c3z;
+        let t33 = p.c3x * p.c3x;
+        let t34 = p.c3y * p.c3y;
+        let t35 = p.c3z * p.c3z;
+        let t36 = t34 + t35;
+        let t37 = mul_add(p.m3, t36, p.i3xx);
+        let t38 = t33 + t35;
+        let t39 = mul_add(p.m3, t38, p.i3yy);
+        let t40 = t33 + t34;
+        let t41 = mul_add(p.m3, t40, p.i3zz);
+        let t42 = mul_add(-t30, p.c3y, p.i3xy);
+        let t43 = mul_add(-t30, p.c3z, p.i3xz);
+        let t44 = mul_add(-t31, p.c3z, p.i3yz);
+        let t45 = p.m4 * p.c4x;
+        let t46 = p.m4 * p.c4y;
+        let t47 = p.m4 * p.c4z;
+        let t48 = p.c4x * p.c4x;
+        let t49 = p.c4y * p.c4y;
+        let t50 = p.c4z * p.c4z;
+        let t51 = t49 + t50;
+        let t52 = mul_add(p.m4, t51, p.i4xx);
+        let t53 = t48 + t50;
+        let t54 = mul_add(p.m4, t53, p.i4yy);
+        let t55 = t48 + t49;
+        let t56 = mul_add(p.m4, t55, p.i4zz);
+        let t57 = mul_add(-t45, p.c4y, p.i4xy);
+        let t58 = mul_add(-t45, p.c4z, p.i4xz);
+        let t59 = mul_add(-t46, p.c4z, p.i4yz);
+        let t60 = p.m5 * p.c5x;
+        let t61 = p.m5 * p.c5y;
+        let t62 = p.m5 * p.c5z;
+        let t63 = p.c5x * p.c5x;
+        let t64 = p.c5y * p.c5y;
+        let t65 = p.c5z * p.c5z;
+        let t66 = t64 + t65;
+        let t67 = mul_add(p.m5, t66, p.i5xx);
+        let t68 = t63 + t65;
+        let t69 = mul_add(p.m5, t68, p.i5yy);
+        let t70 = t63 + t64;
+        let t71 = mul_add(p.m5, t70, p.i5zz);
+        let t72 = mul_add(-t60, p.c5y, p.i5xy);
+        let t73 = mul_add(-t60, p.c5z, p.i5xz);
+        let t74 = mul_add(-t61, p.c5z, p.i5yz);
+        let t75 = p.m6 * p.c6x;
+        let t76 = p.m6 * p.c6y;
+        let t77 = p.m6 * p.c6z;
+        let t78 = p.c6x * p.c6x;
+        let t79 = p.c6y * p.c6y;
+        let t80 = p.c6z * p.c6z;
+        let t81 = t79 + t80;
+        let t82 = mul_add(p.m6, t81, p.i6xx);
+        let t83 = t78 + t80;
+        let t84 = mul_add(p.m6, t83, p.i6yy);
+        let t85 = t78 + t79;
+        let t86 = mul_add(p.m6, t85, p.i6zz);
+        let t87 = mul_add(-t75, p.c6y, p.i6xy);
+        let t88 = mul_add(-t75, p.c6z, p.i6xz);
+        let t89 = mul_add(-t76, p.c6z, p.i6yz);
+        let t90 = p.m7 * p.c7x;
+        let t91 = p.m7 * p.c7y;
+        let t92 = p.m7 * p.c7z;
+        let t93 = p.c7x * p.c7x;
+        let t94 = p.c7y * p.c7y;
+        let t95 = p.c7z * p.c7z;
+        let t96 = t94 + t95;
+        let t97 = mul_add(p.m7, t96, p.i7xx);
+        let t98 = t93 + t95;
+        let t99 = mul_add(p.m7, t98, p.i7yy);
+        let t100 = t93 + t94;
+        let t101 = mul_add(p.m7, t100, p.i7zz);
+        let t102 = mul_add(-t90, p.c7y, p.i7xy);
+        let t103 = mul_add(-t90, p.c7z, p.i7xz);
+        let t104 = mul_add(-t91, p.c7z, p.i7yz);
+        SVector::from([
+            p.m1,
+            t0,
+            t1,
+            t2,
+            t7,
+            t12,
+            t9,
+            t13,
+            t14,
+            t11,
+            p.m2,
+            t15,
+            t16,
+            t17,
+            t22,
+            t27,
+            t24,
+            t28,
+            t29,
+            t26,
+            p.m3,
+            t30,
+            t31,
+            t32,
+            t37,
+            t42,
+            t39,
+            t43,
+            t44,
+            t41,
+            p.m4,
+            t45,
+            t46,
+            t47,
+            t52,
+            t57,
+            t54,
+            t58,
+            t59,
+            t56,
+            p.m5,
+            t60,
+            t61,
+            t62,
+            t67,
+            t72,
+            t69,
+            t73,
+            t74,
+            t71,
+            p.m6,
+            t75,
+            t76,
+            t77,
+            t82,
+            t87,
+            t84,
+            t88,
+            t89,
+            t86,
+            p.m7,
+            t90,
+            t91,
+            t92,
+            t97,
+            t102,
+            t99,
+            t103,
+            t104,
+            t101,
+        ])
+    }
+    /// `Y(q, q̇, q̈)` with `Y π = τ` (friction included): column `k` is `∂τ/∂π_k`.
+    fn standard_regressor_into(
+        &self,
+        q: &SVector<f64, 7>,
+        qd: &SVector<f64, 7>,
+        qdd: &SVector<f64, 7>,
+        out: &mut SMatrix<f64, 7, 70>,
+    ) {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let (t10, t11) = sin_cos(q[6]);
+        let t12 = qd[0] * t1;
+        let t13 = qdd[0] * t0;
+        let t14 = -t13;
+        let t15 = qdd[0] * t1;
+        let t16 = -t15;
+        let t17 = t12 * qd[1];
+        let t18 = qd[0] * qd[1] * t0;
+        let t19 = -9.81 * t1;
+        let t20 = -t13 - t17;
+        let t21 = t18 - t15;
+        let t22 = t12 * t12;
+        let t23 = qd[1] * qd[1];
+        let t24 = t12 * qd[0] * t0;
+        let t25 = qdd[1] + t24;
+        let t26 = qd[0] * qd[0] * t0 * t0;
+        let t27 = mul_add(-2.0, t17, -t13);
+        let t28 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
+        let t29 = mul_add(qd[1], t3, qd[0] * t0 * t2);
+        let t30 = t0 * t3;
+        let t31 = t0 * t2;
+        let t32 = qd[2] + t12;
+        let t33 = qdd[2] - t21;
+        let t34 = mul_add(qd[2], t29, mul_add(qdd[1], t2, t3 * t20));
+        let t35 = mul_add(-qd[2], t28, mul_add(-t2, t20, qdd[1] * t3));
+        let t36 = t29 * t29;
+        let t37 = t32 * t32;
+        let t38 = -t36 - t37;
+        let t39 = t28 * t29;
+        let t40 = t28 * t32;
+        let t41 = t40 + t35;
+        let t42 = t39 + t33;
+        let t43 = t28 * t28;
+        let t44 = t29 * t32;
+        let t45 = t44 - t34;
+        let t46 = t40 - t35;
+        let t47 = t44 + t34;
+        let t48 = -t36 - t43;
+        let t49 = mul_add(t4, t32, t5 * t28);
+        let t50 = mul_add(-t4, t28, t5 * t32);
+        let t51 = mul_add(p.d3, t41, mul_add(p.a4, t38, -9.81 * t30));
+        let t52 = mul_add(p.d3, t45, mul_add(p.a4, t42, 9.81 * t31));
+        let t53 = mul_add(p.d3, t48, mul_add(p.a4, t46, 9.81 * t1));
+        let t54 = mul_add(t4, t53, t5 * t51);
+        let t55 = mul_add(-t4, t51, t5 * t53);
+        let t56 = qd[3] - t29;
+        let t57 = qdd[3] - t35;
+        let t58 = mul_add(qd[3], t50, mul_add(t4, t33, t5 * t34));
+        let t59 = mul_add(-qd[3], t49, mul_add(-t4, t34, t5 * t33));
+        let t60 = t50 * t50;
+        let t61 = t56 * t56;
+        let t62 = -t60 - t61;
+        let t63 = t49 * t50;
+        let t64 = t63 - t57;
+        let t65 = t49 * t56;
+        let t66 = t65 + t59;
+        let t67 = t63 + t57;
+        let t68 = t49 * t49;
+        let t69 = -t61 - t68;
+        let t70 = t50 * t56;
+        let t71 = t70 - t58;
+        let t72 = t65 - t59;
+        let t73 = t70 + t58;
+        let t74 = -t60 - t68;
+        let t75 = mul_add(-t6, t56, t7 * t49);
+        let t76 = mul_add(-t7, t56, -t6 * t49);
+        let t77 = p.a5 * t67;
+        let t78 = mul_add(p.a5, t62, t54);
+        let t79 = mul_add(p.a5, t72, -t52);
+        let t80 = mul_add(-t6, t79, t7 * t78);
+        let t81 = mul_add(-t7, t79, -t6 * t78);
+        let t82 = qd[4] + t50;
+        let t83 = qdd[4] + t59;
+        let t84 = mul_add(qd[4], t76, mul_add(-t6, t57, t7 * t58));
+        let t85 = mul_add(-qd[4], t75, mul_add(-t7, t57, -t6 * t58));
+        let t86 = t76 * t76;
+        let t87 = t82 * t82;
+        let t88 = -t86 - t87;
+        let t89 = t75 * t76;
+        let t90 = t89 - t83;
+        let t91 = t75 * t82;
+        let t92 = t91 + t85;
+        let t93 = t89 + t83;
+        let t94 = t75 * t75;
+        let t95 = -t87 - t94;
+        let t96 = t76 * t82;
+        let t97 = t96 - t84;
+        let t98 = t91 - t85;
+        let t99 = t96 + t84;
+        let t100 = -t86 - t94;
+        let t101 = mul_add(t8, t82, t9 * t75);
+        let t102 = mul_add(-t8, t75, t9 * t82);
+        let t103 = mul_add(p.d5, t92, t80);
+        let t104 = mul_add(p.d5, t97, t81);
+        let t105 = mul_add(p.d5, t100, t77 + t55);
+        let t106 = mul_add(t8, t105, t9 * t103);
+        let t107 = mul_add(-t8, t103, t9 * t105);
+        let t108 = qd[5] - t76;
+        let t109 = qdd[5] - t85;
+        let t110 = mul_add(qd[5], t102, mul_add(t8, t83, t9 * t84));
+        let t111 = mul_add(-qd[5], t101, mul_add(-t8, t84, t9 * t83));
+        let t112 = t102 * t102;
+        let t113 = t108 * t108;
+        let t114 = -t112 - t113;
+        let t115 = t101 * t102;
+        let t116 = t115 - t109;
+        let t117 = t101 * t108;
+        let t118 = t117 + t111;
+        let t119 = t115 + t109;
+        let t120 = t101 * t101;
+        let t121 = -t113 - t120;
+        let t122 = t102 * t108;
+        let t123 = t122 - t110;
+        let t124 = t117 - t111;
+        let t125 = t122 + t110;
+        let t126 = -t112 - t120;
+        let t127 = mul_add(t10, t108, t11 * t101);
+        let t128 = mul_add(-t10, t101, t11 * t108);
+        let t129 = mul_add(p.a7, t114, t106);
+        let t130 = mul_add(p.a7, t119, t107);
+        let t131 = mul_add(p.a7, t124, -t104);
+        let t132 = mul_add(t10, t131, t11 * t129);
+        let t133 = mul_add(-t10, t129, t11 * t131);
+        let t134 = qd[6] - t102;
+        let t135 = qdd[6] - t111;
+        let t136 = mul_add(qd[6], t128, mul_add(t10, t109, t11 * t110));
+        let t137 = mul_add(-qd[6], t127, mul_add(-t10, t110, t11 * t109));
+        let t138 = t128 * t128;
+        let t139 = t134 * t134;
+        let t140 = -t138 - t139;
+        let t141 = t127 * t128;
+        let t142 = t141 - t135;
+        let t143 = t127 * t134;
+        let t144 = t143 + t137;
+        let t145 = t141 + t135;
+        let t146 = t127 * t127;
+        let t147 = -t139 - t146;
+        let t148 = t128 * t134;
+        let t149 = t148 - t136;
+        let t150 = t143 - t137;
+        let t151 = t148 + t136;
+        let t152 = -t138 - t146;
+        let t153 = t18 * t1;
+        let t154 = mul_add(-t0, t20, t153);
+        let t155 = mul_add(2.0, t18, -t15);
+        let t156 = mul_add(-t1, t27, -t0 * t155);
+        let t157 = mul_add(-t1, t21, -t153);
+        let t158 = -t24;
+        let t159 = t23 - t26;
+        let t160 = mul_add(-t1, t159, -t0 * t25);
+        let t161 = t22 - t23;
+        let t162 = qdd[1] - t24;
+        let t163 = mul_add(-t1, t162, -t0 * t161);
+        let t164 = t34 - t44;
+        let t165 = mul_add(p.d3, t164, -9.81 * t31);
+        let t166 = p.d3 * t165;
+        let t167 = t35 + t40;
+        let t168 = mul_add(p.d3, t167, -9.81 * t30);
+        let t169 = p.d3 * t168;
+        let t170 = mul_add(-t2, t169, t3 * t166);
+        let t171 = -(t0 * t170);
+        let t172 = p.d3 * t33;
+        let t173 = p.d3 * t34;
+        let t174 = t39 * p.d3;
+        let t175 = t37 * p.d3;
+        let t176 = t44 * p.d3;
+        let t177 = -t172 - t174;
+        let t178 = mul_add(t43, p.d3, mul_add(-9.81, t1, -t175));
+        let t179 = mul_add(9.81, t31, t176 - t173);
+        let t180 = mul_add(-t2, t178, t3 * t177);
+        let t181 = -t179;
+        let t182 = mul_add(-t1, t181, -t0 * t180);
+        let t183 = p.d3 * t35;
+        let t184 = t40 * p.d3;
+        let t185 = mul_add(-t36, p.d3, mul_add(9.81, t1, t175));
+        let t186 = t174 - t172;
+        let t187 = mul_add(9.81, t30, -t183 - t184);
+        let t188 = mul_add(-t2, t186, t3 * t185);
+        let t189 = -t187;
+        let t190 = mul_add(-t1, t189, -t0 * t188);
+        let t191 = t173 - t176;
+        let t192 = mul_add(2.0, t191, -9.81 * t31);
+        let t193 = t183 + t184;
+        let t194 = mul_add(2.0, t193, -9.81 * t30);
+        let t195 = mul_add(-t2, t194, t3 * t192);
+        let t196 = -(t0 * t195);
+        let t197 = -t39;
+        let t198 = t40 * t2;
+        let t199 = mul_add(t3, t34, -t198);
+        let t200 = t39 * t1;
+        let t201 = mul_add(-t0, t199, -t200);
+        let t202 = -t46;
+        let t203 = t43 - t36;
+        let t204 = mul_add(-t2, t47, t3 * t202);
+        let t205 = -t203;
+        let t206 = mul_add(-t1, t205, -t0 * t204);
+        let t207 = t44 * t3;
+        let t208 = mul_add(-t2, t35, -t207);
+        let t209 = mul_add(-t0, t208, t200);
+        let t210 = t37 - t43;
+        let t211 = -t45;
+        let t212 = mul_add(-t2, t210, t3 * t42);
+        let t213 = mul_add(-t1, t45, -t0 * t212);
+        let t214 = t36 - t37;
+        let t215 = t33 - t39;
+        let t216 = mul_add(-t2, t215, t3 * t214);
+        let t217 = -t41;
+        let t218 = mul_add(-t1, t217, -t0 * t216);
+        let t219 = t198 + t207;
+        let t220 = -t33;
+        let t221 = mul_add(-t1, t220, -t0 * t219);
+        let t222 = -t52;
+        let t223 = t5 * t54;
+        let t224 = mul_add(-t4, t55, t223);
+        let t225 = t4 * t54;
+        let t226 = mul_add(t5, t55, t225);
+        let t227 = mul_add(-p.a4, t226, p.d3 * t224);
+        let t228 = -(p.a4 * t222);
+        let t229 = mul_add(-t2, t227, p.d3 * t3 * t222);
+        let t230 = mul_add(-p.a4, t1 * t222, -t0 * t229);
+        let t231 = t4 * t67;
+        let t232 = mul_add(t5, t62, -t231);
+        let t233 = t5 * t67;
+        let t234 = mul_add(t4, t62, t233);
+        let t235 = mul_add(p.d3, t72, -t4 * t52);
+        let t236 = mul_add(-p.a4, t234, mul_add(p.d3, t232, -t55));
+        let t237 = mul_add(-p.a4, t72, t5 * t52);
+        let t238 = mul_add(-t2, t236, t3 * t235);
+        let t239 = -t237;
+        let t240 = mul_add(-t1, t239, -t0 * t238);
+        let t241 = -t54;
+        let t242 = mul_add(-t4, t69, t5 * t64);
+        let t243 = mul_add(t5, t69, t4 * t64);
+        let t244 = mul_add(p.d3, t73, t5 * t222);
+        let t245 = mul_add(-p.a4, t243, mul_add(p.d3, t242, t54));
+        let t246 = mul_add(-p.a4, t73, t4 * t222);
+        let t247 = mul_add(-t2, t245, t3 * t244);
+        let t248 = -t246;
+        let t249 = mul_add(-t1, t248, -t0 * t247);
+        let t250 = -t55;
+        let t251 = mul_add(-t4, t71, t5 * t66);
+        let t252 = mul_add(t5, t71, t4 * t66);
+        let t253 = mul_add(p.d3, t74, mul_add(t5, t250, -t225));
+        let t254 = mul_add(-p.a4, t252, p.d3 * t251);
+        let t255 = mul_add(-p.a4, t74, mul_add(t4, t250, t223));
+        let t256 = mul_add(-t2, t254, t3 * t253);
+        let t257 = -t255;
+        let t258 = mul_add(-t1, t257, -t0 * t256);
+        let t259 = -t63;
+        let t260 = t65 * t4;
+        let t261 = t65 * t5;
+        let t262 = mul_add(t5, t58, -t260);
+        let t263 = mul_add(t4, t58, t261);
+        let t264 = t63 * t2;
+        let t265 = mul_add(t3, t262, -t264);
+        let t266 = -t263;
+        let t267 = mul_add(-t1, t266, -t0 * t265);
+        let t268 = -t72;
+        let t269 = t68 - t60;
+        let t270 = mul_add(-t4, t73, t5 * t268);
+        let t271 = -t269;
+        let t272 = mul_add(t5, t73, t4 * t268);
+        let t273 = mul_add(-t2, t271, t3 * t270);
+        let t274 = -t272;
+        let t275 = mul_add(-t1, t274, -t0 * t273);
+        let t276 = t70 * t5;
+        let t277 = t70 * t4;
+        let t278 = mul_add(-t4, t59, -t276);
+        let t279 = mul_add(t5, t59, -t277);
+        let t280 = mul_add(t3, t278, t264);
+        let t281 = -t279;
+        let t282 = mul_add(-t1, t281, -t0 * t280);
+        let t283 = t61 - t68;
+        let t284 = -t71;
+        let t285 = mul_add(-t4, t283, t233);
+        let t286 = mul_add(t5, t283, t231);
+        let t287 = mul_add(-t2, t71, t3 * t285);
+        let t288 = -t286;
+        let t289 = mul_add(-t1, t288, -t0 * t287);
+        let t290 = t60 - t61;
+        let t291 = -t64;
+        let t292 = mul_add(-t4, t291, t5 * t290);
+        let t293 = -t66;
+        let t294 = mul_add(t5, t291, t4 * t290);
+        let t295 = mul_add(-t2, t293, t3 * t292);
+        let t296 = -t294;
+        let t297 = mul_add(-t1, t296, -t0 * t295);
+        let t298 = t260 + t276;
+        let t299 = -t57;
+        let t300 = t277 - t261;
+        let t301 = mul_add(-t2, t299, t3 * t298);
+        let t302 = -t300;
+        let t303 = mul_add(-t1, t302, -t0 * t301);
+        let t304 = t84 - t96;
+        let t305 = mul_add(p.d5, t304, -t81);
+        let t306 = p.d5 * t305;
+        let t307 = t85 + t91;
+        let t308 = mul_add(p.d5, t307, t80);
+        let t309 = p.d5 * t308;
+        let t310 = t6 * t104;
+        let t311 = t7 * t104;
+        let t312 = mul_add(-t6, t103, -t311);
+        let t313 = mul_add(t7, t103, -t310);
+        let t314 = mul_add(-t6, t309, t7 * t306);
+        let t315 = mul_add(p.a5, t105, mul_add(-t7, t309, -t6 * t306));
+        let t316 = mul_add(-t4, t105, t5 * t313);
+        let t317 = mul_add(t5, t105, t4 * t313);
+        let t318 = mul_add(p.a5, t4, p.d3);
+        let t319 = mul_add(t312, t318, t5 * t314);
+        let t320 = mul_add(-p.a4, t317, mul_add(p.d3, t316, -t315));
+        let t321 = mul_add(-p.a5, t5, -p.a4);
+        let t322 = mul_add(t312, t321, t4 * t314);
+        let t323 = mul_add(-t2, t320, t3 * t319);
+        let t324 = -t322;
+        let t325 = mul_add(-t1, t324, -t0 * t323);
+        let t326 = p.d5 * t83;
+        let t327 = p.d5 * t84;
+        let t328 = t89 * p.d5;
+        let t329 = t87 * p.d5;
+        let t330 = t96 * p.d5;
+        let t331 = -t326 - t328;
+        let t332 = mul_add(t94, p.d5, -t77 - t329 - t55);
+        let t333 = t6 * t93;
+        let t334 = t7 * t93;
+        let t335 = mul_add(-t6, t88, -t334);
+        let t336 = mul_add(t7, t88, -t333);
+        let t337 = mul_add(-t6, t332, t7 * t331);
+        let t338 = mul_add(-p.a5, t335, t330 - t327 + t81);
+        let t339 = mul_add(p.a5, t98, mul_add(-t7, t332, -t6 * t331));
+        let t340 = mul_add(-t4, t98, t5 * t336);
+        let t341 = mul_add(t5, t98, t4 * t336);
+        let t342 = mul_add(p.d3, t335, mul_add(-t4, t338, t5 * t337));
+        let t343 = mul_add(-p.a4, t341, mul_add(p.d3, t340, -t339));
+        let t344 = mul_add(-p.a4, t335, mul_add(t5, t338, t4 * t337));
+        let t345 = mul_add(-t2, t343, t3 * t342);
+        let t346 = -t344;
+        let t347 = mul_add(-t1, t346, -t0 * t345);
+        let t348 = p.d5 * t85;
+        let t349 = t91 * p.d5;
+        let t350 = mul_add(-t86, p.d5, t77 + t329 + t55);
+        let t351 = t328 - t326;
+        let t352 = mul_add(-t7, t95, -t6 * t90);
+        let t353 = mul_add(-t6, t95, t7 * t90);
+        let t354 = mul_add(-t6, t351, t7 * t350);
+        let t355 = mul_add(-p.a5, t352, -t348 - t349 - t80);
+        let t356 = mul_add(p.a5, t99, mul_add(-t7, t351, -t6 * t350));
+        let t357 = mul_add(-t4, t99, t5 * t353);
+        let t358 = mul_add(t5, t99, t4 * t353);
+        let t359 = mul_add(p.d3, t352, mul_add(-t4, t355, t5 * t354));
+        let t360 = mul_add(-p.a4, t358, mul_add(p.d3, t357, -t356));
+        let t361 = mul_add(-p.a4, t352, mul_add(t5, t355, t4 * t354));
+        let t362 = mul_add(-t2, t360, t3 * t359);
+        let t363 = -t361;
+        let t364 = mul_add(-t1, t363, -t0 * t362);
+        let t365 = t327 - t330;
+        let t366 = mul_add(2.0, t365, -t81);
+        let t367 = t348 + t349;
+        let t368 = mul_add(2.0, t367, t80);
+        let t369 = mul_add(-t7, t97, -t6 * t92);
+        let t370 = mul_add(-t6, t97, t7 * t92);
+        let t371 = mul_add(-t6, t368, t7 * t366);
+        let t372 = mul_add(p.a5, t100, mul_add(-t7, t368, -t6 * t366));
+        let t373 = mul_add(-t4, t100, t5 * t370);
+        let t374 = mul_add(t5, t100, t4 * t370);
+        let t375 = mul_add(p.a5, t4, p.d3);
+        let t376 = mul_add(t369, t375, t5 * t371);
+        let t377 = mul_add(-p.a4, t374, mul_add(p.d3, t373, -t372));
+        let t378 = mul_add(-p.a5, t5, -p.a4);
+        let t379 = mul_add(t369, t378, t4 * t371);
+        let t380 = mul_add(-t2, t377, t3 * t376);
+        let t381 = -t379;
+        let t382 = mul_add(-t1, t381, -t0 * t380);
+        let t383 = t91 * t6;
+        let t384 = t91 * t7;
+        let t385 = mul_add(t7, t84, -t383);
+        let t386 = -t89;
+        let t387 = mul_add(-t6, t84, -t384);
+        let t388 = t89 * t4;
+        let t389 = t89 * t5;
+        let t390 = mul_add(t5, t385, t388);
+        let t391 = -t387;
+        let t392 = mul_add(t4, t385, -t389);
+        let t393 = mul_add(-t2, t391, t3 * t390);
+        let t394 = -t392;
+        let t395 = mul_add(-t1, t394, -t0 * t393);
+        let t396 = -t98;
+        let t397 = mul_add(-t6, t99, t7 * t396);
+        let t398 = t94 - t86;
+        let t399 = mul_add(-t7, t99, -t6 * t396);
+        let t400 = mul_add(-t4, t398, t5 * t397);
+        let t401 = -t399;
+        let t402 = mul_add(t5, t398, t4 * t397);
+        let t403 = mul_add(-t2, t401, t3 * t400);
+        let t404 = -t402;
+        let t405 = mul_add(-t1, t404, -t0 * t403);
+        let t406 = t96 * t7;
+        let t407 = t96 * t6;
+        let t408 = mul_add(-t6, t85, -t406);
+        let t409 = mul_add(-t7, t85, t407);
+        let t410 = mul_add(t5, t408, -t388);
+        let t411 = -t409;
+        let t412 = mul_add(t4, t408, t389);
+        let t413 = mul_add(-t2, t411, t3 * t410);
+        let t414 = -t412;
+        let t415 = mul_add(-t1, t414, -t0 * t413);
+        let t416 = t87 - t94;
+        let t417 = mul_add(-t6, t416, t334);
+        let t418 = -t97;
+        let t419 = mul_add(-t7, t416, -t333);
+        let t420 = mul_add(-t4, t418, t5 * t417);
+        let t421 = -t419;
+        let t422 = mul_add(t5, t418, t4 * t417);
+        let t423 = mul_add(-t2, t421, t3 * t420);
+        let t424 = -t422;
+        let t425 = mul_add(-t1, t424, -t0 * t423);
+        let t426 = t86 - t87;
+        let t427 = -t90;
+        let t428 = mul_add(-t6, t427, t7 * t426);
+        let t429 = mul_add(-t7, t427, -t6 * t426);
+        let t430 = mul_add(-t4, t92, t5 * t428);
+        let t431 = -t429;
+        let t432 = mul_add(t5, t92, t4 * t428);
+        let t433 = mul_add(-t2, t431, t3 * t430);
+        let t434 = -t432;
+        let t435 = mul_add(-t1, t434, -t0 * t433);
+        let t436 = t383 + t406;
+        let t437 = t384 - t407;
+        let t438 = mul_add(-t4, t83, t5 * t436);
+        let t439 = -t437;
+        let t440 = mul_add(t5, t83, t4 * t436);
+        let t441 = mul_add(-t2, t439, t3 * t438);
+        let t442 = -t440;
+        let t443 = mul_add(-t1, t442, -t0 * t441);
+        let t444 = -t104;
+        let t445 = t9 * t106;
+        let t446 = mul_add(-t8, t107, t445);
+        let t447 = t8 * t106;
+        let t448 = mul_add(t9, t107, t447);
+        let t449 = t7 * t446;
+        let t450 = t6 * t446;
+        let t451 = -t311 - t450;
+        let t452 = t449 - t310;
+        let t453 = mul_add(t7, t444, -t450);
+        let t454 = p.d5 * t453;
+        let t455 = mul_add(-t6, t444, -t449);
+        let t456 = mul_add(p.d5, t455, p.a5 * t448);
+        let t457 = mul_add(-t4, t448, t5 * t452);
+        let t458 = mul_add(t5, t448, t4 * t452);
+        let t459 = mul_add(p.a5, t4, p.d3);
+        let t460 = mul_add(t451, t459, t5 * t454);
+        let t461 = mul_add(-p.a4, t458, mul_add(p.d3, t457, -t456));
+        let t462 = mul_add(-p.a5, t5, -p.a4);
+        let t463 = mul_add(t451, t462, t4 * t454);
+        let t464 = mul_add(-t2, t461, t3 * t460);
+        let t465 = -t463;
+        let t466 = mul_add(-t1, t465, -t0 * t464);
+        let t467 = t8 * t119;
+        let t468 = mul_add(t9, t114, -t467);
+        let t469 = t9 * t119;
+        let t470 = t9 * t104;
+        let t471 = -t124;
+        let t472 = mul_add(t8, t114, t469);
+        let t473 = mul_add(p.d5, t124, -t8 * t104);
+        let t474 = mul_add(p.d5, t468, -t107);
+        let t475 = mul_add(-t7, t471, -t6 * t468);
+        let t476 = mul_add(-t6, t471, t7 * t468);
+        let t477 = mul_add(-t6, t474, t7 * t473);
+        let t478 = mul_add(-p.a5, t475, t470);
+        let t479 = mul_add(p.a5, t472, mul_add(-t7, t474, -t6 * t473));
+        let t480 = mul_add(-t4, t472, t5 * t476);
+        let t481 = mul_add(t5, t472, t4 * t476);
+        let t482 = mul_add(p.d3, t475, mul_add(-t4, t478, t5 * t477));
+        let t483 = mul_add(-p.a4, t481, mul_add(p.d3, t480, -t479));
+        let t484 = mul_add(-p.a4, t475, mul_add(t5, t478, t4 * t477));
+        let t485 = mul_add(-t2, t483, t3 * t482);
+        let t486 = -t484;
+        let t487 = mul_add(-t1, t486, -t0 * t485);
+        let t488 = -t106;
+        let t489 = mul_add(-t8, t121, t9 * t116);
+        let t490 = t8 * t444;
+        let t491 = -t125;
+        let t492 = mul_add(t9, t121, t8 * t116);
+        let t493 = mul_add(p.d5, t125, t9 * t444);
+        let t494 = mul_add(p.d5, t489, t106);
+        let t495 = mul_add(-t7, t491, -t6 * t489);
+        let t496 = mul_add(-t6, t491, t7 * t489);
+        let t497 = mul_add(-t6, t494, t7 * t493);
+        let t498 = mul_add(-p.a5, t495, t490);
+        let t499 = mul_add(p.a5, t492, mul_add(-t7, t494, -t6 * t493));
+        let t500 = mul_add(-t4, t492, t5 * t496);
+        let t501 = mul_add(t5, t492, t4 * t496);
+        let t502 = mul_add(p.d3, t495, mul_add(-t4, t498, t5 * t497));
+        let t503 = mul_add(-p.a4, t501, mul_add(p.d3, t500, -t499));
+        let t504 = mul_add(-p.a4, t495, mul_add(t5, t498, t4 * t497));
+        let t505 = mul_add(-t2, t503, t3 * t502);
+        let t506 = -t504;
+        let t507 = mul_add(-t1, t506, -t0 * t505);
+        let t508 = -t107;
+        let t509 = mul_add(-t8, t123, t9 * t118);
+        let t510 = t8 * t508;
+        let t511 = -t126;
+        let t512 = mul_add(t9, t123, t8 * t118);
+        let t513 = mul_add(p.d5, t126, mul_add(t9, t508, -t447));
+        let t514 = t7 * t509;
+        let t515 = t6 * t509;
+        let t516 = mul_add(-t7, t511, -t515);
+        let t517 = mul_add(-t6, t511, t514);
+        let t518 = mul_add(-t515, p.d5, t7 * t513);
+        let t519 = mul_add(-p.a5, t516, t445 + t510);
+        let t520 = mul_add(p.a5, t512, mul_add(-t514, p.d5, -t6 * t513));
+        let t521 = mul_add(-t4, t512, t5 * t517);
+        let t522 = mul_add(t5, t512, t4 * t517);
+        let t523 = mul_add(p.d3, t516, mul_add(-t4, t519, t5 * t518));
+        let t524 = mul_add(-p.a4, t522, mul_add(p.d3, t521, -t520));
+        let t525 = mul_add(-p.a4, t516, mul_add(t5, t519, t4 * t518));
+        let t526 = mul_add(-t2, t524, t3 * t523);
+        let t527 = -t525;
+        let t528 = mul_add(-t1, t527, -t0 * t526);
+        let t529 = -t115;
+        let t530 = t117 * t8;
+        let t531 = t117 * t9;
+        let t532 = mul_add(t9, t110, -t530);
+        let t533 = t115 * t6;
+        let t534 = t115 * t7;
+        let t535 = mul_add(t7, t532, -t533);
+        let t536 = mul_add(t8, t110, t531);
+        let t537 = mul_add(-t6, t532, -t534);
+        let t538 = mul_add(-t4, t536, t5 * t535);
+        let t539 = -t537;
+        let t540 = mul_add(t5, t536, t4 * t535);
+        let t541 = mul_add(-t2, t539, t3 * t538);
+        let t542 = -t540;
+        let t543 = mul_add(-t1, t542, -t0 * t541);
+        let t544 = t120 - t112;
+        let t545 = mul_add(-t8, t125, t9 * t471);
+        let t546 = -t544;
+        let t547 = mul_add(-t6, t546, t7 * t545);
+        let t548 = mul_add(t9, t125, t8 * t471);
+        let t549 = mul_add(-t7, t546, -t6 * t545);
+        let t550 = mul_add(-t4, t548, t5 * t547);
+        let t551 = -t549;
+        let t552 = mul_add(t5, t548, t4 * t547);
+        let t553 = mul_add(-t2, t551, t3 * t550);
+        let t554 = -t552;
+        let t555 = mul_add(-t1, t554, -t0 * t553);
+        let t556 = t122 * t9;
+        let t557 = t122 * t8;
+        let t558 = mul_add(-t8, t111, -t556);
+        let t559 = mul_add(t7, t558, t533);
+        let t560 = mul_add(t9, t111, -t557);
+        let t561 = mul_add(-t6, t558, t534);
+        let t562 = mul_add(-t4, t560, t5 * t559);
+        let t563 = -t561;
+        let t564 = mul_add(t5, t560, t4 * t559);
+        let t565 = mul_add(-t2, t563, t3 * t562);
+        let t566 = -t564;
+        let t567 = mul_add(-t1, t566, -t0 * t565);
+        let t568 = t113 - t120;
+        let t569 = -t123;
+        let t570 = mul_add(-t8, t568, t469);
+        let t571 = mul_add(-t6, t123, t7 * t570);
+        let t572 = mul_add(t9, t568, t467);
+        let t573 = mul_add(-t7, t123, -t6 * t570);
+        let t574 = mul_add(-t4, t572, t5 * t571);
+        let t575 = -t573;
+        let t576 = mul_add(t5, t572, t4 * t571);
+        let t577 = mul_add(-t2, t575, t3 * t574);
+        let t578 = -t576;
+        let t579 = mul_add(-t1, t578, -t0 * t577);
+        let t580 = t112 - t113;
+        let t581 = -t116;
+        let t582 = mul_add(-t8, t581, t9 * t580);
+        let t583 = -t118;
+        let t584 = mul_add(-t6, t583, t7 * t582);
+        let t585 = mul_add(t9, t581, t8 * t580);
+        let t586 = mul_add(-t7, t583, -t6 * t582);
+        let t587 = mul_add(-t4, t585, t5 * t584);
+        let t588 = -t586;
+        let t589 = mul_add(t5, t585, t4 * t584);
+        let t590 = mul_add(-t2, t588, t3 * t587);
+        let t591 = -t589;
+        let t592 = mul_add(-t1, t591, -t0 * t590);
+        let t593 = t530 + t556;
+        let t594 = -t109;
+        let t595 = mul_add(-t6, t594, t7 * t593);
+        let t596 = t557 - t531;
+        let t597 = mul_add(-t7, t594, -t6 * t593);
+        let t598 = mul_add(-t4, t596, t5 * t595);
+        let t599 = -t597;
+        let t600 = mul_add(t5, t596, t4 * t595);
+        let t601 = mul_add(-t2, t599, t3 * t598);
+        let t602 = -t600;
+        let t603 = mul_add(-t1, t602, -t0 * t601);
+        let t604 = -t130;
+        let t605 = t11 * t132;
+        let t606 = t10 * t132;
+        let t607 = mul_add(t11, t133, t606);
+        let t608 = p.a7 * t604;
+        let t609 = mul_add(-t10, t133, t605);
+        let t610 = -t608;
+        let t611 = t8 * t130;
+        let t612 = mul_add(t9, t609, -t611);
+        let t613 = t9 * t130;
+        let t614 = p.a7 * t9 * t607;
+        let t615 = -t614;
+        let t616 = -t607;
+        let t617 = mul_add(t8, t609, t613);
+        let t618 = mul_add(p.a7, t8, p.d5);
+        let t619 = t607 * t618;
+        let t620 = mul_add(p.d5, t612, t608);
+        let t621 = mul_add(-t7, t616, -t6 * t612);
+        let t622 = mul_add(-t6, t616, t7 * t612);
+        let t623 = mul_add(-t6, t620, t7 * t619);
+        let t624 = mul_add(-p.a5, t621, -t614);
+        let t625 = mul_add(p.a5, t617, mul_add(-t7, t620, -t6 * t619));
+        let t626 = mul_add(-t4, t617, t5 * t622);
+        let t627 = mul_add(t5, t617, t4 * t622);
+        let t628 = mul_add(p.d3, t621, mul_add(-t4, t624, t5 * t623));
+        let t629 = mul_add(-p.a4, t627, mul_add(p.d3, t626, -t625));
+        let t630 = mul_add(-p.a4, t621, mul_add(t5, t624, t4 * t623));
+        let t631 = mul_add(-t2, t629, t3 * t628);
+        let t632 = -t630;
+        let t633 = mul_add(-t1, t632, -t0 * t631);
+        let t634 = t10 * t145;
+        let t635 = t11 * t145;
+        let t636 = mul_add(t10, t140, t635);
+        let t637 = mul_add(t11, t140, -t634);
+        let t638 = -t150;
+        let t639 = mul_add(-p.a7, t636, -t133);
+        let t640 = mul_add(-p.a7, t150, t11 * t130);
+        let t641 = mul_add(-t8, t638, t9 * t637);
+        let t642 = t611 * t10;
+        let t643 = t9 * t639;
+        let t644 = -t636;
+        let t645 = mul_add(t9, t638, t8 * t637);
+        let t646 = mul_add(p.d5, t636, mul_add(-t8, t639, -t613 * t10));
+        let t647 = mul_add(p.d5, t641, -t640);
+        let t648 = mul_add(-t7, t644, -t6 * t641);
+        let t649 = mul_add(-t6, t644, t7 * t641);
+        let t650 = mul_add(-t6, t647, t7 * t646);
+        let t651 = mul_add(-p.a5, t648, t643 - t642);
+        let t652 = mul_add(p.a5, t645, mul_add(-t7, t647, -t6 * t646));
+        let t653 = mul_add(-t4, t645, t5 * t649);
+        let t654 = mul_add(t5, t645, t4 * t649);
+        let t655 = mul_add(p.d3, t648, mul_add(-t4, t651, t5 * t650));
+        let t656 = mul_add(-p.a4, t654, mul_add(p.d3, t653, -t652));
+        let t657 = mul_add(-p.a4, t648, mul_add(t5, t651, t4 * t650));
+        let t658 = mul_add(-t2, t656, t3 * t655);
+        let t659 = -t657;
+        let t660 = mul_add(-t1, t659, -t0 * t658);
+        let t661 = -t132;
+        let t662 = mul_add(t11, t147, t10 * t142);
+        let t663 = mul_add(-t10, t147, t11 * t142);
+        let t664 = -t151;
+        let t665 = mul_add(-p.a7, t662, t132);
+        let t666 = mul_add(-p.a7, t151, t10 * t604);
+        let t667 = mul_add(-t8, t664, t9 * t663);
+        let t668 = t8 * t11 * t604;
+        let t669 = t9 * t665;
+        let t670 = -t662;
+        let t671 = mul_add(t9, t664, t8 * t663);
+        let t672 = mul_add(p.d5, t662, mul_add(-t8, t665, t9 * t11 * t604));
+        let t673 = mul_add(p.d5, t667, -t666);
+        let t674 = mul_add(-t7, t670, -t6 * t667);
+        let t675 = mul_add(-t6, t670, t7 * t667);
+        let t676 = mul_add(-t6, t673, t7 * t672);
+        let t677 = mul_add(-p.a5, t674, t668 + t669);
+        let t678 = mul_add(p.a5, t671, mul_add(-t7, t673, -t6 * t672));
+        let t679 = mul_add(-t4, t671, t5 * t675);
+        let t680 = mul_add(t5, t671, t4 * t675);
+        let t681 = mul_add(p.d3, t674, mul_add(-t4, t677, t5 * t676));
+        let t682 = mul_add(-p.a4, t680, mul_add(p.d3, t679, -t678));
+        let t683 = mul_add(-p.a4, t674, mul_add(t5, t677, t4 * t676));
+        let t684 = mul_add(-t2, t682, t3 * t681);
+        let t685 = -t683;
+        let t686 = mul_add(-t1, t685, -t0 * t684);
+        let t687 = -t133;
+        let t688 = mul_add(t11, t149, t10 * t144);
+        let t689 = mul_add(-t10, t149, t11 * t144);
+        let t690 = -t152;
+        let t691 = mul_add(t11, t687, -t606);
+        let t692 = mul_add(-p.a7, t152, mul_add(t10, t687, t605));
+        let t693 = mul_add(-t8, t690, t9 * t689);
+        let t694 = t8 * t691;
+        let t695 = p.a7 * t9 * t688;
+        let t696 = -t688;
+        let t697 = mul_add(t9, t690, t8 * t689);
+        let t698 = mul_add(p.a7, t8, p.d5);
+        let t699 = mul_add(t688, t698, t9 * t691);
+        let t700 = mul_add(p.d5, t693, -t692);
+        let t701 = mul_add(-t7, t696, -t6 * t693);
+        let t702 = mul_add(-t6, t696, t7 * t693);
+        let t703 = mul_add(-t6, t700, t7 * t699);
+        let t704 = mul_add(-p.a5, t701, t694 - t695);
+        let t705 = mul_add(p.a5, t697, mul_add(-t7, t700, -t6 * t699));
+        let t706 = mul_add(-t4, t697, t5 * t702);
+        let t707 = mul_add(t5, t697, t4 * t702);
+        let t708 = mul_add(p.d3, t701, mul_add(-t4, t704, t5 * t703));
+        let t709 = mul_add(-p.a4, t707, mul_add(p.d3, t706, -t705));
+        let t710 = mul_add(-p.a4, t701, mul_add(t5, t704, t4 * t703));
+        let t711 = mul_add(-t2, t709, t3 * t708);
+        let t712 = -t710;
+        let t713 = mul_add(-t1, t712, -t0 * t711);
+        let t714 = -t141;
+        let t715 = t143 * t10;
+        let t716 = t143 * t11;
+        let t717 = mul_add(t11, t136, -t715);
+        let t718 = mul_add(t10, t136, t716);
+        let t719 = t141 * t8;
+        let t720 = t141 * t9;
+        let t721 = mul_add(t9, t717, -t719);
+        let t722 = -t718;
+        let t723 = mul_add(-t6, t722, t7 * t721);
+        let t724 = mul_add(t8, t717, t720);
+        let t725 = mul_add(-t7, t722, -t6 * t721);
+        let t726 = mul_add(-t4, t724, t5 * t723);
+        let t727 = -t725;
+        let t728 = mul_add(t5, t724, t4 * t723);
+        let t729 = mul_add(-t2, t727, t3 * t726);
+        let t730 = -t728;
+        let t731 = mul_add(-t1, t730, -t0 * t729);
+        let t732 = t146 - t138;
+        let t733 = mul_add(-t10, t151, t11 * t638);
+        let t734 = -t732;
+        let t735 = mul_add(t11, t151, t10 * t638);
+        let t736 = mul_add(-t8, t734, t9 * t733);
+        let t737 = -t735;
+        let t738 = mul_add(-t6, t737, t7 * t736);
+        let t739 = mul_add(t9, t734, t8 * t733);
+        let t740 = mul_add(-t7, t737, -t6 * t736);
+        let t741 = mul_add(-t4, t739, t5 * t738);
+        let t742 = -t740;
+        let t743 = mul_add(t5, t739, t4 * t738);
+        let t744 = mul_add(-t2, t742, t3 * t741);
+        let t745 = -t743;
+        let t746 = mul_add(-t1, t745, -t0 * t744);
+        let t747 = t148 * t11;
+        let t748 = t148 * t10;
+        let t749 = mul_add(-t10, t137, -t747);
+        let t750 = mul_add(t11, t137, -t748);
+        let t751 = mul_add(t9, t749, t719);
+        let t752 = -t750;
+        let t753 = mul_add(-t6, t752, t7 * t751);
+        let t754 = mul_add(t8, t749, -t720);
+        let t755 = mul_add(-t7, t752, -t6 * t751);
+        let t756 = mul_add(-t4, t754, t5 * t753);
+        let t757 = -t755;
+        let t758 = mul_add(t5, t754, t4 * t753);
+        let t759 = mul_add(-t2, t757, t3 * t756);
+        let t760 = -t758;
+        let t761 = mul_add(-t1, t760, -t0 * t759);
+        let t762 = t139 - t146;
+        let t763 = -t149;
+        let t764 = mul_add(-t10, t762, t635);
+        let t765 = mul_add(t11, t762, t634);
+        let t766 = mul_add(-t8, t149, t9 * t764);
+        let t767 = -t765;
+        let t768 = mul_add(-t6, t767, t7 * t766);
+        let t769 = mul_add(t9, t149, t8 * t764);
+        let t770 = mul_add(-t7, t767, -t6 * t766);
+        let t771 = mul_add(-t4, t769, t5 * t768);
+        let t772 = -t770;
+        let t773 = mul_add(t5, t769, t4 * t768);
+        let t774 = mul_add(-t2, t772, t3 * t771);
+        let t775 = -t773;
+        let t776 = mul_add(-t1, t775, -t0 * t774);
+        let t777 = t138 - t139;
+        let t778 = -t142;
+        let t779 = mul_add(-t10, t778, t11 * t777);
+        let t780 = -t144;
+        let t781 = mul_add(t11, t778, t10 * t777);
+        let t782 = mul_add(-t8, t780, t9 * t779);
+        let t783 = -t781;
+        let t784 = mul_add(-t6, t783, t7 * t782);
+        let t785 = mul_add(t9, t780, t8 * t779);
+        let t786 = mul_add(-t7, t783, -t6 * t782);
+        let t787 = mul_add(-t4, t785, t5 * t784);
+        let t788 = -t786;
+        let t789 = mul_add(t5, t785, t4 * t784);
+        let t790 = mul_add(-t2, t788, t3 * t787);
+        let t791 = -t789;
+        let t792 = mul_add(-t1, t791, -t0 * t790);
+        let t793 = t715 + t747;
+        let t794 = -t135;
+        let t795 = t748 - t716;
+        let t796 = mul_add(-t8, t794, t9 * t793);
+        let t797 = -t795;
+        let t798 = mul_add(-t6, t797, t7 * t796);
+        let t799 = mul_add(t9, t794, t8 * t793);
+        let t800 = mul_add(-t7, t797, -t6 * t796);
+        let t801 = mul_add(-t4, t799, t5 * t798);
+        let t802 = -t800;
+        let t803 = mul_add(t5, t799, t4 * t798);
+        let t804 = mul_add(-t2, t802, t3 * t801);
+        let t805 = -t803;
+        let t806 = mul_add(-t1, t805, -t0 * t804);
+        let t807 = 9.81 * t0;
+        let t808 = t26 - t22;
+        let t809 = mul_add(t3, t169, t2 * t166);
+        let t810 = mul_add(t3, t178, t2 * t177);
+        let t811 = mul_add(t3, t186, t2 * t185);
+        let t812 = mul_add(t3, t194, t2 * t192);
+        let t813 = t40 * t3;
+        let t814 = mul_add(t2, t34, t813);
+        let t815 = mul_add(t3, t47, t2 * t202);
+        let t816 = t44 * t2;
+        let t817 = mul_add(t3, t35, -t816);
+        let t818 = mul_add(t3, t210, t2 * t42);
+        let t819 = mul_add(t3, t215, t2 * t214);
+        let t820 = t816 - t813;
+        let t821 = mul_add(t3, t227, p.d3 * t2 * t222);
+        let t822 = mul_add(t3, t236, t2 * t235);
+        let t823 = mul_add(t3, t245, t2 * t244);
+        let t824 = mul_add(t3, t254, t2 * t253);
+        let t825 = t63 * t3;
+        let t826 = mul_add(t2, t262, t825);
+        let t827 = mul_add(t3, t271, t2 * t270);
+        let t828 = mul_add(t2, t278, -t825);
+        let t829 = mul_add(t3, t71, t2 * t285);
+        let t830 = mul_add(t3, t293, t2 * t292);
+        let t831 = mul_add(t3, t299, t2 * t298);
+        let t832 = mul_add(t3, t320, t2 * t319);
+        let t833 = mul_add(t3, t343, t2 * t342);
+        let t834 = mul_add(t3, t360, t2 * t359);
+        let t835 = mul_add(t3, t377, t2 * t376);
+        let t836 = mul_add(t3, t391, t2 * t390);
+        let t837 = mul_add(t3, t401, t2 * t400);
+        let t838 = mul_add(t3, t411, t2 * t410);
+        let t839 = mul_add(t3, t421, t2 * t420);
+        let t840 = mul_add(t3, t431, t2 * t430);
+        let t841 = mul_add(t3, t439, t2 * t438);
+        let t842 = mul_add(t3, t461, t2 * t460);
+        let t843 = mul_add(t3, t483, t2 * t482);
+        let t844 = mul_add(t3, t503, t2 * t502);
+        let t845 = mul_add(t3, t524, t2 * t523);
+        let t846 = mul_add(t3, t539, t2 * t538);
+        let t847 = mul_add(t3, t551, t2 * t550);
+        let t848 = mul_add(t3, t563, t2 * t562);
+        let t849 = mul_add(t3, t575, t2 * t574);
+        let t850 = mul_add(t3, t588, t2 * t587);
+        let t851 = mul_add(t3, t599, t2 * t598);
+        let t852 = mul_add(t3, t629, t2 * t628);
+        let t853 = mul_add(t3, t656, t2 * t655);
+        let t854 = mul_add(t3, t682, t2 * t681);
+        let t855 = mul_add(t3, t709, t2 * t708);
+        let t856 = mul_add(t3, t727, t2 * t726);
+        let t857 = mul_add(t3, t742, t2 * t741);
+        let t858 = mul_add(t3, t757, t2 * t756);
+        let t859 = mul_add(t3, t772, t2 * t771);
+        let t860 = mul_add(t3, t788, t2 * t787);
+        let t861 = mul_add(t3, t802, t2 * t801);
+        let t862 = t330 - t327 + t81;
+        let t863 = -t348 - t349 - t80;
+        let t864 = t445 + t510;
+        let t865 = t643 - t642;
+        let t866 = t668 + t669;
+        let t867 = t694 - t695;
+        *out = SMatrix::zeros();
+        out[(0, 9)] = qdd[0];
+        out[(0, 14)] = t154;
+        out[(0, 15)] = t156;
+        out[(0, 16)] = t157;
+        out[(0, 17)] = t160;
+        out[(0, 18)] = t163;
+        out[(0, 20)] = t171;
+        out[(0, 21)] = t182;
+        out[(0, 22)] = t190;
+        out[(0, 23)] = t196;
+        out[(0, 24)] = t201;
+        out[(0, 25)] = t206;
+        out[(0, 26)] = t209;
+        out[(0, 27)] = t213;
+        out[(0, 28)] = t218;
+        out[(0, 29)] = t221;
+        out[(0, 30)] = t230;
+        out[(0, 31)] = t240;
+        out[(0, 32)] = t249;
+        out[(0, 33)] = t258;
+        out[(0, 34)] = t267;
+        out[(0, 35)] = t275;
+        out[(0, 36)] = t282;
+        out[(0, 37)] = t289;
+        out[(0, 38)] = t297;
+        out[(0, 39)] = t303;
+        out[(0, 40)] = t325;
+        out[(0, 41)] = t347;
+        out[(0, 42)] = t364;
+        out[(0, 43)] = t382;
+        out[(0, 44)] = t395;
+        out[(0, 45)] = t405;
+        out[(0, 46)] = t415;
+        out[(0, 47)] = t425;
+        out[(0, 48)] = t435;
+        out[(0, 49)] = t443;
+        out[(0, 50)] = t466;
+        out[(0, 51)] = t487;
+        out[(0, 52)] = t507;
+        out[(0, 53)] = t528;
+        out[(0, 54)] = t543;
+        out[(0, 55)] = t555;
+        out[(0, 56)] = t567;
+        out[(0, 57)] = t579;
+        out[(0, 58)] = t592;
+        out[(0, 59)] = t603;
+        out[(0, 60)] = t633;
+        out[(0, 61)] = t660;
+        out[(0, 62)] = t686;
+        out[(0, 63)] = t713;
+        out[(0, 64)] = t731;
+        out[(0, 65)] = t746;
+        out[(0, 66)] = t761;
+        out[(0, 67)] = t776;
+        out[(0, 68)] = t792;
+        out[(0, 69)] = t806;
+        out[(1, 11)] = t19;
+        out[(1, 12)] = t807;
+        out[(1, 14)] = t158;
+        out[(1, 15)] = t808;
+        out[(1, 16)] = t24;
+        out[(1, 17)] = t14;
+        out[(1, 18)] = t16;
+        out[(1, 19)] = qdd[1];
+        out[(1, 20)] = t809;
+        out[(1, 21)] = t810;
+        out[(1, 22)] = t811;
+        out[(1, 23)] = t812;
+        out[(1, 24)] = t814;
+        out[(1, 25)] = t815;
+        out[(1, 26)] = t817;
+        out[(1, 27)] = t818;
+        out[(1, 28)] = t819;
+        out[(1, 29)] = t820;
+        out[(1, 30)] = t821;
+        out[(1, 31)] = t822;
+        out[(1, 32)] = t823;
+        out[(1, 33)] = t824;
+        out[(1, 34)] = t826;
+        out[(1, 35)] = t827;
+        out[(1, 36)] = t828;
+        out[(1, 37)] = t829;
+        out[(1, 38)] = t830;
+        out[(1, 39)] = t831;
+        out[(1, 40)] = t832;
+        out[(1, 41)] = t833;
+        out[(1, 42)] = t834;
+        out[(1, 43)] = t835;
+        out[(1, 44)] = t836;
+        out[(1, 45)] = t837;
+        out[(1, 46)] = t838;
+        out[(1, 47)] = t839;
+        out[(1, 48)] = t840;
+        out[(1, 49)] = t841;
+        out[(1, 50)] = t842;
+        out[(1, 51)] = t843;
+        out[(1, 52)] = t844;
+        out[(1, 53)] = t845;
+        out[(1, 54)] = t846;
+        out[(1, 55)] = t847;
+        out[(1, 56)] = t848;
+        out[(1, 57)] = t849;
+        out[(1, 58)] = t850;
+        out[(1, 59)] = t851;
+        out[(1, 60)] = t852;
+        out[(1, 61)] = t853;
+        out[(1, 62)] = t854;
+        out[(1, 63)] = t855;
+        out[(1, 64)] = t856;
+        out[(1, 65)] = t857;
+        out[(1, 66)] = t858;
+        out[(1, 67)] = t859;
+        out[(1, 68)] = t860;
+        out[(1, 69)] = t861;
+        out[(2, 21)] = t179;
+        out[(2, 22)] = t187;
+        out[(2, 24)] = t197;
+        out[(2, 25)] = t203;
+        out[(2, 26)] = t39;
+        out[(2, 27)] = t211;
+        out[(2, 28)] = t41;
+        out[(2, 29)] = t33;
+        out[(2, 30)] = t228;
+        out[(2, 31)] = t237;
+        out[(2, 32)] = t246;
+        out[(2, 33)] = t255;
+        out[(2, 34)] = t263;
+        out[(2, 35)] = t272;
+        out[(2, 36)] = t279;
+        out[(2, 37)] = t286;
+        out[(2, 38)] = t294;
+        out[(2, 39)] = t300;
+        out[(2, 40)] = t322;
+        out[(2, 41)] = t344;
+        out[(2, 42)] = t361;
+        out[(2, 43)] = t379;
+        out[(2, 44)] = t392;
+        out[(2, 45)] = t402;
+        out[(2, 46)] = t412;
+        out[(2, 47)] = t422;
+        out[(2, 48)] = t432;
+        out[(2, 49)] = t440;
+        out[(2, 50)] = t463;
+        out[(2, 51)] = t484;
+        out[(2, 52)] = t504;
+        out[(2, 53)] = t525;
+        out[(2, 54)] = t540;
+        out[(2, 55)] = t552;
+        out[(2, 56)] = t564;
+        out[(2, 57)] = t576;
+        out[(2, 58)] = t589;
+        out[(2, 59)] = t600;
+        out[(2, 60)] = t630;
+        out[(2, 61)] = t657;
+        out[(2, 62)] = t683;
+        out[(2, 63)] = t710;
+        out[(2, 64)] = t728;
+        out[(2, 65)] = t743;
+        out[(2, 66)] = t758;
+        out[(2, 67)] = t773;
+        out[(2, 68)] = t789;
+        out[(2, 69)] = t803;
+        out[(3, 31)] = t55;
+        out[(3, 32)] = t241;
+        out[(3, 34)] = t259;
+        out[(3, 35)] = t269;
+        out[(3, 36)] = t63;
+        out[(3, 37)] = t284;
+        out[(3, 38)] = t66;
+        out[(3, 39)] = t57;
+        out[(3, 40)] = t315;
+        out[(3, 41)] = t339;
+        out[(3, 42)] = t356;
+        out[(3, 43)] = t372;
+        out[(3, 44)] = t387;
+        out[(3, 45)] = t399;
+        out[(3, 46)] = t409;
+        out[(3, 47)] = t419;
+        out[(3, 48)] = t429;
+        out[(3, 49)] = t437;
+        out[(3, 50)] = t456;
+        out[(3, 51)] = t479;
+        out[(3, 52)] = t499;
+        out[(3, 53)] = t520;
+        out[(3, 54)] = t537;
+        out[(3, 55)] = t549;
+        out[(3, 56)] = t561;
+        out[(3, 57)] = t573;
+        out[(3, 58)] = t586;
+        out[(3, 59)] = t597;
+        out[(3, 60)] = t625;
+        out[(3, 61)] = t652;
+        out[(3, 62)] = t678;
+        out[(3, 63)] = t705;
+        out[(3, 64)] = t725;
+        out[(3, 65)] = t740;
+        out[(3, 66)] = t755;
+        out[(3, 67)] = t770;
+        out[(3, 68)] = t786;
+        out[(3, 69)] = t800;
+        out[(4, 41)] = t862;
+        out[(4, 42)] = t863;
+        out[(4, 44)] = t386;
+        out[(4, 45)] = t398;
+        out[(4, 46)] = t89;
+        out[(4, 47)] = t418;
+        out[(4, 48)] = t92;
+        out[(4, 49)] = t83;
+        out[(4, 51)] = t470;
+        out[(4, 52)] = t490;
+        out[(4, 53)] = t864;
+        out[(4, 54)] = t536;
+        out[(4, 55)] = t548;
+        out[(4, 56)] = t560;
+        out[(4, 57)] = t572;
+        out[(4, 58)] = t585;
+        out[(4, 59)] = t596;
+        out[(4, 60)] = t615;
+        out[(4, 61)] = t865;
+        out[(4, 62)] = t866;
+        out[(4, 63)] = t867;
+        out[(4, 64)] = t724;
+        out[(4, 65)] = t739;
+        out[(4, 66)] = t754;
+        out[(4, 67)] = t769;
+        out[(4, 68)] = t785;
+        out[(4, 69)] = t799;
+        out[(5, 51)] = t107;
+        out[(5, 52)] = t488;
+        out[(5, 54)] = t529;
+        out[(5, 55)] = t544;
+        out[(5, 56)] = t115;
+        out[(5, 57)] = t569;
+        out[(5, 58)] = t118;
+        out[(5, 59)] = t109;
+        out[(5, 60)] = t610;
+        out[(5, 61)] = t640;
+        out[(5, 62)] = t666;
+        out[(5, 63)] = t692;
+        out[(5, 64)] = t718;
+        out[(5, 65)] = t735;
+        out[(5, 66)] = t750;
+        out[(5, 67)] = t765;
+        out[(5, 68)] = t781;
+        out[(5, 69)] = t795;
+        out[(6, 61)] = t133;
+        out[(6, 62)] = t661;
+        out[(6, 64)] = t714;
+        out[(6, 65)] = t732;
+        out[(6, 66)] = t141;
+        out[(6, 67)] = t763;
+        out[(6, 68)] = t144;
+        out[(6, 69)] = t135;
+    }
+}
+impl BaseRegressor<7, 43> for Panda {
+    fn base_parameters(&self) -> SVector<f64, 43> {
+        self.base_parameters_of(&self.standard_parameters())
+    }
+    /// `Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two Newton–Euler recursions at `(q̇ ± q̇_r)/2`.
+    fn base_regressor_into(
+        &self,
+        q: &SVector<f64, 7>,
+        qd: &SVector<f64, 7>,
+        qd_r: &SVector<f64, 7>,
+        qdd: &SVector<f64, 7>,
+        out: &mut SMatrix<f64, 7, 43>,
+    ) {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let (t10, t11) = sin_cos(q[6]);
+        let t12 = qdd[0] * t0;
+        let t13 = -t12;
+        let t14 = qdd[0] * t1;
+        let t15 = -t14;
+        let t16 = -9.81 * t1;
+        let t17 = t0 * t3;
+        let t18 = t0 * t2;
+        let t19 = 9.81 * t18;
+        let t20 = 9.81 * t0;
+        let t21 = qd[0] + qd_r[0];
+        let t22 = 0.5 * t21;
+        let t23 = qd[1] + qd_r[1];
+        let t24 = 0.5 * t23;
+        let t25 = qd[2] + qd_r[2];
+        let t26 = 0.5 * t25;
+        let t27 = qd[3] + qd_r[3];
+        let t28 = 0.5 * t27;
+        let t29 = qd[4] + qd_r[4];
+        let t30 = 0.5 * t29;
+        let t31 = qd[5] + qd_r[5];
+        let t32 = 0.5 * t31;
+        let t33 = qd[6] + qd_r[6];
+        let t34 = 0.5 * t33;
+        let t35 = qd[0] - qd_r[0];
+        let t36 = 0.5 * t35;
+        let t37 = qd[1] - qd_r[1];
+        let t38 = 0.5 * t37;
+        let t39 = qd[2] - qd_r[2];
+        let t40 = 0.5 * t39;
+        let t41 = qd[3] - qd_r[3];
+        let t42 = 0.5 * t41;
+        let t43 = qd[4] - qd_r[4];
+        let t44 = 0.5 * t43;
+        let t45 = qd[5] - qd_r[5];
+        let t46 = 0.5 * t45;
+        let t47 = qd[6] - qd_r[6];
+        let t48 = 0.5 * t47;
+        let t49 = t1 * t22;
+        let t50 = t49 * t24;
+        let t51 = t0 * t22 * t24;
+        let t52 = -t12 - t50;
+        let t53 = t51 - t14;
+        let t54 = t49 * t49;
+        let t55 = t24 * t24;
+        let t56 = t49 * t0 * t22;
+        let t57 = qdd[1] + t56;
+        let t58 = t0 * t0 * t22 * t22;
+        let t59 = mul_add(-2.0, t50, -t12);
+        let t60 = mul_add(-t17, t22, t2 * t24);
+        let t61 = mul_add(t3, t24, t18 * t22);
+        let t62 = t49 + t26;
+        let t63 = qdd[2] - t53;
+        let t64 = mul_add(t26, t61, mul_add(t3, t52, qdd[1] * t2));
+        let t65 = mul_add(-t26, t60, mul_add(-t2, t52, qdd[1] * t3));
+        let t66 = t61 * t61;
+        let t67 = t62 * t62;
+        let t68 = -t66 - t67;
+        let t69 = t60 * t61;
+        let t70 = t69 + t63;
+        let t71 = t60 * t60;
+        let t72 = t60 * t62;
+        let t73 = t72 - t65;
+        let t74 = t61 * t62;
+        let t75 = t74 + t64;
+        let t76 = mul_add(t4, t62, t5 * t60);
+        let t77 = mul_add(-t4, t60, t5 * t62);
+        let t78 = t5 * t63;
+        let t79 = t4 * t64;
+        let t80 = t28 * t76;
+        let t81 = t72 + t65;
+        let t82 = t74 - t64;
+        let t83 = -t66 - t71;
+        let t84 = mul_add(p.d3, t81, mul_add(p.a4, t68, -9.81 * t17));
+        let t85 = mul_add(p.d3, t82, mul_add(p.a4, t70, 9.81 * t18));
+        let t86 = mul_add(p.d3, t83, mul_add(p.a4, t73, 9.81 * t1));
+        let t87 = t5 * t84;
+        let t88 = t4 * t86;
+        let t89 = t5 * t86;
+        let t90 = t4 * t84;
+        let t91 = t28 - t61;
+        let t92 = qdd[3] - t65;
+        let t93 = mul_add(t28, t77, mul_add(t4, t63, t5 * t64));
+        let t94 = t77 * t77;
+        let t95 = t91 * t91;
+        let t96 = -t94 - t95;
+        let t97 = t76 * t77;
+        let t98 = t97 - t92;
+        let t99 = t97 + t92;
+        let t100 = t76 * t76;
+        let t101 = -t95 - t100;
+        let t102 = t76 * t91;
+        let t103 = t79 - t78 + t80 + t102;
+        let t104 = t77 * t91;
+        let t105 = t104 + t93;
+        let t106 = mul_add(-t6, t91, t7 * t76);
+        let t107 = mul_add(-t7, t91, -t6 * t76);
+        let t108 = mul_add(p.a5, t96, t87 + t88);
+        let t109 = mul_add(p.a5, t99, t89 - t90);
+        let t110 = mul_add(p.a5, t103, -t85);
+        let t111 = t7 * t108;
+        let t112 = t6 * t110;
+        let t113 = t6 * t108;
+        let t114 = t7 * t110;
+        let t115 = t30 + t77;
+        let t116 = qdd[4] + t78 - t79 - t80;
+        let t117 = mul_add(t30, t107, mul_add(-t6, t92, t7 * t93));
+        let t118 = mul_add(-t30, t106, mul_add(-t7, t92, -t6 * t93));
+        let t119 = t107 * t107;
+        let t120 = t115 * t115;
+        let t121 = -t119 - t120;
+        let t122 = t106 * t107;
+        let t123 = t122 - t116;
+        let t124 = t122 + t116;
+        let t125 = t106 * t106;
+        let t126 = -t120 - t125;
+        let t127 = t106 * t115;
+        let t128 = t127 - t118;
+        let t129 = t107 * t115;
+        let t130 = t129 + t117;
+        let t131 = mul_add(t8, t115, t9 * t106);
+        let t132 = mul_add(-t8, t106, t9 * t115);
+        let t133 = t127 + t118;
+        let t134 = t129 - t117;
+        let t135 = -t119 - t125;
+        let t136 = mul_add(p.d5, t133, t111 - t112);
+        let t137 = mul_add(p.d5, t134, -t113 - t114);
+        let t138 = mul_add(p.d5, t135, t109);
+        let t139 = t9 * t136;
+        let t140 = t8 * t138;
+        let t141 = t9 * t138;
+        let t142 = t8 * t136;
+        let t143 = t32 - t107;
+        let t144 = qdd[5] - t118;
+        let t145 = mul_add(t32, t132, mul_add(t8, t116, t9 * t117));
+        let t146 = mul_add(-t32, t131, mul_add(-t8, t117, t9 * t116));
+        let t147 = t132 * t132;
+        let t148 = t143 * t143;
+        let t149 = -t147 - t148;
+        let t150 = t131 * t132;
+        let t151 = t150 - t144;
+        let t152 = t150 + t144;
+        let t153 = t131 * t131;
+        let t154 = -t148 - t153;
+        let t155 = t131 * t143;
+        let t156 = t155 - t146;
+        let t157 = t132 * t143;
+        let t158 = t157 + t145;
+        let t159 = mul_add(t10, t143, t11 * t131);
+        let t160 = mul_add(-t10, t131, t11 * t143);
+        let t161 = t11 * t144;
+        let t162 = t10 * t145;
+        let t163 = t34 * t159;
+        let t164 = mul_add(p.a7, t149, t139 + t140);
+        let t165 = mul_add(p.a7, t152, t141 - t142);
+        let t166 = mul_add(p.a7, t156, -t137);
+        let t167 = t11 * t164;
+        let t168 = t10 * t166;
+        let t169 = t11 * t166;
+        let t170 = t10 * t164;
+        let t171 = t34 - t132;
+        let t172 = mul_add(t34, t160, mul_add(t10, t144, t11 * t145));
+        let t173 = t160 * t160;
+        let t174 = t171 * t171;
+        let t175 = -t173 - t174;
+        let t176 = t159 * t160;
+        let t177 = t146 - qdd[6] + t176;
+        let t178 = qdd[6] - t146 + t176;
+        let t179 = t159 * t159;
+        let t180 = -t174 - t179;
+        let t181 = t159 * t171;
+        let t182 = t162 - t161 + t163 + t181;
+        let t183 = t160 * t171;
+        let t184 = t183 + t172;
+        let t185 = t1 * t36;
+        let t186 = t0 * t36 * t38;
+        let t187 = t185 * t185;
+        let t188 = t38 * t38;
+        let t189 = t185 * t0 * t36;
+        let t190 = t0 * t0 * t36 * t36;
+        let t191 = t2 * t38;
+        let t192 = mul_add(-t17, t36, t191);
+        let t193 = t3 * t38;
+        let t194 = mul_add(t18, t36, t193);
+        let t195 = t185 + t40;
+        let t196 = mul_add(t40, t194, -t185 * t193);
+        let t197 = mul_add(-t40, t192, t185 * t191);
+        let t198 = t194 * t194;
+        let t199 = t195 * t195;
+        let t200 = -t198 - t199;
+        let t201 = t192 * t194;
+        let t202 = t201 - t186;
+        let t203 = t192 * t192;
+        let t204 = t192 * t195;
+        let t205 = t204 - t197;
+        let t206 = t194 * t195;
+        let t207 = t206 + t196;
+        let t208 = mul_add(t4, t195, t5 * t192);
+        let t209 = mul_add(-t4, t192, t5 * t195);
+        let t210 = t204 + t197;
+        let t211 = mul_add(p.d3, t210, p.a4 * t200);
+        let t212 = t206 - t196;
+        let t213 = mul_add(p.d3, t212, p.a4 * t202);
+        let t214 = -t198 - t203;
+        let t215 = mul_add(p.d3, t214, p.a4 * t205);
+        let t216 = t5 * t211;
+        let t217 = t4 * t215;
+        let t218 = t5 * t215;
+        let t219 = t4 * t211;
+        let t220 = t42 - t194;
+        let t221 = mul_add(t42, t209, mul_add(-t186, t4, t5 * t196));
+        let t222 = mul_add(-t42, t208, mul_add(-t186, t5, -t4 * t196));
+        let t223 = t209 * t209;
+        let t224 = t220 * t220;
+        let t225 = -t223 - t224;
+        let t226 = t208 * t209;
+        let t227 = t197 + t226;
+        let t228 = t226 - t197;
+        let t229 = t208 * t208;
+        let t230 = -t224 - t229;
+        let t231 = t208 * t220;
+        let t232 = t231 - t222;
+        let t233 = t209 * t220;
+        let t234 = t233 + t221;
+        let t235 = mul_add(-t6, t220, t7 * t208);
+        let t236 = mul_add(-t7, t220, -t6 * t208);
+        let t237 = mul_add(p.a5, t225, t216 + t217);
+        let t238 = mul_add(p.a5, t228, t218 - t219);
+        let t239 = mul_add(p.a5, t232, -t213);
+        let t240 = t7 * t237;
+        let t241 = t6 * t239;
+        let t242 = t6 * t237;
+        let t243 = t7 * t239;
+        let t244 = t44 + t209;
+        let t245 = mul_add(t44, t236, mul_add(t6, t197, t7 * t221));
+        let t246 = mul_add(-t44, t235, mul_add(-t6, t221, t7 * t197));
+        let t247 = t236 * t236;
+        let t248 = t244 * t244;
+        let t249 = -t247 - t248;
+        let t250 = t235 * t236;
+        let t251 = t250 - t222;
+        let t252 = t250 + t222;
+        let t253 = t235 * t235;
+        let t254 = -t248 - t253;
+        let t255 = t235 * t244;
+        let t256 = t255 - t246;
+        let t257 = t236 * t244;
+        let t258 = t257 + t245;
+        let t259 = mul_add(t8, t244, t9 * t235);
+        let t260 = mul_add(-t8, t235, t9 * t244);
+        let t261 = t255 + t246;
+        let t262 = t257 - t245;
+        let t263 = -t247 - t253;
+        let t264 = mul_add(p.d5, t261, t240 - t241);
+        let t265 = mul_add(p.d5, t262, -t242 - t243);
+        let t266 = mul_add(p.d5, t263, t238);
+        let t267 = t9 * t264;
+        let t268 = t8 * t266;
+        let t269 = t9 * t266;
+        let t270 = t8 * t264;
+        let t271 = t46 - t236;
+        let t272 = mul_add(t46, t260, mul_add(t8, t222, t9 * t245));
+        let t273 = mul_add(-t46, t259, mul_add(-t8, t245, t9 * t222));
+        let t274 = t260 * t260;
+        let t275 = t271 * t271;
+        let t276 = -t274 - t275;
+        let t277 = t259 * t260;
+        let t278 = t246 + t277;
+        let t279 = t277 - t246;
+        let t280 = t259 * t259;
+        let t281 = -t275 - t280;
+        let t282 = t259 * t271;
+        let t283 = t282 - t273;
+        let t284 = t260 * t271;
+        let t285 = t284 + t272;
+        let t286 = mul_add(t10, t271, t11 * t259);
+        let t287 = mul_add(-t10, t259, t11 * t271);
+        let t288 = t10 * t272;
+        let t289 = t11 * t246;
+        let t290 = t48 * t286;
+        let t291 = mul_add(p.a7, t276, t267 + t268);
+        let t292 = mul_add(p.a7, t279, t269 - t270);
+        let t293 = mul_add(p.a7, t283, -t265);
+        let t294 = t11 * t291;
+        let t295 = t10 * t293;
+        let t296 = t11 * t293;
+        let t297 = t10 * t291;
+        let t298 = t48 - t260;
+        let t299 = mul_add(t48, t287, mul_add(-t10, t246, t11 * t272));
+        let t300 = t287 * t287;
+        let t301 = t298 * t298;
+        let t302 = -t300 - t301;
+        let t303 = t286 * t287;
+        let t304 = t273 + t303;
+        let t305 = t303 - t273;
+        let t306 = t286 * t286;
+        let t307 = -t301 - t306;
+        let t308 = t286 * t298;
+        let t309 = t288 + t289 + t290 + t308;
+        let t310 = t287 * t298;
+        let t311 = t310 + t299;
+        let t312 = 9.81 * t17;
+        let t313 = t186 * t1;
+        let t314 = mul_add(-2.0, t313, mul_add(t51, t1, -t0 * t52));
+        let t315 = t189 - t56;
+        let t316 = mul_add(2.0, t51, -t14);
+        let t317 = mul_add(-t185, t1 * t38, t186 * t0);
+        let t318 = mul_add(2.0, t317, mul_add(-t1, t59, -t0 * t316));
+        let t319 = t58 - t54 + t187 - t190;
+        let t320 = t55 - t58;
+        let t321 = t188 - t190;
+        let t322 = t190 - t320 + t321;
+        let t323 = mul_add(t1, t322, -t0 * t57);
+        let t324 = t54 - t55;
+        let t325 = qdd[1] - t56;
+        let t326 = t187 - t188;
+        let t327 = t326 - t324;
+        let t328 = -t325 - t189;
+        let t329 = mul_add(t1, t328, t0 * t327);
+        let t330 = 9.81 * t1 * t2;
+        let t331 = -9.81 * t1 * t3;
+        let t332 = t72 * t2;
+        let t333 = mul_add(t3, t64, -t332);
+        let t334 = t204 * t2;
+        let t335 = mul_add(t3, t196, -t334);
+        let t336 = t335 - t333;
+        let t337 = t201 - t69;
+        let t338 = mul_add(t1, t337, t0 * t336);
+        let t339 = t72 * t3;
+        let t340 = t204 * t3;
+        let t341 = t64 - t196;
+        let t342 = mul_add(t2, t341, t339 - t340);
+        let t343 = t201 - t69;
+        let t344 = mul_add(t74, t3, t332);
+        let t345 = -t63;
+        let t346 = mul_add(t206, t3, t334);
+        let t347 = t346 - t344;
+        let t348 = mul_add(t0, t347, mul_add(-t1, t345, t313));
+        let t349 = t74 - t206;
+        let t350 = mul_add(t2, t349, t340 - t339);
+        let t351 = t186 + t63;
+        let t352 = -t73;
+        let t353 = mul_add(-t2, t75, t3 * t352);
+        let t354 = t66 - t71;
+        let t355 = -t205;
+        let t356 = mul_add(-t2, t207, t3 * t355);
+        let t357 = t198 - t203;
+        let t358 = t356 - t353;
+        let t359 = t357 - t354;
+        let t360 = mul_add(t1, t359, t0 * t358);
+        let t361 = t352 - t355;
+        let t362 = t75 - t207;
+        let t363 = mul_add(t3, t362, t2 * t361);
+        let t364 = t357 - t354;
+        let t365 = t67 - t71;
+        let t366 = mul_add(-t2, t365, t3 * t70);
+        let t367 = t199 - t203;
+        let t368 = mul_add(-t2, t367, t3 * t202);
+        let t369 = t368 - t366;
+        let t370 = t212 - t82;
+        let t371 = mul_add(t1, t370, t0 * t369);
+        let t372 = t70 - t202;
+        let t373 = t365 - t367;
+        let t374 = mul_add(t3, t373, t2 * t372);
+        let t375 = t212 - t82;
+        let t376 = t66 - t67;
+        let t377 = t63 - t69;
+        let t378 = mul_add(-t2, t377, t3 * t376);
+        let t379 = -t81;
+        let t380 = t198 - t199;
+        let t381 = -t186 - t201;
+        let t382 = mul_add(-t2, t381, t3 * t380);
+        let t383 = -t210;
+        let t384 = t382 - t378;
+        let t385 = t383 - t379;
+        let t386 = mul_add(t1, t385, t0 * t384);
+        let t387 = t376 - t380;
+        let t388 = t377 - t381;
+        let t389 = mul_add(t3, t388, t2 * t387);
+        let t390 = t81 - t210;
+        let t391 = t4 * t99;
+        let t392 = mul_add(t5, t96, -t391);
+        let t393 = t5 * t99;
+        let t394 = mul_add(t4, t96, t393);
+        let t395 = mul_add(p.d3, t103, -t4 * t85);
+        let t396 = mul_add(-p.a4, t394, mul_add(p.d3, t392, t90 - t89));
+        let t397 = mul_add(-t2, t396, t3 * t395);
+        let t398 = mul_add(p.a4, t103, -t5 * t85);
+        let t399 = mul_add(-t4, t228, t5 * t225);
+        let t400 = mul_add(t5, t228, t4 * t225);
+        let t401 = mul_add(p.d3, t232, -t4 * t213);
+        let t402 = mul_add(-p.a4, t400, mul_add(p.d3, t399, t219 - t218));
+        let t403 = mul_add(-t2, t402, t3 * t401);
+        let t404 = mul_add(p.a4, t232, -t5 * t213);
+        let t405 = t403 - t397;
+        let t406 = t404 - t398;
+        let t407 = mul_add(t1, t406, t0 * t405);
+        let t408 = t395 - t401;
+        let t409 = t396 - t402;
+        let t410 = mul_add(t3, t409, t2 * t408);
+        let t411 = t404 - t398;
+        let t412 = t89 - t90 - t218 + t219;
+        let t413 = -t85;
+        let t414 = mul_add(-t4, t101, t5 * t98);
+        let t415 = mul_add(t5, t101, t4 * t98);
+        let t416 = mul_add(p.d3, t105, t5 * t413);
+        let t417 = mul_add(-p.a4, t415, mul_add(p.d3, t414, t87 + t88));
+        let t418 = mul_add(-t2, t417, t3 * t416);
+        let t419 = mul_add(p.a4, t105, -t4 * t413);
+        let t420 = -t213;
+        let t421 = mul_add(-t4, t230, t5 * t227);
+        let t422 = mul_add(t5, t230, t4 * t227);
+        let t423 = mul_add(p.d3, t234, t5 * t420);
+        let t424 = mul_add(-p.a4, t422, mul_add(p.d3, t421, t216 + t217));
+        let t425 = mul_add(-t2, t424, t3 * t423);
+        let t426 = mul_add(p.a4, t234, -t4 * t420);
+        let t427 = t425 - t418;
+        let t428 = t426 - t419;
+        let t429 = mul_add(t1, t428, t0 * t427);
+        let t430 = t416 - t423;
+        let t431 = t417 - t424;
+        let t432 = mul_add(t3, t431, t2 * t430);
+        let t433 = t426 - t419;
+        let t434 = t216 - t87 - t88 + t217;
+        let t435 = t102 * t4;
+        let t436 = t102 * t5;
+        let t437 = mul_add(t5, t93, -t435);
+        let t438 = mul_add(-t97, t2, t3 * t437);
+        let t439 = mul_add(-t4, t93, -t436);
+        let t440 = t231 * t4;
+        let t441 = t231 * t5;
+        let t442 = mul_add(t5, t221, -t440);
+        let t443 = mul_add(-t226, t2, t3 * t442);
+        let t444 = mul_add(-t4, t221, -t441);
+        let t445 = t443 - t438;
+        let t446 = t444 - t439;
+        let t447 = mul_add(t1, t446, t0 * t445);
+        let t448 = t437 - t442;
+        let t449 = t97 - t226;
+        let t450 = mul_add(t3, t449, t2 * t448);
+        let t451 = t444 - t439;
+        let t452 = t226 - t97;
+        let t453 = mul_add(t104, t5, t435);
+        let t454 = -t92;
+        let t455 = mul_add(-t2, t454, t3 * t453);
+        let t456 = mul_add(-t104, t4, t436);
+        let t457 = mul_add(t233, t5, t440);
+        let t458 = mul_add(-t2, t197, t3 * t457);
+        let t459 = mul_add(-t233, t4, t441);
+        let t460 = t458 - t455;
+        let t461 = t459 - t456;
+        let t462 = mul_add(t1, t461, t0 * t460);
+        let t463 = t453 - t457;
+        let t464 = t454 - t197;
+        let t465 = mul_add(t3, t464, t2 * t463);
+        let t466 = t459 - t456;
+        let t467 = t92 + t197;
+        let t468 = -t103;
+        let t469 = mul_add(-t4, t105, t5 * t468);
+        let t470 = t94 - t100;
+        let t471 = mul_add(-t2, t470, t3 * t469);
+        let t472 = mul_add(-t5, t105, -t4 * t468);
+        let t473 = -t232;
+        let t474 = mul_add(-t4, t234, t5 * t473);
+        let t475 = t223 - t229;
+        let t476 = mul_add(-t2, t475, t3 * t474);
+        let t477 = mul_add(-t5, t234, -t4 * t473);
+        let t478 = t476 - t471;
+        let t479 = t477 - t472;
+        let t480 = mul_add(t1, t479, t0 * t478);
+        let t481 = t469 - t474;
+        let t482 = t470 - t475;
+        let t483 = mul_add(t3, t482, t2 * t481);
+        let t484 = t477 - t472;
+        let t485 = t475 - t470;
+        let t486 = t95 - t100;
+        let t487 = mul_add(-t4, t486, t393);
+        let t488 = t104 - t93;
+        let t489 = mul_add(-t2, t488, t3 * t487);
+        let t490 = mul_add(-t5, t486, -t391);
+        let t491 = t226 - t197;
+        let t492 = t224 - t229;
+        let t493 = mul_add(-t4, t492, t5 * t491);
+        let t494 = t233 - t221;
+        let t495 = mul_add(-t2, t494, t3 * t493);
+        let t496 = mul_add(-t5, t492, -t4 * t491);
+        let t497 = t495 - t489;
+        let t498 = t496 - t490;
+        let t499 = mul_add(t1, t498, t0 * t497);
+        let t500 = t487 - t493;
+        let t501 = t488 - t494;
+        let t502 = mul_add(t3, t501, t2 * t500);
+        let t503 = t496 - t490;
+        let t504 = t494 - t488;
+        let t505 = t94 - t95;
+        let t506 = -t98;
+        let t507 = mul_add(-t4, t506, t5 * t505);
+        let t508 = t79 - t78 + t80 - t102;
+        let t509 = mul_add(-t2, t508, t3 * t507);
+        let t510 = mul_add(-t5, t506, -t4 * t505);
+        let t511 = t223 - t224;
+        let t512 = -t226 - t197;
+        let t513 = mul_add(-t4, t512, t5 * t511);
+        let t514 = -t231 - t222;
+        let t515 = mul_add(-t2, t514, t3 * t513);
+        let t516 = mul_add(-t5, t512, -t4 * t511);
+        let t517 = t515 - t509;
+        let t518 = t516 - t510;
+        let t519 = mul_add(t1, t518, t0 * t517);
+        let t520 = t507 - t513;
+        let t521 = t508 - t514;
+        let t522 = mul_add(t3, t521, t2 * t520);
+        let t523 = t516 - t510;
+        let t524 = t514 - t508;
+        let t525 = -t109;
+        let t526 = t6 * t124;
+        let t527 = t7 * t124;
+        let t528 = mul_add(-t6, t121, -t527);
+        let t529 = t7 * t525;
+        let t530 = p.a5 * t128;
+        let t531 = mul_add(t7, t121, -t526);
+        let t532 = mul_add(-p.a5, t528, -t113 - t114);
+        let t533 = mul_add(-t4, t128, t5 * t531);
+        let t534 = mul_add(t5, t128, t4 * t531);
+        let t535 = mul_add(p.d3, t528, mul_add(-t4, t532, -t5 * t6 * t525));
+        let t536 = mul_add(-p.a4, t534, mul_add(p.d3, t533, t529 - t530));
+        let t537 = mul_add(-t2, t536, t3 * t535);
+        let t538 = mul_add(p.a4, t528, mul_add(-t5, t532, t4 * t6 * t525));
+        let t539 = -t238;
+        let t540 = t6 * t252;
+        let t541 = t7 * t252;
+        let t542 = mul_add(-t6, t249, -t541);
+        let t543 = t7 * t539;
+        let t544 = p.a5 * t256;
+        let t545 = mul_add(t7, t249, -t540);
+        let t546 = mul_add(-p.a5, t542, -t242 - t243);
+        let t547 = mul_add(-t4, t256, t5 * t545);
+        let t548 = mul_add(t5, t256, t4 * t545);
+        let t549 = mul_add(p.d3, t542, mul_add(-t4, t546, -t5 * t6 * t539));
+        let t550 = mul_add(-p.a4, t548, mul_add(p.d3, t547, t543 - t544));
+        let t551 = mul_add(-t2, t550, t3 * t549);
+        let t552 = mul_add(p.a4, t542, mul_add(-t5, t546, t4 * t6 * t539));
+        let t553 = t551 - t537;
+        let t554 = t552 - t538;
+        let t555 = mul_add(t1, t554, t0 * t553);
+        let t556 = t535 - t549;
+        let t557 = t536 - t550;
+        let t558 = mul_add(t3, t557, t2 * t556);
+        let t559 = t552 - t538;
+        let t560 = t530 - t529 + t543 - t544;
+        let t561 = t242 - t113 - t114 + t243;
+        let t562 = mul_add(-t7, t126, -t6 * t123);
+        let t563 = t6 * t109;
+        let t564 = p.a5 * t130;
+        let t565 = mul_add(-t6, t126, t7 * t123);
+        let t566 = mul_add(-p.a5, t562, t112 - t111);
+        let t567 = mul_add(-t4, t130, t5 * t565);
+        let t568 = mul_add(t5, t130, t4 * t565);
+        let t569 = mul_add(p.d3, t562, mul_add(-t4, t566, t5 * t7 * t109));
+        let t570 = mul_add(-p.a4, t568, mul_add(p.d3, t567, t563 - t564));
+        let t571 = mul_add(-t2, t570, t3 * t569);
+        let t572 = mul_add(p.a4, t562, mul_add(-t5, t566, -t4 * t7 * t109));
+        let t573 = mul_add(-t7, t254, -t6 * t251);
+        let t574 = t6 * t238;
+        let t575 = p.a5 * t258;
+        let t576 = mul_add(-t6, t254, t7 * t251);
+        let t577 = mul_add(-p.a5, t573, t241 - t240);
+        let t578 = mul_add(-t4, t258, t5 * t576);
+        let t579 = mul_add(t5, t258, t4 * t576);
+        let t580 = mul_add(p.d3, t573, mul_add(-t4, t577, t5 * t7 * t238));
+        let t581 = mul_add(-p.a4, t579, mul_add(p.d3, t578, t574 - t575));
+        let t582 = mul_add(-t2, t581, t3 * t580);
+        let t583 = mul_add(p.a4, t573, mul_add(-t5, t577, -t4 * t7 * t238));
+        let t584 = t582 - t571;
+        let t585 = t583 - t572;
+        let t586 = mul_add(t1, t585, t0 * t584);
+        let t587 = t569 - t580;
+        let t588 = t570 - t581;
+        let t589 = mul_add(t3, t588, t2 * t587);
+        let t590 = t583 - t572;
+        let t591 = t564 - t563 + t574 - t575;
+        let t592 = t112 - t111 + t240 - t241;
+        let t593 = t127 * t6;
+        let t594 = t127 * t7;
+        let t595 = mul_add(t7, t117, -t593);
+        let t596 = mul_add(t122, t4, t5 * t595);
+        let t597 = mul_add(t6, t117, t594);
+        let t598 = mul_add(-t2, t597, t3 * t596);
+        let t599 = mul_add(t122, t5, -t4 * t595);
+        let t600 = t255 * t6;
+        let t601 = t255 * t7;
+        let t602 = mul_add(t7, t245, -t600);
+        let t603 = mul_add(t250, t4, t5 * t602);
+        let t604 = mul_add(t6, t245, t601);
+        let t605 = mul_add(-t2, t604, t3 * t603);
+        let t606 = mul_add(t250, t5, -t4 * t602);
+        let t607 = t605 - t598;
+        let t608 = t606 - t599;
+        let t609 = mul_add(t1, t608, t0 * t607);
+        let t610 = t596 - t603;
+        let t611 = t597 - t604;
+        let t612 = mul_add(t3, t611, t2 * t610);
+        let t613 = t606 - t599;
+        let t614 = t604 - t597;
+        let t615 = t250 - t122;
+        let t616 = mul_add(t129, t7, t593);
+        let t617 = mul_add(-t4, t116, t5 * t616);
+        let t618 = mul_add(t129, t6, -t594);
+        let t619 = mul_add(-t2, t618, t3 * t617);
+        let t620 = mul_add(-t5, t116, -t4 * t616);
+        let t621 = mul_add(t257, t7, t600);
+        let t622 = mul_add(-t4, t222, t5 * t621);
+        let t623 = mul_add(t257, t6, -t601);
+        let t624 = mul_add(-t2, t623, t3 * t622);
+        let t625 = mul_add(-t5, t222, -t4 * t621);
+        let t626 = t624 - t619;
+        let t627 = t625 - t620;
+        let t628 = mul_add(t1, t627, t0 * t626);
+        let t629 = t617 - t622;
+        let t630 = t618 - t623;
+        let t631 = mul_add(t3, t630, t2 * t629);
+        let t632 = t625 - t620;
+        let t633 = t623 - t618;
+        let t634 = t116 - t222;
+        let t635 = -t128;
+        let t636 = mul_add(-t6, t130, t7 * t635);
+        let t637 = t125 - t119;
+        let t638 = mul_add(-t4, t637, t5 * t636);
+        let t639 = mul_add(t7, t130, t6 * t635);
+        let t640 = mul_add(-t2, t639, t3 * t638);
+        let t641 = mul_add(-t5, t637, -t4 * t636);
+        let t642 = -t256;
+        let t643 = mul_add(-t6, t258, t7 * t642);
+        let t644 = t253 - t247;
+        let t645 = mul_add(-t4, t644, t5 * t643);
+        let t646 = mul_add(t7, t258, t6 * t642);
+        let t647 = mul_add(-t2, t646, t3 * t645);
+        let t648 = mul_add(-t5, t644, -t4 * t643);
+        let t649 = t647 - t640;
+        let t650 = t648 - t641;
+        let t651 = mul_add(t1, t650, t0 * t649);
+        let t652 = t638 - t645;
+        let t653 = t639 - t646;
+        let t654 = mul_add(t3, t653, t2 * t652);
+        let t655 = t648 - t641;
+        let t656 = t646 - t639;
+        let t657 = t637 - t644;
+        let t658 = t120 - t125;
+        let t659 = mul_add(-t6, t658, t527);
+        let t660 = -t134;
+        let t661 = mul_add(-t4, t660, t5 * t659);
+        let t662 = mul_add(t7, t658, t526);
+        let t663 = mul_add(-t2, t662, t3 * t661);
+        let t664 = mul_add(-t5, t660, -t4 * t659);
+        let t665 = t248 - t253;
+        let t666 = mul_add(-t6, t665, t541);
+        let t667 = -t262;
+        let t668 = mul_add(-t4, t667, t5 * t666);
+        let t669 = mul_add(t7, t665, t540);
+        let t670 = mul_add(-t2, t669, t3 * t668);
+        let t671 = mul_add(-t5, t667, -t4 * t666);
+        let t672 = t670 - t663;
+        let t673 = t671 - t664;
+        let t674 = mul_add(t1, t673, t0 * t672);
+        let t675 = t661 - t668;
+        let t676 = t662 - t669;
+        let t677 = mul_add(t3, t676, t2 * t675);
+        let t678 = t671 - t664;
+        let t679 = t669 - t662;
+        let t680 = t262 - t134;
+        let t681 = t119 - t120;
+        let t682 = -t123;
+        let t683 = mul_add(-t6, t682, t7 * t681);
+        let t684 = mul_add(-t4, t133, t5 * t683);
+        let t685 = mul_add(t7, t682, t6 * t681);
+        let t686 = mul_add(-t2, t685, t3 * t684);
+        let t687 = mul_add(-t5, t133, -t4 * t683);
+        let t688 = t247 - t248;
+        let t689 = -t251;
+        let t690 = mul_add(-t6, t689, t7 * t688);
+        let t691 = mul_add(-t4, t261, t5 * t690);
+        let t692 = mul_add(t7, t689, t6 * t688);
+        let t693 = mul_add(-t2, t692, t3 * t691);
+        let t694 = mul_add(-t5, t261, -t4 * t690);
+        let t695 = t693 - t686;
+        let t696 = t694 - t687;
+        let t697 = mul_add(t1, t696, t0 * t695);
+        let t698 = t684 - t691;
+        let t699 = t685 - t692;
+        let t700 = mul_add(t3, t699, t2 * t698);
+        let t701 = t694 - t687;
+        let t702 = t692 - t685;
+        let t703 = t133 - t261;
+        let t704 = t8 * t152;
+        let t705 = mul_add(t9, t149, -t704);
+        let t706 = t9 * t152;
+        let t707 = t9 * t137;
+        let t708 = -t156;
+        let t709 = mul_add(t8, t149, t706);
+        let t710 = mul_add(p.d5, t156, -t8 * t137);
+        let t711 = mul_add(p.d5, t705, t142 - t141);
+        let t712 = mul_add(-t7, t708, -t6 * t705);
+        let t713 = t6 * t710;
+        let t714 = t7 * t711;
+        let t715 = p.a5 * t709;
+        let t716 = mul_add(-t6, t708, t7 * t705);
+        let t717 = mul_add(-t6, t711, t7 * t710);
+        let t718 = mul_add(-p.a5, t712, t707);
+        let t719 = mul_add(-t4, t709, t5 * t716);
+        let t720 = mul_add(t5, t709, t4 * t716);
+        let t721 = mul_add(p.d3, t712, mul_add(-t4, t718, t5 * t717));
+        let t722 = mul_add(-p.a4, t720, mul_add(p.d3, t719, t713 + t714 - t715));
+        let t723 = mul_add(-t2, t722, t3 * t721);
+        let t724 = mul_add(p.a4, t712, mul_add(-t5, t718, -t4 * t717));
+        let t725 = mul_add(-t8, t279, t9 * t276);
+        let t726 = t9 * t265;
+        let t727 = -t283;
+        let t728 = mul_add(t9, t279, t8 * t276);
+        let t729 = mul_add(p.d5, t283, -t8 * t265);
+        let t730 = mul_add(p.d5, t725, t270 - t269);
+        let t731 = mul_add(-t7, t727, -t6 * t725);
+        let t732 = t6 * t729;
+        let t733 = t7 * t730;
+        let t734 = p.a5 * t728;
+        let t735 = mul_add(-t6, t727, t7 * t725);
+        let t736 = mul_add(-t6, t730, t7 * t729);
+        let t737 = mul_add(-p.a5, t731, t726);
+        let t738 = mul_add(-t4, t728, t5 * t735);
+        let t739 = mul_add(t5, t728, t4 * t735);
+        let t740 = mul_add(p.d3, t731, mul_add(-t4, t737, t5 * t736));
+        let t741 = mul_add(-p.a4, t739, mul_add(p.d3, t738, t732 + t733 - t734));
+        let t742 = mul_add(-t2, t741, t3 * t740);
+        let t743 = mul_add(p.a4, t731, mul_add(-t5, t737, -t4 * t736));
+        let t744 = t742 - t723;
+        let t745 = t743 - t724;
+        let t746 = mul_add(t1, t745, t0 * t744);
+        let t747 = t721 - t740;
+        let t748 = t722 - t741;
+        let t749 = mul_add(t3, t748, t2 * t747);
+        let t750 = t743 - t724;
+        let t751 = t715 - t713 - t714 + t732 + t733 - t734;
+        let t752 = t707 - t726;
+        let t753 = t141 - t142 - t269 + t270;
+        let t754 = -t137;
+        let t755 = mul_add(-t8, t154, t9 * t151);
+        let t756 = t8 * t754;
+        let t757 = -t158;
+        let t758 = mul_add(t9, t154, t8 * t151);
+        let t759 = mul_add(p.d5, t158, t9 * t754);
+        let t760 = mul_add(p.d5, t755, t139 + t140);
+        let t761 = mul_add(-t7, t757, -t6 * t755);
+        let t762 = t6 * t759;
+        let t763 = t7 * t760;
+        let t764 = p.a5 * t758;
+        let t765 = mul_add(-t6, t757, t7 * t755);
+        let t766 = mul_add(-t6, t760, t7 * t759);
+        let t767 = mul_add(-p.a5, t761, t756);
+        let t768 = mul_add(-t4, t758, t5 * t765);
+        let t769 = mul_add(t5, t758, t4 * t765);
+        let t770 = mul_add(p.d3, t761, mul_add(-t4, t767, t5 * t766));
+        let t771 = mul_add(-p.a4, t769, mul_add(p.d3, t768, t762 + t763 - t764));
+        let t772 = mul_add(-t2, t771, t3 * t770);
+        let t773 = mul_add(p.a4, t761, mul_add(-t5, t767, -t4 * t766));
+        let t774 = -t265;
+        let t775 = mul_add(-t8, t281, t9 * t278);
+        let t776 = t8 * t774;
+        let t777 = -t285;
+        let t778 = mul_add(t9, t281, t8 * t278);
+        let t779 = mul_add(p.d5, t285, t9 * t774);
+        let t780 = mul_add(p.d5, t775, t267 + t268);
+        let t781 = mul_add(-t7, t777, -t6 * t775);
+        let t782 = t6 * t779;
+        let t783 = t7 * t780;
+        let t784 = p.a5 * t778;
+        let t785 = mul_add(-t6, t777, t7 * t775);
+        let t786 = mul_add(-t6, t780, t7 * t779);
+        let t787 = mul_add(-p.a5, t781, t776);
+        let t788 = mul_add(-t4, t778, t5 * t785);
+        let t789 = mul_add(t5, t778, t4 * t785);
+        let t790 = mul_add(p.d3, t781, mul_add(-t4, t787, t5 * t786));
+        let t791 = mul_add(-p.a4, t789, mul_add(p.d3, t788, t782 + t783 - t784));
+        let t792 = mul_add(-t2, t791, t3 * t790);
+        let t793 = mul_add(p.a4, t781, mul_add(-t5, t787, -t4 * t786));
+        let t794 = t792 - t772;
+        let t795 = t793 - t773;
+        let t796 = mul_add(t1, t795, t0 * t794);
+        let t797 = t770 - t790;
+        let t798 = t771 - t791;
+        let t799 = mul_add(t3, t798, t2 * t797);
+        let t800 = t793 - t773;
+        let t801 = t764 - t762 - t763 + t782 + t783 - t784;
+        let t802 = t756 - t776;
+        let t803 = t267 - t139 - t140 + t268;
+        let t804 = t155 * t8;
+        let t805 = t155 * t9;
+        let t806 = mul_add(t9, t145, -t804);
+        let t807 = mul_add(-t150, t6, t7 * t806);
+        let t808 = mul_add(t8, t145, t805);
+        let t809 = mul_add(-t4, t808, t5 * t807);
+        let t810 = mul_add(t150, t7, t6 * t806);
+        let t811 = mul_add(-t2, t810, t3 * t809);
+        let t812 = mul_add(-t5, t808, -t4 * t807);
+        let t813 = t282 * t8;
+        let t814 = t282 * t9;
+        let t815 = mul_add(t9, t272, -t813);
+        let t816 = mul_add(-t277, t6, t7 * t815);
+        let t817 = mul_add(t8, t272, t814);
+        let t818 = mul_add(-t4, t817, t5 * t816);
+        let t819 = mul_add(t277, t7, t6 * t815);
+        let t820 = mul_add(-t2, t819, t3 * t818);
+        let t821 = mul_add(-t5, t817, -t4 * t816);
+        let t822 = t820 - t811;
+        let t823 = t821 - t812;
+        let t824 = mul_add(t1, t823, t0 * t822);
+        let t825 = t809 - t818;
+        let t826 = t810 - t819;
+        let t827 = mul_add(t3, t826, t2 * t825);
+        let t828 = t821 - t812;
+        let t829 = t819 - t810;
+        let t830 = t808 - t817;
+        let t831 = t277 - t150;
+        let t832 = mul_add(t157, t9, t804);
+        let t833 = -t144;
+        let t834 = mul_add(-t6, t833, t7 * t832);
+        let t835 = mul_add(t157, t8, -t805);
+        let t836 = mul_add(-t4, t835, t5 * t834);
+        let t837 = mul_add(t7, t833, t6 * t832);
+        let t838 = mul_add(-t2, t837, t3 * t836);
+        let t839 = mul_add(-t5, t835, -t4 * t834);
+        let t840 = mul_add(t284, t9, t813);
+        let t841 = mul_add(-t6, t246, t7 * t840);
+        let t842 = mul_add(t284, t8, -t814);
+        let t843 = mul_add(-t4, t842, t5 * t841);
+        let t844 = mul_add(t7, t246, t6 * t840);
+        let t845 = mul_add(-t2, t844, t3 * t843);
+        let t846 = mul_add(-t5, t842, -t4 * t841);
+        let t847 = t845 - t838;
+        let t848 = t846 - t839;
+        let t849 = mul_add(t1, t848, t0 * t847);
+        let t850 = t836 - t843;
+        let t851 = t837 - t844;
+        let t852 = mul_add(t3, t851, t2 * t850);
+        let t853 = t846 - t839;
+        let t854 = t844 - t837;
+        let t855 = t835 - t842;
+        let t856 = t246 + t144;
+        let t857 = mul_add(-t8, t158, t9 * t708);
+        let t858 = t147 - t153;
+        let t859 = mul_add(-t6, t858, t7 * t857);
+        let t860 = mul_add(t9, t158, t8 * t708);
+        let t861 = mul_add(-t4, t860, t5 * t859);
+        let t862 = mul_add(t7, t858, t6 * t857);
+        let t863 = mul_add(-t2, t862, t3 * t861);
+        let t864 = mul_add(-t5, t860, -t4 * t859);
+        let t865 = mul_add(-t8, t285, t9 * t727);
+        let t866 = t274 - t280;
+        let t867 = mul_add(-t6, t866, t7 * t865);
+        let t868 = mul_add(t9, t285, t8 * t727);
+        let t869 = mul_add(-t4, t868, t5 * t867);
+        let t870 = mul_add(t7, t866, t6 * t865);
+        let t871 = mul_add(-t2, t870, t3 * t869);
+        let t872 = mul_add(-t5, t868, -t4 * t867);
+        let t873 = t871 - t863;
+        let t874 = t872 - t864;
+        let t875 = mul_add(t1, t874, t0 * t873);
+        let t876 = t861 - t869;
+        let t877 = t862 - t870;
+        let t878 = mul_add(t3, t877, t2 * t876);
+        let t879 = t872 - t864;
+        let t880 = t870 - t862;
+        let t881 = t860 - t868;
+        let t882 = t866 - t858;
+        let t883 = t148 - t153;
+        let t884 = mul_add(-t8, t883, t706);
+        let t885 = t157 - t145;
+        let t886 = mul_add(-t6, t885, t7 * t884);
+        let t887 = mul_add(t9, t883, t704);
+        let t888 = mul_add(-t4, t887, t5 * t886);
+        let t889 = mul_add(t7, t885, t6 * t884);
+        let t890 = mul_add(-t2, t889, t3 * t888);
+        let t891 = mul_add(-t5, t887, -t4 * t886);
+        let t892 = t277 - t246;
+        let t893 = t275 - t280;
+        let t894 = mul_add(-t8, t893, t9 * t892);
+        let t895 = t284 - t272;
+        let t896 = mul_add(-t6, t895, t7 * t894);
+        let t897 = mul_add(t9, t893, t8 * t892);
+        let t898 = mul_add(-t4, t897, t5 * t896);
+        let t899 = mul_add(t7, t895, t6 * t894);
+        let t900 = mul_add(-t2, t899, t3 * t898);
+        let t901 = mul_add(-t5, t897, -t4 * t896);
+        let t902 = t900 - t890;
+        let t903 = t901 - t891;
+        let t904 = mul_add(t1, t903, t0 * t902);
+        let t905 = t888 - t898;
+        let t906 = t889 - t899;
+        let t907 = mul_add(t3, t906, t2 * t905);
+        let t908 = t901 - t891;
+        let t909 = t899 - t889;
+        let t910 = t887 - t897;
+        let t911 = t895 - t885;
+        let t912 = t147 - t148;
+        let t913 = -t151;
+        let t914 = mul_add(-t8, t913, t9 * t912);
+        let t915 = -t155 - t146;
+        let t916 = mul_add(-t6, t915, t7 * t914);
+        let t917 = mul_add(t9, t913, t8 * t912);
+        let t918 = mul_add(-t4, t917, t5 * t916);
+        let t919 = mul_add(t7, t915, t6 * t914);
+        let t920 = mul_add(-t2, t919, t3 * t918);
+        let t921 = mul_add(-t5, t917, -t4 * t916);
+        let t922 = t274 - t275;
+        let t923 = -t277 - t246;
+        let t924 = mul_add(-t8, t923, t9 * t922);
+        let t925 = -t282 - t273;
+        let t926 = mul_add(-t6, t925, t7 * t924);
+        let t927 = mul_add(t9, t923, t8 * t922);
+        let t928 = mul_add(-t4, t927, t5 * t926);
+        let t929 = mul_add(t7, t925, t6 * t924);
+        let t930 = mul_add(-t2, t929, t3 * t928);
+        let t931 = mul_add(-t5, t927, -t4 * t926);
+        let t932 = t930 - t920;
+        let t933 = t931 - t921;
+        let t934 = mul_add(t1, t933, t0 * t932);
+        let t935 = t918 - t928;
+        let t936 = t919 - t929;
+        let t937 = mul_add(t3, t936, t2 * t935);
+        let t938 = t931 - t921;
+        let t939 = t929 - t919;
+        let t940 = t917 - t927;
+        let t941 = t925 - t915;
+        let t942 = t10 * t178;
+        let t943 = t11 * t178;
+        let t944 = mul_add(t10, t175, t943);
+        let t945 = t11 * t165;
+        let t946 = p.a7 * t182;
+        let t947 = mul_add(t11, t175, -t942);
+        let t948 = -t182;
+        let t949 = mul_add(-p.a7, t944, t170 - t169);
+        let t950 = mul_add(-t8, t948, t9 * t947);
+        let t951 = t8 * t10 * t165;
+        let t952 = t9 * t949;
+        let t953 = -t944;
+        let t954 = mul_add(t9, t948, t8 * t947);
+        let t955 = mul_add(p.d5, t944, mul_add(-t8, t949, -t9 * t10 * t165));
+        let t956 = mul_add(p.d5, t950, t946 - t945);
+        let t957 = mul_add(-t7, t953, -t6 * t950);
+        let t958 = t6 * t955;
+        let t959 = t7 * t956;
+        let t960 = p.a5 * t954;
+        let t961 = mul_add(-t6, t953, t7 * t950);
+        let t962 = mul_add(-t6, t956, t7 * t955);
+        let t963 = mul_add(-p.a5, t957, t952 - t951);
+        let t964 = mul_add(-t4, t954, t5 * t961);
+        let t965 = mul_add(t5, t954, t4 * t961);
+        let t966 = mul_add(p.d3, t957, mul_add(-t4, t963, t5 * t962));
+        let t967 = mul_add(-p.a4, t965, mul_add(p.d3, t964, t958 + t959 - t960));
+        let t968 = mul_add(-t2, t967, t3 * t966);
+        let t969 = mul_add(p.a4, t957, mul_add(-t5, t963, -t4 * t962));
+        let t970 = mul_add(t11, t305, t10 * t302);
+        let t971 = t11 * t292;
+        let t972 = p.a7 * t309;
+        let t973 = mul_add(-t10, t305, t11 * t302);
+        let t974 = -t309;
+        let t975 = mul_add(-p.a7, t970, t297 - t296);
+        let t976 = mul_add(-t8, t974, t9 * t973);
+        let t977 = t8 * t10 * t292;
+        let t978 = t9 * t975;
+        let t979 = -t970;
+        let t980 = mul_add(t9, t974, t8 * t973);
+        let t981 = mul_add(p.d5, t970, mul_add(-t8, t975, -t9 * t10 * t292));
+        let t982 = mul_add(p.d5, t976, t972 - t971);
+        let t983 = mul_add(-t7, t979, -t6 * t976);
+        let t984 = t6 * t981;
+        let t985 = t7 * t982;
+        let t986 = p.a5 * t980;
+        let t987 = mul_add(-t6, t979, t7 * t976);
+        let t988 = mul_add(-t6, t982, t7 * t981);
+        let t989 = mul_add(-p.a5, t983, t978 - t977);
+        let t990 = mul_add(-t4, t980, t5 * t987);
+        let t991 = mul_add(t5, t980, t4 * t987);
+        let t992 = mul_add(p.d3, t983, mul_add(-t4, t989, t5 * t988));
+        let t993 = mul_add(-p.a4, t991, mul_add(p.d3, t990, t984 + t985 - t986));
+        let t994 = mul_add(-t2, t993, t3 * t992);
+        let t995 = mul_add(p.a4, t983, mul_add(-t5, t989, -t4 * t988));
+        let t996 = t994 - t968;
+        let t997 = t995 - t969;
+        let t998 = mul_add(t1, t997, t0 * t996);
+        let t999 = t966 - t992;
+        let t1000 = t967 - t993;
+        let t1001 = mul_add(t3, t1000, t2 * t999);
+        let t1002 = t995 - t969;
+        let t1003 = t960 - t958 - t959 + t984 + t985 - t986;
+        let t1004 = t952 - t951 + t977 - t978;
+        let t1005 = t945 - t946 - t971 + t972;
+        let t1006 = t169 - t170 - t296 + t297;
+        let t1007 = -t165;
+        let t1008 = mul_add(t11, t180, t10 * t177);
+        let t1009 = t10 * t1007;
+        let t1010 = p.a7 * t184;
+        let t1011 = mul_add(-t10, t180, t11 * t177);
+        let t1012 = -t184;
+        let t1013 = mul_add(-p.a7, t1008, t167 + t168);
+        let t1014 = mul_add(-t8, t1012, t9 * t1011);
+        let t1015 = t8 * t11 * t1007;
+        let t1016 = t9 * t1013;
+        let t1017 = -t1008;
+        let t1018 = mul_add(t9, t1012, t8 * t1011);
+        let t1019 = mul_add(p.d5, t1008, mul_add(-t8, t1013, t9 * t11 * t1007));
+        let t1020 = mul_add(p.d5, t1014, t1010 - t1009);
+        let t1021 = mul_add(-t7, t1017, -t6 * t1014);
+        let t1022 = t6 * t1019;
+        let t1023 = t7 * t1020;
+        let t1024 = p.a5 * t1018;
+        let t1025 = mul_add(-t6, t1017, t7 * t1014);
+        let t1026 = mul_add(-t6, t1020, t7 * t1019);
+        let t1027 = mul_add(-p.a5, t1021, t1015 + t1016);
+        let t1028 = mul_add(-t4, t1018, t5 * t1025);
+        let t1029 = mul_add(t5, t1018, t4 * t1025);
+        let t1030 = mul_add(p.d3, t1021, mul_add(-t4, t1027, t5 * t1026));
+        let t1031 = mul_add(-p.a4, t1029, mul_add(p.d3, t1028, t1022 + t1023 - t1024));
+        let t1032 = mul_add(-t2, t1031, t3 * t1030);
+        let t1033 = mul_add(p.a4, t1021, mul_add(-t5, t1027, -t4 * t1026));
+        let t1034 = -t292;
+        let t1035 = mul_add(t11, t307, t10 * t304);
+        let t1036 = t10 * t1034;
+        let t1037 = p.a7 * t311;
+        let t1038 = mul_add(-t10, t307, t11 * t304);
+        let t1039 = -t311;
+        let t1040 = mul_add(-p.a7, t1035, t294 + t295);
+        let t1041 = mul_add(-t8, t1039, t9 * t1038);
+        let t1042 = t8 * t11 * t1034;
+        let t1043 = t9 * t1040;
+        let t1044 = -t1035;
+        let t1045 = mul_add(t9, t1039, t8 * t1038);
+        let t1046 = mul_add(p.d5, t1035, mul_add(-t8, t1040, t9 * t11 * t1034));
+        let t1047 = mul_add(p.d5, t1041, t1037 - t1036);
+        let t1048 = mul_add(-t7, t1044, -t6 * t1041);
+        let t1049 = t6 * t1046;
+        let t1050 = t7 * t1047;
+        let t1051 = p.a5 * t1045;
+        let t1052 = mul_add(-t6, t1044, t7 * t1041);
+        let t1053 = mul_add(-t6, t1047, t7 * t1046);
+        let t1054 = mul_add(-p.a5, t1048, t1042 + t1043);
+        let t1055 = mul_add(-t4, t1045, t5 * t1052);
+        let t1056 = mul_add(t5, t1045, t4 * t1052);
+        let t1057 = mul_add(p.d3, t1048, mul_add(-t4, t1054, t5 * t1053));
+        let t1058 = mul_add(-p.a4, t1056, mul_add(p.d3, t1055, t1049 + t1050 - t1051));
+        let t1059 = mul_add(-t2, t1058, t3 * t1057);
+        let t1060 = mul_add(p.a4, t1048, mul_add(-t5, t1054, -t4 * t1053));
+        let t1061 = t1059 - t1032;
+        let t1062 = t1060 - t1033;
+        let t1063 = mul_add(t1, t1062, t0 * t1061);
+        let t1064 = t1030 - t1057;
+        let t1065 = t1031 - t1058;
+        let t1066 = mul_add(t3, t1065, t2 * t1064);
+        let t1067 = t1060 - t1033;
+        let t1068 = t1024 - t1022 - t1023 + t1049 + t1050 - t1051;
+        let t1069 = t1015 + t1016 - t1042 - t1043;
+        let t1070 = t1009 - t1010 - t1036 + t1037;
+        let t1071 = t294 - t167 - t168 + t295;
+        let t1072 = t181 * t10;
+        let t1073 = t181 * t11;
+        let t1074 = mul_add(t11, t172, -t1072);
+        let t1075 = mul_add(-t176, t8, t9 * t1074);
+        let t1076 = mul_add(-t10, t172, -t1073);
+        let t1077 = mul_add(-t6, t1076, t7 * t1075);
+        let t1078 = mul_add(t176, t9, t8 * t1074);
+        let t1079 = mul_add(-t4, t1078, t5 * t1077);
+        let t1080 = mul_add(t7, t1076, t6 * t1075);
+        let t1081 = mul_add(-t2, t1080, t3 * t1079);
+        let t1082 = mul_add(-t5, t1078, -t4 * t1077);
+        let t1083 = t308 * t10;
+        let t1084 = t308 * t11;
+        let t1085 = mul_add(t11, t299, -t1083);
+        let t1086 = mul_add(-t303, t8, t9 * t1085);
+        let t1087 = mul_add(-t10, t299, -t1084);
+        let t1088 = mul_add(-t6, t1087, t7 * t1086);
+        let t1089 = mul_add(t303, t9, t8 * t1085);
+        let t1090 = mul_add(-t4, t1089, t5 * t1088);
+        let t1091 = mul_add(t7, t1087, t6 * t1086);
+        let t1092 = mul_add(-t2, t1091, t3 * t1090);
+        let t1093 = mul_add(-t5, t1089, -t4 * t1088);
+        let t1094 = t1092 - t1081;
+        let t1095 = t1093 - t1082;
+        let t1096 = mul_add(t1, t1095, t0 * t1094);
+        let t1097 = t1079 - t1090;
+        let t1098 = t1080 - t1091;
+        let t1099 = mul_add(t3, t1098, t2 * t1097);
+        let t1100 = t1093 - t1082;
+        let t1101 = t1091 - t1080;
+        let t1102 = t1078 - t1089;
+        let t1103 = t1087 - t1076;
+        let t1104 = t303 - t176;
+        let t1105 = mul_add(t183, t11, t1072);
+        let t1106 = t146 - qdd[6];
+        let t1107 = mul_add(-t8, t1106, t9 * t1105);
+        let t1108 = mul_add(-t183, t10, t1073);
+        let t1109 = mul_add(-t6, t1108, t7 * t1107);
+        let t1110 = mul_add(t9, t1106, t8 * t1105);
+        let t1111 = mul_add(-t4, t1110, t5 * t1109);
+        let t1112 = mul_add(t7, t1108, t6 * t1107);
+        let t1113 = mul_add(-t2, t1112, t3 * t1111);
+        let t1114 = mul_add(-t5, t1110, -t4 * t1109);
+        let t1115 = mul_add(t310, t11, t1083);
+        let t1116 = mul_add(-t8, t273, t9 * t1115);
+        let t1117 = mul_add(-t310, t10, t1084);
+        let t1118 = mul_add(-t6, t1117, t7 * t1116);
+        let t1119 = mul_add(t9, t273, t8 * t1115);
+        let t1120 = mul_add(-t4, t1119, t5 * t1118);
+        let t1121 = mul_add(t7, t1117, t6 * t1116);
+        let t1122 = mul_add(-t2, t1121, t3 * t1120);
+        let t1123 = mul_add(-t5, t1119, -t4 * t1118);
+        let t1124 = t1122 - t1113;
+        let t1125 = t1123 - t1114;
+        let t1126 = mul_add(t1, t1125, t0 * t1124);
+        let t1127 = t1111 - t1120;
+        let t1128 = t1112 - t1121;
+        let t1129 = mul_add(t3, t1128, t2 * t1127);
+        let t1130 = t1123 - t1114;
+        let t1131 = t1121 - t1112;
+        let t1132 = t1110 - t1119;
+        let t1133 = t1117 - t1108;
+        let t1134 = t273 - t1106;
+        let t1135 = mul_add(-t10, t184, t11 * t948);
+        let t1136 = t173 - t179;
+        let t1137 = mul_add(-t8, t1136, t9 * t1135);
+        let t1138 = mul_add(-t11, t184, -t10 * t948);
+        let t1139 = mul_add(-t6, t1138, t7 * t1137);
+        let t1140 = mul_add(t9, t1136, t8 * t1135);
+        let t1141 = mul_add(-t4, t1140, t5 * t1139);
+        let t1142 = mul_add(t7, t1138, t6 * t1137);
+        let t1143 = mul_add(-t2, t1142, t3 * t1141);
+        let t1144 = mul_add(-t5, t1140, -t4 * t1139);
+        let t1145 = mul_add(-t10, t311, t11 * t974);
+        let t1146 = t300 - t306;
+        let t1147 = mul_add(-t8, t1146, t9 * t1145);
+        let t1148 = mul_add(-t11, t311, -t10 * t974);
+        let t1149 = mul_add(-t6, t1148, t7 * t1147);
+        let t1150 = mul_add(t9, t1146, t8 * t1145);
+        let t1151 = mul_add(-t4, t1150, t5 * t1149);
+        let t1152 = mul_add(t7, t1148, t6 * t1147);
+        let t1153 = mul_add(-t2, t1152, t3 * t1151);
+        let t1154 = mul_add(-t5, t1150, -t4 * t1149);
+        let t1155 = t1153 - t1143;
+        let t1156 = t1154 - t1144;
+        let t1157 = mul_add(t1, t1156, t0 * t1155);
+        let t1158 = t1141 - t1151;
+        let t1159 = t1142 - t1152;
+        let t1160 = mul_add(t3, t1159, t2 * t1158);
+        let t1161 = t1154 - t1144;
+        let t1162 = t1152 - t1142;
+        let t1163 = t1140 - t1150;
+        let t1164 = t1148 - t1138;
+        let t1165 = t1146 - t1136;
+        let t1166 = t174 - t179;
+        let t1167 = mul_add(-t10, t1166, t943);
+        let t1168 = t183 - t172;
+        let t1169 = mul_add(-t8, t1168, t9 * t1167);
+        let t1170 = mul_add(-t11, t1166, -t942);
+        let t1171 = mul_add(-t6, t1170, t7 * t1169);
+        let t1172 = mul_add(t9, t1168, t8 * t1167);
+        let t1173 = mul_add(-t4, t1172, t5 * t1171);
+        let t1174 = mul_add(t7, t1170, t6 * t1169);
+        let t1175 = mul_add(-t2, t1174, t3 * t1173);
+        let t1176 = mul_add(-t5, t1172, -t4 * t1171);
+        let t1177 = t303 - t273;
+        let t1178 = t301 - t306;
+        let t1179 = mul_add(-t10, t1178, t11 * t1177);
+        let t1180 = t310 - t299;
+        let t1181 = mul_add(-t8, t1180, t9 * t1179);
+        let t1182 = mul_add(-t11, t1178, -t10 * t1177);
+        let t1183 = mul_add(-t6, t1182, t7 * t1181);
+        let t1184 = mul_add(t9, t1180, t8 * t1179);
+        let t1185 = mul_add(-t4, t1184, t5 * t1183);
+        let t1186 = mul_add(t7, t1182, t6 * t1181);
+        let t1187 = mul_add(-t2, t1186, t3 * t1185);
+        let t1188 = mul_add(-t5, t1184, -t4 * t1183);
+        let t1189 = t1187 - t1175;
+        let t1190 = t1188 - t1176;
+        let t1191 = mul_add(t1, t1190, t0 * t1189);
+        let t1192 = t1173 - t1185;
+        let t1193 = t1174 - t1186;
+        let t1194 = mul_add(t3, t1193, t2 * t1192);
+        let t1195 = t1188 - t1176;
+        let t1196 = t1186 - t1174;
+        let t1197 = t1172 - t1184;
+        let t1198 = t1182 - t1170;
+        let t1199 = t1180 - t1168;
+        let t1200 = t173 - t174;
+        let t1201 = -t177;
+        let t1202 = mul_add(-t10, t1201, t11 * t1200);
+        let t1203 = t162 - t161 + t163 - t181;
+        let t1204 = mul_add(-t8, t1203, t9 * t1202);
+        let t1205 = mul_add(-t11, t1201, -t10 * t1200);
+        let t1206 = mul_add(-t6, t1205, t7 * t1204);
+        let t1207 = mul_add(t9, t1203, t8 * t1202);
+        let t1208 = mul_add(-t4, t1207, t5 * t1206);
+        let t1209 = mul_add(t7, t1205, t6 * t1204);
+        let t1210 = mul_add(-t2, t1209, t3 * t1208);
+        let t1211 = mul_add(-t5, t1207, -t4 * t1206);
+        let t1212 = t300 - t301;
+        let t1213 = -t303 - t273;
+        let t1214 = mul_add(-t10, t1213, t11 * t1212);
+        let t1215 = t288 + t289 + t290 - t308;
+        let t1216 = mul_add(-t8, t1215, t9 * t1214);
+        let t1217 = mul_add(-t11, t1213, -t10 * t1212);
+        let t1218 = mul_add(-t6, t1217, t7 * t1216);
+        let t1219 = mul_add(t9, t1215, t8 * t1214);
+        let t1220 = mul_add(-t4, t1219, t5 * t1218);
+        let t1221 = mul_add(t7, t1217, t6 * t1216);
+        let t1222 = mul_add(-t2, t1221, t3 * t1220);
+        let t1223 = mul_add(-t5, t1219, -t4 * t1218);
+        let t1224 = t1222 - t1210;
+        let t1225 = t1223 - t1211;
+        let t1226 = mul_add(t1, t1225, t0 * t1224);
+        let t1227 = t1208 - t1220;
+        let t1228 = t1209 - t1221;
+        let t1229 = mul_add(t3, t1228, t2 * t1227);
+        let t1230 = t1223 - t1211;
+        let t1231 = t1221 - t1209;
+        let t1232 = t1207 - t1219;
+        let t1233 = t1217 - t1205;
+        let t1234 = t1215 - t1203;
+        *out = SMatrix::zeros();
+        out[(0, 0)] = qdd[0];
+        out[(0, 3)] = t314;
+        out[(0, 5)] = t318;
+        out[(0, 6)] = t323;
+        out[(0, 7)] = t329;
+        out[(0, 10)] = t338;
+        out[(0, 11)] = t348;
+        out[(0, 12)] = t360;
+        out[(0, 13)] = t371;
+        out[(0, 14)] = t386;
+        out[(0, 15)] = t407;
+        out[(0, 16)] = t429;
+        out[(0, 17)] = t447;
+        out[(0, 18)] = t462;
+        out[(0, 19)] = t480;
+        out[(0, 20)] = t499;
+        out[(0, 21)] = t519;
+        out[(0, 22)] = t555;
+        out[(0, 23)] = t586;
+        out[(0, 24)] = t609;
+        out[(0, 25)] = t628;
+        out[(0, 26)] = t651;
+        out[(0, 27)] = t674;
+        out[(0, 28)] = t697;
+        out[(0, 29)] = t746;
+        out[(0, 30)] = t796;
+        out[(0, 31)] = t824;
+        out[(0, 32)] = t849;
+        out[(0, 33)] = t875;
+        out[(0, 34)] = t904;
+        out[(0, 35)] = t934;
+        out[(0, 36)] = t998;
+        out[(0, 37)] = t1063;
+        out[(0, 38)] = t1096;
+        out[(0, 39)] = t1126;
+        out[(0, 40)] = t1157;
+        out[(0, 41)] = t1191;
+        out[(0, 42)] = t1226;
+        out[(1, 1)] = t16;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t315;
+        out[(1, 4)] = qdd[1];
+        out[(1, 5)] = t319;
+        out[(1, 6)] = t13;
+        out[(1, 7)] = t15;
+        out[(1, 8)] = t331;
+        out[(1, 9)] = t330;
+        out[(1, 10)] = t342;
+        out[(1, 11)] = t350;
+        out[(1, 12)] = t363;
+        out[(1, 13)] = t374;
+        out[(1, 14)] = t389;
+        out[(1, 15)] = t410;
+        out[(1, 16)] = t432;
+        out[(1, 17)] = t450;
+        out[(1, 18)] = t465;
+        out[(1, 19)] = t483;
+        out[(1, 20)] = t502;
+        out[(1, 21)] = t522;
+        out[(1, 22)] = t558;
+        out[(1, 23)] = t589;
+        out[(1, 24)] = t612;
+        out[(1, 25)] = t631;
+        out[(1, 26)] = t654;
+        out[(1, 27)] = t677;
+        out[(1, 28)] = t700;
+        out[(1, 29)] = t749;
+        out[(1, 30)] = t799;
+        out[(1, 31)] = t827;
+        out[(1, 32)] = t852;
+        out[(1, 33)] = t878;
+        out[(1, 34)] = t907;
+        out[(1, 35)] = t937;
+        out[(1, 36)] = t1001;
+        out[(1, 37)] = t1066;
+        out[(1, 38)] = t1099;
+        out[(1, 39)] = t1129;
+        out[(1, 40)] = t1160;
+        out[(1, 41)] = t1194;
+        out[(1, 42)] = t1229;
+        out[(2, 8)] = t19;
+        out[(2, 9)] = t312;
+        out[(2, 10)] = t343;
+        out[(2, 11)] = t351;
+        out[(2, 12)] = t364;
+        out[(2, 13)] = t375;
+        out[(2, 14)] = t390;
+        out[(2, 15)] = t411;
+        out[(2, 16)] = t433;
+        out[(2, 17)] = t451;
+        out[(2, 18)] = t466;
+        out[(2, 19)] = t484;
+        out[(2, 20)] = t503;
+        out[(2, 21)] = t523;
+        out[(2, 22)] = t559;
+        out[(2, 23)] = t590;
+        out[(2, 24)] = t613;
+        out[(2, 25)] = t632;
+        out[(2, 26)] = t655;
+        out[(2, 27)] = t678;
+        out[(2, 28)] = t701;
+        out[(2, 29)] = t750;
+        out[(2, 30)] = t800;
+        out[(2, 31)] = t828;
+        out[(2, 32)] = t853;
+        out[(2, 33)] = t879;
+        out[(2, 34)] = t908;
+        out[(2, 35)] = t938;
+        out[(2, 36)] = t1002;
+        out[(2, 37)] = t1067;
+        out[(2, 38)] = t1100;
+        out[(2, 39)] = t1130;
+        out[(2, 40)] = t1161;
+        out[(2, 41)] = t1195;
+        out[(2, 42)] = t1230;
+        out[(3, 15)] = t412;
+        out[(3, 16)] = t434;
+        out[(3, 17)] = t452;
+        out[(3, 18)] = t467;
+        out[(3, 19)] = t485;
+        out[(3, 20)] = t504;
+        out[(3, 21)] = t524;
+        out[(3, 22)] = t560;
+        out[(3, 23)] = t591;
+        out[(3, 24)] = t614;
+        out[(3, 25)] = t633;
+        out[(3, 26)] = t656;
+        out[(3, 27)] = t679;
+        out[(3, 28)] = t702;
+        out[(3, 29)] = t751;
+        out[(3, 30)] = t801;
+        out[(3, 31)] = t829;
+        out[(3, 32)] = t854;
+        out[(3, 33)] = t880;
+        out[(3, 34)] = t909;
+        out[(3, 35)] = t939;
+        out[(3, 36)] = t1003;
+        out[(3, 37)] = t1068;
+        out[(3, 38)] = t1101;
+        out[(3, 39)] = t1131;
+        out[(3, 40)] = t1162;
+        out[(3, 41)] = t1196;
+        out[(3, 42)] = t1231;
+        out[(4, 22)] = t561;
+        out[(4, 23)] = t592;
+        out[(4, 24)] = t615;
+        out[(4, 25)] = t634;
+        out[(4, 26)] = t657;
+        out[(4, 27)] = t680;
+        out[(4, 28)] = t703;
+        out[(4, 29)] = t752;
+        out[(4, 30)] = t802;
+        out[(4, 31)] = t830;
+        out[(4, 32)] = t855;
+        out[(4, 33)] = t881;
+        out[(4, 34)] = t910;
+        out[(4, 35)] = t940;
+        out[(4, 36)] = t1004;
+        out[(4, 37)] = t1069;
+        out[(4, 38)] = t1102;
+        out[(4, 39)] = t1132;
+        out[(4, 40)] = t1163;
+        out[(4, 41)] = t1197;
+        out[(4, 42)] = t1232;
+        out[(5, 29)] = t753;
+        out[(5, 30)] = t803;
+        out[(5, 31)] = t831;
+        out[(5, 32)] = t856;
+        out[(5, 33)] = t882;
+        out[(5, 34)] = t911;
+        out[(5, 35)] = t941;
+        out[(5, 36)] = t1005;
+        out[(5, 37)] = t1070;
+        out[(5, 38)] = t1103;
+        out[(5, 39)] = t1133;
+        out[(5, 40)] = t1164;
+        out[(5, 41)] = t1198;
+        out[(5, 42)] = t1233;
+        out[(6, 36)] = t1006;
+        out[(6, 37)] = t1071;
+        out[(6, 38)] = t1104;
+        out[(6, 39)] = t1134;
+        out[(6, 40)] = t1165;
+        out[(6, 41)] = t1199;
+        out[(6, 42)] = t1234;
+    }
+}

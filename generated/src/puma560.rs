@@ -7559,3 +7559,3402 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         out[5] = t553;
     }
 }
+/// The model-file fields behind the standard parameters (mass, centre of mass, inertia
+/// about it per link; viscous, Coulomb per joint) at the parameters `p`.
+fn standard_fields(p: &Puma560Params) -> [f64; 60] {
+    [
+        p.m1,
+        p.c1x,
+        p.c1y,
+        p.c1z,
+        p.i1xx,
+        p.i1yy,
+        p.i1zz,
+        0.0,
+        0.0,
+        0.0,
+        p.m2,
+        p.c2x,
+        p.c2y,
+        p.c2z,
+        p.i2xx,
+        p.i2yy,
+        p.i2zz,
+        0.0,
+        0.0,
+        0.0,
+        p.m3,
+        p.c3x,
+        p.c3y,
+        p.c3z,
+        p.i3xx,
+        p.i3yy,
+        p.i3zz,
+        0.0,
+        0.0,
+        0.0,
+        p.m4,
+        p.c4x,
+        p.c4y,
+        p.c4z,
+        p.i4xx,
+        p.i4yy,
+        p.i4zz,
+        0.0,
+        0.0,
+        0.0,
+        p.m5,
+        p.c5x,
+        p.c5y,
+        p.c5z,
+        p.i5xx,
+        p.i5yy,
+        p.i5zz,
+        0.0,
+        0.0,
+        0.0,
+        p.m6,
+        p.c6x,
+        p.c6y,
+        p.c6z,
+        p.i6xx,
+        p.i6yy,
+        p.i6zz,
+        0.0,
+        0.0,
+        0.0,
+    ]
+}
+impl Puma560 {
+    /// The 60 standard parameters: per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`, first moments and inertia about the origin of the frame in which the model file gives the link's `com` and `inertia`, in that frame.
+    pub const STANDARD_PARAMETER_NAMES: [&'static str; 60] = [
+        "link1.m",
+        "link1.mcx",
+        "link1.mcy",
+        "link1.mcz",
+        "link1.ixx",
+        "link1.ixy",
+        "link1.iyy",
+        "link1.ixz",
+        "link1.iyz",
+        "link1.izz",
+        "link2.m",
+        "link2.mcx",
+        "link2.mcy",
+        "link2.mcz",
+        "link2.ixx",
+        "link2.ixy",
+        "link2.iyy",
+        "link2.ixz",
+        "link2.iyz",
+        "link2.izz",
+        "link3.m",
+        "link3.mcx",
+        "link3.mcy",
+        "link3.mcz",
+        "link3.ixx",
+        "link3.ixy",
+        "link3.iyy",
+        "link3.ixz",
+        "link3.iyz",
+        "link3.izz",
+        "link4.m",
+        "link4.mcx",
+        "link4.mcy",
+        "link4.mcz",
+        "link4.ixx",
+        "link4.ixy",
+        "link4.iyy",
+        "link4.ixz",
+        "link4.iyz",
+        "link4.izz",
+        "link5.m",
+        "link5.mcx",
+        "link5.mcy",
+        "link5.mcz",
+        "link5.ixx",
+        "link5.ixy",
+        "link5.iyy",
+        "link5.ixz",
+        "link5.iyz",
+        "link5.izz",
+        "link6.m",
+        "link6.mcx",
+        "link6.mcy",
+        "link6.mcz",
+        "link6.ixx",
+        "link6.ixy",
+        "link6.iyy",
+        "link6.ixz",
+        "link6.iyz",
+        "link6.izz",
+    ];
+    /// The 36 base parameters (the minimal identifiable set, Gautier–Khalil grouping, exact: each grouped part leaves the Lagrangian unchanged), each a grouped inertial value of one joint's body in that joint's motion frame (`XX` … `M` as in SYMORO, an `R` value when grouped), as combinations of the standard parameters:
+    ///
+    /// - `π_b[0] = q1:ZZ = link1.iyy + (a2^2)·link2.m + (2.0*a2)·link2.mcx + link2.iyy + ((a2^2) + (a3^2) + (d3^2))·link3.m + (2.0*a3)·link3.mcx + (-2.0*d3)·link3.mcy + link3.izz + ((a2^2) + (a3^2) + (d3^2))·link4.m + ((a2^2) + (a3^2) + (d3^2))·link5.m + ((a2^2) + (a3^2) + (d3^2))·link6.m`
+    /// - `π_b[1] = q2:MX = (a2)·link2.m + link2.mcx + (a2)·link3.m + (a2)·link4.m + (a2)·link5.m + (a2)·link6.m`
+    /// - `π_b[2] = q2:MY = link2.mcy`
+    /// - `π_b[3] = q2:XX = (-1.0*a2^2)·link2.m + (-2.0*a2)·link2.mcx + link2.ixx − link2.iyy + (-1.0*a2^2)·link3.m + (-1.0*a2^2)·link4.m + (-1.0*a2^2)·link5.m + (-1.0*a2^2)·link6.m`
+    /// - `π_b[4] = q2:ZZ = (a2^2)·link2.m + (2.0*a2)·link2.mcx + link2.izz + (a2^2)·link3.m + (a2^2)·link4.m + (a2^2)·link5.m + (a2^2)·link6.m`
+    /// - `π_b[5] = q2:XY = (-1.0*a2)·link2.mcy + link2.ixy`
+    /// - `π_b[6] = q2:XZ = (-1.0*a2)·link2.mcz + link2.ixz + (-1.0*a2*d3)·link3.m + (a2)·link3.mcy + (-1.0*a2*d3)·link4.m + (-1.0*a2*d3)·link5.m + (-1.0*a2*d3)·link6.m`
+    /// - `π_b[7] = q2:YZ = link2.iyz`
+    /// - `π_b[8] = q3:MX = (a3)·link3.m + link3.mcx + (a3)·link4.m + (a3)·link5.m + (a3)·link6.m`
+    /// - `π_b[9] = q3:MY = link3.mcz + (d4)·link4.m + link4.mcy + (d4)·link5.m + (d4)·link6.m`
+    /// - `π_b[10] = q3:XX = (-1.0*a3^2)·link3.m + (-2.0*a3)·link3.mcx + link3.ixx − link3.izz + ( - (a3^2) + (d4^2))·link4.m + (2.0*d4)·link4.mcy + link4.izz + ( - (a3^2) + (d4^2))·link5.m + ( - (a3^2) + (d4^2))·link6.m`
+    /// - `π_b[11] = q3:ZZ = (a3^2)·link3.m + (2.0*a3)·link3.mcx + link3.iyy + ((a3^2) + (d4^2))·link4.m + (2.0*d4)·link4.mcy + link4.izz + ((a3^2) + (d4^2))·link5.m + ((a3^2) + (d4^2))·link6.m`
+    /// - `π_b[12] = q3:XY = (-1.0*a3)·link3.mcz + link3.ixz + (-1.0*a3*d4)·link4.m + (-1.0*a3)·link4.mcy + (-1.0*a3*d4)·link5.m + (-1.0*a3*d4)·link6.m`
+    /// - `π_b[13] = q3:XZ = (-1.0*d3*a3)·link3.m + (-1.0*d3)·link3.mcx + (a3)·link3.mcy − link3.ixy + (-1.0*d3*a3)·link4.m + (-1.0*d3*a3)·link5.m + (-1.0*d3*a3)·link6.m`
+    /// - `π_b[14] = q3:YZ = (-1.0*d3)·link3.mcz − link3.iyz + (-1.0*d3*d4)·link4.m + (-1.0*d3)·link4.mcy + (-1.0*d3*d4)·link5.m + (-1.0*d3*d4)·link6.m`
+    /// - `π_b[15] = q4:MX = link4.mcx`
+    /// - `π_b[16] = q4:MY = −link4.mcz + link5.mcy`
+    /// - `π_b[17] = q4:XX = link4.ixx − link4.izz + link5.izz`
+    /// - `π_b[18] = q4:ZZ = link4.iyy + link5.izz`
+    /// - `π_b[19] = q4:XY = −link4.ixz`
+    /// - `π_b[20] = q4:XZ = (-1.0*d4)·link4.mcx + link4.ixy`
+    /// - `π_b[21] = q4:YZ = (d4)·link4.mcz − link4.iyz + (-1.0*d4)·link5.mcy`
+    /// - `π_b[22] = q5:MX = link5.mcx`
+    /// - `π_b[23] = q5:MY = link5.mcz + link6.mcz`
+    /// - `π_b[24] = q5:XX = link5.ixx − link5.izz + link6.iyy`
+    /// - `π_b[25] = q5:ZZ = link5.iyy + link6.iyy`
+    /// - `π_b[26] = q5:XY = link5.ixz`
+    /// - `π_b[27] = q5:XZ = −link5.ixy`
+    /// - `π_b[28] = q5:YZ = −link5.iyz`
+    /// - `π_b[29] = q6:MX = link6.mcx`
+    /// - `π_b[30] = q6:MY = link6.mcy`
+    /// - `π_b[31] = q6:XX = link6.ixx − link6.iyy`
+    /// - `π_b[32] = q6:ZZ = link6.izz`
+    /// - `π_b[33] = q6:XY = link6.ixy`
+    /// - `π_b[34] = q6:XZ = link6.ixz`
+    /// - `π_b[35] = q6:YZ = link6.iyz`
+    pub const BASE_PARAMETER_NAMES: [&'static str; 36] = [
+        "q1:ZZ",
+        "q2:MX",
+        "q2:MY",
+        "q2:XX",
+        "q2:ZZ",
+        "q2:XY",
+        "q2:XZ",
+        "q2:YZ",
+        "q3:MX",
+        "q3:MY",
+        "q3:XX",
+        "q3:ZZ",
+        "q3:XY",
+        "q3:XZ",
+        "q3:YZ",
+        "q4:MX",
+        "q4:MY",
+        "q4:XX",
+        "q4:ZZ",
+        "q4:XY",
+        "q4:XZ",
+        "q4:YZ",
+        "q5:MX",
+        "q5:MY",
+        "q5:XX",
+        "q5:ZZ",
+        "q5:XY",
+        "q5:XZ",
+        "q5:YZ",
+        "q6:MX",
+        "q6:MY",
+        "q6:XX",
+        "q6:ZZ",
+        "q6:XY",
+        "q6:XZ",
+        "q6:YZ",
+    ];
+    /// `π_b` of the standard parameters `pi` (the map of [`Self::BASE_PARAMETER_NAMES`]).
+    pub fn base_parameters_of(&self, pi: &SVector<f64, 60>) -> SVector<f64, 36> {
+        let p = &self.params;
+        let t0 = p.a2 * pi[10];
+        let t1 = p.a2 * pi[11];
+        let t2 = t0 * p.a2;
+        let t3 = mul_add(-p.a2, pi[12], pi[15]);
+        let t4 = p.d3 * pi[20];
+        let t5 = p.a3 * p.a3;
+        let t6 = p.d3 * p.d3;
+        let t7 = t5 + t6;
+        let t8 = p.a3 * pi[21];
+        let t9 = pi[20] * t7;
+        let t10 = p.d4 * pi[30];
+        let t11 = -pi[37];
+        let t12 = p.d4 * pi[32];
+        let t13 = t10 * p.d4;
+        let t14 = mul_add(-p.d4, pi[31], pi[35]);
+        let t15 = -pi[45];
+        let t16 = -pi[48];
+        let t17 = pi[54] - pi[56];
+        let t18 = pi[40] + pi[50];
+        let t19 = pi[43] + pi[53];
+        let t20 = pi[46] + pi[56];
+        let t21 = pi[44] - pi[49] + pi[56];
+        let t22 = p.d4 * t18;
+        let t23 = t22 * p.d4;
+        let t24 = pi[30] + t18;
+        let t25 = pi[42] - pi[33];
+        let t26 = pi[32] + t10 + t22;
+        let t27 = pi[36] + pi[49];
+        let t28 = pi[33] - pi[42];
+        let t29 = mul_add(p.d4, t28, -pi[38]);
+        let t30 = pi[34] - pi[39] + pi[49];
+        let t31 = p.d3 * t24;
+        let t32 = t7 * t24;
+        let t33 = pi[20] + t24;
+        let t34 = pi[20] + t24;
+        let t35 = mul_add(p.a3, t34, pi[21]);
+        let t36 = pi[23] + t26;
+        let t37 = t4 - pi[22] + t31;
+        let t38 = t8 + t12;
+        let t39 = pi[20] + t24;
+        let t40 = mul_add(t5, t39, mul_add(2.0, t38, pi[26] + pi[39] + t13 + t23));
+        let t41 = -pi[23] - t26;
+        let t42 = mul_add(p.a3, t41, pi[27]);
+        let t43 = pi[22] - t4 - t31;
+        let t44 = mul_add(p.a3, t43, mul_add(-p.d3, pi[21], -pi[25]));
+        let t45 = -pi[23] - t26;
+        let t46 = mul_add(p.d3, t45, -pi[28]);
+        let t47 = t12 - t8;
+        let t48 = pi[20] + t24;
+        let t49 = mul_add(
+            t6,
+            t48,
+            mul_add(2.0, t47, pi[24] - pi[29] - t9 + pi[39] + t13 + t23 - t32),
+        );
+        let t50 = p.a2 * t33;
+        let t51 = t50 * p.a2;
+        let t52 = pi[11] + t0 + t50;
+        let t53 = mul_add(2.0, t1, pi[19] + t2 + t51);
+        let t54 = -pi[13] - t37;
+        let t55 = mul_add(p.a2, t54, pi[17]);
+        let t56 = mul_add(-2.0, t1, pi[14] - pi[16] - t2 - t51);
+        let t57 = mul_add(-p.d3, pi[22], t1 + t8);
+        let t58 = mul_add(2.0, t57, pi[6] + pi[16] + t2 + pi[29] + t9 + t32 + t51);
+        SVector::from([
+            t58,
+            t52,
+            pi[12],
+            t56,
+            t53,
+            t3,
+            t55,
+            pi[18],
+            t35,
+            t36,
+            t49,
+            t40,
+            t42,
+            t44,
+            t46,
+            pi[31],
+            t25,
+            t30,
+            t27,
+            t11,
+            t14,
+            t29,
+            pi[41],
+            t19,
+            t21,
+            t20,
+            pi[47],
+            t15,
+            t16,
+            pi[51],
+            pi[52],
+            t17,
+            pi[59],
+            pi[55],
+            pi[57],
+            pi[58],
+        ])
+    }
+    /// The model with the link inertias (and friction) of the standard parameters `pi`,
+    /// every other parameter as in `self`. Fails, naming the link, when a block of `pi` is
+    /// not a rigid body (negative mass, `m = 0` with `m c ≠ 0`, inertia about the centre
+    /// of mass not positive semi-definite or violating the triangle inequality — unless
+    /// the model file's own values violate it), a friction coefficient is negative, or the
+    /// model file fixes a field (a constant, a shared or compound expression, a baked
+    /// parameter) that `pi` would change.
+    pub fn with_standard_parameters(
+        &self,
+        pi: &SVector<f64, 60>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        let mut p = self.params.clone();
+        let want0 = link_from_standard(
+            "link1",
+            &[pi[0], pi[1], pi[2], pi[3], pi[4], pi[5], pi[6], pi[7], pi[8], pi[9]],
+            false,
+        )?;
+        p.m1 = want0[0];
+        p.c1x = want0[1];
+        p.c1y = want0[2];
+        p.c1z = want0[3];
+        p.i1xx = want0[4];
+        p.i1yy = want0[5];
+        p.i1zz = want0[6];
+        let want1 = link_from_standard(
+            "link2",
+            &[
+                pi[10],
+                pi[11],
+                pi[12],
+                pi[13],
+                pi[14],
+                pi[15],
+                pi[16],
+                pi[17],
+                pi[18],
+                pi[19],
+            ],
+            false,
+        )?;
+        p.m2 = want1[0];
+        p.c2x = want1[1];
+        p.c2y = want1[2];
+        p.c2z = want1[3];
+        p.i2xx = want1[4];
+        p.i2yy = want1[5];
+        p.i2zz = want1[6];
+        let want2 = link_from_standard(
+            "link3",
+            &[
+                pi[20],
+                pi[21],
+                pi[22],
+                pi[23],
+                pi[24],
+                pi[25],
+                pi[26],
+                pi[27],
+                pi[28],
+                pi[29],
+            ],
+            false,
+        )?;
+        p.m3 = want2[0];
+        p.c3x = want2[1];
+        p.c3y = want2[2];
+        p.c3z = want2[3];
+        p.i3xx = want2[4];
+        p.i3yy = want2[5];
+        p.i3zz = want2[6];
+        let want3 = link_from_standard(
+            "link4",
+            &[
+                pi[30],
+                pi[31],
+                pi[32],
+                pi[33],
+                pi[34],
+                pi[35],
+                pi[36],
+                pi[37],
+                pi[38],
+                pi[39],
+            ],
+            false,
+        )?;
+        p.m4 = want3[0];
+        p.c4x = want3[1];
+        p.c4y = want3[2];
+        p.c4z = want3[3];
+        p.i4xx = want3[4];
+        p.i4yy = want3[5];
+        p.i4zz = want3[6];
+        let want4 = link_from_standard(
+            "link5",
+            &[
+                pi[40],
+                pi[41],
+                pi[42],
+                pi[43],
+                pi[44],
+                pi[45],
+                pi[46],
+                pi[47],
+                pi[48],
+                pi[49],
+            ],
+            false,
+        )?;
+        p.m5 = want4[0];
+        p.c5x = want4[1];
+        p.c5y = want4[2];
+        p.c5z = want4[3];
+        p.i5xx = want4[4];
+        p.i5yy = want4[5];
+        p.i5zz = want4[6];
+        let want5 = link_from_standard(
+            "link6",
+            &[
+                pi[50],
+                pi[51],
+                pi[52],
+                pi[53],
+                pi[54],
+                pi[55],
+                pi[56],
+                pi[57],
+                pi[58],
+                pi[59],
+            ],
+            false,
+        )?;
+        p.m6 = want5[0];
+        p.c6x = want5[1];
+        p.c6y = want5[2];
+        p.c6z = want5[3];
+        p.i6xx = want5[4];
+        p.i6yy = want5[5];
+        p.i6zz = want5[6];
+        let have = standard_fields(&p);
+        if !reproduces(&have[0..1], &want0[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[1..4], &want0[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[4..10], &want0[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[10..11], &want1[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[11..14], &want1[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[14..20], &want1[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[20..21], &want2[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[21..24], &want2[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[24..30], &want2[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[30..31], &want3[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[31..34], &want3[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[34..40], &want3[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[40..41], &want4[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[41..44], &want4[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[44..50], &want4[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[50..51], &want5[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[51..54], &want5[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces(&have[54..60], &want5[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        Ok(Self::new(p))
+    }
+    /// [`Self::with_standard_parameters`] from the model file's values.
+    pub fn from_standard_parameters(
+        pi: &SVector<f64, 60>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        Self::default().with_standard_parameters(pi)
+    }
+    /// The base regressor of `C(q, q̇) q̇ + G(q)` alone (friction columns zero).
+    pub fn coriolis_gravity_regressor_into(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+        out: &mut SMatrix<f64, 6, 36>,
+    ) {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let t10 = 9.81 * t1;
+        let t11 = qd[0] * qd[0] * t1 * t1;
+        let t12 = qd[1] * qd[1];
+        let t13 = -t11 - t12;
+        let t14 = qd[0] * qd[0] * t0 * t0;
+        let t15 = qd[0] * t0 * t3;
+        let t16 = qd[0] * t1 * t2;
+        let t17 = t15 + t16;
+        let t18 = qd[0] * t1 * t3;
+        let t19 = qd[0] * t0 * t2;
+        let t20 = t18 - t19;
+        let t21 = mul_add(p.a2, t13, 9.81 * t0);
+        let t22 = t3 * t21;
+        let t23 = qd[1] + qd[2];
+        let t24 = t20 * t20;
+        let t25 = t23 * t23;
+        let t26 = -t24 - t25;
+        let t27 = t17 * t23;
+        let t28 = t17 * t17;
+        let t29 = -t25 - t28;
+        let t30 = t20 * t23;
+        let t31 = -t24 - t28;
+        let t32 = mul_add(-t4, t23, t5 * t17);
+        let t33 = mul_add(-t5, t23, -t4 * t17);
+        let t34 = qd[3] + t20;
+        let t35 = t33 * t33;
+        let t36 = t34 * t34;
+        let t37 = -t35 - t36;
+        let t38 = t32 * t33;
+        let t39 = t32 * t34;
+        let t40 = t32 * t32;
+        let t41 = -t36 - t40;
+        let t42 = t33 * t34;
+        let t43 = -t35 - t40;
+        let t44 = mul_add(t6, t34, t7 * t32);
+        let t45 = mul_add(-t6, t32, t7 * t34);
+        let t46 = qd[4] - t33;
+        let t47 = t45 * t45;
+        let t48 = t46 * t46;
+        let t49 = -t47 - t48;
+        let t50 = t44 * t45;
+        let t51 = t44 * t46;
+        let t52 = t44 * t44;
+        let t53 = -t48 - t52;
+        let t54 = t45 * t46;
+        let t55 = mul_add(-t8, t46, t9 * t44);
+        let t56 = mul_add(-t9, t46, -t8 * t44);
+        let t57 = qd[5] * t55;
+        let t58 = qd[5] + t45;
+        let t59 = t56 * t56;
+        let t60 = t58 * t58;
+        let t61 = -t59 - t60;
+        let t62 = t55 * t56;
+        let t63 = t55 * t58;
+        let t64 = t55 * t55;
+        let t65 = -t60 - t64;
+        let t66 = t56 * t58;
+        let t67 = p.a2 * qd[0] * qd[1] * t0;
+        let t68 = t12 - t14;
+        let t69 = t11 - t12;
+        let t70 = t27 * t2;
+        let t71 = t27 * t3;
+        let t72 = -(t17 * t20);
+        let t73 = mul_add(t30, t3, t70);
+        let t74 = mul_add(t30, t2, -t71);
+        let t75 = mul_add(t1, t74, t0 * t73);
+        let t76 = t39 * t4;
+        let t77 = -t38;
+        let t78 = t36 - t40;
+        let t79 = mul_add(t42, t5, t76);
+        let t80 = -t50;
+        let t81 = t51 * t6;
+        let t82 = t51 * t7;
+        let t83 = mul_add(t54, t7, t81);
+        let t84 = mul_add(t54, t6, -t82);
+        let t85 = t52 - t47;
+        let t86 = -t85;
+        let t87 = t63 * t8;
+        let t88 = t63 * t9;
+        let t89 = -t62;
+        let t90 = t64 - t59;
+        let t91 = t60 - t64;
+        let t92 = t59 - t60;
+        let t93 = mul_add(t66, t9, t87);
+        let t94 = mul_add(-t66, t8, t88);
+        let t95 = -t94;
+        let t96 = -(qd[0] * qd[0] * t0 * t1);
+        let t97 = t14 - t11;
+        let t98 = t28 - t24;
+        let t99 = t39 * t5;
+        let t100 = mul_add(-t42, t4, t99);
+        let t101 = mul_add(p.a2, qd[0] * qd[0] * t0, 9.81);
+        let t102 = t1 * t101;
+        let t103 = t2 * t102;
+        let t104 = mul_add(t3, t102, -t2 * t21);
+        let t105 = t18 - t19;
+        let t106 = mul_add(qd[1], t105, qd[2] * t20);
+        let t107 = -t16 - t15;
+        let t108 = mul_add(qd[1], t107, -qd[2] * t17);
+        let t109 = t27 - t108;
+        let t110 = t30 + t106;
+        let t111 = t27 + t108;
+        let t112 = t30 - t106;
+        let t113 = mul_add(p.d3, t111, mul_add(p.a3, t26, t22 + t103));
+        let t114 = mul_add(p.d3, t112, mul_add(p.a3, t17 * t20, t104));
+        let t115 = mul_add(p.a3, t109, mul_add(2.0, t67, p.d3 * t31));
+        let t116 = t5 * t113;
+        let t117 = t4 * t115;
+        let t118 = mul_add(-t5, t115, -t4 * t113);
+        let t119 = mul_add(t5, t106, qd[3] * t33);
+        let t120 = mul_add(-t4, t106, -qd[3] * t32);
+        let t121 = t38 - t108;
+        let t122 = t38 + t108;
+        let t123 = t39 - t120;
+        let t124 = t42 + t119;
+        let t125 = t39 + t120;
+        let t126 = t42 - t119;
+        let t127 = mul_add(p.d4, t125, t116 - t117);
+        let t128 = mul_add(p.d4, t126, t118);
+        let t129 = mul_add(p.d4, t43, t114);
+        let t130 = mul_add(t6, t129, t7 * t127);
+        let t131 = mul_add(-t6, t127, t7 * t129);
+        let t132 = mul_add(t6, t108, mul_add(t7, t119, qd[4] * t45));
+        let t133 = mul_add(-t6, t119, mul_add(t7, t108, -qd[4] * t44));
+        let t134 = t50 + t120;
+        let t135 = t50 - t120;
+        let t136 = t51 - t133;
+        let t137 = t54 + t132;
+        let t138 = t9 * t120;
+        let t139 = t8 * t132;
+        let t140 = mul_add(-t8, t130, t9 * t128);
+        let t141 = mul_add(t8, t120, mul_add(t9, t132, qd[5] * t56));
+        let t142 = t62 - t133;
+        let t143 = t62 + t133;
+        let t144 = t57 + t63 - t138 + t139;
+        let t145 = t66 + t141;
+        let t146 = -9.81 * t0;
+        let t147 = 2.0 * qd[0] * qd[1] * t0 * t1;
+        let t148 = mul_add(t1, t1, -t0 * t0);
+        let t149 = qd[1] * t148;
+        let t150 = qd[0] * t149;
+        let t151 = 2.0 * t150;
+        let t152 = t68 + t14;
+        let t153 = t1 * t152;
+        let t154 = t69 - t11;
+        let t155 = t0 * t154;
+        let t156 = t67 * t2;
+        let t157 = t67 * t3;
+        let t158 = mul_add(-p.a2, t109, -2.0 * t157);
+        let t159 = mul_add(t1, t158, 2.0 * t156 * t0);
+        let t160 = mul_add(-p.a2, t110, 2.0 * t156);
+        let t161 = mul_add(t1, t160, 2.0 * t157 * t0);
+        let t162 = mul_add(t3, t106, -t70);
+        let t163 = mul_add(t2, t106, t71);
+        let t164 = mul_add(t1, t163, t0 * t162);
+        let t165 = -t109;
+        let t166 = mul_add(-t2, t110, t3 * t165);
+        let t167 = mul_add(t3, t110, t2 * t165);
+        let t168 = mul_add(t1, t167, t0 * t166);
+        let t169 = t25 - t28;
+        let t170 = t3 * t17 * t20;
+        let t171 = t2 * t17 * t20;
+        let t172 = mul_add(-t2, t169, t170);
+        let t173 = mul_add(t3, t169, t171);
+        let t174 = mul_add(t1, t173, t0 * t172);
+        let t175 = t24 - t25;
+        let t176 = mul_add(t3, t175, t171);
+        let t177 = mul_add(t2, t175, -t170);
+        let t178 = mul_add(t1, t177, t0 * t176);
+        let t179 = -t114;
+        let t180 = t4 * t122;
+        let t181 = mul_add(t5, t37, -t180);
+        let t182 = t5 * t122;
+        let t183 = mul_add(-t4, t37, -t182);
+        let t184 = mul_add(-p.d3, t123, -t4 * t179);
+        let t185 = mul_add(-p.a3, t183, mul_add(p.d3, t181, t118));
+        let t186 = mul_add(-t2, t185, t3 * t184);
+        let t187 = mul_add(-p.a2, t183, mul_add(t3, t185, t2 * t184));
+        let t188 = mul_add(t1, t187, t0 * t186);
+        let t189 = mul_add(-t4, t41, t5 * t121);
+        let t190 = mul_add(-t5, t41, -t4 * t121);
+        let t191 = mul_add(-p.d3, t124, t5 * t114);
+        let t192 = mul_add(-p.a3, t190, mul_add(p.d3, t189, t117 - t116));
+        let t193 = mul_add(-t2, t192, t3 * t191);
+        let t194 = mul_add(-p.a2, t190, mul_add(t3, t192, t2 * t191));
+        let t195 = mul_add(t1, t194, t0 * t193);
+        let t196 = mul_add(t5, t119, -t76);
+        let t197 = mul_add(t3, t196, t38 * t2);
+        let t198 = mul_add(t2, t196, -t38 * t3);
+        let t199 = mul_add(t1, t198, t0 * t197);
+        let t200 = mul_add(-t2, t108, t3 * t79);
+        let t201 = mul_add(t3, t108, t2 * t79);
+        let t202 = mul_add(t1, t201, t0 * t200);
+        let t203 = -t123;
+        let t204 = mul_add(-t4, t124, t5 * t203);
+        let t205 = t40 - t35;
+        let t206 = mul_add(-t2, t205, t3 * t204);
+        let t207 = mul_add(t3, t205, t2 * t204);
+        let t208 = mul_add(t1, t207, t0 * t206);
+        let t209 = mul_add(-t4, t78, t182);
+        let t210 = -t126;
+        let t211 = mul_add(-t2, t210, t3 * t209);
+        let t212 = mul_add(t3, t210, t2 * t209);
+        let t213 = mul_add(t1, t212, t0 * t211);
+        let t214 = t35 - t36;
+        let t215 = -t121;
+        let t216 = mul_add(-t4, t215, t5 * t214);
+        let t217 = mul_add(-t2, t125, t3 * t216);
+        let t218 = mul_add(t3, t125, t2 * t216);
+        let t219 = mul_add(t1, t218, t0 * t217);
+        let t220 = mul_add(-t6, t135, t7 * t49);
+        let t221 = t7 * t128;
+        let t222 = -t136;
+        let t223 = mul_add(t7, t135, t6 * t49);
+        let t224 = mul_add(p.d4, t136, -t6 * t128);
+        let t225 = mul_add(p.d4, t220, -t131);
+        let t226 = mul_add(-t4, t222, t5 * t220);
+        let t227 = mul_add(-t5, t222, -t4 * t220);
+        let t228 = mul_add(-p.d3, t223, mul_add(-t4, t225, t5 * t224));
+        let t229 = mul_add(-p.a3, t227, mul_add(p.d3, t226, t221));
+        let t230 = mul_add(-t2, t229, t3 * t228);
+        let t231 = mul_add(-p.a2, t227, mul_add(t3, t229, t2 * t228));
+        let t232 = mul_add(t1, t231, t0 * t230);
+        let t233 = -t128;
+        let t234 = -t130;
+        let t235 = mul_add(t7, t134, -t6 * t53);
+        let t236 = t6 * t233;
+        let t237 = -t137;
+        let t238 = mul_add(t6, t134, t7 * t53);
+        let t239 = mul_add(p.d4, t137, t7 * t233);
+        let t240 = mul_add(p.d4, t235, t130);
+        let t241 = mul_add(-t4, t237, t5 * t235);
+        let t242 = mul_add(-t5, t237, -t4 * t235);
+        let t243 = mul_add(-p.d3, t238, mul_add(-t4, t240, t5 * t239));
+        let t244 = mul_add(-p.a3, t242, mul_add(p.d3, t241, t236));
+        let t245 = mul_add(-t2, t244, t3 * t243);
+        let t246 = mul_add(-p.a2, t242, mul_add(t3, t244, t2 * t243));
+        let t247 = mul_add(t1, t246, t0 * t245);
+        let t248 = mul_add(t7, t132, -t81);
+        let t249 = mul_add(t5, t248, -t50 * t4);
+        let t250 = mul_add(t6, t132, t82);
+        let t251 = mul_add(-t2, t250, t3 * t249);
+        let t252 = mul_add(t3, t250, t2 * t249);
+        let t253 = mul_add(t1, t252, t0 * t251);
+        let t254 = -t120;
+        let t255 = mul_add(-t4, t120, t5 * t83);
+        let t256 = mul_add(t3, t255, -t2 * t84);
+        let t257 = mul_add(t2, t255, t3 * t84);
+        let t258 = mul_add(t1, t257, t0 * t256);
+        let t259 = mul_add(-t6, t137, t7 * t222);
+        let t260 = mul_add(t5, t259, -t4 * t86);
+        let t261 = mul_add(t7, t137, t6 * t222);
+        let t262 = mul_add(-t2, t261, t3 * t260);
+        let t263 = mul_add(t3, t261, t2 * t260);
+        let t264 = mul_add(t1, t263, t0 * t262);
+        let t265 = t50 - t120;
+        let t266 = t48 - t52;
+        let t267 = t132 - t54;
+        let t268 = mul_add(-t6, t266, t7 * t265);
+        let t269 = -t267;
+        let t270 = mul_add(-t4, t269, t5 * t268);
+        let t271 = mul_add(t7, t266, t6 * t265);
+        let t272 = mul_add(-t2, t271, t3 * t270);
+        let t273 = mul_add(t3, t271, t2 * t270);
+        let t274 = mul_add(t1, t273, t0 * t272);
+        let t275 = t47 - t48;
+        let t276 = -t50 - t120;
+        let t277 = t51 + t133;
+        let t278 = mul_add(-t6, t276, t7 * t275);
+        let t279 = -t277;
+        let t280 = mul_add(-t4, t279, t5 * t278);
+        let t281 = mul_add(t7, t276, t6 * t275);
+        let t282 = mul_add(-t2, t281, t3 * t280);
+        let t283 = mul_add(t3, t281, t2 * t280);
+        let t284 = mul_add(t1, t283, t0 * t282);
+        let t285 = -t131;
+        let t286 = t8 * t143;
+        let t287 = t9 * t143;
+        let t288 = t9 * t285;
+        let t289 = mul_add(t9, t61, -t286);
+        let t290 = mul_add(-t8, t61, -t287);
+        let t291 = -t288;
+        let t292 = mul_add(-t6, t144, t7 * t289);
+        let t293 = t6 * t8 * t285;
+        let t294 = t7 * t140;
+        let t295 = -t290;
+        let t296 = mul_add(t7, t144, t6 * t289);
+        let t297 = mul_add(p.d4, t290, mul_add(-t6, t140, -t7 * t8 * t285));
+        let t298 = mul_add(p.d4, t292, t288);
+        let t299 = mul_add(-t4, t295, t5 * t292);
+        let t300 = mul_add(-t5, t295, -t4 * t292);
+        let t301 = mul_add(-p.d3, t296, mul_add(-t4, t298, t5 * t297));
+        let t302 = mul_add(-p.a3, t300, mul_add(p.d3, t299, t294 - t293));
+        let t303 = mul_add(-t2, t302, t3 * t301);
+        let t304 = mul_add(-p.a2, t300, mul_add(t3, t302, t2 * t301));
+        let t305 = mul_add(t1, t304, t0 * t303);
+        let t306 = t8 * t131;
+        let t307 = mul_add(t9, t142, -t8 * t65);
+        let t308 = mul_add(-t8, t142, -t9 * t65);
+        let t309 = mul_add(-t8, t128, -t9 * t130);
+        let t310 = -t306;
+        let t311 = mul_add(-t6, t145, t7 * t307);
+        let t312 = t6 * t9 * t131;
+        let t313 = t7 * t309;
+        let t314 = -t308;
+        let t315 = mul_add(t7, t145, t6 * t307);
+        let t316 = mul_add(p.d4, t308, mul_add(-t6, t309, t7 * t9 * t131));
+        let t317 = mul_add(p.d4, t311, t306);
+        let t318 = mul_add(-t4, t314, t5 * t311);
+        let t319 = mul_add(-t5, t314, -t4 * t311);
+        let t320 = mul_add(-p.d3, t315, mul_add(-t4, t317, t5 * t316));
+        let t321 = mul_add(-p.a3, t319, mul_add(p.d3, t318, t312 + t313));
+        let t322 = mul_add(-t2, t321, t3 * t320);
+        let t323 = mul_add(-p.a2, t319, mul_add(t3, t321, t2 * t320));
+        let t324 = mul_add(t1, t323, t0 * t322);
+        let t325 = mul_add(t9, t141, -t87);
+        let t326 = mul_add(-t8, t141, -t88);
+        let t327 = mul_add(t7, t325, t62 * t6);
+        let t328 = -t326;
+        let t329 = mul_add(-t4, t328, t5 * t327);
+        let t330 = mul_add(t6, t325, -t62 * t7);
+        let t331 = mul_add(-t2, t330, t3 * t329);
+        let t332 = mul_add(t3, t330, t2 * t329);
+        let t333 = mul_add(t1, t332, t0 * t331);
+        let t334 = mul_add(-t6, t133, t7 * t93);
+        let t335 = mul_add(t5, t334, -t4 * t95);
+        let t336 = mul_add(t7, t133, t6 * t93);
+        let t337 = mul_add(-t2, t336, t3 * t335);
+        let t338 = mul_add(t3, t336, t2 * t335);
+        let t339 = mul_add(t1, t338, t0 * t337);
+        let t340 = -t144;
+        let t341 = mul_add(-t8, t145, t9 * t340);
+        let t342 = mul_add(-t9, t145, -t8 * t340);
+        let t343 = mul_add(t7, t341, -t6 * t90);
+        let t344 = -t342;
+        let t345 = mul_add(-t4, t344, t5 * t343);
+        let t346 = mul_add(t6, t341, t7 * t90);
+        let t347 = mul_add(-t2, t346, t3 * t345);
+        let t348 = mul_add(t3, t346, t2 * t345);
+        let t349 = mul_add(t1, t348, t0 * t347);
+        let t350 = mul_add(-t8, t91, t287);
+        let t351 = t141 - t66;
+        let t352 = mul_add(-t9, t91, -t286);
+        let t353 = mul_add(-t6, t351, t7 * t350);
+        let t354 = -t352;
+        let t355 = mul_add(-t4, t354, t5 * t353);
+        let t356 = mul_add(t7, t351, t6 * t350);
+        let t357 = mul_add(-t2, t356, t3 * t355);
+        let t358 = mul_add(t3, t356, t2 * t355);
+        let t359 = mul_add(t1, t358, t0 * t357);
+        let t360 = -t142;
+        let t361 = mul_add(-t8, t360, t9 * t92);
+        let t362 = t63 - t57 + t138 - t139;
+        let t363 = mul_add(-t9, t360, -t8 * t92);
+        let t364 = mul_add(-t6, t362, t7 * t361);
+        let t365 = -t363;
+        let t366 = mul_add(-t4, t365, t5 * t364);
+        let t367 = mul_add(t7, t362, t6 * t361);
+        let t368 = mul_add(-t2, t367, t3 * t366);
+        let t369 = mul_add(t3, t367, t2 * t366);
+        let t370 = mul_add(t1, t369, t0 * t368);
+        let t371 = mul_add(t2, t26, t170);
+        let t372 = mul_add(p.a2, t371, t104);
+        let t373 = mul_add(t3, t29, t171);
+        let t374 = mul_add(p.a2, t373, -t22 - t103);
+        let t375 = -t112;
+        let t376 = t5 * t179;
+        let t377 = p.a3 * t123;
+        let t378 = mul_add(t3, t123, t2 * t181);
+        let t379 = mul_add(p.a2, t378, t377 - t376);
+        let t380 = t4 * t114;
+        let t381 = p.a3 * t124;
+        let t382 = mul_add(t3, t124, t2 * t189);
+        let t383 = mul_add(p.a2, t382, t381 - t380);
+        let t384 = mul_add(-t4, t119, -t99);
+        let t385 = mul_add(-t5, t124, -t4 * t203);
+        let t386 = mul_add(-t5, t78, -t180);
+        let t387 = mul_add(-t5, t215, -t4 * t214);
+        let t388 = t4 * t224;
+        let t389 = t5 * t225;
+        let t390 = p.a3 * t223;
+        let t391 = mul_add(t3, t223, t2 * t226);
+        let t392 = mul_add(p.a2, t391, t390 - t388 - t389);
+        let t393 = t4 * t239;
+        let t394 = t5 * t240;
+        let t395 = p.a3 * t238;
+        let t396 = mul_add(t3, t238, t2 * t241);
+        let t397 = mul_add(p.a2, t396, t395 - t393 - t394);
+        let t398 = mul_add(-t4, t248, -t50 * t5);
+        let t399 = mul_add(-t5, t120, -t4 * t83);
+        let t400 = mul_add(-t4, t259, -t5 * t86);
+        let t401 = mul_add(-t5, t269, -t4 * t268);
+        let t402 = mul_add(-t5, t279, -t4 * t278);
+        let t403 = t4 * t297;
+        let t404 = t5 * t298;
+        let t405 = p.a3 * t296;
+        let t406 = mul_add(t3, t296, t2 * t299);
+        let t407 = mul_add(p.a2, t406, t405 - t403 - t404);
+        let t408 = t4 * t316;
+        let t409 = t5 * t317;
+        let t410 = p.a3 * t315;
+        let t411 = mul_add(t3, t315, t2 * t318);
+        let t412 = mul_add(p.a2, t411, t410 - t408 - t409);
+        let t413 = mul_add(-t5, t328, -t4 * t327);
+        let t414 = mul_add(-t4, t334, -t5 * t95);
+        let t415 = mul_add(-t5, t344, -t4 * t343);
+        let t416 = mul_add(-t5, t354, -t4 * t353);
+        let t417 = mul_add(-t5, t365, -t4 * t364);
+        let t418 = -t22 - t103;
+        let t419 = t377 - t376;
+        let t420 = t381 - t380;
+        let t421 = t390 - t388 - t389;
+        let t422 = t395 - t393 - t394;
+        let t423 = t405 - t403 - t404;
+        let t424 = t410 - t408 - t409;
+        let t425 = t117 - t116;
+        let t426 = t294 - t293;
+        let t427 = t312 + t313;
+        *out = SMatrix::zeros();
+        out[(0, 3)] = t147;
+        out[(0, 5)] = t151;
+        out[(0, 6)] = t153;
+        out[(0, 7)] = t155;
+        out[(0, 8)] = t159;
+        out[(0, 9)] = t161;
+        out[(0, 10)] = t164;
+        out[(0, 11)] = t75;
+        out[(0, 12)] = t168;
+        out[(0, 13)] = t174;
+        out[(0, 14)] = t178;
+        out[(0, 15)] = t188;
+        out[(0, 16)] = t195;
+        out[(0, 17)] = t199;
+        out[(0, 18)] = t202;
+        out[(0, 19)] = t208;
+        out[(0, 20)] = t213;
+        out[(0, 21)] = t219;
+        out[(0, 22)] = t232;
+        out[(0, 23)] = t247;
+        out[(0, 24)] = t253;
+        out[(0, 25)] = t258;
+        out[(0, 26)] = t264;
+        out[(0, 27)] = t274;
+        out[(0, 28)] = t284;
+        out[(0, 29)] = t305;
+        out[(0, 30)] = t324;
+        out[(0, 31)] = t333;
+        out[(0, 32)] = t339;
+        out[(0, 33)] = t349;
+        out[(0, 34)] = t359;
+        out[(0, 35)] = t370;
+        out[(1, 1)] = t10;
+        out[(1, 2)] = t146;
+        out[(1, 3)] = t96;
+        out[(1, 5)] = t97;
+        out[(1, 8)] = t372;
+        out[(1, 9)] = t374;
+        out[(1, 10)] = t72;
+        out[(1, 12)] = t98;
+        out[(1, 13)] = t375;
+        out[(1, 14)] = t111;
+        out[(1, 15)] = t379;
+        out[(1, 16)] = t383;
+        out[(1, 17)] = t384;
+        out[(1, 18)] = t100;
+        out[(1, 19)] = t385;
+        out[(1, 20)] = t386;
+        out[(1, 21)] = t387;
+        out[(1, 22)] = t392;
+        out[(1, 23)] = t397;
+        out[(1, 24)] = t398;
+        out[(1, 25)] = t399;
+        out[(1, 26)] = t400;
+        out[(1, 27)] = t401;
+        out[(1, 28)] = t402;
+        out[(1, 29)] = t407;
+        out[(1, 30)] = t412;
+        out[(1, 31)] = t413;
+        out[(1, 32)] = t414;
+        out[(1, 33)] = t415;
+        out[(1, 34)] = t416;
+        out[(1, 35)] = t417;
+        out[(2, 8)] = t104;
+        out[(2, 9)] = t418;
+        out[(2, 10)] = t72;
+        out[(2, 12)] = t98;
+        out[(2, 13)] = t375;
+        out[(2, 14)] = t111;
+        out[(2, 15)] = t419;
+        out[(2, 16)] = t420;
+        out[(2, 17)] = t384;
+        out[(2, 18)] = t100;
+        out[(2, 19)] = t385;
+        out[(2, 20)] = t386;
+        out[(2, 21)] = t387;
+        out[(2, 22)] = t421;
+        out[(2, 23)] = t422;
+        out[(2, 24)] = t398;
+        out[(2, 25)] = t399;
+        out[(2, 26)] = t400;
+        out[(2, 27)] = t401;
+        out[(2, 28)] = t402;
+        out[(2, 29)] = t423;
+        out[(2, 30)] = t424;
+        out[(2, 31)] = t413;
+        out[(2, 32)] = t414;
+        out[(2, 33)] = t415;
+        out[(2, 34)] = t416;
+        out[(2, 35)] = t417;
+        out[(3, 15)] = t118;
+        out[(3, 16)] = t425;
+        out[(3, 17)] = t77;
+        out[(3, 18)] = t108;
+        out[(3, 19)] = t205;
+        out[(3, 20)] = t210;
+        out[(3, 21)] = t125;
+        out[(3, 22)] = t221;
+        out[(3, 23)] = t236;
+        out[(3, 24)] = t250;
+        out[(3, 25)] = t84;
+        out[(3, 26)] = t261;
+        out[(3, 27)] = t271;
+        out[(3, 28)] = t281;
+        out[(3, 29)] = t426;
+        out[(3, 30)] = t427;
+        out[(3, 31)] = t330;
+        out[(3, 32)] = t336;
+        out[(3, 33)] = t346;
+        out[(3, 34)] = t356;
+        out[(3, 35)] = t367;
+        out[(4, 22)] = t131;
+        out[(4, 23)] = t234;
+        out[(4, 24)] = t80;
+        out[(4, 25)] = t254;
+        out[(4, 26)] = t85;
+        out[(4, 27)] = t267;
+        out[(4, 28)] = t277;
+        out[(4, 29)] = t291;
+        out[(4, 30)] = t310;
+        out[(4, 31)] = t326;
+        out[(4, 32)] = t94;
+        out[(4, 33)] = t342;
+        out[(4, 34)] = t352;
+        out[(4, 35)] = t363;
+        out[(5, 29)] = t140;
+        out[(5, 30)] = t309;
+        out[(5, 31)] = t89;
+        out[(5, 32)] = t133;
+        out[(5, 33)] = t90;
+        out[(5, 34)] = t351;
+        out[(5, 35)] = t362;
+    }
+    /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
+    /// energy of the parts grouped into the fixed base), for energy-based identification.
+    pub fn energy_regressor(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+    ) -> SVector<f64, 36> {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let t10 = qd[0] * qd[1] * t1;
+        let t11 = qd[0] * qd[1] * t0;
+        let t12 = 9.81 * t0;
+        let t13 = 9.81 * t1;
+        let t14 = qd[0] * qd[0] * t0 * t1;
+        let t15 = mul_add(t1, t2, t0 * t3);
+        let t16 = qd[0] * t15;
+        let t17 = mul_add(-t0, t2, t1 * t3);
+        let t18 = qd[0] * t17;
+        let t19 = qd[1] + qd[2];
+        let t20 = t16 * t18;
+        let t21 = t16 * t19;
+        let t22 = t18 * t19;
+        let t23 = mul_add(-t4, t19, t5 * t16);
+        let t24 = mul_add(-t5, t19, -t4 * t16);
+        let t25 = qd[3] + t18;
+        let t26 = t23 * t24;
+        let t27 = t23 * t25;
+        let t28 = t24 * t25;
+        let t29 = mul_add(t6, t25, t7 * t23);
+        let t30 = mul_add(-t6, t23, t7 * t25);
+        let t31 = qd[4] - t24;
+        let t32 = t29 * t30;
+        let t33 = t29 * t31;
+        let t34 = t30 * t31;
+        let t35 = mul_add(-t8, t31, t9 * t29);
+        let t36 = mul_add(-t9, t31, -t8 * t29);
+        let t37 = qd[5] + t30;
+        let t38 = t35 * t36;
+        let t39 = t35 * t37;
+        let t40 = t36 * t37;
+        let t41 = p.a2 * qd[0] * t1;
+        let t42 = -t24;
+        let t43 = -t30;
+        let t44 = p.a2 * qd[1] * t2;
+        let t45 = p.a2 * qd[1] * t3;
+        let t46 = mul_add(p.d3, t18, t44);
+        let t47 = mul_add(p.a3, t19, mul_add(-p.d3, t16, t45));
+        let t48 = mul_add(-p.a3, t18, -t41);
+        let t49 = mul_add(-t4, t48, t5 * t46);
+        let t50 = mul_add(-t5, t48, -t4 * t46);
+        let t51 = mul_add(p.d4, t24, t49);
+        let t52 = mul_add(-p.d4, t23, t50);
+        let t53 = mul_add(t6, t47, t7 * t51);
+        let t54 = mul_add(-t6, t51, t7 * t47);
+        let t55 = mul_add(t8, t52, t9 * t53);
+        let t56 = mul_add(-t8, t53, t9 * t52);
+        let t57 = mul_add(-t1, t2, -t0 * t3);
+        let t58 = 9.81 * t57;
+        let t59 = mul_add(-t1, t3, t0 * t2);
+        let t60 = 9.81 * t59;
+        let t61 = t5 * t58;
+        let t62 = t4 * t58;
+        let t63 = mul_add(t6, t60, t61 * t7);
+        let t64 = 0.5 * qd[0] * qd[0];
+        let t65 = 0.5 * qd[0] * qd[0] * t0 * t0;
+        let t66 = 0.5 * qd[1] * qd[1];
+        let t67 = -t18;
+        let t68 = mul_add(-t41, t67, mul_add(t45, t19, -t58));
+        let t69 = mul_add(-t41, t16, mul_add(-t44, t19, -t60));
+        let t70 = 0.5 * t16 * t16;
+        let t71 = 0.5 * t19 * t19;
+        let t72 = mul_add(t42, t47, mul_add(t25, t50, -t61));
+        let t73 = mul_add(-t25, t49, mul_add(t23, t47, t62));
+        let t74 = 0.5 * t23 * t23;
+        let t75 = 0.5 * t25 * t25;
+        let t76 = mul_add(-t43, t52, mul_add(t31, t54, -t63));
+        let t77 = mul_add(-t29, t52, mul_add(-t31, t53, mul_add(t61, t6, -t7 * t60)));
+        let t78 = 0.5 * t29 * t29;
+        let t79 = 0.5 * t31 * t31;
+        let t80 = -t36;
+        let t81 = mul_add(t54, t80, mul_add(t37, t56, mul_add(t62, t8, -t9 * t63)));
+        let t82 = mul_add(-t37, t55, mul_add(t35, t54, mul_add(t62, t9, t8 * t63)));
+        let t83 = 0.5 * t35 * t35;
+        let t84 = 0.5 * t37 * t37;
+        SVector::from([
+            t64,
+            t12,
+            t13,
+            t65,
+            t66,
+            t14,
+            t11,
+            t10,
+            t68,
+            t69,
+            t70,
+            t71,
+            t20,
+            t21,
+            t22,
+            t72,
+            t73,
+            t74,
+            t75,
+            t26,
+            t27,
+            t28,
+            t76,
+            t77,
+            t78,
+            t79,
+            t32,
+            t33,
+            t34,
+            t81,
+            t82,
+            t83,
+            t84,
+            t38,
+            t39,
+            t40,
+        ])
+    }
+}
+impl StandardRegressor<6, 60> for Puma560 {
+    fn standard_parameters(&self) -> SVector<f64, 60> {
+        let p = &self.params;
+        let t0 = p.m1 * p.c1x;
+        let t1 = p.m1 * p.c1y;
+        let t2 = p.m1 * p.c1z;
+        let t3 = p.c1x * p.c1x;
+        let t4 = p.c1y * p.c1y;
+        let t5 = p.c1z * p.c1z;
+        let t6 = t4 + t5;
+        let t7 = mul_add(p.m1, t6, p.i1xx);
+        let t8 = t3 + t5;
+        let t9 = mul_add(p.m1, t8, p.i1yy);
+        let t10 = t3 + t4;
+        let t11 = mul_add(p.m1, t10, p.i1zz);
+        let t12 = -(t0 * p.c1y);
+        let t13 = -(t0 * p.c1z);
+        let t14 = -(t1 * p.c1z);
+        let t15 = p.m2 * p.c2x;
+        let t16 = p.m2 * p.c2y;
+        let t17 = p.m2 * p.c2z;
+        let t18 = p.c2x * p.c2x;
+        let t19 = p.c2y * p.c2y;
+        let t20 = p.c2z * p.c2z;
+        let t21 = t19 + t20;
+        let t22 = mul_add(p.m2, t21, p.i2xx);
+        let t23 = t18 + t20;
+        let t24 = mul_add(p.m2, t23, p.i2yy);
+        let t25 = t18 + t19;
+        let t26 = mul_add(p.m2, t25, p.i2zz);
+        let t27 = -(t15 * p.c2y);
+        let t28 = -(t15 * p.c2z);
+        let t29 = -(t16 * p.c2z);
+        let t30 = p.m3 * p.c3x;
+        let t31 = p.m3 * p.c3y;
+        let t32 = p.m3 * p.c3z;
+        let t33 = p.c3x * p.c3x;
+        let t34 = p.c3y * p.c3y;
+        let t35 = p.c3z * p.c3z;
+        let t36 = t34 + t35;
+        let t37 = mul_add(p.m3, t36, p.i3xx);
+        let t38 = t33 + t35;
+        let t39 = mul_add(p.m3, t38, p.i3yy);
+        let t40 = t33 + t34;
+        let t41 = mul_add(p.m3, t40, p.i3zz);
+        let t42 = -(t30 * p.c3y);
+        let t43 = -(t30 * p.c3z);
+        let t44 = -(t31 * p.c3z);
+        let t45 = p.m4 * p.c4x;
+        let t46 = p.m4 * p.c4y;
+        let t47 = p.m4 * p.c4z;
+        let t48 = p.c4x * p.c4x;
+        let t49 = p.c4y * p.c4y;
+        let t50 = p.c4z * p.c4z;
+        let t51 = t49 + t50;
+        let t52 = mul_add(p.m4, t51, p.i4xx);
+        let t53 = t48 + t50;
+        let t54 = mul_add(p.m4, t53, p.i4yy);
+        let t55 = t48 + t49;
+        let t56 = mul_add(p.m4, t55, p.i4zz);
+        let t57 = -(t45 * p.c4y);
+        let t58 = -(t45 * p.c4z);
+        let t59 = -(t46 * p.c4z);
+        let t60 = p.m5 * p.c5x;
+        let t61 = p.m5 * p.c5y;
+        let t62 = p.m5 * p.c5z;
+        let t63 = p.c5x * p.c5x;
+        let t64 = p.c5y * p.c5y;
+        let t65 = p.c5z * p.c5z;
+        let t66 = t64 + t65;
+        let t67 = mul_add(p.m5, t66, p.i5xx);
+        let t68 = t63 + t65;
+        let t69 = mul_add(p.m5, t68, p.i5yy);
+        let t70 = t63 + t64;
+        let t71 = mul_add(p.m5, t70, p.i5zz);
+        let t72 = -(t60 * p.c5y);
+        let t73 = -(t60 * p.c5z);
+        let t74 = -(t61 * p.c5z);
+        let t75 = p.m6 * p.c6x;
+        let t76 = p.m6 * p.c6y;
+        let t77 = p.m6 * p.c6z;
+        let t78 = p.c6x * p.c6x;
+        let t79 = p.c6y * p.c6y;
+        let t80 = p.c6z * p.c6z;
+        let t81 = t79 + t80;
+        let t82 = mul_add(p.m6, t81, p.i6xx);
+        let t83 = t78 + t80;
+        let t84 = mul_add(p.m6, t83, p.i6yy);
+        let t85 = t78 + t79;
+        let t86 = mul_add(p.m6, t85, p.i6zz);
+        let t87 = -(t75 * p.c6y);
+        let t88 = -(t75 * p.c6z);
+        let t89 = -(t76 * p.c6z);
+        SVector::from([
+            p.m1,
+            t0,
+            t1,
+            t2,
+            t7,
+            t12,
+            t9,
+            t13,
+            t14,
+            t11,
+            p.m2,
+            t15,
+            t16,
+            t17,
+            t22,
+            t27,
+            t24,
+            t28,
+            t29,
+            t26,
+            p.m3,
+            t30,
+            t31,
+            t32,
+            t37,
+            t42,
+            t39,
+            t43,
+            t44,
+            t41,
+            p.m4,
+            t45,
+            t46,
+            t47,
+            t52,
+            t57,
+            t54,
+            t58,
+            t59,
+            t56,
+            p.m5,
+            t60,
+            t61,
+            t62,
+            t67,
+            t72,
+            t69,
+            t73,
+            t74,
+            t71,
+            p.m6,
+            t75,
+            t76,
+            t77,
+            t82,
+            t87,
+            t84,
+            t88,
+            t89,
+            t86,
+        ])
+    }
+    /// `Y(q, q̇, q̈)` with `Y π = τ` (friction included): column `k` is `∂τ/∂π_k`.
+    fn standard_regressor_into(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+        qdd: &SVector<f64, 6>,
+        out: &mut SMatrix<f64, 6, 60>,
+    ) {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let t10 = p.a3 * p.a3;
+        let t11 = p.d3 * p.d3;
+        let t12 = t10 + t11;
+        let t13 = qdd[0] * t0;
+        let t14 = qdd[0] * t1;
+        let t15 = qd[0] * qd[1] * t1;
+        let t16 = qd[0] * qd[1] * t0;
+        let t17 = t13 + t15;
+        let t18 = t14 - t16;
+        let t19 = qd[0] * qd[0] * t1 * t1;
+        let t20 = qd[1] * qd[1];
+        let t21 = -t19 - t20;
+        let t22 = qd[0] * qd[0] * t0 * t1;
+        let t23 = qdd[1] + t22;
+        let t24 = qd[0] * qd[0] * t0 * t0;
+        let t25 = mul_add(2.0, t16, -t14);
+        let t26 = mul_add(2.0, t15, t13);
+        let t27 = mul_add(t1, t2, t0 * t3);
+        let t28 = qd[0] * t27;
+        let t29 = mul_add(-t0, t2, t1 * t3);
+        let t30 = qd[0] * t29;
+        let t31 = p.a2 * t25;
+        let t32 = mul_add(p.a2, t21, 9.81 * t0);
+        let t33 = mul_add(p.a2, t23, 9.81 * t1);
+        let t34 = mul_add(t2, t33, t3 * t32);
+        let t35 = mul_add(-t2, t32, t3 * t33);
+        let t36 = qd[1] + qd[2];
+        let t37 = qdd[1] + qdd[2];
+        let t38 = mul_add(qd[2], t30, mul_add(t2, t18, t3 * t17));
+        let t39 = mul_add(-qd[2], t28, mul_add(-t2, t17, t3 * t18));
+        let t40 = t30 * t30;
+        let t41 = t36 * t36;
+        let t42 = -t40 - t41;
+        let t43 = t28 * t30;
+        let t44 = t43 - t37;
+        let t45 = t28 * t36;
+        let t46 = t45 + t39;
+        let t47 = t43 + t37;
+        let t48 = t28 * t28;
+        let t49 = -t41 - t48;
+        let t50 = t30 * t36;
+        let t51 = t50 - t38;
+        let t52 = t45 - t39;
+        let t53 = t50 + t38;
+        let t54 = -t40 - t48;
+        let t55 = mul_add(-t4, t36, t5 * t28);
+        let t56 = mul_add(-t5, t36, -t4 * t28);
+        let t57 = mul_add(p.d3, t46, mul_add(p.a3, t42, t34));
+        let t58 = mul_add(p.d3, t51, mul_add(p.a3, t47, t35));
+        let t59 = mul_add(p.d3, t54, mul_add(p.a3, t52, t31));
+        let t60 = mul_add(-t4, t59, t5 * t57);
+        let t61 = mul_add(-t5, t59, -t4 * t57);
+        let t62 = qd[3] + t30;
+        let t63 = qdd[3] + t39;
+        let t64 = mul_add(qd[3], t56, mul_add(-t4, t37, t5 * t38));
+        let t65 = mul_add(-qd[3], t55, mul_add(-t5, t37, -t4 * t38));
+        let t66 = t56 * t56;
+        let t67 = t62 * t62;
+        let t68 = -t66 - t67;
+        let t69 = t55 * t56;
+        let t70 = t55 * t62;
+        let t71 = t70 + t65;
+        let t72 = t69 + t63;
+        let t73 = t55 * t55;
+        let t74 = t56 * t62;
+        let t75 = t74 - t64;
+        let t76 = t70 - t65;
+        let t77 = -t66 - t73;
+        let t78 = mul_add(t6, t62, t7 * t55);
+        let t79 = mul_add(-t6, t55, t7 * t62);
+        let t80 = mul_add(p.d4, t71, t60);
+        let t81 = mul_add(p.d4, t75, t61);
+        let t82 = mul_add(p.d4, t77, t58);
+        let t83 = mul_add(t6, t82, t7 * t80);
+        let t84 = mul_add(-t6, t80, t7 * t82);
+        let t85 = qd[4] - t56;
+        let t86 = qdd[4] - t65;
+        let t87 = mul_add(qd[4], t79, mul_add(t6, t63, t7 * t64));
+        let t88 = mul_add(-qd[4], t78, mul_add(-t6, t64, t7 * t63));
+        let t89 = t79 * t79;
+        let t90 = t85 * t85;
+        let t91 = -t89 - t90;
+        let t92 = t78 * t79;
+        let t93 = t92 - t86;
+        let t94 = t78 * t85;
+        let t95 = t92 + t86;
+        let t96 = t78 * t78;
+        let t97 = -t90 - t96;
+        let t98 = t79 * t85;
+        let t99 = t94 - t88;
+        let t100 = t98 + t87;
+        let t101 = -t89 - t96;
+        let t102 = mul_add(-t8, t85, t9 * t78);
+        let t103 = mul_add(-t9, t85, -t8 * t78);
+        let t104 = mul_add(t8, t81, t9 * t83);
+        let t105 = mul_add(-t8, t83, t9 * t81);
+        let t106 = qd[5] + t79;
+        let t107 = qdd[5] + t88;
+        let t108 = mul_add(qd[5], t103, mul_add(-t8, t86, t9 * t87));
+        let t109 = mul_add(-qd[5], t102, mul_add(-t9, t86, -t8 * t87));
+        let t110 = t103 * t103;
+        let t111 = t106 * t106;
+        let t112 = -t110 - t111;
+        let t113 = t102 * t103;
+        let t114 = t113 - t107;
+        let t115 = t102 * t106;
+        let t116 = t115 + t109;
+        let t117 = t113 + t107;
+        let t118 = t102 * t102;
+        let t119 = -t111 - t118;
+        let t120 = t103 * t106;
+        let t121 = t120 - t108;
+        let t122 = t115 - t109;
+        let t123 = t120 + t108;
+        let t124 = -t110 - t118;
+        let t125 = t18 - t16;
+        let t126 = p.a2 * t125;
+        let t127 = p.a2 * t126;
+        let t128 = t1 * t127;
+        let t129 = p.a2 * t18;
+        let t130 = t15 * p.a2;
+        let t131 = t16 * p.a2;
+        let t132 = t129 - t131;
+        let t133 = 2.0 * t132;
+        let t134 = t1 * t133;
+        let t135 = p.a2 * t17;
+        let t136 = t131 - t129;
+        let t137 = -t130 - t135;
+        let t138 = mul_add(t1, t137, t0 * t136);
+        let t139 = p.a2 * qdd[1];
+        let t140 = t22 * p.a2;
+        let t141 = t24 * p.a2;
+        let t142 = mul_add(-9.81, t1, -t139 - t140);
+        let t143 = mul_add(-t20, p.a2, mul_add(9.81, t0, t141));
+        let t144 = mul_add(t1, t143, t0 * t142);
+        let t145 = t16 * t1;
+        let t146 = mul_add(t0, t17, t145);
+        let t147 = -t25;
+        let t148 = mul_add(t1, t26, t0 * t147);
+        let t149 = mul_add(t1, t18, -t145);
+        let t150 = t20 - t24;
+        let t151 = mul_add(t1, t150, t0 * t23);
+        let t152 = t19 - t20;
+        let t153 = qdd[1] - t22;
+        let t154 = mul_add(t1, t153, t0 * t152);
+        let t155 = mul_add(-p.d3, p.a3 * t36, t11 * t28);
+        let t156 = mul_add(t10, t36, -p.d3 * p.a3 * t28);
+        let t157 = mul_add(-p.a3, t37, -t35);
+        let t158 = mul_add(
+            p.d3,
+            t157,
+            mul_add(-t50, t12, mul_add(t30, t156, t11 * t38)),
+        );
+        let t159 = mul_add(
+            -t31,
+            p.a3,
+            mul_add(p.d3, t34, mul_add(-t28, t156, mul_add(t36, t155, t12 * t39))),
+        );
+        let t160 = mul_add(-t2, t159, t3 * t158);
+        let t161 = mul_add(-p.a2, t59, mul_add(t3, t159, t2 * t158));
+        let t162 = mul_add(t1, t161, t0 * t160);
+        let t163 = p.d3 * t37;
+        let t164 = p.a3 * t39;
+        let t165 = p.d3 * t36;
+        let t166 = p.d3 * t28;
+        let t167 = p.a3 * t36;
+        let t168 = mul_add(2.0, t167, -t166);
+        let t169 = t167 * t30;
+        let t170 = mul_add(-2.0, t169, mul_add(t30, t168, -t163));
+        let t171 = mul_add(-t28, t168, mul_add(-t165, t36, mul_add(2.0, t164, -t31)));
+        let t172 = mul_add(-t2, t171, t3 * t170);
+        let t173 = mul_add(-p.a2, t52, mul_add(t3, t171, t2 * t170));
+        let t174 = mul_add(t1, t173, t0 * t172);
+        let t175 = p.d3 * t38;
+        let t176 = p.a3 * t37;
+        let t177 = p.d3 * t39;
+        let t178 = mul_add(-2.0, t166, t167);
+        let t179 = p.a3 * t28;
+        let t180 = t179 * t30;
+        let t181 = t165 * t30;
+        let t182 = t181 - t175;
+        let t183 = mul_add(2.0, t182, t35 + t176 + t180);
+        let t184 = mul_add(-t179, t28, mul_add(t36, t178, mul_add(-2.0, t177, -t34)));
+        let t185 = mul_add(-t2, t184, t3 * t183);
+        let t186 = mul_add(p.a2, t54, mul_add(t3, t184, t2 * t183));
+        let t187 = mul_add(t1, t186, t0 * t185);
+        let t188 = p.a3 * t38;
+        let t189 = -t165 - t179;
+        let t190 = t166 * t30;
+        let t191 = mul_add(-t36, t189, mul_add(-t40, p.d3, t31 - t164));
+        let t192 = t190 - t163 - t169 - t188;
+        let t193 = mul_add(-t2, t192, t3 * t191);
+        let t194 = mul_add(-p.a2, t53, mul_add(t3, t192, t2 * t191));
+        let t195 = mul_add(t1, t194, t0 * t193);
+        let t196 = t45 * t2;
+        let t197 = t45 * t3;
+        let t198 = mul_add(t3, t38, -t196);
+        let t199 = mul_add(t2, t38, t197);
+        let t200 = mul_add(t1, t199, t0 * t198);
+        let t201 = -t43;
+        let t202 = -t37 - t43;
+        let t203 = t48 - t41;
+        let t204 = mul_add(-t2, t203, t3 * t202);
+        let t205 = mul_add(t3, t203, t2 * t202);
+        let t206 = mul_add(t1, t205, t0 * t204);
+        let t207 = t50 * t3;
+        let t208 = t50 * t2;
+        let t209 = t196 + t207;
+        let t210 = t208 - t197;
+        let t211 = mul_add(t1, t210, t0 * t209);
+        let t212 = -t52;
+        let t213 = mul_add(-t2, t53, t3 * t212);
+        let t214 = mul_add(t3, t53, t2 * t212);
+        let t215 = mul_add(t1, t214, t0 * t213);
+        let t216 = t41 - t40;
+        let t217 = t43 - t37;
+        let t218 = mul_add(-t2, t217, t3 * t216);
+        let t219 = mul_add(t3, t217, t2 * t216);
+        let t220 = mul_add(t1, t219, t0 * t218);
+        let t221 = mul_add(-t2, t39, -t207);
+        let t222 = mul_add(t3, t39, -t208);
+        let t223 = mul_add(t1, t222, t0 * t221);
+        let t224 = t64 - t74;
+        let t225 = mul_add(p.d4, t224, -t61);
+        let t226 = p.d4 * t225;
+        let t227 = t65 + t70;
+        let t228 = mul_add(p.d4, t227, t60);
+        let t229 = p.d4 * t228;
+        let t230 = t4 * t81;
+        let t231 = mul_add(t5, t80, -t230);
+        let t232 = t5 * t81;
+        let t233 = mul_add(-t4, t80, -t232);
+        let t234 = mul_add(-p.d3, t82, mul_add(-t4, t229, t5 * t226));
+        let t235 = mul_add(-p.a3, t233, p.d3 * t231);
+        let t236 = mul_add(-t2, t235, t3 * t234);
+        let t237 = mul_add(-p.a2, t233, mul_add(t3, t235, t2 * t234));
+        let t238 = mul_add(t1, t237, t0 * t236);
+        let t239 = p.d4 * t63;
+        let t240 = p.d4 * t64;
+        let t241 = t69 * p.d4;
+        let t242 = t67 * p.d4;
+        let t243 = t74 * p.d4;
+        let t244 = -t239 - t241;
+        let t245 = mul_add(t73, p.d4, -t242 - t58);
+        let t246 = t4 * t72;
+        let t247 = mul_add(t5, t68, -t246);
+        let t248 = t5 * t72;
+        let t249 = mul_add(-t4, t68, -t248);
+        let t250 = mul_add(-p.d3, t76, mul_add(-t4, t245, t5 * t244));
+        let t251 = mul_add(-p.a3, t249, mul_add(p.d3, t247, t243 - t240 + t61));
+        let t252 = mul_add(-t2, t251, t3 * t250);
+        let t253 = mul_add(-p.a2, t249, mul_add(t3, t251, t2 * t250));
+        let t254 = mul_add(t1, t253, t0 * t252);
+        let t255 = p.d4 * t65;
+        let t256 = t70 * p.d4;
+        let t257 = t240 - t243;
+        let t258 = mul_add(2.0, t257, -t61);
+        let t259 = t255 + t256;
+        let t260 = mul_add(2.0, t259, t60);
+        let t261 = mul_add(-t4, t75, t5 * t71);
+        let t262 = mul_add(-t5, t75, -t4 * t71);
+        let t263 = mul_add(-p.d3, t77, mul_add(-t4, t260, t5 * t258));
+        let t264 = mul_add(-p.a3, t262, p.d3 * t261);
+        let t265 = mul_add(-t2, t264, t3 * t263);
+        let t266 = mul_add(-p.a2, t262, mul_add(t3, t264, t2 * t263));
+        let t267 = mul_add(t1, t266, t0 * t265);
+        let t268 = t63 - t69;
+        let t269 = t67 + t73;
+        let t270 = -t74 - t64;
+        let t271 = mul_add(t66, p.d4, -t242 - t58);
+        let t272 = t239 - t241;
+        let t273 = mul_add(-t4, t269, t5 * t268);
+        let t274 = mul_add(-t5, t269, -t4 * t268);
+        let t275 = mul_add(-p.d3, t270, mul_add(-t4, t272, t5 * t271));
+        let t276 = mul_add(-p.a3, t274, mul_add(p.d3, t273, t255 + t256 + t60));
+        let t277 = mul_add(-t2, t276, t3 * t275);
+        let t278 = mul_add(-p.a2, t274, mul_add(t3, t276, t2 * t275));
+        let t279 = mul_add(t1, t278, t0 * t277);
+        let t280 = t70 * t4;
+        let t281 = mul_add(t5, t64, -t280);
+        let t282 = -t69;
+        let t283 = t69 * t2;
+        let t284 = t69 * t3;
+        let t285 = mul_add(t3, t281, t283);
+        let t286 = mul_add(t2, t281, -t284);
+        let t287 = mul_add(t1, t286, t0 * t285);
+        let t288 = t67 - t73;
+        let t289 = mul_add(-t4, t288, t248);
+        let t290 = -t75;
+        let t291 = mul_add(-t2, t290, t3 * t289);
+        let t292 = mul_add(t3, t290, t2 * t289);
+        let t293 = mul_add(t1, t292, t0 * t291);
+        let t294 = t74 * t5;
+        let t295 = t280 + t294;
+        let t296 = mul_add(-t2, t63, t3 * t295);
+        let t297 = mul_add(t3, t63, t2 * t295);
+        let t298 = mul_add(t1, t297, t0 * t296);
+        let t299 = -t56;
+        let t300 = -t55;
+        let t301 = mul_add(-t62, t300, -t65);
+        let t302 = mul_add(t62, t299, -t64);
+        let t303 = mul_add(-t4, t302, t5 * t301);
+        let t304 = mul_add(-t56, t299, t55 * t300);
+        let t305 = mul_add(-t2, t304, t3 * t303);
+        let t306 = mul_add(t3, t304, t2 * t303);
+        let t307 = mul_add(t1, t306, t0 * t305);
+        let t308 = t67 - t66;
+        let t309 = t69 - t63;
+        let t310 = mul_add(-t4, t309, t5 * t308);
+        let t311 = -t65 - t70;
+        let t312 = mul_add(-t2, t311, t3 * t310);
+        let t313 = mul_add(t3, t311, t2 * t310);
+        let t314 = mul_add(t1, t313, t0 * t312);
+        let t315 = mul_add(-t4, t65, -t294);
+        let t316 = mul_add(t3, t315, -t283);
+        let t317 = mul_add(t2, t315, t284);
+        let t318 = mul_add(t1, t317, t0 * t316);
+        let t319 = -t81;
+        let t320 = t6 * t84;
+        let t321 = mul_add(t7, t83, -t320);
+        let t322 = t7 * t84;
+        let t323 = mul_add(t6, t83, t322);
+        let t324 = t5 * t321;
+        let t325 = t324 - t230;
+        let t326 = t4 * t321;
+        let t327 = -t232 - t326;
+        let t328 = mul_add(t5, t319, -t326);
+        let t329 = mul_add(p.d4, t328, -p.d3 * t323);
+        let t330 = mul_add(-p.a3, t327, p.d3 * t325);
+        let t331 = mul_add(-t2, t330, t3 * t329);
+        let t332 = mul_add(-p.a2, t327, mul_add(t3, t330, t2 * t329));
+        let t333 = mul_add(t1, t332, t0 * t331);
+        let t334 = mul_add(-t6, t95, t7 * t91);
+        let t335 = t7 * t81;
+        let t336 = -t99;
+        let t337 = mul_add(t7, t95, t6 * t91);
+        let t338 = mul_add(p.d4, t99, -t6 * t81);
+        let t339 = mul_add(p.d4, t334, -t84);
+        let t340 = mul_add(-t4, t336, t5 * t334);
+        let t341 = mul_add(-t5, t336, -t4 * t334);
+        let t342 = mul_add(-p.d3, t337, mul_add(-t4, t339, t5 * t338));
+        let t343 = mul_add(-p.a3, t341, mul_add(p.d3, t340, t335));
+        let t344 = mul_add(-t2, t343, t3 * t342);
+        let t345 = mul_add(-p.a2, t341, mul_add(t3, t343, t2 * t342));
+        let t346 = mul_add(t1, t345, t0 * t344);
+        let t347 = -t94 - t88;
+        let t348 = t87 - t98;
+        let t349 = -t101;
+        let t350 = -t83;
+        let t351 = mul_add(-t6, t348, t7 * t347);
+        let t352 = t7 * t350;
+        let t353 = mul_add(t7, t348, t6 * t347);
+        let t354 = mul_add(p.d4, t349, mul_add(-t6, t350, t322));
+        let t355 = t5 * t351;
+        let t356 = mul_add(-t4, t101, t355);
+        let t357 = t4 * t351;
+        let t358 = mul_add(-t5, t101, -t357);
+        let t359 = mul_add(-p.d3, t353, mul_add(-t357, p.d4, t5 * t354));
+        let t360 = mul_add(-p.a3, t358, mul_add(p.d3, t356, t320 + t352));
+        let t361 = mul_add(-t2, t360, t3 * t359);
+        let t362 = mul_add(-p.a2, t358, mul_add(t3, t360, t2 * t359));
+        let t363 = mul_add(t1, t362, t0 * t361);
+        let t364 = mul_add(-t6, t97, t7 * t93);
+        let t365 = t6 * t319;
+        let t366 = -t100;
+        let t367 = mul_add(t7, t97, t6 * t93);
+        let t368 = mul_add(p.d4, t100, t7 * t319);
+        let t369 = mul_add(p.d4, t364, t83);
+        let t370 = mul_add(-t4, t366, t5 * t364);
+        let t371 = mul_add(-t5, t366, -t4 * t364);
+        let t372 = mul_add(-p.d3, t367, mul_add(-t4, t369, t5 * t368));
+        let t373 = mul_add(-p.a3, t371, mul_add(p.d3, t370, t365));
+        let t374 = mul_add(-t2, t373, t3 * t372);
+        let t375 = mul_add(-p.a2, t371, mul_add(t3, t373, t2 * t372));
+        let t376 = mul_add(t1, t375, t0 * t374);
+        let t377 = -t92;
+        let t378 = t94 * t6;
+        let t379 = t94 * t7;
+        let t380 = mul_add(t7, t87, -t378);
+        let t381 = t92 * t4;
+        let t382 = mul_add(t5, t380, -t381);
+        let t383 = mul_add(t6, t87, t379);
+        let t384 = mul_add(-t2, t383, t3 * t382);
+        let t385 = mul_add(t3, t383, t2 * t382);
+        let t386 = mul_add(t1, t385, t0 * t384);
+        let t387 = -t85;
+        let t388 = -t78;
+        let t389 = t85 * t387;
+        let t390 = mul_add(t79, t388, -t86);
+        let t391 = mul_add(-t78, t388, t389);
+        let t392 = mul_add(-t79, t387, -t87);
+        let t393 = mul_add(-t6, t391, t7 * t390);
+        let t394 = -t392;
+        let t395 = mul_add(-t4, t394, t5 * t393);
+        let t396 = mul_add(t7, t391, t6 * t390);
+        let t397 = mul_add(-t2, t396, t3 * t395);
+        let t398 = mul_add(t3, t396, t2 * t395);
+        let t399 = mul_add(t1, t398, t0 * t397);
+        let t400 = t98 * t7;
+        let t401 = t98 * t6;
+        let t402 = t378 + t400;
+        let t403 = -t86;
+        let t404 = mul_add(-t4, t403, t5 * t402);
+        let t405 = t401 - t379;
+        let t406 = mul_add(-t2, t405, t3 * t404);
+        let t407 = mul_add(t3, t405, t2 * t404);
+        let t408 = mul_add(t1, t407, t0 * t406);
+        let t409 = t96 - t89;
+        let t410 = mul_add(-t6, t100, t7 * t336);
+        let t411 = -t409;
+        let t412 = mul_add(-t4, t411, t5 * t410);
+        let t413 = mul_add(t7, t100, t6 * t336);
+        let t414 = mul_add(-t2, t413, t3 * t412);
+        let t415 = mul_add(t3, t413, t2 * t412);
+        let t416 = mul_add(t1, t415, t0 * t414);
+        let t417 = -t79;
+        let t418 = mul_add(t79, t417, -t389);
+        let t419 = mul_add(-t78, t417, -t86);
+        let t420 = mul_add(t78, t387, -t88);
+        let t421 = mul_add(-t6, t419, t7 * t418);
+        let t422 = -t420;
+        let t423 = mul_add(-t4, t422, t5 * t421);
+        let t424 = mul_add(t7, t419, t6 * t418);
+        let t425 = mul_add(-t2, t424, t3 * t423);
+        let t426 = mul_add(t3, t424, t2 * t423);
+        let t427 = mul_add(t1, t426, t0 * t425);
+        let t428 = mul_add(-t6, t88, -t400);
+        let t429 = mul_add(t5, t428, t381);
+        let t430 = mul_add(t7, t88, -t401);
+        let t431 = mul_add(-t2, t430, t3 * t429);
+        let t432 = mul_add(t3, t430, t2 * t429);
+        let t433 = mul_add(t1, t432, t0 * t431);
+        let t434 = t9 * t104;
+        let t435 = t8 * t104;
+        let t436 = mul_add(-t8, t105, t434);
+        let t437 = mul_add(-t9, t105, -t435);
+        let t438 = mul_add(t7, t436, -t320);
+        let t439 = -t437;
+        let t440 = mul_add(t6, t436, t322);
+        let t441 = t5 * t438;
+        let t442 = mul_add(-t4, t439, t441);
+        let t443 = t4 * t438;
+        let t444 = mul_add(-t5, t439, -t443);
+        let t445 = mul_add(t5, t437, -t443);
+        let t446 = mul_add(p.d4, t445, -p.d3 * t440);
+        let t447 = mul_add(-p.a3, t444, p.d3 * t442);
+        let t448 = mul_add(-t2, t447, t3 * t446);
+        let t449 = mul_add(-p.a2, t444, mul_add(t3, t447, t2 * t446));
+        let t450 = mul_add(t1, t449, t0 * t448);
+        let t451 = -t84;
+        let t452 = t8 * t117;
+        let t453 = t9 * t117;
+        let t454 = t9 * t451;
+        let t455 = mul_add(t9, t112, -t452);
+        let t456 = mul_add(-t8, t112, -t453);
+        let t457 = -t454;
+        let t458 = mul_add(-t6, t122, t7 * t455);
+        let t459 = t6 * t8 * t451;
+        let t460 = t7 * t105;
+        let t461 = -t456;
+        let t462 = mul_add(t7, t122, t6 * t455);
+        let t463 = mul_add(p.d4, t456, mul_add(-t6, t105, -t7 * t8 * t451));
+        let t464 = mul_add(p.d4, t458, t454);
+        let t465 = mul_add(-t4, t461, t5 * t458);
+        let t466 = mul_add(-t5, t461, -t4 * t458);
+        let t467 = mul_add(-p.d3, t462, mul_add(-t4, t464, t5 * t463));
+        let t468 = mul_add(-p.a3, t466, mul_add(p.d3, t465, t460 - t459));
+        let t469 = mul_add(-t2, t468, t3 * t467);
+        let t470 = mul_add(-p.a2, t466, mul_add(t3, t468, t2 * t467));
+        let t471 = mul_add(t1, t470, t0 * t469);
+        let t472 = t8 * t84;
+        let t473 = mul_add(-t8, t119, t9 * t114);
+        let t474 = mul_add(-t9, t119, -t8 * t114);
+        let t475 = -t104;
+        let t476 = -t472;
+        let t477 = mul_add(-t6, t123, t7 * t473);
+        let t478 = t320 * t9;
+        let t479 = t7 * t475;
+        let t480 = -t474;
+        let t481 = mul_add(t7, t123, t6 * t473);
+        let t482 = mul_add(p.d4, t474, mul_add(-t6, t475, t322 * t9));
+        let t483 = mul_add(p.d4, t477, t472);
+        let t484 = mul_add(-t4, t480, t5 * t477);
+        let t485 = mul_add(-t5, t480, -t4 * t477);
+        let t486 = mul_add(-p.d3, t481, mul_add(-t4, t483, t5 * t482));
+        let t487 = mul_add(-p.a3, t485, mul_add(p.d3, t484, t478 + t479));
+        let t488 = mul_add(-t2, t487, t3 * t486);
+        let t489 = mul_add(-p.a2, t485, mul_add(t3, t487, t2 * t486));
+        let t490 = mul_add(t1, t489, t0 * t488);
+        let t491 = -t105;
+        let t492 = mul_add(-t8, t121, t9 * t116);
+        let t493 = mul_add(-t9, t121, -t8 * t116);
+        let t494 = mul_add(t9, t491, -t435);
+        let t495 = mul_add(-t8, t491, -t434);
+        let t496 = mul_add(-t6, t124, t7 * t492);
+        let t497 = t6 * t494;
+        let t498 = -t493;
+        let t499 = mul_add(t7, t124, t6 * t492);
+        let t500 = mul_add(p.d4, t493, t7 * t494);
+        let t501 = mul_add(p.d4, t496, -t495);
+        let t502 = mul_add(-t4, t498, t5 * t496);
+        let t503 = mul_add(-t5, t498, -t4 * t496);
+        let t504 = mul_add(-p.d3, t499, mul_add(-t4, t501, t5 * t500));
+        let t505 = mul_add(-p.a3, t503, mul_add(p.d3, t502, t497));
+        let t506 = mul_add(-t2, t505, t3 * t504);
+        let t507 = mul_add(-p.a2, t503, mul_add(t3, t505, t2 * t504));
+        let t508 = mul_add(t1, t507, t0 * t506);
+        let t509 = t115 * t8;
+        let t510 = t115 * t9;
+        let t511 = mul_add(t9, t108, -t509);
+        let t512 = -t113;
+        let t513 = mul_add(-t8, t108, -t510);
+        let t514 = t113 * t6;
+        let t515 = t113 * t7;
+        let t516 = mul_add(t7, t511, t514);
+        let t517 = -t513;
+        let t518 = mul_add(-t4, t517, t5 * t516);
+        let t519 = mul_add(t6, t511, -t515);
+        let t520 = mul_add(-t2, t519, t3 * t518);
+        let t521 = mul_add(t3, t519, t2 * t518);
+        let t522 = mul_add(t1, t521, t0 * t520);
+        let t523 = -t122;
+        let t524 = mul_add(-t8, t123, t9 * t523);
+        let t525 = t118 - t110;
+        let t526 = mul_add(-t9, t123, -t8 * t523);
+        let t527 = mul_add(-t6, t525, t7 * t524);
+        let t528 = -t526;
+        let t529 = mul_add(-t4, t528, t5 * t527);
+        let t530 = mul_add(t7, t525, t6 * t524);
+        let t531 = mul_add(-t2, t530, t3 * t529);
+        let t532 = mul_add(t3, t530, t2 * t529);
+        let t533 = mul_add(t1, t532, t0 * t531);
+        let t534 = t120 * t9;
+        let t535 = t120 * t8;
+        let t536 = mul_add(-t8, t109, -t534);
+        let t537 = mul_add(-t9, t109, t535);
+        let t538 = mul_add(t7, t536, -t514);
+        let t539 = -t537;
+        let t540 = mul_add(-t4, t539, t5 * t538);
+        let t541 = mul_add(t6, t536, t515);
+        let t542 = mul_add(-t2, t541, t3 * t540);
+        let t543 = mul_add(t3, t541, t2 * t540);
+        let t544 = mul_add(t1, t543, t0 * t542);
+        let t545 = t111 - t118;
+        let t546 = mul_add(-t8, t545, t453);
+        let t547 = -t121;
+        let t548 = mul_add(-t9, t545, -t452);
+        let t549 = mul_add(-t6, t547, t7 * t546);
+        let t550 = -t548;
+        let t551 = mul_add(-t4, t550, t5 * t549);
+        let t552 = mul_add(t7, t547, t6 * t546);
+        let t553 = mul_add(-t2, t552, t3 * t551);
+        let t554 = mul_add(t3, t552, t2 * t551);
+        let t555 = mul_add(t1, t554, t0 * t553);
+        let t556 = t110 - t111;
+        let t557 = -t114;
+        let t558 = mul_add(-t8, t557, t9 * t556);
+        let t559 = mul_add(-t9, t557, -t8 * t556);
+        let t560 = mul_add(-t6, t116, t7 * t558);
+        let t561 = -t559;
+        let t562 = mul_add(-t4, t561, t5 * t560);
+        let t563 = mul_add(t7, t116, t6 * t558);
+        let t564 = mul_add(-t2, t563, t3 * t562);
+        let t565 = mul_add(t3, t563, t2 * t562);
+        let t566 = mul_add(t1, t565, t0 * t564);
+        let t567 = t509 + t534;
+        let t568 = t510 - t535;
+        let t569 = mul_add(-t6, t107, t7 * t567);
+        let t570 = -t568;
+        let t571 = mul_add(-t4, t570, t5 * t569);
+        let t572 = mul_add(t7, t107, t6 * t567);
+        let t573 = mul_add(-t2, t572, t3 * t571);
+        let t574 = mul_add(t3, t572, t2 * t571);
+        let t575 = mul_add(t1, t574, t0 * t573);
+        let t576 = mul_add(9.81, t1, t139 + t140);
+        let t577 = p.a2 * t576;
+        let t578 = t139 + t140;
+        let t579 = mul_add(2.0, t578, 9.81 * t1);
+        let t580 = mul_add(t19, p.a2, mul_add(-9.81, t0, -t141));
+        let t581 = t130 - t135;
+        let t582 = -t22;
+        let t583 = t24 - t19;
+        let t584 = t175 * p.a3;
+        let t585 = t10 * t37;
+        let t586 = t43 * t12;
+        let t587 = t30 * t155;
+        let t588 = p.a3 * t35;
+        let t589 = mul_add(t3, t58, t2 * t57);
+        let t590 = mul_add(p.a2, t589, t585 - t584 + t586 - t587 + t588);
+        let t591 = mul_add(t3, t47, t2 * t42);
+        let t592 = t176 + t180;
+        let t593 = mul_add(2.0, t592, mul_add(p.a2, t591, t181 - t175 + t35));
+        let t594 = t30 * t178;
+        let t595 = mul_add(-t3, t51, -t2 * t46);
+        let t596 = mul_add(p.a2, t595, mul_add(-2.0, t190, t188 - t594));
+        let t597 = t28 * t189;
+        let t598 = t40 * p.a3;
+        let t599 = mul_add(t3, t49, t2 * t44);
+        let t600 = mul_add(p.a2, t599, t597 - t177 + t598 - t34);
+        let t601 = t50 - t38;
+        let t602 = t48 - t40;
+        let t603 = -t39 - t45;
+        let t604 = t4 * t226;
+        let t605 = t5 * t229;
+        let t606 = p.a3 * t82;
+        let t607 = mul_add(t3, t82, t2 * t231);
+        let t608 = mul_add(p.a2, t607, t606 - t604 - t605);
+        let t609 = t4 * t244;
+        let t610 = t5 * t245;
+        let t611 = p.a3 * t76;
+        let t612 = mul_add(t3, t76, t2 * t247);
+        let t613 = mul_add(p.a2, t612, t611 - t609 - t610);
+        let t614 = t4 * t258;
+        let t615 = t5 * t260;
+        let t616 = p.a3 * t77;
+        let t617 = mul_add(t3, t77, t2 * t261);
+        let t618 = mul_add(p.a2, t617, t616 - t614 - t615);
+        let t619 = t4 * t271;
+        let t620 = t5 * t272;
+        let t621 = p.a3 * t270;
+        let t622 = mul_add(t3, t270, t2 * t273);
+        let t623 = mul_add(p.a2, t622, t621 - t619 - t620);
+        let t624 = t70 * t5;
+        let t625 = mul_add(-t4, t64, -t624);
+        let t626 = mul_add(-t5, t288, -t246);
+        let t627 = t74 * t4;
+        let t628 = t624 - t627;
+        let t629 = mul_add(-t5, t302, -t4 * t301);
+        let t630 = mul_add(-t5, t309, -t4 * t308);
+        let t631 = mul_add(-t5, t65, t627);
+        let t632 = p.d4 * t4 * t319;
+        let t633 = t324 * p.d4;
+        let t634 = p.a3 * t323;
+        let t635 = mul_add(t3, t323, t2 * t325);
+        let t636 = mul_add(p.a2, t635, t634 - t632 - t633);
+        let t637 = t4 * t338;
+        let t638 = t5 * t339;
+        let t639 = p.a3 * t337;
+        let t640 = mul_add(t3, t337, t2 * t340);
+        let t641 = mul_add(p.a2, t640, t639 - t637 - t638);
+        let t642 = t4 * t354;
+        let t643 = t355 * p.d4;
+        let t644 = p.a3 * t353;
+        let t645 = mul_add(t3, t353, t2 * t356);
+        let t646 = mul_add(p.a2, t645, t644 - t642 - t643);
+        let t647 = t4 * t368;
+        let t648 = t5 * t369;
+        let t649 = p.a3 * t367;
+        let t650 = mul_add(t3, t367, t2 * t370);
+        let t651 = mul_add(p.a2, t650, t649 - t647 - t648);
+        let t652 = t92 * t5;
+        let t653 = mul_add(-t4, t380, -t652);
+        let t654 = mul_add(-t5, t394, -t4 * t393);
+        let t655 = mul_add(-t5, t403, -t4 * t402);
+        let t656 = mul_add(-t5, t411, -t4 * t410);
+        let t657 = mul_add(-t5, t422, -t4 * t421);
+        let t658 = mul_add(-t4, t428, t652);
+        let t659 = p.d4 * t4 * t437;
+        let t660 = t441 * p.d4;
+        let t661 = p.a3 * t440;
+        let t662 = mul_add(t3, t440, t2 * t442);
+        let t663 = mul_add(p.a2, t662, t661 - t659 - t660);
+        let t664 = t4 * t463;
+        let t665 = t5 * t464;
+        let t666 = p.a3 * t462;
+        let t667 = mul_add(t3, t462, t2 * t465);
+        let t668 = mul_add(p.a2, t667, t666 - t664 - t665);
+        let t669 = t4 * t482;
+        let t670 = t5 * t483;
+        let t671 = p.a3 * t481;
+        let t672 = mul_add(t3, t481, t2 * t484);
+        let t673 = mul_add(p.a2, t672, t671 - t669 - t670);
+        let t674 = t4 * t500;
+        let t675 = t5 * t501;
+        let t676 = p.a3 * t499;
+        let t677 = mul_add(t3, t499, t2 * t502);
+        let t678 = mul_add(p.a2, t677, t676 - t674 - t675);
+        let t679 = mul_add(-t5, t517, -t4 * t516);
+        let t680 = mul_add(-t5, t528, -t4 * t527);
+        let t681 = mul_add(-t5, t539, -t4 * t538);
+        let t682 = mul_add(-t5, t550, -t4 * t549);
+        let t683 = mul_add(-t5, t561, -t4 * t560);
+        let t684 = mul_add(-t5, t570, -t4 * t569);
+        let t685 = t585 - t584 + t586 - t587 + t588;
+        let t686 = t176 + t180;
+        let t687 = mul_add(2.0, t686, t181 - t175 + t35);
+        let t688 = mul_add(-2.0, t190, t188 - t594);
+        let t689 = t597 - t177 + t598 - t34;
+        let t690 = t606 - t604 - t605;
+        let t691 = t611 - t609 - t610;
+        let t692 = t616 - t614 - t615;
+        let t693 = t621 - t619 - t620;
+        let t694 = t634 - t632 - t633;
+        let t695 = t639 - t637 - t638;
+        let t696 = t644 - t642 - t643;
+        let t697 = t649 - t647 - t648;
+        let t698 = t661 - t659 - t660;
+        let t699 = t666 - t664 - t665;
+        let t700 = t671 - t669 - t670;
+        let t701 = t676 - t674 - t675;
+        let t702 = t243 - t240 + t61;
+        let t703 = t255 + t256 + t60;
+        let t704 = t320 + t352;
+        let t705 = t460 - t459;
+        let t706 = t478 + t479;
+        *out = SMatrix::zeros();
+        out[(0, 6)] = qdd[0];
+        out[(0, 10)] = t128;
+        out[(0, 11)] = t134;
+        out[(0, 12)] = t138;
+        out[(0, 13)] = t144;
+        out[(0, 14)] = t146;
+        out[(0, 15)] = t148;
+        out[(0, 16)] = t149;
+        out[(0, 17)] = t151;
+        out[(0, 18)] = t154;
+        out[(0, 20)] = t162;
+        out[(0, 21)] = t174;
+        out[(0, 22)] = t187;
+        out[(0, 23)] = t195;
+        out[(0, 24)] = t200;
+        out[(0, 25)] = t206;
+        out[(0, 26)] = t211;
+        out[(0, 27)] = t215;
+        out[(0, 28)] = t220;
+        out[(0, 29)] = t223;
+        out[(0, 30)] = t238;
+        out[(0, 31)] = t254;
+        out[(0, 32)] = t267;
+        out[(0, 33)] = t279;
+        out[(0, 34)] = t287;
+        out[(0, 35)] = t293;
+        out[(0, 36)] = t298;
+        out[(0, 37)] = t307;
+        out[(0, 38)] = t314;
+        out[(0, 39)] = t318;
+        out[(0, 40)] = t333;
+        out[(0, 41)] = t346;
+        out[(0, 42)] = t363;
+        out[(0, 43)] = t376;
+        out[(0, 44)] = t386;
+        out[(0, 45)] = t399;
+        out[(0, 46)] = t408;
+        out[(0, 47)] = t416;
+        out[(0, 48)] = t427;
+        out[(0, 49)] = t433;
+        out[(0, 50)] = t450;
+        out[(0, 51)] = t471;
+        out[(0, 52)] = t490;
+        out[(0, 53)] = t508;
+        out[(0, 54)] = t522;
+        out[(0, 55)] = t533;
+        out[(0, 56)] = t544;
+        out[(0, 57)] = t555;
+        out[(0, 58)] = t566;
+        out[(0, 59)] = t575;
+        out[(1, 10)] = t577;
+        out[(1, 11)] = t579;
+        out[(1, 12)] = t580;
+        out[(1, 13)] = t581;
+        out[(1, 14)] = t582;
+        out[(1, 15)] = t583;
+        out[(1, 16)] = t22;
+        out[(1, 17)] = t13;
+        out[(1, 18)] = t14;
+        out[(1, 19)] = qdd[1];
+        out[(1, 20)] = t590;
+        out[(1, 21)] = t593;
+        out[(1, 22)] = t596;
+        out[(1, 23)] = t600;
+        out[(1, 24)] = t201;
+        out[(1, 25)] = t601;
+        out[(1, 26)] = t37;
+        out[(1, 27)] = t602;
+        out[(1, 28)] = t603;
+        out[(1, 29)] = t43;
+        out[(1, 30)] = t608;
+        out[(1, 31)] = t613;
+        out[(1, 32)] = t618;
+        out[(1, 33)] = t623;
+        out[(1, 34)] = t625;
+        out[(1, 35)] = t626;
+        out[(1, 36)] = t628;
+        out[(1, 37)] = t629;
+        out[(1, 38)] = t630;
+        out[(1, 39)] = t631;
+        out[(1, 40)] = t636;
+        out[(1, 41)] = t641;
+        out[(1, 42)] = t646;
+        out[(1, 43)] = t651;
+        out[(1, 44)] = t653;
+        out[(1, 45)] = t654;
+        out[(1, 46)] = t655;
+        out[(1, 47)] = t656;
+        out[(1, 48)] = t657;
+        out[(1, 49)] = t658;
+        out[(1, 50)] = t663;
+        out[(1, 51)] = t668;
+        out[(1, 52)] = t673;
+        out[(1, 53)] = t678;
+        out[(1, 54)] = t679;
+        out[(1, 55)] = t680;
+        out[(1, 56)] = t681;
+        out[(1, 57)] = t682;
+        out[(1, 58)] = t683;
+        out[(1, 59)] = t684;
+        out[(2, 20)] = t685;
+        out[(2, 21)] = t687;
+        out[(2, 22)] = t688;
+        out[(2, 23)] = t689;
+        out[(2, 24)] = t201;
+        out[(2, 25)] = t601;
+        out[(2, 26)] = t37;
+        out[(2, 27)] = t602;
+        out[(2, 28)] = t603;
+        out[(2, 29)] = t43;
+        out[(2, 30)] = t690;
+        out[(2, 31)] = t691;
+        out[(2, 32)] = t692;
+        out[(2, 33)] = t693;
+        out[(2, 34)] = t625;
+        out[(2, 35)] = t626;
+        out[(2, 36)] = t628;
+        out[(2, 37)] = t629;
+        out[(2, 38)] = t630;
+        out[(2, 39)] = t631;
+        out[(2, 40)] = t694;
+        out[(2, 41)] = t695;
+        out[(2, 42)] = t696;
+        out[(2, 43)] = t697;
+        out[(2, 44)] = t653;
+        out[(2, 45)] = t654;
+        out[(2, 46)] = t655;
+        out[(2, 47)] = t656;
+        out[(2, 48)] = t657;
+        out[(2, 49)] = t658;
+        out[(2, 50)] = t698;
+        out[(2, 51)] = t699;
+        out[(2, 52)] = t700;
+        out[(2, 53)] = t701;
+        out[(2, 54)] = t679;
+        out[(2, 55)] = t680;
+        out[(2, 56)] = t681;
+        out[(2, 57)] = t682;
+        out[(2, 58)] = t683;
+        out[(2, 59)] = t684;
+        out[(3, 31)] = t702;
+        out[(3, 33)] = t703;
+        out[(3, 34)] = t282;
+        out[(3, 35)] = t290;
+        out[(3, 36)] = t63;
+        out[(3, 37)] = t304;
+        out[(3, 38)] = t311;
+        out[(3, 39)] = t69;
+        out[(3, 41)] = t335;
+        out[(3, 42)] = t704;
+        out[(3, 43)] = t365;
+        out[(3, 44)] = t383;
+        out[(3, 45)] = t396;
+        out[(3, 46)] = t405;
+        out[(3, 47)] = t413;
+        out[(3, 48)] = t424;
+        out[(3, 49)] = t430;
+        out[(3, 51)] = t705;
+        out[(3, 52)] = t706;
+        out[(3, 53)] = t497;
+        out[(3, 54)] = t519;
+        out[(3, 55)] = t530;
+        out[(3, 56)] = t541;
+        out[(3, 57)] = t552;
+        out[(3, 58)] = t563;
+        out[(3, 59)] = t572;
+        out[(4, 41)] = t84;
+        out[(4, 43)] = t350;
+        out[(4, 44)] = t377;
+        out[(4, 45)] = t392;
+        out[(4, 46)] = t86;
+        out[(4, 47)] = t409;
+        out[(4, 48)] = t420;
+        out[(4, 49)] = t92;
+        out[(4, 51)] = t457;
+        out[(4, 52)] = t476;
+        out[(4, 53)] = t495;
+        out[(4, 54)] = t513;
+        out[(4, 55)] = t526;
+        out[(4, 56)] = t537;
+        out[(4, 57)] = t548;
+        out[(4, 58)] = t559;
+        out[(4, 59)] = t568;
+        out[(5, 51)] = t105;
+        out[(5, 52)] = t475;
+        out[(5, 54)] = t512;
+        out[(5, 55)] = t525;
+        out[(5, 56)] = t113;
+        out[(5, 57)] = t547;
+        out[(5, 58)] = t116;
+        out[(5, 59)] = t107;
+    }
+}
+impl BaseRegressor<6, 36> for Puma560 {
+    fn base_parameters(&self) -> SVector<f64, 36> {
+        self.base_parameters_of(&self.standard_parameters())
+    }
+    /// `Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two Newton–Euler recursions at `(q̇ ± q̇_r)/2`.
+    fn base_regressor_into(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+        qd_r: &SVector<f64, 6>,
+        qdd: &SVector<f64, 6>,
+        out: &mut SMatrix<f64, 6, 36>,
+    ) {
+        let p = &self.params;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let t10 = qdd[0] * t0;
+        let t11 = qdd[0] * t1;
+        let t12 = 9.81 * t1;
+        let t13 = qdd[1] + qdd[2];
+        let t14 = qd[0] + qd_r[0];
+        let t15 = 0.5 * t14;
+        let t16 = qd[1] + qd_r[1];
+        let t17 = 0.5 * t16;
+        let t18 = qd[2] + qd_r[2];
+        let t19 = 0.5 * t18;
+        let t20 = qd[3] + qd_r[3];
+        let t21 = 0.5 * t20;
+        let t22 = qd[4] + qd_r[4];
+        let t23 = 0.5 * t22;
+        let t24 = qd[5] + qd_r[5];
+        let t25 = 0.5 * t24;
+        let t26 = qd[0] - qd_r[0];
+        let t27 = 0.5 * t26;
+        let t28 = qd[1] - qd_r[1];
+        let t29 = 0.5 * t28;
+        let t30 = qd[2] - qd_r[2];
+        let t31 = 0.5 * t30;
+        let t32 = qd[3] - qd_r[3];
+        let t33 = 0.5 * t32;
+        let t34 = qd[4] - qd_r[4];
+        let t35 = 0.5 * t34;
+        let t36 = qd[5] - qd_r[5];
+        let t37 = 0.5 * t36;
+        let t38 = t1 * t15 * t17;
+        let t39 = t0 * t15 * t17;
+        let t40 = t10 + t38;
+        let t41 = t11 - t39;
+        let t42 = t1 * t1 * t15 * t15;
+        let t43 = t17 * t17;
+        let t44 = -t42 - t43;
+        let t45 = t0 * t1 * t15 * t15;
+        let t46 = qdd[1] + t45;
+        let t47 = t0 * t0 * t15 * t15;
+        let t48 = mul_add(2.0, t39, -t11);
+        let t49 = mul_add(2.0, t38, t10);
+        let t50 = mul_add(t1, t2, t0 * t3);
+        let t51 = t15 * t50;
+        let t52 = mul_add(-t0, t2, t1 * t3);
+        let t53 = t15 * t52;
+        let t54 = t3 * t41;
+        let t55 = t2 * t40;
+        let t56 = t19 * t51;
+        let t57 = p.a2 * t48;
+        let t58 = mul_add(p.a2, t44, 9.81 * t0);
+        let t59 = mul_add(p.a2, t46, 9.81 * t1);
+        let t60 = t3 * t58;
+        let t61 = t2 * t59;
+        let t62 = t3 * t59;
+        let t63 = t2 * t58;
+        let t64 = t17 + t19;
+        let t65 = mul_add(t19, t53, mul_add(t2, t41, t3 * t40));
+        let t66 = t53 * t53;
+        let t67 = t64 * t64;
+        let t68 = -t66 - t67;
+        let t69 = t51 * t53;
+        let t70 = t69 - t13;
+        let t71 = t69 + t13;
+        let t72 = t51 * t51;
+        let t73 = -t67 - t72;
+        let t74 = t51 * t64;
+        let t75 = t55 - t54 + t56 + t74;
+        let t76 = t53 * t64;
+        let t77 = t76 + t65;
+        let t78 = mul_add(-t4, t64, t5 * t51);
+        let t79 = mul_add(-t5, t64, -t4 * t51);
+        let t80 = t54 - t55 - t56 + t74;
+        let t81 = t76 - t65;
+        let t82 = -t66 - t72;
+        let t83 = mul_add(p.d3, t80, mul_add(p.a3, t68, t60 + t61));
+        let t84 = mul_add(p.d3, t81, mul_add(p.a3, t71, t62 - t63));
+        let t85 = mul_add(p.d3, t82, mul_add(p.a3, t75, t57));
+        let t86 = t5 * t83;
+        let t87 = t4 * t85;
+        let t88 = t4 * t83;
+        let t89 = t5 * t85;
+        let t90 = t21 + t53;
+        let t91 = qdd[3] + t54 - t55 - t56;
+        let t92 = mul_add(t21, t79, mul_add(t5, t65, -t4 * t13));
+        let t93 = mul_add(-t21, t78, mul_add(-t4, t65, -t5 * t13));
+        let t94 = t79 * t79;
+        let t95 = t90 * t90;
+        let t96 = -t94 - t95;
+        let t97 = t78 * t79;
+        let t98 = t97 - t91;
+        let t99 = t97 + t91;
+        let t100 = t78 * t78;
+        let t101 = -t95 - t100;
+        let t102 = t78 * t90;
+        let t103 = t102 - t93;
+        let t104 = t79 * t90;
+        let t105 = t104 + t92;
+        let t106 = mul_add(t6, t90, t7 * t78);
+        let t107 = mul_add(-t6, t78, t7 * t90);
+        let t108 = t7 * t91;
+        let t109 = t6 * t92;
+        let t110 = t23 * t106;
+        let t111 = t102 + t93;
+        let t112 = t104 - t92;
+        let t113 = -t94 - t100;
+        let t114 = mul_add(p.d4, t111, t86 - t87);
+        let t115 = mul_add(p.d4, t112, -t88 - t89);
+        let t116 = mul_add(p.d4, t113, t84);
+        let t117 = mul_add(t6, t116, t7 * t114);
+        let t118 = mul_add(-t6, t114, t7 * t116);
+        let t119 = t23 - t79;
+        let t120 = qdd[4] - t93;
+        let t121 = mul_add(t23, t107, mul_add(t6, t91, t7 * t92));
+        let t122 = t107 * t107;
+        let t123 = t119 * t119;
+        let t124 = -t122 - t123;
+        let t125 = t106 * t107;
+        let t126 = t125 - t120;
+        let t127 = t125 + t120;
+        let t128 = t106 * t106;
+        let t129 = -t123 - t128;
+        let t130 = t106 * t119;
+        let t131 = t109 - t108 + t110 + t130;
+        let t132 = t107 * t119;
+        let t133 = t132 + t121;
+        let t134 = mul_add(-t8, t119, t9 * t106);
+        let t135 = mul_add(-t9, t119, -t8 * t106);
+        let t136 = t8 * t121;
+        let t137 = t9 * t120;
+        let t138 = t25 * t134;
+        let t139 = mul_add(-t8, t117, t9 * t115);
+        let t140 = t25 + t107;
+        let t141 = qdd[5] + t108 - t109 - t110;
+        let t142 = mul_add(t25, t135, mul_add(-t8, t120, t9 * t121));
+        let t143 = t135 * t135;
+        let t144 = t140 * t140;
+        let t145 = -t143 - t144;
+        let t146 = t134 * t135;
+        let t147 = t146 - t141;
+        let t148 = t146 + t141;
+        let t149 = t134 * t134;
+        let t150 = -t144 - t149;
+        let t151 = t134 * t140;
+        let t152 = t136 + t137 + t138 + t151;
+        let t153 = t135 * t140;
+        let t154 = t153 + t142;
+        let t155 = t1 * t1 * t27 * t27;
+        let t156 = t29 * t29;
+        let t157 = -t155 - t156;
+        let t158 = t0 * t1 * t27 * t27;
+        let t159 = t0 * t0 * t27 * t27;
+        let t160 = t0 * t3 * t27;
+        let t161 = t1 * t2 * t27;
+        let t162 = t160 + t161;
+        let t163 = t1 * t3 * t27;
+        let t164 = t0 * t2 * t27;
+        let t165 = t163 - t164;
+        let t166 = p.a2 * t0 * t27 * t29;
+        let t167 = p.a2 * t3 * t157;
+        let t168 = t158 * p.a2 * t2;
+        let t169 = t158 * p.a2 * t3;
+        let t170 = p.a2 * t2 * t157;
+        let t171 = t29 + t31;
+        let t172 = t163 - t164;
+        let t173 = mul_add(t29, t172, t31 * t165);
+        let t174 = -t161 - t160;
+        let t175 = mul_add(t29, t174, -t31 * t162);
+        let t176 = t165 * t165;
+        let t177 = t171 * t171;
+        let t178 = -t176 - t177;
+        let t179 = t162 * t165;
+        let t180 = t162 * t162;
+        let t181 = -t177 - t180;
+        let t182 = t162 * t171;
+        let t183 = t182 - t175;
+        let t184 = t165 * t171;
+        let t185 = t184 + t173;
+        let t186 = mul_add(-t4, t171, t5 * t162);
+        let t187 = mul_add(-t5, t171, -t4 * t162);
+        let t188 = t182 + t175;
+        let t189 = t184 - t173;
+        let t190 = -t176 - t180;
+        let t191 = mul_add(p.d3, t188, mul_add(p.a3, t178, t167 + t168));
+        let t192 = mul_add(p.d3, t189, mul_add(t179, p.a3, t169 - t170));
+        let t193 = mul_add(p.d3, t190, mul_add(p.a3, t183, 2.0 * t166));
+        let t194 = t5 * t191;
+        let t195 = t4 * t193;
+        let t196 = t4 * t191;
+        let t197 = t5 * t193;
+        let t198 = t33 + t165;
+        let t199 = mul_add(t33, t187, t5 * t173);
+        let t200 = mul_add(-t33, t186, -t4 * t173);
+        let t201 = t187 * t187;
+        let t202 = t198 * t198;
+        let t203 = -t201 - t202;
+        let t204 = t186 * t187;
+        let t205 = t204 - t175;
+        let t206 = t204 + t175;
+        let t207 = t186 * t186;
+        let t208 = -t202 - t207;
+        let t209 = t186 * t198;
+        let t210 = t209 - t200;
+        let t211 = t187 * t198;
+        let t212 = t211 + t199;
+        let t213 = mul_add(t6, t198, t7 * t186);
+        let t214 = mul_add(-t6, t186, t7 * t198);
+        let t215 = t209 + t200;
+        let t216 = t211 - t199;
+        let t217 = -t201 - t207;
+        let t218 = mul_add(p.d4, t215, t194 - t195);
+        let t219 = mul_add(p.d4, t216, -t196 - t197);
+        let t220 = mul_add(p.d4, t217, t192);
+        let t221 = mul_add(t6, t220, t7 * t218);
+        let t222 = mul_add(-t6, t218, t7 * t220);
+        let t223 = t35 - t187;
+        let t224 = mul_add(t35, t214, mul_add(t6, t175, t7 * t199));
+        let t225 = mul_add(-t35, t213, mul_add(-t6, t199, t7 * t175));
+        let t226 = t214 * t214;
+        let t227 = t223 * t223;
+        let t228 = -t226 - t227;
+        let t229 = t213 * t214;
+        let t230 = t200 + t229;
+        let t231 = t229 - t200;
+        let t232 = t213 * t213;
+        let t233 = -t227 - t232;
+        let t234 = t213 * t223;
+        let t235 = t234 - t225;
+        let t236 = t214 * t223;
+        let t237 = t236 + t224;
+        let t238 = mul_add(-t8, t223, t9 * t213);
+        let t239 = mul_add(-t9, t223, -t8 * t213);
+        let t240 = t9 * t200;
+        let t241 = t8 * t224;
+        let t242 = t37 * t238;
+        let t243 = mul_add(-t8, t221, t9 * t219);
+        let t244 = t37 + t214;
+        let t245 = mul_add(t37, t239, mul_add(t8, t200, t9 * t224));
+        let t246 = t239 * t239;
+        let t247 = t244 * t244;
+        let t248 = -t246 - t247;
+        let t249 = t238 * t239;
+        let t250 = t249 - t225;
+        let t251 = t249 + t225;
+        let t252 = t238 * t238;
+        let t253 = -t247 - t252;
+        let t254 = t238 * t244;
+        let t255 = t241 - t240 + t242 + t254;
+        let t256 = t239 * t244;
+        let t257 = t256 + t245;
+        let t258 = -9.81 * t0;
+        let t259 = mul_add(-2.0, t1 * t27 * t29, t40);
+        let t260 = mul_add(t0, t259, t39 * t1);
+        let t261 = t158 - t45;
+        let t262 = -t48;
+        let t263 = mul_add(-t1, t1, t0 * t0);
+        let t264 = t29 * t263;
+        let t265 = t27 * t264;
+        let t266 = mul_add(2.0, t265, mul_add(t1, t49, t0 * t262));
+        let t267 = t47 - t42 + t155 - t159;
+        let t268 = t43 - t47;
+        let t269 = t156 - t159;
+        let t270 = t268 - t159 - t269;
+        let t271 = mul_add(t1, t270, t0 * t46);
+        let t272 = t42 - t43;
+        let t273 = qdd[1] - t45;
+        let t274 = t155 - t156;
+        let t275 = t272 - t274;
+        let t276 = t273 + t158;
+        let t277 = mul_add(t1, t276, t0 * t275);
+        let t278 = t57 * t2;
+        let t279 = t57 * t3;
+        let t280 = mul_add(-p.a2, t75, -t279);
+        let t281 = t166 * t2;
+        let t282 = t166 * t3;
+        let t283 = mul_add(-p.a2, t183, -2.0 * t282);
+        let t284 = mul_add(-2.0, t281, t278);
+        let t285 = t280 - t283;
+        let t286 = mul_add(t1, t285, t0 * t284);
+        let t287 = t3 * t71;
+        let t288 = mul_add(t2, t68, t287);
+        let t289 = t179 * t3;
+        let t290 = mul_add(t2, t178, t289);
+        let t291 = t288 - t290;
+        let t292 = mul_add(p.a2, t291, t62 - t63 - t169 + t170);
+        let t293 = t62 - t63 - t169 + t170;
+        let t294 = mul_add(-p.a2, t77, t278);
+        let t295 = mul_add(-p.a2, t185, 2.0 * t281);
+        let t296 = mul_add(-2.0, t282, t279);
+        let t297 = t294 - t295;
+        let t298 = mul_add(t1, t297, t0 * t296);
+        let t299 = mul_add(t3, t73, t2 * t70);
+        let t300 = t179 * t2;
+        let t301 = mul_add(t3, t181, t300);
+        let t302 = t299 - t301;
+        let t303 = mul_add(p.a2, t302, t167 - t60 - t61 + t168);
+        let t304 = t167 - t60 - t61 + t168;
+        let t305 = t74 * t2;
+        let t306 = t74 * t3;
+        let t307 = mul_add(t3, t65, -t305);
+        let t308 = mul_add(t2, t65, t306);
+        let t309 = t182 * t2;
+        let t310 = t182 * t3;
+        let t311 = mul_add(t3, t173, -t309);
+        let t312 = mul_add(t2, t173, t310);
+        let t313 = t307 - t311;
+        let t314 = t308 - t312;
+        let t315 = mul_add(t1, t314, t0 * t313);
+        let t316 = t179 - t69;
+        let t317 = mul_add(t76, t3, t305);
+        let t318 = mul_add(t76, t2, -t306);
+        let t319 = mul_add(t184, t3, t309);
+        let t320 = mul_add(t184, t2, -t310);
+        let t321 = t317 - t319;
+        let t322 = t318 - t320;
+        let t323 = mul_add(t1, t322, t0 * t321);
+        let t324 = -t75;
+        let t325 = mul_add(-t2, t77, t3 * t324);
+        let t326 = mul_add(t3, t77, t2 * t324);
+        let t327 = -t183;
+        let t328 = mul_add(-t2, t185, t3 * t327);
+        let t329 = mul_add(t3, t185, t2 * t327);
+        let t330 = t325 - t328;
+        let t331 = t326 - t329;
+        let t332 = mul_add(t1, t331, t0 * t330);
+        let t333 = t72 - t66 + t176 - t180;
+        let t334 = t67 - t72;
+        let t335 = mul_add(-t2, t334, t287);
+        let t336 = mul_add(t3, t334, t2 * t71);
+        let t337 = t177 - t180;
+        let t338 = mul_add(-t2, t337, t289);
+        let t339 = mul_add(t3, t337, t300);
+        let t340 = t335 - t338;
+        let t341 = t336 - t339;
+        let t342 = mul_add(t1, t341, t0 * t340);
+        let t343 = t189 - t81;
+        let t344 = t66 - t67;
+        let t345 = -t70;
+        let t346 = mul_add(-t2, t345, t3 * t344);
+        let t347 = mul_add(t3, t345, t2 * t344);
+        let t348 = t176 - t177;
+        let t349 = mul_add(t3, t348, t300);
+        let t350 = mul_add(t2, t348, -t289);
+        let t351 = t346 - t349;
+        let t352 = t347 - t350;
+        let t353 = mul_add(t1, t352, t0 * t351);
+        let t354 = t80 - t188;
+        let t355 = -t84;
+        let t356 = t4 * t99;
+        let t357 = mul_add(t5, t96, -t356);
+        let t358 = t5 * t99;
+        let t359 = mul_add(-t4, t96, -t358);
+        let t360 = mul_add(-p.d3, t103, -t4 * t355);
+        let t361 = mul_add(-p.a3, t359, mul_add(p.d3, t357, -t88 - t89));
+        let t362 = mul_add(-t2, t361, t3 * t360);
+        let t363 = mul_add(-p.a2, t359, mul_add(t3, t361, t2 * t360));
+        let t364 = -t192;
+        let t365 = t4 * t206;
+        let t366 = mul_add(t5, t203, -t365);
+        let t367 = t5 * t206;
+        let t368 = mul_add(-t4, t203, -t367);
+        let t369 = mul_add(-p.d3, t210, -t4 * t364);
+        let t370 = mul_add(-p.a3, t368, mul_add(p.d3, t366, -t196 - t197));
+        let t371 = mul_add(-t2, t370, t3 * t369);
+        let t372 = mul_add(-p.a2, t368, mul_add(t3, t370, t2 * t369));
+        let t373 = t362 - t371;
+        let t374 = t363 - t372;
+        let t375 = mul_add(t1, t374, t0 * t373);
+        let t376 = t5 * t355;
+        let t377 = p.a3 * t103;
+        let t378 = mul_add(t3, t103, t2 * t357);
+        let t379 = t5 * t364;
+        let t380 = p.a3 * t210;
+        let t381 = mul_add(t3, t210, t2 * t366);
+        let t382 = t378 - t381;
+        let t383 = mul_add(p.a2, t382, t377 - t376 + t379 - t380);
+        let t384 = t377 - t376 + t379 - t380;
+        let t385 = t196 - t88 - t89 + t197;
+        let t386 = mul_add(-t4, t101, t5 * t98);
+        let t387 = mul_add(-t5, t101, -t4 * t98);
+        let t388 = mul_add(-p.d3, t105, t5 * t84);
+        let t389 = mul_add(-p.a3, t387, mul_add(p.d3, t386, t87 - t86));
+        let t390 = mul_add(-t2, t389, t3 * t388);
+        let t391 = mul_add(-p.a2, t387, mul_add(t3, t389, t2 * t388));
+        let t392 = mul_add(-t4, t208, t5 * t205);
+        let t393 = mul_add(-t5, t208, -t4 * t205);
+        let t394 = mul_add(-p.d3, t212, t5 * t192);
+        let t395 = mul_add(-p.a3, t393, mul_add(p.d3, t392, t195 - t194));
+        let t396 = mul_add(-t2, t395, t3 * t394);
+        let t397 = mul_add(-p.a2, t393, mul_add(t3, t395, t2 * t394));
+        let t398 = t390 - t396;
+        let t399 = t391 - t397;
+        let t400 = mul_add(t1, t399, t0 * t398);
+        let t401 = t4 * t84;
+        let t402 = p.a3 * t105;
+        let t403 = mul_add(t3, t105, t2 * t386);
+        let t404 = t4 * t192;
+        let t405 = p.a3 * t212;
+        let t406 = mul_add(t3, t212, t2 * t392);
+        let t407 = t403 - t406;
+        let t408 = mul_add(p.a2, t407, t402 - t401 + t404 - t405);
+        let t409 = t402 - t401 + t404 - t405;
+        let t410 = t87 - t86 + t194 - t195;
+        let t411 = t102 * t4;
+        let t412 = mul_add(t5, t92, -t411);
+        let t413 = mul_add(t97, t2, t3 * t412);
+        let t414 = mul_add(-t97, t3, t2 * t412);
+        let t415 = t209 * t4;
+        let t416 = mul_add(t5, t199, -t415);
+        let t417 = mul_add(t204, t2, t3 * t416);
+        let t418 = mul_add(-t204, t3, t2 * t416);
+        let t419 = t413 - t417;
+        let t420 = t414 - t418;
+        let t421 = mul_add(t1, t420, t0 * t419);
+        let t422 = t102 * t5;
+        let t423 = t209 * t5;
+        let t424 = t199 - t92;
+        let t425 = mul_add(t4, t424, t423 - t422);
+        let t426 = t204 - t97;
+        let t427 = mul_add(t104, t5, t411);
+        let t428 = mul_add(-t2, t91, t3 * t427);
+        let t429 = mul_add(t3, t91, t2 * t427);
+        let t430 = mul_add(t211, t5, t415);
+        let t431 = mul_add(-t2, t175, t3 * t430);
+        let t432 = mul_add(t3, t175, t2 * t430);
+        let t433 = t428 - t431;
+        let t434 = t429 - t432;
+        let t435 = mul_add(t1, t434, t0 * t433);
+        let t436 = t211 - t104;
+        let t437 = mul_add(t4, t436, t422 - t423);
+        let t438 = t91 - t175;
+        let t439 = -t103;
+        let t440 = mul_add(-t4, t105, t5 * t439);
+        let t441 = t100 - t94;
+        let t442 = mul_add(-t2, t441, t3 * t440);
+        let t443 = mul_add(t3, t441, t2 * t440);
+        let t444 = -t210;
+        let t445 = mul_add(-t4, t212, t5 * t444);
+        let t446 = t207 - t201;
+        let t447 = mul_add(-t2, t446, t3 * t445);
+        let t448 = mul_add(t3, t446, t2 * t445);
+        let t449 = t442 - t447;
+        let t450 = t443 - t448;
+        let t451 = mul_add(t1, t450, t0 * t449);
+        let t452 = t444 - t439;
+        let t453 = t212 - t105;
+        let t454 = mul_add(t5, t453, t4 * t452);
+        let t455 = t441 - t446;
+        let t456 = t95 - t100;
+        let t457 = mul_add(-t4, t456, t358);
+        let t458 = -t112;
+        let t459 = mul_add(-t2, t458, t3 * t457);
+        let t460 = mul_add(t3, t458, t2 * t457);
+        let t461 = t202 - t207;
+        let t462 = mul_add(-t4, t461, t367);
+        let t463 = -t216;
+        let t464 = mul_add(-t2, t463, t3 * t462);
+        let t465 = mul_add(t3, t463, t2 * t462);
+        let t466 = t459 - t464;
+        let t467 = t460 - t465;
+        let t468 = mul_add(t1, t467, t0 * t466);
+        let t469 = t461 - t456;
+        let t470 = mul_add(t5, t469, t365 - t356);
+        let t471 = t216 - t112;
+        let t472 = t94 - t95;
+        let t473 = -t98;
+        let t474 = mul_add(-t4, t473, t5 * t472);
+        let t475 = mul_add(-t2, t111, t3 * t474);
+        let t476 = mul_add(t3, t111, t2 * t474);
+        let t477 = t201 - t202;
+        let t478 = -t205;
+        let t479 = mul_add(-t4, t478, t5 * t477);
+        let t480 = mul_add(-t2, t215, t3 * t479);
+        let t481 = mul_add(t3, t215, t2 * t479);
+        let t482 = t475 - t480;
+        let t483 = t476 - t481;
+        let t484 = mul_add(t1, t483, t0 * t482);
+        let t485 = t477 - t472;
+        let t486 = t478 - t473;
+        let t487 = mul_add(t5, t486, t4 * t485);
+        let t488 = t111 - t215;
+        let t489 = t6 * t127;
+        let t490 = mul_add(t7, t124, -t489);
+        let t491 = t7 * t127;
+        let t492 = t7 * t115;
+        let t493 = -t131;
+        let t494 = mul_add(t6, t124, t491);
+        let t495 = mul_add(p.d4, t131, -t6 * t115);
+        let t496 = mul_add(p.d4, t490, -t118);
+        let t497 = mul_add(-t4, t493, t5 * t490);
+        let t498 = mul_add(-t5, t493, -t4 * t490);
+        let t499 = mul_add(-p.d3, t494, mul_add(-t4, t496, t5 * t495));
+        let t500 = mul_add(-p.a3, t498, mul_add(p.d3, t497, t492));
+        let t501 = mul_add(-t2, t500, t3 * t499);
+        let t502 = mul_add(-p.a2, t498, mul_add(t3, t500, t2 * t499));
+        let t503 = mul_add(-t6, t231, t7 * t228);
+        let t504 = t7 * t219;
+        let t505 = -t235;
+        let t506 = mul_add(t7, t231, t6 * t228);
+        let t507 = mul_add(p.d4, t235, -t6 * t219);
+        let t508 = mul_add(p.d4, t503, -t222);
+        let t509 = mul_add(-t4, t505, t5 * t503);
+        let t510 = mul_add(-t5, t505, -t4 * t503);
+        let t511 = mul_add(-p.d3, t506, mul_add(-t4, t508, t5 * t507));
+        let t512 = mul_add(-p.a3, t510, mul_add(p.d3, t509, t504));
+        let t513 = mul_add(-t2, t512, t3 * t511);
+        let t514 = mul_add(-p.a2, t510, mul_add(t3, t512, t2 * t511));
+        let t515 = t501 - t513;
+        let t516 = t502 - t514;
+        let t517 = mul_add(t1, t516, t0 * t515);
+        let t518 = t4 * t495;
+        let t519 = t5 * t496;
+        let t520 = p.a3 * t494;
+        let t521 = mul_add(t3, t494, t2 * t497);
+        let t522 = t4 * t507;
+        let t523 = t5 * t508;
+        let t524 = p.a3 * t506;
+        let t525 = mul_add(t3, t506, t2 * t509);
+        let t526 = t521 - t525;
+        let t527 = mul_add(p.a2, t526, t520 - t518 - t519 + t522 + t523 - t524);
+        let t528 = t520 - t518 - t519 + t522 + t523 - t524;
+        let t529 = t492 - t504;
+        let t530 = t118 - t222;
+        let t531 = -t115;
+        let t532 = mul_add(-t6, t129, t7 * t126);
+        let t533 = t6 * t531;
+        let t534 = -t133;
+        let t535 = mul_add(t7, t129, t6 * t126);
+        let t536 = mul_add(p.d4, t133, t7 * t531);
+        let t537 = mul_add(p.d4, t532, t117);
+        let t538 = mul_add(-t4, t534, t5 * t532);
+        let t539 = mul_add(-t5, t534, -t4 * t532);
+        let t540 = mul_add(-p.d3, t535, mul_add(-t4, t537, t5 * t536));
+        let t541 = mul_add(-p.a3, t539, mul_add(p.d3, t538, t533));
+        let t542 = mul_add(-t2, t541, t3 * t540);
+        let t543 = mul_add(-p.a2, t539, mul_add(t3, t541, t2 * t540));
+        let t544 = -t219;
+        let t545 = mul_add(-t6, t233, t7 * t230);
+        let t546 = t6 * t544;
+        let t547 = -t237;
+        let t548 = mul_add(t7, t233, t6 * t230);
+        let t549 = mul_add(p.d4, t237, t7 * t544);
+        let t550 = mul_add(p.d4, t545, t221);
+        let t551 = mul_add(-t4, t547, t5 * t545);
+        let t552 = mul_add(-t5, t547, -t4 * t545);
+        let t553 = mul_add(-p.d3, t548, mul_add(-t4, t550, t5 * t549));
+        let t554 = mul_add(-p.a3, t552, mul_add(p.d3, t551, t546));
+        let t555 = mul_add(-t2, t554, t3 * t553);
+        let t556 = mul_add(-p.a2, t552, mul_add(t3, t554, t2 * t553));
+        let t557 = t542 - t555;
+        let t558 = t543 - t556;
+        let t559 = mul_add(t1, t558, t0 * t557);
+        let t560 = t4 * t536;
+        let t561 = t5 * t537;
+        let t562 = p.a3 * t535;
+        let t563 = mul_add(t3, t535, t2 * t538);
+        let t564 = t4 * t549;
+        let t565 = t5 * t550;
+        let t566 = p.a3 * t548;
+        let t567 = mul_add(t3, t548, t2 * t551);
+        let t568 = t563 - t567;
+        let t569 = mul_add(p.a2, t568, t562 - t560 - t561 + t564 + t565 - t566);
+        let t570 = t562 - t560 - t561 + t564 + t565 - t566;
+        let t571 = t533 - t546;
+        let t572 = t221 - t117;
+        let t573 = t130 * t6;
+        let t574 = t130 * t7;
+        let t575 = mul_add(t7, t121, -t573);
+        let t576 = mul_add(-t125, t4, t5 * t575);
+        let t577 = mul_add(t6, t121, t574);
+        let t578 = mul_add(-t2, t577, t3 * t576);
+        let t579 = mul_add(t3, t577, t2 * t576);
+        let t580 = t234 * t6;
+        let t581 = t234 * t7;
+        let t582 = mul_add(t7, t224, -t580);
+        let t583 = mul_add(-t229, t4, t5 * t582);
+        let t584 = mul_add(t6, t224, t581);
+        let t585 = mul_add(-t2, t584, t3 * t583);
+        let t586 = mul_add(t3, t584, t2 * t583);
+        let t587 = t578 - t585;
+        let t588 = t579 - t586;
+        let t589 = mul_add(t1, t588, t0 * t587);
+        let t590 = t582 - t575;
+        let t591 = t229 - t125;
+        let t592 = mul_add(t5, t591, t4 * t590);
+        let t593 = t577 - t584;
+        let t594 = t229 - t125;
+        let t595 = mul_add(t132, t7, t573);
+        let t596 = -t120;
+        let t597 = mul_add(-t4, t596, t5 * t595);
+        let t598 = mul_add(t132, t6, -t574);
+        let t599 = mul_add(-t2, t598, t3 * t597);
+        let t600 = mul_add(t3, t598, t2 * t597);
+        let t601 = mul_add(t236, t7, t580);
+        let t602 = mul_add(-t4, t200, t5 * t601);
+        let t603 = mul_add(t236, t6, -t581);
+        let t604 = mul_add(-t2, t603, t3 * t602);
+        let t605 = mul_add(t3, t603, t2 * t602);
+        let t606 = t599 - t604;
+        let t607 = t600 - t605;
+        let t608 = mul_add(t1, t607, t0 * t606);
+        let t609 = t601 - t595;
+        let t610 = t200 - t596;
+        let t611 = mul_add(t5, t610, t4 * t609);
+        let t612 = t598 - t603;
+        let t613 = t120 + t200;
+        let t614 = mul_add(-t6, t133, t7 * t493);
+        let t615 = t122 - t128;
+        let t616 = mul_add(-t4, t615, t5 * t614);
+        let t617 = mul_add(t7, t133, t6 * t493);
+        let t618 = mul_add(-t2, t617, t3 * t616);
+        let t619 = mul_add(t3, t617, t2 * t616);
+        let t620 = mul_add(-t6, t237, t7 * t505);
+        let t621 = t226 - t232;
+        let t622 = mul_add(-t4, t621, t5 * t620);
+        let t623 = mul_add(t7, t237, t6 * t505);
+        let t624 = mul_add(-t2, t623, t3 * t622);
+        let t625 = mul_add(t3, t623, t2 * t622);
+        let t626 = t618 - t624;
+        let t627 = t619 - t625;
+        let t628 = mul_add(t1, t627, t0 * t626);
+        let t629 = t620 - t614;
+        let t630 = t621 - t615;
+        let t631 = mul_add(t5, t630, t4 * t629);
+        let t632 = t617 - t623;
+        let t633 = t621 - t615;
+        let t634 = t123 - t128;
+        let t635 = mul_add(-t6, t634, t491);
+        let t636 = t132 - t121;
+        let t637 = mul_add(-t4, t636, t5 * t635);
+        let t638 = mul_add(t7, t634, t489);
+        let t639 = mul_add(-t2, t638, t3 * t637);
+        let t640 = mul_add(t3, t638, t2 * t637);
+        let t641 = t229 - t200;
+        let t642 = t227 - t232;
+        let t643 = mul_add(-t6, t642, t7 * t641);
+        let t644 = t236 - t224;
+        let t645 = mul_add(-t4, t644, t5 * t643);
+        let t646 = mul_add(t7, t642, t6 * t641);
+        let t647 = mul_add(-t2, t646, t3 * t645);
+        let t648 = mul_add(t3, t646, t2 * t645);
+        let t649 = t639 - t647;
+        let t650 = t640 - t648;
+        let t651 = mul_add(t1, t650, t0 * t649);
+        let t652 = t643 - t635;
+        let t653 = t644 - t636;
+        let t654 = mul_add(t5, t653, t4 * t652);
+        let t655 = t638 - t646;
+        let t656 = t644 - t636;
+        let t657 = t122 - t123;
+        let t658 = -t126;
+        let t659 = mul_add(-t6, t658, t7 * t657);
+        let t660 = t109 - t108 + t110 - t130;
+        let t661 = mul_add(-t4, t660, t5 * t659);
+        let t662 = mul_add(t7, t658, t6 * t657);
+        let t663 = mul_add(-t2, t662, t3 * t661);
+        let t664 = mul_add(t3, t662, t2 * t661);
+        let t665 = t226 - t227;
+        let t666 = -t229 - t200;
+        let t667 = mul_add(-t6, t666, t7 * t665);
+        let t668 = -t234 - t225;
+        let t669 = mul_add(-t4, t668, t5 * t667);
+        let t670 = mul_add(t7, t666, t6 * t665);
+        let t671 = mul_add(-t2, t670, t3 * t669);
+        let t672 = mul_add(t3, t670, t2 * t669);
+        let t673 = t663 - t671;
+        let t674 = t664 - t672;
+        let t675 = mul_add(t1, t674, t0 * t673);
+        let t676 = t667 - t659;
+        let t677 = t668 - t660;
+        let t678 = mul_add(t5, t677, t4 * t676);
+        let t679 = t662 - t670;
+        let t680 = t668 - t660;
+        let t681 = -t118;
+        let t682 = t8 * t148;
+        let t683 = t9 * t148;
+        let t684 = t9 * t681;
+        let t685 = mul_add(t9, t145, -t682);
+        let t686 = mul_add(-t8, t145, -t683);
+        let t687 = mul_add(-t6, t152, t7 * t685);
+        let t688 = t6 * t8 * t681;
+        let t689 = t7 * t139;
+        let t690 = -t686;
+        let t691 = mul_add(t7, t152, t6 * t685);
+        let t692 = mul_add(p.d4, t686, mul_add(-t6, t139, -t7 * t8 * t681));
+        let t693 = mul_add(p.d4, t687, t684);
+        let t694 = mul_add(-t4, t690, t5 * t687);
+        let t695 = mul_add(-t5, t690, -t4 * t687);
+        let t696 = mul_add(-p.d3, t691, mul_add(-t4, t693, t5 * t692));
+        let t697 = mul_add(-p.a3, t695, mul_add(p.d3, t694, t689 - t688));
+        let t698 = mul_add(-t2, t697, t3 * t696);
+        let t699 = mul_add(-p.a2, t695, mul_add(t3, t697, t2 * t696));
+        let t700 = -t222;
+        let t701 = t8 * t251;
+        let t702 = t9 * t251;
+        let t703 = t9 * t700;
+        let t704 = mul_add(t9, t248, -t701);
+        let t705 = mul_add(-t8, t248, -t702);
+        let t706 = mul_add(-t6, t255, t7 * t704);
+        let t707 = t6 * t8 * t700;
+        let t708 = t7 * t243;
+        let t709 = -t705;
+        let t710 = mul_add(t7, t255, t6 * t704);
+        let t711 = mul_add(p.d4, t705, mul_add(-t6, t243, -t7 * t8 * t700));
+        let t712 = mul_add(p.d4, t706, t703);
+        let t713 = mul_add(-t4, t709, t5 * t706);
+        let t714 = mul_add(-t5, t709, -t4 * t706);
+        let t715 = mul_add(-p.d3, t710, mul_add(-t4, t712, t5 * t711));
+        let t716 = mul_add(-p.a3, t714, mul_add(p.d3, t713, t708 - t707));
+        let t717 = mul_add(-t2, t716, t3 * t715);
+        let t718 = mul_add(-p.a2, t714, mul_add(t3, t716, t2 * t715));
+        let t719 = t698 - t717;
+        let t720 = t699 - t718;
+        let t721 = mul_add(t1, t720, t0 * t719);
+        let t722 = t4 * t692;
+        let t723 = t5 * t693;
+        let t724 = p.a3 * t691;
+        let t725 = mul_add(t3, t691, t2 * t694);
+        let t726 = t4 * t711;
+        let t727 = t5 * t712;
+        let t728 = p.a3 * t710;
+        let t729 = mul_add(t3, t710, t2 * t713);
+        let t730 = t725 - t729;
+        let t731 = mul_add(p.a2, t730, t724 - t722 - t723 + t726 + t727 - t728);
+        let t732 = t724 - t722 - t723 + t726 + t727 - t728;
+        let t733 = t689 - t688 + t707 - t708;
+        let t734 = t703 - t684;
+        let t735 = t139 - t243;
+        let t736 = t8 * t118;
+        let t737 = mul_add(-t8, t150, t9 * t147);
+        let t738 = mul_add(-t9, t150, -t8 * t147);
+        let t739 = mul_add(-t8, t115, -t9 * t117);
+        let t740 = mul_add(-t6, t154, t7 * t737);
+        let t741 = t6 * t9 * t118;
+        let t742 = t7 * t739;
+        let t743 = -t738;
+        let t744 = mul_add(t7, t154, t6 * t737);
+        let t745 = mul_add(p.d4, t738, mul_add(-t6, t739, t7 * t9 * t118));
+        let t746 = mul_add(p.d4, t740, t736);
+        let t747 = mul_add(-t4, t743, t5 * t740);
+        let t748 = mul_add(-t5, t743, -t4 * t740);
+        let t749 = mul_add(-p.d3, t744, mul_add(-t4, t746, t5 * t745));
+        let t750 = mul_add(-p.a3, t748, mul_add(p.d3, t747, t741 + t742));
+        let t751 = mul_add(-t2, t750, t3 * t749);
+        let t752 = mul_add(-p.a2, t748, mul_add(t3, t750, t2 * t749));
+        let t753 = t8 * t222;
+        let t754 = mul_add(-t8, t253, t9 * t250);
+        let t755 = mul_add(-t9, t253, -t8 * t250);
+        let t756 = mul_add(-t8, t219, -t9 * t221);
+        let t757 = mul_add(-t6, t257, t7 * t754);
+        let t758 = t6 * t9 * t222;
+        let t759 = t7 * t756;
+        let t760 = -t755;
+        let t761 = mul_add(t7, t257, t6 * t754);
+        let t762 = mul_add(p.d4, t755, mul_add(-t6, t756, t7 * t9 * t222));
+        let t763 = mul_add(p.d4, t757, t753);
+        let t764 = mul_add(-t4, t760, t5 * t757);
+        let t765 = mul_add(-t5, t760, -t4 * t757);
+        let t766 = mul_add(-p.d3, t761, mul_add(-t4, t763, t5 * t762));
+        let t767 = mul_add(-p.a3, t765, mul_add(p.d3, t764, t758 + t759));
+        let t768 = mul_add(-t2, t767, t3 * t766);
+        let t769 = mul_add(-p.a2, t765, mul_add(t3, t767, t2 * t766));
+        let t770 = t751 - t768;
+        let t771 = t752 - t769;
+        let t772 = mul_add(t1, t771, t0 * t770);
+        let t773 = t4 * t745;
+        let t774 = t5 * t746;
+        let t775 = p.a3 * t744;
+        let t776 = mul_add(t3, t744, t2 * t747);
+        let t777 = t4 * t762;
+        let t778 = t5 * t763;
+        let t779 = p.a3 * t761;
+        let t780 = mul_add(t3, t761, t2 * t764);
+        let t781 = t776 - t780;
+        let t782 = mul_add(p.a2, t781, t775 - t773 - t774 + t777 + t778 - t779);
+        let t783 = t775 - t773 - t774 + t777 + t778 - t779;
+        let t784 = t741 + t742 - t758 - t759;
+        let t785 = t753 - t736;
+        let t786 = t739 - t756;
+        let t787 = t151 * t8;
+        let t788 = t151 * t9;
+        let t789 = mul_add(t9, t142, -t787);
+        let t790 = mul_add(t146, t6, t7 * t789);
+        let t791 = mul_add(t8, t142, t788);
+        let t792 = mul_add(-t4, t791, t5 * t790);
+        let t793 = mul_add(-t146, t7, t6 * t789);
+        let t794 = mul_add(-t2, t793, t3 * t792);
+        let t795 = mul_add(t3, t793, t2 * t792);
+        let t796 = t254 * t8;
+        let t797 = t254 * t9;
+        let t798 = mul_add(t9, t245, -t796);
+        let t799 = mul_add(t249, t6, t7 * t798);
+        let t800 = mul_add(t8, t245, t797);
+        let t801 = mul_add(-t4, t800, t5 * t799);
+        let t802 = mul_add(-t249, t7, t6 * t798);
+        let t803 = mul_add(-t2, t802, t3 * t801);
+        let t804 = mul_add(t3, t802, t2 * t801);
+        let t805 = t794 - t803;
+        let t806 = t795 - t804;
+        let t807 = mul_add(t1, t806, t0 * t805);
+        let t808 = t799 - t790;
+        let t809 = t800 - t791;
+        let t810 = mul_add(t5, t809, t4 * t808);
+        let t811 = t793 - t802;
+        let t812 = t800 - t791;
+        let t813 = t249 - t146;
+        let t814 = mul_add(t153, t9, t787);
+        let t815 = mul_add(-t6, t141, t7 * t814);
+        let t816 = mul_add(t153, t8, -t788);
+        let t817 = mul_add(-t4, t816, t5 * t815);
+        let t818 = mul_add(t7, t141, t6 * t814);
+        let t819 = mul_add(-t2, t818, t3 * t817);
+        let t820 = mul_add(t3, t818, t2 * t817);
+        let t821 = mul_add(t256, t9, t796);
+        let t822 = mul_add(-t6, t225, t7 * t821);
+        let t823 = mul_add(t256, t8, -t797);
+        let t824 = mul_add(-t4, t823, t5 * t822);
+        let t825 = mul_add(t7, t225, t6 * t821);
+        let t826 = mul_add(-t2, t825, t3 * t824);
+        let t827 = mul_add(t3, t825, t2 * t824);
+        let t828 = t819 - t826;
+        let t829 = t820 - t827;
+        let t830 = mul_add(t1, t829, t0 * t828);
+        let t831 = t822 - t815;
+        let t832 = t823 - t816;
+        let t833 = mul_add(t5, t832, t4 * t831);
+        let t834 = t818 - t825;
+        let t835 = t823 - t816;
+        let t836 = t141 - t225;
+        let t837 = -t152;
+        let t838 = mul_add(-t8, t154, t9 * t837);
+        let t839 = t149 - t143;
+        let t840 = mul_add(-t6, t839, t7 * t838);
+        let t841 = mul_add(t9, t154, t8 * t837);
+        let t842 = mul_add(-t4, t841, t5 * t840);
+        let t843 = mul_add(t7, t839, t6 * t838);
+        let t844 = mul_add(-t2, t843, t3 * t842);
+        let t845 = mul_add(t3, t843, t2 * t842);
+        let t846 = -t255;
+        let t847 = mul_add(-t8, t257, t9 * t846);
+        let t848 = t252 - t246;
+        let t849 = mul_add(-t6, t848, t7 * t847);
+        let t850 = mul_add(t9, t257, t8 * t846);
+        let t851 = mul_add(-t4, t850, t5 * t849);
+        let t852 = mul_add(t7, t848, t6 * t847);
+        let t853 = mul_add(-t2, t852, t3 * t851);
+        let t854 = mul_add(t3, t852, t2 * t851);
+        let t855 = t844 - t853;
+        let t856 = t845 - t854;
+        let t857 = mul_add(t1, t856, t0 * t855);
+        let t858 = t849 - t840;
+        let t859 = t850 - t841;
+        let t860 = mul_add(t5, t859, t4 * t858);
+        let t861 = t843 - t852;
+        let t862 = t850 - t841;
+        let t863 = t839 - t848;
+        let t864 = t144 - t149;
+        let t865 = mul_add(-t8, t864, t683);
+        let t866 = t142 - t153;
+        let t867 = mul_add(-t6, t866, t7 * t865);
+        let t868 = mul_add(t9, t864, t682);
+        let t869 = mul_add(-t4, t868, t5 * t867);
+        let t870 = mul_add(t7, t866, t6 * t865);
+        let t871 = mul_add(-t2, t870, t3 * t869);
+        let t872 = mul_add(t3, t870, t2 * t869);
+        let t873 = t247 - t252;
+        let t874 = mul_add(-t8, t873, t702);
+        let t875 = t245 - t256;
+        let t876 = mul_add(-t6, t875, t7 * t874);
+        let t877 = mul_add(t9, t873, t701);
+        let t878 = mul_add(-t4, t877, t5 * t876);
+        let t879 = mul_add(t7, t875, t6 * t874);
+        let t880 = mul_add(-t2, t879, t3 * t878);
+        let t881 = mul_add(t3, t879, t2 * t878);
+        let t882 = t871 - t880;
+        let t883 = t872 - t881;
+        let t884 = mul_add(t1, t883, t0 * t882);
+        let t885 = t876 - t867;
+        let t886 = t877 - t868;
+        let t887 = mul_add(t5, t886, t4 * t885);
+        let t888 = t870 - t879;
+        let t889 = t877 - t868;
+        let t890 = t866 - t875;
+        let t891 = t143 - t144;
+        let t892 = -t147;
+        let t893 = mul_add(-t8, t892, t9 * t891);
+        let t894 = t151 - t136 - t137 - t138;
+        let t895 = mul_add(-t6, t894, t7 * t893);
+        let t896 = mul_add(t9, t892, t8 * t891);
+        let t897 = mul_add(-t4, t896, t5 * t895);
+        let t898 = mul_add(t7, t894, t6 * t893);
+        let t899 = mul_add(-t2, t898, t3 * t897);
+        let t900 = mul_add(t3, t898, t2 * t897);
+        let t901 = t246 - t247;
+        let t902 = -t250;
+        let t903 = mul_add(-t8, t902, t9 * t901);
+        let t904 = t240 - t241 - t242 + t254;
+        let t905 = mul_add(-t6, t904, t7 * t903);
+        let t906 = mul_add(t9, t902, t8 * t901);
+        let t907 = mul_add(-t4, t906, t5 * t905);
+        let t908 = mul_add(t7, t904, t6 * t903);
+        let t909 = mul_add(-t2, t908, t3 * t907);
+        let t910 = mul_add(t3, t908, t2 * t907);
+        let t911 = t899 - t909;
+        let t912 = t900 - t910;
+        let t913 = mul_add(t1, t912, t0 * t911);
+        let t914 = t905 - t895;
+        let t915 = t906 - t896;
+        let t916 = mul_add(t5, t915, t4 * t914);
+        let t917 = t898 - t908;
+        let t918 = t906 - t896;
+        let t919 = t894 - t904;
+        *out = SMatrix::zeros();
+        out[(0, 0)] = qdd[0];
+        out[(0, 3)] = t260;
+        out[(0, 5)] = t266;
+        out[(0, 6)] = t271;
+        out[(0, 7)] = t277;
+        out[(0, 8)] = t286;
+        out[(0, 9)] = t298;
+        out[(0, 10)] = t315;
+        out[(0, 11)] = t323;
+        out[(0, 12)] = t332;
+        out[(0, 13)] = t342;
+        out[(0, 14)] = t353;
+        out[(0, 15)] = t375;
+        out[(0, 16)] = t400;
+        out[(0, 17)] = t421;
+        out[(0, 18)] = t435;
+        out[(0, 19)] = t451;
+        out[(0, 20)] = t468;
+        out[(0, 21)] = t484;
+        out[(0, 22)] = t517;
+        out[(0, 23)] = t559;
+        out[(0, 24)] = t589;
+        out[(0, 25)] = t608;
+        out[(0, 26)] = t628;
+        out[(0, 27)] = t651;
+        out[(0, 28)] = t675;
+        out[(0, 29)] = t721;
+        out[(0, 30)] = t772;
+        out[(0, 31)] = t807;
+        out[(0, 32)] = t830;
+        out[(0, 33)] = t857;
+        out[(0, 34)] = t884;
+        out[(0, 35)] = t913;
+        out[(1, 1)] = t12;
+        out[(1, 2)] = t258;
+        out[(1, 3)] = t261;
+        out[(1, 4)] = qdd[1];
+        out[(1, 5)] = t267;
+        out[(1, 6)] = t10;
+        out[(1, 7)] = t11;
+        out[(1, 8)] = t292;
+        out[(1, 9)] = t303;
+        out[(1, 10)] = t316;
+        out[(1, 11)] = t13;
+        out[(1, 12)] = t333;
+        out[(1, 13)] = t343;
+        out[(1, 14)] = t354;
+        out[(1, 15)] = t383;
+        out[(1, 16)] = t408;
+        out[(1, 17)] = t425;
+        out[(1, 18)] = t437;
+        out[(1, 19)] = t454;
+        out[(1, 20)] = t470;
+        out[(1, 21)] = t487;
+        out[(1, 22)] = t527;
+        out[(1, 23)] = t569;
+        out[(1, 24)] = t592;
+        out[(1, 25)] = t611;
+        out[(1, 26)] = t631;
+        out[(1, 27)] = t654;
+        out[(1, 28)] = t678;
+        out[(1, 29)] = t731;
+        out[(1, 30)] = t782;
+        out[(1, 31)] = t810;
+        out[(1, 32)] = t833;
+        out[(1, 33)] = t860;
+        out[(1, 34)] = t887;
+        out[(1, 35)] = t916;
+        out[(2, 8)] = t293;
+        out[(2, 9)] = t304;
+        out[(2, 10)] = t316;
+        out[(2, 11)] = t13;
+        out[(2, 12)] = t333;
+        out[(2, 13)] = t343;
+        out[(2, 14)] = t354;
+        out[(2, 15)] = t384;
+        out[(2, 16)] = t409;
+        out[(2, 17)] = t425;
+        out[(2, 18)] = t437;
+        out[(2, 19)] = t454;
+        out[(2, 20)] = t470;
+        out[(2, 21)] = t487;
+        out[(2, 22)] = t528;
+        out[(2, 23)] = t570;
+        out[(2, 24)] = t592;
+        out[(2, 25)] = t611;
+        out[(2, 26)] = t631;
+        out[(2, 27)] = t654;
+        out[(2, 28)] = t678;
+        out[(2, 29)] = t732;
+        out[(2, 30)] = t783;
+        out[(2, 31)] = t810;
+        out[(2, 32)] = t833;
+        out[(2, 33)] = t860;
+        out[(2, 34)] = t887;
+        out[(2, 35)] = t916;
+        out[(3, 15)] = t385;
+        out[(3, 16)] = t410;
+        out[(3, 17)] = t426;
+        out[(3, 18)] = t438;
+        out[(3, 19)] = t455;
+        out[(3, 20)] = t471;
+        out[(3, 21)] = t488;
+        out[(3, 22)] = t529;
+        out[(3, 23)] = t571;
+        out[(3, 24)] = t593;
+        out[(3, 25)] = t612;
+        out[(3, 26)] = t632;
+        out[(3, 27)] = t655;
+        out[(3, 28)] = t679;
+        out[(3, 29)] = t733;
+        out[(3, 30)] = t784;
+        out[(3, 31)] = t811;
+        out[(3, 32)] = t834;
+        out[(3, 33)] = t861;
+        out[(3, 34)] = t888;
+        out[(3, 35)] = t917;
+        out[(4, 22)] = t530;
+        out[(4, 23)] = t572;
+        out[(4, 24)] = t594;
+        out[(4, 25)] = t613;
+        out[(4, 26)] = t633;
+        out[(4, 27)] = t656;
+        out[(4, 28)] = t680;
+        out[(4, 29)] = t734;
+        out[(4, 30)] = t785;
+        out[(4, 31)] = t812;
+        out[(4, 32)] = t835;
+        out[(4, 33)] = t862;
+        out[(4, 34)] = t889;
+        out[(4, 35)] = t918;
+        out[(5, 29)] = t735;
+        out[(5, 30)] = t786;
+        out[(5, 31)] = t813;
+        out[(5, 32)] = t836;
+        out[(5, 33)] = t863;
+        out[(5, 34)] = t890;
+        out[(5, 35)] = t919;
+    }
+}
