@@ -20,6 +20,7 @@ pub mod identify;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod physical;
 pub mod regressor;
 #[cfg(feature = "std")]
 pub mod sim;

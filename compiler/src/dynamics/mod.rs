@@ -38,6 +38,7 @@ mod pose_body;
 mod rates;
 #[cfg(test)]
 mod recursion_tests;
+pub mod regressor;
 #[cfg(test)]
 mod rnea;
 mod spatial;
