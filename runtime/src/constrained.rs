@@ -96,6 +96,8 @@ impl core::fmt::Display for SingularConfiguration {
     }
 }
 
+impl core::error::Error for SingularConfiguration {}
+
 impl From<SingularConfiguration> for ControlError {
     fn from(_: SingularConfiguration) -> Self {
         ControlError::Singular

@@ -43,6 +43,8 @@ impl fmt::Display for NotPositiveDefinite {
     }
 }
 
+impl core::error::Error for NotPositiveDefinite {}
+
 /// Factorizations of `M(q)` and their time derivatives, unrolled for one mechanism.
 ///
 /// The `_dot` functions require a factor produced by the matching factorization (positive

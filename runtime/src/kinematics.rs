@@ -14,6 +14,8 @@ impl fmt::Display for UnknownFrame {
     }
 }
 
+impl core::error::Error for UnknownFrame {}
+
 /// Poses and geometric Jacobians of link frames: `frame` indexes `FRAMES`. By default every
 /// link frame is generated, in joint order (index = joint index); a model's `generate:` list can
 /// name single frames (`frame:<link>`), and then `FRAMES` lists only those, in joint order.

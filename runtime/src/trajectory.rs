@@ -96,6 +96,8 @@ impl fmt::Display for TrajectoryError {
     }
 }
 
+impl core::error::Error for TrajectoryError {}
+
 fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }

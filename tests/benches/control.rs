@@ -27,7 +27,7 @@ fn bench_model<
     let traj = Quintic::new(rng.svector(-1.0, 1.0), rng.svector(-1.0, 1.0), 1.0).unwrap();
     let g = Gains {
         kd: SVector::repeat(10.0),
-        lambda: SVector::repeat(15.0),
+        slope: SVector::repeat(15.0),
         kp: SVector::repeat(150.0),
     };
     let states: Vec<(f64, SVector<f64, N>, SVector<f64, N>)> = (0..64)

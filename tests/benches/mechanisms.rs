@@ -99,7 +99,7 @@ fn bench<const N: usize, const K: usize, M>(
     // The controller step: generated model terms + KKT multiplier (the baseline is its forward
     // dynamics evaluation, the dominant cost of the same step built numerically).
     let gains = FungGains {
-        lambda: Vector1::new(5.0),
+        slope: Vector1::new(5.0),
         alpha: 1.0,
         k: 1.0,
         lambda_d: SVector::<f64, K>::repeat(-15.0),

@@ -34,7 +34,7 @@ fn bench<const N: usize, const M: usize, F: TaskMap<N, M> + Copy, Mdl>(
     let traj = Quintic::new(map.value(&(q_goal * 0.9)), map.value(&q_goal), 1.0).unwrap();
     let gains = TaskGains {
         kd: SVector::repeat(10.0),
-        lambda: SVector::repeat(20.0),
+        slope: SVector::repeat(20.0),
         kp: SVector::repeat(20.0),
         damping: 0.25,
     };

@@ -28,8 +28,8 @@ pub fn torque<const N: usize>(
     qd: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
     let e = r.q - q;
-    let qd_r = r.qd + g.lambda.component_mul(&e);
-    let qdd_r = r.qdd + g.lambda.component_mul(&(r.qd - qd));
+    let qd_r = r.qd + g.slope.component_mul(&e);
+    let qdd_r = r.qdd + g.slope.component_mul(&(r.qd - qd));
     let s = qd_r - qd;
     let m = o.mass_matrix(q);
     let ff = m * qdd_r + coriolis_times(o, q, qd, &qd_r) + o.gravity(q) + o.friction(&qd_r);
@@ -84,9 +84,9 @@ pub fn task_torque<const N: usize, const M: usize>(
     let pinv_dot = -(ai * (jd.transpose() * j + j.transpose() * jd) * ai * j.transpose())
         + ai * jd.transpose();
     let e = r.q - fk(q);
-    let v = r.qd + g.lambda.component_mul(&e);
+    let v = r.qd + g.slope.component_mul(&e);
     let qd_r = pinv * v;
-    let qdd_r = pinv_dot * v + pinv * (r.qdd + g.lambda.component_mul(&(r.qd - j * qd)));
+    let qdd_r = pinv_dot * v + pinv * (r.qdd + g.slope.component_mul(&(r.qd - j * qd)));
     let s = qd_r - qd;
     let mm = o.mass_matrix(q);
     let ff = mm * qdd_r + coriolis_times(o, q, qd, &qd_r) + o.gravity(q) + o.friction(&qd_r);

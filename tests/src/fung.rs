@@ -8,7 +8,7 @@
 
 use iqv_models::slider_crank::SliderCrank;
 use iqv_runtime::constrained::{constraint_forces, rk4_step, solve_dependent, Baumgarte};
-use iqv_runtime::control::fung::{Actuation, FungController, FungGains, Switch};
+use iqv_runtime::control::fung::{Actuation, FungController, FungGains, Switching};
 use iqv_runtime::control::ControlError;
 use iqv_runtime::nalgebra::{SVector, Vector1, Vector2};
 use iqv_runtime::trajectory::SetPoint;
@@ -61,17 +61,21 @@ pub const THETA0: f64 = 4.712;
 pub const THETA_D: f64 = 5.76;
 
 /// Runs the slider-crank force/motion controller.
-pub fn slider_crank(actuation: Actuation, switch: Switch, k: f64) -> Result<FungRun, ControlError> {
+pub fn slider_crank(
+    actuation: Actuation,
+    switch: Switching,
+    k: f64,
+) -> Result<FungRun, ControlError> {
     let m = SliderCrank::default();
     let gains = FungGains {
-        lambda: Vector1::new(5.0),
+        slope: Vector1::new(5.0),
         alpha: 1.0,
         k,
         lambda_d: Vector1::new(-15.0),
     };
     let mut ctl =
         FungController::<2, 1, 1, _, _>::new(&m, SetPoint::new(Vector1::new(THETA_D)), gains);
-    ctl.switch = switch;
+    ctl.switching = switch;
     ctl.actuation = actuation;
     let mut q = solve_dependent::<2, 1, _>(&m, &Vector2::new(-0.3, THETA0), 1e-14, 50)?;
     let mut qd = Vector2::zeros();
@@ -144,7 +148,7 @@ pub fn run_mechanism<const N: usize, const K: usize, M>(
     target: f64,
     q_a: AppliedForces<'_, N>,
     actuation: Actuation,
-    switch: Switch,
+    switch: Switching,
     lambda_d: SVector<f64, K>,
     t_end: f64,
 ) -> Result<MechRun<N, K>, ControlError>
@@ -155,14 +159,14 @@ where
         + iqv_runtime::ReducedMap<N, 1>,
 {
     let gains = FungGains {
-        lambda: Vector1::new(5.0),
+        slope: Vector1::new(5.0),
         alpha: 1.0,
         k: 1.0,
         lambda_d,
     };
     let mut ctl =
         FungController::<N, K, 1, _, _>::new(model, SetPoint::new(Vector1::new(target)), gains);
-    ctl.switch = switch;
+    ctl.switching = switch;
     ctl.actuation = actuation;
     let mut q = solve_dependent::<N, K, _>(model, &q_guess, 1e-14, 50)?;
     let mut qd = SVector::<f64, N>::zeros();
@@ -202,7 +206,7 @@ pub fn quick_return() -> Result<MechRun<3, 2>, ControlError> {
         4.712,
         &|_, _| SVector::zeros(),
         Actuation::AllCoordinates,
-        Switch::Sign,
+        Switching::Sign,
         Vector2::new(-15.0, -15.0),
         2.0,
     )
@@ -238,7 +242,7 @@ pub fn toggle() -> Result<[MechRun<3, 2>; 2], ControlError> {
             5.76,
             f,
             Actuation::AllCoordinates,
-            Switch::Sign,
+            Switching::Sign,
             Vector2::new(-15.0, -15.0),
             2.0,
         )

@@ -99,7 +99,7 @@ impl Run {
 fn gains(kd: f64, lambda: f64, kp: f64) -> Gains<3> {
     Gains {
         kd: SVector::repeat(kd),
-        lambda: SVector::repeat(lambda),
+        slope: SVector::repeat(lambda),
         kp: SVector::repeat(kp),
     }
 }

@@ -97,7 +97,7 @@ pub fn run(
     let reference = TaskFromJoints::<3, _, _> { joints, map };
     let gains = TaskGains {
         kd: SVector::repeat(kd),
-        lambda: SVector::repeat(lambda),
+        slope: SVector::repeat(lambda),
         kp: SVector::repeat(kp),
         damping,
     };

@@ -26,7 +26,7 @@ fn check<
         let traj = Quintic::new(rng.svector(-1.0, 1.0), rng.svector(-1.0, 1.0), 1.0).unwrap();
         let g = Gains {
             kd: rng.svector(1.0, 10.0),
-            lambda: rng.svector(5.0, 20.0),
+            slope: rng.svector(5.0, 20.0),
             kp: rng.svector(10.0, 100.0),
         };
         let (q, qd, _) = rng.state::<N>();
@@ -77,7 +77,7 @@ fn task_baseline_matches_generated_controller() {
         let traj = Quintic::new(m.tool().value(&(q * 0.8)), m.tool().value(&q), 1.0).unwrap();
         let gains = TaskGains {
             kd: SVector::repeat(10.0),
-            lambda: SVector::repeat(20.0),
+            slope: SVector::repeat(20.0),
             kp: SVector::repeat(20.0),
             damping: 0.25,
         };

@@ -1,12 +1,12 @@
 //! Fung & Chang's slider-crank claims (mechanisms.md §7) with the generated model.
 
-use iqv_runtime::control::fung::{Actuation, Switch};
+use iqv_runtime::control::fung::{Actuation, Switching};
 use iqv_tests::fung::{slider_crank, FungRun, THETA_D};
 use std::sync::OnceLock;
 
 fn nominal() -> &'static FungRun {
     static R: OnceLock<FungRun> = OnceLock::new();
-    R.get_or_init(|| slider_crank(Actuation::AllCoordinates, Switch::Sign, 1.0).unwrap())
+    R.get_or_init(|| slider_crank(Actuation::AllCoordinates, Switching::Sign, 1.0).unwrap())
 }
 
 #[test]
@@ -51,7 +51,7 @@ fn multiplier_and_constraint_forces_reach_the_references() {
 
 #[test]
 fn crank_only_actuation_cannot_regulate_the_multiplier() {
-    let r = slider_crank(Actuation::Independent, Switch::Sign, 1.0).unwrap();
+    let r = slider_crank(Actuation::Independent, Switching::Sign, 1.0).unwrap();
     let lam = r.tail_mean(&r.lambda, 0.5);
     let t2 = r.band_time(THETA_D, 0.02).expect("same motion");
     println!("crank only: 2 % band from {t2:.3} s, λ → {lam:.3} (λ_d = −15)");
@@ -66,7 +66,12 @@ fn crank_only_actuation_cannot_regulate_the_multiplier() {
 fn boundary_layer_costs_an_order_epsilon_error() {
     // With the exact model the sgn law does not chatter here (s1 decays without crossing 0);
     // the boundary layer then only costs accuracy: the note finds e ≈ −0.004 rad for ε = 0.01.
-    let r = slider_crank(Actuation::AllCoordinates, Switch::Saturation(0.01), 1.0).unwrap();
+    let r = slider_crank(
+        Actuation::AllCoordinates,
+        Switching::Saturation { width: 0.01 },
+        1.0,
+    )
+    .unwrap();
     let e = (r.theta.last().unwrap() - THETA_D).abs();
     let (t_sat, t_sgn) = (
         r.band_time(THETA_D, 0.02).unwrap(),

@@ -99,7 +99,7 @@ fn setpoint_run(
     let goal = SetPoint::new(map.value(&q_goal));
     let gains = TaskGains {
         kd: SVector::repeat(10.0),
-        lambda: SVector::repeat(10.0),
+        slope: SVector::repeat(10.0),
         kp: SVector::repeat(50.0),
         damping,
     };
@@ -147,7 +147,7 @@ fn damping_keeps_a_singular_task_bounded_and_zero_damping_is_an_error() {
     let goal = SetPoint::new(m.position().value(&singular) + SVector::from([0.0, 0.0, -0.05]));
     let g = |damping| TaskGains {
         kd: SVector::repeat(10.0),
-        lambda: SVector::repeat(10.0),
+        slope: SVector::repeat(10.0),
         kp: SVector::repeat(50.0),
         damping,
     };
@@ -173,7 +173,7 @@ fn redundant_task_uses_the_right_pseudo_inverse() {
     let goal = SetPoint::new(m.flange().value(&q_goal));
     let gains = TaskGains {
         kd: SVector::repeat(2.0),
-        lambda: SVector::repeat(8.0),
+        slope: SVector::repeat(8.0),
         kp: SVector::repeat(20.0),
         damping: 1e-4,
     };

@@ -20,7 +20,7 @@ const LAWS: [Law; 5] = [
 fn gains<const N: usize>(rng: &mut Rng) -> Gains<N> {
     Gains {
         kd: rng.svector(1.0, 20.0),
-        lambda: rng.svector(5.0, 30.0),
+        slope: rng.svector(5.0, 30.0),
         kp: rng.svector(10.0, 200.0),
     }
 }
@@ -210,7 +210,7 @@ fn an_indefinite_model_is_an_error_not_nan() {
     let traj = Quintic::new(SVector::from([0.0, 0.0]), SVector::from([1.0, 1.0]), 1.0).unwrap();
     let g = Gains {
         kd: SVector::repeat(10.0),
-        lambda: SVector::repeat(15.0),
+        slope: SVector::repeat(15.0),
         kp: SVector::repeat(150.0),
     };
     for law in LAWS {

@@ -4,7 +4,7 @@
 use iqv_models::quick_return::QuickReturn;
 use iqv_models::toggle::Toggle;
 use iqv_runtime::constrained::{forward_dynamics, solve_dependent, Baumgarte};
-use iqv_runtime::control::fung::{Actuation, Switch};
+use iqv_runtime::control::fung::{Actuation, Switching};
 use iqv_runtime::nalgebra::{SMatrix, SVector, Vector2, Vector3};
 use iqv_runtime::{Constraints, CoriolisMatrix, Dynamics, ReducedMap};
 use iqv_tests::fung::run_mechanism;
@@ -217,7 +217,7 @@ fn four_bar_passes_the_same_checks() {
         1.3,
         &|_, _| SVector::zeros(),
         Actuation::AllCoordinates,
-        Switch::Sign,
+        Switching::Sign,
         Vector2::new(-2.0, 1.0),
         2.0,
     )
@@ -316,13 +316,13 @@ fn dae_simulation_monitors_and_controls_drift() {
     let qd0 = lm.column(0) * 2.0;
     let mut passive = |_: f64, _: &SVector<f64, 3>, _: &SVector<f64, 3>| Ok(SVector::zeros());
     let run = |opts: DaeOptions, t_end: f64, c: &mut iqv_runtime::sim::dae::ControlLaw<'_, 3>| {
-        simulate_constrained::<3, 2, _>(&m, c, q0, qd0, t_end, &opts)
+        simulate_constrained::<3, 2, _>(&m, c, q0, qd0, t_end, &opts).map_err(|f| f.error)
     };
     // A coarse step without stabilisation drifts; Baumgarte bounds the drift and projection
     // removes it.
     let coarse = DaeOptions {
         dt: 1e-3,
-        log_every: 50,
+        log_every: 0.05,
         ..DaeOptions::default()
     };
     let free = run(coarse, 2.0, &mut passive).unwrap();
@@ -368,7 +368,7 @@ fn dae_simulation_monitors_and_controls_drift() {
     });
     let r = simulate_constrained::<3, 2, _>(&bad, &mut passive, q0, qd0, 0.1, &coarse);
     assert_eq!(
-        r.unwrap_err(),
+        r.unwrap_err().error,
         iqv_runtime::sim::SimError::NotPositiveDefinite { t: 0.0 }
     );
 }

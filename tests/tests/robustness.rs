@@ -10,7 +10,7 @@ use iqv_tests::herman::trajectory;
 fn gains() -> Gains<3> {
     Gains {
         kd: SVector::repeat(10.0),
-        lambda: SVector::repeat(15.0),
+        slope: SVector::repeat(15.0),
         kp: SVector::repeat(150.0),
     }
 }

@@ -83,7 +83,8 @@ fn rk4_tiny_step_long_horizon_is_refused_up_front() {
     let err = quick(Duration::from_secs(1), || {
         simulate_rk4(&plant, &mut ZeroTorque, q0(), z, 100.0, 1e-8, 0.0)
     })
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     // 1e10 steps are above the default budget of 1e8 steps, which runs out at t = 1.
     assert_eq!(
         err,
@@ -101,14 +102,17 @@ fn rk4_tiny_step_long_horizon_is_refused_up_front() {
     let err = quick(Duration::from_secs(1), || {
         simulate_rk4_with(&plant, &mut ZeroTorque, q0(), z, 100.0, &opts)
     })
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     assert!(
         matches!(err, SimError::LogTooLarge { max_rows, t } if max_rows == DEFAULT_MAX_LOG_ROWS && (t - 0.01).abs() < 1e-12),
         "{err:?}"
     );
     assert!(err.to_string().contains("raise max_log_rows"), "{err}");
     // Logging every 1 s keeps the log small; the step budget still applies.
-    let err = simulate_rk4(&plant, &mut ZeroTorque, q0(), z, 100.0, 1e-8, 1.0).unwrap_err();
+    let err = simulate_rk4(&plant, &mut ZeroTorque, q0(), z, 100.0, 1e-8, 1.0)
+        .unwrap_err()
+        .error;
     assert!(
         matches!(err, SimError::StepBudgetExceeded { .. }),
         "{err:?}"
@@ -149,7 +153,8 @@ fn rk45_without_minimum_step_or_budget_terminates() {
     let err = quick(Duration::from_secs(20), || {
         simulate_rk45(&plant, &mut ZeroTorque, q0(), z, 1e6, &unlimited)
     })
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     assert!(
         matches!(err, SimError::LogTooLarge { t, max_rows: 2_000 } if t > 0.0 && t < 1e6),
         "{err:?}"
@@ -159,10 +164,11 @@ fn rk45_without_minimum_step_or_budget_terminates() {
     let err = quick(Duration::from_secs(20), || {
         simulate_rk45(&plant, &mut NanAfter(0.5), q0(), z, 1.0, &unlimited)
     })
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     // (The error's time is the stage that failed, right at 0.5.)
     assert!(
-        matches!(err, SimError::NonFinite { t } if (0.5..0.5 + 1e-9).contains(&t)),
+        matches!(err, SimError::NonFinite { t, .. } if (0.5..0.5 + 1e-9).contains(&t)),
         "{err:?}"
     );
     // A maximum step so small that the budget cannot reach t_end is refused up front.
@@ -174,7 +180,8 @@ fn rk45_without_minimum_step_or_budget_terminates() {
     let err = quick(Duration::from_secs(1), || {
         simulate_rk45(&plant, &mut ZeroTorque, q0(), z, 1.0, &tiny)
     })
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     assert!(
         matches!(err, SimError::StepBudgetExceeded { steps: 1_000, .. }),
         "{err:?}"
@@ -236,10 +243,11 @@ fn dae_simulation_validates_and_bounds() {
     let mut passive = |_: f64, _: &Vector2<f64>, _: &Vector2<f64>| Ok(Vector2::zeros());
     let mut run = |t_end: f64, opts: DaeOptions| {
         simulate_constrained::<2, 1, _>(&m, &mut passive, q, qd, t_end, &opts)
+            .map_err(SimError::from)
     };
     let base = DaeOptions {
         dt: 1e-3,
-        log_every: 1,
+        log_every: 1e-3,
         ..DaeOptions::default()
     };
     for dt in [0.0, -1.0, 1e6, f64::INFINITY] {
@@ -280,7 +288,7 @@ fn dae_simulation_validates_and_bounds() {
     let log = run(
         0.01,
         DaeOptions {
-            log_every: 0,
+            log_every: 0.0,
             ..base
         },
     )
@@ -293,10 +301,16 @@ fn dae_simulation_validates_and_bounds() {
     assert_eq!(*log.t.last().unwrap(), 0.0105);
     // A non-finite initial state is NonFinite at t = 0; a controller error keeps its time.
     let bad_q = Vector2::new(q[0], f64::INFINITY);
-    assert_eq!(
-        simulate_constrained::<2, 1, _>(&m, &mut passive, bad_q, qd, 1.0, &base).unwrap_err(),
-        SimError::NonFinite { t: 0.0 }
-    );
+    assert!(matches!(
+        simulate_constrained::<2, 1, _>(&m, &mut passive, bad_q, qd, 1.0, &base)
+            .unwrap_err()
+            .error,
+        SimError::NonFinite {
+            t: 0.0,
+            index: 1,
+            ..
+        }
+    ));
     let mut failing = |t: f64, _: &Vector2<f64>, _: &Vector2<f64>| {
         if t >= 0.0045 {
             Err(ControlError::Singular)
@@ -304,7 +318,10 @@ fn dae_simulation_validates_and_bounds() {
             Ok(Vector2::zeros())
         }
     };
-    let err = simulate_constrained::<2, 1, _>(&m, &mut failing, q, qd, 1.0, &base).unwrap_err();
+    let failure = simulate_constrained::<2, 1, _>(&m, &mut failing, q, qd, 1.0, &base).unwrap_err();
+    // The log up to the failure comes back with the error.
+    assert_eq!(failure.log.t.len(), 5);
+    let err = failure.error;
     assert!(
         matches!(err, SimError::Control { t, error: ControlError::Singular } if (t - 0.005).abs() < 1e-12),
         "{err:?}"
@@ -446,7 +463,8 @@ fn rk4_arguments_property() {
             max_log_rows: small_count(&mut rng),
             ..Rk4Options::new(dt)
         };
-        let r = simulate_rk4_with(&plant, &mut ZeroTorque, q0(), z, t_end, &opts);
+        let r = simulate_rk4_with(&plant, &mut ZeroTorque, q0(), z, t_end, &opts)
+            .map_err(SimError::from);
         let ctx = format!(
             "case {case}: dt {dt:e} t_end {t_end:e} log_every {log_every:e} {opts:?} -> {r:?}"
         );
@@ -481,7 +499,7 @@ fn rk4_arguments_property() {
                     assert!(*max_rows == opts.max_log_rows && *t <= t_end, "{ctx}");
                 }
                 // Huge steps of a passive pendulum overflow.
-                Err(SimError::NonFinite { t }) => {
+                Err(SimError::NonFinite { t, .. }) => {
                     outcomes[3] += 1;
                     assert!(*t > 0.0 && *t <= t_end, "{ctx}");
                 }
@@ -545,7 +563,8 @@ fn rk45_arguments_property() {
             channels: None,
         };
         let t_end = positive(&mut rng);
-        let r = simulate_rk45(&plant, &mut ZeroTorque, q0(), z, t_end, &opts);
+        let r =
+            simulate_rk45(&plant, &mut ZeroTorque, q0(), z, t_end, &opts).map_err(SimError::from);
         let ctx = format!("case {case}: t_end {t_end:e} {opts:?} -> {r:?}");
         let tol_ok = opts.rtol.is_finite()
             && opts.atol.is_finite()
@@ -595,7 +614,7 @@ fn rk45_arguments_property() {
                         "{ctx}"
                     );
                 }
-                Err(SimError::NonFinite { t }) => {
+                Err(SimError::NonFinite { t, .. }) => {
                     outcomes[4] += 1;
                     assert!(*t <= t_end, "{ctx}");
                 }
@@ -643,13 +662,14 @@ fn constrained_arguments_property() {
         let t_end = awkward(&mut rng);
         let opts = DaeOptions {
             dt,
-            log_every: small_count(&mut rng),
+            log_every: small_count(&mut rng) as f64 * dt.abs(),
             max_steps: small_count(&mut rng),
             max_log_rows: small_count(&mut rng),
             project_every: small_count(&mut rng) % 3,
             ..DaeOptions::default()
         };
-        let r = simulate_constrained::<2, 1, _>(&m, &mut passive, q, qd, t_end, &opts);
+        let r = simulate_constrained::<2, 1, _>(&m, &mut passive, q, qd, t_end, &opts)
+            .map_err(SimError::from);
         let ctx = format!("case {case}: t_end {t_end:e} {opts:?} -> {r:?}");
         if !valid_fixed_step(dt) {
             assert!(
@@ -669,7 +689,7 @@ fn constrained_arguments_property() {
                 Err(
                     SimError::StepBudgetExceeded { t, .. }
                     | SimError::LogTooLarge { t, .. }
-                    | SimError::NonFinite { t }
+                    | SimError::NonFinite { t, .. }
                     | SimError::Constraint { t, .. },
                 ) => assert!(*t <= t_end, "{ctx}"),
                 Err(_) => panic!("{ctx}"),

@@ -860,7 +860,10 @@ fn a_non_positive_definite_plant_is_an_error_value() {
     );
     println!("broken plant: RK4 {rk4:?}\n               RK45 {rk45:?}");
     for r in [rk4, rk45] {
-        let e = r.unwrap_err();
+        let failure = r.unwrap_err();
+        // The rows before the failure come back with it.
+        assert!(!failure.log.is_empty());
+        let e = failure.error;
         assert!(
             matches!(
                 e,
@@ -888,7 +891,8 @@ fn a_non_positive_definite_plant_is_an_error_value() {
             1e-3,
             0.0
         )
-        .unwrap_err(),
+        .unwrap_err()
+        .error,
         SimError::NotPositiveDefinite { t: 0.0 }
     );
 }
@@ -928,7 +932,8 @@ fn controller_failures_are_error_values() {
         0.01,
         0.0,
     )
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     assert!(
         matches!(err, SimError::Control { t, error: ControlError::Singular } if (t - 0.5).abs() < 1e-9),
         "{err:?}"
@@ -942,21 +947,22 @@ fn controller_failures_are_error_values() {
         0.01,
         0.0,
     )
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     assert!(
-        matches!(err, SimError::NonFinite { t } if (t - 0.5).abs() < 1e-9),
+        matches!(err, SimError::NonFinite { t, quantity: "controller torque", index: 0, .. } if (t - 0.5).abs() < 1e-9),
         "{err:?}"
     );
     // Bad arguments.
     assert_eq!(
-        simulate_rk4(&plant, &mut ZeroTorque, z, z, 1.0, 0.0, 0.0),
+        simulate_rk4(&plant, &mut ZeroTorque, z, z, 1.0, 0.0, 0.0).map_err(SimError::from),
         Err(SimError::InvalidStep { dt: 0.0 })
     );
     assert!(matches!(
-        simulate_rk4(&plant, &mut ZeroTorque, z, z, f64::NAN, 0.01, 0.0),
+        simulate_rk4(&plant, &mut ZeroTorque, z, z, f64::NAN, 0.01, 0.0).map_err(SimError::from),
         Err(SimError::InvalidHorizon { t_end }) if t_end.is_nan()
     ));
-    assert_eq!(
+    assert!(matches!(
         simulate_rk4(
             &plant,
             &mut ZeroTorque,
@@ -966,9 +972,15 @@ fn controller_failures_are_error_values() {
             0.01,
             0.0
         )
-        .unwrap_err(),
-        SimError::NonFinite { t: 0.0 }
-    );
+        .unwrap_err()
+        .error,
+        SimError::NonFinite {
+            t: 0.0,
+            quantity: "initial q",
+            index: 0,
+            ..
+        }
+    ));
     // A step limit.
     let opts = Rk45Options {
         max_steps: 5,
@@ -984,7 +996,8 @@ fn controller_failures_are_error_values() {
         1.0,
         &opts,
     )
-    .unwrap_err();
+    .unwrap_err()
+    .error;
     assert!(
         matches!(err, SimError::StepBudgetExceeded { steps: 5, .. }),
         "{err:?}"

@@ -18,7 +18,10 @@
 //! Actuation decides whether λ can be regulated: with [`Actuation::AllCoordinates`] `U` acts on
 //! every coordinate (the chapter's law); with [`Actuation::Independent`] only the independent
 //! coordinates are driven (`U = P LᵀU0`, the same reduced motion), and λ is then fixed by the
-//! dynamics.
+//! dynamics. [`FungController::new`] follows the model's `actuated:` declaration
+//! ([`Actuation::from_model`]): all coordinates if it lists them all, otherwise
+//! [`Actuation::Declared`], which drives the declared coordinates `B` with the same reduced
+//! motion, `U = B (LᵀB)⁻¹ LᵀU0`.
 
 use super::ControlError;
 use crate::constrained::{Constraints, ReducedMap};
@@ -34,20 +37,44 @@ pub enum Actuation {
     AllCoordinates,
     /// Only the independent coordinates (e.g. a crank motor).
     Independent,
+    /// The coordinates of the model's `actuated:` ([`Constraints::ACTUATED`]); as many as there
+    /// are independent coordinates (else [`ControlError::InvalidActuation`]).
+    Declared,
 }
 
-/// The switching function of (25).
+impl Actuation {
+    /// What the model's `actuated:` declares: [`Actuation::AllCoordinates`] if it lists every
+    /// coordinate (the default of the YAML), otherwise [`Actuation::Declared`].
+    #[must_use]
+    pub fn from_model<const N: usize, const K: usize, M: Constraints<N, K>>() -> Self {
+        let all = (0..N).all(|i| M::ACTUATED.contains(&i));
+        if all {
+            Actuation::AllCoordinates
+        } else {
+            Actuation::Declared
+        }
+    }
+}
+
+/// The switching function of (25) (was `Switch`; the same name as the joint-space laws'
+/// [`super::joint::Switching`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Switch {
+pub enum Switching {
+    /// `sgn(x)`.
     Sign,
-    /// `sat(x / ε)`.
-    Saturation(f64),
+    /// `sat(x / width)`: a boundary layer.
+    Saturation {
+        /// Layer width ε.
+        width: f64,
+    },
 }
 
 /// Gains of the force/motion law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FungGains<const D: usize, const K: usize> {
-    pub lambda: SVector<f64, D>,
+    /// Slope Λ [1/s] of the sliding surface `s1 = ė_m + Λe_m` (was `lambda`; λ is the
+    /// constraint multiplier here).
+    pub slope: SVector<f64, D>,
     /// α (the switching magnitude; 1 in the chapter).
     pub alpha: f64,
     /// Force-error gain K.
@@ -76,7 +103,9 @@ pub struct FungController<'a, const N: usize, const K: usize, const D: usize, M,
     pub model: &'a M,
     pub trajectory: T,
     pub gains: FungGains<D, K>,
-    pub switch: Switch,
+    /// The switching function (was `switch`).
+    pub switching: Switching,
+    /// Which coordinates carry inputs; [`FungController::new`] takes the model's `actuated:`.
     pub actuation: Actuation,
 }
 
@@ -85,14 +114,15 @@ where
     M: Dynamics<N> + CoriolisMatrix<N> + Constraints<N, K> + ReducedMap<N, D>,
     T: Trajectory<D>,
 {
-    /// The law with `sgn` switching and all coordinates actuated.
+    /// The law with `sgn` switching and the model's declared actuation
+    /// ([`Actuation::from_model`]).
     pub fn new(model: &'a M, trajectory: T, gains: FungGains<D, K>) -> Self {
         FungController {
             model,
             trajectory,
             gains,
-            switch: Switch::Sign,
-            actuation: Actuation::AllCoordinates,
+            switching: Switching::Sign,
+            actuation: Actuation::from_model::<N, K, M>(),
         }
     }
 
@@ -104,9 +134,8 @@ where
         qd: &SVector<f64, N>,
         q_a: &SVector<f64, N>,
     ) -> Result<FungStep<N, D, K>, ControlError> {
-        if !(q.iter().chain(qd.iter()).all(|x| x.is_finite()) && t.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        super::check_state(t, q, qd)?;
+        super::check_finite("applied forces Q_A", q_a.as_slice())?;
         let m = self.model;
         let g = &self.gains;
         let indep = <M as Constraints<N, K>>::INDEPENDENT;
@@ -115,9 +144,9 @@ where
         let r = self.trajectory.sample(t);
         let e = qi - r.q;
         let ed = qdi - r.qd;
-        let s1 = ed + g.lambda.component_mul(&e);
-        let qd_r = r.qd - g.lambda.component_mul(&e);
-        let qdd_r = r.qdd - g.lambda.component_mul(&ed);
+        let s1 = ed + g.slope.component_mul(&e);
+        let qd_r = r.qd - g.slope.component_mul(&e);
+        let qdd_r = r.qdd - g.slope.component_mul(&ed);
 
         let (mut mm, mut c, mut grav) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
         m.joint_space_terms_into(q, qd, &mut mm, &mut c, &mut grav);
@@ -128,9 +157,9 @@ where
         let y1 = mm * l * qdd_r + n1 * qd_r + grav;
         let sw = s1.dot(&(l.transpose() * y1));
         let phi = -g.alpha
-            * match self.switch {
-                Switch::Sign => crate::math::sign(sw),
-                Switch::Saturation(eps) => (sw / eps).clamp(-1.0, 1.0),
+            * match self.switching {
+                Switching::Sign => crate::math::sign(sw),
+                Switching::Saturation { width } => (sw / width).clamp(-1.0, 1.0),
             };
         let u_motion = y1 * phi - l * s1 - q_a;
         let u0 = match self.actuation {
@@ -143,6 +172,7 @@ where
                 }
                 u
             }
+            Actuation::Declared => declared_input::<N, K, D, M>(&l, &u_motion)?,
         };
         // λ0: the multiplier of U0 alone (KKT through the Schur complement).
         let jq = m.constraint_jacobian(q);
@@ -162,11 +192,10 @@ where
                 (lambda, lambda_c, u0 + jq.transpose() * lambda_c)
             }
             // Φ_Qᵀλ_c is not realisable with these inputs: λ is what the dynamics give.
-            Actuation::Independent => (lambda0, SVector::zeros(), u0),
+            Actuation::Independent | Actuation::Declared => (lambda0, SVector::zeros(), u0),
         };
-        if !u.iter().chain(lambda.iter()).all(|x| x.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        super::check_finite("input U", u.as_slice())?;
+        super::check_finite("multiplier λ", lambda.as_slice())?;
         Ok(FungStep {
             u,
             s1,
@@ -175,4 +204,32 @@ where
             lambda_c,
         })
     }
+}
+
+/// `U = B (LᵀB)⁻¹ LᵀU0` on the declared coordinates `B` (the same reduced force `LᵀU`).
+fn declared_input<const N: usize, const K: usize, const D: usize, M: Constraints<N, K>>(
+    l: &SMatrix<f64, N, D>,
+    u_motion: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, ControlError> {
+    let act = M::ACTUATED;
+    if act.len() != D || act.iter().any(|&k| k >= N) {
+        return Err(ControlError::InvalidActuation {
+            actuated: act.len(),
+            independent: D,
+        });
+    }
+    // (LᵀB)_ij = L[act[j], i]
+    let ltb = SMatrix::<f64, D, D>::from_fn(|i, j| l[(act[j], i)]);
+    let w = ltb
+        .try_inverse()
+        .map(|inv| inv * (l.transpose() * u_motion))
+        .ok_or(ControlError::InvalidActuation {
+            actuated: act.len(),
+            independent: D,
+        })?;
+    let mut u = SVector::<f64, N>::zeros();
+    for (j, &k) in act.iter().enumerate() {
+        u[k] = w[j];
+    }
+    Ok(u)
 }

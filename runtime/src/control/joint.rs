@@ -19,6 +19,9 @@
 //! The quasi-velocity form computes the same torque from the equations of motion in
 //! quasi-velocities (`π = Υᵀτ` for GVC, `ε = Φ⁻ᵀτ` for NQV/NGVC) using the factor rates; the two
 //! forms agree to rounding, which the tests check.
+//!
+//! Gains for any model from a bandwidth, a damping ratio and a disturbance bound:
+//! [`super::gains`] (and [`JointController::from_design`]).
 
 use super::{ControlError, Controller};
 use crate::factor::{Factorizations, Ldlt};
@@ -100,11 +103,15 @@ pub enum Switching<const N: usize> {
     },
 }
 
-/// Diagonal gains (the chapter's gains are all diagonal).
+/// Diagonal gains (the chapter's gains are all diagonal). [`super::gains::joint_gains`]
+/// derives them from a bandwidth and a damping ratio.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gains<const N: usize> {
+    /// Velocity gain `k_D` on the sliding variable (torque per rad/s for the classical law, per
+    /// quasi-velocity for the others: see the module table).
     pub kd: SVector<f64, N>,
-    pub lambda: SVector<f64, N>,
+    /// Slope `Λ` [1/s] of the sliding surface `s = ė + Λe` (was `lambda`).
+    pub slope: SVector<f64, N>,
     /// Position gain; ignored by the classical law.
     pub kp: SVector<f64, N>,
 }
@@ -165,6 +172,28 @@ where
     M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
     T: Trajectory<N>,
 {
+    /// A controller with the gains of [`super::gains::joint_gains`] for `design` at `q_ref`
+    /// (in the law's own elimination order) and, if `disturbance` is given, the boundary layer
+    /// of [`super::gains::boundary_layer`] against it with margin `margin`.
+    ///
+    /// # Errors
+    /// As [`super::gains::joint_gains`] and [`super::gains::boundary_layer`].
+    pub fn from_design(
+        model: &'a M,
+        trajectory: T,
+        law: Law,
+        q_ref: &SVector<f64, N>,
+        design: &super::gains::Design,
+        disturbance: Option<(&SVector<f64, N>, f64)>,
+    ) -> Result<Self, ControlError> {
+        let gains = super::gains::joint_gains(model, law, law.default_ordering(), q_ref, design)?;
+        let mut c = Self::new(model, trajectory, law, gains);
+        if let Some((d, margin)) = disturbance {
+            c.switching = super::gains::boundary_layer(model, law, q_ref, design, d, margin)?;
+        }
+        Ok(c)
+    }
+
     /// A controller in torque form without switching term.
     pub fn new(model: &'a M, trajectory: T, law: Law, gains: Gains<N>) -> Self {
         JointController {
@@ -210,15 +239,16 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !(q.iter().chain(qd.iter()).all(|x| x.is_finite()) && t.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        super::check_state(t, q, qd)?;
         let r = self.trajectory.sample(t);
+        super::check_finite("reference q_d", r.q.as_slice())?;
+        super::check_finite("reference qd_d", r.qd.as_slice())?;
+        super::check_finite("reference qdd_d", r.qdd.as_slice())?;
         let g = &self.gains;
         let e = r.q - q;
         let ed = r.qd - qd;
-        let qd_r = r.qd + g.lambda.component_mul(&e);
-        let qdd_r = r.qdd + g.lambda.component_mul(&ed);
+        let qd_r = r.qd + g.slope.component_mul(&e);
+        let qdd_r = r.qdd + g.slope.component_mul(&ed);
         let s = qd_r - qd;
 
         let m = self.model;
@@ -310,10 +340,17 @@ where
                 }
             }
         };
-        let tau = tau + self.switching_term(&s);
-        if !tau.iter().all(|x| x.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        let switching = self.switching_term(&s);
+        let feedback = tau - feedforward;
+        let tau = tau + switching;
+        super::check_terms(
+            &[
+                ("torque: feedforward M q̈_r + C q̇_r + G + F", &feedforward),
+                ("torque: feedback K_v s + k_P e", &feedback),
+                ("torque: switching term", &switching),
+            ],
+            &tau,
+        )?;
         d.tau = tau;
         d.kinetic_energy = 0.5 * qd.dot(&(mm * qd));
         self.last = d;

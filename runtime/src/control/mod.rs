@@ -1,6 +1,7 @@
 //! Controllers: state-feedback laws `τ = u(t, q, q̇)` built on generated model quantities.
 
 pub mod fung;
+pub mod gains;
 pub mod joint;
 pub mod operational;
 
@@ -16,8 +17,37 @@ pub enum ControlError {
     /// A matrix that must be inverted is singular (e.g. a rank-deficient task Jacobian with
     /// zero damping).
     Singular,
-    /// An input or intermediate quantity was NaN or infinite.
+    /// A quantity inside a numeric kernel (a projection, an observer, the constrained
+    /// dynamics) was NaN or infinite. The controllers of [`joint`], [`operational`] and
+    /// [`fung`] report [`ControlError::NonFiniteValue`] instead, which says where.
     NonFinite,
+    /// An input, a gain or a term of the control law was NaN or infinite: `quantity` names it
+    /// (`"q"`, `"qd"`, `"t"`, `"torque: feedforward M q̈_r + C q̇_r + G + F"`, …), `index` is the
+    /// joint (or coordinate) index, counted from 0, and `value` the offending value.
+    NonFiniteValue {
+        /// What was not finite.
+        quantity: &'static str,
+        /// Joint or coordinate index (0-based; 0 for a scalar).
+        index: usize,
+        /// The value (NaN or ±∞).
+        value: f64,
+    },
+    /// A [`gains::Design`] with a bandwidth or damping ratio that is not finite and positive.
+    InvalidDesign {
+        /// ω [rad/s].
+        bandwidth: f64,
+        /// ζ.
+        damping: f64,
+    },
+    /// The model's `actuated:` coordinates cannot drive its independent motion with this law
+    /// (the force/motion law needs all coordinates or as many actuated coordinates as
+    /// independent ones, with `Lᵀ B` invertible).
+    InvalidActuation {
+        /// Number of actuated coordinates.
+        actuated: usize,
+        /// Number of independent coordinates.
+        independent: usize,
+    },
     /// A sample time or integration step that is out of range: negative, NaN, infinite, or
     /// zero or above [`MAX_FIXED_STEP`](crate::constrained::MAX_FIXED_STEP) where the function
     /// says so. Never reported as any other variant.
@@ -46,6 +76,27 @@ impl fmt::Display for ControlError {
             ControlError::NotPositiveDefinite(e) => e.fmt(f),
             ControlError::Singular => write!(f, "a matrix to be inverted is singular"),
             ControlError::NonFinite => write!(f, "a non-finite value (NaN or infinity) occurred"),
+            ControlError::NonFiniteValue {
+                quantity,
+                index,
+                value,
+            } => write!(
+                f,
+                "non-finite {quantity}; joint/coordinate {index} (0-based), value {value}"
+            ),
+            ControlError::InvalidDesign { bandwidth, damping } => write!(
+                f,
+                "invalid gain design: bandwidth {bandwidth} rad/s and damping ratio {damping} \
+                 must be finite and positive"
+            ),
+            ControlError::InvalidActuation {
+                actuated,
+                independent,
+            } => write!(
+                f,
+                "{actuated} actuated coordinates cannot drive {independent} independent ones \
+                 (declare all coordinates or as many as are independent in `actuated:`)"
+            ),
             ControlError::InvalidStep { dt } => write!(
                 f,
                 "invalid step or sample time dt = {dt:e}: it must be finite and in range"
@@ -62,6 +113,54 @@ impl fmt::Display for ControlError {
             ),
         }
     }
+}
+
+impl core::error::Error for ControlError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            ControlError::NotPositiveDefinite(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+/// `Ok` if every entry of `v` is finite, else [`ControlError::NonFiniteValue`] at the first
+/// entry that is not.
+pub(crate) fn check_finite(quantity: &'static str, v: &[f64]) -> Result<(), ControlError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(ControlError::NonFiniteValue {
+            quantity,
+            index,
+            value: v[index],
+        }),
+    }
+}
+
+/// The inputs of a control step: time, positions and velocities.
+pub(crate) fn check_state<const N: usize>(
+    t: f64,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) -> Result<(), ControlError> {
+    check_finite("t", &[t])?;
+    check_finite("q", q.as_slice())?;
+    check_finite("qd", qd.as_slice())
+}
+
+/// Checks a sum of named terms (the torque of a law): the first term with a non-finite entry
+/// is reported with its joint, or `"torque (sum)"` if every term is finite but the sum is not.
+pub(crate) fn check_terms<const N: usize>(
+    terms: &[(&'static str, &SVector<f64, N>)],
+    sum: &SVector<f64, N>,
+) -> Result<(), ControlError> {
+    if sum.iter().all(|x| x.is_finite()) {
+        return Ok(());
+    }
+    for (name, v) in terms {
+        check_finite(name, v.as_slice())?;
+    }
+    check_finite("torque (sum)", sum.as_slice())
 }
 
 /// A state-feedback control law.

@@ -34,13 +34,16 @@ pub enum Inverse {
     Right,
 }
 
-/// Gains of the operational-space laws.
+/// Gains of the operational-space laws ([`super::gains::task_gains`] derives them from a
+/// bandwidth and a damping ratio).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskGains<const N: usize, const M: usize> {
     /// On the joint-space sliding variable (through `K_v`).
     pub kd: SVector<f64, N>,
-    /// On the task error (Λ is printed with 6 entries in the chapter; all equal, see §4.5).
-    pub lambda: SVector<f64, M>,
+    /// Slope Λ [1/s] of the task-space surface, on the task error (was `lambda`; Λ is
+    /// printed with 6 entries in the chapter; all equal, see §4.5).
+    pub slope: SVector<f64, M>,
+    /// Position gain on the task error (through `Jᵀ`).
     pub kp: SVector<f64, M>,
     /// Damping ρ (δ) of the pseudo-inverse.
     pub damping: f64,
@@ -190,19 +193,20 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !(q.iter().chain(qd.iter()).all(|x| x.is_finite()) && t.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        super::check_state(t, q, qd)?;
         let g = &self.gains;
         let r = self.reference.task_reference(t);
+        super::check_finite("task reference x_d", r.q.as_slice())?;
+        super::check_finite("task reference xd_d", r.qd.as_slice())?;
+        super::check_finite("task reference xdd_d", r.qdd.as_slice())?;
         let x = self.map.value(q);
         let j = self.map.jacobian(q);
         let jd = self.map.jacobian_dot(q, qd);
         let e = r.q - x;
         let (pinv, pinv_dot) = self.pseudo_inverse(&j, &jd)?;
-        let v = r.qd + g.lambda.component_mul(&e);
+        let v = r.qd + g.slope.component_mul(&e);
         let qd_r = pinv * v;
-        let qdd_r = pinv_dot * v + pinv * (r.qdd + g.lambda.component_mul(&(r.qd - j * qd)));
+        let qdd_r = pinv_dot * v + pinv * (r.qdd + g.slope.component_mul(&(r.qd - j * qd)));
         let s = qd_r - qd;
 
         let m = self.model;
@@ -241,11 +245,17 @@ where
             Law::Classical => kd * s,
             _ => b.transpose() * (weight * (b * s)),
         };
-        let tau =
-            mm * qdd_r + c * qd_r + grav + fric + feedback + j.transpose() * g.kp.component_mul(&e);
-        if !tau.iter().all(|x| x.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        let feedforward = mm * qdd_r + c * qd_r + grav + fric;
+        let position = j.transpose() * g.kp.component_mul(&e);
+        let tau = feedforward + feedback + position;
+        super::check_terms(
+            &[
+                ("torque: feedforward M q̈_r + C q̇_r + G + F", &feedforward),
+                ("torque: feedback K_v s", &feedback),
+                ("torque: position Jᵀ k_P e_x", &position),
+            ],
+            &tau,
+        )?;
         let quasi = b * qd;
         let energy_split = match self.law {
             Law::Classical | Law::Gvc(_) => {

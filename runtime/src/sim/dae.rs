@@ -3,16 +3,17 @@
 //! constraint manifolds — and a drift monitor.
 
 use super::limits::{
-    check_budget, check_horizon, check_rows, check_step, DEFAULT_MAX_FIXED_STEPS,
-    DEFAULT_MAX_LOG_ROWS,
+    check_budget, check_horizon, check_log_interval, check_rows, check_step,
+    DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS,
 };
-use super::{SimError, MAX_FIXED_STEP};
+use super::{SimError, SimFailure, MAX_FIXED_STEP};
 use crate::constrained::{
     forward_dynamics, project_velocity, rk4_step, solve_dependent, Baumgarte, Constraints,
 };
 use crate::control::ControlError;
 use crate::model::{CoriolisMatrix, Dynamics};
 use nalgebra::SVector;
+use std::string::{String, ToString};
 use std::vec::Vec;
 
 /// A sampled control law `U = u(t, Q, Q̇)` for [`simulate_constrained`].
@@ -25,9 +26,11 @@ pub struct DaeOptions {
     /// Step (the controller's sample period: its input is held over each step): finite,
     /// positive and at most [`MAX_FIXED_STEP`] ([`SimError::InvalidStep`]).
     pub dt: f64,
-    /// Log every this many steps; `0` and `1` log every step. The first and last states are
-    /// always logged.
-    pub log_every: usize,
+    /// Log interval in seconds, as in the other simulators (was a step count): a row at every
+    /// step that is the nearest to a multiple of `log_every` (every `round(log_every / dt)`
+    /// steps); `0` logs every step. The first and last states are always logged. Finite and
+    /// `≥ 0` ([`SimError::InvalidLogInterval`]).
+    pub log_every: f64,
     pub baumgarte: Baumgarte,
     /// Project positions (Newton on the dependent coordinates) and velocities back onto the
     /// manifold every this many steps (`0`: never).
@@ -44,7 +47,7 @@ impl Default for DaeOptions {
     fn default() -> Self {
         DaeOptions {
             dt: 1e-4,
-            log_every: 10,
+            log_every: 1e-3,
             baumgarte: Baumgarte::default(),
             project_every: 0,
             max_steps: DEFAULT_MAX_FIXED_STEPS,
@@ -69,6 +72,44 @@ pub struct DaeLog<const N: usize, const K: usize> {
 }
 
 impl<const N: usize, const K: usize> DaeLog<N, K> {
+    /// Column names of [`DaeLog::to_csv_string`]: `t`, `q1..qN`, `qd1..qdN`, `u1..uN`,
+    /// `lambda1..lambdaK`, `phi_drift`, `velocity_drift`.
+    #[must_use]
+    pub fn names(&self) -> Vec<String> {
+        let mut names = std::vec!["t".to_string()];
+        for (prefix, n) in [("q", N), ("qd", N), ("u", N), ("lambda", K)] {
+            names.extend((1..=n).map(|i| std::format!("{prefix}{i}")));
+        }
+        names.push("phi_drift".to_string());
+        names.push("velocity_drift".to_string());
+        names
+    }
+
+    /// The log as CSV, in the format of [`super::Log::to_csv_string`] (header row, then one
+    /// row per sample in shortest round-trip form).
+    #[must_use]
+    pub fn to_csv_string(&self) -> String {
+        let rows = (0..self.t.len()).map(|i| {
+            let mut row = std::vec![self.t[i]];
+            row.extend(self.q[i].iter());
+            row.extend(self.qd[i].iter());
+            row.extend(self.u[i].iter());
+            row.extend(self.lambda[i].iter());
+            row.push(self.drift[i].0);
+            row.push(self.drift[i].1);
+            row
+        });
+        super::log::csv(&self.names(), rows)
+    }
+
+    /// Writes [`DaeLog::to_csv_string`] to `path` atomically, as [`super::Log::write_csv`].
+    ///
+    /// # Errors
+    /// Any I/O error; the temporary file is removed on failure.
+    pub fn write_csv(&self, path: impl AsRef<std::path::Path>) -> std::io::Result<()> {
+        super::log::write_atomically(path.as_ref(), self.to_csv_string().as_bytes())
+    }
+
     fn with_capacity(rows: usize) -> Self {
         DaeLog {
             t: Vec::with_capacity(rows),
@@ -89,9 +130,26 @@ impl<const N: usize, const K: usize> DaeLog<N, K> {
 fn at(t: f64, error: ControlError) -> SimError {
     match error {
         ControlError::NotPositiveDefinite(_) => SimError::NotPositiveDefinite { t },
-        ControlError::NonFinite => SimError::NonFinite { t },
+        ControlError::NonFinite => SimError::NonFinite {
+            t,
+            quantity: "constrained dynamics",
+            index: 0,
+            value: f64::NAN,
+        },
+        ControlError::NonFiniteValue {
+            quantity,
+            index,
+            value,
+        } => SimError::NonFinite {
+            t,
+            quantity,
+            index,
+            value,
+        },
         ControlError::InvalidStep { dt } => SimError::InvalidStep { dt },
         ControlError::Singular
+        | ControlError::InvalidDesign { .. }
+        | ControlError::InvalidActuation { .. }
         | ControlError::InvalidTolerance { .. }
         | ControlError::NoConvergence { .. } => SimError::Constraint { t, error },
     }
@@ -118,15 +176,15 @@ pub fn simulate_constrained<const N: usize, const K: usize, M>(
     qd0: SVector<f64, N>,
     t_end: f64,
     opts: &DaeOptions,
-) -> Result<DaeLog<N, K>, SimError>
+) -> Result<DaeLog<N, K>, SimFailure<DaeLog<N, K>>>
 where
     M: Dynamics<N> + CoriolisMatrix<N> + Constraints<N, K>,
 {
     check_step(opts.dt)?;
     check_horizon(t_end)?;
-    if !(q0.iter().chain(qd0.iter()).all(|x| x.is_finite())) {
-        return Err(SimError::NonFinite { t: 0.0 });
-    }
+    check_log_interval(opts.log_every)?;
+    SimError::check_finite(0.0, "initial q", q0.as_slice())?;
+    SimError::check_finite(0.0, "initial qd", qd0.as_slice())?;
     // ceil(t_end / dt) steps, minus one if rounding put the start of the last step at t_end
     // (every step then has a positive length).
     let mut needed = (t_end / opts.dt).ceil();
@@ -137,56 +195,65 @@ where
     // `needed ≤ max_steps` now, so it fits a `usize`.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let steps = needed as usize;
-    let every = opts.log_every.max(1);
+    // Steps per logged row; `log_every / dt` is at most `t_end / dt + 1` rows apart here.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let every = ((opts.log_every / opts.dt).round().min(needed + 1.0) as usize).max(1);
     #[allow(clippy::cast_precision_loss)]
     let rows = (needed / every as f64).floor() + 2.0;
     #[allow(clippy::cast_precision_loss)]
     let reserve = check_rows(rows, opts.max_log_rows, opts.dt * every as f64, t_end)?;
     let (mut q, mut qd) = (q0, qd0);
     let mut log = DaeLog::with_capacity(reserve);
-    for i in 0..=steps {
-        #[allow(clippy::cast_precision_loss)]
-        let t = if i == steps {
-            t_end
-        } else {
-            i as f64 * opts.dt
-        };
-        let u = control(t, &q, &qd).map_err(|error| SimError::Control { t, error })?;
-        let force = u + model.applied_forces(&q, &qd);
-        if !force.iter().all(|x| x.is_finite()) {
-            return Err(SimError::NonFinite { t });
-        }
-        let phi = model.constraint(&q).amax();
-        let vel = (model.constraint_jacobian(&q) * qd).amax();
-        log.max_position_drift = log.max_position_drift.max(phi);
-        log.max_velocity_drift = log.max_velocity_drift.max(vel);
-        if i % every == 0 || i == steps {
-            let acc = forward_dynamics::<N, K, M>(model, &q, &qd, &force, opts.baumgarte)
+    let result = (|| -> Result<(), SimError> {
+        for i in 0..=steps {
+            #[allow(clippy::cast_precision_loss)]
+            let t = if i == steps {
+                t_end
+            } else {
+                i as f64 * opts.dt
+            };
+            let u = control(t, &q, &qd).map_err(|error| SimError::Control { t, error })?;
+            let force = u + model.applied_forces(&q, &qd);
+            SimError::check_finite(t, "input U + Q_A", force.as_slice())?;
+            let phi = model.constraint(&q).amax();
+            let vel = (model.constraint_jacobian(&q) * qd).amax();
+            log.max_position_drift = log.max_position_drift.max(phi);
+            log.max_velocity_drift = log.max_velocity_drift.max(vel);
+            if i % every == 0 || i == steps {
+                let acc = forward_dynamics::<N, K, M>(model, &q, &qd, &force, opts.baumgarte)
+                    .map_err(|e| at(t, e))?;
+                log.t.push(t);
+                log.q.push(q);
+                log.qd.push(qd);
+                log.u.push(u);
+                log.lambda.push(acc.lambda);
+                log.drift.push((phi, vel));
+            }
+            if i == steps {
+                break;
+            }
+            // The last step ends at t_end; it is positive (see `needed`) and exceeds `dt` by at
+            // most rounding, which the clamp keeps within the valid range.
+            let dt = if i + 1 == steps {
+                (t_end - t).min(MAX_FIXED_STEP)
+            } else {
+                opts.dt
+            };
+            (q, qd) = rk4_step::<N, K, M>(model, &q, &qd, &force, dt, opts.baumgarte)
                 .map_err(|e| at(t, e))?;
-            log.t.push(t);
-            log.q.push(q);
-            log.qd.push(qd);
-            log.u.push(u);
-            log.lambda.push(acc.lambda);
-            log.drift.push((phi, vel));
+            if opts.project_every > 0 && (i + 1) % opts.project_every == 0 {
+                let t1 = t + dt;
+                q = solve_dependent::<N, K, M>(model, &q, 1e-13, 20).map_err(|e| at(t1, e))?;
+                qd = project_velocity::<N, K, M>(model, &q, &qd).map_err(|e| at(t1, e))?;
+            }
         }
-        if i == steps {
-            break;
-        }
-        // The last step ends at t_end; it is positive (see `needed`) and exceeds `dt` by at
-        // most rounding, which the clamp keeps within the valid range.
-        let dt = if i + 1 == steps {
-            (t_end - t).min(MAX_FIXED_STEP)
-        } else {
-            opts.dt
-        };
-        (q, qd) = rk4_step::<N, K, M>(model, &q, &qd, &force, dt, opts.baumgarte)
-            .map_err(|e| at(t, e))?;
-        if opts.project_every > 0 && (i + 1) % opts.project_every == 0 {
-            let t1 = t + dt;
-            q = solve_dependent::<N, K, M>(model, &q, 1e-13, 20).map_err(|e| at(t1, e))?;
-            qd = project_velocity::<N, K, M>(model, &q, &qd).map_err(|e| at(t1, e))?;
-        }
+        Ok(())
+    })();
+    match result {
+        Ok(()) => Ok(log),
+        Err(error) => Err(SimFailure {
+            error,
+            log: std::boxed::Box::new(log),
+        }),
     }
-    Ok(log)
 }

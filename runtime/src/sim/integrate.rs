@@ -4,7 +4,7 @@ use super::limits::{
     check_budget, check_horizon, check_log_interval, check_rows, check_step, fixed_step_count,
     relative_step_floor, DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS,
 };
-use super::{Log, Plant, SimError};
+use super::{Log, Plant, SimError, SimFailure};
 use crate::control::Controller;
 use crate::model::Dynamics;
 use core::fmt;
@@ -163,10 +163,6 @@ impl<const N: usize> fmt::Debug for Rk45Options<'_, N> {
     }
 }
 
-fn finite<const N: usize>(v: &SVector<f64, N>) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
-
 /// The plant, the controller and the log of one run.
 struct Loop<'p, 'm, 'c, const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> {
     plant: &'p Plant<'m, N, M>,
@@ -189,11 +185,8 @@ impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_
             .controller
             .torque(t, q, qd)
             .map_err(|error| SimError::Control { t, error })?;
-        if finite(&tau) {
-            Ok(tau)
-        } else {
-            Err(SimError::NonFinite { t })
-        }
+        SimError::check_finite(t, "controller torque", tau.as_slice())?;
+        Ok(tau)
     }
 
     fn accel(
@@ -204,7 +197,22 @@ impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_
         tau: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, SimError> {
         self.log.stats_mut().rhs_evaluations += 1;
+        // The state of an RK stage first: a diverging joint overflows there, before the
+        // plant's forces turn every joint NaN.
+        SimError::check_finite(t, "q", q.as_slice())?;
+        SimError::check_finite(t, "qd", qd.as_slice())?;
         self.plant.forward_dynamics(t, q, qd, tau)
+    }
+
+    /// The log, or the error with the log up to it.
+    fn finish(self, result: Result<(), SimError>) -> Result<Log, SimFailure> {
+        match result {
+            Ok(()) => Ok(self.log),
+            Err(error) => Err(SimFailure {
+                error,
+                log: std::boxed::Box::new(self.log),
+            }),
+        }
     }
 
     /// Appends a row; the controller's last call must have been at this state.
@@ -255,10 +263,8 @@ fn check_start<const N: usize>(
 ) -> Result<(), SimError> {
     check_horizon(t_end)?;
     check_log_interval(log_every)?;
-    if !(finite(q0) && finite(qd0)) {
-        return Err(SimError::NonFinite { t: 0.0 });
-    }
-    Ok(())
+    SimError::check_finite(0.0, "initial q", q0.as_slice())?;
+    SimError::check_finite(0.0, "initial qd", qd0.as_slice())
 }
 
 /// Simulates the closed loop from `(q0, q̇0)` at `t = 0` to `t_end` with fixed-step RK4 of step
@@ -277,7 +283,7 @@ pub fn simulate_rk4<const N: usize, M, C>(
     t_end: f64,
     dt: f64,
     log_every: f64,
-) -> Result<Log, SimError>
+) -> Result<Log, SimFailure>
 where
     M: Dynamics<N> + ?Sized,
     C: Controller<N> + ?Sized,
@@ -309,7 +315,7 @@ pub fn simulate_rk4_with<const N: usize, M, C>(
     qd0: SVector<f64, N>,
     t_end: f64,
     opts: &Rk4Options<'_, N>,
-) -> Result<Log, SimError>
+) -> Result<Log, SimFailure>
 where
     M: Dynamics<N> + ?Sized,
     C: Controller<N> + ?Sized,
@@ -343,54 +349,55 @@ where
     let tol = 1e-9 * dt;
     let mut next_log = 0.0_f64;
     let (mut q, mut qd) = (q0, qd0);
-    for k in 0..n {
-        #[allow(clippy::cast_precision_loss)]
-        let t = k as f64 * dt;
-        let h = if k + 1 == n { t_end - t } else { dt };
-        let half = 0.5 * h;
-        let tau1 = lp.torque(t, &q, &qd)?;
-        if t >= next_log - tol {
-            lp.record(t, &q, &qd, &tau1)?;
-            if log_every > 0.0 {
-                next_log = (((t + tol) / log_every).floor() + 1.0) * log_every;
+    let result = (|| -> Result<(), SimError> {
+        for k in 0..n {
+            #[allow(clippy::cast_precision_loss)]
+            let t = k as f64 * dt;
+            let h = if k + 1 == n { t_end - t } else { dt };
+            let half = 0.5 * h;
+            let tau1 = lp.torque(t, &q, &qd)?;
+            if t >= next_log - tol {
+                lp.record(t, &q, &qd, &tau1)?;
+                if log_every > 0.0 {
+                    next_log = (((t + tol) / log_every).floor() + 1.0) * log_every;
+                }
             }
+            let a1 = lp.accel(t, &q, &qd, &tau1)?;
+
+            let (q2, v2) = (q + qd * half, qd + a1 * half);
+            let tau2 = if per_stage {
+                lp.torque(t + half, &q2, &v2)?
+            } else {
+                tau1
+            };
+            let a2 = lp.accel(t + half, &q2, &v2, &tau2)?;
+
+            let (q3, v3) = (q + v2 * half, qd + a2 * half);
+            let tau3 = if per_stage {
+                lp.torque(t + half, &q3, &v3)?
+            } else {
+                tau1
+            };
+            let a3 = lp.accel(t + half, &q3, &v3, &tau3)?;
+
+            let (q4, v4) = (q + v3 * h, qd + a3 * h);
+            let tau4 = if per_stage {
+                lp.torque(t + h, &q4, &v4)?
+            } else {
+                tau1
+            };
+            let a4 = lp.accel(t + h, &q4, &v4, &tau4)?;
+
+            q += (qd + (v2 + v3) * 2.0 + v4) * (h / 6.0);
+            qd += (a1 + (a2 + a3) * 2.0 + a4) * (h / 6.0);
+            SimError::check_finite(t + h, "q", q.as_slice())?;
+            SimError::check_finite(t + h, "qd", qd.as_slice())?;
+            lp.log.stats_mut().steps += 1;
         }
-        let a1 = lp.accel(t, &q, &qd, &tau1)?;
-
-        let (q2, v2) = (q + qd * half, qd + a1 * half);
-        let tau2 = if per_stage {
-            lp.torque(t + half, &q2, &v2)?
-        } else {
-            tau1
-        };
-        let a2 = lp.accel(t + half, &q2, &v2, &tau2)?;
-
-        let (q3, v3) = (q + v2 * half, qd + a2 * half);
-        let tau3 = if per_stage {
-            lp.torque(t + half, &q3, &v3)?
-        } else {
-            tau1
-        };
-        let a3 = lp.accel(t + half, &q3, &v3, &tau3)?;
-
-        let (q4, v4) = (q + v3 * h, qd + a3 * h);
-        let tau4 = if per_stage {
-            lp.torque(t + h, &q4, &v4)?
-        } else {
-            tau1
-        };
-        let a4 = lp.accel(t + h, &q4, &v4, &tau4)?;
-
-        q += (qd + (v2 + v3) * 2.0 + v4) * (h / 6.0);
-        qd += (a1 + (a2 + a3) * 2.0 + a4) * (h / 6.0);
-        if !(finite(&q) && finite(&qd)) {
-            return Err(SimError::NonFinite { t: t + h });
-        }
-        lp.log.stats_mut().steps += 1;
-    }
-    let tau = lp.torque(t_end, &q, &qd)?;
-    lp.record(t_end, &q, &qd, &tau)?;
-    Ok(lp.log)
+        let tau = lp.torque(t_end, &q, &qd)?;
+        lp.record(t_end, &q, &qd, &tau)
+    })();
+    lp.finish(result)
 }
 
 // Dormand–Prince 5(4) tableau (Hairer, Nørsett & Wanner, Solving ODEs I, Table 5.2).
@@ -513,9 +520,8 @@ impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_
                 ev += kv[j] * (h * E[j]);
             }
         }
-        if !(finite(&yq) && finite(&yv)) {
-            return Err(SimError::NonFinite { t: t + h });
-        }
+        SimError::check_finite(t + h, "q", yq.as_slice())?;
+        SimError::check_finite(t + h, "qd", yv.as_slice())?;
         let err = error_norm(&eq, &ev, q, &yq, qd, &yv, atol, rtol);
         Ok(Trial {
             q: yq,
@@ -602,7 +608,7 @@ pub fn simulate_rk45<const N: usize, M, C>(
     qd0: SVector<f64, N>,
     t_end: f64,
     opts: &Rk45Options<'_, N>,
-) -> Result<Log, SimError>
+) -> Result<Log, SimFailure>
 where
     M: Dynamics<N> + ?Sized,
     C: Controller<N> + ?Sized,
@@ -619,7 +625,7 @@ where
         channels,
     } = *opts;
     if !(rtol.is_finite() && atol.is_finite() && rtol >= 0.0 && atol >= 0.0 && rtol + atol > 0.0) {
-        return Err(SimError::InvalidTolerance { rtol, atol });
+        return Err(SimError::InvalidTolerance { rtol, atol }.into());
     }
     if !(h_min.is_finite()
         && h_min >= 0.0
@@ -632,7 +638,8 @@ where
             h_min,
             h_init,
             h_max,
-        });
+        }
+        .into());
     }
     check_start(&q0, &qd0, t_end, log_every)?;
     // Lower bounds on the work: steps of at most h_max, and one step end per log time.
@@ -661,101 +668,104 @@ where
     };
     let mut t = 0.0_f64;
     let (mut q, mut qd) = (q0, qd0);
-    let mut tau = lp.torque(t, &q, &qd)?;
-    let mut qdd = lp.accel(t, &q, &qd, &tau)?;
-    lp.record(t, &q, &qd, &tau)?;
-    if t_end == 0.0 {
-        return Ok(lp.log);
-    }
-    let mut h = if h_init > 0.0 {
-        h_init
-    } else {
-        lp.initial_step(&q, &qd, &qdd, atol, rtol, h_max)
-    }
-    .min(h_max);
+    let result = (|| -> Result<(), SimError> {
+        let mut tau = lp.torque(t, &q, &qd)?;
+        let mut qdd = lp.accel(t, &q, &qd, &tau)?;
+        lp.record(t, &q, &qd, &tau)?;
+        if t_end == 0.0 {
+            return Ok(());
+        }
+        let mut h = if h_init > 0.0 {
+            h_init
+        } else {
+            lp.initial_step(&q, &qd, &qdd, atol, rtol, h_max)
+        }
+        .min(h_max);
 
-    // Log times m · log_every; one that falls within a hair of t_end is left to the final row.
-    let mut m = 1.0_f64;
-    let next_sample = |m: f64| {
-        let ts = m * log_every;
-        if log_every > 0.0 && ts < t_end - 1e-9 * log_every {
-            ts
-        } else {
-            f64::INFINITY
-        }
-    };
-    let mut next_log = next_sample(m);
-    let mut attempts = 0_usize;
-    let mut last_rejected = false;
-    loop {
-        let target = next_log.min(t_end);
-        let (step, clipped) = if t + 1.01 * h >= target {
-            (target - t, true)
-        } else {
-            (h, false)
+        // Log times m · log_every; one that falls within a hair of t_end is left to the final row.
+        let mut m = 1.0_f64;
+        let next_sample = |m: f64| {
+            let ts = m * log_every;
+            if log_every > 0.0 && ts < t_end - 1e-9 * log_every {
+                ts
+            } else {
+                f64::INFINITY
+            }
         };
-        if attempts >= max_steps {
-            return Err(SimError::StepBudgetExceeded { t, steps: attempts });
-        }
-        if !clipped && step <= relative_step_floor(t) {
-            // Accepted steps may have shrunk below what still moves t (h_min = 0).
-            return Err(SimError::StepSizeUnderflow { t, h: step });
-        }
-        attempts += 1;
-        match lp.dopri_step(t, step, &q, &qd, &qdd, atol, rtol) {
-            Ok(trial) if trial.err <= 1.0 => {
-                t = if clipped { target } else { t + step };
-                q = trial.q;
-                qd = trial.qd;
-                qdd = trial.qdd;
-                tau = trial.tau;
-                lp.log.stats_mut().steps += 1;
-                let mut fac = if trial.err == 0.0 {
-                    FAC_MAX
-                } else {
-                    (SAFETY * trial.err.powf(-0.2)).clamp(FAC_MIN, FAC_MAX)
-                };
-                if last_rejected {
-                    fac = fac.min(1.0);
-                }
-                let mut h_new = step * fac;
-                if clipped && fac >= 1.0 {
-                    // A step shortened to hit a log time says nothing against the proposal.
-                    h_new = h_new.max(h);
-                }
-                h = h_new.min(h_max);
-                last_rejected = false;
-                if t >= t_end {
-                    lp.record(t, &q, &qd, &tau)?;
-                    break;
-                }
-                if log_every == 0.0 || t >= next_log {
-                    lp.record(t, &q, &qd, &tau)?;
-                }
-                if t >= next_log {
-                    m += 1.0;
-                    next_log = next_sample(m);
-                }
+        let mut next_log = next_sample(m);
+        let mut attempts = 0_usize;
+        let mut last_rejected = false;
+        loop {
+            let target = next_log.min(t_end);
+            let (step, clipped) = if t + 1.01 * h >= target {
+                (target - t, true)
+            } else {
+                (h, false)
+            };
+            if attempts >= max_steps {
+                return Err(SimError::StepBudgetExceeded { t, steps: attempts });
             }
-            outcome => {
-                lp.log.stats_mut().rejected += 1;
-                let fac = match &outcome {
-                    Ok(trial) if trial.err.is_finite() => {
-                        (SAFETY * trial.err.powf(-0.2)).clamp(FAC_MIN, 1.0)
+            if !clipped && step <= relative_step_floor(t) {
+                // Accepted steps may have shrunk below what still moves t (h_min = 0).
+                return Err(SimError::StepSizeUnderflow { t, h: step });
+            }
+            attempts += 1;
+            match lp.dopri_step(t, step, &q, &qd, &qdd, atol, rtol) {
+                Ok(trial) if trial.err <= 1.0 => {
+                    t = if clipped { target } else { t + step };
+                    q = trial.q;
+                    qd = trial.qd;
+                    qdd = trial.qdd;
+                    tau = trial.tau;
+                    lp.log.stats_mut().steps += 1;
+                    let mut fac = if trial.err == 0.0 {
+                        FAC_MAX
+                    } else {
+                        (SAFETY * trial.err.powf(-0.2)).clamp(FAC_MIN, FAC_MAX)
+                    };
+                    if last_rejected {
+                        fac = fac.min(1.0);
                     }
-                    Ok(_) => FAC_MIN,
-                    Err(_) => FAC_MIN,
-                };
-                h = step * fac;
-                last_rejected = true;
-                if h < h_min || h <= relative_step_floor(t) || t + h <= t || h.is_nan() {
-                    return Err(match outcome {
-                        Ok(_) => SimError::StepSizeUnderflow { t, h },
-                        Err(e) => e,
-                    });
+                    let mut h_new = step * fac;
+                    if clipped && fac >= 1.0 {
+                        // A step shortened to hit a log time says nothing against the proposal.
+                        h_new = h_new.max(h);
+                    }
+                    h = h_new.min(h_max);
+                    last_rejected = false;
+                    if t >= t_end {
+                        lp.record(t, &q, &qd, &tau)?;
+                        break;
+                    }
+                    if log_every == 0.0 || t >= next_log {
+                        lp.record(t, &q, &qd, &tau)?;
+                    }
+                    if t >= next_log {
+                        m += 1.0;
+                        next_log = next_sample(m);
+                    }
+                }
+                outcome => {
+                    lp.log.stats_mut().rejected += 1;
+                    let fac = match &outcome {
+                        Ok(trial) if trial.err.is_finite() => {
+                            (SAFETY * trial.err.powf(-0.2)).clamp(FAC_MIN, 1.0)
+                        }
+                        Ok(_) => FAC_MIN,
+                        Err(_) => FAC_MIN,
+                    };
+                    h = step * fac;
+                    last_rejected = true;
+                    if h < h_min || h <= relative_step_floor(t) || t + h <= t || h.is_nan() {
+                        return Err(match outcome {
+                            Ok(_) => SimError::StepSizeUnderflow { t, h },
+                            Err(e) => e,
+                        });
+                    }
                 }
             }
         }
-    }
-    Ok(lp.log)
+        Ok(())
+    })();
+    lp.finish(result)
 }

@@ -217,30 +217,10 @@ impl Log {
     /// recovers every value bit for bit.
     #[must_use]
     pub fn to_csv_string(&self) -> String {
-        let mut s = String::with_capacity(self.len() * self.columns.len() * 20 + 64);
-        for (k, name) in self.names.iter().enumerate() {
-            if k > 0 {
-                s.push(',');
-            }
-            if name.contains([',', '"', '\n', '\r']) {
-                s.push('"');
-                s.push_str(&name.replace('"', "\"\""));
-                s.push('"');
-            } else {
-                s.push_str(name);
-            }
-        }
-        s.push('\n');
-        for i in 0..self.len() {
-            for (k, col) in self.columns.iter().enumerate() {
-                if k > 0 {
-                    s.push(',');
-                }
-                let _ = write!(s, "{:?}", col[i]);
-            }
-            s.push('\n');
-        }
-        s
+        csv(
+            &self.names,
+            (0..self.len()).map(|i| self.columns.iter().map(|c| c[i]).collect()),
+        )
     }
 
     /// Writes [`Log::to_csv_string`] to `path` atomically: the data goes to a new temporary file
@@ -252,67 +232,76 @@ impl Log {
     /// # Errors
     /// Any I/O error; the temporary file is removed on failure.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> io::Result<()> {
-        use std::sync::atomic::{AtomicU64, Ordering};
-        static COUNTER: AtomicU64 = AtomicU64::new(0);
-        let path = path.as_ref();
-        let file_name = path.file_name().ok_or_else(|| {
-            io::Error::new(io::ErrorKind::InvalidInput, "CSV path has no file name")
-        })?;
-        let mut attempt = 0;
-        let (tmp, mut f) = loop {
-            let nanos = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| d.subsec_nanos());
-            let mut tmp_name = std::ffi::OsString::from(".");
-            tmp_name.push(file_name);
-            tmp_name.push(format!(
-                ".{}.{}.{nanos:08x}.tmp",
-                std::process::id(),
-                COUNTER.fetch_add(1, Ordering::Relaxed)
-            ));
-            let tmp = path.with_file_name(tmp_name);
-            match fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&tmp)
-            {
-                Ok(f) => break (tmp, f),
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 16 => {
-                    attempt += 1;
-                }
-                Err(e) => return Err(e),
-            }
-        };
-        let written = f
-            .write_all(self.to_csv_string().as_bytes())
-            .and_then(|()| f.sync_all());
-        drop(f);
-        let result = written.and_then(|()| fs::rename(&tmp, path));
-        if result.is_err() {
-            let _ = fs::remove_file(&tmp);
-        }
-        result
+        write_atomically(path.as_ref(), self.to_csv_string().as_bytes())
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn reservation_is_capped_and_covers_every_column() {
-        for asked in [0, 1, 100, RESERVE_ROWS, RESERVE_ROWS + 1, usize::MAX] {
-            let log = Log::new::<3>(asked);
-            let expect = asked.min(RESERVE_ROWS);
-            assert_eq!(log.columns.len(), 3 * 3 + 3);
-            for col in &log.columns {
-                assert!(
-                    col.capacity() >= expect && col.capacity() <= RESERVE_ROWS.max(expect),
-                    "asked {asked}: capacity {}",
-                    col.capacity()
-                );
-            }
-            assert_eq!(log.capacity(), log.columns[0].capacity());
+/// CSV text: a header of `names` (quoted where needed), then the rows in `{:?}` form.
+pub(crate) fn csv(names: &[String], rows: impl Iterator<Item = Vec<f64>>) -> String {
+    let mut s = String::with_capacity(64 + names.len() * 8);
+    for (k, name) in names.iter().enumerate() {
+        if k > 0 {
+            s.push(',');
+        }
+        if name.contains([',', '"', '\n', '\r']) {
+            s.push('"');
+            s.push_str(&name.replace('"', "\"\""));
+            s.push('"');
+        } else {
+            s.push_str(name);
         }
     }
+    s.push('\n');
+    for row in rows {
+        for (k, v) in row.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{v:?}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes `bytes` to `path` through an exclusively created temporary file in the same
+/// directory, synced and renamed over `path` (see [`Log::write_csv`]).
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "CSV path has no file name"))?;
+    let mut attempt = 0;
+    let (tmp, mut f) = loop {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let mut tmp_name = std::ffi::OsString::from(".");
+        tmp_name.push(file_name);
+        tmp_name.push(format!(
+            ".{}.{}.{nanos:08x}.tmp",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        let tmp = path.with_file_name(tmp_name);
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => break (tmp, f),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && attempt < 16 => {
+                attempt += 1;
+            }
+            Err(e) => return Err(e),
+        }
+    };
+    let written = f.write_all(bytes).and_then(|()| f.sync_all());
+    drop(f);
+    let result = written.and_then(|()| fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
 }

@@ -37,6 +37,7 @@ mod log;
 mod plant;
 
 pub use crate::constrained::MAX_FIXED_STEP;
+pub use dae::DaeLog;
 pub use integrate::{
     simulate_rk4, simulate_rk45, simulate_rk4_with, Channels, Rk45Options, Rk4Options, Sample,
     TorqueUpdate,
@@ -66,10 +67,18 @@ pub enum SimError {
         t: f64,
     },
     /// A NaN or infinity appeared in the inertia matrix, a torque, an acceleration or the state
-    /// (at `t = 0`: the initial state is not finite).
+    /// (at `t = 0`: the initial state is not finite): `quantity` says which (`"q"`, `"qd"`,
+    /// `"qdd"`, `"controller torque"`, `"M"`, …), `index` the joint (0-based; for `"M"` the
+    /// column-major entry) and `value` the value.
     NonFinite {
         /// Simulation time.
         t: f64,
+        /// What was not finite.
+        quantity: &'static str,
+        /// Joint index (0-based).
+        index: usize,
+        /// The value.
+        value: f64,
     },
     /// The controller returned an error.
     Control {
@@ -158,7 +167,15 @@ impl fmt::Display for SimError {
                     "t = {t}: the plant's inertia matrix is not positive definite"
                 )
             }
-            SimError::NonFinite { t } => write!(f, "t = {t}: a NaN or infinite value occurred"),
+            SimError::NonFinite {
+                t,
+                quantity,
+                index,
+                value,
+            } => write!(
+                f,
+                "t = {t}: non-finite {quantity}; joint {index} (0-based), value {value:e}"
+            ),
             SimError::Control { t, error } => write!(f, "t = {t}: controller failed: {error}"),
             SimError::Constraint { t, error } => {
                 write!(f, "t = {t}: constrained dynamics failed: {error}")
@@ -210,15 +227,101 @@ impl fmt::Display for SimError {
     }
 }
 
-impl std::error::Error for SimError {}
+impl core::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            SimError::Control { error, .. } | SimError::Constraint { error, .. } => Some(error),
+            _ => None,
+        }
+    }
+}
+
+/// A simulation that stopped: why ([`SimFailure::error`], with the time) and everything logged
+/// up to the failure ([`SimFailure::log`]; empty when an argument check refused the run).
+///
+/// It dereferences to the [`SimError`] and converts into it, so `?` in a function returning
+/// `SimError` (or `Box<dyn Error>`) keeps working; `failure.log` is the partial log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimFailure<L = Log> {
+    /// Why the run stopped.
+    pub error: SimError,
+    /// The rows logged before the failure.
+    pub log: std::boxed::Box<L>,
+}
+
+impl<L> SimFailure<L> {
+    /// The error without the log.
+    #[must_use]
+    pub fn into_error(self) -> SimError {
+        self.error
+    }
+}
+
+impl<L> core::ops::Deref for SimFailure<L> {
+    type Target = SimError;
+    fn deref(&self) -> &SimError {
+        &self.error
+    }
+}
+
+impl<L: Default> From<SimError> for SimFailure<L> {
+    /// A failure before anything was logged (an argument check).
+    fn from(error: SimError) -> Self {
+        SimFailure {
+            error,
+            log: std::boxed::Box::default(),
+        }
+    }
+}
+
+impl<L> From<SimFailure<L>> for SimError {
+    fn from(f: SimFailure<L>) -> Self {
+        f.error
+    }
+}
+
+impl<L> fmt::Display for SimFailure<L> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.error.fmt(f)?;
+        if self.error.time().is_some() {
+            write!(f, " (the log up to the failure is kept in the error)")?;
+        }
+        Ok(())
+    }
+}
+
+impl<L: fmt::Debug> core::error::Error for SimFailure<L> {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        Some(&self.error)
+    }
+}
 
 impl SimError {
+    /// [`SimError::NonFinite`] at the first entry of `v` that is not finite, or `None`.
+    pub(crate) fn non_finite_in(t: f64, quantity: &'static str, v: &[f64]) -> Option<SimError> {
+        let index = v.iter().position(|x| !x.is_finite())?;
+        Some(SimError::NonFinite {
+            t,
+            quantity,
+            index,
+            value: v[index],
+        })
+    }
+
+    /// `Ok` unless `v` has a non-finite entry ([`SimError::NonFinite`] at the first).
+    pub(crate) fn check_finite(t: f64, quantity: &'static str, v: &[f64]) -> Result<(), SimError> {
+        match Self::non_finite_in(t, quantity, v) {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
     /// The simulation time at which the error occurred (`None` for an invalid argument).
     #[must_use]
     pub fn time(&self) -> Option<f64> {
         match *self {
             SimError::NotPositiveDefinite { t }
-            | SimError::NonFinite { t }
+            | SimError::NonFinite { t, .. }
             | SimError::Control { t, .. }
             | SimError::Constraint { t, .. }
             | SimError::StepSizeUnderflow { t, .. }

@@ -66,9 +66,7 @@ impl<'a, const N: usize, M: Dynamics<N> + ?Sized> Plant<'a, N, M> {
     ) -> Result<SVector<f64, N>, SimError> {
         let mut m = SMatrix::<f64, N, N>::zeros();
         self.model.mass_matrix_into(q, &mut m);
-        if m.iter().any(|x| !x.is_finite()) {
-            return Err(SimError::NonFinite { t });
-        }
+        SimError::check_finite(t, "plant M(q) (column-major entry)", m.as_slice())?;
         let mut rhs = *tau;
         if let Some(d) = self.disturbance {
             rhs += d(t);
@@ -82,13 +80,20 @@ impl<'a, const N: usize, M: Dynamics<N> + ?Sized> Plant<'a, N, M> {
         rhs -= tmp;
         rhs -= self.extra_viscous.component_mul(qd);
         if rhs.iter().any(|x| !x.is_finite()) {
-            return Err(SimError::NonFinite { t });
+            // Usually a run-away velocity overflowed C q̇ (and turned every joint NaN): name the
+            // joint with the fastest velocity, the one that diverged.
+            let index = qd.iamax();
+            return Err(SimError::NonFinite {
+                t,
+                quantity:
+                    "plant force τ − C q̇ − G − F (a diverging velocity: the fastest joint's q̇)",
+                index,
+                value: qd[index],
+            });
         }
         let chol = Cholesky::new(m).ok_or(SimError::NotPositiveDefinite { t })?;
         chol.solve_mut(&mut rhs);
-        if rhs.iter().any(|x| !x.is_finite()) {
-            return Err(SimError::NonFinite { t });
-        }
+        SimError::check_finite(t, "plant acceleration q̈", rhs.as_slice())?;
         Ok(rhs)
     }
 }

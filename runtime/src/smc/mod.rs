@@ -102,6 +102,8 @@ impl fmt::Display for InvalidGain {
     }
 }
 
+impl core::error::Error for InvalidGain {}
+
 pub(crate) fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
     m.iter().all(|x| x.is_finite())
 }

@@ -84,6 +84,15 @@ impl fmt::Display for RecordError {
     }
 }
 
+impl core::error::Error for RecordError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            RecordError::Gain(g) => Some(g),
+            _ => None,
+        }
+    }
+}
+
 fn check_slope(c_bx: f64) -> Result<(), RecordError> {
     if c_bx.is_finite() && c_bx > 0.0 {
         Ok(())

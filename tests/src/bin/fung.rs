@@ -1,7 +1,7 @@
 //! Fung & Chang's experiments: `cargo run --release -p iqv-tests --bin fung [-- OUT_DIR]` prints
 //! the report and writes it with the SVG figures (Figs. 5–11) to OUT_DIR (default `target/fung`).
 
-use iqv_runtime::control::fung::{Actuation, Switch};
+use iqv_runtime::control::fung::{Actuation, Switching};
 use iqv_tests::fung;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -14,8 +14,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     std::fs::create_dir_all(&out)?;
     let e = |e: iqv_runtime::control::ControlError| e.to_string();
-    let slider = fung::slider_crank(Actuation::AllCoordinates, Switch::Sign, 1.0).map_err(e)?;
-    let crank_only = fung::slider_crank(Actuation::Independent, Switch::Sign, 1.0).map_err(e)?;
+    let slider = fung::slider_crank(Actuation::AllCoordinates, Switching::Sign, 1.0).map_err(e)?;
+    let crank_only = fung::slider_crank(Actuation::Independent, Switching::Sign, 1.0).map_err(e)?;
     let qr = fung::quick_return().map_err(e)?;
     let tg = fung::toggle().map_err(e)?;
     let qrm = iqv_models::quick_return::QuickReturn::default();

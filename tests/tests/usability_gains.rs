@@ -1,0 +1,211 @@
+//! Issue 14, "gains from the model": the classical, GVC, NQV and NGVC laws with the gains of
+//! `control::gains` (no hand tuning: the design follows from the sample time alone) track a
+//! quintic move on the PUMA 560, UR5, Panda and a UR10-like arm, on a plant 20 % heavier than
+//! the controller's model in every mass and inertia, at a 1 ms zero-order-hold sample time.
+//!
+//! The UR10-like arm is the UR5 model (`models/ur5.yaml`: every length, mass, centre of mass
+//! and inertia cylinder is a parameter) with the UR10's published DH lengths and masses, UR's
+//! centres of mass for the UR10 and inertia cylinders of the UR10's link lengths: the wrist's
+//! inertia is then ~10⁴ times below the shoulder's, the case that made equal gains diverge.
+//!
+//! `cargo test -p iqv-tests --test usability_gains -- --nocapture` prints the table of
+//! tracking errors.
+
+use iqv_models::{panda, puma560, ur5};
+use iqv_runtime::control::gains::{disturbance_bound, Design};
+use iqv_runtime::control::joint::{GvcWeighting, JointController, Law};
+use iqv_runtime::factor::Factorizations;
+use iqv_runtime::model::{CoriolisMatrix, Dynamics, MassMatrixDot};
+use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options};
+use iqv_runtime::trajectory::{Quintic, Trajectory};
+
+const DT: f64 = 1e-3;
+const MOVE: f64 = 1.5;
+const HORIZON: f64 = 2.0;
+/// Errors are measured after the initial error of `Q0_OFFSET` has decayed.
+const SETTLE: f64 = 0.3;
+const Q0_OFFSET: f64 = 0.02;
+const MASS_ERROR: f64 = 1.2;
+
+macro_rules! scale {
+    ($p:ident, $k:expr, $($f:ident),*) => { $( $p.$f *= $k; )* };
+}
+
+/// The UR10's published values on the UR5 model's parameters.
+fn ur10_like() -> ur5::Ur5Params {
+    ur5::Ur5Params {
+        d1: 0.1273,
+        a2: -0.612,
+        a3: -0.5723,
+        d4: 0.163941,
+        d5: 0.1157,
+        d6: 0.0922,
+        m1: 7.1,
+        m2: 12.7,
+        m3: 4.27,
+        m4: 2.0,
+        m5: 2.0,
+        m6: 0.365,
+        // UR's centres of mass for the UR10, DH frame {i}.
+        c1x: 0.021,
+        c1y: 0.0,
+        c1z: 0.027,
+        c2x: 0.38,
+        c2y: 0.0,
+        c2z: 0.158,
+        c3x: 0.24,
+        c3y: 0.0,
+        c3z: 0.068,
+        c4x: 0.0,
+        c4y: 0.007,
+        c4z: 0.018,
+        c5x: 0.0,
+        c5y: 0.007,
+        c5z: 0.018,
+        c6x: 0.0,
+        c6y: 0.0,
+        c6z: -0.026,
+        // Cylinders: the UR10's link lengths, the UR5's radii.
+        r1: 0.075,
+        h1: 0.1273,
+        r2: 0.075,
+        h2: 0.612,
+        r3: 0.06,
+        h3: 0.5723,
+        r4: 0.06,
+        h4: 0.12,
+        r5: 0.06,
+        h5: 0.12,
+        r6: 0.0375,
+        h6: 0.045,
+    }
+}
+
+const LAWS: [(&str, Law); 4] = [
+    ("CL", Law::Classical),
+    ("GVC", Law::Gvc(GvcWeighting::R1)),
+    ("NQV", Law::Nqv),
+    ("NGVC", Law::Ngvc),
+];
+
+/// Max and RMS joint tracking error [rad] after `SETTLE`, and the max torque.
+struct Outcome {
+    max: f64,
+    rms: f64,
+}
+
+fn track<const N: usize, M>(
+    model: &M,
+    plant_model: &M,
+    start: [f64; N],
+    goal: [f64; N],
+    law: Law,
+) -> Outcome
+where
+    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+{
+    let (start, goal) = (SVector::from(start), SVector::from(goal));
+    let traj = Quintic::new(start, goal, MOVE).unwrap();
+    let design = Design::for_sample_time(DT);
+    // Peak acceleration of the quintic per joint: (10/√3) |Δq| / T².
+    let a_max = (goal - start).abs() * (10.0 / 3f64.sqrt() / (MOVE * MOVE));
+    let d = disturbance_bound(model, &start, MASS_ERROR - 1.0, &a_max).unwrap();
+    let mut ctl =
+        JointController::from_design(model, traj, law, &start, &design, Some((&d, 0.5))).unwrap();
+    let plant = Plant::new(plant_model);
+    let q0 = start + SVector::repeat(Q0_OFFSET);
+    let opts = Rk4Options {
+        log_every: 0.01,
+        ..Rk4Options::new(DT)
+    };
+    let log = match simulate_rk4_with(&plant, &mut ctl, q0, SVector::zeros(), HORIZON, &opts) {
+        Ok(log) => log,
+        Err(f) => panic!("{law:?} on {}: {f} after {} rows", M::NAME, f.log.len()),
+    };
+    let (mut max, mut sum, mut n) = (0.0_f64, 0.0, 0.0);
+    for i in 0..log.len() {
+        let t = log.t()[i];
+        if t < SETTLE {
+            continue;
+        }
+        let e = traj.sample(t).q - log.q::<N>(i).unwrap();
+        max = max.max(e.amax());
+        sum += e.norm_squared() / N as f64;
+        n += 1.0;
+    }
+    Outcome {
+        max,
+        rms: (sum / n).sqrt(),
+    }
+}
+
+fn table<const N: usize, M>(name: &str, model: &M, plant: &M, start: [f64; N], goal: [f64; N])
+where
+    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+{
+    let mm = model.mass_matrix(&SVector::from(start));
+    let diag = mm.diagonal();
+    println!(
+        "{name}: diag M(q_ref) from {:.3e} to {:.3e}",
+        diag.max(),
+        diag.min()
+    );
+    for (label, law) in LAWS {
+        let o = track(model, plant, start, goal, law);
+        println!("| {name} | {label} | {:.2e} | {:.2e} |", o.max, o.rms);
+        // Below 0.6° on moves of about a radian with a 20 % mass error (the IQV laws reach
+        // about 1 mrad; the classical law's diagonal gain is the conservative 1/(M⁻¹)_ii).
+        assert!(o.max < 1e-2, "{name} {label}: max error {:.3e} rad", o.max);
+        assert!(o.rms < 3e-3, "{name} {label}: RMS error {:.3e} rad", o.rms);
+    }
+}
+
+#[test]
+fn puma560_tracks_with_model_gains() {
+    let model = puma560::Puma560::default();
+    let mut p = puma560::Puma560Params::DEFAULT;
+    scale!(p, MASS_ERROR, m2, m3, m4, m5, m6);
+    scale!(p, MASS_ERROR, i1xx, i1yy, i1zz, i2xx, i2yy, i2zz, i3xx, i3yy, i3zz);
+    scale!(p, MASS_ERROR, i4xx, i4yy, i4zz, i5xx, i5yy, i5zz, i6xx, i6yy, i6zz);
+    let plant = puma560::Puma560::new(p);
+    table(
+        "PUMA 560",
+        &model,
+        &plant,
+        [0.0, -0.6, 0.5, 0.0, 0.4, 0.0],
+        [0.8, 0.2, -0.3, 0.8, -0.4, 0.8],
+    );
+}
+
+#[test]
+fn ur5_and_ur10_like_track_with_model_gains() {
+    let start = [0.0, -1.2, 1.0, -1.2, -1.5, 0.0];
+    let goal = [0.8, -0.5, 0.3, -0.4, -0.7, 0.8];
+    for (name, base) in [("UR5", ur5::Ur5Params::DEFAULT), ("UR10-like", ur10_like())] {
+        let model = ur5::Ur5::new(base.clone());
+        let mut p = base.clone();
+        scale!(p, MASS_ERROR, m1, m2, m3, m4, m5, m6);
+        let plant = ur5::Ur5::new(p);
+        table(name, &model, &plant, start, goal);
+    }
+}
+
+#[test]
+fn panda_tracks_with_model_gains() {
+    let model = panda::Panda::default();
+    let mut p = panda::PandaParams::DEFAULT;
+    scale!(p, MASS_ERROR, m1, m2, m3, m4, m5, m6, m7);
+    scale!(p, MASS_ERROR, i1xx, i1xy, i1xz, i1yy, i1yz, i1zz, i2xx, i2xy, i2xz, i2yy, i2yz, i2zz);
+    scale!(p, MASS_ERROR, i3xx, i3xy, i3xz, i3yy, i3yz, i3zz, i4xx, i4xy, i4xz, i4yy, i4yz, i4zz);
+    scale!(p, MASS_ERROR, i5xx, i5xy, i5xz, i5yy, i5yz, i5zz, i6xx, i6xy, i6xz, i6yy, i6yz, i6zz);
+    scale!(p, MASS_ERROR, i7xx, i7xy, i7xz, i7yy, i7yz, i7zz);
+    let plant = panda::Panda::new(p);
+    table(
+        "Panda",
+        &model,
+        &plant,
+        [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8],
+        [0.8, 0.4, -0.6, -1.2, 0.8, 1.0, 0.0],
+    );
+}
