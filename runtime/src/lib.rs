@@ -28,8 +28,8 @@ pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfigur
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
-pub use nalgebra;
 pub use regressor::{BaseRegressor, StandardRegressor};
+pub use nalgebra;
 
 /// Includes a mechanism module generated into `$OUT_DIR` by `iqv_compiler::Config::compile`.
 ///
