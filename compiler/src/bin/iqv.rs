@@ -188,7 +188,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             }
             // Also for stdout: two modules of one name in one stream are as broken.
             check_unique_generated(&all)?;
-            for ((_, _, g), elapsed) in all.iter().zip(&times) {
+            for ((file, source, g), elapsed) in all.iter().zip(&times) {
                 eprint!("{}", g.warnings.render());
                 let dest = match &out_dir {
                     Some(dir) => {
@@ -207,7 +207,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                     }
                 };
                 if !quiet {
-                    summary(g, &dest, *elapsed);
+                    summary(g, &dof_label(file, source, g.dof), &dest, *elapsed);
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -408,11 +408,22 @@ fn rel(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
 }
 
-fn summary(g: &Generated, dest: &str, elapsed: std::time::Duration) {
+/// "6 DOF", or for a closed-chain mechanism its independent coordinates: "1 DOF (3
+/// coordinates)" (the model is parsed again, which is cheap next to generation).
+fn dof_label(file: &str, source: &str, coordinates: usize) -> String {
+    match iqv_compiler::load_model_str(file, source) {
+        Ok((model, _)) => match &model.mechanism {
+            Some(m) => format!("{} DOF ({coordinates} coordinates)", m.independent.len()),
+            None => format!("{coordinates} DOF"),
+        },
+        Err(_) => format!("{coordinates} DOF"),
+    }
+}
+
+fn summary(g: &Generated, dof: &str, dest: &str, elapsed: std::time::Duration) {
     eprintln!(
-        "{}: {} DOF -> {dest} ({} lines, {:.1} ms)",
+        "{}: {dof} -> {dest} ({} lines, {:.1} ms)",
         g.module,
-        g.dof,
         g.code.lines().count(),
         elapsed.as_secs_f64() * 1e3
     );
