@@ -209,3 +209,57 @@ fn panda_tracks_with_model_gains() {
         [0.8, 0.4, -0.6, -1.2, 0.8, 1.0, 0.0],
     );
 }
+
+/// The operational-space laws with `task_gains`: the UR5 and UR10-like flange pose (6-D task)
+/// follows a joint move mapped through the task, on the 20 %-heavier plant at 1 ms.
+#[test]
+fn operational_laws_track_with_model_gains() {
+    use iqv_runtime::control::gains::task_gains;
+    use iqv_runtime::control::operational::{TaskController, TaskFromJoints};
+    use iqv_runtime::kinematics::TaskMap;
+    let start = SVector::<f64, 6>::from([0.0, -1.2, 1.0, -0.5, 0.7, 0.3]);
+    let goal = start + SVector::from([0.4, 0.3, -0.3, 0.3, -0.3, 0.3]);
+    for (name, base) in [("UR5", ur5::Ur5Params::DEFAULT), ("UR10-like", ur10_like())] {
+        let model = ur5::Ur5::new(base.clone());
+        let mut p = base;
+        scale!(p, MASS_ERROR, m1, m2, m3, m4, m5, m6);
+        let plant_model = ur5::Ur5::new(p);
+        let plant = Plant::new(&plant_model);
+        let design = Design::for_sample_time(DT);
+        for (label, law) in [
+            ("CL", Law::Classical),
+            ("GVC", Law::Gvc(GvcWeighting::R1)),
+            ("NGVC", Law::Ngvc),
+        ] {
+            let map = model.flange();
+            let gains = task_gains(&model, &map, law, &start, &design, 1e-6).unwrap();
+            let joints = Quintic::new(start, goal, MOVE).unwrap();
+            let reference = TaskFromJoints::<6, _, _> { joints, map };
+            let mut ctl = TaskController::new(&model, map, reference, law, gains);
+            let opts = Rk4Options {
+                log_every: 0.01,
+                ..Rk4Options::new(DT)
+            };
+            let q0 = start + SVector::repeat(Q0_OFFSET);
+            let log = simulate_rk4_with(&plant, &mut ctl, q0, SVector::zeros(), HORIZON, &opts)
+                .unwrap_or_else(|f| panic!("{name} {label}: {f}"));
+            let (mut pos, mut ori) = (0.0_f64, 0.0_f64);
+            for i in 0..log.len() {
+                let t = log.t()[i];
+                if t < SETTLE {
+                    continue;
+                }
+                let e = map.value(&joints.sample(t).q) - map.value(&log.q::<6>(i).unwrap());
+                pos = pos.max(e.fixed_rows::<3>(0).amax());
+                ori = ori.max(e.fixed_rows::<3>(3).amax());
+            }
+            println!("| {name} flange | {label} | {pos:.2e} m | {ori:.2e} rad |");
+            // Coarser than the joint-space laws (the task gains are exact only at q_ref and the
+            // classical law's diagonal gain is conservative): centimetre-class bounds.
+            assert!(
+                pos < 2e-2 && ori < 5e-2,
+                "{name} {label}: {pos:.3e} m, {ori:.3e} rad"
+            );
+        }
+    }
+}

@@ -233,3 +233,73 @@ fn declared_input<const N: usize, const K: usize, const D: usize, M: Constraints
     }
     Ok(u)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Only what the actuation logic reads: `ACTUATED`.
+    struct Declared<const A: usize>;
+
+    impl<const A: usize> Constraints<2, 1> for Declared<A> {
+        const INDEPENDENT: &'static [usize] = &[1];
+        const ACTUATED: &'static [usize] = if A == 2 { &[0, 1] } else { &[A] };
+        const CLOSED_FORM_STAGES: usize = 0;
+        fn closed_form_candidates(
+            &self,
+            _: usize,
+            _: &SVector<f64, 2>,
+        ) -> Option<(usize, [f64; 2], bool)> {
+            None
+        }
+        fn applied_forces_into(
+            &self,
+            _: &SVector<f64, 2>,
+            _: &SVector<f64, 2>,
+            _: &mut SVector<f64, 2>,
+        ) {
+        }
+        fn constraint_into(&self, _: &SVector<f64, 2>, _: &mut SVector<f64, 1>) {}
+        fn constraint_jacobian_into(&self, _: &SVector<f64, 2>, _: &mut SMatrix<f64, 1, 2>) {}
+        fn constraint_bias_into(
+            &self,
+            _: &SVector<f64, 2>,
+            _: &SVector<f64, 2>,
+            _: &mut SVector<f64, 1>,
+        ) {
+        }
+    }
+
+    #[test]
+    fn the_declared_actuation_is_the_default_and_keeps_the_reduced_force() {
+        assert_eq!(
+            Actuation::from_model::<2, 1, Declared<2>>(),
+            Actuation::AllCoordinates
+        );
+        assert_eq!(
+            Actuation::from_model::<2, 1, Declared<0>>(),
+            Actuation::Declared
+        );
+        // L = [−Φ_p⁻¹Φ_q; 1] for the dependent coordinate 0 and the independent 1.
+        let l = SMatrix::<f64, 2, 1>::new(-0.7, 1.0);
+        let u0 = SVector::<f64, 2>::new(3.0, -2.0);
+        for a in [0, 1] {
+            let u = if a == 0 {
+                declared_input::<2, 1, 1, Declared<0>>(&l, &u0).unwrap()
+            } else {
+                declared_input::<2, 1, 1, Declared<1>>(&l, &u0).unwrap()
+            };
+            // Only the declared coordinate is driven, with the same reduced force LᵀU.
+            assert_eq!(u[1 - a], 0.0);
+            assert!(((l.transpose() * u)[0] - (l.transpose() * u0)[0]).abs() < 1e-12);
+        }
+        // Two actuators for one independent coordinate: not this law's case.
+        assert_eq!(
+            declared_input::<2, 1, 1, Declared<2>>(&l, &u0),
+            Err(ControlError::InvalidActuation {
+                actuated: 2,
+                independent: 1
+            })
+        );
+    }
+}
