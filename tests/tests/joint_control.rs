@@ -224,5 +224,16 @@ fn an_indefinite_model_is_an_error_not_nan() {
     let good = Planar2::default();
     let mut c = JointController::new(&good, traj, Law::Nqv, g);
     let r = c.step(0.1, &SVector::from([f64::NAN, 0.3]), &SVector::zeros());
-    assert_eq!(r, Err(ControlError::NonFinite));
+    // The input and the joint are named.
+    assert!(
+        matches!(
+            r,
+            Err(ControlError::NonFiniteValue {
+                quantity: "q",
+                index: 0,
+                ..
+            })
+        ),
+        "{r:?}"
+    );
 }
