@@ -9,8 +9,14 @@ use invariant::batch::{self, Batch, Unit};
 use iqv_compiler::{generate_str, Error, GenerateOptions, Generated};
 use std::collections::BTreeMap;
 
+/// A bundled model without its own `generate:` line (puma560 and panda opt in to the regressor).
 fn bundled(name: &str) -> String {
-    std::fs::read_to_string(batch::workspace_root().join(format!("models/{name}.yaml"))).unwrap()
+    std::fs::read_to_string(batch::workspace_root().join(format!("models/{name}.yaml")))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("generate:"))
+        .map(|l| format!("{l}\n"))
+        .collect()
 }
 
 fn gen(src: &str, only: Option<&[&str]>, skip: &[&str]) -> Result<Generated, Error> {
@@ -86,6 +92,7 @@ fn every_group_listed_is_the_default_output_byte_for_byte() {
     let groups: Vec<&str> = iqv_compiler::model::select::GROUPS
         .iter()
         .map(|(g, _)| *g)
+        .filter(|g| !iqv_compiler::model::select::OPT_IN.contains(g))
         .collect();
     assert_eq!(gen(&src, Some(&groups), &[]).unwrap().code, full.code);
     let listed = src.replacen(
