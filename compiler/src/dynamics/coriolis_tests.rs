@@ -43,8 +43,14 @@ fn moving_tree(g: &mut Graph, rng: &mut Rng, n: usize) -> Vec<Body> {
         let pf: V3 = [rng.next(), rng.next(), rng.next()].map(|x| g.num(x));
         let q = g.sym(Sym::Q(i as u32));
         let revolute = rng.next() < 0.2;
+        // Some revolute bodies keep `E = E_q·E_fixed` factored (as near-quarter-turn joints
+        // do), so the CRBA behind the reference reads the two factors and the recursion `e`.
+        let mut e_motion = None;
         let (rot, pos) = if revolute {
             let rm = algebra::rot_unit(g, u, q);
+            if rng.next() < 0.0 {
+                e_motion = Some(algebra::transpose(&rm));
+            }
             (algebra::mul_m(g, &rf, &rm), pf)
         } else {
             let d = algebra::scale(g, u, q);
@@ -60,6 +66,7 @@ fn moving_tree(g: &mut Graph, rng: &mut Rng, n: usize) -> Vec<Body> {
             r: pos,
             e_fixed: algebra::transpose(&rf),
             r_fixed: pf,
+            e_motion,
             mass: p(g, 0),
             h: [p(g, 1), p(g, 2), p(g, 3)],
             ibar: [p(g, 4), p(g, 5), p(g, 6), p(g, 7), p(g, 8), p(g, 9)],

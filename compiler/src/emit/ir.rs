@@ -158,3 +158,12 @@ impl Ir {
         self.outputs.iter().map(|o| val(&t, *o)).collect()
     }
 }
+
+/// `a / b` when it is a normal number that gives `a` back exactly (`r·b == a`): the scale a
+/// pass may put between two coefficients. Extreme models (`1e150` lengths, `1e-300` offsets)
+/// would otherwise give `inf`, `0` or subnormal scales that change the value.
+pub fn exact_ratio(a: f64, b: f64) -> Option<f64> {
+    let r = a / b;
+    (r.is_normal() && r * b == a).then_some(r)
+}
+

@@ -92,8 +92,9 @@ fn best_overlap(
     for (v, &k) in mine {
         let Some(hs) = holders.get(v) else { continue };
         for &i in hs.iter().rev().take(WINDOW) {
-            if let Some(&ki) = cur.get(&i).and_then(|t| t.get(v)) {
-                let e = count.entry((i, (k / ki).to_bits())).or_default();
+            let held = cur.get(&i).and_then(|t| t.get(v));
+            if let Some(r) = held.and_then(|&ki| super::ir::exact_ratio(k, ki)) {
+                let e = count.entry((i, r.to_bits())).or_default();
                 e.0 += 1;
                 e.1 += usize::from(k.abs() != 1.0);
             }
@@ -112,7 +113,7 @@ fn best_overlap(
     let held = &cur[&i];
     let shared = mine
         .iter()
-        .filter(|(v, k)| held.get(v).is_some_and(|ki| **k / ki == r))
+        .filter(|(v, k)| held.get(v).is_some_and(|ki| super::ir::exact_ratio(**k, *ki) == Some(r)))
         .map(|(v, _)| *v)
         .collect();
     Some((i, r, shared))

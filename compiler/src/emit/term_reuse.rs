@@ -3,7 +3,7 @@
 //! equal to an emitted product `t = k'·Π fs'` (or to it times one more factor) multiplied again.
 //! Such a term reads `t`: `s = x + 4e-5·a` after `t = 4e-5·a` becomes `s = x + t`.
 
-use super::ir::{Ir, Rhs, Term, Val};
+use super::ir::{exact_ratio, Ir, Rhs, Term, Val};
 use std::collections::HashMap;
 
 /// Rewrites each sum term that an earlier product makes cheaper.
@@ -43,8 +43,11 @@ fn cheaper(t: &Term, products: &HashMap<Vec<Val>, (u32, f64)>) -> Option<Term> {
             best = Some(cand);
         }
     };
-    if let Some(&(d, k)) = products.get(&sorted) {
-        consider(Term::new(t.k / k, Val::Tmp(d)));
+    if let Some(r) = products
+        .get(&sorted)
+        .and_then(|&(d, k)| exact_ratio(t.k, k).map(|r| (d, r)))
+    {
+        consider(Term::new(r.1, Val::Tmp(r.0)));
     }
     if sorted.len() >= 2 {
         for i in 0..sorted.len() {
@@ -53,9 +56,12 @@ fn cheaper(t: &Term, products: &HashMap<Vec<Val>, (u32, f64)>) -> Option<Term> {
             }
             let mut rest = sorted.clone();
             let x = rest.remove(i);
-            if let Some(&(d, k)) = products.get(&rest) {
+            if let Some((d, k)) = products
+                .get(&rest)
+                .and_then(|&(d, k)| exact_ratio(t.k, k).map(|r| (d, r)))
+            {
                 consider(Term {
-                    k: t.k / k,
+                    k,
                     fs: vec![Val::Tmp(d), x],
                 });
             }
