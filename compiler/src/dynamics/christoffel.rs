@@ -25,9 +25,12 @@ fn add_whole(g: &mut Graph, a: Id, b: Id, k: f64) -> Id {
 
 /// Operations of `roots` as the emitter would write them (parameter-only work moved to
 /// parameter time first, as the pipeline does), to choose between equal forms.
-fn cost(g: &mut Graph, roots: &[Id]) -> usize {
-    let (roots, _) = crate::prepare::rewrite(g, roots);
-    crate::emit::arithmetic(g, &roots)
+fn cost(g: &Graph, roots: &[Id]) -> usize {
+    // On a scratch copy: the trial's prepare rewrite interns nodes, and the real graph must not
+    // depend on which candidates were tried (a selection without `C` emits the same bodies).
+    let mut scratch = g.clone();
+    let (roots, _) = crate::prepare::rewrite(&mut scratch, roots);
+    crate::emit::arithmetic(&scratch, &roots)
 }
 
 /// `Ṁ` and the Christoffel `C(q, q̇)` from `M`, each in whichever of two forms costs less for

@@ -209,16 +209,19 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         .map(|(&t, &f)| g.add(t, f))
         .collect();
 
+    let kinetic_energy = energy::kinetic(g, &bs, order, &inp.qd);
+    let potential_energy = energy::potential(g, &bs, order, gravity);
+    let potential_energy = grounded.potential(g, potential_energy, gravity);
+
+    // Ṁ and C after every `Dynamics` quantity: their candidates intern nodes (the recursive C's
+    // velocities) that would otherwise order the energies' sums differently with and without
+    // `coriolis_matrix` selected.
     let mut dm = Differentiator::new();
     let (mass_matrix_dot, coriolis_matrix) = if opts.skip_christoffel {
         (Vec::new(), Vec::new())
     } else {
         christoffel::christoffel_tree(g, &mass_matrix, &bs, order, &inp, &mut dm)
     };
-
-    let kinetic_energy = energy::kinetic(g, &bs, order, &inp.qd);
-    let potential_energy = energy::potential(g, &bs, order, gravity);
-    let potential_energy = grounded.potential(g, potential_energy, gravity);
 
     let frames = frames::frames(model, g, &bs, &afters, order);
     let tasks = tasks::tasks(model, g, &inp, &frames, &mut dm);

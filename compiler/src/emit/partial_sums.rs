@@ -28,7 +28,16 @@ pub fn run(ir: &mut Ir) {
         while let Some((i, r, shared)) = best_overlap(&mine, &cur, &holders) {
             let p = ir.fresh();
             let held = cur.get_mut(&i).expect("indexed");
-            let terms = shared.iter().map(|v| Term::new(held[v], *v)).collect();
+            // In the order of the earlier sum's terms, not of `Val` (prepared values are
+            // numbered per selection, and a selection must emit the same bodies).
+            let Rhs::Sum { terms: earlier, .. } = &ir.stmts[i].rhs else {
+                unreachable!("only sums are indexed");
+            };
+            let terms = earlier
+                .iter()
+                .filter(|t| shared.contains(&t.fs[0]))
+                .map(|t| Term::new(held[&t.fs[0]], t.fs[0]))
+                .collect();
             before.entry(i).or_default().push(Stmt {
                 dst: p,
                 rhs: Rhs::Sum { c: 0.0, terms },

@@ -199,7 +199,7 @@ pub struct FoldFault {
 }
 
 /// The arena of interned expression nodes.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
