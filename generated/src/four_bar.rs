@@ -87,10 +87,10 @@ fn prepare(p: &FourBarParams) -> [f64; 23] {
     let t5 = mul_add(t0, p.m3, 0.3333333333333333 * t1);
     let t6 = p.c * p.c;
     let t7 = 0.3333333333333333 * t6 * p.m4;
-    let t8 = p.a * p.b;
-    let t9 = 0.5 * t8;
-    let t10 = -p.b;
-    let t11 = -p.a;
+    let t8 = -p.b;
+    let t9 = -p.a;
+    let t10 = p.a * p.b;
+    let t11 = 0.5 * t10;
     let t12 = 0.041666666666666664 * t2 * p.m3;
     let t13 = 0.16666666666666666 * t6 * p.m4;
     let t14 = 0.16666666666666666 * t1;
@@ -107,11 +107,11 @@ fn prepare(p: &FourBarParams) -> [f64; 23] {
     [
         t0,
         t3,
-        t10,
-        t11,
-        t2,
         t8,
         t9,
+        t2,
+        t10,
+        t11,
         t6,
         t12,
         t13,

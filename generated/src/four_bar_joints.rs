@@ -97,10 +97,10 @@ fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
     let t15 = 4.905 * p.b * p.m3;
     let t16 = -0.5 * t12;
     let t17 = 9.81 * t7;
-    let t18 = -t12;
-    let t19 = 0.5 * t11;
-    let t20 = 0.16666666666666666 * t4 * p.m4;
-    let t21 = 0.16666666666666666 * t1;
+    let t18 = 0.5 * t11;
+    let t19 = 0.16666666666666666 * t4 * p.m4;
+    let t20 = 0.16666666666666666 * t1;
+    let t21 = -t12;
     let t22 = -p.a;
     let t23 = -p.c;
     let t24 = p.b * p.c;
@@ -117,10 +117,10 @@ fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
         t5,
         t17,
         t18,
-        t16,
         t19,
         t20,
         t21,
+        t16,
         t22,
         t23,
         t24,
@@ -234,11 +234,11 @@ impl Dynamics<3> for FourBarJoints {
         let prepared = &self.prepared;
         let t0 = cos(q[1]);
         let t1 = qd[0] + qd[1];
-        let t2 = mul_add(qd[0], prepared[13], t0 * t1 * prepared[4]);
+        let t2 = mul_add(qd[0], prepared[11], t0 * t1 * prepared[4]);
         let t3 = mul_add(
             qd[0],
             t2,
-            mul_add(t1, t1 * prepared[15], qd[2] * qd[2] * prepared[14]),
+            mul_add(t1, t1 * prepared[13], qd[2] * qd[2] * prepared[12]),
         );
         t3
     }
@@ -264,8 +264,8 @@ impl MassMatrixDot<3> for FourBarJoints {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[11];
-        let t2 = qd[1] * t0 * prepared[12];
+        let t1 = qd[1] * t0 * prepared[14];
+        let t2 = qd[1] * t0 * prepared[15];
         out[(0, 0)] = t1;
         out[(1, 0)] = t2;
         out[(0, 1)] = t2;
@@ -287,15 +287,13 @@ impl CoriolisMatrix<3> for FourBarJoints {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[12];
-        let t2 = qd[0] * t0 * prepared[0];
-        let t3 = mul_add(-2.0, qd[1] * t0 * prepared[4], -t2);
-        let t4 = 0.5 * t3;
-        let t5 = 0.5 * t2;
+        let t1 = qd[1] * t0 * prepared[15];
+        let t2 = qd[0] * t0 * prepared[4];
+        let t3 = mul_add(-qd[1], t0 * prepared[4], -t2);
         out[(0, 0)] = t1;
-        out[(0, 1)] = t4;
+        out[(0, 1)] = t3;
         out[(0, 2)] = 0.0;
-        out[(1, 0)] = t5;
+        out[(1, 0)] = t2;
         out[(1, 1)] = 0.0;
         out[(1, 2)] = 0.0;
         out[(2, 0)] = 0.0;
@@ -324,11 +322,9 @@ impl CoriolisMatrix<3> for FourBarJoints {
         let t11 = t7 * prepared[1];
         let t12 = t4 * prepared[6];
         let t13 = mul_add(-t5, prepared[7], 9.81 * t1 * t8);
-        let t14 = qd[1] * t2 * prepared[12];
-        let t15 = qd[0] * t2 * prepared[0];
-        let t16 = mul_add(-2.0, qd[1] * t2 * prepared[4], -t15);
-        let t17 = 0.5 * t16;
-        let t18 = 0.5 * t15;
+        let t14 = qd[1] * t2 * prepared[15];
+        let t15 = qd[0] * t2 * prepared[4];
+        let t16 = mul_add(-qd[1], t2 * prepared[4], -t15);
         m[(0, 0)] = t9;
         m[(1, 0)] = t10;
         m[(0, 1)] = t10;
@@ -339,9 +335,9 @@ impl CoriolisMatrix<3> for FourBarJoints {
         m[(1, 2)] = 0.0;
         m[(2, 2)] = prepared[9];
         c[(0, 0)] = t14;
-        c[(0, 1)] = t17;
+        c[(0, 1)] = t16;
         c[(0, 2)] = 0.0;
-        c[(1, 0)] = t18;
+        c[(1, 0)] = t15;
         c[(1, 1)] = 0.0;
         c[(1, 2)] = 0.0;
         c[(2, 0)] = 0.0;
@@ -887,9 +883,9 @@ impl ReducedDynamics<3, 1> for FourBarJoints {
         let t27 = mul_add(-t13, t19, t26);
         let t28 = mul_add(t3, prepared[1], prepared[2]);
         let t29 = mul_add(t3, prepared[4], prepared[5]);
-        let t30 = qd[0] * t2 * prepared[0];
+        let t30 = qd[0] * t2 * prepared[4];
         let t31 = qd[1] * t2 * prepared[4];
-        let t32 = mul_add(-2.0, t31, -t30);
+        let t32 = -t30 - t31;
         let t33 = mul_add(-t5, t11, -t4 * t10);
         let t34 = prepared[18] * t33;
         let t35 = t11 * t11 * prepared[19];
@@ -926,8 +922,8 @@ impl ReducedDynamics<3, 1> for FourBarJoints {
         let t58 = -t29 - t57;
         let t59 = mul_add(t21, t58, t22 * t22 * prepared[9] * t41);
         let t60 = mul_add(t41, t59, mul_add(t3, prepared[0], prepared[3]));
-        let t61 = mul_add(-0.5, t21 * t32 * t41, mul_add(t29, t51, -t31));
-        let t62 = mul_add(prepared[5], t51, 0.5 * t30);
+        let t61 = mul_add(-t21, t32 * t41, mul_add(t29, t51, -t31));
+        let t62 = mul_add(prepared[5], t51, t30);
         let t63 = prepared[9] * t56;
         let t64 = mul_add(-t9, t21 * prepared[1], -t5 * t22 * prepared[6]);
         let t65 = mul_add(t41, t64, mul_add(-t6, prepared[7], 9.81 * t1 * t28));

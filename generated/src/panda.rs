@@ -248,12 +248,12 @@ impl Default for PandaParams {
 ///
 /// `panda`: 7 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6, q7]` (modified DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 72 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 83 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panda {
     params: PandaParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 72],
+    prepared: [f64; 83],
 }
 impl Panda {
     /// Number of generalized coordinates.
@@ -285,7 +285,7 @@ impl Default for Panda {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &PandaParams) -> [f64; 72] {
+fn prepare(p: &PandaParams) -> [f64; 83] {
     let t0 = p.d1 + p.c1z;
     let t1 = mul_add(p.c1y, p.c1y, p.c1x * p.c1x);
     let t2 = p.m2 * p.c2x;
@@ -362,7 +362,7 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t73 = mul_add(-p.m7, p.c7z, t45);
     let t74 = mul_add(p.m6, t52, p.i6zz + t70 - t67);
     let t75 = mul_add(t69, p.c7z, mul_add(-t44, p.c6y, p.i6xy));
-    let t76 = mul_add(-p.m6, t51, -t70 - p.i6yy);
+    let t76 = mul_add(-p.m6, t51, -p.i6yy - t70);
     let t77 = mul_add(p.m6, t50, p.i6xx + t76 - t67);
     let t78 = p.d5 * t71;
     let t79 = t78 * p.d5;
@@ -380,7 +380,7 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t91 = t23 + t82;
     let t92 = mul_add(p.m4, t30, p.i4zz + t79 + t88 - t85);
     let t93 = mul_add(-p.a5, t82, mul_add(-t22, p.c4y, p.i4xy));
-    let t94 = mul_add(-p.m4, t29, -t88 - p.i4yy);
+    let t94 = mul_add(-p.m4, t29, -p.i4yy - t88);
     let t95 = mul_add(p.m4, t28, p.i4xx + t79 + t94 - t85);
     let t96 = p.d3 * t89;
     let t97 = p.a4 * p.a4;
@@ -402,20 +402,20 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t113 = mul_add(p.m2, t7, p.i2xx + t112 - t107);
     let t114 = mul_add(p.m1, t1, p.i1zz - t112);
     let t115 = -t73;
-    let t116 = 2.0 * p.a7;
-    let t117 = 2.0 * p.d5;
-    let t118 = 2.0 * p.a5;
-    let t119 = 2.0 * p.a4;
-    let t120 = 2.0 * p.d3;
-    let t121 = t110;
-    let t122 = -t91;
-    let t123 = -t81;
-    let t124 = -t63;
-    let t125 = 9.81 * t101;
-    let t126 = 9.81 * t100;
-    let t127 = 9.81 * t110;
-    let t128 = 9.81 * t2;
-    let t129 = 2.0 * t64;
+    let t116 = 2.0 * t64;
+    let t117 = 2.0 * p.a7;
+    let t118 = 2.0 * p.d5;
+    let t119 = 2.0 * p.a5;
+    let t120 = 2.0 * p.a4;
+    let t121 = 2.0 * p.d3;
+    let t122 = t110;
+    let t123 = -t91;
+    let t124 = -t81;
+    let t125 = -t63;
+    let t126 = 9.81 * t101;
+    let t127 = 9.81 * t100;
+    let t128 = 9.81 * t110;
+    let t129 = 9.81 * t2;
     let t130 = 0.5 * t114;
     let t131 = 0.5 * t113;
     let t132 = 0.5 * t111;
@@ -431,7 +431,18 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
     let t142 = 0.5 * t63;
     let t143 = mul_add(p.d1, t109, p.m1 * t0);
     let t144 = 9.81 * t143;
-    let t145 = -p.d3;
+    let t145 = 2.0 * t64;
+    let t146 = 2.0 * t75;
+    let t147 = 2.0 * t42;
+    let t148 = 2.0 * t93;
+    let t149 = 2.0 * t104;
+    let t150 = 2.0 * t10;
+    let t151 = 0.5 * p.a4;
+    let t152 = 0.5 * p.a5;
+    let t153 = 2.0 * t56;
+    let t154 = 2.0 * t55;
+    let t155 = 0.5 * p.a7;
+    let t156 = -p.d3;
     [
         t55,
         t56,
@@ -439,7 +450,7 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t64,
         t65,
         t66,
-        t116,
+        t117,
         t63,
         t72,
         t77,
@@ -448,7 +459,7 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t53,
         t54,
         t73,
-        t117,
+        t118,
         t34,
         t81,
         t86,
@@ -456,7 +467,7 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t42,
         t43,
         t84,
-        t118,
+        t119,
         t90,
         t91,
         t95,
@@ -464,8 +475,8 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t93,
         t31,
         t32,
-        t119,
         t120,
+        t121,
         t100,
         t101,
         t108,
@@ -474,17 +485,16 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t105,
         t106,
         t2,
-        t121,
+        t122,
         t113,
         t111,
         t10,
         t11,
         t12,
         t114,
-        t122,
         t123,
-        t115,
         t124,
+        t115,
         t125,
         t126,
         t127,
@@ -505,6 +515,18 @@ fn prepare(p: &PandaParams) -> [f64; 72] {
         t142,
         t144,
         t145,
+        t116,
+        t146,
+        t147,
+        t148,
+        t149,
+        t150,
+        t151,
+        t152,
+        t153,
+        t154,
+        t155,
+        t156,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -2080,7 +2102,7 @@ impl Dynamics<7> for Panda {
         let t48 = mul_add(-t26, prepared[0], t25 * prepared[1]);
         let t49 = mul_add(
             t18,
-            prepared[63],
+            prepared[62],
             mul_add(
                 t17,
                 prepared[30],
@@ -2093,7 +2115,7 @@ impl Dynamics<7> for Panda {
         );
         let t50 = mul_add(
             t21,
-            prepared[65],
+            prepared[64],
             mul_add(
                 t20,
                 prepared[22],
@@ -2106,7 +2128,7 @@ impl Dynamics<7> for Panda {
         );
         let t51 = mul_add(
             t24,
-            prepared[67],
+            prepared[66],
             mul_add(
                 t23,
                 prepared[13],
@@ -2119,7 +2141,7 @@ impl Dynamics<7> for Panda {
         );
         let t52 = mul_add(
             t27,
-            prepared[69],
+            prepared[68],
             mul_add(
                 t26,
                 prepared[5],
@@ -2128,21 +2150,21 @@ impl Dynamics<7> for Panda {
         );
         let t53 = mul_add(
             qd[0],
-            t0 * prepared[58],
+            t0 * prepared[57],
             mul_add(-qd[1], prepared[45], t12 * prepared[44]),
         );
-        let t54 = mul_add(t0, t53, qd[0] * prepared[57]);
+        let t54 = mul_add(t0, t53, qd[0] * prepared[56]);
         let t55 = mul_add(
             t13,
-            prepared[60],
+            prepared[59],
             mul_add(t15, prepared[38], t14 * prepared[37]),
         );
-        let t56 = mul_add(t15, prepared[61], t14 * prepared[39]);
-        let t57 = mul_add(t16, prepared[62], t17 * prepared[28]);
-        let t58 = mul_add(t19, prepared[64], t20 * prepared[20]);
-        let t59 = mul_add(t22, prepared[66], t23 * prepared[11]);
-        let t60 = mul_add(t25, prepared[68], t26 * prepared[3]);
-        let t61 = mul_add(qd[1], prepared[59], -t12 * prepared[46]);
+        let t56 = mul_add(t15, prepared[60], t14 * prepared[39]);
+        let t57 = mul_add(t16, prepared[61], t17 * prepared[28]);
+        let t58 = mul_add(t19, prepared[63], t20 * prepared[20]);
+        let t59 = mul_add(t22, prepared[65], t23 * prepared[11]);
+        let t60 = mul_add(t25, prepared[67], t26 * prepared[3]);
+        let t61 = mul_add(qd[1], prepared[58], -t12 * prepared[46]);
         let t62 = mul_add(
             qd[1],
             t61,
@@ -2245,7 +2267,7 @@ impl Dynamics<7> for Panda {
                                         mul_add(
                                             -t15,
                                             prepared[25],
-                                            mul_add(-t13, prepared[24], prepared[70]),
+                                            mul_add(-t13, prepared[24], prepared[69]),
                                         ),
                                     ),
                                 ),
@@ -2548,7 +2570,7 @@ impl MassMatrixDot<7> for Panda {
         let t271 = mul_add(t267, t10, -t265 * t11);
         let t272 = mul_add(-t31, qd[6], mul_add(t11, t266, t271));
         let t273 = -t269;
-        let t274 = mul_add(-t10, t11 * prepared[56], t29);
+        let t274 = mul_add(-t10, t11 * prepared[70], t29);
         let t275 = mul_add(qd[6], t274, mul_add(-p.a7, t264, t10 * t266));
         let t276 = t23 - t22;
         let t277 = qd[6] * t276;
@@ -2883,1168 +2905,837 @@ impl CoriolisMatrix<7> for Panda {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
-        let t12 = mul_add(-t10, prepared[1], t11 * prepared[0]);
-        let t13 = mul_add(t11, prepared[1], t10 * prepared[0]);
-        let t14 = t10 * prepared[3];
-        let t15 = mul_add(t11, prepared[2], -t14);
-        let t16 = t11 * prepared[3];
-        let t17 = mul_add(-t10, prepared[5], t11 * prepared[4]);
-        let t18 = mul_add(t10, prepared[2], t16);
-        let t19 = mul_add(t11, prepared[5], t10 * prepared[4]);
-        let t20 = t11 * t15;
-        let t21 = t14 * t11;
-        let t22 = -t19;
-        let t23 = p.a7 * t12;
-        let t24 = t12 * prepared[6];
-        let t25 = t24 + prepared[7];
-        let t26 = prepared[8] + t12;
-        let t27 = t20 - t21 + prepared[9];
-        let t28 = prepared[11] - t17;
-        let t29 = mul_add(t16, t11, t10 * t15);
-        let t30 = mul_add(-p.a7, t13, prepared[12] + t29);
-        let t31 = prepared[13] - t19;
-        let t32 = t9 * t26;
-        let t33 = mul_add(-t8, prepared[14], t32);
-        let t34 = t8 * t26;
-        let t35 = mul_add(t9, prepared[14], t34);
-        let t36 = t8 * t28;
-        let t37 = mul_add(t9, t27, -t36);
-        let t38 = t9 * t28;
-        let t39 = mul_add(-t8, t25, t38);
-        let t40 = mul_add(-t8, t31, t9 * t30);
-        let t41 = mul_add(t8, t27, t38);
-        let t42 = mul_add(t9, t25, t36);
-        let t43 = mul_add(t9, t31, t8 * t30);
-        let t44 = -t43;
-        let t45 = t35 * prepared[15];
-        let t46 = mul_add(t10, t18, t21 + t24 + prepared[10]);
-        let t47 = t45 + t46;
-        let t48 = prepared[16] + t33;
-        let t49 = prepared[17] - t13;
-        let t50 = mul_add(-t8, t39, t9 * t37);
-        let t51 = t45 + prepared[18] + t50;
-        let t52 = prepared[20] - t40;
-        let t53 = mul_add(t9, t39, t8 * t37);
-        let t54 = mul_add(-p.d5, t33, prepared[21] + t53);
-        let t55 = mul_add(p.d5, t13, prepared[22] - t43);
-        let t56 = t7 * t48;
-        let t57 = mul_add(-t6, t49, t56);
-        let t58 = t6 * t48;
-        let t59 = mul_add(-t7, t49, -t58);
-        let t60 = t6 * t52;
-        let t61 = mul_add(t7, t51, -t60);
-        let t62 = t7 * t52;
-        let t63 = mul_add(-t6, t47, t62);
-        let t64 = mul_add(-t6, t55, t7 * t54);
-        let t65 = mul_add(-t6, t51, -t62);
-        let t66 = mul_add(-t7, t47, -t60);
-        let t67 = mul_add(-t7, t55, -t6 * t54);
-        let t68 = t6 * t65;
-        let t69 = t7 * t66;
-        let t70 = t57 * prepared[23];
-        let t71 = mul_add(t9, t42, mul_add(t8, t41, prepared[19]));
-        let t72 = t70 + t71;
-        let t73 = prepared[24] + t57;
-        let t74 = prepared[25] + t35;
-        let t75 = mul_add(-t6, t63, t7 * t61);
-        let t76 = prepared[26] + t75;
-        let t77 = mul_add(-p.a5, t35, prepared[28] + t64);
-        let t78 = mul_add(-t7, t63, -t6 * t61);
-        let t79 = mul_add(-p.a5, t59, prepared[29] + t78);
-        let t80 = prepared[30] + t67;
-        let t81 = t5 * t73;
-        let t82 = mul_add(-t4, t74, t81);
-        let t83 = t4 * t73;
-        let t84 = mul_add(t5, t74, t83);
-        let t85 = t4 * t77;
-        let t86 = mul_add(t5, t76, -t85);
-        let t87 = t5 * t77;
-        let t88 = mul_add(-t4, t72, t87);
-        let t89 = mul_add(-t4, t80, t5 * t79);
-        let t90 = mul_add(t4, t76, t87);
-        let t91 = mul_add(t5, t72, t85);
-        let t92 = mul_add(t5, t80, t4 * t79);
-        let t93 = -t92;
-        let t94 = t82 * prepared[31];
-        let t95 = t84 * prepared[32];
-        let t96 = t70 - t68 - t69 + prepared[27];
-        let t97 = t94 + t95 + t96;
-        let t98 = p.a4 * t59;
-        let t99 = p.d3 * t59;
-        let t100 = mul_add(-t4, t88, t5 * t86);
-        let t101 = t95 + prepared[35] + t100;
-        let t102 = mul_add(t5, t91, mul_add(t4, t90, t94 + prepared[36]));
-        let t103 = t98 + prepared[37] - t89;
-        let t104 = mul_add(t5, t88, t4 * t86);
-        let t105 = mul_add(-p.d3, t82, mul_add(-p.a4, t84, prepared[38] + t104));
-        let t106 = t99 + prepared[39] - t92;
-        let t107 = t2 * t103;
-        let t108 = mul_add(t3, t101, -t107);
-        let t109 = t3 * t103;
-        let t110 = mul_add(-t2, t97, t109);
-        let t111 = mul_add(-t2, t106, t3 * t105);
-        let t112 = mul_add(t2, t101, t109);
-        let t113 = mul_add(t3, t97, t107);
-        let t114 = mul_add(t3, t106, t2 * t105);
-        let t115 = -t114;
-        let t116 = mul_add(-t2, t110, t3 * t108);
-        let t117 = prepared[42] + t116;
-        let t118 = prepared[44] - t111;
-        let t119 = mul_add(t3, t110, t2 * t108);
-        let t120 = prepared[45] + t119;
-        let t121 = prepared[46] - t114;
-        let t122 = t0 * t118;
-        let t123 = t1 * t118;
-        let t124 = t0 * t102;
-        let t125 = mul_add(-t0, t117, -t123);
-        let t126 = mul_add(-t1, t102, -t122);
-        let t127 = prepared[48] - t35;
-        let t128 = mul_add(t5, t127, -t83);
-        let t129 = mul_add(t4, t127, t81);
-        let t130 = mul_add(-p.a4, t129, mul_add(p.d3, t128, -t96));
-        let t131 = mul_add(-t2, t130, t3 * t89);
-        let t132 = prepared[49] + t13;
-        let t133 = mul_add(t7, t132, -t58);
-        let t134 = mul_add(-t6, t132, -t56);
-        let t135 = mul_add(-p.a5, t134, t71);
-        let t136 = mul_add(-t4, t135, t5 * t64);
-        let t137 = p.d3 * t134;
-        let t138 = p.a4 * t134;
-        let t139 = t137 + t136;
-        let t140 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t141 = mul_add(t133, t140, -t67);
-        let t142 = mul_add(t5, t135, t4 * t64);
-        let t143 = t142 - t138;
-        let t144 = mul_add(-t2, t141, t3 * t139);
-        let t145 = mul_add(t9, prepared[50], -t34);
-        let t146 = mul_add(t8, prepared[50], t32);
-        let t147 = mul_add(p.d5, t145, -t46);
-        let t148 = mul_add(-t6, t147, t7 * t40);
-        let t149 = mul_add(-t7, t147, -t6 * t40);
-        let t150 = mul_add(p.a5, t6 * t145, t43);
-        let t151 = t5 * t7 * t145;
-        let t152 = mul_add(-t4, t146, t151);
-        let t153 = t4 * t7 * t145;
-        let t154 = mul_add(t5, t146, t153);
-        let t155 = mul_add(-t4, t150, t5 * t148);
-        let t156 = p.d3 * t6 * t145;
-        let t157 = p.a4 * t6 * t145;
-        let t158 = t155 - t156;
-        let t159 = mul_add(
+        let t12 = qd[0] * t1;
+        let t13 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
+        let t14 = mul_add(qd[1], t3, qd[0] * t0 * t2);
+        let t15 = qd[2] + t12;
+        let t16 = mul_add(t4, t15, t5 * t13);
+        let t17 = mul_add(-t4, t13, t5 * t15);
+        let t18 = qd[3] - t14;
+        let t19 = mul_add(-t6, t18, t7 * t16);
+        let t20 = mul_add(-t7, t18, -t6 * t16);
+        let t21 = qd[4] + t17;
+        let t22 = mul_add(t8, t21, t9 * t19);
+        let t23 = mul_add(-t8, t19, t9 * t21);
+        let t24 = qd[5] - t20;
+        let t25 = mul_add(t10, t24, t11 * t22);
+        let t26 = mul_add(-t10, t22, t11 * t24);
+        let t27 = qd[6] - t23;
+        let t28 = mul_add(-p.d3, t13, p.a4 * t15);
+        let t29 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t30 = t14 * t29;
+        let t31 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t32 = t14 * t31;
+        let t33 = mul_add(p.a5, t18, t32);
+        let t34 = -t13;
+        let t35 = -t16;
+        let t36 = -t30;
+        let t37 = -t19;
+        let t38 = -t22;
+        let t39 = -t25;
+        let t40 = t11 * prepared[0];
+        let t41 = t10 * prepared[1];
+        let t42 = t40 - t41;
+        let t43 = t10 * prepared[0];
+        let t44 = t11 * prepared[1];
+        let t45 = t43 + t44;
+        let t46 = t11 * prepared[2];
+        let t47 = t10 * prepared[3];
+        let t48 = t46 - t47;
+        let t49 = t11 * prepared[3];
+        let t50 = t11 * prepared[4];
+        let t51 = t10 * prepared[5];
+        let t52 = t50 - t51;
+        let t53 = t10 * prepared[2];
+        let t54 = t49 + t53;
+        let t55 = t10 * prepared[4];
+        let t56 = t11 * prepared[5];
+        let t57 = t47 * t11;
+        let t58 = t42 * prepared[6];
+        let t59 = t58 + prepared[7];
+        let t60 = prepared[8] + t42;
+        let t61 = mul_add(t11, t48, prepared[9] - t57);
+        let t62 = mul_add(t10, t54, t57 + t58 + prepared[10]);
+        let t63 = prepared[11] - t52;
+        let t64 = mul_add(
+            -p.a7,
+            t45,
+            mul_add(t49, t11, mul_add(t10, t48, prepared[12])),
+        );
+        let t65 = -t55 - t56;
+        let t66 = prepared[13] + t65;
+        let t67 = t9 * t60;
+        let t68 = mul_add(-t8, prepared[14], t67);
+        let t69 = t8 * t60;
+        let t70 = mul_add(t9, prepared[14], t69);
+        let t71 = t8 * t63;
+        let t72 = mul_add(t9, t61, -t71);
+        let t73 = t9 * t63;
+        let t74 = mul_add(-t8, t59, t73);
+        let t75 = mul_add(-t8, t66, t9 * t64);
+        let t76 = mul_add(t8, t61, t73);
+        let t77 = mul_add(t9, t59, t71);
+        let t78 = t70 * prepared[15];
+        let t79 = t78 + t62;
+        let t80 = prepared[16] + t68;
+        let t81 = prepared[17] - t45;
+        let t82 = mul_add(-t8, t74, mul_add(t9, t72, prepared[18]));
+        let t83 = t78 + t82;
+        let t84 = mul_add(t9, t77, mul_add(t8, t76, prepared[19]));
+        let t85 = prepared[20] - t75;
+        let t86 = mul_add(-p.d5, t68, mul_add(t9, t74, mul_add(t8, t72, prepared[21])));
+        let t87 = mul_add(-t9, t66, -t8 * t64);
+        let t88 = mul_add(p.d5, t45, prepared[22] + t87);
+        let t89 = t7 * t80;
+        let t90 = mul_add(-t6, t81, t89);
+        let t91 = t6 * t80;
+        let t92 = mul_add(-t7, t81, -t91);
+        let t93 = t6 * t85;
+        let t94 = mul_add(t7, t83, -t93);
+        let t95 = t7 * t85;
+        let t96 = mul_add(-t6, t79, t95);
+        let t97 = mul_add(-t6, t88, t7 * t86);
+        let t98 = mul_add(-t6, t83, -t95);
+        let t99 = mul_add(-t7, t79, -t93);
+        let t100 = t90 * prepared[23];
+        let t101 = t100 + t84;
+        let t102 = prepared[24] + t90;
+        let t103 = prepared[25] + t70;
+        let t104 = mul_add(-t6, t96, mul_add(t7, t94, prepared[26]));
+        let t105 = mul_add(-t7, t99, mul_add(-t6, t98, t100 + prepared[27]));
+        let t106 = mul_add(-p.a5, t70, prepared[28] + t97);
+        let t107 = mul_add(
+            -p.a5,
+            t92,
+            mul_add(-t7, t96, mul_add(-t6, t94, prepared[29])),
+        );
+        let t108 = mul_add(-t7, t88, -t6 * t86);
+        let t109 = prepared[30] + t108;
+        let t110 = t5 * t102;
+        let t111 = mul_add(-t4, t103, t110);
+        let t112 = t4 * t102;
+        let t113 = mul_add(t5, t103, t112);
+        let t114 = t4 * t106;
+        let t115 = mul_add(t5, t104, -t114);
+        let t116 = t5 * t106;
+        let t117 = mul_add(-t4, t101, t116);
+        let t118 = mul_add(-t4, t109, t5 * t107);
+        let t119 = mul_add(t4, t104, t116);
+        let t120 = mul_add(t5, t101, t114);
+        let t121 = mul_add(t5, t109, t4 * t107);
+        let t122 = t111 * prepared[31];
+        let t123 = t113 * prepared[32];
+        let t124 = t122 + t105;
+        let t125 = t123 + t124;
+        let t126 = mul_add(-t4, t117, mul_add(t5, t115, prepared[35]));
+        let t127 = t123 + t126;
+        let t128 = mul_add(t5, t120, mul_add(t4, t119, t122 + prepared[36]));
+        let t129 = mul_add(p.a4, t92, prepared[37] - t118);
+        let t130 = mul_add(
+            -p.d3,
+            t111,
+            mul_add(-p.a4, t113, mul_add(t5, t117, mul_add(t4, t115, prepared[38]))),
+        );
+        let t131 = mul_add(p.d3, t92, prepared[39] - t121);
+        let t132 = t2 * t129;
+        let t133 = mul_add(t3, t127, -t132);
+        let t134 = t3 * t129;
+        let t135 = mul_add(-t2, t125, t134);
+        let t136 = mul_add(-t2, t131, t3 * t130);
+        let t137 = mul_add(t2, t127, t134);
+        let t138 = mul_add(t3, t125, t132);
+        let t139 = mul_add(-t2, t135, mul_add(t3, t133, prepared[42]));
+        let t140 = mul_add(t3, t138, mul_add(t2, t137, prepared[43]));
+        let t141 = prepared[44] - t136;
+        let t142 = mul_add(t3, t135, mul_add(t2, t133, prepared[45]));
+        let t143 = mul_add(-t3, t131, mul_add(-t2, t130, prepared[46]));
+        let t144 = prepared[48] - t70;
+        let t145 = mul_add(t5, t144, -t112);
+        let t146 = mul_add(t4, t144, t110);
+        let t147 = mul_add(-p.a4, t146, mul_add(p.d3, t145, -t105));
+        let t148 = mul_add(-t2, t147, t3 * t118);
+        let t149 = prepared[49] + t45;
+        let t150 = mul_add(t7, t149, -t91);
+        let t151 = mul_add(-t6, t149, -t89);
+        let t152 = mul_add(-p.a5, t151, t84);
+        let t153 = mul_add(p.d3, t151, mul_add(-t4, t152, t5 * t97));
+        let t154 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t155 = mul_add(t150, t154, -t108);
+        let t156 = mul_add(-p.a4, t151, mul_add(t5, t152, t4 * t97));
+        let t157 = mul_add(-t2, t155, t3 * t153);
+        let t158 = mul_add(t9, prepared[50], -t69);
+        let t159 = mul_add(t8, prepared[50], t67);
+        let t160 = mul_add(p.d5, t158, -t62);
+        let t161 = mul_add(-t6, t160, t7 * t75);
+        let t162 = mul_add(p.a5, t6 * t158, -t87);
+        let t163 = mul_add(-t4, t159, t5 * t7 * t158);
+        let t164 = mul_add(t5, t159, t4 * t7 * t158);
+        let t165 = mul_add(-p.d3, t6 * t158, mul_add(-t4, t162, t5 * t161));
+        let t166 = mul_add(
             -p.a4,
-            t154,
-            mul_add(p.d3, t152, mul_add(-p.a5, t146, -t149)),
+            t164,
+            mul_add(p.d3, t163, mul_add(-p.a5, t159, mul_add(t7, t160, t6 * t75))),
         );
-        let t160 = mul_add(t5, t150, t4 * t148);
-        let t161 = t157 + t160;
-        let t162 = mul_add(-t2, t159, t3 * t158);
-        let t163 = -t13;
-        let t164 = prepared[51] - t23;
-        let t165 = mul_add(-t8, t164, t9 * t17);
-        let t166 = p.d5 * t12;
-        let t167 = p.d5 * t9 * t163;
-        let t168 = t166 + t165;
-        let t169 = t167 - t19;
-        let t170 = t7 * t9 * t163;
-        let t171 = mul_add(t6, t12, t170);
-        let t172 = t6 * t9 * t163;
-        let t173 = mul_add(t7, t12, -t172);
-        let t174 = mul_add(-t6, t169, t7 * t168);
-        let t175 = mul_add(-t7, t169, -t6 * t168);
-        let t176 = p.a5 * t8 * t163;
-        let t177 = mul_add(t9, t164, t8 * t17);
-        let t178 = mul_add(-p.a5, t173, t177);
-        let t179 = t4 * t8 * t163;
-        let t180 = mul_add(t5, t171, -t179);
-        let t181 = t5 * t8 * t163;
-        let t182 = mul_add(t4, t171, t181);
-        let t183 = mul_add(-t4, t178, t5 * t174);
-        let t184 = p.d3 * t173;
-        let t185 = p.a4 * t173;
-        let t186 = t184 + t183;
-        let t187 = mul_add(-p.a4, t182, mul_add(p.d3, t180, -t176 - t175));
-        let t188 = mul_add(t5, t178, t4 * t174);
-        let t189 = t188 - t185;
-        let t190 = mul_add(-t2, t187, t3 * t186);
-        let t191 = mul_add(-t1, t117, t122);
-        let t192 = t124 - t123;
-        let t193 = -t125 - t192;
-        let t194 = t126 - t191;
-        let t195 = mul_add(t0, t194, t1 * t193);
-        let t196 = mul_add(t0, t121, -t1 * t120);
-        let t197 = mul_add(-t1, t111, -t124);
-        let t198 = mul_add(-t0, t92, -t1 * t131);
-        let t199 = mul_add(-t0, t143, -t1 * t144);
-        let t200 = mul_add(-t0, t161, -t1 * t162);
-        let t201 = mul_add(-t0, t189, -t1 * t190);
-        let t202 = -t112;
-        let t203 = -t113;
-        let t204 = mul_add(-t2, t203, mul_add(t3, t202, -t119));
-        let t205 = t1 * t114;
-        let t206 = mul_add(-t0, t204, -t205);
-        let t207 = t205 - t206;
-        let t208 = t0 * t207;
-        let t209 = mul_add(t3, t203, mul_add(t2, t202, t116));
-        let t210 = -t111;
-        let t211 = mul_add(-t1, t210, -t0 * t209);
-        let t212 = mul_add(-t2, t113, mul_add(t3, t112, t119));
-        let t213 = mul_add(-t3, t130, -t2 * t89);
-        let t214 = t0 * t213;
-        let t215 = mul_add(-t3, t141, -t2 * t139);
-        let t216 = t0 * t215;
-        let t217 = mul_add(-t3, t159, -t2 * t158);
-        let t218 = t0 * t217;
-        let t219 = mul_add(-t3, t187, -t2 * t186);
-        let t220 = t0 * t219;
-        let t221 = -t84;
-        let t222 = -t90;
-        let t223 = -t91;
-        let t224 = t82 * prepared[32];
-        let t225 = prepared[31] * t221;
-        let t226 = t224 + t225;
-        let t227 = mul_add(-t4, t223, mul_add(t5, t222, t224 - t104));
-        let t228 = mul_add(-t4, t91, mul_add(t5, t90, t225 + t104));
-        let t229 = mul_add(
-            -p.d3,
-            t221,
-            mul_add(t5, t223, mul_add(t4, t222, mul_add(-p.a4, t82, t100))),
+        let t167 = mul_add(p.a4, t6 * t158, mul_add(t5, t162, t4 * t161));
+        let t168 = mul_add(-t2, t166, t3 * t165);
+        let t169 = -t45;
+        let t170 = mul_add(-p.a7, t42, prepared[51]);
+        let t171 = mul_add(p.d5, t42, mul_add(-t8, t170, t9 * t52));
+        let t172 = mul_add(p.d5, t9 * t169, t65);
+        let t173 = mul_add(t6, t42, t7 * t9 * t169);
+        let t174 = mul_add(-t6, t9 * t169, t7 * t42);
+        let t175 = mul_add(-t6, t172, t7 * t171);
+        let t176 = mul_add(-p.a5, t174, mul_add(t9, t170, t8 * t52));
+        let t177 = mul_add(-t4, t8 * t169, t5 * t173);
+        let t178 = mul_add(t5, t8 * t169, t4 * t173);
+        let t179 = mul_add(p.d3, t174, mul_add(-t4, t176, t5 * t175));
+        let t180 = mul_add(
+            -p.a4,
+            t178,
+            mul_add(p.d3, t177, mul_add(-p.a5, t8 * t169, mul_add(t7, t172, t6 * t171))),
         );
-        let t230 = -t89;
-        let t231 = t2 * t92;
-        let t232 = mul_add(t3, t227, -t231);
-        let t233 = t3 * t92;
-        let t234 = mul_add(-t2, t226, t233);
-        let t235 = mul_add(-t2, t230, t3 * t229);
-        let t236 = mul_add(-t2, t234, t3 * t232);
-        let t237 = -t235;
-        let t238 = mul_add(-t0, t236, -t1 * t237);
-        let t239 = t1 * t228;
-        let t240 = mul_add(-t0, t237, -t239);
-        let t241 = mul_add(-t1, t240, -t0 * t238);
-        let t242 = mul_add(t3, t234, t2 * t232);
-        let t243 = mul_add(-t3, t230, -t2 * t229);
-        let t244 = mul_add(-t1, t243, -t0 * t242);
-        let t245 = mul_add(t2, t227, t233);
-        let t246 = mul_add(t3, t226, t231);
-        let t247 = mul_add(t3, t246, t2 * t245);
-        let t248 = mul_add(-t0, t235, t239);
-        let t249 = -t243;
-        let t250 = -t129;
-        let t251 = mul_add(-p.a4, t128, p.d3 * t250);
-        let t252 = mul_add(-t2, t251, t3 * t93);
-        let t253 = mul_add(-t0, t252, t1 * t89);
-        let t254 = mul_add(t3, t251, t2 * t93);
-        let t255 = -t142;
-        let t256 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t257 = t133 * t256;
-        let t258 = mul_add(-t2, t257, t3 * t255);
-        let t259 = mul_add(-t0, t258, t1 * t136);
-        let t260 = mul_add(t3, t257, t2 * t255);
-        let t261 = -t154;
-        let t262 = -t160;
-        let t263 = mul_add(-p.a4, t152, p.d3 * t261);
-        let t264 = mul_add(-t2, t263, t3 * t262);
-        let t265 = mul_add(-t0, t264, t1 * t155);
-        let t266 = mul_add(t3, t263, t2 * t262);
-        let t267 = -t182;
-        let t268 = -t188;
-        let t269 = mul_add(-p.a4, t180, p.d3 * t267);
-        let t270 = mul_add(-t2, t269, t3 * t268);
-        let t271 = mul_add(-t0, t270, t1 * t183);
-        let t272 = mul_add(t3, t269, t2 * t268);
-        let t273 = -t57;
-        let t274 = -t61;
-        let t275 = -t63;
-        let t276 = mul_add(-t6, t66, t7 * t65);
-        let t277 = t78 + t276;
-        let t278 = mul_add(-p.a5, t273, -t68 - t69 - t75);
-        let t279 = -t64;
-        let t280 = t4 * t67;
-        let t281 = mul_add(t5, t277, -t280);
-        let t282 = t5 * t67;
-        let t283 = mul_add(-t4, t59 * prepared[23], t282);
-        let t284 = mul_add(-t4, t279, t5 * t278);
-        let t285 = mul_add(t4, t277, t282);
-        let t286 = mul_add(t5, t59 * prepared[23], t280);
-        let t287 = t4 * t59 * prepared[32];
-        let t288 = t5 * t59 * prepared[31];
-        let t289 = mul_add(t59, prepared[23], mul_add(-t7, t275, -t6 * t274));
-        let t290 = t287 + t288 - t276 + t289;
-        let t291 = mul_add(-t4, t283, mul_add(t5, t281, t287));
-        let t292 = mul_add(t5, t286, mul_add(t4, t285, t288));
-        let t293 = mul_add(p.a4, t273, -t284);
-        let t294 = t281 - t98;
-        let t295 = t283 - t99;
-        let t296 = mul_add(t5, t295, t4 * t294);
-        let t297 = mul_add(-t5, t279, -t4 * t278);
-        let t298 = mul_add(p.d3, t273, t297);
-        let t299 = t2 * t293;
-        let t300 = mul_add(t3, t291, -t299);
-        let t301 = t3 * t293;
-        let t302 = mul_add(-t2, t290, t301);
-        let t303 = mul_add(-t2, t298, t3 * t296);
-        let t304 = mul_add(-t2, t302, t3 * t300);
-        let t305 = -t303;
-        let t306 = mul_add(-t0, t304, -t1 * t305);
-        let t307 = t1 * t292;
-        let t308 = mul_add(-t0, t305, -t307);
-        let t309 = mul_add(-t1, t308, -t0 * t306);
-        let t310 = mul_add(t3, t302, t2 * t300);
-        let t311 = mul_add(-t3, t298, -t2 * t296);
-        let t312 = mul_add(-t1, t311, -t0 * t310);
-        let t313 = mul_add(t2, t291, t301);
-        let t314 = mul_add(t3, t290, t299);
-        let t315 = mul_add(t3, t314, t2 * t313);
-        let t316 = mul_add(-t0, t303, t307);
-        let t317 = -t311;
-        let t318 = t289 - t276;
-        let t319 = -t297;
-        let t320 = mul_add(-t99, t4, mul_add(-t98, t5, -t318));
-        let t321 = mul_add(-t2, t320, t3 * t284);
-        let t322 = mul_add(-t0, t321, t1 * t319);
-        let t323 = mul_add(t3, t320, t2 * t284);
-        let t324 = -t133;
-        let t325 = mul_add(p.a5, t4, p.d3);
-        let t326 = mul_add(t324, t325, t282);
-        let t327 = mul_add(-t138, t4, mul_add(t137, t5, t64));
-        let t328 = mul_add(-p.a5, t5, -p.a4);
-        let t329 = mul_add(t324, t328, t280);
-        let t330 = mul_add(-t2, t327, t3 * t326);
-        let t331 = mul_add(-t0, t330, t1 * t329);
-        let t332 = mul_add(t3, t327, t2 * t326);
-        let t333 = -t148;
-        let t334 = mul_add(-p.d3, t7 * t145, mul_add(-t153, p.a5, t5 * t149));
-        let t335 = mul_add(t157, t4, mul_add(-t156, t5, t148));
-        let t336 = mul_add(p.a4, t7 * t145, mul_add(t151, p.a5, t4 * t149));
-        let t337 = mul_add(-t2, t335, t3 * t334);
-        let t338 = mul_add(-t0, t337, t1 * t336);
-        let t339 = mul_add(t3, t335, t2 * t334);
-        let t340 = -t171;
-        let t341 = p.a5 * t340;
-        let t342 = -t174;
-        let t343 = p.d3 * t340;
-        let t344 = p.a4 * t340;
-        let t345 = mul_add(t341, t4, mul_add(t5, t175, t343));
-        let t346 = mul_add(-t185, t4, t184 * t5);
-        let t347 = t174 + t346;
-        let t348 = mul_add(-t341, t5, t4 * t175);
-        let t349 = t348 - t344;
-        let t350 = mul_add(-t2, t347, t3 * t345);
-        let t351 = mul_add(-t0, t350, t1 * t349);
-        let t352 = mul_add(t3, t347, t2 * t345);
-        let t353 = -t35;
-        let t354 = -t41;
-        let t355 = -t42;
-        let t356 = t33 * prepared[15];
-        let t357 = mul_add(-t8, t355, mul_add(t9, t354, t356 - t53));
-        let t358 = mul_add(-p.d5, t353, mul_add(t9, t355, mul_add(t8, t354, t50)));
-        let t359 = -t40;
-        let t360 = t6 * t43;
-        let t361 = mul_add(t7, t357, -t360);
-        let t362 = t7 * t43;
-        let t363 = mul_add(-t356, t6, t362);
-        let t364 = mul_add(-t6, t357, -t362);
-        let t365 = mul_add(-t356, t7, -t360);
-        let t366 = t7 * prepared[23] * t353;
-        let t367 = mul_add(-t8, t42, mul_add(t9, t41, t53));
-        let t368 = t366 + t367;
-        let t369 = mul_add(-t6, t363, t7 * t361);
-        let t370 = mul_add(-t6, t359, t7 * t358);
-        let t371 = mul_add(-p.a5, t33, t370);
-        let t372 = mul_add(p.a5, t353, -t361);
-        let t373 = mul_add(t6, t372, -t7 * t363);
-        let t374 = mul_add(-t7, t359, -t6 * t358);
-        let t375 = t5 * t7 * t353;
-        let t376 = mul_add(-t4, t33, t375);
-        let t377 = t4 * t7 * t353;
-        let t378 = mul_add(t5, t33, t377);
-        let t379 = t4 * t371;
-        let t380 = mul_add(t5, t369, -t379);
-        let t381 = t5 * t371;
-        let t382 = mul_add(-t4, t368, t381);
-        let t383 = mul_add(-t4, t374, t5 * t373);
-        let t384 = mul_add(t4, t369, t381);
-        let t385 = mul_add(t5, t368, t379);
-        let t386 = prepared[31] * t376;
-        let t387 = prepared[32] * t378;
-        let t388 = mul_add(-t7, t365, mul_add(-t6, t364, t366));
-        let t389 = t386 + t387 + t388;
-        let t390 = p.a4 * t6 * t353;
-        let t391 = p.d3 * t6 * t353;
-        let t392 = mul_add(-t4, t382, mul_add(t5, t380, t387));
-        let t393 = mul_add(t5, t385, mul_add(t4, t384, t386));
-        let t394 = -t390 - t383;
+        let t181 = mul_add(-p.a4, t174, mul_add(t5, t176, t4 * t175));
+        let t182 = mul_add(-t2, t180, t3 * t179);
+        let t183 = mul_add(-p.a5, t17, -t28);
+        let t184 = mul_add(-t6, t183, t7 * t30);
+        let t185 = mul_add(-t7, t183, -t6 * t30);
+        let t186 = mul_add(p.d5, t20, t184);
+        let t187 = mul_add(-p.d5, t19, t185);
+        let t188 = mul_add(t9, t186, t8 * t33);
+        let t189 = mul_add(-t8, t186, t9 * t33);
+        let t190 = t24 * prepared[14];
+        let t191 = mul_add(p.a7, t24, t189);
+        let t192 = mul_add(-p.a7, t23, -t187);
+        let t193 = mul_add(t10, t192, t11 * t188);
+        let t194 = mul_add(-t10, t188, t11 * t192);
+        let t195 = -t43 - t44;
+        let t196 = qd[6] * t195;
+        let t197 = t40 - t41;
+        let t198 = qd[6] * t197;
+        let t199 = t53 * qd[6];
+        let t200 = t46 * qd[6];
+        let t201 = p.a7 * t198;
+        let t202 = prepared[6] * t196;
+        let t203 = p.d5 * t198;
+        let t204 = -t184;
+        let t205 = -t188;
+        let t206 = -t193;
+        let t207 = qd[6] * prepared[7];
+        let t208 = qd[5] * t64;
+        let t209 = qd[5] * t66;
+        let t210 = qd[5] * t62;
+        let t211 = t50 - t51;
+        let t212 = qd[6] * t211;
+        let t213 = t208 + t212;
+        let t214 = t209 - t201 - t207;
+        let t215 = mul_add(qd[5], prepared[50], t196);
+        let t216 = mul_add(t9, t215, -t69 * qd[5]);
+        let t217 = mul_add(t8, t215, t67 * qd[5]);
+        let t218 = p.d5 * t216;
+        let t219 = mul_add(qd[4], t86, t203);
+        let t220 = mul_add(-t8, t214, t9 * t213);
+        let t221 = t219 + t220;
+        let t222 = -t55 - t56;
+        let t223 = qd[6] * t222;
+        let t224 = mul_add(qd[4], t88, t218);
+        let t225 = t223 - t210 + t224;
+        let t226 = mul_add(qd[4], t149, t216);
+        let t227 = mul_add(qd[4], t80, -t198);
+        let t228 = mul_add(-t6, t227, t7 * t226);
+        let t229 = mul_add(-t7, t227, -t6 * t226);
+        let t230 = p.a5 * t229;
+        let t231 = p.a5 * t217;
+        let t232 = qd[3] * t107;
+        let t233 = qd[3] * t109;
+        let t234 = mul_add(-t6, t225, t7 * t221);
+        let t235 = t232 + t234;
+        let t236 = mul_add(qd[4], t84, mul_add(t9, t214, t8 * t213));
+        let t237 = t233 - t230 + t236;
+        let t238 = mul_add(qd[3], t144, t228);
+        let t239 = mul_add(qd[3], t102, t217);
+        let t240 = mul_add(-t4, t239, t5 * t238);
+        let t241 = mul_add(t5, t239, t4 * t238);
+        let t242 = p.d3 * t229;
+        let t243 = p.d3 * t240;
+        let t244 = p.a4 * t241;
+        let t245 = p.a4 * t229;
+        let t246 = mul_add(qd[2], t130, t242);
+        let t247 = mul_add(-t4, t237, t5 * t235);
+        let t248 = t246 + t247;
+        let t249 = mul_add(qd[2], t131, t243);
+        let t250 = mul_add(-qd[3], t105, mul_add(t7, t225, mul_add(t6, t221, -t231)));
+        let t251 = t249 - t244 + t250;
+        let t252 = mul_add(-qd[6], t11 * prepared[70], -t199);
+        let t253 = mul_add(-qd[6], t10 * prepared[71], t200);
+        let t254 = mul_add(-qd[6], t10 * prepared[70], t200);
+        let t255 = mul_add(qd[6], t11 * prepared[71], t199);
+        let t256 = mul_add(-2.0, t52, prepared[72]);
+        let t257 = t61 - t59;
+        let t258 = mul_add(-2.0, qd[5] * t63, mul_add(-t10, t253, t11 * t252));
+        let t259 = mul_add(qd[5], t256, t202);
+        let t260 = mul_add(qd[5], t257, -t223);
+        let t261 = mul_add(t11, t253, t10 * t252);
+        let t262 = t261 - t201 - t209;
+        let t263 = t208 - t212;
+        let t264 = t8 * t260;
+        let t265 = mul_add(t9, t258, -t264);
+        let t266 = t9 * t260;
+        let t267 = mul_add(-t8, t259, t266);
+        let t268 = mul_add(t8, t258, t266);
+        let t269 = mul_add(t9, t259, t264);
+        let t270 = mul_add(-2.0, t75, prepared[73]);
+        let t271 = t82 - t62;
+        let t272 = prepared[15] * t217;
+        let t273 = mul_add(
+            -2.0,
+            qd[4] * t85,
+            mul_add(-t8, t267, mul_add(t9, t265, t272)),
+        );
+        let t274 = mul_add(t11, t255, mul_add(t10, t254, t202));
+        let t275 = mul_add(qd[4], t270, t272 + t274);
+        let t276 = mul_add(qd[4], t271, mul_add(t8, t263, -t9 * t262));
+        let t277 = mul_add(t9, t267, t8 * t265);
+        let t278 = t277 - t224;
+        let t279 = mul_add(-t9, t263, -t8 * t262);
+        let t280 = t219 + t279;
+        let t281 = t6 * t276;
+        let t282 = mul_add(t7, t273, -t281);
+        let t283 = t7 * t276;
+        let t284 = mul_add(-t6, t275, t283);
+        let t285 = mul_add(-t6, t273, -t283);
+        let t286 = mul_add(-t7, t275, -t281);
+        let t287 = mul_add(2.0, t97, mul_add(-t70, prepared[23], prepared[74]));
+        let t288 = t104 - t101;
+        let t289 = mul_add(-2.0, qd[3] * t106, mul_add(-t6, t284, t7 * t282));
+        let t290 = prepared[23] * t228;
+        let t291 = mul_add(t9, t269, t8 * t268);
+        let t292 = mul_add(qd[3], t287, t290 + t291);
+        let t293 = mul_add(qd[3], t288, mul_add(-t6, t280, mul_add(t7, t278, -t231)));
+        let t294 = mul_add(-t7, t284, -t6 * t282);
+        let t295 = t294 - t230 - t233;
+        let t296 = mul_add(-t7, t280, -t6 * t278);
+        let t297 = t232 + t296;
+        let t298 = t4 * t293;
+        let t299 = mul_add(t5, t289, -t298);
+        let t300 = t5 * t293;
+        let t301 = mul_add(-t4, t292, t300);
+        let t302 = mul_add(t4, t289, t300);
+        let t303 = mul_add(t5, t292, t298);
+        let t304 = mul_add(-2.0, t118, mul_add(t92, prepared[31], prepared[75]));
+        let t305 = t126 - t124;
+        let t306 = prepared[32] * t241;
+        let t307 = mul_add(
+            -2.0,
+            qd[2] * t129,
+            mul_add(-t4, t301, mul_add(t5, t299, t306)),
+        );
+        let t308 = prepared[31] * t240;
+        let t309 = mul_add(-t7, t286, mul_add(-t6, t285, t290));
+        let t310 = mul_add(qd[2], t304, t306 + t308 + t309);
+        let t311 = mul_add(qd[2], t305, mul_add(t4, t297, mul_add(-t5, t295, t245)));
+        let t312 = mul_add(t5, t301, t4 * t299);
+        let t313 = t312 - t244 - t249;
+        let t314 = mul_add(-t5, t297, -t4 * t295);
+        let t315 = t246 + t314;
+        let t316 = t2 * t311;
+        let t317 = mul_add(t3, t307, -t316);
+        let t318 = t3 * t311;
+        let t319 = mul_add(-t2, t310, t318);
+        let t320 = mul_add(t2, t307, t318);
+        let t321 = mul_add(t3, t310, t316);
+        let t322 = mul_add(-2.0, t136, prepared[76]);
+        let t323 = t139 - t128;
+        let t324 = mul_add(-2.0, qd[1] * t141, mul_add(-t2, t319, t3 * t317));
+        let t325 = mul_add(t5, t303, mul_add(t4, t302, t308));
+        let t326 = mul_add(qd[1], t322, t325);
+        let t327 = mul_add(qd[1], t323, mul_add(t2, t315, -t3 * t313));
+        let t328 = mul_add(-t0, t324, -t1 * t327);
+        let t329 = mul_add(-t1, t326, -t0 * t327);
+        let t330 = mul_add(-t1, t329, -t0 * t328);
+        let t331 = qd[0] * t0 * t128;
+        let t332 = qd[2] + t12;
+        let t333 = mul_add(
+            t128,
+            t332,
+            mul_add(
+                -t12,
+                t139,
+                mul_add(
+                    2.0,
+                    qd[0] * t0 * t141,
+                    mul_add(t5, t237, mul_add(t4, t235, -t245)),
+                ),
+            ),
+        );
+        let t334 = mul_add(-t12, t140, mul_add(t3, t319, t2 * t317));
+        let t335 = mul_add(-2.0, qd[1] * t143, t333 + t334);
+        let t336 = mul_add(
+            -qd[0],
+            t0 * t139,
+            mul_add(-2.0, t12 * t141, mul_add(-t2, t251, mul_add(t3, t248, t331))),
+        );
+        let t337 = mul_add(qd[0], t0 * t140, mul_add(-t3, t315, -t2 * t313));
+        let t338 = mul_add(2.0, qd[1] * t142, t336 + t337);
+        let t339 = mul_add(t3, t321, t2 * t320);
+        let t340 = t334 - t333;
+        let t341 = t337 - t336;
+        let t342 = t14 * t128;
+        let t343 = t13 * t128;
+        let t344 = t13 * t131;
+        let t345 = t34 * t131;
+        let t346 = t127 - t125;
+        let t347 = t34 - t13;
+        let t348 = mul_add(t129, t347, t14 * t346);
+        let t349 = mul_add(-t15, t131, -t243);
+        let t350 = mul_add(2.0, t349, t342 - t250 + t312 + t348);
+        let t351 = mul_add(t13, t127, mul_add(t34, t125, 2.0 * t14 * t129));
+        let t352 = mul_add(t15, t130, t242);
+        let t353 = mul_add(2.0, t352, t314 - t343 + t247 + t351);
+        let t354 = t344 + t345 + t325;
+        let t355 = mul_add(-2.0, t244, t342 - t348 + t250 + t312);
+        let t356 = t314 - t343 - t351 - t247;
+        let t357 = mul_add(-2.0, t14 * t130, t344 - t345 + t325);
+        let t358 = t17 * t105;
+        let t359 = t18 * t144;
+        let t360 = t18 * t103;
+        let t361 = t104 - t101;
+        let t362 = t35 - t16;
+        let t363 = -t36 - t30;
+        let t364 = mul_add(t92, t363, mul_add(t106, t362, t17 * t361));
+        let t365 = mul_add(-2.0, t18 * t109, t358 - t236 + t294 + t364);
+        let t366 = mul_add(
+            -t28,
+            t103,
+            mul_add(t16, t104, mul_add(t35, t101, 2.0 * t17 * t106)),
+        );
+        let t367 = mul_add(-t28, t144, -t16 * t105);
+        let t368 = mul_add(2.0, t18 * t107, t296 + t234 + t366 + t367);
+        let t369 = mul_add(-t32, t144, mul_add(t30, t102, t16 * t109));
+        let t370 = mul_add(-t32, t103, mul_add(t36, t102, t35 * t109));
+        let t371 = t309 + t369 + t370;
+        let t372 = t35 + t16;
+        let t373 = t92 * t372;
+        let t374 = mul_add(-t18, t102, -t217);
+        let t375 = mul_add(2.0, t374, t373);
+        let t376 = mul_add(2.0, t228, t359 - t360);
+        let t377 = mul_add(t17, t103, -t35 * t102);
+        let t378 = mul_add(-t17, t144, t16 * t102);
+        let t379 = t377 + t378;
+        let t380 = mul_add(t28, t102, -t230);
+        let t381 = mul_add(2.0, t380, t358 - t364 + t236 + t294);
+        let t382 = t367 - t366 - t234 + t296;
+        let t383 = -t373;
+        let t384 = t359 + t360;
+        let t385 = t378 - t377;
+        let t386 = t20 * t84;
+        let t387 = t21 * t149;
+        let t388 = t21 * t81;
+        let t389 = t83 - t79;
+        let t390 = t37 - t19;
+        let t391 = -t204 - t184;
+        let t392 = mul_add(
+            t70,
+            t391,
+            mul_add(t85, t390, mul_add(t20, t389, t210 - t223)),
+        );
+        let t393 = mul_add(-t21, t88, -t218);
+        let t394 = mul_add(2.0, t393, t386 + t277 + t392);
         let t395 = mul_add(
-            -p.d3,
-            t376,
-            mul_add(-p.a4, t378, mul_add(t5, t382, t4 * t380)),
+            t33,
+            t81,
+            mul_add(t19, t83, mul_add(t37, t79, 2.0 * t20 * t85)),
         );
-        let t396 = mul_add(-t5, t374, -t4 * t373);
-        let t397 = t396 - t391;
-        let t398 = t2 * t394;
-        let t399 = mul_add(t3, t392, -t398);
-        let t400 = t3 * t394;
-        let t401 = mul_add(-t2, t389, t400);
-        let t402 = mul_add(-t2, t397, t3 * t395);
-        let t403 = mul_add(-t2, t401, t3 * t399);
-        let t404 = -t402;
-        let t405 = mul_add(-t0, t403, -t1 * t404);
-        let t406 = t1 * t393;
-        let t407 = mul_add(-t0, t404, -t406);
-        let t408 = mul_add(-t1, t407, -t0 * t405);
-        let t409 = mul_add(t3, t401, t2 * t399);
-        let t410 = mul_add(-t3, t397, -t2 * t395);
-        let t411 = mul_add(-t1, t410, -t0 * t409);
-        let t412 = mul_add(t2, t392, t400);
-        let t413 = mul_add(t3, t389, t398);
-        let t414 = mul_add(t3, t413, t2 * t412);
-        let t415 = mul_add(-t0, t402, t406);
-        let t416 = -t410;
-        let t417 = t388;
-        let t418 = -t396;
-        let t419 = -t33;
-        let t420 = mul_add(t5, t419, -t377);
-        let t421 = mul_add(t4, t419, t375);
-        let t422 = mul_add(-p.a4, t421, mul_add(p.d3, t420, -t417));
-        let t423 = mul_add(-t2, t422, t3 * t383);
-        let t424 = mul_add(-t0, t423, t1 * t418);
-        let t425 = mul_add(t3, t422, t2 * t383);
-        let t426 = t370;
-        let t427 = mul_add(p.a5, t7 * t353, t367);
-        let t428 = mul_add(-p.d3, t7 * t353, mul_add(-t4, t427, t5 * t426));
-        let t429 = mul_add(t390, t4, mul_add(-t391, t5, -t374));
-        let t430 = mul_add(p.a4, t7 * t353, mul_add(t5, t427, t4 * t426));
-        let t431 = mul_add(-t2, t429, t3 * t428);
-        let t432 = mul_add(-t0, t431, t1 * t430);
-        let t433 = mul_add(t3, t429, t2 * t428);
-        let t434 = t367;
-        let t435 = -t146;
-        let t436 = mul_add(-p.d5, t6 * t435, t7 * t44);
-        let t437 = mul_add(p.a5, t6 * t435, t40);
-        let t438 = mul_add(p.a5, t145, mul_add(-p.d5, t7 * t435, -t6 * t44));
-        let t439 = mul_add(-t4, t145, t5 * t7 * t435);
-        let t440 = mul_add(t5, t145, t4 * t7 * t435);
-        let t441 = mul_add(-p.d3, t6 * t435, mul_add(-t4, t437, t5 * t436));
-        let t442 = mul_add(-p.a4, t440, mul_add(p.d3, t439, -t438));
-        let t443 = mul_add(p.a4, t6 * t435, mul_add(t5, t437, t4 * t436));
-        let t444 = mul_add(-t2, t442, t3 * t441);
-        let t445 = mul_add(-t0, t444, t1 * t443);
-        let t446 = mul_add(t3, t442, t2 * t441);
-        let t447 = p.d5 * t8 * t163;
-        let t448 = -t177;
-        let t449 = mul_add(t447, t6, t7 * t448);
-        let t450 = t176 * t6;
-        let t451 = p.a5 * t9 * t163;
-        let t452 = t165 - t450;
-        let t453 = mul_add(t447, t7, -t6 * t448);
-        let t454 = t451 + t453;
-        let t455 = mul_add(-t4, t9 * t163, -t181 * t7);
-        let t456 = mul_add(t5, t9 * t163, -t179 * t7);
-        let t457 = p.d3 * t6 * t8 * t163;
-        let t458 = p.a4 * t6 * t8 * t163;
-        let t459 = mul_add(-t4, t452, mul_add(t5, t449, t457));
-        let t460 = mul_add(-p.a4, t456, p.d3 * t455);
-        let t461 = t460 - t454;
-        let t462 = mul_add(t5, t452, t4 * t449);
-        let t463 = t462 - t458;
-        let t464 = mul_add(-t2, t461, t3 * t459);
-        let t465 = mul_add(-t0, t464, t1 * t463);
-        let t466 = mul_add(t3, t461, t2 * t459);
-        let t467 = -t18;
-        let t468 = t14 * t10;
-        let t469 = mul_add(t11, t467, t468 - t29);
-        let t470 = mul_add(-t11, prepared[56], t467);
-        let t471 = mul_add(t10, t470, t20 - t23);
-        let t472 = -t17;
-        let t473 = t8 * t19;
-        let t474 = mul_add(t9, t469, -t473);
-        let t475 = t9 * t19;
-        let t476 = mul_add(-t8, prepared[6] * t163, t475);
-        let t477 = mul_add(-t8, t472, t9 * t471);
-        let t478 = mul_add(t8, t469, t475);
-        let t479 = mul_add(t9, prepared[6] * t163, t473);
-        let t480 = t8 * prepared[15] * t163;
-        let t481 = mul_add(prepared[6], t163, mul_add(t11, t18, t29 - t468));
-        let t482 = t480 + t481;
-        let t483 = -t12;
-        let t484 = mul_add(-t8, t476, mul_add(t9, t474, t480));
-        let t485 = -t477;
-        let t486 = mul_add(t9, t476, mul_add(t8, t474, -t167));
-        let t487 = mul_add(-t9, t472, -t8 * t471);
-        let t488 = t166 + t487;
-        let t489 = t6 * t483;
-        let t490 = t170 - t489;
-        let t491 = t7 * t483;
-        let t492 = -t172 - t491;
-        let t493 = t6 * t485;
-        let t494 = mul_add(t7, t484, -t493);
-        let t495 = t7 * t485;
-        let t496 = mul_add(-t6, t482, t495);
-        let t497 = mul_add(-t6, t484, -t495);
-        let t498 = mul_add(-t7, t482, -t493);
-        let t499 = prepared[23] * t490;
-        let t500 = mul_add(t9, t479, t8 * t478);
-        let t501 = t499 + t500;
-        let t502 = mul_add(-t6, t496, t7 * t494);
-        let t503 = mul_add(-t6, t488, t7 * t486);
-        let t504 = t503 - t176;
-        let t505 = mul_add(-p.a5, t492, mul_add(-t7, t496, -t6 * t494));
-        let t506 = mul_add(-t7, t488, -t6 * t486);
-        let t507 = mul_add(t5, t490, -t179);
-        let t508 = mul_add(t4, t490, t181);
-        let t509 = t4 * t504;
-        let t510 = mul_add(t5, t502, -t509);
-        let t511 = t5 * t504;
-        let t512 = mul_add(-t4, t501, t511);
-        let t513 = mul_add(-t4, t506, t5 * t505);
-        let t514 = mul_add(t4, t502, t511);
-        let t515 = mul_add(t5, t501, t509);
-        let t516 = prepared[31] * t507;
-        let t517 = prepared[32] * t508;
-        let t518 = mul_add(-t7, t498, mul_add(-t6, t497, t499));
-        let t519 = t516 + t517 + t518;
-        let t520 = mul_add(-t4, t512, mul_add(t5, t510, t517));
-        let t521 = mul_add(t5, t515, mul_add(t4, t514, t516));
-        let t522 = mul_add(p.a4, t492, -t513);
-        let t523 = mul_add(
-            -p.d3,
-            t507,
-            mul_add(-p.a4, t508, mul_add(t5, t512, t4 * t510)),
+        let t396 = mul_add(t33, t149, -t19 * t84);
+        let t397 = mul_add(t21, t86, t203);
+        let t398 = mul_add(2.0, t397, t279 + t220 + t395 + t396);
+        let t399 = mul_add(-t81, t185, mul_add(t80, t204, t37 * t88));
+        let t400 = mul_add(-t149, t185, mul_add(t80, t184, t19 * t88));
+        let t401 = t291 + t399 + t400;
+        let t402 = t37 + t19;
+        let t403 = t70 * t402;
+        let t404 = mul_add(-t21, t80, t198);
+        let t405 = mul_add(2.0, t404, t403);
+        let t406 = mul_add(2.0, t216, t387 - t388);
+        let t407 = mul_add(t20, t81, -t37 * t80);
+        let t408 = mul_add(-t20, t149, t19 * t80);
+        let t409 = t407 + t408;
+        let t410 = mul_add(-2.0, t33 * t80, t386 - t392 + t277);
+        let t411 = t396 - t395 - t220 + t279;
+        let t412 = -t403;
+        let t413 = t387 + t388;
+        let t414 = t408 - t407;
+        let t415 = t23 * t62;
+        let t416 = t24 * prepared[50];
+        let t417 = t61 - t59;
+        let t418 = t38 - t22;
+        let t419 = -t205 - t188;
+        let t420 = mul_add(t45, t419, mul_add(t63, t418, mul_add(t23, t417, t207)));
+        let t421 = mul_add(-2.0, t24 * t66, t415 + t261 + t420);
+        let t422 = mul_add(
+            -prepared[14],
+            t187,
+            mul_add(t22, t61, mul_add(t38, t59, 2.0 * t23 * t63)),
         );
-        let t524 = mul_add(-t5, t506, -t4 * t505);
-        let t525 = mul_add(p.d3, t492, t524);
-        let t526 = t2 * t522;
-        let t527 = mul_add(t3, t520, -t526);
-        let t528 = t3 * t522;
-        let t529 = mul_add(-t2, t519, t528);
-        let t530 = mul_add(-t2, t525, t3 * t523);
-        let t531 = mul_add(-t2, t529, t3 * t527);
-        let t532 = -t530;
-        let t533 = mul_add(-t0, t531, -t1 * t532);
-        let t534 = t1 * t521;
-        let t535 = mul_add(-t0, t532, -t534);
-        let t536 = mul_add(-t1, t535, -t0 * t533);
-        let t537 = mul_add(t3, t529, t2 * t527);
-        let t538 = mul_add(-t3, t525, -t2 * t523);
-        let t539 = mul_add(-t1, t538, -t0 * t537);
-        let t540 = mul_add(t2, t520, t528);
-        let t541 = mul_add(t3, t519, t526);
-        let t542 = mul_add(t3, t541, t2 * t540);
-        let t543 = mul_add(-t0, t530, t534);
-        let t544 = -t538;
-        let t545 = t518;
-        let t546 = -t524;
-        let t547 = -t508;
-        let t548 = mul_add(p.d3, t547, mul_add(-p.a4, t507, -t545));
-        let t549 = mul_add(-t2, t548, t3 * t513);
-        let t550 = mul_add(-t0, t549, t1 * t546);
-        let t551 = mul_add(t3, t548, t2 * t513);
-        let t552 = t503;
-        let t553 = t500 - t341;
-        let t554 = mul_add(-t4, t553, mul_add(t5, t552, t343));
-        let t555 = t346 - t506;
-        let t556 = mul_add(t5, t553, t4 * t552);
-        let t557 = t556 - t344;
-        let t558 = mul_add(-t2, t555, t3 * t554);
-        let t559 = mul_add(-t0, t558, t1 * t557);
-        let t560 = mul_add(t3, t555, t2 * t554);
-        let t561 = t500;
-        let t562 = t481;
-        let t563 = -t447 - t562;
-        let t564 = mul_add(-t6, t563, t7 * t477);
-        let t565 = -t450 - t487;
-        let t566 = mul_add(-t7, t563, -t6 * t477);
-        let t567 = t451 + t566;
-        let t568 = mul_add(-t4, t565, mul_add(t5, t564, t457));
-        let t569 = t460 - t567;
-        let t570 = mul_add(t5, t565, t4 * t564);
-        let t571 = t570 - t458;
-        let t572 = mul_add(-t2, t569, t3 * t568);
-        let t573 = mul_add(-t0, t572, t1 * t571);
-        let t574 = mul_add(t3, t569, t2 * t568);
-        let t575 = -t487;
-        let t576 = mul_add(p.a7, t8, p.d5);
-        let t577 = mul_add(t163, t576, t9 * t22);
-        let t578 = mul_add(p.d5, t9 * t483, -t17);
-        let t579 = mul_add(t6, t163, t491 * t9);
-        let t580 = mul_add(-t489, t9, t7 * t163);
-        let t581 = mul_add(-t6, t578, t7 * t577);
-        let t582 = mul_add(t8, t22, -p.a7 * t9 * t163);
-        let t583 = mul_add(-p.a5, t580, t582);
-        let t584 = mul_add(p.a5, t8 * t483, mul_add(-t7, t578, -t6 * t577));
-        let t585 = mul_add(-t4, t8 * t483, t5 * t579);
-        let t586 = mul_add(t5, t8 * t483, t4 * t579);
-        let t587 = mul_add(p.d3, t580, mul_add(-t4, t583, t5 * t581));
-        let t588 = mul_add(-p.a4, t586, mul_add(p.d3, t585, -t584));
-        let t589 = mul_add(-p.a4, t580, mul_add(t5, t583, t4 * t581));
-        let t590 = mul_add(-t2, t588, t3 * t587);
-        let t591 = mul_add(-t0, t590, t1 * t589);
-        let t592 = mul_add(t3, t588, t2 * t587);
-        let t593 = t582;
-        let t594 = mul_add(
-            qd[6],
-            t536,
+        let t423 = mul_add(-prepared[50], t187, -t22 * t62);
+        let t424 = mul_add(2.0, t24 * t64, t422 + t423);
+        let t425 = mul_add(-prepared[50], t189, mul_add(t60, t188, t22 * t66));
+        let t426 = mul_add(-prepared[14], t189, mul_add(t60, t205, t38 * t66));
+        let t427 = t274 + t425 + t426;
+        let t428 = t38 + t22;
+        let t429 = t45 * t428;
+        let t430 = mul_add(-2.0, t24 * t60, t429);
+        let t431 = mul_add(2.0, t196, t416 - t190);
+        let t432 = mul_add(t23, prepared[14], -t38 * t60);
+        let t433 = mul_add(-t23, prepared[50], t22 * t60);
+        let t434 = t432 + t433;
+        let t435 = mul_add(t60, t187, -t201);
+        let t436 = mul_add(2.0, t435, t415 - t420 + t261);
+        let t437 = mul_add(-2.0, t212, t423 - t422);
+        let t438 = -t429;
+        let t439 = t190 + t416;
+        let t440 = t433 - t432;
+        let t441 = t26 * prepared[7];
+        let t442 = t25 * prepared[7];
+        let t443 = t25 * prepared[0];
+        let t444 = t39 * prepared[0];
+        let t445 = t39 - t25;
+        let t446 = mul_add(prepared[3], t445, t26 * prepared[2]);
+        let t447 = mul_add(-2.0, t27 * prepared[5], t441 + t446);
+        let t448 = mul_add(t26, prepared[70], t25 * prepared[2]);
+        let t449 = mul_add(2.0, t27 * prepared[4], t448 - t442);
+        let t450 = mul_add(prepared[0], t206, t39 * prepared[5]);
+        let t451 = mul_add(prepared[0], t193, t25 * prepared[5]);
+        let t452 = t450 + t451;
+        let t453 = mul_add(2.0, t26 * prepared[1], t443 - t444);
+        let t454 = mul_add(2.0, prepared[0] * t191, t441 - t446);
+        let t455 = mul_add(2.0, prepared[1] * t191, -t442 - t448);
+        let t456 = mul_add(prepared[1], t194, -t26 * prepared[4]);
+        let t457 = mul_add(2.0, t456, t451 - t450);
+        let t458 = t443 + t444;
+        let t459 = 0.5 * t330;
+        let t460 = 0.5 * t339;
+        let t461 = mul_add(-t1, t338, -t0 * t335);
+        let t462 = 0.5 * t461;
+        let t463 = mul_add(-t1, t341, -t0 * t340);
+        let t464 = 0.5 * t463;
+        let t465 = 0.5 * t354;
+        let t466 = mul_add(-t2, t353, t3 * t350);
+        let t467 = mul_add(t3, t353, t2 * t350);
+        let t468 = mul_add(-t2, t356, t3 * t355);
+        let t469 = 0.5 * t467;
+        let t470 = mul_add(t3, t356, t2 * t355);
+        let t471 = mul_add(0.5, t470, mul_add(-t12, t136, -t331));
+        let t472 = mul_add(-t0, t466, t1 * t354);
+        let t473 = 0.5 * t472;
+        let t474 = mul_add(-t0, t468, t1 * t357);
+        let t475 = 0.5 * t474;
+        let t476 = 0.5 * t371;
+        let t477 = mul_add(-t4, t376, t5 * t375);
+        let t478 = mul_add(t5, t376, t4 * t375);
+        let t479 = mul_add(p.d3, t379, mul_add(-t4, t368, t5 * t365));
+        let t480 = mul_add(-p.a4, t478, mul_add(p.d3, t477, -t371));
+        let t481 = mul_add(-p.a4, t379, mul_add(t5, t368, t4 * t365));
+        let t482 = mul_add(-t4, t384, t5 * t383);
+        let t483 = mul_add(t5, t384, t4 * t383);
+        let t484 = mul_add(p.d3, t385, mul_add(-t4, t382, t5 * t381));
+        let t485 = mul_add(
+            -p.a4,
+            t483,
+            mul_add(p.d3, t482, mul_add(2.0, t17 * t107, t370 - t369 - t309)),
+        );
+        let t486 = mul_add(t5, t382, t4 * t381);
+        let t487 = mul_add(-p.a4, t385, t486);
+        let t488 = 0.5 * t481;
+        let t489 = mul_add(
+            0.5,
+            t486,
+            mul_add(-t385, prepared[77], mul_add(t34, t147, t14 * t118)),
+        );
+        let t490 = mul_add(-t2, t480, t3 * t479);
+        let t491 = mul_add(t3, t480, t2 * t479);
+        let t492 = mul_add(-t2, t485, t3 * t484);
+        let t493 = 0.5 * t491;
+        let t494 = mul_add(t3, t485, t2 * t484);
+        let t495 = mul_add(0.5, t494, mul_add(-qd[0], t0 * t121, -t12 * t148));
+        let t496 = mul_add(-t0, t490, t1 * t481);
+        let t497 = 0.5 * t496;
+        let t498 = mul_add(-t0, t492, t1 * t487);
+        let t499 = 0.5 * t498;
+        let t500 = 0.5 * t401;
+        let t501 = mul_add(-t6, t406, t7 * t405);
+        let t502 = mul_add(-t7, t406, -t6 * t405);
+        let t503 = mul_add(-t6, t398, t7 * t394);
+        let t504 = mul_add(-p.a5, t502, t401);
+        let t505 = mul_add(p.a5, t409, mul_add(-t7, t398, -t6 * t394));
+        let t506 = mul_add(-t6, t413, t7 * t412);
+        let t507 = mul_add(-t7, t413, -t6 * t412);
+        let t508 = mul_add(-t6, t411, t7 * t410);
+        let t509 = t6 * t410;
+        let t510 = t7 * t411;
+        let t511 = mul_add(-p.a5, t507, mul_add(-2.0, t20 * t86, t400 - t399 + t291));
+        let t512 = 0.5 * t505;
+        let t513 = -t509 - t510;
+        let t514 = mul_add(
+            0.5,
+            t513,
             mul_add(
-                qd[5],
-                t408,
-                mul_add(
-                    qd[4],
-                    t309,
-                    mul_add(qd[3], t241, mul_add(qd[2], t208, qd[1] * t195)),
-                ),
-            ),
-        );
-        let t595 = mul_add(
-            qd[6],
-            t542,
-            mul_add(
-                qd[5],
                 t414,
-                mul_add(qd[4], t315, mul_add(qd[3], t247, qd[2] * t212)),
+                prepared[78],
+                mul_add(t32, t150, mul_add(t35, t152, t17 * t97)),
             ),
         );
-        let t596 = mul_add(
-            qd[6],
+        let t515 = mul_add(-t4, t409, t5 * t501);
+        let t516 = mul_add(t5, t409, t4 * t501);
+        let t517 = mul_add(p.d3, t502, mul_add(-t4, t504, t5 * t503));
+        let t518 = mul_add(-p.a4, t516, mul_add(p.d3, t515, -t505));
+        let t519 = mul_add(-p.a4, t502, mul_add(t5, t504, t4 * t503));
+        let t520 = mul_add(-t4, t414, t5 * t506);
+        let t521 = mul_add(t5, t414, t4 * t506);
+        let t522 = mul_add(p.d3, t507, mul_add(-t4, t511, t5 * t508));
+        let t523 = mul_add(
+            -p.a4,
             t521,
-            mul_add(qd[5], t393, mul_add(qd[4], t292, qd[3] * t228)),
+            mul_add(p.d3, t520, mul_add(-p.a5, t414, t509 + t510)),
         );
-        let t597 = mul_add(qd[6], t545, mul_add(qd[5], t417, qd[4] * t318));
-        let t598 = mul_add(qd[6], t561, qd[5] * t434);
-        let t599 = qd[6] * t575;
-        let t600 = qd[5] * t165;
-        let t601 = 0.5 * t594;
-        let t602 = mul_add(
-            qd[6],
-            t201,
-            mul_add(
-                qd[5],
-                t200,
-                mul_add(
-                    qd[4],
-                    t199,
-                    mul_add(qd[3], t198, mul_add(qd[2], t197, qd[0] * t195)),
-                ),
-            ),
+        let t524 = mul_add(t5, t511, t4 * t508);
+        let t525 = mul_add(-p.a4, t507, t524);
+        let t526 = 0.5 * t519;
+        let t527 = mul_add(
+            0.5,
+            t524,
+            mul_add(-prepared[77], t507, mul_add(t34, t155, t14 * t153)),
         );
-        let t603 = mul_add(
-            qd[6],
-            t539,
-            mul_add(
-                qd[5],
-                t411,
-                mul_add(qd[4], t312, mul_add(qd[3], t244, qd[2] * t211)),
-            ),
-        );
-        let t604 = mul_add(2.0, qd[1] * t196, t602 + t603);
-        let t605 = t603 - t602;
-        let t606 = 0.5 * t604;
-        let t607 = 0.5 * t605;
-        let t608 = mul_add(
-            -t220,
-            qd[6],
-            mul_add(
-                -t218,
-                qd[5],
-                mul_add(
-                    -t216,
-                    qd[4],
-                    mul_add(-t214, qd[3], mul_add(qd[1], t211, qd[0] * t208)),
-                ),
-            ),
-        );
-        let t609 = mul_add(
-            qd[6],
-            t543,
-            mul_add(
-                qd[5],
-                t415,
-                mul_add(qd[4], t316, mul_add(qd[3], t248, qd[1] * t197)),
-            ),
-        );
-        let t610 = mul_add(-2.0, qd[2] * t0 * t115, t608 + t609);
-        let t611 = t609 - t608;
-        let t612 = 0.5 * t610;
-        let t613 = 0.5 * t611;
-        let t614 = mul_add(
-            qd[6],
-            t271,
-            mul_add(
-                qd[5],
-                t265,
-                mul_add(
-                    qd[4],
-                    t259,
-                    mul_add(qd[2], t248, mul_add(qd[1], t244, qd[0] * t241)),
-                ),
-            ),
-        );
-        let t615 = mul_add(
-            -t214,
-            qd[2],
-            mul_add(
-                qd[6],
-                t550,
-                mul_add(qd[5], t424, mul_add(qd[4], t322, qd[1] * t198)),
-            ),
-        );
-        let t616 = mul_add(2.0, qd[3] * t253, t614 + t615);
-        let t617 = t615 - t614;
-        let t618 = 0.5 * t616;
-        let t619 = 0.5 * t617;
-        let t620 = mul_add(
-            qd[6],
-            t351,
-            mul_add(
-                qd[5],
-                t338,
-                mul_add(
-                    qd[3],
-                    t322,
-                    mul_add(qd[2], t316, mul_add(qd[1], t312, qd[0] * t309)),
-                ),
-            ),
-        );
-        let t621 = mul_add(
-            -t216,
-            qd[2],
-            mul_add(
-                qd[6],
-                t559,
-                mul_add(qd[5], t432, mul_add(qd[3], t259, qd[1] * t199)),
-            ),
-        );
-        let t622 = mul_add(2.0, qd[4] * t331, t620 + t621);
-        let t623 = t621 - t620;
-        let t624 = 0.5 * t622;
-        let t625 = 0.5 * t623;
-        let t626 = mul_add(
-            qd[6],
-            t465,
-            mul_add(
-                qd[4],
-                t432,
-                mul_add(
-                    qd[3],
-                    t424,
-                    mul_add(qd[2], t415, mul_add(qd[1], t411, qd[0] * t408)),
-                ),
-            ),
-        );
-        let t627 = mul_add(
-            -t218,
-            qd[2],
-            mul_add(
-                qd[6],
-                t573,
-                mul_add(qd[4], t338, mul_add(qd[3], t265, qd[1] * t200)),
-            ),
-        );
-        let t628 = mul_add(2.0, qd[5] * t445, t626 + t627);
-        let t629 = t627 - t626;
-        let t630 = 0.5 * t628;
-        let t631 = 0.5 * t629;
-        let t632 = mul_add(
-            qd[5],
-            t573,
-            mul_add(
-                qd[4],
-                t559,
-                mul_add(
-                    qd[3],
-                    t550,
-                    mul_add(qd[2], t543, mul_add(qd[1], t539, qd[0] * t536)),
-                ),
-            ),
-        );
-        let t633 = mul_add(
-            -t220,
-            qd[2],
-            mul_add(
-                qd[5],
-                t465,
-                mul_add(qd[4], t351, mul_add(qd[3], t271, qd[1] * t201)),
-            ),
-        );
-        let t634 = mul_add(2.0, qd[6] * t591, t632 + t633);
-        let t635 = t633 - t632;
-        let t636 = 0.5 * t634;
-        let t637 = 0.5 * t635;
-        let t638 = 0.5 * t595;
-        let t639 = t211 - t197;
-        let t640 = mul_add(
-            qd[6],
-            t190,
-            mul_add(
-                qd[5],
-                t162,
-                mul_add(
-                    qd[4],
-                    t144,
-                    mul_add(qd[3], t131, mul_add(qd[1], t212, qd[0] * t639)),
-                ),
-            ),
-        );
-        let t641 = mul_add(
-            qd[6],
-            t544,
-            mul_add(qd[5], t416, mul_add(qd[4], t317, qd[3] * t249)),
-        );
-        let t642 = mul_add(2.0, qd[2] * t111, t640 + t641);
-        let t643 = t641 - t640;
-        let t644 = 0.5 * t642;
-        let t645 = 0.5 * t643;
-        let t646 = t244 - t198;
-        let t647 = mul_add(
-            qd[6],
-            t272,
-            mul_add(
-                qd[5],
-                t266,
-                mul_add(
-                    qd[4],
-                    t260,
-                    mul_add(qd[2], t249, mul_add(qd[1], t247, qd[0] * t646)),
-                ),
-            ),
-        );
-        let t648 = mul_add(
-            qd[6],
+        let t528 = mul_add(-t2, t518, t3 * t517);
+        let t529 = mul_add(t3, t518, t2 * t517);
+        let t530 = mul_add(-t2, t523, t3 * t522);
+        let t531 = 0.5 * t529;
+        let t532 = mul_add(t3, t523, t2 * t522);
+        let t533 = mul_add(0.5, t532, mul_add(-qd[0], t0 * t156, -t12 * t157));
+        let t534 = mul_add(-t0, t528, t1 * t519);
+        let t535 = 0.5 * t534;
+        let t536 = mul_add(-t0, t530, t1 * t525);
+        let t537 = 0.5 * t536;
+        let t538 = 0.5 * t427;
+        let t539 = mul_add(-t8, t431, t9 * t430);
+        let t540 = mul_add(t9, t431, t8 * t430);
+        let t541 = mul_add(t9, t424, t8 * t421);
+        let t542 = mul_add(p.d5, t434, mul_add(-t8, t424, t9 * t421));
+        let t543 = mul_add(p.d5, t539, -t427);
+        let t544 = mul_add(-t8, t439, t9 * t438);
+        let t545 = mul_add(t9, t439, t8 * t438);
+        let t546 = t8 * t436;
+        let t547 = t9 * t437;
+        let t548 = mul_add(p.d5, t440, mul_add(-t8, t437, t9 * t436));
+        let t549 = mul_add(p.d5, t544, mul_add(2.0, t23 * t64, t426 - t425 - t274));
+        let t550 = 0.5 * t541;
+        let t551 = t546 + t547;
+        let t552 = mul_add(
+            0.5,
             t551,
-            mul_add(qd[5], t425, mul_add(qd[4], t323, qd[2] * t131)),
+            mul_add(t158, t185, mul_add(t37, t160, t20 * t75)),
         );
-        let t649 = mul_add(2.0, qd[3] * t254, t647 + t648);
-        let t650 = t648 - t647;
-        let t651 = 0.5 * t649;
-        let t652 = 0.5 * t650;
-        let t653 = t312 - t199;
-        let t654 = mul_add(
-            qd[6],
-            t352,
+        let t553 = mul_add(t6, t434, t7 * t539);
+        let t554 = mul_add(-t6, t539, t7 * t434);
+        let t555 = mul_add(-t6, t543, t7 * t542);
+        let t556 = mul_add(-p.a5, t554, t541);
+        let t557 = mul_add(p.a5, t540, mul_add(-t7, t543, -t6 * t542));
+        let t558 = mul_add(t6, t440, t7 * t544);
+        let t559 = mul_add(-t6, t544, t7 * t440);
+        let t560 = mul_add(-t6, t549, t7 * t548);
+        let t561 = t6 * t548;
+        let t562 = t7 * t549;
+        let t563 = mul_add(-p.a5, t559, t546 + t547);
+        let t564 = 0.5 * t557;
+        let t565 = -t561 - t562;
+        let t566 = mul_add(
+            0.5,
+            t565,
             mul_add(
-                qd[5],
-                t339,
+                prepared[78],
+                t545,
                 mul_add(
-                    qd[3],
-                    t323,
-                    mul_add(qd[2], t317, mul_add(qd[1], t315, qd[0] * t653)),
+                    t36,
+                    t159,
+                    mul_add(t7, t32 * t158, mul_add(t35, t162, t17 * t161)),
                 ),
             ),
         );
-        let t655 = mul_add(
-            qd[6],
-            t560,
-            mul_add(qd[5], t433, mul_add(qd[3], t260, qd[2] * t144)),
+        let t567 = mul_add(-t4, t540, t5 * t553);
+        let t568 = mul_add(t5, t540, t4 * t553);
+        let t569 = mul_add(p.d3, t554, mul_add(-t4, t556, t5 * t555));
+        let t570 = mul_add(-p.a4, t568, mul_add(p.d3, t567, -t557));
+        let t571 = mul_add(-p.a4, t554, mul_add(t5, t556, t4 * t555));
+        let t572 = mul_add(-t4, t545, t5 * t558);
+        let t573 = mul_add(t5, t545, t4 * t558);
+        let t574 = mul_add(p.d3, t559, mul_add(-t4, t563, t5 * t560));
+        let t575 = mul_add(
+            -p.a4,
+            t573,
+            mul_add(p.d3, t572, mul_add(-p.a5, t545, t561 + t562)),
         );
-        let t656 = mul_add(2.0, qd[4] * t332, t654 + t655);
-        let t657 = t655 - t654;
-        let t658 = 0.5 * t656;
-        let t659 = 0.5 * t657;
-        let t660 = t411 - t200;
-        let t661 = mul_add(
-            qd[6],
-            t466,
+        let t576 = mul_add(t5, t563, t4 * t560);
+        let t577 = mul_add(-p.a4, t559, t576);
+        let t578 = 0.5 * t571;
+        let t579 = mul_add(
+            0.5,
+            t576,
+            mul_add(-prepared[77], t559, mul_add(t34, t166, t14 * t165)),
+        );
+        let t580 = mul_add(-t2, t570, t3 * t569);
+        let t581 = mul_add(t3, t570, t2 * t569);
+        let t582 = mul_add(-t2, t575, t3 * t574);
+        let t583 = 0.5 * t581;
+        let t584 = mul_add(t3, t575, t2 * t574);
+        let t585 = mul_add(0.5, t584, mul_add(-qd[0], t0 * t167, -t12 * t168));
+        let t586 = mul_add(-t0, t580, t1 * t571);
+        let t587 = 0.5 * t586;
+        let t588 = mul_add(-t0, t582, t1 * t577);
+        let t589 = 0.5 * t588;
+        let t590 = 0.5 * t452;
+        let t591 = mul_add(-t11, prepared[80], t10 * prepared[79]);
+        let t592 = t27 * t591;
+        let t593 = mul_add(-t11, prepared[79], -t10 * prepared[80]);
+        let t594 = t27 * t593;
+        let t595 = mul_add(-t10, t449, t11 * t447);
+        let t596 = mul_add(-p.a7, t594, -t452);
+        let t597 = mul_add(-p.a7, t453, mul_add(t11, t449, t10 * t447));
+        let t598 = mul_add(-t10, t455, t11 * t454);
+        let t599 = t10 * t454;
+        let t600 = t11 * t455;
+        let t601 = 0.5 * t597;
+        let t602 = t599 + t600;
+        let t603 = mul_add(
+            0.5,
+            t602,
             mul_add(
-                qd[4],
-                t433,
+                -t458,
+                prepared[81],
+                mul_add(t169, t189, mul_add(t38, t170, t23 * t52)),
+            ),
+        );
+        let t604 = mul_add(t8, t453, t9 * t592);
+        let t605 = mul_add(-t9, t453, t8 * t592);
+        let t606 = mul_add(t9, t596, t8 * t595);
+        let t607 = mul_add(p.d5, t594, mul_add(-t8, t596, t9 * t595));
+        let t608 = mul_add(p.d5, t604, -t597);
+        let t609 = mul_add(t8, t457, t9 * t598);
+        let t610 = t8 * t598;
+        let t611 = t9 * t457;
+        let t612 = mul_add(p.d5, t8, p.a7);
+        let t613 = mul_add(t458, t612, -t599 - t600);
+        let t614 = 0.5 * t606;
+        let t615 = t610 - t611;
+        let t616 = mul_add(
+            0.5,
+            t615,
+            mul_add(-t42, t204, mul_add(t9, t169 * t185, mul_add(t37, t172, t20 * t171))),
+        );
+        let t617 = mul_add(t6, t594, t7 * t604);
+        let t618 = mul_add(-t6, t604, t7 * t594);
+        let t619 = mul_add(-t6, t608, t7 * t607);
+        let t620 = mul_add(-p.a5, t618, t606);
+        let t621 = mul_add(p.a5, t605, mul_add(-t7, t608, -t6 * t607));
+        let t622 = mul_add(-t6, t613, t7 * t609);
+        let t623 = t6 * t609;
+        let t624 = t7 * t613;
+        let t625 = mul_add(p.a5, t6 * t8 * t458, t610 - t611);
+        let t626 = 0.5 * t621;
+        let t627 = -t623 - t624;
+        let t628 = mul_add(
+            0.5,
+            t627,
+            mul_add(
+                -t9,
+                t458 * prepared[78],
                 mul_add(
-                    qd[3],
-                    t425,
-                    mul_add(qd[2], t416, mul_add(qd[1], t414, qd[0] * t660)),
+                    t8,
+                    t36 * t169,
+                    mul_add(t32, t173, mul_add(t35, t176, t17 * t175)),
                 ),
             ),
         );
-        let t662 = mul_add(
-            qd[6],
-            t574,
-            mul_add(qd[4], t339, mul_add(qd[3], t266, qd[2] * t162)),
+        let t629 = mul_add(-t4, t605, t5 * t617);
+        let t630 = mul_add(t5, t605, t4 * t617);
+        let t631 = mul_add(p.d3, t618, mul_add(-t4, t620, t5 * t619));
+        let t632 = mul_add(-p.a4, t630, mul_add(p.d3, t629, -t621));
+        let t633 = mul_add(-p.a4, t618, mul_add(t5, t620, t4 * t619));
+        let t634 = mul_add(t4, t9, t5 * t7 * t8);
+        let t635 = t458 * t634;
+        let t636 = mul_add(-t5, t9, t4 * t7 * t8);
+        let t637 = t458 * t636;
+        let t638 = mul_add(-p.d3, t6 * t8 * t458, mul_add(-t4, t625, t5 * t622));
+        let t639 = mul_add(
+            -p.a4,
+            t637,
+            mul_add(p.d3, t635, mul_add(p.a5, t9 * t458, t623 + t624)),
         );
-        let t663 = mul_add(2.0, qd[5] * t446, t661 + t662);
-        let t664 = t662 - t661;
-        let t665 = 0.5 * t663;
-        let t666 = 0.5 * t664;
-        let t667 = t539 - t201;
-        let t668 = mul_add(
-            qd[5],
-            t574,
-            mul_add(
-                qd[4],
-                t560,
-                mul_add(
-                    qd[3],
-                    t551,
-                    mul_add(qd[2], t544, mul_add(qd[1], t542, qd[0] * t667)),
-                ),
-            ),
+        let t640 = mul_add(t5, t625, t4 * t622);
+        let t641 = mul_add(p.a4, t6 * t8 * t458, t640);
+        let t642 = 0.5 * t633;
+        let t643 = mul_add(
+            0.5,
+            t640,
+            mul_add(t6, t8 * t458 * prepared[77], mul_add(t34, t180, t14 * t179)),
         );
-        let t669 = mul_add(
-            qd[5],
-            t466,
-            mul_add(qd[4], t352, mul_add(qd[3], t272, qd[2] * t190)),
-        );
-        let t670 = mul_add(2.0, qd[6] * t592, t668 + t669);
-        let t671 = t669 - t668;
-        let t672 = 0.5 * t670;
-        let t673 = 0.5 * t671;
-        let t674 = 0.5 * t596;
-        let t675 = t214 + t248;
-        let t676 = -t131 - t243;
-        let t677 = mul_add(
-            qd[6],
-            t183,
-            mul_add(
-                qd[5],
-                t155,
-                mul_add(
-                    qd[4],
-                    t136,
-                    mul_add(qd[2], t228, mul_add(qd[1], t676, qd[0] * t675)),
-                ),
-            ),
-        );
-        let t678 = mul_add(qd[6], t546, mul_add(qd[5], t418, qd[4] * t319));
-        let t679 = mul_add(2.0, qd[3] * t89, t677 + t678);
-        let t680 = t678 - t677;
-        let t681 = 0.5 * t679;
-        let t682 = 0.5 * t680;
-        let t683 = t216 + t316;
-        let t684 = -t144 - t311;
-        let t685 = mul_add(
-            qd[6],
-            t349,
-            mul_add(
-                qd[5],
-                t336,
-                mul_add(
-                    qd[3],
-                    t319,
-                    mul_add(qd[2], t292, mul_add(qd[1], t684, qd[0] * t683)),
-                ),
-            ),
-        );
-        let t686 = mul_add(qd[6], t557, mul_add(qd[5], t430, qd[3] * t136));
-        let t687 = mul_add(2.0, qd[4] * t329, t685 + t686);
-        let t688 = t686 - t685;
-        let t689 = 0.5 * t687;
-        let t690 = 0.5 * t688;
-        let t691 = t218 + t415;
-        let t692 = -t162 - t410;
-        let t693 = mul_add(
-            qd[6],
-            t463,
-            mul_add(
-                qd[4],
-                t430,
-                mul_add(
-                    qd[3],
-                    t418,
-                    mul_add(qd[2], t393, mul_add(qd[1], t692, qd[0] * t691)),
-                ),
-            ),
-        );
-        let t694 = mul_add(qd[6], t571, mul_add(qd[4], t336, qd[3] * t155));
-        let t695 = mul_add(2.0, qd[5] * t443, t693 + t694);
-        let t696 = t694 - t693;
-        let t697 = 0.5 * t695;
-        let t698 = 0.5 * t696;
-        let t699 = t220 + t543;
-        let t700 = -t190 - t538;
-        let t701 = mul_add(
-            qd[5],
-            t571,
-            mul_add(
-                qd[4],
-                t557,
-                mul_add(
-                    qd[3],
-                    t546,
-                    mul_add(qd[2], t521, mul_add(qd[1], t700, qd[0] * t699)),
-                ),
-            ),
-        );
-        let t702 = mul_add(qd[5], t463, mul_add(qd[4], t349, qd[3] * t183));
-        let t703 = mul_add(2.0, qd[6] * t589, t701 + t702);
-        let t704 = t702 - t701;
-        let t705 = 0.5 * t703;
-        let t706 = 0.5 * t704;
-        let t707 = 0.5 * t597;
-        let t708 = t322 - t259;
-        let t709 = t323 - t260;
-        let t710 = t319 - t136;
-        let t711 = mul_add(
-            qd[6],
-            t342,
-            mul_add(
-                qd[5],
-                t333,
-                mul_add(
-                    qd[3],
-                    t318,
-                    mul_add(qd[2], t710, mul_add(qd[1], t709, qd[0] * t708)),
-                ),
-            ),
-        );
-        let t712 = mul_add(qd[6], t506, qd[5] * t374);
-        let t713 = mul_add(2.0, qd[4] * t279, t711 + t712);
-        let t714 = t712 - t711;
-        let t715 = 0.5 * t713;
-        let t716 = 0.5 * t714;
-        let t717 = t424 - t265;
-        let t718 = t425 - t266;
-        let t719 = t418 - t155;
-        let t720 = mul_add(
-            qd[6],
-            t454,
-            mul_add(
-                qd[4],
-                t374,
-                mul_add(
-                    qd[3],
-                    t417,
-                    mul_add(qd[2], t719, mul_add(qd[1], t718, qd[0] * t717)),
-                ),
-            ),
-        );
-        let t721 = mul_add(qd[6], t567, qd[4] * t333);
-        let t722 = mul_add(2.0, qd[5] * t438, t720 + t721);
-        let t723 = t721 - t720;
-        let t724 = 0.5 * t722;
-        let t725 = 0.5 * t723;
-        let t726 = t550 - t271;
-        let t727 = t551 - t272;
-        let t728 = t546 - t183;
-        let t729 = mul_add(
-            qd[5],
-            t567,
-            mul_add(
-                qd[4],
-                t506,
-                mul_add(
-                    qd[3],
-                    t545,
-                    mul_add(qd[2], t728, mul_add(qd[1], t727, qd[0] * t726)),
-                ),
-            ),
-        );
-        let t730 = mul_add(qd[5], t454, qd[4] * t342);
-        let t731 = mul_add(2.0, qd[6] * t584, t729 + t730);
-        let t732 = t730 - t729;
-        let t733 = 0.5 * t731;
-        let t734 = 0.5 * t732;
-        let t735 = 0.5 * t598;
-        let t736 = t432 - t338;
-        let t737 = t433 - t339;
-        let t738 = t430 - t336;
-        let t739 = t148 + t374;
-        let t740 = mul_add(
-            qd[6],
-            t165,
-            mul_add(
-                qd[4],
-                t434,
-                mul_add(
-                    qd[3],
-                    t739,
-                    mul_add(qd[2], t738, mul_add(qd[1], t737, qd[0] * t736)),
-                ),
-            ),
-        );
-        let t741 = mul_add(2.0, qd[5] * t40, t599 + t740);
-        let t742 = t599 - t740;
-        let t743 = 0.5 * t741;
-        let t744 = 0.5 * t742;
-        let t745 = t559 - t351;
-        let t746 = t560 - t352;
-        let t747 = t556 - t348;
-        let t748 = t174 + t506;
-        let t749 = mul_add(
-            qd[5],
-            t575,
-            mul_add(
-                qd[4],
-                t561,
-                mul_add(
-                    qd[3],
-                    t748,
-                    mul_add(qd[2], t747, mul_add(qd[1], t746, qd[0] * t745)),
-                ),
-            ),
-        );
-        let t750 = mul_add(2.0, qd[6] * t593, t600 + t749);
-        let t751 = t600 - t749;
-        let t752 = 0.5 * t750;
-        let t753 = 0.5 * t751;
-        let t754 = 0.5 * qd[6] * t562;
-        let t755 = t573 - t465;
-        let t756 = t574 - t466;
-        let t757 = t570 - t462;
-        let t758 = t566 - t453;
-        let t759 = t575 - t165;
-        let t760 = mul_add(
-            qd[5],
-            t562,
-            mul_add(
-                qd[4],
-                t759,
-                mul_add(
-                    qd[3],
-                    t758,
-                    mul_add(qd[2], t757, mul_add(qd[1], t756, qd[0] * t755)),
-                ),
-            ),
-        );
-        let t761 = mul_add(2.0, qd[6] * t17, t760);
-        let t762 = -t760;
-        let t763 = 0.5 * t761;
-        let t764 = 0.5 * t762;
-        out[(0, 0)] = t601;
-        out[(0, 1)] = t606;
-        out[(0, 2)] = t612;
-        out[(0, 3)] = t618;
-        out[(0, 4)] = t624;
-        out[(0, 5)] = t630;
-        out[(0, 6)] = t636;
-        out[(1, 0)] = t607;
-        out[(1, 1)] = t638;
-        out[(1, 2)] = t644;
-        out[(1, 3)] = t651;
-        out[(1, 4)] = t658;
-        out[(1, 5)] = t665;
-        out[(1, 6)] = t672;
-        out[(2, 0)] = t613;
-        out[(2, 1)] = t645;
-        out[(2, 2)] = t674;
-        out[(2, 3)] = t681;
-        out[(2, 4)] = t689;
-        out[(2, 5)] = t697;
-        out[(2, 6)] = t705;
-        out[(3, 0)] = t619;
-        out[(3, 1)] = t652;
-        out[(3, 2)] = t682;
-        out[(3, 3)] = t707;
-        out[(3, 4)] = t715;
-        out[(3, 5)] = t724;
-        out[(3, 6)] = t733;
-        out[(4, 0)] = t625;
-        out[(4, 1)] = t659;
-        out[(4, 2)] = t690;
-        out[(4, 3)] = t716;
-        out[(4, 4)] = t735;
-        out[(4, 5)] = t743;
-        out[(4, 6)] = t752;
-        out[(5, 0)] = t631;
-        out[(5, 1)] = t666;
-        out[(5, 2)] = t698;
-        out[(5, 3)] = t725;
-        out[(5, 4)] = t744;
-        out[(5, 5)] = t754;
-        out[(5, 6)] = t763;
-        out[(6, 0)] = t637;
-        out[(6, 1)] = t673;
-        out[(6, 2)] = t706;
-        out[(6, 3)] = t734;
-        out[(6, 4)] = t753;
-        out[(6, 5)] = t764;
-        out[(6, 6)] = 0.0;
+        let t644 = mul_add(-t2, t632, t3 * t631);
+        let t645 = mul_add(t3, t632, t2 * t631);
+        let t646 = mul_add(-t2, t639, t3 * t638);
+        let t647 = 0.5 * t645;
+        let t648 = mul_add(t3, t639, t2 * t638);
+        let t649 = mul_add(0.5, t648, mul_add(-qd[0], t0 * t181, -t12 * t182));
+        let t650 = mul_add(-t0, t644, t1 * t633);
+        let t651 = 0.5 * t650;
+        let t652 = mul_add(-t0, t646, t1 * t641);
+        let t653 = 0.5 * t652;
+        out[(0, 0)] = t459;
+        out[(0, 1)] = t462;
+        out[(0, 2)] = t473;
+        out[(0, 3)] = t497;
+        out[(0, 4)] = t535;
+        out[(0, 5)] = t587;
+        out[(0, 6)] = t651;
+        out[(1, 0)] = t464;
+        out[(1, 1)] = t460;
+        out[(1, 2)] = t469;
+        out[(1, 3)] = t493;
+        out[(1, 4)] = t531;
+        out[(1, 5)] = t583;
+        out[(1, 6)] = t647;
+        out[(2, 0)] = t475;
+        out[(2, 1)] = t471;
+        out[(2, 2)] = t465;
+        out[(2, 3)] = t488;
+        out[(2, 4)] = t526;
+        out[(2, 5)] = t578;
+        out[(2, 6)] = t642;
+        out[(3, 0)] = t499;
+        out[(3, 1)] = t495;
+        out[(3, 2)] = t489;
+        out[(3, 3)] = t476;
+        out[(3, 4)] = t512;
+        out[(3, 5)] = t564;
+        out[(3, 6)] = t626;
+        out[(4, 0)] = t537;
+        out[(4, 1)] = t533;
+        out[(4, 2)] = t527;
+        out[(4, 3)] = t514;
+        out[(4, 4)] = t500;
+        out[(4, 5)] = t550;
+        out[(4, 6)] = t614;
+        out[(5, 0)] = t589;
+        out[(5, 1)] = t585;
+        out[(5, 2)] = t579;
+        out[(5, 3)] = t566;
+        out[(5, 4)] = t552;
+        out[(5, 5)] = t538;
+        out[(5, 6)] = t601;
+        out[(6, 0)] = t653;
+        out[(6, 1)] = t649;
+        out[(6, 2)] = t643;
+        out[(6, 3)] = t628;
+        out[(6, 4)] = t616;
+        out[(6, 5)] = t603;
+        out[(6, 6)] = t590;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
     fn joint_space_terms_into(
@@ -4073,1247 +3764,914 @@ impl CoriolisMatrix<7> for Panda {
         let t19 = mul_add(-t8, t16, t9 * t15);
         let t20 = mul_add(-t10, t17, t11 * t18);
         let t21 = mul_add(-t11, t17, -t10 * t18);
-        let t22 = mul_add(-t10, prepared[1], t11 * prepared[0]);
-        let t23 = mul_add(t11, prepared[1], t10 * prepared[0]);
-        let t24 = t10 * prepared[3];
-        let t25 = mul_add(t11, prepared[2], -t24);
-        let t26 = t11 * prepared[3];
-        let t27 = mul_add(-t10, prepared[5], t11 * prepared[4]);
-        let t28 = mul_add(t10, prepared[2], t26);
-        let t29 = mul_add(t11, prepared[5], t10 * prepared[4]);
-        let t30 = t11 * t25;
-        let t31 = t24 * t11;
-        let t32 = -t29;
-        let t33 = p.a7 * t22;
-        let t34 = t22 * prepared[6];
-        let t35 = t34 + prepared[7];
-        let t36 = prepared[8] + t22;
-        let t37 = t30 - t31 + prepared[9];
-        let t38 = mul_add(t10, t28, t31 + t34 + prepared[10]);
-        let t39 = prepared[11] - t27;
-        let t40 = mul_add(t26, t11, t10 * t25);
-        let t41 = mul_add(-p.a7, t23, prepared[12] + t40);
-        let t42 = prepared[13] - t29;
-        let t43 = t9 * t36;
-        let t44 = mul_add(-t8, prepared[14], t43);
-        let t45 = t8 * t36;
-        let t46 = mul_add(t9, prepared[14], t45);
-        let t47 = t8 * t39;
-        let t48 = mul_add(t9, t37, -t47);
-        let t49 = t9 * t39;
-        let t50 = mul_add(-t8, t35, t49);
-        let t51 = mul_add(-t8, t42, t9 * t41);
-        let t52 = mul_add(t8, t37, t49);
-        let t53 = mul_add(t9, t35, t47);
-        let t54 = mul_add(t9, t42, t8 * t41);
-        let t55 = -t54;
-        let t56 = t46 * prepared[15];
-        let t57 = t56 + t38;
-        let t58 = prepared[16] + t44;
-        let t59 = prepared[17] - t23;
-        let t60 = mul_add(-t8, t50, t9 * t48);
-        let t61 = t56 + prepared[18] + t60;
-        let t62 = mul_add(t9, t53, mul_add(t8, t52, prepared[19]));
-        let t63 = prepared[20] - t51;
-        let t64 = mul_add(t9, t50, t8 * t48);
-        let t65 = mul_add(-p.d5, t44, prepared[21] + t64);
-        let t66 = mul_add(p.d5, t23, prepared[22] - t54);
-        let t67 = t7 * t58;
-        let t68 = mul_add(-t6, t59, t67);
-        let t69 = t6 * t58;
-        let t70 = mul_add(-t7, t59, -t69);
-        let t71 = t6 * t63;
-        let t72 = mul_add(t7, t61, -t71);
-        let t73 = t7 * t63;
-        let t74 = mul_add(-t6, t57, t73);
-        let t75 = mul_add(-t6, t66, t7 * t65);
-        let t76 = mul_add(-t6, t61, -t73);
-        let t77 = mul_add(-t7, t57, -t71);
-        let t78 = mul_add(-t7, t66, -t6 * t65);
-        let t79 = t68 * prepared[23];
-        let t80 = t79 + t62;
-        let t81 = prepared[24] + t68;
-        let t82 = prepared[25] + t46;
-        let t83 = mul_add(-t6, t74, t7 * t72);
-        let t84 = prepared[26] + t83;
-        let t85 = mul_add(-t7, t77, -t6 * t76);
-        let t86 = t79 + prepared[27] + t85;
-        let t87 = mul_add(-p.a5, t46, prepared[28] + t75);
-        let t88 = mul_add(-t7, t74, -t6 * t72);
-        let t89 = mul_add(-p.a5, t70, prepared[29] + t88);
-        let t90 = prepared[30] + t78;
-        let t91 = t5 * t81;
-        let t92 = mul_add(-t4, t82, t91);
-        let t93 = t4 * t81;
-        let t94 = mul_add(t5, t82, t93);
-        let t95 = t4 * t87;
-        let t96 = mul_add(t5, t84, -t95);
-        let t97 = t5 * t87;
-        let t98 = mul_add(-t4, t80, t97);
-        let t99 = mul_add(-t4, t90, t5 * t89);
-        let t100 = mul_add(t4, t84, t97);
-        let t101 = mul_add(t5, t80, t95);
-        let t102 = mul_add(t5, t90, t4 * t89);
-        let t103 = -t102;
-        let t104 = t92 * prepared[31];
-        let t105 = t94 * prepared[32];
-        let t106 = t104 + t105 + t86;
-        let t107 = p.a4 * t70;
-        let t108 = p.d3 * t70;
-        let t109 = prepared[33] + t92;
-        let t110 = prepared[34] - t70;
-        let t111 = mul_add(-t4, t98, t5 * t96);
-        let t112 = t105 + prepared[35] + t111;
-        let t113 = mul_add(t5, t101, mul_add(t4, t100, t104 + prepared[36]));
-        let t114 = t107 + prepared[37] - t99;
-        let t115 = mul_add(t5, t98, t4 * t96);
-        let t116 = mul_add(-p.d3, t92, mul_add(-p.a4, t94, prepared[38] + t115));
-        let t117 = t108 + prepared[39] - t102;
-        let t118 = t2 * t114;
-        let t119 = mul_add(t3, t112, -t118);
-        let t120 = t3 * t114;
-        let t121 = mul_add(-t2, t106, t120);
-        let t122 = mul_add(-t2, t117, t3 * t116);
-        let t123 = mul_add(t2, t112, t120);
-        let t124 = mul_add(t3, t106, t118);
-        let t125 = mul_add(t3, t117, t2 * t116);
-        let t126 = -t125;
-        let t127 = mul_add(-t2, t110, mul_add(t3, t109, prepared[40]));
-        let t128 = prepared[41] - t94;
-        let t129 = mul_add(-t2, t121, t3 * t119);
-        let t130 = prepared[42] + t129;
-        let t131 = mul_add(t3, t124, mul_add(t2, t123, prepared[43]));
-        let t132 = prepared[44] - t122;
-        let t133 = mul_add(t3, t121, t2 * t119);
-        let t134 = prepared[45] + t133;
-        let t135 = prepared[46] - t125;
-        let t136 = t0 * t132;
-        let t137 = t1 * t132;
-        let t138 = t0 * t113;
-        let t139 = mul_add(-t0, t130, -t137);
-        let t140 = t1 * t113;
-        let t141 = -t136 - t140;
-        let t142 = mul_add(-t1, t135, -t0 * t134);
-        let t143 = mul_add(-t1, t141, mul_add(-t0, t139, prepared[47]));
-        let t144 = mul_add(-t0, t122, t140);
-        let t145 = prepared[48] - t46;
-        let t146 = mul_add(t5, t145, -t93);
-        let t147 = mul_add(t4, t145, t91);
-        let t148 = mul_add(-p.a4, t147, mul_add(p.d3, t146, -t86));
-        let t149 = mul_add(-t2, t148, t3 * t99);
-        let t150 = mul_add(t3, t148, t2 * t99);
-        let t151 = mul_add(-t0, t149, t1 * t102);
-        let t152 = prepared[49] + t23;
-        let t153 = mul_add(t7, t152, -t69);
-        let t154 = mul_add(-t6, t152, -t67);
-        let t155 = mul_add(-p.a5, t154, t62);
-        let t156 = mul_add(-t4, t155, t5 * t75);
-        let t157 = p.d3 * t154;
-        let t158 = p.a4 * t154;
-        let t159 = t157 + t156;
-        let t160 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t161 = mul_add(t153, t160, -t78);
-        let t162 = mul_add(t5, t155, t4 * t75);
-        let t163 = t162 - t158;
-        let t164 = mul_add(-t2, t161, t3 * t159);
-        let t165 = mul_add(t3, t161, t2 * t159);
-        let t166 = mul_add(-t0, t164, t1 * t163);
-        let t167 = mul_add(t9, prepared[50], -t45);
-        let t168 = mul_add(t8, prepared[50], t43);
-        let t169 = mul_add(p.d5, t167, -t38);
-        let t170 = mul_add(-t6, t169, t7 * t51);
-        let t171 = mul_add(-t7, t169, -t6 * t51);
-        let t172 = mul_add(p.a5, t6 * t167, t54);
-        let t173 = mul_add(p.a5, t168, t171);
-        let t174 = t5 * t7 * t167;
-        let t175 = mul_add(-t4, t168, t174);
-        let t176 = t4 * t7 * t167;
-        let t177 = mul_add(t5, t168, t176);
-        let t178 = mul_add(-t4, t172, t5 * t170);
-        let t179 = p.d3 * t6 * t167;
-        let t180 = p.a4 * t6 * t167;
-        let t181 = t178 - t179;
-        let t182 = mul_add(-p.a4, t177, mul_add(p.d3, t175, -t173));
-        let t183 = mul_add(t5, t172, t4 * t170);
-        let t184 = t180 + t183;
-        let t185 = mul_add(-t2, t182, t3 * t181);
-        let t186 = mul_add(t3, t182, t2 * t181);
-        let t187 = mul_add(-t0, t185, t1 * t184);
-        let t188 = -t23;
-        let t189 = prepared[51] - t33;
-        let t190 = mul_add(-t8, t189, t9 * t27);
-        let t191 = mul_add(t9, t189, t8 * t27);
-        let t192 = p.d5 * t22;
-        let t193 = p.d5 * t9 * t188;
-        let t194 = t192 + t190;
-        let t195 = t193 - t29;
-        let t196 = t7 * t9 * t188;
-        let t197 = mul_add(t6, t22, t196);
-        let t198 = t6 * t9 * t188;
-        let t199 = mul_add(t7, t22, -t198);
-        let t200 = mul_add(-t6, t195, t7 * t194);
-        let t201 = mul_add(-t7, t195, -t6 * t194);
-        let t202 = p.a5 * t8 * t188;
-        let t203 = mul_add(-p.a5, t199, t191);
-        let t204 = t202 + t201;
-        let t205 = t4 * t8 * t188;
-        let t206 = mul_add(t5, t197, -t205);
-        let t207 = t5 * t8 * t188;
-        let t208 = mul_add(t4, t197, t207);
-        let t209 = mul_add(-t4, t203, t5 * t200);
-        let t210 = p.d3 * t199;
-        let t211 = p.a4 * t199;
-        let t212 = t210 + t209;
-        let t213 = mul_add(-p.a4, t208, mul_add(p.d3, t206, -t204));
-        let t214 = mul_add(t5, t203, t4 * t200);
-        let t215 = t214 - t211;
-        let t216 = mul_add(-t2, t213, t3 * t212);
-        let t217 = mul_add(t3, t213, t2 * t212);
-        let t218 = mul_add(-t0, t216, t1 * t215);
-        let t219 = mul_add(-t20, prepared[1], t21 * prepared[0]);
-        let t220 = mul_add(-t18, prepared[14], t19 * t36);
-        let t221 = mul_add(-t16, t59, t17 * t58);
-        let t222 = mul_add(-t13, t82, t15 * t81);
-        let t223 = mul_add(t3, t110, t2 * t109);
-        let t224 = t0 * t223;
+        let t22 = qd[0] * t1;
+        let t23 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
+        let t24 = mul_add(qd[1], t3, qd[0] * t0 * t2);
+        let t25 = qd[2] + t22;
+        let t26 = mul_add(t4, t25, t5 * t23);
+        let t27 = mul_add(-t4, t23, t5 * t25);
+        let t28 = qd[3] - t24;
+        let t29 = mul_add(-t6, t28, t7 * t26);
+        let t30 = mul_add(-t7, t28, -t6 * t26);
+        let t31 = qd[4] + t27;
+        let t32 = mul_add(t8, t31, t9 * t29);
+        let t33 = mul_add(-t8, t29, t9 * t31);
+        let t34 = qd[5] - t30;
+        let t35 = mul_add(t10, t34, t11 * t32);
+        let t36 = mul_add(-t10, t32, t11 * t34);
+        let t37 = qd[6] - t33;
+        let t38 = mul_add(-p.d3, t23, p.a4 * t25);
+        let t39 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t40 = t24 * t39;
+        let t41 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t42 = t24 * t41;
+        let t43 = mul_add(p.a5, t28, t42);
+        let t44 = -t23;
+        let t45 = -t26;
+        let t46 = -t40;
+        let t47 = -t29;
+        let t48 = -t32;
+        let t49 = -t35;
+        let t50 = t11 * prepared[0];
+        let t51 = t10 * prepared[1];
+        let t52 = t50 - t51;
+        let t53 = t10 * prepared[0];
+        let t54 = t11 * prepared[1];
+        let t55 = t53 + t54;
+        let t56 = t11 * prepared[2];
+        let t57 = t10 * prepared[3];
+        let t58 = t56 - t57;
+        let t59 = t11 * prepared[3];
+        let t60 = t11 * prepared[4];
+        let t61 = t10 * prepared[5];
+        let t62 = t60 - t61;
+        let t63 = t10 * prepared[2];
+        let t64 = t59 + t63;
+        let t65 = t10 * prepared[4];
+        let t66 = t11 * prepared[5];
+        let t67 = t65 + t66;
+        let t68 = t57 * t11;
+        let t69 = t52 * prepared[6];
+        let t70 = t69 + prepared[7];
+        let t71 = prepared[8] + t52;
+        let t72 = mul_add(t11, t58, prepared[9] - t68);
+        let t73 = mul_add(t10, t64, t68 + t69 + prepared[10]);
+        let t74 = prepared[11] - t62;
+        let t75 = mul_add(
+            -p.a7,
+            t55,
+            mul_add(t59, t11, mul_add(t10, t58, prepared[12])),
+        );
+        let t76 = prepared[13] - t67;
+        let t77 = t9 * t71;
+        let t78 = mul_add(-t8, prepared[14], t77);
+        let t79 = t8 * t71;
+        let t80 = mul_add(t9, prepared[14], t79);
+        let t81 = t8 * t74;
+        let t82 = mul_add(t9, t72, -t81);
+        let t83 = t9 * t74;
+        let t84 = mul_add(-t8, t70, t83);
+        let t85 = mul_add(-t8, t76, t9 * t75);
+        let t86 = mul_add(t8, t72, t83);
+        let t87 = mul_add(t9, t70, t81);
+        let t88 = mul_add(t9, t76, t8 * t75);
+        let t89 = t80 * prepared[15];
+        let t90 = t89 + t73;
+        let t91 = prepared[16] + t78;
+        let t92 = prepared[17] - t55;
+        let t93 = mul_add(-t8, t84, mul_add(t9, t82, prepared[18]));
+        let t94 = t89 + t93;
+        let t95 = mul_add(t9, t87, mul_add(t8, t86, prepared[19]));
+        let t96 = prepared[20] - t85;
+        let t97 = mul_add(-p.d5, t78, mul_add(t9, t84, mul_add(t8, t82, prepared[21])));
+        let t98 = mul_add(p.d5, t55, prepared[22] - t88);
+        let t99 = t7 * t91;
+        let t100 = mul_add(-t6, t92, t99);
+        let t101 = t6 * t91;
+        let t102 = mul_add(-t7, t92, -t101);
+        let t103 = t6 * t96;
+        let t104 = mul_add(t7, t94, -t103);
+        let t105 = t7 * t96;
+        let t106 = mul_add(-t6, t90, t105);
+        let t107 = mul_add(-t6, t98, t7 * t97);
+        let t108 = mul_add(-t6, t94, -t105);
+        let t109 = mul_add(-t7, t90, -t103);
+        let t110 = mul_add(-t7, t98, -t6 * t97);
+        let t111 = t100 * prepared[23];
+        let t112 = t111 + t95;
+        let t113 = prepared[24] + t100;
+        let t114 = prepared[25] + t80;
+        let t115 = mul_add(-t6, t106, mul_add(t7, t104, prepared[26]));
+        let t116 = mul_add(-t7, t109, mul_add(-t6, t108, t111 + prepared[27]));
+        let t117 = mul_add(-p.a5, t80, prepared[28] + t107);
+        let t118 = mul_add(
+            -p.a5,
+            t102,
+            mul_add(-t7, t106, mul_add(-t6, t104, prepared[29])),
+        );
+        let t119 = prepared[30] + t110;
+        let t120 = t5 * t113;
+        let t121 = mul_add(-t4, t114, t120);
+        let t122 = t4 * t113;
+        let t123 = mul_add(t5, t114, t122);
+        let t124 = t4 * t117;
+        let t125 = mul_add(t5, t115, -t124);
+        let t126 = t5 * t117;
+        let t127 = mul_add(-t4, t112, t126);
+        let t128 = mul_add(-t4, t119, t5 * t118);
+        let t129 = mul_add(t4, t115, t126);
+        let t130 = mul_add(t5, t112, t124);
+        let t131 = mul_add(t5, t119, t4 * t118);
+        let t132 = t121 * prepared[31];
+        let t133 = t123 * prepared[32];
+        let t134 = t132 + t116;
+        let t135 = t133 + t134;
+        let t136 = prepared[33] + t121;
+        let t137 = prepared[34] - t102;
+        let t138 = mul_add(-t4, t127, mul_add(t5, t125, prepared[35]));
+        let t139 = t133 + t138;
+        let t140 = mul_add(t5, t130, mul_add(t4, t129, t132 + prepared[36]));
+        let t141 = mul_add(p.a4, t102, prepared[37] - t128);
+        let t142 = mul_add(
+            -p.d3,
+            t121,
+            mul_add(-p.a4, t123, mul_add(t5, t127, mul_add(t4, t125, prepared[38]))),
+        );
+        let t143 = mul_add(p.d3, t102, prepared[39] - t131);
+        let t144 = t2 * t141;
+        let t145 = mul_add(t3, t139, -t144);
+        let t146 = t3 * t141;
+        let t147 = mul_add(-t2, t135, t146);
+        let t148 = mul_add(-t2, t143, t3 * t142);
+        let t149 = mul_add(t2, t139, t146);
+        let t150 = mul_add(t3, t135, t144);
+        let t151 = mul_add(t3, t143, t2 * t142);
+        let t152 = mul_add(-t2, t137, mul_add(t3, t136, prepared[40]));
+        let t153 = prepared[41] - t123;
+        let t154 = mul_add(-t2, t147, mul_add(t3, t145, prepared[42]));
+        let t155 = mul_add(t3, t150, mul_add(t2, t149, prepared[43]));
+        let t156 = prepared[44] - t148;
+        let t157 = mul_add(t3, t147, mul_add(t2, t145, prepared[45]));
+        let t158 = prepared[46] - t151;
+        let t159 = t0 * t156;
+        let t160 = t0 * t154;
+        let t161 = mul_add(-t1, t156, -t160);
+        let t162 = t1 * t140;
+        let t163 = -t159 - t162;
+        let t164 = mul_add(-t1, t158, -t0 * t157);
+        let t165 = mul_add(-t1, t163, mul_add(-t0, t161, prepared[47]));
+        let t166 = mul_add(-t0, t148, t162);
+        let t167 = prepared[48] - t80;
+        let t168 = mul_add(t5, t167, -t122);
+        let t169 = mul_add(t4, t167, t120);
+        let t170 = mul_add(-p.a4, t169, mul_add(p.d3, t168, -t116));
+        let t171 = mul_add(-t2, t170, t3 * t128);
+        let t172 = mul_add(t3, t170, t2 * t128);
+        let t173 = mul_add(-t0, t171, t1 * t131);
+        let t174 = prepared[49] + t55;
+        let t175 = mul_add(t7, t174, -t101);
+        let t176 = mul_add(-t6, t174, -t99);
+        let t177 = mul_add(-p.a5, t176, t95);
+        let t178 = mul_add(p.d3, t176, mul_add(-t4, t177, t5 * t107));
+        let t179 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t180 = mul_add(t175, t179, -t110);
+        let t181 = mul_add(-p.a4, t176, mul_add(t5, t177, t4 * t107));
+        let t182 = mul_add(-t2, t180, t3 * t178);
+        let t183 = mul_add(t3, t180, t2 * t178);
+        let t184 = mul_add(-t0, t182, t1 * t181);
+        let t185 = mul_add(t9, prepared[50], -t79);
+        let t186 = mul_add(t8, prepared[50], t77);
+        let t187 = mul_add(p.d5, t185, -t73);
+        let t188 = mul_add(-t6, t187, t7 * t85);
+        let t189 = mul_add(p.a5, t6 * t185, t88);
+        let t190 = mul_add(p.a5, t186, mul_add(-t7, t187, -t6 * t85));
+        let t191 = mul_add(-t4, t186, t5 * t7 * t185);
+        let t192 = mul_add(t5, t186, t4 * t7 * t185);
+        let t193 = mul_add(-p.d3, t6 * t185, mul_add(-t4, t189, t5 * t188));
+        let t194 = mul_add(-p.a4, t192, mul_add(p.d3, t191, -t190));
+        let t195 = mul_add(p.a4, t6 * t185, mul_add(t5, t189, t4 * t188));
+        let t196 = mul_add(-t2, t194, t3 * t193);
+        let t197 = mul_add(t3, t194, t2 * t193);
+        let t198 = mul_add(-t0, t196, t1 * t195);
+        let t199 = -t55;
+        let t200 = mul_add(-p.a7, t52, prepared[51]);
+        let t201 = mul_add(t9, t200, t8 * t62);
+        let t202 = mul_add(p.d5, t52, mul_add(-t8, t200, t9 * t62));
+        let t203 = mul_add(p.d5, t9 * t199, -t67);
+        let t204 = mul_add(t6, t52, t7 * t9 * t199);
+        let t205 = mul_add(-t6, t9 * t199, t7 * t52);
+        let t206 = mul_add(-t6, t203, t7 * t202);
+        let t207 = mul_add(-p.a5, t205, t201);
+        let t208 = mul_add(p.a5, t8 * t199, mul_add(-t7, t203, -t6 * t202));
+        let t209 = mul_add(-t4, t8 * t199, t5 * t204);
+        let t210 = mul_add(t5, t8 * t199, t4 * t204);
+        let t211 = mul_add(p.d3, t205, mul_add(-t4, t207, t5 * t206));
+        let t212 = mul_add(-p.a4, t210, mul_add(p.d3, t209, -t208));
+        let t213 = mul_add(-p.a4, t205, mul_add(t5, t207, t4 * t206));
+        let t214 = mul_add(-t2, t212, t3 * t211);
+        let t215 = mul_add(t3, t212, t2 * t211);
+        let t216 = mul_add(-t0, t214, t1 * t213);
+        let t217 = mul_add(-t20, prepared[1], t21 * prepared[0]);
+        let t218 = mul_add(-t18, prepared[14], t19 * t71);
+        let t219 = mul_add(-t16, t92, t17 * t91);
+        let t220 = mul_add(-t13, t114, t15 * t113);
+        let t221 = mul_add(t3, t137, t2 * t136);
+        let t222 = t0 * t221;
+        let t223 = 9.81 * t222;
+        let t224 = mul_add(t0, t153, -t1 * t152);
         let t225 = 9.81 * t224;
-        let t226 = mul_add(t0, t128, -t1 * t127);
-        let t227 = 9.81 * t226;
-        let t228 = mul_add(-t1, t130, t136);
-        let t229 = t138 - t137;
-        let t230 = -t139 - t229;
-        let t231 = t141 - t228;
-        let t232 = mul_add(t0, t231, t1 * t230);
-        let t233 = mul_add(t0, t135, -t1 * t134);
-        let t234 = mul_add(-t1, t122, -t138);
-        let t235 = mul_add(-t0, t102, -t1 * t149);
-        let t236 = mul_add(-t0, t163, -t1 * t164);
-        let t237 = mul_add(-t0, t184, -t1 * t185);
-        let t238 = mul_add(-t0, t215, -t1 * t216);
-        let t239 = -t123;
-        let t240 = -t124;
-        let t241 = mul_add(-t2, t240, mul_add(t3, t239, -t133));
-        let t242 = t1 * t125;
-        let t243 = mul_add(-t0, t241, -t242);
-        let t244 = t242 - t243;
-        let t245 = t0 * t244;
-        let t246 = mul_add(t3, t240, mul_add(t2, t239, t129));
-        let t247 = -t122;
-        let t248 = mul_add(-t1, t247, -t0 * t246);
-        let t249 = mul_add(-t2, t124, mul_add(t3, t123, t133));
-        let t250 = -t150;
-        let t251 = t0 * t250;
-        let t252 = -t165;
-        let t253 = t0 * t252;
-        let t254 = -t186;
-        let t255 = t0 * t254;
-        let t256 = -t217;
-        let t257 = t0 * t256;
-        let t258 = -t94;
-        let t259 = -t100;
-        let t260 = -t101;
-        let t261 = t92 * prepared[32];
-        let t262 = prepared[31] * t258;
-        let t263 = t261 + t262;
-        let t264 = mul_add(-t4, t260, mul_add(t5, t259, t261 - t115));
-        let t265 = mul_add(-t4, t101, mul_add(t5, t100, t262 + t115));
-        let t266 = mul_add(
-            -p.d3,
-            t258,
-            mul_add(t5, t260, mul_add(t4, t259, mul_add(-p.a4, t92, t111))),
+        let t226 = mul_add(-p.a5, t27, -t38);
+        let t227 = mul_add(-t6, t226, t7 * t40);
+        let t228 = mul_add(-t7, t226, -t6 * t40);
+        let t229 = mul_add(p.d5, t30, t227);
+        let t230 = mul_add(-p.d5, t29, t228);
+        let t231 = mul_add(t9, t229, t8 * t43);
+        let t232 = mul_add(-t8, t229, t9 * t43);
+        let t233 = t34 * prepared[14];
+        let t234 = mul_add(p.a7, t34, t232);
+        let t235 = mul_add(-p.a7, t33, -t230);
+        let t236 = mul_add(t10, t235, t11 * t231);
+        let t237 = mul_add(-t10, t231, t11 * t235);
+        let t238 = -t53 - t54;
+        let t239 = qd[6] * t238;
+        let t240 = t50 - t51;
+        let t241 = qd[6] * t240;
+        let t242 = t63 * qd[6];
+        let t243 = t56 * qd[6];
+        let t244 = p.a7 * t241;
+        let t245 = prepared[6] * t239;
+        let t246 = p.d5 * t241;
+        let t247 = -t227;
+        let t248 = -t231;
+        let t249 = -t236;
+        let t250 = qd[6] * prepared[7];
+        let t251 = qd[5] * t75;
+        let t252 = qd[5] * t76;
+        let t253 = qd[5] * t73;
+        let t254 = t60 - t61;
+        let t255 = qd[6] * t254;
+        let t256 = t251 + t255;
+        let t257 = t252 - t244 - t250;
+        let t258 = mul_add(qd[5], prepared[50], t239);
+        let t259 = mul_add(t9, t258, -t79 * qd[5]);
+        let t260 = mul_add(t8, t258, t77 * qd[5]);
+        let t261 = p.d5 * t259;
+        let t262 = mul_add(qd[4], t97, t246);
+        let t263 = mul_add(-t8, t257, t9 * t256);
+        let t264 = t262 + t263;
+        let t265 = -t65 - t66;
+        let t266 = qd[6] * t265;
+        let t267 = mul_add(qd[4], t98, t261);
+        let t268 = t266 - t253 + t267;
+        let t269 = mul_add(qd[4], t174, t259);
+        let t270 = mul_add(qd[4], t91, -t241);
+        let t271 = mul_add(-t6, t270, t7 * t269);
+        let t272 = mul_add(-t7, t270, -t6 * t269);
+        let t273 = p.a5 * t272;
+        let t274 = p.a5 * t260;
+        let t275 = qd[3] * t118;
+        let t276 = qd[3] * t119;
+        let t277 = mul_add(-t6, t268, t7 * t264);
+        let t278 = t275 + t277;
+        let t279 = mul_add(qd[4], t95, mul_add(t9, t257, t8 * t256));
+        let t280 = t276 - t273 + t279;
+        let t281 = mul_add(qd[3], t167, t271);
+        let t282 = mul_add(qd[3], t113, t260);
+        let t283 = mul_add(-t4, t282, t5 * t281);
+        let t284 = mul_add(t5, t282, t4 * t281);
+        let t285 = p.d3 * t272;
+        let t286 = p.d3 * t283;
+        let t287 = p.a4 * t284;
+        let t288 = p.a4 * t272;
+        let t289 = mul_add(qd[2], t142, t285);
+        let t290 = mul_add(-t4, t280, t5 * t278);
+        let t291 = t289 + t290;
+        let t292 = mul_add(qd[2], t143, t286);
+        let t293 = mul_add(-qd[3], t116, mul_add(t7, t268, mul_add(t6, t264, -t274)));
+        let t294 = t292 - t287 + t293;
+        let t295 = mul_add(-qd[6], t11 * prepared[70], -t242);
+        let t296 = mul_add(-qd[6], t10 * prepared[71], t243);
+        let t297 = mul_add(-qd[6], t10 * prepared[70], t243);
+        let t298 = mul_add(qd[6], t11 * prepared[71], t242);
+        let t299 = mul_add(-2.0, t62, prepared[72]);
+        let t300 = t72 - t70;
+        let t301 = mul_add(-2.0, qd[5] * t74, mul_add(-t10, t296, t11 * t295));
+        let t302 = mul_add(qd[5], t299, t245);
+        let t303 = mul_add(qd[5], t300, -t266);
+        let t304 = mul_add(t11, t296, t10 * t295);
+        let t305 = t304 - t244 - t252;
+        let t306 = t251 - t255;
+        let t307 = t8 * t303;
+        let t308 = mul_add(t9, t301, -t307);
+        let t309 = t9 * t303;
+        let t310 = mul_add(-t8, t302, t309);
+        let t311 = mul_add(t8, t301, t309);
+        let t312 = mul_add(t9, t302, t307);
+        let t313 = mul_add(-2.0, t85, prepared[73]);
+        let t314 = t93 - t73;
+        let t315 = prepared[15] * t260;
+        let t316 = mul_add(
+            -2.0,
+            qd[4] * t96,
+            mul_add(-t8, t310, mul_add(t9, t308, t315)),
         );
-        let t267 = -t99;
-        let t268 = t2 * t102;
-        let t269 = mul_add(t3, t264, -t268);
-        let t270 = t3 * t102;
-        let t271 = mul_add(-t2, t263, t270);
-        let t272 = mul_add(-t2, t267, t3 * t266);
-        let t273 = mul_add(-t2, t271, t3 * t269);
-        let t274 = -t272;
-        let t275 = mul_add(-t0, t273, -t1 * t274);
-        let t276 = t1 * t265;
-        let t277 = mul_add(-t0, t274, -t276);
-        let t278 = mul_add(-t1, t277, -t0 * t275);
-        let t279 = mul_add(t3, t271, t2 * t269);
-        let t280 = mul_add(-t3, t267, -t2 * t266);
-        let t281 = mul_add(-t1, t280, -t0 * t279);
-        let t282 = mul_add(t2, t264, t270);
-        let t283 = mul_add(t3, t263, t268);
-        let t284 = mul_add(t3, t283, t2 * t282);
-        let t285 = mul_add(-t0, t272, t276);
-        let t286 = -t280;
-        let t287 = -t147;
-        let t288 = mul_add(-p.a4, t146, p.d3 * t287);
-        let t289 = mul_add(-t2, t288, t3 * t103);
-        let t290 = mul_add(-t0, t289, t1 * t99);
-        let t291 = mul_add(t3, t288, t2 * t103);
-        let t292 = -t162;
-        let t293 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t294 = t153 * t293;
-        let t295 = mul_add(-t2, t294, t3 * t292);
-        let t296 = mul_add(-t0, t295, t1 * t156);
-        let t297 = mul_add(t3, t294, t2 * t292);
-        let t298 = -t177;
-        let t299 = -t183;
-        let t300 = mul_add(-p.a4, t175, p.d3 * t298);
-        let t301 = mul_add(-t2, t300, t3 * t299);
-        let t302 = mul_add(-t0, t301, t1 * t178);
-        let t303 = mul_add(t3, t300, t2 * t299);
-        let t304 = -t208;
-        let t305 = -t214;
-        let t306 = mul_add(-p.a4, t206, p.d3 * t304);
-        let t307 = mul_add(-t2, t306, t3 * t305);
-        let t308 = mul_add(-t0, t307, t1 * t209);
-        let t309 = mul_add(t3, t306, t2 * t305);
-        let t310 = -t68;
-        let t311 = -t72;
-        let t312 = -t74;
-        let t313 = mul_add(-t6, t77, t7 * t76);
-        let t314 = t88 + t313;
-        let t315 = mul_add(-p.a5, t310, t85 - t83);
-        let t316 = -t75;
-        let t317 = t4 * t78;
-        let t318 = mul_add(t5, t314, -t317);
-        let t319 = t5 * t78;
-        let t320 = mul_add(-t4, t70 * prepared[23], t319);
-        let t321 = mul_add(-t4, t316, t5 * t315);
-        let t322 = mul_add(t4, t314, t319);
-        let t323 = mul_add(t5, t70 * prepared[23], t317);
-        let t324 = t4 * t70 * prepared[32];
-        let t325 = t5 * t70 * prepared[31];
-        let t326 = mul_add(t70, prepared[23], mul_add(-t7, t312, -t6 * t311));
-        let t327 = t324 + t325 - t313 + t326;
-        let t328 = mul_add(-t4, t320, mul_add(t5, t318, t324));
-        let t329 = mul_add(t5, t323, mul_add(t4, t322, t325));
-        let t330 = mul_add(p.a4, t310, -t321);
-        let t331 = t318 - t107;
-        let t332 = t320 - t108;
-        let t333 = mul_add(t5, t332, t4 * t331);
-        let t334 = mul_add(-t5, t316, -t4 * t315);
-        let t335 = mul_add(p.d3, t310, t334);
-        let t336 = t2 * t330;
-        let t337 = mul_add(t3, t328, -t336);
-        let t338 = t3 * t330;
-        let t339 = mul_add(-t2, t327, t338);
-        let t340 = mul_add(-t2, t335, t3 * t333);
-        let t341 = mul_add(-t2, t339, t3 * t337);
-        let t342 = -t340;
-        let t343 = mul_add(-t0, t341, -t1 * t342);
-        let t344 = t1 * t329;
-        let t345 = mul_add(-t0, t342, -t344);
-        let t346 = mul_add(-t1, t345, -t0 * t343);
-        let t347 = mul_add(t3, t339, t2 * t337);
-        let t348 = mul_add(-t3, t335, -t2 * t333);
-        let t349 = mul_add(-t1, t348, -t0 * t347);
-        let t350 = mul_add(t2, t328, t338);
-        let t351 = mul_add(t3, t327, t336);
-        let t352 = mul_add(t3, t351, t2 * t350);
-        let t353 = mul_add(-t0, t340, t344);
-        let t354 = -t348;
-        let t355 = t326 - t313;
-        let t356 = -t334;
-        let t357 = mul_add(-t108, t4, mul_add(-t107, t5, -t355));
-        let t358 = mul_add(-t2, t357, t3 * t321);
-        let t359 = mul_add(-t0, t358, t1 * t356);
-        let t360 = mul_add(t3, t357, t2 * t321);
-        let t361 = -t153;
-        let t362 = mul_add(p.a5, t4, p.d3);
-        let t363 = mul_add(t361, t362, t319);
-        let t364 = mul_add(-t158, t4, mul_add(t157, t5, t75));
-        let t365 = mul_add(-p.a5, t5, -p.a4);
-        let t366 = mul_add(t361, t365, t317);
-        let t367 = mul_add(-t2, t364, t3 * t363);
-        let t368 = mul_add(-t0, t367, t1 * t366);
-        let t369 = mul_add(t3, t364, t2 * t363);
-        let t370 = -t170;
-        let t371 = mul_add(-p.d3, t7 * t167, mul_add(-t176, p.a5, t5 * t171));
-        let t372 = mul_add(t180, t4, mul_add(-t179, t5, t170));
-        let t373 = mul_add(p.a4, t7 * t167, mul_add(t174, p.a5, t4 * t171));
-        let t374 = mul_add(-t2, t372, t3 * t371);
-        let t375 = mul_add(-t0, t374, t1 * t373);
-        let t376 = mul_add(t3, t372, t2 * t371);
-        let t377 = -t197;
-        let t378 = p.a5 * t377;
-        let t379 = -t200;
-        let t380 = p.d3 * t377;
-        let t381 = p.a4 * t377;
-        let t382 = mul_add(t378, t4, mul_add(t5, t201, t380));
-        let t383 = mul_add(-t211, t4, t210 * t5);
-        let t384 = t200 + t383;
-        let t385 = mul_add(-t378, t5, t4 * t201);
-        let t386 = t385 - t381;
-        let t387 = mul_add(-t2, t384, t3 * t382);
-        let t388 = mul_add(-t0, t387, t1 * t386);
-        let t389 = mul_add(t3, t384, t2 * t382);
-        let t390 = -t46;
-        let t391 = -t52;
-        let t392 = -t53;
-        let t393 = t44 * prepared[15];
-        let t394 = mul_add(-t8, t392, mul_add(t9, t391, t393 - t64));
-        let t395 = mul_add(-p.d5, t390, mul_add(t9, t392, mul_add(t8, t391, t60)));
-        let t396 = -t51;
-        let t397 = t6 * t54;
-        let t398 = mul_add(t7, t394, -t397);
-        let t399 = t7 * t54;
-        let t400 = mul_add(-t393, t6, t399);
-        let t401 = mul_add(-t6, t394, -t399);
-        let t402 = mul_add(-t393, t7, -t397);
-        let t403 = t7 * prepared[23] * t390;
-        let t404 = mul_add(-t8, t53, mul_add(t9, t52, t64));
-        let t405 = t403 + t404;
-        let t406 = mul_add(-t6, t400, t7 * t398);
-        let t407 = mul_add(-t6, t396, t7 * t395);
-        let t408 = mul_add(-p.a5, t44, t407);
-        let t409 = mul_add(p.a5, t390, -t398);
-        let t410 = mul_add(t6, t409, -t7 * t400);
-        let t411 = mul_add(-t7, t396, -t6 * t395);
-        let t412 = t5 * t7 * t390;
-        let t413 = mul_add(-t4, t44, t412);
-        let t414 = t4 * t7 * t390;
-        let t415 = mul_add(t5, t44, t414);
-        let t416 = t4 * t408;
-        let t417 = mul_add(t5, t406, -t416);
-        let t418 = t5 * t408;
-        let t419 = mul_add(-t4, t405, t418);
-        let t420 = mul_add(-t4, t411, t5 * t410);
-        let t421 = mul_add(t4, t406, t418);
-        let t422 = mul_add(t5, t405, t416);
-        let t423 = prepared[31] * t413;
-        let t424 = prepared[32] * t415;
-        let t425 = mul_add(-t7, t402, mul_add(-t6, t401, t403));
-        let t426 = t423 + t424 + t425;
-        let t427 = p.a4 * t6 * t390;
-        let t428 = p.d3 * t6 * t390;
-        let t429 = mul_add(-t4, t419, mul_add(t5, t417, t424));
-        let t430 = mul_add(t5, t422, mul_add(t4, t421, t423));
-        let t431 = -t427 - t420;
-        let t432 = mul_add(
-            -p.d3,
-            t413,
-            mul_add(-p.a4, t415, mul_add(t5, t419, t4 * t417)),
+        let t317 = mul_add(t11, t298, mul_add(t10, t297, t245));
+        let t318 = mul_add(qd[4], t313, t315 + t317);
+        let t319 = mul_add(qd[4], t314, mul_add(t8, t306, -t9 * t305));
+        let t320 = mul_add(t9, t310, t8 * t308);
+        let t321 = t320 - t267;
+        let t322 = mul_add(-t9, t306, -t8 * t305);
+        let t323 = t262 + t322;
+        let t324 = t6 * t319;
+        let t325 = mul_add(t7, t316, -t324);
+        let t326 = t7 * t319;
+        let t327 = mul_add(-t6, t318, t326);
+        let t328 = mul_add(-t6, t316, -t326);
+        let t329 = mul_add(-t7, t318, -t324);
+        let t330 = mul_add(2.0, t107, mul_add(-t80, prepared[23], prepared[74]));
+        let t331 = t115 - t112;
+        let t332 = mul_add(-2.0, qd[3] * t117, mul_add(-t6, t327, t7 * t325));
+        let t333 = prepared[23] * t271;
+        let t334 = mul_add(t9, t312, t8 * t311);
+        let t335 = mul_add(qd[3], t330, t333 + t334);
+        let t336 = mul_add(qd[3], t331, mul_add(-t6, t323, mul_add(t7, t321, -t274)));
+        let t337 = mul_add(-t7, t327, -t6 * t325);
+        let t338 = t337 - t273 - t276;
+        let t339 = mul_add(-t7, t323, -t6 * t321);
+        let t340 = t275 + t339;
+        let t341 = t4 * t336;
+        let t342 = mul_add(t5, t332, -t341);
+        let t343 = t5 * t336;
+        let t344 = mul_add(-t4, t335, t343);
+        let t345 = mul_add(t4, t332, t343);
+        let t346 = mul_add(t5, t335, t341);
+        let t347 = mul_add(-2.0, t128, mul_add(t102, prepared[31], prepared[75]));
+        let t348 = t138 - t134;
+        let t349 = prepared[32] * t284;
+        let t350 = mul_add(
+            -2.0,
+            qd[2] * t141,
+            mul_add(-t4, t344, mul_add(t5, t342, t349)),
         );
-        let t433 = mul_add(-t5, t411, -t4 * t410);
-        let t434 = t433 - t428;
-        let t435 = t2 * t431;
-        let t436 = mul_add(t3, t429, -t435);
-        let t437 = t3 * t431;
-        let t438 = mul_add(-t2, t426, t437);
-        let t439 = mul_add(-t2, t434, t3 * t432);
-        let t440 = mul_add(-t2, t438, t3 * t436);
-        let t441 = -t439;
-        let t442 = mul_add(-t0, t440, -t1 * t441);
-        let t443 = t1 * t430;
-        let t444 = mul_add(-t0, t441, -t443);
-        let t445 = mul_add(-t1, t444, -t0 * t442);
-        let t446 = mul_add(t3, t438, t2 * t436);
-        let t447 = mul_add(-t3, t434, -t2 * t432);
-        let t448 = mul_add(-t1, t447, -t0 * t446);
-        let t449 = mul_add(t2, t429, t437);
-        let t450 = mul_add(t3, t426, t435);
-        let t451 = mul_add(t3, t450, t2 * t449);
-        let t452 = mul_add(-t0, t439, t443);
-        let t453 = -t447;
-        let t454 = t425;
-        let t455 = -t433;
-        let t456 = -t44;
-        let t457 = mul_add(t5, t456, -t414);
-        let t458 = mul_add(t4, t456, t412);
-        let t459 = mul_add(-p.a4, t458, mul_add(p.d3, t457, -t454));
-        let t460 = mul_add(-t2, t459, t3 * t420);
-        let t461 = mul_add(-t0, t460, t1 * t455);
-        let t462 = mul_add(t3, t459, t2 * t420);
-        let t463 = t407;
-        let t464 = mul_add(p.a5, t7 * t390, t404);
-        let t465 = mul_add(-p.d3, t7 * t390, mul_add(-t4, t464, t5 * t463));
-        let t466 = mul_add(t427, t4, mul_add(-t428, t5, -t411));
-        let t467 = mul_add(p.a4, t7 * t390, mul_add(t5, t464, t4 * t463));
-        let t468 = mul_add(-t2, t466, t3 * t465);
-        let t469 = mul_add(-t0, t468, t1 * t467);
-        let t470 = mul_add(t3, t466, t2 * t465);
-        let t471 = t404;
-        let t472 = -t168;
-        let t473 = mul_add(-p.d5, t6 * t472, t7 * t55);
-        let t474 = mul_add(p.a5, t6 * t472, t51);
-        let t475 = mul_add(p.a5, t167, mul_add(-p.d5, t7 * t472, -t6 * t55));
-        let t476 = mul_add(-t4, t167, t5 * t7 * t472);
-        let t477 = mul_add(t5, t167, t4 * t7 * t472);
-        let t478 = mul_add(-p.d3, t6 * t472, mul_add(-t4, t474, t5 * t473));
-        let t479 = mul_add(-p.a4, t477, mul_add(p.d3, t476, -t475));
-        let t480 = mul_add(p.a4, t6 * t472, mul_add(t5, t474, t4 * t473));
-        let t481 = mul_add(-t2, t479, t3 * t478);
-        let t482 = mul_add(-t0, t481, t1 * t480);
-        let t483 = mul_add(t3, t479, t2 * t478);
-        let t484 = p.d5 * t8 * t188;
-        let t485 = -t191;
-        let t486 = mul_add(t484, t6, t7 * t485);
-        let t487 = t202 * t6;
-        let t488 = p.a5 * t9 * t188;
-        let t489 = t190 - t487;
-        let t490 = mul_add(t484, t7, -t6 * t485);
-        let t491 = t488 + t490;
-        let t492 = mul_add(-t4, t9 * t188, -t207 * t7);
-        let t493 = mul_add(t5, t9 * t188, -t205 * t7);
-        let t494 = p.d3 * t6 * t8 * t188;
-        let t495 = p.a4 * t6 * t8 * t188;
-        let t496 = mul_add(-t4, t489, mul_add(t5, t486, t494));
-        let t497 = mul_add(-p.a4, t493, p.d3 * t492);
-        let t498 = t497 - t491;
-        let t499 = mul_add(t5, t489, t4 * t486);
-        let t500 = t499 - t495;
-        let t501 = mul_add(-t2, t498, t3 * t496);
-        let t502 = mul_add(-t0, t501, t1 * t500);
-        let t503 = mul_add(t3, t498, t2 * t496);
-        let t504 = -t28;
-        let t505 = t24 * t10;
-        let t506 = mul_add(t11, t504, t505 - t40);
-        let t507 = mul_add(-t11, prepared[56], t504);
-        let t508 = mul_add(t10, t507, t30 - t33);
-        let t509 = -t27;
-        let t510 = t8 * t29;
-        let t511 = mul_add(t9, t506, -t510);
-        let t512 = t9 * t29;
-        let t513 = mul_add(-t8, prepared[6] * t188, t512);
-        let t514 = mul_add(-t8, t509, t9 * t508);
-        let t515 = mul_add(t8, t506, t512);
-        let t516 = mul_add(t9, prepared[6] * t188, t510);
-        let t517 = t8 * prepared[15] * t188;
-        let t518 = mul_add(prepared[6], t188, mul_add(t11, t28, t40 - t505));
-        let t519 = t517 + t518;
-        let t520 = -t22;
-        let t521 = mul_add(-t8, t513, mul_add(t9, t511, t517));
-        let t522 = -t514;
-        let t523 = mul_add(t9, t513, mul_add(t8, t511, -t193));
-        let t524 = mul_add(-t9, t509, -t8 * t508);
-        let t525 = t192 + t524;
-        let t526 = t6 * t520;
-        let t527 = t196 - t526;
-        let t528 = t7 * t520;
-        let t529 = -t198 - t528;
-        let t530 = t6 * t522;
-        let t531 = mul_add(t7, t521, -t530);
-        let t532 = t7 * t522;
-        let t533 = mul_add(-t6, t519, t532);
-        let t534 = mul_add(-t6, t521, -t532);
-        let t535 = mul_add(-t7, t519, -t530);
-        let t536 = prepared[23] * t527;
-        let t537 = mul_add(t9, t516, t8 * t515);
-        let t538 = t536 + t537;
-        let t539 = mul_add(-t6, t533, t7 * t531);
-        let t540 = mul_add(-t6, t525, t7 * t523);
-        let t541 = t540 - t202;
-        let t542 = mul_add(-p.a5, t529, mul_add(-t7, t533, -t6 * t531));
-        let t543 = mul_add(-t7, t525, -t6 * t523);
-        let t544 = mul_add(t5, t527, -t205);
-        let t545 = mul_add(t4, t527, t207);
-        let t546 = t4 * t541;
-        let t547 = mul_add(t5, t539, -t546);
-        let t548 = t5 * t541;
-        let t549 = mul_add(-t4, t538, t548);
-        let t550 = mul_add(-t4, t543, t5 * t542);
-        let t551 = mul_add(t4, t539, t548);
-        let t552 = mul_add(t5, t538, t546);
-        let t553 = prepared[31] * t544;
-        let t554 = prepared[32] * t545;
-        let t555 = mul_add(-t7, t535, mul_add(-t6, t534, t536));
-        let t556 = t553 + t554 + t555;
-        let t557 = mul_add(-t4, t549, mul_add(t5, t547, t554));
-        let t558 = mul_add(t5, t552, mul_add(t4, t551, t553));
-        let t559 = mul_add(p.a4, t529, -t550);
-        let t560 = mul_add(
-            -p.d3,
-            t544,
-            mul_add(-p.a4, t545, mul_add(t5, t549, t4 * t547)),
-        );
-        let t561 = mul_add(-t5, t543, -t4 * t542);
-        let t562 = mul_add(p.d3, t529, t561);
-        let t563 = t2 * t559;
-        let t564 = mul_add(t3, t557, -t563);
-        let t565 = t3 * t559;
-        let t566 = mul_add(-t2, t556, t565);
-        let t567 = mul_add(-t2, t562, t3 * t560);
-        let t568 = mul_add(-t2, t566, t3 * t564);
-        let t569 = -t567;
-        let t570 = mul_add(-t0, t568, -t1 * t569);
-        let t571 = t1 * t558;
-        let t572 = mul_add(-t0, t569, -t571);
-        let t573 = mul_add(-t1, t572, -t0 * t570);
-        let t574 = mul_add(t3, t566, t2 * t564);
-        let t575 = mul_add(-t3, t562, -t2 * t560);
-        let t576 = mul_add(-t1, t575, -t0 * t574);
-        let t577 = mul_add(t2, t557, t565);
-        let t578 = mul_add(t3, t556, t563);
-        let t579 = mul_add(t3, t578, t2 * t577);
-        let t580 = mul_add(-t0, t567, t571);
-        let t581 = -t575;
-        let t582 = t555;
-        let t583 = -t561;
-        let t584 = -t545;
-        let t585 = mul_add(p.d3, t584, mul_add(-p.a4, t544, -t582));
-        let t586 = mul_add(-t2, t585, t3 * t550);
-        let t587 = mul_add(-t0, t586, t1 * t583);
-        let t588 = mul_add(t3, t585, t2 * t550);
-        let t589 = t540;
-        let t590 = t537 - t378;
-        let t591 = mul_add(-t4, t590, mul_add(t5, t589, t380));
-        let t592 = t383 - t543;
-        let t593 = mul_add(t5, t590, t4 * t589);
-        let t594 = t593 - t381;
-        let t595 = mul_add(-t2, t592, t3 * t591);
-        let t596 = mul_add(-t0, t595, t1 * t594);
-        let t597 = mul_add(t3, t592, t2 * t591);
-        let t598 = t537;
-        let t599 = t518;
-        let t600 = -t484 - t599;
-        let t601 = mul_add(-t6, t600, t7 * t514);
-        let t602 = -t487 - t524;
-        let t603 = mul_add(-t7, t600, -t6 * t514);
-        let t604 = t488 + t603;
-        let t605 = mul_add(-t4, t602, mul_add(t5, t601, t494));
-        let t606 = t497 - t604;
-        let t607 = mul_add(t5, t602, t4 * t601);
-        let t608 = t607 - t495;
-        let t609 = mul_add(-t2, t606, t3 * t605);
-        let t610 = mul_add(-t0, t609, t1 * t608);
-        let t611 = mul_add(t3, t606, t2 * t605);
-        let t612 = -t524;
-        let t613 = mul_add(p.a7, t8, p.d5);
-        let t614 = mul_add(t188, t613, t9 * t32);
-        let t615 = mul_add(p.d5, t9 * t520, -t27);
-        let t616 = mul_add(t6, t188, t528 * t9);
-        let t617 = mul_add(-t526, t9, t7 * t188);
-        let t618 = mul_add(-t6, t615, t7 * t614);
-        let t619 = mul_add(t8, t32, -p.a7 * t9 * t188);
-        let t620 = mul_add(-p.a5, t617, t619);
-        let t621 = mul_add(p.a5, t8 * t520, mul_add(-t7, t615, -t6 * t614));
-        let t622 = mul_add(-t4, t8 * t520, t5 * t616);
-        let t623 = mul_add(t5, t8 * t520, t4 * t616);
-        let t624 = mul_add(p.d3, t617, mul_add(-t4, t620, t5 * t618));
-        let t625 = mul_add(-p.a4, t623, mul_add(p.d3, t622, -t621));
-        let t626 = mul_add(-p.a4, t617, mul_add(t5, t620, t4 * t618));
-        let t627 = mul_add(-t2, t625, t3 * t624);
-        let t628 = mul_add(-t0, t627, t1 * t626);
-        let t629 = mul_add(t3, t625, t2 * t624);
-        let t630 = t619;
-        let t631 = mul_add(
-            qd[6],
-            t573,
+        let t351 = prepared[31] * t283;
+        let t352 = mul_add(-t7, t329, mul_add(-t6, t328, t333));
+        let t353 = mul_add(qd[2], t347, t349 + t351 + t352);
+        let t354 = mul_add(qd[2], t348, mul_add(t4, t340, mul_add(-t5, t338, t288)));
+        let t355 = mul_add(t5, t344, t4 * t342);
+        let t356 = t355 - t287 - t292;
+        let t357 = mul_add(-t5, t340, -t4 * t338);
+        let t358 = t289 + t357;
+        let t359 = t2 * t354;
+        let t360 = mul_add(t3, t350, -t359);
+        let t361 = t3 * t354;
+        let t362 = mul_add(-t2, t353, t361);
+        let t363 = mul_add(t2, t350, t361);
+        let t364 = mul_add(t3, t353, t359);
+        let t365 = mul_add(-2.0, t148, prepared[76]);
+        let t366 = t154 - t140;
+        let t367 = mul_add(-2.0, qd[1] * t156, mul_add(-t2, t362, t3 * t360));
+        let t368 = mul_add(t5, t346, mul_add(t4, t345, t351));
+        let t369 = mul_add(qd[1], t365, t368);
+        let t370 = mul_add(qd[1], t366, mul_add(t2, t358, -t3 * t356));
+        let t371 = mul_add(-t0, t367, -t1 * t370);
+        let t372 = mul_add(-t1, t369, -t0 * t370);
+        let t373 = mul_add(-t1, t372, -t0 * t371);
+        let t374 = qd[0] * t0 * t140;
+        let t375 = qd[2] + t22;
+        let t376 = mul_add(
+            t140,
+            t375,
             mul_add(
-                qd[5],
-                t445,
-                mul_add(
-                    qd[4],
-                    t346,
-                    mul_add(qd[3], t278, mul_add(qd[2], t245, qd[1] * t232)),
-                ),
+                -t22,
+                t154,
+                mul_add(2.0, t159 * qd[0], mul_add(t5, t280, mul_add(t4, t278, -t288))),
             ),
         );
-        let t632 = mul_add(
-            qd[6],
-            t579,
+        let t377 = mul_add(-t22, t155, mul_add(t3, t362, t2 * t360));
+        let t378 = mul_add(-2.0, qd[1] * t158, t376 + t377);
+        let t379 = mul_add(
+            -t160,
+            qd[0],
+            mul_add(-2.0, t22 * t156, mul_add(-t2, t294, mul_add(t3, t291, t374))),
+        );
+        let t380 = mul_add(qd[0], t0 * t155, mul_add(-t3, t358, -t2 * t356));
+        let t381 = mul_add(2.0, qd[1] * t157, t379 + t380);
+        let t382 = mul_add(t3, t364, t2 * t363);
+        let t383 = t377 - t376;
+        let t384 = t380 - t379;
+        let t385 = t24 * t140;
+        let t386 = t23 * t140;
+        let t387 = t23 * t143;
+        let t388 = t44 * t143;
+        let t389 = t139 - t135;
+        let t390 = t44 - t23;
+        let t391 = mul_add(t141, t390, t24 * t389);
+        let t392 = mul_add(-t25, t143, -t286);
+        let t393 = mul_add(2.0, t392, t385 - t293 + t355 + t391);
+        let t394 = mul_add(t23, t139, mul_add(t44, t135, 2.0 * t24 * t141));
+        let t395 = mul_add(t25, t142, t285);
+        let t396 = mul_add(2.0, t395, t357 - t386 + t290 + t394);
+        let t397 = t387 + t388 + t368;
+        let t398 = mul_add(-2.0, t287, t385 - t391 + t293 + t355);
+        let t399 = t357 - t386 - t394 - t290;
+        let t400 = mul_add(-2.0, t24 * t142, t387 - t388 + t368);
+        let t401 = t27 * t116;
+        let t402 = t28 * t167;
+        let t403 = t28 * t114;
+        let t404 = t115 - t112;
+        let t405 = t45 - t26;
+        let t406 = -t46 - t40;
+        let t407 = mul_add(t102, t406, mul_add(t117, t405, t27 * t404));
+        let t408 = mul_add(-2.0, t28 * t119, t401 - t279 + t337 + t407);
+        let t409 = mul_add(
+            -t38,
+            t114,
+            mul_add(t26, t115, mul_add(t45, t112, 2.0 * t27 * t117)),
+        );
+        let t410 = mul_add(-t38, t167, -t26 * t116);
+        let t411 = mul_add(2.0, t28 * t118, t339 + t277 + t409 + t410);
+        let t412 = mul_add(-t42, t167, mul_add(t40, t113, t26 * t119));
+        let t413 = mul_add(-t42, t114, mul_add(t46, t113, t45 * t119));
+        let t414 = t352 + t412 + t413;
+        let t415 = t45 + t26;
+        let t416 = t102 * t415;
+        let t417 = mul_add(-t28, t113, -t260);
+        let t418 = mul_add(2.0, t417, t416);
+        let t419 = mul_add(2.0, t271, t402 - t403);
+        let t420 = mul_add(t27, t114, -t45 * t113);
+        let t421 = mul_add(-t27, t167, t26 * t113);
+        let t422 = t420 + t421;
+        let t423 = mul_add(t38, t113, -t273);
+        let t424 = mul_add(2.0, t423, t401 - t407 + t279 + t337);
+        let t425 = t410 - t409 - t277 + t339;
+        let t426 = -t416;
+        let t427 = t402 + t403;
+        let t428 = t421 - t420;
+        let t429 = t30 * t95;
+        let t430 = t31 * t174;
+        let t431 = t31 * t92;
+        let t432 = t94 - t90;
+        let t433 = t47 - t29;
+        let t434 = -t247 - t227;
+        let t435 = mul_add(
+            t80,
+            t434,
+            mul_add(t96, t433, mul_add(t30, t432, t253 - t266)),
+        );
+        let t436 = mul_add(-t31, t98, -t261);
+        let t437 = mul_add(2.0, t436, t429 + t320 + t435);
+        let t438 = mul_add(
+            t43,
+            t92,
+            mul_add(t29, t94, mul_add(t47, t90, 2.0 * t30 * t96)),
+        );
+        let t439 = mul_add(t43, t174, -t29 * t95);
+        let t440 = mul_add(t31, t97, t246);
+        let t441 = mul_add(2.0, t440, t322 + t263 + t438 + t439);
+        let t442 = mul_add(-t92, t228, mul_add(t91, t247, t47 * t98));
+        let t443 = mul_add(-t174, t228, mul_add(t91, t227, t29 * t98));
+        let t444 = t334 + t442 + t443;
+        let t445 = t47 + t29;
+        let t446 = t80 * t445;
+        let t447 = mul_add(-t31, t91, t241);
+        let t448 = mul_add(2.0, t447, t446);
+        let t449 = mul_add(2.0, t259, t430 - t431);
+        let t450 = mul_add(t30, t92, -t47 * t91);
+        let t451 = mul_add(-t30, t174, t29 * t91);
+        let t452 = t450 + t451;
+        let t453 = mul_add(-2.0, t43 * t91, t429 - t435 + t320);
+        let t454 = t439 - t438 - t263 + t322;
+        let t455 = -t446;
+        let t456 = t430 + t431;
+        let t457 = t451 - t450;
+        let t458 = t33 * t73;
+        let t459 = t34 * prepared[50];
+        let t460 = t72 - t70;
+        let t461 = t48 - t32;
+        let t462 = -t248 - t231;
+        let t463 = mul_add(t55, t462, mul_add(t74, t461, mul_add(t33, t460, t250)));
+        let t464 = mul_add(-2.0, t34 * t76, t458 + t304 + t463);
+        let t465 = mul_add(
+            -prepared[14],
+            t230,
+            mul_add(t32, t72, mul_add(t48, t70, 2.0 * t33 * t74)),
+        );
+        let t466 = mul_add(-prepared[50], t230, -t32 * t73);
+        let t467 = mul_add(2.0, t34 * t75, t465 + t466);
+        let t468 = mul_add(-prepared[50], t232, mul_add(t71, t231, t32 * t76));
+        let t469 = mul_add(-prepared[14], t232, mul_add(t71, t248, t48 * t76));
+        let t470 = t317 + t468 + t469;
+        let t471 = t48 + t32;
+        let t472 = t55 * t471;
+        let t473 = mul_add(-2.0, t34 * t71, t472);
+        let t474 = mul_add(2.0, t239, t459 - t233);
+        let t475 = mul_add(t33, prepared[14], -t48 * t71);
+        let t476 = mul_add(-t33, prepared[50], t32 * t71);
+        let t477 = t475 + t476;
+        let t478 = mul_add(t71, t230, -t244);
+        let t479 = mul_add(2.0, t478, t458 - t463 + t304);
+        let t480 = mul_add(-2.0, t255, t466 - t465);
+        let t481 = -t472;
+        let t482 = t233 + t459;
+        let t483 = t476 - t475;
+        let t484 = t36 * prepared[7];
+        let t485 = t35 * prepared[7];
+        let t486 = t35 * prepared[0];
+        let t487 = t49 * prepared[0];
+        let t488 = t49 - t35;
+        let t489 = mul_add(prepared[3], t488, t36 * prepared[2]);
+        let t490 = mul_add(-2.0, t37 * prepared[5], t484 + t489);
+        let t491 = mul_add(t36, prepared[70], t35 * prepared[2]);
+        let t492 = mul_add(2.0, t37 * prepared[4], t491 - t485);
+        let t493 = mul_add(prepared[0], t249, t49 * prepared[5]);
+        let t494 = mul_add(prepared[0], t236, t35 * prepared[5]);
+        let t495 = t493 + t494;
+        let t496 = mul_add(2.0, t36 * prepared[1], t486 - t487);
+        let t497 = mul_add(2.0, prepared[0] * t234, t484 - t489);
+        let t498 = mul_add(2.0, prepared[1] * t234, -t485 - t491);
+        let t499 = mul_add(prepared[1], t237, -t36 * prepared[4]);
+        let t500 = mul_add(2.0, t499, t494 - t493);
+        let t501 = t486 + t487;
+        let t502 = 0.5 * t373;
+        let t503 = 0.5 * t382;
+        let t504 = mul_add(-t1, t381, -t0 * t378);
+        let t505 = 0.5 * t504;
+        let t506 = mul_add(-t1, t384, -t0 * t383);
+        let t507 = 0.5 * t506;
+        let t508 = 0.5 * t397;
+        let t509 = mul_add(-t2, t396, t3 * t393);
+        let t510 = mul_add(t3, t396, t2 * t393);
+        let t511 = mul_add(-t2, t399, t3 * t398);
+        let t512 = 0.5 * t510;
+        let t513 = mul_add(t3, t399, t2 * t398);
+        let t514 = mul_add(0.5, t513, mul_add(-t22, t148, -t374));
+        let t515 = mul_add(-t0, t509, t1 * t397);
+        let t516 = 0.5 * t515;
+        let t517 = mul_add(-t0, t511, t1 * t400);
+        let t518 = 0.5 * t517;
+        let t519 = 0.5 * t414;
+        let t520 = mul_add(-t4, t419, t5 * t418);
+        let t521 = mul_add(t5, t419, t4 * t418);
+        let t522 = mul_add(p.d3, t422, mul_add(-t4, t411, t5 * t408));
+        let t523 = mul_add(-p.a4, t521, mul_add(p.d3, t520, -t414));
+        let t524 = mul_add(-p.a4, t422, mul_add(t5, t411, t4 * t408));
+        let t525 = mul_add(-t4, t427, t5 * t426);
+        let t526 = mul_add(t5, t427, t4 * t426);
+        let t527 = mul_add(p.d3, t428, mul_add(-t4, t425, t5 * t424));
+        let t528 = mul_add(
+            -p.a4,
+            t526,
+            mul_add(p.d3, t525, mul_add(2.0, t27 * t118, t413 - t412 - t352)),
+        );
+        let t529 = mul_add(t5, t425, t4 * t424);
+        let t530 = mul_add(-p.a4, t428, t529);
+        let t531 = 0.5 * t524;
+        let t532 = mul_add(
+            0.5,
+            t529,
+            mul_add(-t428, prepared[77], mul_add(t44, t170, t24 * t128)),
+        );
+        let t533 = mul_add(-t2, t523, t3 * t522);
+        let t534 = mul_add(t3, t523, t2 * t522);
+        let t535 = mul_add(-t2, t528, t3 * t527);
+        let t536 = 0.5 * t534;
+        let t537 = mul_add(t3, t528, t2 * t527);
+        let t538 = mul_add(0.5, t537, mul_add(-qd[0], t0 * t131, -t22 * t171));
+        let t539 = mul_add(-t0, t533, t1 * t524);
+        let t540 = 0.5 * t539;
+        let t541 = mul_add(-t0, t535, t1 * t530);
+        let t542 = 0.5 * t541;
+        let t543 = 0.5 * t444;
+        let t544 = mul_add(-t6, t449, t7 * t448);
+        let t545 = mul_add(-t7, t449, -t6 * t448);
+        let t546 = mul_add(-t6, t441, t7 * t437);
+        let t547 = mul_add(-p.a5, t545, t444);
+        let t548 = mul_add(p.a5, t452, mul_add(-t7, t441, -t6 * t437));
+        let t549 = mul_add(-t6, t456, t7 * t455);
+        let t550 = mul_add(-t7, t456, -t6 * t455);
+        let t551 = mul_add(-t6, t454, t7 * t453);
+        let t552 = t6 * t453;
+        let t553 = t7 * t454;
+        let t554 = mul_add(-p.a5, t550, mul_add(-2.0, t30 * t97, t443 - t442 + t334));
+        let t555 = 0.5 * t548;
+        let t556 = -t552 - t553;
+        let t557 = mul_add(
+            0.5,
+            t556,
             mul_add(
-                qd[5],
-                t451,
-                mul_add(qd[4], t352, mul_add(qd[3], t284, qd[2] * t249)),
+                t457,
+                prepared[78],
+                mul_add(t42, t175, mul_add(t45, t177, t27 * t107)),
             ),
         );
-        let t633 = mul_add(
-            qd[6],
-            t558,
-            mul_add(qd[5], t430, mul_add(qd[4], t329, qd[3] * t265)),
+        let t558 = mul_add(-t4, t452, t5 * t544);
+        let t559 = mul_add(t5, t452, t4 * t544);
+        let t560 = mul_add(p.d3, t545, mul_add(-t4, t547, t5 * t546));
+        let t561 = mul_add(-p.a4, t559, mul_add(p.d3, t558, -t548));
+        let t562 = mul_add(-p.a4, t545, mul_add(t5, t547, t4 * t546));
+        let t563 = mul_add(-t4, t457, t5 * t549);
+        let t564 = mul_add(t5, t457, t4 * t549);
+        let t565 = mul_add(p.d3, t550, mul_add(-t4, t554, t5 * t551));
+        let t566 = mul_add(
+            -p.a4,
+            t564,
+            mul_add(p.d3, t563, mul_add(-p.a5, t457, t552 + t553)),
         );
-        let t634 = mul_add(qd[6], t582, mul_add(qd[5], t454, qd[4] * t355));
-        let t635 = mul_add(qd[6], t598, qd[5] * t471);
-        let t636 = qd[6] * t612;
-        let t637 = qd[5] * t190;
-        let t638 = 0.5 * t631;
-        let t639 = mul_add(
-            qd[6],
-            t238,
-            mul_add(
-                qd[5],
-                t237,
-                mul_add(
-                    qd[4],
-                    t236,
-                    mul_add(qd[3], t235, mul_add(qd[2], t234, qd[0] * t232)),
-                ),
-            ),
+        let t567 = mul_add(t5, t554, t4 * t551);
+        let t568 = mul_add(-p.a4, t550, t567);
+        let t569 = 0.5 * t562;
+        let t570 = mul_add(
+            0.5,
+            t567,
+            mul_add(-prepared[77], t550, mul_add(t44, t180, t24 * t178)),
         );
-        let t640 = mul_add(
-            qd[6],
-            t576,
-            mul_add(
-                qd[5],
-                t448,
-                mul_add(qd[4], t349, mul_add(qd[3], t281, qd[2] * t248)),
-            ),
+        let t571 = mul_add(-t2, t561, t3 * t560);
+        let t572 = mul_add(t3, t561, t2 * t560);
+        let t573 = mul_add(-t2, t566, t3 * t565);
+        let t574 = 0.5 * t572;
+        let t575 = mul_add(t3, t566, t2 * t565);
+        let t576 = mul_add(0.5, t575, mul_add(-qd[0], t0 * t181, -t22 * t182));
+        let t577 = mul_add(-t0, t571, t1 * t562);
+        let t578 = 0.5 * t577;
+        let t579 = mul_add(-t0, t573, t1 * t568);
+        let t580 = 0.5 * t579;
+        let t581 = 0.5 * t470;
+        let t582 = mul_add(-t8, t474, t9 * t473);
+        let t583 = mul_add(t9, t474, t8 * t473);
+        let t584 = mul_add(t9, t467, t8 * t464);
+        let t585 = mul_add(p.d5, t477, mul_add(-t8, t467, t9 * t464));
+        let t586 = mul_add(p.d5, t582, -t470);
+        let t587 = mul_add(-t8, t482, t9 * t481);
+        let t588 = mul_add(t9, t482, t8 * t481);
+        let t589 = t8 * t479;
+        let t590 = t9 * t480;
+        let t591 = mul_add(p.d5, t483, mul_add(-t8, t480, t9 * t479));
+        let t592 = mul_add(p.d5, t587, mul_add(2.0, t33 * t75, t469 - t468 - t317));
+        let t593 = 0.5 * t584;
+        let t594 = t589 + t590;
+        let t595 = mul_add(
+            0.5,
+            t594,
+            mul_add(t185, t228, mul_add(t47, t187, t30 * t85)),
         );
-        let t641 = mul_add(2.0, qd[1] * t233, t639 + t640);
-        let t642 = t640 - t639;
-        let t643 = 0.5 * t641;
-        let t644 = 0.5 * t642;
-        let t645 = mul_add(
-            -t257,
-            qd[6],
-            mul_add(
-                -t255,
-                qd[5],
-                mul_add(
-                    -t253,
-                    qd[4],
-                    mul_add(-t251, qd[3], mul_add(qd[1], t248, qd[0] * t245)),
-                ),
-            ),
-        );
-        let t646 = mul_add(
-            qd[6],
-            t580,
-            mul_add(
-                qd[5],
-                t452,
-                mul_add(qd[4], t353, mul_add(qd[3], t285, qd[1] * t234)),
-            ),
-        );
-        let t647 = mul_add(-2.0, qd[2] * t0 * t126, t645 + t646);
-        let t648 = t646 - t645;
-        let t649 = 0.5 * t647;
-        let t650 = 0.5 * t648;
-        let t651 = mul_add(
-            qd[6],
-            t308,
-            mul_add(
-                qd[5],
-                t302,
-                mul_add(
-                    qd[4],
-                    t296,
-                    mul_add(qd[2], t285, mul_add(qd[1], t281, qd[0] * t278)),
-                ),
-            ),
-        );
-        let t652 = mul_add(
-            -t251,
-            qd[2],
-            mul_add(
-                qd[6],
-                t587,
-                mul_add(qd[5], t461, mul_add(qd[4], t359, qd[1] * t235)),
-            ),
-        );
-        let t653 = mul_add(2.0, qd[3] * t290, t651 + t652);
-        let t654 = t652 - t651;
-        let t655 = 0.5 * t653;
-        let t656 = 0.5 * t654;
-        let t657 = mul_add(
-            qd[6],
-            t388,
-            mul_add(
-                qd[5],
-                t375,
-                mul_add(
-                    qd[3],
-                    t359,
-                    mul_add(qd[2], t353, mul_add(qd[1], t349, qd[0] * t346)),
-                ),
-            ),
-        );
-        let t658 = mul_add(
-            -t253,
-            qd[2],
-            mul_add(
-                qd[6],
-                t596,
-                mul_add(qd[5], t469, mul_add(qd[3], t296, qd[1] * t236)),
-            ),
-        );
-        let t659 = mul_add(2.0, qd[4] * t368, t657 + t658);
-        let t660 = t658 - t657;
-        let t661 = 0.5 * t659;
-        let t662 = 0.5 * t660;
-        let t663 = mul_add(
-            qd[6],
-            t502,
-            mul_add(
-                qd[4],
-                t469,
-                mul_add(
-                    qd[3],
-                    t461,
-                    mul_add(qd[2], t452, mul_add(qd[1], t448, qd[0] * t445)),
-                ),
-            ),
-        );
-        let t664 = mul_add(
-            -t255,
-            qd[2],
-            mul_add(
-                qd[6],
-                t610,
-                mul_add(qd[4], t375, mul_add(qd[3], t302, qd[1] * t237)),
-            ),
-        );
-        let t665 = mul_add(2.0, qd[5] * t482, t663 + t664);
-        let t666 = t664 - t663;
-        let t667 = 0.5 * t665;
-        let t668 = 0.5 * t666;
-        let t669 = mul_add(
-            qd[5],
-            t610,
-            mul_add(
-                qd[4],
-                t596,
-                mul_add(
-                    qd[3],
-                    t587,
-                    mul_add(qd[2], t580, mul_add(qd[1], t576, qd[0] * t573)),
-                ),
-            ),
-        );
-        let t670 = mul_add(
-            -t257,
-            qd[2],
-            mul_add(
-                qd[5],
-                t502,
-                mul_add(qd[4], t388, mul_add(qd[3], t308, qd[1] * t238)),
-            ),
-        );
-        let t671 = mul_add(2.0, qd[6] * t628, t669 + t670);
-        let t672 = t670 - t669;
-        let t673 = 0.5 * t671;
-        let t674 = 0.5 * t672;
-        let t675 = 0.5 * t632;
-        let t676 = t248 - t234;
-        let t677 = mul_add(
-            qd[6],
-            t216,
-            mul_add(
-                qd[5],
-                t185,
-                mul_add(
-                    qd[4],
-                    t164,
-                    mul_add(qd[3], t149, mul_add(qd[1], t249, qd[0] * t676)),
-                ),
-            ),
-        );
-        let t678 = mul_add(
-            qd[6],
-            t581,
-            mul_add(qd[5], t453, mul_add(qd[4], t354, qd[3] * t286)),
-        );
-        let t679 = mul_add(2.0, qd[2] * t122, t677 + t678);
-        let t680 = t678 - t677;
-        let t681 = 0.5 * t679;
-        let t682 = 0.5 * t680;
-        let t683 = t281 - t235;
-        let t684 = mul_add(
-            qd[6],
-            t309,
-            mul_add(
-                qd[5],
-                t303,
-                mul_add(
-                    qd[4],
-                    t297,
-                    mul_add(qd[2], t286, mul_add(qd[1], t284, qd[0] * t683)),
-                ),
-            ),
-        );
-        let t685 = mul_add(
-            qd[6],
-            t588,
-            mul_add(qd[5], t462, mul_add(qd[4], t360, qd[2] * t149)),
-        );
-        let t686 = mul_add(2.0, qd[3] * t291, t684 + t685);
-        let t687 = t685 - t684;
-        let t688 = 0.5 * t686;
-        let t689 = 0.5 * t687;
-        let t690 = t349 - t236;
-        let t691 = mul_add(
-            qd[6],
-            t389,
-            mul_add(
-                qd[5],
-                t376,
-                mul_add(
-                    qd[3],
-                    t360,
-                    mul_add(qd[2], t354, mul_add(qd[1], t352, qd[0] * t690)),
-                ),
-            ),
-        );
-        let t692 = mul_add(
-            qd[6],
-            t597,
-            mul_add(qd[5], t470, mul_add(qd[3], t297, qd[2] * t164)),
-        );
-        let t693 = mul_add(2.0, qd[4] * t369, t691 + t692);
-        let t694 = t692 - t691;
-        let t695 = 0.5 * t693;
-        let t696 = 0.5 * t694;
-        let t697 = t448 - t237;
-        let t698 = mul_add(
-            qd[6],
-            t503,
-            mul_add(
-                qd[4],
-                t470,
-                mul_add(
-                    qd[3],
-                    t462,
-                    mul_add(qd[2], t453, mul_add(qd[1], t451, qd[0] * t697)),
-                ),
-            ),
-        );
-        let t699 = mul_add(
-            qd[6],
-            t611,
-            mul_add(qd[4], t376, mul_add(qd[3], t303, qd[2] * t185)),
-        );
-        let t700 = mul_add(2.0, qd[5] * t483, t698 + t699);
-        let t701 = t699 - t698;
-        let t702 = 0.5 * t700;
-        let t703 = 0.5 * t701;
-        let t704 = t576 - t238;
-        let t705 = mul_add(
-            qd[5],
-            t611,
-            mul_add(
-                qd[4],
-                t597,
-                mul_add(
-                    qd[3],
-                    t588,
-                    mul_add(qd[2], t581, mul_add(qd[1], t579, qd[0] * t704)),
-                ),
-            ),
-        );
-        let t706 = mul_add(
-            qd[5],
-            t503,
-            mul_add(qd[4], t389, mul_add(qd[3], t309, qd[2] * t216)),
-        );
-        let t707 = mul_add(2.0, qd[6] * t629, t705 + t706);
-        let t708 = t706 - t705;
-        let t709 = 0.5 * t707;
-        let t710 = 0.5 * t708;
-        let t711 = 0.5 * t633;
-        let t712 = t251 + t285;
-        let t713 = -t149 - t280;
-        let t714 = mul_add(
-            qd[6],
-            t209,
-            mul_add(
-                qd[5],
-                t178,
-                mul_add(
-                    qd[4],
-                    t156,
-                    mul_add(qd[2], t265, mul_add(qd[1], t713, qd[0] * t712)),
-                ),
-            ),
-        );
-        let t715 = mul_add(qd[6], t583, mul_add(qd[5], t455, qd[4] * t356));
-        let t716 = mul_add(2.0, qd[3] * t99, t714 + t715);
-        let t717 = t715 - t714;
-        let t718 = 0.5 * t716;
-        let t719 = 0.5 * t717;
-        let t720 = t253 + t353;
-        let t721 = -t164 - t348;
-        let t722 = mul_add(
-            qd[6],
-            t386,
-            mul_add(
-                qd[5],
-                t373,
-                mul_add(
-                    qd[3],
-                    t356,
-                    mul_add(qd[2], t329, mul_add(qd[1], t721, qd[0] * t720)),
-                ),
-            ),
-        );
-        let t723 = mul_add(qd[6], t594, mul_add(qd[5], t467, qd[3] * t156));
-        let t724 = mul_add(2.0, qd[4] * t366, t722 + t723);
-        let t725 = t723 - t722;
-        let t726 = 0.5 * t724;
-        let t727 = 0.5 * t725;
-        let t728 = t255 + t452;
-        let t729 = -t185 - t447;
-        let t730 = mul_add(
-            qd[6],
-            t500,
-            mul_add(
-                qd[4],
-                t467,
-                mul_add(
-                    qd[3],
-                    t455,
-                    mul_add(qd[2], t430, mul_add(qd[1], t729, qd[0] * t728)),
-                ),
-            ),
-        );
-        let t731 = mul_add(qd[6], t608, mul_add(qd[4], t373, qd[3] * t178));
-        let t732 = mul_add(2.0, qd[5] * t480, t730 + t731);
-        let t733 = t731 - t730;
-        let t734 = 0.5 * t732;
-        let t735 = 0.5 * t733;
-        let t736 = t257 + t580;
-        let t737 = -t216 - t575;
-        let t738 = mul_add(
-            qd[5],
+        let t596 = mul_add(t6, t477, t7 * t582);
+        let t597 = mul_add(-t6, t582, t7 * t477);
+        let t598 = mul_add(-t6, t586, t7 * t585);
+        let t599 = mul_add(-p.a5, t597, t584);
+        let t600 = mul_add(p.a5, t583, mul_add(-t7, t586, -t6 * t585));
+        let t601 = mul_add(t6, t483, t7 * t587);
+        let t602 = mul_add(-t6, t587, t7 * t483);
+        let t603 = mul_add(-t6, t592, t7 * t591);
+        let t604 = t6 * t591;
+        let t605 = t7 * t592;
+        let t606 = mul_add(-p.a5, t602, t589 + t590);
+        let t607 = 0.5 * t600;
+        let t608 = -t604 - t605;
+        let t609 = mul_add(
+            0.5,
             t608,
             mul_add(
-                qd[4],
-                t594,
+                prepared[78],
+                t588,
                 mul_add(
-                    qd[3],
-                    t583,
-                    mul_add(qd[2], t558, mul_add(qd[1], t737, qd[0] * t736)),
+                    t46,
+                    t186,
+                    mul_add(t7, t42 * t185, mul_add(t45, t189, t27 * t188)),
                 ),
             ),
         );
-        let t739 = mul_add(qd[5], t500, mul_add(qd[4], t386, qd[3] * t209));
-        let t740 = mul_add(2.0, qd[6] * t626, t738 + t739);
-        let t741 = t739 - t738;
-        let t742 = 0.5 * t740;
-        let t743 = 0.5 * t741;
-        let t744 = 0.5 * t634;
-        let t745 = t359 - t296;
-        let t746 = t360 - t297;
-        let t747 = t356 - t156;
-        let t748 = mul_add(
-            qd[6],
-            t379,
+        let t610 = mul_add(-t4, t583, t5 * t596);
+        let t611 = mul_add(t5, t583, t4 * t596);
+        let t612 = mul_add(p.d3, t597, mul_add(-t4, t599, t5 * t598));
+        let t613 = mul_add(-p.a4, t611, mul_add(p.d3, t610, -t600));
+        let t614 = mul_add(-p.a4, t597, mul_add(t5, t599, t4 * t598));
+        let t615 = mul_add(-t4, t588, t5 * t601);
+        let t616 = mul_add(t5, t588, t4 * t601);
+        let t617 = mul_add(p.d3, t602, mul_add(-t4, t606, t5 * t603));
+        let t618 = mul_add(
+            -p.a4,
+            t616,
+            mul_add(p.d3, t615, mul_add(-p.a5, t588, t604 + t605)),
+        );
+        let t619 = mul_add(t5, t606, t4 * t603);
+        let t620 = mul_add(-p.a4, t602, t619);
+        let t621 = 0.5 * t614;
+        let t622 = mul_add(
+            0.5,
+            t619,
+            mul_add(-prepared[77], t602, mul_add(t44, t194, t24 * t193)),
+        );
+        let t623 = mul_add(-t2, t613, t3 * t612);
+        let t624 = mul_add(t3, t613, t2 * t612);
+        let t625 = mul_add(-t2, t618, t3 * t617);
+        let t626 = 0.5 * t624;
+        let t627 = mul_add(t3, t618, t2 * t617);
+        let t628 = mul_add(0.5, t627, mul_add(-qd[0], t0 * t195, -t22 * t196));
+        let t629 = mul_add(-t0, t623, t1 * t614);
+        let t630 = 0.5 * t629;
+        let t631 = mul_add(-t0, t625, t1 * t620);
+        let t632 = 0.5 * t631;
+        let t633 = 0.5 * t495;
+        let t634 = mul_add(-t11, prepared[80], t10 * prepared[79]);
+        let t635 = t37 * t634;
+        let t636 = mul_add(-t11, prepared[79], -t10 * prepared[80]);
+        let t637 = t37 * t636;
+        let t638 = mul_add(-t10, t492, t11 * t490);
+        let t639 = mul_add(-p.a7, t637, -t495);
+        let t640 = mul_add(-p.a7, t496, mul_add(t11, t492, t10 * t490));
+        let t641 = mul_add(-t10, t498, t11 * t497);
+        let t642 = t10 * t497;
+        let t643 = t11 * t498;
+        let t644 = 0.5 * t640;
+        let t645 = t642 + t643;
+        let t646 = mul_add(
+            0.5,
+            t645,
             mul_add(
-                qd[5],
-                t370,
-                mul_add(
-                    qd[3],
-                    t355,
-                    mul_add(qd[2], t747, mul_add(qd[1], t746, qd[0] * t745)),
-                ),
+                -t501,
+                prepared[81],
+                mul_add(t199, t232, mul_add(t48, t200, t33 * t62)),
             ),
         );
-        let t749 = mul_add(qd[6], t543, qd[5] * t411);
-        let t750 = mul_add(2.0, qd[4] * t316, t748 + t749);
-        let t751 = t749 - t748;
-        let t752 = 0.5 * t750;
-        let t753 = 0.5 * t751;
-        let t754 = t461 - t302;
-        let t755 = t462 - t303;
-        let t756 = t455 - t178;
-        let t757 = mul_add(
-            qd[6],
-            t491,
+        let t647 = mul_add(t8, t496, t9 * t635);
+        let t648 = mul_add(-t9, t496, t8 * t635);
+        let t649 = mul_add(t9, t639, t8 * t638);
+        let t650 = mul_add(p.d5, t637, mul_add(-t8, t639, t9 * t638));
+        let t651 = mul_add(p.d5, t647, -t640);
+        let t652 = mul_add(t8, t500, t9 * t641);
+        let t653 = t8 * t641;
+        let t654 = t9 * t500;
+        let t655 = mul_add(p.d5, t8, p.a7);
+        let t656 = mul_add(t501, t655, -t642 - t643);
+        let t657 = 0.5 * t649;
+        let t658 = t653 - t654;
+        let t659 = mul_add(
+            0.5,
+            t658,
+            mul_add(-t52, t247, mul_add(t9, t199 * t228, mul_add(t47, t203, t30 * t202))),
+        );
+        let t660 = mul_add(t6, t637, t7 * t647);
+        let t661 = mul_add(-t6, t647, t7 * t637);
+        let t662 = mul_add(-t6, t651, t7 * t650);
+        let t663 = mul_add(-p.a5, t661, t649);
+        let t664 = mul_add(p.a5, t648, mul_add(-t7, t651, -t6 * t650));
+        let t665 = mul_add(-t6, t656, t7 * t652);
+        let t666 = t6 * t652;
+        let t667 = t7 * t656;
+        let t668 = mul_add(p.a5, t6 * t8 * t501, t653 - t654);
+        let t669 = 0.5 * t664;
+        let t670 = -t666 - t667;
+        let t671 = mul_add(
+            0.5,
+            t670,
             mul_add(
-                qd[4],
-                t411,
+                -t9,
+                t501 * prepared[78],
                 mul_add(
-                    qd[3],
-                    t454,
-                    mul_add(qd[2], t756, mul_add(qd[1], t755, qd[0] * t754)),
+                    t8,
+                    t46 * t199,
+                    mul_add(t42, t204, mul_add(t45, t207, t27 * t206)),
                 ),
             ),
         );
-        let t758 = mul_add(qd[6], t604, qd[4] * t370);
-        let t759 = mul_add(2.0, qd[5] * t475, t757 + t758);
-        let t760 = t758 - t757;
-        let t761 = 0.5 * t759;
-        let t762 = 0.5 * t760;
-        let t763 = t587 - t308;
-        let t764 = t588 - t309;
-        let t765 = t583 - t209;
-        let t766 = mul_add(
-            qd[5],
-            t604,
-            mul_add(
-                qd[4],
-                t543,
-                mul_add(
-                    qd[3],
-                    t582,
-                    mul_add(qd[2], t765, mul_add(qd[1], t764, qd[0] * t763)),
-                ),
-            ),
+        let t672 = mul_add(-t4, t648, t5 * t660);
+        let t673 = mul_add(t5, t648, t4 * t660);
+        let t674 = mul_add(p.d3, t661, mul_add(-t4, t663, t5 * t662));
+        let t675 = mul_add(-p.a4, t673, mul_add(p.d3, t672, -t664));
+        let t676 = mul_add(-p.a4, t661, mul_add(t5, t663, t4 * t662));
+        let t677 = mul_add(t4, t9, t5 * t7 * t8);
+        let t678 = t501 * t677;
+        let t679 = mul_add(-t5, t9, t4 * t7 * t8);
+        let t680 = t501 * t679;
+        let t681 = mul_add(-p.d3, t6 * t8 * t501, mul_add(-t4, t668, t5 * t665));
+        let t682 = mul_add(
+            -p.a4,
+            t680,
+            mul_add(p.d3, t678, mul_add(p.a5, t9 * t501, t666 + t667)),
         );
-        let t767 = mul_add(qd[5], t491, qd[4] * t379);
-        let t768 = mul_add(2.0, qd[6] * t621, t766 + t767);
-        let t769 = t767 - t766;
-        let t770 = 0.5 * t768;
-        let t771 = 0.5 * t769;
-        let t772 = 0.5 * t635;
-        let t773 = t469 - t375;
-        let t774 = t470 - t376;
-        let t775 = t467 - t373;
-        let t776 = t170 + t411;
-        let t777 = mul_add(
-            qd[6],
-            t190,
-            mul_add(
-                qd[4],
-                t471,
-                mul_add(
-                    qd[3],
-                    t776,
-                    mul_add(qd[2], t775, mul_add(qd[1], t774, qd[0] * t773)),
-                ),
-            ),
+        let t683 = mul_add(t5, t668, t4 * t665);
+        let t684 = mul_add(p.a4, t6 * t8 * t501, t683);
+        let t685 = 0.5 * t676;
+        let t686 = mul_add(
+            0.5,
+            t683,
+            mul_add(t6, t8 * t501 * prepared[77], mul_add(t44, t212, t24 * t211)),
         );
-        let t778 = mul_add(2.0, qd[5] * t51, t636 + t777);
-        let t779 = t636 - t777;
-        let t780 = 0.5 * t778;
-        let t781 = 0.5 * t779;
-        let t782 = t596 - t388;
-        let t783 = t597 - t389;
-        let t784 = t593 - t385;
-        let t785 = t200 + t543;
-        let t786 = mul_add(
-            qd[5],
-            t612,
-            mul_add(
-                qd[4],
-                t598,
-                mul_add(
-                    qd[3],
-                    t785,
-                    mul_add(qd[2], t784, mul_add(qd[1], t783, qd[0] * t782)),
-                ),
-            ),
-        );
-        let t787 = mul_add(2.0, qd[6] * t630, t637 + t786);
-        let t788 = t637 - t786;
-        let t789 = 0.5 * t787;
-        let t790 = 0.5 * t788;
-        let t791 = 0.5 * qd[6] * t599;
-        let t792 = t610 - t502;
-        let t793 = t611 - t503;
-        let t794 = t607 - t499;
-        let t795 = t603 - t490;
-        let t796 = t612 - t190;
-        let t797 = mul_add(
-            qd[5],
-            t599,
-            mul_add(
-                qd[4],
-                t796,
-                mul_add(
-                    qd[3],
-                    t795,
-                    mul_add(qd[2], t794, mul_add(qd[1], t793, qd[0] * t792)),
-                ),
-            ),
-        );
-        let t798 = mul_add(2.0, qd[6] * t27, t797);
-        let t799 = -t797;
-        let t800 = 0.5 * t798;
-        let t801 = 0.5 * t799;
-        m[(0, 0)] = t143;
-        m[(1, 0)] = t142;
-        m[(0, 1)] = t142;
-        m[(1, 1)] = t131;
-        m[(2, 0)] = t144;
-        m[(0, 2)] = t144;
-        m[(2, 1)] = t125;
-        m[(1, 2)] = t125;
-        m[(2, 2)] = t113;
-        m[(3, 0)] = t151;
-        m[(0, 3)] = t151;
-        m[(3, 1)] = t150;
-        m[(1, 3)] = t150;
-        m[(3, 2)] = t102;
-        m[(2, 3)] = t102;
-        m[(3, 3)] = t86;
-        m[(4, 0)] = t166;
-        m[(0, 4)] = t166;
-        m[(4, 1)] = t165;
-        m[(1, 4)] = t165;
-        m[(4, 2)] = t163;
-        m[(2, 4)] = t163;
-        m[(4, 3)] = t78;
-        m[(3, 4)] = t78;
-        m[(4, 4)] = t62;
-        m[(5, 0)] = t187;
-        m[(0, 5)] = t187;
-        m[(5, 1)] = t186;
-        m[(1, 5)] = t186;
-        m[(5, 2)] = t184;
-        m[(2, 5)] = t184;
-        m[(5, 3)] = t173;
-        m[(3, 5)] = t173;
-        m[(5, 4)] = t54;
-        m[(4, 5)] = t54;
-        m[(5, 5)] = t38;
-        m[(6, 0)] = t218;
-        m[(0, 6)] = t218;
-        m[(6, 1)] = t217;
-        m[(1, 6)] = t217;
-        m[(6, 2)] = t215;
-        m[(2, 6)] = t215;
-        m[(6, 3)] = t204;
-        m[(3, 6)] = t204;
-        m[(6, 4)] = t191;
-        m[(4, 6)] = t191;
-        m[(6, 5)] = t29;
-        m[(5, 6)] = t29;
+        let t687 = mul_add(-t2, t675, t3 * t674);
+        let t688 = mul_add(t3, t675, t2 * t674);
+        let t689 = mul_add(-t2, t682, t3 * t681);
+        let t690 = 0.5 * t688;
+        let t691 = mul_add(t3, t682, t2 * t681);
+        let t692 = mul_add(0.5, t691, mul_add(-qd[0], t0 * t213, -t22 * t214));
+        let t693 = mul_add(-t0, t687, t1 * t676);
+        let t694 = 0.5 * t693;
+        let t695 = mul_add(-t0, t689, t1 * t684);
+        let t696 = 0.5 * t695;
+        m[(0, 0)] = t165;
+        m[(1, 0)] = t164;
+        m[(0, 1)] = t164;
+        m[(1, 1)] = t155;
+        m[(2, 0)] = t166;
+        m[(0, 2)] = t166;
+        m[(2, 1)] = t151;
+        m[(1, 2)] = t151;
+        m[(2, 2)] = t140;
+        m[(3, 0)] = t173;
+        m[(0, 3)] = t173;
+        m[(3, 1)] = t172;
+        m[(1, 3)] = t172;
+        m[(3, 2)] = t131;
+        m[(2, 3)] = t131;
+        m[(3, 3)] = t116;
+        m[(4, 0)] = t184;
+        m[(0, 4)] = t184;
+        m[(4, 1)] = t183;
+        m[(1, 4)] = t183;
+        m[(4, 2)] = t181;
+        m[(2, 4)] = t181;
+        m[(4, 3)] = t110;
+        m[(3, 4)] = t110;
+        m[(4, 4)] = t95;
+        m[(5, 0)] = t198;
+        m[(0, 5)] = t198;
+        m[(5, 1)] = t197;
+        m[(1, 5)] = t197;
+        m[(5, 2)] = t195;
+        m[(2, 5)] = t195;
+        m[(5, 3)] = t190;
+        m[(3, 5)] = t190;
+        m[(5, 4)] = t88;
+        m[(4, 5)] = t88;
+        m[(5, 5)] = t73;
+        m[(6, 0)] = t216;
+        m[(0, 6)] = t216;
+        m[(6, 1)] = t215;
+        m[(1, 6)] = t215;
+        m[(6, 2)] = t213;
+        m[(2, 6)] = t213;
+        m[(6, 3)] = t208;
+        m[(3, 6)] = t208;
+        m[(6, 4)] = t201;
+        m[(4, 6)] = t201;
+        m[(6, 5)] = t67;
+        m[(5, 6)] = t67;
         m[(6, 6)] = prepared[7];
-        c[(0, 0)] = t638;
-        c[(0, 1)] = t643;
-        c[(0, 2)] = t649;
-        c[(0, 3)] = t655;
-        c[(0, 4)] = t661;
-        c[(0, 5)] = t667;
-        c[(0, 6)] = t673;
-        c[(1, 0)] = t644;
-        c[(1, 1)] = t675;
-        c[(1, 2)] = t681;
-        c[(1, 3)] = t688;
-        c[(1, 4)] = t695;
-        c[(1, 5)] = t702;
-        c[(1, 6)] = t709;
-        c[(2, 0)] = t650;
-        c[(2, 1)] = t682;
-        c[(2, 2)] = t711;
-        c[(2, 3)] = t718;
-        c[(2, 4)] = t726;
-        c[(2, 5)] = t734;
-        c[(2, 6)] = t742;
-        c[(3, 0)] = t656;
-        c[(3, 1)] = t689;
-        c[(3, 2)] = t719;
-        c[(3, 3)] = t744;
-        c[(3, 4)] = t752;
-        c[(3, 5)] = t761;
-        c[(3, 6)] = t770;
-        c[(4, 0)] = t662;
-        c[(4, 1)] = t696;
-        c[(4, 2)] = t727;
-        c[(4, 3)] = t753;
-        c[(4, 4)] = t772;
-        c[(4, 5)] = t780;
-        c[(4, 6)] = t789;
-        c[(5, 0)] = t668;
-        c[(5, 1)] = t703;
-        c[(5, 2)] = t735;
-        c[(5, 3)] = t762;
-        c[(5, 4)] = t781;
-        c[(5, 5)] = t791;
-        c[(5, 6)] = t800;
-        c[(6, 0)] = t674;
-        c[(6, 1)] = t710;
-        c[(6, 2)] = t743;
-        c[(6, 3)] = t771;
-        c[(6, 4)] = t790;
-        c[(6, 5)] = t801;
-        c[(6, 6)] = 0.0;
+        c[(0, 0)] = t502;
+        c[(0, 1)] = t505;
+        c[(0, 2)] = t516;
+        c[(0, 3)] = t540;
+        c[(0, 4)] = t578;
+        c[(0, 5)] = t630;
+        c[(0, 6)] = t694;
+        c[(1, 0)] = t507;
+        c[(1, 1)] = t503;
+        c[(1, 2)] = t512;
+        c[(1, 3)] = t536;
+        c[(1, 4)] = t574;
+        c[(1, 5)] = t626;
+        c[(1, 6)] = t690;
+        c[(2, 0)] = t518;
+        c[(2, 1)] = t514;
+        c[(2, 2)] = t508;
+        c[(2, 3)] = t531;
+        c[(2, 4)] = t569;
+        c[(2, 5)] = t621;
+        c[(2, 6)] = t685;
+        c[(3, 0)] = t542;
+        c[(3, 1)] = t538;
+        c[(3, 2)] = t532;
+        c[(3, 3)] = t519;
+        c[(3, 4)] = t555;
+        c[(3, 5)] = t607;
+        c[(3, 6)] = t669;
+        c[(4, 0)] = t580;
+        c[(4, 1)] = t576;
+        c[(4, 2)] = t570;
+        c[(4, 3)] = t557;
+        c[(4, 4)] = t543;
+        c[(4, 5)] = t593;
+        c[(4, 6)] = t657;
+        c[(5, 0)] = t632;
+        c[(5, 1)] = t628;
+        c[(5, 2)] = t622;
+        c[(5, 3)] = t609;
+        c[(5, 4)] = t595;
+        c[(5, 5)] = t581;
+        c[(5, 6)] = t644;
+        c[(6, 0)] = t696;
+        c[(6, 1)] = t692;
+        c[(6, 2)] = t686;
+        c[(6, 3)] = t671;
+        c[(6, 4)] = t659;
+        c[(6, 5)] = t646;
+        c[(6, 6)] = t633;
         gravity[0] = 0.0;
-        gravity[1] = t227;
-        gravity[2] = t225;
-        gravity[3] = t222;
-        gravity[4] = t221;
-        gravity[5] = t220;
-        gravity[6] = t219;
+        gravity[1] = t225;
+        gravity[2] = t223;
+        gravity[3] = t220;
+        gravity[4] = t219;
+        gravity[5] = t218;
+        gravity[6] = t217;
     }
 }
 impl Factorizations<7> for Panda {
@@ -7754,8 +7112,8 @@ impl FrameKinematics<7> for Panda {
                 let t7 = t5 * p.d3;
                 let t8 = p.d3 * t1 * t4;
                 let t9 = p.d3 * t0 * t4;
-                let t10 = t3 * prepared[71];
-                let t11 = t6 * prepared[71];
+                let t10 = t3 * prepared[82];
+                let t11 = t6 * prepared[82];
                 out[(0, 0)] = t11;
                 out[(0, 1)] = t8;
                 out[(0, 2)] = 0.0;
@@ -11950,95 +11308,95 @@ impl Panda {
     pub fn base_parameters_of(&self, pi: &SVector<f64, 70>) -> SVector<f64, 43> {
         let p = &self.params;
         let t0 = p.d3 * p.d3;
-        let t1 = p.d3 * pi[23];
-        let t2 = t0 * pi[20];
-        let t3 = p.d5 * pi[40];
-        let t4 = p.d5 * pi[43];
-        let t5 = t3 * p.d5;
-        let t6 = mul_add(-p.d5, pi[41], pi[47]);
-        let t7 = pi[64] - pi[66];
-        let t8 = p.a7 * pi[60];
-        let t9 = t8 * p.a7;
-        let t10 = pi[50] + pi[60];
-        let t11 = pi[51] + t8;
-        let t12 = pi[52] - pi[63];
-        let t13 = pi[59] + pi[66] + t9;
-        let t14 = mul_add(p.a7, pi[63], pi[55]);
-        let t15 = pi[54] - pi[56] + pi[66] - t9;
-        let t16 = p.d5 * t10;
-        let t17 = t16 * p.d5;
-        let t18 = pi[40] + t10;
-        let t19 = pi[42] - pi[53];
-        let t20 = pi[43] + t3 + t16;
-        let t21 = pi[49] + pi[56] + t9;
-        let t22 = pi[53] - pi[42];
-        let t23 = mul_add(p.d5, t22, pi[48]);
-        let t24 = pi[44] - pi[46] + pi[56] + t9;
-        let t25 = p.a5 * t18;
-        let t26 = t25 * p.a5;
-        let t27 = pi[30] + t18;
-        let t28 = pi[31] + t25;
-        let t29 = pi[32] + t20;
-        let t30 = mul_add(2.0, t4, pi[39] + pi[46] + t5 + t17 + t26);
-        let t31 = mul_add(-p.a5, t20, pi[35]);
-        let t32 = mul_add(2.0, t4, pi[34] - pi[36] + pi[46] + t5 + t17 - t26);
-        let t33 = p.d3 * t27;
-        let t34 = p.a4 * p.a4;
-        let t35 = t0 + t34;
-        let t36 = t27 * t35;
-        let t37 = mul_add(p.a4, t27, pi[21]);
-        let t38 = pi[22] - pi[33];
-        let t39 = mul_add(p.d3, pi[20], pi[23] + t33);
-        let t40 = mul_add(t34, t27, pi[29] + pi[36] + t26);
-        let t41 = mul_add(p.a4, pi[33], pi[25]);
-        let t42 = mul_add(-t33, p.a4, mul_add(-p.d3, pi[21], pi[27]));
-        let t43 = pi[33] - pi[22];
-        let t44 = mul_add(p.d3, t43, pi[28]);
-        let t45 = mul_add(t0, t27, pi[24] - pi[26] + pi[36] + t26 - t36);
-        let t46 = pi[12] - t39;
-        let t47 = mul_add(2.0, t1, pi[19] + pi[26] + t2 + t36);
-        let t48 = mul_add(2.0, t1, pi[14] - pi[16] + pi[26] + t2 + t36);
+        let t1 = p.d5 * pi[40];
+        let t2 = mul_add(-p.d5, pi[41], pi[47]);
+        let t3 = pi[64] - pi[66];
+        let t4 = p.a7 * pi[60];
+        let t5 = t4 * p.a7;
+        let t6 = pi[50] + pi[60];
+        let t7 = pi[51] + t4;
+        let t8 = pi[52] - pi[63];
+        let t9 = pi[59] + pi[66] + t5;
+        let t10 = mul_add(p.a7, pi[63], pi[55]);
+        let t11 = -pi[56] - t5;
+        let t12 = pi[54] + pi[66] + t11;
+        let t13 = p.d5 * t6;
+        let t14 = pi[40] + t6;
+        let t15 = pi[42] - pi[53];
+        let t16 = pi[43] + t1 + t13;
+        let t17 = pi[49] - t11;
+        let t18 = pi[53] - pi[42];
+        let t19 = mul_add(p.d5, t18, pi[48]);
+        let t20 = pi[44] - pi[46] - t11;
+        let t21 = p.a5 * t14;
+        let t22 = t21 * p.a5;
+        let t23 = pi[30] + t14;
+        let t24 = pi[31] + t21;
+        let t25 = pi[32] + t16;
+        let t26 = mul_add(2.0, pi[43], t1 + t13);
+        let t27 = mul_add(p.d5, t26, pi[46]);
+        let t28 = pi[39] + t22 + t27;
+        let t29 = mul_add(-p.a5, t16, pi[35]);
+        let t30 = -pi[36] - t22;
+        let t31 = pi[34] + t27 + t30;
+        let t32 = p.d3 * t23;
+        let t33 = p.a4 * p.a4;
+        let t34 = t0 + t33;
+        let t35 = mul_add(p.a4, t23, pi[21]);
+        let t36 = pi[22] - pi[33];
+        let t37 = mul_add(p.d3, pi[20], pi[23] + t32);
+        let t38 = mul_add(t33, t23, pi[29] - t30);
+        let t39 = mul_add(p.a4, pi[33], pi[25]);
+        let t40 = mul_add(-t32, p.a4, mul_add(-p.d3, pi[21], pi[27]));
+        let t41 = pi[33] - pi[22];
+        let t42 = mul_add(p.d3, t41, pi[28]);
+        let t43 = mul_add(-t23, t34, -pi[26]);
+        let t44 = mul_add(t0, t23, pi[24] + t43 - t30);
+        let t45 = pi[12] - t37;
+        let t46 = mul_add(t0, pi[20], 2.0 * p.d3 * pi[23]);
+        let t47 = pi[19] - t43 + t46;
+        let t48 = pi[14] - pi[16] + t46 - t43;
         let t49 = pi[9] + pi[16];
         SVector::from([
             t49,
             pi[11],
-            t46,
+            t45,
             t48,
             t47,
             pi[15],
             pi[17],
             pi[18],
-            t37,
-            t38,
-            t45,
-            t40,
-            t41,
-            t42,
+            t35,
+            t36,
             t44,
+            t38,
+            t39,
+            t40,
+            t42,
+            t24,
+            t25,
+            t31,
             t28,
             t29,
-            t32,
-            t30,
-            t31,
             pi[37],
             pi[38],
             pi[41],
-            t19,
-            t24,
-            t21,
-            pi[45],
-            t6,
-            t23,
-            t11,
-            t12,
             t15,
-            t13,
-            t14,
+            t20,
+            t17,
+            pi[45],
+            t2,
+            t19,
+            t7,
+            t8,
+            t12,
+            t9,
+            t10,
             pi[57],
             pi[58],
             pi[61],
             pi[62],
-            t7,
+            t3,
             pi[69],
             pi[65],
             pi[67],
@@ -12383,108 +11741,108 @@ impl Panda {
         let t15 = -9.81 * t1;
         let t16 = t12 * t12;
         let t17 = qd[1] * qd[1];
-        let t18 = qd[0] * qd[0] * t0 * t0;
-        let t19 = qd[1] * t2;
-        let t20 = mul_add(-qd[0], t0 * t3, t19);
-        let t21 = qd[1] * t3;
-        let t22 = mul_add(qd[0], t0 * t2, t21);
-        let t23 = t0 * t3;
-        let t24 = t0 * t2;
-        let t25 = 9.81 * t24;
-        let t26 = qd[2] + t12;
-        let t27 = t22 * t22;
-        let t28 = t26 * t26;
-        let t29 = -t27 - t28;
-        let t30 = t20 * t22;
-        let t31 = t20 * t26;
-        let t32 = t20 * t20;
-        let t33 = t22 * t26;
-        let t34 = -t27 - t32;
-        let t35 = mul_add(t4, t26, t5 * t20);
-        let t36 = mul_add(-t4, t20, t5 * t26);
-        let t37 = qd[3] - t22;
-        let t38 = t36 * t36;
+        let t18 = t0 * qd[0];
+        let t19 = t18 * t18;
+        let t20 = qd[1] * t2;
+        let t21 = mul_add(-t18, t3, t20);
+        let t22 = qd[1] * t3;
+        let t23 = mul_add(t18, t2, t22);
+        let t24 = t0 * t3;
+        let t25 = t0 * t2;
+        let t26 = 9.81 * t25;
+        let t27 = qd[2] + t12;
+        let t28 = t23 * t23;
+        let t29 = t27 * t27;
+        let t30 = -t28 - t29;
+        let t31 = t21 * t23;
+        let t32 = t21 * t27;
+        let t33 = t21 * t21;
+        let t34 = t23 * t27;
+        let t35 = -t28 - t33;
+        let t36 = mul_add(t4, t27, t5 * t21);
+        let t37 = mul_add(-t4, t21, t5 * t27);
+        let t38 = qd[3] - t23;
         let t39 = t37 * t37;
-        let t40 = -t38 - t39;
-        let t41 = t35 * t36;
-        let t42 = t35 * t37;
-        let t43 = t35 * t35;
-        let t44 = -t39 - t43;
-        let t45 = t36 * t37;
-        let t46 = mul_add(-t6, t37, t7 * t35);
-        let t47 = mul_add(-t7, t37, -t6 * t35);
-        let t48 = qd[4] + t36;
-        let t49 = t47 * t47;
+        let t40 = t38 * t38;
+        let t41 = -t39 - t40;
+        let t42 = t36 * t37;
+        let t43 = t36 * t38;
+        let t44 = t36 * t36;
+        let t45 = -t40 - t44;
+        let t46 = t37 * t38;
+        let t47 = mul_add(-t6, t38, t7 * t36);
+        let t48 = mul_add(-t7, t38, -t6 * t36);
+        let t49 = qd[4] + t37;
         let t50 = t48 * t48;
-        let t51 = -t49 - t50;
-        let t52 = t46 * t47;
-        let t53 = t46 * t48;
-        let t54 = t46 * t46;
-        let t55 = -t50 - t54;
-        let t56 = t47 * t48;
-        let t57 = -t49 - t54;
-        let t58 = mul_add(t8, t48, t9 * t46);
-        let t59 = mul_add(-t8, t46, t9 * t48);
-        let t60 = qd[5] - t47;
-        let t61 = t59 * t59;
+        let t51 = t49 * t49;
+        let t52 = -t50 - t51;
+        let t53 = t47 * t48;
+        let t54 = t47 * t49;
+        let t55 = t47 * t47;
+        let t56 = -t51 - t55;
+        let t57 = t48 * t49;
+        let t58 = -t50 - t55;
+        let t59 = mul_add(t8, t49, t9 * t47);
+        let t60 = mul_add(-t8, t47, t9 * t49);
+        let t61 = qd[5] - t48;
         let t62 = t60 * t60;
-        let t63 = -t61 - t62;
-        let t64 = t58 * t59;
-        let t65 = t58 * t60;
-        let t66 = t58 * t58;
-        let t67 = -t62 - t66;
-        let t68 = t59 * t60;
-        let t69 = mul_add(t10, t60, t11 * t58);
-        let t70 = mul_add(-t10, t58, t11 * t60);
-        let t71 = qd[6] * t69;
-        let t72 = qd[6] - t59;
-        let t73 = t70 * t70;
+        let t63 = t61 * t61;
+        let t64 = -t62 - t63;
+        let t65 = t59 * t60;
+        let t66 = t59 * t61;
+        let t67 = t59 * t59;
+        let t68 = -t63 - t67;
+        let t69 = t60 * t61;
+        let t70 = mul_add(t10, t61, t11 * t59);
+        let t71 = mul_add(-t10, t59, t11 * t61);
+        let t72 = qd[6] - t60;
+        let t73 = t71 * t71;
         let t74 = t72 * t72;
         let t75 = -t73 - t74;
-        let t76 = t69 * t70;
-        let t77 = t69 * t72;
-        let t78 = t69 * t69;
+        let t76 = t70 * t71;
+        let t77 = t70 * t72;
+        let t78 = t70 * t70;
         let t79 = -t74 - t78;
-        let t80 = t70 * t72;
+        let t80 = t71 * t72;
         let t81 = t13 * t1;
         let t82 = -(t12 * qd[0] * t0);
-        let t83 = t17 - t18;
+        let t83 = t17 - t19;
         let t84 = t16 - t17;
-        let t85 = -t30;
-        let t86 = t31 * t2;
-        let t87 = t32 - t27;
+        let t85 = -t31;
+        let t86 = t32 * t2;
+        let t87 = t33 - t28;
         let t88 = -t87;
-        let t89 = t28 - t32;
-        let t90 = t27 - t28;
-        let t91 = mul_add(t33, t3, t86);
-        let t92 = -t41;
-        let t93 = t42 * t4;
-        let t94 = t42 * t5;
-        let t95 = t43 - t38;
+        let t89 = t29 - t33;
+        let t90 = t28 - t29;
+        let t91 = mul_add(t34, t3, t86);
+        let t92 = -t42;
+        let t93 = t43 * t4;
+        let t94 = t43 * t5;
+        let t95 = t44 - t39;
         let t96 = -t95;
-        let t97 = t39 - t43;
-        let t98 = t38 - t39;
-        let t99 = mul_add(t45, t5, t93);
-        let t100 = mul_add(t45, t4, -t94);
+        let t97 = t40 - t44;
+        let t98 = t39 - t40;
+        let t99 = mul_add(t46, t5, t93);
+        let t100 = mul_add(t46, t4, -t94);
         let t101 = -t100;
-        let t102 = t53 * t6;
-        let t103 = t53 * t7;
-        let t104 = -t52;
-        let t105 = t54 - t49;
-        let t106 = t50 - t54;
-        let t107 = t49 - t50;
-        let t108 = mul_add(t56, t7, t102);
-        let t109 = mul_add(-t56, t6, t103);
+        let t102 = t54 * t6;
+        let t103 = t54 * t7;
+        let t104 = -t53;
+        let t105 = t55 - t50;
+        let t106 = t51 - t55;
+        let t107 = t50 - t51;
+        let t108 = mul_add(t57, t7, t102);
+        let t109 = mul_add(-t57, t6, t103);
         let t110 = -t109;
-        let t111 = -t64;
-        let t112 = t65 * t8;
-        let t113 = t65 * t9;
-        let t114 = t66 - t61;
+        let t111 = -t65;
+        let t112 = t66 * t8;
+        let t113 = t66 * t9;
+        let t114 = t67 - t62;
         let t115 = -t114;
-        let t116 = t62 - t66;
-        let t117 = t61 - t62;
-        let t118 = mul_add(t68, t9, t112);
-        let t119 = mul_add(t68, t8, -t113);
+        let t116 = t63 - t67;
+        let t117 = t62 - t63;
+        let t118 = mul_add(t69, t9, t112);
+        let t119 = mul_add(t69, t8, -t113);
         let t120 = -t76;
         let t121 = t77 * t10;
         let t122 = t77 * t11;
@@ -12496,636 +11854,630 @@ impl Panda {
         let t128 = mul_add(t80, t10, -t122);
         let t129 = -t128;
         let t130 = 9.81 * t0;
-        let t131 = t18 - t16;
-        let t132 = t31 * t3;
-        let t133 = mul_add(t33, t2, -t132);
-        let t134 = mul_add(-t12, t21, qd[2] * t22);
-        let t135 = mul_add(t12, t19, -qd[2] * t20);
-        let t136 = t30 - t13;
-        let t137 = t31 - t135;
-        let t138 = t33 + t134;
-        let t139 = t31 + t135;
-        let t140 = t33 - t134;
-        let t141 = mul_add(p.d3, t139, mul_add(p.a4, t29, -9.81 * t23));
-        let t142 = mul_add(p.d3, t140, mul_add(p.a4, t136, 9.81 * t24));
-        let t143 = mul_add(p.a4, t137, mul_add(p.d3, t34, 9.81 * t1));
-        let t144 = t5 * t141;
-        let t145 = t4 * t143;
-        let t146 = mul_add(-t4, t141, t5 * t143);
-        let t147 = mul_add(-t13, t4, mul_add(t5, t134, qd[3] * t36));
-        let t148 = mul_add(-t13, t5, mul_add(-t4, t134, -qd[3] * t35));
-        let t149 = t41 + t135;
-        let t150 = t41 - t135;
-        let t151 = t42 - t148;
-        let t152 = t45 + t147;
-        let t153 = mul_add(p.a5, t40, t144 + t145);
-        let t154 = mul_add(p.a5, t150, t146);
-        let t155 = mul_add(p.a5, t151, -t142);
-        let t156 = t7 * t153;
-        let t157 = t6 * t155;
-        let t158 = mul_add(-t7, t155, -t6 * t153);
-        let t159 = mul_add(t6, t135, mul_add(t7, t147, qd[4] * t47));
-        let t160 = mul_add(-t6, t147, mul_add(t7, t135, -qd[4] * t46));
-        let t161 = t52 - t148;
-        let t162 = t52 + t148;
-        let t163 = t53 - t160;
-        let t164 = t56 + t159;
-        let t165 = t53 + t160;
-        let t166 = t56 - t159;
-        let t167 = mul_add(p.d5, t165, t156 - t157);
-        let t168 = mul_add(p.d5, t166, t158);
-        let t169 = mul_add(p.d5, t57, t154);
-        let t170 = t9 * t167;
-        let t171 = t8 * t169;
-        let t172 = mul_add(-t8, t167, t9 * t169);
-        let t173 = mul_add(t8, t148, mul_add(t9, t159, qd[5] * t59));
-        let t174 = mul_add(-t8, t159, mul_add(t9, t148, -qd[5] * t58));
-        let t175 = t64 + t160;
-        let t176 = t64 - t160;
-        let t177 = t65 - t174;
-        let t178 = t68 + t173;
-        let t179 = t10 * t173;
-        let t180 = t11 * t160;
-        let t181 = mul_add(p.a7, t63, t170 + t171);
-        let t182 = mul_add(p.a7, t176, t172);
-        let t183 = mul_add(p.a7, t177, -t168);
-        let t184 = mul_add(-t10, t181, t11 * t183);
-        let t185 = mul_add(-t10, t160, mul_add(t11, t173, qd[6] * t70));
-        let t186 = t76 + t174;
-        let t187 = t76 - t174;
-        let t188 = t71 + t77 + t179 + t180;
-        let t189 = t80 + t185;
-        let t190 = 9.81 * t23;
-        let t191 = 9.81 * t1 * t2;
-        let t192 = -9.81 * t1 * t3;
-        let t193 = 2.0 * t81;
-        let t194 = mul_add(t12, qd[1] * t1, -t13 * t0);
-        let t195 = 2.0 * t194;
-        let t196 = -t83 - t18;
-        let t197 = t1 * t196;
-        let t198 = t16 - t84;
-        let t199 = t0 * t198;
-        let t200 = mul_add(t3, t134, -t86);
-        let t201 = mul_add(-t0, t200, -t30 * t1);
-        let t202 = mul_add(-t0, t91, -t81);
-        let t203 = -t137;
-        let t204 = mul_add(-t2, t138, t3 * t203);
-        let t205 = mul_add(-t0, t204, -t1 * t88);
-        let t206 = -t140;
-        let t207 = mul_add(t3, t136, -t2 * t89);
-        let t208 = mul_add(-t1, t140, -t0 * t207);
-        let t209 = -t13 - t30;
-        let t210 = mul_add(-t2, t209, t3 * t90);
-        let t211 = -t139;
-        let t212 = mul_add(-t1, t211, -t0 * t210);
-        let t213 = mul_add(-t4, t150, t5 * t40);
-        let t214 = mul_add(t5, t150, t4 * t40);
-        let t215 = mul_add(p.d3, t151, -t4 * t142);
-        let t216 = mul_add(-p.a4, t214, mul_add(p.d3, t213, -t146));
-        let t217 = mul_add(-p.a4, t151, t5 * t142);
-        let t218 = mul_add(-t2, t216, t3 * t215);
-        let t219 = -t217;
-        let t220 = mul_add(-t1, t219, -t0 * t218);
-        let t221 = -t142;
-        let t222 = -t144 - t145;
-        let t223 = mul_add(t5, t149, -t4 * t44);
-        let t224 = mul_add(t4, t149, t5 * t44);
-        let t225 = mul_add(p.d3, t152, t5 * t221);
-        let t226 = mul_add(-p.a4, t224, mul_add(p.d3, t223, -t222));
-        let t227 = mul_add(-p.a4, t152, t4 * t221);
-        let t228 = mul_add(-t2, t226, t3 * t225);
-        let t229 = -t227;
-        let t230 = mul_add(-t1, t229, -t0 * t228);
-        let t231 = mul_add(t5, t147, -t93);
-        let t232 = mul_add(t4, t147, t94);
-        let t233 = mul_add(t3, t231, -t41 * t2);
-        let t234 = -t232;
-        let t235 = mul_add(-t1, t234, -t0 * t233);
-        let t236 = -t135;
-        let t237 = mul_add(-t2, t135, t3 * t99);
-        let t238 = mul_add(-t0, t237, -t1 * t101);
-        let t239 = -t151;
-        let t240 = mul_add(-t4, t152, t5 * t239);
-        let t241 = mul_add(t5, t152, t4 * t239);
-        let t242 = mul_add(t3, t240, -t2 * t96);
-        let t243 = -t241;
-        let t244 = mul_add(-t1, t243, -t0 * t242);
-        let t245 = t41 - t135;
-        let t246 = t147 - t45;
-        let t247 = mul_add(t5, t245, -t4 * t97);
-        let t248 = -t246;
-        let t249 = mul_add(t4, t245, t5 * t97);
-        let t250 = mul_add(-t2, t248, t3 * t247);
-        let t251 = -t249;
-        let t252 = mul_add(-t1, t251, -t0 * t250);
-        let t253 = -t41 - t135;
-        let t254 = t42 + t148;
-        let t255 = mul_add(-t4, t253, t5 * t98);
-        let t256 = -t254;
-        let t257 = mul_add(t5, t253, t4 * t98);
-        let t258 = mul_add(-t2, t256, t3 * t255);
-        let t259 = -t257;
-        let t260 = mul_add(-t1, t259, -t0 * t258);
-        let t261 = -t154;
-        let t262 = t6 * t162;
-        let t263 = t7 * t162;
-        let t264 = mul_add(-t6, t51, -t263);
-        let t265 = mul_add(t7, t51, -t262);
-        let t266 = mul_add(-p.a5, t264, t158);
-        let t267 = mul_add(p.a5, t163, -t7 * t261);
-        let t268 = mul_add(-t4, t163, t5 * t265);
-        let t269 = mul_add(t5, t163, t4 * t265);
-        let t270 = mul_add(p.d3, t264, mul_add(-t4, t266, -t5 * t6 * t261));
-        let t271 = mul_add(-p.a4, t269, mul_add(p.d3, t268, -t267));
-        let t272 = mul_add(-p.a4, t264, mul_add(t5, t266, -t4 * t6 * t261));
-        let t273 = mul_add(-t2, t271, t3 * t270);
-        let t274 = -t272;
-        let t275 = mul_add(-t1, t274, -t0 * t273);
-        let t276 = mul_add(-t6, t161, -t7 * t55);
-        let t277 = mul_add(t7, t161, -t6 * t55);
-        let t278 = mul_add(-p.a5, t276, t157 - t156);
-        let t279 = mul_add(p.a5, t164, -t6 * t154);
-        let t280 = mul_add(-t4, t164, t5 * t277);
-        let t281 = mul_add(t5, t164, t4 * t277);
-        let t282 = mul_add(p.d3, t276, mul_add(-t4, t278, t5 * t7 * t154));
-        let t283 = mul_add(-p.a4, t281, mul_add(p.d3, t280, -t279));
-        let t284 = mul_add(-p.a4, t276, mul_add(t5, t278, t4 * t7 * t154));
-        let t285 = mul_add(-t2, t283, t3 * t282);
-        let t286 = -t284;
-        let t287 = mul_add(-t1, t286, -t0 * t285);
-        let t288 = mul_add(t7, t159, -t102);
-        let t289 = mul_add(-t6, t159, -t103);
-        let t290 = mul_add(t5, t288, t52 * t4);
-        let t291 = -t289;
-        let t292 = mul_add(t4, t288, -t52 * t5);
-        let t293 = mul_add(-t2, t291, t3 * t290);
-        let t294 = -t292;
-        let t295 = mul_add(-t1, t294, -t0 * t293);
-        let t296 = mul_add(-t4, t148, t5 * t108);
-        let t297 = mul_add(t5, t148, t4 * t108);
-        let t298 = mul_add(t3, t296, -t2 * t110);
-        let t299 = -t297;
-        let t300 = mul_add(-t1, t299, -t0 * t298);
-        let t301 = -t163;
-        let t302 = mul_add(-t6, t164, t7 * t301);
-        let t303 = mul_add(-t7, t164, -t6 * t301);
-        let t304 = mul_add(t5, t302, -t4 * t105);
-        let t305 = -t303;
-        let t306 = mul_add(t4, t302, t5 * t105);
-        let t307 = mul_add(-t2, t305, t3 * t304);
-        let t308 = -t306;
-        let t309 = mul_add(-t1, t308, -t0 * t307);
-        let t310 = mul_add(-t6, t106, t263);
-        let t311 = -t166;
-        let t312 = mul_add(-t7, t106, -t262);
-        let t313 = mul_add(-t4, t311, t5 * t310);
-        let t314 = -t312;
-        let t315 = mul_add(t5, t311, t4 * t310);
-        let t316 = mul_add(-t2, t314, t3 * t313);
-        let t317 = -t315;
-        let t318 = mul_add(-t1, t317, -t0 * t316);
-        let t319 = -t161;
-        let t320 = mul_add(-t6, t319, t7 * t107);
-        let t321 = mul_add(-t7, t319, -t6 * t107);
-        let t322 = mul_add(-t4, t165, t5 * t320);
-        let t323 = -t321;
-        let t324 = mul_add(t5, t165, t4 * t320);
-        let t325 = mul_add(-t2, t323, t3 * t322);
-        let t326 = -t324;
-        let t327 = mul_add(-t1, t326, -t0 * t325);
-        let t328 = mul_add(-t8, t176, t9 * t63);
-        let t329 = t9 * t168;
-        let t330 = -t177;
-        let t331 = mul_add(t9, t176, t8 * t63);
-        let t332 = mul_add(p.d5, t177, -t8 * t168);
-        let t333 = mul_add(p.d5, t328, -t172);
-        let t334 = mul_add(-t7, t330, -t6 * t328);
-        let t335 = mul_add(-t6, t330, t7 * t328);
-        let t336 = mul_add(-t6, t333, t7 * t332);
-        let t337 = mul_add(-p.a5, t334, t329);
-        let t338 = mul_add(p.a5, t331, mul_add(-t7, t333, -t6 * t332));
-        let t339 = mul_add(-t4, t331, t5 * t335);
-        let t340 = mul_add(t5, t331, t4 * t335);
-        let t341 = mul_add(p.d3, t334, mul_add(-t4, t337, t5 * t336));
-        let t342 = mul_add(-p.a4, t340, mul_add(p.d3, t339, -t338));
-        let t343 = mul_add(-p.a4, t334, mul_add(t5, t337, t4 * t336));
-        let t344 = mul_add(-t2, t342, t3 * t341);
-        let t345 = -t343;
-        let t346 = mul_add(-t1, t345, -t0 * t344);
-        let t347 = -t168;
-        let t348 = -t170 - t171;
-        let t349 = mul_add(t9, t175, -t8 * t67);
-        let t350 = t8 * t347;
-        let t351 = -t178;
-        let t352 = mul_add(t8, t175, t9 * t67);
-        let t353 = mul_add(p.d5, t178, t9 * t347);
-        let t354 = mul_add(p.d5, t349, -t348);
-        let t355 = mul_add(-t7, t351, -t6 * t349);
-        let t356 = mul_add(-t6, t351, t7 * t349);
-        let t357 = mul_add(-t6, t354, t7 * t353);
-        let t358 = mul_add(-p.a5, t355, t350);
-        let t359 = mul_add(p.a5, t352, mul_add(-t7, t354, -t6 * t353));
-        let t360 = mul_add(-t4, t352, t5 * t356);
-        let t361 = mul_add(t5, t352, t4 * t356);
-        let t362 = mul_add(p.d3, t355, mul_add(-t4, t358, t5 * t357));
-        let t363 = mul_add(-p.a4, t361, mul_add(p.d3, t360, -t359));
-        let t364 = mul_add(-p.a4, t355, mul_add(t5, t358, t4 * t357));
-        let t365 = mul_add(-t2, t363, t3 * t362);
-        let t366 = -t364;
-        let t367 = mul_add(-t1, t366, -t0 * t365);
-        let t368 = mul_add(t9, t173, -t112);
-        let t369 = mul_add(t7, t368, -t64 * t6);
-        let t370 = mul_add(t8, t173, t113);
-        let t371 = mul_add(-t6, t368, -t64 * t7);
-        let t372 = mul_add(-t4, t370, t5 * t369);
-        let t373 = -t371;
-        let t374 = mul_add(t5, t370, t4 * t369);
-        let t375 = mul_add(-t2, t373, t3 * t372);
-        let t376 = -t374;
-        let t377 = mul_add(-t1, t376, -t0 * t375);
-        let t378 = -t160;
-        let t379 = mul_add(-t6, t160, t7 * t118);
-        let t380 = mul_add(-t7, t160, -t6 * t118);
-        let t381 = mul_add(t5, t379, -t4 * t119);
-        let t382 = -t380;
-        let t383 = mul_add(t4, t379, t5 * t119);
-        let t384 = mul_add(-t2, t382, t3 * t381);
-        let t385 = -t383;
-        let t386 = mul_add(-t1, t385, -t0 * t384);
-        let t387 = mul_add(-t8, t178, t9 * t330);
-        let t388 = mul_add(t7, t387, -t6 * t115);
-        let t389 = mul_add(t9, t178, t8 * t330);
-        let t390 = mul_add(-t6, t387, -t7 * t115);
-        let t391 = mul_add(-t4, t389, t5 * t388);
-        let t392 = -t390;
-        let t393 = mul_add(t5, t389, t4 * t388);
-        let t394 = mul_add(-t2, t392, t3 * t391);
-        let t395 = -t393;
-        let t396 = mul_add(-t1, t395, -t0 * t394);
-        let t397 = t64 - t160;
-        let t398 = t173 - t68;
-        let t399 = mul_add(t9, t397, -t8 * t116);
-        let t400 = -t398;
-        let t401 = mul_add(-t6, t400, t7 * t399);
-        let t402 = mul_add(t8, t397, t9 * t116);
-        let t403 = mul_add(-t7, t400, -t6 * t399);
-        let t404 = mul_add(-t4, t402, t5 * t401);
-        let t405 = -t403;
-        let t406 = mul_add(t5, t402, t4 * t401);
-        let t407 = mul_add(-t2, t405, t3 * t404);
-        let t408 = -t406;
-        let t409 = mul_add(-t1, t408, -t0 * t407);
-        let t410 = -t64 - t160;
-        let t411 = t65 + t174;
-        let t412 = mul_add(-t8, t410, t9 * t117);
-        let t413 = -t411;
-        let t414 = mul_add(-t6, t413, t7 * t412);
-        let t415 = mul_add(t9, t410, t8 * t117);
-        let t416 = mul_add(-t7, t413, -t6 * t412);
-        let t417 = mul_add(-t4, t415, t5 * t414);
-        let t418 = -t416;
-        let t419 = mul_add(t5, t415, t4 * t414);
-        let t420 = mul_add(-t2, t418, t3 * t417);
-        let t421 = -t419;
-        let t422 = mul_add(-t1, t421, -t0 * t420);
-        let t423 = mul_add(t11, t187, t10 * t75);
-        let t424 = mul_add(-t10, t187, t11 * t75);
-        let t425 = -t188;
-        let t426 = mul_add(-p.a7, t423, -t184);
-        let t427 = mul_add(-p.a7, t188, t11 * t182);
-        let t428 = mul_add(-t8, t425, t9 * t424);
-        let t429 = t8 * t10 * t182;
-        let t430 = t9 * t426;
-        let t431 = -t423;
-        let t432 = mul_add(t9, t425, t8 * t424);
-        let t433 = mul_add(p.d5, t423, mul_add(-t8, t426, -t9 * t10 * t182));
-        let t434 = mul_add(p.d5, t428, -t427);
-        let t435 = mul_add(-t7, t431, -t6 * t428);
-        let t436 = mul_add(-t6, t431, t7 * t428);
-        let t437 = mul_add(-t6, t434, t7 * t433);
-        let t438 = mul_add(-p.a5, t435, t430 - t429);
-        let t439 = mul_add(p.a5, t432, mul_add(-t7, t434, -t6 * t433));
-        let t440 = mul_add(-t4, t432, t5 * t436);
-        let t441 = mul_add(t5, t432, t4 * t436);
-        let t442 = mul_add(p.d3, t435, mul_add(-t4, t438, t5 * t437));
-        let t443 = mul_add(-p.a4, t441, mul_add(p.d3, t440, -t439));
-        let t444 = mul_add(-p.a4, t435, mul_add(t5, t438, t4 * t437));
-        let t445 = mul_add(-t2, t443, t3 * t442);
-        let t446 = -t444;
-        let t447 = mul_add(-t1, t446, -t0 * t445);
-        let t448 = -t182;
-        let t449 = mul_add(-t10, t183, -t11 * t181);
-        let t450 = mul_add(t10, t186, t11 * t79);
-        let t451 = mul_add(t11, t186, -t10 * t79);
-        let t452 = -t189;
-        let t453 = mul_add(-p.a7, t450, -t449);
-        let t454 = mul_add(-p.a7, t189, t10 * t448);
-        let t455 = mul_add(-t8, t452, t9 * t451);
-        let t456 = t8 * t11 * t448;
-        let t457 = t9 * t453;
-        let t458 = -t450;
-        let t459 = mul_add(t9, t452, t8 * t451);
-        let t460 = mul_add(p.d5, t450, mul_add(-t8, t453, t9 * t11 * t448));
-        let t461 = mul_add(p.d5, t455, -t454);
-        let t462 = mul_add(-t7, t458, -t6 * t455);
-        let t463 = mul_add(-t6, t458, t7 * t455);
-        let t464 = mul_add(-t6, t461, t7 * t460);
-        let t465 = mul_add(-p.a5, t462, t456 + t457);
-        let t466 = mul_add(p.a5, t459, mul_add(-t7, t461, -t6 * t460));
-        let t467 = mul_add(-t4, t459, t5 * t463);
-        let t468 = mul_add(t5, t459, t4 * t463);
-        let t469 = mul_add(p.d3, t462, mul_add(-t4, t465, t5 * t464));
-        let t470 = mul_add(-p.a4, t468, mul_add(p.d3, t467, -t466));
-        let t471 = mul_add(-p.a4, t462, mul_add(t5, t465, t4 * t464));
-        let t472 = mul_add(-t2, t470, t3 * t469);
-        let t473 = -t471;
-        let t474 = mul_add(-t1, t473, -t0 * t472);
-        let t475 = mul_add(t11, t185, -t121);
-        let t476 = mul_add(t10, t185, t122);
-        let t477 = mul_add(t9, t475, -t76 * t8);
-        let t478 = -t476;
-        let t479 = mul_add(-t6, t478, t7 * t477);
-        let t480 = mul_add(t8, t475, t76 * t9);
-        let t481 = mul_add(-t7, t478, -t6 * t477);
-        let t482 = mul_add(-t4, t480, t5 * t479);
-        let t483 = -t481;
-        let t484 = mul_add(t5, t480, t4 * t479);
-        let t485 = mul_add(-t2, t483, t3 * t482);
-        let t486 = -t484;
-        let t487 = mul_add(-t1, t486, -t0 * t485);
-        let t488 = -t174;
-        let t489 = mul_add(-t8, t174, t9 * t127);
-        let t490 = mul_add(t7, t489, -t6 * t129);
-        let t491 = mul_add(t9, t174, t8 * t127);
-        let t492 = mul_add(-t6, t489, -t7 * t129);
-        let t493 = mul_add(-t4, t491, t5 * t490);
-        let t494 = -t492;
-        let t495 = mul_add(t5, t491, t4 * t490);
-        let t496 = mul_add(-t2, t494, t3 * t493);
-        let t497 = -t495;
-        let t498 = mul_add(-t1, t497, -t0 * t496);
-        let t499 = mul_add(-t10, t189, t11 * t425);
-        let t500 = mul_add(t11, t189, t10 * t425);
-        let t501 = mul_add(t9, t499, -t8 * t124);
-        let t502 = -t500;
-        let t503 = mul_add(-t6, t502, t7 * t501);
-        let t504 = mul_add(t8, t499, t9 * t124);
-        let t505 = mul_add(-t7, t502, -t6 * t501);
-        let t506 = mul_add(-t4, t504, t5 * t503);
-        let t507 = -t505;
-        let t508 = mul_add(t5, t504, t4 * t503);
-        let t509 = mul_add(-t2, t507, t3 * t506);
-        let t510 = -t508;
-        let t511 = mul_add(-t1, t510, -t0 * t509);
-        let t512 = t76 - t174;
-        let t513 = t185 - t80;
-        let t514 = mul_add(t11, t512, -t10 * t125);
-        let t515 = -t513;
-        let t516 = mul_add(t10, t512, t11 * t125);
-        let t517 = mul_add(-t8, t515, t9 * t514);
-        let t518 = -t516;
-        let t519 = mul_add(-t6, t518, t7 * t517);
-        let t520 = mul_add(t9, t515, t8 * t514);
-        let t521 = mul_add(-t7, t518, -t6 * t517);
-        let t522 = mul_add(-t4, t520, t5 * t519);
-        let t523 = -t521;
-        let t524 = mul_add(t5, t520, t4 * t519);
-        let t525 = mul_add(-t2, t523, t3 * t522);
-        let t526 = -t524;
-        let t527 = mul_add(-t1, t526, -t0 * t525);
-        let t528 = -t76 - t174;
-        let t529 = t77 - t71 - t179 - t180;
-        let t530 = mul_add(-t10, t528, t11 * t126);
-        let t531 = -t529;
-        let t532 = mul_add(t11, t528, t10 * t126);
-        let t533 = mul_add(-t8, t531, t9 * t530);
-        let t534 = -t532;
-        let t535 = mul_add(-t6, t534, t7 * t533);
-        let t536 = mul_add(t9, t531, t8 * t530);
-        let t537 = mul_add(-t7, t534, -t6 * t533);
-        let t538 = mul_add(-t4, t536, t5 * t535);
-        let t539 = -t537;
-        let t540 = mul_add(t5, t536, t4 * t535);
-        let t541 = mul_add(-t2, t539, t3 * t538);
-        let t542 = -t540;
-        let t543 = mul_add(-t1, t542, -t0 * t541);
-        let t544 = mul_add(t2, t134, t132);
-        let t545 = mul_add(t3, t138, t2 * t203);
-        let t546 = mul_add(t2, t136, t3 * t89);
-        let t547 = mul_add(t3, t209, t2 * t90);
-        let t548 = mul_add(t3, t216, t2 * t215);
-        let t549 = mul_add(t3, t226, t2 * t225);
-        let t550 = mul_add(t2, t231, t41 * t3);
-        let t551 = mul_add(t3, t135, t2 * t99);
-        let t552 = mul_add(t2, t240, t3 * t96);
-        let t553 = mul_add(t3, t248, t2 * t247);
-        let t554 = mul_add(t3, t256, t2 * t255);
-        let t555 = mul_add(t3, t271, t2 * t270);
-        let t556 = mul_add(t3, t283, t2 * t282);
-        let t557 = mul_add(t3, t291, t2 * t290);
-        let t558 = mul_add(t2, t296, t3 * t110);
-        let t559 = mul_add(t3, t305, t2 * t304);
-        let t560 = mul_add(t3, t314, t2 * t313);
-        let t561 = mul_add(t3, t323, t2 * t322);
-        let t562 = mul_add(t3, t342, t2 * t341);
-        let t563 = mul_add(t3, t363, t2 * t362);
-        let t564 = mul_add(t3, t373, t2 * t372);
-        let t565 = mul_add(t3, t382, t2 * t381);
-        let t566 = mul_add(t3, t392, t2 * t391);
-        let t567 = mul_add(t3, t405, t2 * t404);
-        let t568 = mul_add(t3, t418, t2 * t417);
-        let t569 = mul_add(t3, t443, t2 * t442);
-        let t570 = mul_add(t3, t470, t2 * t469);
-        let t571 = mul_add(t3, t483, t2 * t482);
-        let t572 = mul_add(t3, t494, t2 * t493);
-        let t573 = mul_add(t3, t507, t2 * t506);
-        let t574 = mul_add(t3, t523, t2 * t522);
-        let t575 = mul_add(t3, t539, t2 * t538);
-        let t576 = t157 - t156;
-        let t577 = t430 - t429;
-        let t578 = t456 + t457;
+        let t131 = t19 - t16;
+        let t132 = t32 * t3;
+        let t133 = mul_add(t34, t2, -t132);
+        let t134 = mul_add(-t12, t22, qd[2] * t23);
+        let t135 = mul_add(t12, t20, -qd[2] * t21);
+        let t136 = t31 - t13;
+        let t137 = t32 - t135;
+        let t138 = t34 + t134;
+        let t139 = t32 + t135;
+        let t140 = t34 - t134;
+        let t141 = mul_add(p.d3, t139, mul_add(p.a4, t30, -9.81 * t24));
+        let t142 = mul_add(p.d3, t140, mul_add(p.a4, t136, t26));
+        let t143 = mul_add(p.a4, t137, mul_add(p.d3, t35, -t15));
+        let t144 = mul_add(-t4, t141, t5 * t143);
+        let t145 = mul_add(-t13, t4, mul_add(t5, t134, qd[3] * t37));
+        let t146 = mul_add(-t13, t5, mul_add(-t4, t134, -qd[3] * t36));
+        let t147 = t42 + t135;
+        let t148 = t42 - t135;
+        let t149 = t43 - t146;
+        let t150 = t46 + t145;
+        let t151 = mul_add(t4, t143, t5 * t141);
+        let t152 = mul_add(p.a5, t41, t151);
+        let t153 = mul_add(p.a5, t148, t144);
+        let t154 = mul_add(p.a5, t149, -t142);
+        let t155 = mul_add(-t7, t154, -t6 * t152);
+        let t156 = mul_add(t6, t135, mul_add(t7, t145, qd[4] * t48));
+        let t157 = mul_add(-t6, t145, mul_add(t7, t135, -qd[4] * t47));
+        let t158 = t53 - t146;
+        let t159 = t53 + t146;
+        let t160 = t54 - t157;
+        let t161 = t57 + t156;
+        let t162 = t54 + t157;
+        let t163 = t57 - t156;
+        let t164 = mul_add(-t6, t154, t7 * t152);
+        let t165 = mul_add(p.d5, t162, t164);
+        let t166 = mul_add(p.d5, t163, t155);
+        let t167 = mul_add(p.d5, t58, t153);
+        let t168 = mul_add(-t8, t165, t9 * t167);
+        let t169 = mul_add(t8, t146, mul_add(t9, t156, qd[5] * t60));
+        let t170 = mul_add(-t8, t156, mul_add(t9, t146, -qd[5] * t59));
+        let t171 = t65 + t157;
+        let t172 = t65 - t157;
+        let t173 = t66 - t170;
+        let t174 = t69 + t169;
+        let t175 = mul_add(t8, t167, t9 * t165);
+        let t176 = mul_add(p.a7, t64, t175);
+        let t177 = mul_add(p.a7, t172, t168);
+        let t178 = mul_add(p.a7, t173, -t166);
+        let t179 = mul_add(-t10, t176, t11 * t178);
+        let t180 = mul_add(-t10, t157, mul_add(t11, t169, qd[6] * t71));
+        let t181 = t76 + t170;
+        let t182 = t76 - t170;
+        let t183 = mul_add(t11, t157, mul_add(t10, t169, qd[6] * t70));
+        let t184 = t77 + t183;
+        let t185 = t80 + t180;
+        let t186 = 9.81 * t24;
+        let t187 = 9.81 * t1 * t2;
+        let t188 = -9.81 * t1 * t3;
+        let t189 = 2.0 * t81;
+        let t190 = mul_add(t12, qd[1] * t1, -t13 * t0);
+        let t191 = 2.0 * t190;
+        let t192 = -t83 - t19;
+        let t193 = t1 * t192;
+        let t194 = t16 - t84;
+        let t195 = t0 * t194;
+        let t196 = mul_add(t3, t134, -t86);
+        let t197 = mul_add(-t0, t196, -t31 * t1);
+        let t198 = mul_add(-t0, t91, -t81);
+        let t199 = -t137;
+        let t200 = mul_add(-t2, t138, t3 * t199);
+        let t201 = mul_add(-t0, t200, -t1 * t88);
+        let t202 = -t140;
+        let t203 = mul_add(t3, t136, -t2 * t89);
+        let t204 = mul_add(-t1, t140, -t0 * t203);
+        let t205 = -t13 - t31;
+        let t206 = mul_add(-t2, t205, t3 * t90);
+        let t207 = -t139;
+        let t208 = mul_add(-t1, t207, -t0 * t206);
+        let t209 = mul_add(-t4, t148, t5 * t41);
+        let t210 = mul_add(t5, t148, t4 * t41);
+        let t211 = mul_add(p.d3, t149, -t4 * t142);
+        let t212 = mul_add(-p.a4, t210, mul_add(p.d3, t209, -t144));
+        let t213 = mul_add(-p.a4, t149, t5 * t142);
+        let t214 = mul_add(-t2, t212, t3 * t211);
+        let t215 = -t213;
+        let t216 = mul_add(-t1, t215, -t0 * t214);
+        let t217 = -t142;
+        let t218 = -t151;
+        let t219 = mul_add(t5, t147, -t4 * t45);
+        let t220 = mul_add(t4, t147, t5 * t45);
+        let t221 = mul_add(p.d3, t150, t5 * t217);
+        let t222 = mul_add(-p.a4, t220, mul_add(p.d3, t219, -t218));
+        let t223 = mul_add(-p.a4, t150, t4 * t217);
+        let t224 = mul_add(-t2, t222, t3 * t221);
+        let t225 = -t223;
+        let t226 = mul_add(-t1, t225, -t0 * t224);
+        let t227 = mul_add(t5, t145, -t93);
+        let t228 = mul_add(t4, t145, t94);
+        let t229 = mul_add(t3, t227, -t42 * t2);
+        let t230 = -t228;
+        let t231 = mul_add(-t1, t230, -t0 * t229);
+        let t232 = -t135;
+        let t233 = mul_add(-t2, t135, t3 * t99);
+        let t234 = mul_add(-t0, t233, -t1 * t101);
+        let t235 = -t149;
+        let t236 = mul_add(-t4, t150, t5 * t235);
+        let t237 = mul_add(t5, t150, t4 * t235);
+        let t238 = mul_add(t3, t236, -t2 * t96);
+        let t239 = -t237;
+        let t240 = mul_add(-t1, t239, -t0 * t238);
+        let t241 = t148;
+        let t242 = t145 - t46;
+        let t243 = mul_add(t5, t241, -t4 * t97);
+        let t244 = -t242;
+        let t245 = mul_add(t4, t241, t5 * t97);
+        let t246 = mul_add(-t2, t244, t3 * t243);
+        let t247 = -t245;
+        let t248 = mul_add(-t1, t247, -t0 * t246);
+        let t249 = -t147;
+        let t250 = t43 + t146;
+        let t251 = mul_add(-t4, t249, t5 * t98);
+        let t252 = -t250;
+        let t253 = mul_add(t5, t249, t4 * t98);
+        let t254 = mul_add(-t2, t252, t3 * t251);
+        let t255 = -t253;
+        let t256 = mul_add(-t1, t255, -t0 * t254);
+        let t257 = -t153;
+        let t258 = t6 * t159;
+        let t259 = t7 * t159;
+        let t260 = mul_add(-t6, t52, -t259);
+        let t261 = mul_add(t7, t52, -t258);
+        let t262 = mul_add(-p.a5, t260, t155);
+        let t263 = mul_add(p.a5, t160, -t7 * t257);
+        let t264 = mul_add(-t4, t160, t5 * t261);
+        let t265 = mul_add(t5, t160, t4 * t261);
+        let t266 = mul_add(p.d3, t260, mul_add(-t4, t262, -t5 * t6 * t257));
+        let t267 = mul_add(-p.a4, t265, mul_add(p.d3, t264, -t263));
+        let t268 = mul_add(-p.a4, t260, mul_add(t5, t262, -t4 * t6 * t257));
+        let t269 = mul_add(-t2, t267, t3 * t266);
+        let t270 = -t268;
+        let t271 = mul_add(-t1, t270, -t0 * t269);
+        let t272 = mul_add(-t6, t158, -t7 * t56);
+        let t273 = mul_add(t7, t158, -t6 * t56);
+        let t274 = mul_add(-p.a5, t272, -t164);
+        let t275 = mul_add(p.a5, t161, -t6 * t153);
+        let t276 = mul_add(-t4, t161, t5 * t273);
+        let t277 = mul_add(t5, t161, t4 * t273);
+        let t278 = mul_add(p.d3, t272, mul_add(-t4, t274, t5 * t7 * t153));
+        let t279 = mul_add(-p.a4, t277, mul_add(p.d3, t276, -t275));
+        let t280 = mul_add(-p.a4, t272, mul_add(t5, t274, t4 * t7 * t153));
+        let t281 = mul_add(-t2, t279, t3 * t278);
+        let t282 = -t280;
+        let t283 = mul_add(-t1, t282, -t0 * t281);
+        let t284 = mul_add(t7, t156, -t102);
+        let t285 = mul_add(-t6, t156, -t103);
+        let t286 = mul_add(t5, t284, t53 * t4);
+        let t287 = -t285;
+        let t288 = mul_add(t4, t284, -t53 * t5);
+        let t289 = mul_add(-t2, t287, t3 * t286);
+        let t290 = -t288;
+        let t291 = mul_add(-t1, t290, -t0 * t289);
+        let t292 = mul_add(-t4, t146, t5 * t108);
+        let t293 = mul_add(t5, t146, t4 * t108);
+        let t294 = mul_add(t3, t292, -t2 * t110);
+        let t295 = -t293;
+        let t296 = mul_add(-t1, t295, -t0 * t294);
+        let t297 = -t160;
+        let t298 = mul_add(-t6, t161, t7 * t297);
+        let t299 = mul_add(-t7, t161, -t6 * t297);
+        let t300 = mul_add(t5, t298, -t4 * t105);
+        let t301 = -t299;
+        let t302 = mul_add(t4, t298, t5 * t105);
+        let t303 = mul_add(-t2, t301, t3 * t300);
+        let t304 = -t302;
+        let t305 = mul_add(-t1, t304, -t0 * t303);
+        let t306 = mul_add(-t6, t106, t259);
+        let t307 = -t163;
+        let t308 = mul_add(-t7, t106, -t258);
+        let t309 = mul_add(-t4, t307, t5 * t306);
+        let t310 = -t308;
+        let t311 = mul_add(t5, t307, t4 * t306);
+        let t312 = mul_add(-t2, t310, t3 * t309);
+        let t313 = -t311;
+        let t314 = mul_add(-t1, t313, -t0 * t312);
+        let t315 = -t158;
+        let t316 = mul_add(-t6, t315, t7 * t107);
+        let t317 = mul_add(-t7, t315, -t6 * t107);
+        let t318 = mul_add(-t4, t162, t5 * t316);
+        let t319 = -t317;
+        let t320 = mul_add(t5, t162, t4 * t316);
+        let t321 = mul_add(-t2, t319, t3 * t318);
+        let t322 = -t320;
+        let t323 = mul_add(-t1, t322, -t0 * t321);
+        let t324 = mul_add(-t8, t172, t9 * t64);
+        let t325 = t9 * t166;
+        let t326 = -t173;
+        let t327 = mul_add(t9, t172, t8 * t64);
+        let t328 = mul_add(p.d5, t173, -t8 * t166);
+        let t329 = mul_add(p.d5, t324, -t168);
+        let t330 = mul_add(-t7, t326, -t6 * t324);
+        let t331 = mul_add(-t6, t326, t7 * t324);
+        let t332 = mul_add(-t6, t329, t7 * t328);
+        let t333 = mul_add(-p.a5, t330, t325);
+        let t334 = mul_add(p.a5, t327, mul_add(-t7, t329, -t6 * t328));
+        let t335 = mul_add(-t4, t327, t5 * t331);
+        let t336 = mul_add(t5, t327, t4 * t331);
+        let t337 = mul_add(p.d3, t330, mul_add(-t4, t333, t5 * t332));
+        let t338 = mul_add(-p.a4, t336, mul_add(p.d3, t335, -t334));
+        let t339 = mul_add(-p.a4, t330, mul_add(t5, t333, t4 * t332));
+        let t340 = mul_add(-t2, t338, t3 * t337);
+        let t341 = -t339;
+        let t342 = mul_add(-t1, t341, -t0 * t340);
+        let t343 = -t166;
+        let t344 = -t175;
+        let t345 = mul_add(t9, t171, -t8 * t68);
+        let t346 = t8 * t343;
+        let t347 = -t174;
+        let t348 = mul_add(t8, t171, t9 * t68);
+        let t349 = mul_add(p.d5, t174, t9 * t343);
+        let t350 = mul_add(p.d5, t345, -t344);
+        let t351 = mul_add(-t7, t347, -t6 * t345);
+        let t352 = mul_add(-t6, t347, t7 * t345);
+        let t353 = mul_add(-t6, t350, t7 * t349);
+        let t354 = mul_add(-p.a5, t351, t346);
+        let t355 = mul_add(p.a5, t348, mul_add(-t7, t350, -t6 * t349));
+        let t356 = mul_add(-t4, t348, t5 * t352);
+        let t357 = mul_add(t5, t348, t4 * t352);
+        let t358 = mul_add(p.d3, t351, mul_add(-t4, t354, t5 * t353));
+        let t359 = mul_add(-p.a4, t357, mul_add(p.d3, t356, -t355));
+        let t360 = mul_add(-p.a4, t351, mul_add(t5, t354, t4 * t353));
+        let t361 = mul_add(-t2, t359, t3 * t358);
+        let t362 = -t360;
+        let t363 = mul_add(-t1, t362, -t0 * t361);
+        let t364 = mul_add(t9, t169, -t112);
+        let t365 = mul_add(t7, t364, -t65 * t6);
+        let t366 = mul_add(t8, t169, t113);
+        let t367 = mul_add(-t6, t364, -t65 * t7);
+        let t368 = mul_add(-t4, t366, t5 * t365);
+        let t369 = -t367;
+        let t370 = mul_add(t5, t366, t4 * t365);
+        let t371 = mul_add(-t2, t369, t3 * t368);
+        let t372 = -t370;
+        let t373 = mul_add(-t1, t372, -t0 * t371);
+        let t374 = -t157;
+        let t375 = mul_add(-t6, t157, t7 * t118);
+        let t376 = mul_add(-t7, t157, -t6 * t118);
+        let t377 = mul_add(t5, t375, -t4 * t119);
+        let t378 = -t376;
+        let t379 = mul_add(t4, t375, t5 * t119);
+        let t380 = mul_add(-t2, t378, t3 * t377);
+        let t381 = -t379;
+        let t382 = mul_add(-t1, t381, -t0 * t380);
+        let t383 = mul_add(-t8, t174, t9 * t326);
+        let t384 = mul_add(t7, t383, -t6 * t115);
+        let t385 = mul_add(t9, t174, t8 * t326);
+        let t386 = mul_add(-t6, t383, -t7 * t115);
+        let t387 = mul_add(-t4, t385, t5 * t384);
+        let t388 = -t386;
+        let t389 = mul_add(t5, t385, t4 * t384);
+        let t390 = mul_add(-t2, t388, t3 * t387);
+        let t391 = -t389;
+        let t392 = mul_add(-t1, t391, -t0 * t390);
+        let t393 = t172;
+        let t394 = t169 - t69;
+        let t395 = mul_add(t9, t393, -t8 * t116);
+        let t396 = -t394;
+        let t397 = mul_add(-t6, t396, t7 * t395);
+        let t398 = mul_add(t8, t393, t9 * t116);
+        let t399 = mul_add(-t7, t396, -t6 * t395);
+        let t400 = mul_add(-t4, t398, t5 * t397);
+        let t401 = -t399;
+        let t402 = mul_add(t5, t398, t4 * t397);
+        let t403 = mul_add(-t2, t401, t3 * t400);
+        let t404 = -t402;
+        let t405 = mul_add(-t1, t404, -t0 * t403);
+        let t406 = -t171;
+        let t407 = t66 + t170;
+        let t408 = mul_add(-t8, t406, t9 * t117);
+        let t409 = -t407;
+        let t410 = mul_add(-t6, t409, t7 * t408);
+        let t411 = mul_add(t9, t406, t8 * t117);
+        let t412 = mul_add(-t7, t409, -t6 * t408);
+        let t413 = mul_add(-t4, t411, t5 * t410);
+        let t414 = -t412;
+        let t415 = mul_add(t5, t411, t4 * t410);
+        let t416 = mul_add(-t2, t414, t3 * t413);
+        let t417 = -t415;
+        let t418 = mul_add(-t1, t417, -t0 * t416);
+        let t419 = mul_add(t11, t182, t10 * t75);
+        let t420 = mul_add(-t10, t182, t11 * t75);
+        let t421 = -t184;
+        let t422 = mul_add(-p.a7, t419, -t179);
+        let t423 = mul_add(-p.a7, t184, t11 * t177);
+        let t424 = mul_add(-t8, t421, t9 * t420);
+        let t425 = -t419;
+        let t426 = mul_add(t9, t421, t8 * t420);
+        let t427 = mul_add(p.d5, t419, mul_add(-t8, t422, -t9 * t10 * t177));
+        let t428 = mul_add(p.d5, t424, -t423);
+        let t429 = mul_add(-t7, t425, -t6 * t424);
+        let t430 = mul_add(-t6, t425, t7 * t424);
+        let t431 = mul_add(-t6, t428, t7 * t427);
+        let t432 = mul_add(t9, t422, -t8 * t10 * t177);
+        let t433 = mul_add(-p.a5, t429, t432);
+        let t434 = mul_add(p.a5, t426, mul_add(-t7, t428, -t6 * t427));
+        let t435 = mul_add(-t4, t426, t5 * t430);
+        let t436 = mul_add(t5, t426, t4 * t430);
+        let t437 = mul_add(p.d3, t429, mul_add(-t4, t433, t5 * t431));
+        let t438 = mul_add(-p.a4, t436, mul_add(p.d3, t435, -t434));
+        let t439 = mul_add(-p.a4, t429, mul_add(t5, t433, t4 * t431));
+        let t440 = mul_add(-t2, t438, t3 * t437);
+        let t441 = -t439;
+        let t442 = mul_add(-t1, t441, -t0 * t440);
+        let t443 = -t177;
+        let t444 = mul_add(-t10, t178, -t11 * t176);
+        let t445 = mul_add(t10, t181, t11 * t79);
+        let t446 = mul_add(t11, t181, -t10 * t79);
+        let t447 = -t185;
+        let t448 = mul_add(-p.a7, t445, -t444);
+        let t449 = mul_add(-p.a7, t185, t10 * t443);
+        let t450 = mul_add(-t8, t447, t9 * t446);
+        let t451 = -t445;
+        let t452 = mul_add(t9, t447, t8 * t446);
+        let t453 = mul_add(p.d5, t445, mul_add(-t8, t448, t9 * t11 * t443));
+        let t454 = mul_add(p.d5, t450, -t449);
+        let t455 = mul_add(-t7, t451, -t6 * t450);
+        let t456 = mul_add(-t6, t451, t7 * t450);
+        let t457 = mul_add(-t6, t454, t7 * t453);
+        let t458 = mul_add(t9, t448, t8 * t11 * t443);
+        let t459 = mul_add(-p.a5, t455, t458);
+        let t460 = mul_add(p.a5, t452, mul_add(-t7, t454, -t6 * t453));
+        let t461 = mul_add(-t4, t452, t5 * t456);
+        let t462 = mul_add(t5, t452, t4 * t456);
+        let t463 = mul_add(p.d3, t455, mul_add(-t4, t459, t5 * t457));
+        let t464 = mul_add(-p.a4, t462, mul_add(p.d3, t461, -t460));
+        let t465 = mul_add(-p.a4, t455, mul_add(t5, t459, t4 * t457));
+        let t466 = mul_add(-t2, t464, t3 * t463);
+        let t467 = -t465;
+        let t468 = mul_add(-t1, t467, -t0 * t466);
+        let t469 = mul_add(t11, t180, -t121);
+        let t470 = mul_add(t10, t180, t122);
+        let t471 = mul_add(t9, t469, -t76 * t8);
+        let t472 = -t470;
+        let t473 = mul_add(-t6, t472, t7 * t471);
+        let t474 = mul_add(t8, t469, t76 * t9);
+        let t475 = mul_add(-t7, t472, -t6 * t471);
+        let t476 = mul_add(-t4, t474, t5 * t473);
+        let t477 = -t475;
+        let t478 = mul_add(t5, t474, t4 * t473);
+        let t479 = mul_add(-t2, t477, t3 * t476);
+        let t480 = -t478;
+        let t481 = mul_add(-t1, t480, -t0 * t479);
+        let t482 = -t170;
+        let t483 = mul_add(-t8, t170, t9 * t127);
+        let t484 = mul_add(t7, t483, -t6 * t129);
+        let t485 = mul_add(t9, t170, t8 * t127);
+        let t486 = mul_add(-t6, t483, -t7 * t129);
+        let t487 = mul_add(-t4, t485, t5 * t484);
+        let t488 = -t486;
+        let t489 = mul_add(t5, t485, t4 * t484);
+        let t490 = mul_add(-t2, t488, t3 * t487);
+        let t491 = -t489;
+        let t492 = mul_add(-t1, t491, -t0 * t490);
+        let t493 = mul_add(-t10, t185, t11 * t421);
+        let t494 = mul_add(t11, t185, t10 * t421);
+        let t495 = mul_add(t9, t493, -t8 * t124);
+        let t496 = -t494;
+        let t497 = mul_add(-t6, t496, t7 * t495);
+        let t498 = mul_add(t8, t493, t9 * t124);
+        let t499 = mul_add(-t7, t496, -t6 * t495);
+        let t500 = mul_add(-t4, t498, t5 * t497);
+        let t501 = -t499;
+        let t502 = mul_add(t5, t498, t4 * t497);
+        let t503 = mul_add(-t2, t501, t3 * t500);
+        let t504 = -t502;
+        let t505 = mul_add(-t1, t504, -t0 * t503);
+        let t506 = t182;
+        let t507 = t180 - t80;
+        let t508 = mul_add(t11, t506, -t10 * t125);
+        let t509 = -t507;
+        let t510 = mul_add(t10, t506, t11 * t125);
+        let t511 = mul_add(-t8, t509, t9 * t508);
+        let t512 = -t510;
+        let t513 = mul_add(-t6, t512, t7 * t511);
+        let t514 = mul_add(t9, t509, t8 * t508);
+        let t515 = mul_add(-t7, t512, -t6 * t511);
+        let t516 = mul_add(-t4, t514, t5 * t513);
+        let t517 = -t515;
+        let t518 = mul_add(t5, t514, t4 * t513);
+        let t519 = mul_add(-t2, t517, t3 * t516);
+        let t520 = -t518;
+        let t521 = mul_add(-t1, t520, -t0 * t519);
+        let t522 = -t181;
+        let t523 = t77 - t183;
+        let t524 = mul_add(-t10, t522, t11 * t126);
+        let t525 = -t523;
+        let t526 = mul_add(t11, t522, t10 * t126);
+        let t527 = mul_add(-t8, t525, t9 * t524);
+        let t528 = -t526;
+        let t529 = mul_add(-t6, t528, t7 * t527);
+        let t530 = mul_add(t9, t525, t8 * t524);
+        let t531 = mul_add(-t7, t528, -t6 * t527);
+        let t532 = mul_add(-t4, t530, t5 * t529);
+        let t533 = -t531;
+        let t534 = mul_add(t5, t530, t4 * t529);
+        let t535 = mul_add(-t2, t533, t3 * t532);
+        let t536 = -t534;
+        let t537 = mul_add(-t1, t536, -t0 * t535);
+        let t538 = mul_add(t2, t134, t132);
+        let t539 = mul_add(t3, t138, t2 * t199);
+        let t540 = mul_add(t2, t136, t3 * t89);
+        let t541 = mul_add(t3, t205, t2 * t90);
+        let t542 = mul_add(t3, t212, t2 * t211);
+        let t543 = mul_add(t3, t222, t2 * t221);
+        let t544 = mul_add(t2, t227, t42 * t3);
+        let t545 = mul_add(t3, t135, t2 * t99);
+        let t546 = mul_add(t2, t236, t3 * t96);
+        let t547 = mul_add(t3, t244, t2 * t243);
+        let t548 = mul_add(t3, t252, t2 * t251);
+        let t549 = mul_add(t3, t267, t2 * t266);
+        let t550 = mul_add(t3, t279, t2 * t278);
+        let t551 = mul_add(t3, t287, t2 * t286);
+        let t552 = mul_add(t2, t292, t3 * t110);
+        let t553 = mul_add(t3, t301, t2 * t300);
+        let t554 = mul_add(t3, t310, t2 * t309);
+        let t555 = mul_add(t3, t319, t2 * t318);
+        let t556 = mul_add(t3, t338, t2 * t337);
+        let t557 = mul_add(t3, t359, t2 * t358);
+        let t558 = mul_add(t3, t369, t2 * t368);
+        let t559 = mul_add(t3, t378, t2 * t377);
+        let t560 = mul_add(t3, t388, t2 * t387);
+        let t561 = mul_add(t3, t401, t2 * t400);
+        let t562 = mul_add(t3, t414, t2 * t413);
+        let t563 = mul_add(t3, t438, t2 * t437);
+        let t564 = mul_add(t3, t464, t2 * t463);
+        let t565 = mul_add(t3, t477, t2 * t476);
+        let t566 = mul_add(t3, t488, t2 * t487);
+        let t567 = mul_add(t3, t501, t2 * t500);
+        let t568 = mul_add(t3, t517, t2 * t516);
+        let t569 = mul_add(t3, t533, t2 * t532);
+        let t570 = -t164;
+        let t571 = t432;
+        let t572 = t458;
         *out = SMatrix::zeros();
-        out[(0, 3)] = t193;
-        out[(0, 5)] = t195;
-        out[(0, 6)] = t197;
-        out[(0, 7)] = t199;
-        out[(0, 10)] = t201;
-        out[(0, 11)] = t202;
-        out[(0, 12)] = t205;
-        out[(0, 13)] = t208;
-        out[(0, 14)] = t212;
-        out[(0, 15)] = t220;
-        out[(0, 16)] = t230;
-        out[(0, 17)] = t235;
-        out[(0, 18)] = t238;
-        out[(0, 19)] = t244;
-        out[(0, 20)] = t252;
-        out[(0, 21)] = t260;
-        out[(0, 22)] = t275;
-        out[(0, 23)] = t287;
-        out[(0, 24)] = t295;
-        out[(0, 25)] = t300;
-        out[(0, 26)] = t309;
-        out[(0, 27)] = t318;
-        out[(0, 28)] = t327;
-        out[(0, 29)] = t346;
-        out[(0, 30)] = t367;
-        out[(0, 31)] = t377;
-        out[(0, 32)] = t386;
-        out[(0, 33)] = t396;
-        out[(0, 34)] = t409;
-        out[(0, 35)] = t422;
-        out[(0, 36)] = t447;
-        out[(0, 37)] = t474;
-        out[(0, 38)] = t487;
-        out[(0, 39)] = t498;
-        out[(0, 40)] = t511;
-        out[(0, 41)] = t527;
-        out[(0, 42)] = t543;
+        out[(0, 3)] = t189;
+        out[(0, 5)] = t191;
+        out[(0, 6)] = t193;
+        out[(0, 7)] = t195;
+        out[(0, 10)] = t197;
+        out[(0, 11)] = t198;
+        out[(0, 12)] = t201;
+        out[(0, 13)] = t204;
+        out[(0, 14)] = t208;
+        out[(0, 15)] = t216;
+        out[(0, 16)] = t226;
+        out[(0, 17)] = t231;
+        out[(0, 18)] = t234;
+        out[(0, 19)] = t240;
+        out[(0, 20)] = t248;
+        out[(0, 21)] = t256;
+        out[(0, 22)] = t271;
+        out[(0, 23)] = t283;
+        out[(0, 24)] = t291;
+        out[(0, 25)] = t296;
+        out[(0, 26)] = t305;
+        out[(0, 27)] = t314;
+        out[(0, 28)] = t323;
+        out[(0, 29)] = t342;
+        out[(0, 30)] = t363;
+        out[(0, 31)] = t373;
+        out[(0, 32)] = t382;
+        out[(0, 33)] = t392;
+        out[(0, 34)] = t405;
+        out[(0, 35)] = t418;
+        out[(0, 36)] = t442;
+        out[(0, 37)] = t468;
+        out[(0, 38)] = t481;
+        out[(0, 39)] = t492;
+        out[(0, 40)] = t505;
+        out[(0, 41)] = t521;
+        out[(0, 42)] = t537;
         out[(1, 1)] = t15;
         out[(1, 2)] = t130;
         out[(1, 3)] = t82;
         out[(1, 5)] = t131;
-        out[(1, 8)] = t192;
-        out[(1, 9)] = t191;
-        out[(1, 10)] = t544;
+        out[(1, 8)] = t188;
+        out[(1, 9)] = t187;
+        out[(1, 10)] = t538;
         out[(1, 11)] = t133;
-        out[(1, 12)] = t545;
-        out[(1, 13)] = t546;
-        out[(1, 14)] = t547;
-        out[(1, 15)] = t548;
-        out[(1, 16)] = t549;
-        out[(1, 17)] = t550;
-        out[(1, 18)] = t551;
-        out[(1, 19)] = t552;
-        out[(1, 20)] = t553;
-        out[(1, 21)] = t554;
-        out[(1, 22)] = t555;
-        out[(1, 23)] = t556;
-        out[(1, 24)] = t557;
-        out[(1, 25)] = t558;
-        out[(1, 26)] = t559;
-        out[(1, 27)] = t560;
-        out[(1, 28)] = t561;
-        out[(1, 29)] = t562;
-        out[(1, 30)] = t563;
-        out[(1, 31)] = t564;
-        out[(1, 32)] = t565;
-        out[(1, 33)] = t566;
-        out[(1, 34)] = t567;
-        out[(1, 35)] = t568;
-        out[(1, 36)] = t569;
-        out[(1, 37)] = t570;
-        out[(1, 38)] = t571;
-        out[(1, 39)] = t572;
-        out[(1, 40)] = t573;
-        out[(1, 41)] = t574;
-        out[(1, 42)] = t575;
-        out[(2, 8)] = t25;
-        out[(2, 9)] = t190;
+        out[(1, 12)] = t539;
+        out[(1, 13)] = t540;
+        out[(1, 14)] = t541;
+        out[(1, 15)] = t542;
+        out[(1, 16)] = t543;
+        out[(1, 17)] = t544;
+        out[(1, 18)] = t545;
+        out[(1, 19)] = t546;
+        out[(1, 20)] = t547;
+        out[(1, 21)] = t548;
+        out[(1, 22)] = t549;
+        out[(1, 23)] = t550;
+        out[(1, 24)] = t551;
+        out[(1, 25)] = t552;
+        out[(1, 26)] = t553;
+        out[(1, 27)] = t554;
+        out[(1, 28)] = t555;
+        out[(1, 29)] = t556;
+        out[(1, 30)] = t557;
+        out[(1, 31)] = t558;
+        out[(1, 32)] = t559;
+        out[(1, 33)] = t560;
+        out[(1, 34)] = t561;
+        out[(1, 35)] = t562;
+        out[(1, 36)] = t563;
+        out[(1, 37)] = t564;
+        out[(1, 38)] = t565;
+        out[(1, 39)] = t566;
+        out[(1, 40)] = t567;
+        out[(1, 41)] = t568;
+        out[(1, 42)] = t569;
+        out[(2, 8)] = t26;
+        out[(2, 9)] = t186;
         out[(2, 10)] = t85;
         out[(2, 11)] = t14;
         out[(2, 12)] = t87;
-        out[(2, 13)] = t206;
+        out[(2, 13)] = t202;
         out[(2, 14)] = t139;
-        out[(2, 15)] = t217;
-        out[(2, 16)] = t227;
-        out[(2, 17)] = t232;
+        out[(2, 15)] = t213;
+        out[(2, 16)] = t223;
+        out[(2, 17)] = t228;
         out[(2, 18)] = t100;
-        out[(2, 19)] = t241;
-        out[(2, 20)] = t249;
-        out[(2, 21)] = t257;
-        out[(2, 22)] = t272;
-        out[(2, 23)] = t284;
-        out[(2, 24)] = t292;
-        out[(2, 25)] = t297;
-        out[(2, 26)] = t306;
-        out[(2, 27)] = t315;
-        out[(2, 28)] = t324;
-        out[(2, 29)] = t343;
-        out[(2, 30)] = t364;
-        out[(2, 31)] = t374;
-        out[(2, 32)] = t383;
-        out[(2, 33)] = t393;
-        out[(2, 34)] = t406;
-        out[(2, 35)] = t419;
-        out[(2, 36)] = t444;
-        out[(2, 37)] = t471;
-        out[(2, 38)] = t484;
-        out[(2, 39)] = t495;
-        out[(2, 40)] = t508;
-        out[(2, 41)] = t524;
-        out[(2, 42)] = t540;
-        out[(3, 15)] = t146;
-        out[(3, 16)] = t222;
+        out[(2, 19)] = t237;
+        out[(2, 20)] = t245;
+        out[(2, 21)] = t253;
+        out[(2, 22)] = t268;
+        out[(2, 23)] = t280;
+        out[(2, 24)] = t288;
+        out[(2, 25)] = t293;
+        out[(2, 26)] = t302;
+        out[(2, 27)] = t311;
+        out[(2, 28)] = t320;
+        out[(2, 29)] = t339;
+        out[(2, 30)] = t360;
+        out[(2, 31)] = t370;
+        out[(2, 32)] = t379;
+        out[(2, 33)] = t389;
+        out[(2, 34)] = t402;
+        out[(2, 35)] = t415;
+        out[(2, 36)] = t439;
+        out[(2, 37)] = t465;
+        out[(2, 38)] = t478;
+        out[(2, 39)] = t489;
+        out[(2, 40)] = t502;
+        out[(2, 41)] = t518;
+        out[(2, 42)] = t534;
+        out[(3, 15)] = t144;
+        out[(3, 16)] = t218;
         out[(3, 17)] = t92;
-        out[(3, 18)] = t236;
+        out[(3, 18)] = t232;
         out[(3, 19)] = t95;
-        out[(3, 20)] = t246;
-        out[(3, 21)] = t254;
-        out[(3, 22)] = t267;
-        out[(3, 23)] = t279;
-        out[(3, 24)] = t289;
+        out[(3, 20)] = t242;
+        out[(3, 21)] = t250;
+        out[(3, 22)] = t263;
+        out[(3, 23)] = t275;
+        out[(3, 24)] = t285;
         out[(3, 25)] = t109;
-        out[(3, 26)] = t303;
-        out[(3, 27)] = t312;
-        out[(3, 28)] = t321;
-        out[(3, 29)] = t338;
-        out[(3, 30)] = t359;
-        out[(3, 31)] = t371;
-        out[(3, 32)] = t380;
-        out[(3, 33)] = t390;
-        out[(3, 34)] = t403;
-        out[(3, 35)] = t416;
-        out[(3, 36)] = t439;
-        out[(3, 37)] = t466;
-        out[(3, 38)] = t481;
-        out[(3, 39)] = t492;
-        out[(3, 40)] = t505;
-        out[(3, 41)] = t521;
-        out[(3, 42)] = t537;
-        out[(4, 22)] = t158;
-        out[(4, 23)] = t576;
+        out[(3, 26)] = t299;
+        out[(3, 27)] = t308;
+        out[(3, 28)] = t317;
+        out[(3, 29)] = t334;
+        out[(3, 30)] = t355;
+        out[(3, 31)] = t367;
+        out[(3, 32)] = t376;
+        out[(3, 33)] = t386;
+        out[(3, 34)] = t399;
+        out[(3, 35)] = t412;
+        out[(3, 36)] = t434;
+        out[(3, 37)] = t460;
+        out[(3, 38)] = t475;
+        out[(3, 39)] = t486;
+        out[(3, 40)] = t499;
+        out[(3, 41)] = t515;
+        out[(3, 42)] = t531;
+        out[(4, 22)] = t155;
+        out[(4, 23)] = t570;
         out[(4, 24)] = t104;
-        out[(4, 25)] = t148;
+        out[(4, 25)] = t146;
         out[(4, 26)] = t105;
-        out[(4, 27)] = t311;
-        out[(4, 28)] = t165;
-        out[(4, 29)] = t329;
-        out[(4, 30)] = t350;
-        out[(4, 31)] = t370;
+        out[(4, 27)] = t307;
+        out[(4, 28)] = t162;
+        out[(4, 29)] = t325;
+        out[(4, 30)] = t346;
+        out[(4, 31)] = t366;
         out[(4, 32)] = t119;
-        out[(4, 33)] = t389;
-        out[(4, 34)] = t402;
-        out[(4, 35)] = t415;
-        out[(4, 36)] = t577;
-        out[(4, 37)] = t578;
-        out[(4, 38)] = t480;
-        out[(4, 39)] = t491;
-        out[(4, 40)] = t504;
-        out[(4, 41)] = t520;
-        out[(4, 42)] = t536;
-        out[(5, 29)] = t172;
-        out[(5, 30)] = t348;
+        out[(4, 33)] = t385;
+        out[(4, 34)] = t398;
+        out[(4, 35)] = t411;
+        out[(4, 36)] = t571;
+        out[(4, 37)] = t572;
+        out[(4, 38)] = t474;
+        out[(4, 39)] = t485;
+        out[(4, 40)] = t498;
+        out[(4, 41)] = t514;
+        out[(4, 42)] = t530;
+        out[(5, 29)] = t168;
+        out[(5, 30)] = t344;
         out[(5, 31)] = t111;
-        out[(5, 32)] = t378;
+        out[(5, 32)] = t374;
         out[(5, 33)] = t114;
-        out[(5, 34)] = t398;
-        out[(5, 35)] = t411;
-        out[(5, 36)] = t427;
-        out[(5, 37)] = t454;
-        out[(5, 38)] = t476;
+        out[(5, 34)] = t394;
+        out[(5, 35)] = t407;
+        out[(5, 36)] = t423;
+        out[(5, 37)] = t449;
+        out[(5, 38)] = t470;
         out[(5, 39)] = t128;
-        out[(5, 40)] = t500;
-        out[(5, 41)] = t516;
-        out[(5, 42)] = t532;
-        out[(6, 36)] = t184;
-        out[(6, 37)] = t449;
+        out[(5, 40)] = t494;
+        out[(5, 41)] = t510;
+        out[(5, 42)] = t526;
+        out[(6, 36)] = t179;
+        out[(6, 37)] = t444;
         out[(6, 38)] = t120;
-        out[(6, 39)] = t488;
+        out[(6, 39)] = t482;
         out[(6, 40)] = t123;
-        out[(6, 41)] = t513;
-        out[(6, 42)] = t529;
+        out[(6, 41)] = t507;
+        out[(6, 42)] = t523;
     }
     /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
     /// energy of the parts grouped into the fixed base), for energy-based identification.
@@ -13200,75 +12552,76 @@ impl Panda {
         let t68 = 9.81 * t67;
         let t69 = mul_add(-t1, t5, -t0 * t3 * t4);
         let t70 = 9.81 * t69;
-        let t71 = mul_add(-9.81, t0 * t2 * t6, t7 * t68);
-        let t72 = mul_add(-9.81, t0 * t2 * t7, -t6 * t68);
+        let t71 = mul_add(-t21, t6, t7 * t68);
+        let t72 = mul_add(-t21, t7, -t6 * t68);
         let t73 = mul_add(t8, t70, t9 * t71);
         let t74 = 0.5 * qd[0] * qd[0];
-        let t75 = 0.5 * qd[0] * qd[0] * t0 * t0;
-        let t76 = 0.5 * qd[1] * qd[1];
-        let t77 = 0.5 * t18 * t18;
-        let t78 = 0.5 * t22 * t22;
-        let t79 = -t27;
-        let t80 = mul_add(-t50, t79, mul_add(t28, t54, -t68));
-        let t81 = mul_add(-t26, t50, mul_add(-t28, t52, -t70));
-        let t82 = 0.5 * t26 * t26;
-        let t83 = 0.5 * t28 * t28;
-        let t84 = -t33;
-        let t85 = mul_add(t55, t84, mul_add(t34, t58, -t71));
-        let t86 = mul_add(-t34, t57, mul_add(t32, t55, -t72));
-        let t87 = 0.5 * t32 * t32;
-        let t88 = 0.5 * t34 * t34;
-        let t89 = -t39;
-        let t90 = mul_add(-t60, t89, mul_add(t40, t62, -t73));
-        let t91 = mul_add(-t38, t60, mul_add(-t40, t61, mul_add(t8, t71, -t9 * t70)));
-        let t92 = 0.5 * t38 * t38;
-        let t93 = 0.5 * t40 * t40;
-        let t94 = -t45;
-        let t95 = mul_add(-t63, t94, mul_add(t46, t66, mul_add(t10, t72, -t11 * t73)));
-        let t96 = mul_add(-t44, t63, mul_add(-t46, t65, mul_add(t11, t72, t10 * t73)));
-        let t97 = 0.5 * t44 * t44;
-        let t98 = 0.5 * t46 * t46;
+        let t75 = t0 * qd[0];
+        let t76 = 0.5 * t75 * t75;
+        let t77 = 0.5 * qd[1] * qd[1];
+        let t78 = 0.5 * t18 * t18;
+        let t79 = 0.5 * t22 * t22;
+        let t80 = -t27;
+        let t81 = mul_add(-t50, t80, mul_add(t28, t54, -t68));
+        let t82 = mul_add(-t26, t50, mul_add(-t28, t52, -t70));
+        let t83 = 0.5 * t26 * t26;
+        let t84 = 0.5 * t28 * t28;
+        let t85 = -t33;
+        let t86 = mul_add(t55, t85, mul_add(t34, t58, -t71));
+        let t87 = mul_add(-t34, t57, mul_add(t32, t55, -t72));
+        let t88 = 0.5 * t32 * t32;
+        let t89 = 0.5 * t34 * t34;
+        let t90 = -t39;
+        let t91 = mul_add(-t60, t90, mul_add(t40, t62, -t73));
+        let t92 = mul_add(-t38, t60, mul_add(-t40, t61, mul_add(t8, t71, -t9 * t70)));
+        let t93 = 0.5 * t38 * t38;
+        let t94 = 0.5 * t40 * t40;
+        let t95 = -t45;
+        let t96 = mul_add(-t63, t95, mul_add(t46, t66, mul_add(t10, t72, -t11 * t73)));
+        let t97 = mul_add(-t44, t63, mul_add(-t46, t65, mul_add(t11, t72, t10 * t73)));
+        let t98 = 0.5 * t44 * t44;
+        let t99 = 0.5 * t46 * t46;
         SVector::from([
             t74,
             t15,
             t16,
-            t75,
             t76,
+            t77,
             t17,
             t14,
             t13,
             t20,
             t21,
-            t77,
             t78,
+            t79,
             t23,
             t24,
             t25,
-            t80,
             t81,
             t82,
             t83,
+            t84,
             t29,
             t30,
             t31,
-            t85,
             t86,
             t87,
             t88,
+            t89,
             t35,
             t36,
             t37,
-            t90,
             t91,
             t92,
             t93,
+            t94,
             t41,
             t42,
             t43,
-            t95,
             t96,
             t97,
             t98,
+            t99,
             t47,
             t48,
             t49,
@@ -13485,1102 +12838,1096 @@ impl StandardRegressor<7, 70> for Panda {
         let t23 = qd[1] * qd[1];
         let t24 = t12 * qd[0] * t0;
         let t25 = qdd[1] + t24;
-        let t26 = qd[0] * qd[0] * t0 * t0;
-        let t27 = mul_add(-2.0, t17, -t13);
-        let t28 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
-        let t29 = mul_add(qd[1], t3, qd[0] * t0 * t2);
-        let t30 = t0 * t3;
-        let t31 = t0 * t2;
-        let t32 = qd[2] + t12;
-        let t33 = qdd[2] - t21;
-        let t34 = mul_add(qd[2], t29, mul_add(qdd[1], t2, t3 * t20));
-        let t35 = mul_add(-qd[2], t28, mul_add(-t2, t20, qdd[1] * t3));
-        let t36 = t29 * t29;
-        let t37 = t32 * t32;
-        let t38 = -t36 - t37;
-        let t39 = t28 * t29;
-        let t40 = t28 * t32;
-        let t41 = t40 + t35;
-        let t42 = t39 + t33;
-        let t43 = t28 * t28;
-        let t44 = t29 * t32;
-        let t45 = t44 - t34;
-        let t46 = t40 - t35;
-        let t47 = t44 + t34;
-        let t48 = -t36 - t43;
-        let t49 = mul_add(t4, t32, t5 * t28);
-        let t50 = mul_add(-t4, t28, t5 * t32);
-        let t51 = mul_add(p.d3, t41, mul_add(p.a4, t38, -9.81 * t30));
-        let t52 = mul_add(p.d3, t45, mul_add(p.a4, t42, 9.81 * t31));
-        let t53 = mul_add(p.d3, t48, mul_add(p.a4, t46, 9.81 * t1));
-        let t54 = mul_add(t4, t53, t5 * t51);
-        let t55 = mul_add(-t4, t51, t5 * t53);
-        let t56 = qd[3] - t29;
-        let t57 = qdd[3] - t35;
-        let t58 = mul_add(qd[3], t50, mul_add(t4, t33, t5 * t34));
-        let t59 = mul_add(-qd[3], t49, mul_add(-t4, t34, t5 * t33));
-        let t60 = t50 * t50;
-        let t61 = t56 * t56;
-        let t62 = -t60 - t61;
-        let t63 = t49 * t50;
-        let t64 = t63 - t57;
-        let t65 = t49 * t56;
-        let t66 = t65 + t59;
-        let t67 = t63 + t57;
-        let t68 = t49 * t49;
-        let t69 = -t61 - t68;
-        let t70 = t50 * t56;
-        let t71 = t70 - t58;
-        let t72 = t65 - t59;
-        let t73 = t70 + t58;
-        let t74 = -t60 - t68;
-        let t75 = mul_add(-t6, t56, t7 * t49);
-        let t76 = mul_add(-t7, t56, -t6 * t49);
-        let t77 = p.a5 * t67;
-        let t78 = mul_add(p.a5, t62, t54);
-        let t79 = mul_add(p.a5, t72, -t52);
+        let t26 = t0 * qd[0];
+        let t27 = t26 * t26;
+        let t28 = mul_add(-2.0, t17, -t13);
+        let t29 = mul_add(-t26, t3, qd[1] * t2);
+        let t30 = mul_add(qd[1], t3, t26 * t2);
+        let t31 = t0 * t3;
+        let t32 = t0 * t2;
+        let t33 = qd[2] + t12;
+        let t34 = qdd[2] - t21;
+        let t35 = mul_add(qd[2], t30, mul_add(qdd[1], t2, t3 * t20));
+        let t36 = mul_add(-qd[2], t29, mul_add(-t2, t20, qdd[1] * t3));
+        let t37 = t30 * t30;
+        let t38 = t33 * t33;
+        let t39 = -t37 - t38;
+        let t40 = t29 * t30;
+        let t41 = t29 * t33;
+        let t42 = t41 + t36;
+        let t43 = t40 + t34;
+        let t44 = t29 * t29;
+        let t45 = t30 * t33;
+        let t46 = t45 - t35;
+        let t47 = t41 - t36;
+        let t48 = t45 + t35;
+        let t49 = -t37 - t44;
+        let t50 = mul_add(t4, t33, t5 * t29);
+        let t51 = mul_add(-t4, t29, t5 * t33);
+        let t52 = mul_add(p.d3, t42, mul_add(p.a4, t39, -9.81 * t31));
+        let t53 = mul_add(p.d3, t46, mul_add(p.a4, t43, 9.81 * t32));
+        let t54 = mul_add(p.d3, t49, mul_add(p.a4, t47, -t19));
+        let t55 = mul_add(t4, t54, t5 * t52);
+        let t56 = mul_add(-t4, t52, t5 * t54);
+        let t57 = qd[3] - t30;
+        let t58 = qdd[3] - t36;
+        let t59 = mul_add(qd[3], t51, mul_add(t4, t34, t5 * t35));
+        let t60 = mul_add(-qd[3], t50, mul_add(-t4, t35, t5 * t34));
+        let t61 = t51 * t51;
+        let t62 = t57 * t57;
+        let t63 = -t61 - t62;
+        let t64 = t50 * t51;
+        let t65 = t64 - t58;
+        let t66 = t50 * t57;
+        let t67 = t66 + t60;
+        let t68 = t64 + t58;
+        let t69 = t50 * t50;
+        let t70 = -t62 - t69;
+        let t71 = t51 * t57;
+        let t72 = t71 - t59;
+        let t73 = t66 - t60;
+        let t74 = t71 + t59;
+        let t75 = -t61 - t69;
+        let t76 = mul_add(-t6, t57, t7 * t50);
+        let t77 = mul_add(-t7, t57, -t6 * t50);
+        let t78 = mul_add(p.a5, t63, t55);
+        let t79 = mul_add(p.a5, t73, -t53);
         let t80 = mul_add(-t6, t79, t7 * t78);
         let t81 = mul_add(-t7, t79, -t6 * t78);
-        let t82 = qd[4] + t50;
-        let t83 = qdd[4] + t59;
-        let t84 = mul_add(qd[4], t76, mul_add(-t6, t57, t7 * t58));
-        let t85 = mul_add(-qd[4], t75, mul_add(-t7, t57, -t6 * t58));
-        let t86 = t76 * t76;
+        let t82 = qd[4] + t51;
+        let t83 = qdd[4] + t60;
+        let t84 = mul_add(qd[4], t77, mul_add(-t6, t58, t7 * t59));
+        let t85 = mul_add(-qd[4], t76, mul_add(-t7, t58, -t6 * t59));
+        let t86 = t77 * t77;
         let t87 = t82 * t82;
         let t88 = -t86 - t87;
-        let t89 = t75 * t76;
+        let t89 = t76 * t77;
         let t90 = t89 - t83;
-        let t91 = t75 * t82;
+        let t91 = t76 * t82;
         let t92 = t91 + t85;
         let t93 = t89 + t83;
-        let t94 = t75 * t75;
+        let t94 = t76 * t76;
         let t95 = -t87 - t94;
-        let t96 = t76 * t82;
+        let t96 = t77 * t82;
         let t97 = t96 - t84;
         let t98 = t91 - t85;
         let t99 = t96 + t84;
         let t100 = -t86 - t94;
-        let t101 = mul_add(t8, t82, t9 * t75);
-        let t102 = mul_add(-t8, t75, t9 * t82);
+        let t101 = mul_add(t8, t82, t9 * t76);
+        let t102 = mul_add(-t8, t76, t9 * t82);
         let t103 = mul_add(p.d5, t92, t80);
         let t104 = mul_add(p.d5, t97, t81);
-        let t105 = mul_add(p.d5, t100, t77 + t55);
-        let t106 = mul_add(t8, t105, t9 * t103);
-        let t107 = mul_add(-t8, t103, t9 * t105);
-        let t108 = qd[5] - t76;
-        let t109 = qdd[5] - t85;
-        let t110 = mul_add(qd[5], t102, mul_add(t8, t83, t9 * t84));
-        let t111 = mul_add(-qd[5], t101, mul_add(-t8, t84, t9 * t83));
-        let t112 = t102 * t102;
-        let t113 = t108 * t108;
-        let t114 = -t112 - t113;
-        let t115 = t101 * t102;
-        let t116 = t115 - t109;
-        let t117 = t101 * t108;
-        let t118 = t117 + t111;
-        let t119 = t115 + t109;
-        let t120 = t101 * t101;
-        let t121 = -t113 - t120;
-        let t122 = t102 * t108;
-        let t123 = t122 - t110;
-        let t124 = t117 - t111;
-        let t125 = t122 + t110;
-        let t126 = -t112 - t120;
-        let t127 = mul_add(t10, t108, t11 * t101);
-        let t128 = mul_add(-t10, t101, t11 * t108);
-        let t129 = mul_add(p.a7, t114, t106);
-        let t130 = mul_add(p.a7, t119, t107);
-        let t131 = mul_add(p.a7, t124, -t104);
-        let t132 = mul_add(t10, t131, t11 * t129);
-        let t133 = mul_add(-t10, t129, t11 * t131);
-        let t134 = qd[6] - t102;
-        let t135 = qdd[6] - t111;
-        let t136 = mul_add(qd[6], t128, mul_add(t10, t109, t11 * t110));
-        let t137 = mul_add(-qd[6], t127, mul_add(-t10, t110, t11 * t109));
-        let t138 = t128 * t128;
-        let t139 = t134 * t134;
-        let t140 = -t138 - t139;
-        let t141 = t127 * t128;
-        let t142 = t141 - t135;
-        let t143 = t127 * t134;
-        let t144 = t143 + t137;
-        let t145 = t141 + t135;
-        let t146 = t127 * t127;
-        let t147 = -t139 - t146;
-        let t148 = t128 * t134;
-        let t149 = t148 - t136;
-        let t150 = t143 - t137;
-        let t151 = t148 + t136;
-        let t152 = -t138 - t146;
-        let t153 = t18 * t1;
-        let t154 = mul_add(-t0, t20, t153);
-        let t155 = mul_add(2.0, t18, -t15);
-        let t156 = mul_add(-t1, t27, -t0 * t155);
-        let t157 = mul_add(-t1, t21, -t153);
-        let t158 = -t24;
-        let t159 = t23 - t26;
-        let t160 = mul_add(-t1, t159, -t0 * t25);
-        let t161 = t22 - t23;
-        let t162 = qdd[1] - t24;
-        let t163 = mul_add(-t1, t162, -t0 * t161);
-        let t164 = t34 - t44;
-        let t165 = mul_add(p.d3, t164, -9.81 * t31);
-        let t166 = p.d3 * t165;
-        let t167 = t35 + t40;
-        let t168 = mul_add(p.d3, t167, -9.81 * t30);
-        let t169 = p.d3 * t168;
-        let t170 = mul_add(-t2, t169, t3 * t166);
-        let t171 = -(t0 * t170);
-        let t172 = p.d3 * t33;
+        let t105 = mul_add(p.a5, t68, t56);
+        let t106 = mul_add(p.d5, t100, t105);
+        let t107 = mul_add(t8, t106, t9 * t103);
+        let t108 = mul_add(-t8, t103, t9 * t106);
+        let t109 = qd[5] - t77;
+        let t110 = qdd[5] - t85;
+        let t111 = mul_add(qd[5], t102, mul_add(t8, t83, t9 * t84));
+        let t112 = mul_add(-qd[5], t101, mul_add(-t8, t84, t9 * t83));
+        let t113 = t102 * t102;
+        let t114 = t109 * t109;
+        let t115 = -t113 - t114;
+        let t116 = t101 * t102;
+        let t117 = t116 - t110;
+        let t118 = t101 * t109;
+        let t119 = t118 + t112;
+        let t120 = t116 + t110;
+        let t121 = t101 * t101;
+        let t122 = -t114 - t121;
+        let t123 = t102 * t109;
+        let t124 = t123 - t111;
+        let t125 = t118 - t112;
+        let t126 = t123 + t111;
+        let t127 = -t113 - t121;
+        let t128 = mul_add(t10, t109, t11 * t101);
+        let t129 = mul_add(-t10, t101, t11 * t109);
+        let t130 = mul_add(p.a7, t115, t107);
+        let t131 = mul_add(p.a7, t120, t108);
+        let t132 = mul_add(p.a7, t125, -t104);
+        let t133 = mul_add(t10, t132, t11 * t130);
+        let t134 = mul_add(-t10, t130, t11 * t132);
+        let t135 = qd[6] - t102;
+        let t136 = qdd[6] - t112;
+        let t137 = mul_add(qd[6], t129, mul_add(t10, t110, t11 * t111));
+        let t138 = mul_add(-qd[6], t128, mul_add(-t10, t111, t11 * t110));
+        let t139 = t129 * t129;
+        let t140 = t135 * t135;
+        let t141 = -t139 - t140;
+        let t142 = t128 * t129;
+        let t143 = t142 - t136;
+        let t144 = t128 * t135;
+        let t145 = t144 + t138;
+        let t146 = t142 + t136;
+        let t147 = t128 * t128;
+        let t148 = -t140 - t147;
+        let t149 = t129 * t135;
+        let t150 = t149 - t137;
+        let t151 = t144 - t138;
+        let t152 = t149 + t137;
+        let t153 = -t139 - t147;
+        let t154 = t18 * t1;
+        let t155 = mul_add(-t0, t20, t154);
+        let t156 = mul_add(2.0, t18, -t15);
+        let t157 = mul_add(-t1, t28, -t0 * t156);
+        let t158 = mul_add(-t1, t21, -t154);
+        let t159 = -t24;
+        let t160 = t23 - t27;
+        let t161 = mul_add(-t1, t160, -t0 * t25);
+        let t162 = t22 - t23;
+        let t163 = qdd[1] - t24;
+        let t164 = mul_add(-t1, t163, -t0 * t162);
+        let t165 = t35 - t45;
+        let t166 = mul_add(p.d3, t165, -9.81 * t32);
+        let t167 = p.d3 * t166;
+        let t168 = t36 + t41;
+        let t169 = mul_add(p.d3, t168, -9.81 * t31);
+        let t170 = p.d3 * t169;
+        let t171 = mul_add(-t2, t170, t3 * t167);
+        let t172 = -(t0 * t171);
         let t173 = p.d3 * t34;
-        let t174 = t39 * p.d3;
-        let t175 = t37 * p.d3;
-        let t176 = t44 * p.d3;
-        let t177 = -t172 - t174;
-        let t178 = mul_add(t43, p.d3, mul_add(-9.81, t1, -t175));
-        let t179 = mul_add(9.81, t31, t176 - t173);
-        let t180 = mul_add(-t2, t178, t3 * t177);
-        let t181 = -t179;
-        let t182 = mul_add(-t1, t181, -t0 * t180);
-        let t183 = p.d3 * t35;
-        let t184 = t40 * p.d3;
-        let t185 = mul_add(-t36, p.d3, mul_add(9.81, t1, t175));
-        let t186 = t174 - t172;
-        let t187 = mul_add(9.81, t30, -t183 - t184);
-        let t188 = mul_add(-t2, t186, t3 * t185);
-        let t189 = -t187;
-        let t190 = mul_add(-t1, t189, -t0 * t188);
-        let t191 = t173 - t176;
-        let t192 = mul_add(2.0, t191, -9.81 * t31);
-        let t193 = t183 + t184;
-        let t194 = mul_add(2.0, t193, -9.81 * t30);
-        let t195 = mul_add(-t2, t194, t3 * t192);
-        let t196 = -(t0 * t195);
-        let t197 = -t39;
-        let t198 = t40 * t2;
-        let t199 = mul_add(t3, t34, -t198);
-        let t200 = t39 * t1;
-        let t201 = mul_add(-t0, t199, -t200);
-        let t202 = -t46;
-        let t203 = t43 - t36;
-        let t204 = mul_add(-t2, t47, t3 * t202);
-        let t205 = -t203;
-        let t206 = mul_add(-t1, t205, -t0 * t204);
-        let t207 = t44 * t3;
-        let t208 = mul_add(-t2, t35, -t207);
-        let t209 = mul_add(-t0, t208, t200);
-        let t210 = t37 - t43;
-        let t211 = -t45;
-        let t212 = mul_add(-t2, t210, t3 * t42);
-        let t213 = mul_add(-t1, t45, -t0 * t212);
-        let t214 = t36 - t37;
-        let t215 = t33 - t39;
-        let t216 = mul_add(-t2, t215, t3 * t214);
-        let t217 = -t41;
-        let t218 = mul_add(-t1, t217, -t0 * t216);
-        let t219 = t198 + t207;
-        let t220 = -t33;
-        let t221 = mul_add(-t1, t220, -t0 * t219);
-        let t222 = -t52;
-        let t223 = t5 * t54;
-        let t224 = mul_add(-t4, t55, t223);
-        let t225 = t4 * t54;
-        let t226 = mul_add(t5, t55, t225);
-        let t227 = mul_add(-p.a4, t226, p.d3 * t224);
-        let t228 = -(p.a4 * t222);
-        let t229 = mul_add(-t2, t227, p.d3 * t3 * t222);
-        let t230 = mul_add(-p.a4, t1 * t222, -t0 * t229);
-        let t231 = t4 * t67;
-        let t232 = mul_add(t5, t62, -t231);
-        let t233 = t5 * t67;
-        let t234 = mul_add(t4, t62, t233);
-        let t235 = mul_add(p.d3, t72, -t4 * t52);
-        let t236 = mul_add(-p.a4, t234, mul_add(p.d3, t232, -t55));
-        let t237 = mul_add(-p.a4, t72, t5 * t52);
-        let t238 = mul_add(-t2, t236, t3 * t235);
-        let t239 = -t237;
-        let t240 = mul_add(-t1, t239, -t0 * t238);
-        let t241 = -t54;
-        let t242 = mul_add(-t4, t69, t5 * t64);
-        let t243 = mul_add(t5, t69, t4 * t64);
-        let t244 = mul_add(p.d3, t73, t5 * t222);
-        let t245 = mul_add(-p.a4, t243, mul_add(p.d3, t242, t54));
-        let t246 = mul_add(-p.a4, t73, t4 * t222);
-        let t247 = mul_add(-t2, t245, t3 * t244);
-        let t248 = -t246;
-        let t249 = mul_add(-t1, t248, -t0 * t247);
-        let t250 = -t55;
-        let t251 = mul_add(-t4, t71, t5 * t66);
-        let t252 = mul_add(t5, t71, t4 * t66);
-        let t253 = mul_add(p.d3, t74, mul_add(t5, t250, -t225));
-        let t254 = mul_add(-p.a4, t252, p.d3 * t251);
-        let t255 = mul_add(-p.a4, t74, mul_add(t4, t250, t223));
-        let t256 = mul_add(-t2, t254, t3 * t253);
-        let t257 = -t255;
-        let t258 = mul_add(-t1, t257, -t0 * t256);
-        let t259 = -t63;
-        let t260 = t65 * t4;
-        let t261 = t65 * t5;
-        let t262 = mul_add(t5, t58, -t260);
-        let t263 = mul_add(t4, t58, t261);
-        let t264 = t63 * t2;
-        let t265 = mul_add(t3, t262, -t264);
-        let t266 = -t263;
-        let t267 = mul_add(-t1, t266, -t0 * t265);
-        let t268 = -t72;
-        let t269 = t68 - t60;
-        let t270 = mul_add(-t4, t73, t5 * t268);
-        let t271 = -t269;
-        let t272 = mul_add(t5, t73, t4 * t268);
-        let t273 = mul_add(-t2, t271, t3 * t270);
-        let t274 = -t272;
-        let t275 = mul_add(-t1, t274, -t0 * t273);
-        let t276 = t70 * t5;
-        let t277 = t70 * t4;
-        let t278 = mul_add(-t4, t59, -t276);
-        let t279 = mul_add(t5, t59, -t277);
-        let t280 = mul_add(t3, t278, t264);
-        let t281 = -t279;
-        let t282 = mul_add(-t1, t281, -t0 * t280);
-        let t283 = t61 - t68;
-        let t284 = -t71;
-        let t285 = mul_add(-t4, t283, t233);
-        let t286 = mul_add(t5, t283, t231);
-        let t287 = mul_add(-t2, t71, t3 * t285);
-        let t288 = -t286;
-        let t289 = mul_add(-t1, t288, -t0 * t287);
-        let t290 = t60 - t61;
-        let t291 = -t64;
-        let t292 = mul_add(-t4, t291, t5 * t290);
-        let t293 = -t66;
-        let t294 = mul_add(t5, t291, t4 * t290);
-        let t295 = mul_add(-t2, t293, t3 * t292);
-        let t296 = -t294;
-        let t297 = mul_add(-t1, t296, -t0 * t295);
-        let t298 = t260 + t276;
-        let t299 = -t57;
-        let t300 = t277 - t261;
-        let t301 = mul_add(-t2, t299, t3 * t298);
-        let t302 = -t300;
-        let t303 = mul_add(-t1, t302, -t0 * t301);
-        let t304 = t84 - t96;
-        let t305 = mul_add(p.d5, t304, -t81);
-        let t306 = p.d5 * t305;
-        let t307 = t85 + t91;
-        let t308 = mul_add(p.d5, t307, t80);
-        let t309 = p.d5 * t308;
-        let t310 = t6 * t104;
-        let t311 = t7 * t104;
-        let t312 = mul_add(-t6, t103, -t311);
-        let t313 = mul_add(t7, t103, -t310);
-        let t314 = mul_add(-t6, t309, t7 * t306);
-        let t315 = mul_add(p.a5, t105, mul_add(-t7, t309, -t6 * t306));
-        let t316 = mul_add(-t4, t105, t5 * t313);
-        let t317 = mul_add(t5, t105, t4 * t313);
-        let t318 = mul_add(p.a5, t4, p.d3);
-        let t319 = mul_add(t312, t318, t5 * t314);
-        let t320 = mul_add(-p.a4, t317, mul_add(p.d3, t316, -t315));
-        let t321 = mul_add(-p.a5, t5, -p.a4);
-        let t322 = mul_add(t312, t321, t4 * t314);
-        let t323 = mul_add(-t2, t320, t3 * t319);
-        let t324 = -t322;
-        let t325 = mul_add(-t1, t324, -t0 * t323);
-        let t326 = p.d5 * t83;
-        let t327 = p.d5 * t84;
-        let t328 = t89 * p.d5;
-        let t329 = t87 * p.d5;
-        let t330 = t96 * p.d5;
-        let t331 = -t326 - t328;
-        let t332 = mul_add(t94, p.d5, -t77 - t329 - t55);
-        let t333 = t6 * t93;
-        let t334 = t7 * t93;
-        let t335 = mul_add(-t6, t88, -t334);
-        let t336 = mul_add(t7, t88, -t333);
-        let t337 = mul_add(-t6, t332, t7 * t331);
-        let t338 = mul_add(-p.a5, t335, t330 - t327 + t81);
-        let t339 = mul_add(p.a5, t98, mul_add(-t7, t332, -t6 * t331));
-        let t340 = mul_add(-t4, t98, t5 * t336);
-        let t341 = mul_add(t5, t98, t4 * t336);
-        let t342 = mul_add(p.d3, t335, mul_add(-t4, t338, t5 * t337));
-        let t343 = mul_add(-p.a4, t341, mul_add(p.d3, t340, -t339));
-        let t344 = mul_add(-p.a4, t335, mul_add(t5, t338, t4 * t337));
-        let t345 = mul_add(-t2, t343, t3 * t342);
-        let t346 = -t344;
-        let t347 = mul_add(-t1, t346, -t0 * t345);
-        let t348 = p.d5 * t85;
-        let t349 = t91 * p.d5;
-        let t350 = mul_add(-t86, p.d5, t77 + t329 + t55);
-        let t351 = t328 - t326;
-        let t352 = mul_add(-t7, t95, -t6 * t90);
-        let t353 = mul_add(-t6, t95, t7 * t90);
-        let t354 = mul_add(-t6, t351, t7 * t350);
-        let t355 = mul_add(-p.a5, t352, -t348 - t349 - t80);
-        let t356 = mul_add(p.a5, t99, mul_add(-t7, t351, -t6 * t350));
-        let t357 = mul_add(-t4, t99, t5 * t353);
-        let t358 = mul_add(t5, t99, t4 * t353);
-        let t359 = mul_add(p.d3, t352, mul_add(-t4, t355, t5 * t354));
-        let t360 = mul_add(-p.a4, t358, mul_add(p.d3, t357, -t356));
-        let t361 = mul_add(-p.a4, t352, mul_add(t5, t355, t4 * t354));
-        let t362 = mul_add(-t2, t360, t3 * t359);
-        let t363 = -t361;
-        let t364 = mul_add(-t1, t363, -t0 * t362);
-        let t365 = t327 - t330;
-        let t366 = mul_add(2.0, t365, -t81);
-        let t367 = t348 + t349;
-        let t368 = mul_add(2.0, t367, t80);
-        let t369 = mul_add(-t7, t97, -t6 * t92);
-        let t370 = mul_add(-t6, t97, t7 * t92);
-        let t371 = mul_add(-t6, t368, t7 * t366);
-        let t372 = mul_add(p.a5, t100, mul_add(-t7, t368, -t6 * t366));
-        let t373 = mul_add(-t4, t100, t5 * t370);
-        let t374 = mul_add(t5, t100, t4 * t370);
-        let t375 = mul_add(p.a5, t4, p.d3);
-        let t376 = mul_add(t369, t375, t5 * t371);
-        let t377 = mul_add(-p.a4, t374, mul_add(p.d3, t373, -t372));
-        let t378 = mul_add(-p.a5, t5, -p.a4);
-        let t379 = mul_add(t369, t378, t4 * t371);
-        let t380 = mul_add(-t2, t377, t3 * t376);
-        let t381 = -t379;
-        let t382 = mul_add(-t1, t381, -t0 * t380);
-        let t383 = t91 * t6;
-        let t384 = t91 * t7;
-        let t385 = mul_add(t7, t84, -t383);
-        let t386 = -t89;
-        let t387 = mul_add(-t6, t84, -t384);
-        let t388 = t89 * t4;
-        let t389 = t89 * t5;
-        let t390 = mul_add(t5, t385, t388);
-        let t391 = -t387;
-        let t392 = mul_add(t4, t385, -t389);
-        let t393 = mul_add(-t2, t391, t3 * t390);
-        let t394 = -t392;
-        let t395 = mul_add(-t1, t394, -t0 * t393);
-        let t396 = -t98;
-        let t397 = mul_add(-t6, t99, t7 * t396);
-        let t398 = t94 - t86;
-        let t399 = mul_add(-t7, t99, -t6 * t396);
-        let t400 = mul_add(-t4, t398, t5 * t397);
+        let t174 = t40 * p.d3;
+        let t175 = -t173 - t174;
+        let t176 = mul_add(-t38, p.d3, t19);
+        let t177 = mul_add(t44, p.d3, t176);
+        let t178 = t45 - t35;
+        let t179 = p.d3 * t178;
+        let t180 = mul_add(9.81, t32, t179);
+        let t181 = mul_add(-t2, t177, t3 * t175);
+        let t182 = -t180;
+        let t183 = mul_add(-t1, t182, -t0 * t181);
+        let t184 = mul_add(-t37, p.d3, -t176);
+        let t185 = t174 - t173;
+        let t186 = -t36 - t41;
+        let t187 = p.d3 * t186;
+        let t188 = mul_add(9.81, t31, t187);
+        let t189 = mul_add(-t2, t185, t3 * t184);
+        let t190 = -t188;
+        let t191 = mul_add(-t1, t190, -t0 * t189);
+        let t192 = mul_add(-2.0, t179, -9.81 * t32);
+        let t193 = mul_add(-2.0, t187, -9.81 * t31);
+        let t194 = mul_add(-t2, t193, t3 * t192);
+        let t195 = -(t0 * t194);
+        let t196 = -t40;
+        let t197 = t41 * t2;
+        let t198 = mul_add(t3, t35, -t197);
+        let t199 = t40 * t1;
+        let t200 = mul_add(-t0, t198, -t199);
+        let t201 = -t47;
+        let t202 = t44 - t37;
+        let t203 = mul_add(-t2, t48, t3 * t201);
+        let t204 = -t202;
+        let t205 = mul_add(-t1, t204, -t0 * t203);
+        let t206 = t45 * t3;
+        let t207 = mul_add(-t2, t36, -t206);
+        let t208 = mul_add(-t0, t207, t199);
+        let t209 = t38 - t44;
+        let t210 = -t46;
+        let t211 = mul_add(-t2, t209, t3 * t43);
+        let t212 = mul_add(-t1, t46, -t0 * t211);
+        let t213 = t37 - t38;
+        let t214 = t34 - t40;
+        let t215 = mul_add(-t2, t214, t3 * t213);
+        let t216 = -t42;
+        let t217 = mul_add(-t1, t216, -t0 * t215);
+        let t218 = t197 + t206;
+        let t219 = -t34;
+        let t220 = mul_add(-t1, t219, -t0 * t218);
+        let t221 = -t53;
+        let t222 = t5 * t55;
+        let t223 = mul_add(-t4, t56, t222);
+        let t224 = t4 * t55;
+        let t225 = mul_add(t5, t56, t224);
+        let t226 = mul_add(-p.a4, t225, p.d3 * t223);
+        let t227 = -(p.a4 * t221);
+        let t228 = mul_add(-t2, t226, p.d3 * t3 * t221);
+        let t229 = mul_add(t227, t1, -t0 * t228);
+        let t230 = t4 * t68;
+        let t231 = mul_add(t5, t63, -t230);
+        let t232 = t5 * t68;
+        let t233 = mul_add(t4, t63, t232);
+        let t234 = mul_add(p.d3, t73, -t4 * t53);
+        let t235 = mul_add(-p.a4, t233, mul_add(p.d3, t231, -t56));
+        let t236 = mul_add(-p.a4, t73, t5 * t53);
+        let t237 = mul_add(-t2, t235, t3 * t234);
+        let t238 = -t236;
+        let t239 = mul_add(-t1, t238, -t0 * t237);
+        let t240 = -t55;
+        let t241 = mul_add(-t4, t70, t5 * t65);
+        let t242 = mul_add(t5, t70, t4 * t65);
+        let t243 = mul_add(p.d3, t74, t5 * t221);
+        let t244 = mul_add(-p.a4, t242, mul_add(p.d3, t241, t55));
+        let t245 = mul_add(-p.a4, t74, t4 * t221);
+        let t246 = mul_add(-t2, t244, t3 * t243);
+        let t247 = -t245;
+        let t248 = mul_add(-t1, t247, -t0 * t246);
+        let t249 = -t56;
+        let t250 = mul_add(-t4, t72, t5 * t67);
+        let t251 = mul_add(t5, t72, t4 * t67);
+        let t252 = mul_add(p.d3, t75, mul_add(t5, t249, -t224));
+        let t253 = mul_add(-p.a4, t251, p.d3 * t250);
+        let t254 = mul_add(-p.a4, t75, mul_add(t4, t249, t222));
+        let t255 = mul_add(-t2, t253, t3 * t252);
+        let t256 = -t254;
+        let t257 = mul_add(-t1, t256, -t0 * t255);
+        let t258 = -t64;
+        let t259 = t66 * t4;
+        let t260 = t66 * t5;
+        let t261 = mul_add(t5, t59, -t259);
+        let t262 = mul_add(t4, t59, t260);
+        let t263 = t64 * t2;
+        let t264 = mul_add(t3, t261, -t263);
+        let t265 = -t262;
+        let t266 = mul_add(-t1, t265, -t0 * t264);
+        let t267 = -t73;
+        let t268 = t69 - t61;
+        let t269 = mul_add(-t4, t74, t5 * t267);
+        let t270 = -t268;
+        let t271 = mul_add(t5, t74, t4 * t267);
+        let t272 = mul_add(-t2, t270, t3 * t269);
+        let t273 = -t271;
+        let t274 = mul_add(-t1, t273, -t0 * t272);
+        let t275 = t71 * t5;
+        let t276 = t71 * t4;
+        let t277 = mul_add(-t4, t60, -t275);
+        let t278 = mul_add(t5, t60, -t276);
+        let t279 = mul_add(t3, t277, t263);
+        let t280 = -t278;
+        let t281 = mul_add(-t1, t280, -t0 * t279);
+        let t282 = t62 - t69;
+        let t283 = -t72;
+        let t284 = mul_add(-t4, t282, t232);
+        let t285 = mul_add(t5, t282, t230);
+        let t286 = mul_add(-t2, t72, t3 * t284);
+        let t287 = -t285;
+        let t288 = mul_add(-t1, t287, -t0 * t286);
+        let t289 = t61 - t62;
+        let t290 = -t65;
+        let t291 = mul_add(-t4, t290, t5 * t289);
+        let t292 = -t67;
+        let t293 = mul_add(t5, t290, t4 * t289);
+        let t294 = mul_add(-t2, t292, t3 * t291);
+        let t295 = -t293;
+        let t296 = mul_add(-t1, t295, -t0 * t294);
+        let t297 = t259 + t275;
+        let t298 = -t58;
+        let t299 = t276 - t260;
+        let t300 = mul_add(-t2, t298, t3 * t297);
+        let t301 = -t299;
+        let t302 = mul_add(-t1, t301, -t0 * t300);
+        let t303 = t84 - t96;
+        let t304 = mul_add(p.d5, t303, -t81);
+        let t305 = p.d5 * t304;
+        let t306 = t85 + t91;
+        let t307 = mul_add(p.d5, t306, t80);
+        let t308 = p.d5 * t307;
+        let t309 = t6 * t104;
+        let t310 = t7 * t104;
+        let t311 = mul_add(-t6, t103, -t310);
+        let t312 = mul_add(t7, t103, -t309);
+        let t313 = mul_add(-t6, t308, t7 * t305);
+        let t314 = mul_add(p.a5, t106, mul_add(-t7, t308, -t6 * t305));
+        let t315 = mul_add(-t4, t106, t5 * t312);
+        let t316 = mul_add(t5, t106, t4 * t312);
+        let t317 = mul_add(p.a5, t4, p.d3);
+        let t318 = mul_add(t311, t317, t5 * t313);
+        let t319 = mul_add(-p.a4, t316, mul_add(p.d3, t315, -t314));
+        let t320 = mul_add(-p.a5, t5, -p.a4);
+        let t321 = mul_add(t311, t320, t4 * t313);
+        let t322 = mul_add(-t2, t319, t3 * t318);
+        let t323 = -t321;
+        let t324 = mul_add(-t1, t323, -t0 * t322);
+        let t325 = p.d5 * t83;
+        let t326 = t89 * p.d5;
+        let t327 = t87 * p.d5;
+        let t328 = -t325 - t326;
+        let t329 = mul_add(t94, p.d5, -t327 - t105);
+        let t330 = t6 * t93;
+        let t331 = t7 * t93;
+        let t332 = mul_add(-t6, t88, -t331);
+        let t333 = mul_add(t7, t88, -t330);
+        let t334 = mul_add(-t6, t329, t7 * t328);
+        let t335 = t96 - t84;
+        let t336 = p.d5 * t335;
+        let t337 = mul_add(-p.a5, t332, t81 + t336);
+        let t338 = mul_add(p.a5, t98, mul_add(-t7, t329, -t6 * t328));
+        let t339 = mul_add(-t4, t98, t5 * t333);
+        let t340 = mul_add(t5, t98, t4 * t333);
+        let t341 = mul_add(p.d3, t332, mul_add(-t4, t337, t5 * t334));
+        let t342 = mul_add(-p.a4, t340, mul_add(p.d3, t339, -t338));
+        let t343 = mul_add(-p.a4, t332, mul_add(t5, t337, t4 * t334));
+        let t344 = mul_add(-t2, t342, t3 * t341);
+        let t345 = -t343;
+        let t346 = mul_add(-t1, t345, -t0 * t344);
+        let t347 = mul_add(-t86, p.d5, t327 + t105);
+        let t348 = t326 - t325;
+        let t349 = mul_add(-t7, t95, -t6 * t90);
+        let t350 = mul_add(-t6, t95, t7 * t90);
+        let t351 = mul_add(-t6, t348, t7 * t347);
+        let t352 = -t85 - t91;
+        let t353 = p.d5 * t352;
+        let t354 = mul_add(-p.a5, t349, t353 - t80);
+        let t355 = mul_add(p.a5, t99, mul_add(-t7, t348, -t6 * t347));
+        let t356 = mul_add(-t4, t99, t5 * t350);
+        let t357 = mul_add(t5, t99, t4 * t350);
+        let t358 = mul_add(p.d3, t349, mul_add(-t4, t354, t5 * t351));
+        let t359 = mul_add(-p.a4, t357, mul_add(p.d3, t356, -t355));
+        let t360 = mul_add(-p.a4, t349, mul_add(t5, t354, t4 * t351));
+        let t361 = mul_add(-t2, t359, t3 * t358);
+        let t362 = -t360;
+        let t363 = mul_add(-t1, t362, -t0 * t361);
+        let t364 = mul_add(-2.0, t336, -t81);
+        let t365 = mul_add(-2.0, t353, t80);
+        let t366 = mul_add(-t7, t97, -t6 * t92);
+        let t367 = mul_add(-t6, t97, t7 * t92);
+        let t368 = mul_add(-t6, t365, t7 * t364);
+        let t369 = mul_add(p.a5, t100, mul_add(-t7, t365, -t6 * t364));
+        let t370 = mul_add(-t4, t100, t5 * t367);
+        let t371 = mul_add(t5, t100, t4 * t367);
+        let t372 = mul_add(p.a5, t4, p.d3);
+        let t373 = mul_add(t366, t372, t5 * t368);
+        let t374 = mul_add(-p.a4, t371, mul_add(p.d3, t370, -t369));
+        let t375 = mul_add(-p.a5, t5, -p.a4);
+        let t376 = mul_add(t366, t375, t4 * t368);
+        let t377 = mul_add(-t2, t374, t3 * t373);
+        let t378 = -t376;
+        let t379 = mul_add(-t1, t378, -t0 * t377);
+        let t380 = t91 * t6;
+        let t381 = t91 * t7;
+        let t382 = mul_add(t7, t84, -t380);
+        let t383 = -t89;
+        let t384 = mul_add(-t6, t84, -t381);
+        let t385 = t89 * t4;
+        let t386 = t89 * t5;
+        let t387 = mul_add(t5, t382, t385);
+        let t388 = -t384;
+        let t389 = mul_add(t4, t382, -t386);
+        let t390 = mul_add(-t2, t388, t3 * t387);
+        let t391 = -t389;
+        let t392 = mul_add(-t1, t391, -t0 * t390);
+        let t393 = -t98;
+        let t394 = mul_add(-t6, t99, t7 * t393);
+        let t395 = t94 - t86;
+        let t396 = mul_add(-t7, t99, -t6 * t393);
+        let t397 = mul_add(-t4, t395, t5 * t394);
+        let t398 = -t396;
+        let t399 = mul_add(t5, t395, t4 * t394);
+        let t400 = mul_add(-t2, t398, t3 * t397);
         let t401 = -t399;
-        let t402 = mul_add(t5, t398, t4 * t397);
-        let t403 = mul_add(-t2, t401, t3 * t400);
-        let t404 = -t402;
-        let t405 = mul_add(-t1, t404, -t0 * t403);
-        let t406 = t96 * t7;
-        let t407 = t96 * t6;
-        let t408 = mul_add(-t6, t85, -t406);
-        let t409 = mul_add(-t7, t85, t407);
-        let t410 = mul_add(t5, t408, -t388);
+        let t402 = mul_add(-t1, t401, -t0 * t400);
+        let t403 = t96 * t7;
+        let t404 = t96 * t6;
+        let t405 = mul_add(-t6, t85, -t403);
+        let t406 = mul_add(-t7, t85, t404);
+        let t407 = mul_add(t5, t405, -t385);
+        let t408 = -t406;
+        let t409 = mul_add(t4, t405, t386);
+        let t410 = mul_add(-t2, t408, t3 * t407);
         let t411 = -t409;
-        let t412 = mul_add(t4, t408, t389);
-        let t413 = mul_add(-t2, t411, t3 * t410);
-        let t414 = -t412;
-        let t415 = mul_add(-t1, t414, -t0 * t413);
-        let t416 = t87 - t94;
-        let t417 = mul_add(-t6, t416, t334);
-        let t418 = -t97;
-        let t419 = mul_add(-t7, t416, -t333);
-        let t420 = mul_add(-t4, t418, t5 * t417);
+        let t412 = mul_add(-t1, t411, -t0 * t410);
+        let t413 = t87 - t94;
+        let t414 = mul_add(-t6, t413, t331);
+        let t415 = -t97;
+        let t416 = mul_add(-t7, t413, -t330);
+        let t417 = mul_add(-t4, t415, t5 * t414);
+        let t418 = -t416;
+        let t419 = mul_add(t5, t415, t4 * t414);
+        let t420 = mul_add(-t2, t418, t3 * t417);
         let t421 = -t419;
-        let t422 = mul_add(t5, t418, t4 * t417);
-        let t423 = mul_add(-t2, t421, t3 * t420);
-        let t424 = -t422;
-        let t425 = mul_add(-t1, t424, -t0 * t423);
-        let t426 = t86 - t87;
-        let t427 = -t90;
-        let t428 = mul_add(-t6, t427, t7 * t426);
-        let t429 = mul_add(-t7, t427, -t6 * t426);
-        let t430 = mul_add(-t4, t92, t5 * t428);
+        let t422 = mul_add(-t1, t421, -t0 * t420);
+        let t423 = t86 - t87;
+        let t424 = -t90;
+        let t425 = mul_add(-t6, t424, t7 * t423);
+        let t426 = mul_add(-t7, t424, -t6 * t423);
+        let t427 = mul_add(-t4, t92, t5 * t425);
+        let t428 = -t426;
+        let t429 = mul_add(t5, t92, t4 * t425);
+        let t430 = mul_add(-t2, t428, t3 * t427);
         let t431 = -t429;
-        let t432 = mul_add(t5, t92, t4 * t428);
-        let t433 = mul_add(-t2, t431, t3 * t430);
-        let t434 = -t432;
-        let t435 = mul_add(-t1, t434, -t0 * t433);
-        let t436 = t383 + t406;
-        let t437 = t384 - t407;
-        let t438 = mul_add(-t4, t83, t5 * t436);
+        let t432 = mul_add(-t1, t431, -t0 * t430);
+        let t433 = t380 + t403;
+        let t434 = t381 - t404;
+        let t435 = mul_add(-t4, t83, t5 * t433);
+        let t436 = -t434;
+        let t437 = mul_add(t5, t83, t4 * t433);
+        let t438 = mul_add(-t2, t436, t3 * t435);
         let t439 = -t437;
-        let t440 = mul_add(t5, t83, t4 * t436);
-        let t441 = mul_add(-t2, t439, t3 * t438);
-        let t442 = -t440;
-        let t443 = mul_add(-t1, t442, -t0 * t441);
-        let t444 = -t104;
-        let t445 = t9 * t106;
-        let t446 = mul_add(-t8, t107, t445);
-        let t447 = t8 * t106;
-        let t448 = mul_add(t9, t107, t447);
-        let t449 = t7 * t446;
-        let t450 = t6 * t446;
-        let t451 = -t311 - t450;
-        let t452 = t449 - t310;
-        let t453 = mul_add(t7, t444, -t450);
-        let t454 = p.d5 * t453;
-        let t455 = mul_add(-t6, t444, -t449);
-        let t456 = mul_add(p.d5, t455, p.a5 * t448);
-        let t457 = mul_add(-t4, t448, t5 * t452);
-        let t458 = mul_add(t5, t448, t4 * t452);
-        let t459 = mul_add(p.a5, t4, p.d3);
-        let t460 = mul_add(t451, t459, t5 * t454);
-        let t461 = mul_add(-p.a4, t458, mul_add(p.d3, t457, -t456));
-        let t462 = mul_add(-p.a5, t5, -p.a4);
-        let t463 = mul_add(t451, t462, t4 * t454);
-        let t464 = mul_add(-t2, t461, t3 * t460);
-        let t465 = -t463;
-        let t466 = mul_add(-t1, t465, -t0 * t464);
-        let t467 = t8 * t119;
-        let t468 = mul_add(t9, t114, -t467);
-        let t469 = t9 * t119;
-        let t470 = t9 * t104;
-        let t471 = -t124;
-        let t472 = mul_add(t8, t114, t469);
-        let t473 = mul_add(p.d5, t124, -t8 * t104);
-        let t474 = mul_add(p.d5, t468, -t107);
-        let t475 = mul_add(-t7, t471, -t6 * t468);
-        let t476 = mul_add(-t6, t471, t7 * t468);
-        let t477 = mul_add(-t6, t474, t7 * t473);
-        let t478 = mul_add(-p.a5, t475, t470);
-        let t479 = mul_add(p.a5, t472, mul_add(-t7, t474, -t6 * t473));
-        let t480 = mul_add(-t4, t472, t5 * t476);
-        let t481 = mul_add(t5, t472, t4 * t476);
-        let t482 = mul_add(p.d3, t475, mul_add(-t4, t478, t5 * t477));
-        let t483 = mul_add(-p.a4, t481, mul_add(p.d3, t480, -t479));
-        let t484 = mul_add(-p.a4, t475, mul_add(t5, t478, t4 * t477));
-        let t485 = mul_add(-t2, t483, t3 * t482);
-        let t486 = -t484;
-        let t487 = mul_add(-t1, t486, -t0 * t485);
-        let t488 = -t106;
-        let t489 = mul_add(-t8, t121, t9 * t116);
-        let t490 = t8 * t444;
-        let t491 = -t125;
-        let t492 = mul_add(t9, t121, t8 * t116);
-        let t493 = mul_add(p.d5, t125, t9 * t444);
-        let t494 = mul_add(p.d5, t489, t106);
-        let t495 = mul_add(-t7, t491, -t6 * t489);
-        let t496 = mul_add(-t6, t491, t7 * t489);
-        let t497 = mul_add(-t6, t494, t7 * t493);
-        let t498 = mul_add(-p.a5, t495, t490);
-        let t499 = mul_add(p.a5, t492, mul_add(-t7, t494, -t6 * t493));
-        let t500 = mul_add(-t4, t492, t5 * t496);
-        let t501 = mul_add(t5, t492, t4 * t496);
-        let t502 = mul_add(p.d3, t495, mul_add(-t4, t498, t5 * t497));
-        let t503 = mul_add(-p.a4, t501, mul_add(p.d3, t500, -t499));
-        let t504 = mul_add(-p.a4, t495, mul_add(t5, t498, t4 * t497));
-        let t505 = mul_add(-t2, t503, t3 * t502);
-        let t506 = -t504;
-        let t507 = mul_add(-t1, t506, -t0 * t505);
-        let t508 = -t107;
-        let t509 = mul_add(-t8, t123, t9 * t118);
-        let t510 = t8 * t508;
-        let t511 = -t126;
-        let t512 = mul_add(t9, t123, t8 * t118);
-        let t513 = mul_add(p.d5, t126, mul_add(t9, t508, -t447));
-        let t514 = t7 * t509;
-        let t515 = t6 * t509;
-        let t516 = mul_add(-t7, t511, -t515);
-        let t517 = mul_add(-t6, t511, t514);
-        let t518 = mul_add(-t515, p.d5, t7 * t513);
-        let t519 = mul_add(-p.a5, t516, t445 + t510);
-        let t520 = mul_add(p.a5, t512, mul_add(-t514, p.d5, -t6 * t513));
-        let t521 = mul_add(-t4, t512, t5 * t517);
-        let t522 = mul_add(t5, t512, t4 * t517);
-        let t523 = mul_add(p.d3, t516, mul_add(-t4, t519, t5 * t518));
-        let t524 = mul_add(-p.a4, t522, mul_add(p.d3, t521, -t520));
-        let t525 = mul_add(-p.a4, t516, mul_add(t5, t519, t4 * t518));
-        let t526 = mul_add(-t2, t524, t3 * t523);
-        let t527 = -t525;
-        let t528 = mul_add(-t1, t527, -t0 * t526);
-        let t529 = -t115;
-        let t530 = t117 * t8;
-        let t531 = t117 * t9;
-        let t532 = mul_add(t9, t110, -t530);
-        let t533 = t115 * t6;
-        let t534 = t115 * t7;
-        let t535 = mul_add(t7, t532, -t533);
-        let t536 = mul_add(t8, t110, t531);
-        let t537 = mul_add(-t6, t532, -t534);
-        let t538 = mul_add(-t4, t536, t5 * t535);
+        let t440 = mul_add(-t1, t439, -t0 * t438);
+        let t441 = -t104;
+        let t442 = t9 * t107;
+        let t443 = mul_add(-t8, t108, t442);
+        let t444 = t8 * t107;
+        let t445 = mul_add(t9, t108, t444);
+        let t446 = t7 * t443;
+        let t447 = t6 * t443;
+        let t448 = -t310 - t447;
+        let t449 = t446 - t309;
+        let t450 = mul_add(t7, t441, -t447);
+        let t451 = p.d5 * t450;
+        let t452 = mul_add(-t6, t441, -t446);
+        let t453 = mul_add(p.d5, t452, p.a5 * t445);
+        let t454 = mul_add(-t4, t445, t5 * t449);
+        let t455 = mul_add(t5, t445, t4 * t449);
+        let t456 = mul_add(p.a5, t4, p.d3);
+        let t457 = mul_add(t448, t456, t5 * t451);
+        let t458 = mul_add(-p.a4, t455, mul_add(p.d3, t454, -t453));
+        let t459 = mul_add(-p.a5, t5, -p.a4);
+        let t460 = mul_add(t448, t459, t4 * t451);
+        let t461 = mul_add(-t2, t458, t3 * t457);
+        let t462 = -t460;
+        let t463 = mul_add(-t1, t462, -t0 * t461);
+        let t464 = t8 * t120;
+        let t465 = mul_add(t9, t115, -t464);
+        let t466 = t9 * t120;
+        let t467 = t9 * t104;
+        let t468 = -t125;
+        let t469 = mul_add(t8, t115, t466);
+        let t470 = mul_add(p.d5, t125, -t8 * t104);
+        let t471 = mul_add(p.d5, t465, -t108);
+        let t472 = mul_add(-t7, t468, -t6 * t465);
+        let t473 = mul_add(-t6, t468, t7 * t465);
+        let t474 = mul_add(-t6, t471, t7 * t470);
+        let t475 = mul_add(-p.a5, t472, t467);
+        let t476 = mul_add(p.a5, t469, mul_add(-t7, t471, -t6 * t470));
+        let t477 = mul_add(-t4, t469, t5 * t473);
+        let t478 = mul_add(t5, t469, t4 * t473);
+        let t479 = mul_add(p.d3, t472, mul_add(-t4, t475, t5 * t474));
+        let t480 = mul_add(-p.a4, t478, mul_add(p.d3, t477, -t476));
+        let t481 = mul_add(-p.a4, t472, mul_add(t5, t475, t4 * t474));
+        let t482 = mul_add(-t2, t480, t3 * t479);
+        let t483 = -t481;
+        let t484 = mul_add(-t1, t483, -t0 * t482);
+        let t485 = -t107;
+        let t486 = mul_add(-t8, t122, t9 * t117);
+        let t487 = t8 * t441;
+        let t488 = -t126;
+        let t489 = mul_add(t9, t122, t8 * t117);
+        let t490 = mul_add(p.d5, t126, t9 * t441);
+        let t491 = mul_add(p.d5, t486, t107);
+        let t492 = mul_add(-t7, t488, -t6 * t486);
+        let t493 = mul_add(-t6, t488, t7 * t486);
+        let t494 = mul_add(-t6, t491, t7 * t490);
+        let t495 = mul_add(-p.a5, t492, t487);
+        let t496 = mul_add(p.a5, t489, mul_add(-t7, t491, -t6 * t490));
+        let t497 = mul_add(-t4, t489, t5 * t493);
+        let t498 = mul_add(t5, t489, t4 * t493);
+        let t499 = mul_add(p.d3, t492, mul_add(-t4, t495, t5 * t494));
+        let t500 = mul_add(-p.a4, t498, mul_add(p.d3, t497, -t496));
+        let t501 = mul_add(-p.a4, t492, mul_add(t5, t495, t4 * t494));
+        let t502 = mul_add(-t2, t500, t3 * t499);
+        let t503 = -t501;
+        let t504 = mul_add(-t1, t503, -t0 * t502);
+        let t505 = -t108;
+        let t506 = mul_add(-t8, t124, t9 * t119);
+        let t507 = -t127;
+        let t508 = mul_add(t9, t124, t8 * t119);
+        let t509 = mul_add(p.d5, t127, mul_add(t9, t505, -t444));
+        let t510 = t7 * t506;
+        let t511 = t6 * t506;
+        let t512 = mul_add(-t7, t507, -t511);
+        let t513 = mul_add(-t6, t507, t510);
+        let t514 = mul_add(-t511, p.d5, t7 * t509);
+        let t515 = mul_add(t8, t505, t442);
+        let t516 = mul_add(-p.a5, t512, t515);
+        let t517 = mul_add(p.a5, t508, mul_add(-t510, p.d5, -t6 * t509));
+        let t518 = mul_add(-t4, t508, t5 * t513);
+        let t519 = mul_add(t5, t508, t4 * t513);
+        let t520 = mul_add(p.d3, t512, mul_add(-t4, t516, t5 * t514));
+        let t521 = mul_add(-p.a4, t519, mul_add(p.d3, t518, -t517));
+        let t522 = mul_add(-p.a4, t512, mul_add(t5, t516, t4 * t514));
+        let t523 = mul_add(-t2, t521, t3 * t520);
+        let t524 = -t522;
+        let t525 = mul_add(-t1, t524, -t0 * t523);
+        let t526 = -t116;
+        let t527 = t118 * t8;
+        let t528 = t118 * t9;
+        let t529 = mul_add(t9, t111, -t527);
+        let t530 = t116 * t6;
+        let t531 = t116 * t7;
+        let t532 = mul_add(t7, t529, -t530);
+        let t533 = mul_add(t8, t111, t528);
+        let t534 = mul_add(-t6, t529, -t531);
+        let t535 = mul_add(-t4, t533, t5 * t532);
+        let t536 = -t534;
+        let t537 = mul_add(t5, t533, t4 * t532);
+        let t538 = mul_add(-t2, t536, t3 * t535);
         let t539 = -t537;
-        let t540 = mul_add(t5, t536, t4 * t535);
-        let t541 = mul_add(-t2, t539, t3 * t538);
-        let t542 = -t540;
-        let t543 = mul_add(-t1, t542, -t0 * t541);
-        let t544 = t120 - t112;
-        let t545 = mul_add(-t8, t125, t9 * t471);
-        let t546 = -t544;
-        let t547 = mul_add(-t6, t546, t7 * t545);
-        let t548 = mul_add(t9, t125, t8 * t471);
-        let t549 = mul_add(-t7, t546, -t6 * t545);
-        let t550 = mul_add(-t4, t548, t5 * t547);
+        let t540 = mul_add(-t1, t539, -t0 * t538);
+        let t541 = t121 - t113;
+        let t542 = mul_add(-t8, t126, t9 * t468);
+        let t543 = -t541;
+        let t544 = mul_add(-t6, t543, t7 * t542);
+        let t545 = mul_add(t9, t126, t8 * t468);
+        let t546 = mul_add(-t7, t543, -t6 * t542);
+        let t547 = mul_add(-t4, t545, t5 * t544);
+        let t548 = -t546;
+        let t549 = mul_add(t5, t545, t4 * t544);
+        let t550 = mul_add(-t2, t548, t3 * t547);
         let t551 = -t549;
-        let t552 = mul_add(t5, t548, t4 * t547);
-        let t553 = mul_add(-t2, t551, t3 * t550);
-        let t554 = -t552;
-        let t555 = mul_add(-t1, t554, -t0 * t553);
-        let t556 = t122 * t9;
-        let t557 = t122 * t8;
-        let t558 = mul_add(-t8, t111, -t556);
-        let t559 = mul_add(t7, t558, t533);
-        let t560 = mul_add(t9, t111, -t557);
-        let t561 = mul_add(-t6, t558, t534);
-        let t562 = mul_add(-t4, t560, t5 * t559);
+        let t552 = mul_add(-t1, t551, -t0 * t550);
+        let t553 = t123 * t9;
+        let t554 = t123 * t8;
+        let t555 = mul_add(-t8, t112, -t553);
+        let t556 = mul_add(t7, t555, t530);
+        let t557 = mul_add(t9, t112, -t554);
+        let t558 = mul_add(-t6, t555, t531);
+        let t559 = mul_add(-t4, t557, t5 * t556);
+        let t560 = -t558;
+        let t561 = mul_add(t5, t557, t4 * t556);
+        let t562 = mul_add(-t2, t560, t3 * t559);
         let t563 = -t561;
-        let t564 = mul_add(t5, t560, t4 * t559);
-        let t565 = mul_add(-t2, t563, t3 * t562);
-        let t566 = -t564;
-        let t567 = mul_add(-t1, t566, -t0 * t565);
-        let t568 = t113 - t120;
-        let t569 = -t123;
-        let t570 = mul_add(-t8, t568, t469);
-        let t571 = mul_add(-t6, t123, t7 * t570);
-        let t572 = mul_add(t9, t568, t467);
-        let t573 = mul_add(-t7, t123, -t6 * t570);
-        let t574 = mul_add(-t4, t572, t5 * t571);
+        let t564 = mul_add(-t1, t563, -t0 * t562);
+        let t565 = t114 - t121;
+        let t566 = -t124;
+        let t567 = mul_add(-t8, t565, t466);
+        let t568 = mul_add(-t6, t124, t7 * t567);
+        let t569 = mul_add(t9, t565, t464);
+        let t570 = mul_add(-t7, t124, -t6 * t567);
+        let t571 = mul_add(-t4, t569, t5 * t568);
+        let t572 = -t570;
+        let t573 = mul_add(t5, t569, t4 * t568);
+        let t574 = mul_add(-t2, t572, t3 * t571);
         let t575 = -t573;
-        let t576 = mul_add(t5, t572, t4 * t571);
-        let t577 = mul_add(-t2, t575, t3 * t574);
-        let t578 = -t576;
-        let t579 = mul_add(-t1, t578, -t0 * t577);
-        let t580 = t112 - t113;
-        let t581 = -t116;
-        let t582 = mul_add(-t8, t581, t9 * t580);
-        let t583 = -t118;
-        let t584 = mul_add(-t6, t583, t7 * t582);
-        let t585 = mul_add(t9, t581, t8 * t580);
-        let t586 = mul_add(-t7, t583, -t6 * t582);
-        let t587 = mul_add(-t4, t585, t5 * t584);
+        let t576 = mul_add(-t1, t575, -t0 * t574);
+        let t577 = t113 - t114;
+        let t578 = -t117;
+        let t579 = mul_add(-t8, t578, t9 * t577);
+        let t580 = -t119;
+        let t581 = mul_add(-t6, t580, t7 * t579);
+        let t582 = mul_add(t9, t578, t8 * t577);
+        let t583 = mul_add(-t7, t580, -t6 * t579);
+        let t584 = mul_add(-t4, t582, t5 * t581);
+        let t585 = -t583;
+        let t586 = mul_add(t5, t582, t4 * t581);
+        let t587 = mul_add(-t2, t585, t3 * t584);
         let t588 = -t586;
-        let t589 = mul_add(t5, t585, t4 * t584);
-        let t590 = mul_add(-t2, t588, t3 * t587);
-        let t591 = -t589;
-        let t592 = mul_add(-t1, t591, -t0 * t590);
-        let t593 = t530 + t556;
-        let t594 = -t109;
-        let t595 = mul_add(-t6, t594, t7 * t593);
-        let t596 = t557 - t531;
-        let t597 = mul_add(-t7, t594, -t6 * t593);
-        let t598 = mul_add(-t4, t596, t5 * t595);
+        let t589 = mul_add(-t1, t588, -t0 * t587);
+        let t590 = t527 + t553;
+        let t591 = -t110;
+        let t592 = mul_add(-t6, t591, t7 * t590);
+        let t593 = t554 - t528;
+        let t594 = mul_add(-t7, t591, -t6 * t590);
+        let t595 = mul_add(-t4, t593, t5 * t592);
+        let t596 = -t594;
+        let t597 = mul_add(t5, t593, t4 * t592);
+        let t598 = mul_add(-t2, t596, t3 * t595);
         let t599 = -t597;
-        let t600 = mul_add(t5, t596, t4 * t595);
-        let t601 = mul_add(-t2, t599, t3 * t598);
-        let t602 = -t600;
-        let t603 = mul_add(-t1, t602, -t0 * t601);
-        let t604 = -t130;
-        let t605 = t11 * t132;
-        let t606 = t10 * t132;
-        let t607 = mul_add(t11, t133, t606);
-        let t608 = p.a7 * t604;
-        let t609 = mul_add(-t10, t133, t605);
-        let t610 = -t608;
-        let t611 = t8 * t130;
-        let t612 = mul_add(t9, t609, -t611);
-        let t613 = t9 * t130;
-        let t614 = p.a7 * t9 * t607;
-        let t615 = -t614;
-        let t616 = -t607;
-        let t617 = mul_add(t8, t609, t613);
-        let t618 = mul_add(p.a7, t8, p.d5);
-        let t619 = t607 * t618;
-        let t620 = mul_add(p.d5, t612, t608);
-        let t621 = mul_add(-t7, t616, -t6 * t612);
-        let t622 = mul_add(-t6, t616, t7 * t612);
-        let t623 = mul_add(-t6, t620, t7 * t619);
-        let t624 = mul_add(-p.a5, t621, -t614);
-        let t625 = mul_add(p.a5, t617, mul_add(-t7, t620, -t6 * t619));
-        let t626 = mul_add(-t4, t617, t5 * t622);
-        let t627 = mul_add(t5, t617, t4 * t622);
-        let t628 = mul_add(p.d3, t621, mul_add(-t4, t624, t5 * t623));
-        let t629 = mul_add(-p.a4, t627, mul_add(p.d3, t626, -t625));
-        let t630 = mul_add(-p.a4, t621, mul_add(t5, t624, t4 * t623));
-        let t631 = mul_add(-t2, t629, t3 * t628);
-        let t632 = -t630;
-        let t633 = mul_add(-t1, t632, -t0 * t631);
-        let t634 = t10 * t145;
-        let t635 = t11 * t145;
-        let t636 = mul_add(t10, t140, t635);
-        let t637 = mul_add(t11, t140, -t634);
-        let t638 = -t150;
-        let t639 = mul_add(-p.a7, t636, -t133);
-        let t640 = mul_add(-p.a7, t150, t11 * t130);
-        let t641 = mul_add(-t8, t638, t9 * t637);
-        let t642 = t611 * t10;
-        let t643 = t9 * t639;
-        let t644 = -t636;
-        let t645 = mul_add(t9, t638, t8 * t637);
-        let t646 = mul_add(p.d5, t636, mul_add(-t8, t639, -t613 * t10));
-        let t647 = mul_add(p.d5, t641, -t640);
-        let t648 = mul_add(-t7, t644, -t6 * t641);
-        let t649 = mul_add(-t6, t644, t7 * t641);
-        let t650 = mul_add(-t6, t647, t7 * t646);
-        let t651 = mul_add(-p.a5, t648, t643 - t642);
-        let t652 = mul_add(p.a5, t645, mul_add(-t7, t647, -t6 * t646));
-        let t653 = mul_add(-t4, t645, t5 * t649);
-        let t654 = mul_add(t5, t645, t4 * t649);
-        let t655 = mul_add(p.d3, t648, mul_add(-t4, t651, t5 * t650));
-        let t656 = mul_add(-p.a4, t654, mul_add(p.d3, t653, -t652));
-        let t657 = mul_add(-p.a4, t648, mul_add(t5, t651, t4 * t650));
-        let t658 = mul_add(-t2, t656, t3 * t655);
-        let t659 = -t657;
-        let t660 = mul_add(-t1, t659, -t0 * t658);
-        let t661 = -t132;
-        let t662 = mul_add(t11, t147, t10 * t142);
-        let t663 = mul_add(-t10, t147, t11 * t142);
-        let t664 = -t151;
-        let t665 = mul_add(-p.a7, t662, t132);
-        let t666 = mul_add(-p.a7, t151, t10 * t604);
-        let t667 = mul_add(-t8, t664, t9 * t663);
-        let t668 = t8 * t11 * t604;
-        let t669 = t9 * t665;
-        let t670 = -t662;
-        let t671 = mul_add(t9, t664, t8 * t663);
-        let t672 = mul_add(p.d5, t662, mul_add(-t8, t665, t9 * t11 * t604));
-        let t673 = mul_add(p.d5, t667, -t666);
-        let t674 = mul_add(-t7, t670, -t6 * t667);
-        let t675 = mul_add(-t6, t670, t7 * t667);
-        let t676 = mul_add(-t6, t673, t7 * t672);
-        let t677 = mul_add(-p.a5, t674, t668 + t669);
-        let t678 = mul_add(p.a5, t671, mul_add(-t7, t673, -t6 * t672));
-        let t679 = mul_add(-t4, t671, t5 * t675);
-        let t680 = mul_add(t5, t671, t4 * t675);
-        let t681 = mul_add(p.d3, t674, mul_add(-t4, t677, t5 * t676));
-        let t682 = mul_add(-p.a4, t680, mul_add(p.d3, t679, -t678));
-        let t683 = mul_add(-p.a4, t674, mul_add(t5, t677, t4 * t676));
-        let t684 = mul_add(-t2, t682, t3 * t681);
-        let t685 = -t683;
-        let t686 = mul_add(-t1, t685, -t0 * t684);
-        let t687 = -t133;
-        let t688 = mul_add(t11, t149, t10 * t144);
-        let t689 = mul_add(-t10, t149, t11 * t144);
-        let t690 = -t152;
-        let t691 = mul_add(t11, t687, -t606);
-        let t692 = mul_add(-p.a7, t152, mul_add(t10, t687, t605));
-        let t693 = mul_add(-t8, t690, t9 * t689);
-        let t694 = t8 * t691;
-        let t695 = p.a7 * t9 * t688;
-        let t696 = -t688;
-        let t697 = mul_add(t9, t690, t8 * t689);
-        let t698 = mul_add(p.a7, t8, p.d5);
-        let t699 = mul_add(t688, t698, t9 * t691);
-        let t700 = mul_add(p.d5, t693, -t692);
-        let t701 = mul_add(-t7, t696, -t6 * t693);
-        let t702 = mul_add(-t6, t696, t7 * t693);
-        let t703 = mul_add(-t6, t700, t7 * t699);
-        let t704 = mul_add(-p.a5, t701, t694 - t695);
-        let t705 = mul_add(p.a5, t697, mul_add(-t7, t700, -t6 * t699));
-        let t706 = mul_add(-t4, t697, t5 * t702);
-        let t707 = mul_add(t5, t697, t4 * t702);
-        let t708 = mul_add(p.d3, t701, mul_add(-t4, t704, t5 * t703));
-        let t709 = mul_add(-p.a4, t707, mul_add(p.d3, t706, -t705));
-        let t710 = mul_add(-p.a4, t701, mul_add(t5, t704, t4 * t703));
-        let t711 = mul_add(-t2, t709, t3 * t708);
-        let t712 = -t710;
-        let t713 = mul_add(-t1, t712, -t0 * t711);
-        let t714 = -t141;
-        let t715 = t143 * t10;
-        let t716 = t143 * t11;
-        let t717 = mul_add(t11, t136, -t715);
-        let t718 = mul_add(t10, t136, t716);
-        let t719 = t141 * t8;
-        let t720 = t141 * t9;
-        let t721 = mul_add(t9, t717, -t719);
-        let t722 = -t718;
-        let t723 = mul_add(-t6, t722, t7 * t721);
-        let t724 = mul_add(t8, t717, t720);
-        let t725 = mul_add(-t7, t722, -t6 * t721);
-        let t726 = mul_add(-t4, t724, t5 * t723);
-        let t727 = -t725;
-        let t728 = mul_add(t5, t724, t4 * t723);
-        let t729 = mul_add(-t2, t727, t3 * t726);
-        let t730 = -t728;
-        let t731 = mul_add(-t1, t730, -t0 * t729);
-        let t732 = t146 - t138;
-        let t733 = mul_add(-t10, t151, t11 * t638);
-        let t734 = -t732;
-        let t735 = mul_add(t11, t151, t10 * t638);
-        let t736 = mul_add(-t8, t734, t9 * t733);
-        let t737 = -t735;
-        let t738 = mul_add(-t6, t737, t7 * t736);
-        let t739 = mul_add(t9, t734, t8 * t733);
-        let t740 = mul_add(-t7, t737, -t6 * t736);
-        let t741 = mul_add(-t4, t739, t5 * t738);
-        let t742 = -t740;
-        let t743 = mul_add(t5, t739, t4 * t738);
-        let t744 = mul_add(-t2, t742, t3 * t741);
-        let t745 = -t743;
-        let t746 = mul_add(-t1, t745, -t0 * t744);
-        let t747 = t148 * t11;
-        let t748 = t148 * t10;
-        let t749 = mul_add(-t10, t137, -t747);
-        let t750 = mul_add(t11, t137, -t748);
-        let t751 = mul_add(t9, t749, t719);
-        let t752 = -t750;
-        let t753 = mul_add(-t6, t752, t7 * t751);
-        let t754 = mul_add(t8, t749, -t720);
-        let t755 = mul_add(-t7, t752, -t6 * t751);
-        let t756 = mul_add(-t4, t754, t5 * t753);
-        let t757 = -t755;
-        let t758 = mul_add(t5, t754, t4 * t753);
-        let t759 = mul_add(-t2, t757, t3 * t756);
-        let t760 = -t758;
-        let t761 = mul_add(-t1, t760, -t0 * t759);
-        let t762 = t139 - t146;
-        let t763 = -t149;
-        let t764 = mul_add(-t10, t762, t635);
-        let t765 = mul_add(t11, t762, t634);
-        let t766 = mul_add(-t8, t149, t9 * t764);
-        let t767 = -t765;
-        let t768 = mul_add(-t6, t767, t7 * t766);
-        let t769 = mul_add(t9, t149, t8 * t764);
-        let t770 = mul_add(-t7, t767, -t6 * t766);
-        let t771 = mul_add(-t4, t769, t5 * t768);
-        let t772 = -t770;
-        let t773 = mul_add(t5, t769, t4 * t768);
-        let t774 = mul_add(-t2, t772, t3 * t771);
-        let t775 = -t773;
-        let t776 = mul_add(-t1, t775, -t0 * t774);
-        let t777 = t138 - t139;
-        let t778 = -t142;
-        let t779 = mul_add(-t10, t778, t11 * t777);
-        let t780 = -t144;
-        let t781 = mul_add(t11, t778, t10 * t777);
-        let t782 = mul_add(-t8, t780, t9 * t779);
-        let t783 = -t781;
-        let t784 = mul_add(-t6, t783, t7 * t782);
-        let t785 = mul_add(t9, t780, t8 * t779);
-        let t786 = mul_add(-t7, t783, -t6 * t782);
-        let t787 = mul_add(-t4, t785, t5 * t784);
-        let t788 = -t786;
-        let t789 = mul_add(t5, t785, t4 * t784);
-        let t790 = mul_add(-t2, t788, t3 * t787);
+        let t600 = mul_add(-t1, t599, -t0 * t598);
+        let t601 = -t131;
+        let t602 = t11 * t133;
+        let t603 = t10 * t133;
+        let t604 = mul_add(t11, t134, t603);
+        let t605 = p.a7 * t601;
+        let t606 = mul_add(-t10, t134, t602);
+        let t607 = -t605;
+        let t608 = t8 * t131;
+        let t609 = mul_add(t9, t606, -t608);
+        let t610 = t9 * t131;
+        let t611 = p.a7 * t9 * t604;
+        let t612 = -t611;
+        let t613 = -t604;
+        let t614 = mul_add(t8, t606, t610);
+        let t615 = mul_add(p.a7, t8, p.d5);
+        let t616 = t604 * t615;
+        let t617 = mul_add(p.d5, t609, t605);
+        let t618 = mul_add(-t7, t613, -t6 * t609);
+        let t619 = mul_add(-t6, t613, t7 * t609);
+        let t620 = mul_add(-t6, t617, t7 * t616);
+        let t621 = mul_add(-p.a5, t618, -t611);
+        let t622 = mul_add(p.a5, t614, mul_add(-t7, t617, -t6 * t616));
+        let t623 = mul_add(-t4, t614, t5 * t619);
+        let t624 = mul_add(t5, t614, t4 * t619);
+        let t625 = mul_add(p.d3, t618, mul_add(-t4, t621, t5 * t620));
+        let t626 = mul_add(-p.a4, t624, mul_add(p.d3, t623, -t622));
+        let t627 = mul_add(-p.a4, t618, mul_add(t5, t621, t4 * t620));
+        let t628 = mul_add(-t2, t626, t3 * t625);
+        let t629 = -t627;
+        let t630 = mul_add(-t1, t629, -t0 * t628);
+        let t631 = t10 * t146;
+        let t632 = t11 * t146;
+        let t633 = mul_add(t10, t141, t632);
+        let t634 = mul_add(t11, t141, -t631);
+        let t635 = -t151;
+        let t636 = mul_add(-p.a7, t633, -t134);
+        let t637 = mul_add(-p.a7, t151, t11 * t131);
+        let t638 = mul_add(-t8, t635, t9 * t634);
+        let t639 = -t633;
+        let t640 = mul_add(t9, t635, t8 * t634);
+        let t641 = mul_add(p.d5, t633, mul_add(-t8, t636, -t610 * t10));
+        let t642 = mul_add(p.d5, t638, -t637);
+        let t643 = mul_add(-t7, t639, -t6 * t638);
+        let t644 = mul_add(-t6, t639, t7 * t638);
+        let t645 = mul_add(-t6, t642, t7 * t641);
+        let t646 = mul_add(t9, t636, -t608 * t10);
+        let t647 = mul_add(-p.a5, t643, t646);
+        let t648 = mul_add(p.a5, t640, mul_add(-t7, t642, -t6 * t641));
+        let t649 = mul_add(-t4, t640, t5 * t644);
+        let t650 = mul_add(t5, t640, t4 * t644);
+        let t651 = mul_add(p.d3, t643, mul_add(-t4, t647, t5 * t645));
+        let t652 = mul_add(-p.a4, t650, mul_add(p.d3, t649, -t648));
+        let t653 = mul_add(-p.a4, t643, mul_add(t5, t647, t4 * t645));
+        let t654 = mul_add(-t2, t652, t3 * t651);
+        let t655 = -t653;
+        let t656 = mul_add(-t1, t655, -t0 * t654);
+        let t657 = -t133;
+        let t658 = mul_add(t11, t148, t10 * t143);
+        let t659 = mul_add(-t10, t148, t11 * t143);
+        let t660 = -t152;
+        let t661 = mul_add(-p.a7, t658, t133);
+        let t662 = mul_add(-p.a7, t152, t10 * t601);
+        let t663 = mul_add(-t8, t660, t9 * t659);
+        let t664 = -t658;
+        let t665 = mul_add(t9, t660, t8 * t659);
+        let t666 = mul_add(p.d5, t658, mul_add(-t8, t661, t9 * t11 * t601));
+        let t667 = mul_add(p.d5, t663, -t662);
+        let t668 = mul_add(-t7, t664, -t6 * t663);
+        let t669 = mul_add(-t6, t664, t7 * t663);
+        let t670 = mul_add(-t6, t667, t7 * t666);
+        let t671 = mul_add(t9, t661, t8 * t11 * t601);
+        let t672 = mul_add(-p.a5, t668, t671);
+        let t673 = mul_add(p.a5, t665, mul_add(-t7, t667, -t6 * t666));
+        let t674 = mul_add(-t4, t665, t5 * t669);
+        let t675 = mul_add(t5, t665, t4 * t669);
+        let t676 = mul_add(p.d3, t668, mul_add(-t4, t672, t5 * t670));
+        let t677 = mul_add(-p.a4, t675, mul_add(p.d3, t674, -t673));
+        let t678 = mul_add(-p.a4, t668, mul_add(t5, t672, t4 * t670));
+        let t679 = mul_add(-t2, t677, t3 * t676);
+        let t680 = -t678;
+        let t681 = mul_add(-t1, t680, -t0 * t679);
+        let t682 = -t134;
+        let t683 = mul_add(t11, t150, t10 * t145);
+        let t684 = mul_add(-t10, t150, t11 * t145);
+        let t685 = -t153;
+        let t686 = mul_add(t11, t682, -t603);
+        let t687 = mul_add(-p.a7, t153, mul_add(t10, t682, t602));
+        let t688 = mul_add(-t8, t685, t9 * t684);
+        let t689 = -t683;
+        let t690 = mul_add(t9, t685, t8 * t684);
+        let t691 = mul_add(p.a7, t8, p.d5);
+        let t692 = mul_add(t683, t691, t9 * t686);
+        let t693 = mul_add(p.d5, t688, -t687);
+        let t694 = mul_add(-t7, t689, -t6 * t688);
+        let t695 = mul_add(-t6, t689, t7 * t688);
+        let t696 = mul_add(-t6, t693, t7 * t692);
+        let t697 = mul_add(-p.a7, t9 * t683, t8 * t686);
+        let t698 = mul_add(-p.a5, t694, t697);
+        let t699 = mul_add(p.a5, t690, mul_add(-t7, t693, -t6 * t692));
+        let t700 = mul_add(-t4, t690, t5 * t695);
+        let t701 = mul_add(t5, t690, t4 * t695);
+        let t702 = mul_add(p.d3, t694, mul_add(-t4, t698, t5 * t696));
+        let t703 = mul_add(-p.a4, t701, mul_add(p.d3, t700, -t699));
+        let t704 = mul_add(-p.a4, t694, mul_add(t5, t698, t4 * t696));
+        let t705 = mul_add(-t2, t703, t3 * t702);
+        let t706 = -t704;
+        let t707 = mul_add(-t1, t706, -t0 * t705);
+        let t708 = -t142;
+        let t709 = t144 * t10;
+        let t710 = t144 * t11;
+        let t711 = mul_add(t11, t137, -t709);
+        let t712 = mul_add(t10, t137, t710);
+        let t713 = t142 * t8;
+        let t714 = t142 * t9;
+        let t715 = mul_add(t9, t711, -t713);
+        let t716 = -t712;
+        let t717 = mul_add(-t6, t716, t7 * t715);
+        let t718 = mul_add(t8, t711, t714);
+        let t719 = mul_add(-t7, t716, -t6 * t715);
+        let t720 = mul_add(-t4, t718, t5 * t717);
+        let t721 = -t719;
+        let t722 = mul_add(t5, t718, t4 * t717);
+        let t723 = mul_add(-t2, t721, t3 * t720);
+        let t724 = -t722;
+        let t725 = mul_add(-t1, t724, -t0 * t723);
+        let t726 = t147 - t139;
+        let t727 = mul_add(-t10, t152, t11 * t635);
+        let t728 = -t726;
+        let t729 = mul_add(t11, t152, t10 * t635);
+        let t730 = mul_add(-t8, t728, t9 * t727);
+        let t731 = -t729;
+        let t732 = mul_add(-t6, t731, t7 * t730);
+        let t733 = mul_add(t9, t728, t8 * t727);
+        let t734 = mul_add(-t7, t731, -t6 * t730);
+        let t735 = mul_add(-t4, t733, t5 * t732);
+        let t736 = -t734;
+        let t737 = mul_add(t5, t733, t4 * t732);
+        let t738 = mul_add(-t2, t736, t3 * t735);
+        let t739 = -t737;
+        let t740 = mul_add(-t1, t739, -t0 * t738);
+        let t741 = t149 * t11;
+        let t742 = t149 * t10;
+        let t743 = mul_add(-t10, t138, -t741);
+        let t744 = mul_add(t11, t138, -t742);
+        let t745 = mul_add(t9, t743, t713);
+        let t746 = -t744;
+        let t747 = mul_add(-t6, t746, t7 * t745);
+        let t748 = mul_add(t8, t743, -t714);
+        let t749 = mul_add(-t7, t746, -t6 * t745);
+        let t750 = mul_add(-t4, t748, t5 * t747);
+        let t751 = -t749;
+        let t752 = mul_add(t5, t748, t4 * t747);
+        let t753 = mul_add(-t2, t751, t3 * t750);
+        let t754 = -t752;
+        let t755 = mul_add(-t1, t754, -t0 * t753);
+        let t756 = t140 - t147;
+        let t757 = -t150;
+        let t758 = mul_add(-t10, t756, t632);
+        let t759 = mul_add(t11, t756, t631);
+        let t760 = mul_add(-t8, t150, t9 * t758);
+        let t761 = -t759;
+        let t762 = mul_add(-t6, t761, t7 * t760);
+        let t763 = mul_add(t9, t150, t8 * t758);
+        let t764 = mul_add(-t7, t761, -t6 * t760);
+        let t765 = mul_add(-t4, t763, t5 * t762);
+        let t766 = -t764;
+        let t767 = mul_add(t5, t763, t4 * t762);
+        let t768 = mul_add(-t2, t766, t3 * t765);
+        let t769 = -t767;
+        let t770 = mul_add(-t1, t769, -t0 * t768);
+        let t771 = t139 - t140;
+        let t772 = -t143;
+        let t773 = mul_add(-t10, t772, t11 * t771);
+        let t774 = -t145;
+        let t775 = mul_add(t11, t772, t10 * t771);
+        let t776 = mul_add(-t8, t774, t9 * t773);
+        let t777 = -t775;
+        let t778 = mul_add(-t6, t777, t7 * t776);
+        let t779 = mul_add(t9, t774, t8 * t773);
+        let t780 = mul_add(-t7, t777, -t6 * t776);
+        let t781 = mul_add(-t4, t779, t5 * t778);
+        let t782 = -t780;
+        let t783 = mul_add(t5, t779, t4 * t778);
+        let t784 = mul_add(-t2, t782, t3 * t781);
+        let t785 = -t783;
+        let t786 = mul_add(-t1, t785, -t0 * t784);
+        let t787 = t709 + t741;
+        let t788 = -t136;
+        let t789 = t742 - t710;
+        let t790 = mul_add(-t8, t788, t9 * t787);
         let t791 = -t789;
-        let t792 = mul_add(-t1, t791, -t0 * t790);
-        let t793 = t715 + t747;
-        let t794 = -t135;
-        let t795 = t748 - t716;
-        let t796 = mul_add(-t8, t794, t9 * t793);
-        let t797 = -t795;
-        let t798 = mul_add(-t6, t797, t7 * t796);
-        let t799 = mul_add(t9, t794, t8 * t793);
-        let t800 = mul_add(-t7, t797, -t6 * t796);
-        let t801 = mul_add(-t4, t799, t5 * t798);
-        let t802 = -t800;
-        let t803 = mul_add(t5, t799, t4 * t798);
-        let t804 = mul_add(-t2, t802, t3 * t801);
-        let t805 = -t803;
-        let t806 = mul_add(-t1, t805, -t0 * t804);
-        let t807 = 9.81 * t0;
-        let t808 = t26 - t22;
-        let t809 = mul_add(t3, t169, t2 * t166);
-        let t810 = mul_add(t3, t178, t2 * t177);
-        let t811 = mul_add(t3, t186, t2 * t185);
-        let t812 = mul_add(t3, t194, t2 * t192);
-        let t813 = t40 * t3;
-        let t814 = mul_add(t2, t34, t813);
-        let t815 = mul_add(t3, t47, t2 * t202);
-        let t816 = t44 * t2;
-        let t817 = mul_add(t3, t35, -t816);
-        let t818 = mul_add(t3, t210, t2 * t42);
-        let t819 = mul_add(t3, t215, t2 * t214);
-        let t820 = t816 - t813;
-        let t821 = mul_add(t3, t227, p.d3 * t2 * t222);
-        let t822 = mul_add(t3, t236, t2 * t235);
-        let t823 = mul_add(t3, t245, t2 * t244);
-        let t824 = mul_add(t3, t254, t2 * t253);
-        let t825 = t63 * t3;
-        let t826 = mul_add(t2, t262, t825);
-        let t827 = mul_add(t3, t271, t2 * t270);
-        let t828 = mul_add(t2, t278, -t825);
-        let t829 = mul_add(t3, t71, t2 * t285);
-        let t830 = mul_add(t3, t293, t2 * t292);
-        let t831 = mul_add(t3, t299, t2 * t298);
-        let t832 = mul_add(t3, t320, t2 * t319);
-        let t833 = mul_add(t3, t343, t2 * t342);
-        let t834 = mul_add(t3, t360, t2 * t359);
-        let t835 = mul_add(t3, t377, t2 * t376);
-        let t836 = mul_add(t3, t391, t2 * t390);
-        let t837 = mul_add(t3, t401, t2 * t400);
-        let t838 = mul_add(t3, t411, t2 * t410);
-        let t839 = mul_add(t3, t421, t2 * t420);
-        let t840 = mul_add(t3, t431, t2 * t430);
-        let t841 = mul_add(t3, t439, t2 * t438);
-        let t842 = mul_add(t3, t461, t2 * t460);
-        let t843 = mul_add(t3, t483, t2 * t482);
-        let t844 = mul_add(t3, t503, t2 * t502);
-        let t845 = mul_add(t3, t524, t2 * t523);
-        let t846 = mul_add(t3, t539, t2 * t538);
-        let t847 = mul_add(t3, t551, t2 * t550);
-        let t848 = mul_add(t3, t563, t2 * t562);
-        let t849 = mul_add(t3, t575, t2 * t574);
-        let t850 = mul_add(t3, t588, t2 * t587);
-        let t851 = mul_add(t3, t599, t2 * t598);
-        let t852 = mul_add(t3, t629, t2 * t628);
-        let t853 = mul_add(t3, t656, t2 * t655);
-        let t854 = mul_add(t3, t682, t2 * t681);
-        let t855 = mul_add(t3, t709, t2 * t708);
-        let t856 = mul_add(t3, t727, t2 * t726);
-        let t857 = mul_add(t3, t742, t2 * t741);
-        let t858 = mul_add(t3, t757, t2 * t756);
-        let t859 = mul_add(t3, t772, t2 * t771);
-        let t860 = mul_add(t3, t788, t2 * t787);
-        let t861 = mul_add(t3, t802, t2 * t801);
-        let t862 = t330 - t327 + t81;
-        let t863 = -t348 - t349 - t80;
-        let t864 = t445 + t510;
-        let t865 = t643 - t642;
-        let t866 = t668 + t669;
-        let t867 = t694 - t695;
+        let t792 = mul_add(-t6, t791, t7 * t790);
+        let t793 = mul_add(t9, t788, t8 * t787);
+        let t794 = mul_add(-t7, t791, -t6 * t790);
+        let t795 = mul_add(-t4, t793, t5 * t792);
+        let t796 = -t794;
+        let t797 = mul_add(t5, t793, t4 * t792);
+        let t798 = mul_add(-t2, t796, t3 * t795);
+        let t799 = -t797;
+        let t800 = mul_add(-t1, t799, -t0 * t798);
+        let t801 = 9.81 * t0;
+        let t802 = t27 - t22;
+        let t803 = mul_add(t3, t170, t2 * t167);
+        let t804 = mul_add(t3, t177, t2 * t175);
+        let t805 = mul_add(t3, t185, t2 * t184);
+        let t806 = mul_add(t3, t193, t2 * t192);
+        let t807 = t41 * t3;
+        let t808 = mul_add(t2, t35, t807);
+        let t809 = mul_add(t3, t48, t2 * t201);
+        let t810 = t45 * t2;
+        let t811 = mul_add(t3, t36, -t810);
+        let t812 = mul_add(t3, t209, t2 * t43);
+        let t813 = mul_add(t3, t214, t2 * t213);
+        let t814 = t810 - t807;
+        let t815 = mul_add(t3, t226, p.d3 * t2 * t221);
+        let t816 = mul_add(t3, t235, t2 * t234);
+        let t817 = mul_add(t3, t244, t2 * t243);
+        let t818 = mul_add(t3, t253, t2 * t252);
+        let t819 = t64 * t3;
+        let t820 = mul_add(t2, t261, t819);
+        let t821 = mul_add(t3, t270, t2 * t269);
+        let t822 = mul_add(t2, t277, -t819);
+        let t823 = mul_add(t3, t72, t2 * t284);
+        let t824 = mul_add(t3, t292, t2 * t291);
+        let t825 = mul_add(t3, t298, t2 * t297);
+        let t826 = mul_add(t3, t319, t2 * t318);
+        let t827 = mul_add(t3, t342, t2 * t341);
+        let t828 = mul_add(t3, t359, t2 * t358);
+        let t829 = mul_add(t3, t374, t2 * t373);
+        let t830 = mul_add(t3, t388, t2 * t387);
+        let t831 = mul_add(t3, t398, t2 * t397);
+        let t832 = mul_add(t3, t408, t2 * t407);
+        let t833 = mul_add(t3, t418, t2 * t417);
+        let t834 = mul_add(t3, t428, t2 * t427);
+        let t835 = mul_add(t3, t436, t2 * t435);
+        let t836 = mul_add(t3, t458, t2 * t457);
+        let t837 = mul_add(t3, t480, t2 * t479);
+        let t838 = mul_add(t3, t500, t2 * t499);
+        let t839 = mul_add(t3, t521, t2 * t520);
+        let t840 = mul_add(t3, t536, t2 * t535);
+        let t841 = mul_add(t3, t548, t2 * t547);
+        let t842 = mul_add(t3, t560, t2 * t559);
+        let t843 = mul_add(t3, t572, t2 * t571);
+        let t844 = mul_add(t3, t585, t2 * t584);
+        let t845 = mul_add(t3, t596, t2 * t595);
+        let t846 = mul_add(t3, t626, t2 * t625);
+        let t847 = mul_add(t3, t652, t2 * t651);
+        let t848 = mul_add(t3, t677, t2 * t676);
+        let t849 = mul_add(t3, t703, t2 * t702);
+        let t850 = mul_add(t3, t721, t2 * t720);
+        let t851 = mul_add(t3, t736, t2 * t735);
+        let t852 = mul_add(t3, t751, t2 * t750);
+        let t853 = mul_add(t3, t766, t2 * t765);
+        let t854 = mul_add(t3, t782, t2 * t781);
+        let t855 = mul_add(t3, t796, t2 * t795);
+        let t856 = t81 + t336;
+        let t857 = t353 - t80;
+        let t858 = t515;
+        let t859 = t646;
+        let t860 = t671;
+        let t861 = t697;
         *out = SMatrix::zeros();
         out[(0, 9)] = qdd[0];
-        out[(0, 14)] = t154;
-        out[(0, 15)] = t156;
-        out[(0, 16)] = t157;
-        out[(0, 17)] = t160;
-        out[(0, 18)] = t163;
-        out[(0, 20)] = t171;
-        out[(0, 21)] = t182;
-        out[(0, 22)] = t190;
-        out[(0, 23)] = t196;
-        out[(0, 24)] = t201;
-        out[(0, 25)] = t206;
-        out[(0, 26)] = t209;
-        out[(0, 27)] = t213;
-        out[(0, 28)] = t218;
-        out[(0, 29)] = t221;
-        out[(0, 30)] = t230;
-        out[(0, 31)] = t240;
-        out[(0, 32)] = t249;
-        out[(0, 33)] = t258;
-        out[(0, 34)] = t267;
-        out[(0, 35)] = t275;
-        out[(0, 36)] = t282;
-        out[(0, 37)] = t289;
-        out[(0, 38)] = t297;
-        out[(0, 39)] = t303;
-        out[(0, 40)] = t325;
-        out[(0, 41)] = t347;
-        out[(0, 42)] = t364;
-        out[(0, 43)] = t382;
-        out[(0, 44)] = t395;
-        out[(0, 45)] = t405;
-        out[(0, 46)] = t415;
-        out[(0, 47)] = t425;
-        out[(0, 48)] = t435;
-        out[(0, 49)] = t443;
-        out[(0, 50)] = t466;
-        out[(0, 51)] = t487;
-        out[(0, 52)] = t507;
-        out[(0, 53)] = t528;
-        out[(0, 54)] = t543;
-        out[(0, 55)] = t555;
-        out[(0, 56)] = t567;
-        out[(0, 57)] = t579;
-        out[(0, 58)] = t592;
-        out[(0, 59)] = t603;
-        out[(0, 60)] = t633;
-        out[(0, 61)] = t660;
-        out[(0, 62)] = t686;
-        out[(0, 63)] = t713;
-        out[(0, 64)] = t731;
-        out[(0, 65)] = t746;
-        out[(0, 66)] = t761;
-        out[(0, 67)] = t776;
-        out[(0, 68)] = t792;
-        out[(0, 69)] = t806;
+        out[(0, 14)] = t155;
+        out[(0, 15)] = t157;
+        out[(0, 16)] = t158;
+        out[(0, 17)] = t161;
+        out[(0, 18)] = t164;
+        out[(0, 20)] = t172;
+        out[(0, 21)] = t183;
+        out[(0, 22)] = t191;
+        out[(0, 23)] = t195;
+        out[(0, 24)] = t200;
+        out[(0, 25)] = t205;
+        out[(0, 26)] = t208;
+        out[(0, 27)] = t212;
+        out[(0, 28)] = t217;
+        out[(0, 29)] = t220;
+        out[(0, 30)] = t229;
+        out[(0, 31)] = t239;
+        out[(0, 32)] = t248;
+        out[(0, 33)] = t257;
+        out[(0, 34)] = t266;
+        out[(0, 35)] = t274;
+        out[(0, 36)] = t281;
+        out[(0, 37)] = t288;
+        out[(0, 38)] = t296;
+        out[(0, 39)] = t302;
+        out[(0, 40)] = t324;
+        out[(0, 41)] = t346;
+        out[(0, 42)] = t363;
+        out[(0, 43)] = t379;
+        out[(0, 44)] = t392;
+        out[(0, 45)] = t402;
+        out[(0, 46)] = t412;
+        out[(0, 47)] = t422;
+        out[(0, 48)] = t432;
+        out[(0, 49)] = t440;
+        out[(0, 50)] = t463;
+        out[(0, 51)] = t484;
+        out[(0, 52)] = t504;
+        out[(0, 53)] = t525;
+        out[(0, 54)] = t540;
+        out[(0, 55)] = t552;
+        out[(0, 56)] = t564;
+        out[(0, 57)] = t576;
+        out[(0, 58)] = t589;
+        out[(0, 59)] = t600;
+        out[(0, 60)] = t630;
+        out[(0, 61)] = t656;
+        out[(0, 62)] = t681;
+        out[(0, 63)] = t707;
+        out[(0, 64)] = t725;
+        out[(0, 65)] = t740;
+        out[(0, 66)] = t755;
+        out[(0, 67)] = t770;
+        out[(0, 68)] = t786;
+        out[(0, 69)] = t800;
         out[(1, 11)] = t19;
-        out[(1, 12)] = t807;
-        out[(1, 14)] = t158;
-        out[(1, 15)] = t808;
+        out[(1, 12)] = t801;
+        out[(1, 14)] = t159;
+        out[(1, 15)] = t802;
         out[(1, 16)] = t24;
         out[(1, 17)] = t14;
         out[(1, 18)] = t16;
         out[(1, 19)] = qdd[1];
-        out[(1, 20)] = t809;
-        out[(1, 21)] = t810;
-        out[(1, 22)] = t811;
-        out[(1, 23)] = t812;
-        out[(1, 24)] = t814;
-        out[(1, 25)] = t815;
-        out[(1, 26)] = t817;
-        out[(1, 27)] = t818;
-        out[(1, 28)] = t819;
-        out[(1, 29)] = t820;
-        out[(1, 30)] = t821;
-        out[(1, 31)] = t822;
-        out[(1, 32)] = t823;
-        out[(1, 33)] = t824;
-        out[(1, 34)] = t826;
-        out[(1, 35)] = t827;
-        out[(1, 36)] = t828;
-        out[(1, 37)] = t829;
-        out[(1, 38)] = t830;
-        out[(1, 39)] = t831;
-        out[(1, 40)] = t832;
-        out[(1, 41)] = t833;
-        out[(1, 42)] = t834;
-        out[(1, 43)] = t835;
-        out[(1, 44)] = t836;
-        out[(1, 45)] = t837;
-        out[(1, 46)] = t838;
-        out[(1, 47)] = t839;
-        out[(1, 48)] = t840;
-        out[(1, 49)] = t841;
-        out[(1, 50)] = t842;
-        out[(1, 51)] = t843;
-        out[(1, 52)] = t844;
-        out[(1, 53)] = t845;
-        out[(1, 54)] = t846;
-        out[(1, 55)] = t847;
-        out[(1, 56)] = t848;
-        out[(1, 57)] = t849;
-        out[(1, 58)] = t850;
-        out[(1, 59)] = t851;
-        out[(1, 60)] = t852;
-        out[(1, 61)] = t853;
-        out[(1, 62)] = t854;
-        out[(1, 63)] = t855;
-        out[(1, 64)] = t856;
-        out[(1, 65)] = t857;
-        out[(1, 66)] = t858;
-        out[(1, 67)] = t859;
-        out[(1, 68)] = t860;
-        out[(1, 69)] = t861;
-        out[(2, 21)] = t179;
-        out[(2, 22)] = t187;
-        out[(2, 24)] = t197;
-        out[(2, 25)] = t203;
-        out[(2, 26)] = t39;
-        out[(2, 27)] = t211;
-        out[(2, 28)] = t41;
-        out[(2, 29)] = t33;
-        out[(2, 30)] = t228;
-        out[(2, 31)] = t237;
-        out[(2, 32)] = t246;
-        out[(2, 33)] = t255;
-        out[(2, 34)] = t263;
-        out[(2, 35)] = t272;
-        out[(2, 36)] = t279;
-        out[(2, 37)] = t286;
-        out[(2, 38)] = t294;
-        out[(2, 39)] = t300;
-        out[(2, 40)] = t322;
-        out[(2, 41)] = t344;
-        out[(2, 42)] = t361;
-        out[(2, 43)] = t379;
-        out[(2, 44)] = t392;
-        out[(2, 45)] = t402;
-        out[(2, 46)] = t412;
-        out[(2, 47)] = t422;
-        out[(2, 48)] = t432;
-        out[(2, 49)] = t440;
-        out[(2, 50)] = t463;
-        out[(2, 51)] = t484;
-        out[(2, 52)] = t504;
-        out[(2, 53)] = t525;
-        out[(2, 54)] = t540;
-        out[(2, 55)] = t552;
-        out[(2, 56)] = t564;
-        out[(2, 57)] = t576;
-        out[(2, 58)] = t589;
-        out[(2, 59)] = t600;
-        out[(2, 60)] = t630;
-        out[(2, 61)] = t657;
-        out[(2, 62)] = t683;
-        out[(2, 63)] = t710;
-        out[(2, 64)] = t728;
-        out[(2, 65)] = t743;
-        out[(2, 66)] = t758;
-        out[(2, 67)] = t773;
-        out[(2, 68)] = t789;
-        out[(2, 69)] = t803;
-        out[(3, 31)] = t55;
-        out[(3, 32)] = t241;
-        out[(3, 34)] = t259;
-        out[(3, 35)] = t269;
-        out[(3, 36)] = t63;
-        out[(3, 37)] = t284;
-        out[(3, 38)] = t66;
-        out[(3, 39)] = t57;
-        out[(3, 40)] = t315;
-        out[(3, 41)] = t339;
-        out[(3, 42)] = t356;
-        out[(3, 43)] = t372;
-        out[(3, 44)] = t387;
-        out[(3, 45)] = t399;
-        out[(3, 46)] = t409;
-        out[(3, 47)] = t419;
-        out[(3, 48)] = t429;
-        out[(3, 49)] = t437;
-        out[(3, 50)] = t456;
-        out[(3, 51)] = t479;
-        out[(3, 52)] = t499;
-        out[(3, 53)] = t520;
-        out[(3, 54)] = t537;
-        out[(3, 55)] = t549;
-        out[(3, 56)] = t561;
-        out[(3, 57)] = t573;
-        out[(3, 58)] = t586;
-        out[(3, 59)] = t597;
-        out[(3, 60)] = t625;
-        out[(3, 61)] = t652;
-        out[(3, 62)] = t678;
-        out[(3, 63)] = t705;
-        out[(3, 64)] = t725;
-        out[(3, 65)] = t740;
-        out[(3, 66)] = t755;
-        out[(3, 67)] = t770;
-        out[(3, 68)] = t786;
-        out[(3, 69)] = t800;
-        out[(4, 41)] = t862;
-        out[(4, 42)] = t863;
-        out[(4, 44)] = t386;
-        out[(4, 45)] = t398;
+        out[(1, 20)] = t803;
+        out[(1, 21)] = t804;
+        out[(1, 22)] = t805;
+        out[(1, 23)] = t806;
+        out[(1, 24)] = t808;
+        out[(1, 25)] = t809;
+        out[(1, 26)] = t811;
+        out[(1, 27)] = t812;
+        out[(1, 28)] = t813;
+        out[(1, 29)] = t814;
+        out[(1, 30)] = t815;
+        out[(1, 31)] = t816;
+        out[(1, 32)] = t817;
+        out[(1, 33)] = t818;
+        out[(1, 34)] = t820;
+        out[(1, 35)] = t821;
+        out[(1, 36)] = t822;
+        out[(1, 37)] = t823;
+        out[(1, 38)] = t824;
+        out[(1, 39)] = t825;
+        out[(1, 40)] = t826;
+        out[(1, 41)] = t827;
+        out[(1, 42)] = t828;
+        out[(1, 43)] = t829;
+        out[(1, 44)] = t830;
+        out[(1, 45)] = t831;
+        out[(1, 46)] = t832;
+        out[(1, 47)] = t833;
+        out[(1, 48)] = t834;
+        out[(1, 49)] = t835;
+        out[(1, 50)] = t836;
+        out[(1, 51)] = t837;
+        out[(1, 52)] = t838;
+        out[(1, 53)] = t839;
+        out[(1, 54)] = t840;
+        out[(1, 55)] = t841;
+        out[(1, 56)] = t842;
+        out[(1, 57)] = t843;
+        out[(1, 58)] = t844;
+        out[(1, 59)] = t845;
+        out[(1, 60)] = t846;
+        out[(1, 61)] = t847;
+        out[(1, 62)] = t848;
+        out[(1, 63)] = t849;
+        out[(1, 64)] = t850;
+        out[(1, 65)] = t851;
+        out[(1, 66)] = t852;
+        out[(1, 67)] = t853;
+        out[(1, 68)] = t854;
+        out[(1, 69)] = t855;
+        out[(2, 21)] = t180;
+        out[(2, 22)] = t188;
+        out[(2, 24)] = t196;
+        out[(2, 25)] = t202;
+        out[(2, 26)] = t40;
+        out[(2, 27)] = t210;
+        out[(2, 28)] = t42;
+        out[(2, 29)] = t34;
+        out[(2, 30)] = t227;
+        out[(2, 31)] = t236;
+        out[(2, 32)] = t245;
+        out[(2, 33)] = t254;
+        out[(2, 34)] = t262;
+        out[(2, 35)] = t271;
+        out[(2, 36)] = t278;
+        out[(2, 37)] = t285;
+        out[(2, 38)] = t293;
+        out[(2, 39)] = t299;
+        out[(2, 40)] = t321;
+        out[(2, 41)] = t343;
+        out[(2, 42)] = t360;
+        out[(2, 43)] = t376;
+        out[(2, 44)] = t389;
+        out[(2, 45)] = t399;
+        out[(2, 46)] = t409;
+        out[(2, 47)] = t419;
+        out[(2, 48)] = t429;
+        out[(2, 49)] = t437;
+        out[(2, 50)] = t460;
+        out[(2, 51)] = t481;
+        out[(2, 52)] = t501;
+        out[(2, 53)] = t522;
+        out[(2, 54)] = t537;
+        out[(2, 55)] = t549;
+        out[(2, 56)] = t561;
+        out[(2, 57)] = t573;
+        out[(2, 58)] = t586;
+        out[(2, 59)] = t597;
+        out[(2, 60)] = t627;
+        out[(2, 61)] = t653;
+        out[(2, 62)] = t678;
+        out[(2, 63)] = t704;
+        out[(2, 64)] = t722;
+        out[(2, 65)] = t737;
+        out[(2, 66)] = t752;
+        out[(2, 67)] = t767;
+        out[(2, 68)] = t783;
+        out[(2, 69)] = t797;
+        out[(3, 31)] = t56;
+        out[(3, 32)] = t240;
+        out[(3, 34)] = t258;
+        out[(3, 35)] = t268;
+        out[(3, 36)] = t64;
+        out[(3, 37)] = t283;
+        out[(3, 38)] = t67;
+        out[(3, 39)] = t58;
+        out[(3, 40)] = t314;
+        out[(3, 41)] = t338;
+        out[(3, 42)] = t355;
+        out[(3, 43)] = t369;
+        out[(3, 44)] = t384;
+        out[(3, 45)] = t396;
+        out[(3, 46)] = t406;
+        out[(3, 47)] = t416;
+        out[(3, 48)] = t426;
+        out[(3, 49)] = t434;
+        out[(3, 50)] = t453;
+        out[(3, 51)] = t476;
+        out[(3, 52)] = t496;
+        out[(3, 53)] = t517;
+        out[(3, 54)] = t534;
+        out[(3, 55)] = t546;
+        out[(3, 56)] = t558;
+        out[(3, 57)] = t570;
+        out[(3, 58)] = t583;
+        out[(3, 59)] = t594;
+        out[(3, 60)] = t622;
+        out[(3, 61)] = t648;
+        out[(3, 62)] = t673;
+        out[(3, 63)] = t699;
+        out[(3, 64)] = t719;
+        out[(3, 65)] = t734;
+        out[(3, 66)] = t749;
+        out[(3, 67)] = t764;
+        out[(3, 68)] = t780;
+        out[(3, 69)] = t794;
+        out[(4, 41)] = t856;
+        out[(4, 42)] = t857;
+        out[(4, 44)] = t383;
+        out[(4, 45)] = t395;
         out[(4, 46)] = t89;
-        out[(4, 47)] = t418;
+        out[(4, 47)] = t415;
         out[(4, 48)] = t92;
         out[(4, 49)] = t83;
-        out[(4, 51)] = t470;
-        out[(4, 52)] = t490;
-        out[(4, 53)] = t864;
-        out[(4, 54)] = t536;
-        out[(4, 55)] = t548;
-        out[(4, 56)] = t560;
-        out[(4, 57)] = t572;
-        out[(4, 58)] = t585;
-        out[(4, 59)] = t596;
-        out[(4, 60)] = t615;
-        out[(4, 61)] = t865;
-        out[(4, 62)] = t866;
-        out[(4, 63)] = t867;
-        out[(4, 64)] = t724;
-        out[(4, 65)] = t739;
-        out[(4, 66)] = t754;
-        out[(4, 67)] = t769;
-        out[(4, 68)] = t785;
-        out[(4, 69)] = t799;
-        out[(5, 51)] = t107;
-        out[(5, 52)] = t488;
-        out[(5, 54)] = t529;
-        out[(5, 55)] = t544;
-        out[(5, 56)] = t115;
-        out[(5, 57)] = t569;
-        out[(5, 58)] = t118;
-        out[(5, 59)] = t109;
-        out[(5, 60)] = t610;
-        out[(5, 61)] = t640;
-        out[(5, 62)] = t666;
-        out[(5, 63)] = t692;
-        out[(5, 64)] = t718;
-        out[(5, 65)] = t735;
-        out[(5, 66)] = t750;
-        out[(5, 67)] = t765;
-        out[(5, 68)] = t781;
-        out[(5, 69)] = t795;
-        out[(6, 61)] = t133;
-        out[(6, 62)] = t661;
-        out[(6, 64)] = t714;
-        out[(6, 65)] = t732;
-        out[(6, 66)] = t141;
-        out[(6, 67)] = t763;
-        out[(6, 68)] = t144;
-        out[(6, 69)] = t135;
+        out[(4, 51)] = t467;
+        out[(4, 52)] = t487;
+        out[(4, 53)] = t858;
+        out[(4, 54)] = t533;
+        out[(4, 55)] = t545;
+        out[(4, 56)] = t557;
+        out[(4, 57)] = t569;
+        out[(4, 58)] = t582;
+        out[(4, 59)] = t593;
+        out[(4, 60)] = t612;
+        out[(4, 61)] = t859;
+        out[(4, 62)] = t860;
+        out[(4, 63)] = t861;
+        out[(4, 64)] = t718;
+        out[(4, 65)] = t733;
+        out[(4, 66)] = t748;
+        out[(4, 67)] = t763;
+        out[(4, 68)] = t779;
+        out[(4, 69)] = t793;
+        out[(5, 51)] = t108;
+        out[(5, 52)] = t485;
+        out[(5, 54)] = t526;
+        out[(5, 55)] = t541;
+        out[(5, 56)] = t116;
+        out[(5, 57)] = t566;
+        out[(5, 58)] = t119;
+        out[(5, 59)] = t110;
+        out[(5, 60)] = t607;
+        out[(5, 61)] = t637;
+        out[(5, 62)] = t662;
+        out[(5, 63)] = t687;
+        out[(5, 64)] = t712;
+        out[(5, 65)] = t729;
+        out[(5, 66)] = t744;
+        out[(5, 67)] = t759;
+        out[(5, 68)] = t775;
+        out[(5, 69)] = t789;
+        out[(6, 61)] = t134;
+        out[(6, 62)] = t657;
+        out[(6, 64)] = t708;
+        out[(6, 65)] = t726;
+        out[(6, 66)] = t142;
+        out[(6, 67)] = t757;
+        out[(6, 68)] = t145;
+        out[(6, 69)] = t136;
     }
 }
 impl BaseRegressor<7, 43> for Panda {
@@ -14649,1368 +13996,1321 @@ impl BaseRegressor<7, 43> for Panda {
         let t55 = t24 * t24;
         let t56 = t49 * t0 * t22;
         let t57 = qdd[1] + t56;
-        let t58 = t0 * t0 * t22 * t22;
-        let t59 = mul_add(-2.0, t50, -t12);
-        let t60 = mul_add(-t17, t22, t2 * t24);
-        let t61 = mul_add(t3, t24, t18 * t22);
-        let t62 = t49 + t26;
-        let t63 = qdd[2] - t53;
-        let t64 = mul_add(t26, t61, mul_add(t3, t52, qdd[1] * t2));
-        let t65 = mul_add(-t26, t60, mul_add(-t2, t52, qdd[1] * t3));
-        let t66 = t61 * t61;
+        let t58 = t0 * t22;
+        let t59 = t58 * t58;
+        let t60 = mul_add(-2.0, t50, -t12);
+        let t61 = mul_add(-t17, t22, t2 * t24);
+        let t62 = mul_add(t3, t24, t18 * t22);
+        let t63 = t49 + t26;
+        let t64 = qdd[2] - t53;
+        let t65 = mul_add(t26, t62, mul_add(t3, t52, qdd[1] * t2));
+        let t66 = mul_add(-t26, t61, mul_add(-t2, t52, qdd[1] * t3));
         let t67 = t62 * t62;
-        let t68 = -t66 - t67;
-        let t69 = t60 * t61;
-        let t70 = t69 + t63;
-        let t71 = t60 * t60;
-        let t72 = t60 * t62;
-        let t73 = t72 - t65;
-        let t74 = t61 * t62;
-        let t75 = t74 + t64;
-        let t76 = mul_add(t4, t62, t5 * t60);
-        let t77 = mul_add(-t4, t60, t5 * t62);
-        let t78 = t5 * t63;
-        let t79 = t4 * t64;
-        let t80 = t28 * t76;
-        let t81 = t72 + t65;
-        let t82 = t74 - t64;
-        let t83 = -t66 - t71;
-        let t84 = mul_add(p.d3, t81, mul_add(p.a4, t68, -9.81 * t17));
-        let t85 = mul_add(p.d3, t82, mul_add(p.a4, t70, 9.81 * t18));
-        let t86 = mul_add(p.d3, t83, mul_add(p.a4, t73, 9.81 * t1));
-        let t87 = t5 * t84;
-        let t88 = t4 * t86;
-        let t89 = t5 * t86;
-        let t90 = t4 * t84;
-        let t91 = t28 - t61;
-        let t92 = qdd[3] - t65;
-        let t93 = mul_add(t28, t77, mul_add(t4, t63, t5 * t64));
+        let t68 = t63 * t63;
+        let t69 = -t67 - t68;
+        let t70 = t61 * t62;
+        let t71 = t70 + t64;
+        let t72 = t61 * t61;
+        let t73 = t61 * t63;
+        let t74 = t73 - t66;
+        let t75 = t62 * t63;
+        let t76 = t75 + t65;
+        let t77 = mul_add(t4, t63, t5 * t61);
+        let t78 = mul_add(-t4, t61, t5 * t63);
+        let t79 = t73 + t66;
+        let t80 = t75 - t65;
+        let t81 = -t67 - t72;
+        let t82 = mul_add(p.d3, t79, mul_add(p.a4, t69, -9.81 * t17));
+        let t83 = mul_add(p.d3, t80, mul_add(p.a4, t71, t19));
+        let t84 = mul_add(p.d3, t81, mul_add(p.a4, t74, -t16));
+        let t85 = t28 - t62;
+        let t86 = qdd[3] - t66;
+        let t87 = mul_add(t28, t78, mul_add(t4, t64, t5 * t65));
+        let t88 = t78 * t78;
+        let t89 = t85 * t85;
+        let t90 = -t88 - t89;
+        let t91 = t77 * t78;
+        let t92 = t91 - t86;
+        let t93 = t91 + t86;
         let t94 = t77 * t77;
-        let t95 = t91 * t91;
-        let t96 = -t94 - t95;
-        let t97 = t76 * t77;
-        let t98 = t97 - t92;
-        let t99 = t97 + t92;
-        let t100 = t76 * t76;
-        let t101 = -t95 - t100;
-        let t102 = t76 * t91;
-        let t103 = t79 - t78 + t80 + t102;
-        let t104 = t77 * t91;
-        let t105 = t104 + t93;
-        let t106 = mul_add(-t6, t91, t7 * t76);
-        let t107 = mul_add(-t7, t91, -t6 * t76);
-        let t108 = mul_add(p.a5, t96, t87 + t88);
-        let t109 = mul_add(p.a5, t99, t89 - t90);
-        let t110 = mul_add(p.a5, t103, -t85);
-        let t111 = t7 * t108;
-        let t112 = t6 * t110;
-        let t113 = t6 * t108;
-        let t114 = t7 * t110;
-        let t115 = t30 + t77;
-        let t116 = qdd[4] + t78 - t79 - t80;
-        let t117 = mul_add(t30, t107, mul_add(-t6, t92, t7 * t93));
-        let t118 = mul_add(-t30, t106, mul_add(-t7, t92, -t6 * t93));
-        let t119 = t107 * t107;
-        let t120 = t115 * t115;
-        let t121 = -t119 - t120;
-        let t122 = t106 * t107;
-        let t123 = t122 - t116;
-        let t124 = t122 + t116;
-        let t125 = t106 * t106;
-        let t126 = -t120 - t125;
-        let t127 = t106 * t115;
-        let t128 = t127 - t118;
-        let t129 = t107 * t115;
-        let t130 = t129 + t117;
-        let t131 = mul_add(t8, t115, t9 * t106);
-        let t132 = mul_add(-t8, t106, t9 * t115);
-        let t133 = t127 + t118;
-        let t134 = t129 - t117;
-        let t135 = -t119 - t125;
-        let t136 = mul_add(p.d5, t133, t111 - t112);
-        let t137 = mul_add(p.d5, t134, -t113 - t114);
-        let t138 = mul_add(p.d5, t135, t109);
-        let t139 = t9 * t136;
-        let t140 = t8 * t138;
-        let t141 = t9 * t138;
-        let t142 = t8 * t136;
-        let t143 = t32 - t107;
-        let t144 = qdd[5] - t118;
-        let t145 = mul_add(t32, t132, mul_add(t8, t116, t9 * t117));
-        let t146 = mul_add(-t32, t131, mul_add(-t8, t117, t9 * t116));
-        let t147 = t132 * t132;
-        let t148 = t143 * t143;
-        let t149 = -t147 - t148;
-        let t150 = t131 * t132;
-        let t151 = t150 - t144;
-        let t152 = t150 + t144;
-        let t153 = t131 * t131;
-        let t154 = -t148 - t153;
-        let t155 = t131 * t143;
-        let t156 = t155 - t146;
-        let t157 = t132 * t143;
-        let t158 = t157 + t145;
-        let t159 = mul_add(t10, t143, t11 * t131);
-        let t160 = mul_add(-t10, t131, t11 * t143);
-        let t161 = t11 * t144;
-        let t162 = t10 * t145;
-        let t163 = t34 * t159;
-        let t164 = mul_add(p.a7, t149, t139 + t140);
-        let t165 = mul_add(p.a7, t152, t141 - t142);
-        let t166 = mul_add(p.a7, t156, -t137);
-        let t167 = t11 * t164;
-        let t168 = t10 * t166;
-        let t169 = t11 * t166;
-        let t170 = t10 * t164;
-        let t171 = t34 - t132;
-        let t172 = mul_add(t34, t160, mul_add(t10, t144, t11 * t145));
-        let t173 = t160 * t160;
-        let t174 = t171 * t171;
-        let t175 = -t173 - t174;
-        let t176 = t159 * t160;
-        let t177 = t146 - qdd[6] + t176;
-        let t178 = qdd[6] - t146 + t176;
-        let t179 = t159 * t159;
-        let t180 = -t174 - t179;
-        let t181 = t159 * t171;
-        let t182 = t162 - t161 + t163 + t181;
-        let t183 = t160 * t171;
-        let t184 = t183 + t172;
-        let t185 = t1 * t36;
-        let t186 = t0 * t36 * t38;
-        let t187 = t185 * t185;
-        let t188 = t38 * t38;
-        let t189 = t185 * t0 * t36;
-        let t190 = t0 * t0 * t36 * t36;
-        let t191 = t2 * t38;
-        let t192 = mul_add(-t17, t36, t191);
-        let t193 = t3 * t38;
-        let t194 = mul_add(t18, t36, t193);
-        let t195 = t185 + t40;
-        let t196 = mul_add(t40, t194, -t185 * t193);
-        let t197 = mul_add(-t40, t192, t185 * t191);
-        let t198 = t194 * t194;
-        let t199 = t195 * t195;
-        let t200 = -t198 - t199;
-        let t201 = t192 * t194;
-        let t202 = t201 - t186;
-        let t203 = t192 * t192;
-        let t204 = t192 * t195;
-        let t205 = t204 - t197;
-        let t206 = t194 * t195;
-        let t207 = t206 + t196;
-        let t208 = mul_add(t4, t195, t5 * t192);
-        let t209 = mul_add(-t4, t192, t5 * t195);
-        let t210 = t204 + t197;
-        let t211 = mul_add(p.d3, t210, p.a4 * t200);
-        let t212 = t206 - t196;
-        let t213 = mul_add(p.d3, t212, p.a4 * t202);
-        let t214 = -t198 - t203;
-        let t215 = mul_add(p.d3, t214, p.a4 * t205);
-        let t216 = t5 * t211;
-        let t217 = t4 * t215;
-        let t218 = t5 * t215;
-        let t219 = t4 * t211;
-        let t220 = t42 - t194;
-        let t221 = mul_add(t42, t209, mul_add(-t186, t4, t5 * t196));
-        let t222 = mul_add(-t42, t208, mul_add(-t186, t5, -t4 * t196));
-        let t223 = t209 * t209;
-        let t224 = t220 * t220;
-        let t225 = -t223 - t224;
-        let t226 = t208 * t209;
-        let t227 = t197 + t226;
-        let t228 = t226 - t197;
-        let t229 = t208 * t208;
-        let t230 = -t224 - t229;
-        let t231 = t208 * t220;
-        let t232 = t231 - t222;
-        let t233 = t209 * t220;
-        let t234 = t233 + t221;
-        let t235 = mul_add(-t6, t220, t7 * t208);
-        let t236 = mul_add(-t7, t220, -t6 * t208);
-        let t237 = mul_add(p.a5, t225, t216 + t217);
-        let t238 = mul_add(p.a5, t228, t218 - t219);
-        let t239 = mul_add(p.a5, t232, -t213);
-        let t240 = t7 * t237;
-        let t241 = t6 * t239;
-        let t242 = t6 * t237;
-        let t243 = t7 * t239;
-        let t244 = t44 + t209;
-        let t245 = mul_add(t44, t236, mul_add(t6, t197, t7 * t221));
-        let t246 = mul_add(-t44, t235, mul_add(-t6, t221, t7 * t197));
-        let t247 = t236 * t236;
-        let t248 = t244 * t244;
-        let t249 = -t247 - t248;
-        let t250 = t235 * t236;
-        let t251 = t250 - t222;
-        let t252 = t250 + t222;
-        let t253 = t235 * t235;
-        let t254 = -t248 - t253;
-        let t255 = t235 * t244;
-        let t256 = t255 - t246;
-        let t257 = t236 * t244;
-        let t258 = t257 + t245;
-        let t259 = mul_add(t8, t244, t9 * t235);
-        let t260 = mul_add(-t8, t235, t9 * t244);
-        let t261 = t255 + t246;
-        let t262 = t257 - t245;
-        let t263 = -t247 - t253;
-        let t264 = mul_add(p.d5, t261, t240 - t241);
-        let t265 = mul_add(p.d5, t262, -t242 - t243);
-        let t266 = mul_add(p.d5, t263, t238);
-        let t267 = t9 * t264;
-        let t268 = t8 * t266;
-        let t269 = t9 * t266;
-        let t270 = t8 * t264;
-        let t271 = t46 - t236;
-        let t272 = mul_add(t46, t260, mul_add(t8, t222, t9 * t245));
-        let t273 = mul_add(-t46, t259, mul_add(-t8, t245, t9 * t222));
-        let t274 = t260 * t260;
-        let t275 = t271 * t271;
-        let t276 = -t274 - t275;
-        let t277 = t259 * t260;
-        let t278 = t246 + t277;
-        let t279 = t277 - t246;
-        let t280 = t259 * t259;
-        let t281 = -t275 - t280;
-        let t282 = t259 * t271;
-        let t283 = t282 - t273;
-        let t284 = t260 * t271;
-        let t285 = t284 + t272;
-        let t286 = mul_add(t10, t271, t11 * t259);
-        let t287 = mul_add(-t10, t259, t11 * t271);
-        let t288 = t10 * t272;
-        let t289 = t11 * t246;
-        let t290 = t48 * t286;
-        let t291 = mul_add(p.a7, t276, t267 + t268);
-        let t292 = mul_add(p.a7, t279, t269 - t270);
-        let t293 = mul_add(p.a7, t283, -t265);
-        let t294 = t11 * t291;
-        let t295 = t10 * t293;
-        let t296 = t11 * t293;
-        let t297 = t10 * t291;
-        let t298 = t48 - t260;
-        let t299 = mul_add(t48, t287, mul_add(-t10, t246, t11 * t272));
-        let t300 = t287 * t287;
-        let t301 = t298 * t298;
-        let t302 = -t300 - t301;
-        let t303 = t286 * t287;
-        let t304 = t273 + t303;
-        let t305 = t303 - t273;
-        let t306 = t286 * t286;
-        let t307 = -t301 - t306;
-        let t308 = t286 * t298;
-        let t309 = t288 + t289 + t290 + t308;
-        let t310 = t287 * t298;
-        let t311 = t310 + t299;
-        let t312 = 9.81 * t17;
-        let t313 = t186 * t1;
-        let t314 = mul_add(-2.0, t313, mul_add(t51, t1, -t0 * t52));
-        let t315 = t189 - t56;
-        let t316 = mul_add(2.0, t51, -t14);
-        let t317 = mul_add(-t185, t1 * t38, t186 * t0);
-        let t318 = mul_add(2.0, t317, mul_add(-t1, t59, -t0 * t316));
-        let t319 = t58 - t54 + t187 - t190;
-        let t320 = t55 - t58;
-        let t321 = t188 - t190;
-        let t322 = t190 - t320 + t321;
-        let t323 = mul_add(t1, t322, -t0 * t57);
-        let t324 = t54 - t55;
-        let t325 = qdd[1] - t56;
-        let t326 = t187 - t188;
-        let t327 = t326 - t324;
-        let t328 = -t325 - t189;
-        let t329 = mul_add(t1, t328, t0 * t327);
-        let t330 = 9.81 * t1 * t2;
-        let t331 = -9.81 * t1 * t3;
-        let t332 = t72 * t2;
-        let t333 = mul_add(t3, t64, -t332);
-        let t334 = t204 * t2;
-        let t335 = mul_add(t3, t196, -t334);
-        let t336 = t335 - t333;
-        let t337 = t201 - t69;
-        let t338 = mul_add(t1, t337, t0 * t336);
-        let t339 = t72 * t3;
-        let t340 = t204 * t3;
-        let t341 = t64 - t196;
-        let t342 = mul_add(t2, t341, t339 - t340);
-        let t343 = t201 - t69;
-        let t344 = mul_add(t74, t3, t332);
-        let t345 = -t63;
-        let t346 = mul_add(t206, t3, t334);
-        let t347 = t346 - t344;
-        let t348 = mul_add(t0, t347, mul_add(-t1, t345, t313));
-        let t349 = t74 - t206;
-        let t350 = mul_add(t2, t349, t340 - t339);
-        let t351 = t186 + t63;
-        let t352 = -t73;
-        let t353 = mul_add(-t2, t75, t3 * t352);
-        let t354 = t66 - t71;
-        let t355 = -t205;
-        let t356 = mul_add(-t2, t207, t3 * t355);
-        let t357 = t198 - t203;
-        let t358 = t356 - t353;
-        let t359 = t357 - t354;
-        let t360 = mul_add(t1, t359, t0 * t358);
-        let t361 = t352 - t355;
-        let t362 = t75 - t207;
-        let t363 = mul_add(t3, t362, t2 * t361);
-        let t364 = t357 - t354;
-        let t365 = t67 - t71;
-        let t366 = mul_add(-t2, t365, t3 * t70);
-        let t367 = t199 - t203;
-        let t368 = mul_add(-t2, t367, t3 * t202);
-        let t369 = t368 - t366;
-        let t370 = t212 - t82;
-        let t371 = mul_add(t1, t370, t0 * t369);
-        let t372 = t70 - t202;
-        let t373 = t365 - t367;
-        let t374 = mul_add(t3, t373, t2 * t372);
-        let t375 = t212 - t82;
-        let t376 = t66 - t67;
-        let t377 = t63 - t69;
-        let t378 = mul_add(-t2, t377, t3 * t376);
-        let t379 = -t81;
-        let t380 = t198 - t199;
-        let t381 = -t186 - t201;
-        let t382 = mul_add(-t2, t381, t3 * t380);
-        let t383 = -t210;
-        let t384 = t382 - t378;
-        let t385 = t383 - t379;
-        let t386 = mul_add(t1, t385, t0 * t384);
-        let t387 = t376 - t380;
-        let t388 = t377 - t381;
-        let t389 = mul_add(t3, t388, t2 * t387);
-        let t390 = t81 - t210;
-        let t391 = t4 * t99;
-        let t392 = mul_add(t5, t96, -t391);
-        let t393 = t5 * t99;
-        let t394 = mul_add(t4, t96, t393);
-        let t395 = mul_add(p.d3, t103, -t4 * t85);
-        let t396 = mul_add(-p.a4, t394, mul_add(p.d3, t392, t90 - t89));
-        let t397 = mul_add(-t2, t396, t3 * t395);
-        let t398 = mul_add(p.a4, t103, -t5 * t85);
-        let t399 = mul_add(-t4, t228, t5 * t225);
-        let t400 = mul_add(t5, t228, t4 * t225);
-        let t401 = mul_add(p.d3, t232, -t4 * t213);
-        let t402 = mul_add(-p.a4, t400, mul_add(p.d3, t399, t219 - t218));
-        let t403 = mul_add(-t2, t402, t3 * t401);
-        let t404 = mul_add(p.a4, t232, -t5 * t213);
-        let t405 = t403 - t397;
-        let t406 = t404 - t398;
-        let t407 = mul_add(t1, t406, t0 * t405);
-        let t408 = t395 - t401;
-        let t409 = t396 - t402;
-        let t410 = mul_add(t3, t409, t2 * t408);
-        let t411 = t404 - t398;
-        let t412 = t89 - t90 - t218 + t219;
-        let t413 = -t85;
-        let t414 = mul_add(-t4, t101, t5 * t98);
-        let t415 = mul_add(t5, t101, t4 * t98);
-        let t416 = mul_add(p.d3, t105, t5 * t413);
-        let t417 = mul_add(-p.a4, t415, mul_add(p.d3, t414, t87 + t88));
-        let t418 = mul_add(-t2, t417, t3 * t416);
-        let t419 = mul_add(p.a4, t105, -t4 * t413);
-        let t420 = -t213;
-        let t421 = mul_add(-t4, t230, t5 * t227);
-        let t422 = mul_add(t5, t230, t4 * t227);
-        let t423 = mul_add(p.d3, t234, t5 * t420);
-        let t424 = mul_add(-p.a4, t422, mul_add(p.d3, t421, t216 + t217));
-        let t425 = mul_add(-t2, t424, t3 * t423);
-        let t426 = mul_add(p.a4, t234, -t4 * t420);
-        let t427 = t425 - t418;
-        let t428 = t426 - t419;
-        let t429 = mul_add(t1, t428, t0 * t427);
-        let t430 = t416 - t423;
-        let t431 = t417 - t424;
-        let t432 = mul_add(t3, t431, t2 * t430);
-        let t433 = t426 - t419;
-        let t434 = t216 - t87 - t88 + t217;
-        let t435 = t102 * t4;
-        let t436 = t102 * t5;
-        let t437 = mul_add(t5, t93, -t435);
-        let t438 = mul_add(-t97, t2, t3 * t437);
-        let t439 = mul_add(-t4, t93, -t436);
-        let t440 = t231 * t4;
-        let t441 = t231 * t5;
-        let t442 = mul_add(t5, t221, -t440);
-        let t443 = mul_add(-t226, t2, t3 * t442);
-        let t444 = mul_add(-t4, t221, -t441);
-        let t445 = t443 - t438;
-        let t446 = t444 - t439;
-        let t447 = mul_add(t1, t446, t0 * t445);
-        let t448 = t437 - t442;
-        let t449 = t97 - t226;
-        let t450 = mul_add(t3, t449, t2 * t448);
-        let t451 = t444 - t439;
-        let t452 = t226 - t97;
-        let t453 = mul_add(t104, t5, t435);
-        let t454 = -t92;
-        let t455 = mul_add(-t2, t454, t3 * t453);
-        let t456 = mul_add(-t104, t4, t436);
-        let t457 = mul_add(t233, t5, t440);
-        let t458 = mul_add(-t2, t197, t3 * t457);
-        let t459 = mul_add(-t233, t4, t441);
-        let t460 = t458 - t455;
-        let t461 = t459 - t456;
-        let t462 = mul_add(t1, t461, t0 * t460);
-        let t463 = t453 - t457;
-        let t464 = t454 - t197;
-        let t465 = mul_add(t3, t464, t2 * t463);
-        let t466 = t459 - t456;
-        let t467 = t92 + t197;
-        let t468 = -t103;
-        let t469 = mul_add(-t4, t105, t5 * t468);
-        let t470 = t94 - t100;
-        let t471 = mul_add(-t2, t470, t3 * t469);
-        let t472 = mul_add(-t5, t105, -t4 * t468);
-        let t473 = -t232;
-        let t474 = mul_add(-t4, t234, t5 * t473);
-        let t475 = t223 - t229;
-        let t476 = mul_add(-t2, t475, t3 * t474);
-        let t477 = mul_add(-t5, t234, -t4 * t473);
-        let t478 = t476 - t471;
-        let t479 = t477 - t472;
-        let t480 = mul_add(t1, t479, t0 * t478);
-        let t481 = t469 - t474;
-        let t482 = t470 - t475;
-        let t483 = mul_add(t3, t482, t2 * t481);
-        let t484 = t477 - t472;
-        let t485 = t475 - t470;
-        let t486 = t95 - t100;
-        let t487 = mul_add(-t4, t486, t393);
-        let t488 = t104 - t93;
-        let t489 = mul_add(-t2, t488, t3 * t487);
-        let t490 = mul_add(-t5, t486, -t391);
-        let t491 = t226 - t197;
-        let t492 = t224 - t229;
-        let t493 = mul_add(-t4, t492, t5 * t491);
-        let t494 = t233 - t221;
-        let t495 = mul_add(-t2, t494, t3 * t493);
-        let t496 = mul_add(-t5, t492, -t4 * t491);
-        let t497 = t495 - t489;
-        let t498 = t496 - t490;
-        let t499 = mul_add(t1, t498, t0 * t497);
-        let t500 = t487 - t493;
-        let t501 = t488 - t494;
-        let t502 = mul_add(t3, t501, t2 * t500);
-        let t503 = t496 - t490;
-        let t504 = t494 - t488;
-        let t505 = t94 - t95;
-        let t506 = -t98;
-        let t507 = mul_add(-t4, t506, t5 * t505);
-        let t508 = t79 - t78 + t80 - t102;
-        let t509 = mul_add(-t2, t508, t3 * t507);
-        let t510 = mul_add(-t5, t506, -t4 * t505);
-        let t511 = t223 - t224;
-        let t512 = -t226 - t197;
-        let t513 = mul_add(-t4, t512, t5 * t511);
-        let t514 = -t231 - t222;
-        let t515 = mul_add(-t2, t514, t3 * t513);
-        let t516 = mul_add(-t5, t512, -t4 * t511);
-        let t517 = t515 - t509;
-        let t518 = t516 - t510;
-        let t519 = mul_add(t1, t518, t0 * t517);
-        let t520 = t507 - t513;
-        let t521 = t508 - t514;
-        let t522 = mul_add(t3, t521, t2 * t520);
-        let t523 = t516 - t510;
-        let t524 = t514 - t508;
-        let t525 = -t109;
-        let t526 = t6 * t124;
-        let t527 = t7 * t124;
-        let t528 = mul_add(-t6, t121, -t527);
-        let t529 = t7 * t525;
-        let t530 = p.a5 * t128;
-        let t531 = mul_add(t7, t121, -t526);
-        let t532 = mul_add(-p.a5, t528, -t113 - t114);
-        let t533 = mul_add(-t4, t128, t5 * t531);
-        let t534 = mul_add(t5, t128, t4 * t531);
-        let t535 = mul_add(p.d3, t528, mul_add(-t4, t532, -t5 * t6 * t525));
-        let t536 = mul_add(-p.a4, t534, mul_add(p.d3, t533, t529 - t530));
-        let t537 = mul_add(-t2, t536, t3 * t535);
-        let t538 = mul_add(p.a4, t528, mul_add(-t5, t532, t4 * t6 * t525));
-        let t539 = -t238;
-        let t540 = t6 * t252;
-        let t541 = t7 * t252;
-        let t542 = mul_add(-t6, t249, -t541);
-        let t543 = t7 * t539;
-        let t544 = p.a5 * t256;
-        let t545 = mul_add(t7, t249, -t540);
-        let t546 = mul_add(-p.a5, t542, -t242 - t243);
-        let t547 = mul_add(-t4, t256, t5 * t545);
-        let t548 = mul_add(t5, t256, t4 * t545);
-        let t549 = mul_add(p.d3, t542, mul_add(-t4, t546, -t5 * t6 * t539));
-        let t550 = mul_add(-p.a4, t548, mul_add(p.d3, t547, t543 - t544));
-        let t551 = mul_add(-t2, t550, t3 * t549);
-        let t552 = mul_add(p.a4, t542, mul_add(-t5, t546, t4 * t6 * t539));
-        let t553 = t551 - t537;
-        let t554 = t552 - t538;
-        let t555 = mul_add(t1, t554, t0 * t553);
-        let t556 = t535 - t549;
-        let t557 = t536 - t550;
-        let t558 = mul_add(t3, t557, t2 * t556);
-        let t559 = t552 - t538;
-        let t560 = t530 - t529 + t543 - t544;
-        let t561 = t242 - t113 - t114 + t243;
-        let t562 = mul_add(-t7, t126, -t6 * t123);
-        let t563 = t6 * t109;
-        let t564 = p.a5 * t130;
-        let t565 = mul_add(-t6, t126, t7 * t123);
-        let t566 = mul_add(-p.a5, t562, t112 - t111);
-        let t567 = mul_add(-t4, t130, t5 * t565);
-        let t568 = mul_add(t5, t130, t4 * t565);
-        let t569 = mul_add(p.d3, t562, mul_add(-t4, t566, t5 * t7 * t109));
-        let t570 = mul_add(-p.a4, t568, mul_add(p.d3, t567, t563 - t564));
+        let t95 = -t89 - t94;
+        let t96 = t77 * t85;
+        let t97 = mul_add(t28, t77, mul_add(t4, t65, -t5 * t64));
+        let t98 = t96 + t97;
+        let t99 = t78 * t85;
+        let t100 = t99 + t87;
+        let t101 = mul_add(-t6, t85, t7 * t77);
+        let t102 = mul_add(-t7, t85, -t6 * t77);
+        let t103 = mul_add(t4, t84, t5 * t82);
+        let t104 = mul_add(p.a5, t90, t103);
+        let t105 = mul_add(-t4, t82, t5 * t84);
+        let t106 = mul_add(p.a5, t93, t105);
+        let t107 = mul_add(p.a5, t98, -t83);
+        let t108 = t30 + t78;
+        let t109 = qdd[4] - t97;
+        let t110 = mul_add(t30, t102, mul_add(-t6, t86, t7 * t87));
+        let t111 = mul_add(-t30, t101, mul_add(-t7, t86, -t6 * t87));
+        let t112 = t102 * t102;
+        let t113 = t108 * t108;
+        let t114 = -t112 - t113;
+        let t115 = t101 * t102;
+        let t116 = t115 - t109;
+        let t117 = t115 + t109;
+        let t118 = t101 * t101;
+        let t119 = -t113 - t118;
+        let t120 = t101 * t108;
+        let t121 = t120 - t111;
+        let t122 = t102 * t108;
+        let t123 = t122 + t110;
+        let t124 = mul_add(t8, t108, t9 * t101);
+        let t125 = mul_add(-t8, t101, t9 * t108);
+        let t126 = t120 + t111;
+        let t127 = t122 - t110;
+        let t128 = -t112 - t118;
+        let t129 = mul_add(-t6, t107, t7 * t104);
+        let t130 = mul_add(p.d5, t126, t129);
+        let t131 = mul_add(-t7, t107, -t6 * t104);
+        let t132 = mul_add(p.d5, t127, t131);
+        let t133 = mul_add(p.d5, t128, t106);
+        let t134 = t32 - t102;
+        let t135 = qdd[5] - t111;
+        let t136 = mul_add(t32, t125, mul_add(t8, t109, t9 * t110));
+        let t137 = mul_add(-t32, t124, mul_add(-t8, t110, t9 * t109));
+        let t138 = t125 * t125;
+        let t139 = t134 * t134;
+        let t140 = -t138 - t139;
+        let t141 = t124 * t125;
+        let t142 = t141 - t135;
+        let t143 = t141 + t135;
+        let t144 = t124 * t124;
+        let t145 = -t139 - t144;
+        let t146 = t124 * t134;
+        let t147 = t146 - t137;
+        let t148 = t125 * t134;
+        let t149 = t148 + t136;
+        let t150 = mul_add(t10, t134, t11 * t124);
+        let t151 = mul_add(-t10, t124, t11 * t134);
+        let t152 = mul_add(t8, t133, t9 * t130);
+        let t153 = mul_add(p.a7, t140, t152);
+        let t154 = mul_add(-t8, t130, t9 * t133);
+        let t155 = mul_add(p.a7, t143, t154);
+        let t156 = mul_add(p.a7, t147, -t132);
+        let t157 = t34 - t125;
+        let t158 = mul_add(t34, t151, mul_add(t10, t135, t11 * t136));
+        let t159 = t151 * t151;
+        let t160 = t157 * t157;
+        let t161 = -t159 - t160;
+        let t162 = t150 * t151;
+        let t163 = t137 - qdd[6];
+        let t164 = t162 + t163;
+        let t165 = t162 - t163;
+        let t166 = t150 * t150;
+        let t167 = -t160 - t166;
+        let t168 = t150 * t157;
+        let t169 = mul_add(t34, t150, mul_add(t10, t136, -t11 * t135));
+        let t170 = t168 + t169;
+        let t171 = t151 * t157;
+        let t172 = t171 + t158;
+        let t173 = t1 * t36;
+        let t174 = t0 * t36 * t38;
+        let t175 = t173 * t173;
+        let t176 = t38 * t38;
+        let t177 = t173 * t0 * t36;
+        let t178 = t0 * t36;
+        let t179 = t178 * t178;
+        let t180 = t2 * t38;
+        let t181 = mul_add(-t17, t36, t180);
+        let t182 = t3 * t38;
+        let t183 = mul_add(t18, t36, t182);
+        let t184 = t173 + t40;
+        let t185 = mul_add(t40, t183, -t173 * t182);
+        let t186 = mul_add(-t40, t181, t173 * t180);
+        let t187 = t183 * t183;
+        let t188 = t184 * t184;
+        let t189 = -t187 - t188;
+        let t190 = t181 * t183;
+        let t191 = t190 - t174;
+        let t192 = t181 * t181;
+        let t193 = t181 * t184;
+        let t194 = t193 - t186;
+        let t195 = t183 * t184;
+        let t196 = t195 + t185;
+        let t197 = mul_add(t4, t184, t5 * t181);
+        let t198 = mul_add(-t4, t181, t5 * t184);
+        let t199 = t193 + t186;
+        let t200 = mul_add(p.d3, t199, p.a4 * t189);
+        let t201 = t195 - t185;
+        let t202 = mul_add(p.d3, t201, p.a4 * t191);
+        let t203 = -t187 - t192;
+        let t204 = mul_add(p.d3, t203, p.a4 * t194);
+        let t205 = t42 - t183;
+        let t206 = mul_add(t42, t198, mul_add(-t174, t4, t5 * t185));
+        let t207 = mul_add(-t42, t197, mul_add(-t174, t5, -t4 * t185));
+        let t208 = t198 * t198;
+        let t209 = t205 * t205;
+        let t210 = -t208 - t209;
+        let t211 = t197 * t198;
+        let t212 = t186 + t211;
+        let t213 = t211 - t186;
+        let t214 = t197 * t197;
+        let t215 = -t209 - t214;
+        let t216 = t197 * t205;
+        let t217 = t216 - t207;
+        let t218 = t198 * t205;
+        let t219 = t218 + t206;
+        let t220 = mul_add(-t6, t205, t7 * t197);
+        let t221 = mul_add(-t7, t205, -t6 * t197);
+        let t222 = mul_add(t4, t204, t5 * t200);
+        let t223 = mul_add(p.a5, t210, t222);
+        let t224 = mul_add(-t4, t200, t5 * t204);
+        let t225 = mul_add(p.a5, t213, t224);
+        let t226 = mul_add(p.a5, t217, -t202);
+        let t227 = t44 + t198;
+        let t228 = mul_add(t44, t221, mul_add(t6, t186, t7 * t206));
+        let t229 = mul_add(-t44, t220, mul_add(-t6, t206, t7 * t186));
+        let t230 = t221 * t221;
+        let t231 = t227 * t227;
+        let t232 = -t230 - t231;
+        let t233 = t220 * t221;
+        let t234 = t233 - t207;
+        let t235 = t233 + t207;
+        let t236 = t220 * t220;
+        let t237 = -t231 - t236;
+        let t238 = t220 * t227;
+        let t239 = t238 - t229;
+        let t240 = t221 * t227;
+        let t241 = t240 + t228;
+        let t242 = mul_add(t8, t227, t9 * t220);
+        let t243 = mul_add(-t8, t220, t9 * t227);
+        let t244 = t238 + t229;
+        let t245 = t240 - t228;
+        let t246 = -t230 - t236;
+        let t247 = mul_add(-t6, t226, t7 * t223);
+        let t248 = mul_add(p.d5, t244, t247);
+        let t249 = mul_add(-t7, t226, -t6 * t223);
+        let t250 = mul_add(p.d5, t245, t249);
+        let t251 = mul_add(p.d5, t246, t225);
+        let t252 = t46 - t221;
+        let t253 = mul_add(t46, t243, mul_add(t8, t207, t9 * t228));
+        let t254 = mul_add(-t46, t242, mul_add(-t8, t228, t9 * t207));
+        let t255 = t243 * t243;
+        let t256 = t252 * t252;
+        let t257 = -t255 - t256;
+        let t258 = t242 * t243;
+        let t259 = t229 + t258;
+        let t260 = t258 - t229;
+        let t261 = t242 * t242;
+        let t262 = -t256 - t261;
+        let t263 = t242 * t252;
+        let t264 = t263 - t254;
+        let t265 = t243 * t252;
+        let t266 = t265 + t253;
+        let t267 = mul_add(t10, t252, t11 * t242);
+        let t268 = mul_add(-t10, t242, t11 * t252);
+        let t269 = mul_add(t8, t251, t9 * t248);
+        let t270 = mul_add(p.a7, t257, t269);
+        let t271 = mul_add(-t8, t248, t9 * t251);
+        let t272 = mul_add(p.a7, t260, t271);
+        let t273 = mul_add(p.a7, t264, -t250);
+        let t274 = t48 - t243;
+        let t275 = mul_add(t48, t268, mul_add(-t10, t229, t11 * t253));
+        let t276 = t268 * t268;
+        let t277 = t274 * t274;
+        let t278 = -t276 - t277;
+        let t279 = t267 * t268;
+        let t280 = t254 + t279;
+        let t281 = t279 - t254;
+        let t282 = t267 * t267;
+        let t283 = -t277 - t282;
+        let t284 = t267 * t274;
+        let t285 = mul_add(t48, t267, mul_add(t11, t229, t10 * t253));
+        let t286 = t284 + t285;
+        let t287 = t268 * t274;
+        let t288 = t287 + t275;
+        let t289 = 9.81 * t17;
+        let t290 = t174 * t1;
+        let t291 = mul_add(-2.0, t290, mul_add(t51, t1, -t0 * t52));
+        let t292 = t177 - t56;
+        let t293 = mul_add(2.0, t51, -t14);
+        let t294 = mul_add(-t173, t1 * t38, t174 * t0);
+        let t295 = mul_add(2.0, t294, mul_add(-t1, t60, -t0 * t293));
+        let t296 = t59 - t54 + t175 - t179;
+        let t297 = t55 - t59;
+        let t298 = t176 - t179;
+        let t299 = t179 - t297 + t298;
+        let t300 = mul_add(t1, t299, -t0 * t57);
+        let t301 = t54 - t55;
+        let t302 = qdd[1] - t56;
+        let t303 = t175 - t176;
+        let t304 = t303 - t301;
+        let t305 = -t302 - t177;
+        let t306 = mul_add(t1, t305, t0 * t304);
+        let t307 = 9.81 * t1 * t2;
+        let t308 = -9.81 * t1 * t3;
+        let t309 = t73 * t2;
+        let t310 = mul_add(t3, t65, -t309);
+        let t311 = t193 * t2;
+        let t312 = mul_add(t3, t185, -t311);
+        let t313 = t312 - t310;
+        let t314 = t190 - t70;
+        let t315 = mul_add(t1, t314, t0 * t313);
+        let t316 = t73 - t193;
+        let t317 = t3 * t316;
+        let t318 = t65 - t185;
+        let t319 = mul_add(t2, t318, t317);
+        let t320 = t190 - t70;
+        let t321 = mul_add(t75, t3, t309);
+        let t322 = -t64;
+        let t323 = mul_add(t195, t3, t311);
+        let t324 = t323 - t321;
+        let t325 = mul_add(t0, t324, mul_add(-t1, t322, t290));
+        let t326 = t75 - t195;
+        let t327 = mul_add(t2, t326, -t317);
+        let t328 = t174 + t64;
+        let t329 = -t74;
+        let t330 = mul_add(-t2, t76, t3 * t329);
+        let t331 = t67 - t72;
+        let t332 = -t194;
+        let t333 = mul_add(-t2, t196, t3 * t332);
+        let t334 = t187 - t192;
+        let t335 = t333 - t330;
+        let t336 = t334 - t331;
+        let t337 = mul_add(t1, t336, t0 * t335);
+        let t338 = t329 - t332;
+        let t339 = t76 - t196;
+        let t340 = mul_add(t3, t339, t2 * t338);
+        let t341 = t334 - t331;
+        let t342 = t68 - t72;
+        let t343 = mul_add(-t2, t342, t3 * t71);
+        let t344 = t188 - t192;
+        let t345 = mul_add(-t2, t344, t3 * t191);
+        let t346 = t345 - t343;
+        let t347 = t201 - t80;
+        let t348 = mul_add(t1, t347, t0 * t346);
+        let t349 = t71 - t191;
+        let t350 = t342 - t344;
+        let t351 = mul_add(t3, t350, t2 * t349);
+        let t352 = t201 - t80;
+        let t353 = t67 - t68;
+        let t354 = t64 - t70;
+        let t355 = mul_add(-t2, t354, t3 * t353);
+        let t356 = -t79;
+        let t357 = t187 - t188;
+        let t358 = -t174 - t190;
+        let t359 = mul_add(-t2, t358, t3 * t357);
+        let t360 = -t199;
+        let t361 = t359 - t355;
+        let t362 = t360 - t356;
+        let t363 = mul_add(t1, t362, t0 * t361);
+        let t364 = t353 - t357;
+        let t365 = t354 - t358;
+        let t366 = mul_add(t3, t365, t2 * t364);
+        let t367 = t79 - t199;
+        let t368 = t4 * t93;
+        let t369 = mul_add(t5, t90, -t368);
+        let t370 = t5 * t93;
+        let t371 = mul_add(t4, t90, t370);
+        let t372 = mul_add(p.d3, t98, -t4 * t83);
+        let t373 = mul_add(-p.a4, t371, mul_add(p.d3, t369, -t105));
+        let t374 = mul_add(-t2, t373, t3 * t372);
+        let t375 = mul_add(p.a4, t98, -t5 * t83);
+        let t376 = mul_add(-t4, t213, t5 * t210);
+        let t377 = mul_add(t5, t213, t4 * t210);
+        let t378 = mul_add(p.d3, t217, -t4 * t202);
+        let t379 = mul_add(-p.a4, t377, mul_add(p.d3, t376, -t224));
+        let t380 = mul_add(-t2, t379, t3 * t378);
+        let t381 = mul_add(p.a4, t217, -t5 * t202);
+        let t382 = t380 - t374;
+        let t383 = t381 - t375;
+        let t384 = mul_add(t1, t383, t0 * t382);
+        let t385 = t372 - t378;
+        let t386 = t373 - t379;
+        let t387 = mul_add(t3, t386, t2 * t385);
+        let t388 = t381 - t375;
+        let t389 = t105 - t224;
+        let t390 = -t83;
+        let t391 = mul_add(-t4, t95, t5 * t92);
+        let t392 = mul_add(t5, t95, t4 * t92);
+        let t393 = mul_add(p.d3, t100, t5 * t390);
+        let t394 = mul_add(-p.a4, t392, mul_add(p.d3, t391, t103));
+        let t395 = mul_add(-t2, t394, t3 * t393);
+        let t396 = mul_add(p.a4, t100, -t4 * t390);
+        let t397 = -t202;
+        let t398 = mul_add(-t4, t215, t5 * t212);
+        let t399 = mul_add(t5, t215, t4 * t212);
+        let t400 = mul_add(p.d3, t219, t5 * t397);
+        let t401 = mul_add(-p.a4, t399, mul_add(p.d3, t398, t222));
+        let t402 = mul_add(-t2, t401, t3 * t400);
+        let t403 = mul_add(p.a4, t219, -t4 * t397);
+        let t404 = t402 - t395;
+        let t405 = t403 - t396;
+        let t406 = mul_add(t1, t405, t0 * t404);
+        let t407 = t393 - t400;
+        let t408 = t394 - t401;
+        let t409 = mul_add(t3, t408, t2 * t407);
+        let t410 = t403 - t396;
+        let t411 = t222 - t103;
+        let t412 = t96 * t4;
+        let t413 = t96 * t5;
+        let t414 = mul_add(t5, t87, -t412);
+        let t415 = mul_add(-t91, t2, t3 * t414);
+        let t416 = mul_add(-t4, t87, -t413);
+        let t417 = t216 * t4;
+        let t418 = t216 * t5;
+        let t419 = mul_add(t5, t206, -t417);
+        let t420 = mul_add(-t211, t2, t3 * t419);
+        let t421 = mul_add(-t4, t206, -t418);
+        let t422 = t420 - t415;
+        let t423 = t421 - t416;
+        let t424 = mul_add(t1, t423, t0 * t422);
+        let t425 = t414 - t419;
+        let t426 = t91 - t211;
+        let t427 = mul_add(t3, t426, t2 * t425);
+        let t428 = t421 - t416;
+        let t429 = t211 - t91;
+        let t430 = mul_add(t99, t5, t412);
+        let t431 = -t86;
+        let t432 = mul_add(-t2, t431, t3 * t430);
+        let t433 = mul_add(-t99, t4, t413);
+        let t434 = mul_add(t218, t5, t417);
+        let t435 = mul_add(-t2, t186, t3 * t434);
+        let t436 = mul_add(-t218, t4, t418);
+        let t437 = t435 - t432;
+        let t438 = t436 - t433;
+        let t439 = mul_add(t1, t438, t0 * t437);
+        let t440 = t430 - t434;
+        let t441 = t431 - t186;
+        let t442 = mul_add(t3, t441, t2 * t440);
+        let t443 = t436 - t433;
+        let t444 = t86 + t186;
+        let t445 = -t98;
+        let t446 = mul_add(-t4, t100, t5 * t445);
+        let t447 = t88 - t94;
+        let t448 = mul_add(-t2, t447, t3 * t446);
+        let t449 = mul_add(-t5, t100, -t4 * t445);
+        let t450 = -t217;
+        let t451 = mul_add(-t4, t219, t5 * t450);
+        let t452 = t208 - t214;
+        let t453 = mul_add(-t2, t452, t3 * t451);
+        let t454 = mul_add(-t5, t219, -t4 * t450);
+        let t455 = t453 - t448;
+        let t456 = t454 - t449;
+        let t457 = mul_add(t1, t456, t0 * t455);
+        let t458 = t446 - t451;
+        let t459 = t447 - t452;
+        let t460 = mul_add(t3, t459, t2 * t458);
+        let t461 = t454 - t449;
+        let t462 = t452 - t447;
+        let t463 = t89 - t94;
+        let t464 = mul_add(-t4, t463, t370);
+        let t465 = t99 - t87;
+        let t466 = mul_add(-t2, t465, t3 * t464);
+        let t467 = mul_add(-t5, t463, -t368);
+        let t468 = t213;
+        let t469 = t209 - t214;
+        let t470 = mul_add(-t4, t469, t5 * t468);
+        let t471 = t218 - t206;
+        let t472 = mul_add(-t2, t471, t3 * t470);
+        let t473 = mul_add(-t5, t469, -t4 * t468);
+        let t474 = t472 - t466;
+        let t475 = t473 - t467;
+        let t476 = mul_add(t1, t475, t0 * t474);
+        let t477 = t464 - t470;
+        let t478 = t465 - t471;
+        let t479 = mul_add(t3, t478, t2 * t477);
+        let t480 = t473 - t467;
+        let t481 = t471 - t465;
+        let t482 = t88 - t89;
+        let t483 = -t92;
+        let t484 = mul_add(-t4, t483, t5 * t482);
+        let t485 = t97 - t96;
+        let t486 = mul_add(-t2, t485, t3 * t484);
+        let t487 = mul_add(-t5, t483, -t4 * t482);
+        let t488 = t208 - t209;
+        let t489 = -t212;
+        let t490 = mul_add(-t4, t489, t5 * t488);
+        let t491 = -t216 - t207;
+        let t492 = mul_add(-t2, t491, t3 * t490);
+        let t493 = mul_add(-t5, t489, -t4 * t488);
+        let t494 = t492 - t486;
+        let t495 = t493 - t487;
+        let t496 = mul_add(t1, t495, t0 * t494);
+        let t497 = t484 - t490;
+        let t498 = t485 - t491;
+        let t499 = mul_add(t3, t498, t2 * t497);
+        let t500 = t493 - t487;
+        let t501 = t491 - t485;
+        let t502 = -t106;
+        let t503 = t6 * t117;
+        let t504 = t7 * t117;
+        let t505 = mul_add(-t6, t114, -t504);
+        let t506 = mul_add(t7, t114, -t503);
+        let t507 = mul_add(-p.a5, t505, t131);
+        let t508 = mul_add(-t4, t121, t5 * t506);
+        let t509 = mul_add(t5, t121, t4 * t506);
+        let t510 = mul_add(p.d3, t505, mul_add(-t4, t507, -t5 * t6 * t502));
+        let t511 = mul_add(-p.a5, t121, t7 * t502);
+        let t512 = mul_add(-p.a4, t509, mul_add(p.d3, t508, t511));
+        let t513 = mul_add(-t2, t512, t3 * t510);
+        let t514 = mul_add(p.a4, t505, mul_add(-t5, t507, t4 * t6 * t502));
+        let t515 = -t225;
+        let t516 = t6 * t235;
+        let t517 = t7 * t235;
+        let t518 = mul_add(-t6, t232, -t517);
+        let t519 = mul_add(t7, t232, -t516);
+        let t520 = mul_add(-p.a5, t518, t249);
+        let t521 = mul_add(-t4, t239, t5 * t519);
+        let t522 = mul_add(t5, t239, t4 * t519);
+        let t523 = mul_add(p.d3, t518, mul_add(-t4, t520, -t5 * t6 * t515));
+        let t524 = mul_add(-p.a5, t239, t7 * t515);
+        let t525 = mul_add(-p.a4, t522, mul_add(p.d3, t521, t524));
+        let t526 = mul_add(-t2, t525, t3 * t523);
+        let t527 = mul_add(p.a4, t518, mul_add(-t5, t520, t4 * t6 * t515));
+        let t528 = t526 - t513;
+        let t529 = t527 - t514;
+        let t530 = mul_add(t1, t529, t0 * t528);
+        let t531 = t510 - t523;
+        let t532 = t512 - t525;
+        let t533 = mul_add(t3, t532, t2 * t531);
+        let t534 = t527 - t514;
+        let t535 = t524 - t511;
+        let t536 = t131 - t249;
+        let t537 = mul_add(-t7, t119, -t6 * t116);
+        let t538 = mul_add(-t6, t119, t7 * t116);
+        let t539 = mul_add(-p.a5, t537, -t129);
+        let t540 = mul_add(-t4, t123, t5 * t538);
+        let t541 = mul_add(t5, t123, t4 * t538);
+        let t542 = mul_add(p.d3, t537, mul_add(-t4, t539, t5 * t7 * t106));
+        let t543 = mul_add(-p.a5, t123, t6 * t106);
+        let t544 = mul_add(-p.a4, t541, mul_add(p.d3, t540, t543));
+        let t545 = mul_add(-t2, t544, t3 * t542);
+        let t546 = mul_add(p.a4, t537, mul_add(-t5, t539, -t4 * t7 * t106));
+        let t547 = mul_add(-t7, t237, -t6 * t234);
+        let t548 = mul_add(-t6, t237, t7 * t234);
+        let t549 = mul_add(-p.a5, t547, -t247);
+        let t550 = mul_add(-t4, t241, t5 * t548);
+        let t551 = mul_add(t5, t241, t4 * t548);
+        let t552 = mul_add(p.d3, t547, mul_add(-t4, t549, t5 * t7 * t225));
+        let t553 = mul_add(-p.a5, t241, t6 * t225);
+        let t554 = mul_add(-p.a4, t551, mul_add(p.d3, t550, t553));
+        let t555 = mul_add(-t2, t554, t3 * t552);
+        let t556 = mul_add(p.a4, t547, mul_add(-t5, t549, -t4 * t7 * t225));
+        let t557 = t555 - t545;
+        let t558 = t556 - t546;
+        let t559 = mul_add(t1, t558, t0 * t557);
+        let t560 = t542 - t552;
+        let t561 = t544 - t554;
+        let t562 = mul_add(t3, t561, t2 * t560);
+        let t563 = t556 - t546;
+        let t564 = t553 - t543;
+        let t565 = t247 - t129;
+        let t566 = t120 * t6;
+        let t567 = t120 * t7;
+        let t568 = mul_add(t7, t110, -t566);
+        let t569 = mul_add(t115, t4, t5 * t568);
+        let t570 = mul_add(t6, t110, t567);
         let t571 = mul_add(-t2, t570, t3 * t569);
-        let t572 = mul_add(p.a4, t562, mul_add(-t5, t566, -t4 * t7 * t109));
-        let t573 = mul_add(-t7, t254, -t6 * t251);
-        let t574 = t6 * t238;
-        let t575 = p.a5 * t258;
-        let t576 = mul_add(-t6, t254, t7 * t251);
-        let t577 = mul_add(-p.a5, t573, t241 - t240);
-        let t578 = mul_add(-t4, t258, t5 * t576);
-        let t579 = mul_add(t5, t258, t4 * t576);
-        let t580 = mul_add(p.d3, t573, mul_add(-t4, t577, t5 * t7 * t238));
-        let t581 = mul_add(-p.a4, t579, mul_add(p.d3, t578, t574 - t575));
-        let t582 = mul_add(-t2, t581, t3 * t580);
-        let t583 = mul_add(p.a4, t573, mul_add(-t5, t577, -t4 * t7 * t238));
-        let t584 = t582 - t571;
-        let t585 = t583 - t572;
-        let t586 = mul_add(t1, t585, t0 * t584);
-        let t587 = t569 - t580;
-        let t588 = t570 - t581;
-        let t589 = mul_add(t3, t588, t2 * t587);
-        let t590 = t583 - t572;
-        let t591 = t564 - t563 + t574 - t575;
-        let t592 = t112 - t111 + t240 - t241;
-        let t593 = t127 * t6;
-        let t594 = t127 * t7;
-        let t595 = mul_add(t7, t117, -t593);
-        let t596 = mul_add(t122, t4, t5 * t595);
-        let t597 = mul_add(t6, t117, t594);
-        let t598 = mul_add(-t2, t597, t3 * t596);
-        let t599 = mul_add(t122, t5, -t4 * t595);
-        let t600 = t255 * t6;
-        let t601 = t255 * t7;
-        let t602 = mul_add(t7, t245, -t600);
-        let t603 = mul_add(t250, t4, t5 * t602);
-        let t604 = mul_add(t6, t245, t601);
-        let t605 = mul_add(-t2, t604, t3 * t603);
-        let t606 = mul_add(t250, t5, -t4 * t602);
-        let t607 = t605 - t598;
-        let t608 = t606 - t599;
-        let t609 = mul_add(t1, t608, t0 * t607);
-        let t610 = t596 - t603;
-        let t611 = t597 - t604;
-        let t612 = mul_add(t3, t611, t2 * t610);
-        let t613 = t606 - t599;
-        let t614 = t604 - t597;
-        let t615 = t250 - t122;
-        let t616 = mul_add(t129, t7, t593);
-        let t617 = mul_add(-t4, t116, t5 * t616);
-        let t618 = mul_add(t129, t6, -t594);
-        let t619 = mul_add(-t2, t618, t3 * t617);
-        let t620 = mul_add(-t5, t116, -t4 * t616);
-        let t621 = mul_add(t257, t7, t600);
-        let t622 = mul_add(-t4, t222, t5 * t621);
-        let t623 = mul_add(t257, t6, -t601);
-        let t624 = mul_add(-t2, t623, t3 * t622);
-        let t625 = mul_add(-t5, t222, -t4 * t621);
-        let t626 = t624 - t619;
-        let t627 = t625 - t620;
-        let t628 = mul_add(t1, t627, t0 * t626);
-        let t629 = t617 - t622;
-        let t630 = t618 - t623;
-        let t631 = mul_add(t3, t630, t2 * t629);
-        let t632 = t625 - t620;
-        let t633 = t623 - t618;
-        let t634 = t116 - t222;
-        let t635 = -t128;
-        let t636 = mul_add(-t6, t130, t7 * t635);
-        let t637 = t125 - t119;
-        let t638 = mul_add(-t4, t637, t5 * t636);
-        let t639 = mul_add(t7, t130, t6 * t635);
-        let t640 = mul_add(-t2, t639, t3 * t638);
-        let t641 = mul_add(-t5, t637, -t4 * t636);
-        let t642 = -t256;
-        let t643 = mul_add(-t6, t258, t7 * t642);
-        let t644 = t253 - t247;
-        let t645 = mul_add(-t4, t644, t5 * t643);
-        let t646 = mul_add(t7, t258, t6 * t642);
-        let t647 = mul_add(-t2, t646, t3 * t645);
-        let t648 = mul_add(-t5, t644, -t4 * t643);
-        let t649 = t647 - t640;
-        let t650 = t648 - t641;
-        let t651 = mul_add(t1, t650, t0 * t649);
-        let t652 = t638 - t645;
-        let t653 = t639 - t646;
-        let t654 = mul_add(t3, t653, t2 * t652);
-        let t655 = t648 - t641;
-        let t656 = t646 - t639;
-        let t657 = t637 - t644;
-        let t658 = t120 - t125;
-        let t659 = mul_add(-t6, t658, t527);
-        let t660 = -t134;
-        let t661 = mul_add(-t4, t660, t5 * t659);
-        let t662 = mul_add(t7, t658, t526);
-        let t663 = mul_add(-t2, t662, t3 * t661);
-        let t664 = mul_add(-t5, t660, -t4 * t659);
-        let t665 = t248 - t253;
-        let t666 = mul_add(-t6, t665, t541);
-        let t667 = -t262;
-        let t668 = mul_add(-t4, t667, t5 * t666);
-        let t669 = mul_add(t7, t665, t540);
-        let t670 = mul_add(-t2, t669, t3 * t668);
-        let t671 = mul_add(-t5, t667, -t4 * t666);
-        let t672 = t670 - t663;
-        let t673 = t671 - t664;
-        let t674 = mul_add(t1, t673, t0 * t672);
-        let t675 = t661 - t668;
-        let t676 = t662 - t669;
-        let t677 = mul_add(t3, t676, t2 * t675);
-        let t678 = t671 - t664;
-        let t679 = t669 - t662;
-        let t680 = t262 - t134;
-        let t681 = t119 - t120;
-        let t682 = -t123;
-        let t683 = mul_add(-t6, t682, t7 * t681);
-        let t684 = mul_add(-t4, t133, t5 * t683);
-        let t685 = mul_add(t7, t682, t6 * t681);
-        let t686 = mul_add(-t2, t685, t3 * t684);
-        let t687 = mul_add(-t5, t133, -t4 * t683);
-        let t688 = t247 - t248;
-        let t689 = -t251;
-        let t690 = mul_add(-t6, t689, t7 * t688);
-        let t691 = mul_add(-t4, t261, t5 * t690);
-        let t692 = mul_add(t7, t689, t6 * t688);
-        let t693 = mul_add(-t2, t692, t3 * t691);
-        let t694 = mul_add(-t5, t261, -t4 * t690);
-        let t695 = t693 - t686;
-        let t696 = t694 - t687;
-        let t697 = mul_add(t1, t696, t0 * t695);
-        let t698 = t684 - t691;
-        let t699 = t685 - t692;
-        let t700 = mul_add(t3, t699, t2 * t698);
-        let t701 = t694 - t687;
-        let t702 = t692 - t685;
-        let t703 = t133 - t261;
-        let t704 = t8 * t152;
-        let t705 = mul_add(t9, t149, -t704);
-        let t706 = t9 * t152;
-        let t707 = t9 * t137;
-        let t708 = -t156;
-        let t709 = mul_add(t8, t149, t706);
-        let t710 = mul_add(p.d5, t156, -t8 * t137);
-        let t711 = mul_add(p.d5, t705, t142 - t141);
-        let t712 = mul_add(-t7, t708, -t6 * t705);
-        let t713 = t6 * t710;
-        let t714 = t7 * t711;
-        let t715 = p.a5 * t709;
-        let t716 = mul_add(-t6, t708, t7 * t705);
-        let t717 = mul_add(-t6, t711, t7 * t710);
-        let t718 = mul_add(-p.a5, t712, t707);
-        let t719 = mul_add(-t4, t709, t5 * t716);
-        let t720 = mul_add(t5, t709, t4 * t716);
-        let t721 = mul_add(p.d3, t712, mul_add(-t4, t718, t5 * t717));
-        let t722 = mul_add(-p.a4, t720, mul_add(p.d3, t719, t713 + t714 - t715));
-        let t723 = mul_add(-t2, t722, t3 * t721);
-        let t724 = mul_add(p.a4, t712, mul_add(-t5, t718, -t4 * t717));
-        let t725 = mul_add(-t8, t279, t9 * t276);
-        let t726 = t9 * t265;
-        let t727 = -t283;
-        let t728 = mul_add(t9, t279, t8 * t276);
-        let t729 = mul_add(p.d5, t283, -t8 * t265);
-        let t730 = mul_add(p.d5, t725, t270 - t269);
-        let t731 = mul_add(-t7, t727, -t6 * t725);
-        let t732 = t6 * t729;
-        let t733 = t7 * t730;
-        let t734 = p.a5 * t728;
-        let t735 = mul_add(-t6, t727, t7 * t725);
-        let t736 = mul_add(-t6, t730, t7 * t729);
-        let t737 = mul_add(-p.a5, t731, t726);
-        let t738 = mul_add(-t4, t728, t5 * t735);
-        let t739 = mul_add(t5, t728, t4 * t735);
-        let t740 = mul_add(p.d3, t731, mul_add(-t4, t737, t5 * t736));
-        let t741 = mul_add(-p.a4, t739, mul_add(p.d3, t738, t732 + t733 - t734));
-        let t742 = mul_add(-t2, t741, t3 * t740);
-        let t743 = mul_add(p.a4, t731, mul_add(-t5, t737, -t4 * t736));
-        let t744 = t742 - t723;
-        let t745 = t743 - t724;
-        let t746 = mul_add(t1, t745, t0 * t744);
-        let t747 = t721 - t740;
-        let t748 = t722 - t741;
-        let t749 = mul_add(t3, t748, t2 * t747);
-        let t750 = t743 - t724;
-        let t751 = t715 - t713 - t714 + t732 + t733 - t734;
-        let t752 = t707 - t726;
-        let t753 = t141 - t142 - t269 + t270;
-        let t754 = -t137;
-        let t755 = mul_add(-t8, t154, t9 * t151);
-        let t756 = t8 * t754;
-        let t757 = -t158;
-        let t758 = mul_add(t9, t154, t8 * t151);
-        let t759 = mul_add(p.d5, t158, t9 * t754);
-        let t760 = mul_add(p.d5, t755, t139 + t140);
-        let t761 = mul_add(-t7, t757, -t6 * t755);
-        let t762 = t6 * t759;
-        let t763 = t7 * t760;
-        let t764 = p.a5 * t758;
-        let t765 = mul_add(-t6, t757, t7 * t755);
-        let t766 = mul_add(-t6, t760, t7 * t759);
-        let t767 = mul_add(-p.a5, t761, t756);
-        let t768 = mul_add(-t4, t758, t5 * t765);
-        let t769 = mul_add(t5, t758, t4 * t765);
-        let t770 = mul_add(p.d3, t761, mul_add(-t4, t767, t5 * t766));
-        let t771 = mul_add(-p.a4, t769, mul_add(p.d3, t768, t762 + t763 - t764));
-        let t772 = mul_add(-t2, t771, t3 * t770);
-        let t773 = mul_add(p.a4, t761, mul_add(-t5, t767, -t4 * t766));
-        let t774 = -t265;
-        let t775 = mul_add(-t8, t281, t9 * t278);
-        let t776 = t8 * t774;
-        let t777 = -t285;
-        let t778 = mul_add(t9, t281, t8 * t278);
-        let t779 = mul_add(p.d5, t285, t9 * t774);
-        let t780 = mul_add(p.d5, t775, t267 + t268);
-        let t781 = mul_add(-t7, t777, -t6 * t775);
-        let t782 = t6 * t779;
-        let t783 = t7 * t780;
-        let t784 = p.a5 * t778;
-        let t785 = mul_add(-t6, t777, t7 * t775);
-        let t786 = mul_add(-t6, t780, t7 * t779);
-        let t787 = mul_add(-p.a5, t781, t776);
-        let t788 = mul_add(-t4, t778, t5 * t785);
-        let t789 = mul_add(t5, t778, t4 * t785);
-        let t790 = mul_add(p.d3, t781, mul_add(-t4, t787, t5 * t786));
-        let t791 = mul_add(-p.a4, t789, mul_add(p.d3, t788, t782 + t783 - t784));
-        let t792 = mul_add(-t2, t791, t3 * t790);
-        let t793 = mul_add(p.a4, t781, mul_add(-t5, t787, -t4 * t786));
-        let t794 = t792 - t772;
-        let t795 = t793 - t773;
-        let t796 = mul_add(t1, t795, t0 * t794);
-        let t797 = t770 - t790;
-        let t798 = t771 - t791;
-        let t799 = mul_add(t3, t798, t2 * t797);
-        let t800 = t793 - t773;
-        let t801 = t764 - t762 - t763 + t782 + t783 - t784;
-        let t802 = t756 - t776;
-        let t803 = t267 - t139 - t140 + t268;
-        let t804 = t155 * t8;
-        let t805 = t155 * t9;
-        let t806 = mul_add(t9, t145, -t804);
-        let t807 = mul_add(-t150, t6, t7 * t806);
-        let t808 = mul_add(t8, t145, t805);
-        let t809 = mul_add(-t4, t808, t5 * t807);
-        let t810 = mul_add(t150, t7, t6 * t806);
-        let t811 = mul_add(-t2, t810, t3 * t809);
-        let t812 = mul_add(-t5, t808, -t4 * t807);
-        let t813 = t282 * t8;
-        let t814 = t282 * t9;
-        let t815 = mul_add(t9, t272, -t813);
-        let t816 = mul_add(-t277, t6, t7 * t815);
-        let t817 = mul_add(t8, t272, t814);
-        let t818 = mul_add(-t4, t817, t5 * t816);
-        let t819 = mul_add(t277, t7, t6 * t815);
-        let t820 = mul_add(-t2, t819, t3 * t818);
-        let t821 = mul_add(-t5, t817, -t4 * t816);
-        let t822 = t820 - t811;
-        let t823 = t821 - t812;
-        let t824 = mul_add(t1, t823, t0 * t822);
-        let t825 = t809 - t818;
-        let t826 = t810 - t819;
-        let t827 = mul_add(t3, t826, t2 * t825);
-        let t828 = t821 - t812;
-        let t829 = t819 - t810;
-        let t830 = t808 - t817;
-        let t831 = t277 - t150;
-        let t832 = mul_add(t157, t9, t804);
-        let t833 = -t144;
-        let t834 = mul_add(-t6, t833, t7 * t832);
-        let t835 = mul_add(t157, t8, -t805);
-        let t836 = mul_add(-t4, t835, t5 * t834);
-        let t837 = mul_add(t7, t833, t6 * t832);
-        let t838 = mul_add(-t2, t837, t3 * t836);
-        let t839 = mul_add(-t5, t835, -t4 * t834);
-        let t840 = mul_add(t284, t9, t813);
-        let t841 = mul_add(-t6, t246, t7 * t840);
-        let t842 = mul_add(t284, t8, -t814);
-        let t843 = mul_add(-t4, t842, t5 * t841);
-        let t844 = mul_add(t7, t246, t6 * t840);
-        let t845 = mul_add(-t2, t844, t3 * t843);
-        let t846 = mul_add(-t5, t842, -t4 * t841);
-        let t847 = t845 - t838;
-        let t848 = t846 - t839;
-        let t849 = mul_add(t1, t848, t0 * t847);
-        let t850 = t836 - t843;
-        let t851 = t837 - t844;
-        let t852 = mul_add(t3, t851, t2 * t850);
-        let t853 = t846 - t839;
-        let t854 = t844 - t837;
-        let t855 = t835 - t842;
-        let t856 = t246 + t144;
-        let t857 = mul_add(-t8, t158, t9 * t708);
-        let t858 = t147 - t153;
-        let t859 = mul_add(-t6, t858, t7 * t857);
-        let t860 = mul_add(t9, t158, t8 * t708);
-        let t861 = mul_add(-t4, t860, t5 * t859);
-        let t862 = mul_add(t7, t858, t6 * t857);
-        let t863 = mul_add(-t2, t862, t3 * t861);
-        let t864 = mul_add(-t5, t860, -t4 * t859);
-        let t865 = mul_add(-t8, t285, t9 * t727);
-        let t866 = t274 - t280;
-        let t867 = mul_add(-t6, t866, t7 * t865);
-        let t868 = mul_add(t9, t285, t8 * t727);
-        let t869 = mul_add(-t4, t868, t5 * t867);
-        let t870 = mul_add(t7, t866, t6 * t865);
-        let t871 = mul_add(-t2, t870, t3 * t869);
-        let t872 = mul_add(-t5, t868, -t4 * t867);
-        let t873 = t871 - t863;
-        let t874 = t872 - t864;
-        let t875 = mul_add(t1, t874, t0 * t873);
-        let t876 = t861 - t869;
-        let t877 = t862 - t870;
-        let t878 = mul_add(t3, t877, t2 * t876);
-        let t879 = t872 - t864;
-        let t880 = t870 - t862;
-        let t881 = t860 - t868;
-        let t882 = t866 - t858;
-        let t883 = t148 - t153;
-        let t884 = mul_add(-t8, t883, t706);
-        let t885 = t157 - t145;
-        let t886 = mul_add(-t6, t885, t7 * t884);
-        let t887 = mul_add(t9, t883, t704);
-        let t888 = mul_add(-t4, t887, t5 * t886);
-        let t889 = mul_add(t7, t885, t6 * t884);
-        let t890 = mul_add(-t2, t889, t3 * t888);
-        let t891 = mul_add(-t5, t887, -t4 * t886);
-        let t892 = t277 - t246;
-        let t893 = t275 - t280;
-        let t894 = mul_add(-t8, t893, t9 * t892);
-        let t895 = t284 - t272;
-        let t896 = mul_add(-t6, t895, t7 * t894);
-        let t897 = mul_add(t9, t893, t8 * t892);
-        let t898 = mul_add(-t4, t897, t5 * t896);
-        let t899 = mul_add(t7, t895, t6 * t894);
-        let t900 = mul_add(-t2, t899, t3 * t898);
-        let t901 = mul_add(-t5, t897, -t4 * t896);
-        let t902 = t900 - t890;
-        let t903 = t901 - t891;
-        let t904 = mul_add(t1, t903, t0 * t902);
-        let t905 = t888 - t898;
-        let t906 = t889 - t899;
-        let t907 = mul_add(t3, t906, t2 * t905);
-        let t908 = t901 - t891;
-        let t909 = t899 - t889;
-        let t910 = t887 - t897;
-        let t911 = t895 - t885;
-        let t912 = t147 - t148;
-        let t913 = -t151;
-        let t914 = mul_add(-t8, t913, t9 * t912);
-        let t915 = -t155 - t146;
-        let t916 = mul_add(-t6, t915, t7 * t914);
-        let t917 = mul_add(t9, t913, t8 * t912);
-        let t918 = mul_add(-t4, t917, t5 * t916);
-        let t919 = mul_add(t7, t915, t6 * t914);
-        let t920 = mul_add(-t2, t919, t3 * t918);
-        let t921 = mul_add(-t5, t917, -t4 * t916);
-        let t922 = t274 - t275;
-        let t923 = -t277 - t246;
-        let t924 = mul_add(-t8, t923, t9 * t922);
-        let t925 = -t282 - t273;
-        let t926 = mul_add(-t6, t925, t7 * t924);
-        let t927 = mul_add(t9, t923, t8 * t922);
-        let t928 = mul_add(-t4, t927, t5 * t926);
-        let t929 = mul_add(t7, t925, t6 * t924);
-        let t930 = mul_add(-t2, t929, t3 * t928);
-        let t931 = mul_add(-t5, t927, -t4 * t926);
-        let t932 = t930 - t920;
-        let t933 = t931 - t921;
-        let t934 = mul_add(t1, t933, t0 * t932);
-        let t935 = t918 - t928;
-        let t936 = t919 - t929;
-        let t937 = mul_add(t3, t936, t2 * t935);
-        let t938 = t931 - t921;
-        let t939 = t929 - t919;
-        let t940 = t917 - t927;
-        let t941 = t925 - t915;
-        let t942 = t10 * t178;
-        let t943 = t11 * t178;
-        let t944 = mul_add(t10, t175, t943);
-        let t945 = t11 * t165;
-        let t946 = p.a7 * t182;
-        let t947 = mul_add(t11, t175, -t942);
-        let t948 = -t182;
-        let t949 = mul_add(-p.a7, t944, t170 - t169);
-        let t950 = mul_add(-t8, t948, t9 * t947);
-        let t951 = t8 * t10 * t165;
-        let t952 = t9 * t949;
-        let t953 = -t944;
-        let t954 = mul_add(t9, t948, t8 * t947);
-        let t955 = mul_add(p.d5, t944, mul_add(-t8, t949, -t9 * t10 * t165));
-        let t956 = mul_add(p.d5, t950, t946 - t945);
-        let t957 = mul_add(-t7, t953, -t6 * t950);
-        let t958 = t6 * t955;
-        let t959 = t7 * t956;
-        let t960 = p.a5 * t954;
-        let t961 = mul_add(-t6, t953, t7 * t950);
-        let t962 = mul_add(-t6, t956, t7 * t955);
-        let t963 = mul_add(-p.a5, t957, t952 - t951);
-        let t964 = mul_add(-t4, t954, t5 * t961);
-        let t965 = mul_add(t5, t954, t4 * t961);
-        let t966 = mul_add(p.d3, t957, mul_add(-t4, t963, t5 * t962));
-        let t967 = mul_add(-p.a4, t965, mul_add(p.d3, t964, t958 + t959 - t960));
-        let t968 = mul_add(-t2, t967, t3 * t966);
-        let t969 = mul_add(p.a4, t957, mul_add(-t5, t963, -t4 * t962));
-        let t970 = mul_add(t11, t305, t10 * t302);
-        let t971 = t11 * t292;
-        let t972 = p.a7 * t309;
-        let t973 = mul_add(-t10, t305, t11 * t302);
-        let t974 = -t309;
-        let t975 = mul_add(-p.a7, t970, t297 - t296);
-        let t976 = mul_add(-t8, t974, t9 * t973);
-        let t977 = t8 * t10 * t292;
-        let t978 = t9 * t975;
-        let t979 = -t970;
-        let t980 = mul_add(t9, t974, t8 * t973);
-        let t981 = mul_add(p.d5, t970, mul_add(-t8, t975, -t9 * t10 * t292));
-        let t982 = mul_add(p.d5, t976, t972 - t971);
-        let t983 = mul_add(-t7, t979, -t6 * t976);
-        let t984 = t6 * t981;
-        let t985 = t7 * t982;
-        let t986 = p.a5 * t980;
-        let t987 = mul_add(-t6, t979, t7 * t976);
-        let t988 = mul_add(-t6, t982, t7 * t981);
-        let t989 = mul_add(-p.a5, t983, t978 - t977);
-        let t990 = mul_add(-t4, t980, t5 * t987);
-        let t991 = mul_add(t5, t980, t4 * t987);
-        let t992 = mul_add(p.d3, t983, mul_add(-t4, t989, t5 * t988));
-        let t993 = mul_add(-p.a4, t991, mul_add(p.d3, t990, t984 + t985 - t986));
-        let t994 = mul_add(-t2, t993, t3 * t992);
-        let t995 = mul_add(p.a4, t983, mul_add(-t5, t989, -t4 * t988));
-        let t996 = t994 - t968;
-        let t997 = t995 - t969;
-        let t998 = mul_add(t1, t997, t0 * t996);
-        let t999 = t966 - t992;
-        let t1000 = t967 - t993;
-        let t1001 = mul_add(t3, t1000, t2 * t999);
-        let t1002 = t995 - t969;
-        let t1003 = t960 - t958 - t959 + t984 + t985 - t986;
-        let t1004 = t952 - t951 + t977 - t978;
-        let t1005 = t945 - t946 - t971 + t972;
-        let t1006 = t169 - t170 - t296 + t297;
-        let t1007 = -t165;
-        let t1008 = mul_add(t11, t180, t10 * t177);
-        let t1009 = t10 * t1007;
-        let t1010 = p.a7 * t184;
-        let t1011 = mul_add(-t10, t180, t11 * t177);
-        let t1012 = -t184;
-        let t1013 = mul_add(-p.a7, t1008, t167 + t168);
-        let t1014 = mul_add(-t8, t1012, t9 * t1011);
-        let t1015 = t8 * t11 * t1007;
-        let t1016 = t9 * t1013;
-        let t1017 = -t1008;
-        let t1018 = mul_add(t9, t1012, t8 * t1011);
-        let t1019 = mul_add(p.d5, t1008, mul_add(-t8, t1013, t9 * t11 * t1007));
-        let t1020 = mul_add(p.d5, t1014, t1010 - t1009);
-        let t1021 = mul_add(-t7, t1017, -t6 * t1014);
-        let t1022 = t6 * t1019;
-        let t1023 = t7 * t1020;
-        let t1024 = p.a5 * t1018;
-        let t1025 = mul_add(-t6, t1017, t7 * t1014);
-        let t1026 = mul_add(-t6, t1020, t7 * t1019);
-        let t1027 = mul_add(-p.a5, t1021, t1015 + t1016);
-        let t1028 = mul_add(-t4, t1018, t5 * t1025);
-        let t1029 = mul_add(t5, t1018, t4 * t1025);
-        let t1030 = mul_add(p.d3, t1021, mul_add(-t4, t1027, t5 * t1026));
-        let t1031 = mul_add(-p.a4, t1029, mul_add(p.d3, t1028, t1022 + t1023 - t1024));
-        let t1032 = mul_add(-t2, t1031, t3 * t1030);
-        let t1033 = mul_add(p.a4, t1021, mul_add(-t5, t1027, -t4 * t1026));
-        let t1034 = -t292;
-        let t1035 = mul_add(t11, t307, t10 * t304);
-        let t1036 = t10 * t1034;
-        let t1037 = p.a7 * t311;
-        let t1038 = mul_add(-t10, t307, t11 * t304);
-        let t1039 = -t311;
-        let t1040 = mul_add(-p.a7, t1035, t294 + t295);
-        let t1041 = mul_add(-t8, t1039, t9 * t1038);
-        let t1042 = t8 * t11 * t1034;
-        let t1043 = t9 * t1040;
-        let t1044 = -t1035;
-        let t1045 = mul_add(t9, t1039, t8 * t1038);
-        let t1046 = mul_add(p.d5, t1035, mul_add(-t8, t1040, t9 * t11 * t1034));
-        let t1047 = mul_add(p.d5, t1041, t1037 - t1036);
-        let t1048 = mul_add(-t7, t1044, -t6 * t1041);
-        let t1049 = t6 * t1046;
-        let t1050 = t7 * t1047;
-        let t1051 = p.a5 * t1045;
-        let t1052 = mul_add(-t6, t1044, t7 * t1041);
-        let t1053 = mul_add(-t6, t1047, t7 * t1046);
-        let t1054 = mul_add(-p.a5, t1048, t1042 + t1043);
-        let t1055 = mul_add(-t4, t1045, t5 * t1052);
-        let t1056 = mul_add(t5, t1045, t4 * t1052);
-        let t1057 = mul_add(p.d3, t1048, mul_add(-t4, t1054, t5 * t1053));
-        let t1058 = mul_add(-p.a4, t1056, mul_add(p.d3, t1055, t1049 + t1050 - t1051));
-        let t1059 = mul_add(-t2, t1058, t3 * t1057);
-        let t1060 = mul_add(p.a4, t1048, mul_add(-t5, t1054, -t4 * t1053));
-        let t1061 = t1059 - t1032;
-        let t1062 = t1060 - t1033;
-        let t1063 = mul_add(t1, t1062, t0 * t1061);
-        let t1064 = t1030 - t1057;
-        let t1065 = t1031 - t1058;
-        let t1066 = mul_add(t3, t1065, t2 * t1064);
-        let t1067 = t1060 - t1033;
-        let t1068 = t1024 - t1022 - t1023 + t1049 + t1050 - t1051;
-        let t1069 = t1015 + t1016 - t1042 - t1043;
-        let t1070 = t1009 - t1010 - t1036 + t1037;
-        let t1071 = t294 - t167 - t168 + t295;
-        let t1072 = t181 * t10;
-        let t1073 = t181 * t11;
-        let t1074 = mul_add(t11, t172, -t1072);
-        let t1075 = mul_add(-t176, t8, t9 * t1074);
-        let t1076 = mul_add(-t10, t172, -t1073);
-        let t1077 = mul_add(-t6, t1076, t7 * t1075);
-        let t1078 = mul_add(t176, t9, t8 * t1074);
-        let t1079 = mul_add(-t4, t1078, t5 * t1077);
-        let t1080 = mul_add(t7, t1076, t6 * t1075);
-        let t1081 = mul_add(-t2, t1080, t3 * t1079);
-        let t1082 = mul_add(-t5, t1078, -t4 * t1077);
-        let t1083 = t308 * t10;
-        let t1084 = t308 * t11;
-        let t1085 = mul_add(t11, t299, -t1083);
-        let t1086 = mul_add(-t303, t8, t9 * t1085);
-        let t1087 = mul_add(-t10, t299, -t1084);
-        let t1088 = mul_add(-t6, t1087, t7 * t1086);
-        let t1089 = mul_add(t303, t9, t8 * t1085);
-        let t1090 = mul_add(-t4, t1089, t5 * t1088);
-        let t1091 = mul_add(t7, t1087, t6 * t1086);
-        let t1092 = mul_add(-t2, t1091, t3 * t1090);
-        let t1093 = mul_add(-t5, t1089, -t4 * t1088);
-        let t1094 = t1092 - t1081;
-        let t1095 = t1093 - t1082;
-        let t1096 = mul_add(t1, t1095, t0 * t1094);
-        let t1097 = t1079 - t1090;
-        let t1098 = t1080 - t1091;
-        let t1099 = mul_add(t3, t1098, t2 * t1097);
-        let t1100 = t1093 - t1082;
-        let t1101 = t1091 - t1080;
-        let t1102 = t1078 - t1089;
-        let t1103 = t1087 - t1076;
-        let t1104 = t303 - t176;
-        let t1105 = mul_add(t183, t11, t1072);
-        let t1106 = t146 - qdd[6];
-        let t1107 = mul_add(-t8, t1106, t9 * t1105);
-        let t1108 = mul_add(-t183, t10, t1073);
-        let t1109 = mul_add(-t6, t1108, t7 * t1107);
-        let t1110 = mul_add(t9, t1106, t8 * t1105);
-        let t1111 = mul_add(-t4, t1110, t5 * t1109);
-        let t1112 = mul_add(t7, t1108, t6 * t1107);
-        let t1113 = mul_add(-t2, t1112, t3 * t1111);
-        let t1114 = mul_add(-t5, t1110, -t4 * t1109);
-        let t1115 = mul_add(t310, t11, t1083);
-        let t1116 = mul_add(-t8, t273, t9 * t1115);
-        let t1117 = mul_add(-t310, t10, t1084);
-        let t1118 = mul_add(-t6, t1117, t7 * t1116);
-        let t1119 = mul_add(t9, t273, t8 * t1115);
-        let t1120 = mul_add(-t4, t1119, t5 * t1118);
-        let t1121 = mul_add(t7, t1117, t6 * t1116);
-        let t1122 = mul_add(-t2, t1121, t3 * t1120);
-        let t1123 = mul_add(-t5, t1119, -t4 * t1118);
-        let t1124 = t1122 - t1113;
-        let t1125 = t1123 - t1114;
-        let t1126 = mul_add(t1, t1125, t0 * t1124);
-        let t1127 = t1111 - t1120;
-        let t1128 = t1112 - t1121;
-        let t1129 = mul_add(t3, t1128, t2 * t1127);
-        let t1130 = t1123 - t1114;
-        let t1131 = t1121 - t1112;
-        let t1132 = t1110 - t1119;
-        let t1133 = t1117 - t1108;
-        let t1134 = t273 - t1106;
-        let t1135 = mul_add(-t10, t184, t11 * t948);
-        let t1136 = t173 - t179;
-        let t1137 = mul_add(-t8, t1136, t9 * t1135);
-        let t1138 = mul_add(-t11, t184, -t10 * t948);
-        let t1139 = mul_add(-t6, t1138, t7 * t1137);
-        let t1140 = mul_add(t9, t1136, t8 * t1135);
-        let t1141 = mul_add(-t4, t1140, t5 * t1139);
-        let t1142 = mul_add(t7, t1138, t6 * t1137);
-        let t1143 = mul_add(-t2, t1142, t3 * t1141);
-        let t1144 = mul_add(-t5, t1140, -t4 * t1139);
-        let t1145 = mul_add(-t10, t311, t11 * t974);
-        let t1146 = t300 - t306;
-        let t1147 = mul_add(-t8, t1146, t9 * t1145);
-        let t1148 = mul_add(-t11, t311, -t10 * t974);
-        let t1149 = mul_add(-t6, t1148, t7 * t1147);
-        let t1150 = mul_add(t9, t1146, t8 * t1145);
-        let t1151 = mul_add(-t4, t1150, t5 * t1149);
-        let t1152 = mul_add(t7, t1148, t6 * t1147);
-        let t1153 = mul_add(-t2, t1152, t3 * t1151);
-        let t1154 = mul_add(-t5, t1150, -t4 * t1149);
-        let t1155 = t1153 - t1143;
-        let t1156 = t1154 - t1144;
-        let t1157 = mul_add(t1, t1156, t0 * t1155);
-        let t1158 = t1141 - t1151;
-        let t1159 = t1142 - t1152;
-        let t1160 = mul_add(t3, t1159, t2 * t1158);
-        let t1161 = t1154 - t1144;
-        let t1162 = t1152 - t1142;
-        let t1163 = t1140 - t1150;
-        let t1164 = t1148 - t1138;
-        let t1165 = t1146 - t1136;
-        let t1166 = t174 - t179;
-        let t1167 = mul_add(-t10, t1166, t943);
-        let t1168 = t183 - t172;
+        let t572 = mul_add(t115, t5, -t4 * t568);
+        let t573 = t238 * t6;
+        let t574 = t238 * t7;
+        let t575 = mul_add(t7, t228, -t573);
+        let t576 = mul_add(t233, t4, t5 * t575);
+        let t577 = mul_add(t6, t228, t574);
+        let t578 = mul_add(-t2, t577, t3 * t576);
+        let t579 = mul_add(t233, t5, -t4 * t575);
+        let t580 = t578 - t571;
+        let t581 = t579 - t572;
+        let t582 = mul_add(t1, t581, t0 * t580);
+        let t583 = t569 - t576;
+        let t584 = t570 - t577;
+        let t585 = mul_add(t3, t584, t2 * t583);
+        let t586 = t579 - t572;
+        let t587 = t577 - t570;
+        let t588 = t233 - t115;
+        let t589 = mul_add(t122, t7, t566);
+        let t590 = mul_add(-t4, t109, t5 * t589);
+        let t591 = mul_add(t122, t6, -t567);
+        let t592 = mul_add(-t2, t591, t3 * t590);
+        let t593 = mul_add(-t5, t109, -t4 * t589);
+        let t594 = mul_add(t240, t7, t573);
+        let t595 = mul_add(-t4, t207, t5 * t594);
+        let t596 = mul_add(t240, t6, -t574);
+        let t597 = mul_add(-t2, t596, t3 * t595);
+        let t598 = mul_add(-t5, t207, -t4 * t594);
+        let t599 = t597 - t592;
+        let t600 = t598 - t593;
+        let t601 = mul_add(t1, t600, t0 * t599);
+        let t602 = t590 - t595;
+        let t603 = t591 - t596;
+        let t604 = mul_add(t3, t603, t2 * t602);
+        let t605 = t598 - t593;
+        let t606 = t596 - t591;
+        let t607 = t109 - t207;
+        let t608 = -t121;
+        let t609 = mul_add(-t6, t123, t7 * t608);
+        let t610 = t118 - t112;
+        let t611 = mul_add(-t4, t610, t5 * t609);
+        let t612 = mul_add(t7, t123, t6 * t608);
+        let t613 = mul_add(-t2, t612, t3 * t611);
+        let t614 = mul_add(-t5, t610, -t4 * t609);
+        let t615 = -t239;
+        let t616 = mul_add(-t6, t241, t7 * t615);
+        let t617 = t236 - t230;
+        let t618 = mul_add(-t4, t617, t5 * t616);
+        let t619 = mul_add(t7, t241, t6 * t615);
+        let t620 = mul_add(-t2, t619, t3 * t618);
+        let t621 = mul_add(-t5, t617, -t4 * t616);
+        let t622 = t620 - t613;
+        let t623 = t621 - t614;
+        let t624 = mul_add(t1, t623, t0 * t622);
+        let t625 = t611 - t618;
+        let t626 = t612 - t619;
+        let t627 = mul_add(t3, t626, t2 * t625);
+        let t628 = t621 - t614;
+        let t629 = t619 - t612;
+        let t630 = t610 - t617;
+        let t631 = t113 - t118;
+        let t632 = mul_add(-t6, t631, t504);
+        let t633 = -t127;
+        let t634 = mul_add(-t4, t633, t5 * t632);
+        let t635 = mul_add(t7, t631, t503);
+        let t636 = mul_add(-t2, t635, t3 * t634);
+        let t637 = mul_add(-t5, t633, -t4 * t632);
+        let t638 = t231 - t236;
+        let t639 = mul_add(-t6, t638, t517);
+        let t640 = -t245;
+        let t641 = mul_add(-t4, t640, t5 * t639);
+        let t642 = mul_add(t7, t638, t516);
+        let t643 = mul_add(-t2, t642, t3 * t641);
+        let t644 = mul_add(-t5, t640, -t4 * t639);
+        let t645 = t643 - t636;
+        let t646 = t644 - t637;
+        let t647 = mul_add(t1, t646, t0 * t645);
+        let t648 = t634 - t641;
+        let t649 = t635 - t642;
+        let t650 = mul_add(t3, t649, t2 * t648);
+        let t651 = t644 - t637;
+        let t652 = t642 - t635;
+        let t653 = t245 - t127;
+        let t654 = t112 - t113;
+        let t655 = -t116;
+        let t656 = mul_add(-t6, t655, t7 * t654);
+        let t657 = mul_add(-t4, t126, t5 * t656);
+        let t658 = mul_add(t7, t655, t6 * t654);
+        let t659 = mul_add(-t2, t658, t3 * t657);
+        let t660 = mul_add(-t5, t126, -t4 * t656);
+        let t661 = t230 - t231;
+        let t662 = -t234;
+        let t663 = mul_add(-t6, t662, t7 * t661);
+        let t664 = mul_add(-t4, t244, t5 * t663);
+        let t665 = mul_add(t7, t662, t6 * t661);
+        let t666 = mul_add(-t2, t665, t3 * t664);
+        let t667 = mul_add(-t5, t244, -t4 * t663);
+        let t668 = t666 - t659;
+        let t669 = t667 - t660;
+        let t670 = mul_add(t1, t669, t0 * t668);
+        let t671 = t657 - t664;
+        let t672 = t658 - t665;
+        let t673 = mul_add(t3, t672, t2 * t671);
+        let t674 = t667 - t660;
+        let t675 = t665 - t658;
+        let t676 = t126 - t244;
+        let t677 = t8 * t143;
+        let t678 = mul_add(t9, t140, -t677);
+        let t679 = t9 * t143;
+        let t680 = t9 * t132;
+        let t681 = -t147;
+        let t682 = mul_add(t8, t140, t679);
+        let t683 = mul_add(p.d5, t147, -t8 * t132);
+        let t684 = mul_add(p.d5, t678, -t154);
+        let t685 = mul_add(-t7, t681, -t6 * t678);
+        let t686 = mul_add(-t6, t681, t7 * t678);
+        let t687 = mul_add(-t6, t684, t7 * t683);
+        let t688 = mul_add(-p.a5, t685, t680);
+        let t689 = mul_add(-t4, t682, t5 * t686);
+        let t690 = mul_add(t5, t682, t4 * t686);
+        let t691 = mul_add(p.d3, t685, mul_add(-t4, t688, t5 * t687));
+        let t692 = mul_add(-p.a5, t682, mul_add(t7, t684, t6 * t683));
+        let t693 = mul_add(-p.a4, t690, mul_add(p.d3, t689, t692));
+        let t694 = mul_add(-t2, t693, t3 * t691);
+        let t695 = mul_add(p.a4, t685, mul_add(-t5, t688, -t4 * t687));
+        let t696 = mul_add(-t8, t260, t9 * t257);
+        let t697 = t9 * t250;
+        let t698 = -t264;
+        let t699 = mul_add(t9, t260, t8 * t257);
+        let t700 = mul_add(p.d5, t264, -t8 * t250);
+        let t701 = mul_add(p.d5, t696, -t271);
+        let t702 = mul_add(-t7, t698, -t6 * t696);
+        let t703 = mul_add(-t6, t698, t7 * t696);
+        let t704 = mul_add(-t6, t701, t7 * t700);
+        let t705 = mul_add(-p.a5, t702, t697);
+        let t706 = mul_add(-t4, t699, t5 * t703);
+        let t707 = mul_add(t5, t699, t4 * t703);
+        let t708 = mul_add(p.d3, t702, mul_add(-t4, t705, t5 * t704));
+        let t709 = mul_add(-p.a5, t699, mul_add(t7, t701, t6 * t700));
+        let t710 = mul_add(-p.a4, t707, mul_add(p.d3, t706, t709));
+        let t711 = mul_add(-t2, t710, t3 * t708);
+        let t712 = mul_add(p.a4, t702, mul_add(-t5, t705, -t4 * t704));
+        let t713 = t711 - t694;
+        let t714 = t712 - t695;
+        let t715 = mul_add(t1, t714, t0 * t713);
+        let t716 = t691 - t708;
+        let t717 = t693 - t710;
+        let t718 = mul_add(t3, t717, t2 * t716);
+        let t719 = t712 - t695;
+        let t720 = t709 - t692;
+        let t721 = t680 - t697;
+        let t722 = t154 - t271;
+        let t723 = -t132;
+        let t724 = mul_add(-t8, t145, t9 * t142);
+        let t725 = t8 * t723;
+        let t726 = -t149;
+        let t727 = mul_add(t9, t145, t8 * t142);
+        let t728 = mul_add(p.d5, t149, t9 * t723);
+        let t729 = mul_add(p.d5, t724, t152);
+        let t730 = mul_add(-t7, t726, -t6 * t724);
+        let t731 = mul_add(-t6, t726, t7 * t724);
+        let t732 = mul_add(-t6, t729, t7 * t728);
+        let t733 = mul_add(-p.a5, t730, t725);
+        let t734 = mul_add(-t4, t727, t5 * t731);
+        let t735 = mul_add(t5, t727, t4 * t731);
+        let t736 = mul_add(p.d3, t730, mul_add(-t4, t733, t5 * t732));
+        let t737 = mul_add(-p.a5, t727, mul_add(t7, t729, t6 * t728));
+        let t738 = mul_add(-p.a4, t735, mul_add(p.d3, t734, t737));
+        let t739 = mul_add(-t2, t738, t3 * t736);
+        let t740 = mul_add(p.a4, t730, mul_add(-t5, t733, -t4 * t732));
+        let t741 = -t250;
+        let t742 = mul_add(-t8, t262, t9 * t259);
+        let t743 = t8 * t741;
+        let t744 = -t266;
+        let t745 = mul_add(t9, t262, t8 * t259);
+        let t746 = mul_add(p.d5, t266, t9 * t741);
+        let t747 = mul_add(p.d5, t742, t269);
+        let t748 = mul_add(-t7, t744, -t6 * t742);
+        let t749 = mul_add(-t6, t744, t7 * t742);
+        let t750 = mul_add(-t6, t747, t7 * t746);
+        let t751 = mul_add(-p.a5, t748, t743);
+        let t752 = mul_add(-t4, t745, t5 * t749);
+        let t753 = mul_add(t5, t745, t4 * t749);
+        let t754 = mul_add(p.d3, t748, mul_add(-t4, t751, t5 * t750));
+        let t755 = mul_add(-p.a5, t745, mul_add(t7, t747, t6 * t746));
+        let t756 = mul_add(-p.a4, t753, mul_add(p.d3, t752, t755));
+        let t757 = mul_add(-t2, t756, t3 * t754);
+        let t758 = mul_add(p.a4, t748, mul_add(-t5, t751, -t4 * t750));
+        let t759 = t757 - t739;
+        let t760 = t758 - t740;
+        let t761 = mul_add(t1, t760, t0 * t759);
+        let t762 = t736 - t754;
+        let t763 = t738 - t756;
+        let t764 = mul_add(t3, t763, t2 * t762);
+        let t765 = t758 - t740;
+        let t766 = t755 - t737;
+        let t767 = t725 - t743;
+        let t768 = t269 - t152;
+        let t769 = t146 * t8;
+        let t770 = t146 * t9;
+        let t771 = mul_add(t9, t136, -t769);
+        let t772 = mul_add(-t141, t6, t7 * t771);
+        let t773 = mul_add(t8, t136, t770);
+        let t774 = mul_add(-t4, t773, t5 * t772);
+        let t775 = mul_add(t141, t7, t6 * t771);
+        let t776 = mul_add(-t2, t775, t3 * t774);
+        let t777 = mul_add(-t5, t773, -t4 * t772);
+        let t778 = t263 * t8;
+        let t779 = t263 * t9;
+        let t780 = mul_add(t9, t253, -t778);
+        let t781 = mul_add(-t258, t6, t7 * t780);
+        let t782 = mul_add(t8, t253, t779);
+        let t783 = mul_add(-t4, t782, t5 * t781);
+        let t784 = mul_add(t258, t7, t6 * t780);
+        let t785 = mul_add(-t2, t784, t3 * t783);
+        let t786 = mul_add(-t5, t782, -t4 * t781);
+        let t787 = t785 - t776;
+        let t788 = t786 - t777;
+        let t789 = mul_add(t1, t788, t0 * t787);
+        let t790 = t774 - t783;
+        let t791 = t775 - t784;
+        let t792 = mul_add(t3, t791, t2 * t790);
+        let t793 = t786 - t777;
+        let t794 = t784 - t775;
+        let t795 = t773 - t782;
+        let t796 = t258 - t141;
+        let t797 = mul_add(t148, t9, t769);
+        let t798 = -t135;
+        let t799 = mul_add(-t6, t798, t7 * t797);
+        let t800 = mul_add(t148, t8, -t770);
+        let t801 = mul_add(-t4, t800, t5 * t799);
+        let t802 = mul_add(t7, t798, t6 * t797);
+        let t803 = mul_add(-t2, t802, t3 * t801);
+        let t804 = mul_add(-t5, t800, -t4 * t799);
+        let t805 = mul_add(t265, t9, t778);
+        let t806 = mul_add(-t6, t229, t7 * t805);
+        let t807 = mul_add(t265, t8, -t779);
+        let t808 = mul_add(-t4, t807, t5 * t806);
+        let t809 = mul_add(t7, t229, t6 * t805);
+        let t810 = mul_add(-t2, t809, t3 * t808);
+        let t811 = mul_add(-t5, t807, -t4 * t806);
+        let t812 = t810 - t803;
+        let t813 = t811 - t804;
+        let t814 = mul_add(t1, t813, t0 * t812);
+        let t815 = t801 - t808;
+        let t816 = t802 - t809;
+        let t817 = mul_add(t3, t816, t2 * t815);
+        let t818 = t811 - t804;
+        let t819 = t809 - t802;
+        let t820 = t800 - t807;
+        let t821 = t229 + t135;
+        let t822 = mul_add(-t8, t149, t9 * t681);
+        let t823 = t138 - t144;
+        let t824 = mul_add(-t6, t823, t7 * t822);
+        let t825 = mul_add(t9, t149, t8 * t681);
+        let t826 = mul_add(-t4, t825, t5 * t824);
+        let t827 = mul_add(t7, t823, t6 * t822);
+        let t828 = mul_add(-t2, t827, t3 * t826);
+        let t829 = mul_add(-t5, t825, -t4 * t824);
+        let t830 = mul_add(-t8, t266, t9 * t698);
+        let t831 = t255 - t261;
+        let t832 = mul_add(-t6, t831, t7 * t830);
+        let t833 = mul_add(t9, t266, t8 * t698);
+        let t834 = mul_add(-t4, t833, t5 * t832);
+        let t835 = mul_add(t7, t831, t6 * t830);
+        let t836 = mul_add(-t2, t835, t3 * t834);
+        let t837 = mul_add(-t5, t833, -t4 * t832);
+        let t838 = t836 - t828;
+        let t839 = t837 - t829;
+        let t840 = mul_add(t1, t839, t0 * t838);
+        let t841 = t826 - t834;
+        let t842 = t827 - t835;
+        let t843 = mul_add(t3, t842, t2 * t841);
+        let t844 = t837 - t829;
+        let t845 = t835 - t827;
+        let t846 = t825 - t833;
+        let t847 = t831 - t823;
+        let t848 = t139 - t144;
+        let t849 = mul_add(-t8, t848, t679);
+        let t850 = t148 - t136;
+        let t851 = mul_add(-t6, t850, t7 * t849);
+        let t852 = mul_add(t9, t848, t677);
+        let t853 = mul_add(-t4, t852, t5 * t851);
+        let t854 = mul_add(t7, t850, t6 * t849);
+        let t855 = mul_add(-t2, t854, t3 * t853);
+        let t856 = mul_add(-t5, t852, -t4 * t851);
+        let t857 = t260;
+        let t858 = t256 - t261;
+        let t859 = mul_add(-t8, t858, t9 * t857);
+        let t860 = t265 - t253;
+        let t861 = mul_add(-t6, t860, t7 * t859);
+        let t862 = mul_add(t9, t858, t8 * t857);
+        let t863 = mul_add(-t4, t862, t5 * t861);
+        let t864 = mul_add(t7, t860, t6 * t859);
+        let t865 = mul_add(-t2, t864, t3 * t863);
+        let t866 = mul_add(-t5, t862, -t4 * t861);
+        let t867 = t865 - t855;
+        let t868 = t866 - t856;
+        let t869 = mul_add(t1, t868, t0 * t867);
+        let t870 = t853 - t863;
+        let t871 = t854 - t864;
+        let t872 = mul_add(t3, t871, t2 * t870);
+        let t873 = t866 - t856;
+        let t874 = t864 - t854;
+        let t875 = t852 - t862;
+        let t876 = t860 - t850;
+        let t877 = t138 - t139;
+        let t878 = -t142;
+        let t879 = mul_add(-t8, t878, t9 * t877);
+        let t880 = -t146 - t137;
+        let t881 = mul_add(-t6, t880, t7 * t879);
+        let t882 = mul_add(t9, t878, t8 * t877);
+        let t883 = mul_add(-t4, t882, t5 * t881);
+        let t884 = mul_add(t7, t880, t6 * t879);
+        let t885 = mul_add(-t2, t884, t3 * t883);
+        let t886 = mul_add(-t5, t882, -t4 * t881);
+        let t887 = t255 - t256;
+        let t888 = -t259;
+        let t889 = mul_add(-t8, t888, t9 * t887);
+        let t890 = -t263 - t254;
+        let t891 = mul_add(-t6, t890, t7 * t889);
+        let t892 = mul_add(t9, t888, t8 * t887);
+        let t893 = mul_add(-t4, t892, t5 * t891);
+        let t894 = mul_add(t7, t890, t6 * t889);
+        let t895 = mul_add(-t2, t894, t3 * t893);
+        let t896 = mul_add(-t5, t892, -t4 * t891);
+        let t897 = t895 - t885;
+        let t898 = t896 - t886;
+        let t899 = mul_add(t1, t898, t0 * t897);
+        let t900 = t883 - t893;
+        let t901 = t884 - t894;
+        let t902 = mul_add(t3, t901, t2 * t900);
+        let t903 = t896 - t886;
+        let t904 = t894 - t884;
+        let t905 = t882 - t892;
+        let t906 = t890 - t880;
+        let t907 = t10 * t165;
+        let t908 = t11 * t165;
+        let t909 = mul_add(t10, t161, t908);
+        let t910 = mul_add(t11, t161, -t907);
+        let t911 = -t170;
+        let t912 = mul_add(t10, t153, -t11 * t156);
+        let t913 = mul_add(-p.a7, t909, t912);
+        let t914 = mul_add(-t8, t911, t9 * t910);
+        let t915 = -t909;
+        let t916 = mul_add(t9, t911, t8 * t910);
+        let t917 = mul_add(p.d5, t909, mul_add(-t8, t913, -t9 * t10 * t155));
+        let t918 = mul_add(p.a7, t170, -t11 * t155);
+        let t919 = mul_add(p.d5, t914, t918);
+        let t920 = mul_add(-t7, t915, -t6 * t914);
+        let t921 = mul_add(-t6, t915, t7 * t914);
+        let t922 = mul_add(-t6, t919, t7 * t917);
+        let t923 = mul_add(t9, t913, -t8 * t10 * t155);
+        let t924 = mul_add(-p.a5, t920, t923);
+        let t925 = mul_add(-t4, t916, t5 * t921);
+        let t926 = mul_add(t5, t916, t4 * t921);
+        let t927 = mul_add(p.d3, t920, mul_add(-t4, t924, t5 * t922));
+        let t928 = mul_add(-p.a5, t916, mul_add(t7, t919, t6 * t917));
+        let t929 = mul_add(-p.a4, t926, mul_add(p.d3, t925, t928));
+        let t930 = mul_add(-t2, t929, t3 * t927);
+        let t931 = mul_add(p.a4, t920, mul_add(-t5, t924, -t4 * t922));
+        let t932 = mul_add(t11, t281, t10 * t278);
+        let t933 = mul_add(-t10, t281, t11 * t278);
+        let t934 = -t286;
+        let t935 = mul_add(t10, t270, -t11 * t273);
+        let t936 = mul_add(-p.a7, t932, t935);
+        let t937 = mul_add(-t8, t934, t9 * t933);
+        let t938 = -t932;
+        let t939 = mul_add(t9, t934, t8 * t933);
+        let t940 = mul_add(p.d5, t932, mul_add(-t8, t936, -t9 * t10 * t272));
+        let t941 = mul_add(p.a7, t286, -t11 * t272);
+        let t942 = mul_add(p.d5, t937, t941);
+        let t943 = mul_add(-t7, t938, -t6 * t937);
+        let t944 = mul_add(-t6, t938, t7 * t937);
+        let t945 = mul_add(-t6, t942, t7 * t940);
+        let t946 = mul_add(t9, t936, -t8 * t10 * t272);
+        let t947 = mul_add(-p.a5, t943, t946);
+        let t948 = mul_add(-t4, t939, t5 * t944);
+        let t949 = mul_add(t5, t939, t4 * t944);
+        let t950 = mul_add(p.d3, t943, mul_add(-t4, t947, t5 * t945));
+        let t951 = mul_add(-p.a5, t939, mul_add(t7, t942, t6 * t940));
+        let t952 = mul_add(-p.a4, t949, mul_add(p.d3, t948, t951));
+        let t953 = mul_add(-t2, t952, t3 * t950);
+        let t954 = mul_add(p.a4, t943, mul_add(-t5, t947, -t4 * t945));
+        let t955 = t953 - t930;
+        let t956 = t954 - t931;
+        let t957 = mul_add(t1, t956, t0 * t955);
+        let t958 = t927 - t950;
+        let t959 = t929 - t952;
+        let t960 = mul_add(t3, t959, t2 * t958);
+        let t961 = t954 - t931;
+        let t962 = t951 - t928;
+        let t963 = t923 - t946;
+        let t964 = t941 - t918;
+        let t965 = t935 - t912;
+        let t966 = -t155;
+        let t967 = mul_add(t11, t167, t10 * t164);
+        let t968 = mul_add(-t10, t167, t11 * t164);
+        let t969 = -t172;
+        let t970 = mul_add(t10, t156, t11 * t153);
+        let t971 = mul_add(-p.a7, t967, t970);
+        let t972 = mul_add(-t8, t969, t9 * t968);
+        let t973 = -t967;
+        let t974 = mul_add(t9, t969, t8 * t968);
+        let t975 = mul_add(p.d5, t967, mul_add(-t8, t971, t9 * t11 * t966));
+        let t976 = mul_add(p.a7, t172, -t10 * t966);
+        let t977 = mul_add(p.d5, t972, t976);
+        let t978 = mul_add(-t7, t973, -t6 * t972);
+        let t979 = mul_add(-t6, t973, t7 * t972);
+        let t980 = mul_add(-t6, t977, t7 * t975);
+        let t981 = mul_add(t9, t971, t8 * t11 * t966);
+        let t982 = mul_add(-p.a5, t978, t981);
+        let t983 = mul_add(-t4, t974, t5 * t979);
+        let t984 = mul_add(t5, t974, t4 * t979);
+        let t985 = mul_add(p.d3, t978, mul_add(-t4, t982, t5 * t980));
+        let t986 = mul_add(-p.a5, t974, mul_add(t7, t977, t6 * t975));
+        let t987 = mul_add(-p.a4, t984, mul_add(p.d3, t983, t986));
+        let t988 = mul_add(-t2, t987, t3 * t985);
+        let t989 = mul_add(p.a4, t978, mul_add(-t5, t982, -t4 * t980));
+        let t990 = -t272;
+        let t991 = mul_add(t11, t283, t10 * t280);
+        let t992 = mul_add(-t10, t283, t11 * t280);
+        let t993 = -t288;
+        let t994 = mul_add(t10, t273, t11 * t270);
+        let t995 = mul_add(-p.a7, t991, t994);
+        let t996 = mul_add(-t8, t993, t9 * t992);
+        let t997 = -t991;
+        let t998 = mul_add(t9, t993, t8 * t992);
+        let t999 = mul_add(p.d5, t991, mul_add(-t8, t995, t9 * t11 * t990));
+        let t1000 = mul_add(p.a7, t288, -t10 * t990);
+        let t1001 = mul_add(p.d5, t996, t1000);
+        let t1002 = mul_add(-t7, t997, -t6 * t996);
+        let t1003 = mul_add(-t6, t997, t7 * t996);
+        let t1004 = mul_add(-t6, t1001, t7 * t999);
+        let t1005 = mul_add(t9, t995, t8 * t11 * t990);
+        let t1006 = mul_add(-p.a5, t1002, t1005);
+        let t1007 = mul_add(-t4, t998, t5 * t1003);
+        let t1008 = mul_add(t5, t998, t4 * t1003);
+        let t1009 = mul_add(p.d3, t1002, mul_add(-t4, t1006, t5 * t1004));
+        let t1010 = mul_add(-p.a5, t998, mul_add(t7, t1001, t6 * t999));
+        let t1011 = mul_add(-p.a4, t1008, mul_add(p.d3, t1007, t1010));
+        let t1012 = mul_add(-t2, t1011, t3 * t1009);
+        let t1013 = mul_add(p.a4, t1002, mul_add(-t5, t1006, -t4 * t1004));
+        let t1014 = t1012 - t988;
+        let t1015 = t1013 - t989;
+        let t1016 = mul_add(t1, t1015, t0 * t1014);
+        let t1017 = t985 - t1009;
+        let t1018 = t987 - t1011;
+        let t1019 = mul_add(t3, t1018, t2 * t1017);
+        let t1020 = t1013 - t989;
+        let t1021 = t1010 - t986;
+        let t1022 = t981 - t1005;
+        let t1023 = t1000 - t976;
+        let t1024 = t994 - t970;
+        let t1025 = t168 * t10;
+        let t1026 = t168 * t11;
+        let t1027 = mul_add(t11, t158, -t1025);
+        let t1028 = mul_add(-t162, t8, t9 * t1027);
+        let t1029 = mul_add(-t10, t158, -t1026);
+        let t1030 = mul_add(-t6, t1029, t7 * t1028);
+        let t1031 = mul_add(t162, t9, t8 * t1027);
+        let t1032 = mul_add(-t4, t1031, t5 * t1030);
+        let t1033 = mul_add(t7, t1029, t6 * t1028);
+        let t1034 = mul_add(-t2, t1033, t3 * t1032);
+        let t1035 = mul_add(-t5, t1031, -t4 * t1030);
+        let t1036 = t284 * t10;
+        let t1037 = t284 * t11;
+        let t1038 = mul_add(t11, t275, -t1036);
+        let t1039 = mul_add(-t279, t8, t9 * t1038);
+        let t1040 = mul_add(-t10, t275, -t1037);
+        let t1041 = mul_add(-t6, t1040, t7 * t1039);
+        let t1042 = mul_add(t279, t9, t8 * t1038);
+        let t1043 = mul_add(-t4, t1042, t5 * t1041);
+        let t1044 = mul_add(t7, t1040, t6 * t1039);
+        let t1045 = mul_add(-t2, t1044, t3 * t1043);
+        let t1046 = mul_add(-t5, t1042, -t4 * t1041);
+        let t1047 = t1045 - t1034;
+        let t1048 = t1046 - t1035;
+        let t1049 = mul_add(t1, t1048, t0 * t1047);
+        let t1050 = t1032 - t1043;
+        let t1051 = t1033 - t1044;
+        let t1052 = mul_add(t3, t1051, t2 * t1050);
+        let t1053 = t1046 - t1035;
+        let t1054 = t1044 - t1033;
+        let t1055 = t1031 - t1042;
+        let t1056 = t1040 - t1029;
+        let t1057 = t279 - t162;
+        let t1058 = mul_add(t171, t11, t1025);
+        let t1059 = t163;
+        let t1060 = mul_add(-t8, t1059, t9 * t1058);
+        let t1061 = mul_add(-t171, t10, t1026);
+        let t1062 = mul_add(-t6, t1061, t7 * t1060);
+        let t1063 = mul_add(t9, t1059, t8 * t1058);
+        let t1064 = mul_add(-t4, t1063, t5 * t1062);
+        let t1065 = mul_add(t7, t1061, t6 * t1060);
+        let t1066 = mul_add(-t2, t1065, t3 * t1064);
+        let t1067 = mul_add(-t5, t1063, -t4 * t1062);
+        let t1068 = mul_add(t287, t11, t1036);
+        let t1069 = mul_add(-t8, t254, t9 * t1068);
+        let t1070 = mul_add(-t287, t10, t1037);
+        let t1071 = mul_add(-t6, t1070, t7 * t1069);
+        let t1072 = mul_add(t9, t254, t8 * t1068);
+        let t1073 = mul_add(-t4, t1072, t5 * t1071);
+        let t1074 = mul_add(t7, t1070, t6 * t1069);
+        let t1075 = mul_add(-t2, t1074, t3 * t1073);
+        let t1076 = mul_add(-t5, t1072, -t4 * t1071);
+        let t1077 = t1075 - t1066;
+        let t1078 = t1076 - t1067;
+        let t1079 = mul_add(t1, t1078, t0 * t1077);
+        let t1080 = t1064 - t1073;
+        let t1081 = t1065 - t1074;
+        let t1082 = mul_add(t3, t1081, t2 * t1080);
+        let t1083 = t1076 - t1067;
+        let t1084 = t1074 - t1065;
+        let t1085 = t1063 - t1072;
+        let t1086 = t1070 - t1061;
+        let t1087 = t254 - t1059;
+        let t1088 = mul_add(-t10, t172, t11 * t911);
+        let t1089 = t159 - t166;
+        let t1090 = mul_add(-t8, t1089, t9 * t1088);
+        let t1091 = mul_add(-t11, t172, -t10 * t911);
+        let t1092 = mul_add(-t6, t1091, t7 * t1090);
+        let t1093 = mul_add(t9, t1089, t8 * t1088);
+        let t1094 = mul_add(-t4, t1093, t5 * t1092);
+        let t1095 = mul_add(t7, t1091, t6 * t1090);
+        let t1096 = mul_add(-t2, t1095, t3 * t1094);
+        let t1097 = mul_add(-t5, t1093, -t4 * t1092);
+        let t1098 = mul_add(-t10, t288, t11 * t934);
+        let t1099 = t276 - t282;
+        let t1100 = mul_add(-t8, t1099, t9 * t1098);
+        let t1101 = mul_add(-t11, t288, -t10 * t934);
+        let t1102 = mul_add(-t6, t1101, t7 * t1100);
+        let t1103 = mul_add(t9, t1099, t8 * t1098);
+        let t1104 = mul_add(-t4, t1103, t5 * t1102);
+        let t1105 = mul_add(t7, t1101, t6 * t1100);
+        let t1106 = mul_add(-t2, t1105, t3 * t1104);
+        let t1107 = mul_add(-t5, t1103, -t4 * t1102);
+        let t1108 = t1106 - t1096;
+        let t1109 = t1107 - t1097;
+        let t1110 = mul_add(t1, t1109, t0 * t1108);
+        let t1111 = t1094 - t1104;
+        let t1112 = t1095 - t1105;
+        let t1113 = mul_add(t3, t1112, t2 * t1111);
+        let t1114 = t1107 - t1097;
+        let t1115 = t1105 - t1095;
+        let t1116 = t1093 - t1103;
+        let t1117 = t1101 - t1091;
+        let t1118 = t1099 - t1089;
+        let t1119 = t160 - t166;
+        let t1120 = mul_add(-t10, t1119, t908);
+        let t1121 = t171 - t158;
+        let t1122 = mul_add(-t8, t1121, t9 * t1120);
+        let t1123 = mul_add(-t11, t1119, -t907);
+        let t1124 = mul_add(-t6, t1123, t7 * t1122);
+        let t1125 = mul_add(t9, t1121, t8 * t1120);
+        let t1126 = mul_add(-t4, t1125, t5 * t1124);
+        let t1127 = mul_add(t7, t1123, t6 * t1122);
+        let t1128 = mul_add(-t2, t1127, t3 * t1126);
+        let t1129 = mul_add(-t5, t1125, -t4 * t1124);
+        let t1130 = t281;
+        let t1131 = t277 - t282;
+        let t1132 = mul_add(-t10, t1131, t11 * t1130);
+        let t1133 = t287 - t275;
+        let t1134 = mul_add(-t8, t1133, t9 * t1132);
+        let t1135 = mul_add(-t11, t1131, -t10 * t1130);
+        let t1136 = mul_add(-t6, t1135, t7 * t1134);
+        let t1137 = mul_add(t9, t1133, t8 * t1132);
+        let t1138 = mul_add(-t4, t1137, t5 * t1136);
+        let t1139 = mul_add(t7, t1135, t6 * t1134);
+        let t1140 = mul_add(-t2, t1139, t3 * t1138);
+        let t1141 = mul_add(-t5, t1137, -t4 * t1136);
+        let t1142 = t1140 - t1128;
+        let t1143 = t1141 - t1129;
+        let t1144 = mul_add(t1, t1143, t0 * t1142);
+        let t1145 = t1126 - t1138;
+        let t1146 = t1127 - t1139;
+        let t1147 = mul_add(t3, t1146, t2 * t1145);
+        let t1148 = t1141 - t1129;
+        let t1149 = t1139 - t1127;
+        let t1150 = t1125 - t1137;
+        let t1151 = t1135 - t1123;
+        let t1152 = t1133 - t1121;
+        let t1153 = t159 - t160;
+        let t1154 = -t164;
+        let t1155 = mul_add(-t10, t1154, t11 * t1153);
+        let t1156 = t169 - t168;
+        let t1157 = mul_add(-t8, t1156, t9 * t1155);
+        let t1158 = mul_add(-t11, t1154, -t10 * t1153);
+        let t1159 = mul_add(-t6, t1158, t7 * t1157);
+        let t1160 = mul_add(t9, t1156, t8 * t1155);
+        let t1161 = mul_add(-t4, t1160, t5 * t1159);
+        let t1162 = mul_add(t7, t1158, t6 * t1157);
+        let t1163 = mul_add(-t2, t1162, t3 * t1161);
+        let t1164 = mul_add(-t5, t1160, -t4 * t1159);
+        let t1165 = t276 - t277;
+        let t1166 = -t280;
+        let t1167 = mul_add(-t10, t1166, t11 * t1165);
+        let t1168 = t285 - t284;
         let t1169 = mul_add(-t8, t1168, t9 * t1167);
-        let t1170 = mul_add(-t11, t1166, -t942);
+        let t1170 = mul_add(-t11, t1166, -t10 * t1165);
         let t1171 = mul_add(-t6, t1170, t7 * t1169);
         let t1172 = mul_add(t9, t1168, t8 * t1167);
         let t1173 = mul_add(-t4, t1172, t5 * t1171);
         let t1174 = mul_add(t7, t1170, t6 * t1169);
         let t1175 = mul_add(-t2, t1174, t3 * t1173);
         let t1176 = mul_add(-t5, t1172, -t4 * t1171);
-        let t1177 = t303 - t273;
-        let t1178 = t301 - t306;
-        let t1179 = mul_add(-t10, t1178, t11 * t1177);
-        let t1180 = t310 - t299;
-        let t1181 = mul_add(-t8, t1180, t9 * t1179);
-        let t1182 = mul_add(-t11, t1178, -t10 * t1177);
-        let t1183 = mul_add(-t6, t1182, t7 * t1181);
-        let t1184 = mul_add(t9, t1180, t8 * t1179);
-        let t1185 = mul_add(-t4, t1184, t5 * t1183);
-        let t1186 = mul_add(t7, t1182, t6 * t1181);
-        let t1187 = mul_add(-t2, t1186, t3 * t1185);
-        let t1188 = mul_add(-t5, t1184, -t4 * t1183);
-        let t1189 = t1187 - t1175;
-        let t1190 = t1188 - t1176;
-        let t1191 = mul_add(t1, t1190, t0 * t1189);
-        let t1192 = t1173 - t1185;
-        let t1193 = t1174 - t1186;
-        let t1194 = mul_add(t3, t1193, t2 * t1192);
-        let t1195 = t1188 - t1176;
-        let t1196 = t1186 - t1174;
-        let t1197 = t1172 - t1184;
-        let t1198 = t1182 - t1170;
-        let t1199 = t1180 - t1168;
-        let t1200 = t173 - t174;
-        let t1201 = -t177;
-        let t1202 = mul_add(-t10, t1201, t11 * t1200);
-        let t1203 = t162 - t161 + t163 - t181;
-        let t1204 = mul_add(-t8, t1203, t9 * t1202);
-        let t1205 = mul_add(-t11, t1201, -t10 * t1200);
-        let t1206 = mul_add(-t6, t1205, t7 * t1204);
-        let t1207 = mul_add(t9, t1203, t8 * t1202);
-        let t1208 = mul_add(-t4, t1207, t5 * t1206);
-        let t1209 = mul_add(t7, t1205, t6 * t1204);
-        let t1210 = mul_add(-t2, t1209, t3 * t1208);
-        let t1211 = mul_add(-t5, t1207, -t4 * t1206);
-        let t1212 = t300 - t301;
-        let t1213 = -t303 - t273;
-        let t1214 = mul_add(-t10, t1213, t11 * t1212);
-        let t1215 = t288 + t289 + t290 - t308;
-        let t1216 = mul_add(-t8, t1215, t9 * t1214);
-        let t1217 = mul_add(-t11, t1213, -t10 * t1212);
-        let t1218 = mul_add(-t6, t1217, t7 * t1216);
-        let t1219 = mul_add(t9, t1215, t8 * t1214);
-        let t1220 = mul_add(-t4, t1219, t5 * t1218);
-        let t1221 = mul_add(t7, t1217, t6 * t1216);
-        let t1222 = mul_add(-t2, t1221, t3 * t1220);
-        let t1223 = mul_add(-t5, t1219, -t4 * t1218);
-        let t1224 = t1222 - t1210;
-        let t1225 = t1223 - t1211;
-        let t1226 = mul_add(t1, t1225, t0 * t1224);
-        let t1227 = t1208 - t1220;
-        let t1228 = t1209 - t1221;
-        let t1229 = mul_add(t3, t1228, t2 * t1227);
-        let t1230 = t1223 - t1211;
-        let t1231 = t1221 - t1209;
-        let t1232 = t1207 - t1219;
-        let t1233 = t1217 - t1205;
-        let t1234 = t1215 - t1203;
+        let t1177 = t1175 - t1163;
+        let t1178 = t1176 - t1164;
+        let t1179 = mul_add(t1, t1178, t0 * t1177);
+        let t1180 = t1161 - t1173;
+        let t1181 = t1162 - t1174;
+        let t1182 = mul_add(t3, t1181, t2 * t1180);
+        let t1183 = t1176 - t1164;
+        let t1184 = t1174 - t1162;
+        let t1185 = t1160 - t1172;
+        let t1186 = t1170 - t1158;
+        let t1187 = t1168 - t1156;
         *out = SMatrix::zeros();
         out[(0, 0)] = qdd[0];
-        out[(0, 3)] = t314;
-        out[(0, 5)] = t318;
-        out[(0, 6)] = t323;
-        out[(0, 7)] = t329;
-        out[(0, 10)] = t338;
-        out[(0, 11)] = t348;
-        out[(0, 12)] = t360;
-        out[(0, 13)] = t371;
-        out[(0, 14)] = t386;
-        out[(0, 15)] = t407;
-        out[(0, 16)] = t429;
-        out[(0, 17)] = t447;
-        out[(0, 18)] = t462;
-        out[(0, 19)] = t480;
-        out[(0, 20)] = t499;
-        out[(0, 21)] = t519;
-        out[(0, 22)] = t555;
-        out[(0, 23)] = t586;
-        out[(0, 24)] = t609;
-        out[(0, 25)] = t628;
-        out[(0, 26)] = t651;
-        out[(0, 27)] = t674;
-        out[(0, 28)] = t697;
-        out[(0, 29)] = t746;
-        out[(0, 30)] = t796;
-        out[(0, 31)] = t824;
-        out[(0, 32)] = t849;
-        out[(0, 33)] = t875;
-        out[(0, 34)] = t904;
-        out[(0, 35)] = t934;
-        out[(0, 36)] = t998;
-        out[(0, 37)] = t1063;
-        out[(0, 38)] = t1096;
-        out[(0, 39)] = t1126;
-        out[(0, 40)] = t1157;
-        out[(0, 41)] = t1191;
-        out[(0, 42)] = t1226;
+        out[(0, 3)] = t291;
+        out[(0, 5)] = t295;
+        out[(0, 6)] = t300;
+        out[(0, 7)] = t306;
+        out[(0, 10)] = t315;
+        out[(0, 11)] = t325;
+        out[(0, 12)] = t337;
+        out[(0, 13)] = t348;
+        out[(0, 14)] = t363;
+        out[(0, 15)] = t384;
+        out[(0, 16)] = t406;
+        out[(0, 17)] = t424;
+        out[(0, 18)] = t439;
+        out[(0, 19)] = t457;
+        out[(0, 20)] = t476;
+        out[(0, 21)] = t496;
+        out[(0, 22)] = t530;
+        out[(0, 23)] = t559;
+        out[(0, 24)] = t582;
+        out[(0, 25)] = t601;
+        out[(0, 26)] = t624;
+        out[(0, 27)] = t647;
+        out[(0, 28)] = t670;
+        out[(0, 29)] = t715;
+        out[(0, 30)] = t761;
+        out[(0, 31)] = t789;
+        out[(0, 32)] = t814;
+        out[(0, 33)] = t840;
+        out[(0, 34)] = t869;
+        out[(0, 35)] = t899;
+        out[(0, 36)] = t957;
+        out[(0, 37)] = t1016;
+        out[(0, 38)] = t1049;
+        out[(0, 39)] = t1079;
+        out[(0, 40)] = t1110;
+        out[(0, 41)] = t1144;
+        out[(0, 42)] = t1179;
         out[(1, 1)] = t16;
         out[(1, 2)] = t20;
-        out[(1, 3)] = t315;
+        out[(1, 3)] = t292;
         out[(1, 4)] = qdd[1];
-        out[(1, 5)] = t319;
+        out[(1, 5)] = t296;
         out[(1, 6)] = t13;
         out[(1, 7)] = t15;
-        out[(1, 8)] = t331;
-        out[(1, 9)] = t330;
-        out[(1, 10)] = t342;
-        out[(1, 11)] = t350;
-        out[(1, 12)] = t363;
-        out[(1, 13)] = t374;
-        out[(1, 14)] = t389;
-        out[(1, 15)] = t410;
-        out[(1, 16)] = t432;
-        out[(1, 17)] = t450;
-        out[(1, 18)] = t465;
-        out[(1, 19)] = t483;
-        out[(1, 20)] = t502;
-        out[(1, 21)] = t522;
-        out[(1, 22)] = t558;
-        out[(1, 23)] = t589;
-        out[(1, 24)] = t612;
-        out[(1, 25)] = t631;
-        out[(1, 26)] = t654;
-        out[(1, 27)] = t677;
-        out[(1, 28)] = t700;
-        out[(1, 29)] = t749;
-        out[(1, 30)] = t799;
-        out[(1, 31)] = t827;
-        out[(1, 32)] = t852;
-        out[(1, 33)] = t878;
-        out[(1, 34)] = t907;
-        out[(1, 35)] = t937;
-        out[(1, 36)] = t1001;
-        out[(1, 37)] = t1066;
-        out[(1, 38)] = t1099;
-        out[(1, 39)] = t1129;
-        out[(1, 40)] = t1160;
-        out[(1, 41)] = t1194;
-        out[(1, 42)] = t1229;
+        out[(1, 8)] = t308;
+        out[(1, 9)] = t307;
+        out[(1, 10)] = t319;
+        out[(1, 11)] = t327;
+        out[(1, 12)] = t340;
+        out[(1, 13)] = t351;
+        out[(1, 14)] = t366;
+        out[(1, 15)] = t387;
+        out[(1, 16)] = t409;
+        out[(1, 17)] = t427;
+        out[(1, 18)] = t442;
+        out[(1, 19)] = t460;
+        out[(1, 20)] = t479;
+        out[(1, 21)] = t499;
+        out[(1, 22)] = t533;
+        out[(1, 23)] = t562;
+        out[(1, 24)] = t585;
+        out[(1, 25)] = t604;
+        out[(1, 26)] = t627;
+        out[(1, 27)] = t650;
+        out[(1, 28)] = t673;
+        out[(1, 29)] = t718;
+        out[(1, 30)] = t764;
+        out[(1, 31)] = t792;
+        out[(1, 32)] = t817;
+        out[(1, 33)] = t843;
+        out[(1, 34)] = t872;
+        out[(1, 35)] = t902;
+        out[(1, 36)] = t960;
+        out[(1, 37)] = t1019;
+        out[(1, 38)] = t1052;
+        out[(1, 39)] = t1082;
+        out[(1, 40)] = t1113;
+        out[(1, 41)] = t1147;
+        out[(1, 42)] = t1182;
         out[(2, 8)] = t19;
-        out[(2, 9)] = t312;
-        out[(2, 10)] = t343;
-        out[(2, 11)] = t351;
-        out[(2, 12)] = t364;
-        out[(2, 13)] = t375;
-        out[(2, 14)] = t390;
-        out[(2, 15)] = t411;
-        out[(2, 16)] = t433;
-        out[(2, 17)] = t451;
-        out[(2, 18)] = t466;
-        out[(2, 19)] = t484;
-        out[(2, 20)] = t503;
-        out[(2, 21)] = t523;
-        out[(2, 22)] = t559;
-        out[(2, 23)] = t590;
-        out[(2, 24)] = t613;
-        out[(2, 25)] = t632;
-        out[(2, 26)] = t655;
-        out[(2, 27)] = t678;
-        out[(2, 28)] = t701;
-        out[(2, 29)] = t750;
-        out[(2, 30)] = t800;
-        out[(2, 31)] = t828;
-        out[(2, 32)] = t853;
-        out[(2, 33)] = t879;
-        out[(2, 34)] = t908;
-        out[(2, 35)] = t938;
-        out[(2, 36)] = t1002;
-        out[(2, 37)] = t1067;
-        out[(2, 38)] = t1100;
-        out[(2, 39)] = t1130;
-        out[(2, 40)] = t1161;
-        out[(2, 41)] = t1195;
-        out[(2, 42)] = t1230;
-        out[(3, 15)] = t412;
-        out[(3, 16)] = t434;
-        out[(3, 17)] = t452;
-        out[(3, 18)] = t467;
-        out[(3, 19)] = t485;
-        out[(3, 20)] = t504;
-        out[(3, 21)] = t524;
-        out[(3, 22)] = t560;
-        out[(3, 23)] = t591;
-        out[(3, 24)] = t614;
-        out[(3, 25)] = t633;
-        out[(3, 26)] = t656;
-        out[(3, 27)] = t679;
-        out[(3, 28)] = t702;
-        out[(3, 29)] = t751;
-        out[(3, 30)] = t801;
-        out[(3, 31)] = t829;
-        out[(3, 32)] = t854;
-        out[(3, 33)] = t880;
-        out[(3, 34)] = t909;
-        out[(3, 35)] = t939;
-        out[(3, 36)] = t1003;
-        out[(3, 37)] = t1068;
-        out[(3, 38)] = t1101;
-        out[(3, 39)] = t1131;
-        out[(3, 40)] = t1162;
-        out[(3, 41)] = t1196;
-        out[(3, 42)] = t1231;
-        out[(4, 22)] = t561;
-        out[(4, 23)] = t592;
-        out[(4, 24)] = t615;
-        out[(4, 25)] = t634;
-        out[(4, 26)] = t657;
-        out[(4, 27)] = t680;
-        out[(4, 28)] = t703;
-        out[(4, 29)] = t752;
-        out[(4, 30)] = t802;
-        out[(4, 31)] = t830;
-        out[(4, 32)] = t855;
-        out[(4, 33)] = t881;
-        out[(4, 34)] = t910;
-        out[(4, 35)] = t940;
-        out[(4, 36)] = t1004;
-        out[(4, 37)] = t1069;
-        out[(4, 38)] = t1102;
-        out[(4, 39)] = t1132;
-        out[(4, 40)] = t1163;
-        out[(4, 41)] = t1197;
-        out[(4, 42)] = t1232;
-        out[(5, 29)] = t753;
-        out[(5, 30)] = t803;
-        out[(5, 31)] = t831;
-        out[(5, 32)] = t856;
-        out[(5, 33)] = t882;
-        out[(5, 34)] = t911;
-        out[(5, 35)] = t941;
-        out[(5, 36)] = t1005;
-        out[(5, 37)] = t1070;
-        out[(5, 38)] = t1103;
-        out[(5, 39)] = t1133;
-        out[(5, 40)] = t1164;
-        out[(5, 41)] = t1198;
-        out[(5, 42)] = t1233;
-        out[(6, 36)] = t1006;
-        out[(6, 37)] = t1071;
-        out[(6, 38)] = t1104;
-        out[(6, 39)] = t1134;
-        out[(6, 40)] = t1165;
-        out[(6, 41)] = t1199;
-        out[(6, 42)] = t1234;
+        out[(2, 9)] = t289;
+        out[(2, 10)] = t320;
+        out[(2, 11)] = t328;
+        out[(2, 12)] = t341;
+        out[(2, 13)] = t352;
+        out[(2, 14)] = t367;
+        out[(2, 15)] = t388;
+        out[(2, 16)] = t410;
+        out[(2, 17)] = t428;
+        out[(2, 18)] = t443;
+        out[(2, 19)] = t461;
+        out[(2, 20)] = t480;
+        out[(2, 21)] = t500;
+        out[(2, 22)] = t534;
+        out[(2, 23)] = t563;
+        out[(2, 24)] = t586;
+        out[(2, 25)] = t605;
+        out[(2, 26)] = t628;
+        out[(2, 27)] = t651;
+        out[(2, 28)] = t674;
+        out[(2, 29)] = t719;
+        out[(2, 30)] = t765;
+        out[(2, 31)] = t793;
+        out[(2, 32)] = t818;
+        out[(2, 33)] = t844;
+        out[(2, 34)] = t873;
+        out[(2, 35)] = t903;
+        out[(2, 36)] = t961;
+        out[(2, 37)] = t1020;
+        out[(2, 38)] = t1053;
+        out[(2, 39)] = t1083;
+        out[(2, 40)] = t1114;
+        out[(2, 41)] = t1148;
+        out[(2, 42)] = t1183;
+        out[(3, 15)] = t389;
+        out[(3, 16)] = t411;
+        out[(3, 17)] = t429;
+        out[(3, 18)] = t444;
+        out[(3, 19)] = t462;
+        out[(3, 20)] = t481;
+        out[(3, 21)] = t501;
+        out[(3, 22)] = t535;
+        out[(3, 23)] = t564;
+        out[(3, 24)] = t587;
+        out[(3, 25)] = t606;
+        out[(3, 26)] = t629;
+        out[(3, 27)] = t652;
+        out[(3, 28)] = t675;
+        out[(3, 29)] = t720;
+        out[(3, 30)] = t766;
+        out[(3, 31)] = t794;
+        out[(3, 32)] = t819;
+        out[(3, 33)] = t845;
+        out[(3, 34)] = t874;
+        out[(3, 35)] = t904;
+        out[(3, 36)] = t962;
+        out[(3, 37)] = t1021;
+        out[(3, 38)] = t1054;
+        out[(3, 39)] = t1084;
+        out[(3, 40)] = t1115;
+        out[(3, 41)] = t1149;
+        out[(3, 42)] = t1184;
+        out[(4, 22)] = t536;
+        out[(4, 23)] = t565;
+        out[(4, 24)] = t588;
+        out[(4, 25)] = t607;
+        out[(4, 26)] = t630;
+        out[(4, 27)] = t653;
+        out[(4, 28)] = t676;
+        out[(4, 29)] = t721;
+        out[(4, 30)] = t767;
+        out[(4, 31)] = t795;
+        out[(4, 32)] = t820;
+        out[(4, 33)] = t846;
+        out[(4, 34)] = t875;
+        out[(4, 35)] = t905;
+        out[(4, 36)] = t963;
+        out[(4, 37)] = t1022;
+        out[(4, 38)] = t1055;
+        out[(4, 39)] = t1085;
+        out[(4, 40)] = t1116;
+        out[(4, 41)] = t1150;
+        out[(4, 42)] = t1185;
+        out[(5, 29)] = t722;
+        out[(5, 30)] = t768;
+        out[(5, 31)] = t796;
+        out[(5, 32)] = t821;
+        out[(5, 33)] = t847;
+        out[(5, 34)] = t876;
+        out[(5, 35)] = t906;
+        out[(5, 36)] = t964;
+        out[(5, 37)] = t1023;
+        out[(5, 38)] = t1056;
+        out[(5, 39)] = t1086;
+        out[(5, 40)] = t1117;
+        out[(5, 41)] = t1151;
+        out[(5, 42)] = t1186;
+        out[(6, 36)] = t965;
+        out[(6, 37)] = t1024;
+        out[(6, 38)] = t1057;
+        out[(6, 39)] = t1087;
+        out[(6, 40)] = t1118;
+        out[(6, 41)] = t1152;
+        out[(6, 42)] = t1187;
     }
 }

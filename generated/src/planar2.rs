@@ -94,10 +94,10 @@ fn prepare(p: &Planar2Params) -> [f64; 15] {
     let t9 = 2.0 * t8;
     let t10 = 9.81 * t1;
     let t11 = 9.81 * t4;
-    let t12 = -2.0 * t8;
-    let t13 = -t8;
-    let t14 = 0.5 * t7;
-    let t15 = 0.5 * t2;
+    let t12 = 0.5 * t7;
+    let t13 = 0.5 * t2;
+    let t14 = -2.0 * t8;
+    let t15 = -t8;
     let t16 = -p.l1;
     let t17 = -p.l2;
     [t1, t8, t4, t9, t6, t2, t10, t7, t11, t12, t13, t14, t15, t16, t17]
@@ -196,8 +196,8 @@ impl Dynamics<2> for Planar2 {
         let prepared = &self.prepared;
         let t0 = cos(q[1]);
         let t1 = qd[0] + qd[1];
-        let t2 = mul_add(qd[0], prepared[11], t0 * t1 * prepared[1]);
-        let t3 = mul_add(qd[0], t2, t1 * t1 * prepared[12]);
+        let t2 = mul_add(qd[0], prepared[9], t0 * t1 * prepared[1]);
+        let t3 = mul_add(qd[0], t2, t1 * t1 * prepared[10]);
         t3
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
@@ -221,8 +221,8 @@ impl MassMatrixDot<2> for Planar2 {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[9];
-        let t2 = qd[1] * t0 * prepared[10];
+        let t1 = qd[1] * t0 * prepared[11];
+        let t2 = qd[1] * t0 * prepared[12];
         out[(0, 0)] = t1;
         out[(1, 0)] = t2;
         out[(0, 1)] = t2;
@@ -239,7 +239,7 @@ impl CoriolisMatrix<2> for Planar2 {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[10];
+        let t1 = qd[1] * t0 * prepared[12];
         let t2 = qd[0] * t0 * prepared[1];
         let t3 = mul_add(-qd[1], t0 * prepared[1], -t2);
         out[(0, 0)] = t1;
@@ -267,7 +267,7 @@ impl CoriolisMatrix<2> for Planar2 {
         let t9 = mul_add(t3, prepared[1], prepared[5]);
         let t10 = t6 * prepared[0];
         let t11 = mul_add(-t4, prepared[6], 9.81 * t1 * t7);
-        let t12 = qd[1] * t2 * prepared[10];
+        let t12 = qd[1] * t2 * prepared[12];
         let t13 = qd[0] * t2 * prepared[1];
         let t14 = mul_add(-qd[1], t2 * prepared[1], -t13);
         m[(0, 0)] = t8;

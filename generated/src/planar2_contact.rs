@@ -79,10 +79,10 @@ fn prepare(p: &Planar2ContactParams) -> [f64; 12] {
     let t6 = t4;
     let t7 = t0 * p.l1;
     let t8 = 2.0 * t7;
-    let t9 = -2.0 * t7;
-    let t10 = -t7;
-    let t11 = 0.5 * t6;
-    let t12 = 0.5 * t1;
+    let t9 = 0.5 * t6;
+    let t10 = 0.5 * t1;
+    let t11 = -2.0 * t7;
+    let t12 = -t7;
     let t13 = -p.l1;
     let t14 = -p.l2;
     [t7, t8, t5, t1, t0, t6, t9, t10, t11, t12, t13, t14]
@@ -158,8 +158,8 @@ impl Dynamics<2> for Planar2Contact {
         let prepared = &self.prepared;
         let t0 = cos(q[1]);
         let t1 = qd[0] + qd[1];
-        let t2 = mul_add(qd[0], prepared[8], t0 * t1 * prepared[0]);
-        let t3 = mul_add(qd[0], t2, t1 * t1 * prepared[9]);
+        let t2 = mul_add(qd[0], prepared[6], t0 * t1 * prepared[0]);
+        let t3 = mul_add(qd[0], t2, t1 * t1 * prepared[7]);
         t3
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
@@ -178,8 +178,8 @@ impl MassMatrixDot<2> for Planar2Contact {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[6];
-        let t2 = qd[1] * t0 * prepared[7];
+        let t1 = qd[1] * t0 * prepared[8];
+        let t2 = qd[1] * t0 * prepared[9];
         out[(0, 0)] = t1;
         out[(1, 0)] = t2;
         out[(0, 1)] = t2;
@@ -196,7 +196,7 @@ impl CoriolisMatrix<2> for Planar2Contact {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[7];
+        let t1 = qd[1] * t0 * prepared[9];
         let t2 = qd[0] * t0 * prepared[0];
         let t3 = mul_add(-qd[1], t0 * prepared[0], -t2);
         out[(0, 0)] = t1;
@@ -217,7 +217,7 @@ impl CoriolisMatrix<2> for Planar2Contact {
         let (t0, t1) = sin_cos(q[1]);
         let t2 = mul_add(t1, prepared[1], prepared[2]);
         let t3 = mul_add(t1, prepared[0], prepared[3]);
-        let t4 = qd[1] * t0 * prepared[7];
+        let t4 = qd[1] * t0 * prepared[9];
         let t5 = qd[0] * t0 * prepared[0];
         let t6 = mul_add(-qd[1], t0 * prepared[0], -t5);
         m[(0, 0)] = t2;

@@ -93,60 +93,60 @@ fn prepare(p: &QuickReturnParams) -> [f64; 30] {
     let t5 = 0.5 * p.s;
     let t6 = mul_add(t0, p.m2, 0.3333333333333333 * t1);
     let t7 = 0.3333333333333333 * t4 * p.m2;
-    let t8 = t0 * p.mc;
-    let t9 = -2.0 * t8;
-    let t10 = t4 * p.mc;
-    let t11 = 2.0 * t10;
+    let t8 = abs(p.s);
+    let t9 = atan2(p.s, 0.0);
+    let t10 = -p.r;
+    let t11 = -p.l;
     let t12 = p.l * p.s;
     let t13 = 0.5 * t12;
-    let t14 = t12 * p.mc;
-    let t15 = -t8;
-    let t16 = abs(p.s);
-    let t17 = atan2(p.s, 0.0);
-    let t18 = -p.r;
-    let t19 = -p.l;
-    let t20 = 0.16666666666666666 * t1;
-    let t21 = 0.041666666666666664 * t4 * p.m2;
-    let t22 = 0.16666666666666666 * t2 * p.m3;
-    let t23 = 0.5 * p.m2;
-    let t24 = 0.5 * p.mc;
+    let t14 = t0 * p.mc;
+    let t15 = t12 * p.mc;
+    let t16 = t4 * p.mc;
+    let t17 = 0.16666666666666666 * t1;
+    let t18 = 0.041666666666666664 * t4 * p.m2;
+    let t19 = 0.16666666666666666 * t2 * p.m3;
+    let t20 = 0.5 * p.m2;
+    let t21 = 0.5 * p.mc;
+    let t22 = -2.0 * t14;
+    let t23 = 2.0 * t16;
+    let t24 = -t14;
     let t25 = -p.s;
-    let t26 = p.l / t16;
+    let t26 = p.l / t8;
     let t27 = p.l * p.p_cut;
     let t28 = p.s * p.p_cut;
-    let t29 = t8 * p.s;
-    let t30 = t14 * p.s;
+    let t29 = t14 * p.s;
+    let t30 = t15 * p.s;
     [
         t0,
-        t18,
+        t10,
         t2,
-        t19,
+        t11,
         t13,
         t5,
-        t8,
-        t6,
         t14,
-        t10,
+        t6,
+        t15,
+        t16,
         t7,
+        t17,
+        t18,
+        t19,
         t20,
         t21,
         t22,
         t23,
         t24,
-        t9,
-        t11,
-        t15,
         t3,
         t4,
         t25,
         t12,
         t26,
-        t17,
+        t9,
         t27,
         t28,
         t29,
         t30,
-        t16,
+        t8,
     ]
 }
 impl Mechanism<3> for QuickReturn {
@@ -681,7 +681,7 @@ impl ReducedMap<3, 1> for QuickReturn {
         let t15 = sqrt(t14);
         let t16 = t12 * t15;
         let t17 = t4 * t9 * t13 * prepared[21];
-        let t18 = t0 * prepared[3] * t9 * t13;
+        let t18 = t0 * t9 * t13 * prepared[3];
         let (det, scale) = (t10, t16);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {

@@ -85,40 +85,42 @@ fn prepare(p: &SliderCrankParams) -> [f64; 29] {
     let t3 = 0.5 * p.l;
     let t4 = 0.3333333333333333 * t2 * p.m2;
     let t5 = mul_add(t0, p.m2, 0.5 * t1);
-    let t6 = t2 * p.mb;
-    let t7 = 2.0 * t6;
-    let t8 = t0 * p.mb;
-    let t9 = 2.0 * t8;
-    let t10 = p.r * p.l;
-    let t11 = 0.5 * t10;
-    let t12 = t10 * p.mb;
-    let t13 = -p.l;
-    let t14 = abs(p.l);
-    let t15 = atan2(t13, 0.0);
-    let t16 = 0.041666666666666664 * t2 * p.m2;
-    let t17 = 0.25 * t1;
-    let t18 = 0.5 * p.m2;
-    let t19 = 0.5 * p.mb;
-    let t20 = 9.81 * p.m2;
-    let t21 = -4.905 * p.m2 * p.l;
-    let t22 = 9.81 * p.m2 * p.r;
+    let t6 = -p.l;
+    let t7 = abs(p.l);
+    let t8 = atan2(t6, 0.0);
+    let t9 = p.r * p.l;
+    let t10 = 0.5 * t9;
+    let t11 = t2 * p.mb;
+    let t12 = t9 * p.mb;
+    let t13 = t0 * p.mb;
+    let t14 = 0.041666666666666664 * t2 * p.m2;
+    let t15 = 0.25 * t1;
+    let t16 = 0.5 * p.m2;
+    let t17 = 0.5 * p.mb;
+    let t18 = 9.81 * p.m2;
+    let t19 = -4.905 * p.m2 * p.l;
+    let t20 = 9.81 * p.m2 * p.r;
+    let t21 = 2.0 * t11;
+    let t22 = 2.0 * t13;
     let t23 = 4.905 * p.m2 * p.l;
     let t24 = -p.r;
-    let t25 = -(p.r / t14);
+    let t25 = -(p.r / t7);
     let t26 = -(p.l * p.fe);
     let t27 = -(p.r * p.fe);
     let t28 = t12 * p.l;
-    let t29 = 4.905 * t10 * p.m2;
+    let t29 = 4.905 * t9 * p.m2;
     [
         t3,
         t2,
-        t11,
+        t10,
         t0,
-        t6,
+        t11,
         t4,
         t12,
-        t8,
+        t13,
         t5,
+        t14,
+        t15,
         t16,
         t17,
         t18,
@@ -126,19 +128,17 @@ fn prepare(p: &SliderCrankParams) -> [f64; 29] {
         t20,
         t21,
         t22,
-        t7,
-        t9,
         t23,
-        t13,
+        t6,
         t24,
-        t10,
+        t9,
         t25,
-        t15,
+        t8,
         t26,
         t27,
         t28,
         t29,
-        t14,
+        t7,
     ]
 }
 impl Mechanism<2> for SliderCrank {

@@ -117,61 +117,65 @@ fn prepare(p: &ToggleParams) -> [f64; 46] {
     let t11 = 0.5 * p.r5;
     let t12 = 0.3333333333333333 * t10 * p.m5;
     let t13 = mul_add(t1, p.m5, mul_add(t0, p.m3, 0.5 * t6));
-    let t14 = t10 * p.mc;
-    let t15 = 2.0 * t14;
-    let t16 = t7 * p.mb;
-    let t17 = 2.0 * t16;
-    let t18 = 0.5 * p.r4 * p.r5;
-    let t19 = p.r4 * p.r5 * p.mc;
-    let t20 = 0.5 * p.r1 * p.r3;
+    let t14 = abs(p.r3);
+    let t15 = atan2(p.r3, 0.0);
+    let t16 = abs(p.r5);
+    let t17 = atan2(p.r5, 0.0);
+    let t18 = 0.5 * p.r1 * p.r3;
+    let t19 = 0.5 * p.r4 * p.r5;
+    let t20 = t7 * p.mb;
     let t21 = p.r1 * p.r3 * p.mb;
     let t22 = t0 * p.mb;
-    let t23 = 2.0 * t22;
-    let t24 = t1 * p.mc;
-    let t25 = 2.0 * t24;
-    let t26 = abs(p.r3);
-    let t27 = atan2(p.r3, 0.0);
-    let t28 = abs(p.r5);
-    let t29 = atan2(p.r5, 0.0);
-    let t30 = 0.041666666666666664 * t10 * p.m5;
-    let t31 = 0.041666666666666664 * t7 * p.m3;
-    let t32 = 0.25 * t6;
-    let t33 = 0.5 * p.m3;
-    let t34 = 0.5 * p.m5;
-    let t35 = 0.5 * p.mb;
-    let t36 = 0.5 * p.mc;
+    let t23 = t10 * p.mc;
+    let t24 = p.r4 * p.r5 * p.mc;
+    let t25 = t1 * p.mc;
+    let t26 = 0.041666666666666664 * t10 * p.m5;
+    let t27 = 0.041666666666666664 * t7 * p.m3;
+    let t28 = 0.25 * t6;
+    let t29 = 0.5 * p.m3;
+    let t30 = 0.5 * p.m5;
+    let t31 = 0.5 * p.mb;
+    let t32 = 0.5 * p.mc;
+    let t33 = 2.0 * t22;
+    let t34 = 2.0 * t25;
+    let t35 = 2.0 * t23;
+    let t36 = 2.0 * t20;
     let t37 = -p.f - p.h;
     let t38 = -(p.r3 * p.r5);
     let t39 = p.r3 * p.r4;
     let t40 = p.r1 * p.r5;
     let t41 = t7 * p.r4 * p.r5;
     let t42 = t40 * p.r3 * p.r5;
-    let t43 = -(1.0 / t26);
-    let t44 = -(1.0 / t28);
+    let t43 = -(1.0 / t14);
+    let t44 = -(1.0 / t16);
     let t45 = 1.0 / p.v_s;
     let t46 = p.r3 * p.mb * p.mu * p.g0;
     let t47 = p.r1 * p.mb * p.mu * p.g0;
-    let t48 = t19 * p.r3 * p.r5;
+    let t48 = t24 * p.r3 * p.r5;
     let t49 = t21 * p.r3 * p.r5;
     [
         t4,
         t7,
-        t20,
+        t18,
         t0,
         t8,
         t10,
-        t18,
+        t19,
         t1,
         t11,
-        t16,
+        t20,
         t9,
         t21,
         t22,
-        t14,
+        t23,
         t12,
-        t19,
         t24,
+        t25,
         t13,
+        t26,
+        t27,
+        t28,
+        t29,
         t30,
         t31,
         t32,
@@ -179,10 +183,6 @@ fn prepare(p: &ToggleParams) -> [f64; 46] {
         t34,
         t35,
         t36,
-        t23,
-        t25,
-        t15,
-        t17,
         t37,
         t38,
         t39,
@@ -190,16 +190,16 @@ fn prepare(p: &ToggleParams) -> [f64; 46] {
         t41,
         t42,
         t43,
-        t27,
+        t15,
         t44,
-        t29,
+        t17,
         t45,
         t46,
         t47,
         t48,
         t49,
-        t26,
-        t28,
+        t14,
+        t16,
     ]
 }
 impl Mechanism<3> for Toggle {
@@ -1159,11 +1159,11 @@ impl Constraints<3, 2> for Toggle {
         let t0 = sin(q[2]);
         let t1 = sin(q[1]);
         let t2 = sin(q[0]);
-        let t3 = q[2] + prepared[0];
-        let t4 = sin(t3);
-        let t5 = mul_add(p.r3, t1, mul_add(p.r1, t0, -p.f));
-        let t6 = mul_add(p.r4, t4, mul_add(p.r5, t2, prepared[29]));
-        out[0] = t5;
+        let t3 = mul_add(p.r3, t1, mul_add(p.r1, t0, -p.f));
+        let t4 = q[2] + prepared[0];
+        let t5 = sin(t4);
+        let t6 = mul_add(p.r4, t5, mul_add(p.r5, t2, prepared[29]));
+        out[0] = t3;
         out[1] = t6;
     }
     /// `Φ_Q = ∂Φ/∂Q`.
@@ -1202,11 +1202,11 @@ impl Constraints<3, 2> for Toggle {
         let t0 = sin(q[2]);
         let t1 = sin(q[1]);
         let t2 = sin(q[0]);
-        let t3 = q[2] + prepared[0];
-        let t4 = sin(t3);
-        let t5 = mul_add(-p.r1, qd[2] * qd[2] * t0, -p.r3 * qd[1] * qd[1] * t1);
-        let t6 = mul_add(-p.r4, qd[2] * qd[2] * t4, -p.r5 * qd[0] * qd[0] * t2);
-        out[0] = t5;
+        let t3 = mul_add(-p.r1, qd[2] * qd[2] * t0, -p.r3 * qd[1] * qd[1] * t1);
+        let t4 = q[2] + prepared[0];
+        let t5 = sin(t4);
+        let t6 = mul_add(-p.r4, qd[2] * qd[2] * t5, -p.r5 * qd[0] * qd[0] * t2);
+        out[0] = t3;
         out[1] = t6;
     }
 }

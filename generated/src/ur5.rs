@@ -306,21 +306,21 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         ),
     );
     let t113 = -t78;
-    let t114 = 2.0 * p.d5;
-    let t115 = 2.0 * p.d4;
-    let t116 = t87;
-    let t117 = 2.0 * p.a3;
-    let t118 = t91 + t99;
-    let t119 = 2.0 * p.a2;
-    let t120 = t118 + t107;
-    let t121 = -t116;
-    let t122 = t19 * p.a2;
-    let t123 = 2.0 * t122;
-    let t124 = p.a2 * t96;
-    let t125 = 2.0 * t124;
-    let t126 = 9.81 * t6;
-    let t127 = 9.81 * t105;
-    let t128 = 2.0 * t72;
+    let t114 = 2.0 * t72;
+    let t115 = 2.0 * p.d5;
+    let t116 = 2.0 * p.d4;
+    let t117 = t87;
+    let t118 = 2.0 * p.a3;
+    let t119 = t91 + t99;
+    let t120 = 2.0 * p.a2;
+    let t121 = t119 + t107;
+    let t122 = -t117;
+    let t123 = t19 * p.a2;
+    let t124 = 2.0 * t123;
+    let t125 = p.a2 * t96;
+    let t126 = 2.0 * t125;
+    let t127 = 9.81 * t6;
+    let t128 = 9.81 * t105;
     let t129 = 0.5 * t112;
     let t130 = 0.5 * t110;
     let t131 = 0.5 * t107;
@@ -344,7 +344,7 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         t72,
         t74,
         t73,
-        t114,
+        t115,
         t71,
         t47,
         t84,
@@ -353,41 +353,40 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         t57,
         t83,
         t78,
-        t115,
-        t33,
         t116,
+        t33,
+        t117,
         t93,
         t91,
         t42,
         t43,
         t92,
-        t117,
+        t118,
         t96,
         t19,
         t102,
-        t118,
+        t119,
         t28,
         t100,
         t29,
-        t119,
+        t120,
         t105,
         t6,
         t110,
-        t120,
+        t121,
         t14,
         t108,
         t15,
         t112,
-        t121,
+        t122,
         t113,
         t107,
         t99,
         t87,
-        t123,
-        t125,
-        t122,
         t124,
         t126,
+        t123,
+        t125,
         t127,
         t128,
         t129,
@@ -402,6 +401,7 @@ fn prepare(p: &Ur5Params) -> [f64; 67] {
         t138,
         t139,
         t141,
+        t114,
         t142,
         t143,
         t144,
@@ -1661,22 +1661,22 @@ impl Dynamics<6> for Ur5 {
         let t38 = mul_add(-t16, prepared[16], t15 * prepared[44]);
         let t39 = mul_add(-t19, prepared[8], t18 * prepared[14]);
         let t40 = mul_add(-t22, prepared[0], t21 * prepared[1]);
-        let t41 = mul_add(t0, prepared[53], -t1 * prepared[36]);
+        let t41 = mul_add(t0, prepared[52], -t1 * prepared[36]);
         let t42 = mul_add(qd[0], t41, qd[1] * prepared[37]);
         let t43 = mul_add(
             t0,
             t42,
-            mul_add(qd[0], prepared[52], -qd[1] * t1 * prepared[38]),
+            mul_add(qd[0], prepared[51], -qd[1] * t1 * prepared[38]),
         );
         let t44 = mul_add(-t2, prepared[47], t3 * prepared[48]);
         let t45 = mul_add(
             qd[1],
             t44,
-            mul_add(t14, prepared[56], mul_add(-t13, prepared[30], t11 * prepared[29])),
+            mul_add(t14, prepared[55], mul_add(-t13, prepared[30], t11 * prepared[29])),
         );
         let t46 = mul_add(
             t17,
-            prepared[58],
+            prepared[57],
             mul_add(
                 -t15,
                 prepared[21],
@@ -1689,7 +1689,7 @@ impl Dynamics<6> for Ur5 {
         );
         let t47 = mul_add(
             t20,
-            prepared[60],
+            prepared[59],
             mul_add(
                 -t18,
                 prepared[12],
@@ -1702,17 +1702,17 @@ impl Dynamics<6> for Ur5 {
         );
         let t48 = mul_add(
             t23,
-            prepared[62],
+            prepared[61],
             mul_add(
                 -t22,
                 prepared[4],
                 mul_add(-t21, prepared[5], mul_add(-t35, prepared[1], t36 * prepared[0])),
             ),
         );
-        let t49 = mul_add(t15, prepared[57], t16 * prepared[20]);
-        let t50 = mul_add(t11, prepared[55], -t13 * prepared[28]);
-        let t51 = mul_add(t18, prepared[59], -t19 * prepared[11]);
-        let t52 = mul_add(t21, prepared[61], -t22 * prepared[3]);
+        let t49 = mul_add(t15, prepared[56], t16 * prepared[20]);
+        let t50 = mul_add(t11, prepared[54], -t13 * prepared[28]);
+        let t51 = mul_add(t18, prepared[58], -t19 * prepared[11]);
+        let t52 = mul_add(t21, prepared[60], -t22 * prepared[3]);
         let t53 = mul_add(
             t21,
             t52,
@@ -1742,7 +1742,7 @@ impl Dynamics<6> for Ur5 {
                                             t43,
                                             mul_add(
                                                 qd[1],
-                                                qd[1] * prepared[54],
+                                                qd[1] * prepared[53],
                                                 mul_add(
                                                     t34,
                                                     t40,
@@ -1798,7 +1798,7 @@ impl Dynamics<6> for Ur5 {
                                 mul_add(
                                     -t13,
                                     prepared[25],
-                                    mul_add(-t11, prepared[24], prepared[63]),
+                                    mul_add(-t11, prepared[24], prepared[62]),
                                 ),
                             ),
                         ),
@@ -2021,7 +2021,7 @@ impl MassMatrixDot<6> for Ur5 {
         let t204 = mul_add(-t29, qd[5], mul_add(t9, t199, t202 + t203));
         let t205 = t26 + t25;
         let t206 = qd[5] * t205;
-        let t207 = mul_add(-t8, t9 * prepared[51], -t27);
+        let t207 = mul_add(-t8, t9 * prepared[63], -t27);
         let t208 = mul_add(qd[5], t207, mul_add(-p.d5, t195, -t8 * t199));
         let t209 = t21 - t20;
         let t210 = qd[5] * t209;
@@ -2606,7 +2606,7 @@ impl CoriolisMatrix<6> for Ur5 {
         let t327 = prepared[6] * t133;
         let t328 = mul_add(-t12, t8, t9 * t16);
         let t329 = t327 + t28 + t328;
-        let t330 = mul_add(-t8, t9 * prepared[51], -t18 - t20 - t22);
+        let t330 = mul_add(-t8, t9 * prepared[63], -t18 - t20 - t22);
         let t331 = -t15;
         let t332 = t6 * t17;
         let t333 = mul_add(t7, t329, -t332);
@@ -3371,7 +3371,7 @@ impl CoriolisMatrix<6> for Ur5 {
         let t371 = prepared[6] * t165;
         let t372 = mul_add(-t20, t8, t9 * t24);
         let t373 = t371 + t37 + t372;
-        let t374 = mul_add(-t8, t9 * prepared[51], -t26 - t28 - t30);
+        let t374 = mul_add(-t8, t9 * prepared[63], -t26 - t28 - t30);
         let t375 = -t23;
         let t376 = t6 * t25;
         let t377 = mul_add(t7, t373, -t376);

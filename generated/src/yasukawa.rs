@@ -189,7 +189,7 @@ fn prepare(p: &YasukawaParams) -> [f64; 32] {
     let t29 = t2 + t26;
     let t30 = mul_add(p.m2, t9, p.jzz2 + t27);
     let t31 = mul_add(-t26, p.cz3, mul_add(-t2, p.cz2, p.jxz2));
-    let t32 = mul_add(-p.m2, t8, -t27 - p.jyy2);
+    let t32 = mul_add(-p.m2, t8, -p.jyy2 - t27);
     let t33 = mul_add(p.m2, t7, p.jxx2 + t32);
     let t34 = mul_add(p.m1, t1, p.jyy1 - t32 - t24);
     let t35 = 2.0 * p.l2;
@@ -200,14 +200,14 @@ fn prepare(p: &YasukawaParams) -> [f64; 32] {
     let t40 = 2.0 * t39;
     let t41 = 9.81 * t3;
     let t42 = 9.81 * t29;
-    let t43 = 2.0 * t21;
-    let t44 = 0.5 * t34;
-    let t45 = 0.5 * t33;
-    let t46 = 0.5 * t30;
-    let t47 = 0.5 * t25;
-    let t48 = 0.5 * t20;
-    let t49 = mul_add(p.l1, t28, p.m1 * t0);
-    let t50 = 9.81 * t49;
+    let t43 = 0.5 * t34;
+    let t44 = 0.5 * t33;
+    let t45 = 0.5 * t30;
+    let t46 = 0.5 * t25;
+    let t47 = 0.5 * t20;
+    let t48 = mul_add(p.l1, t28, p.m1 * t0);
+    let t49 = 9.81 * t48;
+    let t50 = 2.0 * t21;
     let t51 = -p.l2;
     let t52 = -p.l3;
     [
@@ -239,7 +239,7 @@ fn prepare(p: &YasukawaParams) -> [f64; 32] {
         t45,
         t46,
         t47,
-        t48,
+        t49,
         t50,
         t51,
         t52,
@@ -613,21 +613,21 @@ impl Dynamics<3> for Yasukawa {
         let t7 = qd[0] * t6;
         let t8 = qd[1] + qd[2];
         let t9 = mul_add(-t7, prepared[0], t5 * prepared[1]);
-        let t10 = mul_add(t0, prepared[25], t1 * prepared[11]);
-        let t11 = mul_add(t0, t10, prepared[24]);
+        let t10 = mul_add(t0, prepared[24], t1 * prepared[11]);
+        let t11 = mul_add(t0, t10, prepared[23]);
         let t12 = mul_add(t1, prepared[13], t0 * prepared[12]);
         let t13 = mul_add(qd[1], t12, mul_add(qd[0], t11, -p.l2 * t1 * t9));
         let t14 = mul_add(-t2, prepared[19], t3 * prepared[20]);
         let t15 = mul_add(
             qd[1],
             t14,
-            mul_add(t8, prepared[28], mul_add(t7, prepared[5], t5 * prepared[4])),
+            mul_add(t8, prepared[27], mul_add(t7, prepared[5], t5 * prepared[4])),
         );
-        let t16 = mul_add(t5, prepared[27], t7 * prepared[3]);
+        let t16 = mul_add(t5, prepared[26], t7 * prepared[3]);
         let t17 = mul_add(
             t5,
             t16,
-            mul_add(t8, t15, mul_add(qd[0], t13, qd[1] * qd[1] * prepared[26])),
+            mul_add(t8, t15, mul_add(qd[0], t13, qd[1] * qd[1] * prepared[25])),
         );
         t17
     }
@@ -646,7 +646,7 @@ impl Dynamics<3> for Yasukawa {
             mul_add(
                 t0,
                 prepared[22],
-                mul_add(-t7, prepared[1], mul_add(-t5, prepared[0], prepared[29])),
+                mul_add(-t7, prepared[1], mul_add(-t5, prepared[0], prepared[28])),
             ),
         );
         t8
@@ -698,7 +698,7 @@ impl MassMatrixDot<3> for Yasukawa {
         let t35 = prepared[6] * t27;
         let t36 = mul_add(t3, t10, t35 - t34 + t16);
         let t37 = mul_add(t3, t33, t34 - t16);
-        let t38 = mul_add(-t3, prepared[23], t33);
+        let t38 = mul_add(-t3, prepared[29], t33);
         let t39 = mul_add(t2, t38, mul_add(-p.l2, t4, t12));
         let t40 = mul_add(t0, t37, t1 * t39);
         let t41 = mul_add(t1, t36, t0 * t39);
@@ -760,52 +760,47 @@ impl CoriolisMatrix<3> for Yasukawa {
         let t27 = -t5;
         let t28 = t1 * t9;
         let t29 = t0 * t11;
-        let t30 = t28 - t29;
-        let t31 = t21 - t26;
-        let t32 = t23 + t25;
-        let t33 = mul_add(t1, t32, t0 * t31);
-        let t34 = -t10;
-        let t35 = t6 * t2;
-        let t36 = prepared[6] * t27;
-        let t37 = mul_add(t3, t10, t36 - t35 + t16);
-        let t38 = mul_add(t3, t34, t35 - t16);
-        let t39 = mul_add(-t3, prepared[23], t34);
-        let t40 = mul_add(t2, t39, mul_add(-p.l2, t4, t12));
-        let t41 = mul_add(t0, t38, t1 * t40);
-        let t42 = mul_add(t1, t37, t0 * t40);
-        let t43 = mul_add(t1, t42, t0 * t41);
-        let t44 = -t11;
-        let t45 = t0 * t44;
-        let t46 = t28 + t45;
-        let t47 = mul_add(qd[2], t43, qd[1] * t33);
-        let t48 = qd[2] * t46;
-        let t49 = qd[1] * t30;
-        let t50 = p.l2 * qd[2] * t27;
-        let t51 = 0.5 * t47;
-        let t52 = mul_add(qd[2], t30, qd[0] * t33);
-        let t53 = mul_add(2.0, qd[1] * t24, t48 + t52);
-        let t54 = t48 - t52;
-        let t55 = 0.5 * t53;
-        let t56 = 0.5 * t54;
-        let t57 = mul_add(qd[1], t46, qd[0] * t43);
-        let t58 = mul_add(2.0, t48, t49 + t57);
-        let t59 = t49 - t57;
-        let t60 = 0.5 * t58;
-        let t61 = 0.5 * t59;
-        let t62 = t29 + t45;
-        let t63 = mul_add(t36, qd[1], qd[0] * t62);
-        let t64 = mul_add(2.0, t50, t63);
-        let t65 = -t63;
-        let t66 = 0.5 * t64;
-        let t67 = 0.5 * t65;
-        out[(0, 0)] = t51;
-        out[(0, 1)] = t55;
-        out[(0, 2)] = t60;
-        out[(1, 0)] = t56;
-        out[(1, 1)] = t50;
-        out[(1, 2)] = t66;
+        let t30 = -t10;
+        let t31 = t6 * t2;
+        let t32 = mul_add(prepared[6], t27, mul_add(t3, t10, t16 - t31));
+        let t33 = mul_add(t3, t30, t31 - t16);
+        let t34 = mul_add(-t3, prepared[29], t30);
+        let t35 = mul_add(t2, t34, mul_add(-p.l2, t4, t12));
+        let t36 = mul_add(t0, t33, t1 * t35);
+        let t37 = mul_add(t1, t32, t0 * t35);
+        let t38 = -t11;
+        let t39 = t0 * t38;
+        let t40 = t28 + t39;
+        let t41 = p.l2 * qd[2] * t27;
+        let t42 = p.l2 * qd[1] * t27;
+        let t43 = t21 - t26;
+        let t44 = t23 + t25;
+        let t45 = mul_add(t1, t44, t0 * t43);
+        let t46 = 0.5 * t45;
+        let t47 = mul_add(t1, t37, t0 * t36);
+        let t48 = 0.5 * t47;
+        let t49 = mul_add(qd[2], t48, qd[1] * t46);
+        let t50 = t39 - t29;
+        let t51 = mul_add(0.5, t50, t28);
+        let t52 = mul_add(qd[2], t51, mul_add(qd[0], t46, qd[1] * t24));
+        let t53 = mul_add(qd[1], t51, mul_add(qd[0], t48, qd[2] * t40));
+        let t54 = -t46;
+        let t55 = t29 + t39;
+        let t56 = 0.5 * t55;
+        let t57 = mul_add(qd[2], t56, qd[0] * t54);
+        let t58 = mul_add(qd[0], t56, t41 + t42);
+        let t59 = -t48;
+        let t60 = -t56;
+        let t61 = mul_add(qd[1], t60, qd[0] * t59);
+        let t62 = mul_add(qd[0], t60, -t42);
+        out[(0, 0)] = t49;
+        out[(0, 1)] = t52;
+        out[(0, 2)] = t53;
+        out[(1, 0)] = t57;
+        out[(1, 1)] = t41;
+        out[(1, 2)] = t58;
         out[(2, 0)] = t61;
-        out[(2, 1)] = t67;
+        out[(2, 1)] = t62;
         out[(2, 2)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -859,69 +854,64 @@ impl CoriolisMatrix<3> for Yasukawa {
         let t39 = t18 + prepared[15];
         let t40 = t1 * t13;
         let t41 = t0 * t15;
-        let t42 = t40 - t41;
-        let t43 = mul_add(t1, t15, t0 * t13);
-        let t44 = mul_add(-t5, prepared[1], t7 * prepared[0]);
-        let t45 = mul_add(-t0, t22, t1 * t21);
-        let t46 = 9.81 * t45;
-        let t47 = t30 - t35;
-        let t48 = t32 + t34;
-        let t49 = mul_add(t1, t48, t0 * t47);
-        let t50 = -t14;
-        let t51 = t10 * t2;
-        let t52 = prepared[6] * t38;
-        let t53 = mul_add(t3, t14, t52 - t51 + t25);
-        let t54 = mul_add(t3, t50, t51 - t25);
-        let t55 = mul_add(-t3, prepared[23], t50);
-        let t56 = mul_add(t2, t55, t16 - t18);
-        let t57 = mul_add(t0, t54, t1 * t56);
-        let t58 = mul_add(t1, t53, t0 * t56);
-        let t59 = mul_add(t1, t58, t0 * t57);
-        let t60 = -t15;
-        let t61 = t0 * t60;
-        let t62 = t40 + t61;
-        let t63 = mul_add(qd[2], t59, qd[1] * t49);
-        let t64 = qd[2] * t62;
-        let t65 = qd[1] * t42;
-        let t66 = p.l2 * qd[2] * t38;
-        let t67 = 0.5 * t63;
-        let t68 = mul_add(qd[2], t42, qd[0] * t49);
-        let t69 = mul_add(2.0, qd[1] * t33, t64 + t68);
-        let t70 = t64 - t68;
-        let t71 = 0.5 * t69;
-        let t72 = 0.5 * t70;
-        let t73 = mul_add(qd[1], t62, qd[0] * t59);
-        let t74 = mul_add(2.0, t64, t65 + t73);
-        let t75 = t65 - t73;
-        let t76 = 0.5 * t74;
-        let t77 = 0.5 * t75;
-        let t78 = t41 + t61;
-        let t79 = mul_add(t52, qd[1], qd[0] * t78);
-        let t80 = mul_add(2.0, t66, t79);
-        let t81 = -t79;
-        let t82 = 0.5 * t80;
-        let t83 = 0.5 * t81;
+        let t42 = mul_add(t1, t15, t0 * t13);
+        let t43 = mul_add(-t5, prepared[1], t7 * prepared[0]);
+        let t44 = mul_add(-t0, t22, t1 * t21);
+        let t45 = 9.81 * t44;
+        let t46 = -t14;
+        let t47 = t10 * t2;
+        let t48 = mul_add(prepared[6], t38, mul_add(t3, t14, t25 - t47));
+        let t49 = mul_add(t3, t46, t47 - t25);
+        let t50 = mul_add(-t3, prepared[29], t46);
+        let t51 = mul_add(t2, t50, t16 - t18);
+        let t52 = mul_add(t0, t49, t1 * t51);
+        let t53 = mul_add(t1, t48, t0 * t51);
+        let t54 = -t15;
+        let t55 = t0 * t54;
+        let t56 = t40 + t55;
+        let t57 = p.l2 * qd[2] * t38;
+        let t58 = p.l2 * qd[1] * t38;
+        let t59 = t30 - t35;
+        let t60 = t32 + t34;
+        let t61 = mul_add(t1, t60, t0 * t59);
+        let t62 = 0.5 * t61;
+        let t63 = mul_add(t1, t53, t0 * t52);
+        let t64 = 0.5 * t63;
+        let t65 = mul_add(qd[2], t64, qd[1] * t62);
+        let t66 = t55 - t41;
+        let t67 = mul_add(0.5, t66, t40);
+        let t68 = mul_add(qd[2], t67, mul_add(qd[0], t62, qd[1] * t33));
+        let t69 = mul_add(qd[1], t67, mul_add(qd[0], t64, qd[2] * t56));
+        let t70 = -t62;
+        let t71 = t41 + t55;
+        let t72 = 0.5 * t71;
+        let t73 = mul_add(qd[2], t72, qd[0] * t70);
+        let t74 = mul_add(qd[0], t72, t57 + t58);
+        let t75 = -t64;
+        let t76 = -t72;
+        let t77 = mul_add(qd[1], t76, qd[0] * t75);
+        let t78 = mul_add(qd[0], t76, -t58);
         m[(0, 0)] = t37;
         m[(1, 0)] = t36;
         m[(0, 1)] = t36;
         m[(1, 1)] = t24;
-        m[(2, 0)] = t43;
-        m[(0, 2)] = t43;
+        m[(2, 0)] = t42;
+        m[(0, 2)] = t42;
         m[(2, 1)] = t39;
         m[(1, 2)] = t39;
         m[(2, 2)] = prepared[15];
-        c[(0, 0)] = t67;
-        c[(0, 1)] = t71;
-        c[(0, 2)] = t76;
-        c[(1, 0)] = t72;
-        c[(1, 1)] = t66;
-        c[(1, 2)] = t82;
+        c[(0, 0)] = t65;
+        c[(0, 1)] = t68;
+        c[(0, 2)] = t69;
+        c[(1, 0)] = t73;
+        c[(1, 1)] = t57;
+        c[(1, 2)] = t74;
         c[(2, 0)] = t77;
-        c[(2, 1)] = t83;
+        c[(2, 1)] = t78;
         c[(2, 2)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t46;
-        gravity[2] = t44;
+        gravity[1] = t45;
+        gravity[2] = t43;
     }
 }
 impl Factorizations<3> for Yasukawa {

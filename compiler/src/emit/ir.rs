@@ -166,4 +166,3 @@ pub fn exact_ratio(a: f64, b: f64) -> Option<f64> {
     let r = a / b;
     (r.is_normal() && r * b == a).then_some(r)
 }
-

@@ -122,7 +122,10 @@ fn best_overlap(
     let held = &cur[&i];
     let shared = mine
         .iter()
-        .filter(|(v, k)| held.get(v).is_some_and(|ki| super::ir::exact_ratio(**k, *ki) == Some(r)))
+        .filter(|(v, k)| {
+            held.get(v)
+                .is_some_and(|ki| super::ir::exact_ratio(**k, *ki) == Some(r))
+        })
         .map(|(v, _)| *v)
         .collect();
     Some((i, r, shared))
