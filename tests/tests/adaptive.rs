@@ -109,7 +109,7 @@ fn kd() -> V6 {
 
 fn adaptive_gains(gamma: VB) -> AdaptiveGains<6, B> {
     AdaptiveGains {
-        lambda: V6::repeat(LAMBDA),
+        slope: V6::repeat(LAMBDA),
         kd: kd(),
         gamma,
     }
@@ -270,7 +270,7 @@ fn convergence_and_comparison<R: BaseRegressor<6, B>>(reg: &R, truth: VB) {
     let nominal_model = Puma560::new(nominal_params());
     let gains = Gains {
         kd: kd(),
-        lambda: V6::repeat(LAMBDA),
+        slope: V6::repeat(LAMBDA),
         kp: V6::zeros(),
     };
     // The same velocity gain in each law's own terms: GVC (R1) `L k_D Lᵀ` with the joint-space

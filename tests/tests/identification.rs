@@ -77,7 +77,7 @@ fn simulate(traj: &Fourier<6, 4>) -> Record {
     // K_D proportional to the joint inertia (the PUMA's wrist is 1e-5 of its base).
     let gains = Gains {
         kd: plant_model.mass_matrix(&q0()).diagonal() * 40.0,
-        lambda: V6::repeat(20.0),
+        slope: V6::repeat(20.0),
         kp: V6::zeros(),
     };
     // Computed torque on the true model: the log is what a well-tuned robot would record.

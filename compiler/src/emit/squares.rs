@@ -41,7 +41,7 @@ pub fn run(ir: &mut Ir) {
 /// Half of the factors (sorted) when every factor occurs an even number of times and there are
 /// at least four.
 fn root(fs: &[Val]) -> Option<Vec<Val>> {
-    if fs.len() < 4 || !fs.len().is_multiple_of(2) {
+    if fs.len() < 4 || fs.len() % 2 != 0 {
         return None;
     }
     let mut sorted = fs.to_vec();

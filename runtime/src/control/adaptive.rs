@@ -8,7 +8,7 @@
 //! matrix, no inverse, no factorization.
 //!
 //! The gains that matter:
-//! - `Λ` (`lambda`): the bandwidth of the sliding surface `s = ė + Λe`; on `s = 0` each joint's
+//! - `Λ` (`slope`): the bandwidth of the sliding surface `s = ė + Λe`; on `s = 0` each joint's
 //!   error decays as `e^{−λt}`. Larger is stiffer and more sensitive to noise and sampling.
 //! - `K_D` (`kd`): the damping that drives `s` to 0 (the Lyapunov function decreases by
 //!   `sᵀ K_D s`). It must dominate what the estimate does not yet know.
@@ -46,7 +46,7 @@ use nalgebra::{SMatrix, SVector};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveGains<const N: usize, const B: usize> {
     /// `Λ`: bandwidth of the sliding surface (1/s), positive.
-    pub lambda: SVector<f64, N>,
+    pub slope: SVector<f64, N>,
     /// `K_D`: damping on `s`, positive.
     pub kd: SVector<f64, N>,
     /// `Γ`: adaptation rate per base parameter, non-negative (0 freezes a parameter).
@@ -187,8 +187,8 @@ where
         let g = &self.gains;
         let e = r.q - q;
         let ed = r.qd - qd;
-        let qd_r = r.qd + g.lambda.component_mul(&e);
-        let qdd_r = r.qdd + g.lambda.component_mul(&ed);
+        let qd_r = r.qd + g.slope.component_mul(&e);
+        let qdd_r = r.qdd + g.slope.component_mul(&ed);
         let s = qd_r - qd;
 
         // π̂_k = P(π̂_{k−1} + h Γ Y_{k−1}ᵀ s_{k−1}).
