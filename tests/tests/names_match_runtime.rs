@@ -93,6 +93,8 @@ fn every_trait_method_of_a_generated_model_is_known() {
         ("constrained.rs", "Constraints"),
         ("constrained.rs", "ReducedMap"),
         ("constrained.rs", "ReducedDynamics"),
+        ("regressor.rs", "StandardRegressor"),
+        ("regressor.rs", "BaseRegressor"),
     ];
     let mut missing = Vec::new();
     for (file, name) in traits {

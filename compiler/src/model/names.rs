@@ -35,7 +35,7 @@ pub const RESERVED_MODULES: [&str; 7] = [
 /// generated code uses. A struct of the generated module with one of these names would shadow
 /// them (a struct with named fields lives in the type namespace only, so `Ok`, `Some`, ... do
 /// not clash with the variants the code calls).
-pub const SHADOWED: [&str; 39] = [
+pub const SHADOWED: [&str; 45] = [
     "Constraints",
     "ReducedDynamics",
     "ReducedMap",
@@ -46,6 +46,12 @@ pub const SHADOWED: [&str; 39] = [
     "FrameKinematics",
     "TaskMap",
     "UnknownFrame",
+    "link_from_standard",
+    "reproduces",
+    "NonPhysicalKind",
+    "NonPhysicalParameters",
+    "BaseRegressor",
+    "StandardRegressor",
     "abs",
     "acos",
     "asin",
@@ -80,7 +86,7 @@ pub const SHADOWED: [&str; 39] = [
 /// Methods every generated model type has, inherent (`new`, `params`, `set_params`,
 /// `with_params`) or from the runtime traits it implements (including their provided methods):
 /// a task accessor or output method of the same name would clash or shadow them.
-pub const MODEL_METHODS: [&str; 51] = [
+pub const MODEL_METHODS: [&str; 62] = [
     "new",
     "params",
     "set_params",
@@ -132,6 +138,17 @@ pub const MODEL_METHODS: [&str; 51] = [
     "reduced_dynamics_into",
     "reduced_map_dot_into",
     "reduced_map_into",
+    "standard_parameters",
+    "standard_regressor",
+    "standard_regressor_into",
+    "base_parameters",
+    "base_regressor",
+    "base_regressor_into",
+    "base_parameters_of",
+    "with_standard_parameters",
+    "from_standard_parameters",
+    "coriolis_gravity_regressor_into",
+    "energy_regressor",
 ];
 
 /// `snake_case` → `CamelCase` (the rule the emitter uses for struct names).
