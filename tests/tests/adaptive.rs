@@ -4,9 +4,10 @@
 //! excitation, and the adaptive law tracks better than the non-adaptive GVC and NGVC laws
 //! given the same wrong model.
 //!
-//! The controller's regressor is the generated PUMA 560's (`BaseRegressor<6, 36>`); everything
-//! else is generic over the trait, so the numeric oracle (`iqv_tests::regressor_oracle`) runs the
-//! same test by changing only `regressors()`.
+//! The controller's regressor is the numeric oracle (`iqv_tests::regressor_oracle`); everything
+//! else is generic over `BaseRegressor<6, 36>`. To switch to the generated regressor after the
+//! merge, change only `regressors()` below (return `Puma560::new(nominal_params())` and
+//! `Puma560::new(plant_params()).base_parameters()`).
 
 use iqv_models::puma560::{Puma560, Puma560Params};
 use iqv_runtime::control::adaptive::{AdaptiveController, AdaptiveGains, Bounds};
@@ -17,7 +18,9 @@ use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
 use iqv_runtime::trajectory::Trajectory;
 use iqv_runtime::{BaseRegressor, Dynamics};
+use iqv_tests::regressor_oracle::OracleRegressor;
 use iqv_tests::rng::Rng;
+use iqv_tests::workspace_root;
 
 type V6 = SVector<f64, 6>;
 const B: usize = 36;
@@ -47,11 +50,32 @@ fn plant_params() -> Puma560Params {
     }
 }
 
-/// The controller's regressor (the generated model with the nominal parameters) and the true
-/// `π_b` (the generated grouping of the plant's parameters).
+fn numeric(p: &Puma560Params) -> iqv_compiler::model::NumericModel {
+    let path = workspace_root().join("models/puma560.yaml");
+    let (m, _) = iqv_compiler::load_model(&path).unwrap_or_else(|e| panic!("{e}"));
+    let values: Vec<f64> = m
+        .params
+        .iter()
+        .map(|x| match x.name.as_str() {
+            "m6" => p.m6,
+            "c6z" => p.c6z,
+            "i6xx" => p.i6xx,
+            "i6yy" => p.i6yy,
+            "i6zz" => p.i6zz,
+            _ => m.defaults()[m.params.iter().position(|y| y.name == x.name).unwrap()],
+        })
+        .collect();
+    m.numeric(Some(&values))
+}
+
+/// THE SWITCH POINT: the controller's regressor (nominal parameters) and the true `π_b`.
 fn regressors() -> (impl BaseRegressor<6, B>, VB) {
-    let truth = Puma560::new(plant_params()).base_parameters();
-    (Puma560::new(nominal_params()), truth)
+    let nominal = OracleRegressor::<6, 60, B>::new(&numeric(&nominal_params()))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let truth = nominal
+        .with_model(&numeric(&plant_params()))
+        .base_parameters();
+    (nominal, truth)
 }
 
 /// A persistently exciting reference: a 4-harmonic Fourier series with a 4 s period.

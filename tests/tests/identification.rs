@@ -3,8 +3,9 @@
 //! plant, torque noise, `q̇`/`q̈` from Savitzky–Golay differences of noisy `q`, weighted least
 //! squares, and the torques it predicts on a separate validation trajectory.
 //!
-//! The regressor is the generated PUMA 560's (`BaseRegressor<6, 36>`); the numeric oracle
-//! (`iqv_tests::regressor_oracle`) runs the same test by changing only `regressor()`.
+//! The regressor is the numeric oracle (`iqv_tests::regressor_oracle`). To run the same test on
+//! the generated regressor after the merge, change only `regressor()` below to return the
+//! generated model (e.g. `Puma560::default()`, which implements `BaseRegressor<6, 36>`).
 
 use iqv_models::puma560::Puma560;
 use iqv_runtime::control::joint::{Gains, JointController, Law};
@@ -15,15 +16,18 @@ use iqv_runtime::identify::{
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, TorqueUpdate};
 use iqv_runtime::{BaseRegressor, Dynamics};
+use iqv_tests::regressor_oracle::OracleRegressor;
 use iqv_tests::rng::Rng;
+use iqv_tests::workspace_root;
 
 type V6 = SVector<f64, 6>;
 const B: usize = 36;
 
-/// The base regressor under test: the generated PUMA 560's (its true parameters). The numeric
-/// oracle (`OracleRegressor`) implements the same trait; `regressor.rs` checks the two agree.
+/// THE SWITCH POINT: the base regressor under test (the true PUMA 560 parameters).
 fn regressor() -> impl BaseRegressor<6, B> {
-    Puma560::default()
+    let path = workspace_root().join("models/puma560.yaml");
+    let (m, _) = iqv_compiler::load_model(&path).unwrap_or_else(|e| panic!("{e}"));
+    OracleRegressor::<6, 60, B>::new(&m.numeric(None)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn limits() -> Limits<6> {
