@@ -20,6 +20,7 @@
 // double-precision algorithms run from the wheel's precompiled libpinocchio_default.so.
 #include <pinocchio/algorithm/cholesky.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
@@ -161,6 +162,8 @@ void values(const Model &model, const Model &model_nog, const std::vector<State>
     write_row(out, "C", k, pinocchio::computeCoriolisMatrix(model, data, s.q, s.qd));
     write_row(out, "Cqd", k, pinocchio::rnea(model_nog, data_nog, s.q, s.qd, zero).transpose());
     write_row(out, "G", k, pinocchio::computeGeneralizedGravity(model, data, s.q).transpose());
+    // τ = Y(q, q̇, q̈) π, π per joint in toDynamicParameters' order (about the joint frame).
+    write_row(out, "Y", k, pinocchio::computeJointTorqueRegressor(model, data, s.q, s.qd, s.qdd));
     Mat mp = pinocchio::crba(model, data, Vec(s.q + h * s.qd));
     symmetrize(mp);
     Mat mm = pinocchio::crba(model, data, Vec(s.q - h * s.qd));
@@ -220,6 +223,10 @@ void timing(const Model &model, const Model &model_nog, const std::vector<State>
          }));
   report("G", time_it(n, ms, [&](int i) {
            sink(pinocchio::computeGeneralizedGravity(model, data, states[i].q));
+         }));
+  report("Y", time_it(n, ms, [&](int i) {
+           const State &s = states[i];
+           sink(pinocchio::computeJointTorqueRegressor(model, data, s.q, s.qd, s.qdd));
          }));
   report("LDLT", time_it(n, ms, [&](int i) {
            sink(pinocchio::cholesky::decompose(model, factored[i]));
