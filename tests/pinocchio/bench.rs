@@ -98,18 +98,28 @@ fn row<const R: usize, const C: usize>(
 /// Values and timings of one model in one mode (`$mode` is "rt" or "baked"). A macro, not a
 /// generic function, so that no trait has to be named (see the module comment).
 macro_rules! one_mode {
-    ($model:expr, $n:literal, $mode:literal, $states:expr, $cmd:expr, $arg:expr, $out:expr) => {{
+    ($model:expr, $n:literal, $p:literal, $b:literal, $mode:literal, $states:expr, $cmd:expr,
+     $arg:expr, $out:expr) => {{
         const N: usize = $n;
+        // Standard (P) and base (B) parameter counts of the regressors.
+        const P: usize = $p;
+        const B: usize = $b;
         let model = &$model;
         let states = &$states;
         let mut m = SMatrix::<f64, N, N>::zeros();
         let mut m2 = SMatrix::<f64, N, N>::zeros();
         let mut v = SVector::<f64, N>::zeros();
         let mut f = Ldlt::<N>::default();
+        let mut y = SMatrix::<f64, N, P>::zeros();
+        let mut yb = SMatrix::<f64, N, B>::zeros();
         // The factorizations take an already computed M, as Pinocchio's decompose takes data.M.
         let ms: Vec<SMatrix<f64, N, N>> = states.iter().map(|s| model.mass_matrix(&s[0])).collect();
         if $cmd == "values" {
             let out: &mut String = $out;
+            // The parameters the regressors multiply (one row, state index 0).
+            let (pi, pib) = (model.standard_parameters(), model.base_parameters());
+            row(out, concat!($mode, ".pi"), 0, &pi.transpose());
+            row(out, concat!($mode, ".pib"), 0, &pib.transpose());
             for (k, [q, qd, qdd]) in states.iter().enumerate() {
                 model.mass_matrix_into(q, &mut m);
                 row(out, concat!($mode, ".M"), k, &m);
@@ -135,6 +145,11 @@ macro_rules! one_mode {
                 }
                 row(out, concat!($mode, ".Ltip"), k, &f.l);
                 row(out, concat!($mode, ".Dtip"), k, &f.d.transpose());
+                model.standard_regressor_into(q, qd, qdd, &mut y);
+                row(out, concat!($mode, ".Y"), k, &y);
+                // q̇_r = q̇, q̈_r = q̈: the base regressor of τ.
+                model.base_regressor_into(q, qd, qd, qdd, &mut yb);
+                row(out, concat!($mode, ".Yb"), k, &yb);
             }
         } else {
             let ms_budget: f64 = $arg;
@@ -179,6 +194,22 @@ macro_rules! one_mode {
                 }),
             );
             report(
+                "Y",
+                time_it(n, ms_budget, |i| {
+                    let [q, qd, qdd] = black_box(&states[i]);
+                    model.standard_regressor_into(q, qd, qdd, &mut y);
+                    black_box(&mut y);
+                }),
+            );
+            report(
+                "Yb",
+                time_it(n, ms_budget, |i| {
+                    let [q, qd, qdd] = black_box(&states[i]);
+                    model.base_regressor_into(q, qd, qd, qdd, &mut yb);
+                    black_box(&mut yb);
+                }),
+            );
+            report(
                 "LDLT_base",
                 time_it(n, ms_budget, |i| {
                     black_box(model.ldlt_from_base_into(black_box(&ms[i]), &mut f).is_ok());
@@ -196,9 +227,10 @@ macro_rules! one_mode {
     }};
 }
 
-/// Both modes of one robot: `$rt` generated with run-time parameters, `$baked` with `--bake`.
+/// Both modes of one robot: `$rt` generated with run-time parameters, `$baked` with `--bake`;
+/// after the DOF, each mode's (standard, base) parameter counts.
 macro_rules! bench {
-    ($rt:ty, $baked:ty, $n:literal, $args:expr) => {{
+    ($rt:ty, $baked:ty, $n:literal, ($($rtpb:literal),*), ($($bkpb:literal),*), $args:expr) => {{
         let (cmd, path, arg): (&str, &str, &str) = $args;
         let states = crate::read_states::<$n>(path);
         // black_box: the optimizer must not see the default parameters as constants, or the
@@ -219,8 +251,8 @@ macro_rules! bench {
             }
             out.push('\n');
         }
-        one_mode!(rt, $n, "rt", states, cmd, budget, &mut out);
-        one_mode!(baked, $n, "baked", states, cmd, budget, &mut out);
+        one_mode!(rt, $n, $($rtpb,)* "rt", states, cmd, budget, &mut out);
+        one_mode!(baked, $n, $($bkpb,)* "baked", states, cmd, budget, &mut out);
         if cmd == "values" {
             std::fs::write(arg, out).unwrap_or_else(|e| fail(&format!("{arg}: {e}")));
         }

@@ -16,6 +16,11 @@ Agreement (relative to the largest entry of Pinocchio's value, worst state):
   C entries                     reported, not required: C is not unique
   LDLᵀ                          ldlt_from_tip (M = Wᵀ D W) vs Pinocchio's M = U D Uᵀ (U = Wᵀ);
                                 ldlt_from_base (M = L D Lᵀ) rebuilds Pinocchio's M
+  regressor                     π (inertial part) vs Pinocchio's toDynamicParameters of every
+                                body (same order, about the joint frame); Y's inertial columns
+                                vs computeJointTorqueRegressor entry by entry (the friction
+                                columns, if any, are not Pinocchio's); Y π = τ and Y_b π_b = τ
+                                (generated τ, friction included)
 """
 
 import glob
@@ -71,12 +76,16 @@ def python_reference(urdf, q, qd, qdd):
 
     model = pin.buildModelFromUrdf(urdf)
     data = model.createData()
-    out = {"M": [], "tau": [], "C": []}
+    out = {"M": [], "tau": [], "C": [], "Y": []}
     for a, b, c in zip(q, qd, qdd):
         m = pin.crba(model, data, a).copy()
         out["M"].append(np.triu(m) + np.triu(m, 1).T)
         out["tau"].append(pin.rnea(model, data, a, b, c).copy())
         out["C"].append(pin.computeCoriolisMatrix(model, data, a, b).copy())
+        out["Y"].append(pin.computeJointTorqueRegressor(model, data, a, b, c).copy())
+    # π_i = inertias[i].toDynamicParameters(): [m, m c, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz] about
+    # the joint frame's origin, the order of the regressor's columns.
+    out["pi"] = np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
     return out
 
 
@@ -129,9 +138,34 @@ def check(robot, urdf, pin_path, gen_path, states_path):
         verdict(f"{mode}: ldlt_from_tip D vs decompose D", rel(g("Dtip"), pin["D"]), TOL)
         rebuilt = [lb @ np.diag(d) @ lb.T for lb, d in zip(sq(g("Lbase")), g("Dbase"))]
         verdict(f"{mode}: ldlt_from_base L D L^T vs Pinocchio M", rel(rebuilt, m_pin), TOL)
+        regressor_checks(mode, gen, pin, ref, n, verdict, lines)
     print(f"{robot}: {n} joints, {len(q)} states, agreement {'OK' if ok else 'FAILED'}")
     print("\n".join(lines))
     return ok
+
+
+def regressor_checks(mode, gen, pin, ref, n, verdict, lines):
+    """The standard regressor against Pinocchio's; both regressors against the generated τ."""
+    g = lambda name: gen[f"{mode}.{name}"]  # noqa: E731
+    pi, pib = g("pi")[0], g("pib")[0]
+    p, b, inertial = len(pi), len(pib), len(ref["pi"])
+    ys = [r.reshape(n, p) for r in g("Y")]
+    ybs = [r.reshape(n, b) for r in g("Yb")]
+    y_pin = [r.reshape(n, inertial) for r in pin["Y"]]
+    if mode == "rt":
+        lines.append(
+            f"  regressor columns: Pinocchio Y {n}x{inertial}, generated Y {n}x{p} "
+            f"({p - inertial} friction columns not compared), Y_b {n}x{b}"
+        )
+        verdict("harness Y vs Python pinocchio", rel(y_pin, ref["Y"]), TOL)
+    if p < inertial:
+        verdict(f"{mode}: Y has Pinocchio's {inertial} inertial columns", float("inf"), TOL)
+        return
+    verdict(f"{mode}: pi (inertial) vs toDynamicParameters", rel([pi[:inertial]], [ref["pi"]]), TOL)
+    verdict(f"{mode}: Y inertial columns vs computeJointTorqueRegressor", rel([y[:, :inertial] for y in ys], y_pin), TOL)
+    tau = g("tau")
+    verdict(f"{mode}: Y pi vs generated tau", rel([y @ pi for y in ys], tau), TOL)
+    verdict(f"{mode}: Y_b pi_b vs generated tau", rel([y @ pib for y in ybs], tau), TOL)
 
 
 def read_times(path):
@@ -183,6 +217,8 @@ ROWS = [
     ("C matrix (`computeCoriolisMatrix`)", "C", "C"),
     ("C q̇ (`rnea(q, q̇, 0)`, g = 0)", "Cqd", "Cqd"),
     ("G (`computeGeneralizedGravity`)", "G", "G"),
+    ("Y (`computeJointTorqueRegressor` vs `standard_regressor_into`)", "Y", "Y"),
+    ("Y_b (`computeJointTorqueRegressor` vs `base_regressor_into`; not 1:1, see below)", "Y", "Yb"),
     ("LDLᵀ (`cholesky::decompose` vs `ldlt_from_tip`)", "LDLT", "LDLT_tip"),
     ("LDLᵀ (`cholesky::decompose` vs `ldlt_from_base`)", "LDLT", "LDLT_base"),
 ]
@@ -205,6 +241,29 @@ def c_entries(data_dir, robots):
         "",
         "C matrix entries, generated vs `computeCoriolisMatrix` (worst relative difference over "
         f"states and both modes): {', '.join(parts)}; both sides' C give Ṁ − 2C skew to 1e-12.",
+    ]
+
+
+def regressor_columns(data_dir, robots):
+    """The regressor sizes from the check outputs, with why the Y_b row is not a like-for-like."""
+    parts = []
+    for robot in robots:
+        try:
+            lines = open(os.path.join(data_dir, f"{robot}.agreement.txt")).read().splitlines()
+        except FileNotFoundError:
+            continue
+        for line in lines:
+            if line.strip().startswith("regressor columns:"):
+                parts.append(f"{robot}: {line.split(':', 1)[1].strip()}")
+    if not parts:
+        return []
+    return [
+        "",
+        "Regressor sizes (" + "; ".join(parts) + "). The Y row compares like with like "
+        "(the generated Y also fills the friction columns). The Y_b row is not a 1:1 comparison: "
+        "Pinocchio has no base regressor, and Y_b(q, q̇, q̇_r, q̈_r) has fewer columns (the "
+        "identifiable combinations) but is the one an adaptive controller calls every cycle; it "
+        "is timed with q̇_r = q̇, q̈_r = q̈.",
     ]
 
 
@@ -238,7 +297,7 @@ def table(out_path, rounds_dir, data_dir, robots, header):
         "interleaved rounds (Pinocchio -march=native, Pinocchio .so, generated, repeated) on a "
         "shared machine. Ratio = the faster Pinocchio build's time / the generated time (of the "
         "minima); in brackets the minimum/median over the rounds of the same ratio per round.",
-    ] + c_entries(data_dir, robots)
+    ] + c_entries(data_dir, robots) + regressor_columns(data_dir, robots)
     text = "\n".join(md) + "\n"
     with open(out_path, "w") as f:
         f.write(text)

@@ -4,7 +4,8 @@
 
 Expects CRATE_DIR/src/rt/ROBOT.rs and CRATE_DIR/src/baked/ROBOT.rs (`iqv generate` without and
 with --bake) and writes Cargo.toml, .cargo/config.toml and src/robots.rs. The model type and its
-degree of freedom are read from the generated `impl Dynamics<N> for Type` line.
+degree of freedom are read from the generated `impl Dynamics<N> for Type` line, the parameter
+counts from `impl StandardRegressor<N, P>` and `impl BaseRegressor<N, B>`.
 """
 
 import os
@@ -57,11 +58,19 @@ def write_if_changed(path, text):
 
 
 def model_type(path):
+    """(type, DOF, standard parameter count, base parameter count) of a generated module."""
     text = open(path).read()
     m = re.search(r"impl\s+(?:[\w:]+::)?Dynamics\s*<\s*(\d+)\s*>\s+for\s+(\w+)", text)
     if not m:
         sys.exit(f"{path}: no `impl Dynamics<N> for Type` found")
-    return m.group(2), int(m.group(1))
+    ty, n = m.group(2), int(m.group(1))
+    counts = []
+    for trait in ("StandardRegressor", "BaseRegressor"):
+        r = re.search(rf"impl\s+(?:[\w:]+::)?{trait}\s*<\s*{n}\s*,\s*(\d+)\s*>\s+for\s+{ty}\b", text)
+        if not r:
+            sys.exit(f"{path}: no `impl {trait}<{n}, _> for {ty}` (generate with the `regressor` group)")
+        counts.append(int(r.group(1)))
+    return ty, n, counts[0], counts[1]
 
 
 def main():
@@ -71,13 +80,13 @@ def main():
     write_if_changed(os.path.join(crate, ".cargo", "config.toml"), CARGO_CONFIG)
     mods, arms = [], []
     for robot in robots:
-        ty, n = model_type(os.path.join(crate, "src", "rt", f"{robot}.rs"))
-        ty_b, n_b = model_type(os.path.join(crate, "src", "baked", f"{robot}.rs"))
+        ty, n, p, b = model_type(os.path.join(crate, "src", "rt", f"{robot}.rs"))
+        ty_b, n_b, p_b, b_b = model_type(os.path.join(crate, "src", "baked", f"{robot}.rs"))
         if n != n_b:
             sys.exit(f"{robot}: run-time model {ty}<{n}> but baked {ty_b}<{n_b}>")
         for mode in ("rt", "baked"):
             mods.append(f'#[path = "{mode}/{robot}.rs"]\n{ALLOW}\n#[rustfmt::skip]\nmod {mode}_{robot};')
-        arms.append(f'        "{robot}" => bench!(rt_{robot}::{ty}, baked_{robot}::{ty_b}, {n}, args),')
+        arms.append(f'        "{robot}" => bench!(rt_{robot}::{ty}, baked_{robot}::{ty_b}, {n}, ({p}, {b}), ({p_b}, {b_b}), args),')
     text = "// Written by tests/pinocchio/mkcrate.py.\nuse super::*;\n\n"
     text += "\n".join(mods) + "\n\n"
     text += "pub fn run(robot: &str, args: (&str, &str, &str)) -> bool {\n    match robot {\n"

@@ -171,9 +171,11 @@ for robot in $ROBOTS; do
   quiet "$WORK/logs/$robot.import.log" "$IQV" import-urdf "$urdf" --name "$robot" \
     ${import_args[@]+"${import_args[@]}"} -o "$WORK/models/$robot.yaml"
   urdf=$(pin_urdf "$robot")
-  quiet "$WORK/logs/$robot.rt.log" "$IQV" generate "$WORK/models/$robot.yaml" -o "$NEW/rt"
+  # The default groups plus the opt-in regressor (StandardRegressor, BaseRegressor).
+  quiet "$WORK/logs/$robot.rt.log" "$IQV" generate "$WORK/models/$robot.yaml" \
+    --only all,regressor -o "$NEW/rt"
   quiet "$WORK/logs/$robot.bake.log" "$IQV" generate "$WORK/models/$robot.yaml" --bake \
-    -o "$NEW/baked"
+    --only all,regressor -o "$NEW/baked"
   update "$NEW/rt/$robot.rs" "$CRATE/src/rt/$robot.rs"
   update "$NEW/baked/$robot.rs" "$CRATE/src/baked/$robot.rs"
   "$PY" "$HERE/prepare.py" "$urdf" "$WORK/data/$robot.model" "$WORK/data/$robot.states" "$STATES"
