@@ -4,10 +4,10 @@
 //! excitation, and the adaptive law tracks better than the non-adaptive GVC and NGVC laws
 //! given the same wrong model.
 //!
-//! The controller's regressor is the numeric oracle (`iqv_tests::regressor_oracle`); everything
-//! else is generic over `BaseRegressor<6, 36>`. To switch to the generated regressor after the
-//! merge, change only `regressors()` below (return `Puma560::new(nominal_params())` and
-//! `Puma560::new(plant_params()).base_parameters()`).
+//! The controller's regressor is the generated one (`Puma560: BaseRegressor<6, 36>`, base
+//! parameters of the symbolic grouping, `Puma560::BASE_PARAMETER_NAMES`); the checks are
+//! generic over `BaseRegressor<6, 36>`, and the numeric oracle checks the regressor itself in
+//! `tests/regressor.rs`.
 
 use iqv_models::puma560::{Puma560, Puma560Params};
 use iqv_runtime::control::adaptive::{AdaptiveController, AdaptiveGains, Bounds};
@@ -18,9 +18,7 @@ use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
 use iqv_runtime::trajectory::Trajectory;
 use iqv_runtime::{BaseRegressor, Dynamics};
-use iqv_tests::regressor_oracle::OracleRegressor;
 use iqv_tests::rng::Rng;
-use iqv_tests::workspace_root;
 
 type V6 = SVector<f64, 6>;
 const B: usize = 36;
@@ -50,32 +48,12 @@ fn plant_params() -> Puma560Params {
     }
 }
 
-fn numeric(p: &Puma560Params) -> iqv_compiler::model::NumericModel {
-    let path = workspace_root().join("models/puma560.yaml");
-    let (m, _) = iqv_compiler::load_model(&path).unwrap_or_else(|e| panic!("{e}"));
-    let values: Vec<f64> = m
-        .params
-        .iter()
-        .map(|x| match x.name.as_str() {
-            "m6" => p.m6,
-            "c6z" => p.c6z,
-            "i6xx" => p.i6xx,
-            "i6yy" => p.i6yy,
-            "i6zz" => p.i6zz,
-            _ => m.defaults()[m.params.iter().position(|y| y.name == x.name).unwrap()],
-        })
-        .collect();
-    m.numeric(Some(&values))
-}
-
-/// THE SWITCH POINT: the controller's regressor (nominal parameters) and the true `π_b`.
+/// The controller's regressor (the generated model with the nominal parameters) and the true `π_b`.
 fn regressors() -> (impl BaseRegressor<6, B>, VB) {
-    let nominal = OracleRegressor::<6, 60, B>::new(&numeric(&nominal_params()))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let truth = nominal
-        .with_model(&numeric(&plant_params()))
-        .base_parameters();
-    (nominal, truth)
+    (
+        Puma560::new(nominal_params()),
+        Puma560::new(plant_params()).base_parameters(),
+    )
 }
 
 /// A persistently exciting reference: a 4-harmonic Fourier series with a 4 s period.
@@ -227,14 +205,41 @@ fn lyapunov_function_does_not_increase() {
     lyapunov_check(&reg, truth);
 }
 
+/// RMS over the rows with `from ≤ t < to` of `‖τ − τ*‖`, with `τ*` the torque the true plant
+/// needs for the reference motion (its inverse dynamics at `q_d, q̇_d, q̈_d`): how far a law's
+/// command is from the ideal feedforward.
+fn torque_gap(log: &Log, traj: &Fourier<6, 4>, from: f64, to: f64) -> f64 {
+    let plant_model = Puma560::new(plant_params());
+    let (mut g2, mut n) = (0.0, 0);
+    for i in 0..log.len() {
+        let t = log.t()[i];
+        if t >= from && t < to {
+            let r = traj.sample(t);
+            let ideal = plant_model.inverse_dynamics(&r.q, &r.qd, &r.qdd);
+            g2 += (log.tau::<6>(i).unwrap() - ideal).norm_squared();
+            n += 1;
+        }
+    }
+    (g2 / n as f64).sqrt()
+}
+
 /// Tracking converges, `π̂_b → π_b` under the persistently exciting reference, and the adaptive
 /// law beats GVC and NGVC run with the same wrong model, same `Λ`, `K_D`.
+///
+/// Why 150 s: with the normalized diagonal `Γ` each direction of `π̃` decays at a rate
+/// proportional to an eigenvalue of the reference's normalized information matrix
+/// (`D^{-1/2} R D^{-1/2}`, `R` the mean of `Y_bᵀ M⁻¹ Y_b` over a period); for this reference
+/// they span 1.3e-2 … 4.5, so the slowest direction has a time constant of about 20 s at
+/// `γ = 120`, while the fastest must stay well below the sliding bandwidth `K_D/M = 30/s`.
+/// Measured: ‖π̃‖ 0.75 → 0.43 (45 s), 0.19 (90 s), 0.054 (180 s), 0.046 (360 s: the floor
+/// the 1 ms sampling leaves).
 fn convergence_and_comparison<R: BaseRegressor<6, B>>(reg: &R, truth: VB) {
     let traj = excitation(0xad1);
-    let (t_end, dt, period) = (12.0, 1e-3, 4.0);
-    let gamma = normalized_gamma(reg, &traj, GAMMA);
+    let (t_end, dt, period) = (CONVERGENCE_HORIZON, 1e-3, 4.0);
+    let gamma = normalized_gamma(reg, &traj, CONVERGENCE_GAMMA);
     let start = reg.base_parameters();
     let mut ctrl = AdaptiveController::new(reg, traj, adaptive_gains(gamma));
+    ctrl.truth = Some(truth);
     // Projection: every base parameter within ±(50 % + 0.5) of the nominal value.
     ctrl.bounds = Some(Bounds::around(&start, &start.map(|p| 0.5 * p.abs() + 0.5)));
     let log = run(&mut ctrl, &traj, t_end, dt);
@@ -243,27 +248,45 @@ fn convergence_and_comparison<R: BaseRegressor<6, B>>(reg: &R, truth: VB) {
     let terr0 = torque_error(reg, &traj, &(start - truth));
     let terr = torque_error(reg, &traj, &(ctrl.estimate() - truth));
     eprintln!("torque error of the estimate along the reference: {terr0:.3e} -> {terr:.3e} N m");
+    let mut worst_big = 0.0f64;
     for i in 0..B {
+        let rel = (ctrl.estimate()[i] - truth[i]).abs() / truth[i].abs().max(1e-12);
+        // The parameters that carry the torque: |π_b,i| > 1 % of the largest.
+        if truth[i].abs() > 0.01 * truth.amax() {
+            worst_big = worst_big.max(rel);
+        }
         eprintln!(
-            "pi_b[{i:2}] true {:+.5e} start {:+.5e} end {:+.5e} gamma {:.2e}",
+            "pi_b[{i:2}] {:8} true {:+.5e} start {:+.5e} end {:+.5e} gamma {:.2e}",
+            Puma560::BASE_PARAMETER_NAMES[i],
             truth[i],
             start[i],
             ctrl.estimate()[i],
             gamma[i]
         );
     }
+    // ‖π̃‖ along the run, from the controller's log, at a few instants.
+    let pe = log.column("param_error").unwrap();
+    let at = |t: f64| pe[log.t().iter().position(|&x| x >= t).unwrap_or(pe.len() - 1)];
+    let trend: Vec<f64> = (1..=5).map(|k| at(t_end * k as f64 / 5.0)).collect();
     let (e_first, tau_first) = rms_in(&log, &traj, 0.0, period);
     let (e_ad, tau_ad) = rms_in(&log, &traj, t_end - period, t_end + 1.0);
+    let gap_first = torque_gap(&log, &traj, 0.0, period);
+    let gap_ad = torque_gap(&log, &traj, t_end - period, t_end + 1.0);
     eprintln!(
-        "adaptive: ‖π̃‖ {err0:.4} -> {err:.4}; RMS ‖e‖ first period {e_first:.2e}, last \
-         {e_ad:.2e}; RMS ‖τ‖ {tau_first:.1} / {tau_ad:.1}"
+        "adaptive: ‖π̃‖ {err0:.4} -> {err:.4} (at T/5 … T: {trend:.4?}); largest relative error \
+         of the parameters above 1 % of the largest: {worst_big:.2e}; RMS ‖e‖ first period \
+         {e_first:.2e}, last {e_ad:.2e}; RMS ‖τ‖ {tau_first:.1} / {tau_ad:.1}; RMS ‖τ − τ*‖ \
+         {gap_first:.3} / {gap_ad:.3} N m"
     );
-    assert!(terr < 0.2 * terr0, "torque error {terr0} -> {terr}");
-    // ‖π̃‖ itself falls less: what is left lies along weakly excited directions (see the
-    // printed estimates), which the torque error above weighs by their excitation.
-    assert!(err < 0.9 * err0, "‖π̃‖ {err0} -> {err}");
+    assert!(terr < 0.03 * terr0, "torque error {terr0} -> {terr}");
+    assert!(err < 0.15 * err0, "‖π̃‖ {err0} -> {err}");
     assert!(
-        e_ad < 0.25 * e_first,
+        trend.windows(2).all(|w| w[1] < w[0]),
+        "‖π̃‖ does not fall steadily: {trend:?}"
+    );
+    assert!(worst_big < 0.05, "a large parameter is {worst_big:e} off");
+    assert!(
+        e_ad < 0.05 * e_first,
         "tracking did not converge: {e_first} -> {e_ad}"
     );
 
@@ -275,19 +298,40 @@ fn convergence_and_comparison<R: BaseRegressor<6, B>>(reg: &R, truth: VB) {
     };
     // The same velocity gain in each law's own terms: GVC (R1) `L k_D Lᵀ` with the joint-space
     // `K_D` above; NGVC `Φᵀ k Φ ≈ k M` acts on normalized velocities, so `k = 30` (1/s) gives
-    // the adaptive law's `K_D = 30 diag M`.
-    let ngvc = Gains {
-        kd: V6::repeat(30.0),
-        ..gains
-    };
-    for (law, gains) in [(Law::Gvc(GvcWeighting::R1), gains), (Law::Ngvc, ngvc)] {
+    // the adaptive law's `K_D = 30 diag M`. Their error with the wrong model is periodic once
+    // the start transient (`e^{−Λt}`, Λ = 8/s) is gone: three periods show it.
+    for (law, gains) in [
+        (Law::Gvc(GvcWeighting::R1), gains),
+        (Law::Ngvc, ngvc_gains(gains)),
+    ] {
         let mut c = JointController::new(&nominal_model, traj, law, gains);
-        let l = run(&mut c, &traj, t_end, dt);
-        let (e, tau) = rms_in(&l, &traj, t_end - period, t_end + 1.0);
-        eprintln!("{law:?} (wrong payload): last period RMS ‖e‖ {e:.2e}, RMS ‖τ‖ {tau:.1}");
-        assert!(e_ad < 0.5 * e, "{law:?}: adaptive {e_ad} vs {e}");
+        let t_fixed = 3.0 * period;
+        let l = run(&mut c, &traj, t_fixed, dt);
+        let (e, tau) = rms_in(&l, &traj, t_fixed - period, t_fixed + 1.0);
+        let gap = torque_gap(&l, &traj, t_fixed - period, t_fixed + 1.0);
+        eprintln!(
+            "{law:?} (wrong payload): last period RMS ‖e‖ {e:.2e}, RMS ‖τ‖ {tau:.1}, \
+             RMS ‖τ − τ*‖ {gap:.3} N m"
+        );
+        assert!(e_ad < 0.05 * e, "{law:?}: adaptive {e_ad} vs {e}");
+        assert!(
+            gap_ad < 0.2 * gap,
+            "{law:?}: torque gap adaptive {gap_ad} vs {gap}"
+        );
     }
 }
+
+/// NGVC's `k` on normalized velocities that matches `K_D = 30 diag M`.
+fn ngvc_gains(g: Gains<6>) -> Gains<6> {
+    Gains {
+        kd: V6::repeat(30.0),
+        ..g
+    }
+}
+
+/// The run of `convergence_and_comparison` (s) and its adaptation gain.
+const CONVERGENCE_HORIZON: f64 = 150.0;
+const CONVERGENCE_GAMMA: f64 = 120.0;
 
 #[test]
 fn tracking_and_parameters_converge_and_beat_gvc_ngvc() {

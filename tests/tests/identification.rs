@@ -3,9 +3,13 @@
 //! plant, torque noise, `q̇`/`q̈` from Savitzky–Golay differences of noisy `q`, weighted least
 //! squares, and the torques it predicts on a separate validation trajectory.
 //!
-//! The regressor is the numeric oracle (`iqv_tests::regressor_oracle`). To run the same test on
-//! the generated regressor after the merge, change only `regressor()` below to return the
-//! generated model (e.g. `Puma560::default()`, which implements `BaseRegressor<6, 36>`).
+//! The regressor is the generated one (`Puma560` implements `BaseRegressor<6, 36>`; its base
+//! parameters are the symbolic grouping's, `Puma560::BASE_PARAMETER_NAMES`). The numeric
+//! oracle's regressor (`iqv_tests::regressor_oracle`) checks it in `tests/regressor.rs`.
+//!
+//! Of the 36 base parameters, 15 are zero for the bundled PUMA (products of inertia, first
+//! moments on the joint axis); "well excited" below counts those whose estimate has Gautier's
+//! relative deviation under 5 %.
 
 use iqv_models::puma560::Puma560;
 use iqv_runtime::control::joint::{Gains, JointController, Law};
@@ -16,18 +20,14 @@ use iqv_runtime::identify::{
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, TorqueUpdate};
 use iqv_runtime::{BaseRegressor, Dynamics};
-use iqv_tests::regressor_oracle::OracleRegressor;
 use iqv_tests::rng::Rng;
-use iqv_tests::workspace_root;
 
 type V6 = SVector<f64, 6>;
 const B: usize = 36;
 
-/// THE SWITCH POINT: the base regressor under test (the true PUMA 560 parameters).
+/// The base regressor under test, with the true PUMA 560 parameters.
 fn regressor() -> impl BaseRegressor<6, B> {
-    let path = workspace_root().join("models/puma560.yaml");
-    let (m, _) = iqv_compiler::load_model(&path).unwrap_or_else(|e| panic!("{e}"));
-    OracleRegressor::<6, 60, B>::new(&m.numeric(None)).unwrap_or_else(|e| panic!("{e}"))
+    Puma560::default()
 }
 
 fn limits() -> Limits<6> {
@@ -62,7 +62,7 @@ fn gauss(rng: &mut Rng) -> f64 {
     (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
 }
 
-/// A log of the true plant tracking `traj` for one period, every `H` seconds.
+/// A log of the true plant tracking `traj` for `PERIODS` periods, every `H` seconds.
 struct Record {
     q: Vec<V6>,
     tau: Vec<V6>,
@@ -70,6 +70,8 @@ struct Record {
 
 const DT: f64 = 1e-3;
 const H: f64 = 5e-3;
+/// Periods of the excitation in one log (5 s each): 15 s at 200 Hz.
+const PERIODS: f64 = 3.0;
 
 fn simulate(traj: &Fourier<6, 4>) -> Record {
     let plant_model = Puma560::default();
@@ -88,7 +90,8 @@ fn simulate(traj: &Fourier<6, 4>) -> Record {
         torque: TorqueUpdate::PerStage,
         ..Rk4Options::new(DT)
     };
-    let log = simulate_rk4_with(&plant, &mut ctrl, start.q, start.qd, traj.period(), &opts)
+    let t_end = PERIODS * traj.period();
+    let log = simulate_rk4_with(&plant, &mut ctrl, start.q, start.qd, t_end, &opts)
         .unwrap_or_else(|e| panic!("{e}"));
     Record {
         q: (0..log.len()).map(|i| log.q(i).unwrap()).collect(),
