@@ -9,7 +9,7 @@
 //! coordinates is `F = −Φ_Qᵀ λ`. A singular configuration (`Φ_Q` rank-deficient: a dead point of
 //! a linkage) or an indefinite `M` is an error value, never NaN.
 
-use crate::control::ControlError;
+use crate::control::{check, ControlError, Index};
 use crate::model::{CoriolisMatrix, Dynamics};
 use nalgebra::{SMatrix, SVector};
 
@@ -99,8 +99,12 @@ impl core::fmt::Display for SingularConfiguration {
 impl core::error::Error for SingularConfiguration {}
 
 impl From<SingularConfiguration> for ControlError {
-    fn from(_: SingularConfiguration) -> Self {
-        ControlError::Singular
+    fn from(e: SingularConfiguration) -> Self {
+        ControlError::Singular {
+            quantity: "Φ_p (a dead point; value: det Φ_p)",
+            index: Index::Scalar,
+            value: e.det,
+        }
     }
 }
 
@@ -172,6 +176,11 @@ pub struct ConstrainedAcceleration<const N: usize, const K: usize> {
 }
 
 /// Solves the KKT system above for `(Q̈, λ)` under the generalized force `tau`.
+///
+/// # Errors
+/// [`ControlError::NonFiniteValue`] naming the input, `Φ_Q`, `M(Q)` entry, `Q̈` joint or `λ`
+/// row that is not finite; [`ControlError::NotPositiveDefinite`] for an indefinite `M`;
+/// [`ControlError::Singular`] of `Φ_Q M⁻¹ Φ_Qᵀ` with its failed pivot at a dead point.
 pub fn forward_dynamics<const N: usize, const K: usize, M>(
     model: &M,
     q: &SVector<f64, N>,
@@ -182,26 +191,25 @@ pub fn forward_dynamics<const N: usize, const K: usize, M>(
 where
     M: Dynamics<N> + CoriolisMatrix<N> + Constraints<N, K>,
 {
+    check::joints("q", q)?;
+    check::joints("qd", qd)?;
+    check::joints("generalized force τ", tau)?;
     let (mut m, mut c, mut g) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
     model.joint_space_terms_into(q, qd, &mut m, &mut c, &mut g);
     let rhs = tau - c * qd - g - model.friction(qd);
     let jq = model.constraint_jacobian(q);
+    check::matrix("constraint Jacobian Φ_Q", &jq)?;
     let mut gamma = -model.constraint_bias(q, qd);
     if stab.alpha != 0.0 || stab.beta != 0.0 {
         gamma -= (jq * qd) * (2.0 * stab.alpha) + model.constraint(q) * (stab.beta * stab.beta);
     }
-    let chol = m.cholesky().ok_or_else(|| first_bad_pivot(&m))?;
+    let chol = check::inertia_cholesky("M(Q)", &m)?;
     let minv_jt = chol.solve(&jq.transpose());
     let minv_rhs = chol.solve(&rhs);
-    let schur = jq * minv_jt;
-    let lambda = schur
-        .cholesky()
-        .ok_or(ControlError::Singular)?
-        .solve(&(jq * minv_rhs - gamma));
+    let lambda = check::cholesky("Φ_Q M⁻¹ Φ_Qᵀ", jq * minv_jt)?.solve(&(jq * minv_rhs - gamma));
     let qdd = minv_rhs - minv_jt * lambda;
-    if !(qdd.iter().chain(lambda.iter()).all(|x| x.is_finite())) {
-        return Err(ControlError::NonFinite);
-    }
+    check::joints("constrained acceleration Q̈", &qdd)?;
+    check::rows("multiplier λ", &lambda)?;
     Ok(ConstrainedAcceleration { qdd, lambda })
 }
 
@@ -216,31 +224,6 @@ where
     M: Constraints<N, K>,
 {
     -(model.constraint_jacobian(q).transpose() * lambda)
-}
-
-/// The first non-positive pivot of `M = L D Lᵀ` (for the error report of a failed Cholesky); a
-/// NaN or infinite `M` (e.g. from a non-finite state) is [`ControlError::NonFinite`], never a
-/// bad pivot.
-pub(crate) fn first_bad_pivot<const N: usize>(m: &SMatrix<f64, N, N>) -> ControlError {
-    if m.iter().any(|x| !x.is_finite()) {
-        return ControlError::NonFinite;
-    }
-    let mut l = SMatrix::<f64, N, N>::identity();
-    let mut d = SVector::<f64, N>::zeros();
-    for j in 0..N {
-        d[j] = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)] * d[k]).sum::<f64>();
-        if !(d[j] > 0.0 && d[j].is_finite()) {
-            return ControlError::NotPositiveDefinite(crate::factor::NotPositiveDefinite {
-                joint: j,
-                value: d[j],
-            });
-        }
-        for i in j + 1..N {
-            l[(i, j)] =
-                (m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)] * d[k]).sum::<f64>()) / d[j];
-        }
-    }
-    ControlError::NonFinite
 }
 
 /// The longest fixed integration step the runtime accepts, in seconds ([`rk4_step`], the
@@ -261,7 +244,7 @@ pub(crate) fn valid_fixed_step(dt: f64) -> bool {
 ///
 /// # Errors
 /// [`ControlError::InvalidStep`] unless `0 < dt ≤ MAX_FIXED_STEP` (NaN included), checked
-/// first; [`ControlError::NonFinite`] for a non-finite state, force or result;
+/// first; [`ControlError::NonFiniteValue`] for a non-finite state, force or result;
 /// [`ControlError::NotPositiveDefinite`] for an indefinite `M` and [`ControlError::Singular`]
 /// at a dead point, from [`forward_dynamics`] at any stage.
 pub fn rk4_step<const N: usize, const K: usize, M>(
@@ -278,10 +261,9 @@ where
     if !valid_fixed_step(dt) {
         return Err(ControlError::InvalidStep { dt });
     }
-    let all_finite = |v: &SVector<f64, N>| v.iter().all(|x| x.is_finite());
-    if !(all_finite(q) && all_finite(qd) && all_finite(u)) {
-        return Err(ControlError::NonFinite);
-    }
+    check::joints("q", q)?;
+    check::joints("qd", qd)?;
+    check::joints("input u", u)?;
     let acc =
         |q: &SVector<f64, N>, qd: &SVector<f64, N>| -> Result<SVector<f64, N>, ControlError> {
             Ok(forward_dynamics::<N, K, M>(model, q, qd, u, stab)?.qdd)
@@ -298,9 +280,8 @@ where
     let k4 = (qd + k3.1 * dt, acc(&(q + k3.0 * dt), &(qd + k3.1 * dt))?);
     let q_new = q + (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (dt / 6.0);
     let qd_new = qd + (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0);
-    if !(all_finite(&q_new) && all_finite(&qd_new)) {
-        return Err(ControlError::NonFinite);
-    }
+    check::joints("q after the step", &q_new)?;
+    check::joints("qd after the step", &qd_new)?;
     Ok((q_new, qd_new))
 }
 
@@ -310,7 +291,7 @@ where
 ///
 /// # Errors
 /// [`ControlError::InvalidTolerance`] unless `tol` is finite and `≥ 0` (checked first);
-/// [`ControlError::NonFinite`] for a non-finite guess or iterate;
+/// [`ControlError::NonFiniteValue`] for a non-finite guess or iterate;
 /// [`ControlError::Singular`] at a dead point (`Φ_p` singular);
 /// [`ControlError::NoConvergence`] if `max_iter` iterations do not reach `tol`.
 pub fn solve_dependent<const N: usize, const K: usize, M>(
@@ -337,31 +318,23 @@ where
     if !(tol.is_finite() && tol >= 0.0) {
         return Err(ControlError::InvalidTolerance { tol });
     }
-    if !q.iter().all(|x| x.is_finite()) {
-        return Err(ControlError::NonFinite);
-    }
+    check::joints("guess Q", q)?;
     let mut q = *q;
     for _ in 0..max_iter {
         let phi = model.constraint(&q);
-        if !phi.iter().all(|x| x.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("constraint Φ(Q)", &phi)?;
         if phi.amax() <= tol {
             return Ok(q);
         }
         let jq = model.constraint_jacobian(&q);
         let jp = SMatrix::<f64, K, K>::from_fn(|r, c| jq[(r, dependent[c])]);
         // Gauss–Newton through the normal equations (Cholesky works for any static K).
-        let step = (jp.transpose() * jp)
-            .cholesky()
-            .ok_or(ControlError::Singular)?
+        let step = check::cholesky("Φ_pᵀ Φ_p (Newton step)", jp.transpose() * jp)?
             .solve(&(jp.transpose() * phi));
         for (c, &i) in dependent.iter().enumerate() {
             q[i] -= step[c];
         }
-        if !q.iter().all(|x| x.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        check::joints("Newton iterate Q", &q)?;
     }
     let residual = model.constraint(&q).amax();
     if residual <= tol {
@@ -385,9 +358,10 @@ where
 {
     let jq = model.constraint_jacobian(q);
     let m = model.mass_matrix(q);
-    let chol = m.cholesky().ok_or_else(|| first_bad_pivot(&m))?;
+    check::matrix("constraint Jacobian Φ_Q", &jq)?;
+    let chol = check::inertia_cholesky("M(Q)", &m)?;
     let minv_jt = chol.solve(&jq.transpose());
-    let s = (jq * minv_jt).cholesky().ok_or(ControlError::Singular)?;
+    let s = check::cholesky("Φ_Q M⁻¹ Φ_Qᵀ", jq * minv_jt)?;
     Ok(qd - minv_jt * s.solve(&(jq * qd)))
 }
 
@@ -402,13 +376,22 @@ where
     M: Constraints<N, K>,
 {
     if M::CLOSED_FORM_STAGES == 0 {
-        return Err(ControlError::Singular);
+        return Err(ControlError::Singular {
+            quantity: "closed form of the dependent coordinates (the model has none)",
+            index: Index::Scalar,
+            value: f64::NAN,
+        });
     }
     let mut q = *guess;
     for stage in 0..M::CLOSED_FORM_STAGES {
-        let (i, cands, angle) = model
-            .closed_form_candidates(stage, &q)
-            .ok_or(ControlError::Singular)?;
+        let (i, cands, angle) =
+            model
+                .closed_form_candidates(stage, &q)
+                .ok_or(ControlError::Singular {
+                    quantity: "closed-form stage (no real solution: unreachable)",
+                    index: Index::Row(stage),
+                    value: f64::NAN,
+                })?;
         let g = guess[i];
         let near = |c: f64| {
             if angle {
@@ -421,7 +404,11 @@ where
         let (a, b) = (near(cands[0]), near(cands[1]));
         q[i] = if (a - g).abs() <= (b - g).abs() { a } else { b };
         if !q[i].is_finite() {
-            return Err(ControlError::NonFinite);
+            return Err(ControlError::NonFiniteValue {
+                quantity: "closed-form coordinate",
+                index: Index::Joint(i),
+                value: q[i],
+            });
         }
     }
     Ok(q)

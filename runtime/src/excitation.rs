@@ -64,6 +64,8 @@ impl fmt::Display for ExcitationError {
     }
 }
 
+impl core::error::Error for ExcitationError {}
+
 /// Joint limits of an excitation: positions, and symmetric velocity and acceleration bounds
 /// (`f64::INFINITY` for none).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -54,8 +54,7 @@ impl fmt::Display for NonPhysicalParameters {
     }
 }
 
-#[cfg(feature = "std")]
-impl std::error::Error for NonPhysicalParameters {}
+impl core::error::Error for NonPhysicalParameters {}
 
 /// Whether the symmetric `a` (`[xx, yy, zz, xy, xz, yz]`) is positive semi-definite, by its
 /// seven principal minors, each against a tolerance relative to `a`'s scale.

@@ -175,9 +175,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !(t.is_finite() && q.iter().chain(qd.iter()).all(|x| x.is_finite())) {
-            return Err(ControlError::NonFinite);
-        }
+        super::check::state(t, q, qd)?;
         if let Some((t_prev, _)) = self.pending {
             if t < t_prev {
                 return Err(ControlError::InvalidStep { dt: t - t_prev });
@@ -206,9 +204,8 @@ where
         self.model.base_regressor_into(q, qd, &qd_r, &qdd_r, &mut y);
         let tau = y * self.estimate + g.kd.component_mul(&s) + self.switching_term(&s);
         let rate = g.gamma.component_mul(&(y.transpose() * s));
-        if !(tau.iter().chain(rate.iter()).all(|x| x.is_finite())) {
-            return Err(ControlError::NonFinite);
-        }
+        super::check::joints("adaptive torque Y π̂ + k_D s + switching", &tau)?;
+        super::check::rows("adaptation rate Γ Yᵀ s", &rate)?;
         self.pending = Some((t, rate));
 
         let mut d = AdaptiveDiagnostics {

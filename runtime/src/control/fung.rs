@@ -134,8 +134,8 @@ where
         qd: &SVector<f64, N>,
         q_a: &SVector<f64, N>,
     ) -> Result<FungStep<N, D, K>, ControlError> {
-        super::check_state(t, q, qd)?;
-        super::check_finite("applied forces Q_A", q_a.as_slice())?;
+        super::check::state(t, q, qd)?;
+        super::check::joints("applied forces Q_A", q_a)?;
         let m = self.model;
         let g = &self.gains;
         let indep = <M as Constraints<N, K>>::INDEPENDENT;
@@ -177,13 +177,11 @@ where
         // λ0: the multiplier of U0 alone (KKT through the Schur complement).
         let jq = m.constraint_jacobian(q);
         let bias = m.constraint_bias(q, qd);
-        let chol = mm
-            .cholesky()
-            .ok_or_else(|| crate::constrained::first_bad_pivot(&mm))?;
+        let chol = super::check::inertia_cholesky("M(Q)", &mm)?;
         let rhs = u0 + q_a - c * qd - grav - m.friction(qd);
         let minv_jt = chol.solve(&jq.transpose());
         let schur = jq * minv_jt;
-        let schur = schur.cholesky().ok_or(ControlError::Singular)?;
+        let schur = super::check::cholesky("Φ_Q M⁻¹ Φ_Qᵀ", schur)?;
         let lambda0 = schur.solve(&(jq * chol.solve(&rhs) + bias));
         let (lambda, lambda_c, u) = match self.actuation {
             Actuation::AllCoordinates => {
@@ -194,8 +192,8 @@ where
             // Φ_Qᵀλ_c is not realisable with these inputs: λ is what the dynamics give.
             Actuation::Independent | Actuation::Declared => (lambda0, SVector::zeros(), u0),
         };
-        super::check_finite("input U", u.as_slice())?;
-        super::check_finite("multiplier λ", lambda.as_slice())?;
+        super::check::joints("input U", &u)?;
+        super::check::rows("multiplier λ", &lambda)?;
         Ok(FungStep {
             u,
             s1,

@@ -154,12 +154,10 @@ impl Design {
 fn effective_inertia<const N: usize>(
     mm: &SMatrix<f64, N, N>,
 ) -> Result<SVector<f64, N>, ControlError> {
-    let chol = mm
-        .cholesky()
-        .ok_or_else(|| crate::constrained::first_bad_pivot(mm))?;
+    let chol = super::check::inertia_cholesky("M(q_ref)", mm)?;
     let inv = chol.inverse();
     let m = inv.diagonal().map(|x| 1.0 / x);
-    super::check_finite("effective inertia 1/(M⁻¹)_ii", m.as_slice())?;
+    super::check::joints("effective inertia 1/(M⁻¹)_ii", &m)?;
     Ok(m)
 }
 
@@ -168,7 +166,7 @@ fn mass_matrix<const N: usize, M: Dynamics<N>>(
     q_ref: &SVector<f64, N>,
 ) -> Result<SMatrix<f64, N, N>, ControlError> {
     let mm = model.mass_matrix(q_ref);
-    super::check_finite("M(q_ref)", mm.as_slice())?;
+    super::check::matrix("M(q_ref)", &mm)?;
     Ok(mm)
 }
 
@@ -230,12 +228,12 @@ pub fn disturbance_bound<const N: usize, M: Dynamics<N>>(
     relative_error: f64,
     max_acceleration: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, ControlError> {
-    super::check_finite("relative_error", &[relative_error])?;
-    super::check_finite("max_acceleration", max_acceleration.as_slice())?;
+    super::check::scalar("relative_error", relative_error)?;
+    super::check::joints("max_acceleration", max_acceleration)?;
     let mm = mass_matrix(model, q_ref)?;
     let g = model.gravity(q_ref);
     let d = (g.abs() + mm.abs() * max_acceleration.abs()) * relative_error.abs();
-    super::check_finite("disturbance bound", d.as_slice())?;
+    super::check::joints("disturbance bound", &d)?;
     Ok(d)
 }
 
@@ -254,8 +252,8 @@ pub fn boundary_layer<const N: usize, M: Dynamics<N>>(
     margin: f64,
 ) -> Result<Switching<N>, ControlError> {
     design.check()?;
-    super::check_finite("disturbance", disturbance.as_slice())?;
-    super::check_finite("margin", &[margin])?;
+    super::check::joints("disturbance", disturbance)?;
+    super::check::scalar("margin", margin)?;
     let lambda = design.rates(law).surface;
     let m = effective_inertia(&mass_matrix(model, q_ref)?)?;
     let gain = disturbance.abs() * (1.0 + margin.abs());
@@ -295,7 +293,7 @@ where
     if !(damping.is_finite() && damping >= 0.0) {
         return Err(ControlError::NonFiniteValue {
             quantity: "damping",
-            index: 0,
+            index: super::Index::Scalar,
             value: damping,
         });
     }
@@ -306,11 +304,9 @@ where
         _ => Ordering::FromBase,
     };
     let kd = velocity_gain(model, law, ordering, &mm, r.velocity)?;
-    let chol = mm
-        .cholesky()
-        .ok_or_else(|| crate::constrained::first_bad_pivot(&mm))?;
+    let chol = super::check::inertia_cholesky("M(q_ref)", &mm)?;
     let j = map.jacobian(q_ref);
-    super::check_finite("J(q_ref)", j.as_slice())?;
+    super::check::matrix("J(q_ref)", &j)?;
     let minv_jt = chol.solve(&j.transpose());
     let kp = SVector::from_fn(|i, _| {
         let w = (j.row(i) * minv_jt.column(i))[(0, 0)];

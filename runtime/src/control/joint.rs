@@ -239,11 +239,11 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        super::check_state(t, q, qd)?;
+        super::check::state(t, q, qd)?;
         let r = self.trajectory.sample(t);
-        super::check_finite("reference q_d", r.q.as_slice())?;
-        super::check_finite("reference qd_d", r.qd.as_slice())?;
-        super::check_finite("reference qdd_d", r.qdd.as_slice())?;
+        super::check::joints("reference q_d", &r.q)?;
+        super::check::joints("reference qd_d", &r.qd)?;
+        super::check::joints("reference qdd_d", &r.qdd)?;
         let g = &self.gains;
         let e = r.q - q;
         let ed = r.qd - qd;
@@ -324,7 +324,7 @@ where
                     Form::Torque => feedforward + phi.transpose() * (kd * zeta) + kp_e,
                     Form::QuasiVelocity => {
                         let phid = self.normalized_factor_rate(q, qd, &mm, &phi)?;
-                        let phi_inv = phi.try_inverse().ok_or(ControlError::Singular)?;
+                        let phi_inv = super::check::inverse("factor Φ", phi)?;
                         let phi_inv_t = phi_inv.transpose();
                         // ε = ϑ̇_r + C_ϑ ϑ_r + Φ⁻ᵀ(G + F) + k_D ζ + Φ⁻ᵀ k_P e, τ = Φᵀ ε
                         let theta_r = phi * qd_r;
@@ -343,7 +343,7 @@ where
         let switching = self.switching_term(&s);
         let feedback = tau - feedforward;
         let tau = tau + switching;
-        super::check_terms(
+        super::check::terms(
             &[
                 ("torque: feedforward M q̈_r + C q̇_r + G + F", &feedforward),
                 ("torque: feedback K_v s + k_P e", &feedback),
@@ -430,7 +430,7 @@ where
         }
         let lt = f.l.transpose();
         // Υ = L⁻ᵀ, Υ̇ = −Υ L̇ᵀ Υ, C_ν = Υᵀ (C Υ + M Υ̇)
-        let upsilon = lt.try_inverse().ok_or(ControlError::Singular)?;
+        let upsilon = super::check::inverse("factor Lᵀ", lt)?;
         let upsilon_dot = -(upsilon * fd.l.transpose() * upsilon);
         let c_nu = upsilon.transpose() * (c * upsilon + mm * upsilon_dot);
         let nu_r = lt * qd_r;

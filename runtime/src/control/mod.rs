@@ -1,6 +1,7 @@
 //! Controllers: state-feedback laws `τ = u(t, q, q̇)` built on generated model quantities.
 
 pub mod adaptive;
+pub(crate) mod check;
 pub mod fung;
 pub mod gains;
 pub mod joint;
@@ -9,27 +10,61 @@ pub mod operational;
 use core::fmt;
 use nalgebra::SVector;
 
+/// Which entry of a quantity a [`ControlError`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Index {
+    /// A scalar (a time, a gain), or the quantity as a whole.
+    Scalar,
+    /// A joint (or coordinate) index, counted from 0.
+    Joint(usize),
+    /// A row of a task-space or constraint-space vector (a task coordinate, a multiplier),
+    /// counted from 0.
+    Row(usize),
+    /// The entry `(row, column)` of a matrix, counted from 0.
+    Entry(usize, usize),
+    /// The pivot of a factorization (`LDLᵀ`, Cholesky, LU), counted from 0.
+    Pivot(usize),
+}
+
+impl fmt::Display for Index {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Index::Scalar => write!(f, "the value"),
+            Index::Joint(i) => write!(f, "joint {i}"),
+            Index::Row(i) => write!(f, "row {i}"),
+            Index::Entry(r, c) => write!(f, "entry ({r}, {c})"),
+            Index::Pivot(i) => write!(f, "pivot {i}"),
+        }
+    }
+}
+
 /// Why a controller (or a factorization it needs) could not produce a torque.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ControlError {
     /// A pivot of a triangular factorization of `M(q)` was not positive: `M` is not positive
     /// definite at this state (bad parameters, or a state outside the model's validity).
     NotPositiveDefinite(crate::factor::NotPositiveDefinite),
-    /// A matrix that must be inverted is singular (e.g. a rank-deficient task Jacobian with
-    /// zero damping).
-    Singular,
-    /// A quantity inside a numeric kernel (a projection, an observer, the constrained
-    /// dynamics) was NaN or infinite. The controllers of [`joint`], [`operational`] and
-    /// [`fung`] report [`ControlError::NonFiniteValue`] instead, which says where.
-    NonFinite,
-    /// An input, a gain or a term of the control law was NaN or infinite: `quantity` names it
-    /// (`"q"`, `"qd"`, `"t"`, `"torque: feedforward M q̈_r + C q̇_r + G + F"`, …), `index` is the
-    /// joint (or coordinate) index, counted from 0, and `value` the offending value.
+    /// A matrix that must be inverted is singular (a rank-deficient task Jacobian with zero
+    /// damping, a dead point of a linkage): `quantity` names the matrix (`"J M⁻¹ Jᵀ"`,
+    /// `"Φ_p (dead point)"`, …), `index` the failed pivot (or [`Index::Scalar`] for a
+    /// determinant or a configuration without a solution) and `value` the pivot (determinant).
+    Singular {
+        /// What is singular.
+        quantity: &'static str,
+        /// Where: usually [`Index::Pivot`].
+        index: Index,
+        /// The pivot or determinant that failed the test (NaN where there is none).
+        value: f64,
+    },
+    /// An input, a gain, a term of a law or a quantity inside a numeric kernel (a projection,
+    /// an observer, the constrained dynamics) was NaN or infinite: `quantity` names it (`"q"`,
+    /// `"observer estimate"`, `"torque: feedforward M q̈_r + C q̇_r + G + F"`, …), `index` the
+    /// entry and `value` the offending value.
     NonFiniteValue {
         /// What was not finite.
         quantity: &'static str,
-        /// Joint or coordinate index (0-based; 0 for a scalar).
-        index: usize,
+        /// Which entry.
+        index: Index,
         /// The value (NaN or ±∞).
         value: f64,
     },
@@ -75,16 +110,37 @@ impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ControlError::NotPositiveDefinite(e) => e.fmt(f),
-            ControlError::Singular => write!(f, "a matrix to be inverted is singular"),
-            ControlError::NonFinite => write!(f, "a non-finite value (NaN or infinity) occurred"),
+            // No pivot value (NaN): where only.
+            ControlError::Singular {
+                quantity,
+                index: Index::Scalar,
+                value,
+            } if value.is_nan() => write!(f, "singular {quantity}"),
+            ControlError::Singular {
+                quantity,
+                index,
+                value,
+            } if value.is_nan() => write!(f, "singular {quantity} at {index}"),
+            ControlError::Singular {
+                quantity,
+                index: Index::Scalar,
+                value,
+            } => write!(f, "singular {quantity} ({value:e})"),
+            ControlError::Singular {
+                quantity,
+                index,
+                value,
+            } => write!(f, "singular {quantity}: {index} is {value:e}"),
+            ControlError::NonFiniteValue {
+                quantity,
+                index: Index::Scalar,
+                value,
+            } => write!(f, "non-finite {quantity} ({value})"),
             ControlError::NonFiniteValue {
                 quantity,
                 index,
                 value,
-            } => write!(
-                f,
-                "non-finite {quantity}; joint/coordinate {index} (0-based), value {value}"
-            ),
+            } => write!(f, "non-finite {quantity} at {index} ({value})"),
             ControlError::InvalidDesign { bandwidth, damping } => write!(
                 f,
                 "invalid gain design: bandwidth {bandwidth} rad/s and damping ratio {damping} \
@@ -123,45 +179,6 @@ impl core::error::Error for ControlError {
             _ => None,
         }
     }
-}
-
-/// `Ok` if every entry of `v` is finite, else [`ControlError::NonFiniteValue`] at the first
-/// entry that is not.
-pub(crate) fn check_finite(quantity: &'static str, v: &[f64]) -> Result<(), ControlError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(index) => Err(ControlError::NonFiniteValue {
-            quantity,
-            index,
-            value: v[index],
-        }),
-    }
-}
-
-/// The inputs of a control step: time, positions and velocities.
-pub(crate) fn check_state<const N: usize>(
-    t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) -> Result<(), ControlError> {
-    check_finite("t", &[t])?;
-    check_finite("q", q.as_slice())?;
-    check_finite("qd", qd.as_slice())
-}
-
-/// Checks a sum of named terms (the torque of a law): the first term with a non-finite entry
-/// is reported with its joint, or `"torque (sum)"` if every term is finite but the sum is not.
-pub(crate) fn check_terms<const N: usize>(
-    terms: &[(&'static str, &SVector<f64, N>)],
-    sum: &SVector<f64, N>,
-) -> Result<(), ControlError> {
-    if sum.iter().all(|x| x.is_finite()) {
-        return Ok(());
-    }
-    for (name, v) in terms {
-        check_finite(name, v.as_slice())?;
-    }
-    check_finite("torque (sum)", sum.as_slice())
 }
 
 /// A state-feedback control law.

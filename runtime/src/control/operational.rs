@@ -171,14 +171,14 @@ where
         };
         if left {
             let a = j.transpose() * j + SMatrix::<f64, N, N>::identity() * rho;
-            let ai = a.cholesky().ok_or(ControlError::Singular)?.inverse();
+            let ai = super::check::cholesky("JᵀJ + ρI", a)?.inverse();
             let pinv = ai * j.transpose();
             let ad = jd.transpose() * j + j.transpose() * jd;
             let pinv_dot = -(ai * ad * ai * j.transpose()) + ai * jd.transpose();
             Ok((pinv, pinv_dot))
         } else {
             let b = j * j.transpose() + SMatrix::<f64, M, M>::identity() * rho;
-            let bi = b.cholesky().ok_or(ControlError::Singular)?.inverse();
+            let bi = super::check::cholesky("JJᵀ + ρI", b)?.inverse();
             let pinv = j.transpose() * bi;
             let bd = jd * j.transpose() + j * jd.transpose();
             let pinv_dot = jd.transpose() * bi - j.transpose() * bi * bd * bi;
@@ -193,12 +193,12 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        super::check_state(t, q, qd)?;
+        super::check::state(t, q, qd)?;
         let g = &self.gains;
         let r = self.reference.task_reference(t);
-        super::check_finite("task reference x_d", r.q.as_slice())?;
-        super::check_finite("task reference xd_d", r.qd.as_slice())?;
-        super::check_finite("task reference xdd_d", r.qdd.as_slice())?;
+        super::check::rows("task reference x_d", &r.q)?;
+        super::check::rows("task reference xd_d", &r.qd)?;
+        super::check::rows("task reference xdd_d", &r.qdd)?;
         let x = self.map.value(q);
         let j = self.map.jacobian(q);
         let jd = self.map.jacobian_dot(q, qd);
@@ -248,7 +248,7 @@ where
         let feedforward = mm * qdd_r + c * qd_r + grav + fric;
         let position = j.transpose() * g.kp.component_mul(&e);
         let tau = feedforward + feedback + position;
-        super::check_terms(
+        super::check::terms(
             &[
                 ("torque: feedforward M q̈_r + C q̇_r + G + F", &feedforward),
                 ("torque: feedback K_v s", &feedback),

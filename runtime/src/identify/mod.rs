@@ -90,3 +90,5 @@ impl fmt::Display for IdentifyError {
         }
     }
 }
+
+impl core::error::Error for IdentifyError {}

@@ -10,7 +10,7 @@ use super::{SimError, SimFailure, MAX_FIXED_STEP};
 use crate::constrained::{
     forward_dynamics, project_velocity, rk4_step, solve_dependent, Baumgarte, Constraints,
 };
-use crate::control::ControlError;
+use crate::control::{ControlError, Index};
 use crate::model::{CoriolisMatrix, Dynamics};
 use nalgebra::SVector;
 use std::string::{String, ToString};
@@ -125,20 +125,15 @@ impl<const N: usize, const K: usize> DaeLog<N, K> {
 }
 
 /// A failure of the constrained dynamics at time `t` as a [`SimError`]: a bad inertia matrix and
-/// a non-finite value keep their own variants, a dead point or a failed projection is
-/// [`SimError::Constraint`], an invalid step [`SimError::InvalidStep`].
+/// a non-finite coordinate keep their own variants; a dead point, a failed projection or a
+/// non-finite quantity of another shape (a multiplier row, a matrix entry) is
+/// [`SimError::Constraint`] (with the location), an invalid step [`SimError::InvalidStep`].
 fn at(t: f64, error: ControlError) -> SimError {
     match error {
         ControlError::NotPositiveDefinite(_) => SimError::NotPositiveDefinite { t },
-        ControlError::NonFinite => SimError::NonFinite {
-            t,
-            quantity: "constrained dynamics",
-            index: 0,
-            value: f64::NAN,
-        },
         ControlError::NonFiniteValue {
             quantity,
-            index,
+            index: Index::Joint(index),
             value,
         } => SimError::NonFinite {
             t,
@@ -147,7 +142,9 @@ fn at(t: f64, error: ControlError) -> SimError {
             value,
         },
         ControlError::InvalidStep { dt } => SimError::InvalidStep { dt },
-        ControlError::Singular
+        // A non-finite multiplier row or matrix entry keeps its location in the ControlError.
+        ControlError::NonFiniteValue { .. }
+        | ControlError::Singular { .. }
         | ControlError::InvalidDesign { .. }
         | ControlError::InvalidActuation { .. }
         | ControlError::InvalidTolerance { .. }

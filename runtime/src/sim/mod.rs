@@ -89,8 +89,10 @@ pub enum SimError {
     },
     /// The constrained dynamics or the projection onto the constraint manifold failed
     /// ([`dae::simulate_constrained`]): `error` is [`ControlError::Singular`] at a dead point of
-    /// the linkage or [`ControlError::NoConvergence`] when the position projection does not
-    /// converge.
+    /// the linkage (with the matrix and its failed pivot), [`ControlError::NoConvergence`] when
+    /// the position projection does not converge, or [`ControlError::NonFiniteValue`] for a
+    /// non-finite multiplier row or matrix entry (a non-finite coordinate is
+    /// [`SimError::NonFinite`]).
     Constraint {
         /// Simulation time.
         t: f64,

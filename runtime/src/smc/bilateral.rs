@@ -40,8 +40,8 @@ use super::configuration::TaskStep;
 use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::projector::project;
-use super::{checked, finite, log_vector, InvalidGain};
-use crate::control::ControlError;
+use super::{log_vector, InvalidGain};
+use crate::control::{check, ControlError};
 use nalgebra::{Matrix2, Vector2};
 
 /// A spring-damper contact `f = d ė + k e` (damping `d`, stiffness `k`, both ≥ 0).
@@ -291,7 +291,7 @@ impl BilateralTask {
     /// `q̇`, `dt` after the previous one (0 for the first). Returns `τ_b = [τ_m, τ_s]`.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for non-finite inputs, [`ControlError::Singular`] for a
+    /// [`ControlError::NonFiniteValue`] for non-finite inputs, [`ControlError::Singular`] for a
     /// singular `J_b`, [`ControlError::InvalidStep`] for a `dt` the observer refuses (negative,
     /// NaN, infinite; see [`Observer::update`](super::observer::Observer::update)).
     pub fn step_measured(
@@ -302,9 +302,10 @@ impl BilateralTask {
         f_h: f64,
         f_e: f64,
     ) -> Result<Vector2<f64>, ControlError> {
-        if !(finite(q) && finite(qd) && f_h.is_finite() && f_e.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        check::joints("device position q", q)?;
+        check::joints("device velocity q̇", qd)?;
+        check::scalar("operator force f_h", f_h)?;
+        check::scalar("environment force f_e", f_e)?;
         let sigma = self.manifold.sigma_measured(q, qd, f_h, f_e);
         self.step_sigma(dt, &sigma)
     }
@@ -322,10 +323,12 @@ impl BilateralTask {
         operator: &Motion,
         environment: &Motion,
     ) -> Result<Vector2<f64>, ControlError> {
-        let all = [operator.x, operator.xd, environment.x, environment.xd];
-        if !(finite(q) && finite(qd) && all.iter().all(|v| v.is_finite())) {
-            return Err(ControlError::NonFinite);
-        }
+        check::joints("device position q", q)?;
+        check::joints("device velocity q̇", qd)?;
+        check::scalar("operator position x_op", operator.x)?;
+        check::scalar("operator velocity ẋ_op", operator.xd)?;
+        check::scalar("environment position x_e", environment.x)?;
+        check::scalar("environment velocity ẋ_e", environment.xd)?;
         let sigma = self.manifold.sigma_model(q, qd, operator, environment);
         self.step_sigma(dt, &sigma)
     }
@@ -339,14 +342,15 @@ impl BilateralTask {
         dt: f64,
         sigma: &Vector2<f64>,
     ) -> Result<Vector2<f64>, ControlError> {
-        if !finite(sigma) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("bilateral sliding variable σ_b", sigma)?;
         let (_, gamma_inv) = self.inverse_inertia()?;
         let estimate = self.observer.update(dt, sigma, &gamma_inv)?;
         let force = self.law.force(&estimate, sigma, &gamma_inv)?;
         self.observer.apply(&force)?;
-        let torque = checked(self.manifold.jacobian().transpose() * force)?;
+        let torque = check::checked_joints(
+            "bilateral torque J_bᵀ f_b",
+            self.manifold.jacobian().transpose() * force,
+        )?;
         self.last = TaskStep {
             sigma: *sigma,
             estimate,
@@ -367,6 +371,7 @@ impl BilateralTask {
 #[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
+    use crate::control::Index;
     use crate::smc::law::Convergence;
     use crate::smc::observer::Discretization;
 
@@ -474,23 +479,38 @@ mod tests {
         let rigid = SpringDamper::new(0.0, 100.0).unwrap();
         let mut s = task(BilateralManifold::new(1.0, 1.0, rigid, rigid).unwrap());
         let z = Vector2::zeros();
-        assert_eq!(
+        assert!(matches!(
             s.step_measured(0.0, &z, &z, 1.0, 1.0),
-            Err(ControlError::Singular)
-        );
+            Err(ControlError::Singular {
+                quantity: "Φ A_n⁻¹ Φᵀ",
+                index: Index::Pivot(_),
+                ..
+            })
+        ));
         let mut t = task(m);
-        assert_eq!(
+        assert!(matches!(
             t.step_measured(0.0, &z, &z, f64::NAN, 0.0),
-            Err(ControlError::NonFinite)
-        );
+            Err(ControlError::NonFiniteValue {
+                quantity: "operator force f_h",
+                index: Index::Scalar,
+                ..
+            })
+        ));
         assert_eq!(
             t.step_measured(0.0, &Vector2::new(0.0, f64::INFINITY), &z, 0.0, 0.0),
-            Err(ControlError::NonFinite)
+            Err(ControlError::NonFiniteValue {
+                quantity: "device position q",
+                index: Index::Joint(1),
+                value: f64::INFINITY
+            })
         );
-        assert_eq!(
+        assert!(matches!(
             t.step_model(0.0, &z, &z, &Motion::new(f64::NAN, 0.0), &Motion::default()),
-            Err(ControlError::NonFinite)
-        );
+            Err(ControlError::NonFiniteValue {
+                quantity: "operator position x_op",
+                ..
+            })
+        ));
         assert!(t.step_measured(0.0, &z, &z, 1.0, -0.5).is_ok());
         let mut names = std::vec::Vec::new();
         t.diagnostics(&mut |n, _| names.push(std::string::String::from(n)));

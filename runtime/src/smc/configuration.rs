@@ -11,8 +11,8 @@
 
 use super::law::SlidingLaw;
 use super::observer::Observer;
-use super::{finite, log_vector, InvalidGain};
-use crate::control::ControlError;
+use super::{log_vector, InvalidGain};
+use crate::control::{check, ControlError};
 use nalgebra::{SMatrix, SVector};
 
 /// Quantities of the last step of a task, for logging.
@@ -107,7 +107,7 @@ impl<const N: usize> ConfigurationTask<N> {
     /// inertia `a_n = A_n(q)` and the errors `e = q − q_ref`, `ė = q̇ − q̇_ref`.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for NaN/∞ inputs or torque; [`ControlError::InvalidStep`]
+    /// [`ControlError::NonFiniteValue`] for NaN/∞ inputs or torque; [`ControlError::InvalidStep`]
     /// for a `dt` the observer refuses (negative, NaN, infinite; see
     /// [`Observer::update`](super::observer::Observer::update)).
     pub fn step(
@@ -117,9 +117,9 @@ impl<const N: usize> ConfigurationTask<N> {
         e: &SVector<f64, N>,
         e_dot: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !(finite(e) && finite(e_dot) && finite(a_n)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::joints("joint error e", e)?;
+        check::joints("joint error rate ė", e_dot)?;
+        check::matrix("nominal inertia A_n", a_n)?;
         let sigma = self.sliding_variable(e, e_dot);
         let estimate = self.observer.update(dt, &sigma, a_n)?;
         let tau = self.law.force(&estimate, &sigma, a_n)?;

@@ -13,7 +13,7 @@ use super::log_vector;
 use super::posture::Posture;
 use super::projected::{ConstraintTask, OperationalTask};
 use crate::control::operational::TaskReference;
-use crate::control::{ControlError, Controller};
+use crate::control::{check, ControlError, Controller};
 use crate::math::sqrt;
 use crate::model::{CoriolisMatrix, Dynamics};
 use crate::trajectory::Trajectory;
@@ -26,11 +26,9 @@ struct SampleClock {
 }
 
 impl SampleClock {
-    fn tick(&mut self, t: f64) -> Result<f64, ControlError> {
-        if !t.is_finite() {
-            return Err(ControlError::NonFinite);
-        }
-        Ok(match self.last {
+    /// `t` must be finite (the controllers check it first).
+    fn tick(&mut self, t: f64) -> f64 {
+        match self.last {
             Some(prev) if t <= prev => 0.0,
             Some(prev) => {
                 self.last = Some(t);
@@ -40,12 +38,8 @@ impl SampleClock {
                 self.last = Some(t);
                 0.0
             }
-        })
+        }
     }
-}
-
-fn finite_state<const N: usize>(q: &SVector<f64, N>, qd: &SVector<f64, N>) -> bool {
-    q.iter().chain(qd.iter()).all(|x| x.is_finite())
 }
 
 /// Joint-space tracking (21) of a trajectory with a nominal model.
@@ -91,10 +85,8 @@ impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !finite_state(q, qd) {
-            return Err(ControlError::NonFinite);
-        }
-        let dt = self.clock.tick(t)?;
+        check::state(t, q, qd)?;
+        let dt = self.clock.tick(t);
         let r = self.trajectory.sample(t);
         let mut a_n = SMatrix::zeros();
         self.model.mass_matrix_into(q, &mut a_n);
@@ -173,10 +165,8 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !finite_state(q, qd) {
-            return Err(ControlError::NonFinite);
-        }
-        let dt = self.clock.tick(t)?;
+        check::state(t, q, qd)?;
+        let dt = self.clock.tick(t);
         let r = self.reference.task_reference(t);
         let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
         let j = self.map.jacobian(q);
@@ -251,10 +241,8 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !finite_state(q, qd) {
-            return Err(ControlError::NonFinite);
-        }
-        let dt = self.clock.tick(t)?;
+        check::state(t, q, qd)?;
+        let dt = self.clock.tick(t);
         let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
         let jac = self.constraint.jacobian(q);
         self.phi = self.constraint.value(q);

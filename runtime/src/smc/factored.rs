@@ -9,9 +9,8 @@
 //! (`tests/benches/task_inertia.rs`). The generated factor only checks that the pivots `N_j`
 //! are positive, not the relative rank test `project` applies to `A_n`.
 
-use super::finite;
 use super::projector::complete;
-use crate::control::ControlError;
+use crate::control::{check, ControlError};
 use crate::factor::Ldlt;
 use nalgebra::SMatrix;
 
@@ -31,16 +30,16 @@ pub struct TaskProjection<const N: usize, const P: usize> {
 /// The projection for `A_n = L N Lᵀ` (`f.l` unit lower, `f.d = N`, positive) and Jacobian `phi`.
 ///
 /// # Errors
-/// [`ControlError::NonFinite`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] for a
+/// [`ControlError::NonFiniteValue`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] for a
 /// pivot `N_j ≤ 0`; [`ControlError::Singular`] if `Ω` is
 /// rank-deficient (relative pivot test of [`super::projector::RANK_TOLERANCE`]).
 pub fn project_with_factor<const N: usize, const P: usize>(
     f: &Ldlt<N>,
     phi: &SMatrix<f64, P, N>,
 ) -> Result<TaskProjection<N, P>, ControlError> {
-    if !(finite(phi) && finite(&f.l) && f.d.iter().all(|x| x.is_finite())) {
-        return Err(ControlError::NonFinite);
-    }
+    check::matrix("task Jacobian Φ", phi)?;
+    check::matrix("factor L of A_n", &f.l)?;
+    check::joints("pivots N of A_n", &f.d)?;
     // A factor built by hand (not by the generated code, which checks) may carry a bad pivot.
     if let Some(joint) = f.d.iter().position(|&d| d <= 0.0) {
         return Err(ControlError::NotPositiveDefinite(
@@ -89,9 +88,7 @@ pub fn project_with_factor<const N: usize, const P: usize>(
             z[(i, c)] = v;
         }
     }
-    if !finite(&omega) {
-        return Err(ControlError::NonFinite);
-    }
+    check::matrix("Φ A_n⁻¹ Φᵀ", &omega)?;
     let (inertia, inverse, null_space) = complete(&omega, &z, phi)?;
     Ok(TaskProjection {
         omega,
@@ -153,15 +150,23 @@ mod tests {
         let mut phi = rng.matrix::<2, 3>();
         let r = phi.row(0) * 2.0;
         phi.set_row(1, &r);
-        assert_eq!(
-            project_with_factor(&f, &phi).err(),
-            Some(ControlError::Singular)
-        );
+        assert!(matches!(
+            project_with_factor(&f, &phi),
+            Err(ControlError::Singular {
+                quantity: "Φ A_n⁻¹ Φᵀ",
+                index: crate::control::Index::Pivot(1),
+                ..
+            })
+        ));
         let mut bad = f;
         bad.d[1] = f64::NAN;
-        assert_eq!(
-            project_with_factor(&bad, &rng.matrix::<2, 3>()).err(),
-            Some(ControlError::NonFinite)
-        );
+        assert!(matches!(
+            project_with_factor(&bad, &rng.matrix::<2, 3>()),
+            Err(ControlError::NonFiniteValue {
+                quantity: "pivots N of A_n",
+                index: crate::control::Index::Joint(1),
+                value
+            }) if value.is_nan()
+        ));
     }
 }

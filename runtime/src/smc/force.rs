@@ -22,8 +22,8 @@ use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::projected::ProjectedTask;
 use super::projector::{project, project_with_inverse};
-use super::{finite, InvalidGain};
-use crate::control::ControlError;
+use super::InvalidGain;
+use crate::control::{check, ControlError};
 use nalgebra::{SMatrix, SVector};
 
 /// The force task on `R` contact directions of an `M`-dimensional task of an `N`-DOF model.
@@ -75,7 +75,7 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
     /// reference, and the secondary task force `f0` (m).
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`]; [`ControlError::Singular`] if `J` or `Φ_x` loses rank;
+    /// [`ControlError::NonFiniteValue`]; [`ControlError::Singular`] if `J` or `Φ_x` loses rank;
     /// [`ControlError::NotPositiveDefinite`] for an indefinite `a_n`; [`ControlError::InvalidStep`]
     /// for a `dt` the observer refuses (see
     /// [`Observer::update`](super::observer::Observer::update)).
@@ -90,9 +90,10 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
         lambda_ref: &SVector<f64, R>,
         f0: &SVector<f64, M>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !(finite(phi_x) && finite(lambda) && finite(lambda_ref) && finite(f0)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::matrix("contact directions Φ_x", phi_x)?;
+        check::rows("contact force λ", lambda)?;
+        check::rows("force reference λ_ref", lambda_ref)?;
+        check::rows("secondary task force f₀", f0)?;
         let task = project(a_n, jacobian)?;
         // Γ_λ on the operational inverse inertia M_n⁻¹ = Ω of the task projection.
         let contact = project_with_inverse(task.omega, phi_x)?;
@@ -163,7 +164,11 @@ mod tests {
         assert_eq!(
             t.step(0.0, &a, &a, &phi, &z, &z, &Vector3::zeros())
                 .unwrap_err(),
-            ControlError::Singular
+            ControlError::Singular {
+                quantity: "Φ A_n⁻¹ Φᵀ",
+                index: crate::control::Index::Pivot(1),
+                value: 0.0
+            }
         );
     }
 }

@@ -16,8 +16,8 @@ use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::projected::ProjectedTask;
 use super::projector::inertia_inverse;
-use super::{checked, finite, InvalidGain};
-use crate::control::ControlError;
+use super::InvalidGain;
+use crate::control::{check, ControlError};
 use nalgebra::{SMatrix, SVector};
 
 /// A hybrid task on an `M`-dimensional task coordinate of an `N`-DOF model: `MX` motion rows,
@@ -113,9 +113,9 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
         e_dot: &SVector<f64, M>,
         lambda_f: &SVector<f64, MF>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        if !(finite(e) && finite(e_dot) && finite(lambda_f)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("task error e", e)?;
+        check::rows("task error rate ė", e_dot)?;
+        check::rows("contact force λ_f", lambda_f)?;
         let sigma = e_dot + self.c.component_mul(e);
         let sigma_x = self.motion_rows * sigma;
         let sigma_f = self.force_rows * sigma + self.h.component_mul(lambda_f);
@@ -132,7 +132,7 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
         let (tf, _) =
             self.force
                 .step_sigma_inv(dt, a_inv, &(self.force_rows * jacobian), &sigma_f, &zero)?;
-        checked(tx + tf)
+        check::checked_joints("hybrid torque τ_x + τ_f", tx + tf)
     }
 
     /// Logs the motion block as `sigma…/ueq…/f…` and the force block as `sigma_f…` etc.

@@ -15,8 +15,8 @@
 //! per-component actuator [`Limits`] (the `sat(·)` of the paper); the caller then feeds the
 //! clamped `f` to the observer, which is what makes saturation harmless to the estimate.
 
-use super::{checked, finite, InvalidGain};
-use crate::control::ControlError;
+use super::InvalidGain;
+use crate::control::{check, ControlError};
 use crate::math::{powf, sign};
 use nalgebra::{SMatrix, SVector};
 
@@ -177,32 +177,36 @@ impl<const M: usize> SlidingLaw<M> {
     /// (`A_n`, `M_φ` or `M_n`), clamped to the limits.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for non-finite inputs or output.
+    /// [`ControlError::NonFiniteValue`] for non-finite inputs or output.
     pub fn force(
         &self,
         f_eq_hat: &SVector<f64, M>,
         sigma: &SVector<f64, M>,
         inertia: &SMatrix<f64, M, M>,
     ) -> Result<SVector<f64, M>, ControlError> {
-        if !(finite(sigma) && finite(f_eq_hat) && finite(inertia)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("sliding variable σ", sigma)?;
+        check::rows("equivalent-force estimate f̂_eq", f_eq_hat)?;
+        check::matrix("task inertia", inertia)?;
         let r = self.reaching(sigma);
         let f = if self.uses_observer() {
             f_eq_hat - inertia * r
         } else {
             -r
         };
-        checked(match &self.limits {
-            Some(l) => l.clamp(&f),
-            None => f,
-        })
+        check::checked_rows(
+            "task force f",
+            match &self.limits {
+                Some(l) => l.clamp(&f),
+                None => f,
+            },
+        )
     }
 }
 
 #[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
+    use crate::control::Index;
     use crate::smc::observer::{Discretization, Observer};
     use nalgebra::{Matrix2, Vector2};
 
@@ -407,7 +411,10 @@ mod tests {
             &Vector2::new(f64::NAN, 0.0),
             &Matrix2::identity(),
         );
-        assert_eq!(r, Err(ControlError::NonFinite));
+        assert!(
+            matches!(r, Err(ControlError::NonFiniteValue { quantity: "sliding variable σ", index: Index::Row(0), value }) if value.is_nan()),
+            "{r:?}"
+        );
         // No NaN from the unit vector or the power law at σ = 0.
         for conv in [
             Convergence::UnitVector {

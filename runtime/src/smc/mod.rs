@@ -26,14 +26,16 @@
 //!   holding a generated model and a reference, for the closed loops of [`crate::sim`].
 //!
 //! Nothing here allocates or panics on bad numbers: a singular matrix is
-//! [`ControlError::Singular`], an indefinite `A_n` [`ControlError::NotPositiveDefinite`] and a
-//! NaN or infinity [`ControlError::NonFinite`]. Gains are validated once, at construction
+//! [`ControlError::Singular`] with the matrix and the failed pivot, an indefinite `A_n`
+//! [`ControlError::NotPositiveDefinite`] and a NaN or infinity
+//! [`ControlError::NonFiniteValue`] with the quantity, its entry and the value (the checks of
+//! `control::check`). Gains are validated once, at construction
 //! ([`InvalidGain`]).
 //!
 //! [`Controller`]: crate::control::Controller
 //! [`ControlError::Singular`]: crate::control::ControlError::Singular
 //! [`ControlError::NotPositiveDefinite`]: crate::control::ControlError::NotPositiveDefinite
-//! [`ControlError::NonFinite`]: crate::control::ControlError::NonFinite
+//! [`ControlError::NonFiniteValue`]: crate::control::ControlError::NonFiniteValue
 
 pub mod bilateral;
 pub mod configuration;
@@ -90,7 +92,6 @@ pub use projector::{project, Projection};
 pub use reproduction::{RecordError, Recorder, Recording, ReplayTask, Sample};
 
 use core::fmt;
-use nalgebra::{SMatrix, SVector};
 
 /// A gain or parameter outside its valid range, named by the message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -103,20 +104,5 @@ impl fmt::Display for InvalidGain {
 }
 
 impl core::error::Error for InvalidGain {}
-
-pub(crate) fn finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-    m.iter().all(|x| x.is_finite())
-}
-
-/// `Ok(v)` if every entry is finite, else [`crate::control::ControlError::NonFinite`].
-pub(crate) fn checked<const R: usize>(
-    v: SVector<f64, R>,
-) -> Result<SVector<f64, R>, crate::control::ControlError> {
-    if finite(&v) {
-        Ok(v)
-    } else {
-        Err(crate::control::ControlError::NonFinite)
-    }
-}
 
 pub(crate) use crate::control::log_vector;

@@ -19,8 +19,8 @@ use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::projected::ProjectedTask;
 use super::projector::Projection;
-use super::{finite, InvalidGain};
-use crate::control::ControlError;
+use super::InvalidGain;
+use crate::control::{check, ControlError};
 use nalgebra::{SMatrix, SVector};
 
 /// The task (32) on an `M`-dimensional task coordinate of an `N`-DOF model.
@@ -118,9 +118,9 @@ impl<const N: usize, const M: usize> MotionForceTask<N, M> {
         lambda: &SVector<f64, M>,
         tau0: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
-        if !(finite(e) && finite(e_dot) && finite(lambda)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("task error e", e)?;
+        check::rows("task error rate ė", e_dot)?;
+        check::rows("contact force λ", lambda)?;
         let mut motion = e_dot + self.c.component_mul(e);
         for i in 0..M {
             if self.h[i] > 0.0 {
@@ -203,15 +203,23 @@ mod tests {
         let (a, j) = (Matrix2::identity(), Matrix2::identity());
         let z = Vector2::zeros();
         let nan = Vector2::new(f64::NAN, 0.0);
-        assert_eq!(
+        assert!(matches!(
             task().step(0.0, &a, &j, &z, &z, &nan, &z).unwrap_err(),
-            ControlError::NonFinite
-        );
+            ControlError::NonFiniteValue {
+                quantity: "contact force λ",
+                index: crate::control::Index::Row(0),
+                value
+            } if value.is_nan()
+        ));
         // A rank-deficient Jacobian is an error value.
         let singular = Matrix2::new(1.0, 2.0, 2.0, 4.0);
         assert_eq!(
             task().step(0.0, &a, &singular, &z, &z, &z, &z).unwrap_err(),
-            ControlError::Singular
+            ControlError::Singular {
+                quantity: "Φ A_n⁻¹ Φᵀ",
+                index: crate::control::Index::Pivot(1),
+                value: 0.0
+            }
         );
     }
 }

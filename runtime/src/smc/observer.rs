@@ -25,8 +25,8 @@
 //! behaves as the ideal `σ̇ = −ρΨ(σ)`. The sampled loop with the linear law has its poles near
 //! `e^{−lT}` and `e^{−ρT}` only while `(l + ρ)T` stays well below 2.
 
-use super::{finite, InvalidGain};
-use crate::control::ControlError;
+use super::InvalidGain;
+use crate::control::{check, ControlError};
 use crate::math::exp;
 use nalgebra::{SMatrix, SVector};
 
@@ -164,7 +164,7 @@ impl<const M: usize> Observer<M> {
     /// [`Discretization::ExplicitStep`] for a `dt` with `lᵢ dt ≥ 2` for some `i` (forward Euler
     /// on the observer is unstable there: use [`Discretization::ZeroOrderHold`] or a shorter
     /// sample time), checked before anything else (an invalid `dt` leaves the observer
-    /// unchanged); [`ControlError::NonFinite`] for non-finite inputs or estimate.
+    /// unchanged); [`ControlError::NonFiniteValue`] for non-finite inputs or estimate.
     pub fn update(
         &mut self,
         dt: f64,
@@ -176,9 +176,8 @@ impl<const M: usize> Observer<M> {
         if !(dt.is_finite() && dt >= 0.0) || unstable {
             return Err(ControlError::InvalidStep { dt });
         }
-        if !(finite(sigma) && finite(gamma_inv)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("sliding variable σ", sigma)?;
+        check::matrix("observer inertia Γ⁻¹", gamma_inv)?;
         let drive = self.l.component_mul(&(gamma_inv * sigma));
         if !self.started {
             self.started = true;
@@ -221,9 +220,7 @@ impl<const M: usize> Observer<M> {
             }
             Discretization::FilteredDifference => self.estimate,
         };
-        if !finite(&estimate) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("observer estimate", &estimate)?;
         if self.kind == Discretization::FilteredDifference {
             self.xi = estimate + drive;
         }
@@ -234,11 +231,9 @@ impl<const M: usize> Observer<M> {
     /// Records the input `u_k` applied at the current sample (call after [`Observer::update`]).
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for a non-finite input (the stored input is unchanged).
+    /// [`ControlError::NonFiniteValue`] for a non-finite input (the stored input is unchanged).
     pub fn apply(&mut self, u: &SVector<f64, M>) -> Result<(), ControlError> {
-        if !finite(u) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("observer input u", u)?;
         self.u = *u;
         Ok(())
     }
@@ -247,7 +242,9 @@ impl<const M: usize> Observer<M> {
 #[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
+    use crate::control::Index;
     use nalgebra::{Matrix2, Vector2};
+    use std::string::ToString;
 
     const KINDS: [Discretization; 3] = [
         Discretization::ExplicitStep,
@@ -433,12 +430,18 @@ mod tests {
         assert!(explicit.update(0.009, &Vector2::zeros(), &gi).is_ok());
         assert_eq!(
             o.update(0.0, &Vector2::new(f64::INFINITY, 0.0), &gi),
-            Err(ControlError::NonFinite)
+            Err(ControlError::NonFiniteValue {
+                quantity: "sliding variable σ",
+                index: Index::Row(0),
+                value: f64::INFINITY
+            })
         );
-        assert_eq!(
-            o.apply(&Vector2::new(0.0, f64::NAN)),
-            Err(ControlError::NonFinite)
+        let e = o.apply(&Vector2::new(0.0, f64::NAN)).unwrap_err();
+        assert!(
+            matches!(e, ControlError::NonFiniteValue { quantity: "observer input u", index: Index::Row(1), value } if value.is_nan()),
+            "{e:?}"
         );
+        assert_eq!(e.to_string(), "non-finite observer input u at row 1 (NaN)");
         // A repeated call at the same time does not advance the observer.
         let u0 = Vector2::new(1.0, -1.0);
         let mut o = Observer::new(Vector2::new(10.0, 10.0), Discretization::ZeroOrderHold)

@@ -20,8 +20,8 @@ use super::configuration::TaskStep;
 use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::projector::{inertia_inverse, project_with_inverse, Projection};
-use super::{checked, finite, InvalidGain};
-use crate::control::ControlError;
+use super::InvalidGain;
+use crate::control::{check, ControlError};
 use nalgebra::{SMatrix, SVector};
 
 /// A sliding-mode task on an `M`-dimensional task coordinate of an `N`-DOF model, owning its
@@ -100,7 +100,7 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
     /// torque `tau0`. Returns the torque and the projection it used.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`], [`ControlError::Singular`] (rank-deficient Jacobian),
+    /// [`ControlError::NonFiniteValue`], [`ControlError::Singular`] (rank-deficient Jacobian),
     /// [`ControlError::NotPositiveDefinite`] (indefinite `a_n`) or [`ControlError::InvalidStep`]
     /// (a `dt` the observer refuses: negative, NaN, infinite; see
     /// [`Observer::update`](super::observer::Observer::update)).
@@ -113,9 +113,8 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
         e_dot: &SVector<f64, M>,
         tau0: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
-        if !(finite(e) && finite(e_dot)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("task error e", e)?;
+        check::rows("task error rate ė", e_dot)?;
         let sigma = e_dot + self.c.component_mul(e);
         self.step_sigma(dt, a_n, jacobian, &sigma, tau0)
     }
@@ -151,15 +150,17 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
         sigma: &SVector<f64, M>,
         tau0: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
-        if !(finite(sigma) && finite(tau0)) {
-            return Err(ControlError::NonFinite);
-        }
+        check::rows("sliding variable σ", sigma)?;
+        check::joints("null-space torque τ₀", tau0)?;
         let p = project_with_inverse(a_inv, jacobian)?;
         let sigma = *sigma;
         let estimate = self.observer.update(dt, &sigma, &p.inertia)?;
         let force = self.law.force(&estimate, &sigma, &p.inertia)?;
         self.observer.apply(&force)?;
-        let torque = checked(jacobian.transpose() * force + p.null_space.transpose() * tau0)?;
+        let torque = check::checked_joints(
+            "task torque Φᵀ f + Γᵀ τ₀",
+            jacobian.transpose() * force + p.null_space.transpose() * tau0,
+        )?;
         self.null_leak = (jacobian * p.null_space).amax();
         self.last = TaskStep {
             sigma,

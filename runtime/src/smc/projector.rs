@@ -13,8 +13,7 @@
 //! [`RANK_TOLERANCE`] times its diagonal entry is [`ControlError::Singular`] (a rank-deficient
 //! `Φ`: a kinematic singularity or dependent constraints), never a huge or NaN inverse.
 
-use super::finite;
-use crate::control::ControlError;
+use crate::control::{check, ControlError, Index};
 use crate::factor::NotPositiveDefinite;
 use nalgebra::{SMatrix, SVector};
 
@@ -43,6 +42,17 @@ struct BadPivot {
     index: usize,
     value: f64,
     negative: bool,
+}
+
+impl BadPivot {
+    /// [`ControlError::Singular`] of `quantity` at this pivot.
+    fn singular(&self, quantity: &'static str) -> ControlError {
+        ControlError::Singular {
+            quantity,
+            index: Index::Pivot(self.index),
+            value: self.value,
+        }
+    }
 }
 
 /// `m⁻¹` of a symmetric matrix by `LDLᵀ` with the relative pivot test (only the lower triangle
@@ -98,16 +108,14 @@ fn ldlt_inverse<const K: usize>(m: &SMatrix<f64, K, K>) -> Result<SMatrix<f64, K
 }
 
 /// `A⁻¹` of the nominal inertia: [`ControlError::NotPositiveDefinite`] for a negative pivot,
-/// [`ControlError::Singular`] for a pivot below the rank tolerance, `NonFinite` for NaN input.
+/// [`ControlError::Singular`] for a pivot below the rank tolerance, `NonFiniteValue` for NaN input.
 ///
 /// # Errors
 /// As above.
 pub fn inertia_inverse<const N: usize>(
     a: &SMatrix<f64, N, N>,
 ) -> Result<SMatrix<f64, N, N>, ControlError> {
-    if !finite(a) {
-        return Err(ControlError::NonFinite);
-    }
+    check::matrix("nominal inertia A_n", a)?;
     ldlt_inverse(a).map_err(|p| {
         if p.negative {
             ControlError::NotPositiveDefinite(NotPositiveDefinite {
@@ -115,7 +123,7 @@ pub fn inertia_inverse<const N: usize>(
                 value: p.value,
             })
         } else {
-            ControlError::Singular
+            p.singular("nominal inertia A_n")
         }
     })
 }
@@ -123,29 +131,26 @@ pub fn inertia_inverse<const N: usize>(
 /// The projection of (23)/(25) for nominal inertia `a` and Jacobian `phi`.
 ///
 /// # Errors
-/// [`ControlError::NonFinite`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] if `a`
+/// [`ControlError::NonFiniteValue`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] if `a`
 /// has a negative pivot; [`ControlError::Singular`] if `a` or `Φ A⁻¹ Φᵀ` is rank-deficient.
 pub fn project<const N: usize, const P: usize>(
     a: &SMatrix<f64, N, N>,
     phi: &SMatrix<f64, P, N>,
 ) -> Result<Projection<N, P>, ControlError> {
-    if !finite(phi) {
-        return Err(ControlError::NonFinite);
-    }
+    check::matrix("task Jacobian Φ", phi)?;
     project_with_inverse(inertia_inverse(a)?, phi)
 }
 
 /// [`project`] for an already inverted `A_n` (shared by several tasks at one configuration).
 ///
 /// # Errors
-/// [`ControlError::NonFinite`] or [`ControlError::Singular`] as for [`project`].
+/// [`ControlError::NonFiniteValue`] or [`ControlError::Singular`] as for [`project`].
 pub fn project_with_inverse<const N: usize, const P: usize>(
     a_inv: SMatrix<f64, N, N>,
     phi: &SMatrix<f64, P, N>,
 ) -> Result<Projection<N, P>, ControlError> {
-    if !(finite(phi) && finite(&a_inv)) {
-        return Err(ControlError::NonFinite);
-    }
+    check::matrix("task Jacobian Φ", phi)?;
+    check::matrix("A_n⁻¹", &a_inv)?;
     let a_inv_phi_t = a_inv * phi.transpose();
     let omega = phi * a_inv_phi_t;
     let omega = (omega + omega.transpose()) * 0.5;
@@ -167,14 +172,12 @@ pub(crate) fn complete<const N: usize, const P: usize>(
     a_inv_phi_t: &SMatrix<f64, N, P>,
     phi: &SMatrix<f64, P, N>,
 ) -> Result<(SMatrix<f64, P, P>, SMatrix<f64, N, P>, SMatrix<f64, N, N>), ControlError> {
-    let inertia = ldlt_inverse(omega).map_err(|_| ControlError::Singular)?;
+    let inertia = ldlt_inverse(omega).map_err(|p| p.singular("Φ A_n⁻¹ Φᵀ"))?;
     let inverse = a_inv_phi_t * inertia;
     let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
-    if finite(&inertia) && finite(&null_space) {
-        Ok((inertia, inverse, null_space))
-    } else {
-        Err(ControlError::NonFinite)
-    }
+    check::matrix("task inertia M_φ", &inertia)?;
+    check::matrix("null-space projector Γ", &null_space)?;
+    Ok((inertia, inverse, null_space))
 }
 
 #[cfg(test)]
@@ -226,25 +229,51 @@ mod tests {
             // Row 2 = row 0 − 2·row 1 (up to rounding).
             let r = phi.row(0) - phi.row(1) * 2.0;
             phi.set_row(2, &r);
-            assert_eq!(project(&a, &phi).err(), Some(ControlError::Singular));
+            // The third pivot of Φ A⁻¹ Φᵀ vanishes (to rounding).
+            assert!(
+                matches!(
+                    project(&a, &phi),
+                    Err(ControlError::Singular { quantity: "Φ A_n⁻¹ Φᵀ", index: Index::Pivot(2), value })
+                        if value.abs() < 1e-9
+                ),
+                "{:?}",
+                project(&a, &phi)
+            );
             let mut zero_row = rng.matrix::<2, 4>();
             zero_row.row_mut(1).fill(0.0);
-            assert_eq!(project(&a, &zero_row).err(), Some(ControlError::Singular));
+            assert_eq!(
+                project(&a, &zero_row).err(),
+                Some(ControlError::Singular {
+                    quantity: "Φ A_n⁻¹ Φᵀ",
+                    index: Index::Pivot(1),
+                    value: 0.0
+                })
+            );
             // Well-scaled but nearly dependent rows are still singular; tiny but independent
             // rows are not (the test is relative).
             let mut near = rng.matrix::<2, 4>();
             let r = near.row(0) * 3.0 + rng.matrix::<1, 4>() * 1e-9;
             near.set_row(1, &r);
-            assert_eq!(project(&a, &near).err(), Some(ControlError::Singular));
+            assert!(matches!(
+                project(&a, &near),
+                Err(ControlError::Singular {
+                    index: Index::Pivot(1),
+                    ..
+                })
+            ));
             let small = rng.matrix::<2, 4>() * 1e-8;
             assert!(project(&a, &small).is_ok());
         }
         // More task rows than joints.
         let phi = rng.matrix::<4, 3>();
-        assert_eq!(
-            project(&rng.spd::<3>(), &phi).err(),
-            Some(ControlError::Singular)
-        );
+        assert!(matches!(
+            project(&rng.spd::<3>(), &phi),
+            Err(ControlError::Singular {
+                quantity: "Φ A_n⁻¹ Φᵀ",
+                index: Index::Pivot(3),
+                ..
+            })
+        ));
     }
 
     #[test]
@@ -262,15 +291,30 @@ mod tests {
         ));
         let mut sing = SMatrix::<f64, 3, 3>::identity();
         sing[(2, 2)] = 0.0;
-        assert_eq!(project(&sing, &phi).err(), Some(ControlError::Singular));
+        let e = project(&sing, &phi).unwrap_err();
+        assert_eq!(
+            e,
+            ControlError::Singular {
+                quantity: "nominal inertia A_n",
+                index: Index::Pivot(2),
+                value: 0.0
+            }
+        );
         let mut a = rng.spd::<3>();
         a[(0, 2)] = f64::NAN;
-        assert_eq!(project(&a, &phi).err(), Some(ControlError::NonFinite));
+        assert!(matches!(
+            project(&a, &phi),
+            Err(ControlError::NonFiniteValue { quantity: "nominal inertia A_n", index: Index::Entry(0, 2), value }) if value.is_nan()
+        ));
         let mut bad_phi = phi;
         bad_phi[(1, 0)] = f64::INFINITY;
         assert_eq!(
             project(&rng.spd::<3>(), &bad_phi).err(),
-            Some(ControlError::NonFinite)
+            Some(ControlError::NonFiniteValue {
+                quantity: "task Jacobian Φ",
+                index: Index::Entry(1, 0),
+                value: f64::INFINITY
+            })
         );
     }
 }

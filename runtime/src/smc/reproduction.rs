@@ -30,7 +30,7 @@ use super::configuration::TaskStep;
 use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::InvalidGain;
-use crate::control::ControlError;
+use crate::control::{check, ControlError};
 use core::fmt;
 use nalgebra::{Matrix1, Vector1};
 
@@ -331,7 +331,7 @@ impl ReplayTask {
     /// The manifold (36) at `t` for the replay state `(x, ẋ)` and measured force `f_e`.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for non-finite inputs.
+    /// [`ControlError::NonFiniteValue`] for non-finite inputs.
     pub fn sigma(
         &self,
         recording: &Recording<'_>,
@@ -340,24 +340,22 @@ impl ReplayTask {
         xd: f64,
         f_e: f64,
     ) -> Result<f64, ControlError> {
-        if ![t, x, xd, f_e].iter().all(|v| v.is_finite()) {
-            return Err(ControlError::NonFinite);
-        }
+        check::scalar("replay time t", t)?;
+        check::scalar("replay position x", x)?;
+        check::scalar("replay velocity ẋ", xd)?;
+        check::scalar("measured force f_e", f_e)?;
         let (sigma_rec, f_rec) = recording.at(t);
         let sigma =
             (recording.c_bx() * x + xd - sigma_rec) + self.k * (self.h * f_e - self.h * f_rec);
-        if sigma.is_finite() {
-            Ok(sigma)
-        } else {
-            Err(ControlError::NonFinite)
-        }
+        check::scalar("replay sliding variable σ", sigma)?;
+        Ok(sigma)
     }
 
     /// One sample at time `t`, `dt` after the previous one (0 for the first): the replay
     /// force `τ` for the state `(x, ẋ)` and measured `f_e`.
     ///
     /// # Errors
-    /// [`ControlError::NonFinite`] for non-finite inputs or output.
+    /// [`ControlError::NonFiniteValue`] for non-finite inputs or output.
     pub fn step(
         &mut self,
         dt: f64,
@@ -495,13 +493,21 @@ mod tests {
         let s = [Sample::record(0.0, 1.0, 0.0, 0.0, 0.0)];
         let rec = Recording::new(&s, 1.0).unwrap();
         let mut t = replay(1.0);
-        assert_eq!(
+        assert!(matches!(
             t.step(0.0, 0.0, &rec, f64::NAN, 0.0, 0.0),
-            Err(ControlError::NonFinite)
-        );
+            Err(ControlError::NonFiniteValue {
+                quantity: "replay position x",
+                index: crate::control::Index::Scalar,
+                ..
+            })
+        ));
         assert_eq!(
             t.step(0.0, f64::INFINITY, &rec, 0.0, 0.0, 0.0),
-            Err(ControlError::NonFinite)
+            Err(ControlError::NonFiniteValue {
+                quantity: "replay time t",
+                index: crate::control::Index::Scalar,
+                value: f64::INFINITY
+            })
         );
         assert!(t.step(0.0, 0.0, &rec, 0.0, 0.0, 1.0).is_ok());
     }
