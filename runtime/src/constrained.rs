@@ -101,7 +101,7 @@ impl core::error::Error for SingularConfiguration {}
 impl From<SingularConfiguration> for ControlError {
     fn from(e: SingularConfiguration) -> Self {
         ControlError::Singular {
-            quantity: "Φ_p (a dead point; value: det Φ_p)",
+            quantity: "Φ_p at a dead point; det Φ_p",
             index: Index::Scalar,
             value: e.det,
         }

@@ -12,7 +12,7 @@
 //! sampled (τ held over each sample, RK4 substeps). [`demo`] runs the bilateral session, records
 //! the slave, replays the recording on the slave alone and returns the logs for plotting.
 
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::nalgebra::{Vector1, Vector2, Vector4};
 use iqv_runtime::smc::bilateral::{BilateralManifold, BilateralTask, Motion, SpringDamper};
 use iqv_runtime::smc::law::{Convergence, SlidingLaw};
@@ -303,8 +303,13 @@ pub fn run_bilateral(sc: &Scenario) -> Result<BilateralLog, DemoError> {
             let tj = t + j as f64 * h;
             s = rk4(tj, &s, h, |t, s| sc.rate(t, s, &tau));
         }
-        if !s.iter().all(|v| v.is_finite()) {
-            return Err(ControlError::NonFinite.into());
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+            return Err(ControlError::NonFiniteValue {
+                quantity: "simulated device state",
+                index: Index::Row(i),
+                value: s[i],
+            }
+            .into());
         }
     }
     Ok(log)
@@ -405,8 +410,13 @@ pub fn replay(
                 )
             });
         }
-        if !s.iter().all(|v| v.is_finite()) {
-            return Err(ControlError::NonFinite.into());
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+            return Err(ControlError::NonFiniteValue {
+                quantity: "simulated device state",
+                index: Index::Row(i),
+                value: s[i],
+            }
+            .into());
         }
     }
     Ok(out)

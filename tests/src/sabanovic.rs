@@ -19,7 +19,7 @@
 //! ([`run_force_task`], [`run_hybrid_task`]).
 
 use iqv_models::planar2_contact::{Planar2Contact, Planar2ContactParams};
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::nalgebra::{Matrix2, RowVector2, SVector, Vector1, Vector2};
 use iqv_runtime::sim::contact::{CircularObstacle, ContactCounter};
 use iqv_runtime::smc::{
@@ -260,7 +260,11 @@ impl<'a> ContactPlant<'a> {
         let rhs = tau + j.transpose() * f_env - c * qd - g - friction;
         m.cholesky()
             .map(|ch| ch.solve(&rhs))
-            .ok_or(ControlError::Singular)
+            .ok_or(ControlError::Singular {
+                quantity: "plant M(q) (Cholesky)",
+                index: Index::Scalar,
+                value: f64::NAN,
+            })
     }
 
     /// Advances one controller sample with the commanded torque held (RK4 sub-steps; the
@@ -287,11 +291,16 @@ impl<'a> ContactPlant<'a> {
             self.q += (qd + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0);
             self.qd += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         }
-        if self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(ControlError::NonFinite)
+        for (quantity, v) in [("plant q", &self.q), ("plant qd", &self.qd)] {
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(ControlError::NonFiniteValue {
+                    quantity,
+                    index: Index::Joint(i),
+                    value: v[i],
+                });
+            }
         }
+        Ok(())
     }
 }
 
@@ -520,14 +529,24 @@ pub fn run_force_task(setup: &ContactSetup, t_end: f64) -> Result<TaskRun, Conta
         let (x, xd, j) = plant.tip();
         let push = sensor.read(plant.push());
         // The pushing direction −n (into the obstacle) and the force along it.
-        let n = setup.obstacle.normal(&x).ok_or(ControlError::Singular)?;
+        let n = setup.obstacle.normal(&x).ok_or(ControlError::Singular {
+            quantity: "obstacle normal (tip at the centre)",
+            index: Index::Scalar,
+            value: f64::NAN,
+        })?;
         let phi_x = RowVector2::new(-n[0], -n[1]);
         let lambda = Vector1::new(push.dot(&-n));
         let lambda_ref = Vector1::new(10.0 + 3.0 * (2.0 * t).sin());
         let a_n = nominal.mass_matrix(&plant.q);
-        let m_n = (j * a_n.try_inverse().ok_or(ControlError::Singular)? * j.transpose())
+        let singular = |quantity| ControlError::Singular {
+            quantity,
+            index: Index::Scalar,
+            value: f64::NAN,
+        };
+        let a_inv = a_n.try_inverse().ok_or(singular("nominal A_n"))?;
+        let m_n = (j * a_inv * j.transpose())
             .try_inverse()
-            .ok_or(ControlError::Singular)?;
+            .ok_or(singular("J A_n⁻¹ Jᵀ"))?;
         let f0 = m_n * (Vector2::new(0.0, -400.0 * (x[1] - start[1])) - xd * 40.0);
         let dt = if k == 0 { 0.0 } else { setup.sample };
         let tau = task.step(dt, &a_n, &j, &phi_x, &lambda, &lambda_ref, &f0)?;

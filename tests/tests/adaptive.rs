@@ -12,7 +12,7 @@
 use iqv_models::puma560::{Puma560, Puma560Params};
 use iqv_runtime::control::adaptive::{AdaptiveController, AdaptiveGains, Bounds};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, JointController, Law};
-use iqv_runtime::control::{ControlError, Controller};
+use iqv_runtime::control::{ControlError, Controller, Index};
 use iqv_runtime::excitation::{Fourier, Limits};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
@@ -320,8 +320,12 @@ fn projection_holds_bounds_and_bad_input_is_an_error() {
     ));
     let mut bad = q;
     bad[2] = f64::NAN;
-    assert_eq!(
+    assert!(matches!(
         ctrl.torque(0.05, &bad, &V6::zeros()),
-        Err(ControlError::NonFinite)
-    );
+        Err(ControlError::NonFiniteValue {
+            quantity: "q",
+            index: Index::Joint(2),
+            value
+        }) if value.is_nan()
+    ));
 }

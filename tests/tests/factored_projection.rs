@@ -3,7 +3,7 @@
 //! generated `M` (1e-10 relative), positive definite where `J` has full row rank, and the
 //! projection against `smc::project`; a task with more rows than joints is singular.
 
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::nalgebra::SMatrix;
 use iqv_runtime::smc::factored::project_with_factor;
 use iqv_runtime::smc::project;
@@ -41,7 +41,18 @@ where
             .expect("M is positive definite");
         let factored = project_with_factor(&f, &j);
         if M > N {
-            assert_eq!(factored.err(), Some(ControlError::Singular), "{name}");
+            assert!(
+                matches!(
+                    factored,
+                    Err(ControlError::Singular {
+                        quantity: "Φ A_n⁻¹ Φᵀ",
+                        index: Index::Pivot(p),
+                        ..
+                    }) if p >= N
+                ),
+                "{name}: {:?}",
+                factored.err()
+            );
             continue;
         }
         let conditioned = omega_ref

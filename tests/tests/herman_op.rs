@@ -4,7 +4,7 @@
 
 use iqv_runtime::control::joint::{GvcWeighting, Law};
 use iqv_runtime::control::operational::{Direct, TaskController, TaskGains};
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, TorqueUpdate};
 use iqv_runtime::trajectory::SetPoint;
@@ -153,7 +153,10 @@ fn damping_keeps_a_singular_task_bounded_and_zero_damping_is_an_error() {
     };
     let mut undamped = TaskController::new(&m, m.position(), Direct(goal), Law::Ngvc, g(0.0));
     let r = undamped.step(0.0, &singular, &SVector::zeros());
-    assert_eq!(r, Err(ControlError::Singular));
+    assert!(
+        matches!(r, Err(ControlError::Singular { quantity, index: Index::Pivot(_), .. }) if quantity.starts_with('J')),
+        "{r:?}"
+    );
     let mut damped = TaskController::new(&m, m.position(), Direct(goal), Law::Ngvc, g(0.05));
     let tau = damped.step(0.0, &singular, &SVector::zeros()).unwrap();
     assert!(

@@ -3,7 +3,7 @@
 //! values instead of NaN.
 
 use iqv_runtime::control::joint::{Form, Gains, GvcWeighting, JointController, Law, Ordering};
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::trajectory::Quintic;
 use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations, Ldlt, MassMatrixDot};
@@ -230,7 +230,7 @@ fn an_indefinite_model_is_an_error_not_nan() {
             r,
             Err(ControlError::NonFiniteValue {
                 quantity: "q",
-                index: 0,
+                index: Index::Joint(0),
                 ..
             })
         ),

@@ -11,7 +11,7 @@ use iqv_models::slider_crank::SliderCrank;
 use iqv_runtime::constrained::{
     forward_dynamics, rk4_step, solve_dependent, Baumgarte, MAX_FIXED_STEP,
 };
-use iqv_runtime::control::{ControlError, Controller};
+use iqv_runtime::control::{ControlError, Controller, Index};
 use iqv_runtime::nalgebra::{Matrix2, SVector, Vector2};
 use iqv_runtime::sim::dae::{simulate_constrained, DaeOptions};
 use iqv_runtime::sim::{
@@ -223,14 +223,13 @@ fn constrained_rk4_step_refuses_bad_steps() {
     assert!(q1.iter().all(|x| x.is_finite()));
     // A non-finite state is reported as such, never as a bad pivot.
     let nan_q = Vector2::new(f64::NAN, q[1]);
-    assert_eq!(
-        rk4_step::<2, 1, _>(&m, &nan_q, &qd, &u, 1e-3, Baumgarte::default()),
-        Err(ControlError::NonFinite)
-    );
-    assert_eq!(
-        forward_dynamics::<2, 1, _>(&m, &nan_q, &qd, &u, Baumgarte::default()),
-        Err(ControlError::NonFinite)
-    );
+    let nan_at_q0 = |r: Result<_, ControlError>| matches!(r, Err(ControlError::NonFiniteValue { quantity: "q", index: Index::Joint(0), value }) if value.is_nan());
+    assert!(nan_at_q0(
+        rk4_step::<2, 1, _>(&m, &nan_q, &qd, &u, 1e-3, Baumgarte::default()).map(|_| ())
+    ));
+    assert!(nan_at_q0(
+        forward_dynamics::<2, 1, _>(&m, &nan_q, &qd, &u, Baumgarte::default()).map(|_| ())
+    ));
     let msg = ControlError::InvalidStep { dt: -1.0 }.to_string();
     assert!(msg.contains("-1e0"), "{msg}");
 }
@@ -313,7 +312,11 @@ fn dae_simulation_validates_and_bounds() {
     ));
     let mut failing = |t: f64, _: &Vector2<f64>, _: &Vector2<f64>| {
         if t >= 0.0045 {
-            Err(ControlError::Singular)
+            Err(ControlError::Singular {
+                quantity: "test controller",
+                index: Index::Scalar,
+                value: 0.0,
+            })
         } else {
             Ok(Vector2::zeros())
         }
@@ -323,7 +326,7 @@ fn dae_simulation_validates_and_bounds() {
     assert_eq!(failure.log.t.len(), 5);
     let err = failure.error;
     assert!(
-        matches!(err, SimError::Control { t, error: ControlError::Singular } if (t - 0.005).abs() < 1e-12),
+        matches!(err, SimError::Control { t, error: ControlError::Singular { quantity: "test controller", .. } } if (t - 0.005).abs() < 1e-12),
         "{err:?}"
     );
 }
@@ -345,9 +348,10 @@ fn solve_dependent_reports_bad_tolerance_and_no_convergence() {
         matches!(r, Err(ControlError::NoConvergence { residual, iterations: 0 }) if residual > 0.0),
         "{r:?}"
     );
-    assert_eq!(
-        solve_dependent::<2, 1, _>(&m, &Vector2::new(f64::NAN, 0.4), 1e-14, 50),
-        Err(ControlError::NonFinite)
+    let r = solve_dependent::<2, 1, _>(&m, &Vector2::new(f64::NAN, 0.4), 1e-14, 50);
+    assert!(
+        matches!(r, Err(ControlError::NonFiniteValue { quantity: "guess Q", index: Index::Joint(0), value }) if value.is_nan()),
+        "{r:?}"
     );
 }
 
@@ -649,7 +653,8 @@ fn constrained_arguments_property() {
             assert!(
                 matches!(
                     r,
-                    Ok(_) | Err(ControlError::NonFinite | ControlError::Singular)
+                    Ok(_)
+                        | Err(ControlError::NonFiniteValue { .. } | ControlError::Singular { .. })
                 ),
                 "rk4_step dt {dt:e}: {r:?}"
             );
@@ -722,7 +727,7 @@ fn sampled_observer_and_trajectory_property() {
                 && !(kind == Discretization::ExplicitStep && l.max() * dt >= 2.0);
             if valid {
                 assert!(
-                    matches!(r, Ok(_) | Err(ControlError::NonFinite)),
+                    matches!(r, Ok(_) | Err(ControlError::NonFiniteValue { .. })),
                     "{kind:?} dt {dt:e}: {r:?}"
                 );
             } else {

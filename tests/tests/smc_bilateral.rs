@@ -1,7 +1,7 @@
 //! Bilateral master–slave control (33)–(35) and haptic motion reproduction (36)–(37) on
 //! simulated 1-DOF devices with inertia mismatch and friction (`iqv_tests::bilateral`).
 
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::nalgebra::{Vector1, Vector2};
 use iqv_runtime::smc::bilateral::{BilateralManifold, BilateralTask, Motion, SpringDamper};
 use iqv_runtime::smc::law::{Convergence, SlidingLaw};
@@ -251,15 +251,30 @@ fn invalid_gains_and_non_finite_inputs_are_errors() {
     assert!(BilateralTask::new(m, Vector2::new(-0.5, 1.0), law, obs).is_err());
     let mut task = BilateralTask::new(m, Vector2::new(0.5, 1.0), law, obs).unwrap();
     let z = Vector2::zeros();
-    for (q, f_h) in [(Vector2::new(f64::NAN, 0.0), 0.0), (z, f64::INFINITY)] {
-        assert_eq!(
-            task.step_measured(0.0, &q, &z, f_h, 0.0),
-            Err(ControlError::NonFinite)
-        );
-    }
+    let r = task.step_measured(0.0, &Vector2::new(f64::NAN, 0.0), &z, 0.0, 0.0);
+    assert!(
+        matches!(r, Err(ControlError::NonFiniteValue { quantity: "device position q", index: Index::Joint(0), value }) if value.is_nan()),
+        "{r:?}"
+    );
     assert_eq!(
-        task.step_model(0.0, &z, &z, &Motion::new(0.0, f64::NAN), &Motion::default()),
-        Err(ControlError::NonFinite)
+        task.step_measured(0.0, &z, &z, f64::INFINITY, 0.0),
+        Err(ControlError::NonFiniteValue {
+            quantity: "operator force f_h",
+            index: Index::Scalar,
+            value: f64::INFINITY
+        })
+    );
+    let r = task.step_model(0.0, &z, &z, &Motion::new(0.0, f64::NAN), &Motion::default());
+    assert!(
+        matches!(
+            r,
+            Err(ControlError::NonFiniteValue {
+                quantity: "operator velocity ẋ_op",
+                index: Index::Scalar,
+                ..
+            })
+        ),
+        "{r:?}"
     );
     // A negative sample time is an invalid step, not a non-finite value.
     assert_eq!(
@@ -269,9 +284,17 @@ fn invalid_gains_and_non_finite_inputs_are_errors() {
     // d_h + d_e = 0: J_b singular.
     let rigid = SpringDamper::new(0.0, 100.0).unwrap();
     task.manifold = BilateralManifold::new(10.0, 0.01, rigid, rigid).unwrap();
-    assert_eq!(
-        task.step_measured(0.0, &z, &z, 0.0, 0.0),
-        Err(ControlError::Singular)
+    let r = task.step_measured(0.0, &z, &z, 0.0, 0.0);
+    assert!(
+        matches!(
+            r,
+            Err(ControlError::Singular {
+                quantity: "Φ A_n⁻¹ Φᵀ",
+                index: Index::Pivot(_),
+                ..
+            })
+        ),
+        "{r:?}"
     );
     // Replay.
     let law1 = SlidingLaw::new(Convergence::Linear { rho: 10.0 }).unwrap();
@@ -284,9 +307,17 @@ fn invalid_gains_and_non_finite_inputs_are_errors() {
     ];
     let rec = Recording::new(&samples, 5.0).unwrap();
     let mut rt = ReplayTask::new(1.0, 0.1, 1.0, law1, obs1).unwrap();
-    assert_eq!(
-        rt.step(0.0, 0.0, &rec, 0.0, f64::NAN, 0.0),
-        Err(ControlError::NonFinite)
+    let r = rt.step(0.0, 0.0, &rec, 0.0, f64::NAN, 0.0);
+    assert!(
+        matches!(
+            r,
+            Err(ControlError::NonFiniteValue {
+                quantity: "replay velocity ẋ",
+                index: Index::Scalar,
+                ..
+            })
+        ),
+        "{r:?}"
     );
     let nan = [Sample {
         t: 0.0,

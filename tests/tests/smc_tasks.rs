@@ -13,7 +13,7 @@ use iqv_models::panda::{Panda, PandaParams};
 use iqv_models::planar2::Planar2;
 use iqv_models::yasukawa::{Yasukawa, YasukawaParams, YasukawaPosition};
 use iqv_runtime::control::operational::Direct;
-use iqv_runtime::control::{ControlError, Controller};
+use iqv_runtime::control::{ControlError, Controller, Index};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
 use iqv_runtime::smc::{
@@ -735,9 +735,22 @@ fn a_singular_task_is_an_error_not_nan() {
     );
     // Arm stretched (q3 = 0): the 3-D position Jacobian has rank 2.
     let r = ctl.torque(0.0, &SVector::from([0.2, 0.4, 0.0]), &SVector::zeros());
-    assert_eq!(r, Err(ControlError::Singular));
+    // The error names the matrix, its third pivot (rounding away from zero) and the value.
+    let e = r.unwrap_err();
+    assert!(
+        matches!(e, ControlError::Singular { quantity: "Φ A_n⁻¹ Φᵀ", index: Index::Pivot(2), value } if value.abs() < 1e-12),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.starts_with("singular Φ A_n⁻¹ Φᵀ: pivot 2 is ") && text.contains('e'),
+        "{text}"
+    );
     let r = ctl.torque(0.0, &SVector::from([0.2, 0.4, f64::NAN]), &SVector::zeros());
-    assert_eq!(r, Err(ControlError::NonFinite));
+    assert!(
+        matches!(r, Err(ControlError::NonFiniteValue { quantity: "q", index: Index::Joint(2), value }) if value.is_nan()),
+        "{r:?}"
+    );
     assert!(ctl
         .torque(0.0, &SVector::from([0.2, 0.4, 0.5]), &SVector::zeros())
         .is_ok());

@@ -3,7 +3,7 @@
 
 use iqv_models::planar2::{Planar2, Planar2Params};
 use iqv_models::yasukawa::Yasukawa;
-use iqv_runtime::control::{ControlError, Controller};
+use iqv_runtime::control::{ControlError, Controller, Index};
 use iqv_runtime::nalgebra::{SMatrix, SVector, Vector1, Vector2, Vector3};
 use iqv_runtime::sim::{
     convergence_time, simulate_rk4, simulate_rk45, simulate_rk4_with, tracking_error_norm, Plant,
@@ -913,7 +913,11 @@ fn controller_failures_are_error_values() {
             match t >= self.at {
                 false => Ok(Vector2::zeros()),
                 true if self.nan => Ok(Vector2::new(f64::NAN, 0.0)),
-                true => Err(ControlError::Singular),
+                true => Err(ControlError::Singular {
+                    quantity: "test controller",
+                    index: Index::Scalar,
+                    value: 0.0,
+                }),
             }
         }
     }
@@ -935,7 +939,7 @@ fn controller_failures_are_error_values() {
     .unwrap_err()
     .error;
     assert!(
-        matches!(err, SimError::Control { t, error: ControlError::Singular } if (t - 0.5).abs() < 1e-9),
+        matches!(err, SimError::Control { t, error: ControlError::Singular { quantity: "test controller", .. } } if (t - 0.5).abs() < 1e-9),
         "{err:?}"
     );
     let err = simulate_rk4(

@@ -4,15 +4,16 @@ use std::error::Error;
 
 use iqv_models::{slider_crank::SliderCrank, ur5};
 use iqv_runtime::constrained::SingularConfiguration;
+use iqv_runtime::control::fung::{FungController, FungGains};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, JointController, Law};
-use iqv_runtime::control::ControlError;
+use iqv_runtime::control::{ControlError, Index};
 use iqv_runtime::factor::NotPositiveDefinite;
 use iqv_runtime::kinematics::UnknownFrame;
-use iqv_runtime::nalgebra::{SVector, Vector2};
+use iqv_runtime::nalgebra::{SVector, Vector1, Vector2};
 use iqv_runtime::sim::dae::{simulate_constrained, DaeOptions};
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, SimError};
 use iqv_runtime::smc::{InvalidGain, RecordError};
-use iqv_runtime::trajectory::{Quintic, TrajectoryError};
+use iqv_runtime::trajectory::{Quintic, SetPoint, TrajectoryError};
 
 /// Every public error type goes into `Box<dyn Error>` with `?`.
 #[test]
@@ -22,7 +23,12 @@ fn every_error_type_converts_with_question_mark() {
         Ok(())
     }
     let errors: Vec<Box<dyn Error>> = vec![
-        fails(ControlError::Singular).unwrap_err(),
+        fails(ControlError::Singular {
+            quantity: "J M⁻¹ Jᵀ",
+            index: Index::Pivot(1),
+            value: 3.2e-19,
+        })
+        .unwrap_err(),
         fails(TrajectoryError::NonFinite).unwrap_err(),
         fails(NotPositiveDefinite {
             joint: 3,
@@ -55,6 +61,81 @@ fn every_error_type_converts_with_question_mark() {
     assert!(e.source().unwrap().to_string().contains("joint 2"));
 }
 
+/// Every public error type of the runtime implements `core::error::Error` (checked at compile
+/// time: a type without the impl does not build).
+#[test]
+fn every_public_error_type_implements_core_error() {
+    fn is_error<E: core::error::Error + Send + Sync + 'static>() {}
+    is_error::<ControlError>();
+    is_error::<NotPositiveDefinite>();
+    is_error::<SingularConfiguration>();
+    is_error::<UnknownFrame>();
+    is_error::<TrajectoryError>();
+    is_error::<SimError>();
+    is_error::<iqv_runtime::sim::SimFailure>();
+    is_error::<InvalidGain>();
+    is_error::<RecordError>();
+    is_error::<iqv_runtime::identify::IdentifyError>();
+    is_error::<iqv_runtime::excitation::ExcitationError>();
+    is_error::<iqv_runtime::physical::NonPhysicalParameters>();
+    // And the Display of a located error names the matrix, the pivot and its value.
+    let e = ControlError::Singular {
+        quantity: "J M⁻¹ Jᵀ",
+        index: Index::Pivot(1),
+        value: 3.2e-19,
+    };
+    assert_eq!(e.to_string(), "singular J M⁻¹ Jᵀ: pivot 1 is 3.2e-19");
+}
+
+/// Fung & Chang's controller on the slider-crank: at the dead point (rod perpendicular to the
+/// guide, φ = π/2) the reduced map does not exist, and the error says so with `det Φ_p`; a NaN
+/// applied force names its coordinate.
+#[test]
+fn the_fung_controller_names_the_dead_point_and_the_bad_force() {
+    let m = SliderCrank::default();
+    let gains = FungGains {
+        slope: Vector1::new(5.0),
+        alpha: 1.0,
+        k: 1.0,
+        lambda_d: Vector1::new(-15.0),
+    };
+    let ctl = FungController::<2, 1, 1, _, _>::new(&m, SetPoint::new(Vector1::new(5.76)), gains);
+    let dead = Vector2::new(std::f64::consts::FRAC_PI_2, 0.3);
+    let z = Vector2::zeros();
+    let e = ctl.step(0.0, &dead, &z, &z).map(|_| ()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ControlError::Singular {
+                quantity: "Φ_p at a dead point; det Φ_p",
+                index: Index::Scalar,
+                value
+            } if value.abs() < 1e-12
+        ),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.starts_with("singular Φ_p at a dead point; det Φ_p = "),
+        "{text}"
+    );
+    // Off the dead point the step works; a NaN applied force is reported at its coordinate.
+    let q = Vector2::new(-0.3, 4.712);
+    assert!(ctl.step(0.0, &q, &z, &z).is_ok());
+    let e = ctl
+        .step(0.0, &q, &z, &Vector2::new(0.0, f64::NAN))
+        .map(|_| ())
+        .unwrap_err();
+    assert!(
+        matches!(e, ControlError::NonFiniteValue { quantity: "applied forces Q_A", index: Index::Joint(1), value } if value.is_nan()),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "non-finite applied forces Q_A at joint 1 (NaN)"
+    );
+}
+
 /// The user's run: equal gains on every joint of a UR arm (wrist inertia 10⁴ below the
 /// shoulder's) at a 1 ms sample time. It diverges; the error says when, which quantity and
 /// which joint, and the log up to the failure comes back.
@@ -85,9 +166,12 @@ fn a_diverging_run_says_where_and_keeps_the_log() {
             quantity, index, ..
         } => (quantity, index),
         SimError::Control {
-            error: ControlError::NonFiniteValue {
-                quantity, index, ..
-            },
+            error:
+                ControlError::NonFiniteValue {
+                    quantity,
+                    index: Index::Joint(index),
+                    ..
+                },
             ..
         } => (quantity, index),
         SimError::Control {
@@ -129,7 +213,7 @@ fn a_non_finite_torque_names_the_joint_and_term() {
         Err(ControlError::NonFiniteValue {
             quantity, index, ..
         }) => {
-            assert_eq!(index, 4);
+            assert_eq!(index, Index::Joint(4));
             assert!(quantity.contains("feedback"), "{quantity}");
         }
         other => panic!("{other:?}"),
@@ -141,7 +225,7 @@ fn a_non_finite_torque_names_the_joint_and_term() {
         ctl.step(0.0, &bad, &qd),
         Err(ControlError::NonFiniteValue {
             quantity: "q",
-            index: 2,
+            index: Index::Joint(2),
             ..
         })
     ));

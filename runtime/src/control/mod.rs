@@ -125,7 +125,7 @@ impl fmt::Display for ControlError {
                 quantity,
                 index: Index::Scalar,
                 value,
-            } => write!(f, "singular {quantity} ({value:e})"),
+            } => write!(f, "singular {quantity} = {value:e}"),
             ControlError::Singular {
                 quantity,
                 index,
