@@ -115,6 +115,7 @@ fn the_fung_controller_names_the_dead_point_and_the_bad_force() {
         "{e:?}"
     );
     let text = e.to_string();
+    println!("{text}");
     assert!(
         text.starts_with("singular Φ_p at a dead point; det Φ_p = "),
         "{text}"
