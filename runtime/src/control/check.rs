@@ -136,7 +136,8 @@ pub(crate) fn cholesky<const K: usize>(
 
 /// The Cholesky factor of an inertia matrix `M`: a non-finite entry is
 /// [`ControlError::NonFiniteValue`], a failed factorization
-/// [`ControlError::NotPositiveDefinite`] at the joint of the first bad pivot.
+/// [`ControlError::NotPositiveDefinite`] at the joint of the first bad `LDLᵀ` pivot (the
+/// smallest pivot if only rounding made Cholesky fail).
 pub(crate) fn inertia_cholesky<const N: usize>(
     quantity: &'static str,
     m: &SMatrix<f64, N, N>,
