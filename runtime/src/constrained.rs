@@ -158,6 +158,15 @@ where
 }
 
 /// Baumgarte stabilisation gains (`0, 0`: none).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::constrained::Baumgarte;
+/// // Drift of Φ decays like a critically damped second-order system at about 20 rad/s.
+/// let stab = Baumgarte { alpha: 20.0, beta: 20.0 };
+/// assert_eq!(Baumgarte::default(), Baumgarte { alpha: 0.0, beta: 0.0 }); // exact index-1 form
+/// # let _ = stab;
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Baumgarte {
     pub alpha: f64,

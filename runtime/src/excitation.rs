@@ -66,6 +66,19 @@ impl fmt::Display for ExcitationError {
 
 /// Joint limits of an excitation: positions, and symmetric velocity and acceleration bounds
 /// (`f64::INFINITY` for none).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::excitation::Limits;
+/// use iqv_runtime::nalgebra::SVector;
+/// let limits = Limits::<2> {
+///     q_min: SVector::from([-1.0, -2.0]),
+///     q_max: SVector::from([1.0, 2.0]),
+///     qd_max: SVector::repeat(2.0),
+///     qdd_max: SVector::repeat(f64::INFINITY), // no acceleration limit
+/// };
+/// # let _ = limits;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits<const N: usize> {
     pub q_min: SVector<f64, N>,
@@ -75,6 +88,31 @@ pub struct Limits<const N: usize> {
 }
 
 /// A finite Fourier series per joint (see the module).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::excitation::{Fourier, Limits};
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::trajectory::Trajectory;
+/// // Two joints, two harmonics, a 10 s period.
+/// let mut f = Fourier::new(
+///     std::f64::consts::TAU / 10.0,
+///     SVector::from([0.0, 0.5]),
+///     SMatrix::<f64, 2, 2>::new(1.0, 0.5, -0.8, 0.3),
+///     SMatrix::<f64, 2, 2>::new(0.2, -0.4, 0.6, 0.1),
+/// )?;
+/// let limits = Limits::<2> {
+///     q_min: SVector::from([-1.0, -0.5]),
+///     q_max: SVector::from([1.0, 1.5]),
+///     qd_max: SVector::repeat(1.0),
+///     qdd_max: SVector::repeat(2.0),
+/// };
+/// f.scale_to_limits(&limits, 0.95)?; // now within the limits everywhere
+/// assert!(f.within(&limits));
+/// let r = f.sample(3.0);
+/// assert!(r.q[1] <= 1.5 && r.qd[0].abs() <= 1.0);
+/// # Ok::<(), iqv_runtime::excitation::ExcitationError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fourier<const N: usize, const L: usize> {
     /// Fundamental `ω_f` (rad/s); the period is `2π/ω_f`.

@@ -19,6 +19,14 @@ use core::fmt;
 use nalgebra::SVector;
 
 /// A desired joint-space state: position, velocity and acceleration.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::Reference;
+/// let r = Reference::hold(SVector::from([0.3, -0.1]));
+/// assert_eq!(r.qd, SVector::<f64, 2>::zeros());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference<const N: usize> {
     /// Desired position `q_d`.
@@ -113,6 +121,19 @@ fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
 /// Before `t0` it holds `start`, after `t0 + duration` it holds `goal`, both with zero velocity
 /// and acceleration; the profile is C² everywhere. The peak speed, at mid-time, is
 /// `1.875 |q_f − q_i| / t_f` and the peak acceleration `(10/√3) |q_f − q_i| / t_f²`.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::{Quintic, Trajectory};
+/// // Two joints from rest at [0, 0] to rest at [1, −0.5] in 2 s.
+/// let move_ = Quintic::new(SVector::zeros(), SVector::from([1.0, -0.5]), 2.0)?;
+/// let mid = move_.sample(1.0);
+/// assert!((mid.q[0] - 0.5).abs() < 1e-12); // halfway at mid-time
+/// assert!((mid.qd[0] - 1.875 / 2.0).abs() < 1e-12); // the peak speed
+/// assert_eq!(move_.sample(3.0).q, SVector::from([1.0, -0.5])); // holds the goal
+/// # Ok::<(), iqv_runtime::trajectory::TrajectoryError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Quintic<const N: usize> {
     start: SVector<f64, N>,
@@ -231,6 +252,17 @@ impl<const N: usize> Trajectory<N> for Quintic<N> {
 // ---------------------------------------------------------------------------------------------
 
 /// What a [`Polynomial`] does outside `[t0, t1]`.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::trajectory::{Outside, Polynomial, Trajectory};
+/// // q(t) = t on [0, 1] for one joint.
+/// let ramp = Polynomial::<1, 2>::new(0.0, 1.0, [[0.0, 1.0]])?;
+/// assert_eq!(ramp.sample(2.0).q[0], 1.0); // held
+/// let ramp = ramp.with_outside(Outside::Extrapolate);
+/// assert_eq!(ramp.sample(2.0).q[0], 2.0); // extrapolated
+/// # Ok::<(), iqv_runtime::trajectory::TrajectoryError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Outside {
     /// Hold the position at the nearer end with zero velocity and acceleration (default: a robot
@@ -246,6 +278,17 @@ pub enum Outside {
 /// exact derivatives of the polynomial.
 ///
 /// Outside `[t0, t1]` see [`Outside`] (default [`Outside::Hold`]).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::trajectory::{Polynomial, Trajectory};
+/// // Joint 0: q = 1 + 2(t − 1)²; joint 1: q = −(t − 1), on [1, 3].
+/// let p = Polynomial::<2, 3>::new(1.0, 3.0, [[1.0, 0.0, 2.0], [0.0, -1.0, 0.0]])?;
+/// let r = p.sample(2.0);
+/// assert_eq!((r.q[0], r.qd[0], r.qdd[0]), (3.0, 4.0, 4.0));
+/// assert_eq!(r.qd[1], -1.0);
+/// # Ok::<(), iqv_runtime::trajectory::TrajectoryError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Polynomial<const N: usize, const K: usize> {
     coefficients: [[f64; K]; N],
@@ -365,6 +408,18 @@ impl<const N: usize, const K: usize> Trajectory<N> for Polynomial<N, K> {
 /// by binary search. Before the first knot the spline holds `q_0`, after the last it holds
 /// `q_{K−1}`, both with zero velocity and acceleration (so with zero end velocities `q` and `q̇`
 /// are continuous for all `t`; `q̈` jumps to zero at the ends).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::{CubicSpline, Trajectory};
+/// // Through three via points of a 2-joint arm, from rest to rest.
+/// let knots = [SVector::from([0.0, 0.0]), SVector::from([0.5, 0.2]), SVector::from([1.0, 0.0])];
+/// let path = CubicSpline::new([0.0, 1.0, 2.5], knots)?;
+/// assert!((path.sample(1.0).q - knots[1]).amax() < 1e-12);
+/// assert_eq!(path.sample(0.0).qd, SVector::<f64, 2>::zeros());
+/// # Ok::<(), iqv_runtime::trajectory::TrajectoryError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CubicSpline<const N: usize, const K: usize> {
     times: [f64; K],
@@ -537,6 +592,14 @@ impl<const N: usize, const K: usize> Trajectory<N> for CubicSpline<N, K> {
 // ---------------------------------------------------------------------------------------------
 
 /// A constant position with zero velocity and acceleration.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::{SetPoint, Trajectory};
+/// let hold = SetPoint::new(SVector::from([0.2, 1.0]));
+/// assert_eq!(hold.sample(5.0).q, SVector::from([0.2, 1.0]));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SetPoint<const N: usize> {
     /// The position held for all `t`.

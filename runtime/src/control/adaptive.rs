@@ -43,6 +43,19 @@ use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
 /// The gains of [`AdaptiveController`] (all diagonal).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::adaptive::AdaptiveGains;
+/// use iqv_runtime::nalgebra::SVector;
+/// // 6 joints, 36 base parameters (the PUMA 560): adapt all of them at the same rate.
+/// let gains = AdaptiveGains::<6, 36> {
+///     slope: SVector::repeat(8.0),
+///     kd: SVector::from([40.0, 60.0, 15.0, 0.3, 0.3, 0.05]),
+///     gamma: SVector::repeat(0.5),
+/// };
+/// # let _ = gains;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveGains<const N: usize, const B: usize> {
     /// `Λ`: bandwidth of the sliding surface (1/s), positive.
@@ -54,6 +67,16 @@ pub struct AdaptiveGains<const N: usize, const B: usize> {
 }
 
 /// Box bounds of the parameter projection: `lower ≤ π̂ ≤ upper` (each may be infinite).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::adaptive::Bounds;
+/// use iqv_runtime::nalgebra::SVector;
+/// // Each of 3 parameters within ±50 % of its nominal value.
+/// let nominal = SVector::from([2.0, 0.5, 0.125]);
+/// let b = Bounds::around(&nominal, &(nominal * 0.5));
+/// assert_eq!(b.upper, SVector::from([3.0, 0.75, 0.1875]));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds<const B: usize> {
     pub lower: SVector<f64, B>,
@@ -111,6 +134,28 @@ impl<const N: usize> Default for AdaptiveDiagnostics<N> {
 }
 
 /// Slotine–Li adaptive sliding-mode control on a base regressor `R`.
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::control::adaptive::{AdaptiveController, AdaptiveGains};
+/// use iqv_runtime::control::Controller;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::Quintic;
+/// let puma = Puma560::default(); // implements BaseRegressor<6, 36>
+/// let start = SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]);
+/// let traj = Quintic::new(start, start + SVector::repeat(0.5), 2.0)?;
+/// let gains = AdaptiveGains::<6, 36> {
+///     slope: SVector::repeat(8.0),
+///     kd: SVector::from([40.0, 60.0, 15.0, 0.3, 0.3, 0.05]),
+///     gamma: SVector::repeat(0.5),
+/// };
+/// // The estimate starts at the model's own base parameters.
+/// let mut ctl = AdaptiveController::new(&puma, traj, gains);
+/// let tau = ctl.torque(0.0, &start, &SVector::zeros())?;
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct AdaptiveController<'a, const N: usize, const B: usize, R, T> {
     pub model: &'a R,

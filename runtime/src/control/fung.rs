@@ -1,5 +1,46 @@
-//! Fung & Chang's force/motion sliding-mode control of constrained mechanisms (eqs. 13–17, 25),
-//! in the standard sign convention (`M Q̈ + C Q̇ + G + Φ_Qᵀ λ = U + Q_A`, `M` positive definite).
+//! Fung & Chang's force/motion sliding-mode control of closed-chain mechanisms.
+//!
+//! # In plain terms
+//!
+//! A closed chain (slider-crank, quick-return, toggle, four-bar) has more coordinates `Q` than
+//! degrees of freedom: the loop closure `Φ(Q) = 0` ties the dependent coordinates to the
+//! independent ones, and holding the loop together takes internal forces, the Lagrange
+//! multipliers `λ`. This law does two things at once: it drives the independent coordinates
+//! to a trajectory (a sliding surface on their error, with a switching term of magnitude `α`
+//! that dominates the model's own torque), and, when every coordinate has an actuator, it
+//! sets the internal force to a desired `λ_d` (a proportional loop with gain `K`). With fewer
+//! actuators (a single crank motor) the motion is the same but `λ` is whatever the dynamics
+//! give. The gains that matter: `slope` (Λ, 1/s, the error's decay rate once sliding),
+//! `alpha` (the switching magnitude, relative to the model torque `Y1`; 1 in the paper) and
+//! `k` (how strongly a multiplier error is corrected); a boundary layer
+//! ([`Switching::Saturation`]) trades a small steady error for no chattering.
+//!
+//! ```
+//! use iqv_models::slider_crank::SliderCrank;
+//! use iqv_runtime::constrained::solve_dependent;
+//! use iqv_runtime::control::fung::{FungController, FungGains};
+//! use iqv_runtime::nalgebra::{SVector, Vector1, Vector2};
+//! use iqv_runtime::trajectory::SetPoint;
+//!
+//! let crank = SliderCrank::default(); // Q = [φ, θ], θ independent
+//! let gains = FungGains {
+//!     slope: Vector1::new(5.0),
+//!     alpha: 1.0,
+//!     k: 1.0,
+//!     lambda_d: Vector1::new(-15.0),
+//! };
+//! let ctl = FungController::<2, 1, 1, _, _>::new(&crank, SetPoint::new(Vector1::new(5.76)), gains);
+//! // A consistent state: φ from the loop closure at θ = 4.712 rad.
+//! let q = solve_dependent::<2, 1, _>(&crank, &Vector2::new(-0.3, 4.712), 1e-14, 50)?;
+//! let step = ctl.step(0.0, &q, &SVector::zeros(), &SVector::zeros())?;
+//! assert!(step.u.iter().all(|u| u.is_finite()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # The equations
+//!
+//! Fung & Chang's eqs. 13–17 and 25, in the standard sign convention
+//! (`M Q̈ + C Q̇ + G + Φ_Qᵀ λ = U + Q_A`, `M` positive definite):
 //!
 //! ```text
 //! e_m = q − q_d,  s1 = ė_m + Λ e_m,  q̇_r = q̇_d − Λ e_m,  q̈_r = q̈_d − Λ ė_m
@@ -30,6 +71,14 @@ use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
 /// Which coordinates carry actuator inputs.
+///
+/// # Example
+/// ```
+/// use iqv_models::slider_crank::SliderCrank;
+/// use iqv_runtime::control::fung::Actuation;
+/// // The slider-crank declares both coordinates actuated (`actuated:` in its YAML).
+/// assert_eq!(Actuation::from_model::<2, 1, SliderCrank>(), Actuation::AllCoordinates);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Actuation {
     /// `U ∈ ℝⁿ` on every coordinate (needed to regulate λ).
@@ -58,6 +107,14 @@ impl Actuation {
 
 /// The switching function of (25) (was `Switch`; the same name as the joint-space laws'
 /// [`super::joint::Switching`]).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::fung::Switching;
+/// // A boundary layer of width 0.01 instead of sgn: no chattering, an O(0.01) steady error.
+/// let smooth = Switching::Saturation { width: 0.01 };
+/// # let _ = smooth;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Switching {
     /// `sgn(x)`.
@@ -70,6 +127,15 @@ pub enum Switching {
 }
 
 /// Gains of the force/motion law.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::fung::FungGains;
+/// use iqv_runtime::nalgebra::Vector1;
+/// // One independent coordinate, one constraint: Λ = 5 1/s, α = 1, K = 1, λ_d = −15 N.
+/// let gains = FungGains { slope: Vector1::new(5.0), alpha: 1.0, k: 1.0, lambda_d: Vector1::new(-15.0) };
+/// # let _ = gains;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FungGains<const D: usize, const K: usize> {
     /// Slope Λ [1/s] of the sliding surface `s1 = ė_m + Λe_m` (was `lambda`; λ is the
@@ -98,6 +164,20 @@ pub struct FungStep<const N: usize, const D: usize, const K: usize> {
 
 /// The force/motion controller for an `N`-coordinate mechanism with `K` constraints and `D`
 /// independent coordinates, tracking `trajectory` (of the independent coordinates).
+///
+/// # Example
+/// ```
+/// use iqv_models::slider_crank::SliderCrank;
+/// use iqv_runtime::control::fung::{Actuation, FungController, FungGains, Switching};
+/// use iqv_runtime::nalgebra::Vector1;
+/// use iqv_runtime::trajectory::SetPoint;
+/// let crank = SliderCrank::default();
+/// let gains = FungGains { slope: Vector1::new(5.0), alpha: 1.0, k: 1.0, lambda_d: Vector1::new(-15.0) };
+/// let mut ctl = FungController::<2, 1, 1, _, _>::new(&crank, SetPoint::new(Vector1::new(5.76)), gains);
+/// ctl.switching = Switching::Saturation { width: 0.01 };
+/// ctl.actuation = Actuation::Independent; // a crank motor only: λ is not regulated
+/// # let _ = ctl;
+/// ```
 #[derive(Clone, Debug)]
 pub struct FungController<'a, const N: usize, const K: usize, const D: usize, M, T> {
     pub model: &'a M,

@@ -73,6 +73,17 @@ use crate::model::Dynamics;
 use nalgebra::{SMatrix, SVector};
 
 /// The physical choices the gains follow from.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::gains::Design;
+/// // A 1 ms controller: ω = 50 rad/s, critically damped.
+/// let d = Design::for_sample_time(1e-3);
+/// assert_eq!(d, Design::new(50.0, 1.0));
+/// // Slower, with a little overshoot.
+/// let soft = Design::new(20.0, 0.7);
+/// # let _ = soft;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Design {
     /// Closed-loop bandwidth ω [rad/s] of the tracking-error dynamics.
@@ -82,6 +93,15 @@ pub struct Design {
 }
 
 /// The rates of the error dynamics a [`Design`] asks for (the inertia-free part of the gains).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::Law;
+/// // ζ = 1: λ = κ = ω, no position feedback needed.
+/// let r = Design::new(40.0, 1.0).rates(Law::Ngvc);
+/// assert_eq!((r.surface, r.velocity, r.position), (40.0, 40.0, 0.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rates {
     /// λ [1/s]: slope of the sliding surface `s = ė + λe`.

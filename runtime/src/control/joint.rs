@@ -1,7 +1,54 @@
 //! Joint-space sliding-mode controllers: classical Slotine–Li and the inertial-quasi-velocity
 //! family of Herman (GVC, NQV, NGVC), in torque form and in quasi-velocity form.
 //!
-//! Conventions (Herman 2011 as reconstructed in the IQV note): `e = q_d − q`,
+//! # In plain terms
+//!
+//! All four laws track a joint trajectory `q_d(t)` the same way: feed forward the torque the
+//! model says the reference motion needs, and push the *sliding variable* `s = ė + Λe` (a
+//! velocity error that also contains the position error) to zero with a damping gain. On
+//! `s = 0` every joint's error decays as `e^{−Λt}`. They differ in the coordinates the damping
+//! acts in:
+//!
+//! * **classical** ([`Law::Classical`]): a diagonal gain per joint. Simple; the coupling between
+//!   joints is left to the feedforward, so a strongly coupled arm is damped unevenly.
+//! * **GVC** ([`Law::Gvc`], "generalized velocity components"): in the quasi-velocities
+//!   `ν = Lᵀq̇` of the factorization `M = L N Lᵀ`, in which the kinetic energy is a sum of
+//!   independent terms `½ N_k ν_k²`. [`GvcWeighting::R1`] gives each quasi-velocity the gain
+//!   `k_D` as is (choose `k_D = κ N` for rate κ, which [`super::gains`] does);
+//!   [`GvcWeighting::R2`] multiplies it by the pivot `N_k`, so one scalar `k_D` is already a
+//!   rate.
+//! * **NQV / NGVC** ([`Law::Nqv`], [`Law::Ngvc`], "normalized"): in quasi-velocities of unit
+//!   inertia (`M = ΦᵀΦ`), so `k_D` *is* the closed-loop rate on every joint, whatever the
+//!   inertia. NQV eliminates from the tip, NGVC from the base.
+//!
+//! The gains that matter: `slope` (Λ, 1/s: how fast the error decays once sliding), `kd` (how
+//! hard `s` is damped), `kp` (an extra position spring in the IQV laws) and optionally a
+//! [`Switching`] term against the disturbance the model does not explain. Get all of them from
+//! [`JointController::from_design`] (a bandwidth, a damping ratio and a disturbance bound, see
+//! [`super::gains`]) rather than by hand: a single gain on every joint fails on arms whose
+//! wrist is 10⁴ times lighter than their shoulder.
+//!
+//! ```
+//! use iqv_models::planar2::Planar2;
+//! use iqv_runtime::control::gains::Design;
+//! use iqv_runtime::control::joint::{JointController, Law};
+//! use iqv_runtime::control::Controller;
+//! use iqv_runtime::nalgebra::SVector;
+//! use iqv_runtime::trajectory::Quintic;
+//!
+//! let arm = Planar2::default();
+//! let start = SVector::from([0.1, 0.5]);
+//! let traj = Quintic::new(start, SVector::from([0.8, -0.2]), 1.0)?;
+//! let design = Design::for_sample_time(1e-3); // 50 rad/s, critically damped
+//! let mut ctl = JointController::from_design(&arm, traj, Law::Ngvc, &start, &design, None)?;
+//! let tau = ctl.torque(0.0, &start, &SVector::zeros())?;
+//! assert!(tau.iter().all(|t| t.is_finite()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # The equations
+//!
+//! Conventions (Herman 2011, as reconstructed in the project's reference notes): `e = q_d − q`,
 //! `q̇_r = q̇_d + Λe`, `q̈_r = q̈_d + Λė`, `s = q̇_r − q̇ = ė + Λe`. Every law is
 //! ```text
 //! τ = M q̈_r + C(q, q̇) q̇_r + G + F(q̇_r) + K_v(q) s + k_P e + τ_switch
@@ -30,36 +77,73 @@ use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot};
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
-/// Velocity-gain weighting of the GVC law (open in the source, see the IQV note §4.6).
+/// Velocity-gain weighting of the GVC law: how `k_D` acts on the quasi-velocities `ν = Lᵀq̇`
+/// (Herman's text leaves it open; both readings are implemented).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::joint::{GvcWeighting, Law};
+/// let law = Law::Gvc(GvcWeighting::R2); // k_D is a rate on every quasi-velocity
+/// assert_eq!(Law::Gvc(GvcWeighting::default()), Law::Gvc(GvcWeighting::R1));
+/// # let _ = law;
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum GvcWeighting {
-    /// `K_v = L k_D Lᵀ` (π = … + k_D ξ). Default: matches "GVC torques ≈ CL torques" (C5).
+    /// `K_v = L k_D Lᵀ` (π = … + k_D ξ): `k_D` is a torque gain per quasi-velocity. Default:
+    /// with the same `k_D` its torques are close to the classical law's.
     #[default]
     R1,
-    /// `K_v = L N k_D Lᵀ` (π = … + N k_D ξ); equals the NGVC gain for scalar `k_D`.
+    /// `K_v = L N k_D Lᵀ` (π = … + N k_D ξ): `k_D` is a rate [1/s]; equals the NGVC gain for
+    /// scalar `k_D`.
     R2,
 }
 
 /// Which control law.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::joint::{Law, Ordering};
+/// assert_eq!(Law::Nqv.default_ordering(), Ordering::FromTip);
+/// assert_eq!(Law::Ngvc.default_ordering(), Ordering::FromBase);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Law {
-    /// Slotine–Li (28): `K_v = k_D`, no position term.
+    /// Slotine–Li, Herman's (28): a diagonal damping gain per joint, `K_v = k_D`, no
+    /// position term.
     Classical,
-    /// Generalized velocity components (30), `M = L N Lᵀ` from the base.
+    /// Generalized velocity components, Herman's (30): damping in the quasi-velocities of
+    /// `M = L N Lᵀ` (from the base).
     Gvc(GvcWeighting),
-    /// Normalized quasi-velocities (42), `M = Wᵀ D W` from the tip.
+    /// Normalized quasi-velocities, Herman's (42): damping in unit-inertia quasi-velocities
+    /// of `M = Wᵀ D W` (from the tip).
     Nqv,
-    /// Normalized GVC, `M = ΦᵀΦ` (upper Cholesky).
+    /// Normalized GVC: damping in unit-inertia quasi-velocities of `M = ΦᵀΦ` (upper
+    /// Cholesky, from the base).
     Ngvc,
 }
 
 /// Which end the triangular elimination of `M` starts from.
 ///
 /// The factorization is unique once this is fixed; running it from the other end is the same
-/// algorithm with the joints numbered the other way round (the IQV note's mirror property and
-/// its open question E7 on Herman's numbering). With `FromTip` the GVC law uses `M = Wᵀ D W`
+/// algorithm with the joints numbered the other way round (which end Herman numbers from is
+/// not certain from the text, so both are offered). With `FromTip` the GVC law uses `M = Wᵀ D W`
 /// (`L = Wᵀ`), and the normalized laws use `Φ_Q = D^½ W`, which makes NQV and NGVC the same
 /// law from opposite ends.
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{JointController, Law, Ordering};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Planar2::default();
+/// let q = SVector::from([0.2, 0.4]);
+/// let design = Design::new(30.0, 1.0);
+/// let mut ctl = JointController::from_design(&arm, SetPoint::new(q), Law::Ngvc, &q, &design, None)?;
+/// ctl.ordering = Some(Ordering::FromTip); // NGVC eliminated from the tip: the NQV factor
+/// # Ok::<(), iqv_runtime::control::ControlError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Ordering {
     /// Eliminate from joint 1 (`M = L N Lᵀ`, upper Cholesky). Default of GVC and NGVC.
@@ -79,6 +163,26 @@ impl Law {
 }
 
 /// How the torque is computed (the result is the same up to rounding).
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{Form, JointController, Law};
+/// use iqv_runtime::control::Controller;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Planar2::default();
+/// let (q, qd) = (SVector::from([0.2, 0.4]), SVector::from([0.1, -0.3]));
+/// let goal = SetPoint::new(SVector::from([0.5, 0.0]));
+/// let design = Design::new(30.0, 1.0);
+/// let mut torque_form = JointController::from_design(&arm, goal, Law::Nqv, &q, &design, None)?;
+/// let mut quasi = torque_form.clone();
+/// quasi.form = Form::QuasiVelocity;
+/// let (a, b) = (torque_form.torque(0.0, &q, &qd)?, quasi.torque(0.0, &q, &qd)?);
+/// assert!((a - b).amax() < 1e-9 * a.amax().max(1.0)); // the same torque
+/// # Ok::<(), iqv_runtime::control::ControlError>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Form {
     /// `τ = M q̈_r + C q̇_r + G + F + K_v s + k_P e`: cheapest.
@@ -89,6 +193,24 @@ pub enum Form {
 }
 
 /// Optional discontinuous term `τ_switch = −K·sgn(−s)`, i.e. `+K sgn(s)` (it pushes `s` to 0).
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::{boundary_layer, disturbance_bound, Design};
+/// use iqv_runtime::control::joint::{Law, Switching};
+/// use iqv_runtime::nalgebra::SVector;
+/// let arm = Planar2::default();
+/// let q = SVector::from([0.2, 0.4]);
+/// // By hand: 2 N·m on each joint inside a boundary layer of 0.05 rad/s.
+/// let by_hand = Switching::<2>::Saturation { gain: SVector::repeat(2.0), width: SVector::repeat(0.05) };
+/// // From the model: against 20 % of the torque for accelerations up to 5 rad/s², margin 0.5.
+/// let d = disturbance_bound(&arm, &q, 0.2, &SVector::repeat(5.0))?;
+/// let from_model = boundary_layer(&arm, Law::Ngvc, &q, &Design::new(30.0, 1.0), &d, 0.5)?;
+/// assert!(matches!(from_model, Switching::Saturation { .. }));
+/// # let _ = by_hand;
+/// # Ok::<(), iqv_runtime::control::ControlError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Switching<const N: usize> {
     None,
@@ -105,6 +227,23 @@ pub enum Switching<const N: usize> {
 
 /// Diagonal gains (the chapter's gains are all diagonal). [`super::gains::joint_gains`]
 /// derives them from a bandwidth and a damping ratio.
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::{joint_gains, Design};
+/// use iqv_runtime::control::joint::{Gains, Law};
+/// use iqv_runtime::nalgebra::SVector;
+/// let arm = Planar2::default();
+/// let q_ref = SVector::from([0.2, 0.4]);
+/// // From a bandwidth and a damping ratio, scaled by the inertia at q_ref:
+/// let gains = joint_gains(&arm, Law::Classical, Law::Classical.default_ordering(), &q_ref, &Design::new(30.0, 1.0))?;
+/// assert_eq!(gains.slope, SVector::<f64, 2>::repeat(30.0));
+/// // Or by hand (the classical law ignores kp):
+/// let by_hand = Gains { kd: SVector::from([20.0, 5.0]), slope: SVector::repeat(10.0), kp: SVector::zeros() };
+/// # let _ = by_hand;
+/// # Ok::<(), iqv_runtime::control::ControlError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gains<const N: usize> {
     /// Velocity gain `k_D` on the sliding variable (torque per rad/s for the classical law, per
@@ -152,6 +291,30 @@ impl<const N: usize> Default for Diagnostics<N> {
 }
 
 /// A joint-space sliding-mode controller tracking `trajectory` with the generated `model`.
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::control::gains::{disturbance_bound, Design};
+/// use iqv_runtime::control::joint::{GvcWeighting, JointController, Law};
+/// use iqv_runtime::control::Controller;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::Quintic;
+///
+/// let puma = Puma560::default();
+/// let start = SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]);
+/// let goal = SVector::from([0.8, 0.2, -0.3, 0.8, -0.4, 0.8]);
+/// let traj = Quintic::new(start, goal, 1.5)?;
+/// // Gains for a 1 ms loop, and a boundary layer against a 20 % model error.
+/// let design = Design::for_sample_time(1e-3);
+/// let d = disturbance_bound(&puma, &start, 0.2, &SVector::repeat(3.0))?;
+/// let law = Law::Gvc(GvcWeighting::R1);
+/// let mut ctl = JointController::from_design(&puma, traj, law, &start, &design, Some((&d, 0.5)))?;
+/// let tau = ctl.torque(0.0, &start, &SVector::zeros())?;
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// assert!(ctl.last().kinetic_energy == 0.0); // at rest
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct JointController<'a, const N: usize, M, T> {
     pub model: &'a M,

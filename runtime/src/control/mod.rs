@@ -1,4 +1,27 @@
 //! Controllers: state-feedback laws `τ = u(t, q, q̇)` built on generated model quantities.
+//!
+//! Which one to use:
+//!
+//! * [`joint::JointController`]: track a joint trajectory on an open-chain arm. Every law is a
+//!   model-based feedforward (the torque the model needs for the reference motion) plus
+//!   feedback on the sliding variable `s = ė + Λe`. The classical law (Slotine–Li) damps `s`
+//!   joint by joint; the inertial quasi-velocity laws (GVC, NQV, NGVC, after Herman) damp it in
+//!   coordinates in which the inertia is diagonal or unit, so one gain value means the same
+//!   closed-loop rate on the heavy shoulder and the light wrist.
+//! * [`operational::TaskController`]: the same laws on a task coordinate `x = f(q)` (a tool
+//!   position or pose) through a damped pseudo-inverse of the task Jacobian.
+//! * [`fung::FungController`]: closed-chain mechanisms (slider-crank, four-bar, …): tracks the
+//!   independent coordinates and, with enough actuators, regulates the internal constraint
+//!   force.
+//! * [`adaptive::AdaptiveController`]: joint tracking that learns the inertial parameters
+//!   (an unknown payload) on the way, from the generated regressor.
+//! * For a model that is only roughly known, the observer-based tasks of [`crate::smc`]
+//!   estimate everything except the nominal inertia.
+//!
+//! Gains for any of the joint-space and task-space laws follow from a bandwidth, a damping
+//! ratio and a disturbance bound: [`gains`]. Every controller implements [`Controller`], which
+//! the simulators of [`crate::sim`] close the loop with; failures are [`ControlError`] values
+//! that say which quantity and joint went wrong.
 
 pub mod adaptive;
 pub mod fung;

@@ -1,5 +1,44 @@
-//! Operational-space sliding-mode controllers: Herman's (50) classical, (55) GVC and (59)
-//! NGVC, on a generated task map `x = f(q) ∈ ℝᴹ` (IQV note §4.5–4.6).
+//! Operational-space sliding-mode controllers: the classical, GVC and NGVC laws of
+//! [`super::joint`] with the error measured on a task coordinate `x = f(q) ∈ ℝᴹ` (a tool
+//! position, a pose, a point on a link) instead of the joints.
+//!
+//! # In plain terms
+//!
+//! The task error `e_x = x_d − x` is turned into a joint-space reference velocity through a
+//! damped pseudo-inverse of the task Jacobian `J`, and the joint-space law then tracks that
+//! reference, with an extra position spring `k_P` acting on `e_x` through `Jᵀ`. Use it when
+//! what matters is where the tool is, not how the joints get there; for redundant arms the
+//! pseudo-inverse picks the minimum-velocity joint motion. The gains that matter: `slope` (Λ,
+//! the rate at which the task error decays), `kd` (joint-space damping, as in the joint-space
+//! laws), `kp` (the task-space spring) and `damping` (ρ of the pseudo-inverse: larger stays
+//! bounded near singular configurations, at the cost of a tracking error there).
+//! [`super::gains::task_gains`] derives the first three from a bandwidth and a damping ratio.
+//!
+//! ```
+//! use iqv_models::ur5::Ur5;
+//! use iqv_runtime::control::gains::{task_gains, Design};
+//! use iqv_runtime::control::joint::Law;
+//! use iqv_runtime::control::operational::{Direct, TaskController};
+//! use iqv_runtime::control::Controller;
+//! use iqv_runtime::kinematics::TaskMap;
+//! use iqv_runtime::nalgebra::SVector;
+//! use iqv_runtime::trajectory::SetPoint;
+//!
+//! let arm = Ur5::default();
+//! let q = SVector::from([0.0, -1.2, 1.0, -0.5, 0.7, 0.3]);
+//! let map = arm.flange(); // position and roll-pitch-yaw of the flange (models/ur5.yaml)
+//! // Hold the flange 5 cm higher than where it is now.
+//! let goal = map.value(&q) + SVector::from([0.0, 0.0, 0.05, 0.0, 0.0, 0.0]);
+//! let gains = task_gains(&arm, &map, Law::Ngvc, &q, &Design::new(30.0, 1.0), 1e-6)?;
+//! let mut ctl = TaskController::new(&arm, map, Direct(SetPoint::new(goal)), Law::Ngvc, gains);
+//! let tau = ctl.torque(0.0, &q, &SVector::zeros())?;
+//! assert!(tau.iter().all(|t| t.is_finite()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # The equations
+//!
+//! Herman's (50) classical, (55) GVC and (59) NGVC (sections 4.5–4.6 of the reference notes):
 //!
 //! ```text
 //! e_x = x_d − x,   q̇_r = J♯ (ẋ_d + Λ e_x),   q̈_r = J̇♯ (ẋ_d + Λ e_x) + J♯ (ẍ_d + Λ (ẋ_d − J q̇)),   s = q̇_r − q̇
@@ -23,6 +62,13 @@ use crate::trajectory::{Reference, Trajectory};
 use nalgebra::{SMatrix, SVector};
 
 /// Which damped pseudo-inverse.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::operational::Inverse;
+/// // A 3-D position task on a 7-DOF arm is redundant: ByShape picks the right inverse.
+/// assert_eq!(Inverse::default(), Inverse::ByShape);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Inverse {
     /// Left for `M ≥ N`, right for `M < N`.
@@ -36,6 +82,21 @@ pub enum Inverse {
 
 /// Gains of the operational-space laws ([`super::gains::task_gains`] derives them from a
 /// bandwidth and a damping ratio).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::operational::TaskGains;
+/// use iqv_runtime::nalgebra::SVector;
+/// // By hand for a 6-joint arm and a 3-D task ([`crate::control::gains::task_gains`] derives
+/// // them from a bandwidth and a damping ratio instead).
+/// let gains = TaskGains::<6, 3> {
+///     kd: SVector::repeat(30.0),
+///     slope: SVector::repeat(30.0),
+///     kp: SVector::zeros(),
+///     damping: 1e-4,
+/// };
+/// # let _ = gains;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskGains<const N: usize, const M: usize> {
     /// On the joint-space sliding variable (through `K_v`).
@@ -51,6 +112,22 @@ pub struct TaskGains<const N: usize, const M: usize> {
 
 /// Desired task motion `x_d = f(q_d(t))` from a joint trajectory (the note's reconstruction of
 /// the chapter's references): `ẋ_d = J q̇_d`, `ẍ_d = J q̈_d + J̇ q̇_d`.
+///
+/// # Example
+/// ```
+/// use iqv_models::ur5::Ur5;
+/// use iqv_runtime::control::operational::TaskFromJoints;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::Quintic;
+/// let arm = Ur5::default();
+/// let start = SVector::from([0.0, -1.2, 1.0, -0.5, 0.7, 0.3]);
+/// let joints = Quintic::new(start, start + SVector::repeat(0.2), 1.0)?;
+/// // The flange pose along a joint-space move.
+/// let reference = TaskFromJoints::<6, _, _> { joints, map: arm.flange() };
+/// let x = reference.sample_task::<6>(0.5);
+/// assert!(x.q.iter().all(|v| v.is_finite()));
+/// # Ok::<(), iqv_runtime::trajectory::TrajectoryError>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct TaskFromJoints<const N: usize, T, F> {
     pub joints: T,
@@ -87,6 +164,29 @@ pub struct TaskDiagnostics<const N: usize, const M: usize> {
 }
 
 /// An operational-space controller on task map `F` with desired task motion `R`.
+///
+/// # Example
+/// ```
+/// use iqv_models::ur5::Ur5;
+/// use iqv_runtime::control::gains::{task_gains, Design};
+/// use iqv_runtime::control::joint::{GvcWeighting, Law};
+/// use iqv_runtime::control::operational::{TaskController, TaskFromJoints};
+/// use iqv_runtime::control::Controller;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::Quintic;
+///
+/// let arm = Ur5::default();
+/// let start = SVector::from([0.0, -1.2, 1.0, -0.5, 0.7, 0.3]);
+/// let map = arm.flange();
+/// let law = Law::Gvc(GvcWeighting::R1);
+/// let gains = task_gains(&arm, &map, law, &start, &Design::for_sample_time(1e-3), 1e-6)?;
+/// let joints = Quintic::new(start, start + SVector::repeat(0.3), 1.5)?;
+/// let mut ctl = TaskController::new(&arm, map, TaskFromJoints::<6, _, _> { joints, map }, law, gains);
+/// let tau = ctl.torque(0.0, &start, &SVector::zeros())?;
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// assert!(ctl.last().e.amax() < 1e-12); // starts on the reference
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct TaskController<'a, const N: usize, const M: usize, Mdl, F, R> {
     pub model: &'a Mdl,
@@ -116,6 +216,18 @@ impl<const N: usize, const M: usize, T: Trajectory<N>, F: TaskMap<N, M>> TaskRef
 
 /// A task-space trajectory used directly (e.g. a [`crate::trajectory::Quintic`] over `M` task
 /// coordinates).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::operational::{Direct, TaskReference};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::Quintic;
+/// // A straight 10 cm move of a 3-D position task in 1 s.
+/// let x0 = SVector::from([0.4, 0.0, 0.3]);
+/// let line = Direct(Quintic::new(x0, x0 + SVector::from([0.1, 0.0, 0.0]), 1.0)?);
+/// assert_eq!(line.task_reference(2.0).q, x0 + SVector::from([0.1, 0.0, 0.0]));
+/// # Ok::<(), iqv_runtime::trajectory::TrajectoryError>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Direct<T>(pub T);
 

@@ -14,6 +14,20 @@ use super::IdentifyError;
 pub const MAX_DEGREE: usize = 6;
 
 /// A Savitzky–Golay differentiator for samples spaced `h` apart.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::identify::SavitzkyGolay;
+/// // Positions sampled at 200 Hz; degree 4 over 21 samples.
+/// let h = 0.005;
+/// let q: Vec<f64> = (0..100).map(|i| (i as f64 * h).sin()).collect();
+/// let sg = SavitzkyGolay::new(10, 4, h)?;
+/// let [_, qd, qdd] = sg.at(&q, 50).unwrap();
+/// let t = 50.0 * h;
+/// assert!((qd - t.cos()).abs() < 1e-6 && (qdd + t.sin()).abs() < 1e-4);
+/// assert!(sg.at(&q, 5).is_none()); // too close to the start
+/// # Ok::<(), iqv_runtime::identify::IdentifyError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SavitzkyGolay {
     half_window: usize,

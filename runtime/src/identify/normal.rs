@@ -14,6 +14,34 @@ pub const NORMAL_RANK_TOL: f64 = 1e-14;
 
 /// `Σ Y_bᵀ W Y_b`, `Σ Y_bᵀ W τ` and `Σ τᵀ W τ` over the samples added so far, with a constant
 /// per-joint weight `W = diag(w)` (e.g. `w_j = 1/σ_j²` for torque noise of deviation `σ_j`).
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::excitation::Fourier;
+/// use iqv_runtime::identify::NormalEquations;
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::regressor::BaseRegressor;
+/// use iqv_runtime::trajectory::Trajectory;
+/// use iqv_runtime::Dynamics;
+///
+/// let robot = Puma560::default();
+/// // A 3-harmonic excitation at 0.2 Hz around a nominal posture.
+/// let a = SMatrix::<f64, 6, 3>::from_fn(|i, l| 0.3 / (1.0 + (i + l) as f64));
+/// let b = SMatrix::<f64, 6, 3>::from_fn(|i, l| 0.2 * if (i + l) % 2 == 0 { 1.0 } else { -1.0 });
+/// let path = Fourier::new(0.4 * std::f64::consts::PI, SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]), a, b).unwrap();
+/// let mut ne = NormalEquations::<6, 36>::new();
+/// for k in 0..500 {
+///     let r = path.sample(k as f64 * 0.01);
+///     let tau = robot.inverse_dynamics(&r.q, &r.qd, &r.qdd); // "measured" torque
+///     ne.add(&robot, &r.q, &r.qd, &r.qdd, &tau)?;
+/// }
+/// let fit = ne.solve()?;
+/// // The fit explains the torques; `std_dev` and `condition` say how well each parameter is known.
+/// assert!(fit.residual_rms < 1e-6 * (1.0 + fit.parameters.amax()));
+/// # let _ = robot.base_parameters();
+/// # Ok::<(), iqv_runtime::identify::IdentifyError>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct NormalEquations<const N: usize, const B: usize> {
     weights: SVector<f64, N>,

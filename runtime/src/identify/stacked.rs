@@ -11,6 +11,18 @@ use std::vec::Vec;
 pub const STACKED_RANK_TOL: f64 = 1e-12;
 
 /// How the rows of joint `j` are weighted.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::identify::Weighting;
+/// use iqv_runtime::nalgebra::SVector;
+/// // Torque noise of 0.5 N·m on joints 1–3 and 0.01 N·m on the wrist: w_j = 1/σ_j².
+/// let sigma = SVector::<f64, 6>::from([0.5, 0.5, 0.5, 0.01, 0.01, 0.01]);
+/// let given = Weighting::Given(sigma.map(|s| 1.0 / (s * s)));
+/// // Or let a first pass estimate them from the residuals.
+/// let two_step = Weighting::<6>::PerJointNoise;
+/// # let _ = (given, two_step);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Weighting<const N: usize> {
     /// Ordinary least squares.

@@ -5,6 +5,17 @@
 use nalgebra::Vector2;
 
 /// A disc of radius `radius` about `centre` with contact stiffness `K_e` and damping `D_e`.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::Vector2;
+/// use iqv_runtime::sim::contact::CircularObstacle;
+/// // A disc of radius 0.1 m at (0.5, 0): 5 kN/m, 50 N·s/m.
+/// let wall = CircularObstacle { centre: Vector2::new(0.5, 0.0), radius: 0.1, stiffness: 5e3, damping: 50.0 };
+/// let x = Vector2::new(0.401, 0.0); // 1 mm inside
+/// assert!(wall.in_contact(&x));
+/// assert!((wall.force(&x, &Vector2::zeros()) - Vector2::new(-5.0, 0.0)).norm() < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CircularObstacle {
     pub centre: Vector2<f64>,

@@ -21,6 +21,28 @@ pub type ControlLaw<'a, const N: usize> = dyn FnMut(f64, &SVector<f64, N>, &SVec
     + 'a;
 
 /// Options of [`simulate_constrained`].
+///
+/// # Example
+/// ```
+/// use iqv_models::slider_crank::SliderCrank;
+/// use iqv_runtime::constrained::{solve_dependent, Baumgarte};
+/// use iqv_runtime::nalgebra::{SVector, Vector2};
+/// use iqv_runtime::sim::dae::{simulate_constrained, DaeOptions};
+///
+/// let crank = SliderCrank::default();
+/// let q0 = solve_dependent::<2, 1, _>(&crank, &Vector2::new(-0.3, 4.712), 1e-14, 50)?;
+/// // Unpowered: the mechanism falls under gravity, its loop held closed by the multiplier.
+/// let mut free = |_t: f64, _q: &SVector<f64, 2>, _qd: &SVector<f64, 2>| Ok(SVector::zeros());
+/// let opts = DaeOptions {
+///     dt: 1e-3,
+///     log_every: 0.01,
+///     baumgarte: Baumgarte { alpha: 20.0, beta: 20.0 },
+///     ..DaeOptions::default()
+/// };
+/// let log = simulate_constrained::<2, 1, _>(&crank, &mut free, q0, SVector::zeros(), 0.5, &opts)?;
+/// assert!(log.max_position_drift < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DaeOptions {
     /// Step (the controller's sample period: its input is held over each step): finite,

@@ -42,6 +42,26 @@ pub struct Sample<'s, const N: usize> {
 pub type Channels<const N: usize> = dyn Fn(&Sample<'_, N>, &mut dyn FnMut(&str, f64));
 
 /// Options of [`simulate_rk4_with`].
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{JointController, Law};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, TorqueUpdate};
+/// use iqv_runtime::trajectory::SetPoint;
+///
+/// let arm = Planar2::default();
+/// let goal = SVector::from([0.5, 0.5]);
+/// let design = Design::for_sample_time(1e-3);
+/// let mut ctl = JointController::from_design(&arm, SetPoint::new(goal), Law::Gvc(Default::default()), &goal, &design, None)?;
+/// // A 1 ms digital controller (zero-order hold), logged every 10 ms.
+/// let opts = Rk4Options { log_every: 0.01, torque: TorqueUpdate::ZeroOrderHold, ..Rk4Options::new(1e-3) };
+/// let log = simulate_rk4_with(&Plant::new(&arm), &mut ctl, SVector::zeros(), SVector::zeros(), 0.5, &opts)?;
+/// assert_eq!(log.len(), 51);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy)]
 pub struct Rk4Options<'a, const N: usize> {
     /// Step size (the controller's sample period under [`TorqueUpdate::ZeroOrderHold`]):
@@ -98,6 +118,26 @@ impl<const N: usize> fmt::Debug for Rk4Options<'_, N> {
 /// Options of [`simulate_rk45`]. `Default`: `rtol = 1e-6`, `atol = 1e-9`, automatic initial
 /// step, `h_min = 1e-12`, no maximum step, `max_steps = 1_000_000`, log every accepted step,
 /// at most [`DEFAULT_MAX_LOG_ROWS`](super::DEFAULT_MAX_LOG_ROWS) rows.
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{JointController, Law};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::{simulate_rk45, Plant, Rk45Options};
+/// use iqv_runtime::trajectory::SetPoint;
+///
+/// let arm = Planar2::default();
+/// let goal = SVector::from([0.5, 0.5]);
+/// let mut ctl = JointController::from_design(&arm, SetPoint::new(goal), Law::Ngvc, &goal, &Design::new(20.0, 1.0), None)?;
+/// // The continuous-time closed loop to a tolerance, logged exactly every 50 ms.
+/// let opts = Rk45Options { rtol: 1e-8, atol: 1e-10, log_every: 0.05, ..Rk45Options::default() };
+/// let log = simulate_rk45(&Plant::new(&arm), &mut ctl, SVector::zeros(), SVector::zeros(), 1.0, &opts)?;
+/// let end = log.q::<2>(log.len() - 1).unwrap();
+/// assert!((end - goal).amax() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy)]
 pub struct Rk45Options<'a, const N: usize> {
     /// Relative tolerance (with `atol`: finite, `≥ 0`, not both zero, else

@@ -14,6 +14,23 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 /// The plant's `model` may have different parameters from the model inside the controller
 /// (another instance of the same generated struct, or another type altogether), which is how
 /// model mismatch is simulated.
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::{Planar2, Planar2Params};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::Plant;
+/// // The real arm: a heavier second link than the controller's model, plus joint friction and
+/// // a constant torque disturbance on the first joint.
+/// let real = Planar2::new(Planar2Params { m2: 1.2 * Planar2Params::DEFAULT.m2, ..Planar2Params::DEFAULT });
+/// let push = |_t: f64| SVector::from([0.5, 0.0]);
+/// let plant = Plant::new(&real)
+///     .with_extra_viscous(SVector::from([0.1, 0.05]))
+///     .with_disturbance(&push);
+/// let qdd = plant.forward_dynamics(0.0, &SVector::zeros(), &SVector::zeros(), &SVector::zeros())?;
+/// assert!(qdd.iter().all(|a| a.is_finite()));
+/// # Ok::<(), iqv_runtime::sim::SimError>(())
+/// ```
 pub struct Plant<'a, const N: usize, M: Dynamics<N> + ?Sized> {
     /// The rigid-body model that moves.
     pub model: &'a M,

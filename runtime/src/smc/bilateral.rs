@@ -1,5 +1,13 @@
-//! Bilateral master–slave control of two 1-DOF devices (33)–(35), in the consistent form of
-//! the notes (§8, structure 7).
+//! Bilateral master–slave control of two 1-DOF devices (teleoperation with force feedback).
+//!
+//! In plain terms: an operator moves the master; the slave follows its position, and the
+//! operator feels the force the slave meets (the two forces are driven to balance). One
+//! sliding variable holds both goals, position tracking and force balance, and one observer
+//! estimates everything the devices' nominal inertias do not explain. The gains: `c_bx` (the
+//! position-error decay rate), `k_f` (the weight of the force balance), the observer's `l` and
+//! the law's `ρ`.
+//!
+//! The paper's (33)–(35), in the consistent form of the notes (§8, structure 7).
 //!
 //! Master and slave, with the human force `f_h` on the master and the environment force `f_e`
 //! on the slave (both counted positive when they push the device back):
@@ -45,6 +53,15 @@ use crate::control::ControlError;
 use nalgebra::{Matrix2, Vector2};
 
 /// A spring-damper contact `f = d ė + k e` (damping `d`, stiffness `k`, both ≥ 0).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::SpringDamper;
+/// // A stiff wall: 2 kN/m, 20 N·s/m.
+/// let wall = SpringDamper::new(20.0, 2000.0)?;
+/// assert_eq!(wall.force(0.01, 0.0), 20.0); // 1 cm of penetration
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpringDamper {
     damping: f64,
@@ -87,6 +104,13 @@ impl SpringDamper {
 }
 
 /// The position and velocity of a 1-DOF point (the operator's hand `x_op` or the wall `x_e`).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::Motion;
+/// let operator = Motion::new(0.05, 0.1); // position 5 cm, moving at 10 cm/s
+/// # let _ = operator;
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Motion {
     /// Position.
@@ -104,6 +128,20 @@ impl Motion {
 }
 
 /// The bilateral manifold (34): `c_bx`, `k_f` and the nominal operator and environment contacts.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::{BilateralManifold, SpringDamper};
+/// // Position error decays at 20 1/s; force balance weighted 0.05; hand and wall contacts.
+/// let manifold = BilateralManifold::new(
+///     20.0,
+///     0.05,
+///     SpringDamper::new(5.0, 300.0)?,
+///     SpringDamper::new(20.0, 2000.0)?,
+/// )?;
+/// # let _ = manifold;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BilateralManifold {
     c_bx: f64,
@@ -226,6 +264,23 @@ impl BilateralManifold {
 
 /// The bilateral task (35): the manifold, the nominal inertias `â_m`, `â_s`, the law and the
 /// observer on `Γ = J_b A⁻¹ J_bᵀ`.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::{SVector, Vector2};
+/// use iqv_runtime::smc::{BilateralManifold, BilateralTask, Convergence, Discretization, Observer, SlidingLaw, SpringDamper};
+/// let manifold = BilateralManifold::new(20.0, 0.05, SpringDamper::new(5.0, 300.0)?, SpringDamper::new(20.0, 2000.0)?)?;
+/// let mut task = BilateralTask::new(
+///     manifold,
+///     Vector2::new(0.5, 0.8), // nominal master and slave inertias [kg]
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// // One sample from the measured forces: master and slave at rest, the hand pushing 1 N.
+/// let tau = task.step_measured(1e-3, &Vector2::zeros(), &Vector2::zeros(), 1.0, 0.0)?;
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BilateralTask {
     /// The manifold (34); a caller may swap it, e.g. to the contact model in contact.

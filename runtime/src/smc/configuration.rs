@@ -1,4 +1,7 @@
-//! The configuration-space task (8), (9), (21).
+//! Joint-space tracking with the observer: every joint follows `q_ref(t)` using only the
+//! nominal inertia `A_n(q)`; gravity, friction and mismatch are estimated, not modelled. The
+//! gains: `C` (error decay rate once sliding), the observer's `l` and the law's `ρ`
+//! ([`super`] has a worked example). The paper's configuration-space task (8), (9), (21).
 //!
 //! With `A(q) q̈ + b + g + τ_ext = τ`, `A = A_n + ΔA` and `τ_dis = b + g + ΔA q̈ + τ_ext`, the
 //! manifold `σ_q = ė_q + C_q e_q` (`e_q = q − q_ref`) has the error dynamics
@@ -49,6 +52,19 @@ impl<const N: usize, const M: usize> TaskStep<N, M> {
 }
 
 /// The configuration-space sliding-mode task (21): it owns the observer state.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{ConfigurationTask, Convergence, Discretization, Observer, SlidingLaw};
+/// let task = ConfigurationTask::new(
+///     SVector::<f64, 3>::repeat(10.0), // C: the joint error decays at 10 1/s once sliding
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// # let _ = task;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConfigurationTask<const N: usize> {
     /// `C_q = diag(c)` of the manifold (1/s, positive).

@@ -18,6 +18,24 @@ pub trait TaskConstraint<const N: usize, const P: usize> {
 /// `φ(q) = S (x(q) − x₀)` for a generated task map `x(q) ∈ ℝᴹ`: keeps the task coordinates on
 /// the affine subspace through `x₀` orthogonal to the rows of `S` (P×M), e.g. `S = [0 0 1]` on
 /// a position task holds a horizontal plane, `S = [[1 0 0], [0 1 0]]` a vertical line.
+///
+/// # Example
+/// ```
+/// use iqv_models::yasukawa::Yasukawa;
+/// use iqv_runtime::kinematics::TaskMap;
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::smc::{AffineTaskConstraint, TaskConstraint};
+/// let arm = Yasukawa::default();
+/// let q = SVector::from([0.0, 0.3, 0.8]);
+/// let map = arm.position();
+/// // A vertical line through the tool's start: x and y fixed, z free.
+/// let line = AffineTaskConstraint {
+///     map,
+///     selection: SMatrix::<f64, 2, 3>::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0),
+///     origin: map.value(&q),
+/// };
+/// assert!(line.value(&q).amax() < 1e-12);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AffineTaskConstraint<F, const M: usize, const P: usize> {
     /// The task map.

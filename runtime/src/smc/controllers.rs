@@ -49,6 +49,27 @@ fn finite_state<const N: usize>(q: &SVector<f64, N>, qd: &SVector<f64, N>) -> bo
 }
 
 /// Joint-space tracking (21) of a trajectory with a nominal model.
+///
+/// # Example
+/// ```
+/// use iqv_models::yasukawa::Yasukawa;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options};
+/// use iqv_runtime::smc::{ConfigurationController, ConfigurationTask, Convergence, Discretization, Observer, SlidingLaw};
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Yasukawa::default();
+/// let task = ConfigurationTask::new(
+///     SVector::repeat(10.0),
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// let goal = SVector::from([0.3, 0.2, 0.9]);
+/// let mut ctl = ConfigurationController::new(&arm, SetPoint::new(goal), task);
+/// let opts = Rk4Options { log_every: 0.01, ..Rk4Options::new(5e-4) };
+/// let log = simulate_rk4_with(&Plant::new(&arm), &mut ctl, SVector::from([0.0, 0.3, 0.8]), SVector::zeros(), 1.0, &opts)?;
+/// assert!(log.column("e_norm").unwrap().last().unwrap() < &1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct ConfigurationController<'a, const N: usize, Mdl, T> {
     /// The nominal model (`A_n` only).
@@ -110,6 +131,31 @@ impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
 }
 
 /// Operational-space tracking (24)–(25) with null-space posture control.
+///
+/// # Example
+/// ```
+/// use iqv_models::yasukawa::Yasukawa;
+/// use iqv_runtime::control::operational::Direct;
+/// use iqv_runtime::control::Controller;
+/// use iqv_runtime::kinematics::TaskMap;
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, Discretization, Observer, OperationalController, OperationalTask, Posture, SlidingLaw};
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Yasukawa::default();
+/// let q = SVector::from([0.0, 0.3, 0.8]);
+/// let map = arm.position(); // the tool position, 3-D
+/// let goal = map.value(&q) + SVector::from([0.05, 0.0, 0.0]);
+/// let task = OperationalTask::new(
+///     SVector::repeat(10.0),
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// let posture = Posture::new(SetPoint::new(q), SVector::repeat(25.0), SVector::repeat(10.0))?;
+/// let mut ctl = OperationalController::new(&arm, map, Direct(SetPoint::new(goal)), posture, task);
+/// let tau = ctl.torque(0.0, &q, &SVector::zeros())?;
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, T> {
     /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
@@ -194,6 +240,32 @@ where
 }
 
 /// Constraint maintenance (22)–(23) with null-space posture control.
+///
+/// # Example
+/// ```
+/// use iqv_models::yasukawa::Yasukawa;
+/// use iqv_runtime::control::Controller;
+/// use iqv_runtime::kinematics::TaskMap;
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::smc::{AffineTaskConstraint, ConstraintController, ConstraintTask, Convergence, Discretization, Observer, Posture, SlidingLaw};
+/// use iqv_runtime::trajectory::Quintic;
+/// let arm = Yasukawa::default();
+/// let q = SVector::from([0.0, 0.3, 0.8]);
+/// let map = arm.position();
+/// // Keep the tool on the horizontal plane through its start while the posture moves.
+/// let plane = AffineTaskConstraint { map, selection: SMatrix::<f64, 1, 3>::new(0.0, 0.0, 1.0), origin: map.value(&q) };
+/// let task = ConstraintTask::new(
+///     SVector::repeat(10.0),
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// let sweep = Quintic::new(q, q + SVector::from([0.5, 0.0, 0.0]), 2.0)?;
+/// let posture = Posture::new(sweep, SVector::repeat(25.0), SVector::repeat(10.0))?;
+/// let mut ctl = ConstraintController::new(&arm, plane, posture, task);
+/// let tau = ctl.torque(0.0, &q, &SVector::zeros())?;
+/// assert!(tau.iter().all(|t| t.is_finite()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct ConstraintController<'a, const N: usize, const P: usize, Mdl, Cst, T> {
     /// The nominal model (`A_n`, and `C q̇ + G` for the posture).

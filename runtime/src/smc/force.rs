@@ -1,4 +1,12 @@
-//! The force task (12), (26), (27): regulate the contact force `λ ∈ ℝʳ` that the robot exerts
+//! The force task: push on a surface with a desired force.
+//!
+//! In plain terms: the robot regulates the contact force along the surface normal (or several
+//! contact directions), while another task (motion along the surface) acts only in the
+//! directions that do not change the force. Only a nominal contact damping `D_e` enters the
+//! law; the environment's stiffness is estimated with the rest of the equivalent control.
+//! The gains are the observer's `l` and the law's `ρ` (the force error decays at rate `ρ`).
+//!
+//! The paper's (12), (26), (27): regulate the contact force `λ ∈ ℝʳ` that the robot exerts
 //! along the contact directions `Φ_x` (r×m) of an operational task `x ∈ ℝᵐ`. `Φ_x` is the
 //! gradient of the penetration (the direction in which pushing increases λ, so that
 //! `λ̇ = D_e Φ_x ẋ + …`): for a surface given by a distance `φ_e(x)` that is positive outside,
@@ -27,6 +35,20 @@ use crate::control::ControlError;
 use nalgebra::{SMatrix, SVector};
 
 /// The force task on `R` contact directions of an `M`-dimensional task of an `N`-DOF model.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, Discretization, ForceTask, Observer, SlidingLaw};
+/// // One contact direction in a 2-D task of a 2-DOF arm; nominal contact damping 50 N·s/m.
+/// let task = ForceTask::<2, 2, 1>::new(
+///     SVector::from([50.0]),
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// # let _ = task;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForceTask<const N: usize, const M: usize, const R: usize> {
     damping: SVector<f64, R>,

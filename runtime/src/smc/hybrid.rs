@@ -1,5 +1,11 @@
 //! Hybrid position/force control (28)–(31) with row-selection matrices.
 //!
+//! In plain terms: split the task coordinates into those to be position-controlled (move
+//! along a surface) and those to be force-controlled (press into it), each with its own
+//! sliding variable and observer. Choose which rows go where with the selections; the gains
+//! are `C` and `h` (how much force error counts against position error on the force rows),
+//! the observers' `l` and the law's `ρ`.
+//!
 //! The task errors `e = x − x_ref`, `σ = ė + Ce` are split by selections `S` (m_x×m, motion
 //! rows) and `S⊥` (m_f×m, force rows) — row selectors, not m×m diagonal 0/1 matrices, whose
 //! `(SJ)A_n⁻¹(SJ)ᵀ` would be singular (mechanisms.md §8.5):
@@ -22,6 +28,24 @@ use nalgebra::{SMatrix, SVector};
 
 /// A hybrid task on an `M`-dimensional task coordinate of an `N`-DOF model: `MX` motion rows,
 /// `MF` force rows (`MX + MF = M`).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, Discretization, HybridTask, Observer, SlidingLaw};
+/// // A planar tip task [x, y]: slide along x (motion row 0), press along y (force row 1).
+/// let motion = (
+///     SlidingLaw::new(Convergence::<1>::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// );
+/// let force = (
+///     SlidingLaw::new(Convergence::<1>::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// );
+/// let task = HybridTask::<2, 2, 1, 1>::new([1], SVector::repeat(10.0), SVector::from([0.01]), motion, force)?;
+/// # let _ = task;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HybridTask<const N: usize, const M: usize, const MX: usize, const MF: usize> {
     c: SVector<f64, M>,

@@ -1,5 +1,10 @@
 //! The control (20) `f = f̂_eq − ρ Ω⁻¹ Ψ(σ)` and its convergence terms (§8 of the notes).
 //!
+//! In plain terms: cancel the observer's estimate of the disturbance and push the sliding
+//! variable to zero at rate `ρ`. [`Convergence::Linear`] is the default choice with an
+//! observer (smooth, `σ` shrinks by `1 − Tρ` per sample); the relay variants need no observer
+//! and no model but chatter; [`Limits`] clamp the output to actuator limits.
+//!
 //! With a perfect estimate `f̂_eq = f_eq` the task error dynamics (18) `σ̇ = Ω(f − f_eq)` become
 //! the reaching law (19) `σ̇ = −ρΨ(σ)`. The variants ([`Convergence`]):
 //!
@@ -21,6 +26,18 @@ use crate::math::{powf, sign};
 use nalgebra::{SMatrix, SVector};
 
 /// The convergence term of the law.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, SlidingLaw};
+/// // With an observer: σ decays at 25 1/s.
+/// let linear = SlidingLaw::new(Convergence::<3>::Linear { rho: 25.0 })?;
+/// // Without one: a relay of 5 N·m per joint (must exceed the disturbance).
+/// let relay = SlidingLaw::new(Convergence::Relay { gain: SVector::<f64, 3>::repeat(5.0) })?;
+/// # let _ = (linear, relay);
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Convergence<const M: usize> {
     /// `f = −K sign(σ)`, `K = diag(gain)` (no observer).
@@ -70,6 +87,17 @@ impl<const M: usize> Convergence<M> {
 }
 
 /// Per-component bounds `lower ≤ f ≤ upper` of the actuator (in the task's units).
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, Limits, SlidingLaw};
+/// // Actuators of ±40 N·m on two joints.
+/// let limits = Limits::new(SVector::repeat(-40.0), SVector::repeat(40.0))?;
+/// let law = SlidingLaw::new(Convergence::<2>::Linear { rho: 25.0 })?.with_limits(limits);
+/// # let _ = law;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits<const M: usize> {
     lower: SVector<f64, M>,
@@ -105,6 +133,16 @@ impl<const M: usize> Limits<M> {
 }
 
 /// The control (20) with a convergence term and optional actuator limits.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::{Convergence, SlidingLaw};
+/// // Finite-time reaching with exponent 0.5.
+/// let law = SlidingLaw::new(Convergence::<2>::Power { rho: 20.0, eta: 0.5 })?;
+/// assert!(SlidingLaw::new(Convergence::<2>::Linear { rho: -1.0 }).is_err());
+/// # let _ = law;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlidingLaw<const M: usize> {
     convergence: Convergence<M>,

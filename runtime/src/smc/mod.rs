@@ -1,5 +1,48 @@
-//! Observer-based sliding-mode control after Šabanović & Uzunović (2022), with the equation
-//! numbers of the paper and the cleaned equations of the project's reference notes (§8, §9).
+//! Observer-based sliding-mode control after Šabanović & Uzunović (2022).
+//!
+//! # In plain terms
+//!
+//! These controllers need almost no model: only the nominal inertia `A_n(q)` (and a task
+//! Jacobian for task-space work). Everything else the robot does that the controller does not
+//! model — gravity, Coriolis forces, friction, a payload, contact forces, the reference's own
+//! acceleration — is lumped into one unknown "equivalent control" per task coordinate, which
+//! a first-order observer estimates from the torque applied and the motion it produced. The
+//! control then cancels the estimate and pushes the task's sliding variable `σ` (an error
+//! velocity plus `C` times the error) to zero. Good for robots whose dynamics are poorly
+//! known, for contact and force tasks, and for master–slave teleoperation.
+//!
+//! The gains that matter, for every task:
+//! * `C` (the manifold slope, 1/s): once `σ = 0`, the task error decays as `e^{−Ct}`;
+//! * `l` (the [`Observer`] bandwidth, rad/s): how fast the disturbance estimate follows. Keep
+//!   `l·T ≪ 1` for the sample time `T` (e.g. `l·T = 0.1`) and `l` several times `ρ`;
+//! * `ρ` (the [`SlidingLaw`]'s convergence rate, 1/s): how fast `σ` is pushed to zero.
+//!
+//! A joint-space tracking task, ready for [`crate::sim`]:
+//!
+//! ```
+//! use iqv_models::planar2::Planar2;
+//! use iqv_runtime::control::Controller;
+//! use iqv_runtime::nalgebra::SVector;
+//! use iqv_runtime::smc::{
+//!     ConfigurationController, ConfigurationTask, Convergence, Discretization, Observer,
+//!     SlidingLaw,
+//! };
+//! use iqv_runtime::trajectory::SetPoint;
+//!
+//! let arm = Planar2::default();
+//! let observer = Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?;
+//! let law = SlidingLaw::new(Convergence::Linear { rho: 25.0 })?;
+//! let task = ConfigurationTask::new(SVector::repeat(10.0), law, observer)?;
+//! let mut ctl = ConfigurationController::new(&arm, SetPoint::new(SVector::from([0.5, 0.2])), task);
+//! let tau = ctl.torque(0.0, &SVector::zeros(), &SVector::zeros())?;
+//! assert!(tau.iter().all(|t| t.is_finite()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # The framework
+//!
+//! Equation numbers are the paper's; the cleaned equations are those of the project's
+//! reference notes (§8, §9).
 //!
 //! Every task is written in the unified form (14), (18): a sliding variable `σ ∈ ℝᵐ` with
 //! ```text

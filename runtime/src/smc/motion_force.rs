@@ -1,5 +1,12 @@
-//! The combined motion/force manifold (17), (32): one sliding variable for free motion and
-//! contact,
+//! The combined motion/force manifold: one controller for free motion and contact.
+//!
+//! In plain terms: the tool tracks its path while in free space, and when it touches
+//! something the same sliding variable turns the remaining position error into a contact
+//! force, kept within force limits. No switching between a motion and a force controller is
+//! needed, and no environment model. The gains: `C` (free-motion error decay), `h` (force per
+//! unit of position error in contact), the force limits, the observer's `l` and the law's `ρ`.
+//!
+//! The paper's (17), (32):
 //! ```text
 //! σ_xλ = sat(ė_x + C e_x; −Hλ_max, −Hλ_min) + Hλ,   σ̇_xλ = M_n⁻¹ (f_x − f_xλ^eq)
 //! f_x = f̂_xλ^eq − ρ M_n Ψ(σ_xλ),   τ = Jᵀ f_x + Γ_xᵀ τ₀
@@ -24,6 +31,22 @@ use crate::control::ControlError;
 use nalgebra::{SMatrix, SVector};
 
 /// The task (32) on an `M`-dimensional task coordinate of an `N`-DOF model.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, Discretization, MotionForceTask, Observer, SlidingLaw};
+/// // A planar tip task: force feedback on y only, contact force kept within [0, 20] N there.
+/// let task = MotionForceTask::<2, 2>::new(
+///     SVector::repeat(10.0),
+///     SVector::from([0.0, 0.01]),
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?
+/// .with_force_limits(SVector::from([f64::NEG_INFINITY, 0.0]), SVector::from([f64::INFINITY, 20.0]))?;
+/// # let _ = task;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionForceTask<const N: usize, const M: usize> {
     c: SVector<f64, M>,

@@ -1,5 +1,10 @@
 //! The equivalent-control observer (6).
 //!
+//! In plain terms: a low-pass estimate of the "equivalent control", the part of the input
+//! that the nominal model does not explain (gravity, friction, mismatch, contact). Its one
+//! gain is the bandwidth `l` per component: higher follows disturbances faster but passes
+//! more noise and needs `l·T ≪ 1` for the sample time `T`.
+//!
 //! For a task with `σ̇ = Γ (u − u_eq)` (Γ the task's nominal `Ω`, slowly varying) the observer
 //! ```text
 //! ξ̇ = −L ξ + L (u + L Γ⁻¹ σ),     û_eq = ξ − L Γ⁻¹ σ,     L = diag(lᵢ) > 0
@@ -31,6 +36,12 @@ use crate::math::exp;
 use nalgebra::{SMatrix, SVector};
 
 /// How [`Observer::update`] advances the observer between samples.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::Discretization;
+/// assert_eq!(Discretization::default(), Discretization::ZeroOrderHold);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Discretization {
     /// One explicit (forward-Euler) step of the continuous observer per sample.
@@ -68,6 +79,18 @@ pub fn output<const M: usize>(
 /// A sampled equivalent-control observer: call [`Observer::update`] with the new `σ_k` (it
 /// returns `û_eq,k`), then [`Observer::apply`] with the input `u_k` actually applied (after
 /// saturation), once per sample.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Discretization, Observer};
+/// // Bandwidth 200 rad/s per component: l·T = 0.1 at a 0.5 ms sample time.
+/// let obs = Observer::new(SVector::<f64, 3>::repeat(200.0), Discretization::ZeroOrderHold)?
+///     // Start from a gravity estimate instead of zero, to avoid the initial transient.
+///     .with_initial_estimate(SVector::from([0.0, 12.0, 3.0]));
+/// # let _ = obs;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Observer<const M: usize> {
     l: SVector<f64, M>,

@@ -1,5 +1,9 @@
 //! A secondary joint-space torque `τ₀` for the null space of a task (23), (25).
 //!
+//! In plain terms: a computed-torque PD toward a joint posture, used for what a task leaves
+//! free (the elbow of a redundant arm while the tool holds a pose). Its gains `K_P`, `K_D` are
+//! rates (1/s², 1/s), not torques: they are multiplied by the nominal inertia.
+//!
 //! ```text
 //! τ₀ = A_n (q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)) [+ C_n q̇ + G_n]
 //! ```
@@ -15,6 +19,18 @@ use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
 /// The posture PD of the null space.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::Posture;
+/// use iqv_runtime::trajectory::SetPoint;
+/// // Pull a 7-DOF arm toward a home posture at about 5 rad/s, critically damped.
+/// let home = SetPoint::new(SVector::<f64, 7>::from([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]));
+/// let posture = Posture::new(home, SVector::repeat(25.0), SVector::repeat(10.0))?;
+/// # let _ = posture;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Posture<const N: usize, T> {
     /// The desired joint motion `q_d(t)`.

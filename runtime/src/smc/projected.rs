@@ -1,6 +1,12 @@
-//! Task-space sliding-mode tasks with a null-space secondary torque: the constraint task
-//! (10), (22), (23) and the operational task (11), (24), (25), which differ only in what the
-//! task coordinate is.
+//! Task-space sliding-mode tasks with a null-space secondary torque.
+//!
+//! In plain terms: control a few coordinates of the robot — keep the tool on a plane or a
+//! line (a *constraint task*), or make it follow a path (an *operational task*) — and use the
+//! remaining freedom for a secondary goal, such as a posture, that cannot disturb the task:
+//! the secondary torque is projected so that it produces no task acceleration. The gains are
+//! those of every observer-based task (`C`, the observer's `l`, the law's `ρ`) plus the
+//! posture's gains ([`super::posture`]). The paper's constraint task (10), (22), (23) and
+//! operational task (11), (24), (25), which differ only in what the task coordinate is.
 //!
 //! For a task coordinate `z(q) ∈ ℝᵐ` with Jacobian `Φ` (`Φ_q` or `J`) and nominal `A_n`:
 //! ```text
@@ -26,6 +32,20 @@ use nalgebra::{SMatrix, SVector};
 
 /// A sliding-mode task on an `M`-dimensional task coordinate of an `N`-DOF model, owning its
 /// observer.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::{Convergence, Discretization, Observer, OperationalTask, SlidingLaw};
+/// // A 3-D position task of a 7-DOF arm.
+/// let task = OperationalTask::<7, 3>::new(
+///     SVector::repeat(10.0),
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// # let _ = task;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProjectedTask<const N: usize, const M: usize> {
     c: SVector<f64, M>,

@@ -1,5 +1,10 @@
 //! Haptic motion recording and reproduction (36)–(37) (notes §8, structure 8).
 //!
+//! In plain terms: record a teleoperated run (the slave's motion and the contact force it
+//! met), then replay it on the slave alone, reproducing both the motion and the force. The
+//! gains: `c_bx` (motion error decay), `k` and `h` (how much force error counts against motion
+//! error), the observer's `l` and the law's `ρ`.
+//!
 //! A bilateral run is recorded as samples of the slave's motion manifold and contact force,
 //! ```text
 //! σ_bx^rec = c_bx x^rec + ẋ^rec,     f_e^rec
@@ -35,6 +40,13 @@ use core::fmt;
 use nalgebra::{Matrix1, Vector1};
 
 /// One recorded sample: time, `σ_bx^rec = c_bx x + ẋ` and `f_e^rec`.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::Sample;
+/// let s = Sample::record(0.1, 20.0, 0.01, 0.05, 3.0);
+/// assert!((s.sigma_x - 0.25).abs() < 1e-15); // c_bx x + ẋ
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sample {
     /// Time (s).
@@ -114,6 +126,19 @@ fn check_sample(s: &Sample, prev: Option<&Sample>) -> Result<(), RecordError> {
 }
 
 /// Records samples into a caller-provided buffer.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::{Recorder, Sample};
+/// let mut buf = [Sample::default(); 100]; // no allocation: the caller owns the storage
+/// let mut rec = Recorder::new(&mut buf, 20.0)?;
+/// rec.push(0.0, 0.0, 0.0, 0.0)?;
+/// rec.push(0.01, 0.001, 0.1, 0.5)?;
+/// assert_eq!(rec.len(), 2);
+/// let recording = rec.recording()?;
+/// # let _ = recording;
+/// # Ok::<(), iqv_runtime::smc::RecordError>(())
+/// ```
 #[derive(Debug)]
 pub struct Recorder<'a> {
     buf: &'a mut [Sample],
@@ -179,6 +204,15 @@ impl<'a> Recorder<'a> {
 }
 
 /// A validated recording borrowed from the caller: samples with strictly increasing times.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::smc::{Recording, Sample};
+/// let samples = [Sample::record(0.0, 20.0, 0.0, 0.0, 0.0), Sample::record(1.0, 20.0, 0.02, 0.0, 4.0)];
+/// let recording = Recording::new(&samples, 20.0)?;
+/// # let _ = recording;
+/// # Ok::<(), iqv_runtime::smc::RecordError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Recording<'a> {
     samples: &'a [Sample],
@@ -260,6 +294,24 @@ pub fn sliding_pole(c_bx: f64, k: f64, h: f64, d_e: f64, k_e: f64) -> f64 {
 }
 
 /// The replay task (36): manifold weights `k`, `h`, nominal `K^rep`, law and observer.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::smc::reproduction::nominal_gain;
+/// use iqv_runtime::smc::{Convergence, Discretization, Observer, ReplayTask, SlidingLaw};
+/// // Slave of 0.8 kg in contact with a wall of nominal damping 20 N·s/m; k = 1, h = 0.01.
+/// let k_rep = nominal_gain(0.8, 1.0, 0.01, 20.0);
+/// let task = ReplayTask::new(
+///     1.0,
+///     0.01,
+///     k_rep,
+///     SlidingLaw::new(Convergence::Linear { rho: 25.0 })?,
+///     Observer::new(SVector::repeat(200.0), Discretization::ZeroOrderHold)?,
+/// )?;
+/// # let _ = task;
+/// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReplayTask {
     k: f64,
