@@ -31,7 +31,7 @@ pub mod panda;
 #[allow(clippy::all, clippy::pedantic)]
 pub mod planar2;
 
-/// Planar 2-link arm with tip point masses: the observer-based contact test case (labelled [R]).
+/// Planar 2-link arm with tip point masses: the observer-based contact test case (reconstructed values).
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)]
 pub mod planar2_contact;

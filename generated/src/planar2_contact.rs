@@ -28,7 +28,7 @@ impl Default for Planar2ContactParams {
         Self::DEFAULT
     }
 }
-/// Planar 2-link arm, point masses m1 = m2 = 1 kg at the tips of links of l1 = l2 = 0.5 m, joints about the vertical z axis (gravity does no work): the labelled test case of the observer-based contact experiment (mechanisms.md §8, reconstructed [R]). Task `tip`: the base-frame x, y of the second link's tip.
+/// Planar 2-link arm, point masses m1 = m2 = 1 kg at the tips of links of l1 = l2 = 0.5 m, joints about the vertical z axis (gravity does no work): the labelled test case of the observer-based contact experiment (mechanisms.md §8, reconstructed values). Task `tip`: the base-frame x, y of the second link's tip.
 ///
 /// `planar2_contact`: 2 degrees of freedom, `q = [q1, q2]` (standard DH).
 ///

@@ -212,7 +212,7 @@ pub fn quick_return() -> Result<MechRun<3, 2>, ControlError> {
     )
 }
 
-/// Joint friction for the toggle study ([R]): viscous 0.02 N·m·s on the crank and Coulomb
+/// Joint friction for the toggle study (\[R\]): viscous 0.02 N·m·s on the crank and Coulomb
 /// friction μ m_B g = 0.49 N on slider B (smoothed by tanh over 1 mm/s), mapped through ∂x_B/∂Q.
 pub fn toggle_friction(
     m: &iqv_models::toggle::Toggle,

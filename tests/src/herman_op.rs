@@ -2,7 +2,7 @@
 //! Yasukawa arm (`models/yasukawa_heavy.yaml`: the chapter's override lists, viscous friction
 //! F = diag{2, 2, 2}), with the 5-D task `x = [p_x, p_y, p_z, o_φ, o_ϑ]`.
 //!
-//! Reconstruction choices ([R] in the note, each a parameter here): the desired motion is
+//! Reconstruction choices (\[R\] in the note, each a parameter here): the desired motion is
 //! `x_d = FK(θ_d(t))` with the §6.1 joint quintic of duration `t_f`; the arm starts at
 //! `θ_i + 0.2 rad`; ρ and δ are the damping of the left pseudo-inverse (hypothesis H1); gravity
 //! is modelled (and compensated exactly, so it changes torques, not errors).

@@ -1,4 +1,4 @@
-//! Šabanović & Uzunović's contact experiment, reconstructed (mechanisms.md §8, values [R]): a
+//! Šabanović & Uzunović's contact experiment, reconstructed (mechanisms.md §8, values \[R\]): a
 //! planar 2-link arm (`models/planar2_contact.yaml`) follows a circle that runs through a
 //! compliant circular obstacle, under
 //!
@@ -68,7 +68,7 @@ impl Law {
     }
 }
 
-/// The experiment's parameters (the seed gives none of them; mechanisms.md §8 [R]).
+/// The experiment's parameters (the seed gives none of them; mechanisms.md §8 \[R\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactSetup {
     pub obstacle: CircularObstacle,
@@ -80,7 +80,7 @@ pub struct ContactSetup {
     /// Controller sample time and plant sub-steps per sample.
     pub sample: f64,
     pub substeps: usize,
-    /// The x-force reference: the x-row force limit of σ_xλ [N].
+    /// The x-force reference: the x-row force limit of σ_xλ \[N\].
     pub force_ref: f64,
     /// Manifold slopes C, force weight h (x row), reaching gains ρ, ρ₁, observer bandwidth.
     pub c: f64,
@@ -88,15 +88,15 @@ pub struct ContactSetup {
     pub rho: f64,
     pub rho1: f64,
     pub observer: f64,
-    /// Relay gain K of law (ii) [N].
+    /// Relay gain K of law (ii) \[N\].
     pub relay: f64,
-    /// Time constant of the force sensor's first-order low-pass [s] (0: ideal sensor).
+    /// Time constant of the force sensor's first-order low-pass \[s\] (0: ideal sensor).
     pub force_filter: f64,
     /// Actuator bandwidth: the joint torques follow the command through a first-order lag
-    /// with this time constant [s] (0: ideal actuators). The unmodelled fast dynamics that
+    /// with this time constant \[s\] (0: ideal actuators). The unmodelled fast dynamics that
     /// make discontinuous control chatter.
     pub actuator_lag: f64,
-    /// Plant: point masses [kg] (nominal 1, 1), joint viscous [N m s] and Coulomb [N m]
+    /// Plant: point masses \[kg\] (nominal 1, 1), joint viscous [N m s] and Coulomb [N m]
     /// friction (smoothed over 0.01 rad/s) that the controller does not model.
     pub true_masses: [f64; 2],
     pub viscous: f64,
@@ -401,12 +401,12 @@ pub struct ContactSummary {
     pub transitions: usize,
     pub contacts_made: usize,
     /// Largest tracking error ‖x − x_ref‖ in free motion with the reference outside the
-    /// obstacle, after the first 0.5 s [m].
+    /// obstacle, after the first 0.5 s \[m\].
     pub free_error: f64,
     /// Largest |y − y_ref| in the middle of the contact phases (from 0.1 s after each starts to
-    /// 0.1 s before it ends) [m].
+    /// 0.1 s before it ends) \[m\].
     pub contact_y_error: f64,
-    /// RMS and largest |λ_x − λ_ref| in the middle of the contact phases [N], and the number of
+    /// RMS and largest |λ_x − λ_ref| in the middle of the contact phases \[N\], and the number of
     /// such samples.
     pub force_rms: f64,
     pub force_max: f64,

@@ -20,7 +20,7 @@
 //!   fixed rotation, and `(0, 0, Ī) S = 0` for `S = [0; u]`. The body keeps `(m, h, 0)`.
 //! - a body whose parent is the **fixed base**: the moved part adds nothing to `M`, `C`, `G`, `τ`
 //!   or `T` (the base does not move), but it has the constant potential energy `−gᵀ h₀` (`h₀` its
-//!   first moment about the base origin), kept in [`Grounded`] so `V` stays the absolute one.
+//!   first moment about the base origin), kept in `Grounded` so `V` stays the absolute one.
 //!
 //! The result is Khalil's grouped parameters. For a revolute joint `j` about `z` with parent `p`
 //! (`X_f`: rotation `E_f`, origin `r_f`), where `XX_j, …, M_j` are the body's standard values in its

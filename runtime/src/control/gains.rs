@@ -122,7 +122,7 @@ impl Design {
         Design { bandwidth, damping }
     }
 
-    /// Critically damped at the highest bandwidth a sampled loop of period `dt` [s] keeps well
+    /// Critically damped at the highest bandwidth a sampled loop of period `dt` \[s\] keeps well
     /// inside its stability region (`ω = 0.05 / dt`, e.g. 50 rad/s at 1 ms).
     #[must_use]
     pub fn for_sample_time(dt: f64) -> Self {
