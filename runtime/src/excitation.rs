@@ -267,6 +267,30 @@ pub struct Optimized<const N: usize, const L: usize> {
 /// scaled to `limits` (fill 0.95), then `iterations` candidates are tried, each a relative
 /// perturbation of every coefficient by up to `±step` (uniform, from a xorshift generator
 /// seeded with `seed`).
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::excitation::{optimize_condition, Fourier, Limits};
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// let robot = Puma560::default();
+/// let start = Fourier::new(
+///     std::f64::consts::TAU / 5.0,
+///     SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]),
+///     SMatrix::<f64, 6, 2>::from_fn(|i, l| 0.3 / (1.0 + (i + l) as f64)),
+///     SMatrix::<f64, 6, 2>::from_fn(|i, l| if (i + l) % 2 == 0 { 0.2 } else { -0.2 }),
+/// )?;
+/// let limits = Limits {
+///     q_min: SVector::repeat(-1.5),
+///     q_max: SVector::repeat(1.5),
+///     qd_max: SVector::repeat(1.0),
+///     qdd_max: SVector::repeat(3.0),
+/// };
+/// // A short search (10 candidates, 15 grid points per period); more iterations lower it further.
+/// let best = optimize_condition(&robot, &start, &limits, 15, 10, 0.3, 1)?;
+/// assert!(best.after <= best.before && best.trajectory.within(&limits));
+/// # Ok::<(), iqv_runtime::excitation::ExcitationError>(())
+/// ```
 #[allow(clippy::too_many_arguments)]
 pub fn optimize_condition<
     const N: usize,

@@ -10,6 +10,20 @@ use nalgebra::{SMatrix, SVector};
 
 /// `M = L · diag(d) · Lᵀ` (or `Wᵀ · diag(d) · W` from the tip), `l` unit lower triangular.
 /// For the rates, `l` holds `L̇` (strictly lower) and `d` holds `ḋ`.
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::{Dynamics, Factorizations, Ldlt};
+/// let arm = Planar2::default();
+/// let m = arm.mass_matrix(&SVector::from([0.3, 0.6]));
+/// let mut f = Ldlt::default(); // filled in place: no allocation
+/// arm.ldlt_from_base_into(&m, &mut f)?;
+/// let rebuilt = f.l * SMatrix::from_diagonal(&f.d) * f.l.transpose();
+/// assert!((rebuilt - m).amax() < 1e-12);
+/// # Ok::<(), iqv_runtime::NotPositiveDefinite>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ldlt<const N: usize> {
     pub l: SMatrix<f64, N, N>,

@@ -51,6 +51,34 @@ pub struct StackedEstimate<const N: usize, const B: usize> {
 /// [`IdentifyError::InvalidWeight`], [`IdentifyError::TooFewSamples`],
 /// [`IdentifyError::RankDeficient`] (a singular value below [`STACKED_RANK_TOL`] of the
 /// largest).
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::excitation::Fourier;
+/// use iqv_runtime::identify::{identify_stacked, Weighting};
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::regressor::BaseRegressor;
+/// use iqv_runtime::trajectory::Trajectory;
+/// use iqv_runtime::Dynamics;
+/// let robot = Puma560::default();
+/// let path = Fourier::new(
+///     0.4 * std::f64::consts::PI,
+///     SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]),
+///     SMatrix::<f64, 6, 3>::from_fn(|i, l| 0.3 / (1.0 + (i + l) as f64)),
+///     SMatrix::<f64, 6, 3>::from_fn(|i, l| if (i + l) % 2 == 0 { 0.2 } else { -0.2 }),
+/// ).unwrap();
+/// // A logged run: samples of (q, q̇, q̈, τ); here noiseless, from the model itself.
+/// let samples: Vec<_> = (0..400).map(|k| path.sample(k as f64 * 0.0125)).collect();
+/// let q: Vec<_> = samples.iter().map(|r| r.q).collect();
+/// let qd: Vec<_> = samples.iter().map(|r| r.qd).collect();
+/// let qdd: Vec<_> = samples.iter().map(|r| r.qdd).collect();
+/// let tau: Vec<_> = samples.iter().map(|r| robot.inverse_dynamics(&r.q, &r.qd, &r.qdd)).collect();
+/// let fit = identify_stacked::<6, 36, _>(&robot, &q, &qd, &qdd, &tau, Weighting::Uniform)?;
+/// let truth = robot.base_parameters();
+/// assert!((fit.estimate.parameters - truth).amax() < 1e-6 * truth.amax());
+/// # Ok::<(), iqv_runtime::identify::IdentifyError>(())
+/// ```
 pub fn identify_stacked<const N: usize, const B: usize, R: BaseRegressor<N, B>>(
     model: &R,
     q: &[SVector<f64, N>],

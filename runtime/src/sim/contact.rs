@@ -66,6 +66,16 @@ impl CircularObstacle {
 }
 
 /// Counts the switches between free motion and contact along a sampled run.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::sim::contact::ContactCounter;
+/// let mut c = ContactCounter::default();
+/// for in_contact in [false, true, true, false, true] {
+///     c.record(in_contact);
+/// }
+/// assert_eq!((c.contacts_made, c.transitions), (2, 3));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ContactCounter {
     state: Option<bool>,

@@ -11,6 +11,14 @@ use core::fmt;
 use nalgebra::SVector;
 
 /// How the controller torque is updated during a fixed RK4 step.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::sim::{Rk4Options, TorqueUpdate};
+/// // The continuous-time loop instead of a sampled one (controller called at every RK stage).
+/// let opts = Rk4Options::<2> { torque: TorqueUpdate::PerStage, ..Rk4Options::new(1e-3) };
+/// # let _ = opts;
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TorqueUpdate {
     /// The controller is evaluated once at the start of each step and its torque held over the

@@ -30,6 +30,29 @@ pub struct SimStats {
 /// pair the controller reports through [`crate::control::Controller::diagnostics`] (the set of
 /// names is fixed by the first sample; a name missing later is logged as NaN, a new one is
 /// dropped), then the user channels (same rule).
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{JointController, Law};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::{simulate_rk4, Plant};
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Planar2::default();
+/// let goal = SVector::from([0.4, 0.2]);
+/// let mut ctl = JointController::from_design(&arm, SetPoint::new(goal), Law::Nqv, &goal, &Design::new(20.0, 1.0), None)?;
+/// let log = simulate_rk4(&Plant::new(&arm), &mut ctl, SVector::zeros(), SVector::zeros(), 0.5, 1e-3, 0.01)?;
+/// // Typed rows, named columns (the controller's diagnostics too), and CSV.
+/// let q_end = log.q::<2>(log.len() - 1).unwrap();
+/// let s1 = log.column("s1").unwrap();
+/// assert_eq!(s1.len(), log.len());
+/// assert!(log.names().iter().any(|n| n == "tau2"));
+/// let csv = log.to_csv_string();
+/// assert!(csv.starts_with("t,"));
+/// # let _ = q_end;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Log {
     names: Vec<String>,

@@ -241,6 +241,31 @@ impl core::error::Error for SimError {
 ///
 /// It dereferences to the [`SimError`] and converts into it, so `?` in a function returning
 /// `SimError` (or `Box<dyn Error>`) keeps working; `failure.log` is the partial log.
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{JointController, Law};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::{simulate_rk4, Plant, SimError};
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Planar2::default();
+/// let goal = SVector::from([0.4, 0.2]);
+/// let mut ctl = JointController::from_design(&arm, SetPoint::new(goal), Law::Nqv, &goal, &Design::new(20.0, 1.0), None)?;
+/// // A disturbance that turns into NaN after 0.1 s makes the run fail there.
+/// let broken = |t: f64| if t > 0.1 { SVector::repeat(f64::NAN) } else { SVector::zeros() };
+/// let plant = Plant::new(&arm).with_disturbance(&broken);
+/// match simulate_rk4(&plant, &mut ctl, SVector::zeros(), SVector::zeros(), 1.0, 1e-3, 0.01) {
+///     Ok(_) => unreachable!(),
+///     Err(failure) => {
+///         assert!(matches!(failure.error, SimError::NonFinite { .. }));
+///         assert!(failure.time().unwrap() > 0.1);
+///         assert!(failure.log.len() >= 10); // what was logged before the failure is kept
+///     }
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimFailure<L = Log> {
     /// Why the run stopped.
