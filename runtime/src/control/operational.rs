@@ -46,10 +46,10 @@
 //! ```
 //! with `K_v` of the law as in [`super::joint`]. `J♯` is a damped pseudo-inverse:
 //! `(JᵀJ + ρI)⁻¹Jᵀ` (left, for square and over-determined tasks such as the 5-D task of a 3-DOF
-//! arm) or `Jᵀ(JJᵀ + ρI)⁻¹` (right, for redundant arms). The damping `ρ` is the chapter's ρ (GVC
-//! case, ρ = 1) and δ (NGVC case, δ = 0.25) under the note's hypothesis H1 (both are DLS
-//! damping); the alternatives (H2: a robust gain with boundary layer δ; H3: another scalar) are
-//! not implemented. With zero damping a rank-deficient task is [`ControlError::Singular`], not
+//! arm) or `Jᵀ(JJᵀ + ρI)⁻¹` (right, for redundant arms). The damping `ρ` is read as
+//! damped-least-squares damping for both of Herman's constants, ρ (GVC case, ρ = 1) and δ
+//! (NGVC case, δ = 0.25); the text also admits other readings (δ as a boundary layer of a robust
+//! term, or another scalar), which are not implemented. With zero damping a rank-deficient task is [`ControlError::Singular`], not
 //! NaN; with damping the inverse stays bounded through kinematic singularities.
 
 use super::joint::{GvcWeighting, Law};
@@ -102,7 +102,7 @@ pub struct TaskGains<const N: usize, const M: usize> {
     /// On the joint-space sliding variable (through `K_v`).
     pub kd: SVector<f64, N>,
     /// Slope Λ [1/s] of the task-space surface, on the task error (was `lambda`; Λ is
-    /// printed with 6 entries in the chapter; all equal, see §4.5).
+    /// printed with 6 entries in Herman's chapter, all equal).
     pub slope: SVector<f64, M>,
     /// Position gain on the task error (through `Jᵀ`).
     pub kp: SVector<f64, M>,

@@ -1,5 +1,13 @@
 //! Closed-loop simulation of a generated model under a [`Controller`] (needs `std`).
 //!
+//! In plain terms: try a controller on a simulated robot before the real one. The robot is a
+//! [`Plant`]: a generated model, usually with other parameters than the controller's (a
+//! payload, a heavier link), plus friction and disturbances the controller does not know.
+//! [`simulate_rk4`] runs the loop as a digital controller would (one torque per sample,
+//! held), logs time, `q`, `q̇`, `τ` and the controller's diagnostics into a [`Log`] (columns by
+//! name, CSV), and on failure returns a [`SimFailure`] that says when and why and keeps the
+//! log up to that point. Closed chains have their own simulator, [`dae::simulate_constrained`].
+//!
 //! [`Controller`]: crate::control::Controller
 //!
 //! The closed loop is the ODE `q̈ = M(q)⁻¹ (u(t, q, q̇) + τ_dist − C q̇ − G − F − b ∘ q̇)` of a
