@@ -47,6 +47,29 @@ pub struct Sample<'s, const N: usize> {
 
 /// User channels: called at every logged sample with the sample and a sink for
 /// `(name, value)` pairs that become extra log columns (names fixed by the first sample).
+///
+/// # Example
+/// ```
+/// use iqv_models::planar2::Planar2;
+/// use iqv_runtime::control::gains::Design;
+/// use iqv_runtime::control::joint::{JointController, Law};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::sim::{simulate_rk4_with, Channels, Plant, Rk4Options, Sample};
+/// use iqv_runtime::trajectory::SetPoint;
+/// let arm = Planar2::default();
+/// let goal = SVector::from([0.4, 0.2]);
+/// let mut ctl = JointController::from_design(&arm, SetPoint::new(goal), Law::Nqv, &goal, &Design::new(20.0, 1.0), None)?;
+/// // Two extra log columns: the error norm and the mechanical power (a `move` closure: the
+/// // channels must own what they read).
+/// let extra = move |s: &Sample<'_, 2>, sink: &mut dyn FnMut(&str, f64)| {
+///     sink("error", (goal - s.q).norm());
+///     sink("power", s.tau.dot(s.qd));
+/// };
+/// let opts = Rk4Options { log_every: 0.01, channels: Some(&extra as &Channels<2>), ..Rk4Options::new(1e-3) };
+/// let log = simulate_rk4_with(&Plant::new(&arm), &mut ctl, SVector::zeros(), SVector::zeros(), 0.5, &opts)?;
+/// assert!(log.column("error").unwrap().last().unwrap() < &log.column("error").unwrap()[0]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub type Channels<const N: usize> = dyn Fn(&Sample<'_, N>, &mut dyn FnMut(&str, f64));
 
 /// Options of [`simulate_rk4_with`].
