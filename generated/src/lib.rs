@@ -4,6 +4,9 @@
 //! (a test fails when they are stale). This file is written by hand: declare new models here.
 //! Generated code is formatted by the generator, not rustfmt, and straight-line code trips
 //! style lints by design, so both are switched off per module.
+//!
+//! `examples/` closes the loop on these models: `cargo run -p iqv-models --example
+//! joint_space_puma` (also `operational_pose_ur5`, `slider_crank_fung`, `observer_yasukawa`).
 #![no_std]
 
 /// Herman's DDArm, 3-DOF direct-drive arm (reconstructed parameters).
