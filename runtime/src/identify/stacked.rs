@@ -11,6 +11,18 @@ use std::vec::Vec;
 pub const STACKED_RANK_TOL: f64 = 1e-12;
 
 /// How the rows of joint `j` are weighted.
+///
+/// # Example
+/// ```
+/// use iqv_runtime::identify::Weighting;
+/// use iqv_runtime::nalgebra::SVector;
+/// // Torque noise of 0.5 N·m on joints 1–3 and 0.01 N·m on the wrist: w_j = 1/σ_j².
+/// let sigma = SVector::<f64, 6>::from([0.5, 0.5, 0.5, 0.01, 0.01, 0.01]);
+/// let given = Weighting::Given(sigma.map(|s| 1.0 / (s * s)));
+/// // Or let a first pass estimate them from the residuals.
+/// let two_step = Weighting::<6>::PerJointNoise;
+/// # let _ = (given, two_step);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Weighting<const N: usize> {
     /// Ordinary least squares.
@@ -39,6 +51,34 @@ pub struct StackedEstimate<const N: usize, const B: usize> {
 /// [`IdentifyError::InvalidWeight`], [`IdentifyError::TooFewSamples`],
 /// [`IdentifyError::RankDeficient`] (a singular value below [`STACKED_RANK_TOL`] of the
 /// largest).
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::excitation::Fourier;
+/// use iqv_runtime::identify::{identify_stacked, Weighting};
+/// use iqv_runtime::nalgebra::{SMatrix, SVector};
+/// use iqv_runtime::regressor::BaseRegressor;
+/// use iqv_runtime::trajectory::Trajectory;
+/// use iqv_runtime::Dynamics;
+/// let robot = Puma560::default();
+/// let path = Fourier::new(
+///     0.4 * std::f64::consts::PI,
+///     SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]),
+///     SMatrix::<f64, 6, 3>::from_fn(|i, l| 0.3 / (1.0 + (i + l) as f64)),
+///     SMatrix::<f64, 6, 3>::from_fn(|i, l| if (i + l) % 2 == 0 { 0.2 } else { -0.2 }),
+/// ).unwrap();
+/// // A logged run: samples of (q, q̇, q̈, τ); here noiseless, from the model itself.
+/// let samples: Vec<_> = (0..400).map(|k| path.sample(k as f64 * 0.0125)).collect();
+/// let q: Vec<_> = samples.iter().map(|r| r.q).collect();
+/// let qd: Vec<_> = samples.iter().map(|r| r.qd).collect();
+/// let qdd: Vec<_> = samples.iter().map(|r| r.qdd).collect();
+/// let tau: Vec<_> = samples.iter().map(|r| robot.inverse_dynamics(&r.q, &r.qd, &r.qdd)).collect();
+/// let fit = identify_stacked::<6, 36, _>(&robot, &q, &qd, &qdd, &tau, Weighting::Uniform)?;
+/// let truth = robot.base_parameters();
+/// assert!((fit.estimate.parameters - truth).amax() < 1e-6 * truth.amax());
+/// # Ok::<(), iqv_runtime::identify::IdentifyError>(())
+/// ```
 pub fn identify_stacked<const N: usize, const B: usize, R: BaseRegressor<N, B>>(
     model: &R,
     q: &[SVector<f64, N>],
