@@ -45,6 +45,16 @@ pub fn model_files(root: &Path) -> Result<Vec<PathBuf>, Error> {
 
 /// Regenerates (or with `check`, only compares) `generated/src/*.rs` under `root`.
 pub fn run(root: &Path, check: bool) -> Result<Outcome, Error> {
+    run_with_progress(root, check, None)
+}
+
+/// [`run`], telling `progress` each model (`models/x.yaml`) as its generation starts and then
+/// each of its generation stages (`models/x.yaml: deriving`, ...).
+pub fn run_with_progress(
+    root: &Path,
+    check: bool,
+    progress: Option<&crate::Progress>,
+) -> Result<Outcome, Error> {
     let mut out = Outcome::default();
     let src = root.join("generated").join("src");
     let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap_or_default();
@@ -54,12 +64,19 @@ pub fn run(root: &Path, check: bool) -> Result<Outcome, Error> {
         // Headers and diagnostics name the model relative to the root: `models/x.yaml`.
         let rel = display_path(model.strip_prefix(root).unwrap_or(&model));
         let source = input::read_source_as(&model, &rel, &Limits::default())?;
+        let per_model = progress.map(|p| {
+            let (p, rel) = (p.clone(), rel.clone());
+            crate::Progress(std::sync::Arc::new(move |stage: &str| {
+                p.stage(&format!("{rel}: {stage}"));
+            }))
+        });
         let g = input::generate_str_with(
             &rel,
             &source,
             &GenerateOptions {
                 bake_parameters: false,
                 regenerate: Some(COMMAND.to_string()),
+                progress: per_model,
                 ..GenerateOptions::default()
             },
             &Limits::default(),

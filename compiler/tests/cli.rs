@@ -116,12 +116,19 @@ fn stats_prints_a_table_per_function() {
 
 #[test]
 fn regenerate_check_is_clean_on_the_repository() {
-    let out = iqv(&["regenerate", "--check"]);
+    let out = iqv(&["regenerate", "--check", "--progress"]);
     assert!(
         out.status.success(),
         "{}{}",
         text(&out.stdout),
         text(&out.stderr)
+    );
+    // Each model's stages, on stderr.
+    let err = text(&out.stderr);
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("regenerate:") && l.ends_with("models/puma560.yaml: deriving")),
+        "{err}"
     );
 }
 
@@ -376,4 +383,234 @@ fn progress_lists_the_stages_on_stderr_only() {
     // Without --progress a short generation prints only its summary.
     let out = iqv(&["generate", "models/planar2.yaml"]);
     assert!(!text(&out.stderr).contains("deriving"));
+}
+
+/// Polylines drawn in a series colour (axes and ticks are black polylines too).
+fn polylines(svg: &str) -> usize {
+    svg.split("<polyline")
+        .skip(1)
+        .filter(|p| {
+            !p.split('>')
+                .next()
+                .unwrap_or("")
+                .contains("stroke=\"#000000\"")
+        })
+        .count()
+}
+
+/// Whether some `<text>` element holds exactly `s` (plotters puts the text on its own line).
+fn has_text(svg: &str, s: &str) -> bool {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| t.split_once('>'))
+        .filter_map(|(_, rest)| rest.split_once("</text>"))
+        .any(|(inner, _)| inner.trim() == s)
+}
+
+/// A log in the runtime's CSV format (`t, q1..qN, qd1..qdN, tau1..tauN, T, V`, then user
+/// channels), with a user channel in W and a contact phase.
+fn runtime_style_log(rows: usize) -> String {
+    let mut s = String::from("t,q1,q2,qd1,qd2,tau1,tau2,T,V,power [W],contact [phase]\n");
+    for i in 0..rows {
+        let t = i as f64 * 0.01;
+        let (q1, q2) = (t.sin(), (2.0 * t).cos());
+        let contact = u8::from((0.5..1.0).contains(&t));
+        s.push_str(&format!(
+            "{t:?},{q1:?},{q2:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{contact}\n",
+            t.cos(),
+            -2.0 * (2.0 * t).sin(),
+            -q1,
+            -q2,
+            0.5 * t.cos().powi(2),
+            9.81 * q1,
+            q1 * q2
+        ));
+    }
+    s
+}
+
+#[test]
+fn plot_draws_a_log_with_channel_names_units_and_phases() {
+    let dir = scratch("cli_plot");
+    let log = dir.join("run.csv");
+    std::fs::write(&log, runtime_style_log(200)).unwrap();
+    let svg = dir.join("run.svg");
+    let out = iqv(&["plot", log.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("run.svg (9 channels, 6 panels, 200 rows"),
+        "{err}"
+    );
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    for c in ["q1", "q2", "qd1", "tau2", "T", "V", "power"] {
+        assert!(has_text(&doc, c), "{c} missing");
+    }
+    for label in ["power [W]", "t [s]", "T [J]"] {
+        assert!(has_text(&doc, label), "{label} missing");
+    }
+    assert_eq!(polylines(&doc), 2 * 9);
+    assert!(!has_text(&doc, "contact"), "a phase is shaded, not drawn");
+    assert!(doc.contains("opacity=\"0.3\""), "no shaded band");
+
+    let out = iqv(&[
+        "plot",
+        log.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+        "--channels",
+        "q*,power",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    assert_eq!(polylines(&doc), 2 * 5);
+    assert!(has_text(&doc, "qd2") && !has_text(&doc, "tau1"));
+}
+
+#[test]
+fn plot_errors_are_messages_and_leave_the_old_figure() {
+    let dir = scratch("cli_plot_errors");
+    let good = dir.join("good.csv");
+    std::fs::write(&good, runtime_style_log(20)).unwrap();
+    let svg = dir.join("fig.svg");
+    std::fs::write(&svg, "old figure").unwrap();
+    let cases: Vec<(&str, String, Vec<&str>, String)> = vec![
+        (
+            "missing.csv",
+            String::new(),
+            vec![],
+            "error: cannot read ".to_string(),
+        ),
+        (
+            "bad.csv",
+            "t,q1\n0,1\n0.1,1..2\n".to_string(),
+            vec![],
+            "bad.csv:3:2: cell `1..2` in channel `q1` is not a number".to_string(),
+        ),
+        (
+            "ragged.csv",
+            "t,q1\n0,1\n\n0.1\n".to_string(),
+            vec![],
+            "ragged.csv:4: a row has 1 cells, the header has 2".to_string(),
+        ),
+        (
+            "good.csv",
+            String::new(),
+            vec!["--channels", "tau"],
+            "no channel matches `tau` (did you mean `tau*` (tau1, tau2)?)".to_string(),
+        ),
+        (
+            "good.csv",
+            String::new(),
+            vec!["--channels", "powr"],
+            "no channel matches `powr` (did you mean `power`?); the log has: q1, q2".to_string(),
+        ),
+        (
+            "nan_t.csv",
+            "t,q1\n0,1\nNaN,2\n".to_string(),
+            vec![],
+            "nan_t.csv:3: the x channel `t` is `NaN` here".to_string(),
+        ),
+        (
+            "all_nan.csv",
+            "t,q1,q2\n0,1,NaN\n1,2,inf\n".to_string(),
+            vec!["--channels", "q2"],
+            "all_nan.csv: channel `q2` has no finite value".to_string(),
+        ),
+    ];
+    for (name, content, extra, want) in &cases {
+        let log = dir.join(name);
+        if !content.is_empty() {
+            std::fs::write(&log, content).unwrap();
+        }
+        let mut args = vec!["plot", log.to_str().unwrap(), "-o", svg.to_str().unwrap()];
+        args.extend(extra);
+        let out = iqv(&args);
+        let err = text(&out.stderr);
+        assert!(!out.status.success(), "{name}: {err}");
+        assert!(
+            err.contains(want.as_str()),
+            "{name}: want {want:?} in {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(std::fs::read_to_string(&svg).unwrap(), "old figure");
+    }
+    // An output directory that does not exist: a message, nothing written.
+    let out = iqv(&[
+        "plot",
+        good.to_str().unwrap(),
+        "-o",
+        dir.join("no/such/dir/fig.svg").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("cannot write"),
+        "{}",
+        text(&out.stderr)
+    );
+    // Non-finite cells in a drawn channel are gaps, with a note naming the line.
+    let gaps = dir.join("gaps.csv");
+    std::fs::write(&gaps, "t,q1\n0,1\n1,NaN\n2,3\n").unwrap();
+    let out = iqv(&["plot", gaps.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("gaps.csv:3: channel `q1` is `NaN` here (1 of 3 values"),
+        "{}",
+        text(&out.stderr)
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn long_commands_report_their_stages_on_stderr() {
+    let dir = scratch("cli_progress");
+    let log = dir.join("long.csv");
+    std::fs::write(&log, runtime_style_log(5000)).unwrap();
+    let svg = dir.join("long.svg");
+    let out = iqv(&[
+        "plot",
+        log.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+        "--progress",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    for stage in [
+        "reading",
+        "read 5000 rows × 11 channels",
+        "drawing 9 channels in 6 panels",
+    ] {
+        assert!(
+            err.lines()
+                .any(|l| l.contains("long.csv:") && l.contains(stage)),
+            "{stage}: {err}"
+        );
+    }
+    assert!(text(&out.stdout).is_empty());
+    // Without --progress a quick plot prints only what it wrote.
+    let out = iqv(&["plot", log.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+    let err = text(&out.stderr);
+    assert!(!err.contains("reading"), "{err}");
+    // stats and base-params, which derive symbolically, report the same way.
+    let out = iqv(&["stats", "models/planar2.yaml", "--progress"]);
+    let err = text(&out.stderr);
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("models/planar2.yaml:") && l.ends_with("deriving")),
+        "{err}"
+    );
+    let out = iqv(&["base-params", "models/planar2.yaml", "--progress"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.lines().any(|l| l.starts_with("base-params:")
+            && l.ends_with("models/planar2.yaml: deriving the regressor and its base parameters")),
+        "{err}"
+    );
 }

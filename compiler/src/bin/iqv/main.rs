@@ -1,10 +1,15 @@
-//! `iqv`: generate, check and inspect mechanism models from the command line.
+//! `iqv`: generate, check and inspect mechanism models, and plot simulation logs, from the
+//! command line.
+
+mod plot;
+mod progress;
 
 use clap::{Args, Parser, Subcommand};
 use iqv_compiler::input::{self, Limits};
 use iqv_compiler::output::check_unique_generated;
 use iqv_compiler::Generated;
 use iqv_compiler::{display_path, emit::stats, regenerate, synthetic, Error, GenerateOptions};
+use progress::Stages;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -95,6 +100,10 @@ enum Command {
         /// Bake parameters (counts without run-time parameter arithmetic).
         #[arg(long)]
         bake: bool,
+        /// Print every model's generation stages on stderr (by default only once the command
+        /// has taken more than a second).
+        #[arg(long)]
+        progress: bool,
         #[command(flatten)]
         select: Select,
     },
@@ -105,6 +114,10 @@ enum Command {
         /// Workspace root (default: the current directory).
         #[arg(long, default_value = ".")]
         root: PathBuf,
+        /// Print every model's generation stages on stderr (by default only once the command
+        /// has taken more than a second).
+        #[arg(long)]
+        progress: bool,
     },
     /// Convert a URDF file into a model YAML.
     ImportUrdf {
@@ -129,6 +142,10 @@ enum Command {
         /// Also write the URDF with the snapped angles here (for other tools to load).
         #[arg(long, value_name = "PATH", requires = "snap_angles")]
         snapped_urdf: Option<PathBuf>,
+        /// Print every stage on stderr (by default only once the import has taken more than a
+        /// second).
+        #[arg(long)]
+        progress: bool,
     },
     /// Print the YAML of a synthetic N-link spatial chain (for scaling studies; N <= 64).
     Synth { dof: usize },
@@ -140,17 +157,65 @@ enum Command {
         /// Coefficients from the parameter defaults (numbers) instead of expressions.
         #[arg(long)]
         bake: bool,
+        /// Print every stage on stderr (by default only once the command has taken more than a
+        /// second).
+        #[arg(long)]
+        progress: bool,
+    },
+    /// Draw a simulation log (CSV, as the runtime's `write_csv` writes it) as an SVG figure:
+    /// one panel per channel family (`q1..qN` → `q`), units from `name [unit]` headers,
+    /// channels with unit `phase` shaded where non-zero.
+    Plot {
+        /// The log (CSV).
+        log: PathBuf,
+        /// The SVG to write (through a temporary file renamed into place).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Channels to draw (comma-separated names or patterns with `*` and `?`, e.g.
+        /// `q*,tau1`); default: every channel but the x axis and the phases.
+        #[arg(long, value_delimiter = ',', value_name = "CHANNELS")]
+        channels: Vec<String>,
+        /// One panel of these channels (comma-separated patterns); repeat for more panels.
+        #[arg(long = "panel", value_name = "CHANNELS", conflicts_with = "channels")]
+        panels: Vec<String>,
+        /// The x channel (default `t`, else the first column).
+        #[arg(long)]
+        x: Option<String>,
+        /// Also shade where these channels are non-zero (comma-separated patterns).
+        #[arg(long, value_delimiter = ',', value_name = "CHANNELS")]
+        shade: Vec<String>,
+        /// Figure title (default: the log's file name).
+        #[arg(long)]
+        title: Option<String>,
+        /// Draw every sample (by default a long log is thinned to the extremes of 2000
+        /// stretches per channel, which looks the same and keeps the SVG small).
+        #[arg(long)]
+        full_resolution: bool,
+        /// Print every stage on stderr (by default only once the command has taken more than a
+        /// second).
+        #[arg(long)]
+        progress: bool,
     },
 }
 
 /// `iqv base-params`: the standard parameters (with the model's values) and every base
 /// parameter as a combination of them.
-fn base_params(models: &[PathBuf], bake: bool, limits: &Limits) -> Result<ExitCode, Error> {
+fn base_params(
+    models: &[PathBuf],
+    bake: bool,
+    limits: &Limits,
+    stages: &Stages,
+) -> Result<ExitCode, Error> {
     use iqv_compiler::expr::Sym;
     let mut ok = true;
     for m in models {
+        stages.stage(&format!("{}: reading", m.display()));
         let (model, warnings) = input::load_model_with(m, limits)?;
         eprint!("{}", warnings.render());
+        stages.stage(&format!(
+            "{}: deriving the regressor and its base parameters",
+            m.display()
+        ));
         let Some(r) = iqv_compiler::dynamics::regressor::derive(&model, bake) else {
             eprintln!(
                 "error[E0102]: {}: the regressor is not available for a closed-chain mechanism",
@@ -217,7 +282,43 @@ fn compile_file(
 
 fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
     match cmd {
-        Command::BaseParams { models, bake } => base_params(&models, bake, limits),
+        Command::BaseParams {
+            models,
+            bake,
+            progress,
+        } => base_params(
+            &models,
+            bake,
+            limits,
+            &Stages::new("base-params", progress, false),
+        ),
+        Command::Plot {
+            log,
+            output,
+            channels,
+            panels,
+            x,
+            shade,
+            title,
+            full_resolution,
+            progress,
+        } => {
+            let stages = Stages::new(log.display().to_string(), progress, false);
+            plot::run(
+                plot::Request {
+                    log,
+                    output,
+                    channels,
+                    panels,
+                    x,
+                    shade,
+                    title,
+                    full_resolution,
+                },
+                &stages,
+            )?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Generate {
             models,
             out_dir,
@@ -319,16 +420,22 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             models,
             synthetic,
             bake,
+            progress,
             select,
         } => {
             let opts = select.options(bake);
+            let start = Instant::now();
+            let with_progress = |name: String| GenerateOptions {
+                progress: Some(progress_since(start, name, progress)),
+                ..opts.clone()
+            };
             if let Some(max) = synthetic {
                 synthetic::check_dof(max)?;
             }
             let mut rows: Vec<(String, Generated, std::time::Duration)> = Vec::new();
             for m in &models {
                 let t = Instant::now();
-                let (_, _, g) = compile_file(m, &opts, limits)?;
+                let (_, _, g) = compile_file(m, &with_progress(m.display().to_string()), limits)?;
                 rows.push((m.display().to_string(), g, t.elapsed()));
             }
             if let Some(max) = synthetic {
@@ -337,7 +444,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                     let g = iqv_compiler::generate_str(
                         &format!("chain{n}.yaml"),
                         &synthetic::chain_yaml(n),
-                        &opts,
+                        &with_progress(format!("synthetic chain{n}")),
                     )?;
                     rows.push((format!("synthetic chain{n}"), g, t.elapsed()));
                 }
@@ -392,8 +499,13 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Regenerate { check, root } => {
-            let out = regenerate::run(&root, check)?;
+        Command::Regenerate {
+            check,
+            root,
+            progress,
+        } => {
+            let p = progress_since(Instant::now(), "regenerate".to_string(), progress);
+            let out = regenerate::run_with_progress(&root, check, Some(&p))?;
             for p in &out.stale {
                 println!(
                     "{} {}",
@@ -427,7 +539,10 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             tip_link,
             snap_angles,
             snapped_urdf,
+            progress,
         } => {
+            let stages = Stages::new(urdf.display().to_string(), progress, false);
+            stages.stage("reading");
             let text = input::read_source(&urdf, limits)?;
             let usage = |e| Error::Usage(format!("{}: {e}", urdf.display()));
             if let Some(tol) = snap_angles {
@@ -449,8 +564,10 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                 tip_link,
                 snap_angles,
             };
+            stages.stage("converting to a model");
             let yaml = iqv_compiler::urdf::urdf_to_yaml(&text, &opts).map_err(usage)?;
             // Validate what we produce before handing it over.
+            stages.stage("checking the model");
             iqv_compiler::load_model_str("imported.yaml", &yaml)?;
             match output {
                 Some(p) => {
@@ -472,8 +589,12 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
 /// Progress lines on stderr: every stage with `always`, else only once the model has taken
 /// more than a second (short generations stay quiet).
 fn progress_printer(model: &Path, always: bool) -> iqv_compiler::Progress {
-    let start = Instant::now();
-    let name = model.display().to_string();
+    progress_since(Instant::now(), model.display().to_string(), always)
+}
+
+/// As [`progress_printer`], on a clock started at `start` (shared by the models of one
+/// command, so that many quick models add up too).
+fn progress_since(start: Instant, name: String, always: bool) -> iqv_compiler::Progress {
     iqv_compiler::Progress(std::sync::Arc::new(move |stage: &str| {
         let t = start.elapsed().as_secs_f64();
         if always || t >= 1.0 {
