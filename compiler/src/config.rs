@@ -1,6 +1,7 @@
 //! The `build.rs` entry point, modelled on `prost_build::Config`.
 
 use crate::input::{self, Limits};
+use crate::module_index::{self, Entry};
 use crate::output::check_unique_generated;
 use crate::{display_path, write_if_changed, Error, GenerateOptions, Generated};
 use std::path::{Path, PathBuf};
@@ -15,6 +16,12 @@ use std::path::{Path, PathBuf};
 /// }
 /// ```
 /// and in `lib.rs`: `iqv_runtime::include_mechanism!(pub arm);`.
+///
+/// The module is named after the model's `name:`, not its file. `compile` prints the modules
+/// it wrote (plain lines of the build script's output) and records them in an index in the
+/// output directory that `include_mechanism!` checks, so that asking for a module no model is
+/// named after fails with the names that were written. [`Config::require_modules`] makes the
+/// build script itself fail on such a mismatch.
 #[derive(Clone, Debug, Default)]
 pub struct Config {
     out_dir: Option<PathBuf>,
@@ -23,6 +30,7 @@ pub struct Config {
     limits: Limits,
     only: Option<Vec<String>>,
     skip: Vec<String>,
+    required: Vec<String>,
 }
 
 impl Config {
@@ -62,6 +70,13 @@ impl Config {
     /// Leaves these quantities out of every model (same names as [`Config::quantities`]).
     pub fn skip<S: AsRef<str>>(&mut self, names: &[S]) -> &mut Config {
         self.skip = names.iter().map(|n| n.as_ref().to_string()).collect();
+        self
+    }
+
+    /// Makes [`Config::compile`] fail unless these modules are among those it writes (the
+    /// names `include_mechanism!` will be given), naming the closest written one.
+    pub fn require_modules<S: AsRef<str>>(&mut self, names: &[S]) -> &mut Config {
+        self.required = names.iter().map(|n| n.as_ref().to_string()).collect();
         self
     }
 
@@ -128,14 +143,64 @@ impl Config {
             return Err(Error::Model(failed));
         }
         check_unique_generated(&done)?;
+        let written: Vec<Entry> = done
+            .iter()
+            .map(|(file, _, g)| Entry {
+                module: g.module.clone(),
+                file: file.clone(),
+            })
+            .collect();
+        self.check_required(&written)?;
         for (_, _, g) in &done {
             if directives {
                 for line in g.warnings.short().lines() {
                     println!("cargo:warning={line}");
                 }
             }
-            write_if_changed(&out_dir.join(format!("{}.rs", g.module)), g.code.as_bytes())?;
+            let path = out_dir.join(format!("{}.rs", g.module));
+            write_if_changed(&path, g.code.as_bytes())?;
+        }
+        module_index::update(&out_dir, &written)?;
+        if directives {
+            // Not warnings (they would show on every build): the build script's output, for
+            // `cargo build -vv` and target/*/build/*/output.
+            for e in &written {
+                println!(
+                    "iqv: wrote module `{m}` ({}) from {}: include it with \
+                     `iqv_runtime::include_mechanism!({m})`",
+                    out_dir.join(format!("{}.rs", e.module)).display(),
+                    e.file,
+                    m = e.module
+                );
+            }
         }
         Ok(done.into_iter().map(|(_, _, g)| g).collect())
+    }
+
+    /// [`Config::require_modules`] against the modules of this call.
+    fn check_required(&self, written: &[Entry]) -> Result<(), Error> {
+        let missing: Vec<&String> = self
+            .required
+            .iter()
+            .filter(|r| !written.iter().any(|w| &w.module == *r))
+            .collect();
+        let Some(first) = missing.first() else {
+            return Ok(());
+        };
+        let closest = written
+            .iter()
+            .map(|w| (strsim::damerau_levenshtein(first, &w.module), w))
+            .min_by_key(|(d, _)| *d)
+            .map(|(_, w)| format!(" (did you mean `{}`, from {}?)", w.module, w.file))
+            .unwrap_or_default();
+        Err(Error::Usage(format!(
+            "error: Config::require_modules: no model is named `{first}`{closest}; the models \
+             compiled are {}. A module is named after its model's `name:`, not its file",
+            if written.is_empty() {
+                "none".to_string()
+            } else {
+                module_index::listing(written)
+            }
+        )))
     }
 }

@@ -12,6 +12,7 @@ pub mod emit;
 pub mod expr;
 pub mod input;
 pub mod model;
+pub mod module_index;
 pub mod output;
 pub mod parse;
 pub mod prepare;

@@ -36,12 +36,21 @@ fn writes_each_module_and_only_when_it_changes() {
         before,
         "rewritten"
     );
-    // No temporary files are left behind.
-    let names: Vec<_> = std::fs::read_dir(&out)
+    // No temporary files are left behind: the two modules and the module index.
+    let mut names: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
-        .map(|e| e.unwrap().file_name())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "iqv_modules.rs",
+            "iqv_modules.txt",
+            "planar2.rs",
+            "yasukawa.rs"
+        ]
+    );
 }
 
 #[test]
@@ -208,4 +217,94 @@ fn quantities_and_skip_select_what_every_model_emits() {
         "{text}"
     );
     assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
+}
+
+/// The user's mistake: `models/arm.yaml` says `name: arm3`, `lib.rs` asks for `arm`.
+fn arm3_model(dir: &Path) -> PathBuf {
+    let yaml = std::fs::read_to_string(model("models/planar2.yaml"))
+        .unwrap()
+        .replace("\nname: planar2\n", "\nname: arm3\n");
+    let path = dir.join("arm.yaml");
+    std::fs::write(&path, yaml).unwrap();
+    path
+}
+
+#[test]
+fn the_written_modules_are_indexed_for_include_mechanism() {
+    let dir = scratch("build_api_index");
+    let out = dir.join("out");
+    let arm = arm3_model(&dir);
+    Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .compile(&[&arm])
+        .unwrap();
+    // A second call in the same build script adds to the index.
+    Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .compile(&[model("models/yasukawa.yaml")])
+        .unwrap();
+    let txt = std::fs::read_to_string(out.join("iqv_modules.txt")).unwrap();
+    let arm_file = iqv_compiler::display_path(&arm);
+    assert_eq!(
+        txt,
+        format!(
+            "arm3\t{arm_file}\nyasukawa\t{}\n",
+            iqv_compiler::display_path(&model("models/yasukawa.yaml"))
+        )
+    );
+    let rs = std::fs::read_to_string(out.join("iqv_modules.rs")).unwrap();
+    assert!(rs.contains("(arm3) => { include!(concat!(env!(\"OUT_DIR\"), \"/arm3.rs\")); };"));
+    assert!(rs.contains("(yasukawa) =>"));
+    assert!(rs.contains("it wrote `arm3` (from "), "{rs}");
+    // The model renamed back: its old entry goes, the other call's stays.
+    std::fs::write(
+        &arm,
+        std::fs::read_to_string(&arm)
+            .unwrap()
+            .replace("\nname: arm3\n", "\nname: arm\n"),
+    )
+    .unwrap();
+    Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .compile(&[&arm])
+        .unwrap();
+    let txt = std::fs::read_to_string(out.join("iqv_modules.txt")).unwrap();
+    assert!(
+        txt.starts_with(&format!("arm\t{arm_file}\nyasukawa\t")),
+        "{txt}"
+    );
+    assert!(!txt.contains("arm3"), "{txt}");
+}
+
+#[test]
+fn require_modules_names_the_module_that_was_written() {
+    let dir = scratch("build_api_require");
+    let out = dir.join("out");
+    let arm = arm3_model(&dir);
+    let e = Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .require_modules(&["arm"])
+        .compile(&[&arm])
+        .unwrap_err();
+    let arm_file = iqv_compiler::display_path(&arm);
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "error: Config::require_modules: no model is named `arm` (did you mean `arm3`, from \
+             {arm_file}?); the models compiled are `arm3` (from {arm_file}). A module is named \
+             after its model's `name:`, not its file"
+        )
+    );
+    assert!(!out.join("arm3.rs").exists(), "written despite the error");
+    Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .require_modules(&["arm3"])
+        .compile(&[&arm])
+        .unwrap();
+    assert!(out.join("arm3.rs").exists());
 }

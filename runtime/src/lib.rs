@@ -36,9 +36,11 @@ pub use regressor::{BaseRegressor, StandardRegressor};
 
 /// Includes a mechanism module generated into `$OUT_DIR` by `iqv_compiler::Config::compile`.
 ///
-/// `include_mechanism!(arm)` expands to `pub mod arm { include!(concat!(env!("OUT_DIR"), "/arm.rs")); }`
-/// with the lints that straight-line generated code trips allowed on the module (an `include!`d
-/// file may not carry inner attributes of its own).
+/// `include_mechanism!(arm)` expands to `mod arm { … }` holding `$OUT_DIR/arm.rs`, with the
+/// lints that straight-line generated code trips allowed on the module (an `include!`d file
+/// may not carry inner attributes of its own). It first includes `$OUT_DIR/iqv_modules.rs`, the
+/// index `Config::compile` writes: a name no model was compiled to (the module is named after
+/// the model's `name:`, not its file) stops the build with the names that were written.
 #[macro_export]
 macro_rules! include_mechanism {
     ($(#[$attr:meta])* $vis:vis $name:ident) => {
@@ -46,7 +48,8 @@ macro_rules! include_mechanism {
         #[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_imports)]
         #[rustfmt::skip]
         $vis mod $name {
-            include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
+            include!(concat!(env!("OUT_DIR"), "/iqv_modules.rs"));
+            __iqv_include_module!($name);
         }
     };
 }
