@@ -602,7 +602,7 @@ fn long_commands_report_their_stages_on_stderr() {
     let err = text(&out.stderr);
     assert!(
         err.lines()
-            .any(|l| l.starts_with("models/planar2.yaml:") && l.ends_with("deriving")),
+            .any(|l| l.starts_with("stats:") && l.ends_with("models/planar2.yaml: deriving")),
         "{err}"
     );
     let out = iqv(&["base-params", "models/planar2.yaml", "--progress"]);

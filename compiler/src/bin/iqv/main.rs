@@ -424,9 +424,12 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             select,
         } => {
             let opts = select.options(bake);
-            let start = Instant::now();
+            let printer = progress::per_model("stats", progress);
             let with_progress = |name: String| GenerateOptions {
-                progress: Some(progress_since(start, name, progress)),
+                progress: Some(iqv_compiler::Progress(std::sync::Arc::new({
+                    let printer = printer.clone();
+                    move |stage: &str| printer.stage(&format!("{name}: {stage}"))
+                }))),
                 ..opts.clone()
             };
             if let Some(max) = synthetic {
@@ -504,7 +507,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             root,
             progress,
         } => {
-            let p = progress_since(Instant::now(), "regenerate".to_string(), progress);
+            let p = progress::per_model("regenerate", progress);
             let out = regenerate::run_with_progress(&root, check, Some(&p))?;
             for p in &out.stale {
                 println!(
@@ -589,12 +592,8 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
 /// Progress lines on stderr: every stage with `always`, else only once the model has taken
 /// more than a second (short generations stay quiet).
 fn progress_printer(model: &Path, always: bool) -> iqv_compiler::Progress {
-    progress_since(Instant::now(), model.display().to_string(), always)
-}
-
-/// As [`progress_printer`], on a clock started at `start` (shared by the models of one
-/// command, so that many quick models add up too).
-fn progress_since(start: Instant, name: String, always: bool) -> iqv_compiler::Progress {
+    let start = Instant::now();
+    let name = model.display().to_string();
     iqv_compiler::Progress(std::sync::Arc::new(move |stage: &str| {
         let t = start.elapsed().as_secs_f64();
         if always || t >= 1.0 {

@@ -5,6 +5,9 @@ use iqv_compiler::Error;
 use iqv_plot::{LogPlot, Table};
 use std::path::{Path, PathBuf};
 
+/// A log this large (bytes) takes a noticeable while to read.
+const BIG_LOG: u64 = 16 << 20;
+
 /// What `iqv plot` was asked for.
 #[derive(Debug)]
 pub struct Request {
@@ -23,7 +26,11 @@ pub struct Request {
 pub fn run(req: Request, stages: &Stages) -> Result<(), Error> {
     let usage = |e: &dyn std::fmt::Display| Error::Usage(format!("error: {e}"));
     let bytes = std::fs::metadata(&req.log).map(|m| m.len()).unwrap_or(0);
-    stages.stage(&format!("reading {} ({})", req.log.display(), size(bytes)));
+    // Reading runs at roughly 25 MiB/s in a debug build: announce a big log up front.
+    stages.long_stage(
+        &format!("reading {} ({})", req.log.display(), size(bytes)),
+        bytes > BIG_LOG,
+    );
     let table = Table::read_csv(&req.log).map_err(|e| usage(&e))?;
     let rows = table.channels.first().map_or(0, |c| c.values.len());
     stages.stage(&format!(
