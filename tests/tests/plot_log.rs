@@ -1,10 +1,12 @@
-//! `iqv-plot` on a log the runtime's simulator wrote: the CSV read back, drawn, and the SVG
+//! `iqv-plot` on logs the runtime's simulators wrote (`Log` and the constrained `DaeLog`): the CSV read back, drawn, and the SVG
 //! checked for the channel names, the units and one polyline per channel.
 
 use iqv_models::planar2::Planar2;
+use iqv_models::slider_crank::SliderCrank;
 use iqv_plot::{LogPlot, Table};
 use iqv_runtime::control::{ControlError, Controller};
 use iqv_runtime::nalgebra::{SVector, Vector2};
+use iqv_runtime::sim::dae::{simulate_constrained, DaeOptions};
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, Sample};
 
 /// `τ = −D q̇`: a damped swing.
@@ -114,4 +116,37 @@ fn a_simulator_log_is_plotted_with_named_channels_units_and_phases() {
     let svg = fig.to_svg_string().unwrap();
     assert_eq!(polylines(&svg), 2 * 3);
     assert!(!texts(&svg).iter().any(|t| t == "tau1"));
+}
+
+#[test]
+fn a_constrained_simulator_log_is_plotted_too() {
+    let m = SliderCrank::default();
+    let q = Vector2::new(0.3, 4.712);
+    let q = iqv_runtime::constrained::solve_dependent::<2, 1, _>(&m, &q, 1e-13, 20).unwrap();
+    let mut passive = |_: f64, _: &Vector2<f64>, _: &Vector2<f64>| Ok(Vector2::zeros());
+    let opts = DaeOptions {
+        dt: 1e-3,
+        log_every: 0.01,
+        ..DaeOptions::default()
+    };
+    let log =
+        simulate_constrained::<2, 1, _>(&m, &mut passive, q, Vector2::zeros(), 0.5, &opts).unwrap();
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("plot_log");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("slider_crank.csv");
+    log.write_csv(&csv).unwrap();
+    let fig = LogPlot::default()
+        .figure(&Table::read_csv(&csv).unwrap())
+        .unwrap();
+    let titles: Vec<&str> = fig.panels.iter().map(|p| p.title.as_str()).collect();
+    assert_eq!(
+        titles,
+        ["q", "qd", "u", "lambda", "phi_drift", "velocity_drift"]
+    );
+    let svg = fig.to_svg_string().unwrap();
+    let text = texts(&svg);
+    for c in ["q1", "q2", "qd1", "qd2", "u1", "u2", "lambda1", "phi_drift"] {
+        assert!(text.iter().any(|t| t == c), "legend entry {c} missing");
+    }
+    assert_eq!(polylines(&svg), 2 * 9);
 }
