@@ -176,8 +176,9 @@ links:
     com: [c7x, c7y, c7z]
     inertia: { xx: i7xx, yy: i7yy, zz: i7zz, xy: i7xy, xz: i7xz, yz: i7yz }
 tasks:
-  # Flange pose (link-7 frame origin and roll-pitch-yaw): a 6-D task for the redundant 7-DOF arm.
+  # Flange pose (link-7 frame origin and orientation, compared on SO(3)): a 6-D task for the
+  # redundant 7-DOF arm.
   flange:
     link: link7
-    coordinates: [x, y, z, roll, pitch, yaw]
+    coordinates: [x, y, z, orientation]
     dimension: 6

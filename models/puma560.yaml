@@ -121,9 +121,9 @@ links:
   - { name: link5, joint: q5, mass: m5, com: [c5x, c5y, c5z], inertia: { xx: i5xx, yy: i5yy, zz: i5zz } }
   - { name: link6, joint: q6, mass: m6, com: [c6x, c6y, c6z], inertia: { xx: i6xx, yy: i6yy, zz: i6zz } }
 tasks:
-  # Flange pose: position of the link-6 frame origin and its roll-pitch-yaw angles
-  # (R = Rz(yaw) Ry(pitch) Rx(roll)); a square 6-D task for operational-space control.
+  # Flange pose: position of the link-6 frame origin and its orientation (compared on SO(3));
+  # a square 6-D task for operational-space control.
   flange:
     link: link6
-    coordinates: [x, y, z, roll, pitch, yaw]
+    coordinates: [x, y, z, orientation]
     dimension: 6

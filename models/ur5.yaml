@@ -142,9 +142,16 @@ links:
     com: [c6x, c6y, c6z]
     inertia: { xx: "m6*(3*r6^2 + h6^2)/12", yy: "m6*(3*r6^2 + h6^2)/12", zz: "m6*r6^2/2" }
 tasks:
-  # Flange pose: position of the wrist_3 (link-6) frame origin and its roll-pitch-yaw angles
-  # (R = Rz(yaw) Ry(pitch) Rx(roll)); a square 6-D task for operational-space control.
+  # Flange pose: position of the wrist_3 (link-6) frame origin and its orientation (the
+  # rotation vector of the frame's rotation; controllers compare orientations on SO(3), so the
+  # error never wraps); a square 6-D task for operational-space control.
   flange:
+    link: wrist_3
+    coordinates: [x, y, z, orientation]
+    dimension: 6
+  # The same pose with roll-pitch-yaw angles (R = Rz(yaw) Ry(pitch) Rx(roll)): roll wraps at ±π,
+  # which is where it sits with the tool pointing down, and pitch = ±π/2 is singular.
+  flange_rpy:
     link: wrist_3
     coordinates: [x, y, z, roll, pitch, yaw]
     dimension: 6

@@ -79,6 +79,9 @@ pub fn for_each_root(qs: &mut Quantities, f: &mut dyn FnMut(&mut Id)) {
     }
     for t in tasks {
         t.value.iter_mut().for_each(&mut *f);
+        if let Some((_, r)) = &mut t.orientation {
+            r.iter_mut().flatten().for_each(&mut *f);
+        }
         t.jacobian.iter_mut().flatten().for_each(&mut *f);
         t.jacobian_dot.iter_mut().flatten().for_each(&mut *f);
         t.jacobian_dot_qd.iter_mut().for_each(&mut *f);

@@ -45,6 +45,16 @@ const CASES: &[(&str, &str, &str)] = &[
     ("task_unknown_link.yaml", "E0060", "tasks.tip.link"),
     ("task_dimension.yaml", "E0061", "tasks.tip.coordinates"),
     (
+        "task_orientation_dimension.yaml",
+        "E0061",
+        "tasks.tip.coordinates",
+    ),
+    (
+        "task_orientation_twice.yaml",
+        "E0061",
+        "tasks.tip.coordinates[2]",
+    ),
+    (
         "task_unknown_variable.yaml",
         "E0011",
         "tasks.tip.coordinates[1]",

@@ -7538,14 +7538,22 @@ impl Panda {
         PandaFlange { model: self }
     }
 }
-/// Task `flange` on link `link7`: `x = [x, y, z, roll, pitch, yaw]`.
+/// Task `flange` on link `link7`: `x = [x, y, z, orientation.x, orientation.y, orientation.z]`.
 #[derive(Clone, Copy, Debug)]
 pub struct PandaFlange<'a> {
     pub model: &'a Panda,
 }
 impl TaskMap<7, 6> for PandaFlange<'_> {
     const NAME: &'static str = "flange";
-    const COORDINATES: [&'static str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+    const COORDINATES: [&'static str; 6] = [
+        "x",
+        "y",
+        "z",
+        "orientation.x",
+        "orientation.y",
+        "orientation.z",
+    ];
+    const ORIENTATION: Option<usize> = Some(3);
     fn value_into(&self, q: &SVector<f64, 7>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
         let (t0, t1) = sin_cos(q[0]);
@@ -7574,326 +7582,225 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let t30 = mul_add(t9, t24, t2 * t4 * t8);
         let t31 = mul_add(-t8, t24, t2 * t4 * t9);
         let t32 = mul_add(t10, t21, t11 * t26);
-        let t33 = mul_add(t10, t23, t11 * t28);
-        let t34 = mul_add(t10, t25, t11 * t30);
-        let t35 = mul_add(-t10, t30, t11 * t25);
-        let t36 = mul_add(-t12, t27, t13 * t32);
-        let t37 = mul_add(-t12, t29, t13 * t33);
-        let t38 = mul_add(-t12, t31, t13 * t34);
-        let t39 = mul_add(-t13, t31, -t12 * t34);
-        let t40 = -t35;
-        let t41 = mul_add(
+        let t33 = mul_add(-t10, t26, t11 * t21);
+        let t34 = mul_add(t10, t23, t11 * t28);
+        let t35 = mul_add(-t10, t28, t11 * t23);
+        let t36 = mul_add(t10, t25, t11 * t30);
+        let t37 = mul_add(-t10, t30, t11 * t25);
+        let t38 = mul_add(-t12, t27, t13 * t32);
+        let t39 = mul_add(-t13, t27, -t12 * t32);
+        let t40 = -t33;
+        let t41 = mul_add(-t12, t29, t13 * t34);
+        let t42 = mul_add(-t13, t29, -t12 * t34);
+        let t43 = -t35;
+        let t44 = mul_add(-t12, t31, t13 * t36);
+        let t45 = mul_add(-t13, t31, -t12 * t36);
+        let t46 = -t37;
+        let t47 = mul_add(
             p.a7,
             t32,
             mul_add(p.d5, t21, mul_add(p.a5, t20, mul_add(p.d3, t1 * t2, p.a4 * t15))),
         );
-        let t42 = mul_add(
-            p.a7,
-            t33,
-            mul_add(p.d5, t23, mul_add(p.a5, t22, mul_add(p.d3, t0 * t2, p.a4 * t18))),
-        );
-        let t43 = mul_add(
+        let t48 = mul_add(
             p.a7,
             t34,
+            mul_add(p.d5, t23, mul_add(p.a5, t22, mul_add(p.d3, t0 * t2, p.a4 * t18))),
+        );
+        let t49 = mul_add(
+            p.a7,
+            t36,
             mul_add(
                 p.d5,
                 t25,
                 mul_add(p.a5, t24, mul_add(p.d3, t3, mul_add(-p.a4, t2 * t5, p.d1))),
             ),
         );
-        let t44 = atan2(t37, t36);
-        let t45 = mul_add(t37, t37, t36 * t36);
-        let t46 = sqrt(t45);
-        let t47 = -t38;
-        let t48 = atan2(t47, t46);
-        let t49 = atan2(t39, t40);
-        out[0] = t41;
-        out[1] = t42;
-        out[2] = t43;
-        out[3] = t49;
-        out[4] = t48;
-        out[5] = t44;
+        out[0] = t47;
+        out[1] = t48;
+        out[2] = t49;
+        let phi = rotation_vector([[t38, t39, t40], [t41, t42, t43], [t44, t45, t46]]);
+        out[3] = phi[0];
+        out[4] = phi[1];
+        out[5] = phi[2];
     }
     fn jacobian_into(&self, q: &SVector<f64, 7>, out: &mut SMatrix<f64, 6, 7>) {
         let p = &self.model.params;
         let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
-        let (t12, t13) = sin_cos(q[6]);
-        let t14 = t3 * t6;
-        let t15 = t3 * t7;
-        let t16 = t2 * t4 * t8;
-        let t17 = t2 * t4 * t9;
-        let t18 = t0 * t4;
-        let t19 = mul_add(t1, t3 * t5, -t18);
-        let t20 = t0 * t5;
-        let t21 = mul_add(-t1, t3 * t4, -t20);
-        let t22 = mul_add(t1, t4, t20 * t3);
-        let t23 = t1 * t5;
-        let t24 = mul_add(-t18, t3, t23);
-        let t25 = t1 * t2 * t6;
-        let t26 = mul_add(t7, t19, t25);
-        let t27 = t1 * t2 * t7;
-        let t28 = mul_add(-t6, t19, t27);
-        let t29 = t0 * t2 * t6;
-        let t30 = mul_add(t7, t22, t29);
-        let t31 = t0 * t2 * t7;
-        let t32 = mul_add(-t6, t22, t31);
-        let t33 = mul_add(-t2, t5 * t7, t14);
-        let t34 = mul_add(t2, t5 * t6, t15);
-        let t35 = t8 * t21;
-        let t36 = mul_add(t9, t26, t35);
-        let t37 = t9 * t21;
-        let t38 = mul_add(-t8, t26, t37);
-        let t39 = t8 * t24;
-        let t40 = mul_add(t9, t30, t39);
-        let t41 = t9 * t24;
-        let t42 = mul_add(-t8, t30, t41);
-        let t43 = mul_add(t9, t33, t16);
-        let t44 = mul_add(-t8, t33, t17);
-        let t45 = mul_add(t10, t28, t11 * t36);
-        let t46 = t11 * t28;
-        let t47 = mul_add(-t10, t36, t46);
-        let t48 = mul_add(t10, t32, t11 * t40);
-        let t49 = t11 * t32;
-        let t50 = mul_add(-t10, t40, t49);
-        let t51 = t10 * t34;
-        let t52 = mul_add(t11, t43, t51);
-        let t53 = t11 * t34;
-        let t54 = mul_add(-t10, t43, t53);
-        let t55 = mul_add(-t12, t38, t13 * t45);
-        let t56 = t13 * t38;
-        let t57 = mul_add(-t12, t45, -t56);
-        let t58 = mul_add(-t12, t42, t13 * t48);
-        let t59 = t13 * t42;
-        let t60 = mul_add(-t12, t48, -t59);
-        let t61 = t12 * t44;
-        let t62 = mul_add(t13, t52, -t61);
-        let t63 = t13 * t44;
-        let t64 = mul_add(-t12, t52, -t63);
-        let t65 = mul_add(
+        let t2 = -t0;
+        let (t3, t4) = sin_cos(q[1]);
+        let (t5, t6) = sin_cos(q[2]);
+        let (t7, t8) = sin_cos(q[3]);
+        let (t9, t10) = sin_cos(q[4]);
+        let (t11, t12) = sin_cos(q[5]);
+        let t13 = t4 * t7;
+        let t14 = t4 * t8;
+        let t15 = t3 * t5 * t9;
+        let t16 = t3 * t5 * t10;
+        let t17 = t1 * t3;
+        let t18 = t0 * t3;
+        let t19 = t0 * t5;
+        let t20 = mul_add(t1, t4 * t6, -t19);
+        let t21 = t0 * t6;
+        let t22 = mul_add(-t1, t4 * t5, -t21);
+        let t23 = mul_add(t1, t5, t21 * t4);
+        let t24 = mul_add(-t19, t4, t1 * t6);
+        let t25 = t17 * t7;
+        let t26 = mul_add(t8, t20, t25);
+        let t27 = t17 * t8;
+        let t28 = mul_add(-t7, t20, t27);
+        let t29 = -t22;
+        let t30 = t18 * t7;
+        let t31 = mul_add(t8, t23, t30);
+        let t32 = t18 * t8;
+        let t33 = mul_add(-t7, t23, t32);
+        let t34 = -t24;
+        let t35 = mul_add(-t3, t6 * t8, t13);
+        let t36 = mul_add(t3, t6 * t7, t14);
+        let t37 = -(t3 * t5);
+        let t38 = mul_add(t9, t22, t10 * t26);
+        let t39 = t10 * t22;
+        let t40 = mul_add(-t9, t26, t39);
+        let t41 = mul_add(t9, t24, t10 * t31);
+        let t42 = t10 * t24;
+        let t43 = mul_add(-t9, t31, t42);
+        let t44 = mul_add(t10, t35, t15);
+        let t45 = mul_add(-t9, t35, t16);
+        let t46 = mul_add(t11, t28, t12 * t38);
+        let t47 = t12 * t28;
+        let t48 = mul_add(-t11, t38, t47);
+        let t49 = -t40;
+        let t50 = t12 * t33;
+        let t51 = mul_add(-t11, t41, t50);
+        let t52 = -t43;
+        let t53 = t12 * t36;
+        let t54 = mul_add(-t11, t44, t53);
+        let t55 = -t45;
+        let t56 = -t48;
+        let t57 = -t51;
+        let t58 = -t54;
+        let t59 = mul_add(
             p.a7,
-            t45,
-            mul_add(p.d5, t28, mul_add(p.a5, t26, mul_add(p.d3, t1 * t2, p.a4 * t19))),
+            t46,
+            mul_add(p.d5, t28, mul_add(p.a5, t26, mul_add(t17, p.d3, p.a4 * t20))),
         );
-        let t66 = t55 * t55;
-        let t67 = mul_add(t58, t58, t66);
-        let t68 = sqrt(t67);
-        let t69 = -t22;
-        let t70 = -t24;
-        let t71 = mul_add(t7, t69, -t29);
-        let t72 = mul_add(-t6, t69, -t31);
-        let t73 = mul_add(t8, t70, t9 * t71);
-        let t74 = mul_add(t10, t72, t11 * t73);
-        let t75 = mul_add(
+        let t60 = -t23;
+        let t61 = -t24;
+        let t62 = mul_add(t8, t60, -t30);
+        let t63 = mul_add(-t7, t60, -t32);
+        let t64 = mul_add(t9, t61, t10 * t62);
+        let t65 = mul_add(t11, t63, t12 * t64);
+        let t66 = mul_add(
             p.a7,
-            t74,
-            mul_add(p.d5, t72, mul_add(p.a5, t71, mul_add(p.a4, t69, -p.d3 * t0 * t2))),
+            t65,
+            mul_add(p.d5, t63, mul_add(p.a5, t62, mul_add(p.a4, t60, -t18 * p.d3))),
         );
-        let t76 = mul_add(t14, t1, -t27 * t5);
-        let t77 = mul_add(t25, t5, t15 * t1);
-        let t78 = mul_add(t16, t1, t9 * t76);
-        let t79 = mul_add(t10, t77, t11 * t78);
-        let t80 = mul_add(
+        let t67 = mul_add(t13, t1, -t27 * t6);
+        let t68 = mul_add(t25, t6, t14 * t1);
+        let t69 = mul_add(t15, t1, t10 * t67);
+        let t70 = mul_add(t11, t68, t12 * t69);
+        let t71 = mul_add(
             p.a7,
-            t79,
+            t70,
             mul_add(
                 p.d5,
-                t77,
-                mul_add(p.a5, t76, mul_add(-t23, p.a4 * t2, p.d3 * t1 * t3)),
+                t68,
+                mul_add(p.a5, t67, mul_add(-t17, p.a4 * t6, p.d3 * t1 * t4)),
             ),
         );
-        let t81 = -t19;
-        let t82 = mul_add(t8, t81, t37 * t7);
-        let t83 = mul_add(-t6, t10 * t21, t11 * t82);
-        let t84 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t85 = mul_add(t21, t84, p.a7 * t83);
-        let t86 = -t26;
-        let t87 = mul_add(t10, t86, t46 * t9);
-        let t88 = mul_add(p.a7, t87, mul_add(p.d5, t86, p.a5 * t28));
-        let t89 = p.a7 * t11 * t38;
-        let t90 = p.a7 * t47;
-        let t91 = mul_add(t14, t0, -t31 * t5);
-        let t92 = mul_add(t29, t5, t15 * t0);
-        let t93 = mul_add(t16, t0, t9 * t91);
-        let t94 = mul_add(t10, t92, t11 * t93);
-        let t95 = mul_add(
+        let t72 = -t20;
+        let t73 = mul_add(t9, t72, t39 * t8);
+        let t74 = mul_add(-t7, t11 * t22, t12 * t73);
+        let t75 = mul_add(-p.d5, t7, mul_add(p.a5, t8, p.a4));
+        let t76 = mul_add(t22, t75, p.a7 * t74);
+        let t77 = -t26;
+        let t78 = mul_add(t11, t77, t47 * t10);
+        let t79 = mul_add(p.a7, t78, mul_add(p.d5, t77, p.a5 * t28));
+        let t80 = p.a7 * t12 * t40;
+        let t81 = p.a7 * t48;
+        let t82 = mul_add(t13, t0, -t32 * t6);
+        let t83 = mul_add(t30, t6, t14 * t0);
+        let t84 = mul_add(t15, t0, t10 * t82);
+        let t85 = mul_add(t11, t83, t12 * t84);
+        let t86 = mul_add(
             p.a7,
-            t94,
+            t85,
             mul_add(
                 p.d5,
-                t92,
-                mul_add(p.a5, t91, mul_add(-t20, p.a4 * t2, p.d3 * t0 * t3)),
+                t83,
+                mul_add(p.a5, t82, mul_add(-t18, p.a4 * t6, p.d3 * t0 * t4)),
             ),
         );
-        let t96 = mul_add(t8, t69, t41 * t7);
-        let t97 = mul_add(-t6, t10 * t24, t11 * t96);
-        let t98 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t99 = mul_add(t24, t98, p.a7 * t97);
-        let t100 = -t30;
-        let t101 = mul_add(t10, t100, t49 * t9);
-        let t102 = mul_add(p.a7, t101, mul_add(p.d5, t100, p.a5 * t32));
-        let t103 = p.a7 * t11 * t42;
-        let t104 = p.a7 * t50;
-        let t105 = t2 * t6;
-        let t106 = t2 * t7;
-        let t107 = mul_add(-t15, t5, -t105);
-        let t108 = mul_add(t14, t5, -t106);
-        let t109 = mul_add(t9, t107, t3 * t4 * t8);
-        let t110 = mul_add(t10, t108, t11 * t109);
-        let t111 = mul_add(
+        let t87 = mul_add(t9, t60, t42 * t8);
+        let t88 = mul_add(-t7, t11 * t24, t12 * t87);
+        let t89 = mul_add(-p.d5, t7, mul_add(p.a5, t8, p.a4));
+        let t90 = mul_add(t24, t89, p.a7 * t88);
+        let t91 = -t31;
+        let t92 = mul_add(t11, t91, t50 * t10);
+        let t93 = mul_add(p.a7, t92, mul_add(p.d5, t91, p.a5 * t33));
+        let t94 = p.a7 * t12 * t43;
+        let t95 = p.a7 * t51;
+        let t96 = t3 * t7;
+        let t97 = t3 * t8;
+        let t98 = mul_add(-t14, t6, -t96);
+        let t99 = mul_add(t13, t6, -t97);
+        let t100 = mul_add(t10, t98, t4 * t5 * t9);
+        let t101 = mul_add(t11, t99, t12 * t100);
+        let t102 = mul_add(
             p.a7,
-            t110,
-            mul_add(p.d5, t108, mul_add(p.a5, t107, mul_add(-p.a4, t3 * t5, -p.d3 * t2))),
+            t101,
+            mul_add(p.d5, t99, mul_add(p.a5, t98, mul_add(-p.a4, t4 * t6, -p.d3 * t3))),
         );
-        let t112 = mul_add(t17, t7, t2 * t5 * t8);
-        let t113 = mul_add(-t105, t4 * t10, t11 * t112);
-        let t114 = mul_add(-t105, p.d5, mul_add(t106, p.a5, p.a4 * t2));
-        let t115 = mul_add(t4, t114, p.a7 * t113);
-        let t116 = -t33;
-        let t117 = mul_add(t10, t116, t53 * t9);
-        let t118 = mul_add(p.a7, t117, mul_add(p.d5, t116, p.a5 * t34));
-        let t119 = p.a7 * t11 * t44;
-        let t120 = p.a7 * t54;
-        let t121 = t54 * t54;
-        let t122 = mul_add(t64, t64, t121);
-        let t123 = mul_add(-t8, t107, t3 * t4 * t9);
-        let t124 = mul_add(-t10, t109, t11 * t108);
-        let t125 = mul_add(-t13, t123, -t12 * t110);
-        let t126 = mul_add(t64, t124, -t54 * t125);
-        let t127 = 1.0 / t122;
-        let t128 = t126 * t127;
-        let t129 = mul_add(-t16, t7, t2 * t5 * t9);
-        let t130 = mul_add(-t10, t112, -t105 * t4 * t11);
-        let t131 = mul_add(-t13, t129, -t12 * t113);
-        let t132 = mul_add(t64, t130, -t54 * t131);
-        let t133 = t132 * t127;
-        let t134 = mul_add(-t51, t9, t11 * t116);
-        let t135 = mul_add(t8, t13 * t34, -t12 * t117);
-        let t136 = mul_add(t64, t134, -t54 * t135);
-        let t137 = t136 * t127;
-        let t138 = -t43;
-        let t139 = mul_add(-t13, t138, -t61 * t11);
-        let t140 = mul_add(-t54, t139, -t10 * t44 * t64);
-        let t141 = t140 * t127;
-        let t142 = -t52;
-        let t143 = mul_add(t64, t142, t121 * t12);
-        let t144 = t143 * t127;
-        let t145 = -t62;
-        let t146 = -(t54 * t145 * t127);
-        let t147 = mul_add(-t8, t71, t9 * t70);
-        let t148 = mul_add(-t12, t147, t13 * t74);
-        let t149 = t148 + t58;
-        let t150 = t55 * t149;
-        let t151 = 2.0 * t150;
-        let t152 = mul_add(t62, t62, t68 * t68);
-        let t153 = 0.5 * t62 * t151 / (t68 * t152);
-        let t154 = mul_add(-t8, t76, t17 * t1);
-        let t155 = mul_add(-t8, t91, t17 * t0);
-        let t156 = mul_add(-t12, t154, t13 * t79);
-        let t157 = mul_add(-t12, t155, t13 * t94);
-        let t158 = mul_add(-t12, t123, t13 * t110);
-        let t159 = mul_add(t58, t157, t55 * t156);
-        let t160 = 2.0 * t159;
-        let t161 = 1.0 / t68;
-        let t162 = mul_add(0.5, t62 * t160 * t161, -t68 * t158);
-        let t163 = 1.0 / t152;
-        let t164 = t162 * t163;
-        let t165 = mul_add(-t35, t7, t9 * t81);
-        let t166 = mul_add(-t39, t7, t9 * t69);
-        let t167 = mul_add(-t12, t165, t13 * t83);
-        let t168 = mul_add(-t12, t166, t13 * t97);
-        let t169 = mul_add(-t12, t129, t13 * t113);
-        let t170 = mul_add(t58, t168, t55 * t167);
-        let t171 = 2.0 * t170;
-        let t172 = mul_add(0.5, t62 * t171 * t161, -t68 * t169);
-        let t173 = t172 * t163;
-        let t174 = mul_add(t8, t12 * t28, t13 * t87);
-        let t175 = mul_add(t8, t12 * t32, t13 * t101);
-        let t176 = mul_add(t8, t12 * t34, t13 * t117);
-        let t177 = mul_add(t58, t175, t55 * t174);
-        let t178 = 2.0 * t177;
-        let t179 = mul_add(0.5, t62 * t178 * t161, -t68 * t176);
-        let t180 = t179 * t163;
-        let t181 = -t36;
-        let t182 = -t40;
-        let t183 = mul_add(-t12, t181, t56 * t11);
-        let t184 = mul_add(-t12, t182, t59 * t11);
-        let t185 = mul_add(-t12, t138, t63 * t11);
-        let t186 = mul_add(t58, t184, t55 * t183);
-        let t187 = 2.0 * t186;
-        let t188 = mul_add(0.5, t62 * t187 * t161, -t68 * t185);
-        let t189 = t188 * t163;
-        let t190 = mul_add(t50, t58, t47 * t55);
-        let t191 = t13 * t190;
-        let t192 = 2.0 * t191;
-        let t193 = mul_add(0.5, t62 * t192 * t161, -t13 * t54 * t68);
-        let t194 = t193 * t163;
-        let t195 = mul_add(t58, t60, t55 * t57);
-        let t196 = 2.0 * t195;
-        let t197 = mul_add(0.5, t62 * t196 * t161, -t64 * t68);
-        let t198 = t197 * t163;
-        let t199 = mul_add(-t58, t148, t66);
-        let t200 = 1.0 / t67;
-        let t201 = t199 * t200;
-        let t202 = mul_add(-t58, t156, t55 * t157);
-        let t203 = t202 * t200;
-        let t204 = mul_add(-t58, t167, t55 * t168);
-        let t205 = t204 * t200;
-        let t206 = mul_add(-t58, t174, t55 * t175);
-        let t207 = t206 * t200;
-        let t208 = mul_add(-t58, t183, t55 * t184);
-        let t209 = t208 * t200;
-        let t210 = mul_add(-t47, t58, t50 * t55);
-        let t211 = t13 * t210;
-        let t212 = t211 * t200;
-        let t213 = mul_add(-t57, t58, t55 * t60);
-        let t214 = t213 * t200;
-        out[(0, 0)] = t75;
-        out[(0, 1)] = t80;
-        out[(0, 2)] = t85;
-        out[(0, 3)] = t88;
-        out[(0, 4)] = t89;
-        out[(0, 5)] = t90;
+        let t103 = mul_add(t16, t8, t3 * t6 * t9);
+        let t104 = mul_add(-t96, t5 * t11, t12 * t103);
+        let t105 = mul_add(-t96, p.d5, mul_add(t97, p.a5, p.a4 * t3));
+        let t106 = mul_add(t5, t105, p.a7 * t104);
+        let t107 = -t35;
+        let t108 = mul_add(t11, t107, t53 * t10);
+        let t109 = mul_add(p.a7, t108, mul_add(p.d5, t107, p.a5 * t36));
+        let t110 = p.a7 * t12 * t45;
+        let t111 = p.a7 * t54;
+        out[(0, 0)] = t66;
+        out[(0, 1)] = t71;
+        out[(0, 2)] = t76;
+        out[(0, 3)] = t79;
+        out[(0, 4)] = t80;
+        out[(0, 5)] = t81;
         out[(0, 6)] = 0.0;
-        out[(1, 0)] = t65;
-        out[(1, 1)] = t95;
-        out[(1, 2)] = t99;
-        out[(1, 3)] = t102;
-        out[(1, 4)] = t103;
-        out[(1, 5)] = t104;
+        out[(1, 0)] = t59;
+        out[(1, 1)] = t86;
+        out[(1, 2)] = t90;
+        out[(1, 3)] = t93;
+        out[(1, 4)] = t94;
+        out[(1, 5)] = t95;
         out[(1, 6)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t111;
-        out[(2, 2)] = t115;
-        out[(2, 3)] = t118;
-        out[(2, 4)] = t119;
-        out[(2, 5)] = t120;
+        out[(2, 1)] = t102;
+        out[(2, 2)] = t106;
+        out[(2, 3)] = t109;
+        out[(2, 4)] = t110;
+        out[(2, 5)] = t111;
         out[(2, 6)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t128;
-        out[(3, 2)] = t133;
-        out[(3, 3)] = t137;
-        out[(3, 4)] = t141;
-        out[(3, 5)] = t144;
-        out[(3, 6)] = t146;
-        out[(4, 0)] = t153;
-        out[(4, 1)] = t164;
-        out[(4, 2)] = t173;
-        out[(4, 3)] = t180;
-        out[(4, 4)] = t189;
-        out[(4, 5)] = t194;
-        out[(4, 6)] = t198;
-        out[(5, 0)] = t201;
-        out[(5, 1)] = t203;
-        out[(5, 2)] = t205;
-        out[(5, 3)] = t207;
-        out[(5, 4)] = t209;
-        out[(5, 5)] = t212;
-        out[(5, 6)] = t214;
+        out[(3, 1)] = t2;
+        out[(3, 2)] = t17;
+        out[(3, 3)] = t29;
+        out[(3, 4)] = t28;
+        out[(3, 5)] = t49;
+        out[(3, 6)] = t56;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = t1;
+        out[(4, 2)] = t18;
+        out[(4, 3)] = t34;
+        out[(4, 4)] = t33;
+        out[(4, 5)] = t52;
+        out[(4, 6)] = t57;
+        out[(5, 0)] = 1.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = t4;
+        out[(5, 3)] = t37;
+        out[(5, 4)] = t36;
+        out[(5, 5)] = t55;
+        out[(5, 6)] = t58;
     }
     fn jacobian_dot_into(
         &self,
@@ -7908,1553 +7815,479 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
         let (t10, t11) = sin_cos(q[5]);
-        let (t12, t13) = sin_cos(q[6]);
-        let t14 = t2 * t5 * t7;
-        let t15 = t3 * t6;
-        let t16 = t2 * t5 * t6;
-        let t17 = t3 * t7;
-        let t18 = t2 * t4 * t8;
-        let t19 = t2 * t4 * t9;
-        let t20 = p.a4 * t2 * t5;
-        let t21 = p.d3 * t3;
-        let t22 = t1 * t3 * t5;
-        let t23 = t0 * t4;
-        let t24 = t22 - t23;
-        let t25 = t1 * t3 * t4;
-        let t26 = t0 * t5;
-        let t27 = -t25 - t26;
-        let t28 = t26 * t3;
-        let t29 = t1 * t4;
-        let t30 = t28 + t29;
-        let t31 = t23 * t3;
-        let t32 = mul_add(t1, t5, -t31);
-        let t33 = t1 * t2 * t6;
-        let t34 = mul_add(t7, t24, t33);
-        let t35 = t1 * t2 * t7;
-        let t36 = mul_add(-t6, t24, t35);
-        let t37 = t0 * t2 * t6;
-        let t38 = mul_add(t7, t30, t37);
-        let t39 = t0 * t2 * t7;
-        let t40 = mul_add(-t6, t30, t39);
-        let t41 = t15 - t14;
-        let t42 = t16 + t17;
-        let t43 = p.d3 * t1 * t2;
-        let t44 = p.d3 * t0 * t2;
-        let t45 = t8 * t27;
-        let t46 = mul_add(t9, t34, t45);
-        let t47 = t9 * t27;
-        let t48 = mul_add(-t8, t34, t47);
-        let t49 = t8 * t32;
-        let t50 = mul_add(t9, t38, t49);
-        let t51 = t9 * t32;
-        let t52 = mul_add(-t8, t38, t51);
-        let t53 = mul_add(t9, t41, t18);
-        let t54 = mul_add(-t8, t41, t19);
-        let t55 = t10 * t36;
-        let t56 = mul_add(t11, t46, t55);
-        let t57 = t11 * t36;
-        let t58 = mul_add(-t10, t46, t57);
-        let t59 = t10 * t40;
-        let t60 = mul_add(t11, t50, t59);
-        let t61 = t11 * t40;
-        let t62 = mul_add(-t10, t50, t61);
-        let t63 = t10 * t42;
-        let t64 = mul_add(t11, t53, t63);
-        let t65 = t11 * t42;
-        let t66 = mul_add(-t10, t53, t65);
-        let t67 = t12 * t48;
-        let t68 = mul_add(t13, t56, -t67);
-        let t69 = t13 * t48;
-        let t70 = mul_add(-t12, t56, -t69);
-        let t71 = t12 * t52;
-        let t72 = mul_add(t13, t60, -t71);
-        let t73 = t13 * t52;
-        let t74 = mul_add(-t12, t60, -t73);
-        let t75 = t12 * t54;
-        let t76 = mul_add(t13, t64, -t75);
-        let t77 = t13 * t54;
-        let t78 = mul_add(-t12, t64, -t77);
-        let t79 = t68 * t68;
-        let t80 = mul_add(t72, t72, t79);
-        let t81 = sqrt(t80);
-        let t82 = -t30;
-        let t83 = -t32;
-        let t84 = t7 * t82;
-        let t85 = t84 - t37;
-        let t86 = t6 * t82;
-        let t87 = -t39 - t86;
-        let t88 = p.a4 * t82;
-        let t89 = t8 * t83;
-        let t90 = mul_add(t9, t85, t89);
-        let t91 = mul_add(t10, t87, t11 * t90);
-        let t92 = mul_add(p.a7, t91, mul_add(p.d5, t87, mul_add(p.a5, t85, t88 - t44)));
-        let t93 = mul_add(t15, t1, -t35 * t5);
-        let t94 = mul_add(t33, t5, t17 * t1);
-        let t95 = t18 * t1;
-        let t96 = mul_add(t9, t93, t95);
-        let t97 = mul_add(t10, t94, t11 * t96);
-        let t98 = t21 - t20;
-        let t99 = mul_add(t1, t98, mul_add(p.a7, t97, mul_add(p.d5, t94, p.a5 * t93)));
-        let t100 = -t24;
-        let t101 = mul_add(t8, t100, t47 * t7);
-        let t102 = mul_add(-t6, t10 * t27, t11 * t101);
-        let t103 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t104 = mul_add(t27, t103, p.a7 * t102);
-        let t105 = -t34;
-        let t106 = mul_add(t10, t105, t57 * t9);
-        let t107 = mul_add(p.a7, t106, mul_add(p.d5, t105, p.a5 * t36));
-        let t108 = mul_add(t15, t0, -t39 * t5);
-        let t109 = mul_add(t37, t5, t17 * t0);
-        let t110 = t18 * t0;
-        let t111 = mul_add(t9, t108, t110);
-        let t112 = mul_add(t10, t109, t11 * t111);
-        let t113 = mul_add(t8, t82, t51 * t7);
-        let t114 = mul_add(-t6, t10 * t32, t11 * t113);
-        let t115 = -t38;
-        let t116 = mul_add(t10, t115, t61 * t9);
-        let t117 = t2 * t6;
-        let t118 = t2 * t7;
-        let t119 = t3 * t4 * t8;
-        let t120 = mul_add(-t17, t5, -t117);
-        let t121 = mul_add(t15, t5, -t118);
-        let t122 = mul_add(t9, t120, t119);
-        let t123 = t10 * t121;
-        let t124 = mul_add(t11, t122, t123);
-        let t125 = t2 * t5 * t8;
-        let t126 = mul_add(t19, t7, t125);
-        let t127 = t117 * t4 * t10;
-        let t128 = mul_add(t11, t126, -t127);
-        let t129 = -t41;
-        let t130 = mul_add(t10, t129, t65 * t9);
-        let t131 = t66 * t66;
-        let t132 = mul_add(t78, t78, t131);
-        let t133 = t3 * t4 * t9;
-        let t134 = mul_add(-t8, t120, t133);
-        let t135 = t11 * t121;
-        let t136 = mul_add(-t10, t122, t135);
-        let t137 = t13 * t134;
-        let t138 = mul_add(-t12, t124, -t137);
-        let t139 = mul_add(t78, t136, -t66 * t138);
-        let t140 = t2 * t5 * t9;
-        let t141 = mul_add(-t18, t7, t140);
-        let t142 = t117 * t4 * t11;
-        let t143 = mul_add(-t10, t126, -t142);
-        let t144 = t13 * t141;
-        let t145 = mul_add(-t12, t128, -t144);
-        let t146 = mul_add(t78, t143, -t66 * t145);
-        let t147 = mul_add(-t63, t9, t11 * t129);
-        let t148 = t8 * t13 * t42;
-        let t149 = mul_add(-t12, t130, t148);
-        let t150 = mul_add(t78, t147, -t66 * t149);
-        let t151 = -t53;
-        let t152 = t13 * t151;
-        let t153 = mul_add(-t75, t11, -t152);
-        let t154 = mul_add(-t66, t153, -t10 * t54 * t78);
-        let t155 = -t64;
-        let t156 = mul_add(t78, t155, t131 * t12);
-        let t157 = -t76;
-        let t158 = t9 * t83;
-        let t159 = mul_add(-t8, t85, t158);
-        let t160 = mul_add(-t12, t159, t13 * t91);
-        let t161 = t68 * t160;
-        let t162 = mul_add(t68, t72, t161);
-        let t163 = 2.0 * t162;
-        let t164 = mul_add(t76, t76, t81 * t81);
-        let t165 = t19 * t1;
-        let t166 = mul_add(-t8, t93, t165);
-        let t167 = t19 * t0;
-        let t168 = mul_add(-t8, t108, t167);
-        let t169 = mul_add(-t12, t166, t13 * t97);
-        let t170 = mul_add(-t12, t168, t13 * t112);
-        let t171 = t12 * t134;
-        let t172 = mul_add(t13, t124, -t171);
-        let t173 = t68 * t169;
-        let t174 = mul_add(t72, t170, t173);
-        let t175 = 2.0 * t174;
-        let t176 = 1.0 / t81;
-        let t177 = mul_add(0.5, t76 * t175 * t176, -t81 * t172);
-        let t178 = mul_add(-t45, t7, t9 * t100);
-        let t179 = mul_add(-t49, t7, t9 * t82);
-        let t180 = mul_add(-t12, t178, t13 * t102);
-        let t181 = mul_add(-t12, t179, t13 * t114);
-        let t182 = t12 * t141;
-        let t183 = mul_add(t13, t128, -t182);
-        let t184 = t68 * t180;
-        let t185 = mul_add(t72, t181, t184);
-        let t186 = 2.0 * t185;
-        let t187 = mul_add(0.5, t76 * t186 * t176, -t81 * t183);
-        let t188 = mul_add(t8, t12 * t36, t13 * t106);
-        let t189 = mul_add(t8, t12 * t40, t13 * t116);
-        let t190 = t8 * t12 * t42;
-        let t191 = mul_add(t13, t130, t190);
-        let t192 = t68 * t188;
-        let t193 = mul_add(t72, t189, t192);
-        let t194 = 2.0 * t193;
-        let t195 = mul_add(0.5, t76 * t194 * t176, -t81 * t191);
-        let t196 = -t46;
-        let t197 = -t50;
-        let t198 = mul_add(-t12, t196, t69 * t11);
-        let t199 = mul_add(-t12, t197, t73 * t11);
-        let t200 = t12 * t151;
-        let t201 = mul_add(t77, t11, -t200);
-        let t202 = t68 * t198;
-        let t203 = mul_add(t72, t199, t202);
-        let t204 = 2.0 * t203;
-        let t205 = mul_add(0.5, t76 * t204 * t176, -t81 * t201);
-        let t206 = t13 * t58 * t68;
-        let t207 = mul_add(t13, t62 * t72, t206);
-        let t208 = 2.0 * t207;
-        let t209 = mul_add(0.5, t76 * t208 * t176, -t13 * t66 * t81);
-        let t210 = t68 * t70;
-        let t211 = mul_add(t72, t74, t210);
-        let t212 = 2.0 * t211;
-        let t213 = mul_add(0.5, t76 * t212 * t176, -t78 * t81);
-        let t214 = t72 * t160;
-        let t215 = t79 - t214;
-        let t216 = t68 * t170;
-        let t217 = t72 * t169;
-        let t218 = t216 - t217;
-        let t219 = t68 * t181;
-        let t220 = t72 * t180;
-        let t221 = t219 - t220;
-        let t222 = t68 * t189;
-        let t223 = t72 * t188;
-        let t224 = t222 - t223;
-        let t225 = t68 * t199;
-        let t226 = t72 * t198;
-        let t227 = t225 - t226;
-        let t228 = t13 * t62 * t68;
-        let t229 = t13 * t58 * t72;
-        let t230 = t228 - t229;
-        let t231 = t68 * t74;
-        let t232 = t70 * t72;
-        let t233 = t231 - t232;
-        let t234 = -t27;
-        let t235 = t7 * t100;
-        let t236 = t235 - t33;
-        let t237 = t6 * t100;
-        let t238 = -t35 - t237;
-        let t239 = p.a4 * t100;
-        let t240 = t8 * t234;
-        let t241 = mul_add(t9, t236, t240);
-        let t242 = mul_add(t10, t238, t11 * t241);
-        let t243 = mul_add(
+        let t12 = t2 * t5 * t7;
+        let t13 = t3 * t6;
+        let t14 = t2 * t5 * t6;
+        let t15 = t3 * t7;
+        let t16 = t2 * t4 * t8;
+        let t17 = t2 * t4 * t9;
+        let t18 = p.a4 * t2 * t5;
+        let t19 = p.d3 * t3;
+        let t20 = -(qd[1] * t2);
+        let t21 = t1 * t3 * t5;
+        let t22 = t0 * t4;
+        let t23 = t21 - t22;
+        let t24 = t1 * t3 * t4;
+        let t25 = t0 * t5;
+        let t26 = -t24 - t25;
+        let t27 = t25 * t3;
+        let t28 = t1 * t4;
+        let t29 = t27 + t28;
+        let t30 = t22 * t3;
+        let t31 = mul_add(t1, t5, -t30);
+        let t32 = t1 * t2 * t6;
+        let t33 = mul_add(t7, t23, t32);
+        let t34 = t1 * t2 * t7;
+        let t35 = mul_add(-t6, t23, t34);
+        let t36 = t0 * t2 * t6;
+        let t37 = mul_add(t7, t29, t36);
+        let t38 = t0 * t2 * t7;
+        let t39 = mul_add(-t6, t29, t38);
+        let t40 = t13 - t12;
+        let t41 = t14 + t15;
+        let t42 = p.d3 * t1 * t2;
+        let t43 = p.d3 * t0 * t2;
+        let t44 = t8 * t26;
+        let t45 = mul_add(t9, t33, t44);
+        let t46 = t9 * t26;
+        let t47 = mul_add(-t8, t33, t46);
+        let t48 = t8 * t31;
+        let t49 = mul_add(t9, t37, t48);
+        let t50 = t9 * t31;
+        let t51 = mul_add(-t8, t37, t50);
+        let t52 = mul_add(t9, t40, t16);
+        let t53 = mul_add(-t8, t40, t17);
+        let t54 = t10 * t35;
+        let t55 = t11 * t35;
+        let t56 = mul_add(-t10, t45, t55);
+        let t57 = t10 * t39;
+        let t58 = t10 * t41;
+        let t59 = -t29;
+        let t60 = -t31;
+        let t61 = t7 * t59;
+        let t62 = t61 - t36;
+        let t63 = t6 * t59;
+        let t64 = -t38 - t63;
+        let t65 = p.a4 * t59;
+        let t66 = t8 * t60;
+        let t67 = mul_add(t9, t62, t66);
+        let t68 = mul_add(t10, t64, t11 * t67);
+        let t69 = mul_add(p.a7, t68, mul_add(p.d5, t64, mul_add(p.a5, t62, t65 - t43)));
+        let t70 = mul_add(t13, t1, -t34 * t5);
+        let t71 = mul_add(t32, t5, t15 * t1);
+        let t72 = mul_add(t16, t1, t9 * t70);
+        let t73 = mul_add(t10, t71, t11 * t72);
+        let t74 = t19 - t18;
+        let t75 = mul_add(t1, t74, mul_add(p.a7, t73, mul_add(p.d5, t71, p.a5 * t70)));
+        let t76 = -t23;
+        let t77 = mul_add(t8, t76, t46 * t7);
+        let t78 = mul_add(-t6, t10 * t26, t11 * t77);
+        let t79 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
+        let t80 = mul_add(t26, t79, p.a7 * t78);
+        let t81 = -t33;
+        let t82 = mul_add(t10, t81, t55 * t9);
+        let t83 = mul_add(p.a7, t82, mul_add(p.d5, t81, p.a5 * t35));
+        let t84 = mul_add(t13, t0, -t38 * t5);
+        let t85 = mul_add(t36, t5, t15 * t0);
+        let t86 = t16 * t0;
+        let t87 = mul_add(t9, t84, t86);
+        let t88 = mul_add(t8, t59, t50 * t7);
+        let t89 = -t37;
+        let t90 = t2 * t6;
+        let t91 = t2 * t7;
+        let t92 = mul_add(-t15, t5, -t90);
+        let t93 = mul_add(t13, t5, -t91);
+        let t94 = mul_add(t9, t92, t3 * t4 * t8);
+        let t95 = t2 * t5 * t8;
+        let t96 = t17 * t7;
+        let t97 = t95 + t96;
+        let t98 = -t40;
+        let t99 = -t26;
+        let t100 = t7 * t76;
+        let t101 = t100 - t32;
+        let t102 = t6 * t76;
+        let t103 = -t34 - t102;
+        let t104 = p.a4 * t76;
+        let t105 = t8 * t99;
+        let t106 = mul_add(t9, t101, t105);
+        let t107 = mul_add(t10, t103, t11 * t106);
+        let t108 = mul_add(
             p.a7,
-            t242,
-            mul_add(p.d5, t238, mul_add(p.a5, t236, t239 - t43)),
+            t107,
+            mul_add(p.d5, t103, mul_add(p.a5, t101, t104 - t42)),
         );
-        let t244 = -t108;
-        let t245 = -t109;
-        let t246 = mul_add(t9, t244, -t110);
-        let t247 = mul_add(t10, t245, t11 * t246);
-        let t248 = t20 - t21;
-        let t249 = mul_add(
+        let t109 = -t84;
+        let t110 = -t85;
+        let t111 = mul_add(t9, t109, -t86);
+        let t112 = mul_add(t10, t110, t11 * t111);
+        let t113 = t18 - t19;
+        let t114 = mul_add(
             t0,
-            t248,
-            mul_add(p.a7, t247, mul_add(p.d5, t245, p.a5 * t244)),
+            t113,
+            mul_add(p.a7, t112, mul_add(p.d5, t110, p.a5 * t109)),
         );
-        let t250 = mul_add(t8, t30, t158 * t7);
-        let t251 = mul_add(-t6, t10 * t83, t11 * t250);
-        let t252 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t253 = mul_add(t83, t252, p.a7 * t251);
-        let t254 = -t85;
-        let t255 = mul_add(t10, t254, t9 * t11 * t87);
-        let t256 = mul_add(p.a7, t255, mul_add(p.d5, t254, p.a5 * t87));
-        let t257 = mul_add(t11, t87, -t10 * t90);
-        let t258 = mul_add(qd[5], t257, qd[4] * t11 * t159);
-        let t259 = mul_add(
+        let t115 = mul_add(t8, t29, t7 * t9 * t60);
+        let t116 = mul_add(-t6, t10 * t60, t11 * t115);
+        let t117 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
+        let t118 = mul_add(t60, t117, p.a7 * t116);
+        let t119 = -t62;
+        let t120 = mul_add(t10, t119, t9 * t11 * t64);
+        let t121 = mul_add(p.a7, t120, mul_add(p.d5, t119, p.a5 * t64));
+        let t122 = mul_add(t9, t60, -t8 * t62);
+        let t123 = mul_add(t11, t64, -t10 * t67);
+        let t124 = mul_add(qd[5], t123, qd[4] * t11 * t122);
+        let t125 = mul_add(
             p.a7,
-            t258,
+            t124,
             mul_add(
                 qd[3],
-                t256,
-                mul_add(qd[2], t253, mul_add(qd[1], t249, qd[0] * t243)),
+                t121,
+                mul_add(qd[2], t118, mul_add(qd[1], t114, qd[0] * t108)),
             ),
         );
-        let t260 = mul_add(-t22, t7, -t33);
-        let t261 = mul_add(t22, t6, -t35);
-        let t262 = mul_add(t25, t8, t9 * t260);
-        let t263 = mul_add(t10, t261, t11 * t262);
-        let t264 = mul_add(
+        let t126 = mul_add(-t21, t7, -t32);
+        let t127 = mul_add(t21, t6, -t34);
+        let t128 = mul_add(t24, t8, t9 * t126);
+        let t129 = mul_add(t10, t127, t11 * t128);
+        let t130 = mul_add(
             p.a7,
-            t263,
-            mul_add(p.d5, t261, mul_add(p.a5, t260, mul_add(-t22, p.a4, -t43))),
+            t129,
+            mul_add(p.d5, t127, mul_add(p.a5, t126, mul_add(-t21, p.a4, -t42))),
         );
-        let t265 = mul_add(t125, t1, t165 * t7);
-        let t266 = mul_add(-t127, t1, t11 * t265);
-        let t267 = mul_add(-t33, p.d5, t35 * p.a5);
-        let t268 = mul_add(t4, t267, mul_add(p.a7, t266, t29 * p.a4 * t2));
-        let t269 = -t93;
-        let t270 = mul_add(t10, t269, t9 * t11 * t94);
-        let t271 = mul_add(p.a7, t270, mul_add(p.d5, t269, p.a5 * t94));
-        let t272 = mul_add(t11, t94, -t10 * t96);
-        let t273 = mul_add(qd[5], t272, qd[4] * t11 * t166);
-        let t274 = mul_add(
+        let t131 = t96 + t95;
+        let t132 = t1 * t131;
+        let t133 = mul_add(-t32, t4 * t10, t11 * t132);
+        let t134 = mul_add(-t32, p.d5, t34 * p.a5);
+        let t135 = mul_add(t4, t134, mul_add(p.a7, t133, t28 * p.a4 * t2));
+        let t136 = -t70;
+        let t137 = mul_add(t10, t136, t9 * t11 * t71);
+        let t138 = mul_add(p.a7, t137, mul_add(p.d5, t136, p.a5 * t71));
+        let t139 = mul_add(t17, t1, -t8 * t70);
+        let t140 = mul_add(t11, t71, -t10 * t72);
+        let t141 = mul_add(qd[5], t140, qd[4] * t11 * t139);
+        let t142 = mul_add(
             p.a7,
-            t273,
+            t141,
             mul_add(
                 qd[3],
-                t271,
-                mul_add(qd[2], t268, mul_add(qd[1], t264, qd[0] * t249)),
+                t138,
+                mul_add(qd[2], t135, mul_add(qd[1], t130, qd[0] * t114)),
             ),
         );
-        let t275 = mul_add(t235, t9, t240);
-        let t276 = mul_add(-t237, t10, t11 * t275);
-        let t277 = mul_add(p.a7, t276, mul_add(-t237, p.d5, mul_add(t235, p.a5, t239)));
-        let t278 = mul_add(-t7, t10 * t27, -t47 * t6 * t11);
-        let t279 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t280 = mul_add(t27, t279, p.a7 * t278);
-        let t281 = mul_add(-t6, t11 * t27, -t10 * t101);
-        let t282 = mul_add(qd[5], t281, qd[4] * t11 * t178);
-        let t283 = mul_add(
+        let t143 = mul_add(t100, t9, t105);
+        let t144 = mul_add(-t102, t10, t11 * t143);
+        let t145 = mul_add(p.a7, t144, mul_add(-t102, p.d5, mul_add(t100, p.a5, t104)));
+        let t146 = mul_add(-t7, t10 * t26, -t46 * t6 * t11);
+        let t147 = mul_add(-p.d5, t7, -p.a5 * t6);
+        let t148 = mul_add(t26, t147, p.a7 * t146);
+        let t149 = mul_add(t9, t76, -t44 * t7);
+        let t150 = mul_add(-t6, t11 * t26, -t10 * t77);
+        let t151 = mul_add(qd[5], t150, qd[4] * t11 * t149);
+        let t152 = mul_add(
             p.a7,
-            t282,
+            t151,
             mul_add(
                 qd[3],
-                t280,
-                mul_add(qd[2], t277, mul_add(qd[1], t268, qd[0] * t253)),
+                t148,
+                mul_add(qd[2], t145, mul_add(qd[1], t135, qd[0] * t118)),
             ),
         );
-        let t284 = -t36;
-        let t285 = mul_add(t10, t284, t9 * t11 * t105);
-        let t286 = mul_add(p.a7, t285, mul_add(p.d5, t284, p.a5 * t105));
-        let t287 = mul_add(t11, t105, -t55 * t9);
-        let t288 = mul_add(-t57, qd[4] * t8, qd[5] * t287);
-        let t289 = mul_add(
+        let t153 = -t35;
+        let t154 = mul_add(t10, t153, t9 * t11 * t81);
+        let t155 = mul_add(p.a7, t154, mul_add(p.d5, t153, p.a5 * t81));
+        let t156 = mul_add(t11, t81, -t54 * t9);
+        let t157 = mul_add(-t55, qd[4] * t8, qd[5] * t156);
+        let t158 = mul_add(
             p.a7,
-            t288,
+            t157,
             mul_add(
                 qd[3],
-                t286,
-                mul_add(qd[2], t280, mul_add(qd[1], t271, qd[0] * t256)),
-            ),
-        );
-        let t290 = mul_add(
-            qd[4],
-            t196,
-            mul_add(qd[2], t178, mul_add(qd[1], t166, qd[0] * t159)),
-        );
-        let t291 = mul_add(t11, t290, mul_add(-qd[5], t10 * t48, -t57 * qd[3] * t8));
-        let t292 = p.a7 * t291;
-        let t293 = -t56;
-        let t294 = mul_add(
-            -qd[4],
-            t10 * t48,
-            mul_add(
-                qd[5],
-                t293,
-                mul_add(
-                    qd[3],
-                    t287,
-                    mul_add(qd[2], t281, mul_add(qd[1], t272, qd[0] * t257)),
-                ),
-            ),
-        );
-        let t295 = p.a7 * t294;
-        let t296 = mul_add(qd[5], t58, qd[4] * t11 * t48);
-        let t297 = mul_add(
-            p.a7,
-            t296,
-            mul_add(qd[3], t107, mul_add(qd[2], t104, mul_add(qd[1], t99, qd[0] * t92))),
-        );
-        let t298 = mul_add(-t28, t7, -t37);
-        let t299 = mul_add(t28, t6, -t39);
-        let t300 = mul_add(t31, t8, t9 * t298);
-        let t301 = mul_add(t10, t299, t11 * t300);
-        let t302 = mul_add(
-            p.a7,
-            t301,
-            mul_add(p.d5, t299, mul_add(p.a5, t298, mul_add(-t28, p.a4, -t44))),
-        );
-        let t303 = mul_add(t125, t0, t167 * t7);
-        let t304 = mul_add(-t127, t0, t11 * t303);
-        let t305 = mul_add(-t37, p.d5, t39 * p.a5);
-        let t306 = mul_add(t4, t305, mul_add(p.a7, t304, t23 * p.a4 * t2));
-        let t307 = mul_add(t10, t244, t9 * t11 * t109);
-        let t308 = mul_add(p.a7, t307, mul_add(p.d5, t244, p.a5 * t109));
-        let t309 = mul_add(t11, t109, -t10 * t111);
-        let t310 = mul_add(qd[5], t309, qd[4] * t11 * t168);
-        let t311 = mul_add(
-            p.a7,
-            t310,
-            mul_add(qd[3], t308, mul_add(qd[2], t306, mul_add(qd[1], t302, qd[0] * t99))),
-        );
-        let t312 = mul_add(t84, t9, t89);
-        let t313 = mul_add(-t86, t10, t11 * t312);
-        let t314 = mul_add(p.a7, t313, mul_add(-t86, p.d5, mul_add(t84, p.a5, t88)));
-        let t315 = mul_add(-t7, t10 * t32, -t51 * t6 * t11);
-        let t316 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t317 = mul_add(t32, t316, p.a7 * t315);
-        let t318 = mul_add(-t6, t11 * t32, -t10 * t113);
-        let t319 = mul_add(qd[5], t318, qd[4] * t11 * t179);
-        let t320 = mul_add(
-            p.a7,
-            t319,
-            mul_add(
-                qd[3],
-                t317,
-                mul_add(qd[2], t314, mul_add(qd[1], t306, qd[0] * t104)),
-            ),
-        );
-        let t321 = -t40;
-        let t322 = mul_add(t10, t321, t9 * t11 * t115);
-        let t323 = mul_add(p.a7, t322, mul_add(p.d5, t321, p.a5 * t115));
-        let t324 = mul_add(t11, t115, -t59 * t9);
-        let t325 = mul_add(-t61, qd[4] * t8, qd[5] * t324);
-        let t326 = mul_add(
-            p.a7,
-            t325,
-            mul_add(
-                qd[3],
-                t323,
-                mul_add(qd[2], t317, mul_add(qd[1], t308, qd[0] * t107)),
-            ),
-        );
-        let t327 = mul_add(
-            qd[4],
-            t197,
-            mul_add(qd[2], t179, mul_add(qd[1], t168, qd[0] * t48)),
-        );
-        let t328 = mul_add(t11, t327, mul_add(-qd[5], t10 * t52, -t61 * qd[3] * t8));
-        let t329 = p.a7 * t328;
-        let t330 = -t60;
-        let t331 = mul_add(
-            -qd[4],
-            t10 * t52,
-            mul_add(
-                qd[5],
-                t330,
-                mul_add(
-                    qd[3],
-                    t324,
-                    mul_add(qd[2], t318, mul_add(qd[1], t309, qd[0] * t58)),
-                ),
-            ),
-        );
-        let t332 = p.a7 * t331;
-        let t333 = -t42;
-        let t334 = t9 * t129;
-        let t335 = t334 - t18;
-        let t336 = t10 * t333;
-        let t337 = mul_add(t11, t335, t336);
-        let t338 = mul_add(p.d5, t333, p.a5 * t129);
-        let t339 = mul_add(p.a7, t337, t20 - t21 + t338);
-        let t340 = mul_add(t133, t7, t3 * t5 * t8);
-        let t341 = mul_add(-t15, t4 * t10, t11 * t340);
-        let t342 = mul_add(-t15, p.d5, mul_add(t17, p.a5, p.a4 * t3));
-        let t343 = mul_add(t4, t342, p.a7 * t341);
-        let t344 = -t120;
-        let t345 = mul_add(t10, t344, t135 * t9);
-        let t346 = mul_add(p.a7, t345, mul_add(p.d5, t344, p.a5 * t121));
-        let t347 = mul_add(qd[5], t136, qd[4] * t11 * t134);
-        let t348 = mul_add(
-            p.a7,
-            t347,
-            mul_add(qd[3], t346, mul_add(qd[2], t343, qd[1] * t339)),
-        );
-        let t349 = mul_add(t14, t9, -t18);
-        let t350 = mul_add(-t16, t10, t11 * t349);
-        let t351 = mul_add(p.a7, t350, mul_add(-t16, p.d5, mul_add(t14, p.a5, t20)));
-        let t352 = mul_add(-t118, t4 * t10, -t142 * t9);
-        let t353 = mul_add(-t118, p.d5, -t117 * p.a5);
-        let t354 = mul_add(t4, t353, p.a7 * t352);
-        let t355 = mul_add(qd[5], t143, qd[4] * t11 * t141);
-        let t356 = mul_add(
-            p.a7,
-            t355,
-            mul_add(qd[3], t354, mul_add(qd[2], t351, qd[1] * t343)),
-        );
-        let t357 = mul_add(t334, t11, t336);
-        let t358 = mul_add(p.a7, t357, t338);
-        let t359 = mul_add(-t65, qd[4] * t8, qd[5] * t147);
-        let t360 = mul_add(
-            p.a7,
-            t359,
-            mul_add(qd[3], t358, mul_add(qd[2], t354, qd[1] * t346)),
-        );
-        let t361 = mul_add(qd[4], t151, mul_add(qd[2], t141, qd[1] * t134));
-        let t362 = mul_add(t11, t361, mul_add(-qd[5], t10 * t54, -t65 * qd[3] * t8));
-        let t363 = p.a7 * t362;
-        let t364 = mul_add(
-            -qd[4],
-            t10 * t54,
-            mul_add(
-                qd[5],
                 t155,
-                mul_add(qd[3], t147, mul_add(qd[2], t143, qd[1] * t136)),
+                mul_add(qd[2], t148, mul_add(qd[1], t138, qd[0] * t121)),
             ),
         );
-        let t365 = p.a7 * t364;
-        let t366 = t66 * t136;
-        let t367 = mul_add(t78, t138, t366);
-        let t368 = 2.0 * t367;
-        let t369 = t8 * t129;
-        let t370 = -t19 - t369;
-        let t371 = t11 * t333;
-        let t372 = mul_add(-t10, t335, t371);
-        let t373 = mul_add(-t13, t370, -t12 * t337);
-        let t374 = mul_add(t78, t372, -t66 * t373);
-        let t375 = 1.0 / t132;
-        let t376 = 1.0 / (t132 * t132);
-        let t377 = mul_add(-t139, t368 * t376, t374 * t375);
-        let t378 = t66 * t143;
-        let t379 = mul_add(t78, t145, t378);
-        let t380 = 2.0 * t379;
-        let t381 = mul_add(-t119, t7, t3 * t5 * t9);
-        let t382 = mul_add(-t10, t340, -t15 * t4 * t11);
-        let t383 = mul_add(-t13, t381, -t12 * t341);
-        let t384 = mul_add(t136, t145, -t138 * t143);
-        let t385 = mul_add(t78, t382, -t66 * t383);
-        let t386 = t384 + t385;
-        let t387 = mul_add(-t139, t380 * t376, t386 * t375);
-        let t388 = t66 * t147;
-        let t389 = mul_add(t78, t149, t388);
-        let t390 = 2.0 * t389;
-        let t391 = mul_add(-t123, t9, t11 * t344);
-        let t392 = mul_add(t8, t13 * t121, -t12 * t345);
-        let t393 = mul_add(t136, t149, -t138 * t147);
-        let t394 = mul_add(t78, t391, -t66 * t392);
-        let t395 = t393 + t394;
-        let t396 = mul_add(-t139, t390 * t376, t395 * t375);
-        let t397 = t10 * t54 * t66;
-        let t398 = mul_add(t78, t153, -t397);
-        let t399 = 2.0 * t398;
-        let t400 = -t122;
-        let t401 = mul_add(-t13, t400, -t171 * t11);
-        let t402 = mul_add(t136, t153, t10 * t54 * t138);
-        let t403 = mul_add(-t10, t78 * t134, -t66 * t401);
-        let t404 = t402 + t403;
-        let t405 = mul_add(-t139, t399 * t376, t404 * t375);
-        let t406 = t66 * t155;
-        let t407 = mul_add(-t12, t66 * t78, t406);
-        let t408 = 2.0 * t407;
-        let t409 = -t124;
-        let t410 = t138 * t155;
-        let t411 = t78 * t409;
-        let t412 = t411 - t410;
-        let t413 = mul_add(-t139, t408 * t376, t412 * t375);
-        let t414 = -t172;
-        let t415 = t66 * t414;
-        let t416 = t136 * t157;
-        let t417 = t416 - t415;
-        let t418 = mul_add(-2.0, t78 * t139 * t157 * t376, t417 * t375);
-        let t419 = mul_add(
-            qd[6],
-            t418,
+        let t159 = -t45;
+        let t160 = mul_add(
+            qd[4],
+            t159,
+            mul_add(qd[2], t149, mul_add(qd[1], t139, qd[0] * t122)),
+        );
+        let t161 = mul_add(t11, t160, mul_add(-qd[5], t10 * t47, -t55 * qd[3] * t8));
+        let t162 = p.a7 * t161;
+        let t163 = mul_add(-t11, t45, -t54);
+        let t164 = mul_add(
+            -qd[4],
+            t10 * t47,
             mul_add(
                 qd[5],
-                t413,
+                t163,
                 mul_add(
-                    qd[4],
-                    t405,
-                    mul_add(qd[3], t396, mul_add(qd[2], t387, qd[1] * t377)),
+                    qd[3],
+                    t156,
+                    mul_add(qd[2], t150, mul_add(qd[1], t140, qd[0] * t123)),
                 ),
             ),
         );
-        let t420 = t385 - t384;
-        let t421 = mul_add(-t146, t368 * t376, t420 * t375);
-        let t422 = mul_add(-t14, t8, -t19);
-        let t423 = mul_add(-t10, t349, -t16 * t11);
-        let t424 = mul_add(-t13, t422, -t12 * t350);
-        let t425 = mul_add(t78, t423, -t66 * t424);
-        let t426 = mul_add(-t146, t380 * t376, t425 * t375);
-        let t427 = mul_add(t127, t9, -t118 * t4 * t11);
-        let t428 = mul_add(-t18, t6 * t13, -t12 * t352);
-        let t429 = mul_add(t143, t149, -t145 * t147);
-        let t430 = mul_add(t78, t427, -t66 * t428);
-        let t431 = t429 + t430;
-        let t432 = mul_add(-t146, t390 * t376, t431 * t375);
-        let t433 = -t126;
-        let t434 = mul_add(-t13, t433, -t182 * t11);
-        let t435 = mul_add(t143, t153, t10 * t54 * t145);
-        let t436 = mul_add(-t10, t78 * t141, -t66 * t434);
-        let t437 = t435 + t436;
-        let t438 = mul_add(-t146, t399 * t376, t437 * t375);
-        let t439 = -t128;
-        let t440 = t145 * t155;
-        let t441 = t78 * t439;
-        let t442 = t441 - t440;
-        let t443 = mul_add(-t146, t408 * t376, t442 * t375);
-        let t444 = -t183;
-        let t445 = t66 * t444;
-        let t446 = t143 * t157;
-        let t447 = t446 - t445;
-        let t448 = mul_add(-2.0, t78 * t146 * t157 * t376, t447 * t375);
-        let t449 = mul_add(
-            qd[6],
-            t448,
+        let t165 = p.a7 * t164;
+        let t166 = mul_add(qd[5], t56, qd[4] * t11 * t47);
+        let t167 = mul_add(
+            p.a7,
+            t166,
+            mul_add(qd[3], t83, mul_add(qd[2], t80, mul_add(qd[1], t75, qd[0] * t69))),
+        );
+        let t168 = mul_add(-t27, t7, -t36);
+        let t169 = mul_add(t27, t6, -t38);
+        let t170 = mul_add(t30, t8, t9 * t168);
+        let t171 = mul_add(t10, t169, t11 * t170);
+        let t172 = mul_add(
+            p.a7,
+            t171,
+            mul_add(p.d5, t169, mul_add(p.a5, t168, mul_add(-t27, p.a4, -t43))),
+        );
+        let t173 = t96 + t95;
+        let t174 = t0 * t173;
+        let t175 = mul_add(-t36, t4 * t10, t11 * t174);
+        let t176 = mul_add(-t36, p.d5, t38 * p.a5);
+        let t177 = mul_add(t4, t176, mul_add(p.a7, t175, t22 * p.a4 * t2));
+        let t178 = mul_add(t10, t109, t9 * t11 * t85);
+        let t179 = mul_add(p.a7, t178, mul_add(p.d5, t109, p.a5 * t85));
+        let t180 = mul_add(t17, t0, -t8 * t84);
+        let t181 = mul_add(t11, t85, -t10 * t87);
+        let t182 = mul_add(qd[5], t181, qd[4] * t11 * t180);
+        let t183 = mul_add(
+            p.a7,
+            t182,
+            mul_add(qd[3], t179, mul_add(qd[2], t177, mul_add(qd[1], t172, qd[0] * t75))),
+        );
+        let t184 = mul_add(t61, t9, t66);
+        let t185 = mul_add(-t63, t10, t11 * t184);
+        let t186 = mul_add(p.a7, t185, mul_add(-t63, p.d5, mul_add(t61, p.a5, t65)));
+        let t187 = mul_add(-t7, t10 * t31, -t50 * t6 * t11);
+        let t188 = mul_add(-p.d5, t7, -p.a5 * t6);
+        let t189 = mul_add(t31, t188, p.a7 * t187);
+        let t190 = mul_add(t9, t59, -t48 * t7);
+        let t191 = mul_add(-t6, t11 * t31, -t10 * t88);
+        let t192 = mul_add(qd[5], t191, qd[4] * t11 * t190);
+        let t193 = mul_add(
+            p.a7,
+            t192,
+            mul_add(qd[3], t189, mul_add(qd[2], t186, mul_add(qd[1], t177, qd[0] * t80))),
+        );
+        let t194 = -t39;
+        let t195 = mul_add(t10, t194, t9 * t11 * t89);
+        let t196 = mul_add(p.a7, t195, mul_add(p.d5, t194, p.a5 * t89));
+        let t197 = mul_add(t11, t89, -t57 * t9);
+        let t198 = mul_add(-qd[4], t8 * t11 * t39, qd[5] * t197);
+        let t199 = mul_add(
+            p.a7,
+            t198,
+            mul_add(qd[3], t196, mul_add(qd[2], t189, mul_add(qd[1], t179, qd[0] * t83))),
+        );
+        let t200 = -t49;
+        let t201 = mul_add(
+            -qd[3],
+            t8 * t39,
+            mul_add(qd[4], t200, mul_add(qd[2], t190, mul_add(qd[1], t180, qd[0] * t47))),
+        );
+        let t202 = mul_add(t11, t201, -qd[5] * t10 * t51);
+        let t203 = p.a7 * t202;
+        let t204 = mul_add(-t11, t49, -t57);
+        let t205 = mul_add(
+            -qd[4],
+            t10 * t51,
             mul_add(
                 qd[5],
-                t443,
+                t204,
                 mul_add(
-                    qd[4],
-                    t438,
-                    mul_add(qd[3], t432, mul_add(qd[2], t426, qd[1] * t421)),
+                    qd[3],
+                    t197,
+                    mul_add(qd[2], t191, mul_add(qd[1], t181, qd[0] * t56)),
                 ),
             ),
         );
-        let t450 = t394 - t393;
-        let t451 = mul_add(-t150, t368 * t376, t450 * t375);
-        let t452 = t430 - t429;
-        let t453 = mul_add(-t150, t380 * t376, t452 * t375);
-        let t454 = mul_add(-t334, t10, t371);
-        let t455 = mul_add(t369, t13, -t12 * t357);
-        let t456 = mul_add(t78, t454, -t66 * t455);
-        let t457 = mul_add(-t150, t390 * t376, t456 * t375);
-        let t458 = mul_add(t9, t13 * t42, t190 * t11);
-        let t459 = mul_add(t147, t153, t10 * t54 * t149);
-        let t460 = mul_add(t63, t8 * t78, -t66 * t458);
-        let t461 = t459 + t460;
-        let t462 = mul_add(-t150, t399 * t376, t461 * t375);
-        let t463 = -t130;
-        let t464 = t149 * t155;
-        let t465 = t78 * t463;
-        let t466 = t465 - t464;
-        let t467 = mul_add(-t150, t408 * t376, t466 * t375);
-        let t468 = -t191;
-        let t469 = t66 * t468;
-        let t470 = t147 * t157;
-        let t471 = t470 - t469;
-        let t472 = mul_add(-2.0, t78 * t150 * t157 * t376, t471 * t375);
-        let t473 = mul_add(
-            qd[6],
-            t472,
+        let t206 = p.a7 * t205;
+        let t207 = -t41;
+        let t208 = t9 * t98;
+        let t209 = t208 - t16;
+        let t210 = t10 * t207;
+        let t211 = mul_add(t11, t209, t210);
+        let t212 = mul_add(p.d5, t207, p.a5 * t98);
+        let t213 = mul_add(p.a7, t211, t18 - t19 + t212);
+        let t214 = mul_add(t15, t4 * t9, t3 * t5 * t8);
+        let t215 = mul_add(-t13, t4 * t10, t11 * t214);
+        let t216 = mul_add(-t13, p.d5, mul_add(t15, p.a5, p.a4 * t3));
+        let t217 = mul_add(t4, t216, p.a7 * t215);
+        let t218 = -t92;
+        let t219 = mul_add(t10, t218, t9 * t11 * t93);
+        let t220 = mul_add(p.a7, t219, mul_add(p.d5, t218, p.a5 * t93));
+        let t221 = mul_add(-t8, t92, t3 * t4 * t9);
+        let t222 = mul_add(t11, t93, -t10 * t94);
+        let t223 = mul_add(qd[5], t222, qd[4] * t11 * t221);
+        let t224 = mul_add(
+            p.a7,
+            t223,
+            mul_add(qd[3], t220, mul_add(qd[2], t217, qd[1] * t213)),
+        );
+        let t225 = mul_add(t12, t9, -t16);
+        let t226 = mul_add(-t14, t10, t11 * t225);
+        let t227 = mul_add(p.a7, t226, mul_add(-t14, p.d5, mul_add(t12, p.a5, t18)));
+        let t228 = mul_add(-t91, t4 * t10, -t17 * t6 * t11);
+        let t229 = mul_add(-t91, p.d5, -t90 * p.a5);
+        let t230 = mul_add(t4, t229, p.a7 * t228);
+        let t231 = mul_add(-t16, t7, t2 * t5 * t9);
+        let t232 = mul_add(-t90, t4 * t11, -t10 * t97);
+        let t233 = mul_add(qd[5], t232, qd[4] * t11 * t231);
+        let t234 = mul_add(
+            p.a7,
+            t233,
+            mul_add(qd[3], t230, mul_add(qd[2], t227, qd[1] * t217)),
+        );
+        let t235 = mul_add(t208, t11, t210);
+        let t236 = mul_add(p.a7, t235, t212);
+        let t237 = mul_add(t11, t98, -t58 * t9);
+        let t238 = mul_add(-qd[4], t8 * t11 * t41, qd[5] * t237);
+        let t239 = mul_add(
+            p.a7,
+            t238,
+            mul_add(qd[3], t236, mul_add(qd[2], t230, qd[1] * t220)),
+        );
+        let t240 = -t52;
+        let t241 = mul_add(
+            -qd[3],
+            t8 * t41,
+            mul_add(qd[4], t240, mul_add(qd[2], t231, qd[1] * t221)),
+        );
+        let t242 = mul_add(t11, t241, -qd[5] * t10 * t53);
+        let t243 = p.a7 * t242;
+        let t244 = mul_add(-t11, t52, -t58);
+        let t245 = mul_add(
+            -qd[4],
+            t10 * t53,
             mul_add(
                 qd[5],
-                t467,
+                t244,
+                mul_add(qd[3], t237, mul_add(qd[2], t232, qd[1] * t222)),
+            ),
+        );
+        let t246 = p.a7 * t245;
+        let t247 = -(qd[0] * t1);
+        let t248 = mul_add(-qd[0], t0 * t2, qd[1] * t1 * t3);
+        let t249 = mul_add(-qd[2], t76, mul_add(t20, t28, -qd[0] * t60));
+        let t250 = mul_add(
+            -qd[2],
+            t6 * t26,
+            mul_add(qd[3], t81, mul_add(qd[1], t71, qd[0] * t64)),
+        );
+        let t251 = mul_add(
+            -qd[4],
+            t159,
+            mul_add(
+                -qd[2],
+                t149,
+                mul_add(-qd[1], t139, mul_add(-qd[0], t122, qd[3] * t8 * t35)),
+            ),
+        );
+        let t252 = mul_add(
+            -qd[5],
+            t163,
+            mul_add(
+                -qd[3],
+                t156,
                 mul_add(
-                    qd[4],
-                    t462,
-                    mul_add(qd[3], t457, mul_add(qd[2], t453, qd[1] * t451)),
+                    -qd[2],
+                    t150,
+                    mul_add(-qd[1], t140, mul_add(-qd[0], t123, qd[4] * t10 * t47)),
                 ),
             ),
         );
-        let t474 = t403 - t402;
-        let t475 = mul_add(-t154, t368 * t376, t474 * t375);
-        let t476 = t436 - t435;
-        let t477 = mul_add(-t154, t380 * t376, t476 * t375);
-        let t478 = t460 - t459;
-        let t479 = mul_add(-t154, t390 * t376, t478 * t375);
-        let t480 = -t54;
-        let t481 = mul_add(-t13, t480, -t200 * t11);
-        let t482 = mul_add(-t66, t481, -t10 * t78 * t151);
-        let t483 = mul_add(-t154, t399 * t376, t482 * t375);
-        let t484 = t11 * t54 * t78;
-        let t485 = t153 * t155;
-        let t486 = -t484 - t485;
-        let t487 = mul_add(-t154, t408 * t376, t486 * t375);
-        let t488 = -t201;
-        let t489 = t10 * t54 * t157;
-        let t490 = t66 * t488;
-        let t491 = -t489 - t490;
-        let t492 = mul_add(-2.0, t78 * t154 * t157 * t376, t491 * t375);
-        let t493 = mul_add(
-            qd[6],
-            t492,
+        let t253 = -(qd[0] * t0);
+        let t254 = mul_add(qd[1], t0 * t3, -t247 * t2);
+        let t255 = mul_add(-qd[2], t59, mul_add(t20, t22, -qd[0] * t26));
+        let t256 = mul_add(
+            -qd[2],
+            t6 * t31,
+            mul_add(qd[3], t89, mul_add(qd[1], t85, qd[0] * t35)),
+        );
+        let t257 = mul_add(
+            -qd[4],
+            t200,
             mul_add(
-                qd[5],
-                t487,
+                -qd[2],
+                t190,
+                mul_add(-qd[1], t180, mul_add(-qd[0], t47, qd[3] * t8 * t39)),
+            ),
+        );
+        let t258 = mul_add(
+            -qd[5],
+            t204,
+            mul_add(
+                -qd[3],
+                t197,
                 mul_add(
-                    qd[4],
-                    t483,
-                    mul_add(qd[3], t479, mul_add(qd[2], t477, qd[1] * t475)),
+                    -qd[2],
+                    t191,
+                    mul_add(-qd[1], t181, mul_add(-qd[0], t56, qd[4] * t10 * t51)),
                 ),
             ),
         );
-        let t494 = mul_add(2.0, t366 * t12, t410 + t411);
-        let t495 = mul_add(-t156, t368 * t376, t494 * t375);
-        let t496 = mul_add(2.0, t378 * t12, t440 + t441);
-        let t497 = mul_add(-t156, t380 * t376, t496 * t375);
-        let t498 = mul_add(2.0, t388 * t12, t464 + t465);
-        let t499 = mul_add(-t156, t390 * t376, t498 * t375);
-        let t500 = mul_add(-2.0, t397 * t12, t485 - t484);
-        let t501 = mul_add(-t156, t399 * t376, t500 * t375);
-        let t502 = -t66;
-        let t503 = mul_add(t78, t502, t406 * t12);
-        let t504 = mul_add(-t156, t408 * t376, t503 * t375);
-        let t505 = t131 * t13;
-        let t506 = t155 * t157;
-        let t507 = t505 + t506;
-        let t508 = mul_add(-2.0, t78 * t156 * t157 * t376, t507 * t375);
-        let t509 = mul_add(
-            qd[6],
-            t508,
+        let t259 = mul_add(-qd[2], t2 * t5, -qd[1] * t3 * t4);
+        let t260 = mul_add(-t90, qd[2] * t4, mul_add(qd[3], t98, qd[1] * t93));
+        let t261 = mul_add(
+            -qd[4],
+            t240,
+            mul_add(-qd[2], t231, mul_add(-qd[1], t221, qd[3] * t8 * t41)),
+        );
+        let t262 = mul_add(
+            -qd[5],
+            t244,
             mul_add(
-                qd[5],
-                t504,
-                mul_add(
-                    qd[4],
-                    t501,
-                    mul_add(qd[3], t499, mul_add(qd[2], t497, qd[1] * t495)),
-                ),
+                -qd[3],
+                t237,
+                mul_add(-qd[2], t232, mul_add(-qd[1], t222, qd[4] * t10 * t53)),
             ),
         );
-        let t510 = -t416 - t415;
-        let t511 = mul_add(t375, t510, t66 * t157 * t368 * t376);
-        let t512 = -t446 - t445;
-        let t513 = mul_add(t375, t512, t66 * t157 * t380 * t376);
-        let t514 = -t470 - t469;
-        let t515 = mul_add(t375, t514, t66 * t157 * t390 * t376);
-        let t516 = t489 - t490;
-        let t517 = mul_add(t375, t516, t66 * t157 * t399 * t376);
-        let t518 = t505 - t506;
-        let t519 = mul_add(t375, t518, t66 * t157 * t408 * t376);
-        let t520 = -t78;
-        let t521 = mul_add(-t520, t375, 2.0 * t78 * t157 * t157 * t376);
-        let t522 = t66 * t521;
-        let t523 = mul_add(
-            qd[6],
-            t522,
-            mul_add(
-                qd[5],
-                t519,
-                mul_add(
-                    qd[4],
-                    t517,
-                    mul_add(qd[3], t515, mul_add(qd[2], t513, qd[1] * t511)),
-                ),
-            ),
-        );
-        let t524 = t9 * t234;
-        let t525 = mul_add(-t8, t236, t524);
-        let t526 = mul_add(-t12, t525, t13 * t242);
-        let t527 = mul_add(t68, t526, mul_add(t160, t160, t79 + t214));
-        let t528 = 2.0 * t527;
-        let t529 = 1.0 / (t81 * t81 * t81 * t164);
-        let t530 = 1.0 / (t81 * t164);
-        let t531 = 1.0 / (t81 * t164 * t164);
-        let t532 = mul_add(-t163, t163 * t531, t528 * t530);
-        let t533 = mul_add(0.5, t532, -0.25 * t163 * t163 * t529);
-        let t534 = t76 * t533;
-        let t535 = mul_add(-t8, t244, -t167);
-        let t536 = mul_add(-t12, t535, t13 * t247);
-        let t537 = mul_add(t68, t536, mul_add(t160, t169, t216 + t217));
-        let t538 = 2.0 * t537;
-        let t539 = mul_add(2.0, t76 * t172, t175);
-        let t540 = mul_add(-t76, t539 * t531, t172 * t530);
-        let t541 = mul_add(t163, t540, t76 * t538 * t530);
-        let t542 = mul_add(0.5, t541, -0.25 * t76 * t163 * t175 * t529);
-        let t543 = mul_add(-t89, t7, t9 * t30);
-        let t544 = mul_add(-t12, t543, t13 * t251);
-        let t545 = mul_add(t68, t544, mul_add(t160, t180, t219 + t220));
-        let t546 = 2.0 * t545;
-        let t547 = mul_add(2.0, t76 * t183, t186);
-        let t548 = mul_add(-t76, t547 * t531, t183 * t530);
-        let t549 = mul_add(t163, t548, t76 * t546 * t530);
-        let t550 = mul_add(0.5, t549, -0.25 * t76 * t163 * t186 * t529);
-        let t551 = mul_add(t8, t12 * t87, t13 * t255);
-        let t552 = mul_add(t68, t551, mul_add(t160, t188, t222 + t223));
-        let t553 = 2.0 * t552;
-        let t554 = mul_add(2.0, t76 * t191, t194);
-        let t555 = mul_add(-t76, t554 * t531, t191 * t530);
-        let t556 = mul_add(t163, t555, t76 * t553 * t530);
-        let t557 = mul_add(0.5, t556, -0.25 * t76 * t163 * t194 * t529);
-        let t558 = -t90;
-        let t559 = mul_add(-t12, t558, t11 * t13 * t159);
-        let t560 = mul_add(t68, t559, mul_add(t160, t198, t225 + t226));
-        let t561 = 2.0 * t560;
-        let t562 = mul_add(2.0, t76 * t201, t204);
-        let t563 = mul_add(-t76, t562 * t531, t201 * t530);
-        let t564 = mul_add(t163, t563, t76 * t561 * t530);
-        let t565 = mul_add(0.5, t564, -0.25 * t76 * t163 * t204 * t529);
-        let t566 = mul_add(t68, t257, t58 * t160);
-        let t567 = mul_add(t13, t566, t228 + t229);
-        let t568 = 2.0 * t567;
-        let t569 = mul_add(2.0, t13 * t66 * t76, t208);
-        let t570 = mul_add(-t76, t569 * t531, t13 * t66 * t530);
-        let t571 = mul_add(t163, t570, t76 * t568 * t530);
-        let t572 = mul_add(0.5, t571, -0.25 * t76 * t163 * t208 * t529);
-        let t573 = mul_add(-t13, t159, -t12 * t91);
-        let t574 = mul_add(t68, t573, mul_add(t70, t160, t231 + t232));
-        let t575 = 2.0 * t574;
-        let t576 = mul_add(2.0, t76 * t78, t212);
-        let t577 = mul_add(-t76, t576 * t531, t78 * t530);
-        let t578 = mul_add(t163, t577, t76 * t575 * t530);
-        let t579 = mul_add(0.5, t578, -0.25 * t76 * t163 * t212 * t529);
-        let t580 = mul_add(
-            qd[6],
-            t579,
-            mul_add(
-                qd[5],
-                t572,
-                mul_add(
-                    qd[4],
-                    t565,
-                    mul_add(
-                        qd[3],
-                        t557,
-                        mul_add(qd[2], t550, mul_add(qd[1], t542, qd[0] * t534)),
-                    ),
-                ),
-            ),
-        );
-        let t581 = 1.0 / (t81 * t81 * t81);
-        let t582 = mul_add(t76, t538, -t163 * t172);
-        let t583 = t176 * t582;
-        let t584 = mul_add(0.5, t583, -0.25 * t76 * t163 * t175 * t581);
-        let t585 = 1.0 / t164;
-        let t586 = 1.0 / (t164 * t164);
-        let t587 = mul_add(-t163, t177 * t586, t584 * t585);
-        let t588 = mul_add(-t8, t260, t25 * t9);
-        let t589 = mul_add(-t8, t298, t31 * t9);
-        let t590 = mul_add(-t12, t588, t13 * t263);
-        let t591 = mul_add(-t12, t589, t13 * t301);
-        let t592 = mul_add(-t12, t370, t13 * t337);
-        let t593 = mul_add(
-            t72,
-            t591,
-            mul_add(t170, t170, mul_add(t68, t590, t169 * t169)),
-        );
-        let t594 = 2.0 * t593;
-        let t595 = mul_add(-0.25, t175 * t175 * t581, 0.5 * t594 * t176);
-        let t596 = mul_add(t76, t595, -t81 * t592);
-        let t597 = mul_add(-t177, t539 * t586, t596 * t585);
-        let t598 = mul_add(-t95, t7, t140 * t1);
-        let t599 = mul_add(-t110, t7, t140 * t0);
-        let t600 = mul_add(-t12, t598, t13 * t266);
-        let t601 = mul_add(-t12, t599, t13 * t304);
-        let t602 = mul_add(-t12, t381, t13 * t341);
-        let t603 = mul_add(
-            t72,
-            t601,
-            mul_add(t170, t181, mul_add(t68, t600, t169 * t180)),
-        );
-        let t604 = 2.0 * t603;
-        let t605 = mul_add(-0.25, t175 * t186 * t581, 0.5 * t604 * t176);
-        let t606 = mul_add(t76, t605, -t81 * t602);
-        let t607 = mul_add(t175, t183, -t172 * t186);
-        let t608 = t176 * t607;
-        let t609 = 0.5 * t608;
-        let t610 = t606 + t609;
-        let t611 = mul_add(-t177, t547 * t586, t610 * t585);
-        let t612 = mul_add(t8, t12 * t94, t13 * t270);
-        let t613 = mul_add(t8, t12 * t109, t13 * t307);
-        let t614 = mul_add(t8, t12 * t121, t13 * t345);
-        let t615 = mul_add(
-            t72,
-            t613,
-            mul_add(t170, t189, mul_add(t68, t612, t169 * t188)),
-        );
-        let t616 = 2.0 * t615;
-        let t617 = mul_add(-0.25, t175 * t194 * t581, 0.5 * t616 * t176);
-        let t618 = mul_add(t76, t617, -t81 * t614);
-        let t619 = mul_add(t175, t191, -t172 * t194);
-        let t620 = t176 * t619;
-        let t621 = 0.5 * t620;
-        let t622 = t618 + t621;
-        let t623 = mul_add(-t177, t554 * t586, t622 * t585);
-        let t624 = -t96;
-        let t625 = -t111;
-        let t626 = mul_add(-t12, t624, t11 * t13 * t166);
-        let t627 = mul_add(-t12, t625, t11 * t13 * t168);
-        let t628 = mul_add(-t12, t400, t137 * t11);
-        let t629 = mul_add(
-            t72,
-            t627,
-            mul_add(t170, t199, mul_add(t68, t626, t169 * t198)),
-        );
-        let t630 = 2.0 * t629;
-        let t631 = mul_add(-0.25, t175 * t204 * t581, 0.5 * t630 * t176);
-        let t632 = mul_add(t76, t631, -t81 * t628);
-        let t633 = mul_add(t175, t201, -t172 * t204);
-        let t634 = t176 * t633;
-        let t635 = 0.5 * t634;
-        let t636 = t632 + t635;
-        let t637 = mul_add(-t177, t562 * t586, t636 * t585);
-        let t638 = mul_add(
-            t72,
-            t309,
-            mul_add(t62, t170, mul_add(t68, t272, t58 * t169)),
-        );
-        let t639 = t13 * t638;
-        let t640 = 2.0 * t639;
-        let t641 = mul_add(-0.25, t175 * t208 * t581, 0.5 * t640 * t176);
-        let t642 = mul_add(t76, t641, -t13 * t81 * t136);
-        let t643 = mul_add(t13, t66 * t175, -t172 * t208);
-        let t644 = t176 * t643;
-        let t645 = 0.5 * t644;
-        let t646 = t642 + t645;
-        let t647 = mul_add(-t177, t569 * t586, t646 * t585);
-        let t648 = mul_add(-t13, t166, -t12 * t97);
-        let t649 = mul_add(-t13, t168, -t12 * t112);
-        let t650 = mul_add(
-            t72,
-            t649,
-            mul_add(t74, t170, mul_add(t68, t648, t70 * t169)),
-        );
-        let t651 = 2.0 * t650;
-        let t652 = mul_add(-0.25, t175 * t212 * t581, 0.5 * t651 * t176);
-        let t653 = mul_add(t76, t652, -t81 * t138);
-        let t654 = mul_add(t78, t175, -t172 * t212);
-        let t655 = t176 * t654;
-        let t656 = 0.5 * t655;
-        let t657 = t653 + t656;
-        let t658 = mul_add(-t177, t576 * t586, t657 * t585);
-        let t659 = mul_add(
-            qd[6],
-            t658,
-            mul_add(
-                qd[5],
-                t647,
-                mul_add(
-                    qd[4],
-                    t637,
-                    mul_add(
-                        qd[3],
-                        t623,
-                        mul_add(qd[2], t611, mul_add(qd[1], t597, qd[0] * t587)),
-                    ),
-                ),
-            ),
-        );
-        let t660 = mul_add(t76, t546, -t163 * t183);
-        let t661 = t176 * t660;
-        let t662 = mul_add(0.5, t661, -0.25 * t76 * t163 * t186 * t581);
-        let t663 = mul_add(-t163, t187 * t586, t662 * t585);
-        let t664 = t606 - t609;
-        let t665 = mul_add(-t187, t539 * t586, t664 * t585);
-        let t666 = mul_add(-t235, t8, t524);
-        let t667 = mul_add(-t84, t8, t158);
-        let t668 = mul_add(-t12, t666, t13 * t276);
-        let t669 = mul_add(-t12, t667, t13 * t313);
-        let t670 = mul_add(-t12, t422, t13 * t350);
-        let t671 = mul_add(
-            t72,
-            t669,
-            mul_add(t181, t181, mul_add(t68, t668, t180 * t180)),
-        );
-        let t672 = 2.0 * t671;
-        let t673 = mul_add(-0.25, t186 * t186 * t581, 0.5 * t672 * t176);
-        let t674 = mul_add(t76, t673, -t81 * t670);
-        let t675 = mul_add(-t187, t547 * t586, t674 * t585);
-        let t676 = mul_add(-t45, t6 * t12, t13 * t278);
-        let t677 = mul_add(-t49, t6 * t12, t13 * t315);
-        let t678 = mul_add(-t18, t6 * t12, t13 * t352);
-        let t679 = mul_add(
-            t72,
-            t677,
-            mul_add(t181, t189, mul_add(t68, t676, t180 * t188)),
-        );
-        let t680 = 2.0 * t679;
-        let t681 = mul_add(-0.25, t186 * t194 * t581, 0.5 * t680 * t176);
-        let t682 = mul_add(t76, t681, -t81 * t678);
-        let t683 = mul_add(t186, t191, -t183 * t194);
-        let t684 = t176 * t683;
-        let t685 = 0.5 * t684;
-        let t686 = t682 + t685;
-        let t687 = mul_add(-t187, t554 * t586, t686 * t585);
-        let t688 = -t101;
-        let t689 = -t113;
-        let t690 = mul_add(-t12, t688, t11 * t13 * t178);
-        let t691 = mul_add(-t12, t689, t11 * t13 * t179);
-        let t692 = mul_add(-t12, t433, t144 * t11);
-        let t693 = mul_add(
-            t72,
-            t691,
-            mul_add(t181, t199, mul_add(t68, t690, t180 * t198)),
-        );
-        let t694 = 2.0 * t693;
-        let t695 = mul_add(-0.25, t186 * t204 * t581, 0.5 * t694 * t176);
-        let t696 = mul_add(t76, t695, -t81 * t692);
-        let t697 = mul_add(t186, t201, -t183 * t204);
-        let t698 = t176 * t697;
-        let t699 = 0.5 * t698;
-        let t700 = t696 + t699;
-        let t701 = mul_add(-t187, t562 * t586, t700 * t585);
-        let t702 = mul_add(
-            t72,
-            t318,
-            mul_add(t62, t181, mul_add(t68, t281, t58 * t180)),
-        );
-        let t703 = t13 * t702;
-        let t704 = 2.0 * t703;
-        let t705 = mul_add(-0.25, t186 * t208 * t581, 0.5 * t704 * t176);
-        let t706 = mul_add(t76, t705, -t13 * t81 * t143);
-        let t707 = mul_add(t13, t66 * t186, -t183 * t208);
-        let t708 = t176 * t707;
-        let t709 = 0.5 * t708;
-        let t710 = t706 + t709;
-        let t711 = mul_add(-t187, t569 * t586, t710 * t585);
-        let t712 = mul_add(-t13, t178, -t12 * t102);
-        let t713 = mul_add(-t13, t179, -t12 * t114);
-        let t714 = mul_add(
-            t72,
-            t713,
-            mul_add(t74, t181, mul_add(t68, t712, t70 * t180)),
-        );
-        let t715 = 2.0 * t714;
-        let t716 = mul_add(-0.25, t186 * t212 * t581, 0.5 * t715 * t176);
-        let t717 = mul_add(t76, t716, -t81 * t145);
-        let t718 = mul_add(t78, t186, -t183 * t212);
-        let t719 = t176 * t718;
-        let t720 = 0.5 * t719;
-        let t721 = t717 + t720;
-        let t722 = mul_add(-t187, t576 * t586, t721 * t585);
-        let t723 = mul_add(
-            qd[6],
-            t722,
-            mul_add(
-                qd[5],
-                t711,
-                mul_add(
-                    qd[4],
-                    t701,
-                    mul_add(
-                        qd[3],
-                        t687,
-                        mul_add(qd[2], t675, mul_add(qd[1], t665, qd[0] * t663)),
-                    ),
-                ),
-            ),
-        );
-        let t724 = mul_add(t76, t553, -t163 * t191);
-        let t725 = t176 * t724;
-        let t726 = mul_add(0.5, t725, -0.25 * t76 * t163 * t194 * t581);
-        let t727 = mul_add(-t163, t195 * t586, t726 * t585);
-        let t728 = t618 - t621;
-        let t729 = mul_add(-t195, t539 * t586, t728 * t585);
-        let t730 = t682 - t685;
-        let t731 = mul_add(-t195, t547 * t586, t730 * t585);
-        let t732 = mul_add(t8, t12 * t105, t13 * t285);
-        let t733 = mul_add(t8, t12 * t115, t13 * t322);
-        let t734 = mul_add(t369, t12, t13 * t357);
-        let t735 = mul_add(
-            t72,
-            t733,
-            mul_add(t189, t189, mul_add(t68, t732, t188 * t188)),
-        );
-        let t736 = 2.0 * t735;
-        let t737 = mul_add(-0.25, t194 * t194 * t581, 0.5 * t736 * t176);
-        let t738 = mul_add(t76, t737, -t81 * t734);
-        let t739 = mul_add(-t195, t554 * t586, t738 * t585);
-        let t740 = mul_add(t9, t12 * t36, -t57 * t8 * t13);
-        let t741 = mul_add(t9, t12 * t40, -t61 * t8 * t13);
-        let t742 = mul_add(t9, t12 * t42, -t148 * t11);
-        let t743 = mul_add(
-            t72,
-            t741,
-            mul_add(t189, t199, mul_add(t68, t740, t188 * t198)),
-        );
-        let t744 = 2.0 * t743;
-        let t745 = mul_add(-0.25, t194 * t204 * t581, 0.5 * t744 * t176);
-        let t746 = mul_add(t76, t745, -t81 * t742);
-        let t747 = mul_add(t194, t201, -t191 * t204);
-        let t748 = t176 * t747;
-        let t749 = 0.5 * t748;
-        let t750 = t746 + t749;
-        let t751 = mul_add(-t195, t562 * t586, t750 * t585);
-        let t752 = mul_add(
-            t72,
-            t324,
-            mul_add(t62, t189, mul_add(t68, t287, t58 * t188)),
-        );
-        let t753 = t13 * t752;
-        let t754 = 2.0 * t753;
-        let t755 = mul_add(-0.25, t194 * t208 * t581, 0.5 * t754 * t176);
-        let t756 = mul_add(t76, t755, -t13 * t81 * t147);
-        let t757 = mul_add(t13, t66 * t194, -t191 * t208);
-        let t758 = t176 * t757;
-        let t759 = 0.5 * t758;
-        let t760 = t756 + t759;
-        let t761 = mul_add(-t195, t569 * t586, t760 * t585);
-        let t762 = mul_add(t8, t13 * t36, -t12 * t106);
-        let t763 = mul_add(t8, t13 * t40, -t12 * t116);
-        let t764 = mul_add(
-            t72,
-            t763,
-            mul_add(t74, t189, mul_add(t68, t762, t70 * t188)),
-        );
-        let t765 = 2.0 * t764;
-        let t766 = mul_add(-0.25, t194 * t212 * t581, 0.5 * t765 * t176);
-        let t767 = mul_add(t76, t766, -t81 * t149);
-        let t768 = mul_add(t78, t194, -t191 * t212);
-        let t769 = t176 * t768;
-        let t770 = 0.5 * t769;
-        let t771 = t767 + t770;
-        let t772 = mul_add(-t195, t576 * t586, t771 * t585);
-        let t773 = mul_add(
-            qd[6],
-            t772,
-            mul_add(
-                qd[5],
-                t761,
-                mul_add(
-                    qd[4],
-                    t751,
-                    mul_add(
-                        qd[3],
-                        t739,
-                        mul_add(qd[2], t731, mul_add(qd[1], t729, qd[0] * t727)),
-                    ),
-                ),
-            ),
-        );
-        let t774 = mul_add(t76, t561, -t163 * t201);
-        let t775 = t176 * t774;
-        let t776 = mul_add(0.5, t775, -0.25 * t76 * t163 * t204 * t581);
-        let t777 = mul_add(-t163, t205 * t586, t776 * t585);
-        let t778 = t632 - t635;
-        let t779 = mul_add(-t205, t539 * t586, t778 * t585);
-        let t780 = t696 - t699;
-        let t781 = mul_add(-t205, t547 * t586, t780 * t585);
-        let t782 = t746 - t749;
-        let t783 = mul_add(-t205, t554 * t586, t782 * t585);
-        let t784 = -t48;
-        let t785 = -t52;
-        let t786 = mul_add(-t12, t784, t11 * t13 * t196);
-        let t787 = mul_add(-t12, t785, t11 * t13 * t197);
-        let t788 = mul_add(-t12, t480, t152 * t11);
-        let t789 = mul_add(
-            t72,
-            t787,
-            mul_add(t199, t199, mul_add(t68, t786, t198 * t198)),
-        );
-        let t790 = 2.0 * t789;
-        let t791 = mul_add(-0.25, t204 * t204 * t581, 0.5 * t790 * t176);
-        let t792 = mul_add(t76, t791, -t81 * t788);
-        let t793 = mul_add(-t205, t562 * t586, t792 * t585);
-        let t794 = mul_add(t62, t199, t58 * t198);
-        let t795 = mul_add(-t73, t72, -t69 * t68);
-        let t796 = mul_add(t10, t795, t13 * t794);
-        let t797 = 2.0 * t796;
-        let t798 = mul_add(-0.25, t204 * t208 * t581, 0.5 * t797 * t176);
-        let t799 = mul_add(t76, t798, t77 * t10 * t81);
-        let t800 = mul_add(t13, t66 * t204, -t201 * t208);
-        let t801 = t176 * t800;
-        let t802 = 0.5 * t801;
-        let t803 = t799 + t802;
-        let t804 = mul_add(-t205, t569 * t586, t803 * t585);
-        let t805 = mul_add(-t13, t196, -t67 * t11);
-        let t806 = mul_add(-t13, t197, -t71 * t11);
-        let t807 = mul_add(
-            t72,
-            t806,
-            mul_add(t74, t199, mul_add(t68, t805, t70 * t198)),
-        );
-        let t808 = 2.0 * t807;
-        let t809 = mul_add(-0.25, t204 * t212 * t581, 0.5 * t808 * t176);
-        let t810 = mul_add(t76, t809, -t81 * t153);
-        let t811 = mul_add(t78, t204, -t201 * t212);
-        let t812 = t176 * t811;
-        let t813 = 0.5 * t812;
-        let t814 = t810 + t813;
-        let t815 = mul_add(-t205, t576 * t586, t814 * t585);
-        let t816 = mul_add(
-            qd[6],
-            t815,
-            mul_add(
-                qd[5],
-                t804,
-                mul_add(
-                    qd[4],
-                    t793,
-                    mul_add(
-                        qd[3],
-                        t783,
-                        mul_add(qd[2], t781, mul_add(qd[1], t779, qd[0] * t777)),
-                    ),
-                ),
-            ),
-        );
-        let t817 = mul_add(t76, t568, -t13 * t66 * t163);
-        let t818 = t176 * t817;
-        let t819 = mul_add(0.5, t818, -0.25 * t76 * t163 * t208 * t581);
-        let t820 = mul_add(-t163, t209 * t586, t819 * t585);
-        let t821 = t642 - t645;
-        let t822 = mul_add(-t209, t539 * t586, t821 * t585);
-        let t823 = t706 - t709;
-        let t824 = mul_add(-t209, t547 * t586, t823 * t585);
-        let t825 = t756 - t759;
-        let t826 = mul_add(-t209, t554 * t586, t825 * t585);
-        let t827 = t799 - t802;
-        let t828 = mul_add(-t209, t562 * t586, t827 * t585);
-        let t829 = mul_add(t62, t62, t58 * t58);
-        let t830 = mul_add(t13, t829, mul_add(t72, t330, t68 * t293));
-        let t831 = t13 * t830;
-        let t832 = 2.0 * t831;
-        let t833 = mul_add(-0.25, t208 * t208 * t581, 0.5 * t832 * t176);
-        let t834 = mul_add(t76, t833, -t13 * t81 * t155);
-        let t835 = mul_add(-t209, t569 * t586, t834 * t585);
-        let t836 = mul_add(t62, t74, t58 * t70);
-        let t837 = mul_add(-t62, t72, -t58 * t68);
-        let t838 = mul_add(t12, t837, t13 * t836);
-        let t839 = 2.0 * t838;
-        let t840 = mul_add(-0.25, t208 * t212 * t581, 0.5 * t839 * t176);
-        let t841 = mul_add(t76, t840, t12 * t66 * t81);
-        let t842 = mul_add(t78, t208, -t13 * t66 * t212);
-        let t843 = t176 * t842;
-        let t844 = 0.5 * t843;
-        let t845 = t841 + t844;
-        let t846 = mul_add(-t209, t576 * t586, t845 * t585);
-        let t847 = mul_add(
-            qd[6],
-            t846,
-            mul_add(
-                qd[5],
-                t835,
-                mul_add(
-                    qd[4],
-                    t828,
-                    mul_add(
-                        qd[3],
-                        t826,
-                        mul_add(qd[2], t824, mul_add(qd[1], t822, qd[0] * t820)),
-                    ),
-                ),
-            ),
-        );
-        let t848 = mul_add(t76, t575, -t78 * t163);
-        let t849 = t176 * t848;
-        let t850 = mul_add(0.5, t849, -0.25 * t76 * t163 * t212 * t581);
-        let t851 = mul_add(-t163, t213 * t586, t850 * t585);
-        let t852 = t653 - t656;
-        let t853 = mul_add(-t213, t539 * t586, t852 * t585);
-        let t854 = t717 - t720;
-        let t855 = mul_add(-t213, t547 * t586, t854 * t585);
-        let t856 = t767 - t770;
-        let t857 = mul_add(-t213, t554 * t586, t856 * t585);
-        let t858 = t810 - t813;
-        let t859 = mul_add(-t213, t562 * t586, t858 * t585);
-        let t860 = t841 - t844;
-        let t861 = mul_add(-t213, t569 * t586, t860 * t585);
-        let t862 = -t68;
-        let t863 = -t72;
-        let t864 = mul_add(t72, t863, mul_add(t74, t74, mul_add(t68, t862, t70 * t70)));
-        let t865 = 2.0 * t864;
-        let t866 = mul_add(-0.25, t212 * t212 * t581, 0.5 * t865 * t176);
-        let t867 = mul_add(t76, t866, -t81 * t157);
-        let t868 = mul_add(-t213, t576 * t586, t867 * t585);
-        let t869 = mul_add(
-            qd[6],
-            t868,
-            mul_add(
-                qd[5],
-                t861,
-                mul_add(
-                    qd[4],
-                    t859,
-                    mul_add(
-                        qd[3],
-                        t857,
-                        mul_add(qd[2], t855, mul_add(qd[1], t853, qd[0] * t851)),
-                    ),
-                ),
-            ),
-        );
-        let t870 = mul_add(-t72, t526, t161);
-        let t871 = 1.0 / t80;
-        let t872 = 1.0 / (t80 * t80);
-        let t873 = mul_add(-t163, t215 * t872, t870 * t871);
-        let t874 = t160 * t170;
-        let t875 = t72 * t536;
-        let t876 = mul_add(2.0, t173, -t874 - t875);
-        let t877 = mul_add(-t175, t215 * t872, t876 * t871);
-        let t878 = t160 * t181;
-        let t879 = t72 * t544;
-        let t880 = mul_add(2.0, t184, -t878 - t879);
-        let t881 = mul_add(-t186, t215 * t872, t880 * t871);
-        let t882 = t160 * t189;
-        let t883 = t72 * t551;
-        let t884 = mul_add(2.0, t192, -t882 - t883);
-        let t885 = mul_add(-t194, t215 * t872, t884 * t871);
-        let t886 = t160 * t199;
-        let t887 = t72 * t559;
-        let t888 = mul_add(2.0, t202, -t886 - t887);
-        let t889 = mul_add(-t204, t215 * t872, t888 * t871);
-        let t890 = t13 * t62 * t160;
-        let t891 = t13 * t72 * t257;
-        let t892 = mul_add(2.0, t206, -t890 - t891);
-        let t893 = mul_add(-t208, t215 * t872, t892 * t871);
-        let t894 = t74 * t160;
-        let t895 = t72 * t573;
-        let t896 = mul_add(2.0, t210, -t894 - t895);
-        let t897 = mul_add(-t212, t215 * t872, t896 * t871);
-        let t898 = mul_add(
-            qd[6],
-            t897,
-            mul_add(
-                qd[5],
-                t893,
-                mul_add(
-                    qd[4],
-                    t889,
-                    mul_add(
-                        qd[3],
-                        t885,
-                        mul_add(qd[2], t881, mul_add(qd[1], t877, qd[0] * t873)),
-                    ),
-                ),
-            ),
-        );
-        let t899 = t874 - t875;
-        let t900 = mul_add(-t163, t218 * t872, t899 * t871);
-        let t901 = mul_add(-t72, t590, t68 * t591);
-        let t902 = mul_add(-t175, t218 * t872, t901 * t871);
-        let t903 = mul_add(-t169, t181, t170 * t180);
-        let t904 = mul_add(-t72, t600, t68 * t601);
-        let t905 = t903 + t904;
-        let t906 = mul_add(-t186, t218 * t872, t905 * t871);
-        let t907 = mul_add(-t169, t189, t170 * t188);
-        let t908 = mul_add(-t72, t612, t68 * t613);
-        let t909 = t907 + t908;
-        let t910 = mul_add(-t194, t218 * t872, t909 * t871);
-        let t911 = mul_add(-t169, t199, t170 * t198);
-        let t912 = mul_add(-t72, t626, t68 * t627);
-        let t913 = t911 + t912;
-        let t914 = mul_add(-t204, t218 * t872, t913 * t871);
-        let t915 = mul_add(-t62, t169, t58 * t170);
-        let t916 = t13 * t915;
-        let t917 = mul_add(-t72, t272, t68 * t309);
-        let t918 = t13 * t917;
-        let t919 = t916 + t918;
-        let t920 = mul_add(-t208, t218 * t872, t919 * t871);
-        let t921 = mul_add(-t74, t169, t70 * t170);
-        let t922 = mul_add(-t72, t648, t68 * t649);
-        let t923 = t921 + t922;
-        let t924 = mul_add(-t212, t218 * t872, t923 * t871);
-        let t925 = mul_add(
-            qd[6],
-            t924,
-            mul_add(
-                qd[5],
-                t920,
-                mul_add(
-                    qd[4],
-                    t914,
-                    mul_add(
-                        qd[3],
-                        t910,
-                        mul_add(qd[2], t906, mul_add(qd[1], t902, qd[0] * t900)),
-                    ),
-                ),
-            ),
-        );
-        let t926 = t878 - t879;
-        let t927 = mul_add(-t163, t221 * t872, t926 * t871);
-        let t928 = t904 - t903;
-        let t929 = mul_add(-t175, t221 * t872, t928 * t871);
-        let t930 = mul_add(-t72, t668, t68 * t669);
-        let t931 = mul_add(-t186, t221 * t872, t930 * t871);
-        let t932 = mul_add(-t180, t189, t181 * t188);
-        let t933 = mul_add(-t72, t676, t68 * t677);
-        let t934 = t932 + t933;
-        let t935 = mul_add(-t194, t221 * t872, t934 * t871);
-        let t936 = mul_add(-t180, t199, t181 * t198);
-        let t937 = mul_add(-t72, t690, t68 * t691);
-        let t938 = t936 + t937;
-        let t939 = mul_add(-t204, t221 * t872, t938 * t871);
-        let t940 = mul_add(-t62, t180, t58 * t181);
-        let t941 = t13 * t940;
-        let t942 = mul_add(-t72, t281, t68 * t318);
-        let t943 = t13 * t942;
-        let t944 = t941 + t943;
-        let t945 = mul_add(-t208, t221 * t872, t944 * t871);
-        let t946 = mul_add(-t74, t180, t70 * t181);
-        let t947 = mul_add(-t72, t712, t68 * t713);
-        let t948 = t946 + t947;
-        let t949 = mul_add(-t212, t221 * t872, t948 * t871);
-        let t950 = mul_add(
-            qd[6],
-            t949,
-            mul_add(
-                qd[5],
-                t945,
-                mul_add(
-                    qd[4],
-                    t939,
-                    mul_add(
-                        qd[3],
-                        t935,
-                        mul_add(qd[2], t931, mul_add(qd[1], t929, qd[0] * t927)),
-                    ),
-                ),
-            ),
-        );
-        let t951 = t882 - t883;
-        let t952 = mul_add(-t163, t224 * t872, t951 * t871);
-        let t953 = t908 - t907;
-        let t954 = mul_add(-t175, t224 * t872, t953 * t871);
-        let t955 = t933 - t932;
-        let t956 = mul_add(-t186, t224 * t872, t955 * t871);
-        let t957 = mul_add(-t72, t732, t68 * t733);
-        let t958 = mul_add(-t194, t224 * t872, t957 * t871);
-        let t959 = mul_add(-t188, t199, t189 * t198);
-        let t960 = mul_add(-t72, t740, t68 * t741);
-        let t961 = t959 + t960;
-        let t962 = mul_add(-t204, t224 * t872, t961 * t871);
-        let t963 = mul_add(-t62, t188, t58 * t189);
-        let t964 = t13 * t963;
-        let t965 = mul_add(-t72, t287, t68 * t324);
-        let t966 = t13 * t965;
-        let t967 = t964 + t966;
-        let t968 = mul_add(-t208, t224 * t872, t967 * t871);
-        let t969 = mul_add(-t74, t188, t70 * t189);
-        let t970 = mul_add(-t72, t762, t68 * t763);
-        let t971 = t969 + t970;
-        let t972 = mul_add(-t212, t224 * t872, t971 * t871);
-        let t973 = mul_add(
-            qd[6],
-            t972,
-            mul_add(
-                qd[5],
-                t968,
-                mul_add(
-                    qd[4],
-                    t962,
-                    mul_add(
-                        qd[3],
-                        t958,
-                        mul_add(qd[2], t956, mul_add(qd[1], t954, qd[0] * t952)),
-                    ),
-                ),
-            ),
-        );
-        let t974 = t886 - t887;
-        let t975 = mul_add(-t163, t227 * t872, t974 * t871);
-        let t976 = t912 - t911;
-        let t977 = mul_add(-t175, t227 * t872, t976 * t871);
-        let t978 = t937 - t936;
-        let t979 = mul_add(-t186, t227 * t872, t978 * t871);
-        let t980 = t960 - t959;
-        let t981 = mul_add(-t194, t227 * t872, t980 * t871);
-        let t982 = mul_add(-t72, t786, t68 * t787);
-        let t983 = mul_add(-t204, t227 * t872, t982 * t871);
-        let t984 = mul_add(-t62, t198, t58 * t199);
-        let t985 = t13 * t984;
-        let t986 = mul_add(t69, t72, -t73 * t68);
-        let t987 = t10 * t986;
-        let t988 = t985 + t987;
-        let t989 = mul_add(-t208, t227 * t872, t988 * t871);
-        let t990 = mul_add(-t74, t198, t70 * t199);
-        let t991 = mul_add(-t72, t805, t68 * t806);
-        let t992 = t990 + t991;
-        let t993 = mul_add(-t212, t227 * t872, t992 * t871);
-        let t994 = mul_add(
-            qd[6],
-            t993,
-            mul_add(
-                qd[5],
-                t989,
-                mul_add(
-                    qd[4],
-                    t983,
-                    mul_add(
-                        qd[3],
-                        t981,
-                        mul_add(qd[2], t979, mul_add(qd[1], t977, qd[0] * t975)),
-                    ),
-                ),
-            ),
-        );
-        let t995 = t890 - t891;
-        let t996 = mul_add(-t163, t230 * t872, t995 * t871);
-        let t997 = t918 - t916;
-        let t998 = mul_add(-t175, t230 * t872, t997 * t871);
-        let t999 = t943 - t941;
-        let t1000 = mul_add(-t186, t230 * t872, t999 * t871);
-        let t1001 = t966 - t964;
-        let t1002 = mul_add(-t194, t230 * t872, t1001 * t871);
-        let t1003 = t987 - t985;
-        let t1004 = mul_add(-t204, t230 * t872, t1003 * t871);
-        let t1005 = mul_add(-t72, t293, t68 * t330);
-        let t1006 = t13 * t1005;
-        let t1007 = mul_add(-t208, t230 * t872, t1006 * t871);
-        let t1008 = mul_add(-t58, t74, t62 * t70);
-        let t1009 = t13 * t1008;
-        let t1010 = mul_add(t58, t72, -t62 * t68);
-        let t1011 = t12 * t1010;
-        let t1012 = t1009 + t1011;
-        let t1013 = mul_add(-t212, t230 * t872, t1012 * t871);
-        let t1014 = mul_add(
-            qd[6],
-            t1013,
-            mul_add(
-                qd[5],
-                t1007,
-                mul_add(
-                    qd[4],
-                    t1004,
-                    mul_add(
-                        qd[3],
-                        t1002,
-                        mul_add(qd[2], t1000, mul_add(qd[1], t998, qd[0] * t996)),
-                    ),
-                ),
-            ),
-        );
-        let t1015 = t894 - t895;
-        let t1016 = mul_add(-t163, t233 * t872, t1015 * t871);
-        let t1017 = t922 - t921;
-        let t1018 = mul_add(-t175, t233 * t872, t1017 * t871);
-        let t1019 = t947 - t946;
-        let t1020 = mul_add(-t186, t233 * t872, t1019 * t871);
-        let t1021 = t970 - t969;
-        let t1022 = mul_add(-t194, t233 * t872, t1021 * t871);
-        let t1023 = t991 - t990;
-        let t1024 = mul_add(-t204, t233 * t872, t1023 * t871);
-        let t1025 = t1011 - t1009;
-        let t1026 = mul_add(-t208, t233 * t872, t1025 * t871);
-        let t1027 = mul_add(-t72, t862, t68 * t863);
-        let t1028 = mul_add(-t212, t233 * t872, t1027 * t871);
-        let t1029 = mul_add(
-            qd[6],
-            t1028,
-            mul_add(
-                qd[5],
-                t1026,
-                mul_add(
-                    qd[4],
-                    t1024,
-                    mul_add(
-                        qd[3],
-                        t1022,
-                        mul_add(qd[2], t1020, mul_add(qd[1], t1018, qd[0] * t1016)),
-                    ),
-                ),
-            ),
-        );
-        out[(0, 0)] = t259;
-        out[(0, 1)] = t274;
-        out[(0, 2)] = t283;
-        out[(0, 3)] = t289;
-        out[(0, 4)] = t292;
-        out[(0, 5)] = t295;
+        out[(0, 0)] = t125;
+        out[(0, 1)] = t142;
+        out[(0, 2)] = t152;
+        out[(0, 3)] = t158;
+        out[(0, 4)] = t162;
+        out[(0, 5)] = t165;
         out[(0, 6)] = 0.0;
-        out[(1, 0)] = t297;
-        out[(1, 1)] = t311;
-        out[(1, 2)] = t320;
-        out[(1, 3)] = t326;
-        out[(1, 4)] = t329;
-        out[(1, 5)] = t332;
+        out[(1, 0)] = t167;
+        out[(1, 1)] = t183;
+        out[(1, 2)] = t193;
+        out[(1, 3)] = t199;
+        out[(1, 4)] = t203;
+        out[(1, 5)] = t206;
         out[(1, 6)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t348;
-        out[(2, 2)] = t356;
-        out[(2, 3)] = t360;
-        out[(2, 4)] = t363;
-        out[(2, 5)] = t365;
+        out[(2, 1)] = t224;
+        out[(2, 2)] = t234;
+        out[(2, 3)] = t239;
+        out[(2, 4)] = t243;
+        out[(2, 5)] = t246;
         out[(2, 6)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t419;
-        out[(3, 2)] = t449;
-        out[(3, 3)] = t473;
-        out[(3, 4)] = t493;
-        out[(3, 5)] = t509;
-        out[(3, 6)] = t523;
-        out[(4, 0)] = t580;
-        out[(4, 1)] = t659;
-        out[(4, 2)] = t723;
-        out[(4, 3)] = t773;
-        out[(4, 4)] = t816;
-        out[(4, 5)] = t847;
-        out[(4, 6)] = t869;
-        out[(5, 0)] = t898;
-        out[(5, 1)] = t925;
-        out[(5, 2)] = t950;
-        out[(5, 3)] = t973;
-        out[(5, 4)] = t994;
-        out[(5, 5)] = t1014;
-        out[(5, 6)] = t1029;
+        out[(3, 1)] = t247;
+        out[(3, 2)] = t248;
+        out[(3, 3)] = t249;
+        out[(3, 4)] = t250;
+        out[(3, 5)] = t251;
+        out[(3, 6)] = t252;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = t253;
+        out[(4, 2)] = t254;
+        out[(4, 3)] = t255;
+        out[(4, 4)] = t256;
+        out[(4, 5)] = t257;
+        out[(4, 6)] = t258;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = t20;
+        out[(5, 3)] = t259;
+        out[(5, 4)] = t260;
+        out[(5, 5)] = t261;
+        out[(5, 6)] = t262;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -9469,1599 +8302,510 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
         let (t10, t11) = sin_cos(q[5]);
-        let (t12, t13) = sin_cos(q[6]);
-        let t14 = t2 * t5 * t7;
-        let t15 = t3 * t6;
-        let t16 = t2 * t5 * t6;
-        let t17 = t3 * t7;
-        let t18 = t2 * t4 * t8;
-        let t19 = t2 * t4 * t9;
-        let t20 = p.a4 * t2 * t5;
-        let t21 = p.d3 * t3;
-        let t22 = t1 * t3 * t5;
-        let t23 = t0 * t4;
-        let t24 = t22 - t23;
-        let t25 = t1 * t3 * t4;
-        let t26 = t0 * t5;
-        let t27 = -t25 - t26;
-        let t28 = t26 * t3;
-        let t29 = t1 * t4;
-        let t30 = t28 + t29;
-        let t31 = t23 * t3;
-        let t32 = mul_add(t1, t5, -t31);
-        let t33 = t1 * t2 * t6;
-        let t34 = mul_add(t7, t24, t33);
-        let t35 = t1 * t2 * t7;
-        let t36 = mul_add(-t6, t24, t35);
-        let t37 = t0 * t2 * t6;
-        let t38 = mul_add(t7, t30, t37);
-        let t39 = t0 * t2 * t7;
-        let t40 = mul_add(-t6, t30, t39);
-        let t41 = t15 - t14;
-        let t42 = t16 + t17;
-        let t43 = p.d3 * t1 * t2;
-        let t44 = p.d3 * t0 * t2;
-        let t45 = t8 * t27;
-        let t46 = mul_add(t9, t34, t45);
-        let t47 = t9 * t27;
-        let t48 = mul_add(-t8, t34, t47);
-        let t49 = t8 * t32;
-        let t50 = mul_add(t9, t38, t49);
-        let t51 = t9 * t32;
-        let t52 = mul_add(-t8, t38, t51);
-        let t53 = mul_add(t9, t41, t18);
-        let t54 = mul_add(-t8, t41, t19);
-        let t55 = t10 * t36;
-        let t56 = mul_add(t11, t46, t55);
-        let t57 = t11 * t36;
-        let t58 = mul_add(-t10, t46, t57);
-        let t59 = t10 * t40;
-        let t60 = mul_add(t11, t50, t59);
-        let t61 = t11 * t40;
-        let t62 = mul_add(-t10, t50, t61);
-        let t63 = t10 * t42;
-        let t64 = mul_add(t11, t53, t63);
-        let t65 = t11 * t42;
-        let t66 = mul_add(-t10, t53, t65);
-        let t67 = t12 * t48;
-        let t68 = mul_add(t13, t56, -t67);
-        let t69 = t13 * t48;
-        let t70 = mul_add(-t12, t56, -t69);
-        let t71 = t12 * t52;
-        let t72 = mul_add(t13, t60, -t71);
-        let t73 = t13 * t52;
-        let t74 = mul_add(-t12, t60, -t73);
-        let t75 = t12 * t54;
-        let t76 = mul_add(t13, t64, -t75);
-        let t77 = t13 * t54;
-        let t78 = mul_add(-t12, t64, -t77);
-        let t79 = t68 * t68;
-        let t80 = mul_add(t72, t72, t79);
-        let t81 = sqrt(t80);
-        let t82 = -t30;
-        let t83 = -t32;
-        let t84 = t7 * t82;
-        let t85 = t84 - t37;
-        let t86 = t6 * t82;
-        let t87 = -t39 - t86;
-        let t88 = p.a4 * t82;
-        let t89 = t8 * t83;
-        let t90 = mul_add(t9, t85, t89);
-        let t91 = mul_add(t10, t87, t11 * t90);
-        let t92 = mul_add(p.a7, t91, mul_add(p.d5, t87, mul_add(p.a5, t85, t88 - t44)));
-        let t93 = mul_add(t15, t1, -t35 * t5);
-        let t94 = mul_add(t33, t5, t17 * t1);
-        let t95 = t18 * t1;
-        let t96 = mul_add(t9, t93, t95);
-        let t97 = mul_add(t10, t94, t11 * t96);
-        let t98 = t21 - t20;
-        let t99 = mul_add(t1, t98, mul_add(p.a7, t97, mul_add(p.d5, t94, p.a5 * t93)));
-        let t100 = -t24;
-        let t101 = mul_add(t8, t100, t47 * t7);
-        let t102 = mul_add(-t6, t10 * t27, t11 * t101);
-        let t103 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t104 = mul_add(t27, t103, p.a7 * t102);
-        let t105 = -t34;
-        let t106 = mul_add(t10, t105, t57 * t9);
-        let t107 = mul_add(p.a7, t106, mul_add(p.d5, t105, p.a5 * t36));
-        let t108 = mul_add(t15, t0, -t39 * t5);
-        let t109 = mul_add(t37, t5, t17 * t0);
-        let t110 = t18 * t0;
-        let t111 = mul_add(t9, t108, t110);
-        let t112 = mul_add(t10, t109, t11 * t111);
-        let t113 = mul_add(t8, t82, t51 * t7);
-        let t114 = mul_add(-t6, t10 * t32, t11 * t113);
-        let t115 = -t38;
-        let t116 = mul_add(t10, t115, t61 * t9);
-        let t117 = t2 * t6;
-        let t118 = t2 * t7;
-        let t119 = t3 * t4 * t8;
-        let t120 = mul_add(-t17, t5, -t117);
-        let t121 = mul_add(t15, t5, -t118);
-        let t122 = mul_add(t9, t120, t119);
-        let t123 = t10 * t121;
-        let t124 = mul_add(t11, t122, t123);
-        let t125 = t2 * t5 * t8;
-        let t126 = mul_add(t19, t7, t125);
-        let t127 = t117 * t4 * t10;
-        let t128 = mul_add(t11, t126, -t127);
-        let t129 = -t41;
-        let t130 = mul_add(t10, t129, t65 * t9);
-        let t131 = t66 * t66;
-        let t132 = mul_add(t78, t78, t131);
-        let t133 = t3 * t4 * t9;
-        let t134 = mul_add(-t8, t120, t133);
-        let t135 = t11 * t121;
-        let t136 = mul_add(-t10, t122, t135);
-        let t137 = t13 * t134;
-        let t138 = mul_add(-t12, t124, -t137);
-        let t139 = mul_add(t78, t136, -t66 * t138);
-        let t140 = t2 * t5 * t9;
-        let t141 = mul_add(-t18, t7, t140);
-        let t142 = t117 * t4 * t11;
-        let t143 = mul_add(-t10, t126, -t142);
-        let t144 = t13 * t141;
-        let t145 = mul_add(-t12, t128, -t144);
-        let t146 = mul_add(t78, t143, -t66 * t145);
-        let t147 = mul_add(-t63, t9, t11 * t129);
-        let t148 = t8 * t13 * t42;
-        let t149 = mul_add(-t12, t130, t148);
-        let t150 = mul_add(t78, t147, -t66 * t149);
-        let t151 = -t53;
-        let t152 = t13 * t151;
-        let t153 = mul_add(-t75, t11, -t152);
-        let t154 = mul_add(-t66, t153, -t10 * t54 * t78);
-        let t155 = -t64;
-        let t156 = mul_add(t78, t155, t131 * t12);
-        let t157 = -t76;
-        let t158 = t9 * t83;
-        let t159 = mul_add(-t8, t85, t158);
-        let t160 = mul_add(-t12, t159, t13 * t91);
-        let t161 = t68 * t160;
-        let t162 = mul_add(t68, t72, t161);
-        let t163 = 2.0 * t162;
-        let t164 = mul_add(t76, t76, t81 * t81);
-        let t165 = t19 * t1;
-        let t166 = mul_add(-t8, t93, t165);
-        let t167 = t19 * t0;
-        let t168 = mul_add(-t8, t108, t167);
-        let t169 = mul_add(-t12, t166, t13 * t97);
-        let t170 = mul_add(-t12, t168, t13 * t112);
-        let t171 = t12 * t134;
-        let t172 = mul_add(t13, t124, -t171);
-        let t173 = t68 * t169;
-        let t174 = mul_add(t72, t170, t173);
-        let t175 = 2.0 * t174;
-        let t176 = 1.0 / t81;
-        let t177 = mul_add(0.5, t76 * t175 * t176, -t81 * t172);
-        let t178 = mul_add(-t45, t7, t9 * t100);
-        let t179 = mul_add(-t49, t7, t9 * t82);
-        let t180 = mul_add(-t12, t178, t13 * t102);
-        let t181 = mul_add(-t12, t179, t13 * t114);
-        let t182 = t12 * t141;
-        let t183 = mul_add(t13, t128, -t182);
-        let t184 = t68 * t180;
-        let t185 = mul_add(t72, t181, t184);
-        let t186 = 2.0 * t185;
-        let t187 = mul_add(0.5, t76 * t186 * t176, -t81 * t183);
-        let t188 = mul_add(t8, t12 * t36, t13 * t106);
-        let t189 = mul_add(t8, t12 * t40, t13 * t116);
-        let t190 = t8 * t12 * t42;
-        let t191 = mul_add(t13, t130, t190);
-        let t192 = t68 * t188;
-        let t193 = mul_add(t72, t189, t192);
-        let t194 = 2.0 * t193;
-        let t195 = mul_add(0.5, t76 * t194 * t176, -t81 * t191);
-        let t196 = -t46;
-        let t197 = -t50;
-        let t198 = mul_add(-t12, t196, t69 * t11);
-        let t199 = mul_add(-t12, t197, t73 * t11);
-        let t200 = t12 * t151;
-        let t201 = mul_add(t77, t11, -t200);
-        let t202 = t68 * t198;
-        let t203 = mul_add(t72, t199, t202);
-        let t204 = 2.0 * t203;
-        let t205 = mul_add(0.5, t76 * t204 * t176, -t81 * t201);
-        let t206 = t13 * t58 * t68;
-        let t207 = mul_add(t13, t62 * t72, t206);
-        let t208 = 2.0 * t207;
-        let t209 = mul_add(0.5, t76 * t208 * t176, -t13 * t66 * t81);
-        let t210 = t68 * t70;
-        let t211 = mul_add(t72, t74, t210);
-        let t212 = 2.0 * t211;
-        let t213 = mul_add(0.5, t76 * t212 * t176, -t78 * t81);
-        let t214 = t72 * t160;
-        let t215 = t79 - t214;
-        let t216 = t68 * t170;
-        let t217 = t72 * t169;
-        let t218 = t216 - t217;
-        let t219 = t68 * t181;
-        let t220 = t72 * t180;
-        let t221 = t219 - t220;
-        let t222 = t68 * t189;
-        let t223 = t72 * t188;
-        let t224 = t222 - t223;
-        let t225 = t68 * t199;
-        let t226 = t72 * t198;
-        let t227 = t225 - t226;
-        let t228 = t13 * t62 * t68;
-        let t229 = t13 * t58 * t72;
-        let t230 = t228 - t229;
-        let t231 = t68 * t74;
-        let t232 = t70 * t72;
-        let t233 = t231 - t232;
-        let t234 = -t27;
-        let t235 = t7 * t100;
-        let t236 = t235 - t33;
-        let t237 = t6 * t100;
-        let t238 = -t35 - t237;
-        let t239 = p.a4 * t100;
-        let t240 = t8 * t234;
-        let t241 = mul_add(t9, t236, t240);
-        let t242 = mul_add(t10, t238, t11 * t241);
-        let t243 = mul_add(
+        let t12 = t2 * t5 * t7;
+        let t13 = t3 * t6;
+        let t14 = t2 * t5 * t6;
+        let t15 = t3 * t7;
+        let t16 = t2 * t4 * t8;
+        let t17 = t2 * t4 * t9;
+        let t18 = p.a4 * t2 * t5;
+        let t19 = p.d3 * t3;
+        let t20 = t1 * t3 * t5;
+        let t21 = t0 * t4;
+        let t22 = t20 - t21;
+        let t23 = t1 * t3 * t4;
+        let t24 = t0 * t5;
+        let t25 = -t23 - t24;
+        let t26 = t24 * t3;
+        let t27 = t1 * t4;
+        let t28 = t26 + t27;
+        let t29 = t21 * t3;
+        let t30 = mul_add(t1, t5, -t29);
+        let t31 = t1 * t2 * t6;
+        let t32 = mul_add(t7, t22, t31);
+        let t33 = t1 * t2 * t7;
+        let t34 = mul_add(-t6, t22, t33);
+        let t35 = t0 * t2 * t6;
+        let t36 = mul_add(t7, t28, t35);
+        let t37 = t0 * t2 * t7;
+        let t38 = mul_add(-t6, t28, t37);
+        let t39 = t13 - t12;
+        let t40 = t14 + t15;
+        let t41 = p.d3 * t1 * t2;
+        let t42 = p.d3 * t0 * t2;
+        let t43 = t8 * t25;
+        let t44 = mul_add(t9, t32, t43);
+        let t45 = t9 * t25;
+        let t46 = mul_add(-t8, t32, t45);
+        let t47 = t8 * t30;
+        let t48 = mul_add(t9, t36, t47);
+        let t49 = t9 * t30;
+        let t50 = mul_add(-t8, t36, t49);
+        let t51 = mul_add(t9, t39, t16);
+        let t52 = mul_add(-t8, t39, t17);
+        let t53 = t10 * t34;
+        let t54 = t11 * t34;
+        let t55 = mul_add(-t10, t44, t54);
+        let t56 = t10 * t38;
+        let t57 = t10 * t40;
+        let t58 = -t28;
+        let t59 = -t30;
+        let t60 = t7 * t58;
+        let t61 = t60 - t35;
+        let t62 = t6 * t58;
+        let t63 = -t37 - t62;
+        let t64 = p.a4 * t58;
+        let t65 = t8 * t59;
+        let t66 = mul_add(t9, t61, t65);
+        let t67 = mul_add(t10, t63, t11 * t66);
+        let t68 = mul_add(p.a7, t67, mul_add(p.d5, t63, mul_add(p.a5, t61, t64 - t42)));
+        let t69 = mul_add(t13, t1, -t33 * t5);
+        let t70 = mul_add(t31, t5, t15 * t1);
+        let t71 = mul_add(t16, t1, t9 * t69);
+        let t72 = mul_add(t10, t70, t11 * t71);
+        let t73 = t19 - t18;
+        let t74 = mul_add(t1, t73, mul_add(p.a7, t72, mul_add(p.d5, t70, p.a5 * t69)));
+        let t75 = -t22;
+        let t76 = mul_add(t8, t75, t45 * t7);
+        let t77 = mul_add(-t6, t10 * t25, t11 * t76);
+        let t78 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
+        let t79 = mul_add(t25, t78, p.a7 * t77);
+        let t80 = -t32;
+        let t81 = mul_add(t10, t80, t54 * t9);
+        let t82 = mul_add(p.a7, t81, mul_add(p.d5, t80, p.a5 * t34));
+        let t83 = mul_add(t13, t0, -t37 * t5);
+        let t84 = mul_add(t35, t5, t15 * t0);
+        let t85 = t16 * t0;
+        let t86 = mul_add(t9, t83, t85);
+        let t87 = mul_add(t8, t58, t49 * t7);
+        let t88 = -t36;
+        let t89 = t2 * t6;
+        let t90 = t2 * t7;
+        let t91 = mul_add(-t15, t5, -t89);
+        let t92 = mul_add(t13, t5, -t90);
+        let t93 = mul_add(t9, t91, t3 * t4 * t8);
+        let t94 = t2 * t5 * t8;
+        let t95 = t17 * t7;
+        let t96 = t94 + t95;
+        let t97 = -t39;
+        let t98 = -t25;
+        let t99 = t7 * t75;
+        let t100 = t99 - t31;
+        let t101 = t6 * t75;
+        let t102 = -t33 - t101;
+        let t103 = p.a4 * t75;
+        let t104 = t8 * t98;
+        let t105 = mul_add(t9, t100, t104);
+        let t106 = mul_add(t10, t102, t11 * t105);
+        let t107 = mul_add(
             p.a7,
-            t242,
-            mul_add(p.d5, t238, mul_add(p.a5, t236, t239 - t43)),
+            t106,
+            mul_add(p.d5, t102, mul_add(p.a5, t100, t103 - t41)),
         );
-        let t244 = -t108;
-        let t245 = -t109;
-        let t246 = mul_add(t9, t244, -t110);
-        let t247 = mul_add(t10, t245, t11 * t246);
-        let t248 = t20 - t21;
-        let t249 = mul_add(
+        let t108 = -t83;
+        let t109 = -t84;
+        let t110 = mul_add(t9, t108, -t85);
+        let t111 = mul_add(t10, t109, t11 * t110);
+        let t112 = t18 - t19;
+        let t113 = mul_add(
             t0,
-            t248,
-            mul_add(p.a7, t247, mul_add(p.d5, t245, p.a5 * t244)),
+            t112,
+            mul_add(p.a7, t111, mul_add(p.d5, t109, p.a5 * t108)),
         );
-        let t250 = mul_add(t8, t30, t158 * t7);
-        let t251 = mul_add(-t6, t10 * t83, t11 * t250);
-        let t252 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t253 = mul_add(t83, t252, p.a7 * t251);
-        let t254 = -t85;
-        let t255 = mul_add(t10, t254, t9 * t11 * t87);
-        let t256 = mul_add(p.a7, t255, mul_add(p.d5, t254, p.a5 * t87));
-        let t257 = mul_add(t11, t87, -t10 * t90);
-        let t258 = mul_add(qd[5], t257, qd[4] * t11 * t159);
-        let t259 = mul_add(
+        let t114 = mul_add(t8, t28, t7 * t9 * t59);
+        let t115 = mul_add(-t6, t10 * t59, t11 * t114);
+        let t116 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
+        let t117 = mul_add(t59, t116, p.a7 * t115);
+        let t118 = -t61;
+        let t119 = mul_add(t10, t118, t9 * t11 * t63);
+        let t120 = mul_add(p.a7, t119, mul_add(p.d5, t118, p.a5 * t63));
+        let t121 = mul_add(t9, t59, -t8 * t61);
+        let t122 = mul_add(t11, t63, -t10 * t66);
+        let t123 = mul_add(qd[5], t122, qd[4] * t11 * t121);
+        let t124 = mul_add(
             p.a7,
-            t258,
+            t123,
             mul_add(
                 qd[3],
-                t256,
-                mul_add(qd[2], t253, mul_add(qd[1], t249, qd[0] * t243)),
+                t120,
+                mul_add(qd[2], t117, mul_add(qd[1], t113, qd[0] * t107)),
             ),
         );
-        let t260 = mul_add(-t22, t7, -t33);
-        let t261 = mul_add(t22, t6, -t35);
-        let t262 = mul_add(t25, t8, t9 * t260);
-        let t263 = mul_add(t10, t261, t11 * t262);
-        let t264 = mul_add(
+        let t125 = mul_add(-t20, t7, -t31);
+        let t126 = mul_add(t20, t6, -t33);
+        let t127 = mul_add(t23, t8, t9 * t125);
+        let t128 = mul_add(t10, t126, t11 * t127);
+        let t129 = mul_add(
             p.a7,
-            t263,
-            mul_add(p.d5, t261, mul_add(p.a5, t260, mul_add(-t22, p.a4, -t43))),
+            t128,
+            mul_add(p.d5, t126, mul_add(p.a5, t125, mul_add(-t20, p.a4, -t41))),
         );
-        let t265 = mul_add(t125, t1, t165 * t7);
-        let t266 = mul_add(-t127, t1, t11 * t265);
-        let t267 = mul_add(-t33, p.d5, t35 * p.a5);
-        let t268 = mul_add(t4, t267, mul_add(p.a7, t266, t29 * p.a4 * t2));
-        let t269 = -t93;
-        let t270 = mul_add(t10, t269, t9 * t11 * t94);
-        let t271 = mul_add(p.a7, t270, mul_add(p.d5, t269, p.a5 * t94));
-        let t272 = mul_add(t11, t94, -t10 * t96);
-        let t273 = mul_add(qd[5], t272, qd[4] * t11 * t166);
-        let t274 = mul_add(
+        let t130 = t95 + t94;
+        let t131 = t1 * t130;
+        let t132 = mul_add(-t31, t4 * t10, t11 * t131);
+        let t133 = mul_add(-t31, p.d5, t33 * p.a5);
+        let t134 = mul_add(t4, t133, mul_add(p.a7, t132, t27 * p.a4 * t2));
+        let t135 = -t69;
+        let t136 = mul_add(t10, t135, t9 * t11 * t70);
+        let t137 = mul_add(p.a7, t136, mul_add(p.d5, t135, p.a5 * t70));
+        let t138 = mul_add(t17, t1, -t8 * t69);
+        let t139 = mul_add(t11, t70, -t10 * t71);
+        let t140 = mul_add(qd[5], t139, qd[4] * t11 * t138);
+        let t141 = mul_add(
             p.a7,
-            t273,
+            t140,
             mul_add(
                 qd[3],
-                t271,
-                mul_add(qd[2], t268, mul_add(qd[1], t264, qd[0] * t249)),
+                t137,
+                mul_add(qd[2], t134, mul_add(qd[1], t129, qd[0] * t113)),
             ),
         );
-        let t275 = mul_add(t235, t9, t240);
-        let t276 = mul_add(-t237, t10, t11 * t275);
-        let t277 = mul_add(p.a7, t276, mul_add(-t237, p.d5, mul_add(t235, p.a5, t239)));
-        let t278 = mul_add(-t7, t10 * t27, -t47 * t6 * t11);
-        let t279 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t280 = mul_add(t27, t279, p.a7 * t278);
-        let t281 = mul_add(-t6, t11 * t27, -t10 * t101);
-        let t282 = mul_add(qd[5], t281, qd[4] * t11 * t178);
-        let t283 = mul_add(
+        let t142 = mul_add(t99, t9, t104);
+        let t143 = mul_add(-t101, t10, t11 * t142);
+        let t144 = mul_add(p.a7, t143, mul_add(-t101, p.d5, mul_add(t99, p.a5, t103)));
+        let t145 = mul_add(-t7, t10 * t25, -t45 * t6 * t11);
+        let t146 = mul_add(-p.d5, t7, -p.a5 * t6);
+        let t147 = mul_add(t25, t146, p.a7 * t145);
+        let t148 = mul_add(t9, t75, -t43 * t7);
+        let t149 = mul_add(-t6, t11 * t25, -t10 * t76);
+        let t150 = mul_add(qd[5], t149, qd[4] * t11 * t148);
+        let t151 = mul_add(
             p.a7,
-            t282,
+            t150,
             mul_add(
                 qd[3],
-                t280,
-                mul_add(qd[2], t277, mul_add(qd[1], t268, qd[0] * t253)),
+                t147,
+                mul_add(qd[2], t144, mul_add(qd[1], t134, qd[0] * t117)),
             ),
         );
-        let t284 = -t36;
-        let t285 = mul_add(t10, t284, t9 * t11 * t105);
-        let t286 = mul_add(p.a7, t285, mul_add(p.d5, t284, p.a5 * t105));
-        let t287 = mul_add(t11, t105, -t55 * t9);
-        let t288 = mul_add(-t57, qd[4] * t8, qd[5] * t287);
-        let t289 = mul_add(
+        let t152 = -t34;
+        let t153 = mul_add(t10, t152, t9 * t11 * t80);
+        let t154 = mul_add(p.a7, t153, mul_add(p.d5, t152, p.a5 * t80));
+        let t155 = mul_add(t11, t80, -t53 * t9);
+        let t156 = mul_add(-t54, qd[4] * t8, qd[5] * t155);
+        let t157 = mul_add(
             p.a7,
-            t288,
+            t156,
             mul_add(
                 qd[3],
-                t286,
-                mul_add(qd[2], t280, mul_add(qd[1], t271, qd[0] * t256)),
+                t154,
+                mul_add(qd[2], t147, mul_add(qd[1], t137, qd[0] * t120)),
             ),
         );
-        let t290 = mul_add(
+        let t158 = -t44;
+        let t159 = mul_add(
             qd[4],
-            t196,
-            mul_add(qd[2], t178, mul_add(qd[1], t166, qd[0] * t159)),
+            t158,
+            mul_add(qd[2], t148, mul_add(qd[1], t138, qd[0] * t121)),
         );
-        let t291 = mul_add(t11, t290, mul_add(-qd[5], t10 * t48, -t57 * qd[3] * t8));
-        let t292 = p.a7 * t291;
-        let t293 = -t56;
-        let t294 = mul_add(
+        let t160 = mul_add(t11, t159, mul_add(-qd[5], t10 * t46, -t54 * qd[3] * t8));
+        let t161 = p.a7 * t160;
+        let t162 = mul_add(-t11, t44, -t53);
+        let t163 = mul_add(
             -qd[4],
-            t10 * t48,
+            t10 * t46,
             mul_add(
                 qd[5],
-                t293,
+                t162,
                 mul_add(
                     qd[3],
-                    t287,
-                    mul_add(qd[2], t281, mul_add(qd[1], t272, qd[0] * t257)),
+                    t155,
+                    mul_add(qd[2], t149, mul_add(qd[1], t139, qd[0] * t122)),
                 ),
             ),
         );
-        let t295 = p.a7 * t294;
-        let t296 = mul_add(qd[5], t58, qd[4] * t11 * t48);
-        let t297 = mul_add(
+        let t164 = p.a7 * t163;
+        let t165 = mul_add(qd[5], t55, qd[4] * t11 * t46);
+        let t166 = mul_add(
             p.a7,
-            t296,
-            mul_add(qd[3], t107, mul_add(qd[2], t104, mul_add(qd[1], t99, qd[0] * t92))),
+            t165,
+            mul_add(qd[3], t82, mul_add(qd[2], t79, mul_add(qd[1], t74, qd[0] * t68))),
         );
-        let t298 = mul_add(-t28, t7, -t37);
-        let t299 = mul_add(t28, t6, -t39);
-        let t300 = mul_add(t31, t8, t9 * t298);
-        let t301 = mul_add(t10, t299, t11 * t300);
-        let t302 = mul_add(
+        let t167 = mul_add(-t26, t7, -t35);
+        let t168 = mul_add(t26, t6, -t37);
+        let t169 = mul_add(t29, t8, t9 * t167);
+        let t170 = mul_add(t10, t168, t11 * t169);
+        let t171 = mul_add(
             p.a7,
-            t301,
-            mul_add(p.d5, t299, mul_add(p.a5, t298, mul_add(-t28, p.a4, -t44))),
+            t170,
+            mul_add(p.d5, t168, mul_add(p.a5, t167, mul_add(-t26, p.a4, -t42))),
         );
-        let t303 = mul_add(t125, t0, t167 * t7);
-        let t304 = mul_add(-t127, t0, t11 * t303);
-        let t305 = mul_add(-t37, p.d5, t39 * p.a5);
-        let t306 = mul_add(t4, t305, mul_add(p.a7, t304, t23 * p.a4 * t2));
-        let t307 = mul_add(t10, t244, t9 * t11 * t109);
-        let t308 = mul_add(p.a7, t307, mul_add(p.d5, t244, p.a5 * t109));
-        let t309 = mul_add(t11, t109, -t10 * t111);
-        let t310 = mul_add(qd[5], t309, qd[4] * t11 * t168);
-        let t311 = mul_add(
+        let t172 = t95 + t94;
+        let t173 = t0 * t172;
+        let t174 = mul_add(-t35, t4 * t10, t11 * t173);
+        let t175 = mul_add(-t35, p.d5, t37 * p.a5);
+        let t176 = mul_add(t4, t175, mul_add(p.a7, t174, t21 * p.a4 * t2));
+        let t177 = mul_add(t10, t108, t9 * t11 * t84);
+        let t178 = mul_add(p.a7, t177, mul_add(p.d5, t108, p.a5 * t84));
+        let t179 = mul_add(t17, t0, -t8 * t83);
+        let t180 = mul_add(t11, t84, -t10 * t86);
+        let t181 = mul_add(qd[5], t180, qd[4] * t11 * t179);
+        let t182 = mul_add(
             p.a7,
-            t310,
-            mul_add(qd[3], t308, mul_add(qd[2], t306, mul_add(qd[1], t302, qd[0] * t99))),
+            t181,
+            mul_add(qd[3], t178, mul_add(qd[2], t176, mul_add(qd[1], t171, qd[0] * t74))),
         );
-        let t312 = mul_add(t84, t9, t89);
-        let t313 = mul_add(-t86, t10, t11 * t312);
-        let t314 = mul_add(p.a7, t313, mul_add(-t86, p.d5, mul_add(t84, p.a5, t88)));
-        let t315 = mul_add(-t7, t10 * t32, -t51 * t6 * t11);
-        let t316 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t317 = mul_add(t32, t316, p.a7 * t315);
-        let t318 = mul_add(-t6, t11 * t32, -t10 * t113);
-        let t319 = mul_add(qd[5], t318, qd[4] * t11 * t179);
-        let t320 = mul_add(
+        let t183 = mul_add(t60, t9, t65);
+        let t184 = mul_add(-t62, t10, t11 * t183);
+        let t185 = mul_add(p.a7, t184, mul_add(-t62, p.d5, mul_add(t60, p.a5, t64)));
+        let t186 = mul_add(-t7, t10 * t30, -t49 * t6 * t11);
+        let t187 = mul_add(-p.d5, t7, -p.a5 * t6);
+        let t188 = mul_add(t30, t187, p.a7 * t186);
+        let t189 = mul_add(t9, t58, -t47 * t7);
+        let t190 = mul_add(-t6, t11 * t30, -t10 * t87);
+        let t191 = mul_add(qd[5], t190, qd[4] * t11 * t189);
+        let t192 = mul_add(
             p.a7,
-            t319,
-            mul_add(
-                qd[3],
-                t317,
-                mul_add(qd[2], t314, mul_add(qd[1], t306, qd[0] * t104)),
-            ),
+            t191,
+            mul_add(qd[3], t188, mul_add(qd[2], t185, mul_add(qd[1], t176, qd[0] * t79))),
         );
-        let t321 = -t40;
-        let t322 = mul_add(t10, t321, t9 * t11 * t115);
-        let t323 = mul_add(p.a7, t322, mul_add(p.d5, t321, p.a5 * t115));
-        let t324 = mul_add(t11, t115, -t59 * t9);
-        let t325 = mul_add(-t61, qd[4] * t8, qd[5] * t324);
-        let t326 = mul_add(
+        let t193 = -t38;
+        let t194 = mul_add(t10, t193, t9 * t11 * t88);
+        let t195 = mul_add(p.a7, t194, mul_add(p.d5, t193, p.a5 * t88));
+        let t196 = mul_add(t11, t88, -t56 * t9);
+        let t197 = mul_add(-qd[4], t8 * t11 * t38, qd[5] * t196);
+        let t198 = mul_add(
             p.a7,
-            t325,
-            mul_add(
-                qd[3],
-                t323,
-                mul_add(qd[2], t317, mul_add(qd[1], t308, qd[0] * t107)),
-            ),
-        );
-        let t327 = mul_add(
-            qd[4],
             t197,
-            mul_add(qd[2], t179, mul_add(qd[1], t168, qd[0] * t48)),
+            mul_add(qd[3], t195, mul_add(qd[2], t188, mul_add(qd[1], t178, qd[0] * t82))),
         );
-        let t328 = mul_add(t11, t327, mul_add(-qd[5], t10 * t52, -t61 * qd[3] * t8));
-        let t329 = p.a7 * t328;
-        let t330 = -t60;
-        let t331 = mul_add(
+        let t199 = -t48;
+        let t200 = mul_add(
+            -qd[3],
+            t8 * t38,
+            mul_add(qd[4], t199, mul_add(qd[2], t189, mul_add(qd[1], t179, qd[0] * t46))),
+        );
+        let t201 = mul_add(t11, t200, -qd[5] * t10 * t50);
+        let t202 = p.a7 * t201;
+        let t203 = mul_add(-t11, t48, -t56);
+        let t204 = mul_add(
+            -qd[4],
+            t10 * t50,
+            mul_add(
+                qd[5],
+                t203,
+                mul_add(
+                    qd[3],
+                    t196,
+                    mul_add(qd[2], t190, mul_add(qd[1], t180, qd[0] * t55)),
+                ),
+            ),
+        );
+        let t205 = p.a7 * t204;
+        let t206 = -t40;
+        let t207 = t9 * t97;
+        let t208 = t207 - t16;
+        let t209 = t10 * t206;
+        let t210 = mul_add(t11, t208, t209);
+        let t211 = mul_add(p.d5, t206, p.a5 * t97);
+        let t212 = mul_add(p.a7, t210, t18 - t19 + t211);
+        let t213 = mul_add(t15, t4 * t9, t3 * t5 * t8);
+        let t214 = mul_add(-t13, t4 * t10, t11 * t213);
+        let t215 = mul_add(-t13, p.d5, mul_add(t15, p.a5, p.a4 * t3));
+        let t216 = mul_add(t4, t215, p.a7 * t214);
+        let t217 = -t91;
+        let t218 = mul_add(t10, t217, t9 * t11 * t92);
+        let t219 = mul_add(p.a7, t218, mul_add(p.d5, t217, p.a5 * t92));
+        let t220 = mul_add(-t8, t91, t3 * t4 * t9);
+        let t221 = mul_add(t11, t92, -t10 * t93);
+        let t222 = mul_add(qd[5], t221, qd[4] * t11 * t220);
+        let t223 = mul_add(
+            p.a7,
+            t222,
+            mul_add(qd[3], t219, mul_add(qd[2], t216, qd[1] * t212)),
+        );
+        let t224 = mul_add(t12, t9, -t16);
+        let t225 = mul_add(-t14, t10, t11 * t224);
+        let t226 = mul_add(p.a7, t225, mul_add(-t14, p.d5, mul_add(t12, p.a5, t18)));
+        let t227 = mul_add(-t90, t4 * t10, -t17 * t6 * t11);
+        let t228 = mul_add(-t90, p.d5, -t89 * p.a5);
+        let t229 = mul_add(t4, t228, p.a7 * t227);
+        let t230 = mul_add(-t16, t7, t2 * t5 * t9);
+        let t231 = mul_add(-t89, t4 * t11, -t10 * t96);
+        let t232 = mul_add(qd[5], t231, qd[4] * t11 * t230);
+        let t233 = mul_add(
+            p.a7,
+            t232,
+            mul_add(qd[3], t229, mul_add(qd[2], t226, qd[1] * t216)),
+        );
+        let t234 = mul_add(t207, t11, t209);
+        let t235 = mul_add(p.a7, t234, t211);
+        let t236 = mul_add(t11, t97, -t57 * t9);
+        let t237 = mul_add(-qd[4], t8 * t11 * t40, qd[5] * t236);
+        let t238 = mul_add(
+            p.a7,
+            t237,
+            mul_add(qd[3], t235, mul_add(qd[2], t229, qd[1] * t219)),
+        );
+        let t239 = -t51;
+        let t240 = mul_add(
+            -qd[3],
+            t8 * t40,
+            mul_add(qd[4], t239, mul_add(qd[2], t230, qd[1] * t220)),
+        );
+        let t241 = mul_add(t11, t240, -qd[5] * t10 * t52);
+        let t242 = p.a7 * t241;
+        let t243 = mul_add(-t11, t51, -t57);
+        let t244 = mul_add(
             -qd[4],
             t10 * t52,
             mul_add(
                 qd[5],
-                t330,
-                mul_add(
-                    qd[3],
-                    t324,
-                    mul_add(qd[2], t318, mul_add(qd[1], t309, qd[0] * t58)),
-                ),
+                t243,
+                mul_add(qd[3], t236, mul_add(qd[2], t231, qd[1] * t221)),
             ),
         );
-        let t332 = p.a7 * t331;
-        let t333 = -t42;
-        let t334 = t9 * t129;
-        let t335 = t334 - t18;
-        let t336 = t10 * t333;
-        let t337 = mul_add(t11, t335, t336);
-        let t338 = mul_add(p.d5, t333, p.a5 * t129);
-        let t339 = mul_add(p.a7, t337, t20 - t21 + t338);
-        let t340 = mul_add(t133, t7, t3 * t5 * t8);
-        let t341 = mul_add(-t15, t4 * t10, t11 * t340);
-        let t342 = mul_add(-t15, p.d5, mul_add(t17, p.a5, p.a4 * t3));
-        let t343 = mul_add(t4, t342, p.a7 * t341);
-        let t344 = -t120;
-        let t345 = mul_add(t10, t344, t135 * t9);
-        let t346 = mul_add(p.a7, t345, mul_add(p.d5, t344, p.a5 * t121));
-        let t347 = mul_add(qd[5], t136, qd[4] * t11 * t134);
-        let t348 = mul_add(
-            p.a7,
-            t347,
-            mul_add(qd[3], t346, mul_add(qd[2], t343, qd[1] * t339)),
+        let t245 = p.a7 * t244;
+        let t246 = mul_add(-qd[0], t0 * t2, qd[1] * t1 * t3);
+        let t247 = mul_add(-qd[2], t75, mul_add(-t27, qd[1] * t2, -qd[0] * t59));
+        let t248 = mul_add(
+            -qd[2],
+            t6 * t25,
+            mul_add(qd[3], t80, mul_add(qd[1], t70, qd[0] * t63)),
         );
-        let t349 = mul_add(t14, t9, -t18);
-        let t350 = mul_add(-t16, t10, t11 * t349);
-        let t351 = mul_add(p.a7, t350, mul_add(-t16, p.d5, mul_add(t14, p.a5, t20)));
-        let t352 = mul_add(-t118, t4 * t10, -t142 * t9);
-        let t353 = mul_add(-t118, p.d5, -t117 * p.a5);
-        let t354 = mul_add(t4, t353, p.a7 * t352);
-        let t355 = mul_add(qd[5], t143, qd[4] * t11 * t141);
-        let t356 = mul_add(
-            p.a7,
-            t355,
-            mul_add(qd[3], t354, mul_add(qd[2], t351, qd[1] * t343)),
-        );
-        let t357 = mul_add(t334, t11, t336);
-        let t358 = mul_add(p.a7, t357, t338);
-        let t359 = mul_add(-t65, qd[4] * t8, qd[5] * t147);
-        let t360 = mul_add(
-            p.a7,
-            t359,
-            mul_add(qd[3], t358, mul_add(qd[2], t354, qd[1] * t346)),
-        );
-        let t361 = mul_add(qd[4], t151, mul_add(qd[2], t141, qd[1] * t134));
-        let t362 = mul_add(t11, t361, mul_add(-qd[5], t10 * t54, -t65 * qd[3] * t8));
-        let t363 = p.a7 * t362;
-        let t364 = mul_add(
+        let t249 = mul_add(
             -qd[4],
-            t10 * t54,
+            t158,
             mul_add(
-                qd[5],
+                -qd[2],
+                t148,
+                mul_add(-qd[1], t138, mul_add(-qd[0], t121, qd[3] * t8 * t34)),
+            ),
+        );
+        let t250 = mul_add(
+            -qd[5],
+            t162,
+            mul_add(
+                -qd[3],
                 t155,
-                mul_add(qd[3], t147, mul_add(qd[2], t143, qd[1] * t136)),
-            ),
-        );
-        let t365 = p.a7 * t364;
-        let t366 = t66 * t136;
-        let t367 = mul_add(t78, t138, t366);
-        let t368 = 2.0 * t367;
-        let t369 = t8 * t129;
-        let t370 = -t19 - t369;
-        let t371 = t11 * t333;
-        let t372 = mul_add(-t10, t335, t371);
-        let t373 = mul_add(-t13, t370, -t12 * t337);
-        let t374 = mul_add(t78, t372, -t66 * t373);
-        let t375 = 1.0 / t132;
-        let t376 = 1.0 / (t132 * t132);
-        let t377 = mul_add(-t139, t368 * t376, t374 * t375);
-        let t378 = t66 * t143;
-        let t379 = mul_add(t78, t145, t378);
-        let t380 = 2.0 * t379;
-        let t381 = mul_add(-t119, t7, t3 * t5 * t9);
-        let t382 = mul_add(-t10, t340, -t15 * t4 * t11);
-        let t383 = mul_add(-t13, t381, -t12 * t341);
-        let t384 = mul_add(t136, t145, -t138 * t143);
-        let t385 = mul_add(t78, t382, -t66 * t383);
-        let t386 = t384 + t385;
-        let t387 = mul_add(-t139, t380 * t376, t386 * t375);
-        let t388 = t66 * t147;
-        let t389 = mul_add(t78, t149, t388);
-        let t390 = 2.0 * t389;
-        let t391 = mul_add(-t123, t9, t11 * t344);
-        let t392 = mul_add(t8, t13 * t121, -t12 * t345);
-        let t393 = mul_add(t136, t149, -t138 * t147);
-        let t394 = mul_add(t78, t391, -t66 * t392);
-        let t395 = t393 + t394;
-        let t396 = mul_add(-t139, t390 * t376, t395 * t375);
-        let t397 = t10 * t54 * t66;
-        let t398 = mul_add(t78, t153, -t397);
-        let t399 = 2.0 * t398;
-        let t400 = -t122;
-        let t401 = mul_add(-t13, t400, -t171 * t11);
-        let t402 = mul_add(t136, t153, t10 * t54 * t138);
-        let t403 = mul_add(-t10, t78 * t134, -t66 * t401);
-        let t404 = t402 + t403;
-        let t405 = mul_add(-t139, t399 * t376, t404 * t375);
-        let t406 = t66 * t155;
-        let t407 = mul_add(-t12, t66 * t78, t406);
-        let t408 = 2.0 * t407;
-        let t409 = -t124;
-        let t410 = t138 * t155;
-        let t411 = t78 * t409;
-        let t412 = t411 - t410;
-        let t413 = mul_add(-t139, t408 * t376, t412 * t375);
-        let t414 = -t172;
-        let t415 = t66 * t414;
-        let t416 = t136 * t157;
-        let t417 = t416 - t415;
-        let t418 = mul_add(-2.0, t78 * t139 * t157 * t376, t417 * t375);
-        let t419 = mul_add(
-            qd[6],
-            t418,
-            mul_add(
-                qd[5],
-                t413,
                 mul_add(
-                    qd[4],
-                    t405,
-                    mul_add(qd[3], t396, mul_add(qd[2], t387, qd[1] * t377)),
+                    -qd[2],
+                    t149,
+                    mul_add(-qd[1], t139, mul_add(-qd[0], t122, qd[4] * t10 * t46)),
                 ),
             ),
         );
-        let t420 = t385 - t384;
-        let t421 = mul_add(-t146, t368 * t376, t420 * t375);
-        let t422 = mul_add(-t14, t8, -t19);
-        let t423 = mul_add(-t10, t349, -t16 * t11);
-        let t424 = mul_add(-t13, t422, -t12 * t350);
-        let t425 = mul_add(t78, t423, -t66 * t424);
-        let t426 = mul_add(-t146, t380 * t376, t425 * t375);
-        let t427 = mul_add(t127, t9, -t118 * t4 * t11);
-        let t428 = mul_add(-t18, t6 * t13, -t12 * t352);
-        let t429 = mul_add(t143, t149, -t145 * t147);
-        let t430 = mul_add(t78, t427, -t66 * t428);
-        let t431 = t429 + t430;
-        let t432 = mul_add(-t146, t390 * t376, t431 * t375);
-        let t433 = -t126;
-        let t434 = mul_add(-t13, t433, -t182 * t11);
-        let t435 = mul_add(t143, t153, t10 * t54 * t145);
-        let t436 = mul_add(-t10, t78 * t141, -t66 * t434);
-        let t437 = t435 + t436;
-        let t438 = mul_add(-t146, t399 * t376, t437 * t375);
-        let t439 = -t128;
-        let t440 = t145 * t155;
-        let t441 = t78 * t439;
-        let t442 = t441 - t440;
-        let t443 = mul_add(-t146, t408 * t376, t442 * t375);
-        let t444 = -t183;
-        let t445 = t66 * t444;
-        let t446 = t143 * t157;
-        let t447 = t446 - t445;
-        let t448 = mul_add(-2.0, t78 * t146 * t157 * t376, t447 * t375);
-        let t449 = mul_add(
-            qd[6],
-            t448,
+        let t251 = mul_add(qd[1], t0 * t3, qd[0] * t1 * t2);
+        let t252 = mul_add(-qd[2], t58, mul_add(-t21, qd[1] * t2, -qd[0] * t25));
+        let t253 = mul_add(
+            -qd[2],
+            t6 * t30,
+            mul_add(qd[3], t88, mul_add(qd[1], t84, qd[0] * t34)),
+        );
+        let t254 = mul_add(
+            -qd[4],
+            t199,
             mul_add(
-                qd[5],
-                t443,
+                -qd[2],
+                t189,
+                mul_add(-qd[1], t179, mul_add(-qd[0], t46, qd[3] * t8 * t38)),
+            ),
+        );
+        let t255 = mul_add(
+            -qd[5],
+            t203,
+            mul_add(
+                -qd[3],
+                t196,
                 mul_add(
-                    qd[4],
-                    t438,
-                    mul_add(qd[3], t432, mul_add(qd[2], t426, qd[1] * t421)),
+                    -qd[2],
+                    t190,
+                    mul_add(-qd[1], t180, mul_add(-qd[0], t55, qd[4] * t10 * t50)),
                 ),
             ),
         );
-        let t450 = t394 - t393;
-        let t451 = mul_add(-t150, t368 * t376, t450 * t375);
-        let t452 = t430 - t429;
-        let t453 = mul_add(-t150, t380 * t376, t452 * t375);
-        let t454 = mul_add(-t334, t10, t371);
-        let t455 = mul_add(t369, t13, -t12 * t357);
-        let t456 = mul_add(t78, t454, -t66 * t455);
-        let t457 = mul_add(-t150, t390 * t376, t456 * t375);
-        let t458 = mul_add(t9, t13 * t42, t190 * t11);
-        let t459 = mul_add(t147, t153, t10 * t54 * t149);
-        let t460 = mul_add(t63, t8 * t78, -t66 * t458);
-        let t461 = t459 + t460;
-        let t462 = mul_add(-t150, t399 * t376, t461 * t375);
-        let t463 = -t130;
-        let t464 = t149 * t155;
-        let t465 = t78 * t463;
-        let t466 = t465 - t464;
-        let t467 = mul_add(-t150, t408 * t376, t466 * t375);
-        let t468 = -t191;
-        let t469 = t66 * t468;
-        let t470 = t147 * t157;
-        let t471 = t470 - t469;
-        let t472 = mul_add(-2.0, t78 * t150 * t157 * t376, t471 * t375);
-        let t473 = mul_add(
-            qd[6],
-            t472,
+        let t256 = mul_add(-qd[2], t2 * t5, -qd[1] * t3 * t4);
+        let t257 = mul_add(-t89, qd[2] * t4, mul_add(qd[3], t97, qd[1] * t92));
+        let t258 = mul_add(
+            -qd[4],
+            t239,
+            mul_add(-qd[2], t230, mul_add(-qd[1], t220, qd[3] * t8 * t40)),
+        );
+        let t259 = mul_add(
+            -qd[5],
+            t243,
             mul_add(
-                qd[5],
-                t467,
-                mul_add(
-                    qd[4],
-                    t462,
-                    mul_add(qd[3], t457, mul_add(qd[2], t453, qd[1] * t451)),
-                ),
+                -qd[3],
+                t236,
+                mul_add(-qd[2], t231, mul_add(-qd[1], t221, qd[4] * t10 * t52)),
             ),
         );
-        let t474 = t403 - t402;
-        let t475 = mul_add(-t154, t368 * t376, t474 * t375);
-        let t476 = t436 - t435;
-        let t477 = mul_add(-t154, t380 * t376, t476 * t375);
-        let t478 = t460 - t459;
-        let t479 = mul_add(-t154, t390 * t376, t478 * t375);
-        let t480 = -t54;
-        let t481 = mul_add(-t13, t480, -t200 * t11);
-        let t482 = mul_add(-t66, t481, -t10 * t78 * t151);
-        let t483 = mul_add(-t154, t399 * t376, t482 * t375);
-        let t484 = t11 * t54 * t78;
-        let t485 = t153 * t155;
-        let t486 = -t484 - t485;
-        let t487 = mul_add(-t154, t408 * t376, t486 * t375);
-        let t488 = -t201;
-        let t489 = t10 * t54 * t157;
-        let t490 = t66 * t488;
-        let t491 = -t489 - t490;
-        let t492 = mul_add(-2.0, t78 * t154 * t157 * t376, t491 * t375);
-        let t493 = mul_add(
-            qd[6],
-            t492,
-            mul_add(
-                qd[5],
-                t487,
-                mul_add(
-                    qd[4],
-                    t483,
-                    mul_add(qd[3], t479, mul_add(qd[2], t477, qd[1] * t475)),
-                ),
-            ),
-        );
-        let t494 = mul_add(2.0, t366 * t12, t410 + t411);
-        let t495 = mul_add(-t156, t368 * t376, t494 * t375);
-        let t496 = mul_add(2.0, t378 * t12, t440 + t441);
-        let t497 = mul_add(-t156, t380 * t376, t496 * t375);
-        let t498 = mul_add(2.0, t388 * t12, t464 + t465);
-        let t499 = mul_add(-t156, t390 * t376, t498 * t375);
-        let t500 = mul_add(-2.0, t397 * t12, t485 - t484);
-        let t501 = mul_add(-t156, t399 * t376, t500 * t375);
-        let t502 = -t66;
-        let t503 = mul_add(t78, t502, t406 * t12);
-        let t504 = mul_add(-t156, t408 * t376, t503 * t375);
-        let t505 = t131 * t13;
-        let t506 = t155 * t157;
-        let t507 = t505 + t506;
-        let t508 = mul_add(-2.0, t78 * t156 * t157 * t376, t507 * t375);
-        let t509 = mul_add(
-            qd[6],
-            t508,
-            mul_add(
-                qd[5],
-                t504,
-                mul_add(
-                    qd[4],
-                    t501,
-                    mul_add(qd[3], t499, mul_add(qd[2], t497, qd[1] * t495)),
-                ),
-            ),
-        );
-        let t510 = -t416 - t415;
-        let t511 = mul_add(t375, t510, t66 * t157 * t368 * t376);
-        let t512 = -t446 - t445;
-        let t513 = mul_add(t375, t512, t66 * t157 * t380 * t376);
-        let t514 = -t470 - t469;
-        let t515 = mul_add(t375, t514, t66 * t157 * t390 * t376);
-        let t516 = t489 - t490;
-        let t517 = mul_add(t375, t516, t66 * t157 * t399 * t376);
-        let t518 = t505 - t506;
-        let t519 = mul_add(t375, t518, t66 * t157 * t408 * t376);
-        let t520 = -t78;
-        let t521 = mul_add(-t520, t375, 2.0 * t78 * t157 * t157 * t376);
-        let t522 = t66 * t521;
-        let t523 = mul_add(
-            qd[6],
-            t522,
-            mul_add(
-                qd[5],
-                t519,
-                mul_add(
-                    qd[4],
-                    t517,
-                    mul_add(qd[3], t515, mul_add(qd[2], t513, qd[1] * t511)),
-                ),
-            ),
-        );
-        let t524 = t9 * t234;
-        let t525 = mul_add(-t8, t236, t524);
-        let t526 = mul_add(-t12, t525, t13 * t242);
-        let t527 = mul_add(t68, t526, mul_add(t160, t160, t79 + t214));
-        let t528 = 2.0 * t527;
-        let t529 = 1.0 / (t81 * t81 * t81 * t164);
-        let t530 = 1.0 / (t81 * t164);
-        let t531 = 1.0 / (t81 * t164 * t164);
-        let t532 = mul_add(-t163, t163 * t531, t528 * t530);
-        let t533 = mul_add(0.5, t532, -0.25 * t163 * t163 * t529);
-        let t534 = t76 * t533;
-        let t535 = mul_add(-t8, t244, -t167);
-        let t536 = mul_add(-t12, t535, t13 * t247);
-        let t537 = mul_add(t68, t536, mul_add(t160, t169, t216 + t217));
-        let t538 = 2.0 * t537;
-        let t539 = mul_add(2.0, t76 * t172, t175);
-        let t540 = mul_add(-t76, t539 * t531, t172 * t530);
-        let t541 = mul_add(t163, t540, t76 * t538 * t530);
-        let t542 = mul_add(0.5, t541, -0.25 * t76 * t163 * t175 * t529);
-        let t543 = mul_add(-t89, t7, t9 * t30);
-        let t544 = mul_add(-t12, t543, t13 * t251);
-        let t545 = mul_add(t68, t544, mul_add(t160, t180, t219 + t220));
-        let t546 = 2.0 * t545;
-        let t547 = mul_add(2.0, t76 * t183, t186);
-        let t548 = mul_add(-t76, t547 * t531, t183 * t530);
-        let t549 = mul_add(t163, t548, t76 * t546 * t530);
-        let t550 = mul_add(0.5, t549, -0.25 * t76 * t163 * t186 * t529);
-        let t551 = mul_add(t8, t12 * t87, t13 * t255);
-        let t552 = mul_add(t68, t551, mul_add(t160, t188, t222 + t223));
-        let t553 = 2.0 * t552;
-        let t554 = mul_add(2.0, t76 * t191, t194);
-        let t555 = mul_add(-t76, t554 * t531, t191 * t530);
-        let t556 = mul_add(t163, t555, t76 * t553 * t530);
-        let t557 = mul_add(0.5, t556, -0.25 * t76 * t163 * t194 * t529);
-        let t558 = -t90;
-        let t559 = mul_add(-t12, t558, t11 * t13 * t159);
-        let t560 = mul_add(t68, t559, mul_add(t160, t198, t225 + t226));
-        let t561 = 2.0 * t560;
-        let t562 = mul_add(2.0, t76 * t201, t204);
-        let t563 = mul_add(-t76, t562 * t531, t201 * t530);
-        let t564 = mul_add(t163, t563, t76 * t561 * t530);
-        let t565 = mul_add(0.5, t564, -0.25 * t76 * t163 * t204 * t529);
-        let t566 = mul_add(t68, t257, t58 * t160);
-        let t567 = mul_add(t13, t566, t228 + t229);
-        let t568 = 2.0 * t567;
-        let t569 = mul_add(2.0, t13 * t66 * t76, t208);
-        let t570 = mul_add(-t76, t569 * t531, t13 * t66 * t530);
-        let t571 = mul_add(t163, t570, t76 * t568 * t530);
-        let t572 = mul_add(0.5, t571, -0.25 * t76 * t163 * t208 * t529);
-        let t573 = mul_add(-t13, t159, -t12 * t91);
-        let t574 = mul_add(t68, t573, mul_add(t70, t160, t231 + t232));
-        let t575 = 2.0 * t574;
-        let t576 = mul_add(2.0, t76 * t78, t212);
-        let t577 = mul_add(-t76, t576 * t531, t78 * t530);
-        let t578 = mul_add(t163, t577, t76 * t575 * t530);
-        let t579 = mul_add(0.5, t578, -0.25 * t76 * t163 * t212 * t529);
-        let t580 = mul_add(
-            qd[6],
-            t579,
-            mul_add(
-                qd[5],
-                t572,
-                mul_add(
-                    qd[4],
-                    t565,
-                    mul_add(
-                        qd[3],
-                        t557,
-                        mul_add(qd[2], t550, mul_add(qd[1], t542, qd[0] * t534)),
-                    ),
-                ),
-            ),
-        );
-        let t581 = 1.0 / (t81 * t81 * t81);
-        let t582 = mul_add(t76, t538, -t163 * t172);
-        let t583 = t176 * t582;
-        let t584 = mul_add(0.5, t583, -0.25 * t76 * t163 * t175 * t581);
-        let t585 = 1.0 / t164;
-        let t586 = 1.0 / (t164 * t164);
-        let t587 = mul_add(-t163, t177 * t586, t584 * t585);
-        let t588 = mul_add(-t8, t260, t25 * t9);
-        let t589 = mul_add(-t8, t298, t31 * t9);
-        let t590 = mul_add(-t12, t588, t13 * t263);
-        let t591 = mul_add(-t12, t589, t13 * t301);
-        let t592 = mul_add(-t12, t370, t13 * t337);
-        let t593 = mul_add(
-            t72,
-            t591,
-            mul_add(t170, t170, mul_add(t68, t590, t169 * t169)),
-        );
-        let t594 = 2.0 * t593;
-        let t595 = mul_add(-0.25, t175 * t175 * t581, 0.5 * t594 * t176);
-        let t596 = mul_add(t76, t595, -t81 * t592);
-        let t597 = mul_add(-t177, t539 * t586, t596 * t585);
-        let t598 = mul_add(-t95, t7, t140 * t1);
-        let t599 = mul_add(-t110, t7, t140 * t0);
-        let t600 = mul_add(-t12, t598, t13 * t266);
-        let t601 = mul_add(-t12, t599, t13 * t304);
-        let t602 = mul_add(-t12, t381, t13 * t341);
-        let t603 = mul_add(
-            t72,
-            t601,
-            mul_add(t170, t181, mul_add(t68, t600, t169 * t180)),
-        );
-        let t604 = 2.0 * t603;
-        let t605 = mul_add(-0.25, t175 * t186 * t581, 0.5 * t604 * t176);
-        let t606 = mul_add(t76, t605, -t81 * t602);
-        let t607 = mul_add(t175, t183, -t172 * t186);
-        let t608 = t176 * t607;
-        let t609 = 0.5 * t608;
-        let t610 = t606 + t609;
-        let t611 = mul_add(-t177, t547 * t586, t610 * t585);
-        let t612 = mul_add(t8, t12 * t94, t13 * t270);
-        let t613 = mul_add(t8, t12 * t109, t13 * t307);
-        let t614 = mul_add(t8, t12 * t121, t13 * t345);
-        let t615 = mul_add(
-            t72,
-            t613,
-            mul_add(t170, t189, mul_add(t68, t612, t169 * t188)),
-        );
-        let t616 = 2.0 * t615;
-        let t617 = mul_add(-0.25, t175 * t194 * t581, 0.5 * t616 * t176);
-        let t618 = mul_add(t76, t617, -t81 * t614);
-        let t619 = mul_add(t175, t191, -t172 * t194);
-        let t620 = t176 * t619;
-        let t621 = 0.5 * t620;
-        let t622 = t618 + t621;
-        let t623 = mul_add(-t177, t554 * t586, t622 * t585);
-        let t624 = -t96;
-        let t625 = -t111;
-        let t626 = mul_add(-t12, t624, t11 * t13 * t166);
-        let t627 = mul_add(-t12, t625, t11 * t13 * t168);
-        let t628 = mul_add(-t12, t400, t137 * t11);
-        let t629 = mul_add(
-            t72,
-            t627,
-            mul_add(t170, t199, mul_add(t68, t626, t169 * t198)),
-        );
-        let t630 = 2.0 * t629;
-        let t631 = mul_add(-0.25, t175 * t204 * t581, 0.5 * t630 * t176);
-        let t632 = mul_add(t76, t631, -t81 * t628);
-        let t633 = mul_add(t175, t201, -t172 * t204);
-        let t634 = t176 * t633;
-        let t635 = 0.5 * t634;
-        let t636 = t632 + t635;
-        let t637 = mul_add(-t177, t562 * t586, t636 * t585);
-        let t638 = mul_add(
-            t72,
-            t309,
-            mul_add(t62, t170, mul_add(t68, t272, t58 * t169)),
-        );
-        let t639 = t13 * t638;
-        let t640 = 2.0 * t639;
-        let t641 = mul_add(-0.25, t175 * t208 * t581, 0.5 * t640 * t176);
-        let t642 = mul_add(t76, t641, -t13 * t81 * t136);
-        let t643 = mul_add(t13, t66 * t175, -t172 * t208);
-        let t644 = t176 * t643;
-        let t645 = 0.5 * t644;
-        let t646 = t642 + t645;
-        let t647 = mul_add(-t177, t569 * t586, t646 * t585);
-        let t648 = mul_add(-t13, t166, -t12 * t97);
-        let t649 = mul_add(-t13, t168, -t12 * t112);
-        let t650 = mul_add(
-            t72,
-            t649,
-            mul_add(t74, t170, mul_add(t68, t648, t70 * t169)),
-        );
-        let t651 = 2.0 * t650;
-        let t652 = mul_add(-0.25, t175 * t212 * t581, 0.5 * t651 * t176);
-        let t653 = mul_add(t76, t652, -t81 * t138);
-        let t654 = mul_add(t78, t175, -t172 * t212);
-        let t655 = t176 * t654;
-        let t656 = 0.5 * t655;
-        let t657 = t653 + t656;
-        let t658 = mul_add(-t177, t576 * t586, t657 * t585);
-        let t659 = mul_add(
-            qd[6],
-            t658,
-            mul_add(
-                qd[5],
-                t647,
-                mul_add(
-                    qd[4],
-                    t637,
-                    mul_add(
-                        qd[3],
-                        t623,
-                        mul_add(qd[2], t611, mul_add(qd[1], t597, qd[0] * t587)),
-                    ),
-                ),
-            ),
-        );
-        let t660 = mul_add(t76, t546, -t163 * t183);
-        let t661 = t176 * t660;
-        let t662 = mul_add(0.5, t661, -0.25 * t76 * t163 * t186 * t581);
-        let t663 = mul_add(-t163, t187 * t586, t662 * t585);
-        let t664 = t606 - t609;
-        let t665 = mul_add(-t187, t539 * t586, t664 * t585);
-        let t666 = mul_add(-t235, t8, t524);
-        let t667 = mul_add(-t84, t8, t158);
-        let t668 = mul_add(-t12, t666, t13 * t276);
-        let t669 = mul_add(-t12, t667, t13 * t313);
-        let t670 = mul_add(-t12, t422, t13 * t350);
-        let t671 = mul_add(
-            t72,
-            t669,
-            mul_add(t181, t181, mul_add(t68, t668, t180 * t180)),
-        );
-        let t672 = 2.0 * t671;
-        let t673 = mul_add(-0.25, t186 * t186 * t581, 0.5 * t672 * t176);
-        let t674 = mul_add(t76, t673, -t81 * t670);
-        let t675 = mul_add(-t187, t547 * t586, t674 * t585);
-        let t676 = mul_add(-t45, t6 * t12, t13 * t278);
-        let t677 = mul_add(-t49, t6 * t12, t13 * t315);
-        let t678 = mul_add(-t18, t6 * t12, t13 * t352);
-        let t679 = mul_add(
-            t72,
-            t677,
-            mul_add(t181, t189, mul_add(t68, t676, t180 * t188)),
-        );
-        let t680 = 2.0 * t679;
-        let t681 = mul_add(-0.25, t186 * t194 * t581, 0.5 * t680 * t176);
-        let t682 = mul_add(t76, t681, -t81 * t678);
-        let t683 = mul_add(t186, t191, -t183 * t194);
-        let t684 = t176 * t683;
-        let t685 = 0.5 * t684;
-        let t686 = t682 + t685;
-        let t687 = mul_add(-t187, t554 * t586, t686 * t585);
-        let t688 = -t101;
-        let t689 = -t113;
-        let t690 = mul_add(-t12, t688, t11 * t13 * t178);
-        let t691 = mul_add(-t12, t689, t11 * t13 * t179);
-        let t692 = mul_add(-t12, t433, t144 * t11);
-        let t693 = mul_add(
-            t72,
-            t691,
-            mul_add(t181, t199, mul_add(t68, t690, t180 * t198)),
-        );
-        let t694 = 2.0 * t693;
-        let t695 = mul_add(-0.25, t186 * t204 * t581, 0.5 * t694 * t176);
-        let t696 = mul_add(t76, t695, -t81 * t692);
-        let t697 = mul_add(t186, t201, -t183 * t204);
-        let t698 = t176 * t697;
-        let t699 = 0.5 * t698;
-        let t700 = t696 + t699;
-        let t701 = mul_add(-t187, t562 * t586, t700 * t585);
-        let t702 = mul_add(
-            t72,
-            t318,
-            mul_add(t62, t181, mul_add(t68, t281, t58 * t180)),
-        );
-        let t703 = t13 * t702;
-        let t704 = 2.0 * t703;
-        let t705 = mul_add(-0.25, t186 * t208 * t581, 0.5 * t704 * t176);
-        let t706 = mul_add(t76, t705, -t13 * t81 * t143);
-        let t707 = mul_add(t13, t66 * t186, -t183 * t208);
-        let t708 = t176 * t707;
-        let t709 = 0.5 * t708;
-        let t710 = t706 + t709;
-        let t711 = mul_add(-t187, t569 * t586, t710 * t585);
-        let t712 = mul_add(-t13, t178, -t12 * t102);
-        let t713 = mul_add(-t13, t179, -t12 * t114);
-        let t714 = mul_add(
-            t72,
-            t713,
-            mul_add(t74, t181, mul_add(t68, t712, t70 * t180)),
-        );
-        let t715 = 2.0 * t714;
-        let t716 = mul_add(-0.25, t186 * t212 * t581, 0.5 * t715 * t176);
-        let t717 = mul_add(t76, t716, -t81 * t145);
-        let t718 = mul_add(t78, t186, -t183 * t212);
-        let t719 = t176 * t718;
-        let t720 = 0.5 * t719;
-        let t721 = t717 + t720;
-        let t722 = mul_add(-t187, t576 * t586, t721 * t585);
-        let t723 = mul_add(
-            qd[6],
-            t722,
-            mul_add(
-                qd[5],
-                t711,
-                mul_add(
-                    qd[4],
-                    t701,
-                    mul_add(
-                        qd[3],
-                        t687,
-                        mul_add(qd[2], t675, mul_add(qd[1], t665, qd[0] * t663)),
-                    ),
-                ),
-            ),
-        );
-        let t724 = mul_add(t76, t553, -t163 * t191);
-        let t725 = t176 * t724;
-        let t726 = mul_add(0.5, t725, -0.25 * t76 * t163 * t194 * t581);
-        let t727 = mul_add(-t163, t195 * t586, t726 * t585);
-        let t728 = t618 - t621;
-        let t729 = mul_add(-t195, t539 * t586, t728 * t585);
-        let t730 = t682 - t685;
-        let t731 = mul_add(-t195, t547 * t586, t730 * t585);
-        let t732 = mul_add(t8, t12 * t105, t13 * t285);
-        let t733 = mul_add(t8, t12 * t115, t13 * t322);
-        let t734 = mul_add(t369, t12, t13 * t357);
-        let t735 = mul_add(
-            t72,
-            t733,
-            mul_add(t189, t189, mul_add(t68, t732, t188 * t188)),
-        );
-        let t736 = 2.0 * t735;
-        let t737 = mul_add(-0.25, t194 * t194 * t581, 0.5 * t736 * t176);
-        let t738 = mul_add(t76, t737, -t81 * t734);
-        let t739 = mul_add(-t195, t554 * t586, t738 * t585);
-        let t740 = mul_add(t9, t12 * t36, -t57 * t8 * t13);
-        let t741 = mul_add(t9, t12 * t40, -t61 * t8 * t13);
-        let t742 = mul_add(t9, t12 * t42, -t148 * t11);
-        let t743 = mul_add(
-            t72,
-            t741,
-            mul_add(t189, t199, mul_add(t68, t740, t188 * t198)),
-        );
-        let t744 = 2.0 * t743;
-        let t745 = mul_add(-0.25, t194 * t204 * t581, 0.5 * t744 * t176);
-        let t746 = mul_add(t76, t745, -t81 * t742);
-        let t747 = mul_add(t194, t201, -t191 * t204);
-        let t748 = t176 * t747;
-        let t749 = 0.5 * t748;
-        let t750 = t746 + t749;
-        let t751 = mul_add(-t195, t562 * t586, t750 * t585);
-        let t752 = mul_add(
-            t72,
-            t324,
-            mul_add(t62, t189, mul_add(t68, t287, t58 * t188)),
-        );
-        let t753 = t13 * t752;
-        let t754 = 2.0 * t753;
-        let t755 = mul_add(-0.25, t194 * t208 * t581, 0.5 * t754 * t176);
-        let t756 = mul_add(t76, t755, -t13 * t81 * t147);
-        let t757 = mul_add(t13, t66 * t194, -t191 * t208);
-        let t758 = t176 * t757;
-        let t759 = 0.5 * t758;
-        let t760 = t756 + t759;
-        let t761 = mul_add(-t195, t569 * t586, t760 * t585);
-        let t762 = mul_add(t8, t13 * t36, -t12 * t106);
-        let t763 = mul_add(t8, t13 * t40, -t12 * t116);
-        let t764 = mul_add(
-            t72,
-            t763,
-            mul_add(t74, t189, mul_add(t68, t762, t70 * t188)),
-        );
-        let t765 = 2.0 * t764;
-        let t766 = mul_add(-0.25, t194 * t212 * t581, 0.5 * t765 * t176);
-        let t767 = mul_add(t76, t766, -t81 * t149);
-        let t768 = mul_add(t78, t194, -t191 * t212);
-        let t769 = t176 * t768;
-        let t770 = 0.5 * t769;
-        let t771 = t767 + t770;
-        let t772 = mul_add(-t195, t576 * t586, t771 * t585);
-        let t773 = mul_add(
-            qd[6],
-            t772,
-            mul_add(
-                qd[5],
-                t761,
-                mul_add(
-                    qd[4],
-                    t751,
-                    mul_add(
-                        qd[3],
-                        t739,
-                        mul_add(qd[2], t731, mul_add(qd[1], t729, qd[0] * t727)),
-                    ),
-                ),
-            ),
-        );
-        let t774 = mul_add(t76, t561, -t163 * t201);
-        let t775 = t176 * t774;
-        let t776 = mul_add(0.5, t775, -0.25 * t76 * t163 * t204 * t581);
-        let t777 = mul_add(-t163, t205 * t586, t776 * t585);
-        let t778 = t632 - t635;
-        let t779 = mul_add(-t205, t539 * t586, t778 * t585);
-        let t780 = t696 - t699;
-        let t781 = mul_add(-t205, t547 * t586, t780 * t585);
-        let t782 = t746 - t749;
-        let t783 = mul_add(-t205, t554 * t586, t782 * t585);
-        let t784 = -t48;
-        let t785 = -t52;
-        let t786 = mul_add(-t12, t784, t11 * t13 * t196);
-        let t787 = mul_add(-t12, t785, t11 * t13 * t197);
-        let t788 = mul_add(-t12, t480, t152 * t11);
-        let t789 = mul_add(
-            t72,
-            t787,
-            mul_add(t199, t199, mul_add(t68, t786, t198 * t198)),
-        );
-        let t790 = 2.0 * t789;
-        let t791 = mul_add(-0.25, t204 * t204 * t581, 0.5 * t790 * t176);
-        let t792 = mul_add(t76, t791, -t81 * t788);
-        let t793 = mul_add(-t205, t562 * t586, t792 * t585);
-        let t794 = mul_add(t62, t199, t58 * t198);
-        let t795 = mul_add(-t73, t72, -t69 * t68);
-        let t796 = mul_add(t10, t795, t13 * t794);
-        let t797 = 2.0 * t796;
-        let t798 = mul_add(-0.25, t204 * t208 * t581, 0.5 * t797 * t176);
-        let t799 = mul_add(t76, t798, t77 * t10 * t81);
-        let t800 = mul_add(t13, t66 * t204, -t201 * t208);
-        let t801 = t176 * t800;
-        let t802 = 0.5 * t801;
-        let t803 = t799 + t802;
-        let t804 = mul_add(-t205, t569 * t586, t803 * t585);
-        let t805 = mul_add(-t13, t196, -t67 * t11);
-        let t806 = mul_add(-t13, t197, -t71 * t11);
-        let t807 = mul_add(
-            t72,
-            t806,
-            mul_add(t74, t199, mul_add(t68, t805, t70 * t198)),
-        );
-        let t808 = 2.0 * t807;
-        let t809 = mul_add(-0.25, t204 * t212 * t581, 0.5 * t808 * t176);
-        let t810 = mul_add(t76, t809, -t81 * t153);
-        let t811 = mul_add(t78, t204, -t201 * t212);
-        let t812 = t176 * t811;
-        let t813 = 0.5 * t812;
-        let t814 = t810 + t813;
-        let t815 = mul_add(-t205, t576 * t586, t814 * t585);
-        let t816 = mul_add(
-            qd[6],
-            t815,
-            mul_add(
-                qd[5],
-                t804,
-                mul_add(
-                    qd[4],
-                    t793,
-                    mul_add(
-                        qd[3],
-                        t783,
-                        mul_add(qd[2], t781, mul_add(qd[1], t779, qd[0] * t777)),
-                    ),
-                ),
-            ),
-        );
-        let t817 = mul_add(t76, t568, -t13 * t66 * t163);
-        let t818 = t176 * t817;
-        let t819 = mul_add(0.5, t818, -0.25 * t76 * t163 * t208 * t581);
-        let t820 = mul_add(-t163, t209 * t586, t819 * t585);
-        let t821 = t642 - t645;
-        let t822 = mul_add(-t209, t539 * t586, t821 * t585);
-        let t823 = t706 - t709;
-        let t824 = mul_add(-t209, t547 * t586, t823 * t585);
-        let t825 = t756 - t759;
-        let t826 = mul_add(-t209, t554 * t586, t825 * t585);
-        let t827 = t799 - t802;
-        let t828 = mul_add(-t209, t562 * t586, t827 * t585);
-        let t829 = mul_add(t62, t62, t58 * t58);
-        let t830 = mul_add(t13, t829, mul_add(t72, t330, t68 * t293));
-        let t831 = t13 * t830;
-        let t832 = 2.0 * t831;
-        let t833 = mul_add(-0.25, t208 * t208 * t581, 0.5 * t832 * t176);
-        let t834 = mul_add(t76, t833, -t13 * t81 * t155);
-        let t835 = mul_add(-t209, t569 * t586, t834 * t585);
-        let t836 = mul_add(t62, t74, t58 * t70);
-        let t837 = mul_add(-t62, t72, -t58 * t68);
-        let t838 = mul_add(t12, t837, t13 * t836);
-        let t839 = 2.0 * t838;
-        let t840 = mul_add(-0.25, t208 * t212 * t581, 0.5 * t839 * t176);
-        let t841 = mul_add(t76, t840, t12 * t66 * t81);
-        let t842 = mul_add(t78, t208, -t13 * t66 * t212);
-        let t843 = t176 * t842;
-        let t844 = 0.5 * t843;
-        let t845 = t841 + t844;
-        let t846 = mul_add(-t209, t576 * t586, t845 * t585);
-        let t847 = mul_add(
-            qd[6],
-            t846,
-            mul_add(
-                qd[5],
-                t835,
-                mul_add(
-                    qd[4],
-                    t828,
-                    mul_add(
-                        qd[3],
-                        t826,
-                        mul_add(qd[2], t824, mul_add(qd[1], t822, qd[0] * t820)),
-                    ),
-                ),
-            ),
-        );
-        let t848 = mul_add(t76, t575, -t78 * t163);
-        let t849 = t176 * t848;
-        let t850 = mul_add(0.5, t849, -0.25 * t76 * t163 * t212 * t581);
-        let t851 = mul_add(-t163, t213 * t586, t850 * t585);
-        let t852 = t653 - t656;
-        let t853 = mul_add(-t213, t539 * t586, t852 * t585);
-        let t854 = t717 - t720;
-        let t855 = mul_add(-t213, t547 * t586, t854 * t585);
-        let t856 = t767 - t770;
-        let t857 = mul_add(-t213, t554 * t586, t856 * t585);
-        let t858 = t810 - t813;
-        let t859 = mul_add(-t213, t562 * t586, t858 * t585);
-        let t860 = t841 - t844;
-        let t861 = mul_add(-t213, t569 * t586, t860 * t585);
-        let t862 = -t68;
-        let t863 = -t72;
-        let t864 = mul_add(t72, t863, mul_add(t74, t74, mul_add(t68, t862, t70 * t70)));
-        let t865 = 2.0 * t864;
-        let t866 = mul_add(-0.25, t212 * t212 * t581, 0.5 * t865 * t176);
-        let t867 = mul_add(t76, t866, -t81 * t157);
-        let t868 = mul_add(-t213, t576 * t586, t867 * t585);
-        let t869 = mul_add(
-            qd[6],
-            t868,
-            mul_add(
-                qd[5],
-                t861,
-                mul_add(
-                    qd[4],
-                    t859,
-                    mul_add(
-                        qd[3],
-                        t857,
-                        mul_add(qd[2], t855, mul_add(qd[1], t853, qd[0] * t851)),
-                    ),
-                ),
-            ),
-        );
-        let t870 = mul_add(-t72, t526, t161);
-        let t871 = 1.0 / t80;
-        let t872 = 1.0 / (t80 * t80);
-        let t873 = mul_add(-t163, t215 * t872, t870 * t871);
-        let t874 = t160 * t170;
-        let t875 = t72 * t536;
-        let t876 = mul_add(2.0, t173, -t874 - t875);
-        let t877 = mul_add(-t175, t215 * t872, t876 * t871);
-        let t878 = t160 * t181;
-        let t879 = t72 * t544;
-        let t880 = mul_add(2.0, t184, -t878 - t879);
-        let t881 = mul_add(-t186, t215 * t872, t880 * t871);
-        let t882 = t160 * t189;
-        let t883 = t72 * t551;
-        let t884 = mul_add(2.0, t192, -t882 - t883);
-        let t885 = mul_add(-t194, t215 * t872, t884 * t871);
-        let t886 = t160 * t199;
-        let t887 = t72 * t559;
-        let t888 = mul_add(2.0, t202, -t886 - t887);
-        let t889 = mul_add(-t204, t215 * t872, t888 * t871);
-        let t890 = t13 * t62 * t160;
-        let t891 = t13 * t72 * t257;
-        let t892 = mul_add(2.0, t206, -t890 - t891);
-        let t893 = mul_add(-t208, t215 * t872, t892 * t871);
-        let t894 = t74 * t160;
-        let t895 = t72 * t573;
-        let t896 = mul_add(2.0, t210, -t894 - t895);
-        let t897 = mul_add(-t212, t215 * t872, t896 * t871);
-        let t898 = mul_add(
-            qd[6],
-            t897,
-            mul_add(
-                qd[5],
-                t893,
-                mul_add(
-                    qd[4],
-                    t889,
-                    mul_add(
-                        qd[3],
-                        t885,
-                        mul_add(qd[2], t881, mul_add(qd[1], t877, qd[0] * t873)),
-                    ),
-                ),
-            ),
-        );
-        let t899 = t874 - t875;
-        let t900 = mul_add(-t163, t218 * t872, t899 * t871);
-        let t901 = mul_add(-t72, t590, t68 * t591);
-        let t902 = mul_add(-t175, t218 * t872, t901 * t871);
-        let t903 = mul_add(-t169, t181, t170 * t180);
-        let t904 = mul_add(-t72, t600, t68 * t601);
-        let t905 = t903 + t904;
-        let t906 = mul_add(-t186, t218 * t872, t905 * t871);
-        let t907 = mul_add(-t169, t189, t170 * t188);
-        let t908 = mul_add(-t72, t612, t68 * t613);
-        let t909 = t907 + t908;
-        let t910 = mul_add(-t194, t218 * t872, t909 * t871);
-        let t911 = mul_add(-t169, t199, t170 * t198);
-        let t912 = mul_add(-t72, t626, t68 * t627);
-        let t913 = t911 + t912;
-        let t914 = mul_add(-t204, t218 * t872, t913 * t871);
-        let t915 = mul_add(-t62, t169, t58 * t170);
-        let t916 = t13 * t915;
-        let t917 = mul_add(-t72, t272, t68 * t309);
-        let t918 = t13 * t917;
-        let t919 = t916 + t918;
-        let t920 = mul_add(-t208, t218 * t872, t919 * t871);
-        let t921 = mul_add(-t74, t169, t70 * t170);
-        let t922 = mul_add(-t72, t648, t68 * t649);
-        let t923 = t921 + t922;
-        let t924 = mul_add(-t212, t218 * t872, t923 * t871);
-        let t925 = mul_add(
-            qd[6],
-            t924,
-            mul_add(
-                qd[5],
-                t920,
-                mul_add(
-                    qd[4],
-                    t914,
-                    mul_add(
-                        qd[3],
-                        t910,
-                        mul_add(qd[2], t906, mul_add(qd[1], t902, qd[0] * t900)),
-                    ),
-                ),
-            ),
-        );
-        let t926 = t878 - t879;
-        let t927 = mul_add(-t163, t221 * t872, t926 * t871);
-        let t928 = t904 - t903;
-        let t929 = mul_add(-t175, t221 * t872, t928 * t871);
-        let t930 = mul_add(-t72, t668, t68 * t669);
-        let t931 = mul_add(-t186, t221 * t872, t930 * t871);
-        let t932 = mul_add(-t180, t189, t181 * t188);
-        let t933 = mul_add(-t72, t676, t68 * t677);
-        let t934 = t932 + t933;
-        let t935 = mul_add(-t194, t221 * t872, t934 * t871);
-        let t936 = mul_add(-t180, t199, t181 * t198);
-        let t937 = mul_add(-t72, t690, t68 * t691);
-        let t938 = t936 + t937;
-        let t939 = mul_add(-t204, t221 * t872, t938 * t871);
-        let t940 = mul_add(-t62, t180, t58 * t181);
-        let t941 = t13 * t940;
-        let t942 = mul_add(-t72, t281, t68 * t318);
-        let t943 = t13 * t942;
-        let t944 = t941 + t943;
-        let t945 = mul_add(-t208, t221 * t872, t944 * t871);
-        let t946 = mul_add(-t74, t180, t70 * t181);
-        let t947 = mul_add(-t72, t712, t68 * t713);
-        let t948 = t946 + t947;
-        let t949 = mul_add(-t212, t221 * t872, t948 * t871);
-        let t950 = mul_add(
-            qd[6],
-            t949,
-            mul_add(
-                qd[5],
-                t945,
-                mul_add(
-                    qd[4],
-                    t939,
-                    mul_add(
-                        qd[3],
-                        t935,
-                        mul_add(qd[2], t931, mul_add(qd[1], t929, qd[0] * t927)),
-                    ),
-                ),
-            ),
-        );
-        let t951 = t882 - t883;
-        let t952 = mul_add(-t163, t224 * t872, t951 * t871);
-        let t953 = t908 - t907;
-        let t954 = mul_add(-t175, t224 * t872, t953 * t871);
-        let t955 = t933 - t932;
-        let t956 = mul_add(-t186, t224 * t872, t955 * t871);
-        let t957 = mul_add(-t72, t732, t68 * t733);
-        let t958 = mul_add(-t194, t224 * t872, t957 * t871);
-        let t959 = mul_add(-t188, t199, t189 * t198);
-        let t960 = mul_add(-t72, t740, t68 * t741);
-        let t961 = t959 + t960;
-        let t962 = mul_add(-t204, t224 * t872, t961 * t871);
-        let t963 = mul_add(-t62, t188, t58 * t189);
-        let t964 = t13 * t963;
-        let t965 = mul_add(-t72, t287, t68 * t324);
-        let t966 = t13 * t965;
-        let t967 = t964 + t966;
-        let t968 = mul_add(-t208, t224 * t872, t967 * t871);
-        let t969 = mul_add(-t74, t188, t70 * t189);
-        let t970 = mul_add(-t72, t762, t68 * t763);
-        let t971 = t969 + t970;
-        let t972 = mul_add(-t212, t224 * t872, t971 * t871);
-        let t973 = mul_add(
-            qd[6],
-            t972,
-            mul_add(
-                qd[5],
-                t968,
-                mul_add(
-                    qd[4],
-                    t962,
-                    mul_add(
-                        qd[3],
-                        t958,
-                        mul_add(qd[2], t956, mul_add(qd[1], t954, qd[0] * t952)),
-                    ),
-                ),
-            ),
-        );
-        let t974 = t886 - t887;
-        let t975 = mul_add(-t163, t227 * t872, t974 * t871);
-        let t976 = t912 - t911;
-        let t977 = mul_add(-t175, t227 * t872, t976 * t871);
-        let t978 = t937 - t936;
-        let t979 = mul_add(-t186, t227 * t872, t978 * t871);
-        let t980 = t960 - t959;
-        let t981 = mul_add(-t194, t227 * t872, t980 * t871);
-        let t982 = mul_add(-t72, t786, t68 * t787);
-        let t983 = mul_add(-t204, t227 * t872, t982 * t871);
-        let t984 = mul_add(-t62, t198, t58 * t199);
-        let t985 = t13 * t984;
-        let t986 = mul_add(t69, t72, -t73 * t68);
-        let t987 = t10 * t986;
-        let t988 = t985 + t987;
-        let t989 = mul_add(-t208, t227 * t872, t988 * t871);
-        let t990 = mul_add(-t74, t198, t70 * t199);
-        let t991 = mul_add(-t72, t805, t68 * t806);
-        let t992 = t990 + t991;
-        let t993 = mul_add(-t212, t227 * t872, t992 * t871);
-        let t994 = mul_add(
-            qd[6],
-            t993,
-            mul_add(
-                qd[5],
-                t989,
-                mul_add(
-                    qd[4],
-                    t983,
-                    mul_add(
-                        qd[3],
-                        t981,
-                        mul_add(qd[2], t979, mul_add(qd[1], t977, qd[0] * t975)),
-                    ),
-                ),
-            ),
-        );
-        let t995 = t890 - t891;
-        let t996 = mul_add(-t163, t230 * t872, t995 * t871);
-        let t997 = t918 - t916;
-        let t998 = mul_add(-t175, t230 * t872, t997 * t871);
-        let t999 = t943 - t941;
-        let t1000 = mul_add(-t186, t230 * t872, t999 * t871);
-        let t1001 = t966 - t964;
-        let t1002 = mul_add(-t194, t230 * t872, t1001 * t871);
-        let t1003 = t987 - t985;
-        let t1004 = mul_add(-t204, t230 * t872, t1003 * t871);
-        let t1005 = mul_add(-t72, t293, t68 * t330);
-        let t1006 = t13 * t1005;
-        let t1007 = mul_add(-t208, t230 * t872, t1006 * t871);
-        let t1008 = mul_add(-t58, t74, t62 * t70);
-        let t1009 = t13 * t1008;
-        let t1010 = mul_add(t58, t72, -t62 * t68);
-        let t1011 = t12 * t1010;
-        let t1012 = t1009 + t1011;
-        let t1013 = mul_add(-t212, t230 * t872, t1012 * t871);
-        let t1014 = mul_add(
-            qd[6],
-            t1013,
-            mul_add(
-                qd[5],
-                t1007,
-                mul_add(
-                    qd[4],
-                    t1004,
-                    mul_add(
-                        qd[3],
-                        t1002,
-                        mul_add(qd[2], t1000, mul_add(qd[1], t998, qd[0] * t996)),
-                    ),
-                ),
-            ),
-        );
-        let t1015 = t894 - t895;
-        let t1016 = mul_add(-t163, t233 * t872, t1015 * t871);
-        let t1017 = t922 - t921;
-        let t1018 = mul_add(-t175, t233 * t872, t1017 * t871);
-        let t1019 = t947 - t946;
-        let t1020 = mul_add(-t186, t233 * t872, t1019 * t871);
-        let t1021 = t970 - t969;
-        let t1022 = mul_add(-t194, t233 * t872, t1021 * t871);
-        let t1023 = t991 - t990;
-        let t1024 = mul_add(-t204, t233 * t872, t1023 * t871);
-        let t1025 = t1011 - t1009;
-        let t1026 = mul_add(-t208, t233 * t872, t1025 * t871);
-        let t1027 = mul_add(-t72, t862, t68 * t863);
-        let t1028 = mul_add(-t212, t233 * t872, t1027 * t871);
-        let t1029 = mul_add(
-            qd[6],
-            t1028,
-            mul_add(
-                qd[5],
-                t1026,
-                mul_add(
-                    qd[4],
-                    t1024,
-                    mul_add(
-                        qd[3],
-                        t1022,
-                        mul_add(qd[2], t1020, mul_add(qd[1], t1018, qd[0] * t1016)),
-                    ),
-                ),
-            ),
-        );
-        let t1030 = mul_add(
+        let t260 = mul_add(
             qd[5],
-            t295,
+            t164,
             mul_add(
                 qd[4],
-                t292,
+                t161,
                 mul_add(
                     qd[3],
-                    t289,
-                    mul_add(qd[2], t283, mul_add(qd[1], t274, qd[0] * t259)),
+                    t157,
+                    mul_add(qd[2], t151, mul_add(qd[1], t141, qd[0] * t124)),
                 ),
             ),
         );
-        let t1031 = mul_add(
+        let t261 = mul_add(
             qd[5],
-            t332,
+            t205,
             mul_add(
                 qd[4],
-                t329,
+                t202,
                 mul_add(
                     qd[3],
-                    t326,
-                    mul_add(qd[2], t320, mul_add(qd[1], t311, qd[0] * t297)),
+                    t198,
+                    mul_add(qd[2], t192, mul_add(qd[1], t182, qd[0] * t166)),
                 ),
             ),
         );
-        let t1032 = mul_add(
+        let t262 = mul_add(
             qd[5],
-            t365,
+            t245,
             mul_add(
                 qd[4],
-                t363,
-                mul_add(qd[3], t360, mul_add(qd[2], t356, qd[1] * t348)),
+                t242,
+                mul_add(qd[3], t238, mul_add(qd[2], t233, qd[1] * t223)),
             ),
         );
-        let t1033 = mul_add(
-            qd[6],
-            t523,
+        let t263 = mul_add(
+            -qd[0],
+            qd[1] * t1,
             mul_add(
-                qd[5],
-                t509,
+                qd[6],
+                t250,
                 mul_add(
-                    qd[4],
-                    t493,
-                    mul_add(qd[3], t473, mul_add(qd[2], t449, qd[1] * t419)),
+                    qd[5],
+                    t249,
+                    mul_add(qd[4], t248, mul_add(qd[3], t247, qd[2] * t246)),
                 ),
             ),
         );
-        let t1034 = mul_add(
-            qd[6],
-            t869,
+        let t264 = mul_add(
+            -qd[0],
+            qd[1] * t0,
             mul_add(
-                qd[5],
-                t847,
+                qd[6],
+                t255,
                 mul_add(
-                    qd[4],
-                    t816,
-                    mul_add(
-                        qd[3],
-                        t773,
-                        mul_add(qd[2], t723, mul_add(qd[1], t659, qd[0] * t580)),
-                    ),
+                    qd[5],
+                    t254,
+                    mul_add(qd[4], t253, mul_add(qd[3], t252, qd[2] * t251)),
                 ),
             ),
         );
-        let t1035 = mul_add(
-            qd[6],
-            t1029,
+        let t265 = mul_add(
+            -qd[1],
+            qd[2] * t2,
             mul_add(
-                qd[5],
-                t1014,
-                mul_add(
-                    qd[4],
-                    t994,
-                    mul_add(
-                        qd[3],
-                        t973,
-                        mul_add(qd[2], t950, mul_add(qd[1], t925, qd[0] * t898)),
-                    ),
-                ),
+                qd[6],
+                t259,
+                mul_add(qd[5], t258, mul_add(qd[4], t257, qd[3] * t256)),
             ),
         );
-        out[0] = t1030;
-        out[1] = t1031;
-        out[2] = t1032;
-        out[3] = t1033;
-        out[4] = t1034;
-        out[5] = t1035;
+        out[0] = t260;
+        out[1] = t261;
+        out[2] = t262;
+        out[3] = t263;
+        out[4] = t264;
+        out[5] = t265;
     }
 }
 /// The model-file fields behind the standard parameters (mass, centre of mass, inertia

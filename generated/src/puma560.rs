@@ -5812,14 +5812,22 @@ impl Puma560 {
         Puma560Flange { model: self }
     }
 }
-/// Task `flange` on link `link6`: `x = [x, y, z, roll, pitch, yaw]`.
+/// Task `flange` on link `link6`: `x = [x, y, z, orientation.x, orientation.y, orientation.z]`.
 #[derive(Clone, Copy, Debug)]
 pub struct Puma560Flange<'a> {
     pub model: &'a Puma560,
 }
 impl TaskMap<6, 6> for Puma560Flange<'_> {
     const NAME: &'static str = "flange";
-    const COORDINATES: [&'static str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+    const COORDINATES: [&'static str; 6] = [
+        "x",
+        "y",
+        "z",
+        "orientation.x",
+        "orientation.y",
+        "orientation.z",
+    ];
+    const ORIENTATION: Option<usize> = Some(3);
     fn value_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
         let (t0, t1) = sin_cos(q[0]);
@@ -5847,36 +5855,35 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t28 = mul_add(t1, t6, t7 * t21);
         let t29 = mul_add(-t6, t21, t1 * t7);
         let t30 = mul_add(t8, t19, t9 * t26);
-        let t31 = mul_add(t8, t23, t9 * t28);
-        let t32 = mul_add(t8, t25, t7 * t9 * t24);
-        let t33 = mul_add(-t7, t8 * t24, t9 * t25);
-        let t34 = mul_add(
+        let t31 = mul_add(-t8, t26, t9 * t19);
+        let t32 = mul_add(t8, t23, t9 * t28);
+        let t33 = mul_add(-t8, t28, t9 * t23);
+        let t34 = mul_add(t8, t25, t7 * t9 * t24);
+        let t35 = mul_add(-t7, t8 * t24, t9 * t25);
+        let t36 = mul_add(
             p.d4,
             t19,
             mul_add(p.d3, t0, mul_add(p.a3, t17, p.a2 * t1 * t3)),
         );
-        let t35 = mul_add(
+        let t37 = mul_add(
             p.d4,
             t23,
             mul_add(-p.d3, t1, mul_add(p.a3, t21, p.a2 * t0 * t3)),
         );
-        let t36 = mul_add(p.d4, t25, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1)));
-        let t37 = mul_add(t10, t27, t11 * t30);
-        let t38 = mul_add(t10, t29, t11 * t31);
-        let t39 = mul_add(-t6, t10 * t24, t11 * t32);
-        let t40 = mul_add(-t6, t11 * t24, -t10 * t32);
-        let t41 = atan2(t38, t37);
-        let t42 = mul_add(t38, t38, t37 * t37);
-        let t43 = sqrt(t42);
-        let t44 = -t39;
-        let t45 = atan2(t44, t43);
-        let t46 = atan2(t40, t33);
-        out[0] = t34;
-        out[1] = t35;
-        out[2] = t36;
-        out[3] = t46;
-        out[4] = t45;
-        out[5] = t41;
+        let t38 = mul_add(p.d4, t25, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1)));
+        let t39 = mul_add(t10, t27, t11 * t30);
+        let t40 = mul_add(-t10, t30, t11 * t27);
+        let t41 = mul_add(t10, t29, t11 * t32);
+        let t42 = mul_add(-t10, t32, t11 * t29);
+        let t43 = mul_add(-t6, t10 * t24, t11 * t34);
+        let t44 = mul_add(-t6, t11 * t24, -t10 * t34);
+        out[0] = t36;
+        out[1] = t37;
+        out[2] = t38;
+        let phi = rotation_vector([[t39, t40, t31], [t41, t42, t33], [t43, t44, t35]]);
+        out[3] = phi[0];
+        out[4] = phi[1];
+        out[5] = phi[2];
     }
     fn jacobian_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.model.params;
@@ -5885,175 +5892,90 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let (t4, t5) = sin_cos(q[2]);
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
-        let t12 = t2 * t5;
-        let t13 = t3 * t4;
-        let t14 = t2 * t4;
-        let t15 = t3 * t5;
-        let t16 = t15 - t14;
-        let t17 = t1 * t16;
-        let t18 = -t13 - t12;
-        let t19 = t1 * t18;
-        let t20 = t15 - t14;
-        let t21 = t0 * t20;
-        let t22 = -t13 - t12;
-        let t23 = t0 * t22;
-        let t24 = t12 + t13;
-        let t25 = t15 - t14;
-        let t26 = mul_add(-t0, t6, t7 * t17);
-        let t27 = mul_add(-t0, t7, -t6 * t17);
-        let t28 = t1 * t6;
-        let t29 = mul_add(t7, t21, t28);
-        let t30 = t1 * t7;
-        let t31 = mul_add(-t6, t21, t30);
-        let t32 = mul_add(t8, t19, t9 * t26);
-        let t33 = t9 * t19;
-        let t34 = mul_add(-t8, t26, t33);
-        let t35 = mul_add(t8, t23, t9 * t29);
-        let t36 = t9 * t23;
-        let t37 = mul_add(-t8, t29, t36);
-        let t38 = t8 * t25;
-        let t39 = mul_add(t7, t9 * t24, t38);
-        let t40 = t9 * t25;
-        let t41 = mul_add(-t7, t8 * t24, t40);
-        let t42 = mul_add(
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = t2 * t4;
+        let t13 = t3 * t5;
+        let t14 = -t1;
+        let t15 = t13 - t12;
+        let t16 = t1 * t15;
+        let t17 = -t11 - t10;
+        let t18 = t1 * t17;
+        let t19 = t13 - t12;
+        let t20 = t0 * t19;
+        let t21 = -t11 - t10;
+        let t22 = t0 * t21;
+        let t23 = t10 + t11;
+        let t24 = t13 - t12;
+        let t25 = mul_add(-t0, t6, t7 * t16);
+        let t26 = mul_add(-t0, t7, -t6 * t16);
+        let t27 = mul_add(t1, t6, t7 * t20);
+        let t28 = mul_add(-t6, t20, t1 * t7);
+        let t29 = t6 * t23;
+        let t30 = mul_add(-t8, t25, t9 * t18);
+        let t31 = -t26;
+        let t32 = mul_add(-t8, t27, t9 * t22);
+        let t33 = -t28;
+        let t34 = mul_add(-t7, t8 * t23, t9 * t24);
+        let t35 = mul_add(
             p.d4,
-            t19,
-            mul_add(p.d3, t0, mul_add(p.a3, t17, p.a2 * t1 * t3)),
+            t18,
+            mul_add(p.d3, t0, mul_add(p.a3, t16, p.a2 * t1 * t3)),
         );
-        let t43 = mul_add(t10, t27, t11 * t32);
-        let t44 = t11 * t27;
-        let t45 = mul_add(-t10, t32, t44);
-        let t46 = mul_add(t10, t31, t11 * t35);
-        let t47 = t11 * t31;
-        let t48 = mul_add(-t10, t35, t47);
-        let t49 = t6 * t10 * t24;
-        let t50 = mul_add(t11, t39, -t49);
-        let t51 = t6 * t11 * t24;
-        let t52 = mul_add(-t10, t39, -t51);
-        let t53 = t43 * t43;
-        let t54 = mul_add(t46, t46, t53);
-        let t55 = sqrt(t54);
-        let t56 = -t21;
-        let t57 = -t23;
-        let t58 = mul_add(
+        let t36 = -t20;
+        let t37 = -t22;
+        let t38 = mul_add(
             p.d4,
-            t57,
-            mul_add(p.a3, t56, mul_add(p.d3, t1, -p.a2 * t0 * t3)),
+            t37,
+            mul_add(p.a3, t36, mul_add(p.d3, t1, -p.a2 * t0 * t3)),
         );
-        let t59 = -t17;
-        let t60 = mul_add(p.d4, t59, p.a3 * t19);
-        let t61 = mul_add(-p.a2, t1 * t2, t60);
-        let t62 = t60;
-        let t63 = mul_add(p.d4, t56, p.a3 * t23);
-        let t64 = mul_add(-p.a2, t0 * t2, t63);
-        let t65 = t63;
-        let t66 = -t24;
-        let t67 = mul_add(p.d4, t66, p.a3 * t25);
-        let t68 = mul_add(p.a2, t3, t67);
-        let t69 = t67;
-        let t70 = t41 * t41;
-        let t71 = mul_add(t52, t52, t70);
-        let t72 = mul_add(t8, t66, t40 * t7);
-        let t73 = mul_add(-t38, t7, t9 * t66);
-        let t74 = mul_add(-t6, t11 * t25, -t10 * t72);
-        let t75 = mul_add(-t52, t73, t41 * t74);
-        let t76 = 1.0 / t71;
-        let t77 = t75 * t76;
-        let t78 = mul_add(-t7, t11 * t24, t49 * t9);
-        let t79 = mul_add(-t6, t8 * t24 * t52, t41 * t78);
-        let t80 = t79 * t76;
-        let t81 = -t39;
-        let t82 = mul_add(-t70, t10, -t52 * t81);
-        let t83 = t82 * t76;
-        let t84 = -t50;
-        let t85 = t41 * t84 * t76;
-        let t86 = mul_add(t7, t56, -t28);
-        let t87 = mul_add(-t6, t56, -t30);
-        let t88 = mul_add(t8, t57, t9 * t86);
-        let t89 = mul_add(t10, t87, t11 * t88);
-        let t90 = t89 + t46;
-        let t91 = t43 * t90;
-        let t92 = 2.0 * t91;
-        let t93 = mul_add(t50, t50, t55 * t55);
-        let t94 = 0.5 * t50 * t92 / (t55 * t93);
-        let t95 = mul_add(t8, t59, t33 * t7);
-        let t96 = mul_add(t8, t56, t36 * t7);
-        let t97 = mul_add(-t6, t10 * t19, t11 * t95);
-        let t98 = mul_add(-t6, t10 * t23, t11 * t96);
-        let t99 = mul_add(-t6, t10 * t25, t11 * t72);
-        let t100 = mul_add(t46, t98, t43 * t97);
-        let t101 = 2.0 * t100;
-        let t102 = 1.0 / t55;
-        let t103 = mul_add(0.5, t50 * t101 * t102, -t55 * t99);
-        let t104 = 1.0 / t93;
-        let t105 = t103 * t104;
-        let t106 = -t26;
-        let t107 = -t29;
-        let t108 = mul_add(t10, t106, t44 * t9);
-        let t109 = mul_add(t10, t107, t47 * t9);
-        let t110 = mul_add(-t7, t10 * t24, -t51 * t9);
-        let t111 = mul_add(t46, t109, t43 * t108);
-        let t112 = 2.0 * t111;
-        let t113 = mul_add(0.5, t50 * t112 * t102, -t55 * t110);
-        let t114 = t113 * t104;
-        let t115 = mul_add(t37, t46, t34 * t43);
-        let t116 = t11 * t115;
-        let t117 = 2.0 * t116;
-        let t118 = mul_add(0.5, t50 * t117 * t102, -t11 * t41 * t55);
-        let t119 = t118 * t104;
-        let t120 = mul_add(t46, t48, t43 * t45);
-        let t121 = 2.0 * t120;
-        let t122 = mul_add(0.5, t50 * t121 * t102, -t52 * t55);
-        let t123 = t122 * t104;
-        let t124 = mul_add(-t46, t89, t53);
-        let t125 = 1.0 / t54;
-        let t126 = t124 * t125;
-        let t127 = mul_add(-t46, t97, t43 * t98);
-        let t128 = t127 * t125;
-        let t129 = mul_add(-t46, t108, t43 * t109);
-        let t130 = t129 * t125;
-        let t131 = mul_add(-t34, t46, t37 * t43);
-        let t132 = t11 * t131;
-        let t133 = t132 * t125;
-        let t134 = mul_add(-t45, t46, t43 * t48);
-        let t135 = t134 * t125;
-        out[(0, 0)] = t58;
-        out[(0, 1)] = t61;
-        out[(0, 2)] = t62;
+        let t39 = -t16;
+        let t40 = mul_add(p.d4, t39, p.a3 * t18);
+        let t41 = mul_add(-p.a2, t1 * t2, t40);
+        let t42 = t40;
+        let t43 = mul_add(p.d4, t36, p.a3 * t22);
+        let t44 = mul_add(-p.a2, t0 * t2, t43);
+        let t45 = t43;
+        let t46 = -t23;
+        let t47 = mul_add(p.d4, t46, p.a3 * t24);
+        let t48 = mul_add(p.a2, t3, t47);
+        let t49 = t47;
+        out[(0, 0)] = t38;
+        out[(0, 1)] = t41;
+        out[(0, 2)] = t42;
         out[(0, 3)] = 0.0;
         out[(0, 4)] = 0.0;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t42;
-        out[(1, 1)] = t64;
-        out[(1, 2)] = t65;
+        out[(1, 0)] = t35;
+        out[(1, 1)] = t44;
+        out[(1, 2)] = t45;
         out[(1, 3)] = 0.0;
         out[(1, 4)] = 0.0;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t68;
-        out[(2, 2)] = t69;
+        out[(2, 1)] = t48;
+        out[(2, 2)] = t49;
         out[(2, 3)] = 0.0;
         out[(2, 4)] = 0.0;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t77;
-        out[(3, 2)] = t77;
-        out[(3, 3)] = t80;
-        out[(3, 4)] = t83;
-        out[(3, 5)] = t85;
-        out[(4, 0)] = t94;
-        out[(4, 1)] = t105;
-        out[(4, 2)] = t105;
-        out[(4, 3)] = t114;
-        out[(4, 4)] = t119;
-        out[(4, 5)] = t123;
-        out[(5, 0)] = t126;
-        out[(5, 1)] = t128;
-        out[(5, 2)] = t128;
-        out[(5, 3)] = t130;
-        out[(5, 4)] = t133;
-        out[(5, 5)] = t135;
+        out[(3, 1)] = t0;
+        out[(3, 2)] = t0;
+        out[(3, 3)] = t18;
+        out[(3, 4)] = t31;
+        out[(3, 5)] = t30;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = t14;
+        out[(4, 2)] = t14;
+        out[(4, 3)] = t22;
+        out[(4, 4)] = t33;
+        out[(4, 5)] = t32;
+        out[(5, 0)] = 1.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = t24;
+        out[(5, 4)] = t29;
+        out[(5, 5)] = t34;
     }
     fn jacobian_dot_into(
         &self,
@@ -6067,673 +5989,147 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let (t4, t5) = sin_cos(q[2]);
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
-        let t12 = t2 * t5;
-        let t13 = t3 * t4;
-        let t14 = t2 * t4;
-        let t15 = t3 * t5;
-        let t16 = p.a2 * t2;
-        let t17 = t15 - t14;
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = t2 * t4;
+        let t13 = t3 * t5;
+        let t14 = p.a2 * t2;
+        let t15 = t13 - t12;
+        let t16 = t1 * t15;
+        let t17 = -t11 - t10;
         let t18 = t1 * t17;
-        let t19 = -t13 - t12;
-        let t20 = t1 * t19;
-        let t21 = t15 - t14;
+        let t19 = t13 - t12;
+        let t20 = t0 * t19;
+        let t21 = -t11 - t10;
         let t22 = t0 * t21;
-        let t23 = -t13 - t12;
-        let t24 = t0 * t23;
-        let t25 = t12 + t13;
-        let t26 = t15 - t14;
-        let t27 = t0 * t6;
-        let t28 = mul_add(t7, t18, -t27);
-        let t29 = t0 * t7;
-        let t30 = mul_add(-t6, t18, -t29);
-        let t31 = t1 * t6;
-        let t32 = mul_add(t7, t22, t31);
-        let t33 = t1 * t7;
-        let t34 = mul_add(-t6, t22, t33);
-        let t35 = t8 * t20;
-        let t36 = mul_add(t9, t28, t35);
-        let t37 = t9 * t20;
-        let t38 = mul_add(-t8, t28, t37);
-        let t39 = t8 * t24;
-        let t40 = mul_add(t9, t32, t39);
-        let t41 = t9 * t24;
-        let t42 = mul_add(-t8, t32, t41);
-        let t43 = t7 * t9 * t25;
-        let t44 = t8 * t26;
-        let t45 = t43 + t44;
-        let t46 = t9 * t26;
-        let t47 = t7 * t8 * t25;
-        let t48 = t46 - t47;
-        let t49 = t10 * t30;
-        let t50 = mul_add(t11, t36, t49);
-        let t51 = t11 * t30;
-        let t52 = mul_add(-t10, t36, t51);
-        let t53 = t10 * t34;
-        let t54 = mul_add(t11, t40, t53);
-        let t55 = t11 * t34;
-        let t56 = mul_add(-t10, t40, t55);
-        let t57 = t6 * t10 * t25;
-        let t58 = mul_add(t11, t45, -t57);
-        let t59 = t6 * t11 * t25;
-        let t60 = mul_add(-t10, t45, -t59);
-        let t61 = t50 * t50;
-        let t62 = mul_add(t54, t54, t61);
-        let t63 = sqrt(t62);
-        let t64 = -t22;
-        let t65 = -t24;
-        let t66 = p.a3 * t64;
-        let t67 = p.d4 * t65;
-        let t68 = mul_add(-p.a2, t0 * t3, t66 + t67);
-        let t69 = mul_add(p.d3, t1, t68);
-        let t70 = -t18;
-        let t71 = mul_add(p.d4, t70, p.a3 * t20);
-        let t72 = mul_add(-t16, t1, t71);
-        let t73 = t71;
-        let t74 = -t25;
-        let t75 = t48 * t48;
-        let t76 = mul_add(t60, t60, t75);
-        let t77 = t8 * t74;
-        let t78 = mul_add(t46, t7, t77);
-        let t79 = t9 * t74;
-        let t80 = mul_add(-t44, t7, t79);
-        let t81 = t6 * t11 * t26;
-        let t82 = mul_add(-t10, t78, -t81);
-        let t83 = mul_add(-t60, t80, t48 * t82);
-        let t84 = mul_add(-t7, t11 * t25, t57 * t9);
-        let t85 = mul_add(-t6, t8 * t25 * t60, t48 * t84);
-        let t86 = -t45;
-        let t87 = mul_add(-t75, t10, -t60 * t86);
-        let t88 = -t58;
-        let t89 = t7 * t64;
-        let t90 = t89 - t31;
-        let t91 = t6 * t64;
-        let t92 = -t33 - t91;
-        let t93 = t8 * t65;
-        let t94 = mul_add(t9, t90, t93);
-        let t95 = mul_add(t10, t92, t11 * t94);
-        let t96 = t50 * t95;
-        let t97 = mul_add(t50, t54, t96);
-        let t98 = 2.0 * t97;
-        let t99 = mul_add(t58, t58, t63 * t63);
-        let t100 = mul_add(t8, t70, t37 * t7);
-        let t101 = mul_add(t8, t64, t41 * t7);
-        let t102 = mul_add(-t6, t10 * t20, t11 * t100);
-        let t103 = mul_add(-t6, t10 * t24, t11 * t101);
-        let t104 = t6 * t10 * t26;
-        let t105 = mul_add(t11, t78, -t104);
-        let t106 = t50 * t102;
-        let t107 = mul_add(t54, t103, t106);
-        let t108 = 2.0 * t107;
-        let t109 = 1.0 / t63;
-        let t110 = mul_add(0.5, t58 * t108 * t109, -t63 * t105);
-        let t111 = -t28;
-        let t112 = -t32;
-        let t113 = mul_add(t10, t111, t51 * t9);
-        let t114 = mul_add(t10, t112, t55 * t9);
-        let t115 = mul_add(-t7, t10 * t25, -t59 * t9);
-        let t116 = t50 * t113;
-        let t117 = mul_add(t54, t114, t116);
-        let t118 = 2.0 * t117;
-        let t119 = mul_add(0.5, t58 * t118 * t109, -t63 * t115);
-        let t120 = t11 * t38 * t50;
-        let t121 = mul_add(t11, t42 * t54, t120);
-        let t122 = 2.0 * t121;
-        let t123 = mul_add(0.5, t58 * t122 * t109, -t11 * t48 * t63);
-        let t124 = t50 * t52;
-        let t125 = mul_add(t54, t56, t124);
-        let t126 = 2.0 * t125;
-        let t127 = mul_add(0.5, t58 * t126 * t109, -t60 * t63);
-        let t128 = t54 * t95;
-        let t129 = t61 - t128;
-        let t130 = t50 * t103;
-        let t131 = t54 * t102;
-        let t132 = t130 - t131;
-        let t133 = t50 * t114;
-        let t134 = t54 * t113;
-        let t135 = t133 - t134;
-        let t136 = t11 * t42 * t50;
-        let t137 = t11 * t38 * t54;
-        let t138 = t136 - t137;
-        let t139 = t50 * t56;
-        let t140 = t52 * t54;
-        let t141 = t139 - t140;
-        let t142 = -t20;
-        let t143 = p.a3 * t70;
-        let t144 = p.d4 * t142;
-        let t145 = mul_add(-p.a2, t1 * t3, t143 + t144);
-        let t146 = mul_add(-p.d3, t0, t145);
-        let t147 = mul_add(p.d4, t22, p.a3 * t65);
-        let t148 = mul_add(t16, t0, t147);
-        let t149 = t147;
-        let t150 = mul_add(qd[2], t149, mul_add(qd[1], t148, qd[0] * t146));
-        let t151 = t145;
-        let t152 = t143 + t144;
-        let t153 = qd[2] * t152;
-        let t154 = mul_add(qd[1], t151, mul_add(qd[0], t148, t153));
-        let t155 = mul_add(qd[1], t152, mul_add(qd[0], t149, t153));
-        let t156 = mul_add(qd[2], t73, mul_add(qd[1], t72, qd[0] * t69));
-        let t157 = t68;
-        let t158 = t66 + t67;
-        let t159 = qd[2] * t158;
-        let t160 = mul_add(qd[1], t157, mul_add(qd[0], t72, t159));
-        let t161 = mul_add(qd[1], t158, mul_add(qd[0], t73, t159));
-        let t162 = -t26;
-        let t163 = mul_add(p.d4, t162, p.a3 * t74);
-        let t164 = t163 - t16;
-        let t165 = t163;
-        let t166 = qd[2] * t165;
-        let t167 = mul_add(qd[1], t164, t166);
-        let t168 = mul_add(qd[1], t165, t166);
-        let t169 = t48 * t80;
-        let t170 = mul_add(t60, t82, t169);
-        let t171 = 2.0 * t170;
-        let t172 = mul_add(t8, t162, t79 * t7);
-        let t173 = mul_add(-t77, t7, t9 * t162);
-        let t174 = mul_add(-t6, t11 * t74, -t10 * t172);
-        let t175 = mul_add(-t60, t173, t48 * t174);
-        let t176 = 1.0 / t76;
-        let t177 = 1.0 / (t76 * t76);
-        let t178 = mul_add(-t83, t171 * t177, t175 * t176);
-        let t179 = t6 * t8 * t25 * t48;
-        let t180 = mul_add(t60, t84, t179);
-        let t181 = 2.0 * t180;
-        let t182 = mul_add(-t7, t11 * t26, t104 * t9);
-        let t183 = mul_add(-t80, t84, t6 * t8 * t25 * t82);
-        let t184 = mul_add(-t44, t6 * t60, t48 * t182);
-        let t185 = t183 + t184;
-        let t186 = mul_add(-t83, t181 * t177, t185 * t176);
-        let t187 = t48 * t86;
-        let t188 = mul_add(-t10, t48 * t60, t187);
-        let t189 = 2.0 * t188;
-        let t190 = -t78;
-        let t191 = t82 * t86;
-        let t192 = t60 * t190;
-        let t193 = t191 - t192;
-        let t194 = mul_add(-t83, t189 * t177, t193 * t176);
-        let t195 = -t105;
-        let t196 = t48 * t195;
-        let t197 = t80 * t88;
-        let t198 = t196 - t197;
-        let t199 = mul_add(-2.0, t60 * t83 * t88 * t177, t198 * t176);
-        let t200 = qd[1] + qd[2];
-        let t201 = mul_add(
-            t178,
-            t200,
-            mul_add(qd[5], t199, mul_add(qd[4], t194, qd[3] * t186)),
+        let t23 = t10 + t11;
+        let t24 = t13 - t12;
+        let t25 = mul_add(-t0, t6, t7 * t16);
+        let t26 = mul_add(-t0, t7, -t6 * t16);
+        let t27 = t1 * t6;
+        let t28 = mul_add(t7, t20, t27);
+        let t29 = t1 * t7;
+        let t30 = mul_add(-t6, t20, t29);
+        let t31 = t8 * t18;
+        let t32 = mul_add(-t8, t25, t9 * t18);
+        let t33 = t8 * t22;
+        let t34 = t8 * t24;
+        let t35 = -t20;
+        let t36 = -t22;
+        let t37 = p.a3 * t35;
+        let t38 = p.d4 * t36;
+        let t39 = mul_add(-p.a2, t0 * t3, t37 + t38);
+        let t40 = mul_add(p.d3, t1, t39);
+        let t41 = -t16;
+        let t42 = mul_add(p.d4, t41, p.a3 * t18);
+        let t43 = mul_add(-t14, t1, t42);
+        let t44 = t42;
+        let t45 = -t23;
+        let t46 = -t18;
+        let t47 = p.a3 * t41;
+        let t48 = p.d4 * t46;
+        let t49 = mul_add(-p.a2, t1 * t3, t47 + t48);
+        let t50 = mul_add(-p.d3, t0, t49);
+        let t51 = mul_add(p.d4, t20, p.a3 * t36);
+        let t52 = mul_add(t14, t0, t51);
+        let t53 = t51;
+        let t54 = mul_add(qd[2], t53, mul_add(qd[1], t52, qd[0] * t50));
+        let t55 = t49;
+        let t56 = t47 + t48;
+        let t57 = qd[2] * t56;
+        let t58 = mul_add(qd[1], t55, mul_add(qd[0], t52, t57));
+        let t59 = mul_add(qd[1], t56, mul_add(qd[0], t53, t57));
+        let t60 = mul_add(qd[2], t44, mul_add(qd[1], t43, qd[0] * t40));
+        let t61 = t39;
+        let t62 = t37 + t38;
+        let t63 = qd[2] * t62;
+        let t64 = mul_add(qd[1], t61, mul_add(qd[0], t43, t63));
+        let t65 = mul_add(qd[1], t62, mul_add(qd[0], t44, t63));
+        let t66 = -t24;
+        let t67 = mul_add(p.d4, t66, p.a3 * t45);
+        let t68 = t67 - t14;
+        let t69 = t67;
+        let t70 = qd[2] * t69;
+        let t71 = mul_add(qd[1], t68, t70);
+        let t72 = mul_add(qd[1], t69, t70);
+        let t73 = qd[0] * t1;
+        let t74 = qd[1] + qd[2];
+        let t75 = mul_add(t41, t74, qd[0] * t36);
+        let t76 = mul_add(-t6, t35, -t29);
+        let t77 = -t25;
+        let t78 = qd[1] + qd[2];
+        let t79 = t18 * t78;
+        let t80 = mul_add(t6, t79, mul_add(-qd[3], t77, -qd[0] * t76));
+        let t81 = mul_add(t7, t35, -t27);
+        let t82 = mul_add(-t8, t81, t9 * t36);
+        let t83 = mul_add(-t31, t7, t9 * t41);
+        let t84 = mul_add(-t9, t25, -t31);
+        let t85 = qd[1] + qd[2];
+        let t86 = mul_add(
+            t83,
+            t85,
+            mul_add(-qd[3], t8 * t26, mul_add(qd[4], t84, qd[0] * t82)),
         );
-        let t202 = t184 - t183;
-        let t203 = mul_add(-t85, t171 * t177, t202 * t176);
-        let t204 = mul_add(t43, t10, t59);
-        let t205 = mul_add(-t47, t60, t48 * t204);
-        let t206 = mul_add(-t85, t181 * t177, t205 * t176);
-        let t207 = t84 * t86;
-        let t208 = t6 * t9 * t25 * t60;
-        let t209 = t207 - t208;
-        let t210 = mul_add(-t85, t189 * t177, t209 * t176);
-        let t211 = -t115;
-        let t212 = t48 * t211;
-        let t213 = t6 * t8 * t25 * t88;
-        let t214 = t212 - t213;
-        let t215 = mul_add(-2.0, t60 * t85 * t88 * t177, t214 * t176);
-        let t216 = qd[1] + qd[2];
-        let t217 = mul_add(
-            t203,
-            t216,
-            mul_add(qd[5], t215, mul_add(qd[4], t210, qd[3] * t206)),
+        let t87 = qd[0] * t0;
+        let t88 = qd[1] + qd[2];
+        let t89 = mul_add(t35, t88, qd[0] * t18);
+        let t90 = -t28;
+        let t91 = qd[1] + qd[2];
+        let t92 = t22 * t91;
+        let t93 = mul_add(t6, t92, mul_add(-qd[3], t90, -qd[0] * t26));
+        let t94 = mul_add(-t33, t7, t9 * t35);
+        let t95 = mul_add(-t9, t28, -t33);
+        let t96 = qd[1] + qd[2];
+        let t97 = mul_add(
+            t94,
+            t96,
+            mul_add(-qd[3], t8 * t30, mul_add(qd[4], t95, qd[0] * t32)),
         );
-        let t218 = mul_add(-2.0, t169 * t10, -t191 - t192);
-        let t219 = mul_add(-t87, t171 * t177, t218 * t176);
-        let t220 = mul_add(-2.0, t179 * t10, -t207 - t208);
-        let t221 = mul_add(-t87, t181 * t177, t220 * t176);
-        let t222 = -t48;
-        let t223 = mul_add(-t187, t10, -t60 * t222);
-        let t224 = mul_add(-t87, t189 * t177, t223 * t176);
-        let t225 = t86 * t88;
-        let t226 = t75 * t11;
-        let t227 = -t225 - t226;
-        let t228 = mul_add(-2.0, t60 * t87 * t88 * t177, t227 * t176);
-        let t229 = qd[1] + qd[2];
-        let t230 = mul_add(
-            t219,
-            t229,
-            mul_add(qd[5], t228, mul_add(qd[4], t224, qd[3] * t221)),
-        );
-        let t231 = t197 + t196;
-        let t232 = mul_add(t176, t231, -t48 * t88 * t171 * t177);
-        let t233 = t213 + t212;
-        let t234 = mul_add(t176, t233, -t48 * t88 * t181 * t177);
-        let t235 = t225 - t226;
-        let t236 = mul_add(t176, t235, -t48 * t88 * t189 * t177);
-        let t237 = -t60;
-        let t238 = mul_add(-2.0, t60 * t88 * t88 * t177, t237 * t176);
-        let t239 = t48 * t238;
-        let t240 = qd[1] + qd[2];
-        let t241 = mul_add(
-            t232,
-            t240,
-            mul_add(qd[5], t239, mul_add(qd[4], t236, qd[3] * t234)),
-        );
-        let t242 = t7 * t70;
-        let t243 = t27 + t242;
-        let t244 = t6 * t70;
-        let t245 = t29 - t244;
-        let t246 = t8 * t142;
-        let t247 = mul_add(t9, t243, t246);
-        let t248 = mul_add(t10, t245, t11 * t247);
-        let t249 = mul_add(t50, t248, mul_add(t95, t95, t61 + t128));
-        let t250 = 2.0 * t249;
-        let t251 = 1.0 / (t63 * t63 * t63 * t99);
-        let t252 = 1.0 / (t63 * t99);
-        let t253 = 1.0 / (t63 * t99 * t99);
-        let t254 = mul_add(-t98, t98 * t253, t250 * t252);
-        let t255 = mul_add(0.5, t254, -0.25 * t98 * t98 * t251);
-        let t256 = t58 * t255;
-        let t257 = mul_add(t8, t22, t7 * t9 * t65);
-        let t258 = mul_add(-t6, t10 * t65, t11 * t257);
-        let t259 = mul_add(t50, t258, mul_add(t95, t102, t130 + t131));
-        let t260 = 2.0 * t259;
-        let t261 = mul_add(2.0, t58 * t105, t108);
-        let t262 = mul_add(-t58, t261 * t253, t105 * t252);
-        let t263 = mul_add(t98, t262, t58 * t260 * t252);
-        let t264 = mul_add(0.5, t263, -0.25 * t58 * t98 * t108 * t251);
-        let t265 = -t90;
-        let t266 = mul_add(t10, t265, t9 * t11 * t92);
-        let t267 = mul_add(t50, t266, mul_add(t95, t113, t133 + t134));
-        let t268 = 2.0 * t267;
-        let t269 = mul_add(2.0, t58 * t115, t118);
-        let t270 = mul_add(-t58, t269 * t253, t115 * t252);
-        let t271 = mul_add(t98, t270, t58 * t268 * t252);
-        let t272 = mul_add(0.5, t271, -0.25 * t58 * t98 * t118 * t251);
-        let t273 = mul_add(t9, t65, -t8 * t90);
-        let t274 = mul_add(t50, t273, t38 * t95);
-        let t275 = mul_add(t11, t274, t136 + t137);
-        let t276 = 2.0 * t275;
-        let t277 = mul_add(2.0, t11 * t48 * t58, t122);
-        let t278 = mul_add(-t58, t277 * t253, t11 * t48 * t252);
-        let t279 = mul_add(t98, t278, t58 * t276 * t252);
-        let t280 = mul_add(0.5, t279, -0.25 * t58 * t98 * t122 * t251);
-        let t281 = mul_add(t11, t92, -t10 * t94);
-        let t282 = mul_add(t50, t281, mul_add(t52, t95, t139 + t140));
-        let t283 = 2.0 * t282;
-        let t284 = mul_add(2.0, t58 * t60, t126);
-        let t285 = mul_add(-t58, t284 * t253, t60 * t252);
-        let t286 = mul_add(t98, t285, t58 * t283 * t252);
-        let t287 = mul_add(0.5, t286, -0.25 * t58 * t98 * t126 * t251);
-        let t288 = qd[1] + qd[2];
-        let t289 = mul_add(
-            t264,
-            t288,
-            mul_add(
-                qd[5],
-                t287,
-                mul_add(qd[4], t280, mul_add(qd[3], t272, qd[0] * t256)),
-            ),
-        );
-        let t290 = 1.0 / (t63 * t63 * t63);
-        let t291 = mul_add(t58, t260, -t98 * t105);
-        let t292 = t109 * t291;
-        let t293 = mul_add(0.5, t292, -0.25 * t58 * t98 * t108 * t290);
-        let t294 = 1.0 / t99;
-        let t295 = 1.0 / (t99 * t99);
-        let t296 = mul_add(-t98, t110 * t295, t293 * t294);
-        let t297 = mul_add(t242, t9, t246);
-        let t298 = mul_add(t89, t9, t93);
-        let t299 = mul_add(-t244, t10, t11 * t297);
-        let t300 = mul_add(-t91, t10, t11 * t298);
-        let t301 = mul_add(-t6, t10 * t74, t11 * t172);
-        let t302 = mul_add(
-            t54,
-            t300,
-            mul_add(t103, t103, mul_add(t50, t299, t102 * t102)),
-        );
-        let t303 = 2.0 * t302;
-        let t304 = mul_add(-0.25, t108 * t108 * t290, 0.5 * t303 * t109);
-        let t305 = mul_add(t58, t304, -t63 * t301);
-        let t306 = mul_add(-t110, t261 * t295, t305 * t294);
-        let t307 = mul_add(-t7, t10 * t20, -t37 * t6 * t11);
-        let t308 = mul_add(-t7, t10 * t24, -t41 * t6 * t11);
-        let t309 = mul_add(-t7, t10 * t26, -t81 * t9);
-        let t310 = mul_add(
-            t54,
-            t308,
-            mul_add(t103, t114, mul_add(t50, t307, t102 * t113)),
-        );
-        let t311 = 2.0 * t310;
-        let t312 = mul_add(-0.25, t108 * t118 * t290, 0.5 * t311 * t109);
-        let t313 = mul_add(t58, t312, -t63 * t309);
-        let t314 = mul_add(t108, t115, -t105 * t118);
-        let t315 = t109 * t314;
-        let t316 = 0.5 * t315;
-        let t317 = t313 + t316;
-        let t318 = mul_add(-t110, t269 * t295, t317 * t294);
-        let t319 = mul_add(t9, t70, -t35 * t7);
-        let t320 = mul_add(t9, t64, -t39 * t7);
-        let t321 = mul_add(
-            t54,
-            t320,
-            mul_add(t42, t103, mul_add(t50, t319, t38 * t102)),
-        );
-        let t322 = t11 * t321;
-        let t323 = 2.0 * t322;
-        let t324 = mul_add(-0.25, t108 * t122 * t290, 0.5 * t323 * t109);
-        let t325 = mul_add(t58, t324, -t11 * t63 * t80);
-        let t326 = mul_add(t11, t48 * t108, -t105 * t122);
-        let t327 = t109 * t326;
-        let t328 = 0.5 * t327;
-        let t329 = t325 + t328;
-        let t330 = mul_add(-t110, t277 * t295, t329 * t294);
-        let t331 = mul_add(-t6, t11 * t20, -t10 * t100);
-        let t332 = mul_add(-t6, t11 * t24, -t10 * t101);
-        let t333 = mul_add(
-            t54,
-            t332,
-            mul_add(t56, t103, mul_add(t50, t331, t52 * t102)),
-        );
-        let t334 = 2.0 * t333;
-        let t335 = mul_add(-0.25, t108 * t126 * t290, 0.5 * t334 * t109);
-        let t336 = mul_add(t58, t335, -t63 * t82);
-        let t337 = mul_add(t60, t108, -t105 * t126);
-        let t338 = t109 * t337;
-        let t339 = 0.5 * t338;
-        let t340 = t336 + t339;
-        let t341 = mul_add(-t110, t284 * t295, t340 * t294);
-        let t342 = qd[1] + qd[2];
-        let t343 = mul_add(
-            t306,
-            t342,
-            mul_add(
-                qd[5],
-                t341,
-                mul_add(qd[4], t330, mul_add(qd[3], t318, qd[0] * t296)),
-            ),
-        );
-        let t344 = mul_add(t58, t268, -t98 * t115);
-        let t345 = t109 * t344;
-        let t346 = mul_add(0.5, t345, -0.25 * t58 * t98 * t118 * t290);
-        let t347 = mul_add(-t98, t119 * t295, t346 * t294);
-        let t348 = t313 - t316;
-        let t349 = mul_add(-t119, t261 * t295, t348 * t294);
-        let t350 = -t30;
-        let t351 = -t34;
-        let t352 = mul_add(t10, t350, t9 * t11 * t111);
-        let t353 = mul_add(t10, t351, t9 * t11 * t112);
-        let t354 = mul_add(-t43, t11, t57);
-        let t355 = mul_add(
-            t54,
-            t353,
-            mul_add(t114, t114, mul_add(t50, t352, t113 * t113)),
-        );
-        let t356 = 2.0 * t355;
-        let t357 = mul_add(-0.25, t118 * t118 * t290, 0.5 * t356 * t109);
-        let t358 = mul_add(t58, t357, -t63 * t354);
-        let t359 = mul_add(-t119, t269 * t295, t358 * t294);
-        let t360 = mul_add(t42, t114, t38 * t113);
-        let t361 = mul_add(-t55, t54, -t51 * t50);
-        let t362 = mul_add(t8, t361, t11 * t360);
-        let t363 = 2.0 * t362;
-        let t364 = mul_add(-0.25, t118 * t122 * t290, 0.5 * t363 * t109);
-        let t365 = mul_add(t58, t364, -t59 * t8 * t63);
-        let t366 = mul_add(t11, t48 * t118, -t115 * t122);
-        let t367 = t109 * t366;
-        let t368 = 0.5 * t367;
-        let t369 = t365 + t368;
-        let t370 = mul_add(-t119, t277 * t295, t369 * t294);
-        let t371 = mul_add(t11, t111, -t49 * t9);
-        let t372 = mul_add(t11, t112, -t53 * t9);
-        let t373 = mul_add(
-            t54,
-            t372,
-            mul_add(t56, t114, mul_add(t50, t371, t52 * t113)),
-        );
-        let t374 = 2.0 * t373;
-        let t375 = mul_add(-0.25, t118 * t126 * t290, 0.5 * t374 * t109);
-        let t376 = mul_add(t58, t375, -t63 * t84);
-        let t377 = mul_add(t60, t118, -t115 * t126);
-        let t378 = t109 * t377;
-        let t379 = 0.5 * t378;
-        let t380 = t376 + t379;
-        let t381 = mul_add(-t119, t284 * t295, t380 * t294);
-        let t382 = qd[1] + qd[2];
-        let t383 = mul_add(
-            t349,
-            t382,
-            mul_add(
-                qd[5],
-                t381,
-                mul_add(qd[4], t370, mul_add(qd[3], t359, qd[0] * t347)),
-            ),
-        );
-        let t384 = mul_add(t58, t276, -t11 * t48 * t98);
-        let t385 = t109 * t384;
-        let t386 = mul_add(0.5, t385, -0.25 * t58 * t98 * t122 * t290);
-        let t387 = mul_add(-t98, t123 * t295, t386 * t294);
-        let t388 = t325 - t328;
-        let t389 = mul_add(-t123, t261 * t295, t388 * t294);
-        let t390 = t365 - t368;
-        let t391 = mul_add(-t123, t269 * t295, t390 * t294);
-        let t392 = -t36;
-        let t393 = -t40;
-        let t394 = mul_add(t42, t42, t38 * t38);
-        let t395 = mul_add(t11, t394, mul_add(t54, t393, t50 * t392));
-        let t396 = t11 * t395;
-        let t397 = 2.0 * t396;
-        let t398 = mul_add(-0.25, t122 * t122 * t290, 0.5 * t397 * t109);
-        let t399 = mul_add(t58, t398, -t11 * t63 * t86);
-        let t400 = mul_add(-t123, t277 * t295, t399 * t294);
-        let t401 = mul_add(t42, t56, t38 * t52);
-        let t402 = mul_add(-t42, t54, -t38 * t50);
-        let t403 = mul_add(t10, t402, t11 * t401);
-        let t404 = 2.0 * t403;
-        let t405 = mul_add(-0.25, t122 * t126 * t290, 0.5 * t404 * t109);
-        let t406 = mul_add(t58, t405, t10 * t48 * t63);
-        let t407 = mul_add(t60, t122, -t11 * t48 * t126);
-        let t408 = t109 * t407;
-        let t409 = 0.5 * t408;
-        let t410 = t406 + t409;
-        let t411 = mul_add(-t123, t284 * t295, t410 * t294);
-        let t412 = qd[1] + qd[2];
-        let t413 = mul_add(
-            t389,
-            t412,
-            mul_add(
-                qd[5],
-                t411,
-                mul_add(qd[4], t400, mul_add(qd[3], t391, qd[0] * t387)),
-            ),
-        );
-        let t414 = mul_add(t58, t283, -t60 * t98);
-        let t415 = t109 * t414;
-        let t416 = mul_add(0.5, t415, -0.25 * t58 * t98 * t126 * t290);
-        let t417 = mul_add(-t98, t127 * t295, t416 * t294);
-        let t418 = t336 - t339;
-        let t419 = mul_add(-t127, t261 * t295, t418 * t294);
-        let t420 = t376 - t379;
-        let t421 = mul_add(-t127, t269 * t295, t420 * t294);
-        let t422 = t406 - t409;
-        let t423 = mul_add(-t127, t277 * t295, t422 * t294);
-        let t424 = -t50;
-        let t425 = -t54;
-        let t426 = mul_add(t54, t425, mul_add(t56, t56, mul_add(t50, t424, t52 * t52)));
-        let t427 = 2.0 * t426;
-        let t428 = mul_add(-0.25, t126 * t126 * t290, 0.5 * t427 * t109);
-        let t429 = mul_add(t58, t428, -t63 * t88);
-        let t430 = mul_add(-t127, t284 * t295, t429 * t294);
-        let t431 = qd[1] + qd[2];
-        let t432 = mul_add(
-            t419,
-            t431,
-            mul_add(
-                qd[5],
-                t430,
-                mul_add(qd[4], t423, mul_add(qd[3], t421, qd[0] * t417)),
-            ),
-        );
-        let t433 = mul_add(-t54, t248, t96);
-        let t434 = 1.0 / t62;
-        let t435 = 1.0 / (t62 * t62);
-        let t436 = mul_add(-t98, t129 * t435, t433 * t434);
-        let t437 = t95 * t103;
-        let t438 = t54 * t258;
-        let t439 = mul_add(2.0, t106, -t437 - t438);
-        let t440 = mul_add(-t108, t129 * t435, t439 * t434);
-        let t441 = t95 * t114;
-        let t442 = t54 * t266;
-        let t443 = mul_add(2.0, t116, -t441 - t442);
-        let t444 = mul_add(-t118, t129 * t435, t443 * t434);
-        let t445 = t11 * t42 * t95;
-        let t446 = t11 * t54 * t273;
-        let t447 = mul_add(2.0, t120, -t445 - t446);
-        let t448 = mul_add(-t122, t129 * t435, t447 * t434);
-        let t449 = t56 * t95;
-        let t450 = t54 * t281;
-        let t451 = mul_add(2.0, t124, -t449 - t450);
-        let t452 = mul_add(-t126, t129 * t435, t451 * t434);
-        let t453 = qd[1] + qd[2];
-        let t454 = mul_add(
-            t440,
-            t453,
-            mul_add(
-                qd[5],
-                t452,
-                mul_add(qd[4], t448, mul_add(qd[3], t444, qd[0] * t436)),
-            ),
-        );
-        let t455 = t437 - t438;
-        let t456 = mul_add(-t98, t132 * t435, t455 * t434);
-        let t457 = mul_add(-t54, t299, t50 * t300);
-        let t458 = mul_add(-t108, t132 * t435, t457 * t434);
-        let t459 = mul_add(-t102, t114, t103 * t113);
-        let t460 = mul_add(-t54, t307, t50 * t308);
-        let t461 = t459 + t460;
-        let t462 = mul_add(-t118, t132 * t435, t461 * t434);
-        let t463 = mul_add(-t42, t102, t38 * t103);
-        let t464 = t11 * t463;
-        let t465 = mul_add(-t54, t319, t50 * t320);
-        let t466 = t11 * t465;
-        let t467 = t464 + t466;
-        let t468 = mul_add(-t122, t132 * t435, t467 * t434);
-        let t469 = mul_add(-t56, t102, t52 * t103);
-        let t470 = mul_add(-t54, t331, t50 * t332);
-        let t471 = t469 + t470;
-        let t472 = mul_add(-t126, t132 * t435, t471 * t434);
-        let t473 = qd[1] + qd[2];
-        let t474 = mul_add(
-            t458,
-            t473,
-            mul_add(
-                qd[5],
-                t472,
-                mul_add(qd[4], t468, mul_add(qd[3], t462, qd[0] * t456)),
-            ),
-        );
-        let t475 = t441 - t442;
-        let t476 = mul_add(-t98, t135 * t435, t475 * t434);
-        let t477 = t460 - t459;
-        let t478 = mul_add(-t108, t135 * t435, t477 * t434);
-        let t479 = mul_add(-t54, t352, t50 * t353);
-        let t480 = mul_add(-t118, t135 * t435, t479 * t434);
-        let t481 = mul_add(-t42, t113, t38 * t114);
-        let t482 = t11 * t481;
-        let t483 = mul_add(t51, t54, -t55 * t50);
-        let t484 = t8 * t483;
-        let t485 = t482 + t484;
-        let t486 = mul_add(-t122, t135 * t435, t485 * t434);
-        let t487 = mul_add(-t56, t113, t52 * t114);
-        let t488 = mul_add(-t54, t371, t50 * t372);
-        let t489 = t487 + t488;
-        let t490 = mul_add(-t126, t135 * t435, t489 * t434);
-        let t491 = qd[1] + qd[2];
-        let t492 = mul_add(
-            t478,
-            t491,
-            mul_add(
-                qd[5],
-                t490,
-                mul_add(qd[4], t486, mul_add(qd[3], t480, qd[0] * t476)),
-            ),
-        );
-        let t493 = t445 - t446;
-        let t494 = mul_add(-t98, t138 * t435, t493 * t434);
-        let t495 = t466 - t464;
-        let t496 = mul_add(-t108, t138 * t435, t495 * t434);
-        let t497 = t484 - t482;
-        let t498 = mul_add(-t118, t138 * t435, t497 * t434);
-        let t499 = mul_add(-t54, t392, t50 * t393);
-        let t500 = t11 * t499;
-        let t501 = mul_add(-t122, t138 * t435, t500 * t434);
-        let t502 = mul_add(-t38, t56, t42 * t52);
-        let t503 = t11 * t502;
-        let t504 = mul_add(t38, t54, -t42 * t50);
-        let t505 = t10 * t504;
-        let t506 = t503 + t505;
-        let t507 = mul_add(-t126, t138 * t435, t506 * t434);
-        let t508 = qd[1] + qd[2];
-        let t509 = mul_add(
-            t496,
-            t508,
-            mul_add(
-                qd[5],
-                t507,
-                mul_add(qd[4], t501, mul_add(qd[3], t498, qd[0] * t494)),
-            ),
-        );
-        let t510 = t449 - t450;
-        let t511 = mul_add(-t98, t141 * t435, t510 * t434);
-        let t512 = t470 - t469;
-        let t513 = mul_add(-t108, t141 * t435, t512 * t434);
-        let t514 = t488 - t487;
-        let t515 = mul_add(-t118, t141 * t435, t514 * t434);
-        let t516 = t505 - t503;
-        let t517 = mul_add(-t122, t141 * t435, t516 * t434);
-        let t518 = mul_add(-t54, t424, t50 * t425);
-        let t519 = mul_add(-t126, t141 * t435, t518 * t434);
-        let t520 = qd[1] + qd[2];
-        let t521 = mul_add(
-            t513,
-            t520,
-            mul_add(
-                qd[5],
-                t519,
-                mul_add(qd[4], t517, mul_add(qd[3], t515, qd[0] * t511)),
-            ),
-        );
-        out[(0, 0)] = t150;
-        out[(0, 1)] = t154;
-        out[(0, 2)] = t155;
+        let t98 = qd[1] + qd[2];
+        let t99 = t45 * t98;
+        let t100 = qd[1] + qd[2];
+        let t101 = t24 * t100;
+        let t102 = mul_add(t6, t101, qd[3] * t7 * t23);
+        let t103 = mul_add(-t34, t7, t9 * t45);
+        let t104 = mul_add(-t7, t9 * t23, -t34);
+        let t105 = qd[1] + qd[2];
+        let t106 = mul_add(t103, t105, mul_add(qd[4], t104, qd[3] * t6 * t8 * t23));
+        out[(0, 0)] = t54;
+        out[(0, 1)] = t58;
+        out[(0, 2)] = t59;
         out[(0, 3)] = 0.0;
         out[(0, 4)] = 0.0;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t156;
-        out[(1, 1)] = t160;
-        out[(1, 2)] = t161;
+        out[(1, 0)] = t60;
+        out[(1, 1)] = t64;
+        out[(1, 2)] = t65;
         out[(1, 3)] = 0.0;
         out[(1, 4)] = 0.0;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t167;
-        out[(2, 2)] = t168;
+        out[(2, 1)] = t71;
+        out[(2, 2)] = t72;
         out[(2, 3)] = 0.0;
         out[(2, 4)] = 0.0;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t201;
-        out[(3, 2)] = t201;
-        out[(3, 3)] = t217;
-        out[(3, 4)] = t230;
-        out[(3, 5)] = t241;
-        out[(4, 0)] = t289;
-        out[(4, 1)] = t343;
-        out[(4, 2)] = t343;
-        out[(4, 3)] = t383;
-        out[(4, 4)] = t413;
-        out[(4, 5)] = t432;
-        out[(5, 0)] = t454;
-        out[(5, 1)] = t474;
-        out[(5, 2)] = t474;
-        out[(5, 3)] = t492;
-        out[(5, 4)] = t509;
-        out[(5, 5)] = t521;
+        out[(3, 1)] = t73;
+        out[(3, 2)] = t73;
+        out[(3, 3)] = t75;
+        out[(3, 4)] = t80;
+        out[(3, 5)] = t86;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = t87;
+        out[(4, 2)] = t87;
+        out[(4, 3)] = t89;
+        out[(4, 4)] = t93;
+        out[(4, 5)] = t97;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = t99;
+        out[(5, 4)] = t102;
+        out[(5, 5)] = t106;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -6747,672 +6143,133 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let (t4, t5) = sin_cos(q[2]);
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
-        let t12 = t2 * t5;
-        let t13 = t3 * t4;
-        let t14 = t2 * t4;
-        let t15 = t3 * t5;
-        let t16 = p.a2 * t2;
-        let t17 = t15 - t14;
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = t2 * t4;
+        let t13 = t3 * t5;
+        let t14 = p.a2 * t2;
+        let t15 = t13 - t12;
+        let t16 = t1 * t15;
+        let t17 = -t11 - t10;
         let t18 = t1 * t17;
-        let t19 = -t13 - t12;
-        let t20 = t1 * t19;
-        let t21 = t15 - t14;
+        let t19 = t13 - t12;
+        let t20 = t0 * t19;
+        let t21 = -t11 - t10;
         let t22 = t0 * t21;
-        let t23 = -t13 - t12;
-        let t24 = t0 * t23;
-        let t25 = t12 + t13;
-        let t26 = t15 - t14;
-        let t27 = t0 * t6;
-        let t28 = mul_add(t7, t18, -t27);
-        let t29 = t0 * t7;
-        let t30 = mul_add(-t6, t18, -t29);
-        let t31 = t1 * t6;
-        let t32 = mul_add(t7, t22, t31);
-        let t33 = t1 * t7;
-        let t34 = mul_add(-t6, t22, t33);
-        let t35 = t8 * t20;
-        let t36 = mul_add(t9, t28, t35);
-        let t37 = t9 * t20;
-        let t38 = mul_add(-t8, t28, t37);
-        let t39 = t8 * t24;
-        let t40 = mul_add(t9, t32, t39);
-        let t41 = t9 * t24;
-        let t42 = mul_add(-t8, t32, t41);
-        let t43 = t7 * t9 * t25;
-        let t44 = t8 * t26;
-        let t45 = t43 + t44;
-        let t46 = t9 * t26;
-        let t47 = t7 * t8 * t25;
-        let t48 = t46 - t47;
-        let t49 = t10 * t30;
-        let t50 = mul_add(t11, t36, t49);
-        let t51 = t11 * t30;
-        let t52 = mul_add(-t10, t36, t51);
-        let t53 = t10 * t34;
-        let t54 = mul_add(t11, t40, t53);
-        let t55 = t11 * t34;
-        let t56 = mul_add(-t10, t40, t55);
-        let t57 = t6 * t10 * t25;
-        let t58 = mul_add(t11, t45, -t57);
-        let t59 = t6 * t11 * t25;
-        let t60 = mul_add(-t10, t45, -t59);
-        let t61 = t50 * t50;
-        let t62 = mul_add(t54, t54, t61);
-        let t63 = sqrt(t62);
-        let t64 = -t22;
-        let t65 = -t24;
-        let t66 = p.a3 * t64;
-        let t67 = p.d4 * t65;
-        let t68 = mul_add(-p.a2, t0 * t3, t66 + t67);
-        let t69 = mul_add(p.d3, t1, t68);
-        let t70 = -t18;
-        let t71 = mul_add(p.d4, t70, p.a3 * t20);
-        let t72 = mul_add(-t16, t1, t71);
-        let t73 = t71;
-        let t74 = -t25;
-        let t75 = t48 * t48;
-        let t76 = mul_add(t60, t60, t75);
-        let t77 = t8 * t74;
-        let t78 = mul_add(t46, t7, t77);
-        let t79 = t9 * t74;
-        let t80 = mul_add(-t44, t7, t79);
-        let t81 = t6 * t11 * t26;
-        let t82 = mul_add(-t10, t78, -t81);
-        let t83 = mul_add(-t60, t80, t48 * t82);
-        let t84 = mul_add(-t7, t11 * t25, t57 * t9);
-        let t85 = mul_add(-t6, t8 * t25 * t60, t48 * t84);
-        let t86 = -t45;
-        let t87 = mul_add(-t75, t10, -t60 * t86);
-        let t88 = -t58;
-        let t89 = t7 * t64;
-        let t90 = t89 - t31;
-        let t91 = t6 * t64;
-        let t92 = -t33 - t91;
-        let t93 = t8 * t65;
-        let t94 = mul_add(t9, t90, t93);
-        let t95 = mul_add(t10, t92, t11 * t94);
-        let t96 = t50 * t95;
-        let t97 = mul_add(t50, t54, t96);
-        let t98 = 2.0 * t97;
-        let t99 = mul_add(t58, t58, t63 * t63);
-        let t100 = mul_add(t8, t70, t37 * t7);
-        let t101 = mul_add(t8, t64, t41 * t7);
-        let t102 = mul_add(-t6, t10 * t20, t11 * t100);
-        let t103 = mul_add(-t6, t10 * t24, t11 * t101);
-        let t104 = t6 * t10 * t26;
-        let t105 = mul_add(t11, t78, -t104);
-        let t106 = t50 * t102;
-        let t107 = mul_add(t54, t103, t106);
-        let t108 = 2.0 * t107;
-        let t109 = 1.0 / t63;
-        let t110 = mul_add(0.5, t58 * t108 * t109, -t63 * t105);
-        let t111 = -t28;
-        let t112 = -t32;
-        let t113 = mul_add(t10, t111, t51 * t9);
-        let t114 = mul_add(t10, t112, t55 * t9);
-        let t115 = mul_add(-t7, t10 * t25, -t59 * t9);
-        let t116 = t50 * t113;
-        let t117 = mul_add(t54, t114, t116);
-        let t118 = 2.0 * t117;
-        let t119 = mul_add(0.5, t58 * t118 * t109, -t63 * t115);
-        let t120 = t11 * t38 * t50;
-        let t121 = mul_add(t11, t42 * t54, t120);
-        let t122 = 2.0 * t121;
-        let t123 = mul_add(0.5, t58 * t122 * t109, -t11 * t48 * t63);
-        let t124 = t50 * t52;
-        let t125 = mul_add(t54, t56, t124);
-        let t126 = 2.0 * t125;
-        let t127 = mul_add(0.5, t58 * t126 * t109, -t60 * t63);
-        let t128 = t54 * t95;
-        let t129 = t61 - t128;
-        let t130 = t50 * t103;
-        let t131 = t54 * t102;
-        let t132 = t130 - t131;
-        let t133 = t50 * t114;
-        let t134 = t54 * t113;
-        let t135 = t133 - t134;
-        let t136 = t11 * t42 * t50;
-        let t137 = t11 * t38 * t54;
-        let t138 = t136 - t137;
-        let t139 = t50 * t56;
-        let t140 = t52 * t54;
-        let t141 = t139 - t140;
-        let t142 = -t20;
-        let t143 = p.a3 * t70;
-        let t144 = p.d4 * t142;
-        let t145 = mul_add(-p.a2, t1 * t3, t143 + t144);
-        let t146 = mul_add(-p.d3, t0, t145);
-        let t147 = mul_add(p.d4, t22, p.a3 * t65);
-        let t148 = mul_add(t16, t0, t147);
-        let t149 = t147;
-        let t150 = mul_add(qd[2], t149, mul_add(qd[1], t148, qd[0] * t146));
-        let t151 = t145;
-        let t152 = t143 + t144;
-        let t153 = qd[2] * t152;
-        let t154 = mul_add(qd[1], t151, mul_add(qd[0], t148, t153));
-        let t155 = mul_add(qd[1], t152, mul_add(qd[0], t149, t153));
-        let t156 = mul_add(qd[2], t73, mul_add(qd[1], t72, qd[0] * t69));
-        let t157 = t68;
-        let t158 = t66 + t67;
-        let t159 = qd[2] * t158;
-        let t160 = mul_add(qd[1], t157, mul_add(qd[0], t72, t159));
-        let t161 = mul_add(qd[1], t158, mul_add(qd[0], t73, t159));
-        let t162 = -t26;
-        let t163 = mul_add(p.d4, t162, p.a3 * t74);
-        let t164 = t163 - t16;
-        let t165 = t163;
-        let t166 = qd[2] * t165;
-        let t167 = mul_add(qd[1], t164, t166);
-        let t168 = mul_add(qd[1], t165, t166);
-        let t169 = t48 * t80;
-        let t170 = mul_add(t60, t82, t169);
-        let t171 = 2.0 * t170;
-        let t172 = mul_add(t8, t162, t79 * t7);
-        let t173 = mul_add(-t77, t7, t9 * t162);
-        let t174 = mul_add(-t6, t11 * t74, -t10 * t172);
-        let t175 = mul_add(-t60, t173, t48 * t174);
-        let t176 = 1.0 / t76;
-        let t177 = 1.0 / (t76 * t76);
-        let t178 = mul_add(-t83, t171 * t177, t175 * t176);
-        let t179 = t6 * t8 * t25 * t48;
-        let t180 = mul_add(t60, t84, t179);
-        let t181 = 2.0 * t180;
-        let t182 = mul_add(-t7, t11 * t26, t104 * t9);
-        let t183 = mul_add(-t80, t84, t6 * t8 * t25 * t82);
-        let t184 = mul_add(-t44, t6 * t60, t48 * t182);
-        let t185 = t183 + t184;
-        let t186 = mul_add(-t83, t181 * t177, t185 * t176);
-        let t187 = t48 * t86;
-        let t188 = mul_add(-t10, t48 * t60, t187);
-        let t189 = 2.0 * t188;
-        let t190 = -t78;
-        let t191 = t82 * t86;
-        let t192 = t60 * t190;
-        let t193 = t191 - t192;
-        let t194 = mul_add(-t83, t189 * t177, t193 * t176);
-        let t195 = -t105;
-        let t196 = t48 * t195;
-        let t197 = t80 * t88;
-        let t198 = t196 - t197;
-        let t199 = mul_add(-2.0, t60 * t83 * t88 * t177, t198 * t176);
-        let t200 = qd[1] + qd[2];
-        let t201 = mul_add(
-            t178,
-            t200,
-            mul_add(qd[5], t199, mul_add(qd[4], t194, qd[3] * t186)),
+        let t23 = t10 + t11;
+        let t24 = t13 - t12;
+        let t25 = mul_add(-t0, t6, t7 * t16);
+        let t26 = mul_add(-t0, t7, -t6 * t16);
+        let t27 = t1 * t6;
+        let t28 = mul_add(t7, t20, t27);
+        let t29 = t1 * t7;
+        let t30 = mul_add(-t6, t20, t29);
+        let t31 = t8 * t18;
+        let t32 = mul_add(-t8, t25, t9 * t18);
+        let t33 = t8 * t22;
+        let t34 = t8 * t24;
+        let t35 = -t20;
+        let t36 = -t22;
+        let t37 = p.a3 * t35;
+        let t38 = p.d4 * t36;
+        let t39 = mul_add(-p.a2, t0 * t3, t37 + t38);
+        let t40 = mul_add(p.d3, t1, t39);
+        let t41 = -t16;
+        let t42 = mul_add(p.d4, t41, p.a3 * t18);
+        let t43 = mul_add(-t14, t1, t42);
+        let t44 = t42;
+        let t45 = -t23;
+        let t46 = -t18;
+        let t47 = p.a3 * t41;
+        let t48 = p.d4 * t46;
+        let t49 = mul_add(-p.a2, t1 * t3, t47 + t48);
+        let t50 = mul_add(-p.d3, t0, t49);
+        let t51 = mul_add(p.d4, t20, p.a3 * t36);
+        let t52 = mul_add(t14, t0, t51);
+        let t53 = t51;
+        let t54 = mul_add(qd[2], t53, mul_add(qd[1], t52, qd[0] * t50));
+        let t55 = t49;
+        let t56 = t47 + t48;
+        let t57 = qd[2] * t56;
+        let t58 = mul_add(qd[1], t55, mul_add(qd[0], t52, t57));
+        let t59 = mul_add(qd[1], t56, mul_add(qd[0], t53, t57));
+        let t60 = mul_add(qd[2], t44, mul_add(qd[1], t43, qd[0] * t40));
+        let t61 = t39;
+        let t62 = t37 + t38;
+        let t63 = qd[2] * t62;
+        let t64 = mul_add(qd[1], t61, mul_add(qd[0], t43, t63));
+        let t65 = mul_add(qd[1], t62, mul_add(qd[0], t44, t63));
+        let t66 = -t24;
+        let t67 = mul_add(p.d4, t66, p.a3 * t45);
+        let t68 = t67 - t14;
+        let t69 = t67;
+        let t70 = qd[2] * t69;
+        let t71 = mul_add(qd[1], t68, t70);
+        let t72 = mul_add(qd[1], t69, t70);
+        let t73 = qd[1] + qd[2];
+        let t74 = mul_add(t41, t73, qd[0] * t36);
+        let t75 = mul_add(-t6, t35, -t29);
+        let t76 = -t25;
+        let t77 = qd[1] + qd[2];
+        let t78 = t18 * t77;
+        let t79 = mul_add(t6, t78, mul_add(-qd[3], t76, -qd[0] * t75));
+        let t80 = mul_add(t7, t35, -t27);
+        let t81 = mul_add(-t8, t80, t9 * t36);
+        let t82 = mul_add(-t31, t7, t9 * t41);
+        let t83 = mul_add(-t9, t25, -t31);
+        let t84 = qd[1] + qd[2];
+        let t85 = mul_add(
+            t82,
+            t84,
+            mul_add(-qd[3], t8 * t26, mul_add(qd[4], t83, qd[0] * t81)),
         );
-        let t202 = t184 - t183;
-        let t203 = mul_add(-t85, t171 * t177, t202 * t176);
-        let t204 = mul_add(t43, t10, t59);
-        let t205 = mul_add(-t47, t60, t48 * t204);
-        let t206 = mul_add(-t85, t181 * t177, t205 * t176);
-        let t207 = t84 * t86;
-        let t208 = t6 * t9 * t25 * t60;
-        let t209 = t207 - t208;
-        let t210 = mul_add(-t85, t189 * t177, t209 * t176);
-        let t211 = -t115;
-        let t212 = t48 * t211;
-        let t213 = t6 * t8 * t25 * t88;
-        let t214 = t212 - t213;
-        let t215 = mul_add(-2.0, t60 * t85 * t88 * t177, t214 * t176);
-        let t216 = qd[1] + qd[2];
-        let t217 = mul_add(
-            t203,
-            t216,
-            mul_add(qd[5], t215, mul_add(qd[4], t210, qd[3] * t206)),
+        let t86 = qd[1] + qd[2];
+        let t87 = mul_add(t35, t86, qd[0] * t18);
+        let t88 = -t28;
+        let t89 = qd[1] + qd[2];
+        let t90 = t22 * t89;
+        let t91 = mul_add(t6, t90, mul_add(-qd[3], t88, -qd[0] * t26));
+        let t92 = mul_add(-t33, t7, t9 * t35);
+        let t93 = mul_add(-t9, t28, -t33);
+        let t94 = qd[1] + qd[2];
+        let t95 = mul_add(
+            t92,
+            t94,
+            mul_add(-qd[3], t8 * t30, mul_add(qd[4], t93, qd[0] * t32)),
         );
-        let t218 = mul_add(-2.0, t169 * t10, -t191 - t192);
-        let t219 = mul_add(-t87, t171 * t177, t218 * t176);
-        let t220 = mul_add(-2.0, t179 * t10, -t207 - t208);
-        let t221 = mul_add(-t87, t181 * t177, t220 * t176);
-        let t222 = -t48;
-        let t223 = mul_add(-t187, t10, -t60 * t222);
-        let t224 = mul_add(-t87, t189 * t177, t223 * t176);
-        let t225 = t86 * t88;
-        let t226 = t75 * t11;
-        let t227 = -t225 - t226;
-        let t228 = mul_add(-2.0, t60 * t87 * t88 * t177, t227 * t176);
-        let t229 = qd[1] + qd[2];
-        let t230 = mul_add(
-            t219,
-            t229,
-            mul_add(qd[5], t228, mul_add(qd[4], t224, qd[3] * t221)),
+        let t96 = qd[1] + qd[2];
+        let t97 = t45 * t96;
+        let t98 = qd[1] + qd[2];
+        let t99 = t24 * t98;
+        let t100 = mul_add(t6, t99, qd[3] * t7 * t23);
+        let t101 = mul_add(-t34, t7, t9 * t45);
+        let t102 = mul_add(-t7, t9 * t23, -t34);
+        let t103 = qd[1] + qd[2];
+        let t104 = mul_add(t101, t103, mul_add(qd[4], t102, qd[3] * t6 * t8 * t23));
+        let t105 = mul_add(qd[2], t59, mul_add(qd[1], t58, qd[0] * t54));
+        let t106 = mul_add(qd[2], t65, mul_add(qd[1], t64, qd[0] * t60));
+        let t107 = mul_add(qd[2], t72, qd[1] * t71);
+        let t108 = qd[1] + qd[2];
+        let t109 = t1 * t108;
+        let t110 = mul_add(
+            qd[0],
+            t109,
+            mul_add(qd[5], t85, mul_add(qd[4], t79, qd[3] * t74)),
         );
-        let t231 = t197 + t196;
-        let t232 = mul_add(t176, t231, -t48 * t88 * t171 * t177);
-        let t233 = t213 + t212;
-        let t234 = mul_add(t176, t233, -t48 * t88 * t181 * t177);
-        let t235 = t225 - t226;
-        let t236 = mul_add(t176, t235, -t48 * t88 * t189 * t177);
-        let t237 = -t60;
-        let t238 = mul_add(-2.0, t60 * t88 * t88 * t177, t237 * t176);
-        let t239 = t48 * t238;
-        let t240 = qd[1] + qd[2];
-        let t241 = mul_add(
-            t232,
-            t240,
-            mul_add(qd[5], t239, mul_add(qd[4], t236, qd[3] * t234)),
+        let t111 = qd[1] + qd[2];
+        let t112 = t0 * t111;
+        let t113 = mul_add(
+            qd[0],
+            t112,
+            mul_add(qd[5], t95, mul_add(qd[4], t91, qd[3] * t87)),
         );
-        let t242 = t7 * t70;
-        let t243 = t27 + t242;
-        let t244 = t6 * t70;
-        let t245 = t29 - t244;
-        let t246 = t8 * t142;
-        let t247 = mul_add(t9, t243, t246);
-        let t248 = mul_add(t10, t245, t11 * t247);
-        let t249 = mul_add(t50, t248, mul_add(t95, t95, t61 + t128));
-        let t250 = 2.0 * t249;
-        let t251 = 1.0 / (t63 * t63 * t63 * t99);
-        let t252 = 1.0 / (t63 * t99);
-        let t253 = 1.0 / (t63 * t99 * t99);
-        let t254 = mul_add(-t98, t98 * t253, t250 * t252);
-        let t255 = mul_add(0.5, t254, -0.25 * t98 * t98 * t251);
-        let t256 = t58 * t255;
-        let t257 = mul_add(t8, t22, t7 * t9 * t65);
-        let t258 = mul_add(-t6, t10 * t65, t11 * t257);
-        let t259 = mul_add(t50, t258, mul_add(t95, t102, t130 + t131));
-        let t260 = 2.0 * t259;
-        let t261 = mul_add(2.0, t58 * t105, t108);
-        let t262 = mul_add(-t58, t261 * t253, t105 * t252);
-        let t263 = mul_add(t98, t262, t58 * t260 * t252);
-        let t264 = mul_add(0.5, t263, -0.25 * t58 * t98 * t108 * t251);
-        let t265 = -t90;
-        let t266 = mul_add(t10, t265, t9 * t11 * t92);
-        let t267 = mul_add(t50, t266, mul_add(t95, t113, t133 + t134));
-        let t268 = 2.0 * t267;
-        let t269 = mul_add(2.0, t58 * t115, t118);
-        let t270 = mul_add(-t58, t269 * t253, t115 * t252);
-        let t271 = mul_add(t98, t270, t58 * t268 * t252);
-        let t272 = mul_add(0.5, t271, -0.25 * t58 * t98 * t118 * t251);
-        let t273 = mul_add(t9, t65, -t8 * t90);
-        let t274 = mul_add(t50, t273, t38 * t95);
-        let t275 = mul_add(t11, t274, t136 + t137);
-        let t276 = 2.0 * t275;
-        let t277 = mul_add(2.0, t11 * t48 * t58, t122);
-        let t278 = mul_add(-t58, t277 * t253, t11 * t48 * t252);
-        let t279 = mul_add(t98, t278, t58 * t276 * t252);
-        let t280 = mul_add(0.5, t279, -0.25 * t58 * t98 * t122 * t251);
-        let t281 = mul_add(t11, t92, -t10 * t94);
-        let t282 = mul_add(t50, t281, mul_add(t52, t95, t139 + t140));
-        let t283 = 2.0 * t282;
-        let t284 = mul_add(2.0, t58 * t60, t126);
-        let t285 = mul_add(-t58, t284 * t253, t60 * t252);
-        let t286 = mul_add(t98, t285, t58 * t283 * t252);
-        let t287 = mul_add(0.5, t286, -0.25 * t58 * t98 * t126 * t251);
-        let t288 = qd[1] + qd[2];
-        let t289 = mul_add(
-            t264,
-            t288,
-            mul_add(
-                qd[5],
-                t287,
-                mul_add(qd[4], t280, mul_add(qd[3], t272, qd[0] * t256)),
-            ),
-        );
-        let t290 = 1.0 / (t63 * t63 * t63);
-        let t291 = mul_add(t58, t260, -t98 * t105);
-        let t292 = t109 * t291;
-        let t293 = mul_add(0.5, t292, -0.25 * t58 * t98 * t108 * t290);
-        let t294 = 1.0 / t99;
-        let t295 = 1.0 / (t99 * t99);
-        let t296 = mul_add(-t98, t110 * t295, t293 * t294);
-        let t297 = mul_add(t242, t9, t246);
-        let t298 = mul_add(t89, t9, t93);
-        let t299 = mul_add(-t244, t10, t11 * t297);
-        let t300 = mul_add(-t91, t10, t11 * t298);
-        let t301 = mul_add(-t6, t10 * t74, t11 * t172);
-        let t302 = mul_add(
-            t54,
-            t300,
-            mul_add(t103, t103, mul_add(t50, t299, t102 * t102)),
-        );
-        let t303 = 2.0 * t302;
-        let t304 = mul_add(-0.25, t108 * t108 * t290, 0.5 * t303 * t109);
-        let t305 = mul_add(t58, t304, -t63 * t301);
-        let t306 = mul_add(-t110, t261 * t295, t305 * t294);
-        let t307 = mul_add(-t7, t10 * t20, -t37 * t6 * t11);
-        let t308 = mul_add(-t7, t10 * t24, -t41 * t6 * t11);
-        let t309 = mul_add(-t7, t10 * t26, -t81 * t9);
-        let t310 = mul_add(
-            t54,
-            t308,
-            mul_add(t103, t114, mul_add(t50, t307, t102 * t113)),
-        );
-        let t311 = 2.0 * t310;
-        let t312 = mul_add(-0.25, t108 * t118 * t290, 0.5 * t311 * t109);
-        let t313 = mul_add(t58, t312, -t63 * t309);
-        let t314 = mul_add(t108, t115, -t105 * t118);
-        let t315 = t109 * t314;
-        let t316 = 0.5 * t315;
-        let t317 = t313 + t316;
-        let t318 = mul_add(-t110, t269 * t295, t317 * t294);
-        let t319 = mul_add(t9, t70, -t35 * t7);
-        let t320 = mul_add(t9, t64, -t39 * t7);
-        let t321 = mul_add(
-            t54,
-            t320,
-            mul_add(t42, t103, mul_add(t50, t319, t38 * t102)),
-        );
-        let t322 = t11 * t321;
-        let t323 = 2.0 * t322;
-        let t324 = mul_add(-0.25, t108 * t122 * t290, 0.5 * t323 * t109);
-        let t325 = mul_add(t58, t324, -t11 * t63 * t80);
-        let t326 = mul_add(t11, t48 * t108, -t105 * t122);
-        let t327 = t109 * t326;
-        let t328 = 0.5 * t327;
-        let t329 = t325 + t328;
-        let t330 = mul_add(-t110, t277 * t295, t329 * t294);
-        let t331 = mul_add(-t6, t11 * t20, -t10 * t100);
-        let t332 = mul_add(-t6, t11 * t24, -t10 * t101);
-        let t333 = mul_add(
-            t54,
-            t332,
-            mul_add(t56, t103, mul_add(t50, t331, t52 * t102)),
-        );
-        let t334 = 2.0 * t333;
-        let t335 = mul_add(-0.25, t108 * t126 * t290, 0.5 * t334 * t109);
-        let t336 = mul_add(t58, t335, -t63 * t82);
-        let t337 = mul_add(t60, t108, -t105 * t126);
-        let t338 = t109 * t337;
-        let t339 = 0.5 * t338;
-        let t340 = t336 + t339;
-        let t341 = mul_add(-t110, t284 * t295, t340 * t294);
-        let t342 = qd[1] + qd[2];
-        let t343 = mul_add(
-            t306,
-            t342,
-            mul_add(
-                qd[5],
-                t341,
-                mul_add(qd[4], t330, mul_add(qd[3], t318, qd[0] * t296)),
-            ),
-        );
-        let t344 = mul_add(t58, t268, -t98 * t115);
-        let t345 = t109 * t344;
-        let t346 = mul_add(0.5, t345, -0.25 * t58 * t98 * t118 * t290);
-        let t347 = mul_add(-t98, t119 * t295, t346 * t294);
-        let t348 = t313 - t316;
-        let t349 = mul_add(-t119, t261 * t295, t348 * t294);
-        let t350 = -t30;
-        let t351 = -t34;
-        let t352 = mul_add(t10, t350, t9 * t11 * t111);
-        let t353 = mul_add(t10, t351, t9 * t11 * t112);
-        let t354 = mul_add(-t43, t11, t57);
-        let t355 = mul_add(
-            t54,
-            t353,
-            mul_add(t114, t114, mul_add(t50, t352, t113 * t113)),
-        );
-        let t356 = 2.0 * t355;
-        let t357 = mul_add(-0.25, t118 * t118 * t290, 0.5 * t356 * t109);
-        let t358 = mul_add(t58, t357, -t63 * t354);
-        let t359 = mul_add(-t119, t269 * t295, t358 * t294);
-        let t360 = mul_add(t42, t114, t38 * t113);
-        let t361 = mul_add(-t55, t54, -t51 * t50);
-        let t362 = mul_add(t8, t361, t11 * t360);
-        let t363 = 2.0 * t362;
-        let t364 = mul_add(-0.25, t118 * t122 * t290, 0.5 * t363 * t109);
-        let t365 = mul_add(t58, t364, -t59 * t8 * t63);
-        let t366 = mul_add(t11, t48 * t118, -t115 * t122);
-        let t367 = t109 * t366;
-        let t368 = 0.5 * t367;
-        let t369 = t365 + t368;
-        let t370 = mul_add(-t119, t277 * t295, t369 * t294);
-        let t371 = mul_add(t11, t111, -t49 * t9);
-        let t372 = mul_add(t11, t112, -t53 * t9);
-        let t373 = mul_add(
-            t54,
-            t372,
-            mul_add(t56, t114, mul_add(t50, t371, t52 * t113)),
-        );
-        let t374 = 2.0 * t373;
-        let t375 = mul_add(-0.25, t118 * t126 * t290, 0.5 * t374 * t109);
-        let t376 = mul_add(t58, t375, -t63 * t84);
-        let t377 = mul_add(t60, t118, -t115 * t126);
-        let t378 = t109 * t377;
-        let t379 = 0.5 * t378;
-        let t380 = t376 + t379;
-        let t381 = mul_add(-t119, t284 * t295, t380 * t294);
-        let t382 = qd[1] + qd[2];
-        let t383 = mul_add(
-            t349,
-            t382,
-            mul_add(
-                qd[5],
-                t381,
-                mul_add(qd[4], t370, mul_add(qd[3], t359, qd[0] * t347)),
-            ),
-        );
-        let t384 = mul_add(t58, t276, -t11 * t48 * t98);
-        let t385 = t109 * t384;
-        let t386 = mul_add(0.5, t385, -0.25 * t58 * t98 * t122 * t290);
-        let t387 = mul_add(-t98, t123 * t295, t386 * t294);
-        let t388 = t325 - t328;
-        let t389 = mul_add(-t123, t261 * t295, t388 * t294);
-        let t390 = t365 - t368;
-        let t391 = mul_add(-t123, t269 * t295, t390 * t294);
-        let t392 = -t36;
-        let t393 = -t40;
-        let t394 = mul_add(t42, t42, t38 * t38);
-        let t395 = mul_add(t11, t394, mul_add(t54, t393, t50 * t392));
-        let t396 = t11 * t395;
-        let t397 = 2.0 * t396;
-        let t398 = mul_add(-0.25, t122 * t122 * t290, 0.5 * t397 * t109);
-        let t399 = mul_add(t58, t398, -t11 * t63 * t86);
-        let t400 = mul_add(-t123, t277 * t295, t399 * t294);
-        let t401 = mul_add(t42, t56, t38 * t52);
-        let t402 = mul_add(-t42, t54, -t38 * t50);
-        let t403 = mul_add(t10, t402, t11 * t401);
-        let t404 = 2.0 * t403;
-        let t405 = mul_add(-0.25, t122 * t126 * t290, 0.5 * t404 * t109);
-        let t406 = mul_add(t58, t405, t10 * t48 * t63);
-        let t407 = mul_add(t60, t122, -t11 * t48 * t126);
-        let t408 = t109 * t407;
-        let t409 = 0.5 * t408;
-        let t410 = t406 + t409;
-        let t411 = mul_add(-t123, t284 * t295, t410 * t294);
-        let t412 = qd[1] + qd[2];
-        let t413 = mul_add(
-            t389,
-            t412,
-            mul_add(
-                qd[5],
-                t411,
-                mul_add(qd[4], t400, mul_add(qd[3], t391, qd[0] * t387)),
-            ),
-        );
-        let t414 = mul_add(t58, t283, -t60 * t98);
-        let t415 = t109 * t414;
-        let t416 = mul_add(0.5, t415, -0.25 * t58 * t98 * t126 * t290);
-        let t417 = mul_add(-t98, t127 * t295, t416 * t294);
-        let t418 = t336 - t339;
-        let t419 = mul_add(-t127, t261 * t295, t418 * t294);
-        let t420 = t376 - t379;
-        let t421 = mul_add(-t127, t269 * t295, t420 * t294);
-        let t422 = t406 - t409;
-        let t423 = mul_add(-t127, t277 * t295, t422 * t294);
-        let t424 = -t50;
-        let t425 = -t54;
-        let t426 = mul_add(t54, t425, mul_add(t56, t56, mul_add(t50, t424, t52 * t52)));
-        let t427 = 2.0 * t426;
-        let t428 = mul_add(-0.25, t126 * t126 * t290, 0.5 * t427 * t109);
-        let t429 = mul_add(t58, t428, -t63 * t88);
-        let t430 = mul_add(-t127, t284 * t295, t429 * t294);
-        let t431 = qd[1] + qd[2];
-        let t432 = mul_add(
-            t419,
-            t431,
-            mul_add(
-                qd[5],
-                t430,
-                mul_add(qd[4], t423, mul_add(qd[3], t421, qd[0] * t417)),
-            ),
-        );
-        let t433 = mul_add(-t54, t248, t96);
-        let t434 = 1.0 / t62;
-        let t435 = 1.0 / (t62 * t62);
-        let t436 = mul_add(-t98, t129 * t435, t433 * t434);
-        let t437 = t95 * t103;
-        let t438 = t54 * t258;
-        let t439 = mul_add(2.0, t106, -t437 - t438);
-        let t440 = mul_add(-t108, t129 * t435, t439 * t434);
-        let t441 = t95 * t114;
-        let t442 = t54 * t266;
-        let t443 = mul_add(2.0, t116, -t441 - t442);
-        let t444 = mul_add(-t118, t129 * t435, t443 * t434);
-        let t445 = t11 * t42 * t95;
-        let t446 = t11 * t54 * t273;
-        let t447 = mul_add(2.0, t120, -t445 - t446);
-        let t448 = mul_add(-t122, t129 * t435, t447 * t434);
-        let t449 = t56 * t95;
-        let t450 = t54 * t281;
-        let t451 = mul_add(2.0, t124, -t449 - t450);
-        let t452 = mul_add(-t126, t129 * t435, t451 * t434);
-        let t453 = qd[1] + qd[2];
-        let t454 = mul_add(
-            t440,
-            t453,
-            mul_add(
-                qd[5],
-                t452,
-                mul_add(qd[4], t448, mul_add(qd[3], t444, qd[0] * t436)),
-            ),
-        );
-        let t455 = t437 - t438;
-        let t456 = mul_add(-t98, t132 * t435, t455 * t434);
-        let t457 = mul_add(-t54, t299, t50 * t300);
-        let t458 = mul_add(-t108, t132 * t435, t457 * t434);
-        let t459 = mul_add(-t102, t114, t103 * t113);
-        let t460 = mul_add(-t54, t307, t50 * t308);
-        let t461 = t459 + t460;
-        let t462 = mul_add(-t118, t132 * t435, t461 * t434);
-        let t463 = mul_add(-t42, t102, t38 * t103);
-        let t464 = t11 * t463;
-        let t465 = mul_add(-t54, t319, t50 * t320);
-        let t466 = t11 * t465;
-        let t467 = t464 + t466;
-        let t468 = mul_add(-t122, t132 * t435, t467 * t434);
-        let t469 = mul_add(-t56, t102, t52 * t103);
-        let t470 = mul_add(-t54, t331, t50 * t332);
-        let t471 = t469 + t470;
-        let t472 = mul_add(-t126, t132 * t435, t471 * t434);
-        let t473 = qd[1] + qd[2];
-        let t474 = mul_add(
-            t458,
-            t473,
-            mul_add(
-                qd[5],
-                t472,
-                mul_add(qd[4], t468, mul_add(qd[3], t462, qd[0] * t456)),
-            ),
-        );
-        let t475 = t441 - t442;
-        let t476 = mul_add(-t98, t135 * t435, t475 * t434);
-        let t477 = t460 - t459;
-        let t478 = mul_add(-t108, t135 * t435, t477 * t434);
-        let t479 = mul_add(-t54, t352, t50 * t353);
-        let t480 = mul_add(-t118, t135 * t435, t479 * t434);
-        let t481 = mul_add(-t42, t113, t38 * t114);
-        let t482 = t11 * t481;
-        let t483 = mul_add(t51, t54, -t55 * t50);
-        let t484 = t8 * t483;
-        let t485 = t482 + t484;
-        let t486 = mul_add(-t122, t135 * t435, t485 * t434);
-        let t487 = mul_add(-t56, t113, t52 * t114);
-        let t488 = mul_add(-t54, t371, t50 * t372);
-        let t489 = t487 + t488;
-        let t490 = mul_add(-t126, t135 * t435, t489 * t434);
-        let t491 = qd[1] + qd[2];
-        let t492 = mul_add(
-            t478,
-            t491,
-            mul_add(
-                qd[5],
-                t490,
-                mul_add(qd[4], t486, mul_add(qd[3], t480, qd[0] * t476)),
-            ),
-        );
-        let t493 = t445 - t446;
-        let t494 = mul_add(-t98, t138 * t435, t493 * t434);
-        let t495 = t466 - t464;
-        let t496 = mul_add(-t108, t138 * t435, t495 * t434);
-        let t497 = t484 - t482;
-        let t498 = mul_add(-t118, t138 * t435, t497 * t434);
-        let t499 = mul_add(-t54, t392, t50 * t393);
-        let t500 = t11 * t499;
-        let t501 = mul_add(-t122, t138 * t435, t500 * t434);
-        let t502 = mul_add(-t38, t56, t42 * t52);
-        let t503 = t11 * t502;
-        let t504 = mul_add(t38, t54, -t42 * t50);
-        let t505 = t10 * t504;
-        let t506 = t503 + t505;
-        let t507 = mul_add(-t126, t138 * t435, t506 * t434);
-        let t508 = qd[1] + qd[2];
-        let t509 = mul_add(
-            t496,
-            t508,
-            mul_add(
-                qd[5],
-                t507,
-                mul_add(qd[4], t501, mul_add(qd[3], t498, qd[0] * t494)),
-            ),
-        );
-        let t510 = t449 - t450;
-        let t511 = mul_add(-t98, t141 * t435, t510 * t434);
-        let t512 = t470 - t469;
-        let t513 = mul_add(-t108, t141 * t435, t512 * t434);
-        let t514 = t488 - t487;
-        let t515 = mul_add(-t118, t141 * t435, t514 * t434);
-        let t516 = t505 - t503;
-        let t517 = mul_add(-t122, t141 * t435, t516 * t434);
-        let t518 = mul_add(-t54, t424, t50 * t425);
-        let t519 = mul_add(-t126, t141 * t435, t518 * t434);
-        let t520 = qd[1] + qd[2];
-        let t521 = mul_add(
-            t513,
-            t520,
-            mul_add(
-                qd[5],
-                t519,
-                mul_add(qd[4], t517, mul_add(qd[3], t515, qd[0] * t511)),
-            ),
-        );
-        let t522 = mul_add(qd[2], t155, mul_add(qd[1], t154, qd[0] * t150));
-        let t523 = mul_add(qd[2], t161, mul_add(qd[1], t160, qd[0] * t156));
-        let t524 = mul_add(qd[2], t168, qd[1] * t167);
-        let t525 = qd[1] + qd[2];
-        let t526 = mul_add(
-            t201,
-            t525,
-            mul_add(qd[5], t241, mul_add(qd[4], t230, qd[3] * t217)),
-        );
-        let t527 = qd[1] + qd[2];
-        let t528 = mul_add(
-            t343,
-            t527,
-            mul_add(
-                qd[5],
-                t432,
-                mul_add(qd[4], t413, mul_add(qd[3], t383, qd[0] * t289)),
-            ),
-        );
-        let t529 = qd[1] + qd[2];
-        let t530 = mul_add(
-            t474,
-            t529,
-            mul_add(
-                qd[5],
-                t521,
-                mul_add(qd[4], t509, mul_add(qd[3], t492, qd[0] * t454)),
-            ),
-        );
-        out[0] = t522;
-        out[1] = t523;
-        out[2] = t524;
-        out[3] = t526;
-        out[4] = t528;
-        out[5] = t530;
+        let t114 = mul_add(qd[5], t104, mul_add(qd[4], t100, qd[3] * t97));
+        out[0] = t105;
+        out[1] = t106;
+        out[2] = t107;
+        out[3] = t110;
+        out[4] = t113;
+        out[5] = t114;
     }
 }
 /// The model-file fields behind the standard parameters (mass, centre of mass, inertia

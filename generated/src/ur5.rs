@@ -5773,14 +5773,659 @@ impl Ur5 {
     pub fn flange(&self) -> Ur5Flange<'_> {
         Ur5Flange { model: self }
     }
+    /// The task map `flange_rpy`.
+    pub fn flange_rpy(&self) -> Ur5FlangeRpy<'_> {
+        Ur5FlangeRpy { model: self }
+    }
 }
-/// Task `flange` on link `wrist_3`: `x = [x, y, z, roll, pitch, yaw]`.
+/// Task `flange` on link `wrist_3`: `x = [x, y, z, orientation.x, orientation.y, orientation.z]`.
 #[derive(Clone, Copy, Debug)]
 pub struct Ur5Flange<'a> {
     pub model: &'a Ur5,
 }
 impl TaskMap<6, 6> for Ur5Flange<'_> {
     const NAME: &'static str = "flange";
+    const COORDINATES: [&'static str; 6] = [
+        "x",
+        "y",
+        "z",
+        "orientation.x",
+        "orientation.y",
+        "orientation.z",
+    ];
+    const ORIENTATION: Option<usize> = Some(3);
+    fn value_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
+        let p = &self.model.params;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[1]);
+        let (t4, t5) = sin_cos(q[2]);
+        let (t6, t7) = sin_cos(q[3]);
+        let (t8, t9) = sin_cos(q[4]);
+        let (t10, t11) = sin_cos(q[5]);
+        let t12 = t2 * t5;
+        let t13 = t3 * t4;
+        let t14 = t2 * t4;
+        let t15 = t3 * t5;
+        let t16 = t15 - t14;
+        let t17 = t1 * t16;
+        let t18 = -t13 - t12;
+        let t19 = t1 * t18;
+        let t20 = t15 - t14;
+        let t21 = t0 * t20;
+        let t22 = -t13 - t12;
+        let t23 = t0 * t22;
+        let t24 = t12 + t13;
+        let t25 = t15 - t14;
+        let t26 = mul_add(t6, t19, t7 * t17);
+        let t27 = mul_add(-t6, t17, t7 * t19);
+        let t28 = mul_add(t6, t23, t7 * t21);
+        let t29 = mul_add(-t6, t21, t7 * t23);
+        let t30 = mul_add(t6, t25, t7 * t24);
+        let t31 = mul_add(-t6, t24, t7 * t25);
+        let t32 = mul_add(t0, t8, t9 * t26);
+        let t33 = mul_add(-t8, t26, t0 * t9);
+        let t34 = mul_add(-t1, t8, t9 * t28);
+        let t35 = mul_add(-t1, t9, -t8 * t28);
+        let t36 = -(t8 * t30);
+        let t37 = mul_add(t10, t27, t11 * t32);
+        let t38 = mul_add(-t10, t32, t11 * t27);
+        let t39 = mul_add(t10, t29, t11 * t34);
+        let t40 = mul_add(-t10, t34, t11 * t29);
+        let t41 = mul_add(t10, t31, t9 * t11 * t30);
+        let t42 = mul_add(-t9, t10 * t30, t11 * t31);
+        let t43 = mul_add(
+            p.d6,
+            t33,
+            mul_add(-p.d5, t27, mul_add(p.d4, t0, mul_add(p.a3, t17, p.a2 * t1 * t3))),
+        );
+        let t44 = mul_add(
+            p.d6,
+            t35,
+            mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, p.a2 * t0 * t3))),
+        );
+        let t45 = mul_add(
+            t36,
+            p.d6,
+            mul_add(-p.d5, t31, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1))),
+        );
+        out[0] = t43;
+        out[1] = t44;
+        out[2] = t45;
+        let phi = rotation_vector([[t37, t38, t33], [t39, t40, t35], [t41, t42, t36]]);
+        out[3] = phi[0];
+        out[4] = phi[1];
+        out[5] = phi[2];
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
+        let p = &self.model.params;
+        let prepared = &self.model.prepared;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[1]);
+        let (t4, t5) = sin_cos(q[2]);
+        let (t6, t7) = sin_cos(q[3]);
+        let (t8, t9) = sin_cos(q[4]);
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = t2 * t4;
+        let t13 = t3 * t5;
+        let t14 = -t1;
+        let t15 = t13 - t12;
+        let t16 = t1 * t15;
+        let t17 = -t11 - t10;
+        let t18 = t1 * t17;
+        let t19 = t13 - t12;
+        let t20 = t0 * t19;
+        let t21 = -t11 - t10;
+        let t22 = t0 * t21;
+        let t23 = t10 + t11;
+        let t24 = t13 - t12;
+        let t25 = t6 * t18;
+        let t26 = mul_add(t7, t16, t25);
+        let t27 = t7 * t18;
+        let t28 = mul_add(-t6, t16, t27);
+        let t29 = t6 * t22;
+        let t30 = mul_add(t7, t20, t29);
+        let t31 = t7 * t22;
+        let t32 = mul_add(-t6, t20, t31);
+        let t33 = t6 * t24;
+        let t34 = mul_add(t7, t23, t33);
+        let t35 = t7 * t24;
+        let t36 = mul_add(-t6, t23, t35);
+        let t37 = mul_add(-t8, t26, t0 * t9);
+        let t38 = -t28;
+        let t39 = t1 * t9;
+        let t40 = mul_add(-t8, t30, -t39);
+        let t41 = -t32;
+        let t42 = -(t8 * t34);
+        let t43 = -t36;
+        let t44 = mul_add(
+            p.d6,
+            t37,
+            mul_add(-p.d5, t28, mul_add(p.d4, t0, mul_add(p.a3, t16, p.a2 * t1 * t3))),
+        );
+        let t45 = -t20;
+        let t46 = -t22;
+        let t47 = t7 * t45;
+        let t48 = mul_add(t6, t46, t47);
+        let t49 = t6 * t45;
+        let t50 = mul_add(t7, t46, -t49);
+        let t51 = mul_add(-t8, t48, t39);
+        let t52 = mul_add(
+            p.d6,
+            t51,
+            mul_add(-p.d5, t50, mul_add(p.a3, t45, mul_add(p.d4, t1, -p.a2 * t0 * t3))),
+        );
+        let t53 = -t16;
+        let t54 = mul_add(t6, t53, t27);
+        let t55 = mul_add(t7, t53, -t25);
+        let t56 = mul_add(-p.d6, t8 * t54, mul_add(-p.d5, t55, p.a3 * t18));
+        let t57 = mul_add(-p.a2, t1 * t2, t56);
+        let t58 = t56;
+        let t59 = -t26;
+        let t60 = mul_add(-p.d6, t8 * t28, -p.d5 * t59);
+        let t61 = mul_add(-t0, t8, -t9 * t26);
+        let t62 = p.d6 * t61;
+        let t63 = t31 + t49;
+        let t64 = t47 - t29;
+        let t65 = mul_add(-p.d6, t8 * t63, mul_add(-p.d5, t64, p.a3 * t22));
+        let t66 = mul_add(-p.a2, t0 * t2, t65);
+        let t67 = t65;
+        let t68 = -t30;
+        let t69 = mul_add(-p.d6, t8 * t32, -p.d5 * t68);
+        let t70 = mul_add(t1, t8, -t9 * t30);
+        let t71 = p.d6 * t70;
+        let t72 = -t23;
+        let t73 = mul_add(t6, t72, t35);
+        let t74 = mul_add(t7, t72, -t33);
+        let t75 = mul_add(-p.d6, t8 * t73, mul_add(-p.d5, t74, p.a3 * t24));
+        let t76 = mul_add(p.a2, t3, t75);
+        let t77 = t75;
+        let t78 = -t34;
+        let t79 = mul_add(-p.d6, t8 * t36, -p.d5 * t78);
+        let t80 = t9 * t34 * prepared[66];
+        out[(0, 0)] = t52;
+        out[(0, 1)] = t57;
+        out[(0, 2)] = t58;
+        out[(0, 3)] = t60;
+        out[(0, 4)] = t62;
+        out[(0, 5)] = 0.0;
+        out[(1, 0)] = t44;
+        out[(1, 1)] = t66;
+        out[(1, 2)] = t67;
+        out[(1, 3)] = t69;
+        out[(1, 4)] = t71;
+        out[(1, 5)] = 0.0;
+        out[(2, 0)] = 0.0;
+        out[(2, 1)] = t76;
+        out[(2, 2)] = t77;
+        out[(2, 3)] = t79;
+        out[(2, 4)] = t80;
+        out[(2, 5)] = 0.0;
+        out[(3, 0)] = 0.0;
+        out[(3, 1)] = t0;
+        out[(3, 2)] = t0;
+        out[(3, 3)] = t0;
+        out[(3, 4)] = t38;
+        out[(3, 5)] = t37;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = t14;
+        out[(4, 2)] = t14;
+        out[(4, 3)] = t14;
+        out[(4, 4)] = t41;
+        out[(4, 5)] = t40;
+        out[(5, 0)] = 1.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = 0.0;
+        out[(5, 4)] = t43;
+        out[(5, 5)] = t42;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+        out: &mut SMatrix<f64, 6, 6>,
+    ) {
+        let p = &self.model.params;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[1]);
+        let (t4, t5) = sin_cos(q[2]);
+        let (t6, t7) = sin_cos(q[3]);
+        let (t8, t9) = sin_cos(q[4]);
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = t2 * t4;
+        let t13 = t3 * t5;
+        let t14 = p.a2 * t2;
+        let t15 = t13 - t12;
+        let t16 = t1 * t15;
+        let t17 = -t11 - t10;
+        let t18 = t1 * t17;
+        let t19 = t13 - t12;
+        let t20 = t0 * t19;
+        let t21 = -t11 - t10;
+        let t22 = t0 * t21;
+        let t23 = t10 + t11;
+        let t24 = t13 - t12;
+        let t25 = t6 * t18;
+        let t26 = mul_add(t7, t16, t25);
+        let t27 = t7 * t18;
+        let t28 = mul_add(-t6, t16, t27);
+        let t29 = t7 * t20;
+        let t30 = t6 * t22;
+        let t31 = t29 + t30;
+        let t32 = t7 * t22;
+        let t33 = t6 * t20;
+        let t34 = t32 - t33;
+        let t35 = t6 * t24;
+        let t36 = mul_add(t7, t23, t35);
+        let t37 = t7 * t24;
+        let t38 = mul_add(-t6, t23, t37);
+        let t39 = t0 * t9;
+        let t40 = mul_add(-t8, t26, t39);
+        let t41 = t1 * t8;
+        let t42 = t1 * t9;
+        let t43 = -t20;
+        let t44 = -t22;
+        let t45 = t7 * t43;
+        let t46 = t6 * t44;
+        let t47 = t45 + t46;
+        let t48 = t7 * t44;
+        let t49 = t6 * t43;
+        let t50 = t48 - t49;
+        let t51 = p.a3 * t43;
+        let t52 = t8 * t47;
+        let t53 = t42 - t52;
+        let t54 = p.d5 * t50;
+        let t55 = mul_add(-p.a2, t0 * t3, t51 - t54);
+        let t56 = mul_add(p.d6, t53, mul_add(p.d4, t1, t55));
+        let t57 = -t16;
+        let t58 = t6 * t57;
+        let t59 = t27 + t58;
+        let t60 = t7 * t57;
+        let t61 = t60 - t25;
+        let t62 = mul_add(-p.d6, t8 * t59, mul_add(-p.d5, t61, p.a3 * t18));
+        let t63 = mul_add(-t14, t1, t62);
+        let t64 = t62;
+        let t65 = -t26;
+        let t66 = mul_add(-p.d6, t8 * t28, -p.d5 * t65);
+        let t67 = mul_add(-t0, t8, -t9 * t26);
+        let t68 = t32 + t49;
+        let t69 = t45 - t30;
+        let t70 = -t31;
+        let t71 = mul_add(-t9, t31, t41);
+        let t72 = -t23;
+        let t73 = t6 * t72;
+        let t74 = t37 + t73;
+        let t75 = t7 * t72;
+        let t76 = t75 - t35;
+        let t77 = -t36;
+        let t78 = -t18;
+        let t79 = mul_add(t6, t78, t60);
+        let t80 = mul_add(t7, t78, -t58);
+        let t81 = p.a3 * t57;
+        let t82 = t8 * t79;
+        let t83 = -t39 - t82;
+        let t84 = p.d5 * t80;
+        let t85 = mul_add(-p.a2, t1 * t3, t81 - t84);
+        let t86 = mul_add(p.d6, t83, mul_add(-p.d4, t0, t85));
+        let t87 = t33 + t48;
+        let t88 = t29 - t46;
+        let t89 = mul_add(-p.d6, t8 * t87, mul_add(-p.d5, t88, p.a3 * t44));
+        let t90 = mul_add(t14, t0, t89);
+        let t91 = t89;
+        let t92 = -t47;
+        let t93 = mul_add(-p.d6, t8 * t50, -p.d5 * t92);
+        let t94 = mul_add(-t9, t47, -t41);
+        let t95 = mul_add(
+            p.d6,
+            qd[4] * t94,
+            mul_add(qd[3], t93, mul_add(qd[2], t91, mul_add(qd[1], t90, qd[0] * t86))),
+        );
+        let t96 = t82 * p.d6;
+        let t97 = t85 - t96;
+        let t98 = t81 - t84 - t96;
+        let t99 = -t59;
+        let t100 = mul_add(-p.d6, t8 * t61, -p.d5 * t99);
+        let t101 = mul_add(-p.d6, qd[4] * t9 * t59, mul_add(qd[3], t100, qd[2] * t98));
+        let t102 = mul_add(qd[1], t97, mul_add(qd[0], t90, t101));
+        let t103 = mul_add(qd[1], t98, mul_add(qd[0], t91, t101));
+        let t104 = -t28;
+        let t105 = mul_add(-p.d6, t8 * t65, -p.d5 * t104);
+        let t106 = qd[1] + qd[2];
+        let t107 = mul_add(
+            t100,
+            t106,
+            mul_add(-p.d6, qd[4] * t9 * t28, mul_add(qd[3], t105, qd[0] * t93)),
+        );
+        let t108 = -t40;
+        let t109 = -qd[1] - qd[2];
+        let t110 = mul_add(t59, t109, -qd[3] * t28);
+        let t111 = mul_add(t9, t110, mul_add(qd[4], t108, qd[0] * t94));
+        let t112 = p.d6 * t111;
+        let t113 = mul_add(
+            p.d6,
+            qd[4] * t67,
+            mul_add(qd[3], t66, mul_add(qd[2], t64, mul_add(qd[1], t63, qd[0] * t56))),
+        );
+        let t114 = t52 * p.d6;
+        let t115 = t55 - t114;
+        let t116 = t51 - t54 - t114;
+        let t117 = -t68;
+        let t118 = mul_add(-p.d6, t8 * t69, -p.d5 * t117);
+        let t119 = mul_add(-p.d6, qd[4] * t9 * t68, mul_add(qd[3], t118, qd[2] * t116));
+        let t120 = mul_add(qd[1], t115, mul_add(qd[0], t63, t119));
+        let t121 = mul_add(qd[1], t116, mul_add(qd[0], t64, t119));
+        let t122 = -t34;
+        let t123 = mul_add(-p.d6, t8 * t70, -p.d5 * t122);
+        let t124 = qd[1] + qd[2];
+        let t125 = mul_add(
+            t118,
+            t124,
+            mul_add(-p.d6, qd[4] * t9 * t34, mul_add(qd[3], t123, qd[0] * t66)),
+        );
+        let t126 = mul_add(t8, t31, t42);
+        let t127 = -qd[1] - qd[2];
+        let t128 = mul_add(t68, t127, -qd[3] * t34);
+        let t129 = mul_add(t9, t128, mul_add(qd[4], t126, qd[0] * t67));
+        let t130 = p.d6 * t129;
+        let t131 = -t24;
+        let t132 = mul_add(t6, t131, t75);
+        let t133 = mul_add(t7, t131, -t73);
+        let t134 = mul_add(-p.d6, t8 * t132, mul_add(-p.d5, t133, p.a3 * t72));
+        let t135 = t134 - t14;
+        let t136 = t134;
+        let t137 = -t74;
+        let t138 = mul_add(-p.d6, t8 * t76, -p.d5 * t137);
+        let t139 = mul_add(-p.d6, qd[4] * t9 * t74, mul_add(qd[3], t138, qd[2] * t136));
+        let t140 = mul_add(qd[1], t135, t139);
+        let t141 = mul_add(qd[1], t136, t139);
+        let t142 = -t38;
+        let t143 = mul_add(-p.d6, t8 * t77, -p.d5 * t142);
+        let t144 = qd[1] + qd[2];
+        let t145 = mul_add(t138, t144, mul_add(-p.d6, qd[4] * t9 * t38, qd[3] * t143));
+        let t146 = -qd[1] - qd[2];
+        let t147 = mul_add(t74, t146, -qd[3] * t38);
+        let t148 = mul_add(t9, t147, qd[4] * t8 * t36);
+        let t149 = p.d6 * t148;
+        let t150 = qd[0] * t1;
+        let t151 = -qd[1] - qd[2];
+        let t152 = mul_add(t61, t151, mul_add(-qd[3], t65, -qd[0] * t50));
+        let t153 = -qd[1] - qd[2];
+        let t154 = mul_add(t59, t153, -qd[3] * t28);
+        let t155 = mul_add(t8, t154, mul_add(qd[4], t67, qd[0] * t53));
+        let t156 = qd[0] * t0;
+        let t157 = -qd[1] - qd[2];
+        let t158 = mul_add(t69, t157, mul_add(-qd[3], t70, -qd[0] * t28));
+        let t159 = -qd[1] - qd[2];
+        let t160 = mul_add(t68, t159, -qd[3] * t34);
+        let t161 = mul_add(t8, t160, mul_add(qd[4], t71, qd[0] * t40));
+        let t162 = -qd[1] - qd[2];
+        let t163 = mul_add(t76, t162, -qd[3] * t77);
+        let t164 = -qd[1] - qd[2];
+        let t165 = mul_add(t74, t164, -qd[3] * t38);
+        let t166 = mul_add(t8, t165, -qd[4] * t9 * t36);
+        out[(0, 0)] = t95;
+        out[(0, 1)] = t102;
+        out[(0, 2)] = t103;
+        out[(0, 3)] = t107;
+        out[(0, 4)] = t112;
+        out[(0, 5)] = 0.0;
+        out[(1, 0)] = t113;
+        out[(1, 1)] = t120;
+        out[(1, 2)] = t121;
+        out[(1, 3)] = t125;
+        out[(1, 4)] = t130;
+        out[(1, 5)] = 0.0;
+        out[(2, 0)] = 0.0;
+        out[(2, 1)] = t140;
+        out[(2, 2)] = t141;
+        out[(2, 3)] = t145;
+        out[(2, 4)] = t149;
+        out[(2, 5)] = 0.0;
+        out[(3, 0)] = 0.0;
+        out[(3, 1)] = t150;
+        out[(3, 2)] = t150;
+        out[(3, 3)] = t150;
+        out[(3, 4)] = t152;
+        out[(3, 5)] = t155;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = t156;
+        out[(4, 2)] = t156;
+        out[(4, 3)] = t156;
+        out[(4, 4)] = t158;
+        out[(4, 5)] = t161;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = 0.0;
+        out[(5, 4)] = t163;
+        out[(5, 5)] = t166;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+        out: &mut SVector<f64, 6>,
+    ) {
+        let p = &self.model.params;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[1]);
+        let (t4, t5) = sin_cos(q[2]);
+        let (t6, t7) = sin_cos(q[3]);
+        let (t8, t9) = sin_cos(q[4]);
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = t2 * t4;
+        let t13 = t3 * t5;
+        let t14 = p.a2 * t2;
+        let t15 = t13 - t12;
+        let t16 = t1 * t15;
+        let t17 = -t11 - t10;
+        let t18 = t1 * t17;
+        let t19 = t13 - t12;
+        let t20 = t0 * t19;
+        let t21 = -t11 - t10;
+        let t22 = t0 * t21;
+        let t23 = t10 + t11;
+        let t24 = t13 - t12;
+        let t25 = t6 * t18;
+        let t26 = mul_add(t7, t16, t25);
+        let t27 = t7 * t18;
+        let t28 = mul_add(-t6, t16, t27);
+        let t29 = t7 * t20;
+        let t30 = t6 * t22;
+        let t31 = t29 + t30;
+        let t32 = t7 * t22;
+        let t33 = t6 * t20;
+        let t34 = t32 - t33;
+        let t35 = t6 * t24;
+        let t36 = mul_add(t7, t23, t35);
+        let t37 = t7 * t24;
+        let t38 = mul_add(-t6, t23, t37);
+        let t39 = t0 * t9;
+        let t40 = mul_add(-t8, t26, t39);
+        let t41 = t1 * t8;
+        let t42 = t1 * t9;
+        let t43 = -t20;
+        let t44 = -t22;
+        let t45 = t7 * t43;
+        let t46 = t6 * t44;
+        let t47 = t45 + t46;
+        let t48 = t7 * t44;
+        let t49 = t6 * t43;
+        let t50 = t48 - t49;
+        let t51 = p.a3 * t43;
+        let t52 = t8 * t47;
+        let t53 = t42 - t52;
+        let t54 = p.d5 * t50;
+        let t55 = mul_add(-p.a2, t0 * t3, t51 - t54);
+        let t56 = mul_add(p.d6, t53, mul_add(p.d4, t1, t55));
+        let t57 = -t16;
+        let t58 = t6 * t57;
+        let t59 = t27 + t58;
+        let t60 = t7 * t57;
+        let t61 = t60 - t25;
+        let t62 = mul_add(-p.d6, t8 * t59, mul_add(-p.d5, t61, p.a3 * t18));
+        let t63 = mul_add(-t14, t1, t62);
+        let t64 = t62;
+        let t65 = -t26;
+        let t66 = mul_add(-p.d6, t8 * t28, -p.d5 * t65);
+        let t67 = mul_add(-t0, t8, -t9 * t26);
+        let t68 = t32 + t49;
+        let t69 = t45 - t30;
+        let t70 = -t31;
+        let t71 = mul_add(-t9, t31, t41);
+        let t72 = -t23;
+        let t73 = t6 * t72;
+        let t74 = t37 + t73;
+        let t75 = t7 * t72;
+        let t76 = t75 - t35;
+        let t77 = -t36;
+        let t78 = -t18;
+        let t79 = mul_add(t6, t78, t60);
+        let t80 = mul_add(t7, t78, -t58);
+        let t81 = p.a3 * t57;
+        let t82 = t8 * t79;
+        let t83 = -t39 - t82;
+        let t84 = p.d5 * t80;
+        let t85 = mul_add(-p.a2, t1 * t3, t81 - t84);
+        let t86 = mul_add(p.d6, t83, mul_add(-p.d4, t0, t85));
+        let t87 = t33 + t48;
+        let t88 = t29 - t46;
+        let t89 = mul_add(-p.d6, t8 * t87, mul_add(-p.d5, t88, p.a3 * t44));
+        let t90 = mul_add(t14, t0, t89);
+        let t91 = t89;
+        let t92 = -t47;
+        let t93 = mul_add(-p.d6, t8 * t50, -p.d5 * t92);
+        let t94 = mul_add(-t9, t47, -t41);
+        let t95 = mul_add(
+            p.d6,
+            qd[4] * t94,
+            mul_add(qd[3], t93, mul_add(qd[2], t91, mul_add(qd[1], t90, qd[0] * t86))),
+        );
+        let t96 = t82 * p.d6;
+        let t97 = t85 - t96;
+        let t98 = t81 - t84 - t96;
+        let t99 = -t59;
+        let t100 = mul_add(-p.d6, t8 * t61, -p.d5 * t99);
+        let t101 = mul_add(-p.d6, qd[4] * t9 * t59, mul_add(qd[3], t100, qd[2] * t98));
+        let t102 = mul_add(qd[1], t97, mul_add(qd[0], t90, t101));
+        let t103 = mul_add(qd[1], t98, mul_add(qd[0], t91, t101));
+        let t104 = -t28;
+        let t105 = mul_add(-p.d6, t8 * t65, -p.d5 * t104);
+        let t106 = qd[1] + qd[2];
+        let t107 = mul_add(
+            t100,
+            t106,
+            mul_add(-p.d6, qd[4] * t9 * t28, mul_add(qd[3], t105, qd[0] * t93)),
+        );
+        let t108 = -t40;
+        let t109 = -qd[1] - qd[2];
+        let t110 = mul_add(t59, t109, -qd[3] * t28);
+        let t111 = mul_add(t9, t110, mul_add(qd[4], t108, qd[0] * t94));
+        let t112 = p.d6 * t111;
+        let t113 = mul_add(
+            p.d6,
+            qd[4] * t67,
+            mul_add(qd[3], t66, mul_add(qd[2], t64, mul_add(qd[1], t63, qd[0] * t56))),
+        );
+        let t114 = t52 * p.d6;
+        let t115 = t55 - t114;
+        let t116 = t51 - t54 - t114;
+        let t117 = -t68;
+        let t118 = mul_add(-p.d6, t8 * t69, -p.d5 * t117);
+        let t119 = mul_add(-p.d6, qd[4] * t9 * t68, mul_add(qd[3], t118, qd[2] * t116));
+        let t120 = mul_add(qd[1], t115, mul_add(qd[0], t63, t119));
+        let t121 = mul_add(qd[1], t116, mul_add(qd[0], t64, t119));
+        let t122 = -t34;
+        let t123 = mul_add(-p.d6, t8 * t70, -p.d5 * t122);
+        let t124 = qd[1] + qd[2];
+        let t125 = mul_add(
+            t118,
+            t124,
+            mul_add(-p.d6, qd[4] * t9 * t34, mul_add(qd[3], t123, qd[0] * t66)),
+        );
+        let t126 = mul_add(t8, t31, t42);
+        let t127 = -qd[1] - qd[2];
+        let t128 = mul_add(t68, t127, -qd[3] * t34);
+        let t129 = mul_add(t9, t128, mul_add(qd[4], t126, qd[0] * t67));
+        let t130 = p.d6 * t129;
+        let t131 = -t24;
+        let t132 = mul_add(t6, t131, t75);
+        let t133 = mul_add(t7, t131, -t73);
+        let t134 = mul_add(-p.d6, t8 * t132, mul_add(-p.d5, t133, p.a3 * t72));
+        let t135 = t134 - t14;
+        let t136 = t134;
+        let t137 = -t74;
+        let t138 = mul_add(-p.d6, t8 * t76, -p.d5 * t137);
+        let t139 = mul_add(-p.d6, qd[4] * t9 * t74, mul_add(qd[3], t138, qd[2] * t136));
+        let t140 = mul_add(qd[1], t135, t139);
+        let t141 = mul_add(qd[1], t136, t139);
+        let t142 = -t38;
+        let t143 = mul_add(-p.d6, t8 * t77, -p.d5 * t142);
+        let t144 = qd[1] + qd[2];
+        let t145 = mul_add(t138, t144, mul_add(-p.d6, qd[4] * t9 * t38, qd[3] * t143));
+        let t146 = -qd[1] - qd[2];
+        let t147 = mul_add(t74, t146, -qd[3] * t38);
+        let t148 = mul_add(t9, t147, qd[4] * t8 * t36);
+        let t149 = p.d6 * t148;
+        let t150 = -qd[1] - qd[2];
+        let t151 = mul_add(t61, t150, mul_add(-qd[3], t65, -qd[0] * t50));
+        let t152 = -qd[1] - qd[2];
+        let t153 = mul_add(t59, t152, -qd[3] * t28);
+        let t154 = mul_add(t8, t153, mul_add(qd[4], t67, qd[0] * t53));
+        let t155 = -qd[1] - qd[2];
+        let t156 = mul_add(t69, t155, mul_add(-qd[3], t70, -qd[0] * t28));
+        let t157 = -qd[1] - qd[2];
+        let t158 = mul_add(t68, t157, -qd[3] * t34);
+        let t159 = mul_add(t8, t158, mul_add(qd[4], t71, qd[0] * t40));
+        let t160 = -qd[1] - qd[2];
+        let t161 = mul_add(t76, t160, -qd[3] * t77);
+        let t162 = -qd[1] - qd[2];
+        let t163 = mul_add(t74, t162, -qd[3] * t38);
+        let t164 = mul_add(t8, t163, -qd[4] * t9 * t36);
+        let t165 = mul_add(
+            qd[4],
+            t112,
+            mul_add(qd[3], t107, mul_add(qd[2], t103, mul_add(qd[1], t102, qd[0] * t95))),
+        );
+        let t166 = mul_add(
+            qd[4],
+            t130,
+            mul_add(
+                qd[3],
+                t125,
+                mul_add(qd[2], t121, mul_add(qd[1], t120, qd[0] * t113)),
+            ),
+        );
+        let t167 = mul_add(
+            qd[4],
+            t149,
+            mul_add(qd[3], t145, mul_add(qd[2], t141, qd[1] * t140)),
+        );
+        let t168 = qd[1] + qd[2] + qd[3];
+        let t169 = t1 * t168;
+        let t170 = mul_add(qd[0], t169, mul_add(qd[5], t154, qd[4] * t151));
+        let t171 = qd[1] + qd[2] + qd[3];
+        let t172 = t0 * t171;
+        let t173 = mul_add(qd[0], t172, mul_add(qd[5], t159, qd[4] * t156));
+        let t174 = mul_add(qd[5], t164, qd[4] * t161);
+        out[0] = t165;
+        out[1] = t166;
+        out[2] = t167;
+        out[3] = t170;
+        out[4] = t173;
+        out[5] = t174;
+    }
+}
+/// Task `flange_rpy` on link `wrist_3`: `x = [x, y, z, roll, pitch, yaw]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Ur5FlangeRpy<'a> {
+    pub model: &'a Ur5,
+}
+impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
+    const NAME: &'static str = "flange_rpy";
     const COORDINATES: [&'static str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
     fn value_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
@@ -6144,189 +6789,189 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t97 = t7 * t94;
         let t98 = t97 - t37;
         let t99 = -t38;
-        let t100 = t8 * t38;
-        let t101 = t100 * t100;
-        let t102 = mul_add(t61, t61, t101);
-        let t103 = t11 * t98;
-        let t104 = mul_add(-t9, t10 * t96, t103);
-        let t105 = mul_add(t61, t96, -t38 * t104);
-        let t106 = t8 * t105;
-        let t107 = t11 * t99;
-        let t108 = mul_add(-t58, t9, t107);
-        let t109 = mul_add(t40, t61, -t38 * t108);
-        let t110 = t8 * t109;
-        let t111 = mul_add(t9, t38 * t61, -t101 * t10);
-        let t112 = -t59;
-        let t113 = t9 * t69;
-        let t114 = t45 + t113;
-        let t115 = t10 * t72;
-        let t116 = mul_add(t11, t114, t115);
-        let t117 = t50 * t116;
-        let t118 = mul_add(t50, t54, t117);
-        let t119 = 2.0 * t118;
-        let t120 = mul_add(t59, t59, t64 * t64);
-        let t121 = mul_add(t10, t83, t9 * t11 * t81);
-        let t122 = mul_add(t10, t91, t9 * t11 * t90);
-        let t123 = t10 * t98;
-        let t124 = mul_add(t9, t11 * t96, t123);
-        let t125 = t50 * t121;
-        let t126 = mul_add(t54, t122, t125);
-        let t127 = 2.0 * t126;
-        let t128 = 1.0 / t64;
-        let t129 = mul_add(0.5, t59 * t127 * t128, -t64 * t124);
-        let t130 = mul_add(t10, t87, t51 * t9);
-        let t131 = mul_add(t10, t92, t55 * t9);
-        let t132 = t10 * t99;
-        let t133 = mul_add(t60, t9, t132);
-        let t134 = t50 * t130;
-        let t135 = mul_add(t54, t131, t134);
-        let t136 = 2.0 * t135;
-        let t137 = mul_add(0.5, t59 * t136 * t128, -t64 * t133);
-        let t138 = t11 * t44 * t50;
-        let t139 = mul_add(t11, t48 * t54, t138);
-        let t140 = 2.0 * t139;
-        let t141 = mul_add(0.5, t59 * t140 * t128, t8 * t11 * t38 * t64);
-        let t142 = t50 * t52;
-        let t143 = mul_add(t54, t56, t142);
-        let t144 = 2.0 * t143;
-        let t145 = mul_add(0.5, t59 * t144 * t128, -t61 * t64);
-        let t146 = t54 * t116;
-        let t147 = t62 - t146;
-        let t148 = t50 * t122;
-        let t149 = t54 * t121;
-        let t150 = t148 - t149;
-        let t151 = t50 * t131;
-        let t152 = t54 * t130;
-        let t153 = t151 - t152;
-        let t154 = t11 * t48 * t50;
-        let t155 = t11 * t44 * t54;
-        let t156 = t154 - t155;
-        let t157 = t50 * t56;
-        let t158 = t52 * t54;
-        let t159 = t157 - t158;
-        let t160 = -t20;
-        let t161 = mul_add(t6, t160, t82);
-        let t162 = mul_add(t7, t160, -t80);
-        let t163 = p.a3 * t79;
-        let t164 = t8 * t161;
-        let t165 = -t43 - t164;
-        let t166 = p.d5 * t162;
-        let t167 = mul_add(-p.a2, t1 * t3, t163 - t166);
-        let t168 = mul_add(p.d6, t165, mul_add(-p.d4, t0, t167));
-        let t169 = t35 + t70;
-        let t170 = t31 - t68;
-        let t171 = mul_add(-p.d6, t8 * t169, mul_add(-p.d5, t170, p.a3 * t66));
-        let t172 = mul_add(t16, t0, t171);
-        let t173 = t171;
-        let t174 = -t69;
-        let t175 = mul_add(-p.d6, t8 * t72, -p.d5 * t174);
-        let t176 = -t114;
-        let t177 = mul_add(
+        let t100 = -t20;
+        let t101 = mul_add(t6, t100, t82);
+        let t102 = mul_add(t7, t100, -t80);
+        let t103 = p.a3 * t79;
+        let t104 = t8 * t101;
+        let t105 = -t43 - t104;
+        let t106 = p.d5 * t102;
+        let t107 = mul_add(-p.a2, t1 * t3, t103 - t106);
+        let t108 = mul_add(p.d6, t105, mul_add(-p.d4, t0, t107));
+        let t109 = t35 + t70;
+        let t110 = t31 - t68;
+        let t111 = mul_add(-p.d6, t8 * t109, mul_add(-p.d5, t110, p.a3 * t66));
+        let t112 = mul_add(t16, t0, t111);
+        let t113 = t111;
+        let t114 = -t69;
+        let t115 = mul_add(-p.d6, t8 * t72, -p.d5 * t114);
+        let t116 = t9 * t69;
+        let t117 = -t45 - t116;
+        let t118 = mul_add(
             p.d6,
-            qd[4] * t176,
+            qd[4] * t117,
             mul_add(
                 qd[3],
-                t175,
-                mul_add(qd[2], t173, mul_add(qd[1], t172, qd[0] * t168)),
+                t115,
+                mul_add(qd[2], t113, mul_add(qd[1], t112, qd[0] * t108)),
             ),
         );
-        let t178 = t164 * p.d6;
-        let t179 = t167 - t178;
-        let t180 = t163 - t166 - t178;
-        let t181 = -t81;
-        let t182 = mul_add(-p.d6, t8 * t83, -p.d5 * t181);
-        let t183 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t182, qd[2] * t180));
-        let t184 = mul_add(qd[1], t179, mul_add(qd[0], t172, t183));
-        let t185 = mul_add(qd[1], t180, mul_add(qd[0], t173, t183));
-        let t186 = -t30;
-        let t187 = mul_add(-p.d6, t8 * t87, -p.d5 * t186);
-        let t188 = qd[1] + qd[2];
-        let t189 = mul_add(
-            t182,
-            t188,
-            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t187, qd[0] * t175)),
+        let t119 = t104 * p.d6;
+        let t120 = t107 - t119;
+        let t121 = t103 - t106 - t119;
+        let t122 = -t81;
+        let t123 = mul_add(-p.d6, t8 * t83, -p.d5 * t122);
+        let t124 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t123, qd[2] * t121));
+        let t125 = mul_add(qd[1], t120, mul_add(qd[0], t112, t124));
+        let t126 = mul_add(qd[1], t121, mul_add(qd[0], t113, t124));
+        let t127 = -t30;
+        let t128 = mul_add(-p.d6, t8 * t87, -p.d5 * t127);
+        let t129 = qd[1] + qd[2];
+        let t130 = mul_add(
+            t123,
+            t129,
+            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t128, qd[0] * t115)),
         );
-        let t190 = -t44;
-        let t191 = -qd[1] - qd[2];
-        let t192 = mul_add(t81, t191, -qd[3] * t30);
-        let t193 = mul_add(t9, t192, mul_add(qd[4], t190, qd[0] * t176));
-        let t194 = p.d6 * t193;
-        let t195 = mul_add(
+        let t131 = -t44;
+        let t132 = -qd[1] - qd[2];
+        let t133 = mul_add(t81, t132, -qd[3] * t30);
+        let t134 = mul_add(t9, t133, mul_add(qd[4], t131, qd[0] * t117));
+        let t135 = p.d6 * t134;
+        let t136 = mul_add(
             p.d6,
             qd[4] * t89,
             mul_add(qd[3], t88, mul_add(qd[2], t86, mul_add(qd[1], t85, qd[0] * t78))),
         );
-        let t196 = t74 * p.d6;
-        let t197 = t77 - t196;
-        let t198 = t73 - t76 - t196;
-        let t199 = -t90;
-        let t200 = mul_add(-p.d6, t8 * t91, -p.d5 * t199);
-        let t201 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t200, qd[2] * t198));
-        let t202 = mul_add(qd[1], t197, mul_add(qd[0], t85, t201));
-        let t203 = mul_add(qd[1], t198, mul_add(qd[0], t86, t201));
-        let t204 = -t36;
-        let t205 = mul_add(-p.d6, t8 * t92, -p.d5 * t204);
-        let t206 = qd[1] + qd[2];
-        let t207 = mul_add(
-            t200,
-            t206,
-            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t205, qd[0] * t88)),
+        let t137 = t74 * p.d6;
+        let t138 = t77 - t137;
+        let t139 = t73 - t76 - t137;
+        let t140 = -t90;
+        let t141 = mul_add(-p.d6, t8 * t91, -p.d5 * t140);
+        let t142 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t141, qd[2] * t139));
+        let t143 = mul_add(qd[1], t138, mul_add(qd[0], t85, t142));
+        let t144 = mul_add(qd[1], t139, mul_add(qd[0], t86, t142));
+        let t145 = -t36;
+        let t146 = mul_add(-p.d6, t8 * t92, -p.d5 * t145);
+        let t147 = qd[1] + qd[2];
+        let t148 = mul_add(
+            t141,
+            t147,
+            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t146, qd[0] * t88)),
         );
-        let t208 = -t48;
-        let t209 = -qd[1] - qd[2];
-        let t210 = mul_add(t90, t209, -qd[3] * t36);
-        let t211 = mul_add(t9, t210, mul_add(qd[4], t208, qd[0] * t89));
-        let t212 = p.d6 * t211;
-        let t213 = -t26;
-        let t214 = mul_add(t6, t213, t97);
-        let t215 = mul_add(t7, t213, -t95);
-        let t216 = mul_add(-p.d6, t8 * t214, mul_add(-p.d5, t215, p.a3 * t94));
-        let t217 = t216 - t16;
-        let t218 = t216;
-        let t219 = -t96;
-        let t220 = mul_add(-p.d6, t8 * t98, -p.d5 * t219);
-        let t221 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t220, qd[2] * t218));
-        let t222 = mul_add(qd[1], t217, t221);
-        let t223 = mul_add(qd[1], t218, t221);
-        let t224 = -t40;
-        let t225 = mul_add(-p.d6, t8 * t99, -p.d5 * t224);
-        let t226 = qd[1] + qd[2];
-        let t227 = mul_add(t220, t226, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t225));
-        let t228 = -qd[1] - qd[2];
-        let t229 = mul_add(t96, t228, -qd[3] * t40);
-        let t230 = mul_add(t9, t229, t100 * qd[4]);
-        let t231 = p.d6 * t230;
+        let t149 = -t48;
+        let t150 = -qd[1] - qd[2];
+        let t151 = mul_add(t90, t150, -qd[3] * t36);
+        let t152 = mul_add(t9, t151, mul_add(qd[4], t149, qd[0] * t89));
+        let t153 = p.d6 * t152;
+        let t154 = -t26;
+        let t155 = mul_add(t6, t154, t97);
+        let t156 = mul_add(t7, t154, -t95);
+        let t157 = mul_add(-p.d6, t8 * t155, mul_add(-p.d5, t156, p.a3 * t94));
+        let t158 = t157 - t16;
+        let t159 = t157;
+        let t160 = -t96;
+        let t161 = mul_add(-p.d6, t8 * t98, -p.d5 * t160);
+        let t162 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t161, qd[2] * t159));
+        let t163 = mul_add(qd[1], t158, t162);
+        let t164 = mul_add(qd[1], t159, t162);
+        let t165 = -t40;
+        let t166 = mul_add(-p.d6, t8 * t99, -p.d5 * t165);
+        let t167 = qd[1] + qd[2];
+        let t168 = mul_add(t161, t167, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t166));
+        let t169 = -qd[1] - qd[2];
+        let t170 = mul_add(t96, t169, -qd[3] * t40);
+        let t171 = mul_add(t9, t170, qd[4] * t8 * t38);
+        let t172 = p.d6 * t171;
+        let t173 = t8 * t38;
+        let t174 = t173 * t173;
+        let t175 = mul_add(t61, t61, t174);
+        let t176 = t11 * t98;
+        let t177 = mul_add(-t9, t10 * t96, t176);
+        let t178 = mul_add(t61, t96, -t38 * t177);
+        let t179 = t8 * t178;
+        let t180 = t11 * t99;
+        let t181 = mul_add(-t58, t9, t180);
+        let t182 = mul_add(t40, t61, -t38 * t181);
+        let t183 = t8 * t182;
+        let t184 = mul_add(t9, t38 * t61, -t174 * t10);
+        let t185 = -t59;
+        let t186 = -t117;
+        let t187 = t10 * t72;
+        let t188 = mul_add(t11, t186, t187);
+        let t189 = t50 * t188;
+        let t190 = mul_add(t50, t54, t189);
+        let t191 = 2.0 * t190;
+        let t192 = mul_add(t59, t59, t64 * t64);
+        let t193 = mul_add(t10, t83, t9 * t11 * t81);
+        let t194 = mul_add(t10, t91, t9 * t11 * t90);
+        let t195 = t10 * t98;
+        let t196 = mul_add(t9, t11 * t96, t195);
+        let t197 = t50 * t193;
+        let t198 = mul_add(t54, t194, t197);
+        let t199 = 2.0 * t198;
+        let t200 = 1.0 / t64;
+        let t201 = mul_add(0.5, t59 * t199 * t200, -t64 * t196);
+        let t202 = mul_add(t10, t87, t51 * t9);
+        let t203 = mul_add(t10, t92, t55 * t9);
+        let t204 = t10 * t99;
+        let t205 = mul_add(t60, t9, t204);
+        let t206 = t50 * t202;
+        let t207 = mul_add(t54, t203, t206);
+        let t208 = 2.0 * t207;
+        let t209 = mul_add(0.5, t59 * t208 * t200, -t64 * t205);
+        let t210 = t11 * t44 * t50;
+        let t211 = mul_add(t11, t48 * t54, t210);
+        let t212 = 2.0 * t211;
+        let t213 = mul_add(0.5, t59 * t212 * t200, t8 * t11 * t38 * t64);
+        let t214 = t50 * t52;
+        let t215 = mul_add(t54, t56, t214);
+        let t216 = 2.0 * t215;
+        let t217 = mul_add(0.5, t59 * t216 * t200, -t61 * t64);
+        let t218 = t54 * t188;
+        let t219 = t62 - t218;
+        let t220 = t50 * t194;
+        let t221 = t54 * t193;
+        let t222 = t220 - t221;
+        let t223 = t50 * t203;
+        let t224 = t54 * t202;
+        let t225 = t223 - t224;
+        let t226 = t11 * t48 * t50;
+        let t227 = t11 * t44 * t54;
+        let t228 = t226 - t227;
+        let t229 = t50 * t56;
+        let t230 = t52 * t54;
+        let t231 = t229 - t230;
         let t232 = t8 * t8 * t38 * t96;
-        let t233 = mul_add(t61, t104, t232);
+        let t233 = mul_add(t61, t177, t232);
         let t234 = 2.0 * t233;
-        let t235 = mul_add(-t9, t10 * t214, t11 * t215);
-        let t236 = mul_add(t61, t214, -t38 * t235);
+        let t235 = mul_add(-t9, t10 * t155, t11 * t156);
+        let t236 = mul_add(t61, t155, -t38 * t235);
         let t237 = t8 * t236;
-        let t238 = 1.0 / t102;
-        let t239 = 1.0 / (t102 * t102);
-        let t240 = mul_add(-t106, t234 * t239, t237 * t238);
+        let t238 = 1.0 / t175;
+        let t239 = 1.0 / (t175 * t175);
+        let t240 = mul_add(-t179, t234 * t239, t237 * t238);
         let t241 = t8 * t8 * t38 * t40;
-        let t242 = mul_add(t61, t108, t241);
+        let t242 = mul_add(t61, t181, t241);
         let t243 = 2.0 * t242;
-        let t244 = mul_add(-t123, t9, t11 * t219);
-        let t245 = mul_add(t96, t108, -t40 * t104);
+        let t244 = mul_add(-t195, t9, t11 * t160);
+        let t245 = mul_add(t96, t181, -t40 * t177);
         let t246 = t8 * t245;
         let t247 = mul_add(t61, t98, -t38 * t244);
         let t248 = t8 * t247;
         let t249 = t246 + t248;
-        let t250 = mul_add(-t106, t243 * t239, t249 * t238);
+        let t250 = mul_add(-t179, t243 * t239, t249 * t238);
         let t251 = t8 * t9 * t38 * t38;
         let t252 = mul_add(t8, t10 * t38 * t61, t251);
         let t253 = 2.0 * t252;
-        let t254 = t9 * t38 * t104;
+        let t254 = t9 * t38 * t177;
         let t255 = t9 * t61 * t96;
         let t256 = t255 - t254;
-        let t257 = mul_add(-t106, t253 * t239, t256 * t238);
-        let t258 = -t124;
+        let t257 = mul_add(-t179, t253 * t239, t256 * t238);
+        let t258 = -t196;
         let t259 = t8 * t38 * t258;
-        let t260 = t8 * t96 * t112;
+        let t260 = t8 * t96 * t185;
         let t261 = t260 - t259;
-        let t262 = mul_add(-2.0, t61 * t106 * t112 * t239, t261 * t238);
+        let t262 = mul_add(-2.0, t61 * t179 * t185 * t239, t261 * t238);
         let t263 = qd[1] + qd[2];
         let t264 = mul_add(
             t240,
@@ -6334,20 +6979,20 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             mul_add(qd[5], t262, mul_add(qd[4], t257, qd[3] * t250)),
         );
         let t265 = t248 - t246;
-        let t266 = mul_add(-t110, t234 * t239, t265 * t238);
-        let t267 = mul_add(-t132, t9, t11 * t224);
+        let t266 = mul_add(-t183, t234 * t239, t265 * t238);
+        let t267 = mul_add(-t204, t9, t11 * t165);
         let t268 = mul_add(t61, t99, -t38 * t267);
         let t269 = t8 * t268;
-        let t270 = mul_add(-t110, t243 * t239, t269 * t238);
-        let t271 = t9 * t38 * t108;
+        let t270 = mul_add(-t183, t243 * t239, t269 * t238);
+        let t271 = t9 * t38 * t181;
         let t272 = t9 * t40 * t61;
         let t273 = t272 - t271;
-        let t274 = mul_add(-t110, t253 * t239, t273 * t238);
-        let t275 = -t133;
+        let t274 = mul_add(-t183, t253 * t239, t273 * t238);
+        let t275 = -t205;
         let t276 = t8 * t38 * t275;
-        let t277 = t8 * t40 * t112;
+        let t277 = t8 * t40 * t185;
         let t278 = t277 - t276;
-        let t279 = mul_add(-2.0, t61 * t110 * t112 * t239, t278 * t238);
+        let t279 = mul_add(-2.0, t61 * t183 * t185 * t239, t278 * t238);
         let t280 = qd[1] + qd[2];
         let t281 = mul_add(
             t266,
@@ -6355,16 +7000,16 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             mul_add(qd[5], t279, mul_add(qd[4], t274, qd[3] * t270)),
         );
         let t282 = mul_add(-2.0, t232 * t10, t254 + t255);
-        let t283 = mul_add(-t111, t234 * t239, t282 * t238);
+        let t283 = mul_add(-t184, t234 * t239, t282 * t238);
         let t284 = mul_add(-2.0, t241 * t10, t271 + t272);
-        let t285 = mul_add(-t111, t243 * t239, t284 * t238);
+        let t285 = mul_add(-t184, t243 * t239, t284 * t238);
         let t286 = t8 * t38 * t61;
         let t287 = mul_add(-t251, t10, -t286);
-        let t288 = mul_add(-t111, t253 * t239, t287 * t238);
-        let t289 = t101 * t11;
-        let t290 = t9 * t38 * t112;
+        let t288 = mul_add(-t184, t253 * t239, t287 * t238);
+        let t289 = t174 * t11;
+        let t290 = t9 * t38 * t185;
         let t291 = t290 - t289;
-        let t292 = mul_add(-2.0, t61 * t111 * t112 * t239, t291 * t238);
+        let t292 = mul_add(-2.0, t61 * t184 * t185 * t239, t291 * t238);
         let t293 = qd[1] + qd[2];
         let t294 = mul_add(
             t283,
@@ -6372,59 +7017,59 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             mul_add(qd[5], t292, mul_add(qd[4], t288, qd[3] * t285)),
         );
         let t295 = -t260 - t259;
-        let t296 = mul_add(t238, t295, t8 * t38 * t112 * t234 * t239);
+        let t296 = mul_add(t238, t295, t8 * t38 * t185 * t234 * t239);
         let t297 = -t277 - t276;
-        let t298 = mul_add(t238, t297, t8 * t38 * t112 * t243 * t239);
+        let t298 = mul_add(t238, t297, t8 * t38 * t185 * t243 * t239);
         let t299 = -t290 - t289;
-        let t300 = mul_add(t238, t299, t8 * t38 * t112 * t253 * t239);
+        let t300 = mul_add(t238, t299, t8 * t38 * t185 * t253 * t239);
         let t301 = -t61;
-        let t302 = mul_add(-t8, t38 * t301 * t238, 2.0 * t286 * t112 * t112 * t239);
+        let t302 = mul_add(-t8, t38 * t301 * t238, 2.0 * t286 * t185 * t185 * t239);
         let t303 = qd[1] + qd[2];
         let t304 = mul_add(
             t296,
             t303,
             mul_add(qd[5], t302, mul_add(qd[4], t300, qd[3] * t298)),
         );
-        let t305 = t9 * t161;
+        let t305 = t9 * t101;
         let t306 = t305 - t41;
-        let t307 = t10 * t162;
+        let t307 = t10 * t102;
         let t308 = mul_add(t11, t306, t307);
-        let t309 = mul_add(t50, t308, mul_add(t116, t116, t62 + t146));
+        let t309 = mul_add(t50, t308, mul_add(t188, t188, t62 + t218));
         let t310 = 2.0 * t309;
-        let t311 = 1.0 / (t64 * t64 * t64 * t120);
-        let t312 = 1.0 / (t64 * t120);
-        let t313 = 1.0 / (t64 * t120 * t120);
-        let t314 = mul_add(-t119, t119 * t313, t310 * t312);
-        let t315 = mul_add(0.5, t314, -0.25 * t119 * t119 * t311);
+        let t311 = 1.0 / (t64 * t64 * t64 * t192);
+        let t312 = 1.0 / (t64 * t192);
+        let t313 = 1.0 / (t64 * t192 * t192);
+        let t314 = mul_add(-t191, t191 * t313, t310 * t312);
+        let t315 = mul_add(0.5, t314, -0.25 * t191 * t191 * t311);
         let t316 = t59 * t315;
-        let t317 = mul_add(t10, t170, t9 * t11 * t169);
-        let t318 = mul_add(t50, t317, mul_add(t116, t121, t148 + t149));
+        let t317 = mul_add(t10, t110, t9 * t11 * t109);
+        let t318 = mul_add(t50, t317, mul_add(t188, t193, t220 + t221));
         let t319 = 2.0 * t318;
-        let t320 = mul_add(2.0, t59 * t124, t127);
-        let t321 = mul_add(-t59, t320 * t313, t124 * t312);
-        let t322 = mul_add(t119, t321, t59 * t319 * t312);
-        let t323 = mul_add(0.5, t322, -0.25 * t59 * t119 * t127 * t311);
-        let t324 = mul_add(t10, t174, t9 * t11 * t72);
-        let t325 = mul_add(t50, t324, mul_add(t116, t130, t151 + t152));
+        let t320 = mul_add(2.0, t59 * t196, t199);
+        let t321 = mul_add(-t59, t320 * t313, t196 * t312);
+        let t322 = mul_add(t191, t321, t59 * t319 * t312);
+        let t323 = mul_add(0.5, t322, -0.25 * t59 * t191 * t199 * t311);
+        let t324 = mul_add(t10, t114, t9 * t11 * t72);
+        let t325 = mul_add(t50, t324, mul_add(t188, t202, t223 + t224));
         let t326 = 2.0 * t325;
-        let t327 = mul_add(2.0, t59 * t133, t136);
-        let t328 = mul_add(-t59, t327 * t313, t133 * t312);
-        let t329 = mul_add(t119, t328, t59 * t326 * t312);
-        let t330 = mul_add(0.5, t329, -0.25 * t59 * t119 * t136 * t311);
-        let t331 = mul_add(t50, t75, t44 * t116);
-        let t332 = mul_add(t11, t331, t154 + t155);
+        let t327 = mul_add(2.0, t59 * t205, t208);
+        let t328 = mul_add(-t59, t327 * t313, t205 * t312);
+        let t329 = mul_add(t191, t328, t59 * t326 * t312);
+        let t330 = mul_add(0.5, t329, -0.25 * t59 * t191 * t208 * t311);
+        let t331 = mul_add(t50, t75, t44 * t188);
+        let t332 = mul_add(t11, t331, t226 + t227);
         let t333 = 2.0 * t332;
-        let t334 = mul_add(-2.0, t8 * t11 * t38 * t59, t140);
+        let t334 = mul_add(-2.0, t8 * t11 * t38 * t59, t212);
         let t335 = mul_add(-t59, t334 * t313, -t8 * t11 * t38 * t312);
-        let t336 = mul_add(t119, t335, t59 * t333 * t312);
-        let t337 = mul_add(0.5, t336, -0.25 * t59 * t119 * t140 * t311);
-        let t338 = mul_add(t11, t72, -t10 * t114);
-        let t339 = mul_add(t50, t338, mul_add(t52, t116, t157 + t158));
+        let t336 = mul_add(t191, t335, t59 * t333 * t312);
+        let t337 = mul_add(0.5, t336, -0.25 * t59 * t191 * t212 * t311);
+        let t338 = mul_add(t11, t72, -t10 * t186);
+        let t339 = mul_add(t50, t338, mul_add(t52, t188, t229 + t230));
         let t340 = 2.0 * t339;
-        let t341 = mul_add(2.0, t59 * t61, t144);
+        let t341 = mul_add(2.0, t59 * t61, t216);
         let t342 = mul_add(-t59, t341 * t313, t61 * t312);
-        let t343 = mul_add(t119, t342, t59 * t340 * t312);
-        let t344 = mul_add(0.5, t343, -0.25 * t59 * t119 * t144 * t311);
+        let t343 = mul_add(t191, t342, t59 * t340 * t312);
+        let t344 = mul_add(0.5, t343, -0.25 * t59 * t191 * t216 * t311);
         let t345 = qd[1] + qd[2];
         let t346 = mul_add(
             t323,
@@ -6436,66 +7081,66 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             ),
         );
         let t347 = 1.0 / (t64 * t64 * t64);
-        let t348 = mul_add(t59, t319, -t119 * t124);
-        let t349 = t128 * t348;
-        let t350 = mul_add(0.5, t349, -0.25 * t59 * t119 * t127 * t347);
-        let t351 = 1.0 / t120;
-        let t352 = 1.0 / (t120 * t120);
-        let t353 = mul_add(-t119, t129 * t352, t350 * t351);
+        let t348 = mul_add(t59, t319, -t191 * t196);
+        let t349 = t200 * t348;
+        let t350 = mul_add(0.5, t349, -0.25 * t59 * t191 * t199 * t347);
+        let t351 = 1.0 / t192;
+        let t352 = 1.0 / (t192 * t192);
+        let t353 = mul_add(-t191, t201 * t352, t350 * t351);
         let t354 = mul_add(t305, t11, t307);
-        let t355 = mul_add(t113, t11, t115);
-        let t356 = mul_add(t10, t215, t9 * t11 * t214);
+        let t355 = mul_add(t116, t11, t187);
+        let t356 = mul_add(t10, t156, t9 * t11 * t155);
         let t357 = mul_add(
             t54,
             t355,
-            mul_add(t122, t122, mul_add(t50, t354, t121 * t121)),
+            mul_add(t194, t194, mul_add(t50, t354, t193 * t193)),
         );
         let t358 = 2.0 * t357;
-        let t359 = mul_add(-0.25, t127 * t127 * t347, 0.5 * t358 * t128);
+        let t359 = mul_add(-0.25, t199 * t199 * t347, 0.5 * t358 * t200);
         let t360 = mul_add(t59, t359, -t64 * t356);
-        let t361 = mul_add(-t129, t320 * t352, t360 * t351);
-        let t362 = mul_add(t10, t181, t9 * t11 * t83);
-        let t363 = mul_add(t10, t199, t9 * t11 * t91);
-        let t364 = mul_add(t10, t219, t103 * t9);
+        let t361 = mul_add(-t201, t320 * t352, t360 * t351);
+        let t362 = mul_add(t10, t122, t9 * t11 * t83);
+        let t363 = mul_add(t10, t140, t9 * t11 * t91);
+        let t364 = mul_add(t10, t160, t176 * t9);
         let t365 = mul_add(
             t54,
             t363,
-            mul_add(t122, t131, mul_add(t50, t362, t121 * t130)),
+            mul_add(t194, t203, mul_add(t50, t362, t193 * t202)),
         );
         let t366 = 2.0 * t365;
-        let t367 = mul_add(-0.25, t127 * t136 * t347, 0.5 * t366 * t128);
+        let t367 = mul_add(-0.25, t199 * t208 * t347, 0.5 * t366 * t200);
         let t368 = mul_add(t59, t367, -t64 * t364);
-        let t369 = mul_add(t127, t133, -t124 * t136);
-        let t370 = t128 * t369;
+        let t369 = mul_add(t199, t205, -t196 * t208);
+        let t370 = t200 * t369;
         let t371 = 0.5 * t370;
         let t372 = t368 + t371;
-        let t373 = mul_add(-t129, t327 * t352, t372 * t351);
+        let t373 = mul_add(-t201, t327 * t352, t372 * t351);
         let t374 = mul_add(-t54, t90, -t50 * t81);
-        let t375 = mul_add(t8, t374, mul_add(t48, t122, t44 * t121));
+        let t375 = mul_add(t8, t374, mul_add(t48, t194, t44 * t193));
         let t376 = t11 * t375;
         let t377 = 2.0 * t376;
-        let t378 = mul_add(-0.25, t127 * t140 * t347, 0.5 * t377 * t128);
+        let t378 = mul_add(-0.25, t199 * t212 * t347, 0.5 * t377 * t200);
         let t379 = mul_add(t59, t378, t8 * t11 * t64 * t96);
-        let t380 = mul_add(-t8, t11 * t38 * t127, -t124 * t140);
-        let t381 = t128 * t380;
+        let t380 = mul_add(-t8, t11 * t38 * t199, -t196 * t212);
+        let t381 = t200 * t380;
         let t382 = 0.5 * t381;
         let t383 = t379 + t382;
-        let t384 = mul_add(-t129, t334 * t352, t383 * t351);
+        let t384 = mul_add(-t201, t334 * t352, t383 * t351);
         let t385 = mul_add(t11, t83, -t9 * t10 * t81);
         let t386 = mul_add(t11, t91, -t9 * t10 * t90);
         let t387 = mul_add(
             t54,
             t386,
-            mul_add(t56, t122, mul_add(t50, t385, t52 * t121)),
+            mul_add(t56, t194, mul_add(t50, t385, t52 * t193)),
         );
         let t388 = 2.0 * t387;
-        let t389 = mul_add(-0.25, t127 * t144 * t347, 0.5 * t388 * t128);
-        let t390 = mul_add(t59, t389, -t64 * t104);
-        let t391 = mul_add(t61, t127, -t124 * t144);
-        let t392 = t128 * t391;
+        let t389 = mul_add(-0.25, t199 * t216 * t347, 0.5 * t388 * t200);
+        let t390 = mul_add(t59, t389, -t64 * t177);
+        let t391 = mul_add(t61, t199, -t196 * t216);
+        let t392 = t200 * t391;
         let t393 = 0.5 * t392;
         let t394 = t390 + t393;
-        let t395 = mul_add(-t129, t341 * t352, t394 * t351);
+        let t395 = mul_add(-t201, t341 * t352, t394 * t351);
         let t396 = qd[1] + qd[2];
         let t397 = mul_add(
             t361,
@@ -6506,50 +7151,50 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
                 mul_add(qd[4], t384, mul_add(qd[3], t373, qd[0] * t353)),
             ),
         );
-        let t398 = mul_add(t59, t326, -t119 * t133);
-        let t399 = t128 * t398;
-        let t400 = mul_add(0.5, t399, -0.25 * t59 * t119 * t136 * t347);
-        let t401 = mul_add(-t119, t137 * t352, t400 * t351);
+        let t398 = mul_add(t59, t326, -t191 * t205);
+        let t399 = t200 * t398;
+        let t400 = mul_add(0.5, t399, -0.25 * t59 * t191 * t208 * t347);
+        let t401 = mul_add(-t191, t209 * t352, t400 * t351);
         let t402 = t368 - t371;
-        let t403 = mul_add(-t137, t320 * t352, t402 * t351);
-        let t404 = mul_add(t10, t186, t9 * t11 * t87);
-        let t405 = mul_add(t10, t204, t9 * t11 * t92);
-        let t406 = mul_add(t10, t224, t107 * t9);
+        let t403 = mul_add(-t209, t320 * t352, t402 * t351);
+        let t404 = mul_add(t10, t127, t9 * t11 * t87);
+        let t405 = mul_add(t10, t145, t9 * t11 * t92);
+        let t406 = mul_add(t10, t165, t180 * t9);
         let t407 = mul_add(
             t54,
             t405,
-            mul_add(t131, t131, mul_add(t50, t404, t130 * t130)),
+            mul_add(t203, t203, mul_add(t50, t404, t202 * t202)),
         );
         let t408 = 2.0 * t407;
-        let t409 = mul_add(-0.25, t136 * t136 * t347, 0.5 * t408 * t128);
+        let t409 = mul_add(-0.25, t208 * t208 * t347, 0.5 * t408 * t200);
         let t410 = mul_add(t59, t409, -t64 * t406);
-        let t411 = mul_add(-t137, t327 * t352, t410 * t351);
-        let t412 = mul_add(t48, t131, t44 * t130);
+        let t411 = mul_add(-t209, t327 * t352, t410 * t351);
+        let t412 = mul_add(t48, t203, t44 * t202);
         let t413 = mul_add(-t55, t54, -t51 * t50);
         let t414 = mul_add(t8, t413, t11 * t412);
         let t415 = 2.0 * t414;
-        let t416 = mul_add(-0.25, t136 * t140 * t347, 0.5 * t415 * t128);
+        let t416 = mul_add(-0.25, t208 * t212 * t347, 0.5 * t415 * t200);
         let t417 = mul_add(t59, t416, t60 * t8 * t64);
-        let t418 = mul_add(-t8, t11 * t38 * t136, -t133 * t140);
-        let t419 = t128 * t418;
+        let t418 = mul_add(-t8, t11 * t38 * t208, -t205 * t212);
+        let t419 = t200 * t418;
         let t420 = 0.5 * t419;
         let t421 = t417 + t420;
-        let t422 = mul_add(-t137, t334 * t352, t421 * t351);
+        let t422 = mul_add(-t209, t334 * t352, t421 * t351);
         let t423 = mul_add(t11, t87, -t49 * t9);
         let t424 = mul_add(t11, t92, -t53 * t9);
         let t425 = mul_add(
             t54,
             t424,
-            mul_add(t56, t131, mul_add(t50, t423, t52 * t130)),
+            mul_add(t56, t203, mul_add(t50, t423, t52 * t202)),
         );
         let t426 = 2.0 * t425;
-        let t427 = mul_add(-0.25, t136 * t144 * t347, 0.5 * t426 * t128);
-        let t428 = mul_add(t59, t427, -t64 * t108);
-        let t429 = mul_add(t61, t136, -t133 * t144);
-        let t430 = t128 * t429;
+        let t427 = mul_add(-0.25, t208 * t216 * t347, 0.5 * t426 * t200);
+        let t428 = mul_add(t59, t427, -t64 * t181);
+        let t429 = mul_add(t61, t208, -t205 * t216);
+        let t430 = t200 * t429;
         let t431 = 0.5 * t430;
         let t432 = t428 + t431;
-        let t433 = mul_add(-t137, t341 * t352, t432 * t351);
+        let t433 = mul_add(-t209, t341 * t352, t432 * t351);
         let t434 = qd[1] + qd[2];
         let t435 = mul_add(
             t403,
@@ -6560,32 +7205,32 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
                 mul_add(qd[4], t422, mul_add(qd[3], t411, qd[0] * t401)),
             ),
         );
-        let t436 = mul_add(t59, t333, t8 * t11 * t38 * t119);
-        let t437 = t128 * t436;
-        let t438 = mul_add(0.5, t437, -0.25 * t59 * t119 * t140 * t347);
-        let t439 = mul_add(-t119, t141 * t352, t438 * t351);
+        let t436 = mul_add(t59, t333, t8 * t11 * t38 * t191);
+        let t437 = t200 * t436;
+        let t438 = mul_add(0.5, t437, -0.25 * t59 * t191 * t212 * t347);
+        let t439 = mul_add(-t191, t213 * t352, t438 * t351);
         let t440 = t379 - t382;
-        let t441 = mul_add(-t141, t320 * t352, t440 * t351);
+        let t441 = mul_add(-t213, t320 * t352, t440 * t351);
         let t442 = t417 - t420;
-        let t443 = mul_add(-t141, t327 * t352, t442 * t351);
+        let t443 = mul_add(-t213, t327 * t352, t442 * t351);
         let t444 = mul_add(t48, t48, t44 * t44);
         let t445 = mul_add(t11, t444, mul_add(t54, t93, t50 * t89));
         let t446 = t11 * t445;
         let t447 = 2.0 * t446;
-        let t448 = mul_add(-0.25, t140 * t140 * t347, 0.5 * t447 * t128);
+        let t448 = mul_add(-0.25, t212 * t212 * t347, 0.5 * t447 * t200);
         let t449 = mul_add(t59, t448, t57 * t64);
-        let t450 = mul_add(-t141, t334 * t352, t449 * t351);
+        let t450 = mul_add(-t213, t334 * t352, t449 * t351);
         let t451 = mul_add(t48, t56, t44 * t52);
         let t452 = mul_add(-t48, t54, -t44 * t50);
         let t453 = mul_add(t10, t452, t11 * t451);
         let t454 = 2.0 * t453;
-        let t455 = mul_add(-0.25, t140 * t144 * t347, 0.5 * t454 * t128);
+        let t455 = mul_add(-0.25, t212 * t216 * t347, 0.5 * t454 * t200);
         let t456 = mul_add(t59, t455, -t8 * t10 * t38 * t64);
-        let t457 = mul_add(t61, t140, t8 * t11 * t38 * t144);
-        let t458 = t128 * t457;
+        let t457 = mul_add(t61, t212, t8 * t11 * t38 * t216);
+        let t458 = t200 * t457;
         let t459 = 0.5 * t458;
         let t460 = t456 + t459;
-        let t461 = mul_add(-t141, t341 * t352, t460 * t351);
+        let t461 = mul_add(-t213, t341 * t352, t460 * t351);
         let t462 = qd[1] + qd[2];
         let t463 = mul_add(
             t441,
@@ -6596,23 +7241,23 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
                 mul_add(qd[4], t450, mul_add(qd[3], t443, qd[0] * t439)),
             ),
         );
-        let t464 = mul_add(t59, t340, -t61 * t119);
-        let t465 = t128 * t464;
-        let t466 = mul_add(0.5, t465, -0.25 * t59 * t119 * t144 * t347);
-        let t467 = mul_add(-t119, t145 * t352, t466 * t351);
+        let t464 = mul_add(t59, t340, -t61 * t191);
+        let t465 = t200 * t464;
+        let t466 = mul_add(0.5, t465, -0.25 * t59 * t191 * t216 * t347);
+        let t467 = mul_add(-t191, t217 * t352, t466 * t351);
         let t468 = t390 - t393;
-        let t469 = mul_add(-t145, t320 * t352, t468 * t351);
+        let t469 = mul_add(-t217, t320 * t352, t468 * t351);
         let t470 = t428 - t431;
-        let t471 = mul_add(-t145, t327 * t352, t470 * t351);
+        let t471 = mul_add(-t217, t327 * t352, t470 * t351);
         let t472 = t456 - t459;
-        let t473 = mul_add(-t145, t334 * t352, t472 * t351);
+        let t473 = mul_add(-t217, t334 * t352, t472 * t351);
         let t474 = -t50;
         let t475 = -t54;
         let t476 = mul_add(t54, t475, mul_add(t56, t56, mul_add(t50, t474, t52 * t52)));
         let t477 = 2.0 * t476;
-        let t478 = mul_add(-0.25, t144 * t144 * t347, 0.5 * t477 * t128);
-        let t479 = mul_add(t59, t478, -t64 * t112);
-        let t480 = mul_add(-t145, t341 * t352, t479 * t351);
+        let t478 = mul_add(-0.25, t216 * t216 * t347, 0.5 * t477 * t200);
+        let t479 = mul_add(t59, t478, -t64 * t185);
+        let t480 = mul_add(-t217, t341 * t352, t479 * t351);
         let t481 = qd[1] + qd[2];
         let t482 = mul_add(
             t469,
@@ -6623,26 +7268,26 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
                 mul_add(qd[4], t473, mul_add(qd[3], t471, qd[0] * t467)),
             ),
         );
-        let t483 = mul_add(-t54, t308, t117);
+        let t483 = mul_add(-t54, t308, t189);
         let t484 = 1.0 / t63;
         let t485 = 1.0 / (t63 * t63);
-        let t486 = mul_add(-t119, t147 * t485, t483 * t484);
-        let t487 = t116 * t122;
+        let t486 = mul_add(-t191, t219 * t485, t483 * t484);
+        let t487 = t188 * t194;
         let t488 = t54 * t317;
-        let t489 = mul_add(2.0, t125, -t487 - t488);
-        let t490 = mul_add(-t127, t147 * t485, t489 * t484);
-        let t491 = t116 * t131;
+        let t489 = mul_add(2.0, t197, -t487 - t488);
+        let t490 = mul_add(-t199, t219 * t485, t489 * t484);
+        let t491 = t188 * t203;
         let t492 = t54 * t324;
-        let t493 = mul_add(2.0, t134, -t491 - t492);
-        let t494 = mul_add(-t136, t147 * t485, t493 * t484);
-        let t495 = t11 * t48 * t116;
+        let t493 = mul_add(2.0, t206, -t491 - t492);
+        let t494 = mul_add(-t208, t219 * t485, t493 * t484);
+        let t495 = t11 * t48 * t188;
         let t496 = t11 * t54 * t75;
-        let t497 = mul_add(2.0, t138, -t495 - t496);
-        let t498 = mul_add(-t140, t147 * t485, t497 * t484);
-        let t499 = t56 * t116;
+        let t497 = mul_add(2.0, t210, -t495 - t496);
+        let t498 = mul_add(-t212, t219 * t485, t497 * t484);
+        let t499 = t56 * t188;
         let t500 = t54 * t338;
-        let t501 = mul_add(2.0, t142, -t499 - t500);
-        let t502 = mul_add(-t144, t147 * t485, t501 * t484);
+        let t501 = mul_add(2.0, t214, -t499 - t500);
+        let t502 = mul_add(-t216, t219 * t485, t501 * t484);
         let t503 = qd[1] + qd[2];
         let t504 = mul_add(
             t490,
@@ -6654,24 +7299,24 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             ),
         );
         let t505 = t487 - t488;
-        let t506 = mul_add(-t119, t150 * t485, t505 * t484);
+        let t506 = mul_add(-t191, t222 * t485, t505 * t484);
         let t507 = mul_add(-t54, t354, t50 * t355);
-        let t508 = mul_add(-t127, t150 * t485, t507 * t484);
-        let t509 = mul_add(-t121, t131, t122 * t130);
+        let t508 = mul_add(-t199, t222 * t485, t507 * t484);
+        let t509 = mul_add(-t193, t203, t194 * t202);
         let t510 = mul_add(-t54, t362, t50 * t363);
         let t511 = t509 + t510;
-        let t512 = mul_add(-t136, t150 * t485, t511 * t484);
-        let t513 = mul_add(-t48, t121, t44 * t122);
+        let t512 = mul_add(-t208, t222 * t485, t511 * t484);
+        let t513 = mul_add(-t48, t193, t44 * t194);
         let t514 = t11 * t513;
         let t515 = mul_add(t54, t81, -t50 * t90);
         let t516 = t11 * t515;
         let t517 = t8 * t516;
         let t518 = t514 + t517;
-        let t519 = mul_add(-t140, t150 * t485, t518 * t484);
-        let t520 = mul_add(-t56, t121, t52 * t122);
+        let t519 = mul_add(-t212, t222 * t485, t518 * t484);
+        let t520 = mul_add(-t56, t193, t52 * t194);
         let t521 = mul_add(-t54, t385, t50 * t386);
         let t522 = t520 + t521;
-        let t523 = mul_add(-t144, t150 * t485, t522 * t484);
+        let t523 = mul_add(-t216, t222 * t485, t522 * t484);
         let t524 = qd[1] + qd[2];
         let t525 = mul_add(
             t508,
@@ -6683,21 +7328,21 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             ),
         );
         let t526 = t491 - t492;
-        let t527 = mul_add(-t119, t153 * t485, t526 * t484);
+        let t527 = mul_add(-t191, t225 * t485, t526 * t484);
         let t528 = t510 - t509;
-        let t529 = mul_add(-t127, t153 * t485, t528 * t484);
+        let t529 = mul_add(-t199, t225 * t485, t528 * t484);
         let t530 = mul_add(-t54, t404, t50 * t405);
-        let t531 = mul_add(-t136, t153 * t485, t530 * t484);
-        let t532 = mul_add(-t48, t130, t44 * t131);
+        let t531 = mul_add(-t208, t225 * t485, t530 * t484);
+        let t532 = mul_add(-t48, t202, t44 * t203);
         let t533 = t11 * t532;
         let t534 = mul_add(t51, t54, -t55 * t50);
         let t535 = t8 * t534;
         let t536 = t533 + t535;
-        let t537 = mul_add(-t140, t153 * t485, t536 * t484);
-        let t538 = mul_add(-t56, t130, t52 * t131);
+        let t537 = mul_add(-t212, t225 * t485, t536 * t484);
+        let t538 = mul_add(-t56, t202, t52 * t203);
         let t539 = mul_add(-t54, t423, t50 * t424);
         let t540 = t538 + t539;
-        let t541 = mul_add(-t144, t153 * t485, t540 * t484);
+        let t541 = mul_add(-t216, t225 * t485, t540 * t484);
         let t542 = qd[1] + qd[2];
         let t543 = mul_add(
             t529,
@@ -6709,20 +7354,20 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             ),
         );
         let t544 = t495 - t496;
-        let t545 = mul_add(-t119, t156 * t485, t544 * t484);
+        let t545 = mul_add(-t191, t228 * t485, t544 * t484);
         let t546 = t517 - t514;
-        let t547 = mul_add(-t127, t156 * t485, t546 * t484);
+        let t547 = mul_add(-t199, t228 * t485, t546 * t484);
         let t548 = t535 - t533;
-        let t549 = mul_add(-t136, t156 * t485, t548 * t484);
+        let t549 = mul_add(-t208, t228 * t485, t548 * t484);
         let t550 = mul_add(-t54, t89, t50 * t93);
         let t551 = t11 * t550;
-        let t552 = mul_add(-t140, t156 * t485, t551 * t484);
+        let t552 = mul_add(-t212, t228 * t485, t551 * t484);
         let t553 = mul_add(-t44, t56, t48 * t52);
         let t554 = t11 * t553;
         let t555 = mul_add(t44, t54, -t48 * t50);
         let t556 = t10 * t555;
         let t557 = t554 + t556;
-        let t558 = mul_add(-t144, t156 * t485, t557 * t484);
+        let t558 = mul_add(-t216, t228 * t485, t557 * t484);
         let t559 = qd[1] + qd[2];
         let t560 = mul_add(
             t547,
@@ -6734,15 +7379,15 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
             ),
         );
         let t561 = t499 - t500;
-        let t562 = mul_add(-t119, t159 * t485, t561 * t484);
+        let t562 = mul_add(-t191, t231 * t485, t561 * t484);
         let t563 = t521 - t520;
-        let t564 = mul_add(-t127, t159 * t485, t563 * t484);
+        let t564 = mul_add(-t199, t231 * t485, t563 * t484);
         let t565 = t539 - t538;
-        let t566 = mul_add(-t136, t159 * t485, t565 * t484);
+        let t566 = mul_add(-t208, t231 * t485, t565 * t484);
         let t567 = t556 - t554;
-        let t568 = mul_add(-t140, t159 * t485, t567 * t484);
+        let t568 = mul_add(-t212, t231 * t485, t567 * t484);
         let t569 = mul_add(-t54, t474, t50 * t475);
-        let t570 = mul_add(-t144, t159 * t485, t569 * t484);
+        let t570 = mul_add(-t216, t231 * t485, t569 * t484);
         let t571 = qd[1] + qd[2];
         let t572 = mul_add(
             t564,
@@ -6753,23 +7398,23 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
                 mul_add(qd[4], t568, mul_add(qd[3], t566, qd[0] * t562)),
             ),
         );
-        out[(0, 0)] = t177;
-        out[(0, 1)] = t184;
-        out[(0, 2)] = t185;
-        out[(0, 3)] = t189;
-        out[(0, 4)] = t194;
+        out[(0, 0)] = t118;
+        out[(0, 1)] = t125;
+        out[(0, 2)] = t126;
+        out[(0, 3)] = t130;
+        out[(0, 4)] = t135;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t195;
-        out[(1, 1)] = t202;
-        out[(1, 2)] = t203;
-        out[(1, 3)] = t207;
-        out[(1, 4)] = t212;
+        out[(1, 0)] = t136;
+        out[(1, 1)] = t143;
+        out[(1, 2)] = t144;
+        out[(1, 3)] = t148;
+        out[(1, 4)] = t153;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t222;
-        out[(2, 2)] = t223;
-        out[(2, 3)] = t227;
-        out[(2, 4)] = t231;
+        out[(2, 1)] = t163;
+        out[(2, 2)] = t164;
+        out[(2, 3)] = t168;
+        out[(2, 4)] = t172;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = t264;
@@ -6891,667 +7536,667 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t97 = t7 * t94;
         let t98 = t97 - t37;
         let t99 = -t38;
-        let t100 = t8 * t38;
-        let t101 = t100 * t100;
-        let t102 = mul_add(t61, t61, t101);
-        let t103 = t11 * t98;
-        let t104 = mul_add(-t9, t10 * t96, t103);
-        let t105 = mul_add(t61, t96, -t38 * t104);
-        let t106 = t8 * t105;
-        let t107 = t11 * t99;
-        let t108 = mul_add(-t58, t9, t107);
-        let t109 = mul_add(t40, t61, -t38 * t108);
-        let t110 = t8 * t109;
-        let t111 = mul_add(t9, t38 * t61, -t101 * t10);
-        let t112 = -t59;
-        let t113 = t9 * t69;
-        let t114 = t45 + t113;
-        let t115 = t10 * t72;
-        let t116 = mul_add(t11, t114, t115);
-        let t117 = t50 * t116;
-        let t118 = mul_add(t50, t54, t117);
-        let t119 = 2.0 * t118;
-        let t120 = mul_add(t59, t59, t64 * t64);
-        let t121 = mul_add(t10, t83, t9 * t11 * t81);
-        let t122 = mul_add(t10, t91, t9 * t11 * t90);
-        let t123 = t10 * t98;
-        let t124 = mul_add(t9, t11 * t96, t123);
-        let t125 = t50 * t121;
-        let t126 = mul_add(t54, t122, t125);
-        let t127 = 2.0 * t126;
-        let t128 = 1.0 / t64;
-        let t129 = mul_add(0.5, t59 * t127 * t128, -t64 * t124);
-        let t130 = mul_add(t10, t87, t51 * t9);
-        let t131 = mul_add(t10, t92, t55 * t9);
-        let t132 = t10 * t99;
-        let t133 = mul_add(t60, t9, t132);
-        let t134 = t50 * t130;
-        let t135 = mul_add(t54, t131, t134);
-        let t136 = 2.0 * t135;
-        let t137 = mul_add(0.5, t59 * t136 * t128, -t64 * t133);
-        let t138 = t11 * t44 * t50;
-        let t139 = mul_add(t11, t48 * t54, t138);
-        let t140 = 2.0 * t139;
-        let t141 = mul_add(0.5, t59 * t140 * t128, t8 * t11 * t38 * t64);
-        let t142 = t50 * t52;
-        let t143 = mul_add(t54, t56, t142);
-        let t144 = 2.0 * t143;
-        let t145 = mul_add(0.5, t59 * t144 * t128, -t61 * t64);
-        let t146 = t54 * t116;
-        let t147 = t62 - t146;
-        let t148 = t50 * t122;
-        let t149 = t54 * t121;
-        let t150 = t148 - t149;
-        let t151 = t50 * t131;
-        let t152 = t54 * t130;
-        let t153 = t151 - t152;
-        let t154 = t11 * t48 * t50;
-        let t155 = t11 * t44 * t54;
-        let t156 = t154 - t155;
-        let t157 = t50 * t56;
-        let t158 = t52 * t54;
-        let t159 = t157 - t158;
-        let t160 = -t20;
-        let t161 = mul_add(t6, t160, t82);
-        let t162 = mul_add(t7, t160, -t80);
-        let t163 = p.a3 * t79;
-        let t164 = t8 * t161;
-        let t165 = -t43 - t164;
-        let t166 = p.d5 * t162;
-        let t167 = mul_add(-p.a2, t1 * t3, t163 - t166);
-        let t168 = mul_add(p.d6, t165, mul_add(-p.d4, t0, t167));
-        let t169 = t35 + t70;
-        let t170 = t31 - t68;
-        let t171 = mul_add(-p.d6, t8 * t169, mul_add(-p.d5, t170, p.a3 * t66));
-        let t172 = mul_add(t16, t0, t171);
-        let t173 = t171;
-        let t174 = -t69;
-        let t175 = mul_add(-p.d6, t8 * t72, -p.d5 * t174);
-        let t176 = -t114;
-        let t177 = mul_add(
+        let t100 = -t20;
+        let t101 = mul_add(t6, t100, t82);
+        let t102 = mul_add(t7, t100, -t80);
+        let t103 = p.a3 * t79;
+        let t104 = t8 * t101;
+        let t105 = -t43 - t104;
+        let t106 = p.d5 * t102;
+        let t107 = mul_add(-p.a2, t1 * t3, t103 - t106);
+        let t108 = mul_add(p.d6, t105, mul_add(-p.d4, t0, t107));
+        let t109 = t35 + t70;
+        let t110 = t31 - t68;
+        let t111 = mul_add(-p.d6, t8 * t109, mul_add(-p.d5, t110, p.a3 * t66));
+        let t112 = mul_add(t16, t0, t111);
+        let t113 = t111;
+        let t114 = -t69;
+        let t115 = mul_add(-p.d6, t8 * t72, -p.d5 * t114);
+        let t116 = t9 * t69;
+        let t117 = -t45 - t116;
+        let t118 = mul_add(
             p.d6,
-            qd[4] * t176,
+            qd[4] * t117,
             mul_add(
                 qd[3],
-                t175,
-                mul_add(qd[2], t173, mul_add(qd[1], t172, qd[0] * t168)),
+                t115,
+                mul_add(qd[2], t113, mul_add(qd[1], t112, qd[0] * t108)),
             ),
         );
-        let t178 = t164 * p.d6;
-        let t179 = t167 - t178;
-        let t180 = t163 - t166 - t178;
-        let t181 = -t81;
-        let t182 = mul_add(-p.d6, t8 * t83, -p.d5 * t181);
-        let t183 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t182, qd[2] * t180));
-        let t184 = mul_add(qd[1], t179, mul_add(qd[0], t172, t183));
-        let t185 = mul_add(qd[1], t180, mul_add(qd[0], t173, t183));
-        let t186 = -t30;
-        let t187 = mul_add(-p.d6, t8 * t87, -p.d5 * t186);
-        let t188 = qd[1] + qd[2];
-        let t189 = mul_add(
-            t182,
-            t188,
-            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t187, qd[0] * t175)),
+        let t119 = t104 * p.d6;
+        let t120 = t107 - t119;
+        let t121 = t103 - t106 - t119;
+        let t122 = -t81;
+        let t123 = mul_add(-p.d6, t8 * t83, -p.d5 * t122);
+        let t124 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t123, qd[2] * t121));
+        let t125 = mul_add(qd[1], t120, mul_add(qd[0], t112, t124));
+        let t126 = mul_add(qd[1], t121, mul_add(qd[0], t113, t124));
+        let t127 = -t30;
+        let t128 = mul_add(-p.d6, t8 * t87, -p.d5 * t127);
+        let t129 = qd[1] + qd[2];
+        let t130 = mul_add(
+            t123,
+            t129,
+            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t128, qd[0] * t115)),
         );
-        let t190 = -t44;
-        let t191 = -qd[1] - qd[2];
-        let t192 = mul_add(t81, t191, -qd[3] * t30);
-        let t193 = mul_add(t9, t192, mul_add(qd[4], t190, qd[0] * t176));
-        let t194 = p.d6 * t193;
-        let t195 = mul_add(
+        let t131 = -t44;
+        let t132 = -qd[1] - qd[2];
+        let t133 = mul_add(t81, t132, -qd[3] * t30);
+        let t134 = mul_add(t9, t133, mul_add(qd[4], t131, qd[0] * t117));
+        let t135 = p.d6 * t134;
+        let t136 = mul_add(
             p.d6,
             qd[4] * t89,
             mul_add(qd[3], t88, mul_add(qd[2], t86, mul_add(qd[1], t85, qd[0] * t78))),
         );
-        let t196 = t74 * p.d6;
-        let t197 = t77 - t196;
-        let t198 = t73 - t76 - t196;
-        let t199 = -t90;
-        let t200 = mul_add(-p.d6, t8 * t91, -p.d5 * t199);
-        let t201 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t200, qd[2] * t198));
-        let t202 = mul_add(qd[1], t197, mul_add(qd[0], t85, t201));
-        let t203 = mul_add(qd[1], t198, mul_add(qd[0], t86, t201));
-        let t204 = -t36;
-        let t205 = mul_add(-p.d6, t8 * t92, -p.d5 * t204);
-        let t206 = qd[1] + qd[2];
-        let t207 = mul_add(
-            t200,
-            t206,
-            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t205, qd[0] * t88)),
+        let t137 = t74 * p.d6;
+        let t138 = t77 - t137;
+        let t139 = t73 - t76 - t137;
+        let t140 = -t90;
+        let t141 = mul_add(-p.d6, t8 * t91, -p.d5 * t140);
+        let t142 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t141, qd[2] * t139));
+        let t143 = mul_add(qd[1], t138, mul_add(qd[0], t85, t142));
+        let t144 = mul_add(qd[1], t139, mul_add(qd[0], t86, t142));
+        let t145 = -t36;
+        let t146 = mul_add(-p.d6, t8 * t92, -p.d5 * t145);
+        let t147 = qd[1] + qd[2];
+        let t148 = mul_add(
+            t141,
+            t147,
+            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t146, qd[0] * t88)),
         );
-        let t208 = -t48;
-        let t209 = -qd[1] - qd[2];
-        let t210 = mul_add(t90, t209, -qd[3] * t36);
-        let t211 = mul_add(t9, t210, mul_add(qd[4], t208, qd[0] * t89));
-        let t212 = p.d6 * t211;
-        let t213 = -t26;
-        let t214 = mul_add(t6, t213, t97);
-        let t215 = mul_add(t7, t213, -t95);
-        let t216 = mul_add(-p.d6, t8 * t214, mul_add(-p.d5, t215, p.a3 * t94));
-        let t217 = t216 - t16;
-        let t218 = t216;
-        let t219 = -t96;
-        let t220 = mul_add(-p.d6, t8 * t98, -p.d5 * t219);
-        let t221 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t220, qd[2] * t218));
-        let t222 = mul_add(qd[1], t217, t221);
-        let t223 = mul_add(qd[1], t218, t221);
-        let t224 = -t40;
-        let t225 = mul_add(-p.d6, t8 * t99, -p.d5 * t224);
-        let t226 = qd[1] + qd[2];
-        let t227 = mul_add(t220, t226, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t225));
-        let t228 = -qd[1] - qd[2];
-        let t229 = mul_add(t96, t228, -qd[3] * t40);
-        let t230 = mul_add(t9, t229, t100 * qd[4]);
-        let t231 = p.d6 * t230;
-        let t232 = t8 * t8 * t38 * t96;
-        let t233 = mul_add(t61, t104, t232);
-        let t234 = 2.0 * t233;
-        let t235 = mul_add(-t9, t10 * t214, t11 * t215);
-        let t236 = mul_add(t61, t214, -t38 * t235);
-        let t237 = t8 * t236;
-        let t238 = 1.0 / t102;
-        let t239 = 1.0 / (t102 * t102);
-        let t240 = mul_add(-t106, t234 * t239, t237 * t238);
-        let t241 = t8 * t8 * t38 * t40;
-        let t242 = mul_add(t61, t108, t241);
-        let t243 = 2.0 * t242;
-        let t244 = mul_add(-t123, t9, t11 * t219);
-        let t245 = mul_add(t96, t108, -t40 * t104);
-        let t246 = t8 * t245;
-        let t247 = mul_add(t61, t98, -t38 * t244);
-        let t248 = t8 * t247;
-        let t249 = t246 + t248;
-        let t250 = mul_add(-t106, t243 * t239, t249 * t238);
-        let t251 = t8 * t9 * t38 * t38;
-        let t252 = mul_add(t8, t10 * t38 * t61, t251);
-        let t253 = 2.0 * t252;
-        let t254 = t9 * t38 * t104;
-        let t255 = t9 * t61 * t96;
-        let t256 = t255 - t254;
-        let t257 = mul_add(-t106, t253 * t239, t256 * t238);
-        let t258 = -t124;
-        let t259 = t8 * t38 * t258;
-        let t260 = t8 * t96 * t112;
-        let t261 = t260 - t259;
-        let t262 = mul_add(-2.0, t61 * t106 * t112 * t239, t261 * t238);
-        let t263 = qd[1] + qd[2];
-        let t264 = mul_add(
-            t240,
-            t263,
-            mul_add(qd[5], t262, mul_add(qd[4], t257, qd[3] * t250)),
+        let t149 = -t48;
+        let t150 = -qd[1] - qd[2];
+        let t151 = mul_add(t90, t150, -qd[3] * t36);
+        let t152 = mul_add(t9, t151, mul_add(qd[4], t149, qd[0] * t89));
+        let t153 = p.d6 * t152;
+        let t154 = -t26;
+        let t155 = mul_add(t6, t154, t97);
+        let t156 = mul_add(t7, t154, -t95);
+        let t157 = mul_add(-p.d6, t8 * t155, mul_add(-p.d5, t156, p.a3 * t94));
+        let t158 = t157 - t16;
+        let t159 = t157;
+        let t160 = -t96;
+        let t161 = mul_add(-p.d6, t8 * t98, -p.d5 * t160);
+        let t162 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t161, qd[2] * t159));
+        let t163 = mul_add(qd[1], t158, t162);
+        let t164 = mul_add(qd[1], t159, t162);
+        let t165 = -t40;
+        let t166 = mul_add(-p.d6, t8 * t99, -p.d5 * t165);
+        let t167 = qd[1] + qd[2];
+        let t168 = mul_add(t161, t167, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t166));
+        let t169 = -qd[1] - qd[2];
+        let t170 = mul_add(t96, t169, -qd[3] * t40);
+        let t171 = mul_add(t9, t170, qd[4] * t8 * t38);
+        let t172 = p.d6 * t171;
+        let t173 = mul_add(
+            qd[4],
+            t135,
+            mul_add(
+                qd[3],
+                t130,
+                mul_add(qd[2], t126, mul_add(qd[1], t125, qd[0] * t118)),
+            ),
         );
-        let t265 = t248 - t246;
-        let t266 = mul_add(-t110, t234 * t239, t265 * t238);
-        let t267 = mul_add(-t132, t9, t11 * t224);
-        let t268 = mul_add(t61, t99, -t38 * t267);
-        let t269 = t8 * t268;
-        let t270 = mul_add(-t110, t243 * t239, t269 * t238);
-        let t271 = t9 * t38 * t108;
-        let t272 = t9 * t40 * t61;
-        let t273 = t272 - t271;
-        let t274 = mul_add(-t110, t253 * t239, t273 * t238);
-        let t275 = -t133;
-        let t276 = t8 * t38 * t275;
-        let t277 = t8 * t40 * t112;
-        let t278 = t277 - t276;
-        let t279 = mul_add(-2.0, t61 * t110 * t112 * t239, t278 * t238);
-        let t280 = qd[1] + qd[2];
-        let t281 = mul_add(
+        let t174 = mul_add(
+            qd[4],
+            t153,
+            mul_add(
+                qd[3],
+                t148,
+                mul_add(qd[2], t144, mul_add(qd[1], t143, qd[0] * t136)),
+            ),
+        );
+        let t175 = mul_add(
+            qd[4],
+            t172,
+            mul_add(qd[3], t168, mul_add(qd[2], t164, qd[1] * t163)),
+        );
+        let t176 = t8 * t38;
+        let t177 = t176 * t176;
+        let t178 = mul_add(t61, t61, t177);
+        let t179 = t11 * t98;
+        let t180 = mul_add(-t9, t10 * t96, t179);
+        let t181 = mul_add(t61, t96, -t38 * t180);
+        let t182 = t8 * t181;
+        let t183 = t11 * t99;
+        let t184 = mul_add(-t58, t9, t183);
+        let t185 = mul_add(t40, t61, -t38 * t184);
+        let t186 = t8 * t185;
+        let t187 = mul_add(t9, t38 * t61, -t177 * t10);
+        let t188 = -t59;
+        let t189 = -t117;
+        let t190 = t10 * t72;
+        let t191 = mul_add(t11, t189, t190);
+        let t192 = t50 * t191;
+        let t193 = mul_add(t50, t54, t192);
+        let t194 = 2.0 * t193;
+        let t195 = mul_add(t59, t59, t64 * t64);
+        let t196 = mul_add(t10, t83, t9 * t11 * t81);
+        let t197 = mul_add(t10, t91, t9 * t11 * t90);
+        let t198 = t10 * t98;
+        let t199 = mul_add(t9, t11 * t96, t198);
+        let t200 = t50 * t196;
+        let t201 = mul_add(t54, t197, t200);
+        let t202 = 2.0 * t201;
+        let t203 = 1.0 / t64;
+        let t204 = mul_add(0.5, t59 * t202 * t203, -t64 * t199);
+        let t205 = mul_add(t10, t87, t51 * t9);
+        let t206 = mul_add(t10, t92, t55 * t9);
+        let t207 = t10 * t99;
+        let t208 = mul_add(t60, t9, t207);
+        let t209 = t50 * t205;
+        let t210 = mul_add(t54, t206, t209);
+        let t211 = 2.0 * t210;
+        let t212 = mul_add(0.5, t59 * t211 * t203, -t64 * t208);
+        let t213 = t11 * t44 * t50;
+        let t214 = mul_add(t11, t48 * t54, t213);
+        let t215 = 2.0 * t214;
+        let t216 = mul_add(0.5, t59 * t215 * t203, t8 * t11 * t38 * t64);
+        let t217 = t50 * t52;
+        let t218 = mul_add(t54, t56, t217);
+        let t219 = 2.0 * t218;
+        let t220 = mul_add(0.5, t59 * t219 * t203, -t61 * t64);
+        let t221 = t54 * t191;
+        let t222 = t62 - t221;
+        let t223 = t50 * t197;
+        let t224 = t54 * t196;
+        let t225 = t223 - t224;
+        let t226 = t50 * t206;
+        let t227 = t54 * t205;
+        let t228 = t226 - t227;
+        let t229 = t11 * t48 * t50;
+        let t230 = t11 * t44 * t54;
+        let t231 = t229 - t230;
+        let t232 = t50 * t56;
+        let t233 = t52 * t54;
+        let t234 = t232 - t233;
+        let t235 = t8 * t8 * t38 * t96;
+        let t236 = mul_add(t61, t180, t235);
+        let t237 = 2.0 * t236;
+        let t238 = mul_add(-t9, t10 * t155, t11 * t156);
+        let t239 = mul_add(t61, t155, -t38 * t238);
+        let t240 = t8 * t239;
+        let t241 = 1.0 / t178;
+        let t242 = 1.0 / (t178 * t178);
+        let t243 = mul_add(-t182, t237 * t242, t240 * t241);
+        let t244 = t8 * t8 * t38 * t40;
+        let t245 = mul_add(t61, t184, t244);
+        let t246 = 2.0 * t245;
+        let t247 = mul_add(-t198, t9, t11 * t160);
+        let t248 = mul_add(t96, t184, -t40 * t180);
+        let t249 = t8 * t248;
+        let t250 = mul_add(t61, t98, -t38 * t247);
+        let t251 = t8 * t250;
+        let t252 = t249 + t251;
+        let t253 = mul_add(-t182, t246 * t242, t252 * t241);
+        let t254 = t8 * t9 * t38 * t38;
+        let t255 = mul_add(t8, t10 * t38 * t61, t254);
+        let t256 = 2.0 * t255;
+        let t257 = t9 * t38 * t180;
+        let t258 = t9 * t61 * t96;
+        let t259 = t258 - t257;
+        let t260 = mul_add(-t182, t256 * t242, t259 * t241);
+        let t261 = -t199;
+        let t262 = t8 * t38 * t261;
+        let t263 = t8 * t96 * t188;
+        let t264 = t263 - t262;
+        let t265 = mul_add(-2.0, t61 * t182 * t188 * t242, t264 * t241);
+        let t266 = qd[1] + qd[2];
+        let t267 = mul_add(
+            t243,
             t266,
-            t280,
-            mul_add(qd[5], t279, mul_add(qd[4], t274, qd[3] * t270)),
+            mul_add(qd[5], t265, mul_add(qd[4], t260, qd[3] * t253)),
         );
-        let t282 = mul_add(-2.0, t232 * t10, t254 + t255);
-        let t283 = mul_add(-t111, t234 * t239, t282 * t238);
-        let t284 = mul_add(-2.0, t241 * t10, t271 + t272);
-        let t285 = mul_add(-t111, t243 * t239, t284 * t238);
-        let t286 = t8 * t38 * t61;
-        let t287 = mul_add(-t251, t10, -t286);
-        let t288 = mul_add(-t111, t253 * t239, t287 * t238);
-        let t289 = t101 * t11;
-        let t290 = t9 * t38 * t112;
-        let t291 = t290 - t289;
-        let t292 = mul_add(-2.0, t61 * t111 * t112 * t239, t291 * t238);
-        let t293 = qd[1] + qd[2];
-        let t294 = mul_add(
+        let t268 = t251 - t249;
+        let t269 = mul_add(-t186, t237 * t242, t268 * t241);
+        let t270 = mul_add(-t207, t9, t11 * t165);
+        let t271 = mul_add(t61, t99, -t38 * t270);
+        let t272 = t8 * t271;
+        let t273 = mul_add(-t186, t246 * t242, t272 * t241);
+        let t274 = t9 * t38 * t184;
+        let t275 = t9 * t40 * t61;
+        let t276 = t275 - t274;
+        let t277 = mul_add(-t186, t256 * t242, t276 * t241);
+        let t278 = -t208;
+        let t279 = t8 * t38 * t278;
+        let t280 = t8 * t40 * t188;
+        let t281 = t280 - t279;
+        let t282 = mul_add(-2.0, t61 * t186 * t188 * t242, t281 * t241);
+        let t283 = qd[1] + qd[2];
+        let t284 = mul_add(
+            t269,
             t283,
-            t293,
-            mul_add(qd[5], t292, mul_add(qd[4], t288, qd[3] * t285)),
+            mul_add(qd[5], t282, mul_add(qd[4], t277, qd[3] * t273)),
         );
-        let t295 = -t260 - t259;
-        let t296 = mul_add(t238, t295, t8 * t38 * t112 * t234 * t239);
-        let t297 = -t277 - t276;
-        let t298 = mul_add(t238, t297, t8 * t38 * t112 * t243 * t239);
-        let t299 = -t290 - t289;
-        let t300 = mul_add(t238, t299, t8 * t38 * t112 * t253 * t239);
-        let t301 = -t61;
-        let t302 = mul_add(-t8, t38 * t301 * t238, 2.0 * t286 * t112 * t112 * t239);
-        let t303 = qd[1] + qd[2];
-        let t304 = mul_add(
+        let t285 = mul_add(-2.0, t235 * t10, t257 + t258);
+        let t286 = mul_add(-t187, t237 * t242, t285 * t241);
+        let t287 = mul_add(-2.0, t244 * t10, t274 + t275);
+        let t288 = mul_add(-t187, t246 * t242, t287 * t241);
+        let t289 = t8 * t38 * t61;
+        let t290 = mul_add(-t254, t10, -t289);
+        let t291 = mul_add(-t187, t256 * t242, t290 * t241);
+        let t292 = t177 * t11;
+        let t293 = t9 * t38 * t188;
+        let t294 = t293 - t292;
+        let t295 = mul_add(-2.0, t61 * t187 * t188 * t242, t294 * t241);
+        let t296 = qd[1] + qd[2];
+        let t297 = mul_add(
+            t286,
             t296,
-            t303,
-            mul_add(qd[5], t302, mul_add(qd[4], t300, qd[3] * t298)),
+            mul_add(qd[5], t295, mul_add(qd[4], t291, qd[3] * t288)),
         );
-        let t305 = t9 * t161;
-        let t306 = t305 - t41;
-        let t307 = t10 * t162;
-        let t308 = mul_add(t11, t306, t307);
-        let t309 = mul_add(t50, t308, mul_add(t116, t116, t62 + t146));
-        let t310 = 2.0 * t309;
-        let t311 = 1.0 / (t64 * t64 * t64 * t120);
-        let t312 = 1.0 / (t64 * t120);
-        let t313 = 1.0 / (t64 * t120 * t120);
-        let t314 = mul_add(-t119, t119 * t313, t310 * t312);
-        let t315 = mul_add(0.5, t314, -0.25 * t119 * t119 * t311);
-        let t316 = t59 * t315;
-        let t317 = mul_add(t10, t170, t9 * t11 * t169);
-        let t318 = mul_add(t50, t317, mul_add(t116, t121, t148 + t149));
-        let t319 = 2.0 * t318;
-        let t320 = mul_add(2.0, t59 * t124, t127);
-        let t321 = mul_add(-t59, t320 * t313, t124 * t312);
-        let t322 = mul_add(t119, t321, t59 * t319 * t312);
-        let t323 = mul_add(0.5, t322, -0.25 * t59 * t119 * t127 * t311);
-        let t324 = mul_add(t10, t174, t9 * t11 * t72);
-        let t325 = mul_add(t50, t324, mul_add(t116, t130, t151 + t152));
-        let t326 = 2.0 * t325;
-        let t327 = mul_add(2.0, t59 * t133, t136);
-        let t328 = mul_add(-t59, t327 * t313, t133 * t312);
-        let t329 = mul_add(t119, t328, t59 * t326 * t312);
-        let t330 = mul_add(0.5, t329, -0.25 * t59 * t119 * t136 * t311);
-        let t331 = mul_add(t50, t75, t44 * t116);
-        let t332 = mul_add(t11, t331, t154 + t155);
-        let t333 = 2.0 * t332;
-        let t334 = mul_add(-2.0, t8 * t11 * t38 * t59, t140);
-        let t335 = mul_add(-t59, t334 * t313, -t8 * t11 * t38 * t312);
-        let t336 = mul_add(t119, t335, t59 * t333 * t312);
-        let t337 = mul_add(0.5, t336, -0.25 * t59 * t119 * t140 * t311);
-        let t338 = mul_add(t11, t72, -t10 * t114);
-        let t339 = mul_add(t50, t338, mul_add(t52, t116, t157 + t158));
-        let t340 = 2.0 * t339;
-        let t341 = mul_add(2.0, t59 * t61, t144);
-        let t342 = mul_add(-t59, t341 * t313, t61 * t312);
-        let t343 = mul_add(t119, t342, t59 * t340 * t312);
-        let t344 = mul_add(0.5, t343, -0.25 * t59 * t119 * t144 * t311);
-        let t345 = qd[1] + qd[2];
-        let t346 = mul_add(
-            t323,
-            t345,
+        let t298 = -t263 - t262;
+        let t299 = mul_add(t241, t298, t8 * t38 * t188 * t237 * t242);
+        let t300 = -t280 - t279;
+        let t301 = mul_add(t241, t300, t8 * t38 * t188 * t246 * t242);
+        let t302 = -t293 - t292;
+        let t303 = mul_add(t241, t302, t8 * t38 * t188 * t256 * t242);
+        let t304 = -t61;
+        let t305 = mul_add(-t8, t38 * t304 * t241, 2.0 * t289 * t188 * t188 * t242);
+        let t306 = qd[1] + qd[2];
+        let t307 = mul_add(
+            t299,
+            t306,
+            mul_add(qd[5], t305, mul_add(qd[4], t303, qd[3] * t301)),
+        );
+        let t308 = t9 * t101;
+        let t309 = t308 - t41;
+        let t310 = t10 * t102;
+        let t311 = mul_add(t11, t309, t310);
+        let t312 = mul_add(t50, t311, mul_add(t191, t191, t62 + t221));
+        let t313 = 2.0 * t312;
+        let t314 = 1.0 / (t64 * t64 * t64 * t195);
+        let t315 = 1.0 / (t64 * t195);
+        let t316 = 1.0 / (t64 * t195 * t195);
+        let t317 = mul_add(-t194, t194 * t316, t313 * t315);
+        let t318 = mul_add(0.5, t317, -0.25 * t194 * t194 * t314);
+        let t319 = t59 * t318;
+        let t320 = mul_add(t10, t110, t9 * t11 * t109);
+        let t321 = mul_add(t50, t320, mul_add(t191, t196, t223 + t224));
+        let t322 = 2.0 * t321;
+        let t323 = mul_add(2.0, t59 * t199, t202);
+        let t324 = mul_add(-t59, t323 * t316, t199 * t315);
+        let t325 = mul_add(t194, t324, t59 * t322 * t315);
+        let t326 = mul_add(0.5, t325, -0.25 * t59 * t194 * t202 * t314);
+        let t327 = mul_add(t10, t114, t9 * t11 * t72);
+        let t328 = mul_add(t50, t327, mul_add(t191, t205, t226 + t227));
+        let t329 = 2.0 * t328;
+        let t330 = mul_add(2.0, t59 * t208, t211);
+        let t331 = mul_add(-t59, t330 * t316, t208 * t315);
+        let t332 = mul_add(t194, t331, t59 * t329 * t315);
+        let t333 = mul_add(0.5, t332, -0.25 * t59 * t194 * t211 * t314);
+        let t334 = mul_add(t50, t75, t44 * t191);
+        let t335 = mul_add(t11, t334, t229 + t230);
+        let t336 = 2.0 * t335;
+        let t337 = mul_add(-2.0, t8 * t11 * t38 * t59, t215);
+        let t338 = mul_add(-t59, t337 * t316, -t8 * t11 * t38 * t315);
+        let t339 = mul_add(t194, t338, t59 * t336 * t315);
+        let t340 = mul_add(0.5, t339, -0.25 * t59 * t194 * t215 * t314);
+        let t341 = mul_add(t11, t72, -t10 * t189);
+        let t342 = mul_add(t50, t341, mul_add(t52, t191, t232 + t233));
+        let t343 = 2.0 * t342;
+        let t344 = mul_add(2.0, t59 * t61, t219);
+        let t345 = mul_add(-t59, t344 * t316, t61 * t315);
+        let t346 = mul_add(t194, t345, t59 * t343 * t315);
+        let t347 = mul_add(0.5, t346, -0.25 * t59 * t194 * t219 * t314);
+        let t348 = qd[1] + qd[2];
+        let t349 = mul_add(
+            t326,
+            t348,
             mul_add(
                 qd[5],
-                t344,
-                mul_add(qd[4], t337, mul_add(qd[3], t330, qd[0] * t316)),
+                t347,
+                mul_add(qd[4], t340, mul_add(qd[3], t333, qd[0] * t319)),
             ),
         );
-        let t347 = 1.0 / (t64 * t64 * t64);
-        let t348 = mul_add(t59, t319, -t119 * t124);
-        let t349 = t128 * t348;
-        let t350 = mul_add(0.5, t349, -0.25 * t59 * t119 * t127 * t347);
-        let t351 = 1.0 / t120;
-        let t352 = 1.0 / (t120 * t120);
-        let t353 = mul_add(-t119, t129 * t352, t350 * t351);
-        let t354 = mul_add(t305, t11, t307);
-        let t355 = mul_add(t113, t11, t115);
-        let t356 = mul_add(t10, t215, t9 * t11 * t214);
-        let t357 = mul_add(
+        let t350 = 1.0 / (t64 * t64 * t64);
+        let t351 = mul_add(t59, t322, -t194 * t199);
+        let t352 = t203 * t351;
+        let t353 = mul_add(0.5, t352, -0.25 * t59 * t194 * t202 * t350);
+        let t354 = 1.0 / t195;
+        let t355 = 1.0 / (t195 * t195);
+        let t356 = mul_add(-t194, t204 * t355, t353 * t354);
+        let t357 = mul_add(t308, t11, t310);
+        let t358 = mul_add(t116, t11, t190);
+        let t359 = mul_add(t10, t156, t9 * t11 * t155);
+        let t360 = mul_add(
             t54,
-            t355,
-            mul_add(t122, t122, mul_add(t50, t354, t121 * t121)),
+            t358,
+            mul_add(t197, t197, mul_add(t50, t357, t196 * t196)),
         );
-        let t358 = 2.0 * t357;
-        let t359 = mul_add(-0.25, t127 * t127 * t347, 0.5 * t358 * t128);
-        let t360 = mul_add(t59, t359, -t64 * t356);
-        let t361 = mul_add(-t129, t320 * t352, t360 * t351);
-        let t362 = mul_add(t10, t181, t9 * t11 * t83);
-        let t363 = mul_add(t10, t199, t9 * t11 * t91);
-        let t364 = mul_add(t10, t219, t103 * t9);
-        let t365 = mul_add(
+        let t361 = 2.0 * t360;
+        let t362 = mul_add(-0.25, t202 * t202 * t350, 0.5 * t361 * t203);
+        let t363 = mul_add(t59, t362, -t64 * t359);
+        let t364 = mul_add(-t204, t323 * t355, t363 * t354);
+        let t365 = mul_add(t10, t122, t9 * t11 * t83);
+        let t366 = mul_add(t10, t140, t9 * t11 * t91);
+        let t367 = mul_add(t10, t160, t179 * t9);
+        let t368 = mul_add(
             t54,
-            t363,
-            mul_add(t122, t131, mul_add(t50, t362, t121 * t130)),
+            t366,
+            mul_add(t197, t206, mul_add(t50, t365, t196 * t205)),
         );
-        let t366 = 2.0 * t365;
-        let t367 = mul_add(-0.25, t127 * t136 * t347, 0.5 * t366 * t128);
-        let t368 = mul_add(t59, t367, -t64 * t364);
-        let t369 = mul_add(t127, t133, -t124 * t136);
-        let t370 = t128 * t369;
-        let t371 = 0.5 * t370;
-        let t372 = t368 + t371;
-        let t373 = mul_add(-t129, t327 * t352, t372 * t351);
-        let t374 = mul_add(-t54, t90, -t50 * t81);
-        let t375 = mul_add(t8, t374, mul_add(t48, t122, t44 * t121));
-        let t376 = t11 * t375;
-        let t377 = 2.0 * t376;
-        let t378 = mul_add(-0.25, t127 * t140 * t347, 0.5 * t377 * t128);
-        let t379 = mul_add(t59, t378, t8 * t11 * t64 * t96);
-        let t380 = mul_add(-t8, t11 * t38 * t127, -t124 * t140);
-        let t381 = t128 * t380;
-        let t382 = 0.5 * t381;
-        let t383 = t379 + t382;
-        let t384 = mul_add(-t129, t334 * t352, t383 * t351);
-        let t385 = mul_add(t11, t83, -t9 * t10 * t81);
-        let t386 = mul_add(t11, t91, -t9 * t10 * t90);
-        let t387 = mul_add(
+        let t369 = 2.0 * t368;
+        let t370 = mul_add(-0.25, t202 * t211 * t350, 0.5 * t369 * t203);
+        let t371 = mul_add(t59, t370, -t64 * t367);
+        let t372 = mul_add(t202, t208, -t199 * t211);
+        let t373 = t203 * t372;
+        let t374 = 0.5 * t373;
+        let t375 = t371 + t374;
+        let t376 = mul_add(-t204, t330 * t355, t375 * t354);
+        let t377 = mul_add(-t54, t90, -t50 * t81);
+        let t378 = mul_add(t8, t377, mul_add(t48, t197, t44 * t196));
+        let t379 = t11 * t378;
+        let t380 = 2.0 * t379;
+        let t381 = mul_add(-0.25, t202 * t215 * t350, 0.5 * t380 * t203);
+        let t382 = mul_add(t59, t381, t8 * t11 * t64 * t96);
+        let t383 = mul_add(-t8, t11 * t38 * t202, -t199 * t215);
+        let t384 = t203 * t383;
+        let t385 = 0.5 * t384;
+        let t386 = t382 + t385;
+        let t387 = mul_add(-t204, t337 * t355, t386 * t354);
+        let t388 = mul_add(t11, t83, -t9 * t10 * t81);
+        let t389 = mul_add(t11, t91, -t9 * t10 * t90);
+        let t390 = mul_add(
             t54,
-            t386,
-            mul_add(t56, t122, mul_add(t50, t385, t52 * t121)),
+            t389,
+            mul_add(t56, t197, mul_add(t50, t388, t52 * t196)),
         );
-        let t388 = 2.0 * t387;
-        let t389 = mul_add(-0.25, t127 * t144 * t347, 0.5 * t388 * t128);
-        let t390 = mul_add(t59, t389, -t64 * t104);
-        let t391 = mul_add(t61, t127, -t124 * t144);
-        let t392 = t128 * t391;
-        let t393 = 0.5 * t392;
-        let t394 = t390 + t393;
-        let t395 = mul_add(-t129, t341 * t352, t394 * t351);
-        let t396 = qd[1] + qd[2];
-        let t397 = mul_add(
-            t361,
-            t396,
+        let t391 = 2.0 * t390;
+        let t392 = mul_add(-0.25, t202 * t219 * t350, 0.5 * t391 * t203);
+        let t393 = mul_add(t59, t392, -t64 * t180);
+        let t394 = mul_add(t61, t202, -t199 * t219);
+        let t395 = t203 * t394;
+        let t396 = 0.5 * t395;
+        let t397 = t393 + t396;
+        let t398 = mul_add(-t204, t344 * t355, t397 * t354);
+        let t399 = qd[1] + qd[2];
+        let t400 = mul_add(
+            t364,
+            t399,
             mul_add(
                 qd[5],
-                t395,
-                mul_add(qd[4], t384, mul_add(qd[3], t373, qd[0] * t353)),
+                t398,
+                mul_add(qd[4], t387, mul_add(qd[3], t376, qd[0] * t356)),
             ),
         );
-        let t398 = mul_add(t59, t326, -t119 * t133);
-        let t399 = t128 * t398;
-        let t400 = mul_add(0.5, t399, -0.25 * t59 * t119 * t136 * t347);
-        let t401 = mul_add(-t119, t137 * t352, t400 * t351);
-        let t402 = t368 - t371;
-        let t403 = mul_add(-t137, t320 * t352, t402 * t351);
-        let t404 = mul_add(t10, t186, t9 * t11 * t87);
-        let t405 = mul_add(t10, t204, t9 * t11 * t92);
-        let t406 = mul_add(t10, t224, t107 * t9);
-        let t407 = mul_add(
+        let t401 = mul_add(t59, t329, -t194 * t208);
+        let t402 = t203 * t401;
+        let t403 = mul_add(0.5, t402, -0.25 * t59 * t194 * t211 * t350);
+        let t404 = mul_add(-t194, t212 * t355, t403 * t354);
+        let t405 = t371 - t374;
+        let t406 = mul_add(-t212, t323 * t355, t405 * t354);
+        let t407 = mul_add(t10, t127, t9 * t11 * t87);
+        let t408 = mul_add(t10, t145, t9 * t11 * t92);
+        let t409 = mul_add(t10, t165, t183 * t9);
+        let t410 = mul_add(
             t54,
-            t405,
-            mul_add(t131, t131, mul_add(t50, t404, t130 * t130)),
+            t408,
+            mul_add(t206, t206, mul_add(t50, t407, t205 * t205)),
         );
-        let t408 = 2.0 * t407;
-        let t409 = mul_add(-0.25, t136 * t136 * t347, 0.5 * t408 * t128);
-        let t410 = mul_add(t59, t409, -t64 * t406);
-        let t411 = mul_add(-t137, t327 * t352, t410 * t351);
-        let t412 = mul_add(t48, t131, t44 * t130);
-        let t413 = mul_add(-t55, t54, -t51 * t50);
-        let t414 = mul_add(t8, t413, t11 * t412);
-        let t415 = 2.0 * t414;
-        let t416 = mul_add(-0.25, t136 * t140 * t347, 0.5 * t415 * t128);
-        let t417 = mul_add(t59, t416, t60 * t8 * t64);
-        let t418 = mul_add(-t8, t11 * t38 * t136, -t133 * t140);
-        let t419 = t128 * t418;
-        let t420 = 0.5 * t419;
-        let t421 = t417 + t420;
-        let t422 = mul_add(-t137, t334 * t352, t421 * t351);
-        let t423 = mul_add(t11, t87, -t49 * t9);
-        let t424 = mul_add(t11, t92, -t53 * t9);
-        let t425 = mul_add(
+        let t411 = 2.0 * t410;
+        let t412 = mul_add(-0.25, t211 * t211 * t350, 0.5 * t411 * t203);
+        let t413 = mul_add(t59, t412, -t64 * t409);
+        let t414 = mul_add(-t212, t330 * t355, t413 * t354);
+        let t415 = mul_add(t48, t206, t44 * t205);
+        let t416 = mul_add(-t55, t54, -t51 * t50);
+        let t417 = mul_add(t8, t416, t11 * t415);
+        let t418 = 2.0 * t417;
+        let t419 = mul_add(-0.25, t211 * t215 * t350, 0.5 * t418 * t203);
+        let t420 = mul_add(t59, t419, t60 * t8 * t64);
+        let t421 = mul_add(-t8, t11 * t38 * t211, -t208 * t215);
+        let t422 = t203 * t421;
+        let t423 = 0.5 * t422;
+        let t424 = t420 + t423;
+        let t425 = mul_add(-t212, t337 * t355, t424 * t354);
+        let t426 = mul_add(t11, t87, -t49 * t9);
+        let t427 = mul_add(t11, t92, -t53 * t9);
+        let t428 = mul_add(
             t54,
-            t424,
-            mul_add(t56, t131, mul_add(t50, t423, t52 * t130)),
+            t427,
+            mul_add(t56, t206, mul_add(t50, t426, t52 * t205)),
         );
-        let t426 = 2.0 * t425;
-        let t427 = mul_add(-0.25, t136 * t144 * t347, 0.5 * t426 * t128);
-        let t428 = mul_add(t59, t427, -t64 * t108);
-        let t429 = mul_add(t61, t136, -t133 * t144);
-        let t430 = t128 * t429;
-        let t431 = 0.5 * t430;
-        let t432 = t428 + t431;
-        let t433 = mul_add(-t137, t341 * t352, t432 * t351);
-        let t434 = qd[1] + qd[2];
-        let t435 = mul_add(
-            t403,
-            t434,
+        let t429 = 2.0 * t428;
+        let t430 = mul_add(-0.25, t211 * t219 * t350, 0.5 * t429 * t203);
+        let t431 = mul_add(t59, t430, -t64 * t184);
+        let t432 = mul_add(t61, t211, -t208 * t219);
+        let t433 = t203 * t432;
+        let t434 = 0.5 * t433;
+        let t435 = t431 + t434;
+        let t436 = mul_add(-t212, t344 * t355, t435 * t354);
+        let t437 = qd[1] + qd[2];
+        let t438 = mul_add(
+            t406,
+            t437,
             mul_add(
                 qd[5],
-                t433,
-                mul_add(qd[4], t422, mul_add(qd[3], t411, qd[0] * t401)),
+                t436,
+                mul_add(qd[4], t425, mul_add(qd[3], t414, qd[0] * t404)),
             ),
         );
-        let t436 = mul_add(t59, t333, t8 * t11 * t38 * t119);
-        let t437 = t128 * t436;
-        let t438 = mul_add(0.5, t437, -0.25 * t59 * t119 * t140 * t347);
-        let t439 = mul_add(-t119, t141 * t352, t438 * t351);
-        let t440 = t379 - t382;
-        let t441 = mul_add(-t141, t320 * t352, t440 * t351);
-        let t442 = t417 - t420;
-        let t443 = mul_add(-t141, t327 * t352, t442 * t351);
-        let t444 = mul_add(t48, t48, t44 * t44);
-        let t445 = mul_add(t11, t444, mul_add(t54, t93, t50 * t89));
-        let t446 = t11 * t445;
-        let t447 = 2.0 * t446;
-        let t448 = mul_add(-0.25, t140 * t140 * t347, 0.5 * t447 * t128);
-        let t449 = mul_add(t59, t448, t57 * t64);
-        let t450 = mul_add(-t141, t334 * t352, t449 * t351);
-        let t451 = mul_add(t48, t56, t44 * t52);
-        let t452 = mul_add(-t48, t54, -t44 * t50);
-        let t453 = mul_add(t10, t452, t11 * t451);
-        let t454 = 2.0 * t453;
-        let t455 = mul_add(-0.25, t140 * t144 * t347, 0.5 * t454 * t128);
-        let t456 = mul_add(t59, t455, -t8 * t10 * t38 * t64);
-        let t457 = mul_add(t61, t140, t8 * t11 * t38 * t144);
-        let t458 = t128 * t457;
-        let t459 = 0.5 * t458;
-        let t460 = t456 + t459;
-        let t461 = mul_add(-t141, t341 * t352, t460 * t351);
-        let t462 = qd[1] + qd[2];
-        let t463 = mul_add(
-            t441,
-            t462,
+        let t439 = mul_add(t59, t336, t8 * t11 * t38 * t194);
+        let t440 = t203 * t439;
+        let t441 = mul_add(0.5, t440, -0.25 * t59 * t194 * t215 * t350);
+        let t442 = mul_add(-t194, t216 * t355, t441 * t354);
+        let t443 = t382 - t385;
+        let t444 = mul_add(-t216, t323 * t355, t443 * t354);
+        let t445 = t420 - t423;
+        let t446 = mul_add(-t216, t330 * t355, t445 * t354);
+        let t447 = mul_add(t48, t48, t44 * t44);
+        let t448 = mul_add(t11, t447, mul_add(t54, t93, t50 * t89));
+        let t449 = t11 * t448;
+        let t450 = 2.0 * t449;
+        let t451 = mul_add(-0.25, t215 * t215 * t350, 0.5 * t450 * t203);
+        let t452 = mul_add(t59, t451, t57 * t64);
+        let t453 = mul_add(-t216, t337 * t355, t452 * t354);
+        let t454 = mul_add(t48, t56, t44 * t52);
+        let t455 = mul_add(-t48, t54, -t44 * t50);
+        let t456 = mul_add(t10, t455, t11 * t454);
+        let t457 = 2.0 * t456;
+        let t458 = mul_add(-0.25, t215 * t219 * t350, 0.5 * t457 * t203);
+        let t459 = mul_add(t59, t458, -t8 * t10 * t38 * t64);
+        let t460 = mul_add(t61, t215, t8 * t11 * t38 * t219);
+        let t461 = t203 * t460;
+        let t462 = 0.5 * t461;
+        let t463 = t459 + t462;
+        let t464 = mul_add(-t216, t344 * t355, t463 * t354);
+        let t465 = qd[1] + qd[2];
+        let t466 = mul_add(
+            t444,
+            t465,
             mul_add(
                 qd[5],
-                t461,
-                mul_add(qd[4], t450, mul_add(qd[3], t443, qd[0] * t439)),
+                t464,
+                mul_add(qd[4], t453, mul_add(qd[3], t446, qd[0] * t442)),
             ),
         );
-        let t464 = mul_add(t59, t340, -t61 * t119);
-        let t465 = t128 * t464;
-        let t466 = mul_add(0.5, t465, -0.25 * t59 * t119 * t144 * t347);
-        let t467 = mul_add(-t119, t145 * t352, t466 * t351);
-        let t468 = t390 - t393;
-        let t469 = mul_add(-t145, t320 * t352, t468 * t351);
-        let t470 = t428 - t431;
-        let t471 = mul_add(-t145, t327 * t352, t470 * t351);
-        let t472 = t456 - t459;
-        let t473 = mul_add(-t145, t334 * t352, t472 * t351);
-        let t474 = -t50;
-        let t475 = -t54;
-        let t476 = mul_add(t54, t475, mul_add(t56, t56, mul_add(t50, t474, t52 * t52)));
-        let t477 = 2.0 * t476;
-        let t478 = mul_add(-0.25, t144 * t144 * t347, 0.5 * t477 * t128);
-        let t479 = mul_add(t59, t478, -t64 * t112);
-        let t480 = mul_add(-t145, t341 * t352, t479 * t351);
-        let t481 = qd[1] + qd[2];
-        let t482 = mul_add(
-            t469,
-            t481,
+        let t467 = mul_add(t59, t343, -t61 * t194);
+        let t468 = t203 * t467;
+        let t469 = mul_add(0.5, t468, -0.25 * t59 * t194 * t219 * t350);
+        let t470 = mul_add(-t194, t220 * t355, t469 * t354);
+        let t471 = t393 - t396;
+        let t472 = mul_add(-t220, t323 * t355, t471 * t354);
+        let t473 = t431 - t434;
+        let t474 = mul_add(-t220, t330 * t355, t473 * t354);
+        let t475 = t459 - t462;
+        let t476 = mul_add(-t220, t337 * t355, t475 * t354);
+        let t477 = -t50;
+        let t478 = -t54;
+        let t479 = mul_add(t54, t478, mul_add(t56, t56, mul_add(t50, t477, t52 * t52)));
+        let t480 = 2.0 * t479;
+        let t481 = mul_add(-0.25, t219 * t219 * t350, 0.5 * t480 * t203);
+        let t482 = mul_add(t59, t481, -t64 * t188);
+        let t483 = mul_add(-t220, t344 * t355, t482 * t354);
+        let t484 = qd[1] + qd[2];
+        let t485 = mul_add(
+            t472,
+            t484,
             mul_add(
                 qd[5],
-                t480,
-                mul_add(qd[4], t473, mul_add(qd[3], t471, qd[0] * t467)),
+                t483,
+                mul_add(qd[4], t476, mul_add(qd[3], t474, qd[0] * t470)),
             ),
         );
-        let t483 = mul_add(-t54, t308, t117);
-        let t484 = 1.0 / t63;
-        let t485 = 1.0 / (t63 * t63);
-        let t486 = mul_add(-t119, t147 * t485, t483 * t484);
-        let t487 = t116 * t122;
-        let t488 = t54 * t317;
-        let t489 = mul_add(2.0, t125, -t487 - t488);
-        let t490 = mul_add(-t127, t147 * t485, t489 * t484);
-        let t491 = t116 * t131;
-        let t492 = t54 * t324;
-        let t493 = mul_add(2.0, t134, -t491 - t492);
-        let t494 = mul_add(-t136, t147 * t485, t493 * t484);
-        let t495 = t11 * t48 * t116;
-        let t496 = t11 * t54 * t75;
-        let t497 = mul_add(2.0, t138, -t495 - t496);
-        let t498 = mul_add(-t140, t147 * t485, t497 * t484);
-        let t499 = t56 * t116;
-        let t500 = t54 * t338;
-        let t501 = mul_add(2.0, t142, -t499 - t500);
-        let t502 = mul_add(-t144, t147 * t485, t501 * t484);
-        let t503 = qd[1] + qd[2];
-        let t504 = mul_add(
-            t490,
-            t503,
+        let t486 = mul_add(-t54, t311, t192);
+        let t487 = 1.0 / t63;
+        let t488 = 1.0 / (t63 * t63);
+        let t489 = mul_add(-t194, t222 * t488, t486 * t487);
+        let t490 = t191 * t197;
+        let t491 = t54 * t320;
+        let t492 = mul_add(2.0, t200, -t490 - t491);
+        let t493 = mul_add(-t202, t222 * t488, t492 * t487);
+        let t494 = t191 * t206;
+        let t495 = t54 * t327;
+        let t496 = mul_add(2.0, t209, -t494 - t495);
+        let t497 = mul_add(-t211, t222 * t488, t496 * t487);
+        let t498 = t11 * t48 * t191;
+        let t499 = t11 * t54 * t75;
+        let t500 = mul_add(2.0, t213, -t498 - t499);
+        let t501 = mul_add(-t215, t222 * t488, t500 * t487);
+        let t502 = t56 * t191;
+        let t503 = t54 * t341;
+        let t504 = mul_add(2.0, t217, -t502 - t503);
+        let t505 = mul_add(-t219, t222 * t488, t504 * t487);
+        let t506 = qd[1] + qd[2];
+        let t507 = mul_add(
+            t493,
+            t506,
             mul_add(
                 qd[5],
-                t502,
-                mul_add(qd[4], t498, mul_add(qd[3], t494, qd[0] * t486)),
+                t505,
+                mul_add(qd[4], t501, mul_add(qd[3], t497, qd[0] * t489)),
             ),
         );
-        let t505 = t487 - t488;
-        let t506 = mul_add(-t119, t150 * t485, t505 * t484);
-        let t507 = mul_add(-t54, t354, t50 * t355);
-        let t508 = mul_add(-t127, t150 * t485, t507 * t484);
-        let t509 = mul_add(-t121, t131, t122 * t130);
-        let t510 = mul_add(-t54, t362, t50 * t363);
-        let t511 = t509 + t510;
-        let t512 = mul_add(-t136, t150 * t485, t511 * t484);
-        let t513 = mul_add(-t48, t121, t44 * t122);
-        let t514 = t11 * t513;
-        let t515 = mul_add(t54, t81, -t50 * t90);
-        let t516 = t11 * t515;
-        let t517 = t8 * t516;
-        let t518 = t514 + t517;
-        let t519 = mul_add(-t140, t150 * t485, t518 * t484);
-        let t520 = mul_add(-t56, t121, t52 * t122);
-        let t521 = mul_add(-t54, t385, t50 * t386);
-        let t522 = t520 + t521;
-        let t523 = mul_add(-t144, t150 * t485, t522 * t484);
-        let t524 = qd[1] + qd[2];
-        let t525 = mul_add(
-            t508,
-            t524,
+        let t508 = t490 - t491;
+        let t509 = mul_add(-t194, t225 * t488, t508 * t487);
+        let t510 = mul_add(-t54, t357, t50 * t358);
+        let t511 = mul_add(-t202, t225 * t488, t510 * t487);
+        let t512 = mul_add(-t196, t206, t197 * t205);
+        let t513 = mul_add(-t54, t365, t50 * t366);
+        let t514 = t512 + t513;
+        let t515 = mul_add(-t211, t225 * t488, t514 * t487);
+        let t516 = mul_add(-t48, t196, t44 * t197);
+        let t517 = t11 * t516;
+        let t518 = mul_add(t54, t81, -t50 * t90);
+        let t519 = t11 * t518;
+        let t520 = t8 * t519;
+        let t521 = t517 + t520;
+        let t522 = mul_add(-t215, t225 * t488, t521 * t487);
+        let t523 = mul_add(-t56, t196, t52 * t197);
+        let t524 = mul_add(-t54, t388, t50 * t389);
+        let t525 = t523 + t524;
+        let t526 = mul_add(-t219, t225 * t488, t525 * t487);
+        let t527 = qd[1] + qd[2];
+        let t528 = mul_add(
+            t511,
+            t527,
             mul_add(
                 qd[5],
-                t523,
-                mul_add(qd[4], t519, mul_add(qd[3], t512, qd[0] * t506)),
+                t526,
+                mul_add(qd[4], t522, mul_add(qd[3], t515, qd[0] * t509)),
             ),
         );
-        let t526 = t491 - t492;
-        let t527 = mul_add(-t119, t153 * t485, t526 * t484);
-        let t528 = t510 - t509;
-        let t529 = mul_add(-t127, t153 * t485, t528 * t484);
-        let t530 = mul_add(-t54, t404, t50 * t405);
-        let t531 = mul_add(-t136, t153 * t485, t530 * t484);
-        let t532 = mul_add(-t48, t130, t44 * t131);
-        let t533 = t11 * t532;
-        let t534 = mul_add(t51, t54, -t55 * t50);
-        let t535 = t8 * t534;
-        let t536 = t533 + t535;
-        let t537 = mul_add(-t140, t153 * t485, t536 * t484);
-        let t538 = mul_add(-t56, t130, t52 * t131);
-        let t539 = mul_add(-t54, t423, t50 * t424);
-        let t540 = t538 + t539;
-        let t541 = mul_add(-t144, t153 * t485, t540 * t484);
-        let t542 = qd[1] + qd[2];
-        let t543 = mul_add(
-            t529,
-            t542,
+        let t529 = t494 - t495;
+        let t530 = mul_add(-t194, t228 * t488, t529 * t487);
+        let t531 = t513 - t512;
+        let t532 = mul_add(-t202, t228 * t488, t531 * t487);
+        let t533 = mul_add(-t54, t407, t50 * t408);
+        let t534 = mul_add(-t211, t228 * t488, t533 * t487);
+        let t535 = mul_add(-t48, t205, t44 * t206);
+        let t536 = t11 * t535;
+        let t537 = mul_add(t51, t54, -t55 * t50);
+        let t538 = t8 * t537;
+        let t539 = t536 + t538;
+        let t540 = mul_add(-t215, t228 * t488, t539 * t487);
+        let t541 = mul_add(-t56, t205, t52 * t206);
+        let t542 = mul_add(-t54, t426, t50 * t427);
+        let t543 = t541 + t542;
+        let t544 = mul_add(-t219, t228 * t488, t543 * t487);
+        let t545 = qd[1] + qd[2];
+        let t546 = mul_add(
+            t532,
+            t545,
             mul_add(
                 qd[5],
-                t541,
-                mul_add(qd[4], t537, mul_add(qd[3], t531, qd[0] * t527)),
+                t544,
+                mul_add(qd[4], t540, mul_add(qd[3], t534, qd[0] * t530)),
             ),
         );
-        let t544 = t495 - t496;
-        let t545 = mul_add(-t119, t156 * t485, t544 * t484);
-        let t546 = t517 - t514;
-        let t547 = mul_add(-t127, t156 * t485, t546 * t484);
-        let t548 = t535 - t533;
-        let t549 = mul_add(-t136, t156 * t485, t548 * t484);
-        let t550 = mul_add(-t54, t89, t50 * t93);
-        let t551 = t11 * t550;
-        let t552 = mul_add(-t140, t156 * t485, t551 * t484);
-        let t553 = mul_add(-t44, t56, t48 * t52);
+        let t547 = t498 - t499;
+        let t548 = mul_add(-t194, t231 * t488, t547 * t487);
+        let t549 = t520 - t517;
+        let t550 = mul_add(-t202, t231 * t488, t549 * t487);
+        let t551 = t538 - t536;
+        let t552 = mul_add(-t211, t231 * t488, t551 * t487);
+        let t553 = mul_add(-t54, t89, t50 * t93);
         let t554 = t11 * t553;
-        let t555 = mul_add(t44, t54, -t48 * t50);
-        let t556 = t10 * t555;
-        let t557 = t554 + t556;
-        let t558 = mul_add(-t144, t156 * t485, t557 * t484);
-        let t559 = qd[1] + qd[2];
-        let t560 = mul_add(
-            t547,
-            t559,
+        let t555 = mul_add(-t215, t231 * t488, t554 * t487);
+        let t556 = mul_add(-t44, t56, t48 * t52);
+        let t557 = t11 * t556;
+        let t558 = mul_add(t44, t54, -t48 * t50);
+        let t559 = t10 * t558;
+        let t560 = t557 + t559;
+        let t561 = mul_add(-t219, t231 * t488, t560 * t487);
+        let t562 = qd[1] + qd[2];
+        let t563 = mul_add(
+            t550,
+            t562,
             mul_add(
                 qd[5],
-                t558,
-                mul_add(qd[4], t552, mul_add(qd[3], t549, qd[0] * t545)),
+                t561,
+                mul_add(qd[4], t555, mul_add(qd[3], t552, qd[0] * t548)),
             ),
         );
-        let t561 = t499 - t500;
-        let t562 = mul_add(-t119, t159 * t485, t561 * t484);
-        let t563 = t521 - t520;
-        let t564 = mul_add(-t127, t159 * t485, t563 * t484);
-        let t565 = t539 - t538;
-        let t566 = mul_add(-t136, t159 * t485, t565 * t484);
-        let t567 = t556 - t554;
-        let t568 = mul_add(-t140, t159 * t485, t567 * t484);
-        let t569 = mul_add(-t54, t474, t50 * t475);
-        let t570 = mul_add(-t144, t159 * t485, t569 * t484);
-        let t571 = qd[1] + qd[2];
-        let t572 = mul_add(
-            t564,
-            t571,
-            mul_add(
-                qd[5],
-                t570,
-                mul_add(qd[4], t568, mul_add(qd[3], t566, qd[0] * t562)),
-            ),
-        );
-        let t573 = mul_add(
-            qd[4],
-            t194,
-            mul_add(
-                qd[3],
-                t189,
-                mul_add(qd[2], t185, mul_add(qd[1], t184, qd[0] * t177)),
-            ),
-        );
-        let t574 = mul_add(
-            qd[4],
-            t212,
-            mul_add(
-                qd[3],
-                t207,
-                mul_add(qd[2], t203, mul_add(qd[1], t202, qd[0] * t195)),
-            ),
-        );
+        let t564 = t502 - t503;
+        let t565 = mul_add(-t194, t234 * t488, t564 * t487);
+        let t566 = t524 - t523;
+        let t567 = mul_add(-t202, t234 * t488, t566 * t487);
+        let t568 = t542 - t541;
+        let t569 = mul_add(-t211, t234 * t488, t568 * t487);
+        let t570 = t559 - t557;
+        let t571 = mul_add(-t215, t234 * t488, t570 * t487);
+        let t572 = mul_add(-t54, t477, t50 * t478);
+        let t573 = mul_add(-t219, t234 * t488, t572 * t487);
+        let t574 = qd[1] + qd[2];
         let t575 = mul_add(
-            qd[4],
-            t231,
-            mul_add(qd[3], t227, mul_add(qd[2], t223, qd[1] * t222)),
+            t567,
+            t574,
+            mul_add(
+                qd[5],
+                t573,
+                mul_add(qd[4], t571, mul_add(qd[3], t569, qd[0] * t565)),
+            ),
         );
         let t576 = qd[1] + qd[2];
         let t577 = mul_add(
-            t264,
+            t267,
             t576,
-            mul_add(qd[5], t304, mul_add(qd[4], t294, qd[3] * t281)),
+            mul_add(qd[5], t307, mul_add(qd[4], t297, qd[3] * t284)),
         );
         let t578 = qd[1] + qd[2];
         let t579 = mul_add(
-            t397,
+            t400,
             t578,
             mul_add(
                 qd[5],
-                t482,
-                mul_add(qd[4], t463, mul_add(qd[3], t435, qd[0] * t346)),
+                t485,
+                mul_add(qd[4], t466, mul_add(qd[3], t438, qd[0] * t349)),
             ),
         );
         let t580 = qd[1] + qd[2];
         let t581 = mul_add(
-            t525,
+            t528,
             t580,
             mul_add(
                 qd[5],
-                t572,
-                mul_add(qd[4], t560, mul_add(qd[3], t543, qd[0] * t504)),
+                t575,
+                mul_add(qd[4], t563, mul_add(qd[3], t546, qd[0] * t507)),
             ),
         );
-        out[0] = t573;
-        out[1] = t574;
-        out[2] = t575;
+        out[0] = t173;
+        out[1] = t174;
+        out[2] = t175;
         out[3] = t577;
         out[4] = t579;
         out[5] = t581;

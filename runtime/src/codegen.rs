@@ -12,4 +12,5 @@ pub use crate::math::{
 pub use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
 pub use crate::physical::{link_from_standard, reproduces, NonPhysicalKind, NonPhysicalParameters};
 pub use crate::regressor::{BaseRegressor, StandardRegressor};
+pub use crate::so3::rotation_vector;
 pub use nalgebra::{SMatrix, SVector};

@@ -48,15 +48,35 @@ pub trait FrameKinematics<const N: usize> {
 }
 
 /// An operational-space task `x = f(q) ∈ ℝᴹ` of an `N`-DOF model.
+///
+/// Two kinds of orientation coordinates exist:
+///
+/// * **`orientation`** (the way to declare a pose task, `coordinates: [x, y, z, orientation]`):
+///   three coordinates from [`ORIENTATION`](Self::ORIENTATION) on hold the link frame's
+///   rotation `R` as the rotation vector `log R` ([`crate::so3`]); their Jacobian rows are the
+///   angular-velocity rows of the geometric Jacobian (base coordinates), so `J q̇` there is `ω`,
+///   not the rate of the rotation vector, and a reference's velocity and acceleration there are
+///   `ω_d`, `ω̇_d` ([`crate::control::operational::TaskFromJoints`] gives exactly those). Every
+///   task-space law compares task values with [`difference`](Self::difference), which on these
+///   rows is `log(R_d Rᵀ)`: no wrap, no singularity.
+/// * **`roll`, `pitch`, `yaw`** (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`), plain coordinates with the
+///   analytic Jacobian: `roll` and `yaw` jump by 2π where they pass ±π (at the common
+///   tool-pointing-down pose roll is ±π, so a small rotation reads as almost a full turn and a
+///   controller turns the long way), and at pitch = ±π/2 the Jacobian loses rank (gimbal lock).
+///   Use them only for orientations that stay away from both.
 pub trait TaskMap<const N: usize, const M: usize> {
     /// The task's name.
     const NAME: &'static str;
     /// The coordinate expressions as written in the model.
     const COORDINATES: [&'static str; M];
+    /// The index of the first of the three `orientation` coordinates (a rotation vector), if
+    /// the task has them.
+    const ORIENTATION: Option<usize> = None;
 
     /// `x(q)`.
     fn value_into(&self, q: &SVector<f64, N>, out: &mut SVector<f64, M>);
-    /// The analytic Jacobian `J = ∂x/∂q`.
+    /// The analytic Jacobian `J = ∂x/∂q` (on [`ORIENTATION`](Self::ORIENTATION) rows the
+    /// angular-velocity rows of the geometric Jacobian).
     fn jacobian_into(&self, q: &SVector<f64, N>, out: &mut SMatrix<f64, M, N>);
     /// `J̇(q, q̇)`.
     fn jacobian_dot_into(
@@ -72,6 +92,29 @@ pub trait TaskMap<const N: usize, const M: usize> {
         qd: &SVector<f64, N>,
         out: &mut SVector<f64, M>,
     );
+
+    /// `a ⊖ b`: `a − b`, except on the [`ORIENTATION`](Self::ORIENTATION) rows, where it is
+    /// the rotation vector of `exp(a) exp(b)ᵀ` ([`crate::so3::difference`], base coordinates,
+    /// at most π long). The task error of a controller is `x_d ⊖ x`.
+    fn difference_into(&self, a: &SVector<f64, M>, b: &SVector<f64, M>, out: &mut SVector<f64, M>) {
+        *out = a - b;
+        if let Some(k) = Self::ORIENTATION {
+            if k + 3 <= M {
+                let d = crate::so3::difference(
+                    &a.fixed_rows::<3>(k).into_owned(),
+                    &b.fixed_rows::<3>(k).into_owned(),
+                );
+                out.fixed_rows_mut::<3>(k).copy_from(&d);
+            }
+        }
+    }
+
+    /// By-value `a ⊖ b`.
+    fn difference(&self, a: &SVector<f64, M>, b: &SVector<f64, M>) -> SVector<f64, M> {
+        let mut out = SVector::zeros();
+        self.difference_into(a, b, &mut out);
+        out
+    }
 
     /// By-value `x(q)`.
     fn value(&self, q: &SVector<f64, N>) -> SVector<f64, M> {

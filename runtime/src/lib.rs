@@ -25,6 +25,7 @@ pub mod regressor;
 #[cfg(feature = "std")]
 pub mod sim;
 pub mod smc;
+pub mod so3;
 pub mod trajectory;
 
 pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};

@@ -68,7 +68,11 @@ fn task<const N: usize, const D: usize, T: TaskMap<N, D>>(name: &str, t: &T) {
         for k in 0..N {
             let mut e = SVector::<f64, N>::zeros();
             e[k] = h;
-            fd.set_column(k, &((t.value(&(q + e)) - t.value(&(q - e))) / (2.0 * h)));
+            // `⊖`: on orientation rows log(R(q+e) R(q−e)ᵀ)/2h → ω, the geometric rows J has.
+            fd.set_column(
+                k,
+                &(t.difference(&t.value(&(q + e)), &t.value(&(q - e))) / (2.0 * h)),
+            );
         }
         assert!(
             (j - fd).amax() < 1e-6 * (1.0 + j.amax()),
@@ -178,12 +182,45 @@ fn roll_pitch_yaw_reconstruct_the_flange_rotation() {
             );
         }
     }
-    let puma = iqv_models::puma560::Puma560::default();
-    check(&puma, &puma.flange(), "puma560");
     let ur5 = iqv_models::ur5::Ur5::default();
-    check(&ur5, &ur5.flange(), "ur5");
+    check(&ur5, &ur5.flange_rpy(), "ur5");
+    task("ur5 flange_rpy", &ur5.flange_rpy());
+}
+
+/// The bundled pose tasks (`[x, y, z, orientation]`): rows 3–5 are `log R` (`exp` of them is
+/// the frame's rotation, `|φ| ≤ π`), rows 0–2 the origin; `J`'s rows 3–5 are the geometric
+/// Jacobian's angular rows, and `J` is `⊖`-consistent with the value (finite differences).
+#[test]
+fn orientation_tasks_hold_the_rotation_vector() {
+    fn check<const N: usize, M: FrameKinematics<N>, T: TaskMap<N, 6>>(m: &M, t: &T, name: &str) {
+        assert_eq!(T::ORIENTATION, Some(3), "{name}");
+        assert_eq!(
+            T::COORDINATES[3..],
+            ["orientation.x", "orientation.y", "orientation.z"]
+        );
+        let mut rng = Rng::new(22);
+        for _ in 0..100 {
+            let q = rng.svector::<N>(-3.0, 3.0);
+            let x = t.value(&q);
+            let (mut r, mut p) = (Matrix3::zeros(), Vector3::zeros());
+            m.frame_pose_into(N - 1, &q, &mut r, &mut p).unwrap();
+            let phi = Vector3::new(x[3], x[4], x[5]);
+            assert!(phi.norm() <= std::f64::consts::PI + 1e-12);
+            let back = iqv_runtime::so3::exp(&phi);
+            assert!((back - r).amax() < 1e-12, "{name}: exp(φ)\n{back}{r}");
+            assert!((Vector3::new(x[0], x[1], x[2]) - p).amax() < 1e-12);
+            let mut jg = SMatrix::<f64, 6, N>::zeros();
+            m.frame_jacobian_into(N - 1, &q, &mut jg).unwrap();
+            let j = t.jacobian(&q);
+            assert!((j.fixed_rows::<3>(3) - jg.fixed_rows::<3>(3)).amax() < 1e-12);
+            assert!((j.fixed_rows::<3>(0) - jg.fixed_rows::<3>(0)).amax() < 1e-12);
+        }
+        task(name, t);
+    }
+    let puma = iqv_models::puma560::Puma560::default();
+    check(&puma, &puma.flange(), "puma560 flange");
+    let ur5 = iqv_models::ur5::Ur5::default();
+    check(&ur5, &ur5.flange(), "ur5 flange");
     let panda = iqv_models::panda::Panda::default();
-    check(&panda, &panda.flange(), "panda");
-    task("puma flange", &puma.flange());
-    task("panda flange", &panda.flange());
+    check(&panda, &panda.flange(), "panda flange");
 }

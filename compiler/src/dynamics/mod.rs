@@ -148,7 +148,11 @@ pub struct Frame {
 #[derive(Clone, Debug)]
 pub struct TaskQuantities {
     pub name: String,
+    /// The plain coordinates' values (the orientation rows are not among them).
     pub value: Vec<Id>,
+    /// `(k, R)`: the rows `k..k+3` are the rotation vector of the link frame's rotation `R`
+    /// (row-major entries), their Jacobian rows its angular-velocity rows.
+    pub orientation: Option<(usize, [[Id; 3]; 3])>,
     pub jacobian: Vec<Vec<Id>>,
     pub jacobian_dot: Vec<Vec<Id>>,
     pub jacobian_dot_qd: Vec<Id>,

@@ -1,4 +1,10 @@
 //! Task maps `x(q)` and their Jacobians by exact differentiation.
+//!
+//! An `orientation` task's three orientation rows are not differentiated: their value is the
+//! rotation vector of the link frame's rotation (computed by the runtime from the 9 entries),
+//! their Jacobian rows the frame's geometric angular-velocity rows, and only those rows are
+//! differentiated for `J̇` — 3 rows of joint axes instead of the 9 rotation entries' (or three
+//! `atan2`s') second derivatives.
 
 use super::algebra;
 use super::bodies::{expr3, Inputs};
@@ -45,7 +51,10 @@ pub(super) fn tasks(
             .iter()
             .map(|c| c.to_dag_with(g, &inp.params, &vars))
             .collect();
-        let jacobian: Vec<Vec<Id>> = value.iter().map(|&x| gradient(g, dm, x, n)).collect();
+        let mut jacobian: Vec<Vec<Id>> = value.iter().map(|&x| gradient(g, dm, x, n)).collect();
+        if let Some(k) = t.orientation {
+            jacobian.splice(k..k, f.jacobian[3..6].iter().cloned());
+        }
         let jacobian_dot: Vec<Vec<Id>> = jacobian
             .iter()
             .map(|row| row.iter().map(|&jij| rate(g, dm, jij, &inp.qd)).collect())
@@ -57,6 +66,7 @@ pub(super) fn tasks(
         out.push(TaskQuantities {
             name: t.name.clone(),
             value,
+            orientation: t.orientation.map(|k| (k, r)),
             jacobian,
             jacobian_dot,
             jacobian_dot_qd,

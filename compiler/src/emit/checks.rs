@@ -161,6 +161,9 @@ fn groups(model: &Model, qs: &Quantities) -> Vec<(String, String, Vec<Id>)> {
     ];
     for (t, tq) in model.tasks.iter().zip(&qs.tasks) {
         let mut r = tq.value.clone();
+        if let Some((_, rot)) = &tq.orientation {
+            r.extend(rot.iter().flatten());
+        }
         r.extend(flat(&tq.jacobian));
         r.extend(flat(&tq.jacobian_dot));
         r.extend(&tq.jacobian_dot_qd);

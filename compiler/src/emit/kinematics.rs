@@ -58,6 +58,29 @@ fn matrix_writes(target: &TokenStream, outs: &[TokenStream], cols: usize) -> Vec
         .collect()
 }
 
+/// The writes of an orientation task's value: `outs` are the plain coordinates, then the 9
+/// rotation entries (row-major), whose rotation vector goes to rows `k..k+3`.
+fn orientation_writes(outs: &[TokenStream], k: usize) -> Vec<TokenStream> {
+    let (plain, r) = outs.split_at(outs.len() - 9);
+    let mut w: Vec<TokenStream> = plain
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let i = lit(if i < k { i } else { i + 3 });
+            quote!(out[#i] = #o;)
+        })
+        .collect();
+    let (k0, k1, k2) = (lit(k), lit(k + 1), lit(k + 2));
+    let rows = r.chunks(3).map(|row| quote!([#(#row),*]));
+    w.push(quote! {
+        let phi = rotation_vector([#(#rows),*]);
+        out[#k0] = phi[0];
+        out[#k1] = phi[1];
+        out[#k2] = phi[2];
+    });
+    w
+}
+
 /// `impl FrameKinematics<N>` for the model.
 pub fn frames(model: &Model, g: &Graph, qs: &Quantities, ty: &TokenStream) -> TokenStream {
     let n = qs.dof;
@@ -126,7 +149,7 @@ pub fn tasks(
     let mut items = Vec::new();
     let mut accessors = Vec::new();
     for (t, tq) in model.tasks.iter().zip(&qs.tasks) {
-        let m = tq.value.len();
+        let m = tq.jacobian.len();
         let mlit = lit(m);
         let task_ty = format_ident!("{}{}", camel(&model.name), camel(&t.name));
         let name = &t.name;
@@ -138,7 +161,11 @@ pub fn tasks(
         ));
         let params = quote!(self.model);
 
-        let (s_val, o_val, st_val) = straight(model, g, &tq.value, &["q"], params.clone());
+        let mut val_roots = tq.value.clone();
+        if let Some((_, r)) = &tq.orientation {
+            val_roots.extend(r.iter().flatten());
+        }
+        let (s_val, o_val, st_val) = straight(model, g, &val_roots, &["q"], params.clone());
         let jac: Vec<Id> = tq.jacobian.iter().flatten().copied().collect();
         let (s_jac, o_jac, st_jac) = straight(model, g, &jac, &["q"], params.clone());
         let jd: Vec<Id> = tq.jacobian_dot.iter().flatten().copied().collect();
@@ -149,8 +176,18 @@ pub fn tasks(
         stats.push((format!("{name}_jacobian_dot_qd"), st_jdq));
 
         let out = quote!(out);
-        let (w_val, w_jac, w_jd, w_jdq) = (
-            vector_writes(&out, &o_val),
+        let w_val = match tq.orientation {
+            None => vector_writes(&out, &o_val),
+            Some((k, _)) => orientation_writes(&o_val, k),
+        };
+        let orientation = match tq.orientation {
+            None => quote!(),
+            Some((k, _)) => {
+                let k = lit(k);
+                quote!(const ORIENTATION: Option<usize> = Some(#k);)
+            }
+        };
+        let (w_jac, w_jd, w_jdq) = (
             matrix_writes(&out, &o_jac, n),
             matrix_writes(&out, &o_jd, n),
             vector_writes(&out, &o_jdq),
@@ -173,6 +210,7 @@ pub fn tasks(
             impl TaskMap<#nlit, #mlit> for #task_ty<'_> {
                 const NAME: &'static str = #name;
                 const COORDINATES: [&'static str; #mlit] = [#(#coords),*];
+                #orientation
 
                 fn value_into(&self, q: &SVector<f64, #nlit>, out: &mut SVector<f64, #mlit>) {
                     #s_val

@@ -180,6 +180,10 @@ pub const TASK_VARIABLES: [&str; 15] = [
     "yaw",
 ];
 
+/// The task coordinate that stands for the link frame's whole orientation: three coordinates,
+/// the rotation vector `log R`, with the angular-velocity Jacobian as their Jacobian rows.
+pub const ORIENTATION: &str = "orientation";
+
 /// An operational-space task: coordinates of a point on the link of `joint`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Task {
@@ -188,10 +192,21 @@ pub struct Task {
     pub joint: usize,
     /// The point in that link's frame.
     pub point: [Expr; 3],
-    /// Coordinate expressions over [`TASK_VARIABLES`], joint variables and parameters.
+    /// Coordinate expressions over [`TASK_VARIABLES`], joint variables and parameters (the
+    /// plain coordinates; the orientation's three are not among them).
     pub coordinates: Vec<Expr>,
-    /// Source text of each coordinate (for documentation).
+    /// Where the three [`ORIENTATION`] coordinates sit among the task's coordinates: they
+    /// are coordinates `k, k+1, k+2`, the plain ones fill the rest in order.
+    pub orientation: Option<usize>,
+    /// Source text of each coordinate, the orientation's three included (for documentation).
     pub coordinate_text: Vec<String>,
+}
+
+impl Task {
+    /// The number of task coordinates (the orientation counts three).
+    pub fn dimension(&self) -> usize {
+        self.coordinates.len() + if self.orientation.is_some() { 3 } else { 0 }
+    }
 }
 
 impl Model {
@@ -1429,7 +1444,7 @@ fn lower_tasks(cx: &mut Ctx<'_>, f: &ast::ModelFile, link_of: &[Option<usize>]) 
     vars.extend(f.joints.iter().map(|j| j.name.clone()));
     if !f.tasks.0.is_empty() {
         for p in &cx.names.clone() {
-            if vars.contains(p) {
+            if vars.contains(p) || p == ORIENTATION {
                 cx.report(
                     Diagnostic::error(
                         "E0062",
@@ -1438,14 +1453,14 @@ fn lower_tasks(cx: &mut Ctx<'_>, f: &ast::ModelFile, link_of: &[Option<usize>]) 
                     .at(format!("parameters.{p}"))
                     .located(cx.locator.key(cx.source, &format!("parameters.{p}")))
                     .label("ambiguous in task coordinates")
-                    .help("rename the parameter (task coordinates use x, y, z, r11…r33, roll, pitch, yaw and the joint names)"),
+                    .help("rename the parameter (task coordinates use x, y, z, r11…r33, roll, pitch, yaw, orientation and the joint names)"),
                 );
             }
         }
     }
     if !f.tasks.0.is_empty() {
         for (i, j) in f.joints.iter().enumerate() {
-            if TASK_VARIABLES.contains(&j.name.as_str()) {
+            if TASK_VARIABLES.contains(&j.name.as_str()) || j.name == ORIENTATION {
                 let path = format!("joints[{i}].name");
                 cx.report(
                     Diagnostic::error(
@@ -1510,14 +1525,36 @@ fn lower_tasks(cx: &mut Ctx<'_>, f: &ast::ModelFile, link_of: &[Option<usize>]) 
                     .label("empty"),
             );
         }
+        let is_orientation = |r: &ast::RawExpr| r.0.trim() == ORIENTATION;
+        let orientation_at: Vec<usize> = (t.coordinates.iter().enumerate())
+            .filter(|(_, r)| is_orientation(r))
+            .map(|(i, _)| i)
+            .collect();
+        if let Some(&second) = orientation_at.get(1) {
+            cx.report(
+                Diagnostic::error(
+                    "E0061",
+                    format!("task `{name}` lists `{ORIENTATION}` more than once"),
+                )
+                .at(format!("{path}.coordinates[{second}]"))
+                .label("second orientation")
+                .help("`orientation` already stands for all three orientation coordinates"),
+            );
+        }
+        let orientation = orientation_at.first().copied();
+        let dimension = t.coordinates.len() + if orientation.is_some() { 2 } else { 0 };
         if let Some(dim) = t.dimension {
-            if dim != t.coordinates.len() {
+            if dim != dimension {
+                let counted = if orientation.is_some() {
+                    " (`orientation` counts three)"
+                } else {
+                    ""
+                };
                 cx.report(
                     Diagnostic::error(
                         "E0061",
                         format!(
-                            "task `{name}` declares dimension {dim} but has {} coordinates",
-                            t.coordinates.len()
+                            "task `{name}` declares dimension {dim} but has {dimension} coordinates{counted}"
                         ),
                     )
                     .at(format!("{path}.coordinates"))
@@ -1529,17 +1566,31 @@ fn lower_tasks(cx: &mut Ctx<'_>, f: &ast::ModelFile, link_of: &[Option<usize>]) 
             .coordinates
             .iter()
             .enumerate()
+            .filter(|(_, raw)| !is_orientation(raw))
             .map(|(i, raw)| cx.expr_with(raw, &format!("{path}.coordinates[{i}]"), &vars))
             .collect();
-        if let (Some(joint), Some(point), Some(coordinates)) =
-            (joint, point, coords.into_iter().collect::<Option<Vec<_>>>())
-        {
+        let mut coordinate_text = Vec::new();
+        for raw in &t.coordinates {
+            if is_orientation(raw) {
+                coordinate_text
+                    .extend(["orientation.x", "orientation.y", "orientation.z"].map(String::from));
+            } else {
+                coordinate_text.push(raw.0.clone());
+            }
+        }
+        if let (Some(joint), Some(point), Some(coordinates), None) = (
+            joint,
+            point,
+            coords.into_iter().collect::<Option<Vec<_>>>(),
+            orientation_at.get(1),
+        ) {
             out.push(Task {
                 name: name.clone(),
                 joint,
                 point,
                 coordinates,
-                coordinate_text: t.coordinates.iter().map(|r| r.0.clone()).collect(),
+                orientation,
+                coordinate_text,
             });
         }
     }

@@ -275,8 +275,11 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
 ///
 /// Coordinates are expressions of the point's base-frame position `x, y, z`, the link frame's
 /// rotation entries `r11 … r33` (base coordinates of the link axes: column j is axis j), its
-/// roll–pitch–yaw angles (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`), the joint variables (by joint
-/// name) and the parameters.
+/// roll–pitch–yaw angles (`R = Rz(yaw)·Ry(pitch)·Rx(roll)`, which wrap at ±π and are
+/// singular at pitch = ±π/2), the joint variables (by joint name) and the parameters; or the
+/// word `orientation`, three coordinates: the rotation vector of the frame's rotation, with the
+/// angular-velocity Jacobian rows, compared on SO(3) by the controllers (the way to declare a
+/// pose task: `[x, y, z, orientation]`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSrc {

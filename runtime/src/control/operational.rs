@@ -2,10 +2,13 @@
 //! NGVC, on a generated task map `x = f(q) ∈ ℝᴹ` (IQV note §4.5–4.6).
 //!
 //! ```text
-//! e_x = x_d − x,   q̇_r = J♯ (ẋ_d + Λ e_x),   q̈_r = J̇♯ (ẋ_d + Λ e_x) + J♯ (ẍ_d + Λ (ẋ_d − J q̇)),   s = q̇_r − q̇
+//! e_x = x_d ⊖ x,   q̇_r = J♯ (ẋ_d + Λ e_x),   q̈_r = J̇♯ (ẋ_d + Λ e_x) + J♯ (ẍ_d + Λ (ẋ_d − J q̇)),   s = q̇_r − q̇
 //! τ = M q̈_r + C q̇_r + G + F(q̇_r) + K_v(q) s + Jᵀ k_P e_x
 //! ```
-//! with `K_v` of the law as in [`super::joint`]. `J♯` is a damped pseudo-inverse:
+//! with `K_v` of the law as in [`super::joint`]. `⊖` is [`TaskMap::difference`]: `x_d − x`,
+//! except on a pose task's `orientation` rows, where `e_x` is `log(R_d Rᵀ)` (base coordinates,
+//! never more than π: the arm turns the short way) and `J`'s rows are the angular-velocity
+//! Jacobian. `J♯` is a damped pseudo-inverse:
 //! `(JᵀJ + ρI)⁻¹Jᵀ` (left, for square and over-determined tasks such as the 5-D task of a 3-DOF
 //! arm) or `Jᵀ(JJᵀ + ρI)⁻¹` (right, for redundant arms). The damping `ρ` is the chapter's ρ (GVC
 //! case, ρ = 1) and δ (NGVC case, δ = 0.25) under the note's hypothesis H1 (both are DLS
@@ -202,7 +205,7 @@ where
         let x = self.map.value(q);
         let j = self.map.jacobian(q);
         let jd = self.map.jacobian_dot(q, qd);
-        let e = r.q - x;
+        let e = self.map.difference(&r.q, &x);
         let (pinv, pinv_dot) = self.pseudo_inverse(&j, &jd)?;
         let v = r.qd + g.slope.component_mul(&e);
         let qd_r = pinv * v;

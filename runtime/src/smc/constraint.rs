@@ -15,7 +15,8 @@ pub trait TaskConstraint<const N: usize, const P: usize> {
     fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, P>;
 }
 
-/// `φ(q) = S (x(q) − x₀)` for a generated task map `x(q) ∈ ℝᴹ`: keeps the task coordinates on
+/// `φ(q) = S (x(q) ⊖ x₀)` for a generated task map `x(q) ∈ ℝᴹ` (`⊖` is
+/// [`TaskMap::difference`], `−` except on `orientation` rows): keeps the task coordinates on
 /// the affine subspace through `x₀` orthogonal to the rows of `S` (P×M), e.g. `S = [0 0 1]` on
 /// a position task holds a horizontal plane, `S = [[1 0 0], [0 1 0]]` a vertical line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,7 +33,7 @@ impl<const N: usize, const M: usize, const P: usize, F: TaskMap<N, M>> TaskConst
     for AffineTaskConstraint<F, M, P>
 {
     fn value(&self, q: &SVector<f64, N>) -> SVector<f64, P> {
-        self.selection * (self.map.value(q) - self.origin)
+        self.selection * self.map.difference(&self.map.value(q), &self.origin)
     }
 
     fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, P, N> {

@@ -152,7 +152,8 @@ where
         }
     }
 
-    /// The last task error `x − x_ref`.
+    /// The last task error `x ⊖ x_ref` ([`crate::kinematics::TaskMap::difference`]: `x − x_ref`
+    /// except on `orientation` rows, which hold `log(R R_refᵀ)`).
     #[must_use]
     pub fn error(&self) -> &SVector<f64, M> {
         &self.e
@@ -180,7 +181,7 @@ where
         let r = self.reference.task_reference(t);
         let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
         let j = self.map.jacobian(q);
-        self.e = self.map.value(q) - r.q;
+        self.e = self.map.difference(&self.map.value(q), &r.q);
         let e_dot = j * qd - r.qd;
         Ok(self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0)
     }
