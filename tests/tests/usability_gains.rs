@@ -249,7 +249,10 @@ fn operational_laws_track_with_model_gains() {
                 if t < SETTLE {
                     continue;
                 }
-                let e = map.value(&joints.sample(t).q) - map.value(&log.q::<6>(i).unwrap());
+                let e = map.difference(
+                    &map.value(&joints.sample(t).q),
+                    &map.value(&log.q::<6>(i).unwrap()),
+                );
                 pos = pos.max(e.fixed_rows::<3>(0).amax());
                 ori = ori.max(e.fixed_rows::<3>(3).amax());
             }
