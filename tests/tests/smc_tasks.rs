@@ -12,7 +12,7 @@
 use iqv_models::panda::{Panda, PandaParams};
 use iqv_models::planar2::Planar2;
 use iqv_models::yasukawa::{Yasukawa, YasukawaParams, YasukawaPosition};
-use iqv_runtime::control::operational::Direct;
+use iqv_runtime::control::operational::{Direct, PoseQuintic, TaskReference};
 use iqv_runtime::control::{ControlError, Controller};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
@@ -557,11 +557,11 @@ fn constraint_task_holds_a_vertical_line_on_panda() {
 
 /// Tracks the task reference `x_ref` with posture `posture`; logs the true `f_eq`.
 #[allow(clippy::too_many_arguments)]
-fn operational_run<const N: usize, const M: usize, Nom, Tru, F, T>(
+fn operational_run<const N: usize, const M: usize, Nom, Tru, F, R, T>(
     nominal: &Nom,
     plant: &Plant<'_, N, Tru>,
     map: F,
-    x_ref: Quintic<M>,
+    x_ref: R,
     posture: Posture<N, T>,
     q0: SVector<f64, N>,
     c: f64,
@@ -571,6 +571,7 @@ where
     Nom: Dynamics<N> + CoriolisMatrix<N>,
     Tru: Dynamics<N>,
     F: TaskMap<N, M> + Copy,
+    R: TaskReference<M> + Copy,
     T: Trajectory<N>,
 {
     let task = ProjectedTask::new(
@@ -579,11 +580,11 @@ where
         observer(Discretization::ZeroOrderHold),
     )
     .unwrap();
-    let mut ctl = OperationalController::new(nominal, map, Direct(x_ref), posture, task);
+    let mut ctl = OperationalController::new(nominal, map, x_ref, posture, task);
     simulate(plant, &mut ctl, q0, t_end, |t, q, qd, tau, qdd| {
         let j = map.jacobian(q);
         let p = project(&nominal.mass_matrix(q), &j).unwrap();
-        let r = x_ref.sample(t);
+        let r = x_ref.task_reference(t);
         let sigma_dot = j * qdd + map.jacobian_dot_qd(q, qd) - r.qdd + (j * qd - r.qd) * c;
         p.inverse.transpose() * tau - p.inertia * sigma_dot
     })
@@ -599,8 +600,10 @@ fn operational_task_with_null_space_posture_on_panda() {
     let q0 = SVector::from([0.0, -0.3, 0.0, -1.8, 1.57, 1.0, 0.0]);
     let q1 = q0 + SVector::from([0.15, 0.1, -0.1, 0.15, 0.1, -0.1, 0.15]);
     // The task starts 2 cm / 0.02 rad off and ends at the pose of q1; the posture q0 → q1 fixes
-    // the one redundant direction, so the arm must end at q1.
-    let x_ref = Quintic::new(
+    // the one redundant direction, so the arm must end at q1. The orientation turns on SO(3)
+    // with the angular velocity the flange's Jacobian rows expect.
+    let x_ref = PoseQuintic::new(
+        &flange,
         flange.value(&q0) + SVector::repeat(0.02),
         flange.value(&q1),
         1.0,
@@ -676,12 +679,14 @@ fn operational_task_with_null_space_posture_on_yasukawa() {
     let map = TipXy(nominal.position());
     let q0 = SVector::from([0.0, 0.3, 0.8]);
     let q1 = SVector::from([0.6, 0.5, 0.6]);
-    let x_ref = Quintic::new(
-        map.value(&q0) + SVector::from([0.02, -0.02]),
-        map.value(&q1),
-        1.0,
-    )
-    .unwrap();
+    let x_ref = Direct(
+        Quintic::new(
+            map.value(&q0) + SVector::from([0.02, -0.02]),
+            map.value(&q1),
+            1.0,
+        )
+        .unwrap(),
+    );
     let posture = Posture::new(
         SetPoint::new(q1),
         SVector::repeat(100.0),

@@ -75,6 +75,78 @@ impl<const N: usize, T: Trajectory<N>, F> TaskFromJoints<N, T, F> {
     }
 }
 
+/// A rest-to-rest task-space move from `start` to `goal` in `duration` that treats a task's
+/// `orientation` rows ([`TaskMap::ORIENTATION`]) on SO(3): the orientation turns along the
+/// shortest rotation `δ = goal ⊖ start` (`φ(t) = log(exp(s δ) exp(φ_start))`), and the reference's
+/// velocity and acceleration there are the angular `ω_d = ṡ δ`, `ω̇_d = s̈ δ` the task's Jacobian
+/// rows expect, with `s(t)` the quintic 0 → 1 profile. The other rows move as a
+/// [`crate::trajectory::Quintic`] does. (A plain `Quintic` over rotation vectors would report
+/// the rotation vector's rate as `ω_d`, and can take the long way when the two lie on opposite
+/// sides of π.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseQuintic<const M: usize> {
+    start: SVector<f64, M>,
+    delta: SVector<f64, M>,
+    orientation: Option<usize>,
+    profile: crate::trajectory::Quintic<1>,
+}
+
+impl<const M: usize> PoseQuintic<M> {
+    /// The move of task map `F` (whose [`TaskMap::ORIENTATION`] it reads) from `start` to `goal`.
+    ///
+    /// # Errors
+    /// [`crate::trajectory::TrajectoryError`] for a non-finite point or a non-positive duration.
+    pub fn new<const N: usize, F: TaskMap<N, M>>(
+        _map: &F,
+        start: SVector<f64, M>,
+        goal: SVector<f64, M>,
+        duration: f64,
+    ) -> Result<Self, crate::trajectory::TrajectoryError> {
+        if !(start.iter().chain(goal.iter()).all(|x| x.is_finite())) {
+            return Err(crate::trajectory::TrajectoryError::NonFinite);
+        }
+        let profile = crate::trajectory::Quintic::new(
+            SVector::<f64, 1>::zeros(),
+            SVector::<f64, 1>::repeat(1.0),
+            duration,
+        )?;
+        let orientation = F::ORIENTATION.filter(|&k| k + 3 <= M);
+        let mut delta = goal - start;
+        if let Some(k) = orientation {
+            let d = crate::so3::difference(
+                &goal.fixed_rows::<3>(k).into_owned(),
+                &start.fixed_rows::<3>(k).into_owned(),
+            );
+            delta.fixed_rows_mut::<3>(k).copy_from(&d);
+        }
+        Ok(Self {
+            start,
+            delta,
+            orientation,
+            profile,
+        })
+    }
+}
+
+impl<const M: usize> TaskReference<M> for PoseQuintic<M> {
+    fn task_reference(&self, t: f64) -> Reference<M> {
+        let p = self.profile.sample(t);
+        let (s, sd, sdd) = (p.q[0], p.qd[0], p.qdd[0]);
+        let mut q = self.start + self.delta * s;
+        if let Some(k) = self.orientation {
+            let turn = crate::so3::exp(&(self.delta.fixed_rows::<3>(k) * s));
+            let from = crate::so3::exp(&self.start.fixed_rows::<3>(k).into_owned());
+            q.fixed_rows_mut::<3>(k)
+                .copy_from(&crate::so3::log(&(turn * from)));
+        }
+        Reference {
+            q,
+            qd: self.delta * sd,
+            qdd: self.delta * sdd,
+        }
+    }
+}
+
 /// Quantities of the last step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskDiagnostics<const N: usize, const M: usize> {
@@ -315,5 +387,67 @@ where
         let o = (M.min(3)..M).map(|i| d.e[i] * d.e[i]).sum::<f64>();
         sink("ep_norm", sqrt(p));
         sink("eo_norm", sqrt(o));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::PI;
+    use nalgebra::Vector3;
+
+    /// A stand-in task with one plain row and an orientation at rows 1–3 (only `ORIENTATION`
+    /// matters to the reference).
+    struct Pose;
+    impl TaskMap<1, 4> for Pose {
+        const NAME: &'static str = "pose";
+        const COORDINATES: [&'static str; 4] = ["x", "o.x", "o.y", "o.z"];
+        const ORIENTATION: Option<usize> = Some(1);
+        fn value_into(&self, _: &SVector<f64, 1>, _: &mut SVector<f64, 4>) {}
+        fn jacobian_into(&self, _: &SVector<f64, 1>, _: &mut SMatrix<f64, 4, 1>) {}
+        fn jacobian_dot_into(
+            &self,
+            _: &SVector<f64, 1>,
+            _: &SVector<f64, 1>,
+            _: &mut SMatrix<f64, 4, 1>,
+        ) {
+        }
+        fn jacobian_dot_qd_into(
+            &self,
+            _: &SVector<f64, 1>,
+            _: &SVector<f64, 1>,
+            _: &mut SVector<f64, 4>,
+        ) {
+        }
+    }
+
+    /// Across π: the reference turns the 0.3 rad between the two orientations (not through the
+    /// identity), ends at the goal, and its velocity is the angular velocity of its rotation.
+    #[test]
+    fn pose_quintic_turns_on_so3_with_angular_rates() {
+        let a = SVector::from([0.0, PI - 0.1, 0.0, 0.0]);
+        let b = SVector::from([1.0, -(PI - 0.2), 0.0, 0.0]);
+        let r = PoseQuintic::new(&Pose, a, b, 2.0).unwrap();
+        let end = r.task_reference(2.0).q;
+        assert!(Pose.difference(&end, &b).norm() < 1e-12, "{end}");
+        let h = 1e-6;
+        let mut largest = 0.0_f64;
+        for k in 0..=20 {
+            let t = 0.1 * f64::from(k);
+            let x = r.task_reference(t);
+            largest = largest.max(Pose.difference(&x.q, &a).fixed_rows::<3>(1).norm());
+            let fd =
+                Pose.difference(&r.task_reference(t + h).q, &r.task_reference(t - h).q) / (2.0 * h);
+            assert!((fd - x.qd).norm() < 1e-6, "t = {t}: {fd} vs {}", x.qd);
+            let fdd = (r.task_reference(t + h).qd - r.task_reference(t - h).qd) / (2.0 * h);
+            assert!((fdd - x.qdd).norm() < 1e-5, "t = {t}");
+        }
+        assert!((largest - 0.3).abs() < 1e-9, "turned up to {largest}");
+        assert_eq!(
+            r.task_reference(0.0).qd.fixed_rows::<3>(1),
+            Vector3::zeros()
+        );
+        assert!(PoseQuintic::new(&Pose, a * f64::NAN, b, 1.0).is_err());
+        assert!(PoseQuintic::new(&Pose, a, b, 0.0).is_err());
     }
 }
