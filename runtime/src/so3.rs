@@ -65,7 +65,7 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
         .unwrap_or(0);
     let col = b.column(i).into_owned();
     let norm = col.norm();
-    if !(norm > 0.0) {
+    if norm.is_nan() || norm <= 0.0 {
         // Not a rotation (or NaN): pass the NaN/zero on rather than panic.
         return v * f64::NAN;
     }
