@@ -19,7 +19,7 @@ use iqv_runtime::nalgebra::{Matrix3, Rotation3, SVector, Vector3};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
 use iqv_runtime::so3;
 use iqv_runtime::trajectory::SetPoint;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 const DT: f64 = 1e-3;
 const HORIZON: f64 = 4.0;
@@ -89,7 +89,7 @@ const LAWS: [(&str, Law); 4] = [
 /// A tool-pointing-down configuration: the flange's z axis along −z of the base, so its roll
 /// (`atan2(r32, r33)`) is at the wrap; the last wrist joint is set so that roll reads just
 /// above −π (the side the user's arm was on).
-const Q0: [f64; 6] = [0.3, -1.41, 1.6, -1.77, -1.5708, 0.2];
+const Q0: [f64; 6] = [0.3, -1.41, 1.6, -1.77, -FRAC_PI_2, 0.2];
 
 fn flange_rotation(m: &ur5::Ur5, q: &SVector<f64, 6>) -> Matrix3<f64> {
     let (mut r, mut p) = (Matrix3::zeros(), Vector3::zeros());
