@@ -22,10 +22,15 @@ pub mod baked {
 
 pub mod baseline;
 pub mod bilateral;
+pub mod claims_herman;
+pub mod claims_mech;
+pub mod claims_op;
 pub mod herman;
 pub mod herman_op;
 pub mod plot;
 pub mod plot_op;
+pub mod reports;
+pub mod verdict;
 
 /// Calls `$callback! { module::Type[DOF], ... }` with every bundled model, so a test file
 /// covers them all (`generated_vs_oracle` checks the list against `models/`).

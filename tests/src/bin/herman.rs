@@ -4,31 +4,14 @@
 
 use std::path::PathBuf;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), iqv_tests::reports::Error> {
     let out = PathBuf::from(
         std::env::args()
             .nth(1)
             .unwrap_or_else(|| "target/herman".into()),
     );
-    std::fs::create_dir_all(&out)?;
-    let yas = iqv_tests::herman::yasukawa()?;
-    let dd = iqv_tests::herman::ddarm()?;
-    let dd_gvc = iqv_tests::herman::ddarm_gvc()?;
-    for (robot, runs) in [("yasukawa", &yas[..]), ("ddarm", &dd[..])] {
-        for r in runs {
-            let name = r
-                .label
-                .replace(['(', ')', '=', ' '], "")
-                .replace('Λ', "lambda");
-            r.log.write_csv(out.join(format!("{robot}_{name}.csv")))?;
-        }
-    }
-    for path in iqv_tests::plot::joint_space_figures(&out, &yas, &dd)? {
-        eprintln!("wrote {}", path.display());
-    }
-    let report = iqv_tests::herman::report(&yas, &dd, &dd_gvc);
-    std::fs::write(out.join("report.txt"), &report)?;
-    print!("{report}");
-    eprintln!("logs and report in {}", out.display());
+    let report = iqv_tests::reports::herman(Some(&out))?;
+    print!("{}", report.text);
+    eprintln!("report, logs and figures in {}", out.display());
     Ok(())
 }

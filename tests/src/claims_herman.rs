@@ -1,0 +1,203 @@
+//! Verdicts on Herman's joint-space claims (C1–C12, IQV note §7) from the `herman` runs.
+
+use crate::herman::{dominance, max_torque, max_torque_difference, Run, HORIZON};
+use crate::verdict::{time, Claim, Verdict};
+
+/// The reconstructed models stand in for the lost parameter tables.
+const TABLES: &str = "depends on the lost Tables 1–2 (the DDArm/Yasukawa parameters are reconstructions [R]; sensitivity study: issue 16)";
+
+fn pct(x: f64) -> String {
+    format!("{:.0} %", 100.0 * x)
+}
+
+fn shares(s: [f64; 3], name: &str) -> String {
+    format!(
+        "{name}1/{name}2/{name}3 largest {} / {} / {} of the time",
+        pct(s[0]),
+        pct(s[1]),
+        pct(s[2])
+    )
+}
+
+/// `K(t_end)` of a run.
+fn k_end(r: &Run) -> f64 {
+    r.last("T")
+}
+
+/// The verdicts of the Fig. 2–4 claims.
+pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
+    let (gvc, cl, cl15) = (&yas[0], &yas[1], &yas[2]);
+    let (nqv, ddcl) = (&dd[0], &dd[1]);
+    let t = |x| time(x, HORIZON);
+    let mut v = Vec::new();
+
+    let n = dominance(dd_gvc, "N");
+    v.push(Claim::new(
+        "C1",
+        "DDArm + GVC: N3 dominant, K3 large (Fig. 2(h))",
+        shares(n, "N"),
+        Verdict::grade(n[2] >= 0.5, n[2] > 0.0),
+        "holds if N3 is the largest N_k at least half of the time",
+        TABLES,
+        "none (report only; `herman` report C1 line)",
+    ));
+
+    let (kg, kc) = (k_end(dd_gvc), k_end(ddcl));
+    v.push(Claim::new(
+        "C2",
+        "DDArm: K decays faster with GVC than CL (Fig. 2(i))",
+        format!("K(2 s) GVC {kg:.2e} J vs CL {kc:.2e} J"),
+        Verdict::grade(kg < 0.1 * kc, kg < kc),
+        "holds if K_GVC(2 s) < K_CL(2 s)/10",
+        "",
+        "none (report only; Fig. 2's gains are not in the notes, §6.1's set is used)",
+    ));
+
+    let (tg, tc) = (gvc.convergence(1e-3), cl.convergence(1e-3));
+    let ln = |r: &Run| r.err_norm.last().copied().unwrap_or(f64::NAN).ln();
+    let faster = match (tg, tc) {
+        (Some(a), Some(b)) => a < b,
+        (Some(_), None) => true,
+        _ => false,
+    };
+    v.push(Claim::new(
+        "C3",
+        "Yasukawa: GVC errors → 0 very fast, CL slower; ln‖e‖ GVC distinctly below CL (Fig. 3(b–d))",
+        format!("t(‖e‖<1e-3) GVC {} vs CL {}; ln‖e‖(2 s) {:.2} vs {:.2}", t(tg), t(tc), ln(gvc), ln(cl)),
+        Verdict::grade(faster && ln(cl) - ln(gvc) > 1.0, faster),
+        "holds if GVC converges first and ln‖e‖(2 s) is lower by more than 1",
+        "",
+        "tests/tests/herman_joint.rs::c3_gvc_converges_faster_than_classical",
+    ));
+
+    let (e15, e30) = (
+        cl15.err_norm.last().copied().unwrap_or(f64::NAN),
+        cl.err_norm.last().copied().unwrap_or(f64::NAN),
+    );
+    v.push(Claim::new(
+        "C4",
+        "CL with GVC's set (Λ = 15) is worse than CL with Λ = 30 (p. 269)",
+        format!("‖e‖(2 s) Λ=15 {e15:.3e} vs Λ=30 {e30:.3e} (×{:.3})", e15 / e30),
+        Verdict::grade(e15 > 1.2 * e30, e15 > e30),
+        "holds if Λ = 15 leaves ≥ 20 % more error at 2 s",
+        "worse by only a few per cent; reason not found (reconstructed Yasukawa parameters and gains)",
+        "tests/tests/herman_joint.rs::c4_classical_with_the_gvc_lambda_is_worse",
+    ));
+
+    let (d, m) = (max_torque_difference(gvc, cl), max_torque(cl));
+    v.push(Claim::new(
+        "C5",
+        "Yasukawa: GVC torques almost the same as CL's (Fig. 3(e))",
+        format!(
+            "max|τ_GVC − τ_CL| {d:.1} N·m of max|τ| {m:.1} N·m ({})",
+            pct(d / m)
+        ),
+        Verdict::grade(d <= 0.1 * m, d <= 0.25 * m),
+        "holds if the largest difference is ≤ 10 % of the largest torque (≤ 25 %: partly)",
+        "reason not investigated",
+        "tests/tests/herman_joint.rs::c5_gvc_torques_are_close_to_classical",
+    ));
+
+    let n = dominance(gvc, "N");
+    v.push(Claim::new(
+        "C6",
+        "Yasukawa + GVC: N3 dominant almost all the time, N2 in 0.4–0.6 s (Fig. 3(f))",
+        shares(n, "N"),
+        Verdict::grade(n[2] >= 0.5, n[2] > 0.0),
+        "holds if N3 is the largest N_k at least half of the time",
+        TABLES,
+        "none (report only; `herman` report C6 line)",
+    ));
+
+    let k: Vec<f64> = (1..=3).map(|i| gvc.integral(&format!("K{i}"))).collect();
+    let sum: f64 = k.iter().sum();
+    let k2_top = k[1] >= k[0] && k[1] >= k[2];
+    v.push(Claim::new(
+        "C7",
+        "Yasukawa + GVC: K2 carries most of the energy (Fig. 3(g))",
+        format!(
+            "∫K_k dt shares {} / {} / {}",
+            pct(k[0] / sum),
+            pct(k[1] / sum),
+            pct(k[2] / sum)
+        ),
+        Verdict::grade(k2_top && k[1] >= 0.5 * sum, k2_top),
+        "holds if K2's share of ∫K dt is the largest and ≥ 50 %",
+        "",
+        "none (report only; `herman` report C7 line)",
+    ));
+
+    let (kg, kc) = (k_end(gvc), k_end(cl));
+    v.push(Claim::new(
+        "C8",
+        "Yasukawa: after some time K decays much faster with GVC (Fig. 3(h))",
+        format!("K(2 s) GVC {kg:.2e} J vs CL {kc:.2e} J"),
+        Verdict::grade(kg < 0.01 * kc, kg < kc),
+        "holds if K_GVC(2 s) < K_CL(2 s)/100 (much faster)",
+        "",
+        "tests/tests/herman_joint.rs::c8_kinetic_energy_decays_faster_with_gvc",
+    ));
+
+    let nj: Vec<Option<f64>> = (0..3).map(|i| nqv.joint_convergence(i, 1e-3)).collect();
+    let cj: Vec<Option<f64>> = (0..3).map(|i| ddcl.joint_convergence(i, 1e-3)).collect();
+    let inf = |x: Option<f64>| x.unwrap_or(f64::INFINITY);
+    let nqv_all = nj.iter().all(Option::is_some);
+    let nqv_time = nj.iter().map(|&x| inf(x)).fold(0.0, f64::max);
+    let cl_e3_slowest = inf(cj[2]) > inf(cj[0]) && inf(cj[2]) > inf(cj[1]);
+    let cl_e3_slower = inf(cj[2]) > inf(nj[2]);
+    v.push(Claim::new(
+        "C9",
+        "DDArm: NQV errors → 0 after ≈ 1.6 s; CL: e1, e2 fast, e3 slower than NQV (Fig. 4(a,b))",
+        format!(
+            "|e_i|<1e-3 NQV {} / {} / {}; CL {} / {} / {}",
+            t(nj[0]), t(nj[1]), t(nj[2]), t(cj[0]), t(cj[1]), t(cj[2])
+        ),
+        Verdict::grade(
+            nqv_all && (nqv_time - 1.6).abs() <= 0.5 && cl_e3_slower && cl_e3_slowest,
+            nqv_all && cl_e3_slower,
+        ),
+        "holds if NQV converges in 1.6 ± 0.5 s and CL's e3 is its slowest joint and slower than NQV's",
+        "NQV converges far sooner than ≈ 1.6 s and CL's slowest joint is e2, not e3 (likely the reconstructed DDArm, lost Table 1)",
+        "tests/tests/herman_joint.rs::c9_nqv_errors_vanish_and_classical_e3_is_slower",
+    ));
+
+    let tn: Vec<f64> = (1..=3).map(|i| nqv.first(&format!("tau{i}"))).collect();
+    let tc0 = ddcl.first("tau3");
+    let q3_top = tn[2].abs() >= tn[0].abs() && tn[2].abs() >= tn[1].abs();
+    let q3_big = tn[2].abs() >= 2.0 * tc0.abs();
+    v.push(Claim::new(
+        "C10",
+        "DDArm: big initial Q3 under NQV (Fig. 4(c))",
+        format!(
+            "τ(0) NQV ({:.0}, {:.0}, {:.0}) N·m, CL τ3(0) {:.0} N·m",
+            tn[0], tn[1], tn[2], tc0
+        ),
+        Verdict::grade(q3_top && q3_big, q3_big),
+        "holds if |Q3(0)| is NQV's largest initial torque and ≥ 2× CL's",
+        "the dominant initial torque is on joint 2, not 3 (likely the reconstructed DDArm inertias, lost Table 1)",
+        "tests/tests/herman_joint.rs::c10_nqv_demands_a_large_initial_torque_on_joint_3",
+    ));
+
+    let (ds, ks) = (dominance(nqv, "D"), dominance(nqv, "K"));
+    v.push(Claim::new(
+        "C11",
+        "DDArm + NQV: D3 dominant; K3 dominant (Fig. 4(d,e))",
+        format!("{}; {}", shares(ds, "D"), shares(ks, "K")),
+        Verdict::grade(ds[2] >= 0.5 && ks[2] >= 0.5, ds[2] >= 0.5 || ks[2] >= 0.5),
+        "holds if D3 and K3 are each the largest at least half of the time",
+        TABLES,
+        "none (report only; `herman` report C11 line)",
+    ));
+
+    let (kn, kc) = (k_end(nqv), k_end(ddcl));
+    v.push(Claim::new(
+        "C12",
+        "DDArm: after ≈ 1.6 s K is cancelled much faster with NQV (Fig. 4(f))",
+        format!("K(2 s) NQV {kn:.2e} J vs CL {kc:.2e} J"),
+        Verdict::grade(kn < 0.01 * kc, kn < kc),
+        "holds if K_NQV(2 s) < K_CL(2 s)/100",
+        "",
+        "tests/tests/herman_joint.rs::c12_kinetic_energy_decays_faster_with_nqv",
+    ));
+    v
+}
