@@ -174,7 +174,7 @@ pub fn claims(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> Vec<Claim> {
         ),
         Verdict::grade(in_range == 6, in_range >= 3),
         "holds if each diagonal entry stays in −0.5…5 and each off-diagonal entry varies within −0.3…1 (partly: 3 of the 6)",
-        "the reconstructed Φ's structure differs (off-diagonal entries constant or zero, diagonal up to ≈ 3× the paper's): reconstructed heavy arm (lost Table 2) and factor ordering",
+        "Φ12 and Φ13 are identically zero and Φ11, Φ22 reach ≈ 3× the paper's range: likely the reconstructed heavy arm (lost Table 2); whether the paper orders or scales Φ differently is not known",
         "none (report only; logged Phi columns of the NGVC run)",
     ));
 
