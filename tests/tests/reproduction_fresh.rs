@@ -56,3 +56,23 @@ fn known_failures_are_not_reported_as_holding() {
         assert_eq!(verdict(id), Verdict::Holds, "{id}");
     }
 }
+
+/// Every `tests/tests/FILE.rs::function` pointer in a verdict table names an existing test.
+#[test]
+fn test_pointers_name_existing_tests() {
+    for c in reports().iter().flat_map(|r| &r.claims) {
+        let Some((file, func)) = c.test.split_once("::") else {
+            continue;
+        };
+        if !file.starts_with("tests/tests/") {
+            continue;
+        }
+        let src = std::fs::read_to_string(workspace_root().join(file))
+            .unwrap_or_else(|e| panic!("{}: {file}: {e}", c.id));
+        assert!(
+            src.contains(&format!("fn {func}(")),
+            "{}: no `fn {func}` in {file}",
+            c.id
+        );
+    }
+}
