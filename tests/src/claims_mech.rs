@@ -172,7 +172,7 @@ pub struct SabanovicMeasured<'a> {
     pub compliant: [&'a ContactSummary; 2],
     /// Laws (i) and (ii) on the stiff obstacle with the 1000 N relay.
     pub stiff: [&'a ContactSummary; 2],
-    /// The reference radius [m] and the x-force reference [N].
+    /// The reference radius \[m\] and the x-force reference \[N\].
     pub ref_radius: f64,
     pub force_ref: f64,
     pub demo: &'a Demo,

@@ -1,5 +1,5 @@
 //! Verdicts on Herman's operational-space claims (C13–C21, IQV note §7) from the `herman_op`
-//! runs. The Fig. 6 claims are judged on the R2 (N-weighted) reading of (55) [R]; R1, the
+//! runs. The Fig. 6 claims are judged on the R2 (N-weighted) reading of (55) \[R\]; R1, the
 //! printed weighting, gets its own row.
 
 use crate::herman_op::{max_torque, OpRun, HORIZON};
