@@ -55,6 +55,28 @@ fn generate_to_a_directory_prints_a_summary() {
     assert!(text(&again.stderr).contains("(unchanged)"));
 }
 
+/// Issue 14, as the user hit it: the summary said "4 DOF" for a mechanism with one independent
+/// coordinate; it counts the independent coordinates and says how many there are in all.
+#[test]
+fn generate_prints_the_independent_dof_of_a_closed_chain() {
+    let dir = scratch("cli_generate_closed_chain");
+    for (model, label) in [
+        (
+            "models/slider_crank.yaml",
+            "slider_crank: 1 DOF (2 coordinates)",
+        ),
+        (
+            "models/quick_return.yaml",
+            "quick_return: 1 DOF (3 coordinates)",
+        ),
+    ] {
+        let out = iqv(&["generate", model, "-o", dir.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let err = text(&out.stderr);
+        assert!(err.contains(label), "{err}");
+    }
+}
+
 #[test]
 fn generate_to_stdout() {
     let out = iqv(&["generate", "--quiet", "models/planar2.yaml"]);

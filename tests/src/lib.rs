@@ -1,6 +1,7 @@
 //! Test support for the iqv workspace: an independent numeric dynamics oracle, a deterministic
 //! PRNG and path helpers.
 
+pub mod arms;
 pub mod oracle;
 pub mod rng;
 

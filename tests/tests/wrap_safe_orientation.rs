@@ -5,7 +5,7 @@
 //! coordinates (`[x, y, z, orientation]`, the bundled `flange` task) compare orientations on
 //! SO(3): every law converges the short way.
 //!
-//! The UR10-like arm is the UR5 model with the UR10's parameters, as in `usability_gains.rs`;
+//! The UR10-like arm is `iqv_tests::arms::ur10_like` (the UR5 model with the UR10's parameters);
 //! the plant is 20 % heavier than the controller's model, sampled at 1 ms.
 //!
 //! `cargo test -p iqv-tests --test wrap_safe_orientation -- --nocapture` prints the table.
@@ -19,6 +19,7 @@ use iqv_runtime::nalgebra::{Matrix3, Rotation3, SVector, Vector3};
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
 use iqv_runtime::so3;
 use iqv_runtime::trajectory::SetPoint;
+use iqv_tests::arms::ur10_like;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 const DT: f64 = 1e-3;
@@ -29,54 +30,6 @@ const ROLL_STEP: f64 = -0.2;
 
 macro_rules! scale {
     ($p:ident, $k:expr, $($f:ident),*) => { $( $p.$f *= $k; )* };
-}
-
-/// The UR10's published values on the UR5 model's parameters (as `usability_gains.rs`).
-fn ur10_like() -> ur5::Ur5Params {
-    ur5::Ur5Params {
-        d1: 0.1273,
-        a2: -0.612,
-        a3: -0.5723,
-        d4: 0.163941,
-        d5: 0.1157,
-        d6: 0.0922,
-        m1: 7.1,
-        m2: 12.7,
-        m3: 4.27,
-        m4: 2.0,
-        m5: 2.0,
-        m6: 0.365,
-        c1x: 0.021,
-        c1y: 0.0,
-        c1z: 0.027,
-        c2x: 0.38,
-        c2y: 0.0,
-        c2z: 0.158,
-        c3x: 0.24,
-        c3y: 0.0,
-        c3z: 0.068,
-        c4x: 0.0,
-        c4y: 0.007,
-        c4z: 0.018,
-        c5x: 0.0,
-        c5y: 0.007,
-        c5z: 0.018,
-        c6x: 0.0,
-        c6y: 0.0,
-        c6z: -0.026,
-        r1: 0.075,
-        h1: 0.1273,
-        r2: 0.075,
-        h2: 0.612,
-        r3: 0.06,
-        h3: 0.5723,
-        r4: 0.06,
-        h4: 0.12,
-        r5: 0.06,
-        h5: 0.12,
-        r6: 0.0375,
-        h6: 0.045,
-    }
 }
 
 const LAWS: [(&str, Law); 4] = [
