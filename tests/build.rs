@@ -1,16 +1,22 @@
 //! Baked-parameter builds of two bundled models, for the benchmarks (parameters folded into
-//! constants, as `Config::bake_parameters(true)` gives a downstream crate).
+//! constants, as `Config::bake_parameters(true)` gives a downstream crate), and the UR10 as
+//! imported from its URDF (`models/ur10.yaml`, run-time parameters), for the usability tests.
 fn main() -> Result<(), iqv_compiler::Error> {
-    let models = ["../models/puma560.yaml", "../models/panda.yaml"];
-    for m in models {
+    let baked = ["../models/puma560.yaml", "../models/panda.yaml"];
+    let imported = ["models/ur10.yaml"];
+    for m in baked.iter().chain(&imported) {
         println!("cargo:rerun-if-changed={m}");
     }
     // Directives off: the PUMA's documented triangle-inequality warning is not news here.
     let out = std::env::var("OUT_DIR").expect("run by cargo");
     iqv_compiler::Config::new()
-        .out_dir(out)
+        .out_dir(&out)
         .bake_parameters(true)
         .cargo_directives(false)
-        .compile(&models)?;
+        .compile(&baked)?;
+    iqv_compiler::Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .compile(&imported)?;
     Ok(())
 }

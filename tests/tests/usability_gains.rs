@@ -7,19 +7,24 @@
 //! and inertia cylinder is a parameter) with the UR10's published DH lengths and masses, UR's
 //! centres of mass for the UR10 and inertia cylinders of the UR10's link lengths: the wrist's
 //! inertia is then ~10⁴ times below the shoulder's, the case that made equal gains diverge.
+//! The UR10 imported from its URDF (`tests/models/ur10.yaml`, as the user of the report did;
+//! diag M from 8.7 to 5.3e-4) runs the same tests.
 //!
 //! `cargo test -p iqv-tests --test usability_gains -- --nocapture` prints the table of
 //! tracking errors.
 
 use iqv_models::{panda, puma560, ur5};
-use iqv_runtime::control::gains::{disturbance_bound, Design};
+use iqv_runtime::control::gains::{disturbance_bound, task_gains, Design};
 use iqv_runtime::control::joint::{GvcWeighting, JointController, Law};
+use iqv_runtime::control::operational::{TaskController, TaskFromJoints};
 use iqv_runtime::factor::Factorizations;
+use iqv_runtime::kinematics::TaskMap;
 use iqv_runtime::model::{CoriolisMatrix, Dynamics, MassMatrixDot};
 use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options};
 use iqv_runtime::trajectory::{Quintic, Trajectory};
 use iqv_tests::arms::ur10_like;
+use iqv_tests::imported::ur10::{Ur10, Ur10Params};
 
 const DT: f64 = 1e-3;
 const MOVE: f64 = 1.5;
@@ -142,6 +147,85 @@ fn ur5_and_ur10_like_track_with_model_gains() {
     }
 }
 
+/// The plant of the imported UR10: every mass and every moment of inertia 20 % larger (the
+/// URDF's centres of mass are about the link frames, so the first moments scale with the mass).
+fn ur10_plant_params() -> Ur10Params {
+    let mut p = Ur10Params::DEFAULT;
+    scale!(
+        p,
+        MASS_ERROR,
+        m_shoulder_link,
+        m_upper_arm_link,
+        m_forearm_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        m_wrist_1_link,
+        m_wrist_2_link,
+        m_wrist_3_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        ixx_shoulder_link,
+        iyy_shoulder_link,
+        izz_shoulder_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        ixx_upper_arm_link,
+        iyy_upper_arm_link,
+        izz_upper_arm_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        ixx_forearm_link,
+        iyy_forearm_link,
+        izz_forearm_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        ixx_wrist_1_link,
+        iyy_wrist_1_link,
+        izz_wrist_1_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        ixx_wrist_2_link,
+        iyy_wrist_2_link,
+        izz_wrist_2_link
+    );
+    scale!(
+        p,
+        MASS_ERROR,
+        ixx_wrist_3_link,
+        iyy_wrist_3_link,
+        izz_wrist_3_link
+    );
+    p
+}
+
+/// Issue 14's user case as reported: a UR10 imported from its URDF (`tests/models/ur10.yaml`,
+/// unedited but for the flange task), the same gains design as every other arm, a 20 %
+/// heavier plant, 1 ms.
+#[test]
+fn ur10_imported_from_urdf_tracks_with_model_gains() {
+    let model = Ur10::default();
+    let plant = Ur10::new(ur10_plant_params());
+    table(
+        "UR10 (URDF)",
+        &model,
+        &plant,
+        [0.0, -1.2, 1.0, -1.2, -1.5, 0.0],
+        [0.8, -0.5, 0.3, -0.4, -0.7, 0.8],
+    );
+}
+
 #[test]
 fn panda_tracks_with_model_gains() {
     let model = panda::Panda::default();
@@ -161,13 +245,11 @@ fn panda_tracks_with_model_gains() {
     );
 }
 
-/// The operational-space laws with `task_gains`: the UR5 and UR10-like flange pose (6-D task)
-/// follows a joint move mapped through the task, on the 20 %-heavier plant at 1 ms.
+/// The operational-space laws with `task_gains`: the flange pose (6-D task) of the UR5, the
+/// UR10-like arm and the UR10 imported from URDF follows a joint move mapped through the task,
+/// on the 20 %-heavier plant at 1 ms.
 #[test]
 fn operational_laws_track_with_model_gains() {
-    use iqv_runtime::control::gains::task_gains;
-    use iqv_runtime::control::operational::{TaskController, TaskFromJoints};
-    use iqv_runtime::kinematics::TaskMap;
     let start = SVector::<f64, 6>::from([0.0, -1.2, 1.0, -0.5, 0.7, 0.3]);
     let goal = start + SVector::from([0.4, 0.3, -0.3, 0.3, -0.3, 0.3]);
     for (name, base) in [("UR5", ur5::Ur5Params::DEFAULT), ("UR10-like", ur10_like())] {
@@ -175,45 +257,69 @@ fn operational_laws_track_with_model_gains() {
         let mut p = base;
         scale!(p, MASS_ERROR, m1, m2, m3, m4, m5, m6);
         let plant_model = ur5::Ur5::new(p);
-        let plant = Plant::new(&plant_model);
-        let design = Design::for_sample_time(DT);
-        for (label, law) in [
-            ("CL", Law::Classical),
-            ("GVC", Law::Gvc(GvcWeighting::R1)),
-            ("NGVC", Law::Ngvc),
-        ] {
-            let map = model.flange();
-            let gains = task_gains(&model, &map, law, &start, &design, 1e-6).unwrap();
-            let joints = Quintic::new(start, goal, MOVE).unwrap();
-            let reference = TaskFromJoints::<6, _, _> { joints, map };
-            let mut ctl = TaskController::new(&model, map, reference, law, gains);
-            let opts = Rk4Options {
-                log_every: 0.01,
-                ..Rk4Options::new(DT)
-            };
-            let q0 = start + SVector::repeat(Q0_OFFSET);
-            let log = simulate_rk4_with(&plant, &mut ctl, q0, SVector::zeros(), HORIZON, &opts)
-                .unwrap_or_else(|f| panic!("{name} {label}: {f}"));
-            let (mut pos, mut ori) = (0.0_f64, 0.0_f64);
-            for i in 0..log.len() {
-                let t = log.t()[i];
-                if t < SETTLE {
-                    continue;
-                }
-                let e = map.difference(
-                    &map.value(&joints.sample(t).q),
-                    &map.value(&log.q::<6>(i).unwrap()),
-                );
-                pos = pos.max(e.fixed_rows::<3>(0).amax());
-                ori = ori.max(e.fixed_rows::<3>(3).amax());
+        flange_track(name, &model, &plant_model, model.flange(), start, goal);
+    }
+    let model = Ur10::default();
+    let plant_model = Ur10::new(ur10_plant_params());
+    flange_track(
+        "UR10 (URDF)",
+        &model,
+        &plant_model,
+        model.flange(),
+        start,
+        goal,
+    );
+}
+
+/// One model's flange runs under CL, GVC and NGVC; asserts centimetre-class errors.
+fn flange_track<M, F>(
+    name: &str,
+    model: &M,
+    plant_model: &M,
+    map: F,
+    start: SVector<f64, 6>,
+    goal: SVector<f64, 6>,
+) where
+    M: Dynamics<6> + CoriolisMatrix<6> + MassMatrixDot<6> + Factorizations<6>,
+    F: TaskMap<6, 6> + Copy,
+{
+    let plant = Plant::new(plant_model);
+    let design = Design::for_sample_time(DT);
+    for (label, law) in [
+        ("CL", Law::Classical),
+        ("GVC", Law::Gvc(GvcWeighting::R1)),
+        ("NGVC", Law::Ngvc),
+    ] {
+        let gains = task_gains(model, &map, law, &start, &design, 1e-6).unwrap();
+        let joints = Quintic::new(start, goal, MOVE).unwrap();
+        let reference = TaskFromJoints::<6, _, _> { joints, map };
+        let mut ctl = TaskController::new(model, map, reference, law, gains);
+        let opts = Rk4Options {
+            log_every: 0.01,
+            ..Rk4Options::new(DT)
+        };
+        let q0 = start + SVector::repeat(Q0_OFFSET);
+        let log = simulate_rk4_with(&plant, &mut ctl, q0, SVector::zeros(), HORIZON, &opts)
+            .unwrap_or_else(|f| panic!("{name} {label}: {f}"));
+        let (mut pos, mut ori) = (0.0_f64, 0.0_f64);
+        for i in 0..log.len() {
+            let t = log.t()[i];
+            if t < SETTLE {
+                continue;
             }
-            println!("| {name} flange | {label} | {pos:.2e} m | {ori:.2e} rad |");
-            // Coarser than the joint-space laws (the task gains are exact only at q_ref and the
-            // classical law's diagonal gain is conservative): centimetre-class bounds.
-            assert!(
-                pos < 2e-2 && ori < 5e-2,
-                "{name} {label}: {pos:.3e} m, {ori:.3e} rad"
+            let e = map.difference(
+                &map.value(&joints.sample(t).q),
+                &map.value(&log.q::<6>(i).unwrap()),
             );
+            pos = pos.max(e.fixed_rows::<3>(0).amax());
+            ori = ori.max(e.fixed_rows::<3>(3).amax());
         }
+        println!("| {name} flange | {label} | {pos:.2e} m | {ori:.2e} rad |");
+        // Coarser than the joint-space laws (the task gains are exact only at q_ref and the
+        // classical law's diagonal gain is conservative): centimetre-class bounds.
+        assert!(
+            pos < 2e-2 && ori < 5e-2,
+            "{name} {label}: {pos:.3e} m, {ori:.3e} rad"
+        );
     }
 }
