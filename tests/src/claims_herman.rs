@@ -70,17 +70,24 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
         "tests/tests/herman_joint.rs::c3_gvc_converges_faster_than_classical",
     ));
 
-    let (e15, e30) = (
-        cl15.err_norm.last().copied().unwrap_or(f64::NAN),
-        cl.err_norm.last().copied().unwrap_or(f64::NAN),
-    );
+    // Over the settling phase after t_f = 1 s, every log row (the two CL runs share the grid).
+    let ratios: Vec<f64> = cl
+        .log
+        .t()
+        .iter()
+        .zip(cl15.err_norm.iter().zip(&cl.err_norm))
+        .filter(|(t, _)| **t >= 1.0)
+        .map(|(_, (a, b))| a / b)
+        .collect();
+    let lo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     v.push(Claim::new(
         "C4",
         "CL with GVC's set (Λ = 15) is worse than CL with Λ = 30 (p. 269)",
-        format!("‖e‖(2 s) Λ=15 {e15:.3e} vs Λ=30 {e30:.3e} (×{:.3})", e15 / e30),
-        Verdict::grade(e15 > 1.2 * e30, e15 > e30),
-        "holds if Λ = 15 leaves ≥ 20 % more error at 2 s",
-        "worse by only a few per cent; reason not found (reconstructed Yasukawa parameters and gains)",
+        format!("‖e‖ ratio Λ=15 / Λ=30 on [1, 2] s ×{lo:.3}…×{hi:.3}"),
+        Verdict::grade(lo >= 1.2, lo > 1.0),
+        "holds if Λ = 15 leaves ≥ 20 % more error at every sample of [1, 2] s (worse: partly)",
+        "worse throughout, but by only a few per cent; reason not found (reconstructed Yasukawa parameters and gains)",
         "tests/tests/herman_joint.rs::c4_classical_with_the_gvc_lambda_is_worse",
     ));
 

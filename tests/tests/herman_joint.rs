@@ -28,6 +28,17 @@ fn c3_gvc_converges_faster_than_classical() {
     assert!(eg * 100.0 < *ec, "‖e‖(2 s): GVC {eg:e}, CL {ec:e}");
 }
 
+/// `min` and `max` of `a/b` over the rows with `t0 ≤ t ≤ t1` (two runs on the same log grid).
+fn ratio_range(t: &[f64], a: &[f64], b: &[f64], t0: f64, t1: f64) -> (f64, f64) {
+    t.iter()
+        .zip(a.iter().zip(b))
+        .filter(|(t, _)| **t >= t0 && **t <= t1)
+        .map(|(_, (a, b))| a / b)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(r), hi.max(r))
+        })
+}
+
 #[test]
 fn c4_classical_with_the_gvc_lambda_is_worse() {
     let [_, cl30, cl15] = yasukawa();
@@ -35,10 +46,21 @@ fn c4_classical_with_the_gvc_lambda_is_worse() {
         cl15.convergence(1e-2).unwrap(),
         cl30.convergence(1e-2).unwrap(),
     );
-    let (ea, eb) = (cl15.err_norm.last().unwrap(), cl30.err_norm.last().unwrap());
-    println!("C4: t(‖e‖<1e-2) Λ=15 {a:.3} s vs Λ=30 {b:.3} s; ‖e‖(2 s) {ea:e} vs {eb:e}");
-    // Weakly, as the note found: later and larger, by a little.
-    assert!(a > b && ea > eb);
+    // The paper (p. 269) says "worse" of the whole run; compared on the settling phase after
+    // t_f = 1 s, every sample, not at one instant.
+    let t = cl30.log.t();
+    assert_eq!(t, cl15.log.t(), "same log grid");
+    let (lo, hi) = ratio_range(t, &cl15.err_norm, &cl30.err_norm, 1.0, herman::HORIZON);
+    println!("C4: t(‖e‖<1e-2) Λ=15 {a:.3} s vs Λ=30 {b:.3} s; ‖e‖ ratio Λ15/Λ30 on [1, 2] s {lo:.4}…{hi:.4}");
+    // What holds: Λ = 15 is worse at every sample, by at least 1 % (far above the RK4 error
+    // of two runs on one grid, ~1e-8 relative), and settles later. What does not: a difference
+    // a reader of the figure would see (≥ 20 %, the verdict's threshold); the C4 row says
+    // "holds partly" (×1.03 at 2 s).
+    assert!(
+        lo > 1.01,
+        "Λ = 15 not worse throughout [1, 2] s: ratio ≥ {lo}"
+    );
+    assert!(a > b, "Λ = 15 settles first: {a} vs {b}");
 }
 
 #[test]
@@ -63,13 +85,21 @@ fn c8_kinetic_energy_decays_faster_with_gvc() {
 fn c9_nqv_errors_vanish_and_classical_e3_is_slower() {
     let [nqv, cl] = ddarm();
     let t = nqv.convergence(1e-3).expect("NQV converges");
-    let (n3, c3) = (
-        nqv.joint_convergence(2, 1e-3).unwrap(),
-        cl.joint_convergence(2, 1e-3),
-    );
-    println!("C9: NQV t_conv {t:.3} s; e3: NQV {n3:.3} s, CL {c3:?}");
-    assert!(t < 1.6, "the paper: all NQV errors → 0 after ≈ 1.6 s");
-    assert!(c3.is_none_or(|c3| c3 > n3 + 0.5));
+    let nj: Vec<f64> = (0..3)
+        .map(|i| {
+            nqv.joint_convergence(i, 1e-3)
+                .expect("every NQV joint converges")
+        })
+        .collect();
+    let cj: Vec<Option<f64>> = (0..3).map(|i| cl.joint_convergence(i, 1e-3)).collect();
+    println!("C9: NQV t_conv {t:.3} s, per joint {nj:.3?}; CL per joint {cj:.3?}");
+    // The paper: all NQV errors → 0 "after ≈ 1.6 s". Read as 1.6 ± 0.5 s (the width of the
+    // figure's settling region), the claim has two sides. The upper holds; the lower does not
+    // (NQV settles in ≈ 0.47 s), so the C9 row says "holds partly" and only the upper side
+    // and the NQV-vs-CL order of e3 are asserted here.
+    assert!(t < 1.6 + 0.5, "NQV settles after {t} s");
+    // CL's e3 slower than NQV's, by more than the 0.5 s tolerance above.
+    assert!(cj[2].is_none_or(|c3| c3 > nj[2] + 0.5), "CL e3 {:?}", cj[2]);
 }
 
 #[test]
