@@ -74,18 +74,21 @@ pub fn claims(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> Vec<Claim> {
         "none (report only; `herman_op` report C14 line)",
     ));
 
-    let slope = |r: &OpRun| (r.at("T", 2.5).ln() - r.at("T", 1.0).ln()) / 1.5;
-    let (s2, sc) = (slope(r2), slope(cl));
+    let (s2, sc) = (
+        ln_slope(r2, "T", 1.0, HORIZON),
+        ln_slope(cl, "T", 1.0, HORIZON),
+    );
+    let lower_end = r2.last("T") < cl.last("T");
     v.push(Claim::new(
         "C15",
         "after 1 s K_GVC decays faster than K_CL (Fig. 6(e))",
         format!(
-            "d ln K/dt on [1, 2.5] s GVC {s2:.2} vs CL {sc:.2} 1/s; K(2.5 s) {:.2e} vs {:.2e} J",
-            r2.at("T", 2.5),
-            cl.at("T", 2.5)
+            "fitted d ln K/dt on [1, 3] s GVC {s2:.2} vs CL {sc:.2} 1/s; K(3 s) {:.2e} vs {:.2e} J",
+            r2.last("T"),
+            cl.last("T")
         ),
-        Verdict::grade(s2 < sc && r2.at("T", 2.5) < cl.at("T", 2.5), s2 < sc),
-        "holds if ln K falls faster on [1, 2.5] s and ends lower",
+        Verdict::grade(s2 < sc - 0.5 && lower_end, s2 < sc),
+        "holds if the fitted ln K lines part by more than 1 (slopes differ by > 0.5 1/s) over [1, 3] s and K_GVC ends lower",
         "",
         "tests/tests/herman_op.rs::c15_c16_gvc_reduces_energy_and_position_error_faster",
     ));
@@ -216,4 +219,24 @@ pub fn claims(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> Vec<Claim> {
         "none (report only)",
     ));
     v
+}
+
+/// Least-squares slope of `ln` of a column against `t` over `[t0, t1]`, in 1/s.
+pub fn ln_slope(r: &OpRun, name: &str, t0: f64, t1: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = r
+        .log
+        .t()
+        .iter()
+        .zip(r.column(name))
+        .filter(|(t, _)| **t >= t0 && **t <= t1)
+        .map(|(t, y)| (*t, y.ln()))
+        .collect();
+    let n = pts.len() as f64;
+    let (mt, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, y)| (a + t / n, b + y / n));
+    let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
+        (a + (t - mt) * (y - my), b + (t - mt) * (t - mt))
+    });
+    num / den
 }

@@ -9,6 +9,7 @@ use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options, TorqueUpdate};
 use iqv_runtime::trajectory::SetPoint;
 use iqv_runtime::TaskMap;
+use iqv_tests::claims_op::ln_slope;
 use iqv_tests::herman_op::{self, max_torque, OpRun, HORIZON};
 use iqv_tests::rng::Rng;
 use std::sync::OnceLock;
@@ -43,10 +44,32 @@ fn c13_gvc_converges_in_about_two_seconds_and_classical_does_not() {
 #[test]
 fn c15_c16_gvc_reduces_energy_and_position_error_faster() {
     let [_, r2, cl] = gvc();
-    let (kg, kc) = (r2.at("T", 2.5), cl.at("T", 2.5));
+    // C15 speaks of a period ("after 1 s K_GVC decays faster"): the ln K slopes fitted over
+    // [1, 3] s (from 1 s to the end of Fig. 6(e)), and K_GVC below K_CL at every sample from
+    // 2 s to the end.
+    let (s2, sc) = (
+        ln_slope(r2, "T", 1.0, HORIZON),
+        ln_slope(cl, "T", 1.0, HORIZON),
+    );
+    let lower_from = r2
+        .log
+        .t()
+        .iter()
+        .zip(r2.column("T").iter().zip(cl.column("T")))
+        .rposition(|(_, (g, c))| g >= c)
+        .map_or(Some(0.0), |i| r2.log.t().get(i + 1).copied());
     let (eg, ec) = (r2.last("ep_norm"), cl.last("ep_norm"));
-    println!("C15: K(2.5 s) GVC {kg:e} vs CL {kc:e}; C16: ‖e_p‖(3 s) {eg:e} vs {ec:e}");
-    assert!(kg < kc);
+    println!(
+        "C15: d ln K/dt on [1, 3] s GVC {s2:.2} vs CL {sc:.2} 1/s; K_GVC < K_CL from {lower_from:?} s; C16: ‖e_p‖(3 s) {eg:e} vs {ec:e}"
+    );
+    // "Faster" as Fig. 6(e)'s ln K axis shows it: over the 2 s window the fitted lines part by
+    // more than one unit of ln K (a factor e), i.e. the slopes differ by > 1/(2 s).
+    assert!(s2 < sc - 1.0 / 2.0, "slopes GVC {s2} vs CL {sc}");
+    assert!(
+        lower_from.is_some_and(|t| t <= 2.0),
+        "K_GVC not below K_CL throughout [2, 3] s: from {lower_from:?}"
+    );
+    // C16: "‖e_p‖_GVC < ‖e_p‖_CL" at the end of the run by two orders (the verdict's ≥ 10×).
     assert!(eg < 1e-2 * ec);
 }
 
@@ -62,14 +85,20 @@ fn c17_gvc_demands_a_large_early_torque_on_joint_3() {
         cl.max_abs_between("tau3", 0.3, HORIZON),
     );
     println!(
-        "C17: max|τ3| before 0.2 s GVC {:.0} vs CL {:.0}; after 0.3 s {:.0} vs {:.0}",
-        early.0, early.1, later.0, later.1
+        "C17: max|τ3| before 0.2 s GVC {:.0} vs CL {:.0}; after 0.3 s {:.0} vs {:.0} (×{:.2})",
+        early.0,
+        early.1,
+        later.0,
+        later.1,
+        later.0 / later.1
     );
+    // "Large" before 0.2 s against "smaller" CL: Fig. 6(h)'s axis reaches ≈ 600 N·m for GVC;
+    // a curve that needs its own axis is ≥ 3× the other.
     assert!(early.0 > 3.0 * early.1);
-    assert!(
-        later.0 < 3.0 * later.1 && later.1 < 3.0 * later.0,
-        "comparable after 0.3 s"
-    );
+    // "Comparable after ≈ 0.3 s": drawn on one axis, the maxima within a factor 2 (the
+    // verdict's threshold; a factor 3 would also admit the early peaks' disparity).
+    let ratio = later.0 / later.1;
+    assert!((0.5..=2.0).contains(&ratio), "after 0.3 s: ×{ratio}");
 }
 
 #[test]
