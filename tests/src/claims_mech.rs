@@ -55,16 +55,17 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         "",
         "tests/tests/fung_slider_crank.rs::slider_moves_from_0_343_to_0_443_m",
     ));
-    let lam = s.tail_mean(&s.lambda, 0.5);
-    let lam0 = s.lambda.first().copied().unwrap_or(f64::NAN);
+    // The plant's multiplier (the simulated mechanism's KKT solve), not the controller's.
+    let lam = s.tail_mean(&s.lambda_plant, 0.5);
+    let lam0 = s.lambda_plant.first().copied().unwrap_or(f64::NAN);
     let conv = (lam + 15.0).abs() <= 0.15;
     v.push(Claim::new(
         "F3",
         "slider-crank: λ_C → λ_d = 15, from λ(0) = 0 (Fig. 6a)",
-        format!("λ (last 0.5 s) {lam:.3}, λ(0) {lam0:.2} (standard sign: λ_d = −15)"),
+        format!("plant λ (last 0.5 s) {lam:.3}, λ(0) {lam0:.2} (standard sign: λ_d = −15)"),
         Verdict::grade(conv && lam0.abs() <= 1.0, conv),
         "holds if λ is within 1 % of λ_d and starts within 1 of 0",
-        "λ(0) is the controller's λ at t = 0, which starts near its reference (the chapter's starts at 0, not explained); λ is the controller's computed λ, not the plant's KKT multiplier",
+        "the plant's λ(0) starts near its reference, as the controller's does (the chapter's starts at 0, not explained)",
         "tests/tests/fung_slider_crank.rs::multiplier_and_constraint_forces_reach_the_references",
     ));
     let f1 = s.tail_mean(&s.f.iter().map(|f| f[0]).collect::<Vec<_>>(), 0.5);
@@ -93,7 +94,7 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         Verdict::grade(tq.is_some_and(|t| (t - 0.9).abs() <= 0.2), tq.is_some()),
         "holds if θ enters the 2 % band in 0.9 ± 0.2 s",
         "",
-        "none (report only; `fung` report quick-return line)",
+        "tests/tests/mechanisms_more.rs::quick_return_crank_turns_from_pi_to_4_712_in_about_a_second",
     ));
     let (c0, c1) = first_last(m.qr_xc);
     let stroke = c1 - c0;
@@ -101,26 +102,27 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         "F6",
         "quick-return: x_C(0) = 2.167 m, stroke 0.85 m (Fig. 7b)",
         format!("x_C {c0:.3} → {c1:.3} m (stroke {stroke:.3} m)"),
-        Verdict::grade(
-            ok(c0, 2.167) && (stroke.abs() - 0.85).abs() <= 0.05,
-            ok(c0, 2.167),
-        ),
-        "holds if x_C(0) is within 2 mm and the stroke within 5 cm",
+        // x_C(0) = S is fixed by construction (mechanisms.md §3): only the stroke is measured.
+        Verdict::grade((stroke.abs() - 0.85).abs() <= 0.05, false),
+        "holds if the stroke is within 5 cm (x_C(0) = S by construction, not a result)",
         "the set-point motion π → 3π/2 moves the slider less than 0.85 m; the notes do not say how the chapter's stroke was measured (reason not found)",
         "none (report only; `fung` report quick-return line)",
     ));
-    let lq = qr.lambda.last().map_or([f64::NAN; 2], |l| [l[0], l[1]]);
+    let lq = qr
+        .lambda_plant
+        .last()
+        .map_or([f64::NAN; 2], |l| [l[0], l[1]]);
     v.push(Claim::new(
         "F7",
         "quick-return: λ_C → 15 (Fig. 8a)",
-        format!("λ(end) ({:.3}, {:.3})", lq[0], lq[1]),
+        format!("plant λ(end) ({:.3}, {:.3})", lq[0], lq[1]),
         Verdict::grade(
             lq.iter().all(|l| (l + 15.0).abs() <= 0.15),
             lq.iter().any(|l| (l + 15.0).abs() <= 0.15),
         ),
         "holds if every multiplier ends within 1 % of −15 (standard sign)",
         "",
-        "none (report only; controller's λ, not the plant's)",
+        "tests/tests/mechanisms_more.rs::quick_return_crank_turns_from_pi_to_4_712_in_about_a_second",
     ));
     let tg = m.toggle;
     let th1 = tg[0].q.last().map_or(f64::NAN, |q| q[2]);
@@ -130,10 +132,11 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         "F8",
         "toggle: θ1 → 5.76 rad; x_B 0.104 → 0.114 m (Figs. 9, 10a)",
         format!("θ1(end) {th1:.4} rad; x_B {b0:.4} → {b1:.4} m"),
-        Verdict::grade(th_ok && ok(b0, 0.104) && ok(b1, 0.114), th_ok),
-        "holds if θ1 ends in the 2 % band and x_B's ends are within 2 mm",
+        // x_B's ends follow from θ1 by the fitted r1, r3, f (mechanisms.md §4): reported, not graded.
+        Verdict::grade(th_ok, false),
+        "holds if θ1 ends in the 2 % band (x_B's ends are fixed by the fitted geometry, not a result)",
         "",
-        "none (report only; `fung` report toggle lines)",
+        "tests/tests/mechanisms_more.rs::toggle_crank_reaches_5_76_rad_with_and_without_friction",
     ));
     let du = tg[0]
         .u
@@ -151,7 +154,7 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         Verdict::grade(du <= 0.1 * peak, du <= 0.25 * peak),
         "holds if the difference is ≤ 10 % of the peak torque",
         "",
-        "none (report only; `fung` report toggle line)",
+        "tests/tests/mechanisms_more.rs::toggle_crank_reaches_5_76_rad_with_and_without_friction",
     ));
     v.push(Claim::new(
         "F10",

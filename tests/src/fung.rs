@@ -7,7 +7,9 @@
 //! 0.2 ms RK4 step); horizon 2 s.
 
 use iqv_models::slider_crank::SliderCrank;
-use iqv_runtime::constrained::{constraint_forces, rk4_step, solve_dependent, Baumgarte};
+use iqv_runtime::constrained::{
+    constraint_forces, forward_dynamics, rk4_step, solve_dependent, Baumgarte,
+};
 use iqv_runtime::control::fung::{Actuation, FungController, FungGains, Switching};
 use iqv_runtime::control::ControlError;
 use iqv_runtime::nalgebra::{SVector, Vector1, Vector2};
@@ -24,9 +26,13 @@ pub struct FungRun {
     /// Generalized forces on φ and θ (standard sign).
     pub u: Vec<[f64; 2]>,
     pub s1: Vec<f64>,
-    /// Multiplier, standard sign.
+    /// The controller's multiplier λ (its prediction from its model), standard sign.
     pub lambda: Vec<f64>,
-    /// The chapter's constraint forces f1 = l cosφ λ_paper, f2 = −r cosθ λ_paper.
+    /// The plant's multiplier: the KKT solve of the simulated mechanism under the applied
+    /// input at the logged instant, standard sign. The claims are judged on this one.
+    pub lambda_plant: Vec<f64>,
+    /// The chapter's constraint forces f1 = l cosφ λ_paper, f2 = −r cosθ λ_paper, from the
+    /// plant's λ.
     pub f: Vec<[f64; 2]>,
     /// Largest |Φ| along the run (drift monitor).
     pub max_drift: f64,
@@ -90,6 +96,7 @@ pub fn slider_crank(
         let step = ctl.step(t, &q, &qd, &SVector::zeros())?;
         if i % every == 0 {
             let lam = step.lambda[0];
+            let plant = forward_dynamics::<2, 1, _>(&m, &q, &qd, &step.u, stab)?.lambda;
             run.t.push(t);
             run.phi.push(q[0]);
             run.theta.push(q[1]);
@@ -97,8 +104,9 @@ pub fn slider_crank(
             run.u.push([step.u[0], step.u[1]]);
             run.s1.push(step.s1[0]);
             run.lambda.push(lam);
+            run.lambda_plant.push(plant[0]);
             // The chapter reports Φ_Qᵀλ_std = −F (its f1 = l cosφ λ_paper, f2 = −r cosθ λ_paper).
-            let f = -constraint_forces::<2, 1, _>(&m, &q, &step.lambda);
+            let f = -constraint_forces::<2, 1, _>(&m, &q, &plant);
             run.f.push([f[0], f[1]]);
         }
         run.max_drift = run.max_drift.max(m.constraint(&q)[0].abs());
@@ -120,7 +128,10 @@ pub struct MechRun<const N: usize, const K: usize> {
     pub q: Vec<SVector<f64, N>>,
     pub qd: Vec<SVector<f64, N>>,
     pub u: Vec<SVector<f64, N>>,
+    /// The controller's multipliers (its model's prediction).
     pub lambda: Vec<SVector<f64, K>>,
+    /// The plant's multipliers: the simulated mechanism's KKT solve under `u + Q_A`.
+    pub lambda_plant: Vec<SVector<f64, K>>,
     pub s1: Vec<f64>,
     pub max_drift: f64,
 }
@@ -182,6 +193,8 @@ where
         let qa = q_a(&q, &qd);
         let step = ctl.step(t, &q, &qd, &qa)?;
         if i % 10 == 0 {
+            let plant = forward_dynamics::<N, K, _>(model, &q, &qd, &(step.u + qa), stab)?;
+            run.lambda_plant.push(plant.lambda);
             run.t.push(t);
             run.q.push(q);
             run.qd.push(qd);

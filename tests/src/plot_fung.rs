@@ -20,7 +20,7 @@ pub fn slider_crank_figure(r: &FungRun) -> Figure {
         .panel(Panel::new("(b) slider position x_B (+ lp)", T, "x_B [m]").with_series([s("x_B", t, r.x_b.clone(), 0)]))
         .panel(Panel::new("(c) generalized forces", T, "U").with_series([s("u_θ (crank) [N·m]", t, r.u.iter().map(|u| u[1]).collect(), 0), s("u_φ [N·m]", t, r.u.iter().map(|u| u[0]).collect(), 1)]))
         .panel(Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series([s("s1", t, r.s1.clone(), 0)]))
-        .panel(Panel::new("(e) multiplier λ (chapter sign)", T, "λ").with_series([s("λ", t, r.lambda.iter().map(|l| -l).collect(), 0)]))
+        .panel(Panel::new("(e) multiplier λ (chapter sign)", T, "λ").with_series([s("λ", t, r.lambda_plant.iter().map(|l| -l).collect(), 0)]))
         .panel(Panel::new("(f) constraint forces", T, "f [N]").with_series([s("f1", t, r.f.iter().map(|f| f[0]).collect(), 0), s("f2", t, r.f.iter().map(|f| f[1]).collect(), 1)]))
 }
 
@@ -58,8 +58,8 @@ pub fn quick_return_figure(r: &MechRun<3, 2>, x_c: Vec<f64>) -> Figure {
         )
         .panel(
             Panel::new("(e) multipliers (chapter sign)", T, "λ").with_series([
-                s("λ1", t, r.lambda.iter().map(|l| -l[0]).collect(), 0),
-                s("λ2", t, r.lambda.iter().map(|l| -l[1]).collect(), 1),
+                s("λ1", t, r.lambda_plant.iter().map(|l| -l[0]).collect(), 0),
+                s("λ2", t, r.lambda_plant.iter().map(|l| -l[1]).collect(), 1),
             ]),
         )
         .panel(
@@ -83,7 +83,7 @@ pub fn toggle_figure(runs: &[MechRun<3, 2>; 2], x_b: [Vec<f64>; 2]) -> Figure {
         .panel(Panel::new("(b) slider position x_B", T, "x_B [m]").with_series([s("no friction", t, x_b[0].clone(), 0), s("with friction", &b.t, x_b[1].clone(), 1).dashed()]))
         .panel(Panel::new("(c) crank torque", T, "u_θ1 [N·m]").with_series([s("no friction", t, a.u.iter().map(|u| u[2]).collect(), 0), s("with friction", &b.t, b.u.iter().map(|u| u[2]).collect(), 1).dashed()]))
         .panel(Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series([s("no friction", t, a.s1.clone(), 0), s("with friction", &b.t, b.s1.clone(), 1).dashed()]))
-        .panel(Panel::new("(e) multipliers (chapter sign)", T, "λ").with_series([s("λ1", t, a.lambda.iter().map(|l| -l[0]).collect(), 0), s("λ2", t, a.lambda.iter().map(|l| -l[1]).collect(), 1)]))
+        .panel(Panel::new("(e) multipliers (chapter sign)", T, "λ").with_series([s("λ1", t, a.lambda_plant.iter().map(|l| -l[0]).collect(), 0), s("λ2", t, a.lambda_plant.iter().map(|l| -l[1]).collect(), 1)]))
         .panel(Panel::new("(f) torque difference (friction − none)", T, "Δu_θ1 [N·m]").with_series([s("Δu", t, a.u.iter().zip(&b.u).map(|(x, y)| y[2] - x[2]).collect(), 0)]))
 }
 

@@ -118,29 +118,38 @@ pub fn fung(out: Option<&Path>) -> Result<Report, Error> {
     let mut r = String::new();
     writeln!(r, "Fung & Chang 2011, force/motion SMC (standard sign convention; λ_d = −15 ≙ the chapter's 15)")?;
     let t2 = slider.band_time(f::THETA_D, 0.02);
-    let lam = slider.tail_mean(&slider.lambda, 0.5);
+    let lam = slider.tail_mean(&slider.lambda_plant, 0.5);
+    let lam_c = slider.tail_mean(&slider.lambda, 0.5);
     let f1: Vec<f64> = slider.f.iter().map(|f| f[0]).collect();
     let f2: Vec<f64> = slider.f.iter().map(|f| f[1]).collect();
-    writeln!(r, "slider-crank: θ {:.3} → {:.4} rad, 2 % band from {} s; x_B {:.4} → {:.4} m; λ → {:.3}; f1 → {:.3} N, f2 → {:.3} N; max |Φ| {:.1e}",
+    writeln!(r, "slider-crank: θ {:.3} → {:.4} rad, 2 % band from {} s; x_B {:.4} → {:.4} m; plant λ → {:.3} (λ(0) {:.3}; controller's λ → {:.3}, λ(0) {:.3}); f1 → {:.3} N, f2 → {:.3} N (plant λ); max |Φ| {:.1e}",
         slider.theta[0], slider.theta.last().unwrap_or(&f64::NAN), t2.map_or("never".into(), |t| format!("{t:.3}")), slider.x_b[0], slider.x_b.last().unwrap_or(&f64::NAN), lam,
+        slider.lambda_plant.first().unwrap_or(&f64::NAN), lam_c, slider.lambda.first().unwrap_or(&f64::NAN),
         slider.tail_mean(&f1, 0.5), slider.tail_mean(&f2, 0.5), slider.max_drift)?;
     writeln!(
         r,
-        "slider-crank, crank torque only: λ → {:.3} (not regulated)",
+        "slider-crank, crank torque only: plant λ → {:.3} (not regulated; controller's {:.3})",
+        crank_only.tail_mean(&crank_only.lambda_plant, 0.5),
         crank_only.tail_mean(&crank_only.lambda, 0.5)
     )?;
     let th = qr.coordinate(2);
-    let lq = qr.lambda.last().map_or([f64::NAN; 2], |l| [l[0], l[1]]);
+    let lq = qr
+        .lambda_plant
+        .last()
+        .map_or([f64::NAN; 2], |l| [l[0], l[1]]);
+    let lc = qr.lambda.last().map_or([f64::NAN; 2], |l| [l[0], l[1]]);
     writeln!(
         r,
-        "quick-return: θ π → {:.4} rad, 2 % band from {} s; x_C {:.3} → {:.3} m; λ → ({:.4}, {:.4})",
+        "quick-return: θ π → {:.4} rad, 2 % band from {} s; x_C {:.3} → {:.3} m; plant λ → ({:.4}, {:.4}), controller's ({:.4}, {:.4})",
         th.last().unwrap_or(&f64::NAN),
         qr.band_time(&th, 4.712, 0.02)
             .map_or("never".into(), |t| format!("{t:.3}")),
         qr_xc[0],
         qr_xc.last().unwrap_or(&f64::NAN),
         lq[0],
-        lq[1]
+        lq[1],
+        lc[0],
+        lc[1]
     )?;
     let du = tg[0]
         .u
@@ -151,9 +160,10 @@ pub fn fung(out: Option<&Path>) -> Result<Report, Error> {
     for (i, label) in ["without", "with"].iter().enumerate() {
         writeln!(
             r,
-            "toggle {label} friction: x_B {:.4} → {:.4} m",
+            "toggle {label} friction: x_B {:.4} → {:.4} m; plant λ → {:.4?}",
             tg_xb[i][0],
-            tg_xb[i].last().unwrap_or(&f64::NAN)
+            tg_xb[i].last().unwrap_or(&f64::NAN),
+            tg[i].lambda_plant.last().map(|l| l.as_slice().to_vec())
         )?;
     }
     writeln!(

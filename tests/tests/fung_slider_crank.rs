@@ -31,18 +31,34 @@ fn slider_moves_from_0_343_to_0_443_m() {
     assert!((x0 - 0.343).abs() < 1e-3 && (x1 - 0.443).abs() < 1e-3);
 }
 
+/// Largest |x − target| over the last `window` seconds.
+fn tail_deviation(r: &FungRun, v: &[f64], target: f64, window: f64) -> f64 {
+    let t_end = *r.t.last().unwrap();
+    r.t.iter()
+        .zip(v)
+        .filter(|(t, _)| **t >= t_end - window)
+        .fold(0.0f64, |a, (_, x)| a.max((x - target).abs()))
+}
+
 #[test]
 fn multiplier_and_constraint_forces_reach_the_references() {
     let r = nominal();
-    let lam = r.tail_mean(&r.lambda, 0.5);
+    // The plant's λ (the simulated mechanism's KKT solve), not the controller's prediction.
+    let lam = r.tail_mean(&r.lambda_plant, 0.5);
+    let dev = tail_deviation(r, &r.lambda_plant, -15.0, 0.5);
+    let ctl = r.tail_mean(&r.lambda, 0.5);
     let f1: Vec<f64> = r.f.iter().map(|f| f[0]).collect();
     let f2: Vec<f64> = r.f.iter().map(|f| f[1]).collect();
     let (m1, m2) = (r.tail_mean(&f1, 0.5), r.tail_mean(&f2, 0.5));
     println!(
-        "λ → {lam:.3} (standard sign; the chapter's {:.3}); f1 → {m1:.3} N, f2 → {m2:.3} N",
-        -lam
+        "plant λ → {lam:.4} (max |λ − λ_d| on the last 0.5 s {dev:.2e}; λ(0) {:.3}); controller's λ → {ctl:.4} (λ(0) {:.3}); f1 → {m1:.3} N, f2 → {m2:.3} N",
+        r.lambda_plant[0], r.lambda[0]
     );
-    assert!((lam + 15.0).abs() < 0.05, "{lam}");
+    // In sliding with the exact model the notes (mechanisms.md §1) give λ = λ_d exactly; Fig.
+    // 6(a) shows λ settled on 15. Over the whole last 0.5 s (a period, not one instant) the
+    // plant's λ stays within 1 % of λ_d (the verdict's threshold, below the figure's resolution).
+    assert!(dev < 0.15, "plant λ leaves the 1 % band: {dev}");
+    // f1, f2 (Figs. 6b–c, printed to 0.01 N) from the plant's λ: within 0.02 N.
     assert!(
         (m1 - 4.51).abs() < 0.02 && (m2 + 1.30).abs() < 0.02,
         "{m1} {m2}"
@@ -52,9 +68,9 @@ fn multiplier_and_constraint_forces_reach_the_references() {
 #[test]
 fn crank_only_actuation_cannot_regulate_the_multiplier() {
     let r = slider_crank(Actuation::Independent, Switching::Sign, 1.0).unwrap();
-    let lam = r.tail_mean(&r.lambda, 0.5);
+    let lam = r.tail_mean(&r.lambda_plant, 0.5);
     let t2 = r.band_time(THETA_D, 0.02).expect("same motion");
-    println!("crank only: 2 % band from {t2:.3} s, λ → {lam:.3} (λ_d = −15)");
+    println!("crank only: 2 % band from {t2:.3} s, plant λ → {lam:.3} (λ_d = −15)");
     assert!(
         (lam + 15.0).abs() > 5.0,
         "λ regulated without the inputs to do it? {lam}"

@@ -7,7 +7,7 @@ use iqv_runtime::constrained::{forward_dynamics, solve_dependent, Baumgarte};
 use iqv_runtime::control::fung::{Actuation, Switching};
 use iqv_runtime::nalgebra::{SMatrix, SVector, Vector2, Vector3};
 use iqv_runtime::{Constraints, CoriolisMatrix, Dynamics, ReducedMap};
-use iqv_tests::fung::run_mechanism;
+use iqv_tests::fung::{run_mechanism, MechRun};
 use iqv_tests::rng::Rng;
 use std::f64::consts::PI;
 
@@ -132,6 +132,16 @@ fn toggle_constraint_jacobian_and_reduced_map() {
     assert!(drift < 1e-8 && de < 1e-6);
 }
 
+/// Largest `max_k |λ_k − target|` of the plant's multipliers over the last `window` seconds.
+fn plant_lambda_deviation(run: &MechRun<3, 2>, target: f64, window: f64) -> f64 {
+    let t_end = *run.t.last().unwrap();
+    run.t
+        .iter()
+        .zip(&run.lambda_plant)
+        .filter(|(t, _)| **t >= t_end - window)
+        .fold(0.0f64, |a, (_, l)| a.max(l.add_scalar(-target).amax()))
+}
+
 #[test]
 fn quick_return_crank_turns_from_pi_to_4_712_in_about_a_second() {
     let m = QuickReturn::default();
@@ -139,33 +149,45 @@ fn quick_return_crank_turns_from_pi_to_4_712_in_about_a_second() {
     let theta = run.coordinate(2);
     let t2 = run.band_time(&theta, 4.712, 0.02).expect("settles");
     let x_c: Vec<f64> = run.q.iter().map(|q| m.x_c(q)).collect();
-    let lam = run.lambda.last().unwrap();
+    let dev = plant_lambda_deviation(&run, -15.0, 0.5);
     println!(
-        "quick-return: 2 % band from {t2:.3} s; x_C {:.3} → {:.3} m; λ → {lam}; max |Φ| {:.1e}",
+        "quick-return: 2 % band from {t2:.3} s; x_C {:.3} → {:.3} m; plant λ → {}, max |λ − λ_d| on the last 0.5 s {dev:.2e}; controller's λ → {}; max |Φ| {:.1e}",
         x_c[0],
         x_c.last().unwrap(),
+        run.lambda_plant.last().unwrap(),
+        run.lambda.last().unwrap(),
         run.max_drift
     );
-    assert!((0.8..1.2).contains(&t2), "{t2}");
-    assert!((x_c[0] - 2.167).abs() < 1e-9);
-    assert!((lam - Vector2::new(-15.0, -15.0)).amax() < 0.05);
+    // "In about 0.9 s" (Fig. 7a): 0.9 ± 0.2 s, as in the verdict (F5). x_C(0) = 2.167 m is not
+    // checked: it is S, fixed by construction (mechanisms.md §3).
+    assert!((0.7..=1.1).contains(&t2), "{t2}");
+    // λ_C → 15 (Fig. 8a): the plant's multipliers within 1 % of λ_d over the last 0.5 s.
+    assert!(dev < 0.15, "plant λ leaves the 1 % band: {dev}");
 }
 
 #[test]
-fn toggle_slider_travels_0_104_to_0_114_m_with_and_without_friction() {
-    let m = Toggle::default();
+fn toggle_crank_reaches_5_76_rad_with_and_without_friction() {
     // Without and with the (reconstructed) joint friction of `toggle_friction`: viscous on the
-    // crank, Coulomb on B.
+    // crank, Coulomb on B. x_B's ends (0.104 → 0.114 m) are not checked: r1, r3, f were solved
+    // to give them at θ1 = 4.712 and 5.76 rad (mechanisms.md §4), so θ1 is what is measured.
+    let m = Toggle::default();
     let runs = iqv_tests::fung::toggle().unwrap();
     let mut effort = Vec::new();
     for (run, label) in runs.iter().zip(["without", "with"]) {
+        let th = run.coordinate(2);
+        let tb = run.band_time(&th, 5.76, 0.02);
         let xb: Vec<f64> = run.q.iter().map(|q| m.x_b(q)).collect();
         let tau: f64 = run.u.iter().map(|u| u[2].abs()).fold(0.0, f64::max);
-        println!("toggle {label} friction: x_B {:.4} → {:.4} m, max |τ_crank| {tau:.4} N·m, max |Φ| {:.1e}", xb[0], xb.last().unwrap(), run.max_drift);
-        assert!((xb[0] - 0.104).abs() < 5e-4 && (xb.last().unwrap() - 0.114).abs() < 5e-4);
+        let dev = plant_lambda_deviation(run, -15.0, 0.5);
+        println!("toggle {label} friction: θ1 2 % band from {tb:?} s; x_B {:.4} → {:.4} m; max |τ_crank| {tau:.4} N·m; plant λ within {dev:.2e} of λ_d on the last 0.5 s; max |Φ| {:.1e}", xb[0], xb.last().unwrap(), run.max_drift);
+        // θ1 → 5.76 rad (Fig. 9): stays in the 2 % band over the last half of the run.
+        assert!(tb.is_some_and(|t| t < 1.0), "{label}: θ1 band from {tb:?}");
+        // λ_C → 15 (Fig. 11a): the plant's multipliers within 1 % over the last 0.5 s.
+        assert!(dev < 0.15, "{label}: plant λ leaves the 1 % band: {dev}");
         effort.push(run.u.iter().map(|u| u[2]).collect::<Vec<f64>>());
     }
-    // "Control effort almost identical": the crank torques differ by the friction they cancel.
+    // "Control effort almost identical" (Fig. 10c): two curves a reader of one plot cannot tell
+    // apart differ by at most a tenth of its range, at every sample (the verdict's F9 threshold).
     let diff = effort[0]
         .iter()
         .zip(&effort[1])
@@ -175,7 +197,7 @@ fn toggle_slider_travels_0_104_to_0_114_m_with_and_without_friction() {
         "toggle: max |Δτ_crank| = {diff:.4} N·m of {peak:.4} N·m ({:.1} %)",
         100.0 * diff / peak
     );
-    assert!(diff < 0.5 * peak);
+    assert!(diff < 0.1 * peak);
 }
 
 #[test]
