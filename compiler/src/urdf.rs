@@ -15,6 +15,10 @@
 //!   Massless leaves (tool frames) vanish in the process.
 //! * `floating`, `planar` and `spherical` joints are errors (unless left out with
 //!   `base_link`/`tip_link`).
+//! * The URDF is read by [`parse`] (visuals, collisions, materials, limits, gazebo and
+//!   transmission blocks are skipped unread); every error carries a line and column.
+//! * An inertia tensor that is not positive semi-definite but below the link mass at 1 µm is
+//!   rounding noise (iCub) and imported as zero.
 //! * Mimic joints are imported as independent coordinates; the doc string warns about each.
 //! * `<inertial><origin rpy>` is applied: the inertia is rotated into link axes
 //!   (`I_link = R·I·Rᵀ`). Links without `<inertial>` are massless.
@@ -28,6 +32,7 @@
 //! The output is deterministic (URDF declaration order, depth first) and prints numbers with
 //! `{:?}`, so every value round-trips exactly.
 
+mod parse;
 mod scan;
 pub mod snap;
 
@@ -58,9 +63,20 @@ pub struct ImportOptions {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ImportError {
-    /// urdf-rs rejected the text.
-    #[error("cannot parse the URDF: {0}")]
-    Parse(String),
+    /// A required element or attribute is missing or malformed.
+    #[error("cannot parse the URDF at line {line}, column {column}: {message}")]
+    Parse {
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// An error about one link or joint, at the line and column where it is declared.
+    #[error("line {line}, column {column}: {error}")]
+    At {
+        line: usize,
+        column: usize,
+        error: Box<ImportError>,
+    },
     /// The text is not well-formed XML.
     #[error("the URDF is not well-formed XML at line {line}, column {column}: {message}")]
     Xml {
@@ -502,9 +518,15 @@ struct Imported {
     fixed_to_base: Vec<usize>,
     /// Whether some link's inertia violates the triangle inequality.
     triangle_violated: Vec<usize>,
+    /// Links whose inertia was rounding noise that is not positive semi-definite (set to zero).
+    noise_zeroed: Vec<usize>,
     /// Number of URDF links visited.
     visited: usize,
 }
+
+/// An inertia tensor that is not positive semi-definite but smaller than the link's mass at
+/// this radius (metres) is taken for rounding noise of a point mass.
+const NOISE_RADIUS: f64 = 1e-6;
 
 fn check_finite(values: &[f64], what: impl FnOnce() -> String) -> Result<(), ImportError> {
     if values.iter().all(|x| x.is_finite()) {
@@ -525,6 +547,7 @@ fn walk(
         bodies: Vec::new(),
         fixed_to_base: Vec::new(),
         triangle_violated: Vec::new(),
+        noise_zeroed: Vec::new(),
         visited: 0,
     };
     let mut seen = vec![false; robot.links.len()];
@@ -617,18 +640,24 @@ fn walk(
             ];
             let eig = symmetric_eigenvalues(tensor);
             let scale = eig.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
+            let mut inertial = inertial.clone();
             if eig[0] < -1e-12 * scale {
-                return Err(ImportError::NotPositiveSemiDefinite {
-                    link: link.name.clone(),
-                    moments: eig,
-                });
-            }
-            if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9) {
+                // iCub writes `ixz="1.35525e-20"` and zeros for a 0.27 kg link: below the
+                // inertia of its mass at 1 µm, that is rounding noise of a point mass.
+                if scale > inertial.mass.value * NOISE_RADIUS * NOISE_RADIUS {
+                    return Err(ImportError::NotPositiveSemiDefinite {
+                        link: link.name.clone(),
+                        moments: eig,
+                    });
+                }
+                inertial.inertia = urdf_rs::Inertia::default();
+                out.noise_zeroed.push(l);
+            } else if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9) {
                 out.triangle_violated.push(l);
             }
             out.bodies[b]
                 .parts
-                .push(mass_props(inertial, frame.as_ref()));
+                .push(mass_props(&inertial, frame.as_ref()));
         }
 
         // Children, pushed in reverse so that they are visited in declaration order.
@@ -689,12 +718,73 @@ pub fn urdf_to_yaml(urdf_text: &str, opts: &ImportOptions) -> Result<String, Imp
         (Some(s), Some(tol)) => snap::doc_lines(tol, &s.snapped),
         _ => Vec::new(),
     };
-    let robot = {
-        // urdf-rs's parser recurses per element: check depth and well-formedness first.
-        scan::check(urdf_text)?;
-        urdf_rs::read_from_string(urdf_text).map_err(|e| ImportError::Parse(e.to_string()))?
+    scan::check(urdf_text)?;
+    let parsed = parse::parse(urdf_text)?;
+    convert(&parsed, opts, snap_doc).map_err(|e| locate(e, &parsed))
+}
+
+impl ImportError {
+    /// The error itself, without the position [`ImportError::At`] adds.
+    pub fn kind(&self) -> &ImportError {
+        match self {
+            ImportError::At { error, .. } => error,
+            e => e,
+        }
+    }
+}
+
+/// Adds where the link or joint an error names is declared.
+fn locate(e: ImportError, parsed: &parse::Parsed) -> ImportError {
+    let robot = &parsed.robot;
+    let link = |name: &str, nth: usize| {
+        robot
+            .links
+            .iter()
+            .zip(&parsed.link_at)
+            .filter(|(l, _)| l.name == name)
+            .nth(nth)
+            .map(|(_, at)| *at)
     };
-    let tree = Tree::new(&robot)?;
+    let joint = |name: &str, nth: usize| {
+        robot
+            .joints
+            .iter()
+            .zip(&parsed.joint_at)
+            .filter(|(j, _)| j.name == name)
+            .nth(nth)
+            .map(|(_, at)| *at)
+    };
+    let at = match &e {
+        ImportError::NoLinks => Some(parsed.robot_at),
+        ImportError::DuplicateLink(l) => link(l, 1),
+        ImportError::DuplicateJoint(j) => joint(j, 1),
+        ImportError::Cycle(l) => link(l, 0),
+        ImportError::MultipleParents { second: j, .. }
+        | ImportError::UnknownLink { joint: j, .. }
+        | ImportError::UnsupportedJoint { joint: j, .. }
+        | ImportError::ZeroAxis { joint: j }
+        | ImportError::NegativeFriction { joint: j, .. } => joint(j, 0),
+        ImportError::NegativeMass { link: l, .. }
+        | ImportError::NotPositiveSemiDefinite { link: l, .. } => link(l, 0),
+        _ => None,
+    };
+    match at {
+        Some((line, column)) => ImportError::At {
+            line,
+            column,
+            error: Box::new(e),
+        },
+        None => e,
+    }
+}
+
+fn convert(
+    parsed: &parse::Parsed,
+    opts: &ImportOptions,
+    snap_doc: Vec<String>,
+) -> Result<String, ImportError> {
+    let robot = &parsed.robot;
+    let tree = Tree::new(robot)?;
     let tip = opts
         .tip_link
         .as_deref()
@@ -962,6 +1052,14 @@ fn write_yaml(
         let names: Vec<String> = imp.triangle_violated.iter().map(|&l| lname(l)).collect();
         doc.push(format!(
             "The inertias of {} violate the triangle inequality; the check is a warning here.",
+            list(&names)
+        ));
+    }
+    if !imp.noise_zeroed.is_empty() {
+        let names: Vec<String> = imp.noise_zeroed.iter().map(|&l| lname(l)).collect();
+        doc.push(format!(
+            "The URDF inertias of {} are rounding noise (below the link's mass at 1 µm) and not \
+             positive semi-definite; they are imported as zero (point masses).",
             list(&names)
         ));
     }

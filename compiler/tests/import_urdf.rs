@@ -565,7 +565,10 @@ fn base_and_tip_select_a_chain() {
 #[test]
 fn errors_name_the_offending_joint_or_link() {
     let e = import_err(FLOATING, &ImportOptions::default());
-    assert!(matches!(e, ImportError::UnsupportedJoint { .. }), "{e:?}");
+    assert!(
+        matches!(e.kind(), ImportError::UnsupportedJoint { .. }),
+        "{e:?}"
+    );
     let msg = e.to_string();
     assert!(
         msg.contains("`floating`") && msg.contains("`free_base`"),
