@@ -15,7 +15,7 @@
 //!   Massless leaves (tool frames) vanish in the process.
 //! * `floating`, `planar` and `spherical` joints are errors (unless left out with
 //!   `base_link`/`tip_link`).
-//! * The URDF is read by [`parse`] (visuals, collisions, materials, limits, gazebo and
+//! * The URDF is read by `urdf/parse.rs` (visuals, collisions, materials, limits, gazebo and
 //!   transmission blocks are skipped unread); every error carries a line and column.
 //! * An inertia tensor that is not positive semi-definite but below the link mass at 1 µm is
 //!   rounding noise (iCub) and imported as zero.
@@ -32,6 +32,7 @@
 //! The output is deterministic (URDF declaration order, depth first) and prints numbers with
 //! `{:?}`, so every value round-trips exactly.
 
+mod notes;
 mod parse;
 mod scan;
 pub mod snap;
@@ -709,6 +710,22 @@ fn walk(
 
 /// Converts URDF text into iqv model YAML.
 pub fn urdf_to_yaml(urdf_text: &str, opts: &ImportOptions) -> Result<String, ImportError> {
+    import(urdf_text, opts).map(|i| i.yaml)
+}
+
+/// An imported URDF.
+#[derive(Clone, Debug)]
+pub struct Import {
+    /// The model.
+    pub yaml: String,
+    /// What the import left out or changed that a user must know now, one line each
+    /// (`note: …`, `warning: …`), for stderr: mass dropped with the tip or base link, a legged
+    /// robot imported fixed-base, mimic couplings not enforced.
+    pub notes: Vec<String>,
+}
+
+/// Converts URDF text into iqv model YAML, with [`Import::notes`].
+pub fn import(urdf_text: &str, opts: &ImportOptions) -> Result<Import, ImportError> {
     let snapped = opts
         .snap_angles
         .map(|tol| snap::snap_urdf(urdf_text, tol))
@@ -782,7 +799,7 @@ fn convert(
     parsed: &parse::Parsed,
     opts: &ImportOptions,
     snap_doc: Vec<String>,
-) -> Result<String, ImportError> {
+) -> Result<Import, ImportError> {
     let robot = &parsed.robot;
     let tree = Tree::new(robot)?;
     let tip = opts
@@ -826,7 +843,10 @@ fn convert(
             }
         }
     }
-    Ok(write_yaml(&tree, &imported, opts, tip, &snap_doc))
+    Ok(Import {
+        yaml: write_yaml(&tree, &imported, opts, tip, &snap_doc),
+        notes: notes::notes(&tree, &imported, base, tip),
+    })
 }
 
 // ---------------------------------------------------------------------------------------------

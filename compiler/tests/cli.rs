@@ -173,6 +173,58 @@ fn import_urdf_produces_a_loadable_model() {
 }
 
 #[test]
+fn import_urdf_says_on_stderr_what_it_left_out() {
+    let arm3 = "compiler/tests/fixtures/urdf/arm3.urdf";
+    let plain = iqv(&["import-urdf", arm3]);
+    assert!(plain.status.success(), "{}", text(&plain.stderr));
+    let quiet = text(&plain.stderr);
+    assert!(
+        !quiet.contains("note:") && !quiet.contains("warning:"),
+        "{quiet}"
+    );
+
+    // Beyond the tip: `tool0` (massless); off the chain: `aux` (0.2 kg).
+    let tip = iqv(&["import-urdf", arm3, "--tip-link", "link3"]);
+    assert!(tip.status.success(), "{}", text(&tip.stderr));
+    let err = text(&tip.stderr);
+    assert!(
+        err.contains("note: tip link `link3`: 2 links below `world`")
+            && err.contains("0.200 kg in all: `tool0`, `aux`"),
+        "{err}"
+    );
+
+    // A base link below the root: the root and the link fixed to it (104 kg) are left out.
+    let base = iqv(&["import-urdf", arm3, "--base-link", "link1"]);
+    let err = text(&base.stderr);
+    assert!(
+        err.contains(
+            "note: base link `link1`: 2 links that are not below it are left out, \
+             104.000 kg in all: `world`, `base_link`"
+        ),
+        "{err}"
+    );
+
+    let legs = iqv(&["import-urdf", "compiler/tests/fixtures/urdf/legs2.urdf"]);
+    assert!(legs.status.success(), "{}", text(&legs.stderr));
+    let err = text(&legs.stderr);
+    assert!(
+        err.contains("note: this looks like a legged robot (2 chains of moving joints hang from root link `trunk`)")
+            && err.contains("imported fixed-base: its mass (5.000 kg) is dropped")
+            && err.contains("issue 13"),
+        "{err}"
+    );
+    assert!(
+        err.contains(
+            "warning: joint `r_knee` mimics joint `l_knee` (multiplier -1, offset 0.5); it is \
+             imported as an independent coordinate"
+        ),
+        "{err}"
+    );
+    // The notes are on stderr only: stdout is the model.
+    assert!(!text(&legs.stdout).contains("looks like a legged"));
+}
+
+#[test]
 fn synth_emits_a_valid_chain() {
     let out = iqv(&["synth", "5"]);
     assert!(out.status.success());

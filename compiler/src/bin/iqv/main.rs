@@ -568,7 +568,11 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                 snap_angles,
             };
             stages.stage("converting to a model");
-            let yaml = iqv_compiler::urdf::urdf_to_yaml(&text, &opts).map_err(usage)?;
+            let imported = iqv_compiler::urdf::import(&text, &opts).map_err(usage)?;
+            for note in &imported.notes {
+                eprintln!("{note}");
+            }
+            let yaml = imported.yaml;
             // Validate what we produce before handing it over.
             stages.stage("checking the model");
             iqv_compiler::load_model_str("imported.yaml", &yaml)?;

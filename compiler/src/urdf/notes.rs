@@ -1,0 +1,152 @@
+//! What the import changed about the robot, said on stderr by the CLI (the YAML `doc:` is read
+//! later, if ever): mass left out with a tip link, a legged robot imported fixed-base, mimic
+//! couplings not enforced.
+
+use std::collections::BTreeSet;
+
+use super::{list, Imported, Tree};
+
+/// At most this many link names are listed in one note.
+const MAX_NAMES: usize = 6;
+
+fn mass(tree: &Tree<'_>, l: usize) -> f64 {
+    tree.robot.links[l].inertial.mass.value
+}
+
+/// `l` is `base` or below it.
+fn below(tree: &Tree<'_>, base: usize, mut l: usize) -> bool {
+    for _ in 0..=tree.robot.links.len() {
+        if l == base {
+            return true;
+        }
+        match tree.parent_joint[l] {
+            Some(j) => l = tree.joint_links[j].0,
+            None => return false,
+        }
+    }
+    false
+}
+
+fn some_names(tree: &Tree<'_>, links: &[usize]) -> String {
+    let names: Vec<String> = links
+        .iter()
+        .take(MAX_NAMES)
+        .map(|&l| tree.link_name(l).to_string())
+        .collect();
+    let more = links.len().saturating_sub(MAX_NAMES);
+    if more > 0 {
+        format!("{} and {more} more", list(&names))
+    } else {
+        list(&names)
+    }
+}
+
+/// Moving joints in the subtree hanging from joint `j`.
+fn moving_below(tree: &Tree<'_>, j: usize) -> usize {
+    let mut n = 0;
+    let mut stack = vec![j];
+    while let Some(j) = stack.pop() {
+        if tree.robot.joints[j].joint_type != urdf_rs::JointType::Fixed {
+            n += 1;
+        }
+        stack.extend(&tree.child_joints[tree.joint_links[j].1]);
+    }
+    n
+}
+
+/// The URDF tree from `root` looks like a legged robot: the root (with the links fixed to it)
+/// has mass, and at least two chains of two or more moving joints hang from it. Returns the
+/// root's mass and the number of such chains.
+fn legged(tree: &Tree<'_>, root: usize) -> Option<(f64, usize)> {
+    let mut body_mass = 0.0;
+    let mut chains = 0;
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        body_mass += mass(tree, l);
+        for &j in &tree.child_joints[l] {
+            if tree.robot.joints[j].joint_type == urdf_rs::JointType::Fixed {
+                stack.push(tree.joint_links[j].1);
+            } else if moving_below(tree, j) >= 2 {
+                chains += 1;
+            }
+        }
+    }
+    (body_mass > 0.0 && chains >= 2).then_some((body_mass, chains))
+}
+
+/// The notes for an import from `base` (`tip`: the tip link, if one was given).
+pub(super) fn notes(
+    tree: &Tree<'_>,
+    imp: &Imported,
+    base: usize,
+    tip: Option<usize>,
+) -> Vec<String> {
+    let robot = tree.robot;
+    let mut notes = Vec::new();
+    let mut kept: BTreeSet<usize> = imp.fixed_to_base.iter().copied().collect();
+    kept.insert(base);
+    for b in &imp.bodies {
+        kept.insert(b.link);
+        kept.extend(b.merged.iter().map(|&(l, _)| l));
+    }
+    if let Some(tip) = tip {
+        let dropped: Vec<usize> = (0..robot.links.len())
+            .filter(|&l| !kept.contains(&l) && below(tree, base, l))
+            .collect();
+        if !dropped.is_empty() {
+            let kg: f64 = dropped.iter().map(|&l| mass(tree, l)).sum();
+            notes.push(format!(
+                "note: tip link `{}`: {} links below `{}` and off the chain to the tip are left \
+                 out, {kg:.3} kg in all: {}",
+                tree.link_name(tip),
+                dropped.len(),
+                tree.link_name(base),
+                some_names(tree, &dropped)
+            ));
+        }
+    }
+    let root = tree.top_of(base).unwrap_or(base);
+    if root != base {
+        let above: Vec<usize> = (0..robot.links.len())
+            .filter(|&l| !kept.contains(&l) && !below(tree, base, l))
+            .collect();
+        let kg: f64 = above.iter().map(|&l| mass(tree, l)).sum();
+        notes.push(format!(
+            "note: base link `{}`: {} links that are not below it are left out, {kg:.3} kg in \
+             all: {}",
+            tree.link_name(base),
+            above.len(),
+            some_names(tree, &above)
+        ));
+    }
+    if let Some((kg, chains)) = legged(tree, root) {
+        let trunk = if root == base {
+            format!("its mass ({kg:.3} kg) is dropped")
+        } else {
+            format!(
+                "`{}` is fixed to the ground instead, and the trunk `{}` ({kg:.3} kg) is dropped",
+                tree.link_name(base),
+                tree.link_name(root)
+            )
+        };
+        notes.push(format!(
+            "note: this looks like a legged robot ({chains} chains of moving joints hang from \
+             root link `{}`), but it is imported fixed-base: {trunk}. Floating bases are the \
+             next step of issue 13.",
+            tree.link_name(root)
+        ));
+    }
+    for b in &imp.bodies {
+        if let Some(m) = &robot.joints[b.joint].mimic {
+            notes.push(format!(
+                "warning: joint `{}` mimics joint `{}` (multiplier {}, offset {}); it is \
+                 imported as an independent coordinate and the coupling is not enforced",
+                robot.joints[b.joint].name,
+                m.joint,
+                m.multiplier.unwrap_or(1.0),
+                m.offset.unwrap_or(0.0)
+            ));
+        }
+    }
+    notes
+}
