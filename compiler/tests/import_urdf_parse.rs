@@ -110,6 +110,9 @@ fn malformed_joints_are_located() {
     let (l, c, message) = parse_err("<!-- x -->\n<model name=\"r\"/>");
     assert_eq!((l, c), (2, 1));
     assert!(message.contains("not `<robot>`"), "{message}");
+    let (l, c, message) = parse_err("<robot name=\"a\"/>\n  <robot name=\"b\"/>");
+    assert_eq!((l, c), (2, 3));
+    assert!(message.contains("a second `<robot>`"), "{message}");
 }
 
 #[test]

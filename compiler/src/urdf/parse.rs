@@ -192,6 +192,9 @@ pub fn parse(text: &str) -> Result<Parsed, ImportError> {
         };
         let name = tag(&e);
         let open = match (stack.last(), name.as_str()) {
+            (None, "robot") if robot.is_some() => {
+                return Err(err(at, "a second `<robot>` element".into()))
+            }
             (None, "robot") => {
                 robot_at = at;
                 robot = Some(Robot {
