@@ -185,3 +185,27 @@ fn icub_and_romeo_import_when_the_pinocchio_cache_is_present() {
         assert_eq!(model.numeric(None).joints.len(), dof, "{path}");
     }
 }
+
+#[test]
+fn inertia_noise_below_a_micrometre_is_a_point_mass_and_more_is_an_error() {
+    // iCub's `l_ankle_2`: zeros and one product of inertia of 1.4e-20 kg m² for 0.27 kg.
+    let with = |ixz: &str| {
+        format!(
+            "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"><inertial>\
+             <mass value=\"0.2675\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"{ixz}\" iyy=\"0\" \
+             iyz=\"0\" izz=\"0\"/></inertial></link>\n<joint name=\"j\" type=\"revolute\">\
+             <parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1 0 0\"/></joint>\n</robot>\n"
+        )
+    };
+    let yaml = urdf_to_yaml(&with("1.35525e-20"), &ImportOptions::default()).unwrap();
+    assert!(yaml.contains("imported as zero (point masses)"), "{yaml}");
+    let (model, _) = iqv_compiler::load_model_str("r.yaml", &yaml).unwrap();
+    assert_eq!(model.numeric(None).joints[0].link.mass, 0.2675);
+    // 1e-12 kg m² is above 0.2675 kg × (1 µm)²: a real, non-physical tensor.
+    let e = err(&with("1e-12"));
+    assert!(
+        matches!(e.kind(), ImportError::NotPositiveSemiDefinite { .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().starts_with("line 3, column 1:"), "{e}");
+}
