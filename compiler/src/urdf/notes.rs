@@ -4,7 +4,8 @@
 
 use std::collections::BTreeSet;
 
-use super::{list, Imported, Tree};
+use super::{list, Frame, Imported, Tree};
+use urdf_rs::JointType;
 
 /// At most this many link names are listed in one note.
 const MAX_NAMES: usize = 6;
@@ -41,37 +42,55 @@ fn some_names(tree: &Tree<'_>, links: &[usize]) -> String {
     }
 }
 
-/// Moving joints in the subtree hanging from joint `j`.
-fn moving_below(tree: &Tree<'_>, j: usize) -> usize {
-    let mut n = 0;
-    let mut stack = vec![j];
-    while let Some(j) = stack.pop() {
-        if tree.robot.joints[j].joint_type != urdf_rs::JointType::Fixed {
+/// How far below the root link (at `q = 0`) a chain must reach to count as a leg: solo12's legs
+/// reach 0.32 m; fingers of a hand (up), arms (sideways) and casters (up from the footprint) do
+/// not qualify.
+const LEG_DROP: f64 = 0.15;
+
+/// Moving joints in the subtree hanging from joint `j`, and the lowest `z` (in the frame `at`
+/// of `j`'s parent link, at `q = 0`) of the links in it.
+fn chain_below(tree: &Tree<'_>, j: usize, at: Frame) -> (usize, f64) {
+    let (mut n, mut low) = (0, f64::INFINITY);
+    let mut stack = vec![(j, at)];
+    while let Some((j, at)) = stack.pop() {
+        let joint = &tree.robot.joints[j];
+        if joint.joint_type != JointType::Fixed {
             n += 1;
         }
-        stack.extend(&tree.child_joints[tree.joint_links[j].1]);
+        let frame = at.then(&Frame::from_pose(&joint.origin));
+        low = low.min(frame.pos[2]);
+        for &c in &tree.child_joints[tree.joint_links[j].1] {
+            stack.push((c, frame));
+        }
     }
-    n
+    (n, low)
 }
 
 /// The URDF tree from `root` looks like a legged robot: the root (with the links fixed to it)
-/// has mass, and at least two chains of two or more moving joints hang from it. Returns the
-/// root's mass and the number of such chains.
+/// has mass, and at least two chains of two or more moving joints hang from it and reach
+/// [`LEG_DROP`] below it. Returns the root's mass and the number of such legs.
 fn legged(tree: &Tree<'_>, root: usize) -> Option<(f64, usize)> {
     let mut body_mass = 0.0;
-    let mut chains = 0;
-    let mut stack = vec![root];
-    while let Some(l) = stack.pop() {
+    let mut legs = 0;
+    let mut stack = vec![(root, Frame::IDENTITY)];
+    while let Some((l, at)) = stack.pop() {
         body_mass += mass(tree, l);
         for &j in &tree.child_joints[l] {
-            if tree.robot.joints[j].joint_type == urdf_rs::JointType::Fixed {
-                stack.push(tree.joint_links[j].1);
-            } else if moving_below(tree, j) >= 2 {
-                chains += 1;
+            let joint = &tree.robot.joints[j];
+            if joint.joint_type == JointType::Fixed {
+                stack.push((
+                    tree.joint_links[j].1,
+                    at.then(&Frame::from_pose(&joint.origin)),
+                ));
+            } else {
+                let (n, low) = chain_below(tree, j, at);
+                if n >= 2 && low < -LEG_DROP {
+                    legs += 1;
+                }
             }
         }
     }
-    (body_mass > 0.0 && chains >= 2).then_some((body_mass, chains))
+    (body_mass > 0.0 && legs >= 2).then_some((body_mass, legs))
 }
 
 /// The notes for an import from `base` (`tip`: the tip link, if one was given).
@@ -130,8 +149,8 @@ pub(super) fn notes(
             )
         };
         notes.push(format!(
-            "note: this looks like a legged robot ({chains} chains of moving joints hang from \
-             root link `{}`), but it is imported fixed-base: {trunk}. Floating bases are the \
+            "note: this looks like a legged robot ({chains} chains of moving joints reach down \
+             from root link `{}`), but it is imported fixed-base: {trunk}. Floating bases are the \
              next step of issue 13.",
             tree.link_name(root)
         ));
