@@ -222,6 +222,15 @@ fn import_urdf_says_on_stderr_what_it_left_out() {
     );
     // The notes are on stderr only: stdout is the model.
     assert!(!text(&legs.stdout).contains("looks like a legged"));
+
+    // The same chains pointing up (fingers of a hand) are not legs.
+    let up = scratch("cli_urdf_up").join("fingers2.urdf");
+    let legs2 = std::fs::read_to_string(root().join("compiler/tests/fixtures/urdf/legs2.urdf"));
+    std::fs::write(&up, legs2.unwrap().replace("0 0 -0.3", "0 0 0.3")).unwrap();
+    let fingers = iqv(&["import-urdf", up.to_str().unwrap()]);
+    assert!(fingers.status.success(), "{}", text(&fingers.stderr));
+    let err = text(&fingers.stderr);
+    assert!(!err.contains("legged") && err.contains("mimics"), "{err}");
 }
 
 #[test]
