@@ -19,7 +19,9 @@
 //!   transmission blocks are skipped unread); every error carries a line and column.
 //! * An inertia tensor that is not positive semi-definite but below the link mass at 1 µm is
 //!   rounding noise (iCub) and imported as zero.
-//! * Mimic joints are imported as independent coordinates; the doc string warns about each.
+//! * Mimic joints are imported as independent coordinates; the doc string and [`Import::notes`]
+//!   (stderr) warn about each, and the notes also give the mass a tip or base link leaves out and
+//!   say when a legged robot is imported fixed-base.
 //! * `<inertial><origin rpy>` is applied: the inertia is rotated into link axes
 //!   (`I_link = R·I·Rᵀ`). Links without `<inertial>` are massless.
 //! * `<dynamics damping friction>` becomes viscous and Coulomb friction. Joint limits,
