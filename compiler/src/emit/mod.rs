@@ -18,6 +18,7 @@ mod partial_sums;
 mod pass_tests;
 mod reciprocal;
 pub mod regressor;
+mod scaling;
 mod split;
 mod squares;
 pub mod stats;
@@ -217,10 +218,18 @@ fn prepare_fn(
 }
 
 /// Additions, multiplications and divisions (a fused multiply-add as two) of the body that
-/// would be emitted for `roots`, as `iqv stats` counts them (the passes never change with the
-/// printing's fma choice): for choosing between equivalent forms of a quantity.
+/// would be emitted for `roots` before constant scaling, as `iqv stats` counts them (the passes
+/// never change with the printing's fma choice): for choosing between equivalent forms of a
+/// quantity.
 pub fn arithmetic(g: &Graph, roots: &[Id]) -> usize {
-    let ir = body::optimize(g, roots, body::Passes::ALL);
+    // Without constant scaling, the last pass: it rarely changes which form is cheaper, and
+    // where forms tie with it (rssp's `C`), the form cheaper without it is the better base for
+    // the quantities built on it (rssp's reduced dynamics 154 against 155).
+    let passes = body::Passes {
+        scaling: false,
+        ..body::Passes::ALL
+    };
+    let ir = body::optimize(g, roots, passes);
     ir.stmts
         .iter()
         .map(|s| match &s.rhs {
