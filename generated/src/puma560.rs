@@ -2502,249 +2502,234 @@ impl CoriolisMatrix<6> for Puma560 {
         let t214 = -t62;
         let t215 = mul_add(-t5, t214, mul_add(-t4, t213, t187));
         let t216 = t198 - t190 + t215;
-        let t217 = t208;
-        let t218 = mul_add(t0, t217, t211);
-        let t219 = -t190;
-        let t220 = mul_add(t90, t3, t215 + t219);
-        let t221 = t219 + t215;
-        let t222 = -t110;
-        let t223 = mul_add(-p.a3, t222, p.d3 * t111);
-        let t224 = mul_add(-t2, t223, t194);
-        let t225 = mul_add(-p.a2, t222, mul_add(t3, t223, t192));
-        let t226 = mul_add(t1, t225, t0 * t224);
-        let t227 = mul_add(t114, t2, -t63);
-        let t228 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t229 = t119 * t228;
-        let t230 = mul_add(-t2, t229, t3 * t122);
-        let t231 = mul_add(p.a2, t5 * t119, mul_add(t3, t229, t2 * t122));
-        let t232 = mul_add(t1, t231, t0 * t230);
-        let t233 = mul_add(-t129, t2, -t123);
-        let t234 = -t123;
-        let t235 = -t142;
-        let t236 = mul_add(-p.a3, t235, p.d3 * t145);
-        let t237 = mul_add(-t2, t236, t3 * t146);
-        let t238 = p.a2 * t235;
-        let t239 = mul_add(t3, t236, mul_add(t2, t146, -t238));
-        let t240 = mul_add(t1, t239, t0 * t237);
-        let t241 = t156 * t2;
-        let t242 = t241 - t149;
-        let t243 = -t149;
-        let t244 = -t31;
-        let t245 = -t38;
-        let t246 = -t40;
-        let t247 = t29 * prepared[14];
-        let t248 = mul_add(-t6, t246, mul_add(t7, t245, t247 - t52));
-        let t249 = mul_add(-p.d4, t244, mul_add(t7, t246, mul_add(t6, t245, t49)));
-        let t250 = -t37;
-        let t251 = t4 * t41;
-        let t252 = mul_add(t5, t248, -t251);
-        let t253 = t5 * t41;
-        let t254 = mul_add(-t247, t4, t253);
-        let t255 = t4 * prepared[23] * t244;
-        let t256 = t5 * prepared[22] * t244;
-        let t257 = mul_add(-t6, t40, mul_add(t7, t38, t52));
-        let t258 = t256 - t255 + t257;
-        let t259 = mul_add(-t4, t254, mul_add(t5, t252, -t255));
-        let t260 = mul_add(-t4, t250, t5 * t249);
-        let t261 = mul_add(-p.a3, t29, t260);
-        let t262 = t3 * t5 * t244;
-        let t263 = mul_add(-t2, t29, t262);
-        let t264 = mul_add(t3, t29, t2 * t5 * t244);
-        let t265 = t2 * t261;
-        let t266 = mul_add(t3, t259, -t265);
-        let t267 = t3 * t261;
-        let t268 = mul_add(-t2, t258, t267);
-        let t269 = mul_add(t2, t259, t267);
-        let t270 = mul_add(t3, t258, t265);
-        let t271 = prepared[31] * t263;
-        let t272 = mul_add(t3, t270, mul_add(t2, t269, t271));
-        let t273 = mul_add(-t2, t268, t3 * t266);
-        let t274 = mul_add(-p.a2, t264, mul_add(t3, t268, t2 * t266));
-        let t275 = mul_add(t0, t273, t1 * t274);
-        let t276 = mul_add(t1, t272, t0 * t274);
-        let t277 = mul_add(t1, t276, t0 * t275);
-        let t278 = mul_add(p.a3, t244, -t252);
-        let t279 = mul_add(-p.d3, t244, -t254);
-        let t280 = mul_add(t5, t279, t4 * t278);
-        let t281 = mul_add(-t5, t250, -t4 * t249);
-        let t282 = mul_add(-p.d3, t29, t281);
-        let t283 = p.a2 * t4 * t244;
-        let t284 = mul_add(-t2, t282, t3 * t280);
-        let t285 = t283 + t284;
-        let t286 = mul_add(t3, t282, t2 * t280);
-        let t287 = t1 * t286;
-        let t288 = mul_add(t0, t285, t287);
-        let t289 = mul_add(-t4, t248, -t253);
-        let t290 = mul_add(-t247, t5, -t251);
-        let t291 = mul_add(-t5, t290, mul_add(-t4, t289, t256));
-        let t292 = t271 + t291;
-        let t293 = t284;
-        let t294 = mul_add(t0, t293, t287);
-        let t295 = -t29;
-        let t296 = mul_add(t2, t295, t262);
-        let t297 = mul_add(p.a2, t296, t291);
-        let t298 = t291;
-        let t299 = t260;
-        let t300 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t301 = mul_add(t244, t300, t257);
-        let t302 = mul_add(-t2, t301, t3 * t299);
-        let t303 = mul_add(p.a2, t5 * t244, mul_add(t3, t301, t2 * t299));
-        let t304 = mul_add(t1, t303, t0 * t302);
-        let t305 = mul_add(-t283, t2, t281);
-        let t306 = t281;
-        let t307 = t257;
-        let t308 = -t120;
-        let t309 = mul_add(-p.d3, t119, mul_add(-p.d4, t4 * t308, t5 * t42));
-        let t310 = mul_add(p.a3, t4, p.d3 * t5);
-        let t311 = mul_add(t308, t310, t37);
-        let t312 = mul_add(-t2, t311, t3 * t309);
-        let t313 = mul_add(p.a2, t4 * t308, mul_add(t3, t311, t2 * t309));
-        let t314 = mul_add(t1, t313, t0 * t312);
-        let t315 = mul_add(t3, t119, t2 * t5 * t308);
-        let t316 = mul_add(p.a3, t119, mul_add(-p.d4, t5 * t308, -t4 * t42));
-        let t317 = mul_add(p.a2, t315, t316);
-        let t318 = t316;
-        let t319 = t46 * t6;
-        let t320 = -t151;
-        let t321 = p.d3 * t7 * t11;
-        let t322 = mul_add(t319, t4, mul_add(t5, t320, -t321));
-        let t323 = mul_add(-t148, t4, -t147 * t5);
-        let t324 = t135 + t323;
-        let t325 = mul_add(-t2, t324, t3 * t322);
-        let t326 = p.a2 * t4 * t6 * t11;
-        let t327 = mul_add(t3, t324, mul_add(t2, t322, -t326));
-        let t328 = mul_add(t1, t327, t0 * t325);
-        let t329 = t4 * t320;
-        let t330 = t319 * t5;
-        let t331 = p.a3 * t7 * t11;
-        let t332 = mul_add(t3, t7 * t11, -t153 * t5);
-        let t333 = p.a2 * t332;
-        let t334 = t330 - t329 + t331;
-        let t335 = t333 + t334;
-        let t336 = t334;
-        let t337 = -t13;
-        let t338 = mul_add(-t12, t8, t9 * t16);
-        let t339 = t25 + t338;
-        let t340 = mul_add(-t8, t9 * prepared[62], -t18 - t20);
-        let t341 = -t15;
-        let t342 = t6 * t17;
-        let t343 = mul_add(t7, t339, -t342);
-        let t344 = t7 * t17;
-        let t345 = mul_add(-t6, t341, t7 * t340);
-        let t346 = mul_add(t6, t339, t344);
-        let t347 = t342 * t7;
-        let t348 = t6 * t11 * prepared[14];
-        let t349 = mul_add(-t8, t337, -t21);
-        let t350 = t348 - t338 + t349;
-        let t351 = mul_add(t7, t343, t348 - t347);
-        let t352 = -t345;
-        let t353 = mul_add(t344, t7, mul_add(t6, t343, -t137));
-        let t354 = mul_add(-t7, t341, -t6 * t340);
-        let t355 = t136 + t354;
-        let t356 = mul_add(-t4, t10, t140);
-        let t357 = mul_add(-t5, t10, -t144);
-        let t358 = t4 * t352;
-        let t359 = mul_add(t5, t351, -t358);
-        let t360 = t5 * t352;
-        let t361 = mul_add(-t4, t350, t360);
-        let t362 = prepared[22] * t356;
-        let t363 = prepared[23] * t357;
-        let t364 = mul_add(t6, t346, t347);
-        let t365 = t362 + t363 + t364;
-        let t366 = mul_add(-t4, t361, mul_add(t5, t359, t363));
-        let t367 = mul_add(-t4, t355, t5 * t353);
-        let t368 = t367 - t148;
-        let t369 = mul_add(t3, t356, -t153);
-        let t370 = mul_add(t2, t356, t3 * t6 * t11);
-        let t371 = t2 * t368;
-        let t372 = mul_add(t3, t366, -t371);
-        let t373 = t3 * t368;
-        let t374 = mul_add(-t2, t365, t373);
-        let t375 = mul_add(t2, t366, t373);
-        let t376 = mul_add(t3, t365, t371);
-        let t377 = prepared[31] * t369;
-        let t378 = mul_add(t3, t376, mul_add(t2, t375, t377));
-        let t379 = mul_add(-t2, t374, t3 * t372);
-        let t380 = mul_add(-p.a2, t370, mul_add(t3, t374, t2 * t372));
-        let t381 = mul_add(t0, t379, t1 * t380);
-        let t382 = mul_add(t1, t378, t0 * t380);
-        let t383 = mul_add(t1, t382, t0 * t381);
-        let t384 = mul_add(
+        let t217 = mul_add(t0, t208, t211);
+        let t218 = -t190;
+        let t219 = mul_add(t90, t3, t215 + t218);
+        let t220 = t218 + t215;
+        let t221 = -t110;
+        let t222 = mul_add(-p.a3, t221, p.d3 * t111);
+        let t223 = mul_add(-t2, t222, t194);
+        let t224 = mul_add(-p.a2, t221, mul_add(t3, t222, t192));
+        let t225 = mul_add(t1, t224, t0 * t223);
+        let t226 = mul_add(t114, t2, -t63);
+        let t227 = mul_add(p.a3, t5, -p.d3 * t4);
+        let t228 = t119 * t227;
+        let t229 = mul_add(-t2, t228, t3 * t122);
+        let t230 = mul_add(p.a2, t5 * t119, mul_add(t3, t228, t2 * t122));
+        let t231 = mul_add(t1, t230, t0 * t229);
+        let t232 = mul_add(-t129, t2, -t123);
+        let t233 = -t123;
+        let t234 = -t142;
+        let t235 = mul_add(-p.a3, t234, p.d3 * t145);
+        let t236 = mul_add(-t2, t235, t3 * t146);
+        let t237 = p.a2 * t234;
+        let t238 = mul_add(t3, t235, mul_add(t2, t146, -t237));
+        let t239 = mul_add(t1, t238, t0 * t236);
+        let t240 = t156 * t2;
+        let t241 = t240 - t149;
+        let t242 = -t149;
+        let t243 = -t31;
+        let t244 = -t38;
+        let t245 = -t40;
+        let t246 = t29 * prepared[14];
+        let t247 = mul_add(-t6, t245, mul_add(t7, t244, t246 - t52));
+        let t248 = mul_add(-p.d4, t243, mul_add(t7, t245, mul_add(t6, t244, t49)));
+        let t249 = -t37;
+        let t250 = t4 * t41;
+        let t251 = mul_add(t5, t247, -t250);
+        let t252 = t5 * t41;
+        let t253 = mul_add(-t246, t4, t252);
+        let t254 = t4 * prepared[23] * t243;
+        let t255 = t5 * prepared[22] * t243;
+        let t256 = mul_add(-t6, t40, mul_add(t7, t38, t52));
+        let t257 = t255 - t254 + t256;
+        let t258 = mul_add(-t4, t253, mul_add(t5, t251, -t254));
+        let t259 = mul_add(-t4, t249, t5 * t248);
+        let t260 = mul_add(-p.a3, t29, t259);
+        let t261 = t3 * t5 * t243;
+        let t262 = mul_add(-t2, t29, t261);
+        let t263 = mul_add(t3, t29, t2 * t5 * t243);
+        let t264 = t2 * t260;
+        let t265 = mul_add(t3, t258, -t264);
+        let t266 = t3 * t260;
+        let t267 = mul_add(-t2, t257, t266);
+        let t268 = mul_add(t2, t258, t266);
+        let t269 = mul_add(t3, t257, t264);
+        let t270 = prepared[31] * t262;
+        let t271 = mul_add(t3, t269, mul_add(t2, t268, t270));
+        let t272 = mul_add(-t2, t267, t3 * t265);
+        let t273 = mul_add(-p.a2, t263, mul_add(t3, t267, t2 * t265));
+        let t274 = mul_add(t0, t272, t1 * t273);
+        let t275 = mul_add(t1, t271, t0 * t273);
+        let t276 = mul_add(t1, t275, t0 * t274);
+        let t277 = mul_add(p.a3, t243, -t251);
+        let t278 = mul_add(-p.d3, t243, -t253);
+        let t279 = mul_add(t5, t278, t4 * t277);
+        let t280 = mul_add(-t5, t249, -t4 * t248);
+        let t281 = mul_add(-p.d3, t29, t280);
+        let t282 = p.a2 * t4 * t243;
+        let t283 = mul_add(-t2, t281, t3 * t279);
+        let t284 = t282 + t283;
+        let t285 = mul_add(t3, t281, t2 * t279);
+        let t286 = t1 * t285;
+        let t287 = mul_add(t0, t284, t286);
+        let t288 = mul_add(-t4, t247, -t252);
+        let t289 = mul_add(-t246, t5, -t250);
+        let t290 = mul_add(-t5, t289, mul_add(-t4, t288, t255));
+        let t291 = t270 + t290;
+        let t292 = mul_add(t0, t283, t286);
+        let t293 = -t29;
+        let t294 = mul_add(t2, t293, t261);
+        let t295 = mul_add(p.a2, t294, t290);
+        let t296 = mul_add(-p.d3, t4, p.a3 * t5);
+        let t297 = mul_add(t243, t296, t256);
+        let t298 = mul_add(-t2, t297, t3 * t259);
+        let t299 = mul_add(p.a2, t5 * t243, mul_add(t3, t297, t2 * t259));
+        let t300 = mul_add(t1, t299, t0 * t298);
+        let t301 = mul_add(-t282, t2, t280);
+        let t302 = -t120;
+        let t303 = mul_add(-p.d3, t119, mul_add(-p.d4, t4 * t302, t5 * t42));
+        let t304 = mul_add(p.a3, t4, p.d3 * t5);
+        let t305 = mul_add(t302, t304, t37);
+        let t306 = mul_add(-t2, t305, t3 * t303);
+        let t307 = mul_add(p.a2, t4 * t302, mul_add(t3, t305, t2 * t303));
+        let t308 = mul_add(t1, t307, t0 * t306);
+        let t309 = mul_add(t3, t119, t2 * t5 * t302);
+        let t310 = mul_add(p.a3, t119, mul_add(-p.d4, t5 * t302, -t4 * t42));
+        let t311 = mul_add(p.a2, t309, t310);
+        let t312 = t46 * t6;
+        let t313 = -t151;
+        let t314 = p.d3 * t7 * t11;
+        let t315 = mul_add(t312, t4, mul_add(t5, t313, -t314));
+        let t316 = mul_add(-t148, t4, -t147 * t5);
+        let t317 = t135 + t316;
+        let t318 = mul_add(-t2, t317, t3 * t315);
+        let t319 = p.a2 * t4 * t6 * t11;
+        let t320 = mul_add(t3, t317, mul_add(t2, t315, -t319));
+        let t321 = mul_add(t1, t320, t0 * t318);
+        let t322 = t4 * t313;
+        let t323 = t312 * t5;
+        let t324 = p.a3 * t7 * t11;
+        let t325 = mul_add(t3, t7 * t11, -t153 * t5);
+        let t326 = p.a2 * t325;
+        let t327 = t323 - t322 + t324;
+        let t328 = t326 + t327;
+        let t329 = -t13;
+        let t330 = mul_add(-t12, t8, t9 * t16);
+        let t331 = t25 + t330;
+        let t332 = mul_add(-t8, t9 * prepared[62], -t18 - t20);
+        let t333 = -t15;
+        let t334 = t6 * t17;
+        let t335 = mul_add(t7, t331, -t334);
+        let t336 = t7 * t17;
+        let t337 = mul_add(-t6, t333, t7 * t332);
+        let t338 = mul_add(t6, t331, t336);
+        let t339 = t334 * t7;
+        let t340 = t6 * t11 * prepared[14];
+        let t341 = mul_add(-t8, t329, -t21);
+        let t342 = t340 - t330 + t341;
+        let t343 = mul_add(t7, t335, t340 - t339);
+        let t344 = -t337;
+        let t345 = mul_add(t336, t7, mul_add(t6, t335, -t137));
+        let t346 = mul_add(-t7, t333, -t6 * t332);
+        let t347 = t136 + t346;
+        let t348 = mul_add(-t4, t10, t140);
+        let t349 = mul_add(-t5, t10, -t144);
+        let t350 = t4 * t344;
+        let t351 = mul_add(t5, t343, -t350);
+        let t352 = t5 * t344;
+        let t353 = mul_add(-t4, t342, t352);
+        let t354 = prepared[22] * t348;
+        let t355 = prepared[23] * t349;
+        let t356 = mul_add(t6, t338, t339);
+        let t357 = t354 + t355 + t356;
+        let t358 = mul_add(-t4, t353, mul_add(t5, t351, t355));
+        let t359 = mul_add(-t4, t347, t5 * t345);
+        let t360 = t359 - t148;
+        let t361 = mul_add(t3, t348, -t153);
+        let t362 = mul_add(t2, t348, t3 * t6 * t11);
+        let t363 = t2 * t360;
+        let t364 = mul_add(t3, t358, -t363);
+        let t365 = t3 * t360;
+        let t366 = mul_add(-t2, t357, t365);
+        let t367 = mul_add(t2, t358, t365);
+        let t368 = mul_add(t3, t357, t363);
+        let t369 = prepared[31] * t361;
+        let t370 = mul_add(t3, t368, mul_add(t2, t367, t369));
+        let t371 = mul_add(-t2, t366, t3 * t364);
+        let t372 = mul_add(-p.a2, t362, mul_add(t3, t366, t2 * t364));
+        let t373 = mul_add(t0, t371, t1 * t372);
+        let t374 = mul_add(t1, t370, t0 * t372);
+        let t375 = mul_add(t1, t374, t0 * t373);
+        let t376 = mul_add(
             -p.d3,
-            t356,
-            mul_add(-p.a3, t357, mul_add(-t5, t361, -t4 * t359)),
+            t348,
+            mul_add(-p.a3, t349, mul_add(-t5, t353, -t4 * t351)),
         );
-        let t385 = mul_add(-t5, t355, -t4 * t353);
-        let t386 = t385 - t147;
-        let t387 = mul_add(-t2, t386, t3 * t384);
-        let t388 = mul_add(-p.a2, t357, t387);
-        let t389 = mul_add(t3, t386, t2 * t384);
-        let t390 = t1 * t389;
-        let t391 = mul_add(t0, t388, t390);
-        let t392 = mul_add(-t4, t351, -t360);
-        let t393 = mul_add(-t5, t350, -t358);
-        let t394 = mul_add(-t5, t393, mul_add(-t4, t392, t362));
-        let t395 = t377 + t394;
-        let t396 = t387;
-        let t397 = mul_add(t0, t396, t390);
-        let t398 = mul_add(p.a2, t369, t394);
-        let t399 = t394;
-        let t400 = t367;
-        let t401 = t236 + t364;
-        let t402 = mul_add(-t2, t401, t3 * t400);
-        let t403 = mul_add(t3, t401, mul_add(t2, t400, -t238));
-        let t404 = mul_add(t1, t403, t0 * t402);
-        let t405 = t241 + t385;
-        let t406 = t385;
-        let t407 = t364;
-        let t408 = t349 - t338;
-        let t409 = -t319 - t408;
-        let t410 = mul_add(-t4, t409, mul_add(t5, t345, -t321));
-        let t411 = t323 - t354;
-        let t412 = mul_add(-t2, t411, t3 * t410);
-        let t413 = mul_add(t3, t411, mul_add(t2, t410, -t326));
-        let t414 = mul_add(t1, t413, t0 * t412);
-        let t415 = t4 * t345;
-        let t416 = t5 * t409;
-        let t417 = t331 - t415 - t416;
-        let t418 = t333 + t417;
-        let t419 = t417;
-        let t420 = -t354;
-        let t421 = -t11;
-        let t422 = mul_add(p.d4, t421, t344);
-        let t423 = mul_add(t136, t7, t15);
-        let t424 = mul_add(t4, t421, t143 * t7);
-        let t425 = mul_add(-t141, t7, t5 * t421);
-        let t426 = mul_add(-p.d3, t6 * t134, mul_add(-t4, t423, t5 * t422));
-        let t427 = mul_add(-p.a3, t425, mul_add(p.d3, t424, t342));
-        let t428 = mul_add(-t2, t427, t3 * t426);
-        let t429 = mul_add(-p.a2, t425, mul_add(t3, t427, t2 * t426));
-        let t430 = mul_add(t1, t429, t0 * t428);
-        let t431 = mul_add(t3, t6 * t134, t2 * t424);
-        let t432 = mul_add(p.a3, t6 * t134, mul_add(-t5, t423, -t4 * t422));
-        let t433 = mul_add(p.a2, t431, t432);
-        let t434 = t432;
-        let t435 = mul_add(
+        let t377 = mul_add(-t5, t347, -t4 * t345);
+        let t378 = t377 - t147;
+        let t379 = mul_add(-t2, t378, t3 * t376);
+        let t380 = mul_add(-p.a2, t349, t379);
+        let t381 = mul_add(t3, t378, t2 * t376);
+        let t382 = t1 * t381;
+        let t383 = mul_add(t0, t380, t382);
+        let t384 = mul_add(-t4, t343, -t352);
+        let t385 = mul_add(-t5, t342, -t350);
+        let t386 = mul_add(-t5, t385, mul_add(-t4, t384, t354));
+        let t387 = t369 + t386;
+        let t388 = mul_add(t0, t379, t382);
+        let t389 = mul_add(p.a2, t361, t386);
+        let t390 = t235 + t356;
+        let t391 = mul_add(-t2, t390, t3 * t359);
+        let t392 = mul_add(t3, t390, mul_add(t2, t359, -t237));
+        let t393 = mul_add(t1, t392, t0 * t391);
+        let t394 = t240 + t377;
+        let t395 = t341 - t330;
+        let t396 = -t312 - t395;
+        let t397 = mul_add(-t4, t396, mul_add(t5, t337, -t314));
+        let t398 = t316 - t346;
+        let t399 = mul_add(-t2, t398, t3 * t397);
+        let t400 = mul_add(t3, t398, mul_add(t2, t397, -t319));
+        let t401 = mul_add(t1, t400, t0 * t399);
+        let t402 = t4 * t337;
+        let t403 = t5 * t396;
+        let t404 = t324 - t402 - t403;
+        let t405 = t326 + t404;
+        let t406 = -t346;
+        let t407 = -t11;
+        let t408 = mul_add(p.d4, t407, t336);
+        let t409 = mul_add(t136, t7, t15);
+        let t410 = mul_add(t4, t407, t143 * t7);
+        let t411 = mul_add(-t141, t7, t5 * t407);
+        let t412 = mul_add(-p.d3, t6 * t134, mul_add(-t4, t409, t5 * t408));
+        let t413 = mul_add(-p.a3, t411, mul_add(p.d3, t410, t334));
+        let t414 = mul_add(-t2, t413, t3 * t412);
+        let t415 = mul_add(-p.a2, t411, mul_add(t3, t413, t2 * t412));
+        let t416 = mul_add(t1, t415, t0 * t414);
+        let t417 = mul_add(t3, t6 * t134, t2 * t410);
+        let t418 = mul_add(p.a3, t6 * t134, mul_add(-t5, t409, -t4 * t408));
+        let t419 = mul_add(p.a2, t417, t418);
+        let t420 = mul_add(
             qd[5],
-            t383,
+            t375,
             mul_add(
                 qd[4],
-                t277,
+                t276,
                 mul_add(qd[3], t205, mul_add(qd[2], t173, qd[1] * t163)),
             ),
         );
-        let t436 = qd[2] * t176;
-        let t437 = mul_add(
+        let t421 = qd[2] * t176;
+        let t422 = mul_add(
             t167,
             qd[2],
-            mul_add(qd[5], t395, mul_add(qd[4], t292, qd[3] * t216)),
+            mul_add(qd[5], t387, mul_add(qd[4], t291, qd[3] * t216)),
         );
-        let t438 = mul_add(qd[5], t399, mul_add(qd[4], t298, qd[3] * t221));
-        let t439 = mul_add(qd[5], t407, qd[4] * t307);
-        let t440 = qd[5] * t420;
-        let t441 = qd[4] * t135;
-        let t442 = 0.5 * t435;
-        let t443 = mul_add(
+        let t423 = mul_add(qd[5], t386, mul_add(qd[4], t290, qd[3] * t220));
+        let t424 = mul_add(qd[5], t356, qd[4] * t256);
+        let t425 = qd[5] * t406;
+        let t426 = qd[4] * t135;
+        let t427 = 0.5 * t420;
+        let t428 = mul_add(
             qd[5],
             t160,
             mul_add(
@@ -2753,16 +2738,16 @@ impl CoriolisMatrix<6> for Puma560 {
                 mul_add(qd[3], t118, mul_add(qd[2], t108, qd[0] * t163)),
             ),
         );
-        let t444 = mul_add(
+        let t429 = mul_add(
             qd[5],
-            t391,
-            mul_add(qd[4], t288, mul_add(qd[3], t212, t436)),
+            t383,
+            mul_add(qd[4], t287, mul_add(qd[3], t212, t421)),
         );
-        let t445 = mul_add(2.0, qd[1] * t101, t443 + t444);
-        let t446 = t444 - t443;
-        let t447 = 0.5 * t445;
-        let t448 = 0.5 * t446;
-        let t449 = mul_add(
+        let t430 = mul_add(2.0, qd[1] * t101, t428 + t429);
+        let t431 = t429 - t428;
+        let t432 = 0.5 * t430;
+        let t433 = 0.5 * t431;
+        let t434 = mul_add(
             qd[5],
             t184,
             mul_add(
@@ -2771,257 +2756,257 @@ impl CoriolisMatrix<6> for Puma560 {
                 mul_add(qd[3], t178, mul_add(qd[1], t176, qd[0] * t173)),
             ),
         );
-        let t450 = mul_add(
+        let t435 = mul_add(
             qd[5],
-            t397,
-            mul_add(qd[4], t294, mul_add(qd[3], t218, qd[1] * t108)),
+            t388,
+            mul_add(qd[4], t292, mul_add(qd[3], t217, qd[1] * t108)),
         );
-        let t451 = mul_add(2.0, t436, t449 + t450);
-        let t452 = t450 - t449;
-        let t453 = 0.5 * t451;
-        let t454 = 0.5 * t452;
-        let t455 = mul_add(
+        let t436 = mul_add(2.0, t421, t434 + t435);
+        let t437 = t435 - t434;
+        let t438 = 0.5 * t436;
+        let t439 = 0.5 * t437;
+        let t440 = mul_add(
             qd[5],
-            t240,
+            t239,
             mul_add(
                 qd[4],
-                t232,
-                mul_add(qd[2], t218, mul_add(qd[1], t212, qd[0] * t205)),
+                t231,
+                mul_add(qd[2], t217, mul_add(qd[1], t212, qd[0] * t205)),
             ),
         );
-        let t456 = mul_add(
+        let t441 = mul_add(
             qd[5],
-            t404,
-            mul_add(qd[4], t304, mul_add(qd[2], t178, qd[1] * t118)),
+            t393,
+            mul_add(qd[4], t300, mul_add(qd[2], t178, qd[1] * t118)),
         );
-        let t457 = mul_add(2.0, qd[3] * t226, t455 + t456);
-        let t458 = t456 - t455;
-        let t459 = 0.5 * t457;
-        let t460 = 0.5 * t458;
-        let t461 = mul_add(
+        let t442 = mul_add(2.0, qd[3] * t225, t440 + t441);
+        let t443 = t441 - t440;
+        let t444 = 0.5 * t442;
+        let t445 = 0.5 * t443;
+        let t446 = mul_add(
             qd[5],
-            t328,
+            t321,
             mul_add(
                 qd[3],
-                t304,
-                mul_add(qd[2], t294, mul_add(qd[1], t288, qd[0] * t277)),
+                t300,
+                mul_add(qd[2], t292, mul_add(qd[1], t287, qd[0] * t276)),
             ),
         );
-        let t462 = mul_add(
+        let t447 = mul_add(
             qd[5],
-            t414,
-            mul_add(qd[3], t232, mul_add(qd[2], t181, qd[1] * t133)),
+            t401,
+            mul_add(qd[3], t231, mul_add(qd[2], t181, qd[1] * t133)),
         );
-        let t463 = mul_add(2.0, qd[4] * t314, t461 + t462);
-        let t464 = t462 - t461;
-        let t465 = 0.5 * t463;
-        let t466 = 0.5 * t464;
-        let t467 = mul_add(
+        let t448 = mul_add(2.0, qd[4] * t308, t446 + t447);
+        let t449 = t447 - t446;
+        let t450 = 0.5 * t448;
+        let t451 = 0.5 * t449;
+        let t452 = mul_add(
             qd[4],
-            t414,
+            t401,
             mul_add(
                 qd[3],
-                t404,
-                mul_add(qd[2], t397, mul_add(qd[1], t391, qd[0] * t383)),
+                t393,
+                mul_add(qd[2], t388, mul_add(qd[1], t383, qd[0] * t375)),
             ),
         );
-        let t468 = mul_add(
+        let t453 = mul_add(
             qd[4],
-            t328,
-            mul_add(qd[3], t240, mul_add(qd[2], t184, qd[1] * t160)),
+            t321,
+            mul_add(qd[3], t239, mul_add(qd[2], t184, qd[1] * t160)),
         );
-        let t469 = mul_add(2.0, qd[5] * t430, t467 + t468);
-        let t470 = t468 - t467;
-        let t471 = 0.5 * t469;
-        let t472 = 0.5 * t470;
-        let t473 = 0.5 * t437;
-        let t474 = t107 + t175;
-        let t475 = mul_add(
+        let t454 = mul_add(2.0, qd[5] * t416, t452 + t453);
+        let t455 = t453 - t452;
+        let t456 = 0.5 * t454;
+        let t457 = 0.5 * t455;
+        let t458 = 0.5 * t422;
+        let t459 = t107 + t175;
+        let t460 = mul_add(
             t167,
             qd[1],
             mul_add(
                 t185,
                 qd[5],
-                mul_add(t182, qd[4], mul_add(t179, qd[3], qd[0] * t474)),
+                mul_add(t182, qd[4], mul_add(t179, qd[3], qd[0] * t459)),
             ),
         );
-        let t476 = mul_add(qd[5], t398, mul_add(qd[4], t297, qd[3] * t220));
-        let t477 = mul_add(2.0, p.a2 * qd[2] * t105, t475 + t476);
-        let t478 = t476 - t475;
+        let t461 = mul_add(qd[5], t389, mul_add(qd[4], t295, qd[3] * t219));
+        let t462 = mul_add(2.0, p.a2 * qd[2] * t105, t460 + t461);
+        let t463 = t461 - t460;
+        let t464 = 0.5 * t462;
+        let t465 = 0.5 * t463;
+        let t466 = t212 - t118;
+        let t467 = mul_add(
+            qd[5],
+            t241,
+            mul_add(
+                qd[4],
+                t232,
+                mul_add(qd[2], t219, mul_add(qd[1], t216, qd[0] * t466)),
+            ),
+        );
+        let t468 = mul_add(qd[5], t394, mul_add(qd[4], t301, t179 * qd[2]));
+        let t469 = mul_add(2.0, qd[3] * t226, t467 + t468);
+        let t470 = t468 - t467;
+        let t471 = 0.5 * t469;
+        let t472 = 0.5 * t470;
+        let t473 = t287 - t133;
+        let t474 = mul_add(
+            qd[5],
+            t328,
+            mul_add(
+                qd[3],
+                t301,
+                mul_add(qd[2], t295, mul_add(qd[1], t291, qd[0] * t473)),
+            ),
+        );
+        let t475 = mul_add(qd[5], t405, mul_add(qd[3], t232, t182 * qd[2]));
+        let t476 = mul_add(2.0, qd[4] * t311, t474 + t475);
+        let t477 = t475 - t474;
+        let t478 = 0.5 * t476;
         let t479 = 0.5 * t477;
-        let t480 = 0.5 * t478;
-        let t481 = t212 - t118;
-        let t482 = mul_add(
+        let t480 = t383 - t160;
+        let t481 = mul_add(
+            qd[4],
+            t405,
+            mul_add(
+                qd[3],
+                t394,
+                mul_add(qd[2], t389, mul_add(qd[1], t387, qd[0] * t480)),
+            ),
+        );
+        let t482 = mul_add(qd[4], t328, mul_add(qd[3], t241, t185 * qd[2]));
+        let t483 = mul_add(2.0, qd[5] * t419, t481 + t482);
+        let t484 = t482 - t481;
+        let t485 = 0.5 * t483;
+        let t486 = 0.5 * t484;
+        let t487 = 0.5 * t423;
+        let t488 = t217 - t178;
+        let t489 = t219 - t179;
+        let t490 = mul_add(
             qd[5],
             t242,
             mul_add(
                 qd[4],
                 t233,
-                mul_add(qd[2], t220, mul_add(qd[1], t216, qd[0] * t481)),
+                mul_add(qd[2], t220, mul_add(qd[1], t489, qd[0] * t488)),
             ),
         );
-        let t483 = mul_add(qd[5], t405, mul_add(qd[4], t305, t179 * qd[2]));
-        let t484 = mul_add(2.0, qd[3] * t227, t482 + t483);
-        let t485 = t483 - t482;
-        let t486 = 0.5 * t484;
-        let t487 = 0.5 * t485;
-        let t488 = t288 - t133;
-        let t489 = mul_add(
-            qd[5],
-            t335,
-            mul_add(
-                qd[3],
-                t305,
-                mul_add(qd[2], t297, mul_add(qd[1], t292, qd[0] * t488)),
-            ),
-        );
-        let t490 = mul_add(qd[5], t418, mul_add(qd[3], t233, t182 * qd[2]));
-        let t491 = mul_add(2.0, qd[4] * t317, t489 + t490);
-        let t492 = t490 - t489;
-        let t493 = 0.5 * t491;
+        let t491 = mul_add(qd[5], t377, qd[4] * t280);
+        let t492 = mul_add(2.0, qd[3] * t207, t490 + t491);
+        let t493 = t491 - t490;
         let t494 = 0.5 * t492;
-        let t495 = t391 - t160;
-        let t496 = mul_add(
-            qd[4],
-            t418,
+        let t495 = 0.5 * t493;
+        let t496 = t292 - t181;
+        let t497 = t295 - t182;
+        let t498 = mul_add(
+            qd[5],
+            t327,
             mul_add(
                 qd[3],
-                t405,
-                mul_add(qd[2], t398, mul_add(qd[1], t395, qd[0] * t495)),
+                t280,
+                mul_add(qd[2], t290, mul_add(qd[1], t497, qd[0] * t496)),
             ),
         );
-        let t497 = mul_add(qd[4], t335, mul_add(qd[3], t242, t185 * qd[2]));
-        let t498 = mul_add(2.0, qd[5] * t433, t496 + t497);
-        let t499 = t497 - t496;
-        let t500 = 0.5 * t498;
-        let t501 = 0.5 * t499;
-        let t502 = 0.5 * t438;
-        let t503 = t218 - t178;
-        let t504 = t220 - t179;
-        let t505 = mul_add(
-            qd[5],
-            t243,
+        let t499 = mul_add(qd[5], t404, qd[3] * t233);
+        let t500 = mul_add(2.0, qd[4] * t310, t498 + t499);
+        let t501 = t499 - t498;
+        let t502 = 0.5 * t500;
+        let t503 = 0.5 * t501;
+        let t504 = t388 - t184;
+        let t505 = t389 - t185;
+        let t506 = mul_add(
+            qd[4],
+            t404,
             mul_add(
-                qd[4],
-                t234,
-                mul_add(qd[2], t221, mul_add(qd[1], t504, qd[0] * t503)),
+                qd[3],
+                t377,
+                mul_add(qd[2], t386, mul_add(qd[1], t505, qd[0] * t504)),
             ),
         );
-        let t506 = mul_add(qd[5], t406, qd[4] * t306);
-        let t507 = mul_add(2.0, qd[3] * t207, t505 + t506);
-        let t508 = t506 - t505;
-        let t509 = 0.5 * t507;
+        let t507 = mul_add(qd[4], t327, qd[3] * t242);
+        let t508 = mul_add(2.0, qd[5] * t418, t506 + t507);
+        let t509 = t507 - t506;
         let t510 = 0.5 * t508;
-        let t511 = t294 - t181;
-        let t512 = t297 - t182;
-        let t513 = mul_add(
-            qd[5],
-            t336,
-            mul_add(
-                qd[3],
-                t306,
-                mul_add(qd[2], t298, mul_add(qd[1], t512, qd[0] * t511)),
-            ),
-        );
-        let t514 = mul_add(qd[5], t419, qd[3] * t234);
-        let t515 = mul_add(2.0, qd[4] * t318, t513 + t514);
-        let t516 = t514 - t513;
-        let t517 = 0.5 * t515;
-        let t518 = 0.5 * t516;
-        let t519 = t397 - t184;
-        let t520 = t398 - t185;
-        let t521 = mul_add(
-            qd[4],
-            t419,
-            mul_add(
-                qd[3],
-                t406,
-                mul_add(qd[2], t399, mul_add(qd[1], t520, qd[0] * t519)),
-            ),
-        );
-        let t522 = mul_add(qd[4], t336, qd[3] * t243);
-        let t523 = mul_add(2.0, qd[5] * t434, t521 + t522);
-        let t524 = t522 - t521;
-        let t525 = 0.5 * t523;
-        let t526 = 0.5 * t524;
-        let t527 = 0.5 * t439;
-        let t528 = t304 - t232;
-        let t529 = t305 - t233;
-        let t530 = t306 - t234;
-        let t531 = mul_add(
+        let t511 = 0.5 * t509;
+        let t512 = 0.5 * t424;
+        let t513 = t300 - t231;
+        let t514 = t301 - t232;
+        let t515 = t280 - t233;
+        let t516 = mul_add(
             qd[5],
             t135,
             mul_add(
                 qd[3],
-                t307,
-                mul_add(qd[2], t530, mul_add(qd[1], t529, qd[0] * t528)),
+                t256,
+                mul_add(qd[2], t515, mul_add(qd[1], t514, qd[0] * t513)),
             ),
         );
-        let t532 = mul_add(2.0, qd[4] * t37, t440 + t531);
-        let t533 = t440 - t531;
-        let t534 = 0.5 * t532;
-        let t535 = 0.5 * t533;
-        let t536 = t404 - t240;
-        let t537 = t406 - t243;
-        let t538 = qd[1] + qd[2];
-        let t539 = mul_add(
-            t537,
-            t538,
-            mul_add(qd[4], t420, mul_add(qd[3], t407, qd[0] * t536)),
+        let t517 = mul_add(2.0, qd[4] * t37, t425 + t516);
+        let t518 = t425 - t516;
+        let t519 = 0.5 * t517;
+        let t520 = 0.5 * t518;
+        let t521 = t393 - t239;
+        let t522 = t377 - t242;
+        let t523 = qd[1] + qd[2];
+        let t524 = mul_add(
+            t522,
+            t523,
+            mul_add(qd[4], t406, mul_add(qd[3], t356, qd[0] * t521)),
         );
-        let t540 = mul_add(2.0, t342 * qd[5], t441 + t539);
-        let t541 = t441 - t539;
-        let t542 = 0.5 * t540;
-        let t543 = 0.5 * t541;
-        let t544 = 0.5 * qd[5] * t408;
-        let t545 = t414 - t328;
-        let t546 = t329 - t330 - t415 - t416;
-        let t547 = t420 - t135;
-        let t548 = qd[1] + qd[2];
-        let t549 = mul_add(
-            t546,
-            t548,
-            mul_add(qd[4], t408, mul_add(qd[3], t547, qd[0] * t545)),
+        let t525 = mul_add(2.0, t334 * qd[5], t426 + t524);
+        let t526 = t426 - t524;
+        let t527 = 0.5 * t525;
+        let t528 = 0.5 * t526;
+        let t529 = 0.5 * qd[5] * t395;
+        let t530 = t401 - t321;
+        let t531 = t322 - t323 - t402 - t403;
+        let t532 = t406 - t135;
+        let t533 = qd[1] + qd[2];
+        let t534 = mul_add(
+            t531,
+            t533,
+            mul_add(qd[4], t395, mul_add(qd[3], t532, qd[0] * t530)),
         );
-        let t550 = mul_add(2.0, qd[5] * t341, t549);
-        let t551 = -t549;
-        let t552 = 0.5 * t550;
-        let t553 = 0.5 * t551;
-        out[(0, 0)] = t442;
-        out[(0, 1)] = t447;
-        out[(0, 2)] = t453;
-        out[(0, 3)] = t459;
-        out[(0, 4)] = t465;
-        out[(0, 5)] = t471;
-        out[(1, 0)] = t448;
-        out[(1, 1)] = t473;
-        out[(1, 2)] = t479;
-        out[(1, 3)] = t486;
-        out[(1, 4)] = t493;
-        out[(1, 5)] = t500;
-        out[(2, 0)] = t454;
-        out[(2, 1)] = t480;
-        out[(2, 2)] = t502;
-        out[(2, 3)] = t509;
-        out[(2, 4)] = t517;
-        out[(2, 5)] = t525;
-        out[(3, 0)] = t460;
-        out[(3, 1)] = t487;
-        out[(3, 2)] = t510;
-        out[(3, 3)] = t527;
-        out[(3, 4)] = t534;
-        out[(3, 5)] = t542;
-        out[(4, 0)] = t466;
-        out[(4, 1)] = t494;
-        out[(4, 2)] = t518;
-        out[(4, 3)] = t535;
-        out[(4, 4)] = t544;
-        out[(4, 5)] = t552;
-        out[(5, 0)] = t472;
-        out[(5, 1)] = t501;
-        out[(5, 2)] = t526;
-        out[(5, 3)] = t543;
-        out[(5, 4)] = t553;
+        let t535 = mul_add(0.5, t534, qd[5] * t333);
+        let t536 = -t534;
+        let t537 = t535;
+        let t538 = 0.5 * t536;
+        out[(0, 0)] = t427;
+        out[(0, 1)] = t432;
+        out[(0, 2)] = t438;
+        out[(0, 3)] = t444;
+        out[(0, 4)] = t450;
+        out[(0, 5)] = t456;
+        out[(1, 0)] = t433;
+        out[(1, 1)] = t458;
+        out[(1, 2)] = t464;
+        out[(1, 3)] = t471;
+        out[(1, 4)] = t478;
+        out[(1, 5)] = t485;
+        out[(2, 0)] = t439;
+        out[(2, 1)] = t465;
+        out[(2, 2)] = t487;
+        out[(2, 3)] = t494;
+        out[(2, 4)] = t502;
+        out[(2, 5)] = t510;
+        out[(3, 0)] = t445;
+        out[(3, 1)] = t472;
+        out[(3, 2)] = t495;
+        out[(3, 3)] = t512;
+        out[(3, 4)] = t519;
+        out[(3, 5)] = t527;
+        out[(4, 0)] = t451;
+        out[(4, 1)] = t479;
+        out[(4, 2)] = t503;
+        out[(4, 3)] = t520;
+        out[(4, 4)] = t529;
+        out[(4, 5)] = t537;
+        out[(5, 0)] = t457;
+        out[(5, 1)] = t486;
+        out[(5, 2)] = t511;
+        out[(5, 3)] = t528;
+        out[(5, 4)] = t538;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3289,249 +3274,234 @@ impl CoriolisMatrix<6> for Puma560 {
         let t256 = -t72;
         let t257 = mul_add(-t5, t256, mul_add(-t4, t255, t229));
         let t258 = t240 - t232 + t257;
-        let t259 = t250;
-        let t260 = mul_add(t0, t259, t253);
-        let t261 = -t232;
-        let t262 = mul_add(t106, t3, t257 + t261);
-        let t263 = t261 + t257;
-        let t264 = -t134;
-        let t265 = mul_add(-p.a3, t264, p.d3 * t135);
-        let t266 = mul_add(-t2, t265, t236);
-        let t267 = mul_add(-p.a2, t264, mul_add(t3, t265, t234));
-        let t268 = mul_add(t1, t267, t0 * t266);
-        let t269 = mul_add(t138, t2, -t73);
-        let t270 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t271 = t145 * t270;
-        let t272 = mul_add(-t2, t271, t3 * t148);
-        let t273 = mul_add(p.a2, t5 * t145, mul_add(t3, t271, t2 * t148));
-        let t274 = mul_add(t1, t273, t0 * t272);
-        let t275 = mul_add(-t157, t2, -t149);
-        let t276 = -t149;
-        let t277 = -t173;
-        let t278 = mul_add(-p.a3, t277, p.d3 * t176);
-        let t279 = mul_add(-t2, t278, t3 * t177);
-        let t280 = p.a2 * t277;
-        let t281 = mul_add(t3, t278, mul_add(t2, t177, -t280));
-        let t282 = mul_add(t1, t281, t0 * t279);
-        let t283 = t189 * t2;
-        let t284 = t283 - t180;
-        let t285 = -t180;
-        let t286 = -t40;
-        let t287 = -t47;
-        let t288 = -t49;
-        let t289 = t38 * prepared[14];
-        let t290 = mul_add(-t6, t288, mul_add(t7, t287, t289 - t61));
-        let t291 = mul_add(-p.d4, t286, mul_add(t7, t288, mul_add(t6, t287, t57)));
-        let t292 = -t46;
-        let t293 = t4 * t50;
-        let t294 = mul_add(t5, t290, -t293);
-        let t295 = t5 * t50;
-        let t296 = mul_add(-t289, t4, t295);
-        let t297 = t4 * prepared[23] * t286;
-        let t298 = t5 * prepared[22] * t286;
-        let t299 = mul_add(-t6, t49, mul_add(t7, t47, t61));
-        let t300 = t298 - t297 + t299;
-        let t301 = mul_add(-t4, t296, mul_add(t5, t294, -t297));
-        let t302 = mul_add(-t4, t292, t5 * t291);
-        let t303 = mul_add(-p.a3, t38, t302);
-        let t304 = t3 * t5 * t286;
-        let t305 = mul_add(-t2, t38, t304);
-        let t306 = mul_add(t3, t38, t2 * t5 * t286);
-        let t307 = t2 * t303;
-        let t308 = mul_add(t3, t301, -t307);
-        let t309 = t3 * t303;
-        let t310 = mul_add(-t2, t300, t309);
-        let t311 = mul_add(t2, t301, t309);
-        let t312 = mul_add(t3, t300, t307);
-        let t313 = prepared[31] * t305;
-        let t314 = mul_add(t3, t312, mul_add(t2, t311, t313));
-        let t315 = mul_add(-t2, t310, t3 * t308);
-        let t316 = mul_add(-p.a2, t306, mul_add(t3, t310, t2 * t308));
-        let t317 = mul_add(t0, t315, t1 * t316);
-        let t318 = mul_add(t1, t314, t0 * t316);
-        let t319 = mul_add(t1, t318, t0 * t317);
-        let t320 = mul_add(p.a3, t286, -t294);
-        let t321 = mul_add(-p.d3, t286, -t296);
-        let t322 = mul_add(t5, t321, t4 * t320);
-        let t323 = mul_add(-t5, t292, -t4 * t291);
-        let t324 = mul_add(-p.d3, t38, t323);
-        let t325 = p.a2 * t4 * t286;
-        let t326 = mul_add(-t2, t324, t3 * t322);
-        let t327 = t325 + t326;
-        let t328 = mul_add(t3, t324, t2 * t322);
-        let t329 = t1 * t328;
-        let t330 = mul_add(t0, t327, t329);
-        let t331 = mul_add(-t4, t290, -t295);
-        let t332 = mul_add(-t289, t5, -t293);
-        let t333 = mul_add(-t5, t332, mul_add(-t4, t331, t298));
-        let t334 = t313 + t333;
-        let t335 = t326;
-        let t336 = mul_add(t0, t335, t329);
-        let t337 = -t38;
-        let t338 = mul_add(t2, t337, t304);
-        let t339 = mul_add(p.a2, t338, t333);
-        let t340 = t333;
-        let t341 = t302;
-        let t342 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t343 = mul_add(t286, t342, t299);
-        let t344 = mul_add(-t2, t343, t3 * t341);
-        let t345 = mul_add(p.a2, t5 * t286, mul_add(t3, t343, t2 * t341));
-        let t346 = mul_add(t1, t345, t0 * t344);
-        let t347 = mul_add(-t325, t2, t323);
-        let t348 = t323;
-        let t349 = t299;
-        let t350 = -t146;
-        let t351 = mul_add(-p.d3, t145, mul_add(-p.d4, t4 * t350, t5 * t51));
-        let t352 = mul_add(p.a3, t4, p.d3 * t5);
-        let t353 = mul_add(t350, t352, t46);
-        let t354 = mul_add(-t2, t353, t3 * t351);
-        let t355 = mul_add(p.a2, t4 * t350, mul_add(t3, t353, t2 * t351));
-        let t356 = mul_add(t1, t355, t0 * t354);
-        let t357 = mul_add(t3, t145, t2 * t5 * t350);
-        let t358 = mul_add(p.a3, t145, mul_add(-p.d4, t5 * t350, -t4 * t51));
-        let t359 = mul_add(p.a2, t357, t358);
-        let t360 = t358;
-        let t361 = t54 * t6;
-        let t362 = -t166;
-        let t363 = p.d3 * t7 * t19;
-        let t364 = mul_add(t361, t4, mul_add(t5, t362, -t363));
-        let t365 = mul_add(-t179, t4, -t178 * t5);
-        let t366 = t165 + t365;
-        let t367 = mul_add(-t2, t366, t3 * t364);
-        let t368 = p.a2 * t4 * t6 * t19;
-        let t369 = mul_add(t3, t366, mul_add(t2, t364, -t368));
-        let t370 = mul_add(t1, t369, t0 * t367);
-        let t371 = t4 * t362;
-        let t372 = t361 * t5;
-        let t373 = p.a3 * t7 * t19;
-        let t374 = mul_add(t3, t7 * t19, -t184 * t5);
-        let t375 = p.a2 * t374;
-        let t376 = t372 - t371 + t373;
-        let t377 = t375 + t376;
-        let t378 = t376;
-        let t379 = -t21;
-        let t380 = mul_add(-t20, t8, t9 * t24);
-        let t381 = t34 + t380;
-        let t382 = mul_add(-t8, t9 * prepared[62], -t26 - t28);
-        let t383 = -t23;
-        let t384 = t6 * t25;
-        let t385 = mul_add(t7, t381, -t384);
-        let t386 = t7 * t25;
-        let t387 = mul_add(-t6, t383, t7 * t382);
-        let t388 = mul_add(t6, t381, t386);
-        let t389 = t384 * t7;
-        let t390 = t6 * t19 * prepared[14];
-        let t391 = mul_add(-t8, t379, -t29);
-        let t392 = t390 - t380 + t391;
-        let t393 = mul_add(t7, t385, t390 - t389);
-        let t394 = -t387;
-        let t395 = mul_add(t386, t7, mul_add(t6, t385, -t168));
-        let t396 = mul_add(-t7, t383, -t6 * t382);
-        let t397 = t167 + t396;
-        let t398 = mul_add(-t4, t18, t171);
-        let t399 = mul_add(-t5, t18, -t175);
-        let t400 = t4 * t394;
-        let t401 = mul_add(t5, t393, -t400);
-        let t402 = t5 * t394;
-        let t403 = mul_add(-t4, t392, t402);
-        let t404 = prepared[22] * t398;
-        let t405 = prepared[23] * t399;
-        let t406 = mul_add(t6, t388, t389);
-        let t407 = t404 + t405 + t406;
-        let t408 = mul_add(-t4, t403, mul_add(t5, t401, t405));
-        let t409 = mul_add(-t4, t397, t5 * t395);
-        let t410 = t409 - t179;
-        let t411 = mul_add(t3, t398, -t184);
-        let t412 = mul_add(t2, t398, t186);
-        let t413 = t2 * t410;
-        let t414 = mul_add(t3, t408, -t413);
-        let t415 = t3 * t410;
-        let t416 = mul_add(-t2, t407, t415);
-        let t417 = mul_add(t2, t408, t415);
-        let t418 = mul_add(t3, t407, t413);
-        let t419 = prepared[31] * t411;
-        let t420 = mul_add(t3, t418, mul_add(t2, t417, t419));
-        let t421 = mul_add(-t2, t416, t3 * t414);
-        let t422 = mul_add(-p.a2, t412, mul_add(t3, t416, t2 * t414));
-        let t423 = mul_add(t0, t421, t1 * t422);
-        let t424 = mul_add(t1, t420, t0 * t422);
-        let t425 = mul_add(t1, t424, t0 * t423);
-        let t426 = mul_add(
+        let t259 = mul_add(t0, t250, t253);
+        let t260 = -t232;
+        let t261 = mul_add(t106, t3, t257 + t260);
+        let t262 = t260 + t257;
+        let t263 = -t134;
+        let t264 = mul_add(-p.a3, t263, p.d3 * t135);
+        let t265 = mul_add(-t2, t264, t236);
+        let t266 = mul_add(-p.a2, t263, mul_add(t3, t264, t234));
+        let t267 = mul_add(t1, t266, t0 * t265);
+        let t268 = mul_add(t138, t2, -t73);
+        let t269 = mul_add(p.a3, t5, -p.d3 * t4);
+        let t270 = t145 * t269;
+        let t271 = mul_add(-t2, t270, t3 * t148);
+        let t272 = mul_add(p.a2, t5 * t145, mul_add(t3, t270, t2 * t148));
+        let t273 = mul_add(t1, t272, t0 * t271);
+        let t274 = mul_add(-t157, t2, -t149);
+        let t275 = -t149;
+        let t276 = -t173;
+        let t277 = mul_add(-p.a3, t276, p.d3 * t176);
+        let t278 = mul_add(-t2, t277, t3 * t177);
+        let t279 = p.a2 * t276;
+        let t280 = mul_add(t3, t277, mul_add(t2, t177, -t279));
+        let t281 = mul_add(t1, t280, t0 * t278);
+        let t282 = t189 * t2;
+        let t283 = t282 - t180;
+        let t284 = -t180;
+        let t285 = -t40;
+        let t286 = -t47;
+        let t287 = -t49;
+        let t288 = t38 * prepared[14];
+        let t289 = mul_add(-t6, t287, mul_add(t7, t286, t288 - t61));
+        let t290 = mul_add(-p.d4, t285, mul_add(t7, t287, mul_add(t6, t286, t57)));
+        let t291 = -t46;
+        let t292 = t4 * t50;
+        let t293 = mul_add(t5, t289, -t292);
+        let t294 = t5 * t50;
+        let t295 = mul_add(-t288, t4, t294);
+        let t296 = t4 * prepared[23] * t285;
+        let t297 = t5 * prepared[22] * t285;
+        let t298 = mul_add(-t6, t49, mul_add(t7, t47, t61));
+        let t299 = t297 - t296 + t298;
+        let t300 = mul_add(-t4, t295, mul_add(t5, t293, -t296));
+        let t301 = mul_add(-t4, t291, t5 * t290);
+        let t302 = mul_add(-p.a3, t38, t301);
+        let t303 = t3 * t5 * t285;
+        let t304 = mul_add(-t2, t38, t303);
+        let t305 = mul_add(t3, t38, t2 * t5 * t285);
+        let t306 = t2 * t302;
+        let t307 = mul_add(t3, t300, -t306);
+        let t308 = t3 * t302;
+        let t309 = mul_add(-t2, t299, t308);
+        let t310 = mul_add(t2, t300, t308);
+        let t311 = mul_add(t3, t299, t306);
+        let t312 = prepared[31] * t304;
+        let t313 = mul_add(t3, t311, mul_add(t2, t310, t312));
+        let t314 = mul_add(-t2, t309, t3 * t307);
+        let t315 = mul_add(-p.a2, t305, mul_add(t3, t309, t2 * t307));
+        let t316 = mul_add(t0, t314, t1 * t315);
+        let t317 = mul_add(t1, t313, t0 * t315);
+        let t318 = mul_add(t1, t317, t0 * t316);
+        let t319 = mul_add(p.a3, t285, -t293);
+        let t320 = mul_add(-p.d3, t285, -t295);
+        let t321 = mul_add(t5, t320, t4 * t319);
+        let t322 = mul_add(-t5, t291, -t4 * t290);
+        let t323 = mul_add(-p.d3, t38, t322);
+        let t324 = p.a2 * t4 * t285;
+        let t325 = mul_add(-t2, t323, t3 * t321);
+        let t326 = t324 + t325;
+        let t327 = mul_add(t3, t323, t2 * t321);
+        let t328 = t1 * t327;
+        let t329 = mul_add(t0, t326, t328);
+        let t330 = mul_add(-t4, t289, -t294);
+        let t331 = mul_add(-t288, t5, -t292);
+        let t332 = mul_add(-t5, t331, mul_add(-t4, t330, t297));
+        let t333 = t312 + t332;
+        let t334 = mul_add(t0, t325, t328);
+        let t335 = -t38;
+        let t336 = mul_add(t2, t335, t303);
+        let t337 = mul_add(p.a2, t336, t332);
+        let t338 = mul_add(-p.d3, t4, p.a3 * t5);
+        let t339 = mul_add(t285, t338, t298);
+        let t340 = mul_add(-t2, t339, t3 * t301);
+        let t341 = mul_add(p.a2, t5 * t285, mul_add(t3, t339, t2 * t301));
+        let t342 = mul_add(t1, t341, t0 * t340);
+        let t343 = mul_add(-t324, t2, t322);
+        let t344 = -t146;
+        let t345 = mul_add(-p.d3, t145, mul_add(-p.d4, t4 * t344, t5 * t51));
+        let t346 = mul_add(p.a3, t4, p.d3 * t5);
+        let t347 = mul_add(t344, t346, t46);
+        let t348 = mul_add(-t2, t347, t3 * t345);
+        let t349 = mul_add(p.a2, t4 * t344, mul_add(t3, t347, t2 * t345));
+        let t350 = mul_add(t1, t349, t0 * t348);
+        let t351 = mul_add(t3, t145, t2 * t5 * t344);
+        let t352 = mul_add(p.a3, t145, mul_add(-p.d4, t5 * t344, -t4 * t51));
+        let t353 = mul_add(p.a2, t351, t352);
+        let t354 = t54 * t6;
+        let t355 = -t166;
+        let t356 = p.d3 * t7 * t19;
+        let t357 = mul_add(t354, t4, mul_add(t5, t355, -t356));
+        let t358 = mul_add(-t179, t4, -t178 * t5);
+        let t359 = t165 + t358;
+        let t360 = mul_add(-t2, t359, t3 * t357);
+        let t361 = p.a2 * t4 * t6 * t19;
+        let t362 = mul_add(t3, t359, mul_add(t2, t357, -t361));
+        let t363 = mul_add(t1, t362, t0 * t360);
+        let t364 = t4 * t355;
+        let t365 = t354 * t5;
+        let t366 = p.a3 * t7 * t19;
+        let t367 = mul_add(t3, t7 * t19, -t184 * t5);
+        let t368 = p.a2 * t367;
+        let t369 = t365 - t364 + t366;
+        let t370 = t368 + t369;
+        let t371 = -t21;
+        let t372 = mul_add(-t20, t8, t9 * t24);
+        let t373 = t34 + t372;
+        let t374 = mul_add(-t8, t9 * prepared[62], -t26 - t28);
+        let t375 = -t23;
+        let t376 = t6 * t25;
+        let t377 = mul_add(t7, t373, -t376);
+        let t378 = t7 * t25;
+        let t379 = mul_add(-t6, t375, t7 * t374);
+        let t380 = mul_add(t6, t373, t378);
+        let t381 = t376 * t7;
+        let t382 = t6 * t19 * prepared[14];
+        let t383 = mul_add(-t8, t371, -t29);
+        let t384 = t382 - t372 + t383;
+        let t385 = mul_add(t7, t377, t382 - t381);
+        let t386 = -t379;
+        let t387 = mul_add(t378, t7, mul_add(t6, t377, -t168));
+        let t388 = mul_add(-t7, t375, -t6 * t374);
+        let t389 = t167 + t388;
+        let t390 = mul_add(-t4, t18, t171);
+        let t391 = mul_add(-t5, t18, -t175);
+        let t392 = t4 * t386;
+        let t393 = mul_add(t5, t385, -t392);
+        let t394 = t5 * t386;
+        let t395 = mul_add(-t4, t384, t394);
+        let t396 = prepared[22] * t390;
+        let t397 = prepared[23] * t391;
+        let t398 = mul_add(t6, t380, t381);
+        let t399 = t396 + t397 + t398;
+        let t400 = mul_add(-t4, t395, mul_add(t5, t393, t397));
+        let t401 = mul_add(-t4, t389, t5 * t387);
+        let t402 = t401 - t179;
+        let t403 = mul_add(t3, t390, -t184);
+        let t404 = mul_add(t2, t390, t186);
+        let t405 = t2 * t402;
+        let t406 = mul_add(t3, t400, -t405);
+        let t407 = t3 * t402;
+        let t408 = mul_add(-t2, t399, t407);
+        let t409 = mul_add(t2, t400, t407);
+        let t410 = mul_add(t3, t399, t405);
+        let t411 = prepared[31] * t403;
+        let t412 = mul_add(t3, t410, mul_add(t2, t409, t411));
+        let t413 = mul_add(-t2, t408, t3 * t406);
+        let t414 = mul_add(-p.a2, t404, mul_add(t3, t408, t2 * t406));
+        let t415 = mul_add(t0, t413, t1 * t414);
+        let t416 = mul_add(t1, t412, t0 * t414);
+        let t417 = mul_add(t1, t416, t0 * t415);
+        let t418 = mul_add(
             -p.d3,
-            t398,
-            mul_add(-p.a3, t399, mul_add(-t5, t403, -t4 * t401)),
+            t390,
+            mul_add(-p.a3, t391, mul_add(-t5, t395, -t4 * t393)),
         );
-        let t427 = mul_add(-t5, t397, -t4 * t395);
-        let t428 = t427 - t178;
-        let t429 = mul_add(-t2, t428, t3 * t426);
-        let t430 = mul_add(-p.a2, t399, t429);
-        let t431 = mul_add(t3, t428, t2 * t426);
-        let t432 = t1 * t431;
-        let t433 = mul_add(t0, t430, t432);
-        let t434 = mul_add(-t4, t393, -t402);
-        let t435 = mul_add(-t5, t392, -t400);
-        let t436 = mul_add(-t5, t435, mul_add(-t4, t434, t404));
-        let t437 = t419 + t436;
-        let t438 = t429;
-        let t439 = mul_add(t0, t438, t432);
-        let t440 = mul_add(p.a2, t411, t436);
-        let t441 = t436;
-        let t442 = t409;
-        let t443 = t278 + t406;
-        let t444 = mul_add(-t2, t443, t3 * t442);
-        let t445 = mul_add(t3, t443, mul_add(t2, t442, -t280));
-        let t446 = mul_add(t1, t445, t0 * t444);
-        let t447 = t283 + t427;
-        let t448 = t427;
-        let t449 = t406;
-        let t450 = t391 - t380;
-        let t451 = -t361 - t450;
-        let t452 = mul_add(-t4, t451, mul_add(t5, t387, -t363));
-        let t453 = t365 - t396;
-        let t454 = mul_add(-t2, t453, t3 * t452);
-        let t455 = mul_add(t3, t453, mul_add(t2, t452, -t368));
-        let t456 = mul_add(t1, t455, t0 * t454);
-        let t457 = t4 * t387;
-        let t458 = t5 * t451;
-        let t459 = t373 - t457 - t458;
-        let t460 = t375 + t459;
-        let t461 = t459;
-        let t462 = -t396;
-        let t463 = -t19;
-        let t464 = mul_add(p.d4, t463, t386);
-        let t465 = mul_add(t167, t7, t23);
-        let t466 = mul_add(t4, t463, t174 * t7);
-        let t467 = mul_add(-t172, t7, t5 * t463);
-        let t468 = mul_add(-p.d3, t6 * t164, mul_add(-t4, t465, t5 * t464));
-        let t469 = mul_add(-p.a3, t467, mul_add(p.d3, t466, t384));
-        let t470 = mul_add(-t2, t469, t3 * t468);
-        let t471 = mul_add(-p.a2, t467, mul_add(t3, t469, t2 * t468));
-        let t472 = mul_add(t1, t471, t0 * t470);
-        let t473 = mul_add(t3, t6 * t164, t2 * t466);
-        let t474 = mul_add(p.a3, t6 * t164, mul_add(-t5, t465, -t4 * t464));
-        let t475 = mul_add(p.a2, t473, t474);
-        let t476 = t474;
-        let t477 = mul_add(
+        let t419 = mul_add(-t5, t389, -t4 * t387);
+        let t420 = t419 - t178;
+        let t421 = mul_add(-t2, t420, t3 * t418);
+        let t422 = mul_add(-p.a2, t391, t421);
+        let t423 = mul_add(t3, t420, t2 * t418);
+        let t424 = t1 * t423;
+        let t425 = mul_add(t0, t422, t424);
+        let t426 = mul_add(-t4, t385, -t394);
+        let t427 = mul_add(-t5, t384, -t392);
+        let t428 = mul_add(-t5, t427, mul_add(-t4, t426, t396));
+        let t429 = t411 + t428;
+        let t430 = mul_add(t0, t421, t424);
+        let t431 = mul_add(p.a2, t403, t428);
+        let t432 = t277 + t398;
+        let t433 = mul_add(-t2, t432, t3 * t401);
+        let t434 = mul_add(t3, t432, mul_add(t2, t401, -t279));
+        let t435 = mul_add(t1, t434, t0 * t433);
+        let t436 = t282 + t419;
+        let t437 = t383 - t372;
+        let t438 = -t354 - t437;
+        let t439 = mul_add(-t4, t438, mul_add(t5, t379, -t356));
+        let t440 = t358 - t388;
+        let t441 = mul_add(-t2, t440, t3 * t439);
+        let t442 = mul_add(t3, t440, mul_add(t2, t439, -t361));
+        let t443 = mul_add(t1, t442, t0 * t441);
+        let t444 = t4 * t379;
+        let t445 = t5 * t438;
+        let t446 = t366 - t444 - t445;
+        let t447 = t368 + t446;
+        let t448 = -t388;
+        let t449 = -t19;
+        let t450 = mul_add(p.d4, t449, t378);
+        let t451 = mul_add(t167, t7, t23);
+        let t452 = mul_add(t4, t449, t174 * t7);
+        let t453 = mul_add(-t172, t7, t5 * t449);
+        let t454 = mul_add(-p.d3, t6 * t164, mul_add(-t4, t451, t5 * t450));
+        let t455 = mul_add(-p.a3, t453, mul_add(p.d3, t452, t376));
+        let t456 = mul_add(-t2, t455, t3 * t454);
+        let t457 = mul_add(-p.a2, t453, mul_add(t3, t455, t2 * t454));
+        let t458 = mul_add(t1, t457, t0 * t456);
+        let t459 = mul_add(t3, t6 * t164, t2 * t452);
+        let t460 = mul_add(p.a3, t6 * t164, mul_add(-t5, t451, -t4 * t450));
+        let t461 = mul_add(p.a2, t459, t460);
+        let t462 = mul_add(
             qd[5],
-            t425,
+            t417,
             mul_add(
                 qd[4],
-                t319,
+                t318,
                 mul_add(qd[3], t247, mul_add(qd[2], t215, qd[1] * t205)),
             ),
         );
-        let t478 = qd[2] * t218;
-        let t479 = mul_add(
+        let t463 = qd[2] * t218;
+        let t464 = mul_add(
             t209,
             qd[2],
-            mul_add(qd[5], t437, mul_add(qd[4], t334, qd[3] * t258)),
+            mul_add(qd[5], t429, mul_add(qd[4], t333, qd[3] * t258)),
         );
-        let t480 = mul_add(qd[5], t441, mul_add(qd[4], t340, qd[3] * t263));
-        let t481 = mul_add(qd[5], t449, qd[4] * t349);
-        let t482 = qd[5] * t462;
-        let t483 = qd[4] * t165;
-        let t484 = 0.5 * t477;
-        let t485 = mul_add(
+        let t465 = mul_add(qd[5], t428, mul_add(qd[4], t332, qd[3] * t262));
+        let t466 = mul_add(qd[5], t398, qd[4] * t298);
+        let t467 = qd[5] * t448;
+        let t468 = qd[4] * t165;
+        let t469 = 0.5 * t462;
+        let t470 = mul_add(
             qd[5],
             t194,
             mul_add(
@@ -3540,16 +3510,16 @@ impl CoriolisMatrix<6> for Puma560 {
                 mul_add(qd[3], t143, mul_add(qd[2], t131, qd[0] * t205)),
             ),
         );
-        let t486 = mul_add(
+        let t471 = mul_add(
             qd[5],
-            t433,
-            mul_add(qd[4], t330, mul_add(qd[3], t254, t478)),
+            t425,
+            mul_add(qd[4], t329, mul_add(qd[3], t254, t463)),
         );
-        let t487 = mul_add(2.0, qd[1] * t120, t485 + t486);
-        let t488 = t486 - t485;
-        let t489 = 0.5 * t487;
-        let t490 = 0.5 * t488;
-        let t491 = mul_add(
+        let t472 = mul_add(2.0, qd[1] * t120, t470 + t471);
+        let t473 = t471 - t470;
+        let t474 = 0.5 * t472;
+        let t475 = 0.5 * t473;
+        let t476 = mul_add(
             qd[5],
             t226,
             mul_add(
@@ -3558,222 +3528,222 @@ impl CoriolisMatrix<6> for Puma560 {
                 mul_add(qd[3], t220, mul_add(qd[1], t218, qd[0] * t215)),
             ),
         );
-        let t492 = mul_add(
+        let t477 = mul_add(
             qd[5],
-            t439,
-            mul_add(qd[4], t336, mul_add(qd[3], t260, qd[1] * t131)),
+            t430,
+            mul_add(qd[4], t334, mul_add(qd[3], t259, qd[1] * t131)),
         );
-        let t493 = mul_add(2.0, t478, t491 + t492);
-        let t494 = t492 - t491;
-        let t495 = 0.5 * t493;
-        let t496 = 0.5 * t494;
-        let t497 = mul_add(
+        let t478 = mul_add(2.0, t463, t476 + t477);
+        let t479 = t477 - t476;
+        let t480 = 0.5 * t478;
+        let t481 = 0.5 * t479;
+        let t482 = mul_add(
             qd[5],
-            t282,
+            t281,
             mul_add(
                 qd[4],
-                t274,
-                mul_add(qd[2], t260, mul_add(qd[1], t254, qd[0] * t247)),
+                t273,
+                mul_add(qd[2], t259, mul_add(qd[1], t254, qd[0] * t247)),
             ),
         );
-        let t498 = mul_add(
+        let t483 = mul_add(
             qd[5],
-            t446,
-            mul_add(qd[4], t346, mul_add(qd[2], t220, qd[1] * t143)),
+            t435,
+            mul_add(qd[4], t342, mul_add(qd[2], t220, qd[1] * t143)),
         );
-        let t499 = mul_add(2.0, qd[3] * t268, t497 + t498);
-        let t500 = t498 - t497;
-        let t501 = 0.5 * t499;
-        let t502 = 0.5 * t500;
-        let t503 = mul_add(
+        let t484 = mul_add(2.0, qd[3] * t267, t482 + t483);
+        let t485 = t483 - t482;
+        let t486 = 0.5 * t484;
+        let t487 = 0.5 * t485;
+        let t488 = mul_add(
             qd[5],
-            t370,
+            t363,
             mul_add(
                 qd[3],
-                t346,
-                mul_add(qd[2], t336, mul_add(qd[1], t330, qd[0] * t319)),
+                t342,
+                mul_add(qd[2], t334, mul_add(qd[1], t329, qd[0] * t318)),
             ),
         );
-        let t504 = mul_add(
+        let t489 = mul_add(
             qd[5],
-            t456,
-            mul_add(qd[3], t274, mul_add(qd[2], t223, qd[1] * t162)),
+            t443,
+            mul_add(qd[3], t273, mul_add(qd[2], t223, qd[1] * t162)),
         );
-        let t505 = mul_add(2.0, qd[4] * t356, t503 + t504);
-        let t506 = t504 - t503;
-        let t507 = 0.5 * t505;
-        let t508 = 0.5 * t506;
-        let t509 = mul_add(
+        let t490 = mul_add(2.0, qd[4] * t350, t488 + t489);
+        let t491 = t489 - t488;
+        let t492 = 0.5 * t490;
+        let t493 = 0.5 * t491;
+        let t494 = mul_add(
             qd[4],
-            t456,
+            t443,
             mul_add(
                 qd[3],
-                t446,
-                mul_add(qd[2], t439, mul_add(qd[1], t433, qd[0] * t425)),
+                t435,
+                mul_add(qd[2], t430, mul_add(qd[1], t425, qd[0] * t417)),
             ),
         );
-        let t510 = mul_add(
+        let t495 = mul_add(
             qd[4],
-            t370,
-            mul_add(qd[3], t282, mul_add(qd[2], t226, qd[1] * t194)),
+            t363,
+            mul_add(qd[3], t281, mul_add(qd[2], t226, qd[1] * t194)),
         );
-        let t511 = mul_add(2.0, qd[5] * t472, t509 + t510);
-        let t512 = t510 - t509;
-        let t513 = 0.5 * t511;
-        let t514 = 0.5 * t512;
-        let t515 = 0.5 * t479;
-        let t516 = t130 + t217;
-        let t517 = mul_add(
+        let t496 = mul_add(2.0, qd[5] * t458, t494 + t495);
+        let t497 = t495 - t494;
+        let t498 = 0.5 * t496;
+        let t499 = 0.5 * t497;
+        let t500 = 0.5 * t464;
+        let t501 = t130 + t217;
+        let t502 = mul_add(
             t209,
             qd[1],
             mul_add(
                 t227,
                 qd[5],
-                mul_add(t224, qd[4], mul_add(t221, qd[3], qd[0] * t516)),
+                mul_add(t224, qd[4], mul_add(t221, qd[3], qd[0] * t501)),
             ),
         );
-        let t518 = mul_add(qd[5], t440, mul_add(qd[4], t339, qd[3] * t262));
-        let t519 = mul_add(2.0, p.a2 * qd[2] * t126, t517 + t518);
-        let t520 = t518 - t517;
+        let t503 = mul_add(qd[5], t431, mul_add(qd[4], t337, qd[3] * t261));
+        let t504 = mul_add(2.0, p.a2 * qd[2] * t126, t502 + t503);
+        let t505 = t503 - t502;
+        let t506 = 0.5 * t504;
+        let t507 = 0.5 * t505;
+        let t508 = t254 - t143;
+        let t509 = mul_add(
+            qd[5],
+            t283,
+            mul_add(
+                qd[4],
+                t274,
+                mul_add(qd[2], t261, mul_add(qd[1], t258, qd[0] * t508)),
+            ),
+        );
+        let t510 = mul_add(qd[5], t436, mul_add(qd[4], t343, t221 * qd[2]));
+        let t511 = mul_add(2.0, qd[3] * t268, t509 + t510);
+        let t512 = t510 - t509;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t512;
+        let t515 = t329 - t162;
+        let t516 = mul_add(
+            qd[5],
+            t370,
+            mul_add(
+                qd[3],
+                t343,
+                mul_add(qd[2], t337, mul_add(qd[1], t333, qd[0] * t515)),
+            ),
+        );
+        let t517 = mul_add(qd[5], t447, mul_add(qd[3], t274, t224 * qd[2]));
+        let t518 = mul_add(2.0, qd[4] * t353, t516 + t517);
+        let t519 = t517 - t516;
+        let t520 = 0.5 * t518;
         let t521 = 0.5 * t519;
-        let t522 = 0.5 * t520;
-        let t523 = t254 - t143;
-        let t524 = mul_add(
+        let t522 = t425 - t194;
+        let t523 = mul_add(
+            qd[4],
+            t447,
+            mul_add(
+                qd[3],
+                t436,
+                mul_add(qd[2], t431, mul_add(qd[1], t429, qd[0] * t522)),
+            ),
+        );
+        let t524 = mul_add(qd[4], t370, mul_add(qd[3], t283, t227 * qd[2]));
+        let t525 = mul_add(2.0, qd[5] * t461, t523 + t524);
+        let t526 = t524 - t523;
+        let t527 = 0.5 * t525;
+        let t528 = 0.5 * t526;
+        let t529 = 0.5 * t465;
+        let t530 = t259 - t220;
+        let t531 = t261 - t221;
+        let t532 = mul_add(
             qd[5],
             t284,
             mul_add(
                 qd[4],
                 t275,
-                mul_add(qd[2], t262, mul_add(qd[1], t258, qd[0] * t523)),
+                mul_add(qd[2], t262, mul_add(qd[1], t531, qd[0] * t530)),
             ),
         );
-        let t525 = mul_add(qd[5], t447, mul_add(qd[4], t347, t221 * qd[2]));
-        let t526 = mul_add(2.0, qd[3] * t269, t524 + t525);
-        let t527 = t525 - t524;
-        let t528 = 0.5 * t526;
-        let t529 = 0.5 * t527;
-        let t530 = t330 - t162;
-        let t531 = mul_add(
-            qd[5],
-            t377,
-            mul_add(
-                qd[3],
-                t347,
-                mul_add(qd[2], t339, mul_add(qd[1], t334, qd[0] * t530)),
-            ),
-        );
-        let t532 = mul_add(qd[5], t460, mul_add(qd[3], t275, t224 * qd[2]));
-        let t533 = mul_add(2.0, qd[4] * t359, t531 + t532);
-        let t534 = t532 - t531;
-        let t535 = 0.5 * t533;
+        let t533 = mul_add(qd[5], t419, qd[4] * t322);
+        let t534 = mul_add(2.0, qd[3] * t249, t532 + t533);
+        let t535 = t533 - t532;
         let t536 = 0.5 * t534;
-        let t537 = t433 - t194;
-        let t538 = mul_add(
-            qd[4],
-            t460,
+        let t537 = 0.5 * t535;
+        let t538 = t334 - t223;
+        let t539 = t337 - t224;
+        let t540 = mul_add(
+            qd[5],
+            t369,
             mul_add(
                 qd[3],
-                t447,
-                mul_add(qd[2], t440, mul_add(qd[1], t437, qd[0] * t537)),
+                t322,
+                mul_add(qd[2], t332, mul_add(qd[1], t539, qd[0] * t538)),
             ),
         );
-        let t539 = mul_add(qd[4], t377, mul_add(qd[3], t284, t227 * qd[2]));
-        let t540 = mul_add(2.0, qd[5] * t475, t538 + t539);
-        let t541 = t539 - t538;
-        let t542 = 0.5 * t540;
-        let t543 = 0.5 * t541;
-        let t544 = 0.5 * t480;
-        let t545 = t260 - t220;
-        let t546 = t262 - t221;
-        let t547 = mul_add(
-            qd[5],
-            t285,
+        let t541 = mul_add(qd[5], t446, qd[3] * t275);
+        let t542 = mul_add(2.0, qd[4] * t352, t540 + t541);
+        let t543 = t541 - t540;
+        let t544 = 0.5 * t542;
+        let t545 = 0.5 * t543;
+        let t546 = t430 - t226;
+        let t547 = t431 - t227;
+        let t548 = mul_add(
+            qd[4],
+            t446,
             mul_add(
-                qd[4],
-                t276,
-                mul_add(qd[2], t263, mul_add(qd[1], t546, qd[0] * t545)),
+                qd[3],
+                t419,
+                mul_add(qd[2], t428, mul_add(qd[1], t547, qd[0] * t546)),
             ),
         );
-        let t548 = mul_add(qd[5], t448, qd[4] * t348);
-        let t549 = mul_add(2.0, qd[3] * t249, t547 + t548);
-        let t550 = t548 - t547;
-        let t551 = 0.5 * t549;
+        let t549 = mul_add(qd[4], t369, qd[3] * t284);
+        let t550 = mul_add(2.0, qd[5] * t460, t548 + t549);
+        let t551 = t549 - t548;
         let t552 = 0.5 * t550;
-        let t553 = t336 - t223;
-        let t554 = t339 - t224;
-        let t555 = mul_add(
-            qd[5],
-            t378,
-            mul_add(
-                qd[3],
-                t348,
-                mul_add(qd[2], t340, mul_add(qd[1], t554, qd[0] * t553)),
-            ),
-        );
-        let t556 = mul_add(qd[5], t461, qd[3] * t276);
-        let t557 = mul_add(2.0, qd[4] * t360, t555 + t556);
-        let t558 = t556 - t555;
-        let t559 = 0.5 * t557;
-        let t560 = 0.5 * t558;
-        let t561 = t439 - t226;
-        let t562 = t440 - t227;
-        let t563 = mul_add(
-            qd[4],
-            t461,
-            mul_add(
-                qd[3],
-                t448,
-                mul_add(qd[2], t441, mul_add(qd[1], t562, qd[0] * t561)),
-            ),
-        );
-        let t564 = mul_add(qd[4], t378, qd[3] * t285);
-        let t565 = mul_add(2.0, qd[5] * t476, t563 + t564);
-        let t566 = t564 - t563;
-        let t567 = 0.5 * t565;
-        let t568 = 0.5 * t566;
-        let t569 = 0.5 * t481;
-        let t570 = t346 - t274;
-        let t571 = t347 - t275;
-        let t572 = t348 - t276;
-        let t573 = mul_add(
+        let t553 = 0.5 * t551;
+        let t554 = 0.5 * t466;
+        let t555 = t342 - t273;
+        let t556 = t343 - t274;
+        let t557 = t322 - t275;
+        let t558 = mul_add(
             qd[5],
             t165,
             mul_add(
                 qd[3],
-                t349,
-                mul_add(qd[2], t572, mul_add(qd[1], t571, qd[0] * t570)),
+                t298,
+                mul_add(qd[2], t557, mul_add(qd[1], t556, qd[0] * t555)),
             ),
         );
-        let t574 = mul_add(2.0, qd[4] * t46, t482 + t573);
-        let t575 = t482 - t573;
-        let t576 = 0.5 * t574;
-        let t577 = 0.5 * t575;
-        let t578 = t446 - t282;
-        let t579 = t448 - t285;
-        let t580 = qd[1] + qd[2];
-        let t581 = mul_add(
-            t579,
-            t580,
-            mul_add(qd[4], t462, mul_add(qd[3], t449, qd[0] * t578)),
+        let t559 = mul_add(2.0, qd[4] * t46, t467 + t558);
+        let t560 = t467 - t558;
+        let t561 = 0.5 * t559;
+        let t562 = 0.5 * t560;
+        let t563 = t435 - t281;
+        let t564 = t419 - t284;
+        let t565 = qd[1] + qd[2];
+        let t566 = mul_add(
+            t564,
+            t565,
+            mul_add(qd[4], t448, mul_add(qd[3], t398, qd[0] * t563)),
         );
-        let t582 = mul_add(2.0, t384 * qd[5], t483 + t581);
-        let t583 = t483 - t581;
-        let t584 = 0.5 * t582;
-        let t585 = 0.5 * t583;
-        let t586 = 0.5 * qd[5] * t450;
-        let t587 = t456 - t370;
-        let t588 = t371 - t372 - t457 - t458;
-        let t589 = t462 - t165;
-        let t590 = qd[1] + qd[2];
-        let t591 = mul_add(
-            t588,
-            t590,
-            mul_add(qd[4], t450, mul_add(qd[3], t589, qd[0] * t587)),
+        let t567 = mul_add(2.0, t376 * qd[5], t468 + t566);
+        let t568 = t468 - t566;
+        let t569 = 0.5 * t567;
+        let t570 = 0.5 * t568;
+        let t571 = 0.5 * qd[5] * t437;
+        let t572 = t443 - t363;
+        let t573 = t364 - t365 - t444 - t445;
+        let t574 = t448 - t165;
+        let t575 = qd[1] + qd[2];
+        let t576 = mul_add(
+            t573,
+            t575,
+            mul_add(qd[4], t437, mul_add(qd[3], t574, qd[0] * t572)),
         );
-        let t592 = mul_add(2.0, qd[5] * t383, t591);
-        let t593 = -t591;
-        let t594 = 0.5 * t592;
-        let t595 = 0.5 * t593;
+        let t577 = mul_add(0.5, t576, qd[5] * t375);
+        let t578 = -t576;
+        let t579 = t577;
+        let t580 = 0.5 * t578;
         m[(0, 0)] = t124;
         m[(1, 0)] = t123;
         m[(0, 1)] = t123;
@@ -3810,41 +3780,41 @@ impl CoriolisMatrix<6> for Puma560 {
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[13];
-        c[(0, 0)] = t484;
-        c[(0, 1)] = t489;
-        c[(0, 2)] = t495;
-        c[(0, 3)] = t501;
-        c[(0, 4)] = t507;
-        c[(0, 5)] = t513;
-        c[(1, 0)] = t490;
-        c[(1, 1)] = t515;
-        c[(1, 2)] = t521;
-        c[(1, 3)] = t528;
-        c[(1, 4)] = t535;
-        c[(1, 5)] = t542;
-        c[(2, 0)] = t496;
-        c[(2, 1)] = t522;
-        c[(2, 2)] = t544;
-        c[(2, 3)] = t551;
-        c[(2, 4)] = t559;
-        c[(2, 5)] = t567;
-        c[(3, 0)] = t502;
-        c[(3, 1)] = t529;
-        c[(3, 2)] = t552;
-        c[(3, 3)] = t569;
-        c[(3, 4)] = t576;
-        c[(3, 5)] = t584;
-        c[(4, 0)] = t508;
-        c[(4, 1)] = t536;
-        c[(4, 2)] = t560;
-        c[(4, 3)] = t577;
-        c[(4, 4)] = t586;
-        c[(4, 5)] = t594;
-        c[(5, 0)] = t514;
-        c[(5, 1)] = t543;
-        c[(5, 2)] = t568;
-        c[(5, 3)] = t585;
-        c[(5, 4)] = t595;
+        c[(0, 0)] = t469;
+        c[(0, 1)] = t474;
+        c[(0, 2)] = t480;
+        c[(0, 3)] = t486;
+        c[(0, 4)] = t492;
+        c[(0, 5)] = t498;
+        c[(1, 0)] = t475;
+        c[(1, 1)] = t500;
+        c[(1, 2)] = t506;
+        c[(1, 3)] = t513;
+        c[(1, 4)] = t520;
+        c[(1, 5)] = t527;
+        c[(2, 0)] = t481;
+        c[(2, 1)] = t507;
+        c[(2, 2)] = t529;
+        c[(2, 3)] = t536;
+        c[(2, 4)] = t544;
+        c[(2, 5)] = t552;
+        c[(3, 0)] = t487;
+        c[(3, 1)] = t514;
+        c[(3, 2)] = t537;
+        c[(3, 3)] = t554;
+        c[(3, 4)] = t561;
+        c[(3, 5)] = t569;
+        c[(4, 0)] = t493;
+        c[(4, 1)] = t521;
+        c[(4, 2)] = t545;
+        c[(4, 3)] = t562;
+        c[(4, 4)] = t571;
+        c[(4, 5)] = t579;
+        c[(5, 0)] = t499;
+        c[(5, 1)] = t528;
+        c[(5, 2)] = t553;
+        c[(5, 3)] = t570;
+        c[(5, 4)] = t580;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
         gravity[1] = t202;

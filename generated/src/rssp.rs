@@ -87,7 +87,7 @@ impl Default for Rssp {
 fn prepare(p: &RsspParams) -> [f64; 38] {
     let t0 = p.r * p.r;
     let t1 = t0 * p.m1;
-    let t2 = mul_add(0.08333333333333333, t1, 1e-5);
+    let t2 = t1 + 0.00012000000000000002;
     let t3 = p.l * p.l;
     let t4 = 0.5 * p.l;
     let t5 = 0.25 * t3;
@@ -107,7 +107,7 @@ fn prepare(p: &RsspParams) -> [f64; 38] {
     let t19 = 0.5 * t18;
     let t20 = 0.041666666666666664 * t3 * p.m2;
     let t21 = 0.5 * p.m3;
-    let t22 = mul_add(0.5, t2, 0.125 * t1);
+    let t22 = mul_add(0.041666666666666664, t2, 0.125 * t1);
     let t23 = 0.5 * p.m2;
     let t24 = p.r * p.m1;
     let t25 = 4.905 * t24;

@@ -2561,174 +2561,162 @@ impl CoriolisMatrix<6> for Ur5 {
         let t282 = t6 * t41;
         let t283 = t246 + t281 - t282 + t53;
         let t284 = t262 + t283;
-        let t285 = t276;
-        let t286 = mul_add(t0, t285, t279);
-        let t287 = t261 + t283;
-        let t288 = t281 - t282 + t53;
-        let t289 = t246 + t288;
-        let t290 = t271;
-        let t291 = mul_add(t3, t290, -t274);
-        let t292 = mul_add(t2, t290, t275);
-        let t293 = mul_add(t1, t292, t0 * t291);
-        let t294 = t245 + t261 + t288;
-        let t295 = t288;
-        let t296 = t245 + t295;
-        let t297 = t295;
-        let t298 = -t119;
-        let t299 = mul_add(-p.d4, t4 * t298, t5 * t43);
-        let t300 = mul_add(-p.a3, t118, mul_add(p.d4, t5 * t298, t4 * t43));
-        let t301 = mul_add(-t2, t300, t3 * t299);
-        let t302 = mul_add(-p.a2, t118, mul_add(t3, t300, t2 * t299));
-        let t303 = mul_add(t1, t302, t0 * t301);
-        let t304 = mul_add(t3, t4, t2 * t5);
-        let t305 = t298 * t304;
-        let t306 = mul_add(p.a3, t4 * t298, t39);
-        let t307 = mul_add(p.a2, t305, t306);
-        let t308 = t306;
-        let t309 = t47 * t6;
-        let t310 = mul_add(-t7, t134, -t6 * t15);
-        let t311 = mul_add(t309, t4, t5 * t310);
-        let t312 = p.a3 * t7 * t11;
-        let t313 = mul_add(-t309, t5, mul_add(t4, t310, -t312));
-        let t314 = mul_add(-t2, t313, t3 * t311);
-        let t315 = p.a2 * t7 * t11;
-        let t316 = mul_add(t3, t313, mul_add(t2, t311, -t315));
-        let t317 = mul_add(t1, t316, t0 * t314);
-        let t318 = t147 * t4;
-        let t319 = mul_add(-t3, t4, -t2 * t5);
-        let t320 = t11 * t319;
-        let t321 = t6 * t320;
-        let t322 = p.a2 * t321;
-        let t323 = t135 - t318;
-        let t324 = t322 + t323;
-        let t325 = t323;
-        let t326 = -t13;
-        let t327 = prepared[6] * t133;
-        let t328 = mul_add(-t12, t8, t9 * t16);
-        let t329 = t327 + t28 + t328;
-        let t330 = mul_add(-t8, t9 * prepared[63], -t18 - t20 - t22);
-        let t331 = -t15;
-        let t332 = t6 * t17;
-        let t333 = mul_add(t7, t329, -t332);
-        let t334 = t7 * t17;
-        let t335 = mul_add(-t327, t6, t334);
-        let t336 = mul_add(-t6, t331, t7 * t330);
-        let t337 = t6 * t11 * prepared[15];
-        let t338 = mul_add(-t8, t326, -t21);
-        let t339 = t337 - t328 + t338;
-        let t340 = mul_add(-t6, t335, mul_add(t7, t333, t337));
-        let t341 = -t336;
-        let t342 = mul_add(-t4, t10, t140);
-        let t343 = mul_add(t5, t10, t143);
-        let t344 = t4 * t341;
-        let t345 = mul_add(t5, t340, -t344);
-        let t346 = t5 * t341;
-        let t347 = mul_add(-t4, t339, t346);
-        let t348 = mul_add(t4, t340, t346);
-        let t349 = mul_add(t5, t339, t344);
-        let t350 = prepared[23] * t342;
-        let t351 = mul_add(t5, t349, mul_add(t4, t348, t350));
-        let t352 = mul_add(-t4, t347, t5 * t345);
-        let t353 = mul_add(-p.a3, t343, mul_add(t5, t347, t4 * t345));
-        let t354 = t3 * t342;
-        let t355 = mul_add(-t2, t343, t354);
-        let t356 = mul_add(t3, t343, t2 * t342);
-        let t357 = t2 * t353;
-        let t358 = mul_add(t3, t352, -t357);
-        let t359 = t3 * t353;
-        let t360 = mul_add(-t2, t351, t359);
-        let t361 = mul_add(t2, t352, t359);
-        let t362 = mul_add(t3, t351, t357);
-        let t363 = prepared[31] * t355;
-        let t364 = mul_add(t3, t362, mul_add(t2, t361, t363));
-        let t365 = mul_add(-t2, t360, t3 * t358);
-        let t366 = mul_add(-p.a2, t356, mul_add(t3, t360, t2 * t358));
-        let t367 = mul_add(t0, t365, t1 * t366);
-        let t368 = mul_add(t1, t364, t0 * t366);
-        let t369 = mul_add(t1, t368, t0 * t367);
-        let t370 = mul_add(t7, t335, mul_add(t6, t333, -t137));
-        let t371 = mul_add(-t7, t331, -t6 * t330);
-        let t372 = t136 + t371;
-        let t373 = mul_add(-t4, t372, t5 * t370);
-        let t374 = t373 - t147;
-        let t375 = mul_add(t5, t372, t4 * t370);
-        let t376 = t2 * t375;
-        let t377 = t3 * t375;
-        let t378 = mul_add(t3, t374, -t376);
-        let t379 = t378 - t155;
-        let t380 = mul_add(t2, t374, t377);
-        let t381 = t1 * t380;
-        let t382 = mul_add(t0, t379, t381);
-        let t383 = mul_add(t6, t329, t334);
-        let t384 = p.d5 * t7 * t133;
-        let t385 = mul_add(t327, t7, t332);
-        let t386 = t6 * t383;
-        let t387 = t7 * t385;
-        let t388 = t350 + t386 + t387;
-        let t389 = t363 + t388;
-        let t390 = t378;
-        let t391 = mul_add(t0, t390, t381);
-        let t392 = -t343;
-        let t393 = mul_add(t2, t392, t354);
-        let t394 = mul_add(p.a2, t393, t388);
-        let t395 = t386 + t387;
-        let t396 = t350 + t395;
-        let t397 = t373;
-        let t398 = mul_add(t3, t397, -t376);
-        let t399 = mul_add(t2, t397, t377);
-        let t400 = mul_add(t1, t399, t0 * t398);
-        let t401 = t233 + t395;
-        let t402 = t395;
-        let t403 = t231 + t402;
-        let t404 = t402;
-        let t405 = t338 - t328;
-        let t406 = -t309 - t405;
-        let t407 = mul_add(-t4, t406, t5 * t336);
-        let t408 = mul_add(t5, t406, mul_add(t4, t336, -t312));
-        let t409 = mul_add(-t2, t408, t3 * t407);
-        let t410 = mul_add(t3, t408, mul_add(t2, t407, -t315));
-        let t411 = mul_add(t1, t410, t0 * t409);
-        let t412 = t322 - t318 - t371;
-        let t413 = -t371;
-        let t414 = t413 - t318;
-        let t415 = t413;
-        let t416 = -t11;
-        let t417 = mul_add(p.d4, t416, mul_add(-p.d5, t6 * t133, t334));
-        let t418 = mul_add(t136, t7, t15);
-        let t419 = mul_add(-t4, t418, t5 * t417);
-        let t420 = mul_add(-p.a3, t6 * t133, mul_add(t5, t418, t4 * t417));
-        let t421 = mul_add(-t2, t420, t3 * t419);
-        let t422 = mul_add(-p.a2, t6 * t133, mul_add(t3, t420, t2 * t419));
-        let t423 = mul_add(t1, t422, t0 * t421);
-        let t424 = mul_add(t4, t416, t144 * t7);
-        let t425 = mul_add(-t5, t416, t141 * t7);
-        let t426 = mul_add(t3, t425, t2 * t424);
-        let t427 = mul_add(p.a3, t425, t332 + t384);
-        let t428 = mul_add(p.a2, t426, t427);
-        let t429 = t427;
-        let t430 = t332 + t384;
-        let t431 = mul_add(
+        let t285 = mul_add(t0, t276, t279);
+        let t286 = t261 + t283;
+        let t287 = t281 - t282 + t53;
+        let t288 = t246 + t287;
+        let t289 = mul_add(t3, t271, -t274);
+        let t290 = mul_add(t2, t271, t275);
+        let t291 = mul_add(t1, t290, t0 * t289);
+        let t292 = t245 + t261 + t287;
+        let t293 = t245 + t287;
+        let t294 = -t119;
+        let t295 = mul_add(-p.d4, t4 * t294, t5 * t43);
+        let t296 = mul_add(-p.a3, t118, mul_add(p.d4, t5 * t294, t4 * t43));
+        let t297 = mul_add(-t2, t296, t3 * t295);
+        let t298 = mul_add(-p.a2, t118, mul_add(t3, t296, t2 * t295));
+        let t299 = mul_add(t1, t298, t0 * t297);
+        let t300 = mul_add(t3, t4, t2 * t5);
+        let t301 = t294 * t300;
+        let t302 = mul_add(p.a3, t4 * t294, t39);
+        let t303 = mul_add(p.a2, t301, t302);
+        let t304 = t47 * t6;
+        let t305 = mul_add(-t7, t134, -t6 * t15);
+        let t306 = mul_add(t304, t4, t5 * t305);
+        let t307 = p.a3 * t7 * t11;
+        let t308 = mul_add(-t304, t5, mul_add(t4, t305, -t307));
+        let t309 = mul_add(-t2, t308, t3 * t306);
+        let t310 = p.a2 * t7 * t11;
+        let t311 = mul_add(t3, t308, mul_add(t2, t306, -t310));
+        let t312 = mul_add(t1, t311, t0 * t309);
+        let t313 = t147 * t4;
+        let t314 = mul_add(-t3, t4, -t2 * t5);
+        let t315 = t11 * t314;
+        let t316 = t6 * t315;
+        let t317 = p.a2 * t316;
+        let t318 = t135 - t313;
+        let t319 = t317 + t318;
+        let t320 = -t13;
+        let t321 = prepared[6] * t133;
+        let t322 = mul_add(-t12, t8, t9 * t16);
+        let t323 = t321 + t28 + t322;
+        let t324 = mul_add(-t8, t9 * prepared[63], -t18 - t20 - t22);
+        let t325 = -t15;
+        let t326 = t6 * t17;
+        let t327 = mul_add(t7, t323, -t326);
+        let t328 = t7 * t17;
+        let t329 = mul_add(-t321, t6, t328);
+        let t330 = mul_add(-t6, t325, t7 * t324);
+        let t331 = t6 * t11 * prepared[15];
+        let t332 = mul_add(-t8, t320, -t21);
+        let t333 = t331 - t322 + t332;
+        let t334 = mul_add(-t6, t329, mul_add(t7, t327, t331));
+        let t335 = -t330;
+        let t336 = mul_add(-t4, t10, t140);
+        let t337 = mul_add(t5, t10, t143);
+        let t338 = t4 * t335;
+        let t339 = mul_add(t5, t334, -t338);
+        let t340 = t5 * t335;
+        let t341 = mul_add(-t4, t333, t340);
+        let t342 = mul_add(t4, t334, t340);
+        let t343 = mul_add(t5, t333, t338);
+        let t344 = prepared[23] * t336;
+        let t345 = mul_add(t5, t343, mul_add(t4, t342, t344));
+        let t346 = mul_add(-t4, t341, t5 * t339);
+        let t347 = mul_add(-p.a3, t337, mul_add(t5, t341, t4 * t339));
+        let t348 = t3 * t336;
+        let t349 = mul_add(-t2, t337, t348);
+        let t350 = mul_add(t3, t337, t2 * t336);
+        let t351 = t2 * t347;
+        let t352 = mul_add(t3, t346, -t351);
+        let t353 = t3 * t347;
+        let t354 = mul_add(-t2, t345, t353);
+        let t355 = mul_add(t2, t346, t353);
+        let t356 = mul_add(t3, t345, t351);
+        let t357 = prepared[31] * t349;
+        let t358 = mul_add(t3, t356, mul_add(t2, t355, t357));
+        let t359 = mul_add(-t2, t354, t3 * t352);
+        let t360 = mul_add(-p.a2, t350, mul_add(t3, t354, t2 * t352));
+        let t361 = mul_add(t0, t359, t1 * t360);
+        let t362 = mul_add(t1, t358, t0 * t360);
+        let t363 = mul_add(t1, t362, t0 * t361);
+        let t364 = mul_add(t7, t329, mul_add(t6, t327, -t137));
+        let t365 = mul_add(-t7, t325, -t6 * t324);
+        let t366 = t136 + t365;
+        let t367 = mul_add(-t4, t366, t5 * t364);
+        let t368 = t367 - t147;
+        let t369 = mul_add(t5, t366, t4 * t364);
+        let t370 = t2 * t369;
+        let t371 = t3 * t369;
+        let t372 = mul_add(t3, t368, -t370);
+        let t373 = t372 - t155;
+        let t374 = mul_add(t2, t368, t371);
+        let t375 = t1 * t374;
+        let t376 = mul_add(t0, t373, t375);
+        let t377 = mul_add(t6, t323, t328);
+        let t378 = p.d5 * t7 * t133;
+        let t379 = mul_add(t321, t7, t326);
+        let t380 = t6 * t377;
+        let t381 = t7 * t379;
+        let t382 = t344 + t380 + t381;
+        let t383 = t357 + t382;
+        let t384 = mul_add(t0, t372, t375);
+        let t385 = -t337;
+        let t386 = mul_add(t2, t385, t348);
+        let t387 = mul_add(p.a2, t386, t382);
+        let t388 = t380 + t381;
+        let t389 = t344 + t388;
+        let t390 = mul_add(t3, t367, -t370);
+        let t391 = mul_add(t2, t367, t371);
+        let t392 = mul_add(t1, t391, t0 * t390);
+        let t393 = t233 + t388;
+        let t394 = t231 + t388;
+        let t395 = t332 - t322;
+        let t396 = -t304 - t395;
+        let t397 = mul_add(-t4, t396, t5 * t330);
+        let t398 = mul_add(t5, t396, mul_add(t4, t330, -t307));
+        let t399 = mul_add(-t2, t398, t3 * t397);
+        let t400 = mul_add(t3, t398, mul_add(t2, t397, -t310));
+        let t401 = mul_add(t1, t400, t0 * t399);
+        let t402 = t317 - t313 - t365;
+        let t403 = -t365;
+        let t404 = t403 - t313;
+        let t405 = -t11;
+        let t406 = mul_add(p.d4, t405, mul_add(-p.d5, t6 * t133, t328));
+        let t407 = mul_add(t136, t7, t15);
+        let t408 = mul_add(-t4, t407, t5 * t406);
+        let t409 = mul_add(-p.a3, t6 * t133, mul_add(t5, t407, t4 * t406));
+        let t410 = mul_add(-t2, t409, t3 * t408);
+        let t411 = mul_add(-p.a2, t6 * t133, mul_add(t3, t409, t2 * t408));
+        let t412 = mul_add(t1, t411, t0 * t410);
+        let t413 = mul_add(t4, t405, t144 * t7);
+        let t414 = mul_add(-t5, t405, t141 * t7);
+        let t415 = mul_add(t3, t414, t2 * t413);
+        let t416 = mul_add(p.a3, t414, t326 + t378);
+        let t417 = mul_add(p.a2, t415, t416);
+        let t418 = t326 + t378;
+        let t419 = mul_add(
             qd[5],
-            t369,
+            t363,
             mul_add(
                 qd[4],
                 t268,
                 mul_add(qd[3], t207, mul_add(qd[2], t172, qd[1] * t162)),
             ),
         );
-        let t432 = qd[2] * t175;
-        let t433 = qd[3] * t211;
-        let t434 = mul_add(
+        let t420 = qd[2] * t175;
+        let t421 = qd[3] * t211;
+        let t422 = mul_add(
             t166,
             qd[2],
-            mul_add(qd[5], t389, mul_add(qd[4], t284, qd[3] * t212)),
+            mul_add(qd[5], t383, mul_add(qd[4], t284, qd[3] * t212)),
         );
-        let t435 = mul_add(t188, qd[3], mul_add(qd[5], t396, qd[4] * t289));
-        let t436 = mul_add(qd[5], t404, qd[4] * t297);
-        let t437 = qd[5] * t415;
-        let t438 = qd[4] * t135;
-        let t439 = 0.5 * t431;
-        let t440 = mul_add(
+        let t423 = mul_add(t188, qd[3], mul_add(qd[5], t389, qd[4] * t288));
+        let t424 = mul_add(qd[5], t388, qd[4] * t287);
+        let t425 = qd[5] * t403;
+        let t426 = qd[4] * t135;
+        let t427 = 0.5 * t419;
+        let t428 = mul_add(
             qd[5],
             t159,
             mul_add(
@@ -2737,12 +2725,12 @@ impl CoriolisMatrix<6> for Ur5 {
                 mul_add(qd[3], t117, mul_add(qd[2], t106, qd[0] * t162)),
             ),
         );
-        let t441 = mul_add(qd[5], t382, mul_add(qd[4], t280, t432 + t433));
-        let t442 = mul_add(2.0, qd[1] * t99, t440 + t441);
-        let t443 = t441 - t440;
-        let t444 = 0.5 * t442;
-        let t445 = 0.5 * t443;
-        let t446 = mul_add(
+        let t429 = mul_add(qd[5], t376, mul_add(qd[4], t280, t420 + t421));
+        let t430 = mul_add(2.0, qd[1] * t99, t428 + t429);
+        let t431 = t429 - t428;
+        let t432 = 0.5 * t430;
+        let t433 = 0.5 * t431;
+        let t434 = mul_add(
             qd[5],
             t183,
             mul_add(
@@ -2751,244 +2739,244 @@ impl CoriolisMatrix<6> for Ur5 {
                 mul_add(qd[3], t177, mul_add(qd[1], t175, qd[0] * t172)),
             ),
         );
-        let t447 = mul_add(
+        let t435 = mul_add(
             qd[5],
-            t391,
-            mul_add(qd[4], t286, mul_add(qd[1], t106, t433)),
+            t384,
+            mul_add(qd[4], t285, mul_add(qd[1], t106, t421)),
         );
-        let t448 = mul_add(2.0, t432, t446 + t447);
-        let t449 = t447 - t446;
-        let t450 = 0.5 * t448;
-        let t451 = 0.5 * t449;
-        let t452 = qd[1] + qd[2];
-        let t453 = mul_add(
+        let t436 = mul_add(2.0, t420, t434 + t435);
+        let t437 = t435 - t434;
+        let t438 = 0.5 * t436;
+        let t439 = 0.5 * t437;
+        let t440 = qd[1] + qd[2];
+        let t441 = mul_add(
             t211,
-            t452,
+            t440,
             mul_add(qd[5], t229, mul_add(qd[4], t223, qd[0] * t207)),
         );
-        let t454 = mul_add(
+        let t442 = mul_add(
             qd[5],
-            t400,
-            mul_add(qd[4], t293, mul_add(qd[2], t177, qd[1] * t117)),
+            t392,
+            mul_add(qd[4], t291, mul_add(qd[2], t177, qd[1] * t117)),
         );
-        let t455 = mul_add(2.0, t433, t453 + t454);
+        let t443 = mul_add(2.0, t421, t441 + t442);
+        let t444 = t442 - t441;
+        let t445 = 0.5 * t443;
+        let t446 = 0.5 * t444;
+        let t447 = mul_add(
+            qd[5],
+            t312,
+            mul_add(
+                qd[3],
+                t291,
+                mul_add(qd[2], t285, mul_add(qd[1], t280, qd[0] * t268)),
+            ),
+        );
+        let t448 = mul_add(
+            qd[5],
+            t401,
+            mul_add(qd[3], t223, mul_add(qd[2], t180, qd[1] * t132)),
+        );
+        let t449 = mul_add(2.0, qd[4] * t299, t447 + t448);
+        let t450 = t448 - t447;
+        let t451 = 0.5 * t449;
+        let t452 = 0.5 * t450;
+        let t453 = mul_add(
+            qd[4],
+            t401,
+            mul_add(
+                qd[3],
+                t392,
+                mul_add(qd[2], t384, mul_add(qd[1], t376, qd[0] * t363)),
+            ),
+        );
+        let t454 = mul_add(
+            qd[4],
+            t312,
+            mul_add(qd[3], t229, mul_add(qd[2], t183, qd[1] * t159)),
+        );
+        let t455 = mul_add(2.0, qd[5] * t412, t453 + t454);
         let t456 = t454 - t453;
         let t457 = 0.5 * t455;
         let t458 = 0.5 * t456;
-        let t459 = mul_add(
-            qd[5],
-            t317,
-            mul_add(
-                qd[3],
-                t293,
-                mul_add(qd[2], t286, mul_add(qd[1], t280, qd[0] * t268)),
-            ),
-        );
-        let t460 = mul_add(
-            qd[5],
-            t411,
-            mul_add(qd[3], t223, mul_add(qd[2], t180, qd[1] * t132)),
-        );
-        let t461 = mul_add(2.0, qd[4] * t303, t459 + t460);
-        let t462 = t460 - t459;
-        let t463 = 0.5 * t461;
-        let t464 = 0.5 * t462;
-        let t465 = mul_add(
-            qd[4],
-            t411,
-            mul_add(
-                qd[3],
-                t400,
-                mul_add(qd[2], t391, mul_add(qd[1], t382, qd[0] * t369)),
-            ),
-        );
-        let t466 = mul_add(
-            qd[4],
-            t317,
-            mul_add(qd[3], t229, mul_add(qd[2], t183, qd[1] * t159)),
-        );
-        let t467 = mul_add(2.0, qd[5] * t423, t465 + t466);
-        let t468 = t466 - t465;
-        let t469 = 0.5 * t467;
-        let t470 = 0.5 * t468;
-        let t471 = 0.5 * t434;
-        let t472 = t105 + t174;
-        let t473 = mul_add(
+        let t459 = 0.5 * t422;
+        let t460 = t105 + t174;
+        let t461 = mul_add(
             t166,
             qd[1],
             mul_add(
                 t184,
                 qd[5],
-                mul_add(t181, qd[4], mul_add(t178, qd[3], qd[0] * t472)),
+                mul_add(t181, qd[4], mul_add(t178, qd[3], qd[0] * t460)),
             ),
         );
-        let t474 = mul_add(qd[5], t394, mul_add(qd[4], t287, qd[3] * t215));
-        let t475 = mul_add(2.0, p.a2 * qd[2] * t103, t473 + t474);
-        let t476 = t474 - t473;
-        let t477 = 0.5 * t475;
-        let t478 = 0.5 * t476;
-        let t479 = t211 - t117;
-        let t480 = mul_add(
+        let t462 = mul_add(qd[5], t387, mul_add(qd[4], t286, qd[3] * t215));
+        let t463 = mul_add(2.0, p.a2 * qd[2] * t103, t461 + t462);
+        let t464 = t462 - t461;
+        let t465 = 0.5 * t463;
+        let t466 = 0.5 * t464;
+        let t467 = t211 - t117;
+        let t468 = mul_add(
             qd[5],
             t233,
             mul_add(
                 qd[4],
                 t225,
-                mul_add(qd[2], t215, mul_add(qd[1], t212, qd[0] * t479)),
+                mul_add(qd[2], t215, mul_add(qd[1], t212, qd[0] * t467)),
             ),
         );
-        let t481 = mul_add(qd[5], t401, mul_add(qd[4], t294, t178 * qd[2]));
-        let t482 = mul_add(2.0, qd[3] * t219, t480 + t481);
-        let t483 = t481 - t480;
-        let t484 = 0.5 * t482;
-        let t485 = 0.5 * t483;
-        let t486 = t280 - t132;
-        let t487 = mul_add(
+        let t469 = mul_add(qd[5], t393, mul_add(qd[4], t292, t178 * qd[2]));
+        let t470 = mul_add(2.0, qd[3] * t219, t468 + t469);
+        let t471 = t469 - t468;
+        let t472 = 0.5 * t470;
+        let t473 = 0.5 * t471;
+        let t474 = t280 - t132;
+        let t475 = mul_add(
             qd[5],
-            t324,
+            t319,
             mul_add(
                 qd[3],
-                t294,
-                mul_add(qd[2], t287, mul_add(qd[1], t284, qd[0] * t486)),
+                t292,
+                mul_add(qd[2], t286, mul_add(qd[1], t284, qd[0] * t474)),
             ),
         );
-        let t488 = mul_add(qd[5], t412, mul_add(qd[3], t225, t181 * qd[2]));
-        let t489 = mul_add(2.0, qd[4] * t307, t487 + t488);
-        let t490 = t488 - t487;
-        let t491 = 0.5 * t489;
-        let t492 = 0.5 * t490;
-        let t493 = t382 - t159;
-        let t494 = mul_add(
+        let t476 = mul_add(qd[5], t402, mul_add(qd[3], t225, t181 * qd[2]));
+        let t477 = mul_add(2.0, qd[4] * t303, t475 + t476);
+        let t478 = t476 - t475;
+        let t479 = 0.5 * t477;
+        let t480 = 0.5 * t478;
+        let t481 = t376 - t159;
+        let t482 = mul_add(
             qd[4],
-            t412,
+            t402,
             mul_add(
                 qd[3],
-                t401,
-                mul_add(qd[2], t394, mul_add(qd[1], t389, qd[0] * t493)),
+                t393,
+                mul_add(qd[2], t387, mul_add(qd[1], t383, qd[0] * t481)),
             ),
         );
-        let t495 = mul_add(qd[4], t324, mul_add(qd[3], t233, t184 * qd[2]));
-        let t496 = mul_add(2.0, qd[5] * t428, t494 + t495);
-        let t497 = t495 - t494;
-        let t498 = 0.5 * t496;
-        let t499 = 0.5 * t497;
-        let t500 = 0.5 * t435;
-        let t501 = t211 - t177;
-        let t502 = t215 - t178;
-        let t503 = mul_add(
+        let t483 = mul_add(qd[4], t319, mul_add(qd[3], t233, t184 * qd[2]));
+        let t484 = mul_add(2.0, qd[5] * t417, t482 + t483);
+        let t485 = t483 - t482;
+        let t486 = 0.5 * t484;
+        let t487 = 0.5 * t485;
+        let t488 = 0.5 * t423;
+        let t489 = t211 - t177;
+        let t490 = t215 - t178;
+        let t491 = mul_add(
             t188,
             qd[2],
             mul_add(
                 t231,
                 qd[5],
-                mul_add(t224, qd[4], mul_add(qd[1], t502, qd[0] * t501)),
+                mul_add(t224, qd[4], mul_add(qd[1], t490, qd[0] * t489)),
             ),
         );
-        let t504 = mul_add(qd[5], t403, qd[4] * t296);
-        let t505 = mul_add(2.0, t217 * qd[3], t503 + t504);
-        let t506 = t504 - t503;
-        let t507 = 0.5 * t505;
-        let t508 = 0.5 * t506;
-        let t509 = t286 - t180;
-        let t510 = t287 - t181;
-        let t511 = mul_add(
+        let t492 = mul_add(qd[5], t394, qd[4] * t293);
+        let t493 = mul_add(2.0, t217 * qd[3], t491 + t492);
+        let t494 = t492 - t491;
+        let t495 = 0.5 * t493;
+        let t496 = 0.5 * t494;
+        let t497 = t285 - t180;
+        let t498 = t286 - t181;
+        let t499 = mul_add(
             qd[5],
-            t325,
+            t318,
             mul_add(
                 qd[3],
-                t296,
-                mul_add(qd[2], t289, mul_add(qd[1], t510, qd[0] * t509)),
+                t293,
+                mul_add(qd[2], t288, mul_add(qd[1], t498, qd[0] * t497)),
             ),
         );
-        let t512 = mul_add(qd[5], t414, t224 * qd[3]);
-        let t513 = mul_add(2.0, qd[4] * t308, t511 + t512);
-        let t514 = t512 - t511;
-        let t515 = 0.5 * t513;
-        let t516 = 0.5 * t514;
-        let t517 = t391 - t183;
-        let t518 = t394 - t184;
-        let t519 = mul_add(
+        let t500 = mul_add(qd[5], t404, t224 * qd[3]);
+        let t501 = mul_add(2.0, qd[4] * t302, t499 + t500);
+        let t502 = t500 - t499;
+        let t503 = 0.5 * t501;
+        let t504 = 0.5 * t502;
+        let t505 = t384 - t183;
+        let t506 = t387 - t184;
+        let t507 = mul_add(
             qd[4],
-            t414,
+            t404,
             mul_add(
                 qd[3],
-                t403,
-                mul_add(qd[2], t396, mul_add(qd[1], t518, qd[0] * t517)),
+                t394,
+                mul_add(qd[2], t389, mul_add(qd[1], t506, qd[0] * t505)),
             ),
         );
-        let t520 = mul_add(qd[4], t325, t231 * qd[3]);
-        let t521 = mul_add(2.0, qd[5] * t429, t519 + t520);
-        let t522 = t520 - t519;
-        let t523 = 0.5 * t521;
-        let t524 = 0.5 * t522;
-        let t525 = 0.5 * t436;
-        let t526 = t293 - t223;
-        let t527 = t294 - t225;
-        let t528 = t296 - t224;
-        let t529 = mul_add(
+        let t508 = mul_add(qd[4], t318, t231 * qd[3]);
+        let t509 = mul_add(2.0, qd[5] * t416, t507 + t508);
+        let t510 = t508 - t507;
+        let t511 = 0.5 * t509;
+        let t512 = 0.5 * t510;
+        let t513 = 0.5 * t424;
+        let t514 = t291 - t223;
+        let t515 = t292 - t225;
+        let t516 = t293 - t224;
+        let t517 = mul_add(
             qd[5],
             t135,
             mul_add(
                 qd[3],
-                t297,
-                mul_add(qd[2], t528, mul_add(qd[1], t527, qd[0] * t526)),
+                t287,
+                mul_add(qd[2], t516, mul_add(qd[1], t515, qd[0] * t514)),
             ),
         );
-        let t530 = mul_add(2.0, qd[4] * t39, t437 + t529);
-        let t531 = t437 - t529;
-        let t532 = 0.5 * t530;
-        let t533 = 0.5 * t531;
-        let t534 = t400 - t229;
-        let t535 = qd[1] + qd[2] + qd[3];
-        let t536 = mul_add(t404, t535, mul_add(qd[4], t415, qd[0] * t534));
-        let t537 = mul_add(2.0, qd[5] * t430, t438 + t536);
-        let t538 = t438 - t536;
-        let t539 = 0.5 * t537;
-        let t540 = 0.5 * t538;
-        let t541 = 0.5 * qd[5] * t405;
-        let t542 = t411 - t317;
-        let t543 = t415 - t135;
-        let t544 = qd[1] + qd[2] + qd[3];
-        let t545 = mul_add(t543, t544, mul_add(qd[4], t405, qd[0] * t542));
-        let t546 = mul_add(2.0, qd[5] * t331, t545);
-        let t547 = -t545;
-        let t548 = 0.5 * t546;
-        let t549 = 0.5 * t547;
-        out[(0, 0)] = t439;
-        out[(0, 1)] = t444;
-        out[(0, 2)] = t450;
-        out[(0, 3)] = t457;
-        out[(0, 4)] = t463;
-        out[(0, 5)] = t469;
-        out[(1, 0)] = t445;
-        out[(1, 1)] = t471;
-        out[(1, 2)] = t477;
-        out[(1, 3)] = t484;
-        out[(1, 4)] = t491;
-        out[(1, 5)] = t498;
-        out[(2, 0)] = t451;
-        out[(2, 1)] = t478;
-        out[(2, 2)] = t500;
-        out[(2, 3)] = t507;
-        out[(2, 4)] = t515;
-        out[(2, 5)] = t523;
-        out[(3, 0)] = t458;
-        out[(3, 1)] = t485;
-        out[(3, 2)] = t508;
-        out[(3, 3)] = t525;
-        out[(3, 4)] = t532;
-        out[(3, 5)] = t539;
-        out[(4, 0)] = t464;
-        out[(4, 1)] = t492;
-        out[(4, 2)] = t516;
-        out[(4, 3)] = t533;
-        out[(4, 4)] = t541;
-        out[(4, 5)] = t548;
-        out[(5, 0)] = t470;
-        out[(5, 1)] = t499;
-        out[(5, 2)] = t524;
-        out[(5, 3)] = t540;
-        out[(5, 4)] = t549;
+        let t518 = mul_add(2.0, qd[4] * t39, t425 + t517);
+        let t519 = t425 - t517;
+        let t520 = 0.5 * t518;
+        let t521 = 0.5 * t519;
+        let t522 = t392 - t229;
+        let t523 = qd[1] + qd[2] + qd[3];
+        let t524 = mul_add(t388, t523, mul_add(qd[4], t403, qd[0] * t522));
+        let t525 = mul_add(2.0, qd[5] * t418, t426 + t524);
+        let t526 = t426 - t524;
+        let t527 = 0.5 * t525;
+        let t528 = 0.5 * t526;
+        let t529 = 0.5 * qd[5] * t395;
+        let t530 = t401 - t312;
+        let t531 = t403 - t135;
+        let t532 = qd[1] + qd[2] + qd[3];
+        let t533 = mul_add(t531, t532, mul_add(qd[4], t395, qd[0] * t530));
+        let t534 = mul_add(0.5, t533, qd[5] * t325);
+        let t535 = -t533;
+        let t536 = t534;
+        let t537 = 0.5 * t535;
+        out[(0, 0)] = t427;
+        out[(0, 1)] = t432;
+        out[(0, 2)] = t438;
+        out[(0, 3)] = t445;
+        out[(0, 4)] = t451;
+        out[(0, 5)] = t457;
+        out[(1, 0)] = t433;
+        out[(1, 1)] = t459;
+        out[(1, 2)] = t465;
+        out[(1, 3)] = t472;
+        out[(1, 4)] = t479;
+        out[(1, 5)] = t486;
+        out[(2, 0)] = t439;
+        out[(2, 1)] = t466;
+        out[(2, 2)] = t488;
+        out[(2, 3)] = t495;
+        out[(2, 4)] = t503;
+        out[(2, 5)] = t511;
+        out[(3, 0)] = t446;
+        out[(3, 1)] = t473;
+        out[(3, 2)] = t496;
+        out[(3, 3)] = t513;
+        out[(3, 4)] = t520;
+        out[(3, 5)] = t527;
+        out[(4, 0)] = t452;
+        out[(4, 1)] = t480;
+        out[(4, 2)] = t504;
+        out[(4, 3)] = t521;
+        out[(4, 4)] = t529;
+        out[(4, 5)] = t536;
+        out[(5, 0)] = t458;
+        out[(5, 1)] = t487;
+        out[(5, 2)] = t512;
+        out[(5, 3)] = t528;
+        out[(5, 4)] = t537;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3326,174 +3314,162 @@ impl CoriolisMatrix<6> for Ur5 {
         let t326 = t6 * t51;
         let t327 = t290 + t325 - t326 + t64;
         let t328 = t306 + t327;
-        let t329 = t320;
-        let t330 = mul_add(t0, t329, t323);
-        let t331 = t305 + t327;
-        let t332 = t325 - t326 + t64;
-        let t333 = t290 + t332;
-        let t334 = t315;
-        let t335 = mul_add(t3, t334, -t318);
-        let t336 = mul_add(t2, t334, t319);
-        let t337 = mul_add(t1, t336, t0 * t335);
-        let t338 = t289 + t305 + t332;
-        let t339 = t332;
-        let t340 = t289 + t339;
-        let t341 = t339;
-        let t342 = -t146;
-        let t343 = mul_add(-p.d4, t4 * t342, t5 * t53);
-        let t344 = mul_add(-p.a3, t145, mul_add(p.d4, t5 * t342, t4 * t53));
-        let t345 = mul_add(-t2, t344, t3 * t343);
-        let t346 = mul_add(-p.a2, t145, mul_add(t3, t344, t2 * t343));
-        let t347 = mul_add(t1, t346, t0 * t345);
-        let t348 = mul_add(t3, t4, t2 * t5);
-        let t349 = t342 * t348;
-        let t350 = mul_add(p.a3, t4 * t342, t49);
-        let t351 = mul_add(p.a2, t349, t350);
-        let t352 = t350;
-        let t353 = t56 * t6;
-        let t354 = -t168;
-        let t355 = mul_add(t353, t4, t5 * t354);
-        let t356 = p.a3 * t7 * t19;
-        let t357 = mul_add(-t353, t5, mul_add(t4, t354, -t356));
-        let t358 = mul_add(-t2, t357, t3 * t355);
-        let t359 = p.a2 * t7 * t19;
-        let t360 = mul_add(t3, t357, mul_add(t2, t355, -t359));
-        let t361 = mul_add(t1, t360, t0 * t358);
-        let t362 = t180 * t4;
-        let t363 = mul_add(-t3, t4, -t2 * t5);
-        let t364 = t19 * t363;
-        let t365 = t6 * t364;
-        let t366 = p.a2 * t365;
-        let t367 = t167 - t362;
-        let t368 = t366 + t367;
-        let t369 = t367;
-        let t370 = -t21;
-        let t371 = prepared[6] * t165;
-        let t372 = mul_add(-t20, t8, t9 * t24);
-        let t373 = t371 + t37 + t372;
-        let t374 = mul_add(-t8, t9 * prepared[63], -t26 - t28 - t30);
-        let t375 = -t23;
-        let t376 = t6 * t25;
-        let t377 = mul_add(t7, t373, -t376);
-        let t378 = t7 * t25;
-        let t379 = mul_add(-t371, t6, t378);
-        let t380 = mul_add(-t6, t375, t7 * t374);
-        let t381 = t6 * t19 * prepared[15];
-        let t382 = mul_add(-t8, t370, -t29);
-        let t383 = t381 - t372 + t382;
-        let t384 = mul_add(-t6, t379, mul_add(t7, t377, t381));
-        let t385 = -t380;
-        let t386 = mul_add(-t4, t18, t173);
-        let t387 = mul_add(t5, t18, t176);
-        let t388 = t4 * t385;
-        let t389 = mul_add(t5, t384, -t388);
-        let t390 = t5 * t385;
-        let t391 = mul_add(-t4, t383, t390);
-        let t392 = mul_add(t4, t384, t390);
-        let t393 = mul_add(t5, t383, t388);
-        let t394 = prepared[23] * t386;
-        let t395 = mul_add(t5, t393, mul_add(t4, t392, t394));
-        let t396 = mul_add(-t4, t391, t5 * t389);
-        let t397 = mul_add(-p.a3, t387, mul_add(t5, t391, t4 * t389));
-        let t398 = t3 * t386;
-        let t399 = mul_add(-t2, t387, t398);
-        let t400 = mul_add(t3, t387, t2 * t386);
-        let t401 = t2 * t397;
-        let t402 = mul_add(t3, t396, -t401);
-        let t403 = t3 * t397;
-        let t404 = mul_add(-t2, t395, t403);
-        let t405 = mul_add(t2, t396, t403);
-        let t406 = mul_add(t3, t395, t401);
-        let t407 = prepared[31] * t399;
-        let t408 = mul_add(t3, t406, mul_add(t2, t405, t407));
-        let t409 = mul_add(-t2, t404, t3 * t402);
-        let t410 = mul_add(-p.a2, t400, mul_add(t3, t404, t2 * t402));
-        let t411 = mul_add(t0, t409, t1 * t410);
-        let t412 = mul_add(t1, t408, t0 * t410);
-        let t413 = mul_add(t1, t412, t0 * t411);
-        let t414 = mul_add(t7, t379, mul_add(t6, t377, -t170));
-        let t415 = mul_add(-t7, t375, -t6 * t374);
-        let t416 = t169 + t415;
-        let t417 = mul_add(-t4, t416, t5 * t414);
-        let t418 = t417 - t180;
-        let t419 = mul_add(t5, t416, t4 * t414);
-        let t420 = t2 * t419;
-        let t421 = t3 * t419;
-        let t422 = mul_add(t3, t418, -t420);
-        let t423 = t422 - t190;
-        let t424 = mul_add(t2, t418, t421);
-        let t425 = t1 * t424;
-        let t426 = mul_add(t0, t423, t425);
-        let t427 = mul_add(t6, t373, t378);
-        let t428 = p.d5 * t7 * t165;
-        let t429 = mul_add(t371, t7, t376);
-        let t430 = t6 * t427;
-        let t431 = t7 * t429;
-        let t432 = t394 + t430 + t431;
-        let t433 = t407 + t432;
-        let t434 = t422;
-        let t435 = mul_add(t0, t434, t425);
-        let t436 = -t387;
-        let t437 = mul_add(t2, t436, t398);
-        let t438 = mul_add(p.a2, t437, t432);
-        let t439 = t430 + t431;
-        let t440 = t394 + t439;
-        let t441 = t417;
-        let t442 = mul_add(t3, t441, -t420);
-        let t443 = mul_add(t2, t441, t421);
-        let t444 = mul_add(t1, t443, t0 * t442);
-        let t445 = t277 + t439;
-        let t446 = t439;
-        let t447 = t275 + t446;
-        let t448 = t446;
-        let t449 = t382 - t372;
-        let t450 = -t353 - t449;
-        let t451 = mul_add(-t4, t450, t5 * t380);
-        let t452 = mul_add(t5, t450, mul_add(t4, t380, -t356));
-        let t453 = mul_add(-t2, t452, t3 * t451);
-        let t454 = mul_add(t3, t452, mul_add(t2, t451, -t359));
-        let t455 = mul_add(t1, t454, t0 * t453);
-        let t456 = t366 - t362 - t415;
-        let t457 = -t415;
-        let t458 = t457 - t362;
-        let t459 = t457;
-        let t460 = -t19;
-        let t461 = mul_add(p.d4, t460, mul_add(-p.d5, t6 * t165, t378));
-        let t462 = mul_add(t169, t7, t23);
-        let t463 = mul_add(-t4, t462, t5 * t461);
-        let t464 = mul_add(-p.a3, t6 * t165, mul_add(t5, t462, t4 * t461));
-        let t465 = mul_add(-t2, t464, t3 * t463);
-        let t466 = mul_add(-p.a2, t6 * t165, mul_add(t3, t464, t2 * t463));
-        let t467 = mul_add(t1, t466, t0 * t465);
-        let t468 = mul_add(t4, t460, t177 * t7);
-        let t469 = mul_add(-t5, t460, t174 * t7);
-        let t470 = mul_add(t3, t469, t2 * t468);
-        let t471 = mul_add(p.a3, t469, t376 + t428);
-        let t472 = mul_add(p.a2, t470, t471);
-        let t473 = t471;
-        let t474 = t376 + t428;
-        let t475 = mul_add(
+        let t329 = mul_add(t0, t320, t323);
+        let t330 = t305 + t327;
+        let t331 = t325 - t326 + t64;
+        let t332 = t290 + t331;
+        let t333 = mul_add(t3, t315, -t318);
+        let t334 = mul_add(t2, t315, t319);
+        let t335 = mul_add(t1, t334, t0 * t333);
+        let t336 = t289 + t305 + t331;
+        let t337 = t289 + t331;
+        let t338 = -t146;
+        let t339 = mul_add(-p.d4, t4 * t338, t5 * t53);
+        let t340 = mul_add(-p.a3, t145, mul_add(p.d4, t5 * t338, t4 * t53));
+        let t341 = mul_add(-t2, t340, t3 * t339);
+        let t342 = mul_add(-p.a2, t145, mul_add(t3, t340, t2 * t339));
+        let t343 = mul_add(t1, t342, t0 * t341);
+        let t344 = mul_add(t3, t4, t2 * t5);
+        let t345 = t338 * t344;
+        let t346 = mul_add(p.a3, t4 * t338, t49);
+        let t347 = mul_add(p.a2, t345, t346);
+        let t348 = t56 * t6;
+        let t349 = -t168;
+        let t350 = mul_add(t348, t4, t5 * t349);
+        let t351 = p.a3 * t7 * t19;
+        let t352 = mul_add(-t348, t5, mul_add(t4, t349, -t351));
+        let t353 = mul_add(-t2, t352, t3 * t350);
+        let t354 = p.a2 * t7 * t19;
+        let t355 = mul_add(t3, t352, mul_add(t2, t350, -t354));
+        let t356 = mul_add(t1, t355, t0 * t353);
+        let t357 = t180 * t4;
+        let t358 = mul_add(-t3, t4, -t2 * t5);
+        let t359 = t19 * t358;
+        let t360 = t6 * t359;
+        let t361 = p.a2 * t360;
+        let t362 = t167 - t357;
+        let t363 = t361 + t362;
+        let t364 = -t21;
+        let t365 = prepared[6] * t165;
+        let t366 = mul_add(-t20, t8, t9 * t24);
+        let t367 = t365 + t37 + t366;
+        let t368 = mul_add(-t8, t9 * prepared[63], -t26 - t28 - t30);
+        let t369 = -t23;
+        let t370 = t6 * t25;
+        let t371 = mul_add(t7, t367, -t370);
+        let t372 = t7 * t25;
+        let t373 = mul_add(-t365, t6, t372);
+        let t374 = mul_add(-t6, t369, t7 * t368);
+        let t375 = t6 * t19 * prepared[15];
+        let t376 = mul_add(-t8, t364, -t29);
+        let t377 = t375 - t366 + t376;
+        let t378 = mul_add(-t6, t373, mul_add(t7, t371, t375));
+        let t379 = -t374;
+        let t380 = mul_add(-t4, t18, t173);
+        let t381 = mul_add(t5, t18, t176);
+        let t382 = t4 * t379;
+        let t383 = mul_add(t5, t378, -t382);
+        let t384 = t5 * t379;
+        let t385 = mul_add(-t4, t377, t384);
+        let t386 = mul_add(t4, t378, t384);
+        let t387 = mul_add(t5, t377, t382);
+        let t388 = prepared[23] * t380;
+        let t389 = mul_add(t5, t387, mul_add(t4, t386, t388));
+        let t390 = mul_add(-t4, t385, t5 * t383);
+        let t391 = mul_add(-p.a3, t381, mul_add(t5, t385, t4 * t383));
+        let t392 = t3 * t380;
+        let t393 = mul_add(-t2, t381, t392);
+        let t394 = mul_add(t3, t381, t2 * t380);
+        let t395 = t2 * t391;
+        let t396 = mul_add(t3, t390, -t395);
+        let t397 = t3 * t391;
+        let t398 = mul_add(-t2, t389, t397);
+        let t399 = mul_add(t2, t390, t397);
+        let t400 = mul_add(t3, t389, t395);
+        let t401 = prepared[31] * t393;
+        let t402 = mul_add(t3, t400, mul_add(t2, t399, t401));
+        let t403 = mul_add(-t2, t398, t3 * t396);
+        let t404 = mul_add(-p.a2, t394, mul_add(t3, t398, t2 * t396));
+        let t405 = mul_add(t0, t403, t1 * t404);
+        let t406 = mul_add(t1, t402, t0 * t404);
+        let t407 = mul_add(t1, t406, t0 * t405);
+        let t408 = mul_add(t7, t373, mul_add(t6, t371, -t170));
+        let t409 = mul_add(-t7, t369, -t6 * t368);
+        let t410 = t169 + t409;
+        let t411 = mul_add(-t4, t410, t5 * t408);
+        let t412 = t411 - t180;
+        let t413 = mul_add(t5, t410, t4 * t408);
+        let t414 = t2 * t413;
+        let t415 = t3 * t413;
+        let t416 = mul_add(t3, t412, -t414);
+        let t417 = t416 - t190;
+        let t418 = mul_add(t2, t412, t415);
+        let t419 = t1 * t418;
+        let t420 = mul_add(t0, t417, t419);
+        let t421 = mul_add(t6, t367, t372);
+        let t422 = p.d5 * t7 * t165;
+        let t423 = mul_add(t365, t7, t370);
+        let t424 = t6 * t421;
+        let t425 = t7 * t423;
+        let t426 = t388 + t424 + t425;
+        let t427 = t401 + t426;
+        let t428 = mul_add(t0, t416, t419);
+        let t429 = -t381;
+        let t430 = mul_add(t2, t429, t392);
+        let t431 = mul_add(p.a2, t430, t426);
+        let t432 = t424 + t425;
+        let t433 = t388 + t432;
+        let t434 = mul_add(t3, t411, -t414);
+        let t435 = mul_add(t2, t411, t415);
+        let t436 = mul_add(t1, t435, t0 * t434);
+        let t437 = t277 + t432;
+        let t438 = t275 + t432;
+        let t439 = t376 - t366;
+        let t440 = -t348 - t439;
+        let t441 = mul_add(-t4, t440, t5 * t374);
+        let t442 = mul_add(t5, t440, mul_add(t4, t374, -t351));
+        let t443 = mul_add(-t2, t442, t3 * t441);
+        let t444 = mul_add(t3, t442, mul_add(t2, t441, -t354));
+        let t445 = mul_add(t1, t444, t0 * t443);
+        let t446 = t361 - t357 - t409;
+        let t447 = -t409;
+        let t448 = t447 - t357;
+        let t449 = -t19;
+        let t450 = mul_add(p.d4, t449, mul_add(-p.d5, t6 * t165, t372));
+        let t451 = mul_add(t169, t7, t23);
+        let t452 = mul_add(-t4, t451, t5 * t450);
+        let t453 = mul_add(-p.a3, t6 * t165, mul_add(t5, t451, t4 * t450));
+        let t454 = mul_add(-t2, t453, t3 * t452);
+        let t455 = mul_add(-p.a2, t6 * t165, mul_add(t3, t453, t2 * t452));
+        let t456 = mul_add(t1, t455, t0 * t454);
+        let t457 = mul_add(t4, t449, t177 * t7);
+        let t458 = mul_add(-t5, t449, t174 * t7);
+        let t459 = mul_add(t3, t458, t2 * t457);
+        let t460 = mul_add(p.a3, t458, t370 + t422);
+        let t461 = mul_add(p.a2, t459, t460);
+        let t462 = t370 + t422;
+        let t463 = mul_add(
             qd[5],
-            t413,
+            t407,
             mul_add(
                 qd[4],
                 t312,
                 mul_add(qd[3], t251, mul_add(qd[2], t216, qd[1] * t206)),
             ),
         );
-        let t476 = qd[2] * t219;
-        let t477 = qd[3] * t255;
-        let t478 = mul_add(
+        let t464 = qd[2] * t219;
+        let t465 = qd[3] * t255;
+        let t466 = mul_add(
             t210,
             qd[2],
-            mul_add(qd[5], t433, mul_add(qd[4], t328, qd[3] * t256)),
+            mul_add(qd[5], t427, mul_add(qd[4], t328, qd[3] * t256)),
         );
-        let t479 = mul_add(t232, qd[3], mul_add(qd[5], t440, qd[4] * t333));
-        let t480 = mul_add(qd[5], t448, qd[4] * t341);
-        let t481 = qd[5] * t459;
-        let t482 = qd[4] * t167;
-        let t483 = 0.5 * t475;
-        let t484 = mul_add(
+        let t467 = mul_add(t232, qd[3], mul_add(qd[5], t433, qd[4] * t332));
+        let t468 = mul_add(qd[5], t432, qd[4] * t331);
+        let t469 = qd[5] * t447;
+        let t470 = qd[4] * t167;
+        let t471 = 0.5 * t463;
+        let t472 = mul_add(
             qd[5],
             t195,
             mul_add(
@@ -3502,12 +3478,12 @@ impl CoriolisMatrix<6> for Ur5 {
                 mul_add(qd[3], t143, mul_add(qd[2], t128, qd[0] * t206)),
             ),
         );
-        let t485 = mul_add(qd[5], t426, mul_add(qd[4], t324, t476 + t477));
-        let t486 = mul_add(2.0, qd[1] * t117, t484 + t485);
-        let t487 = t485 - t484;
-        let t488 = 0.5 * t486;
-        let t489 = 0.5 * t487;
-        let t490 = mul_add(
+        let t473 = mul_add(qd[5], t420, mul_add(qd[4], t324, t464 + t465));
+        let t474 = mul_add(2.0, qd[1] * t117, t472 + t473);
+        let t475 = t473 - t472;
+        let t476 = 0.5 * t474;
+        let t477 = 0.5 * t475;
+        let t478 = mul_add(
             qd[5],
             t227,
             mul_add(
@@ -3516,209 +3492,209 @@ impl CoriolisMatrix<6> for Ur5 {
                 mul_add(qd[3], t221, mul_add(qd[1], t219, qd[0] * t216)),
             ),
         );
-        let t491 = mul_add(
+        let t479 = mul_add(
             qd[5],
-            t435,
-            mul_add(qd[4], t330, mul_add(qd[1], t128, t477)),
+            t428,
+            mul_add(qd[4], t329, mul_add(qd[1], t128, t465)),
         );
-        let t492 = mul_add(2.0, t476, t490 + t491);
-        let t493 = t491 - t490;
-        let t494 = 0.5 * t492;
-        let t495 = 0.5 * t493;
-        let t496 = qd[1] + qd[2];
-        let t497 = mul_add(
+        let t480 = mul_add(2.0, t464, t478 + t479);
+        let t481 = t479 - t478;
+        let t482 = 0.5 * t480;
+        let t483 = 0.5 * t481;
+        let t484 = qd[1] + qd[2];
+        let t485 = mul_add(
             t255,
-            t496,
+            t484,
             mul_add(qd[5], t273, mul_add(qd[4], t267, qd[0] * t251)),
         );
-        let t498 = mul_add(
+        let t486 = mul_add(
             qd[5],
-            t444,
-            mul_add(qd[4], t337, mul_add(qd[2], t221, qd[1] * t143)),
+            t436,
+            mul_add(qd[4], t335, mul_add(qd[2], t221, qd[1] * t143)),
         );
-        let t499 = mul_add(2.0, t477, t497 + t498);
+        let t487 = mul_add(2.0, t465, t485 + t486);
+        let t488 = t486 - t485;
+        let t489 = 0.5 * t487;
+        let t490 = 0.5 * t488;
+        let t491 = mul_add(
+            qd[5],
+            t356,
+            mul_add(
+                qd[3],
+                t335,
+                mul_add(qd[2], t329, mul_add(qd[1], t324, qd[0] * t312)),
+            ),
+        );
+        let t492 = mul_add(
+            qd[5],
+            t445,
+            mul_add(qd[3], t267, mul_add(qd[2], t224, qd[1] * t163)),
+        );
+        let t493 = mul_add(2.0, qd[4] * t343, t491 + t492);
+        let t494 = t492 - t491;
+        let t495 = 0.5 * t493;
+        let t496 = 0.5 * t494;
+        let t497 = mul_add(
+            qd[4],
+            t445,
+            mul_add(
+                qd[3],
+                t436,
+                mul_add(qd[2], t428, mul_add(qd[1], t420, qd[0] * t407)),
+            ),
+        );
+        let t498 = mul_add(
+            qd[4],
+            t356,
+            mul_add(qd[3], t273, mul_add(qd[2], t227, qd[1] * t195)),
+        );
+        let t499 = mul_add(2.0, qd[5] * t456, t497 + t498);
         let t500 = t498 - t497;
         let t501 = 0.5 * t499;
         let t502 = 0.5 * t500;
-        let t503 = mul_add(
-            qd[5],
-            t361,
-            mul_add(
-                qd[3],
-                t337,
-                mul_add(qd[2], t330, mul_add(qd[1], t324, qd[0] * t312)),
-            ),
-        );
-        let t504 = mul_add(
-            qd[5],
-            t455,
-            mul_add(qd[3], t267, mul_add(qd[2], t224, qd[1] * t163)),
-        );
-        let t505 = mul_add(2.0, qd[4] * t347, t503 + t504);
-        let t506 = t504 - t503;
-        let t507 = 0.5 * t505;
-        let t508 = 0.5 * t506;
-        let t509 = mul_add(
-            qd[4],
-            t455,
-            mul_add(
-                qd[3],
-                t444,
-                mul_add(qd[2], t435, mul_add(qd[1], t426, qd[0] * t413)),
-            ),
-        );
-        let t510 = mul_add(
-            qd[4],
-            t361,
-            mul_add(qd[3], t273, mul_add(qd[2], t227, qd[1] * t195)),
-        );
-        let t511 = mul_add(2.0, qd[5] * t467, t509 + t510);
-        let t512 = t510 - t509;
-        let t513 = 0.5 * t511;
-        let t514 = 0.5 * t512;
-        let t515 = 0.5 * t478;
-        let t516 = t127 + t218;
-        let t517 = mul_add(
+        let t503 = 0.5 * t466;
+        let t504 = t127 + t218;
+        let t505 = mul_add(
             t210,
             qd[1],
             mul_add(
                 t228,
                 qd[5],
-                mul_add(t225, qd[4], mul_add(t222, qd[3], qd[0] * t516)),
+                mul_add(t225, qd[4], mul_add(t222, qd[3], qd[0] * t504)),
             ),
         );
-        let t518 = mul_add(qd[5], t438, mul_add(qd[4], t331, qd[3] * t259));
-        let t519 = mul_add(2.0, p.a2 * qd[2] * t123, t517 + t518);
-        let t520 = t518 - t517;
-        let t521 = 0.5 * t519;
-        let t522 = 0.5 * t520;
-        let t523 = t255 - t143;
-        let t524 = mul_add(
+        let t506 = mul_add(qd[5], t431, mul_add(qd[4], t330, qd[3] * t259));
+        let t507 = mul_add(2.0, p.a2 * qd[2] * t123, t505 + t506);
+        let t508 = t506 - t505;
+        let t509 = 0.5 * t507;
+        let t510 = 0.5 * t508;
+        let t511 = t255 - t143;
+        let t512 = mul_add(
             qd[5],
             t277,
             mul_add(
                 qd[4],
                 t269,
-                mul_add(qd[2], t259, mul_add(qd[1], t256, qd[0] * t523)),
+                mul_add(qd[2], t259, mul_add(qd[1], t256, qd[0] * t511)),
             ),
         );
-        let t525 = mul_add(qd[5], t445, mul_add(qd[4], t338, t222 * qd[2]));
-        let t526 = mul_add(2.0, qd[3] * t263, t524 + t525);
-        let t527 = t525 - t524;
-        let t528 = 0.5 * t526;
-        let t529 = 0.5 * t527;
-        let t530 = t324 - t163;
-        let t531 = mul_add(
+        let t513 = mul_add(qd[5], t437, mul_add(qd[4], t336, t222 * qd[2]));
+        let t514 = mul_add(2.0, qd[3] * t263, t512 + t513);
+        let t515 = t513 - t512;
+        let t516 = 0.5 * t514;
+        let t517 = 0.5 * t515;
+        let t518 = t324 - t163;
+        let t519 = mul_add(
             qd[5],
-            t368,
+            t363,
             mul_add(
                 qd[3],
-                t338,
-                mul_add(qd[2], t331, mul_add(qd[1], t328, qd[0] * t530)),
+                t336,
+                mul_add(qd[2], t330, mul_add(qd[1], t328, qd[0] * t518)),
             ),
         );
-        let t532 = mul_add(qd[5], t456, mul_add(qd[3], t269, t225 * qd[2]));
-        let t533 = mul_add(2.0, qd[4] * t351, t531 + t532);
-        let t534 = t532 - t531;
-        let t535 = 0.5 * t533;
-        let t536 = 0.5 * t534;
-        let t537 = t426 - t195;
-        let t538 = mul_add(
+        let t520 = mul_add(qd[5], t446, mul_add(qd[3], t269, t225 * qd[2]));
+        let t521 = mul_add(2.0, qd[4] * t347, t519 + t520);
+        let t522 = t520 - t519;
+        let t523 = 0.5 * t521;
+        let t524 = 0.5 * t522;
+        let t525 = t420 - t195;
+        let t526 = mul_add(
             qd[4],
-            t456,
+            t446,
             mul_add(
                 qd[3],
-                t445,
-                mul_add(qd[2], t438, mul_add(qd[1], t433, qd[0] * t537)),
+                t437,
+                mul_add(qd[2], t431, mul_add(qd[1], t427, qd[0] * t525)),
             ),
         );
-        let t539 = mul_add(qd[4], t368, mul_add(qd[3], t277, t228 * qd[2]));
-        let t540 = mul_add(2.0, qd[5] * t472, t538 + t539);
-        let t541 = t539 - t538;
-        let t542 = 0.5 * t540;
-        let t543 = 0.5 * t541;
-        let t544 = 0.5 * t479;
-        let t545 = t255 - t221;
-        let t546 = t259 - t222;
-        let t547 = mul_add(
+        let t527 = mul_add(qd[4], t363, mul_add(qd[3], t277, t228 * qd[2]));
+        let t528 = mul_add(2.0, qd[5] * t461, t526 + t527);
+        let t529 = t527 - t526;
+        let t530 = 0.5 * t528;
+        let t531 = 0.5 * t529;
+        let t532 = 0.5 * t467;
+        let t533 = t255 - t221;
+        let t534 = t259 - t222;
+        let t535 = mul_add(
             t232,
             qd[2],
             mul_add(
                 t275,
                 qd[5],
-                mul_add(t268, qd[4], mul_add(qd[1], t546, qd[0] * t545)),
+                mul_add(t268, qd[4], mul_add(qd[1], t534, qd[0] * t533)),
             ),
         );
-        let t548 = mul_add(qd[5], t447, qd[4] * t340);
-        let t549 = mul_add(2.0, t261 * qd[3], t547 + t548);
-        let t550 = t548 - t547;
-        let t551 = 0.5 * t549;
-        let t552 = 0.5 * t550;
-        let t553 = t330 - t224;
-        let t554 = t331 - t225;
-        let t555 = mul_add(
+        let t536 = mul_add(qd[5], t438, qd[4] * t337);
+        let t537 = mul_add(2.0, t261 * qd[3], t535 + t536);
+        let t538 = t536 - t535;
+        let t539 = 0.5 * t537;
+        let t540 = 0.5 * t538;
+        let t541 = t329 - t224;
+        let t542 = t330 - t225;
+        let t543 = mul_add(
             qd[5],
-            t369,
+            t362,
             mul_add(
                 qd[3],
-                t340,
-                mul_add(qd[2], t333, mul_add(qd[1], t554, qd[0] * t553)),
+                t337,
+                mul_add(qd[2], t332, mul_add(qd[1], t542, qd[0] * t541)),
             ),
         );
-        let t556 = mul_add(qd[5], t458, t268 * qd[3]);
-        let t557 = mul_add(2.0, qd[4] * t352, t555 + t556);
-        let t558 = t556 - t555;
-        let t559 = 0.5 * t557;
-        let t560 = 0.5 * t558;
-        let t561 = t435 - t227;
-        let t562 = t438 - t228;
-        let t563 = mul_add(
+        let t544 = mul_add(qd[5], t448, t268 * qd[3]);
+        let t545 = mul_add(2.0, qd[4] * t346, t543 + t544);
+        let t546 = t544 - t543;
+        let t547 = 0.5 * t545;
+        let t548 = 0.5 * t546;
+        let t549 = t428 - t227;
+        let t550 = t431 - t228;
+        let t551 = mul_add(
             qd[4],
-            t458,
+            t448,
             mul_add(
                 qd[3],
-                t447,
-                mul_add(qd[2], t440, mul_add(qd[1], t562, qd[0] * t561)),
+                t438,
+                mul_add(qd[2], t433, mul_add(qd[1], t550, qd[0] * t549)),
             ),
         );
-        let t564 = mul_add(qd[4], t369, t275 * qd[3]);
-        let t565 = mul_add(2.0, qd[5] * t473, t563 + t564);
-        let t566 = t564 - t563;
-        let t567 = 0.5 * t565;
-        let t568 = 0.5 * t566;
-        let t569 = 0.5 * t480;
-        let t570 = t337 - t267;
-        let t571 = t338 - t269;
-        let t572 = t340 - t268;
-        let t573 = mul_add(
+        let t552 = mul_add(qd[4], t362, t275 * qd[3]);
+        let t553 = mul_add(2.0, qd[5] * t460, t551 + t552);
+        let t554 = t552 - t551;
+        let t555 = 0.5 * t553;
+        let t556 = 0.5 * t554;
+        let t557 = 0.5 * t468;
+        let t558 = t335 - t267;
+        let t559 = t336 - t269;
+        let t560 = t337 - t268;
+        let t561 = mul_add(
             qd[5],
             t167,
             mul_add(
                 qd[3],
-                t341,
-                mul_add(qd[2], t572, mul_add(qd[1], t571, qd[0] * t570)),
+                t331,
+                mul_add(qd[2], t560, mul_add(qd[1], t559, qd[0] * t558)),
             ),
         );
-        let t574 = mul_add(2.0, qd[4] * t49, t481 + t573);
-        let t575 = t481 - t573;
-        let t576 = 0.5 * t574;
-        let t577 = 0.5 * t575;
-        let t578 = t444 - t273;
-        let t579 = qd[1] + qd[2] + qd[3];
-        let t580 = mul_add(t448, t579, mul_add(qd[4], t459, qd[0] * t578));
-        let t581 = mul_add(2.0, qd[5] * t474, t482 + t580);
-        let t582 = t482 - t580;
-        let t583 = 0.5 * t581;
-        let t584 = 0.5 * t582;
-        let t585 = 0.5 * qd[5] * t449;
-        let t586 = t455 - t361;
-        let t587 = t459 - t167;
-        let t588 = qd[1] + qd[2] + qd[3];
-        let t589 = mul_add(t587, t588, mul_add(qd[4], t449, qd[0] * t586));
-        let t590 = mul_add(2.0, qd[5] * t375, t589);
-        let t591 = -t589;
-        let t592 = 0.5 * t590;
-        let t593 = 0.5 * t591;
+        let t562 = mul_add(2.0, qd[4] * t49, t469 + t561);
+        let t563 = t469 - t561;
+        let t564 = 0.5 * t562;
+        let t565 = 0.5 * t563;
+        let t566 = t436 - t273;
+        let t567 = qd[1] + qd[2] + qd[3];
+        let t568 = mul_add(t432, t567, mul_add(qd[4], t447, qd[0] * t566));
+        let t569 = mul_add(2.0, qd[5] * t462, t470 + t568);
+        let t570 = t470 - t568;
+        let t571 = 0.5 * t569;
+        let t572 = 0.5 * t570;
+        let t573 = 0.5 * qd[5] * t439;
+        let t574 = t445 - t356;
+        let t575 = t447 - t167;
+        let t576 = qd[1] + qd[2] + qd[3];
+        let t577 = mul_add(t575, t576, mul_add(qd[4], t439, qd[0] * t574));
+        let t578 = mul_add(0.5, t577, qd[5] * t369);
+        let t579 = -t577;
+        let t580 = t578;
+        let t581 = 0.5 * t579;
         m[(0, 0)] = t121;
         m[(1, 0)] = t120;
         m[(0, 1)] = t120;
@@ -3755,41 +3731,41 @@ impl CoriolisMatrix<6> for Ur5 {
         m[(5, 4)] = t25;
         m[(4, 5)] = t25;
         m[(5, 5)] = prepared[7];
-        c[(0, 0)] = t483;
-        c[(0, 1)] = t488;
-        c[(0, 2)] = t494;
-        c[(0, 3)] = t501;
-        c[(0, 4)] = t507;
-        c[(0, 5)] = t513;
-        c[(1, 0)] = t489;
-        c[(1, 1)] = t515;
-        c[(1, 2)] = t521;
-        c[(1, 3)] = t528;
-        c[(1, 4)] = t535;
-        c[(1, 5)] = t542;
-        c[(2, 0)] = t495;
-        c[(2, 1)] = t522;
-        c[(2, 2)] = t544;
-        c[(2, 3)] = t551;
-        c[(2, 4)] = t559;
-        c[(2, 5)] = t567;
-        c[(3, 0)] = t502;
-        c[(3, 1)] = t529;
-        c[(3, 2)] = t552;
-        c[(3, 3)] = t569;
-        c[(3, 4)] = t576;
-        c[(3, 5)] = t583;
-        c[(4, 0)] = t508;
-        c[(4, 1)] = t536;
-        c[(4, 2)] = t560;
-        c[(4, 3)] = t577;
-        c[(4, 4)] = t585;
-        c[(4, 5)] = t592;
-        c[(5, 0)] = t514;
-        c[(5, 1)] = t543;
-        c[(5, 2)] = t568;
-        c[(5, 3)] = t584;
-        c[(5, 4)] = t593;
+        c[(0, 0)] = t471;
+        c[(0, 1)] = t476;
+        c[(0, 2)] = t482;
+        c[(0, 3)] = t489;
+        c[(0, 4)] = t495;
+        c[(0, 5)] = t501;
+        c[(1, 0)] = t477;
+        c[(1, 1)] = t503;
+        c[(1, 2)] = t509;
+        c[(1, 3)] = t516;
+        c[(1, 4)] = t523;
+        c[(1, 5)] = t530;
+        c[(2, 0)] = t483;
+        c[(2, 1)] = t510;
+        c[(2, 2)] = t532;
+        c[(2, 3)] = t539;
+        c[(2, 4)] = t547;
+        c[(2, 5)] = t555;
+        c[(3, 0)] = t490;
+        c[(3, 1)] = t517;
+        c[(3, 2)] = t540;
+        c[(3, 3)] = t557;
+        c[(3, 4)] = t564;
+        c[(3, 5)] = t571;
+        c[(4, 0)] = t496;
+        c[(4, 1)] = t524;
+        c[(4, 2)] = t548;
+        c[(4, 3)] = t565;
+        c[(4, 4)] = t573;
+        c[(4, 5)] = t580;
+        c[(5, 0)] = t502;
+        c[(5, 1)] = t531;
+        c[(5, 2)] = t556;
+        c[(5, 3)] = t572;
+        c[(5, 4)] = t581;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
         gravity[1] = t203;
@@ -6610,47 +6586,42 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t110 = mul_add(t10, t63, t11 * t109);
         let t111 = t110 + t47;
         let t112 = t44 * t111;
-        let t113 = 2.0 * t112;
-        let t114 = mul_add(t51, t51, t57 * t57);
-        let t115 = 0.5 * t51 * t113 / (t57 * t114);
-        let t116 = mul_add(t10, t68, t9 * t11 * t67);
-        let t117 = mul_add(t10, t77, t9 * t11 * t76);
-        let t118 = mul_add(t10, t87, t9 * t11 * t86);
-        let t119 = mul_add(t47, t117, t44 * t116);
-        let t120 = 2.0 * t119;
-        let t121 = 1.0 / t57;
-        let t122 = mul_add(0.5, t51 * t120 * t121, -t57 * t118);
-        let t123 = 1.0 / t114;
-        let t124 = t122 * t123;
-        let t125 = mul_add(t10, t72, t45 * t9);
-        let t126 = mul_add(t10, t81, t48 * t9);
-        let t127 = mul_add(t10, t91, t52 * t9);
-        let t128 = mul_add(t47, t126, t44 * t125);
-        let t129 = 2.0 * t128;
-        let t130 = mul_add(0.5, t51 * t129 * t121, -t57 * t127);
-        let t131 = t130 * t123;
-        let t132 = mul_add(t43, t47, t39 * t44);
-        let t133 = t11 * t132;
-        let t134 = 2.0 * t133;
-        let t135 = mul_add(0.5, t51 * t134 * t121, t8 * t11 * t35 * t57);
-        let t136 = t135 * t123;
-        let t137 = mul_add(t47, t49, t44 * t46);
-        let t138 = 2.0 * t137;
-        let t139 = mul_add(0.5, t51 * t138 * t121, -t53 * t57);
-        let t140 = t139 * t123;
-        let t141 = mul_add(-t47, t110, t55);
-        let t142 = 1.0 / t56;
-        let t143 = t141 * t142;
-        let t144 = mul_add(-t47, t116, t44 * t117);
-        let t145 = t144 * t142;
-        let t146 = mul_add(-t47, t125, t44 * t126);
-        let t147 = t146 * t142;
-        let t148 = mul_add(-t39, t47, t43 * t44);
-        let t149 = t11 * t148;
-        let t150 = t149 * t142;
-        let t151 = mul_add(-t46, t47, t44 * t49);
-        let t152 = t151 * t142;
-        let t153 = t9 * t35 * prepared[66];
+        let t113 = mul_add(t51, t51, t57 * t57);
+        let t114 = t51 * t112 / (t57 * t113);
+        let t115 = mul_add(t10, t68, t9 * t11 * t67);
+        let t116 = mul_add(t10, t77, t9 * t11 * t76);
+        let t117 = mul_add(t10, t87, t9 * t11 * t86);
+        let t118 = mul_add(t47, t116, t44 * t115);
+        let t119 = 1.0 / t57;
+        let t120 = mul_add(t51, t118 * t119, -t57 * t117);
+        let t121 = 1.0 / t113;
+        let t122 = t120 * t121;
+        let t123 = mul_add(t10, t72, t45 * t9);
+        let t124 = mul_add(t10, t81, t48 * t9);
+        let t125 = mul_add(t10, t91, t52 * t9);
+        let t126 = mul_add(t47, t124, t44 * t123);
+        let t127 = mul_add(t51, t126 * t119, -t57 * t125);
+        let t128 = t127 * t121;
+        let t129 = mul_add(t43, t47, t39 * t44);
+        let t130 = t11 * t129;
+        let t131 = mul_add(t51, t130 * t119, t8 * t11 * t35 * t57);
+        let t132 = t131 * t121;
+        let t133 = mul_add(t47, t49, t44 * t46);
+        let t134 = mul_add(t51, t133 * t119, -t53 * t57);
+        let t135 = t134 * t121;
+        let t136 = mul_add(-t47, t110, t55);
+        let t137 = 1.0 / t56;
+        let t138 = t136 * t137;
+        let t139 = mul_add(-t47, t115, t44 * t116);
+        let t140 = t139 * t137;
+        let t141 = mul_add(-t47, t123, t44 * t124);
+        let t142 = t141 * t137;
+        let t143 = mul_add(-t39, t47, t43 * t44);
+        let t144 = t11 * t143;
+        let t145 = t144 * t137;
+        let t146 = mul_add(-t46, t47, t44 * t49);
+        let t147 = t146 * t137;
+        let t148 = t9 * t35 * prepared[66];
         out[(0, 0)] = t65;
         out[(0, 1)] = t70;
         out[(0, 2)] = t71;
@@ -6667,7 +6638,7 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         out[(2, 1)] = t89;
         out[(2, 2)] = t90;
         out[(2, 3)] = t92;
-        out[(2, 4)] = t153;
+        out[(2, 4)] = t148;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = t100;
@@ -6675,18 +6646,18 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         out[(3, 3)] = t104;
         out[(3, 4)] = t106;
         out[(3, 5)] = t108;
-        out[(4, 0)] = t115;
-        out[(4, 1)] = t124;
-        out[(4, 2)] = t124;
-        out[(4, 3)] = t131;
-        out[(4, 4)] = t136;
-        out[(4, 5)] = t140;
-        out[(5, 0)] = t143;
-        out[(5, 1)] = t145;
-        out[(5, 2)] = t145;
-        out[(5, 3)] = t147;
-        out[(5, 4)] = t150;
-        out[(5, 5)] = t152;
+        out[(4, 0)] = t114;
+        out[(4, 1)] = t122;
+        out[(4, 2)] = t122;
+        out[(4, 3)] = t128;
+        out[(4, 4)] = t132;
+        out[(4, 5)] = t135;
+        out[(5, 0)] = t138;
+        out[(5, 1)] = t140;
+        out[(5, 2)] = t140;
+        out[(5, 3)] = t142;
+        out[(5, 4)] = t145;
+        out[(5, 5)] = t147;
     }
     fn jacobian_dot_into(
         &self,
@@ -6775,665 +6746,636 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t83 = t82 - t27;
         let t84 = mul_add(-p.d6, t8 * t81, mul_add(-p.d5, t83, p.a3 * t20));
         let t85 = mul_add(-t16, t1, t84);
-        let t86 = t84;
-        let t87 = -t28;
-        let t88 = mul_add(-p.d6, t8 * t30, -p.d5 * t87);
-        let t89 = -t42;
-        let t90 = t34 + t71;
-        let t91 = t67 - t32;
-        let t92 = -t33;
-        let t93 = -t46;
-        let t94 = -t25;
-        let t95 = t6 * t94;
-        let t96 = t39 + t95;
-        let t97 = t7 * t94;
-        let t98 = t97 - t37;
-        let t99 = -t38;
-        let t100 = -t20;
-        let t101 = mul_add(t6, t100, t82);
-        let t102 = mul_add(t7, t100, -t80);
-        let t103 = p.a3 * t79;
-        let t104 = t8 * t101;
-        let t105 = -t43 - t104;
-        let t106 = p.d5 * t102;
-        let t107 = mul_add(-p.a2, t1 * t3, t103 - t106);
-        let t108 = mul_add(p.d6, t105, mul_add(-p.d4, t0, t107));
-        let t109 = t35 + t70;
-        let t110 = t31 - t68;
-        let t111 = mul_add(-p.d6, t8 * t109, mul_add(-p.d5, t110, p.a3 * t66));
-        let t112 = mul_add(t16, t0, t111);
-        let t113 = t111;
-        let t114 = -t69;
-        let t115 = mul_add(-p.d6, t8 * t72, -p.d5 * t114);
-        let t116 = t9 * t69;
-        let t117 = -t45 - t116;
-        let t118 = mul_add(
+        let t86 = -t28;
+        let t87 = mul_add(-p.d6, t8 * t30, -p.d5 * t86);
+        let t88 = -t42;
+        let t89 = t34 + t71;
+        let t90 = t67 - t32;
+        let t91 = -t33;
+        let t92 = -t46;
+        let t93 = -t25;
+        let t94 = t6 * t93;
+        let t95 = t39 + t94;
+        let t96 = t7 * t93;
+        let t97 = t96 - t37;
+        let t98 = -t38;
+        let t99 = -t20;
+        let t100 = mul_add(t6, t99, t82);
+        let t101 = mul_add(t7, t99, -t80);
+        let t102 = p.a3 * t79;
+        let t103 = t8 * t100;
+        let t104 = -t43 - t103;
+        let t105 = p.d5 * t101;
+        let t106 = mul_add(-p.a2, t1 * t3, t102 - t105);
+        let t107 = mul_add(p.d6, t104, mul_add(-p.d4, t0, t106));
+        let t108 = t35 + t70;
+        let t109 = t31 - t68;
+        let t110 = mul_add(-p.d6, t8 * t108, mul_add(-p.d5, t109, p.a3 * t66));
+        let t111 = mul_add(t16, t0, t110);
+        let t112 = -t69;
+        let t113 = mul_add(-p.d6, t8 * t72, -p.d5 * t112);
+        let t114 = t9 * t69;
+        let t115 = -t45 - t114;
+        let t116 = mul_add(
             p.d6,
-            qd[4] * t117,
+            qd[4] * t115,
             mul_add(
                 qd[3],
-                t115,
-                mul_add(qd[2], t113, mul_add(qd[1], t112, qd[0] * t108)),
+                t113,
+                mul_add(qd[2], t110, mul_add(qd[1], t111, qd[0] * t107)),
             ),
         );
-        let t119 = t104 * p.d6;
-        let t120 = t107 - t119;
-        let t121 = t103 - t106 - t119;
-        let t122 = -t81;
-        let t123 = mul_add(-p.d6, t8 * t83, -p.d5 * t122);
-        let t124 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t123, qd[2] * t121));
-        let t125 = mul_add(qd[1], t120, mul_add(qd[0], t112, t124));
-        let t126 = mul_add(qd[1], t121, mul_add(qd[0], t113, t124));
-        let t127 = -t30;
-        let t128 = mul_add(-p.d6, t8 * t87, -p.d5 * t127);
-        let t129 = qd[1] + qd[2];
-        let t130 = mul_add(
-            t123,
-            t129,
-            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t128, qd[0] * t115)),
+        let t117 = t103 * p.d6;
+        let t118 = t106 - t117;
+        let t119 = t102 - t105 - t117;
+        let t120 = -t81;
+        let t121 = mul_add(-p.d6, t8 * t83, -p.d5 * t120);
+        let t122 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t121, qd[2] * t119));
+        let t123 = mul_add(qd[1], t118, mul_add(qd[0], t111, t122));
+        let t124 = mul_add(qd[1], t119, mul_add(qd[0], t110, t122));
+        let t125 = -t30;
+        let t126 = mul_add(-p.d6, t8 * t86, -p.d5 * t125);
+        let t127 = qd[1] + qd[2];
+        let t128 = mul_add(
+            t121,
+            t127,
+            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t126, qd[0] * t113)),
         );
-        let t131 = -t44;
-        let t132 = -qd[1] - qd[2];
-        let t133 = mul_add(t81, t132, -qd[3] * t30);
-        let t134 = mul_add(t9, t133, mul_add(qd[4], t131, qd[0] * t117));
-        let t135 = p.d6 * t134;
-        let t136 = mul_add(
+        let t129 = -t44;
+        let t130 = -qd[1] - qd[2];
+        let t131 = mul_add(t81, t130, -qd[3] * t30);
+        let t132 = mul_add(t9, t131, mul_add(qd[4], t129, qd[0] * t115));
+        let t133 = p.d6 * t132;
+        let t134 = mul_add(
             p.d6,
-            qd[4] * t89,
-            mul_add(qd[3], t88, mul_add(qd[2], t86, mul_add(qd[1], t85, qd[0] * t78))),
+            qd[4] * t88,
+            mul_add(qd[3], t87, mul_add(qd[2], t84, mul_add(qd[1], t85, qd[0] * t78))),
         );
-        let t137 = t74 * p.d6;
-        let t138 = t77 - t137;
-        let t139 = t73 - t76 - t137;
-        let t140 = -t90;
-        let t141 = mul_add(-p.d6, t8 * t91, -p.d5 * t140);
-        let t142 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t141, qd[2] * t139));
-        let t143 = mul_add(qd[1], t138, mul_add(qd[0], t85, t142));
-        let t144 = mul_add(qd[1], t139, mul_add(qd[0], t86, t142));
-        let t145 = -t36;
-        let t146 = mul_add(-p.d6, t8 * t92, -p.d5 * t145);
-        let t147 = qd[1] + qd[2];
-        let t148 = mul_add(
-            t141,
-            t147,
-            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t146, qd[0] * t88)),
+        let t135 = t74 * p.d6;
+        let t136 = t77 - t135;
+        let t137 = t73 - t76 - t135;
+        let t138 = -t89;
+        let t139 = mul_add(-p.d6, t8 * t90, -p.d5 * t138);
+        let t140 = mul_add(-p.d6, qd[4] * t9 * t89, mul_add(qd[3], t139, qd[2] * t137));
+        let t141 = mul_add(qd[1], t136, mul_add(qd[0], t85, t140));
+        let t142 = mul_add(qd[1], t137, mul_add(qd[0], t84, t140));
+        let t143 = -t36;
+        let t144 = mul_add(-p.d6, t8 * t91, -p.d5 * t143);
+        let t145 = qd[1] + qd[2];
+        let t146 = mul_add(
+            t139,
+            t145,
+            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t144, qd[0] * t87)),
         );
-        let t149 = -t48;
-        let t150 = -qd[1] - qd[2];
-        let t151 = mul_add(t90, t150, -qd[3] * t36);
-        let t152 = mul_add(t9, t151, mul_add(qd[4], t149, qd[0] * t89));
-        let t153 = p.d6 * t152;
-        let t154 = -t26;
-        let t155 = mul_add(t6, t154, t97);
-        let t156 = mul_add(t7, t154, -t95);
-        let t157 = mul_add(-p.d6, t8 * t155, mul_add(-p.d5, t156, p.a3 * t94));
-        let t158 = t157 - t16;
-        let t159 = t157;
-        let t160 = -t96;
-        let t161 = mul_add(-p.d6, t8 * t98, -p.d5 * t160);
-        let t162 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t161, qd[2] * t159));
-        let t163 = mul_add(qd[1], t158, t162);
-        let t164 = mul_add(qd[1], t159, t162);
-        let t165 = -t40;
-        let t166 = mul_add(-p.d6, t8 * t99, -p.d5 * t165);
-        let t167 = qd[1] + qd[2];
-        let t168 = mul_add(t161, t167, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t166));
-        let t169 = -qd[1] - qd[2];
-        let t170 = mul_add(t96, t169, -qd[3] * t40);
-        let t171 = mul_add(t9, t170, qd[4] * t8 * t38);
-        let t172 = p.d6 * t171;
-        let t173 = t8 * t38;
-        let t174 = t173 * t173;
-        let t175 = mul_add(t61, t61, t174);
-        let t176 = t11 * t98;
-        let t177 = mul_add(-t9, t10 * t96, t176);
-        let t178 = mul_add(t61, t96, -t38 * t177);
-        let t179 = t8 * t178;
-        let t180 = t11 * t99;
-        let t181 = mul_add(-t58, t9, t180);
-        let t182 = mul_add(t40, t61, -t38 * t181);
-        let t183 = t8 * t182;
-        let t184 = mul_add(t9, t38 * t61, -t174 * t10);
-        let t185 = -t59;
-        let t186 = -t117;
-        let t187 = t10 * t72;
-        let t188 = mul_add(t11, t186, t187);
-        let t189 = t50 * t188;
-        let t190 = mul_add(t50, t54, t189);
-        let t191 = 2.0 * t190;
-        let t192 = mul_add(t59, t59, t64 * t64);
-        let t193 = mul_add(t10, t83, t9 * t11 * t81);
-        let t194 = mul_add(t10, t91, t9 * t11 * t90);
-        let t195 = t10 * t98;
-        let t196 = mul_add(t9, t11 * t96, t195);
-        let t197 = t50 * t193;
-        let t198 = mul_add(t54, t194, t197);
-        let t199 = 2.0 * t198;
-        let t200 = 1.0 / t64;
-        let t201 = mul_add(0.5, t59 * t199 * t200, -t64 * t196);
-        let t202 = mul_add(t10, t87, t51 * t9);
-        let t203 = mul_add(t10, t92, t55 * t9);
-        let t204 = t10 * t99;
-        let t205 = mul_add(t60, t9, t204);
-        let t206 = t50 * t202;
-        let t207 = mul_add(t54, t203, t206);
-        let t208 = 2.0 * t207;
-        let t209 = mul_add(0.5, t59 * t208 * t200, -t64 * t205);
-        let t210 = t11 * t44 * t50;
-        let t211 = mul_add(t11, t48 * t54, t210);
-        let t212 = 2.0 * t211;
-        let t213 = mul_add(0.5, t59 * t212 * t200, t8 * t11 * t38 * t64);
-        let t214 = t50 * t52;
-        let t215 = mul_add(t54, t56, t214);
-        let t216 = 2.0 * t215;
-        let t217 = mul_add(0.5, t59 * t216 * t200, -t61 * t64);
-        let t218 = t54 * t188;
-        let t219 = t62 - t218;
-        let t220 = t50 * t194;
-        let t221 = t54 * t193;
-        let t222 = t220 - t221;
-        let t223 = t50 * t203;
-        let t224 = t54 * t202;
-        let t225 = t223 - t224;
-        let t226 = t11 * t48 * t50;
-        let t227 = t11 * t44 * t54;
-        let t228 = t226 - t227;
-        let t229 = t50 * t56;
-        let t230 = t52 * t54;
-        let t231 = t229 - t230;
-        let t232 = t8 * t8 * t38 * t96;
-        let t233 = mul_add(t61, t177, t232);
-        let t234 = 2.0 * t233;
-        let t235 = mul_add(-t9, t10 * t155, t11 * t156);
-        let t236 = mul_add(t61, t155, -t38 * t235);
-        let t237 = t8 * t236;
-        let t238 = 1.0 / t175;
-        let t239 = 1.0 / (t175 * t175);
-        let t240 = mul_add(-t179, t234 * t239, t237 * t238);
-        let t241 = t8 * t8 * t38 * t40;
-        let t242 = mul_add(t61, t181, t241);
-        let t243 = 2.0 * t242;
-        let t244 = mul_add(-t195, t9, t11 * t160);
-        let t245 = mul_add(t96, t181, -t40 * t177);
-        let t246 = t8 * t245;
-        let t247 = mul_add(t61, t98, -t38 * t244);
-        let t248 = t8 * t247;
-        let t249 = t246 + t248;
-        let t250 = mul_add(-t179, t243 * t239, t249 * t238);
-        let t251 = t8 * t9 * t38 * t38;
-        let t252 = mul_add(t8, t10 * t38 * t61, t251);
-        let t253 = 2.0 * t252;
-        let t254 = t9 * t38 * t177;
-        let t255 = t9 * t61 * t96;
-        let t256 = t255 - t254;
-        let t257 = mul_add(-t179, t253 * t239, t256 * t238);
-        let t258 = -t196;
-        let t259 = t8 * t38 * t258;
-        let t260 = t8 * t96 * t185;
-        let t261 = t260 - t259;
-        let t262 = mul_add(-2.0, t61 * t179 * t185 * t239, t261 * t238);
-        let t263 = qd[1] + qd[2];
-        let t264 = mul_add(
-            t240,
-            t263,
-            mul_add(qd[5], t262, mul_add(qd[4], t257, qd[3] * t250)),
+        let t147 = -t48;
+        let t148 = -qd[1] - qd[2];
+        let t149 = mul_add(t89, t148, -qd[3] * t36);
+        let t150 = mul_add(t9, t149, mul_add(qd[4], t147, qd[0] * t88));
+        let t151 = p.d6 * t150;
+        let t152 = -t26;
+        let t153 = mul_add(t6, t152, t96);
+        let t154 = mul_add(t7, t152, -t94);
+        let t155 = mul_add(-p.d6, t8 * t153, mul_add(-p.d5, t154, p.a3 * t93));
+        let t156 = t155 - t16;
+        let t157 = -t95;
+        let t158 = mul_add(-p.d6, t8 * t97, -p.d5 * t157);
+        let t159 = mul_add(-p.d6, qd[4] * t9 * t95, mul_add(qd[3], t158, qd[2] * t155));
+        let t160 = mul_add(qd[1], t156, t159);
+        let t161 = mul_add(qd[1], t155, t159);
+        let t162 = -t40;
+        let t163 = mul_add(-p.d6, t8 * t98, -p.d5 * t162);
+        let t164 = qd[1] + qd[2];
+        let t165 = mul_add(t158, t164, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t163));
+        let t166 = -qd[1] - qd[2];
+        let t167 = mul_add(t95, t166, -qd[3] * t40);
+        let t168 = mul_add(t9, t167, qd[4] * t8 * t38);
+        let t169 = p.d6 * t168;
+        let t170 = t8 * t38;
+        let t171 = t170 * t170;
+        let t172 = mul_add(t61, t61, t171);
+        let t173 = t11 * t97;
+        let t174 = mul_add(-t9, t10 * t95, t173);
+        let t175 = mul_add(t61, t95, -t38 * t174);
+        let t176 = t8 * t175;
+        let t177 = t11 * t98;
+        let t178 = mul_add(-t58, t9, t177);
+        let t179 = mul_add(t40, t61, -t38 * t178);
+        let t180 = t8 * t179;
+        let t181 = mul_add(t9, t38 * t61, -t171 * t10);
+        let t182 = -t59;
+        let t183 = -t115;
+        let t184 = t10 * t72;
+        let t185 = mul_add(t11, t183, t184);
+        let t186 = t50 * t185;
+        let t187 = mul_add(t50, t54, t186);
+        let t188 = mul_add(t59, t59, t64 * t64);
+        let t189 = mul_add(t10, t83, t9 * t11 * t81);
+        let t190 = mul_add(t10, t90, t9 * t11 * t89);
+        let t191 = t10 * t97;
+        let t192 = mul_add(t9, t11 * t95, t191);
+        let t193 = t50 * t189;
+        let t194 = mul_add(t54, t190, t193);
+        let t195 = 1.0 / t64;
+        let t196 = mul_add(t59, t194 * t195, -t64 * t192);
+        let t197 = mul_add(t10, t86, t51 * t9);
+        let t198 = mul_add(t10, t91, t55 * t9);
+        let t199 = t10 * t98;
+        let t200 = mul_add(t60, t9, t199);
+        let t201 = t50 * t197;
+        let t202 = mul_add(t54, t198, t201);
+        let t203 = mul_add(t59, t202 * t195, -t64 * t200);
+        let t204 = t11 * t44 * t50;
+        let t205 = mul_add(t11, t48 * t54, t204);
+        let t206 = mul_add(t59, t205 * t195, t8 * t11 * t38 * t64);
+        let t207 = t50 * t52;
+        let t208 = mul_add(t54, t56, t207);
+        let t209 = mul_add(t59, t208 * t195, -t61 * t64);
+        let t210 = t54 * t185;
+        let t211 = t62 - t210;
+        let t212 = t50 * t190;
+        let t213 = t54 * t189;
+        let t214 = t212 - t213;
+        let t215 = t50 * t198;
+        let t216 = t54 * t197;
+        let t217 = t215 - t216;
+        let t218 = t11 * t48 * t50;
+        let t219 = t11 * t44 * t54;
+        let t220 = t218 - t219;
+        let t221 = t50 * t56;
+        let t222 = t52 * t54;
+        let t223 = t221 - t222;
+        let t224 = t8 * t8 * t38 * t95;
+        let t225 = mul_add(t61, t174, t224);
+        let t226 = 2.0 * t225;
+        let t227 = mul_add(-t9, t10 * t153, t11 * t154);
+        let t228 = mul_add(t61, t153, -t38 * t227);
+        let t229 = t8 * t228;
+        let t230 = 1.0 / t172;
+        let t231 = 1.0 / (t172 * t172);
+        let t232 = mul_add(-t176, t226 * t231, t229 * t230);
+        let t233 = t8 * t8 * t38 * t40;
+        let t234 = mul_add(t61, t178, t233);
+        let t235 = 2.0 * t234;
+        let t236 = mul_add(-t191, t9, t11 * t157);
+        let t237 = mul_add(t95, t178, -t40 * t174);
+        let t238 = t8 * t237;
+        let t239 = mul_add(t61, t97, -t38 * t236);
+        let t240 = t8 * t239;
+        let t241 = t238 + t240;
+        let t242 = mul_add(-t176, t235 * t231, t241 * t230);
+        let t243 = t8 * t9 * t38 * t38;
+        let t244 = mul_add(t8, t10 * t38 * t61, t243);
+        let t245 = 2.0 * t244;
+        let t246 = t9 * t38 * t174;
+        let t247 = t9 * t61 * t95;
+        let t248 = t247 - t246;
+        let t249 = mul_add(-t176, t245 * t231, t248 * t230);
+        let t250 = -t192;
+        let t251 = t8 * t38 * t250;
+        let t252 = t8 * t95 * t182;
+        let t253 = t252 - t251;
+        let t254 = mul_add(-2.0, t61 * t176 * t182 * t231, t253 * t230);
+        let t255 = qd[1] + qd[2];
+        let t256 = mul_add(
+            t232,
+            t255,
+            mul_add(qd[5], t254, mul_add(qd[4], t249, qd[3] * t242)),
         );
-        let t265 = t248 - t246;
-        let t266 = mul_add(-t183, t234 * t239, t265 * t238);
-        let t267 = mul_add(-t204, t9, t11 * t165);
-        let t268 = mul_add(t61, t99, -t38 * t267);
-        let t269 = t8 * t268;
-        let t270 = mul_add(-t183, t243 * t239, t269 * t238);
-        let t271 = t9 * t38 * t181;
-        let t272 = t9 * t40 * t61;
-        let t273 = t272 - t271;
-        let t274 = mul_add(-t183, t253 * t239, t273 * t238);
-        let t275 = -t205;
-        let t276 = t8 * t38 * t275;
-        let t277 = t8 * t40 * t185;
-        let t278 = t277 - t276;
-        let t279 = mul_add(-2.0, t61 * t183 * t185 * t239, t278 * t238);
-        let t280 = qd[1] + qd[2];
-        let t281 = mul_add(
-            t266,
-            t280,
-            mul_add(qd[5], t279, mul_add(qd[4], t274, qd[3] * t270)),
+        let t257 = t240 - t238;
+        let t258 = mul_add(-t180, t226 * t231, t257 * t230);
+        let t259 = mul_add(-t199, t9, t11 * t162);
+        let t260 = mul_add(t61, t98, -t38 * t259);
+        let t261 = t8 * t260;
+        let t262 = mul_add(-t180, t235 * t231, t261 * t230);
+        let t263 = t9 * t38 * t178;
+        let t264 = t9 * t40 * t61;
+        let t265 = t264 - t263;
+        let t266 = mul_add(-t180, t245 * t231, t265 * t230);
+        let t267 = -t200;
+        let t268 = t8 * t38 * t267;
+        let t269 = t8 * t40 * t182;
+        let t270 = t269 - t268;
+        let t271 = mul_add(-2.0, t61 * t180 * t182 * t231, t270 * t230);
+        let t272 = qd[1] + qd[2];
+        let t273 = mul_add(
+            t258,
+            t272,
+            mul_add(qd[5], t271, mul_add(qd[4], t266, qd[3] * t262)),
         );
-        let t282 = mul_add(-2.0, t232 * t10, t254 + t255);
-        let t283 = mul_add(-t184, t234 * t239, t282 * t238);
-        let t284 = mul_add(-2.0, t241 * t10, t271 + t272);
-        let t285 = mul_add(-t184, t243 * t239, t284 * t238);
-        let t286 = t8 * t38 * t61;
-        let t287 = mul_add(-t251, t10, -t286);
-        let t288 = mul_add(-t184, t253 * t239, t287 * t238);
-        let t289 = t174 * t11;
-        let t290 = t9 * t38 * t185;
-        let t291 = t290 - t289;
-        let t292 = mul_add(-2.0, t61 * t184 * t185 * t239, t291 * t238);
-        let t293 = qd[1] + qd[2];
-        let t294 = mul_add(
-            t283,
-            t293,
-            mul_add(qd[5], t292, mul_add(qd[4], t288, qd[3] * t285)),
+        let t274 = mul_add(-2.0, t224 * t10, t246 + t247);
+        let t275 = mul_add(-t181, t226 * t231, t274 * t230);
+        let t276 = mul_add(-2.0, t233 * t10, t263 + t264);
+        let t277 = mul_add(-t181, t235 * t231, t276 * t230);
+        let t278 = t8 * t38 * t61;
+        let t279 = mul_add(-t243, t10, -t278);
+        let t280 = mul_add(-t181, t245 * t231, t279 * t230);
+        let t281 = t171 * t11;
+        let t282 = t9 * t38 * t182;
+        let t283 = t282 - t281;
+        let t284 = mul_add(-2.0, t61 * t181 * t182 * t231, t283 * t230);
+        let t285 = qd[1] + qd[2];
+        let t286 = mul_add(
+            t275,
+            t285,
+            mul_add(qd[5], t284, mul_add(qd[4], t280, qd[3] * t277)),
         );
-        let t295 = -t260 - t259;
-        let t296 = mul_add(t238, t295, t8 * t38 * t185 * t234 * t239);
-        let t297 = -t277 - t276;
-        let t298 = mul_add(t238, t297, t8 * t38 * t185 * t243 * t239);
-        let t299 = -t290 - t289;
-        let t300 = mul_add(t238, t299, t8 * t38 * t185 * t253 * t239);
-        let t301 = -t61;
-        let t302 = mul_add(-t8, t38 * t301 * t238, 2.0 * t286 * t185 * t185 * t239);
-        let t303 = qd[1] + qd[2];
-        let t304 = mul_add(
-            t296,
-            t303,
-            mul_add(qd[5], t302, mul_add(qd[4], t300, qd[3] * t298)),
+        let t287 = -t252 - t251;
+        let t288 = mul_add(t230, t287, t8 * t38 * t182 * t226 * t231);
+        let t289 = -t269 - t268;
+        let t290 = mul_add(t230, t289, t8 * t38 * t182 * t235 * t231);
+        let t291 = -t282 - t281;
+        let t292 = mul_add(t230, t291, t8 * t38 * t182 * t245 * t231);
+        let t293 = -t61;
+        let t294 = mul_add(-t8, t38 * t293 * t230, 2.0 * t278 * t182 * t182 * t231);
+        let t295 = qd[1] + qd[2];
+        let t296 = mul_add(
+            t288,
+            t295,
+            mul_add(qd[5], t294, mul_add(qd[4], t292, qd[3] * t290)),
         );
-        let t305 = t9 * t101;
-        let t306 = t305 - t41;
-        let t307 = t10 * t102;
-        let t308 = mul_add(t11, t306, t307);
-        let t309 = mul_add(t50, t308, mul_add(t188, t188, t62 + t218));
-        let t310 = 2.0 * t309;
-        let t311 = 1.0 / (t64 * t64 * t64 * t192);
-        let t312 = 1.0 / (t64 * t192);
-        let t313 = 1.0 / (t64 * t192 * t192);
-        let t314 = mul_add(-t191, t191 * t313, t310 * t312);
-        let t315 = mul_add(0.5, t314, -0.25 * t191 * t191 * t311);
-        let t316 = t59 * t315;
-        let t317 = mul_add(t10, t110, t9 * t11 * t109);
-        let t318 = mul_add(t50, t317, mul_add(t188, t193, t220 + t221));
-        let t319 = 2.0 * t318;
-        let t320 = mul_add(2.0, t59 * t196, t199);
-        let t321 = mul_add(-t59, t320 * t313, t196 * t312);
-        let t322 = mul_add(t191, t321, t59 * t319 * t312);
-        let t323 = mul_add(0.5, t322, -0.25 * t59 * t191 * t199 * t311);
-        let t324 = mul_add(t10, t114, t9 * t11 * t72);
-        let t325 = mul_add(t50, t324, mul_add(t188, t202, t223 + t224));
-        let t326 = 2.0 * t325;
-        let t327 = mul_add(2.0, t59 * t205, t208);
-        let t328 = mul_add(-t59, t327 * t313, t205 * t312);
-        let t329 = mul_add(t191, t328, t59 * t326 * t312);
-        let t330 = mul_add(0.5, t329, -0.25 * t59 * t191 * t208 * t311);
-        let t331 = mul_add(t50, t75, t44 * t188);
-        let t332 = mul_add(t11, t331, t226 + t227);
-        let t333 = 2.0 * t332;
-        let t334 = mul_add(-2.0, t8 * t11 * t38 * t59, t212);
-        let t335 = mul_add(-t59, t334 * t313, -t8 * t11 * t38 * t312);
-        let t336 = mul_add(t191, t335, t59 * t333 * t312);
-        let t337 = mul_add(0.5, t336, -0.25 * t59 * t191 * t212 * t311);
-        let t338 = mul_add(t11, t72, -t10 * t186);
-        let t339 = mul_add(t50, t338, mul_add(t52, t188, t229 + t230));
-        let t340 = 2.0 * t339;
-        let t341 = mul_add(2.0, t59 * t61, t216);
-        let t342 = mul_add(-t59, t341 * t313, t61 * t312);
-        let t343 = mul_add(t191, t342, t59 * t340 * t312);
-        let t344 = mul_add(0.5, t343, -0.25 * t59 * t191 * t216 * t311);
-        let t345 = qd[1] + qd[2];
-        let t346 = mul_add(
-            t323,
-            t345,
+        let t297 = t9 * t100;
+        let t298 = t297 - t41;
+        let t299 = t10 * t101;
+        let t300 = mul_add(t11, t298, t299);
+        let t301 = mul_add(t50, t300, mul_add(t185, t185, t62 + t210));
+        let t302 = 1.0 / (t64 * t64 * t64 * t188);
+        let t303 = 1.0 / (t64 * t188);
+        let t304 = 1.0 / (t64 * t188 * t188);
+        let t305 = mul_add(-2.0, t187 * t187 * t304, t301 * t303);
+        let t306 = mul_add(-t187, t187 * t302, t305);
+        let t307 = t59 * t306;
+        let t308 = mul_add(t10, t109, t9 * t11 * t108);
+        let t309 = mul_add(t50, t308, mul_add(t185, t189, t212 + t213));
+        let t310 = mul_add(2.0, t194, 2.0 * t59 * t192);
+        let t311 = mul_add(-t59, t310 * t304, t192 * t303);
+        let t312 = mul_add(t187, t311, t59 * t309 * t303);
+        let t313 = mul_add(-t59, t187 * t194 * t302, t312);
+        let t314 = mul_add(t10, t112, t9 * t11 * t72);
+        let t315 = mul_add(t50, t314, mul_add(t185, t197, t215 + t216));
+        let t316 = mul_add(2.0, t202, 2.0 * t59 * t200);
+        let t317 = mul_add(-t59, t316 * t304, t200 * t303);
+        let t318 = mul_add(t187, t317, t59 * t315 * t303);
+        let t319 = mul_add(-t59, t187 * t202 * t302, t318);
+        let t320 = mul_add(t50, t75, t44 * t185);
+        let t321 = mul_add(t11, t320, t218 + t219);
+        let t322 = mul_add(2.0, t205, -2.0 * t8 * t11 * t38 * t59);
+        let t323 = mul_add(-t59, t322 * t304, -t8 * t11 * t38 * t303);
+        let t324 = mul_add(t187, t323, t59 * t321 * t303);
+        let t325 = mul_add(-t59, t187 * t205 * t302, t324);
+        let t326 = mul_add(t11, t72, -t10 * t183);
+        let t327 = mul_add(t50, t326, mul_add(t52, t185, t221 + t222));
+        let t328 = mul_add(2.0, t208, 2.0 * t59 * t61);
+        let t329 = mul_add(-t59, t328 * t304, t61 * t303);
+        let t330 = mul_add(t187, t329, t59 * t327 * t303);
+        let t331 = mul_add(-t59, t187 * t208 * t302, t330);
+        let t332 = qd[1] + qd[2];
+        let t333 = mul_add(
+            t313,
+            t332,
             mul_add(
                 qd[5],
-                t344,
-                mul_add(qd[4], t337, mul_add(qd[3], t330, qd[0] * t316)),
+                t331,
+                mul_add(qd[4], t325, mul_add(qd[3], t319, qd[0] * t307)),
             ),
         );
-        let t347 = 1.0 / (t64 * t64 * t64);
-        let t348 = mul_add(t59, t319, -t191 * t196);
-        let t349 = t200 * t348;
-        let t350 = mul_add(0.5, t349, -0.25 * t59 * t191 * t199 * t347);
-        let t351 = 1.0 / t192;
-        let t352 = 1.0 / (t192 * t192);
-        let t353 = mul_add(-t191, t201 * t352, t350 * t351);
-        let t354 = mul_add(t305, t11, t307);
-        let t355 = mul_add(t116, t11, t187);
-        let t356 = mul_add(t10, t156, t9 * t11 * t155);
-        let t357 = mul_add(
+        let t334 = 1.0 / (t64 * t64 * t64);
+        let t335 = mul_add(t59, t309, -t187 * t192);
+        let t336 = t195 * t335;
+        let t337 = mul_add(-t59, t187 * t194 * t334, t336);
+        let t338 = 1.0 / t188;
+        let t339 = 1.0 / (t188 * t188);
+        let t340 = mul_add(-2.0, t187 * t196 * t339, t337 * t338);
+        let t341 = mul_add(t297, t11, t299);
+        let t342 = mul_add(t114, t11, t184);
+        let t343 = mul_add(t10, t154, t9 * t11 * t153);
+        let t344 = mul_add(
             t54,
-            t355,
-            mul_add(t194, t194, mul_add(t50, t354, t193 * t193)),
+            t342,
+            mul_add(t190, t190, mul_add(t50, t341, t189 * t189)),
         );
-        let t358 = 2.0 * t357;
-        let t359 = mul_add(-0.25, t199 * t199 * t347, 0.5 * t358 * t200);
-        let t360 = mul_add(t59, t359, -t64 * t356);
-        let t361 = mul_add(-t201, t320 * t352, t360 * t351);
-        let t362 = mul_add(t10, t122, t9 * t11 * t83);
-        let t363 = mul_add(t10, t140, t9 * t11 * t91);
-        let t364 = mul_add(t10, t160, t176 * t9);
-        let t365 = mul_add(
+        let t345 = mul_add(-t194, t194 * t334, t344 * t195);
+        let t346 = mul_add(t59, t345, -t64 * t343);
+        let t347 = mul_add(-t196, t310 * t339, t346 * t338);
+        let t348 = mul_add(t10, t120, t9 * t11 * t83);
+        let t349 = mul_add(t10, t138, t9 * t11 * t90);
+        let t350 = mul_add(t10, t157, t173 * t9);
+        let t351 = mul_add(
             t54,
-            t363,
-            mul_add(t194, t203, mul_add(t50, t362, t193 * t202)),
+            t349,
+            mul_add(t190, t198, mul_add(t50, t348, t189 * t197)),
         );
-        let t366 = 2.0 * t365;
-        let t367 = mul_add(-0.25, t199 * t208 * t347, 0.5 * t366 * t200);
-        let t368 = mul_add(t59, t367, -t64 * t364);
-        let t369 = mul_add(t199, t205, -t196 * t208);
-        let t370 = t200 * t369;
-        let t371 = 0.5 * t370;
-        let t372 = t368 + t371;
-        let t373 = mul_add(-t201, t327 * t352, t372 * t351);
-        let t374 = mul_add(-t54, t90, -t50 * t81);
-        let t375 = mul_add(t8, t374, mul_add(t48, t194, t44 * t193));
-        let t376 = t11 * t375;
-        let t377 = 2.0 * t376;
-        let t378 = mul_add(-0.25, t199 * t212 * t347, 0.5 * t377 * t200);
-        let t379 = mul_add(t59, t378, t8 * t11 * t64 * t96);
-        let t380 = mul_add(-t8, t11 * t38 * t199, -t196 * t212);
-        let t381 = t200 * t380;
-        let t382 = 0.5 * t381;
-        let t383 = t379 + t382;
-        let t384 = mul_add(-t201, t334 * t352, t383 * t351);
-        let t385 = mul_add(t11, t83, -t9 * t10 * t81);
-        let t386 = mul_add(t11, t91, -t9 * t10 * t90);
+        let t352 = mul_add(-t194, t202 * t334, t351 * t195);
+        let t353 = mul_add(t59, t352, -t64 * t350);
+        let t354 = mul_add(t194, t200, -t192 * t202);
+        let t355 = t195 * t354;
+        let t356 = t353 + t355;
+        let t357 = mul_add(-t196, t316 * t339, t356 * t338);
+        let t358 = mul_add(-t54, t89, -t50 * t81);
+        let t359 = mul_add(t8, t358, mul_add(t48, t190, t44 * t189));
+        let t360 = t11 * t359;
+        let t361 = mul_add(-t194, t205 * t334, t360 * t195);
+        let t362 = mul_add(t59, t361, t8 * t11 * t64 * t95);
+        let t363 = mul_add(-t8, t11 * t38 * t194, -t192 * t205);
+        let t364 = t195 * t363;
+        let t365 = t362 + t364;
+        let t366 = mul_add(-t196, t322 * t339, t365 * t338);
+        let t367 = mul_add(t11, t83, -t9 * t10 * t81);
+        let t368 = mul_add(t11, t90, -t9 * t10 * t89);
+        let t369 = mul_add(
+            t54,
+            t368,
+            mul_add(t56, t190, mul_add(t50, t367, t52 * t189)),
+        );
+        let t370 = mul_add(-t194, t208 * t334, t369 * t195);
+        let t371 = mul_add(t59, t370, -t64 * t174);
+        let t372 = mul_add(t61, t194, -t192 * t208);
+        let t373 = t195 * t372;
+        let t374 = t371 + t373;
+        let t375 = mul_add(-t196, t328 * t339, t374 * t338);
+        let t376 = qd[1] + qd[2];
+        let t377 = mul_add(
+            t347,
+            t376,
+            mul_add(
+                qd[5],
+                t375,
+                mul_add(qd[4], t366, mul_add(qd[3], t357, qd[0] * t340)),
+            ),
+        );
+        let t378 = mul_add(t59, t315, -t187 * t200);
+        let t379 = t195 * t378;
+        let t380 = mul_add(-t59, t187 * t202 * t334, t379);
+        let t381 = mul_add(-2.0, t187 * t203 * t339, t380 * t338);
+        let t382 = t353 - t355;
+        let t383 = mul_add(-t203, t310 * t339, t382 * t338);
+        let t384 = mul_add(t10, t125, t9 * t11 * t86);
+        let t385 = mul_add(t10, t143, t9 * t11 * t91);
+        let t386 = mul_add(t10, t162, t177 * t9);
         let t387 = mul_add(
             t54,
-            t386,
-            mul_add(t56, t194, mul_add(t50, t385, t52 * t193)),
+            t385,
+            mul_add(t198, t198, mul_add(t50, t384, t197 * t197)),
         );
-        let t388 = 2.0 * t387;
-        let t389 = mul_add(-0.25, t199 * t216 * t347, 0.5 * t388 * t200);
-        let t390 = mul_add(t59, t389, -t64 * t177);
-        let t391 = mul_add(t61, t199, -t196 * t216);
-        let t392 = t200 * t391;
-        let t393 = 0.5 * t392;
-        let t394 = t390 + t393;
-        let t395 = mul_add(-t201, t341 * t352, t394 * t351);
-        let t396 = qd[1] + qd[2];
-        let t397 = mul_add(
-            t361,
-            t396,
+        let t388 = mul_add(-t202, t202 * t334, t387 * t195);
+        let t389 = mul_add(t59, t388, -t64 * t386);
+        let t390 = mul_add(-t203, t316 * t339, t389 * t338);
+        let t391 = mul_add(t48, t198, t44 * t197);
+        let t392 = mul_add(-t55, t54, -t51 * t50);
+        let t393 = mul_add(t8, t392, t11 * t391);
+        let t394 = mul_add(-t202, t205 * t334, t393 * t195);
+        let t395 = mul_add(t59, t394, t60 * t8 * t64);
+        let t396 = mul_add(-t8, t11 * t38 * t202, -t200 * t205);
+        let t397 = t195 * t396;
+        let t398 = t395 + t397;
+        let t399 = mul_add(-t203, t322 * t339, t398 * t338);
+        let t400 = mul_add(t11, t86, -t49 * t9);
+        let t401 = mul_add(t11, t91, -t53 * t9);
+        let t402 = mul_add(
+            t54,
+            t401,
+            mul_add(t56, t198, mul_add(t50, t400, t52 * t197)),
+        );
+        let t403 = mul_add(-t202, t208 * t334, t402 * t195);
+        let t404 = mul_add(t59, t403, -t64 * t178);
+        let t405 = mul_add(t61, t202, -t200 * t208);
+        let t406 = t195 * t405;
+        let t407 = t404 + t406;
+        let t408 = mul_add(-t203, t328 * t339, t407 * t338);
+        let t409 = qd[1] + qd[2];
+        let t410 = mul_add(
+            t383,
+            t409,
             mul_add(
                 qd[5],
-                t395,
-                mul_add(qd[4], t384, mul_add(qd[3], t373, qd[0] * t353)),
+                t408,
+                mul_add(qd[4], t399, mul_add(qd[3], t390, qd[0] * t381)),
             ),
         );
-        let t398 = mul_add(t59, t326, -t191 * t205);
-        let t399 = t200 * t398;
-        let t400 = mul_add(0.5, t399, -0.25 * t59 * t191 * t208 * t347);
-        let t401 = mul_add(-t191, t209 * t352, t400 * t351);
-        let t402 = t368 - t371;
-        let t403 = mul_add(-t209, t320 * t352, t402 * t351);
-        let t404 = mul_add(t10, t127, t9 * t11 * t87);
-        let t405 = mul_add(t10, t145, t9 * t11 * t92);
-        let t406 = mul_add(t10, t165, t180 * t9);
-        let t407 = mul_add(
-            t54,
-            t405,
-            mul_add(t203, t203, mul_add(t50, t404, t202 * t202)),
-        );
-        let t408 = 2.0 * t407;
-        let t409 = mul_add(-0.25, t208 * t208 * t347, 0.5 * t408 * t200);
-        let t410 = mul_add(t59, t409, -t64 * t406);
-        let t411 = mul_add(-t209, t327 * t352, t410 * t351);
-        let t412 = mul_add(t48, t203, t44 * t202);
-        let t413 = mul_add(-t55, t54, -t51 * t50);
-        let t414 = mul_add(t8, t413, t11 * t412);
-        let t415 = 2.0 * t414;
-        let t416 = mul_add(-0.25, t208 * t212 * t347, 0.5 * t415 * t200);
-        let t417 = mul_add(t59, t416, t60 * t8 * t64);
-        let t418 = mul_add(-t8, t11 * t38 * t208, -t205 * t212);
-        let t419 = t200 * t418;
-        let t420 = 0.5 * t419;
-        let t421 = t417 + t420;
-        let t422 = mul_add(-t209, t334 * t352, t421 * t351);
-        let t423 = mul_add(t11, t87, -t49 * t9);
-        let t424 = mul_add(t11, t92, -t53 * t9);
-        let t425 = mul_add(
-            t54,
-            t424,
-            mul_add(t56, t203, mul_add(t50, t423, t52 * t202)),
-        );
-        let t426 = 2.0 * t425;
-        let t427 = mul_add(-0.25, t208 * t216 * t347, 0.5 * t426 * t200);
-        let t428 = mul_add(t59, t427, -t64 * t181);
-        let t429 = mul_add(t61, t208, -t205 * t216);
-        let t430 = t200 * t429;
-        let t431 = 0.5 * t430;
-        let t432 = t428 + t431;
-        let t433 = mul_add(-t209, t341 * t352, t432 * t351);
+        let t411 = mul_add(t59, t321, t8 * t11 * t38 * t187);
+        let t412 = t195 * t411;
+        let t413 = mul_add(-t59, t187 * t205 * t334, t412);
+        let t414 = mul_add(-2.0, t187 * t206 * t339, t413 * t338);
+        let t415 = t362 - t364;
+        let t416 = mul_add(-t206, t310 * t339, t415 * t338);
+        let t417 = t395 - t397;
+        let t418 = mul_add(-t206, t316 * t339, t417 * t338);
+        let t419 = mul_add(t48, t48, t44 * t44);
+        let t420 = mul_add(t11, t419, mul_add(t54, t92, t50 * t88));
+        let t421 = t11 * t420;
+        let t422 = mul_add(-t205, t205 * t334, t421 * t195);
+        let t423 = mul_add(t59, t422, t57 * t64);
+        let t424 = mul_add(-t206, t322 * t339, t423 * t338);
+        let t425 = mul_add(t48, t56, t44 * t52);
+        let t426 = mul_add(-t48, t54, -t44 * t50);
+        let t427 = mul_add(t10, t426, t11 * t425);
+        let t428 = mul_add(-t205, t208 * t334, t427 * t195);
+        let t429 = mul_add(t59, t428, -t8 * t10 * t38 * t64);
+        let t430 = mul_add(t61, t205, t8 * t11 * t38 * t208);
+        let t431 = t195 * t430;
+        let t432 = t429 + t431;
+        let t433 = mul_add(-t206, t328 * t339, t432 * t338);
         let t434 = qd[1] + qd[2];
         let t435 = mul_add(
-            t403,
+            t416,
             t434,
             mul_add(
                 qd[5],
                 t433,
-                mul_add(qd[4], t422, mul_add(qd[3], t411, qd[0] * t401)),
+                mul_add(qd[4], t424, mul_add(qd[3], t418, qd[0] * t414)),
             ),
         );
-        let t436 = mul_add(t59, t333, t8 * t11 * t38 * t191);
-        let t437 = t200 * t436;
-        let t438 = mul_add(0.5, t437, -0.25 * t59 * t191 * t212 * t347);
-        let t439 = mul_add(-t191, t213 * t352, t438 * t351);
-        let t440 = t379 - t382;
-        let t441 = mul_add(-t213, t320 * t352, t440 * t351);
-        let t442 = t417 - t420;
-        let t443 = mul_add(-t213, t327 * t352, t442 * t351);
-        let t444 = mul_add(t48, t48, t44 * t44);
-        let t445 = mul_add(t11, t444, mul_add(t54, t93, t50 * t89));
-        let t446 = t11 * t445;
-        let t447 = 2.0 * t446;
-        let t448 = mul_add(-0.25, t212 * t212 * t347, 0.5 * t447 * t200);
-        let t449 = mul_add(t59, t448, t57 * t64);
-        let t450 = mul_add(-t213, t334 * t352, t449 * t351);
-        let t451 = mul_add(t48, t56, t44 * t52);
-        let t452 = mul_add(-t48, t54, -t44 * t50);
-        let t453 = mul_add(t10, t452, t11 * t451);
-        let t454 = 2.0 * t453;
-        let t455 = mul_add(-0.25, t212 * t216 * t347, 0.5 * t454 * t200);
-        let t456 = mul_add(t59, t455, -t8 * t10 * t38 * t64);
-        let t457 = mul_add(t61, t212, t8 * t11 * t38 * t216);
-        let t458 = t200 * t457;
-        let t459 = 0.5 * t458;
-        let t460 = t456 + t459;
-        let t461 = mul_add(-t213, t341 * t352, t460 * t351);
-        let t462 = qd[1] + qd[2];
-        let t463 = mul_add(
+        let t436 = mul_add(t59, t327, -t61 * t187);
+        let t437 = t195 * t436;
+        let t438 = mul_add(-t59, t187 * t208 * t334, t437);
+        let t439 = mul_add(-2.0, t187 * t209 * t339, t438 * t338);
+        let t440 = t371 - t373;
+        let t441 = mul_add(-t209, t310 * t339, t440 * t338);
+        let t442 = t404 - t406;
+        let t443 = mul_add(-t209, t316 * t339, t442 * t338);
+        let t444 = t429 - t431;
+        let t445 = mul_add(-t209, t322 * t339, t444 * t338);
+        let t446 = -t50;
+        let t447 = -t54;
+        let t448 = mul_add(t54, t447, mul_add(t56, t56, mul_add(t50, t446, t52 * t52)));
+        let t449 = mul_add(-t208, t208 * t334, t448 * t195);
+        let t450 = mul_add(t59, t449, -t64 * t182);
+        let t451 = mul_add(-t209, t328 * t339, t450 * t338);
+        let t452 = qd[1] + qd[2];
+        let t453 = mul_add(
             t441,
-            t462,
+            t452,
             mul_add(
                 qd[5],
-                t461,
-                mul_add(qd[4], t450, mul_add(qd[3], t443, qd[0] * t439)),
+                t451,
+                mul_add(qd[4], t445, mul_add(qd[3], t443, qd[0] * t439)),
             ),
         );
-        let t464 = mul_add(t59, t340, -t61 * t191);
-        let t465 = t200 * t464;
-        let t466 = mul_add(0.5, t465, -0.25 * t59 * t191 * t216 * t347);
-        let t467 = mul_add(-t191, t217 * t352, t466 * t351);
-        let t468 = t390 - t393;
-        let t469 = mul_add(-t217, t320 * t352, t468 * t351);
-        let t470 = t428 - t431;
-        let t471 = mul_add(-t217, t327 * t352, t470 * t351);
-        let t472 = t456 - t459;
-        let t473 = mul_add(-t217, t334 * t352, t472 * t351);
-        let t474 = -t50;
-        let t475 = -t54;
-        let t476 = mul_add(t54, t475, mul_add(t56, t56, mul_add(t50, t474, t52 * t52)));
-        let t477 = 2.0 * t476;
-        let t478 = mul_add(-0.25, t216 * t216 * t347, 0.5 * t477 * t200);
-        let t479 = mul_add(t59, t478, -t64 * t185);
-        let t480 = mul_add(-t217, t341 * t352, t479 * t351);
-        let t481 = qd[1] + qd[2];
-        let t482 = mul_add(
-            t469,
-            t481,
+        let t454 = mul_add(-t54, t300, t186);
+        let t455 = 1.0 / t63;
+        let t456 = 1.0 / (t63 * t63);
+        let t457 = mul_add(-2.0, t187 * t211 * t456, t454 * t455);
+        let t458 = t185 * t190;
+        let t459 = t54 * t308;
+        let t460 = mul_add(2.0, t193, -t458 - t459);
+        let t461 = mul_add(-2.0, t194 * t211 * t456, t460 * t455);
+        let t462 = t185 * t198;
+        let t463 = t54 * t314;
+        let t464 = mul_add(2.0, t201, -t462 - t463);
+        let t465 = mul_add(-2.0, t202 * t211 * t456, t464 * t455);
+        let t466 = t11 * t48 * t185;
+        let t467 = t11 * t54 * t75;
+        let t468 = mul_add(2.0, t204, -t466 - t467);
+        let t469 = mul_add(-2.0, t205 * t211 * t456, t468 * t455);
+        let t470 = t56 * t185;
+        let t471 = t54 * t326;
+        let t472 = mul_add(2.0, t207, -t470 - t471);
+        let t473 = mul_add(-2.0, t208 * t211 * t456, t472 * t455);
+        let t474 = qd[1] + qd[2];
+        let t475 = mul_add(
+            t461,
+            t474,
             mul_add(
                 qd[5],
-                t480,
-                mul_add(qd[4], t473, mul_add(qd[3], t471, qd[0] * t467)),
+                t473,
+                mul_add(qd[4], t469, mul_add(qd[3], t465, qd[0] * t457)),
             ),
         );
-        let t483 = mul_add(-t54, t308, t189);
-        let t484 = 1.0 / t63;
-        let t485 = 1.0 / (t63 * t63);
-        let t486 = mul_add(-t191, t219 * t485, t483 * t484);
-        let t487 = t188 * t194;
-        let t488 = t54 * t317;
-        let t489 = mul_add(2.0, t197, -t487 - t488);
-        let t490 = mul_add(-t199, t219 * t485, t489 * t484);
-        let t491 = t188 * t203;
-        let t492 = t54 * t324;
-        let t493 = mul_add(2.0, t206, -t491 - t492);
-        let t494 = mul_add(-t208, t219 * t485, t493 * t484);
-        let t495 = t11 * t48 * t188;
-        let t496 = t11 * t54 * t75;
-        let t497 = mul_add(2.0, t210, -t495 - t496);
-        let t498 = mul_add(-t212, t219 * t485, t497 * t484);
-        let t499 = t56 * t188;
-        let t500 = t54 * t338;
-        let t501 = mul_add(2.0, t214, -t499 - t500);
-        let t502 = mul_add(-t216, t219 * t485, t501 * t484);
-        let t503 = qd[1] + qd[2];
-        let t504 = mul_add(
-            t490,
-            t503,
+        let t476 = t458 - t459;
+        let t477 = mul_add(-2.0, t187 * t214 * t456, t476 * t455);
+        let t478 = mul_add(-t54, t341, t50 * t342);
+        let t479 = mul_add(-2.0, t194 * t214 * t456, t478 * t455);
+        let t480 = mul_add(-t189, t198, t190 * t197);
+        let t481 = mul_add(-t54, t348, t50 * t349);
+        let t482 = t480 + t481;
+        let t483 = mul_add(-2.0, t202 * t214 * t456, t482 * t455);
+        let t484 = mul_add(-t48, t189, t44 * t190);
+        let t485 = t11 * t484;
+        let t486 = mul_add(t54, t81, -t50 * t89);
+        let t487 = t11 * t486;
+        let t488 = t8 * t487;
+        let t489 = t485 + t488;
+        let t490 = mul_add(-2.0, t205 * t214 * t456, t489 * t455);
+        let t491 = mul_add(-t56, t189, t52 * t190);
+        let t492 = mul_add(-t54, t367, t50 * t368);
+        let t493 = t491 + t492;
+        let t494 = mul_add(-2.0, t208 * t214 * t456, t493 * t455);
+        let t495 = qd[1] + qd[2];
+        let t496 = mul_add(
+            t479,
+            t495,
             mul_add(
                 qd[5],
-                t502,
-                mul_add(qd[4], t498, mul_add(qd[3], t494, qd[0] * t486)),
+                t494,
+                mul_add(qd[4], t490, mul_add(qd[3], t483, qd[0] * t477)),
             ),
         );
-        let t505 = t487 - t488;
-        let t506 = mul_add(-t191, t222 * t485, t505 * t484);
-        let t507 = mul_add(-t54, t354, t50 * t355);
-        let t508 = mul_add(-t199, t222 * t485, t507 * t484);
-        let t509 = mul_add(-t193, t203, t194 * t202);
-        let t510 = mul_add(-t54, t362, t50 * t363);
+        let t497 = t462 - t463;
+        let t498 = mul_add(-2.0, t187 * t217 * t456, t497 * t455);
+        let t499 = t481 - t480;
+        let t500 = mul_add(-2.0, t194 * t217 * t456, t499 * t455);
+        let t501 = mul_add(-t54, t384, t50 * t385);
+        let t502 = mul_add(-2.0, t202 * t217 * t456, t501 * t455);
+        let t503 = mul_add(-t48, t197, t44 * t198);
+        let t504 = t11 * t503;
+        let t505 = mul_add(t51, t54, -t55 * t50);
+        let t506 = t8 * t505;
+        let t507 = t504 + t506;
+        let t508 = mul_add(-2.0, t205 * t217 * t456, t507 * t455);
+        let t509 = mul_add(-t56, t197, t52 * t198);
+        let t510 = mul_add(-t54, t400, t50 * t401);
         let t511 = t509 + t510;
-        let t512 = mul_add(-t208, t222 * t485, t511 * t484);
-        let t513 = mul_add(-t48, t193, t44 * t194);
-        let t514 = t11 * t513;
-        let t515 = mul_add(t54, t81, -t50 * t90);
-        let t516 = t11 * t515;
-        let t517 = t8 * t516;
-        let t518 = t514 + t517;
-        let t519 = mul_add(-t212, t222 * t485, t518 * t484);
-        let t520 = mul_add(-t56, t193, t52 * t194);
-        let t521 = mul_add(-t54, t385, t50 * t386);
-        let t522 = t520 + t521;
-        let t523 = mul_add(-t216, t222 * t485, t522 * t484);
-        let t524 = qd[1] + qd[2];
-        let t525 = mul_add(
-            t508,
-            t524,
+        let t512 = mul_add(-2.0, t208 * t217 * t456, t511 * t455);
+        let t513 = qd[1] + qd[2];
+        let t514 = mul_add(
+            t500,
+            t513,
             mul_add(
                 qd[5],
-                t523,
-                mul_add(qd[4], t519, mul_add(qd[3], t512, qd[0] * t506)),
+                t512,
+                mul_add(qd[4], t508, mul_add(qd[3], t502, qd[0] * t498)),
             ),
         );
-        let t526 = t491 - t492;
-        let t527 = mul_add(-t191, t225 * t485, t526 * t484);
-        let t528 = t510 - t509;
-        let t529 = mul_add(-t199, t225 * t485, t528 * t484);
-        let t530 = mul_add(-t54, t404, t50 * t405);
-        let t531 = mul_add(-t208, t225 * t485, t530 * t484);
-        let t532 = mul_add(-t48, t202, t44 * t203);
-        let t533 = t11 * t532;
-        let t534 = mul_add(t51, t54, -t55 * t50);
-        let t535 = t8 * t534;
-        let t536 = t533 + t535;
-        let t537 = mul_add(-t212, t225 * t485, t536 * t484);
-        let t538 = mul_add(-t56, t202, t52 * t203);
-        let t539 = mul_add(-t54, t423, t50 * t424);
-        let t540 = t538 + t539;
-        let t541 = mul_add(-t216, t225 * t485, t540 * t484);
+        let t515 = t466 - t467;
+        let t516 = mul_add(-2.0, t187 * t220 * t456, t515 * t455);
+        let t517 = t488 - t485;
+        let t518 = mul_add(-2.0, t194 * t220 * t456, t517 * t455);
+        let t519 = t506 - t504;
+        let t520 = mul_add(-2.0, t202 * t220 * t456, t519 * t455);
+        let t521 = mul_add(-t54, t88, t50 * t92);
+        let t522 = t11 * t521;
+        let t523 = mul_add(-2.0, t205 * t220 * t456, t522 * t455);
+        let t524 = mul_add(-t44, t56, t48 * t52);
+        let t525 = t11 * t524;
+        let t526 = mul_add(t44, t54, -t48 * t50);
+        let t527 = t10 * t526;
+        let t528 = t525 + t527;
+        let t529 = mul_add(-2.0, t208 * t220 * t456, t528 * t455);
+        let t530 = qd[1] + qd[2];
+        let t531 = mul_add(
+            t518,
+            t530,
+            mul_add(
+                qd[5],
+                t529,
+                mul_add(qd[4], t523, mul_add(qd[3], t520, qd[0] * t516)),
+            ),
+        );
+        let t532 = t470 - t471;
+        let t533 = mul_add(-2.0, t187 * t223 * t456, t532 * t455);
+        let t534 = t492 - t491;
+        let t535 = mul_add(-2.0, t194 * t223 * t456, t534 * t455);
+        let t536 = t510 - t509;
+        let t537 = mul_add(-2.0, t202 * t223 * t456, t536 * t455);
+        let t538 = t527 - t525;
+        let t539 = mul_add(-2.0, t205 * t223 * t456, t538 * t455);
+        let t540 = mul_add(-t54, t446, t50 * t447);
+        let t541 = mul_add(-2.0, t208 * t223 * t456, t540 * t455);
         let t542 = qd[1] + qd[2];
         let t543 = mul_add(
-            t529,
+            t535,
             t542,
             mul_add(
                 qd[5],
                 t541,
-                mul_add(qd[4], t537, mul_add(qd[3], t531, qd[0] * t527)),
+                mul_add(qd[4], t539, mul_add(qd[3], t537, qd[0] * t533)),
             ),
         );
-        let t544 = t495 - t496;
-        let t545 = mul_add(-t191, t228 * t485, t544 * t484);
-        let t546 = t517 - t514;
-        let t547 = mul_add(-t199, t228 * t485, t546 * t484);
-        let t548 = t535 - t533;
-        let t549 = mul_add(-t208, t228 * t485, t548 * t484);
-        let t550 = mul_add(-t54, t89, t50 * t93);
-        let t551 = t11 * t550;
-        let t552 = mul_add(-t212, t228 * t485, t551 * t484);
-        let t553 = mul_add(-t44, t56, t48 * t52);
-        let t554 = t11 * t553;
-        let t555 = mul_add(t44, t54, -t48 * t50);
-        let t556 = t10 * t555;
-        let t557 = t554 + t556;
-        let t558 = mul_add(-t216, t228 * t485, t557 * t484);
-        let t559 = qd[1] + qd[2];
-        let t560 = mul_add(
-            t547,
-            t559,
-            mul_add(
-                qd[5],
-                t558,
-                mul_add(qd[4], t552, mul_add(qd[3], t549, qd[0] * t545)),
-            ),
-        );
-        let t561 = t499 - t500;
-        let t562 = mul_add(-t191, t231 * t485, t561 * t484);
-        let t563 = t521 - t520;
-        let t564 = mul_add(-t199, t231 * t485, t563 * t484);
-        let t565 = t539 - t538;
-        let t566 = mul_add(-t208, t231 * t485, t565 * t484);
-        let t567 = t556 - t554;
-        let t568 = mul_add(-t212, t231 * t485, t567 * t484);
-        let t569 = mul_add(-t54, t474, t50 * t475);
-        let t570 = mul_add(-t216, t231 * t485, t569 * t484);
-        let t571 = qd[1] + qd[2];
-        let t572 = mul_add(
-            t564,
-            t571,
-            mul_add(
-                qd[5],
-                t570,
-                mul_add(qd[4], t568, mul_add(qd[3], t566, qd[0] * t562)),
-            ),
-        );
-        out[(0, 0)] = t118;
-        out[(0, 1)] = t125;
-        out[(0, 2)] = t126;
-        out[(0, 3)] = t130;
-        out[(0, 4)] = t135;
+        out[(0, 0)] = t116;
+        out[(0, 1)] = t123;
+        out[(0, 2)] = t124;
+        out[(0, 3)] = t128;
+        out[(0, 4)] = t133;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t136;
-        out[(1, 1)] = t143;
-        out[(1, 2)] = t144;
-        out[(1, 3)] = t148;
-        out[(1, 4)] = t153;
+        out[(1, 0)] = t134;
+        out[(1, 1)] = t141;
+        out[(1, 2)] = t142;
+        out[(1, 3)] = t146;
+        out[(1, 4)] = t151;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t163;
-        out[(2, 2)] = t164;
-        out[(2, 3)] = t168;
-        out[(2, 4)] = t172;
+        out[(2, 1)] = t160;
+        out[(2, 2)] = t161;
+        out[(2, 3)] = t165;
+        out[(2, 4)] = t169;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t264;
-        out[(3, 2)] = t264;
-        out[(3, 3)] = t281;
-        out[(3, 4)] = t294;
-        out[(3, 5)] = t304;
-        out[(4, 0)] = t346;
-        out[(4, 1)] = t397;
-        out[(4, 2)] = t397;
-        out[(4, 3)] = t435;
-        out[(4, 4)] = t463;
-        out[(4, 5)] = t482;
-        out[(5, 0)] = t504;
-        out[(5, 1)] = t525;
-        out[(5, 2)] = t525;
-        out[(5, 3)] = t543;
-        out[(5, 4)] = t560;
-        out[(5, 5)] = t572;
+        out[(3, 1)] = t256;
+        out[(3, 2)] = t256;
+        out[(3, 3)] = t273;
+        out[(3, 4)] = t286;
+        out[(3, 5)] = t296;
+        out[(4, 0)] = t333;
+        out[(4, 1)] = t377;
+        out[(4, 2)] = t377;
+        out[(4, 3)] = t410;
+        out[(4, 4)] = t435;
+        out[(4, 5)] = t453;
+        out[(5, 0)] = t475;
+        out[(5, 1)] = t496;
+        out[(5, 2)] = t496;
+        out[(5, 3)] = t514;
+        out[(5, 4)] = t531;
+        out[(5, 5)] = t543;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -7522,683 +7464,654 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t83 = t82 - t27;
         let t84 = mul_add(-p.d6, t8 * t81, mul_add(-p.d5, t83, p.a3 * t20));
         let t85 = mul_add(-t16, t1, t84);
-        let t86 = t84;
-        let t87 = -t28;
-        let t88 = mul_add(-p.d6, t8 * t30, -p.d5 * t87);
-        let t89 = -t42;
-        let t90 = t34 + t71;
-        let t91 = t67 - t32;
-        let t92 = -t33;
-        let t93 = -t46;
-        let t94 = -t25;
-        let t95 = t6 * t94;
-        let t96 = t39 + t95;
-        let t97 = t7 * t94;
-        let t98 = t97 - t37;
-        let t99 = -t38;
-        let t100 = -t20;
-        let t101 = mul_add(t6, t100, t82);
-        let t102 = mul_add(t7, t100, -t80);
-        let t103 = p.a3 * t79;
-        let t104 = t8 * t101;
-        let t105 = -t43 - t104;
-        let t106 = p.d5 * t102;
-        let t107 = mul_add(-p.a2, t1 * t3, t103 - t106);
-        let t108 = mul_add(p.d6, t105, mul_add(-p.d4, t0, t107));
-        let t109 = t35 + t70;
-        let t110 = t31 - t68;
-        let t111 = mul_add(-p.d6, t8 * t109, mul_add(-p.d5, t110, p.a3 * t66));
-        let t112 = mul_add(t16, t0, t111);
-        let t113 = t111;
-        let t114 = -t69;
-        let t115 = mul_add(-p.d6, t8 * t72, -p.d5 * t114);
-        let t116 = t9 * t69;
-        let t117 = -t45 - t116;
-        let t118 = mul_add(
+        let t86 = -t28;
+        let t87 = mul_add(-p.d6, t8 * t30, -p.d5 * t86);
+        let t88 = -t42;
+        let t89 = t34 + t71;
+        let t90 = t67 - t32;
+        let t91 = -t33;
+        let t92 = -t46;
+        let t93 = -t25;
+        let t94 = t6 * t93;
+        let t95 = t39 + t94;
+        let t96 = t7 * t93;
+        let t97 = t96 - t37;
+        let t98 = -t38;
+        let t99 = -t20;
+        let t100 = mul_add(t6, t99, t82);
+        let t101 = mul_add(t7, t99, -t80);
+        let t102 = p.a3 * t79;
+        let t103 = t8 * t100;
+        let t104 = -t43 - t103;
+        let t105 = p.d5 * t101;
+        let t106 = mul_add(-p.a2, t1 * t3, t102 - t105);
+        let t107 = mul_add(p.d6, t104, mul_add(-p.d4, t0, t106));
+        let t108 = t35 + t70;
+        let t109 = t31 - t68;
+        let t110 = mul_add(-p.d6, t8 * t108, mul_add(-p.d5, t109, p.a3 * t66));
+        let t111 = mul_add(t16, t0, t110);
+        let t112 = -t69;
+        let t113 = mul_add(-p.d6, t8 * t72, -p.d5 * t112);
+        let t114 = t9 * t69;
+        let t115 = -t45 - t114;
+        let t116 = mul_add(
             p.d6,
-            qd[4] * t117,
+            qd[4] * t115,
             mul_add(
                 qd[3],
-                t115,
-                mul_add(qd[2], t113, mul_add(qd[1], t112, qd[0] * t108)),
+                t113,
+                mul_add(qd[2], t110, mul_add(qd[1], t111, qd[0] * t107)),
             ),
         );
-        let t119 = t104 * p.d6;
-        let t120 = t107 - t119;
-        let t121 = t103 - t106 - t119;
-        let t122 = -t81;
-        let t123 = mul_add(-p.d6, t8 * t83, -p.d5 * t122);
-        let t124 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t123, qd[2] * t121));
-        let t125 = mul_add(qd[1], t120, mul_add(qd[0], t112, t124));
-        let t126 = mul_add(qd[1], t121, mul_add(qd[0], t113, t124));
-        let t127 = -t30;
-        let t128 = mul_add(-p.d6, t8 * t87, -p.d5 * t127);
-        let t129 = qd[1] + qd[2];
-        let t130 = mul_add(
-            t123,
-            t129,
-            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t128, qd[0] * t115)),
+        let t117 = t103 * p.d6;
+        let t118 = t106 - t117;
+        let t119 = t102 - t105 - t117;
+        let t120 = -t81;
+        let t121 = mul_add(-p.d6, t8 * t83, -p.d5 * t120);
+        let t122 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t121, qd[2] * t119));
+        let t123 = mul_add(qd[1], t118, mul_add(qd[0], t111, t122));
+        let t124 = mul_add(qd[1], t119, mul_add(qd[0], t110, t122));
+        let t125 = -t30;
+        let t126 = mul_add(-p.d6, t8 * t86, -p.d5 * t125);
+        let t127 = qd[1] + qd[2];
+        let t128 = mul_add(
+            t121,
+            t127,
+            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t126, qd[0] * t113)),
         );
-        let t131 = -t44;
-        let t132 = -qd[1] - qd[2];
-        let t133 = mul_add(t81, t132, -qd[3] * t30);
-        let t134 = mul_add(t9, t133, mul_add(qd[4], t131, qd[0] * t117));
-        let t135 = p.d6 * t134;
-        let t136 = mul_add(
+        let t129 = -t44;
+        let t130 = -qd[1] - qd[2];
+        let t131 = mul_add(t81, t130, -qd[3] * t30);
+        let t132 = mul_add(t9, t131, mul_add(qd[4], t129, qd[0] * t115));
+        let t133 = p.d6 * t132;
+        let t134 = mul_add(
             p.d6,
-            qd[4] * t89,
-            mul_add(qd[3], t88, mul_add(qd[2], t86, mul_add(qd[1], t85, qd[0] * t78))),
+            qd[4] * t88,
+            mul_add(qd[3], t87, mul_add(qd[2], t84, mul_add(qd[1], t85, qd[0] * t78))),
         );
-        let t137 = t74 * p.d6;
-        let t138 = t77 - t137;
-        let t139 = t73 - t76 - t137;
-        let t140 = -t90;
-        let t141 = mul_add(-p.d6, t8 * t91, -p.d5 * t140);
-        let t142 = mul_add(-p.d6, qd[4] * t9 * t90, mul_add(qd[3], t141, qd[2] * t139));
-        let t143 = mul_add(qd[1], t138, mul_add(qd[0], t85, t142));
-        let t144 = mul_add(qd[1], t139, mul_add(qd[0], t86, t142));
-        let t145 = -t36;
-        let t146 = mul_add(-p.d6, t8 * t92, -p.d5 * t145);
-        let t147 = qd[1] + qd[2];
-        let t148 = mul_add(
-            t141,
-            t147,
-            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t146, qd[0] * t88)),
+        let t135 = t74 * p.d6;
+        let t136 = t77 - t135;
+        let t137 = t73 - t76 - t135;
+        let t138 = -t89;
+        let t139 = mul_add(-p.d6, t8 * t90, -p.d5 * t138);
+        let t140 = mul_add(-p.d6, qd[4] * t9 * t89, mul_add(qd[3], t139, qd[2] * t137));
+        let t141 = mul_add(qd[1], t136, mul_add(qd[0], t85, t140));
+        let t142 = mul_add(qd[1], t137, mul_add(qd[0], t84, t140));
+        let t143 = -t36;
+        let t144 = mul_add(-p.d6, t8 * t91, -p.d5 * t143);
+        let t145 = qd[1] + qd[2];
+        let t146 = mul_add(
+            t139,
+            t145,
+            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t144, qd[0] * t87)),
         );
-        let t149 = -t48;
-        let t150 = -qd[1] - qd[2];
-        let t151 = mul_add(t90, t150, -qd[3] * t36);
-        let t152 = mul_add(t9, t151, mul_add(qd[4], t149, qd[0] * t89));
-        let t153 = p.d6 * t152;
-        let t154 = -t26;
-        let t155 = mul_add(t6, t154, t97);
-        let t156 = mul_add(t7, t154, -t95);
-        let t157 = mul_add(-p.d6, t8 * t155, mul_add(-p.d5, t156, p.a3 * t94));
-        let t158 = t157 - t16;
-        let t159 = t157;
-        let t160 = -t96;
-        let t161 = mul_add(-p.d6, t8 * t98, -p.d5 * t160);
-        let t162 = mul_add(-p.d6, qd[4] * t9 * t96, mul_add(qd[3], t161, qd[2] * t159));
-        let t163 = mul_add(qd[1], t158, t162);
-        let t164 = mul_add(qd[1], t159, t162);
-        let t165 = -t40;
-        let t166 = mul_add(-p.d6, t8 * t99, -p.d5 * t165);
-        let t167 = qd[1] + qd[2];
-        let t168 = mul_add(t161, t167, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t166));
-        let t169 = -qd[1] - qd[2];
-        let t170 = mul_add(t96, t169, -qd[3] * t40);
-        let t171 = mul_add(t9, t170, qd[4] * t8 * t38);
-        let t172 = p.d6 * t171;
-        let t173 = mul_add(
+        let t147 = -t48;
+        let t148 = -qd[1] - qd[2];
+        let t149 = mul_add(t89, t148, -qd[3] * t36);
+        let t150 = mul_add(t9, t149, mul_add(qd[4], t147, qd[0] * t88));
+        let t151 = p.d6 * t150;
+        let t152 = -t26;
+        let t153 = mul_add(t6, t152, t96);
+        let t154 = mul_add(t7, t152, -t94);
+        let t155 = mul_add(-p.d6, t8 * t153, mul_add(-p.d5, t154, p.a3 * t93));
+        let t156 = t155 - t16;
+        let t157 = -t95;
+        let t158 = mul_add(-p.d6, t8 * t97, -p.d5 * t157);
+        let t159 = mul_add(-p.d6, qd[4] * t9 * t95, mul_add(qd[3], t158, qd[2] * t155));
+        let t160 = mul_add(qd[1], t156, t159);
+        let t161 = mul_add(qd[1], t155, t159);
+        let t162 = -t40;
+        let t163 = mul_add(-p.d6, t8 * t98, -p.d5 * t162);
+        let t164 = qd[1] + qd[2];
+        let t165 = mul_add(t158, t164, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t163));
+        let t166 = -qd[1] - qd[2];
+        let t167 = mul_add(t95, t166, -qd[3] * t40);
+        let t168 = mul_add(t9, t167, qd[4] * t8 * t38);
+        let t169 = p.d6 * t168;
+        let t170 = mul_add(
             qd[4],
-            t135,
+            t133,
             mul_add(
                 qd[3],
-                t130,
-                mul_add(qd[2], t126, mul_add(qd[1], t125, qd[0] * t118)),
+                t128,
+                mul_add(qd[2], t124, mul_add(qd[1], t123, qd[0] * t116)),
             ),
         );
-        let t174 = mul_add(
+        let t171 = mul_add(
             qd[4],
-            t153,
+            t151,
             mul_add(
                 qd[3],
-                t148,
-                mul_add(qd[2], t144, mul_add(qd[1], t143, qd[0] * t136)),
+                t146,
+                mul_add(qd[2], t142, mul_add(qd[1], t141, qd[0] * t134)),
             ),
         );
-        let t175 = mul_add(
+        let t172 = mul_add(
             qd[4],
-            t172,
-            mul_add(qd[3], t168, mul_add(qd[2], t164, qd[1] * t163)),
+            t169,
+            mul_add(qd[3], t165, mul_add(qd[2], t161, qd[1] * t160)),
         );
-        let t176 = t8 * t38;
-        let t177 = t176 * t176;
-        let t178 = mul_add(t61, t61, t177);
-        let t179 = t11 * t98;
-        let t180 = mul_add(-t9, t10 * t96, t179);
-        let t181 = mul_add(t61, t96, -t38 * t180);
-        let t182 = t8 * t181;
-        let t183 = t11 * t99;
-        let t184 = mul_add(-t58, t9, t183);
-        let t185 = mul_add(t40, t61, -t38 * t184);
-        let t186 = t8 * t185;
-        let t187 = mul_add(t9, t38 * t61, -t177 * t10);
-        let t188 = -t59;
-        let t189 = -t117;
-        let t190 = t10 * t72;
-        let t191 = mul_add(t11, t189, t190);
-        let t192 = t50 * t191;
-        let t193 = mul_add(t50, t54, t192);
-        let t194 = 2.0 * t193;
-        let t195 = mul_add(t59, t59, t64 * t64);
-        let t196 = mul_add(t10, t83, t9 * t11 * t81);
-        let t197 = mul_add(t10, t91, t9 * t11 * t90);
-        let t198 = t10 * t98;
-        let t199 = mul_add(t9, t11 * t96, t198);
-        let t200 = t50 * t196;
-        let t201 = mul_add(t54, t197, t200);
-        let t202 = 2.0 * t201;
-        let t203 = 1.0 / t64;
-        let t204 = mul_add(0.5, t59 * t202 * t203, -t64 * t199);
-        let t205 = mul_add(t10, t87, t51 * t9);
-        let t206 = mul_add(t10, t92, t55 * t9);
-        let t207 = t10 * t99;
-        let t208 = mul_add(t60, t9, t207);
-        let t209 = t50 * t205;
-        let t210 = mul_add(t54, t206, t209);
-        let t211 = 2.0 * t210;
-        let t212 = mul_add(0.5, t59 * t211 * t203, -t64 * t208);
-        let t213 = t11 * t44 * t50;
-        let t214 = mul_add(t11, t48 * t54, t213);
-        let t215 = 2.0 * t214;
-        let t216 = mul_add(0.5, t59 * t215 * t203, t8 * t11 * t38 * t64);
-        let t217 = t50 * t52;
-        let t218 = mul_add(t54, t56, t217);
-        let t219 = 2.0 * t218;
-        let t220 = mul_add(0.5, t59 * t219 * t203, -t61 * t64);
-        let t221 = t54 * t191;
-        let t222 = t62 - t221;
-        let t223 = t50 * t197;
-        let t224 = t54 * t196;
-        let t225 = t223 - t224;
-        let t226 = t50 * t206;
-        let t227 = t54 * t205;
-        let t228 = t226 - t227;
-        let t229 = t11 * t48 * t50;
-        let t230 = t11 * t44 * t54;
-        let t231 = t229 - t230;
-        let t232 = t50 * t56;
-        let t233 = t52 * t54;
-        let t234 = t232 - t233;
-        let t235 = t8 * t8 * t38 * t96;
-        let t236 = mul_add(t61, t180, t235);
-        let t237 = 2.0 * t236;
-        let t238 = mul_add(-t9, t10 * t155, t11 * t156);
-        let t239 = mul_add(t61, t155, -t38 * t238);
-        let t240 = t8 * t239;
-        let t241 = 1.0 / t178;
-        let t242 = 1.0 / (t178 * t178);
-        let t243 = mul_add(-t182, t237 * t242, t240 * t241);
-        let t244 = t8 * t8 * t38 * t40;
-        let t245 = mul_add(t61, t184, t244);
-        let t246 = 2.0 * t245;
-        let t247 = mul_add(-t198, t9, t11 * t160);
-        let t248 = mul_add(t96, t184, -t40 * t180);
-        let t249 = t8 * t248;
-        let t250 = mul_add(t61, t98, -t38 * t247);
-        let t251 = t8 * t250;
-        let t252 = t249 + t251;
-        let t253 = mul_add(-t182, t246 * t242, t252 * t241);
-        let t254 = t8 * t9 * t38 * t38;
-        let t255 = mul_add(t8, t10 * t38 * t61, t254);
-        let t256 = 2.0 * t255;
-        let t257 = t9 * t38 * t180;
-        let t258 = t9 * t61 * t96;
-        let t259 = t258 - t257;
-        let t260 = mul_add(-t182, t256 * t242, t259 * t241);
-        let t261 = -t199;
-        let t262 = t8 * t38 * t261;
-        let t263 = t8 * t96 * t188;
-        let t264 = t263 - t262;
-        let t265 = mul_add(-2.0, t61 * t182 * t188 * t242, t264 * t241);
-        let t266 = qd[1] + qd[2];
-        let t267 = mul_add(
-            t243,
-            t266,
-            mul_add(qd[5], t265, mul_add(qd[4], t260, qd[3] * t253)),
+        let t173 = t8 * t38;
+        let t174 = t173 * t173;
+        let t175 = mul_add(t61, t61, t174);
+        let t176 = t11 * t97;
+        let t177 = mul_add(-t9, t10 * t95, t176);
+        let t178 = mul_add(t61, t95, -t38 * t177);
+        let t179 = t8 * t178;
+        let t180 = t11 * t98;
+        let t181 = mul_add(-t58, t9, t180);
+        let t182 = mul_add(t40, t61, -t38 * t181);
+        let t183 = t8 * t182;
+        let t184 = mul_add(t9, t38 * t61, -t174 * t10);
+        let t185 = -t59;
+        let t186 = -t115;
+        let t187 = t10 * t72;
+        let t188 = mul_add(t11, t186, t187);
+        let t189 = t50 * t188;
+        let t190 = mul_add(t50, t54, t189);
+        let t191 = mul_add(t59, t59, t64 * t64);
+        let t192 = mul_add(t10, t83, t9 * t11 * t81);
+        let t193 = mul_add(t10, t90, t9 * t11 * t89);
+        let t194 = t10 * t97;
+        let t195 = mul_add(t9, t11 * t95, t194);
+        let t196 = t50 * t192;
+        let t197 = mul_add(t54, t193, t196);
+        let t198 = 1.0 / t64;
+        let t199 = mul_add(t59, t197 * t198, -t64 * t195);
+        let t200 = mul_add(t10, t86, t51 * t9);
+        let t201 = mul_add(t10, t91, t55 * t9);
+        let t202 = t10 * t98;
+        let t203 = mul_add(t60, t9, t202);
+        let t204 = t50 * t200;
+        let t205 = mul_add(t54, t201, t204);
+        let t206 = mul_add(t59, t205 * t198, -t64 * t203);
+        let t207 = t11 * t44 * t50;
+        let t208 = mul_add(t11, t48 * t54, t207);
+        let t209 = mul_add(t59, t208 * t198, t8 * t11 * t38 * t64);
+        let t210 = t50 * t52;
+        let t211 = mul_add(t54, t56, t210);
+        let t212 = mul_add(t59, t211 * t198, -t61 * t64);
+        let t213 = t54 * t188;
+        let t214 = t62 - t213;
+        let t215 = t50 * t193;
+        let t216 = t54 * t192;
+        let t217 = t215 - t216;
+        let t218 = t50 * t201;
+        let t219 = t54 * t200;
+        let t220 = t218 - t219;
+        let t221 = t11 * t48 * t50;
+        let t222 = t11 * t44 * t54;
+        let t223 = t221 - t222;
+        let t224 = t50 * t56;
+        let t225 = t52 * t54;
+        let t226 = t224 - t225;
+        let t227 = t8 * t8 * t38 * t95;
+        let t228 = mul_add(t61, t177, t227);
+        let t229 = 2.0 * t228;
+        let t230 = mul_add(-t9, t10 * t153, t11 * t154);
+        let t231 = mul_add(t61, t153, -t38 * t230);
+        let t232 = t8 * t231;
+        let t233 = 1.0 / t175;
+        let t234 = 1.0 / (t175 * t175);
+        let t235 = mul_add(-t179, t229 * t234, t232 * t233);
+        let t236 = t8 * t8 * t38 * t40;
+        let t237 = mul_add(t61, t181, t236);
+        let t238 = 2.0 * t237;
+        let t239 = mul_add(-t194, t9, t11 * t157);
+        let t240 = mul_add(t95, t181, -t40 * t177);
+        let t241 = t8 * t240;
+        let t242 = mul_add(t61, t97, -t38 * t239);
+        let t243 = t8 * t242;
+        let t244 = t241 + t243;
+        let t245 = mul_add(-t179, t238 * t234, t244 * t233);
+        let t246 = t8 * t9 * t38 * t38;
+        let t247 = mul_add(t8, t10 * t38 * t61, t246);
+        let t248 = 2.0 * t247;
+        let t249 = t9 * t38 * t177;
+        let t250 = t9 * t61 * t95;
+        let t251 = t250 - t249;
+        let t252 = mul_add(-t179, t248 * t234, t251 * t233);
+        let t253 = -t195;
+        let t254 = t8 * t38 * t253;
+        let t255 = t8 * t95 * t185;
+        let t256 = t255 - t254;
+        let t257 = mul_add(-2.0, t61 * t179 * t185 * t234, t256 * t233);
+        let t258 = qd[1] + qd[2];
+        let t259 = mul_add(
+            t235,
+            t258,
+            mul_add(qd[5], t257, mul_add(qd[4], t252, qd[3] * t245)),
         );
-        let t268 = t251 - t249;
-        let t269 = mul_add(-t186, t237 * t242, t268 * t241);
-        let t270 = mul_add(-t207, t9, t11 * t165);
-        let t271 = mul_add(t61, t99, -t38 * t270);
-        let t272 = t8 * t271;
-        let t273 = mul_add(-t186, t246 * t242, t272 * t241);
-        let t274 = t9 * t38 * t184;
-        let t275 = t9 * t40 * t61;
-        let t276 = t275 - t274;
-        let t277 = mul_add(-t186, t256 * t242, t276 * t241);
-        let t278 = -t208;
-        let t279 = t8 * t38 * t278;
-        let t280 = t8 * t40 * t188;
-        let t281 = t280 - t279;
-        let t282 = mul_add(-2.0, t61 * t186 * t188 * t242, t281 * t241);
-        let t283 = qd[1] + qd[2];
-        let t284 = mul_add(
-            t269,
-            t283,
-            mul_add(qd[5], t282, mul_add(qd[4], t277, qd[3] * t273)),
+        let t260 = t243 - t241;
+        let t261 = mul_add(-t183, t229 * t234, t260 * t233);
+        let t262 = mul_add(-t202, t9, t11 * t162);
+        let t263 = mul_add(t61, t98, -t38 * t262);
+        let t264 = t8 * t263;
+        let t265 = mul_add(-t183, t238 * t234, t264 * t233);
+        let t266 = t9 * t38 * t181;
+        let t267 = t9 * t40 * t61;
+        let t268 = t267 - t266;
+        let t269 = mul_add(-t183, t248 * t234, t268 * t233);
+        let t270 = -t203;
+        let t271 = t8 * t38 * t270;
+        let t272 = t8 * t40 * t185;
+        let t273 = t272 - t271;
+        let t274 = mul_add(-2.0, t61 * t183 * t185 * t234, t273 * t233);
+        let t275 = qd[1] + qd[2];
+        let t276 = mul_add(
+            t261,
+            t275,
+            mul_add(qd[5], t274, mul_add(qd[4], t269, qd[3] * t265)),
         );
-        let t285 = mul_add(-2.0, t235 * t10, t257 + t258);
-        let t286 = mul_add(-t187, t237 * t242, t285 * t241);
-        let t287 = mul_add(-2.0, t244 * t10, t274 + t275);
-        let t288 = mul_add(-t187, t246 * t242, t287 * t241);
-        let t289 = t8 * t38 * t61;
-        let t290 = mul_add(-t254, t10, -t289);
-        let t291 = mul_add(-t187, t256 * t242, t290 * t241);
-        let t292 = t177 * t11;
-        let t293 = t9 * t38 * t188;
-        let t294 = t293 - t292;
-        let t295 = mul_add(-2.0, t61 * t187 * t188 * t242, t294 * t241);
-        let t296 = qd[1] + qd[2];
-        let t297 = mul_add(
-            t286,
-            t296,
-            mul_add(qd[5], t295, mul_add(qd[4], t291, qd[3] * t288)),
+        let t277 = mul_add(-2.0, t227 * t10, t249 + t250);
+        let t278 = mul_add(-t184, t229 * t234, t277 * t233);
+        let t279 = mul_add(-2.0, t236 * t10, t266 + t267);
+        let t280 = mul_add(-t184, t238 * t234, t279 * t233);
+        let t281 = t8 * t38 * t61;
+        let t282 = mul_add(-t246, t10, -t281);
+        let t283 = mul_add(-t184, t248 * t234, t282 * t233);
+        let t284 = t174 * t11;
+        let t285 = t9 * t38 * t185;
+        let t286 = t285 - t284;
+        let t287 = mul_add(-2.0, t61 * t184 * t185 * t234, t286 * t233);
+        let t288 = qd[1] + qd[2];
+        let t289 = mul_add(
+            t278,
+            t288,
+            mul_add(qd[5], t287, mul_add(qd[4], t283, qd[3] * t280)),
         );
-        let t298 = -t263 - t262;
-        let t299 = mul_add(t241, t298, t8 * t38 * t188 * t237 * t242);
-        let t300 = -t280 - t279;
-        let t301 = mul_add(t241, t300, t8 * t38 * t188 * t246 * t242);
-        let t302 = -t293 - t292;
-        let t303 = mul_add(t241, t302, t8 * t38 * t188 * t256 * t242);
-        let t304 = -t61;
-        let t305 = mul_add(-t8, t38 * t304 * t241, 2.0 * t289 * t188 * t188 * t242);
-        let t306 = qd[1] + qd[2];
-        let t307 = mul_add(
-            t299,
-            t306,
-            mul_add(qd[5], t305, mul_add(qd[4], t303, qd[3] * t301)),
+        let t290 = -t255 - t254;
+        let t291 = mul_add(t233, t290, t8 * t38 * t185 * t229 * t234);
+        let t292 = -t272 - t271;
+        let t293 = mul_add(t233, t292, t8 * t38 * t185 * t238 * t234);
+        let t294 = -t285 - t284;
+        let t295 = mul_add(t233, t294, t8 * t38 * t185 * t248 * t234);
+        let t296 = -t61;
+        let t297 = mul_add(-t8, t38 * t296 * t233, 2.0 * t281 * t185 * t185 * t234);
+        let t298 = qd[1] + qd[2];
+        let t299 = mul_add(
+            t291,
+            t298,
+            mul_add(qd[5], t297, mul_add(qd[4], t295, qd[3] * t293)),
         );
-        let t308 = t9 * t101;
-        let t309 = t308 - t41;
-        let t310 = t10 * t102;
-        let t311 = mul_add(t11, t309, t310);
-        let t312 = mul_add(t50, t311, mul_add(t191, t191, t62 + t221));
-        let t313 = 2.0 * t312;
-        let t314 = 1.0 / (t64 * t64 * t64 * t195);
-        let t315 = 1.0 / (t64 * t195);
-        let t316 = 1.0 / (t64 * t195 * t195);
-        let t317 = mul_add(-t194, t194 * t316, t313 * t315);
-        let t318 = mul_add(0.5, t317, -0.25 * t194 * t194 * t314);
-        let t319 = t59 * t318;
-        let t320 = mul_add(t10, t110, t9 * t11 * t109);
-        let t321 = mul_add(t50, t320, mul_add(t191, t196, t223 + t224));
-        let t322 = 2.0 * t321;
-        let t323 = mul_add(2.0, t59 * t199, t202);
-        let t324 = mul_add(-t59, t323 * t316, t199 * t315);
-        let t325 = mul_add(t194, t324, t59 * t322 * t315);
-        let t326 = mul_add(0.5, t325, -0.25 * t59 * t194 * t202 * t314);
-        let t327 = mul_add(t10, t114, t9 * t11 * t72);
-        let t328 = mul_add(t50, t327, mul_add(t191, t205, t226 + t227));
-        let t329 = 2.0 * t328;
-        let t330 = mul_add(2.0, t59 * t208, t211);
-        let t331 = mul_add(-t59, t330 * t316, t208 * t315);
-        let t332 = mul_add(t194, t331, t59 * t329 * t315);
-        let t333 = mul_add(0.5, t332, -0.25 * t59 * t194 * t211 * t314);
-        let t334 = mul_add(t50, t75, t44 * t191);
-        let t335 = mul_add(t11, t334, t229 + t230);
-        let t336 = 2.0 * t335;
-        let t337 = mul_add(-2.0, t8 * t11 * t38 * t59, t215);
-        let t338 = mul_add(-t59, t337 * t316, -t8 * t11 * t38 * t315);
-        let t339 = mul_add(t194, t338, t59 * t336 * t315);
-        let t340 = mul_add(0.5, t339, -0.25 * t59 * t194 * t215 * t314);
-        let t341 = mul_add(t11, t72, -t10 * t189);
-        let t342 = mul_add(t50, t341, mul_add(t52, t191, t232 + t233));
-        let t343 = 2.0 * t342;
-        let t344 = mul_add(2.0, t59 * t61, t219);
-        let t345 = mul_add(-t59, t344 * t316, t61 * t315);
-        let t346 = mul_add(t194, t345, t59 * t343 * t315);
-        let t347 = mul_add(0.5, t346, -0.25 * t59 * t194 * t219 * t314);
-        let t348 = qd[1] + qd[2];
-        let t349 = mul_add(
-            t326,
-            t348,
+        let t300 = t9 * t100;
+        let t301 = t300 - t41;
+        let t302 = t10 * t101;
+        let t303 = mul_add(t11, t301, t302);
+        let t304 = mul_add(t50, t303, mul_add(t188, t188, t62 + t213));
+        let t305 = 1.0 / (t64 * t64 * t64 * t191);
+        let t306 = 1.0 / (t64 * t191);
+        let t307 = 1.0 / (t64 * t191 * t191);
+        let t308 = mul_add(-2.0, t190 * t190 * t307, t304 * t306);
+        let t309 = mul_add(-t190, t190 * t305, t308);
+        let t310 = t59 * t309;
+        let t311 = mul_add(t10, t109, t9 * t11 * t108);
+        let t312 = mul_add(t50, t311, mul_add(t188, t192, t215 + t216));
+        let t313 = mul_add(2.0, t197, 2.0 * t59 * t195);
+        let t314 = mul_add(-t59, t313 * t307, t195 * t306);
+        let t315 = mul_add(t190, t314, t59 * t312 * t306);
+        let t316 = mul_add(-t59, t190 * t197 * t305, t315);
+        let t317 = mul_add(t10, t112, t9 * t11 * t72);
+        let t318 = mul_add(t50, t317, mul_add(t188, t200, t218 + t219));
+        let t319 = mul_add(2.0, t205, 2.0 * t59 * t203);
+        let t320 = mul_add(-t59, t319 * t307, t203 * t306);
+        let t321 = mul_add(t190, t320, t59 * t318 * t306);
+        let t322 = mul_add(-t59, t190 * t205 * t305, t321);
+        let t323 = mul_add(t50, t75, t44 * t188);
+        let t324 = mul_add(t11, t323, t221 + t222);
+        let t325 = mul_add(2.0, t208, -2.0 * t8 * t11 * t38 * t59);
+        let t326 = mul_add(-t59, t325 * t307, -t8 * t11 * t38 * t306);
+        let t327 = mul_add(t190, t326, t59 * t324 * t306);
+        let t328 = mul_add(-t59, t190 * t208 * t305, t327);
+        let t329 = mul_add(t11, t72, -t10 * t186);
+        let t330 = mul_add(t50, t329, mul_add(t52, t188, t224 + t225));
+        let t331 = mul_add(2.0, t211, 2.0 * t59 * t61);
+        let t332 = mul_add(-t59, t331 * t307, t61 * t306);
+        let t333 = mul_add(t190, t332, t59 * t330 * t306);
+        let t334 = mul_add(-t59, t190 * t211 * t305, t333);
+        let t335 = qd[1] + qd[2];
+        let t336 = mul_add(
+            t316,
+            t335,
             mul_add(
                 qd[5],
-                t347,
-                mul_add(qd[4], t340, mul_add(qd[3], t333, qd[0] * t319)),
+                t334,
+                mul_add(qd[4], t328, mul_add(qd[3], t322, qd[0] * t310)),
             ),
         );
-        let t350 = 1.0 / (t64 * t64 * t64);
-        let t351 = mul_add(t59, t322, -t194 * t199);
-        let t352 = t203 * t351;
-        let t353 = mul_add(0.5, t352, -0.25 * t59 * t194 * t202 * t350);
-        let t354 = 1.0 / t195;
-        let t355 = 1.0 / (t195 * t195);
-        let t356 = mul_add(-t194, t204 * t355, t353 * t354);
-        let t357 = mul_add(t308, t11, t310);
-        let t358 = mul_add(t116, t11, t190);
-        let t359 = mul_add(t10, t156, t9 * t11 * t155);
-        let t360 = mul_add(
+        let t337 = 1.0 / (t64 * t64 * t64);
+        let t338 = mul_add(t59, t312, -t190 * t195);
+        let t339 = t198 * t338;
+        let t340 = mul_add(-t59, t190 * t197 * t337, t339);
+        let t341 = 1.0 / t191;
+        let t342 = 1.0 / (t191 * t191);
+        let t343 = mul_add(-2.0, t190 * t199 * t342, t340 * t341);
+        let t344 = mul_add(t300, t11, t302);
+        let t345 = mul_add(t114, t11, t187);
+        let t346 = mul_add(t10, t154, t9 * t11 * t153);
+        let t347 = mul_add(
             t54,
-            t358,
-            mul_add(t197, t197, mul_add(t50, t357, t196 * t196)),
+            t345,
+            mul_add(t193, t193, mul_add(t50, t344, t192 * t192)),
         );
-        let t361 = 2.0 * t360;
-        let t362 = mul_add(-0.25, t202 * t202 * t350, 0.5 * t361 * t203);
-        let t363 = mul_add(t59, t362, -t64 * t359);
-        let t364 = mul_add(-t204, t323 * t355, t363 * t354);
-        let t365 = mul_add(t10, t122, t9 * t11 * t83);
-        let t366 = mul_add(t10, t140, t9 * t11 * t91);
-        let t367 = mul_add(t10, t160, t179 * t9);
-        let t368 = mul_add(
+        let t348 = mul_add(-t197, t197 * t337, t347 * t198);
+        let t349 = mul_add(t59, t348, -t64 * t346);
+        let t350 = mul_add(-t199, t313 * t342, t349 * t341);
+        let t351 = mul_add(t10, t120, t9 * t11 * t83);
+        let t352 = mul_add(t10, t138, t9 * t11 * t90);
+        let t353 = mul_add(t10, t157, t176 * t9);
+        let t354 = mul_add(
             t54,
-            t366,
-            mul_add(t197, t206, mul_add(t50, t365, t196 * t205)),
+            t352,
+            mul_add(t193, t201, mul_add(t50, t351, t192 * t200)),
         );
-        let t369 = 2.0 * t368;
-        let t370 = mul_add(-0.25, t202 * t211 * t350, 0.5 * t369 * t203);
-        let t371 = mul_add(t59, t370, -t64 * t367);
-        let t372 = mul_add(t202, t208, -t199 * t211);
-        let t373 = t203 * t372;
-        let t374 = 0.5 * t373;
-        let t375 = t371 + t374;
-        let t376 = mul_add(-t204, t330 * t355, t375 * t354);
-        let t377 = mul_add(-t54, t90, -t50 * t81);
-        let t378 = mul_add(t8, t377, mul_add(t48, t197, t44 * t196));
-        let t379 = t11 * t378;
-        let t380 = 2.0 * t379;
-        let t381 = mul_add(-0.25, t202 * t215 * t350, 0.5 * t380 * t203);
-        let t382 = mul_add(t59, t381, t8 * t11 * t64 * t96);
-        let t383 = mul_add(-t8, t11 * t38 * t202, -t199 * t215);
-        let t384 = t203 * t383;
-        let t385 = 0.5 * t384;
-        let t386 = t382 + t385;
-        let t387 = mul_add(-t204, t337 * t355, t386 * t354);
-        let t388 = mul_add(t11, t83, -t9 * t10 * t81);
-        let t389 = mul_add(t11, t91, -t9 * t10 * t90);
+        let t355 = mul_add(-t197, t205 * t337, t354 * t198);
+        let t356 = mul_add(t59, t355, -t64 * t353);
+        let t357 = mul_add(t197, t203, -t195 * t205);
+        let t358 = t198 * t357;
+        let t359 = t356 + t358;
+        let t360 = mul_add(-t199, t319 * t342, t359 * t341);
+        let t361 = mul_add(-t54, t89, -t50 * t81);
+        let t362 = mul_add(t8, t361, mul_add(t48, t193, t44 * t192));
+        let t363 = t11 * t362;
+        let t364 = mul_add(-t197, t208 * t337, t363 * t198);
+        let t365 = mul_add(t59, t364, t8 * t11 * t64 * t95);
+        let t366 = mul_add(-t8, t11 * t38 * t197, -t195 * t208);
+        let t367 = t198 * t366;
+        let t368 = t365 + t367;
+        let t369 = mul_add(-t199, t325 * t342, t368 * t341);
+        let t370 = mul_add(t11, t83, -t9 * t10 * t81);
+        let t371 = mul_add(t11, t90, -t9 * t10 * t89);
+        let t372 = mul_add(
+            t54,
+            t371,
+            mul_add(t56, t193, mul_add(t50, t370, t52 * t192)),
+        );
+        let t373 = mul_add(-t197, t211 * t337, t372 * t198);
+        let t374 = mul_add(t59, t373, -t64 * t177);
+        let t375 = mul_add(t61, t197, -t195 * t211);
+        let t376 = t198 * t375;
+        let t377 = t374 + t376;
+        let t378 = mul_add(-t199, t331 * t342, t377 * t341);
+        let t379 = qd[1] + qd[2];
+        let t380 = mul_add(
+            t350,
+            t379,
+            mul_add(
+                qd[5],
+                t378,
+                mul_add(qd[4], t369, mul_add(qd[3], t360, qd[0] * t343)),
+            ),
+        );
+        let t381 = mul_add(t59, t318, -t190 * t203);
+        let t382 = t198 * t381;
+        let t383 = mul_add(-t59, t190 * t205 * t337, t382);
+        let t384 = mul_add(-2.0, t190 * t206 * t342, t383 * t341);
+        let t385 = t356 - t358;
+        let t386 = mul_add(-t206, t313 * t342, t385 * t341);
+        let t387 = mul_add(t10, t125, t9 * t11 * t86);
+        let t388 = mul_add(t10, t143, t9 * t11 * t91);
+        let t389 = mul_add(t10, t162, t180 * t9);
         let t390 = mul_add(
             t54,
-            t389,
-            mul_add(t56, t197, mul_add(t50, t388, t52 * t196)),
+            t388,
+            mul_add(t201, t201, mul_add(t50, t387, t200 * t200)),
         );
-        let t391 = 2.0 * t390;
-        let t392 = mul_add(-0.25, t202 * t219 * t350, 0.5 * t391 * t203);
-        let t393 = mul_add(t59, t392, -t64 * t180);
-        let t394 = mul_add(t61, t202, -t199 * t219);
-        let t395 = t203 * t394;
-        let t396 = 0.5 * t395;
-        let t397 = t393 + t396;
-        let t398 = mul_add(-t204, t344 * t355, t397 * t354);
-        let t399 = qd[1] + qd[2];
-        let t400 = mul_add(
-            t364,
-            t399,
+        let t391 = mul_add(-t205, t205 * t337, t390 * t198);
+        let t392 = mul_add(t59, t391, -t64 * t389);
+        let t393 = mul_add(-t206, t319 * t342, t392 * t341);
+        let t394 = mul_add(t48, t201, t44 * t200);
+        let t395 = mul_add(-t55, t54, -t51 * t50);
+        let t396 = mul_add(t8, t395, t11 * t394);
+        let t397 = mul_add(-t205, t208 * t337, t396 * t198);
+        let t398 = mul_add(t59, t397, t60 * t8 * t64);
+        let t399 = mul_add(-t8, t11 * t38 * t205, -t203 * t208);
+        let t400 = t198 * t399;
+        let t401 = t398 + t400;
+        let t402 = mul_add(-t206, t325 * t342, t401 * t341);
+        let t403 = mul_add(t11, t86, -t49 * t9);
+        let t404 = mul_add(t11, t91, -t53 * t9);
+        let t405 = mul_add(
+            t54,
+            t404,
+            mul_add(t56, t201, mul_add(t50, t403, t52 * t200)),
+        );
+        let t406 = mul_add(-t205, t211 * t337, t405 * t198);
+        let t407 = mul_add(t59, t406, -t64 * t181);
+        let t408 = mul_add(t61, t205, -t203 * t211);
+        let t409 = t198 * t408;
+        let t410 = t407 + t409;
+        let t411 = mul_add(-t206, t331 * t342, t410 * t341);
+        let t412 = qd[1] + qd[2];
+        let t413 = mul_add(
+            t386,
+            t412,
             mul_add(
                 qd[5],
-                t398,
-                mul_add(qd[4], t387, mul_add(qd[3], t376, qd[0] * t356)),
+                t411,
+                mul_add(qd[4], t402, mul_add(qd[3], t393, qd[0] * t384)),
             ),
         );
-        let t401 = mul_add(t59, t329, -t194 * t208);
-        let t402 = t203 * t401;
-        let t403 = mul_add(0.5, t402, -0.25 * t59 * t194 * t211 * t350);
-        let t404 = mul_add(-t194, t212 * t355, t403 * t354);
-        let t405 = t371 - t374;
-        let t406 = mul_add(-t212, t323 * t355, t405 * t354);
-        let t407 = mul_add(t10, t127, t9 * t11 * t87);
-        let t408 = mul_add(t10, t145, t9 * t11 * t92);
-        let t409 = mul_add(t10, t165, t183 * t9);
-        let t410 = mul_add(
-            t54,
-            t408,
-            mul_add(t206, t206, mul_add(t50, t407, t205 * t205)),
-        );
-        let t411 = 2.0 * t410;
-        let t412 = mul_add(-0.25, t211 * t211 * t350, 0.5 * t411 * t203);
-        let t413 = mul_add(t59, t412, -t64 * t409);
-        let t414 = mul_add(-t212, t330 * t355, t413 * t354);
-        let t415 = mul_add(t48, t206, t44 * t205);
-        let t416 = mul_add(-t55, t54, -t51 * t50);
-        let t417 = mul_add(t8, t416, t11 * t415);
-        let t418 = 2.0 * t417;
-        let t419 = mul_add(-0.25, t211 * t215 * t350, 0.5 * t418 * t203);
-        let t420 = mul_add(t59, t419, t60 * t8 * t64);
-        let t421 = mul_add(-t8, t11 * t38 * t211, -t208 * t215);
-        let t422 = t203 * t421;
-        let t423 = 0.5 * t422;
-        let t424 = t420 + t423;
-        let t425 = mul_add(-t212, t337 * t355, t424 * t354);
-        let t426 = mul_add(t11, t87, -t49 * t9);
-        let t427 = mul_add(t11, t92, -t53 * t9);
-        let t428 = mul_add(
-            t54,
-            t427,
-            mul_add(t56, t206, mul_add(t50, t426, t52 * t205)),
-        );
-        let t429 = 2.0 * t428;
-        let t430 = mul_add(-0.25, t211 * t219 * t350, 0.5 * t429 * t203);
-        let t431 = mul_add(t59, t430, -t64 * t184);
-        let t432 = mul_add(t61, t211, -t208 * t219);
-        let t433 = t203 * t432;
-        let t434 = 0.5 * t433;
-        let t435 = t431 + t434;
-        let t436 = mul_add(-t212, t344 * t355, t435 * t354);
+        let t414 = mul_add(t59, t324, t8 * t11 * t38 * t190);
+        let t415 = t198 * t414;
+        let t416 = mul_add(-t59, t190 * t208 * t337, t415);
+        let t417 = mul_add(-2.0, t190 * t209 * t342, t416 * t341);
+        let t418 = t365 - t367;
+        let t419 = mul_add(-t209, t313 * t342, t418 * t341);
+        let t420 = t398 - t400;
+        let t421 = mul_add(-t209, t319 * t342, t420 * t341);
+        let t422 = mul_add(t48, t48, t44 * t44);
+        let t423 = mul_add(t11, t422, mul_add(t54, t92, t50 * t88));
+        let t424 = t11 * t423;
+        let t425 = mul_add(-t208, t208 * t337, t424 * t198);
+        let t426 = mul_add(t59, t425, t57 * t64);
+        let t427 = mul_add(-t209, t325 * t342, t426 * t341);
+        let t428 = mul_add(t48, t56, t44 * t52);
+        let t429 = mul_add(-t48, t54, -t44 * t50);
+        let t430 = mul_add(t10, t429, t11 * t428);
+        let t431 = mul_add(-t208, t211 * t337, t430 * t198);
+        let t432 = mul_add(t59, t431, -t8 * t10 * t38 * t64);
+        let t433 = mul_add(t61, t208, t8 * t11 * t38 * t211);
+        let t434 = t198 * t433;
+        let t435 = t432 + t434;
+        let t436 = mul_add(-t209, t331 * t342, t435 * t341);
         let t437 = qd[1] + qd[2];
         let t438 = mul_add(
-            t406,
+            t419,
             t437,
             mul_add(
                 qd[5],
                 t436,
-                mul_add(qd[4], t425, mul_add(qd[3], t414, qd[0] * t404)),
+                mul_add(qd[4], t427, mul_add(qd[3], t421, qd[0] * t417)),
             ),
         );
-        let t439 = mul_add(t59, t336, t8 * t11 * t38 * t194);
-        let t440 = t203 * t439;
-        let t441 = mul_add(0.5, t440, -0.25 * t59 * t194 * t215 * t350);
-        let t442 = mul_add(-t194, t216 * t355, t441 * t354);
-        let t443 = t382 - t385;
-        let t444 = mul_add(-t216, t323 * t355, t443 * t354);
-        let t445 = t420 - t423;
-        let t446 = mul_add(-t216, t330 * t355, t445 * t354);
-        let t447 = mul_add(t48, t48, t44 * t44);
-        let t448 = mul_add(t11, t447, mul_add(t54, t93, t50 * t89));
-        let t449 = t11 * t448;
-        let t450 = 2.0 * t449;
-        let t451 = mul_add(-0.25, t215 * t215 * t350, 0.5 * t450 * t203);
-        let t452 = mul_add(t59, t451, t57 * t64);
-        let t453 = mul_add(-t216, t337 * t355, t452 * t354);
-        let t454 = mul_add(t48, t56, t44 * t52);
-        let t455 = mul_add(-t48, t54, -t44 * t50);
-        let t456 = mul_add(t10, t455, t11 * t454);
-        let t457 = 2.0 * t456;
-        let t458 = mul_add(-0.25, t215 * t219 * t350, 0.5 * t457 * t203);
-        let t459 = mul_add(t59, t458, -t8 * t10 * t38 * t64);
-        let t460 = mul_add(t61, t215, t8 * t11 * t38 * t219);
-        let t461 = t203 * t460;
-        let t462 = 0.5 * t461;
-        let t463 = t459 + t462;
-        let t464 = mul_add(-t216, t344 * t355, t463 * t354);
-        let t465 = qd[1] + qd[2];
-        let t466 = mul_add(
+        let t439 = mul_add(t59, t330, -t61 * t190);
+        let t440 = t198 * t439;
+        let t441 = mul_add(-t59, t190 * t211 * t337, t440);
+        let t442 = mul_add(-2.0, t190 * t212 * t342, t441 * t341);
+        let t443 = t374 - t376;
+        let t444 = mul_add(-t212, t313 * t342, t443 * t341);
+        let t445 = t407 - t409;
+        let t446 = mul_add(-t212, t319 * t342, t445 * t341);
+        let t447 = t432 - t434;
+        let t448 = mul_add(-t212, t325 * t342, t447 * t341);
+        let t449 = -t50;
+        let t450 = -t54;
+        let t451 = mul_add(t54, t450, mul_add(t56, t56, mul_add(t50, t449, t52 * t52)));
+        let t452 = mul_add(-t211, t211 * t337, t451 * t198);
+        let t453 = mul_add(t59, t452, -t64 * t185);
+        let t454 = mul_add(-t212, t331 * t342, t453 * t341);
+        let t455 = qd[1] + qd[2];
+        let t456 = mul_add(
             t444,
-            t465,
+            t455,
             mul_add(
                 qd[5],
-                t464,
-                mul_add(qd[4], t453, mul_add(qd[3], t446, qd[0] * t442)),
+                t454,
+                mul_add(qd[4], t448, mul_add(qd[3], t446, qd[0] * t442)),
             ),
         );
-        let t467 = mul_add(t59, t343, -t61 * t194);
-        let t468 = t203 * t467;
-        let t469 = mul_add(0.5, t468, -0.25 * t59 * t194 * t219 * t350);
-        let t470 = mul_add(-t194, t220 * t355, t469 * t354);
-        let t471 = t393 - t396;
-        let t472 = mul_add(-t220, t323 * t355, t471 * t354);
-        let t473 = t431 - t434;
-        let t474 = mul_add(-t220, t330 * t355, t473 * t354);
-        let t475 = t459 - t462;
-        let t476 = mul_add(-t220, t337 * t355, t475 * t354);
-        let t477 = -t50;
-        let t478 = -t54;
-        let t479 = mul_add(t54, t478, mul_add(t56, t56, mul_add(t50, t477, t52 * t52)));
-        let t480 = 2.0 * t479;
-        let t481 = mul_add(-0.25, t219 * t219 * t350, 0.5 * t480 * t203);
-        let t482 = mul_add(t59, t481, -t64 * t188);
-        let t483 = mul_add(-t220, t344 * t355, t482 * t354);
-        let t484 = qd[1] + qd[2];
-        let t485 = mul_add(
-            t472,
-            t484,
+        let t457 = mul_add(-t54, t303, t189);
+        let t458 = 1.0 / t63;
+        let t459 = 1.0 / (t63 * t63);
+        let t460 = mul_add(-2.0, t190 * t214 * t459, t457 * t458);
+        let t461 = t188 * t193;
+        let t462 = t54 * t311;
+        let t463 = mul_add(2.0, t196, -t461 - t462);
+        let t464 = mul_add(-2.0, t197 * t214 * t459, t463 * t458);
+        let t465 = t188 * t201;
+        let t466 = t54 * t317;
+        let t467 = mul_add(2.0, t204, -t465 - t466);
+        let t468 = mul_add(-2.0, t205 * t214 * t459, t467 * t458);
+        let t469 = t11 * t48 * t188;
+        let t470 = t11 * t54 * t75;
+        let t471 = mul_add(2.0, t207, -t469 - t470);
+        let t472 = mul_add(-2.0, t208 * t214 * t459, t471 * t458);
+        let t473 = t56 * t188;
+        let t474 = t54 * t329;
+        let t475 = mul_add(2.0, t210, -t473 - t474);
+        let t476 = mul_add(-2.0, t211 * t214 * t459, t475 * t458);
+        let t477 = qd[1] + qd[2];
+        let t478 = mul_add(
+            t464,
+            t477,
             mul_add(
                 qd[5],
-                t483,
-                mul_add(qd[4], t476, mul_add(qd[3], t474, qd[0] * t470)),
+                t476,
+                mul_add(qd[4], t472, mul_add(qd[3], t468, qd[0] * t460)),
             ),
         );
-        let t486 = mul_add(-t54, t311, t192);
-        let t487 = 1.0 / t63;
-        let t488 = 1.0 / (t63 * t63);
-        let t489 = mul_add(-t194, t222 * t488, t486 * t487);
-        let t490 = t191 * t197;
-        let t491 = t54 * t320;
-        let t492 = mul_add(2.0, t200, -t490 - t491);
-        let t493 = mul_add(-t202, t222 * t488, t492 * t487);
-        let t494 = t191 * t206;
-        let t495 = t54 * t327;
-        let t496 = mul_add(2.0, t209, -t494 - t495);
-        let t497 = mul_add(-t211, t222 * t488, t496 * t487);
-        let t498 = t11 * t48 * t191;
-        let t499 = t11 * t54 * t75;
-        let t500 = mul_add(2.0, t213, -t498 - t499);
-        let t501 = mul_add(-t215, t222 * t488, t500 * t487);
-        let t502 = t56 * t191;
-        let t503 = t54 * t341;
-        let t504 = mul_add(2.0, t217, -t502 - t503);
-        let t505 = mul_add(-t219, t222 * t488, t504 * t487);
-        let t506 = qd[1] + qd[2];
-        let t507 = mul_add(
-            t493,
-            t506,
+        let t479 = t461 - t462;
+        let t480 = mul_add(-2.0, t190 * t217 * t459, t479 * t458);
+        let t481 = mul_add(-t54, t344, t50 * t345);
+        let t482 = mul_add(-2.0, t197 * t217 * t459, t481 * t458);
+        let t483 = mul_add(-t192, t201, t193 * t200);
+        let t484 = mul_add(-t54, t351, t50 * t352);
+        let t485 = t483 + t484;
+        let t486 = mul_add(-2.0, t205 * t217 * t459, t485 * t458);
+        let t487 = mul_add(-t48, t192, t44 * t193);
+        let t488 = t11 * t487;
+        let t489 = mul_add(t54, t81, -t50 * t89);
+        let t490 = t11 * t489;
+        let t491 = t8 * t490;
+        let t492 = t488 + t491;
+        let t493 = mul_add(-2.0, t208 * t217 * t459, t492 * t458);
+        let t494 = mul_add(-t56, t192, t52 * t193);
+        let t495 = mul_add(-t54, t370, t50 * t371);
+        let t496 = t494 + t495;
+        let t497 = mul_add(-2.0, t211 * t217 * t459, t496 * t458);
+        let t498 = qd[1] + qd[2];
+        let t499 = mul_add(
+            t482,
+            t498,
             mul_add(
                 qd[5],
-                t505,
-                mul_add(qd[4], t501, mul_add(qd[3], t497, qd[0] * t489)),
+                t497,
+                mul_add(qd[4], t493, mul_add(qd[3], t486, qd[0] * t480)),
             ),
         );
-        let t508 = t490 - t491;
-        let t509 = mul_add(-t194, t225 * t488, t508 * t487);
-        let t510 = mul_add(-t54, t357, t50 * t358);
-        let t511 = mul_add(-t202, t225 * t488, t510 * t487);
-        let t512 = mul_add(-t196, t206, t197 * t205);
-        let t513 = mul_add(-t54, t365, t50 * t366);
+        let t500 = t465 - t466;
+        let t501 = mul_add(-2.0, t190 * t220 * t459, t500 * t458);
+        let t502 = t484 - t483;
+        let t503 = mul_add(-2.0, t197 * t220 * t459, t502 * t458);
+        let t504 = mul_add(-t54, t387, t50 * t388);
+        let t505 = mul_add(-2.0, t205 * t220 * t459, t504 * t458);
+        let t506 = mul_add(-t48, t200, t44 * t201);
+        let t507 = t11 * t506;
+        let t508 = mul_add(t51, t54, -t55 * t50);
+        let t509 = t8 * t508;
+        let t510 = t507 + t509;
+        let t511 = mul_add(-2.0, t208 * t220 * t459, t510 * t458);
+        let t512 = mul_add(-t56, t200, t52 * t201);
+        let t513 = mul_add(-t54, t403, t50 * t404);
         let t514 = t512 + t513;
-        let t515 = mul_add(-t211, t225 * t488, t514 * t487);
-        let t516 = mul_add(-t48, t196, t44 * t197);
-        let t517 = t11 * t516;
-        let t518 = mul_add(t54, t81, -t50 * t90);
-        let t519 = t11 * t518;
-        let t520 = t8 * t519;
-        let t521 = t517 + t520;
-        let t522 = mul_add(-t215, t225 * t488, t521 * t487);
-        let t523 = mul_add(-t56, t196, t52 * t197);
-        let t524 = mul_add(-t54, t388, t50 * t389);
-        let t525 = t523 + t524;
-        let t526 = mul_add(-t219, t225 * t488, t525 * t487);
-        let t527 = qd[1] + qd[2];
-        let t528 = mul_add(
-            t511,
-            t527,
+        let t515 = mul_add(-2.0, t211 * t220 * t459, t514 * t458);
+        let t516 = qd[1] + qd[2];
+        let t517 = mul_add(
+            t503,
+            t516,
             mul_add(
                 qd[5],
-                t526,
-                mul_add(qd[4], t522, mul_add(qd[3], t515, qd[0] * t509)),
+                t515,
+                mul_add(qd[4], t511, mul_add(qd[3], t505, qd[0] * t501)),
             ),
         );
-        let t529 = t494 - t495;
-        let t530 = mul_add(-t194, t228 * t488, t529 * t487);
-        let t531 = t513 - t512;
-        let t532 = mul_add(-t202, t228 * t488, t531 * t487);
-        let t533 = mul_add(-t54, t407, t50 * t408);
-        let t534 = mul_add(-t211, t228 * t488, t533 * t487);
-        let t535 = mul_add(-t48, t205, t44 * t206);
-        let t536 = t11 * t535;
-        let t537 = mul_add(t51, t54, -t55 * t50);
-        let t538 = t8 * t537;
-        let t539 = t536 + t538;
-        let t540 = mul_add(-t215, t228 * t488, t539 * t487);
-        let t541 = mul_add(-t56, t205, t52 * t206);
-        let t542 = mul_add(-t54, t426, t50 * t427);
-        let t543 = t541 + t542;
-        let t544 = mul_add(-t219, t228 * t488, t543 * t487);
+        let t518 = t469 - t470;
+        let t519 = mul_add(-2.0, t190 * t223 * t459, t518 * t458);
+        let t520 = t491 - t488;
+        let t521 = mul_add(-2.0, t197 * t223 * t459, t520 * t458);
+        let t522 = t509 - t507;
+        let t523 = mul_add(-2.0, t205 * t223 * t459, t522 * t458);
+        let t524 = mul_add(-t54, t88, t50 * t92);
+        let t525 = t11 * t524;
+        let t526 = mul_add(-2.0, t208 * t223 * t459, t525 * t458);
+        let t527 = mul_add(-t44, t56, t48 * t52);
+        let t528 = t11 * t527;
+        let t529 = mul_add(t44, t54, -t48 * t50);
+        let t530 = t10 * t529;
+        let t531 = t528 + t530;
+        let t532 = mul_add(-2.0, t211 * t223 * t459, t531 * t458);
+        let t533 = qd[1] + qd[2];
+        let t534 = mul_add(
+            t521,
+            t533,
+            mul_add(
+                qd[5],
+                t532,
+                mul_add(qd[4], t526, mul_add(qd[3], t523, qd[0] * t519)),
+            ),
+        );
+        let t535 = t473 - t474;
+        let t536 = mul_add(-2.0, t190 * t226 * t459, t535 * t458);
+        let t537 = t495 - t494;
+        let t538 = mul_add(-2.0, t197 * t226 * t459, t537 * t458);
+        let t539 = t513 - t512;
+        let t540 = mul_add(-2.0, t205 * t226 * t459, t539 * t458);
+        let t541 = t530 - t528;
+        let t542 = mul_add(-2.0, t208 * t226 * t459, t541 * t458);
+        let t543 = mul_add(-t54, t449, t50 * t450);
+        let t544 = mul_add(-2.0, t211 * t226 * t459, t543 * t458);
         let t545 = qd[1] + qd[2];
         let t546 = mul_add(
-            t532,
+            t538,
             t545,
             mul_add(
                 qd[5],
                 t544,
-                mul_add(qd[4], t540, mul_add(qd[3], t534, qd[0] * t530)),
+                mul_add(qd[4], t542, mul_add(qd[3], t540, qd[0] * t536)),
             ),
         );
-        let t547 = t498 - t499;
-        let t548 = mul_add(-t194, t231 * t488, t547 * t487);
-        let t549 = t520 - t517;
-        let t550 = mul_add(-t202, t231 * t488, t549 * t487);
-        let t551 = t538 - t536;
-        let t552 = mul_add(-t211, t231 * t488, t551 * t487);
-        let t553 = mul_add(-t54, t89, t50 * t93);
-        let t554 = t11 * t553;
-        let t555 = mul_add(-t215, t231 * t488, t554 * t487);
-        let t556 = mul_add(-t44, t56, t48 * t52);
-        let t557 = t11 * t556;
-        let t558 = mul_add(t44, t54, -t48 * t50);
-        let t559 = t10 * t558;
-        let t560 = t557 + t559;
-        let t561 = mul_add(-t219, t231 * t488, t560 * t487);
-        let t562 = qd[1] + qd[2];
-        let t563 = mul_add(
-            t550,
-            t562,
+        let t547 = qd[1] + qd[2];
+        let t548 = mul_add(
+            t259,
+            t547,
+            mul_add(qd[5], t299, mul_add(qd[4], t289, qd[3] * t276)),
+        );
+        let t549 = qd[1] + qd[2];
+        let t550 = mul_add(
+            t380,
+            t549,
             mul_add(
                 qd[5],
-                t561,
-                mul_add(qd[4], t555, mul_add(qd[3], t552, qd[0] * t548)),
+                t456,
+                mul_add(qd[4], t438, mul_add(qd[3], t413, qd[0] * t336)),
             ),
         );
-        let t564 = t502 - t503;
-        let t565 = mul_add(-t194, t234 * t488, t564 * t487);
-        let t566 = t524 - t523;
-        let t567 = mul_add(-t202, t234 * t488, t566 * t487);
-        let t568 = t542 - t541;
-        let t569 = mul_add(-t211, t234 * t488, t568 * t487);
-        let t570 = t559 - t557;
-        let t571 = mul_add(-t215, t234 * t488, t570 * t487);
-        let t572 = mul_add(-t54, t477, t50 * t478);
-        let t573 = mul_add(-t219, t234 * t488, t572 * t487);
-        let t574 = qd[1] + qd[2];
-        let t575 = mul_add(
-            t567,
-            t574,
+        let t551 = qd[1] + qd[2];
+        let t552 = mul_add(
+            t499,
+            t551,
             mul_add(
                 qd[5],
-                t573,
-                mul_add(qd[4], t571, mul_add(qd[3], t569, qd[0] * t565)),
+                t546,
+                mul_add(qd[4], t534, mul_add(qd[3], t517, qd[0] * t478)),
             ),
         );
-        let t576 = qd[1] + qd[2];
-        let t577 = mul_add(
-            t267,
-            t576,
-            mul_add(qd[5], t307, mul_add(qd[4], t297, qd[3] * t284)),
-        );
-        let t578 = qd[1] + qd[2];
-        let t579 = mul_add(
-            t400,
-            t578,
-            mul_add(
-                qd[5],
-                t485,
-                mul_add(qd[4], t466, mul_add(qd[3], t438, qd[0] * t349)),
-            ),
-        );
-        let t580 = qd[1] + qd[2];
-        let t581 = mul_add(
-            t528,
-            t580,
-            mul_add(
-                qd[5],
-                t575,
-                mul_add(qd[4], t563, mul_add(qd[3], t546, qd[0] * t507)),
-            ),
-        );
-        out[0] = t173;
-        out[1] = t174;
-        out[2] = t175;
-        out[3] = t577;
-        out[4] = t579;
-        out[5] = t581;
+        out[0] = t170;
+        out[1] = t171;
+        out[2] = t172;
+        out[3] = t548;
+        out[4] = t550;
+        out[5] = t552;
     }
 }
