@@ -65,6 +65,27 @@ fn operation_counts_of_bundled_models() {
     insta::assert_snapshot!("bundled_model_op_counts", table);
 }
 
+/// The issue 10 targets (add + mul + 2·fma, what `iqv stats` sums): PUMA 560 `τ` with baked
+/// parameters ≤ 340 (347 before constant scaling), `C` with run-time parameters ≤ 1200 (1213
+/// before shared factor pairs).
+#[test]
+fn puma560_operation_count_targets() {
+    let path = root().join("models/puma560.yaml");
+    let count = |bake: bool, f: &str| {
+        let opts = GenerateOptions {
+            bake_parameters: bake,
+            ..Default::default()
+        };
+        let g = generate(&path, &opts).unwrap();
+        let (_, s) = g.stats.iter().find(|(n, _)| n == f).unwrap();
+        s.arithmetic()
+    };
+    let tau = count(true, "inverse_dynamics");
+    let c = count(false, "coriolis_matrix");
+    assert!(tau <= 340, "baked inverse_dynamics: {tau}");
+    assert!(c <= 1200, "run-time coriolis_matrix: {c}");
+}
+
 #[test]
 fn operation_counts_grow_polynomially() {
     // M is O(n²) by CRBA, τ O(n) by Newton–Euler, C O(n³) by Christoffel symbols. Check the

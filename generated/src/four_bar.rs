@@ -83,51 +83,53 @@ fn prepare(p: &FourBarParams) -> [f64; 23] {
     let t1 = t0 * p.m2;
     let t2 = p.b * p.b;
     let t3 = 0.5 * p.b;
-    let t4 = 0.3333333333333333 * t2 * p.m3;
-    let t5 = mul_add(t0, p.m3, 0.3333333333333333 * t1);
-    let t6 = p.c * p.c;
-    let t7 = 0.3333333333333333 * t6 * p.m4;
-    let t8 = -p.b;
-    let t9 = -p.a;
-    let t10 = p.a * p.b;
-    let t11 = 0.5 * t10;
-    let t12 = 0.041666666666666664 * t2 * p.m3;
-    let t13 = 0.16666666666666666 * t6 * p.m4;
-    let t14 = 0.16666666666666666 * t1;
-    let t15 = 0.5 * p.m3;
-    let t16 = p.a * p.m2;
-    let t17 = 4.905 * t16;
-    let t18 = 4.905 * p.c * p.m4;
-    let t19 = 9.81 * p.m3;
-    let t20 = 4.905 * p.b * p.m3;
-    let t21 = mul_add(9.81, p.a * p.m3, t17);
-    let t22 = -p.c;
-    let t23 = p.b * p.c;
-    let t24 = p.a * p.c;
+    let t4 = t2 * p.m3;
+    let t5 = 0.3333333333333333 * t4;
+    let t6 = mul_add(t0, p.m3, 0.3333333333333333 * t1);
+    let t7 = p.c * p.c;
+    let t8 = t7 * p.m4;
+    let t9 = 0.3333333333333333 * t8;
+    let t10 = -p.b;
+    let t11 = -p.a;
+    let t12 = p.a * p.b;
+    let t13 = 0.5 * t12;
+    let t14 = 0.041666666666666664 * t4;
+    let t15 = 0.16666666666666666 * t8;
+    let t16 = 0.16666666666666666 * t1;
+    let t17 = 0.5 * p.m3;
+    let t18 = p.a * p.m2;
+    let t19 = 4.905 * t18;
+    let t20 = 4.905 * p.c * p.m4;
+    let t21 = 9.81 * p.m3;
+    let t22 = 4.905 * p.b * p.m3;
+    let t23 = mul_add(9.81, p.a * p.m3, t19);
+    let t24 = -p.c;
+    let t25 = p.b * p.c;
+    let t26 = p.a * p.c;
     [
         t0,
         t3,
-        t8,
-        t9,
-        t2,
         t10,
         t11,
-        t6,
+        t2,
         t12,
         t13,
+        t7,
         t14,
         t15,
+        t16,
         t17,
-        t18,
         t19,
         t20,
         t21,
-        t4,
-        t7,
-        t5,
         t22,
         t23,
+        t5,
+        t9,
+        t6,
         t24,
+        t25,
+        t26,
     ]
 }
 impl Mechanism<3> for FourBar {
@@ -236,11 +238,13 @@ impl Dynamics<3> for FourBar {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[2]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(-qd[0], t2 * prepared[1], -p.a * qd[2] * t0);
-        let t5 = mul_add(qd[0], t3 * prepared[1], p.a * qd[2] * t1);
-        let t6 = mul_add(t5, t5, t4 * t4);
-        let t7 = mul_add(
-            t6,
+        let t4 = p.a * qd[2];
+        let t5 = qd[0] * prepared[1];
+        let t6 = mul_add(-t2, t5, -t0 * t4);
+        let t7 = mul_add(t3, t5, t1 * t4);
+        let t8 = mul_add(t7, t7, t6 * t6);
+        let t9 = mul_add(
+            t8,
             prepared[11],
             mul_add(
                 qd[2],
@@ -248,7 +252,7 @@ impl Dynamics<3> for FourBar {
                 mul_add(qd[1], qd[1] * prepared[9], qd[0] * qd[0] * prepared[8]),
             ),
         );
-        t7
+        t9
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 3>) -> f64 {
@@ -661,18 +665,20 @@ impl ReducedMap<3, 1> for FourBar {
         let t20 = -t19;
         let t21 = mul_add(-t1, t5, -t0 * t4);
         let t22 = prepared[22] * t21;
-        let t23 = mul_add(t13, t15 * t20, -t22);
-        let t24 = t13 * t23;
-        let t25 = -t22;
-        let t26 = mul_add(-qd[2], t25, qd[0] * t13 * t15 * t19);
-        let t27 = mul_add(t13, t26, qd[1] * t24);
-        let t28 = mul_add(-t1, t3, -t0 * t2);
-        let t29 = prepared[5] * t28;
-        let t30 = mul_add(t13, t17 * t19, -t29);
-        let t31 = t13 * t30;
-        let t32 = -t29;
-        let t33 = mul_add(-qd[2], t32, qd[1] * t13 * t17 * t20);
-        let t34 = mul_add(t13, t33, qd[0] * t31);
+        let t23 = t13 * t15;
+        let t24 = mul_add(t20, t23, -t22);
+        let t25 = t13 * t24;
+        let t26 = -t22;
+        let t27 = mul_add(-qd[2], t26, qd[0] * t19 * t23);
+        let t28 = mul_add(t13, t27, qd[1] * t25);
+        let t29 = mul_add(-t1, t3, -t0 * t2);
+        let t30 = prepared[5] * t29;
+        let t31 = t13 * t17;
+        let t32 = mul_add(t19, t31, -t30);
+        let t33 = t13 * t32;
+        let t34 = -t30;
+        let t35 = mul_add(-qd[2], t34, qd[1] * t20 * t31);
+        let t36 = mul_add(t13, t35, qd[0] * t33);
         let (det, scale) = (t7, t12);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
@@ -680,8 +686,8 @@ impl ReducedMap<3, 1> for FourBar {
                 scale,
             });
         }
-        out[(0, 0)] = t27;
-        out[(1, 0)] = t34;
+        out[(0, 0)] = t28;
+        out[(1, 0)] = t36;
         out[(2, 0)] = 0.0;
         Ok(())
     }
@@ -701,70 +707,77 @@ impl ReducedDynamics<3, 1> for FourBar {
         let (t0, t1) = sin_cos(q[2]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = mul_add(t1, t3, t0 * t2);
-        let t7 = prepared[6] * t6;
-        let t8 = p.m3 * t7;
-        let t9 = mul_add(-t1, t2, t0 * t3);
-        let t10 = prepared[6] * t9;
-        let t11 = -t10;
-        let t12 = mul_add(-t3, t4, t2 * t5);
-        let t13 = prepared[21] * t12;
-        let t14 = mul_add(
+        let t6 = t0 * t2;
+        let t7 = t1 * t3;
+        let t8 = t6 + t7;
+        let t9 = prepared[6] * t8;
+        let t10 = p.m3 * t9;
+        let t11 = t0 * t3;
+        let t12 = t1 * t2;
+        let t13 = t11 - t12;
+        let t14 = prepared[6] * t13;
+        let t15 = -t14;
+        let t16 = mul_add(-t3, t4, t2 * t5);
+        let t17 = prepared[21] * t16;
+        let t18 = mul_add(
             t4,
             t4 * prepared[7],
             mul_add(t2, t2 * prepared[4], t0 * t0 * prepared[0]),
         );
-        let t15 = sqrt(t14);
-        let t16 = mul_add(
+        let t19 = sqrt(t18);
+        let t20 = mul_add(
             t5,
             t5 * prepared[7],
             mul_add(t3, t3 * prepared[4], t1 * t1 * prepared[0]),
         );
-        let t17 = sqrt(t16);
-        let t18 = t15 * t17;
-        let t19 = 1.0 / t13;
-        let t20 = mul_add(-t1, t4, t0 * t5);
-        let t21 = prepared[22] * t20;
-        let t22 = mul_add(-t1, t2, t0 * t3);
-        let t23 = prepared[5] * t22;
-        let t24 = mul_add(t2, t4, t3 * t5);
-        let t25 = prepared[21] * t24;
-        let t26 = -t25;
-        let t27 = mul_add(-t1, t5, -t0 * t4);
-        let t28 = prepared[22] * t27;
-        let t29 = mul_add(t19, t21 * t26, -t28);
-        let t30 = t19 * t29;
-        let t31 = -t28;
-        let t32 = mul_add(-qd[2], t31, qd[0] * t19 * t21 * t25);
-        let t33 = mul_add(t19, t32, qd[1] * t30);
-        let t34 = mul_add(-t1, t3, -t0 * t2);
-        let t35 = prepared[5] * t34;
-        let t36 = mul_add(t19, t23 * t25, -t35);
-        let t37 = t19 * t36;
-        let t38 = -t35;
-        let t39 = mul_add(-qd[2], t38, qd[1] * t19 * t23 * t26);
-        let t40 = mul_add(t19, t39, qd[0] * t37);
-        let t41 = mul_add(-prepared[17], t19 * t21, t8);
-        let t42 = -t8 - t41;
-        let t43 = mul_add(t21, t42, prepared[18] * t19 * t23 * t23);
-        let t44 = mul_add(t19, t43, prepared[19]);
-        let t45 = mul_add(prepared[17], t33, p.m3 * qd[2] * t11);
-        let t46 = prepared[18] * t40;
-        let t47 = mul_add(-p.m3, qd[0] * t10 * t19 * t21, t8 * t33);
-        let t48 = mul_add(-t5, prepared[13] * t23, -t3 * prepared[15] * t21);
-        let t49 = mul_add(t19, t48, t1 * prepared[16]);
-        let (det, scale) = (t13, t18);
+        let t21 = sqrt(t20);
+        let t22 = t19 * t21;
+        let t23 = 1.0 / t17;
+        let t24 = mul_add(-t1, t4, t0 * t5);
+        let t25 = prepared[22] * t24;
+        let t26 = t11 - t12;
+        let t27 = prepared[5] * t26;
+        let t28 = mul_add(t2, t4, t3 * t5);
+        let t29 = prepared[21] * t28;
+        let t30 = -t29;
+        let t31 = mul_add(-t1, t5, -t0 * t4);
+        let t32 = prepared[22] * t31;
+        let t33 = t23 * t25;
+        let t34 = mul_add(t30, t33, -t32);
+        let t35 = t23 * t34;
+        let t36 = -t32;
+        let t37 = t33 * qd[0];
+        let t38 = mul_add(-qd[2], t36, t29 * t37);
+        let t39 = mul_add(t23, t38, qd[1] * t35);
+        let t40 = -t6 - t7;
+        let t41 = prepared[5] * t40;
+        let t42 = t23 * t27;
+        let t43 = mul_add(t29, t42, -t41);
+        let t44 = t23 * t43;
+        let t45 = -t41;
+        let t46 = mul_add(-qd[2], t45, qd[1] * t30 * t42);
+        let t47 = mul_add(t23, t46, qd[0] * t44);
+        let t48 = mul_add(-prepared[17], t33, t10);
+        let t49 = -t10 - t48;
+        let t50 = mul_add(t25, t49, prepared[18] * t27 * t42);
+        let t51 = mul_add(t23, t50, prepared[19]);
+        let t52 = mul_add(prepared[17], t39, p.m3 * qd[2] * t15);
+        let t53 = prepared[18] * t47;
+        let t54 = mul_add(-p.m3, t14 * t37, t10 * t39);
+        let t55 = mul_add(-t5, prepared[13] * t27, -t3 * prepared[15] * t25);
+        let t56 = mul_add(t23, t55, t1 * prepared[16]);
+        let (det, scale) = (t17, t22);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t44;
-        n1[(0, 0)] = t45;
-        n1[(1, 0)] = t46;
-        n1[(2, 0)] = t47;
-        lg[0] = t49;
+        a[(0, 0)] = t51;
+        n1[(0, 0)] = t52;
+        n1[(1, 0)] = t53;
+        n1[(2, 0)] = t54;
+        lg[0] = t56;
         Ok(())
     }
 }
@@ -841,17 +854,14 @@ impl Constraints<3, 2> for FourBar {
         let (t0, t1) = sin_cos(q[2]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = mul_add(
-            -p.a,
-            qd[2] * qd[2] * t1,
-            mul_add(-p.b, qd[0] * qd[0] * t3, p.c * qd[1] * qd[1] * t5),
-        );
-        let t7 = mul_add(
-            -p.a,
-            qd[2] * qd[2] * t0,
-            mul_add(-p.b, qd[0] * qd[0] * t2, p.c * qd[1] * qd[1] * t4),
-        );
-        out[0] = t6;
-        out[1] = t7;
+        let t6 = p.a * qd[2];
+        let t7 = t6 * qd[2];
+        let t8 = p.b * qd[0];
+        let t9 = t8 * qd[0];
+        let t10 = p.c * qd[1];
+        let t11 = mul_add(-t1, t7, mul_add(-t3, t9, qd[1] * t5 * t10));
+        let t12 = mul_add(-t0, t7, mul_add(-t2, t9, qd[1] * t4 * t10));
+        out[0] = t11;
+        out[1] = t12;
     }
 }

@@ -81,51 +81,54 @@ impl Default for FourBarJoints {
 fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
     let t0 = p.b * p.b;
     let t1 = t0 * p.m3;
-    let t2 = 0.5 * p.b * p.m3;
-    let t3 = 0.3333333333333333 * t1;
-    let t4 = p.c * p.c;
-    let t5 = 0.3333333333333333 * t4 * p.m4;
-    let t6 = p.a * p.m3;
-    let t7 = mul_add(0.5, p.a * p.m2, t6);
-    let t8 = mul_add(0.3333333333333333, p.a * p.m2, t6);
-    let t9 = p.a * t8;
-    let t10 = t3 + t9;
-    let t11 = t9;
-    let t12 = t6 * p.b;
-    let t13 = 0.5 * t12;
-    let t14 = 4.905 * p.c * p.m4;
-    let t15 = 4.905 * p.b * p.m3;
-    let t16 = -0.5 * t12;
-    let t17 = 9.81 * t7;
-    let t18 = 0.5 * t11;
-    let t19 = 0.16666666666666666 * t4 * p.m4;
-    let t20 = 0.16666666666666666 * t1;
-    let t21 = -t12;
-    let t22 = -p.a;
-    let t23 = -p.c;
-    let t24 = p.b * p.c;
+    let t2 = p.b * p.m3;
+    let t3 = 0.5 * t2;
+    let t4 = 0.3333333333333333 * t1;
+    let t5 = p.c * p.c;
+    let t6 = t5 * p.m4;
+    let t7 = 0.3333333333333333 * t6;
+    let t8 = p.a * p.m3;
+    let t9 = p.a * p.m2;
+    let t10 = mul_add(0.5, t9, t8);
+    let t11 = mul_add(0.3333333333333333, t9, t8);
+    let t12 = p.a * t11;
+    let t13 = t4 + t12;
+    let t14 = t12;
+    let t15 = t8 * p.b;
+    let t16 = 0.5 * t15;
+    let t17 = 4.905 * p.c * p.m4;
+    let t18 = 4.905 * t2;
+    let t19 = -0.5 * t15;
+    let t20 = 9.81 * t10;
+    let t21 = 0.5 * t14;
+    let t22 = 0.16666666666666666 * t6;
+    let t23 = 0.16666666666666666 * t1;
+    let t24 = -t15;
+    let t25 = -p.a;
+    let t26 = -p.c;
+    let t27 = p.b * p.c;
     [
-        t12,
-        t2,
-        t7,
+        t15,
+        t3,
         t10,
         t13,
-        t3,
-        t14,
-        t15,
-        t11,
-        t5,
+        t16,
+        t4,
         t17,
         t18,
-        t19,
+        t14,
+        t7,
         t20,
         t21,
-        t16,
         t22,
         t23,
         t24,
+        t19,
+        t25,
+        t26,
+        t27,
         t0,
-        t4,
+        t5,
     ]
 }
 impl Mechanism<3> for FourBarJoints {
@@ -168,10 +171,11 @@ impl Dynamics<3> for FourBarJoints {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
         let t1 = qd[0] + qd[1];
-        let t2 = qd[0] * qd[0] * t0 * prepared[4];
-        let t3 = mul_add(-t0, t1 * t1 * prepared[4], t2);
-        out[0] = t3;
-        out[1] = t2;
+        let t2 = t0 * prepared[4];
+        let t3 = qd[0] * qd[0] * t2;
+        let t4 = mul_add(-t1, t1 * t2, t3);
+        out[0] = t4;
+        out[1] = t3;
         out[2] = 0.0;
     }
     /// Gravity torques `G(q)`.
@@ -264,11 +268,12 @@ impl MassMatrixDot<3> for FourBarJoints {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[14];
-        let t2 = qd[1] * t0 * prepared[15];
-        out[(0, 0)] = t1;
-        out[(1, 0)] = t2;
-        out[(0, 1)] = t2;
+        let t1 = t0 * qd[1];
+        let t2 = prepared[14] * t1;
+        let t3 = prepared[15] * t1;
+        out[(0, 0)] = t2;
+        out[(1, 0)] = t3;
+        out[(0, 1)] = t3;
         out[(1, 1)] = 0.0;
         out[(2, 0)] = 0.0;
         out[(0, 2)] = 0.0;
@@ -287,13 +292,14 @@ impl CoriolisMatrix<3> for FourBarJoints {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[15];
-        let t2 = qd[0] * t0 * prepared[4];
-        let t3 = mul_add(-qd[1], t0 * prepared[4], -t2);
-        out[(0, 0)] = t1;
-        out[(0, 1)] = t3;
+        let t1 = t0 * qd[1];
+        let t2 = prepared[15] * t1;
+        let t3 = qd[0] * t0 * prepared[4];
+        let t4 = mul_add(-prepared[4], t1, -t3);
+        out[(0, 0)] = t2;
+        out[(0, 1)] = t4;
         out[(0, 2)] = 0.0;
-        out[(1, 0)] = t2;
+        out[(1, 0)] = t3;
         out[(1, 1)] = 0.0;
         out[(1, 2)] = 0.0;
         out[(2, 0)] = 0.0;
@@ -322,9 +328,10 @@ impl CoriolisMatrix<3> for FourBarJoints {
         let t11 = t7 * prepared[1];
         let t12 = t4 * prepared[6];
         let t13 = mul_add(-t5, prepared[7], 9.81 * t1 * t8);
-        let t14 = qd[1] * t2 * prepared[15];
-        let t15 = qd[0] * t2 * prepared[4];
-        let t16 = mul_add(-qd[1], t2 * prepared[4], -t15);
+        let t14 = t2 * qd[1];
+        let t15 = prepared[15] * t14;
+        let t16 = qd[0] * t2 * prepared[4];
+        let t17 = mul_add(-prepared[4], t14, -t16);
         m[(0, 0)] = t9;
         m[(1, 0)] = t10;
         m[(0, 1)] = t10;
@@ -334,10 +341,10 @@ impl CoriolisMatrix<3> for FourBarJoints {
         m[(2, 1)] = 0.0;
         m[(1, 2)] = 0.0;
         m[(2, 2)] = prepared[9];
-        c[(0, 0)] = t14;
-        c[(0, 1)] = t16;
+        c[(0, 0)] = t15;
+        c[(0, 1)] = t17;
         c[(0, 2)] = 0.0;
-        c[(1, 0)] = t15;
+        c[(1, 0)] = t16;
         c[(1, 1)] = 0.0;
         c[(1, 2)] = 0.0;
         c[(2, 0)] = 0.0;
@@ -795,43 +802,40 @@ impl ReducedMap<3, 1> for FourBarJoints {
         let t17 = p.c * t16;
         let t18 = mul_add(-t9, t12, t11 * t10);
         let t19 = p.c * t4 * t12;
-        let t20 = mul_add(-p.c, t5 * t15, -t19);
-        let t21 = mul_add(-p.c, t5 * t10, t19);
-        let t22 = t14 * t10;
-        let t23 = mul_add(-t9, t15, t22);
-        let t24 = mul_add(-t5, t7, -t4 * t6);
-        let t25 = prepared[18] * t24;
-        let t26 = t7 * t7 * prepared[19];
-        let t27 = mul_add(t4, t4 * prepared[20], mul_add(t12, t12, t26));
-        let t28 = sqrt(t27);
-        let t29 = mul_add(
-            t5,
-            t5 * prepared[20],
-            mul_add(t6, t6 * prepared[19], t10 * t10),
-        );
-        let t30 = sqrt(t29);
-        let t31 = t28 * t30;
-        let t32 = 1.0 / t25;
-        let t33 = t4 * t7 * prepared[18];
-        let t34 = mul_add(-t5, t13 * prepared[18], -t33);
-        let t35 = t17 * t32 * t32 * t34;
-        let t36 = mul_add(-t20, t32, t35);
-        let t37 = t32 * t34;
-        let t38 = t35 - t37;
-        let t39 = mul_add(-t5, t6 * prepared[18], t33);
-        let t40 = mul_add(t17, t32 * t39, -t21);
-        let t41 = t32 * t40;
-        let t42 = mul_add(qd[2], t41, mul_add(qd[1], t38, qd[0] * t36));
-        let t43 = t37 * t18 * t32;
-        let t44 = mul_add(-t23, t32, t43);
-        let t45 = mul_add(-t6, t13 * prepared[19], mul_add(-t11, t12, t22 + t26));
-        let t46 = mul_add(-t32, t45, t43);
-        let t47 = mul_add(
-            qd[2],
-            t18 * t32 * t32 * t39,
-            mul_add(qd[1], t46, qd[0] * t44),
-        );
-        let (det, scale) = (t25, t31);
+        let t20 = t5 * p.c;
+        let t21 = mul_add(-t15, t20, -t19);
+        let t22 = mul_add(-t10, t20, t19);
+        let t23 = t14 * t10;
+        let t24 = mul_add(-t9, t15, t23);
+        let t25 = mul_add(-t5, t7, -t4 * t6);
+        let t26 = prepared[18] * t25;
+        let t27 = t7 * t7 * prepared[19];
+        let t28 = mul_add(t4, t4 * prepared[20], mul_add(t12, t12, t27));
+        let t29 = sqrt(t28);
+        let t30 = t6 * prepared[19];
+        let t31 = mul_add(t5, t5 * prepared[20], mul_add(t6, t30, t10 * t10));
+        let t32 = sqrt(t31);
+        let t33 = t29 * t32;
+        let t34 = 1.0 / t26;
+        let t35 = t4 * t7 * prepared[18];
+        let t36 = t5 * prepared[18];
+        let t37 = mul_add(-t13, t36, -t35);
+        let t38 = t17 * t34;
+        let t39 = t34 * t37;
+        let t40 = t38 * t39;
+        let t41 = mul_add(-t21, t34, t40);
+        let t42 = t40 - t39;
+        let t43 = mul_add(-t6, t36, t35);
+        let t44 = mul_add(t43, t38, -t22);
+        let t45 = t34 * t44;
+        let t46 = mul_add(qd[2], t45, mul_add(qd[1], t42, qd[0] * t41));
+        let t47 = t18 * t34;
+        let t48 = t39 * t47;
+        let t49 = mul_add(-t24, t34, t48);
+        let t50 = mul_add(-t13, t30, mul_add(-t11, t12, t23 + t27));
+        let t51 = mul_add(-t34, t50, t48);
+        let t52 = mul_add(qd[2], t34 * t43 * t47, mul_add(qd[1], t51, qd[0] * t49));
+        let (det, scale) = (t26, t33);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
@@ -839,8 +843,8 @@ impl ReducedMap<3, 1> for FourBarJoints {
             });
         }
         out[(0, 0)] = 0.0;
-        out[(1, 0)] = t42;
-        out[(2, 0)] = t47;
+        out[(1, 0)] = t46;
+        out[(2, 0)] = t52;
         Ok(())
     }
 }
@@ -877,68 +881,66 @@ impl ReducedDynamics<3, 1> for FourBarJoints {
         let t21 = p.c * t20;
         let t22 = mul_add(-t13, t16, t15 * t14);
         let t23 = p.c * t4 * t16;
-        let t24 = mul_add(-p.c, t5 * t19, -t23);
-        let t25 = mul_add(-p.c, t5 * t14, t23);
-        let t26 = t18 * t14;
-        let t27 = mul_add(-t13, t19, t26);
-        let t28 = mul_add(t3, prepared[1], prepared[2]);
-        let t29 = mul_add(t3, prepared[4], prepared[5]);
-        let t30 = qd[0] * t2 * prepared[4];
-        let t31 = qd[1] * t2 * prepared[4];
-        let t32 = -t30 - t31;
-        let t33 = mul_add(-t5, t11, -t4 * t10);
-        let t34 = prepared[18] * t33;
-        let t35 = t11 * t11 * prepared[19];
-        let t36 = mul_add(t4, t4 * prepared[20], mul_add(t16, t16, t35));
-        let t37 = sqrt(t36);
-        let t38 = mul_add(
-            t5,
-            t5 * prepared[20],
-            mul_add(t10, t10 * prepared[19], t14 * t14),
-        );
+        let t24 = t5 * p.c;
+        let t25 = mul_add(-t19, t24, -t23);
+        let t26 = mul_add(-t14, t24, t23);
+        let t27 = t18 * t14;
+        let t28 = mul_add(-t13, t19, t27);
+        let t29 = mul_add(t3, prepared[1], prepared[2]);
+        let t30 = mul_add(t3, prepared[4], prepared[5]);
+        let t31 = t2 * prepared[4];
+        let t32 = qd[0] * t31;
+        let t33 = qd[1] * t31;
+        let t34 = -t32 - t33;
+        let t35 = mul_add(-t5, t11, -t4 * t10);
+        let t36 = prepared[18] * t35;
+        let t37 = t11 * t11 * prepared[19];
+        let t38 = mul_add(t4, t4 * prepared[20], mul_add(t16, t16, t37));
         let t39 = sqrt(t38);
-        let t40 = t37 * t39;
-        let t41 = 1.0 / t34;
-        let t42 = t4 * t11 * prepared[18];
-        let t43 = mul_add(-t5, t17 * prepared[18], -t42);
-        let t44 = t21 * t41 * t41 * t43;
-        let t45 = mul_add(-t24, t41, t44);
-        let t46 = t41 * t43;
-        let t47 = t44 - t46;
-        let t48 = mul_add(-t5, t10 * prepared[18], t42);
-        let t49 = mul_add(t21, t41 * t48, -t25);
-        let t50 = t41 * t49;
-        let t51 = mul_add(qd[2], t50, mul_add(qd[1], t47, qd[0] * t45));
-        let t52 = t46 * t22 * t41;
-        let t53 = mul_add(-t27, t41, t52);
-        let t54 = mul_add(-t10, t17 * prepared[19], mul_add(-t15, t16, t26 + t35));
-        let t55 = mul_add(-t41, t54, t52);
-        let t56 = mul_add(
-            qd[2],
-            t22 * t41 * t41 * t48,
-            mul_add(qd[1], t55, qd[0] * t53),
-        );
-        let t57 = mul_add(-t21, prepared[5] * t41, t29);
-        let t58 = -t29 - t57;
-        let t59 = mul_add(t21, t58, t22 * t22 * prepared[9] * t41);
-        let t60 = mul_add(t41, t59, mul_add(t3, prepared[0], prepared[3]));
-        let t61 = mul_add(-t21, t32 * t41, mul_add(t29, t51, -t31));
-        let t62 = mul_add(prepared[5], t51, t30);
-        let t63 = prepared[9] * t56;
-        let t64 = mul_add(-t9, t21 * prepared[1], -t5 * t22 * prepared[6]);
-        let t65 = mul_add(t41, t64, mul_add(-t6, prepared[7], 9.81 * t1 * t28));
-        let (det, scale) = (t34, t40);
+        let t40 = t10 * prepared[19];
+        let t41 = mul_add(t5, t5 * prepared[20], mul_add(t10, t40, t14 * t14));
+        let t42 = sqrt(t41);
+        let t43 = t39 * t42;
+        let t44 = 1.0 / t36;
+        let t45 = t4 * t11 * prepared[18];
+        let t46 = t5 * prepared[18];
+        let t47 = mul_add(-t17, t46, -t45);
+        let t48 = t21 * t44;
+        let t49 = t44 * t47;
+        let t50 = t48 * t49;
+        let t51 = mul_add(-t25, t44, t50);
+        let t52 = t50 - t49;
+        let t53 = mul_add(-t10, t46, t45);
+        let t54 = mul_add(t53, t48, -t26);
+        let t55 = t44 * t54;
+        let t56 = mul_add(qd[2], t55, mul_add(qd[1], t52, qd[0] * t51));
+        let t57 = t22 * t44;
+        let t58 = t49 * t57;
+        let t59 = mul_add(-t28, t44, t58);
+        let t60 = mul_add(-t17, t40, mul_add(-t15, t16, t27 + t37));
+        let t61 = mul_add(-t44, t60, t58);
+        let t62 = mul_add(qd[2], t44 * t53 * t57, mul_add(qd[1], t61, qd[0] * t59));
+        let t63 = mul_add(-prepared[5], t48, t30);
+        let t64 = -t30 - t63;
+        let t65 = mul_add(t21, t64, t22 * prepared[9] * t57);
+        let t66 = mul_add(t44, t65, mul_add(t3, prepared[0], prepared[3]));
+        let t67 = mul_add(-t34, t48, mul_add(t30, t56, -t33));
+        let t68 = mul_add(prepared[5], t56, t32);
+        let t69 = prepared[9] * t62;
+        let t70 = mul_add(-t9, t21 * prepared[1], -t5 * t22 * prepared[6]);
+        let t71 = mul_add(t44, t70, mul_add(-t6, prepared[7], 9.81 * t1 * t29));
+        let (det, scale) = (t36, t43);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t60;
-        n1[(0, 0)] = t61;
-        n1[(1, 0)] = t62;
-        n1[(2, 0)] = t63;
-        lg[0] = t65;
+        a[(0, 0)] = t66;
+        n1[(0, 0)] = t67;
+        n1[(1, 0)] = t68;
+        n1[(2, 0)] = t69;
+        lg[0] = t71;
         Ok(())
     }
 }
@@ -1029,11 +1031,13 @@ impl Constraints<3, 2> for FourBarJoints {
         let t13 = t11 * qd[1];
         let t14 = mul_add(qd[0], t12, t13);
         let t15 = mul_add(t11, qd[0], t13);
-        let t16 = mul_add(p.c, qd[2] * qd[2] * t5, mul_add(qd[1], t15, qd[0] * t14));
-        let t17 = mul_add(qd[0], t8, t9);
-        let t18 = mul_add(t7, qd[0], t9);
-        let t19 = mul_add(p.c, qd[2] * qd[2] * t4, mul_add(qd[1], t18, qd[0] * t17));
-        out[0] = t16;
-        out[1] = t19;
+        let t16 = p.c * qd[2];
+        let t17 = t16 * qd[2];
+        let t18 = mul_add(t5, t17, mul_add(qd[1], t15, qd[0] * t14));
+        let t19 = mul_add(qd[0], t8, t9);
+        let t20 = mul_add(t7, qd[0], t9);
+        let t21 = mul_add(t4, t17, mul_add(qd[1], t20, qd[0] * t19));
+        out[0] = t18;
+        out[1] = t21;
     }
 }

@@ -754,34 +754,38 @@ impl Dynamics<7> for Panda {
         let t129 = mul_add(t8, prepared[50], t29);
         let t130 = mul_add(p.d5, t128, -t25);
         let t131 = mul_add(-t6, t130, t7 * t37);
-        let t132 = mul_add(p.a5, t6 * t128, t40);
-        let t133 = mul_add(p.a5, t129, mul_add(-t7, t130, -t6 * t37));
-        let t134 = mul_add(-t4, t129, t5 * t7 * t128);
-        let t135 = mul_add(t5, t129, t4 * t7 * t128);
-        let t136 = mul_add(-p.d3, t6 * t128, mul_add(-t4, t132, t5 * t131));
-        let t137 = mul_add(-p.a4, t135, mul_add(p.d3, t134, -t133));
-        let t138 = mul_add(p.a4, t6 * t128, mul_add(t5, t132, t4 * t131));
-        let t139 = mul_add(-t2, t137, t3 * t136);
-        let t140 = mul_add(t3, t137, t2 * t136);
-        let t141 = mul_add(-t0, t139, t1 * t138);
-        let t142 = -t13;
-        let t143 = mul_add(-p.a7, t12, prepared[51]);
-        let t144 = mul_add(t9, t143, t8 * t17);
-        let t145 = mul_add(p.d5, t12, mul_add(-t8, t143, t9 * t17));
-        let t146 = mul_add(p.d5, t9 * t142, -t19);
-        let t147 = mul_add(t6, t12, t7 * t9 * t142);
-        let t148 = mul_add(-t6, t9 * t142, t7 * t12);
-        let t149 = mul_add(-t6, t146, t7 * t145);
-        let t150 = mul_add(-p.a5, t148, t144);
-        let t151 = mul_add(p.a5, t8 * t142, mul_add(-t7, t146, -t6 * t145));
-        let t152 = mul_add(-t4, t8 * t142, t5 * t147);
-        let t153 = mul_add(t5, t8 * t142, t4 * t147);
-        let t154 = mul_add(p.d3, t148, mul_add(-t4, t150, t5 * t149));
-        let t155 = mul_add(-p.a4, t153, mul_add(p.d3, t152, -t151));
-        let t156 = mul_add(-p.a4, t148, mul_add(t5, t150, t4 * t149));
-        let t157 = mul_add(-t2, t155, t3 * t154);
-        let t158 = mul_add(t3, t155, t2 * t154);
-        let t159 = mul_add(-t0, t157, t1 * t156);
+        let t132 = t6 * t128;
+        let t133 = mul_add(p.a5, t132, t40);
+        let t134 = mul_add(p.a5, t129, mul_add(-t7, t130, -t6 * t37));
+        let t135 = t7 * t128;
+        let t136 = mul_add(-t4, t129, t5 * t135);
+        let t137 = mul_add(t5, t129, t4 * t135);
+        let t138 = mul_add(-p.d3, t132, mul_add(-t4, t133, t5 * t131));
+        let t139 = mul_add(-p.a4, t137, mul_add(p.d3, t136, -t134));
+        let t140 = mul_add(p.a4, t132, mul_add(t5, t133, t4 * t131));
+        let t141 = mul_add(-t2, t139, t3 * t138);
+        let t142 = mul_add(t3, t139, t2 * t138);
+        let t143 = mul_add(-t0, t141, t1 * t140);
+        let t144 = -t13;
+        let t145 = mul_add(-p.a7, t12, prepared[51]);
+        let t146 = mul_add(t9, t145, t8 * t17);
+        let t147 = mul_add(p.d5, t12, mul_add(-t8, t145, t9 * t17));
+        let t148 = t9 * t144;
+        let t149 = mul_add(p.d5, t148, -t19);
+        let t150 = mul_add(t6, t12, t7 * t148);
+        let t151 = mul_add(-t6, t148, t7 * t12);
+        let t152 = mul_add(-t6, t149, t7 * t147);
+        let t153 = mul_add(-p.a5, t151, t146);
+        let t154 = t8 * t144;
+        let t155 = mul_add(p.a5, t154, mul_add(-t7, t149, -t6 * t147));
+        let t156 = mul_add(-t4, t154, t5 * t150);
+        let t157 = mul_add(t5, t154, t4 * t150);
+        let t158 = mul_add(p.d3, t151, mul_add(-t4, t153, t5 * t152));
+        let t159 = mul_add(-p.a4, t157, mul_add(p.d3, t156, -t155));
+        let t160 = mul_add(-p.a4, t151, mul_add(t5, t153, t4 * t152));
+        let t161 = mul_add(-t2, t159, t3 * t158);
+        let t162 = mul_add(t3, t159, t2 * t158);
+        let t163 = mul_add(-t0, t161, t1 * t160);
         out[(0, 0)] = t108;
         out[(1, 0)] = t107;
         out[(0, 1)] = t107;
@@ -807,27 +811,27 @@ impl Dynamics<7> for Panda {
         out[(4, 3)] = t61;
         out[(3, 4)] = t61;
         out[(4, 4)] = t46;
-        out[(5, 0)] = t141;
-        out[(0, 5)] = t141;
-        out[(5, 1)] = t140;
-        out[(1, 5)] = t140;
-        out[(5, 2)] = t138;
-        out[(2, 5)] = t138;
-        out[(5, 3)] = t133;
-        out[(3, 5)] = t133;
+        out[(5, 0)] = t143;
+        out[(0, 5)] = t143;
+        out[(5, 1)] = t142;
+        out[(1, 5)] = t142;
+        out[(5, 2)] = t140;
+        out[(2, 5)] = t140;
+        out[(5, 3)] = t134;
+        out[(3, 5)] = t134;
         out[(5, 4)] = t40;
         out[(4, 5)] = t40;
         out[(5, 5)] = t25;
-        out[(6, 0)] = t159;
-        out[(0, 6)] = t159;
-        out[(6, 1)] = t158;
-        out[(1, 6)] = t158;
-        out[(6, 2)] = t156;
-        out[(2, 6)] = t156;
-        out[(6, 3)] = t151;
-        out[(3, 6)] = t151;
-        out[(6, 4)] = t144;
-        out[(4, 6)] = t144;
+        out[(6, 0)] = t163;
+        out[(0, 6)] = t163;
+        out[(6, 1)] = t162;
+        out[(1, 6)] = t162;
+        out[(6, 2)] = t160;
+        out[(2, 6)] = t160;
+        out[(6, 3)] = t155;
+        out[(3, 6)] = t155;
+        out[(6, 4)] = t146;
+        out[(4, 6)] = t146;
         out[(6, 5)] = t19;
         out[(5, 6)] = t19;
         out[(6, 6)] = prepared[7];
@@ -848,292 +852,291 @@ impl Dynamics<7> for Panda {
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
         let t12 = qd[0] * t1;
-        let t13 = qd[0] * qd[1] * t0;
-        let t14 = qd[1] * t2;
-        let t15 = mul_add(-qd[0], t0 * t3, t14);
-        let t16 = qd[1] * t3;
-        let t17 = mul_add(qd[0], t0 * t2, t16);
-        let t18 = qd[2] + t12;
-        let t19 = mul_add(qd[2], t17, -t12 * t16);
-        let t20 = mul_add(-qd[2], t15, t12 * t14);
-        let t21 = t17 * t17;
-        let t22 = mul_add(-t18, t18, -t21);
-        let t23 = mul_add(t15, t17, -t13);
-        let t24 = t15 * t18;
-        let t25 = t24 - t20;
-        let t26 = mul_add(t4, t18, t5 * t15);
-        let t27 = mul_add(-t4, t15, t5 * t18);
-        let t28 = t24 + t20;
-        let t29 = mul_add(p.d3, t28, p.a4 * t22);
-        let t30 = mul_add(t17, t18, -t19);
-        let t31 = mul_add(p.d3, t30, p.a4 * t23);
-        let t32 = mul_add(-t15, t15, -t21);
-        let t33 = mul_add(p.d3, t32, p.a4 * t25);
-        let t34 = mul_add(t4, t33, t5 * t29);
-        let t35 = mul_add(-t4, t29, t5 * t33);
-        let t36 = qd[3] - t17;
-        let t37 = mul_add(qd[3], t27, mul_add(-t13, t4, t5 * t19));
-        let t38 = mul_add(-qd[3], t26, mul_add(-t13, t5, -t4 * t19));
-        let t39 = t36 * t36;
-        let t40 = mul_add(-t27, t27, -t39);
-        let t41 = t26 * t27;
-        let t42 = t20 + t41;
-        let t43 = t41 - t20;
-        let t44 = mul_add(-t26, t26, -t39);
-        let t45 = mul_add(t26, t36, -t38);
-        let t46 = mul_add(t27, t36, t37);
-        let t47 = mul_add(-t6, t36, t7 * t26);
-        let t48 = mul_add(-t7, t36, -t6 * t26);
-        let t49 = mul_add(p.a5, t40, t34);
-        let t50 = mul_add(p.a5, t43, t35);
-        let t51 = qd[4] + t27;
-        let t52 = mul_add(qd[4], t48, mul_add(t6, t20, t7 * t37));
-        let t53 = mul_add(-qd[4], t47, mul_add(-t6, t37, t7 * t20));
-        let t54 = t48 * t48;
-        let t55 = t51 * t51;
-        let t56 = -t54 - t55;
-        let t57 = t47 * t48;
-        let t58 = t57 - t38;
-        let t59 = t57 + t38;
-        let t60 = t47 * t47;
-        let t61 = -t55 - t60;
-        let t62 = t47 * t51;
-        let t63 = t62 - t53;
-        let t64 = t48 * t51;
-        let t65 = t64 + t52;
-        let t66 = mul_add(t8, t51, t9 * t47);
-        let t67 = mul_add(-t8, t47, t9 * t51);
-        let t68 = t62 + t53;
-        let t69 = t64 - t52;
-        let t70 = -t54 - t60;
-        let t71 = mul_add(p.d5, t70, t50);
-        let t72 = qd[5] - t48;
-        let t73 = mul_add(qd[5], t67, mul_add(t8, t38, t9 * t52));
-        let t74 = mul_add(-qd[5], t66, mul_add(-t8, t52, t9 * t38));
-        let t75 = t72 * t72;
-        let t76 = mul_add(-t67, t67, -t75);
-        let t77 = t66 * t67;
-        let t78 = t53 + t77;
-        let t79 = t77 - t53;
-        let t80 = mul_add(-t66, t66, -t75);
-        let t81 = mul_add(t66, t72, -t74);
-        let t82 = mul_add(t67, t72, t73);
-        let t83 = mul_add(t10, t72, t11 * t66);
-        let t84 = mul_add(-t10, t66, t11 * t72);
-        let t85 = qd[6] - t67;
-        let t86 = mul_add(qd[6], t84, mul_add(-t10, t53, t11 * t73));
-        let t87 = mul_add(-qd[6], t83, mul_add(-t11, t53, -t10 * t73));
-        let t88 = t85 * t85;
-        let t89 = mul_add(-t84, t84, -t88);
-        let t90 = t83 * t84;
-        let t91 = t74 + t90;
-        let t92 = t90 - t74;
-        let t93 = mul_add(-t83, t83, -t88);
-        let t94 = mul_add(t83, t85, -t87);
-        let t95 = mul_add(t84, t85, t86);
-        let t96 = mul_add(
-            -t12,
-            prepared[44],
-            mul_add(-qd[0], t0 * prepared[42], qd[1] * prepared[45]),
-        );
-        let t97 = mul_add(-qd[0], t0 * prepared[44], qd[1] * prepared[46]);
-        let t98 = mul_add(
+        let t13 = t0 * qd[0];
+        let t14 = qd[1] * t13;
+        let t15 = qd[1] * t2;
+        let t16 = mul_add(-t3, t13, t15);
+        let t17 = qd[1] * t3;
+        let t18 = mul_add(t2, t13, t17);
+        let t19 = qd[2] + t12;
+        let t20 = mul_add(qd[2], t18, -t12 * t17);
+        let t21 = mul_add(-qd[2], t16, t12 * t15);
+        let t22 = t18 * t18;
+        let t23 = mul_add(-t19, t19, -t22);
+        let t24 = mul_add(t16, t18, -t14);
+        let t25 = t16 * t19;
+        let t26 = t25 - t21;
+        let t27 = mul_add(t4, t19, t5 * t16);
+        let t28 = mul_add(-t4, t16, t5 * t19);
+        let t29 = t25 + t21;
+        let t30 = mul_add(p.d3, t29, p.a4 * t23);
+        let t31 = mul_add(t18, t19, -t20);
+        let t32 = mul_add(p.d3, t31, p.a4 * t24);
+        let t33 = mul_add(-t16, t16, -t22);
+        let t34 = mul_add(p.d3, t33, p.a4 * t26);
+        let t35 = mul_add(t4, t34, t5 * t30);
+        let t36 = mul_add(-t4, t30, t5 * t34);
+        let t37 = qd[3] - t18;
+        let t38 = mul_add(qd[3], t28, mul_add(-t14, t4, t5 * t20));
+        let t39 = mul_add(-qd[3], t27, mul_add(-t14, t5, -t4 * t20));
+        let t40 = t37 * t37;
+        let t41 = mul_add(-t28, t28, -t40);
+        let t42 = t27 * t28;
+        let t43 = t21 + t42;
+        let t44 = t42 - t21;
+        let t45 = mul_add(-t27, t27, -t40);
+        let t46 = mul_add(t27, t37, -t39);
+        let t47 = mul_add(t28, t37, t38);
+        let t48 = mul_add(-t6, t37, t7 * t27);
+        let t49 = mul_add(-t7, t37, -t6 * t27);
+        let t50 = mul_add(p.a5, t41, t35);
+        let t51 = mul_add(p.a5, t44, t36);
+        let t52 = qd[4] + t28;
+        let t53 = mul_add(qd[4], t49, mul_add(t6, t21, t7 * t38));
+        let t54 = mul_add(-qd[4], t48, mul_add(-t6, t38, t7 * t21));
+        let t55 = t49 * t49;
+        let t56 = t52 * t52;
+        let t57 = -t55 - t56;
+        let t58 = t48 * t49;
+        let t59 = t58 - t39;
+        let t60 = t58 + t39;
+        let t61 = t48 * t48;
+        let t62 = -t56 - t61;
+        let t63 = t48 * t52;
+        let t64 = t63 - t54;
+        let t65 = t49 * t52;
+        let t66 = t65 + t53;
+        let t67 = mul_add(t8, t52, t9 * t48);
+        let t68 = mul_add(-t8, t48, t9 * t52);
+        let t69 = t63 + t54;
+        let t70 = t65 - t53;
+        let t71 = -t55 - t61;
+        let t72 = mul_add(p.d5, t71, t51);
+        let t73 = qd[5] - t49;
+        let t74 = mul_add(qd[5], t68, mul_add(t8, t39, t9 * t53));
+        let t75 = mul_add(-qd[5], t67, mul_add(-t8, t53, t9 * t39));
+        let t76 = t73 * t73;
+        let t77 = mul_add(-t68, t68, -t76);
+        let t78 = t67 * t68;
+        let t79 = t54 + t78;
+        let t80 = t78 - t54;
+        let t81 = mul_add(-t67, t67, -t76);
+        let t82 = mul_add(t67, t73, -t75);
+        let t83 = mul_add(t68, t73, t74);
+        let t84 = mul_add(t10, t73, t11 * t67);
+        let t85 = mul_add(-t10, t67, t11 * t73);
+        let t86 = qd[6] - t68;
+        let t87 = mul_add(qd[6], t85, mul_add(-t10, t54, t11 * t74));
+        let t88 = mul_add(-qd[6], t84, mul_add(-t11, t54, -t10 * t74));
+        let t89 = t86 * t86;
+        let t90 = mul_add(-t85, t85, -t89);
+        let t91 = t84 * t85;
+        let t92 = t75 + t91;
+        let t93 = t91 - t75;
+        let t94 = mul_add(-t84, t84, -t89);
+        let t95 = mul_add(t84, t86, -t88);
+        let t96 = mul_add(t85, t86, t87);
+        let t97 = t12 * prepared[44];
+        let t98 = qd[1] * prepared[45];
+        let t99 = mul_add(-prepared[42], t13, t98 - t97);
+        let t100 = mul_add(-prepared[44], t13, qd[1] * prepared[46]);
+        let t101 = mul_add(
             -t12,
             prepared[46],
-            mul_add(-qd[0], t0 * prepared[45], qd[1] * prepared[43]),
-        );
-        let t99 = mul_add(
-            t18,
-            prepared[38],
-            mul_add(t17, prepared[37], t15 * prepared[35]),
-        );
-        let t100 = mul_add(t18, prepared[39], t15 * prepared[37]);
-        let t101 = mul_add(
-            t18,
-            prepared[36],
-            mul_add(t17, prepared[39], t15 * prepared[38]),
+            mul_add(-prepared[45], t13, qd[1] * prepared[43]),
         );
         let t102 = mul_add(
-            t36,
-            prepared[29],
-            mul_add(t27, prepared[28], t26 * prepared[26]),
+            t19,
+            prepared[38],
+            mul_add(t18, prepared[37], t16 * prepared[35]),
         );
-        let t103 = mul_add(t36, prepared[30], t26 * prepared[28]);
+        let t103 = mul_add(t19, prepared[39], t16 * prepared[37]);
         let t104 = mul_add(
-            t36,
+            t19,
+            prepared[36],
+            mul_add(t18, prepared[39], t16 * prepared[38]),
+        );
+        let t105 = mul_add(
+            t37,
+            prepared[29],
+            mul_add(t28, prepared[28], t27 * prepared[26]),
+        );
+        let t106 = mul_add(t37, prepared[30], t27 * prepared[28]);
+        let t107 = mul_add(
+            t37,
             prepared[27],
-            mul_add(t27, prepared[30], t26 * prepared[29]),
+            mul_add(t28, prepared[30], t27 * prepared[29]),
         );
-        let t105 = mul_add(p.a5, t45, -t31);
-        let t106 = mul_add(-t6, t105, t7 * t49);
-        let t107 = mul_add(-t7, t105, -t6 * t49);
-        let t108 = mul_add(
-            t51,
+        let t108 = mul_add(p.a5, t46, -t32);
+        let t109 = mul_add(-t6, t108, t7 * t50);
+        let t110 = mul_add(-t7, t108, -t6 * t50);
+        let t111 = mul_add(
+            t52,
             prepared[21],
-            mul_add(t48, prepared[20], t47 * prepared[18]),
+            mul_add(t49, prepared[20], t48 * prepared[18]),
         );
-        let t109 = mul_add(t51, prepared[22], t47 * prepared[20]);
-        let t110 = mul_add(
-            t51,
+        let t112 = mul_add(t52, prepared[22], t48 * prepared[20]);
+        let t113 = mul_add(
+            t52,
             prepared[19],
-            mul_add(t48, prepared[22], t47 * prepared[21]),
+            mul_add(t49, prepared[22], t48 * prepared[21]),
         );
-        let t111 = mul_add(p.d5, t68, t106);
-        let t112 = mul_add(p.d5, t69, t107);
-        let t113 = mul_add(t9, t111, t8 * t71);
-        let t114 = mul_add(-t8, t111, t9 * t71);
-        let t115 = mul_add(
-            t72,
+        let t114 = mul_add(p.d5, t69, t109);
+        let t115 = mul_add(p.d5, t70, t110);
+        let t116 = mul_add(t9, t114, t8 * t72);
+        let t117 = mul_add(-t8, t114, t9 * t72);
+        let t118 = mul_add(
+            t73,
             prepared[12],
-            mul_add(t67, prepared[11], t66 * prepared[9]),
+            mul_add(t68, prepared[11], t67 * prepared[9]),
         );
-        let t116 = mul_add(t72, prepared[13], t66 * prepared[11]);
-        let t117 = mul_add(
-            t72,
+        let t119 = mul_add(t73, prepared[13], t67 * prepared[11]);
+        let t120 = mul_add(
+            t73,
             prepared[10],
-            mul_add(t67, prepared[13], t66 * prepared[12]),
+            mul_add(t68, prepared[13], t67 * prepared[12]),
         );
-        let t118 = mul_add(p.a7, t76, t113);
-        let t119 = mul_add(p.a7, t79, t114);
-        let t120 = mul_add(p.a7, t81, -t112);
-        let t121 = mul_add(t10, t120, t11 * t118);
-        let t122 = mul_add(-t10, t118, t11 * t120);
-        let t123 = mul_add(t91, prepared[1], t89 * prepared[0]);
-        let t124 = mul_add(t93, prepared[1], t92 * prepared[0]);
-        let t125 = mul_add(t95, prepared[1], t94 * prepared[0]);
-        let t126 = mul_add(
-            t85,
-            prepared[4],
-            mul_add(t84, prepared[3], t83 * prepared[2]),
-        );
-        let t127 = mul_add(t85, prepared[5], t83 * prepared[3]);
-        let t128 = mul_add(
-            t85,
-            prepared[7],
-            mul_add(t84, prepared[5], t83 * prepared[4]),
-        );
+        let t121 = mul_add(p.a7, t77, t116);
+        let t122 = mul_add(p.a7, t80, t117);
+        let t123 = mul_add(p.a7, t82, -t115);
+        let t124 = mul_add(t10, t123, t11 * t121);
+        let t125 = mul_add(-t10, t121, t11 * t123);
+        let t126 = mul_add(t92, prepared[1], t90 * prepared[0]);
+        let t127 = mul_add(t94, prepared[1], t93 * prepared[0]);
+        let t128 = mul_add(t96, prepared[1], t95 * prepared[0]);
         let t129 = mul_add(
+            t86,
+            prepared[4],
+            mul_add(t85, prepared[3], t84 * prepared[2]),
+        );
+        let t130 = mul_add(t86, prepared[5], t84 * prepared[3]);
+        let t131 = mul_add(
+            t86,
+            prepared[7],
+            mul_add(t85, prepared[5], t84 * prepared[4]),
+        );
+        let t132 = mul_add(
             -prepared[1],
-            t119,
+            t122,
             mul_add(
-                -t85,
-                t127,
+                -t86,
+                t130,
                 mul_add(
-                    t84,
-                    t128,
+                    t85,
+                    t131,
                     mul_add(
-                        -t74,
+                        -t75,
                         prepared[4],
-                        mul_add(t87, prepared[3], t86 * prepared[2]),
+                        mul_add(t88, prepared[3], t87 * prepared[2]),
                     ),
                 ),
             ),
         );
-        let t130 = mul_add(
+        let t133 = mul_add(
             prepared[0],
-            t119,
+            t122,
             mul_add(
-                -t83,
-                t128,
-                mul_add(t85, t126, mul_add(-t74, prepared[5], t86 * prepared[3])),
+                -t84,
+                t131,
+                mul_add(t86, t129, mul_add(-t75, prepared[5], t87 * prepared[3])),
             ),
         );
-        let t131 = mul_add(
+        let t134 = mul_add(
             -prepared[1],
-            t121,
+            t124,
             mul_add(
                 prepared[0],
-                t122,
+                t125,
                 mul_add(
-                    -t84,
-                    t126,
+                    -t85,
+                    t129,
                     mul_add(
-                        t83,
-                        t127,
+                        t84,
+                        t130,
                         mul_add(
-                            -t74,
+                            -t75,
                             prepared[7],
-                            mul_add(t87, prepared[5], t86 * prepared[4]),
+                            mul_add(t88, prepared[5], t87 * prepared[4]),
                         ),
                     ),
                 ),
             ),
         );
-        let t132 = mul_add(t11, t124, t10 * t123);
-        let t133 = mul_add(
-            -t10,
-            t124,
-            mul_add(t11, t123, mul_add(t78, prepared[14], t76 * prepared[8])),
-        );
-        let t134 = mul_add(t80, prepared[14], mul_add(t79, prepared[8], -t125));
-        let t135 = mul_add(t82, prepared[14], mul_add(t81, prepared[8], t132));
+        let t135 = mul_add(t11, t127, t10 * t126);
         let t136 = mul_add(
             -t10,
-            t130,
+            t127,
+            mul_add(t11, t126, mul_add(t79, prepared[14], t77 * prepared[8])),
+        );
+        let t137 = mul_add(t81, prepared[14], mul_add(t80, prepared[8], -t128));
+        let t138 = mul_add(t83, prepared[14], mul_add(t82, prepared[8], t135));
+        let t139 = mul_add(
+            -t10,
+            t133,
             mul_add(
                 t11,
-                t129,
+                t132,
                 mul_add(
                     -prepared[14],
-                    t112,
+                    t115,
                     mul_add(
-                        -t72,
-                        t116,
+                        -t73,
+                        t119,
                         mul_add(
-                            t67,
-                            t117,
+                            t68,
+                            t120,
                             mul_add(
-                                -t53,
+                                -t54,
                                 prepared[12],
-                                mul_add(t74, prepared[11], t73 * prepared[9]),
+                                mul_add(t75, prepared[11], t74 * prepared[9]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t137 = mul_add(
+        let t140 = mul_add(
             -p.a7,
-            t132,
+            t135,
             mul_add(
                 prepared[8],
-                t112,
+                t115,
                 mul_add(
-                    -t66,
-                    t117,
+                    -t67,
+                    t120,
                     mul_add(
-                        t72,
-                        t115,
-                        mul_add(-t53, prepared[13], mul_add(t73, prepared[11], -t131)),
+                        t73,
+                        t118,
+                        mul_add(-t54, prepared[13], mul_add(t74, prepared[11], -t134)),
                     ),
                 ),
             ),
         );
-        let t138 = mul_add(
+        let t141 = mul_add(
             -p.a7,
-            t125,
+            t128,
             mul_add(
                 t11,
-                t130,
+                t133,
                 mul_add(
                     t10,
-                    t129,
+                    t132,
                     mul_add(
                         -prepared[14],
-                        t113,
+                        t116,
                         mul_add(
                             prepared[8],
-                            t114,
+                            t117,
                             mul_add(
-                                -t67,
-                                t115,
+                                -t68,
+                                t118,
                                 mul_add(
-                                    t66,
-                                    t116,
+                                    t67,
+                                    t119,
                                     mul_add(
-                                        -t53,
+                                        -t54,
                                         prepared[10],
-                                        mul_add(t74, prepared[13], t73 * prepared[12]),
+                                        mul_add(t75, prepared[13], t74 * prepared[12]),
                                     ),
                                 ),
                             ),
@@ -1142,82 +1145,36 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        let t139 = mul_add(-t8, t134, t9 * t133);
-        let t140 = mul_add(t58, prepared[17], mul_add(t56, prepared[16], t139));
-        let t141 = mul_add(t61, prepared[17], mul_add(t59, prepared[16], -t135));
-        let t142 = mul_add(
-            t9,
-            t134,
-            mul_add(t8, t133, mul_add(t65, prepared[17], t63 * prepared[16])),
-        );
-        let t143 = mul_add(
-            p.d5,
-            t135,
-            mul_add(
-                -t8,
-                t137,
-                mul_add(
-                    t9,
-                    t136,
-                    mul_add(
-                        t50,
-                        prepared[17],
-                        mul_add(
-                            -t51,
-                            t109,
-                            mul_add(
-                                t48,
-                                t110,
-                                mul_add(
-                                    t38,
-                                    prepared[21],
-                                    mul_add(t53, prepared[20], t52 * prepared[18]),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t144 = mul_add(
-            p.d5,
-            t139,
-            mul_add(
-                -t50,
-                prepared[16],
-                mul_add(
-                    -t47,
-                    t110,
-                    mul_add(
-                        t51,
-                        t108,
-                        mul_add(t38, prepared[22], mul_add(t52, prepared[20], -t138)),
-                    ),
-                ),
-            ),
-        );
+        let t142 = mul_add(-t8, t137, t9 * t136);
+        let t143 = mul_add(t59, prepared[17], mul_add(t57, prepared[16], t142));
+        let t144 = mul_add(t62, prepared[17], mul_add(t60, prepared[16], -t138));
         let t145 = mul_add(
             t9,
             t137,
+            mul_add(t8, t136, mul_add(t66, prepared[17], t64 * prepared[16])),
+        );
+        let t146 = mul_add(
+            p.d5,
+            t138,
             mul_add(
-                t8,
-                t136,
+                -t8,
+                t140,
                 mul_add(
-                    -prepared[17],
-                    t106,
+                    t9,
+                    t139,
                     mul_add(
-                        prepared[16],
-                        t107,
+                        t51,
+                        prepared[17],
                         mul_add(
-                            -t48,
-                            t108,
+                            -t52,
+                            t112,
                             mul_add(
-                                t47,
-                                t109,
+                                t49,
+                                t113,
                                 mul_add(
-                                    t38,
-                                    prepared[19],
-                                    mul_add(t53, prepared[22], t52 * prepared[21]),
+                                    t39,
+                                    prepared[21],
+                                    mul_add(t54, prepared[20], t53 * prepared[18]),
                                 ),
                             ),
                         ),
@@ -1225,81 +1182,127 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        let t146 = mul_add(-t7, t141, -t6 * t140);
         let t147 = mul_add(
-            -t6,
-            t141,
-            mul_add(t7, t140, mul_add(t42, prepared[25], t40 * prepared[24])),
-        );
-        let t148 = mul_add(t44, prepared[25], mul_add(t43, prepared[24], t142));
-        let t149 = mul_add(t46, prepared[25], mul_add(t45, prepared[24], t146));
-        let t150 = mul_add(
-            -t6,
-            t144,
+            p.d5,
+            t142,
             mul_add(
-                t7,
-                t143,
+                -t51,
+                prepared[16],
                 mul_add(
-                    -t31,
-                    prepared[25],
+                    -t48,
+                    t113,
                     mul_add(
-                        -t36,
-                        t103,
+                        t52,
+                        t111,
+                        mul_add(t39, prepared[22], mul_add(t53, prepared[20], -t141)),
+                    ),
+                ),
+            ),
+        );
+        let t148 = mul_add(
+            t9,
+            t140,
+            mul_add(
+                t8,
+                t139,
+                mul_add(
+                    -prepared[17],
+                    t109,
+                    mul_add(
+                        prepared[16],
+                        t110,
                         mul_add(
-                            t27,
-                            t104,
+                            -t49,
+                            t111,
                             mul_add(
-                                -t20,
-                                prepared[29],
-                                mul_add(t38, prepared[28], t37 * prepared[26]),
+                                t48,
+                                t112,
+                                mul_add(
+                                    t39,
+                                    prepared[19],
+                                    mul_add(t54, prepared[22], t53 * prepared[21]),
+                                ),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t151 = mul_add(
-            -p.a5,
-            t146,
+        let t149 = mul_add(-t7, t144, -t6 * t143);
+        let t150 = mul_add(
+            -t6,
+            t144,
+            mul_add(t7, t143, mul_add(t43, prepared[25], t41 * prepared[24])),
+        );
+        let t151 = mul_add(t45, prepared[25], mul_add(t44, prepared[24], t145));
+        let t152 = mul_add(t47, prepared[25], mul_add(t46, prepared[24], t149));
+        let t153 = mul_add(
+            -t6,
+            t147,
             mul_add(
-                t31,
-                prepared[24],
+                t7,
+                t146,
                 mul_add(
-                    -t26,
-                    t104,
+                    -t32,
+                    prepared[25],
                     mul_add(
-                        t36,
-                        t102,
-                        mul_add(-t20, prepared[30], mul_add(t37, prepared[28], t145)),
+                        -t37,
+                        t106,
+                        mul_add(
+                            t28,
+                            t107,
+                            mul_add(
+                                -t21,
+                                prepared[29],
+                                mul_add(t39, prepared[28], t38 * prepared[26]),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
-        let t152 = mul_add(
+        let t154 = mul_add(
+            -p.a5,
+            t149,
+            mul_add(
+                t32,
+                prepared[24],
+                mul_add(
+                    -t27,
+                    t107,
+                    mul_add(
+                        t37,
+                        t105,
+                        mul_add(-t21, prepared[30], mul_add(t38, prepared[28], t148)),
+                    ),
+                ),
+            ),
+        );
+        let t155 = mul_add(
             p.a5,
-            t142,
+            t145,
             mul_add(
                 -t7,
-                t144,
+                t147,
                 mul_add(
                     -t6,
-                    t143,
+                    t146,
                     mul_add(
-                        -t34,
+                        -t35,
                         prepared[25],
                         mul_add(
-                            t35,
+                            t36,
                             prepared[24],
                             mul_add(
-                                -t27,
-                                t102,
+                                -t28,
+                                t105,
                                 mul_add(
-                                    t26,
-                                    t103,
+                                    t27,
+                                    t106,
                                     mul_add(
-                                        -t20,
+                                        -t21,
                                         prepared[27],
-                                        mul_add(t38, prepared[30], t37 * prepared[29]),
+                                        mul_add(t39, prepared[30], t38 * prepared[29]),
                                     ),
                                 ),
                             ),
@@ -1308,105 +1311,101 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        let t153 = mul_add(-t4, t148, t5 * t147);
-        let t154 = mul_add(t5, t148, t4 * t147);
-        let t155 = mul_add(
+        let t156 = mul_add(-t4, t151, t5 * t150);
+        let t157 = mul_add(t5, t151, t4 * t150);
+        let t158 = mul_add(
             p.d3,
-            t149,
+            t152,
             mul_add(
                 -t4,
-                t151,
+                t154,
                 mul_add(
                     t5,
-                    t150,
+                    t153,
                     mul_add(
-                        -t18,
-                        t100,
+                        -t19,
+                        t103,
                         mul_add(
-                            t17,
-                            t101,
+                            t18,
+                            t104,
                             mul_add(
-                                -t13,
+                                -t14,
                                 prepared[38],
-                                mul_add(t20, prepared[37], t19 * prepared[35]),
+                                mul_add(t21, prepared[37], t20 * prepared[35]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t156 = mul_add(
+        let t159 = mul_add(
             -p.a4,
-            t154,
+            t157,
             mul_add(
                 p.d3,
-                t153,
+                t156,
                 mul_add(
-                    -t15,
-                    t101,
+                    -t16,
+                    t104,
                     mul_add(
-                        t18,
-                        t99,
-                        mul_add(-t13, prepared[39], mul_add(t19, prepared[37], -t152)),
+                        t19,
+                        t102,
+                        mul_add(-t14, prepared[39], mul_add(t20, prepared[37], -t155)),
                     ),
                 ),
             ),
         );
-        let t157 = mul_add(
+        let t160 = mul_add(
             -p.a4,
-            t149,
+            t152,
             mul_add(
                 t5,
-                t151,
+                t154,
                 mul_add(
                     t4,
-                    t150,
+                    t153,
                     mul_add(
-                        -t17,
-                        t99,
+                        -t18,
+                        t102,
                         mul_add(
-                            t15,
-                            t100,
+                            t16,
+                            t103,
                             mul_add(
-                                -t13,
+                                -t14,
                                 prepared[36],
-                                mul_add(t20, prepared[39], t19 * prepared[38]),
+                                mul_add(t21, prepared[39], t20 * prepared[38]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t158 = mul_add(-qd[1], prepared[42], -t98);
-        let t159 = mul_add(
+        let t161 = mul_add(-qd[1], prepared[42], -t101);
+        let t162 = mul_add(
             t12,
-            t158,
+            t161,
             mul_add(
                 -t2,
-                t156,
-                mul_add(t3, t155, mul_add(-qd[1], t97, t13 * prepared[44])),
+                t159,
+                mul_add(t3, t158, mul_add(-qd[1], t100, t14 * prepared[44])),
             ),
         );
-        let t160 = mul_add(-t12, prepared[44], t96);
-        let t161 = mul_add(qd[1], t160, mul_add(qd[0], t0 * t98, -t157));
-        let t162 = mul_add(-qd[1], prepared[45], t96);
-        let t163 = mul_add(
+        let t163 = t99 - t97;
+        let t164 = mul_add(qd[1], t163, mul_add(t101, t13, -t160));
+        let t165 = t99 - t98;
+        let t166 = mul_add(
             t12,
-            t162,
-            mul_add(
-                t3,
-                t156,
-                mul_add(t2, t155, mul_add(-qd[0], t0 * t97, t13 * prepared[46])),
-            ),
+            t165,
+            mul_add(t3, t159, mul_add(t2, t158, mul_add(-t100, t13, t14 * prepared[46]))),
         );
-        let t164 = mul_add(-t1, t161, -t0 * t159);
-        out[0] = t164;
-        out[1] = t163;
-        out[2] = t157;
-        out[3] = t152;
-        out[4] = t145;
-        out[5] = t138;
-        out[6] = t131;
+        let t167 = mul_add(-t1, t164, -t0 * t162);
+        out[0] = t167;
+        out[1] = t166;
+        out[2] = t160;
+        out[3] = t155;
+        out[4] = t148;
+        out[5] = t141;
+        out[6] = t134;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 7>, out: &mut SVector<f64, 7>) {
@@ -1417,41 +1416,43 @@ impl Dynamics<7> for Panda {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
-        let t12 = mul_add(t1, t4, -t0 * t3 * t5);
-        let t13 = 9.81 * t12;
-        let t14 = mul_add(t1, t5, t0 * t3 * t4);
-        let t15 = 9.81 * t14;
-        let t16 = mul_add(9.81, t0 * t2 * t6, t7 * t13);
-        let t17 = mul_add(9.81, t0 * t2 * t7, -t6 * t13);
-        let t18 = mul_add(t8, t15, t9 * t16);
-        let t19 = mul_add(-t8, t16, t9 * t15);
-        let t20 = mul_add(-t10, t17, t11 * t18);
-        let t21 = mul_add(-t11, t17, -t10 * t18);
-        let t22 = mul_add(-t10, prepared[1], mul_add(t11, prepared[0], prepared[8]));
-        let t23 = mul_add(-t8, prepared[14], mul_add(t9, t22, prepared[16]));
-        let t24 = mul_add(-t11, prepared[1], mul_add(-t10, prepared[0], prepared[17]));
-        let t25 = mul_add(-t6, t24, mul_add(t7, t23, prepared[24]));
-        let t26 = mul_add(t9, prepared[14], mul_add(t8, t22, prepared[25]));
-        let t27 = mul_add(-t4, t26, mul_add(t5, t25, prepared[33]));
-        let t28 = mul_add(t7, t24, mul_add(t6, t23, prepared[34]));
-        let t29 = mul_add(-t2, t28, mul_add(t3, t27, prepared[40]));
-        let t30 = mul_add(-t5, t26, mul_add(-t4, t25, prepared[41]));
-        let t31 = mul_add(-t20, prepared[1], t21 * prepared[0]);
-        let t32 = mul_add(-t18, prepared[14], t19 * t22);
-        let t33 = mul_add(-t16, t24, t17 * t23);
-        let t34 = mul_add(-t13, t26, t15 * t25);
-        let t35 = mul_add(t3, t28, t2 * t27);
-        let t36 = t0 * t35;
-        let t37 = 9.81 * t36;
-        let t38 = mul_add(t0, t30, -t1 * t29);
+        let t12 = t0 * t3;
+        let t13 = mul_add(t1, t4, -t5 * t12);
+        let t14 = 9.81 * t13;
+        let t15 = mul_add(t1, t5, t4 * t12);
+        let t16 = 9.81 * t15;
+        let t17 = t0 * t2;
+        let t18 = mul_add(9.81, t6 * t17, t7 * t14);
+        let t19 = mul_add(9.81, t7 * t17, -t6 * t14);
+        let t20 = mul_add(t8, t16, t9 * t18);
+        let t21 = mul_add(-t8, t18, t9 * t16);
+        let t22 = mul_add(-t10, t19, t11 * t20);
+        let t23 = mul_add(-t11, t19, -t10 * t20);
+        let t24 = mul_add(-t10, prepared[1], mul_add(t11, prepared[0], prepared[8]));
+        let t25 = mul_add(-t8, prepared[14], mul_add(t9, t24, prepared[16]));
+        let t26 = mul_add(-t11, prepared[1], mul_add(-t10, prepared[0], prepared[17]));
+        let t27 = mul_add(-t6, t26, mul_add(t7, t25, prepared[24]));
+        let t28 = mul_add(t9, prepared[14], mul_add(t8, t24, prepared[25]));
+        let t29 = mul_add(-t4, t28, mul_add(t5, t27, prepared[33]));
+        let t30 = mul_add(t7, t26, mul_add(t6, t25, prepared[34]));
+        let t31 = mul_add(-t2, t30, mul_add(t3, t29, prepared[40]));
+        let t32 = mul_add(-t5, t28, mul_add(-t4, t27, prepared[41]));
+        let t33 = mul_add(-t22, prepared[1], t23 * prepared[0]);
+        let t34 = mul_add(-t20, prepared[14], t21 * t24);
+        let t35 = mul_add(-t18, t26, t19 * t25);
+        let t36 = mul_add(-t14, t28, t16 * t27);
+        let t37 = mul_add(t3, t30, t2 * t29);
+        let t38 = t0 * t37;
         let t39 = 9.81 * t38;
+        let t40 = mul_add(t0, t32, -t1 * t31);
+        let t41 = 9.81 * t40;
         out[0] = 0.0;
-        out[1] = t39;
-        out[2] = t37;
-        out[3] = t34;
-        out[4] = t33;
-        out[5] = t32;
-        out[6] = t31;
+        out[1] = t41;
+        out[2] = t39;
+        out[3] = t36;
+        out[4] = t35;
+        out[5] = t34;
+        out[6] = t33;
     }
     /// Joint friction `F(q̇)` (viscous and Coulomb).
     fn friction_into(&self, qd: &SVector<f64, 7>, out: &mut SVector<f64, 7>) {
@@ -1524,240 +1525,241 @@ impl Dynamics<7> for Panda {
         let t53 = t48 * t49;
         let t54 = mul_add(-t48, t48, -t51);
         let t55 = mul_add(-qdd[0], t0, -t14 * qd[1]);
-        let t56 = mul_add(-qdd[0], t1, qd[0] * qd[1] * t0);
-        let t57 = qdd[2] - t56;
-        let t58 = mul_add(qdd[1], t2, mul_add(t3, t55, qd[2] * t16));
-        let t59 = mul_add(-t2, t55, mul_add(qdd[1], t3, -qd[2] * t15));
-        let t60 = mul_add(t15, t16, t57);
-        let t61 = t20 - t59;
-        let t62 = t20 + t59;
-        let t63 = mul_add(t16, t17, -t58);
-        let t64 = mul_add(p.d3, t62, mul_add(p.a4, t19, -9.81 * t12));
-        let t65 = mul_add(p.d3, t63, mul_add(p.a4, t60, 9.81 * t13));
-        let t66 = mul_add(p.a4, t61, mul_add(p.d3, t23, 9.81 * t1));
-        let t67 = mul_add(t4, t66, t5 * t64);
-        let t68 = mul_add(-t4, t64, t5 * t66);
-        let t69 = qdd[3] - t59;
-        let t70 = mul_add(t4, t57, mul_add(t5, t58, qd[3] * t22));
-        let t71 = mul_add(-t4, t58, mul_add(t5, t57, -qd[3] * t21));
-        let t72 = t27 - t69;
-        let t73 = t27 + t69;
-        let t74 = mul_add(t21, t24, -t71);
-        let t75 = mul_add(t22, t24, t70);
-        let t76 = mul_add(p.a5, t26, t67);
-        let t77 = mul_add(p.a5, t73, t68);
-        let t78 = qdd[4] + t71;
-        let t79 = mul_add(-t6, t69, mul_add(t7, t70, qd[4] * t30));
-        let t80 = mul_add(-t7, t69, mul_add(-t6, t70, -qd[4] * t29));
-        let t81 = t35 - t78;
-        let t82 = t35 + t78;
-        let t83 = t38 - t80;
-        let t84 = t39 + t79;
-        let t85 = t38 + t80;
-        let t86 = t39 - t79;
-        let t87 = mul_add(p.d5, t42, t77);
-        let t88 = qdd[5] - t80;
-        let t89 = mul_add(t8, t78, mul_add(t9, t79, qd[5] * t41));
-        let t90 = mul_add(-t8, t79, mul_add(t9, t78, -qd[5] * t40));
-        let t91 = t46 - t88;
-        let t92 = t46 + t88;
-        let t93 = mul_add(t40, t43, -t90);
-        let t94 = mul_add(t41, t43, t89);
-        let t95 = qdd[6] - t90;
-        let t96 = mul_add(t10, t88, mul_add(t11, t89, qd[6] * t49));
-        let t97 = mul_add(-t10, t89, mul_add(t11, t88, -qd[6] * t48));
-        let t98 = t53 - t95;
-        let t99 = t53 + t95;
-        let t100 = mul_add(t48, t50, -t97);
-        let t101 = mul_add(t49, t50, t96);
-        let t102 = mul_add(
+        let t56 = t0 * qd[0];
+        let t57 = mul_add(-qdd[0], t1, qd[1] * t56);
+        let t58 = qdd[2] - t57;
+        let t59 = mul_add(qdd[1], t2, mul_add(t3, t55, qd[2] * t16));
+        let t60 = mul_add(-t2, t55, mul_add(qdd[1], t3, -qd[2] * t15));
+        let t61 = mul_add(t15, t16, t58);
+        let t62 = t20 - t60;
+        let t63 = t20 + t60;
+        let t64 = mul_add(t16, t17, -t59);
+        let t65 = mul_add(p.d3, t63, mul_add(p.a4, t19, -9.81 * t12));
+        let t66 = mul_add(p.d3, t64, mul_add(p.a4, t61, 9.81 * t13));
+        let t67 = mul_add(p.a4, t62, mul_add(p.d3, t23, 9.81 * t1));
+        let t68 = mul_add(t4, t67, t5 * t65);
+        let t69 = mul_add(-t4, t65, t5 * t67);
+        let t70 = qdd[3] - t60;
+        let t71 = mul_add(t4, t58, mul_add(t5, t59, qd[3] * t22));
+        let t72 = mul_add(-t4, t59, mul_add(t5, t58, -qd[3] * t21));
+        let t73 = t27 - t70;
+        let t74 = t27 + t70;
+        let t75 = mul_add(t21, t24, -t72);
+        let t76 = mul_add(t22, t24, t71);
+        let t77 = mul_add(p.a5, t26, t68);
+        let t78 = mul_add(p.a5, t74, t69);
+        let t79 = qdd[4] + t72;
+        let t80 = mul_add(-t6, t70, mul_add(t7, t71, qd[4] * t30));
+        let t81 = mul_add(-t7, t70, mul_add(-t6, t71, -qd[4] * t29));
+        let t82 = t35 - t79;
+        let t83 = t35 + t79;
+        let t84 = t38 - t81;
+        let t85 = t39 + t80;
+        let t86 = t38 + t81;
+        let t87 = t39 - t80;
+        let t88 = mul_add(p.d5, t42, t78);
+        let t89 = qdd[5] - t81;
+        let t90 = mul_add(t8, t79, mul_add(t9, t80, qd[5] * t41));
+        let t91 = mul_add(-t8, t80, mul_add(t9, t79, -qd[5] * t40));
+        let t92 = t46 - t89;
+        let t93 = t46 + t89;
+        let t94 = mul_add(t40, t43, -t91);
+        let t95 = mul_add(t41, t43, t90);
+        let t96 = qdd[6] - t91;
+        let t97 = mul_add(t10, t89, mul_add(t11, t90, qd[6] * t49));
+        let t98 = mul_add(-t10, t90, mul_add(t11, t89, -qd[6] * t48));
+        let t99 = t53 - t96;
+        let t100 = t53 + t96;
+        let t101 = mul_add(t48, t50, -t98);
+        let t102 = mul_add(t49, t50, t97);
+        let t103 = mul_add(
             -t14,
             prepared[44],
-            mul_add(-qd[0], t0 * prepared[42], qd[1] * prepared[45]),
+            mul_add(-prepared[42], t56, qd[1] * prepared[45]),
         );
-        let t103 = mul_add(-qd[0], t0 * prepared[44], qd[1] * prepared[46]);
-        let t104 = mul_add(
+        let t104 = mul_add(-prepared[44], t56, qd[1] * prepared[46]);
+        let t105 = mul_add(
             -t14,
             prepared[46],
-            mul_add(-qd[0], t0 * prepared[45], qd[1] * prepared[43]),
+            mul_add(-prepared[45], t56, qd[1] * prepared[43]),
         );
-        let t105 = mul_add(
+        let t106 = mul_add(
             t17,
             prepared[38],
             mul_add(t16, prepared[37], t15 * prepared[35]),
         );
-        let t106 = mul_add(t17, prepared[39], t15 * prepared[37]);
-        let t107 = mul_add(
+        let t107 = mul_add(t17, prepared[39], t15 * prepared[37]);
+        let t108 = mul_add(
             t17,
             prepared[36],
             mul_add(t16, prepared[39], t15 * prepared[38]),
         );
-        let t108 = mul_add(
+        let t109 = mul_add(
             t24,
             prepared[29],
             mul_add(t22, prepared[28], t21 * prepared[26]),
         );
-        let t109 = mul_add(t24, prepared[30], t21 * prepared[28]);
-        let t110 = mul_add(
+        let t110 = mul_add(t24, prepared[30], t21 * prepared[28]);
+        let t111 = mul_add(
             t24,
             prepared[27],
             mul_add(t22, prepared[30], t21 * prepared[29]),
         );
-        let t111 = mul_add(
+        let t112 = mul_add(
             t31,
             prepared[21],
             mul_add(t30, prepared[20], t29 * prepared[18]),
         );
-        let t112 = mul_add(t31, prepared[22], t29 * prepared[20]);
-        let t113 = mul_add(
+        let t113 = mul_add(t31, prepared[22], t29 * prepared[20]);
+        let t114 = mul_add(
             t31,
             prepared[19],
             mul_add(t30, prepared[22], t29 * prepared[21]),
         );
-        let t114 = mul_add(
+        let t115 = mul_add(
             t43,
             prepared[12],
             mul_add(t41, prepared[11], t40 * prepared[9]),
         );
-        let t115 = mul_add(t43, prepared[13], t40 * prepared[11]);
-        let t116 = mul_add(
+        let t116 = mul_add(t43, prepared[13], t40 * prepared[11]);
+        let t117 = mul_add(
             t43,
             prepared[10],
             mul_add(t41, prepared[13], t40 * prepared[12]),
         );
-        let t117 = mul_add(
+        let t118 = mul_add(
             t50,
             prepared[4],
             mul_add(t49, prepared[3], t48 * prepared[2]),
         );
-        let t118 = mul_add(t50, prepared[5], t48 * prepared[3]);
-        let t119 = mul_add(
+        let t119 = mul_add(t50, prepared[5], t48 * prepared[3]);
+        let t120 = mul_add(
             t50,
             prepared[7],
             mul_add(t49, prepared[5], t48 * prepared[4]),
         );
-        let t120 = mul_add(p.a5, t74, -t65);
-        let t121 = mul_add(-t6, t120, t7 * t76);
-        let t122 = mul_add(-t7, t120, -t6 * t76);
-        let t123 = mul_add(p.d5, t85, t121);
+        let t121 = mul_add(p.a5, t75, -t66);
+        let t122 = mul_add(-t6, t121, t7 * t77);
+        let t123 = mul_add(-t7, t121, -t6 * t77);
         let t124 = mul_add(p.d5, t86, t122);
-        let t125 = mul_add(t9, t123, t8 * t87);
-        let t126 = mul_add(-t8, t123, t9 * t87);
-        let t127 = mul_add(p.a7, t45, t125);
-        let t128 = mul_add(p.a7, t92, t126);
-        let t129 = mul_add(p.a7, t93, -t124);
-        let t130 = mul_add(t10, t129, t11 * t127);
-        let t131 = mul_add(-t10, t127, t11 * t129);
-        let t132 = mul_add(t98, prepared[1], t52 * prepared[0]);
-        let t133 = mul_add(t99, prepared[0], t54 * prepared[1]);
-        let t134 = mul_add(t101, prepared[1], t100 * prepared[0]);
-        let t135 = mul_add(
+        let t125 = mul_add(p.d5, t87, t123);
+        let t126 = mul_add(t9, t124, t8 * t88);
+        let t127 = mul_add(-t8, t124, t9 * t88);
+        let t128 = mul_add(p.a7, t45, t126);
+        let t129 = mul_add(p.a7, t93, t127);
+        let t130 = mul_add(p.a7, t94, -t125);
+        let t131 = mul_add(t10, t130, t11 * t128);
+        let t132 = mul_add(-t10, t128, t11 * t130);
+        let t133 = mul_add(t99, prepared[1], t52 * prepared[0]);
+        let t134 = mul_add(t100, prepared[0], t54 * prepared[1]);
+        let t135 = mul_add(t102, prepared[1], t101 * prepared[0]);
+        let t136 = mul_add(
             -prepared[1],
-            t128,
+            t129,
             mul_add(
-                t95,
+                t96,
                 prepared[4],
                 mul_add(
-                    t97,
+                    t98,
                     prepared[3],
-                    mul_add(t96, prepared[2], mul_add(-t50, t118, t49 * t119)),
+                    mul_add(t97, prepared[2], mul_add(-t50, t119, t49 * t120)),
                 ),
-            ),
-        );
-        let t136 = mul_add(
-            prepared[0],
-            t128,
-            mul_add(
-                t95,
-                prepared[5],
-                mul_add(t96, prepared[3], mul_add(-t48, t119, t50 * t117)),
             ),
         );
         let t137 = mul_add(
+            prepared[0],
+            t129,
+            mul_add(
+                t96,
+                prepared[5],
+                mul_add(t97, prepared[3], mul_add(-t48, t120, t50 * t118)),
+            ),
+        );
+        let t138 = mul_add(
             -prepared[1],
-            t130,
+            t131,
             mul_add(
                 prepared[0],
-                t131,
+                t132,
                 mul_add(
-                    t95,
+                    t96,
                     prepared[7],
                     mul_add(
-                        t97,
+                        t98,
                         prepared[5],
-                        mul_add(t96, prepared[4], mul_add(-t49, t117, t48 * t118)),
+                        mul_add(t97, prepared[4], mul_add(-t49, t118, t48 * t119)),
                     ),
                 ),
             ),
         );
-        let t138 = mul_add(t11, t133, t10 * t132);
-        let t139 = mul_add(
+        let t139 = mul_add(t11, t134, t10 * t133);
+        let t140 = mul_add(
             -t10,
-            t133,
-            mul_add(t11, t132, mul_add(t91, prepared[14], t45 * prepared[8])),
+            t134,
+            mul_add(t11, t133, mul_add(t92, prepared[14], t45 * prepared[8])),
         );
-        let t140 = mul_add(t92, prepared[8], mul_add(t47, prepared[14], -t134));
-        let t141 = mul_add(t94, prepared[14], mul_add(t93, prepared[8], t138));
-        let t142 = mul_add(
+        let t141 = mul_add(t93, prepared[8], mul_add(t47, prepared[14], -t135));
+        let t142 = mul_add(t95, prepared[14], mul_add(t94, prepared[8], t139));
+        let t143 = mul_add(
             -t10,
-            t136,
+            t137,
             mul_add(
                 t11,
-                t135,
+                t136,
                 mul_add(
                     -prepared[14],
-                    t124,
-                    mul_add(
-                        t88,
-                        prepared[12],
-                        mul_add(
-                            t90,
-                            prepared[11],
-                            mul_add(t89, prepared[9], mul_add(-t43, t115, t41 * t116)),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t143 = mul_add(
-            -p.a7,
-            t138,
-            mul_add(
-                prepared[8],
-                t124,
-                mul_add(
-                    t88,
-                    prepared[13],
+                    t125,
                     mul_add(
                         t89,
-                        prepared[11],
-                        mul_add(-t40, t116, mul_add(t43, t114, -t137)),
+                        prepared[12],
+                        mul_add(
+                            t91,
+                            prepared[11],
+                            mul_add(t90, prepared[9], mul_add(-t43, t116, t41 * t117)),
+                        ),
                     ),
                 ),
             ),
         );
         let t144 = mul_add(
             -p.a7,
-            t134,
+            t139,
+            mul_add(
+                prepared[8],
+                t125,
+                mul_add(
+                    t89,
+                    prepared[13],
+                    mul_add(
+                        t90,
+                        prepared[11],
+                        mul_add(-t40, t117, mul_add(t43, t115, -t138)),
+                    ),
+                ),
+            ),
+        );
+        let t145 = mul_add(
+            -p.a7,
+            t135,
             mul_add(
                 t11,
-                t136,
+                t137,
                 mul_add(
                     t10,
-                    t135,
+                    t136,
                     mul_add(
                         -prepared[14],
-                        t125,
+                        t126,
                         mul_add(
                             prepared[8],
-                            t126,
+                            t127,
                             mul_add(
-                                t88,
+                                t89,
                                 prepared[10],
                                 mul_add(
-                                    t90,
+                                    t91,
                                     prepared[13],
-                                    mul_add(t89, prepared[12], mul_add(-t41, t114, t40 * t115)),
+                                    mul_add(t90, prepared[12], mul_add(-t41, t115, t40 * t116)),
                                 ),
                             ),
                         ),
@@ -1765,149 +1767,149 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        let t145 = mul_add(-t8, t140, t9 * t139);
-        let t146 = mul_add(t81, prepared[17], mul_add(t34, prepared[16], t145));
-        let t147 = mul_add(t82, prepared[16], mul_add(t37, prepared[17], -t141));
-        let t148 = mul_add(
-            t9,
-            t140,
-            mul_add(t8, t139, mul_add(t84, prepared[17], t83 * prepared[16])),
-        );
+        let t146 = mul_add(-t8, t141, t9 * t140);
+        let t147 = mul_add(t82, prepared[17], mul_add(t34, prepared[16], t146));
+        let t148 = mul_add(t83, prepared[16], mul_add(t37, prepared[17], -t142));
         let t149 = mul_add(
-            p.d5,
+            t9,
             t141,
-            mul_add(
-                -t8,
-                t143,
-                mul_add(
-                    t9,
-                    t142,
-                    mul_add(
-                        t77,
-                        prepared[17],
-                        mul_add(
-                            t78,
-                            prepared[21],
-                            mul_add(
-                                t80,
-                                prepared[20],
-                                mul_add(t79, prepared[18], mul_add(-t31, t112, t30 * t113)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(t8, t140, mul_add(t85, prepared[17], t84 * prepared[16])),
         );
         let t150 = mul_add(
             p.d5,
-            t145,
+            t142,
             mul_add(
-                -t77,
-                prepared[16],
+                -t8,
+                t144,
                 mul_add(
-                    t78,
-                    prepared[22],
+                    t9,
+                    t143,
                     mul_add(
-                        t79,
-                        prepared[20],
-                        mul_add(-t29, t113, mul_add(t31, t111, -t144)),
+                        t78,
+                        prepared[17],
+                        mul_add(
+                            t79,
+                            prepared[21],
+                            mul_add(
+                                t81,
+                                prepared[20],
+                                mul_add(t80, prepared[18], mul_add(-t31, t113, t30 * t114)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t151 = mul_add(
+            p.d5,
+            t146,
+            mul_add(
+                -t78,
+                prepared[16],
+                mul_add(
+                    t79,
+                    prepared[22],
+                    mul_add(
+                        t80,
+                        prepared[20],
+                        mul_add(-t29, t114, mul_add(t31, t112, -t145)),
+                    ),
+                ),
+            ),
+        );
+        let t152 = mul_add(
             t9,
-            t143,
+            t144,
             mul_add(
                 t8,
-                t142,
+                t143,
                 mul_add(
                     -prepared[17],
-                    t121,
+                    t122,
                     mul_add(
                         prepared[16],
-                        t122,
+                        t123,
                         mul_add(
-                            t78,
+                            t79,
                             prepared[19],
                             mul_add(
-                                t80,
+                                t81,
                                 prepared[22],
-                                mul_add(t79, prepared[21], mul_add(-t30, t111, t29 * t112)),
+                                mul_add(t80, prepared[21], mul_add(-t30, t112, t29 * t113)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t152 = mul_add(-t7, t147, -t6 * t146);
-        let t153 = mul_add(
+        let t153 = mul_add(-t7, t148, -t6 * t147);
+        let t154 = mul_add(
             -t6,
-            t147,
-            mul_add(t7, t146, mul_add(t72, prepared[25], t26 * prepared[24])),
+            t148,
+            mul_add(t7, t147, mul_add(t73, prepared[25], t26 * prepared[24])),
         );
-        let t154 = mul_add(t73, prepared[24], mul_add(t28, prepared[25], t148));
-        let t155 = mul_add(t75, prepared[25], mul_add(t74, prepared[24], t152));
-        let t156 = mul_add(
+        let t155 = mul_add(t74, prepared[24], mul_add(t28, prepared[25], t149));
+        let t156 = mul_add(t76, prepared[25], mul_add(t75, prepared[24], t153));
+        let t157 = mul_add(
             -t6,
-            t150,
+            t151,
             mul_add(
                 t7,
-                t149,
+                t150,
                 mul_add(
-                    -t65,
+                    -t66,
                     prepared[25],
                     mul_add(
-                        t69,
+                        t70,
                         prepared[29],
                         mul_add(
-                            t71,
+                            t72,
                             prepared[28],
-                            mul_add(t70, prepared[26], mul_add(-t24, t109, t22 * t110)),
+                            mul_add(t71, prepared[26], mul_add(-t24, t110, t22 * t111)),
                         ),
                     ),
                 ),
             ),
         );
-        let t157 = mul_add(
+        let t158 = mul_add(
             -p.a5,
-            t152,
+            t153,
             mul_add(
-                t65,
+                t66,
                 prepared[24],
                 mul_add(
-                    t69,
+                    t70,
                     prepared[30],
                     mul_add(
-                        t70,
+                        t71,
                         prepared[28],
-                        mul_add(-t21, t110, mul_add(t24, t108, t151)),
+                        mul_add(-t21, t111, mul_add(t24, t109, t152)),
                     ),
                 ),
             ),
         );
-        let t158 = mul_add(
+        let t159 = mul_add(
             p.a5,
-            t148,
+            t149,
             mul_add(
                 -t7,
-                t150,
+                t151,
                 mul_add(
                     -t6,
-                    t149,
+                    t150,
                     mul_add(
-                        -t67,
+                        -t68,
                         prepared[25],
                         mul_add(
-                            t68,
+                            t69,
                             prepared[24],
                             mul_add(
-                                t69,
+                                t70,
                                 prepared[27],
                                 mul_add(
-                                    t71,
+                                    t72,
                                     prepared[30],
-                                    mul_add(t70, prepared[29], mul_add(-t22, t108, t21 * t109)),
+                                    mul_add(t71, prepared[29], mul_add(-t22, t109, t21 * t110)),
                                 ),
                             ),
                         ),
@@ -1915,55 +1917,55 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        let t159 = mul_add(-t4, t154, t5 * t153);
-        let t160 = mul_add(t5, t154, t4 * t153);
-        let t161 = mul_add(
+        let t160 = mul_add(-t4, t155, t5 * t154);
+        let t161 = mul_add(t5, t155, t4 * t154);
+        let t162 = mul_add(
             t1,
             prepared[52],
             mul_add(
                 p.d3,
-                t155,
+                t156,
                 mul_add(
                     -t4,
-                    t157,
+                    t158,
                     mul_add(
                         t5,
-                        t156,
-                        mul_add(
-                            t57,
-                            prepared[38],
-                            mul_add(
-                                t59,
-                                prepared[37],
-                                mul_add(t58, prepared[35], mul_add(-t17, t106, t16 * t107)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t162 = mul_add(
-            -t1,
-            prepared[53],
-            mul_add(
-                -p.a4,
-                t160,
-                mul_add(
-                    p.d3,
-                    t159,
-                    mul_add(
-                        t57,
-                        prepared[39],
+                        t157,
                         mul_add(
                             t58,
-                            prepared[37],
-                            mul_add(-t15, t107, mul_add(t17, t105, -t158)),
+                            prepared[38],
+                            mul_add(
+                                t60,
+                                prepared[37],
+                                mul_add(t59, prepared[35], mul_add(-t17, t107, t16 * t108)),
+                            ),
                         ),
                     ),
                 ),
             ),
         );
         let t163 = mul_add(
+            -t1,
+            prepared[53],
+            mul_add(
+                -p.a4,
+                t161,
+                mul_add(
+                    p.d3,
+                    t160,
+                    mul_add(
+                        t58,
+                        prepared[39],
+                        mul_add(
+                            t59,
+                            prepared[37],
+                            mul_add(-t15, t108, mul_add(t17, t106, -t159)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t164 = mul_add(
             t12,
             prepared[52],
             mul_add(
@@ -1971,20 +1973,20 @@ impl Dynamics<7> for Panda {
                 prepared[53],
                 mul_add(
                     -p.a4,
-                    t155,
+                    t156,
                     mul_add(
                         t5,
-                        t157,
+                        t158,
                         mul_add(
                             t4,
-                            t156,
+                            t157,
                             mul_add(
-                                t57,
+                                t58,
                                 prepared[36],
                                 mul_add(
-                                    t59,
+                                    t60,
                                     prepared[39],
-                                    mul_add(t58, prepared[38], mul_add(-t16, t105, t15 * t106)),
+                                    mul_add(t59, prepared[38], mul_add(-t16, t106, t15 * t107)),
                                 ),
                             ),
                         ),
@@ -1992,66 +1994,62 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        let t164 = mul_add(
+        let t165 = mul_add(
             -t2,
-            t162,
+            t163,
             mul_add(
                 t3,
-                t161,
+                t162,
                 mul_add(
                     qdd[1],
                     prepared[45],
                     mul_add(
-                        t56,
+                        t57,
                         prepared[44],
-                        mul_add(t55, prepared[42], mul_add(-t14, t104, -qd[1] * t103)),
+                        mul_add(t55, prepared[42], mul_add(-t14, t105, -qd[1] * t104)),
                     ),
                 ),
             ),
         );
-        let t165 = mul_add(
+        let t166 = mul_add(
             qdd[1],
             prepared[46],
-            mul_add(
-                t55,
-                prepared[44],
-                mul_add(qd[0], t0 * t104, mul_add(qd[1], t102, -t163)),
-            ),
+            mul_add(t55, prepared[44], mul_add(t105, t56, mul_add(qd[1], t103, -t164))),
         );
-        let t166 = mul_add(-qd[0], t103, prepared[54]);
-        let t167 = mul_add(
+        let t167 = mul_add(-qd[0], t104, prepared[54]);
+        let t168 = mul_add(
             t0,
-            t166,
+            t167,
             mul_add(
                 -t1,
                 prepared[55],
                 mul_add(
                     t3,
-                    t162,
+                    t163,
                     mul_add(
                         t2,
-                        t161,
+                        t162,
                         mul_add(
                             qdd[1],
                             prepared[43],
                             mul_add(
-                                t56,
+                                t57,
                                 prepared[46],
-                                mul_add(t55, prepared[45], t14 * t102),
+                                mul_add(t55, prepared[45], t14 * t103),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t168 = mul_add(-t1, t165, mul_add(-t0, t164, qdd[0] * prepared[47]));
-        out[0] = t168;
-        out[1] = t167;
-        out[2] = t163;
-        out[3] = t158;
-        out[4] = t151;
-        out[5] = t144;
-        out[6] = t137;
+        let t169 = mul_add(-t1, t166, mul_add(-t0, t165, qdd[0] * prepared[47]));
+        out[0] = t169;
+        out[1] = t168;
+        out[2] = t164;
+        out[3] = t159;
+        out[4] = t152;
+        out[5] = t145;
+        out[6] = t138;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 7>, qd: &SVector<f64, 7>) -> f64 {
@@ -2064,147 +2062,148 @@ impl Dynamics<7> for Panda {
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
         let t12 = qd[0] * t1;
-        let t13 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
-        let t14 = mul_add(qd[1], t3, qd[0] * t0 * t2);
-        let t15 = qd[2] + t12;
-        let t16 = mul_add(t4, t15, t5 * t13);
-        let t17 = mul_add(-t4, t13, t5 * t15);
-        let t18 = qd[3] - t14;
-        let t19 = mul_add(-t6, t18, t7 * t16);
-        let t20 = mul_add(-t7, t18, -t6 * t16);
-        let t21 = qd[4] + t17;
-        let t22 = mul_add(t8, t21, t9 * t19);
-        let t23 = mul_add(-t8, t19, t9 * t21);
-        let t24 = qd[5] - t20;
-        let t25 = mul_add(t10, t24, t11 * t22);
-        let t26 = mul_add(-t10, t22, t11 * t24);
-        let t27 = qd[6] - t23;
-        let t28 = mul_add(-p.d3, t13, p.a4 * t15);
-        let t29 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t30 = t14 * t29;
-        let t31 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t32 = t14 * t31;
-        let t33 = mul_add(p.a5, t18, t32);
-        let t34 = mul_add(-t17, prepared[24], t16 * prepared[25]);
-        let t35 = mul_add(-p.a5, t17, -t28);
-        let t36 = mul_add(-t6, t35, t7 * t30);
-        let t37 = mul_add(-t7, t35, -t6 * t30);
-        let t38 = mul_add(-t20, prepared[16], t19 * prepared[17]);
-        let t39 = mul_add(p.d5, t20, t36);
-        let t40 = mul_add(-p.d5, t19, t37);
-        let t41 = mul_add(t9, t39, t8 * t33);
-        let t42 = mul_add(-t8, t39, t9 * t33);
-        let t43 = mul_add(-t23, prepared[8], t22 * prepared[14]);
-        let t44 = mul_add(p.a7, t24, t42);
-        let t45 = mul_add(-p.a7, t23, -t40);
-        let t46 = mul_add(t10, t45, t11 * t41);
-        let t47 = mul_add(-t10, t41, t11 * t45);
-        let t48 = mul_add(-t26, prepared[0], t25 * prepared[1]);
-        let t49 = mul_add(
-            t18,
+        let t13 = t0 * qd[0];
+        let t14 = mul_add(-t3, t13, qd[1] * t2);
+        let t15 = mul_add(qd[1], t3, t2 * t13);
+        let t16 = qd[2] + t12;
+        let t17 = mul_add(t4, t16, t5 * t14);
+        let t18 = mul_add(-t4, t14, t5 * t16);
+        let t19 = qd[3] - t15;
+        let t20 = mul_add(-t6, t19, t7 * t17);
+        let t21 = mul_add(-t7, t19, -t6 * t17);
+        let t22 = qd[4] + t18;
+        let t23 = mul_add(t8, t22, t9 * t20);
+        let t24 = mul_add(-t8, t20, t9 * t22);
+        let t25 = qd[5] - t21;
+        let t26 = mul_add(t10, t25, t11 * t23);
+        let t27 = mul_add(-t10, t23, t11 * t25);
+        let t28 = qd[6] - t24;
+        let t29 = mul_add(-p.d3, t14, p.a4 * t16);
+        let t30 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t31 = t15 * t30;
+        let t32 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t33 = t15 * t32;
+        let t34 = mul_add(p.a5, t19, t33);
+        let t35 = mul_add(-t18, prepared[24], t17 * prepared[25]);
+        let t36 = mul_add(-p.a5, t18, -t29);
+        let t37 = mul_add(-t6, t36, t7 * t31);
+        let t38 = mul_add(-t7, t36, -t6 * t31);
+        let t39 = mul_add(-t21, prepared[16], t20 * prepared[17]);
+        let t40 = mul_add(p.d5, t21, t37);
+        let t41 = mul_add(-p.d5, t20, t38);
+        let t42 = mul_add(t9, t40, t8 * t34);
+        let t43 = mul_add(-t8, t40, t9 * t34);
+        let t44 = mul_add(-t24, prepared[8], t23 * prepared[14]);
+        let t45 = mul_add(p.a7, t25, t43);
+        let t46 = mul_add(-p.a7, t24, -t41);
+        let t47 = mul_add(t10, t46, t11 * t42);
+        let t48 = mul_add(-t10, t42, t11 * t46);
+        let t49 = mul_add(-t27, prepared[0], t26 * prepared[1]);
+        let t50 = mul_add(
+            t19,
             prepared[62],
             mul_add(
-                t17,
+                t18,
                 prepared[30],
                 mul_add(
-                    t16,
+                    t17,
                     prepared[29],
-                    mul_add(-t30, prepared[25], t32 * prepared[24]),
-                ),
-            ),
-        );
-        let t50 = mul_add(
-            t21,
-            prepared[64],
-            mul_add(
-                t20,
-                prepared[22],
-                mul_add(
-                    t19,
-                    prepared[21],
-                    mul_add(-prepared[17], t36, prepared[16] * t37),
+                    mul_add(-t31, prepared[25], t33 * prepared[24]),
                 ),
             ),
         );
         let t51 = mul_add(
-            t24,
-            prepared[66],
+            t22,
+            prepared[64],
             mul_add(
-                t23,
-                prepared[13],
+                t21,
+                prepared[22],
                 mul_add(
-                    t22,
-                    prepared[12],
-                    mul_add(-prepared[14], t41, prepared[8] * t42),
+                    t20,
+                    prepared[21],
+                    mul_add(-prepared[17], t37, prepared[16] * t38),
                 ),
             ),
         );
         let t52 = mul_add(
-            t27,
-            prepared[68],
+            t25,
+            prepared[66],
             mul_add(
-                t26,
-                prepared[5],
-                mul_add(t25, prepared[4], mul_add(-prepared[1], t46, prepared[0] * t47)),
+                t24,
+                prepared[13],
+                mul_add(
+                    t23,
+                    prepared[12],
+                    mul_add(-prepared[14], t42, prepared[8] * t43),
+                ),
             ),
         );
         let t53 = mul_add(
-            qd[0],
-            t0 * prepared[57],
+            t28,
+            prepared[68],
+            mul_add(
+                t27,
+                prepared[5],
+                mul_add(t26, prepared[4], mul_add(-prepared[1], t47, prepared[0] * t48)),
+            ),
+        );
+        let t54 = mul_add(
+            prepared[57],
+            t13,
             mul_add(-qd[1], prepared[45], t12 * prepared[44]),
         );
-        let t54 = mul_add(t0, t53, qd[0] * prepared[56]);
-        let t55 = mul_add(
-            t13,
+        let t55 = mul_add(t0, t54, qd[0] * prepared[56]);
+        let t56 = mul_add(
+            t14,
             prepared[59],
-            mul_add(t15, prepared[38], t14 * prepared[37]),
+            mul_add(t16, prepared[38], t15 * prepared[37]),
         );
-        let t56 = mul_add(t15, prepared[60], t14 * prepared[39]);
-        let t57 = mul_add(t16, prepared[61], t17 * prepared[28]);
-        let t58 = mul_add(t19, prepared[63], t20 * prepared[20]);
-        let t59 = mul_add(t22, prepared[65], t23 * prepared[11]);
-        let t60 = mul_add(t25, prepared[67], t26 * prepared[3]);
-        let t61 = mul_add(qd[1], prepared[58], -t12 * prepared[46]);
-        let t62 = mul_add(
+        let t57 = mul_add(t16, prepared[60], t15 * prepared[39]);
+        let t58 = mul_add(t17, prepared[61], t18 * prepared[28]);
+        let t59 = mul_add(t20, prepared[63], t21 * prepared[20]);
+        let t60 = mul_add(t23, prepared[65], t24 * prepared[11]);
+        let t61 = mul_add(t26, prepared[67], t27 * prepared[3]);
+        let t62 = mul_add(qd[1], prepared[58], -t12 * prepared[46]);
+        let t63 = mul_add(
             qd[1],
-            t61,
+            t62,
             mul_add(
-                t25,
-                t60,
+                t26,
+                t61,
                 mul_add(
-                    t22,
-                    t59,
+                    t23,
+                    t60,
                     mul_add(
-                        t19,
-                        t58,
+                        t20,
+                        t59,
                         mul_add(
-                            t16,
-                            t57,
+                            t17,
+                            t58,
                             mul_add(
-                                t15,
-                                t56,
+                                t16,
+                                t57,
                                 mul_add(
-                                    t13,
-                                    t55,
+                                    t14,
+                                    t56,
                                     mul_add(
                                         qd[0],
-                                        t54,
+                                        t55,
                                         mul_add(
-                                            t27,
-                                            t52,
+                                            t28,
+                                            t53,
                                             mul_add(
-                                                t24,
-                                                t51,
+                                                t25,
+                                                t52,
                                                 mul_add(
-                                                    t21,
-                                                    t50,
+                                                    t22,
+                                                    t51,
                                                     mul_add(
-                                                        t18,
-                                                        t49,
+                                                        t19,
+                                                        t50,
                                                         mul_add(
-                                                            -t44,
-                                                            t48,
-                                                            mul_add(-t40, t43, mul_add(t33, t38, -t28 * t34)),
+                                                            -t45,
+                                                            t49,
+                                                            mul_add(-t41, t44, mul_add(t34, t39, -t29 * t35)),
                                                         ),
                                                     ),
                                                 ),
@@ -2218,7 +2217,7 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        t62
+        t63
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 7>) -> f64 {
@@ -2229,45 +2228,47 @@ impl Dynamics<7> for Panda {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
-        let t12 = mul_add(-t1, t4, t0 * t3 * t5);
-        let t13 = 9.81 * t12;
-        let t14 = mul_add(-t1, t5, -t0 * t3 * t4);
-        let t15 = 9.81 * t14;
-        let t16 = mul_add(t7, t13, -9.81 * t0 * t2 * t6);
-        let t17 = mul_add(-t6, t13, -9.81 * t0 * t2 * t7);
-        let t18 = mul_add(t8, t15, t9 * t16);
-        let t19 = mul_add(-t8, t16, t9 * t15);
-        let t20 = mul_add(-t10, t17, t11 * t18);
-        let t21 = mul_add(-t11, t17, -t10 * t18);
-        let t22 = mul_add(-t3, prepared[53], mul_add(t2, prepared[52], -prepared[55]));
-        let t23 = mul_add(
+        let t12 = t0 * t3;
+        let t13 = mul_add(-t1, t4, t5 * t12);
+        let t14 = 9.81 * t13;
+        let t15 = mul_add(-t1, t5, -t4 * t12);
+        let t16 = 9.81 * t15;
+        let t17 = t0 * t2;
+        let t18 = mul_add(t7, t14, -9.81 * t6 * t17);
+        let t19 = mul_add(-t6, t14, -9.81 * t7 * t17);
+        let t20 = mul_add(t8, t16, t9 * t18);
+        let t21 = mul_add(-t8, t18, t9 * t16);
+        let t22 = mul_add(-t10, t19, t11 * t20);
+        let t23 = mul_add(-t11, t19, -t10 * t20);
+        let t24 = mul_add(-t3, prepared[53], mul_add(t2, prepared[52], -prepared[55]));
+        let t25 = mul_add(
             t0,
-            t22,
+            t24,
             mul_add(
                 -t1,
                 prepared[54],
                 mul_add(
-                    -t21,
+                    -t23,
                     prepared[1],
                     mul_add(
-                        -t20,
+                        -t22,
                         prepared[0],
                         mul_add(
-                            -t19,
+                            -t21,
                             prepared[14],
                             mul_add(
-                                -t18,
+                                -t20,
                                 prepared[8],
                                 mul_add(
-                                    -t17,
+                                    -t19,
                                     prepared[17],
                                     mul_add(
-                                        -t16,
+                                        -t18,
                                         prepared[16],
                                         mul_add(
-                                            -t15,
+                                            -t16,
                                             prepared[25],
-                                            mul_add(-t13, prepared[24], prepared[69]),
+                                            mul_add(-t14, prepared[24], prepared[69]),
                                         ),
                                     ),
                                 ),
@@ -2277,7 +2278,7 @@ impl Dynamics<7> for Panda {
                 ),
             ),
         );
-        t23
+        t25
     }
 }
 impl MassMatrixDot<7> for Panda {
@@ -2496,396 +2497,407 @@ impl MassMatrixDot<7> for Panda {
         let t205 = t203 - t204;
         let t206 = t6 * t54;
         let t207 = t7 * t202;
-        let t208 = mul_add(p.a5, t6 * t199, -t73);
-        let t209 = t5 * t7 * t199;
-        let t210 = t4 * t201;
-        let t211 = t209 - t210;
-        let t212 = t4 * t7 * t199;
-        let t213 = t5 * t201;
-        let t214 = t212 + t213;
-        let t215 = t5 * t205;
-        let t216 = t4 * t208;
-        let t217 = t4 * t205;
-        let t218 = t5 * t208;
-        let t219 = mul_add(-p.d3, t6 * t199, t215 - t216);
-        let t220 = mul_add(
+        let t208 = t6 * t199;
+        let t209 = mul_add(p.a5, t208, -t73);
+        let t210 = t7 * t199;
+        let t211 = t5 * t210;
+        let t212 = t4 * t201;
+        let t213 = t211 - t212;
+        let t214 = t4 * t210;
+        let t215 = t5 * t201;
+        let t216 = t214 + t215;
+        let t217 = t5 * t205;
+        let t218 = t4 * t209;
+        let t219 = t4 * t205;
+        let t220 = t5 * t209;
+        let t221 = mul_add(-p.d3, t208, t217 - t218);
+        let t222 = mul_add(
             -p.a4,
-            t214,
-            mul_add(p.d3, t211, mul_add(-p.a5, t201, t206 + t207)),
+            t216,
+            mul_add(p.d3, t213, mul_add(-p.a5, t201, t206 + t207)),
         );
-        let t221 = mul_add(p.a4, t6 * t199, t217 + t218);
-        let t222 = t3 * t219;
-        let t223 = t2 * t220;
-        let t224 = t222 - t223;
-        let t225 = -t17;
-        let t226 = mul_add(-p.a7, t14, prepared[51]);
-        let t227 = t9 * t24;
-        let t228 = t8 * t226;
-        let t229 = t8 * t24;
-        let t230 = t9 * t226;
-        let t231 = mul_add(p.d5, t14, t227 - t228);
-        let t232 = mul_add(p.d5, t9 * t225, t38);
-        let t233 = t7 * t9 * t225;
-        let t234 = t6 * t14;
-        let t235 = t233 + t234;
-        let t236 = t7 * t14;
-        let t237 = t6 * t9 * t225;
-        let t238 = t236 - t237;
-        let t239 = t7 * t231;
-        let t240 = t6 * t232;
+        let t223 = mul_add(p.a4, t208, t219 + t220);
+        let t224 = t3 * t221;
+        let t225 = t2 * t222;
+        let t226 = t224 - t225;
+        let t227 = -t17;
+        let t228 = mul_add(-p.a7, t14, prepared[51]);
+        let t229 = t9 * t24;
+        let t230 = t8 * t228;
+        let t231 = t8 * t24;
+        let t232 = t9 * t228;
+        let t233 = mul_add(p.d5, t14, t229 - t230);
+        let t234 = t9 * t227;
+        let t235 = mul_add(p.d5, t234, t38);
+        let t236 = t7 * t234;
+        let t237 = t6 * t14;
+        let t238 = t236 + t237;
+        let t239 = t7 * t14;
+        let t240 = t6 * t234;
         let t241 = t239 - t240;
-        let t242 = t6 * t231;
-        let t243 = t7 * t232;
-        let t244 = mul_add(-p.a5, t238, t229 + t230);
-        let t245 = t5 * t235;
-        let t246 = t4 * t8 * t225;
-        let t247 = t245 - t246;
-        let t248 = t4 * t235;
-        let t249 = t5 * t8 * t225;
-        let t250 = t248 + t249;
-        let t251 = t5 * t241;
-        let t252 = t4 * t244;
-        let t253 = t4 * t241;
-        let t254 = t5 * t244;
-        let t255 = mul_add(p.d3, t238, t251 - t252);
-        let t256 = mul_add(
+        let t242 = t7 * t233;
+        let t243 = t6 * t235;
+        let t244 = t242 - t243;
+        let t245 = t6 * t233;
+        let t246 = t7 * t235;
+        let t247 = mul_add(-p.a5, t241, t231 + t232);
+        let t248 = t5 * t238;
+        let t249 = t8 * t227;
+        let t250 = t4 * t249;
+        let t251 = t248 - t250;
+        let t252 = t4 * t238;
+        let t253 = t5 * t249;
+        let t254 = t252 + t253;
+        let t255 = t5 * t244;
+        let t256 = t4 * t247;
+        let t257 = t4 * t244;
+        let t258 = t5 * t247;
+        let t259 = mul_add(p.d3, t241, t255 - t256);
+        let t260 = mul_add(
             -p.a4,
-            t250,
-            mul_add(p.d3, t247, mul_add(-p.a5, t8 * t225, t242 + t243)),
+            t254,
+            mul_add(p.d3, t251, mul_add(-p.a5, t249, t245 + t246)),
         );
-        let t257 = mul_add(-p.a4, t238, t253 + t254);
-        let t258 = t3 * t255;
-        let t259 = t2 * t256;
-        let t260 = t258 - t259;
-        let t261 = -t15 - t16;
-        let t262 = qd[6] * t261;
-        let t263 = t12 - t13;
-        let t264 = qd[6] * t263;
-        let t265 = t21 * qd[6];
-        let t266 = mul_add(-t25, qd[6], -t265);
-        let t267 = t19 * qd[6];
-        let t268 = -t27 - t28;
-        let t269 = qd[6] * t268;
-        let t270 = mul_add(t18, qd[6], -t267);
-        let t271 = mul_add(t267, t10, -t265 * t11);
-        let t272 = mul_add(-t31, qd[6], mul_add(t11, t266, t271));
-        let t273 = -t269;
-        let t274 = mul_add(-t10, t11 * prepared[70], t29);
-        let t275 = mul_add(qd[6], t274, mul_add(-p.a7, t264, t10 * t266));
-        let t276 = t23 - t22;
-        let t277 = qd[6] * t276;
-        let t278 = t9 * t262;
-        let t279 = mul_add(-t43, qd[5], t278);
-        let t280 = mul_add(-t44, qd[5], t279);
-        let t281 = t8 * t262;
-        let t282 = mul_add(t40, qd[5], t281);
-        let t283 = mul_add(-t41, qd[5], t282);
-        let t284 = mul_add(-t8, t273, -t49 * qd[5]);
-        let t285 = mul_add(-t55, qd[5], mul_add(t9, t272, t284));
-        let t286 = mul_add(-t47, qd[5], t9 * t273);
-        let t287 = mul_add(-t281, prepared[6], mul_add(-t57, qd[5], t286));
-        let t288 = -t59 - t60;
-        let t289 = mul_add(qd[5], t288, mul_add(-t8, t277, t9 * t275));
-        let t290 = mul_add(t8, t272, mul_add(t46, qd[5], t286));
-        let t291 = mul_add(t278, prepared[6], mul_add(-t50, qd[5], -t284));
-        let t292 = prepared[15] * t283;
-        let t293 = mul_add(prepared[6], t262, mul_add(t10, t270, qd[6] * t11 * t26));
-        let t294 = t292 - t271 + t293;
-        let t295 = -t264;
-        let t296 = -t63 - t64;
-        let t297 = mul_add(qd[5], t296, mul_add(-t8, t287, mul_add(t9, t285, t292)));
-        let t298 = -t289;
-        let t299 = t61 - t62;
-        let t300 = mul_add(
+        let t261 = mul_add(-p.a4, t241, t257 + t258);
+        let t262 = t3 * t259;
+        let t263 = t2 * t260;
+        let t264 = t262 - t263;
+        let t265 = -t15 - t16;
+        let t266 = qd[6] * t265;
+        let t267 = t12 - t13;
+        let t268 = qd[6] * t267;
+        let t269 = t21 * qd[6];
+        let t270 = mul_add(-t25, qd[6], -t269);
+        let t271 = t19 * qd[6];
+        let t272 = -t27 - t28;
+        let t273 = qd[6] * t272;
+        let t274 = mul_add(t18, qd[6], -t271);
+        let t275 = mul_add(t271, t10, -t269 * t11);
+        let t276 = mul_add(-t31, qd[6], mul_add(t11, t270, t275));
+        let t277 = -t273;
+        let t278 = mul_add(-t10, t11 * prepared[70], t29);
+        let t279 = mul_add(qd[6], t278, mul_add(-p.a7, t268, t10 * t270));
+        let t280 = t23 - t22;
+        let t281 = qd[6] * t280;
+        let t282 = t9 * t266;
+        let t283 = mul_add(-t43, qd[5], t282);
+        let t284 = mul_add(-t44, qd[5], t283);
+        let t285 = t8 * t266;
+        let t286 = mul_add(t40, qd[5], t285);
+        let t287 = mul_add(-t41, qd[5], t286);
+        let t288 = mul_add(-t8, t277, -t49 * qd[5]);
+        let t289 = mul_add(-t55, qd[5], mul_add(t9, t276, t288));
+        let t290 = mul_add(-t47, qd[5], t9 * t277);
+        let t291 = mul_add(-t285, prepared[6], mul_add(-t57, qd[5], t290));
+        let t292 = -t59 - t60;
+        let t293 = mul_add(qd[5], t292, mul_add(-t8, t281, t9 * t279));
+        let t294 = mul_add(t8, t276, mul_add(t46, qd[5], t290));
+        let t295 = mul_add(t282, prepared[6], mul_add(-t50, qd[5], -t288));
+        let t296 = prepared[15] * t287;
+        let t297 = mul_add(prepared[6], t266, mul_add(t10, t274, qd[6] * t11 * t26));
+        let t298 = t296 - t275 + t297;
+        let t299 = -t268;
+        let t300 = -t63 - t64;
+        let t301 = mul_add(qd[5], t300, mul_add(-t8, t291, mul_add(t9, t289, t296)));
+        let t302 = -t293;
+        let t303 = t61 - t62;
+        let t304 = mul_add(
             qd[5],
-            t299,
-            mul_add(-p.d5, t280, mul_add(t9, t287, t8 * t285)),
+            t303,
+            mul_add(-p.d5, t284, mul_add(t9, t291, t8 * t289)),
         );
-        let t301 = t53 - t52;
-        let t302 = mul_add(qd[5], t301, mul_add(-t9, t277, -t8 * t275));
-        let t303 = mul_add(p.d5, t264, t302);
-        let t304 = t6 * t295;
-        let t305 = mul_add(-t78, qd[4], t7 * t280);
-        let t306 = mul_add(-t79, qd[4], t305 - t304);
-        let t307 = t7 * t295;
-        let t308 = mul_add(-t6, t280, -t75 * qd[4]);
-        let t309 = mul_add(t76, qd[4], t308 - t307);
-        let t310 = mul_add(-t6, t298, -t84 * qd[4]);
-        let t311 = mul_add(-t90, qd[4], mul_add(t7, t297, t310));
-        let t312 = mul_add(-t82, qd[4], t7 * t298);
-        let t313 = mul_add(-t6, t294, mul_add(-t92, qd[4], t312));
-        let t314 = mul_add(-t6, t297, mul_add(-t81, qd[4], -t312));
-        let t315 = mul_add(t85, qd[4], mul_add(-t7, t294, t310));
-        let t316 = prepared[23] * t306;
-        let t317 = mul_add(-t8, t58, t9 * t56);
-        let t318 = mul_add(qd[5], t317, mul_add(t9, t291, t8 * t290));
-        let t319 = t316 + t318;
-        let t320 = -t98 - t99;
-        let t321 = mul_add(qd[4], t320, mul_add(-t6, t313, t7 * t311));
-        let t322 = -t94 - t95;
-        let t323 = mul_add(qd[4], t322, mul_add(-t6, t303, t7 * t300));
-        let t324 = mul_add(-p.a5, t283, t323);
-        let t325 = t97 - t96;
-        let t326 = mul_add(
+        let t305 = t53 - t52;
+        let t306 = mul_add(qd[5], t305, mul_add(-t9, t281, -t8 * t279));
+        let t307 = mul_add(p.d5, t268, t306);
+        let t308 = t6 * t299;
+        let t309 = mul_add(-t78, qd[4], t7 * t284);
+        let t310 = mul_add(-t79, qd[4], t309 - t308);
+        let t311 = t7 * t299;
+        let t312 = mul_add(-t6, t284, -t75 * qd[4]);
+        let t313 = mul_add(t76, qd[4], t312 - t311);
+        let t314 = mul_add(-t6, t302, -t84 * qd[4]);
+        let t315 = mul_add(-t90, qd[4], mul_add(t7, t301, t314));
+        let t316 = mul_add(-t82, qd[4], t7 * t302);
+        let t317 = mul_add(-t6, t298, mul_add(-t92, qd[4], t316));
+        let t318 = mul_add(-t6, t301, mul_add(-t81, qd[4], -t316));
+        let t319 = mul_add(t85, qd[4], mul_add(-t7, t298, t314));
+        let t320 = prepared[23] * t310;
+        let t321 = mul_add(-t8, t58, t9 * t56);
+        let t322 = mul_add(qd[5], t321, mul_add(t9, t295, t8 * t294));
+        let t323 = t320 + t322;
+        let t324 = -t98 - t99;
+        let t325 = mul_add(qd[4], t324, mul_add(-t6, t317, t7 * t315));
+        let t326 = -t94 - t95;
+        let t327 = mul_add(qd[4], t326, mul_add(-t6, t307, t7 * t304));
+        let t328 = mul_add(-p.a5, t287, t327);
+        let t329 = t97 - t96;
+        let t330 = mul_add(
             qd[4],
-            t325,
-            mul_add(-p.a5, t309, mul_add(-t7, t313, -t6 * t311)),
+            t329,
+            mul_add(-p.a5, t313, mul_add(-t7, t317, -t6 * t315)),
         );
-        let t327 = t88 - t87;
-        let t328 = mul_add(qd[4], t327, mul_add(-t7, t303, -t6 * t300));
-        let t329 = mul_add(-t113, qd[3], t5 * t306);
-        let t330 = mul_add(-t4, t283, mul_add(-t114, qd[3], t329));
-        let t331 = mul_add(t4, t306, t110 * qd[3]);
-        let t332 = mul_add(-t111, qd[3], mul_add(t5, t283, t331));
-        let t333 = mul_add(-t4, t324, -t119 * qd[3]);
-        let t334 = mul_add(-t125, qd[3], mul_add(t5, t321, t333));
-        let t335 = mul_add(-t117, qd[3], t5 * t324);
-        let t336 = mul_add(-t4, t319, mul_add(-t127, qd[3], t335));
-        let t337 = -t129 - t130;
-        let t338 = mul_add(qd[3], t337, mul_add(-t4, t328, t5 * t326));
-        let t339 = mul_add(t4, t321, mul_add(t116, qd[3], t335));
-        let t340 = mul_add(-t120, qd[3], mul_add(t5, t319, -t333));
-        let t341 = prepared[31] * t330;
-        let t342 = prepared[32] * t332;
-        let t343 = mul_add(t6, t93, -t7 * t91);
-        let t344 = mul_add(qd[4], t343, mul_add(-t7, t315, mul_add(-t6, t314, t316)));
-        let t345 = t341 + t342 + t344;
-        let t346 = -t134 - t135;
-        let t347 = mul_add(qd[3], t346, mul_add(-t4, t336, mul_add(t5, t334, t342)));
-        let t348 = mul_add(-t4, t128, t5 * t126);
-        let t349 = mul_add(qd[3], t348, mul_add(t5, t340, mul_add(t4, t339, t341)));
-        let t350 = mul_add(p.a4, t309, -t338);
-        let t351 = t132 - t133;
-        let t352 = mul_add(
+        let t331 = t88 - t87;
+        let t332 = mul_add(qd[4], t331, mul_add(-t7, t307, -t6 * t304));
+        let t333 = mul_add(-t113, qd[3], t5 * t310);
+        let t334 = mul_add(-t4, t287, mul_add(-t114, qd[3], t333));
+        let t335 = mul_add(t4, t310, t110 * qd[3]);
+        let t336 = mul_add(-t111, qd[3], mul_add(t5, t287, t335));
+        let t337 = mul_add(-t4, t328, -t119 * qd[3]);
+        let t338 = mul_add(-t125, qd[3], mul_add(t5, t325, t337));
+        let t339 = mul_add(-t117, qd[3], t5 * t328);
+        let t340 = mul_add(-t4, t323, mul_add(-t127, qd[3], t339));
+        let t341 = -t129 - t130;
+        let t342 = mul_add(qd[3], t341, mul_add(-t4, t332, t5 * t330));
+        let t343 = mul_add(t4, t325, mul_add(t116, qd[3], t339));
+        let t344 = mul_add(-t120, qd[3], mul_add(t5, t323, -t337));
+        let t345 = prepared[31] * t334;
+        let t346 = prepared[32] * t336;
+        let t347 = mul_add(t6, t93, -t7 * t91);
+        let t348 = mul_add(qd[4], t347, mul_add(-t7, t319, mul_add(-t6, t318, t320)));
+        let t349 = t345 + t346 + t348;
+        let t350 = -t134 - t135;
+        let t351 = mul_add(qd[3], t350, mul_add(-t4, t340, mul_add(t5, t338, t346)));
+        let t352 = mul_add(-t4, t128, t5 * t126);
+        let t353 = mul_add(qd[3], t352, mul_add(t5, t344, mul_add(t4, t343, t345)));
+        let t354 = mul_add(p.a4, t313, -t342);
+        let t355 = t132 - t133;
+        let t356 = mul_add(
             qd[3],
-            t351,
-            mul_add(-p.d3, t330, mul_add(-p.a4, t332, mul_add(t5, t336, t4 * t334))),
+            t355,
+            mul_add(-p.d3, t334, mul_add(-p.a4, t336, mul_add(t5, t340, t4 * t338))),
         );
-        let t353 = t123 - t122;
-        let t354 = mul_add(qd[3], t353, mul_add(-t5, t328, -t4 * t326));
-        let t355 = mul_add(p.d3, t309, t354);
-        let t356 = mul_add(-t2, t350, -t148 * qd[2]);
-        let t357 = mul_add(-t154, qd[2], mul_add(t3, t347, t356));
-        let t358 = mul_add(-t146, qd[2], t3 * t350);
-        let t359 = mul_add(-t2, t345, mul_add(-t156, qd[2], t358));
-        let t360 = -t158 - t159;
-        let t361 = mul_add(qd[2], t360, mul_add(-t2, t355, t3 * t352));
-        let t362 = -t162 - t163;
-        let t363 = mul_add(qd[2], t362, mul_add(-t2, t359, t3 * t357));
-        let t364 = -t361;
-        let t365 = mul_add(-qd[1], t164, -t364);
-        let t366 = mul_add(t1, t365, mul_add(-t0, t363, t168 * qd[1]));
-        let t367 = mul_add(qd[1], t0 * t141, -t1 * t349);
-        let t368 = mul_add(-t0, t364, mul_add(-t169, qd[1], t367));
-        let t369 = mul_add(t0, t171, -t1 * t170);
-        let t370 = mul_add(qd[1], t369, mul_add(-t1, t368, -t0 * t366));
-        let t371 = t160 - t161;
-        let t372 = mul_add(qd[2], t371, mul_add(t3, t359, t2 * t357));
-        let t373 = t152 - t151;
-        let t374 = mul_add(qd[2], t373, mul_add(-t3, t355, -t2 * t352));
-        let t375 = mul_add(t0, t167, -t1 * t166);
-        let t376 = mul_add(qd[1], t375, mul_add(-t1, t374, -t0 * t372));
-        let t377 = mul_add(-t0, t361, mul_add(-qd[1], t1 * t153, -t367));
-        let t378 = t344;
-        let t379 = -t354;
-        let t380 = -t283;
-        let t381 = mul_add(-t175, qd[3], mul_add(t5, t380, -t331));
-        let t382 = mul_add(t4, t380, mul_add(t173, qd[3], t329));
-        let t383 = mul_add(-p.a4, t382, mul_add(p.d3, t381, -t378));
-        let t384 = mul_add(-qd[2], t177, t338);
-        let t385 = mul_add(-qd[2], t124, -t383);
-        let t386 = mul_add(t2, t385, t3 * t384);
-        let t387 = mul_add(-qd[1], t180, t379);
-        let t388 = mul_add(-qd[1], t131, -t386);
-        let t389 = mul_add(t0, t388, t1 * t387);
-        let t390 = t323;
-        let t391 = mul_add(-t184, qd[4], mul_add(t7, t264, t308));
-        let t392 = mul_add(-t6, t264, mul_add(-t182, qd[4], -t305));
-        let t393 = mul_add(-p.a5, t392, t318);
-        let t394 = -t189 - t190;
-        let t395 = mul_add(
+        let t357 = t123 - t122;
+        let t358 = mul_add(qd[3], t357, mul_add(-t5, t332, -t4 * t330));
+        let t359 = mul_add(p.d3, t313, t358);
+        let t360 = mul_add(-t2, t354, -t148 * qd[2]);
+        let t361 = mul_add(-t154, qd[2], mul_add(t3, t351, t360));
+        let t362 = mul_add(-t146, qd[2], t3 * t354);
+        let t363 = mul_add(-t2, t349, mul_add(-t156, qd[2], t362));
+        let t364 = -t158 - t159;
+        let t365 = mul_add(qd[2], t364, mul_add(-t2, t359, t3 * t356));
+        let t366 = -t162 - t163;
+        let t367 = mul_add(qd[2], t366, mul_add(-t2, t363, t3 * t361));
+        let t368 = -t365;
+        let t369 = mul_add(-qd[1], t164, -t368);
+        let t370 = mul_add(t1, t369, mul_add(-t0, t367, t168 * qd[1]));
+        let t371 = mul_add(qd[1], t0 * t141, -t1 * t353);
+        let t372 = mul_add(-t0, t368, mul_add(-t169, qd[1], t371));
+        let t373 = mul_add(t0, t171, -t1 * t170);
+        let t374 = mul_add(qd[1], t373, mul_add(-t1, t372, -t0 * t370));
+        let t375 = t160 - t161;
+        let t376 = mul_add(qd[2], t375, mul_add(t3, t363, t2 * t361));
+        let t377 = t152 - t151;
+        let t378 = mul_add(qd[2], t377, mul_add(-t3, t359, -t2 * t356));
+        let t379 = mul_add(t0, t167, -t1 * t166);
+        let t380 = mul_add(qd[1], t379, mul_add(-t1, t378, -t0 * t376));
+        let t381 = mul_add(-t0, t365, mul_add(-qd[1], t1 * t153, -t371));
+        let t382 = t348;
+        let t383 = -t358;
+        let t384 = -t287;
+        let t385 = mul_add(-t175, qd[3], mul_add(t5, t384, -t335));
+        let t386 = mul_add(t4, t384, mul_add(t173, qd[3], t333));
+        let t387 = mul_add(-p.a4, t386, mul_add(p.d3, t385, -t382));
+        let t388 = mul_add(-qd[2], t177, t342);
+        let t389 = mul_add(-qd[2], t124, -t387);
+        let t390 = mul_add(t2, t389, t3 * t388);
+        let t391 = mul_add(-qd[1], t180, t383);
+        let t392 = mul_add(-qd[1], t131, -t390);
+        let t393 = mul_add(t0, t392, t1 * t391);
+        let t394 = mul_add(-t184, qd[4], mul_add(t7, t268, t312));
+        let t395 = mul_add(-t6, t268, mul_add(-t182, qd[4], -t309));
+        let t396 = mul_add(-p.a5, t395, t322);
+        let t397 = -t189 - t190;
+        let t398 = mul_add(
             qd[3],
-            t394,
-            mul_add(p.d3, t392, mul_add(-t4, t393, t5 * t390)),
+            t397,
+            mul_add(p.d3, t395, mul_add(-t4, t396, t5 * t327)),
         );
-        let t396 = mul_add(-qd[3], t4 * t183, t5 * t391);
-        let t397 = mul_add(-t4, t391, -qd[3] * t5 * t183);
-        let t398 = mul_add(p.a4, t397, mul_add(p.d3, t396, -t328));
-        let t399 = t187 - t188;
-        let t400 = mul_add(
+        let t399 = t183 * qd[3];
+        let t400 = mul_add(-t4, t399, t5 * t394);
+        let t401 = mul_add(-t4, t394, -t5 * t399);
+        let t402 = mul_add(p.a4, t401, mul_add(p.d3, t400, -t332));
+        let t403 = t187 - t188;
+        let t404 = mul_add(
             qd[3],
-            t399,
-            mul_add(-p.a4, t392, mul_add(t5, t393, t4 * t390)),
+            t403,
+            mul_add(-p.a4, t395, mul_add(t5, t396, t4 * t327)),
         );
-        let t401 = mul_add(-qd[2], t193, t395);
-        let t402 = mul_add(-qd[2], t191, -t398);
-        let t403 = mul_add(t2, t402, t3 * t401);
-        let t404 = mul_add(-qd[1], t197, t400);
-        let t405 = mul_add(-qd[1], t194, -t403);
-        let t406 = mul_add(t0, t405, t1 * t404);
-        let t407 = t293 - t271;
-        let t408 = mul_add(-t200, qd[5], -t282);
-        let t409 = mul_add(t198, qd[5], t279);
-        let t410 = mul_add(p.d5, t408, -t407);
-        let t411 = -t206 - t207;
-        let t412 = mul_add(qd[4], t411, mul_add(-t6, t410, t7 * t289));
-        let t413 = mul_add(t6, t408, qd[4] * t7 * t199);
-        let t414 = mul_add(p.a5, t413, -t302);
-        let t415 = t204 - t203;
-        let t416 = mul_add(
+        let t405 = mul_add(-qd[2], t193, t398);
+        let t406 = mul_add(-qd[2], t191, -t402);
+        let t407 = mul_add(t2, t406, t3 * t405);
+        let t408 = mul_add(-qd[1], t197, t404);
+        let t409 = mul_add(-qd[1], t194, -t407);
+        let t410 = mul_add(t0, t409, t1 * t408);
+        let t411 = t297 - t275;
+        let t412 = mul_add(-t200, qd[5], -t286);
+        let t413 = mul_add(t198, qd[5], t283);
+        let t414 = mul_add(p.d5, t412, -t411);
+        let t415 = -t206 - t207;
+        let t416 = mul_add(qd[4], t415, mul_add(-t6, t414, t7 * t293));
+        let t417 = t6 * t412;
+        let t418 = t210 * qd[4];
+        let t419 = t418 + t417;
+        let t420 = mul_add(p.a5, t419, -t306);
+        let t421 = t204 - t203;
+        let t422 = mul_add(
             qd[4],
-            t415,
-            mul_add(p.a5, t409, mul_add(-t7, t410, -t6 * t289)),
+            t421,
+            mul_add(p.a5, t413, mul_add(-t7, t414, -t6 * t293)),
         );
-        let t417 = mul_add(-qd[4], t6 * t199, t7 * t408);
-        let t418 = -t212 - t213;
-        let t419 = mul_add(qd[3], t418, mul_add(t5, t417, -t4 * t409));
-        let t420 = t209 - t210;
-        let t421 = mul_add(-qd[4], t6 * t199, t7 * t408);
-        let t422 = mul_add(t4, t421, mul_add(qd[3], t420, t5 * t409));
-        let t423 = -t217 - t218;
-        let t424 = mul_add(-t6, t408, -qd[4] * t7 * t199);
-        let t425 = mul_add(
+        let t423 = t7 * t412;
+        let t424 = t208 * qd[4];
+        let t425 = t423 - t424;
+        let t426 = -t214 - t215;
+        let t427 = mul_add(qd[3], t426, mul_add(t5, t425, -t4 * t413));
+        let t428 = t211 - t212;
+        let t429 = t423 - t424;
+        let t430 = mul_add(t4, t429, mul_add(qd[3], t428, t5 * t413));
+        let t431 = -t219 - t220;
+        let t432 = -t418 - t417;
+        let t433 = mul_add(
             p.d3,
-            t424,
-            mul_add(qd[3], t423, mul_add(-t4, t414, t5 * t412)),
+            t432,
+            mul_add(qd[3], t431, mul_add(-t4, t420, t5 * t416)),
         );
-        let t426 = mul_add(-p.a4, t422, mul_add(p.d3, t419, -t416));
-        let t427 = t215 - t216;
-        let t428 = mul_add(t6, t408, qd[4] * t7 * t199);
-        let t429 = mul_add(
+        let t434 = mul_add(-p.a4, t430, mul_add(p.d3, t427, -t422));
+        let t435 = t217 - t218;
+        let t436 = t418 + t417;
+        let t437 = mul_add(
             p.a4,
-            t428,
-            mul_add(qd[3], t427, mul_add(t5, t414, t4 * t412)),
+            t436,
+            mul_add(qd[3], t435, mul_add(t5, t420, t4 * t416)),
         );
-        let t430 = mul_add(-qd[2], t220, t425);
-        let t431 = mul_add(-qd[2], t219, -t426);
-        let t432 = mul_add(t2, t431, t3 * t430);
-        let t433 = mul_add(-qd[1], t224, t429);
-        let t434 = mul_add(-qd[1], t221, -t432);
-        let t435 = mul_add(t0, t434, t1 * t433);
-        let t436 = -t277;
-        let t437 = -t229 - t230;
-        let t438 = mul_add(
+        let t438 = mul_add(-qd[2], t222, t433);
+        let t439 = mul_add(-qd[2], t221, -t434);
+        let t440 = mul_add(t2, t439, t3 * t438);
+        let t441 = mul_add(-qd[1], t226, t437);
+        let t442 = mul_add(-qd[1], t223, -t440);
+        let t443 = mul_add(t0, t442, t1 * t441);
+        let t444 = -t281;
+        let t445 = -t231 - t232;
+        let t446 = mul_add(
             qd[5],
-            t437,
-            mul_add(p.d5, t262, mul_add(t9, t269, t281 * p.a7)),
+            t445,
+            mul_add(p.d5, t266, mul_add(t9, t273, t285 * p.a7)),
         );
-        let t439 = mul_add(-qd[5], t8 * t225, t9 * t295);
-        let t440 = mul_add(p.d5, t439, t277);
-        let t441 = t236 - t237;
-        let t442 = mul_add(
+        let t447 = t249 * qd[5];
+        let t448 = mul_add(t9, t299, -t447);
+        let t449 = mul_add(p.d5, t448, t281);
+        let t450 = t239 - t240;
+        let t451 = mul_add(
             qd[4],
-            t441,
-            mul_add(t6, t262, mul_add(-qd[5], t7 * t8 * t225, t307 * t9)),
+            t450,
+            mul_add(t6, t266, mul_add(-t7, t447, t311 * t9)),
         );
-        let t443 = -t234 - t233;
-        let t444 = mul_add(
+        let t452 = -t237 - t236;
+        let t453 = mul_add(
             qd[4],
-            t443,
-            mul_add(qd[5], t6 * t8 * t225, mul_add(-t304, t9, t7 * t262)),
+            t452,
+            mul_add(t6, t447, mul_add(-t308, t9, t7 * t266)),
         );
-        let t445 = -t242 - t243;
-        let t446 = mul_add(qd[4], t445, mul_add(-t6, t440, t7 * t438));
-        let t447 = t227 - t228;
-        let t448 = mul_add(qd[5], t447, mul_add(t8, t269, -t278 * p.a7));
-        let t449 = mul_add(-p.a5, t444, t448);
-        let t450 = t240 - t239;
-        let t451 = mul_add(t8, t295, qd[5] * t9 * t225);
-        let t452 = mul_add(
-            p.a5,
-            t451,
-            mul_add(qd[4], t450, mul_add(-t7, t440, -t6 * t438)),
-        );
-        let t453 = -t248 - t249;
-        let t454 = mul_add(-t8, t295, -qd[5] * t9 * t225);
-        let t455 = mul_add(t4, t454, mul_add(qd[3], t453, t5 * t442));
-        let t456 = t245 - t246;
-        let t457 = mul_add(t8, t295, qd[5] * t9 * t225);
-        let t458 = mul_add(t5, t457, mul_add(qd[3], t456, t4 * t442));
-        let t459 = -t253 - t254;
-        let t460 = mul_add(
-            qd[3],
-            t459,
-            mul_add(p.d3, t444, mul_add(-t4, t449, t5 * t446)),
-        );
-        let t461 = mul_add(-p.a4, t458, mul_add(p.d3, t455, -t452));
-        let t462 = t251 - t252;
+        let t454 = -t245 - t246;
+        let t455 = mul_add(qd[4], t454, mul_add(-t6, t449, t7 * t446));
+        let t456 = t229 - t230;
+        let t457 = mul_add(qd[5], t456, mul_add(t8, t273, -t282 * p.a7));
+        let t458 = mul_add(-p.a5, t453, t457);
+        let t459 = t243 - t242;
+        let t460 = t8 * t299;
+        let t461 = t234 * qd[5];
+        let t462 = t461 + t460;
         let t463 = mul_add(
-            qd[3],
+            p.a5,
             t462,
-            mul_add(-p.a4, t444, mul_add(t5, t449, t4 * t446)),
+            mul_add(qd[4], t459, mul_add(-t7, t449, -t6 * t446)),
         );
-        let t464 = mul_add(-qd[2], t256, t460);
-        let t465 = mul_add(-qd[2], t255, -t461);
-        let t466 = mul_add(t2, t465, t3 * t464);
-        let t467 = mul_add(-qd[1], t260, t463);
-        let t468 = mul_add(-qd[1], t257, -t466);
-        let t469 = mul_add(t0, t468, t1 * t467);
-        let t470 = mul_add(t2, t347, mul_add(t145, qd[2], t358));
-        let t471 = mul_add(-t149, qd[2], mul_add(t3, t345, -t356));
-        let t472 = mul_add(-t2, t157, t3 * t155);
-        let t473 = mul_add(qd[2], t472, mul_add(t3, t471, t2 * t470));
-        let t474 = -t374;
-        let t475 = t178 - t179;
-        let t476 = mul_add(qd[2], t475, mul_add(t3, t383, t2 * t338));
-        let t477 = t195 - t196;
-        let t478 = mul_add(qd[2], t477, mul_add(t3, t398, t2 * t395));
-        let t479 = t222 - t223;
-        let t480 = mul_add(qd[2], t479, mul_add(t3, t426, t2 * t425));
-        let t481 = t258 - t259;
-        let t482 = mul_add(qd[2], t481, mul_add(t3, t461, t2 * t460));
-        let t483 = t318;
-        let t484 = -t302;
-        let t485 = t448;
-        out[(0, 0)] = t370;
-        out[(1, 0)] = t376;
-        out[(0, 1)] = t376;
-        out[(1, 1)] = t473;
-        out[(2, 0)] = t377;
-        out[(0, 2)] = t377;
-        out[(2, 1)] = t474;
-        out[(1, 2)] = t474;
-        out[(2, 2)] = t349;
-        out[(3, 0)] = t389;
-        out[(0, 3)] = t389;
-        out[(3, 1)] = t476;
-        out[(1, 3)] = t476;
-        out[(3, 2)] = t379;
-        out[(2, 3)] = t379;
-        out[(3, 3)] = t378;
-        out[(4, 0)] = t406;
-        out[(0, 4)] = t406;
-        out[(4, 1)] = t478;
-        out[(1, 4)] = t478;
-        out[(4, 2)] = t400;
-        out[(2, 4)] = t400;
-        out[(4, 3)] = t328;
-        out[(3, 4)] = t328;
-        out[(4, 4)] = t483;
-        out[(5, 0)] = t435;
-        out[(0, 5)] = t435;
-        out[(5, 1)] = t480;
-        out[(1, 5)] = t480;
-        out[(5, 2)] = t429;
-        out[(2, 5)] = t429;
-        out[(5, 3)] = t416;
-        out[(3, 5)] = t416;
-        out[(5, 4)] = t484;
-        out[(4, 5)] = t484;
-        out[(5, 5)] = t407;
-        out[(6, 0)] = t469;
-        out[(0, 6)] = t469;
-        out[(6, 1)] = t482;
-        out[(1, 6)] = t482;
-        out[(6, 2)] = t463;
-        out[(2, 6)] = t463;
-        out[(6, 3)] = t452;
-        out[(3, 6)] = t452;
-        out[(6, 4)] = t485;
-        out[(4, 6)] = t485;
-        out[(6, 5)] = t436;
-        out[(5, 6)] = t436;
+        let t464 = -t252 - t253;
+        let t465 = -t461 - t460;
+        let t466 = mul_add(t4, t465, mul_add(qd[3], t464, t5 * t451));
+        let t467 = t248 - t250;
+        let t468 = t461 + t460;
+        let t469 = mul_add(t5, t468, mul_add(qd[3], t467, t4 * t451));
+        let t470 = -t257 - t258;
+        let t471 = mul_add(
+            qd[3],
+            t470,
+            mul_add(p.d3, t453, mul_add(-t4, t458, t5 * t455)),
+        );
+        let t472 = mul_add(-p.a4, t469, mul_add(p.d3, t466, -t463));
+        let t473 = t255 - t256;
+        let t474 = mul_add(
+            qd[3],
+            t473,
+            mul_add(-p.a4, t453, mul_add(t5, t458, t4 * t455)),
+        );
+        let t475 = mul_add(-qd[2], t260, t471);
+        let t476 = mul_add(-qd[2], t259, -t472);
+        let t477 = mul_add(t2, t476, t3 * t475);
+        let t478 = mul_add(-qd[1], t264, t474);
+        let t479 = mul_add(-qd[1], t261, -t477);
+        let t480 = mul_add(t0, t479, t1 * t478);
+        let t481 = mul_add(t2, t351, mul_add(t145, qd[2], t362));
+        let t482 = mul_add(-t149, qd[2], mul_add(t3, t349, -t360));
+        let t483 = mul_add(-t2, t157, t3 * t155);
+        let t484 = mul_add(qd[2], t483, mul_add(t3, t482, t2 * t481));
+        let t485 = -t378;
+        let t486 = t178 - t179;
+        let t487 = mul_add(qd[2], t486, mul_add(t3, t387, t2 * t342));
+        let t488 = t195 - t196;
+        let t489 = mul_add(qd[2], t488, mul_add(t3, t402, t2 * t398));
+        let t490 = t224 - t225;
+        let t491 = mul_add(qd[2], t490, mul_add(t3, t434, t2 * t433));
+        let t492 = t262 - t263;
+        let t493 = mul_add(qd[2], t492, mul_add(t3, t472, t2 * t471));
+        let t494 = t322;
+        let t495 = -t306;
+        let t496 = t457;
+        out[(0, 0)] = t374;
+        out[(1, 0)] = t380;
+        out[(0, 1)] = t380;
+        out[(1, 1)] = t484;
+        out[(2, 0)] = t381;
+        out[(0, 2)] = t381;
+        out[(2, 1)] = t485;
+        out[(1, 2)] = t485;
+        out[(2, 2)] = t353;
+        out[(3, 0)] = t393;
+        out[(0, 3)] = t393;
+        out[(3, 1)] = t487;
+        out[(1, 3)] = t487;
+        out[(3, 2)] = t383;
+        out[(2, 3)] = t383;
+        out[(3, 3)] = t382;
+        out[(4, 0)] = t410;
+        out[(0, 4)] = t410;
+        out[(4, 1)] = t489;
+        out[(1, 4)] = t489;
+        out[(4, 2)] = t404;
+        out[(2, 4)] = t404;
+        out[(4, 3)] = t332;
+        out[(3, 4)] = t332;
+        out[(4, 4)] = t494;
+        out[(5, 0)] = t443;
+        out[(0, 5)] = t443;
+        out[(5, 1)] = t491;
+        out[(1, 5)] = t491;
+        out[(5, 2)] = t437;
+        out[(2, 5)] = t437;
+        out[(5, 3)] = t422;
+        out[(3, 5)] = t422;
+        out[(5, 4)] = t495;
+        out[(4, 5)] = t495;
+        out[(5, 5)] = t411;
+        out[(6, 0)] = t480;
+        out[(0, 6)] = t480;
+        out[(6, 1)] = t493;
+        out[(1, 6)] = t493;
+        out[(6, 2)] = t474;
+        out[(2, 6)] = t474;
+        out[(6, 3)] = t463;
+        out[(3, 6)] = t463;
+        out[(6, 4)] = t496;
+        out[(4, 6)] = t496;
+        out[(6, 5)] = t444;
+        out[(5, 6)] = t444;
         out[(6, 6)] = 0.0;
     }
 }
@@ -2906,836 +2918,837 @@ impl CoriolisMatrix<7> for Panda {
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
         let t12 = qd[0] * t1;
-        let t13 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
-        let t14 = mul_add(qd[1], t3, qd[0] * t0 * t2);
-        let t15 = qd[2] + t12;
-        let t16 = mul_add(t4, t15, t5 * t13);
-        let t17 = mul_add(-t4, t13, t5 * t15);
-        let t18 = qd[3] - t14;
-        let t19 = mul_add(-t6, t18, t7 * t16);
-        let t20 = mul_add(-t7, t18, -t6 * t16);
-        let t21 = qd[4] + t17;
-        let t22 = mul_add(t8, t21, t9 * t19);
-        let t23 = mul_add(-t8, t19, t9 * t21);
-        let t24 = qd[5] - t20;
-        let t25 = mul_add(t10, t24, t11 * t22);
-        let t26 = mul_add(-t10, t22, t11 * t24);
-        let t27 = qd[6] - t23;
-        let t28 = mul_add(-p.d3, t13, p.a4 * t15);
-        let t29 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t30 = t14 * t29;
-        let t31 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t32 = t14 * t31;
-        let t33 = mul_add(p.a5, t18, t32);
-        let t34 = -t13;
-        let t35 = -t16;
-        let t36 = -t30;
-        let t37 = -t19;
-        let t38 = -t22;
-        let t39 = -t25;
-        let t40 = t11 * prepared[0];
-        let t41 = t10 * prepared[1];
-        let t42 = t40 - t41;
-        let t43 = t10 * prepared[0];
-        let t44 = t11 * prepared[1];
-        let t45 = t43 + t44;
-        let t46 = t11 * prepared[2];
-        let t47 = t10 * prepared[3];
-        let t48 = t46 - t47;
-        let t49 = t11 * prepared[3];
-        let t50 = t11 * prepared[4];
-        let t51 = t10 * prepared[5];
-        let t52 = t50 - t51;
-        let t53 = t10 * prepared[2];
-        let t54 = t49 + t53;
-        let t55 = t10 * prepared[4];
-        let t56 = t11 * prepared[5];
-        let t57 = t47 * t11;
-        let t58 = t42 * prepared[6];
-        let t59 = t58 + prepared[7];
-        let t60 = prepared[8] + t42;
-        let t61 = mul_add(t11, t48, prepared[9] - t57);
-        let t62 = mul_add(t10, t54, t57 + t58 + prepared[10]);
-        let t63 = prepared[11] - t52;
-        let t64 = mul_add(
+        let t13 = t0 * qd[0];
+        let t14 = mul_add(-t3, t13, qd[1] * t2);
+        let t15 = mul_add(qd[1], t3, t2 * t13);
+        let t16 = qd[2] + t12;
+        let t17 = mul_add(t4, t16, t5 * t14);
+        let t18 = mul_add(-t4, t14, t5 * t16);
+        let t19 = qd[3] - t15;
+        let t20 = mul_add(-t6, t19, t7 * t17);
+        let t21 = mul_add(-t7, t19, -t6 * t17);
+        let t22 = qd[4] + t18;
+        let t23 = mul_add(t8, t22, t9 * t20);
+        let t24 = mul_add(-t8, t20, t9 * t22);
+        let t25 = qd[5] - t21;
+        let t26 = mul_add(t10, t25, t11 * t23);
+        let t27 = mul_add(-t10, t23, t11 * t25);
+        let t28 = qd[6] - t24;
+        let t29 = mul_add(-p.d3, t14, p.a4 * t16);
+        let t30 = t4 * p.a4;
+        let t31 = t5 * p.d3;
+        let t32 = t31 - t30;
+        let t33 = t15 * t32;
+        let t34 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t35 = t15 * t34;
+        let t36 = mul_add(p.a5, t19, t35);
+        let t37 = -t14;
+        let t38 = -t17;
+        let t39 = -t33;
+        let t40 = -t20;
+        let t41 = -t23;
+        let t42 = -t26;
+        let t43 = t11 * prepared[0];
+        let t44 = t10 * prepared[1];
+        let t45 = t43 - t44;
+        let t46 = t10 * prepared[0];
+        let t47 = t11 * prepared[1];
+        let t48 = t46 + t47;
+        let t49 = t11 * prepared[2];
+        let t50 = t10 * prepared[3];
+        let t51 = t49 - t50;
+        let t52 = t11 * prepared[3];
+        let t53 = t11 * prepared[4];
+        let t54 = t10 * prepared[5];
+        let t55 = t53 - t54;
+        let t56 = t10 * prepared[2];
+        let t57 = t52 + t56;
+        let t58 = t10 * prepared[4];
+        let t59 = t11 * prepared[5];
+        let t60 = t50 * t11;
+        let t61 = t45 * prepared[6];
+        let t62 = t61 + prepared[7];
+        let t63 = prepared[8] + t45;
+        let t64 = mul_add(t11, t51, prepared[9] - t60);
+        let t65 = mul_add(t10, t57, t60 + t61 + prepared[10]);
+        let t66 = prepared[11] - t55;
+        let t67 = mul_add(
             -p.a7,
-            t45,
-            mul_add(t49, t11, mul_add(t10, t48, prepared[12])),
+            t48,
+            mul_add(t52, t11, mul_add(t10, t51, prepared[12])),
         );
-        let t65 = -t55 - t56;
-        let t66 = prepared[13] + t65;
-        let t67 = t9 * t60;
-        let t68 = mul_add(-t8, prepared[14], t67);
-        let t69 = t8 * t60;
-        let t70 = mul_add(t9, prepared[14], t69);
-        let t71 = t8 * t63;
-        let t72 = mul_add(t9, t61, -t71);
-        let t73 = t9 * t63;
-        let t74 = mul_add(-t8, t59, t73);
-        let t75 = mul_add(-t8, t66, t9 * t64);
-        let t76 = mul_add(t8, t61, t73);
-        let t77 = mul_add(t9, t59, t71);
-        let t78 = t70 * prepared[15];
-        let t79 = t78 + t62;
-        let t80 = prepared[16] + t68;
-        let t81 = prepared[17] - t45;
-        let t82 = mul_add(-t8, t74, mul_add(t9, t72, prepared[18]));
-        let t83 = t78 + t82;
-        let t84 = mul_add(t9, t77, mul_add(t8, t76, prepared[19]));
-        let t85 = prepared[20] - t75;
-        let t86 = mul_add(-p.d5, t68, mul_add(t9, t74, mul_add(t8, t72, prepared[21])));
-        let t87 = mul_add(-t9, t66, -t8 * t64);
-        let t88 = mul_add(p.d5, t45, prepared[22] + t87);
-        let t89 = t7 * t80;
-        let t90 = mul_add(-t6, t81, t89);
-        let t91 = t6 * t80;
-        let t92 = mul_add(-t7, t81, -t91);
-        let t93 = t6 * t85;
-        let t94 = mul_add(t7, t83, -t93);
-        let t95 = t7 * t85;
-        let t96 = mul_add(-t6, t79, t95);
-        let t97 = mul_add(-t6, t88, t7 * t86);
-        let t98 = mul_add(-t6, t83, -t95);
-        let t99 = mul_add(-t7, t79, -t93);
-        let t100 = t90 * prepared[23];
-        let t101 = t100 + t84;
-        let t102 = prepared[24] + t90;
-        let t103 = prepared[25] + t70;
-        let t104 = mul_add(-t6, t96, mul_add(t7, t94, prepared[26]));
-        let t105 = mul_add(-t7, t99, mul_add(-t6, t98, t100 + prepared[27]));
-        let t106 = mul_add(-p.a5, t70, prepared[28] + t97);
-        let t107 = mul_add(
+        let t68 = -t58 - t59;
+        let t69 = prepared[13] + t68;
+        let t70 = t9 * t63;
+        let t71 = mul_add(-t8, prepared[14], t70);
+        let t72 = t8 * t63;
+        let t73 = mul_add(t9, prepared[14], t72);
+        let t74 = t8 * t66;
+        let t75 = mul_add(t9, t64, -t74);
+        let t76 = t9 * t66;
+        let t77 = mul_add(-t8, t62, t76);
+        let t78 = mul_add(-t8, t69, t9 * t67);
+        let t79 = mul_add(t8, t64, t76);
+        let t80 = mul_add(t9, t62, t74);
+        let t81 = t73 * prepared[15];
+        let t82 = t81 + t65;
+        let t83 = prepared[16] + t71;
+        let t84 = prepared[17] - t48;
+        let t85 = mul_add(-t8, t77, mul_add(t9, t75, prepared[18]));
+        let t86 = t81 + t85;
+        let t87 = mul_add(t9, t80, mul_add(t8, t79, prepared[19]));
+        let t88 = prepared[20] - t78;
+        let t89 = mul_add(-p.d5, t71, mul_add(t9, t77, mul_add(t8, t75, prepared[21])));
+        let t90 = mul_add(-t9, t69, -t8 * t67);
+        let t91 = mul_add(p.d5, t48, prepared[22] + t90);
+        let t92 = t7 * t83;
+        let t93 = mul_add(-t6, t84, t92);
+        let t94 = t6 * t83;
+        let t95 = mul_add(-t7, t84, -t94);
+        let t96 = t6 * t88;
+        let t97 = mul_add(t7, t86, -t96);
+        let t98 = t7 * t88;
+        let t99 = mul_add(-t6, t82, t98);
+        let t100 = mul_add(-t6, t91, t7 * t89);
+        let t101 = mul_add(-t6, t86, -t98);
+        let t102 = mul_add(-t7, t82, -t96);
+        let t103 = t93 * prepared[23];
+        let t104 = t103 + t87;
+        let t105 = prepared[24] + t93;
+        let t106 = prepared[25] + t73;
+        let t107 = mul_add(-t6, t99, mul_add(t7, t97, prepared[26]));
+        let t108 = mul_add(-t7, t102, mul_add(-t6, t101, t103 + prepared[27]));
+        let t109 = mul_add(-p.a5, t73, prepared[28] + t100);
+        let t110 = mul_add(
             -p.a5,
-            t92,
-            mul_add(-t7, t96, mul_add(-t6, t94, prepared[29])),
+            t95,
+            mul_add(-t7, t99, mul_add(-t6, t97, prepared[29])),
         );
-        let t108 = mul_add(-t7, t88, -t6 * t86);
-        let t109 = prepared[30] + t108;
-        let t110 = t5 * t102;
-        let t111 = mul_add(-t4, t103, t110);
-        let t112 = t4 * t102;
-        let t113 = mul_add(t5, t103, t112);
-        let t114 = t4 * t106;
-        let t115 = mul_add(t5, t104, -t114);
-        let t116 = t5 * t106;
-        let t117 = mul_add(-t4, t101, t116);
-        let t118 = mul_add(-t4, t109, t5 * t107);
-        let t119 = mul_add(t4, t104, t116);
-        let t120 = mul_add(t5, t101, t114);
-        let t121 = mul_add(t5, t109, t4 * t107);
-        let t122 = t111 * prepared[31];
-        let t123 = t113 * prepared[32];
-        let t124 = t122 + t105;
-        let t125 = t123 + t124;
-        let t126 = mul_add(-t4, t117, mul_add(t5, t115, prepared[35]));
-        let t127 = t123 + t126;
-        let t128 = mul_add(t5, t120, mul_add(t4, t119, t122 + prepared[36]));
-        let t129 = mul_add(p.a4, t92, prepared[37] - t118);
-        let t130 = mul_add(
+        let t111 = mul_add(-t7, t91, -t6 * t89);
+        let t112 = prepared[30] + t111;
+        let t113 = t5 * t105;
+        let t114 = mul_add(-t4, t106, t113);
+        let t115 = t4 * t105;
+        let t116 = mul_add(t5, t106, t115);
+        let t117 = t4 * t109;
+        let t118 = mul_add(t5, t107, -t117);
+        let t119 = t5 * t109;
+        let t120 = mul_add(-t4, t104, t119);
+        let t121 = mul_add(-t4, t112, t5 * t110);
+        let t122 = mul_add(t4, t107, t119);
+        let t123 = mul_add(t5, t104, t117);
+        let t124 = mul_add(t5, t112, t4 * t110);
+        let t125 = t114 * prepared[31];
+        let t126 = t116 * prepared[32];
+        let t127 = t125 + t108;
+        let t128 = t126 + t127;
+        let t129 = mul_add(-t4, t120, mul_add(t5, t118, prepared[35]));
+        let t130 = t126 + t129;
+        let t131 = mul_add(t5, t123, mul_add(t4, t122, t125 + prepared[36]));
+        let t132 = mul_add(p.a4, t95, prepared[37] - t121);
+        let t133 = mul_add(
             -p.d3,
-            t111,
-            mul_add(-p.a4, t113, mul_add(t5, t117, mul_add(t4, t115, prepared[38]))),
+            t114,
+            mul_add(-p.a4, t116, mul_add(t5, t120, mul_add(t4, t118, prepared[38]))),
         );
-        let t131 = mul_add(p.d3, t92, prepared[39] - t121);
-        let t132 = t2 * t129;
-        let t133 = mul_add(t3, t127, -t132);
-        let t134 = t3 * t129;
-        let t135 = mul_add(-t2, t125, t134);
-        let t136 = mul_add(-t2, t131, t3 * t130);
-        let t137 = mul_add(t2, t127, t134);
-        let t138 = mul_add(t3, t125, t132);
-        let t139 = mul_add(-t2, t135, mul_add(t3, t133, prepared[42]));
-        let t140 = mul_add(t3, t138, mul_add(t2, t137, prepared[43]));
-        let t141 = prepared[44] - t136;
-        let t142 = mul_add(t3, t135, mul_add(t2, t133, prepared[45]));
-        let t143 = mul_add(-t3, t131, mul_add(-t2, t130, prepared[46]));
-        let t144 = prepared[48] - t70;
-        let t145 = mul_add(t5, t144, -t112);
-        let t146 = mul_add(t4, t144, t110);
-        let t147 = mul_add(-p.a4, t146, mul_add(p.d3, t145, -t105));
-        let t148 = mul_add(-t2, t147, t3 * t118);
-        let t149 = prepared[49] + t45;
-        let t150 = mul_add(t7, t149, -t91);
-        let t151 = mul_add(-t6, t149, -t89);
-        let t152 = mul_add(-p.a5, t151, t84);
-        let t153 = mul_add(p.d3, t151, mul_add(-t4, t152, t5 * t97));
-        let t154 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t155 = mul_add(t150, t154, -t108);
-        let t156 = mul_add(-p.a4, t151, mul_add(t5, t152, t4 * t97));
-        let t157 = mul_add(-t2, t155, t3 * t153);
-        let t158 = mul_add(t9, prepared[50], -t69);
-        let t159 = mul_add(t8, prepared[50], t67);
-        let t160 = mul_add(p.d5, t158, -t62);
-        let t161 = mul_add(-t6, t160, t7 * t75);
-        let t162 = mul_add(p.a5, t6 * t158, -t87);
-        let t163 = mul_add(-t4, t159, t5 * t7 * t158);
-        let t164 = mul_add(t5, t159, t4 * t7 * t158);
-        let t165 = mul_add(-p.d3, t6 * t158, mul_add(-t4, t162, t5 * t161));
-        let t166 = mul_add(
+        let t134 = mul_add(p.d3, t95, prepared[39] - t124);
+        let t135 = t2 * t132;
+        let t136 = mul_add(t3, t130, -t135);
+        let t137 = t3 * t132;
+        let t138 = mul_add(-t2, t128, t137);
+        let t139 = mul_add(-t2, t134, t3 * t133);
+        let t140 = mul_add(t2, t130, t137);
+        let t141 = mul_add(t3, t128, t135);
+        let t142 = mul_add(-t2, t138, mul_add(t3, t136, prepared[42]));
+        let t143 = mul_add(t3, t141, mul_add(t2, t140, prepared[43]));
+        let t144 = prepared[44] - t139;
+        let t145 = mul_add(t3, t138, mul_add(t2, t136, prepared[45]));
+        let t146 = mul_add(-t3, t134, mul_add(-t2, t133, prepared[46]));
+        let t147 = prepared[48] - t73;
+        let t148 = mul_add(t5, t147, -t115);
+        let t149 = mul_add(t4, t147, t113);
+        let t150 = mul_add(-p.a4, t149, mul_add(p.d3, t148, -t108));
+        let t151 = mul_add(-t2, t150, t3 * t121);
+        let t152 = prepared[49] + t48;
+        let t153 = mul_add(t7, t152, -t94);
+        let t154 = mul_add(-t6, t152, -t92);
+        let t155 = mul_add(-p.a5, t154, t87);
+        let t156 = mul_add(p.d3, t154, mul_add(-t4, t155, t5 * t100));
+        let t157 = t31 - t30;
+        let t158 = mul_add(t153, t157, -t111);
+        let t159 = mul_add(-p.a4, t154, mul_add(t5, t155, t4 * t100));
+        let t160 = mul_add(-t2, t158, t3 * t156);
+        let t161 = mul_add(t9, prepared[50], -t72);
+        let t162 = mul_add(t8, prepared[50], t70);
+        let t163 = mul_add(p.d5, t161, -t65);
+        let t164 = mul_add(-t6, t163, t7 * t78);
+        let t165 = t6 * t161;
+        let t166 = mul_add(p.a5, t165, -t90);
+        let t167 = t7 * t161;
+        let t168 = mul_add(-t4, t162, t5 * t167);
+        let t169 = mul_add(t5, t162, t4 * t167);
+        let t170 = mul_add(-p.d3, t165, mul_add(-t4, t166, t5 * t164));
+        let t171 = mul_add(
             -p.a4,
-            t164,
-            mul_add(p.d3, t163, mul_add(-p.a5, t159, mul_add(t7, t160, t6 * t75))),
+            t169,
+            mul_add(p.d3, t168, mul_add(-p.a5, t162, mul_add(t7, t163, t6 * t78))),
         );
-        let t167 = mul_add(p.a4, t6 * t158, mul_add(t5, t162, t4 * t161));
-        let t168 = mul_add(-t2, t166, t3 * t165);
-        let t169 = -t45;
-        let t170 = mul_add(-p.a7, t42, prepared[51]);
-        let t171 = mul_add(p.d5, t42, mul_add(-t8, t170, t9 * t52));
-        let t172 = mul_add(p.d5, t9 * t169, t65);
-        let t173 = mul_add(t6, t42, t7 * t9 * t169);
-        let t174 = mul_add(-t6, t9 * t169, t7 * t42);
-        let t175 = mul_add(-t6, t172, t7 * t171);
-        let t176 = mul_add(-p.a5, t174, mul_add(t9, t170, t8 * t52));
-        let t177 = mul_add(-t4, t8 * t169, t5 * t173);
-        let t178 = mul_add(t5, t8 * t169, t4 * t173);
-        let t179 = mul_add(p.d3, t174, mul_add(-t4, t176, t5 * t175));
-        let t180 = mul_add(
+        let t172 = mul_add(p.a4, t165, mul_add(t5, t166, t4 * t164));
+        let t173 = mul_add(-t2, t171, t3 * t170);
+        let t174 = -t48;
+        let t175 = mul_add(-p.a7, t45, prepared[51]);
+        let t176 = mul_add(p.d5, t45, mul_add(-t8, t175, t9 * t55));
+        let t177 = t9 * t174;
+        let t178 = mul_add(p.d5, t177, t68);
+        let t179 = mul_add(t6, t45, t7 * t177);
+        let t180 = mul_add(-t6, t177, t7 * t45);
+        let t181 = mul_add(-t6, t178, t7 * t176);
+        let t182 = mul_add(-p.a5, t180, mul_add(t9, t175, t8 * t55));
+        let t183 = t8 * t174;
+        let t184 = mul_add(-t4, t183, t5 * t179);
+        let t185 = mul_add(t5, t183, t4 * t179);
+        let t186 = mul_add(p.d3, t180, mul_add(-t4, t182, t5 * t181));
+        let t187 = mul_add(
             -p.a4,
-            t178,
-            mul_add(p.d3, t177, mul_add(-p.a5, t8 * t169, mul_add(t7, t172, t6 * t171))),
+            t185,
+            mul_add(p.d3, t184, mul_add(-p.a5, t183, mul_add(t7, t178, t6 * t176))),
         );
-        let t181 = mul_add(-p.a4, t174, mul_add(t5, t176, t4 * t175));
-        let t182 = mul_add(-t2, t180, t3 * t179);
-        let t183 = mul_add(-p.a5, t17, -t28);
-        let t184 = mul_add(-t6, t183, t7 * t30);
-        let t185 = mul_add(-t7, t183, -t6 * t30);
-        let t186 = mul_add(p.d5, t20, t184);
-        let t187 = mul_add(-p.d5, t19, t185);
-        let t188 = mul_add(t9, t186, t8 * t33);
-        let t189 = mul_add(-t8, t186, t9 * t33);
-        let t190 = t24 * prepared[14];
-        let t191 = mul_add(p.a7, t24, t189);
-        let t192 = mul_add(-p.a7, t23, -t187);
-        let t193 = mul_add(t10, t192, t11 * t188);
-        let t194 = mul_add(-t10, t188, t11 * t192);
-        let t195 = -t43 - t44;
-        let t196 = qd[6] * t195;
-        let t197 = t40 - t41;
-        let t198 = qd[6] * t197;
-        let t199 = t53 * qd[6];
-        let t200 = t46 * qd[6];
-        let t201 = p.a7 * t198;
-        let t202 = prepared[6] * t196;
-        let t203 = p.d5 * t198;
-        let t204 = -t184;
-        let t205 = -t188;
-        let t206 = -t193;
-        let t207 = qd[6] * prepared[7];
-        let t208 = qd[5] * t64;
-        let t209 = qd[5] * t66;
-        let t210 = qd[5] * t62;
-        let t211 = t50 - t51;
-        let t212 = qd[6] * t211;
-        let t213 = t208 + t212;
-        let t214 = t209 - t201 - t207;
-        let t215 = mul_add(qd[5], prepared[50], t196);
-        let t216 = mul_add(t9, t215, -t69 * qd[5]);
-        let t217 = mul_add(t8, t215, t67 * qd[5]);
-        let t218 = p.d5 * t216;
-        let t219 = mul_add(qd[4], t86, t203);
-        let t220 = mul_add(-t8, t214, t9 * t213);
-        let t221 = t219 + t220;
-        let t222 = -t55 - t56;
-        let t223 = qd[6] * t222;
-        let t224 = mul_add(qd[4], t88, t218);
-        let t225 = t223 - t210 + t224;
-        let t226 = mul_add(qd[4], t149, t216);
-        let t227 = mul_add(qd[4], t80, -t198);
-        let t228 = mul_add(-t6, t227, t7 * t226);
-        let t229 = mul_add(-t7, t227, -t6 * t226);
-        let t230 = p.a5 * t229;
-        let t231 = p.a5 * t217;
-        let t232 = qd[3] * t107;
-        let t233 = qd[3] * t109;
-        let t234 = mul_add(-t6, t225, t7 * t221);
-        let t235 = t232 + t234;
-        let t236 = mul_add(qd[4], t84, mul_add(t9, t214, t8 * t213));
-        let t237 = t233 - t230 + t236;
-        let t238 = mul_add(qd[3], t144, t228);
-        let t239 = mul_add(qd[3], t102, t217);
-        let t240 = mul_add(-t4, t239, t5 * t238);
-        let t241 = mul_add(t5, t239, t4 * t238);
-        let t242 = p.d3 * t229;
-        let t243 = p.d3 * t240;
-        let t244 = p.a4 * t241;
-        let t245 = p.a4 * t229;
-        let t246 = mul_add(qd[2], t130, t242);
-        let t247 = mul_add(-t4, t237, t5 * t235);
-        let t248 = t246 + t247;
-        let t249 = mul_add(qd[2], t131, t243);
-        let t250 = mul_add(-qd[3], t105, mul_add(t7, t225, mul_add(t6, t221, -t231)));
-        let t251 = t249 - t244 + t250;
-        let t252 = mul_add(-qd[6], t11 * prepared[70], -t199);
-        let t253 = mul_add(-qd[6], t10 * prepared[71], t200);
-        let t254 = mul_add(-qd[6], t10 * prepared[70], t200);
-        let t255 = mul_add(qd[6], t11 * prepared[71], t199);
-        let t256 = mul_add(-2.0, t52, prepared[72]);
-        let t257 = t61 - t59;
-        let t258 = mul_add(-2.0, qd[5] * t63, mul_add(-t10, t253, t11 * t252));
-        let t259 = mul_add(qd[5], t256, t202);
-        let t260 = mul_add(qd[5], t257, -t223);
-        let t261 = mul_add(t11, t253, t10 * t252);
-        let t262 = t261 - t201 - t209;
-        let t263 = t208 - t212;
-        let t264 = t8 * t260;
-        let t265 = mul_add(t9, t258, -t264);
-        let t266 = t9 * t260;
-        let t267 = mul_add(-t8, t259, t266);
-        let t268 = mul_add(t8, t258, t266);
-        let t269 = mul_add(t9, t259, t264);
-        let t270 = mul_add(-2.0, t75, prepared[73]);
-        let t271 = t82 - t62;
-        let t272 = prepared[15] * t217;
-        let t273 = mul_add(
+        let t188 = mul_add(-p.a4, t180, mul_add(t5, t182, t4 * t181));
+        let t189 = mul_add(-t2, t187, t3 * t186);
+        let t190 = mul_add(-p.a5, t18, -t29);
+        let t191 = mul_add(-t6, t190, t7 * t33);
+        let t192 = mul_add(-t7, t190, -t6 * t33);
+        let t193 = mul_add(p.d5, t21, t191);
+        let t194 = mul_add(-p.d5, t20, t192);
+        let t195 = mul_add(t9, t193, t8 * t36);
+        let t196 = mul_add(-t8, t193, t9 * t36);
+        let t197 = t25 * prepared[14];
+        let t198 = mul_add(p.a7, t25, t196);
+        let t199 = mul_add(-p.a7, t24, -t194);
+        let t200 = mul_add(t10, t199, t11 * t195);
+        let t201 = mul_add(-t10, t195, t11 * t199);
+        let t202 = -t46 - t47;
+        let t203 = qd[6] * t202;
+        let t204 = t43 - t44;
+        let t205 = qd[6] * t204;
+        let t206 = t56 * qd[6];
+        let t207 = t49 * qd[6];
+        let t208 = p.a7 * t205;
+        let t209 = prepared[6] * t203;
+        let t210 = p.d5 * t205;
+        let t211 = -t191;
+        let t212 = -t195;
+        let t213 = -t200;
+        let t214 = qd[6] * prepared[7];
+        let t215 = qd[5] * t67;
+        let t216 = qd[5] * t69;
+        let t217 = qd[5] * t65;
+        let t218 = t53 - t54;
+        let t219 = qd[6] * t218;
+        let t220 = t215 + t219;
+        let t221 = t216 - t208 - t214;
+        let t222 = mul_add(qd[5], prepared[50], t203);
+        let t223 = mul_add(t9, t222, -t72 * qd[5]);
+        let t224 = mul_add(t8, t222, t70 * qd[5]);
+        let t225 = p.d5 * t223;
+        let t226 = mul_add(qd[4], t89, t210);
+        let t227 = mul_add(-t8, t221, t9 * t220);
+        let t228 = t226 + t227;
+        let t229 = -t58 - t59;
+        let t230 = qd[6] * t229;
+        let t231 = mul_add(qd[4], t91, t225);
+        let t232 = t230 - t217 + t231;
+        let t233 = mul_add(qd[4], t152, t223);
+        let t234 = mul_add(qd[4], t83, -t205);
+        let t235 = mul_add(-t6, t234, t7 * t233);
+        let t236 = mul_add(-t7, t234, -t6 * t233);
+        let t237 = p.a5 * t236;
+        let t238 = p.a5 * t224;
+        let t239 = qd[3] * t110;
+        let t240 = qd[3] * t112;
+        let t241 = mul_add(-t6, t232, t7 * t228);
+        let t242 = t239 + t241;
+        let t243 = mul_add(qd[4], t87, mul_add(t9, t221, t8 * t220));
+        let t244 = t240 - t237 + t243;
+        let t245 = mul_add(qd[3], t147, t235);
+        let t246 = mul_add(qd[3], t105, t224);
+        let t247 = mul_add(-t4, t246, t5 * t245);
+        let t248 = mul_add(t5, t246, t4 * t245);
+        let t249 = p.d3 * t236;
+        let t250 = p.d3 * t247;
+        let t251 = p.a4 * t248;
+        let t252 = p.a4 * t236;
+        let t253 = mul_add(qd[2], t133, t249);
+        let t254 = mul_add(-t4, t244, t5 * t242);
+        let t255 = t253 + t254;
+        let t256 = mul_add(qd[2], t134, t250);
+        let t257 = mul_add(-qd[3], t108, mul_add(t7, t232, mul_add(t6, t228, -t238)));
+        let t258 = t256 - t251 + t257;
+        let t259 = t11 * qd[6];
+        let t260 = mul_add(-prepared[70], t259, -t206);
+        let t261 = t10 * qd[6];
+        let t262 = mul_add(-prepared[71], t261, t207);
+        let t263 = mul_add(-prepared[70], t261, t207);
+        let t264 = mul_add(prepared[71], t259, t206);
+        let t265 = mul_add(-2.0, t55, prepared[72]);
+        let t266 = t64 - t62;
+        let t267 = mul_add(-2.0, qd[5] * t66, mul_add(-t10, t262, t11 * t260));
+        let t268 = mul_add(qd[5], t265, t209);
+        let t269 = mul_add(qd[5], t266, -t230);
+        let t270 = mul_add(t11, t262, t10 * t260);
+        let t271 = t270 - t208 - t216;
+        let t272 = t215 - t219;
+        let t273 = t8 * t269;
+        let t274 = mul_add(t9, t267, -t273);
+        let t275 = t9 * t269;
+        let t276 = mul_add(-t8, t268, t275);
+        let t277 = mul_add(t8, t267, t275);
+        let t278 = mul_add(t9, t268, t273);
+        let t279 = mul_add(-2.0, t78, prepared[73]);
+        let t280 = t85 - t65;
+        let t281 = prepared[15] * t224;
+        let t282 = mul_add(
             -2.0,
-            qd[4] * t85,
-            mul_add(-t8, t267, mul_add(t9, t265, t272)),
+            qd[4] * t88,
+            mul_add(-t8, t276, mul_add(t9, t274, t281)),
         );
-        let t274 = mul_add(t11, t255, mul_add(t10, t254, t202));
-        let t275 = mul_add(qd[4], t270, t272 + t274);
-        let t276 = mul_add(qd[4], t271, mul_add(t8, t263, -t9 * t262));
-        let t277 = mul_add(t9, t267, t8 * t265);
-        let t278 = t277 - t224;
-        let t279 = mul_add(-t9, t263, -t8 * t262);
-        let t280 = t219 + t279;
-        let t281 = t6 * t276;
-        let t282 = mul_add(t7, t273, -t281);
-        let t283 = t7 * t276;
-        let t284 = mul_add(-t6, t275, t283);
-        let t285 = mul_add(-t6, t273, -t283);
-        let t286 = mul_add(-t7, t275, -t281);
-        let t287 = mul_add(2.0, t97, mul_add(-t70, prepared[23], prepared[74]));
-        let t288 = t104 - t101;
-        let t289 = mul_add(-2.0, qd[3] * t106, mul_add(-t6, t284, t7 * t282));
-        let t290 = prepared[23] * t228;
-        let t291 = mul_add(t9, t269, t8 * t268);
-        let t292 = mul_add(qd[3], t287, t290 + t291);
-        let t293 = mul_add(qd[3], t288, mul_add(-t6, t280, mul_add(t7, t278, -t231)));
-        let t294 = mul_add(-t7, t284, -t6 * t282);
-        let t295 = t294 - t230 - t233;
-        let t296 = mul_add(-t7, t280, -t6 * t278);
-        let t297 = t232 + t296;
-        let t298 = t4 * t293;
-        let t299 = mul_add(t5, t289, -t298);
-        let t300 = t5 * t293;
-        let t301 = mul_add(-t4, t292, t300);
-        let t302 = mul_add(t4, t289, t300);
-        let t303 = mul_add(t5, t292, t298);
-        let t304 = mul_add(-2.0, t118, mul_add(t92, prepared[31], prepared[75]));
-        let t305 = t126 - t124;
-        let t306 = prepared[32] * t241;
-        let t307 = mul_add(
+        let t283 = mul_add(t11, t264, mul_add(t10, t263, t209));
+        let t284 = mul_add(qd[4], t279, t281 + t283);
+        let t285 = mul_add(qd[4], t280, mul_add(t8, t272, -t9 * t271));
+        let t286 = mul_add(t9, t276, t8 * t274);
+        let t287 = t286 - t231;
+        let t288 = mul_add(-t9, t272, -t8 * t271);
+        let t289 = t226 + t288;
+        let t290 = t6 * t285;
+        let t291 = mul_add(t7, t282, -t290);
+        let t292 = t7 * t285;
+        let t293 = mul_add(-t6, t284, t292);
+        let t294 = mul_add(-t6, t282, -t292);
+        let t295 = mul_add(-t7, t284, -t290);
+        let t296 = mul_add(2.0, t100, mul_add(-t73, prepared[23], prepared[74]));
+        let t297 = t107 - t104;
+        let t298 = mul_add(-2.0, qd[3] * t109, mul_add(-t6, t293, t7 * t291));
+        let t299 = prepared[23] * t235;
+        let t300 = mul_add(t9, t278, t8 * t277);
+        let t301 = mul_add(qd[3], t296, t299 + t300);
+        let t302 = mul_add(qd[3], t297, mul_add(-t6, t289, mul_add(t7, t287, -t238)));
+        let t303 = mul_add(-t7, t293, -t6 * t291);
+        let t304 = t303 - t237 - t240;
+        let t305 = mul_add(-t7, t289, -t6 * t287);
+        let t306 = t239 + t305;
+        let t307 = t4 * t302;
+        let t308 = mul_add(t5, t298, -t307);
+        let t309 = t5 * t302;
+        let t310 = mul_add(-t4, t301, t309);
+        let t311 = mul_add(t4, t298, t309);
+        let t312 = mul_add(t5, t301, t307);
+        let t313 = mul_add(-2.0, t121, mul_add(t95, prepared[31], prepared[75]));
+        let t314 = t129 - t127;
+        let t315 = prepared[32] * t248;
+        let t316 = mul_add(
             -2.0,
-            qd[2] * t129,
-            mul_add(-t4, t301, mul_add(t5, t299, t306)),
+            qd[2] * t132,
+            mul_add(-t4, t310, mul_add(t5, t308, t315)),
         );
-        let t308 = prepared[31] * t240;
-        let t309 = mul_add(-t7, t286, mul_add(-t6, t285, t290));
-        let t310 = mul_add(qd[2], t304, t306 + t308 + t309);
-        let t311 = mul_add(qd[2], t305, mul_add(t4, t297, mul_add(-t5, t295, t245)));
-        let t312 = mul_add(t5, t301, t4 * t299);
-        let t313 = t312 - t244 - t249;
-        let t314 = mul_add(-t5, t297, -t4 * t295);
-        let t315 = t246 + t314;
-        let t316 = t2 * t311;
-        let t317 = mul_add(t3, t307, -t316);
-        let t318 = t3 * t311;
-        let t319 = mul_add(-t2, t310, t318);
-        let t320 = mul_add(t2, t307, t318);
-        let t321 = mul_add(t3, t310, t316);
-        let t322 = mul_add(-2.0, t136, prepared[76]);
-        let t323 = t139 - t128;
-        let t324 = mul_add(-2.0, qd[1] * t141, mul_add(-t2, t319, t3 * t317));
-        let t325 = mul_add(t5, t303, mul_add(t4, t302, t308));
-        let t326 = mul_add(qd[1], t322, t325);
-        let t327 = mul_add(qd[1], t323, mul_add(t2, t315, -t3 * t313));
-        let t328 = mul_add(-t0, t324, -t1 * t327);
-        let t329 = mul_add(-t1, t326, -t0 * t327);
-        let t330 = mul_add(-t1, t329, -t0 * t328);
-        let t331 = qd[0] * t0 * t128;
-        let t332 = qd[2] + t12;
-        let t333 = mul_add(
-            t128,
-            t332,
+        let t317 = prepared[31] * t247;
+        let t318 = mul_add(-t7, t295, mul_add(-t6, t294, t299));
+        let t319 = mul_add(qd[2], t313, t315 + t317 + t318);
+        let t320 = mul_add(qd[2], t314, mul_add(t4, t306, mul_add(-t5, t304, t252)));
+        let t321 = mul_add(t5, t310, t4 * t308);
+        let t322 = t321 - t251 - t256;
+        let t323 = mul_add(-t5, t306, -t4 * t304);
+        let t324 = t253 + t323;
+        let t325 = t2 * t320;
+        let t326 = mul_add(t3, t316, -t325);
+        let t327 = t3 * t320;
+        let t328 = mul_add(-t2, t319, t327);
+        let t329 = mul_add(t2, t316, t327);
+        let t330 = mul_add(t3, t319, t325);
+        let t331 = mul_add(-2.0, t139, prepared[76]);
+        let t332 = t142 - t131;
+        let t333 = mul_add(-2.0, qd[1] * t144, mul_add(-t2, t328, t3 * t326));
+        let t334 = mul_add(t5, t312, mul_add(t4, t311, t317));
+        let t335 = mul_add(qd[1], t331, t334);
+        let t336 = mul_add(qd[1], t332, mul_add(t2, t324, -t3 * t322));
+        let t337 = mul_add(-t0, t333, -t1 * t336);
+        let t338 = mul_add(-t1, t335, -t0 * t336);
+        let t339 = mul_add(-t1, t338, -t0 * t337);
+        let t340 = t131 * t13;
+        let t341 = qd[2] + t12;
+        let t342 = mul_add(
+            t131,
+            t341,
             mul_add(
                 -t12,
-                t139,
-                mul_add(
-                    2.0,
-                    qd[0] * t0 * t141,
-                    mul_add(t5, t237, mul_add(t4, t235, -t245)),
-                ),
+                t142,
+                mul_add(2.0, t144 * t13, mul_add(t5, t244, mul_add(t4, t242, -t252))),
             ),
         );
-        let t334 = mul_add(-t12, t140, mul_add(t3, t319, t2 * t317));
-        let t335 = mul_add(-2.0, qd[1] * t143, t333 + t334);
-        let t336 = mul_add(
-            -qd[0],
-            t0 * t139,
-            mul_add(-2.0, t12 * t141, mul_add(-t2, t251, mul_add(t3, t248, t331))),
+        let t343 = mul_add(-t12, t143, mul_add(t3, t328, t2 * t326));
+        let t344 = mul_add(-2.0, qd[1] * t146, t342 + t343);
+        let t345 = mul_add(
+            -t142,
+            t13,
+            mul_add(-2.0, t12 * t144, mul_add(-t2, t258, mul_add(t3, t255, t340))),
         );
-        let t337 = mul_add(qd[0], t0 * t140, mul_add(-t3, t315, -t2 * t313));
-        let t338 = mul_add(2.0, qd[1] * t142, t336 + t337);
-        let t339 = mul_add(t3, t321, t2 * t320);
-        let t340 = t334 - t333;
-        let t341 = t337 - t336;
-        let t342 = t14 * t128;
-        let t343 = t13 * t128;
-        let t344 = t13 * t131;
-        let t345 = t34 * t131;
-        let t346 = t127 - t125;
-        let t347 = t34 - t13;
-        let t348 = mul_add(t129, t347, t14 * t346);
-        let t349 = mul_add(-t15, t131, -t243);
-        let t350 = mul_add(2.0, t349, t342 - t250 + t312 + t348);
-        let t351 = mul_add(t13, t127, mul_add(t34, t125, 2.0 * t14 * t129));
-        let t352 = mul_add(t15, t130, t242);
-        let t353 = mul_add(2.0, t352, t314 - t343 + t247 + t351);
-        let t354 = t344 + t345 + t325;
-        let t355 = mul_add(-2.0, t244, t342 - t348 + t250 + t312);
-        let t356 = t314 - t343 - t351 - t247;
-        let t357 = mul_add(-2.0, t14 * t130, t344 - t345 + t325);
-        let t358 = t17 * t105;
-        let t359 = t18 * t144;
-        let t360 = t18 * t103;
-        let t361 = t104 - t101;
-        let t362 = t35 - t16;
-        let t363 = -t36 - t30;
-        let t364 = mul_add(t92, t363, mul_add(t106, t362, t17 * t361));
-        let t365 = mul_add(-2.0, t18 * t109, t358 - t236 + t294 + t364);
-        let t366 = mul_add(
-            -t28,
-            t103,
-            mul_add(t16, t104, mul_add(t35, t101, 2.0 * t17 * t106)),
+        let t346 = mul_add(t143, t13, mul_add(-t3, t324, -t2 * t322));
+        let t347 = mul_add(2.0, qd[1] * t145, t345 + t346);
+        let t348 = mul_add(t3, t330, t2 * t329);
+        let t349 = t343 - t342;
+        let t350 = t346 - t345;
+        let t351 = t15 * t131;
+        let t352 = t14 * t131;
+        let t353 = t14 * t134;
+        let t354 = t37 * t134;
+        let t355 = t130 - t128;
+        let t356 = t37 - t14;
+        let t357 = mul_add(t132, t356, t15 * t355);
+        let t358 = mul_add(-t16, t134, -t250);
+        let t359 = mul_add(2.0, t358, t351 - t257 + t321 + t357);
+        let t360 = mul_add(t14, t130, mul_add(t37, t128, 2.0 * t15 * t132));
+        let t361 = mul_add(t16, t133, t249);
+        let t362 = mul_add(2.0, t361, t323 - t352 + t254 + t360);
+        let t363 = t353 + t354 + t334;
+        let t364 = mul_add(-2.0, t251, t351 - t357 + t257 + t321);
+        let t365 = t323 - t352 - t360 - t254;
+        let t366 = mul_add(-2.0, t15 * t133, t353 - t354 + t334);
+        let t367 = t18 * t108;
+        let t368 = t19 * t147;
+        let t369 = t19 * t106;
+        let t370 = t107 - t104;
+        let t371 = t38 - t17;
+        let t372 = -t39 - t33;
+        let t373 = mul_add(t95, t372, mul_add(t109, t371, t18 * t370));
+        let t374 = mul_add(-2.0, t19 * t112, t367 - t243 + t303 + t373);
+        let t375 = mul_add(
+            -t29,
+            t106,
+            mul_add(t17, t107, mul_add(t38, t104, 2.0 * t18 * t109)),
         );
-        let t367 = mul_add(-t28, t144, -t16 * t105);
-        let t368 = mul_add(2.0, t18 * t107, t296 + t234 + t366 + t367);
-        let t369 = mul_add(-t32, t144, mul_add(t30, t102, t16 * t109));
-        let t370 = mul_add(-t32, t103, mul_add(t36, t102, t35 * t109));
-        let t371 = t309 + t369 + t370;
-        let t372 = t35 + t16;
-        let t373 = t92 * t372;
-        let t374 = mul_add(-t18, t102, -t217);
-        let t375 = mul_add(2.0, t374, t373);
-        let t376 = mul_add(2.0, t228, t359 - t360);
-        let t377 = mul_add(t17, t103, -t35 * t102);
-        let t378 = mul_add(-t17, t144, t16 * t102);
-        let t379 = t377 + t378;
-        let t380 = mul_add(t28, t102, -t230);
-        let t381 = mul_add(2.0, t380, t358 - t364 + t236 + t294);
-        let t382 = t367 - t366 - t234 + t296;
-        let t383 = -t373;
-        let t384 = t359 + t360;
-        let t385 = t378 - t377;
-        let t386 = t20 * t84;
-        let t387 = t21 * t149;
-        let t388 = t21 * t81;
-        let t389 = t83 - t79;
-        let t390 = t37 - t19;
-        let t391 = -t204 - t184;
-        let t392 = mul_add(
-            t70,
-            t391,
-            mul_add(t85, t390, mul_add(t20, t389, t210 - t223)),
+        let t376 = mul_add(-t29, t147, -t17 * t108);
+        let t377 = mul_add(2.0, t19 * t110, t305 + t241 + t375 + t376);
+        let t378 = mul_add(-t35, t147, mul_add(t33, t105, t17 * t112));
+        let t379 = mul_add(-t35, t106, mul_add(t39, t105, t38 * t112));
+        let t380 = t318 + t378 + t379;
+        let t381 = t38 + t17;
+        let t382 = t95 * t381;
+        let t383 = mul_add(-t19, t105, -t224);
+        let t384 = mul_add(2.0, t383, t382);
+        let t385 = mul_add(2.0, t235, t368 - t369);
+        let t386 = mul_add(t18, t106, -t38 * t105);
+        let t387 = mul_add(-t18, t147, t17 * t105);
+        let t388 = t386 + t387;
+        let t389 = mul_add(t29, t105, -t237);
+        let t390 = mul_add(2.0, t389, t367 - t373 + t243 + t303);
+        let t391 = t376 - t375 - t241 + t305;
+        let t392 = -t382;
+        let t393 = t368 + t369;
+        let t394 = t387 - t386;
+        let t395 = t21 * t87;
+        let t396 = t22 * t152;
+        let t397 = t22 * t84;
+        let t398 = t86 - t82;
+        let t399 = t40 - t20;
+        let t400 = -t211 - t191;
+        let t401 = mul_add(
+            t73,
+            t400,
+            mul_add(t88, t399, mul_add(t21, t398, t217 - t230)),
         );
-        let t393 = mul_add(-t21, t88, -t218);
-        let t394 = mul_add(2.0, t393, t386 + t277 + t392);
-        let t395 = mul_add(
-            t33,
-            t81,
-            mul_add(t19, t83, mul_add(t37, t79, 2.0 * t20 * t85)),
+        let t402 = mul_add(-t22, t91, -t225);
+        let t403 = mul_add(2.0, t402, t395 + t286 + t401);
+        let t404 = mul_add(
+            t36,
+            t84,
+            mul_add(t20, t86, mul_add(t40, t82, 2.0 * t21 * t88)),
         );
-        let t396 = mul_add(t33, t149, -t19 * t84);
-        let t397 = mul_add(t21, t86, t203);
-        let t398 = mul_add(2.0, t397, t279 + t220 + t395 + t396);
-        let t399 = mul_add(-t81, t185, mul_add(t80, t204, t37 * t88));
-        let t400 = mul_add(-t149, t185, mul_add(t80, t184, t19 * t88));
-        let t401 = t291 + t399 + t400;
-        let t402 = t37 + t19;
-        let t403 = t70 * t402;
-        let t404 = mul_add(-t21, t80, t198);
-        let t405 = mul_add(2.0, t404, t403);
-        let t406 = mul_add(2.0, t216, t387 - t388);
-        let t407 = mul_add(t20, t81, -t37 * t80);
-        let t408 = mul_add(-t20, t149, t19 * t80);
-        let t409 = t407 + t408;
-        let t410 = mul_add(-2.0, t33 * t80, t386 - t392 + t277);
-        let t411 = t396 - t395 - t220 + t279;
-        let t412 = -t403;
-        let t413 = t387 + t388;
-        let t414 = t408 - t407;
-        let t415 = t23 * t62;
-        let t416 = t24 * prepared[50];
-        let t417 = t61 - t59;
-        let t418 = t38 - t22;
-        let t419 = -t205 - t188;
-        let t420 = mul_add(t45, t419, mul_add(t63, t418, mul_add(t23, t417, t207)));
-        let t421 = mul_add(-2.0, t24 * t66, t415 + t261 + t420);
-        let t422 = mul_add(
+        let t405 = mul_add(t36, t152, -t20 * t87);
+        let t406 = mul_add(t22, t89, t210);
+        let t407 = mul_add(2.0, t406, t288 + t227 + t404 + t405);
+        let t408 = mul_add(-t84, t192, mul_add(t83, t211, t40 * t91));
+        let t409 = mul_add(-t152, t192, mul_add(t83, t191, t20 * t91));
+        let t410 = t300 + t408 + t409;
+        let t411 = t40 + t20;
+        let t412 = t73 * t411;
+        let t413 = mul_add(-t22, t83, t205);
+        let t414 = mul_add(2.0, t413, t412);
+        let t415 = mul_add(2.0, t223, t396 - t397);
+        let t416 = mul_add(t21, t84, -t40 * t83);
+        let t417 = mul_add(-t21, t152, t20 * t83);
+        let t418 = t416 + t417;
+        let t419 = mul_add(-2.0, t36 * t83, t395 - t401 + t286);
+        let t420 = t405 - t404 - t227 + t288;
+        let t421 = -t412;
+        let t422 = t396 + t397;
+        let t423 = t417 - t416;
+        let t424 = t24 * t65;
+        let t425 = t25 * prepared[50];
+        let t426 = t64 - t62;
+        let t427 = t41 - t23;
+        let t428 = -t212 - t195;
+        let t429 = mul_add(t48, t428, mul_add(t66, t427, mul_add(t24, t426, t214)));
+        let t430 = mul_add(-2.0, t25 * t69, t424 + t270 + t429);
+        let t431 = mul_add(
             -prepared[14],
-            t187,
-            mul_add(t22, t61, mul_add(t38, t59, 2.0 * t23 * t63)),
+            t194,
+            mul_add(t23, t64, mul_add(t41, t62, 2.0 * t24 * t66)),
         );
-        let t423 = mul_add(-prepared[50], t187, -t22 * t62);
-        let t424 = mul_add(2.0, t24 * t64, t422 + t423);
-        let t425 = mul_add(-prepared[50], t189, mul_add(t60, t188, t22 * t66));
-        let t426 = mul_add(-prepared[14], t189, mul_add(t60, t205, t38 * t66));
-        let t427 = t274 + t425 + t426;
-        let t428 = t38 + t22;
-        let t429 = t45 * t428;
-        let t430 = mul_add(-2.0, t24 * t60, t429);
-        let t431 = mul_add(2.0, t196, t416 - t190);
-        let t432 = mul_add(t23, prepared[14], -t38 * t60);
-        let t433 = mul_add(-t23, prepared[50], t22 * t60);
-        let t434 = t432 + t433;
-        let t435 = mul_add(t60, t187, -t201);
-        let t436 = mul_add(2.0, t435, t415 - t420 + t261);
-        let t437 = mul_add(-2.0, t212, t423 - t422);
-        let t438 = -t429;
-        let t439 = t190 + t416;
-        let t440 = t433 - t432;
-        let t441 = t26 * prepared[7];
-        let t442 = t25 * prepared[7];
-        let t443 = t25 * prepared[0];
-        let t444 = t39 * prepared[0];
-        let t445 = t39 - t25;
-        let t446 = mul_add(prepared[3], t445, t26 * prepared[2]);
-        let t447 = mul_add(-2.0, t27 * prepared[5], t441 + t446);
-        let t448 = mul_add(t26, prepared[70], t25 * prepared[2]);
-        let t449 = mul_add(2.0, t27 * prepared[4], t448 - t442);
-        let t450 = mul_add(prepared[0], t206, t39 * prepared[5]);
-        let t451 = mul_add(prepared[0], t193, t25 * prepared[5]);
-        let t452 = t450 + t451;
-        let t453 = mul_add(2.0, t26 * prepared[1], t443 - t444);
-        let t454 = mul_add(2.0, prepared[0] * t191, t441 - t446);
-        let t455 = mul_add(2.0, prepared[1] * t191, -t442 - t448);
-        let t456 = mul_add(prepared[1], t194, -t26 * prepared[4]);
-        let t457 = mul_add(2.0, t456, t451 - t450);
-        let t458 = t443 + t444;
-        let t459 = 0.5 * t330;
-        let t460 = 0.5 * t339;
-        let t461 = mul_add(-t1, t338, -t0 * t335);
-        let t462 = 0.5 * t461;
-        let t463 = mul_add(-t1, t341, -t0 * t340);
-        let t464 = 0.5 * t463;
-        let t465 = 0.5 * t354;
-        let t466 = mul_add(-t2, t353, t3 * t350);
-        let t467 = mul_add(t3, t353, t2 * t350);
-        let t468 = mul_add(-t2, t356, t3 * t355);
-        let t469 = 0.5 * t467;
-        let t470 = mul_add(t3, t356, t2 * t355);
-        let t471 = mul_add(0.5, t470, mul_add(-t12, t136, -t331));
-        let t472 = mul_add(-t0, t466, t1 * t354);
+        let t432 = mul_add(-prepared[50], t194, -t23 * t65);
+        let t433 = mul_add(2.0, t25 * t67, t431 + t432);
+        let t434 = mul_add(-prepared[50], t196, mul_add(t63, t195, t23 * t69));
+        let t435 = mul_add(-prepared[14], t196, mul_add(t63, t212, t41 * t69));
+        let t436 = t283 + t434 + t435;
+        let t437 = t41 + t23;
+        let t438 = t48 * t437;
+        let t439 = mul_add(-2.0, t25 * t63, t438);
+        let t440 = mul_add(2.0, t203, t425 - t197);
+        let t441 = mul_add(t24, prepared[14], -t41 * t63);
+        let t442 = mul_add(-t24, prepared[50], t23 * t63);
+        let t443 = t441 + t442;
+        let t444 = mul_add(t63, t194, -t208);
+        let t445 = mul_add(2.0, t444, t424 - t429 + t270);
+        let t446 = mul_add(-2.0, t219, t432 - t431);
+        let t447 = -t438;
+        let t448 = t197 + t425;
+        let t449 = t442 - t441;
+        let t450 = t27 * prepared[7];
+        let t451 = t26 * prepared[7];
+        let t452 = t26 * prepared[0];
+        let t453 = t42 * prepared[0];
+        let t454 = t42 - t26;
+        let t455 = mul_add(prepared[3], t454, t27 * prepared[2]);
+        let t456 = mul_add(-2.0, t28 * prepared[5], t450 + t455);
+        let t457 = mul_add(t27, prepared[70], t26 * prepared[2]);
+        let t458 = mul_add(2.0, t28 * prepared[4], t457 - t451);
+        let t459 = mul_add(prepared[0], t213, t42 * prepared[5]);
+        let t460 = mul_add(prepared[0], t200, t26 * prepared[5]);
+        let t461 = t459 + t460;
+        let t462 = mul_add(2.0, t27 * prepared[1], t452 - t453);
+        let t463 = mul_add(2.0, prepared[0] * t198, t450 - t455);
+        let t464 = mul_add(2.0, prepared[1] * t198, -t451 - t457);
+        let t465 = mul_add(prepared[1], t201, -t27 * prepared[4]);
+        let t466 = mul_add(2.0, t465, t460 - t459);
+        let t467 = t452 + t453;
+        let t468 = 0.5 * t339;
+        let t469 = 0.5 * t348;
+        let t470 = mul_add(-t1, t347, -t0 * t344);
+        let t471 = 0.5 * t470;
+        let t472 = mul_add(-t1, t350, -t0 * t349);
         let t473 = 0.5 * t472;
-        let t474 = mul_add(-t0, t468, t1 * t357);
-        let t475 = 0.5 * t474;
-        let t476 = 0.5 * t371;
-        let t477 = mul_add(-t4, t376, t5 * t375);
-        let t478 = mul_add(t5, t376, t4 * t375);
-        let t479 = mul_add(p.d3, t379, mul_add(-t4, t368, t5 * t365));
-        let t480 = mul_add(-p.a4, t478, mul_add(p.d3, t477, -t371));
-        let t481 = mul_add(-p.a4, t379, mul_add(t5, t368, t4 * t365));
-        let t482 = mul_add(-t4, t384, t5 * t383);
-        let t483 = mul_add(t5, t384, t4 * t383);
-        let t484 = mul_add(p.d3, t385, mul_add(-t4, t382, t5 * t381));
-        let t485 = mul_add(
+        let t474 = 0.5 * t363;
+        let t475 = mul_add(-t2, t362, t3 * t359);
+        let t476 = mul_add(t3, t362, t2 * t359);
+        let t477 = mul_add(-t2, t365, t3 * t364);
+        let t478 = 0.5 * t476;
+        let t479 = mul_add(t3, t365, t2 * t364);
+        let t480 = mul_add(0.5, t479, mul_add(-t12, t139, -t340));
+        let t481 = mul_add(-t0, t475, t1 * t363);
+        let t482 = 0.5 * t481;
+        let t483 = mul_add(-t0, t477, t1 * t366);
+        let t484 = 0.5 * t483;
+        let t485 = 0.5 * t380;
+        let t486 = mul_add(-t4, t385, t5 * t384);
+        let t487 = mul_add(t5, t385, t4 * t384);
+        let t488 = mul_add(p.d3, t388, mul_add(-t4, t377, t5 * t374));
+        let t489 = mul_add(-p.a4, t487, mul_add(p.d3, t486, -t380));
+        let t490 = mul_add(-p.a4, t388, mul_add(t5, t377, t4 * t374));
+        let t491 = mul_add(-t4, t393, t5 * t392);
+        let t492 = mul_add(t5, t393, t4 * t392);
+        let t493 = mul_add(p.d3, t394, mul_add(-t4, t391, t5 * t390));
+        let t494 = mul_add(
             -p.a4,
-            t483,
-            mul_add(p.d3, t482, mul_add(2.0, t17 * t107, t370 - t369 - t309)),
+            t492,
+            mul_add(p.d3, t491, mul_add(2.0, t18 * t110, t379 - t378 - t318)),
         );
-        let t486 = mul_add(t5, t382, t4 * t381);
-        let t487 = mul_add(-p.a4, t385, t486);
-        let t488 = 0.5 * t481;
-        let t489 = mul_add(
+        let t495 = mul_add(t5, t391, t4 * t390);
+        let t496 = mul_add(-p.a4, t394, t495);
+        let t497 = 0.5 * t490;
+        let t498 = mul_add(
             0.5,
-            t486,
-            mul_add(-t385, prepared[77], mul_add(t34, t147, t14 * t118)),
+            t495,
+            mul_add(-t394, prepared[77], mul_add(t37, t150, t15 * t121)),
         );
-        let t490 = mul_add(-t2, t480, t3 * t479);
-        let t491 = mul_add(t3, t480, t2 * t479);
-        let t492 = mul_add(-t2, t485, t3 * t484);
-        let t493 = 0.5 * t491;
-        let t494 = mul_add(t3, t485, t2 * t484);
-        let t495 = mul_add(0.5, t494, mul_add(-qd[0], t0 * t121, -t12 * t148));
-        let t496 = mul_add(-t0, t490, t1 * t481);
-        let t497 = 0.5 * t496;
-        let t498 = mul_add(-t0, t492, t1 * t487);
-        let t499 = 0.5 * t498;
-        let t500 = 0.5 * t401;
-        let t501 = mul_add(-t6, t406, t7 * t405);
-        let t502 = mul_add(-t7, t406, -t6 * t405);
-        let t503 = mul_add(-t6, t398, t7 * t394);
-        let t504 = mul_add(-p.a5, t502, t401);
-        let t505 = mul_add(p.a5, t409, mul_add(-t7, t398, -t6 * t394));
-        let t506 = mul_add(-t6, t413, t7 * t412);
-        let t507 = mul_add(-t7, t413, -t6 * t412);
-        let t508 = mul_add(-t6, t411, t7 * t410);
-        let t509 = t6 * t410;
-        let t510 = t7 * t411;
-        let t511 = mul_add(-p.a5, t507, mul_add(-2.0, t20 * t86, t400 - t399 + t291));
-        let t512 = 0.5 * t505;
-        let t513 = -t509 - t510;
-        let t514 = mul_add(
-            0.5,
-            t513,
-            mul_add(
-                t414,
-                prepared[78],
-                mul_add(t32, t150, mul_add(t35, t152, t17 * t97)),
-            ),
-        );
-        let t515 = mul_add(-t4, t409, t5 * t501);
-        let t516 = mul_add(t5, t409, t4 * t501);
-        let t517 = mul_add(p.d3, t502, mul_add(-t4, t504, t5 * t503));
-        let t518 = mul_add(-p.a4, t516, mul_add(p.d3, t515, -t505));
-        let t519 = mul_add(-p.a4, t502, mul_add(t5, t504, t4 * t503));
-        let t520 = mul_add(-t4, t414, t5 * t506);
-        let t521 = mul_add(t5, t414, t4 * t506);
-        let t522 = mul_add(p.d3, t507, mul_add(-t4, t511, t5 * t508));
+        let t499 = mul_add(-t2, t489, t3 * t488);
+        let t500 = mul_add(t3, t489, t2 * t488);
+        let t501 = mul_add(-t2, t494, t3 * t493);
+        let t502 = 0.5 * t500;
+        let t503 = mul_add(t3, t494, t2 * t493);
+        let t504 = mul_add(0.5, t503, mul_add(-t124, t13, -t12 * t151));
+        let t505 = mul_add(-t0, t499, t1 * t490);
+        let t506 = 0.5 * t505;
+        let t507 = mul_add(-t0, t501, t1 * t496);
+        let t508 = 0.5 * t507;
+        let t509 = 0.5 * t410;
+        let t510 = mul_add(-t6, t415, t7 * t414);
+        let t511 = mul_add(-t7, t415, -t6 * t414);
+        let t512 = mul_add(-t6, t407, t7 * t403);
+        let t513 = mul_add(-p.a5, t511, t410);
+        let t514 = mul_add(p.a5, t418, mul_add(-t7, t407, -t6 * t403));
+        let t515 = mul_add(-t6, t422, t7 * t421);
+        let t516 = mul_add(-t7, t422, -t6 * t421);
+        let t517 = mul_add(-t6, t420, t7 * t419);
+        let t518 = t6 * t419;
+        let t519 = t7 * t420;
+        let t520 = mul_add(-p.a5, t516, mul_add(-2.0, t21 * t89, t409 - t408 + t300));
+        let t521 = 0.5 * t514;
+        let t522 = -t518 - t519;
         let t523 = mul_add(
+            0.5,
+            t522,
+            mul_add(
+                t423,
+                prepared[78],
+                mul_add(t35, t153, mul_add(t38, t155, t18 * t100)),
+            ),
+        );
+        let t524 = mul_add(-t4, t418, t5 * t510);
+        let t525 = mul_add(t5, t418, t4 * t510);
+        let t526 = mul_add(p.d3, t511, mul_add(-t4, t513, t5 * t512));
+        let t527 = mul_add(-p.a4, t525, mul_add(p.d3, t524, -t514));
+        let t528 = mul_add(-p.a4, t511, mul_add(t5, t513, t4 * t512));
+        let t529 = mul_add(-t4, t423, t5 * t515);
+        let t530 = mul_add(t5, t423, t4 * t515);
+        let t531 = mul_add(p.d3, t516, mul_add(-t4, t520, t5 * t517));
+        let t532 = mul_add(
             -p.a4,
-            t521,
-            mul_add(p.d3, t520, mul_add(-p.a5, t414, t509 + t510)),
+            t530,
+            mul_add(p.d3, t529, mul_add(-p.a5, t423, t518 + t519)),
         );
-        let t524 = mul_add(t5, t511, t4 * t508);
-        let t525 = mul_add(-p.a4, t507, t524);
-        let t526 = 0.5 * t519;
-        let t527 = mul_add(
+        let t533 = mul_add(t5, t520, t4 * t517);
+        let t534 = mul_add(-p.a4, t516, t533);
+        let t535 = 0.5 * t528;
+        let t536 = mul_add(
             0.5,
-            t524,
-            mul_add(-prepared[77], t507, mul_add(t34, t155, t14 * t153)),
+            t533,
+            mul_add(-prepared[77], t516, mul_add(t37, t158, t15 * t156)),
         );
-        let t528 = mul_add(-t2, t518, t3 * t517);
-        let t529 = mul_add(t3, t518, t2 * t517);
-        let t530 = mul_add(-t2, t523, t3 * t522);
-        let t531 = 0.5 * t529;
-        let t532 = mul_add(t3, t523, t2 * t522);
-        let t533 = mul_add(0.5, t532, mul_add(-qd[0], t0 * t156, -t12 * t157));
-        let t534 = mul_add(-t0, t528, t1 * t519);
-        let t535 = 0.5 * t534;
-        let t536 = mul_add(-t0, t530, t1 * t525);
-        let t537 = 0.5 * t536;
-        let t538 = 0.5 * t427;
-        let t539 = mul_add(-t8, t431, t9 * t430);
-        let t540 = mul_add(t9, t431, t8 * t430);
-        let t541 = mul_add(t9, t424, t8 * t421);
-        let t542 = mul_add(p.d5, t434, mul_add(-t8, t424, t9 * t421));
-        let t543 = mul_add(p.d5, t539, -t427);
-        let t544 = mul_add(-t8, t439, t9 * t438);
-        let t545 = mul_add(t9, t439, t8 * t438);
-        let t546 = t8 * t436;
-        let t547 = t9 * t437;
-        let t548 = mul_add(p.d5, t440, mul_add(-t8, t437, t9 * t436));
-        let t549 = mul_add(p.d5, t544, mul_add(2.0, t23 * t64, t426 - t425 - t274));
-        let t550 = 0.5 * t541;
-        let t551 = t546 + t547;
-        let t552 = mul_add(
+        let t537 = mul_add(-t2, t527, t3 * t526);
+        let t538 = mul_add(t3, t527, t2 * t526);
+        let t539 = mul_add(-t2, t532, t3 * t531);
+        let t540 = 0.5 * t538;
+        let t541 = mul_add(t3, t532, t2 * t531);
+        let t542 = mul_add(0.5, t541, mul_add(-t159, t13, -t12 * t160));
+        let t543 = mul_add(-t0, t537, t1 * t528);
+        let t544 = 0.5 * t543;
+        let t545 = mul_add(-t0, t539, t1 * t534);
+        let t546 = 0.5 * t545;
+        let t547 = 0.5 * t436;
+        let t548 = mul_add(-t8, t440, t9 * t439);
+        let t549 = mul_add(t9, t440, t8 * t439);
+        let t550 = mul_add(t9, t433, t8 * t430);
+        let t551 = mul_add(p.d5, t443, mul_add(-t8, t433, t9 * t430));
+        let t552 = mul_add(p.d5, t548, -t436);
+        let t553 = mul_add(-t8, t448, t9 * t447);
+        let t554 = mul_add(t9, t448, t8 * t447);
+        let t555 = t8 * t445;
+        let t556 = t9 * t446;
+        let t557 = mul_add(p.d5, t449, mul_add(-t8, t446, t9 * t445));
+        let t558 = mul_add(p.d5, t553, mul_add(2.0, t24 * t67, t435 - t434 - t283));
+        let t559 = 0.5 * t550;
+        let t560 = t555 + t556;
+        let t561 = mul_add(
             0.5,
-            t551,
-            mul_add(t158, t185, mul_add(t37, t160, t20 * t75)),
+            t560,
+            mul_add(t161, t192, mul_add(t40, t163, t21 * t78)),
         );
-        let t553 = mul_add(t6, t434, t7 * t539);
-        let t554 = mul_add(-t6, t539, t7 * t434);
-        let t555 = mul_add(-t6, t543, t7 * t542);
-        let t556 = mul_add(-p.a5, t554, t541);
-        let t557 = mul_add(p.a5, t540, mul_add(-t7, t543, -t6 * t542));
-        let t558 = mul_add(t6, t440, t7 * t544);
-        let t559 = mul_add(-t6, t544, t7 * t440);
-        let t560 = mul_add(-t6, t549, t7 * t548);
-        let t561 = t6 * t548;
-        let t562 = t7 * t549;
-        let t563 = mul_add(-p.a5, t559, t546 + t547);
-        let t564 = 0.5 * t557;
-        let t565 = -t561 - t562;
-        let t566 = mul_add(
+        let t562 = mul_add(t6, t443, t7 * t548);
+        let t563 = mul_add(-t6, t548, t7 * t443);
+        let t564 = mul_add(-t6, t552, t7 * t551);
+        let t565 = mul_add(-p.a5, t563, t550);
+        let t566 = mul_add(p.a5, t549, mul_add(-t7, t552, -t6 * t551));
+        let t567 = mul_add(t6, t449, t7 * t553);
+        let t568 = mul_add(-t6, t553, t7 * t449);
+        let t569 = mul_add(-t6, t558, t7 * t557);
+        let t570 = t6 * t557;
+        let t571 = t7 * t558;
+        let t572 = mul_add(-p.a5, t568, t555 + t556);
+        let t573 = 0.5 * t566;
+        let t574 = -t570 - t571;
+        let t575 = mul_add(
             0.5,
-            t565,
+            t574,
             mul_add(
                 prepared[78],
-                t545,
-                mul_add(
-                    t36,
-                    t159,
-                    mul_add(t7, t32 * t158, mul_add(t35, t162, t17 * t161)),
-                ),
+                t554,
+                mul_add(t39, t162, mul_add(t35, t167, mul_add(t38, t166, t18 * t164))),
             ),
         );
-        let t567 = mul_add(-t4, t540, t5 * t553);
-        let t568 = mul_add(t5, t540, t4 * t553);
-        let t569 = mul_add(p.d3, t554, mul_add(-t4, t556, t5 * t555));
-        let t570 = mul_add(-p.a4, t568, mul_add(p.d3, t567, -t557));
-        let t571 = mul_add(-p.a4, t554, mul_add(t5, t556, t4 * t555));
-        let t572 = mul_add(-t4, t545, t5 * t558);
-        let t573 = mul_add(t5, t545, t4 * t558);
-        let t574 = mul_add(p.d3, t559, mul_add(-t4, t563, t5 * t560));
-        let t575 = mul_add(
+        let t576 = mul_add(-t4, t549, t5 * t562);
+        let t577 = mul_add(t5, t549, t4 * t562);
+        let t578 = mul_add(p.d3, t563, mul_add(-t4, t565, t5 * t564));
+        let t579 = mul_add(-p.a4, t577, mul_add(p.d3, t576, -t566));
+        let t580 = mul_add(-p.a4, t563, mul_add(t5, t565, t4 * t564));
+        let t581 = mul_add(-t4, t554, t5 * t567);
+        let t582 = mul_add(t5, t554, t4 * t567);
+        let t583 = mul_add(p.d3, t568, mul_add(-t4, t572, t5 * t569));
+        let t584 = mul_add(
             -p.a4,
-            t573,
-            mul_add(p.d3, t572, mul_add(-p.a5, t545, t561 + t562)),
+            t582,
+            mul_add(p.d3, t581, mul_add(-p.a5, t554, t570 + t571)),
         );
-        let t576 = mul_add(t5, t563, t4 * t560);
-        let t577 = mul_add(-p.a4, t559, t576);
-        let t578 = 0.5 * t571;
-        let t579 = mul_add(
+        let t585 = mul_add(t5, t572, t4 * t569);
+        let t586 = mul_add(-p.a4, t568, t585);
+        let t587 = 0.5 * t580;
+        let t588 = mul_add(
             0.5,
-            t576,
-            mul_add(-prepared[77], t559, mul_add(t34, t166, t14 * t165)),
+            t585,
+            mul_add(-prepared[77], t568, mul_add(t37, t171, t15 * t170)),
         );
-        let t580 = mul_add(-t2, t570, t3 * t569);
-        let t581 = mul_add(t3, t570, t2 * t569);
-        let t582 = mul_add(-t2, t575, t3 * t574);
-        let t583 = 0.5 * t581;
-        let t584 = mul_add(t3, t575, t2 * t574);
-        let t585 = mul_add(0.5, t584, mul_add(-qd[0], t0 * t167, -t12 * t168));
-        let t586 = mul_add(-t0, t580, t1 * t571);
-        let t587 = 0.5 * t586;
-        let t588 = mul_add(-t0, t582, t1 * t577);
-        let t589 = 0.5 * t588;
-        let t590 = 0.5 * t452;
-        let t591 = mul_add(-t11, prepared[80], t10 * prepared[79]);
-        let t592 = t27 * t591;
-        let t593 = mul_add(-t11, prepared[79], -t10 * prepared[80]);
-        let t594 = t27 * t593;
-        let t595 = mul_add(-t10, t449, t11 * t447);
-        let t596 = mul_add(-p.a7, t594, -t452);
-        let t597 = mul_add(-p.a7, t453, mul_add(t11, t449, t10 * t447));
-        let t598 = mul_add(-t10, t455, t11 * t454);
-        let t599 = t10 * t454;
-        let t600 = t11 * t455;
-        let t601 = 0.5 * t597;
-        let t602 = t599 + t600;
-        let t603 = mul_add(
+        let t589 = mul_add(-t2, t579, t3 * t578);
+        let t590 = mul_add(t3, t579, t2 * t578);
+        let t591 = mul_add(-t2, t584, t3 * t583);
+        let t592 = 0.5 * t590;
+        let t593 = mul_add(t3, t584, t2 * t583);
+        let t594 = mul_add(0.5, t593, mul_add(-t172, t13, -t12 * t173));
+        let t595 = mul_add(-t0, t589, t1 * t580);
+        let t596 = 0.5 * t595;
+        let t597 = mul_add(-t0, t591, t1 * t586);
+        let t598 = 0.5 * t597;
+        let t599 = 0.5 * t461;
+        let t600 = mul_add(-t11, prepared[80], t10 * prepared[79]);
+        let t601 = t28 * t600;
+        let t602 = mul_add(-t11, prepared[79], -t10 * prepared[80]);
+        let t603 = t28 * t602;
+        let t604 = mul_add(-t10, t458, t11 * t456);
+        let t605 = mul_add(-p.a7, t603, -t461);
+        let t606 = mul_add(-p.a7, t462, mul_add(t11, t458, t10 * t456));
+        let t607 = mul_add(-t10, t464, t11 * t463);
+        let t608 = t10 * t463;
+        let t609 = t11 * t464;
+        let t610 = 0.5 * t606;
+        let t611 = t608 + t609;
+        let t612 = mul_add(
             0.5,
-            t602,
+            t611,
             mul_add(
-                -t458,
+                -t467,
                 prepared[81],
-                mul_add(t169, t189, mul_add(t38, t170, t23 * t52)),
+                mul_add(t174, t196, mul_add(t41, t175, t24 * t55)),
             ),
         );
-        let t604 = mul_add(t8, t453, t9 * t592);
-        let t605 = mul_add(-t9, t453, t8 * t592);
-        let t606 = mul_add(t9, t596, t8 * t595);
-        let t607 = mul_add(p.d5, t594, mul_add(-t8, t596, t9 * t595));
-        let t608 = mul_add(p.d5, t604, -t597);
-        let t609 = mul_add(t8, t457, t9 * t598);
-        let t610 = t8 * t598;
-        let t611 = t9 * t457;
-        let t612 = mul_add(p.d5, t8, p.a7);
-        let t613 = mul_add(t458, t612, -t599 - t600);
-        let t614 = 0.5 * t606;
-        let t615 = t610 - t611;
-        let t616 = mul_add(
+        let t613 = mul_add(t8, t462, t9 * t601);
+        let t614 = mul_add(-t9, t462, t8 * t601);
+        let t615 = mul_add(t9, t605, t8 * t604);
+        let t616 = mul_add(p.d5, t603, mul_add(-t8, t605, t9 * t604));
+        let t617 = mul_add(p.d5, t613, -t606);
+        let t618 = mul_add(t8, t466, t9 * t607);
+        let t619 = t8 * t607;
+        let t620 = t9 * t466;
+        let t621 = mul_add(p.d5, t8, p.a7);
+        let t622 = mul_add(t467, t621, -t608 - t609);
+        let t623 = 0.5 * t615;
+        let t624 = t619 - t620;
+        let t625 = mul_add(
             0.5,
-            t615,
-            mul_add(-t42, t204, mul_add(t9, t169 * t185, mul_add(t37, t172, t20 * t171))),
+            t624,
+            mul_add(-t45, t211, mul_add(t192, t177, mul_add(t40, t178, t21 * t176))),
         );
-        let t617 = mul_add(t6, t594, t7 * t604);
-        let t618 = mul_add(-t6, t604, t7 * t594);
-        let t619 = mul_add(-t6, t608, t7 * t607);
-        let t620 = mul_add(-p.a5, t618, t606);
-        let t621 = mul_add(p.a5, t605, mul_add(-t7, t608, -t6 * t607));
-        let t622 = mul_add(-t6, t613, t7 * t609);
-        let t623 = t6 * t609;
-        let t624 = t7 * t613;
-        let t625 = mul_add(p.a5, t6 * t8 * t458, t610 - t611);
-        let t626 = 0.5 * t621;
-        let t627 = -t623 - t624;
-        let t628 = mul_add(
+        let t626 = mul_add(t6, t603, t7 * t613);
+        let t627 = mul_add(-t6, t613, t7 * t603);
+        let t628 = mul_add(-t6, t617, t7 * t616);
+        let t629 = mul_add(-p.a5, t627, t615);
+        let t630 = mul_add(p.a5, t614, mul_add(-t7, t617, -t6 * t616));
+        let t631 = mul_add(-t6, t622, t7 * t618);
+        let t632 = t6 * t618;
+        let t633 = t7 * t622;
+        let t634 = t6 * t8;
+        let t635 = t467 * t634;
+        let t636 = mul_add(p.a5, t635, t619 - t620);
+        let t637 = 0.5 * t630;
+        let t638 = -t632 - t633;
+        let t639 = t9 * t467;
+        let t640 = mul_add(
             0.5,
-            t627,
+            t638,
             mul_add(
-                -t9,
-                t458 * prepared[78],
-                mul_add(
-                    t8,
-                    t36 * t169,
-                    mul_add(t32, t173, mul_add(t35, t176, t17 * t175)),
-                ),
+                -prepared[78],
+                t639,
+                mul_add(t39, t183, mul_add(t35, t179, mul_add(t38, t182, t18 * t181))),
             ),
         );
-        let t629 = mul_add(-t4, t605, t5 * t617);
-        let t630 = mul_add(t5, t605, t4 * t617);
-        let t631 = mul_add(p.d3, t618, mul_add(-t4, t620, t5 * t619));
-        let t632 = mul_add(-p.a4, t630, mul_add(p.d3, t629, -t621));
-        let t633 = mul_add(-p.a4, t618, mul_add(t5, t620, t4 * t619));
-        let t634 = mul_add(t4, t9, t5 * t7 * t8);
-        let t635 = t458 * t634;
-        let t636 = mul_add(-t5, t9, t4 * t7 * t8);
-        let t637 = t458 * t636;
-        let t638 = mul_add(-p.d3, t6 * t8 * t458, mul_add(-t4, t625, t5 * t622));
-        let t639 = mul_add(
+        let t641 = mul_add(-t4, t614, t5 * t626);
+        let t642 = mul_add(t5, t614, t4 * t626);
+        let t643 = mul_add(p.d3, t627, mul_add(-t4, t629, t5 * t628));
+        let t644 = mul_add(-p.a4, t642, mul_add(p.d3, t641, -t630));
+        let t645 = mul_add(-p.a4, t627, mul_add(t5, t629, t4 * t628));
+        let t646 = t7 * t8;
+        let t647 = mul_add(t4, t9, t5 * t646);
+        let t648 = t467 * t647;
+        let t649 = mul_add(-t5, t9, t4 * t646);
+        let t650 = t467 * t649;
+        let t651 = mul_add(-p.d3, t635, mul_add(-t4, t636, t5 * t631));
+        let t652 = mul_add(
             -p.a4,
-            t637,
-            mul_add(p.d3, t635, mul_add(p.a5, t9 * t458, t623 + t624)),
+            t650,
+            mul_add(p.d3, t648, mul_add(p.a5, t639, t632 + t633)),
         );
-        let t640 = mul_add(t5, t625, t4 * t622);
-        let t641 = mul_add(p.a4, t6 * t8 * t458, t640);
-        let t642 = 0.5 * t633;
-        let t643 = mul_add(
+        let t653 = mul_add(t5, t636, t4 * t631);
+        let t654 = mul_add(p.a4, t635, t653);
+        let t655 = 0.5 * t645;
+        let t656 = mul_add(
             0.5,
-            t640,
-            mul_add(t6, t8 * t458 * prepared[77], mul_add(t34, t180, t14 * t179)),
+            t653,
+            mul_add(prepared[77], t635, mul_add(t37, t187, t15 * t186)),
         );
-        let t644 = mul_add(-t2, t632, t3 * t631);
-        let t645 = mul_add(t3, t632, t2 * t631);
-        let t646 = mul_add(-t2, t639, t3 * t638);
-        let t647 = 0.5 * t645;
-        let t648 = mul_add(t3, t639, t2 * t638);
-        let t649 = mul_add(0.5, t648, mul_add(-qd[0], t0 * t181, -t12 * t182));
-        let t650 = mul_add(-t0, t644, t1 * t633);
-        let t651 = 0.5 * t650;
-        let t652 = mul_add(-t0, t646, t1 * t641);
-        let t653 = 0.5 * t652;
-        out[(0, 0)] = t459;
-        out[(0, 1)] = t462;
-        out[(0, 2)] = t473;
-        out[(0, 3)] = t497;
-        out[(0, 4)] = t535;
-        out[(0, 5)] = t587;
-        out[(0, 6)] = t651;
-        out[(1, 0)] = t464;
-        out[(1, 1)] = t460;
-        out[(1, 2)] = t469;
-        out[(1, 3)] = t493;
-        out[(1, 4)] = t531;
-        out[(1, 5)] = t583;
-        out[(1, 6)] = t647;
-        out[(2, 0)] = t475;
-        out[(2, 1)] = t471;
-        out[(2, 2)] = t465;
-        out[(2, 3)] = t488;
-        out[(2, 4)] = t526;
-        out[(2, 5)] = t578;
-        out[(2, 6)] = t642;
-        out[(3, 0)] = t499;
-        out[(3, 1)] = t495;
-        out[(3, 2)] = t489;
-        out[(3, 3)] = t476;
-        out[(3, 4)] = t512;
-        out[(3, 5)] = t564;
-        out[(3, 6)] = t626;
-        out[(4, 0)] = t537;
-        out[(4, 1)] = t533;
-        out[(4, 2)] = t527;
-        out[(4, 3)] = t514;
-        out[(4, 4)] = t500;
-        out[(4, 5)] = t550;
-        out[(4, 6)] = t614;
-        out[(5, 0)] = t589;
-        out[(5, 1)] = t585;
-        out[(5, 2)] = t579;
-        out[(5, 3)] = t566;
-        out[(5, 4)] = t552;
-        out[(5, 5)] = t538;
-        out[(5, 6)] = t601;
-        out[(6, 0)] = t653;
-        out[(6, 1)] = t649;
-        out[(6, 2)] = t643;
-        out[(6, 3)] = t628;
-        out[(6, 4)] = t616;
-        out[(6, 5)] = t603;
-        out[(6, 6)] = t590;
+        let t657 = mul_add(-t2, t644, t3 * t643);
+        let t658 = mul_add(t3, t644, t2 * t643);
+        let t659 = mul_add(-t2, t652, t3 * t651);
+        let t660 = 0.5 * t658;
+        let t661 = mul_add(t3, t652, t2 * t651);
+        let t662 = mul_add(0.5, t661, mul_add(-t188, t13, -t12 * t189));
+        let t663 = mul_add(-t0, t657, t1 * t645);
+        let t664 = 0.5 * t663;
+        let t665 = mul_add(-t0, t659, t1 * t654);
+        let t666 = 0.5 * t665;
+        out[(0, 0)] = t468;
+        out[(0, 1)] = t471;
+        out[(0, 2)] = t482;
+        out[(0, 3)] = t506;
+        out[(0, 4)] = t544;
+        out[(0, 5)] = t596;
+        out[(0, 6)] = t664;
+        out[(1, 0)] = t473;
+        out[(1, 1)] = t469;
+        out[(1, 2)] = t478;
+        out[(1, 3)] = t502;
+        out[(1, 4)] = t540;
+        out[(1, 5)] = t592;
+        out[(1, 6)] = t660;
+        out[(2, 0)] = t484;
+        out[(2, 1)] = t480;
+        out[(2, 2)] = t474;
+        out[(2, 3)] = t497;
+        out[(2, 4)] = t535;
+        out[(2, 5)] = t587;
+        out[(2, 6)] = t655;
+        out[(3, 0)] = t508;
+        out[(3, 1)] = t504;
+        out[(3, 2)] = t498;
+        out[(3, 3)] = t485;
+        out[(3, 4)] = t521;
+        out[(3, 5)] = t573;
+        out[(3, 6)] = t637;
+        out[(4, 0)] = t546;
+        out[(4, 1)] = t542;
+        out[(4, 2)] = t536;
+        out[(4, 3)] = t523;
+        out[(4, 4)] = t509;
+        out[(4, 5)] = t559;
+        out[(4, 6)] = t623;
+        out[(5, 0)] = t598;
+        out[(5, 1)] = t594;
+        out[(5, 2)] = t588;
+        out[(5, 3)] = t575;
+        out[(5, 4)] = t561;
+        out[(5, 5)] = t547;
+        out[(5, 6)] = t610;
+        out[(6, 0)] = t666;
+        out[(6, 1)] = t662;
+        out[(6, 2)] = t656;
+        out[(6, 3)] = t640;
+        out[(6, 4)] = t625;
+        out[(6, 5)] = t612;
+        out[(6, 6)] = t599;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
     fn joint_space_terms_into(
@@ -3754,924 +3767,931 @@ impl CoriolisMatrix<7> for Panda {
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
-        let t12 = mul_add(t1, t4, -t0 * t3 * t5);
-        let t13 = 9.81 * t12;
-        let t14 = mul_add(t1, t5, t0 * t3 * t4);
-        let t15 = 9.81 * t14;
-        let t16 = mul_add(9.81, t0 * t2 * t6, t7 * t13);
-        let t17 = mul_add(9.81, t0 * t2 * t7, -t6 * t13);
-        let t18 = mul_add(t8, t15, t9 * t16);
-        let t19 = mul_add(-t8, t16, t9 * t15);
-        let t20 = mul_add(-t10, t17, t11 * t18);
-        let t21 = mul_add(-t11, t17, -t10 * t18);
-        let t22 = qd[0] * t1;
-        let t23 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
-        let t24 = mul_add(qd[1], t3, qd[0] * t0 * t2);
-        let t25 = qd[2] + t22;
-        let t26 = mul_add(t4, t25, t5 * t23);
-        let t27 = mul_add(-t4, t23, t5 * t25);
-        let t28 = qd[3] - t24;
-        let t29 = mul_add(-t6, t28, t7 * t26);
-        let t30 = mul_add(-t7, t28, -t6 * t26);
-        let t31 = qd[4] + t27;
-        let t32 = mul_add(t8, t31, t9 * t29);
-        let t33 = mul_add(-t8, t29, t9 * t31);
-        let t34 = qd[5] - t30;
-        let t35 = mul_add(t10, t34, t11 * t32);
-        let t36 = mul_add(-t10, t32, t11 * t34);
-        let t37 = qd[6] - t33;
-        let t38 = mul_add(-p.d3, t23, p.a4 * t25);
-        let t39 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t40 = t24 * t39;
-        let t41 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t42 = t24 * t41;
-        let t43 = mul_add(p.a5, t28, t42);
-        let t44 = -t23;
-        let t45 = -t26;
-        let t46 = -t40;
-        let t47 = -t29;
-        let t48 = -t32;
-        let t49 = -t35;
-        let t50 = t11 * prepared[0];
-        let t51 = t10 * prepared[1];
-        let t52 = t50 - t51;
-        let t53 = t10 * prepared[0];
-        let t54 = t11 * prepared[1];
-        let t55 = t53 + t54;
-        let t56 = t11 * prepared[2];
-        let t57 = t10 * prepared[3];
-        let t58 = t56 - t57;
-        let t59 = t11 * prepared[3];
-        let t60 = t11 * prepared[4];
-        let t61 = t10 * prepared[5];
-        let t62 = t60 - t61;
-        let t63 = t10 * prepared[2];
-        let t64 = t59 + t63;
-        let t65 = t10 * prepared[4];
-        let t66 = t11 * prepared[5];
-        let t67 = t65 + t66;
-        let t68 = t57 * t11;
-        let t69 = t52 * prepared[6];
-        let t70 = t69 + prepared[7];
-        let t71 = prepared[8] + t52;
-        let t72 = mul_add(t11, t58, prepared[9] - t68);
-        let t73 = mul_add(t10, t64, t68 + t69 + prepared[10]);
-        let t74 = prepared[11] - t62;
-        let t75 = mul_add(
+        let t12 = t0 * t3;
+        let t13 = mul_add(t1, t4, -t5 * t12);
+        let t14 = 9.81 * t13;
+        let t15 = mul_add(t1, t5, t4 * t12);
+        let t16 = 9.81 * t15;
+        let t17 = t0 * t2;
+        let t18 = mul_add(9.81, t6 * t17, t7 * t14);
+        let t19 = mul_add(9.81, t7 * t17, -t6 * t14);
+        let t20 = mul_add(t8, t16, t9 * t18);
+        let t21 = mul_add(-t8, t18, t9 * t16);
+        let t22 = mul_add(-t10, t19, t11 * t20);
+        let t23 = mul_add(-t11, t19, -t10 * t20);
+        let t24 = qd[0] * t1;
+        let t25 = t0 * qd[0];
+        let t26 = mul_add(-t3, t25, qd[1] * t2);
+        let t27 = mul_add(qd[1], t3, t2 * t25);
+        let t28 = qd[2] + t24;
+        let t29 = mul_add(t4, t28, t5 * t26);
+        let t30 = mul_add(-t4, t26, t5 * t28);
+        let t31 = qd[3] - t27;
+        let t32 = mul_add(-t6, t31, t7 * t29);
+        let t33 = mul_add(-t7, t31, -t6 * t29);
+        let t34 = qd[4] + t30;
+        let t35 = mul_add(t8, t34, t9 * t32);
+        let t36 = mul_add(-t8, t32, t9 * t34);
+        let t37 = qd[5] - t33;
+        let t38 = mul_add(t10, t37, t11 * t35);
+        let t39 = mul_add(-t10, t35, t11 * t37);
+        let t40 = qd[6] - t36;
+        let t41 = mul_add(-p.d3, t26, p.a4 * t28);
+        let t42 = t4 * p.a4;
+        let t43 = t5 * p.d3;
+        let t44 = t43 - t42;
+        let t45 = t27 * t44;
+        let t46 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t47 = t27 * t46;
+        let t48 = mul_add(p.a5, t31, t47);
+        let t49 = -t26;
+        let t50 = -t29;
+        let t51 = -t45;
+        let t52 = -t32;
+        let t53 = -t35;
+        let t54 = -t38;
+        let t55 = t11 * prepared[0];
+        let t56 = t10 * prepared[1];
+        let t57 = t55 - t56;
+        let t58 = t10 * prepared[0];
+        let t59 = t11 * prepared[1];
+        let t60 = t58 + t59;
+        let t61 = t11 * prepared[2];
+        let t62 = t10 * prepared[3];
+        let t63 = t61 - t62;
+        let t64 = t11 * prepared[3];
+        let t65 = t11 * prepared[4];
+        let t66 = t10 * prepared[5];
+        let t67 = t65 - t66;
+        let t68 = t10 * prepared[2];
+        let t69 = t64 + t68;
+        let t70 = t10 * prepared[4];
+        let t71 = t11 * prepared[5];
+        let t72 = t70 + t71;
+        let t73 = t62 * t11;
+        let t74 = t57 * prepared[6];
+        let t75 = t74 + prepared[7];
+        let t76 = prepared[8] + t57;
+        let t77 = mul_add(t11, t63, prepared[9] - t73);
+        let t78 = mul_add(t10, t69, t73 + t74 + prepared[10]);
+        let t79 = prepared[11] - t67;
+        let t80 = mul_add(
             -p.a7,
-            t55,
-            mul_add(t59, t11, mul_add(t10, t58, prepared[12])),
+            t60,
+            mul_add(t64, t11, mul_add(t10, t63, prepared[12])),
         );
-        let t76 = prepared[13] - t67;
-        let t77 = t9 * t71;
-        let t78 = mul_add(-t8, prepared[14], t77);
-        let t79 = t8 * t71;
-        let t80 = mul_add(t9, prepared[14], t79);
-        let t81 = t8 * t74;
-        let t82 = mul_add(t9, t72, -t81);
-        let t83 = t9 * t74;
-        let t84 = mul_add(-t8, t70, t83);
-        let t85 = mul_add(-t8, t76, t9 * t75);
-        let t86 = mul_add(t8, t72, t83);
-        let t87 = mul_add(t9, t70, t81);
-        let t88 = mul_add(t9, t76, t8 * t75);
-        let t89 = t80 * prepared[15];
-        let t90 = t89 + t73;
-        let t91 = prepared[16] + t78;
-        let t92 = prepared[17] - t55;
-        let t93 = mul_add(-t8, t84, mul_add(t9, t82, prepared[18]));
-        let t94 = t89 + t93;
-        let t95 = mul_add(t9, t87, mul_add(t8, t86, prepared[19]));
-        let t96 = prepared[20] - t85;
-        let t97 = mul_add(-p.d5, t78, mul_add(t9, t84, mul_add(t8, t82, prepared[21])));
-        let t98 = mul_add(p.d5, t55, prepared[22] - t88);
-        let t99 = t7 * t91;
-        let t100 = mul_add(-t6, t92, t99);
-        let t101 = t6 * t91;
-        let t102 = mul_add(-t7, t92, -t101);
-        let t103 = t6 * t96;
-        let t104 = mul_add(t7, t94, -t103);
-        let t105 = t7 * t96;
-        let t106 = mul_add(-t6, t90, t105);
-        let t107 = mul_add(-t6, t98, t7 * t97);
-        let t108 = mul_add(-t6, t94, -t105);
-        let t109 = mul_add(-t7, t90, -t103);
-        let t110 = mul_add(-t7, t98, -t6 * t97);
-        let t111 = t100 * prepared[23];
-        let t112 = t111 + t95;
-        let t113 = prepared[24] + t100;
-        let t114 = prepared[25] + t80;
-        let t115 = mul_add(-t6, t106, mul_add(t7, t104, prepared[26]));
-        let t116 = mul_add(-t7, t109, mul_add(-t6, t108, t111 + prepared[27]));
-        let t117 = mul_add(-p.a5, t80, prepared[28] + t107);
-        let t118 = mul_add(
+        let t81 = prepared[13] - t72;
+        let t82 = t9 * t76;
+        let t83 = mul_add(-t8, prepared[14], t82);
+        let t84 = t8 * t76;
+        let t85 = mul_add(t9, prepared[14], t84);
+        let t86 = t8 * t79;
+        let t87 = mul_add(t9, t77, -t86);
+        let t88 = t9 * t79;
+        let t89 = mul_add(-t8, t75, t88);
+        let t90 = mul_add(-t8, t81, t9 * t80);
+        let t91 = mul_add(t8, t77, t88);
+        let t92 = mul_add(t9, t75, t86);
+        let t93 = mul_add(t9, t81, t8 * t80);
+        let t94 = t85 * prepared[15];
+        let t95 = t94 + t78;
+        let t96 = prepared[16] + t83;
+        let t97 = prepared[17] - t60;
+        let t98 = mul_add(-t8, t89, mul_add(t9, t87, prepared[18]));
+        let t99 = t94 + t98;
+        let t100 = mul_add(t9, t92, mul_add(t8, t91, prepared[19]));
+        let t101 = prepared[20] - t90;
+        let t102 = mul_add(-p.d5, t83, mul_add(t9, t89, mul_add(t8, t87, prepared[21])));
+        let t103 = mul_add(p.d5, t60, prepared[22] - t93);
+        let t104 = t7 * t96;
+        let t105 = mul_add(-t6, t97, t104);
+        let t106 = t6 * t96;
+        let t107 = mul_add(-t7, t97, -t106);
+        let t108 = t6 * t101;
+        let t109 = mul_add(t7, t99, -t108);
+        let t110 = t7 * t101;
+        let t111 = mul_add(-t6, t95, t110);
+        let t112 = mul_add(-t6, t103, t7 * t102);
+        let t113 = mul_add(-t6, t99, -t110);
+        let t114 = mul_add(-t7, t95, -t108);
+        let t115 = mul_add(-t7, t103, -t6 * t102);
+        let t116 = t105 * prepared[23];
+        let t117 = t116 + t100;
+        let t118 = prepared[24] + t105;
+        let t119 = prepared[25] + t85;
+        let t120 = mul_add(-t6, t111, mul_add(t7, t109, prepared[26]));
+        let t121 = mul_add(-t7, t114, mul_add(-t6, t113, t116 + prepared[27]));
+        let t122 = mul_add(-p.a5, t85, prepared[28] + t112);
+        let t123 = mul_add(
             -p.a5,
-            t102,
-            mul_add(-t7, t106, mul_add(-t6, t104, prepared[29])),
+            t107,
+            mul_add(-t7, t111, mul_add(-t6, t109, prepared[29])),
         );
-        let t119 = prepared[30] + t110;
-        let t120 = t5 * t113;
-        let t121 = mul_add(-t4, t114, t120);
-        let t122 = t4 * t113;
-        let t123 = mul_add(t5, t114, t122);
-        let t124 = t4 * t117;
-        let t125 = mul_add(t5, t115, -t124);
-        let t126 = t5 * t117;
-        let t127 = mul_add(-t4, t112, t126);
-        let t128 = mul_add(-t4, t119, t5 * t118);
-        let t129 = mul_add(t4, t115, t126);
-        let t130 = mul_add(t5, t112, t124);
-        let t131 = mul_add(t5, t119, t4 * t118);
-        let t132 = t121 * prepared[31];
-        let t133 = t123 * prepared[32];
-        let t134 = t132 + t116;
-        let t135 = t133 + t134;
-        let t136 = prepared[33] + t121;
-        let t137 = prepared[34] - t102;
-        let t138 = mul_add(-t4, t127, mul_add(t5, t125, prepared[35]));
-        let t139 = t133 + t138;
-        let t140 = mul_add(t5, t130, mul_add(t4, t129, t132 + prepared[36]));
-        let t141 = mul_add(p.a4, t102, prepared[37] - t128);
-        let t142 = mul_add(
+        let t124 = prepared[30] + t115;
+        let t125 = t5 * t118;
+        let t126 = mul_add(-t4, t119, t125);
+        let t127 = t4 * t118;
+        let t128 = mul_add(t5, t119, t127);
+        let t129 = t4 * t122;
+        let t130 = mul_add(t5, t120, -t129);
+        let t131 = t5 * t122;
+        let t132 = mul_add(-t4, t117, t131);
+        let t133 = mul_add(-t4, t124, t5 * t123);
+        let t134 = mul_add(t4, t120, t131);
+        let t135 = mul_add(t5, t117, t129);
+        let t136 = mul_add(t5, t124, t4 * t123);
+        let t137 = t126 * prepared[31];
+        let t138 = t128 * prepared[32];
+        let t139 = t137 + t121;
+        let t140 = t138 + t139;
+        let t141 = prepared[33] + t126;
+        let t142 = prepared[34] - t107;
+        let t143 = mul_add(-t4, t132, mul_add(t5, t130, prepared[35]));
+        let t144 = t138 + t143;
+        let t145 = mul_add(t5, t135, mul_add(t4, t134, t137 + prepared[36]));
+        let t146 = mul_add(p.a4, t107, prepared[37] - t133);
+        let t147 = mul_add(
             -p.d3,
-            t121,
-            mul_add(-p.a4, t123, mul_add(t5, t127, mul_add(t4, t125, prepared[38]))),
+            t126,
+            mul_add(-p.a4, t128, mul_add(t5, t132, mul_add(t4, t130, prepared[38]))),
         );
-        let t143 = mul_add(p.d3, t102, prepared[39] - t131);
-        let t144 = t2 * t141;
-        let t145 = mul_add(t3, t139, -t144);
-        let t146 = t3 * t141;
-        let t147 = mul_add(-t2, t135, t146);
-        let t148 = mul_add(-t2, t143, t3 * t142);
-        let t149 = mul_add(t2, t139, t146);
-        let t150 = mul_add(t3, t135, t144);
-        let t151 = mul_add(t3, t143, t2 * t142);
-        let t152 = mul_add(-t2, t137, mul_add(t3, t136, prepared[40]));
-        let t153 = prepared[41] - t123;
-        let t154 = mul_add(-t2, t147, mul_add(t3, t145, prepared[42]));
-        let t155 = mul_add(t3, t150, mul_add(t2, t149, prepared[43]));
-        let t156 = prepared[44] - t148;
-        let t157 = mul_add(t3, t147, mul_add(t2, t145, prepared[45]));
-        let t158 = prepared[46] - t151;
-        let t159 = t0 * t156;
-        let t160 = t0 * t154;
-        let t161 = mul_add(-t1, t156, -t160);
-        let t162 = t1 * t140;
-        let t163 = -t159 - t162;
-        let t164 = mul_add(-t1, t158, -t0 * t157);
-        let t165 = mul_add(-t1, t163, mul_add(-t0, t161, prepared[47]));
-        let t166 = mul_add(-t0, t148, t162);
-        let t167 = prepared[48] - t80;
-        let t168 = mul_add(t5, t167, -t122);
-        let t169 = mul_add(t4, t167, t120);
-        let t170 = mul_add(-p.a4, t169, mul_add(p.d3, t168, -t116));
-        let t171 = mul_add(-t2, t170, t3 * t128);
-        let t172 = mul_add(t3, t170, t2 * t128);
-        let t173 = mul_add(-t0, t171, t1 * t131);
-        let t174 = prepared[49] + t55;
-        let t175 = mul_add(t7, t174, -t101);
-        let t176 = mul_add(-t6, t174, -t99);
-        let t177 = mul_add(-p.a5, t176, t95);
-        let t178 = mul_add(p.d3, t176, mul_add(-t4, t177, t5 * t107));
-        let t179 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t180 = mul_add(t175, t179, -t110);
-        let t181 = mul_add(-p.a4, t176, mul_add(t5, t177, t4 * t107));
-        let t182 = mul_add(-t2, t180, t3 * t178);
-        let t183 = mul_add(t3, t180, t2 * t178);
-        let t184 = mul_add(-t0, t182, t1 * t181);
-        let t185 = mul_add(t9, prepared[50], -t79);
-        let t186 = mul_add(t8, prepared[50], t77);
-        let t187 = mul_add(p.d5, t185, -t73);
-        let t188 = mul_add(-t6, t187, t7 * t85);
-        let t189 = mul_add(p.a5, t6 * t185, t88);
-        let t190 = mul_add(p.a5, t186, mul_add(-t7, t187, -t6 * t85));
-        let t191 = mul_add(-t4, t186, t5 * t7 * t185);
-        let t192 = mul_add(t5, t186, t4 * t7 * t185);
-        let t193 = mul_add(-p.d3, t6 * t185, mul_add(-t4, t189, t5 * t188));
-        let t194 = mul_add(-p.a4, t192, mul_add(p.d3, t191, -t190));
-        let t195 = mul_add(p.a4, t6 * t185, mul_add(t5, t189, t4 * t188));
-        let t196 = mul_add(-t2, t194, t3 * t193);
-        let t197 = mul_add(t3, t194, t2 * t193);
-        let t198 = mul_add(-t0, t196, t1 * t195);
-        let t199 = -t55;
-        let t200 = mul_add(-p.a7, t52, prepared[51]);
-        let t201 = mul_add(t9, t200, t8 * t62);
-        let t202 = mul_add(p.d5, t52, mul_add(-t8, t200, t9 * t62));
-        let t203 = mul_add(p.d5, t9 * t199, -t67);
-        let t204 = mul_add(t6, t52, t7 * t9 * t199);
-        let t205 = mul_add(-t6, t9 * t199, t7 * t52);
-        let t206 = mul_add(-t6, t203, t7 * t202);
-        let t207 = mul_add(-p.a5, t205, t201);
-        let t208 = mul_add(p.a5, t8 * t199, mul_add(-t7, t203, -t6 * t202));
-        let t209 = mul_add(-t4, t8 * t199, t5 * t204);
-        let t210 = mul_add(t5, t8 * t199, t4 * t204);
-        let t211 = mul_add(p.d3, t205, mul_add(-t4, t207, t5 * t206));
-        let t212 = mul_add(-p.a4, t210, mul_add(p.d3, t209, -t208));
-        let t213 = mul_add(-p.a4, t205, mul_add(t5, t207, t4 * t206));
-        let t214 = mul_add(-t2, t212, t3 * t211);
-        let t215 = mul_add(t3, t212, t2 * t211);
-        let t216 = mul_add(-t0, t214, t1 * t213);
-        let t217 = mul_add(-t20, prepared[1], t21 * prepared[0]);
-        let t218 = mul_add(-t18, prepared[14], t19 * t71);
-        let t219 = mul_add(-t16, t92, t17 * t91);
-        let t220 = mul_add(-t13, t114, t15 * t113);
-        let t221 = mul_add(t3, t137, t2 * t136);
-        let t222 = t0 * t221;
-        let t223 = 9.81 * t222;
-        let t224 = mul_add(t0, t153, -t1 * t152);
-        let t225 = 9.81 * t224;
-        let t226 = mul_add(-p.a5, t27, -t38);
-        let t227 = mul_add(-t6, t226, t7 * t40);
-        let t228 = mul_add(-t7, t226, -t6 * t40);
-        let t229 = mul_add(p.d5, t30, t227);
-        let t230 = mul_add(-p.d5, t29, t228);
-        let t231 = mul_add(t9, t229, t8 * t43);
-        let t232 = mul_add(-t8, t229, t9 * t43);
-        let t233 = t34 * prepared[14];
-        let t234 = mul_add(p.a7, t34, t232);
-        let t235 = mul_add(-p.a7, t33, -t230);
-        let t236 = mul_add(t10, t235, t11 * t231);
-        let t237 = mul_add(-t10, t231, t11 * t235);
-        let t238 = -t53 - t54;
-        let t239 = qd[6] * t238;
-        let t240 = t50 - t51;
-        let t241 = qd[6] * t240;
-        let t242 = t63 * qd[6];
-        let t243 = t56 * qd[6];
-        let t244 = p.a7 * t241;
-        let t245 = prepared[6] * t239;
-        let t246 = p.d5 * t241;
-        let t247 = -t227;
-        let t248 = -t231;
-        let t249 = -t236;
-        let t250 = qd[6] * prepared[7];
-        let t251 = qd[5] * t75;
-        let t252 = qd[5] * t76;
-        let t253 = qd[5] * t73;
-        let t254 = t60 - t61;
-        let t255 = qd[6] * t254;
-        let t256 = t251 + t255;
-        let t257 = t252 - t244 - t250;
-        let t258 = mul_add(qd[5], prepared[50], t239);
-        let t259 = mul_add(t9, t258, -t79 * qd[5]);
-        let t260 = mul_add(t8, t258, t77 * qd[5]);
-        let t261 = p.d5 * t259;
-        let t262 = mul_add(qd[4], t97, t246);
-        let t263 = mul_add(-t8, t257, t9 * t256);
-        let t264 = t262 + t263;
-        let t265 = -t65 - t66;
-        let t266 = qd[6] * t265;
-        let t267 = mul_add(qd[4], t98, t261);
-        let t268 = t266 - t253 + t267;
-        let t269 = mul_add(qd[4], t174, t259);
-        let t270 = mul_add(qd[4], t91, -t241);
-        let t271 = mul_add(-t6, t270, t7 * t269);
-        let t272 = mul_add(-t7, t270, -t6 * t269);
-        let t273 = p.a5 * t272;
-        let t274 = p.a5 * t260;
-        let t275 = qd[3] * t118;
-        let t276 = qd[3] * t119;
-        let t277 = mul_add(-t6, t268, t7 * t264);
-        let t278 = t275 + t277;
-        let t279 = mul_add(qd[4], t95, mul_add(t9, t257, t8 * t256));
-        let t280 = t276 - t273 + t279;
-        let t281 = mul_add(qd[3], t167, t271);
-        let t282 = mul_add(qd[3], t113, t260);
-        let t283 = mul_add(-t4, t282, t5 * t281);
-        let t284 = mul_add(t5, t282, t4 * t281);
-        let t285 = p.d3 * t272;
-        let t286 = p.d3 * t283;
-        let t287 = p.a4 * t284;
-        let t288 = p.a4 * t272;
-        let t289 = mul_add(qd[2], t142, t285);
-        let t290 = mul_add(-t4, t280, t5 * t278);
-        let t291 = t289 + t290;
-        let t292 = mul_add(qd[2], t143, t286);
-        let t293 = mul_add(-qd[3], t116, mul_add(t7, t268, mul_add(t6, t264, -t274)));
-        let t294 = t292 - t287 + t293;
-        let t295 = mul_add(-qd[6], t11 * prepared[70], -t242);
-        let t296 = mul_add(-qd[6], t10 * prepared[71], t243);
-        let t297 = mul_add(-qd[6], t10 * prepared[70], t243);
-        let t298 = mul_add(qd[6], t11 * prepared[71], t242);
-        let t299 = mul_add(-2.0, t62, prepared[72]);
-        let t300 = t72 - t70;
-        let t301 = mul_add(-2.0, qd[5] * t74, mul_add(-t10, t296, t11 * t295));
-        let t302 = mul_add(qd[5], t299, t245);
-        let t303 = mul_add(qd[5], t300, -t266);
-        let t304 = mul_add(t11, t296, t10 * t295);
-        let t305 = t304 - t244 - t252;
-        let t306 = t251 - t255;
-        let t307 = t8 * t303;
-        let t308 = mul_add(t9, t301, -t307);
-        let t309 = t9 * t303;
-        let t310 = mul_add(-t8, t302, t309);
-        let t311 = mul_add(t8, t301, t309);
-        let t312 = mul_add(t9, t302, t307);
-        let t313 = mul_add(-2.0, t85, prepared[73]);
-        let t314 = t93 - t73;
-        let t315 = prepared[15] * t260;
-        let t316 = mul_add(
+        let t148 = mul_add(p.d3, t107, prepared[39] - t136);
+        let t149 = t2 * t146;
+        let t150 = mul_add(t3, t144, -t149);
+        let t151 = t3 * t146;
+        let t152 = mul_add(-t2, t140, t151);
+        let t153 = mul_add(-t2, t148, t3 * t147);
+        let t154 = mul_add(t2, t144, t151);
+        let t155 = mul_add(t3, t140, t149);
+        let t156 = mul_add(t3, t148, t2 * t147);
+        let t157 = mul_add(-t2, t142, mul_add(t3, t141, prepared[40]));
+        let t158 = prepared[41] - t128;
+        let t159 = mul_add(-t2, t152, mul_add(t3, t150, prepared[42]));
+        let t160 = mul_add(t3, t155, mul_add(t2, t154, prepared[43]));
+        let t161 = prepared[44] - t153;
+        let t162 = mul_add(t3, t152, mul_add(t2, t150, prepared[45]));
+        let t163 = prepared[46] - t156;
+        let t164 = t0 * t161;
+        let t165 = t0 * t159;
+        let t166 = mul_add(-t1, t161, -t165);
+        let t167 = t1 * t145;
+        let t168 = -t164 - t167;
+        let t169 = mul_add(-t1, t163, -t0 * t162);
+        let t170 = mul_add(-t1, t168, mul_add(-t0, t166, prepared[47]));
+        let t171 = mul_add(-t0, t153, t167);
+        let t172 = prepared[48] - t85;
+        let t173 = mul_add(t5, t172, -t127);
+        let t174 = mul_add(t4, t172, t125);
+        let t175 = mul_add(-p.a4, t174, mul_add(p.d3, t173, -t121));
+        let t176 = mul_add(-t2, t175, t3 * t133);
+        let t177 = mul_add(t3, t175, t2 * t133);
+        let t178 = mul_add(-t0, t176, t1 * t136);
+        let t179 = prepared[49] + t60;
+        let t180 = mul_add(t7, t179, -t106);
+        let t181 = mul_add(-t6, t179, -t104);
+        let t182 = mul_add(-p.a5, t181, t100);
+        let t183 = mul_add(p.d3, t181, mul_add(-t4, t182, t5 * t112));
+        let t184 = t43 - t42;
+        let t185 = mul_add(t180, t184, -t115);
+        let t186 = mul_add(-p.a4, t181, mul_add(t5, t182, t4 * t112));
+        let t187 = mul_add(-t2, t185, t3 * t183);
+        let t188 = mul_add(t3, t185, t2 * t183);
+        let t189 = mul_add(-t0, t187, t1 * t186);
+        let t190 = mul_add(t9, prepared[50], -t84);
+        let t191 = mul_add(t8, prepared[50], t82);
+        let t192 = mul_add(p.d5, t190, -t78);
+        let t193 = mul_add(-t6, t192, t7 * t90);
+        let t194 = t6 * t190;
+        let t195 = mul_add(p.a5, t194, t93);
+        let t196 = mul_add(p.a5, t191, mul_add(-t7, t192, -t6 * t90));
+        let t197 = t7 * t190;
+        let t198 = mul_add(-t4, t191, t5 * t197);
+        let t199 = mul_add(t5, t191, t4 * t197);
+        let t200 = mul_add(-p.d3, t194, mul_add(-t4, t195, t5 * t193));
+        let t201 = mul_add(-p.a4, t199, mul_add(p.d3, t198, -t196));
+        let t202 = mul_add(p.a4, t194, mul_add(t5, t195, t4 * t193));
+        let t203 = mul_add(-t2, t201, t3 * t200);
+        let t204 = mul_add(t3, t201, t2 * t200);
+        let t205 = mul_add(-t0, t203, t1 * t202);
+        let t206 = -t60;
+        let t207 = mul_add(-p.a7, t57, prepared[51]);
+        let t208 = mul_add(t9, t207, t8 * t67);
+        let t209 = mul_add(p.d5, t57, mul_add(-t8, t207, t9 * t67));
+        let t210 = t9 * t206;
+        let t211 = mul_add(p.d5, t210, -t72);
+        let t212 = mul_add(t6, t57, t7 * t210);
+        let t213 = mul_add(-t6, t210, t7 * t57);
+        let t214 = mul_add(-t6, t211, t7 * t209);
+        let t215 = mul_add(-p.a5, t213, t208);
+        let t216 = t8 * t206;
+        let t217 = mul_add(p.a5, t216, mul_add(-t7, t211, -t6 * t209));
+        let t218 = mul_add(-t4, t216, t5 * t212);
+        let t219 = mul_add(t5, t216, t4 * t212);
+        let t220 = mul_add(p.d3, t213, mul_add(-t4, t215, t5 * t214));
+        let t221 = mul_add(-p.a4, t219, mul_add(p.d3, t218, -t217));
+        let t222 = mul_add(-p.a4, t213, mul_add(t5, t215, t4 * t214));
+        let t223 = mul_add(-t2, t221, t3 * t220);
+        let t224 = mul_add(t3, t221, t2 * t220);
+        let t225 = mul_add(-t0, t223, t1 * t222);
+        let t226 = mul_add(-t22, prepared[1], t23 * prepared[0]);
+        let t227 = mul_add(-t20, prepared[14], t21 * t76);
+        let t228 = mul_add(-t18, t97, t19 * t96);
+        let t229 = mul_add(-t14, t119, t16 * t118);
+        let t230 = mul_add(t3, t142, t2 * t141);
+        let t231 = t0 * t230;
+        let t232 = 9.81 * t231;
+        let t233 = mul_add(t0, t158, -t1 * t157);
+        let t234 = 9.81 * t233;
+        let t235 = mul_add(-p.a5, t30, -t41);
+        let t236 = mul_add(-t6, t235, t7 * t45);
+        let t237 = mul_add(-t7, t235, -t6 * t45);
+        let t238 = mul_add(p.d5, t33, t236);
+        let t239 = mul_add(-p.d5, t32, t237);
+        let t240 = mul_add(t9, t238, t8 * t48);
+        let t241 = mul_add(-t8, t238, t9 * t48);
+        let t242 = t37 * prepared[14];
+        let t243 = mul_add(p.a7, t37, t241);
+        let t244 = mul_add(-p.a7, t36, -t239);
+        let t245 = mul_add(t10, t244, t11 * t240);
+        let t246 = mul_add(-t10, t240, t11 * t244);
+        let t247 = -t58 - t59;
+        let t248 = qd[6] * t247;
+        let t249 = t55 - t56;
+        let t250 = qd[6] * t249;
+        let t251 = t68 * qd[6];
+        let t252 = t61 * qd[6];
+        let t253 = p.a7 * t250;
+        let t254 = prepared[6] * t248;
+        let t255 = p.d5 * t250;
+        let t256 = -t236;
+        let t257 = -t240;
+        let t258 = -t245;
+        let t259 = qd[6] * prepared[7];
+        let t260 = qd[5] * t80;
+        let t261 = qd[5] * t81;
+        let t262 = qd[5] * t78;
+        let t263 = t65 - t66;
+        let t264 = qd[6] * t263;
+        let t265 = t260 + t264;
+        let t266 = t261 - t253 - t259;
+        let t267 = mul_add(qd[5], prepared[50], t248);
+        let t268 = mul_add(t9, t267, -t84 * qd[5]);
+        let t269 = mul_add(t8, t267, t82 * qd[5]);
+        let t270 = p.d5 * t268;
+        let t271 = mul_add(qd[4], t102, t255);
+        let t272 = mul_add(-t8, t266, t9 * t265);
+        let t273 = t271 + t272;
+        let t274 = -t70 - t71;
+        let t275 = qd[6] * t274;
+        let t276 = mul_add(qd[4], t103, t270);
+        let t277 = t275 - t262 + t276;
+        let t278 = mul_add(qd[4], t179, t268);
+        let t279 = mul_add(qd[4], t96, -t250);
+        let t280 = mul_add(-t6, t279, t7 * t278);
+        let t281 = mul_add(-t7, t279, -t6 * t278);
+        let t282 = p.a5 * t281;
+        let t283 = p.a5 * t269;
+        let t284 = qd[3] * t123;
+        let t285 = qd[3] * t124;
+        let t286 = mul_add(-t6, t277, t7 * t273);
+        let t287 = t284 + t286;
+        let t288 = mul_add(qd[4], t100, mul_add(t9, t266, t8 * t265));
+        let t289 = t285 - t282 + t288;
+        let t290 = mul_add(qd[3], t172, t280);
+        let t291 = mul_add(qd[3], t118, t269);
+        let t292 = mul_add(-t4, t291, t5 * t290);
+        let t293 = mul_add(t5, t291, t4 * t290);
+        let t294 = p.d3 * t281;
+        let t295 = p.d3 * t292;
+        let t296 = p.a4 * t293;
+        let t297 = p.a4 * t281;
+        let t298 = mul_add(qd[2], t147, t294);
+        let t299 = mul_add(-t4, t289, t5 * t287);
+        let t300 = t298 + t299;
+        let t301 = mul_add(qd[2], t148, t295);
+        let t302 = mul_add(-qd[3], t121, mul_add(t7, t277, mul_add(t6, t273, -t283)));
+        let t303 = t301 - t296 + t302;
+        let t304 = t11 * qd[6];
+        let t305 = mul_add(-prepared[70], t304, -t251);
+        let t306 = t10 * qd[6];
+        let t307 = mul_add(-prepared[71], t306, t252);
+        let t308 = mul_add(-prepared[70], t306, t252);
+        let t309 = mul_add(prepared[71], t304, t251);
+        let t310 = mul_add(-2.0, t67, prepared[72]);
+        let t311 = t77 - t75;
+        let t312 = mul_add(-2.0, qd[5] * t79, mul_add(-t10, t307, t11 * t305));
+        let t313 = mul_add(qd[5], t310, t254);
+        let t314 = mul_add(qd[5], t311, -t275);
+        let t315 = mul_add(t11, t307, t10 * t305);
+        let t316 = t315 - t253 - t261;
+        let t317 = t260 - t264;
+        let t318 = t8 * t314;
+        let t319 = mul_add(t9, t312, -t318);
+        let t320 = t9 * t314;
+        let t321 = mul_add(-t8, t313, t320);
+        let t322 = mul_add(t8, t312, t320);
+        let t323 = mul_add(t9, t313, t318);
+        let t324 = mul_add(-2.0, t90, prepared[73]);
+        let t325 = t98 - t78;
+        let t326 = prepared[15] * t269;
+        let t327 = mul_add(
             -2.0,
-            qd[4] * t96,
-            mul_add(-t8, t310, mul_add(t9, t308, t315)),
+            qd[4] * t101,
+            mul_add(-t8, t321, mul_add(t9, t319, t326)),
         );
-        let t317 = mul_add(t11, t298, mul_add(t10, t297, t245));
-        let t318 = mul_add(qd[4], t313, t315 + t317);
-        let t319 = mul_add(qd[4], t314, mul_add(t8, t306, -t9 * t305));
-        let t320 = mul_add(t9, t310, t8 * t308);
-        let t321 = t320 - t267;
-        let t322 = mul_add(-t9, t306, -t8 * t305);
-        let t323 = t262 + t322;
-        let t324 = t6 * t319;
-        let t325 = mul_add(t7, t316, -t324);
-        let t326 = t7 * t319;
-        let t327 = mul_add(-t6, t318, t326);
-        let t328 = mul_add(-t6, t316, -t326);
-        let t329 = mul_add(-t7, t318, -t324);
-        let t330 = mul_add(2.0, t107, mul_add(-t80, prepared[23], prepared[74]));
-        let t331 = t115 - t112;
-        let t332 = mul_add(-2.0, qd[3] * t117, mul_add(-t6, t327, t7 * t325));
-        let t333 = prepared[23] * t271;
-        let t334 = mul_add(t9, t312, t8 * t311);
-        let t335 = mul_add(qd[3], t330, t333 + t334);
-        let t336 = mul_add(qd[3], t331, mul_add(-t6, t323, mul_add(t7, t321, -t274)));
-        let t337 = mul_add(-t7, t327, -t6 * t325);
-        let t338 = t337 - t273 - t276;
-        let t339 = mul_add(-t7, t323, -t6 * t321);
-        let t340 = t275 + t339;
-        let t341 = t4 * t336;
-        let t342 = mul_add(t5, t332, -t341);
-        let t343 = t5 * t336;
-        let t344 = mul_add(-t4, t335, t343);
-        let t345 = mul_add(t4, t332, t343);
-        let t346 = mul_add(t5, t335, t341);
-        let t347 = mul_add(-2.0, t128, mul_add(t102, prepared[31], prepared[75]));
-        let t348 = t138 - t134;
-        let t349 = prepared[32] * t284;
-        let t350 = mul_add(
+        let t328 = mul_add(t11, t309, mul_add(t10, t308, t254));
+        let t329 = mul_add(qd[4], t324, t326 + t328);
+        let t330 = mul_add(qd[4], t325, mul_add(t8, t317, -t9 * t316));
+        let t331 = mul_add(t9, t321, t8 * t319);
+        let t332 = t331 - t276;
+        let t333 = mul_add(-t9, t317, -t8 * t316);
+        let t334 = t271 + t333;
+        let t335 = t6 * t330;
+        let t336 = mul_add(t7, t327, -t335);
+        let t337 = t7 * t330;
+        let t338 = mul_add(-t6, t329, t337);
+        let t339 = mul_add(-t6, t327, -t337);
+        let t340 = mul_add(-t7, t329, -t335);
+        let t341 = mul_add(2.0, t112, mul_add(-t85, prepared[23], prepared[74]));
+        let t342 = t120 - t117;
+        let t343 = mul_add(-2.0, qd[3] * t122, mul_add(-t6, t338, t7 * t336));
+        let t344 = prepared[23] * t280;
+        let t345 = mul_add(t9, t323, t8 * t322);
+        let t346 = mul_add(qd[3], t341, t344 + t345);
+        let t347 = mul_add(qd[3], t342, mul_add(-t6, t334, mul_add(t7, t332, -t283)));
+        let t348 = mul_add(-t7, t338, -t6 * t336);
+        let t349 = t348 - t282 - t285;
+        let t350 = mul_add(-t7, t334, -t6 * t332);
+        let t351 = t284 + t350;
+        let t352 = t4 * t347;
+        let t353 = mul_add(t5, t343, -t352);
+        let t354 = t5 * t347;
+        let t355 = mul_add(-t4, t346, t354);
+        let t356 = mul_add(t4, t343, t354);
+        let t357 = mul_add(t5, t346, t352);
+        let t358 = mul_add(-2.0, t133, mul_add(t107, prepared[31], prepared[75]));
+        let t359 = t143 - t139;
+        let t360 = prepared[32] * t293;
+        let t361 = mul_add(
             -2.0,
-            qd[2] * t141,
-            mul_add(-t4, t344, mul_add(t5, t342, t349)),
+            qd[2] * t146,
+            mul_add(-t4, t355, mul_add(t5, t353, t360)),
         );
-        let t351 = prepared[31] * t283;
-        let t352 = mul_add(-t7, t329, mul_add(-t6, t328, t333));
-        let t353 = mul_add(qd[2], t347, t349 + t351 + t352);
-        let t354 = mul_add(qd[2], t348, mul_add(t4, t340, mul_add(-t5, t338, t288)));
-        let t355 = mul_add(t5, t344, t4 * t342);
-        let t356 = t355 - t287 - t292;
-        let t357 = mul_add(-t5, t340, -t4 * t338);
-        let t358 = t289 + t357;
-        let t359 = t2 * t354;
-        let t360 = mul_add(t3, t350, -t359);
-        let t361 = t3 * t354;
-        let t362 = mul_add(-t2, t353, t361);
-        let t363 = mul_add(t2, t350, t361);
-        let t364 = mul_add(t3, t353, t359);
-        let t365 = mul_add(-2.0, t148, prepared[76]);
-        let t366 = t154 - t140;
-        let t367 = mul_add(-2.0, qd[1] * t156, mul_add(-t2, t362, t3 * t360));
-        let t368 = mul_add(t5, t346, mul_add(t4, t345, t351));
-        let t369 = mul_add(qd[1], t365, t368);
-        let t370 = mul_add(qd[1], t366, mul_add(t2, t358, -t3 * t356));
-        let t371 = mul_add(-t0, t367, -t1 * t370);
-        let t372 = mul_add(-t1, t369, -t0 * t370);
-        let t373 = mul_add(-t1, t372, -t0 * t371);
-        let t374 = qd[0] * t0 * t140;
-        let t375 = qd[2] + t22;
-        let t376 = mul_add(
-            t140,
-            t375,
+        let t362 = prepared[31] * t292;
+        let t363 = mul_add(-t7, t340, mul_add(-t6, t339, t344));
+        let t364 = mul_add(qd[2], t358, t360 + t362 + t363);
+        let t365 = mul_add(qd[2], t359, mul_add(t4, t351, mul_add(-t5, t349, t297)));
+        let t366 = mul_add(t5, t355, t4 * t353);
+        let t367 = t366 - t296 - t301;
+        let t368 = mul_add(-t5, t351, -t4 * t349);
+        let t369 = t298 + t368;
+        let t370 = t2 * t365;
+        let t371 = mul_add(t3, t361, -t370);
+        let t372 = t3 * t365;
+        let t373 = mul_add(-t2, t364, t372);
+        let t374 = mul_add(t2, t361, t372);
+        let t375 = mul_add(t3, t364, t370);
+        let t376 = mul_add(-2.0, t153, prepared[76]);
+        let t377 = t159 - t145;
+        let t378 = mul_add(-2.0, qd[1] * t161, mul_add(-t2, t373, t3 * t371));
+        let t379 = mul_add(t5, t357, mul_add(t4, t356, t362));
+        let t380 = mul_add(qd[1], t376, t379);
+        let t381 = mul_add(qd[1], t377, mul_add(t2, t369, -t3 * t367));
+        let t382 = mul_add(-t0, t378, -t1 * t381);
+        let t383 = mul_add(-t1, t380, -t0 * t381);
+        let t384 = mul_add(-t1, t383, -t0 * t382);
+        let t385 = t145 * t25;
+        let t386 = qd[2] + t24;
+        let t387 = mul_add(
+            t145,
+            t386,
             mul_add(
-                -t22,
-                t154,
-                mul_add(2.0, t159 * qd[0], mul_add(t5, t280, mul_add(t4, t278, -t288))),
+                -t24,
+                t159,
+                mul_add(2.0, t164 * qd[0], mul_add(t5, t289, mul_add(t4, t287, -t297))),
             ),
         );
-        let t377 = mul_add(-t22, t155, mul_add(t3, t362, t2 * t360));
-        let t378 = mul_add(-2.0, qd[1] * t158, t376 + t377);
-        let t379 = mul_add(
-            -t160,
+        let t388 = mul_add(-t24, t160, mul_add(t3, t373, t2 * t371));
+        let t389 = mul_add(-2.0, qd[1] * t163, t387 + t388);
+        let t390 = mul_add(
+            -t165,
             qd[0],
-            mul_add(-2.0, t22 * t156, mul_add(-t2, t294, mul_add(t3, t291, t374))),
+            mul_add(-2.0, t24 * t161, mul_add(-t2, t303, mul_add(t3, t300, t385))),
         );
-        let t380 = mul_add(qd[0], t0 * t155, mul_add(-t3, t358, -t2 * t356));
-        let t381 = mul_add(2.0, qd[1] * t157, t379 + t380);
-        let t382 = mul_add(t3, t364, t2 * t363);
-        let t383 = t377 - t376;
-        let t384 = t380 - t379;
-        let t385 = t24 * t140;
-        let t386 = t23 * t140;
-        let t387 = t23 * t143;
-        let t388 = t44 * t143;
-        let t389 = t139 - t135;
-        let t390 = t44 - t23;
-        let t391 = mul_add(t141, t390, t24 * t389);
-        let t392 = mul_add(-t25, t143, -t286);
-        let t393 = mul_add(2.0, t392, t385 - t293 + t355 + t391);
-        let t394 = mul_add(t23, t139, mul_add(t44, t135, 2.0 * t24 * t141));
-        let t395 = mul_add(t25, t142, t285);
-        let t396 = mul_add(2.0, t395, t357 - t386 + t290 + t394);
-        let t397 = t387 + t388 + t368;
-        let t398 = mul_add(-2.0, t287, t385 - t391 + t293 + t355);
-        let t399 = t357 - t386 - t394 - t290;
-        let t400 = mul_add(-2.0, t24 * t142, t387 - t388 + t368);
-        let t401 = t27 * t116;
-        let t402 = t28 * t167;
-        let t403 = t28 * t114;
-        let t404 = t115 - t112;
-        let t405 = t45 - t26;
-        let t406 = -t46 - t40;
-        let t407 = mul_add(t102, t406, mul_add(t117, t405, t27 * t404));
-        let t408 = mul_add(-2.0, t28 * t119, t401 - t279 + t337 + t407);
-        let t409 = mul_add(
-            -t38,
-            t114,
-            mul_add(t26, t115, mul_add(t45, t112, 2.0 * t27 * t117)),
+        let t391 = mul_add(t160, t25, mul_add(-t3, t369, -t2 * t367));
+        let t392 = mul_add(2.0, qd[1] * t162, t390 + t391);
+        let t393 = mul_add(t3, t375, t2 * t374);
+        let t394 = t388 - t387;
+        let t395 = t391 - t390;
+        let t396 = t27 * t145;
+        let t397 = t26 * t145;
+        let t398 = t26 * t148;
+        let t399 = t49 * t148;
+        let t400 = t144 - t140;
+        let t401 = t49 - t26;
+        let t402 = mul_add(t146, t401, t27 * t400);
+        let t403 = mul_add(-t28, t148, -t295);
+        let t404 = mul_add(2.0, t403, t396 - t302 + t366 + t402);
+        let t405 = mul_add(t26, t144, mul_add(t49, t140, 2.0 * t27 * t146));
+        let t406 = mul_add(t28, t147, t294);
+        let t407 = mul_add(2.0, t406, t368 - t397 + t299 + t405);
+        let t408 = t398 + t399 + t379;
+        let t409 = mul_add(-2.0, t296, t396 - t402 + t302 + t366);
+        let t410 = t368 - t397 - t405 - t299;
+        let t411 = mul_add(-2.0, t27 * t147, t398 - t399 + t379);
+        let t412 = t30 * t121;
+        let t413 = t31 * t172;
+        let t414 = t31 * t119;
+        let t415 = t120 - t117;
+        let t416 = t50 - t29;
+        let t417 = -t51 - t45;
+        let t418 = mul_add(t107, t417, mul_add(t122, t416, t30 * t415));
+        let t419 = mul_add(-2.0, t31 * t124, t412 - t288 + t348 + t418);
+        let t420 = mul_add(
+            -t41,
+            t119,
+            mul_add(t29, t120, mul_add(t50, t117, 2.0 * t30 * t122)),
         );
-        let t410 = mul_add(-t38, t167, -t26 * t116);
-        let t411 = mul_add(2.0, t28 * t118, t339 + t277 + t409 + t410);
-        let t412 = mul_add(-t42, t167, mul_add(t40, t113, t26 * t119));
-        let t413 = mul_add(-t42, t114, mul_add(t46, t113, t45 * t119));
-        let t414 = t352 + t412 + t413;
-        let t415 = t45 + t26;
-        let t416 = t102 * t415;
-        let t417 = mul_add(-t28, t113, -t260);
-        let t418 = mul_add(2.0, t417, t416);
-        let t419 = mul_add(2.0, t271, t402 - t403);
-        let t420 = mul_add(t27, t114, -t45 * t113);
-        let t421 = mul_add(-t27, t167, t26 * t113);
-        let t422 = t420 + t421;
-        let t423 = mul_add(t38, t113, -t273);
-        let t424 = mul_add(2.0, t423, t401 - t407 + t279 + t337);
-        let t425 = t410 - t409 - t277 + t339;
-        let t426 = -t416;
-        let t427 = t402 + t403;
-        let t428 = t421 - t420;
-        let t429 = t30 * t95;
-        let t430 = t31 * t174;
-        let t431 = t31 * t92;
-        let t432 = t94 - t90;
-        let t433 = t47 - t29;
-        let t434 = -t247 - t227;
-        let t435 = mul_add(
-            t80,
-            t434,
-            mul_add(t96, t433, mul_add(t30, t432, t253 - t266)),
+        let t421 = mul_add(-t41, t172, -t29 * t121);
+        let t422 = mul_add(2.0, t31 * t123, t350 + t286 + t420 + t421);
+        let t423 = mul_add(-t47, t172, mul_add(t45, t118, t29 * t124));
+        let t424 = mul_add(-t47, t119, mul_add(t51, t118, t50 * t124));
+        let t425 = t363 + t423 + t424;
+        let t426 = t50 + t29;
+        let t427 = t107 * t426;
+        let t428 = mul_add(-t31, t118, -t269);
+        let t429 = mul_add(2.0, t428, t427);
+        let t430 = mul_add(2.0, t280, t413 - t414);
+        let t431 = mul_add(t30, t119, -t50 * t118);
+        let t432 = mul_add(-t30, t172, t29 * t118);
+        let t433 = t431 + t432;
+        let t434 = mul_add(t41, t118, -t282);
+        let t435 = mul_add(2.0, t434, t412 - t418 + t288 + t348);
+        let t436 = t421 - t420 - t286 + t350;
+        let t437 = -t427;
+        let t438 = t413 + t414;
+        let t439 = t432 - t431;
+        let t440 = t33 * t100;
+        let t441 = t34 * t179;
+        let t442 = t34 * t97;
+        let t443 = t99 - t95;
+        let t444 = t52 - t32;
+        let t445 = -t256 - t236;
+        let t446 = mul_add(
+            t85,
+            t445,
+            mul_add(t101, t444, mul_add(t33, t443, t262 - t275)),
         );
-        let t436 = mul_add(-t31, t98, -t261);
-        let t437 = mul_add(2.0, t436, t429 + t320 + t435);
-        let t438 = mul_add(
-            t43,
-            t92,
-            mul_add(t29, t94, mul_add(t47, t90, 2.0 * t30 * t96)),
+        let t447 = mul_add(-t34, t103, -t270);
+        let t448 = mul_add(2.0, t447, t440 + t331 + t446);
+        let t449 = mul_add(
+            t48,
+            t97,
+            mul_add(t32, t99, mul_add(t52, t95, 2.0 * t33 * t101)),
         );
-        let t439 = mul_add(t43, t174, -t29 * t95);
-        let t440 = mul_add(t31, t97, t246);
-        let t441 = mul_add(2.0, t440, t322 + t263 + t438 + t439);
-        let t442 = mul_add(-t92, t228, mul_add(t91, t247, t47 * t98));
-        let t443 = mul_add(-t174, t228, mul_add(t91, t227, t29 * t98));
-        let t444 = t334 + t442 + t443;
-        let t445 = t47 + t29;
-        let t446 = t80 * t445;
-        let t447 = mul_add(-t31, t91, t241);
-        let t448 = mul_add(2.0, t447, t446);
-        let t449 = mul_add(2.0, t259, t430 - t431);
-        let t450 = mul_add(t30, t92, -t47 * t91);
-        let t451 = mul_add(-t30, t174, t29 * t91);
-        let t452 = t450 + t451;
-        let t453 = mul_add(-2.0, t43 * t91, t429 - t435 + t320);
-        let t454 = t439 - t438 - t263 + t322;
-        let t455 = -t446;
-        let t456 = t430 + t431;
-        let t457 = t451 - t450;
-        let t458 = t33 * t73;
-        let t459 = t34 * prepared[50];
-        let t460 = t72 - t70;
-        let t461 = t48 - t32;
-        let t462 = -t248 - t231;
-        let t463 = mul_add(t55, t462, mul_add(t74, t461, mul_add(t33, t460, t250)));
-        let t464 = mul_add(-2.0, t34 * t76, t458 + t304 + t463);
-        let t465 = mul_add(
+        let t450 = mul_add(t48, t179, -t32 * t100);
+        let t451 = mul_add(t34, t102, t255);
+        let t452 = mul_add(2.0, t451, t333 + t272 + t449 + t450);
+        let t453 = mul_add(-t97, t237, mul_add(t96, t256, t52 * t103));
+        let t454 = mul_add(-t179, t237, mul_add(t96, t236, t32 * t103));
+        let t455 = t345 + t453 + t454;
+        let t456 = t52 + t32;
+        let t457 = t85 * t456;
+        let t458 = mul_add(-t34, t96, t250);
+        let t459 = mul_add(2.0, t458, t457);
+        let t460 = mul_add(2.0, t268, t441 - t442);
+        let t461 = mul_add(t33, t97, -t52 * t96);
+        let t462 = mul_add(-t33, t179, t32 * t96);
+        let t463 = t461 + t462;
+        let t464 = mul_add(-2.0, t48 * t96, t440 - t446 + t331);
+        let t465 = t450 - t449 - t272 + t333;
+        let t466 = -t457;
+        let t467 = t441 + t442;
+        let t468 = t462 - t461;
+        let t469 = t36 * t78;
+        let t470 = t37 * prepared[50];
+        let t471 = t77 - t75;
+        let t472 = t53 - t35;
+        let t473 = -t257 - t240;
+        let t474 = mul_add(t60, t473, mul_add(t79, t472, mul_add(t36, t471, t259)));
+        let t475 = mul_add(-2.0, t37 * t81, t469 + t315 + t474);
+        let t476 = mul_add(
             -prepared[14],
-            t230,
-            mul_add(t32, t72, mul_add(t48, t70, 2.0 * t33 * t74)),
+            t239,
+            mul_add(t35, t77, mul_add(t53, t75, 2.0 * t36 * t79)),
         );
-        let t466 = mul_add(-prepared[50], t230, -t32 * t73);
-        let t467 = mul_add(2.0, t34 * t75, t465 + t466);
-        let t468 = mul_add(-prepared[50], t232, mul_add(t71, t231, t32 * t76));
-        let t469 = mul_add(-prepared[14], t232, mul_add(t71, t248, t48 * t76));
-        let t470 = t317 + t468 + t469;
-        let t471 = t48 + t32;
-        let t472 = t55 * t471;
-        let t473 = mul_add(-2.0, t34 * t71, t472);
-        let t474 = mul_add(2.0, t239, t459 - t233);
-        let t475 = mul_add(t33, prepared[14], -t48 * t71);
-        let t476 = mul_add(-t33, prepared[50], t32 * t71);
-        let t477 = t475 + t476;
-        let t478 = mul_add(t71, t230, -t244);
-        let t479 = mul_add(2.0, t478, t458 - t463 + t304);
-        let t480 = mul_add(-2.0, t255, t466 - t465);
-        let t481 = -t472;
-        let t482 = t233 + t459;
-        let t483 = t476 - t475;
-        let t484 = t36 * prepared[7];
-        let t485 = t35 * prepared[7];
-        let t486 = t35 * prepared[0];
-        let t487 = t49 * prepared[0];
-        let t488 = t49 - t35;
-        let t489 = mul_add(prepared[3], t488, t36 * prepared[2]);
-        let t490 = mul_add(-2.0, t37 * prepared[5], t484 + t489);
-        let t491 = mul_add(t36, prepared[70], t35 * prepared[2]);
-        let t492 = mul_add(2.0, t37 * prepared[4], t491 - t485);
-        let t493 = mul_add(prepared[0], t249, t49 * prepared[5]);
-        let t494 = mul_add(prepared[0], t236, t35 * prepared[5]);
-        let t495 = t493 + t494;
-        let t496 = mul_add(2.0, t36 * prepared[1], t486 - t487);
-        let t497 = mul_add(2.0, prepared[0] * t234, t484 - t489);
-        let t498 = mul_add(2.0, prepared[1] * t234, -t485 - t491);
-        let t499 = mul_add(prepared[1], t237, -t36 * prepared[4]);
-        let t500 = mul_add(2.0, t499, t494 - t493);
-        let t501 = t486 + t487;
-        let t502 = 0.5 * t373;
-        let t503 = 0.5 * t382;
-        let t504 = mul_add(-t1, t381, -t0 * t378);
-        let t505 = 0.5 * t504;
-        let t506 = mul_add(-t1, t384, -t0 * t383);
-        let t507 = 0.5 * t506;
-        let t508 = 0.5 * t397;
-        let t509 = mul_add(-t2, t396, t3 * t393);
-        let t510 = mul_add(t3, t396, t2 * t393);
-        let t511 = mul_add(-t2, t399, t3 * t398);
-        let t512 = 0.5 * t510;
-        let t513 = mul_add(t3, t399, t2 * t398);
-        let t514 = mul_add(0.5, t513, mul_add(-t22, t148, -t374));
-        let t515 = mul_add(-t0, t509, t1 * t397);
+        let t477 = mul_add(-prepared[50], t239, -t35 * t78);
+        let t478 = mul_add(2.0, t37 * t80, t476 + t477);
+        let t479 = mul_add(-prepared[50], t241, mul_add(t76, t240, t35 * t81));
+        let t480 = mul_add(-prepared[14], t241, mul_add(t76, t257, t53 * t81));
+        let t481 = t328 + t479 + t480;
+        let t482 = t53 + t35;
+        let t483 = t60 * t482;
+        let t484 = mul_add(-2.0, t37 * t76, t483);
+        let t485 = mul_add(2.0, t248, t470 - t242);
+        let t486 = mul_add(t36, prepared[14], -t53 * t76);
+        let t487 = mul_add(-t36, prepared[50], t35 * t76);
+        let t488 = t486 + t487;
+        let t489 = mul_add(t76, t239, -t253);
+        let t490 = mul_add(2.0, t489, t469 - t474 + t315);
+        let t491 = mul_add(-2.0, t264, t477 - t476);
+        let t492 = -t483;
+        let t493 = t242 + t470;
+        let t494 = t487 - t486;
+        let t495 = t39 * prepared[7];
+        let t496 = t38 * prepared[7];
+        let t497 = t38 * prepared[0];
+        let t498 = t54 * prepared[0];
+        let t499 = t54 - t38;
+        let t500 = mul_add(prepared[3], t499, t39 * prepared[2]);
+        let t501 = mul_add(-2.0, t40 * prepared[5], t495 + t500);
+        let t502 = mul_add(t39, prepared[70], t38 * prepared[2]);
+        let t503 = mul_add(2.0, t40 * prepared[4], t502 - t496);
+        let t504 = mul_add(prepared[0], t258, t54 * prepared[5]);
+        let t505 = mul_add(prepared[0], t245, t38 * prepared[5]);
+        let t506 = t504 + t505;
+        let t507 = mul_add(2.0, t39 * prepared[1], t497 - t498);
+        let t508 = mul_add(2.0, prepared[0] * t243, t495 - t500);
+        let t509 = mul_add(2.0, prepared[1] * t243, -t496 - t502);
+        let t510 = mul_add(prepared[1], t246, -t39 * prepared[4]);
+        let t511 = mul_add(2.0, t510, t505 - t504);
+        let t512 = t497 + t498;
+        let t513 = 0.5 * t384;
+        let t514 = 0.5 * t393;
+        let t515 = mul_add(-t1, t392, -t0 * t389);
         let t516 = 0.5 * t515;
-        let t517 = mul_add(-t0, t511, t1 * t400);
+        let t517 = mul_add(-t1, t395, -t0 * t394);
         let t518 = 0.5 * t517;
-        let t519 = 0.5 * t414;
-        let t520 = mul_add(-t4, t419, t5 * t418);
-        let t521 = mul_add(t5, t419, t4 * t418);
-        let t522 = mul_add(p.d3, t422, mul_add(-t4, t411, t5 * t408));
-        let t523 = mul_add(-p.a4, t521, mul_add(p.d3, t520, -t414));
-        let t524 = mul_add(-p.a4, t422, mul_add(t5, t411, t4 * t408));
-        let t525 = mul_add(-t4, t427, t5 * t426);
-        let t526 = mul_add(t5, t427, t4 * t426);
-        let t527 = mul_add(p.d3, t428, mul_add(-t4, t425, t5 * t424));
-        let t528 = mul_add(
+        let t519 = 0.5 * t408;
+        let t520 = mul_add(-t2, t407, t3 * t404);
+        let t521 = mul_add(t3, t407, t2 * t404);
+        let t522 = mul_add(-t2, t410, t3 * t409);
+        let t523 = 0.5 * t521;
+        let t524 = mul_add(t3, t410, t2 * t409);
+        let t525 = mul_add(0.5, t524, mul_add(-t24, t153, -t385));
+        let t526 = mul_add(-t0, t520, t1 * t408);
+        let t527 = 0.5 * t526;
+        let t528 = mul_add(-t0, t522, t1 * t411);
+        let t529 = 0.5 * t528;
+        let t530 = 0.5 * t425;
+        let t531 = mul_add(-t4, t430, t5 * t429);
+        let t532 = mul_add(t5, t430, t4 * t429);
+        let t533 = mul_add(p.d3, t433, mul_add(-t4, t422, t5 * t419));
+        let t534 = mul_add(-p.a4, t532, mul_add(p.d3, t531, -t425));
+        let t535 = mul_add(-p.a4, t433, mul_add(t5, t422, t4 * t419));
+        let t536 = mul_add(-t4, t438, t5 * t437);
+        let t537 = mul_add(t5, t438, t4 * t437);
+        let t538 = mul_add(p.d3, t439, mul_add(-t4, t436, t5 * t435));
+        let t539 = mul_add(
             -p.a4,
-            t526,
-            mul_add(p.d3, t525, mul_add(2.0, t27 * t118, t413 - t412 - t352)),
+            t537,
+            mul_add(p.d3, t536, mul_add(2.0, t30 * t123, t424 - t423 - t363)),
         );
-        let t529 = mul_add(t5, t425, t4 * t424);
-        let t530 = mul_add(-p.a4, t428, t529);
-        let t531 = 0.5 * t524;
-        let t532 = mul_add(
+        let t540 = mul_add(t5, t436, t4 * t435);
+        let t541 = mul_add(-p.a4, t439, t540);
+        let t542 = 0.5 * t535;
+        let t543 = mul_add(
             0.5,
-            t529,
-            mul_add(-t428, prepared[77], mul_add(t44, t170, t24 * t128)),
+            t540,
+            mul_add(-t439, prepared[77], mul_add(t49, t175, t27 * t133)),
         );
-        let t533 = mul_add(-t2, t523, t3 * t522);
-        let t534 = mul_add(t3, t523, t2 * t522);
-        let t535 = mul_add(-t2, t528, t3 * t527);
-        let t536 = 0.5 * t534;
-        let t537 = mul_add(t3, t528, t2 * t527);
-        let t538 = mul_add(0.5, t537, mul_add(-qd[0], t0 * t131, -t22 * t171));
-        let t539 = mul_add(-t0, t533, t1 * t524);
-        let t540 = 0.5 * t539;
-        let t541 = mul_add(-t0, t535, t1 * t530);
-        let t542 = 0.5 * t541;
-        let t543 = 0.5 * t444;
-        let t544 = mul_add(-t6, t449, t7 * t448);
-        let t545 = mul_add(-t7, t449, -t6 * t448);
-        let t546 = mul_add(-t6, t441, t7 * t437);
-        let t547 = mul_add(-p.a5, t545, t444);
-        let t548 = mul_add(p.a5, t452, mul_add(-t7, t441, -t6 * t437));
-        let t549 = mul_add(-t6, t456, t7 * t455);
-        let t550 = mul_add(-t7, t456, -t6 * t455);
-        let t551 = mul_add(-t6, t454, t7 * t453);
-        let t552 = t6 * t453;
-        let t553 = t7 * t454;
-        let t554 = mul_add(-p.a5, t550, mul_add(-2.0, t30 * t97, t443 - t442 + t334));
-        let t555 = 0.5 * t548;
-        let t556 = -t552 - t553;
-        let t557 = mul_add(
-            0.5,
-            t556,
-            mul_add(
-                t457,
-                prepared[78],
-                mul_add(t42, t175, mul_add(t45, t177, t27 * t107)),
-            ),
-        );
-        let t558 = mul_add(-t4, t452, t5 * t544);
-        let t559 = mul_add(t5, t452, t4 * t544);
-        let t560 = mul_add(p.d3, t545, mul_add(-t4, t547, t5 * t546));
-        let t561 = mul_add(-p.a4, t559, mul_add(p.d3, t558, -t548));
-        let t562 = mul_add(-p.a4, t545, mul_add(t5, t547, t4 * t546));
-        let t563 = mul_add(-t4, t457, t5 * t549);
-        let t564 = mul_add(t5, t457, t4 * t549);
-        let t565 = mul_add(p.d3, t550, mul_add(-t4, t554, t5 * t551));
-        let t566 = mul_add(
-            -p.a4,
-            t564,
-            mul_add(p.d3, t563, mul_add(-p.a5, t457, t552 + t553)),
-        );
-        let t567 = mul_add(t5, t554, t4 * t551);
-        let t568 = mul_add(-p.a4, t550, t567);
-        let t569 = 0.5 * t562;
-        let t570 = mul_add(
+        let t544 = mul_add(-t2, t534, t3 * t533);
+        let t545 = mul_add(t3, t534, t2 * t533);
+        let t546 = mul_add(-t2, t539, t3 * t538);
+        let t547 = 0.5 * t545;
+        let t548 = mul_add(t3, t539, t2 * t538);
+        let t549 = mul_add(0.5, t548, mul_add(-t136, t25, -t24 * t176));
+        let t550 = mul_add(-t0, t544, t1 * t535);
+        let t551 = 0.5 * t550;
+        let t552 = mul_add(-t0, t546, t1 * t541);
+        let t553 = 0.5 * t552;
+        let t554 = 0.5 * t455;
+        let t555 = mul_add(-t6, t460, t7 * t459);
+        let t556 = mul_add(-t7, t460, -t6 * t459);
+        let t557 = mul_add(-t6, t452, t7 * t448);
+        let t558 = mul_add(-p.a5, t556, t455);
+        let t559 = mul_add(p.a5, t463, mul_add(-t7, t452, -t6 * t448));
+        let t560 = mul_add(-t6, t467, t7 * t466);
+        let t561 = mul_add(-t7, t467, -t6 * t466);
+        let t562 = mul_add(-t6, t465, t7 * t464);
+        let t563 = t6 * t464;
+        let t564 = t7 * t465;
+        let t565 = mul_add(-p.a5, t561, mul_add(-2.0, t33 * t102, t454 - t453 + t345));
+        let t566 = 0.5 * t559;
+        let t567 = -t563 - t564;
+        let t568 = mul_add(
             0.5,
             t567,
-            mul_add(-prepared[77], t550, mul_add(t44, t180, t24 * t178)),
-        );
-        let t571 = mul_add(-t2, t561, t3 * t560);
-        let t572 = mul_add(t3, t561, t2 * t560);
-        let t573 = mul_add(-t2, t566, t3 * t565);
-        let t574 = 0.5 * t572;
-        let t575 = mul_add(t3, t566, t2 * t565);
-        let t576 = mul_add(0.5, t575, mul_add(-qd[0], t0 * t181, -t22 * t182));
-        let t577 = mul_add(-t0, t571, t1 * t562);
-        let t578 = 0.5 * t577;
-        let t579 = mul_add(-t0, t573, t1 * t568);
-        let t580 = 0.5 * t579;
-        let t581 = 0.5 * t470;
-        let t582 = mul_add(-t8, t474, t9 * t473);
-        let t583 = mul_add(t9, t474, t8 * t473);
-        let t584 = mul_add(t9, t467, t8 * t464);
-        let t585 = mul_add(p.d5, t477, mul_add(-t8, t467, t9 * t464));
-        let t586 = mul_add(p.d5, t582, -t470);
-        let t587 = mul_add(-t8, t482, t9 * t481);
-        let t588 = mul_add(t9, t482, t8 * t481);
-        let t589 = t8 * t479;
-        let t590 = t9 * t480;
-        let t591 = mul_add(p.d5, t483, mul_add(-t8, t480, t9 * t479));
-        let t592 = mul_add(p.d5, t587, mul_add(2.0, t33 * t75, t469 - t468 - t317));
-        let t593 = 0.5 * t584;
-        let t594 = t589 + t590;
-        let t595 = mul_add(
-            0.5,
-            t594,
-            mul_add(t185, t228, mul_add(t47, t187, t30 * t85)),
-        );
-        let t596 = mul_add(t6, t477, t7 * t582);
-        let t597 = mul_add(-t6, t582, t7 * t477);
-        let t598 = mul_add(-t6, t586, t7 * t585);
-        let t599 = mul_add(-p.a5, t597, t584);
-        let t600 = mul_add(p.a5, t583, mul_add(-t7, t586, -t6 * t585));
-        let t601 = mul_add(t6, t483, t7 * t587);
-        let t602 = mul_add(-t6, t587, t7 * t483);
-        let t603 = mul_add(-t6, t592, t7 * t591);
-        let t604 = t6 * t591;
-        let t605 = t7 * t592;
-        let t606 = mul_add(-p.a5, t602, t589 + t590);
-        let t607 = 0.5 * t600;
-        let t608 = -t604 - t605;
-        let t609 = mul_add(
-            0.5,
-            t608,
             mul_add(
+                t468,
                 prepared[78],
-                t588,
-                mul_add(
-                    t46,
-                    t186,
-                    mul_add(t7, t42 * t185, mul_add(t45, t189, t27 * t188)),
-                ),
+                mul_add(t47, t180, mul_add(t50, t182, t30 * t112)),
             ),
         );
-        let t610 = mul_add(-t4, t583, t5 * t596);
-        let t611 = mul_add(t5, t583, t4 * t596);
-        let t612 = mul_add(p.d3, t597, mul_add(-t4, t599, t5 * t598));
-        let t613 = mul_add(-p.a4, t611, mul_add(p.d3, t610, -t600));
-        let t614 = mul_add(-p.a4, t597, mul_add(t5, t599, t4 * t598));
-        let t615 = mul_add(-t4, t588, t5 * t601);
-        let t616 = mul_add(t5, t588, t4 * t601);
-        let t617 = mul_add(p.d3, t602, mul_add(-t4, t606, t5 * t603));
-        let t618 = mul_add(
+        let t569 = mul_add(-t4, t463, t5 * t555);
+        let t570 = mul_add(t5, t463, t4 * t555);
+        let t571 = mul_add(p.d3, t556, mul_add(-t4, t558, t5 * t557));
+        let t572 = mul_add(-p.a4, t570, mul_add(p.d3, t569, -t559));
+        let t573 = mul_add(-p.a4, t556, mul_add(t5, t558, t4 * t557));
+        let t574 = mul_add(-t4, t468, t5 * t560);
+        let t575 = mul_add(t5, t468, t4 * t560);
+        let t576 = mul_add(p.d3, t561, mul_add(-t4, t565, t5 * t562));
+        let t577 = mul_add(
             -p.a4,
-            t616,
-            mul_add(p.d3, t615, mul_add(-p.a5, t588, t604 + t605)),
+            t575,
+            mul_add(p.d3, t574, mul_add(-p.a5, t468, t563 + t564)),
         );
-        let t619 = mul_add(t5, t606, t4 * t603);
-        let t620 = mul_add(-p.a4, t602, t619);
-        let t621 = 0.5 * t614;
-        let t622 = mul_add(
+        let t578 = mul_add(t5, t565, t4 * t562);
+        let t579 = mul_add(-p.a4, t561, t578);
+        let t580 = 0.5 * t573;
+        let t581 = mul_add(
+            0.5,
+            t578,
+            mul_add(-prepared[77], t561, mul_add(t49, t185, t27 * t183)),
+        );
+        let t582 = mul_add(-t2, t572, t3 * t571);
+        let t583 = mul_add(t3, t572, t2 * t571);
+        let t584 = mul_add(-t2, t577, t3 * t576);
+        let t585 = 0.5 * t583;
+        let t586 = mul_add(t3, t577, t2 * t576);
+        let t587 = mul_add(0.5, t586, mul_add(-t186, t25, -t24 * t187));
+        let t588 = mul_add(-t0, t582, t1 * t573);
+        let t589 = 0.5 * t588;
+        let t590 = mul_add(-t0, t584, t1 * t579);
+        let t591 = 0.5 * t590;
+        let t592 = 0.5 * t481;
+        let t593 = mul_add(-t8, t485, t9 * t484);
+        let t594 = mul_add(t9, t485, t8 * t484);
+        let t595 = mul_add(t9, t478, t8 * t475);
+        let t596 = mul_add(p.d5, t488, mul_add(-t8, t478, t9 * t475));
+        let t597 = mul_add(p.d5, t593, -t481);
+        let t598 = mul_add(-t8, t493, t9 * t492);
+        let t599 = mul_add(t9, t493, t8 * t492);
+        let t600 = t8 * t490;
+        let t601 = t9 * t491;
+        let t602 = mul_add(p.d5, t494, mul_add(-t8, t491, t9 * t490));
+        let t603 = mul_add(p.d5, t598, mul_add(2.0, t36 * t80, t480 - t479 - t328));
+        let t604 = 0.5 * t595;
+        let t605 = t600 + t601;
+        let t606 = mul_add(
+            0.5,
+            t605,
+            mul_add(t190, t237, mul_add(t52, t192, t33 * t90)),
+        );
+        let t607 = mul_add(t6, t488, t7 * t593);
+        let t608 = mul_add(-t6, t593, t7 * t488);
+        let t609 = mul_add(-t6, t597, t7 * t596);
+        let t610 = mul_add(-p.a5, t608, t595);
+        let t611 = mul_add(p.a5, t594, mul_add(-t7, t597, -t6 * t596));
+        let t612 = mul_add(t6, t494, t7 * t598);
+        let t613 = mul_add(-t6, t598, t7 * t494);
+        let t614 = mul_add(-t6, t603, t7 * t602);
+        let t615 = t6 * t602;
+        let t616 = t7 * t603;
+        let t617 = mul_add(-p.a5, t613, t600 + t601);
+        let t618 = 0.5 * t611;
+        let t619 = -t615 - t616;
+        let t620 = mul_add(
             0.5,
             t619,
-            mul_add(-prepared[77], t602, mul_add(t44, t194, t24 * t193)),
-        );
-        let t623 = mul_add(-t2, t613, t3 * t612);
-        let t624 = mul_add(t3, t613, t2 * t612);
-        let t625 = mul_add(-t2, t618, t3 * t617);
-        let t626 = 0.5 * t624;
-        let t627 = mul_add(t3, t618, t2 * t617);
-        let t628 = mul_add(0.5, t627, mul_add(-qd[0], t0 * t195, -t22 * t196));
-        let t629 = mul_add(-t0, t623, t1 * t614);
-        let t630 = 0.5 * t629;
-        let t631 = mul_add(-t0, t625, t1 * t620);
-        let t632 = 0.5 * t631;
-        let t633 = 0.5 * t495;
-        let t634 = mul_add(-t11, prepared[80], t10 * prepared[79]);
-        let t635 = t37 * t634;
-        let t636 = mul_add(-t11, prepared[79], -t10 * prepared[80]);
-        let t637 = t37 * t636;
-        let t638 = mul_add(-t10, t492, t11 * t490);
-        let t639 = mul_add(-p.a7, t637, -t495);
-        let t640 = mul_add(-p.a7, t496, mul_add(t11, t492, t10 * t490));
-        let t641 = mul_add(-t10, t498, t11 * t497);
-        let t642 = t10 * t497;
-        let t643 = t11 * t498;
-        let t644 = 0.5 * t640;
-        let t645 = t642 + t643;
-        let t646 = mul_add(
-            0.5,
-            t645,
             mul_add(
-                -t501,
-                prepared[81],
-                mul_add(t199, t232, mul_add(t48, t200, t33 * t62)),
+                prepared[78],
+                t599,
+                mul_add(t51, t191, mul_add(t47, t197, mul_add(t50, t195, t30 * t193))),
             ),
         );
-        let t647 = mul_add(t8, t496, t9 * t635);
-        let t648 = mul_add(-t9, t496, t8 * t635);
-        let t649 = mul_add(t9, t639, t8 * t638);
-        let t650 = mul_add(p.d5, t637, mul_add(-t8, t639, t9 * t638));
-        let t651 = mul_add(p.d5, t647, -t640);
-        let t652 = mul_add(t8, t500, t9 * t641);
-        let t653 = t8 * t641;
-        let t654 = t9 * t500;
-        let t655 = mul_add(p.d5, t8, p.a7);
-        let t656 = mul_add(t501, t655, -t642 - t643);
-        let t657 = 0.5 * t649;
-        let t658 = t653 - t654;
-        let t659 = mul_add(
-            0.5,
-            t658,
-            mul_add(-t52, t247, mul_add(t9, t199 * t228, mul_add(t47, t203, t30 * t202))),
-        );
-        let t660 = mul_add(t6, t637, t7 * t647);
-        let t661 = mul_add(-t6, t647, t7 * t637);
-        let t662 = mul_add(-t6, t651, t7 * t650);
-        let t663 = mul_add(-p.a5, t661, t649);
-        let t664 = mul_add(p.a5, t648, mul_add(-t7, t651, -t6 * t650));
-        let t665 = mul_add(-t6, t656, t7 * t652);
-        let t666 = t6 * t652;
-        let t667 = t7 * t656;
-        let t668 = mul_add(p.a5, t6 * t8 * t501, t653 - t654);
-        let t669 = 0.5 * t664;
-        let t670 = -t666 - t667;
-        let t671 = mul_add(
-            0.5,
-            t670,
-            mul_add(
-                -t9,
-                t501 * prepared[78],
-                mul_add(
-                    t8,
-                    t46 * t199,
-                    mul_add(t42, t204, mul_add(t45, t207, t27 * t206)),
-                ),
-            ),
-        );
-        let t672 = mul_add(-t4, t648, t5 * t660);
-        let t673 = mul_add(t5, t648, t4 * t660);
-        let t674 = mul_add(p.d3, t661, mul_add(-t4, t663, t5 * t662));
-        let t675 = mul_add(-p.a4, t673, mul_add(p.d3, t672, -t664));
-        let t676 = mul_add(-p.a4, t661, mul_add(t5, t663, t4 * t662));
-        let t677 = mul_add(t4, t9, t5 * t7 * t8);
-        let t678 = t501 * t677;
-        let t679 = mul_add(-t5, t9, t4 * t7 * t8);
-        let t680 = t501 * t679;
-        let t681 = mul_add(-p.d3, t6 * t8 * t501, mul_add(-t4, t668, t5 * t665));
-        let t682 = mul_add(
+        let t621 = mul_add(-t4, t594, t5 * t607);
+        let t622 = mul_add(t5, t594, t4 * t607);
+        let t623 = mul_add(p.d3, t608, mul_add(-t4, t610, t5 * t609));
+        let t624 = mul_add(-p.a4, t622, mul_add(p.d3, t621, -t611));
+        let t625 = mul_add(-p.a4, t608, mul_add(t5, t610, t4 * t609));
+        let t626 = mul_add(-t4, t599, t5 * t612);
+        let t627 = mul_add(t5, t599, t4 * t612);
+        let t628 = mul_add(p.d3, t613, mul_add(-t4, t617, t5 * t614));
+        let t629 = mul_add(
             -p.a4,
-            t680,
-            mul_add(p.d3, t678, mul_add(p.a5, t9 * t501, t666 + t667)),
+            t627,
+            mul_add(p.d3, t626, mul_add(-p.a5, t599, t615 + t616)),
         );
-        let t683 = mul_add(t5, t668, t4 * t665);
-        let t684 = mul_add(p.a4, t6 * t8 * t501, t683);
-        let t685 = 0.5 * t676;
-        let t686 = mul_add(
+        let t630 = mul_add(t5, t617, t4 * t614);
+        let t631 = mul_add(-p.a4, t613, t630);
+        let t632 = 0.5 * t625;
+        let t633 = mul_add(
+            0.5,
+            t630,
+            mul_add(-prepared[77], t613, mul_add(t49, t201, t27 * t200)),
+        );
+        let t634 = mul_add(-t2, t624, t3 * t623);
+        let t635 = mul_add(t3, t624, t2 * t623);
+        let t636 = mul_add(-t2, t629, t3 * t628);
+        let t637 = 0.5 * t635;
+        let t638 = mul_add(t3, t629, t2 * t628);
+        let t639 = mul_add(0.5, t638, mul_add(-t202, t25, -t24 * t203));
+        let t640 = mul_add(-t0, t634, t1 * t625);
+        let t641 = 0.5 * t640;
+        let t642 = mul_add(-t0, t636, t1 * t631);
+        let t643 = 0.5 * t642;
+        let t644 = 0.5 * t506;
+        let t645 = mul_add(-t11, prepared[80], t10 * prepared[79]);
+        let t646 = t40 * t645;
+        let t647 = mul_add(-t11, prepared[79], -t10 * prepared[80]);
+        let t648 = t40 * t647;
+        let t649 = mul_add(-t10, t503, t11 * t501);
+        let t650 = mul_add(-p.a7, t648, -t506);
+        let t651 = mul_add(-p.a7, t507, mul_add(t11, t503, t10 * t501));
+        let t652 = mul_add(-t10, t509, t11 * t508);
+        let t653 = t10 * t508;
+        let t654 = t11 * t509;
+        let t655 = 0.5 * t651;
+        let t656 = t653 + t654;
+        let t657 = mul_add(
+            0.5,
+            t656,
+            mul_add(
+                -t512,
+                prepared[81],
+                mul_add(t206, t241, mul_add(t53, t207, t36 * t67)),
+            ),
+        );
+        let t658 = mul_add(t8, t507, t9 * t646);
+        let t659 = mul_add(-t9, t507, t8 * t646);
+        let t660 = mul_add(t9, t650, t8 * t649);
+        let t661 = mul_add(p.d5, t648, mul_add(-t8, t650, t9 * t649));
+        let t662 = mul_add(p.d5, t658, -t651);
+        let t663 = mul_add(t8, t511, t9 * t652);
+        let t664 = t8 * t652;
+        let t665 = t9 * t511;
+        let t666 = mul_add(p.d5, t8, p.a7);
+        let t667 = mul_add(t512, t666, -t653 - t654);
+        let t668 = 0.5 * t660;
+        let t669 = t664 - t665;
+        let t670 = mul_add(
+            0.5,
+            t669,
+            mul_add(-t57, t256, mul_add(t237, t210, mul_add(t52, t211, t33 * t209))),
+        );
+        let t671 = mul_add(t6, t648, t7 * t658);
+        let t672 = mul_add(-t6, t658, t7 * t648);
+        let t673 = mul_add(-t6, t662, t7 * t661);
+        let t674 = mul_add(-p.a5, t672, t660);
+        let t675 = mul_add(p.a5, t659, mul_add(-t7, t662, -t6 * t661));
+        let t676 = mul_add(-t6, t667, t7 * t663);
+        let t677 = t6 * t663;
+        let t678 = t7 * t667;
+        let t679 = t6 * t8;
+        let t680 = t512 * t679;
+        let t681 = mul_add(p.a5, t680, t664 - t665);
+        let t682 = 0.5 * t675;
+        let t683 = -t677 - t678;
+        let t684 = t9 * t512;
+        let t685 = mul_add(
             0.5,
             t683,
-            mul_add(t6, t8 * t501 * prepared[77], mul_add(t44, t212, t24 * t211)),
+            mul_add(
+                -prepared[78],
+                t684,
+                mul_add(t51, t216, mul_add(t47, t212, mul_add(t50, t215, t30 * t214))),
+            ),
         );
-        let t687 = mul_add(-t2, t675, t3 * t674);
-        let t688 = mul_add(t3, t675, t2 * t674);
-        let t689 = mul_add(-t2, t682, t3 * t681);
-        let t690 = 0.5 * t688;
-        let t691 = mul_add(t3, t682, t2 * t681);
-        let t692 = mul_add(0.5, t691, mul_add(-qd[0], t0 * t213, -t22 * t214));
-        let t693 = mul_add(-t0, t687, t1 * t676);
-        let t694 = 0.5 * t693;
-        let t695 = mul_add(-t0, t689, t1 * t684);
-        let t696 = 0.5 * t695;
-        m[(0, 0)] = t165;
-        m[(1, 0)] = t164;
-        m[(0, 1)] = t164;
-        m[(1, 1)] = t155;
-        m[(2, 0)] = t166;
-        m[(0, 2)] = t166;
-        m[(2, 1)] = t151;
-        m[(1, 2)] = t151;
-        m[(2, 2)] = t140;
-        m[(3, 0)] = t173;
-        m[(0, 3)] = t173;
-        m[(3, 1)] = t172;
-        m[(1, 3)] = t172;
-        m[(3, 2)] = t131;
-        m[(2, 3)] = t131;
-        m[(3, 3)] = t116;
-        m[(4, 0)] = t184;
-        m[(0, 4)] = t184;
-        m[(4, 1)] = t183;
-        m[(1, 4)] = t183;
-        m[(4, 2)] = t181;
-        m[(2, 4)] = t181;
-        m[(4, 3)] = t110;
-        m[(3, 4)] = t110;
-        m[(4, 4)] = t95;
-        m[(5, 0)] = t198;
-        m[(0, 5)] = t198;
-        m[(5, 1)] = t197;
-        m[(1, 5)] = t197;
-        m[(5, 2)] = t195;
-        m[(2, 5)] = t195;
-        m[(5, 3)] = t190;
-        m[(3, 5)] = t190;
-        m[(5, 4)] = t88;
-        m[(4, 5)] = t88;
-        m[(5, 5)] = t73;
-        m[(6, 0)] = t216;
-        m[(0, 6)] = t216;
-        m[(6, 1)] = t215;
-        m[(1, 6)] = t215;
-        m[(6, 2)] = t213;
-        m[(2, 6)] = t213;
-        m[(6, 3)] = t208;
-        m[(3, 6)] = t208;
-        m[(6, 4)] = t201;
-        m[(4, 6)] = t201;
-        m[(6, 5)] = t67;
-        m[(5, 6)] = t67;
+        let t686 = mul_add(-t4, t659, t5 * t671);
+        let t687 = mul_add(t5, t659, t4 * t671);
+        let t688 = mul_add(p.d3, t672, mul_add(-t4, t674, t5 * t673));
+        let t689 = mul_add(-p.a4, t687, mul_add(p.d3, t686, -t675));
+        let t690 = mul_add(-p.a4, t672, mul_add(t5, t674, t4 * t673));
+        let t691 = t7 * t8;
+        let t692 = mul_add(t4, t9, t5 * t691);
+        let t693 = t512 * t692;
+        let t694 = mul_add(-t5, t9, t4 * t691);
+        let t695 = t512 * t694;
+        let t696 = mul_add(-p.d3, t680, mul_add(-t4, t681, t5 * t676));
+        let t697 = mul_add(
+            -p.a4,
+            t695,
+            mul_add(p.d3, t693, mul_add(p.a5, t684, t677 + t678)),
+        );
+        let t698 = mul_add(t5, t681, t4 * t676);
+        let t699 = mul_add(p.a4, t680, t698);
+        let t700 = 0.5 * t690;
+        let t701 = mul_add(
+            0.5,
+            t698,
+            mul_add(prepared[77], t680, mul_add(t49, t221, t27 * t220)),
+        );
+        let t702 = mul_add(-t2, t689, t3 * t688);
+        let t703 = mul_add(t3, t689, t2 * t688);
+        let t704 = mul_add(-t2, t697, t3 * t696);
+        let t705 = 0.5 * t703;
+        let t706 = mul_add(t3, t697, t2 * t696);
+        let t707 = mul_add(0.5, t706, mul_add(-t222, t25, -t24 * t223));
+        let t708 = mul_add(-t0, t702, t1 * t690);
+        let t709 = 0.5 * t708;
+        let t710 = mul_add(-t0, t704, t1 * t699);
+        let t711 = 0.5 * t710;
+        m[(0, 0)] = t170;
+        m[(1, 0)] = t169;
+        m[(0, 1)] = t169;
+        m[(1, 1)] = t160;
+        m[(2, 0)] = t171;
+        m[(0, 2)] = t171;
+        m[(2, 1)] = t156;
+        m[(1, 2)] = t156;
+        m[(2, 2)] = t145;
+        m[(3, 0)] = t178;
+        m[(0, 3)] = t178;
+        m[(3, 1)] = t177;
+        m[(1, 3)] = t177;
+        m[(3, 2)] = t136;
+        m[(2, 3)] = t136;
+        m[(3, 3)] = t121;
+        m[(4, 0)] = t189;
+        m[(0, 4)] = t189;
+        m[(4, 1)] = t188;
+        m[(1, 4)] = t188;
+        m[(4, 2)] = t186;
+        m[(2, 4)] = t186;
+        m[(4, 3)] = t115;
+        m[(3, 4)] = t115;
+        m[(4, 4)] = t100;
+        m[(5, 0)] = t205;
+        m[(0, 5)] = t205;
+        m[(5, 1)] = t204;
+        m[(1, 5)] = t204;
+        m[(5, 2)] = t202;
+        m[(2, 5)] = t202;
+        m[(5, 3)] = t196;
+        m[(3, 5)] = t196;
+        m[(5, 4)] = t93;
+        m[(4, 5)] = t93;
+        m[(5, 5)] = t78;
+        m[(6, 0)] = t225;
+        m[(0, 6)] = t225;
+        m[(6, 1)] = t224;
+        m[(1, 6)] = t224;
+        m[(6, 2)] = t222;
+        m[(2, 6)] = t222;
+        m[(6, 3)] = t217;
+        m[(3, 6)] = t217;
+        m[(6, 4)] = t208;
+        m[(4, 6)] = t208;
+        m[(6, 5)] = t72;
+        m[(5, 6)] = t72;
         m[(6, 6)] = prepared[7];
-        c[(0, 0)] = t502;
-        c[(0, 1)] = t505;
-        c[(0, 2)] = t516;
-        c[(0, 3)] = t540;
-        c[(0, 4)] = t578;
-        c[(0, 5)] = t630;
-        c[(0, 6)] = t694;
-        c[(1, 0)] = t507;
-        c[(1, 1)] = t503;
-        c[(1, 2)] = t512;
-        c[(1, 3)] = t536;
-        c[(1, 4)] = t574;
-        c[(1, 5)] = t626;
-        c[(1, 6)] = t690;
-        c[(2, 0)] = t518;
-        c[(2, 1)] = t514;
-        c[(2, 2)] = t508;
-        c[(2, 3)] = t531;
-        c[(2, 4)] = t569;
-        c[(2, 5)] = t621;
-        c[(2, 6)] = t685;
-        c[(3, 0)] = t542;
-        c[(3, 1)] = t538;
-        c[(3, 2)] = t532;
-        c[(3, 3)] = t519;
-        c[(3, 4)] = t555;
-        c[(3, 5)] = t607;
-        c[(3, 6)] = t669;
-        c[(4, 0)] = t580;
-        c[(4, 1)] = t576;
-        c[(4, 2)] = t570;
-        c[(4, 3)] = t557;
-        c[(4, 4)] = t543;
-        c[(4, 5)] = t593;
-        c[(4, 6)] = t657;
-        c[(5, 0)] = t632;
-        c[(5, 1)] = t628;
-        c[(5, 2)] = t622;
-        c[(5, 3)] = t609;
-        c[(5, 4)] = t595;
-        c[(5, 5)] = t581;
-        c[(5, 6)] = t644;
-        c[(6, 0)] = t696;
-        c[(6, 1)] = t692;
-        c[(6, 2)] = t686;
-        c[(6, 3)] = t671;
-        c[(6, 4)] = t659;
-        c[(6, 5)] = t646;
-        c[(6, 6)] = t633;
+        c[(0, 0)] = t513;
+        c[(0, 1)] = t516;
+        c[(0, 2)] = t527;
+        c[(0, 3)] = t551;
+        c[(0, 4)] = t589;
+        c[(0, 5)] = t641;
+        c[(0, 6)] = t709;
+        c[(1, 0)] = t518;
+        c[(1, 1)] = t514;
+        c[(1, 2)] = t523;
+        c[(1, 3)] = t547;
+        c[(1, 4)] = t585;
+        c[(1, 5)] = t637;
+        c[(1, 6)] = t705;
+        c[(2, 0)] = t529;
+        c[(2, 1)] = t525;
+        c[(2, 2)] = t519;
+        c[(2, 3)] = t542;
+        c[(2, 4)] = t580;
+        c[(2, 5)] = t632;
+        c[(2, 6)] = t700;
+        c[(3, 0)] = t553;
+        c[(3, 1)] = t549;
+        c[(3, 2)] = t543;
+        c[(3, 3)] = t530;
+        c[(3, 4)] = t566;
+        c[(3, 5)] = t618;
+        c[(3, 6)] = t682;
+        c[(4, 0)] = t591;
+        c[(4, 1)] = t587;
+        c[(4, 2)] = t581;
+        c[(4, 3)] = t568;
+        c[(4, 4)] = t554;
+        c[(4, 5)] = t604;
+        c[(4, 6)] = t668;
+        c[(5, 0)] = t643;
+        c[(5, 1)] = t639;
+        c[(5, 2)] = t633;
+        c[(5, 3)] = t620;
+        c[(5, 4)] = t606;
+        c[(5, 5)] = t592;
+        c[(5, 6)] = t655;
+        c[(6, 0)] = t711;
+        c[(6, 1)] = t707;
+        c[(6, 2)] = t701;
+        c[(6, 3)] = t685;
+        c[(6, 4)] = t670;
+        c[(6, 5)] = t657;
+        c[(6, 6)] = t644;
         gravity[0] = 0.0;
-        gravity[1] = t225;
-        gravity[2] = t223;
-        gravity[3] = t220;
-        gravity[4] = t219;
-        gravity[5] = t218;
-        gravity[6] = t217;
+        gravity[1] = t234;
+        gravity[2] = t232;
+        gravity[3] = t229;
+        gravity[4] = t228;
+        gravity[5] = t227;
+        gravity[6] = t226;
     }
 }
 impl Factorizations<7> for Panda {
@@ -5140,150 +5160,153 @@ impl Factorizations<7> for Panda {
         out: &mut SMatrix<f64, 7, 7>,
     ) -> Result<(), NotPositiveDefinite> {
         let t0 = 1.0 / m[(0, 0)];
-        let t1 = mul_add(-m[(1, 0)], m[(1, 0)] * t0, m[(1, 1)]);
-        let t2 = mul_add(-m[(1, 0)], m[(2, 0)] * t0, m[(2, 1)]);
-        let t3 = mul_add(-m[(1, 0)], m[(3, 0)] * t0, m[(3, 1)]);
-        let t4 = mul_add(-m[(1, 0)], m[(4, 0)] * t0, m[(4, 1)]);
-        let t5 = mul_add(-m[(1, 0)], m[(5, 0)] * t0, m[(5, 1)]);
-        let t6 = mul_add(-m[(1, 0)], m[(6, 0)] * t0, m[(6, 1)]);
-        let t7 = 1.0 / t1;
-        let t8 = mul_add(-t2, t2 * t7, mul_add(-m[(2, 0)], m[(2, 0)] * t0, m[(2, 2)]));
-        let t9 = mul_add(-t2, t3 * t7, mul_add(-m[(2, 0)], m[(3, 0)] * t0, m[(3, 2)]));
-        let t10 = mul_add(-t2, t4 * t7, mul_add(-m[(2, 0)], m[(4, 0)] * t0, m[(4, 2)]));
-        let t11 = mul_add(-t2, t5 * t7, mul_add(-m[(2, 0)], m[(5, 0)] * t0, m[(5, 2)]));
-        let t12 = mul_add(-t2, t6 * t7, mul_add(-m[(2, 0)], m[(6, 0)] * t0, m[(6, 2)]));
-        let t13 = 1.0 / t8;
-        let t14 = mul_add(
-            -t9,
-            t9 * t13,
-            mul_add(-t3, t3 * t7, mul_add(-m[(3, 0)], m[(3, 0)] * t0, m[(3, 3)])),
-        );
-        let t15 = mul_add(
-            -t9,
-            t10 * t13,
-            mul_add(-t3, t4 * t7, mul_add(-m[(3, 0)], m[(4, 0)] * t0, m[(4, 3)])),
-        );
-        let t16 = mul_add(
-            -t9,
-            t11 * t13,
-            mul_add(-t3, t5 * t7, mul_add(-m[(3, 0)], m[(5, 0)] * t0, m[(5, 3)])),
-        );
-        let t17 = mul_add(
-            -t9,
-            t12 * t13,
-            mul_add(-t3, t6 * t7, mul_add(-m[(3, 0)], m[(6, 0)] * t0, m[(6, 3)])),
-        );
-        let t18 = 1.0 / t14;
-        let t19 = mul_add(
-            -t15,
-            t15 * t18,
-            mul_add(
-                -t10,
-                t10 * t13,
-                mul_add(-t4, t4 * t7, mul_add(-m[(4, 0)], m[(4, 0)] * t0, m[(4, 4)])),
-            ),
-        );
+        let t1 = t0 * m[(1, 0)];
+        let t2 = mul_add(-m[(1, 0)], t1, m[(1, 1)]);
+        let t3 = mul_add(-m[(2, 0)], t1, m[(2, 1)]);
+        let t4 = mul_add(-m[(3, 0)], t1, m[(3, 1)]);
+        let t5 = mul_add(-m[(4, 0)], t1, m[(4, 1)]);
+        let t6 = mul_add(-m[(5, 0)], t1, m[(5, 1)]);
+        let t7 = mul_add(-m[(6, 0)], t1, m[(6, 1)]);
+        let t8 = 1.0 / t2;
+        let t9 = t0 * m[(2, 0)];
+        let t10 = t3 * t8;
+        let t11 = mul_add(-t3, t10, mul_add(-m[(2, 0)], t9, m[(2, 2)]));
+        let t12 = mul_add(-t4, t10, mul_add(-m[(3, 0)], t9, m[(3, 2)]));
+        let t13 = mul_add(-t5, t10, mul_add(-m[(4, 0)], t9, m[(4, 2)]));
+        let t14 = mul_add(-t6, t10, mul_add(-m[(5, 0)], t9, m[(5, 2)]));
+        let t15 = mul_add(-t7, t10, mul_add(-m[(6, 0)], t9, m[(6, 2)]));
+        let t16 = 1.0 / t11;
+        let t17 = t0 * m[(3, 0)];
+        let t18 = t4 * t8;
+        let t19 = t12 * t16;
         let t20 = mul_add(
-            -t15,
-            t16 * t18,
-            mul_add(
-                -t10,
-                t11 * t13,
-                mul_add(-t4, t5 * t7, mul_add(-m[(4, 0)], m[(5, 0)] * t0, m[(5, 4)])),
-            ),
+            -t12,
+            t19,
+            mul_add(-t4, t18, mul_add(-m[(3, 0)], t17, m[(3, 3)])),
         );
         let t21 = mul_add(
-            -t15,
-            t17 * t18,
-            mul_add(
-                -t10,
-                t12 * t13,
-                mul_add(-t4, t6 * t7, mul_add(-m[(4, 0)], m[(6, 0)] * t0, m[(6, 4)])),
-            ),
+            -t13,
+            t19,
+            mul_add(-t5, t18, mul_add(-m[(4, 0)], t17, m[(4, 3)])),
         );
-        let t22 = 1.0 / t19;
+        let t22 = mul_add(
+            -t14,
+            t19,
+            mul_add(-t6, t18, mul_add(-m[(5, 0)], t17, m[(5, 3)])),
+        );
         let t23 = mul_add(
-            -t20,
-            t20 * t22,
+            -t15,
+            t19,
+            mul_add(-t7, t18, mul_add(-m[(6, 0)], t17, m[(6, 3)])),
+        );
+        let t24 = 1.0 / t20;
+        let t25 = t0 * m[(4, 0)];
+        let t26 = t5 * t8;
+        let t27 = t13 * t16;
+        let t28 = t21 * t24;
+        let t29 = mul_add(
+            -t21,
+            t28,
+            mul_add(-t13, t27, mul_add(-t5, t26, mul_add(-m[(4, 0)], t25, m[(4, 4)]))),
+        );
+        let t30 = mul_add(
+            -t22,
+            t28,
+            mul_add(-t14, t27, mul_add(-t6, t26, mul_add(-m[(5, 0)], t25, m[(5, 4)]))),
+        );
+        let t31 = mul_add(
+            -t23,
+            t28,
+            mul_add(-t15, t27, mul_add(-t7, t26, mul_add(-m[(6, 0)], t25, m[(6, 4)]))),
+        );
+        let t32 = 1.0 / t29;
+        let t33 = t0 * m[(5, 0)];
+        let t34 = t6 * t8;
+        let t35 = t14 * t16;
+        let t36 = t22 * t24;
+        let t37 = t30 * t32;
+        let t38 = mul_add(
+            -t30,
+            t37,
             mul_add(
-                -t16,
-                t16 * t18,
+                -t22,
+                t36,
                 mul_add(
-                    -t11,
-                    t11 * t13,
-                    mul_add(-t5, t5 * t7, mul_add(-m[(5, 0)], m[(5, 0)] * t0, m[(5, 5)])),
+                    -t14,
+                    t35,
+                    mul_add(-t6, t34, mul_add(-m[(5, 0)], t33, m[(5, 5)])),
                 ),
             ),
         );
-        let t24 = mul_add(
-            -t20,
-            t21 * t22,
+        let t39 = mul_add(
+            -t31,
+            t37,
             mul_add(
-                -t16,
-                t17 * t18,
+                -t23,
+                t36,
                 mul_add(
-                    -t11,
-                    t12 * t13,
-                    mul_add(-t5, t6 * t7, mul_add(-m[(5, 0)], m[(6, 0)] * t0, m[(6, 5)])),
+                    -t15,
+                    t35,
+                    mul_add(-t7, t34, mul_add(-m[(6, 0)], t33, m[(6, 5)])),
                 ),
             ),
         );
-        let t25 = 1.0 / t23;
-        let t26 = mul_add(
-            -t24,
-            t24 * t25,
+        let t40 = 1.0 / t38;
+        let t41 = mul_add(
+            -t39,
+            t39 * t40,
             mul_add(
-                -t21,
-                t21 * t22,
+                -t31,
+                t31 * t32,
                 mul_add(
-                    -t17,
-                    t17 * t18,
+                    -t23,
+                    t23 * t24,
                     mul_add(
-                        -t12,
-                        t12 * t13,
+                        -t15,
+                        t15 * t16,
                         mul_add(
-                            -t6,
-                            t6 * t7,
+                            -t7,
+                            t7 * t8,
                             mul_add(-m[(6, 0)], m[(6, 0)] * t0, m[(6, 6)]),
                         ),
                     ),
                 ),
             ),
         );
-        let t27 = sqrt(m[(0, 0)]);
-        let t28 = 1.0 / t27;
-        let t29 = m[(1, 0)] * t28;
-        let t30 = m[(2, 0)] * t28;
-        let t31 = m[(3, 0)] * t28;
-        let t32 = m[(4, 0)] * t28;
-        let t33 = m[(5, 0)] * t28;
-        let t34 = m[(6, 0)] * t28;
-        let t35 = sqrt(t1);
-        let t36 = 1.0 / t35;
-        let t37 = t2 * t36;
-        let t38 = t3 * t36;
-        let t39 = t4 * t36;
-        let t40 = t5 * t36;
-        let t41 = t6 * t36;
-        let t42 = sqrt(t8);
+        let t42 = sqrt(m[(0, 0)]);
         let t43 = 1.0 / t42;
-        let t44 = t9 * t43;
-        let t45 = t10 * t43;
-        let t46 = t11 * t43;
-        let t47 = t12 * t43;
-        let t48 = sqrt(t14);
-        let t49 = 1.0 / t48;
-        let t50 = t15 * t49;
-        let t51 = t16 * t49;
-        let t52 = t17 * t49;
-        let t53 = sqrt(t19);
-        let t54 = 1.0 / t53;
-        let t55 = t20 * t54;
-        let t56 = t21 * t54;
-        let t57 = sqrt(t23);
+        let t44 = m[(1, 0)] * t43;
+        let t45 = m[(2, 0)] * t43;
+        let t46 = m[(3, 0)] * t43;
+        let t47 = m[(4, 0)] * t43;
+        let t48 = m[(5, 0)] * t43;
+        let t49 = m[(6, 0)] * t43;
+        let t50 = sqrt(t2);
+        let t51 = 1.0 / t50;
+        let t52 = t3 * t51;
+        let t53 = t4 * t51;
+        let t54 = t5 * t51;
+        let t55 = t6 * t51;
+        let t56 = t7 * t51;
+        let t57 = sqrt(t11);
         let t58 = 1.0 / t57;
-        let t59 = t24 * t58;
-        let t60 = sqrt(t26);
+        let t59 = t12 * t58;
+        let t60 = t13 * t58;
+        let t61 = t14 * t58;
+        let t62 = t15 * t58;
+        let t63 = sqrt(t20);
+        let t64 = 1.0 / t63;
+        let t65 = t21 * t64;
+        let t66 = t22 * t64;
+        let t67 = t23 * t64;
+        let t68 = sqrt(t29);
+        let t69 = 1.0 / t68;
+        let t70 = t30 * t69;
+        let t71 = t31 * t69;
+        let t72 = sqrt(t38);
+        let t73 = 1.0 / t72;
+        let t74 = t39 * t73;
+        let t75 = sqrt(t41);
         let v = m[(0, 0)];
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
@@ -5291,97 +5314,97 @@ impl Factorizations<7> for Panda {
                 value: v,
             });
         }
-        let v = t1;
+        let v = t2;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: v,
             });
         }
-        let v = t8;
+        let v = t11;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: v,
             });
         }
-        let v = t14;
+        let v = t20;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: v,
             });
         }
-        let v = t19;
+        let v = t29;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: v,
             });
         }
-        let v = t23;
+        let v = t38;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: v,
             });
         }
-        let v = t26;
+        let v = t41;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 6,
                 value: v,
             });
         }
-        out[(0, 0)] = t27;
-        out[(0, 1)] = t29;
-        out[(0, 2)] = t30;
-        out[(0, 3)] = t31;
-        out[(0, 4)] = t32;
-        out[(0, 5)] = t33;
-        out[(0, 6)] = t34;
+        out[(0, 0)] = t42;
+        out[(0, 1)] = t44;
+        out[(0, 2)] = t45;
+        out[(0, 3)] = t46;
+        out[(0, 4)] = t47;
+        out[(0, 5)] = t48;
+        out[(0, 6)] = t49;
         out[(1, 0)] = 0.0;
-        out[(1, 1)] = t35;
-        out[(1, 2)] = t37;
-        out[(1, 3)] = t38;
-        out[(1, 4)] = t39;
-        out[(1, 5)] = t40;
-        out[(1, 6)] = t41;
+        out[(1, 1)] = t50;
+        out[(1, 2)] = t52;
+        out[(1, 3)] = t53;
+        out[(1, 4)] = t54;
+        out[(1, 5)] = t55;
+        out[(1, 6)] = t56;
         out[(2, 0)] = 0.0;
         out[(2, 1)] = 0.0;
-        out[(2, 2)] = t42;
-        out[(2, 3)] = t44;
-        out[(2, 4)] = t45;
-        out[(2, 5)] = t46;
-        out[(2, 6)] = t47;
+        out[(2, 2)] = t57;
+        out[(2, 3)] = t59;
+        out[(2, 4)] = t60;
+        out[(2, 5)] = t61;
+        out[(2, 6)] = t62;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = 0.0;
         out[(3, 2)] = 0.0;
-        out[(3, 3)] = t48;
-        out[(3, 4)] = t50;
-        out[(3, 5)] = t51;
-        out[(3, 6)] = t52;
+        out[(3, 3)] = t63;
+        out[(3, 4)] = t65;
+        out[(3, 5)] = t66;
+        out[(3, 6)] = t67;
         out[(4, 0)] = 0.0;
         out[(4, 1)] = 0.0;
         out[(4, 2)] = 0.0;
         out[(4, 3)] = 0.0;
-        out[(4, 4)] = t53;
-        out[(4, 5)] = t55;
-        out[(4, 6)] = t56;
+        out[(4, 4)] = t68;
+        out[(4, 5)] = t70;
+        out[(4, 6)] = t71;
         out[(5, 0)] = 0.0;
         out[(5, 1)] = 0.0;
         out[(5, 2)] = 0.0;
         out[(5, 3)] = 0.0;
         out[(5, 4)] = 0.0;
-        out[(5, 5)] = t57;
-        out[(5, 6)] = t59;
+        out[(5, 5)] = t72;
+        out[(5, 6)] = t74;
         out[(6, 0)] = 0.0;
         out[(6, 1)] = 0.0;
         out[(6, 2)] = 0.0;
         out[(6, 3)] = 0.0;
         out[(6, 4)] = 0.0;
         out[(6, 5)] = 0.0;
-        out[(6, 6)] = t60;
+        out[(6, 6)] = t75;
         Ok(())
     }
     /// `(L̇, Ṅ)` of [`Self::ldlt_from_base_into`] from its factor `f` and `Ṁ` (`out.l` strictly lower).
@@ -5892,83 +5915,68 @@ impl Factorizations<7> for Panda {
         let t30 = mul_add(-t6, f.l[(6, 0)], -t11 * f.l[(6, 5)]);
         let t31 = mul_add(f.d[6], t30, mdot[(5, 0)] - t29);
         let t32 = t4 * t31;
-        let t33 = mul_add(-t16, f.l[(5, 4)] * f.d[5], -t7 * f.l[(6, 4)] * f.d[6]);
-        let t34 = mul_add(2.0, t33, mul_add(-t13, f.l[(5, 4)], mdot[(4, 4)]));
-        let t35 = f.l[(4, 3)] * t34;
-        let t36 = mul_add(-t7, f.l[(6, 3)], -t8 * f.l[(6, 4)]);
-        let t37 = mul_add(-t20, f.d[5], -t17);
-        let t38 = mul_add(
+        let t33 = t16 * f.d[5];
+        let t34 = mul_add(-f.l[(5, 4)], t33, -t7 * f.l[(6, 4)] * f.d[6]);
+        let t35 = mul_add(2.0, t34, mul_add(-t13, f.l[(5, 4)], mdot[(4, 4)]));
+        let t36 = f.l[(4, 3)] * t35;
+        let t37 = mul_add(-t7, f.l[(6, 3)], -t8 * f.l[(6, 4)]);
+        let t38 = t20 * f.d[5];
+        let t39 = -t38 - t17;
+        let t40 = mul_add(
             f.l[(5, 4)],
-            t37,
-            mul_add(f.d[6], t36, mul_add(-t16, f.l[(5, 3)] * f.d[5], mdot[(4, 3)] - t35)),
+            t39,
+            mul_add(f.d[6], t37, mul_add(-f.l[(5, 3)], t33, mdot[(4, 3)] - t36)),
         );
-        let t39 = t3 * t38;
-        let t40 = f.l[(4, 2)] * t34;
-        let t41 = mul_add(-t7, f.l[(6, 2)], -t9 * f.l[(6, 4)]);
-        let t42 = mul_add(-t24, f.d[5], -t21);
-        let t43 = mul_add(
+        let t41 = t3 * t40;
+        let t42 = f.l[(4, 2)] * t35;
+        let t43 = mul_add(-t7, f.l[(6, 2)], -t9 * f.l[(6, 4)]);
+        let t44 = t24 * f.d[5];
+        let t45 = -t44 - t21;
+        let t46 = mul_add(
             f.l[(5, 4)],
-            t42,
-            mul_add(f.d[6], t41, mul_add(-t16, f.l[(5, 2)] * f.d[5], mdot[(4, 2)] - t40)),
+            t45,
+            mul_add(f.d[6], t43, mul_add(-f.l[(5, 2)], t33, mdot[(4, 2)] - t42)),
         );
-        let t44 = t3 * t43;
-        let t45 = f.l[(4, 1)] * t34;
-        let t46 = mul_add(-t7, f.l[(6, 1)], -t10 * f.l[(6, 4)]);
-        let t47 = mul_add(-t28, f.d[5], -t25);
-        let t48 = mul_add(
+        let t47 = t3 * t46;
+        let t48 = f.l[(4, 1)] * t35;
+        let t49 = mul_add(-t7, f.l[(6, 1)], -t10 * f.l[(6, 4)]);
+        let t50 = t28 * f.d[5];
+        let t51 = -t50 - t25;
+        let t52 = mul_add(
             f.l[(5, 4)],
-            t47,
-            mul_add(f.d[6], t46, mul_add(-t16, f.l[(5, 1)] * f.d[5], mdot[(4, 1)] - t45)),
+            t51,
+            mul_add(f.d[6], t49, mul_add(-f.l[(5, 1)], t33, mdot[(4, 1)] - t48)),
         );
-        let t49 = t3 * t48;
-        let t50 = f.l[(4, 0)] * t34;
-        let t51 = mul_add(-t7, f.l[(6, 0)], -t11 * f.l[(6, 4)]);
-        let t52 = mul_add(-t32, f.d[5], -t29);
-        let t53 = mul_add(
+        let t53 = t3 * t52;
+        let t54 = f.l[(4, 0)] * t35;
+        let t55 = mul_add(-t7, f.l[(6, 0)], -t11 * f.l[(6, 4)]);
+        let t56 = t32 * f.d[5];
+        let t57 = -t56 - t29;
+        let t58 = mul_add(
             f.l[(5, 4)],
-            t52,
-            mul_add(f.d[6], t51, mul_add(-t16, f.l[(5, 0)] * f.d[5], mdot[(4, 0)] - t50)),
+            t57,
+            mul_add(f.d[6], t55, mul_add(-f.l[(5, 0)], t33, mdot[(4, 0)] - t54)),
         );
-        let t54 = t3 * t53;
-        let t55 = mul_add(
-            -t39,
-            f.l[(4, 3)] * f.d[4],
-            mul_add(-t20, f.l[(5, 3)] * f.d[5], -t8 * f.l[(6, 3)] * f.d[6]),
-        );
-        let t56 = mul_add(
-            2.0,
-            t55,
-            mul_add(-t35, f.l[(4, 3)], mul_add(-t17, f.l[(5, 3)], mdot[(3, 3)])),
-        );
-        let t57 = f.l[(3, 2)] * t56;
-        let t58 = mul_add(-t8, f.l[(6, 2)], -t9 * f.l[(6, 3)]);
-        let t59 = mul_add(-t24, f.d[5], -t21);
-        let t60 = mul_add(-t44, f.d[4], -t40);
+        let t59 = t3 * t58;
+        let t60 = t41 * f.d[4];
         let t61 = mul_add(
-            f.l[(4, 3)],
+            -f.l[(4, 3)],
             t60,
-            mul_add(
-                f.l[(5, 3)],
-                t59,
-                mul_add(
-                    f.d[6],
-                    t58,
-                    mul_add(
-                        -t39,
-                        f.l[(4, 2)] * f.d[4],
-                        mul_add(-t20, f.l[(5, 2)] * f.d[5], mdot[(3, 2)] - t57),
-                    ),
-                ),
-            ),
+            mul_add(-f.l[(5, 3)], t38, -t8 * f.l[(6, 3)] * f.d[6]),
         );
-        let t62 = t2 * t61;
-        let t63 = f.l[(3, 1)] * t56;
-        let t64 = mul_add(-t8, f.l[(6, 1)], -t10 * f.l[(6, 3)]);
-        let t65 = mul_add(-t28, f.d[5], -t25);
-        let t66 = mul_add(-t49, f.d[4], -t45);
-        let t67 = mul_add(
+        let t62 = mul_add(
+            2.0,
+            t61,
+            mul_add(-t36, f.l[(4, 3)], mul_add(-t17, f.l[(5, 3)], mdot[(3, 3)])),
+        );
+        let t63 = f.l[(3, 2)] * t62;
+        let t64 = mul_add(-t8, f.l[(6, 2)], -t9 * f.l[(6, 3)]);
+        let t65 = -t44 - t21;
+        let t66 = t47 * f.d[4];
+        let t67 = -t66 - t42;
+        let t68 = mul_add(
             f.l[(4, 3)],
-            t66,
+            t67,
             mul_add(
                 f.l[(5, 3)],
                 t65,
@@ -5976,173 +5984,202 @@ impl Factorizations<7> for Panda {
                     f.d[6],
                     t64,
                     mul_add(
-                        -t39,
-                        f.l[(4, 1)] * f.d[4],
-                        mul_add(-t20, f.l[(5, 1)] * f.d[5], mdot[(3, 1)] - t63),
+                        -f.l[(4, 2)],
+                        t60,
+                        mul_add(-f.l[(5, 2)], t38, mdot[(3, 2)] - t63),
                     ),
                 ),
             ),
         );
-        let t68 = t2 * t67;
-        let t69 = f.l[(3, 0)] * t56;
-        let t70 = mul_add(-t8, f.l[(6, 0)], -t11 * f.l[(6, 3)]);
-        let t71 = mul_add(-t32, f.d[5], -t29);
-        let t72 = mul_add(-t54, f.d[4], -t50);
-        let t73 = mul_add(
+        let t69 = t2 * t68;
+        let t70 = f.l[(3, 1)] * t62;
+        let t71 = mul_add(-t8, f.l[(6, 1)], -t10 * f.l[(6, 3)]);
+        let t72 = -t50 - t25;
+        let t73 = t53 * f.d[4];
+        let t74 = -t73 - t48;
+        let t75 = mul_add(
             f.l[(4, 3)],
-            t72,
+            t74,
             mul_add(
                 f.l[(5, 3)],
-                t71,
+                t72,
                 mul_add(
                     f.d[6],
-                    t70,
+                    t71,
                     mul_add(
-                        -t39,
-                        f.l[(4, 0)] * f.d[4],
-                        mul_add(-t20, f.l[(5, 0)] * f.d[5], mdot[(3, 0)] - t69),
+                        -f.l[(4, 1)],
+                        t60,
+                        mul_add(-f.l[(5, 1)], t38, mdot[(3, 1)] - t70),
                     ),
                 ),
             ),
         );
-        let t74 = t2 * t73;
-        let t75 = mul_add(
-            -t62,
-            f.l[(3, 2)] * f.d[3],
-            mul_add(
-                -t44,
-                f.l[(4, 2)] * f.d[4],
-                mul_add(-t24, f.l[(5, 2)] * f.d[5], -t9 * f.l[(6, 2)] * f.d[6]),
-            ),
-        );
-        let t76 = mul_add(
-            2.0,
-            t75,
-            mul_add(
-                -t57,
-                f.l[(3, 2)],
-                mul_add(-t40, f.l[(4, 2)], mul_add(-t21, f.l[(5, 2)], mdot[(2, 2)])),
-            ),
-        );
-        let t77 = f.l[(2, 1)] * t76;
-        let t78 = mul_add(-t9, f.l[(6, 1)], -t10 * f.l[(6, 2)]);
-        let t79 = mul_add(-t28, f.d[5], -t25);
-        let t80 = mul_add(-t49, f.d[4], -t45);
-        let t81 = mul_add(-t68, f.d[3], -t63);
+        let t76 = t2 * t75;
+        let t77 = f.l[(3, 0)] * t62;
+        let t78 = mul_add(-t8, f.l[(6, 0)], -t11 * f.l[(6, 3)]);
+        let t79 = -t56 - t29;
+        let t80 = t59 * f.d[4];
+        let t81 = -t80 - t54;
         let t82 = mul_add(
-            f.l[(3, 2)],
+            f.l[(4, 3)],
             t81,
             mul_add(
-                f.l[(4, 2)],
-                t80,
+                f.l[(5, 3)],
+                t79,
                 mul_add(
-                    f.l[(5, 2)],
-                    t79,
+                    f.d[6],
+                    t78,
                     mul_add(
-                        f.d[6],
-                        t78,
-                        mul_add(
-                            -t62,
-                            f.l[(3, 1)] * f.d[3],
-                            mul_add(
-                                -t44,
-                                f.l[(4, 1)] * f.d[4],
-                                mul_add(-t24, f.l[(5, 1)] * f.d[5], mdot[(2, 1)] - t77),
-                            ),
-                        ),
+                        -f.l[(4, 0)],
+                        t60,
+                        mul_add(-f.l[(5, 0)], t38, mdot[(3, 0)] - t77),
                     ),
                 ),
             ),
         );
-        let t83 = t1 * t82;
-        let t84 = f.l[(2, 0)] * t76;
-        let t85 = mul_add(-t9, f.l[(6, 0)], -t11 * f.l[(6, 2)]);
-        let t86 = mul_add(-t32, f.d[5], -t29);
-        let t87 = mul_add(-t54, f.d[4], -t50);
-        let t88 = mul_add(-t74, f.d[3], -t69);
-        let t89 = mul_add(
-            f.l[(3, 2)],
-            t88,
+        let t83 = t2 * t82;
+        let t84 = t69 * f.d[3];
+        let t85 = mul_add(
+            -f.l[(3, 2)],
+            t84,
             mul_add(
-                f.l[(4, 2)],
-                t87,
-                mul_add(
-                    f.l[(5, 2)],
-                    t86,
-                    mul_add(
-                        f.d[6],
-                        t85,
-                        mul_add(
-                            -t62,
-                            f.l[(3, 0)] * f.d[3],
-                            mul_add(
-                                -t44,
-                                f.l[(4, 0)] * f.d[4],
-                                mul_add(-t24, f.l[(5, 0)] * f.d[5], mdot[(2, 0)] - t84),
-                            ),
-                        ),
-                    ),
-                ),
+                -f.l[(4, 2)],
+                t66,
+                mul_add(-f.l[(5, 2)], t44, -t9 * f.l[(6, 2)] * f.d[6]),
             ),
         );
-        let t90 = t1 * t89;
-        let t91 = mul_add(
-            -t83,
-            f.l[(2, 1)] * f.d[2],
-            mul_add(
-                -t68,
-                f.l[(3, 1)] * f.d[3],
-                mul_add(
-                    -t49,
-                    f.l[(4, 1)] * f.d[4],
-                    mul_add(-t28, f.l[(5, 1)] * f.d[5], -t10 * f.l[(6, 1)] * f.d[6]),
-                ),
-            ),
-        );
-        let t92 = mul_add(
+        let t86 = mul_add(
             2.0,
-            t91,
+            t85,
             mul_add(
-                -t77,
+                -t63,
+                f.l[(3, 2)],
+                mul_add(-t42, f.l[(4, 2)], mul_add(-t21, f.l[(5, 2)], mdot[(2, 2)])),
+            ),
+        );
+        let t87 = f.l[(2, 1)] * t86;
+        let t88 = mul_add(-t9, f.l[(6, 1)], -t10 * f.l[(6, 2)]);
+        let t89 = -t50 - t25;
+        let t90 = -t73 - t48;
+        let t91 = t76 * f.d[3];
+        let t92 = -t91 - t70;
+        let t93 = mul_add(
+            f.l[(3, 2)],
+            t92,
+            mul_add(
+                f.l[(4, 2)],
+                t90,
+                mul_add(
+                    f.l[(5, 2)],
+                    t89,
+                    mul_add(
+                        f.d[6],
+                        t88,
+                        mul_add(
+                            -f.l[(3, 1)],
+                            t84,
+                            mul_add(
+                                -f.l[(4, 1)],
+                                t66,
+                                mul_add(-f.l[(5, 1)], t44, mdot[(2, 1)] - t87),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t94 = t1 * t93;
+        let t95 = f.l[(2, 0)] * t86;
+        let t96 = mul_add(-t9, f.l[(6, 0)], -t11 * f.l[(6, 2)]);
+        let t97 = -t56 - t29;
+        let t98 = -t80 - t54;
+        let t99 = t83 * f.d[3];
+        let t100 = -t99 - t77;
+        let t101 = mul_add(
+            f.l[(3, 2)],
+            t100,
+            mul_add(
+                f.l[(4, 2)],
+                t98,
+                mul_add(
+                    f.l[(5, 2)],
+                    t97,
+                    mul_add(
+                        f.d[6],
+                        t96,
+                        mul_add(
+                            -f.l[(3, 0)],
+                            t84,
+                            mul_add(
+                                -f.l[(4, 0)],
+                                t66,
+                                mul_add(-f.l[(5, 0)], t44, mdot[(2, 0)] - t95),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t102 = t1 * t101;
+        let t103 = t94 * f.d[2];
+        let t104 = mul_add(
+            -f.l[(2, 1)],
+            t103,
+            mul_add(
+                -f.l[(3, 1)],
+                t91,
+                mul_add(
+                    -f.l[(4, 1)],
+                    t73,
+                    mul_add(-f.l[(5, 1)], t50, -t10 * f.l[(6, 1)] * f.d[6]),
+                ),
+            ),
+        );
+        let t105 = mul_add(
+            2.0,
+            t104,
+            mul_add(
+                -t87,
                 f.l[(2, 1)],
                 mul_add(
-                    -t63,
+                    -t70,
                     f.l[(3, 1)],
-                    mul_add(-t45, f.l[(4, 1)], mul_add(-t25, f.l[(5, 1)], mdot[(1, 1)])),
+                    mul_add(-t48, f.l[(4, 1)], mul_add(-t25, f.l[(5, 1)], mdot[(1, 1)])),
                 ),
             ),
         );
-        let t93 = f.l[(1, 0)] * t92;
-        let t94 = mul_add(-t10, f.l[(6, 0)], -t11 * f.l[(6, 1)]);
-        let t95 = mul_add(-t32, f.d[5], -t29);
-        let t96 = mul_add(-t54, f.d[4], -t50);
-        let t97 = mul_add(-t74, f.d[3], -t69);
-        let t98 = mul_add(-t90, f.d[2], -t84);
-        let t99 = mul_add(
+        let t106 = f.l[(1, 0)] * t105;
+        let t107 = mul_add(-t10, f.l[(6, 0)], -t11 * f.l[(6, 1)]);
+        let t108 = -t56 - t29;
+        let t109 = -t80 - t54;
+        let t110 = -t99 - t77;
+        let t111 = t102 * f.d[2];
+        let t112 = -t111 - t95;
+        let t113 = mul_add(
             f.l[(2, 1)],
-            t98,
+            t112,
             mul_add(
                 f.l[(3, 1)],
-                t97,
+                t110,
                 mul_add(
                     f.l[(4, 1)],
-                    t96,
+                    t109,
                     mul_add(
                         f.l[(5, 1)],
-                        t95,
+                        t108,
                         mul_add(
                             f.d[6],
-                            t94,
+                            t107,
                             mul_add(
-                                -t83,
-                                f.l[(2, 0)] * f.d[2],
+                                -f.l[(2, 0)],
+                                t103,
                                 mul_add(
-                                    -t68,
-                                    f.l[(3, 0)] * f.d[3],
+                                    -f.l[(3, 0)],
+                                    t91,
                                     mul_add(
-                                        -t49,
-                                        f.l[(4, 0)] * f.d[4],
-                                        mul_add(-t28, f.l[(5, 0)] * f.d[5], mdot[(1, 0)] - t93),
+                                        -f.l[(4, 0)],
+                                        t73,
+                                        mul_add(-f.l[(5, 0)], t50, mdot[(1, 0)] - t106),
                                     ),
                                 ),
                             ),
@@ -6151,38 +6188,38 @@ impl Factorizations<7> for Panda {
                 ),
             ),
         );
-        let t100 = t0 * t99;
-        let t101 = mul_add(
-            -t100,
+        let t114 = t0 * t113;
+        let t115 = mul_add(
+            -t114,
             f.l[(1, 0)] * f.d[1],
             mul_add(
-                -t90,
-                f.l[(2, 0)] * f.d[2],
+                -f.l[(2, 0)],
+                t111,
                 mul_add(
-                    -t74,
-                    f.l[(3, 0)] * f.d[3],
+                    -f.l[(3, 0)],
+                    t99,
                     mul_add(
-                        -t54,
-                        f.l[(4, 0)] * f.d[4],
-                        mul_add(-t32, f.l[(5, 0)] * f.d[5], -t11 * f.l[(6, 0)] * f.d[6]),
+                        -f.l[(4, 0)],
+                        t80,
+                        mul_add(-f.l[(5, 0)], t56, -t11 * f.l[(6, 0)] * f.d[6]),
                     ),
                 ),
             ),
         );
-        let t102 = mul_add(
+        let t116 = mul_add(
             2.0,
-            t101,
+            t115,
             mul_add(
-                -t93,
+                -t106,
                 f.l[(1, 0)],
                 mul_add(
-                    -t84,
+                    -t95,
                     f.l[(2, 0)],
                     mul_add(
-                        -t69,
+                        -t77,
                         f.l[(3, 0)],
                         mul_add(
-                            -t50,
+                            -t54,
                             f.l[(4, 0)],
                             mul_add(-t29, f.l[(5, 0)], mdot[(0, 0)]),
                         ),
@@ -6197,31 +6234,31 @@ impl Factorizations<7> for Panda {
         out.l[(0, 4)] = 0.0;
         out.l[(0, 5)] = 0.0;
         out.l[(0, 6)] = 0.0;
-        out.l[(1, 0)] = t100;
+        out.l[(1, 0)] = t114;
         out.l[(1, 1)] = 0.0;
         out.l[(1, 2)] = 0.0;
         out.l[(1, 3)] = 0.0;
         out.l[(1, 4)] = 0.0;
         out.l[(1, 5)] = 0.0;
         out.l[(1, 6)] = 0.0;
-        out.l[(2, 0)] = t90;
-        out.l[(2, 1)] = t83;
+        out.l[(2, 0)] = t102;
+        out.l[(2, 1)] = t94;
         out.l[(2, 2)] = 0.0;
         out.l[(2, 3)] = 0.0;
         out.l[(2, 4)] = 0.0;
         out.l[(2, 5)] = 0.0;
         out.l[(2, 6)] = 0.0;
-        out.l[(3, 0)] = t74;
-        out.l[(3, 1)] = t68;
-        out.l[(3, 2)] = t62;
+        out.l[(3, 0)] = t83;
+        out.l[(3, 1)] = t76;
+        out.l[(3, 2)] = t69;
         out.l[(3, 3)] = 0.0;
         out.l[(3, 4)] = 0.0;
         out.l[(3, 5)] = 0.0;
         out.l[(3, 6)] = 0.0;
-        out.l[(4, 0)] = t54;
-        out.l[(4, 1)] = t49;
-        out.l[(4, 2)] = t44;
-        out.l[(4, 3)] = t39;
+        out.l[(4, 0)] = t59;
+        out.l[(4, 1)] = t53;
+        out.l[(4, 2)] = t47;
+        out.l[(4, 3)] = t41;
         out.l[(4, 4)] = 0.0;
         out.l[(4, 5)] = 0.0;
         out.l[(4, 6)] = 0.0;
@@ -6239,11 +6276,11 @@ impl Factorizations<7> for Panda {
         out.l[(6, 4)] = t7;
         out.l[(6, 5)] = t6;
         out.l[(6, 6)] = 0.0;
-        out.d[0] = t102;
-        out.d[1] = t92;
-        out.d[2] = t76;
-        out.d[3] = t56;
-        out.d[4] = t34;
+        out.d[0] = t116;
+        out.d[1] = t105;
+        out.d[2] = t86;
+        out.d[3] = t62;
+        out.d[4] = t35;
         out.d[5] = t12;
         out.d[6] = 0.0;
     }
@@ -6730,27 +6767,28 @@ impl FrameKinematics<7> for Panda {
                 let t7 = t1 * t2;
                 let t8 = t0 * t2;
                 let t9 = t0 * t4;
-                let t10 = mul_add(t1, t3 * t5, -t9);
-                let t11 = t0 * t5;
-                let t12 = mul_add(-t1, t3 * t4, -t11);
-                let t13 = mul_add(t1, t4, t11 * t3);
-                let t14 = mul_add(-t9, t3, t1 * t5);
-                let t15 = -(t2 * t5);
-                let t16 = t7 * p.d3;
-                let t17 = t8 * p.d3;
-                let t18 = mul_add(p.d3, t3, p.d1);
-                rotation[(0, 0)] = t10;
-                rotation[(0, 1)] = t12;
+                let t10 = t1 * t3;
+                let t11 = mul_add(t5, t10, -t9);
+                let t12 = t0 * t5;
+                let t13 = mul_add(-t4, t10, -t12);
+                let t14 = mul_add(t1, t4, t12 * t3);
+                let t15 = mul_add(-t9, t3, t1 * t5);
+                let t16 = -(t2 * t5);
+                let t17 = t7 * p.d3;
+                let t18 = t8 * p.d3;
+                let t19 = mul_add(p.d3, t3, p.d1);
+                rotation[(0, 0)] = t11;
+                rotation[(0, 1)] = t13;
                 rotation[(0, 2)] = t7;
-                rotation[(1, 0)] = t13;
-                rotation[(1, 1)] = t14;
+                rotation[(1, 0)] = t14;
+                rotation[(1, 1)] = t15;
                 rotation[(1, 2)] = t8;
-                rotation[(2, 0)] = t15;
+                rotation[(2, 0)] = t16;
                 rotation[(2, 1)] = t6;
                 rotation[(2, 2)] = t3;
-                position[0] = t16;
-                position[1] = t17;
-                position[2] = t18;
+                position[0] = t17;
+                position[1] = t18;
+                position[2] = t19;
                 Ok(())
             }
             3 => {
@@ -6760,35 +6798,39 @@ impl FrameKinematics<7> for Panda {
                 let (t4, t5) = sin_cos(q[2]);
                 let (t6, t7) = sin_cos(q[3]);
                 let t8 = t0 * t4;
-                let t9 = mul_add(t1, t3 * t5, -t8);
-                let t10 = t0 * t5;
-                let t11 = mul_add(-t1, t3 * t4, -t10);
-                let t12 = mul_add(t1, t4, t10 * t3);
-                let t13 = mul_add(-t8, t3, t1 * t5);
-                let t14 = mul_add(t1, t2 * t6, t7 * t9);
-                let t15 = mul_add(-t6, t9, t1 * t2 * t7);
-                let t16 = -t11;
-                let t17 = mul_add(t0, t2 * t6, t7 * t12);
-                let t18 = mul_add(-t6, t12, t0 * t2 * t7);
-                let t19 = -t13;
-                let t20 = mul_add(t3, t6, -t2 * t5 * t7);
-                let t21 = mul_add(t3, t7, t2 * t5 * t6);
-                let t22 = -(t2 * t4);
-                let t23 = mul_add(p.d3, t1 * t2, p.a4 * t9);
-                let t24 = mul_add(p.d3, t0 * t2, p.a4 * t12);
-                let t25 = mul_add(p.d3, t3, mul_add(-p.a4, t2 * t5, p.d1));
-                rotation[(0, 0)] = t14;
-                rotation[(0, 1)] = t15;
-                rotation[(0, 2)] = t16;
-                rotation[(1, 0)] = t17;
-                rotation[(1, 1)] = t18;
-                rotation[(1, 2)] = t19;
-                rotation[(2, 0)] = t20;
-                rotation[(2, 1)] = t21;
-                rotation[(2, 2)] = t22;
-                position[0] = t23;
-                position[1] = t24;
-                position[2] = t25;
+                let t9 = t1 * t3;
+                let t10 = mul_add(t5, t9, -t8);
+                let t11 = t0 * t5;
+                let t12 = mul_add(-t4, t9, -t11);
+                let t13 = mul_add(t1, t4, t11 * t3);
+                let t14 = mul_add(-t8, t3, t1 * t5);
+                let t15 = t1 * t2;
+                let t16 = mul_add(t6, t15, t7 * t10);
+                let t17 = mul_add(-t6, t10, t7 * t15);
+                let t18 = -t12;
+                let t19 = t0 * t2;
+                let t20 = mul_add(t6, t19, t7 * t13);
+                let t21 = mul_add(-t6, t13, t7 * t19);
+                let t22 = -t14;
+                let t23 = t2 * t5;
+                let t24 = mul_add(t3, t6, -t7 * t23);
+                let t25 = mul_add(t3, t7, t6 * t23);
+                let t26 = -(t2 * t4);
+                let t27 = mul_add(p.d3, t15, p.a4 * t10);
+                let t28 = mul_add(p.d3, t19, p.a4 * t13);
+                let t29 = mul_add(p.d3, t3, mul_add(-p.a4, t23, p.d1));
+                rotation[(0, 0)] = t16;
+                rotation[(0, 1)] = t17;
+                rotation[(0, 2)] = t18;
+                rotation[(1, 0)] = t20;
+                rotation[(1, 1)] = t21;
+                rotation[(1, 2)] = t22;
+                rotation[(2, 0)] = t24;
+                rotation[(2, 1)] = t25;
+                rotation[(2, 2)] = t26;
+                position[0] = t27;
+                position[1] = t28;
+                position[2] = t29;
                 Ok(())
             }
             4 => {
@@ -6799,50 +6841,55 @@ impl FrameKinematics<7> for Panda {
                 let (t6, t7) = sin_cos(q[3]);
                 let (t8, t9) = sin_cos(q[4]);
                 let t10 = t0 * t4;
-                let t11 = mul_add(t1, t3 * t5, -t10);
-                let t12 = t0 * t5;
-                let t13 = mul_add(-t1, t3 * t4, -t12);
-                let t14 = mul_add(t1, t4, t12 * t3);
-                let t15 = mul_add(-t10, t3, t1 * t5);
-                let t16 = mul_add(t1, t2 * t6, t7 * t11);
-                let t17 = mul_add(-t6, t11, t1 * t2 * t7);
-                let t18 = mul_add(t0, t2 * t6, t7 * t14);
-                let t19 = mul_add(-t6, t14, t0 * t2 * t7);
-                let t20 = mul_add(t3, t6, -t2 * t5 * t7);
-                let t21 = mul_add(t3, t7, t2 * t5 * t6);
-                let t22 = mul_add(t8, t13, t9 * t16);
-                let t23 = mul_add(-t8, t16, t9 * t13);
-                let t24 = mul_add(t8, t15, t9 * t18);
-                let t25 = mul_add(-t8, t18, t9 * t15);
-                let t26 = mul_add(t9, t20, t2 * t4 * t8);
-                let t27 = mul_add(-t8, t20, t2 * t4 * t9);
-                let t28 = mul_add(
-                    p.d5,
-                    t17,
-                    mul_add(p.a5, t16, mul_add(p.d3, t1 * t2, p.a4 * t11)),
-                );
-                let t29 = mul_add(
+                let t11 = t1 * t3;
+                let t12 = mul_add(t5, t11, -t10);
+                let t13 = t0 * t5;
+                let t14 = mul_add(-t4, t11, -t13);
+                let t15 = mul_add(t1, t4, t13 * t3);
+                let t16 = mul_add(-t10, t3, t1 * t5);
+                let t17 = t1 * t2;
+                let t18 = mul_add(t6, t17, t7 * t12);
+                let t19 = mul_add(-t6, t12, t7 * t17);
+                let t20 = t0 * t2;
+                let t21 = mul_add(t6, t20, t7 * t15);
+                let t22 = mul_add(-t6, t15, t7 * t20);
+                let t23 = t2 * t5;
+                let t24 = mul_add(t3, t6, -t7 * t23);
+                let t25 = mul_add(t3, t7, t6 * t23);
+                let t26 = mul_add(t8, t14, t9 * t18);
+                let t27 = mul_add(-t8, t18, t9 * t14);
+                let t28 = mul_add(t8, t16, t9 * t21);
+                let t29 = mul_add(-t8, t21, t9 * t16);
+                let t30 = t2 * t4;
+                let t31 = mul_add(t9, t24, t8 * t30);
+                let t32 = mul_add(-t8, t24, t9 * t30);
+                let t33 = mul_add(
                     p.d5,
                     t19,
-                    mul_add(p.a5, t18, mul_add(p.d3, t0 * t2, p.a4 * t14)),
+                    mul_add(p.a5, t18, mul_add(p.d3, t17, p.a4 * t12)),
                 );
-                let t30 = mul_add(
+                let t34 = mul_add(
                     p.d5,
-                    t21,
-                    mul_add(p.a5, t20, mul_add(p.d3, t3, mul_add(-p.a4, t2 * t5, p.d1))),
+                    t22,
+                    mul_add(p.a5, t21, mul_add(p.d3, t20, p.a4 * t15)),
                 );
-                rotation[(0, 0)] = t22;
-                rotation[(0, 1)] = t23;
-                rotation[(0, 2)] = t17;
-                rotation[(1, 0)] = t24;
-                rotation[(1, 1)] = t25;
-                rotation[(1, 2)] = t19;
-                rotation[(2, 0)] = t26;
-                rotation[(2, 1)] = t27;
-                rotation[(2, 2)] = t21;
-                position[0] = t28;
-                position[1] = t29;
-                position[2] = t30;
+                let t35 = mul_add(
+                    p.d5,
+                    t25,
+                    mul_add(p.a5, t24, mul_add(p.d3, t3, mul_add(-p.a4, t23, p.d1))),
+                );
+                rotation[(0, 0)] = t26;
+                rotation[(0, 1)] = t27;
+                rotation[(0, 2)] = t19;
+                rotation[(1, 0)] = t28;
+                rotation[(1, 1)] = t29;
+                rotation[(1, 2)] = t22;
+                rotation[(2, 0)] = t31;
+                rotation[(2, 1)] = t32;
+                rotation[(2, 2)] = t25;
+                position[0] = t33;
+                position[1] = t34;
+                position[2] = t35;
                 Ok(())
             }
             5 => {
@@ -6854,59 +6901,64 @@ impl FrameKinematics<7> for Panda {
                 let (t8, t9) = sin_cos(q[4]);
                 let (t10, t11) = sin_cos(q[5]);
                 let t12 = t0 * t4;
-                let t13 = mul_add(t1, t3 * t5, -t12);
-                let t14 = t0 * t5;
-                let t15 = mul_add(-t1, t3 * t4, -t14);
-                let t16 = mul_add(t1, t4, t14 * t3);
-                let t17 = mul_add(-t12, t3, t1 * t5);
-                let t18 = mul_add(t1, t2 * t6, t7 * t13);
-                let t19 = mul_add(-t6, t13, t1 * t2 * t7);
-                let t20 = mul_add(t0, t2 * t6, t7 * t16);
-                let t21 = mul_add(-t6, t16, t0 * t2 * t7);
-                let t22 = mul_add(t3, t6, -t2 * t5 * t7);
-                let t23 = mul_add(t3, t7, t2 * t5 * t6);
-                let t24 = mul_add(t8, t15, t9 * t18);
-                let t25 = mul_add(-t8, t18, t9 * t15);
-                let t26 = mul_add(t8, t17, t9 * t20);
-                let t27 = mul_add(-t8, t20, t9 * t17);
-                let t28 = mul_add(t9, t22, t2 * t4 * t8);
-                let t29 = mul_add(-t8, t22, t2 * t4 * t9);
-                let t30 = mul_add(t10, t19, t11 * t24);
-                let t31 = mul_add(-t10, t24, t11 * t19);
-                let t32 = -t25;
-                let t33 = mul_add(t10, t21, t11 * t26);
-                let t34 = mul_add(-t10, t26, t11 * t21);
-                let t35 = -t27;
-                let t36 = mul_add(t10, t23, t11 * t28);
-                let t37 = mul_add(-t10, t28, t11 * t23);
-                let t38 = -t29;
-                let t39 = mul_add(
-                    p.d5,
-                    t19,
-                    mul_add(p.a5, t18, mul_add(p.d3, t1 * t2, p.a4 * t13)),
-                );
-                let t40 = mul_add(
+                let t13 = t1 * t3;
+                let t14 = mul_add(t5, t13, -t12);
+                let t15 = t0 * t5;
+                let t16 = mul_add(-t4, t13, -t15);
+                let t17 = mul_add(t1, t4, t15 * t3);
+                let t18 = mul_add(-t12, t3, t1 * t5);
+                let t19 = t1 * t2;
+                let t20 = mul_add(t6, t19, t7 * t14);
+                let t21 = mul_add(-t6, t14, t7 * t19);
+                let t22 = t0 * t2;
+                let t23 = mul_add(t6, t22, t7 * t17);
+                let t24 = mul_add(-t6, t17, t7 * t22);
+                let t25 = t2 * t5;
+                let t26 = mul_add(t3, t6, -t7 * t25);
+                let t27 = mul_add(t3, t7, t6 * t25);
+                let t28 = mul_add(t8, t16, t9 * t20);
+                let t29 = mul_add(-t8, t20, t9 * t16);
+                let t30 = mul_add(t8, t18, t9 * t23);
+                let t31 = mul_add(-t8, t23, t9 * t18);
+                let t32 = t2 * t4;
+                let t33 = mul_add(t9, t26, t8 * t32);
+                let t34 = mul_add(-t8, t26, t9 * t32);
+                let t35 = mul_add(t10, t21, t11 * t28);
+                let t36 = mul_add(-t10, t28, t11 * t21);
+                let t37 = -t29;
+                let t38 = mul_add(t10, t24, t11 * t30);
+                let t39 = mul_add(-t10, t30, t11 * t24);
+                let t40 = -t31;
+                let t41 = mul_add(t10, t27, t11 * t33);
+                let t42 = mul_add(-t10, t33, t11 * t27);
+                let t43 = -t34;
+                let t44 = mul_add(
                     p.d5,
                     t21,
-                    mul_add(p.a5, t20, mul_add(p.d3, t0 * t2, p.a4 * t16)),
+                    mul_add(p.a5, t20, mul_add(p.d3, t19, p.a4 * t14)),
                 );
-                let t41 = mul_add(
+                let t45 = mul_add(
                     p.d5,
-                    t23,
-                    mul_add(p.a5, t22, mul_add(p.d3, t3, mul_add(-p.a4, t2 * t5, p.d1))),
+                    t24,
+                    mul_add(p.a5, t23, mul_add(p.d3, t22, p.a4 * t17)),
                 );
-                rotation[(0, 0)] = t30;
-                rotation[(0, 1)] = t31;
-                rotation[(0, 2)] = t32;
-                rotation[(1, 0)] = t33;
-                rotation[(1, 1)] = t34;
-                rotation[(1, 2)] = t35;
-                rotation[(2, 0)] = t36;
-                rotation[(2, 1)] = t37;
-                rotation[(2, 2)] = t38;
-                position[0] = t39;
-                position[1] = t40;
-                position[2] = t41;
+                let t46 = mul_add(
+                    p.d5,
+                    t27,
+                    mul_add(p.a5, t26, mul_add(p.d3, t3, mul_add(-p.a4, t25, p.d1))),
+                );
+                rotation[(0, 0)] = t35;
+                rotation[(0, 1)] = t36;
+                rotation[(0, 2)] = t37;
+                rotation[(1, 0)] = t38;
+                rotation[(1, 1)] = t39;
+                rotation[(1, 2)] = t40;
+                rotation[(2, 0)] = t41;
+                rotation[(2, 1)] = t42;
+                rotation[(2, 2)] = t43;
+                position[0] = t44;
+                position[1] = t45;
+                position[2] = t46;
                 Ok(())
             }
             6 => {
@@ -6919,81 +6971,82 @@ impl FrameKinematics<7> for Panda {
                 let (t10, t11) = sin_cos(q[5]);
                 let (t12, t13) = sin_cos(q[6]);
                 let t14 = t0 * t4;
-                let t15 = mul_add(t1, t3 * t5, -t14);
-                let t16 = t0 * t5;
-                let t17 = mul_add(-t1, t3 * t4, -t16);
-                let t18 = mul_add(t1, t4, t16 * t3);
-                let t19 = mul_add(-t14, t3, t1 * t5);
-                let t20 = mul_add(t1, t2 * t6, t7 * t15);
-                let t21 = mul_add(-t6, t15, t1 * t2 * t7);
-                let t22 = mul_add(t0, t2 * t6, t7 * t18);
-                let t23 = mul_add(-t6, t18, t0 * t2 * t7);
-                let t24 = mul_add(t3, t6, -t2 * t5 * t7);
-                let t25 = mul_add(t3, t7, t2 * t5 * t6);
-                let t26 = mul_add(t8, t17, t9 * t20);
-                let t27 = mul_add(-t8, t20, t9 * t17);
-                let t28 = mul_add(t8, t19, t9 * t22);
-                let t29 = mul_add(-t8, t22, t9 * t19);
-                let t30 = mul_add(t9, t24, t2 * t4 * t8);
-                let t31 = mul_add(-t8, t24, t2 * t4 * t9);
-                let t32 = mul_add(t10, t21, t11 * t26);
-                let t33 = mul_add(-t10, t26, t11 * t21);
-                let t34 = mul_add(t10, t23, t11 * t28);
-                let t35 = mul_add(-t10, t28, t11 * t23);
-                let t36 = mul_add(t10, t25, t11 * t30);
-                let t37 = mul_add(-t10, t30, t11 * t25);
-                let t38 = mul_add(-t12, t27, t13 * t32);
-                let t39 = mul_add(-t13, t27, -t12 * t32);
-                let t40 = -t33;
-                let t41 = mul_add(-t12, t29, t13 * t34);
-                let t42 = mul_add(-t13, t29, -t12 * t34);
-                let t43 = -t35;
-                let t44 = mul_add(-t12, t31, t13 * t36);
-                let t45 = mul_add(-t13, t31, -t12 * t36);
-                let t46 = -t37;
-                let t47 = mul_add(
+                let t15 = t1 * t3;
+                let t16 = mul_add(t5, t15, -t14);
+                let t17 = t0 * t5;
+                let t18 = mul_add(-t4, t15, -t17);
+                let t19 = mul_add(t1, t4, t17 * t3);
+                let t20 = mul_add(-t14, t3, t1 * t5);
+                let t21 = t1 * t2;
+                let t22 = mul_add(t6, t21, t7 * t16);
+                let t23 = mul_add(-t6, t16, t7 * t21);
+                let t24 = t0 * t2;
+                let t25 = mul_add(t6, t24, t7 * t19);
+                let t26 = mul_add(-t6, t19, t7 * t24);
+                let t27 = t2 * t5;
+                let t28 = mul_add(t3, t6, -t7 * t27);
+                let t29 = mul_add(t3, t7, t6 * t27);
+                let t30 = mul_add(t8, t18, t9 * t22);
+                let t31 = mul_add(-t8, t22, t9 * t18);
+                let t32 = mul_add(t8, t20, t9 * t25);
+                let t33 = mul_add(-t8, t25, t9 * t20);
+                let t34 = t2 * t4;
+                let t35 = mul_add(t9, t28, t8 * t34);
+                let t36 = mul_add(-t8, t28, t9 * t34);
+                let t37 = mul_add(t10, t23, t11 * t30);
+                let t38 = mul_add(-t10, t30, t11 * t23);
+                let t39 = mul_add(t10, t26, t11 * t32);
+                let t40 = mul_add(-t10, t32, t11 * t26);
+                let t41 = mul_add(t10, t29, t11 * t35);
+                let t42 = mul_add(-t10, t35, t11 * t29);
+                let t43 = mul_add(-t12, t31, t13 * t37);
+                let t44 = mul_add(-t13, t31, -t12 * t37);
+                let t45 = -t38;
+                let t46 = mul_add(-t12, t33, t13 * t39);
+                let t47 = mul_add(-t13, t33, -t12 * t39);
+                let t48 = -t40;
+                let t49 = mul_add(-t12, t36, t13 * t41);
+                let t50 = mul_add(-t13, t36, -t12 * t41);
+                let t51 = -t42;
+                let t52 = mul_add(
                     p.a7,
-                    t32,
-                    mul_add(
-                        p.d5,
-                        t21,
-                        mul_add(p.a5, t20, mul_add(p.d3, t1 * t2, p.a4 * t15)),
-                    ),
-                );
-                let t48 = mul_add(
-                    p.a7,
-                    t34,
+                    t37,
                     mul_add(
                         p.d5,
                         t23,
-                        mul_add(p.a5, t22, mul_add(p.d3, t0 * t2, p.a4 * t18)),
+                        mul_add(p.a5, t22, mul_add(p.d3, t21, p.a4 * t16)),
                     ),
                 );
-                let t49 = mul_add(
+                let t53 = mul_add(
                     p.a7,
-                    t36,
+                    t39,
                     mul_add(
                         p.d5,
-                        t25,
-                        mul_add(
-                            p.a5,
-                            t24,
-                            mul_add(p.d3, t3, mul_add(-p.a4, t2 * t5, p.d1)),
-                        ),
+                        t26,
+                        mul_add(p.a5, t25, mul_add(p.d3, t24, p.a4 * t19)),
                     ),
                 );
-                rotation[(0, 0)] = t38;
-                rotation[(0, 1)] = t39;
-                rotation[(0, 2)] = t40;
-                rotation[(1, 0)] = t41;
-                rotation[(1, 1)] = t42;
-                rotation[(1, 2)] = t43;
-                rotation[(2, 0)] = t44;
-                rotation[(2, 1)] = t45;
-                rotation[(2, 2)] = t46;
-                position[0] = t47;
-                position[1] = t48;
-                position[2] = t49;
+                let t54 = mul_add(
+                    p.a7,
+                    t41,
+                    mul_add(
+                        p.d5,
+                        t29,
+                        mul_add(p.a5, t28, mul_add(p.d3, t3, mul_add(-p.a4, t27, p.d1))),
+                    ),
+                );
+                rotation[(0, 0)] = t43;
+                rotation[(0, 1)] = t44;
+                rotation[(0, 2)] = t45;
+                rotation[(1, 0)] = t46;
+                rotation[(1, 1)] = t47;
+                rotation[(1, 2)] = t48;
+                rotation[(2, 0)] = t49;
+                rotation[(2, 1)] = t50;
+                rotation[(2, 2)] = t51;
+                position[0] = t52;
+                position[1] = t53;
+                position[2] = t54;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -7110,26 +7163,27 @@ impl FrameKinematics<7> for Panda {
                 let t5 = t1 * t3;
                 let t6 = t0 * t3;
                 let t7 = t5 * p.d3;
-                let t8 = p.d3 * t1 * t4;
-                let t9 = p.d3 * t0 * t4;
-                let t10 = t3 * prepared[82];
-                let t11 = t6 * prepared[82];
-                out[(0, 0)] = t11;
-                out[(0, 1)] = t8;
+                let t8 = t4 * p.d3;
+                let t9 = t1 * t8;
+                let t10 = t0 * t8;
+                let t11 = t3 * prepared[82];
+                let t12 = t6 * prepared[82];
+                out[(0, 0)] = t12;
+                out[(0, 1)] = t9;
                 out[(0, 2)] = 0.0;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
                 out[(0, 6)] = 0.0;
                 out[(1, 0)] = t7;
-                out[(1, 1)] = t9;
+                out[(1, 1)] = t10;
                 out[(1, 2)] = 0.0;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(1, 6)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t10;
+                out[(2, 1)] = t11;
                 out[(2, 2)] = 0.0;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
@@ -7167,41 +7221,42 @@ impl FrameKinematics<7> for Panda {
                 let t7 = t1 * t3;
                 let t8 = t0 * t3;
                 let t9 = t0 * t5;
-                let t10 = mul_add(t1, t4 * t6, -t9);
-                let t11 = t0 * t6;
-                let t12 = mul_add(-t1, t4 * t5, -t11);
-                let t13 = mul_add(t1, t5, t11 * t4);
-                let t14 = mul_add(-t9, t4, t1 * t6);
-                let t15 = -t12;
-                let t16 = -t14;
-                let t17 = -(t3 * t5);
-                let t18 = mul_add(t7, p.d3, p.a4 * t10);
-                let t19 = mul_add(t8, p.d3, p.a4 * t13);
-                let t20 = mul_add(p.d3, t4, -p.a4 * t3 * t6);
-                let t21 = mul_add(-t4, t19, t8 * t20);
-                let t22 = mul_add(-t7, t20, t4 * t18);
-                let t23 = mul_add(-t8, t18, t7 * t19);
-                let t24 = t1 * t20;
-                let t25 = t0 * t20;
-                let t26 = mul_add(-t0, t19, -t1 * t18);
-                let t27 = -t19;
-                out[(0, 0)] = t27;
-                out[(0, 1)] = t24;
-                out[(0, 2)] = t21;
+                let t10 = t1 * t4;
+                let t11 = mul_add(t6, t10, -t9);
+                let t12 = t0 * t6;
+                let t13 = mul_add(-t5, t10, -t12);
+                let t14 = mul_add(t1, t5, t12 * t4);
+                let t15 = mul_add(-t9, t4, t1 * t6);
+                let t16 = -t13;
+                let t17 = -t15;
+                let t18 = -(t3 * t5);
+                let t19 = mul_add(t7, p.d3, p.a4 * t11);
+                let t20 = mul_add(t8, p.d3, p.a4 * t14);
+                let t21 = mul_add(p.d3, t4, -p.a4 * t3 * t6);
+                let t22 = mul_add(-t4, t20, t8 * t21);
+                let t23 = mul_add(-t7, t21, t4 * t19);
+                let t24 = mul_add(-t8, t19, t7 * t20);
+                let t25 = t1 * t21;
+                let t26 = t0 * t21;
+                let t27 = mul_add(-t0, t20, -t1 * t19);
+                let t28 = -t20;
+                out[(0, 0)] = t28;
+                out[(0, 1)] = t25;
+                out[(0, 2)] = t22;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t18;
-                out[(1, 1)] = t25;
-                out[(1, 2)] = t22;
+                out[(1, 0)] = t19;
+                out[(1, 1)] = t26;
+                out[(1, 2)] = t23;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(1, 6)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t26;
-                out[(2, 2)] = t23;
+                out[(2, 1)] = t27;
+                out[(2, 2)] = t24;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -7209,21 +7264,21 @@ impl FrameKinematics<7> for Panda {
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t2;
                 out[(3, 2)] = t7;
-                out[(3, 3)] = t15;
+                out[(3, 3)] = t16;
                 out[(3, 4)] = 0.0;
                 out[(3, 5)] = 0.0;
                 out[(3, 6)] = 0.0;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t1;
                 out[(4, 2)] = t8;
-                out[(4, 3)] = t16;
+                out[(4, 3)] = t17;
                 out[(4, 4)] = 0.0;
                 out[(4, 5)] = 0.0;
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = t4;
-                out[(5, 3)] = t17;
+                out[(5, 3)] = t18;
                 out[(5, 4)] = 0.0;
                 out[(5, 5)] = 0.0;
                 out[(5, 6)] = 0.0;
@@ -7239,38 +7294,38 @@ impl FrameKinematics<7> for Panda {
                 let t9 = t1 * t3;
                 let t10 = t0 * t3;
                 let t11 = t0 * t5;
-                let t12 = mul_add(t1, t4 * t6, -t11);
-                let t13 = t0 * t6;
-                let t14 = mul_add(-t1, t4 * t5, -t13);
-                let t15 = mul_add(t1, t5, t13 * t4);
-                let t16 = mul_add(-t11, t4, t1 * t6);
-                let t17 = mul_add(t9, t7, t8 * t12);
-                let t18 = mul_add(-t7, t12, t9 * t8);
-                let t19 = -t14;
-                let t20 = mul_add(t10, t7, t8 * t15);
-                let t21 = mul_add(-t7, t15, t10 * t8);
-                let t22 = -t16;
-                let t23 = mul_add(t4, t7, -t3 * t6 * t8);
-                let t24 = mul_add(t4, t8, t3 * t6 * t7);
-                let t25 = -(t3 * t5);
-                let t26 = mul_add(p.d5, t18, p.a5 * t17);
-                let t27 = mul_add(t9, p.d3, mul_add(p.a4, t12, t26));
-                let t28 = mul_add(p.d5, t21, p.a5 * t20);
-                let t29 = mul_add(t10, p.d3, mul_add(p.a4, t15, t28));
-                let t30 = t26;
-                let t31 = t28;
-                let t32 = mul_add(p.d5, t24, p.a5 * t23);
-                let t33 = mul_add(-t25, t31, -t16 * t32);
-                let t34 = mul_add(t14, t32, t25 * t30);
-                let t35 = mul_add(t16, t30, -t14 * t31);
-                let t36 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t32));
-                let t37 = mul_add(-t4, t29, t10 * t36);
-                let t38 = mul_add(-t9, t36, t4 * t27);
-                let t39 = mul_add(-t10, t27, t9 * t29);
+                let t12 = t1 * t4;
+                let t13 = mul_add(t6, t12, -t11);
+                let t14 = t0 * t6;
+                let t15 = mul_add(-t5, t12, -t14);
+                let t16 = mul_add(t1, t5, t14 * t4);
+                let t17 = mul_add(-t11, t4, t1 * t6);
+                let t18 = mul_add(t9, t7, t8 * t13);
+                let t19 = mul_add(-t7, t13, t9 * t8);
+                let t20 = -t15;
+                let t21 = mul_add(t10, t7, t8 * t16);
+                let t22 = mul_add(-t7, t16, t10 * t8);
+                let t23 = -t17;
+                let t24 = t3 * t6;
+                let t25 = mul_add(t4, t7, -t8 * t24);
+                let t26 = mul_add(t4, t8, t7 * t24);
+                let t27 = -(t3 * t5);
+                let t28 = mul_add(p.d5, t19, p.a5 * t18);
+                let t29 = mul_add(t9, p.d3, mul_add(p.a4, t13, t28));
+                let t30 = mul_add(p.d5, t22, p.a5 * t21);
+                let t31 = mul_add(t10, p.d3, mul_add(p.a4, t16, t30));
+                let t32 = mul_add(p.d5, t26, p.a5 * t25);
+                let t33 = mul_add(-t27, t30, -t17 * t32);
+                let t34 = mul_add(t15, t32, t27 * t28);
+                let t35 = mul_add(t17, t28, -t15 * t30);
+                let t36 = mul_add(p.d3, t4, mul_add(-p.a4, t24, t32));
+                let t37 = mul_add(-t4, t31, t10 * t36);
+                let t38 = mul_add(-t9, t36, t4 * t29);
+                let t39 = mul_add(-t10, t29, t9 * t31);
                 let t40 = t1 * t36;
                 let t41 = t0 * t36;
-                let t42 = mul_add(-t0, t29, -t1 * t27);
-                let t43 = -t29;
+                let t42 = mul_add(-t0, t31, -t1 * t29);
+                let t43 = -t31;
                 out[(0, 0)] = t43;
                 out[(0, 1)] = t40;
                 out[(0, 2)] = t37;
@@ -7278,7 +7333,7 @@ impl FrameKinematics<7> for Panda {
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t27;
+                out[(1, 0)] = t29;
                 out[(1, 1)] = t41;
                 out[(1, 2)] = t38;
                 out[(1, 3)] = t34;
@@ -7295,22 +7350,22 @@ impl FrameKinematics<7> for Panda {
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t2;
                 out[(3, 2)] = t9;
-                out[(3, 3)] = t19;
-                out[(3, 4)] = t18;
+                out[(3, 3)] = t20;
+                out[(3, 4)] = t19;
                 out[(3, 5)] = 0.0;
                 out[(3, 6)] = 0.0;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t1;
                 out[(4, 2)] = t10;
-                out[(4, 3)] = t22;
-                out[(4, 4)] = t21;
+                out[(4, 3)] = t23;
+                out[(4, 4)] = t22;
                 out[(4, 5)] = 0.0;
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = t4;
-                out[(5, 3)] = t25;
-                out[(5, 4)] = t24;
+                out[(5, 3)] = t27;
+                out[(5, 4)] = t26;
                 out[(5, 5)] = 0.0;
                 out[(5, 6)] = 0.0;
                 Ok(())
@@ -7326,44 +7381,44 @@ impl FrameKinematics<7> for Panda {
                 let t11 = t1 * t3;
                 let t12 = t0 * t3;
                 let t13 = t0 * t5;
-                let t14 = mul_add(t1, t4 * t6, -t13);
-                let t15 = t0 * t6;
-                let t16 = mul_add(-t1, t4 * t5, -t15);
-                let t17 = mul_add(t1, t5, t15 * t4);
-                let t18 = mul_add(-t13, t4, t1 * t6);
-                let t19 = mul_add(t11, t7, t8 * t14);
-                let t20 = mul_add(-t7, t14, t11 * t8);
-                let t21 = -t16;
-                let t22 = mul_add(t12, t7, t8 * t17);
-                let t23 = mul_add(-t7, t17, t12 * t8);
-                let t24 = -t18;
-                let t25 = mul_add(t4, t7, -t3 * t6 * t8);
-                let t26 = mul_add(t4, t8, t3 * t6 * t7);
-                let t27 = -(t3 * t5);
-                let t28 = mul_add(-t9, t19, t10 * t16);
-                let t29 = mul_add(-t9, t22, t10 * t18);
-                let t30 = mul_add(-t9, t25, -t27 * t10);
-                let t31 = -t28;
-                let t32 = -t29;
+                let t14 = t1 * t4;
+                let t15 = mul_add(t6, t14, -t13);
+                let t16 = t0 * t6;
+                let t17 = mul_add(-t5, t14, -t16);
+                let t18 = mul_add(t1, t5, t16 * t4);
+                let t19 = mul_add(-t13, t4, t1 * t6);
+                let t20 = mul_add(t11, t7, t8 * t15);
+                let t21 = mul_add(-t7, t15, t11 * t8);
+                let t22 = -t17;
+                let t23 = mul_add(t12, t7, t8 * t18);
+                let t24 = mul_add(-t7, t18, t12 * t8);
+                let t25 = -t19;
+                let t26 = t3 * t6;
+                let t27 = mul_add(t4, t7, -t8 * t26);
+                let t28 = mul_add(t4, t8, t7 * t26);
+                let t29 = -(t3 * t5);
+                let t30 = mul_add(-t9, t20, t10 * t17);
+                let t31 = mul_add(-t9, t23, t10 * t19);
+                let t32 = mul_add(-t9, t27, -t29 * t10);
                 let t33 = -t30;
-                let t34 = mul_add(p.d5, t20, p.a5 * t19);
-                let t35 = mul_add(t11, p.d3, mul_add(p.a4, t14, t34));
-                let t36 = mul_add(p.d5, t23, p.a5 * t22);
-                let t37 = mul_add(t12, p.d3, mul_add(p.a4, t17, t36));
-                let t38 = t34;
-                let t39 = t36;
-                let t40 = mul_add(p.d5, t26, p.a5 * t25);
-                let t41 = mul_add(-t27, t39, -t18 * t40);
-                let t42 = mul_add(t16, t40, t27 * t38);
-                let t43 = mul_add(t18, t38, -t16 * t39);
-                let t44 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t40));
-                let t45 = mul_add(-t4, t37, t12 * t44);
-                let t46 = mul_add(-t11, t44, t4 * t35);
-                let t47 = mul_add(-t12, t35, t11 * t37);
+                let t34 = -t31;
+                let t35 = -t32;
+                let t36 = mul_add(p.d5, t21, p.a5 * t20);
+                let t37 = mul_add(t11, p.d3, mul_add(p.a4, t15, t36));
+                let t38 = mul_add(p.d5, t24, p.a5 * t23);
+                let t39 = mul_add(t12, p.d3, mul_add(p.a4, t18, t38));
+                let t40 = mul_add(p.d5, t28, p.a5 * t27);
+                let t41 = mul_add(-t29, t38, -t19 * t40);
+                let t42 = mul_add(t17, t40, t29 * t36);
+                let t43 = mul_add(t19, t36, -t17 * t38);
+                let t44 = mul_add(p.d3, t4, mul_add(-p.a4, t26, t40));
+                let t45 = mul_add(-t4, t39, t12 * t44);
+                let t46 = mul_add(-t11, t44, t4 * t37);
+                let t47 = mul_add(-t12, t37, t11 * t39);
                 let t48 = t1 * t44;
                 let t49 = t0 * t44;
-                let t50 = mul_add(-t0, t37, -t1 * t35);
-                let t51 = -t37;
+                let t50 = mul_add(-t0, t39, -t1 * t37);
+                let t51 = -t39;
                 out[(0, 0)] = t51;
                 out[(0, 1)] = t48;
                 out[(0, 2)] = t45;
@@ -7371,7 +7426,7 @@ impl FrameKinematics<7> for Panda {
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t35;
+                out[(1, 0)] = t37;
                 out[(1, 1)] = t49;
                 out[(1, 2)] = t46;
                 out[(1, 3)] = t42;
@@ -7388,23 +7443,23 @@ impl FrameKinematics<7> for Panda {
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t2;
                 out[(3, 2)] = t11;
-                out[(3, 3)] = t21;
-                out[(3, 4)] = t20;
-                out[(3, 5)] = t31;
+                out[(3, 3)] = t22;
+                out[(3, 4)] = t21;
+                out[(3, 5)] = t33;
                 out[(3, 6)] = 0.0;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t1;
                 out[(4, 2)] = t12;
-                out[(4, 3)] = t24;
-                out[(4, 4)] = t23;
-                out[(4, 5)] = t32;
+                out[(4, 3)] = t25;
+                out[(4, 4)] = t24;
+                out[(4, 5)] = t34;
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = t4;
-                out[(5, 3)] = t27;
-                out[(5, 4)] = t26;
-                out[(5, 5)] = t33;
+                out[(5, 3)] = t29;
+                out[(5, 4)] = t28;
+                out[(5, 5)] = t35;
                 out[(5, 6)] = 0.0;
                 Ok(())
             }
@@ -7420,112 +7475,112 @@ impl FrameKinematics<7> for Panda {
                 let t13 = t1 * t3;
                 let t14 = t0 * t3;
                 let t15 = t0 * t5;
-                let t16 = mul_add(t1, t4 * t6, -t15);
-                let t17 = t0 * t6;
-                let t18 = mul_add(-t1, t4 * t5, -t17);
-                let t19 = mul_add(t1, t5, t17 * t4);
-                let t20 = mul_add(-t15, t4, t1 * t6);
-                let t21 = mul_add(t13, t7, t8 * t16);
-                let t22 = mul_add(-t7, t16, t13 * t8);
-                let t23 = -t18;
-                let t24 = mul_add(t14, t7, t8 * t19);
-                let t25 = mul_add(-t7, t19, t14 * t8);
-                let t26 = -t20;
-                let t27 = mul_add(t4, t7, -t3 * t6 * t8);
-                let t28 = mul_add(t4, t8, t3 * t6 * t7);
-                let t29 = -(t3 * t5);
-                let t30 = mul_add(t9, t18, t10 * t21);
-                let t31 = mul_add(-t9, t21, t10 * t18);
-                let t32 = mul_add(t9, t20, t10 * t24);
-                let t33 = mul_add(-t9, t24, t10 * t20);
-                let t34 = mul_add(t10, t27, -t29 * t9);
-                let t35 = mul_add(-t9, t27, -t29 * t10);
-                let t36 = p.a5 * t21;
-                let t37 = p.a5 * t24;
-                let t38 = mul_add(t11, t22, t12 * t30);
-                let t39 = mul_add(-t11, t30, t12 * t22);
-                let t40 = -t31;
-                let t41 = mul_add(t11, t25, t12 * t32);
-                let t42 = mul_add(-t11, t32, t12 * t25);
-                let t43 = -t33;
-                let t44 = mul_add(t11, t28, t12 * t34);
-                let t45 = mul_add(-t11, t34, t12 * t28);
-                let t46 = -t35;
-                let t47 = -t39;
-                let t48 = -t42;
-                let t49 = -t45;
-                let t50 = p.a7 * t38;
-                let t51 = p.a7 * t41;
-                let t52 = p.a7 * t44;
-                let t53 = mul_add(p.d5, t22, t50);
-                let t54 = mul_add(t13, p.d3, mul_add(p.a4, t16, t36 + t53));
-                let t55 = mul_add(p.d5, t25, t51);
-                let t56 = mul_add(t14, p.d3, mul_add(p.a4, t19, t37 + t55));
-                let t57 = mul_add(t51, t35, -t52 * t33);
-                let t58 = mul_add(t52, t31, -t50 * t35);
-                let t59 = mul_add(t50, t33, -t51 * t31);
-                let t60 = t53;
-                let t61 = t55;
-                let t62 = mul_add(p.d5, t28, t52);
-                let t63 = mul_add(-t28, t61, t25 * t62);
-                let t64 = mul_add(-t22, t62, t28 * t60);
-                let t65 = mul_add(-t25, t60, t22 * t61);
-                let t66 = t36 + t60;
-                let t67 = t37 + t61;
-                let t68 = mul_add(p.a5, t27, t62);
-                let t69 = mul_add(-t29, t67, -t20 * t68);
-                let t70 = mul_add(t18, t68, t29 * t66);
-                let t71 = mul_add(t20, t66, -t18 * t67);
-                let t72 = mul_add(p.d3, t4, mul_add(-p.a4, t3 * t6, t68));
-                let t73 = mul_add(-t4, t56, t14 * t72);
-                let t74 = mul_add(-t13, t72, t4 * t54);
-                let t75 = mul_add(-t14, t54, t13 * t56);
+                let t16 = t1 * t4;
+                let t17 = mul_add(t6, t16, -t15);
+                let t18 = t0 * t6;
+                let t19 = mul_add(-t5, t16, -t18);
+                let t20 = mul_add(t1, t5, t18 * t4);
+                let t21 = mul_add(-t15, t4, t1 * t6);
+                let t22 = mul_add(t13, t7, t8 * t17);
+                let t23 = mul_add(-t7, t17, t13 * t8);
+                let t24 = -t19;
+                let t25 = mul_add(t14, t7, t8 * t20);
+                let t26 = mul_add(-t7, t20, t14 * t8);
+                let t27 = -t21;
+                let t28 = t3 * t6;
+                let t29 = mul_add(t4, t7, -t8 * t28);
+                let t30 = mul_add(t4, t8, t7 * t28);
+                let t31 = -(t3 * t5);
+                let t32 = mul_add(t9, t19, t10 * t22);
+                let t33 = mul_add(-t9, t22, t10 * t19);
+                let t34 = mul_add(t9, t21, t10 * t25);
+                let t35 = mul_add(-t9, t25, t10 * t21);
+                let t36 = mul_add(t10, t29, -t31 * t9);
+                let t37 = mul_add(-t9, t29, -t31 * t10);
+                let t38 = p.a5 * t22;
+                let t39 = p.a5 * t25;
+                let t40 = mul_add(t11, t23, t12 * t32);
+                let t41 = mul_add(-t11, t32, t12 * t23);
+                let t42 = -t33;
+                let t43 = mul_add(t11, t26, t12 * t34);
+                let t44 = mul_add(-t11, t34, t12 * t26);
+                let t45 = -t35;
+                let t46 = mul_add(t11, t30, t12 * t36);
+                let t47 = mul_add(-t11, t36, t12 * t30);
+                let t48 = -t37;
+                let t49 = -t41;
+                let t50 = -t44;
+                let t51 = -t47;
+                let t52 = p.a7 * t40;
+                let t53 = p.a7 * t43;
+                let t54 = p.a7 * t46;
+                let t55 = mul_add(p.d5, t23, t52);
+                let t56 = mul_add(t13, p.d3, mul_add(p.a4, t17, t38 + t55));
+                let t57 = mul_add(p.d5, t26, t53);
+                let t58 = mul_add(t14, p.d3, mul_add(p.a4, t20, t39 + t57));
+                let t59 = mul_add(t53, t37, -t54 * t35);
+                let t60 = mul_add(t54, t33, -t52 * t37);
+                let t61 = mul_add(t52, t35, -t53 * t33);
+                let t62 = mul_add(p.d5, t30, t54);
+                let t63 = mul_add(-t30, t57, t26 * t62);
+                let t64 = mul_add(-t23, t62, t30 * t55);
+                let t65 = mul_add(-t26, t55, t23 * t57);
+                let t66 = t38 + t55;
+                let t67 = t39 + t57;
+                let t68 = mul_add(p.a5, t29, t62);
+                let t69 = mul_add(-t31, t67, -t21 * t68);
+                let t70 = mul_add(t19, t68, t31 * t66);
+                let t71 = mul_add(t21, t66, -t19 * t67);
+                let t72 = mul_add(p.d3, t4, mul_add(-p.a4, t28, t68));
+                let t73 = mul_add(-t4, t58, t14 * t72);
+                let t74 = mul_add(-t13, t72, t4 * t56);
+                let t75 = mul_add(-t14, t56, t13 * t58);
                 let t76 = t1 * t72;
                 let t77 = t0 * t72;
-                let t78 = mul_add(-t0, t56, -t1 * t54);
-                let t79 = -t56;
+                let t78 = mul_add(-t0, t58, -t1 * t56);
+                let t79 = -t58;
                 out[(0, 0)] = t79;
                 out[(0, 1)] = t76;
                 out[(0, 2)] = t73;
                 out[(0, 3)] = t69;
                 out[(0, 4)] = t63;
-                out[(0, 5)] = t57;
+                out[(0, 5)] = t59;
                 out[(0, 6)] = 0.0;
-                out[(1, 0)] = t54;
+                out[(1, 0)] = t56;
                 out[(1, 1)] = t77;
                 out[(1, 2)] = t74;
                 out[(1, 3)] = t70;
                 out[(1, 4)] = t64;
-                out[(1, 5)] = t58;
+                out[(1, 5)] = t60;
                 out[(1, 6)] = 0.0;
                 out[(2, 0)] = 0.0;
                 out[(2, 1)] = t78;
                 out[(2, 2)] = t75;
                 out[(2, 3)] = t71;
                 out[(2, 4)] = t65;
-                out[(2, 5)] = t59;
+                out[(2, 5)] = t61;
                 out[(2, 6)] = 0.0;
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t2;
                 out[(3, 2)] = t13;
-                out[(3, 3)] = t23;
-                out[(3, 4)] = t22;
-                out[(3, 5)] = t40;
-                out[(3, 6)] = t47;
+                out[(3, 3)] = t24;
+                out[(3, 4)] = t23;
+                out[(3, 5)] = t42;
+                out[(3, 6)] = t49;
                 out[(4, 0)] = 0.0;
                 out[(4, 1)] = t1;
                 out[(4, 2)] = t14;
-                out[(4, 3)] = t26;
-                out[(4, 4)] = t25;
-                out[(4, 5)] = t43;
-                out[(4, 6)] = t48;
+                out[(4, 3)] = t27;
+                out[(4, 4)] = t26;
+                out[(4, 5)] = t45;
+                out[(4, 6)] = t50;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
                 out[(5, 2)] = t4;
-                out[(5, 3)] = t29;
-                out[(5, 4)] = t28;
-                out[(5, 5)] = t46;
-                out[(5, 6)] = t49;
+                out[(5, 3)] = t31;
+                out[(5, 4)] = t30;
+                out[(5, 5)] = t48;
+                out[(5, 6)] = t51;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -7564,61 +7619,66 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let (t10, t11) = sin_cos(q[5]);
         let (t12, t13) = sin_cos(q[6]);
         let t14 = t0 * t4;
-        let t15 = mul_add(t1, t3 * t5, -t14);
-        let t16 = t0 * t5;
-        let t17 = mul_add(-t1, t3 * t4, -t16);
-        let t18 = mul_add(t1, t4, t16 * t3);
-        let t19 = mul_add(-t14, t3, t1 * t5);
-        let t20 = mul_add(t1, t2 * t6, t7 * t15);
-        let t21 = mul_add(-t6, t15, t1 * t2 * t7);
-        let t22 = mul_add(t0, t2 * t6, t7 * t18);
-        let t23 = mul_add(-t6, t18, t0 * t2 * t7);
-        let t24 = mul_add(t3, t6, -t2 * t5 * t7);
-        let t25 = mul_add(t3, t7, t2 * t5 * t6);
-        let t26 = mul_add(t8, t17, t9 * t20);
-        let t27 = mul_add(-t8, t20, t9 * t17);
-        let t28 = mul_add(t8, t19, t9 * t22);
-        let t29 = mul_add(-t8, t22, t9 * t19);
-        let t30 = mul_add(t9, t24, t2 * t4 * t8);
-        let t31 = mul_add(-t8, t24, t2 * t4 * t9);
-        let t32 = mul_add(t10, t21, t11 * t26);
-        let t33 = mul_add(-t10, t26, t11 * t21);
-        let t34 = mul_add(t10, t23, t11 * t28);
-        let t35 = mul_add(-t10, t28, t11 * t23);
-        let t36 = mul_add(t10, t25, t11 * t30);
-        let t37 = mul_add(-t10, t30, t11 * t25);
-        let t38 = mul_add(-t12, t27, t13 * t32);
-        let t39 = mul_add(-t13, t27, -t12 * t32);
-        let t40 = -t33;
-        let t41 = mul_add(-t12, t29, t13 * t34);
-        let t42 = mul_add(-t13, t29, -t12 * t34);
-        let t43 = -t35;
-        let t44 = mul_add(-t12, t31, t13 * t36);
-        let t45 = mul_add(-t13, t31, -t12 * t36);
-        let t46 = -t37;
-        let t47 = mul_add(
+        let t15 = t1 * t3;
+        let t16 = mul_add(t5, t15, -t14);
+        let t17 = t0 * t5;
+        let t18 = mul_add(-t4, t15, -t17);
+        let t19 = mul_add(t1, t4, t17 * t3);
+        let t20 = mul_add(-t14, t3, t1 * t5);
+        let t21 = t1 * t2;
+        let t22 = mul_add(t6, t21, t7 * t16);
+        let t23 = mul_add(-t6, t16, t7 * t21);
+        let t24 = t0 * t2;
+        let t25 = mul_add(t6, t24, t7 * t19);
+        let t26 = mul_add(-t6, t19, t7 * t24);
+        let t27 = t2 * t5;
+        let t28 = mul_add(t3, t6, -t7 * t27);
+        let t29 = mul_add(t3, t7, t6 * t27);
+        let t30 = mul_add(t8, t18, t9 * t22);
+        let t31 = mul_add(-t8, t22, t9 * t18);
+        let t32 = mul_add(t8, t20, t9 * t25);
+        let t33 = mul_add(-t8, t25, t9 * t20);
+        let t34 = t2 * t4;
+        let t35 = mul_add(t9, t28, t8 * t34);
+        let t36 = mul_add(-t8, t28, t9 * t34);
+        let t37 = mul_add(t10, t23, t11 * t30);
+        let t38 = mul_add(-t10, t30, t11 * t23);
+        let t39 = mul_add(t10, t26, t11 * t32);
+        let t40 = mul_add(-t10, t32, t11 * t26);
+        let t41 = mul_add(t10, t29, t11 * t35);
+        let t42 = mul_add(-t10, t35, t11 * t29);
+        let t43 = mul_add(-t12, t31, t13 * t37);
+        let t44 = mul_add(-t13, t31, -t12 * t37);
+        let t45 = -t38;
+        let t46 = mul_add(-t12, t33, t13 * t39);
+        let t47 = mul_add(-t13, t33, -t12 * t39);
+        let t48 = -t40;
+        let t49 = mul_add(-t12, t36, t13 * t41);
+        let t50 = mul_add(-t13, t36, -t12 * t41);
+        let t51 = -t42;
+        let t52 = mul_add(
             p.a7,
-            t32,
-            mul_add(p.d5, t21, mul_add(p.a5, t20, mul_add(p.d3, t1 * t2, p.a4 * t15))),
+            t37,
+            mul_add(p.d5, t23, mul_add(p.a5, t22, mul_add(p.d3, t21, p.a4 * t16))),
         );
-        let t48 = mul_add(
+        let t53 = mul_add(
             p.a7,
-            t34,
-            mul_add(p.d5, t23, mul_add(p.a5, t22, mul_add(p.d3, t0 * t2, p.a4 * t18))),
+            t39,
+            mul_add(p.d5, t26, mul_add(p.a5, t25, mul_add(p.d3, t24, p.a4 * t19))),
         );
-        let t49 = mul_add(
+        let t54 = mul_add(
             p.a7,
-            t36,
+            t41,
             mul_add(
                 p.d5,
-                t25,
-                mul_add(p.a5, t24, mul_add(p.d3, t3, mul_add(-p.a4, t2 * t5, p.d1))),
+                t29,
+                mul_add(p.a5, t28, mul_add(p.d3, t3, mul_add(-p.a4, t27, p.d1))),
             ),
         );
-        out[0] = t47;
-        out[1] = t48;
-        out[2] = t49;
-        let phi = rotation_vector([[t38, t39, t40], [t41, t42, t43], [t44, t45, t46]]);
+        out[0] = t52;
+        out[1] = t53;
+        out[2] = t54;
+        let phi = rotation_vector([[t43, t44, t45], [t46, t47, t48], [t49, t50, t51]]);
         out[3] = phi[0];
         out[4] = phi[1];
         out[5] = phi[2];
@@ -7634,173 +7694,173 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let (t11, t12) = sin_cos(q[5]);
         let t13 = t4 * t7;
         let t14 = t4 * t8;
-        let t15 = t3 * t5 * t9;
-        let t16 = t3 * t5 * t10;
-        let t17 = t1 * t3;
-        let t18 = t0 * t3;
-        let t19 = t0 * t5;
-        let t20 = mul_add(t1, t4 * t6, -t19);
-        let t21 = t0 * t6;
-        let t22 = mul_add(-t1, t4 * t5, -t21);
-        let t23 = mul_add(t1, t5, t21 * t4);
-        let t24 = mul_add(-t19, t4, t1 * t6);
-        let t25 = t17 * t7;
-        let t26 = mul_add(t8, t20, t25);
-        let t27 = t17 * t8;
-        let t28 = mul_add(-t7, t20, t27);
-        let t29 = -t22;
-        let t30 = t18 * t7;
-        let t31 = mul_add(t8, t23, t30);
-        let t32 = t18 * t8;
-        let t33 = mul_add(-t7, t23, t32);
-        let t34 = -t24;
-        let t35 = mul_add(-t3, t6 * t8, t13);
-        let t36 = mul_add(t3, t6 * t7, t14);
-        let t37 = -(t3 * t5);
-        let t38 = mul_add(t9, t22, t10 * t26);
-        let t39 = t10 * t22;
-        let t40 = mul_add(-t9, t26, t39);
-        let t41 = mul_add(t9, t24, t10 * t31);
+        let t15 = t3 * t5;
+        let t16 = t9 * t15;
+        let t17 = t10 * t15;
+        let t18 = t1 * t3;
+        let t19 = t0 * t3;
+        let t20 = t0 * t5;
+        let t21 = t1 * t4;
+        let t22 = mul_add(t6, t21, -t20);
+        let t23 = t0 * t6;
+        let t24 = mul_add(-t5, t21, -t23);
+        let t25 = mul_add(t1, t5, t23 * t4);
+        let t26 = mul_add(-t20, t4, t1 * t6);
+        let t27 = t18 * t7;
+        let t28 = mul_add(t8, t22, t27);
+        let t29 = t18 * t8;
+        let t30 = mul_add(-t7, t22, t29);
+        let t31 = -t24;
+        let t32 = t19 * t7;
+        let t33 = mul_add(t8, t25, t32);
+        let t34 = t19 * t8;
+        let t35 = mul_add(-t7, t25, t34);
+        let t36 = -t26;
+        let t37 = t3 * t6;
+        let t38 = mul_add(-t8, t37, t13);
+        let t39 = mul_add(t7, t37, t14);
+        let t40 = -t15;
+        let t41 = mul_add(t9, t24, t10 * t28);
         let t42 = t10 * t24;
-        let t43 = mul_add(-t9, t31, t42);
-        let t44 = mul_add(t10, t35, t15);
-        let t45 = mul_add(-t9, t35, t16);
-        let t46 = mul_add(t11, t28, t12 * t38);
-        let t47 = t12 * t28;
-        let t48 = mul_add(-t11, t38, t47);
-        let t49 = -t40;
-        let t50 = t12 * t33;
+        let t43 = mul_add(-t9, t28, t42);
+        let t44 = mul_add(t9, t26, t10 * t33);
+        let t45 = t10 * t26;
+        let t46 = mul_add(-t9, t33, t45);
+        let t47 = mul_add(t10, t38, t16);
+        let t48 = mul_add(-t9, t38, t17);
+        let t49 = mul_add(t11, t30, t12 * t41);
+        let t50 = t12 * t30;
         let t51 = mul_add(-t11, t41, t50);
         let t52 = -t43;
-        let t53 = t12 * t36;
+        let t53 = t12 * t35;
         let t54 = mul_add(-t11, t44, t53);
-        let t55 = -t45;
-        let t56 = -t48;
-        let t57 = -t51;
-        let t58 = -t54;
-        let t59 = mul_add(
+        let t55 = -t46;
+        let t56 = t12 * t39;
+        let t57 = mul_add(-t11, t47, t56);
+        let t58 = -t48;
+        let t59 = -t51;
+        let t60 = -t54;
+        let t61 = -t57;
+        let t62 = mul_add(
             p.a7,
-            t46,
-            mul_add(p.d5, t28, mul_add(p.a5, t26, mul_add(t17, p.d3, p.a4 * t20))),
+            t49,
+            mul_add(p.d5, t30, mul_add(p.a5, t28, mul_add(t18, p.d3, p.a4 * t22))),
         );
-        let t60 = -t23;
-        let t61 = -t24;
-        let t62 = mul_add(t8, t60, -t30);
-        let t63 = mul_add(-t7, t60, -t32);
-        let t64 = mul_add(t9, t61, t10 * t62);
-        let t65 = mul_add(t11, t63, t12 * t64);
-        let t66 = mul_add(
+        let t63 = -t25;
+        let t64 = -t26;
+        let t65 = mul_add(t8, t63, -t32);
+        let t66 = mul_add(-t7, t63, -t34);
+        let t67 = mul_add(t9, t64, t10 * t65);
+        let t68 = mul_add(t11, t66, t12 * t67);
+        let t69 = mul_add(
             p.a7,
-            t65,
-            mul_add(p.d5, t63, mul_add(p.a5, t62, mul_add(p.a4, t60, -t18 * p.d3))),
+            t68,
+            mul_add(p.d5, t66, mul_add(p.a5, t65, mul_add(p.a4, t63, -t19 * p.d3))),
         );
-        let t67 = mul_add(t13, t1, -t27 * t6);
-        let t68 = mul_add(t25, t6, t14 * t1);
-        let t69 = mul_add(t15, t1, t10 * t67);
-        let t70 = mul_add(t11, t68, t12 * t69);
-        let t71 = mul_add(
+        let t70 = mul_add(t13, t1, -t29 * t6);
+        let t71 = mul_add(t27, t6, t14 * t1);
+        let t72 = mul_add(t16, t1, t10 * t70);
+        let t73 = mul_add(t11, t71, t12 * t72);
+        let t74 = t6 * p.a4;
+        let t75 = mul_add(
             p.a7,
-            t70,
-            mul_add(
-                p.d5,
-                t68,
-                mul_add(p.a5, t67, mul_add(-t17, p.a4 * t6, p.d3 * t1 * t4)),
-            ),
+            t73,
+            mul_add(p.d5, t71, mul_add(p.a5, t70, mul_add(-t18, t74, p.d3 * t21))),
         );
-        let t72 = -t20;
-        let t73 = mul_add(t9, t72, t39 * t8);
-        let t74 = mul_add(-t7, t11 * t22, t12 * t73);
-        let t75 = mul_add(-p.d5, t7, mul_add(p.a5, t8, p.a4));
-        let t76 = mul_add(t22, t75, p.a7 * t74);
-        let t77 = -t26;
-        let t78 = mul_add(t11, t77, t47 * t10);
-        let t79 = mul_add(p.a7, t78, mul_add(p.d5, t77, p.a5 * t28));
-        let t80 = p.a7 * t12 * t40;
-        let t81 = p.a7 * t48;
-        let t82 = mul_add(t13, t0, -t32 * t6);
-        let t83 = mul_add(t30, t6, t14 * t0);
-        let t84 = mul_add(t15, t0, t10 * t82);
-        let t85 = mul_add(t11, t83, t12 * t84);
-        let t86 = mul_add(
+        let t76 = -t22;
+        let t77 = mul_add(t9, t76, t42 * t8);
+        let t78 = t7 * t11;
+        let t79 = mul_add(-t24, t78, t12 * t77);
+        let t80 = t7 * p.d5;
+        let t81 = t8 * p.a5;
+        let t82 = p.a4 + t81 - t80;
+        let t83 = mul_add(t24, t82, p.a7 * t79);
+        let t84 = -t28;
+        let t85 = mul_add(t11, t84, t50 * t10);
+        let t86 = mul_add(p.a7, t85, mul_add(p.d5, t84, p.a5 * t30));
+        let t87 = t12 * p.a7;
+        let t88 = t43 * t87;
+        let t89 = p.a7 * t51;
+        let t90 = mul_add(t13, t0, -t34 * t6);
+        let t91 = mul_add(t32, t6, t14 * t0);
+        let t92 = mul_add(t16, t0, t10 * t90);
+        let t93 = mul_add(t11, t91, t12 * t92);
+        let t94 = mul_add(
             p.a7,
-            t85,
-            mul_add(
-                p.d5,
-                t83,
-                mul_add(p.a5, t82, mul_add(-t18, p.a4 * t6, p.d3 * t0 * t4)),
-            ),
+            t93,
+            mul_add(p.d5, t91, mul_add(p.a5, t90, mul_add(-t19, t74, p.d3 * t0 * t4))),
         );
-        let t87 = mul_add(t9, t60, t42 * t8);
-        let t88 = mul_add(-t7, t11 * t24, t12 * t87);
-        let t89 = mul_add(-p.d5, t7, mul_add(p.a5, t8, p.a4));
-        let t90 = mul_add(t24, t89, p.a7 * t88);
-        let t91 = -t31;
-        let t92 = mul_add(t11, t91, t50 * t10);
-        let t93 = mul_add(p.a7, t92, mul_add(p.d5, t91, p.a5 * t33));
-        let t94 = p.a7 * t12 * t43;
-        let t95 = p.a7 * t51;
-        let t96 = t3 * t7;
-        let t97 = t3 * t8;
-        let t98 = mul_add(-t14, t6, -t96);
-        let t99 = mul_add(t13, t6, -t97);
-        let t100 = mul_add(t10, t98, t4 * t5 * t9);
-        let t101 = mul_add(t11, t99, t12 * t100);
-        let t102 = mul_add(
+        let t95 = mul_add(t9, t63, t45 * t8);
+        let t96 = mul_add(-t26, t78, t12 * t95);
+        let t97 = p.a4 + t81 - t80;
+        let t98 = mul_add(t26, t97, p.a7 * t96);
+        let t99 = -t33;
+        let t100 = mul_add(t11, t99, t53 * t10);
+        let t101 = mul_add(p.a7, t100, mul_add(p.d5, t99, p.a5 * t35));
+        let t102 = t46 * t87;
+        let t103 = p.a7 * t54;
+        let t104 = t3 * t7;
+        let t105 = t3 * t8;
+        let t106 = mul_add(-t14, t6, -t104);
+        let t107 = mul_add(t13, t6, -t105);
+        let t108 = mul_add(t10, t106, t4 * t5 * t9);
+        let t109 = mul_add(t11, t107, t12 * t108);
+        let t110 = mul_add(
             p.a7,
-            t101,
-            mul_add(p.d5, t99, mul_add(p.a5, t98, mul_add(-p.a4, t4 * t6, -p.d3 * t3))),
+            t109,
+            mul_add(p.d5, t107, mul_add(p.a5, t106, mul_add(-t4, t74, -p.d3 * t3))),
         );
-        let t103 = mul_add(t16, t8, t3 * t6 * t9);
-        let t104 = mul_add(-t96, t5 * t11, t12 * t103);
-        let t105 = mul_add(-t96, p.d5, mul_add(t97, p.a5, p.a4 * t3));
-        let t106 = mul_add(t5, t105, p.a7 * t104);
-        let t107 = -t35;
-        let t108 = mul_add(t11, t107, t53 * t10);
-        let t109 = mul_add(p.a7, t108, mul_add(p.d5, t107, p.a5 * t36));
-        let t110 = p.a7 * t12 * t45;
-        let t111 = p.a7 * t54;
-        out[(0, 0)] = t66;
-        out[(0, 1)] = t71;
-        out[(0, 2)] = t76;
-        out[(0, 3)] = t79;
-        out[(0, 4)] = t80;
-        out[(0, 5)] = t81;
+        let t111 = mul_add(t17, t8, t9 * t37);
+        let t112 = mul_add(-t104, t5 * t11, t12 * t111);
+        let t113 = mul_add(-t104, p.d5, mul_add(t105, p.a5, p.a4 * t3));
+        let t114 = mul_add(t5, t113, p.a7 * t112);
+        let t115 = -t38;
+        let t116 = mul_add(t11, t115, t56 * t10);
+        let t117 = mul_add(p.a7, t116, mul_add(p.d5, t115, p.a5 * t39));
+        let t118 = t48 * t87;
+        let t119 = p.a7 * t57;
+        out[(0, 0)] = t69;
+        out[(0, 1)] = t75;
+        out[(0, 2)] = t83;
+        out[(0, 3)] = t86;
+        out[(0, 4)] = t88;
+        out[(0, 5)] = t89;
         out[(0, 6)] = 0.0;
-        out[(1, 0)] = t59;
-        out[(1, 1)] = t86;
-        out[(1, 2)] = t90;
-        out[(1, 3)] = t93;
-        out[(1, 4)] = t94;
-        out[(1, 5)] = t95;
+        out[(1, 0)] = t62;
+        out[(1, 1)] = t94;
+        out[(1, 2)] = t98;
+        out[(1, 3)] = t101;
+        out[(1, 4)] = t102;
+        out[(1, 5)] = t103;
         out[(1, 6)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t102;
-        out[(2, 2)] = t106;
-        out[(2, 3)] = t109;
-        out[(2, 4)] = t110;
-        out[(2, 5)] = t111;
+        out[(2, 1)] = t110;
+        out[(2, 2)] = t114;
+        out[(2, 3)] = t117;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t119;
         out[(2, 6)] = 0.0;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = t2;
-        out[(3, 2)] = t17;
-        out[(3, 3)] = t29;
-        out[(3, 4)] = t28;
-        out[(3, 5)] = t49;
-        out[(3, 6)] = t56;
+        out[(3, 2)] = t18;
+        out[(3, 3)] = t31;
+        out[(3, 4)] = t30;
+        out[(3, 5)] = t52;
+        out[(3, 6)] = t59;
         out[(4, 0)] = 0.0;
         out[(4, 1)] = t1;
-        out[(4, 2)] = t18;
-        out[(4, 3)] = t34;
-        out[(4, 4)] = t33;
-        out[(4, 5)] = t52;
-        out[(4, 6)] = t57;
+        out[(4, 2)] = t19;
+        out[(4, 3)] = t36;
+        out[(4, 4)] = t35;
+        out[(4, 5)] = t55;
+        out[(4, 6)] = t60;
         out[(5, 0)] = 1.0;
         out[(5, 1)] = 0.0;
         out[(5, 2)] = t4;
-        out[(5, 3)] = t37;
-        out[(5, 4)] = t36;
-        out[(5, 5)] = t55;
-        out[(5, 6)] = t58;
+        out[(5, 3)] = t40;
+        out[(5, 4)] = t39;
+        out[(5, 5)] = t58;
+        out[(5, 6)] = t61;
     }
     fn jacobian_dot_into(
         &self,
@@ -7815,479 +7875,437 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
         let (t10, t11) = sin_cos(q[5]);
-        let t12 = t2 * t5 * t7;
-        let t13 = t3 * t6;
-        let t14 = t2 * t5 * t6;
-        let t15 = t3 * t7;
-        let t16 = t2 * t4 * t8;
-        let t17 = t2 * t4 * t9;
-        let t18 = p.a4 * t2 * t5;
-        let t19 = p.d3 * t3;
-        let t20 = -(qd[1] * t2);
-        let t21 = t1 * t3 * t5;
-        let t22 = t0 * t4;
-        let t23 = t21 - t22;
-        let t24 = t1 * t3 * t4;
-        let t25 = t0 * t5;
-        let t26 = -t24 - t25;
-        let t27 = t25 * t3;
-        let t28 = t1 * t4;
-        let t29 = t27 + t28;
-        let t30 = t22 * t3;
-        let t31 = mul_add(t1, t5, -t30);
-        let t32 = t1 * t2 * t6;
-        let t33 = mul_add(t7, t23, t32);
-        let t34 = t1 * t2 * t7;
-        let t35 = mul_add(-t6, t23, t34);
-        let t36 = t0 * t2 * t6;
-        let t37 = mul_add(t7, t29, t36);
-        let t38 = t0 * t2 * t7;
-        let t39 = mul_add(-t6, t29, t38);
-        let t40 = t13 - t12;
-        let t41 = t14 + t15;
-        let t42 = p.d3 * t1 * t2;
-        let t43 = p.d3 * t0 * t2;
-        let t44 = t8 * t26;
-        let t45 = mul_add(t9, t33, t44);
-        let t46 = t9 * t26;
-        let t47 = mul_add(-t8, t33, t46);
-        let t48 = t8 * t31;
-        let t49 = mul_add(t9, t37, t48);
-        let t50 = t9 * t31;
-        let t51 = mul_add(-t8, t37, t50);
-        let t52 = mul_add(t9, t40, t16);
-        let t53 = mul_add(-t8, t40, t17);
-        let t54 = t10 * t35;
-        let t55 = t11 * t35;
-        let t56 = mul_add(-t10, t45, t55);
-        let t57 = t10 * t39;
-        let t58 = t10 * t41;
-        let t59 = -t29;
-        let t60 = -t31;
-        let t61 = t7 * t59;
-        let t62 = t61 - t36;
-        let t63 = t6 * t59;
-        let t64 = -t38 - t63;
-        let t65 = p.a4 * t59;
-        let t66 = t8 * t60;
-        let t67 = mul_add(t9, t62, t66);
-        let t68 = mul_add(t10, t64, t11 * t67);
-        let t69 = mul_add(p.a7, t68, mul_add(p.d5, t64, mul_add(p.a5, t62, t65 - t43)));
-        let t70 = mul_add(t13, t1, -t34 * t5);
-        let t71 = mul_add(t32, t5, t15 * t1);
-        let t72 = mul_add(t16, t1, t9 * t70);
-        let t73 = mul_add(t10, t71, t11 * t72);
-        let t74 = t19 - t18;
-        let t75 = mul_add(t1, t74, mul_add(p.a7, t73, mul_add(p.d5, t71, p.a5 * t70)));
-        let t76 = -t23;
-        let t77 = mul_add(t8, t76, t46 * t7);
-        let t78 = mul_add(-t6, t10 * t26, t11 * t77);
-        let t79 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t80 = mul_add(t26, t79, p.a7 * t78);
-        let t81 = -t33;
-        let t82 = mul_add(t10, t81, t55 * t9);
-        let t83 = mul_add(p.a7, t82, mul_add(p.d5, t81, p.a5 * t35));
-        let t84 = mul_add(t13, t0, -t38 * t5);
-        let t85 = mul_add(t36, t5, t15 * t0);
-        let t86 = t16 * t0;
-        let t87 = mul_add(t9, t84, t86);
-        let t88 = mul_add(t8, t59, t50 * t7);
-        let t89 = -t37;
-        let t90 = t2 * t6;
-        let t91 = t2 * t7;
-        let t92 = mul_add(-t15, t5, -t90);
-        let t93 = mul_add(t13, t5, -t91);
-        let t94 = mul_add(t9, t92, t3 * t4 * t8);
-        let t95 = t2 * t5 * t8;
-        let t96 = t17 * t7;
-        let t97 = t95 + t96;
-        let t98 = -t40;
-        let t99 = -t26;
-        let t100 = t7 * t76;
-        let t101 = t100 - t32;
-        let t102 = t6 * t76;
-        let t103 = -t34 - t102;
-        let t104 = p.a4 * t76;
-        let t105 = t8 * t99;
-        let t106 = mul_add(t9, t101, t105);
-        let t107 = mul_add(t10, t103, t11 * t106);
-        let t108 = mul_add(
+        let t12 = t2 * t5;
+        let t13 = t7 * t12;
+        let t14 = t3 * t6;
+        let t15 = t6 * t12;
+        let t16 = t3 * t7;
+        let t17 = t2 * t4;
+        let t18 = t8 * t17;
+        let t19 = t9 * t17;
+        let t20 = p.a4 * t12;
+        let t21 = p.d3 * t3;
+        let t22 = -(qd[1] * t2);
+        let t23 = t1 * t3;
+        let t24 = t5 * t23;
+        let t25 = t0 * t4;
+        let t26 = t24 - t25;
+        let t27 = t3 * t4;
+        let t28 = t1 * t27;
+        let t29 = t0 * t5;
+        let t30 = -t28 - t29;
+        let t31 = t29 * t3;
+        let t32 = t1 * t4;
+        let t33 = t31 + t32;
+        let t34 = t25 * t3;
+        let t35 = mul_add(t1, t5, -t34);
+        let t36 = t1 * t2;
+        let t37 = t6 * t36;
+        let t38 = mul_add(t7, t26, t37);
+        let t39 = t7 * t36;
+        let t40 = mul_add(-t6, t26, t39);
+        let t41 = t0 * t2;
+        let t42 = t6 * t41;
+        let t43 = mul_add(t7, t33, t42);
+        let t44 = t7 * t41;
+        let t45 = mul_add(-t6, t33, t44);
+        let t46 = t14 - t13;
+        let t47 = t15 + t16;
+        let t48 = p.d3 * t36;
+        let t49 = p.d3 * t41;
+        let t50 = t8 * t30;
+        let t51 = mul_add(t9, t38, t50);
+        let t52 = t9 * t30;
+        let t53 = mul_add(-t8, t38, t52);
+        let t54 = t8 * t35;
+        let t55 = mul_add(t9, t43, t54);
+        let t56 = t9 * t35;
+        let t57 = mul_add(-t8, t43, t56);
+        let t58 = mul_add(t9, t46, t18);
+        let t59 = mul_add(-t8, t46, t19);
+        let t60 = t10 * t40;
+        let t61 = t11 * t40;
+        let t62 = mul_add(-t10, t51, t61);
+        let t63 = t10 * t45;
+        let t64 = t10 * t47;
+        let t65 = -t33;
+        let t66 = -t35;
+        let t67 = t7 * t65;
+        let t68 = t67 - t42;
+        let t69 = t6 * t65;
+        let t70 = -t44 - t69;
+        let t71 = p.a4 * t65;
+        let t72 = t8 * t66;
+        let t73 = mul_add(t9, t68, t72);
+        let t74 = mul_add(t10, t70, t11 * t73);
+        let t75 = mul_add(p.a7, t74, mul_add(p.d5, t70, mul_add(p.a5, t68, t71 - t49)));
+        let t76 = mul_add(t14, t1, -t39 * t5);
+        let t77 = mul_add(t37, t5, t16 * t1);
+        let t78 = mul_add(t18, t1, t9 * t76);
+        let t79 = mul_add(t10, t77, t11 * t78);
+        let t80 = t21 - t20;
+        let t81 = mul_add(t1, t80, mul_add(p.a7, t79, mul_add(p.d5, t77, p.a5 * t76)));
+        let t82 = -t26;
+        let t83 = mul_add(t8, t82, t52 * t7);
+        let t84 = t6 * t10;
+        let t85 = mul_add(-t30, t84, t11 * t83);
+        let t86 = t6 * p.d5;
+        let t87 = t7 * p.a5;
+        let t88 = p.a4 + t87 - t86;
+        let t89 = mul_add(t30, t88, p.a7 * t85);
+        let t90 = -t38;
+        let t91 = mul_add(t10, t90, t61 * t9);
+        let t92 = mul_add(p.a7, t91, mul_add(p.d5, t90, p.a5 * t40));
+        let t93 = mul_add(t14, t0, -t44 * t5);
+        let t94 = mul_add(t42, t5, t16 * t0);
+        let t95 = t18 * t0;
+        let t96 = mul_add(t9, t93, t95);
+        let t97 = mul_add(t8, t65, t56 * t7);
+        let t98 = -t43;
+        let t99 = t2 * t6;
+        let t100 = t2 * t7;
+        let t101 = mul_add(-t16, t5, -t99);
+        let t102 = mul_add(t14, t5, -t100);
+        let t103 = mul_add(t9, t101, t8 * t27);
+        let t104 = t8 * t12;
+        let t105 = t19 * t7;
+        let t106 = t104 + t105;
+        let t107 = -t46;
+        let t108 = -t30;
+        let t109 = t7 * t82;
+        let t110 = t109 - t37;
+        let t111 = t6 * t82;
+        let t112 = -t39 - t111;
+        let t113 = p.a4 * t82;
+        let t114 = t8 * t108;
+        let t115 = mul_add(t9, t110, t114);
+        let t116 = mul_add(t10, t112, t11 * t115);
+        let t117 = mul_add(
             p.a7,
-            t107,
-            mul_add(p.d5, t103, mul_add(p.a5, t101, t104 - t42)),
+            t116,
+            mul_add(p.d5, t112, mul_add(p.a5, t110, t113 - t48)),
         );
-        let t109 = -t84;
-        let t110 = -t85;
-        let t111 = mul_add(t9, t109, -t86);
-        let t112 = mul_add(t10, t110, t11 * t111);
-        let t113 = t18 - t19;
-        let t114 = mul_add(
+        let t118 = -t93;
+        let t119 = -t94;
+        let t120 = mul_add(t9, t118, -t95);
+        let t121 = mul_add(t10, t119, t11 * t120);
+        let t122 = t20 - t21;
+        let t123 = mul_add(
             t0,
-            t113,
-            mul_add(p.a7, t112, mul_add(p.d5, t110, p.a5 * t109)),
+            t122,
+            mul_add(p.a7, t121, mul_add(p.d5, t119, p.a5 * t118)),
         );
-        let t115 = mul_add(t8, t29, t7 * t9 * t60);
-        let t116 = mul_add(-t6, t10 * t60, t11 * t115);
-        let t117 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t118 = mul_add(t60, t117, p.a7 * t116);
-        let t119 = -t62;
-        let t120 = mul_add(t10, t119, t9 * t11 * t64);
-        let t121 = mul_add(p.a7, t120, mul_add(p.d5, t119, p.a5 * t64));
-        let t122 = mul_add(t9, t60, -t8 * t62);
-        let t123 = mul_add(t11, t64, -t10 * t67);
-        let t124 = mul_add(qd[5], t123, qd[4] * t11 * t122);
-        let t125 = mul_add(
+        let t124 = t9 * t66;
+        let t125 = mul_add(t8, t33, t7 * t124);
+        let t126 = mul_add(-t66, t84, t11 * t125);
+        let t127 = p.a4 + t87 - t86;
+        let t128 = mul_add(t66, t127, p.a7 * t126);
+        let t129 = -t68;
+        let t130 = t9 * t11;
+        let t131 = mul_add(t10, t129, t70 * t130);
+        let t132 = mul_add(p.a7, t131, mul_add(p.d5, t129, p.a5 * t70));
+        let t133 = mul_add(-t8, t68, t124);
+        let t134 = mul_add(t11, t70, -t10 * t73);
+        let t135 = t11 * qd[4];
+        let t136 = mul_add(qd[5], t134, t133 * t135);
+        let t137 = mul_add(
             p.a7,
-            t124,
+            t136,
             mul_add(
                 qd[3],
-                t121,
-                mul_add(qd[2], t118, mul_add(qd[1], t114, qd[0] * t108)),
+                t132,
+                mul_add(qd[2], t128, mul_add(qd[1], t123, qd[0] * t117)),
             ),
         );
-        let t126 = mul_add(-t21, t7, -t32);
-        let t127 = mul_add(t21, t6, -t34);
-        let t128 = mul_add(t24, t8, t9 * t126);
-        let t129 = mul_add(t10, t127, t11 * t128);
-        let t130 = mul_add(
-            p.a7,
-            t129,
-            mul_add(p.d5, t127, mul_add(p.a5, t126, mul_add(-t21, p.a4, -t42))),
-        );
-        let t131 = t96 + t95;
-        let t132 = t1 * t131;
-        let t133 = mul_add(-t32, t4 * t10, t11 * t132);
-        let t134 = mul_add(-t32, p.d5, t34 * p.a5);
-        let t135 = mul_add(t4, t134, mul_add(p.a7, t133, t28 * p.a4 * t2));
-        let t136 = -t70;
-        let t137 = mul_add(t10, t136, t9 * t11 * t71);
-        let t138 = mul_add(p.a7, t137, mul_add(p.d5, t136, p.a5 * t71));
-        let t139 = mul_add(t17, t1, -t8 * t70);
-        let t140 = mul_add(t11, t71, -t10 * t72);
-        let t141 = mul_add(qd[5], t140, qd[4] * t11 * t139);
+        let t138 = mul_add(-t24, t7, -t37);
+        let t139 = mul_add(t24, t6, -t39);
+        let t140 = mul_add(t28, t8, t9 * t138);
+        let t141 = mul_add(t10, t139, t11 * t140);
         let t142 = mul_add(
             p.a7,
             t141,
+            mul_add(p.d5, t139, mul_add(p.a5, t138, mul_add(-t24, p.a4, -t48))),
+        );
+        let t143 = t105 + t104;
+        let t144 = t1 * t143;
+        let t145 = t4 * t10;
+        let t146 = mul_add(-t37, t145, t11 * t144);
+        let t147 = mul_add(-t37, p.d5, t39 * p.a5);
+        let t148 = t2 * p.a4;
+        let t149 = mul_add(t4, t147, mul_add(p.a7, t146, t32 * t148));
+        let t150 = -t76;
+        let t151 = mul_add(t10, t150, t77 * t130);
+        let t152 = mul_add(p.a7, t151, mul_add(p.d5, t150, p.a5 * t77));
+        let t153 = mul_add(t19, t1, -t8 * t76);
+        let t154 = mul_add(t11, t77, -t10 * t78);
+        let t155 = mul_add(qd[5], t154, t153 * t135);
+        let t156 = mul_add(
+            p.a7,
+            t155,
             mul_add(
                 qd[3],
-                t138,
-                mul_add(qd[2], t135, mul_add(qd[1], t130, qd[0] * t114)),
+                t152,
+                mul_add(qd[2], t149, mul_add(qd[1], t142, qd[0] * t123)),
             ),
         );
-        let t143 = mul_add(t100, t9, t105);
-        let t144 = mul_add(-t102, t10, t11 * t143);
-        let t145 = mul_add(p.a7, t144, mul_add(-t102, p.d5, mul_add(t100, p.a5, t104)));
-        let t146 = mul_add(-t7, t10 * t26, -t46 * t6 * t11);
-        let t147 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t148 = mul_add(t26, t147, p.a7 * t146);
-        let t149 = mul_add(t9, t76, -t44 * t7);
-        let t150 = mul_add(-t6, t11 * t26, -t10 * t77);
-        let t151 = mul_add(qd[5], t150, qd[4] * t11 * t149);
-        let t152 = mul_add(
+        let t157 = mul_add(t109, t9, t114);
+        let t158 = mul_add(-t111, t10, t11 * t157);
+        let t159 = mul_add(p.a7, t158, mul_add(-t111, p.d5, mul_add(t109, p.a5, t113)));
+        let t160 = t6 * t11;
+        let t161 = t7 * t10;
+        let t162 = mul_add(-t30, t161, -t52 * t160);
+        let t163 = t6 * p.a5;
+        let t164 = t7 * p.d5;
+        let t165 = -t163 - t164;
+        let t166 = mul_add(t30, t165, p.a7 * t162);
+        let t167 = mul_add(t9, t82, -t50 * t7);
+        let t168 = mul_add(-t30, t160, -t10 * t83);
+        let t169 = mul_add(qd[5], t168, t167 * t135);
+        let t170 = mul_add(
             p.a7,
-            t151,
+            t169,
             mul_add(
                 qd[3],
-                t148,
-                mul_add(qd[2], t145, mul_add(qd[1], t135, qd[0] * t118)),
+                t166,
+                mul_add(qd[2], t159, mul_add(qd[1], t149, qd[0] * t128)),
             ),
         );
-        let t153 = -t35;
-        let t154 = mul_add(t10, t153, t9 * t11 * t81);
-        let t155 = mul_add(p.a7, t154, mul_add(p.d5, t153, p.a5 * t81));
-        let t156 = mul_add(t11, t81, -t54 * t9);
-        let t157 = mul_add(-t55, qd[4] * t8, qd[5] * t156);
-        let t158 = mul_add(
+        let t171 = -t40;
+        let t172 = mul_add(t10, t171, t90 * t130);
+        let t173 = mul_add(p.a7, t172, mul_add(p.d5, t171, p.a5 * t90));
+        let t174 = mul_add(t11, t90, -t60 * t9);
+        let t175 = mul_add(-t61, qd[4] * t8, qd[5] * t174);
+        let t176 = mul_add(
             p.a7,
-            t157,
+            t175,
             mul_add(
                 qd[3],
-                t155,
-                mul_add(qd[2], t148, mul_add(qd[1], t138, qd[0] * t121)),
+                t173,
+                mul_add(qd[2], t166, mul_add(qd[1], t152, qd[0] * t132)),
             ),
         );
-        let t159 = -t45;
-        let t160 = mul_add(
-            qd[4],
-            t159,
-            mul_add(qd[2], t149, mul_add(qd[1], t139, qd[0] * t122)),
-        );
-        let t161 = mul_add(t11, t160, mul_add(-qd[5], t10 * t47, -t55 * qd[3] * t8));
-        let t162 = p.a7 * t161;
-        let t163 = mul_add(-t11, t45, -t54);
-        let t164 = mul_add(
-            -qd[4],
-            t10 * t47,
-            mul_add(
-                qd[5],
-                t163,
-                mul_add(
-                    qd[3],
-                    t156,
-                    mul_add(qd[2], t150, mul_add(qd[1], t140, qd[0] * t123)),
-                ),
-            ),
-        );
-        let t165 = p.a7 * t164;
-        let t166 = mul_add(qd[5], t56, qd[4] * t11 * t47);
-        let t167 = mul_add(
+        let t177 = -t51;
+        let t178 = t133 * qd[0];
+        let t179 = t153 * qd[1];
+        let t180 = t167 * qd[2];
+        let t181 = t177 * qd[4];
+        let t182 = t178 + t179 + t180 + t181;
+        let t183 = t8 * qd[3];
+        let t184 = t10 * qd[5];
+        let t185 = mul_add(t11, t182, mul_add(-t53, t184, -t61 * t183));
+        let t186 = p.a7 * t185;
+        let t187 = mul_add(-t11, t51, -t60);
+        let t188 = t10 * qd[4];
+        let t189 = t53 * t188;
+        let t190 = t134 * qd[0];
+        let t191 = t154 * qd[1];
+        let t192 = t168 * qd[2];
+        let t193 = t174 * qd[3];
+        let t194 = t187 * qd[5];
+        let t195 = t190 + t191 + t192 + t193 + t194 - t189;
+        let t196 = p.a7 * t195;
+        let t197 = mul_add(qd[5], t62, t53 * t135);
+        let t198 = mul_add(
             p.a7,
-            t166,
-            mul_add(qd[3], t83, mul_add(qd[2], t80, mul_add(qd[1], t75, qd[0] * t69))),
+            t197,
+            mul_add(qd[3], t92, mul_add(qd[2], t89, mul_add(qd[1], t81, qd[0] * t75))),
         );
-        let t168 = mul_add(-t27, t7, -t36);
-        let t169 = mul_add(t27, t6, -t38);
-        let t170 = mul_add(t30, t8, t9 * t168);
-        let t171 = mul_add(t10, t169, t11 * t170);
-        let t172 = mul_add(
+        let t199 = mul_add(-t31, t7, -t42);
+        let t200 = mul_add(t31, t6, -t44);
+        let t201 = mul_add(t34, t8, t9 * t199);
+        let t202 = mul_add(t10, t200, t11 * t201);
+        let t203 = mul_add(
             p.a7,
-            t171,
-            mul_add(p.d5, t169, mul_add(p.a5, t168, mul_add(-t27, p.a4, -t43))),
+            t202,
+            mul_add(p.d5, t200, mul_add(p.a5, t199, mul_add(-t31, p.a4, -t49))),
         );
-        let t173 = t96 + t95;
-        let t174 = t0 * t173;
-        let t175 = mul_add(-t36, t4 * t10, t11 * t174);
-        let t176 = mul_add(-t36, p.d5, t38 * p.a5);
-        let t177 = mul_add(t4, t176, mul_add(p.a7, t175, t22 * p.a4 * t2));
-        let t178 = mul_add(t10, t109, t9 * t11 * t85);
-        let t179 = mul_add(p.a7, t178, mul_add(p.d5, t109, p.a5 * t85));
-        let t180 = mul_add(t17, t0, -t8 * t84);
-        let t181 = mul_add(t11, t85, -t10 * t87);
-        let t182 = mul_add(qd[5], t181, qd[4] * t11 * t180);
-        let t183 = mul_add(
+        let t204 = t105 + t104;
+        let t205 = t0 * t204;
+        let t206 = mul_add(-t42, t145, t11 * t205);
+        let t207 = mul_add(-t42, p.d5, t44 * p.a5);
+        let t208 = mul_add(t4, t207, mul_add(p.a7, t206, t25 * t148));
+        let t209 = mul_add(t10, t118, t94 * t130);
+        let t210 = mul_add(p.a7, t209, mul_add(p.d5, t118, p.a5 * t94));
+        let t211 = mul_add(t19, t0, -t8 * t93);
+        let t212 = mul_add(t11, t94, -t10 * t96);
+        let t213 = mul_add(qd[5], t212, t211 * t135);
+        let t214 = mul_add(
             p.a7,
-            t182,
-            mul_add(qd[3], t179, mul_add(qd[2], t177, mul_add(qd[1], t172, qd[0] * t75))),
+            t213,
+            mul_add(qd[3], t210, mul_add(qd[2], t208, mul_add(qd[1], t203, qd[0] * t81))),
         );
-        let t184 = mul_add(t61, t9, t66);
-        let t185 = mul_add(-t63, t10, t11 * t184);
-        let t186 = mul_add(p.a7, t185, mul_add(-t63, p.d5, mul_add(t61, p.a5, t65)));
-        let t187 = mul_add(-t7, t10 * t31, -t50 * t6 * t11);
-        let t188 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t189 = mul_add(t31, t188, p.a7 * t187);
-        let t190 = mul_add(t9, t59, -t48 * t7);
-        let t191 = mul_add(-t6, t11 * t31, -t10 * t88);
-        let t192 = mul_add(qd[5], t191, qd[4] * t11 * t190);
-        let t193 = mul_add(
-            p.a7,
-            t192,
-            mul_add(qd[3], t189, mul_add(qd[2], t186, mul_add(qd[1], t177, qd[0] * t80))),
-        );
-        let t194 = -t39;
-        let t195 = mul_add(t10, t194, t9 * t11 * t89);
-        let t196 = mul_add(p.a7, t195, mul_add(p.d5, t194, p.a5 * t89));
-        let t197 = mul_add(t11, t89, -t57 * t9);
-        let t198 = mul_add(-qd[4], t8 * t11 * t39, qd[5] * t197);
-        let t199 = mul_add(
-            p.a7,
-            t198,
-            mul_add(qd[3], t196, mul_add(qd[2], t189, mul_add(qd[1], t179, qd[0] * t83))),
-        );
-        let t200 = -t49;
-        let t201 = mul_add(
-            -qd[3],
-            t8 * t39,
-            mul_add(qd[4], t200, mul_add(qd[2], t190, mul_add(qd[1], t180, qd[0] * t47))),
-        );
-        let t202 = mul_add(t11, t201, -qd[5] * t10 * t51);
-        let t203 = p.a7 * t202;
-        let t204 = mul_add(-t11, t49, -t57);
-        let t205 = mul_add(
-            -qd[4],
-            t10 * t51,
-            mul_add(
-                qd[5],
-                t204,
-                mul_add(
-                    qd[3],
-                    t197,
-                    mul_add(qd[2], t191, mul_add(qd[1], t181, qd[0] * t56)),
-                ),
-            ),
-        );
-        let t206 = p.a7 * t205;
-        let t207 = -t41;
-        let t208 = t9 * t98;
-        let t209 = t208 - t16;
-        let t210 = t10 * t207;
-        let t211 = mul_add(t11, t209, t210);
-        let t212 = mul_add(p.d5, t207, p.a5 * t98);
-        let t213 = mul_add(p.a7, t211, t18 - t19 + t212);
-        let t214 = mul_add(t15, t4 * t9, t3 * t5 * t8);
-        let t215 = mul_add(-t13, t4 * t10, t11 * t214);
-        let t216 = mul_add(-t13, p.d5, mul_add(t15, p.a5, p.a4 * t3));
-        let t217 = mul_add(t4, t216, p.a7 * t215);
-        let t218 = -t92;
-        let t219 = mul_add(t10, t218, t9 * t11 * t93);
-        let t220 = mul_add(p.a7, t219, mul_add(p.d5, t218, p.a5 * t93));
-        let t221 = mul_add(-t8, t92, t3 * t4 * t9);
-        let t222 = mul_add(t11, t93, -t10 * t94);
-        let t223 = mul_add(qd[5], t222, qd[4] * t11 * t221);
+        let t215 = mul_add(t67, t9, t72);
+        let t216 = mul_add(-t69, t10, t11 * t215);
+        let t217 = mul_add(p.a7, t216, mul_add(-t69, p.d5, mul_add(t67, p.a5, t71)));
+        let t218 = mul_add(-t35, t161, -t56 * t160);
+        let t219 = -t163 - t164;
+        let t220 = mul_add(t35, t219, p.a7 * t218);
+        let t221 = mul_add(t9, t65, -t54 * t7);
+        let t222 = mul_add(-t35, t160, -t10 * t97);
+        let t223 = mul_add(qd[5], t222, t221 * t135);
         let t224 = mul_add(
             p.a7,
             t223,
-            mul_add(qd[3], t220, mul_add(qd[2], t217, qd[1] * t213)),
+            mul_add(qd[3], t220, mul_add(qd[2], t217, mul_add(qd[1], t208, qd[0] * t89))),
         );
-        let t225 = mul_add(t12, t9, -t16);
-        let t226 = mul_add(-t14, t10, t11 * t225);
-        let t227 = mul_add(p.a7, t226, mul_add(-t14, p.d5, mul_add(t12, p.a5, t18)));
-        let t228 = mul_add(-t91, t4 * t10, -t17 * t6 * t11);
-        let t229 = mul_add(-t91, p.d5, -t90 * p.a5);
-        let t230 = mul_add(t4, t229, p.a7 * t228);
-        let t231 = mul_add(-t16, t7, t2 * t5 * t9);
-        let t232 = mul_add(-t90, t4 * t11, -t10 * t97);
-        let t233 = mul_add(qd[5], t232, qd[4] * t11 * t231);
-        let t234 = mul_add(
+        let t225 = -t45;
+        let t226 = mul_add(t10, t225, t98 * t130);
+        let t227 = mul_add(p.a7, t226, mul_add(p.d5, t225, p.a5 * t98));
+        let t228 = mul_add(t11, t98, -t63 * t9);
+        let t229 = t8 * t135;
+        let t230 = mul_add(-t45, t229, qd[5] * t228);
+        let t231 = mul_add(
             p.a7,
-            t233,
-            mul_add(qd[3], t230, mul_add(qd[2], t227, qd[1] * t217)),
+            t230,
+            mul_add(qd[3], t227, mul_add(qd[2], t220, mul_add(qd[1], t210, qd[0] * t92))),
         );
-        let t235 = mul_add(t208, t11, t210);
-        let t236 = mul_add(p.a7, t235, t212);
-        let t237 = mul_add(t11, t98, -t58 * t9);
-        let t238 = mul_add(-qd[4], t8 * t11 * t41, qd[5] * t237);
-        let t239 = mul_add(
+        let t232 = -t55;
+        let t233 = t45 * t183;
+        let t234 = t53 * qd[0];
+        let t235 = t211 * qd[1];
+        let t236 = t221 * qd[2];
+        let t237 = t232 * qd[4];
+        let t238 = t234 + t235 + t236 + t237 - t233;
+        let t239 = mul_add(t11, t238, -t57 * t184);
+        let t240 = p.a7 * t239;
+        let t241 = mul_add(-t11, t55, -t63);
+        let t242 = t57 * t188;
+        let t243 = t62 * qd[0];
+        let t244 = t212 * qd[1];
+        let t245 = t222 * qd[2];
+        let t246 = t228 * qd[3];
+        let t247 = t241 * qd[5];
+        let t248 = t243 + t244 + t245 + t246 + t247 - t242;
+        let t249 = p.a7 * t248;
+        let t250 = -t47;
+        let t251 = t9 * t107;
+        let t252 = t251 - t18;
+        let t253 = t10 * t250;
+        let t254 = mul_add(t11, t252, t253);
+        let t255 = mul_add(p.d5, t250, p.a5 * t107);
+        let t256 = mul_add(p.a7, t254, t20 - t21 + t255);
+        let t257 = mul_add(t16, t4 * t9, t3 * t5 * t8);
+        let t258 = mul_add(-t14, t145, t11 * t257);
+        let t259 = mul_add(-t14, p.d5, mul_add(t16, p.a5, p.a4 * t3));
+        let t260 = mul_add(t4, t259, p.a7 * t258);
+        let t261 = -t101;
+        let t262 = mul_add(t10, t261, t102 * t130);
+        let t263 = mul_add(p.a7, t262, mul_add(p.d5, t261, p.a5 * t102));
+        let t264 = mul_add(-t8, t101, t9 * t27);
+        let t265 = mul_add(t11, t102, -t10 * t103);
+        let t266 = mul_add(qd[5], t265, t264 * t135);
+        let t267 = mul_add(
             p.a7,
-            t238,
-            mul_add(qd[3], t236, mul_add(qd[2], t230, qd[1] * t220)),
+            t266,
+            mul_add(qd[3], t263, mul_add(qd[2], t260, qd[1] * t256)),
         );
-        let t240 = -t52;
-        let t241 = mul_add(
-            -qd[3],
-            t8 * t41,
-            mul_add(qd[4], t240, mul_add(qd[2], t231, qd[1] * t221)),
+        let t268 = mul_add(t13, t9, -t18);
+        let t269 = mul_add(-t15, t10, t11 * t268);
+        let t270 = mul_add(p.a7, t269, mul_add(-t15, p.d5, mul_add(t13, p.a5, t20)));
+        let t271 = mul_add(-t100, t145, -t19 * t160);
+        let t272 = mul_add(-t100, p.d5, -t99 * p.a5);
+        let t273 = mul_add(t4, t272, p.a7 * t271);
+        let t274 = mul_add(-t18, t7, t9 * t12);
+        let t275 = t4 * t99;
+        let t276 = mul_add(-t11, t275, -t10 * t106);
+        let t277 = mul_add(qd[5], t276, t274 * t135);
+        let t278 = mul_add(
+            p.a7,
+            t277,
+            mul_add(qd[3], t273, mul_add(qd[2], t270, qd[1] * t260)),
         );
-        let t242 = mul_add(t11, t241, -qd[5] * t10 * t53);
-        let t243 = p.a7 * t242;
-        let t244 = mul_add(-t11, t52, -t58);
-        let t245 = mul_add(
-            -qd[4],
-            t10 * t53,
-            mul_add(
-                qd[5],
-                t244,
-                mul_add(qd[3], t237, mul_add(qd[2], t232, qd[1] * t222)),
-            ),
+        let t279 = mul_add(t251, t11, t253);
+        let t280 = mul_add(p.a7, t279, t255);
+        let t281 = mul_add(t11, t107, -t64 * t9);
+        let t282 = mul_add(-t47, t229, qd[5] * t281);
+        let t283 = mul_add(
+            p.a7,
+            t282,
+            mul_add(qd[3], t280, mul_add(qd[2], t273, qd[1] * t263)),
         );
-        let t246 = p.a7 * t245;
-        let t247 = -(qd[0] * t1);
-        let t248 = mul_add(-qd[0], t0 * t2, qd[1] * t1 * t3);
-        let t249 = mul_add(-qd[2], t76, mul_add(t20, t28, -qd[0] * t60));
-        let t250 = mul_add(
-            -qd[2],
-            t6 * t26,
-            mul_add(qd[3], t81, mul_add(qd[1], t71, qd[0] * t64)),
+        let t284 = -t58;
+        let t285 = t47 * t183;
+        let t286 = t264 * qd[1];
+        let t287 = t274 * qd[2];
+        let t288 = t284 * qd[4];
+        let t289 = t286 + t287 + t288 - t285;
+        let t290 = mul_add(t11, t289, -t59 * t184);
+        let t291 = p.a7 * t290;
+        let t292 = mul_add(-t11, t58, -t64);
+        let t293 = t59 * t188;
+        let t294 = t265 * qd[1];
+        let t295 = t276 * qd[2];
+        let t296 = t281 * qd[3];
+        let t297 = t292 * qd[5];
+        let t298 = t294 + t295 + t296 + t297 - t293;
+        let t299 = p.a7 * t298;
+        let t300 = -(qd[0] * t1);
+        let t301 = mul_add(-qd[0], t41, qd[1] * t23);
+        let t302 = mul_add(-qd[2], t82, mul_add(t22, t32, -qd[0] * t66));
+        let t303 = t6 * qd[2];
+        let t304 = mul_add(
+            -t30,
+            t303,
+            mul_add(qd[3], t90, mul_add(qd[1], t77, qd[0] * t70)),
         );
-        let t251 = mul_add(
-            -qd[4],
-            t159,
-            mul_add(
-                -qd[2],
-                t149,
-                mul_add(-qd[1], t139, mul_add(-qd[0], t122, qd[3] * t8 * t35)),
-            ),
+        let t305 = mul_add(t40, t183, -t178 - t179 - t180 - t181);
+        let t306 = t189 - t190 - t191 - t192 - t193 - t194;
+        let t307 = -(qd[0] * t0);
+        let t308 = mul_add(qd[1], t0 * t3, -t300 * t2);
+        let t309 = mul_add(-qd[2], t65, mul_add(t22, t25, -qd[0] * t30));
+        let t310 = mul_add(
+            -t35,
+            t303,
+            mul_add(qd[3], t98, mul_add(qd[1], t94, qd[0] * t40)),
         );
-        let t252 = mul_add(
-            -qd[5],
-            t163,
-            mul_add(
-                -qd[3],
-                t156,
-                mul_add(
-                    -qd[2],
-                    t150,
-                    mul_add(-qd[1], t140, mul_add(-qd[0], t123, qd[4] * t10 * t47)),
-                ),
-            ),
-        );
-        let t253 = -(qd[0] * t0);
-        let t254 = mul_add(qd[1], t0 * t3, -t247 * t2);
-        let t255 = mul_add(-qd[2], t59, mul_add(t20, t22, -qd[0] * t26));
-        let t256 = mul_add(
-            -qd[2],
-            t6 * t31,
-            mul_add(qd[3], t89, mul_add(qd[1], t85, qd[0] * t35)),
-        );
-        let t257 = mul_add(
-            -qd[4],
-            t200,
-            mul_add(
-                -qd[2],
-                t190,
-                mul_add(-qd[1], t180, mul_add(-qd[0], t47, qd[3] * t8 * t39)),
-            ),
-        );
-        let t258 = mul_add(
-            -qd[5],
-            t204,
-            mul_add(
-                -qd[3],
-                t197,
-                mul_add(
-                    -qd[2],
-                    t191,
-                    mul_add(-qd[1], t181, mul_add(-qd[0], t56, qd[4] * t10 * t51)),
-                ),
-            ),
-        );
-        let t259 = mul_add(-qd[2], t2 * t5, -qd[1] * t3 * t4);
-        let t260 = mul_add(-t90, qd[2] * t4, mul_add(qd[3], t98, qd[1] * t93));
-        let t261 = mul_add(
-            -qd[4],
-            t240,
-            mul_add(-qd[2], t231, mul_add(-qd[1], t221, qd[3] * t8 * t41)),
-        );
-        let t262 = mul_add(
-            -qd[5],
-            t244,
-            mul_add(
-                -qd[3],
-                t237,
-                mul_add(-qd[2], t232, mul_add(-qd[1], t222, qd[4] * t10 * t53)),
-            ),
-        );
-        out[(0, 0)] = t125;
-        out[(0, 1)] = t142;
-        out[(0, 2)] = t152;
-        out[(0, 3)] = t158;
-        out[(0, 4)] = t162;
-        out[(0, 5)] = t165;
+        let t311 = t233 - t234 - t235 - t236 - t237;
+        let t312 = t242 - t243 - t244 - t245 - t246 - t247;
+        let t313 = mul_add(-qd[2], t12, -qd[1] * t27);
+        let t314 = mul_add(-qd[2], t275, mul_add(qd[3], t107, qd[1] * t102));
+        let t315 = t285 - t286 - t287 - t288;
+        let t316 = t293 - t294 - t295 - t296 - t297;
+        out[(0, 0)] = t137;
+        out[(0, 1)] = t156;
+        out[(0, 2)] = t170;
+        out[(0, 3)] = t176;
+        out[(0, 4)] = t186;
+        out[(0, 5)] = t196;
         out[(0, 6)] = 0.0;
-        out[(1, 0)] = t167;
-        out[(1, 1)] = t183;
-        out[(1, 2)] = t193;
-        out[(1, 3)] = t199;
-        out[(1, 4)] = t203;
-        out[(1, 5)] = t206;
+        out[(1, 0)] = t198;
+        out[(1, 1)] = t214;
+        out[(1, 2)] = t224;
+        out[(1, 3)] = t231;
+        out[(1, 4)] = t240;
+        out[(1, 5)] = t249;
         out[(1, 6)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t224;
-        out[(2, 2)] = t234;
-        out[(2, 3)] = t239;
-        out[(2, 4)] = t243;
-        out[(2, 5)] = t246;
+        out[(2, 1)] = t267;
+        out[(2, 2)] = t278;
+        out[(2, 3)] = t283;
+        out[(2, 4)] = t291;
+        out[(2, 5)] = t299;
         out[(2, 6)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t247;
-        out[(3, 2)] = t248;
-        out[(3, 3)] = t249;
-        out[(3, 4)] = t250;
-        out[(3, 5)] = t251;
-        out[(3, 6)] = t252;
+        out[(3, 1)] = t300;
+        out[(3, 2)] = t301;
+        out[(3, 3)] = t302;
+        out[(3, 4)] = t304;
+        out[(3, 5)] = t305;
+        out[(3, 6)] = t306;
         out[(4, 0)] = 0.0;
-        out[(4, 1)] = t253;
-        out[(4, 2)] = t254;
-        out[(4, 3)] = t255;
-        out[(4, 4)] = t256;
-        out[(4, 5)] = t257;
-        out[(4, 6)] = t258;
+        out[(4, 1)] = t307;
+        out[(4, 2)] = t308;
+        out[(4, 3)] = t309;
+        out[(4, 4)] = t310;
+        out[(4, 5)] = t311;
+        out[(4, 6)] = t312;
         out[(5, 0)] = 0.0;
         out[(5, 1)] = 0.0;
-        out[(5, 2)] = t20;
-        out[(5, 3)] = t259;
-        out[(5, 4)] = t260;
-        out[(5, 5)] = t261;
-        out[(5, 6)] = t262;
+        out[(5, 2)] = t22;
+        out[(5, 3)] = t313;
+        out[(5, 4)] = t314;
+        out[(5, 5)] = t315;
+        out[(5, 6)] = t316;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -8302,510 +8320,470 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         let (t6, t7) = sin_cos(q[3]);
         let (t8, t9) = sin_cos(q[4]);
         let (t10, t11) = sin_cos(q[5]);
-        let t12 = t2 * t5 * t7;
-        let t13 = t3 * t6;
-        let t14 = t2 * t5 * t6;
-        let t15 = t3 * t7;
-        let t16 = t2 * t4 * t8;
-        let t17 = t2 * t4 * t9;
-        let t18 = p.a4 * t2 * t5;
-        let t19 = p.d3 * t3;
-        let t20 = t1 * t3 * t5;
-        let t21 = t0 * t4;
-        let t22 = t20 - t21;
-        let t23 = t1 * t3 * t4;
-        let t24 = t0 * t5;
-        let t25 = -t23 - t24;
-        let t26 = t24 * t3;
-        let t27 = t1 * t4;
-        let t28 = t26 + t27;
-        let t29 = t21 * t3;
-        let t30 = mul_add(t1, t5, -t29);
-        let t31 = t1 * t2 * t6;
-        let t32 = mul_add(t7, t22, t31);
-        let t33 = t1 * t2 * t7;
-        let t34 = mul_add(-t6, t22, t33);
-        let t35 = t0 * t2 * t6;
-        let t36 = mul_add(t7, t28, t35);
-        let t37 = t0 * t2 * t7;
-        let t38 = mul_add(-t6, t28, t37);
-        let t39 = t13 - t12;
-        let t40 = t14 + t15;
-        let t41 = p.d3 * t1 * t2;
-        let t42 = p.d3 * t0 * t2;
-        let t43 = t8 * t25;
-        let t44 = mul_add(t9, t32, t43);
-        let t45 = t9 * t25;
-        let t46 = mul_add(-t8, t32, t45);
-        let t47 = t8 * t30;
-        let t48 = mul_add(t9, t36, t47);
-        let t49 = t9 * t30;
-        let t50 = mul_add(-t8, t36, t49);
-        let t51 = mul_add(t9, t39, t16);
-        let t52 = mul_add(-t8, t39, t17);
-        let t53 = t10 * t34;
-        let t54 = t11 * t34;
-        let t55 = mul_add(-t10, t44, t54);
-        let t56 = t10 * t38;
-        let t57 = t10 * t40;
-        let t58 = -t28;
-        let t59 = -t30;
-        let t60 = t7 * t58;
-        let t61 = t60 - t35;
-        let t62 = t6 * t58;
-        let t63 = -t37 - t62;
-        let t64 = p.a4 * t58;
-        let t65 = t8 * t59;
-        let t66 = mul_add(t9, t61, t65);
-        let t67 = mul_add(t10, t63, t11 * t66);
-        let t68 = mul_add(p.a7, t67, mul_add(p.d5, t63, mul_add(p.a5, t61, t64 - t42)));
-        let t69 = mul_add(t13, t1, -t33 * t5);
-        let t70 = mul_add(t31, t5, t15 * t1);
-        let t71 = mul_add(t16, t1, t9 * t69);
-        let t72 = mul_add(t10, t70, t11 * t71);
-        let t73 = t19 - t18;
-        let t74 = mul_add(t1, t73, mul_add(p.a7, t72, mul_add(p.d5, t70, p.a5 * t69)));
-        let t75 = -t22;
-        let t76 = mul_add(t8, t75, t45 * t7);
-        let t77 = mul_add(-t6, t10 * t25, t11 * t76);
-        let t78 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t79 = mul_add(t25, t78, p.a7 * t77);
-        let t80 = -t32;
-        let t81 = mul_add(t10, t80, t54 * t9);
-        let t82 = mul_add(p.a7, t81, mul_add(p.d5, t80, p.a5 * t34));
-        let t83 = mul_add(t13, t0, -t37 * t5);
-        let t84 = mul_add(t35, t5, t15 * t0);
-        let t85 = t16 * t0;
-        let t86 = mul_add(t9, t83, t85);
-        let t87 = mul_add(t8, t58, t49 * t7);
-        let t88 = -t36;
-        let t89 = t2 * t6;
-        let t90 = t2 * t7;
-        let t91 = mul_add(-t15, t5, -t89);
-        let t92 = mul_add(t13, t5, -t90);
-        let t93 = mul_add(t9, t91, t3 * t4 * t8);
-        let t94 = t2 * t5 * t8;
-        let t95 = t17 * t7;
-        let t96 = t94 + t95;
-        let t97 = -t39;
-        let t98 = -t25;
-        let t99 = t7 * t75;
-        let t100 = t99 - t31;
-        let t101 = t6 * t75;
-        let t102 = -t33 - t101;
-        let t103 = p.a4 * t75;
-        let t104 = t8 * t98;
-        let t105 = mul_add(t9, t100, t104);
-        let t106 = mul_add(t10, t102, t11 * t105);
-        let t107 = mul_add(
+        let t12 = t2 * t5;
+        let t13 = t7 * t12;
+        let t14 = t3 * t6;
+        let t15 = t6 * t12;
+        let t16 = t3 * t7;
+        let t17 = t2 * t4;
+        let t18 = t8 * t17;
+        let t19 = t9 * t17;
+        let t20 = p.a4 * t12;
+        let t21 = p.d3 * t3;
+        let t22 = t1 * t3;
+        let t23 = t5 * t22;
+        let t24 = t0 * t4;
+        let t25 = t23 - t24;
+        let t26 = t3 * t4;
+        let t27 = t1 * t26;
+        let t28 = t0 * t5;
+        let t29 = -t27 - t28;
+        let t30 = t28 * t3;
+        let t31 = t1 * t4;
+        let t32 = t30 + t31;
+        let t33 = t24 * t3;
+        let t34 = mul_add(t1, t5, -t33);
+        let t35 = t1 * t2;
+        let t36 = t6 * t35;
+        let t37 = mul_add(t7, t25, t36);
+        let t38 = t7 * t35;
+        let t39 = mul_add(-t6, t25, t38);
+        let t40 = t0 * t2;
+        let t41 = t6 * t40;
+        let t42 = mul_add(t7, t32, t41);
+        let t43 = t7 * t40;
+        let t44 = mul_add(-t6, t32, t43);
+        let t45 = t14 - t13;
+        let t46 = t15 + t16;
+        let t47 = p.d3 * t35;
+        let t48 = p.d3 * t40;
+        let t49 = t8 * t29;
+        let t50 = mul_add(t9, t37, t49);
+        let t51 = t9 * t29;
+        let t52 = mul_add(-t8, t37, t51);
+        let t53 = t8 * t34;
+        let t54 = mul_add(t9, t42, t53);
+        let t55 = t9 * t34;
+        let t56 = mul_add(-t8, t42, t55);
+        let t57 = mul_add(t9, t45, t18);
+        let t58 = mul_add(-t8, t45, t19);
+        let t59 = t10 * t39;
+        let t60 = t11 * t39;
+        let t61 = mul_add(-t10, t50, t60);
+        let t62 = t10 * t44;
+        let t63 = t10 * t46;
+        let t64 = -t32;
+        let t65 = -t34;
+        let t66 = t7 * t64;
+        let t67 = t66 - t41;
+        let t68 = t6 * t64;
+        let t69 = -t43 - t68;
+        let t70 = p.a4 * t64;
+        let t71 = t8 * t65;
+        let t72 = mul_add(t9, t67, t71);
+        let t73 = mul_add(t10, t69, t11 * t72);
+        let t74 = mul_add(p.a7, t73, mul_add(p.d5, t69, mul_add(p.a5, t67, t70 - t48)));
+        let t75 = mul_add(t14, t1, -t38 * t5);
+        let t76 = mul_add(t36, t5, t16 * t1);
+        let t77 = mul_add(t18, t1, t9 * t75);
+        let t78 = mul_add(t10, t76, t11 * t77);
+        let t79 = t21 - t20;
+        let t80 = mul_add(t1, t79, mul_add(p.a7, t78, mul_add(p.d5, t76, p.a5 * t75)));
+        let t81 = -t25;
+        let t82 = mul_add(t8, t81, t51 * t7);
+        let t83 = t6 * t10;
+        let t84 = mul_add(-t29, t83, t11 * t82);
+        let t85 = t6 * p.d5;
+        let t86 = t7 * p.a5;
+        let t87 = p.a4 + t86 - t85;
+        let t88 = mul_add(t29, t87, p.a7 * t84);
+        let t89 = -t37;
+        let t90 = mul_add(t10, t89, t60 * t9);
+        let t91 = mul_add(p.a7, t90, mul_add(p.d5, t89, p.a5 * t39));
+        let t92 = mul_add(t14, t0, -t43 * t5);
+        let t93 = mul_add(t41, t5, t16 * t0);
+        let t94 = t18 * t0;
+        let t95 = mul_add(t9, t92, t94);
+        let t96 = mul_add(t8, t64, t55 * t7);
+        let t97 = -t42;
+        let t98 = t2 * t6;
+        let t99 = t2 * t7;
+        let t100 = mul_add(-t16, t5, -t98);
+        let t101 = mul_add(t14, t5, -t99);
+        let t102 = mul_add(t9, t100, t8 * t26);
+        let t103 = t8 * t12;
+        let t104 = t19 * t7;
+        let t105 = t103 + t104;
+        let t106 = -t45;
+        let t107 = -t29;
+        let t108 = t7 * t81;
+        let t109 = t108 - t36;
+        let t110 = t6 * t81;
+        let t111 = -t38 - t110;
+        let t112 = p.a4 * t81;
+        let t113 = t8 * t107;
+        let t114 = mul_add(t9, t109, t113);
+        let t115 = mul_add(t10, t111, t11 * t114);
+        let t116 = mul_add(
             p.a7,
-            t106,
-            mul_add(p.d5, t102, mul_add(p.a5, t100, t103 - t41)),
+            t115,
+            mul_add(p.d5, t111, mul_add(p.a5, t109, t112 - t47)),
         );
-        let t108 = -t83;
-        let t109 = -t84;
-        let t110 = mul_add(t9, t108, -t85);
-        let t111 = mul_add(t10, t109, t11 * t110);
-        let t112 = t18 - t19;
-        let t113 = mul_add(
+        let t117 = -t92;
+        let t118 = -t93;
+        let t119 = mul_add(t9, t117, -t94);
+        let t120 = mul_add(t10, t118, t11 * t119);
+        let t121 = t20 - t21;
+        let t122 = mul_add(
             t0,
-            t112,
-            mul_add(p.a7, t111, mul_add(p.d5, t109, p.a5 * t108)),
+            t121,
+            mul_add(p.a7, t120, mul_add(p.d5, t118, p.a5 * t117)),
         );
-        let t114 = mul_add(t8, t28, t7 * t9 * t59);
-        let t115 = mul_add(-t6, t10 * t59, t11 * t114);
-        let t116 = mul_add(-p.d5, t6, mul_add(p.a5, t7, p.a4));
-        let t117 = mul_add(t59, t116, p.a7 * t115);
-        let t118 = -t61;
-        let t119 = mul_add(t10, t118, t9 * t11 * t63);
-        let t120 = mul_add(p.a7, t119, mul_add(p.d5, t118, p.a5 * t63));
-        let t121 = mul_add(t9, t59, -t8 * t61);
-        let t122 = mul_add(t11, t63, -t10 * t66);
-        let t123 = mul_add(qd[5], t122, qd[4] * t11 * t121);
-        let t124 = mul_add(
+        let t123 = t9 * t65;
+        let t124 = mul_add(t8, t32, t7 * t123);
+        let t125 = mul_add(-t65, t83, t11 * t124);
+        let t126 = p.a4 + t86 - t85;
+        let t127 = mul_add(t65, t126, p.a7 * t125);
+        let t128 = -t67;
+        let t129 = t9 * t11;
+        let t130 = mul_add(t10, t128, t69 * t129);
+        let t131 = mul_add(p.a7, t130, mul_add(p.d5, t128, p.a5 * t69));
+        let t132 = mul_add(-t8, t67, t123);
+        let t133 = mul_add(t11, t69, -t10 * t72);
+        let t134 = t11 * qd[4];
+        let t135 = mul_add(qd[5], t133, t132 * t134);
+        let t136 = mul_add(
             p.a7,
-            t123,
+            t135,
             mul_add(
                 qd[3],
-                t120,
-                mul_add(qd[2], t117, mul_add(qd[1], t113, qd[0] * t107)),
+                t131,
+                mul_add(qd[2], t127, mul_add(qd[1], t122, qd[0] * t116)),
             ),
         );
-        let t125 = mul_add(-t20, t7, -t31);
-        let t126 = mul_add(t20, t6, -t33);
-        let t127 = mul_add(t23, t8, t9 * t125);
-        let t128 = mul_add(t10, t126, t11 * t127);
-        let t129 = mul_add(
-            p.a7,
-            t128,
-            mul_add(p.d5, t126, mul_add(p.a5, t125, mul_add(-t20, p.a4, -t41))),
-        );
-        let t130 = t95 + t94;
-        let t131 = t1 * t130;
-        let t132 = mul_add(-t31, t4 * t10, t11 * t131);
-        let t133 = mul_add(-t31, p.d5, t33 * p.a5);
-        let t134 = mul_add(t4, t133, mul_add(p.a7, t132, t27 * p.a4 * t2));
-        let t135 = -t69;
-        let t136 = mul_add(t10, t135, t9 * t11 * t70);
-        let t137 = mul_add(p.a7, t136, mul_add(p.d5, t135, p.a5 * t70));
-        let t138 = mul_add(t17, t1, -t8 * t69);
-        let t139 = mul_add(t11, t70, -t10 * t71);
-        let t140 = mul_add(qd[5], t139, qd[4] * t11 * t138);
+        let t137 = mul_add(-t23, t7, -t36);
+        let t138 = mul_add(t23, t6, -t38);
+        let t139 = mul_add(t27, t8, t9 * t137);
+        let t140 = mul_add(t10, t138, t11 * t139);
         let t141 = mul_add(
             p.a7,
             t140,
+            mul_add(p.d5, t138, mul_add(p.a5, t137, mul_add(-t23, p.a4, -t47))),
+        );
+        let t142 = t104 + t103;
+        let t143 = t1 * t142;
+        let t144 = t4 * t10;
+        let t145 = mul_add(-t36, t144, t11 * t143);
+        let t146 = mul_add(-t36, p.d5, t38 * p.a5);
+        let t147 = t2 * p.a4;
+        let t148 = mul_add(t4, t146, mul_add(p.a7, t145, t31 * t147));
+        let t149 = -t75;
+        let t150 = mul_add(t10, t149, t76 * t129);
+        let t151 = mul_add(p.a7, t150, mul_add(p.d5, t149, p.a5 * t76));
+        let t152 = mul_add(t19, t1, -t8 * t75);
+        let t153 = mul_add(t11, t76, -t10 * t77);
+        let t154 = mul_add(qd[5], t153, t152 * t134);
+        let t155 = mul_add(
+            p.a7,
+            t154,
             mul_add(
                 qd[3],
-                t137,
-                mul_add(qd[2], t134, mul_add(qd[1], t129, qd[0] * t113)),
+                t151,
+                mul_add(qd[2], t148, mul_add(qd[1], t141, qd[0] * t122)),
             ),
         );
-        let t142 = mul_add(t99, t9, t104);
-        let t143 = mul_add(-t101, t10, t11 * t142);
-        let t144 = mul_add(p.a7, t143, mul_add(-t101, p.d5, mul_add(t99, p.a5, t103)));
-        let t145 = mul_add(-t7, t10 * t25, -t45 * t6 * t11);
-        let t146 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t147 = mul_add(t25, t146, p.a7 * t145);
-        let t148 = mul_add(t9, t75, -t43 * t7);
-        let t149 = mul_add(-t6, t11 * t25, -t10 * t76);
-        let t150 = mul_add(qd[5], t149, qd[4] * t11 * t148);
-        let t151 = mul_add(
+        let t156 = mul_add(t108, t9, t113);
+        let t157 = mul_add(-t110, t10, t11 * t156);
+        let t158 = mul_add(p.a7, t157, mul_add(-t110, p.d5, mul_add(t108, p.a5, t112)));
+        let t159 = t6 * t11;
+        let t160 = t7 * t10;
+        let t161 = mul_add(-t29, t160, -t51 * t159);
+        let t162 = t6 * p.a5;
+        let t163 = t7 * p.d5;
+        let t164 = -t162 - t163;
+        let t165 = mul_add(t29, t164, p.a7 * t161);
+        let t166 = mul_add(t9, t81, -t49 * t7);
+        let t167 = mul_add(-t29, t159, -t10 * t82);
+        let t168 = mul_add(qd[5], t167, t166 * t134);
+        let t169 = mul_add(
             p.a7,
-            t150,
+            t168,
             mul_add(
                 qd[3],
-                t147,
-                mul_add(qd[2], t144, mul_add(qd[1], t134, qd[0] * t117)),
+                t165,
+                mul_add(qd[2], t158, mul_add(qd[1], t148, qd[0] * t127)),
             ),
         );
-        let t152 = -t34;
-        let t153 = mul_add(t10, t152, t9 * t11 * t80);
-        let t154 = mul_add(p.a7, t153, mul_add(p.d5, t152, p.a5 * t80));
-        let t155 = mul_add(t11, t80, -t53 * t9);
-        let t156 = mul_add(-t54, qd[4] * t8, qd[5] * t155);
-        let t157 = mul_add(
+        let t170 = -t39;
+        let t171 = mul_add(t10, t170, t89 * t129);
+        let t172 = mul_add(p.a7, t171, mul_add(p.d5, t170, p.a5 * t89));
+        let t173 = mul_add(t11, t89, -t59 * t9);
+        let t174 = mul_add(-t60, qd[4] * t8, qd[5] * t173);
+        let t175 = mul_add(
             p.a7,
-            t156,
+            t174,
             mul_add(
                 qd[3],
-                t154,
-                mul_add(qd[2], t147, mul_add(qd[1], t137, qd[0] * t120)),
+                t172,
+                mul_add(qd[2], t165, mul_add(qd[1], t151, qd[0] * t131)),
             ),
         );
-        let t158 = -t44;
-        let t159 = mul_add(
-            qd[4],
-            t158,
-            mul_add(qd[2], t148, mul_add(qd[1], t138, qd[0] * t121)),
-        );
-        let t160 = mul_add(t11, t159, mul_add(-qd[5], t10 * t46, -t54 * qd[3] * t8));
-        let t161 = p.a7 * t160;
-        let t162 = mul_add(-t11, t44, -t53);
-        let t163 = mul_add(
-            -qd[4],
-            t10 * t46,
-            mul_add(
-                qd[5],
-                t162,
-                mul_add(
-                    qd[3],
-                    t155,
-                    mul_add(qd[2], t149, mul_add(qd[1], t139, qd[0] * t122)),
-                ),
-            ),
-        );
-        let t164 = p.a7 * t163;
-        let t165 = mul_add(qd[5], t55, qd[4] * t11 * t46);
-        let t166 = mul_add(
+        let t176 = -t50;
+        let t177 = t132 * qd[0];
+        let t178 = t152 * qd[1];
+        let t179 = t166 * qd[2];
+        let t180 = t176 * qd[4];
+        let t181 = t177 + t178 + t179 + t180;
+        let t182 = t8 * qd[3];
+        let t183 = t10 * qd[5];
+        let t184 = mul_add(t11, t181, mul_add(-t52, t183, -t60 * t182));
+        let t185 = p.a7 * t184;
+        let t186 = mul_add(-t11, t50, -t59);
+        let t187 = t10 * qd[4];
+        let t188 = t52 * t187;
+        let t189 = t133 * qd[0];
+        let t190 = t153 * qd[1];
+        let t191 = t167 * qd[2];
+        let t192 = t173 * qd[3];
+        let t193 = t186 * qd[5];
+        let t194 = t189 + t190 + t191 + t192 + t193 - t188;
+        let t195 = p.a7 * t194;
+        let t196 = mul_add(qd[5], t61, t52 * t134);
+        let t197 = mul_add(
             p.a7,
-            t165,
-            mul_add(qd[3], t82, mul_add(qd[2], t79, mul_add(qd[1], t74, qd[0] * t68))),
+            t196,
+            mul_add(qd[3], t91, mul_add(qd[2], t88, mul_add(qd[1], t80, qd[0] * t74))),
         );
-        let t167 = mul_add(-t26, t7, -t35);
-        let t168 = mul_add(t26, t6, -t37);
-        let t169 = mul_add(t29, t8, t9 * t167);
-        let t170 = mul_add(t10, t168, t11 * t169);
-        let t171 = mul_add(
+        let t198 = mul_add(-t30, t7, -t41);
+        let t199 = mul_add(t30, t6, -t43);
+        let t200 = mul_add(t33, t8, t9 * t198);
+        let t201 = mul_add(t10, t199, t11 * t200);
+        let t202 = mul_add(
             p.a7,
-            t170,
-            mul_add(p.d5, t168, mul_add(p.a5, t167, mul_add(-t26, p.a4, -t42))),
+            t201,
+            mul_add(p.d5, t199, mul_add(p.a5, t198, mul_add(-t30, p.a4, -t48))),
         );
-        let t172 = t95 + t94;
-        let t173 = t0 * t172;
-        let t174 = mul_add(-t35, t4 * t10, t11 * t173);
-        let t175 = mul_add(-t35, p.d5, t37 * p.a5);
-        let t176 = mul_add(t4, t175, mul_add(p.a7, t174, t21 * p.a4 * t2));
-        let t177 = mul_add(t10, t108, t9 * t11 * t84);
-        let t178 = mul_add(p.a7, t177, mul_add(p.d5, t108, p.a5 * t84));
-        let t179 = mul_add(t17, t0, -t8 * t83);
-        let t180 = mul_add(t11, t84, -t10 * t86);
-        let t181 = mul_add(qd[5], t180, qd[4] * t11 * t179);
-        let t182 = mul_add(
+        let t203 = t104 + t103;
+        let t204 = t0 * t203;
+        let t205 = mul_add(-t41, t144, t11 * t204);
+        let t206 = mul_add(-t41, p.d5, t43 * p.a5);
+        let t207 = mul_add(t4, t206, mul_add(p.a7, t205, t24 * t147));
+        let t208 = mul_add(t10, t117, t93 * t129);
+        let t209 = mul_add(p.a7, t208, mul_add(p.d5, t117, p.a5 * t93));
+        let t210 = mul_add(t19, t0, -t8 * t92);
+        let t211 = mul_add(t11, t93, -t10 * t95);
+        let t212 = mul_add(qd[5], t211, t210 * t134);
+        let t213 = mul_add(
             p.a7,
-            t181,
-            mul_add(qd[3], t178, mul_add(qd[2], t176, mul_add(qd[1], t171, qd[0] * t74))),
+            t212,
+            mul_add(qd[3], t209, mul_add(qd[2], t207, mul_add(qd[1], t202, qd[0] * t80))),
         );
-        let t183 = mul_add(t60, t9, t65);
-        let t184 = mul_add(-t62, t10, t11 * t183);
-        let t185 = mul_add(p.a7, t184, mul_add(-t62, p.d5, mul_add(t60, p.a5, t64)));
-        let t186 = mul_add(-t7, t10 * t30, -t49 * t6 * t11);
-        let t187 = mul_add(-p.d5, t7, -p.a5 * t6);
-        let t188 = mul_add(t30, t187, p.a7 * t186);
-        let t189 = mul_add(t9, t58, -t47 * t7);
-        let t190 = mul_add(-t6, t11 * t30, -t10 * t87);
-        let t191 = mul_add(qd[5], t190, qd[4] * t11 * t189);
-        let t192 = mul_add(
-            p.a7,
-            t191,
-            mul_add(qd[3], t188, mul_add(qd[2], t185, mul_add(qd[1], t176, qd[0] * t79))),
-        );
-        let t193 = -t38;
-        let t194 = mul_add(t10, t193, t9 * t11 * t88);
-        let t195 = mul_add(p.a7, t194, mul_add(p.d5, t193, p.a5 * t88));
-        let t196 = mul_add(t11, t88, -t56 * t9);
-        let t197 = mul_add(-qd[4], t8 * t11 * t38, qd[5] * t196);
-        let t198 = mul_add(
-            p.a7,
-            t197,
-            mul_add(qd[3], t195, mul_add(qd[2], t188, mul_add(qd[1], t178, qd[0] * t82))),
-        );
-        let t199 = -t48;
-        let t200 = mul_add(
-            -qd[3],
-            t8 * t38,
-            mul_add(qd[4], t199, mul_add(qd[2], t189, mul_add(qd[1], t179, qd[0] * t46))),
-        );
-        let t201 = mul_add(t11, t200, -qd[5] * t10 * t50);
-        let t202 = p.a7 * t201;
-        let t203 = mul_add(-t11, t48, -t56);
-        let t204 = mul_add(
-            -qd[4],
-            t10 * t50,
-            mul_add(
-                qd[5],
-                t203,
-                mul_add(
-                    qd[3],
-                    t196,
-                    mul_add(qd[2], t190, mul_add(qd[1], t180, qd[0] * t55)),
-                ),
-            ),
-        );
-        let t205 = p.a7 * t204;
-        let t206 = -t40;
-        let t207 = t9 * t97;
-        let t208 = t207 - t16;
-        let t209 = t10 * t206;
-        let t210 = mul_add(t11, t208, t209);
-        let t211 = mul_add(p.d5, t206, p.a5 * t97);
-        let t212 = mul_add(p.a7, t210, t18 - t19 + t211);
-        let t213 = mul_add(t15, t4 * t9, t3 * t5 * t8);
-        let t214 = mul_add(-t13, t4 * t10, t11 * t213);
-        let t215 = mul_add(-t13, p.d5, mul_add(t15, p.a5, p.a4 * t3));
-        let t216 = mul_add(t4, t215, p.a7 * t214);
-        let t217 = -t91;
-        let t218 = mul_add(t10, t217, t9 * t11 * t92);
-        let t219 = mul_add(p.a7, t218, mul_add(p.d5, t217, p.a5 * t92));
-        let t220 = mul_add(-t8, t91, t3 * t4 * t9);
-        let t221 = mul_add(t11, t92, -t10 * t93);
-        let t222 = mul_add(qd[5], t221, qd[4] * t11 * t220);
+        let t214 = mul_add(t66, t9, t71);
+        let t215 = mul_add(-t68, t10, t11 * t214);
+        let t216 = mul_add(p.a7, t215, mul_add(-t68, p.d5, mul_add(t66, p.a5, t70)));
+        let t217 = mul_add(-t34, t160, -t55 * t159);
+        let t218 = -t162 - t163;
+        let t219 = mul_add(t34, t218, p.a7 * t217);
+        let t220 = mul_add(t9, t64, -t53 * t7);
+        let t221 = mul_add(-t34, t159, -t10 * t96);
+        let t222 = mul_add(qd[5], t221, t220 * t134);
         let t223 = mul_add(
             p.a7,
             t222,
-            mul_add(qd[3], t219, mul_add(qd[2], t216, qd[1] * t212)),
+            mul_add(qd[3], t219, mul_add(qd[2], t216, mul_add(qd[1], t207, qd[0] * t88))),
         );
-        let t224 = mul_add(t12, t9, -t16);
-        let t225 = mul_add(-t14, t10, t11 * t224);
-        let t226 = mul_add(p.a7, t225, mul_add(-t14, p.d5, mul_add(t12, p.a5, t18)));
-        let t227 = mul_add(-t90, t4 * t10, -t17 * t6 * t11);
-        let t228 = mul_add(-t90, p.d5, -t89 * p.a5);
-        let t229 = mul_add(t4, t228, p.a7 * t227);
-        let t230 = mul_add(-t16, t7, t2 * t5 * t9);
-        let t231 = mul_add(-t89, t4 * t11, -t10 * t96);
-        let t232 = mul_add(qd[5], t231, qd[4] * t11 * t230);
-        let t233 = mul_add(
+        let t224 = -t44;
+        let t225 = mul_add(t10, t224, t97 * t129);
+        let t226 = mul_add(p.a7, t225, mul_add(p.d5, t224, p.a5 * t97));
+        let t227 = mul_add(t11, t97, -t62 * t9);
+        let t228 = t8 * t134;
+        let t229 = mul_add(-t44, t228, qd[5] * t227);
+        let t230 = mul_add(
             p.a7,
-            t232,
-            mul_add(qd[3], t229, mul_add(qd[2], t226, qd[1] * t216)),
+            t229,
+            mul_add(qd[3], t226, mul_add(qd[2], t219, mul_add(qd[1], t209, qd[0] * t91))),
         );
-        let t234 = mul_add(t207, t11, t209);
-        let t235 = mul_add(p.a7, t234, t211);
-        let t236 = mul_add(t11, t97, -t57 * t9);
-        let t237 = mul_add(-qd[4], t8 * t11 * t40, qd[5] * t236);
-        let t238 = mul_add(
+        let t231 = -t54;
+        let t232 = t44 * t182;
+        let t233 = t52 * qd[0];
+        let t234 = t210 * qd[1];
+        let t235 = t220 * qd[2];
+        let t236 = t231 * qd[4];
+        let t237 = t233 + t234 + t235 + t236 - t232;
+        let t238 = mul_add(t11, t237, -t56 * t183);
+        let t239 = p.a7 * t238;
+        let t240 = mul_add(-t11, t54, -t62);
+        let t241 = t56 * t187;
+        let t242 = t61 * qd[0];
+        let t243 = t211 * qd[1];
+        let t244 = t221 * qd[2];
+        let t245 = t227 * qd[3];
+        let t246 = t240 * qd[5];
+        let t247 = t242 + t243 + t244 + t245 + t246 - t241;
+        let t248 = p.a7 * t247;
+        let t249 = -t46;
+        let t250 = t9 * t106;
+        let t251 = t250 - t18;
+        let t252 = t10 * t249;
+        let t253 = mul_add(t11, t251, t252);
+        let t254 = mul_add(p.d5, t249, p.a5 * t106);
+        let t255 = mul_add(p.a7, t253, t20 - t21 + t254);
+        let t256 = mul_add(t16, t4 * t9, t3 * t5 * t8);
+        let t257 = mul_add(-t14, t144, t11 * t256);
+        let t258 = mul_add(-t14, p.d5, mul_add(t16, p.a5, p.a4 * t3));
+        let t259 = mul_add(t4, t258, p.a7 * t257);
+        let t260 = -t100;
+        let t261 = mul_add(t10, t260, t101 * t129);
+        let t262 = mul_add(p.a7, t261, mul_add(p.d5, t260, p.a5 * t101));
+        let t263 = mul_add(-t8, t100, t9 * t26);
+        let t264 = mul_add(t11, t101, -t10 * t102);
+        let t265 = mul_add(qd[5], t264, t263 * t134);
+        let t266 = mul_add(
             p.a7,
-            t237,
-            mul_add(qd[3], t235, mul_add(qd[2], t229, qd[1] * t219)),
+            t265,
+            mul_add(qd[3], t262, mul_add(qd[2], t259, qd[1] * t255)),
         );
-        let t239 = -t51;
-        let t240 = mul_add(
-            -qd[3],
-            t8 * t40,
-            mul_add(qd[4], t239, mul_add(qd[2], t230, qd[1] * t220)),
+        let t267 = mul_add(t13, t9, -t18);
+        let t268 = mul_add(-t15, t10, t11 * t267);
+        let t269 = mul_add(p.a7, t268, mul_add(-t15, p.d5, mul_add(t13, p.a5, t20)));
+        let t270 = mul_add(-t99, t144, -t19 * t159);
+        let t271 = mul_add(-t99, p.d5, -t98 * p.a5);
+        let t272 = mul_add(t4, t271, p.a7 * t270);
+        let t273 = mul_add(-t18, t7, t9 * t12);
+        let t274 = t4 * t98;
+        let t275 = mul_add(-t11, t274, -t10 * t105);
+        let t276 = mul_add(qd[5], t275, t273 * t134);
+        let t277 = mul_add(
+            p.a7,
+            t276,
+            mul_add(qd[3], t272, mul_add(qd[2], t269, qd[1] * t259)),
         );
-        let t241 = mul_add(t11, t240, -qd[5] * t10 * t52);
-        let t242 = p.a7 * t241;
-        let t243 = mul_add(-t11, t51, -t57);
-        let t244 = mul_add(
-            -qd[4],
-            t10 * t52,
-            mul_add(
-                qd[5],
-                t243,
-                mul_add(qd[3], t236, mul_add(qd[2], t231, qd[1] * t221)),
-            ),
+        let t278 = mul_add(t250, t11, t252);
+        let t279 = mul_add(p.a7, t278, t254);
+        let t280 = mul_add(t11, t106, -t63 * t9);
+        let t281 = mul_add(-t46, t228, qd[5] * t280);
+        let t282 = mul_add(
+            p.a7,
+            t281,
+            mul_add(qd[3], t279, mul_add(qd[2], t272, qd[1] * t262)),
         );
-        let t245 = p.a7 * t244;
-        let t246 = mul_add(-qd[0], t0 * t2, qd[1] * t1 * t3);
-        let t247 = mul_add(-qd[2], t75, mul_add(-t27, qd[1] * t2, -qd[0] * t59));
-        let t248 = mul_add(
-            -qd[2],
-            t6 * t25,
-            mul_add(qd[3], t80, mul_add(qd[1], t70, qd[0] * t63)),
+        let t283 = -t57;
+        let t284 = t46 * t182;
+        let t285 = t263 * qd[1];
+        let t286 = t273 * qd[2];
+        let t287 = t283 * qd[4];
+        let t288 = t285 + t286 + t287 - t284;
+        let t289 = mul_add(t11, t288, -t58 * t183);
+        let t290 = p.a7 * t289;
+        let t291 = mul_add(-t11, t57, -t63);
+        let t292 = t58 * t187;
+        let t293 = t264 * qd[1];
+        let t294 = t275 * qd[2];
+        let t295 = t280 * qd[3];
+        let t296 = t291 * qd[5];
+        let t297 = t293 + t294 + t295 + t296 - t292;
+        let t298 = p.a7 * t297;
+        let t299 = mul_add(-qd[0], t40, qd[1] * t22);
+        let t300 = t2 * qd[1];
+        let t301 = mul_add(-qd[2], t81, mul_add(-t31, t300, -qd[0] * t65));
+        let t302 = t6 * qd[2];
+        let t303 = mul_add(
+            -t29,
+            t302,
+            mul_add(qd[3], t89, mul_add(qd[1], t76, qd[0] * t69)),
         );
-        let t249 = mul_add(
-            -qd[4],
-            t158,
-            mul_add(
-                -qd[2],
-                t148,
-                mul_add(-qd[1], t138, mul_add(-qd[0], t121, qd[3] * t8 * t34)),
-            ),
+        let t304 = mul_add(t39, t182, -t177 - t178 - t179 - t180);
+        let t305 = t188 - t189 - t190 - t191 - t192 - t193;
+        let t306 = t0 * qd[1];
+        let t307 = mul_add(t3, t306, qd[0] * t35);
+        let t308 = mul_add(-qd[2], t64, mul_add(-t24, t300, -qd[0] * t29));
+        let t309 = mul_add(
+            -t34,
+            t302,
+            mul_add(qd[3], t97, mul_add(qd[1], t93, qd[0] * t39)),
         );
-        let t250 = mul_add(
-            -qd[5],
-            t162,
-            mul_add(
-                -qd[3],
-                t155,
-                mul_add(
-                    -qd[2],
-                    t149,
-                    mul_add(-qd[1], t139, mul_add(-qd[0], t122, qd[4] * t10 * t46)),
-                ),
-            ),
-        );
-        let t251 = mul_add(qd[1], t0 * t3, qd[0] * t1 * t2);
-        let t252 = mul_add(-qd[2], t58, mul_add(-t21, qd[1] * t2, -qd[0] * t25));
-        let t253 = mul_add(
-            -qd[2],
-            t6 * t30,
-            mul_add(qd[3], t88, mul_add(qd[1], t84, qd[0] * t34)),
-        );
-        let t254 = mul_add(
-            -qd[4],
-            t199,
-            mul_add(
-                -qd[2],
-                t189,
-                mul_add(-qd[1], t179, mul_add(-qd[0], t46, qd[3] * t8 * t38)),
-            ),
-        );
-        let t255 = mul_add(
-            -qd[5],
-            t203,
-            mul_add(
-                -qd[3],
-                t196,
-                mul_add(
-                    -qd[2],
-                    t190,
-                    mul_add(-qd[1], t180, mul_add(-qd[0], t55, qd[4] * t10 * t50)),
-                ),
-            ),
-        );
-        let t256 = mul_add(-qd[2], t2 * t5, -qd[1] * t3 * t4);
-        let t257 = mul_add(-t89, qd[2] * t4, mul_add(qd[3], t97, qd[1] * t92));
-        let t258 = mul_add(
-            -qd[4],
-            t239,
-            mul_add(-qd[2], t230, mul_add(-qd[1], t220, qd[3] * t8 * t40)),
-        );
-        let t259 = mul_add(
-            -qd[5],
-            t243,
-            mul_add(
-                -qd[3],
-                t236,
-                mul_add(-qd[2], t231, mul_add(-qd[1], t221, qd[4] * t10 * t52)),
-            ),
-        );
-        let t260 = mul_add(
+        let t310 = t232 - t233 - t234 - t235 - t236;
+        let t311 = t241 - t242 - t243 - t244 - t245 - t246;
+        let t312 = mul_add(-qd[2], t12, -qd[1] * t26);
+        let t313 = mul_add(-qd[2], t274, mul_add(qd[3], t106, qd[1] * t101));
+        let t314 = t284 - t285 - t286 - t287;
+        let t315 = t292 - t293 - t294 - t295 - t296;
+        let t316 = mul_add(
             qd[5],
-            t164,
+            t195,
             mul_add(
                 qd[4],
-                t161,
+                t185,
                 mul_add(
                     qd[3],
-                    t157,
-                    mul_add(qd[2], t151, mul_add(qd[1], t141, qd[0] * t124)),
+                    t175,
+                    mul_add(qd[2], t169, mul_add(qd[1], t155, qd[0] * t136)),
                 ),
             ),
         );
-        let t261 = mul_add(
+        let t317 = mul_add(
             qd[5],
-            t205,
+            t248,
             mul_add(
                 qd[4],
-                t202,
+                t239,
                 mul_add(
                     qd[3],
-                    t198,
-                    mul_add(qd[2], t192, mul_add(qd[1], t182, qd[0] * t166)),
+                    t230,
+                    mul_add(qd[2], t223, mul_add(qd[1], t213, qd[0] * t197)),
                 ),
             ),
         );
-        let t262 = mul_add(
+        let t318 = mul_add(
             qd[5],
-            t245,
+            t298,
             mul_add(
                 qd[4],
-                t242,
-                mul_add(qd[3], t238, mul_add(qd[2], t233, qd[1] * t223)),
+                t290,
+                mul_add(qd[3], t282, mul_add(qd[2], t277, qd[1] * t266)),
             ),
         );
-        let t263 = mul_add(
+        let t319 = mul_add(
             -qd[0],
             qd[1] * t1,
             mul_add(
                 qd[6],
-                t250,
+                t305,
                 mul_add(
                     qd[5],
-                    t249,
-                    mul_add(qd[4], t248, mul_add(qd[3], t247, qd[2] * t246)),
+                    t304,
+                    mul_add(qd[4], t303, mul_add(qd[3], t301, qd[2] * t299)),
                 ),
             ),
         );
-        let t264 = mul_add(
+        let t320 = mul_add(
             -qd[0],
-            qd[1] * t0,
+            t306,
             mul_add(
                 qd[6],
-                t255,
+                t311,
                 mul_add(
                     qd[5],
-                    t254,
-                    mul_add(qd[4], t253, mul_add(qd[3], t252, qd[2] * t251)),
+                    t310,
+                    mul_add(qd[4], t309, mul_add(qd[3], t308, qd[2] * t307)),
                 ),
             ),
         );
-        let t265 = mul_add(
-            -qd[1],
-            qd[2] * t2,
+        let t321 = mul_add(
+            -qd[2],
+            t300,
             mul_add(
                 qd[6],
-                t259,
-                mul_add(qd[5], t258, mul_add(qd[4], t257, qd[3] * t256)),
+                t315,
+                mul_add(qd[5], t314, mul_add(qd[4], t313, qd[3] * t312)),
             ),
         );
-        out[0] = t260;
-        out[1] = t261;
-        out[2] = t262;
-        out[3] = t263;
-        out[4] = t264;
-        out[5] = t265;
+        out[0] = t316;
+        out[1] = t317;
+        out[2] = t318;
+        out[3] = t319;
+        out[4] = t320;
+        out[5] = t321;
     }
 }
 /// The model-file fields behind the standard parameters (mass, centre of mass, inertia
@@ -9480,17 +9458,17 @@ impl Panda {
         let (t8, t9) = sin_cos(q[5]);
         let (t10, t11) = sin_cos(q[6]);
         let t12 = qd[0] * t1;
-        let t13 = qd[0] * qd[1] * t0;
-        let t14 = -t13;
-        let t15 = -9.81 * t1;
-        let t16 = t12 * t12;
-        let t17 = qd[1] * qd[1];
-        let t18 = t0 * qd[0];
-        let t19 = t18 * t18;
+        let t13 = t0 * qd[0];
+        let t14 = qd[1] * t13;
+        let t15 = -t14;
+        let t16 = -9.81 * t1;
+        let t17 = t12 * t12;
+        let t18 = qd[1] * qd[1];
+        let t19 = t13 * t13;
         let t20 = qd[1] * t2;
-        let t21 = mul_add(-t18, t3, t20);
+        let t21 = mul_add(-t13, t3, t20);
         let t22 = qd[1] * t3;
-        let t23 = mul_add(t18, t2, t22);
+        let t23 = mul_add(t13, t2, t22);
         let t24 = t0 * t3;
         let t25 = t0 * t2;
         let t26 = 9.81 * t25;
@@ -9548,10 +9526,10 @@ impl Panda {
         let t78 = t70 * t70;
         let t79 = -t74 - t78;
         let t80 = t71 * t72;
-        let t81 = t13 * t1;
-        let t82 = -(t12 * qd[0] * t0);
-        let t83 = t17 - t19;
-        let t84 = t16 - t17;
+        let t81 = t14 * t1;
+        let t82 = -(t12 * t13);
+        let t83 = t18 - t19;
+        let t84 = t17 - t18;
         let t85 = -t31;
         let t86 = t32 * t2;
         let t87 = t33 - t28;
@@ -9598,22 +9576,22 @@ impl Panda {
         let t128 = mul_add(t80, t10, -t122);
         let t129 = -t128;
         let t130 = 9.81 * t0;
-        let t131 = t19 - t16;
+        let t131 = t19 - t17;
         let t132 = t32 * t3;
         let t133 = mul_add(t34, t2, -t132);
         let t134 = mul_add(-t12, t22, qd[2] * t23);
         let t135 = mul_add(t12, t20, -qd[2] * t21);
-        let t136 = t31 - t13;
+        let t136 = t31 - t14;
         let t137 = t32 - t135;
         let t138 = t34 + t134;
         let t139 = t32 + t135;
         let t140 = t34 - t134;
         let t141 = mul_add(p.d3, t139, mul_add(p.a4, t30, -9.81 * t24));
         let t142 = mul_add(p.d3, t140, mul_add(p.a4, t136, t26));
-        let t143 = mul_add(p.a4, t137, mul_add(p.d3, t35, -t15));
+        let t143 = mul_add(p.a4, t137, mul_add(p.d3, t35, -t16));
         let t144 = mul_add(-t4, t141, t5 * t143);
-        let t145 = mul_add(-t13, t4, mul_add(t5, t134, qd[3] * t37));
-        let t146 = mul_add(-t13, t5, mul_add(-t4, t134, -qd[3] * t36));
+        let t145 = mul_add(-t14, t4, mul_add(t5, t134, qd[3] * t37));
+        let t146 = mul_add(-t14, t5, mul_add(-t4, t134, -qd[3] * t36));
         let t147 = t42 + t135;
         let t148 = t42 - t135;
         let t149 = t43 - t146;
@@ -9657,11 +9635,11 @@ impl Panda {
         let t187 = 9.81 * t1 * t2;
         let t188 = -9.81 * t1 * t3;
         let t189 = 2.0 * t81;
-        let t190 = mul_add(t12, qd[1] * t1, -t13 * t0);
+        let t190 = mul_add(t12, qd[1] * t1, -t14 * t0);
         let t191 = 2.0 * t190;
         let t192 = -t83 - t19;
         let t193 = t1 * t192;
-        let t194 = t16 - t84;
+        let t194 = t17 - t84;
         let t195 = t0 * t194;
         let t196 = mul_add(t3, t134, -t86);
         let t197 = mul_add(-t0, t196, -t31 * t1);
@@ -9672,7 +9650,7 @@ impl Panda {
         let t202 = -t140;
         let t203 = mul_add(t3, t136, -t2 * t89);
         let t204 = mul_add(-t1, t140, -t0 * t203);
-        let t205 = -t13 - t31;
+        let t205 = -t14 - t31;
         let t206 = mul_add(-t2, t205, t3 * t90);
         let t207 = -t139;
         let t208 = mul_add(-t1, t207, -t0 * t206);
@@ -9708,34 +9686,34 @@ impl Panda {
         let t238 = mul_add(t3, t236, -t2 * t96);
         let t239 = -t237;
         let t240 = mul_add(-t1, t239, -t0 * t238);
-        let t241 = t148;
-        let t242 = t145 - t46;
-        let t243 = mul_add(t5, t241, -t4 * t97);
-        let t244 = -t242;
-        let t245 = mul_add(t4, t241, t5 * t97);
-        let t246 = mul_add(-t2, t244, t3 * t243);
-        let t247 = -t245;
-        let t248 = mul_add(-t1, t247, -t0 * t246);
-        let t249 = -t147;
-        let t250 = t43 + t146;
-        let t251 = mul_add(-t4, t249, t5 * t98);
-        let t252 = -t250;
-        let t253 = mul_add(t5, t249, t4 * t98);
-        let t254 = mul_add(-t2, t252, t3 * t251);
-        let t255 = -t253;
-        let t256 = mul_add(-t1, t255, -t0 * t254);
-        let t257 = -t153;
-        let t258 = t6 * t159;
-        let t259 = t7 * t159;
-        let t260 = mul_add(-t6, t52, -t259);
-        let t261 = mul_add(t7, t52, -t258);
-        let t262 = mul_add(-p.a5, t260, t155);
-        let t263 = mul_add(p.a5, t160, -t7 * t257);
-        let t264 = mul_add(-t4, t160, t5 * t261);
-        let t265 = mul_add(t5, t160, t4 * t261);
-        let t266 = mul_add(p.d3, t260, mul_add(-t4, t262, -t5 * t6 * t257));
-        let t267 = mul_add(-p.a4, t265, mul_add(p.d3, t264, -t263));
-        let t268 = mul_add(-p.a4, t260, mul_add(t5, t262, -t4 * t6 * t257));
+        let t241 = t145 - t46;
+        let t242 = mul_add(t5, t148, -t4 * t97);
+        let t243 = -t241;
+        let t244 = mul_add(t4, t148, t5 * t97);
+        let t245 = mul_add(-t2, t243, t3 * t242);
+        let t246 = -t244;
+        let t247 = mul_add(-t1, t246, -t0 * t245);
+        let t248 = -t147;
+        let t249 = t43 + t146;
+        let t250 = mul_add(-t4, t248, t5 * t98);
+        let t251 = -t249;
+        let t252 = mul_add(t5, t248, t4 * t98);
+        let t253 = mul_add(-t2, t251, t3 * t250);
+        let t254 = -t252;
+        let t255 = mul_add(-t1, t254, -t0 * t253);
+        let t256 = -t153;
+        let t257 = t6 * t159;
+        let t258 = t7 * t159;
+        let t259 = mul_add(-t6, t52, -t258);
+        let t260 = mul_add(t7, t52, -t257);
+        let t261 = mul_add(-p.a5, t259, t155);
+        let t262 = mul_add(p.a5, t160, -t7 * t256);
+        let t263 = mul_add(-t4, t160, t5 * t260);
+        let t264 = mul_add(t5, t160, t4 * t260);
+        let t265 = t6 * t256;
+        let t266 = mul_add(p.d3, t259, mul_add(-t4, t261, -t5 * t265));
+        let t267 = mul_add(-p.a4, t264, mul_add(p.d3, t263, -t262));
+        let t268 = mul_add(-p.a4, t259, mul_add(t5, t261, -t4 * t265));
         let t269 = mul_add(-t2, t267, t3 * t266);
         let t270 = -t268;
         let t271 = mul_add(-t1, t270, -t0 * t269);
@@ -9745,127 +9723,127 @@ impl Panda {
         let t275 = mul_add(p.a5, t161, -t6 * t153);
         let t276 = mul_add(-t4, t161, t5 * t273);
         let t277 = mul_add(t5, t161, t4 * t273);
-        let t278 = mul_add(p.d3, t272, mul_add(-t4, t274, t5 * t7 * t153));
-        let t279 = mul_add(-p.a4, t277, mul_add(p.d3, t276, -t275));
-        let t280 = mul_add(-p.a4, t272, mul_add(t5, t274, t4 * t7 * t153));
-        let t281 = mul_add(-t2, t279, t3 * t278);
-        let t282 = -t280;
-        let t283 = mul_add(-t1, t282, -t0 * t281);
-        let t284 = mul_add(t7, t156, -t102);
-        let t285 = mul_add(-t6, t156, -t103);
-        let t286 = mul_add(t5, t284, t53 * t4);
-        let t287 = -t285;
-        let t288 = mul_add(t4, t284, -t53 * t5);
-        let t289 = mul_add(-t2, t287, t3 * t286);
-        let t290 = -t288;
-        let t291 = mul_add(-t1, t290, -t0 * t289);
-        let t292 = mul_add(-t4, t146, t5 * t108);
-        let t293 = mul_add(t5, t146, t4 * t108);
-        let t294 = mul_add(t3, t292, -t2 * t110);
-        let t295 = -t293;
-        let t296 = mul_add(-t1, t295, -t0 * t294);
-        let t297 = -t160;
-        let t298 = mul_add(-t6, t161, t7 * t297);
-        let t299 = mul_add(-t7, t161, -t6 * t297);
-        let t300 = mul_add(t5, t298, -t4 * t105);
-        let t301 = -t299;
-        let t302 = mul_add(t4, t298, t5 * t105);
-        let t303 = mul_add(-t2, t301, t3 * t300);
-        let t304 = -t302;
-        let t305 = mul_add(-t1, t304, -t0 * t303);
-        let t306 = mul_add(-t6, t106, t259);
-        let t307 = -t163;
-        let t308 = mul_add(-t7, t106, -t258);
-        let t309 = mul_add(-t4, t307, t5 * t306);
-        let t310 = -t308;
-        let t311 = mul_add(t5, t307, t4 * t306);
-        let t312 = mul_add(-t2, t310, t3 * t309);
-        let t313 = -t311;
-        let t314 = mul_add(-t1, t313, -t0 * t312);
-        let t315 = -t158;
-        let t316 = mul_add(-t6, t315, t7 * t107);
-        let t317 = mul_add(-t7, t315, -t6 * t107);
-        let t318 = mul_add(-t4, t162, t5 * t316);
-        let t319 = -t317;
-        let t320 = mul_add(t5, t162, t4 * t316);
-        let t321 = mul_add(-t2, t319, t3 * t318);
-        let t322 = -t320;
-        let t323 = mul_add(-t1, t322, -t0 * t321);
-        let t324 = mul_add(-t8, t172, t9 * t64);
-        let t325 = t9 * t166;
-        let t326 = -t173;
-        let t327 = mul_add(t9, t172, t8 * t64);
-        let t328 = mul_add(p.d5, t173, -t8 * t166);
-        let t329 = mul_add(p.d5, t324, -t168);
-        let t330 = mul_add(-t7, t326, -t6 * t324);
-        let t331 = mul_add(-t6, t326, t7 * t324);
-        let t332 = mul_add(-t6, t329, t7 * t328);
-        let t333 = mul_add(-p.a5, t330, t325);
-        let t334 = mul_add(p.a5, t327, mul_add(-t7, t329, -t6 * t328));
-        let t335 = mul_add(-t4, t327, t5 * t331);
-        let t336 = mul_add(t5, t327, t4 * t331);
-        let t337 = mul_add(p.d3, t330, mul_add(-t4, t333, t5 * t332));
-        let t338 = mul_add(-p.a4, t336, mul_add(p.d3, t335, -t334));
-        let t339 = mul_add(-p.a4, t330, mul_add(t5, t333, t4 * t332));
-        let t340 = mul_add(-t2, t338, t3 * t337);
-        let t341 = -t339;
-        let t342 = mul_add(-t1, t341, -t0 * t340);
-        let t343 = -t166;
-        let t344 = -t175;
-        let t345 = mul_add(t9, t171, -t8 * t68);
-        let t346 = t8 * t343;
-        let t347 = -t174;
-        let t348 = mul_add(t8, t171, t9 * t68);
-        let t349 = mul_add(p.d5, t174, t9 * t343);
-        let t350 = mul_add(p.d5, t345, -t344);
-        let t351 = mul_add(-t7, t347, -t6 * t345);
-        let t352 = mul_add(-t6, t347, t7 * t345);
-        let t353 = mul_add(-t6, t350, t7 * t349);
-        let t354 = mul_add(-p.a5, t351, t346);
-        let t355 = mul_add(p.a5, t348, mul_add(-t7, t350, -t6 * t349));
-        let t356 = mul_add(-t4, t348, t5 * t352);
-        let t357 = mul_add(t5, t348, t4 * t352);
-        let t358 = mul_add(p.d3, t351, mul_add(-t4, t354, t5 * t353));
-        let t359 = mul_add(-p.a4, t357, mul_add(p.d3, t356, -t355));
-        let t360 = mul_add(-p.a4, t351, mul_add(t5, t354, t4 * t353));
-        let t361 = mul_add(-t2, t359, t3 * t358);
-        let t362 = -t360;
-        let t363 = mul_add(-t1, t362, -t0 * t361);
-        let t364 = mul_add(t9, t169, -t112);
-        let t365 = mul_add(t7, t364, -t65 * t6);
-        let t366 = mul_add(t8, t169, t113);
-        let t367 = mul_add(-t6, t364, -t65 * t7);
-        let t368 = mul_add(-t4, t366, t5 * t365);
-        let t369 = -t367;
-        let t370 = mul_add(t5, t366, t4 * t365);
-        let t371 = mul_add(-t2, t369, t3 * t368);
-        let t372 = -t370;
-        let t373 = mul_add(-t1, t372, -t0 * t371);
-        let t374 = -t157;
-        let t375 = mul_add(-t6, t157, t7 * t118);
-        let t376 = mul_add(-t7, t157, -t6 * t118);
-        let t377 = mul_add(t5, t375, -t4 * t119);
-        let t378 = -t376;
-        let t379 = mul_add(t4, t375, t5 * t119);
-        let t380 = mul_add(-t2, t378, t3 * t377);
-        let t381 = -t379;
-        let t382 = mul_add(-t1, t381, -t0 * t380);
-        let t383 = mul_add(-t8, t174, t9 * t326);
-        let t384 = mul_add(t7, t383, -t6 * t115);
-        let t385 = mul_add(t9, t174, t8 * t326);
-        let t386 = mul_add(-t6, t383, -t7 * t115);
-        let t387 = mul_add(-t4, t385, t5 * t384);
-        let t388 = -t386;
-        let t389 = mul_add(t5, t385, t4 * t384);
-        let t390 = mul_add(-t2, t388, t3 * t387);
-        let t391 = -t389;
-        let t392 = mul_add(-t1, t391, -t0 * t390);
-        let t393 = t172;
+        let t278 = t7 * t153;
+        let t279 = mul_add(p.d3, t272, mul_add(-t4, t274, t5 * t278));
+        let t280 = mul_add(-p.a4, t277, mul_add(p.d3, t276, -t275));
+        let t281 = mul_add(-p.a4, t272, mul_add(t5, t274, t4 * t278));
+        let t282 = mul_add(-t2, t280, t3 * t279);
+        let t283 = -t281;
+        let t284 = mul_add(-t1, t283, -t0 * t282);
+        let t285 = mul_add(t7, t156, -t102);
+        let t286 = mul_add(-t6, t156, -t103);
+        let t287 = mul_add(t5, t285, t53 * t4);
+        let t288 = -t286;
+        let t289 = mul_add(t4, t285, -t53 * t5);
+        let t290 = mul_add(-t2, t288, t3 * t287);
+        let t291 = -t289;
+        let t292 = mul_add(-t1, t291, -t0 * t290);
+        let t293 = mul_add(-t4, t146, t5 * t108);
+        let t294 = mul_add(t5, t146, t4 * t108);
+        let t295 = mul_add(t3, t293, -t2 * t110);
+        let t296 = -t294;
+        let t297 = mul_add(-t1, t296, -t0 * t295);
+        let t298 = -t160;
+        let t299 = mul_add(-t6, t161, t7 * t298);
+        let t300 = mul_add(-t7, t161, -t6 * t298);
+        let t301 = mul_add(t5, t299, -t4 * t105);
+        let t302 = -t300;
+        let t303 = mul_add(t4, t299, t5 * t105);
+        let t304 = mul_add(-t2, t302, t3 * t301);
+        let t305 = -t303;
+        let t306 = mul_add(-t1, t305, -t0 * t304);
+        let t307 = mul_add(-t6, t106, t258);
+        let t308 = -t163;
+        let t309 = mul_add(-t7, t106, -t257);
+        let t310 = mul_add(-t4, t308, t5 * t307);
+        let t311 = -t309;
+        let t312 = mul_add(t5, t308, t4 * t307);
+        let t313 = mul_add(-t2, t311, t3 * t310);
+        let t314 = -t312;
+        let t315 = mul_add(-t1, t314, -t0 * t313);
+        let t316 = -t158;
+        let t317 = mul_add(-t6, t316, t7 * t107);
+        let t318 = mul_add(-t7, t316, -t6 * t107);
+        let t319 = mul_add(-t4, t162, t5 * t317);
+        let t320 = -t318;
+        let t321 = mul_add(t5, t162, t4 * t317);
+        let t322 = mul_add(-t2, t320, t3 * t319);
+        let t323 = -t321;
+        let t324 = mul_add(-t1, t323, -t0 * t322);
+        let t325 = mul_add(-t8, t172, t9 * t64);
+        let t326 = t9 * t166;
+        let t327 = -t173;
+        let t328 = mul_add(t9, t172, t8 * t64);
+        let t329 = mul_add(p.d5, t173, -t8 * t166);
+        let t330 = mul_add(p.d5, t325, -t168);
+        let t331 = mul_add(-t7, t327, -t6 * t325);
+        let t332 = mul_add(-t6, t327, t7 * t325);
+        let t333 = mul_add(-t6, t330, t7 * t329);
+        let t334 = mul_add(-p.a5, t331, t326);
+        let t335 = mul_add(p.a5, t328, mul_add(-t7, t330, -t6 * t329));
+        let t336 = mul_add(-t4, t328, t5 * t332);
+        let t337 = mul_add(t5, t328, t4 * t332);
+        let t338 = mul_add(p.d3, t331, mul_add(-t4, t334, t5 * t333));
+        let t339 = mul_add(-p.a4, t337, mul_add(p.d3, t336, -t335));
+        let t340 = mul_add(-p.a4, t331, mul_add(t5, t334, t4 * t333));
+        let t341 = mul_add(-t2, t339, t3 * t338);
+        let t342 = -t340;
+        let t343 = mul_add(-t1, t342, -t0 * t341);
+        let t344 = -t166;
+        let t345 = -t175;
+        let t346 = mul_add(t9, t171, -t8 * t68);
+        let t347 = t8 * t344;
+        let t348 = -t174;
+        let t349 = mul_add(t8, t171, t9 * t68);
+        let t350 = mul_add(p.d5, t174, t9 * t344);
+        let t351 = mul_add(p.d5, t346, -t345);
+        let t352 = mul_add(-t7, t348, -t6 * t346);
+        let t353 = mul_add(-t6, t348, t7 * t346);
+        let t354 = mul_add(-t6, t351, t7 * t350);
+        let t355 = mul_add(-p.a5, t352, t347);
+        let t356 = mul_add(p.a5, t349, mul_add(-t7, t351, -t6 * t350));
+        let t357 = mul_add(-t4, t349, t5 * t353);
+        let t358 = mul_add(t5, t349, t4 * t353);
+        let t359 = mul_add(p.d3, t352, mul_add(-t4, t355, t5 * t354));
+        let t360 = mul_add(-p.a4, t358, mul_add(p.d3, t357, -t356));
+        let t361 = mul_add(-p.a4, t352, mul_add(t5, t355, t4 * t354));
+        let t362 = mul_add(-t2, t360, t3 * t359);
+        let t363 = -t361;
+        let t364 = mul_add(-t1, t363, -t0 * t362);
+        let t365 = mul_add(t9, t169, -t112);
+        let t366 = mul_add(t7, t365, -t65 * t6);
+        let t367 = mul_add(t8, t169, t113);
+        let t368 = mul_add(-t6, t365, -t65 * t7);
+        let t369 = mul_add(-t4, t367, t5 * t366);
+        let t370 = -t368;
+        let t371 = mul_add(t5, t367, t4 * t366);
+        let t372 = mul_add(-t2, t370, t3 * t369);
+        let t373 = -t371;
+        let t374 = mul_add(-t1, t373, -t0 * t372);
+        let t375 = -t157;
+        let t376 = mul_add(-t6, t157, t7 * t118);
+        let t377 = mul_add(-t7, t157, -t6 * t118);
+        let t378 = mul_add(t5, t376, -t4 * t119);
+        let t379 = -t377;
+        let t380 = mul_add(t4, t376, t5 * t119);
+        let t381 = mul_add(-t2, t379, t3 * t378);
+        let t382 = -t380;
+        let t383 = mul_add(-t1, t382, -t0 * t381);
+        let t384 = mul_add(-t8, t174, t9 * t327);
+        let t385 = mul_add(t7, t384, -t6 * t115);
+        let t386 = mul_add(t9, t174, t8 * t327);
+        let t387 = mul_add(-t6, t384, -t7 * t115);
+        let t388 = mul_add(-t4, t386, t5 * t385);
+        let t389 = -t387;
+        let t390 = mul_add(t5, t386, t4 * t385);
+        let t391 = mul_add(-t2, t389, t3 * t388);
+        let t392 = -t390;
+        let t393 = mul_add(-t1, t392, -t0 * t391);
         let t394 = t169 - t69;
-        let t395 = mul_add(t9, t393, -t8 * t116);
+        let t395 = mul_add(t9, t172, -t8 * t116);
         let t396 = -t394;
         let t397 = mul_add(-t6, t396, t7 * t395);
-        let t398 = mul_add(t8, t393, t9 * t116);
+        let t398 = mul_add(t8, t172, t9 * t116);
         let t399 = mul_add(-t7, t396, -t6 * t395);
         let t400 = mul_add(-t4, t398, t5 * t397);
         let t401 = -t399;
@@ -9894,152 +9872,153 @@ impl Panda {
         let t424 = mul_add(-t8, t421, t9 * t420);
         let t425 = -t419;
         let t426 = mul_add(t9, t421, t8 * t420);
-        let t427 = mul_add(p.d5, t419, mul_add(-t8, t422, -t9 * t10 * t177));
-        let t428 = mul_add(p.d5, t424, -t423);
-        let t429 = mul_add(-t7, t425, -t6 * t424);
-        let t430 = mul_add(-t6, t425, t7 * t424);
-        let t431 = mul_add(-t6, t428, t7 * t427);
-        let t432 = mul_add(t9, t422, -t8 * t10 * t177);
-        let t433 = mul_add(-p.a5, t429, t432);
-        let t434 = mul_add(p.a5, t426, mul_add(-t7, t428, -t6 * t427));
-        let t435 = mul_add(-t4, t426, t5 * t430);
-        let t436 = mul_add(t5, t426, t4 * t430);
-        let t437 = mul_add(p.d3, t429, mul_add(-t4, t433, t5 * t431));
-        let t438 = mul_add(-p.a4, t436, mul_add(p.d3, t435, -t434));
-        let t439 = mul_add(-p.a4, t429, mul_add(t5, t433, t4 * t431));
-        let t440 = mul_add(-t2, t438, t3 * t437);
-        let t441 = -t439;
-        let t442 = mul_add(-t1, t441, -t0 * t440);
-        let t443 = -t177;
-        let t444 = mul_add(-t10, t178, -t11 * t176);
-        let t445 = mul_add(t10, t181, t11 * t79);
-        let t446 = mul_add(t11, t181, -t10 * t79);
-        let t447 = -t185;
-        let t448 = mul_add(-p.a7, t445, -t444);
-        let t449 = mul_add(-p.a7, t185, t10 * t443);
-        let t450 = mul_add(-t8, t447, t9 * t446);
-        let t451 = -t445;
-        let t452 = mul_add(t9, t447, t8 * t446);
-        let t453 = mul_add(p.d5, t445, mul_add(-t8, t448, t9 * t11 * t443));
-        let t454 = mul_add(p.d5, t450, -t449);
-        let t455 = mul_add(-t7, t451, -t6 * t450);
-        let t456 = mul_add(-t6, t451, t7 * t450);
-        let t457 = mul_add(-t6, t454, t7 * t453);
-        let t458 = mul_add(t9, t448, t8 * t11 * t443);
-        let t459 = mul_add(-p.a5, t455, t458);
-        let t460 = mul_add(p.a5, t452, mul_add(-t7, t454, -t6 * t453));
-        let t461 = mul_add(-t4, t452, t5 * t456);
-        let t462 = mul_add(t5, t452, t4 * t456);
-        let t463 = mul_add(p.d3, t455, mul_add(-t4, t459, t5 * t457));
-        let t464 = mul_add(-p.a4, t462, mul_add(p.d3, t461, -t460));
-        let t465 = mul_add(-p.a4, t455, mul_add(t5, t459, t4 * t457));
-        let t466 = mul_add(-t2, t464, t3 * t463);
-        let t467 = -t465;
-        let t468 = mul_add(-t1, t467, -t0 * t466);
-        let t469 = mul_add(t11, t180, -t121);
-        let t470 = mul_add(t10, t180, t122);
-        let t471 = mul_add(t9, t469, -t76 * t8);
-        let t472 = -t470;
-        let t473 = mul_add(-t6, t472, t7 * t471);
-        let t474 = mul_add(t8, t469, t76 * t9);
-        let t475 = mul_add(-t7, t472, -t6 * t471);
-        let t476 = mul_add(-t4, t474, t5 * t473);
-        let t477 = -t475;
-        let t478 = mul_add(t5, t474, t4 * t473);
-        let t479 = mul_add(-t2, t477, t3 * t476);
-        let t480 = -t478;
-        let t481 = mul_add(-t1, t480, -t0 * t479);
-        let t482 = -t170;
-        let t483 = mul_add(-t8, t170, t9 * t127);
-        let t484 = mul_add(t7, t483, -t6 * t129);
-        let t485 = mul_add(t9, t170, t8 * t127);
-        let t486 = mul_add(-t6, t483, -t7 * t129);
-        let t487 = mul_add(-t4, t485, t5 * t484);
-        let t488 = -t486;
-        let t489 = mul_add(t5, t485, t4 * t484);
-        let t490 = mul_add(-t2, t488, t3 * t487);
-        let t491 = -t489;
-        let t492 = mul_add(-t1, t491, -t0 * t490);
-        let t493 = mul_add(-t10, t185, t11 * t421);
-        let t494 = mul_add(t11, t185, t10 * t421);
-        let t495 = mul_add(t9, t493, -t8 * t124);
-        let t496 = -t494;
-        let t497 = mul_add(-t6, t496, t7 * t495);
-        let t498 = mul_add(t8, t493, t9 * t124);
-        let t499 = mul_add(-t7, t496, -t6 * t495);
-        let t500 = mul_add(-t4, t498, t5 * t497);
-        let t501 = -t499;
-        let t502 = mul_add(t5, t498, t4 * t497);
-        let t503 = mul_add(-t2, t501, t3 * t500);
-        let t504 = -t502;
-        let t505 = mul_add(-t1, t504, -t0 * t503);
-        let t506 = t182;
-        let t507 = t180 - t80;
-        let t508 = mul_add(t11, t506, -t10 * t125);
-        let t509 = -t507;
-        let t510 = mul_add(t10, t506, t11 * t125);
-        let t511 = mul_add(-t8, t509, t9 * t508);
-        let t512 = -t510;
-        let t513 = mul_add(-t6, t512, t7 * t511);
-        let t514 = mul_add(t9, t509, t8 * t508);
-        let t515 = mul_add(-t7, t512, -t6 * t511);
-        let t516 = mul_add(-t4, t514, t5 * t513);
-        let t517 = -t515;
-        let t518 = mul_add(t5, t514, t4 * t513);
-        let t519 = mul_add(-t2, t517, t3 * t516);
-        let t520 = -t518;
-        let t521 = mul_add(-t1, t520, -t0 * t519);
-        let t522 = -t181;
-        let t523 = t77 - t183;
-        let t524 = mul_add(-t10, t522, t11 * t126);
-        let t525 = -t523;
-        let t526 = mul_add(t11, t522, t10 * t126);
-        let t527 = mul_add(-t8, t525, t9 * t524);
-        let t528 = -t526;
-        let t529 = mul_add(-t6, t528, t7 * t527);
-        let t530 = mul_add(t9, t525, t8 * t524);
-        let t531 = mul_add(-t7, t528, -t6 * t527);
-        let t532 = mul_add(-t4, t530, t5 * t529);
-        let t533 = -t531;
-        let t534 = mul_add(t5, t530, t4 * t529);
-        let t535 = mul_add(-t2, t533, t3 * t532);
-        let t536 = -t534;
-        let t537 = mul_add(-t1, t536, -t0 * t535);
-        let t538 = mul_add(t2, t134, t132);
-        let t539 = mul_add(t3, t138, t2 * t199);
-        let t540 = mul_add(t2, t136, t3 * t89);
-        let t541 = mul_add(t3, t205, t2 * t90);
-        let t542 = mul_add(t3, t212, t2 * t211);
-        let t543 = mul_add(t3, t222, t2 * t221);
-        let t544 = mul_add(t2, t227, t42 * t3);
-        let t545 = mul_add(t3, t135, t2 * t99);
-        let t546 = mul_add(t2, t236, t3 * t96);
-        let t547 = mul_add(t3, t244, t2 * t243);
-        let t548 = mul_add(t3, t252, t2 * t251);
-        let t549 = mul_add(t3, t267, t2 * t266);
-        let t550 = mul_add(t3, t279, t2 * t278);
-        let t551 = mul_add(t3, t287, t2 * t286);
-        let t552 = mul_add(t2, t292, t3 * t110);
-        let t553 = mul_add(t3, t301, t2 * t300);
-        let t554 = mul_add(t3, t310, t2 * t309);
-        let t555 = mul_add(t3, t319, t2 * t318);
-        let t556 = mul_add(t3, t338, t2 * t337);
-        let t557 = mul_add(t3, t359, t2 * t358);
-        let t558 = mul_add(t3, t369, t2 * t368);
-        let t559 = mul_add(t3, t378, t2 * t377);
-        let t560 = mul_add(t3, t388, t2 * t387);
-        let t561 = mul_add(t3, t401, t2 * t400);
-        let t562 = mul_add(t3, t414, t2 * t413);
-        let t563 = mul_add(t3, t438, t2 * t437);
-        let t564 = mul_add(t3, t464, t2 * t463);
-        let t565 = mul_add(t3, t477, t2 * t476);
-        let t566 = mul_add(t3, t488, t2 * t487);
-        let t567 = mul_add(t3, t501, t2 * t500);
-        let t568 = mul_add(t3, t517, t2 * t516);
-        let t569 = mul_add(t3, t533, t2 * t532);
-        let t570 = -t164;
-        let t571 = t432;
-        let t572 = t458;
+        let t427 = t10 * t177;
+        let t428 = mul_add(p.d5, t419, mul_add(-t8, t422, -t9 * t427));
+        let t429 = mul_add(p.d5, t424, -t423);
+        let t430 = mul_add(-t7, t425, -t6 * t424);
+        let t431 = mul_add(-t6, t425, t7 * t424);
+        let t432 = mul_add(-t6, t429, t7 * t428);
+        let t433 = mul_add(t9, t422, -t8 * t427);
+        let t434 = mul_add(-p.a5, t430, t433);
+        let t435 = mul_add(p.a5, t426, mul_add(-t7, t429, -t6 * t428));
+        let t436 = mul_add(-t4, t426, t5 * t431);
+        let t437 = mul_add(t5, t426, t4 * t431);
+        let t438 = mul_add(p.d3, t430, mul_add(-t4, t434, t5 * t432));
+        let t439 = mul_add(-p.a4, t437, mul_add(p.d3, t436, -t435));
+        let t440 = mul_add(-p.a4, t430, mul_add(t5, t434, t4 * t432));
+        let t441 = mul_add(-t2, t439, t3 * t438);
+        let t442 = -t440;
+        let t443 = mul_add(-t1, t442, -t0 * t441);
+        let t444 = -t177;
+        let t445 = mul_add(-t10, t178, -t11 * t176);
+        let t446 = mul_add(t10, t181, t11 * t79);
+        let t447 = mul_add(t11, t181, -t10 * t79);
+        let t448 = -t185;
+        let t449 = mul_add(-p.a7, t446, -t445);
+        let t450 = mul_add(-p.a7, t185, t10 * t444);
+        let t451 = mul_add(-t8, t448, t9 * t447);
+        let t452 = -t446;
+        let t453 = mul_add(t9, t448, t8 * t447);
+        let t454 = t11 * t444;
+        let t455 = mul_add(p.d5, t446, mul_add(-t8, t449, t9 * t454));
+        let t456 = mul_add(p.d5, t451, -t450);
+        let t457 = mul_add(-t7, t452, -t6 * t451);
+        let t458 = mul_add(-t6, t452, t7 * t451);
+        let t459 = mul_add(-t6, t456, t7 * t455);
+        let t460 = mul_add(t9, t449, t8 * t454);
+        let t461 = mul_add(-p.a5, t457, t460);
+        let t462 = mul_add(p.a5, t453, mul_add(-t7, t456, -t6 * t455));
+        let t463 = mul_add(-t4, t453, t5 * t458);
+        let t464 = mul_add(t5, t453, t4 * t458);
+        let t465 = mul_add(p.d3, t457, mul_add(-t4, t461, t5 * t459));
+        let t466 = mul_add(-p.a4, t464, mul_add(p.d3, t463, -t462));
+        let t467 = mul_add(-p.a4, t457, mul_add(t5, t461, t4 * t459));
+        let t468 = mul_add(-t2, t466, t3 * t465);
+        let t469 = -t467;
+        let t470 = mul_add(-t1, t469, -t0 * t468);
+        let t471 = mul_add(t11, t180, -t121);
+        let t472 = mul_add(t10, t180, t122);
+        let t473 = mul_add(t9, t471, -t76 * t8);
+        let t474 = -t472;
+        let t475 = mul_add(-t6, t474, t7 * t473);
+        let t476 = mul_add(t8, t471, t76 * t9);
+        let t477 = mul_add(-t7, t474, -t6 * t473);
+        let t478 = mul_add(-t4, t476, t5 * t475);
+        let t479 = -t477;
+        let t480 = mul_add(t5, t476, t4 * t475);
+        let t481 = mul_add(-t2, t479, t3 * t478);
+        let t482 = -t480;
+        let t483 = mul_add(-t1, t482, -t0 * t481);
+        let t484 = -t170;
+        let t485 = mul_add(-t8, t170, t9 * t127);
+        let t486 = mul_add(t7, t485, -t6 * t129);
+        let t487 = mul_add(t9, t170, t8 * t127);
+        let t488 = mul_add(-t6, t485, -t7 * t129);
+        let t489 = mul_add(-t4, t487, t5 * t486);
+        let t490 = -t488;
+        let t491 = mul_add(t5, t487, t4 * t486);
+        let t492 = mul_add(-t2, t490, t3 * t489);
+        let t493 = -t491;
+        let t494 = mul_add(-t1, t493, -t0 * t492);
+        let t495 = mul_add(-t10, t185, t11 * t421);
+        let t496 = mul_add(t11, t185, t10 * t421);
+        let t497 = mul_add(t9, t495, -t8 * t124);
+        let t498 = -t496;
+        let t499 = mul_add(-t6, t498, t7 * t497);
+        let t500 = mul_add(t8, t495, t9 * t124);
+        let t501 = mul_add(-t7, t498, -t6 * t497);
+        let t502 = mul_add(-t4, t500, t5 * t499);
+        let t503 = -t501;
+        let t504 = mul_add(t5, t500, t4 * t499);
+        let t505 = mul_add(-t2, t503, t3 * t502);
+        let t506 = -t504;
+        let t507 = mul_add(-t1, t506, -t0 * t505);
+        let t508 = t180 - t80;
+        let t509 = mul_add(t11, t182, -t10 * t125);
+        let t510 = -t508;
+        let t511 = mul_add(t10, t182, t11 * t125);
+        let t512 = mul_add(-t8, t510, t9 * t509);
+        let t513 = -t511;
+        let t514 = mul_add(-t6, t513, t7 * t512);
+        let t515 = mul_add(t9, t510, t8 * t509);
+        let t516 = mul_add(-t7, t513, -t6 * t512);
+        let t517 = mul_add(-t4, t515, t5 * t514);
+        let t518 = -t516;
+        let t519 = mul_add(t5, t515, t4 * t514);
+        let t520 = mul_add(-t2, t518, t3 * t517);
+        let t521 = -t519;
+        let t522 = mul_add(-t1, t521, -t0 * t520);
+        let t523 = -t181;
+        let t524 = t77 - t183;
+        let t525 = mul_add(-t10, t523, t11 * t126);
+        let t526 = -t524;
+        let t527 = mul_add(t11, t523, t10 * t126);
+        let t528 = mul_add(-t8, t526, t9 * t525);
+        let t529 = -t527;
+        let t530 = mul_add(-t6, t529, t7 * t528);
+        let t531 = mul_add(t9, t526, t8 * t525);
+        let t532 = mul_add(-t7, t529, -t6 * t528);
+        let t533 = mul_add(-t4, t531, t5 * t530);
+        let t534 = -t532;
+        let t535 = mul_add(t5, t531, t4 * t530);
+        let t536 = mul_add(-t2, t534, t3 * t533);
+        let t537 = -t535;
+        let t538 = mul_add(-t1, t537, -t0 * t536);
+        let t539 = mul_add(t2, t134, t132);
+        let t540 = mul_add(t3, t138, t2 * t199);
+        let t541 = mul_add(t2, t136, t3 * t89);
+        let t542 = mul_add(t3, t205, t2 * t90);
+        let t543 = mul_add(t3, t212, t2 * t211);
+        let t544 = mul_add(t3, t222, t2 * t221);
+        let t545 = mul_add(t2, t227, t42 * t3);
+        let t546 = mul_add(t3, t135, t2 * t99);
+        let t547 = mul_add(t2, t236, t3 * t96);
+        let t548 = mul_add(t3, t243, t2 * t242);
+        let t549 = mul_add(t3, t251, t2 * t250);
+        let t550 = mul_add(t3, t267, t2 * t266);
+        let t551 = mul_add(t3, t280, t2 * t279);
+        let t552 = mul_add(t3, t288, t2 * t287);
+        let t553 = mul_add(t2, t293, t3 * t110);
+        let t554 = mul_add(t3, t302, t2 * t301);
+        let t555 = mul_add(t3, t311, t2 * t310);
+        let t556 = mul_add(t3, t320, t2 * t319);
+        let t557 = mul_add(t3, t339, t2 * t338);
+        let t558 = mul_add(t3, t360, t2 * t359);
+        let t559 = mul_add(t3, t370, t2 * t369);
+        let t560 = mul_add(t3, t379, t2 * t378);
+        let t561 = mul_add(t3, t389, t2 * t388);
+        let t562 = mul_add(t3, t401, t2 * t400);
+        let t563 = mul_add(t3, t414, t2 * t413);
+        let t564 = mul_add(t3, t439, t2 * t438);
+        let t565 = mul_add(t3, t466, t2 * t465);
+        let t566 = mul_add(t3, t479, t2 * t478);
+        let t567 = mul_add(t3, t490, t2 * t489);
+        let t568 = mul_add(t3, t503, t2 * t502);
+        let t569 = mul_add(t3, t518, t2 * t517);
+        let t570 = mul_add(t3, t534, t2 * t533);
+        let t571 = -t164;
+        let t572 = t433;
+        let t573 = t460;
         *out = SMatrix::zeros();
         out[(0, 3)] = t189;
         out[(0, 5)] = t191;
@@ -10055,72 +10034,72 @@ impl Panda {
         out[(0, 17)] = t231;
         out[(0, 18)] = t234;
         out[(0, 19)] = t240;
-        out[(0, 20)] = t248;
-        out[(0, 21)] = t256;
+        out[(0, 20)] = t247;
+        out[(0, 21)] = t255;
         out[(0, 22)] = t271;
-        out[(0, 23)] = t283;
-        out[(0, 24)] = t291;
-        out[(0, 25)] = t296;
-        out[(0, 26)] = t305;
-        out[(0, 27)] = t314;
-        out[(0, 28)] = t323;
-        out[(0, 29)] = t342;
-        out[(0, 30)] = t363;
-        out[(0, 31)] = t373;
-        out[(0, 32)] = t382;
-        out[(0, 33)] = t392;
+        out[(0, 23)] = t284;
+        out[(0, 24)] = t292;
+        out[(0, 25)] = t297;
+        out[(0, 26)] = t306;
+        out[(0, 27)] = t315;
+        out[(0, 28)] = t324;
+        out[(0, 29)] = t343;
+        out[(0, 30)] = t364;
+        out[(0, 31)] = t374;
+        out[(0, 32)] = t383;
+        out[(0, 33)] = t393;
         out[(0, 34)] = t405;
         out[(0, 35)] = t418;
-        out[(0, 36)] = t442;
-        out[(0, 37)] = t468;
-        out[(0, 38)] = t481;
-        out[(0, 39)] = t492;
-        out[(0, 40)] = t505;
-        out[(0, 41)] = t521;
-        out[(0, 42)] = t537;
-        out[(1, 1)] = t15;
+        out[(0, 36)] = t443;
+        out[(0, 37)] = t470;
+        out[(0, 38)] = t483;
+        out[(0, 39)] = t494;
+        out[(0, 40)] = t507;
+        out[(0, 41)] = t522;
+        out[(0, 42)] = t538;
+        out[(1, 1)] = t16;
         out[(1, 2)] = t130;
         out[(1, 3)] = t82;
         out[(1, 5)] = t131;
         out[(1, 8)] = t188;
         out[(1, 9)] = t187;
-        out[(1, 10)] = t538;
+        out[(1, 10)] = t539;
         out[(1, 11)] = t133;
-        out[(1, 12)] = t539;
-        out[(1, 13)] = t540;
-        out[(1, 14)] = t541;
-        out[(1, 15)] = t542;
-        out[(1, 16)] = t543;
-        out[(1, 17)] = t544;
-        out[(1, 18)] = t545;
-        out[(1, 19)] = t546;
-        out[(1, 20)] = t547;
-        out[(1, 21)] = t548;
-        out[(1, 22)] = t549;
-        out[(1, 23)] = t550;
-        out[(1, 24)] = t551;
-        out[(1, 25)] = t552;
-        out[(1, 26)] = t553;
-        out[(1, 27)] = t554;
-        out[(1, 28)] = t555;
-        out[(1, 29)] = t556;
-        out[(1, 30)] = t557;
-        out[(1, 31)] = t558;
-        out[(1, 32)] = t559;
-        out[(1, 33)] = t560;
-        out[(1, 34)] = t561;
-        out[(1, 35)] = t562;
-        out[(1, 36)] = t563;
-        out[(1, 37)] = t564;
-        out[(1, 38)] = t565;
-        out[(1, 39)] = t566;
-        out[(1, 40)] = t567;
-        out[(1, 41)] = t568;
-        out[(1, 42)] = t569;
+        out[(1, 12)] = t540;
+        out[(1, 13)] = t541;
+        out[(1, 14)] = t542;
+        out[(1, 15)] = t543;
+        out[(1, 16)] = t544;
+        out[(1, 17)] = t545;
+        out[(1, 18)] = t546;
+        out[(1, 19)] = t547;
+        out[(1, 20)] = t548;
+        out[(1, 21)] = t549;
+        out[(1, 22)] = t550;
+        out[(1, 23)] = t551;
+        out[(1, 24)] = t552;
+        out[(1, 25)] = t553;
+        out[(1, 26)] = t554;
+        out[(1, 27)] = t555;
+        out[(1, 28)] = t556;
+        out[(1, 29)] = t557;
+        out[(1, 30)] = t558;
+        out[(1, 31)] = t559;
+        out[(1, 32)] = t560;
+        out[(1, 33)] = t561;
+        out[(1, 34)] = t562;
+        out[(1, 35)] = t563;
+        out[(1, 36)] = t564;
+        out[(1, 37)] = t565;
+        out[(1, 38)] = t566;
+        out[(1, 39)] = t567;
+        out[(1, 40)] = t568;
+        out[(1, 41)] = t569;
+        out[(1, 42)] = t570;
         out[(2, 8)] = t26;
         out[(2, 9)] = t186;
         out[(2, 10)] = t85;
-        out[(2, 11)] = t14;
+        out[(2, 11)] = t15;
         out[(2, 12)] = t87;
         out[(2, 13)] = t202;
         out[(2, 14)] = t139;
@@ -10129,99 +10108,99 @@ impl Panda {
         out[(2, 17)] = t228;
         out[(2, 18)] = t100;
         out[(2, 19)] = t237;
-        out[(2, 20)] = t245;
-        out[(2, 21)] = t253;
+        out[(2, 20)] = t244;
+        out[(2, 21)] = t252;
         out[(2, 22)] = t268;
-        out[(2, 23)] = t280;
-        out[(2, 24)] = t288;
-        out[(2, 25)] = t293;
-        out[(2, 26)] = t302;
-        out[(2, 27)] = t311;
-        out[(2, 28)] = t320;
-        out[(2, 29)] = t339;
-        out[(2, 30)] = t360;
-        out[(2, 31)] = t370;
-        out[(2, 32)] = t379;
-        out[(2, 33)] = t389;
+        out[(2, 23)] = t281;
+        out[(2, 24)] = t289;
+        out[(2, 25)] = t294;
+        out[(2, 26)] = t303;
+        out[(2, 27)] = t312;
+        out[(2, 28)] = t321;
+        out[(2, 29)] = t340;
+        out[(2, 30)] = t361;
+        out[(2, 31)] = t371;
+        out[(2, 32)] = t380;
+        out[(2, 33)] = t390;
         out[(2, 34)] = t402;
         out[(2, 35)] = t415;
-        out[(2, 36)] = t439;
-        out[(2, 37)] = t465;
-        out[(2, 38)] = t478;
-        out[(2, 39)] = t489;
-        out[(2, 40)] = t502;
-        out[(2, 41)] = t518;
-        out[(2, 42)] = t534;
+        out[(2, 36)] = t440;
+        out[(2, 37)] = t467;
+        out[(2, 38)] = t480;
+        out[(2, 39)] = t491;
+        out[(2, 40)] = t504;
+        out[(2, 41)] = t519;
+        out[(2, 42)] = t535;
         out[(3, 15)] = t144;
         out[(3, 16)] = t218;
         out[(3, 17)] = t92;
         out[(3, 18)] = t232;
         out[(3, 19)] = t95;
-        out[(3, 20)] = t242;
-        out[(3, 21)] = t250;
-        out[(3, 22)] = t263;
+        out[(3, 20)] = t241;
+        out[(3, 21)] = t249;
+        out[(3, 22)] = t262;
         out[(3, 23)] = t275;
-        out[(3, 24)] = t285;
+        out[(3, 24)] = t286;
         out[(3, 25)] = t109;
-        out[(3, 26)] = t299;
-        out[(3, 27)] = t308;
-        out[(3, 28)] = t317;
-        out[(3, 29)] = t334;
-        out[(3, 30)] = t355;
-        out[(3, 31)] = t367;
-        out[(3, 32)] = t376;
-        out[(3, 33)] = t386;
+        out[(3, 26)] = t300;
+        out[(3, 27)] = t309;
+        out[(3, 28)] = t318;
+        out[(3, 29)] = t335;
+        out[(3, 30)] = t356;
+        out[(3, 31)] = t368;
+        out[(3, 32)] = t377;
+        out[(3, 33)] = t387;
         out[(3, 34)] = t399;
         out[(3, 35)] = t412;
-        out[(3, 36)] = t434;
-        out[(3, 37)] = t460;
-        out[(3, 38)] = t475;
-        out[(3, 39)] = t486;
-        out[(3, 40)] = t499;
-        out[(3, 41)] = t515;
-        out[(3, 42)] = t531;
+        out[(3, 36)] = t435;
+        out[(3, 37)] = t462;
+        out[(3, 38)] = t477;
+        out[(3, 39)] = t488;
+        out[(3, 40)] = t501;
+        out[(3, 41)] = t516;
+        out[(3, 42)] = t532;
         out[(4, 22)] = t155;
-        out[(4, 23)] = t570;
+        out[(4, 23)] = t571;
         out[(4, 24)] = t104;
         out[(4, 25)] = t146;
         out[(4, 26)] = t105;
-        out[(4, 27)] = t307;
+        out[(4, 27)] = t308;
         out[(4, 28)] = t162;
-        out[(4, 29)] = t325;
-        out[(4, 30)] = t346;
-        out[(4, 31)] = t366;
+        out[(4, 29)] = t326;
+        out[(4, 30)] = t347;
+        out[(4, 31)] = t367;
         out[(4, 32)] = t119;
-        out[(4, 33)] = t385;
+        out[(4, 33)] = t386;
         out[(4, 34)] = t398;
         out[(4, 35)] = t411;
-        out[(4, 36)] = t571;
-        out[(4, 37)] = t572;
-        out[(4, 38)] = t474;
-        out[(4, 39)] = t485;
-        out[(4, 40)] = t498;
-        out[(4, 41)] = t514;
-        out[(4, 42)] = t530;
+        out[(4, 36)] = t572;
+        out[(4, 37)] = t573;
+        out[(4, 38)] = t476;
+        out[(4, 39)] = t487;
+        out[(4, 40)] = t500;
+        out[(4, 41)] = t515;
+        out[(4, 42)] = t531;
         out[(5, 29)] = t168;
-        out[(5, 30)] = t344;
+        out[(5, 30)] = t345;
         out[(5, 31)] = t111;
-        out[(5, 32)] = t374;
+        out[(5, 32)] = t375;
         out[(5, 33)] = t114;
         out[(5, 34)] = t394;
         out[(5, 35)] = t407;
         out[(5, 36)] = t423;
-        out[(5, 37)] = t449;
-        out[(5, 38)] = t470;
+        out[(5, 37)] = t450;
+        out[(5, 38)] = t472;
         out[(5, 39)] = t128;
-        out[(5, 40)] = t494;
-        out[(5, 41)] = t510;
-        out[(5, 42)] = t526;
+        out[(5, 40)] = t496;
+        out[(5, 41)] = t511;
+        out[(5, 42)] = t527;
         out[(6, 36)] = t179;
-        out[(6, 37)] = t444;
+        out[(6, 37)] = t445;
         out[(6, 38)] = t120;
-        out[(6, 39)] = t482;
+        out[(6, 39)] = t484;
         out[(6, 40)] = t123;
-        out[(6, 41)] = t507;
-        out[(6, 42)] = t523;
+        out[(6, 41)] = t508;
+        out[(6, 42)] = t524;
     }
     /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
     /// energy of the parts grouped into the fixed base), for energy-based identification.
@@ -10239,136 +10218,137 @@ impl Panda {
         let (t10, t11) = sin_cos(q[6]);
         let t12 = qd[0] * t1;
         let t13 = -(t12 * qd[1]);
-        let t14 = -(qd[0] * qd[1] * t0);
-        let t15 = -9.81 * t0;
-        let t16 = -9.81 * t1;
-        let t17 = t12 * qd[0] * t0;
-        let t18 = mul_add(-qd[0], t0 * t3, qd[1] * t2);
-        let t19 = mul_add(qd[1], t3, qd[0] * t0 * t2);
-        let t20 = -9.81 * t0 * t3;
-        let t21 = 9.81 * t0 * t2;
-        let t22 = qd[2] + t12;
-        let t23 = t18 * t19;
-        let t24 = t18 * t22;
-        let t25 = t19 * t22;
-        let t26 = mul_add(t4, t22, t5 * t18);
-        let t27 = mul_add(-t4, t18, t5 * t22);
-        let t28 = qd[3] - t19;
-        let t29 = t26 * t27;
-        let t30 = t26 * t28;
-        let t31 = t27 * t28;
-        let t32 = mul_add(-t6, t28, t7 * t26);
-        let t33 = mul_add(-t7, t28, -t6 * t26);
-        let t34 = qd[4] + t27;
-        let t35 = t32 * t33;
-        let t36 = t32 * t34;
-        let t37 = t33 * t34;
-        let t38 = mul_add(t8, t34, t9 * t32);
-        let t39 = mul_add(-t8, t32, t9 * t34);
-        let t40 = qd[5] - t33;
-        let t41 = t38 * t39;
-        let t42 = t38 * t40;
-        let t43 = t39 * t40;
-        let t44 = mul_add(t10, t40, t11 * t38);
-        let t45 = mul_add(-t10, t38, t11 * t40);
-        let t46 = qd[6] - t39;
-        let t47 = t44 * t45;
-        let t48 = t44 * t46;
-        let t49 = t45 * t46;
-        let t50 = mul_add(p.a4, t22, -p.d3 * t18);
-        let t51 = mul_add(-p.a4, t4, p.d3 * t5);
-        let t52 = t19 * t51;
-        let t53 = mul_add(-p.a4, t5, -p.d3 * t4);
-        let t54 = t19 * t53;
-        let t55 = mul_add(p.a5, t28, t54);
-        let t56 = mul_add(-p.a5, t27, -t50);
-        let t57 = mul_add(-t6, t56, t7 * t52);
-        let t58 = mul_add(-t7, t56, -t6 * t52);
-        let t59 = mul_add(p.d5, t33, t57);
-        let t60 = mul_add(-p.d5, t32, t58);
-        let t61 = mul_add(t8, t55, t9 * t59);
-        let t62 = mul_add(-t8, t59, t9 * t55);
-        let t63 = mul_add(p.a7, t40, t62);
-        let t64 = mul_add(-p.a7, t39, -t60);
-        let t65 = mul_add(t10, t64, t11 * t61);
-        let t66 = mul_add(-t10, t61, t11 * t64);
-        let t67 = mul_add(-t1, t4, t0 * t3 * t5);
-        let t68 = 9.81 * t67;
-        let t69 = mul_add(-t1, t5, -t0 * t3 * t4);
+        let t14 = t0 * qd[0];
+        let t15 = -(qd[1] * t14);
+        let t16 = -9.81 * t0;
+        let t17 = -9.81 * t1;
+        let t18 = t12 * t14;
+        let t19 = mul_add(-t3, t14, qd[1] * t2);
+        let t20 = mul_add(qd[1], t3, t2 * t14);
+        let t21 = t0 * t3;
+        let t22 = -9.81 * t21;
+        let t23 = 9.81 * t0 * t2;
+        let t24 = qd[2] + t12;
+        let t25 = t19 * t20;
+        let t26 = t19 * t24;
+        let t27 = t20 * t24;
+        let t28 = mul_add(t4, t24, t5 * t19);
+        let t29 = mul_add(-t4, t19, t5 * t24);
+        let t30 = qd[3] - t20;
+        let t31 = t28 * t29;
+        let t32 = t28 * t30;
+        let t33 = t29 * t30;
+        let t34 = mul_add(-t6, t30, t7 * t28);
+        let t35 = mul_add(-t7, t30, -t6 * t28);
+        let t36 = qd[4] + t29;
+        let t37 = t34 * t35;
+        let t38 = t34 * t36;
+        let t39 = t35 * t36;
+        let t40 = mul_add(t8, t36, t9 * t34);
+        let t41 = mul_add(-t8, t34, t9 * t36);
+        let t42 = qd[5] - t35;
+        let t43 = t40 * t41;
+        let t44 = t40 * t42;
+        let t45 = t41 * t42;
+        let t46 = mul_add(t10, t42, t11 * t40);
+        let t47 = mul_add(-t10, t40, t11 * t42);
+        let t48 = qd[6] - t41;
+        let t49 = t46 * t47;
+        let t50 = t46 * t48;
+        let t51 = t47 * t48;
+        let t52 = mul_add(p.a4, t24, -p.d3 * t19);
+        let t53 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t54 = t20 * t53;
+        let t55 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t56 = t20 * t55;
+        let t57 = mul_add(p.a5, t30, t56);
+        let t58 = mul_add(-p.a5, t29, -t52);
+        let t59 = mul_add(-t6, t58, t7 * t54);
+        let t60 = mul_add(-t7, t58, -t6 * t54);
+        let t61 = mul_add(p.d5, t35, t59);
+        let t62 = mul_add(-p.d5, t34, t60);
+        let t63 = mul_add(t8, t57, t9 * t61);
+        let t64 = mul_add(-t8, t61, t9 * t57);
+        let t65 = mul_add(p.a7, t42, t64);
+        let t66 = mul_add(-p.a7, t41, -t62);
+        let t67 = mul_add(t10, t66, t11 * t63);
+        let t68 = mul_add(-t10, t63, t11 * t66);
+        let t69 = mul_add(-t1, t4, t5 * t21);
         let t70 = 9.81 * t69;
-        let t71 = mul_add(-t21, t6, t7 * t68);
-        let t72 = mul_add(-t21, t7, -t6 * t68);
-        let t73 = mul_add(t8, t70, t9 * t71);
-        let t74 = 0.5 * qd[0] * qd[0];
-        let t75 = t0 * qd[0];
-        let t76 = 0.5 * t75 * t75;
-        let t77 = 0.5 * qd[1] * qd[1];
-        let t78 = 0.5 * t18 * t18;
-        let t79 = 0.5 * t22 * t22;
-        let t80 = -t27;
-        let t81 = mul_add(-t50, t80, mul_add(t28, t54, -t68));
-        let t82 = mul_add(-t26, t50, mul_add(-t28, t52, -t70));
-        let t83 = 0.5 * t26 * t26;
+        let t71 = mul_add(-t1, t5, -t4 * t21);
+        let t72 = 9.81 * t71;
+        let t73 = mul_add(-t23, t6, t7 * t70);
+        let t74 = mul_add(-t23, t7, -t6 * t70);
+        let t75 = mul_add(t8, t72, t9 * t73);
+        let t76 = 0.5 * qd[0] * qd[0];
+        let t77 = 0.5 * t14 * t14;
+        let t78 = 0.5 * qd[1] * qd[1];
+        let t79 = 0.5 * t19 * t19;
+        let t80 = 0.5 * t24 * t24;
+        let t81 = -t29;
+        let t82 = mul_add(-t52, t81, mul_add(t30, t56, -t70));
+        let t83 = mul_add(-t28, t52, mul_add(-t30, t54, -t72));
         let t84 = 0.5 * t28 * t28;
-        let t85 = -t33;
-        let t86 = mul_add(t55, t85, mul_add(t34, t58, -t71));
-        let t87 = mul_add(-t34, t57, mul_add(t32, t55, -t72));
-        let t88 = 0.5 * t32 * t32;
+        let t85 = 0.5 * t30 * t30;
+        let t86 = -t35;
+        let t87 = mul_add(t57, t86, mul_add(t36, t60, -t73));
+        let t88 = mul_add(-t36, t59, mul_add(t34, t57, -t74));
         let t89 = 0.5 * t34 * t34;
-        let t90 = -t39;
-        let t91 = mul_add(-t60, t90, mul_add(t40, t62, -t73));
-        let t92 = mul_add(-t38, t60, mul_add(-t40, t61, mul_add(t8, t71, -t9 * t70)));
-        let t93 = 0.5 * t38 * t38;
+        let t90 = 0.5 * t36 * t36;
+        let t91 = -t41;
+        let t92 = mul_add(-t62, t91, mul_add(t42, t64, -t75));
+        let t93 = mul_add(-t40, t62, mul_add(-t42, t63, mul_add(t8, t73, -t9 * t72)));
         let t94 = 0.5 * t40 * t40;
-        let t95 = -t45;
-        let t96 = mul_add(-t63, t95, mul_add(t46, t66, mul_add(t10, t72, -t11 * t73)));
-        let t97 = mul_add(-t44, t63, mul_add(-t46, t65, mul_add(t11, t72, t10 * t73)));
-        let t98 = 0.5 * t44 * t44;
+        let t95 = 0.5 * t42 * t42;
+        let t96 = -t47;
+        let t97 = mul_add(-t65, t96, mul_add(t48, t68, mul_add(t10, t74, -t11 * t75)));
+        let t98 = mul_add(-t46, t65, mul_add(-t48, t67, mul_add(t11, t74, t10 * t75)));
         let t99 = 0.5 * t46 * t46;
+        let t100 = 0.5 * t48 * t48;
         SVector::from([
-            t74,
-            t15,
-            t16,
             t76,
-            t77,
+            t16,
             t17,
-            t14,
-            t13,
-            t20,
-            t21,
+            t77,
             t78,
-            t79,
+            t18,
+            t15,
+            t13,
+            t22,
             t23,
-            t24,
+            t79,
+            t80,
             t25,
-            t81,
+            t26,
+            t27,
             t82,
             t83,
             t84,
-            t29,
-            t30,
+            t85,
             t31,
-            t86,
+            t32,
+            t33,
             t87,
             t88,
             t89,
-            t35,
-            t36,
+            t90,
             t37,
-            t91,
+            t38,
+            t39,
             t92,
             t93,
             t94,
-            t41,
-            t42,
+            t95,
             t43,
-            t96,
+            t44,
+            t45,
             t97,
             t98,
             t99,
-            t47,
-            t48,
+            t100,
             t49,
+            t50,
+            t51,
         ])
     }
 }
@@ -10574,25 +10554,25 @@ impl StandardRegressor<7, 70> for Panda {
         let t15 = qdd[0] * t1;
         let t16 = -t15;
         let t17 = t12 * qd[1];
-        let t18 = qd[0] * qd[1] * t0;
-        let t19 = -9.81 * t1;
-        let t20 = -t13 - t17;
-        let t21 = t18 - t15;
-        let t22 = t12 * t12;
-        let t23 = qd[1] * qd[1];
-        let t24 = t12 * qd[0] * t0;
-        let t25 = qdd[1] + t24;
-        let t26 = t0 * qd[0];
-        let t27 = t26 * t26;
+        let t18 = t0 * qd[0];
+        let t19 = qd[1] * t18;
+        let t20 = -9.81 * t1;
+        let t21 = -t13 - t17;
+        let t22 = t19 - t15;
+        let t23 = t12 * t12;
+        let t24 = qd[1] * qd[1];
+        let t25 = t12 * t18;
+        let t26 = qdd[1] + t25;
+        let t27 = t18 * t18;
         let t28 = mul_add(-2.0, t17, -t13);
-        let t29 = mul_add(-t26, t3, qd[1] * t2);
-        let t30 = mul_add(qd[1], t3, t26 * t2);
+        let t29 = mul_add(-t18, t3, qd[1] * t2);
+        let t30 = mul_add(qd[1], t3, t18 * t2);
         let t31 = t0 * t3;
         let t32 = t0 * t2;
         let t33 = qd[2] + t12;
-        let t34 = qdd[2] - t21;
-        let t35 = mul_add(qd[2], t30, mul_add(qdd[1], t2, t3 * t20));
-        let t36 = mul_add(-qd[2], t29, mul_add(-t2, t20, qdd[1] * t3));
+        let t34 = qdd[2] - t22;
+        let t35 = mul_add(qd[2], t30, mul_add(qdd[1], t2, t3 * t21));
+        let t36 = mul_add(-qd[2], t29, mul_add(-t2, t21, qdd[1] * t3));
         let t37 = t30 * t30;
         let t38 = t33 * t33;
         let t39 = -t37 - t38;
@@ -10610,7 +10590,7 @@ impl StandardRegressor<7, 70> for Panda {
         let t51 = mul_add(-t4, t29, t5 * t33);
         let t52 = mul_add(p.d3, t42, mul_add(p.a4, t39, -9.81 * t31));
         let t53 = mul_add(p.d3, t46, mul_add(p.a4, t43, 9.81 * t32));
-        let t54 = mul_add(p.d3, t49, mul_add(p.a4, t47, -t19));
+        let t54 = mul_add(p.d3, t49, mul_add(p.a4, t47, -t20));
         let t55 = mul_add(t4, t54, t5 * t52);
         let t56 = mul_add(-t4, t52, t5 * t54);
         let t57 = qd[3] - t30;
@@ -10710,16 +10690,16 @@ impl StandardRegressor<7, 70> for Panda {
         let t151 = t144 - t138;
         let t152 = t149 + t137;
         let t153 = -t139 - t147;
-        let t154 = t18 * t1;
-        let t155 = mul_add(-t0, t20, t154);
-        let t156 = mul_add(2.0, t18, -t15);
+        let t154 = t19 * t1;
+        let t155 = mul_add(-t0, t21, t154);
+        let t156 = mul_add(2.0, t19, -t15);
         let t157 = mul_add(-t1, t28, -t0 * t156);
-        let t158 = mul_add(-t1, t21, -t154);
-        let t159 = -t24;
-        let t160 = t23 - t27;
-        let t161 = mul_add(-t1, t160, -t0 * t25);
-        let t162 = t22 - t23;
-        let t163 = qdd[1] - t24;
+        let t158 = mul_add(-t1, t22, -t154);
+        let t159 = -t25;
+        let t160 = t24 - t27;
+        let t161 = mul_add(-t1, t160, -t0 * t26);
+        let t162 = t23 - t24;
+        let t163 = qdd[1] - t25;
         let t164 = mul_add(-t1, t163, -t0 * t162);
         let t165 = t35 - t45;
         let t166 = mul_add(p.d3, t165, -9.81 * t32);
@@ -10732,7 +10712,7 @@ impl StandardRegressor<7, 70> for Panda {
         let t173 = p.d3 * t34;
         let t174 = t40 * p.d3;
         let t175 = -t173 - t174;
-        let t176 = mul_add(-t38, p.d3, t19);
+        let t176 = mul_add(-t38, p.d3, t20);
         let t177 = mul_add(t44, p.d3, t176);
         let t178 = t45 - t35;
         let t179 = p.d3 * t178;
@@ -10784,640 +10764,646 @@ impl StandardRegressor<7, 70> for Panda {
         let t225 = mul_add(t5, t56, t224);
         let t226 = mul_add(-p.a4, t225, p.d3 * t223);
         let t227 = -(p.a4 * t221);
-        let t228 = mul_add(-t2, t226, p.d3 * t3 * t221);
-        let t229 = mul_add(t227, t1, -t0 * t228);
-        let t230 = t4 * t68;
-        let t231 = mul_add(t5, t63, -t230);
-        let t232 = t5 * t68;
-        let t233 = mul_add(t4, t63, t232);
-        let t234 = mul_add(p.d3, t73, -t4 * t53);
-        let t235 = mul_add(-p.a4, t233, mul_add(p.d3, t231, -t56));
-        let t236 = mul_add(-p.a4, t73, t5 * t53);
-        let t237 = mul_add(-t2, t235, t3 * t234);
-        let t238 = -t236;
-        let t239 = mul_add(-t1, t238, -t0 * t237);
-        let t240 = -t55;
-        let t241 = mul_add(-t4, t70, t5 * t65);
-        let t242 = mul_add(t5, t70, t4 * t65);
-        let t243 = mul_add(p.d3, t74, t5 * t221);
-        let t244 = mul_add(-p.a4, t242, mul_add(p.d3, t241, t55));
-        let t245 = mul_add(-p.a4, t74, t4 * t221);
-        let t246 = mul_add(-t2, t244, t3 * t243);
-        let t247 = -t245;
-        let t248 = mul_add(-t1, t247, -t0 * t246);
-        let t249 = -t56;
-        let t250 = mul_add(-t4, t72, t5 * t67);
-        let t251 = mul_add(t5, t72, t4 * t67);
-        let t252 = mul_add(p.d3, t75, mul_add(t5, t249, -t224));
-        let t253 = mul_add(-p.a4, t251, p.d3 * t250);
-        let t254 = mul_add(-p.a4, t75, mul_add(t4, t249, t222));
-        let t255 = mul_add(-t2, t253, t3 * t252);
-        let t256 = -t254;
-        let t257 = mul_add(-t1, t256, -t0 * t255);
-        let t258 = -t64;
-        let t259 = t66 * t4;
-        let t260 = t66 * t5;
-        let t261 = mul_add(t5, t59, -t259);
-        let t262 = mul_add(t4, t59, t260);
-        let t263 = t64 * t2;
-        let t264 = mul_add(t3, t261, -t263);
-        let t265 = -t262;
-        let t266 = mul_add(-t1, t265, -t0 * t264);
-        let t267 = -t73;
-        let t268 = t69 - t61;
-        let t269 = mul_add(-t4, t74, t5 * t267);
-        let t270 = -t268;
-        let t271 = mul_add(t5, t74, t4 * t267);
-        let t272 = mul_add(-t2, t270, t3 * t269);
-        let t273 = -t271;
-        let t274 = mul_add(-t1, t273, -t0 * t272);
-        let t275 = t71 * t5;
-        let t276 = t71 * t4;
-        let t277 = mul_add(-t4, t60, -t275);
-        let t278 = mul_add(t5, t60, -t276);
-        let t279 = mul_add(t3, t277, t263);
-        let t280 = -t278;
-        let t281 = mul_add(-t1, t280, -t0 * t279);
-        let t282 = t62 - t69;
-        let t283 = -t72;
-        let t284 = mul_add(-t4, t282, t232);
-        let t285 = mul_add(t5, t282, t230);
-        let t286 = mul_add(-t2, t72, t3 * t284);
-        let t287 = -t285;
-        let t288 = mul_add(-t1, t287, -t0 * t286);
-        let t289 = t61 - t62;
-        let t290 = -t65;
-        let t291 = mul_add(-t4, t290, t5 * t289);
-        let t292 = -t67;
-        let t293 = mul_add(t5, t290, t4 * t289);
-        let t294 = mul_add(-t2, t292, t3 * t291);
-        let t295 = -t293;
-        let t296 = mul_add(-t1, t295, -t0 * t294);
-        let t297 = t259 + t275;
-        let t298 = -t58;
-        let t299 = t276 - t260;
-        let t300 = mul_add(-t2, t298, t3 * t297);
-        let t301 = -t299;
-        let t302 = mul_add(-t1, t301, -t0 * t300);
-        let t303 = t84 - t96;
-        let t304 = mul_add(p.d5, t303, -t81);
-        let t305 = p.d5 * t304;
-        let t306 = t85 + t91;
-        let t307 = mul_add(p.d5, t306, t80);
-        let t308 = p.d5 * t307;
-        let t309 = t6 * t104;
-        let t310 = t7 * t104;
-        let t311 = mul_add(-t6, t103, -t310);
-        let t312 = mul_add(t7, t103, -t309);
-        let t313 = mul_add(-t6, t308, t7 * t305);
-        let t314 = mul_add(p.a5, t106, mul_add(-t7, t308, -t6 * t305));
-        let t315 = mul_add(-t4, t106, t5 * t312);
-        let t316 = mul_add(t5, t106, t4 * t312);
-        let t317 = mul_add(p.a5, t4, p.d3);
-        let t318 = mul_add(t311, t317, t5 * t313);
-        let t319 = mul_add(-p.a4, t316, mul_add(p.d3, t315, -t314));
-        let t320 = mul_add(-p.a5, t5, -p.a4);
-        let t321 = mul_add(t311, t320, t4 * t313);
-        let t322 = mul_add(-t2, t319, t3 * t318);
-        let t323 = -t321;
-        let t324 = mul_add(-t1, t323, -t0 * t322);
-        let t325 = p.d5 * t83;
-        let t326 = t89 * p.d5;
-        let t327 = t87 * p.d5;
-        let t328 = -t325 - t326;
-        let t329 = mul_add(t94, p.d5, -t327 - t105);
-        let t330 = t6 * t93;
-        let t331 = t7 * t93;
-        let t332 = mul_add(-t6, t88, -t331);
-        let t333 = mul_add(t7, t88, -t330);
-        let t334 = mul_add(-t6, t329, t7 * t328);
-        let t335 = t96 - t84;
-        let t336 = p.d5 * t335;
-        let t337 = mul_add(-p.a5, t332, t81 + t336);
-        let t338 = mul_add(p.a5, t98, mul_add(-t7, t329, -t6 * t328));
-        let t339 = mul_add(-t4, t98, t5 * t333);
-        let t340 = mul_add(t5, t98, t4 * t333);
-        let t341 = mul_add(p.d3, t332, mul_add(-t4, t337, t5 * t334));
-        let t342 = mul_add(-p.a4, t340, mul_add(p.d3, t339, -t338));
-        let t343 = mul_add(-p.a4, t332, mul_add(t5, t337, t4 * t334));
-        let t344 = mul_add(-t2, t342, t3 * t341);
-        let t345 = -t343;
-        let t346 = mul_add(-t1, t345, -t0 * t344);
-        let t347 = mul_add(-t86, p.d5, t327 + t105);
-        let t348 = t326 - t325;
-        let t349 = mul_add(-t7, t95, -t6 * t90);
-        let t350 = mul_add(-t6, t95, t7 * t90);
-        let t351 = mul_add(-t6, t348, t7 * t347);
-        let t352 = -t85 - t91;
-        let t353 = p.d5 * t352;
-        let t354 = mul_add(-p.a5, t349, t353 - t80);
-        let t355 = mul_add(p.a5, t99, mul_add(-t7, t348, -t6 * t347));
-        let t356 = mul_add(-t4, t99, t5 * t350);
-        let t357 = mul_add(t5, t99, t4 * t350);
-        let t358 = mul_add(p.d3, t349, mul_add(-t4, t354, t5 * t351));
-        let t359 = mul_add(-p.a4, t357, mul_add(p.d3, t356, -t355));
-        let t360 = mul_add(-p.a4, t349, mul_add(t5, t354, t4 * t351));
-        let t361 = mul_add(-t2, t359, t3 * t358);
-        let t362 = -t360;
-        let t363 = mul_add(-t1, t362, -t0 * t361);
-        let t364 = mul_add(-2.0, t336, -t81);
-        let t365 = mul_add(-2.0, t353, t80);
-        let t366 = mul_add(-t7, t97, -t6 * t92);
-        let t367 = mul_add(-t6, t97, t7 * t92);
-        let t368 = mul_add(-t6, t365, t7 * t364);
-        let t369 = mul_add(p.a5, t100, mul_add(-t7, t365, -t6 * t364));
-        let t370 = mul_add(-t4, t100, t5 * t367);
-        let t371 = mul_add(t5, t100, t4 * t367);
-        let t372 = mul_add(p.a5, t4, p.d3);
-        let t373 = mul_add(t366, t372, t5 * t368);
-        let t374 = mul_add(-p.a4, t371, mul_add(p.d3, t370, -t369));
-        let t375 = mul_add(-p.a5, t5, -p.a4);
-        let t376 = mul_add(t366, t375, t4 * t368);
-        let t377 = mul_add(-t2, t374, t3 * t373);
-        let t378 = -t376;
-        let t379 = mul_add(-t1, t378, -t0 * t377);
-        let t380 = t91 * t6;
-        let t381 = t91 * t7;
-        let t382 = mul_add(t7, t84, -t380);
-        let t383 = -t89;
-        let t384 = mul_add(-t6, t84, -t381);
-        let t385 = t89 * t4;
-        let t386 = t89 * t5;
-        let t387 = mul_add(t5, t382, t385);
-        let t388 = -t384;
-        let t389 = mul_add(t4, t382, -t386);
-        let t390 = mul_add(-t2, t388, t3 * t387);
-        let t391 = -t389;
-        let t392 = mul_add(-t1, t391, -t0 * t390);
-        let t393 = -t98;
-        let t394 = mul_add(-t6, t99, t7 * t393);
-        let t395 = t94 - t86;
-        let t396 = mul_add(-t7, t99, -t6 * t393);
-        let t397 = mul_add(-t4, t395, t5 * t394);
-        let t398 = -t396;
-        let t399 = mul_add(t5, t395, t4 * t394);
-        let t400 = mul_add(-t2, t398, t3 * t397);
+        let t228 = t221 * p.d3;
+        let t229 = mul_add(-t2, t226, t3 * t228);
+        let t230 = mul_add(t227, t1, -t0 * t229);
+        let t231 = t4 * t68;
+        let t232 = mul_add(t5, t63, -t231);
+        let t233 = t5 * t68;
+        let t234 = mul_add(t4, t63, t233);
+        let t235 = mul_add(p.d3, t73, -t4 * t53);
+        let t236 = mul_add(-p.a4, t234, mul_add(p.d3, t232, -t56));
+        let t237 = mul_add(-p.a4, t73, t5 * t53);
+        let t238 = mul_add(-t2, t236, t3 * t235);
+        let t239 = -t237;
+        let t240 = mul_add(-t1, t239, -t0 * t238);
+        let t241 = -t55;
+        let t242 = mul_add(-t4, t70, t5 * t65);
+        let t243 = mul_add(t5, t70, t4 * t65);
+        let t244 = mul_add(p.d3, t74, t5 * t221);
+        let t245 = mul_add(-p.a4, t243, mul_add(p.d3, t242, t55));
+        let t246 = mul_add(-p.a4, t74, t4 * t221);
+        let t247 = mul_add(-t2, t245, t3 * t244);
+        let t248 = -t246;
+        let t249 = mul_add(-t1, t248, -t0 * t247);
+        let t250 = -t56;
+        let t251 = mul_add(-t4, t72, t5 * t67);
+        let t252 = mul_add(t5, t72, t4 * t67);
+        let t253 = mul_add(p.d3, t75, mul_add(t5, t250, -t224));
+        let t254 = mul_add(-p.a4, t252, p.d3 * t251);
+        let t255 = mul_add(-p.a4, t75, mul_add(t4, t250, t222));
+        let t256 = mul_add(-t2, t254, t3 * t253);
+        let t257 = -t255;
+        let t258 = mul_add(-t1, t257, -t0 * t256);
+        let t259 = -t64;
+        let t260 = t66 * t4;
+        let t261 = t66 * t5;
+        let t262 = mul_add(t5, t59, -t260);
+        let t263 = mul_add(t4, t59, t261);
+        let t264 = t64 * t2;
+        let t265 = mul_add(t3, t262, -t264);
+        let t266 = -t263;
+        let t267 = mul_add(-t1, t266, -t0 * t265);
+        let t268 = -t73;
+        let t269 = t69 - t61;
+        let t270 = mul_add(-t4, t74, t5 * t268);
+        let t271 = -t269;
+        let t272 = mul_add(t5, t74, t4 * t268);
+        let t273 = mul_add(-t2, t271, t3 * t270);
+        let t274 = -t272;
+        let t275 = mul_add(-t1, t274, -t0 * t273);
+        let t276 = t71 * t5;
+        let t277 = t71 * t4;
+        let t278 = mul_add(-t4, t60, -t276);
+        let t279 = mul_add(t5, t60, -t277);
+        let t280 = mul_add(t3, t278, t264);
+        let t281 = -t279;
+        let t282 = mul_add(-t1, t281, -t0 * t280);
+        let t283 = t62 - t69;
+        let t284 = -t72;
+        let t285 = mul_add(-t4, t283, t233);
+        let t286 = mul_add(t5, t283, t231);
+        let t287 = mul_add(-t2, t72, t3 * t285);
+        let t288 = -t286;
+        let t289 = mul_add(-t1, t288, -t0 * t287);
+        let t290 = t61 - t62;
+        let t291 = -t65;
+        let t292 = mul_add(-t4, t291, t5 * t290);
+        let t293 = -t67;
+        let t294 = mul_add(t5, t291, t4 * t290);
+        let t295 = mul_add(-t2, t293, t3 * t292);
+        let t296 = -t294;
+        let t297 = mul_add(-t1, t296, -t0 * t295);
+        let t298 = t260 + t276;
+        let t299 = -t58;
+        let t300 = t277 - t261;
+        let t301 = mul_add(-t2, t299, t3 * t298);
+        let t302 = -t300;
+        let t303 = mul_add(-t1, t302, -t0 * t301);
+        let t304 = t84 - t96;
+        let t305 = mul_add(p.d5, t304, -t81);
+        let t306 = p.d5 * t305;
+        let t307 = t85 + t91;
+        let t308 = mul_add(p.d5, t307, t80);
+        let t309 = p.d5 * t308;
+        let t310 = t6 * t104;
+        let t311 = t7 * t104;
+        let t312 = mul_add(-t6, t103, -t311);
+        let t313 = mul_add(t7, t103, -t310);
+        let t314 = mul_add(-t6, t309, t7 * t306);
+        let t315 = mul_add(p.a5, t106, mul_add(-t7, t309, -t6 * t306));
+        let t316 = mul_add(-t4, t106, t5 * t313);
+        let t317 = mul_add(t5, t106, t4 * t313);
+        let t318 = t4 * p.a5;
+        let t319 = t318 + p.d3;
+        let t320 = mul_add(t312, t319, t5 * t314);
+        let t321 = mul_add(-p.a4, t317, mul_add(p.d3, t316, -t315));
+        let t322 = t5 * p.a5;
+        let t323 = -t322 - p.a4;
+        let t324 = mul_add(t312, t323, t4 * t314);
+        let t325 = mul_add(-t2, t321, t3 * t320);
+        let t326 = -t324;
+        let t327 = mul_add(-t1, t326, -t0 * t325);
+        let t328 = p.d5 * t83;
+        let t329 = t89 * p.d5;
+        let t330 = t87 * p.d5;
+        let t331 = -t328 - t329;
+        let t332 = mul_add(t94, p.d5, -t330 - t105);
+        let t333 = t6 * t93;
+        let t334 = t7 * t93;
+        let t335 = mul_add(-t6, t88, -t334);
+        let t336 = mul_add(t7, t88, -t333);
+        let t337 = mul_add(-t6, t332, t7 * t331);
+        let t338 = t96 - t84;
+        let t339 = p.d5 * t338;
+        let t340 = mul_add(-p.a5, t335, t81 + t339);
+        let t341 = mul_add(p.a5, t98, mul_add(-t7, t332, -t6 * t331));
+        let t342 = mul_add(-t4, t98, t5 * t336);
+        let t343 = mul_add(t5, t98, t4 * t336);
+        let t344 = mul_add(p.d3, t335, mul_add(-t4, t340, t5 * t337));
+        let t345 = mul_add(-p.a4, t343, mul_add(p.d3, t342, -t341));
+        let t346 = mul_add(-p.a4, t335, mul_add(t5, t340, t4 * t337));
+        let t347 = mul_add(-t2, t345, t3 * t344);
+        let t348 = -t346;
+        let t349 = mul_add(-t1, t348, -t0 * t347);
+        let t350 = mul_add(-t86, p.d5, t330 + t105);
+        let t351 = t329 - t328;
+        let t352 = mul_add(-t7, t95, -t6 * t90);
+        let t353 = mul_add(-t6, t95, t7 * t90);
+        let t354 = mul_add(-t6, t351, t7 * t350);
+        let t355 = -t85 - t91;
+        let t356 = p.d5 * t355;
+        let t357 = mul_add(-p.a5, t352, t356 - t80);
+        let t358 = mul_add(p.a5, t99, mul_add(-t7, t351, -t6 * t350));
+        let t359 = mul_add(-t4, t99, t5 * t353);
+        let t360 = mul_add(t5, t99, t4 * t353);
+        let t361 = mul_add(p.d3, t352, mul_add(-t4, t357, t5 * t354));
+        let t362 = mul_add(-p.a4, t360, mul_add(p.d3, t359, -t358));
+        let t363 = mul_add(-p.a4, t352, mul_add(t5, t357, t4 * t354));
+        let t364 = mul_add(-t2, t362, t3 * t361);
+        let t365 = -t363;
+        let t366 = mul_add(-t1, t365, -t0 * t364);
+        let t367 = mul_add(-2.0, t339, -t81);
+        let t368 = mul_add(-2.0, t356, t80);
+        let t369 = mul_add(-t7, t97, -t6 * t92);
+        let t370 = mul_add(-t6, t97, t7 * t92);
+        let t371 = mul_add(-t6, t368, t7 * t367);
+        let t372 = mul_add(p.a5, t100, mul_add(-t7, t368, -t6 * t367));
+        let t373 = mul_add(-t4, t100, t5 * t370);
+        let t374 = mul_add(t5, t100, t4 * t370);
+        let t375 = t318 + p.d3;
+        let t376 = mul_add(t369, t375, t5 * t371);
+        let t377 = mul_add(-p.a4, t374, mul_add(p.d3, t373, -t372));
+        let t378 = -t322 - p.a4;
+        let t379 = mul_add(t369, t378, t4 * t371);
+        let t380 = mul_add(-t2, t377, t3 * t376);
+        let t381 = -t379;
+        let t382 = mul_add(-t1, t381, -t0 * t380);
+        let t383 = t91 * t6;
+        let t384 = t91 * t7;
+        let t385 = mul_add(t7, t84, -t383);
+        let t386 = -t89;
+        let t387 = mul_add(-t6, t84, -t384);
+        let t388 = t89 * t4;
+        let t389 = t89 * t5;
+        let t390 = mul_add(t5, t385, t388);
+        let t391 = -t387;
+        let t392 = mul_add(t4, t385, -t389);
+        let t393 = mul_add(-t2, t391, t3 * t390);
+        let t394 = -t392;
+        let t395 = mul_add(-t1, t394, -t0 * t393);
+        let t396 = -t98;
+        let t397 = mul_add(-t6, t99, t7 * t396);
+        let t398 = t94 - t86;
+        let t399 = mul_add(-t7, t99, -t6 * t396);
+        let t400 = mul_add(-t4, t398, t5 * t397);
         let t401 = -t399;
-        let t402 = mul_add(-t1, t401, -t0 * t400);
-        let t403 = t96 * t7;
-        let t404 = t96 * t6;
-        let t405 = mul_add(-t6, t85, -t403);
-        let t406 = mul_add(-t7, t85, t404);
-        let t407 = mul_add(t5, t405, -t385);
-        let t408 = -t406;
-        let t409 = mul_add(t4, t405, t386);
-        let t410 = mul_add(-t2, t408, t3 * t407);
+        let t402 = mul_add(t5, t398, t4 * t397);
+        let t403 = mul_add(-t2, t401, t3 * t400);
+        let t404 = -t402;
+        let t405 = mul_add(-t1, t404, -t0 * t403);
+        let t406 = t96 * t7;
+        let t407 = t96 * t6;
+        let t408 = mul_add(-t6, t85, -t406);
+        let t409 = mul_add(-t7, t85, t407);
+        let t410 = mul_add(t5, t408, -t388);
         let t411 = -t409;
-        let t412 = mul_add(-t1, t411, -t0 * t410);
-        let t413 = t87 - t94;
-        let t414 = mul_add(-t6, t413, t331);
-        let t415 = -t97;
-        let t416 = mul_add(-t7, t413, -t330);
-        let t417 = mul_add(-t4, t415, t5 * t414);
-        let t418 = -t416;
-        let t419 = mul_add(t5, t415, t4 * t414);
-        let t420 = mul_add(-t2, t418, t3 * t417);
+        let t412 = mul_add(t4, t408, t389);
+        let t413 = mul_add(-t2, t411, t3 * t410);
+        let t414 = -t412;
+        let t415 = mul_add(-t1, t414, -t0 * t413);
+        let t416 = t87 - t94;
+        let t417 = mul_add(-t6, t416, t334);
+        let t418 = -t97;
+        let t419 = mul_add(-t7, t416, -t333);
+        let t420 = mul_add(-t4, t418, t5 * t417);
         let t421 = -t419;
-        let t422 = mul_add(-t1, t421, -t0 * t420);
-        let t423 = t86 - t87;
-        let t424 = -t90;
-        let t425 = mul_add(-t6, t424, t7 * t423);
-        let t426 = mul_add(-t7, t424, -t6 * t423);
-        let t427 = mul_add(-t4, t92, t5 * t425);
-        let t428 = -t426;
-        let t429 = mul_add(t5, t92, t4 * t425);
-        let t430 = mul_add(-t2, t428, t3 * t427);
+        let t422 = mul_add(t5, t418, t4 * t417);
+        let t423 = mul_add(-t2, t421, t3 * t420);
+        let t424 = -t422;
+        let t425 = mul_add(-t1, t424, -t0 * t423);
+        let t426 = t86 - t87;
+        let t427 = -t90;
+        let t428 = mul_add(-t6, t427, t7 * t426);
+        let t429 = mul_add(-t7, t427, -t6 * t426);
+        let t430 = mul_add(-t4, t92, t5 * t428);
         let t431 = -t429;
-        let t432 = mul_add(-t1, t431, -t0 * t430);
-        let t433 = t380 + t403;
-        let t434 = t381 - t404;
-        let t435 = mul_add(-t4, t83, t5 * t433);
-        let t436 = -t434;
-        let t437 = mul_add(t5, t83, t4 * t433);
-        let t438 = mul_add(-t2, t436, t3 * t435);
+        let t432 = mul_add(t5, t92, t4 * t428);
+        let t433 = mul_add(-t2, t431, t3 * t430);
+        let t434 = -t432;
+        let t435 = mul_add(-t1, t434, -t0 * t433);
+        let t436 = t383 + t406;
+        let t437 = t384 - t407;
+        let t438 = mul_add(-t4, t83, t5 * t436);
         let t439 = -t437;
-        let t440 = mul_add(-t1, t439, -t0 * t438);
-        let t441 = -t104;
-        let t442 = t9 * t107;
-        let t443 = mul_add(-t8, t108, t442);
-        let t444 = t8 * t107;
-        let t445 = mul_add(t9, t108, t444);
-        let t446 = t7 * t443;
-        let t447 = t6 * t443;
-        let t448 = -t310 - t447;
-        let t449 = t446 - t309;
-        let t450 = mul_add(t7, t441, -t447);
-        let t451 = p.d5 * t450;
-        let t452 = mul_add(-t6, t441, -t446);
-        let t453 = mul_add(p.d5, t452, p.a5 * t445);
-        let t454 = mul_add(-t4, t445, t5 * t449);
-        let t455 = mul_add(t5, t445, t4 * t449);
-        let t456 = mul_add(p.a5, t4, p.d3);
-        let t457 = mul_add(t448, t456, t5 * t451);
-        let t458 = mul_add(-p.a4, t455, mul_add(p.d3, t454, -t453));
-        let t459 = mul_add(-p.a5, t5, -p.a4);
-        let t460 = mul_add(t448, t459, t4 * t451);
-        let t461 = mul_add(-t2, t458, t3 * t457);
-        let t462 = -t460;
-        let t463 = mul_add(-t1, t462, -t0 * t461);
-        let t464 = t8 * t120;
-        let t465 = mul_add(t9, t115, -t464);
-        let t466 = t9 * t120;
-        let t467 = t9 * t104;
-        let t468 = -t125;
-        let t469 = mul_add(t8, t115, t466);
-        let t470 = mul_add(p.d5, t125, -t8 * t104);
-        let t471 = mul_add(p.d5, t465, -t108);
-        let t472 = mul_add(-t7, t468, -t6 * t465);
-        let t473 = mul_add(-t6, t468, t7 * t465);
-        let t474 = mul_add(-t6, t471, t7 * t470);
-        let t475 = mul_add(-p.a5, t472, t467);
-        let t476 = mul_add(p.a5, t469, mul_add(-t7, t471, -t6 * t470));
-        let t477 = mul_add(-t4, t469, t5 * t473);
-        let t478 = mul_add(t5, t469, t4 * t473);
-        let t479 = mul_add(p.d3, t472, mul_add(-t4, t475, t5 * t474));
-        let t480 = mul_add(-p.a4, t478, mul_add(p.d3, t477, -t476));
-        let t481 = mul_add(-p.a4, t472, mul_add(t5, t475, t4 * t474));
-        let t482 = mul_add(-t2, t480, t3 * t479);
-        let t483 = -t481;
-        let t484 = mul_add(-t1, t483, -t0 * t482);
-        let t485 = -t107;
-        let t486 = mul_add(-t8, t122, t9 * t117);
-        let t487 = t8 * t441;
-        let t488 = -t126;
-        let t489 = mul_add(t9, t122, t8 * t117);
-        let t490 = mul_add(p.d5, t126, t9 * t441);
-        let t491 = mul_add(p.d5, t486, t107);
-        let t492 = mul_add(-t7, t488, -t6 * t486);
-        let t493 = mul_add(-t6, t488, t7 * t486);
-        let t494 = mul_add(-t6, t491, t7 * t490);
-        let t495 = mul_add(-p.a5, t492, t487);
-        let t496 = mul_add(p.a5, t489, mul_add(-t7, t491, -t6 * t490));
-        let t497 = mul_add(-t4, t489, t5 * t493);
-        let t498 = mul_add(t5, t489, t4 * t493);
-        let t499 = mul_add(p.d3, t492, mul_add(-t4, t495, t5 * t494));
-        let t500 = mul_add(-p.a4, t498, mul_add(p.d3, t497, -t496));
-        let t501 = mul_add(-p.a4, t492, mul_add(t5, t495, t4 * t494));
-        let t502 = mul_add(-t2, t500, t3 * t499);
-        let t503 = -t501;
-        let t504 = mul_add(-t1, t503, -t0 * t502);
-        let t505 = -t108;
-        let t506 = mul_add(-t8, t124, t9 * t119);
-        let t507 = -t127;
-        let t508 = mul_add(t9, t124, t8 * t119);
-        let t509 = mul_add(p.d5, t127, mul_add(t9, t505, -t444));
-        let t510 = t7 * t506;
-        let t511 = t6 * t506;
-        let t512 = mul_add(-t7, t507, -t511);
-        let t513 = mul_add(-t6, t507, t510);
-        let t514 = mul_add(-t511, p.d5, t7 * t509);
-        let t515 = mul_add(t8, t505, t442);
-        let t516 = mul_add(-p.a5, t512, t515);
-        let t517 = mul_add(p.a5, t508, mul_add(-t510, p.d5, -t6 * t509));
-        let t518 = mul_add(-t4, t508, t5 * t513);
-        let t519 = mul_add(t5, t508, t4 * t513);
-        let t520 = mul_add(p.d3, t512, mul_add(-t4, t516, t5 * t514));
-        let t521 = mul_add(-p.a4, t519, mul_add(p.d3, t518, -t517));
-        let t522 = mul_add(-p.a4, t512, mul_add(t5, t516, t4 * t514));
-        let t523 = mul_add(-t2, t521, t3 * t520);
-        let t524 = -t522;
-        let t525 = mul_add(-t1, t524, -t0 * t523);
-        let t526 = -t116;
-        let t527 = t118 * t8;
-        let t528 = t118 * t9;
-        let t529 = mul_add(t9, t111, -t527);
-        let t530 = t116 * t6;
-        let t531 = t116 * t7;
-        let t532 = mul_add(t7, t529, -t530);
-        let t533 = mul_add(t8, t111, t528);
-        let t534 = mul_add(-t6, t529, -t531);
-        let t535 = mul_add(-t4, t533, t5 * t532);
-        let t536 = -t534;
-        let t537 = mul_add(t5, t533, t4 * t532);
-        let t538 = mul_add(-t2, t536, t3 * t535);
+        let t440 = mul_add(t5, t83, t4 * t436);
+        let t441 = mul_add(-t2, t439, t3 * t438);
+        let t442 = -t440;
+        let t443 = mul_add(-t1, t442, -t0 * t441);
+        let t444 = -t104;
+        let t445 = t9 * t107;
+        let t446 = mul_add(-t8, t108, t445);
+        let t447 = t8 * t107;
+        let t448 = mul_add(t9, t108, t447);
+        let t449 = t7 * t446;
+        let t450 = t6 * t446;
+        let t451 = -t311 - t450;
+        let t452 = t449 - t310;
+        let t453 = mul_add(t7, t444, -t450);
+        let t454 = p.d5 * t453;
+        let t455 = mul_add(-t6, t444, -t449);
+        let t456 = mul_add(p.d5, t455, p.a5 * t448);
+        let t457 = mul_add(-t4, t448, t5 * t452);
+        let t458 = mul_add(t5, t448, t4 * t452);
+        let t459 = t318 + p.d3;
+        let t460 = mul_add(t451, t459, t5 * t454);
+        let t461 = mul_add(-p.a4, t458, mul_add(p.d3, t457, -t456));
+        let t462 = -t322 - p.a4;
+        let t463 = mul_add(t451, t462, t4 * t454);
+        let t464 = mul_add(-t2, t461, t3 * t460);
+        let t465 = -t463;
+        let t466 = mul_add(-t1, t465, -t0 * t464);
+        let t467 = t8 * t120;
+        let t468 = mul_add(t9, t115, -t467);
+        let t469 = t9 * t120;
+        let t470 = t9 * t104;
+        let t471 = -t125;
+        let t472 = mul_add(t8, t115, t469);
+        let t473 = mul_add(p.d5, t125, -t8 * t104);
+        let t474 = mul_add(p.d5, t468, -t108);
+        let t475 = mul_add(-t7, t471, -t6 * t468);
+        let t476 = mul_add(-t6, t471, t7 * t468);
+        let t477 = mul_add(-t6, t474, t7 * t473);
+        let t478 = mul_add(-p.a5, t475, t470);
+        let t479 = mul_add(p.a5, t472, mul_add(-t7, t474, -t6 * t473));
+        let t480 = mul_add(-t4, t472, t5 * t476);
+        let t481 = mul_add(t5, t472, t4 * t476);
+        let t482 = mul_add(p.d3, t475, mul_add(-t4, t478, t5 * t477));
+        let t483 = mul_add(-p.a4, t481, mul_add(p.d3, t480, -t479));
+        let t484 = mul_add(-p.a4, t475, mul_add(t5, t478, t4 * t477));
+        let t485 = mul_add(-t2, t483, t3 * t482);
+        let t486 = -t484;
+        let t487 = mul_add(-t1, t486, -t0 * t485);
+        let t488 = -t107;
+        let t489 = mul_add(-t8, t122, t9 * t117);
+        let t490 = t8 * t444;
+        let t491 = -t126;
+        let t492 = mul_add(t9, t122, t8 * t117);
+        let t493 = mul_add(p.d5, t126, t9 * t444);
+        let t494 = mul_add(p.d5, t489, t107);
+        let t495 = mul_add(-t7, t491, -t6 * t489);
+        let t496 = mul_add(-t6, t491, t7 * t489);
+        let t497 = mul_add(-t6, t494, t7 * t493);
+        let t498 = mul_add(-p.a5, t495, t490);
+        let t499 = mul_add(p.a5, t492, mul_add(-t7, t494, -t6 * t493));
+        let t500 = mul_add(-t4, t492, t5 * t496);
+        let t501 = mul_add(t5, t492, t4 * t496);
+        let t502 = mul_add(p.d3, t495, mul_add(-t4, t498, t5 * t497));
+        let t503 = mul_add(-p.a4, t501, mul_add(p.d3, t500, -t499));
+        let t504 = mul_add(-p.a4, t495, mul_add(t5, t498, t4 * t497));
+        let t505 = mul_add(-t2, t503, t3 * t502);
+        let t506 = -t504;
+        let t507 = mul_add(-t1, t506, -t0 * t505);
+        let t508 = -t108;
+        let t509 = mul_add(-t8, t124, t9 * t119);
+        let t510 = -t127;
+        let t511 = mul_add(t9, t124, t8 * t119);
+        let t512 = mul_add(p.d5, t127, mul_add(t9, t508, -t447));
+        let t513 = t7 * t509;
+        let t514 = t6 * t509;
+        let t515 = mul_add(-t7, t510, -t514);
+        let t516 = mul_add(-t6, t510, t513);
+        let t517 = mul_add(-t514, p.d5, t7 * t512);
+        let t518 = mul_add(t8, t508, t445);
+        let t519 = mul_add(-p.a5, t515, t518);
+        let t520 = mul_add(p.a5, t511, mul_add(-t513, p.d5, -t6 * t512));
+        let t521 = mul_add(-t4, t511, t5 * t516);
+        let t522 = mul_add(t5, t511, t4 * t516);
+        let t523 = mul_add(p.d3, t515, mul_add(-t4, t519, t5 * t517));
+        let t524 = mul_add(-p.a4, t522, mul_add(p.d3, t521, -t520));
+        let t525 = mul_add(-p.a4, t515, mul_add(t5, t519, t4 * t517));
+        let t526 = mul_add(-t2, t524, t3 * t523);
+        let t527 = -t525;
+        let t528 = mul_add(-t1, t527, -t0 * t526);
+        let t529 = -t116;
+        let t530 = t118 * t8;
+        let t531 = t118 * t9;
+        let t532 = mul_add(t9, t111, -t530);
+        let t533 = t116 * t6;
+        let t534 = t116 * t7;
+        let t535 = mul_add(t7, t532, -t533);
+        let t536 = mul_add(t8, t111, t531);
+        let t537 = mul_add(-t6, t532, -t534);
+        let t538 = mul_add(-t4, t536, t5 * t535);
         let t539 = -t537;
-        let t540 = mul_add(-t1, t539, -t0 * t538);
-        let t541 = t121 - t113;
-        let t542 = mul_add(-t8, t126, t9 * t468);
-        let t543 = -t541;
-        let t544 = mul_add(-t6, t543, t7 * t542);
-        let t545 = mul_add(t9, t126, t8 * t468);
-        let t546 = mul_add(-t7, t543, -t6 * t542);
-        let t547 = mul_add(-t4, t545, t5 * t544);
-        let t548 = -t546;
-        let t549 = mul_add(t5, t545, t4 * t544);
-        let t550 = mul_add(-t2, t548, t3 * t547);
+        let t540 = mul_add(t5, t536, t4 * t535);
+        let t541 = mul_add(-t2, t539, t3 * t538);
+        let t542 = -t540;
+        let t543 = mul_add(-t1, t542, -t0 * t541);
+        let t544 = t121 - t113;
+        let t545 = mul_add(-t8, t126, t9 * t471);
+        let t546 = -t544;
+        let t547 = mul_add(-t6, t546, t7 * t545);
+        let t548 = mul_add(t9, t126, t8 * t471);
+        let t549 = mul_add(-t7, t546, -t6 * t545);
+        let t550 = mul_add(-t4, t548, t5 * t547);
         let t551 = -t549;
-        let t552 = mul_add(-t1, t551, -t0 * t550);
-        let t553 = t123 * t9;
-        let t554 = t123 * t8;
-        let t555 = mul_add(-t8, t112, -t553);
-        let t556 = mul_add(t7, t555, t530);
-        let t557 = mul_add(t9, t112, -t554);
-        let t558 = mul_add(-t6, t555, t531);
-        let t559 = mul_add(-t4, t557, t5 * t556);
-        let t560 = -t558;
-        let t561 = mul_add(t5, t557, t4 * t556);
-        let t562 = mul_add(-t2, t560, t3 * t559);
+        let t552 = mul_add(t5, t548, t4 * t547);
+        let t553 = mul_add(-t2, t551, t3 * t550);
+        let t554 = -t552;
+        let t555 = mul_add(-t1, t554, -t0 * t553);
+        let t556 = t123 * t9;
+        let t557 = t123 * t8;
+        let t558 = mul_add(-t8, t112, -t556);
+        let t559 = mul_add(t7, t558, t533);
+        let t560 = mul_add(t9, t112, -t557);
+        let t561 = mul_add(-t6, t558, t534);
+        let t562 = mul_add(-t4, t560, t5 * t559);
         let t563 = -t561;
-        let t564 = mul_add(-t1, t563, -t0 * t562);
-        let t565 = t114 - t121;
-        let t566 = -t124;
-        let t567 = mul_add(-t8, t565, t466);
-        let t568 = mul_add(-t6, t124, t7 * t567);
-        let t569 = mul_add(t9, t565, t464);
-        let t570 = mul_add(-t7, t124, -t6 * t567);
-        let t571 = mul_add(-t4, t569, t5 * t568);
-        let t572 = -t570;
-        let t573 = mul_add(t5, t569, t4 * t568);
-        let t574 = mul_add(-t2, t572, t3 * t571);
+        let t564 = mul_add(t5, t560, t4 * t559);
+        let t565 = mul_add(-t2, t563, t3 * t562);
+        let t566 = -t564;
+        let t567 = mul_add(-t1, t566, -t0 * t565);
+        let t568 = t114 - t121;
+        let t569 = -t124;
+        let t570 = mul_add(-t8, t568, t469);
+        let t571 = mul_add(-t6, t124, t7 * t570);
+        let t572 = mul_add(t9, t568, t467);
+        let t573 = mul_add(-t7, t124, -t6 * t570);
+        let t574 = mul_add(-t4, t572, t5 * t571);
         let t575 = -t573;
-        let t576 = mul_add(-t1, t575, -t0 * t574);
-        let t577 = t113 - t114;
-        let t578 = -t117;
-        let t579 = mul_add(-t8, t578, t9 * t577);
-        let t580 = -t119;
-        let t581 = mul_add(-t6, t580, t7 * t579);
-        let t582 = mul_add(t9, t578, t8 * t577);
-        let t583 = mul_add(-t7, t580, -t6 * t579);
-        let t584 = mul_add(-t4, t582, t5 * t581);
-        let t585 = -t583;
-        let t586 = mul_add(t5, t582, t4 * t581);
-        let t587 = mul_add(-t2, t585, t3 * t584);
+        let t576 = mul_add(t5, t572, t4 * t571);
+        let t577 = mul_add(-t2, t575, t3 * t574);
+        let t578 = -t576;
+        let t579 = mul_add(-t1, t578, -t0 * t577);
+        let t580 = t113 - t114;
+        let t581 = -t117;
+        let t582 = mul_add(-t8, t581, t9 * t580);
+        let t583 = -t119;
+        let t584 = mul_add(-t6, t583, t7 * t582);
+        let t585 = mul_add(t9, t581, t8 * t580);
+        let t586 = mul_add(-t7, t583, -t6 * t582);
+        let t587 = mul_add(-t4, t585, t5 * t584);
         let t588 = -t586;
-        let t589 = mul_add(-t1, t588, -t0 * t587);
-        let t590 = t527 + t553;
-        let t591 = -t110;
-        let t592 = mul_add(-t6, t591, t7 * t590);
-        let t593 = t554 - t528;
-        let t594 = mul_add(-t7, t591, -t6 * t590);
-        let t595 = mul_add(-t4, t593, t5 * t592);
-        let t596 = -t594;
-        let t597 = mul_add(t5, t593, t4 * t592);
-        let t598 = mul_add(-t2, t596, t3 * t595);
+        let t589 = mul_add(t5, t585, t4 * t584);
+        let t590 = mul_add(-t2, t588, t3 * t587);
+        let t591 = -t589;
+        let t592 = mul_add(-t1, t591, -t0 * t590);
+        let t593 = t530 + t556;
+        let t594 = -t110;
+        let t595 = mul_add(-t6, t594, t7 * t593);
+        let t596 = t557 - t531;
+        let t597 = mul_add(-t7, t594, -t6 * t593);
+        let t598 = mul_add(-t4, t596, t5 * t595);
         let t599 = -t597;
-        let t600 = mul_add(-t1, t599, -t0 * t598);
-        let t601 = -t131;
-        let t602 = t11 * t133;
-        let t603 = t10 * t133;
-        let t604 = mul_add(t11, t134, t603);
-        let t605 = p.a7 * t601;
-        let t606 = mul_add(-t10, t134, t602);
-        let t607 = -t605;
-        let t608 = t8 * t131;
-        let t609 = mul_add(t9, t606, -t608);
-        let t610 = t9 * t131;
-        let t611 = p.a7 * t9 * t604;
-        let t612 = -t611;
-        let t613 = -t604;
-        let t614 = mul_add(t8, t606, t610);
-        let t615 = mul_add(p.a7, t8, p.d5);
-        let t616 = t604 * t615;
-        let t617 = mul_add(p.d5, t609, t605);
-        let t618 = mul_add(-t7, t613, -t6 * t609);
-        let t619 = mul_add(-t6, t613, t7 * t609);
-        let t620 = mul_add(-t6, t617, t7 * t616);
-        let t621 = mul_add(-p.a5, t618, -t611);
-        let t622 = mul_add(p.a5, t614, mul_add(-t7, t617, -t6 * t616));
-        let t623 = mul_add(-t4, t614, t5 * t619);
-        let t624 = mul_add(t5, t614, t4 * t619);
-        let t625 = mul_add(p.d3, t618, mul_add(-t4, t621, t5 * t620));
-        let t626 = mul_add(-p.a4, t624, mul_add(p.d3, t623, -t622));
-        let t627 = mul_add(-p.a4, t618, mul_add(t5, t621, t4 * t620));
-        let t628 = mul_add(-t2, t626, t3 * t625);
-        let t629 = -t627;
-        let t630 = mul_add(-t1, t629, -t0 * t628);
-        let t631 = t10 * t146;
-        let t632 = t11 * t146;
-        let t633 = mul_add(t10, t141, t632);
-        let t634 = mul_add(t11, t141, -t631);
-        let t635 = -t151;
-        let t636 = mul_add(-p.a7, t633, -t134);
-        let t637 = mul_add(-p.a7, t151, t11 * t131);
-        let t638 = mul_add(-t8, t635, t9 * t634);
-        let t639 = -t633;
-        let t640 = mul_add(t9, t635, t8 * t634);
-        let t641 = mul_add(p.d5, t633, mul_add(-t8, t636, -t610 * t10));
-        let t642 = mul_add(p.d5, t638, -t637);
-        let t643 = mul_add(-t7, t639, -t6 * t638);
-        let t644 = mul_add(-t6, t639, t7 * t638);
-        let t645 = mul_add(-t6, t642, t7 * t641);
-        let t646 = mul_add(t9, t636, -t608 * t10);
-        let t647 = mul_add(-p.a5, t643, t646);
-        let t648 = mul_add(p.a5, t640, mul_add(-t7, t642, -t6 * t641));
-        let t649 = mul_add(-t4, t640, t5 * t644);
-        let t650 = mul_add(t5, t640, t4 * t644);
-        let t651 = mul_add(p.d3, t643, mul_add(-t4, t647, t5 * t645));
-        let t652 = mul_add(-p.a4, t650, mul_add(p.d3, t649, -t648));
-        let t653 = mul_add(-p.a4, t643, mul_add(t5, t647, t4 * t645));
-        let t654 = mul_add(-t2, t652, t3 * t651);
-        let t655 = -t653;
-        let t656 = mul_add(-t1, t655, -t0 * t654);
-        let t657 = -t133;
-        let t658 = mul_add(t11, t148, t10 * t143);
-        let t659 = mul_add(-t10, t148, t11 * t143);
-        let t660 = -t152;
-        let t661 = mul_add(-p.a7, t658, t133);
-        let t662 = mul_add(-p.a7, t152, t10 * t601);
-        let t663 = mul_add(-t8, t660, t9 * t659);
-        let t664 = -t658;
-        let t665 = mul_add(t9, t660, t8 * t659);
-        let t666 = mul_add(p.d5, t658, mul_add(-t8, t661, t9 * t11 * t601));
-        let t667 = mul_add(p.d5, t663, -t662);
-        let t668 = mul_add(-t7, t664, -t6 * t663);
-        let t669 = mul_add(-t6, t664, t7 * t663);
-        let t670 = mul_add(-t6, t667, t7 * t666);
-        let t671 = mul_add(t9, t661, t8 * t11 * t601);
-        let t672 = mul_add(-p.a5, t668, t671);
-        let t673 = mul_add(p.a5, t665, mul_add(-t7, t667, -t6 * t666));
-        let t674 = mul_add(-t4, t665, t5 * t669);
-        let t675 = mul_add(t5, t665, t4 * t669);
-        let t676 = mul_add(p.d3, t668, mul_add(-t4, t672, t5 * t670));
-        let t677 = mul_add(-p.a4, t675, mul_add(p.d3, t674, -t673));
-        let t678 = mul_add(-p.a4, t668, mul_add(t5, t672, t4 * t670));
-        let t679 = mul_add(-t2, t677, t3 * t676);
-        let t680 = -t678;
-        let t681 = mul_add(-t1, t680, -t0 * t679);
-        let t682 = -t134;
-        let t683 = mul_add(t11, t150, t10 * t145);
-        let t684 = mul_add(-t10, t150, t11 * t145);
-        let t685 = -t153;
-        let t686 = mul_add(t11, t682, -t603);
-        let t687 = mul_add(-p.a7, t153, mul_add(t10, t682, t602));
-        let t688 = mul_add(-t8, t685, t9 * t684);
-        let t689 = -t683;
-        let t690 = mul_add(t9, t685, t8 * t684);
-        let t691 = mul_add(p.a7, t8, p.d5);
-        let t692 = mul_add(t683, t691, t9 * t686);
-        let t693 = mul_add(p.d5, t688, -t687);
-        let t694 = mul_add(-t7, t689, -t6 * t688);
-        let t695 = mul_add(-t6, t689, t7 * t688);
-        let t696 = mul_add(-t6, t693, t7 * t692);
-        let t697 = mul_add(-p.a7, t9 * t683, t8 * t686);
-        let t698 = mul_add(-p.a5, t694, t697);
-        let t699 = mul_add(p.a5, t690, mul_add(-t7, t693, -t6 * t692));
-        let t700 = mul_add(-t4, t690, t5 * t695);
-        let t701 = mul_add(t5, t690, t4 * t695);
-        let t702 = mul_add(p.d3, t694, mul_add(-t4, t698, t5 * t696));
-        let t703 = mul_add(-p.a4, t701, mul_add(p.d3, t700, -t699));
-        let t704 = mul_add(-p.a4, t694, mul_add(t5, t698, t4 * t696));
-        let t705 = mul_add(-t2, t703, t3 * t702);
-        let t706 = -t704;
-        let t707 = mul_add(-t1, t706, -t0 * t705);
-        let t708 = -t142;
-        let t709 = t144 * t10;
-        let t710 = t144 * t11;
-        let t711 = mul_add(t11, t137, -t709);
-        let t712 = mul_add(t10, t137, t710);
-        let t713 = t142 * t8;
-        let t714 = t142 * t9;
-        let t715 = mul_add(t9, t711, -t713);
-        let t716 = -t712;
-        let t717 = mul_add(-t6, t716, t7 * t715);
-        let t718 = mul_add(t8, t711, t714);
-        let t719 = mul_add(-t7, t716, -t6 * t715);
-        let t720 = mul_add(-t4, t718, t5 * t717);
-        let t721 = -t719;
-        let t722 = mul_add(t5, t718, t4 * t717);
-        let t723 = mul_add(-t2, t721, t3 * t720);
-        let t724 = -t722;
-        let t725 = mul_add(-t1, t724, -t0 * t723);
-        let t726 = t147 - t139;
-        let t727 = mul_add(-t10, t152, t11 * t635);
-        let t728 = -t726;
-        let t729 = mul_add(t11, t152, t10 * t635);
-        let t730 = mul_add(-t8, t728, t9 * t727);
-        let t731 = -t729;
-        let t732 = mul_add(-t6, t731, t7 * t730);
-        let t733 = mul_add(t9, t728, t8 * t727);
-        let t734 = mul_add(-t7, t731, -t6 * t730);
-        let t735 = mul_add(-t4, t733, t5 * t732);
-        let t736 = -t734;
-        let t737 = mul_add(t5, t733, t4 * t732);
-        let t738 = mul_add(-t2, t736, t3 * t735);
-        let t739 = -t737;
-        let t740 = mul_add(-t1, t739, -t0 * t738);
-        let t741 = t149 * t11;
-        let t742 = t149 * t10;
-        let t743 = mul_add(-t10, t138, -t741);
-        let t744 = mul_add(t11, t138, -t742);
-        let t745 = mul_add(t9, t743, t713);
-        let t746 = -t744;
-        let t747 = mul_add(-t6, t746, t7 * t745);
-        let t748 = mul_add(t8, t743, -t714);
-        let t749 = mul_add(-t7, t746, -t6 * t745);
-        let t750 = mul_add(-t4, t748, t5 * t747);
-        let t751 = -t749;
-        let t752 = mul_add(t5, t748, t4 * t747);
-        let t753 = mul_add(-t2, t751, t3 * t750);
-        let t754 = -t752;
-        let t755 = mul_add(-t1, t754, -t0 * t753);
-        let t756 = t140 - t147;
-        let t757 = -t150;
-        let t758 = mul_add(-t10, t756, t632);
-        let t759 = mul_add(t11, t756, t631);
-        let t760 = mul_add(-t8, t150, t9 * t758);
-        let t761 = -t759;
-        let t762 = mul_add(-t6, t761, t7 * t760);
-        let t763 = mul_add(t9, t150, t8 * t758);
-        let t764 = mul_add(-t7, t761, -t6 * t760);
-        let t765 = mul_add(-t4, t763, t5 * t762);
-        let t766 = -t764;
-        let t767 = mul_add(t5, t763, t4 * t762);
-        let t768 = mul_add(-t2, t766, t3 * t765);
-        let t769 = -t767;
-        let t770 = mul_add(-t1, t769, -t0 * t768);
-        let t771 = t139 - t140;
-        let t772 = -t143;
-        let t773 = mul_add(-t10, t772, t11 * t771);
-        let t774 = -t145;
-        let t775 = mul_add(t11, t772, t10 * t771);
-        let t776 = mul_add(-t8, t774, t9 * t773);
-        let t777 = -t775;
-        let t778 = mul_add(-t6, t777, t7 * t776);
-        let t779 = mul_add(t9, t774, t8 * t773);
-        let t780 = mul_add(-t7, t777, -t6 * t776);
-        let t781 = mul_add(-t4, t779, t5 * t778);
-        let t782 = -t780;
-        let t783 = mul_add(t5, t779, t4 * t778);
-        let t784 = mul_add(-t2, t782, t3 * t781);
-        let t785 = -t783;
-        let t786 = mul_add(-t1, t785, -t0 * t784);
-        let t787 = t709 + t741;
-        let t788 = -t136;
-        let t789 = t742 - t710;
-        let t790 = mul_add(-t8, t788, t9 * t787);
+        let t600 = mul_add(t5, t596, t4 * t595);
+        let t601 = mul_add(-t2, t599, t3 * t598);
+        let t602 = -t600;
+        let t603 = mul_add(-t1, t602, -t0 * t601);
+        let t604 = -t131;
+        let t605 = t11 * t133;
+        let t606 = t10 * t133;
+        let t607 = mul_add(t11, t134, t606);
+        let t608 = p.a7 * t604;
+        let t609 = mul_add(-t10, t134, t605);
+        let t610 = -t608;
+        let t611 = t8 * t131;
+        let t612 = mul_add(t9, t609, -t611);
+        let t613 = t9 * t131;
+        let t614 = t9 * p.a7;
+        let t615 = t607 * t614;
+        let t616 = -t615;
+        let t617 = -t607;
+        let t618 = mul_add(t8, t609, t613);
+        let t619 = t8 * p.a7;
+        let t620 = t619 + p.d5;
+        let t621 = t607 * t620;
+        let t622 = mul_add(p.d5, t612, t608);
+        let t623 = mul_add(-t7, t617, -t6 * t612);
+        let t624 = mul_add(-t6, t617, t7 * t612);
+        let t625 = mul_add(-t6, t622, t7 * t621);
+        let t626 = mul_add(-p.a5, t623, -t615);
+        let t627 = mul_add(p.a5, t618, mul_add(-t7, t622, -t6 * t621));
+        let t628 = mul_add(-t4, t618, t5 * t624);
+        let t629 = mul_add(t5, t618, t4 * t624);
+        let t630 = mul_add(p.d3, t623, mul_add(-t4, t626, t5 * t625));
+        let t631 = mul_add(-p.a4, t629, mul_add(p.d3, t628, -t627));
+        let t632 = mul_add(-p.a4, t623, mul_add(t5, t626, t4 * t625));
+        let t633 = mul_add(-t2, t631, t3 * t630);
+        let t634 = -t632;
+        let t635 = mul_add(-t1, t634, -t0 * t633);
+        let t636 = t10 * t146;
+        let t637 = t11 * t146;
+        let t638 = mul_add(t10, t141, t637);
+        let t639 = mul_add(t11, t141, -t636);
+        let t640 = -t151;
+        let t641 = mul_add(-p.a7, t638, -t134);
+        let t642 = mul_add(-p.a7, t151, t11 * t131);
+        let t643 = mul_add(-t8, t640, t9 * t639);
+        let t644 = -t638;
+        let t645 = mul_add(t9, t640, t8 * t639);
+        let t646 = mul_add(p.d5, t638, mul_add(-t8, t641, -t613 * t10));
+        let t647 = mul_add(p.d5, t643, -t642);
+        let t648 = mul_add(-t7, t644, -t6 * t643);
+        let t649 = mul_add(-t6, t644, t7 * t643);
+        let t650 = mul_add(-t6, t647, t7 * t646);
+        let t651 = mul_add(t9, t641, -t611 * t10);
+        let t652 = mul_add(-p.a5, t648, t651);
+        let t653 = mul_add(p.a5, t645, mul_add(-t7, t647, -t6 * t646));
+        let t654 = mul_add(-t4, t645, t5 * t649);
+        let t655 = mul_add(t5, t645, t4 * t649);
+        let t656 = mul_add(p.d3, t648, mul_add(-t4, t652, t5 * t650));
+        let t657 = mul_add(-p.a4, t655, mul_add(p.d3, t654, -t653));
+        let t658 = mul_add(-p.a4, t648, mul_add(t5, t652, t4 * t650));
+        let t659 = mul_add(-t2, t657, t3 * t656);
+        let t660 = -t658;
+        let t661 = mul_add(-t1, t660, -t0 * t659);
+        let t662 = -t133;
+        let t663 = mul_add(t11, t148, t10 * t143);
+        let t664 = mul_add(-t10, t148, t11 * t143);
+        let t665 = -t152;
+        let t666 = mul_add(-p.a7, t663, t133);
+        let t667 = mul_add(-p.a7, t152, t10 * t604);
+        let t668 = mul_add(-t8, t665, t9 * t664);
+        let t669 = -t663;
+        let t670 = mul_add(t9, t665, t8 * t664);
+        let t671 = t11 * t604;
+        let t672 = mul_add(p.d5, t663, mul_add(-t8, t666, t9 * t671));
+        let t673 = mul_add(p.d5, t668, -t667);
+        let t674 = mul_add(-t7, t669, -t6 * t668);
+        let t675 = mul_add(-t6, t669, t7 * t668);
+        let t676 = mul_add(-t6, t673, t7 * t672);
+        let t677 = mul_add(t9, t666, t8 * t671);
+        let t678 = mul_add(-p.a5, t674, t677);
+        let t679 = mul_add(p.a5, t670, mul_add(-t7, t673, -t6 * t672));
+        let t680 = mul_add(-t4, t670, t5 * t675);
+        let t681 = mul_add(t5, t670, t4 * t675);
+        let t682 = mul_add(p.d3, t674, mul_add(-t4, t678, t5 * t676));
+        let t683 = mul_add(-p.a4, t681, mul_add(p.d3, t680, -t679));
+        let t684 = mul_add(-p.a4, t674, mul_add(t5, t678, t4 * t676));
+        let t685 = mul_add(-t2, t683, t3 * t682);
+        let t686 = -t684;
+        let t687 = mul_add(-t1, t686, -t0 * t685);
+        let t688 = -t134;
+        let t689 = mul_add(t11, t150, t10 * t145);
+        let t690 = mul_add(-t10, t150, t11 * t145);
+        let t691 = -t153;
+        let t692 = mul_add(t11, t688, -t606);
+        let t693 = mul_add(-p.a7, t153, mul_add(t10, t688, t605));
+        let t694 = mul_add(-t8, t691, t9 * t690);
+        let t695 = -t689;
+        let t696 = mul_add(t9, t691, t8 * t690);
+        let t697 = t619 + p.d5;
+        let t698 = mul_add(t689, t697, t9 * t692);
+        let t699 = mul_add(p.d5, t694, -t693);
+        let t700 = mul_add(-t7, t695, -t6 * t694);
+        let t701 = mul_add(-t6, t695, t7 * t694);
+        let t702 = mul_add(-t6, t699, t7 * t698);
+        let t703 = mul_add(-t689, t614, t8 * t692);
+        let t704 = mul_add(-p.a5, t700, t703);
+        let t705 = mul_add(p.a5, t696, mul_add(-t7, t699, -t6 * t698));
+        let t706 = mul_add(-t4, t696, t5 * t701);
+        let t707 = mul_add(t5, t696, t4 * t701);
+        let t708 = mul_add(p.d3, t700, mul_add(-t4, t704, t5 * t702));
+        let t709 = mul_add(-p.a4, t707, mul_add(p.d3, t706, -t705));
+        let t710 = mul_add(-p.a4, t700, mul_add(t5, t704, t4 * t702));
+        let t711 = mul_add(-t2, t709, t3 * t708);
+        let t712 = -t710;
+        let t713 = mul_add(-t1, t712, -t0 * t711);
+        let t714 = -t142;
+        let t715 = t144 * t10;
+        let t716 = t144 * t11;
+        let t717 = mul_add(t11, t137, -t715);
+        let t718 = mul_add(t10, t137, t716);
+        let t719 = t142 * t8;
+        let t720 = t142 * t9;
+        let t721 = mul_add(t9, t717, -t719);
+        let t722 = -t718;
+        let t723 = mul_add(-t6, t722, t7 * t721);
+        let t724 = mul_add(t8, t717, t720);
+        let t725 = mul_add(-t7, t722, -t6 * t721);
+        let t726 = mul_add(-t4, t724, t5 * t723);
+        let t727 = -t725;
+        let t728 = mul_add(t5, t724, t4 * t723);
+        let t729 = mul_add(-t2, t727, t3 * t726);
+        let t730 = -t728;
+        let t731 = mul_add(-t1, t730, -t0 * t729);
+        let t732 = t147 - t139;
+        let t733 = mul_add(-t10, t152, t11 * t640);
+        let t734 = -t732;
+        let t735 = mul_add(t11, t152, t10 * t640);
+        let t736 = mul_add(-t8, t734, t9 * t733);
+        let t737 = -t735;
+        let t738 = mul_add(-t6, t737, t7 * t736);
+        let t739 = mul_add(t9, t734, t8 * t733);
+        let t740 = mul_add(-t7, t737, -t6 * t736);
+        let t741 = mul_add(-t4, t739, t5 * t738);
+        let t742 = -t740;
+        let t743 = mul_add(t5, t739, t4 * t738);
+        let t744 = mul_add(-t2, t742, t3 * t741);
+        let t745 = -t743;
+        let t746 = mul_add(-t1, t745, -t0 * t744);
+        let t747 = t149 * t11;
+        let t748 = t149 * t10;
+        let t749 = mul_add(-t10, t138, -t747);
+        let t750 = mul_add(t11, t138, -t748);
+        let t751 = mul_add(t9, t749, t719);
+        let t752 = -t750;
+        let t753 = mul_add(-t6, t752, t7 * t751);
+        let t754 = mul_add(t8, t749, -t720);
+        let t755 = mul_add(-t7, t752, -t6 * t751);
+        let t756 = mul_add(-t4, t754, t5 * t753);
+        let t757 = -t755;
+        let t758 = mul_add(t5, t754, t4 * t753);
+        let t759 = mul_add(-t2, t757, t3 * t756);
+        let t760 = -t758;
+        let t761 = mul_add(-t1, t760, -t0 * t759);
+        let t762 = t140 - t147;
+        let t763 = -t150;
+        let t764 = mul_add(-t10, t762, t637);
+        let t765 = mul_add(t11, t762, t636);
+        let t766 = mul_add(-t8, t150, t9 * t764);
+        let t767 = -t765;
+        let t768 = mul_add(-t6, t767, t7 * t766);
+        let t769 = mul_add(t9, t150, t8 * t764);
+        let t770 = mul_add(-t7, t767, -t6 * t766);
+        let t771 = mul_add(-t4, t769, t5 * t768);
+        let t772 = -t770;
+        let t773 = mul_add(t5, t769, t4 * t768);
+        let t774 = mul_add(-t2, t772, t3 * t771);
+        let t775 = -t773;
+        let t776 = mul_add(-t1, t775, -t0 * t774);
+        let t777 = t139 - t140;
+        let t778 = -t143;
+        let t779 = mul_add(-t10, t778, t11 * t777);
+        let t780 = -t145;
+        let t781 = mul_add(t11, t778, t10 * t777);
+        let t782 = mul_add(-t8, t780, t9 * t779);
+        let t783 = -t781;
+        let t784 = mul_add(-t6, t783, t7 * t782);
+        let t785 = mul_add(t9, t780, t8 * t779);
+        let t786 = mul_add(-t7, t783, -t6 * t782);
+        let t787 = mul_add(-t4, t785, t5 * t784);
+        let t788 = -t786;
+        let t789 = mul_add(t5, t785, t4 * t784);
+        let t790 = mul_add(-t2, t788, t3 * t787);
         let t791 = -t789;
-        let t792 = mul_add(-t6, t791, t7 * t790);
-        let t793 = mul_add(t9, t788, t8 * t787);
-        let t794 = mul_add(-t7, t791, -t6 * t790);
-        let t795 = mul_add(-t4, t793, t5 * t792);
-        let t796 = -t794;
-        let t797 = mul_add(t5, t793, t4 * t792);
-        let t798 = mul_add(-t2, t796, t3 * t795);
-        let t799 = -t797;
-        let t800 = mul_add(-t1, t799, -t0 * t798);
-        let t801 = 9.81 * t0;
-        let t802 = t27 - t22;
-        let t803 = mul_add(t3, t170, t2 * t167);
-        let t804 = mul_add(t3, t177, t2 * t175);
-        let t805 = mul_add(t3, t185, t2 * t184);
-        let t806 = mul_add(t3, t193, t2 * t192);
-        let t807 = t41 * t3;
-        let t808 = mul_add(t2, t35, t807);
-        let t809 = mul_add(t3, t48, t2 * t201);
-        let t810 = t45 * t2;
-        let t811 = mul_add(t3, t36, -t810);
-        let t812 = mul_add(t3, t209, t2 * t43);
-        let t813 = mul_add(t3, t214, t2 * t213);
-        let t814 = t810 - t807;
-        let t815 = mul_add(t3, t226, p.d3 * t2 * t221);
-        let t816 = mul_add(t3, t235, t2 * t234);
-        let t817 = mul_add(t3, t244, t2 * t243);
-        let t818 = mul_add(t3, t253, t2 * t252);
-        let t819 = t64 * t3;
-        let t820 = mul_add(t2, t261, t819);
-        let t821 = mul_add(t3, t270, t2 * t269);
-        let t822 = mul_add(t2, t277, -t819);
-        let t823 = mul_add(t3, t72, t2 * t284);
-        let t824 = mul_add(t3, t292, t2 * t291);
-        let t825 = mul_add(t3, t298, t2 * t297);
-        let t826 = mul_add(t3, t319, t2 * t318);
-        let t827 = mul_add(t3, t342, t2 * t341);
-        let t828 = mul_add(t3, t359, t2 * t358);
-        let t829 = mul_add(t3, t374, t2 * t373);
-        let t830 = mul_add(t3, t388, t2 * t387);
-        let t831 = mul_add(t3, t398, t2 * t397);
-        let t832 = mul_add(t3, t408, t2 * t407);
-        let t833 = mul_add(t3, t418, t2 * t417);
-        let t834 = mul_add(t3, t428, t2 * t427);
-        let t835 = mul_add(t3, t436, t2 * t435);
-        let t836 = mul_add(t3, t458, t2 * t457);
-        let t837 = mul_add(t3, t480, t2 * t479);
-        let t838 = mul_add(t3, t500, t2 * t499);
-        let t839 = mul_add(t3, t521, t2 * t520);
-        let t840 = mul_add(t3, t536, t2 * t535);
-        let t841 = mul_add(t3, t548, t2 * t547);
-        let t842 = mul_add(t3, t560, t2 * t559);
-        let t843 = mul_add(t3, t572, t2 * t571);
-        let t844 = mul_add(t3, t585, t2 * t584);
-        let t845 = mul_add(t3, t596, t2 * t595);
-        let t846 = mul_add(t3, t626, t2 * t625);
-        let t847 = mul_add(t3, t652, t2 * t651);
-        let t848 = mul_add(t3, t677, t2 * t676);
-        let t849 = mul_add(t3, t703, t2 * t702);
-        let t850 = mul_add(t3, t721, t2 * t720);
-        let t851 = mul_add(t3, t736, t2 * t735);
-        let t852 = mul_add(t3, t751, t2 * t750);
-        let t853 = mul_add(t3, t766, t2 * t765);
-        let t854 = mul_add(t3, t782, t2 * t781);
-        let t855 = mul_add(t3, t796, t2 * t795);
-        let t856 = t81 + t336;
-        let t857 = t353 - t80;
-        let t858 = t515;
-        let t859 = t646;
-        let t860 = t671;
-        let t861 = t697;
+        let t792 = mul_add(-t1, t791, -t0 * t790);
+        let t793 = t715 + t747;
+        let t794 = -t136;
+        let t795 = t748 - t716;
+        let t796 = mul_add(-t8, t794, t9 * t793);
+        let t797 = -t795;
+        let t798 = mul_add(-t6, t797, t7 * t796);
+        let t799 = mul_add(t9, t794, t8 * t793);
+        let t800 = mul_add(-t7, t797, -t6 * t796);
+        let t801 = mul_add(-t4, t799, t5 * t798);
+        let t802 = -t800;
+        let t803 = mul_add(t5, t799, t4 * t798);
+        let t804 = mul_add(-t2, t802, t3 * t801);
+        let t805 = -t803;
+        let t806 = mul_add(-t1, t805, -t0 * t804);
+        let t807 = 9.81 * t0;
+        let t808 = t27 - t23;
+        let t809 = mul_add(t3, t170, t2 * t167);
+        let t810 = mul_add(t3, t177, t2 * t175);
+        let t811 = mul_add(t3, t185, t2 * t184);
+        let t812 = mul_add(t3, t193, t2 * t192);
+        let t813 = t41 * t3;
+        let t814 = mul_add(t2, t35, t813);
+        let t815 = mul_add(t3, t48, t2 * t201);
+        let t816 = t45 * t2;
+        let t817 = mul_add(t3, t36, -t816);
+        let t818 = mul_add(t3, t209, t2 * t43);
+        let t819 = mul_add(t3, t214, t2 * t213);
+        let t820 = t816 - t813;
+        let t821 = mul_add(t3, t226, t2 * t228);
+        let t822 = mul_add(t3, t236, t2 * t235);
+        let t823 = mul_add(t3, t245, t2 * t244);
+        let t824 = mul_add(t3, t254, t2 * t253);
+        let t825 = t64 * t3;
+        let t826 = mul_add(t2, t262, t825);
+        let t827 = mul_add(t3, t271, t2 * t270);
+        let t828 = mul_add(t2, t278, -t825);
+        let t829 = mul_add(t3, t72, t2 * t285);
+        let t830 = mul_add(t3, t293, t2 * t292);
+        let t831 = mul_add(t3, t299, t2 * t298);
+        let t832 = mul_add(t3, t321, t2 * t320);
+        let t833 = mul_add(t3, t345, t2 * t344);
+        let t834 = mul_add(t3, t362, t2 * t361);
+        let t835 = mul_add(t3, t377, t2 * t376);
+        let t836 = mul_add(t3, t391, t2 * t390);
+        let t837 = mul_add(t3, t401, t2 * t400);
+        let t838 = mul_add(t3, t411, t2 * t410);
+        let t839 = mul_add(t3, t421, t2 * t420);
+        let t840 = mul_add(t3, t431, t2 * t430);
+        let t841 = mul_add(t3, t439, t2 * t438);
+        let t842 = mul_add(t3, t461, t2 * t460);
+        let t843 = mul_add(t3, t483, t2 * t482);
+        let t844 = mul_add(t3, t503, t2 * t502);
+        let t845 = mul_add(t3, t524, t2 * t523);
+        let t846 = mul_add(t3, t539, t2 * t538);
+        let t847 = mul_add(t3, t551, t2 * t550);
+        let t848 = mul_add(t3, t563, t2 * t562);
+        let t849 = mul_add(t3, t575, t2 * t574);
+        let t850 = mul_add(t3, t588, t2 * t587);
+        let t851 = mul_add(t3, t599, t2 * t598);
+        let t852 = mul_add(t3, t631, t2 * t630);
+        let t853 = mul_add(t3, t657, t2 * t656);
+        let t854 = mul_add(t3, t683, t2 * t682);
+        let t855 = mul_add(t3, t709, t2 * t708);
+        let t856 = mul_add(t3, t727, t2 * t726);
+        let t857 = mul_add(t3, t742, t2 * t741);
+        let t858 = mul_add(t3, t757, t2 * t756);
+        let t859 = mul_add(t3, t772, t2 * t771);
+        let t860 = mul_add(t3, t788, t2 * t787);
+        let t861 = mul_add(t3, t802, t2 * t801);
+        let t862 = t81 + t339;
+        let t863 = t356 - t80;
+        let t864 = t518;
+        let t865 = t651;
+        let t866 = t677;
+        let t867 = t703;
         *out = SMatrix::zeros();
         out[(0, 9)] = qdd[0];
         out[(0, 14)] = t155;
@@ -11435,104 +11421,104 @@ impl StandardRegressor<7, 70> for Panda {
         out[(0, 27)] = t212;
         out[(0, 28)] = t217;
         out[(0, 29)] = t220;
-        out[(0, 30)] = t229;
-        out[(0, 31)] = t239;
-        out[(0, 32)] = t248;
-        out[(0, 33)] = t257;
-        out[(0, 34)] = t266;
-        out[(0, 35)] = t274;
-        out[(0, 36)] = t281;
-        out[(0, 37)] = t288;
-        out[(0, 38)] = t296;
-        out[(0, 39)] = t302;
-        out[(0, 40)] = t324;
-        out[(0, 41)] = t346;
-        out[(0, 42)] = t363;
-        out[(0, 43)] = t379;
-        out[(0, 44)] = t392;
-        out[(0, 45)] = t402;
-        out[(0, 46)] = t412;
-        out[(0, 47)] = t422;
-        out[(0, 48)] = t432;
-        out[(0, 49)] = t440;
-        out[(0, 50)] = t463;
-        out[(0, 51)] = t484;
-        out[(0, 52)] = t504;
-        out[(0, 53)] = t525;
-        out[(0, 54)] = t540;
-        out[(0, 55)] = t552;
-        out[(0, 56)] = t564;
-        out[(0, 57)] = t576;
-        out[(0, 58)] = t589;
-        out[(0, 59)] = t600;
-        out[(0, 60)] = t630;
-        out[(0, 61)] = t656;
-        out[(0, 62)] = t681;
-        out[(0, 63)] = t707;
-        out[(0, 64)] = t725;
-        out[(0, 65)] = t740;
-        out[(0, 66)] = t755;
-        out[(0, 67)] = t770;
-        out[(0, 68)] = t786;
-        out[(0, 69)] = t800;
-        out[(1, 11)] = t19;
-        out[(1, 12)] = t801;
+        out[(0, 30)] = t230;
+        out[(0, 31)] = t240;
+        out[(0, 32)] = t249;
+        out[(0, 33)] = t258;
+        out[(0, 34)] = t267;
+        out[(0, 35)] = t275;
+        out[(0, 36)] = t282;
+        out[(0, 37)] = t289;
+        out[(0, 38)] = t297;
+        out[(0, 39)] = t303;
+        out[(0, 40)] = t327;
+        out[(0, 41)] = t349;
+        out[(0, 42)] = t366;
+        out[(0, 43)] = t382;
+        out[(0, 44)] = t395;
+        out[(0, 45)] = t405;
+        out[(0, 46)] = t415;
+        out[(0, 47)] = t425;
+        out[(0, 48)] = t435;
+        out[(0, 49)] = t443;
+        out[(0, 50)] = t466;
+        out[(0, 51)] = t487;
+        out[(0, 52)] = t507;
+        out[(0, 53)] = t528;
+        out[(0, 54)] = t543;
+        out[(0, 55)] = t555;
+        out[(0, 56)] = t567;
+        out[(0, 57)] = t579;
+        out[(0, 58)] = t592;
+        out[(0, 59)] = t603;
+        out[(0, 60)] = t635;
+        out[(0, 61)] = t661;
+        out[(0, 62)] = t687;
+        out[(0, 63)] = t713;
+        out[(0, 64)] = t731;
+        out[(0, 65)] = t746;
+        out[(0, 66)] = t761;
+        out[(0, 67)] = t776;
+        out[(0, 68)] = t792;
+        out[(0, 69)] = t806;
+        out[(1, 11)] = t20;
+        out[(1, 12)] = t807;
         out[(1, 14)] = t159;
-        out[(1, 15)] = t802;
-        out[(1, 16)] = t24;
+        out[(1, 15)] = t808;
+        out[(1, 16)] = t25;
         out[(1, 17)] = t14;
         out[(1, 18)] = t16;
         out[(1, 19)] = qdd[1];
-        out[(1, 20)] = t803;
-        out[(1, 21)] = t804;
-        out[(1, 22)] = t805;
-        out[(1, 23)] = t806;
-        out[(1, 24)] = t808;
-        out[(1, 25)] = t809;
-        out[(1, 26)] = t811;
-        out[(1, 27)] = t812;
-        out[(1, 28)] = t813;
-        out[(1, 29)] = t814;
-        out[(1, 30)] = t815;
-        out[(1, 31)] = t816;
-        out[(1, 32)] = t817;
-        out[(1, 33)] = t818;
-        out[(1, 34)] = t820;
-        out[(1, 35)] = t821;
-        out[(1, 36)] = t822;
-        out[(1, 37)] = t823;
-        out[(1, 38)] = t824;
-        out[(1, 39)] = t825;
-        out[(1, 40)] = t826;
-        out[(1, 41)] = t827;
-        out[(1, 42)] = t828;
-        out[(1, 43)] = t829;
-        out[(1, 44)] = t830;
-        out[(1, 45)] = t831;
-        out[(1, 46)] = t832;
-        out[(1, 47)] = t833;
-        out[(1, 48)] = t834;
-        out[(1, 49)] = t835;
-        out[(1, 50)] = t836;
-        out[(1, 51)] = t837;
-        out[(1, 52)] = t838;
-        out[(1, 53)] = t839;
-        out[(1, 54)] = t840;
-        out[(1, 55)] = t841;
-        out[(1, 56)] = t842;
-        out[(1, 57)] = t843;
-        out[(1, 58)] = t844;
-        out[(1, 59)] = t845;
-        out[(1, 60)] = t846;
-        out[(1, 61)] = t847;
-        out[(1, 62)] = t848;
-        out[(1, 63)] = t849;
-        out[(1, 64)] = t850;
-        out[(1, 65)] = t851;
-        out[(1, 66)] = t852;
-        out[(1, 67)] = t853;
-        out[(1, 68)] = t854;
-        out[(1, 69)] = t855;
+        out[(1, 20)] = t809;
+        out[(1, 21)] = t810;
+        out[(1, 22)] = t811;
+        out[(1, 23)] = t812;
+        out[(1, 24)] = t814;
+        out[(1, 25)] = t815;
+        out[(1, 26)] = t817;
+        out[(1, 27)] = t818;
+        out[(1, 28)] = t819;
+        out[(1, 29)] = t820;
+        out[(1, 30)] = t821;
+        out[(1, 31)] = t822;
+        out[(1, 32)] = t823;
+        out[(1, 33)] = t824;
+        out[(1, 34)] = t826;
+        out[(1, 35)] = t827;
+        out[(1, 36)] = t828;
+        out[(1, 37)] = t829;
+        out[(1, 38)] = t830;
+        out[(1, 39)] = t831;
+        out[(1, 40)] = t832;
+        out[(1, 41)] = t833;
+        out[(1, 42)] = t834;
+        out[(1, 43)] = t835;
+        out[(1, 44)] = t836;
+        out[(1, 45)] = t837;
+        out[(1, 46)] = t838;
+        out[(1, 47)] = t839;
+        out[(1, 48)] = t840;
+        out[(1, 49)] = t841;
+        out[(1, 50)] = t842;
+        out[(1, 51)] = t843;
+        out[(1, 52)] = t844;
+        out[(1, 53)] = t845;
+        out[(1, 54)] = t846;
+        out[(1, 55)] = t847;
+        out[(1, 56)] = t848;
+        out[(1, 57)] = t849;
+        out[(1, 58)] = t850;
+        out[(1, 59)] = t851;
+        out[(1, 60)] = t852;
+        out[(1, 61)] = t853;
+        out[(1, 62)] = t854;
+        out[(1, 63)] = t855;
+        out[(1, 64)] = t856;
+        out[(1, 65)] = t857;
+        out[(1, 66)] = t858;
+        out[(1, 67)] = t859;
+        out[(1, 68)] = t860;
+        out[(1, 69)] = t861;
         out[(2, 21)] = t180;
         out[(2, 22)] = t188;
         out[(2, 24)] = t196;
@@ -11542,134 +11528,134 @@ impl StandardRegressor<7, 70> for Panda {
         out[(2, 28)] = t42;
         out[(2, 29)] = t34;
         out[(2, 30)] = t227;
-        out[(2, 31)] = t236;
-        out[(2, 32)] = t245;
-        out[(2, 33)] = t254;
-        out[(2, 34)] = t262;
-        out[(2, 35)] = t271;
-        out[(2, 36)] = t278;
-        out[(2, 37)] = t285;
-        out[(2, 38)] = t293;
-        out[(2, 39)] = t299;
-        out[(2, 40)] = t321;
-        out[(2, 41)] = t343;
-        out[(2, 42)] = t360;
-        out[(2, 43)] = t376;
-        out[(2, 44)] = t389;
-        out[(2, 45)] = t399;
-        out[(2, 46)] = t409;
-        out[(2, 47)] = t419;
-        out[(2, 48)] = t429;
-        out[(2, 49)] = t437;
-        out[(2, 50)] = t460;
-        out[(2, 51)] = t481;
-        out[(2, 52)] = t501;
-        out[(2, 53)] = t522;
-        out[(2, 54)] = t537;
-        out[(2, 55)] = t549;
-        out[(2, 56)] = t561;
-        out[(2, 57)] = t573;
-        out[(2, 58)] = t586;
-        out[(2, 59)] = t597;
-        out[(2, 60)] = t627;
-        out[(2, 61)] = t653;
-        out[(2, 62)] = t678;
-        out[(2, 63)] = t704;
-        out[(2, 64)] = t722;
-        out[(2, 65)] = t737;
-        out[(2, 66)] = t752;
-        out[(2, 67)] = t767;
-        out[(2, 68)] = t783;
-        out[(2, 69)] = t797;
+        out[(2, 31)] = t237;
+        out[(2, 32)] = t246;
+        out[(2, 33)] = t255;
+        out[(2, 34)] = t263;
+        out[(2, 35)] = t272;
+        out[(2, 36)] = t279;
+        out[(2, 37)] = t286;
+        out[(2, 38)] = t294;
+        out[(2, 39)] = t300;
+        out[(2, 40)] = t324;
+        out[(2, 41)] = t346;
+        out[(2, 42)] = t363;
+        out[(2, 43)] = t379;
+        out[(2, 44)] = t392;
+        out[(2, 45)] = t402;
+        out[(2, 46)] = t412;
+        out[(2, 47)] = t422;
+        out[(2, 48)] = t432;
+        out[(2, 49)] = t440;
+        out[(2, 50)] = t463;
+        out[(2, 51)] = t484;
+        out[(2, 52)] = t504;
+        out[(2, 53)] = t525;
+        out[(2, 54)] = t540;
+        out[(2, 55)] = t552;
+        out[(2, 56)] = t564;
+        out[(2, 57)] = t576;
+        out[(2, 58)] = t589;
+        out[(2, 59)] = t600;
+        out[(2, 60)] = t632;
+        out[(2, 61)] = t658;
+        out[(2, 62)] = t684;
+        out[(2, 63)] = t710;
+        out[(2, 64)] = t728;
+        out[(2, 65)] = t743;
+        out[(2, 66)] = t758;
+        out[(2, 67)] = t773;
+        out[(2, 68)] = t789;
+        out[(2, 69)] = t803;
         out[(3, 31)] = t56;
-        out[(3, 32)] = t240;
-        out[(3, 34)] = t258;
-        out[(3, 35)] = t268;
+        out[(3, 32)] = t241;
+        out[(3, 34)] = t259;
+        out[(3, 35)] = t269;
         out[(3, 36)] = t64;
-        out[(3, 37)] = t283;
+        out[(3, 37)] = t284;
         out[(3, 38)] = t67;
         out[(3, 39)] = t58;
-        out[(3, 40)] = t314;
-        out[(3, 41)] = t338;
-        out[(3, 42)] = t355;
-        out[(3, 43)] = t369;
-        out[(3, 44)] = t384;
-        out[(3, 45)] = t396;
-        out[(3, 46)] = t406;
-        out[(3, 47)] = t416;
-        out[(3, 48)] = t426;
-        out[(3, 49)] = t434;
-        out[(3, 50)] = t453;
-        out[(3, 51)] = t476;
-        out[(3, 52)] = t496;
-        out[(3, 53)] = t517;
-        out[(3, 54)] = t534;
-        out[(3, 55)] = t546;
-        out[(3, 56)] = t558;
-        out[(3, 57)] = t570;
-        out[(3, 58)] = t583;
-        out[(3, 59)] = t594;
-        out[(3, 60)] = t622;
-        out[(3, 61)] = t648;
-        out[(3, 62)] = t673;
-        out[(3, 63)] = t699;
-        out[(3, 64)] = t719;
-        out[(3, 65)] = t734;
-        out[(3, 66)] = t749;
-        out[(3, 67)] = t764;
-        out[(3, 68)] = t780;
-        out[(3, 69)] = t794;
-        out[(4, 41)] = t856;
-        out[(4, 42)] = t857;
-        out[(4, 44)] = t383;
-        out[(4, 45)] = t395;
+        out[(3, 40)] = t315;
+        out[(3, 41)] = t341;
+        out[(3, 42)] = t358;
+        out[(3, 43)] = t372;
+        out[(3, 44)] = t387;
+        out[(3, 45)] = t399;
+        out[(3, 46)] = t409;
+        out[(3, 47)] = t419;
+        out[(3, 48)] = t429;
+        out[(3, 49)] = t437;
+        out[(3, 50)] = t456;
+        out[(3, 51)] = t479;
+        out[(3, 52)] = t499;
+        out[(3, 53)] = t520;
+        out[(3, 54)] = t537;
+        out[(3, 55)] = t549;
+        out[(3, 56)] = t561;
+        out[(3, 57)] = t573;
+        out[(3, 58)] = t586;
+        out[(3, 59)] = t597;
+        out[(3, 60)] = t627;
+        out[(3, 61)] = t653;
+        out[(3, 62)] = t679;
+        out[(3, 63)] = t705;
+        out[(3, 64)] = t725;
+        out[(3, 65)] = t740;
+        out[(3, 66)] = t755;
+        out[(3, 67)] = t770;
+        out[(3, 68)] = t786;
+        out[(3, 69)] = t800;
+        out[(4, 41)] = t862;
+        out[(4, 42)] = t863;
+        out[(4, 44)] = t386;
+        out[(4, 45)] = t398;
         out[(4, 46)] = t89;
-        out[(4, 47)] = t415;
+        out[(4, 47)] = t418;
         out[(4, 48)] = t92;
         out[(4, 49)] = t83;
-        out[(4, 51)] = t467;
-        out[(4, 52)] = t487;
-        out[(4, 53)] = t858;
-        out[(4, 54)] = t533;
-        out[(4, 55)] = t545;
-        out[(4, 56)] = t557;
-        out[(4, 57)] = t569;
-        out[(4, 58)] = t582;
-        out[(4, 59)] = t593;
-        out[(4, 60)] = t612;
-        out[(4, 61)] = t859;
-        out[(4, 62)] = t860;
-        out[(4, 63)] = t861;
-        out[(4, 64)] = t718;
-        out[(4, 65)] = t733;
-        out[(4, 66)] = t748;
-        out[(4, 67)] = t763;
-        out[(4, 68)] = t779;
-        out[(4, 69)] = t793;
+        out[(4, 51)] = t470;
+        out[(4, 52)] = t490;
+        out[(4, 53)] = t864;
+        out[(4, 54)] = t536;
+        out[(4, 55)] = t548;
+        out[(4, 56)] = t560;
+        out[(4, 57)] = t572;
+        out[(4, 58)] = t585;
+        out[(4, 59)] = t596;
+        out[(4, 60)] = t616;
+        out[(4, 61)] = t865;
+        out[(4, 62)] = t866;
+        out[(4, 63)] = t867;
+        out[(4, 64)] = t724;
+        out[(4, 65)] = t739;
+        out[(4, 66)] = t754;
+        out[(4, 67)] = t769;
+        out[(4, 68)] = t785;
+        out[(4, 69)] = t799;
         out[(5, 51)] = t108;
-        out[(5, 52)] = t485;
-        out[(5, 54)] = t526;
-        out[(5, 55)] = t541;
+        out[(5, 52)] = t488;
+        out[(5, 54)] = t529;
+        out[(5, 55)] = t544;
         out[(5, 56)] = t116;
-        out[(5, 57)] = t566;
+        out[(5, 57)] = t569;
         out[(5, 58)] = t119;
         out[(5, 59)] = t110;
-        out[(5, 60)] = t607;
-        out[(5, 61)] = t637;
-        out[(5, 62)] = t662;
-        out[(5, 63)] = t687;
-        out[(5, 64)] = t712;
-        out[(5, 65)] = t729;
-        out[(5, 66)] = t744;
-        out[(5, 67)] = t759;
-        out[(5, 68)] = t775;
-        out[(5, 69)] = t789;
+        out[(5, 60)] = t610;
+        out[(5, 61)] = t642;
+        out[(5, 62)] = t667;
+        out[(5, 63)] = t693;
+        out[(5, 64)] = t718;
+        out[(5, 65)] = t735;
+        out[(5, 66)] = t750;
+        out[(5, 67)] = t765;
+        out[(5, 68)] = t781;
+        out[(5, 69)] = t795;
         out[(6, 61)] = t134;
-        out[(6, 62)] = t657;
-        out[(6, 64)] = t708;
-        out[(6, 65)] = t726;
+        out[(6, 62)] = t662;
+        out[(6, 64)] = t714;
+        out[(6, 65)] = t732;
         out[(6, 66)] = t142;
-        out[(6, 67)] = t757;
+        out[(6, 67)] = t763;
         out[(6, 68)] = t145;
         out[(6, 69)] = t136;
     }
@@ -11733,22 +11719,22 @@ impl BaseRegressor<7, 43> for Panda {
         let t48 = 0.5 * t47;
         let t49 = t1 * t22;
         let t50 = t49 * t24;
-        let t51 = t0 * t22 * t24;
-        let t52 = -t12 - t50;
-        let t53 = t51 - t14;
-        let t54 = t49 * t49;
-        let t55 = t24 * t24;
-        let t56 = t49 * t0 * t22;
-        let t57 = qdd[1] + t56;
-        let t58 = t0 * t22;
-        let t59 = t58 * t58;
+        let t51 = t0 * t22;
+        let t52 = t24 * t51;
+        let t53 = -t12 - t50;
+        let t54 = t52 - t14;
+        let t55 = t49 * t49;
+        let t56 = t24 * t24;
+        let t57 = t49 * t51;
+        let t58 = qdd[1] + t57;
+        let t59 = t51 * t51;
         let t60 = mul_add(-2.0, t50, -t12);
         let t61 = mul_add(-t17, t22, t2 * t24);
         let t62 = mul_add(t3, t24, t18 * t22);
         let t63 = t49 + t26;
-        let t64 = qdd[2] - t53;
-        let t65 = mul_add(t26, t62, mul_add(t3, t52, qdd[1] * t2));
-        let t66 = mul_add(-t26, t61, mul_add(-t2, t52, qdd[1] * t3));
+        let t64 = qdd[2] - t54;
+        let t65 = mul_add(t26, t62, mul_add(t3, t53, qdd[1] * t2));
+        let t66 = mul_add(-t26, t61, mul_add(-t2, t53, qdd[1] * t3));
         let t67 = t62 * t62;
         let t68 = t63 * t63;
         let t69 = -t67 - t68;
@@ -11856,12 +11842,12 @@ impl BaseRegressor<7, 43> for Panda {
         let t171 = t151 * t157;
         let t172 = t171 + t158;
         let t173 = t1 * t36;
-        let t174 = t0 * t36 * t38;
-        let t175 = t173 * t173;
-        let t176 = t38 * t38;
-        let t177 = t173 * t0 * t36;
-        let t178 = t0 * t36;
-        let t179 = t178 * t178;
+        let t174 = t0 * t36;
+        let t175 = t38 * t174;
+        let t176 = t173 * t173;
+        let t177 = t38 * t38;
+        let t178 = t173 * t174;
+        let t179 = t174 * t174;
         let t180 = t2 * t38;
         let t181 = mul_add(-t17, t36, t180);
         let t182 = t3 * t38;
@@ -11873,7 +11859,7 @@ impl BaseRegressor<7, 43> for Panda {
         let t188 = t184 * t184;
         let t189 = -t187 - t188;
         let t190 = t181 * t183;
-        let t191 = t190 - t174;
+        let t191 = t190 - t175;
         let t192 = t181 * t181;
         let t193 = t181 * t184;
         let t194 = t193 - t186;
@@ -11888,8 +11874,8 @@ impl BaseRegressor<7, 43> for Panda {
         let t203 = -t187 - t192;
         let t204 = mul_add(p.d3, t203, p.a4 * t194);
         let t205 = t42 - t183;
-        let t206 = mul_add(t42, t198, mul_add(-t174, t4, t5 * t185));
-        let t207 = mul_add(-t42, t197, mul_add(-t174, t5, -t4 * t185));
+        let t206 = mul_add(t42, t198, mul_add(-t175, t4, t5 * t185));
+        let t207 = mul_add(-t42, t197, mul_add(-t175, t5, -t4 * t185));
         let t208 = t198 * t198;
         let t209 = t205 * t205;
         let t210 = -t208 - t209;
@@ -11972,22 +11958,22 @@ impl BaseRegressor<7, 43> for Panda {
         let t287 = t268 * t274;
         let t288 = t287 + t275;
         let t289 = 9.81 * t17;
-        let t290 = t174 * t1;
-        let t291 = mul_add(-2.0, t290, mul_add(t51, t1, -t0 * t52));
-        let t292 = t177 - t56;
-        let t293 = mul_add(2.0, t51, -t14);
-        let t294 = mul_add(-t173, t1 * t38, t174 * t0);
+        let t290 = t175 * t1;
+        let t291 = mul_add(-2.0, t290, mul_add(t52, t1, -t0 * t53));
+        let t292 = t178 - t57;
+        let t293 = mul_add(2.0, t52, -t14);
+        let t294 = mul_add(-t173, t1 * t38, t175 * t0);
         let t295 = mul_add(2.0, t294, mul_add(-t1, t60, -t0 * t293));
-        let t296 = t59 - t54 + t175 - t179;
-        let t297 = t55 - t59;
-        let t298 = t176 - t179;
+        let t296 = t59 - t55 + t176 - t179;
+        let t297 = t56 - t59;
+        let t298 = t177 - t179;
         let t299 = t179 - t297 + t298;
-        let t300 = mul_add(t1, t299, -t0 * t57);
-        let t301 = t54 - t55;
-        let t302 = qdd[1] - t56;
-        let t303 = t175 - t176;
+        let t300 = mul_add(t1, t299, -t0 * t58);
+        let t301 = t55 - t56;
+        let t302 = qdd[1] - t57;
+        let t303 = t176 - t177;
         let t304 = t303 - t301;
-        let t305 = -t302 - t177;
+        let t305 = -t302 - t178;
         let t306 = mul_add(t1, t305, t0 * t304);
         let t307 = 9.81 * t1 * t2;
         let t308 = -9.81 * t1 * t3;
@@ -12010,7 +11996,7 @@ impl BaseRegressor<7, 43> for Panda {
         let t325 = mul_add(t0, t324, mul_add(-t1, t322, t290));
         let t326 = t75 - t195;
         let t327 = mul_add(t2, t326, -t317);
-        let t328 = t174 + t64;
+        let t328 = t175 + t64;
         let t329 = -t74;
         let t330 = mul_add(-t2, t76, t3 * t329);
         let t331 = t67 - t72;
@@ -12040,7 +12026,7 @@ impl BaseRegressor<7, 43> for Panda {
         let t355 = mul_add(-t2, t354, t3 * t353);
         let t356 = -t79;
         let t357 = t187 - t188;
-        let t358 = -t174 - t190;
+        let t358 = -t175 - t190;
         let t359 = mul_add(-t2, t358, t3 * t357);
         let t360 = -t199;
         let t361 = t359 - t355;
@@ -12150,726 +12136,730 @@ impl BaseRegressor<7, 43> for Panda {
         let t465 = t99 - t87;
         let t466 = mul_add(-t2, t465, t3 * t464);
         let t467 = mul_add(-t5, t463, -t368);
-        let t468 = t213;
-        let t469 = t209 - t214;
-        let t470 = mul_add(-t4, t469, t5 * t468);
-        let t471 = t218 - t206;
-        let t472 = mul_add(-t2, t471, t3 * t470);
-        let t473 = mul_add(-t5, t469, -t4 * t468);
-        let t474 = t472 - t466;
-        let t475 = t473 - t467;
-        let t476 = mul_add(t1, t475, t0 * t474);
-        let t477 = t464 - t470;
-        let t478 = t465 - t471;
-        let t479 = mul_add(t3, t478, t2 * t477);
-        let t480 = t473 - t467;
-        let t481 = t471 - t465;
-        let t482 = t88 - t89;
-        let t483 = -t92;
-        let t484 = mul_add(-t4, t483, t5 * t482);
-        let t485 = t97 - t96;
-        let t486 = mul_add(-t2, t485, t3 * t484);
-        let t487 = mul_add(-t5, t483, -t4 * t482);
-        let t488 = t208 - t209;
-        let t489 = -t212;
-        let t490 = mul_add(-t4, t489, t5 * t488);
-        let t491 = -t216 - t207;
-        let t492 = mul_add(-t2, t491, t3 * t490);
-        let t493 = mul_add(-t5, t489, -t4 * t488);
+        let t468 = t209 - t214;
+        let t469 = mul_add(-t4, t468, t5 * t213);
+        let t470 = t218 - t206;
+        let t471 = mul_add(-t2, t470, t3 * t469);
+        let t472 = mul_add(-t5, t468, -t4 * t213);
+        let t473 = t471 - t466;
+        let t474 = t472 - t467;
+        let t475 = mul_add(t1, t474, t0 * t473);
+        let t476 = t464 - t469;
+        let t477 = t465 - t470;
+        let t478 = mul_add(t3, t477, t2 * t476);
+        let t479 = t472 - t467;
+        let t480 = t470 - t465;
+        let t481 = t88 - t89;
+        let t482 = -t92;
+        let t483 = mul_add(-t4, t482, t5 * t481);
+        let t484 = t97 - t96;
+        let t485 = mul_add(-t2, t484, t3 * t483);
+        let t486 = mul_add(-t5, t482, -t4 * t481);
+        let t487 = t208 - t209;
+        let t488 = -t212;
+        let t489 = mul_add(-t4, t488, t5 * t487);
+        let t490 = -t216 - t207;
+        let t491 = mul_add(-t2, t490, t3 * t489);
+        let t492 = mul_add(-t5, t488, -t4 * t487);
+        let t493 = t491 - t485;
         let t494 = t492 - t486;
-        let t495 = t493 - t487;
-        let t496 = mul_add(t1, t495, t0 * t494);
+        let t495 = mul_add(t1, t494, t0 * t493);
+        let t496 = t483 - t489;
         let t497 = t484 - t490;
-        let t498 = t485 - t491;
-        let t499 = mul_add(t3, t498, t2 * t497);
-        let t500 = t493 - t487;
-        let t501 = t491 - t485;
-        let t502 = -t106;
-        let t503 = t6 * t117;
-        let t504 = t7 * t117;
-        let t505 = mul_add(-t6, t114, -t504);
-        let t506 = mul_add(t7, t114, -t503);
-        let t507 = mul_add(-p.a5, t505, t131);
-        let t508 = mul_add(-t4, t121, t5 * t506);
-        let t509 = mul_add(t5, t121, t4 * t506);
-        let t510 = mul_add(p.d3, t505, mul_add(-t4, t507, -t5 * t6 * t502));
-        let t511 = mul_add(-p.a5, t121, t7 * t502);
-        let t512 = mul_add(-p.a4, t509, mul_add(p.d3, t508, t511));
+        let t498 = mul_add(t3, t497, t2 * t496);
+        let t499 = t492 - t486;
+        let t500 = t490 - t484;
+        let t501 = -t106;
+        let t502 = t6 * t117;
+        let t503 = t7 * t117;
+        let t504 = mul_add(-t6, t114, -t503);
+        let t505 = mul_add(t7, t114, -t502);
+        let t506 = mul_add(-p.a5, t504, t131);
+        let t507 = mul_add(-t4, t121, t5 * t505);
+        let t508 = mul_add(t5, t121, t4 * t505);
+        let t509 = t5 * t6;
+        let t510 = mul_add(p.d3, t504, mul_add(-t4, t506, -t501 * t509));
+        let t511 = mul_add(-p.a5, t121, t7 * t501);
+        let t512 = mul_add(-p.a4, t508, mul_add(p.d3, t507, t511));
         let t513 = mul_add(-t2, t512, t3 * t510);
-        let t514 = mul_add(p.a4, t505, mul_add(-t5, t507, t4 * t6 * t502));
-        let t515 = -t225;
-        let t516 = t6 * t235;
-        let t517 = t7 * t235;
-        let t518 = mul_add(-t6, t232, -t517);
-        let t519 = mul_add(t7, t232, -t516);
-        let t520 = mul_add(-p.a5, t518, t249);
-        let t521 = mul_add(-t4, t239, t5 * t519);
-        let t522 = mul_add(t5, t239, t4 * t519);
-        let t523 = mul_add(p.d3, t518, mul_add(-t4, t520, -t5 * t6 * t515));
-        let t524 = mul_add(-p.a5, t239, t7 * t515);
-        let t525 = mul_add(-p.a4, t522, mul_add(p.d3, t521, t524));
-        let t526 = mul_add(-t2, t525, t3 * t523);
-        let t527 = mul_add(p.a4, t518, mul_add(-t5, t520, t4 * t6 * t515));
-        let t528 = t526 - t513;
-        let t529 = t527 - t514;
-        let t530 = mul_add(t1, t529, t0 * t528);
-        let t531 = t510 - t523;
-        let t532 = t512 - t525;
-        let t533 = mul_add(t3, t532, t2 * t531);
-        let t534 = t527 - t514;
-        let t535 = t524 - t511;
-        let t536 = t131 - t249;
-        let t537 = mul_add(-t7, t119, -t6 * t116);
-        let t538 = mul_add(-t6, t119, t7 * t116);
-        let t539 = mul_add(-p.a5, t537, -t129);
-        let t540 = mul_add(-t4, t123, t5 * t538);
-        let t541 = mul_add(t5, t123, t4 * t538);
-        let t542 = mul_add(p.d3, t537, mul_add(-t4, t539, t5 * t7 * t106));
-        let t543 = mul_add(-p.a5, t123, t6 * t106);
-        let t544 = mul_add(-p.a4, t541, mul_add(p.d3, t540, t543));
-        let t545 = mul_add(-t2, t544, t3 * t542);
-        let t546 = mul_add(p.a4, t537, mul_add(-t5, t539, -t4 * t7 * t106));
-        let t547 = mul_add(-t7, t237, -t6 * t234);
-        let t548 = mul_add(-t6, t237, t7 * t234);
-        let t549 = mul_add(-p.a5, t547, -t247);
-        let t550 = mul_add(-t4, t241, t5 * t548);
-        let t551 = mul_add(t5, t241, t4 * t548);
-        let t552 = mul_add(p.d3, t547, mul_add(-t4, t549, t5 * t7 * t225));
-        let t553 = mul_add(-p.a5, t241, t6 * t225);
-        let t554 = mul_add(-p.a4, t551, mul_add(p.d3, t550, t553));
-        let t555 = mul_add(-t2, t554, t3 * t552);
-        let t556 = mul_add(p.a4, t547, mul_add(-t5, t549, -t4 * t7 * t225));
-        let t557 = t555 - t545;
-        let t558 = t556 - t546;
-        let t559 = mul_add(t1, t558, t0 * t557);
-        let t560 = t542 - t552;
-        let t561 = t544 - t554;
-        let t562 = mul_add(t3, t561, t2 * t560);
-        let t563 = t556 - t546;
-        let t564 = t553 - t543;
-        let t565 = t247 - t129;
-        let t566 = t120 * t6;
-        let t567 = t120 * t7;
-        let t568 = mul_add(t7, t110, -t566);
-        let t569 = mul_add(t115, t4, t5 * t568);
-        let t570 = mul_add(t6, t110, t567);
-        let t571 = mul_add(-t2, t570, t3 * t569);
-        let t572 = mul_add(t115, t5, -t4 * t568);
-        let t573 = t238 * t6;
-        let t574 = t238 * t7;
-        let t575 = mul_add(t7, t228, -t573);
-        let t576 = mul_add(t233, t4, t5 * t575);
-        let t577 = mul_add(t6, t228, t574);
-        let t578 = mul_add(-t2, t577, t3 * t576);
-        let t579 = mul_add(t233, t5, -t4 * t575);
-        let t580 = t578 - t571;
-        let t581 = t579 - t572;
-        let t582 = mul_add(t1, t581, t0 * t580);
-        let t583 = t569 - t576;
-        let t584 = t570 - t577;
-        let t585 = mul_add(t3, t584, t2 * t583);
-        let t586 = t579 - t572;
-        let t587 = t577 - t570;
-        let t588 = t233 - t115;
-        let t589 = mul_add(t122, t7, t566);
-        let t590 = mul_add(-t4, t109, t5 * t589);
-        let t591 = mul_add(t122, t6, -t567);
-        let t592 = mul_add(-t2, t591, t3 * t590);
-        let t593 = mul_add(-t5, t109, -t4 * t589);
-        let t594 = mul_add(t240, t7, t573);
-        let t595 = mul_add(-t4, t207, t5 * t594);
-        let t596 = mul_add(t240, t6, -t574);
-        let t597 = mul_add(-t2, t596, t3 * t595);
-        let t598 = mul_add(-t5, t207, -t4 * t594);
-        let t599 = t597 - t592;
-        let t600 = t598 - t593;
-        let t601 = mul_add(t1, t600, t0 * t599);
-        let t602 = t590 - t595;
-        let t603 = t591 - t596;
-        let t604 = mul_add(t3, t603, t2 * t602);
-        let t605 = t598 - t593;
-        let t606 = t596 - t591;
-        let t607 = t109 - t207;
-        let t608 = -t121;
-        let t609 = mul_add(-t6, t123, t7 * t608);
-        let t610 = t118 - t112;
-        let t611 = mul_add(-t4, t610, t5 * t609);
-        let t612 = mul_add(t7, t123, t6 * t608);
-        let t613 = mul_add(-t2, t612, t3 * t611);
-        let t614 = mul_add(-t5, t610, -t4 * t609);
-        let t615 = -t239;
-        let t616 = mul_add(-t6, t241, t7 * t615);
-        let t617 = t236 - t230;
-        let t618 = mul_add(-t4, t617, t5 * t616);
-        let t619 = mul_add(t7, t241, t6 * t615);
-        let t620 = mul_add(-t2, t619, t3 * t618);
-        let t621 = mul_add(-t5, t617, -t4 * t616);
-        let t622 = t620 - t613;
-        let t623 = t621 - t614;
-        let t624 = mul_add(t1, t623, t0 * t622);
-        let t625 = t611 - t618;
-        let t626 = t612 - t619;
-        let t627 = mul_add(t3, t626, t2 * t625);
-        let t628 = t621 - t614;
-        let t629 = t619 - t612;
-        let t630 = t610 - t617;
-        let t631 = t113 - t118;
-        let t632 = mul_add(-t6, t631, t504);
-        let t633 = -t127;
-        let t634 = mul_add(-t4, t633, t5 * t632);
-        let t635 = mul_add(t7, t631, t503);
-        let t636 = mul_add(-t2, t635, t3 * t634);
-        let t637 = mul_add(-t5, t633, -t4 * t632);
-        let t638 = t231 - t236;
-        let t639 = mul_add(-t6, t638, t517);
-        let t640 = -t245;
-        let t641 = mul_add(-t4, t640, t5 * t639);
-        let t642 = mul_add(t7, t638, t516);
-        let t643 = mul_add(-t2, t642, t3 * t641);
-        let t644 = mul_add(-t5, t640, -t4 * t639);
-        let t645 = t643 - t636;
-        let t646 = t644 - t637;
-        let t647 = mul_add(t1, t646, t0 * t645);
-        let t648 = t634 - t641;
-        let t649 = t635 - t642;
-        let t650 = mul_add(t3, t649, t2 * t648);
-        let t651 = t644 - t637;
-        let t652 = t642 - t635;
-        let t653 = t245 - t127;
-        let t654 = t112 - t113;
-        let t655 = -t116;
-        let t656 = mul_add(-t6, t655, t7 * t654);
-        let t657 = mul_add(-t4, t126, t5 * t656);
-        let t658 = mul_add(t7, t655, t6 * t654);
-        let t659 = mul_add(-t2, t658, t3 * t657);
-        let t660 = mul_add(-t5, t126, -t4 * t656);
-        let t661 = t230 - t231;
-        let t662 = -t234;
-        let t663 = mul_add(-t6, t662, t7 * t661);
-        let t664 = mul_add(-t4, t244, t5 * t663);
-        let t665 = mul_add(t7, t662, t6 * t661);
-        let t666 = mul_add(-t2, t665, t3 * t664);
-        let t667 = mul_add(-t5, t244, -t4 * t663);
-        let t668 = t666 - t659;
-        let t669 = t667 - t660;
-        let t670 = mul_add(t1, t669, t0 * t668);
-        let t671 = t657 - t664;
-        let t672 = t658 - t665;
-        let t673 = mul_add(t3, t672, t2 * t671);
-        let t674 = t667 - t660;
-        let t675 = t665 - t658;
-        let t676 = t126 - t244;
-        let t677 = t8 * t143;
-        let t678 = mul_add(t9, t140, -t677);
-        let t679 = t9 * t143;
-        let t680 = t9 * t132;
-        let t681 = -t147;
-        let t682 = mul_add(t8, t140, t679);
-        let t683 = mul_add(p.d5, t147, -t8 * t132);
-        let t684 = mul_add(p.d5, t678, -t154);
-        let t685 = mul_add(-t7, t681, -t6 * t678);
-        let t686 = mul_add(-t6, t681, t7 * t678);
-        let t687 = mul_add(-t6, t684, t7 * t683);
-        let t688 = mul_add(-p.a5, t685, t680);
-        let t689 = mul_add(-t4, t682, t5 * t686);
-        let t690 = mul_add(t5, t682, t4 * t686);
-        let t691 = mul_add(p.d3, t685, mul_add(-t4, t688, t5 * t687));
-        let t692 = mul_add(-p.a5, t682, mul_add(t7, t684, t6 * t683));
-        let t693 = mul_add(-p.a4, t690, mul_add(p.d3, t689, t692));
-        let t694 = mul_add(-t2, t693, t3 * t691);
-        let t695 = mul_add(p.a4, t685, mul_add(-t5, t688, -t4 * t687));
-        let t696 = mul_add(-t8, t260, t9 * t257);
-        let t697 = t9 * t250;
-        let t698 = -t264;
-        let t699 = mul_add(t9, t260, t8 * t257);
-        let t700 = mul_add(p.d5, t264, -t8 * t250);
-        let t701 = mul_add(p.d5, t696, -t271);
-        let t702 = mul_add(-t7, t698, -t6 * t696);
-        let t703 = mul_add(-t6, t698, t7 * t696);
-        let t704 = mul_add(-t6, t701, t7 * t700);
-        let t705 = mul_add(-p.a5, t702, t697);
-        let t706 = mul_add(-t4, t699, t5 * t703);
-        let t707 = mul_add(t5, t699, t4 * t703);
-        let t708 = mul_add(p.d3, t702, mul_add(-t4, t705, t5 * t704));
-        let t709 = mul_add(-p.a5, t699, mul_add(t7, t701, t6 * t700));
-        let t710 = mul_add(-p.a4, t707, mul_add(p.d3, t706, t709));
-        let t711 = mul_add(-t2, t710, t3 * t708);
-        let t712 = mul_add(p.a4, t702, mul_add(-t5, t705, -t4 * t704));
-        let t713 = t711 - t694;
-        let t714 = t712 - t695;
-        let t715 = mul_add(t1, t714, t0 * t713);
-        let t716 = t691 - t708;
-        let t717 = t693 - t710;
-        let t718 = mul_add(t3, t717, t2 * t716);
-        let t719 = t712 - t695;
-        let t720 = t709 - t692;
-        let t721 = t680 - t697;
-        let t722 = t154 - t271;
-        let t723 = -t132;
-        let t724 = mul_add(-t8, t145, t9 * t142);
-        let t725 = t8 * t723;
-        let t726 = -t149;
-        let t727 = mul_add(t9, t145, t8 * t142);
-        let t728 = mul_add(p.d5, t149, t9 * t723);
-        let t729 = mul_add(p.d5, t724, t152);
-        let t730 = mul_add(-t7, t726, -t6 * t724);
-        let t731 = mul_add(-t6, t726, t7 * t724);
-        let t732 = mul_add(-t6, t729, t7 * t728);
-        let t733 = mul_add(-p.a5, t730, t725);
-        let t734 = mul_add(-t4, t727, t5 * t731);
-        let t735 = mul_add(t5, t727, t4 * t731);
-        let t736 = mul_add(p.d3, t730, mul_add(-t4, t733, t5 * t732));
-        let t737 = mul_add(-p.a5, t727, mul_add(t7, t729, t6 * t728));
-        let t738 = mul_add(-p.a4, t735, mul_add(p.d3, t734, t737));
-        let t739 = mul_add(-t2, t738, t3 * t736);
-        let t740 = mul_add(p.a4, t730, mul_add(-t5, t733, -t4 * t732));
-        let t741 = -t250;
-        let t742 = mul_add(-t8, t262, t9 * t259);
-        let t743 = t8 * t741;
-        let t744 = -t266;
-        let t745 = mul_add(t9, t262, t8 * t259);
-        let t746 = mul_add(p.d5, t266, t9 * t741);
-        let t747 = mul_add(p.d5, t742, t269);
-        let t748 = mul_add(-t7, t744, -t6 * t742);
-        let t749 = mul_add(-t6, t744, t7 * t742);
-        let t750 = mul_add(-t6, t747, t7 * t746);
-        let t751 = mul_add(-p.a5, t748, t743);
-        let t752 = mul_add(-t4, t745, t5 * t749);
-        let t753 = mul_add(t5, t745, t4 * t749);
-        let t754 = mul_add(p.d3, t748, mul_add(-t4, t751, t5 * t750));
-        let t755 = mul_add(-p.a5, t745, mul_add(t7, t747, t6 * t746));
-        let t756 = mul_add(-p.a4, t753, mul_add(p.d3, t752, t755));
-        let t757 = mul_add(-t2, t756, t3 * t754);
-        let t758 = mul_add(p.a4, t748, mul_add(-t5, t751, -t4 * t750));
-        let t759 = t757 - t739;
-        let t760 = t758 - t740;
-        let t761 = mul_add(t1, t760, t0 * t759);
-        let t762 = t736 - t754;
-        let t763 = t738 - t756;
-        let t764 = mul_add(t3, t763, t2 * t762);
-        let t765 = t758 - t740;
-        let t766 = t755 - t737;
-        let t767 = t725 - t743;
-        let t768 = t269 - t152;
-        let t769 = t146 * t8;
-        let t770 = t146 * t9;
-        let t771 = mul_add(t9, t136, -t769);
-        let t772 = mul_add(-t141, t6, t7 * t771);
-        let t773 = mul_add(t8, t136, t770);
-        let t774 = mul_add(-t4, t773, t5 * t772);
-        let t775 = mul_add(t141, t7, t6 * t771);
-        let t776 = mul_add(-t2, t775, t3 * t774);
-        let t777 = mul_add(-t5, t773, -t4 * t772);
-        let t778 = t263 * t8;
-        let t779 = t263 * t9;
-        let t780 = mul_add(t9, t253, -t778);
-        let t781 = mul_add(-t258, t6, t7 * t780);
-        let t782 = mul_add(t8, t253, t779);
-        let t783 = mul_add(-t4, t782, t5 * t781);
-        let t784 = mul_add(t258, t7, t6 * t780);
-        let t785 = mul_add(-t2, t784, t3 * t783);
-        let t786 = mul_add(-t5, t782, -t4 * t781);
-        let t787 = t785 - t776;
-        let t788 = t786 - t777;
-        let t789 = mul_add(t1, t788, t0 * t787);
-        let t790 = t774 - t783;
-        let t791 = t775 - t784;
-        let t792 = mul_add(t3, t791, t2 * t790);
-        let t793 = t786 - t777;
-        let t794 = t784 - t775;
-        let t795 = t773 - t782;
-        let t796 = t258 - t141;
-        let t797 = mul_add(t148, t9, t769);
-        let t798 = -t135;
-        let t799 = mul_add(-t6, t798, t7 * t797);
-        let t800 = mul_add(t148, t8, -t770);
-        let t801 = mul_add(-t4, t800, t5 * t799);
-        let t802 = mul_add(t7, t798, t6 * t797);
-        let t803 = mul_add(-t2, t802, t3 * t801);
-        let t804 = mul_add(-t5, t800, -t4 * t799);
-        let t805 = mul_add(t265, t9, t778);
-        let t806 = mul_add(-t6, t229, t7 * t805);
-        let t807 = mul_add(t265, t8, -t779);
-        let t808 = mul_add(-t4, t807, t5 * t806);
-        let t809 = mul_add(t7, t229, t6 * t805);
-        let t810 = mul_add(-t2, t809, t3 * t808);
-        let t811 = mul_add(-t5, t807, -t4 * t806);
-        let t812 = t810 - t803;
-        let t813 = t811 - t804;
-        let t814 = mul_add(t1, t813, t0 * t812);
-        let t815 = t801 - t808;
-        let t816 = t802 - t809;
-        let t817 = mul_add(t3, t816, t2 * t815);
-        let t818 = t811 - t804;
-        let t819 = t809 - t802;
-        let t820 = t800 - t807;
-        let t821 = t229 + t135;
-        let t822 = mul_add(-t8, t149, t9 * t681);
-        let t823 = t138 - t144;
-        let t824 = mul_add(-t6, t823, t7 * t822);
-        let t825 = mul_add(t9, t149, t8 * t681);
-        let t826 = mul_add(-t4, t825, t5 * t824);
-        let t827 = mul_add(t7, t823, t6 * t822);
-        let t828 = mul_add(-t2, t827, t3 * t826);
-        let t829 = mul_add(-t5, t825, -t4 * t824);
-        let t830 = mul_add(-t8, t266, t9 * t698);
-        let t831 = t255 - t261;
-        let t832 = mul_add(-t6, t831, t7 * t830);
-        let t833 = mul_add(t9, t266, t8 * t698);
-        let t834 = mul_add(-t4, t833, t5 * t832);
-        let t835 = mul_add(t7, t831, t6 * t830);
-        let t836 = mul_add(-t2, t835, t3 * t834);
-        let t837 = mul_add(-t5, t833, -t4 * t832);
-        let t838 = t836 - t828;
-        let t839 = t837 - t829;
-        let t840 = mul_add(t1, t839, t0 * t838);
-        let t841 = t826 - t834;
-        let t842 = t827 - t835;
-        let t843 = mul_add(t3, t842, t2 * t841);
-        let t844 = t837 - t829;
-        let t845 = t835 - t827;
-        let t846 = t825 - t833;
-        let t847 = t831 - t823;
-        let t848 = t139 - t144;
-        let t849 = mul_add(-t8, t848, t679);
-        let t850 = t148 - t136;
-        let t851 = mul_add(-t6, t850, t7 * t849);
-        let t852 = mul_add(t9, t848, t677);
-        let t853 = mul_add(-t4, t852, t5 * t851);
-        let t854 = mul_add(t7, t850, t6 * t849);
-        let t855 = mul_add(-t2, t854, t3 * t853);
-        let t856 = mul_add(-t5, t852, -t4 * t851);
-        let t857 = t260;
-        let t858 = t256 - t261;
-        let t859 = mul_add(-t8, t858, t9 * t857);
-        let t860 = t265 - t253;
-        let t861 = mul_add(-t6, t860, t7 * t859);
-        let t862 = mul_add(t9, t858, t8 * t857);
-        let t863 = mul_add(-t4, t862, t5 * t861);
-        let t864 = mul_add(t7, t860, t6 * t859);
-        let t865 = mul_add(-t2, t864, t3 * t863);
-        let t866 = mul_add(-t5, t862, -t4 * t861);
-        let t867 = t865 - t855;
-        let t868 = t866 - t856;
-        let t869 = mul_add(t1, t868, t0 * t867);
-        let t870 = t853 - t863;
-        let t871 = t854 - t864;
-        let t872 = mul_add(t3, t871, t2 * t870);
-        let t873 = t866 - t856;
-        let t874 = t864 - t854;
-        let t875 = t852 - t862;
-        let t876 = t860 - t850;
-        let t877 = t138 - t139;
-        let t878 = -t142;
-        let t879 = mul_add(-t8, t878, t9 * t877);
-        let t880 = -t146 - t137;
-        let t881 = mul_add(-t6, t880, t7 * t879);
-        let t882 = mul_add(t9, t878, t8 * t877);
-        let t883 = mul_add(-t4, t882, t5 * t881);
-        let t884 = mul_add(t7, t880, t6 * t879);
-        let t885 = mul_add(-t2, t884, t3 * t883);
-        let t886 = mul_add(-t5, t882, -t4 * t881);
-        let t887 = t255 - t256;
-        let t888 = -t259;
-        let t889 = mul_add(-t8, t888, t9 * t887);
-        let t890 = -t263 - t254;
-        let t891 = mul_add(-t6, t890, t7 * t889);
-        let t892 = mul_add(t9, t888, t8 * t887);
-        let t893 = mul_add(-t4, t892, t5 * t891);
-        let t894 = mul_add(t7, t890, t6 * t889);
-        let t895 = mul_add(-t2, t894, t3 * t893);
-        let t896 = mul_add(-t5, t892, -t4 * t891);
-        let t897 = t895 - t885;
-        let t898 = t896 - t886;
-        let t899 = mul_add(t1, t898, t0 * t897);
-        let t900 = t883 - t893;
-        let t901 = t884 - t894;
-        let t902 = mul_add(t3, t901, t2 * t900);
-        let t903 = t896 - t886;
-        let t904 = t894 - t884;
-        let t905 = t882 - t892;
-        let t906 = t890 - t880;
-        let t907 = t10 * t165;
-        let t908 = t11 * t165;
-        let t909 = mul_add(t10, t161, t908);
-        let t910 = mul_add(t11, t161, -t907);
-        let t911 = -t170;
-        let t912 = mul_add(t10, t153, -t11 * t156);
-        let t913 = mul_add(-p.a7, t909, t912);
-        let t914 = mul_add(-t8, t911, t9 * t910);
-        let t915 = -t909;
-        let t916 = mul_add(t9, t911, t8 * t910);
-        let t917 = mul_add(p.d5, t909, mul_add(-t8, t913, -t9 * t10 * t155));
-        let t918 = mul_add(p.a7, t170, -t11 * t155);
-        let t919 = mul_add(p.d5, t914, t918);
-        let t920 = mul_add(-t7, t915, -t6 * t914);
-        let t921 = mul_add(-t6, t915, t7 * t914);
-        let t922 = mul_add(-t6, t919, t7 * t917);
-        let t923 = mul_add(t9, t913, -t8 * t10 * t155);
-        let t924 = mul_add(-p.a5, t920, t923);
-        let t925 = mul_add(-t4, t916, t5 * t921);
-        let t926 = mul_add(t5, t916, t4 * t921);
-        let t927 = mul_add(p.d3, t920, mul_add(-t4, t924, t5 * t922));
-        let t928 = mul_add(-p.a5, t916, mul_add(t7, t919, t6 * t917));
-        let t929 = mul_add(-p.a4, t926, mul_add(p.d3, t925, t928));
-        let t930 = mul_add(-t2, t929, t3 * t927);
-        let t931 = mul_add(p.a4, t920, mul_add(-t5, t924, -t4 * t922));
-        let t932 = mul_add(t11, t281, t10 * t278);
-        let t933 = mul_add(-t10, t281, t11 * t278);
-        let t934 = -t286;
-        let t935 = mul_add(t10, t270, -t11 * t273);
-        let t936 = mul_add(-p.a7, t932, t935);
-        let t937 = mul_add(-t8, t934, t9 * t933);
-        let t938 = -t932;
-        let t939 = mul_add(t9, t934, t8 * t933);
-        let t940 = mul_add(p.d5, t932, mul_add(-t8, t936, -t9 * t10 * t272));
-        let t941 = mul_add(p.a7, t286, -t11 * t272);
-        let t942 = mul_add(p.d5, t937, t941);
-        let t943 = mul_add(-t7, t938, -t6 * t937);
-        let t944 = mul_add(-t6, t938, t7 * t937);
-        let t945 = mul_add(-t6, t942, t7 * t940);
-        let t946 = mul_add(t9, t936, -t8 * t10 * t272);
-        let t947 = mul_add(-p.a5, t943, t946);
-        let t948 = mul_add(-t4, t939, t5 * t944);
-        let t949 = mul_add(t5, t939, t4 * t944);
-        let t950 = mul_add(p.d3, t943, mul_add(-t4, t947, t5 * t945));
-        let t951 = mul_add(-p.a5, t939, mul_add(t7, t942, t6 * t940));
-        let t952 = mul_add(-p.a4, t949, mul_add(p.d3, t948, t951));
-        let t953 = mul_add(-t2, t952, t3 * t950);
-        let t954 = mul_add(p.a4, t943, mul_add(-t5, t947, -t4 * t945));
-        let t955 = t953 - t930;
-        let t956 = t954 - t931;
-        let t957 = mul_add(t1, t956, t0 * t955);
-        let t958 = t927 - t950;
-        let t959 = t929 - t952;
-        let t960 = mul_add(t3, t959, t2 * t958);
-        let t961 = t954 - t931;
-        let t962 = t951 - t928;
-        let t963 = t923 - t946;
-        let t964 = t941 - t918;
-        let t965 = t935 - t912;
-        let t966 = -t155;
-        let t967 = mul_add(t11, t167, t10 * t164);
-        let t968 = mul_add(-t10, t167, t11 * t164);
-        let t969 = -t172;
-        let t970 = mul_add(t10, t156, t11 * t153);
-        let t971 = mul_add(-p.a7, t967, t970);
-        let t972 = mul_add(-t8, t969, t9 * t968);
-        let t973 = -t967;
-        let t974 = mul_add(t9, t969, t8 * t968);
-        let t975 = mul_add(p.d5, t967, mul_add(-t8, t971, t9 * t11 * t966));
-        let t976 = mul_add(p.a7, t172, -t10 * t966);
-        let t977 = mul_add(p.d5, t972, t976);
-        let t978 = mul_add(-t7, t973, -t6 * t972);
-        let t979 = mul_add(-t6, t973, t7 * t972);
-        let t980 = mul_add(-t6, t977, t7 * t975);
-        let t981 = mul_add(t9, t971, t8 * t11 * t966);
-        let t982 = mul_add(-p.a5, t978, t981);
-        let t983 = mul_add(-t4, t974, t5 * t979);
-        let t984 = mul_add(t5, t974, t4 * t979);
-        let t985 = mul_add(p.d3, t978, mul_add(-t4, t982, t5 * t980));
-        let t986 = mul_add(-p.a5, t974, mul_add(t7, t977, t6 * t975));
-        let t987 = mul_add(-p.a4, t984, mul_add(p.d3, t983, t986));
-        let t988 = mul_add(-t2, t987, t3 * t985);
-        let t989 = mul_add(p.a4, t978, mul_add(-t5, t982, -t4 * t980));
-        let t990 = -t272;
-        let t991 = mul_add(t11, t283, t10 * t280);
-        let t992 = mul_add(-t10, t283, t11 * t280);
-        let t993 = -t288;
-        let t994 = mul_add(t10, t273, t11 * t270);
-        let t995 = mul_add(-p.a7, t991, t994);
-        let t996 = mul_add(-t8, t993, t9 * t992);
-        let t997 = -t991;
-        let t998 = mul_add(t9, t993, t8 * t992);
-        let t999 = mul_add(p.d5, t991, mul_add(-t8, t995, t9 * t11 * t990));
-        let t1000 = mul_add(p.a7, t288, -t10 * t990);
-        let t1001 = mul_add(p.d5, t996, t1000);
-        let t1002 = mul_add(-t7, t997, -t6 * t996);
-        let t1003 = mul_add(-t6, t997, t7 * t996);
-        let t1004 = mul_add(-t6, t1001, t7 * t999);
-        let t1005 = mul_add(t9, t995, t8 * t11 * t990);
-        let t1006 = mul_add(-p.a5, t1002, t1005);
-        let t1007 = mul_add(-t4, t998, t5 * t1003);
-        let t1008 = mul_add(t5, t998, t4 * t1003);
-        let t1009 = mul_add(p.d3, t1002, mul_add(-t4, t1006, t5 * t1004));
-        let t1010 = mul_add(-p.a5, t998, mul_add(t7, t1001, t6 * t999));
-        let t1011 = mul_add(-p.a4, t1008, mul_add(p.d3, t1007, t1010));
-        let t1012 = mul_add(-t2, t1011, t3 * t1009);
-        let t1013 = mul_add(p.a4, t1002, mul_add(-t5, t1006, -t4 * t1004));
-        let t1014 = t1012 - t988;
-        let t1015 = t1013 - t989;
-        let t1016 = mul_add(t1, t1015, t0 * t1014);
-        let t1017 = t985 - t1009;
-        let t1018 = t987 - t1011;
-        let t1019 = mul_add(t3, t1018, t2 * t1017);
-        let t1020 = t1013 - t989;
-        let t1021 = t1010 - t986;
-        let t1022 = t981 - t1005;
-        let t1023 = t1000 - t976;
-        let t1024 = t994 - t970;
-        let t1025 = t168 * t10;
-        let t1026 = t168 * t11;
-        let t1027 = mul_add(t11, t158, -t1025);
-        let t1028 = mul_add(-t162, t8, t9 * t1027);
-        let t1029 = mul_add(-t10, t158, -t1026);
-        let t1030 = mul_add(-t6, t1029, t7 * t1028);
-        let t1031 = mul_add(t162, t9, t8 * t1027);
-        let t1032 = mul_add(-t4, t1031, t5 * t1030);
-        let t1033 = mul_add(t7, t1029, t6 * t1028);
-        let t1034 = mul_add(-t2, t1033, t3 * t1032);
-        let t1035 = mul_add(-t5, t1031, -t4 * t1030);
-        let t1036 = t284 * t10;
-        let t1037 = t284 * t11;
-        let t1038 = mul_add(t11, t275, -t1036);
-        let t1039 = mul_add(-t279, t8, t9 * t1038);
-        let t1040 = mul_add(-t10, t275, -t1037);
-        let t1041 = mul_add(-t6, t1040, t7 * t1039);
-        let t1042 = mul_add(t279, t9, t8 * t1038);
-        let t1043 = mul_add(-t4, t1042, t5 * t1041);
-        let t1044 = mul_add(t7, t1040, t6 * t1039);
-        let t1045 = mul_add(-t2, t1044, t3 * t1043);
-        let t1046 = mul_add(-t5, t1042, -t4 * t1041);
-        let t1047 = t1045 - t1034;
-        let t1048 = t1046 - t1035;
-        let t1049 = mul_add(t1, t1048, t0 * t1047);
-        let t1050 = t1032 - t1043;
-        let t1051 = t1033 - t1044;
-        let t1052 = mul_add(t3, t1051, t2 * t1050);
-        let t1053 = t1046 - t1035;
-        let t1054 = t1044 - t1033;
-        let t1055 = t1031 - t1042;
-        let t1056 = t1040 - t1029;
-        let t1057 = t279 - t162;
-        let t1058 = mul_add(t171, t11, t1025);
-        let t1059 = t163;
-        let t1060 = mul_add(-t8, t1059, t9 * t1058);
-        let t1061 = mul_add(-t171, t10, t1026);
-        let t1062 = mul_add(-t6, t1061, t7 * t1060);
-        let t1063 = mul_add(t9, t1059, t8 * t1058);
-        let t1064 = mul_add(-t4, t1063, t5 * t1062);
-        let t1065 = mul_add(t7, t1061, t6 * t1060);
-        let t1066 = mul_add(-t2, t1065, t3 * t1064);
-        let t1067 = mul_add(-t5, t1063, -t4 * t1062);
-        let t1068 = mul_add(t287, t11, t1036);
-        let t1069 = mul_add(-t8, t254, t9 * t1068);
-        let t1070 = mul_add(-t287, t10, t1037);
-        let t1071 = mul_add(-t6, t1070, t7 * t1069);
-        let t1072 = mul_add(t9, t254, t8 * t1068);
-        let t1073 = mul_add(-t4, t1072, t5 * t1071);
-        let t1074 = mul_add(t7, t1070, t6 * t1069);
-        let t1075 = mul_add(-t2, t1074, t3 * t1073);
-        let t1076 = mul_add(-t5, t1072, -t4 * t1071);
-        let t1077 = t1075 - t1066;
-        let t1078 = t1076 - t1067;
-        let t1079 = mul_add(t1, t1078, t0 * t1077);
-        let t1080 = t1064 - t1073;
-        let t1081 = t1065 - t1074;
-        let t1082 = mul_add(t3, t1081, t2 * t1080);
-        let t1083 = t1076 - t1067;
-        let t1084 = t1074 - t1065;
-        let t1085 = t1063 - t1072;
-        let t1086 = t1070 - t1061;
-        let t1087 = t254 - t1059;
-        let t1088 = mul_add(-t10, t172, t11 * t911);
-        let t1089 = t159 - t166;
-        let t1090 = mul_add(-t8, t1089, t9 * t1088);
-        let t1091 = mul_add(-t11, t172, -t10 * t911);
-        let t1092 = mul_add(-t6, t1091, t7 * t1090);
-        let t1093 = mul_add(t9, t1089, t8 * t1088);
-        let t1094 = mul_add(-t4, t1093, t5 * t1092);
-        let t1095 = mul_add(t7, t1091, t6 * t1090);
-        let t1096 = mul_add(-t2, t1095, t3 * t1094);
-        let t1097 = mul_add(-t5, t1093, -t4 * t1092);
-        let t1098 = mul_add(-t10, t288, t11 * t934);
-        let t1099 = t276 - t282;
-        let t1100 = mul_add(-t8, t1099, t9 * t1098);
-        let t1101 = mul_add(-t11, t288, -t10 * t934);
-        let t1102 = mul_add(-t6, t1101, t7 * t1100);
-        let t1103 = mul_add(t9, t1099, t8 * t1098);
-        let t1104 = mul_add(-t4, t1103, t5 * t1102);
-        let t1105 = mul_add(t7, t1101, t6 * t1100);
-        let t1106 = mul_add(-t2, t1105, t3 * t1104);
-        let t1107 = mul_add(-t5, t1103, -t4 * t1102);
-        let t1108 = t1106 - t1096;
-        let t1109 = t1107 - t1097;
-        let t1110 = mul_add(t1, t1109, t0 * t1108);
-        let t1111 = t1094 - t1104;
-        let t1112 = t1095 - t1105;
-        let t1113 = mul_add(t3, t1112, t2 * t1111);
-        let t1114 = t1107 - t1097;
-        let t1115 = t1105 - t1095;
-        let t1116 = t1093 - t1103;
-        let t1117 = t1101 - t1091;
-        let t1118 = t1099 - t1089;
-        let t1119 = t160 - t166;
-        let t1120 = mul_add(-t10, t1119, t908);
-        let t1121 = t171 - t158;
-        let t1122 = mul_add(-t8, t1121, t9 * t1120);
-        let t1123 = mul_add(-t11, t1119, -t907);
-        let t1124 = mul_add(-t6, t1123, t7 * t1122);
-        let t1125 = mul_add(t9, t1121, t8 * t1120);
-        let t1126 = mul_add(-t4, t1125, t5 * t1124);
-        let t1127 = mul_add(t7, t1123, t6 * t1122);
-        let t1128 = mul_add(-t2, t1127, t3 * t1126);
-        let t1129 = mul_add(-t5, t1125, -t4 * t1124);
-        let t1130 = t281;
-        let t1131 = t277 - t282;
-        let t1132 = mul_add(-t10, t1131, t11 * t1130);
-        let t1133 = t287 - t275;
-        let t1134 = mul_add(-t8, t1133, t9 * t1132);
-        let t1135 = mul_add(-t11, t1131, -t10 * t1130);
-        let t1136 = mul_add(-t6, t1135, t7 * t1134);
-        let t1137 = mul_add(t9, t1133, t8 * t1132);
-        let t1138 = mul_add(-t4, t1137, t5 * t1136);
-        let t1139 = mul_add(t7, t1135, t6 * t1134);
-        let t1140 = mul_add(-t2, t1139, t3 * t1138);
-        let t1141 = mul_add(-t5, t1137, -t4 * t1136);
-        let t1142 = t1140 - t1128;
-        let t1143 = t1141 - t1129;
-        let t1144 = mul_add(t1, t1143, t0 * t1142);
-        let t1145 = t1126 - t1138;
-        let t1146 = t1127 - t1139;
-        let t1147 = mul_add(t3, t1146, t2 * t1145);
-        let t1148 = t1141 - t1129;
-        let t1149 = t1139 - t1127;
-        let t1150 = t1125 - t1137;
-        let t1151 = t1135 - t1123;
-        let t1152 = t1133 - t1121;
-        let t1153 = t159 - t160;
-        let t1154 = -t164;
-        let t1155 = mul_add(-t10, t1154, t11 * t1153);
-        let t1156 = t169 - t168;
-        let t1157 = mul_add(-t8, t1156, t9 * t1155);
-        let t1158 = mul_add(-t11, t1154, -t10 * t1153);
-        let t1159 = mul_add(-t6, t1158, t7 * t1157);
-        let t1160 = mul_add(t9, t1156, t8 * t1155);
-        let t1161 = mul_add(-t4, t1160, t5 * t1159);
-        let t1162 = mul_add(t7, t1158, t6 * t1157);
-        let t1163 = mul_add(-t2, t1162, t3 * t1161);
-        let t1164 = mul_add(-t5, t1160, -t4 * t1159);
-        let t1165 = t276 - t277;
-        let t1166 = -t280;
-        let t1167 = mul_add(-t10, t1166, t11 * t1165);
-        let t1168 = t285 - t284;
-        let t1169 = mul_add(-t8, t1168, t9 * t1167);
-        let t1170 = mul_add(-t11, t1166, -t10 * t1165);
-        let t1171 = mul_add(-t6, t1170, t7 * t1169);
-        let t1172 = mul_add(t9, t1168, t8 * t1167);
-        let t1173 = mul_add(-t4, t1172, t5 * t1171);
-        let t1174 = mul_add(t7, t1170, t6 * t1169);
-        let t1175 = mul_add(-t2, t1174, t3 * t1173);
-        let t1176 = mul_add(-t5, t1172, -t4 * t1171);
-        let t1177 = t1175 - t1163;
-        let t1178 = t1176 - t1164;
-        let t1179 = mul_add(t1, t1178, t0 * t1177);
-        let t1180 = t1161 - t1173;
-        let t1181 = t1162 - t1174;
-        let t1182 = mul_add(t3, t1181, t2 * t1180);
-        let t1183 = t1176 - t1164;
-        let t1184 = t1174 - t1162;
-        let t1185 = t1160 - t1172;
-        let t1186 = t1170 - t1158;
-        let t1187 = t1168 - t1156;
+        let t514 = t4 * t6;
+        let t515 = mul_add(p.a4, t504, mul_add(-t5, t506, t501 * t514));
+        let t516 = -t225;
+        let t517 = t6 * t235;
+        let t518 = t7 * t235;
+        let t519 = mul_add(-t6, t232, -t518);
+        let t520 = mul_add(t7, t232, -t517);
+        let t521 = mul_add(-p.a5, t519, t249);
+        let t522 = mul_add(-t4, t239, t5 * t520);
+        let t523 = mul_add(t5, t239, t4 * t520);
+        let t524 = mul_add(p.d3, t519, mul_add(-t4, t521, -t516 * t509));
+        let t525 = mul_add(-p.a5, t239, t7 * t516);
+        let t526 = mul_add(-p.a4, t523, mul_add(p.d3, t522, t525));
+        let t527 = mul_add(-t2, t526, t3 * t524);
+        let t528 = mul_add(p.a4, t519, mul_add(-t5, t521, t516 * t514));
+        let t529 = t527 - t513;
+        let t530 = t528 - t515;
+        let t531 = mul_add(t1, t530, t0 * t529);
+        let t532 = t510 - t524;
+        let t533 = t512 - t526;
+        let t534 = mul_add(t3, t533, t2 * t532);
+        let t535 = t528 - t515;
+        let t536 = t525 - t511;
+        let t537 = t131 - t249;
+        let t538 = mul_add(-t7, t119, -t6 * t116);
+        let t539 = mul_add(-t6, t119, t7 * t116);
+        let t540 = mul_add(-p.a5, t538, -t129);
+        let t541 = mul_add(-t4, t123, t5 * t539);
+        let t542 = mul_add(t5, t123, t4 * t539);
+        let t543 = t5 * t7;
+        let t544 = mul_add(p.d3, t538, mul_add(-t4, t540, t106 * t543));
+        let t545 = mul_add(-p.a5, t123, t6 * t106);
+        let t546 = mul_add(-p.a4, t542, mul_add(p.d3, t541, t545));
+        let t547 = mul_add(-t2, t546, t3 * t544);
+        let t548 = t4 * t7;
+        let t549 = mul_add(p.a4, t538, mul_add(-t5, t540, -t106 * t548));
+        let t550 = mul_add(-t7, t237, -t6 * t234);
+        let t551 = mul_add(-t6, t237, t7 * t234);
+        let t552 = mul_add(-p.a5, t550, -t247);
+        let t553 = mul_add(-t4, t241, t5 * t551);
+        let t554 = mul_add(t5, t241, t4 * t551);
+        let t555 = mul_add(p.d3, t550, mul_add(-t4, t552, t225 * t543));
+        let t556 = mul_add(-p.a5, t241, t6 * t225);
+        let t557 = mul_add(-p.a4, t554, mul_add(p.d3, t553, t556));
+        let t558 = mul_add(-t2, t557, t3 * t555);
+        let t559 = mul_add(p.a4, t550, mul_add(-t5, t552, -t225 * t548));
+        let t560 = t558 - t547;
+        let t561 = t559 - t549;
+        let t562 = mul_add(t1, t561, t0 * t560);
+        let t563 = t544 - t555;
+        let t564 = t546 - t557;
+        let t565 = mul_add(t3, t564, t2 * t563);
+        let t566 = t559 - t549;
+        let t567 = t556 - t545;
+        let t568 = t247 - t129;
+        let t569 = t120 * t6;
+        let t570 = t120 * t7;
+        let t571 = mul_add(t7, t110, -t569);
+        let t572 = mul_add(t115, t4, t5 * t571);
+        let t573 = mul_add(t6, t110, t570);
+        let t574 = mul_add(-t2, t573, t3 * t572);
+        let t575 = mul_add(t115, t5, -t4 * t571);
+        let t576 = t238 * t6;
+        let t577 = t238 * t7;
+        let t578 = mul_add(t7, t228, -t576);
+        let t579 = mul_add(t233, t4, t5 * t578);
+        let t580 = mul_add(t6, t228, t577);
+        let t581 = mul_add(-t2, t580, t3 * t579);
+        let t582 = mul_add(t233, t5, -t4 * t578);
+        let t583 = t581 - t574;
+        let t584 = t582 - t575;
+        let t585 = mul_add(t1, t584, t0 * t583);
+        let t586 = t572 - t579;
+        let t587 = t573 - t580;
+        let t588 = mul_add(t3, t587, t2 * t586);
+        let t589 = t582 - t575;
+        let t590 = t580 - t573;
+        let t591 = t233 - t115;
+        let t592 = mul_add(t122, t7, t569);
+        let t593 = mul_add(-t4, t109, t5 * t592);
+        let t594 = mul_add(t122, t6, -t570);
+        let t595 = mul_add(-t2, t594, t3 * t593);
+        let t596 = mul_add(-t5, t109, -t4 * t592);
+        let t597 = mul_add(t240, t7, t576);
+        let t598 = mul_add(-t4, t207, t5 * t597);
+        let t599 = mul_add(t240, t6, -t577);
+        let t600 = mul_add(-t2, t599, t3 * t598);
+        let t601 = mul_add(-t5, t207, -t4 * t597);
+        let t602 = t600 - t595;
+        let t603 = t601 - t596;
+        let t604 = mul_add(t1, t603, t0 * t602);
+        let t605 = t593 - t598;
+        let t606 = t594 - t599;
+        let t607 = mul_add(t3, t606, t2 * t605);
+        let t608 = t601 - t596;
+        let t609 = t599 - t594;
+        let t610 = t109 - t207;
+        let t611 = -t121;
+        let t612 = mul_add(-t6, t123, t7 * t611);
+        let t613 = t118 - t112;
+        let t614 = mul_add(-t4, t613, t5 * t612);
+        let t615 = mul_add(t7, t123, t6 * t611);
+        let t616 = mul_add(-t2, t615, t3 * t614);
+        let t617 = mul_add(-t5, t613, -t4 * t612);
+        let t618 = -t239;
+        let t619 = mul_add(-t6, t241, t7 * t618);
+        let t620 = t236 - t230;
+        let t621 = mul_add(-t4, t620, t5 * t619);
+        let t622 = mul_add(t7, t241, t6 * t618);
+        let t623 = mul_add(-t2, t622, t3 * t621);
+        let t624 = mul_add(-t5, t620, -t4 * t619);
+        let t625 = t623 - t616;
+        let t626 = t624 - t617;
+        let t627 = mul_add(t1, t626, t0 * t625);
+        let t628 = t614 - t621;
+        let t629 = t615 - t622;
+        let t630 = mul_add(t3, t629, t2 * t628);
+        let t631 = t624 - t617;
+        let t632 = t622 - t615;
+        let t633 = t613 - t620;
+        let t634 = t113 - t118;
+        let t635 = mul_add(-t6, t634, t503);
+        let t636 = -t127;
+        let t637 = mul_add(-t4, t636, t5 * t635);
+        let t638 = mul_add(t7, t634, t502);
+        let t639 = mul_add(-t2, t638, t3 * t637);
+        let t640 = mul_add(-t5, t636, -t4 * t635);
+        let t641 = t231 - t236;
+        let t642 = mul_add(-t6, t641, t518);
+        let t643 = -t245;
+        let t644 = mul_add(-t4, t643, t5 * t642);
+        let t645 = mul_add(t7, t641, t517);
+        let t646 = mul_add(-t2, t645, t3 * t644);
+        let t647 = mul_add(-t5, t643, -t4 * t642);
+        let t648 = t646 - t639;
+        let t649 = t647 - t640;
+        let t650 = mul_add(t1, t649, t0 * t648);
+        let t651 = t637 - t644;
+        let t652 = t638 - t645;
+        let t653 = mul_add(t3, t652, t2 * t651);
+        let t654 = t647 - t640;
+        let t655 = t645 - t638;
+        let t656 = t245 - t127;
+        let t657 = t112 - t113;
+        let t658 = -t116;
+        let t659 = mul_add(-t6, t658, t7 * t657);
+        let t660 = mul_add(-t4, t126, t5 * t659);
+        let t661 = mul_add(t7, t658, t6 * t657);
+        let t662 = mul_add(-t2, t661, t3 * t660);
+        let t663 = mul_add(-t5, t126, -t4 * t659);
+        let t664 = t230 - t231;
+        let t665 = -t234;
+        let t666 = mul_add(-t6, t665, t7 * t664);
+        let t667 = mul_add(-t4, t244, t5 * t666);
+        let t668 = mul_add(t7, t665, t6 * t664);
+        let t669 = mul_add(-t2, t668, t3 * t667);
+        let t670 = mul_add(-t5, t244, -t4 * t666);
+        let t671 = t669 - t662;
+        let t672 = t670 - t663;
+        let t673 = mul_add(t1, t672, t0 * t671);
+        let t674 = t660 - t667;
+        let t675 = t661 - t668;
+        let t676 = mul_add(t3, t675, t2 * t674);
+        let t677 = t670 - t663;
+        let t678 = t668 - t661;
+        let t679 = t126 - t244;
+        let t680 = t8 * t143;
+        let t681 = mul_add(t9, t140, -t680);
+        let t682 = t9 * t143;
+        let t683 = t9 * t132;
+        let t684 = -t147;
+        let t685 = mul_add(t8, t140, t682);
+        let t686 = mul_add(p.d5, t147, -t8 * t132);
+        let t687 = mul_add(p.d5, t681, -t154);
+        let t688 = mul_add(-t7, t684, -t6 * t681);
+        let t689 = mul_add(-t6, t684, t7 * t681);
+        let t690 = mul_add(-t6, t687, t7 * t686);
+        let t691 = mul_add(-p.a5, t688, t683);
+        let t692 = mul_add(-t4, t685, t5 * t689);
+        let t693 = mul_add(t5, t685, t4 * t689);
+        let t694 = mul_add(p.d3, t688, mul_add(-t4, t691, t5 * t690));
+        let t695 = mul_add(-p.a5, t685, mul_add(t7, t687, t6 * t686));
+        let t696 = mul_add(-p.a4, t693, mul_add(p.d3, t692, t695));
+        let t697 = mul_add(-t2, t696, t3 * t694);
+        let t698 = mul_add(p.a4, t688, mul_add(-t5, t691, -t4 * t690));
+        let t699 = mul_add(-t8, t260, t9 * t257);
+        let t700 = t9 * t250;
+        let t701 = -t264;
+        let t702 = mul_add(t9, t260, t8 * t257);
+        let t703 = mul_add(p.d5, t264, -t8 * t250);
+        let t704 = mul_add(p.d5, t699, -t271);
+        let t705 = mul_add(-t7, t701, -t6 * t699);
+        let t706 = mul_add(-t6, t701, t7 * t699);
+        let t707 = mul_add(-t6, t704, t7 * t703);
+        let t708 = mul_add(-p.a5, t705, t700);
+        let t709 = mul_add(-t4, t702, t5 * t706);
+        let t710 = mul_add(t5, t702, t4 * t706);
+        let t711 = mul_add(p.d3, t705, mul_add(-t4, t708, t5 * t707));
+        let t712 = mul_add(-p.a5, t702, mul_add(t7, t704, t6 * t703));
+        let t713 = mul_add(-p.a4, t710, mul_add(p.d3, t709, t712));
+        let t714 = mul_add(-t2, t713, t3 * t711);
+        let t715 = mul_add(p.a4, t705, mul_add(-t5, t708, -t4 * t707));
+        let t716 = t714 - t697;
+        let t717 = t715 - t698;
+        let t718 = mul_add(t1, t717, t0 * t716);
+        let t719 = t694 - t711;
+        let t720 = t696 - t713;
+        let t721 = mul_add(t3, t720, t2 * t719);
+        let t722 = t715 - t698;
+        let t723 = t712 - t695;
+        let t724 = t683 - t700;
+        let t725 = t154 - t271;
+        let t726 = -t132;
+        let t727 = mul_add(-t8, t145, t9 * t142);
+        let t728 = t8 * t726;
+        let t729 = -t149;
+        let t730 = mul_add(t9, t145, t8 * t142);
+        let t731 = mul_add(p.d5, t149, t9 * t726);
+        let t732 = mul_add(p.d5, t727, t152);
+        let t733 = mul_add(-t7, t729, -t6 * t727);
+        let t734 = mul_add(-t6, t729, t7 * t727);
+        let t735 = mul_add(-t6, t732, t7 * t731);
+        let t736 = mul_add(-p.a5, t733, t728);
+        let t737 = mul_add(-t4, t730, t5 * t734);
+        let t738 = mul_add(t5, t730, t4 * t734);
+        let t739 = mul_add(p.d3, t733, mul_add(-t4, t736, t5 * t735));
+        let t740 = mul_add(-p.a5, t730, mul_add(t7, t732, t6 * t731));
+        let t741 = mul_add(-p.a4, t738, mul_add(p.d3, t737, t740));
+        let t742 = mul_add(-t2, t741, t3 * t739);
+        let t743 = mul_add(p.a4, t733, mul_add(-t5, t736, -t4 * t735));
+        let t744 = -t250;
+        let t745 = mul_add(-t8, t262, t9 * t259);
+        let t746 = t8 * t744;
+        let t747 = -t266;
+        let t748 = mul_add(t9, t262, t8 * t259);
+        let t749 = mul_add(p.d5, t266, t9 * t744);
+        let t750 = mul_add(p.d5, t745, t269);
+        let t751 = mul_add(-t7, t747, -t6 * t745);
+        let t752 = mul_add(-t6, t747, t7 * t745);
+        let t753 = mul_add(-t6, t750, t7 * t749);
+        let t754 = mul_add(-p.a5, t751, t746);
+        let t755 = mul_add(-t4, t748, t5 * t752);
+        let t756 = mul_add(t5, t748, t4 * t752);
+        let t757 = mul_add(p.d3, t751, mul_add(-t4, t754, t5 * t753));
+        let t758 = mul_add(-p.a5, t748, mul_add(t7, t750, t6 * t749));
+        let t759 = mul_add(-p.a4, t756, mul_add(p.d3, t755, t758));
+        let t760 = mul_add(-t2, t759, t3 * t757);
+        let t761 = mul_add(p.a4, t751, mul_add(-t5, t754, -t4 * t753));
+        let t762 = t760 - t742;
+        let t763 = t761 - t743;
+        let t764 = mul_add(t1, t763, t0 * t762);
+        let t765 = t739 - t757;
+        let t766 = t741 - t759;
+        let t767 = mul_add(t3, t766, t2 * t765);
+        let t768 = t761 - t743;
+        let t769 = t758 - t740;
+        let t770 = t728 - t746;
+        let t771 = t269 - t152;
+        let t772 = t146 * t8;
+        let t773 = t146 * t9;
+        let t774 = mul_add(t9, t136, -t772);
+        let t775 = mul_add(-t141, t6, t7 * t774);
+        let t776 = mul_add(t8, t136, t773);
+        let t777 = mul_add(-t4, t776, t5 * t775);
+        let t778 = mul_add(t141, t7, t6 * t774);
+        let t779 = mul_add(-t2, t778, t3 * t777);
+        let t780 = mul_add(-t5, t776, -t4 * t775);
+        let t781 = t263 * t8;
+        let t782 = t263 * t9;
+        let t783 = mul_add(t9, t253, -t781);
+        let t784 = mul_add(-t258, t6, t7 * t783);
+        let t785 = mul_add(t8, t253, t782);
+        let t786 = mul_add(-t4, t785, t5 * t784);
+        let t787 = mul_add(t258, t7, t6 * t783);
+        let t788 = mul_add(-t2, t787, t3 * t786);
+        let t789 = mul_add(-t5, t785, -t4 * t784);
+        let t790 = t788 - t779;
+        let t791 = t789 - t780;
+        let t792 = mul_add(t1, t791, t0 * t790);
+        let t793 = t777 - t786;
+        let t794 = t778 - t787;
+        let t795 = mul_add(t3, t794, t2 * t793);
+        let t796 = t789 - t780;
+        let t797 = t787 - t778;
+        let t798 = t776 - t785;
+        let t799 = t258 - t141;
+        let t800 = mul_add(t148, t9, t772);
+        let t801 = -t135;
+        let t802 = mul_add(-t6, t801, t7 * t800);
+        let t803 = mul_add(t148, t8, -t773);
+        let t804 = mul_add(-t4, t803, t5 * t802);
+        let t805 = mul_add(t7, t801, t6 * t800);
+        let t806 = mul_add(-t2, t805, t3 * t804);
+        let t807 = mul_add(-t5, t803, -t4 * t802);
+        let t808 = mul_add(t265, t9, t781);
+        let t809 = mul_add(-t6, t229, t7 * t808);
+        let t810 = mul_add(t265, t8, -t782);
+        let t811 = mul_add(-t4, t810, t5 * t809);
+        let t812 = mul_add(t7, t229, t6 * t808);
+        let t813 = mul_add(-t2, t812, t3 * t811);
+        let t814 = mul_add(-t5, t810, -t4 * t809);
+        let t815 = t813 - t806;
+        let t816 = t814 - t807;
+        let t817 = mul_add(t1, t816, t0 * t815);
+        let t818 = t804 - t811;
+        let t819 = t805 - t812;
+        let t820 = mul_add(t3, t819, t2 * t818);
+        let t821 = t814 - t807;
+        let t822 = t812 - t805;
+        let t823 = t803 - t810;
+        let t824 = t229 + t135;
+        let t825 = mul_add(-t8, t149, t9 * t684);
+        let t826 = t138 - t144;
+        let t827 = mul_add(-t6, t826, t7 * t825);
+        let t828 = mul_add(t9, t149, t8 * t684);
+        let t829 = mul_add(-t4, t828, t5 * t827);
+        let t830 = mul_add(t7, t826, t6 * t825);
+        let t831 = mul_add(-t2, t830, t3 * t829);
+        let t832 = mul_add(-t5, t828, -t4 * t827);
+        let t833 = mul_add(-t8, t266, t9 * t701);
+        let t834 = t255 - t261;
+        let t835 = mul_add(-t6, t834, t7 * t833);
+        let t836 = mul_add(t9, t266, t8 * t701);
+        let t837 = mul_add(-t4, t836, t5 * t835);
+        let t838 = mul_add(t7, t834, t6 * t833);
+        let t839 = mul_add(-t2, t838, t3 * t837);
+        let t840 = mul_add(-t5, t836, -t4 * t835);
+        let t841 = t839 - t831;
+        let t842 = t840 - t832;
+        let t843 = mul_add(t1, t842, t0 * t841);
+        let t844 = t829 - t837;
+        let t845 = t830 - t838;
+        let t846 = mul_add(t3, t845, t2 * t844);
+        let t847 = t840 - t832;
+        let t848 = t838 - t830;
+        let t849 = t828 - t836;
+        let t850 = t834 - t826;
+        let t851 = t139 - t144;
+        let t852 = mul_add(-t8, t851, t682);
+        let t853 = t148 - t136;
+        let t854 = mul_add(-t6, t853, t7 * t852);
+        let t855 = mul_add(t9, t851, t680);
+        let t856 = mul_add(-t4, t855, t5 * t854);
+        let t857 = mul_add(t7, t853, t6 * t852);
+        let t858 = mul_add(-t2, t857, t3 * t856);
+        let t859 = mul_add(-t5, t855, -t4 * t854);
+        let t860 = t256 - t261;
+        let t861 = mul_add(-t8, t860, t9 * t260);
+        let t862 = t265 - t253;
+        let t863 = mul_add(-t6, t862, t7 * t861);
+        let t864 = mul_add(t9, t860, t8 * t260);
+        let t865 = mul_add(-t4, t864, t5 * t863);
+        let t866 = mul_add(t7, t862, t6 * t861);
+        let t867 = mul_add(-t2, t866, t3 * t865);
+        let t868 = mul_add(-t5, t864, -t4 * t863);
+        let t869 = t867 - t858;
+        let t870 = t868 - t859;
+        let t871 = mul_add(t1, t870, t0 * t869);
+        let t872 = t856 - t865;
+        let t873 = t857 - t866;
+        let t874 = mul_add(t3, t873, t2 * t872);
+        let t875 = t868 - t859;
+        let t876 = t866 - t857;
+        let t877 = t855 - t864;
+        let t878 = t862 - t853;
+        let t879 = t138 - t139;
+        let t880 = -t142;
+        let t881 = mul_add(-t8, t880, t9 * t879);
+        let t882 = -t146 - t137;
+        let t883 = mul_add(-t6, t882, t7 * t881);
+        let t884 = mul_add(t9, t880, t8 * t879);
+        let t885 = mul_add(-t4, t884, t5 * t883);
+        let t886 = mul_add(t7, t882, t6 * t881);
+        let t887 = mul_add(-t2, t886, t3 * t885);
+        let t888 = mul_add(-t5, t884, -t4 * t883);
+        let t889 = t255 - t256;
+        let t890 = -t259;
+        let t891 = mul_add(-t8, t890, t9 * t889);
+        let t892 = -t263 - t254;
+        let t893 = mul_add(-t6, t892, t7 * t891);
+        let t894 = mul_add(t9, t890, t8 * t889);
+        let t895 = mul_add(-t4, t894, t5 * t893);
+        let t896 = mul_add(t7, t892, t6 * t891);
+        let t897 = mul_add(-t2, t896, t3 * t895);
+        let t898 = mul_add(-t5, t894, -t4 * t893);
+        let t899 = t897 - t887;
+        let t900 = t898 - t888;
+        let t901 = mul_add(t1, t900, t0 * t899);
+        let t902 = t885 - t895;
+        let t903 = t886 - t896;
+        let t904 = mul_add(t3, t903, t2 * t902);
+        let t905 = t898 - t888;
+        let t906 = t896 - t886;
+        let t907 = t884 - t894;
+        let t908 = t892 - t882;
+        let t909 = t10 * t165;
+        let t910 = t11 * t165;
+        let t911 = mul_add(t10, t161, t910);
+        let t912 = mul_add(t11, t161, -t909);
+        let t913 = -t170;
+        let t914 = mul_add(t10, t153, -t11 * t156);
+        let t915 = mul_add(-p.a7, t911, t914);
+        let t916 = mul_add(-t8, t913, t9 * t912);
+        let t917 = -t911;
+        let t918 = mul_add(t9, t913, t8 * t912);
+        let t919 = t9 * t10;
+        let t920 = mul_add(p.d5, t911, mul_add(-t8, t915, -t155 * t919));
+        let t921 = mul_add(p.a7, t170, -t11 * t155);
+        let t922 = mul_add(p.d5, t916, t921);
+        let t923 = mul_add(-t7, t917, -t6 * t916);
+        let t924 = mul_add(-t6, t917, t7 * t916);
+        let t925 = mul_add(-t6, t922, t7 * t920);
+        let t926 = t8 * t10;
+        let t927 = mul_add(t9, t915, -t155 * t926);
+        let t928 = mul_add(-p.a5, t923, t927);
+        let t929 = mul_add(-t4, t918, t5 * t924);
+        let t930 = mul_add(t5, t918, t4 * t924);
+        let t931 = mul_add(p.d3, t923, mul_add(-t4, t928, t5 * t925));
+        let t932 = mul_add(-p.a5, t918, mul_add(t7, t922, t6 * t920));
+        let t933 = mul_add(-p.a4, t930, mul_add(p.d3, t929, t932));
+        let t934 = mul_add(-t2, t933, t3 * t931);
+        let t935 = mul_add(p.a4, t923, mul_add(-t5, t928, -t4 * t925));
+        let t936 = mul_add(t11, t281, t10 * t278);
+        let t937 = mul_add(-t10, t281, t11 * t278);
+        let t938 = -t286;
+        let t939 = mul_add(t10, t270, -t11 * t273);
+        let t940 = mul_add(-p.a7, t936, t939);
+        let t941 = mul_add(-t8, t938, t9 * t937);
+        let t942 = -t936;
+        let t943 = mul_add(t9, t938, t8 * t937);
+        let t944 = mul_add(p.d5, t936, mul_add(-t8, t940, -t272 * t919));
+        let t945 = mul_add(p.a7, t286, -t11 * t272);
+        let t946 = mul_add(p.d5, t941, t945);
+        let t947 = mul_add(-t7, t942, -t6 * t941);
+        let t948 = mul_add(-t6, t942, t7 * t941);
+        let t949 = mul_add(-t6, t946, t7 * t944);
+        let t950 = mul_add(t9, t940, -t272 * t926);
+        let t951 = mul_add(-p.a5, t947, t950);
+        let t952 = mul_add(-t4, t943, t5 * t948);
+        let t953 = mul_add(t5, t943, t4 * t948);
+        let t954 = mul_add(p.d3, t947, mul_add(-t4, t951, t5 * t949));
+        let t955 = mul_add(-p.a5, t943, mul_add(t7, t946, t6 * t944));
+        let t956 = mul_add(-p.a4, t953, mul_add(p.d3, t952, t955));
+        let t957 = mul_add(-t2, t956, t3 * t954);
+        let t958 = mul_add(p.a4, t947, mul_add(-t5, t951, -t4 * t949));
+        let t959 = t957 - t934;
+        let t960 = t958 - t935;
+        let t961 = mul_add(t1, t960, t0 * t959);
+        let t962 = t931 - t954;
+        let t963 = t933 - t956;
+        let t964 = mul_add(t3, t963, t2 * t962);
+        let t965 = t958 - t935;
+        let t966 = t955 - t932;
+        let t967 = t927 - t950;
+        let t968 = t945 - t921;
+        let t969 = t939 - t914;
+        let t970 = -t155;
+        let t971 = mul_add(t11, t167, t10 * t164);
+        let t972 = mul_add(-t10, t167, t11 * t164);
+        let t973 = -t172;
+        let t974 = mul_add(t10, t156, t11 * t153);
+        let t975 = mul_add(-p.a7, t971, t974);
+        let t976 = mul_add(-t8, t973, t9 * t972);
+        let t977 = -t971;
+        let t978 = mul_add(t9, t973, t8 * t972);
+        let t979 = t9 * t11;
+        let t980 = mul_add(p.d5, t971, mul_add(-t8, t975, t970 * t979));
+        let t981 = mul_add(p.a7, t172, -t10 * t970);
+        let t982 = mul_add(p.d5, t976, t981);
+        let t983 = mul_add(-t7, t977, -t6 * t976);
+        let t984 = mul_add(-t6, t977, t7 * t976);
+        let t985 = mul_add(-t6, t982, t7 * t980);
+        let t986 = t8 * t11;
+        let t987 = mul_add(t9, t975, t970 * t986);
+        let t988 = mul_add(-p.a5, t983, t987);
+        let t989 = mul_add(-t4, t978, t5 * t984);
+        let t990 = mul_add(t5, t978, t4 * t984);
+        let t991 = mul_add(p.d3, t983, mul_add(-t4, t988, t5 * t985));
+        let t992 = mul_add(-p.a5, t978, mul_add(t7, t982, t6 * t980));
+        let t993 = mul_add(-p.a4, t990, mul_add(p.d3, t989, t992));
+        let t994 = mul_add(-t2, t993, t3 * t991);
+        let t995 = mul_add(p.a4, t983, mul_add(-t5, t988, -t4 * t985));
+        let t996 = -t272;
+        let t997 = mul_add(t11, t283, t10 * t280);
+        let t998 = mul_add(-t10, t283, t11 * t280);
+        let t999 = -t288;
+        let t1000 = mul_add(t10, t273, t11 * t270);
+        let t1001 = mul_add(-p.a7, t997, t1000);
+        let t1002 = mul_add(-t8, t999, t9 * t998);
+        let t1003 = -t997;
+        let t1004 = mul_add(t9, t999, t8 * t998);
+        let t1005 = mul_add(p.d5, t997, mul_add(-t8, t1001, t996 * t979));
+        let t1006 = mul_add(p.a7, t288, -t10 * t996);
+        let t1007 = mul_add(p.d5, t1002, t1006);
+        let t1008 = mul_add(-t7, t1003, -t6 * t1002);
+        let t1009 = mul_add(-t6, t1003, t7 * t1002);
+        let t1010 = mul_add(-t6, t1007, t7 * t1005);
+        let t1011 = mul_add(t9, t1001, t996 * t986);
+        let t1012 = mul_add(-p.a5, t1008, t1011);
+        let t1013 = mul_add(-t4, t1004, t5 * t1009);
+        let t1014 = mul_add(t5, t1004, t4 * t1009);
+        let t1015 = mul_add(p.d3, t1008, mul_add(-t4, t1012, t5 * t1010));
+        let t1016 = mul_add(-p.a5, t1004, mul_add(t7, t1007, t6 * t1005));
+        let t1017 = mul_add(-p.a4, t1014, mul_add(p.d3, t1013, t1016));
+        let t1018 = mul_add(-t2, t1017, t3 * t1015);
+        let t1019 = mul_add(p.a4, t1008, mul_add(-t5, t1012, -t4 * t1010));
+        let t1020 = t1018 - t994;
+        let t1021 = t1019 - t995;
+        let t1022 = mul_add(t1, t1021, t0 * t1020);
+        let t1023 = t991 - t1015;
+        let t1024 = t993 - t1017;
+        let t1025 = mul_add(t3, t1024, t2 * t1023);
+        let t1026 = t1019 - t995;
+        let t1027 = t1016 - t992;
+        let t1028 = t987 - t1011;
+        let t1029 = t1006 - t981;
+        let t1030 = t1000 - t974;
+        let t1031 = t168 * t10;
+        let t1032 = t168 * t11;
+        let t1033 = mul_add(t11, t158, -t1031);
+        let t1034 = mul_add(-t162, t8, t9 * t1033);
+        let t1035 = mul_add(-t10, t158, -t1032);
+        let t1036 = mul_add(-t6, t1035, t7 * t1034);
+        let t1037 = mul_add(t162, t9, t8 * t1033);
+        let t1038 = mul_add(-t4, t1037, t5 * t1036);
+        let t1039 = mul_add(t7, t1035, t6 * t1034);
+        let t1040 = mul_add(-t2, t1039, t3 * t1038);
+        let t1041 = mul_add(-t5, t1037, -t4 * t1036);
+        let t1042 = t284 * t10;
+        let t1043 = t284 * t11;
+        let t1044 = mul_add(t11, t275, -t1042);
+        let t1045 = mul_add(-t279, t8, t9 * t1044);
+        let t1046 = mul_add(-t10, t275, -t1043);
+        let t1047 = mul_add(-t6, t1046, t7 * t1045);
+        let t1048 = mul_add(t279, t9, t8 * t1044);
+        let t1049 = mul_add(-t4, t1048, t5 * t1047);
+        let t1050 = mul_add(t7, t1046, t6 * t1045);
+        let t1051 = mul_add(-t2, t1050, t3 * t1049);
+        let t1052 = mul_add(-t5, t1048, -t4 * t1047);
+        let t1053 = t1051 - t1040;
+        let t1054 = t1052 - t1041;
+        let t1055 = mul_add(t1, t1054, t0 * t1053);
+        let t1056 = t1038 - t1049;
+        let t1057 = t1039 - t1050;
+        let t1058 = mul_add(t3, t1057, t2 * t1056);
+        let t1059 = t1052 - t1041;
+        let t1060 = t1050 - t1039;
+        let t1061 = t1037 - t1048;
+        let t1062 = t1046 - t1035;
+        let t1063 = t279 - t162;
+        let t1064 = mul_add(t171, t11, t1031);
+        let t1065 = mul_add(-t8, t163, t9 * t1064);
+        let t1066 = mul_add(-t171, t10, t1032);
+        let t1067 = mul_add(-t6, t1066, t7 * t1065);
+        let t1068 = mul_add(t9, t163, t8 * t1064);
+        let t1069 = mul_add(-t4, t1068, t5 * t1067);
+        let t1070 = mul_add(t7, t1066, t6 * t1065);
+        let t1071 = mul_add(-t2, t1070, t3 * t1069);
+        let t1072 = mul_add(-t5, t1068, -t4 * t1067);
+        let t1073 = mul_add(t287, t11, t1042);
+        let t1074 = mul_add(-t8, t254, t9 * t1073);
+        let t1075 = mul_add(-t287, t10, t1043);
+        let t1076 = mul_add(-t6, t1075, t7 * t1074);
+        let t1077 = mul_add(t9, t254, t8 * t1073);
+        let t1078 = mul_add(-t4, t1077, t5 * t1076);
+        let t1079 = mul_add(t7, t1075, t6 * t1074);
+        let t1080 = mul_add(-t2, t1079, t3 * t1078);
+        let t1081 = mul_add(-t5, t1077, -t4 * t1076);
+        let t1082 = t1080 - t1071;
+        let t1083 = t1081 - t1072;
+        let t1084 = mul_add(t1, t1083, t0 * t1082);
+        let t1085 = t1069 - t1078;
+        let t1086 = t1070 - t1079;
+        let t1087 = mul_add(t3, t1086, t2 * t1085);
+        let t1088 = t1081 - t1072;
+        let t1089 = t1079 - t1070;
+        let t1090 = t1068 - t1077;
+        let t1091 = t1075 - t1066;
+        let t1092 = t254 - t163;
+        let t1093 = mul_add(-t10, t172, t11 * t913);
+        let t1094 = t159 - t166;
+        let t1095 = mul_add(-t8, t1094, t9 * t1093);
+        let t1096 = mul_add(-t11, t172, -t10 * t913);
+        let t1097 = mul_add(-t6, t1096, t7 * t1095);
+        let t1098 = mul_add(t9, t1094, t8 * t1093);
+        let t1099 = mul_add(-t4, t1098, t5 * t1097);
+        let t1100 = mul_add(t7, t1096, t6 * t1095);
+        let t1101 = mul_add(-t2, t1100, t3 * t1099);
+        let t1102 = mul_add(-t5, t1098, -t4 * t1097);
+        let t1103 = mul_add(-t10, t288, t11 * t938);
+        let t1104 = t276 - t282;
+        let t1105 = mul_add(-t8, t1104, t9 * t1103);
+        let t1106 = mul_add(-t11, t288, -t10 * t938);
+        let t1107 = mul_add(-t6, t1106, t7 * t1105);
+        let t1108 = mul_add(t9, t1104, t8 * t1103);
+        let t1109 = mul_add(-t4, t1108, t5 * t1107);
+        let t1110 = mul_add(t7, t1106, t6 * t1105);
+        let t1111 = mul_add(-t2, t1110, t3 * t1109);
+        let t1112 = mul_add(-t5, t1108, -t4 * t1107);
+        let t1113 = t1111 - t1101;
+        let t1114 = t1112 - t1102;
+        let t1115 = mul_add(t1, t1114, t0 * t1113);
+        let t1116 = t1099 - t1109;
+        let t1117 = t1100 - t1110;
+        let t1118 = mul_add(t3, t1117, t2 * t1116);
+        let t1119 = t1112 - t1102;
+        let t1120 = t1110 - t1100;
+        let t1121 = t1098 - t1108;
+        let t1122 = t1106 - t1096;
+        let t1123 = t1104 - t1094;
+        let t1124 = t160 - t166;
+        let t1125 = mul_add(-t10, t1124, t910);
+        let t1126 = t171 - t158;
+        let t1127 = mul_add(-t8, t1126, t9 * t1125);
+        let t1128 = mul_add(-t11, t1124, -t909);
+        let t1129 = mul_add(-t6, t1128, t7 * t1127);
+        let t1130 = mul_add(t9, t1126, t8 * t1125);
+        let t1131 = mul_add(-t4, t1130, t5 * t1129);
+        let t1132 = mul_add(t7, t1128, t6 * t1127);
+        let t1133 = mul_add(-t2, t1132, t3 * t1131);
+        let t1134 = mul_add(-t5, t1130, -t4 * t1129);
+        let t1135 = t277 - t282;
+        let t1136 = mul_add(-t10, t1135, t11 * t281);
+        let t1137 = t287 - t275;
+        let t1138 = mul_add(-t8, t1137, t9 * t1136);
+        let t1139 = mul_add(-t11, t1135, -t10 * t281);
+        let t1140 = mul_add(-t6, t1139, t7 * t1138);
+        let t1141 = mul_add(t9, t1137, t8 * t1136);
+        let t1142 = mul_add(-t4, t1141, t5 * t1140);
+        let t1143 = mul_add(t7, t1139, t6 * t1138);
+        let t1144 = mul_add(-t2, t1143, t3 * t1142);
+        let t1145 = mul_add(-t5, t1141, -t4 * t1140);
+        let t1146 = t1144 - t1133;
+        let t1147 = t1145 - t1134;
+        let t1148 = mul_add(t1, t1147, t0 * t1146);
+        let t1149 = t1131 - t1142;
+        let t1150 = t1132 - t1143;
+        let t1151 = mul_add(t3, t1150, t2 * t1149);
+        let t1152 = t1145 - t1134;
+        let t1153 = t1143 - t1132;
+        let t1154 = t1130 - t1141;
+        let t1155 = t1139 - t1128;
+        let t1156 = t1137 - t1126;
+        let t1157 = t159 - t160;
+        let t1158 = -t164;
+        let t1159 = mul_add(-t10, t1158, t11 * t1157);
+        let t1160 = t169 - t168;
+        let t1161 = mul_add(-t8, t1160, t9 * t1159);
+        let t1162 = mul_add(-t11, t1158, -t10 * t1157);
+        let t1163 = mul_add(-t6, t1162, t7 * t1161);
+        let t1164 = mul_add(t9, t1160, t8 * t1159);
+        let t1165 = mul_add(-t4, t1164, t5 * t1163);
+        let t1166 = mul_add(t7, t1162, t6 * t1161);
+        let t1167 = mul_add(-t2, t1166, t3 * t1165);
+        let t1168 = mul_add(-t5, t1164, -t4 * t1163);
+        let t1169 = t276 - t277;
+        let t1170 = -t280;
+        let t1171 = mul_add(-t10, t1170, t11 * t1169);
+        let t1172 = t285 - t284;
+        let t1173 = mul_add(-t8, t1172, t9 * t1171);
+        let t1174 = mul_add(-t11, t1170, -t10 * t1169);
+        let t1175 = mul_add(-t6, t1174, t7 * t1173);
+        let t1176 = mul_add(t9, t1172, t8 * t1171);
+        let t1177 = mul_add(-t4, t1176, t5 * t1175);
+        let t1178 = mul_add(t7, t1174, t6 * t1173);
+        let t1179 = mul_add(-t2, t1178, t3 * t1177);
+        let t1180 = mul_add(-t5, t1176, -t4 * t1175);
+        let t1181 = t1179 - t1167;
+        let t1182 = t1180 - t1168;
+        let t1183 = mul_add(t1, t1182, t0 * t1181);
+        let t1184 = t1165 - t1177;
+        let t1185 = t1166 - t1178;
+        let t1186 = mul_add(t3, t1185, t2 * t1184);
+        let t1187 = t1180 - t1168;
+        let t1188 = t1178 - t1166;
+        let t1189 = t1164 - t1176;
+        let t1190 = t1174 - t1162;
+        let t1191 = t1172 - t1160;
         *out = SMatrix::zeros();
         out[(0, 0)] = qdd[0];
         out[(0, 3)] = t291;
@@ -12886,29 +12876,29 @@ impl BaseRegressor<7, 43> for Panda {
         out[(0, 17)] = t424;
         out[(0, 18)] = t439;
         out[(0, 19)] = t457;
-        out[(0, 20)] = t476;
-        out[(0, 21)] = t496;
-        out[(0, 22)] = t530;
-        out[(0, 23)] = t559;
-        out[(0, 24)] = t582;
-        out[(0, 25)] = t601;
-        out[(0, 26)] = t624;
-        out[(0, 27)] = t647;
-        out[(0, 28)] = t670;
-        out[(0, 29)] = t715;
-        out[(0, 30)] = t761;
-        out[(0, 31)] = t789;
-        out[(0, 32)] = t814;
-        out[(0, 33)] = t840;
-        out[(0, 34)] = t869;
-        out[(0, 35)] = t899;
-        out[(0, 36)] = t957;
-        out[(0, 37)] = t1016;
-        out[(0, 38)] = t1049;
-        out[(0, 39)] = t1079;
-        out[(0, 40)] = t1110;
-        out[(0, 41)] = t1144;
-        out[(0, 42)] = t1179;
+        out[(0, 20)] = t475;
+        out[(0, 21)] = t495;
+        out[(0, 22)] = t531;
+        out[(0, 23)] = t562;
+        out[(0, 24)] = t585;
+        out[(0, 25)] = t604;
+        out[(0, 26)] = t627;
+        out[(0, 27)] = t650;
+        out[(0, 28)] = t673;
+        out[(0, 29)] = t718;
+        out[(0, 30)] = t764;
+        out[(0, 31)] = t792;
+        out[(0, 32)] = t817;
+        out[(0, 33)] = t843;
+        out[(0, 34)] = t871;
+        out[(0, 35)] = t901;
+        out[(0, 36)] = t961;
+        out[(0, 37)] = t1022;
+        out[(0, 38)] = t1055;
+        out[(0, 39)] = t1084;
+        out[(0, 40)] = t1115;
+        out[(0, 41)] = t1148;
+        out[(0, 42)] = t1183;
         out[(1, 1)] = t16;
         out[(1, 2)] = t20;
         out[(1, 3)] = t292;
@@ -12928,29 +12918,29 @@ impl BaseRegressor<7, 43> for Panda {
         out[(1, 17)] = t427;
         out[(1, 18)] = t442;
         out[(1, 19)] = t460;
-        out[(1, 20)] = t479;
-        out[(1, 21)] = t499;
-        out[(1, 22)] = t533;
-        out[(1, 23)] = t562;
-        out[(1, 24)] = t585;
-        out[(1, 25)] = t604;
-        out[(1, 26)] = t627;
-        out[(1, 27)] = t650;
-        out[(1, 28)] = t673;
-        out[(1, 29)] = t718;
-        out[(1, 30)] = t764;
-        out[(1, 31)] = t792;
-        out[(1, 32)] = t817;
-        out[(1, 33)] = t843;
-        out[(1, 34)] = t872;
-        out[(1, 35)] = t902;
-        out[(1, 36)] = t960;
-        out[(1, 37)] = t1019;
-        out[(1, 38)] = t1052;
-        out[(1, 39)] = t1082;
-        out[(1, 40)] = t1113;
-        out[(1, 41)] = t1147;
-        out[(1, 42)] = t1182;
+        out[(1, 20)] = t478;
+        out[(1, 21)] = t498;
+        out[(1, 22)] = t534;
+        out[(1, 23)] = t565;
+        out[(1, 24)] = t588;
+        out[(1, 25)] = t607;
+        out[(1, 26)] = t630;
+        out[(1, 27)] = t653;
+        out[(1, 28)] = t676;
+        out[(1, 29)] = t721;
+        out[(1, 30)] = t767;
+        out[(1, 31)] = t795;
+        out[(1, 32)] = t820;
+        out[(1, 33)] = t846;
+        out[(1, 34)] = t874;
+        out[(1, 35)] = t904;
+        out[(1, 36)] = t964;
+        out[(1, 37)] = t1025;
+        out[(1, 38)] = t1058;
+        out[(1, 39)] = t1087;
+        out[(1, 40)] = t1118;
+        out[(1, 41)] = t1151;
+        out[(1, 42)] = t1186;
         out[(2, 8)] = t19;
         out[(2, 9)] = t289;
         out[(2, 10)] = t320;
@@ -12963,98 +12953,98 @@ impl BaseRegressor<7, 43> for Panda {
         out[(2, 17)] = t428;
         out[(2, 18)] = t443;
         out[(2, 19)] = t461;
-        out[(2, 20)] = t480;
-        out[(2, 21)] = t500;
-        out[(2, 22)] = t534;
-        out[(2, 23)] = t563;
-        out[(2, 24)] = t586;
-        out[(2, 25)] = t605;
-        out[(2, 26)] = t628;
-        out[(2, 27)] = t651;
-        out[(2, 28)] = t674;
-        out[(2, 29)] = t719;
-        out[(2, 30)] = t765;
-        out[(2, 31)] = t793;
-        out[(2, 32)] = t818;
-        out[(2, 33)] = t844;
-        out[(2, 34)] = t873;
-        out[(2, 35)] = t903;
-        out[(2, 36)] = t961;
-        out[(2, 37)] = t1020;
-        out[(2, 38)] = t1053;
-        out[(2, 39)] = t1083;
-        out[(2, 40)] = t1114;
-        out[(2, 41)] = t1148;
-        out[(2, 42)] = t1183;
+        out[(2, 20)] = t479;
+        out[(2, 21)] = t499;
+        out[(2, 22)] = t535;
+        out[(2, 23)] = t566;
+        out[(2, 24)] = t589;
+        out[(2, 25)] = t608;
+        out[(2, 26)] = t631;
+        out[(2, 27)] = t654;
+        out[(2, 28)] = t677;
+        out[(2, 29)] = t722;
+        out[(2, 30)] = t768;
+        out[(2, 31)] = t796;
+        out[(2, 32)] = t821;
+        out[(2, 33)] = t847;
+        out[(2, 34)] = t875;
+        out[(2, 35)] = t905;
+        out[(2, 36)] = t965;
+        out[(2, 37)] = t1026;
+        out[(2, 38)] = t1059;
+        out[(2, 39)] = t1088;
+        out[(2, 40)] = t1119;
+        out[(2, 41)] = t1152;
+        out[(2, 42)] = t1187;
         out[(3, 15)] = t389;
         out[(3, 16)] = t411;
         out[(3, 17)] = t429;
         out[(3, 18)] = t444;
         out[(3, 19)] = t462;
-        out[(3, 20)] = t481;
-        out[(3, 21)] = t501;
-        out[(3, 22)] = t535;
-        out[(3, 23)] = t564;
-        out[(3, 24)] = t587;
-        out[(3, 25)] = t606;
-        out[(3, 26)] = t629;
-        out[(3, 27)] = t652;
-        out[(3, 28)] = t675;
-        out[(3, 29)] = t720;
-        out[(3, 30)] = t766;
-        out[(3, 31)] = t794;
-        out[(3, 32)] = t819;
-        out[(3, 33)] = t845;
-        out[(3, 34)] = t874;
-        out[(3, 35)] = t904;
-        out[(3, 36)] = t962;
-        out[(3, 37)] = t1021;
-        out[(3, 38)] = t1054;
-        out[(3, 39)] = t1084;
-        out[(3, 40)] = t1115;
-        out[(3, 41)] = t1149;
-        out[(3, 42)] = t1184;
-        out[(4, 22)] = t536;
-        out[(4, 23)] = t565;
-        out[(4, 24)] = t588;
-        out[(4, 25)] = t607;
-        out[(4, 26)] = t630;
-        out[(4, 27)] = t653;
-        out[(4, 28)] = t676;
-        out[(4, 29)] = t721;
-        out[(4, 30)] = t767;
-        out[(4, 31)] = t795;
-        out[(4, 32)] = t820;
-        out[(4, 33)] = t846;
-        out[(4, 34)] = t875;
-        out[(4, 35)] = t905;
-        out[(4, 36)] = t963;
-        out[(4, 37)] = t1022;
-        out[(4, 38)] = t1055;
-        out[(4, 39)] = t1085;
-        out[(4, 40)] = t1116;
-        out[(4, 41)] = t1150;
-        out[(4, 42)] = t1185;
-        out[(5, 29)] = t722;
-        out[(5, 30)] = t768;
-        out[(5, 31)] = t796;
-        out[(5, 32)] = t821;
-        out[(5, 33)] = t847;
-        out[(5, 34)] = t876;
-        out[(5, 35)] = t906;
-        out[(5, 36)] = t964;
-        out[(5, 37)] = t1023;
-        out[(5, 38)] = t1056;
-        out[(5, 39)] = t1086;
-        out[(5, 40)] = t1117;
-        out[(5, 41)] = t1151;
-        out[(5, 42)] = t1186;
-        out[(6, 36)] = t965;
-        out[(6, 37)] = t1024;
-        out[(6, 38)] = t1057;
-        out[(6, 39)] = t1087;
-        out[(6, 40)] = t1118;
-        out[(6, 41)] = t1152;
-        out[(6, 42)] = t1187;
+        out[(3, 20)] = t480;
+        out[(3, 21)] = t500;
+        out[(3, 22)] = t536;
+        out[(3, 23)] = t567;
+        out[(3, 24)] = t590;
+        out[(3, 25)] = t609;
+        out[(3, 26)] = t632;
+        out[(3, 27)] = t655;
+        out[(3, 28)] = t678;
+        out[(3, 29)] = t723;
+        out[(3, 30)] = t769;
+        out[(3, 31)] = t797;
+        out[(3, 32)] = t822;
+        out[(3, 33)] = t848;
+        out[(3, 34)] = t876;
+        out[(3, 35)] = t906;
+        out[(3, 36)] = t966;
+        out[(3, 37)] = t1027;
+        out[(3, 38)] = t1060;
+        out[(3, 39)] = t1089;
+        out[(3, 40)] = t1120;
+        out[(3, 41)] = t1153;
+        out[(3, 42)] = t1188;
+        out[(4, 22)] = t537;
+        out[(4, 23)] = t568;
+        out[(4, 24)] = t591;
+        out[(4, 25)] = t610;
+        out[(4, 26)] = t633;
+        out[(4, 27)] = t656;
+        out[(4, 28)] = t679;
+        out[(4, 29)] = t724;
+        out[(4, 30)] = t770;
+        out[(4, 31)] = t798;
+        out[(4, 32)] = t823;
+        out[(4, 33)] = t849;
+        out[(4, 34)] = t877;
+        out[(4, 35)] = t907;
+        out[(4, 36)] = t967;
+        out[(4, 37)] = t1028;
+        out[(4, 38)] = t1061;
+        out[(4, 39)] = t1090;
+        out[(4, 40)] = t1121;
+        out[(4, 41)] = t1154;
+        out[(4, 42)] = t1189;
+        out[(5, 29)] = t725;
+        out[(5, 30)] = t771;
+        out[(5, 31)] = t799;
+        out[(5, 32)] = t824;
+        out[(5, 33)] = t850;
+        out[(5, 34)] = t878;
+        out[(5, 35)] = t908;
+        out[(5, 36)] = t968;
+        out[(5, 37)] = t1029;
+        out[(5, 38)] = t1062;
+        out[(5, 39)] = t1091;
+        out[(5, 40)] = t1122;
+        out[(5, 41)] = t1155;
+        out[(5, 42)] = t1190;
+        out[(6, 36)] = t969;
+        out[(6, 37)] = t1030;
+        out[(6, 38)] = t1063;
+        out[(6, 39)] = t1092;
+        out[(6, 40)] = t1123;
+        out[(6, 41)] = t1156;
+        out[(6, 42)] = t1191;
     }
 }

@@ -138,10 +138,11 @@ impl Dynamics<2> for Planar2 {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
         let t1 = qd[0] + qd[1];
-        let t2 = qd[0] * qd[0] * t0 * prepared[1];
-        let t3 = mul_add(-t0, t1 * t1 * prepared[1], t2);
-        out[0] = t3;
-        out[1] = t2;
+        let t2 = t0 * prepared[1];
+        let t3 = qd[0] * qd[0] * t2;
+        let t4 = mul_add(-t1, t1 * t2, t3);
+        out[0] = t4;
+        out[1] = t3;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 2>, out: &mut SVector<f64, 2>) {
@@ -221,11 +222,12 @@ impl MassMatrixDot<2> for Planar2 {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[11];
-        let t2 = qd[1] * t0 * prepared[12];
-        out[(0, 0)] = t1;
-        out[(1, 0)] = t2;
-        out[(0, 1)] = t2;
+        let t1 = t0 * qd[1];
+        let t2 = prepared[11] * t1;
+        let t3 = prepared[12] * t1;
+        out[(0, 0)] = t2;
+        out[(1, 0)] = t3;
+        out[(0, 1)] = t3;
         out[(1, 1)] = 0.0;
     }
 }
@@ -239,12 +241,13 @@ impl CoriolisMatrix<2> for Planar2 {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[12];
-        let t2 = qd[0] * t0 * prepared[1];
-        let t3 = mul_add(-qd[1], t0 * prepared[1], -t2);
-        out[(0, 0)] = t1;
-        out[(0, 1)] = t3;
-        out[(1, 0)] = t2;
+        let t1 = t0 * qd[1];
+        let t2 = prepared[12] * t1;
+        let t3 = qd[0] * t0 * prepared[1];
+        let t4 = mul_add(-prepared[1], t1, -t3);
+        out[(0, 0)] = t2;
+        out[(0, 1)] = t4;
+        out[(1, 0)] = t3;
         out[(1, 1)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -267,16 +270,17 @@ impl CoriolisMatrix<2> for Planar2 {
         let t9 = mul_add(t3, prepared[1], prepared[5]);
         let t10 = t6 * prepared[0];
         let t11 = mul_add(-t4, prepared[6], 9.81 * t1 * t7);
-        let t12 = qd[1] * t2 * prepared[12];
-        let t13 = qd[0] * t2 * prepared[1];
-        let t14 = mul_add(-qd[1], t2 * prepared[1], -t13);
+        let t12 = t2 * qd[1];
+        let t13 = prepared[12] * t12;
+        let t14 = qd[0] * t2 * prepared[1];
+        let t15 = mul_add(-prepared[1], t12, -t14);
         m[(0, 0)] = t8;
         m[(1, 0)] = t9;
         m[(0, 1)] = t9;
         m[(1, 1)] = prepared[5];
-        c[(0, 0)] = t12;
-        c[(0, 1)] = t14;
-        c[(1, 0)] = t13;
+        c[(0, 0)] = t13;
+        c[(0, 1)] = t15;
+        c[(1, 0)] = t14;
         c[(1, 1)] = 0.0;
         gravity[0] = t11;
         gravity[1] = t10;

@@ -114,10 +114,11 @@ impl Dynamics<2> for Planar2Contact {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
         let t1 = qd[0] + qd[1];
-        let t2 = qd[0] * qd[0] * t0 * prepared[0];
-        let t3 = mul_add(-t0, t1 * t1 * prepared[0], t2);
-        out[0] = t3;
-        out[1] = t2;
+        let t2 = t0 * prepared[0];
+        let t3 = qd[0] * qd[0] * t2;
+        let t4 = mul_add(-t1, t1 * t2, t3);
+        out[0] = t4;
+        out[1] = t3;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 2>, out: &mut SVector<f64, 2>) {
@@ -178,11 +179,12 @@ impl MassMatrixDot<2> for Planar2Contact {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[8];
-        let t2 = qd[1] * t0 * prepared[9];
-        out[(0, 0)] = t1;
-        out[(1, 0)] = t2;
-        out[(0, 1)] = t2;
+        let t1 = t0 * qd[1];
+        let t2 = prepared[8] * t1;
+        let t3 = prepared[9] * t1;
+        out[(0, 0)] = t2;
+        out[(1, 0)] = t3;
+        out[(0, 1)] = t3;
         out[(1, 1)] = 0.0;
     }
 }
@@ -196,12 +198,13 @@ impl CoriolisMatrix<2> for Planar2Contact {
     ) {
         let prepared = &self.prepared;
         let t0 = sin(q[1]);
-        let t1 = qd[1] * t0 * prepared[9];
-        let t2 = qd[0] * t0 * prepared[0];
-        let t3 = mul_add(-qd[1], t0 * prepared[0], -t2);
-        out[(0, 0)] = t1;
-        out[(0, 1)] = t3;
-        out[(1, 0)] = t2;
+        let t1 = t0 * qd[1];
+        let t2 = prepared[9] * t1;
+        let t3 = qd[0] * t0 * prepared[0];
+        let t4 = mul_add(-prepared[0], t1, -t3);
+        out[(0, 0)] = t2;
+        out[(0, 1)] = t4;
+        out[(1, 0)] = t3;
         out[(1, 1)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -217,16 +220,17 @@ impl CoriolisMatrix<2> for Planar2Contact {
         let (t0, t1) = sin_cos(q[1]);
         let t2 = mul_add(t1, prepared[1], prepared[2]);
         let t3 = mul_add(t1, prepared[0], prepared[3]);
-        let t4 = qd[1] * t0 * prepared[9];
-        let t5 = qd[0] * t0 * prepared[0];
-        let t6 = mul_add(-qd[1], t0 * prepared[0], -t5);
+        let t4 = t0 * qd[1];
+        let t5 = prepared[9] * t4;
+        let t6 = qd[0] * t0 * prepared[0];
+        let t7 = mul_add(-prepared[0], t4, -t6);
         m[(0, 0)] = t2;
         m[(1, 0)] = t3;
         m[(0, 1)] = t3;
         m[(1, 1)] = prepared[3];
-        c[(0, 0)] = t4;
-        c[(0, 1)] = t6;
-        c[(1, 0)] = t5;
+        c[(0, 0)] = t5;
+        c[(0, 1)] = t7;
+        c[(1, 0)] = t6;
         c[(1, 1)] = 0.0;
         gravity[0] = 0.0;
         gravity[1] = 0.0;

@@ -573,16 +573,18 @@ impl Dynamics<6> for Puma560 {
         let t119 = mul_add(t6, t14, t36);
         let t120 = mul_add(p.d4, t118, mul_add(t7, t14, -t32));
         let t121 = mul_add(t41, t7, -t16);
-        let t122 = mul_add(t4, t118, t5 * t7 * t10);
-        let t123 = mul_add(-t4, t7 * t10, t5 * t118);
-        let t124 = mul_add(-p.d3, t6 * t10, mul_add(-t4, t121, t5 * t120));
-        let t125 = mul_add(-p.a3, t123, mul_add(p.d3, t122, t119));
-        let t126 = mul_add(p.a3, t6 * t10, mul_add(-t5, t121, -t4 * t120));
-        let t127 = mul_add(t3, t6 * t10, t2 * t122);
-        let t128 = mul_add(-t2, t125, t3 * t124);
-        let t129 = mul_add(-p.a2, t123, mul_add(t3, t125, t2 * t124));
-        let t130 = mul_add(p.a2, t127, t126);
-        let t131 = mul_add(t1, t129, t0 * t128);
+        let t122 = t7 * t10;
+        let t123 = mul_add(t4, t118, t5 * t122);
+        let t124 = mul_add(-t4, t122, t5 * t118);
+        let t125 = t6 * t10;
+        let t126 = mul_add(-p.d3, t125, mul_add(-t4, t121, t5 * t120));
+        let t127 = mul_add(-p.a3, t124, mul_add(p.d3, t123, t119));
+        let t128 = mul_add(p.a3, t125, mul_add(-t5, t121, -t4 * t120));
+        let t129 = mul_add(t3, t125, t2 * t123);
+        let t130 = mul_add(-t2, t127, t3 * t126);
+        let t131 = mul_add(-p.a2, t124, mul_add(t3, t127, t2 * t126));
+        let t132 = mul_add(p.a2, t129, t128);
+        let t133 = mul_add(t1, t131, t0 * t130);
         out[(0, 0)] = t93;
         out[(1, 0)] = t92;
         out[(0, 1)] = t92;
@@ -608,12 +610,12 @@ impl Dynamics<6> for Puma560 {
         out[(4, 3)] = t38;
         out[(3, 4)] = t38;
         out[(4, 4)] = t21;
-        out[(5, 0)] = t131;
-        out[(0, 5)] = t131;
-        out[(5, 1)] = t130;
-        out[(1, 5)] = t130;
-        out[(5, 2)] = t126;
-        out[(2, 5)] = t126;
+        out[(5, 0)] = t133;
+        out[(0, 5)] = t133;
+        out[(5, 1)] = t132;
+        out[(1, 5)] = t132;
+        out[(5, 2)] = t128;
+        out[(2, 5)] = t128;
         out[(5, 3)] = t119;
         out[(3, 5)] = t119;
         out[(5, 4)] = t16;
@@ -636,305 +638,268 @@ impl Dynamics<6> for Puma560 {
         let (t8, t9) = sin_cos(q[5]);
         let t10 = t1 * qd[0];
         let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
-        let t12 = qd[0] * t0 * t3;
-        let t13 = qd[0] * t1 * t2;
-        let t14 = t12 + t13;
-        let t15 = qd[0] * t1 * t3;
-        let t16 = qd[0] * t0 * t2;
-        let t17 = t15 - t16;
-        let t18 = mul_add(t10, t16, t3 * t11);
-        let t19 = p.a2 * t18;
-        let t20 = mul_add(-t2, t11, t10 * t12);
-        let t21 = p.a2 * t20;
-        let t22 = qd[1] + qd[2];
-        let t23 = t15 - t16;
-        let t24 = mul_add(qd[1], t23, qd[2] * t17);
-        let t25 = -t13 - t12;
-        let t26 = mul_add(qd[1], t25, -qd[2] * t14);
-        let t27 = t17 * t17;
-        let t28 = t22 * t22;
-        let t29 = -t27 - t28;
-        let t30 = t14 * t14;
-        let t31 = -t28 - t30;
-        let t32 = t14 * t22;
-        let t33 = t32 - t26;
-        let t34 = t17 * t22;
-        let t35 = t34 + t24;
-        let t36 = mul_add(-t4, t22, t5 * t14);
-        let t37 = mul_add(-t5, t22, -t4 * t14);
-        let t38 = t32 + t26;
-        let t39 = t34 - t24;
-        let t40 = -t27 - t30;
-        let t41 = mul_add(p.d3, t38, mul_add(p.a3, t29, t19));
-        let t42 = mul_add(p.d3, t39, mul_add(p.a3, t14 * t17, t21));
-        let t43 = qd[3] + t17;
-        let t44 = mul_add(qd[3], t37, t5 * t24);
-        let t45 = mul_add(-qd[3], t36, -t4 * t24);
-        let t46 = t37 * t37;
-        let t47 = t43 * t43;
-        let t48 = -t46 - t47;
-        let t49 = t36 * t37;
-        let t50 = t49 - t26;
-        let t51 = t49 + t26;
-        let t52 = t36 * t36;
-        let t53 = -t47 - t52;
-        let t54 = t36 * t43;
-        let t55 = t54 - t45;
-        let t56 = t37 * t43;
-        let t57 = t56 + t44;
-        let t58 = mul_add(t6, t43, t7 * t36);
-        let t59 = mul_add(-t6, t36, t7 * t43);
-        let t60 = t54 + t45;
-        let t61 = t56 - t44;
-        let t62 = -t46 - t52;
-        let t63 = mul_add(p.d4, t62, t42);
-        let t64 = qd[4] - t37;
-        let t65 = mul_add(qd[4], t59, mul_add(t6, t26, t7 * t44));
-        let t66 = mul_add(-qd[4], t58, mul_add(-t6, t44, t7 * t26));
-        let t67 = t64 * t64;
-        let t68 = mul_add(-t59, t59, -t67);
-        let t69 = t58 * t59;
-        let t70 = t45 + t69;
-        let t71 = t69 - t45;
-        let t72 = mul_add(-t58, t58, -t67);
-        let t73 = mul_add(t58, t64, -t66);
-        let t74 = mul_add(t59, t64, t65);
-        let t75 = mul_add(-t8, t64, t9 * t58);
-        let t76 = mul_add(-t9, t64, -t8 * t58);
-        let t77 = qd[5] + t59;
-        let t78 = mul_add(qd[5], t76, mul_add(t8, t45, t9 * t65));
-        let t79 = mul_add(-qd[5], t75, mul_add(-t8, t65, t9 * t45));
-        let t80 = t77 * t77;
-        let t81 = mul_add(-t76, t76, -t80);
-        let t82 = t75 * t76;
-        let t83 = t82 - t66;
-        let t84 = t82 + t66;
-        let t85 = mul_add(-t75, t75, -t80);
-        let t86 = mul_add(t75, t77, -t79);
-        let t87 = mul_add(t76, t77, t78);
-        let t88 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t89 = mul_add(qd[0], t88, qd[1] * prepared[37]);
-        let t90 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t91 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t92 = mul_add(qd[0], t91, qd[1] * prepared[43]);
-        let t93 = mul_add(
-            t22,
-            prepared[29],
-            mul_add(t17, prepared[28], t14 * prepared[26]),
-        );
-        let t94 = mul_add(t22, prepared[30], t14 * prepared[28]);
-        let t95 = mul_add(
-            t22,
-            prepared[27],
-            mul_add(t17, prepared[30], t14 * prepared[29]),
-        );
+        let t12 = t0 * qd[0];
+        let t13 = t3 * t12;
+        let t14 = t2 * t10;
+        let t15 = t13 + t14;
+        let t16 = t3 * t10;
+        let t17 = t2 * t12;
+        let t18 = t16 - t17;
+        let t19 = mul_add(t10, t17, t3 * t11);
+        let t20 = p.a2 * t19;
+        let t21 = mul_add(-t2, t11, t10 * t13);
+        let t22 = p.a2 * t21;
+        let t23 = qd[1] + qd[2];
+        let t24 = t16 - t17;
+        let t25 = mul_add(qd[1], t24, qd[2] * t18);
+        let t26 = -t14 - t13;
+        let t27 = mul_add(qd[1], t26, -qd[2] * t15);
+        let t28 = t18 * t18;
+        let t29 = t23 * t23;
+        let t30 = -t28 - t29;
+        let t31 = t15 * t15;
+        let t32 = -t29 - t31;
+        let t33 = t15 * t23;
+        let t34 = t33 - t27;
+        let t35 = t18 * t23;
+        let t36 = t35 + t25;
+        let t37 = mul_add(-t4, t23, t5 * t15);
+        let t38 = mul_add(-t5, t23, -t4 * t15);
+        let t39 = t33 + t27;
+        let t40 = t35 - t25;
+        let t41 = -t28 - t31;
+        let t42 = mul_add(p.d3, t39, mul_add(p.a3, t30, t20));
+        let t43 = t15 * t18;
+        let t44 = mul_add(p.d3, t40, mul_add(p.a3, t43, t22));
+        let t45 = qd[3] + t18;
+        let t46 = mul_add(qd[3], t38, t5 * t25);
+        let t47 = mul_add(-qd[3], t37, -t4 * t25);
+        let t48 = t38 * t38;
+        let t49 = t45 * t45;
+        let t50 = -t48 - t49;
+        let t51 = t37 * t38;
+        let t52 = t51 - t27;
+        let t53 = t51 + t27;
+        let t54 = t37 * t37;
+        let t55 = -t49 - t54;
+        let t56 = t37 * t45;
+        let t57 = t56 - t47;
+        let t58 = t38 * t45;
+        let t59 = t58 + t46;
+        let t60 = mul_add(t6, t45, t7 * t37);
+        let t61 = mul_add(-t6, t37, t7 * t45);
+        let t62 = t56 + t47;
+        let t63 = t58 - t46;
+        let t64 = -t48 - t54;
+        let t65 = mul_add(p.d4, t64, t44);
+        let t66 = qd[4] - t38;
+        let t67 = mul_add(qd[4], t61, mul_add(t6, t27, t7 * t46));
+        let t68 = mul_add(-qd[4], t60, mul_add(-t6, t46, t7 * t27));
+        let t69 = t66 * t66;
+        let t70 = mul_add(-t61, t61, -t69);
+        let t71 = t60 * t61;
+        let t72 = t47 + t71;
+        let t73 = t71 - t47;
+        let t74 = mul_add(-t60, t60, -t69);
+        let t75 = mul_add(t60, t66, -t68);
+        let t76 = mul_add(t61, t66, t67);
+        let t77 = mul_add(-t8, t66, t9 * t60);
+        let t78 = mul_add(-t9, t66, -t8 * t60);
+        let t79 = qd[5] + t61;
+        let t80 = mul_add(qd[5], t78, mul_add(t8, t47, t9 * t67));
+        let t81 = mul_add(-qd[5], t77, mul_add(-t8, t67, t9 * t47));
+        let t82 = t79 * t79;
+        let t83 = mul_add(-t78, t78, -t82);
+        let t84 = t77 * t78;
+        let t85 = t84 - t68;
+        let t86 = t84 + t68;
+        let t87 = mul_add(-t77, t77, -t82);
+        let t88 = mul_add(t77, t79, -t81);
+        let t89 = mul_add(t78, t79, t80);
+        let t90 = t1 * prepared[36];
+        let t91 = mul_add(t0, prepared[34], -t90);
+        let t92 = mul_add(qd[0], t91, qd[1] * prepared[37]);
+        let t93 = mul_add(-qd[1], prepared[38], -prepared[36] * t12);
+        let t94 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t95 = mul_add(qd[0], t94, qd[1] * prepared[43]);
         let t96 = mul_add(
-            qd[0],
-            qd[1] * t0 * prepared[31],
-            mul_add(p.d3, t40, p.a3 * t33),
+            t23,
+            prepared[29],
+            mul_add(t18, prepared[28], t15 * prepared[26]),
         );
-        let t97 = mul_add(-t4, t96, t5 * t41);
-        let t98 = mul_add(-t5, t96, -t4 * t41);
-        let t99 = mul_add(
-            -t43,
+        let t97 = mul_add(t23, prepared[30], t15 * prepared[28]);
+        let t98 = mul_add(
+            t23,
+            prepared[27],
+            mul_add(t18, prepared[30], t15 * prepared[29]),
+        );
+        let t99 = t12 * qd[1];
+        let t100 = mul_add(prepared[31], t99, mul_add(p.d3, t41, p.a3 * t34));
+        let t101 = mul_add(-t4, t100, t5 * t42);
+        let t102 = mul_add(-t5, t100, -t4 * t42);
+        let t103 = mul_add(
+            -t45,
             prepared[20],
-            mul_add(t37, prepared[19], t36 * prepared[17]),
+            mul_add(t38, prepared[19], t37 * prepared[17]),
         );
-        let t100 = mul_add(t43, prepared[21], t36 * prepared[19]);
-        let t101 = mul_add(
-            -t36,
+        let t104 = mul_add(t45, prepared[21], t37 * prepared[19]);
+        let t105 = mul_add(
+            -t37,
             prepared[20],
-            mul_add(t43, prepared[18], t37 * prepared[21]),
+            mul_add(t45, prepared[18], t38 * prepared[21]),
         );
-        let t102 = mul_add(p.d4, t60, t97);
-        let t103 = mul_add(p.d4, t61, t98);
-        let t104 = mul_add(t7, t102, t6 * t63);
-        let t105 = mul_add(-t6, t102, t7 * t63);
-        let t106 = mul_add(
-            -t59,
+        let t106 = mul_add(p.d4, t62, t101);
+        let t107 = mul_add(p.d4, t63, t102);
+        let t108 = mul_add(t7, t106, t6 * t65);
+        let t109 = mul_add(-t6, t106, t7 * t65);
+        let t110 = mul_add(
+            -t61,
             prepared[9],
-            mul_add(t64, prepared[10], t58 * prepared[7]),
+            mul_add(t66, prepared[10], t60 * prepared[7]),
         );
-        let t107 = mul_add(-t58, prepared[9], t64 * prepared[11]);
-        let t108 = mul_add(
-            t64,
+        let t111 = mul_add(-t60, prepared[9], t66 * prepared[11]);
+        let t112 = mul_add(
+            t66,
             prepared[8],
-            mul_add(t59, prepared[11], t58 * prepared[10]),
+            mul_add(t61, prepared[11], t60 * prepared[10]),
         );
-        let t109 = mul_add(t8, t103, t9 * t104);
-        let t110 = mul_add(-t8, t104, t9 * t103);
-        let t111 = mul_add(t83, prepared[1], t81 * prepared[0]);
-        let t112 = mul_add(t85, prepared[1], t84 * prepared[0]);
-        let t113 = mul_add(
-            -t77,
-            prepared[5],
-            mul_add(-t76, prepared[3], t75 * prepared[2]),
-        );
-        let t114 = mul_add(-t77, prepared[4], -t75 * prepared[3]);
-        let t115 = mul_add(
-            -t76,
-            prepared[4],
-            mul_add(-t75, prepared[5], t77 * prepared[13]),
-        );
-        let t116 = mul_add(
-            prepared[1],
-            t105,
-            mul_add(
-                -t77,
-                t114,
-                mul_add(
-                    t76,
-                    t115,
-                    mul_add(
-                        -t66,
-                        prepared[5],
-                        mul_add(-t79, prepared[3], t78 * prepared[2]),
-                    ),
-                ),
-            ),
-        );
+        let t113 = mul_add(t8, t107, t9 * t108);
+        let t114 = mul_add(-t8, t108, t9 * t107);
+        let t115 = mul_add(t85, prepared[1], t83 * prepared[0]);
+        let t116 = mul_add(t87, prepared[1], t86 * prepared[0]);
         let t117 = mul_add(
-            -prepared[0],
-            t105,
-            mul_add(
-                -t75,
-                t115,
-                mul_add(t77, t113, mul_add(-t66, prepared[4], -t78 * prepared[3])),
-            ),
+            -t79,
+            prepared[5],
+            mul_add(-t78, prepared[3], t77 * prepared[2]),
         );
-        let t118 = mul_add(
-            -prepared[1],
-            t109,
-            mul_add(
-                prepared[0],
-                t110,
-                mul_add(
-                    -t76,
-                    t113,
-                    mul_add(
-                        t75,
-                        t114,
-                        mul_add(
-                            -t79,
-                            prepared[4],
-                            mul_add(-t78, prepared[5], t66 * prepared[13]),
-                        ),
-                    ),
-                ),
-            ),
-        );
+        let t118 = mul_add(-t79, prepared[4], -t77 * prepared[3]);
         let t119 = mul_add(
-            -t8,
-            t112,
-            mul_add(t9, t111, mul_add(t70, prepared[12], t68 * prepared[6])),
+            -t78,
+            prepared[4],
+            mul_add(-t77, prepared[5], t79 * prepared[13]),
         );
         let t120 = mul_add(
-            t87,
             prepared[1],
-            mul_add(t86, prepared[0], mul_add(t72, prepared[12], t71 * prepared[6])),
+            t109,
+            mul_add(
+                -t79,
+                t118,
+                mul_add(
+                    t78,
+                    t119,
+                    mul_add(
+                        -t68,
+                        prepared[5],
+                        mul_add(-t81, prepared[3], t80 * prepared[2]),
+                    ),
+                ),
+            ),
         );
         let t121 = mul_add(
-            -t9,
-            t112,
-            mul_add(-t8, t111, mul_add(t74, prepared[12], t73 * prepared[6])),
+            -prepared[0],
+            t109,
+            mul_add(
+                -t77,
+                t119,
+                mul_add(t79, t117, mul_add(-t68, prepared[4], -t80 * prepared[3])),
+            ),
         );
         let t122 = mul_add(
-            -t8,
-            t117,
+            -prepared[1],
+            t113,
             mul_add(
-                t9,
-                t116,
+                prepared[0],
+                t114,
                 mul_add(
-                    -prepared[12],
-                    t103,
+                    -t78,
+                    t117,
                     mul_add(
-                        -t64,
-                        t107,
+                        t77,
+                        t118,
                         mul_add(
-                            t59,
-                            t108,
-                            mul_add(
-                                -t45,
-                                prepared[10],
-                                mul_add(-t66, prepared[9], t65 * prepared[7]),
-                            ),
+                            -t81,
+                            prepared[4],
+                            mul_add(-t80, prepared[5], t68 * prepared[13]),
                         ),
                     ),
                 ),
             ),
         );
         let t123 = mul_add(
-            prepared[6],
-            t103,
-            mul_add(
-                -t58,
-                t108,
-                mul_add(
-                    t64,
-                    t106,
-                    mul_add(-t45, prepared[11], mul_add(-t65, prepared[9], t118)),
-                ),
-            ),
+            -t8,
+            t116,
+            mul_add(t9, t115, mul_add(t72, prepared[12], t70 * prepared[6])),
         );
         let t124 = mul_add(
+            t89,
+            prepared[1],
+            mul_add(t88, prepared[0], mul_add(t74, prepared[12], t73 * prepared[6])),
+        );
+        let t125 = mul_add(
             -t9,
-            t117,
-            mul_add(
-                -t8,
-                t116,
-                mul_add(
-                    -prepared[12],
-                    t104,
-                    mul_add(
-                        prepared[6],
-                        t105,
-                        mul_add(
-                            -t59,
-                            t106,
-                            mul_add(
-                                t58,
-                                t107,
-                                mul_add(
-                                    -t45,
-                                    prepared[8],
-                                    mul_add(t66, prepared[11], t65 * prepared[10]),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            t116,
+            mul_add(-t8, t115, mul_add(t76, prepared[12], t75 * prepared[6])),
         );
-        let t125 = mul_add(-t6, t120, t7 * t119);
-        let t126 = mul_add(t50, prepared[16], mul_add(t48, prepared[15], t125));
-        let t127 = mul_add(t53, prepared[16], mul_add(t51, prepared[15], -t121));
-        let t128 = mul_add(
-            t7,
-            t120,
-            mul_add(t6, t119, mul_add(t57, prepared[16], t55 * prepared[15])),
-        );
-        let t129 = mul_add(
-            p.d4,
+        let t126 = mul_add(
+            -t8,
             t121,
             mul_add(
-                -t6,
-                t123,
+                t9,
+                t120,
                 mul_add(
-                    t7,
-                    t122,
+                    -prepared[12],
+                    t107,
                     mul_add(
-                        t42,
-                        prepared[16],
+                        -t66,
+                        t111,
                         mul_add(
-                            -t43,
-                            t100,
+                            t61,
+                            t112,
                             mul_add(
-                                t37,
-                                t101,
+                                -t47,
+                                prepared[10],
+                                mul_add(-t68, prepared[9], t67 * prepared[7]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t127 = mul_add(
+            prepared[6],
+            t107,
+            mul_add(
+                -t60,
+                t112,
+                mul_add(
+                    t66,
+                    t110,
+                    mul_add(-t47, prepared[11], mul_add(-t67, prepared[9], t122)),
+                ),
+            ),
+        );
+        let t128 = mul_add(
+            -t9,
+            t121,
+            mul_add(
+                -t8,
+                t120,
+                mul_add(
+                    -prepared[12],
+                    t108,
+                    mul_add(
+                        prepared[6],
+                        t109,
+                        mul_add(
+                            -t61,
+                            t110,
+                            mul_add(
+                                t60,
+                                t111,
                                 mul_add(
-                                    -t26,
-                                    prepared[20],
-                                    mul_add(t45, prepared[19], t44 * prepared[17]),
+                                    -t47,
+                                    prepared[8],
+                                    mul_add(t68, prepared[11], t67 * prepared[10]),
                                 ),
                             ),
                         ),
@@ -942,45 +907,82 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t130 = mul_add(
+        let t129 = mul_add(-t6, t124, t7 * t123);
+        let t130 = mul_add(t52, prepared[16], mul_add(t50, prepared[15], t129));
+        let t131 = mul_add(t55, prepared[16], mul_add(t53, prepared[15], -t125));
+        let t132 = mul_add(
+            t7,
+            t124,
+            mul_add(t6, t123, mul_add(t59, prepared[16], t57 * prepared[15])),
+        );
+        let t133 = mul_add(
             p.d4,
             t125,
             mul_add(
-                -t42,
+                -t6,
+                t127,
+                mul_add(
+                    t7,
+                    t126,
+                    mul_add(
+                        t44,
+                        prepared[16],
+                        mul_add(
+                            -t45,
+                            t104,
+                            mul_add(
+                                t38,
+                                t105,
+                                mul_add(
+                                    -t27,
+                                    prepared[20],
+                                    mul_add(t47, prepared[19], t46 * prepared[17]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t134 = mul_add(
+            p.d4,
+            t129,
+            mul_add(
+                -t44,
                 prepared[15],
                 mul_add(
-                    -t36,
-                    t101,
+                    -t37,
+                    t105,
                     mul_add(
-                        t43,
-                        t99,
-                        mul_add(t26, prepared[21], mul_add(t44, prepared[19], -t124)),
+                        t45,
+                        t103,
+                        mul_add(t27, prepared[21], mul_add(t46, prepared[19], -t128)),
                     ),
                 ),
             ),
         );
-        let t131 = mul_add(
+        let t135 = mul_add(
             t7,
-            t123,
+            t127,
             mul_add(
                 t6,
-                t122,
+                t126,
                 mul_add(
                     -prepared[16],
-                    t97,
+                    t101,
                     mul_add(
                         prepared[15],
-                        t98,
+                        t102,
                         mul_add(
-                            -t37,
-                            t99,
+                            -t38,
+                            t103,
                             mul_add(
-                                t36,
-                                t100,
+                                t37,
+                                t104,
                                 mul_add(
-                                    -t44,
+                                    -t46,
                                     prepared[20],
-                                    mul_add(t26, prepared[18], t45 * prepared[21]),
+                                    mul_add(t27, prepared[18], t47 * prepared[21]),
                                 ),
                             ),
                         ),
@@ -988,75 +990,75 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t132 = mul_add(-t4, t127, t5 * t126);
-        let t133 = mul_add(-t5, t127, -t4 * t126);
-        let t134 = mul_add(t14, t17 * prepared[25], mul_add(t29, prepared[24], t132));
-        let t135 = mul_add(t31, prepared[25], mul_add(t14, t17 * prepared[24], t128));
-        let t136 = mul_add(t35, prepared[25], mul_add(t33, prepared[24], t133));
-        let t137 = mul_add(
-            qd[0],
-            qd[1] * t0 * prepared[44],
+        let t136 = mul_add(-t4, t131, t5 * t130);
+        let t137 = mul_add(-t5, t131, -t4 * t130);
+        let t138 = mul_add(prepared[25], t43, mul_add(t30, prepared[24], t136));
+        let t139 = mul_add(t32, prepared[25], mul_add(prepared[24], t43, t132));
+        let t140 = mul_add(t36, prepared[25], mul_add(t34, prepared[24], t137));
+        let t141 = mul_add(
+            prepared[44],
+            t99,
             mul_add(
                 -p.d3,
-                t128,
+                t132,
                 mul_add(
                     -t4,
-                    t130,
+                    t134,
                     mul_add(
                         t5,
-                        t129,
+                        t133,
                         mul_add(
-                            -t22,
-                            t94,
+                            -t23,
+                            t97,
                             mul_add(
-                                t17,
-                                t95,
-                                mul_add(t26, prepared[28], t24 * prepared[26]),
+                                t18,
+                                t98,
+                                mul_add(t27, prepared[28], t25 * prepared[26]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t138 = mul_add(
-            -qd[0],
-            qd[1] * t0 * prepared[45],
+        let t142 = mul_add(
+            -prepared[45],
+            t99,
             mul_add(
                 -p.a3,
-                t133,
+                t137,
                 mul_add(
                     p.d3,
-                    t132,
+                    t136,
                     mul_add(
-                        -t14,
-                        t95,
-                        mul_add(t22, t93, mul_add(t24, prepared[28], t131)),
+                        -t15,
+                        t98,
+                        mul_add(t23, t96, mul_add(t25, prepared[28], t135)),
                     ),
                 ),
             ),
         );
-        let t139 = mul_add(
+        let t143 = mul_add(
             p.a3,
-            t128,
+            t132,
             mul_add(
                 -t5,
-                t130,
+                t134,
                 mul_add(
                     -t4,
-                    t129,
+                    t133,
                     mul_add(
-                        -t19,
+                        -t20,
                         prepared[25],
                         mul_add(
-                            t21,
+                            t22,
                             prepared[24],
                             mul_add(
-                                -t17,
-                                t93,
+                                -t18,
+                                t96,
                                 mul_add(
-                                    t14,
-                                    t94,
-                                    mul_add(t26, prepared[30], t24 * prepared[29]),
+                                    t15,
+                                    t97,
+                                    mul_add(t27, prepared[30], t25 * prepared[29]),
                                 ),
                             ),
                         ),
@@ -1064,30 +1066,30 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t140 = mul_add(t3, t135, t2 * t134);
-        let t141 = mul_add(t0, prepared[36], t1 * prepared[34]);
-        let t142 = mul_add(qd[1], t141, t1 * t92);
-        let t143 = mul_add(
+        let t144 = mul_add(t3, t139, t2 * t138);
+        let t145 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t146 = mul_add(qd[1], t145, t1 * t95);
+        let t147 = mul_add(
             qd[0],
-            t142,
-            mul_add(-t2, t138, mul_add(t3, t137, -qd[1] * t90)),
+            t146,
+            mul_add(-t2, t142, mul_add(t3, t141, -qd[1] * t93)),
         );
-        let t144 = mul_add(-t0, t92, -qd[1] * t1 * prepared[36]);
-        let t145 = mul_add(
+        let t148 = mul_add(-t0, t95, -qd[1] * t90);
+        let t149 = mul_add(
             qd[0],
-            t144,
-            mul_add(-p.a2, t136, mul_add(t3, t138, mul_add(t2, t137, qd[1] * t89))),
+            t148,
+            mul_add(-p.a2, t140, mul_add(t3, t142, mul_add(t2, t141, qd[1] * t92))),
         );
-        let t146 = mul_add(t0, prepared[38], t1 * prepared[37]);
-        let t147 = mul_add(qd[1], t146, mul_add(-t1, t89, t0 * t90));
-        let t148 = mul_add(qd[0], t147, mul_add(p.a2, t140, t139));
-        let t149 = mul_add(t1, t145, t0 * t143);
-        out[0] = t149;
-        out[1] = t148;
-        out[2] = t139;
-        out[3] = t131;
-        out[4] = t124;
-        out[5] = t118;
+        let t150 = mul_add(t0, prepared[38], t1 * prepared[37]);
+        let t151 = mul_add(qd[1], t150, mul_add(-t1, t92, t0 * t93));
+        let t152 = mul_add(qd[0], t151, mul_add(p.a2, t144, t143));
+        let t153 = mul_add(t1, t149, t0 * t147);
+        out[0] = t153;
+        out[1] = t152;
+        out[2] = t143;
+        out[3] = t135;
+        out[4] = t128;
+        out[5] = t122;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
@@ -1101,30 +1103,32 @@ impl Dynamics<6> for Puma560 {
         let t11 = 9.81 * t10;
         let t12 = mul_add(t1, t3, -t0 * t2);
         let t13 = 9.81 * t12;
-        let t14 = mul_add(t6, t13, t5 * t7 * t11);
-        let t15 = mul_add(-t5, t6 * t11, t7 * t13);
-        let t16 = mul_add(-t4, t8 * t11, t9 * t14);
-        let t17 = mul_add(-t4, t9 * t11, -t8 * t14);
-        let t18 = mul_add(-t8, prepared[1], mul_add(t9, prepared[0], prepared[6]));
-        let t19 = mul_add(-t6, prepared[12], mul_add(t7, t18, prepared[15]));
-        let t20 = mul_add(t9, prepared[1], mul_add(t8, prepared[0], prepared[16]));
-        let t21 = mul_add(-t4, t20, mul_add(t5, t19, prepared[24]));
-        let t22 = mul_add(t7, prepared[12], mul_add(t6, t18, prepared[25]));
-        let t23 = mul_add(-t2, t22, mul_add(t3, t21, prepared[32]));
-        let t24 = mul_add(t3, t22, mul_add(t2, t21, prepared[33]));
-        let t25 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t26 = mul_add(-t14, prepared[12], t15 * t18);
-        let t27 = mul_add(-t4, t19, -t5 * t20);
-        let t28 = t11 * t27;
-        let t29 = mul_add(-t11, t22, t13 * t21);
-        let t30 = mul_add(-t0, t24, t1 * t23);
-        let t31 = 9.81 * t30;
+        let t14 = t5 * t11;
+        let t15 = mul_add(t6, t13, t7 * t14);
+        let t16 = mul_add(-t6, t14, t7 * t13);
+        let t17 = t4 * t11;
+        let t18 = mul_add(-t8, t17, t9 * t15);
+        let t19 = mul_add(-t9, t17, -t8 * t15);
+        let t20 = mul_add(-t8, prepared[1], mul_add(t9, prepared[0], prepared[6]));
+        let t21 = mul_add(-t6, prepared[12], mul_add(t7, t20, prepared[15]));
+        let t22 = mul_add(t9, prepared[1], mul_add(t8, prepared[0], prepared[16]));
+        let t23 = mul_add(-t4, t22, mul_add(t5, t21, prepared[24]));
+        let t24 = mul_add(t7, prepared[12], mul_add(t6, t20, prepared[25]));
+        let t25 = mul_add(-t2, t24, mul_add(t3, t23, prepared[32]));
+        let t26 = mul_add(t3, t24, mul_add(t2, t23, prepared[33]));
+        let t27 = mul_add(-t18, prepared[1], t19 * prepared[0]);
+        let t28 = mul_add(-t15, prepared[12], t16 * t20);
+        let t29 = mul_add(-t4, t21, -t5 * t22);
+        let t30 = t11 * t29;
+        let t31 = mul_add(-t11, t24, t13 * t23);
+        let t32 = mul_add(-t0, t26, t1 * t25);
+        let t33 = 9.81 * t32;
         out[0] = 0.0;
-        out[1] = t31;
-        out[2] = t29;
-        out[3] = t28;
-        out[4] = t26;
-        out[5] = t25;
+        out[1] = t33;
+        out[2] = t31;
+        out[3] = t30;
+        out[4] = t28;
+        out[5] = t27;
     }
     /// Joint friction `F(q̇)` (viscous and Coulomb).
     fn friction_into(&self, qd: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
@@ -1151,410 +1155,411 @@ impl Dynamics<6> for Puma560 {
         let (t4, t5) = sin_cos(q[3]);
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
-        let t10 = qd[0] * qd[1] * t0;
-        let t11 = t1 * qd[0];
-        let t12 = mul_add(-qd[1], qd[1], -t11 * t11);
-        let t13 = mul_add(t1, t2, t0 * t3);
-        let t14 = qd[0] * t13;
-        let t15 = mul_add(-t0, t2, t1 * t3);
-        let t16 = qd[0] * t15;
-        let t17 = qd[1] + qd[2];
-        let t18 = t16 * t16;
+        let t10 = t0 * qd[0];
+        let t11 = qd[1] * t10;
+        let t12 = t1 * qd[0];
+        let t13 = mul_add(-qd[1], qd[1], -t12 * t12);
+        let t14 = mul_add(t1, t2, t0 * t3);
+        let t15 = qd[0] * t14;
+        let t16 = mul_add(-t0, t2, t1 * t3);
+        let t17 = qd[0] * t16;
+        let t18 = qd[1] + qd[2];
         let t19 = t17 * t17;
-        let t20 = -t18 - t19;
-        let t21 = t14 * t16;
-        let t22 = t14 * t14;
-        let t23 = -t19 - t22;
-        let t24 = t14 * t17;
-        let t25 = t16 * t17;
-        let t26 = mul_add(-t4, t17, t5 * t14);
-        let t27 = mul_add(-t5, t17, -t4 * t14);
-        let t28 = -t18 - t22;
-        let t29 = qd[3] + t16;
-        let t30 = t27 * t27;
-        let t31 = t29 * t29;
-        let t32 = -t30 - t31;
-        let t33 = t26 * t27;
-        let t34 = t26 * t26;
-        let t35 = -t31 - t34;
-        let t36 = t26 * t29;
-        let t37 = t27 * t29;
-        let t38 = mul_add(t6, t29, t7 * t26);
-        let t39 = mul_add(-t6, t26, t7 * t29);
-        let t40 = -t30 - t34;
-        let t41 = qd[4] - t27;
-        let t42 = t41 * t41;
-        let t43 = mul_add(-t39, t39, -t42);
-        let t44 = t38 * t39;
-        let t45 = mul_add(-t38, t38, -t42);
-        let t46 = mul_add(-t8, t41, t9 * t38);
-        let t47 = mul_add(-t9, t41, -t8 * t38);
-        let t48 = qd[5] + t39;
-        let t49 = t48 * t48;
-        let t50 = mul_add(-t47, t47, -t49);
-        let t51 = t46 * t47;
-        let t52 = mul_add(-t46, t46, -t49);
-        let t53 = qdd[0] * t1;
-        let t54 = mul_add(qdd[0], t0, t11 * qd[1]);
-        let t55 = t53 - t10;
-        let t56 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
-        let t57 = mul_add(2.0, t10, -t53);
-        let t58 = mul_add(p.a2, t12, 9.81 * t0);
-        let t59 = mul_add(p.a2, t56, 9.81 * t1);
-        let t60 = mul_add(t2, t59, t3 * t58);
-        let t61 = mul_add(-t2, t58, t3 * t59);
-        let t62 = qdd[1] + qdd[2];
-        let t63 = mul_add(t2, t55, mul_add(t3, t54, qd[2] * t16));
-        let t64 = mul_add(-t2, t54, mul_add(t3, t55, -qd[2] * t14));
-        let t65 = t21 - t62;
-        let t66 = t21 + t62;
-        let t67 = t24 - t64;
-        let t68 = t25 + t63;
-        let t69 = t24 + t64;
-        let t70 = t25 - t63;
-        let t71 = mul_add(p.d3, t69, mul_add(p.a3, t20, t60));
-        let t72 = mul_add(p.d3, t70, mul_add(p.a3, t66, t61));
-        let t73 = mul_add(p.a3, t67, mul_add(p.a2, t57, p.d3 * t28));
-        let t74 = mul_add(-t4, t73, t5 * t71);
-        let t75 = mul_add(-t5, t73, -t4 * t71);
-        let t76 = qdd[3] + t64;
-        let t77 = mul_add(-t4, t62, mul_add(t5, t63, qd[3] * t27));
-        let t78 = mul_add(-t5, t62, mul_add(-t4, t63, -qd[3] * t26));
-        let t79 = t33 - t76;
-        let t80 = t33 + t76;
-        let t81 = t36 - t78;
-        let t82 = t37 + t77;
-        let t83 = t36 + t78;
-        let t84 = t37 - t77;
-        let t85 = mul_add(p.d4, t83, t74);
+        let t20 = t18 * t18;
+        let t21 = -t19 - t20;
+        let t22 = t15 * t17;
+        let t23 = t15 * t15;
+        let t24 = -t20 - t23;
+        let t25 = t15 * t18;
+        let t26 = t17 * t18;
+        let t27 = mul_add(-t4, t18, t5 * t15);
+        let t28 = mul_add(-t5, t18, -t4 * t15);
+        let t29 = -t19 - t23;
+        let t30 = qd[3] + t17;
+        let t31 = t28 * t28;
+        let t32 = t30 * t30;
+        let t33 = -t31 - t32;
+        let t34 = t27 * t28;
+        let t35 = t27 * t27;
+        let t36 = -t32 - t35;
+        let t37 = t27 * t30;
+        let t38 = t28 * t30;
+        let t39 = mul_add(t6, t30, t7 * t27);
+        let t40 = mul_add(-t6, t27, t7 * t30);
+        let t41 = -t31 - t35;
+        let t42 = qd[4] - t28;
+        let t43 = t42 * t42;
+        let t44 = mul_add(-t40, t40, -t43);
+        let t45 = t39 * t40;
+        let t46 = mul_add(-t39, t39, -t43);
+        let t47 = mul_add(-t8, t42, t9 * t39);
+        let t48 = mul_add(-t9, t42, -t8 * t39);
+        let t49 = qd[5] + t40;
+        let t50 = t49 * t49;
+        let t51 = mul_add(-t48, t48, -t50);
+        let t52 = t47 * t48;
+        let t53 = mul_add(-t47, t47, -t50);
+        let t54 = qdd[0] * t1;
+        let t55 = mul_add(qdd[0], t0, t12 * qd[1]);
+        let t56 = t54 - t11;
+        let t57 = mul_add(t10, t12, qdd[1]);
+        let t58 = mul_add(2.0, t11, -t54);
+        let t59 = mul_add(p.a2, t13, 9.81 * t0);
+        let t60 = mul_add(p.a2, t57, 9.81 * t1);
+        let t61 = mul_add(t2, t60, t3 * t59);
+        let t62 = mul_add(-t2, t59, t3 * t60);
+        let t63 = qdd[1] + qdd[2];
+        let t64 = mul_add(t2, t56, mul_add(t3, t55, qd[2] * t17));
+        let t65 = mul_add(-t2, t55, mul_add(t3, t56, -qd[2] * t15));
+        let t66 = t22 - t63;
+        let t67 = t22 + t63;
+        let t68 = t25 - t65;
+        let t69 = t26 + t64;
+        let t70 = t25 + t65;
+        let t71 = t26 - t64;
+        let t72 = mul_add(p.d3, t70, mul_add(p.a3, t21, t61));
+        let t73 = mul_add(p.d3, t71, mul_add(p.a3, t67, t62));
+        let t74 = mul_add(p.a3, t68, mul_add(p.a2, t58, p.d3 * t29));
+        let t75 = mul_add(-t4, t74, t5 * t72);
+        let t76 = mul_add(-t5, t74, -t4 * t72);
+        let t77 = qdd[3] + t65;
+        let t78 = mul_add(-t4, t63, mul_add(t5, t64, qd[3] * t28));
+        let t79 = mul_add(-t5, t63, mul_add(-t4, t64, -qd[3] * t27));
+        let t80 = t34 - t77;
+        let t81 = t34 + t77;
+        let t82 = t37 - t79;
+        let t83 = t38 + t78;
+        let t84 = t37 + t79;
+        let t85 = t38 - t78;
         let t86 = mul_add(p.d4, t84, t75);
-        let t87 = mul_add(p.d4, t40, t72);
-        let t88 = mul_add(t6, t87, t7 * t85);
-        let t89 = mul_add(-t6, t85, t7 * t87);
-        let t90 = qdd[4] - t78;
-        let t91 = mul_add(t6, t76, mul_add(t7, t77, qd[4] * t39));
-        let t92 = mul_add(-t6, t77, mul_add(t7, t76, -qd[4] * t38));
-        let t93 = t44 - t90;
-        let t94 = t44 + t90;
-        let t95 = mul_add(t38, t41, -t92);
-        let t96 = mul_add(t39, t41, t91);
-        let t97 = mul_add(t8, t86, t9 * t88);
-        let t98 = mul_add(-t8, t88, t9 * t86);
-        let t99 = qdd[5] + t92;
-        let t100 = mul_add(-t8, t90, mul_add(t9, t91, qd[5] * t47));
-        let t101 = mul_add(-t9, t90, mul_add(-t8, t91, -qd[5] * t46));
-        let t102 = t51 - t99;
-        let t103 = t51 + t99;
-        let t104 = mul_add(t46, t48, -t101);
-        let t105 = mul_add(t47, t48, t100);
-        let t106 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t107 = mul_add(qd[0], t106, qd[1] * prepared[37]);
-        let t108 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t109 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t110 = mul_add(qd[0], t109, qd[1] * prepared[43]);
-        let t111 = mul_add(
-            t17,
+        let t87 = mul_add(p.d4, t85, t76);
+        let t88 = mul_add(p.d4, t41, t73);
+        let t89 = mul_add(t6, t88, t7 * t86);
+        let t90 = mul_add(-t6, t86, t7 * t88);
+        let t91 = qdd[4] - t79;
+        let t92 = mul_add(t6, t77, mul_add(t7, t78, qd[4] * t40));
+        let t93 = mul_add(-t6, t78, mul_add(t7, t77, -qd[4] * t39));
+        let t94 = t45 - t91;
+        let t95 = t45 + t91;
+        let t96 = mul_add(t39, t42, -t93);
+        let t97 = mul_add(t40, t42, t92);
+        let t98 = mul_add(t8, t87, t9 * t89);
+        let t99 = mul_add(-t8, t89, t9 * t87);
+        let t100 = qdd[5] + t93;
+        let t101 = mul_add(-t8, t91, mul_add(t9, t92, qd[5] * t48));
+        let t102 = mul_add(-t9, t91, mul_add(-t8, t92, -qd[5] * t47));
+        let t103 = t52 - t100;
+        let t104 = t52 + t100;
+        let t105 = mul_add(t47, t49, -t102);
+        let t106 = mul_add(t48, t49, t101);
+        let t107 = mul_add(-t1, prepared[36], t0 * prepared[34]);
+        let t108 = mul_add(qd[0], t107, qd[1] * prepared[37]);
+        let t109 = mul_add(-qd[1], prepared[38], -prepared[36] * t10);
+        let t110 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t111 = mul_add(qd[0], t110, qd[1] * prepared[43]);
+        let t112 = mul_add(
+            t18,
             prepared[29],
-            mul_add(t16, prepared[28], t14 * prepared[26]),
+            mul_add(t17, prepared[28], t15 * prepared[26]),
         );
-        let t112 = mul_add(t17, prepared[30], t14 * prepared[28]);
-        let t113 = mul_add(
-            t17,
-            prepared[27],
-            mul_add(t16, prepared[30], t14 * prepared[29]),
-        );
+        let t113 = mul_add(t18, prepared[30], t15 * prepared[28]);
         let t114 = mul_add(
-            -t29,
-            prepared[20],
-            mul_add(t27, prepared[19], t26 * prepared[17]),
+            t18,
+            prepared[27],
+            mul_add(t17, prepared[30], t15 * prepared[29]),
         );
-        let t115 = mul_add(t29, prepared[21], t26 * prepared[19]);
-        let t116 = mul_add(
-            -t26,
+        let t115 = mul_add(
+            -t30,
             prepared[20],
-            mul_add(t29, prepared[18], t27 * prepared[21]),
+            mul_add(t28, prepared[19], t27 * prepared[17]),
         );
+        let t116 = mul_add(t30, prepared[21], t27 * prepared[19]);
         let t117 = mul_add(
-            -t39,
+            -t27,
+            prepared[20],
+            mul_add(t30, prepared[18], t28 * prepared[21]),
+        );
+        let t118 = mul_add(
+            -t40,
             prepared[9],
-            mul_add(t41, prepared[10], t38 * prepared[7]),
+            mul_add(t42, prepared[10], t39 * prepared[7]),
         );
-        let t118 = mul_add(-t38, prepared[9], t41 * prepared[11]);
-        let t119 = mul_add(
-            t41,
-            prepared[8],
-            mul_add(t39, prepared[11], t38 * prepared[10]),
-        );
+        let t119 = mul_add(-t39, prepared[9], t42 * prepared[11]);
         let t120 = mul_add(
-            -t48,
+            t42,
+            prepared[8],
+            mul_add(t40, prepared[11], t39 * prepared[10]),
+        );
+        let t121 = mul_add(
+            -t49,
             prepared[5],
-            mul_add(-t47, prepared[3], t46 * prepared[2]),
+            mul_add(-t48, prepared[3], t47 * prepared[2]),
         );
-        let t121 = mul_add(-t48, prepared[4], -t46 * prepared[3]);
-        let t122 = mul_add(
-            -t47,
+        let t122 = mul_add(-t49, prepared[4], -t47 * prepared[3]);
+        let t123 = mul_add(
+            -t48,
             prepared[4],
-            mul_add(-t46, prepared[5], t48 * prepared[13]),
+            mul_add(-t47, prepared[5], t49 * prepared[13]),
         );
-        let t123 = mul_add(t102, prepared[1], t50 * prepared[0]);
-        let t124 = mul_add(t103, prepared[0], t52 * prepared[1]);
-        let t125 = mul_add(
-            t89,
+        let t124 = mul_add(t103, prepared[1], t51 * prepared[0]);
+        let t125 = mul_add(t104, prepared[0], t53 * prepared[1]);
+        let t126 = mul_add(
+            t90,
             prepared[1],
             mul_add(
-                -t99,
+                -t100,
                 prepared[5],
                 mul_add(
-                    -t101,
+                    -t102,
                     prepared[3],
-                    mul_add(t100, prepared[2], mul_add(-t48, t121, t47 * t122)),
+                    mul_add(t101, prepared[2], mul_add(-t49, t122, t48 * t123)),
                 ),
-            ),
-        );
-        let t126 = mul_add(
-            -t89,
-            prepared[0],
-            mul_add(
-                -t99,
-                prepared[4],
-                mul_add(-t100, prepared[3], mul_add(-t46, t122, t48 * t120)),
             ),
         );
         let t127 = mul_add(
-            -t97,
-            prepared[1],
+            -t90,
+            prepared[0],
             mul_add(
-                t98,
-                prepared[0],
-                mul_add(
-                    -t101,
-                    prepared[4],
-                    mul_add(
-                        -t100,
-                        prepared[5],
-                        mul_add(t99, prepared[13], mul_add(-t47, t120, t46 * t121)),
-                    ),
-                ),
+                -t100,
+                prepared[4],
+                mul_add(-t101, prepared[3], mul_add(-t47, t123, t49 * t121)),
             ),
         );
         let t128 = mul_add(
-            -t8,
-            t124,
-            mul_add(t9, t123, mul_add(t93, prepared[12], t43 * prepared[6])),
-        );
-        let t129 = mul_add(
-            t105,
+            -t98,
             prepared[1],
-            mul_add(t104, prepared[0], mul_add(t94, prepared[6], t45 * prepared[12])),
-        );
-        let t130 = mul_add(
-            -t9,
-            t124,
-            mul_add(-t8, t123, mul_add(t96, prepared[12], t95 * prepared[6])),
-        );
-        let t131 = mul_add(
-            -t8,
-            t126,
             mul_add(
-                t9,
-                t125,
+                t99,
+                prepared[0],
                 mul_add(
-                    -t86,
-                    prepared[12],
+                    -t102,
+                    prepared[4],
                     mul_add(
-                        -t92,
-                        prepared[9],
-                        mul_add(
-                            t90,
-                            prepared[10],
-                            mul_add(t91, prepared[7], mul_add(-t41, t118, t39 * t119)),
-                        ),
+                        -t101,
+                        prepared[5],
+                        mul_add(t100, prepared[13], mul_add(-t48, t121, t47 * t122)),
                     ),
                 ),
             ),
         );
+        let t129 = mul_add(
+            -t8,
+            t125,
+            mul_add(t9, t124, mul_add(t94, prepared[12], t44 * prepared[6])),
+        );
+        let t130 = mul_add(
+            t106,
+            prepared[1],
+            mul_add(t105, prepared[0], mul_add(t95, prepared[6], t46 * prepared[12])),
+        );
+        let t131 = mul_add(
+            -t9,
+            t125,
+            mul_add(-t8, t124, mul_add(t97, prepared[12], t96 * prepared[6])),
+        );
         let t132 = mul_add(
-            t86,
-            prepared[6],
+            -t8,
+            t127,
             mul_add(
-                -t91,
-                prepared[9],
-                mul_add(t90, prepared[11], mul_add(-t38, t119, mul_add(t41, t117, t127))),
+                t9,
+                t126,
+                mul_add(
+                    -t87,
+                    prepared[12],
+                    mul_add(
+                        -t93,
+                        prepared[9],
+                        mul_add(
+                            t91,
+                            prepared[10],
+                            mul_add(t92, prepared[7], mul_add(-t42, t119, t40 * t120)),
+                        ),
+                    ),
+                ),
             ),
         );
         let t133 = mul_add(
+            t87,
+            prepared[6],
+            mul_add(
+                -t92,
+                prepared[9],
+                mul_add(t91, prepared[11], mul_add(-t39, t120, mul_add(t42, t118, t128))),
+            ),
+        );
+        let t134 = mul_add(
             -t9,
-            t126,
+            t127,
             mul_add(
                 -t8,
-                t125,
+                t126,
                 mul_add(
-                    -t88,
+                    -t89,
                     prepared[12],
                     mul_add(
-                        t89,
+                        t90,
                         prepared[6],
                         mul_add(
-                            t90,
+                            t91,
                             prepared[8],
                             mul_add(
-                                t92,
+                                t93,
                                 prepared[11],
-                                mul_add(t91, prepared[10], mul_add(-t39, t117, t38 * t118)),
+                                mul_add(t92, prepared[10], mul_add(-t40, t118, t39 * t119)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t134 = mul_add(-t6, t129, t7 * t128);
-        let t135 = mul_add(t79, prepared[16], mul_add(t32, prepared[15], t134));
-        let t136 = mul_add(t80, prepared[15], mul_add(t35, prepared[16], -t130));
-        let t137 = mul_add(
-            t7,
-            t129,
-            mul_add(t6, t128, mul_add(t82, prepared[16], t81 * prepared[15])),
-        );
+        let t135 = mul_add(-t6, t130, t7 * t129);
+        let t136 = mul_add(t80, prepared[16], mul_add(t33, prepared[15], t135));
+        let t137 = mul_add(t81, prepared[15], mul_add(t36, prepared[16], -t131));
         let t138 = mul_add(
-            p.d4,
+            t7,
             t130,
-            mul_add(
-                -t6,
-                t132,
-                mul_add(
-                    t7,
-                    t131,
-                    mul_add(
-                        t72,
-                        prepared[16],
-                        mul_add(
-                            -t76,
-                            prepared[20],
-                            mul_add(
-                                t78,
-                                prepared[19],
-                                mul_add(t77, prepared[17], mul_add(-t29, t115, t27 * t116)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(t6, t129, mul_add(t83, prepared[16], t82 * prepared[15])),
         );
         let t139 = mul_add(
             p.d4,
-            t134,
+            t131,
             mul_add(
-                -t72,
-                prepared[15],
+                -t6,
+                t133,
                 mul_add(
-                    t76,
-                    prepared[21],
+                    t7,
+                    t132,
                     mul_add(
-                        t77,
-                        prepared[19],
-                        mul_add(-t26, t116, mul_add(t29, t114, -t133)),
+                        t73,
+                        prepared[16],
+                        mul_add(
+                            -t77,
+                            prepared[20],
+                            mul_add(
+                                t79,
+                                prepared[19],
+                                mul_add(t78, prepared[17], mul_add(-t30, t116, t28 * t117)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t140 = mul_add(
+            p.d4,
+            t135,
+            mul_add(
+                -t73,
+                prepared[15],
+                mul_add(
+                    t77,
+                    prepared[21],
+                    mul_add(
+                        t78,
+                        prepared[19],
+                        mul_add(-t27, t117, mul_add(t30, t115, -t134)),
+                    ),
+                ),
+            ),
+        );
+        let t141 = mul_add(
             t7,
-            t132,
+            t133,
             mul_add(
                 t6,
-                t131,
+                t132,
                 mul_add(
-                    -t74,
+                    -t75,
                     prepared[16],
                     mul_add(
-                        t75,
+                        t76,
                         prepared[15],
                         mul_add(
-                            -t77,
+                            -t78,
                             prepared[20],
                             mul_add(
-                                t76,
+                                t77,
                                 prepared[18],
-                                mul_add(t78, prepared[21], mul_add(-t27, t114, t26 * t115)),
+                                mul_add(t79, prepared[21], mul_add(-t28, t115, t27 * t116)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t141 = mul_add(-t4, t136, t5 * t135);
-        let t142 = mul_add(-t5, t136, -t4 * t135);
-        let t143 = mul_add(t65, prepared[25], mul_add(t20, prepared[24], t141));
-        let t144 = mul_add(t66, prepared[24], mul_add(t23, prepared[25], t137));
-        let t145 = mul_add(t68, prepared[25], mul_add(t67, prepared[24], t142));
-        let t146 = mul_add(
+        let t142 = mul_add(-t4, t137, t5 * t136);
+        let t143 = mul_add(-t5, t137, -t4 * t136);
+        let t144 = mul_add(t66, prepared[25], mul_add(t21, prepared[24], t142));
+        let t145 = mul_add(t67, prepared[24], mul_add(t24, prepared[25], t138));
+        let t146 = mul_add(t69, prepared[25], mul_add(t68, prepared[24], t143));
+        let t147 = mul_add(
             -p.d3,
-            t137,
+            t138,
             mul_add(
                 -t4,
-                t139,
+                t140,
                 mul_add(
                     t5,
-                    t138,
+                    t139,
                     mul_add(
-                        t57,
+                        t58,
                         prepared[46],
                         mul_add(
-                            t62,
+                            t63,
                             prepared[29],
                             mul_add(
-                                t64,
+                                t65,
                                 prepared[28],
-                                mul_add(t63, prepared[26], mul_add(-t17, t112, t16 * t113)),
+                                mul_add(t64, prepared[26], mul_add(-t18, t113, t17 * t114)),
                             ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t147 = mul_add(
-            -p.a3,
-            t142,
-            mul_add(
-                p.d3,
-                t141,
-                mul_add(
-                    -t57,
-                    prepared[47],
-                    mul_add(
-                        t62,
-                        prepared[30],
-                        mul_add(
-                            t63,
-                            prepared[28],
-                            mul_add(-t14, t113, mul_add(t17, t111, t140)),
                         ),
                     ),
                 ),
             ),
         );
         let t148 = mul_add(
+            -p.a3,
+            t143,
+            mul_add(
+                p.d3,
+                t142,
+                mul_add(
+                    -t58,
+                    prepared[47],
+                    mul_add(
+                        t63,
+                        prepared[30],
+                        mul_add(
+                            t64,
+                            prepared[28],
+                            mul_add(-t15, t114, mul_add(t18, t112, t141)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t149 = mul_add(
             p.a3,
-            t137,
+            t138,
             mul_add(
                 -t5,
-                t139,
+                t140,
                 mul_add(
                     -t4,
-                    t138,
+                    t139,
                     mul_add(
-                        -t60,
+                        -t61,
                         prepared[25],
                         mul_add(
-                            t61,
+                            t62,
                             prepared[24],
                             mul_add(
-                                t62,
+                                t63,
                                 prepared[27],
                                 mul_add(
-                                    t64,
+                                    t65,
                                     prepared[30],
-                                    mul_add(t63, prepared[29], mul_add(-t16, t111, t14 * t112)),
+                                    mul_add(t64, prepared[29], mul_add(-t17, t112, t15 * t113)),
                                 ),
                             ),
                         ),
@@ -1562,49 +1567,45 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        let t149 = mul_add(t3, t144, t2 * t143);
-        let t150 = mul_add(
-            -t2,
-            t147,
-            mul_add(
-                t3,
-                t146,
-                mul_add(
-                    -t55,
-                    prepared[36],
-                    mul_add(
-                        qdd[1],
-                        prepared[37],
-                        mul_add(t54, prepared[34], mul_add(-qd[1], t108, t11 * t110)),
-                    ),
-                ),
-            ),
-        );
+        let t150 = mul_add(t3, t145, t2 * t144);
         let t151 = mul_add(
-            -p.a2,
-            t145,
+            -t2,
+            t148,
             mul_add(
                 t3,
                 t147,
                 mul_add(
-                    t2,
-                    t146,
+                    -t56,
+                    prepared[36],
                     mul_add(
-                        -qdd[1],
-                        prepared[38],
-                        mul_add(
-                            -t54,
-                            prepared[36],
-                            mul_add(-qd[0], t0 * t110, qd[1] * t107),
-                        ),
+                        qdd[1],
+                        prepared[37],
+                        mul_add(t55, prepared[34], mul_add(-qd[1], t109, t12 * t111)),
                     ),
                 ),
             ),
         );
-        let t152 = mul_add(-t1, t107, t0 * t108);
-        let t153 = mul_add(
+        let t152 = mul_add(
+            -p.a2,
+            t146,
+            mul_add(
+                t3,
+                t148,
+                mul_add(
+                    t2,
+                    t147,
+                    mul_add(
+                        -qdd[1],
+                        prepared[38],
+                        mul_add(-t55, prepared[36], mul_add(-t111, t10, qd[1] * t108)),
+                    ),
+                ),
+            ),
+        );
+        let t153 = mul_add(-t1, t108, t0 * t109);
+        let t154 = mul_add(
             qd[0],
-            t152,
+            t153,
             mul_add(
                 t1,
                 prepared[49],
@@ -1613,27 +1614,27 @@ impl Dynamics<6> for Puma560 {
                     prepared[48],
                     mul_add(
                         p.a2,
-                        t149,
+                        t150,
                         mul_add(
-                            -t55,
+                            -t56,
                             prepared[38],
                             mul_add(
                                 qdd[1],
                                 prepared[43],
-                                mul_add(t54, prepared[37], t148),
+                                mul_add(t55, prepared[37], t149),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t154 = mul_add(t1, t151, mul_add(t0, t150, qdd[0] * prepared[39]));
-        out[0] = t154;
-        out[1] = t153;
-        out[2] = t148;
-        out[3] = t140;
-        out[4] = t133;
-        out[5] = t127;
+        let t155 = mul_add(t1, t152, mul_add(t0, t151, qdd[0] * prepared[39]));
+        out[0] = t155;
+        out[1] = t154;
+        out[2] = t149;
+        out[3] = t141;
+        out[4] = t134;
+        out[5] = t128;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
@@ -1659,35 +1660,36 @@ impl Dynamics<6> for Puma560 {
         let t22 = mul_add(-t9, t20, -t8 * t18);
         let t23 = qd[5] + t19;
         let t24 = p.a2 * qd[0] * t1;
-        let t25 = mul_add(p.d3, t13, p.a2 * qd[1] * t2);
-        let t26 = mul_add(-p.d3, t11, mul_add(p.a3, t14, p.a2 * qd[1] * t3));
-        let t27 = mul_add(-p.a3, t13, -t24);
-        let t28 = mul_add(-t4, t27, t5 * t25);
-        let t29 = mul_add(-t5, t27, -t4 * t25);
-        let t30 = mul_add(p.d4, t16, t28);
-        let t31 = mul_add(-p.d4, t15, t29);
-        let t32 = mul_add(t6, t26, t7 * t30);
-        let t33 = mul_add(-t6, t30, t7 * t26);
-        let t34 = mul_add(t8, t31, t9 * t32);
-        let t35 = mul_add(-t8, t32, t9 * t31);
-        let t36 = mul_add(-t13, prepared[24], t11 * prepared[25]);
-        let t37 = mul_add(-t16, prepared[15], t15 * prepared[16]);
-        let t38 = mul_add(-t19, prepared[6], t18 * prepared[12]);
-        let t39 = mul_add(-t22, prepared[0], t21 * prepared[1]);
-        let t40 = mul_add(t0, prepared[51], -t1 * prepared[36]);
-        let t41 = mul_add(qd[0], t40, qd[1] * prepared[37]);
-        let t42 = mul_add(
+        let t25 = p.a2 * qd[1];
+        let t26 = mul_add(p.d3, t13, t2 * t25);
+        let t27 = mul_add(-p.d3, t11, mul_add(p.a3, t14, t3 * t25));
+        let t28 = mul_add(-p.a3, t13, -t24);
+        let t29 = mul_add(-t4, t28, t5 * t26);
+        let t30 = mul_add(-t5, t28, -t4 * t26);
+        let t31 = mul_add(p.d4, t16, t29);
+        let t32 = mul_add(-p.d4, t15, t30);
+        let t33 = mul_add(t6, t27, t7 * t31);
+        let t34 = mul_add(-t6, t31, t7 * t27);
+        let t35 = mul_add(t8, t32, t9 * t33);
+        let t36 = mul_add(-t8, t33, t9 * t32);
+        let t37 = mul_add(-t13, prepared[24], t11 * prepared[25]);
+        let t38 = mul_add(-t16, prepared[15], t15 * prepared[16]);
+        let t39 = mul_add(-t19, prepared[6], t18 * prepared[12]);
+        let t40 = mul_add(-t22, prepared[0], t21 * prepared[1]);
+        let t41 = mul_add(t0, prepared[51], -t1 * prepared[36]);
+        let t42 = mul_add(qd[0], t41, qd[1] * prepared[37]);
+        let t43 = mul_add(
             t0,
-            t41,
+            t42,
             mul_add(qd[0], prepared[50], -qd[1] * t1 * prepared[38]),
         );
-        let t43 = mul_add(-t2, prepared[46], t3 * prepared[47]);
-        let t44 = mul_add(
+        let t44 = mul_add(-t2, prepared[46], t3 * prepared[47]);
+        let t45 = mul_add(
             qd[1],
-            t43,
+            t44,
             mul_add(t14, prepared[54], mul_add(t13, prepared[30], t11 * prepared[29])),
         );
-        let t45 = mul_add(
+        let t46 = mul_add(
             t17,
             prepared[56],
             mul_add(
@@ -1696,11 +1698,11 @@ impl Dynamics<6> for Puma560 {
                 mul_add(
                     t16,
                     prepared[21],
-                    mul_add(-t28, prepared[16], t29 * prepared[15]),
+                    mul_add(-t29, prepared[16], t30 * prepared[15]),
                 ),
             ),
         );
-        let t46 = mul_add(
+        let t47 = mul_add(
             t20,
             prepared[58],
             mul_add(
@@ -1709,57 +1711,57 @@ impl Dynamics<6> for Puma560 {
                 mul_add(
                     t18,
                     prepared[10],
-                    mul_add(-t32, prepared[12], t33 * prepared[6]),
+                    mul_add(-t33, prepared[12], t34 * prepared[6]),
                 ),
             ),
         );
-        let t47 = mul_add(
+        let t48 = mul_add(
             t23,
             prepared[60],
             mul_add(
                 -t22,
                 prepared[4],
-                mul_add(-t21, prepared[5], mul_add(-t34, prepared[1], t35 * prepared[0])),
+                mul_add(-t21, prepared[5], mul_add(-t35, prepared[1], t36 * prepared[0])),
             ),
         );
-        let t48 = mul_add(t11, prepared[53], t13 * prepared[28]);
-        let t49 = mul_add(t15, prepared[55], t16 * prepared[19]);
-        let t50 = mul_add(t18, prepared[57], -t19 * prepared[9]);
-        let t51 = mul_add(t21, prepared[59], -t22 * prepared[3]);
-        let t52 = mul_add(
+        let t49 = mul_add(t11, prepared[53], t13 * prepared[28]);
+        let t50 = mul_add(t15, prepared[55], t16 * prepared[19]);
+        let t51 = mul_add(t18, prepared[57], -t19 * prepared[9]);
+        let t52 = mul_add(t21, prepared[59], -t22 * prepared[3]);
+        let t53 = mul_add(
             t21,
-            t51,
+            t52,
             mul_add(
                 t18,
-                t50,
+                t51,
                 mul_add(
                     t15,
-                    t49,
+                    t50,
                     mul_add(
                         t11,
-                        t48,
+                        t49,
                         mul_add(
                             t23,
-                            t47,
+                            t48,
                             mul_add(
                                 t20,
-                                t46,
+                                t47,
                                 mul_add(
                                     t17,
-                                    t45,
+                                    t46,
                                     mul_add(
                                         t14,
-                                        t44,
+                                        t45,
                                         mul_add(
                                             qd[0],
-                                            t42,
+                                            t43,
                                             mul_add(
                                                 qd[1],
                                                 qd[1] * prepared[52],
                                                 mul_add(
-                                                    t33,
-                                                    t39,
-                                                    mul_add(-t31, t38, mul_add(t26, t37, -t24 * t36)),
+                                                    t34,
+                                                    t40,
+                                                    mul_add(-t32, t39, mul_add(t27, t38, -t24 * t37)),
                                                 ),
                                             ),
                                         ),
@@ -1771,7 +1773,7 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        t52
+        t53
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 6>) -> f64 {
@@ -1785,14 +1787,16 @@ impl Dynamics<6> for Puma560 {
         let t11 = 9.81 * t10;
         let t12 = mul_add(-t1, t3, t0 * t2);
         let t13 = 9.81 * t12;
-        let t14 = mul_add(t6, t13, t5 * t7 * t11);
-        let t15 = mul_add(-t5, t6 * t11, t7 * t13);
-        let t16 = mul_add(-t4, t8 * t11, t9 * t14);
-        let t17 = mul_add(-t4, t9 * t11, -t8 * t14);
-        let t18 = mul_add(t4, prepared[16], mul_add(-t5, prepared[15], -prepared[24]));
-        let t19 = mul_add(
+        let t14 = t5 * t11;
+        let t15 = mul_add(t6, t13, t7 * t14);
+        let t16 = mul_add(-t6, t14, t7 * t13);
+        let t17 = t4 * t11;
+        let t18 = mul_add(-t8, t17, t9 * t15);
+        let t19 = mul_add(-t9, t17, -t8 * t15);
+        let t20 = mul_add(t4, prepared[16], mul_add(-t5, prepared[15], -prepared[24]));
+        let t21 = mul_add(
             t11,
-            t18,
+            t20,
             mul_add(
                 t1,
                 prepared[48],
@@ -1800,16 +1804,16 @@ impl Dynamics<6> for Puma560 {
                     t0,
                     prepared[49],
                     mul_add(
-                        -t17,
+                        -t19,
                         prepared[1],
                         mul_add(
-                            -t16,
+                            -t18,
                             prepared[0],
                             mul_add(
-                                -t15,
+                                -t16,
                                 prepared[12],
                                 mul_add(
-                                    -t14,
+                                    -t15,
                                     prepared[6],
                                     mul_add(-t13, prepared[25], prepared[61]),
                                 ),
@@ -1819,7 +1823,7 @@ impl Dynamics<6> for Puma560 {
                 ),
             ),
         );
-        t19
+        t21
     }
 }
 impl MassMatrixDot<6> for Puma560 {
@@ -2002,277 +2006,286 @@ impl MassMatrixDot<6> for Puma560 {
         let t172 = t6 * t21;
         let t173 = mul_add(p.d4, t170, t171 - t46);
         let t174 = mul_add(t64, t7, -t34);
-        let t175 = t5 * t7 * t14;
-        let t176 = t4 * t170;
-        let t177 = t175 + t176;
-        let t178 = t5 * t170;
-        let t179 = t4 * t7 * t14;
-        let t180 = t178 - t179;
-        let t181 = t5 * t173;
-        let t182 = t4 * t174;
-        let t183 = mul_add(-p.d3, t6 * t14, t181 - t182);
-        let t184 = mul_add(-p.a3, t180, mul_add(p.d3, t177, t53 + t172));
-        let t185 = t3 * t183;
-        let t186 = t2 * t184;
-        let t187 = t185 - t186;
-        let t188 = t2 * t183;
-        let t189 = t3 * t184;
-        let t190 = mul_add(-p.a2, t180, t188 + t189);
-        let t191 = t11 - t10;
-        let t192 = qd[5] * t191;
-        let t193 = t18 * qd[5];
-        let t194 = mul_add(-t22, qd[5], t193);
-        let t195 = t16 * qd[5];
-        let t196 = mul_add(-t15, qd[5], -t195);
-        let t197 = -t12 - t13;
-        let t198 = qd[5] * t197;
-        let t199 = mul_add(-t195, t8, t193 * t9);
-        let t200 = mul_add(-t28, qd[5], mul_add(t9, t194, t199));
-        let t201 = t25 + t24;
-        let t202 = qd[5] * t201;
-        let t203 = mul_add(-t8, t9 * prepared[62], -t26);
-        let t204 = mul_add(qd[5], t203, -t8 * t194);
-        let t205 = t20 - t19;
-        let t206 = qd[5] * t205;
-        let t207 = mul_add(-t39, qd[4], t7 * t198);
-        let t208 = mul_add(-t40, qd[4], t207);
-        let t209 = mul_add(t6, t198, t36 * qd[4]);
-        let t210 = mul_add(-t37, qd[4], t209);
-        let t211 = t6 * t202;
-        let t212 = mul_add(-t45, qd[4], -t211);
-        let t213 = mul_add(-t51, qd[4], mul_add(t7, t200, t212));
-        let t214 = t7 * t202;
-        let t215 = t53 * qd[4];
-        let t216 = mul_add(-t43, qd[4], t214);
-        let t217 = t216 - t215;
-        let t218 = -t55 - t56;
-        let t219 = mul_add(qd[4], t218, mul_add(-t6, t206, t7 * t204));
-        let t220 = mul_add(t6, t200, mul_add(t42, qd[4], t216));
-        let t221 = t46 * qd[4];
-        let t222 = -t221 - t212;
-        let t223 = prepared[14] * t210;
-        let t224 = mul_add(-t8, t196, -qd[5] * t9 * t23);
-        let t225 = t223 - t199 + t224;
-        let t226 = p.d4 * t192;
-        let t227 = -t192;
-        let t228 = -t59 - t60;
-        let t229 = mul_add(qd[4], t228, mul_add(-t6, t217, mul_add(t7, t213, t223)));
-        let t230 = -t219;
-        let t231 = t57 - t58;
-        let t232 = mul_add(
+        let t175 = t7 * t14;
+        let t176 = t5 * t175;
+        let t177 = t4 * t170;
+        let t178 = t176 + t177;
+        let t179 = t5 * t170;
+        let t180 = t4 * t175;
+        let t181 = t179 - t180;
+        let t182 = t5 * t173;
+        let t183 = t4 * t174;
+        let t184 = t6 * t14;
+        let t185 = mul_add(-p.d3, t184, t182 - t183);
+        let t186 = mul_add(-p.a3, t181, mul_add(p.d3, t178, t53 + t172));
+        let t187 = t3 * t185;
+        let t188 = t2 * t186;
+        let t189 = t187 - t188;
+        let t190 = t2 * t185;
+        let t191 = t3 * t186;
+        let t192 = mul_add(-p.a2, t181, t190 + t191);
+        let t193 = t11 - t10;
+        let t194 = qd[5] * t193;
+        let t195 = t18 * qd[5];
+        let t196 = mul_add(-t22, qd[5], t195);
+        let t197 = t16 * qd[5];
+        let t198 = mul_add(-t15, qd[5], -t197);
+        let t199 = -t12 - t13;
+        let t200 = qd[5] * t199;
+        let t201 = mul_add(-t197, t8, t195 * t9);
+        let t202 = mul_add(-t28, qd[5], mul_add(t9, t196, t201));
+        let t203 = t25 + t24;
+        let t204 = qd[5] * t203;
+        let t205 = mul_add(-t8, t9 * prepared[62], -t26);
+        let t206 = mul_add(qd[5], t205, -t8 * t196);
+        let t207 = t20 - t19;
+        let t208 = qd[5] * t207;
+        let t209 = mul_add(-t39, qd[4], t7 * t200);
+        let t210 = mul_add(-t40, qd[4], t209);
+        let t211 = mul_add(t6, t200, t36 * qd[4]);
+        let t212 = mul_add(-t37, qd[4], t211);
+        let t213 = t6 * t204;
+        let t214 = mul_add(-t45, qd[4], -t213);
+        let t215 = mul_add(-t51, qd[4], mul_add(t7, t202, t214));
+        let t216 = t7 * t204;
+        let t217 = t53 * qd[4];
+        let t218 = mul_add(-t43, qd[4], t216);
+        let t219 = t218 - t217;
+        let t220 = -t55 - t56;
+        let t221 = mul_add(qd[4], t220, mul_add(-t6, t208, t7 * t206));
+        let t222 = mul_add(t6, t202, mul_add(t42, qd[4], t218));
+        let t223 = t46 * qd[4];
+        let t224 = -t223 - t214;
+        let t225 = prepared[14] * t212;
+        let t226 = mul_add(-t8, t198, -qd[5] * t9 * t23);
+        let t227 = t225 - t201 + t226;
+        let t228 = p.d4 * t194;
+        let t229 = -t194;
+        let t230 = -t59 - t60;
+        let t231 = mul_add(qd[4], t230, mul_add(-t6, t219, mul_add(t7, t215, t225)));
+        let t232 = -t221;
+        let t233 = t57 - t58;
+        let t234 = mul_add(
             qd[4],
-            t231,
-            mul_add(-p.d4, t208, mul_add(t7, t217, t6 * t213)),
+            t233,
+            mul_add(-p.d4, t210, mul_add(t7, t219, t6 * t215)),
         );
-        let t233 = t49 - t48;
-        let t234 = mul_add(qd[4], t233, mul_add(-t7, t206, -t6 * t204));
-        let t235 = t226 + t234;
-        let t236 = mul_add(-t75, qd[3], t5 * t208);
-        let t237 = mul_add(-t4, t227, mul_add(-t76, qd[3], t236));
-        let t238 = mul_add(-t4, t208, -t72 * qd[3]);
-        let t239 = mul_add(t73, qd[3], mul_add(-t5, t227, t238));
-        let t240 = mul_add(-t4, t230, -t81 * qd[3]);
-        let t241 = mul_add(-t87, qd[3], mul_add(t5, t229, t240));
-        let t242 = mul_add(-t79, qd[3], t5 * t230);
-        let t243 = mul_add(-t4, t225, mul_add(-t89, qd[3], t242));
-        let t244 = prepared[22] * t237;
-        let t245 = prepared[23] * t239;
-        let t246 = mul_add(-t6, t54, t7 * t52);
-        let t247 = mul_add(qd[4], t246, mul_add(t7, t222, t6 * t220));
-        let t248 = t244 + t245 + t247;
-        let t249 = -t95 - t96;
-        let t250 = mul_add(qd[3], t249, mul_add(-t4, t243, mul_add(t5, t241, t245)));
-        let t251 = -t91 - t92;
-        let t252 = mul_add(qd[3], t251, mul_add(-t4, t235, t5 * t232));
-        let t253 = mul_add(-p.a3, t210, t252);
-        let t254 = mul_add(-t109, qd[2], t3 * t237);
-        let t255 = mul_add(-t2, t210, mul_add(-t110, qd[2], t254));
-        let t256 = t106 - t107;
-        let t257 = mul_add(qd[2], t256, mul_add(t3, t210, t2 * t237));
-        let t258 = mul_add(-t2, t253, -t115 * qd[2]);
-        let t259 = mul_add(-t121, qd[2], mul_add(t3, t250, t258));
-        let t260 = mul_add(-t113, qd[2], t3 * t253);
-        let t261 = mul_add(-t2, t248, mul_add(-t123, qd[2], t260));
-        let t262 = mul_add(t2, t250, mul_add(t112, qd[2], t260));
-        let t263 = mul_add(-t116, qd[2], mul_add(t3, t248, -t258));
-        let t264 = prepared[31] * t255;
-        let t265 = mul_add(-t2, t124, t3 * t122);
-        let t266 = mul_add(qd[2], t265, mul_add(t3, t263, mul_add(t2, t262, t264)));
-        let t267 = -t130 - t131;
-        let t268 = mul_add(qd[2], t267, mul_add(-t2, t261, t3 * t259));
-        let t269 = t128 - t129;
-        let t270 = mul_add(
+        let t235 = t49 - t48;
+        let t236 = mul_add(qd[4], t235, mul_add(-t7, t208, -t6 * t206));
+        let t237 = t228 + t236;
+        let t238 = mul_add(-t75, qd[3], t5 * t210);
+        let t239 = mul_add(-t4, t229, mul_add(-t76, qd[3], t238));
+        let t240 = mul_add(-t4, t210, -t72 * qd[3]);
+        let t241 = mul_add(t73, qd[3], mul_add(-t5, t229, t240));
+        let t242 = mul_add(-t4, t232, -t81 * qd[3]);
+        let t243 = mul_add(-t87, qd[3], mul_add(t5, t231, t242));
+        let t244 = mul_add(-t79, qd[3], t5 * t232);
+        let t245 = mul_add(-t4, t227, mul_add(-t89, qd[3], t244));
+        let t246 = prepared[22] * t239;
+        let t247 = prepared[23] * t241;
+        let t248 = mul_add(-t6, t54, t7 * t52);
+        let t249 = mul_add(qd[4], t248, mul_add(t7, t224, t6 * t222));
+        let t250 = t246 + t247 + t249;
+        let t251 = -t95 - t96;
+        let t252 = mul_add(qd[3], t251, mul_add(-t4, t245, mul_add(t5, t243, t247)));
+        let t253 = -t91 - t92;
+        let t254 = mul_add(qd[3], t253, mul_add(-t4, t237, t5 * t234));
+        let t255 = mul_add(-p.a3, t212, t254);
+        let t256 = mul_add(-t109, qd[2], t3 * t239);
+        let t257 = mul_add(-t2, t212, mul_add(-t110, qd[2], t256));
+        let t258 = t106 - t107;
+        let t259 = mul_add(qd[2], t258, mul_add(t3, t212, t2 * t239));
+        let t260 = mul_add(-t2, t255, -t115 * qd[2]);
+        let t261 = mul_add(-t121, qd[2], mul_add(t3, t252, t260));
+        let t262 = mul_add(-t113, qd[2], t3 * t255);
+        let t263 = mul_add(-t2, t250, mul_add(-t123, qd[2], t262));
+        let t264 = mul_add(t2, t252, mul_add(t112, qd[2], t262));
+        let t265 = mul_add(-t116, qd[2], mul_add(t3, t250, -t260));
+        let t266 = prepared[31] * t257;
+        let t267 = mul_add(-t2, t124, t3 * t122);
+        let t268 = mul_add(qd[2], t267, mul_add(t3, t265, mul_add(t2, t264, t266)));
+        let t269 = -t130 - t131;
+        let t270 = mul_add(qd[2], t269, mul_add(-t2, t263, t3 * t261));
+        let t271 = t128 - t129;
+        let t272 = mul_add(
             qd[2],
-            t269,
-            mul_add(-p.a2, t257, mul_add(t3, t261, t2 * t259)),
+            t271,
+            mul_add(-p.a2, t259, mul_add(t3, t263, t2 * t261)),
         );
-        let t271 = mul_add(qd[1], t133, t270);
-        let t272 = mul_add(t1, t271, mul_add(t0, t268, -t137 * qd[1]));
-        let t273 = mul_add(-t0, t132, t138);
-        let t274 = mul_add(qd[1], t273, mul_add(t1, t266, t0 * t270));
-        let t275 = mul_add(-t0, t140, t1 * t139);
-        let t276 = mul_add(qd[1], t275, mul_add(t1, t274, t0 * t272));
-        let t277 = t94 - t93;
-        let t278 = mul_add(
+        let t273 = mul_add(qd[1], t133, t272);
+        let t274 = mul_add(t1, t273, mul_add(t0, t270, -t137 * qd[1]));
+        let t275 = mul_add(-t0, t132, t138);
+        let t276 = mul_add(qd[1], t275, mul_add(t1, t268, t0 * t272));
+        let t277 = mul_add(-t0, t140, t1 * t139);
+        let t278 = mul_add(qd[1], t277, mul_add(t1, t276, t0 * t274));
+        let t279 = t94 - t93;
+        let t280 = mul_add(
             qd[3],
-            t277,
-            mul_add(-p.d3, t237, mul_add(-p.a3, t239, mul_add(-t5, t243, -t4 * t241))),
+            t279,
+            mul_add(-p.d3, t239, mul_add(-p.a3, t241, mul_add(-t5, t245, -t4 * t243))),
         );
-        let t279 = t85 - t84;
-        let t280 = mul_add(qd[3], t279, mul_add(-t5, t235, -t4 * t232));
-        let t281 = mul_add(-p.d3, t210, t280);
-        let t282 = -t125 - t126;
-        let t283 = mul_add(qd[2], t282, mul_add(-t2, t281, t3 * t278));
-        let t284 = mul_add(-p.a2, t239, t283);
-        let t285 = t118 - t119;
-        let t286 = mul_add(qd[2], t285, mul_add(t3, t281, t2 * t278));
-        let t287 = t1 * t286;
-        let t288 = mul_add(-t0, t136, t1 * t135);
-        let t289 = mul_add(qd[1], t288, mul_add(t0, t284, t287));
-        let t290 = t283;
-        let t291 = mul_add(-t0, t127, t1 * t120);
-        let t292 = mul_add(qd[1], t291, mul_add(t0, t290, t287));
-        let t293 = t252;
-        let t294 = t5 * t192;
-        let t295 = mul_add(-t145, qd[3], t294 + t238);
-        let t296 = t4 * t192;
-        let t297 = mul_add(-t143, qd[3], -t296 - t236);
-        let t298 = mul_add(-p.a3, t297, mul_add(p.d3, t295, t247));
+        let t281 = t85 - t84;
+        let t282 = mul_add(qd[3], t281, mul_add(-t5, t237, -t4 * t234));
+        let t283 = mul_add(-p.d3, t212, t282);
+        let t284 = -t125 - t126;
+        let t285 = mul_add(qd[2], t284, mul_add(-t2, t283, t3 * t280));
+        let t286 = mul_add(-p.a2, t241, t285);
+        let t287 = t118 - t119;
+        let t288 = mul_add(qd[2], t287, mul_add(t3, t283, t2 * t280));
+        let t289 = t1 * t288;
+        let t290 = mul_add(-t0, t136, t1 * t135);
+        let t291 = mul_add(qd[1], t290, mul_add(t0, t286, t289));
+        let t292 = mul_add(-t0, t127, t1 * t120);
+        let t293 = mul_add(qd[1], t292, mul_add(t0, t285, t289));
+        let t294 = t5 * t194;
+        let t295 = mul_add(-t145, qd[3], t294 + t240);
+        let t296 = t4 * t194;
+        let t297 = mul_add(-t143, qd[3], -t296 - t238);
+        let t298 = mul_add(-p.a3, t297, mul_add(p.d3, t295, t249));
         let t299 = -t151 - t152;
-        let t300 = mul_add(qd[2], t299, mul_add(-t2, t298, t3 * t293));
+        let t300 = mul_add(qd[2], t299, mul_add(-t2, t298, t3 * t254));
         let t301 = t148 - t149;
         let t302 = mul_add(
             qd[2],
             t301,
-            mul_add(-p.a2, t297, mul_add(t3, t298, t2 * t293)),
+            mul_add(-p.a2, t297, mul_add(t3, t298, t2 * t254)),
         );
         let t303 = mul_add(-t0, t153, t1 * t150);
         let t304 = mul_add(qd[1], t303, mul_add(t1, t302, t0 * t300));
-        let t305 = t224 - t199;
-        let t306 = mul_add(-t156, qd[4], -t209);
-        let t307 = mul_add(t154, qd[4], t207);
+        let t305 = t226 - t201;
+        let t306 = mul_add(-t156, qd[4], -t211);
+        let t307 = mul_add(t154, qd[4], t209);
         let t308 = mul_add(p.d4, t306, -t305);
-        let t309 = mul_add(-qd[3], t158, t219);
+        let t309 = mul_add(-qd[3], t158, t221);
         let t310 = mul_add(-qd[3], t50, -t308);
         let t311 = mul_add(t4, t310, mul_add(t5, t309, -p.d3 * t307));
-        let t312 = mul_add(-qd[3], t4 * t155, t5 * t306);
-        let t313 = mul_add(t4, t306, qd[3] * t5 * t155);
-        let t314 = mul_add(p.a3, t313, mul_add(p.d3, t312, -t234));
-        let t315 = -t167 - t168;
-        let t316 = mul_add(qd[2], t315, mul_add(-t2, t314, t3 * t311));
-        let t317 = t164 - t165;
-        let t318 = mul_add(t4, t306, qd[3] * t5 * t155);
-        let t319 = mul_add(
+        let t312 = t155 * qd[3];
+        let t313 = t4 * t312;
+        let t314 = t5 * t306;
+        let t315 = t314 - t313;
+        let t316 = t4 * t306;
+        let t317 = t5 * t312;
+        let t318 = t317 + t316;
+        let t319 = mul_add(p.a3, t318, mul_add(p.d3, t315, -t236));
+        let t320 = -t167 - t168;
+        let t321 = mul_add(qd[2], t320, mul_add(-t2, t319, t3 * t311));
+        let t322 = t164 - t165;
+        let t323 = t317 + t316;
+        let t324 = mul_add(
             p.a2,
-            t318,
-            mul_add(qd[2], t317, mul_add(t3, t314, t2 * t311)),
+            t323,
+            mul_add(qd[2], t322, mul_add(t3, t319, t2 * t311)),
         );
-        let t320 = mul_add(-t0, t169, t1 * t166);
-        let t321 = mul_add(qd[1], t320, mul_add(t1, t319, t0 * t316));
-        let t322 = -t198;
-        let t323 = mul_add(p.d4, t322, mul_add(-t172, qd[4], t214 - t215));
-        let t324 = mul_add(-t64, qd[4] * t6, mul_add(t226, t7, -t206));
-        let t325 = t178 - t179;
-        let t326 = mul_add(
+        let t325 = mul_add(-t0, t169, t1 * t166);
+        let t326 = mul_add(qd[1], t325, mul_add(t1, t324, t0 * t321));
+        let t327 = -t200;
+        let t328 = mul_add(p.d4, t327, mul_add(-t172, qd[4], t216 - t217));
+        let t329 = mul_add(-t64, qd[4] * t6, mul_add(t228, t7, -t208));
+        let t330 = t179 - t180;
+        let t331 = t184 * qd[4];
+        let t332 = mul_add(
             qd[3],
-            t325,
-            mul_add(t4, t322, mul_add(-qd[4], t5 * t6 * t14, t294 * t7)),
+            t330,
+            mul_add(t4, t327, mul_add(-t5, t331, t294 * t7)),
         );
-        let t327 = -t176 - t175;
-        let t328 = mul_add(
+        let t333 = -t177 - t176;
+        let t334 = mul_add(
             qd[3],
-            t327,
-            mul_add(qd[4], t4 * t6 * t14, mul_add(-t296, t7, t5 * t322)),
+            t333,
+            mul_add(t4, t331, mul_add(-t296, t7, t5 * t327)),
         );
-        let t329 = mul_add(-qd[3], t174, t323);
-        let t330 = mul_add(-qd[3], t173, -t324);
-        let t331 = mul_add(-t6, t192, -qd[4] * t7 * t14);
-        let t332 = mul_add(p.d3, t331, mul_add(t4, t330, t5 * t329));
-        let t333 = mul_add(t171, qd[4], t211 - t221);
-        let t334 = mul_add(-p.a3, t328, mul_add(p.d3, t326, t333));
-        let t335 = -t188 - t189;
-        let t336 = mul_add(qd[2], t335, mul_add(-t2, t334, t3 * t332));
-        let t337 = t185 - t186;
-        let t338 = mul_add(
+        let t335 = mul_add(-qd[3], t174, t328);
+        let t336 = mul_add(-qd[3], t173, -t329);
+        let t337 = t6 * t194;
+        let t338 = t175 * qd[4];
+        let t339 = -t338 - t337;
+        let t340 = mul_add(p.d3, t339, mul_add(t4, t336, t5 * t335));
+        let t341 = mul_add(t171, qd[4], t213 - t223);
+        let t342 = mul_add(-p.a3, t334, mul_add(p.d3, t332, t341));
+        let t343 = -t190 - t191;
+        let t344 = mul_add(qd[2], t343, mul_add(-t2, t342, t3 * t340));
+        let t345 = t187 - t188;
+        let t346 = mul_add(
             qd[2],
-            t337,
-            mul_add(-p.a2, t328, mul_add(t3, t334, t2 * t332)),
+            t345,
+            mul_add(-p.a2, t334, mul_add(t3, t342, t2 * t340)),
         );
-        let t339 = mul_add(-t0, t190, t1 * t187);
-        let t340 = mul_add(qd[1], t339, mul_add(t1, t338, t0 * t336));
-        let t341 = mul_add(-t4, t229, mul_add(-t78, qd[3], -t242));
-        let t342 = mul_add(t82, qd[3], mul_add(-t5, t225, t240));
-        let t343 = mul_add(t4, t90, -t5 * t88);
-        let t344 = mul_add(qd[3], t343, mul_add(-t5, t342, mul_add(-t4, t341, t244)));
-        let t345 = t264 + t344;
-        let t346 = -t210;
-        let t347 = mul_add(t2, t346, mul_add(qd[2], t3 * t141, t254));
-        let t348 = mul_add(p.a2, t347, t344);
-        let t349 = mul_add(t2, t295, qd[2] * t3 * t144);
-        let t350 = mul_add(p.a2, t349, t280);
-        let t351 = mul_add(-qd[2], t157, mul_add(-qd[3], t4 * t155, t5 * t306));
-        let t352 = mul_add(qd[2], t5 * t155, t307);
-        let t353 = mul_add(t3, t352, t2 * t351);
-        let t354 = t160 - t159;
-        let t355 = mul_add(
+        let t347 = mul_add(-t0, t192, t1 * t189);
+        let t348 = mul_add(qd[1], t347, mul_add(t1, t346, t0 * t344));
+        let t349 = mul_add(-t4, t231, mul_add(-t78, qd[3], -t244));
+        let t350 = mul_add(t82, qd[3], mul_add(-t5, t227, t242));
+        let t351 = mul_add(t4, t90, -t5 * t88);
+        let t352 = mul_add(qd[3], t351, mul_add(-t5, t350, mul_add(-t4, t349, t246)));
+        let t353 = t266 + t352;
+        let t354 = -t212;
+        let t355 = t3 * qd[2];
+        let t356 = mul_add(t2, t354, mul_add(t141, t355, t256));
+        let t357 = mul_add(p.a2, t356, t352);
+        let t358 = mul_add(t2, t295, t144 * t355);
+        let t359 = mul_add(p.a2, t358, t282);
+        let t360 = mul_add(-qd[2], t157, t314 - t313);
+        let t361 = mul_add(qd[2], t5 * t155, t307);
+        let t362 = mul_add(t3, t361, t2 * t360);
+        let t363 = t160 - t159;
+        let t364 = mul_add(
             qd[3],
-            t354,
-            mul_add(p.a3, t307, mul_add(-t5, t308, -t4 * t219)),
+            t363,
+            mul_add(p.a3, t307, mul_add(-t5, t308, -t4 * t221)),
         );
-        let t356 = mul_add(p.a2, t353, t355);
-        let t357 = mul_add(t6, t192, mul_add(qd[4], t7 * t14, qd[2] * t177));
-        let t358 = mul_add(-qd[2], t6 * t14, t326);
-        let t359 = mul_add(t2, t358, t3 * t357);
-        let t360 = t182 - t181;
-        let t361 = mul_add(t6, t192, qd[4] * t7 * t14);
-        let t362 = mul_add(
+        let t365 = mul_add(p.a2, t362, t364);
+        let t366 = mul_add(qd[2], t178, t338 + t337);
+        let t367 = mul_add(-qd[2], t184, t332);
+        let t368 = mul_add(t2, t367, t3 * t366);
+        let t369 = t183 - t182;
+        let t370 = t338 + t337;
+        let t371 = mul_add(
             p.a3,
-            t361,
-            mul_add(qd[3], t360, mul_add(-t5, t324, -t4 * t323)),
+            t370,
+            mul_add(qd[3], t369, mul_add(-t5, t329, -t4 * t328)),
         );
-        let t363 = mul_add(p.a2, t359, t362);
-        let t364 = t344;
-        let t365 = t280;
-        let t366 = t355;
-        let t367 = t362;
-        let t368 = t247;
-        let t369 = -t234;
-        let t370 = t333;
-        out[(0, 0)] = t276;
-        out[(1, 0)] = t289;
-        out[(0, 1)] = t289;
-        out[(1, 1)] = t345;
-        out[(2, 0)] = t292;
-        out[(0, 2)] = t292;
-        out[(2, 1)] = t348;
-        out[(1, 2)] = t348;
-        out[(2, 2)] = t364;
+        let t372 = mul_add(p.a2, t368, t371);
+        let t373 = t352;
+        let t374 = t282;
+        let t375 = t364;
+        let t376 = t371;
+        let t377 = t249;
+        let t378 = -t236;
+        let t379 = t341;
+        out[(0, 0)] = t278;
+        out[(1, 0)] = t291;
+        out[(0, 1)] = t291;
+        out[(1, 1)] = t353;
+        out[(2, 0)] = t293;
+        out[(0, 2)] = t293;
+        out[(2, 1)] = t357;
+        out[(1, 2)] = t357;
+        out[(2, 2)] = t373;
         out[(3, 0)] = t304;
         out[(0, 3)] = t304;
-        out[(3, 1)] = t350;
-        out[(1, 3)] = t350;
-        out[(3, 2)] = t365;
-        out[(2, 3)] = t365;
-        out[(3, 3)] = t368;
-        out[(4, 0)] = t321;
-        out[(0, 4)] = t321;
-        out[(4, 1)] = t356;
-        out[(1, 4)] = t356;
-        out[(4, 2)] = t366;
-        out[(2, 4)] = t366;
-        out[(4, 3)] = t369;
-        out[(3, 4)] = t369;
+        out[(3, 1)] = t359;
+        out[(1, 3)] = t359;
+        out[(3, 2)] = t374;
+        out[(2, 3)] = t374;
+        out[(3, 3)] = t377;
+        out[(4, 0)] = t326;
+        out[(0, 4)] = t326;
+        out[(4, 1)] = t365;
+        out[(1, 4)] = t365;
+        out[(4, 2)] = t375;
+        out[(2, 4)] = t375;
+        out[(4, 3)] = t378;
+        out[(3, 4)] = t378;
         out[(4, 4)] = t305;
-        out[(5, 0)] = t340;
-        out[(0, 5)] = t340;
-        out[(5, 1)] = t363;
-        out[(1, 5)] = t363;
-        out[(5, 2)] = t367;
-        out[(2, 5)] = t367;
-        out[(5, 3)] = t370;
-        out[(3, 5)] = t370;
-        out[(5, 4)] = t206;
-        out[(4, 5)] = t206;
+        out[(5, 0)] = t348;
+        out[(0, 5)] = t348;
+        out[(5, 1)] = t372;
+        out[(1, 5)] = t372;
+        out[(5, 2)] = t376;
+        out[(2, 5)] = t376;
+        out[(5, 3)] = t379;
+        out[(3, 5)] = t379;
+        out[(5, 4)] = t208;
+        out[(4, 5)] = t208;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2406,607 +2419,618 @@ impl CoriolisMatrix<6> for Puma560 {
         let t122 = mul_add(-t5, t121, -t4 * t37);
         let t123 = mul_add(-t4, t121, t5 * t37);
         let t124 = mul_add(-p.d3, t120, t123);
-        let t125 = mul_add(p.a3, t4, p.d3 * t5);
-        let t126 = mul_add(t119, t125, t41);
-        let t127 = mul_add(-t2, t120, t3 * t5 * t119);
-        let t128 = mul_add(-t2, t126, t3 * t124);
-        let t129 = p.a2 * t4 * t119;
-        let t130 = mul_add(t3, t126, t2 * t124);
-        let t131 = t129 + t130;
-        let t132 = t1 * t128;
-        let t133 = mul_add(-t0, t131, t132);
-        let t134 = -t10;
-        let t135 = mul_add(t7, t15, -t35);
-        let t136 = p.d4 * t134;
-        let t137 = t46 * t7;
-        let t138 = t136 + t135;
-        let t139 = t137 - t17;
-        let t140 = t5 * t7 * t11;
-        let t141 = t4 * t134;
-        let t142 = t140 + t141;
-        let t143 = t5 * t134;
-        let t144 = t4 * t7 * t11;
-        let t145 = t143 - t144;
-        let t146 = mul_add(-t5, t139, -t4 * t138);
-        let t147 = p.d3 * t6 * t11;
-        let t148 = p.a3 * t6 * t11;
-        let t149 = mul_add(-t4, t139, t5 * t138);
-        let t150 = t149 - t147;
-        let t151 = mul_add(t6, t15, t39);
-        let t152 = mul_add(-p.a3, t145, mul_add(p.d3, t142, t151));
-        let t153 = t2 * t6 * t11;
-        let t154 = mul_add(t3, t142, -t153);
-        let t155 = mul_add(-t2, t152, t3 * t150);
-        let t156 = p.a2 * t145;
-        let t157 = mul_add(t3, t152, t2 * t150);
-        let t158 = t157 - t156;
-        let t159 = t1 * t155;
-        let t160 = mul_add(-t0, t158, t159);
-        let t161 = t98 - t103;
-        let t162 = t100 + t102;
-        let t163 = mul_add(t1, t162, t0 * t161);
-        let t164 = -t80;
-        let t165 = -t86;
-        let t166 = -t87;
-        let t167 = prepared[31] * t164;
-        let t168 = mul_add(-t2, t87, mul_add(t3, t86, t167 + t93));
-        let t169 = mul_add(-t2, t166, mul_add(t3, t165, -t93));
-        let t170 = mul_add(t3, t166, mul_add(t2, t165, mul_add(-p.a2, t78, t91)));
-        let t171 = mul_add(t0, t169, t1 * t170);
-        let t172 = mul_add(t1, t168, t0 * t170);
-        let t173 = mul_add(t1, t172, t0 * t171);
-        let t174 = -t88;
-        let t175 = t0 * t174;
-        let t176 = t106 + t175;
-        let t177 = -t115;
-        let t178 = mul_add(t0, t177, t117);
-        let t179 = p.a2 * t3 * t110;
-        let t180 = -t130;
-        let t181 = mul_add(t0, t180, t132);
-        let t182 = p.a2 * t127;
-        let t183 = -t157;
-        let t184 = mul_add(t0, t183, t159);
-        let t185 = p.a2 * t154;
-        let t186 = -t56;
-        let t187 = t58 * prepared[22];
-        let t188 = prepared[23] * t186;
-        let t189 = t187 + t188;
-        let t190 = mul_add(-t4, t65, t5 * t64);
-        let t191 = t188 + t75 + t190;
-        let t192 = t2 * t66;
-        let t193 = mul_add(t3, t191, -t192);
-        let t194 = t3 * t66;
-        let t195 = mul_add(-t2, t189, t194);
-        let t196 = mul_add(t2, t191, t194);
-        let t197 = mul_add(t3, t189, t192);
-        let t198 = t3 * t58 * prepared[31];
-        let t199 = mul_add(t3, t197, mul_add(t2, t196, t198));
-        let t200 = mul_add(-t2, t195, t3 * t193);
-        let t201 = t193 - t90;
-        let t202 = mul_add(t2, t201, t3 * t195);
-        let t203 = mul_add(t0, t200, t1 * t202);
-        let t204 = mul_add(t1, t199, t0 * t202);
-        let t205 = mul_add(t1, t204, t0 * t203);
-        let t206 = mul_add(
+        let t125 = t4 * p.a3;
+        let t126 = t5 * p.d3;
+        let t127 = t126 + t125;
+        let t128 = mul_add(t119, t127, t41);
+        let t129 = t3 * t119;
+        let t130 = mul_add(-t2, t120, t5 * t129);
+        let t131 = mul_add(-t2, t128, t3 * t124);
+        let t132 = t4 * p.a2;
+        let t133 = t119 * t132;
+        let t134 = mul_add(t3, t128, t2 * t124);
+        let t135 = t133 + t134;
+        let t136 = t1 * t131;
+        let t137 = mul_add(-t0, t135, t136);
+        let t138 = -t10;
+        let t139 = mul_add(t7, t15, -t35);
+        let t140 = p.d4 * t138;
+        let t141 = t46 * t7;
+        let t142 = t140 + t139;
+        let t143 = t141 - t17;
+        let t144 = t7 * t11;
+        let t145 = t5 * t144;
+        let t146 = t4 * t138;
+        let t147 = t145 + t146;
+        let t148 = t5 * t138;
+        let t149 = t4 * t144;
+        let t150 = t148 - t149;
+        let t151 = mul_add(-t5, t143, -t4 * t142);
+        let t152 = t6 * t11;
+        let t153 = p.d3 * t152;
+        let t154 = p.a3 * t152;
+        let t155 = mul_add(-t4, t143, t5 * t142);
+        let t156 = t155 - t153;
+        let t157 = mul_add(t6, t15, t39);
+        let t158 = mul_add(-p.a3, t150, mul_add(p.d3, t147, t157));
+        let t159 = t2 * t152;
+        let t160 = mul_add(t3, t147, -t159);
+        let t161 = mul_add(-t2, t158, t3 * t156);
+        let t162 = p.a2 * t150;
+        let t163 = mul_add(t3, t158, t2 * t156);
+        let t164 = t163 - t162;
+        let t165 = t1 * t161;
+        let t166 = mul_add(-t0, t164, t165);
+        let t167 = t98 - t103;
+        let t168 = t100 + t102;
+        let t169 = mul_add(t1, t168, t0 * t167);
+        let t170 = -t80;
+        let t171 = -t86;
+        let t172 = -t87;
+        let t173 = prepared[31] * t170;
+        let t174 = mul_add(-t2, t87, mul_add(t3, t86, t173 + t93));
+        let t175 = mul_add(-t2, t172, mul_add(t3, t171, -t93));
+        let t176 = mul_add(t3, t172, mul_add(t2, t171, mul_add(-p.a2, t78, t91)));
+        let t177 = mul_add(t0, t175, t1 * t176);
+        let t178 = mul_add(t1, t174, t0 * t176);
+        let t179 = mul_add(t1, t178, t0 * t177);
+        let t180 = -t88;
+        let t181 = t0 * t180;
+        let t182 = t106 + t181;
+        let t183 = -t115;
+        let t184 = mul_add(t0, t183, t117);
+        let t185 = p.a2 * t3 * t110;
+        let t186 = -t134;
+        let t187 = mul_add(t0, t186, t136);
+        let t188 = p.a2 * t130;
+        let t189 = -t163;
+        let t190 = mul_add(t0, t189, t165);
+        let t191 = p.a2 * t160;
+        let t192 = -t56;
+        let t193 = t58 * prepared[22];
+        let t194 = prepared[23] * t192;
+        let t195 = t193 + t194;
+        let t196 = mul_add(-t4, t65, t5 * t64);
+        let t197 = t194 + t75 + t196;
+        let t198 = t2 * t66;
+        let t199 = mul_add(t3, t197, -t198);
+        let t200 = t3 * t66;
+        let t201 = mul_add(-t2, t195, t200);
+        let t202 = mul_add(t2, t197, t200);
+        let t203 = mul_add(t3, t195, t198);
+        let t204 = t3 * t58 * prepared[31];
+        let t205 = mul_add(t3, t203, mul_add(t2, t202, t204));
+        let t206 = mul_add(-t2, t201, t3 * t199);
+        let t207 = t199 - t90;
+        let t208 = mul_add(t2, t207, t3 * t201);
+        let t209 = mul_add(t0, t206, t1 * t208);
+        let t210 = mul_add(t1, t205, t0 * t208);
+        let t211 = mul_add(t1, t210, t0 * t209);
+        let t212 = mul_add(
             -p.a3,
-            t186,
+            t192,
             mul_add(-p.d3, t58, mul_add(-t5, t65, mul_add(-t4, t64, -t72))),
         );
-        let t207 = -t63;
-        let t208 = mul_add(-t2, t207, t3 * t206);
-        let t209 = mul_add(-p.a2, t186, t208);
-        let t210 = mul_add(t3, t207, t2 * t206);
-        let t211 = t1 * t210;
-        let t212 = mul_add(t0, t209, t211);
-        let t213 = -t60;
-        let t214 = -t62;
-        let t215 = mul_add(-t5, t214, mul_add(-t4, t213, t187));
-        let t216 = t198 - t190 + t215;
-        let t217 = mul_add(t0, t208, t211);
-        let t218 = -t190;
-        let t219 = mul_add(t90, t3, t215 + t218);
-        let t220 = t218 + t215;
-        let t221 = -t110;
-        let t222 = mul_add(-p.a3, t221, p.d3 * t111);
-        let t223 = mul_add(-t2, t222, t194);
-        let t224 = mul_add(-p.a2, t221, mul_add(t3, t222, t192));
-        let t225 = mul_add(t1, t224, t0 * t223);
-        let t226 = mul_add(t114, t2, -t63);
-        let t227 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t228 = t119 * t227;
-        let t229 = mul_add(-t2, t228, t3 * t122);
-        let t230 = mul_add(p.a2, t5 * t119, mul_add(t3, t228, t2 * t122));
+        let t213 = -t63;
+        let t214 = mul_add(-t2, t213, t3 * t212);
+        let t215 = mul_add(-p.a2, t192, t214);
+        let t216 = mul_add(t3, t213, t2 * t212);
+        let t217 = t1 * t216;
+        let t218 = mul_add(t0, t215, t217);
+        let t219 = -t60;
+        let t220 = -t62;
+        let t221 = mul_add(-t5, t220, mul_add(-t4, t219, t193));
+        let t222 = t204 - t196 + t221;
+        let t223 = mul_add(t0, t214, t217);
+        let t224 = -t196;
+        let t225 = mul_add(t90, t3, t221 + t224);
+        let t226 = t224 + t221;
+        let t227 = -t110;
+        let t228 = mul_add(-p.a3, t227, p.d3 * t111);
+        let t229 = mul_add(-t2, t228, t200);
+        let t230 = mul_add(-p.a2, t227, mul_add(t3, t228, t198));
         let t231 = mul_add(t1, t230, t0 * t229);
-        let t232 = mul_add(-t129, t2, -t123);
-        let t233 = -t123;
-        let t234 = -t142;
-        let t235 = mul_add(-p.a3, t234, p.d3 * t145);
-        let t236 = mul_add(-t2, t235, t3 * t146);
-        let t237 = p.a2 * t234;
-        let t238 = mul_add(t3, t235, mul_add(t2, t146, -t237));
-        let t239 = mul_add(t1, t238, t0 * t236);
-        let t240 = t156 * t2;
-        let t241 = t240 - t149;
-        let t242 = -t149;
-        let t243 = -t31;
-        let t244 = -t38;
-        let t245 = -t40;
-        let t246 = t29 * prepared[14];
-        let t247 = mul_add(-t6, t245, mul_add(t7, t244, t246 - t52));
-        let t248 = mul_add(-p.d4, t243, mul_add(t7, t245, mul_add(t6, t244, t49)));
-        let t249 = -t37;
-        let t250 = t4 * t41;
-        let t251 = mul_add(t5, t247, -t250);
-        let t252 = t5 * t41;
-        let t253 = mul_add(-t246, t4, t252);
-        let t254 = t4 * prepared[23] * t243;
-        let t255 = t5 * prepared[22] * t243;
-        let t256 = mul_add(-t6, t40, mul_add(t7, t38, t52));
-        let t257 = t255 - t254 + t256;
-        let t258 = mul_add(-t4, t253, mul_add(t5, t251, -t254));
-        let t259 = mul_add(-t4, t249, t5 * t248);
-        let t260 = mul_add(-p.a3, t29, t259);
-        let t261 = t3 * t5 * t243;
-        let t262 = mul_add(-t2, t29, t261);
-        let t263 = mul_add(t3, t29, t2 * t5 * t243);
-        let t264 = t2 * t260;
-        let t265 = mul_add(t3, t258, -t264);
-        let t266 = t3 * t260;
-        let t267 = mul_add(-t2, t257, t266);
-        let t268 = mul_add(t2, t258, t266);
-        let t269 = mul_add(t3, t257, t264);
-        let t270 = prepared[31] * t262;
-        let t271 = mul_add(t3, t269, mul_add(t2, t268, t270));
-        let t272 = mul_add(-t2, t267, t3 * t265);
-        let t273 = mul_add(-p.a2, t263, mul_add(t3, t267, t2 * t265));
-        let t274 = mul_add(t0, t272, t1 * t273);
-        let t275 = mul_add(t1, t271, t0 * t273);
-        let t276 = mul_add(t1, t275, t0 * t274);
-        let t277 = mul_add(p.a3, t243, -t251);
-        let t278 = mul_add(-p.d3, t243, -t253);
-        let t279 = mul_add(t5, t278, t4 * t277);
-        let t280 = mul_add(-t5, t249, -t4 * t248);
-        let t281 = mul_add(-p.d3, t29, t280);
-        let t282 = p.a2 * t4 * t243;
-        let t283 = mul_add(-t2, t281, t3 * t279);
-        let t284 = t282 + t283;
-        let t285 = mul_add(t3, t281, t2 * t279);
-        let t286 = t1 * t285;
-        let t287 = mul_add(t0, t284, t286);
-        let t288 = mul_add(-t4, t247, -t252);
-        let t289 = mul_add(-t246, t5, -t250);
-        let t290 = mul_add(-t5, t289, mul_add(-t4, t288, t255));
-        let t291 = t270 + t290;
-        let t292 = mul_add(t0, t283, t286);
-        let t293 = -t29;
-        let t294 = mul_add(t2, t293, t261);
-        let t295 = mul_add(p.a2, t294, t290);
-        let t296 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t297 = mul_add(t243, t296, t256);
-        let t298 = mul_add(-t2, t297, t3 * t259);
-        let t299 = mul_add(p.a2, t5 * t243, mul_add(t3, t297, t2 * t259));
-        let t300 = mul_add(t1, t299, t0 * t298);
-        let t301 = mul_add(-t282, t2, t280);
-        let t302 = -t120;
-        let t303 = mul_add(-p.d3, t119, mul_add(-p.d4, t4 * t302, t5 * t42));
-        let t304 = mul_add(p.a3, t4, p.d3 * t5);
-        let t305 = mul_add(t302, t304, t37);
-        let t306 = mul_add(-t2, t305, t3 * t303);
-        let t307 = mul_add(p.a2, t4 * t302, mul_add(t3, t305, t2 * t303));
-        let t308 = mul_add(t1, t307, t0 * t306);
-        let t309 = mul_add(t3, t119, t2 * t5 * t302);
-        let t310 = mul_add(p.a3, t119, mul_add(-p.d4, t5 * t302, -t4 * t42));
-        let t311 = mul_add(p.a2, t309, t310);
-        let t312 = t46 * t6;
-        let t313 = -t151;
-        let t314 = p.d3 * t7 * t11;
-        let t315 = mul_add(t312, t4, mul_add(t5, t313, -t314));
-        let t316 = mul_add(-t148, t4, -t147 * t5);
-        let t317 = t135 + t316;
-        let t318 = mul_add(-t2, t317, t3 * t315);
-        let t319 = p.a2 * t4 * t6 * t11;
-        let t320 = mul_add(t3, t317, mul_add(t2, t315, -t319));
-        let t321 = mul_add(t1, t320, t0 * t318);
-        let t322 = t4 * t313;
-        let t323 = t312 * t5;
-        let t324 = p.a3 * t7 * t11;
-        let t325 = mul_add(t3, t7 * t11, -t153 * t5);
-        let t326 = p.a2 * t325;
-        let t327 = t323 - t322 + t324;
-        let t328 = t326 + t327;
-        let t329 = -t13;
-        let t330 = mul_add(-t12, t8, t9 * t16);
-        let t331 = t25 + t330;
-        let t332 = mul_add(-t8, t9 * prepared[62], -t18 - t20);
-        let t333 = -t15;
-        let t334 = t6 * t17;
-        let t335 = mul_add(t7, t331, -t334);
-        let t336 = t7 * t17;
-        let t337 = mul_add(-t6, t333, t7 * t332);
-        let t338 = mul_add(t6, t331, t336);
-        let t339 = t334 * t7;
-        let t340 = t6 * t11 * prepared[14];
-        let t341 = mul_add(-t8, t329, -t21);
-        let t342 = t340 - t330 + t341;
-        let t343 = mul_add(t7, t335, t340 - t339);
-        let t344 = -t337;
-        let t345 = mul_add(t336, t7, mul_add(t6, t335, -t137));
-        let t346 = mul_add(-t7, t333, -t6 * t332);
-        let t347 = t136 + t346;
-        let t348 = mul_add(-t4, t10, t140);
-        let t349 = mul_add(-t5, t10, -t144);
-        let t350 = t4 * t344;
-        let t351 = mul_add(t5, t343, -t350);
-        let t352 = t5 * t344;
-        let t353 = mul_add(-t4, t342, t352);
-        let t354 = prepared[22] * t348;
-        let t355 = prepared[23] * t349;
-        let t356 = mul_add(t6, t338, t339);
-        let t357 = t354 + t355 + t356;
-        let t358 = mul_add(-t4, t353, mul_add(t5, t351, t355));
-        let t359 = mul_add(-t4, t347, t5 * t345);
-        let t360 = t359 - t148;
-        let t361 = mul_add(t3, t348, -t153);
-        let t362 = mul_add(t2, t348, t3 * t6 * t11);
-        let t363 = t2 * t360;
-        let t364 = mul_add(t3, t358, -t363);
-        let t365 = t3 * t360;
-        let t366 = mul_add(-t2, t357, t365);
-        let t367 = mul_add(t2, t358, t365);
-        let t368 = mul_add(t3, t357, t363);
-        let t369 = prepared[31] * t361;
-        let t370 = mul_add(t3, t368, mul_add(t2, t367, t369));
-        let t371 = mul_add(-t2, t366, t3 * t364);
-        let t372 = mul_add(-p.a2, t362, mul_add(t3, t366, t2 * t364));
-        let t373 = mul_add(t0, t371, t1 * t372);
-        let t374 = mul_add(t1, t370, t0 * t372);
-        let t375 = mul_add(t1, t374, t0 * t373);
-        let t376 = mul_add(
+        let t232 = mul_add(t114, t2, -t63);
+        let t233 = t4 * p.d3;
+        let t234 = t5 * p.a3;
+        let t235 = t234 - t233;
+        let t236 = t119 * t235;
+        let t237 = mul_add(-t2, t236, t3 * t122);
+        let t238 = mul_add(p.a2, t5 * t119, mul_add(t3, t236, t2 * t122));
+        let t239 = mul_add(t1, t238, t0 * t237);
+        let t240 = mul_add(-t133, t2, -t123);
+        let t241 = -t123;
+        let t242 = -t147;
+        let t243 = mul_add(-p.a3, t242, p.d3 * t150);
+        let t244 = mul_add(-t2, t243, t3 * t151);
+        let t245 = p.a2 * t242;
+        let t246 = mul_add(t3, t243, mul_add(t2, t151, -t245));
+        let t247 = mul_add(t1, t246, t0 * t244);
+        let t248 = t162 * t2;
+        let t249 = t248 - t155;
+        let t250 = -t155;
+        let t251 = -t31;
+        let t252 = -t38;
+        let t253 = -t40;
+        let t254 = t29 * prepared[14];
+        let t255 = mul_add(-t6, t253, mul_add(t7, t252, t254 - t52));
+        let t256 = mul_add(-p.d4, t251, mul_add(t7, t253, mul_add(t6, t252, t49)));
+        let t257 = -t37;
+        let t258 = t4 * t41;
+        let t259 = mul_add(t5, t255, -t258);
+        let t260 = t5 * t41;
+        let t261 = mul_add(-t254, t4, t260);
+        let t262 = t4 * prepared[23] * t251;
+        let t263 = t5 * t251;
+        let t264 = prepared[22] * t263;
+        let t265 = mul_add(-t6, t40, mul_add(t7, t38, t52));
+        let t266 = t264 - t262 + t265;
+        let t267 = mul_add(-t4, t261, mul_add(t5, t259, -t262));
+        let t268 = mul_add(-t4, t257, t5 * t256);
+        let t269 = mul_add(-p.a3, t29, t268);
+        let t270 = t3 * t263;
+        let t271 = mul_add(-t2, t29, t270);
+        let t272 = mul_add(t3, t29, t2 * t263);
+        let t273 = t2 * t269;
+        let t274 = mul_add(t3, t267, -t273);
+        let t275 = t3 * t269;
+        let t276 = mul_add(-t2, t266, t275);
+        let t277 = mul_add(t2, t267, t275);
+        let t278 = mul_add(t3, t266, t273);
+        let t279 = prepared[31] * t271;
+        let t280 = mul_add(t3, t278, mul_add(t2, t277, t279));
+        let t281 = mul_add(-t2, t276, t3 * t274);
+        let t282 = mul_add(-p.a2, t272, mul_add(t3, t276, t2 * t274));
+        let t283 = mul_add(t0, t281, t1 * t282);
+        let t284 = mul_add(t1, t280, t0 * t282);
+        let t285 = mul_add(t1, t284, t0 * t283);
+        let t286 = mul_add(p.a3, t251, -t259);
+        let t287 = mul_add(-p.d3, t251, -t261);
+        let t288 = mul_add(t5, t287, t4 * t286);
+        let t289 = mul_add(-t5, t257, -t4 * t256);
+        let t290 = mul_add(-p.d3, t29, t289);
+        let t291 = t251 * t132;
+        let t292 = mul_add(-t2, t290, t3 * t288);
+        let t293 = t291 + t292;
+        let t294 = mul_add(t3, t290, t2 * t288);
+        let t295 = t1 * t294;
+        let t296 = mul_add(t0, t293, t295);
+        let t297 = mul_add(-t4, t255, -t260);
+        let t298 = mul_add(-t254, t5, -t258);
+        let t299 = mul_add(-t5, t298, mul_add(-t4, t297, t264));
+        let t300 = t279 + t299;
+        let t301 = mul_add(t0, t292, t295);
+        let t302 = -t29;
+        let t303 = mul_add(t2, t302, t270);
+        let t304 = mul_add(p.a2, t303, t299);
+        let t305 = t234 - t233;
+        let t306 = mul_add(t251, t305, t265);
+        let t307 = mul_add(-t2, t306, t3 * t268);
+        let t308 = mul_add(p.a2, t263, mul_add(t3, t306, t2 * t268));
+        let t309 = mul_add(t1, t308, t0 * t307);
+        let t310 = mul_add(-t291, t2, t289);
+        let t311 = -t120;
+        let t312 = mul_add(-p.d3, t119, mul_add(-p.d4, t4 * t311, t5 * t42));
+        let t313 = t126 + t125;
+        let t314 = mul_add(t311, t313, t37);
+        let t315 = mul_add(-t2, t314, t3 * t312);
+        let t316 = mul_add(t311, t132, mul_add(t3, t314, t2 * t312));
+        let t317 = mul_add(t1, t316, t0 * t315);
+        let t318 = t5 * t311;
+        let t319 = mul_add(t2, t318, t129);
+        let t320 = mul_add(p.a3, t119, mul_add(-p.d4, t318, -t4 * t42));
+        let t321 = mul_add(p.a2, t319, t320);
+        let t322 = t46 * t6;
+        let t323 = -t157;
+        let t324 = p.d3 * t144;
+        let t325 = mul_add(t322, t4, mul_add(t5, t323, -t324));
+        let t326 = mul_add(-t154, t4, -t153 * t5);
+        let t327 = t139 + t326;
+        let t328 = mul_add(-t2, t327, t3 * t325);
+        let t329 = t152 * t132;
+        let t330 = mul_add(t3, t327, mul_add(t2, t325, -t329));
+        let t331 = mul_add(t1, t330, t0 * t328);
+        let t332 = t4 * t323;
+        let t333 = t322 * t5;
+        let t334 = p.a3 * t144;
+        let t335 = mul_add(t3, t144, -t159 * t5);
+        let t336 = p.a2 * t335;
+        let t337 = t333 - t332 + t334;
+        let t338 = t336 + t337;
+        let t339 = -t13;
+        let t340 = mul_add(-t12, t8, t9 * t16);
+        let t341 = t25 + t340;
+        let t342 = mul_add(-t8, t9 * prepared[62], -t18 - t20);
+        let t343 = -t15;
+        let t344 = t6 * t17;
+        let t345 = mul_add(t7, t341, -t344);
+        let t346 = t7 * t17;
+        let t347 = mul_add(-t6, t343, t7 * t342);
+        let t348 = mul_add(t6, t341, t346);
+        let t349 = t344 * t7;
+        let t350 = prepared[14] * t152;
+        let t351 = mul_add(-t8, t339, -t21);
+        let t352 = t350 - t340 + t351;
+        let t353 = mul_add(t7, t345, t350 - t349);
+        let t354 = -t347;
+        let t355 = mul_add(t346, t7, mul_add(t6, t345, -t141));
+        let t356 = mul_add(-t7, t343, -t6 * t342);
+        let t357 = t140 + t356;
+        let t358 = mul_add(-t4, t10, t145);
+        let t359 = mul_add(-t5, t10, -t149);
+        let t360 = t4 * t354;
+        let t361 = mul_add(t5, t353, -t360);
+        let t362 = t5 * t354;
+        let t363 = mul_add(-t4, t352, t362);
+        let t364 = prepared[22] * t358;
+        let t365 = prepared[23] * t359;
+        let t366 = mul_add(t6, t348, t349);
+        let t367 = t364 + t365 + t366;
+        let t368 = mul_add(-t4, t363, mul_add(t5, t361, t365));
+        let t369 = mul_add(-t4, t357, t5 * t355);
+        let t370 = t369 - t154;
+        let t371 = mul_add(t3, t358, -t159);
+        let t372 = mul_add(t2, t358, t3 * t152);
+        let t373 = t2 * t370;
+        let t374 = mul_add(t3, t368, -t373);
+        let t375 = t3 * t370;
+        let t376 = mul_add(-t2, t367, t375);
+        let t377 = mul_add(t2, t368, t375);
+        let t378 = mul_add(t3, t367, t373);
+        let t379 = prepared[31] * t371;
+        let t380 = mul_add(t3, t378, mul_add(t2, t377, t379));
+        let t381 = mul_add(-t2, t376, t3 * t374);
+        let t382 = mul_add(-p.a2, t372, mul_add(t3, t376, t2 * t374));
+        let t383 = mul_add(t0, t381, t1 * t382);
+        let t384 = mul_add(t1, t380, t0 * t382);
+        let t385 = mul_add(t1, t384, t0 * t383);
+        let t386 = mul_add(
             -p.d3,
-            t348,
-            mul_add(-p.a3, t349, mul_add(-t5, t353, -t4 * t351)),
+            t358,
+            mul_add(-p.a3, t359, mul_add(-t5, t363, -t4 * t361)),
         );
-        let t377 = mul_add(-t5, t347, -t4 * t345);
-        let t378 = t377 - t147;
-        let t379 = mul_add(-t2, t378, t3 * t376);
-        let t380 = mul_add(-p.a2, t349, t379);
-        let t381 = mul_add(t3, t378, t2 * t376);
-        let t382 = t1 * t381;
-        let t383 = mul_add(t0, t380, t382);
-        let t384 = mul_add(-t4, t343, -t352);
-        let t385 = mul_add(-t5, t342, -t350);
-        let t386 = mul_add(-t5, t385, mul_add(-t4, t384, t354));
-        let t387 = t369 + t386;
-        let t388 = mul_add(t0, t379, t382);
-        let t389 = mul_add(p.a2, t361, t386);
-        let t390 = t235 + t356;
-        let t391 = mul_add(-t2, t390, t3 * t359);
-        let t392 = mul_add(t3, t390, mul_add(t2, t359, -t237));
-        let t393 = mul_add(t1, t392, t0 * t391);
-        let t394 = t240 + t377;
-        let t395 = t341 - t330;
-        let t396 = -t312 - t395;
-        let t397 = mul_add(-t4, t396, mul_add(t5, t337, -t314));
-        let t398 = t316 - t346;
-        let t399 = mul_add(-t2, t398, t3 * t397);
-        let t400 = mul_add(t3, t398, mul_add(t2, t397, -t319));
-        let t401 = mul_add(t1, t400, t0 * t399);
-        let t402 = t4 * t337;
-        let t403 = t5 * t396;
-        let t404 = t324 - t402 - t403;
-        let t405 = t326 + t404;
-        let t406 = -t346;
-        let t407 = -t11;
-        let t408 = mul_add(p.d4, t407, t336);
-        let t409 = mul_add(t136, t7, t15);
-        let t410 = mul_add(t4, t407, t143 * t7);
-        let t411 = mul_add(-t141, t7, t5 * t407);
-        let t412 = mul_add(-p.d3, t6 * t134, mul_add(-t4, t409, t5 * t408));
-        let t413 = mul_add(-p.a3, t411, mul_add(p.d3, t410, t334));
-        let t414 = mul_add(-t2, t413, t3 * t412);
-        let t415 = mul_add(-p.a2, t411, mul_add(t3, t413, t2 * t412));
-        let t416 = mul_add(t1, t415, t0 * t414);
-        let t417 = mul_add(t3, t6 * t134, t2 * t410);
-        let t418 = mul_add(p.a3, t6 * t134, mul_add(-t5, t409, -t4 * t408));
-        let t419 = mul_add(p.a2, t417, t418);
-        let t420 = mul_add(
+        let t387 = mul_add(-t5, t357, -t4 * t355);
+        let t388 = t387 - t153;
+        let t389 = mul_add(-t2, t388, t3 * t386);
+        let t390 = mul_add(-p.a2, t359, t389);
+        let t391 = mul_add(t3, t388, t2 * t386);
+        let t392 = t1 * t391;
+        let t393 = mul_add(t0, t390, t392);
+        let t394 = mul_add(-t4, t353, -t362);
+        let t395 = mul_add(-t5, t352, -t360);
+        let t396 = mul_add(-t5, t395, mul_add(-t4, t394, t364));
+        let t397 = t379 + t396;
+        let t398 = mul_add(t0, t389, t392);
+        let t399 = mul_add(p.a2, t371, t396);
+        let t400 = t243 + t366;
+        let t401 = mul_add(-t2, t400, t3 * t369);
+        let t402 = mul_add(t3, t400, mul_add(t2, t369, -t245));
+        let t403 = mul_add(t1, t402, t0 * t401);
+        let t404 = t248 + t387;
+        let t405 = t351 - t340;
+        let t406 = -t322 - t405;
+        let t407 = mul_add(-t4, t406, mul_add(t5, t347, -t324));
+        let t408 = t326 - t356;
+        let t409 = mul_add(-t2, t408, t3 * t407);
+        let t410 = mul_add(t3, t408, mul_add(t2, t407, -t329));
+        let t411 = mul_add(t1, t410, t0 * t409);
+        let t412 = t4 * t347;
+        let t413 = t5 * t406;
+        let t414 = t334 - t412 - t413;
+        let t415 = t336 + t414;
+        let t416 = -t356;
+        let t417 = -t11;
+        let t418 = mul_add(p.d4, t417, t346);
+        let t419 = mul_add(t140, t7, t15);
+        let t420 = mul_add(t4, t417, t148 * t7);
+        let t421 = mul_add(-t146, t7, t5 * t417);
+        let t422 = t6 * t138;
+        let t423 = mul_add(-p.d3, t422, mul_add(-t4, t419, t5 * t418));
+        let t424 = mul_add(-p.a3, t421, mul_add(p.d3, t420, t344));
+        let t425 = mul_add(-t2, t424, t3 * t423);
+        let t426 = mul_add(-p.a2, t421, mul_add(t3, t424, t2 * t423));
+        let t427 = mul_add(t1, t426, t0 * t425);
+        let t428 = mul_add(t3, t422, t2 * t420);
+        let t429 = mul_add(p.a3, t422, mul_add(-t5, t419, -t4 * t418));
+        let t430 = mul_add(p.a2, t428, t429);
+        let t431 = mul_add(
             qd[5],
-            t375,
+            t385,
             mul_add(
                 qd[4],
-                t276,
-                mul_add(qd[3], t205, mul_add(qd[2], t173, qd[1] * t163)),
+                t285,
+                mul_add(qd[3], t211, mul_add(qd[2], t179, qd[1] * t169)),
             ),
         );
-        let t421 = qd[2] * t176;
-        let t422 = mul_add(
-            t167,
+        let t432 = qd[2] * t182;
+        let t433 = mul_add(
+            t173,
             qd[2],
-            mul_add(qd[5], t387, mul_add(qd[4], t291, qd[3] * t216)),
+            mul_add(qd[5], t397, mul_add(qd[4], t300, qd[3] * t222)),
         );
-        let t423 = mul_add(qd[5], t386, mul_add(qd[4], t290, qd[3] * t220));
-        let t424 = mul_add(qd[5], t356, qd[4] * t256);
-        let t425 = qd[5] * t406;
-        let t426 = qd[4] * t135;
-        let t427 = 0.5 * t420;
-        let t428 = mul_add(
+        let t434 = mul_add(qd[5], t396, mul_add(qd[4], t299, qd[3] * t226));
+        let t435 = mul_add(qd[5], t366, qd[4] * t265);
+        let t436 = qd[5] * t416;
+        let t437 = qd[4] * t139;
+        let t438 = 0.5 * t431;
+        let t439 = mul_add(
             qd[5],
-            t160,
+            t166,
             mul_add(
                 qd[4],
-                t133,
-                mul_add(qd[3], t118, mul_add(qd[2], t108, qd[0] * t163)),
+                t137,
+                mul_add(qd[3], t118, mul_add(qd[2], t108, qd[0] * t169)),
             ),
         );
-        let t429 = mul_add(
-            qd[5],
-            t383,
-            mul_add(qd[4], t287, mul_add(qd[3], t212, t421)),
-        );
-        let t430 = mul_add(2.0, qd[1] * t101, t428 + t429);
-        let t431 = t429 - t428;
-        let t432 = 0.5 * t430;
-        let t433 = 0.5 * t431;
-        let t434 = mul_add(
-            qd[5],
-            t184,
-            mul_add(
-                qd[4],
-                t181,
-                mul_add(qd[3], t178, mul_add(qd[1], t176, qd[0] * t173)),
-            ),
-        );
-        let t435 = mul_add(
-            qd[5],
-            t388,
-            mul_add(qd[4], t292, mul_add(qd[3], t217, qd[1] * t108)),
-        );
-        let t436 = mul_add(2.0, t421, t434 + t435);
-        let t437 = t435 - t434;
-        let t438 = 0.5 * t436;
-        let t439 = 0.5 * t437;
         let t440 = mul_add(
             qd[5],
-            t239,
+            t393,
+            mul_add(qd[4], t296, mul_add(qd[3], t218, t432)),
+        );
+        let t441 = mul_add(2.0, qd[1] * t101, t439 + t440);
+        let t442 = t440 - t439;
+        let t443 = 0.5 * t441;
+        let t444 = 0.5 * t442;
+        let t445 = mul_add(
+            qd[5],
+            t190,
             mul_add(
                 qd[4],
-                t231,
-                mul_add(qd[2], t217, mul_add(qd[1], t212, qd[0] * t205)),
+                t187,
+                mul_add(qd[3], t184, mul_add(qd[1], t182, qd[0] * t179)),
             ),
         );
-        let t441 = mul_add(
-            qd[5],
-            t393,
-            mul_add(qd[4], t300, mul_add(qd[2], t178, qd[1] * t118)),
-        );
-        let t442 = mul_add(2.0, qd[3] * t225, t440 + t441);
-        let t443 = t441 - t440;
-        let t444 = 0.5 * t442;
-        let t445 = 0.5 * t443;
         let t446 = mul_add(
             qd[5],
-            t321,
-            mul_add(
-                qd[3],
-                t300,
-                mul_add(qd[2], t292, mul_add(qd[1], t287, qd[0] * t276)),
-            ),
+            t398,
+            mul_add(qd[4], t301, mul_add(qd[3], t223, qd[1] * t108)),
         );
-        let t447 = mul_add(
-            qd[5],
-            t401,
-            mul_add(qd[3], t231, mul_add(qd[2], t181, qd[1] * t133)),
-        );
-        let t448 = mul_add(2.0, qd[4] * t308, t446 + t447);
-        let t449 = t447 - t446;
+        let t447 = mul_add(2.0, t432, t445 + t446);
+        let t448 = t446 - t445;
+        let t449 = 0.5 * t447;
         let t450 = 0.5 * t448;
-        let t451 = 0.5 * t449;
-        let t452 = mul_add(
-            qd[4],
-            t401,
+        let t451 = mul_add(
+            qd[5],
+            t247,
             mul_add(
-                qd[3],
-                t393,
-                mul_add(qd[2], t388, mul_add(qd[1], t383, qd[0] * t375)),
+                qd[4],
+                t239,
+                mul_add(qd[2], t223, mul_add(qd[1], t218, qd[0] * t211)),
             ),
         );
-        let t453 = mul_add(
-            qd[4],
-            t321,
-            mul_add(qd[3], t239, mul_add(qd[2], t184, qd[1] * t160)),
+        let t452 = mul_add(
+            qd[5],
+            t403,
+            mul_add(qd[4], t309, mul_add(qd[2], t184, qd[1] * t118)),
         );
-        let t454 = mul_add(2.0, qd[5] * t416, t452 + t453);
-        let t455 = t453 - t452;
+        let t453 = mul_add(2.0, qd[3] * t231, t451 + t452);
+        let t454 = t452 - t451;
+        let t455 = 0.5 * t453;
         let t456 = 0.5 * t454;
-        let t457 = 0.5 * t455;
-        let t458 = 0.5 * t422;
-        let t459 = t107 + t175;
-        let t460 = mul_add(
-            t167,
+        let t457 = mul_add(
+            qd[5],
+            t331,
+            mul_add(
+                qd[3],
+                t309,
+                mul_add(qd[2], t301, mul_add(qd[1], t296, qd[0] * t285)),
+            ),
+        );
+        let t458 = mul_add(
+            qd[5],
+            t411,
+            mul_add(qd[3], t239, mul_add(qd[2], t187, qd[1] * t137)),
+        );
+        let t459 = mul_add(2.0, qd[4] * t317, t457 + t458);
+        let t460 = t458 - t457;
+        let t461 = 0.5 * t459;
+        let t462 = 0.5 * t460;
+        let t463 = mul_add(
+            qd[4],
+            t411,
+            mul_add(
+                qd[3],
+                t403,
+                mul_add(qd[2], t398, mul_add(qd[1], t393, qd[0] * t385)),
+            ),
+        );
+        let t464 = mul_add(
+            qd[4],
+            t331,
+            mul_add(qd[3], t247, mul_add(qd[2], t190, qd[1] * t166)),
+        );
+        let t465 = mul_add(2.0, qd[5] * t427, t463 + t464);
+        let t466 = t464 - t463;
+        let t467 = 0.5 * t465;
+        let t468 = 0.5 * t466;
+        let t469 = 0.5 * t433;
+        let t470 = t107 + t181;
+        let t471 = mul_add(
+            t173,
             qd[1],
             mul_add(
-                t185,
+                t191,
                 qd[5],
-                mul_add(t182, qd[4], mul_add(t179, qd[3], qd[0] * t459)),
+                mul_add(t188, qd[4], mul_add(t185, qd[3], qd[0] * t470)),
             ),
         );
-        let t461 = mul_add(qd[5], t389, mul_add(qd[4], t295, qd[3] * t219));
-        let t462 = mul_add(2.0, p.a2 * qd[2] * t105, t460 + t461);
-        let t463 = t461 - t460;
-        let t464 = 0.5 * t462;
-        let t465 = 0.5 * t463;
-        let t466 = t212 - t118;
-        let t467 = mul_add(
+        let t472 = mul_add(qd[5], t399, mul_add(qd[4], t304, qd[3] * t225));
+        let t473 = mul_add(2.0, p.a2 * qd[2] * t105, t471 + t472);
+        let t474 = t472 - t471;
+        let t475 = 0.5 * t473;
+        let t476 = 0.5 * t474;
+        let t477 = t218 - t118;
+        let t478 = mul_add(
             qd[5],
-            t241,
+            t249,
             mul_add(
                 qd[4],
-                t232,
-                mul_add(qd[2], t219, mul_add(qd[1], t216, qd[0] * t466)),
+                t240,
+                mul_add(qd[2], t225, mul_add(qd[1], t222, qd[0] * t477)),
             ),
         );
-        let t468 = mul_add(qd[5], t394, mul_add(qd[4], t301, t179 * qd[2]));
-        let t469 = mul_add(2.0, qd[3] * t226, t467 + t468);
-        let t470 = t468 - t467;
-        let t471 = 0.5 * t469;
-        let t472 = 0.5 * t470;
-        let t473 = t287 - t133;
-        let t474 = mul_add(
+        let t479 = mul_add(qd[5], t404, mul_add(qd[4], t310, t185 * qd[2]));
+        let t480 = mul_add(2.0, qd[3] * t232, t478 + t479);
+        let t481 = t479 - t478;
+        let t482 = 0.5 * t480;
+        let t483 = 0.5 * t481;
+        let t484 = t296 - t137;
+        let t485 = mul_add(
             qd[5],
-            t328,
+            t338,
             mul_add(
                 qd[3],
-                t301,
-                mul_add(qd[2], t295, mul_add(qd[1], t291, qd[0] * t473)),
+                t310,
+                mul_add(qd[2], t304, mul_add(qd[1], t300, qd[0] * t484)),
             ),
         );
-        let t475 = mul_add(qd[5], t405, mul_add(qd[3], t232, t182 * qd[2]));
-        let t476 = mul_add(2.0, qd[4] * t311, t474 + t475);
-        let t477 = t475 - t474;
-        let t478 = 0.5 * t476;
-        let t479 = 0.5 * t477;
-        let t480 = t383 - t160;
-        let t481 = mul_add(
+        let t486 = mul_add(qd[5], t415, mul_add(qd[3], t240, t188 * qd[2]));
+        let t487 = mul_add(2.0, qd[4] * t321, t485 + t486);
+        let t488 = t486 - t485;
+        let t489 = 0.5 * t487;
+        let t490 = 0.5 * t488;
+        let t491 = t393 - t166;
+        let t492 = mul_add(
             qd[4],
-            t405,
+            t415,
             mul_add(
                 qd[3],
-                t394,
-                mul_add(qd[2], t389, mul_add(qd[1], t387, qd[0] * t480)),
+                t404,
+                mul_add(qd[2], t399, mul_add(qd[1], t397, qd[0] * t491)),
             ),
         );
-        let t482 = mul_add(qd[4], t328, mul_add(qd[3], t241, t185 * qd[2]));
-        let t483 = mul_add(2.0, qd[5] * t419, t481 + t482);
-        let t484 = t482 - t481;
-        let t485 = 0.5 * t483;
-        let t486 = 0.5 * t484;
-        let t487 = 0.5 * t423;
-        let t488 = t217 - t178;
-        let t489 = t219 - t179;
-        let t490 = mul_add(
+        let t493 = mul_add(qd[4], t338, mul_add(qd[3], t249, t191 * qd[2]));
+        let t494 = mul_add(2.0, qd[5] * t430, t492 + t493);
+        let t495 = t493 - t492;
+        let t496 = 0.5 * t494;
+        let t497 = 0.5 * t495;
+        let t498 = 0.5 * t434;
+        let t499 = t223 - t184;
+        let t500 = t225 - t185;
+        let t501 = mul_add(
             qd[5],
-            t242,
+            t250,
             mul_add(
                 qd[4],
-                t233,
-                mul_add(qd[2], t220, mul_add(qd[1], t489, qd[0] * t488)),
+                t241,
+                mul_add(qd[2], t226, mul_add(qd[1], t500, qd[0] * t499)),
             ),
         );
-        let t491 = mul_add(qd[5], t377, qd[4] * t280);
-        let t492 = mul_add(2.0, qd[3] * t207, t490 + t491);
-        let t493 = t491 - t490;
-        let t494 = 0.5 * t492;
-        let t495 = 0.5 * t493;
-        let t496 = t292 - t181;
-        let t497 = t295 - t182;
-        let t498 = mul_add(
+        let t502 = mul_add(qd[5], t387, qd[4] * t289);
+        let t503 = mul_add(2.0, qd[3] * t213, t501 + t502);
+        let t504 = t502 - t501;
+        let t505 = 0.5 * t503;
+        let t506 = 0.5 * t504;
+        let t507 = t301 - t187;
+        let t508 = t304 - t188;
+        let t509 = mul_add(
             qd[5],
-            t327,
+            t337,
             mul_add(
                 qd[3],
-                t280,
-                mul_add(qd[2], t290, mul_add(qd[1], t497, qd[0] * t496)),
+                t289,
+                mul_add(qd[2], t299, mul_add(qd[1], t508, qd[0] * t507)),
             ),
         );
-        let t499 = mul_add(qd[5], t404, qd[3] * t233);
-        let t500 = mul_add(2.0, qd[4] * t310, t498 + t499);
-        let t501 = t499 - t498;
-        let t502 = 0.5 * t500;
-        let t503 = 0.5 * t501;
-        let t504 = t388 - t184;
-        let t505 = t389 - t185;
-        let t506 = mul_add(
+        let t510 = mul_add(qd[5], t414, qd[3] * t241);
+        let t511 = mul_add(2.0, qd[4] * t320, t509 + t510);
+        let t512 = t510 - t509;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t512;
+        let t515 = t398 - t190;
+        let t516 = t399 - t191;
+        let t517 = mul_add(
             qd[4],
-            t404,
+            t414,
             mul_add(
                 qd[3],
-                t377,
-                mul_add(qd[2], t386, mul_add(qd[1], t505, qd[0] * t504)),
+                t387,
+                mul_add(qd[2], t396, mul_add(qd[1], t516, qd[0] * t515)),
             ),
         );
-        let t507 = mul_add(qd[4], t327, qd[3] * t242);
-        let t508 = mul_add(2.0, qd[5] * t418, t506 + t507);
-        let t509 = t507 - t506;
-        let t510 = 0.5 * t508;
-        let t511 = 0.5 * t509;
-        let t512 = 0.5 * t424;
-        let t513 = t300 - t231;
-        let t514 = t301 - t232;
-        let t515 = t280 - t233;
-        let t516 = mul_add(
+        let t518 = mul_add(qd[4], t337, qd[3] * t250);
+        let t519 = mul_add(2.0, qd[5] * t429, t517 + t518);
+        let t520 = t518 - t517;
+        let t521 = 0.5 * t519;
+        let t522 = 0.5 * t520;
+        let t523 = 0.5 * t435;
+        let t524 = t309 - t239;
+        let t525 = t310 - t240;
+        let t526 = t289 - t241;
+        let t527 = mul_add(
             qd[5],
-            t135,
+            t139,
             mul_add(
                 qd[3],
-                t256,
-                mul_add(qd[2], t515, mul_add(qd[1], t514, qd[0] * t513)),
+                t265,
+                mul_add(qd[2], t526, mul_add(qd[1], t525, qd[0] * t524)),
             ),
         );
-        let t517 = mul_add(2.0, qd[4] * t37, t425 + t516);
-        let t518 = t425 - t516;
-        let t519 = 0.5 * t517;
-        let t520 = 0.5 * t518;
-        let t521 = t393 - t239;
-        let t522 = t377 - t242;
-        let t523 = qd[1] + qd[2];
-        let t524 = mul_add(
-            t522,
-            t523,
-            mul_add(qd[4], t406, mul_add(qd[3], t356, qd[0] * t521)),
-        );
-        let t525 = mul_add(2.0, t334 * qd[5], t426 + t524);
-        let t526 = t426 - t524;
-        let t527 = 0.5 * t525;
-        let t528 = 0.5 * t526;
-        let t529 = 0.5 * qd[5] * t395;
-        let t530 = t401 - t321;
-        let t531 = t322 - t323 - t402 - t403;
-        let t532 = t406 - t135;
-        let t533 = qd[1] + qd[2];
-        let t534 = mul_add(
-            t531,
+        let t528 = mul_add(2.0, qd[4] * t37, t436 + t527);
+        let t529 = t436 - t527;
+        let t530 = 0.5 * t528;
+        let t531 = 0.5 * t529;
+        let t532 = t403 - t247;
+        let t533 = t387 - t250;
+        let t534 = qd[1] + qd[2];
+        let t535 = mul_add(
             t533,
-            mul_add(qd[4], t395, mul_add(qd[3], t532, qd[0] * t530)),
+            t534,
+            mul_add(qd[4], t416, mul_add(qd[3], t366, qd[0] * t532)),
         );
-        let t535 = mul_add(0.5, t534, qd[5] * t333);
-        let t536 = -t534;
-        let t537 = t535;
+        let t536 = mul_add(2.0, t344 * qd[5], t437 + t535);
+        let t537 = t437 - t535;
         let t538 = 0.5 * t536;
-        out[(0, 0)] = t427;
-        out[(0, 1)] = t432;
-        out[(0, 2)] = t438;
-        out[(0, 3)] = t444;
-        out[(0, 4)] = t450;
-        out[(0, 5)] = t456;
-        out[(1, 0)] = t433;
-        out[(1, 1)] = t458;
-        out[(1, 2)] = t464;
-        out[(1, 3)] = t471;
-        out[(1, 4)] = t478;
-        out[(1, 5)] = t485;
-        out[(2, 0)] = t439;
-        out[(2, 1)] = t465;
-        out[(2, 2)] = t487;
-        out[(2, 3)] = t494;
-        out[(2, 4)] = t502;
-        out[(2, 5)] = t510;
-        out[(3, 0)] = t445;
-        out[(3, 1)] = t472;
-        out[(3, 2)] = t495;
-        out[(3, 3)] = t512;
-        out[(3, 4)] = t519;
-        out[(3, 5)] = t527;
-        out[(4, 0)] = t451;
-        out[(4, 1)] = t479;
-        out[(4, 2)] = t503;
-        out[(4, 3)] = t520;
-        out[(4, 4)] = t529;
-        out[(4, 5)] = t537;
-        out[(5, 0)] = t457;
-        out[(5, 1)] = t486;
-        out[(5, 2)] = t511;
-        out[(5, 3)] = t528;
-        out[(5, 4)] = t538;
+        let t539 = 0.5 * t537;
+        let t540 = 0.5 * qd[5] * t405;
+        let t541 = t411 - t331;
+        let t542 = t332 - t333 - t412 - t413;
+        let t543 = t416 - t139;
+        let t544 = qd[1] + qd[2];
+        let t545 = mul_add(
+            t542,
+            t544,
+            mul_add(qd[4], t405, mul_add(qd[3], t543, qd[0] * t541)),
+        );
+        let t546 = mul_add(0.5, t545, qd[5] * t343);
+        let t547 = -t545;
+        let t548 = t546;
+        let t549 = 0.5 * t547;
+        out[(0, 0)] = t438;
+        out[(0, 1)] = t443;
+        out[(0, 2)] = t449;
+        out[(0, 3)] = t455;
+        out[(0, 4)] = t461;
+        out[(0, 5)] = t467;
+        out[(1, 0)] = t444;
+        out[(1, 1)] = t469;
+        out[(1, 2)] = t475;
+        out[(1, 3)] = t482;
+        out[(1, 4)] = t489;
+        out[(1, 5)] = t496;
+        out[(2, 0)] = t450;
+        out[(2, 1)] = t476;
+        out[(2, 2)] = t498;
+        out[(2, 3)] = t505;
+        out[(2, 4)] = t513;
+        out[(2, 5)] = t521;
+        out[(3, 0)] = t456;
+        out[(3, 1)] = t483;
+        out[(3, 2)] = t506;
+        out[(3, 3)] = t523;
+        out[(3, 4)] = t530;
+        out[(3, 5)] = t538;
+        out[(4, 0)] = t462;
+        out[(4, 1)] = t490;
+        out[(4, 2)] = t514;
+        out[(4, 3)] = t531;
+        out[(4, 4)] = t540;
+        out[(4, 5)] = t548;
+        out[(5, 0)] = t468;
+        out[(5, 1)] = t497;
+        out[(5, 2)] = t522;
+        out[(5, 3)] = t539;
+        out[(5, 4)] = t549;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3029,799 +3053,813 @@ impl CoriolisMatrix<6> for Puma560 {
         let t11 = 9.81 * t10;
         let t12 = mul_add(t1, t3, -t0 * t2);
         let t13 = 9.81 * t12;
-        let t14 = mul_add(t6, t13, t5 * t7 * t11);
-        let t15 = mul_add(-t5, t6 * t11, t7 * t13);
-        let t16 = mul_add(-t4, t8 * t11, t9 * t14);
-        let t17 = mul_add(-t4, t9 * t11, -t8 * t14);
-        let t18 = mul_add(-t8, prepared[1], t9 * prepared[0]);
-        let t19 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
-        let t20 = t8 * prepared[3];
-        let t21 = mul_add(t9, prepared[2], t20);
-        let t22 = t9 * prepared[3];
-        let t23 = mul_add(-t9, prepared[5], t8 * prepared[4]);
-        let t24 = mul_add(-t8, prepared[2], t22);
-        let t25 = mul_add(t9, prepared[4], t8 * prepared[5]);
-        let t26 = t9 * t21;
-        let t27 = t20 * t9;
-        let t28 = t8 * t24;
+        let t14 = t5 * t11;
+        let t15 = mul_add(t6, t13, t7 * t14);
+        let t16 = mul_add(-t6, t14, t7 * t13);
+        let t17 = t4 * t11;
+        let t18 = mul_add(-t8, t17, t9 * t15);
+        let t19 = mul_add(-t9, t17, -t8 * t15);
+        let t20 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t21 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t22 = t8 * prepared[3];
+        let t23 = mul_add(t9, prepared[2], t22);
+        let t24 = t9 * prepared[3];
+        let t25 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t26 = mul_add(-t8, prepared[2], t24);
+        let t27 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t28 = t9 * t23;
         let t29 = t22 * t9;
-        let t30 = prepared[6] + t18;
-        let t31 = t26 + t27 + prepared[7];
-        let t32 = prepared[8] - t27 - t28;
-        let t33 = t23 - prepared[9];
-        let t34 = mul_add(-t8, t21, t29);
-        let t35 = prepared[10] + t34;
-        let t36 = prepared[11] + t25;
-        let t37 = t7 * t30;
-        let t38 = mul_add(-t6, prepared[12], t37);
-        let t39 = t6 * t30;
-        let t40 = mul_add(t7, prepared[12], t39);
-        let t41 = t6 * t33;
-        let t42 = mul_add(t7, t31, -t41);
-        let t43 = t7 * t33;
-        let t44 = t6 * prepared[13];
-        let t45 = t43 - t44;
-        let t46 = mul_add(-t6, t36, t7 * t35);
-        let t47 = mul_add(t6, t31, t43);
-        let t48 = t7 * prepared[13];
-        let t49 = t41 + t48;
-        let t50 = mul_add(t7, t36, t6 * t35);
-        let t51 = -t50;
-        let t52 = t40 * prepared[14];
-        let t53 = t52 + t32;
-        let t54 = p.d4 * t19;
-        let t55 = prepared[15] + t38;
-        let t56 = prepared[16] - t19;
-        let t57 = mul_add(-t6, t45, t7 * t42);
-        let t58 = t52 + prepared[17] + t57;
-        let t59 = mul_add(t7, t49, mul_add(t6, t47, prepared[18]));
-        let t60 = prepared[19] - t46;
-        let t61 = mul_add(t7, t45, t6 * t42);
-        let t62 = mul_add(-p.d4, t38, t61 - prepared[20]);
-        let t63 = t54 + prepared[21] - t50;
-        let t64 = t5 * t55;
-        let t65 = mul_add(-t4, t56, t64);
-        let t66 = t4 * t55;
-        let t67 = t5 * t56;
-        let t68 = -t66 - t67;
-        let t69 = t4 * t60;
-        let t70 = mul_add(t5, t58, -t69);
-        let t71 = t5 * t60;
-        let t72 = mul_add(-t4, t53, t71);
-        let t73 = mul_add(-t4, t63, t5 * t62);
-        let t74 = mul_add(-t4, t58, -t71);
-        let t75 = mul_add(-t5, t53, -t69);
-        let t76 = mul_add(-t5, t63, -t4 * t62);
-        let t77 = t4 * t74;
-        let t78 = t5 * t75;
-        let t79 = t65 * prepared[22];
-        let t80 = t68 * prepared[23];
-        let t81 = t79 + t80 + t59;
-        let t82 = prepared[24] + t65;
-        let t83 = prepared[25] + t40;
-        let t84 = mul_add(-t4, t72, t5 * t70);
-        let t85 = t80 + prepared[26] + t84;
-        let t86 = t79 - t77 - t78;
-        let t87 = prepared[27] + t86;
-        let t88 = mul_add(-p.a3, t40, prepared[28] + t73);
-        let t89 = mul_add(-t5, t72, -t4 * t70);
-        let t90 = mul_add(-p.d3, t65, mul_add(-p.a3, t68, prepared[29] + t89));
-        let t91 = mul_add(-p.d3, t40, prepared[30] + t76);
-        let t92 = t3 * t82;
-        let t93 = mul_add(-t2, t83, t92);
-        let t94 = t2 * t82;
-        let t95 = mul_add(t3, t83, t94);
-        let t96 = t2 * t88;
-        let t97 = mul_add(t3, t85, -t96);
-        let t98 = t3 * t88;
-        let t99 = mul_add(-t2, t81, t98);
-        let t100 = mul_add(-t2, t91, t3 * t90);
-        let t101 = mul_add(t2, t85, t98);
-        let t102 = mul_add(t3, t81, t96);
-        let t103 = mul_add(t3, t91, t2 * t90);
-        let t104 = t93 * prepared[31];
-        let t105 = mul_add(t3, t102, mul_add(t2, t101, t104));
-        let t106 = p.a2 * t68;
-        let t107 = prepared[32] + t93;
-        let t108 = prepared[33] + t95;
-        let t109 = mul_add(-t2, t99, t3 * t97);
-        let t110 = prepared[34] + t109;
-        let t111 = t104 + prepared[35] + t86;
-        let t112 = mul_add(t3, t99, t2 * t97);
-        let t113 = mul_add(-p.a2, t95, t112 - prepared[36]);
-        let t114 = prepared[37] - t106 + t100;
-        let t115 = t103 - prepared[38];
-        let t116 = t0 * t113;
-        let t117 = mul_add(t1, t110, -t116);
-        let t118 = t1 * t113;
-        let t119 = mul_add(-t0, t105, t118);
-        let t120 = mul_add(-t0, t115, t1 * t114);
-        let t121 = mul_add(t0, t110, t118);
-        let t122 = mul_add(t1, t105, t116);
-        let t123 = mul_add(t1, t115, t0 * t114);
-        let t124 = mul_add(t1, t122, mul_add(t0, t121, prepared[39]));
-        let t125 = prepared[40] - t40;
-        let t126 = mul_add(t3, t125, -t94);
-        let t127 = mul_add(t2, t125, t92);
-        let t128 = mul_add(p.a2, t127, t87);
-        let t129 = t1 * t100;
-        let t130 = t0 * t103;
-        let t131 = t129 - t130;
-        let t132 = mul_add(t1, t103, t0 * t100);
-        let t133 = prepared[41] + t19;
-        let t134 = mul_add(t5, t133, -t66);
-        let t135 = mul_add(-t4, t133, -t64);
-        let t136 = mul_add(-p.a3, t135, mul_add(p.d3, t134, t59));
-        let t137 = mul_add(-t2, t136, t3 * t73);
-        let t138 = p.a2 * t135;
-        let t139 = mul_add(t3, t136, t2 * t73);
-        let t140 = t139 - t138;
-        let t141 = mul_add(p.a2, t2 * t134, t76);
-        let t142 = t1 * t137;
-        let t143 = mul_add(-t0, t140, t142);
-        let t144 = mul_add(t1, t140, t0 * t137);
-        let t145 = mul_add(t7, prepared[42], -t39);
-        let t146 = mul_add(t6, prepared[42], t37);
-        let t147 = mul_add(p.d4, t145, -t32);
-        let t148 = mul_add(-t5, t147, -t4 * t46);
-        let t149 = mul_add(-t4, t147, t5 * t46);
-        let t150 = mul_add(-p.d3, t146, t149);
-        let t151 = mul_add(p.a3, t4, p.d3 * t5);
-        let t152 = mul_add(t145, t151, t50);
-        let t153 = mul_add(p.a3, t146, t148);
-        let t154 = mul_add(-t2, t146, t3 * t5 * t145);
-        let t155 = mul_add(t3, t146, t2 * t5 * t145);
-        let t156 = mul_add(-t2, t152, t3 * t150);
-        let t157 = p.a2 * t4 * t145;
-        let t158 = mul_add(t3, t152, t2 * t150);
-        let t159 = t157 + t158;
-        let t160 = mul_add(p.a2, t155, t153);
-        let t161 = t1 * t156;
-        let t162 = mul_add(-t0, t159, t161);
-        let t163 = mul_add(t1, t159, t0 * t156);
-        let t164 = -t18;
-        let t165 = mul_add(t7, t23, -t44);
-        let t166 = mul_add(t6, t23, t48);
-        let t167 = p.d4 * t164;
-        let t168 = t54 * t7;
-        let t169 = t167 + t165;
-        let t170 = t168 - t25;
-        let t171 = t5 * t7 * t19;
-        let t172 = t4 * t164;
-        let t173 = t171 + t172;
-        let t174 = t5 * t164;
-        let t175 = t4 * t7 * t19;
-        let t176 = t174 - t175;
-        let t177 = mul_add(-t5, t170, -t4 * t169);
-        let t178 = p.d3 * t6 * t19;
-        let t179 = p.a3 * t6 * t19;
-        let t180 = mul_add(-t4, t170, t5 * t169);
-        let t181 = t180 - t178;
-        let t182 = mul_add(-p.a3, t176, mul_add(p.d3, t173, t166));
-        let t183 = t179 + t177;
-        let t184 = t2 * t6 * t19;
-        let t185 = mul_add(t3, t173, -t184);
-        let t186 = t3 * t6 * t19;
-        let t187 = mul_add(t2, t173, t186);
-        let t188 = mul_add(-t2, t182, t3 * t181);
-        let t189 = p.a2 * t176;
-        let t190 = mul_add(t3, t182, t2 * t181);
-        let t191 = t190 - t189;
-        let t192 = mul_add(p.a2, t187, t183);
-        let t193 = t1 * t188;
-        let t194 = mul_add(-t0, t191, t193);
-        let t195 = mul_add(t1, t191, t0 * t188);
-        let t196 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t197 = mul_add(-t14, prepared[12], t15 * t30);
-        let t198 = -t67 - t66;
-        let t199 = t11 * t198;
-        let t200 = mul_add(-t11, t83, t13 * t82);
-        let t201 = mul_add(-t0, t108, t1 * t107);
-        let t202 = 9.81 * t201;
-        let t203 = t117 - t122;
-        let t204 = t119 + t121;
-        let t205 = mul_add(t1, t204, t0 * t203);
-        let t206 = -t95;
-        let t207 = -t101;
-        let t208 = -t102;
-        let t209 = prepared[31] * t206;
-        let t210 = mul_add(-t2, t102, mul_add(t3, t101, t209 + t112));
-        let t211 = mul_add(-t2, t208, mul_add(t3, t207, -t112));
-        let t212 = mul_add(t3, t208, mul_add(t2, t207, mul_add(-p.a2, t93, t109)));
-        let t213 = mul_add(t0, t211, t1 * t212);
-        let t214 = mul_add(t1, t210, t0 * t212);
-        let t215 = mul_add(t1, t214, t0 * t213);
+        let t30 = t8 * t26;
+        let t31 = t24 * t9;
+        let t32 = prepared[6] + t20;
+        let t33 = t28 + t29 + prepared[7];
+        let t34 = prepared[8] - t29 - t30;
+        let t35 = t25 - prepared[9];
+        let t36 = mul_add(-t8, t23, t31);
+        let t37 = prepared[10] + t36;
+        let t38 = prepared[11] + t27;
+        let t39 = t7 * t32;
+        let t40 = mul_add(-t6, prepared[12], t39);
+        let t41 = t6 * t32;
+        let t42 = mul_add(t7, prepared[12], t41);
+        let t43 = t6 * t35;
+        let t44 = mul_add(t7, t33, -t43);
+        let t45 = t7 * t35;
+        let t46 = t6 * prepared[13];
+        let t47 = t45 - t46;
+        let t48 = mul_add(-t6, t38, t7 * t37);
+        let t49 = mul_add(t6, t33, t45);
+        let t50 = t7 * prepared[13];
+        let t51 = t43 + t50;
+        let t52 = mul_add(t7, t38, t6 * t37);
+        let t53 = -t52;
+        let t54 = t42 * prepared[14];
+        let t55 = t54 + t34;
+        let t56 = p.d4 * t21;
+        let t57 = prepared[15] + t40;
+        let t58 = prepared[16] - t21;
+        let t59 = mul_add(-t6, t47, t7 * t44);
+        let t60 = t54 + prepared[17] + t59;
+        let t61 = mul_add(t7, t51, mul_add(t6, t49, prepared[18]));
+        let t62 = prepared[19] - t48;
+        let t63 = mul_add(t7, t47, t6 * t44);
+        let t64 = mul_add(-p.d4, t40, t63 - prepared[20]);
+        let t65 = t56 + prepared[21] - t52;
+        let t66 = t5 * t57;
+        let t67 = mul_add(-t4, t58, t66);
+        let t68 = t4 * t57;
+        let t69 = t5 * t58;
+        let t70 = -t68 - t69;
+        let t71 = t4 * t62;
+        let t72 = mul_add(t5, t60, -t71);
+        let t73 = t5 * t62;
+        let t74 = mul_add(-t4, t55, t73);
+        let t75 = mul_add(-t4, t65, t5 * t64);
+        let t76 = mul_add(-t4, t60, -t73);
+        let t77 = mul_add(-t5, t55, -t71);
+        let t78 = mul_add(-t5, t65, -t4 * t64);
+        let t79 = t4 * t76;
+        let t80 = t5 * t77;
+        let t81 = t67 * prepared[22];
+        let t82 = t70 * prepared[23];
+        let t83 = t81 + t82 + t61;
+        let t84 = prepared[24] + t67;
+        let t85 = prepared[25] + t42;
+        let t86 = mul_add(-t4, t74, t5 * t72);
+        let t87 = t82 + prepared[26] + t86;
+        let t88 = t81 - t79 - t80;
+        let t89 = prepared[27] + t88;
+        let t90 = mul_add(-p.a3, t42, prepared[28] + t75);
+        let t91 = mul_add(-t5, t74, -t4 * t72);
+        let t92 = mul_add(-p.d3, t67, mul_add(-p.a3, t70, prepared[29] + t91));
+        let t93 = mul_add(-p.d3, t42, prepared[30] + t78);
+        let t94 = t3 * t84;
+        let t95 = mul_add(-t2, t85, t94);
+        let t96 = t2 * t84;
+        let t97 = mul_add(t3, t85, t96);
+        let t98 = t2 * t90;
+        let t99 = mul_add(t3, t87, -t98);
+        let t100 = t3 * t90;
+        let t101 = mul_add(-t2, t83, t100);
+        let t102 = mul_add(-t2, t93, t3 * t92);
+        let t103 = mul_add(t2, t87, t100);
+        let t104 = mul_add(t3, t83, t98);
+        let t105 = mul_add(t3, t93, t2 * t92);
+        let t106 = t95 * prepared[31];
+        let t107 = mul_add(t3, t104, mul_add(t2, t103, t106));
+        let t108 = p.a2 * t70;
+        let t109 = prepared[32] + t95;
+        let t110 = prepared[33] + t97;
+        let t111 = mul_add(-t2, t101, t3 * t99);
+        let t112 = prepared[34] + t111;
+        let t113 = t106 + prepared[35] + t88;
+        let t114 = mul_add(t3, t101, t2 * t99);
+        let t115 = mul_add(-p.a2, t97, t114 - prepared[36]);
+        let t116 = prepared[37] - t108 + t102;
+        let t117 = t105 - prepared[38];
+        let t118 = t0 * t115;
+        let t119 = mul_add(t1, t112, -t118);
+        let t120 = t1 * t115;
+        let t121 = mul_add(-t0, t107, t120);
+        let t122 = mul_add(-t0, t117, t1 * t116);
+        let t123 = mul_add(t0, t112, t120);
+        let t124 = mul_add(t1, t107, t118);
+        let t125 = mul_add(t1, t117, t0 * t116);
+        let t126 = mul_add(t1, t124, mul_add(t0, t123, prepared[39]));
+        let t127 = prepared[40] - t42;
+        let t128 = mul_add(t3, t127, -t96);
+        let t129 = mul_add(t2, t127, t94);
+        let t130 = mul_add(p.a2, t129, t89);
+        let t131 = t1 * t102;
+        let t132 = t0 * t105;
+        let t133 = t131 - t132;
+        let t134 = mul_add(t1, t105, t0 * t102);
+        let t135 = prepared[41] + t21;
+        let t136 = mul_add(t5, t135, -t68);
+        let t137 = mul_add(-t4, t135, -t66);
+        let t138 = mul_add(-p.a3, t137, mul_add(p.d3, t136, t61));
+        let t139 = mul_add(-t2, t138, t3 * t75);
+        let t140 = p.a2 * t137;
+        let t141 = mul_add(t3, t138, t2 * t75);
+        let t142 = t141 - t140;
+        let t143 = t136 * p.a2;
+        let t144 = mul_add(t2, t143, t78);
+        let t145 = t1 * t139;
+        let t146 = mul_add(-t0, t142, t145);
+        let t147 = mul_add(t1, t142, t0 * t139);
+        let t148 = mul_add(t7, prepared[42], -t41);
+        let t149 = mul_add(t6, prepared[42], t39);
+        let t150 = mul_add(p.d4, t148, -t34);
+        let t151 = mul_add(-t5, t150, -t4 * t48);
+        let t152 = mul_add(-t4, t150, t5 * t48);
+        let t153 = mul_add(-p.d3, t149, t152);
+        let t154 = t4 * p.a3;
+        let t155 = t5 * p.d3;
+        let t156 = t155 + t154;
+        let t157 = mul_add(t148, t156, t52);
+        let t158 = mul_add(p.a3, t149, t151);
+        let t159 = t5 * t148;
+        let t160 = mul_add(-t2, t149, t3 * t159);
+        let t161 = mul_add(t3, t149, t2 * t159);
+        let t162 = mul_add(-t2, t157, t3 * t153);
+        let t163 = t4 * p.a2;
+        let t164 = t148 * t163;
+        let t165 = mul_add(t3, t157, t2 * t153);
+        let t166 = t164 + t165;
+        let t167 = mul_add(p.a2, t161, t158);
+        let t168 = t1 * t162;
+        let t169 = mul_add(-t0, t166, t168);
+        let t170 = mul_add(t1, t166, t0 * t162);
+        let t171 = -t20;
+        let t172 = mul_add(t7, t25, -t46);
+        let t173 = mul_add(t6, t25, t50);
+        let t174 = p.d4 * t171;
+        let t175 = t56 * t7;
+        let t176 = t174 + t172;
+        let t177 = t175 - t27;
+        let t178 = t7 * t21;
+        let t179 = t5 * t178;
+        let t180 = t4 * t171;
+        let t181 = t179 + t180;
+        let t182 = t5 * t171;
+        let t183 = t4 * t178;
+        let t184 = t182 - t183;
+        let t185 = mul_add(-t5, t177, -t4 * t176);
+        let t186 = t6 * t21;
+        let t187 = p.d3 * t186;
+        let t188 = p.a3 * t186;
+        let t189 = mul_add(-t4, t177, t5 * t176);
+        let t190 = t189 - t187;
+        let t191 = mul_add(-p.a3, t184, mul_add(p.d3, t181, t173));
+        let t192 = t188 + t185;
+        let t193 = t2 * t186;
+        let t194 = mul_add(t3, t181, -t193);
+        let t195 = t3 * t186;
+        let t196 = mul_add(t2, t181, t195);
+        let t197 = mul_add(-t2, t191, t3 * t190);
+        let t198 = p.a2 * t184;
+        let t199 = mul_add(t3, t191, t2 * t190);
+        let t200 = t199 - t198;
+        let t201 = mul_add(p.a2, t196, t192);
+        let t202 = t1 * t197;
+        let t203 = mul_add(-t0, t200, t202);
+        let t204 = mul_add(t1, t200, t0 * t197);
+        let t205 = mul_add(-t18, prepared[1], t19 * prepared[0]);
+        let t206 = mul_add(-t15, prepared[12], t16 * t32);
+        let t207 = -t69 - t68;
+        let t208 = t11 * t207;
+        let t209 = mul_add(-t11, t85, t13 * t84);
+        let t210 = mul_add(-t0, t110, t1 * t109);
+        let t211 = 9.81 * t210;
+        let t212 = t119 - t124;
+        let t213 = t121 + t123;
+        let t214 = mul_add(t1, t213, t0 * t212);
+        let t215 = -t97;
         let t216 = -t103;
-        let t217 = t0 * t216;
-        let t218 = t129 + t217;
-        let t219 = -t139;
-        let t220 = mul_add(t0, t219, t142);
-        let t221 = p.a2 * t3 * t134;
-        let t222 = -t158;
-        let t223 = mul_add(t0, t222, t161);
-        let t224 = p.a2 * t154;
-        let t225 = -t190;
-        let t226 = mul_add(t0, t225, t193);
-        let t227 = p.a2 * t185;
-        let t228 = -t65;
-        let t229 = t68 * prepared[22];
-        let t230 = prepared[23] * t228;
-        let t231 = t229 + t230;
-        let t232 = mul_add(-t4, t75, t5 * t74);
-        let t233 = t230 + t89 + t232;
-        let t234 = t2 * t76;
-        let t235 = mul_add(t3, t233, -t234);
-        let t236 = t3 * t76;
-        let t237 = mul_add(-t2, t231, t236);
-        let t238 = mul_add(t2, t233, t236);
-        let t239 = mul_add(t3, t231, t234);
-        let t240 = t3 * t68 * prepared[31];
-        let t241 = mul_add(t3, t239, mul_add(t2, t238, t240));
-        let t242 = mul_add(-t2, t237, t3 * t235);
-        let t243 = t235 - t106;
-        let t244 = mul_add(t2, t243, t3 * t237);
-        let t245 = mul_add(t0, t242, t1 * t244);
-        let t246 = mul_add(t1, t241, t0 * t244);
-        let t247 = mul_add(t1, t246, t0 * t245);
-        let t248 = mul_add(-p.a3, t228, mul_add(-p.d3, t68, -t77 - t78 - t84));
-        let t249 = -t73;
-        let t250 = mul_add(-t2, t249, t3 * t248);
-        let t251 = mul_add(-p.a2, t228, t250);
-        let t252 = mul_add(t3, t249, t2 * t248);
-        let t253 = t1 * t252;
-        let t254 = mul_add(t0, t251, t253);
-        let t255 = -t70;
-        let t256 = -t72;
-        let t257 = mul_add(-t5, t256, mul_add(-t4, t255, t229));
-        let t258 = t240 - t232 + t257;
-        let t259 = mul_add(t0, t250, t253);
-        let t260 = -t232;
-        let t261 = mul_add(t106, t3, t257 + t260);
-        let t262 = t260 + t257;
-        let t263 = -t134;
-        let t264 = mul_add(-p.a3, t263, p.d3 * t135);
-        let t265 = mul_add(-t2, t264, t236);
-        let t266 = mul_add(-p.a2, t263, mul_add(t3, t264, t234));
-        let t267 = mul_add(t1, t266, t0 * t265);
-        let t268 = mul_add(t138, t2, -t73);
-        let t269 = mul_add(p.a3, t5, -p.d3 * t4);
-        let t270 = t145 * t269;
-        let t271 = mul_add(-t2, t270, t3 * t148);
-        let t272 = mul_add(p.a2, t5 * t145, mul_add(t3, t270, t2 * t148));
-        let t273 = mul_add(t1, t272, t0 * t271);
-        let t274 = mul_add(-t157, t2, -t149);
-        let t275 = -t149;
-        let t276 = -t173;
-        let t277 = mul_add(-p.a3, t276, p.d3 * t176);
-        let t278 = mul_add(-t2, t277, t3 * t177);
-        let t279 = p.a2 * t276;
-        let t280 = mul_add(t3, t277, mul_add(t2, t177, -t279));
-        let t281 = mul_add(t1, t280, t0 * t278);
-        let t282 = t189 * t2;
-        let t283 = t282 - t180;
-        let t284 = -t180;
-        let t285 = -t40;
-        let t286 = -t47;
-        let t287 = -t49;
-        let t288 = t38 * prepared[14];
-        let t289 = mul_add(-t6, t287, mul_add(t7, t286, t288 - t61));
-        let t290 = mul_add(-p.d4, t285, mul_add(t7, t287, mul_add(t6, t286, t57)));
-        let t291 = -t46;
-        let t292 = t4 * t50;
-        let t293 = mul_add(t5, t289, -t292);
-        let t294 = t5 * t50;
-        let t295 = mul_add(-t288, t4, t294);
-        let t296 = t4 * prepared[23] * t285;
-        let t297 = t5 * prepared[22] * t285;
-        let t298 = mul_add(-t6, t49, mul_add(t7, t47, t61));
-        let t299 = t297 - t296 + t298;
-        let t300 = mul_add(-t4, t295, mul_add(t5, t293, -t296));
-        let t301 = mul_add(-t4, t291, t5 * t290);
-        let t302 = mul_add(-p.a3, t38, t301);
-        let t303 = t3 * t5 * t285;
-        let t304 = mul_add(-t2, t38, t303);
-        let t305 = mul_add(t3, t38, t2 * t5 * t285);
-        let t306 = t2 * t302;
-        let t307 = mul_add(t3, t300, -t306);
-        let t308 = t3 * t302;
-        let t309 = mul_add(-t2, t299, t308);
-        let t310 = mul_add(t2, t300, t308);
-        let t311 = mul_add(t3, t299, t306);
-        let t312 = prepared[31] * t304;
-        let t313 = mul_add(t3, t311, mul_add(t2, t310, t312));
-        let t314 = mul_add(-t2, t309, t3 * t307);
-        let t315 = mul_add(-p.a2, t305, mul_add(t3, t309, t2 * t307));
-        let t316 = mul_add(t0, t314, t1 * t315);
-        let t317 = mul_add(t1, t313, t0 * t315);
-        let t318 = mul_add(t1, t317, t0 * t316);
-        let t319 = mul_add(p.a3, t285, -t293);
-        let t320 = mul_add(-p.d3, t285, -t295);
-        let t321 = mul_add(t5, t320, t4 * t319);
-        let t322 = mul_add(-t5, t291, -t4 * t290);
-        let t323 = mul_add(-p.d3, t38, t322);
-        let t324 = p.a2 * t4 * t285;
-        let t325 = mul_add(-t2, t323, t3 * t321);
-        let t326 = t324 + t325;
-        let t327 = mul_add(t3, t323, t2 * t321);
-        let t328 = t1 * t327;
-        let t329 = mul_add(t0, t326, t328);
-        let t330 = mul_add(-t4, t289, -t294);
-        let t331 = mul_add(-t288, t5, -t292);
-        let t332 = mul_add(-t5, t331, mul_add(-t4, t330, t297));
-        let t333 = t312 + t332;
-        let t334 = mul_add(t0, t325, t328);
-        let t335 = -t38;
-        let t336 = mul_add(t2, t335, t303);
-        let t337 = mul_add(p.a2, t336, t332);
-        let t338 = mul_add(-p.d3, t4, p.a3 * t5);
-        let t339 = mul_add(t285, t338, t298);
-        let t340 = mul_add(-t2, t339, t3 * t301);
-        let t341 = mul_add(p.a2, t5 * t285, mul_add(t3, t339, t2 * t301));
-        let t342 = mul_add(t1, t341, t0 * t340);
-        let t343 = mul_add(-t324, t2, t322);
-        let t344 = -t146;
-        let t345 = mul_add(-p.d3, t145, mul_add(-p.d4, t4 * t344, t5 * t51));
-        let t346 = mul_add(p.a3, t4, p.d3 * t5);
-        let t347 = mul_add(t344, t346, t46);
-        let t348 = mul_add(-t2, t347, t3 * t345);
-        let t349 = mul_add(p.a2, t4 * t344, mul_add(t3, t347, t2 * t345));
-        let t350 = mul_add(t1, t349, t0 * t348);
-        let t351 = mul_add(t3, t145, t2 * t5 * t344);
-        let t352 = mul_add(p.a3, t145, mul_add(-p.d4, t5 * t344, -t4 * t51));
-        let t353 = mul_add(p.a2, t351, t352);
-        let t354 = t54 * t6;
-        let t355 = -t166;
-        let t356 = p.d3 * t7 * t19;
-        let t357 = mul_add(t354, t4, mul_add(t5, t355, -t356));
-        let t358 = mul_add(-t179, t4, -t178 * t5);
-        let t359 = t165 + t358;
+        let t217 = -t104;
+        let t218 = prepared[31] * t215;
+        let t219 = mul_add(-t2, t104, mul_add(t3, t103, t218 + t114));
+        let t220 = mul_add(-t2, t217, mul_add(t3, t216, -t114));
+        let t221 = mul_add(t3, t217, mul_add(t2, t216, mul_add(-p.a2, t95, t111)));
+        let t222 = mul_add(t0, t220, t1 * t221);
+        let t223 = mul_add(t1, t219, t0 * t221);
+        let t224 = mul_add(t1, t223, t0 * t222);
+        let t225 = -t105;
+        let t226 = t0 * t225;
+        let t227 = t131 + t226;
+        let t228 = -t141;
+        let t229 = mul_add(t0, t228, t145);
+        let t230 = t3 * t143;
+        let t231 = -t165;
+        let t232 = mul_add(t0, t231, t168);
+        let t233 = p.a2 * t160;
+        let t234 = -t199;
+        let t235 = mul_add(t0, t234, t202);
+        let t236 = p.a2 * t194;
+        let t237 = -t67;
+        let t238 = t70 * prepared[22];
+        let t239 = prepared[23] * t237;
+        let t240 = t238 + t239;
+        let t241 = mul_add(-t4, t77, t5 * t76);
+        let t242 = t239 + t91 + t241;
+        let t243 = t2 * t78;
+        let t244 = mul_add(t3, t242, -t243);
+        let t245 = t3 * t78;
+        let t246 = mul_add(-t2, t240, t245);
+        let t247 = mul_add(t2, t242, t245);
+        let t248 = mul_add(t3, t240, t243);
+        let t249 = t3 * t70 * prepared[31];
+        let t250 = mul_add(t3, t248, mul_add(t2, t247, t249));
+        let t251 = mul_add(-t2, t246, t3 * t244);
+        let t252 = t244 - t108;
+        let t253 = mul_add(t2, t252, t3 * t246);
+        let t254 = mul_add(t0, t251, t1 * t253);
+        let t255 = mul_add(t1, t250, t0 * t253);
+        let t256 = mul_add(t1, t255, t0 * t254);
+        let t257 = mul_add(-p.a3, t237, mul_add(-p.d3, t70, -t79 - t80 - t86));
+        let t258 = -t75;
+        let t259 = mul_add(-t2, t258, t3 * t257);
+        let t260 = mul_add(-p.a2, t237, t259);
+        let t261 = mul_add(t3, t258, t2 * t257);
+        let t262 = t1 * t261;
+        let t263 = mul_add(t0, t260, t262);
+        let t264 = -t72;
+        let t265 = -t74;
+        let t266 = mul_add(-t5, t265, mul_add(-t4, t264, t238));
+        let t267 = t249 - t241 + t266;
+        let t268 = mul_add(t0, t259, t262);
+        let t269 = -t241;
+        let t270 = mul_add(t108, t3, t266 + t269);
+        let t271 = t269 + t266;
+        let t272 = -t136;
+        let t273 = mul_add(-p.a3, t272, p.d3 * t137);
+        let t274 = mul_add(-t2, t273, t245);
+        let t275 = mul_add(-p.a2, t272, mul_add(t3, t273, t243));
+        let t276 = mul_add(t1, t275, t0 * t274);
+        let t277 = mul_add(t140, t2, -t75);
+        let t278 = t4 * p.d3;
+        let t279 = t5 * p.a3;
+        let t280 = t279 - t278;
+        let t281 = t148 * t280;
+        let t282 = mul_add(-t2, t281, t3 * t151);
+        let t283 = mul_add(p.a2, t159, mul_add(t3, t281, t2 * t151));
+        let t284 = mul_add(t1, t283, t0 * t282);
+        let t285 = mul_add(-t164, t2, -t152);
+        let t286 = -t152;
+        let t287 = -t181;
+        let t288 = mul_add(-p.a3, t287, p.d3 * t184);
+        let t289 = mul_add(-t2, t288, t3 * t185);
+        let t290 = p.a2 * t287;
+        let t291 = mul_add(t3, t288, mul_add(t2, t185, -t290));
+        let t292 = mul_add(t1, t291, t0 * t289);
+        let t293 = t198 * t2;
+        let t294 = t293 - t189;
+        let t295 = -t189;
+        let t296 = -t42;
+        let t297 = -t49;
+        let t298 = -t51;
+        let t299 = t40 * prepared[14];
+        let t300 = mul_add(-t6, t298, mul_add(t7, t297, t299 - t63));
+        let t301 = mul_add(-p.d4, t296, mul_add(t7, t298, mul_add(t6, t297, t59)));
+        let t302 = -t48;
+        let t303 = t4 * t52;
+        let t304 = mul_add(t5, t300, -t303);
+        let t305 = t5 * t52;
+        let t306 = mul_add(-t299, t4, t305);
+        let t307 = t4 * prepared[23] * t296;
+        let t308 = t5 * t296;
+        let t309 = prepared[22] * t308;
+        let t310 = mul_add(-t6, t51, mul_add(t7, t49, t63));
+        let t311 = t309 - t307 + t310;
+        let t312 = mul_add(-t4, t306, mul_add(t5, t304, -t307));
+        let t313 = mul_add(-t4, t302, t5 * t301);
+        let t314 = mul_add(-p.a3, t40, t313);
+        let t315 = t3 * t308;
+        let t316 = mul_add(-t2, t40, t315);
+        let t317 = mul_add(t3, t40, t2 * t308);
+        let t318 = t2 * t314;
+        let t319 = mul_add(t3, t312, -t318);
+        let t320 = t3 * t314;
+        let t321 = mul_add(-t2, t311, t320);
+        let t322 = mul_add(t2, t312, t320);
+        let t323 = mul_add(t3, t311, t318);
+        let t324 = prepared[31] * t316;
+        let t325 = mul_add(t3, t323, mul_add(t2, t322, t324));
+        let t326 = mul_add(-t2, t321, t3 * t319);
+        let t327 = mul_add(-p.a2, t317, mul_add(t3, t321, t2 * t319));
+        let t328 = mul_add(t0, t326, t1 * t327);
+        let t329 = mul_add(t1, t325, t0 * t327);
+        let t330 = mul_add(t1, t329, t0 * t328);
+        let t331 = mul_add(p.a3, t296, -t304);
+        let t332 = mul_add(-p.d3, t296, -t306);
+        let t333 = mul_add(t5, t332, t4 * t331);
+        let t334 = mul_add(-t5, t302, -t4 * t301);
+        let t335 = mul_add(-p.d3, t40, t334);
+        let t336 = t296 * t163;
+        let t337 = mul_add(-t2, t335, t3 * t333);
+        let t338 = t336 + t337;
+        let t339 = mul_add(t3, t335, t2 * t333);
+        let t340 = t1 * t339;
+        let t341 = mul_add(t0, t338, t340);
+        let t342 = mul_add(-t4, t300, -t305);
+        let t343 = mul_add(-t299, t5, -t303);
+        let t344 = mul_add(-t5, t343, mul_add(-t4, t342, t309));
+        let t345 = t324 + t344;
+        let t346 = mul_add(t0, t337, t340);
+        let t347 = -t40;
+        let t348 = mul_add(t2, t347, t315);
+        let t349 = mul_add(p.a2, t348, t344);
+        let t350 = t279 - t278;
+        let t351 = mul_add(t296, t350, t310);
+        let t352 = mul_add(-t2, t351, t3 * t313);
+        let t353 = mul_add(p.a2, t308, mul_add(t3, t351, t2 * t313));
+        let t354 = mul_add(t1, t353, t0 * t352);
+        let t355 = mul_add(-t336, t2, t334);
+        let t356 = -t149;
+        let t357 = mul_add(-p.d3, t148, mul_add(-p.d4, t4 * t356, t5 * t53));
+        let t358 = t155 + t154;
+        let t359 = mul_add(t356, t358, t48);
         let t360 = mul_add(-t2, t359, t3 * t357);
-        let t361 = p.a2 * t4 * t6 * t19;
-        let t362 = mul_add(t3, t359, mul_add(t2, t357, -t361));
-        let t363 = mul_add(t1, t362, t0 * t360);
-        let t364 = t4 * t355;
-        let t365 = t354 * t5;
-        let t366 = p.a3 * t7 * t19;
-        let t367 = mul_add(t3, t7 * t19, -t184 * t5);
-        let t368 = p.a2 * t367;
-        let t369 = t365 - t364 + t366;
-        let t370 = t368 + t369;
-        let t371 = -t21;
-        let t372 = mul_add(-t20, t8, t9 * t24);
-        let t373 = t34 + t372;
-        let t374 = mul_add(-t8, t9 * prepared[62], -t26 - t28);
-        let t375 = -t23;
-        let t376 = t6 * t25;
-        let t377 = mul_add(t7, t373, -t376);
-        let t378 = t7 * t25;
-        let t379 = mul_add(-t6, t375, t7 * t374);
-        let t380 = mul_add(t6, t373, t378);
-        let t381 = t376 * t7;
-        let t382 = t6 * t19 * prepared[14];
-        let t383 = mul_add(-t8, t371, -t29);
-        let t384 = t382 - t372 + t383;
-        let t385 = mul_add(t7, t377, t382 - t381);
-        let t386 = -t379;
-        let t387 = mul_add(t378, t7, mul_add(t6, t377, -t168));
-        let t388 = mul_add(-t7, t375, -t6 * t374);
-        let t389 = t167 + t388;
-        let t390 = mul_add(-t4, t18, t171);
-        let t391 = mul_add(-t5, t18, -t175);
-        let t392 = t4 * t386;
-        let t393 = mul_add(t5, t385, -t392);
-        let t394 = t5 * t386;
-        let t395 = mul_add(-t4, t384, t394);
-        let t396 = prepared[22] * t390;
-        let t397 = prepared[23] * t391;
-        let t398 = mul_add(t6, t380, t381);
-        let t399 = t396 + t397 + t398;
-        let t400 = mul_add(-t4, t395, mul_add(t5, t393, t397));
-        let t401 = mul_add(-t4, t389, t5 * t387);
-        let t402 = t401 - t179;
-        let t403 = mul_add(t3, t390, -t184);
-        let t404 = mul_add(t2, t390, t186);
-        let t405 = t2 * t402;
-        let t406 = mul_add(t3, t400, -t405);
-        let t407 = t3 * t402;
-        let t408 = mul_add(-t2, t399, t407);
-        let t409 = mul_add(t2, t400, t407);
-        let t410 = mul_add(t3, t399, t405);
-        let t411 = prepared[31] * t403;
-        let t412 = mul_add(t3, t410, mul_add(t2, t409, t411));
-        let t413 = mul_add(-t2, t408, t3 * t406);
-        let t414 = mul_add(-p.a2, t404, mul_add(t3, t408, t2 * t406));
-        let t415 = mul_add(t0, t413, t1 * t414);
-        let t416 = mul_add(t1, t412, t0 * t414);
-        let t417 = mul_add(t1, t416, t0 * t415);
-        let t418 = mul_add(
+        let t361 = mul_add(t356, t163, mul_add(t3, t359, t2 * t357));
+        let t362 = mul_add(t1, t361, t0 * t360);
+        let t363 = t5 * t356;
+        let t364 = mul_add(t3, t148, t2 * t363);
+        let t365 = mul_add(p.a3, t148, mul_add(-p.d4, t363, -t4 * t53));
+        let t366 = mul_add(p.a2, t364, t365);
+        let t367 = t56 * t6;
+        let t368 = -t173;
+        let t369 = p.d3 * t178;
+        let t370 = mul_add(t367, t4, mul_add(t5, t368, -t369));
+        let t371 = mul_add(-t188, t4, -t187 * t5);
+        let t372 = t172 + t371;
+        let t373 = mul_add(-t2, t372, t3 * t370);
+        let t374 = t186 * t163;
+        let t375 = mul_add(t3, t372, mul_add(t2, t370, -t374));
+        let t376 = mul_add(t1, t375, t0 * t373);
+        let t377 = t4 * t368;
+        let t378 = t367 * t5;
+        let t379 = p.a3 * t178;
+        let t380 = mul_add(t3, t178, -t193 * t5);
+        let t381 = p.a2 * t380;
+        let t382 = t378 - t377 + t379;
+        let t383 = t381 + t382;
+        let t384 = -t23;
+        let t385 = mul_add(-t22, t8, t9 * t26);
+        let t386 = t36 + t385;
+        let t387 = mul_add(-t8, t9 * prepared[62], -t28 - t30);
+        let t388 = -t25;
+        let t389 = t6 * t27;
+        let t390 = mul_add(t7, t386, -t389);
+        let t391 = t7 * t27;
+        let t392 = mul_add(-t6, t388, t7 * t387);
+        let t393 = mul_add(t6, t386, t391);
+        let t394 = t389 * t7;
+        let t395 = prepared[14] * t186;
+        let t396 = mul_add(-t8, t384, -t31);
+        let t397 = t395 - t385 + t396;
+        let t398 = mul_add(t7, t390, t395 - t394);
+        let t399 = -t392;
+        let t400 = mul_add(t391, t7, mul_add(t6, t390, -t175));
+        let t401 = mul_add(-t7, t388, -t6 * t387);
+        let t402 = t174 + t401;
+        let t403 = mul_add(-t4, t20, t179);
+        let t404 = mul_add(-t5, t20, -t183);
+        let t405 = t4 * t399;
+        let t406 = mul_add(t5, t398, -t405);
+        let t407 = t5 * t399;
+        let t408 = mul_add(-t4, t397, t407);
+        let t409 = prepared[22] * t403;
+        let t410 = prepared[23] * t404;
+        let t411 = mul_add(t6, t393, t394);
+        let t412 = t409 + t410 + t411;
+        let t413 = mul_add(-t4, t408, mul_add(t5, t406, t410));
+        let t414 = mul_add(-t4, t402, t5 * t400);
+        let t415 = t414 - t188;
+        let t416 = mul_add(t3, t403, -t193);
+        let t417 = mul_add(t2, t403, t195);
+        let t418 = t2 * t415;
+        let t419 = mul_add(t3, t413, -t418);
+        let t420 = t3 * t415;
+        let t421 = mul_add(-t2, t412, t420);
+        let t422 = mul_add(t2, t413, t420);
+        let t423 = mul_add(t3, t412, t418);
+        let t424 = prepared[31] * t416;
+        let t425 = mul_add(t3, t423, mul_add(t2, t422, t424));
+        let t426 = mul_add(-t2, t421, t3 * t419);
+        let t427 = mul_add(-p.a2, t417, mul_add(t3, t421, t2 * t419));
+        let t428 = mul_add(t0, t426, t1 * t427);
+        let t429 = mul_add(t1, t425, t0 * t427);
+        let t430 = mul_add(t1, t429, t0 * t428);
+        let t431 = mul_add(
             -p.d3,
-            t390,
-            mul_add(-p.a3, t391, mul_add(-t5, t395, -t4 * t393)),
+            t403,
+            mul_add(-p.a3, t404, mul_add(-t5, t408, -t4 * t406)),
         );
-        let t419 = mul_add(-t5, t389, -t4 * t387);
-        let t420 = t419 - t178;
-        let t421 = mul_add(-t2, t420, t3 * t418);
-        let t422 = mul_add(-p.a2, t391, t421);
-        let t423 = mul_add(t3, t420, t2 * t418);
-        let t424 = t1 * t423;
-        let t425 = mul_add(t0, t422, t424);
-        let t426 = mul_add(-t4, t385, -t394);
-        let t427 = mul_add(-t5, t384, -t392);
-        let t428 = mul_add(-t5, t427, mul_add(-t4, t426, t396));
-        let t429 = t411 + t428;
-        let t430 = mul_add(t0, t421, t424);
-        let t431 = mul_add(p.a2, t403, t428);
-        let t432 = t277 + t398;
-        let t433 = mul_add(-t2, t432, t3 * t401);
-        let t434 = mul_add(t3, t432, mul_add(t2, t401, -t279));
-        let t435 = mul_add(t1, t434, t0 * t433);
-        let t436 = t282 + t419;
-        let t437 = t383 - t372;
-        let t438 = -t354 - t437;
-        let t439 = mul_add(-t4, t438, mul_add(t5, t379, -t356));
-        let t440 = t358 - t388;
-        let t441 = mul_add(-t2, t440, t3 * t439);
-        let t442 = mul_add(t3, t440, mul_add(t2, t439, -t361));
-        let t443 = mul_add(t1, t442, t0 * t441);
-        let t444 = t4 * t379;
-        let t445 = t5 * t438;
-        let t446 = t366 - t444 - t445;
-        let t447 = t368 + t446;
-        let t448 = -t388;
-        let t449 = -t19;
-        let t450 = mul_add(p.d4, t449, t378);
-        let t451 = mul_add(t167, t7, t23);
-        let t452 = mul_add(t4, t449, t174 * t7);
-        let t453 = mul_add(-t172, t7, t5 * t449);
-        let t454 = mul_add(-p.d3, t6 * t164, mul_add(-t4, t451, t5 * t450));
-        let t455 = mul_add(-p.a3, t453, mul_add(p.d3, t452, t376));
-        let t456 = mul_add(-t2, t455, t3 * t454);
-        let t457 = mul_add(-p.a2, t453, mul_add(t3, t455, t2 * t454));
-        let t458 = mul_add(t1, t457, t0 * t456);
-        let t459 = mul_add(t3, t6 * t164, t2 * t452);
-        let t460 = mul_add(p.a3, t6 * t164, mul_add(-t5, t451, -t4 * t450));
-        let t461 = mul_add(p.a2, t459, t460);
-        let t462 = mul_add(
-            qd[5],
-            t417,
-            mul_add(
-                qd[4],
-                t318,
-                mul_add(qd[3], t247, mul_add(qd[2], t215, qd[1] * t205)),
-            ),
-        );
-        let t463 = qd[2] * t218;
-        let t464 = mul_add(
-            t209,
-            qd[2],
-            mul_add(qd[5], t429, mul_add(qd[4], t333, qd[3] * t258)),
-        );
-        let t465 = mul_add(qd[5], t428, mul_add(qd[4], t332, qd[3] * t262));
-        let t466 = mul_add(qd[5], t398, qd[4] * t298);
-        let t467 = qd[5] * t448;
-        let t468 = qd[4] * t165;
-        let t469 = 0.5 * t462;
-        let t470 = mul_add(
-            qd[5],
-            t194,
-            mul_add(
-                qd[4],
-                t162,
-                mul_add(qd[3], t143, mul_add(qd[2], t131, qd[0] * t205)),
-            ),
-        );
-        let t471 = mul_add(
-            qd[5],
-            t425,
-            mul_add(qd[4], t329, mul_add(qd[3], t254, t463)),
-        );
-        let t472 = mul_add(2.0, qd[1] * t120, t470 + t471);
-        let t473 = t471 - t470;
-        let t474 = 0.5 * t472;
-        let t475 = 0.5 * t473;
+        let t432 = mul_add(-t5, t402, -t4 * t400);
+        let t433 = t432 - t187;
+        let t434 = mul_add(-t2, t433, t3 * t431);
+        let t435 = mul_add(-p.a2, t404, t434);
+        let t436 = mul_add(t3, t433, t2 * t431);
+        let t437 = t1 * t436;
+        let t438 = mul_add(t0, t435, t437);
+        let t439 = mul_add(-t4, t398, -t407);
+        let t440 = mul_add(-t5, t397, -t405);
+        let t441 = mul_add(-t5, t440, mul_add(-t4, t439, t409));
+        let t442 = t424 + t441;
+        let t443 = mul_add(t0, t434, t437);
+        let t444 = mul_add(p.a2, t416, t441);
+        let t445 = t288 + t411;
+        let t446 = mul_add(-t2, t445, t3 * t414);
+        let t447 = mul_add(t3, t445, mul_add(t2, t414, -t290));
+        let t448 = mul_add(t1, t447, t0 * t446);
+        let t449 = t293 + t432;
+        let t450 = t396 - t385;
+        let t451 = -t367 - t450;
+        let t452 = mul_add(-t4, t451, mul_add(t5, t392, -t369));
+        let t453 = t371 - t401;
+        let t454 = mul_add(-t2, t453, t3 * t452);
+        let t455 = mul_add(t3, t453, mul_add(t2, t452, -t374));
+        let t456 = mul_add(t1, t455, t0 * t454);
+        let t457 = t4 * t392;
+        let t458 = t5 * t451;
+        let t459 = t379 - t457 - t458;
+        let t460 = t381 + t459;
+        let t461 = -t401;
+        let t462 = -t21;
+        let t463 = mul_add(p.d4, t462, t391);
+        let t464 = mul_add(t174, t7, t25);
+        let t465 = mul_add(t4, t462, t182 * t7);
+        let t466 = mul_add(-t180, t7, t5 * t462);
+        let t467 = t6 * t171;
+        let t468 = mul_add(-p.d3, t467, mul_add(-t4, t464, t5 * t463));
+        let t469 = mul_add(-p.a3, t466, mul_add(p.d3, t465, t389));
+        let t470 = mul_add(-t2, t469, t3 * t468);
+        let t471 = mul_add(-p.a2, t466, mul_add(t3, t469, t2 * t468));
+        let t472 = mul_add(t1, t471, t0 * t470);
+        let t473 = mul_add(t3, t467, t2 * t465);
+        let t474 = mul_add(p.a3, t467, mul_add(-t5, t464, -t4 * t463));
+        let t475 = mul_add(p.a2, t473, t474);
         let t476 = mul_add(
             qd[5],
-            t226,
-            mul_add(
-                qd[4],
-                t223,
-                mul_add(qd[3], t220, mul_add(qd[1], t218, qd[0] * t215)),
-            ),
-        );
-        let t477 = mul_add(
-            qd[5],
             t430,
-            mul_add(qd[4], t334, mul_add(qd[3], t259, qd[1] * t131)),
-        );
-        let t478 = mul_add(2.0, t463, t476 + t477);
-        let t479 = t477 - t476;
-        let t480 = 0.5 * t478;
-        let t481 = 0.5 * t479;
-        let t482 = mul_add(
-            qd[5],
-            t281,
             mul_add(
                 qd[4],
-                t273,
-                mul_add(qd[2], t259, mul_add(qd[1], t254, qd[0] * t247)),
+                t330,
+                mul_add(qd[3], t256, mul_add(qd[2], t224, qd[1] * t214)),
             ),
         );
-        let t483 = mul_add(
-            qd[5],
-            t435,
-            mul_add(qd[4], t342, mul_add(qd[2], t220, qd[1] * t143)),
+        let t477 = qd[2] * t227;
+        let t478 = mul_add(
+            t218,
+            qd[2],
+            mul_add(qd[5], t442, mul_add(qd[4], t345, qd[3] * t267)),
         );
-        let t484 = mul_add(2.0, qd[3] * t267, t482 + t483);
-        let t485 = t483 - t482;
-        let t486 = 0.5 * t484;
-        let t487 = 0.5 * t485;
-        let t488 = mul_add(
+        let t479 = mul_add(qd[5], t441, mul_add(qd[4], t344, qd[3] * t271));
+        let t480 = mul_add(qd[5], t411, qd[4] * t310);
+        let t481 = qd[5] * t461;
+        let t482 = qd[4] * t172;
+        let t483 = 0.5 * t476;
+        let t484 = mul_add(
             qd[5],
-            t363,
+            t203,
             mul_add(
-                qd[3],
-                t342,
-                mul_add(qd[2], t334, mul_add(qd[1], t329, qd[0] * t318)),
+                qd[4],
+                t169,
+                mul_add(qd[3], t146, mul_add(qd[2], t133, qd[0] * t214)),
             ),
         );
-        let t489 = mul_add(
+        let t485 = mul_add(
+            qd[5],
+            t438,
+            mul_add(qd[4], t341, mul_add(qd[3], t263, t477)),
+        );
+        let t486 = mul_add(2.0, qd[1] * t122, t484 + t485);
+        let t487 = t485 - t484;
+        let t488 = 0.5 * t486;
+        let t489 = 0.5 * t487;
+        let t490 = mul_add(
+            qd[5],
+            t235,
+            mul_add(
+                qd[4],
+                t232,
+                mul_add(qd[3], t229, mul_add(qd[1], t227, qd[0] * t224)),
+            ),
+        );
+        let t491 = mul_add(
             qd[5],
             t443,
-            mul_add(qd[3], t273, mul_add(qd[2], t223, qd[1] * t162)),
+            mul_add(qd[4], t346, mul_add(qd[3], t268, qd[1] * t133)),
         );
-        let t490 = mul_add(2.0, qd[4] * t350, t488 + t489);
-        let t491 = t489 - t488;
-        let t492 = 0.5 * t490;
-        let t493 = 0.5 * t491;
-        let t494 = mul_add(
-            qd[4],
-            t443,
+        let t492 = mul_add(2.0, t477, t490 + t491);
+        let t493 = t491 - t490;
+        let t494 = 0.5 * t492;
+        let t495 = 0.5 * t493;
+        let t496 = mul_add(
+            qd[5],
+            t292,
             mul_add(
-                qd[3],
-                t435,
-                mul_add(qd[2], t430, mul_add(qd[1], t425, qd[0] * t417)),
+                qd[4],
+                t284,
+                mul_add(qd[2], t268, mul_add(qd[1], t263, qd[0] * t256)),
             ),
         );
-        let t495 = mul_add(
-            qd[4],
-            t363,
-            mul_add(qd[3], t281, mul_add(qd[2], t226, qd[1] * t194)),
+        let t497 = mul_add(
+            qd[5],
+            t448,
+            mul_add(qd[4], t354, mul_add(qd[2], t229, qd[1] * t146)),
         );
-        let t496 = mul_add(2.0, qd[5] * t458, t494 + t495);
-        let t497 = t495 - t494;
-        let t498 = 0.5 * t496;
-        let t499 = 0.5 * t497;
-        let t500 = 0.5 * t464;
-        let t501 = t130 + t217;
+        let t498 = mul_add(2.0, qd[3] * t276, t496 + t497);
+        let t499 = t497 - t496;
+        let t500 = 0.5 * t498;
+        let t501 = 0.5 * t499;
         let t502 = mul_add(
-            t209,
-            qd[1],
+            qd[5],
+            t376,
             mul_add(
-                t227,
-                qd[5],
-                mul_add(t224, qd[4], mul_add(t221, qd[3], qd[0] * t501)),
+                qd[3],
+                t354,
+                mul_add(qd[2], t346, mul_add(qd[1], t341, qd[0] * t330)),
             ),
         );
-        let t503 = mul_add(qd[5], t431, mul_add(qd[4], t337, qd[3] * t261));
-        let t504 = mul_add(2.0, p.a2 * qd[2] * t126, t502 + t503);
+        let t503 = mul_add(
+            qd[5],
+            t456,
+            mul_add(qd[3], t284, mul_add(qd[2], t232, qd[1] * t169)),
+        );
+        let t504 = mul_add(2.0, qd[4] * t362, t502 + t503);
         let t505 = t503 - t502;
         let t506 = 0.5 * t504;
         let t507 = 0.5 * t505;
-        let t508 = t254 - t143;
-        let t509 = mul_add(
-            qd[5],
-            t283,
-            mul_add(
-                qd[4],
-                t274,
-                mul_add(qd[2], t261, mul_add(qd[1], t258, qd[0] * t508)),
-            ),
-        );
-        let t510 = mul_add(qd[5], t436, mul_add(qd[4], t343, t221 * qd[2]));
-        let t511 = mul_add(2.0, qd[3] * t268, t509 + t510);
-        let t512 = t510 - t509;
-        let t513 = 0.5 * t511;
-        let t514 = 0.5 * t512;
-        let t515 = t329 - t162;
-        let t516 = mul_add(
-            qd[5],
-            t370,
+        let t508 = mul_add(
+            qd[4],
+            t456,
             mul_add(
                 qd[3],
-                t343,
-                mul_add(qd[2], t337, mul_add(qd[1], t333, qd[0] * t515)),
+                t448,
+                mul_add(qd[2], t443, mul_add(qd[1], t438, qd[0] * t430)),
             ),
         );
-        let t517 = mul_add(qd[5], t447, mul_add(qd[3], t274, t224 * qd[2]));
-        let t518 = mul_add(2.0, qd[4] * t353, t516 + t517);
+        let t509 = mul_add(
+            qd[4],
+            t376,
+            mul_add(qd[3], t292, mul_add(qd[2], t235, qd[1] * t203)),
+        );
+        let t510 = mul_add(2.0, qd[5] * t472, t508 + t509);
+        let t511 = t509 - t508;
+        let t512 = 0.5 * t510;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t478;
+        let t515 = t132 + t226;
+        let t516 = mul_add(
+            t218,
+            qd[1],
+            mul_add(
+                t236,
+                qd[5],
+                mul_add(t233, qd[4], mul_add(t230, qd[3], qd[0] * t515)),
+            ),
+        );
+        let t517 = mul_add(qd[5], t444, mul_add(qd[4], t349, qd[3] * t270));
+        let t518 = mul_add(2.0, p.a2 * qd[2] * t128, t516 + t517);
         let t519 = t517 - t516;
         let t520 = 0.5 * t518;
         let t521 = 0.5 * t519;
-        let t522 = t425 - t194;
+        let t522 = t263 - t146;
         let t523 = mul_add(
-            qd[4],
-            t447,
+            qd[5],
+            t294,
             mul_add(
-                qd[3],
-                t436,
-                mul_add(qd[2], t431, mul_add(qd[1], t429, qd[0] * t522)),
+                qd[4],
+                t285,
+                mul_add(qd[2], t270, mul_add(qd[1], t267, qd[0] * t522)),
             ),
         );
-        let t524 = mul_add(qd[4], t370, mul_add(qd[3], t283, t227 * qd[2]));
-        let t525 = mul_add(2.0, qd[5] * t461, t523 + t524);
+        let t524 = mul_add(qd[5], t449, mul_add(qd[4], t355, t230 * qd[2]));
+        let t525 = mul_add(2.0, qd[3] * t277, t523 + t524);
         let t526 = t524 - t523;
         let t527 = 0.5 * t525;
         let t528 = 0.5 * t526;
-        let t529 = 0.5 * t465;
-        let t530 = t259 - t220;
-        let t531 = t261 - t221;
-        let t532 = mul_add(
+        let t529 = t341 - t169;
+        let t530 = mul_add(
             qd[5],
-            t284,
+            t383,
+            mul_add(
+                qd[3],
+                t355,
+                mul_add(qd[2], t349, mul_add(qd[1], t345, qd[0] * t529)),
+            ),
+        );
+        let t531 = mul_add(qd[5], t460, mul_add(qd[3], t285, t233 * qd[2]));
+        let t532 = mul_add(2.0, qd[4] * t366, t530 + t531);
+        let t533 = t531 - t530;
+        let t534 = 0.5 * t532;
+        let t535 = 0.5 * t533;
+        let t536 = t438 - t203;
+        let t537 = mul_add(
+            qd[4],
+            t460,
+            mul_add(
+                qd[3],
+                t449,
+                mul_add(qd[2], t444, mul_add(qd[1], t442, qd[0] * t536)),
+            ),
+        );
+        let t538 = mul_add(qd[4], t383, mul_add(qd[3], t294, t236 * qd[2]));
+        let t539 = mul_add(2.0, qd[5] * t475, t537 + t538);
+        let t540 = t538 - t537;
+        let t541 = 0.5 * t539;
+        let t542 = 0.5 * t540;
+        let t543 = 0.5 * t479;
+        let t544 = t268 - t229;
+        let t545 = t270 - t230;
+        let t546 = mul_add(
+            qd[5],
+            t295,
             mul_add(
                 qd[4],
-                t275,
-                mul_add(qd[2], t262, mul_add(qd[1], t531, qd[0] * t530)),
+                t286,
+                mul_add(qd[2], t271, mul_add(qd[1], t545, qd[0] * t544)),
             ),
         );
-        let t533 = mul_add(qd[5], t419, qd[4] * t322);
-        let t534 = mul_add(2.0, qd[3] * t249, t532 + t533);
-        let t535 = t533 - t532;
-        let t536 = 0.5 * t534;
-        let t537 = 0.5 * t535;
-        let t538 = t334 - t223;
-        let t539 = t337 - t224;
-        let t540 = mul_add(
+        let t547 = mul_add(qd[5], t432, qd[4] * t334);
+        let t548 = mul_add(2.0, qd[3] * t258, t546 + t547);
+        let t549 = t547 - t546;
+        let t550 = 0.5 * t548;
+        let t551 = 0.5 * t549;
+        let t552 = t346 - t232;
+        let t553 = t349 - t233;
+        let t554 = mul_add(
             qd[5],
-            t369,
+            t382,
             mul_add(
                 qd[3],
-                t322,
-                mul_add(qd[2], t332, mul_add(qd[1], t539, qd[0] * t538)),
+                t334,
+                mul_add(qd[2], t344, mul_add(qd[1], t553, qd[0] * t552)),
             ),
         );
-        let t541 = mul_add(qd[5], t446, qd[3] * t275);
-        let t542 = mul_add(2.0, qd[4] * t352, t540 + t541);
-        let t543 = t541 - t540;
-        let t544 = 0.5 * t542;
-        let t545 = 0.5 * t543;
-        let t546 = t430 - t226;
-        let t547 = t431 - t227;
-        let t548 = mul_add(
+        let t555 = mul_add(qd[5], t459, qd[3] * t286);
+        let t556 = mul_add(2.0, qd[4] * t365, t554 + t555);
+        let t557 = t555 - t554;
+        let t558 = 0.5 * t556;
+        let t559 = 0.5 * t557;
+        let t560 = t443 - t235;
+        let t561 = t444 - t236;
+        let t562 = mul_add(
             qd[4],
-            t446,
+            t459,
             mul_add(
                 qd[3],
-                t419,
-                mul_add(qd[2], t428, mul_add(qd[1], t547, qd[0] * t546)),
+                t432,
+                mul_add(qd[2], t441, mul_add(qd[1], t561, qd[0] * t560)),
             ),
         );
-        let t549 = mul_add(qd[4], t369, qd[3] * t284);
-        let t550 = mul_add(2.0, qd[5] * t460, t548 + t549);
-        let t551 = t549 - t548;
-        let t552 = 0.5 * t550;
-        let t553 = 0.5 * t551;
-        let t554 = 0.5 * t466;
-        let t555 = t342 - t273;
-        let t556 = t343 - t274;
-        let t557 = t322 - t275;
-        let t558 = mul_add(
+        let t563 = mul_add(qd[4], t382, qd[3] * t295);
+        let t564 = mul_add(2.0, qd[5] * t474, t562 + t563);
+        let t565 = t563 - t562;
+        let t566 = 0.5 * t564;
+        let t567 = 0.5 * t565;
+        let t568 = 0.5 * t480;
+        let t569 = t354 - t284;
+        let t570 = t355 - t285;
+        let t571 = t334 - t286;
+        let t572 = mul_add(
             qd[5],
-            t165,
+            t172,
             mul_add(
                 qd[3],
-                t298,
-                mul_add(qd[2], t557, mul_add(qd[1], t556, qd[0] * t555)),
+                t310,
+                mul_add(qd[2], t571, mul_add(qd[1], t570, qd[0] * t569)),
             ),
         );
-        let t559 = mul_add(2.0, qd[4] * t46, t467 + t558);
-        let t560 = t467 - t558;
-        let t561 = 0.5 * t559;
-        let t562 = 0.5 * t560;
-        let t563 = t435 - t281;
-        let t564 = t419 - t284;
-        let t565 = qd[1] + qd[2];
-        let t566 = mul_add(
-            t564,
-            t565,
-            mul_add(qd[4], t448, mul_add(qd[3], t398, qd[0] * t563)),
+        let t573 = mul_add(2.0, qd[4] * t48, t481 + t572);
+        let t574 = t481 - t572;
+        let t575 = 0.5 * t573;
+        let t576 = 0.5 * t574;
+        let t577 = t448 - t292;
+        let t578 = t432 - t295;
+        let t579 = qd[1] + qd[2];
+        let t580 = mul_add(
+            t578,
+            t579,
+            mul_add(qd[4], t461, mul_add(qd[3], t411, qd[0] * t577)),
         );
-        let t567 = mul_add(2.0, t376 * qd[5], t468 + t566);
-        let t568 = t468 - t566;
-        let t569 = 0.5 * t567;
-        let t570 = 0.5 * t568;
-        let t571 = 0.5 * qd[5] * t437;
-        let t572 = t443 - t363;
-        let t573 = t364 - t365 - t444 - t445;
-        let t574 = t448 - t165;
-        let t575 = qd[1] + qd[2];
-        let t576 = mul_add(
-            t573,
-            t575,
-            mul_add(qd[4], t437, mul_add(qd[3], t574, qd[0] * t572)),
+        let t581 = mul_add(2.0, t389 * qd[5], t482 + t580);
+        let t582 = t482 - t580;
+        let t583 = 0.5 * t581;
+        let t584 = 0.5 * t582;
+        let t585 = 0.5 * qd[5] * t450;
+        let t586 = t456 - t376;
+        let t587 = t377 - t378 - t457 - t458;
+        let t588 = t461 - t172;
+        let t589 = qd[1] + qd[2];
+        let t590 = mul_add(
+            t587,
+            t589,
+            mul_add(qd[4], t450, mul_add(qd[3], t588, qd[0] * t586)),
         );
-        let t577 = mul_add(0.5, t576, qd[5] * t375);
-        let t578 = -t576;
-        let t579 = t577;
-        let t580 = 0.5 * t578;
-        m[(0, 0)] = t124;
-        m[(1, 0)] = t123;
-        m[(0, 1)] = t123;
-        m[(1, 1)] = t111;
-        m[(2, 0)] = t132;
-        m[(0, 2)] = t132;
-        m[(2, 1)] = t128;
-        m[(1, 2)] = t128;
-        m[(2, 2)] = t87;
-        m[(3, 0)] = t144;
-        m[(0, 3)] = t144;
-        m[(3, 1)] = t141;
-        m[(1, 3)] = t141;
-        m[(3, 2)] = t76;
-        m[(2, 3)] = t76;
-        m[(3, 3)] = t59;
-        m[(4, 0)] = t163;
-        m[(0, 4)] = t163;
-        m[(4, 1)] = t160;
-        m[(1, 4)] = t160;
-        m[(4, 2)] = t153;
-        m[(2, 4)] = t153;
-        m[(4, 3)] = t50;
-        m[(3, 4)] = t50;
-        m[(4, 4)] = t32;
-        m[(5, 0)] = t195;
-        m[(0, 5)] = t195;
-        m[(5, 1)] = t192;
-        m[(1, 5)] = t192;
-        m[(5, 2)] = t183;
-        m[(2, 5)] = t183;
-        m[(5, 3)] = t166;
-        m[(3, 5)] = t166;
-        m[(5, 4)] = t25;
-        m[(4, 5)] = t25;
+        let t591 = mul_add(0.5, t590, qd[5] * t388);
+        let t592 = -t590;
+        let t593 = t591;
+        let t594 = 0.5 * t592;
+        m[(0, 0)] = t126;
+        m[(1, 0)] = t125;
+        m[(0, 1)] = t125;
+        m[(1, 1)] = t113;
+        m[(2, 0)] = t134;
+        m[(0, 2)] = t134;
+        m[(2, 1)] = t130;
+        m[(1, 2)] = t130;
+        m[(2, 2)] = t89;
+        m[(3, 0)] = t147;
+        m[(0, 3)] = t147;
+        m[(3, 1)] = t144;
+        m[(1, 3)] = t144;
+        m[(3, 2)] = t78;
+        m[(2, 3)] = t78;
+        m[(3, 3)] = t61;
+        m[(4, 0)] = t170;
+        m[(0, 4)] = t170;
+        m[(4, 1)] = t167;
+        m[(1, 4)] = t167;
+        m[(4, 2)] = t158;
+        m[(2, 4)] = t158;
+        m[(4, 3)] = t52;
+        m[(3, 4)] = t52;
+        m[(4, 4)] = t34;
+        m[(5, 0)] = t204;
+        m[(0, 5)] = t204;
+        m[(5, 1)] = t201;
+        m[(1, 5)] = t201;
+        m[(5, 2)] = t192;
+        m[(2, 5)] = t192;
+        m[(5, 3)] = t173;
+        m[(3, 5)] = t173;
+        m[(5, 4)] = t27;
+        m[(4, 5)] = t27;
         m[(5, 5)] = prepared[13];
-        c[(0, 0)] = t469;
-        c[(0, 1)] = t474;
-        c[(0, 2)] = t480;
-        c[(0, 3)] = t486;
-        c[(0, 4)] = t492;
-        c[(0, 5)] = t498;
-        c[(1, 0)] = t475;
-        c[(1, 1)] = t500;
-        c[(1, 2)] = t506;
-        c[(1, 3)] = t513;
-        c[(1, 4)] = t520;
-        c[(1, 5)] = t527;
-        c[(2, 0)] = t481;
-        c[(2, 1)] = t507;
-        c[(2, 2)] = t529;
-        c[(2, 3)] = t536;
-        c[(2, 4)] = t544;
-        c[(2, 5)] = t552;
-        c[(3, 0)] = t487;
-        c[(3, 1)] = t514;
-        c[(3, 2)] = t537;
-        c[(3, 3)] = t554;
-        c[(3, 4)] = t561;
-        c[(3, 5)] = t569;
-        c[(4, 0)] = t493;
-        c[(4, 1)] = t521;
-        c[(4, 2)] = t545;
-        c[(4, 3)] = t562;
-        c[(4, 4)] = t571;
-        c[(4, 5)] = t579;
-        c[(5, 0)] = t499;
-        c[(5, 1)] = t528;
-        c[(5, 2)] = t553;
-        c[(5, 3)] = t570;
-        c[(5, 4)] = t580;
+        c[(0, 0)] = t483;
+        c[(0, 1)] = t488;
+        c[(0, 2)] = t494;
+        c[(0, 3)] = t500;
+        c[(0, 4)] = t506;
+        c[(0, 5)] = t512;
+        c[(1, 0)] = t489;
+        c[(1, 1)] = t514;
+        c[(1, 2)] = t520;
+        c[(1, 3)] = t527;
+        c[(1, 4)] = t534;
+        c[(1, 5)] = t541;
+        c[(2, 0)] = t495;
+        c[(2, 1)] = t521;
+        c[(2, 2)] = t543;
+        c[(2, 3)] = t550;
+        c[(2, 4)] = t558;
+        c[(2, 5)] = t566;
+        c[(3, 0)] = t501;
+        c[(3, 1)] = t528;
+        c[(3, 2)] = t551;
+        c[(3, 3)] = t568;
+        c[(3, 4)] = t575;
+        c[(3, 5)] = t583;
+        c[(4, 0)] = t507;
+        c[(4, 1)] = t535;
+        c[(4, 2)] = t559;
+        c[(4, 3)] = t576;
+        c[(4, 4)] = t585;
+        c[(4, 5)] = t593;
+        c[(5, 0)] = t513;
+        c[(5, 1)] = t542;
+        c[(5, 2)] = t567;
+        c[(5, 3)] = t584;
+        c[(5, 4)] = t594;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t202;
-        gravity[2] = t200;
-        gravity[3] = t199;
-        gravity[4] = t197;
-        gravity[5] = t196;
+        gravity[1] = t211;
+        gravity[2] = t209;
+        gravity[3] = t208;
+        gravity[4] = t206;
+        gravity[5] = t205;
     }
 }
 impl Factorizations<6> for Puma560 {
@@ -4150,91 +4188,93 @@ impl Factorizations<6> for Puma560 {
         out: &mut SMatrix<f64, 6, 6>,
     ) -> Result<(), NotPositiveDefinite> {
         let t0 = 1.0 / m[(0, 0)];
-        let t1 = mul_add(-m[(1, 0)], m[(1, 0)] * t0, m[(1, 1)]);
-        let t2 = mul_add(-m[(1, 0)], m[(2, 0)] * t0, m[(2, 1)]);
-        let t3 = mul_add(-m[(1, 0)], m[(3, 0)] * t0, m[(3, 1)]);
-        let t4 = mul_add(-m[(1, 0)], m[(4, 0)] * t0, m[(4, 1)]);
-        let t5 = mul_add(-m[(1, 0)], m[(5, 0)] * t0, m[(5, 1)]);
-        let t6 = 1.0 / t1;
-        let t7 = mul_add(-t2, t2 * t6, mul_add(-m[(2, 0)], m[(2, 0)] * t0, m[(2, 2)]));
-        let t8 = mul_add(-t2, t3 * t6, mul_add(-m[(2, 0)], m[(3, 0)] * t0, m[(3, 2)]));
-        let t9 = mul_add(-t2, t4 * t6, mul_add(-m[(2, 0)], m[(4, 0)] * t0, m[(4, 2)]));
-        let t10 = mul_add(-t2, t5 * t6, mul_add(-m[(2, 0)], m[(5, 0)] * t0, m[(5, 2)]));
-        let t11 = 1.0 / t7;
-        let t12 = mul_add(
-            -t8,
-            t8 * t11,
-            mul_add(-t3, t3 * t6, mul_add(-m[(3, 0)], m[(3, 0)] * t0, m[(3, 3)])),
+        let t1 = t0 * m[(1, 0)];
+        let t2 = mul_add(-m[(1, 0)], t1, m[(1, 1)]);
+        let t3 = mul_add(-m[(2, 0)], t1, m[(2, 1)]);
+        let t4 = mul_add(-m[(3, 0)], t1, m[(3, 1)]);
+        let t5 = mul_add(-m[(4, 0)], t1, m[(4, 1)]);
+        let t6 = mul_add(-m[(5, 0)], t1, m[(5, 1)]);
+        let t7 = 1.0 / t2;
+        let t8 = t0 * m[(2, 0)];
+        let t9 = t3 * t7;
+        let t10 = mul_add(-t3, t9, mul_add(-m[(2, 0)], t8, m[(2, 2)]));
+        let t11 = mul_add(-t4, t9, mul_add(-m[(3, 0)], t8, m[(3, 2)]));
+        let t12 = mul_add(-t5, t9, mul_add(-m[(4, 0)], t8, m[(4, 2)]));
+        let t13 = mul_add(-t6, t9, mul_add(-m[(5, 0)], t8, m[(5, 2)]));
+        let t14 = 1.0 / t10;
+        let t15 = t0 * m[(3, 0)];
+        let t16 = t4 * t7;
+        let t17 = t11 * t14;
+        let t18 = mul_add(
+            -t11,
+            t17,
+            mul_add(-t4, t16, mul_add(-m[(3, 0)], t15, m[(3, 3)])),
         );
-        let t13 = mul_add(
-            -t8,
-            t9 * t11,
-            mul_add(-t3, t4 * t6, mul_add(-m[(3, 0)], m[(4, 0)] * t0, m[(4, 3)])),
-        );
-        let t14 = mul_add(
-            -t8,
-            t10 * t11,
-            mul_add(-t3, t5 * t6, mul_add(-m[(3, 0)], m[(5, 0)] * t0, m[(5, 3)])),
-        );
-        let t15 = 1.0 / t12;
-        let t16 = mul_add(
-            -t13,
-            t13 * t15,
-            mul_add(
-                -t9,
-                t9 * t11,
-                mul_add(-t4, t4 * t6, mul_add(-m[(4, 0)], m[(4, 0)] * t0, m[(4, 4)])),
-            ),
-        );
-        let t17 = mul_add(
-            -t13,
-            t14 * t15,
-            mul_add(
-                -t9,
-                t10 * t11,
-                mul_add(-t4, t5 * t6, mul_add(-m[(4, 0)], m[(5, 0)] * t0, m[(5, 4)])),
-            ),
-        );
-        let t18 = 1.0 / t16;
         let t19 = mul_add(
-            -t17,
-            t17 * t18,
+            -t12,
+            t17,
+            mul_add(-t5, t16, mul_add(-m[(4, 0)], t15, m[(4, 3)])),
+        );
+        let t20 = mul_add(
+            -t13,
+            t17,
+            mul_add(-t6, t16, mul_add(-m[(5, 0)], t15, m[(5, 3)])),
+        );
+        let t21 = 1.0 / t18;
+        let t22 = t0 * m[(4, 0)];
+        let t23 = t5 * t7;
+        let t24 = t12 * t14;
+        let t25 = t19 * t21;
+        let t26 = mul_add(
+            -t19,
+            t25,
+            mul_add(-t12, t24, mul_add(-t5, t23, mul_add(-m[(4, 0)], t22, m[(4, 4)]))),
+        );
+        let t27 = mul_add(
+            -t20,
+            t25,
+            mul_add(-t13, t24, mul_add(-t6, t23, mul_add(-m[(5, 0)], t22, m[(5, 4)]))),
+        );
+        let t28 = 1.0 / t26;
+        let t29 = mul_add(
+            -t27,
+            t27 * t28,
             mul_add(
-                -t14,
-                t14 * t15,
+                -t20,
+                t20 * t21,
                 mul_add(
-                    -t10,
-                    t10 * t11,
-                    mul_add(-t5, t5 * t6, mul_add(-m[(5, 0)], m[(5, 0)] * t0, m[(5, 5)])),
+                    -t13,
+                    t13 * t14,
+                    mul_add(-t6, t6 * t7, mul_add(-m[(5, 0)], m[(5, 0)] * t0, m[(5, 5)])),
                 ),
             ),
         );
-        let t20 = sqrt(m[(0, 0)]);
-        let t21 = 1.0 / t20;
-        let t22 = m[(1, 0)] * t21;
-        let t23 = m[(2, 0)] * t21;
-        let t24 = m[(3, 0)] * t21;
-        let t25 = m[(4, 0)] * t21;
-        let t26 = m[(5, 0)] * t21;
-        let t27 = sqrt(t1);
-        let t28 = 1.0 / t27;
-        let t29 = t2 * t28;
-        let t30 = t3 * t28;
-        let t31 = t4 * t28;
-        let t32 = t5 * t28;
-        let t33 = sqrt(t7);
-        let t34 = 1.0 / t33;
-        let t35 = t8 * t34;
-        let t36 = t9 * t34;
-        let t37 = t10 * t34;
-        let t38 = sqrt(t12);
-        let t39 = 1.0 / t38;
-        let t40 = t13 * t39;
-        let t41 = t14 * t39;
-        let t42 = sqrt(t16);
-        let t43 = 1.0 / t42;
-        let t44 = t17 * t43;
-        let t45 = sqrt(t19);
+        let t30 = sqrt(m[(0, 0)]);
+        let t31 = 1.0 / t30;
+        let t32 = m[(1, 0)] * t31;
+        let t33 = m[(2, 0)] * t31;
+        let t34 = m[(3, 0)] * t31;
+        let t35 = m[(4, 0)] * t31;
+        let t36 = m[(5, 0)] * t31;
+        let t37 = sqrt(t2);
+        let t38 = 1.0 / t37;
+        let t39 = t3 * t38;
+        let t40 = t4 * t38;
+        let t41 = t5 * t38;
+        let t42 = t6 * t38;
+        let t43 = sqrt(t10);
+        let t44 = 1.0 / t43;
+        let t45 = t11 * t44;
+        let t46 = t12 * t44;
+        let t47 = t13 * t44;
+        let t48 = sqrt(t18);
+        let t49 = 1.0 / t48;
+        let t50 = t19 * t49;
+        let t51 = t20 * t49;
+        let t52 = sqrt(t26);
+        let t53 = 1.0 / t52;
+        let t54 = t27 * t53;
+        let t55 = sqrt(t29);
         let v = m[(0, 0)];
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
@@ -4242,77 +4282,77 @@ impl Factorizations<6> for Puma560 {
                 value: v,
             });
         }
-        let v = t1;
+        let v = t2;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: v,
             });
         }
-        let v = t7;
+        let v = t10;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: v,
             });
         }
-        let v = t12;
+        let v = t18;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: v,
             });
         }
-        let v = t16;
+        let v = t26;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: v,
             });
         }
-        let v = t19;
+        let v = t29;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: v,
             });
         }
-        out[(0, 0)] = t20;
-        out[(0, 1)] = t22;
-        out[(0, 2)] = t23;
-        out[(0, 3)] = t24;
-        out[(0, 4)] = t25;
-        out[(0, 5)] = t26;
+        out[(0, 0)] = t30;
+        out[(0, 1)] = t32;
+        out[(0, 2)] = t33;
+        out[(0, 3)] = t34;
+        out[(0, 4)] = t35;
+        out[(0, 5)] = t36;
         out[(1, 0)] = 0.0;
-        out[(1, 1)] = t27;
-        out[(1, 2)] = t29;
-        out[(1, 3)] = t30;
-        out[(1, 4)] = t31;
-        out[(1, 5)] = t32;
+        out[(1, 1)] = t37;
+        out[(1, 2)] = t39;
+        out[(1, 3)] = t40;
+        out[(1, 4)] = t41;
+        out[(1, 5)] = t42;
         out[(2, 0)] = 0.0;
         out[(2, 1)] = 0.0;
-        out[(2, 2)] = t33;
-        out[(2, 3)] = t35;
-        out[(2, 4)] = t36;
-        out[(2, 5)] = t37;
+        out[(2, 2)] = t43;
+        out[(2, 3)] = t45;
+        out[(2, 4)] = t46;
+        out[(2, 5)] = t47;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = 0.0;
         out[(3, 2)] = 0.0;
-        out[(3, 3)] = t38;
-        out[(3, 4)] = t40;
-        out[(3, 5)] = t41;
+        out[(3, 3)] = t48;
+        out[(3, 4)] = t50;
+        out[(3, 5)] = t51;
         out[(4, 0)] = 0.0;
         out[(4, 1)] = 0.0;
         out[(4, 2)] = 0.0;
         out[(4, 3)] = 0.0;
-        out[(4, 4)] = t42;
-        out[(4, 5)] = t44;
+        out[(4, 4)] = t52;
+        out[(4, 5)] = t54;
         out[(5, 0)] = 0.0;
         out[(5, 1)] = 0.0;
         out[(5, 2)] = 0.0;
         out[(5, 3)] = 0.0;
         out[(5, 4)] = 0.0;
-        out[(5, 5)] = t45;
+        out[(5, 5)] = t55;
         Ok(())
     }
     /// `(L̇, Ṅ)` of [`Self::ldlt_from_base_into`] from its factor `f` and `Ṁ` (`out.l` strictly lower).
@@ -4635,161 +4675,170 @@ impl Factorizations<6> for Puma560 {
         let t24 = mul_add(-t5, f.l[(5, 0)], -t9 * f.l[(5, 4)]);
         let t25 = mul_add(f.d[5], t24, mdot[(4, 0)] - t23);
         let t26 = t3 * t25;
-        let t27 = mul_add(-t14, f.l[(4, 3)] * f.d[4], -t6 * f.l[(5, 3)] * f.d[5]);
-        let t28 = mul_add(2.0, t27, mul_add(-t11, f.l[(4, 3)], mdot[(3, 3)]));
-        let t29 = f.l[(3, 2)] * t28;
-        let t30 = mul_add(-t6, f.l[(5, 2)], -t7 * f.l[(5, 3)]);
-        let t31 = mul_add(-t18, f.d[4], -t15);
-        let t32 = mul_add(
+        let t27 = t14 * f.d[4];
+        let t28 = mul_add(-f.l[(4, 3)], t27, -t6 * f.l[(5, 3)] * f.d[5]);
+        let t29 = mul_add(2.0, t28, mul_add(-t11, f.l[(4, 3)], mdot[(3, 3)]));
+        let t30 = f.l[(3, 2)] * t29;
+        let t31 = mul_add(-t6, f.l[(5, 2)], -t7 * f.l[(5, 3)]);
+        let t32 = t18 * f.d[4];
+        let t33 = -t32 - t15;
+        let t34 = mul_add(
             f.l[(4, 3)],
-            t31,
-            mul_add(f.d[5], t30, mul_add(-t14, f.l[(4, 2)] * f.d[4], mdot[(3, 2)] - t29)),
+            t33,
+            mul_add(f.d[5], t31, mul_add(-f.l[(4, 2)], t27, mdot[(3, 2)] - t30)),
         );
-        let t33 = t2 * t32;
-        let t34 = f.l[(3, 1)] * t28;
-        let t35 = mul_add(-t6, f.l[(5, 1)], -t8 * f.l[(5, 3)]);
-        let t36 = mul_add(-t22, f.d[4], -t19);
-        let t37 = mul_add(
+        let t35 = t2 * t34;
+        let t36 = f.l[(3, 1)] * t29;
+        let t37 = mul_add(-t6, f.l[(5, 1)], -t8 * f.l[(5, 3)]);
+        let t38 = t22 * f.d[4];
+        let t39 = -t38 - t19;
+        let t40 = mul_add(
             f.l[(4, 3)],
-            t36,
-            mul_add(f.d[5], t35, mul_add(-t14, f.l[(4, 1)] * f.d[4], mdot[(3, 1)] - t34)),
+            t39,
+            mul_add(f.d[5], t37, mul_add(-f.l[(4, 1)], t27, mdot[(3, 1)] - t36)),
         );
-        let t38 = t2 * t37;
-        let t39 = f.l[(3, 0)] * t28;
-        let t40 = mul_add(-t6, f.l[(5, 0)], -t9 * f.l[(5, 3)]);
-        let t41 = mul_add(-t26, f.d[4], -t23);
-        let t42 = mul_add(
+        let t41 = t2 * t40;
+        let t42 = f.l[(3, 0)] * t29;
+        let t43 = mul_add(-t6, f.l[(5, 0)], -t9 * f.l[(5, 3)]);
+        let t44 = t26 * f.d[4];
+        let t45 = -t44 - t23;
+        let t46 = mul_add(
             f.l[(4, 3)],
-            t41,
-            mul_add(f.d[5], t40, mul_add(-t14, f.l[(4, 0)] * f.d[4], mdot[(3, 0)] - t39)),
+            t45,
+            mul_add(f.d[5], t43, mul_add(-f.l[(4, 0)], t27, mdot[(3, 0)] - t42)),
         );
-        let t43 = t2 * t42;
-        let t44 = mul_add(
-            -t33,
-            f.l[(3, 2)] * f.d[3],
-            mul_add(-t18, f.l[(4, 2)] * f.d[4], -t7 * f.l[(5, 2)] * f.d[5]),
+        let t47 = t2 * t46;
+        let t48 = t35 * f.d[3];
+        let t49 = mul_add(
+            -f.l[(3, 2)],
+            t48,
+            mul_add(-f.l[(4, 2)], t32, -t7 * f.l[(5, 2)] * f.d[5]),
         );
-        let t45 = mul_add(
-            2.0,
-            t44,
-            mul_add(-t29, f.l[(3, 2)], mul_add(-t15, f.l[(4, 2)], mdot[(2, 2)])),
-        );
-        let t46 = f.l[(2, 1)] * t45;
-        let t47 = mul_add(-t7, f.l[(5, 1)], -t8 * f.l[(5, 2)]);
-        let t48 = mul_add(-t22, f.d[4], -t19);
-        let t49 = mul_add(-t38, f.d[3], -t34);
         let t50 = mul_add(
-            f.l[(3, 2)],
+            2.0,
             t49,
-            mul_add(
-                f.l[(4, 2)],
-                t48,
-                mul_add(
-                    f.d[5],
-                    t47,
-                    mul_add(
-                        -t33,
-                        f.l[(3, 1)] * f.d[3],
-                        mul_add(-t18, f.l[(4, 1)] * f.d[4], mdot[(2, 1)] - t46),
-                    ),
-                ),
-            ),
+            mul_add(-t30, f.l[(3, 2)], mul_add(-t15, f.l[(4, 2)], mdot[(2, 2)])),
         );
-        let t51 = t1 * t50;
-        let t52 = f.l[(2, 0)] * t45;
-        let t53 = mul_add(-t7, f.l[(5, 0)], -t9 * f.l[(5, 2)]);
-        let t54 = mul_add(-t26, f.d[4], -t23);
-        let t55 = mul_add(-t43, f.d[3], -t39);
+        let t51 = f.l[(2, 1)] * t50;
+        let t52 = mul_add(-t7, f.l[(5, 1)], -t8 * f.l[(5, 2)]);
+        let t53 = -t38 - t19;
+        let t54 = t41 * f.d[3];
+        let t55 = -t54 - t36;
         let t56 = mul_add(
             f.l[(3, 2)],
             t55,
             mul_add(
                 f.l[(4, 2)],
-                t54,
+                t53,
                 mul_add(
                     f.d[5],
-                    t53,
+                    t52,
                     mul_add(
-                        -t33,
-                        f.l[(3, 0)] * f.d[3],
-                        mul_add(-t18, f.l[(4, 0)] * f.d[4], mdot[(2, 0)] - t52),
+                        -f.l[(3, 1)],
+                        t48,
+                        mul_add(-f.l[(4, 1)], t32, mdot[(2, 1)] - t51),
                     ),
                 ),
             ),
         );
         let t57 = t1 * t56;
-        let t58 = mul_add(
-            -t51,
-            f.l[(2, 1)] * f.d[2],
+        let t58 = f.l[(2, 0)] * t50;
+        let t59 = mul_add(-t7, f.l[(5, 0)], -t9 * f.l[(5, 2)]);
+        let t60 = -t44 - t23;
+        let t61 = t47 * f.d[3];
+        let t62 = -t61 - t42;
+        let t63 = mul_add(
+            f.l[(3, 2)],
+            t62,
             mul_add(
-                -t38,
-                f.l[(3, 1)] * f.d[3],
-                mul_add(-t22, f.l[(4, 1)] * f.d[4], -t8 * f.l[(5, 1)] * f.d[5]),
+                f.l[(4, 2)],
+                t60,
+                mul_add(
+                    f.d[5],
+                    t59,
+                    mul_add(
+                        -f.l[(3, 0)],
+                        t48,
+                        mul_add(-f.l[(4, 0)], t32, mdot[(2, 0)] - t58),
+                    ),
+                ),
             ),
         );
-        let t59 = mul_add(
+        let t64 = t1 * t63;
+        let t65 = t57 * f.d[2];
+        let t66 = mul_add(
+            -f.l[(2, 1)],
+            t65,
+            mul_add(
+                -f.l[(3, 1)],
+                t54,
+                mul_add(-f.l[(4, 1)], t38, -t8 * f.l[(5, 1)] * f.d[5]),
+            ),
+        );
+        let t67 = mul_add(
             2.0,
-            t58,
+            t66,
             mul_add(
-                -t46,
+                -t51,
                 f.l[(2, 1)],
-                mul_add(-t34, f.l[(3, 1)], mul_add(-t19, f.l[(4, 1)], mdot[(1, 1)])),
+                mul_add(-t36, f.l[(3, 1)], mul_add(-t19, f.l[(4, 1)], mdot[(1, 1)])),
             ),
         );
-        let t60 = f.l[(1, 0)] * t59;
-        let t61 = mul_add(-t8, f.l[(5, 0)], -t9 * f.l[(5, 1)]);
-        let t62 = mul_add(-t26, f.d[4], -t23);
-        let t63 = mul_add(-t43, f.d[3], -t39);
-        let t64 = mul_add(-t57, f.d[2], -t52);
-        let t65 = mul_add(
+        let t68 = f.l[(1, 0)] * t67;
+        let t69 = mul_add(-t8, f.l[(5, 0)], -t9 * f.l[(5, 1)]);
+        let t70 = -t44 - t23;
+        let t71 = -t61 - t42;
+        let t72 = t64 * f.d[2];
+        let t73 = -t72 - t58;
+        let t74 = mul_add(
             f.l[(2, 1)],
-            t64,
+            t73,
             mul_add(
                 f.l[(3, 1)],
-                t63,
+                t71,
                 mul_add(
                     f.l[(4, 1)],
-                    t62,
+                    t70,
                     mul_add(
                         f.d[5],
-                        t61,
+                        t69,
                         mul_add(
-                            -t51,
-                            f.l[(2, 0)] * f.d[2],
+                            -f.l[(2, 0)],
+                            t65,
                             mul_add(
-                                -t38,
-                                f.l[(3, 0)] * f.d[3],
-                                mul_add(-t22, f.l[(4, 0)] * f.d[4], mdot[(1, 0)] - t60),
+                                -f.l[(3, 0)],
+                                t54,
+                                mul_add(-f.l[(4, 0)], t38, mdot[(1, 0)] - t68),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t66 = t0 * t65;
-        let t67 = mul_add(
-            -t66,
+        let t75 = t0 * t74;
+        let t76 = mul_add(
+            -t75,
             f.l[(1, 0)] * f.d[1],
             mul_add(
-                -t57,
-                f.l[(2, 0)] * f.d[2],
+                -f.l[(2, 0)],
+                t72,
                 mul_add(
-                    -t43,
-                    f.l[(3, 0)] * f.d[3],
-                    mul_add(-t26, f.l[(4, 0)] * f.d[4], -t9 * f.l[(5, 0)] * f.d[5]),
+                    -f.l[(3, 0)],
+                    t61,
+                    mul_add(-f.l[(4, 0)], t44, -t9 * f.l[(5, 0)] * f.d[5]),
                 ),
             ),
         );
-        let t68 = mul_add(
+        let t77 = mul_add(
             2.0,
-            t67,
+            t76,
             mul_add(
-                -t60,
+                -t68,
                 f.l[(1, 0)],
                 mul_add(
-                    -t52,
+                    -t58,
                     f.l[(2, 0)],
-                    mul_add(-t39, f.l[(3, 0)], mul_add(-t23, f.l[(4, 0)], mdot[(0, 0)])),
+                    mul_add(-t42, f.l[(3, 0)], mul_add(-t23, f.l[(4, 0)], mdot[(0, 0)])),
                 ),
             ),
         );
@@ -4799,21 +4848,21 @@ impl Factorizations<6> for Puma560 {
         out.l[(0, 3)] = 0.0;
         out.l[(0, 4)] = 0.0;
         out.l[(0, 5)] = 0.0;
-        out.l[(1, 0)] = t66;
+        out.l[(1, 0)] = t75;
         out.l[(1, 1)] = 0.0;
         out.l[(1, 2)] = 0.0;
         out.l[(1, 3)] = 0.0;
         out.l[(1, 4)] = 0.0;
         out.l[(1, 5)] = 0.0;
-        out.l[(2, 0)] = t57;
-        out.l[(2, 1)] = t51;
+        out.l[(2, 0)] = t64;
+        out.l[(2, 1)] = t57;
         out.l[(2, 2)] = 0.0;
         out.l[(2, 3)] = 0.0;
         out.l[(2, 4)] = 0.0;
         out.l[(2, 5)] = 0.0;
-        out.l[(3, 0)] = t43;
-        out.l[(3, 1)] = t38;
-        out.l[(3, 2)] = t33;
+        out.l[(3, 0)] = t47;
+        out.l[(3, 1)] = t41;
+        out.l[(3, 2)] = t35;
         out.l[(3, 3)] = 0.0;
         out.l[(3, 4)] = 0.0;
         out.l[(3, 5)] = 0.0;
@@ -4829,10 +4878,10 @@ impl Factorizations<6> for Puma560 {
         out.l[(5, 3)] = t6;
         out.l[(5, 4)] = t5;
         out.l[(5, 5)] = 0.0;
-        out.d[0] = t68;
-        out.d[1] = t59;
-        out.d[2] = t45;
-        out.d[3] = t28;
+        out.d[0] = t77;
+        out.d[1] = t67;
+        out.d[2] = t50;
+        out.d[3] = t29;
         out.d[4] = t10;
         out.d[5] = 0.0;
     }
@@ -5170,9 +5219,10 @@ impl FrameKinematics<6> for Puma560 {
                 let t18 = t0 * t17;
                 let t19 = t7 + t8;
                 let t20 = t10 - t9;
-                let t21 = mul_add(p.d3, t0, mul_add(p.a3, t12, p.a2 * t1 * t4));
-                let t22 = mul_add(-p.d3, t1, mul_add(p.a3, t16, p.a2 * t0 * t4));
-                let t23 = mul_add(p.a3, t19, mul_add(p.a2, t3, p.d1));
+                let t21 = t4 * p.a2;
+                let t22 = mul_add(p.d3, t0, mul_add(p.a3, t12, t1 * t21));
+                let t23 = mul_add(-p.d3, t1, mul_add(p.a3, t16, t0 * t21));
+                let t24 = mul_add(p.a3, t19, mul_add(p.a2, t3, p.d1));
                 rotation[(0, 0)] = t12;
                 rotation[(0, 1)] = t2;
                 rotation[(0, 2)] = t14;
@@ -5182,9 +5232,9 @@ impl FrameKinematics<6> for Puma560 {
                 rotation[(2, 0)] = t19;
                 rotation[(2, 1)] = 0.0;
                 rotation[(2, 2)] = t20;
-                position[0] = t21;
-                position[1] = t22;
-                position[2] = t23;
+                position[0] = t22;
+                position[1] = t23;
+                position[2] = t24;
                 Ok(())
             }
             3 => {
@@ -5215,17 +5265,18 @@ impl FrameKinematics<6> for Puma560 {
                 let t27 = t6 * t20;
                 let t28 = -t23;
                 let t29 = -t25;
-                let t30 = mul_add(
-                    p.d4,
-                    t15,
-                    mul_add(p.d3, t0, mul_add(p.a3, t13, p.a2 * t1 * t3)),
-                );
+                let t30 = t3 * p.a2;
                 let t31 = mul_add(
                     p.d4,
-                    t19,
-                    mul_add(-p.d3, t1, mul_add(p.a3, t17, p.a2 * t0 * t3)),
+                    t15,
+                    mul_add(p.d3, t0, mul_add(p.a3, t13, t1 * t30)),
                 );
                 let t32 = mul_add(
+                    p.d4,
+                    t19,
+                    mul_add(-p.d3, t1, mul_add(p.a3, t17, t0 * t30)),
+                );
+                let t33 = mul_add(
                     p.d4,
                     t21,
                     mul_add(p.a3, t20, mul_add(p.a2, t2, p.d1)),
@@ -5239,9 +5290,9 @@ impl FrameKinematics<6> for Puma560 {
                 rotation[(2, 0)] = t26;
                 rotation[(2, 1)] = t21;
                 rotation[(2, 2)] = t27;
-                position[0] = t30;
-                position[1] = t31;
-                position[2] = t32;
+                position[0] = t31;
+                position[1] = t32;
+                position[2] = t33;
                 Ok(())
             }
             4 => {
@@ -5274,19 +5325,21 @@ impl FrameKinematics<6> for Puma560 {
                 let t30 = mul_add(-t8, t24, t9 * t17);
                 let t31 = mul_add(t8, t21, t9 * t26);
                 let t32 = mul_add(-t8, t26, t9 * t21);
-                let t33 = mul_add(t8, t23, t7 * t9 * t22);
-                let t34 = mul_add(-t7, t8 * t22, t9 * t23);
-                let t35 = mul_add(
+                let t33 = t7 * t22;
+                let t34 = mul_add(t8, t23, t9 * t33);
+                let t35 = mul_add(-t8, t33, t9 * t23);
+                let t36 = t3 * p.a2;
+                let t37 = mul_add(
                     p.d4,
                     t17,
-                    mul_add(p.d3, t0, mul_add(p.a3, t15, p.a2 * t1 * t3)),
+                    mul_add(p.d3, t0, mul_add(p.a3, t15, t1 * t36)),
                 );
-                let t36 = mul_add(
+                let t38 = mul_add(
                     p.d4,
                     t21,
-                    mul_add(-p.d3, t1, mul_add(p.a3, t19, p.a2 * t0 * t3)),
+                    mul_add(-p.d3, t1, mul_add(p.a3, t19, t0 * t36)),
                 );
-                let t37 = mul_add(
+                let t39 = mul_add(
                     p.d4,
                     t23,
                     mul_add(p.a3, t22, mul_add(p.a2, t2, p.d1)),
@@ -5297,12 +5350,12 @@ impl FrameKinematics<6> for Puma560 {
                 rotation[(1, 0)] = t31;
                 rotation[(1, 1)] = t27;
                 rotation[(1, 2)] = t32;
-                rotation[(2, 0)] = t33;
+                rotation[(2, 0)] = t34;
                 rotation[(2, 1)] = t28;
-                rotation[(2, 2)] = t34;
-                position[0] = t35;
-                position[1] = t36;
-                position[2] = t37;
+                rotation[(2, 2)] = t35;
+                position[0] = t37;
+                position[1] = t38;
+                position[2] = t39;
                 Ok(())
             }
             5 => {
@@ -5335,41 +5388,44 @@ impl FrameKinematics<6> for Puma560 {
                 let t31 = mul_add(-t8, t26, t9 * t19);
                 let t32 = mul_add(t8, t23, t9 * t28);
                 let t33 = mul_add(-t8, t28, t9 * t23);
-                let t34 = mul_add(t8, t25, t7 * t9 * t24);
-                let t35 = mul_add(-t7, t8 * t24, t9 * t25);
-                let t36 = mul_add(
+                let t34 = t7 * t24;
+                let t35 = mul_add(t8, t25, t9 * t34);
+                let t36 = mul_add(-t8, t34, t9 * t25);
+                let t37 = t3 * p.a2;
+                let t38 = mul_add(
                     p.d4,
                     t19,
-                    mul_add(p.d3, t0, mul_add(p.a3, t17, p.a2 * t1 * t3)),
+                    mul_add(p.d3, t0, mul_add(p.a3, t17, t1 * t37)),
                 );
-                let t37 = mul_add(
+                let t39 = mul_add(
                     p.d4,
                     t23,
-                    mul_add(-p.d3, t1, mul_add(p.a3, t21, p.a2 * t0 * t3)),
+                    mul_add(-p.d3, t1, mul_add(p.a3, t21, t0 * t37)),
                 );
-                let t38 = mul_add(
+                let t40 = mul_add(
                     p.d4,
                     t25,
                     mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1)),
                 );
-                let t39 = mul_add(t10, t27, t11 * t30);
-                let t40 = mul_add(-t10, t30, t11 * t27);
-                let t41 = mul_add(t10, t29, t11 * t32);
-                let t42 = mul_add(-t10, t32, t11 * t29);
-                let t43 = mul_add(-t6, t10 * t24, t11 * t34);
-                let t44 = mul_add(-t6, t11 * t24, -t10 * t34);
-                rotation[(0, 0)] = t39;
-                rotation[(0, 1)] = t40;
+                let t41 = mul_add(t10, t27, t11 * t30);
+                let t42 = mul_add(-t10, t30, t11 * t27);
+                let t43 = mul_add(t10, t29, t11 * t32);
+                let t44 = mul_add(-t10, t32, t11 * t29);
+                let t45 = t6 * t24;
+                let t46 = mul_add(-t10, t45, t11 * t35);
+                let t47 = mul_add(-t11, t45, -t10 * t35);
+                rotation[(0, 0)] = t41;
+                rotation[(0, 1)] = t42;
                 rotation[(0, 2)] = t31;
-                rotation[(1, 0)] = t41;
-                rotation[(1, 1)] = t42;
+                rotation[(1, 0)] = t43;
+                rotation[(1, 1)] = t44;
                 rotation[(1, 2)] = t33;
-                rotation[(2, 0)] = t43;
-                rotation[(2, 1)] = t44;
-                rotation[(2, 2)] = t35;
-                position[0] = t36;
-                position[1] = t37;
-                position[2] = t38;
+                rotation[(2, 0)] = t46;
+                rotation[(2, 1)] = t47;
+                rotation[(2, 2)] = t36;
+                position[0] = t38;
+                position[1] = t39;
+                position[2] = t40;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -5430,25 +5486,27 @@ impl FrameKinematics<6> for Puma560 {
                 let (t0, t1) = sin_cos(q[0]);
                 let (t2, t3) = sin_cos(q[1]);
                 let t4 = -t1;
-                let t5 = p.a2 * t1 * t3;
-                let t6 = p.a2 * t3;
-                let t7 = t1 * t2 * prepared[63];
-                let t8 = t0 * t2 * prepared[63];
-                let t9 = t0 * t3 * prepared[63];
-                out[(0, 0)] = t9;
-                out[(0, 1)] = t7;
+                let t5 = t3 * p.a2;
+                let t6 = t1 * t5;
+                let t7 = t5;
+                let t8 = t1 * t2 * prepared[63];
+                let t9 = t0 * prepared[63];
+                let t10 = t2 * t9;
+                let t11 = t3 * t9;
+                out[(0, 0)] = t11;
+                out[(0, 1)] = t8;
                 out[(0, 2)] = 0.0;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t5;
-                out[(1, 1)] = t8;
+                out[(1, 0)] = t6;
+                out[(1, 1)] = t10;
                 out[(1, 2)] = 0.0;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t6;
+                out[(2, 1)] = t7;
                 out[(2, 2)] = 0.0;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
@@ -5480,38 +5538,42 @@ impl FrameKinematics<6> for Puma560 {
                 let (t2, t3) = sin_cos(q[1]);
                 let (t4, t5) = sin_cos(q[2]);
                 let t6 = -t1;
-                let t7 = mul_add(-t2, t4, t3 * t5);
-                let t8 = t1 * t7;
-                let t9 = mul_add(-t2, t4, t3 * t5);
-                let t10 = t0 * t9;
-                let t11 = mul_add(t3, t4, t2 * t5);
-                let t12 = mul_add(p.d3, t0, p.a3 * t8);
-                let t13 = mul_add(-p.d3, t1, p.a3 * t10);
-                let t14 = mul_add(p.a2, t1 * t3, t12);
-                let t15 = mul_add(p.a2, t0 * t3, t13);
-                let t16 = mul_add(t1, t12, t0 * t13);
-                let t17 = mul_add(p.a3, t11, p.a2 * t2);
-                let t18 = -(t1 * t17);
-                let t19 = -(t0 * t17);
-                let t20 = mul_add(t1, t14, t0 * t15);
-                let t21 = -t15;
-                let t22 = t1 * t11 * prepared[64];
-                let t23 = t0 * t11 * prepared[64];
-                out[(0, 0)] = t21;
-                out[(0, 1)] = t18;
-                out[(0, 2)] = t22;
+                let t7 = t2 * t4;
+                let t8 = t3 * t5;
+                let t9 = t8 - t7;
+                let t10 = t1 * t9;
+                let t11 = t8 - t7;
+                let t12 = t0 * t11;
+                let t13 = mul_add(t3, t4, t2 * t5);
+                let t14 = mul_add(p.d3, t0, p.a3 * t10);
+                let t15 = mul_add(-p.d3, t1, p.a3 * t12);
+                let t16 = t3 * p.a2;
+                let t17 = mul_add(t1, t16, t14);
+                let t18 = mul_add(t0, t16, t15);
+                let t19 = mul_add(t1, t14, t0 * t15);
+                let t20 = mul_add(p.a3, t13, p.a2 * t2);
+                let t21 = -(t1 * t20);
+                let t22 = -(t0 * t20);
+                let t23 = mul_add(t1, t17, t0 * t18);
+                let t24 = -t18;
+                let t25 = t13 * prepared[64];
+                let t26 = t1 * t25;
+                let t27 = t0 * t25;
+                out[(0, 0)] = t24;
+                out[(0, 1)] = t21;
+                out[(0, 2)] = t26;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t14;
-                out[(1, 1)] = t19;
-                out[(1, 2)] = t23;
+                out[(1, 0)] = t17;
+                out[(1, 1)] = t22;
+                out[(1, 2)] = t27;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t20;
-                out[(2, 2)] = t16;
+                out[(2, 1)] = t23;
+                out[(2, 2)] = t19;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5556,35 +5618,34 @@ impl FrameKinematics<6> for Puma560 {
                 let t19 = t6 + t7;
                 let t20 = t9 - t8;
                 let t21 = mul_add(p.d4, t14, mul_add(p.d3, t0, p.a3 * t12));
-                let t22 = mul_add(p.a2, t1 * t3, t21);
-                let t23 = mul_add(p.d4, t18, mul_add(-p.d3, t1, p.a3 * t16));
-                let t24 = mul_add(p.a2, t0 * t3, t23);
-                let t25 = t21;
-                let t26 = t23;
-                let t27 = mul_add(p.d4, t20, p.a3 * t19);
-                let t28 = -(t1 * t27);
-                let t29 = -(t0 * t27);
-                let t30 = mul_add(t1, t25, t0 * t26);
-                let t31 = mul_add(p.a2, t2, t27);
-                let t32 = -(t1 * t31);
-                let t33 = -(t0 * t31);
-                let t34 = mul_add(t1, t22, t0 * t24);
-                let t35 = -t24;
-                out[(0, 0)] = t35;
-                out[(0, 1)] = t32;
-                out[(0, 2)] = t28;
+                let t22 = t3 * p.a2;
+                let t23 = mul_add(t1, t22, t21);
+                let t24 = mul_add(p.d4, t18, mul_add(-p.d3, t1, p.a3 * t16));
+                let t25 = mul_add(t0, t22, t24);
+                let t26 = mul_add(p.d4, t20, p.a3 * t19);
+                let t27 = -(t1 * t26);
+                let t28 = -(t0 * t26);
+                let t29 = mul_add(t1, t21, t0 * t24);
+                let t30 = mul_add(p.a2, t2, t26);
+                let t31 = -(t1 * t30);
+                let t32 = -(t0 * t30);
+                let t33 = mul_add(t1, t23, t0 * t25);
+                let t34 = -t25;
+                out[(0, 0)] = t34;
+                out[(0, 1)] = t31;
+                out[(0, 2)] = t27;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t22;
-                out[(1, 1)] = t33;
-                out[(1, 2)] = t29;
+                out[(1, 0)] = t23;
+                out[(1, 1)] = t32;
+                out[(1, 2)] = t28;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t34;
-                out[(2, 2)] = t30;
+                out[(2, 1)] = t33;
+                out[(2, 2)] = t29;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5635,35 +5696,34 @@ impl FrameKinematics<6> for Puma560 {
                 let t26 = -t23;
                 let t27 = -t24;
                 let t28 = mul_add(p.d4, t16, mul_add(p.d3, t0, p.a3 * t14));
-                let t29 = mul_add(p.a2, t1 * t3, t28);
-                let t30 = mul_add(p.d4, t20, mul_add(-p.d3, t1, p.a3 * t18));
-                let t31 = mul_add(p.a2, t0 * t3, t30);
-                let t32 = t28;
-                let t33 = t30;
-                let t34 = mul_add(p.d4, t22, p.a3 * t21);
-                let t35 = -(t1 * t34);
-                let t36 = -(t0 * t34);
-                let t37 = mul_add(t1, t32, t0 * t33);
-                let t38 = mul_add(p.a2, t2, t34);
-                let t39 = -(t1 * t38);
-                let t40 = -(t0 * t38);
-                let t41 = mul_add(t1, t29, t0 * t31);
-                let t42 = -t31;
-                out[(0, 0)] = t42;
-                out[(0, 1)] = t39;
-                out[(0, 2)] = t35;
+                let t29 = t3 * p.a2;
+                let t30 = mul_add(t1, t29, t28);
+                let t31 = mul_add(p.d4, t20, mul_add(-p.d3, t1, p.a3 * t18));
+                let t32 = mul_add(t0, t29, t31);
+                let t33 = mul_add(p.d4, t22, p.a3 * t21);
+                let t34 = -(t1 * t33);
+                let t35 = -(t0 * t33);
+                let t36 = mul_add(t1, t28, t0 * t31);
+                let t37 = mul_add(p.a2, t2, t33);
+                let t38 = -(t1 * t37);
+                let t39 = -(t0 * t37);
+                let t40 = mul_add(t1, t30, t0 * t32);
+                let t41 = -t32;
+                out[(0, 0)] = t41;
+                out[(0, 1)] = t38;
+                out[(0, 2)] = t34;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t29;
-                out[(1, 1)] = t40;
-                out[(1, 2)] = t36;
+                out[(1, 0)] = t30;
+                out[(1, 1)] = t39;
+                out[(1, 2)] = t35;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t41;
-                out[(2, 2)] = t37;
+                out[(2, 1)] = t40;
+                out[(2, 2)] = t36;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5720,35 +5780,34 @@ impl FrameKinematics<6> for Puma560 {
                 let t33 = -t28;
                 let t34 = mul_add(-t7, t8 * t23, t9 * t24);
                 let t35 = mul_add(p.d4, t18, mul_add(p.d3, t0, p.a3 * t16));
-                let t36 = mul_add(p.a2, t1 * t3, t35);
-                let t37 = mul_add(p.d4, t22, mul_add(-p.d3, t1, p.a3 * t20));
-                let t38 = mul_add(p.a2, t0 * t3, t37);
-                let t39 = t35;
-                let t40 = t37;
-                let t41 = mul_add(p.d4, t24, p.a3 * t23);
-                let t42 = -(t1 * t41);
-                let t43 = -(t0 * t41);
-                let t44 = mul_add(t1, t39, t0 * t40);
-                let t45 = mul_add(p.a2, t2, t41);
-                let t46 = -(t1 * t45);
-                let t47 = -(t0 * t45);
-                let t48 = mul_add(t1, t36, t0 * t38);
-                let t49 = -t38;
-                out[(0, 0)] = t49;
-                out[(0, 1)] = t46;
-                out[(0, 2)] = t42;
+                let t36 = t3 * p.a2;
+                let t37 = mul_add(t1, t36, t35);
+                let t38 = mul_add(p.d4, t22, mul_add(-p.d3, t1, p.a3 * t20));
+                let t39 = mul_add(t0, t36, t38);
+                let t40 = mul_add(p.d4, t24, p.a3 * t23);
+                let t41 = -(t1 * t40);
+                let t42 = -(t0 * t40);
+                let t43 = mul_add(t1, t35, t0 * t38);
+                let t44 = mul_add(p.a2, t2, t40);
+                let t45 = -(t1 * t44);
+                let t46 = -(t0 * t44);
+                let t47 = mul_add(t1, t37, t0 * t39);
+                let t48 = -t39;
+                out[(0, 0)] = t48;
+                out[(0, 1)] = t45;
+                out[(0, 2)] = t41;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t36;
-                out[(1, 1)] = t47;
-                out[(1, 2)] = t43;
+                out[(1, 0)] = t37;
+                out[(1, 1)] = t46;
+                out[(1, 2)] = t42;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t48;
-                out[(2, 2)] = t44;
+                out[(2, 1)] = t47;
+                out[(2, 2)] = t43;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5828,29 +5887,24 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t31 = mul_add(-t8, t26, t9 * t19);
         let t32 = mul_add(t8, t23, t9 * t28);
         let t33 = mul_add(-t8, t28, t9 * t23);
-        let t34 = mul_add(t8, t25, t7 * t9 * t24);
-        let t35 = mul_add(-t7, t8 * t24, t9 * t25);
-        let t36 = mul_add(
-            p.d4,
-            t19,
-            mul_add(p.d3, t0, mul_add(p.a3, t17, p.a2 * t1 * t3)),
-        );
-        let t37 = mul_add(
-            p.d4,
-            t23,
-            mul_add(-p.d3, t1, mul_add(p.a3, t21, p.a2 * t0 * t3)),
-        );
-        let t38 = mul_add(p.d4, t25, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1)));
-        let t39 = mul_add(t10, t27, t11 * t30);
-        let t40 = mul_add(-t10, t30, t11 * t27);
-        let t41 = mul_add(t10, t29, t11 * t32);
-        let t42 = mul_add(-t10, t32, t11 * t29);
-        let t43 = mul_add(-t6, t10 * t24, t11 * t34);
-        let t44 = mul_add(-t6, t11 * t24, -t10 * t34);
-        out[0] = t36;
-        out[1] = t37;
-        out[2] = t38;
-        let phi = rotation_vector([[t39, t40, t31], [t41, t42, t33], [t43, t44, t35]]);
+        let t34 = t7 * t24;
+        let t35 = mul_add(t8, t25, t9 * t34);
+        let t36 = mul_add(-t8, t34, t9 * t25);
+        let t37 = t3 * p.a2;
+        let t38 = mul_add(p.d4, t19, mul_add(p.d3, t0, mul_add(p.a3, t17, t1 * t37)));
+        let t39 = mul_add(p.d4, t23, mul_add(-p.d3, t1, mul_add(p.a3, t21, t0 * t37)));
+        let t40 = mul_add(p.d4, t25, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1)));
+        let t41 = mul_add(t10, t27, t11 * t30);
+        let t42 = mul_add(-t10, t30, t11 * t27);
+        let t43 = mul_add(t10, t29, t11 * t32);
+        let t44 = mul_add(-t10, t32, t11 * t29);
+        let t45 = t6 * t24;
+        let t46 = mul_add(-t10, t45, t11 * t35);
+        let t47 = mul_add(-t11, t45, -t10 * t35);
+        out[0] = t38;
+        out[1] = t39;
+        out[2] = t40;
+        let phi = rotation_vector([[t41, t42, t31], [t43, t44, t33], [t46, t47, t36]]);
         out[3] = phi[0];
         out[4] = phi[1];
         out[5] = phi[2];
@@ -5887,44 +5941,38 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t32 = mul_add(-t8, t27, t9 * t22);
         let t33 = -t28;
         let t34 = mul_add(-t7, t8 * t23, t9 * t24);
-        let t35 = mul_add(
-            p.d4,
-            t18,
-            mul_add(p.d3, t0, mul_add(p.a3, t16, p.a2 * t1 * t3)),
-        );
-        let t36 = -t20;
-        let t37 = -t22;
-        let t38 = mul_add(
-            p.d4,
-            t37,
-            mul_add(p.a3, t36, mul_add(p.d3, t1, -p.a2 * t0 * t3)),
-        );
-        let t39 = -t16;
-        let t40 = mul_add(p.d4, t39, p.a3 * t18);
-        let t41 = mul_add(-p.a2, t1 * t2, t40);
-        let t42 = t40;
-        let t43 = mul_add(p.d4, t36, p.a3 * t22);
-        let t44 = mul_add(-p.a2, t0 * t2, t43);
-        let t45 = t43;
-        let t46 = -t23;
-        let t47 = mul_add(p.d4, t46, p.a3 * t24);
-        let t48 = mul_add(p.a2, t3, t47);
-        let t49 = t47;
-        out[(0, 0)] = t38;
-        out[(0, 1)] = t41;
-        out[(0, 2)] = t42;
+        let t35 = t3 * p.a2;
+        let t36 = mul_add(p.d4, t18, mul_add(p.d3, t0, mul_add(p.a3, t16, t1 * t35)));
+        let t37 = -t20;
+        let t38 = -t22;
+        let t39 = mul_add(p.d4, t38, mul_add(p.a3, t37, mul_add(p.d3, t1, -t0 * t35)));
+        let t40 = -t16;
+        let t41 = mul_add(p.d4, t40, p.a3 * t18);
+        let t42 = t2 * p.a2;
+        let t43 = mul_add(-t1, t42, t41);
+        let t44 = t41;
+        let t45 = mul_add(p.d4, t37, p.a3 * t22);
+        let t46 = mul_add(-t0, t42, t45);
+        let t47 = t45;
+        let t48 = -t23;
+        let t49 = mul_add(p.d4, t48, p.a3 * t24);
+        let t50 = t35 + t49;
+        let t51 = t49;
+        out[(0, 0)] = t39;
+        out[(0, 1)] = t43;
+        out[(0, 2)] = t44;
         out[(0, 3)] = 0.0;
         out[(0, 4)] = 0.0;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t35;
-        out[(1, 1)] = t44;
-        out[(1, 2)] = t45;
+        out[(1, 0)] = t36;
+        out[(1, 1)] = t46;
+        out[(1, 2)] = t47;
         out[(1, 3)] = 0.0;
         out[(1, 4)] = 0.0;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t48;
-        out[(2, 2)] = t49;
+        out[(2, 1)] = t50;
+        out[(2, 2)] = t51;
         out[(2, 3)] = 0.0;
         out[(2, 4)] = 0.0;
         out[(2, 5)] = 0.0;
@@ -5988,118 +6036,116 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t36 = -t22;
         let t37 = p.a3 * t35;
         let t38 = p.d4 * t36;
-        let t39 = mul_add(-p.a2, t0 * t3, t37 + t38);
-        let t40 = mul_add(p.d3, t1, t39);
-        let t41 = -t16;
-        let t42 = mul_add(p.d4, t41, p.a3 * t18);
-        let t43 = mul_add(-t14, t1, t42);
-        let t44 = t42;
+        let t39 = t3 * p.a2;
+        let t40 = mul_add(-t0, t39, t37 + t38);
+        let t41 = mul_add(p.d3, t1, t40);
+        let t42 = -t16;
+        let t43 = mul_add(p.d4, t42, p.a3 * t18);
+        let t44 = mul_add(-t14, t1, t43);
         let t45 = -t23;
         let t46 = -t18;
-        let t47 = p.a3 * t41;
+        let t47 = p.a3 * t42;
         let t48 = p.d4 * t46;
-        let t49 = mul_add(-p.a2, t1 * t3, t47 + t48);
+        let t49 = mul_add(-t1, t39, t47 + t48);
         let t50 = mul_add(-p.d3, t0, t49);
         let t51 = mul_add(p.d4, t20, p.a3 * t36);
         let t52 = mul_add(t14, t0, t51);
-        let t53 = t51;
-        let t54 = mul_add(qd[2], t53, mul_add(qd[1], t52, qd[0] * t50));
-        let t55 = t49;
-        let t56 = t47 + t48;
-        let t57 = qd[2] * t56;
-        let t58 = mul_add(qd[1], t55, mul_add(qd[0], t52, t57));
-        let t59 = mul_add(qd[1], t56, mul_add(qd[0], t53, t57));
-        let t60 = mul_add(qd[2], t44, mul_add(qd[1], t43, qd[0] * t40));
-        let t61 = t39;
-        let t62 = t37 + t38;
-        let t63 = qd[2] * t62;
-        let t64 = mul_add(qd[1], t61, mul_add(qd[0], t43, t63));
-        let t65 = mul_add(qd[1], t62, mul_add(qd[0], t44, t63));
-        let t66 = -t24;
-        let t67 = mul_add(p.d4, t66, p.a3 * t45);
-        let t68 = t67 - t14;
-        let t69 = t67;
-        let t70 = qd[2] * t69;
-        let t71 = mul_add(qd[1], t68, t70);
-        let t72 = mul_add(qd[1], t69, t70);
-        let t73 = qd[0] * t1;
+        let t53 = mul_add(qd[2], t51, mul_add(qd[1], t52, qd[0] * t50));
+        let t54 = t47 + t48;
+        let t55 = qd[2] * t54;
+        let t56 = mul_add(qd[1], t49, mul_add(qd[0], t52, t55));
+        let t57 = mul_add(qd[1], t54, mul_add(qd[0], t51, t55));
+        let t58 = mul_add(qd[2], t43, mul_add(qd[1], t44, qd[0] * t41));
+        let t59 = t37 + t38;
+        let t60 = qd[2] * t59;
+        let t61 = mul_add(qd[1], t40, mul_add(qd[0], t44, t60));
+        let t62 = mul_add(qd[1], t59, mul_add(qd[0], t43, t60));
+        let t63 = -t24;
+        let t64 = mul_add(p.d4, t63, p.a3 * t45);
+        let t65 = t64 - t14;
+        let t66 = qd[2] * t64;
+        let t67 = mul_add(qd[1], t65, t66);
+        let t68 = mul_add(qd[1], t64, t66);
+        let t69 = qd[0] * t1;
+        let t70 = qd[1] + qd[2];
+        let t71 = mul_add(t42, t70, qd[0] * t36);
+        let t72 = mul_add(-t6, t35, -t29);
+        let t73 = -t25;
         let t74 = qd[1] + qd[2];
-        let t75 = mul_add(t41, t74, qd[0] * t36);
-        let t76 = mul_add(-t6, t35, -t29);
-        let t77 = -t25;
-        let t78 = qd[1] + qd[2];
-        let t79 = t18 * t78;
-        let t80 = mul_add(t6, t79, mul_add(-qd[3], t77, -qd[0] * t76));
-        let t81 = mul_add(t7, t35, -t27);
-        let t82 = mul_add(-t8, t81, t9 * t36);
-        let t83 = mul_add(-t31, t7, t9 * t41);
-        let t84 = mul_add(-t9, t25, -t31);
+        let t75 = t18 * t74;
+        let t76 = mul_add(t6, t75, mul_add(-qd[3], t73, -qd[0] * t72));
+        let t77 = mul_add(t7, t35, -t27);
+        let t78 = mul_add(-t8, t77, t9 * t36);
+        let t79 = mul_add(-t31, t7, t9 * t42);
+        let t80 = mul_add(-t9, t25, -t31);
+        let t81 = qd[1] + qd[2];
+        let t82 = t8 * qd[3];
+        let t83 = mul_add(
+            t79,
+            t81,
+            mul_add(-t26, t82, mul_add(qd[4], t80, qd[0] * t78)),
+        );
+        let t84 = qd[0] * t0;
         let t85 = qd[1] + qd[2];
-        let t86 = mul_add(
-            t83,
-            t85,
-            mul_add(-qd[3], t8 * t26, mul_add(qd[4], t84, qd[0] * t82)),
-        );
-        let t87 = qd[0] * t0;
+        let t86 = mul_add(t35, t85, qd[0] * t18);
+        let t87 = -t28;
         let t88 = qd[1] + qd[2];
-        let t89 = mul_add(t35, t88, qd[0] * t18);
-        let t90 = -t28;
-        let t91 = qd[1] + qd[2];
-        let t92 = t22 * t91;
-        let t93 = mul_add(t6, t92, mul_add(-qd[3], t90, -qd[0] * t26));
-        let t94 = mul_add(-t33, t7, t9 * t35);
-        let t95 = mul_add(-t9, t28, -t33);
-        let t96 = qd[1] + qd[2];
-        let t97 = mul_add(
-            t94,
-            t96,
-            mul_add(-qd[3], t8 * t30, mul_add(qd[4], t95, qd[0] * t32)),
+        let t89 = t22 * t88;
+        let t90 = mul_add(t6, t89, mul_add(-qd[3], t87, -qd[0] * t26));
+        let t91 = mul_add(-t33, t7, t9 * t35);
+        let t92 = mul_add(-t9, t28, -t33);
+        let t93 = qd[1] + qd[2];
+        let t94 = mul_add(
+            t91,
+            t93,
+            mul_add(-t30, t82, mul_add(qd[4], t92, qd[0] * t32)),
         );
-        let t98 = qd[1] + qd[2];
-        let t99 = t45 * t98;
-        let t100 = qd[1] + qd[2];
-        let t101 = t24 * t100;
-        let t102 = mul_add(t6, t101, qd[3] * t7 * t23);
-        let t103 = mul_add(-t34, t7, t9 * t45);
-        let t104 = mul_add(-t7, t9 * t23, -t34);
-        let t105 = qd[1] + qd[2];
-        let t106 = mul_add(t103, t105, mul_add(qd[4], t104, qd[3] * t6 * t8 * t23));
-        out[(0, 0)] = t54;
-        out[(0, 1)] = t58;
-        out[(0, 2)] = t59;
+        let t95 = qd[1] + qd[2];
+        let t96 = t45 * t95;
+        let t97 = qd[1] + qd[2];
+        let t98 = t24 * t97;
+        let t99 = t7 * t23;
+        let t100 = mul_add(t6, t98, qd[3] * t99);
+        let t101 = mul_add(-t34, t7, t9 * t45);
+        let t102 = mul_add(-t9, t99, -t34);
+        let t103 = qd[1] + qd[2];
+        let t104 = mul_add(t101, t103, mul_add(qd[4], t102, t6 * t23 * t82));
+        out[(0, 0)] = t53;
+        out[(0, 1)] = t56;
+        out[(0, 2)] = t57;
         out[(0, 3)] = 0.0;
         out[(0, 4)] = 0.0;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t60;
-        out[(1, 1)] = t64;
-        out[(1, 2)] = t65;
+        out[(1, 0)] = t58;
+        out[(1, 1)] = t61;
+        out[(1, 2)] = t62;
         out[(1, 3)] = 0.0;
         out[(1, 4)] = 0.0;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t71;
-        out[(2, 2)] = t72;
+        out[(2, 1)] = t67;
+        out[(2, 2)] = t68;
         out[(2, 3)] = 0.0;
         out[(2, 4)] = 0.0;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t73;
-        out[(3, 2)] = t73;
-        out[(3, 3)] = t75;
-        out[(3, 4)] = t80;
-        out[(3, 5)] = t86;
+        out[(3, 1)] = t69;
+        out[(3, 2)] = t69;
+        out[(3, 3)] = t71;
+        out[(3, 4)] = t76;
+        out[(3, 5)] = t83;
         out[(4, 0)] = 0.0;
-        out[(4, 1)] = t87;
-        out[(4, 2)] = t87;
-        out[(4, 3)] = t89;
-        out[(4, 4)] = t93;
-        out[(4, 5)] = t97;
+        out[(4, 1)] = t84;
+        out[(4, 2)] = t84;
+        out[(4, 3)] = t86;
+        out[(4, 4)] = t90;
+        out[(4, 5)] = t94;
         out[(5, 0)] = 0.0;
         out[(5, 1)] = 0.0;
         out[(5, 2)] = 0.0;
-        out[(5, 3)] = t99;
-        out[(5, 4)] = t102;
-        out[(5, 5)] = t106;
+        out[(5, 3)] = t96;
+        out[(5, 4)] = t100;
+        out[(5, 5)] = t104;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -6142,104 +6188,102 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         let t36 = -t22;
         let t37 = p.a3 * t35;
         let t38 = p.d4 * t36;
-        let t39 = mul_add(-p.a2, t0 * t3, t37 + t38);
-        let t40 = mul_add(p.d3, t1, t39);
-        let t41 = -t16;
-        let t42 = mul_add(p.d4, t41, p.a3 * t18);
-        let t43 = mul_add(-t14, t1, t42);
-        let t44 = t42;
+        let t39 = t3 * p.a2;
+        let t40 = mul_add(-t0, t39, t37 + t38);
+        let t41 = mul_add(p.d3, t1, t40);
+        let t42 = -t16;
+        let t43 = mul_add(p.d4, t42, p.a3 * t18);
+        let t44 = mul_add(-t14, t1, t43);
         let t45 = -t23;
         let t46 = -t18;
-        let t47 = p.a3 * t41;
+        let t47 = p.a3 * t42;
         let t48 = p.d4 * t46;
-        let t49 = mul_add(-p.a2, t1 * t3, t47 + t48);
+        let t49 = mul_add(-t1, t39, t47 + t48);
         let t50 = mul_add(-p.d3, t0, t49);
         let t51 = mul_add(p.d4, t20, p.a3 * t36);
         let t52 = mul_add(t14, t0, t51);
-        let t53 = t51;
-        let t54 = mul_add(qd[2], t53, mul_add(qd[1], t52, qd[0] * t50));
-        let t55 = t49;
-        let t56 = t47 + t48;
-        let t57 = qd[2] * t56;
-        let t58 = mul_add(qd[1], t55, mul_add(qd[0], t52, t57));
-        let t59 = mul_add(qd[1], t56, mul_add(qd[0], t53, t57));
-        let t60 = mul_add(qd[2], t44, mul_add(qd[1], t43, qd[0] * t40));
-        let t61 = t39;
-        let t62 = t37 + t38;
-        let t63 = qd[2] * t62;
-        let t64 = mul_add(qd[1], t61, mul_add(qd[0], t43, t63));
-        let t65 = mul_add(qd[1], t62, mul_add(qd[0], t44, t63));
-        let t66 = -t24;
-        let t67 = mul_add(p.d4, t66, p.a3 * t45);
-        let t68 = t67 - t14;
-        let t69 = t67;
-        let t70 = qd[2] * t69;
-        let t71 = mul_add(qd[1], t68, t70);
-        let t72 = mul_add(qd[1], t69, t70);
+        let t53 = mul_add(qd[2], t51, mul_add(qd[1], t52, qd[0] * t50));
+        let t54 = t47 + t48;
+        let t55 = qd[2] * t54;
+        let t56 = mul_add(qd[1], t49, mul_add(qd[0], t52, t55));
+        let t57 = mul_add(qd[1], t54, mul_add(qd[0], t51, t55));
+        let t58 = mul_add(qd[2], t43, mul_add(qd[1], t44, qd[0] * t41));
+        let t59 = t37 + t38;
+        let t60 = qd[2] * t59;
+        let t61 = mul_add(qd[1], t40, mul_add(qd[0], t44, t60));
+        let t62 = mul_add(qd[1], t59, mul_add(qd[0], t43, t60));
+        let t63 = -t24;
+        let t64 = mul_add(p.d4, t63, p.a3 * t45);
+        let t65 = t64 - t14;
+        let t66 = qd[2] * t64;
+        let t67 = mul_add(qd[1], t65, t66);
+        let t68 = mul_add(qd[1], t64, t66);
+        let t69 = qd[1] + qd[2];
+        let t70 = mul_add(t42, t69, qd[0] * t36);
+        let t71 = mul_add(-t6, t35, -t29);
+        let t72 = -t25;
         let t73 = qd[1] + qd[2];
-        let t74 = mul_add(t41, t73, qd[0] * t36);
-        let t75 = mul_add(-t6, t35, -t29);
-        let t76 = -t25;
-        let t77 = qd[1] + qd[2];
-        let t78 = t18 * t77;
-        let t79 = mul_add(t6, t78, mul_add(-qd[3], t76, -qd[0] * t75));
-        let t80 = mul_add(t7, t35, -t27);
-        let t81 = mul_add(-t8, t80, t9 * t36);
-        let t82 = mul_add(-t31, t7, t9 * t41);
-        let t83 = mul_add(-t9, t25, -t31);
-        let t84 = qd[1] + qd[2];
-        let t85 = mul_add(
-            t82,
-            t84,
-            mul_add(-qd[3], t8 * t26, mul_add(qd[4], t83, qd[0] * t81)),
+        let t74 = t18 * t73;
+        let t75 = mul_add(t6, t74, mul_add(-qd[3], t72, -qd[0] * t71));
+        let t76 = mul_add(t7, t35, -t27);
+        let t77 = mul_add(-t8, t76, t9 * t36);
+        let t78 = mul_add(-t31, t7, t9 * t42);
+        let t79 = mul_add(-t9, t25, -t31);
+        let t80 = qd[1] + qd[2];
+        let t81 = t8 * qd[3];
+        let t82 = mul_add(
+            t78,
+            t80,
+            mul_add(-t26, t81, mul_add(qd[4], t79, qd[0] * t77)),
         );
+        let t83 = qd[1] + qd[2];
+        let t84 = mul_add(t35, t83, qd[0] * t18);
+        let t85 = -t28;
         let t86 = qd[1] + qd[2];
-        let t87 = mul_add(t35, t86, qd[0] * t18);
-        let t88 = -t28;
-        let t89 = qd[1] + qd[2];
-        let t90 = t22 * t89;
-        let t91 = mul_add(t6, t90, mul_add(-qd[3], t88, -qd[0] * t26));
-        let t92 = mul_add(-t33, t7, t9 * t35);
-        let t93 = mul_add(-t9, t28, -t33);
-        let t94 = qd[1] + qd[2];
-        let t95 = mul_add(
-            t92,
-            t94,
-            mul_add(-qd[3], t8 * t30, mul_add(qd[4], t93, qd[0] * t32)),
+        let t87 = t22 * t86;
+        let t88 = mul_add(t6, t87, mul_add(-qd[3], t85, -qd[0] * t26));
+        let t89 = mul_add(-t33, t7, t9 * t35);
+        let t90 = mul_add(-t9, t28, -t33);
+        let t91 = qd[1] + qd[2];
+        let t92 = mul_add(
+            t89,
+            t91,
+            mul_add(-t30, t81, mul_add(qd[4], t90, qd[0] * t32)),
         );
-        let t96 = qd[1] + qd[2];
-        let t97 = t45 * t96;
-        let t98 = qd[1] + qd[2];
-        let t99 = t24 * t98;
-        let t100 = mul_add(t6, t99, qd[3] * t7 * t23);
-        let t101 = mul_add(-t34, t7, t9 * t45);
-        let t102 = mul_add(-t7, t9 * t23, -t34);
-        let t103 = qd[1] + qd[2];
-        let t104 = mul_add(t101, t103, mul_add(qd[4], t102, qd[3] * t6 * t8 * t23));
-        let t105 = mul_add(qd[2], t59, mul_add(qd[1], t58, qd[0] * t54));
-        let t106 = mul_add(qd[2], t65, mul_add(qd[1], t64, qd[0] * t60));
-        let t107 = mul_add(qd[2], t72, qd[1] * t71);
-        let t108 = qd[1] + qd[2];
-        let t109 = t1 * t108;
-        let t110 = mul_add(
+        let t93 = qd[1] + qd[2];
+        let t94 = t45 * t93;
+        let t95 = qd[1] + qd[2];
+        let t96 = t24 * t95;
+        let t97 = t7 * t23;
+        let t98 = mul_add(t6, t96, qd[3] * t97);
+        let t99 = mul_add(-t34, t7, t9 * t45);
+        let t100 = mul_add(-t9, t97, -t34);
+        let t101 = qd[1] + qd[2];
+        let t102 = mul_add(t99, t101, mul_add(qd[4], t100, t6 * t23 * t81));
+        let t103 = mul_add(qd[2], t57, mul_add(qd[1], t56, qd[0] * t53));
+        let t104 = mul_add(qd[2], t62, mul_add(qd[1], t61, qd[0] * t58));
+        let t105 = mul_add(qd[2], t68, qd[1] * t67);
+        let t106 = qd[1] + qd[2];
+        let t107 = t1 * t106;
+        let t108 = mul_add(
             qd[0],
-            t109,
-            mul_add(qd[5], t85, mul_add(qd[4], t79, qd[3] * t74)),
+            t107,
+            mul_add(qd[5], t82, mul_add(qd[4], t75, qd[3] * t70)),
         );
-        let t111 = qd[1] + qd[2];
-        let t112 = t0 * t111;
-        let t113 = mul_add(
+        let t109 = qd[1] + qd[2];
+        let t110 = t0 * t109;
+        let t111 = mul_add(
             qd[0],
-            t112,
-            mul_add(qd[5], t95, mul_add(qd[4], t91, qd[3] * t87)),
+            t110,
+            mul_add(qd[5], t92, mul_add(qd[4], t88, qd[3] * t84)),
         );
-        let t114 = mul_add(qd[5], t104, mul_add(qd[4], t100, qd[3] * t97));
-        out[0] = t105;
-        out[1] = t106;
-        out[2] = t107;
-        out[3] = t110;
-        out[4] = t113;
-        out[5] = t114;
+        let t112 = mul_add(qd[5], t102, mul_add(qd[4], t98, qd[3] * t94));
+        out[0] = t103;
+        out[1] = t104;
+        out[2] = t105;
+        out[3] = t108;
+        out[4] = t111;
+        out[5] = t112;
     }
 }
 /// The model-file fields behind the standard parameters (mass, centre of mass, inertia
@@ -6820,11 +6864,11 @@ impl Puma560 {
         let t14 = -t12 - t13;
         let t15 = t0 * qd[0];
         let t16 = t15 * t15;
-        let t17 = qd[0] * t0 * t3;
-        let t18 = qd[0] * t1 * t2;
+        let t17 = t3 * t15;
+        let t18 = t2 * t11;
         let t19 = t17 + t18;
-        let t20 = qd[0] * t1 * t3;
-        let t21 = qd[0] * t0 * t2;
+        let t20 = t3 * t11;
+        let t21 = t2 * t15;
         let t22 = t20 - t21;
         let t23 = mul_add(p.a2, t14, 9.81 * t0);
         let t24 = qd[1] + qd[2];
@@ -6870,486 +6914,489 @@ impl Puma560 {
         let t64 = t56 * t56;
         let t65 = -t60 - t64;
         let t66 = t57 * t58;
-        let t67 = p.a2 * qd[0] * qd[1] * t0;
-        let t68 = t13 - t16;
-        let t69 = t12 - t13;
-        let t70 = t28 * t2;
-        let t71 = t28 * t3;
-        let t72 = -(t19 * t22);
-        let t73 = mul_add(t31, t3, t70);
-        let t74 = mul_add(t31, t2, -t71);
-        let t75 = mul_add(t1, t74, t0 * t73);
-        let t76 = t40 * t4;
-        let t77 = -t39;
-        let t78 = t37 - t41;
-        let t79 = mul_add(t43, t5, t76);
-        let t80 = -t51;
-        let t81 = t52 * t6;
-        let t82 = t52 * t7;
-        let t83 = mul_add(t55, t7, t81);
-        let t84 = mul_add(t55, t6, -t82);
-        let t85 = t53 - t48;
-        let t86 = -t85;
-        let t87 = t63 * t8;
-        let t88 = t63 * t9;
-        let t89 = -t62;
-        let t90 = t64 - t59;
-        let t91 = t60 - t64;
-        let t92 = t59 - t60;
-        let t93 = mul_add(t66, t9, t87);
-        let t94 = mul_add(-t66, t8, t88);
-        let t95 = -t94;
-        let t96 = -(qd[0] * qd[0] * t0 * t1);
-        let t97 = t16 - t12;
-        let t98 = t29 - t25;
-        let t99 = t40 * t5;
-        let t100 = mul_add(-t43, t4, t99);
-        let t101 = mul_add(p.a2, qd[0] * qd[0] * t0, 9.81);
-        let t102 = t1 * t101;
-        let t103 = mul_add(t3, t102, -t2 * t23);
-        let t104 = t20 - t21;
-        let t105 = mul_add(qd[1], t104, qd[2] * t22);
-        let t106 = -t18 - t17;
-        let t107 = mul_add(qd[1], t106, -qd[2] * t19);
-        let t108 = t28 - t107;
-        let t109 = t31 + t105;
-        let t110 = t28 + t107;
-        let t111 = t31 - t105;
-        let t112 = mul_add(t2, t102, t3 * t23);
-        let t113 = mul_add(p.d3, t110, mul_add(p.a3, t27, t112));
-        let t114 = mul_add(p.d3, t111, mul_add(-t72, p.a3, t103));
-        let t115 = mul_add(p.a3, t108, mul_add(2.0, t67, p.d3 * t32));
-        let t116 = mul_add(-t5, t115, -t4 * t113);
-        let t117 = mul_add(t5, t105, qd[3] * t34);
-        let t118 = mul_add(-t4, t105, -qd[3] * t33);
-        let t119 = t39 - t107;
-        let t120 = t39 + t107;
-        let t121 = t40 - t118;
-        let t122 = t43 + t117;
-        let t123 = t40 + t118;
-        let t124 = t43 - t117;
-        let t125 = mul_add(-t4, t115, t5 * t113);
-        let t126 = mul_add(p.d4, t123, t125);
-        let t127 = mul_add(p.d4, t124, t116);
-        let t128 = mul_add(p.d4, t44, t114);
-        let t129 = mul_add(t6, t128, t7 * t126);
-        let t130 = mul_add(-t6, t126, t7 * t128);
-        let t131 = mul_add(t6, t107, mul_add(t7, t117, qd[4] * t46));
-        let t132 = mul_add(-t6, t117, mul_add(t7, t107, -qd[4] * t45));
-        let t133 = t51 + t118;
-        let t134 = t51 - t118;
-        let t135 = t52 - t132;
-        let t136 = t55 + t131;
-        let t137 = mul_add(-t8, t129, t9 * t127);
-        let t138 = mul_add(t8, t118, mul_add(t9, t131, qd[5] * t57));
-        let t139 = t62 - t132;
-        let t140 = t62 + t132;
-        let t141 = mul_add(t8, t131, mul_add(-t9, t118, qd[5] * t56));
-        let t142 = t63 + t141;
-        let t143 = t66 + t138;
-        let t144 = -9.81 * t0;
-        let t145 = 2.0 * qd[0] * qd[1] * t0 * t1;
-        let t146 = mul_add(t1, t1, -t0 * t0);
-        let t147 = qd[1] * t146;
-        let t148 = qd[0] * t147;
-        let t149 = 2.0 * t148;
-        let t150 = t68 + t16;
-        let t151 = t1 * t150;
-        let t152 = t69 - t12;
-        let t153 = t0 * t152;
-        let t154 = t67 * t2;
-        let t155 = t67 * t3;
-        let t156 = mul_add(-p.a2, t108, -2.0 * t155);
-        let t157 = mul_add(t1, t156, 2.0 * t154 * t0);
-        let t158 = mul_add(-p.a2, t109, 2.0 * t154);
-        let t159 = mul_add(t1, t158, 2.0 * t155 * t0);
-        let t160 = mul_add(t3, t105, -t70);
-        let t161 = mul_add(t2, t105, t71);
-        let t162 = mul_add(t1, t161, t0 * t160);
-        let t163 = -t108;
-        let t164 = mul_add(-t2, t109, t3 * t163);
-        let t165 = mul_add(t3, t109, t2 * t163);
-        let t166 = mul_add(t1, t165, t0 * t164);
-        let t167 = t26 - t29;
-        let t168 = t3 * t19 * t22;
-        let t169 = t2 * t19 * t22;
-        let t170 = mul_add(-t2, t167, t168);
-        let t171 = mul_add(t3, t167, t169);
-        let t172 = mul_add(t1, t171, t0 * t170);
-        let t173 = t25 - t26;
-        let t174 = mul_add(t3, t173, t169);
-        let t175 = mul_add(t2, t173, -t168);
-        let t176 = mul_add(t1, t175, t0 * t174);
-        let t177 = -t114;
-        let t178 = t4 * t120;
-        let t179 = mul_add(t5, t38, -t178);
-        let t180 = t5 * t120;
-        let t181 = mul_add(-t4, t38, -t180);
-        let t182 = mul_add(-p.d3, t121, -t4 * t177);
-        let t183 = mul_add(-p.a3, t181, mul_add(p.d3, t179, t116));
-        let t184 = mul_add(-t2, t183, t3 * t182);
-        let t185 = mul_add(-p.a2, t181, mul_add(t3, t183, t2 * t182));
-        let t186 = mul_add(t1, t185, t0 * t184);
-        let t187 = mul_add(-t4, t42, t5 * t119);
-        let t188 = mul_add(-t5, t42, -t4 * t119);
-        let t189 = mul_add(-p.d3, t122, t5 * t114);
-        let t190 = mul_add(-p.a3, t188, mul_add(p.d3, t187, -t125));
-        let t191 = mul_add(-t2, t190, t3 * t189);
-        let t192 = mul_add(-p.a2, t188, mul_add(t3, t190, t2 * t189));
-        let t193 = mul_add(t1, t192, t0 * t191);
-        let t194 = mul_add(t5, t117, -t76);
-        let t195 = mul_add(t3, t194, t39 * t2);
-        let t196 = mul_add(t2, t194, -t39 * t3);
-        let t197 = mul_add(t1, t196, t0 * t195);
-        let t198 = mul_add(-t2, t107, t3 * t79);
-        let t199 = mul_add(t3, t107, t2 * t79);
-        let t200 = mul_add(t1, t199, t0 * t198);
-        let t201 = -t121;
-        let t202 = mul_add(-t4, t122, t5 * t201);
-        let t203 = t41 - t36;
-        let t204 = mul_add(-t2, t203, t3 * t202);
-        let t205 = mul_add(t3, t203, t2 * t202);
-        let t206 = mul_add(t1, t205, t0 * t204);
-        let t207 = mul_add(-t4, t78, t180);
-        let t208 = -t124;
-        let t209 = mul_add(-t2, t208, t3 * t207);
-        let t210 = mul_add(t3, t208, t2 * t207);
-        let t211 = mul_add(t1, t210, t0 * t209);
-        let t212 = t36 - t37;
-        let t213 = -t119;
-        let t214 = mul_add(-t4, t213, t5 * t212);
-        let t215 = mul_add(-t2, t123, t3 * t214);
-        let t216 = mul_add(t3, t123, t2 * t214);
-        let t217 = mul_add(t1, t216, t0 * t215);
-        let t218 = mul_add(-t6, t134, t7 * t50);
-        let t219 = t7 * t127;
-        let t220 = -t135;
-        let t221 = mul_add(t7, t134, t6 * t50);
-        let t222 = mul_add(p.d4, t135, -t6 * t127);
-        let t223 = mul_add(p.d4, t218, -t130);
-        let t224 = mul_add(-t4, t220, t5 * t218);
-        let t225 = mul_add(-t5, t220, -t4 * t218);
-        let t226 = mul_add(-p.d3, t221, mul_add(-t4, t223, t5 * t222));
-        let t227 = mul_add(-p.a3, t225, mul_add(p.d3, t224, t219));
-        let t228 = mul_add(-t2, t227, t3 * t226);
-        let t229 = mul_add(-p.a2, t225, mul_add(t3, t227, t2 * t226));
-        let t230 = mul_add(t1, t229, t0 * t228);
-        let t231 = -t127;
-        let t232 = -t129;
-        let t233 = mul_add(t7, t133, -t6 * t54);
-        let t234 = t6 * t231;
-        let t235 = -t136;
-        let t236 = mul_add(t6, t133, t7 * t54);
-        let t237 = mul_add(p.d4, t136, t7 * t231);
-        let t238 = mul_add(p.d4, t233, t129);
-        let t239 = mul_add(-t4, t235, t5 * t233);
-        let t240 = mul_add(-t5, t235, -t4 * t233);
-        let t241 = mul_add(-p.d3, t236, mul_add(-t4, t238, t5 * t237));
-        let t242 = mul_add(-p.a3, t240, mul_add(p.d3, t239, t234));
-        let t243 = mul_add(-t2, t242, t3 * t241);
-        let t244 = mul_add(-p.a2, t240, mul_add(t3, t242, t2 * t241));
-        let t245 = mul_add(t1, t244, t0 * t243);
-        let t246 = mul_add(t7, t131, -t81);
-        let t247 = mul_add(t5, t246, -t51 * t4);
-        let t248 = mul_add(t6, t131, t82);
-        let t249 = mul_add(-t2, t248, t3 * t247);
-        let t250 = mul_add(t3, t248, t2 * t247);
-        let t251 = mul_add(t1, t250, t0 * t249);
-        let t252 = -t118;
-        let t253 = mul_add(-t4, t118, t5 * t83);
-        let t254 = mul_add(t3, t253, -t2 * t84);
-        let t255 = mul_add(t2, t253, t3 * t84);
-        let t256 = mul_add(t1, t255, t0 * t254);
-        let t257 = mul_add(-t6, t136, t7 * t220);
-        let t258 = mul_add(t5, t257, -t4 * t86);
-        let t259 = mul_add(t7, t136, t6 * t220);
-        let t260 = mul_add(-t2, t259, t3 * t258);
-        let t261 = mul_add(t3, t259, t2 * t258);
-        let t262 = mul_add(t1, t261, t0 * t260);
-        let t263 = t134;
-        let t264 = t49 - t53;
-        let t265 = t131 - t55;
-        let t266 = mul_add(-t6, t264, t7 * t263);
-        let t267 = -t265;
-        let t268 = mul_add(-t4, t267, t5 * t266);
-        let t269 = mul_add(t7, t264, t6 * t263);
-        let t270 = mul_add(-t2, t269, t3 * t268);
-        let t271 = mul_add(t3, t269, t2 * t268);
-        let t272 = mul_add(t1, t271, t0 * t270);
-        let t273 = t48 - t49;
-        let t274 = -t133;
-        let t275 = t52 + t132;
-        let t276 = mul_add(-t6, t274, t7 * t273);
-        let t277 = -t275;
-        let t278 = mul_add(-t4, t277, t5 * t276);
-        let t279 = mul_add(t7, t274, t6 * t273);
-        let t280 = mul_add(-t2, t279, t3 * t278);
-        let t281 = mul_add(t3, t279, t2 * t278);
-        let t282 = mul_add(t1, t281, t0 * t280);
-        let t283 = -t130;
-        let t284 = t8 * t140;
-        let t285 = t9 * t140;
-        let t286 = t9 * t283;
-        let t287 = mul_add(t9, t61, -t284);
-        let t288 = mul_add(-t8, t61, -t285);
-        let t289 = -t286;
-        let t290 = mul_add(-t6, t142, t7 * t287);
-        let t291 = -t288;
-        let t292 = mul_add(t7, t142, t6 * t287);
-        let t293 = mul_add(p.d4, t288, mul_add(-t6, t137, -t7 * t8 * t283));
-        let t294 = mul_add(p.d4, t290, t286);
-        let t295 = mul_add(-t4, t291, t5 * t290);
-        let t296 = mul_add(-t5, t291, -t4 * t290);
-        let t297 = mul_add(-p.d3, t292, mul_add(-t4, t294, t5 * t293));
-        let t298 = mul_add(t7, t137, -t6 * t8 * t283);
-        let t299 = mul_add(-p.a3, t296, mul_add(p.d3, t295, t298));
-        let t300 = mul_add(-t2, t299, t3 * t297);
-        let t301 = mul_add(-p.a2, t296, mul_add(t3, t299, t2 * t297));
-        let t302 = mul_add(t1, t301, t0 * t300);
-        let t303 = t8 * t130;
-        let t304 = mul_add(t9, t139, -t8 * t65);
-        let t305 = mul_add(-t8, t139, -t9 * t65);
-        let t306 = mul_add(-t8, t127, -t9 * t129);
-        let t307 = -t303;
-        let t308 = mul_add(-t6, t143, t7 * t304);
+        let t67 = t15 * p.a2;
+        let t68 = qd[1] * t67;
+        let t69 = t13 - t16;
+        let t70 = t12 - t13;
+        let t71 = t28 * t2;
+        let t72 = t28 * t3;
+        let t73 = t19 * t22;
+        let t74 = -t73;
+        let t75 = mul_add(t31, t3, t71);
+        let t76 = mul_add(t31, t2, -t72);
+        let t77 = mul_add(t1, t76, t0 * t75);
+        let t78 = t40 * t4;
+        let t79 = -t39;
+        let t80 = t37 - t41;
+        let t81 = mul_add(t43, t5, t78);
+        let t82 = -t51;
+        let t83 = t52 * t6;
+        let t84 = t52 * t7;
+        let t85 = mul_add(t55, t7, t83);
+        let t86 = mul_add(t55, t6, -t84);
+        let t87 = t53 - t48;
+        let t88 = -t87;
+        let t89 = t63 * t8;
+        let t90 = t63 * t9;
+        let t91 = -t62;
+        let t92 = t64 - t59;
+        let t93 = t60 - t64;
+        let t94 = t59 - t60;
+        let t95 = mul_add(t66, t9, t89);
+        let t96 = mul_add(-t66, t8, t90);
+        let t97 = -t96;
+        let t98 = -(t15 * t11);
+        let t99 = t16 - t12;
+        let t100 = t29 - t25;
+        let t101 = t40 * t5;
+        let t102 = mul_add(-t43, t4, t101);
+        let t103 = mul_add(qd[0], t67, 9.81);
+        let t104 = t1 * t103;
+        let t105 = mul_add(t3, t104, -t2 * t23);
+        let t106 = t20 - t21;
+        let t107 = mul_add(qd[1], t106, qd[2] * t22);
+        let t108 = -t18 - t17;
+        let t109 = mul_add(qd[1], t108, -qd[2] * t19);
+        let t110 = t28 - t109;
+        let t111 = t31 + t107;
+        let t112 = t28 + t109;
+        let t113 = t31 - t107;
+        let t114 = mul_add(t2, t104, t3 * t23);
+        let t115 = mul_add(p.d3, t112, mul_add(p.a3, t27, t114));
+        let t116 = mul_add(p.d3, t113, mul_add(-t74, p.a3, t105));
+        let t117 = mul_add(p.a3, t110, mul_add(2.0, t68, p.d3 * t32));
+        let t118 = mul_add(-t5, t117, -t4 * t115);
+        let t119 = mul_add(t5, t107, qd[3] * t34);
+        let t120 = mul_add(-t4, t107, -qd[3] * t33);
+        let t121 = t39 - t109;
+        let t122 = t39 + t109;
+        let t123 = t40 - t120;
+        let t124 = t43 + t119;
+        let t125 = t40 + t120;
+        let t126 = t43 - t119;
+        let t127 = mul_add(-t4, t117, t5 * t115);
+        let t128 = mul_add(p.d4, t125, t127);
+        let t129 = mul_add(p.d4, t126, t118);
+        let t130 = mul_add(p.d4, t44, t116);
+        let t131 = mul_add(t6, t130, t7 * t128);
+        let t132 = mul_add(-t6, t128, t7 * t130);
+        let t133 = mul_add(t6, t109, mul_add(t7, t119, qd[4] * t46));
+        let t134 = mul_add(-t6, t119, mul_add(t7, t109, -qd[4] * t45));
+        let t135 = t51 + t120;
+        let t136 = t51 - t120;
+        let t137 = t52 - t134;
+        let t138 = t55 + t133;
+        let t139 = mul_add(-t8, t131, t9 * t129);
+        let t140 = mul_add(t8, t120, mul_add(t9, t133, qd[5] * t57));
+        let t141 = t62 - t134;
+        let t142 = t62 + t134;
+        let t143 = mul_add(t8, t133, mul_add(-t9, t120, qd[5] * t56));
+        let t144 = t63 + t143;
+        let t145 = t66 + t140;
+        let t146 = -9.81 * t0;
+        let t147 = 2.0 * qd[1] * t1 * t15;
+        let t148 = mul_add(t1, t1, -t0 * t0);
+        let t149 = qd[1] * t148;
+        let t150 = qd[0] * t149;
+        let t151 = 2.0 * t150;
+        let t152 = t69 + t16;
+        let t153 = t1 * t152;
+        let t154 = t70 - t12;
+        let t155 = t0 * t154;
+        let t156 = t68 * t2;
+        let t157 = t68 * t3;
+        let t158 = mul_add(-p.a2, t110, -2.0 * t157);
+        let t159 = mul_add(t1, t158, 2.0 * t156 * t0);
+        let t160 = mul_add(-p.a2, t111, 2.0 * t156);
+        let t161 = mul_add(t1, t160, 2.0 * t157 * t0);
+        let t162 = mul_add(t3, t107, -t71);
+        let t163 = mul_add(t2, t107, t72);
+        let t164 = mul_add(t1, t163, t0 * t162);
+        let t165 = -t110;
+        let t166 = mul_add(-t2, t111, t3 * t165);
+        let t167 = mul_add(t3, t111, t2 * t165);
+        let t168 = mul_add(t1, t167, t0 * t166);
+        let t169 = t26 - t29;
+        let t170 = t3 * t73;
+        let t171 = t2 * t73;
+        let t172 = mul_add(-t2, t169, t170);
+        let t173 = mul_add(t3, t169, t171);
+        let t174 = mul_add(t1, t173, t0 * t172);
+        let t175 = t25 - t26;
+        let t176 = mul_add(t3, t175, t171);
+        let t177 = mul_add(t2, t175, -t170);
+        let t178 = mul_add(t1, t177, t0 * t176);
+        let t179 = -t116;
+        let t180 = t4 * t122;
+        let t181 = mul_add(t5, t38, -t180);
+        let t182 = t5 * t122;
+        let t183 = mul_add(-t4, t38, -t182);
+        let t184 = mul_add(-p.d3, t123, -t4 * t179);
+        let t185 = mul_add(-p.a3, t183, mul_add(p.d3, t181, t118));
+        let t186 = mul_add(-t2, t185, t3 * t184);
+        let t187 = mul_add(-p.a2, t183, mul_add(t3, t185, t2 * t184));
+        let t188 = mul_add(t1, t187, t0 * t186);
+        let t189 = mul_add(-t4, t42, t5 * t121);
+        let t190 = mul_add(-t5, t42, -t4 * t121);
+        let t191 = mul_add(-p.d3, t124, t5 * t116);
+        let t192 = mul_add(-p.a3, t190, mul_add(p.d3, t189, -t127));
+        let t193 = mul_add(-t2, t192, t3 * t191);
+        let t194 = mul_add(-p.a2, t190, mul_add(t3, t192, t2 * t191));
+        let t195 = mul_add(t1, t194, t0 * t193);
+        let t196 = mul_add(t5, t119, -t78);
+        let t197 = mul_add(t3, t196, t39 * t2);
+        let t198 = mul_add(t2, t196, -t39 * t3);
+        let t199 = mul_add(t1, t198, t0 * t197);
+        let t200 = mul_add(-t2, t109, t3 * t81);
+        let t201 = mul_add(t3, t109, t2 * t81);
+        let t202 = mul_add(t1, t201, t0 * t200);
+        let t203 = -t123;
+        let t204 = mul_add(-t4, t124, t5 * t203);
+        let t205 = t41 - t36;
+        let t206 = mul_add(-t2, t205, t3 * t204);
+        let t207 = mul_add(t3, t205, t2 * t204);
+        let t208 = mul_add(t1, t207, t0 * t206);
+        let t209 = mul_add(-t4, t80, t182);
+        let t210 = -t126;
+        let t211 = mul_add(-t2, t210, t3 * t209);
+        let t212 = mul_add(t3, t210, t2 * t209);
+        let t213 = mul_add(t1, t212, t0 * t211);
+        let t214 = t36 - t37;
+        let t215 = -t121;
+        let t216 = mul_add(-t4, t215, t5 * t214);
+        let t217 = mul_add(-t2, t125, t3 * t216);
+        let t218 = mul_add(t3, t125, t2 * t216);
+        let t219 = mul_add(t1, t218, t0 * t217);
+        let t220 = mul_add(-t6, t136, t7 * t50);
+        let t221 = t7 * t129;
+        let t222 = -t137;
+        let t223 = mul_add(t7, t136, t6 * t50);
+        let t224 = mul_add(p.d4, t137, -t6 * t129);
+        let t225 = mul_add(p.d4, t220, -t132);
+        let t226 = mul_add(-t4, t222, t5 * t220);
+        let t227 = mul_add(-t5, t222, -t4 * t220);
+        let t228 = mul_add(-p.d3, t223, mul_add(-t4, t225, t5 * t224));
+        let t229 = mul_add(-p.a3, t227, mul_add(p.d3, t226, t221));
+        let t230 = mul_add(-t2, t229, t3 * t228);
+        let t231 = mul_add(-p.a2, t227, mul_add(t3, t229, t2 * t228));
+        let t232 = mul_add(t1, t231, t0 * t230);
+        let t233 = -t129;
+        let t234 = -t131;
+        let t235 = mul_add(t7, t135, -t6 * t54);
+        let t236 = t6 * t233;
+        let t237 = -t138;
+        let t238 = mul_add(t6, t135, t7 * t54);
+        let t239 = mul_add(p.d4, t138, t7 * t233);
+        let t240 = mul_add(p.d4, t235, t131);
+        let t241 = mul_add(-t4, t237, t5 * t235);
+        let t242 = mul_add(-t5, t237, -t4 * t235);
+        let t243 = mul_add(-p.d3, t238, mul_add(-t4, t240, t5 * t239));
+        let t244 = mul_add(-p.a3, t242, mul_add(p.d3, t241, t236));
+        let t245 = mul_add(-t2, t244, t3 * t243);
+        let t246 = mul_add(-p.a2, t242, mul_add(t3, t244, t2 * t243));
+        let t247 = mul_add(t1, t246, t0 * t245);
+        let t248 = mul_add(t7, t133, -t83);
+        let t249 = mul_add(t5, t248, -t51 * t4);
+        let t250 = mul_add(t6, t133, t84);
+        let t251 = mul_add(-t2, t250, t3 * t249);
+        let t252 = mul_add(t3, t250, t2 * t249);
+        let t253 = mul_add(t1, t252, t0 * t251);
+        let t254 = -t120;
+        let t255 = mul_add(-t4, t120, t5 * t85);
+        let t256 = mul_add(t3, t255, -t2 * t86);
+        let t257 = mul_add(t2, t255, t3 * t86);
+        let t258 = mul_add(t1, t257, t0 * t256);
+        let t259 = mul_add(-t6, t138, t7 * t222);
+        let t260 = mul_add(t5, t259, -t4 * t88);
+        let t261 = mul_add(t7, t138, t6 * t222);
+        let t262 = mul_add(-t2, t261, t3 * t260);
+        let t263 = mul_add(t3, t261, t2 * t260);
+        let t264 = mul_add(t1, t263, t0 * t262);
+        let t265 = t49 - t53;
+        let t266 = t133 - t55;
+        let t267 = mul_add(-t6, t265, t7 * t136);
+        let t268 = -t266;
+        let t269 = mul_add(-t4, t268, t5 * t267);
+        let t270 = mul_add(t7, t265, t6 * t136);
+        let t271 = mul_add(-t2, t270, t3 * t269);
+        let t272 = mul_add(t3, t270, t2 * t269);
+        let t273 = mul_add(t1, t272, t0 * t271);
+        let t274 = t48 - t49;
+        let t275 = -t135;
+        let t276 = t52 + t134;
+        let t277 = mul_add(-t6, t275, t7 * t274);
+        let t278 = -t276;
+        let t279 = mul_add(-t4, t278, t5 * t277);
+        let t280 = mul_add(t7, t275, t6 * t274);
+        let t281 = mul_add(-t2, t280, t3 * t279);
+        let t282 = mul_add(t3, t280, t2 * t279);
+        let t283 = mul_add(t1, t282, t0 * t281);
+        let t284 = -t132;
+        let t285 = t8 * t142;
+        let t286 = t9 * t142;
+        let t287 = t9 * t284;
+        let t288 = mul_add(t9, t61, -t285);
+        let t289 = mul_add(-t8, t61, -t286);
+        let t290 = -t287;
+        let t291 = mul_add(-t6, t144, t7 * t288);
+        let t292 = -t289;
+        let t293 = mul_add(t7, t144, t6 * t288);
+        let t294 = t8 * t284;
+        let t295 = mul_add(p.d4, t289, mul_add(-t6, t139, -t7 * t294));
+        let t296 = mul_add(p.d4, t291, t287);
+        let t297 = mul_add(-t4, t292, t5 * t291);
+        let t298 = mul_add(-t5, t292, -t4 * t291);
+        let t299 = mul_add(-p.d3, t293, mul_add(-t4, t296, t5 * t295));
+        let t300 = mul_add(t7, t139, -t6 * t294);
+        let t301 = mul_add(-p.a3, t298, mul_add(p.d3, t297, t300));
+        let t302 = mul_add(-t2, t301, t3 * t299);
+        let t303 = mul_add(-p.a2, t298, mul_add(t3, t301, t2 * t299));
+        let t304 = mul_add(t1, t303, t0 * t302);
+        let t305 = t8 * t132;
+        let t306 = mul_add(t9, t141, -t8 * t65);
+        let t307 = mul_add(-t8, t141, -t9 * t65);
+        let t308 = mul_add(-t8, t129, -t9 * t131);
         let t309 = -t305;
-        let t310 = mul_add(t7, t143, t6 * t304);
-        let t311 = mul_add(p.d4, t305, mul_add(-t6, t306, t7 * t9 * t130));
-        let t312 = mul_add(p.d4, t308, t303);
-        let t313 = mul_add(-t4, t309, t5 * t308);
-        let t314 = mul_add(-t5, t309, -t4 * t308);
-        let t315 = mul_add(-p.d3, t310, mul_add(-t4, t312, t5 * t311));
-        let t316 = mul_add(t7, t306, t6 * t9 * t130);
-        let t317 = mul_add(-p.a3, t314, mul_add(p.d3, t313, t316));
-        let t318 = mul_add(-t2, t317, t3 * t315);
-        let t319 = mul_add(-p.a2, t314, mul_add(t3, t317, t2 * t315));
-        let t320 = mul_add(t1, t319, t0 * t318);
-        let t321 = mul_add(t9, t138, -t87);
-        let t322 = mul_add(-t8, t138, -t88);
-        let t323 = mul_add(t7, t321, t62 * t6);
-        let t324 = -t322;
-        let t325 = mul_add(-t4, t324, t5 * t323);
-        let t326 = mul_add(t6, t321, -t62 * t7);
-        let t327 = mul_add(-t2, t326, t3 * t325);
-        let t328 = mul_add(t3, t326, t2 * t325);
-        let t329 = mul_add(t1, t328, t0 * t327);
-        let t330 = mul_add(-t6, t132, t7 * t93);
-        let t331 = mul_add(t5, t330, -t4 * t95);
-        let t332 = mul_add(t7, t132, t6 * t93);
-        let t333 = mul_add(-t2, t332, t3 * t331);
-        let t334 = mul_add(t3, t332, t2 * t331);
-        let t335 = mul_add(t1, t334, t0 * t333);
-        let t336 = -t142;
-        let t337 = mul_add(-t8, t143, t9 * t336);
-        let t338 = mul_add(-t9, t143, -t8 * t336);
-        let t339 = mul_add(t7, t337, -t6 * t90);
-        let t340 = -t338;
-        let t341 = mul_add(-t4, t340, t5 * t339);
-        let t342 = mul_add(t6, t337, t7 * t90);
-        let t343 = mul_add(-t2, t342, t3 * t341);
-        let t344 = mul_add(t3, t342, t2 * t341);
-        let t345 = mul_add(t1, t344, t0 * t343);
-        let t346 = mul_add(-t8, t91, t285);
-        let t347 = t138 - t66;
-        let t348 = mul_add(-t9, t91, -t284);
-        let t349 = mul_add(-t6, t347, t7 * t346);
-        let t350 = -t348;
-        let t351 = mul_add(-t4, t350, t5 * t349);
-        let t352 = mul_add(t7, t347, t6 * t346);
-        let t353 = mul_add(-t2, t352, t3 * t351);
-        let t354 = mul_add(t3, t352, t2 * t351);
-        let t355 = mul_add(t1, t354, t0 * t353);
-        let t356 = -t139;
-        let t357 = mul_add(-t8, t356, t9 * t92);
-        let t358 = t63 - t141;
-        let t359 = mul_add(-t9, t356, -t8 * t92);
-        let t360 = mul_add(-t6, t358, t7 * t357);
-        let t361 = -t359;
-        let t362 = mul_add(-t4, t361, t5 * t360);
-        let t363 = mul_add(t7, t358, t6 * t357);
-        let t364 = mul_add(-t2, t363, t3 * t362);
-        let t365 = mul_add(t3, t363, t2 * t362);
-        let t366 = mul_add(t1, t365, t0 * t364);
-        let t367 = mul_add(t2, t27, t168);
-        let t368 = mul_add(p.a2, t367, t103);
-        let t369 = mul_add(t3, t30, t169);
-        let t370 = mul_add(p.a2, t369, -t112);
-        let t371 = -t111;
-        let t372 = mul_add(t3, t121, t2 * t179);
-        let t373 = mul_add(p.a3, t121, -t5 * t177);
-        let t374 = mul_add(p.a2, t372, t373);
-        let t375 = mul_add(t3, t122, t2 * t187);
-        let t376 = mul_add(p.a3, t122, -t4 * t114);
+        let t310 = mul_add(-t6, t145, t7 * t306);
+        let t311 = -t307;
+        let t312 = mul_add(t7, t145, t6 * t306);
+        let t313 = t9 * t132;
+        let t314 = mul_add(p.d4, t307, mul_add(-t6, t308, t7 * t313));
+        let t315 = mul_add(p.d4, t310, t305);
+        let t316 = mul_add(-t4, t311, t5 * t310);
+        let t317 = mul_add(-t5, t311, -t4 * t310);
+        let t318 = mul_add(-p.d3, t312, mul_add(-t4, t315, t5 * t314));
+        let t319 = mul_add(t7, t308, t6 * t313);
+        let t320 = mul_add(-p.a3, t317, mul_add(p.d3, t316, t319));
+        let t321 = mul_add(-t2, t320, t3 * t318);
+        let t322 = mul_add(-p.a2, t317, mul_add(t3, t320, t2 * t318));
+        let t323 = mul_add(t1, t322, t0 * t321);
+        let t324 = mul_add(t9, t140, -t89);
+        let t325 = mul_add(-t8, t140, -t90);
+        let t326 = mul_add(t7, t324, t62 * t6);
+        let t327 = -t325;
+        let t328 = mul_add(-t4, t327, t5 * t326);
+        let t329 = mul_add(t6, t324, -t62 * t7);
+        let t330 = mul_add(-t2, t329, t3 * t328);
+        let t331 = mul_add(t3, t329, t2 * t328);
+        let t332 = mul_add(t1, t331, t0 * t330);
+        let t333 = mul_add(-t6, t134, t7 * t95);
+        let t334 = mul_add(t5, t333, -t4 * t97);
+        let t335 = mul_add(t7, t134, t6 * t95);
+        let t336 = mul_add(-t2, t335, t3 * t334);
+        let t337 = mul_add(t3, t335, t2 * t334);
+        let t338 = mul_add(t1, t337, t0 * t336);
+        let t339 = -t144;
+        let t340 = mul_add(-t8, t145, t9 * t339);
+        let t341 = mul_add(-t9, t145, -t8 * t339);
+        let t342 = mul_add(t7, t340, -t6 * t92);
+        let t343 = -t341;
+        let t344 = mul_add(-t4, t343, t5 * t342);
+        let t345 = mul_add(t6, t340, t7 * t92);
+        let t346 = mul_add(-t2, t345, t3 * t344);
+        let t347 = mul_add(t3, t345, t2 * t344);
+        let t348 = mul_add(t1, t347, t0 * t346);
+        let t349 = mul_add(-t8, t93, t286);
+        let t350 = t140 - t66;
+        let t351 = mul_add(-t9, t93, -t285);
+        let t352 = mul_add(-t6, t350, t7 * t349);
+        let t353 = -t351;
+        let t354 = mul_add(-t4, t353, t5 * t352);
+        let t355 = mul_add(t7, t350, t6 * t349);
+        let t356 = mul_add(-t2, t355, t3 * t354);
+        let t357 = mul_add(t3, t355, t2 * t354);
+        let t358 = mul_add(t1, t357, t0 * t356);
+        let t359 = -t141;
+        let t360 = mul_add(-t8, t359, t9 * t94);
+        let t361 = t63 - t143;
+        let t362 = mul_add(-t9, t359, -t8 * t94);
+        let t363 = mul_add(-t6, t361, t7 * t360);
+        let t364 = -t362;
+        let t365 = mul_add(-t4, t364, t5 * t363);
+        let t366 = mul_add(t7, t361, t6 * t360);
+        let t367 = mul_add(-t2, t366, t3 * t365);
+        let t368 = mul_add(t3, t366, t2 * t365);
+        let t369 = mul_add(t1, t368, t0 * t367);
+        let t370 = mul_add(t2, t27, t170);
+        let t371 = mul_add(p.a2, t370, t105);
+        let t372 = mul_add(t3, t30, t171);
+        let t373 = mul_add(p.a2, t372, -t114);
+        let t374 = -t113;
+        let t375 = mul_add(t3, t123, t2 * t181);
+        let t376 = mul_add(p.a3, t123, -t5 * t179);
         let t377 = mul_add(p.a2, t375, t376);
-        let t378 = mul_add(-t4, t117, -t99);
-        let t379 = mul_add(-t5, t122, -t4 * t201);
-        let t380 = mul_add(-t5, t78, -t178);
-        let t381 = mul_add(-t5, t213, -t4 * t212);
-        let t382 = mul_add(t3, t221, t2 * t224);
-        let t383 = mul_add(p.a3, t221, mul_add(-t5, t223, -t4 * t222));
-        let t384 = mul_add(p.a2, t382, t383);
-        let t385 = mul_add(t3, t236, t2 * t239);
-        let t386 = mul_add(p.a3, t236, mul_add(-t5, t238, -t4 * t237));
+        let t378 = mul_add(t3, t124, t2 * t189);
+        let t379 = mul_add(p.a3, t124, -t4 * t116);
+        let t380 = mul_add(p.a2, t378, t379);
+        let t381 = mul_add(-t4, t119, -t101);
+        let t382 = mul_add(-t5, t124, -t4 * t203);
+        let t383 = mul_add(-t5, t80, -t180);
+        let t384 = mul_add(-t5, t215, -t4 * t214);
+        let t385 = mul_add(t3, t223, t2 * t226);
+        let t386 = mul_add(p.a3, t223, mul_add(-t5, t225, -t4 * t224));
         let t387 = mul_add(p.a2, t385, t386);
-        let t388 = mul_add(-t4, t246, -t51 * t5);
-        let t389 = mul_add(-t5, t118, -t4 * t83);
-        let t390 = mul_add(-t4, t257, -t5 * t86);
-        let t391 = mul_add(-t5, t267, -t4 * t266);
-        let t392 = mul_add(-t5, t277, -t4 * t276);
-        let t393 = mul_add(t3, t292, t2 * t295);
-        let t394 = mul_add(p.a3, t292, mul_add(-t5, t294, -t4 * t293));
-        let t395 = mul_add(p.a2, t393, t394);
-        let t396 = mul_add(t3, t310, t2 * t313);
-        let t397 = mul_add(p.a3, t310, mul_add(-t5, t312, -t4 * t311));
+        let t388 = mul_add(t3, t238, t2 * t241);
+        let t389 = mul_add(p.a3, t238, mul_add(-t5, t240, -t4 * t239));
+        let t390 = mul_add(p.a2, t388, t389);
+        let t391 = mul_add(-t4, t248, -t51 * t5);
+        let t392 = mul_add(-t5, t120, -t4 * t85);
+        let t393 = mul_add(-t4, t259, -t5 * t88);
+        let t394 = mul_add(-t5, t268, -t4 * t267);
+        let t395 = mul_add(-t5, t278, -t4 * t277);
+        let t396 = mul_add(t3, t293, t2 * t297);
+        let t397 = mul_add(p.a3, t293, mul_add(-t5, t296, -t4 * t295));
         let t398 = mul_add(p.a2, t396, t397);
-        let t399 = mul_add(-t5, t324, -t4 * t323);
-        let t400 = mul_add(-t4, t330, -t5 * t95);
-        let t401 = mul_add(-t5, t340, -t4 * t339);
-        let t402 = mul_add(-t5, t350, -t4 * t349);
-        let t403 = mul_add(-t5, t361, -t4 * t360);
-        let t404 = -t112;
-        let t405 = t373;
-        let t406 = t376;
-        let t407 = t383;
-        let t408 = t386;
-        let t409 = t394;
-        let t410 = t397;
-        let t411 = -t125;
-        let t412 = t298;
-        let t413 = t316;
+        let t399 = mul_add(t3, t312, t2 * t316);
+        let t400 = mul_add(p.a3, t312, mul_add(-t5, t315, -t4 * t314));
+        let t401 = mul_add(p.a2, t399, t400);
+        let t402 = mul_add(-t5, t327, -t4 * t326);
+        let t403 = mul_add(-t4, t333, -t5 * t97);
+        let t404 = mul_add(-t5, t343, -t4 * t342);
+        let t405 = mul_add(-t5, t353, -t4 * t352);
+        let t406 = mul_add(-t5, t364, -t4 * t363);
+        let t407 = -t114;
+        let t408 = t376;
+        let t409 = t379;
+        let t410 = t386;
+        let t411 = t389;
+        let t412 = t397;
+        let t413 = t400;
+        let t414 = -t127;
+        let t415 = t300;
+        let t416 = t319;
         *out = SMatrix::zeros();
-        out[(0, 3)] = t145;
-        out[(0, 5)] = t149;
-        out[(0, 6)] = t151;
-        out[(0, 7)] = t153;
-        out[(0, 8)] = t157;
-        out[(0, 9)] = t159;
-        out[(0, 10)] = t162;
-        out[(0, 11)] = t75;
-        out[(0, 12)] = t166;
-        out[(0, 13)] = t172;
-        out[(0, 14)] = t176;
-        out[(0, 15)] = t186;
-        out[(0, 16)] = t193;
-        out[(0, 17)] = t197;
-        out[(0, 18)] = t200;
-        out[(0, 19)] = t206;
-        out[(0, 20)] = t211;
-        out[(0, 21)] = t217;
-        out[(0, 22)] = t230;
-        out[(0, 23)] = t245;
-        out[(0, 24)] = t251;
-        out[(0, 25)] = t256;
-        out[(0, 26)] = t262;
-        out[(0, 27)] = t272;
-        out[(0, 28)] = t282;
-        out[(0, 29)] = t302;
-        out[(0, 30)] = t320;
-        out[(0, 31)] = t329;
-        out[(0, 32)] = t335;
-        out[(0, 33)] = t345;
-        out[(0, 34)] = t355;
-        out[(0, 35)] = t366;
+        out[(0, 3)] = t147;
+        out[(0, 5)] = t151;
+        out[(0, 6)] = t153;
+        out[(0, 7)] = t155;
+        out[(0, 8)] = t159;
+        out[(0, 9)] = t161;
+        out[(0, 10)] = t164;
+        out[(0, 11)] = t77;
+        out[(0, 12)] = t168;
+        out[(0, 13)] = t174;
+        out[(0, 14)] = t178;
+        out[(0, 15)] = t188;
+        out[(0, 16)] = t195;
+        out[(0, 17)] = t199;
+        out[(0, 18)] = t202;
+        out[(0, 19)] = t208;
+        out[(0, 20)] = t213;
+        out[(0, 21)] = t219;
+        out[(0, 22)] = t232;
+        out[(0, 23)] = t247;
+        out[(0, 24)] = t253;
+        out[(0, 25)] = t258;
+        out[(0, 26)] = t264;
+        out[(0, 27)] = t273;
+        out[(0, 28)] = t283;
+        out[(0, 29)] = t304;
+        out[(0, 30)] = t323;
+        out[(0, 31)] = t332;
+        out[(0, 32)] = t338;
+        out[(0, 33)] = t348;
+        out[(0, 34)] = t358;
+        out[(0, 35)] = t369;
         out[(1, 1)] = t10;
-        out[(1, 2)] = t144;
-        out[(1, 3)] = t96;
-        out[(1, 5)] = t97;
-        out[(1, 8)] = t368;
-        out[(1, 9)] = t370;
-        out[(1, 10)] = t72;
-        out[(1, 12)] = t98;
-        out[(1, 13)] = t371;
-        out[(1, 14)] = t110;
-        out[(1, 15)] = t374;
-        out[(1, 16)] = t377;
-        out[(1, 17)] = t378;
-        out[(1, 18)] = t100;
-        out[(1, 19)] = t379;
-        out[(1, 20)] = t380;
-        out[(1, 21)] = t381;
-        out[(1, 22)] = t384;
-        out[(1, 23)] = t387;
-        out[(1, 24)] = t388;
-        out[(1, 25)] = t389;
-        out[(1, 26)] = t390;
-        out[(1, 27)] = t391;
-        out[(1, 28)] = t392;
-        out[(1, 29)] = t395;
-        out[(1, 30)] = t398;
-        out[(1, 31)] = t399;
-        out[(1, 32)] = t400;
-        out[(1, 33)] = t401;
-        out[(1, 34)] = t402;
-        out[(1, 35)] = t403;
-        out[(2, 8)] = t103;
-        out[(2, 9)] = t404;
-        out[(2, 10)] = t72;
-        out[(2, 12)] = t98;
-        out[(2, 13)] = t371;
-        out[(2, 14)] = t110;
-        out[(2, 15)] = t405;
-        out[(2, 16)] = t406;
-        out[(2, 17)] = t378;
-        out[(2, 18)] = t100;
-        out[(2, 19)] = t379;
-        out[(2, 20)] = t380;
-        out[(2, 21)] = t381;
-        out[(2, 22)] = t407;
-        out[(2, 23)] = t408;
-        out[(2, 24)] = t388;
-        out[(2, 25)] = t389;
-        out[(2, 26)] = t390;
-        out[(2, 27)] = t391;
-        out[(2, 28)] = t392;
-        out[(2, 29)] = t409;
-        out[(2, 30)] = t410;
-        out[(2, 31)] = t399;
-        out[(2, 32)] = t400;
-        out[(2, 33)] = t401;
-        out[(2, 34)] = t402;
-        out[(2, 35)] = t403;
-        out[(3, 15)] = t116;
-        out[(3, 16)] = t411;
-        out[(3, 17)] = t77;
-        out[(3, 18)] = t107;
-        out[(3, 19)] = t203;
-        out[(3, 20)] = t208;
-        out[(3, 21)] = t123;
-        out[(3, 22)] = t219;
-        out[(3, 23)] = t234;
-        out[(3, 24)] = t248;
-        out[(3, 25)] = t84;
-        out[(3, 26)] = t259;
-        out[(3, 27)] = t269;
-        out[(3, 28)] = t279;
-        out[(3, 29)] = t412;
-        out[(3, 30)] = t413;
-        out[(3, 31)] = t326;
-        out[(3, 32)] = t332;
-        out[(3, 33)] = t342;
-        out[(3, 34)] = t352;
-        out[(3, 35)] = t363;
-        out[(4, 22)] = t130;
-        out[(4, 23)] = t232;
-        out[(4, 24)] = t80;
-        out[(4, 25)] = t252;
-        out[(4, 26)] = t85;
-        out[(4, 27)] = t265;
-        out[(4, 28)] = t275;
-        out[(4, 29)] = t289;
-        out[(4, 30)] = t307;
-        out[(4, 31)] = t322;
-        out[(4, 32)] = t94;
-        out[(4, 33)] = t338;
-        out[(4, 34)] = t348;
-        out[(4, 35)] = t359;
-        out[(5, 29)] = t137;
-        out[(5, 30)] = t306;
-        out[(5, 31)] = t89;
-        out[(5, 32)] = t132;
-        out[(5, 33)] = t90;
-        out[(5, 34)] = t347;
-        out[(5, 35)] = t358;
+        out[(1, 2)] = t146;
+        out[(1, 3)] = t98;
+        out[(1, 5)] = t99;
+        out[(1, 8)] = t371;
+        out[(1, 9)] = t373;
+        out[(1, 10)] = t74;
+        out[(1, 12)] = t100;
+        out[(1, 13)] = t374;
+        out[(1, 14)] = t112;
+        out[(1, 15)] = t377;
+        out[(1, 16)] = t380;
+        out[(1, 17)] = t381;
+        out[(1, 18)] = t102;
+        out[(1, 19)] = t382;
+        out[(1, 20)] = t383;
+        out[(1, 21)] = t384;
+        out[(1, 22)] = t387;
+        out[(1, 23)] = t390;
+        out[(1, 24)] = t391;
+        out[(1, 25)] = t392;
+        out[(1, 26)] = t393;
+        out[(1, 27)] = t394;
+        out[(1, 28)] = t395;
+        out[(1, 29)] = t398;
+        out[(1, 30)] = t401;
+        out[(1, 31)] = t402;
+        out[(1, 32)] = t403;
+        out[(1, 33)] = t404;
+        out[(1, 34)] = t405;
+        out[(1, 35)] = t406;
+        out[(2, 8)] = t105;
+        out[(2, 9)] = t407;
+        out[(2, 10)] = t74;
+        out[(2, 12)] = t100;
+        out[(2, 13)] = t374;
+        out[(2, 14)] = t112;
+        out[(2, 15)] = t408;
+        out[(2, 16)] = t409;
+        out[(2, 17)] = t381;
+        out[(2, 18)] = t102;
+        out[(2, 19)] = t382;
+        out[(2, 20)] = t383;
+        out[(2, 21)] = t384;
+        out[(2, 22)] = t410;
+        out[(2, 23)] = t411;
+        out[(2, 24)] = t391;
+        out[(2, 25)] = t392;
+        out[(2, 26)] = t393;
+        out[(2, 27)] = t394;
+        out[(2, 28)] = t395;
+        out[(2, 29)] = t412;
+        out[(2, 30)] = t413;
+        out[(2, 31)] = t402;
+        out[(2, 32)] = t403;
+        out[(2, 33)] = t404;
+        out[(2, 34)] = t405;
+        out[(2, 35)] = t406;
+        out[(3, 15)] = t118;
+        out[(3, 16)] = t414;
+        out[(3, 17)] = t79;
+        out[(3, 18)] = t109;
+        out[(3, 19)] = t205;
+        out[(3, 20)] = t210;
+        out[(3, 21)] = t125;
+        out[(3, 22)] = t221;
+        out[(3, 23)] = t236;
+        out[(3, 24)] = t250;
+        out[(3, 25)] = t86;
+        out[(3, 26)] = t261;
+        out[(3, 27)] = t270;
+        out[(3, 28)] = t280;
+        out[(3, 29)] = t415;
+        out[(3, 30)] = t416;
+        out[(3, 31)] = t329;
+        out[(3, 32)] = t335;
+        out[(3, 33)] = t345;
+        out[(3, 34)] = t355;
+        out[(3, 35)] = t366;
+        out[(4, 22)] = t132;
+        out[(4, 23)] = t234;
+        out[(4, 24)] = t82;
+        out[(4, 25)] = t254;
+        out[(4, 26)] = t87;
+        out[(4, 27)] = t266;
+        out[(4, 28)] = t276;
+        out[(4, 29)] = t290;
+        out[(4, 30)] = t309;
+        out[(4, 31)] = t325;
+        out[(4, 32)] = t96;
+        out[(4, 33)] = t341;
+        out[(4, 34)] = t351;
+        out[(4, 35)] = t362;
+        out[(5, 29)] = t139;
+        out[(5, 30)] = t308;
+        out[(5, 31)] = t91;
+        out[(5, 32)] = t134;
+        out[(5, 33)] = t92;
+        out[(5, 34)] = t350;
+        out[(5, 35)] = t361;
     }
     /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
     /// energy of the parts grouped into the fixed base), for energy-based identification.
@@ -7364,119 +7411,125 @@ impl Puma560 {
         let (t4, t5) = sin_cos(q[3]);
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
-        let t10 = qd[0] * qd[1] * t1;
-        let t11 = qd[0] * qd[1] * t0;
-        let t12 = 9.81 * t0;
-        let t13 = 9.81 * t1;
-        let t14 = qd[0] * qd[0] * t0 * t1;
-        let t15 = mul_add(t1, t2, t0 * t3);
-        let t16 = qd[0] * t15;
-        let t17 = mul_add(-t0, t2, t1 * t3);
-        let t18 = qd[0] * t17;
-        let t19 = qd[1] + qd[2];
-        let t20 = t16 * t18;
-        let t21 = t16 * t19;
-        let t22 = t18 * t19;
-        let t23 = mul_add(-t4, t19, t5 * t16);
-        let t24 = mul_add(-t5, t19, -t4 * t16);
-        let t25 = qd[3] + t18;
-        let t26 = t23 * t24;
-        let t27 = t23 * t25;
+        let t10 = t1 * qd[0];
+        let t11 = qd[1] * t10;
+        let t12 = t0 * qd[0];
+        let t13 = qd[1] * t12;
+        let t14 = 9.81 * t0;
+        let t15 = 9.81 * t1;
+        let t16 = t12 * t10;
+        let t17 = t0 * t3;
+        let t18 = t1 * t2;
+        let t19 = t17 + t18;
+        let t20 = qd[0] * t19;
+        let t21 = t0 * t2;
+        let t22 = t1 * t3;
+        let t23 = t22 - t21;
+        let t24 = qd[0] * t23;
+        let t25 = qd[1] + qd[2];
+        let t26 = t20 * t24;
+        let t27 = t20 * t25;
         let t28 = t24 * t25;
-        let t29 = mul_add(t6, t25, t7 * t23);
-        let t30 = mul_add(-t6, t23, t7 * t25);
-        let t31 = qd[4] - t24;
+        let t29 = mul_add(-t4, t25, t5 * t20);
+        let t30 = mul_add(-t5, t25, -t4 * t20);
+        let t31 = qd[3] + t24;
         let t32 = t29 * t30;
         let t33 = t29 * t31;
         let t34 = t30 * t31;
-        let t35 = mul_add(-t8, t31, t9 * t29);
-        let t36 = mul_add(-t9, t31, -t8 * t29);
-        let t37 = qd[5] + t30;
+        let t35 = mul_add(t6, t31, t7 * t29);
+        let t36 = mul_add(-t6, t29, t7 * t31);
+        let t37 = qd[4] - t30;
         let t38 = t35 * t36;
         let t39 = t35 * t37;
         let t40 = t36 * t37;
-        let t41 = p.a2 * qd[0] * t1;
-        let t42 = -t24;
-        let t43 = -t30;
-        let t44 = p.a2 * qd[1] * t2;
-        let t45 = p.a2 * qd[1] * t3;
-        let t46 = mul_add(p.d3, t18, t44);
-        let t47 = mul_add(p.a3, t19, mul_add(-p.d3, t16, t45));
-        let t48 = mul_add(-p.a3, t18, -t41);
-        let t49 = mul_add(-t4, t48, t5 * t46);
-        let t50 = mul_add(-t5, t48, -t4 * t46);
-        let t51 = mul_add(p.d4, t24, t49);
-        let t52 = mul_add(-p.d4, t23, t50);
-        let t53 = mul_add(t6, t47, t7 * t51);
-        let t54 = mul_add(-t6, t51, t7 * t47);
-        let t55 = mul_add(t8, t52, t9 * t53);
-        let t56 = mul_add(-t8, t53, t9 * t52);
-        let t57 = mul_add(-t1, t2, -t0 * t3);
-        let t58 = 9.81 * t57;
-        let t59 = mul_add(-t1, t3, t0 * t2);
-        let t60 = 9.81 * t59;
-        let t61 = t5 * t58;
-        let t62 = t4 * t58;
-        let t63 = mul_add(t6, t60, t61 * t7);
-        let t64 = 0.5 * qd[0] * qd[0];
-        let t65 = t0 * qd[0];
-        let t66 = 0.5 * t65 * t65;
-        let t67 = 0.5 * qd[1] * qd[1];
-        let t68 = -t18;
-        let t69 = mul_add(-t41, t68, mul_add(t45, t19, -t58));
-        let t70 = mul_add(-t41, t16, mul_add(-t44, t19, -t60));
-        let t71 = 0.5 * t16 * t16;
-        let t72 = 0.5 * t19 * t19;
-        let t73 = mul_add(t42, t47, mul_add(t25, t50, -t61));
-        let t74 = mul_add(-t25, t49, mul_add(t23, t47, t62));
-        let t75 = 0.5 * t23 * t23;
-        let t76 = 0.5 * t25 * t25;
-        let t77 = mul_add(-t43, t52, mul_add(t31, t54, -t63));
-        let t78 = mul_add(-t29, t52, mul_add(-t31, t53, mul_add(t61, t6, -t7 * t60)));
-        let t79 = 0.5 * t29 * t29;
-        let t80 = 0.5 * t31 * t31;
-        let t81 = -t36;
-        let t82 = mul_add(t54, t81, mul_add(t37, t56, mul_add(t62, t8, -t9 * t63)));
-        let t83 = mul_add(-t37, t55, mul_add(t35, t54, mul_add(t62, t9, t8 * t63)));
-        let t84 = 0.5 * t35 * t35;
-        let t85 = 0.5 * t37 * t37;
+        let t41 = mul_add(-t8, t37, t9 * t35);
+        let t42 = mul_add(-t9, t37, -t8 * t35);
+        let t43 = qd[5] + t36;
+        let t44 = t41 * t42;
+        let t45 = t41 * t43;
+        let t46 = t42 * t43;
+        let t47 = p.a2 * t10;
+        let t48 = -t30;
+        let t49 = -t36;
+        let t50 = p.a2 * qd[1];
+        let t51 = t2 * t50;
+        let t52 = t3 * t50;
+        let t53 = mul_add(p.d3, t24, t51);
+        let t54 = mul_add(p.a3, t25, mul_add(-p.d3, t20, t52));
+        let t55 = mul_add(-p.a3, t24, -t47);
+        let t56 = mul_add(-t4, t55, t5 * t53);
+        let t57 = mul_add(-t5, t55, -t4 * t53);
+        let t58 = mul_add(p.d4, t30, t56);
+        let t59 = mul_add(-p.d4, t29, t57);
+        let t60 = mul_add(t6, t54, t7 * t58);
+        let t61 = mul_add(-t6, t58, t7 * t54);
+        let t62 = mul_add(t8, t59, t9 * t60);
+        let t63 = mul_add(-t8, t60, t9 * t59);
+        let t64 = -t17 - t18;
+        let t65 = 9.81 * t64;
+        let t66 = t21 - t22;
+        let t67 = 9.81 * t66;
+        let t68 = t5 * t65;
+        let t69 = t4 * t65;
+        let t70 = mul_add(t6, t67, t68 * t7);
+        let t71 = 0.5 * qd[0] * qd[0];
+        let t72 = 0.5 * t12 * t12;
+        let t73 = 0.5 * qd[1] * qd[1];
+        let t74 = -t24;
+        let t75 = mul_add(-t47, t74, mul_add(t52, t25, -t65));
+        let t76 = mul_add(-t47, t20, mul_add(-t51, t25, -t67));
+        let t77 = 0.5 * t20 * t20;
+        let t78 = 0.5 * t25 * t25;
+        let t79 = mul_add(t48, t54, mul_add(t31, t57, -t68));
+        let t80 = mul_add(-t31, t56, mul_add(t29, t54, t69));
+        let t81 = 0.5 * t29 * t29;
+        let t82 = 0.5 * t31 * t31;
+        let t83 = mul_add(-t49, t59, mul_add(t37, t61, -t70));
+        let t84 = mul_add(-t35, t59, mul_add(-t37, t60, mul_add(t68, t6, -t7 * t67)));
+        let t85 = 0.5 * t35 * t35;
+        let t86 = 0.5 * t37 * t37;
+        let t87 = -t42;
+        let t88 = mul_add(t61, t87, mul_add(t43, t63, mul_add(t69, t8, -t9 * t70)));
+        let t89 = mul_add(-t43, t62, mul_add(t41, t61, mul_add(t69, t9, t8 * t70)));
+        let t90 = 0.5 * t41 * t41;
+        let t91 = 0.5 * t43 * t43;
         SVector::from([
-            t64,
-            t12,
-            t13,
-            t66,
-            t67,
-            t14,
-            t11,
-            t10,
-            t69,
-            t70,
             t71,
+            t14,
+            t15,
             t72,
-            t20,
-            t21,
-            t22,
             t73,
-            t74,
+            t16,
+            t13,
+            t11,
             t75,
             t76,
+            t77,
+            t78,
             t26,
             t27,
             t28,
-            t77,
-            t78,
             t79,
             t80,
+            t81,
+            t82,
             t32,
             t33,
             t34,
-            t82,
             t83,
             t84,
             t85,
+            t86,
             t38,
             t39,
             t40,
+            t88,
+            t89,
+            t90,
+            t91,
+            t44,
+            t45,
+            t46,
         ])
     }
 }
@@ -7655,33 +7708,33 @@ impl StandardRegressor<6, 60> for Puma560 {
         let t12 = t10 + t11;
         let t13 = qdd[0] * t0;
         let t14 = qdd[0] * t1;
-        let t15 = qd[0] * qd[1] * t1;
-        let t16 = qd[0] * qd[1] * t0;
-        let t17 = t13 + t15;
-        let t18 = t14 - t16;
-        let t19 = t1 * qd[0];
-        let t20 = t19 * t19;
-        let t21 = qd[1] * qd[1];
-        let t22 = -t20 - t21;
-        let t23 = qd[0] * qd[0] * t0 * t1;
-        let t24 = qdd[1] + t23;
-        let t25 = t0 * qd[0];
-        let t26 = t25 * t25;
-        let t27 = mul_add(2.0, t16, -t14);
-        let t28 = mul_add(2.0, t15, t13);
+        let t15 = t1 * qd[0];
+        let t16 = qd[1] * t15;
+        let t17 = t0 * qd[0];
+        let t18 = qd[1] * t17;
+        let t19 = t13 + t16;
+        let t20 = t14 - t18;
+        let t21 = t15 * t15;
+        let t22 = qd[1] * qd[1];
+        let t23 = -t21 - t22;
+        let t24 = t17 * t15;
+        let t25 = qdd[1] + t24;
+        let t26 = t17 * t17;
+        let t27 = mul_add(2.0, t18, -t14);
+        let t28 = mul_add(2.0, t16, t13);
         let t29 = mul_add(t1, t2, t0 * t3);
         let t30 = qd[0] * t29;
         let t31 = mul_add(-t0, t2, t1 * t3);
         let t32 = qd[0] * t31;
         let t33 = p.a2 * t27;
-        let t34 = mul_add(p.a2, t22, 9.81 * t0);
-        let t35 = mul_add(p.a2, t24, 9.81 * t1);
+        let t34 = mul_add(p.a2, t23, 9.81 * t0);
+        let t35 = mul_add(p.a2, t25, 9.81 * t1);
         let t36 = mul_add(t2, t35, t3 * t34);
         let t37 = mul_add(-t2, t34, t3 * t35);
         let t38 = qd[1] + qd[2];
         let t39 = qdd[1] + qdd[2];
-        let t40 = mul_add(qd[2], t32, mul_add(t2, t18, t3 * t17));
-        let t41 = mul_add(-qd[2], t30, mul_add(-t2, t17, t3 * t18));
+        let t40 = mul_add(qd[2], t32, mul_add(t2, t20, t3 * t19));
+        let t41 = mul_add(-qd[2], t30, mul_add(-t2, t19, t3 * t20));
         let t42 = t32 * t32;
         let t43 = t38 * t38;
         let t44 = -t42 - t43;
@@ -7767,112 +7820,112 @@ impl StandardRegressor<6, 60> for Puma560 {
         let t124 = t117 - t111;
         let t125 = t122 + t110;
         let t126 = -t112 - t120;
-        let t127 = t18 - t16;
+        let t127 = t20 - t18;
         let t128 = p.a2 * t127;
         let t129 = p.a2 * t128;
         let t130 = t1 * t129;
-        let t131 = p.a2 * t18;
-        let t132 = t15 * p.a2;
-        let t133 = t16 * p.a2;
+        let t131 = p.a2 * t20;
+        let t132 = t16 * p.a2;
+        let t133 = t18 * p.a2;
         let t134 = t131 - t133;
         let t135 = 2.0 * t134;
         let t136 = t1 * t135;
-        let t137 = p.a2 * t17;
+        let t137 = p.a2 * t19;
         let t138 = t133 - t131;
         let t139 = -t132 - t137;
         let t140 = mul_add(t1, t139, t0 * t138);
         let t141 = p.a2 * qdd[1];
-        let t142 = t23 * p.a2;
+        let t142 = t24 * p.a2;
         let t143 = -t141 - t142;
         let t144 = mul_add(-9.81, t1, t143);
         let t145 = mul_add(t26, p.a2, 9.81 * t0);
-        let t146 = mul_add(-t21, p.a2, t145);
+        let t146 = mul_add(-t22, p.a2, t145);
         let t147 = mul_add(t1, t146, t0 * t144);
-        let t148 = t16 * t1;
-        let t149 = mul_add(t0, t17, t148);
+        let t148 = t18 * t1;
+        let t149 = mul_add(t0, t19, t148);
         let t150 = -t27;
         let t151 = mul_add(t1, t28, t0 * t150);
-        let t152 = mul_add(t1, t18, -t148);
-        let t153 = t21 - t26;
-        let t154 = mul_add(t1, t153, t0 * t24);
-        let t155 = t20 - t21;
-        let t156 = qdd[1] - t23;
+        let t152 = mul_add(t1, t20, -t148);
+        let t153 = t22 - t26;
+        let t154 = mul_add(t1, t153, t0 * t25);
+        let t155 = t21 - t22;
+        let t156 = qdd[1] - t24;
         let t157 = mul_add(t1, t156, t0 * t155);
-        let t158 = mul_add(-p.d3, p.a3 * t38, t11 * t30);
-        let t159 = mul_add(t10, t38, -p.d3 * p.a3 * t30);
-        let t160 = mul_add(-p.a3, t39, -t37);
-        let t161 = mul_add(
+        let t158 = t38 * p.d3;
+        let t159 = mul_add(-p.a3, t158, t11 * t30);
+        let t160 = t30 * p.d3;
+        let t161 = mul_add(t10, t38, -p.a3 * t160);
+        let t162 = t39 * p.a3;
+        let t163 = -t162 - t37;
+        let t164 = mul_add(
             p.d3,
-            t160,
-            mul_add(-t52, t12, mul_add(t32, t159, t11 * t40)),
+            t163,
+            mul_add(-t52, t12, mul_add(t32, t161, t11 * t40)),
         );
-        let t162 = mul_add(
+        let t165 = mul_add(
             -t33,
             p.a3,
-            mul_add(p.d3, t36, mul_add(-t30, t159, mul_add(t38, t158, t12 * t41))),
+            mul_add(p.d3, t36, mul_add(-t30, t161, mul_add(t38, t159, t12 * t41))),
         );
-        let t163 = mul_add(-t2, t162, t3 * t161);
-        let t164 = mul_add(-p.a2, t61, mul_add(t3, t162, t2 * t161));
-        let t165 = mul_add(t1, t164, t0 * t163);
-        let t166 = p.d3 * t39;
-        let t167 = p.a3 * t41;
-        let t168 = p.d3 * t38;
-        let t169 = p.d3 * t30;
-        let t170 = p.a3 * t38;
-        let t171 = mul_add(2.0, t170, -t169);
-        let t172 = t170 * t32;
-        let t173 = mul_add(-2.0, t172, mul_add(t32, t171, -t166));
-        let t174 = mul_add(-t30, t171, mul_add(-t168, t38, mul_add(2.0, t167, -t33)));
-        let t175 = mul_add(-t2, t174, t3 * t173);
-        let t176 = mul_add(-p.a2, t54, mul_add(t3, t174, t2 * t173));
-        let t177 = mul_add(t1, t176, t0 * t175);
-        let t178 = p.d3 * t40;
-        let t179 = p.d3 * t41;
-        let t180 = mul_add(-2.0, t169, t170);
-        let t181 = p.a3 * t30;
-        let t182 = t168 * t32;
-        let t183 = mul_add(t181, t32, p.a3 * t39);
-        let t184 = t182 - t178;
-        let t185 = mul_add(2.0, t184, t37 + t183);
-        let t186 = mul_add(-t181, t30, mul_add(t38, t180, mul_add(-2.0, t179, -t36)));
-        let t187 = mul_add(-t2, t186, t3 * t185);
-        let t188 = mul_add(p.a2, t56, mul_add(t3, t186, t2 * t185));
-        let t189 = mul_add(t1, t188, t0 * t187);
-        let t190 = p.a3 * t40;
-        let t191 = -t168 - t181;
-        let t192 = t169 * t32;
-        let t193 = mul_add(-t38, t191, mul_add(-t42, p.d3, t33 - t167));
-        let t194 = t192 - t166 - t172 - t190;
-        let t195 = mul_add(-t2, t194, t3 * t193);
-        let t196 = mul_add(-p.a2, t55, mul_add(t3, t194, t2 * t193));
-        let t197 = mul_add(t1, t196, t0 * t195);
-        let t198 = t47 * t2;
-        let t199 = t47 * t3;
-        let t200 = mul_add(t3, t40, -t198);
-        let t201 = mul_add(t2, t40, t199);
-        let t202 = mul_add(t1, t201, t0 * t200);
-        let t203 = -t45;
-        let t204 = -t49;
-        let t205 = t50 - t43;
-        let t206 = mul_add(-t2, t205, t3 * t204);
-        let t207 = mul_add(t3, t205, t2 * t204);
-        let t208 = mul_add(t1, t207, t0 * t206);
-        let t209 = t52 * t3;
-        let t210 = t52 * t2;
-        let t211 = t198 + t209;
-        let t212 = t210 - t199;
-        let t213 = mul_add(t1, t212, t0 * t211);
-        let t214 = -t54;
-        let t215 = mul_add(-t2, t55, t3 * t214);
-        let t216 = mul_add(t3, t55, t2 * t214);
-        let t217 = mul_add(t1, t216, t0 * t215);
-        let t218 = t43 - t42;
-        let t219 = t46;
-        let t220 = mul_add(-t2, t219, t3 * t218);
-        let t221 = mul_add(t3, t219, t2 * t218);
+        let t166 = mul_add(-t2, t165, t3 * t164);
+        let t167 = mul_add(-p.a2, t61, mul_add(t3, t165, t2 * t164));
+        let t168 = mul_add(t1, t167, t0 * t166);
+        let t169 = p.d3 * t39;
+        let t170 = p.a3 * t41;
+        let t171 = p.a3 * t38;
+        let t172 = mul_add(2.0, t171, -t160);
+        let t173 = t171 * t32;
+        let t174 = mul_add(-2.0, t173, mul_add(t32, t172, -t169));
+        let t175 = mul_add(-t30, t172, mul_add(-t158, t38, mul_add(2.0, t170, -t33)));
+        let t176 = mul_add(-t2, t175, t3 * t174);
+        let t177 = mul_add(-p.a2, t54, mul_add(t3, t175, t2 * t174));
+        let t178 = mul_add(t1, t177, t0 * t176);
+        let t179 = p.d3 * t40;
+        let t180 = p.d3 * t41;
+        let t181 = mul_add(-2.0, t160, t171);
+        let t182 = p.a3 * t30;
+        let t183 = t158 * t32;
+        let t184 = mul_add(t182, t32, t162);
+        let t185 = t183 - t179;
+        let t186 = mul_add(2.0, t185, t37 + t184);
+        let t187 = mul_add(-t182, t30, mul_add(t38, t181, mul_add(-2.0, t180, -t36)));
+        let t188 = mul_add(-t2, t187, t3 * t186);
+        let t189 = mul_add(p.a2, t56, mul_add(t3, t187, t2 * t186));
+        let t190 = mul_add(t1, t189, t0 * t188);
+        let t191 = p.a3 * t40;
+        let t192 = -t158 - t182;
+        let t193 = t160 * t32;
+        let t194 = mul_add(-t38, t192, mul_add(-t42, p.d3, t33 - t170));
+        let t195 = t193 - t169 - t173 - t191;
+        let t196 = mul_add(-t2, t195, t3 * t194);
+        let t197 = mul_add(-p.a2, t55, mul_add(t3, t195, t2 * t194));
+        let t198 = mul_add(t1, t197, t0 * t196);
+        let t199 = t47 * t2;
+        let t200 = t47 * t3;
+        let t201 = mul_add(t3, t40, -t199);
+        let t202 = mul_add(t2, t40, t200);
+        let t203 = mul_add(t1, t202, t0 * t201);
+        let t204 = -t45;
+        let t205 = -t49;
+        let t206 = t50 - t43;
+        let t207 = mul_add(-t2, t206, t3 * t205);
+        let t208 = mul_add(t3, t206, t2 * t205);
+        let t209 = mul_add(t1, t208, t0 * t207);
+        let t210 = t52 * t3;
+        let t211 = t52 * t2;
+        let t212 = t199 + t210;
+        let t213 = t211 - t200;
+        let t214 = mul_add(t1, t213, t0 * t212);
+        let t215 = -t54;
+        let t216 = mul_add(-t2, t55, t3 * t215);
+        let t217 = mul_add(t3, t55, t2 * t215);
+        let t218 = mul_add(t1, t217, t0 * t216);
+        let t219 = t43 - t42;
+        let t220 = mul_add(-t2, t46, t3 * t219);
+        let t221 = mul_add(t3, t46, t2 * t219);
         let t222 = mul_add(t1, t221, t0 * t220);
-        let t223 = mul_add(-t2, t41, -t209);
-        let t224 = mul_add(t3, t41, -t210);
+        let t223 = mul_add(-t2, t41, -t210);
+        let t224 = mul_add(t3, t41, -t211);
         let t225 = mul_add(t1, t224, t0 * t223);
         let t226 = t66 - t76;
         let t227 = mul_add(p.d4, t226, -t63);
@@ -8111,226 +8164,227 @@ impl StandardRegressor<6, 60> for Puma560 {
         let t460 = mul_add(-t6, t124, t7 * t457);
         let t461 = -t458;
         let t462 = mul_add(t7, t124, t6 * t457);
-        let t463 = mul_add(p.d4, t458, mul_add(-t6, t107, -t7 * t8 * t453));
-        let t464 = mul_add(p.d4, t460, t456);
-        let t465 = mul_add(-t4, t461, t5 * t460);
-        let t466 = mul_add(-t5, t461, -t4 * t460);
-        let t467 = mul_add(-p.d3, t462, mul_add(-t4, t464, t5 * t463));
-        let t468 = mul_add(t7, t107, -t6 * t8 * t453);
-        let t469 = mul_add(-p.a3, t466, mul_add(p.d3, t465, t468));
-        let t470 = mul_add(-t2, t469, t3 * t467);
-        let t471 = mul_add(-p.a2, t466, mul_add(t3, t469, t2 * t467));
-        let t472 = mul_add(t1, t471, t0 * t470);
-        let t473 = t8 * t86;
-        let t474 = mul_add(-t8, t121, t9 * t116);
-        let t475 = mul_add(-t9, t121, -t8 * t116);
-        let t476 = -t106;
-        let t477 = -t473;
-        let t478 = mul_add(-t6, t125, t7 * t474);
-        let t479 = -t475;
-        let t480 = mul_add(t7, t125, t6 * t474);
-        let t481 = mul_add(p.d4, t475, mul_add(-t6, t476, t324 * t9));
-        let t482 = mul_add(p.d4, t478, t473);
-        let t483 = mul_add(-t4, t479, t5 * t478);
-        let t484 = mul_add(-t5, t479, -t4 * t478);
-        let t485 = mul_add(-p.d3, t480, mul_add(-t4, t482, t5 * t481));
-        let t486 = mul_add(t7, t476, t322 * t9);
-        let t487 = mul_add(-p.a3, t484, mul_add(p.d3, t483, t486));
-        let t488 = mul_add(-t2, t487, t3 * t485);
-        let t489 = mul_add(-p.a2, t484, mul_add(t3, t487, t2 * t485));
-        let t490 = mul_add(t1, t489, t0 * t488);
-        let t491 = -t107;
-        let t492 = mul_add(-t8, t123, t9 * t118);
-        let t493 = mul_add(-t9, t123, -t8 * t118);
-        let t494 = mul_add(t9, t491, -t437);
-        let t495 = mul_add(-t8, t491, -t436);
-        let t496 = mul_add(-t6, t126, t7 * t492);
-        let t497 = t6 * t494;
-        let t498 = -t493;
-        let t499 = mul_add(t7, t126, t6 * t492);
-        let t500 = mul_add(p.d4, t493, t7 * t494);
-        let t501 = mul_add(p.d4, t496, -t495);
-        let t502 = mul_add(-t4, t498, t5 * t496);
-        let t503 = mul_add(-t5, t498, -t4 * t496);
-        let t504 = mul_add(-p.d3, t499, mul_add(-t4, t501, t5 * t500));
-        let t505 = mul_add(-p.a3, t503, mul_add(p.d3, t502, t497));
-        let t506 = mul_add(-t2, t505, t3 * t504);
-        let t507 = mul_add(-p.a2, t503, mul_add(t3, t505, t2 * t504));
-        let t508 = mul_add(t1, t507, t0 * t506);
-        let t509 = t117 * t8;
-        let t510 = t117 * t9;
-        let t511 = mul_add(t9, t110, -t509);
-        let t512 = -t115;
-        let t513 = mul_add(-t8, t110, -t510);
-        let t514 = t115 * t6;
-        let t515 = t115 * t7;
-        let t516 = mul_add(t7, t511, t514);
-        let t517 = -t513;
-        let t518 = mul_add(-t4, t517, t5 * t516);
-        let t519 = mul_add(t6, t511, -t515);
-        let t520 = mul_add(-t2, t519, t3 * t518);
-        let t521 = mul_add(t3, t519, t2 * t518);
-        let t522 = mul_add(t1, t521, t0 * t520);
-        let t523 = -t124;
-        let t524 = mul_add(-t8, t125, t9 * t523);
-        let t525 = t120 - t112;
-        let t526 = mul_add(-t9, t125, -t8 * t523);
-        let t527 = mul_add(-t6, t525, t7 * t524);
-        let t528 = -t526;
-        let t529 = mul_add(-t4, t528, t5 * t527);
-        let t530 = mul_add(t7, t525, t6 * t524);
-        let t531 = mul_add(-t2, t530, t3 * t529);
-        let t532 = mul_add(t3, t530, t2 * t529);
-        let t533 = mul_add(t1, t532, t0 * t531);
-        let t534 = t122 * t9;
-        let t535 = t122 * t8;
-        let t536 = mul_add(-t8, t111, -t534);
-        let t537 = mul_add(-t9, t111, t535);
-        let t538 = mul_add(t7, t536, -t514);
-        let t539 = -t537;
-        let t540 = mul_add(-t4, t539, t5 * t538);
-        let t541 = mul_add(t6, t536, t515);
-        let t542 = mul_add(-t2, t541, t3 * t540);
-        let t543 = mul_add(t3, t541, t2 * t540);
-        let t544 = mul_add(t1, t543, t0 * t542);
-        let t545 = t113 - t120;
-        let t546 = mul_add(-t8, t545, t455);
-        let t547 = -t123;
-        let t548 = mul_add(-t9, t545, -t454);
-        let t549 = mul_add(-t6, t547, t7 * t546);
-        let t550 = -t548;
-        let t551 = mul_add(-t4, t550, t5 * t549);
-        let t552 = mul_add(t7, t547, t6 * t546);
-        let t553 = mul_add(-t2, t552, t3 * t551);
-        let t554 = mul_add(t3, t552, t2 * t551);
-        let t555 = mul_add(t1, t554, t0 * t553);
-        let t556 = t112 - t113;
-        let t557 = -t116;
-        let t558 = mul_add(-t8, t557, t9 * t556);
-        let t559 = mul_add(-t9, t557, -t8 * t556);
-        let t560 = mul_add(-t6, t118, t7 * t558);
-        let t561 = -t559;
-        let t562 = mul_add(-t4, t561, t5 * t560);
-        let t563 = mul_add(t7, t118, t6 * t558);
-        let t564 = mul_add(-t2, t563, t3 * t562);
-        let t565 = mul_add(t3, t563, t2 * t562);
-        let t566 = mul_add(t1, t565, t0 * t564);
-        let t567 = t509 + t534;
-        let t568 = t510 - t535;
-        let t569 = mul_add(-t6, t109, t7 * t567);
-        let t570 = -t568;
-        let t571 = mul_add(-t4, t570, t5 * t569);
-        let t572 = mul_add(t7, t109, t6 * t567);
-        let t573 = mul_add(-t2, t572, t3 * t571);
-        let t574 = mul_add(t3, t572, t2 * t571);
-        let t575 = mul_add(t1, t574, t0 * t573);
-        let t576 = mul_add(9.81, t1, t141 + t142);
-        let t577 = p.a2 * t576;
-        let t578 = mul_add(-2.0, t143, 9.81 * t1);
-        let t579 = mul_add(t20, p.a2, -t145);
-        let t580 = t132 - t137;
-        let t581 = -t23;
-        let t582 = t26 - t20;
-        let t583 = mul_add(t3, t60, t2 * t59);
-        let t584 = t37 - t178;
-        let t585 = mul_add(
+        let t463 = t8 * t453;
+        let t464 = mul_add(p.d4, t458, mul_add(-t6, t107, -t7 * t463));
+        let t465 = mul_add(p.d4, t460, t456);
+        let t466 = mul_add(-t4, t461, t5 * t460);
+        let t467 = mul_add(-t5, t461, -t4 * t460);
+        let t468 = mul_add(-p.d3, t462, mul_add(-t4, t465, t5 * t464));
+        let t469 = mul_add(t7, t107, -t6 * t463);
+        let t470 = mul_add(-p.a3, t467, mul_add(p.d3, t466, t469));
+        let t471 = mul_add(-t2, t470, t3 * t468);
+        let t472 = mul_add(-p.a2, t467, mul_add(t3, t470, t2 * t468));
+        let t473 = mul_add(t1, t472, t0 * t471);
+        let t474 = t8 * t86;
+        let t475 = mul_add(-t8, t121, t9 * t116);
+        let t476 = mul_add(-t9, t121, -t8 * t116);
+        let t477 = -t106;
+        let t478 = -t474;
+        let t479 = mul_add(-t6, t125, t7 * t475);
+        let t480 = -t476;
+        let t481 = mul_add(t7, t125, t6 * t475);
+        let t482 = mul_add(p.d4, t476, mul_add(-t6, t477, t324 * t9));
+        let t483 = mul_add(p.d4, t479, t474);
+        let t484 = mul_add(-t4, t480, t5 * t479);
+        let t485 = mul_add(-t5, t480, -t4 * t479);
+        let t486 = mul_add(-p.d3, t481, mul_add(-t4, t483, t5 * t482));
+        let t487 = mul_add(t7, t477, t322 * t9);
+        let t488 = mul_add(-p.a3, t485, mul_add(p.d3, t484, t487));
+        let t489 = mul_add(-t2, t488, t3 * t486);
+        let t490 = mul_add(-p.a2, t485, mul_add(t3, t488, t2 * t486));
+        let t491 = mul_add(t1, t490, t0 * t489);
+        let t492 = -t107;
+        let t493 = mul_add(-t8, t123, t9 * t118);
+        let t494 = mul_add(-t9, t123, -t8 * t118);
+        let t495 = mul_add(t9, t492, -t437);
+        let t496 = mul_add(-t8, t492, -t436);
+        let t497 = mul_add(-t6, t126, t7 * t493);
+        let t498 = t6 * t495;
+        let t499 = -t494;
+        let t500 = mul_add(t7, t126, t6 * t493);
+        let t501 = mul_add(p.d4, t494, t7 * t495);
+        let t502 = mul_add(p.d4, t497, -t496);
+        let t503 = mul_add(-t4, t499, t5 * t497);
+        let t504 = mul_add(-t5, t499, -t4 * t497);
+        let t505 = mul_add(-p.d3, t500, mul_add(-t4, t502, t5 * t501));
+        let t506 = mul_add(-p.a3, t504, mul_add(p.d3, t503, t498));
+        let t507 = mul_add(-t2, t506, t3 * t505);
+        let t508 = mul_add(-p.a2, t504, mul_add(t3, t506, t2 * t505));
+        let t509 = mul_add(t1, t508, t0 * t507);
+        let t510 = t117 * t8;
+        let t511 = t117 * t9;
+        let t512 = mul_add(t9, t110, -t510);
+        let t513 = -t115;
+        let t514 = mul_add(-t8, t110, -t511);
+        let t515 = t115 * t6;
+        let t516 = t115 * t7;
+        let t517 = mul_add(t7, t512, t515);
+        let t518 = -t514;
+        let t519 = mul_add(-t4, t518, t5 * t517);
+        let t520 = mul_add(t6, t512, -t516);
+        let t521 = mul_add(-t2, t520, t3 * t519);
+        let t522 = mul_add(t3, t520, t2 * t519);
+        let t523 = mul_add(t1, t522, t0 * t521);
+        let t524 = -t124;
+        let t525 = mul_add(-t8, t125, t9 * t524);
+        let t526 = t120 - t112;
+        let t527 = mul_add(-t9, t125, -t8 * t524);
+        let t528 = mul_add(-t6, t526, t7 * t525);
+        let t529 = -t527;
+        let t530 = mul_add(-t4, t529, t5 * t528);
+        let t531 = mul_add(t7, t526, t6 * t525);
+        let t532 = mul_add(-t2, t531, t3 * t530);
+        let t533 = mul_add(t3, t531, t2 * t530);
+        let t534 = mul_add(t1, t533, t0 * t532);
+        let t535 = t122 * t9;
+        let t536 = t122 * t8;
+        let t537 = mul_add(-t8, t111, -t535);
+        let t538 = mul_add(-t9, t111, t536);
+        let t539 = mul_add(t7, t537, -t515);
+        let t540 = -t538;
+        let t541 = mul_add(-t4, t540, t5 * t539);
+        let t542 = mul_add(t6, t537, t516);
+        let t543 = mul_add(-t2, t542, t3 * t541);
+        let t544 = mul_add(t3, t542, t2 * t541);
+        let t545 = mul_add(t1, t544, t0 * t543);
+        let t546 = t113 - t120;
+        let t547 = mul_add(-t8, t546, t455);
+        let t548 = -t123;
+        let t549 = mul_add(-t9, t546, -t454);
+        let t550 = mul_add(-t6, t548, t7 * t547);
+        let t551 = -t549;
+        let t552 = mul_add(-t4, t551, t5 * t550);
+        let t553 = mul_add(t7, t548, t6 * t547);
+        let t554 = mul_add(-t2, t553, t3 * t552);
+        let t555 = mul_add(t3, t553, t2 * t552);
+        let t556 = mul_add(t1, t555, t0 * t554);
+        let t557 = t112 - t113;
+        let t558 = -t116;
+        let t559 = mul_add(-t8, t558, t9 * t557);
+        let t560 = mul_add(-t9, t558, -t8 * t557);
+        let t561 = mul_add(-t6, t118, t7 * t559);
+        let t562 = -t560;
+        let t563 = mul_add(-t4, t562, t5 * t561);
+        let t564 = mul_add(t7, t118, t6 * t559);
+        let t565 = mul_add(-t2, t564, t3 * t563);
+        let t566 = mul_add(t3, t564, t2 * t563);
+        let t567 = mul_add(t1, t566, t0 * t565);
+        let t568 = t510 + t535;
+        let t569 = t511 - t536;
+        let t570 = mul_add(-t6, t109, t7 * t568);
+        let t571 = -t569;
+        let t572 = mul_add(-t4, t571, t5 * t570);
+        let t573 = mul_add(t7, t109, t6 * t568);
+        let t574 = mul_add(-t2, t573, t3 * t572);
+        let t575 = mul_add(t3, t573, t2 * t572);
+        let t576 = mul_add(t1, t575, t0 * t574);
+        let t577 = mul_add(9.81, t1, t141 + t142);
+        let t578 = p.a2 * t577;
+        let t579 = mul_add(-2.0, t143, 9.81 * t1);
+        let t580 = mul_add(t21, p.a2, -t145);
+        let t581 = t132 - t137;
+        let t582 = -t24;
+        let t583 = t26 - t21;
+        let t584 = mul_add(t3, t60, t2 * t59);
+        let t585 = t37 - t179;
+        let t586 = mul_add(
             p.a3,
-            t584,
-            mul_add(-t32, t158, mul_add(t45, t12, t10 * t39)),
+            t585,
+            mul_add(-t32, t159, mul_add(t45, t12, t10 * t39)),
         );
-        let t586 = mul_add(p.a2, t583, t585);
-        let t587 = mul_add(t3, t49, t2 * t44);
-        let t588 = t182 - t178 + t37;
-        let t589 = mul_add(2.0, t183, mul_add(p.a2, t587, t588));
-        let t590 = mul_add(-t3, t53, -t2 * t48);
-        let t591 = mul_add(-t32, t180, mul_add(-2.0, t192, t190));
-        let t592 = mul_add(p.a2, t590, t591);
-        let t593 = mul_add(t3, t51, t2 * t46);
-        let t594 = mul_add(t42, p.a3, mul_add(t30, t191, -t179 - t36));
-        let t595 = mul_add(p.a2, t593, t594);
-        let t596 = t53;
-        let t597 = t50 - t42;
-        let t598 = -t48;
-        let t599 = mul_add(t3, t84, t2 * t233);
-        let t600 = mul_add(p.a3, t84, mul_add(-t5, t231, -t4 * t228));
-        let t601 = mul_add(p.a2, t599, t600);
-        let t602 = mul_add(t3, t78, t2 * t247);
-        let t603 = mul_add(p.a3, t78, mul_add(-t5, t245, -t4 * t243));
-        let t604 = mul_add(p.a2, t602, t603);
-        let t605 = mul_add(t3, t79, t2 * t262);
-        let t606 = mul_add(p.a3, t79, mul_add(-t5, t261, -t4 * t259));
-        let t607 = mul_add(p.a2, t605, t606);
-        let t608 = mul_add(t3, t271, t2 * t274);
-        let t609 = mul_add(p.a3, t271, mul_add(-t5, t273, -t4 * t272));
-        let t610 = mul_add(p.a2, t608, t609);
-        let t611 = t72 * t5;
-        let t612 = mul_add(-t4, t66, -t611);
-        let t613 = mul_add(-t5, t290, -t246);
-        let t614 = t76 * t4;
-        let t615 = t611 - t614;
-        let t616 = mul_add(-t5, t304, -t4 * t303);
-        let t617 = mul_add(-t5, t311, -t4 * t310);
-        let t618 = mul_add(-t5, t67, t614);
-        let t619 = mul_add(t3, t325, t2 * t327);
-        let t620 = mul_add(-t4, t321, -t326);
-        let t621 = mul_add(p.d4, t620, p.a3 * t325);
-        let t622 = mul_add(p.a2, t619, t621);
-        let t623 = mul_add(t3, t339, t2 * t342);
-        let t624 = mul_add(p.a3, t339, mul_add(-t5, t341, -t4 * t340));
-        let t625 = mul_add(p.a2, t623, t624);
-        let t626 = mul_add(t3, t354, t2 * t357);
-        let t627 = mul_add(p.a3, t354, mul_add(-t356, p.d4, -t4 * t355));
-        let t628 = mul_add(p.a2, t626, t627);
-        let t629 = mul_add(t3, t369, t2 * t372);
-        let t630 = mul_add(p.a3, t369, mul_add(-t5, t371, -t4 * t370));
-        let t631 = mul_add(p.a2, t629, t630);
-        let t632 = t94 * t5;
-        let t633 = mul_add(-t4, t382, -t632);
-        let t634 = mul_add(-t5, t396, -t4 * t395);
-        let t635 = mul_add(-t5, t405, -t4 * t404);
-        let t636 = mul_add(-t5, t413, -t4 * t412);
-        let t637 = mul_add(-t5, t424, -t4 * t423);
-        let t638 = mul_add(-t4, t430, t632);
-        let t639 = mul_add(t3, t442, t2 * t444);
-        let t640 = mul_add(-t4, t439, -t443);
-        let t641 = mul_add(p.d4, t640, p.a3 * t442);
-        let t642 = mul_add(p.a2, t639, t641);
-        let t643 = mul_add(t3, t462, t2 * t465);
-        let t644 = mul_add(p.a3, t462, mul_add(-t5, t464, -t4 * t463));
-        let t645 = mul_add(p.a2, t643, t644);
-        let t646 = mul_add(t3, t480, t2 * t483);
-        let t647 = mul_add(p.a3, t480, mul_add(-t5, t482, -t4 * t481));
-        let t648 = mul_add(p.a2, t646, t647);
-        let t649 = mul_add(t3, t499, t2 * t502);
-        let t650 = mul_add(p.a3, t499, mul_add(-t5, t501, -t4 * t500));
-        let t651 = mul_add(p.a2, t649, t650);
-        let t652 = mul_add(-t5, t517, -t4 * t516);
-        let t653 = mul_add(-t5, t528, -t4 * t527);
-        let t654 = mul_add(-t5, t539, -t4 * t538);
-        let t655 = mul_add(-t5, t550, -t4 * t549);
-        let t656 = mul_add(-t5, t561, -t4 * t560);
-        let t657 = mul_add(-t5, t570, -t4 * t569);
-        let t658 = t585;
-        let t659 = mul_add(2.0, t183, t588);
-        let t660 = t591;
-        let t661 = t594;
-        let t662 = t600;
-        let t663 = t603;
-        let t664 = t606;
-        let t665 = t609;
-        let t666 = t621;
-        let t667 = t624;
-        let t668 = t627;
-        let t669 = t630;
-        let t670 = t641;
-        let t671 = t644;
-        let t672 = t647;
-        let t673 = t650;
-        let t674 = t63 + t252;
-        let t675 = t277;
-        let t676 = t361;
-        let t677 = t468;
-        let t678 = t486;
+        let t587 = mul_add(p.a2, t584, t586);
+        let t588 = mul_add(t3, t49, t2 * t44);
+        let t589 = t183 - t179 + t37;
+        let t590 = mul_add(2.0, t184, mul_add(p.a2, t588, t589));
+        let t591 = mul_add(-t3, t53, -t2 * t48);
+        let t592 = mul_add(-t32, t181, mul_add(-2.0, t193, t191));
+        let t593 = mul_add(p.a2, t591, t592);
+        let t594 = mul_add(t3, t51, t2 * t46);
+        let t595 = mul_add(t42, p.a3, mul_add(t30, t192, -t180 - t36));
+        let t596 = mul_add(p.a2, t594, t595);
+        let t597 = t53;
+        let t598 = t50 - t42;
+        let t599 = -t48;
+        let t600 = mul_add(t3, t84, t2 * t233);
+        let t601 = mul_add(p.a3, t84, mul_add(-t5, t231, -t4 * t228));
+        let t602 = mul_add(p.a2, t600, t601);
+        let t603 = mul_add(t3, t78, t2 * t247);
+        let t604 = mul_add(p.a3, t78, mul_add(-t5, t245, -t4 * t243));
+        let t605 = mul_add(p.a2, t603, t604);
+        let t606 = mul_add(t3, t79, t2 * t262);
+        let t607 = mul_add(p.a3, t79, mul_add(-t5, t261, -t4 * t259));
+        let t608 = mul_add(p.a2, t606, t607);
+        let t609 = mul_add(t3, t271, t2 * t274);
+        let t610 = mul_add(p.a3, t271, mul_add(-t5, t273, -t4 * t272));
+        let t611 = mul_add(p.a2, t609, t610);
+        let t612 = t72 * t5;
+        let t613 = mul_add(-t4, t66, -t612);
+        let t614 = mul_add(-t5, t290, -t246);
+        let t615 = t76 * t4;
+        let t616 = t612 - t615;
+        let t617 = mul_add(-t5, t304, -t4 * t303);
+        let t618 = mul_add(-t5, t311, -t4 * t310);
+        let t619 = mul_add(-t5, t67, t615);
+        let t620 = mul_add(t3, t325, t2 * t327);
+        let t621 = mul_add(-t4, t321, -t326);
+        let t622 = mul_add(p.d4, t621, p.a3 * t325);
+        let t623 = mul_add(p.a2, t620, t622);
+        let t624 = mul_add(t3, t339, t2 * t342);
+        let t625 = mul_add(p.a3, t339, mul_add(-t5, t341, -t4 * t340));
+        let t626 = mul_add(p.a2, t624, t625);
+        let t627 = mul_add(t3, t354, t2 * t357);
+        let t628 = mul_add(p.a3, t354, mul_add(-t356, p.d4, -t4 * t355));
+        let t629 = mul_add(p.a2, t627, t628);
+        let t630 = mul_add(t3, t369, t2 * t372);
+        let t631 = mul_add(p.a3, t369, mul_add(-t5, t371, -t4 * t370));
+        let t632 = mul_add(p.a2, t630, t631);
+        let t633 = t94 * t5;
+        let t634 = mul_add(-t4, t382, -t633);
+        let t635 = mul_add(-t5, t396, -t4 * t395);
+        let t636 = mul_add(-t5, t405, -t4 * t404);
+        let t637 = mul_add(-t5, t413, -t4 * t412);
+        let t638 = mul_add(-t5, t424, -t4 * t423);
+        let t639 = mul_add(-t4, t430, t633);
+        let t640 = mul_add(t3, t442, t2 * t444);
+        let t641 = mul_add(-t4, t439, -t443);
+        let t642 = mul_add(p.d4, t641, p.a3 * t442);
+        let t643 = mul_add(p.a2, t640, t642);
+        let t644 = mul_add(t3, t462, t2 * t466);
+        let t645 = mul_add(p.a3, t462, mul_add(-t5, t465, -t4 * t464));
+        let t646 = mul_add(p.a2, t644, t645);
+        let t647 = mul_add(t3, t481, t2 * t484);
+        let t648 = mul_add(p.a3, t481, mul_add(-t5, t483, -t4 * t482));
+        let t649 = mul_add(p.a2, t647, t648);
+        let t650 = mul_add(t3, t500, t2 * t503);
+        let t651 = mul_add(p.a3, t500, mul_add(-t5, t502, -t4 * t501));
+        let t652 = mul_add(p.a2, t650, t651);
+        let t653 = mul_add(-t5, t518, -t4 * t517);
+        let t654 = mul_add(-t5, t529, -t4 * t528);
+        let t655 = mul_add(-t5, t540, -t4 * t539);
+        let t656 = mul_add(-t5, t551, -t4 * t550);
+        let t657 = mul_add(-t5, t562, -t4 * t561);
+        let t658 = mul_add(-t5, t571, -t4 * t570);
+        let t659 = t586;
+        let t660 = mul_add(2.0, t184, t589);
+        let t661 = t592;
+        let t662 = t595;
+        let t663 = t601;
+        let t664 = t604;
+        let t665 = t607;
+        let t666 = t610;
+        let t667 = t622;
+        let t668 = t625;
+        let t669 = t628;
+        let t670 = t631;
+        let t671 = t642;
+        let t672 = t645;
+        let t673 = t648;
+        let t674 = t651;
+        let t675 = t63 + t252;
+        let t676 = t277;
+        let t677 = t361;
+        let t678 = t469;
+        let t679 = t487;
         *out = SMatrix::zeros();
         out[(0, 6)] = qdd[0];
         out[(0, 10)] = t130;
@@ -8342,14 +8396,14 @@ impl StandardRegressor<6, 60> for Puma560 {
         out[(0, 16)] = t152;
         out[(0, 17)] = t154;
         out[(0, 18)] = t157;
-        out[(0, 20)] = t165;
-        out[(0, 21)] = t177;
-        out[(0, 22)] = t189;
-        out[(0, 23)] = t197;
-        out[(0, 24)] = t202;
-        out[(0, 25)] = t208;
-        out[(0, 26)] = t213;
-        out[(0, 27)] = t217;
+        out[(0, 20)] = t168;
+        out[(0, 21)] = t178;
+        out[(0, 22)] = t190;
+        out[(0, 23)] = t198;
+        out[(0, 24)] = t203;
+        out[(0, 25)] = t209;
+        out[(0, 26)] = t214;
+        out[(0, 27)] = t218;
         out[(0, 28)] = t222;
         out[(0, 29)] = t225;
         out[(0, 30)] = t240;
@@ -8373,107 +8427,107 @@ impl StandardRegressor<6, 60> for Puma560 {
         out[(0, 48)] = t429;
         out[(0, 49)] = t435;
         out[(0, 50)] = t452;
-        out[(0, 51)] = t472;
-        out[(0, 52)] = t490;
-        out[(0, 53)] = t508;
-        out[(0, 54)] = t522;
-        out[(0, 55)] = t533;
-        out[(0, 56)] = t544;
-        out[(0, 57)] = t555;
-        out[(0, 58)] = t566;
-        out[(0, 59)] = t575;
-        out[(1, 10)] = t577;
-        out[(1, 11)] = t578;
-        out[(1, 12)] = t579;
-        out[(1, 13)] = t580;
-        out[(1, 14)] = t581;
-        out[(1, 15)] = t582;
-        out[(1, 16)] = t23;
+        out[(0, 51)] = t473;
+        out[(0, 52)] = t491;
+        out[(0, 53)] = t509;
+        out[(0, 54)] = t523;
+        out[(0, 55)] = t534;
+        out[(0, 56)] = t545;
+        out[(0, 57)] = t556;
+        out[(0, 58)] = t567;
+        out[(0, 59)] = t576;
+        out[(1, 10)] = t578;
+        out[(1, 11)] = t579;
+        out[(1, 12)] = t580;
+        out[(1, 13)] = t581;
+        out[(1, 14)] = t582;
+        out[(1, 15)] = t583;
+        out[(1, 16)] = t24;
         out[(1, 17)] = t13;
         out[(1, 18)] = t14;
         out[(1, 19)] = qdd[1];
-        out[(1, 20)] = t586;
-        out[(1, 21)] = t589;
-        out[(1, 22)] = t592;
-        out[(1, 23)] = t595;
-        out[(1, 24)] = t203;
-        out[(1, 25)] = t596;
+        out[(1, 20)] = t587;
+        out[(1, 21)] = t590;
+        out[(1, 22)] = t593;
+        out[(1, 23)] = t596;
+        out[(1, 24)] = t204;
+        out[(1, 25)] = t597;
         out[(1, 26)] = t39;
-        out[(1, 27)] = t597;
-        out[(1, 28)] = t598;
+        out[(1, 27)] = t598;
+        out[(1, 28)] = t599;
         out[(1, 29)] = t45;
-        out[(1, 30)] = t601;
-        out[(1, 31)] = t604;
-        out[(1, 32)] = t607;
-        out[(1, 33)] = t610;
-        out[(1, 34)] = t612;
-        out[(1, 35)] = t613;
-        out[(1, 36)] = t615;
-        out[(1, 37)] = t616;
-        out[(1, 38)] = t617;
-        out[(1, 39)] = t618;
-        out[(1, 40)] = t622;
-        out[(1, 41)] = t625;
-        out[(1, 42)] = t628;
-        out[(1, 43)] = t631;
-        out[(1, 44)] = t633;
-        out[(1, 45)] = t634;
-        out[(1, 46)] = t635;
-        out[(1, 47)] = t636;
-        out[(1, 48)] = t637;
-        out[(1, 49)] = t638;
-        out[(1, 50)] = t642;
-        out[(1, 51)] = t645;
-        out[(1, 52)] = t648;
-        out[(1, 53)] = t651;
-        out[(1, 54)] = t652;
-        out[(1, 55)] = t653;
-        out[(1, 56)] = t654;
-        out[(1, 57)] = t655;
-        out[(1, 58)] = t656;
-        out[(1, 59)] = t657;
-        out[(2, 20)] = t658;
-        out[(2, 21)] = t659;
-        out[(2, 22)] = t660;
-        out[(2, 23)] = t661;
-        out[(2, 24)] = t203;
-        out[(2, 25)] = t596;
+        out[(1, 30)] = t602;
+        out[(1, 31)] = t605;
+        out[(1, 32)] = t608;
+        out[(1, 33)] = t611;
+        out[(1, 34)] = t613;
+        out[(1, 35)] = t614;
+        out[(1, 36)] = t616;
+        out[(1, 37)] = t617;
+        out[(1, 38)] = t618;
+        out[(1, 39)] = t619;
+        out[(1, 40)] = t623;
+        out[(1, 41)] = t626;
+        out[(1, 42)] = t629;
+        out[(1, 43)] = t632;
+        out[(1, 44)] = t634;
+        out[(1, 45)] = t635;
+        out[(1, 46)] = t636;
+        out[(1, 47)] = t637;
+        out[(1, 48)] = t638;
+        out[(1, 49)] = t639;
+        out[(1, 50)] = t643;
+        out[(1, 51)] = t646;
+        out[(1, 52)] = t649;
+        out[(1, 53)] = t652;
+        out[(1, 54)] = t653;
+        out[(1, 55)] = t654;
+        out[(1, 56)] = t655;
+        out[(1, 57)] = t656;
+        out[(1, 58)] = t657;
+        out[(1, 59)] = t658;
+        out[(2, 20)] = t659;
+        out[(2, 21)] = t660;
+        out[(2, 22)] = t661;
+        out[(2, 23)] = t662;
+        out[(2, 24)] = t204;
+        out[(2, 25)] = t597;
         out[(2, 26)] = t39;
-        out[(2, 27)] = t597;
-        out[(2, 28)] = t598;
+        out[(2, 27)] = t598;
+        out[(2, 28)] = t599;
         out[(2, 29)] = t45;
-        out[(2, 30)] = t662;
-        out[(2, 31)] = t663;
-        out[(2, 32)] = t664;
-        out[(2, 33)] = t665;
-        out[(2, 34)] = t612;
-        out[(2, 35)] = t613;
-        out[(2, 36)] = t615;
-        out[(2, 37)] = t616;
-        out[(2, 38)] = t617;
-        out[(2, 39)] = t618;
-        out[(2, 40)] = t666;
-        out[(2, 41)] = t667;
-        out[(2, 42)] = t668;
-        out[(2, 43)] = t669;
-        out[(2, 44)] = t633;
-        out[(2, 45)] = t634;
-        out[(2, 46)] = t635;
-        out[(2, 47)] = t636;
-        out[(2, 48)] = t637;
-        out[(2, 49)] = t638;
-        out[(2, 50)] = t670;
-        out[(2, 51)] = t671;
-        out[(2, 52)] = t672;
-        out[(2, 53)] = t673;
-        out[(2, 54)] = t652;
-        out[(2, 55)] = t653;
-        out[(2, 56)] = t654;
-        out[(2, 57)] = t655;
-        out[(2, 58)] = t656;
-        out[(2, 59)] = t657;
-        out[(3, 31)] = t674;
-        out[(3, 33)] = t675;
+        out[(2, 30)] = t663;
+        out[(2, 31)] = t664;
+        out[(2, 32)] = t665;
+        out[(2, 33)] = t666;
+        out[(2, 34)] = t613;
+        out[(2, 35)] = t614;
+        out[(2, 36)] = t616;
+        out[(2, 37)] = t617;
+        out[(2, 38)] = t618;
+        out[(2, 39)] = t619;
+        out[(2, 40)] = t667;
+        out[(2, 41)] = t668;
+        out[(2, 42)] = t669;
+        out[(2, 43)] = t670;
+        out[(2, 44)] = t634;
+        out[(2, 45)] = t635;
+        out[(2, 46)] = t636;
+        out[(2, 47)] = t637;
+        out[(2, 48)] = t638;
+        out[(2, 49)] = t639;
+        out[(2, 50)] = t671;
+        out[(2, 51)] = t672;
+        out[(2, 52)] = t673;
+        out[(2, 53)] = t674;
+        out[(2, 54)] = t653;
+        out[(2, 55)] = t654;
+        out[(2, 56)] = t655;
+        out[(2, 57)] = t656;
+        out[(2, 58)] = t657;
+        out[(2, 59)] = t658;
+        out[(3, 31)] = t675;
+        out[(3, 33)] = t676;
         out[(3, 34)] = t284;
         out[(3, 35)] = t292;
         out[(3, 36)] = t65;
@@ -8481,7 +8535,7 @@ impl StandardRegressor<6, 60> for Puma560 {
         out[(3, 38)] = t313;
         out[(3, 39)] = t71;
         out[(3, 41)] = t337;
-        out[(3, 42)] = t676;
+        out[(3, 42)] = t677;
         out[(3, 43)] = t367;
         out[(3, 44)] = t385;
         out[(3, 45)] = t398;
@@ -8489,15 +8543,15 @@ impl StandardRegressor<6, 60> for Puma560 {
         out[(3, 47)] = t415;
         out[(3, 48)] = t426;
         out[(3, 49)] = t432;
-        out[(3, 51)] = t677;
-        out[(3, 52)] = t678;
-        out[(3, 53)] = t497;
-        out[(3, 54)] = t519;
-        out[(3, 55)] = t530;
-        out[(3, 56)] = t541;
-        out[(3, 57)] = t552;
-        out[(3, 58)] = t563;
-        out[(3, 59)] = t572;
+        out[(3, 51)] = t678;
+        out[(3, 52)] = t679;
+        out[(3, 53)] = t498;
+        out[(3, 54)] = t520;
+        out[(3, 55)] = t531;
+        out[(3, 56)] = t542;
+        out[(3, 57)] = t553;
+        out[(3, 58)] = t564;
+        out[(3, 59)] = t573;
         out[(4, 41)] = t86;
         out[(4, 43)] = t352;
         out[(4, 44)] = t379;
@@ -8507,20 +8561,20 @@ impl StandardRegressor<6, 60> for Puma560 {
         out[(4, 48)] = t422;
         out[(4, 49)] = t94;
         out[(4, 51)] = t459;
-        out[(4, 52)] = t477;
-        out[(4, 53)] = t495;
-        out[(4, 54)] = t513;
-        out[(4, 55)] = t526;
-        out[(4, 56)] = t537;
-        out[(4, 57)] = t548;
-        out[(4, 58)] = t559;
-        out[(4, 59)] = t568;
+        out[(4, 52)] = t478;
+        out[(4, 53)] = t496;
+        out[(4, 54)] = t514;
+        out[(4, 55)] = t527;
+        out[(4, 56)] = t538;
+        out[(4, 57)] = t549;
+        out[(4, 58)] = t560;
+        out[(4, 59)] = t569;
         out[(5, 51)] = t107;
-        out[(5, 52)] = t476;
-        out[(5, 54)] = t512;
-        out[(5, 55)] = t525;
+        out[(5, 52)] = t477;
+        out[(5, 54)] = t513;
+        out[(5, 55)] = t526;
         out[(5, 56)] = t115;
-        out[(5, 57)] = t547;
+        out[(5, 57)] = t548;
         out[(5, 58)] = t118;
         out[(5, 59)] = t109;
     }
@@ -8572,29 +8626,29 @@ impl BaseRegressor<6, 36> for Puma560 {
         let t35 = 0.5 * t34;
         let t36 = qd[5] - qd_r[5];
         let t37 = 0.5 * t36;
-        let t38 = t1 * t15 * t17;
-        let t39 = t0 * t15 * t17;
-        let t40 = t10 + t38;
-        let t41 = t11 - t39;
-        let t42 = t1 * t15;
-        let t43 = t42 * t42;
-        let t44 = t17 * t17;
-        let t45 = -t43 - t44;
-        let t46 = t0 * t1 * t15 * t15;
-        let t47 = qdd[1] + t46;
-        let t48 = t0 * t15;
-        let t49 = t48 * t48;
-        let t50 = mul_add(2.0, t39, -t11);
-        let t51 = mul_add(2.0, t38, t10);
+        let t38 = t1 * t15;
+        let t39 = t17 * t38;
+        let t40 = t0 * t15;
+        let t41 = t17 * t40;
+        let t42 = t10 + t39;
+        let t43 = t11 - t41;
+        let t44 = t38 * t38;
+        let t45 = t17 * t17;
+        let t46 = -t44 - t45;
+        let t47 = t40 * t38;
+        let t48 = qdd[1] + t47;
+        let t49 = t40 * t40;
+        let t50 = mul_add(2.0, t41, -t11);
+        let t51 = mul_add(2.0, t39, t10);
         let t52 = mul_add(t1, t2, t0 * t3);
         let t53 = t15 * t52;
         let t54 = mul_add(-t0, t2, t1 * t3);
         let t55 = t15 * t54;
         let t56 = p.a2 * t50;
-        let t57 = mul_add(p.a2, t45, 9.81 * t0);
-        let t58 = mul_add(p.a2, t47, t12);
+        let t57 = mul_add(p.a2, t46, 9.81 * t0);
+        let t58 = mul_add(p.a2, t48, t12);
         let t59 = t17 + t19;
-        let t60 = mul_add(t19, t55, mul_add(t2, t41, t3 * t40));
+        let t60 = mul_add(t19, t55, mul_add(t2, t43, t3 * t42));
         let t61 = t55 * t55;
         let t62 = t59 * t59;
         let t63 = -t61 - t62;
@@ -8604,7 +8658,7 @@ impl BaseRegressor<6, 36> for Puma560 {
         let t67 = t53 * t53;
         let t68 = -t62 - t67;
         let t69 = t53 * t59;
-        let t70 = mul_add(t19, t53, mul_add(t2, t40, -t3 * t41));
+        let t70 = mul_add(t19, t53, mul_add(t2, t42, -t3 * t43));
         let t71 = t69 + t70;
         let t72 = t55 * t59;
         let t73 = t72 + t60;
@@ -8685,16 +8739,16 @@ impl BaseRegressor<6, 36> for Puma560 {
         let t148 = t147 * t147;
         let t149 = t29 * t29;
         let t150 = -t148 - t149;
-        let t151 = t0 * t1 * t27 * t27;
-        let t152 = t0 * t27;
-        let t153 = t152 * t152;
-        let t154 = t0 * t3 * t27;
-        let t155 = t1 * t2 * t27;
+        let t151 = t0 * t27;
+        let t152 = t151 * t147;
+        let t153 = t151 * t151;
+        let t154 = t3 * t151;
+        let t155 = t2 * t147;
         let t156 = t154 + t155;
-        let t157 = t1 * t3 * t27;
-        let t158 = t0 * t2 * t27;
+        let t157 = t3 * t147;
+        let t158 = t2 * t151;
         let t159 = t157 - t158;
-        let t160 = p.a2 * t0 * t27 * t29;
+        let t160 = p.a2 * t29 * t151;
         let t161 = t29 + t31;
         let t162 = t157 - t158;
         let t163 = mul_add(t29, t162, t31 * t159);
@@ -8715,10 +8769,10 @@ impl BaseRegressor<6, 36> for Puma560 {
         let t178 = t172 + t165;
         let t179 = t174 - t163;
         let t180 = -t166 - t170;
-        let t181 = mul_add(t151, t2, t3 * t150);
+        let t181 = mul_add(t152, t2, t3 * t150);
         let t182 = p.a2 * t181;
         let t183 = mul_add(p.d3, t178, mul_add(p.a3, t168, t182));
-        let t184 = mul_add(-t2, t150, t151 * t3);
+        let t184 = mul_add(-t2, t150, t152 * t3);
         let t185 = p.a2 * t184;
         let t186 = mul_add(p.d3, t179, mul_add(t169, p.a3, t185));
         let t187 = mul_add(p.d3, t180, mul_add(p.a3, t173, 2.0 * t160));
@@ -8783,24 +8837,24 @@ impl BaseRegressor<6, 36> for Puma560 {
         let t246 = t231 * t233;
         let t247 = t246 + t234;
         let t248 = -9.81 * t0;
-        let t249 = mul_add(-2.0, t147 * t29, t40);
-        let t250 = mul_add(t0, t249, t39 * t1);
-        let t251 = t151 - t46;
+        let t249 = mul_add(-2.0, t147 * t29, t42);
+        let t250 = mul_add(t0, t249, t41 * t1);
+        let t251 = t152 - t47;
         let t252 = -t50;
         let t253 = mul_add(-t1, t1, t0 * t0);
         let t254 = t29 * t253;
         let t255 = t27 * t254;
         let t256 = mul_add(2.0, t255, mul_add(t1, t51, t0 * t252));
-        let t257 = t49 - t43 + t148 - t153;
-        let t258 = t44 - t49;
+        let t257 = t49 - t44 + t148 - t153;
+        let t258 = t45 - t49;
         let t259 = t149 - t153;
         let t260 = t258 - t153 - t259;
-        let t261 = mul_add(t1, t260, t0 * t47);
-        let t262 = t43 - t44;
-        let t263 = qdd[1] - t46;
+        let t261 = mul_add(t1, t260, t0 * t48);
+        let t262 = t44 - t45;
+        let t263 = qdd[1] - t47;
         let t264 = t148 - t149;
         let t265 = t262 - t264;
-        let t266 = t263 + t151;
+        let t266 = t263 + t152;
         let t267 = mul_add(t1, t266, t0 * t265);
         let t268 = t56 * t2;
         let t269 = t56 * t3;
@@ -9159,277 +9213,280 @@ impl BaseRegressor<6, 36> for Puma560 {
         let t622 = mul_add(t7, t618, t477);
         let t623 = mul_add(-t2, t622, t3 * t621);
         let t624 = mul_add(t3, t622, t2 * t621);
-        let t625 = t223;
-        let t626 = t219 - t224;
-        let t627 = mul_add(-t6, t626, t7 * t625);
-        let t628 = t228 - t216;
-        let t629 = mul_add(-t4, t628, t5 * t627);
-        let t630 = mul_add(t7, t626, t6 * t625);
-        let t631 = mul_add(-t2, t630, t3 * t629);
-        let t632 = mul_add(t3, t630, t2 * t629);
-        let t633 = t623 - t631;
-        let t634 = t624 - t632;
-        let t635 = mul_add(t1, t634, t0 * t633);
-        let t636 = t627 - t619;
-        let t637 = t628 - t620;
-        let t638 = mul_add(t5, t637, t4 * t636);
-        let t639 = t622 - t630;
-        let t640 = t628 - t620;
-        let t641 = t115 - t116;
-        let t642 = -t119;
-        let t643 = mul_add(-t6, t642, t7 * t641);
-        let t644 = t124 - t123;
-        let t645 = mul_add(-t4, t644, t5 * t643);
-        let t646 = mul_add(t7, t642, t6 * t641);
-        let t647 = mul_add(-t2, t646, t3 * t645);
-        let t648 = mul_add(t3, t646, t2 * t645);
-        let t649 = t218 - t219;
-        let t650 = -t222;
-        let t651 = mul_add(-t6, t650, t7 * t649);
-        let t652 = -t226 - t217;
-        let t653 = mul_add(-t4, t652, t5 * t651);
-        let t654 = mul_add(t7, t650, t6 * t649);
-        let t655 = mul_add(-t2, t654, t3 * t653);
-        let t656 = mul_add(t3, t654, t2 * t653);
+        let t625 = t219 - t224;
+        let t626 = mul_add(-t6, t625, t7 * t223);
+        let t627 = t228 - t216;
+        let t628 = mul_add(-t4, t627, t5 * t626);
+        let t629 = mul_add(t7, t625, t6 * t223);
+        let t630 = mul_add(-t2, t629, t3 * t628);
+        let t631 = mul_add(t3, t629, t2 * t628);
+        let t632 = t623 - t630;
+        let t633 = t624 - t631;
+        let t634 = mul_add(t1, t633, t0 * t632);
+        let t635 = t626 - t619;
+        let t636 = t627 - t620;
+        let t637 = mul_add(t5, t636, t4 * t635);
+        let t638 = t622 - t629;
+        let t639 = t627 - t620;
+        let t640 = t115 - t116;
+        let t641 = -t119;
+        let t642 = mul_add(-t6, t641, t7 * t640);
+        let t643 = t124 - t123;
+        let t644 = mul_add(-t4, t643, t5 * t642);
+        let t645 = mul_add(t7, t641, t6 * t640);
+        let t646 = mul_add(-t2, t645, t3 * t644);
+        let t647 = mul_add(t3, t645, t2 * t644);
+        let t648 = t218 - t219;
+        let t649 = -t222;
+        let t650 = mul_add(-t6, t649, t7 * t648);
+        let t651 = -t226 - t217;
+        let t652 = mul_add(-t4, t651, t5 * t650);
+        let t653 = mul_add(t7, t649, t6 * t648);
+        let t654 = mul_add(-t2, t653, t3 * t652);
+        let t655 = mul_add(t3, t653, t2 * t652);
+        let t656 = t646 - t654;
         let t657 = t647 - t655;
-        let t658 = t648 - t656;
-        let t659 = mul_add(t1, t658, t0 * t657);
+        let t658 = mul_add(t1, t657, t0 * t656);
+        let t659 = t650 - t642;
         let t660 = t651 - t643;
-        let t661 = t652 - t644;
-        let t662 = mul_add(t5, t661, t4 * t660);
-        let t663 = t646 - t654;
-        let t664 = t652 - t644;
-        let t665 = -t111;
-        let t666 = t8 * t139;
-        let t667 = t9 * t139;
-        let t668 = t9 * t665;
-        let t669 = mul_add(t9, t136, -t666);
-        let t670 = mul_add(-t8, t136, -t667);
-        let t671 = mul_add(-t6, t144, t7 * t669);
-        let t672 = -t670;
-        let t673 = mul_add(t7, t144, t6 * t669);
-        let t674 = mul_add(p.d4, t670, mul_add(-t6, t130, -t7 * t8 * t665));
-        let t675 = mul_add(p.d4, t671, t668);
-        let t676 = mul_add(-t4, t672, t5 * t671);
-        let t677 = mul_add(-t5, t672, -t4 * t671);
-        let t678 = mul_add(-p.d3, t673, mul_add(-t4, t675, t5 * t674));
-        let t679 = mul_add(t7, t130, -t6 * t8 * t665);
-        let t680 = mul_add(-p.a3, t677, mul_add(p.d3, t676, t679));
-        let t681 = mul_add(-t2, t680, t3 * t678);
-        let t682 = mul_add(-p.a2, t677, mul_add(t3, t680, t2 * t678));
-        let t683 = -t214;
-        let t684 = t8 * t240;
-        let t685 = t9 * t240;
-        let t686 = t9 * t683;
-        let t687 = mul_add(t9, t237, -t684);
-        let t688 = mul_add(-t8, t237, -t685);
-        let t689 = mul_add(-t6, t245, t7 * t687);
-        let t690 = -t688;
-        let t691 = mul_add(t7, t245, t6 * t687);
-        let t692 = mul_add(p.d4, t688, mul_add(-t6, t232, -t7 * t8 * t683));
-        let t693 = mul_add(p.d4, t689, t686);
-        let t694 = mul_add(-t4, t690, t5 * t689);
-        let t695 = mul_add(-t5, t690, -t4 * t689);
-        let t696 = mul_add(-p.d3, t691, mul_add(-t4, t693, t5 * t692));
-        let t697 = mul_add(t7, t232, -t6 * t8 * t683);
-        let t698 = mul_add(-p.a3, t695, mul_add(p.d3, t694, t697));
-        let t699 = mul_add(-t2, t698, t3 * t696);
-        let t700 = mul_add(-p.a2, t695, mul_add(t3, t698, t2 * t696));
-        let t701 = t681 - t699;
+        let t661 = mul_add(t5, t660, t4 * t659);
+        let t662 = t645 - t653;
+        let t663 = t651 - t643;
+        let t664 = -t111;
+        let t665 = t8 * t139;
+        let t666 = t9 * t139;
+        let t667 = t9 * t664;
+        let t668 = mul_add(t9, t136, -t665);
+        let t669 = mul_add(-t8, t136, -t666);
+        let t670 = mul_add(-t6, t144, t7 * t668);
+        let t671 = -t669;
+        let t672 = mul_add(t7, t144, t6 * t668);
+        let t673 = t7 * t8;
+        let t674 = mul_add(p.d4, t669, mul_add(-t6, t130, -t664 * t673));
+        let t675 = mul_add(p.d4, t670, t667);
+        let t676 = mul_add(-t4, t671, t5 * t670);
+        let t677 = mul_add(-t5, t671, -t4 * t670);
+        let t678 = mul_add(-p.d3, t672, mul_add(-t4, t675, t5 * t674));
+        let t679 = t6 * t8;
+        let t680 = mul_add(t7, t130, -t664 * t679);
+        let t681 = mul_add(-p.a3, t677, mul_add(p.d3, t676, t680));
+        let t682 = mul_add(-t2, t681, t3 * t678);
+        let t683 = mul_add(-p.a2, t677, mul_add(t3, t681, t2 * t678));
+        let t684 = -t214;
+        let t685 = t8 * t240;
+        let t686 = t9 * t240;
+        let t687 = t9 * t684;
+        let t688 = mul_add(t9, t237, -t685);
+        let t689 = mul_add(-t8, t237, -t686);
+        let t690 = mul_add(-t6, t245, t7 * t688);
+        let t691 = -t689;
+        let t692 = mul_add(t7, t245, t6 * t688);
+        let t693 = mul_add(p.d4, t689, mul_add(-t6, t232, -t684 * t673));
+        let t694 = mul_add(p.d4, t690, t687);
+        let t695 = mul_add(-t4, t691, t5 * t690);
+        let t696 = mul_add(-t5, t691, -t4 * t690);
+        let t697 = mul_add(-p.d3, t692, mul_add(-t4, t694, t5 * t693));
+        let t698 = mul_add(t7, t232, -t684 * t679);
+        let t699 = mul_add(-p.a3, t696, mul_add(p.d3, t695, t698));
+        let t700 = mul_add(-t2, t699, t3 * t697);
+        let t701 = mul_add(-p.a2, t696, mul_add(t3, t699, t2 * t697));
         let t702 = t682 - t700;
-        let t703 = mul_add(t1, t702, t0 * t701);
-        let t704 = mul_add(t3, t673, t2 * t676);
-        let t705 = mul_add(t3, t691, t2 * t694);
-        let t706 = t692 - t674;
-        let t707 = t693 - t675;
-        let t708 = t673 - t691;
-        let t709 = mul_add(p.a3, t708, mul_add(t5, t707, t4 * t706));
-        let t710 = t704 - t705;
-        let t711 = mul_add(p.a2, t710, t709);
-        let t712 = t709;
-        let t713 = t679 - t697;
-        let t714 = t686 - t668;
-        let t715 = t130 - t232;
-        let t716 = t8 * t111;
-        let t717 = mul_add(-t8, t141, t9 * t138);
-        let t718 = mul_add(-t9, t141, -t8 * t138);
-        let t719 = mul_add(-t8, t108, -t9 * t110);
-        let t720 = mul_add(-t6, t146, t7 * t717);
-        let t721 = -t718;
-        let t722 = mul_add(t7, t146, t6 * t717);
-        let t723 = mul_add(p.d4, t718, mul_add(-t6, t719, t7 * t9 * t111));
-        let t724 = mul_add(p.d4, t720, t716);
-        let t725 = mul_add(-t4, t721, t5 * t720);
-        let t726 = mul_add(-t5, t721, -t4 * t720);
-        let t727 = mul_add(-p.d3, t722, mul_add(-t4, t724, t5 * t723));
-        let t728 = mul_add(t7, t719, t6 * t9 * t111);
-        let t729 = mul_add(-p.a3, t726, mul_add(p.d3, t725, t728));
-        let t730 = mul_add(-t2, t729, t3 * t727);
-        let t731 = mul_add(-p.a2, t726, mul_add(t3, t729, t2 * t727));
-        let t732 = t8 * t214;
-        let t733 = mul_add(-t8, t242, t9 * t239);
-        let t734 = mul_add(-t9, t242, -t8 * t239);
-        let t735 = mul_add(-t8, t211, -t9 * t213);
-        let t736 = mul_add(-t6, t247, t7 * t733);
-        let t737 = -t734;
-        let t738 = mul_add(t7, t247, t6 * t733);
-        let t739 = mul_add(p.d4, t734, mul_add(-t6, t735, t7 * t9 * t214));
-        let t740 = mul_add(p.d4, t736, t732);
-        let t741 = mul_add(-t4, t737, t5 * t736);
-        let t742 = mul_add(-t5, t737, -t4 * t736);
-        let t743 = mul_add(-p.d3, t738, mul_add(-t4, t740, t5 * t739));
-        let t744 = mul_add(t7, t735, t6 * t9 * t214);
-        let t745 = mul_add(-p.a3, t742, mul_add(p.d3, t741, t744));
-        let t746 = mul_add(-t2, t745, t3 * t743);
-        let t747 = mul_add(-p.a2, t742, mul_add(t3, t745, t2 * t743));
-        let t748 = t730 - t746;
-        let t749 = t731 - t747;
-        let t750 = mul_add(t1, t749, t0 * t748);
-        let t751 = mul_add(t3, t722, t2 * t725);
-        let t752 = mul_add(t3, t738, t2 * t741);
-        let t753 = t739 - t723;
-        let t754 = t740 - t724;
-        let t755 = t722 - t738;
-        let t756 = mul_add(p.a3, t755, mul_add(t5, t754, t4 * t753));
-        let t757 = t751 - t752;
-        let t758 = mul_add(p.a2, t757, t756);
-        let t759 = t756;
-        let t760 = t728 - t744;
-        let t761 = t732 - t716;
-        let t762 = t719 - t735;
-        let t763 = t142 * t8;
-        let t764 = t142 * t9;
-        let t765 = mul_add(t9, t133, -t763);
-        let t766 = mul_add(t137, t6, t7 * t765);
-        let t767 = mul_add(t8, t133, t764);
-        let t768 = mul_add(-t4, t767, t5 * t766);
-        let t769 = mul_add(-t137, t7, t6 * t765);
-        let t770 = mul_add(-t2, t769, t3 * t768);
-        let t771 = mul_add(t3, t769, t2 * t768);
-        let t772 = t243 * t8;
-        let t773 = t243 * t9;
-        let t774 = mul_add(t9, t234, -t772);
-        let t775 = mul_add(t238, t6, t7 * t774);
-        let t776 = mul_add(t8, t234, t773);
-        let t777 = mul_add(-t4, t776, t5 * t775);
-        let t778 = mul_add(-t238, t7, t6 * t774);
-        let t779 = mul_add(-t2, t778, t3 * t777);
-        let t780 = mul_add(t3, t778, t2 * t777);
-        let t781 = t770 - t779;
-        let t782 = t771 - t780;
-        let t783 = mul_add(t1, t782, t0 * t781);
-        let t784 = t775 - t766;
-        let t785 = t776 - t767;
-        let t786 = mul_add(t5, t785, t4 * t784);
-        let t787 = t769 - t778;
-        let t788 = t776 - t767;
-        let t789 = t238 - t137;
-        let t790 = mul_add(t145, t9, t763);
-        let t791 = mul_add(-t6, t132, t7 * t790);
-        let t792 = mul_add(t145, t8, -t764);
-        let t793 = mul_add(-t4, t792, t5 * t791);
-        let t794 = mul_add(t7, t132, t6 * t790);
-        let t795 = mul_add(-t2, t794, t3 * t793);
-        let t796 = mul_add(t3, t794, t2 * t793);
-        let t797 = mul_add(t246, t9, t772);
-        let t798 = mul_add(-t6, t217, t7 * t797);
-        let t799 = mul_add(t246, t8, -t773);
-        let t800 = mul_add(-t4, t799, t5 * t798);
-        let t801 = mul_add(t7, t217, t6 * t797);
-        let t802 = mul_add(-t2, t801, t3 * t800);
-        let t803 = mul_add(t3, t801, t2 * t800);
-        let t804 = t795 - t802;
-        let t805 = t796 - t803;
-        let t806 = mul_add(t1, t805, t0 * t804);
-        let t807 = t798 - t791;
-        let t808 = t799 - t792;
-        let t809 = mul_add(t5, t808, t4 * t807);
-        let t810 = t794 - t801;
-        let t811 = t799 - t792;
-        let t812 = t132 - t217;
-        let t813 = -t144;
-        let t814 = mul_add(-t8, t146, t9 * t813);
-        let t815 = t140 - t134;
-        let t816 = mul_add(-t6, t815, t7 * t814);
-        let t817 = mul_add(t9, t146, t8 * t813);
-        let t818 = mul_add(-t4, t817, t5 * t816);
-        let t819 = mul_add(t7, t815, t6 * t814);
-        let t820 = mul_add(-t2, t819, t3 * t818);
-        let t821 = mul_add(t3, t819, t2 * t818);
-        let t822 = -t245;
-        let t823 = mul_add(-t8, t247, t9 * t822);
-        let t824 = t241 - t235;
-        let t825 = mul_add(-t6, t824, t7 * t823);
-        let t826 = mul_add(t9, t247, t8 * t822);
-        let t827 = mul_add(-t4, t826, t5 * t825);
-        let t828 = mul_add(t7, t824, t6 * t823);
-        let t829 = mul_add(-t2, t828, t3 * t827);
-        let t830 = mul_add(t3, t828, t2 * t827);
-        let t831 = t820 - t829;
-        let t832 = t821 - t830;
-        let t833 = mul_add(t1, t832, t0 * t831);
-        let t834 = t825 - t816;
-        let t835 = t826 - t817;
-        let t836 = mul_add(t5, t835, t4 * t834);
-        let t837 = t819 - t828;
-        let t838 = t826 - t817;
-        let t839 = t815 - t824;
-        let t840 = t135 - t140;
-        let t841 = mul_add(-t8, t840, t667);
-        let t842 = t133 - t145;
-        let t843 = mul_add(-t6, t842, t7 * t841);
-        let t844 = mul_add(t9, t840, t666);
-        let t845 = mul_add(-t4, t844, t5 * t843);
-        let t846 = mul_add(t7, t842, t6 * t841);
-        let t847 = mul_add(-t2, t846, t3 * t845);
-        let t848 = mul_add(t3, t846, t2 * t845);
-        let t849 = t236 - t241;
-        let t850 = mul_add(-t8, t849, t685);
-        let t851 = t234 - t246;
-        let t852 = mul_add(-t6, t851, t7 * t850);
-        let t853 = mul_add(t9, t849, t684);
-        let t854 = mul_add(-t4, t853, t5 * t852);
-        let t855 = mul_add(t7, t851, t6 * t850);
-        let t856 = mul_add(-t2, t855, t3 * t854);
-        let t857 = mul_add(t3, t855, t2 * t854);
-        let t858 = t847 - t856;
-        let t859 = t848 - t857;
-        let t860 = mul_add(t1, t859, t0 * t858);
-        let t861 = t852 - t843;
-        let t862 = t853 - t844;
-        let t863 = mul_add(t5, t862, t4 * t861);
-        let t864 = t846 - t855;
-        let t865 = t853 - t844;
-        let t866 = t842 - t851;
-        let t867 = t134 - t135;
-        let t868 = -t138;
-        let t869 = mul_add(-t8, t868, t9 * t867);
-        let t870 = t142 - t143;
-        let t871 = mul_add(-t6, t870, t7 * t869);
-        let t872 = mul_add(t9, t868, t8 * t867);
-        let t873 = mul_add(-t4, t872, t5 * t871);
-        let t874 = mul_add(t7, t870, t6 * t869);
-        let t875 = mul_add(-t2, t874, t3 * t873);
-        let t876 = mul_add(t3, t874, t2 * t873);
-        let t877 = t235 - t236;
-        let t878 = -t239;
-        let t879 = mul_add(-t8, t878, t9 * t877);
-        let t880 = t243 - t244;
-        let t881 = mul_add(-t6, t880, t7 * t879);
-        let t882 = mul_add(t9, t878, t8 * t877);
-        let t883 = mul_add(-t4, t882, t5 * t881);
-        let t884 = mul_add(t7, t880, t6 * t879);
-        let t885 = mul_add(-t2, t884, t3 * t883);
-        let t886 = mul_add(t3, t884, t2 * t883);
-        let t887 = t875 - t885;
-        let t888 = t876 - t886;
-        let t889 = mul_add(t1, t888, t0 * t887);
-        let t890 = t881 - t871;
-        let t891 = t882 - t872;
-        let t892 = mul_add(t5, t891, t4 * t890);
-        let t893 = t874 - t884;
-        let t894 = t882 - t872;
-        let t895 = t870 - t880;
+        let t703 = t683 - t701;
+        let t704 = mul_add(t1, t703, t0 * t702);
+        let t705 = mul_add(t3, t672, t2 * t676);
+        let t706 = mul_add(t3, t692, t2 * t695);
+        let t707 = t693 - t674;
+        let t708 = t694 - t675;
+        let t709 = t672 - t692;
+        let t710 = mul_add(p.a3, t709, mul_add(t5, t708, t4 * t707));
+        let t711 = t705 - t706;
+        let t712 = mul_add(p.a2, t711, t710);
+        let t713 = t710;
+        let t714 = t680 - t698;
+        let t715 = t687 - t667;
+        let t716 = t130 - t232;
+        let t717 = t8 * t111;
+        let t718 = mul_add(-t8, t141, t9 * t138);
+        let t719 = mul_add(-t9, t141, -t8 * t138);
+        let t720 = mul_add(-t8, t108, -t9 * t110);
+        let t721 = mul_add(-t6, t146, t7 * t718);
+        let t722 = -t719;
+        let t723 = mul_add(t7, t146, t6 * t718);
+        let t724 = t7 * t9;
+        let t725 = mul_add(p.d4, t719, mul_add(-t6, t720, t111 * t724));
+        let t726 = mul_add(p.d4, t721, t717);
+        let t727 = mul_add(-t4, t722, t5 * t721);
+        let t728 = mul_add(-t5, t722, -t4 * t721);
+        let t729 = mul_add(-p.d3, t723, mul_add(-t4, t726, t5 * t725));
+        let t730 = t6 * t9;
+        let t731 = mul_add(t7, t720, t111 * t730);
+        let t732 = mul_add(-p.a3, t728, mul_add(p.d3, t727, t731));
+        let t733 = mul_add(-t2, t732, t3 * t729);
+        let t734 = mul_add(-p.a2, t728, mul_add(t3, t732, t2 * t729));
+        let t735 = t8 * t214;
+        let t736 = mul_add(-t8, t242, t9 * t239);
+        let t737 = mul_add(-t9, t242, -t8 * t239);
+        let t738 = mul_add(-t8, t211, -t9 * t213);
+        let t739 = mul_add(-t6, t247, t7 * t736);
+        let t740 = -t737;
+        let t741 = mul_add(t7, t247, t6 * t736);
+        let t742 = mul_add(p.d4, t737, mul_add(-t6, t738, t214 * t724));
+        let t743 = mul_add(p.d4, t739, t735);
+        let t744 = mul_add(-t4, t740, t5 * t739);
+        let t745 = mul_add(-t5, t740, -t4 * t739);
+        let t746 = mul_add(-p.d3, t741, mul_add(-t4, t743, t5 * t742));
+        let t747 = mul_add(t7, t738, t214 * t730);
+        let t748 = mul_add(-p.a3, t745, mul_add(p.d3, t744, t747));
+        let t749 = mul_add(-t2, t748, t3 * t746);
+        let t750 = mul_add(-p.a2, t745, mul_add(t3, t748, t2 * t746));
+        let t751 = t733 - t749;
+        let t752 = t734 - t750;
+        let t753 = mul_add(t1, t752, t0 * t751);
+        let t754 = mul_add(t3, t723, t2 * t727);
+        let t755 = mul_add(t3, t741, t2 * t744);
+        let t756 = t742 - t725;
+        let t757 = t743 - t726;
+        let t758 = t723 - t741;
+        let t759 = mul_add(p.a3, t758, mul_add(t5, t757, t4 * t756));
+        let t760 = t754 - t755;
+        let t761 = mul_add(p.a2, t760, t759);
+        let t762 = t759;
+        let t763 = t731 - t747;
+        let t764 = t735 - t717;
+        let t765 = t720 - t738;
+        let t766 = t142 * t8;
+        let t767 = t142 * t9;
+        let t768 = mul_add(t9, t133, -t766);
+        let t769 = mul_add(t137, t6, t7 * t768);
+        let t770 = mul_add(t8, t133, t767);
+        let t771 = mul_add(-t4, t770, t5 * t769);
+        let t772 = mul_add(-t137, t7, t6 * t768);
+        let t773 = mul_add(-t2, t772, t3 * t771);
+        let t774 = mul_add(t3, t772, t2 * t771);
+        let t775 = t243 * t8;
+        let t776 = t243 * t9;
+        let t777 = mul_add(t9, t234, -t775);
+        let t778 = mul_add(t238, t6, t7 * t777);
+        let t779 = mul_add(t8, t234, t776);
+        let t780 = mul_add(-t4, t779, t5 * t778);
+        let t781 = mul_add(-t238, t7, t6 * t777);
+        let t782 = mul_add(-t2, t781, t3 * t780);
+        let t783 = mul_add(t3, t781, t2 * t780);
+        let t784 = t773 - t782;
+        let t785 = t774 - t783;
+        let t786 = mul_add(t1, t785, t0 * t784);
+        let t787 = t778 - t769;
+        let t788 = t779 - t770;
+        let t789 = mul_add(t5, t788, t4 * t787);
+        let t790 = t772 - t781;
+        let t791 = t779 - t770;
+        let t792 = t238 - t137;
+        let t793 = mul_add(t145, t9, t766);
+        let t794 = mul_add(-t6, t132, t7 * t793);
+        let t795 = mul_add(t145, t8, -t767);
+        let t796 = mul_add(-t4, t795, t5 * t794);
+        let t797 = mul_add(t7, t132, t6 * t793);
+        let t798 = mul_add(-t2, t797, t3 * t796);
+        let t799 = mul_add(t3, t797, t2 * t796);
+        let t800 = mul_add(t246, t9, t775);
+        let t801 = mul_add(-t6, t217, t7 * t800);
+        let t802 = mul_add(t246, t8, -t776);
+        let t803 = mul_add(-t4, t802, t5 * t801);
+        let t804 = mul_add(t7, t217, t6 * t800);
+        let t805 = mul_add(-t2, t804, t3 * t803);
+        let t806 = mul_add(t3, t804, t2 * t803);
+        let t807 = t798 - t805;
+        let t808 = t799 - t806;
+        let t809 = mul_add(t1, t808, t0 * t807);
+        let t810 = t801 - t794;
+        let t811 = t802 - t795;
+        let t812 = mul_add(t5, t811, t4 * t810);
+        let t813 = t797 - t804;
+        let t814 = t802 - t795;
+        let t815 = t132 - t217;
+        let t816 = -t144;
+        let t817 = mul_add(-t8, t146, t9 * t816);
+        let t818 = t140 - t134;
+        let t819 = mul_add(-t6, t818, t7 * t817);
+        let t820 = mul_add(t9, t146, t8 * t816);
+        let t821 = mul_add(-t4, t820, t5 * t819);
+        let t822 = mul_add(t7, t818, t6 * t817);
+        let t823 = mul_add(-t2, t822, t3 * t821);
+        let t824 = mul_add(t3, t822, t2 * t821);
+        let t825 = -t245;
+        let t826 = mul_add(-t8, t247, t9 * t825);
+        let t827 = t241 - t235;
+        let t828 = mul_add(-t6, t827, t7 * t826);
+        let t829 = mul_add(t9, t247, t8 * t825);
+        let t830 = mul_add(-t4, t829, t5 * t828);
+        let t831 = mul_add(t7, t827, t6 * t826);
+        let t832 = mul_add(-t2, t831, t3 * t830);
+        let t833 = mul_add(t3, t831, t2 * t830);
+        let t834 = t823 - t832;
+        let t835 = t824 - t833;
+        let t836 = mul_add(t1, t835, t0 * t834);
+        let t837 = t828 - t819;
+        let t838 = t829 - t820;
+        let t839 = mul_add(t5, t838, t4 * t837);
+        let t840 = t822 - t831;
+        let t841 = t829 - t820;
+        let t842 = t818 - t827;
+        let t843 = t135 - t140;
+        let t844 = mul_add(-t8, t843, t666);
+        let t845 = t133 - t145;
+        let t846 = mul_add(-t6, t845, t7 * t844);
+        let t847 = mul_add(t9, t843, t665);
+        let t848 = mul_add(-t4, t847, t5 * t846);
+        let t849 = mul_add(t7, t845, t6 * t844);
+        let t850 = mul_add(-t2, t849, t3 * t848);
+        let t851 = mul_add(t3, t849, t2 * t848);
+        let t852 = t236 - t241;
+        let t853 = mul_add(-t8, t852, t686);
+        let t854 = t234 - t246;
+        let t855 = mul_add(-t6, t854, t7 * t853);
+        let t856 = mul_add(t9, t852, t685);
+        let t857 = mul_add(-t4, t856, t5 * t855);
+        let t858 = mul_add(t7, t854, t6 * t853);
+        let t859 = mul_add(-t2, t858, t3 * t857);
+        let t860 = mul_add(t3, t858, t2 * t857);
+        let t861 = t850 - t859;
+        let t862 = t851 - t860;
+        let t863 = mul_add(t1, t862, t0 * t861);
+        let t864 = t855 - t846;
+        let t865 = t856 - t847;
+        let t866 = mul_add(t5, t865, t4 * t864);
+        let t867 = t849 - t858;
+        let t868 = t856 - t847;
+        let t869 = t845 - t854;
+        let t870 = t134 - t135;
+        let t871 = -t138;
+        let t872 = mul_add(-t8, t871, t9 * t870);
+        let t873 = t142 - t143;
+        let t874 = mul_add(-t6, t873, t7 * t872);
+        let t875 = mul_add(t9, t871, t8 * t870);
+        let t876 = mul_add(-t4, t875, t5 * t874);
+        let t877 = mul_add(t7, t873, t6 * t872);
+        let t878 = mul_add(-t2, t877, t3 * t876);
+        let t879 = mul_add(t3, t877, t2 * t876);
+        let t880 = t235 - t236;
+        let t881 = -t239;
+        let t882 = mul_add(-t8, t881, t9 * t880);
+        let t883 = t243 - t244;
+        let t884 = mul_add(-t6, t883, t7 * t882);
+        let t885 = mul_add(t9, t881, t8 * t880);
+        let t886 = mul_add(-t4, t885, t5 * t884);
+        let t887 = mul_add(t7, t883, t6 * t882);
+        let t888 = mul_add(-t2, t887, t3 * t886);
+        let t889 = mul_add(t3, t887, t2 * t886);
+        let t890 = t878 - t888;
+        let t891 = t879 - t889;
+        let t892 = mul_add(t1, t891, t0 * t890);
+        let t893 = t884 - t874;
+        let t894 = t885 - t875;
+        let t895 = mul_add(t5, t894, t4 * t893);
+        let t896 = t877 - t887;
+        let t897 = t885 - t875;
+        let t898 = t873 - t883;
         *out = SMatrix::zeros();
         out[(0, 0)] = qdd[0];
         out[(0, 3)] = t250;
@@ -9455,15 +9512,15 @@ impl BaseRegressor<6, 36> for Puma560 {
         out[(0, 24)] = t573;
         out[(0, 25)] = t592;
         out[(0, 26)] = t612;
-        out[(0, 27)] = t635;
-        out[(0, 28)] = t659;
-        out[(0, 29)] = t703;
-        out[(0, 30)] = t750;
-        out[(0, 31)] = t783;
-        out[(0, 32)] = t806;
-        out[(0, 33)] = t833;
-        out[(0, 34)] = t860;
-        out[(0, 35)] = t889;
+        out[(0, 27)] = t634;
+        out[(0, 28)] = t658;
+        out[(0, 29)] = t704;
+        out[(0, 30)] = t753;
+        out[(0, 31)] = t786;
+        out[(0, 32)] = t809;
+        out[(0, 33)] = t836;
+        out[(0, 34)] = t863;
+        out[(0, 35)] = t892;
         out[(1, 1)] = t12;
         out[(1, 2)] = t248;
         out[(1, 3)] = t251;
@@ -9490,15 +9547,15 @@ impl BaseRegressor<6, 36> for Puma560 {
         out[(1, 24)] = t576;
         out[(1, 25)] = t595;
         out[(1, 26)] = t615;
-        out[(1, 27)] = t638;
-        out[(1, 28)] = t662;
-        out[(1, 29)] = t711;
-        out[(1, 30)] = t758;
-        out[(1, 31)] = t786;
-        out[(1, 32)] = t809;
-        out[(1, 33)] = t836;
-        out[(1, 34)] = t863;
-        out[(1, 35)] = t892;
+        out[(1, 27)] = t637;
+        out[(1, 28)] = t661;
+        out[(1, 29)] = t712;
+        out[(1, 30)] = t761;
+        out[(1, 31)] = t789;
+        out[(1, 32)] = t812;
+        out[(1, 33)] = t839;
+        out[(1, 34)] = t866;
+        out[(1, 35)] = t895;
         out[(2, 8)] = t283;
         out[(2, 9)] = t294;
         out[(2, 10)] = t306;
@@ -9518,15 +9575,15 @@ impl BaseRegressor<6, 36> for Puma560 {
         out[(2, 24)] = t576;
         out[(2, 25)] = t595;
         out[(2, 26)] = t615;
-        out[(2, 27)] = t638;
-        out[(2, 28)] = t662;
-        out[(2, 29)] = t712;
-        out[(2, 30)] = t759;
-        out[(2, 31)] = t786;
-        out[(2, 32)] = t809;
-        out[(2, 33)] = t836;
-        out[(2, 34)] = t863;
-        out[(2, 35)] = t892;
+        out[(2, 27)] = t637;
+        out[(2, 28)] = t661;
+        out[(2, 29)] = t713;
+        out[(2, 30)] = t762;
+        out[(2, 31)] = t789;
+        out[(2, 32)] = t812;
+        out[(2, 33)] = t839;
+        out[(2, 34)] = t866;
+        out[(2, 35)] = t895;
         out[(3, 15)] = t374;
         out[(3, 16)] = t398;
         out[(3, 17)] = t414;
@@ -9539,35 +9596,35 @@ impl BaseRegressor<6, 36> for Puma560 {
         out[(3, 24)] = t577;
         out[(3, 25)] = t596;
         out[(3, 26)] = t616;
-        out[(3, 27)] = t639;
-        out[(3, 28)] = t663;
-        out[(3, 29)] = t713;
-        out[(3, 30)] = t760;
-        out[(3, 31)] = t787;
-        out[(3, 32)] = t810;
-        out[(3, 33)] = t837;
-        out[(3, 34)] = t864;
-        out[(3, 35)] = t893;
+        out[(3, 27)] = t638;
+        out[(3, 28)] = t662;
+        out[(3, 29)] = t714;
+        out[(3, 30)] = t763;
+        out[(3, 31)] = t790;
+        out[(3, 32)] = t813;
+        out[(3, 33)] = t840;
+        out[(3, 34)] = t867;
+        out[(3, 35)] = t896;
         out[(4, 22)] = t516;
         out[(4, 23)] = t556;
         out[(4, 24)] = t578;
         out[(4, 25)] = t597;
         out[(4, 26)] = t617;
-        out[(4, 27)] = t640;
-        out[(4, 28)] = t664;
-        out[(4, 29)] = t714;
-        out[(4, 30)] = t761;
-        out[(4, 31)] = t788;
-        out[(4, 32)] = t811;
-        out[(4, 33)] = t838;
-        out[(4, 34)] = t865;
-        out[(4, 35)] = t894;
-        out[(5, 29)] = t715;
-        out[(5, 30)] = t762;
-        out[(5, 31)] = t789;
-        out[(5, 32)] = t812;
-        out[(5, 33)] = t839;
-        out[(5, 34)] = t866;
-        out[(5, 35)] = t895;
+        out[(4, 27)] = t639;
+        out[(4, 28)] = t663;
+        out[(4, 29)] = t715;
+        out[(4, 30)] = t764;
+        out[(4, 31)] = t791;
+        out[(4, 32)] = t814;
+        out[(4, 33)] = t841;
+        out[(4, 34)] = t868;
+        out[(4, 35)] = t897;
+        out[(5, 29)] = t716;
+        out[(5, 30)] = t765;
+        out[(5, 31)] = t792;
+        out[(5, 32)] = t815;
+        out[(5, 33)] = t842;
+        out[(5, 34)] = t869;
+        out[(5, 35)] = t898;
     }
 }

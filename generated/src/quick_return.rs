@@ -88,65 +88,67 @@ fn prepare(p: &QuickReturnParams) -> [f64; 30] {
     let t0 = p.l * p.l;
     let t1 = t0 * p.m1;
     let t2 = p.r * p.r;
-    let t3 = 0.3333333333333333 * t2 * p.m3;
-    let t4 = p.s * p.s;
-    let t5 = 0.5 * p.s;
-    let t6 = mul_add(t0, p.m2, 0.3333333333333333 * t1);
-    let t7 = 0.3333333333333333 * t4 * p.m2;
-    let t8 = abs(p.s);
-    let t9 = atan2(p.s, 0.0);
-    let t10 = -p.r;
-    let t11 = -p.l;
-    let t12 = p.l * p.s;
-    let t13 = 0.5 * t12;
-    let t14 = t0 * p.mc;
-    let t15 = t12 * p.mc;
-    let t16 = t4 * p.mc;
-    let t17 = 0.16666666666666666 * t1;
-    let t18 = 0.041666666666666664 * t4 * p.m2;
-    let t19 = 0.16666666666666666 * t2 * p.m3;
-    let t20 = 0.5 * p.m2;
-    let t21 = 0.5 * p.mc;
-    let t22 = -2.0 * t14;
-    let t23 = 2.0 * t16;
-    let t24 = -t14;
-    let t25 = -p.s;
-    let t26 = p.l / t8;
-    let t27 = p.l * p.p_cut;
-    let t28 = p.s * p.p_cut;
-    let t29 = t14 * p.s;
-    let t30 = t15 * p.s;
+    let t3 = t2 * p.m3;
+    let t4 = 0.3333333333333333 * t3;
+    let t5 = p.s * p.s;
+    let t6 = 0.5 * p.s;
+    let t7 = mul_add(t0, p.m2, 0.3333333333333333 * t1);
+    let t8 = t5 * p.m2;
+    let t9 = 0.3333333333333333 * t8;
+    let t10 = abs(p.s);
+    let t11 = atan2(p.s, 0.0);
+    let t12 = -p.r;
+    let t13 = -p.l;
+    let t14 = p.l * p.s;
+    let t15 = 0.5 * t14;
+    let t16 = t0 * p.mc;
+    let t17 = t14 * p.mc;
+    let t18 = t5 * p.mc;
+    let t19 = 0.16666666666666666 * t1;
+    let t20 = 0.041666666666666664 * t8;
+    let t21 = 0.16666666666666666 * t3;
+    let t22 = 0.5 * p.m2;
+    let t23 = 0.5 * p.mc;
+    let t24 = -2.0 * t16;
+    let t25 = 2.0 * t18;
+    let t26 = -t16;
+    let t27 = -p.s;
+    let t28 = p.l / t10;
+    let t29 = p.l * p.p_cut;
+    let t30 = p.s * p.p_cut;
+    let t31 = t16 * p.s;
+    let t32 = t17 * p.s;
     [
         t0,
-        t10,
+        t12,
         t2,
-        t11,
         t13,
-        t5,
-        t14,
-        t6,
         t15,
+        t6,
         t16,
         t7,
         t17,
         t18,
+        t9,
         t19,
         t20,
         t21,
         t22,
         t23,
         t24,
-        t3,
-        t4,
         t25,
-        t12,
         t26,
-        t9,
+        t4,
+        t5,
         t27,
+        t14,
         t28,
+        t11,
         t29,
         t30,
-        t8,
+        t31,
+        t32,
+        t10,
     ]
 }
 impl Mechanism<3> for QuickReturn {
@@ -206,10 +208,12 @@ impl Dynamics<3> for QuickReturn {
         let t9 = mul_add(-t0, t5 * prepared[8], p.m2 * t8);
         let t10 = -t8;
         let t11 = mul_add(t1, t6 * prepared[8], p.m2 * t10);
-        let t12 = mul_add(-qd[0], qd[0] * t0 * t1 * prepared[6], qd[1] * qd[1] * t11);
-        let t13 = mul_add(qd[1], qd[1] * t6 * t5 * prepared[9], qd[0] * qd[0] * t9);
-        out[0] = t12;
-        out[1] = t13;
+        let t12 = qd[0] * qd[0];
+        let t13 = qd[1] * qd[1];
+        let t14 = mul_add(-t0, t1 * prepared[6] * t12, t11 * t13);
+        let t15 = mul_add(t6, t5 * prepared[9] * t13, t9 * t12);
+        out[0] = t14;
+        out[1] = t15;
         out[2] = 0.0;
     }
     /// Gravity torques `G(q)`.
@@ -242,36 +246,33 @@ impl Dynamics<3> for QuickReturn {
         let (t5, t6) = sin_cos(q[1]);
         let t7 = mul_add(t1, t4, t0 * t3);
         let t8 = prepared[4] * t7;
-        let t9 = mul_add(t1, t1 * prepared[6], prepared[7]);
-        let t10 = mul_add(t1, t5 * prepared[8], p.m2 * t8);
-        let t11 = mul_add(t5, t5 * prepared[9], prepared[10]);
-        let t12 = mul_add(t1, t3, -t0 * t4);
-        let t13 = prepared[4] * t12;
-        let t14 = mul_add(-t0, t5 * prepared[8], p.m2 * t13);
-        let t15 = -t13;
-        let t16 = mul_add(t1, t6 * prepared[8], p.m2 * t15);
-        let t17 = mul_add(
+        let t9 = t1 * prepared[6];
+        let t10 = mul_add(t1, t9, prepared[7]);
+        let t11 = t1 * prepared[8];
+        let t12 = mul_add(t5, t11, p.m2 * t8);
+        let t13 = t5 * prepared[9];
+        let t14 = mul_add(t5, t13, prepared[10]);
+        let t15 = mul_add(t1, t3, -t0 * t4);
+        let t16 = prepared[4] * t15;
+        let t17 = mul_add(-t0, t5 * prepared[8], p.m2 * t16);
+        let t18 = -t16;
+        let t19 = mul_add(t6, t11, p.m2 * t18);
+        let t20 = qd[0] * qd[0];
+        let t21 = qd[1] * qd[1];
+        let t22 = mul_add(
             qdd[1],
-            t10,
-            mul_add(
-                qdd[0],
-                t9,
-                mul_add(-qd[0], qd[0] * t0 * t1 * prepared[6], qd[1] * qd[1] * t16),
-            ),
+            t12,
+            mul_add(qdd[0], t10, mul_add(-t0, t9 * t20, t19 * t21)),
         );
-        let t18 = mul_add(
+        let t23 = mul_add(
             qdd[1],
-            t11,
-            mul_add(
-                qdd[0],
-                t10,
-                mul_add(qd[1], qd[1] * t6 * t5 * prepared[9], qd[0] * qd[0] * t14),
-            ),
+            t14,
+            mul_add(qdd[0], t12, mul_add(t6, t13 * t21, t17 * t20)),
         );
-        let t19 = qdd[2] * prepared[19];
-        out[0] = t17;
-        out[1] = t18;
-        out[2] = t19;
+        let t24 = qdd[2] * prepared[19];
+        out[0] = t22;
+        out[1] = t23;
+        out[2] = t24;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
@@ -280,17 +281,19 @@ impl Dynamics<3> for QuickReturn {
         let (t0, t1) = sin_cos(q[0]);
         let t2 = q[1] - 1.5707963267948966;
         let (t3, t4) = sin_cos(t2);
-        let t5 = p.l * qd[0] * t1;
-        let t6 = sin(q[1]);
-        let t7 = mul_add(p.s, qd[1] * t6, t5);
-        let t8 = mul_add(-qd[1], t3 * prepared[5], -p.l * qd[0] * t0);
-        let t9 = mul_add(qd[1], t4 * prepared[5], t5);
-        let t10 = mul_add(t9, t9, t8 * t8);
-        let t11 = mul_add(
-            t7,
-            t7 * prepared[15],
+        let t5 = p.l * qd[0];
+        let t6 = t1 * t5;
+        let t7 = sin(q[1]);
+        let t8 = mul_add(p.s, qd[1] * t7, t6);
+        let t9 = qd[1] * prepared[5];
+        let t10 = mul_add(-t3, t9, -t0 * t5);
+        let t11 = mul_add(t4, t9, t6);
+        let t12 = mul_add(t11, t11, t10 * t10);
+        let t13 = mul_add(
+            t8,
+            t8 * prepared[15],
             mul_add(
-                t10,
+                t12,
                 prepared[14],
                 mul_add(
                     qd[2],
@@ -299,7 +302,7 @@ impl Dynamics<3> for QuickReturn {
                 ),
             ),
         );
-        t11
+        t13
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 3>) -> f64 {
@@ -321,18 +324,22 @@ impl MassMatrixDot<3> for QuickReturn {
         let t2 = q[1] - 1.5707963267948966;
         let (t3, t4) = sin_cos(t2);
         let (t5, t6) = sin_cos(q[1]);
-        let t7 = mul_add(t1, t3, -t0 * t4);
-        let t8 = prepared[4] * t7;
-        let t9 = mul_add(-t0, t5 * prepared[8], p.m2 * t8);
-        let t10 = -t8;
-        let t11 = mul_add(t1, t6 * prepared[8], p.m2 * t10);
-        let t12 = qd[0] * t0 * t1 * prepared[16];
-        let t13 = mul_add(qd[1], t11, qd[0] * t9);
-        let t14 = qd[1] * t6 * t5 * prepared[17];
-        out[(0, 0)] = t12;
-        out[(1, 0)] = t13;
-        out[(0, 1)] = t13;
-        out[(1, 1)] = t14;
+        let t7 = t0 * qd[0];
+        let t8 = t1 * prepared[16] * t7;
+        let t9 = t6 * qd[1];
+        let t10 = t5 * prepared[17] * t9;
+        let t11 = t0 * t4;
+        let t12 = t1 * t3;
+        let t13 = t12 - t11;
+        let t14 = t11 - t12;
+        let t15 = mul_add(qd[1], t14, qd[0] * t13);
+        let t16 = prepared[4] * t15;
+        let t17 = mul_add(-t5, t7, t1 * t9);
+        let t18 = mul_add(prepared[8], t17, p.m2 * t16);
+        out[(0, 0)] = t8;
+        out[(1, 0)] = t18;
+        out[(0, 1)] = t18;
+        out[(1, 1)] = t10;
         out[(2, 0)] = 0.0;
         out[(0, 2)] = 0.0;
         out[(2, 1)] = 0.0;
@@ -391,31 +398,33 @@ impl CoriolisMatrix<3> for QuickReturn {
         let t7 = mul_add(t1, t4, t0 * t3);
         let t8 = prepared[4] * t7;
         let t9 = mul_add(t1, t1 * prepared[6], prepared[7]);
-        let t10 = mul_add(t1, t5 * prepared[8], p.m2 * t8);
-        let t11 = mul_add(t5, t5 * prepared[9], prepared[10]);
-        let t12 = mul_add(t1, t3, -t0 * t4);
-        let t13 = prepared[4] * t12;
-        let t14 = mul_add(-t0, t5 * prepared[8], p.m2 * t13);
-        let t15 = -t13;
-        let t16 = mul_add(t1, t6 * prepared[8], p.m2 * t15);
-        let t17 = qd[0] * t14;
-        let t18 = qd[1] * t16;
-        let t19 = qd[1] * t6 * t5 * prepared[9];
-        let t20 = qd[0] * t0 * t1 * prepared[18];
+        let t10 = t1 * prepared[8];
+        let t11 = mul_add(t5, t10, p.m2 * t8);
+        let t12 = t5 * prepared[9];
+        let t13 = mul_add(t5, t12, prepared[10]);
+        let t14 = mul_add(t1, t3, -t0 * t4);
+        let t15 = prepared[4] * t14;
+        let t16 = mul_add(-t0, t5 * prepared[8], p.m2 * t15);
+        let t17 = -t15;
+        let t18 = mul_add(t6, t10, p.m2 * t17);
+        let t19 = qd[0] * t16;
+        let t20 = qd[1] * t18;
+        let t21 = qd[1] * t6 * t12;
+        let t22 = qd[0] * t0 * t1 * prepared[18];
         m[(0, 0)] = t9;
-        m[(1, 0)] = t10;
-        m[(0, 1)] = t10;
-        m[(1, 1)] = t11;
+        m[(1, 0)] = t11;
+        m[(0, 1)] = t11;
+        m[(1, 1)] = t13;
         m[(2, 0)] = 0.0;
         m[(0, 2)] = 0.0;
         m[(2, 1)] = 0.0;
         m[(1, 2)] = 0.0;
         m[(2, 2)] = prepared[19];
-        c[(0, 0)] = t20;
-        c[(0, 1)] = t18;
+        c[(0, 0)] = t22;
+        c[(0, 1)] = t20;
         c[(0, 2)] = 0.0;
-        c[(1, 0)] = t17;
-        c[(1, 1)] = t19;
+        c[(1, 0)] = t19;
+        c[(1, 1)] = t21;
         c[(1, 2)] = 0.0;
         c[(2, 0)] = 0.0;
         c[(2, 1)] = 0.0;
@@ -680,8 +689,9 @@ impl ReducedMap<3, 1> for QuickReturn {
         let t14 = mul_add(t4, t4 * prepared[20], t0 * t0 * prepared[0]);
         let t15 = sqrt(t14);
         let t16 = t12 * t15;
-        let t17 = t4 * t9 * t13 * prepared[21];
-        let t18 = t0 * t9 * t13 * prepared[3];
+        let t17 = t9 * t13;
+        let t18 = t4 * prepared[21] * t17;
+        let t19 = t0 * prepared[3] * t17;
         let (det, scale) = (t10, t16);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
@@ -689,8 +699,8 @@ impl ReducedMap<3, 1> for QuickReturn {
                 scale,
             });
         }
-        out[(0, 0)] = t17;
-        out[(1, 0)] = t18;
+        out[(0, 0)] = t18;
+        out[(1, 0)] = t19;
         out[(2, 0)] = 1.0;
         Ok(())
     }
@@ -708,50 +718,54 @@ impl ReducedMap<3, 1> for QuickReturn {
         let (t4, t5) = sin_cos(q[1]);
         let t6 = p.r * t3;
         let t7 = p.d + t6;
-        let t8 = p.r * t1 * t2;
-        let t9 = p.r * t0 * t2;
-        let t10 = mul_add(t1, t7, t9);
-        let t11 = mul_add(-t6, t1, -t9);
-        let t12 = mul_add(-t0, t7, t8);
-        let t13 = mul_add(t6, t0, -t8);
-        let t14 = -t13;
-        let t15 = p.s * t5 * t10;
-        let t16 = mul_add(t11, t11, t10 * t10);
-        let t17 = sqrt(t16);
-        let t18 = 1.0 / t15;
-        let t19 = t5 * t5 * prepared[20];
-        let t20 = mul_add(t0, t0 * prepared[0], t19);
-        let t21 = sqrt(t20);
-        let t22 = t17 * t21;
-        let t23 = mul_add(t19, t11 * t12 * t18, -p.s * t5 * t13);
-        let t24 = t18 * t23;
-        let t25 = mul_add(-t5, t10 * t18 * prepared[20], p.s);
-        let t26 = t18 * t25;
-        let t27 = t11 * t26;
-        let t28 = t4 * t27;
-        let t29 = mul_add(t19, t11 * t13 * t18, -p.s * t5 * t14);
-        let t30 = t18 * t29;
-        let t31 = mul_add(qd[2], t30, mul_add(qd[1], t28, qd[0] * t24));
-        let t32 = mul_add(-t0, t13, -t1 * t11);
-        let t33 = mul_add(p.l, t32, t0 * t5 * t11 * t12 * t18 * prepared[22]);
-        let t34 = t18 * t33;
-        let t35 = mul_add(t5, t11 * t13 * t18 * prepared[22], -p.l * t14);
-        let t36 = t18 * t35;
-        let t37 = t0 * t36;
-        let t38 = mul_add(
-            -qd[1],
-            t0 * t4 * t10 * t11 * t18 * t18 * prepared[22],
-            mul_add(qd[2], t37, qd[0] * t34),
-        );
-        let (det, scale) = (t15, t22);
+        let t8 = t2 * p.r;
+        let t9 = t1 * t8;
+        let t10 = t0 * t8;
+        let t11 = mul_add(t1, t7, t10);
+        let t12 = mul_add(-t6, t1, -t10);
+        let t13 = mul_add(-t0, t7, t9);
+        let t14 = mul_add(t6, t0, -t9);
+        let t15 = -t14;
+        let t16 = t5 * p.s;
+        let t17 = t11 * t16;
+        let t18 = mul_add(t12, t12, t11 * t11);
+        let t19 = sqrt(t18);
+        let t20 = 1.0 / t17;
+        let t21 = t5 * prepared[20];
+        let t22 = t5 * t21;
+        let t23 = mul_add(t0, t0 * prepared[0], t22);
+        let t24 = sqrt(t23);
+        let t25 = t19 * t24;
+        let t26 = t12 * t20;
+        let t27 = t22 * t26;
+        let t28 = mul_add(t13, t27, -t14 * t16);
+        let t29 = t20 * t28;
+        let t30 = t11 * t20;
+        let t31 = mul_add(-t21, t30, p.s);
+        let t32 = t20 * t31;
+        let t33 = t12 * t32;
+        let t34 = t4 * t33;
+        let t35 = mul_add(t14, t27, -t15 * t16);
+        let t36 = t20 * t35;
+        let t37 = mul_add(qd[2], t36, mul_add(qd[1], t34, qd[0] * t29));
+        let t38 = mul_add(-t0, t14, -t1 * t12);
+        let t39 = t26 * prepared[22];
+        let t40 = t0 * t39;
+        let t41 = mul_add(p.l, t38, t5 * t13 * t40);
+        let t42 = t20 * t41;
+        let t43 = mul_add(t5, t14 * t39, -p.l * t15);
+        let t44 = t20 * t43;
+        let t45 = t0 * t44;
+        let t46 = mul_add(-qd[1], t4 * t40 * t30, mul_add(qd[2], t45, qd[0] * t42));
+        let (det, scale) = (t17, t25);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        out[(0, 0)] = t31;
-        out[(1, 0)] = t38;
+        out[(0, 0)] = t37;
+        out[(1, 0)] = t46;
         out[(2, 0)] = 0.0;
         Ok(())
     }
@@ -775,78 +789,86 @@ impl ReducedDynamics<3, 1> for QuickReturn {
         let (t7, t8) = sin_cos(q[1]);
         let t9 = p.r * t3;
         let t10 = p.d + t9;
-        let t11 = p.r * t1 * t2;
-        let t12 = p.r * t0 * t2;
-        let t13 = mul_add(t1, t10, t12);
-        let t14 = mul_add(-t9, t1, -t12);
-        let t15 = mul_add(-t0, t10, t11);
-        let t16 = mul_add(t9, t0, -t11);
-        let t17 = -t16;
-        let t18 = p.s * t8 * t13;
-        let t19 = mul_add(t14, t14, t13 * t13);
-        let t20 = sqrt(t19);
-        let t21 = 1.0 / t18;
-        let t22 = mul_add(t1, t6, t0 * t5);
-        let t23 = prepared[4] * t22;
-        let t24 = mul_add(t1, t1 * prepared[6], prepared[7]);
-        let t25 = mul_add(t1, t7 * prepared[8], p.m2 * t23);
-        let t26 = mul_add(t7, t7 * prepared[9], prepared[10]);
-        let t27 = mul_add(t1, t5, -t0 * t6);
-        let t28 = prepared[4] * t27;
-        let t29 = mul_add(-t0, t7 * prepared[8], p.m2 * t28);
-        let t30 = -t28;
-        let t31 = mul_add(t1, t8 * prepared[8], p.m2 * t30);
-        let t32 = t8 * t8 * prepared[20];
-        let t33 = mul_add(t0, t0 * prepared[0], t32);
-        let t34 = sqrt(t33);
-        let t35 = t20 * t34;
-        let t36 = mul_add(t32, t14 * t15 * t21, -p.s * t8 * t16);
-        let t37 = t21 * t36;
-        let t38 = mul_add(-t8, t13 * t21 * prepared[20], p.s);
-        let t39 = t21 * t38;
-        let t40 = t14 * t39;
-        let t41 = t7 * t40;
-        let t42 = mul_add(t32, t14 * t16 * t21, -p.s * t8 * t17);
-        let t43 = t21 * t42;
-        let t44 = mul_add(qd[2], t43, mul_add(qd[1], t41, qd[0] * t37));
-        let t45 = mul_add(-t0, t16, -t1 * t14);
-        let t46 = mul_add(p.l, t45, t0 * t8 * t14 * t15 * t21 * prepared[22]);
-        let t47 = t21 * t46;
-        let t48 = mul_add(t8, t14 * t16 * t21 * prepared[22], -p.l * t17);
-        let t49 = t21 * t48;
-        let t50 = t0 * t49;
-        let t51 = mul_add(
-            -qd[1],
-            t0 * t7 * t13 * t14 * t21 * t21 * prepared[22],
-            mul_add(qd[2], t50, qd[0] * t47),
-        );
-        let t52 = mul_add(-p.l, t0 * t25, -p.s * t8 * t24);
-        let t53 = t21 * t52;
-        let t54 = t14 * t53;
-        let t55 = mul_add(-p.l, t0 * t26, -p.s * t8 * t25);
-        let t56 = t21 * t55;
-        let t57 = t14 * t56;
-        let t58 = mul_add(-p.l, t0 * t57, -p.s * t8 * t54);
-        let t59 = t21 * t58;
-        let t60 = mul_add(t14, t59, prepared[19]);
-        let t61 = mul_add(-p.l, qd[1] * t31, qd[0] * t1 * t8 * prepared[27]);
-        let t62 = t21 * t61;
-        let t63 = t14 * t62;
-        let t64 = mul_add(t0, t63, mul_add(t25, t51, t24 * t44));
-        let t65 = mul_add(-qd[1], t0 * t7 * prepared[28], -p.s * qd[0] * t29);
-        let t66 = t21 * t65;
-        let t67 = t14 * t66;
-        let t68 = mul_add(t8, t67, mul_add(t26, t51, t25 * t44));
-        let (det, scale) = (t18, t35);
+        let t11 = t2 * p.r;
+        let t12 = t1 * t11;
+        let t13 = t0 * t11;
+        let t14 = mul_add(t1, t10, t13);
+        let t15 = mul_add(-t9, t1, -t13);
+        let t16 = mul_add(-t0, t10, t12);
+        let t17 = mul_add(t9, t0, -t12);
+        let t18 = -t17;
+        let t19 = t8 * p.s;
+        let t20 = t14 * t19;
+        let t21 = mul_add(t15, t15, t14 * t14);
+        let t22 = sqrt(t21);
+        let t23 = 1.0 / t20;
+        let t24 = mul_add(t1, t6, t0 * t5);
+        let t25 = prepared[4] * t24;
+        let t26 = mul_add(t1, t1 * prepared[6], prepared[7]);
+        let t27 = mul_add(t1, t7 * prepared[8], p.m2 * t25);
+        let t28 = mul_add(t7, t7 * prepared[9], prepared[10]);
+        let t29 = mul_add(t1, t5, -t0 * t6);
+        let t30 = prepared[4] * t29;
+        let t31 = t0 * t7;
+        let t32 = mul_add(-prepared[8], t31, p.m2 * t30);
+        let t33 = -t30;
+        let t34 = t1 * t8;
+        let t35 = mul_add(prepared[8], t34, p.m2 * t33);
+        let t36 = t8 * prepared[20];
+        let t37 = t8 * t36;
+        let t38 = mul_add(t0, t0 * prepared[0], t37);
+        let t39 = sqrt(t38);
+        let t40 = t22 * t39;
+        let t41 = t15 * t23;
+        let t42 = t37 * t41;
+        let t43 = mul_add(t16, t42, -t17 * t19);
+        let t44 = t23 * t43;
+        let t45 = t14 * t23;
+        let t46 = mul_add(-t36, t45, p.s);
+        let t47 = t23 * t46;
+        let t48 = t15 * t47;
+        let t49 = t7 * t48;
+        let t50 = mul_add(t17, t42, -t18 * t19);
+        let t51 = t23 * t50;
+        let t52 = mul_add(qd[2], t51, mul_add(qd[1], t49, qd[0] * t44));
+        let t53 = mul_add(-t0, t17, -t1 * t15);
+        let t54 = t41 * prepared[22];
+        let t55 = t8 * t54;
+        let t56 = mul_add(p.l, t53, t0 * t16 * t55);
+        let t57 = t23 * t56;
+        let t58 = mul_add(t17, t55, -p.l * t18);
+        let t59 = t23 * t58;
+        let t60 = t0 * t59;
+        let t61 = t31 * qd[1];
+        let t62 = mul_add(-t54, t45 * t61, mul_add(qd[2], t60, qd[0] * t57));
+        let t63 = t0 * p.l;
+        let t64 = mul_add(-t27, t63, -t26 * t19);
+        let t65 = t23 * t64;
+        let t66 = t15 * t65;
+        let t67 = mul_add(-t28, t63, -t27 * t19);
+        let t68 = t23 * t67;
+        let t69 = t15 * t68;
+        let t70 = mul_add(-t69, t63, -t66 * t19);
+        let t71 = t23 * t70;
+        let t72 = mul_add(t15, t71, prepared[19]);
+        let t73 = mul_add(-p.l, qd[1] * t35, qd[0] * prepared[27] * t34);
+        let t74 = t23 * t73;
+        let t75 = t15 * t74;
+        let t76 = mul_add(t0, t75, mul_add(t27, t62, t26 * t52));
+        let t77 = mul_add(-prepared[28], t61, -p.s * qd[0] * t32);
+        let t78 = t23 * t77;
+        let t79 = t15 * t78;
+        let t80 = mul_add(t8, t79, mul_add(t28, t62, t27 * t52));
+        let (det, scale) = (t20, t40);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t60;
-        n1[(0, 0)] = t64;
-        n1[(1, 0)] = t68;
+        a[(0, 0)] = t72;
+        n1[(0, 0)] = t76;
+        n1[(1, 0)] = t80;
         n1[(2, 0)] = 0.0;
         lg[0] = 0.0;
         Ok(())

@@ -91,82 +91,84 @@ fn prepare(p: &RsspParams) -> [f64; 38] {
     let t3 = p.l * p.l;
     let t4 = 0.5 * p.l;
     let t5 = 0.25 * t3;
-    let t6 = 0.3333333333333333 * t3 * p.m2;
-    let t7 = mul_add(t0, p.m2, mul_add(0.3333333333333333, t1, 1e-5));
-    let t8 = abs(p.l);
-    let t9 = atan2(p.l, 0.0);
-    let t10 = p.h / t8;
-    let t11 = acos(t10);
-    let t12 = t9 + t11;
-    let t13 = t9 - t11;
-    let t14 = -p.c3;
-    let t15 = -p.b1;
-    let t16 = -p.l;
-    let t17 = -p.r;
-    let t18 = p.r * p.l;
-    let t19 = 0.5 * t18;
-    let t20 = 0.041666666666666664 * t3 * p.m2;
-    let t21 = 0.5 * p.m3;
-    let t22 = mul_add(0.041666666666666664, t2, 0.125 * t1);
-    let t23 = 0.5 * p.m2;
-    let t24 = p.r * p.m1;
-    let t25 = 4.905 * t24;
-    let t26 = 9.81 * p.m2;
-    let t27 = 9.81 * p.e * p.m3;
-    let t28 = 4.905 * p.l * p.m2;
-    let t29 = -4.905 * p.l * p.m2;
-    let t30 = mul_add(9.81, p.r * p.m2, t25);
-    let t31 = -0.6666666666666666 * t3 * p.m2;
-    let t32 = -0.3333333333333333 * t3 * p.m2;
-    let t33 = 0.6666666666666666 * t3 * p.m2;
-    let t34 = -t3;
-    let t35 = t18 * p.l;
-    let t36 = t35 * p.l;
-    let t37 = 2.0 * t36;
-    let t38 = 2.0 * t35;
-    let t39 = 2.0 * t3;
-    let t40 = 0.3333333333333333 * t36 * p.m2;
-    let t41 = t18 * p.m2;
-    let t42 = 4.905 * t35 * p.m2;
+    let t6 = t3 * p.m2;
+    let t7 = 0.3333333333333333 * t6;
+    let t8 = mul_add(t0, p.m2, mul_add(0.3333333333333333, t1, 1e-5));
+    let t9 = abs(p.l);
+    let t10 = atan2(p.l, 0.0);
+    let t11 = p.h / t9;
+    let t12 = acos(t11);
+    let t13 = t10 + t12;
+    let t14 = t10 - t12;
+    let t15 = -p.c3;
+    let t16 = -p.b1;
+    let t17 = -p.l;
+    let t18 = -p.r;
+    let t19 = p.r * p.l;
+    let t20 = 0.5 * t19;
+    let t21 = 0.041666666666666664 * t6;
+    let t22 = 0.5 * p.m3;
+    let t23 = mul_add(0.041666666666666664, t2, 0.125 * t1);
+    let t24 = 0.5 * p.m2;
+    let t25 = p.r * p.m1;
+    let t26 = 4.905 * t25;
+    let t27 = 9.81 * p.m2;
+    let t28 = 9.81 * p.e * p.m3;
+    let t29 = p.l * p.m2;
+    let t30 = 4.905 * t29;
+    let t31 = -4.905 * t29;
+    let t32 = mul_add(9.81, p.r * p.m2, t26);
+    let t33 = -0.6666666666666666 * t6;
+    let t34 = -0.3333333333333333 * t6;
+    let t35 = 0.6666666666666666 * t6;
+    let t36 = -t3;
+    let t37 = t19 * p.l;
+    let t38 = t37 * p.l;
+    let t39 = 2.0 * t38;
+    let t40 = 2.0 * t37;
+    let t41 = 2.0 * t3;
+    let t42 = 0.3333333333333333 * t38 * p.m2;
+    let t43 = t19 * p.m2;
+    let t44 = 4.905 * t37 * p.m2;
     [
         t0,
         t4,
-        t16,
         t17,
+        t18,
         t3,
-        t6,
-        t19,
-        t5,
+        t7,
         t20,
+        t5,
         t21,
         t22,
         t23,
-        t25,
+        t24,
         t26,
         t27,
         t28,
-        t29,
         t30,
         t31,
         t32,
         t33,
-        t7,
         t34,
-        t18,
         t35,
-        t37,
+        t8,
         t36,
-        t38,
+        t19,
+        t37,
         t39,
-        t14,
-        t15,
+        t38,
         t40,
         t41,
+        t15,
+        t16,
         t42,
-        t12,
+        t43,
+        t44,
         t13,
-        t10,
-        t8,
+        t14,
+        t11,
+        t9,
     ]
 }
 impl Mechanism<4> for Rssp {
@@ -242,21 +244,17 @@ impl Dynamics<4> for Rssp {
         let t15 = p.m2 * t14;
         let t16 = mul_add(qd[1], t8, qd[0] * t11);
         let t17 = p.m2 * t16;
-        let t18 = mul_add(
-            -qd[0],
-            qd[1] * t4 * t5 * prepared[20],
-            p.m2 * qd[3] * qd[3] * t12,
-        );
-        let t19 = mul_add(
-            qd[0],
-            qd[0] * t4 * t5 * prepared[5],
-            p.m2 * qd[3] * qd[3] * t13,
-        );
-        let t20 = mul_add(qd[1], t17, qd[0] * t15);
-        out[0] = t18;
-        out[1] = t19;
+        let t18 = t4 * t5;
+        let t19 = t18 * qd[0];
+        let t20 = p.m2 * qd[3];
+        let t21 = t20 * qd[3];
+        let t22 = mul_add(-qd[1], prepared[20] * t19, t12 * t21);
+        let t23 = mul_add(qd[0], prepared[5] * t19, t13 * t21);
+        let t24 = mul_add(qd[1], t17, qd[0] * t15);
+        out[0] = t22;
+        out[1] = t23;
         out[2] = 0.0;
-        out[3] = t20;
+        out[3] = t24;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 4>, out: &mut SVector<f64, 4>) {
@@ -294,48 +292,54 @@ impl Dynamics<4> for Rssp {
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
         let t6 = p.m3 * qdd[2];
-        let t7 = mul_add(t1, t3, t0 * t2);
-        let t8 = prepared[6] * t7;
-        let t9 = t5 * t8;
-        let t10 = mul_add(-t1, t2, t0 * t3);
-        let t11 = prepared[6] * t10;
-        let t12 = t4 * t11;
-        let t13 = mul_add(-t1, t2, t0 * t3);
-        let t14 = prepared[6] * t13;
-        let t15 = t5 * t14;
-        let t16 = mul_add(-t1, t3, -t0 * t2);
-        let t17 = prepared[6] * t16;
-        let t18 = t4 * t17;
-        let t19 = -t15;
-        let t20 = -t18;
-        let t21 = mul_add(qd[1], t18, qd[0] * t15);
-        let t22 = p.m2 * t21;
-        let t23 = mul_add(qd[1], t15, qd[0] * t18);
-        let t24 = p.m2 * t23;
-        let t25 = mul_add(
+        let t7 = t0 * t2;
+        let t8 = t1 * t3;
+        let t9 = t7 + t8;
+        let t10 = prepared[6] * t9;
+        let t11 = t5 * t10;
+        let t12 = t0 * t3;
+        let t13 = t1 * t2;
+        let t14 = t12 - t13;
+        let t15 = prepared[6] * t14;
+        let t16 = t4 * t15;
+        let t17 = t12 - t13;
+        let t18 = prepared[6] * t17;
+        let t19 = t5 * t18;
+        let t20 = -t7 - t8;
+        let t21 = prepared[6] * t20;
+        let t22 = t4 * t21;
+        let t23 = -t19;
+        let t24 = -t22;
+        let t25 = mul_add(qd[1], t22, qd[0] * t19);
+        let t26 = p.m2 * t25;
+        let t27 = mul_add(qd[1], t19, qd[0] * t22);
+        let t28 = p.m2 * t27;
+        let t29 = t5 * prepared[5];
+        let t30 = mul_add(
             qdd[0],
-            t5 * prepared[5],
+            t29,
             mul_add(-qd[0], qd[1] * t4 * prepared[20], t3 * prepared[15]),
         );
-        let t26 = mul_add(qdd[3], t9, qd[3] * qd[3] * t19);
-        let t27 = mul_add(p.m2, t26, t5 * t25);
-        let t28 = mul_add(qdd[3], t12, qd[3] * qd[3] * t20);
-        let t29 = mul_add(-t2, prepared[15], qd[0] * qd[0] * t5 * prepared[5]);
-        let t30 = mul_add(t4, t29, mul_add(p.m2, t28, qdd[1] * prepared[5]));
-        let t31 = mul_add(qdd[1], t12, qdd[0] * t9);
-        let t32 = mul_add(
+        let t31 = qd[3] * qd[3];
+        let t32 = mul_add(qdd[3], t11, t23 * t31);
+        let t33 = mul_add(p.m2, t32, t5 * t30);
+        let t34 = mul_add(qdd[3], t16, t24 * t31);
+        let t35 = mul_add(-t2, prepared[15], qd[0] * qd[0] * t29);
+        let t36 = mul_add(t4, t35, mul_add(p.m2, t34, qdd[1] * prepared[5]));
+        let t37 = mul_add(qdd[1], t16, qdd[0] * t11);
+        let t38 = mul_add(
             p.m2,
-            t31,
+            t37,
             mul_add(
                 qdd[3],
                 prepared[21],
-                mul_add(qd[1], t24, mul_add(qd[0], t22, t1 * prepared[17])),
+                mul_add(qd[1], t28, mul_add(qd[0], t26, t1 * prepared[17])),
             ),
         );
-        out[0] = t27;
-        out[1] = t30;
+        out[0] = t33;
+        out[1] = t36;
         out[2] = t6;
-        out[3] = t32;
+        out[3] = t38;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 4>, qd: &SVector<f64, 4>) -> f64 {
@@ -344,27 +348,26 @@ impl Dynamics<4> for Rssp {
         let (t0, t1) = sin_cos(q[3]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = mul_add(-qd[1], t3 * t4, -qd[0] * t2 * t5);
-        let t7 = mul_add(prepared[1], t6, -p.r * qd[3] * t0);
-        let t8 = mul_add(-qd[1], t2 * t4, qd[0] * t3 * t5);
-        let t9 = mul_add(prepared[1], t8, p.r * qd[3] * t1);
-        let t10 = mul_add(
-            qd[1],
-            qd[1] * t5 * t5 * prepared[7],
-            mul_add(t9, t9, t7 * t7),
-        );
-        let t11 = t5 * qd[0];
-        let t12 = mul_add(qd[1], qd[1], t11 * t11);
-        let t13 = mul_add(
+        let t6 = t5 * qd[0];
+        let t7 = t4 * qd[1];
+        let t8 = mul_add(-t3, t7, -t2 * t6);
+        let t9 = p.r * qd[3];
+        let t10 = mul_add(prepared[1], t8, -t0 * t9);
+        let t11 = mul_add(-t2, t7, t3 * t6);
+        let t12 = mul_add(prepared[1], t11, t1 * t9);
+        let t13 = qd[1] * qd[1];
+        let t14 = mul_add(t5, t5 * prepared[7] * t13, mul_add(t12, t12, t10 * t10));
+        let t15 = mul_add(t6, t6, t13);
+        let t16 = mul_add(
             prepared[8],
-            t12,
+            t15,
             mul_add(
-                t10,
+                t14,
                 prepared[11],
                 mul_add(qd[3], qd[3] * prepared[10], qd[2] * qd[2] * prepared[9]),
             ),
         );
-        t13
+        t16
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 4>) -> f64 {
@@ -443,29 +446,32 @@ impl CoriolisMatrix<4> for Rssp {
         let t11 = t4 * t10;
         let t12 = -t8;
         let t13 = -t11;
-        let t14 = p.m2 * qd[3] * t12;
-        let t15 = p.m2 * qd[3] * t13;
-        let t16 = qd[1] * t4 * t5 * prepared[19];
-        let t17 = qd[0] * t4 * t5 * prepared[19];
-        let t18 = qd[0] * t4 * t5 * prepared[5];
-        let t19 = mul_add(qd[1], t11, qd[0] * t8);
-        let t20 = p.m2 * t19;
-        let t21 = mul_add(qd[1], t8, qd[0] * t11);
-        let t22 = p.m2 * t21;
-        out[(0, 0)] = t16;
-        out[(0, 1)] = t17;
+        let t14 = p.m2 * qd[3];
+        let t15 = t12 * t14;
+        let t16 = t13 * t14;
+        let t17 = t4 * t5;
+        let t18 = qd[1] * prepared[19] * t17;
+        let t19 = t17 * qd[0];
+        let t20 = prepared[19] * t19;
+        let t21 = prepared[5] * t19;
+        let t22 = mul_add(qd[1], t11, qd[0] * t8);
+        let t23 = p.m2 * t22;
+        let t24 = mul_add(qd[1], t8, qd[0] * t11);
+        let t25 = p.m2 * t24;
+        out[(0, 0)] = t18;
+        out[(0, 1)] = t20;
         out[(0, 2)] = 0.0;
-        out[(0, 3)] = t14;
-        out[(1, 0)] = t18;
+        out[(0, 3)] = t15;
+        out[(1, 0)] = t21;
         out[(1, 1)] = 0.0;
         out[(1, 2)] = 0.0;
-        out[(1, 3)] = t15;
+        out[(1, 3)] = t16;
         out[(2, 0)] = 0.0;
         out[(2, 1)] = 0.0;
         out[(2, 2)] = 0.0;
         out[(2, 3)] = 0.0;
-        out[(3, 0)] = t20;
-        out[(3, 1)] = t22;
+        out[(3, 0)] = t23;
+        out[(3, 1)] = t25;
         out[(3, 2)] = 0.0;
         out[(3, 3)] = 0.0;
     }
@@ -484,34 +490,41 @@ impl CoriolisMatrix<4> for Rssp {
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
         let t6 = t5 * t5 * prepared[5];
-        let t7 = mul_add(t1, t3, t0 * t2);
-        let t8 = prepared[6] * t7;
-        let t9 = t5 * t8;
-        let t10 = p.m2 * t9;
-        let t11 = mul_add(-t1, t2, t0 * t3);
-        let t12 = prepared[6] * t11;
-        let t13 = t4 * t12;
-        let t14 = p.m2 * t13;
-        let t15 = t3 * t5 * prepared[15];
-        let t16 = t2 * t4 * prepared[16];
-        let t17 = t1 * prepared[17];
-        let t18 = mul_add(-t1, t2, t0 * t3);
-        let t19 = prepared[6] * t18;
-        let t20 = t5 * t19;
-        let t21 = mul_add(-t1, t3, -t0 * t2);
-        let t22 = prepared[6] * t21;
-        let t23 = t4 * t22;
-        let t24 = -t20;
-        let t25 = -t23;
-        let t26 = p.m2 * qd[3] * t24;
-        let t27 = p.m2 * qd[3] * t25;
-        let t28 = qd[1] * t4 * t5 * prepared[19];
-        let t29 = qd[0] * t4 * t5 * prepared[19];
-        let t30 = qd[0] * t4 * t5 * prepared[5];
-        let t31 = mul_add(qd[1], t23, qd[0] * t20);
-        let t32 = p.m2 * t31;
-        let t33 = mul_add(qd[1], t20, qd[0] * t23);
-        let t34 = p.m2 * t33;
+        let t7 = t0 * t2;
+        let t8 = t1 * t3;
+        let t9 = t7 + t8;
+        let t10 = prepared[6] * t9;
+        let t11 = t5 * t10;
+        let t12 = p.m2 * t11;
+        let t13 = t0 * t3;
+        let t14 = t1 * t2;
+        let t15 = t13 - t14;
+        let t16 = prepared[6] * t15;
+        let t17 = t4 * t16;
+        let t18 = p.m2 * t17;
+        let t19 = t3 * t5 * prepared[15];
+        let t20 = t2 * t4 * prepared[16];
+        let t21 = t1 * prepared[17];
+        let t22 = t13 - t14;
+        let t23 = prepared[6] * t22;
+        let t24 = t5 * t23;
+        let t25 = -t7 - t8;
+        let t26 = prepared[6] * t25;
+        let t27 = t4 * t26;
+        let t28 = -t24;
+        let t29 = -t27;
+        let t30 = p.m2 * qd[3];
+        let t31 = t28 * t30;
+        let t32 = t29 * t30;
+        let t33 = t4 * t5;
+        let t34 = qd[1] * prepared[19] * t33;
+        let t35 = t33 * qd[0];
+        let t36 = prepared[19] * t35;
+        let t37 = prepared[5] * t35;
+        let t38 = mul_add(qd[1], t27, qd[0] * t24);
+        let t39 = p.m2 * t38;
+        let t40 = mul_add(qd[1], t24, qd[0] * t27);
+        let t41 = p.m2 * t40;
         m[(0, 0)] = t6;
         m[(1, 0)] = 0.0;
         m[(0, 1)] = 0.0;
@@ -521,33 +534,33 @@ impl CoriolisMatrix<4> for Rssp {
         m[(2, 1)] = 0.0;
         m[(1, 2)] = 0.0;
         m[(2, 2)] = p.m3;
-        m[(3, 0)] = t10;
-        m[(0, 3)] = t10;
-        m[(3, 1)] = t14;
-        m[(1, 3)] = t14;
+        m[(3, 0)] = t12;
+        m[(0, 3)] = t12;
+        m[(3, 1)] = t18;
+        m[(1, 3)] = t18;
         m[(3, 2)] = 0.0;
         m[(2, 3)] = 0.0;
         m[(3, 3)] = prepared[21];
-        c[(0, 0)] = t28;
-        c[(0, 1)] = t29;
+        c[(0, 0)] = t34;
+        c[(0, 1)] = t36;
         c[(0, 2)] = 0.0;
-        c[(0, 3)] = t26;
-        c[(1, 0)] = t30;
+        c[(0, 3)] = t31;
+        c[(1, 0)] = t37;
         c[(1, 1)] = 0.0;
         c[(1, 2)] = 0.0;
-        c[(1, 3)] = t27;
+        c[(1, 3)] = t32;
         c[(2, 0)] = 0.0;
         c[(2, 1)] = 0.0;
         c[(2, 2)] = 0.0;
         c[(2, 3)] = 0.0;
-        c[(3, 0)] = t32;
-        c[(3, 1)] = t34;
+        c[(3, 0)] = t39;
+        c[(3, 1)] = t41;
         c[(3, 2)] = 0.0;
         c[(3, 3)] = 0.0;
-        gravity[0] = t15;
-        gravity[1] = t16;
+        gravity[0] = t19;
+        gravity[1] = t20;
         gravity[2] = 0.0;
-        gravity[3] = t17;
+        gravity[3] = t21;
     }
 }
 impl Factorizations<4> for Rssp {
@@ -791,19 +804,21 @@ impl Factorizations<4> for Rssp {
         let t1 = 1.0 / f.d[3];
         let t2 = mdot[(3, 1)] * t1;
         let t3 = mdot[(3, 0)] * t1;
-        let t4 = -2.0 * t2 * f.l[(3, 1)] * f.d[3];
-        let t5 = t2 * f.l[(3, 1)] * f.d[3] * f.l[(1, 0)];
-        let t6 = mul_add(-t2, f.l[(3, 0)], -t3 * f.l[(3, 1)]);
-        let t7 = mul_add(f.d[3], t6, 2.0 * t5);
-        let t8 = t0 * t7;
-        let t9 = mul_add(-t8, f.d[1], t5);
-        let t10 = mul_add(f.l[(1, 0)], t9, -t3 * f.l[(3, 0)] * f.d[3]);
-        let t11 = mul_add(2.0, t10, mdot[(0, 0)]);
+        let t4 = t2 * f.l[(3, 1)];
+        let t5 = t4 * f.d[3];
+        let t6 = -2.0 * t5;
+        let t7 = f.l[(1, 0)] * t5;
+        let t8 = mul_add(-t2, f.l[(3, 0)], -t3 * f.l[(3, 1)]);
+        let t9 = mul_add(f.d[3], t8, 2.0 * t7);
+        let t10 = t0 * t9;
+        let t11 = mul_add(-t10, f.d[1], t7);
+        let t12 = mul_add(f.l[(1, 0)], t11, -t3 * f.l[(3, 0)] * f.d[3]);
+        let t13 = mul_add(2.0, t12, mdot[(0, 0)]);
         out.l[(0, 0)] = 0.0;
         out.l[(0, 1)] = 0.0;
         out.l[(0, 2)] = 0.0;
         out.l[(0, 3)] = 0.0;
-        out.l[(1, 0)] = t8;
+        out.l[(1, 0)] = t10;
         out.l[(1, 1)] = 0.0;
         out.l[(1, 2)] = 0.0;
         out.l[(1, 3)] = 0.0;
@@ -815,8 +830,8 @@ impl Factorizations<4> for Rssp {
         out.l[(3, 1)] = t2;
         out.l[(3, 2)] = 0.0;
         out.l[(3, 3)] = 0.0;
-        out.d[0] = t11;
-        out.d[1] = t4;
+        out.d[0] = t13;
+        out.d[1] = t6;
         out.d[2] = 0.0;
         out.d[3] = 0.0;
     }
@@ -879,27 +894,27 @@ impl ReducedMap<4, 1> for Rssp {
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
         let t6 = t5 * t5 * prepared[4];
-        let t7 = t3 * t5 * t5 * prepared[22];
-        let t8 = t2 * t5;
-        let t9 = t3 * t4;
-        let t10 = mul_add(t9, t9, t8 * t8);
-        let t11 = mul_add(prepared[4], t10, mul_add(t0, t0 * prepared[0], 1.0));
-        let t12 = sqrt(t11);
-        let t13 = t3 * t5;
+        let t7 = t3 * t5;
+        let t8 = t5 * prepared[22] * t7;
+        let t9 = t2 * t5;
+        let t10 = t3 * t4;
+        let t11 = mul_add(t10, t10, t9 * t9);
+        let t12 = mul_add(prepared[4], t11, mul_add(t0, t0 * prepared[0], 1.0));
+        let t13 = sqrt(t12);
         let t14 = t2 * t4;
-        let t15 = mul_add(t14, t14, t13 * t13);
+        let t15 = mul_add(t14, t14, t7 * t7);
         let t16 = mul_add(prepared[4], t15, t1 * t1 * prepared[0]);
         let t17 = sqrt(t16);
         let t18 = sqrt(t6);
-        let t19 = t12 * t17 * t18;
-        let t20 = 1.0 / t7;
+        let t19 = t13 * t17 * t18;
+        let t20 = 1.0 / t8;
         let t21 = t1 * t5 * t20 * prepared[23];
         let t22 = mul_add(-t0, t3, t1 * t2);
         let t23 = prepared[24] * t22;
         let t24 = t5 * t23;
         let t25 = t5 * t24;
         let t26 = -(t20 * t25);
-        let (det, scale) = (t7, t19);
+        let (det, scale) = (t8, t19);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
@@ -923,60 +938,65 @@ impl ReducedMap<4, 1> for Rssp {
         let (t0, t1) = sin_cos(q[3]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = t5 * t5 * prepared[4];
-        let t7 = t3 * t5 * t5 * prepared[22];
-        let t8 = t2 * t5;
-        let t9 = t3 * t4;
-        let t10 = mul_add(t9, t9, t8 * t8);
-        let t11 = mul_add(prepared[4], t10, mul_add(t0, t0 * prepared[0], 1.0));
-        let t12 = sqrt(t11);
-        let t13 = t3 * t5;
-        let t14 = t2 * t4;
-        let t15 = mul_add(t14, t14, t13 * t13);
-        let t16 = mul_add(prepared[4], t15, t1 * t1 * prepared[0]);
-        let t17 = sqrt(t16);
-        let t18 = sqrt(t6);
-        let t19 = t12 * t17 * t18;
-        let t20 = 1.0 / t7;
-        let t21 = mul_add(-t0, t3, t1 * t2);
-        let t22 = prepared[24] * t21;
-        let t23 = t5 * t22;
-        let t24 = t5 * t23;
-        let t25 = mul_add(-t3, t5 * t5 * t20 * prepared[25], -prepared[23]);
-        let t26 = t20 * t25;
-        let t27 = t4 * t26;
-        let t28 = t1 * t27;
-        let t29 = mul_add(
+        let t6 = t5 * t5;
+        let t7 = prepared[4] * t6;
+        let t8 = t3 * t5;
+        let t9 = t5 * t8;
+        let t10 = prepared[22] * t9;
+        let t11 = t2 * t5;
+        let t12 = t3 * t4;
+        let t13 = mul_add(t12, t12, t11 * t11);
+        let t14 = mul_add(prepared[4], t13, mul_add(t0, t0 * prepared[0], 1.0));
+        let t15 = sqrt(t14);
+        let t16 = t2 * t4;
+        let t17 = mul_add(t16, t16, t8 * t8);
+        let t18 = mul_add(prepared[4], t17, t1 * t1 * prepared[0]);
+        let t19 = sqrt(t18);
+        let t20 = sqrt(t7);
+        let t21 = t15 * t19 * t20;
+        let t22 = 1.0 / t10;
+        let t23 = t1 * t2;
+        let t24 = t0 * t3;
+        let t25 = t23 - t24;
+        let t26 = prepared[24] * t25;
+        let t27 = t5 * t26;
+        let t28 = t5 * t27;
+        let t29 = mul_add(-t22, prepared[25] * t9, -prepared[23]);
+        let t30 = t22 * t29;
+        let t31 = t4 * t30;
+        let t32 = t1 * t31;
+        let t33 = mul_add(
             -qd[3],
             t0 * prepared[23],
-            -qd[0] * t1 * t2 * t5 * t5 * t20 * prepared[26],
+            -qd[0] * t22 * prepared[26] * t23 * t6,
         );
-        let t30 = t20 * t29;
-        let t31 = mul_add(t5, t30, qd[1] * t28);
-        let t32 = mul_add(t0, t2, t1 * t3);
-        let t33 = prepared[24] * t32;
-        let t34 = t5 * t33;
-        let t35 = t5 * t34;
-        let t36 = mul_add(t6, t2 * t20 * t24, -t35);
-        let t37 = t20 * t36;
-        let t38 = mul_add(-t1, t2, t0 * t3);
-        let t39 = prepared[27] * t38;
-        let t40 = t5 * t39;
-        let t41 = t4 * t40;
-        let t42 = mul_add(t3, t4 * t5 * t20 * t24 * prepared[28], -t41);
-        let t43 = t20 * t42;
-        let t44 = -t35;
-        let t45 = mul_add(-qd[3], t20 * t44, mul_add(qd[1], t43, qd[0] * t37));
-        let (det, scale) = (t7, t19);
+        let t34 = t22 * t33;
+        let t35 = mul_add(t5, t34, qd[1] * t32);
+        let t36 = mul_add(t0, t2, t1 * t3);
+        let t37 = prepared[24] * t36;
+        let t38 = t5 * t37;
+        let t39 = t5 * t38;
+        let t40 = t22 * t28;
+        let t41 = mul_add(t7, t2 * t40, -t39);
+        let t42 = t22 * t41;
+        let t43 = t24 - t23;
+        let t44 = prepared[27] * t43;
+        let t45 = t5 * t44;
+        let t46 = t4 * t45;
+        let t47 = mul_add(t4, prepared[28] * t8 * t40, -t46);
+        let t48 = t22 * t47;
+        let t49 = -t39;
+        let t50 = mul_add(-qd[3], t22 * t49, mul_add(qd[1], t48, qd[0] * t42));
+        let (det, scale) = (t10, t21);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        out[(0, 0)] = t31;
+        out[(0, 0)] = t35;
         out[(1, 0)] = 0.0;
-        out[(2, 0)] = t45;
+        out[(2, 0)] = t50;
         out[(3, 0)] = 0.0;
         Ok(())
     }
@@ -996,94 +1016,99 @@ impl ReducedDynamics<4, 1> for Rssp {
         let (t0, t1) = sin_cos(q[3]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = t5 * t5 * prepared[4];
-        let t7 = mul_add(t1, t3, t0 * t2);
-        let t8 = prepared[6] * t7;
-        let t9 = t5 * t8;
-        let t10 = p.m2 * t9;
-        let t11 = mul_add(-t1, t2, t0 * t3);
-        let t12 = prepared[6] * t11;
-        let t13 = t5 * t12;
-        let t14 = mul_add(-t1, t3, -t0 * t2);
-        let t15 = prepared[6] * t14;
-        let t16 = t4 * t15;
-        let t17 = -t13;
-        let t18 = -t16;
-        let t19 = mul_add(qd[1], t16, qd[0] * t13);
-        let t20 = p.m2 * t19;
-        let t21 = t3 * t5 * t5 * prepared[22];
-        let t22 = t2 * t5;
-        let t23 = t3 * t4;
-        let t24 = mul_add(t23, t23, t22 * t22);
-        let t25 = mul_add(prepared[4], t24, mul_add(t0, t0 * prepared[0], 1.0));
-        let t26 = sqrt(t25);
-        let t27 = t3 * t5;
-        let t28 = t2 * t4;
+        let t6 = t5 * t5;
+        let t7 = prepared[4] * t6;
+        let t8 = t0 * t2;
+        let t9 = t1 * t3;
+        let t10 = t8 + t9;
+        let t11 = prepared[6] * t10;
+        let t12 = t5 * t11;
+        let t13 = p.m2 * t12;
+        let t14 = t0 * t3;
+        let t15 = t1 * t2;
+        let t16 = t14 - t15;
+        let t17 = prepared[6] * t16;
+        let t18 = t5 * t17;
+        let t19 = -t8 - t9;
+        let t20 = prepared[6] * t19;
+        let t21 = t4 * t20;
+        let t22 = -t18;
+        let t23 = -t21;
+        let t24 = mul_add(qd[1], t21, qd[0] * t18);
+        let t25 = p.m2 * t24;
+        let t26 = t3 * prepared[22] * t6;
+        let t27 = t2 * t5;
+        let t28 = t3 * t4;
         let t29 = mul_add(t28, t28, t27 * t27);
-        let t30 = mul_add(prepared[4], t29, t1 * t1 * prepared[0]);
+        let t30 = mul_add(prepared[4], t29, mul_add(t0, t0 * prepared[0], 1.0));
         let t31 = sqrt(t30);
-        let t32 = sqrt(t6);
-        let t33 = t26 * t31 * t32;
-        let t34 = 1.0 / t21;
-        let t35 = mul_add(-t0, t3, t1 * t2);
-        let t36 = prepared[24] * t35;
-        let t37 = t5 * t36;
-        let t38 = t5 * t37;
-        let t39 = mul_add(-t3, t5 * t5 * t34 * prepared[25], -prepared[23]);
-        let t40 = t34 * t39;
-        let t41 = t4 * t40;
-        let t42 = t1 * t41;
-        let t43 = mul_add(
-            -qd[3],
-            t0 * prepared[23],
-            -qd[0] * t1 * t2 * t5 * t5 * t34 * prepared[26],
-        );
-        let t44 = t34 * t43;
-        let t45 = mul_add(t5, t44, qd[1] * t42);
-        let t46 = mul_add(t0, t2, t1 * t3);
-        let t47 = prepared[24] * t46;
-        let t48 = t5 * t47;
-        let t49 = t5 * t48;
-        let t50 = mul_add(t6, t2 * t34 * t38, -t49);
-        let t51 = t34 * t50;
-        let t52 = mul_add(-t1, t2, t0 * t3);
-        let t53 = prepared[27] * t52;
-        let t54 = t5 * t53;
-        let t55 = t4 * t54;
-        let t56 = mul_add(t3, t4 * t5 * t34 * t38 * prepared[28], -t55);
-        let t57 = t34 * t56;
-        let t58 = -t49;
-        let t59 = mul_add(-qd[3], t34 * t58, mul_add(qd[1], t57, qd[0] * t51));
-        let t60 = mul_add(t1, t5 * t5 * t5 * t34 * prepared[31], t10);
-        let t61 = mul_add(prepared[23], t60, t9 * prepared[32]);
-        let t62 = t5 * t61;
-        let t63 = mul_add(t1, t62, p.m3 * t34 * t38 * t38);
-        let t64 = mul_add(t34, t63, prepared[21]);
-        let t65 = mul_add(prepared[5], t45, -qd[1] * t1 * t4 * t34 * prepared[31]);
-        let t66 = t5 * t65;
-        let t67 = mul_add(t5, t66, p.m2 * qd[3] * t17);
-        let t68 = mul_add(
-            qd[0],
-            t1 * t4 * t5 * t5 * t34 * prepared[31],
-            p.m2 * qd[3] * t18,
-        );
-        let t69 = p.m3 * t59;
-        let t70 = mul_add(t1, t5 * t20 * t34 * prepared[23], t10 * t45);
-        let t71 = mul_add(t3, t5 * t5 * t34 * prepared[33], prepared[17]);
-        let t72 = t1 * t71;
-        let (det, scale) = (t21, t33);
+        let t32 = t3 * t5;
+        let t33 = t2 * t4;
+        let t34 = mul_add(t33, t33, t32 * t32);
+        let t35 = mul_add(prepared[4], t34, t1 * t1 * prepared[0]);
+        let t36 = sqrt(t35);
+        let t37 = sqrt(t7);
+        let t38 = t31 * t36 * t37;
+        let t39 = 1.0 / t26;
+        let t40 = t15 - t14;
+        let t41 = prepared[24] * t40;
+        let t42 = t5 * t41;
+        let t43 = t5 * t42;
+        let t44 = t3 * t39;
+        let t45 = t6 * t44;
+        let t46 = mul_add(-prepared[25], t45, -prepared[23]);
+        let t47 = t39 * t46;
+        let t48 = t4 * t47;
+        let t49 = t1 * t48;
+        let t50 = t1 * t39;
+        let t51 = t6 * t50;
+        let t52 = t51 * qd[0];
+        let t53 = mul_add(-qd[3], t0 * prepared[23], -t2 * prepared[26] * t52);
+        let t54 = t39 * t53;
+        let t55 = mul_add(t5, t54, qd[1] * t49);
+        let t56 = t9 + t8;
+        let t57 = prepared[24] * t56;
+        let t58 = t5 * t57;
+        let t59 = t5 * t58;
+        let t60 = t39 * t43;
+        let t61 = mul_add(t7, t2 * t60, -t59);
+        let t62 = t39 * t61;
+        let t63 = t14 - t15;
+        let t64 = prepared[27] * t63;
+        let t65 = t5 * t64;
+        let t66 = t4 * t65;
+        let t67 = mul_add(t4, t5 * t43 * prepared[28] * t44, -t66);
+        let t68 = t39 * t67;
+        let t69 = -t59;
+        let t70 = mul_add(-qd[3], t39 * t69, mul_add(qd[1], t68, qd[0] * t62));
+        let t71 = mul_add(t5, prepared[31] * t51, t13);
+        let t72 = mul_add(prepared[23], t71, t12 * prepared[32]);
+        let t73 = t5 * t72;
+        let t74 = mul_add(t1, t73, p.m3 * t43 * t60);
+        let t75 = mul_add(t39, t74, prepared[21]);
+        let t76 = t4 * prepared[31];
+        let t77 = mul_add(prepared[5], t55, -qd[1] * t50 * t76);
+        let t78 = t5 * t77;
+        let t79 = p.m2 * qd[3];
+        let t80 = mul_add(t5, t78, t22 * t79);
+        let t81 = mul_add(t76, t52, t23 * t79);
+        let t82 = p.m3 * t70;
+        let t83 = mul_add(t5, t25 * prepared[23] * t50, t13 * t55);
+        let t84 = mul_add(prepared[33], t45, prepared[17]);
+        let t85 = t1 * t84;
+        let (det, scale) = (t26, t38);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t64;
-        n1[(0, 0)] = t67;
-        n1[(1, 0)] = t68;
-        n1[(2, 0)] = t69;
-        n1[(3, 0)] = t70;
-        lg[0] = t72;
+        a[(0, 0)] = t75;
+        n1[(0, 0)] = t80;
+        n1[(1, 0)] = t81;
+        n1[(2, 0)] = t82;
+        n1[(3, 0)] = t83;
+        lg[0] = t85;
         Ok(())
     }
 }
@@ -1161,12 +1186,13 @@ impl Constraints<4, 3> for Rssp {
         let (t0, t1) = sin_cos(q[3]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = mul_add(p.l, t3 * t5, mul_add(p.r, t1, -q[2]));
-        let t7 = mul_add(p.l, t2 * t5, mul_add(p.r, t0, -p.e));
-        let t8 = mul_add(p.l, t4, -p.h);
-        out[0] = t6;
-        out[1] = t7;
-        out[2] = t8;
+        let t6 = t5 * p.l;
+        let t7 = mul_add(t3, t6, mul_add(p.r, t1, -q[2]));
+        let t8 = mul_add(t2, t6, mul_add(p.r, t0, -p.e));
+        let t9 = mul_add(p.l, t4, -p.h);
+        out[0] = t7;
+        out[1] = t8;
+        out[2] = t9;
     }
     /// `Φ_Q = ∂Φ/∂Q`.
     fn constraint_jacobian_into(
@@ -1180,22 +1206,24 @@ impl Constraints<4, 3> for Rssp {
         let t2 = p.r * t1;
         let (t3, t4) = sin_cos(q[0]);
         let (t5, t6) = sin_cos(q[1]);
-        let t7 = p.l * t4 * t6;
-        let t8 = p.l * t6;
-        let t9 = t3 * t6 * prepared[2];
-        let t10 = t4 * t5 * prepared[2];
-        let t11 = t0 * prepared[3];
-        let t12 = t3 * t5 * prepared[2];
-        out[(0, 0)] = t9;
-        out[(0, 1)] = t10;
+        let t7 = t6 * p.l;
+        let t8 = t4 * t7;
+        let t9 = t7;
+        let t10 = t3 * prepared[2];
+        let t11 = t6 * t10;
+        let t12 = t4 * t5 * prepared[2];
+        let t13 = t0 * prepared[3];
+        let t14 = t5 * t10;
+        out[(0, 0)] = t11;
+        out[(0, 1)] = t12;
         out[(0, 2)] = -1.0;
-        out[(0, 3)] = t11;
-        out[(1, 0)] = t7;
-        out[(1, 1)] = t12;
+        out[(0, 3)] = t13;
+        out[(1, 0)] = t8;
+        out[(1, 1)] = t14;
         out[(1, 2)] = 0.0;
         out[(1, 3)] = t2;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t8;
+        out[(2, 1)] = t9;
         out[(2, 2)] = 0.0;
         out[(2, 3)] = 0.0;
     }
@@ -1211,19 +1239,25 @@ impl Constraints<4, 3> for Rssp {
         let (t0, t1) = sin_cos(q[3]);
         let (t2, t3) = sin_cos(q[0]);
         let (t4, t5) = sin_cos(q[1]);
-        let t6 = mul_add(qd[1], t2 * t4, -qd[0] * t3 * t5);
-        let t7 = p.l * t6;
-        let t8 = mul_add(-qd[1], t3 * t5, qd[0] * t2 * t4);
+        let t6 = t4 * qd[1];
+        let t7 = t3 * t5;
+        let t8 = mul_add(t2, t6, -qd[0] * t7);
         let t9 = p.l * t8;
-        let t10 = mul_add(-p.r, qd[3] * qd[3] * t1, mul_add(qd[1], t9, qd[0] * t7));
-        let t11 = mul_add(-qd[1], t3 * t4, -qd[0] * t2 * t5);
+        let t10 = t4 * qd[0];
+        let t11 = mul_add(-qd[1], t7, t2 * t10);
         let t12 = p.l * t11;
-        let t13 = mul_add(-qd[1], t2 * t5, -qd[0] * t3 * t4);
-        let t14 = p.l * t13;
-        let t15 = mul_add(-p.r, qd[3] * qd[3] * t0, mul_add(qd[1], t14, qd[0] * t12));
-        let t16 = qd[1] * qd[1] * t4 * prepared[2];
-        out[0] = t10;
-        out[1] = t15;
-        out[2] = t16;
+        let t13 = p.r * qd[3];
+        let t14 = t13 * qd[3];
+        let t15 = mul_add(-t1, t14, mul_add(qd[1], t12, qd[0] * t9));
+        let t16 = t2 * t5;
+        let t17 = mul_add(-t3, t6, -qd[0] * t16);
+        let t18 = p.l * t17;
+        let t19 = mul_add(-qd[1], t16, -t3 * t10);
+        let t20 = p.l * t19;
+        let t21 = mul_add(-t0, t14, mul_add(qd[1], t20, qd[0] * t18));
+        let t22 = qd[1] * prepared[2] * t6;
+        out[0] = t15;
+        out[1] = t21;
+        out[2] = t22;
     }
 }

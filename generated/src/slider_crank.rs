@@ -83,62 +83,64 @@ fn prepare(p: &SliderCrankParams) -> [f64; 29] {
     let t1 = t0 * p.m1;
     let t2 = p.l * p.l;
     let t3 = 0.5 * p.l;
-    let t4 = 0.3333333333333333 * t2 * p.m2;
-    let t5 = mul_add(t0, p.m2, 0.5 * t1);
-    let t6 = -p.l;
-    let t7 = abs(p.l);
-    let t8 = atan2(t6, 0.0);
-    let t9 = p.r * p.l;
-    let t10 = 0.5 * t9;
-    let t11 = t2 * p.mb;
-    let t12 = t9 * p.mb;
-    let t13 = t0 * p.mb;
-    let t14 = 0.041666666666666664 * t2 * p.m2;
-    let t15 = 0.25 * t1;
-    let t16 = 0.5 * p.m2;
-    let t17 = 0.5 * p.mb;
-    let t18 = 9.81 * p.m2;
-    let t19 = -4.905 * p.m2 * p.l;
-    let t20 = 9.81 * p.m2 * p.r;
-    let t21 = 2.0 * t11;
-    let t22 = 2.0 * t13;
-    let t23 = 4.905 * p.m2 * p.l;
-    let t24 = -p.r;
-    let t25 = -(p.r / t7);
-    let t26 = -(p.l * p.fe);
-    let t27 = -(p.r * p.fe);
-    let t28 = t12 * p.l;
-    let t29 = 4.905 * t9 * p.m2;
+    let t4 = t2 * p.m2;
+    let t5 = 0.3333333333333333 * t4;
+    let t6 = mul_add(t0, p.m2, 0.5 * t1);
+    let t7 = -p.l;
+    let t8 = abs(p.l);
+    let t9 = atan2(t7, 0.0);
+    let t10 = p.r * p.l;
+    let t11 = 0.5 * t10;
+    let t12 = t2 * p.mb;
+    let t13 = t10 * p.mb;
+    let t14 = t0 * p.mb;
+    let t15 = 0.041666666666666664 * t4;
+    let t16 = 0.25 * t1;
+    let t17 = 0.5 * p.m2;
+    let t18 = 0.5 * p.mb;
+    let t19 = 9.81 * p.m2;
+    let t20 = p.m2 * p.l;
+    let t21 = -4.905 * t20;
+    let t22 = 9.81 * p.m2 * p.r;
+    let t23 = 2.0 * t12;
+    let t24 = 2.0 * t14;
+    let t25 = 4.905 * t20;
+    let t26 = -p.r;
+    let t27 = -(p.r / t8);
+    let t28 = -(p.l * p.fe);
+    let t29 = -(p.r * p.fe);
+    let t30 = t13 * p.l;
+    let t31 = 4.905 * t10 * p.m2;
     [
         t3,
         t2,
-        t10,
-        t0,
         t11,
-        t4,
+        t0,
         t12,
-        t13,
         t5,
+        t13,
         t14,
+        t6,
         t15,
         t16,
         t17,
         t18,
         t19,
-        t20,
         t21,
         t22,
         t23,
-        t6,
         t24,
-        t9,
         t25,
-        t8,
+        t7,
         t26,
+        t10,
         t27,
+        t9,
         t28,
         t29,
-        t7,
+        t30,
+        t31,
+        t8,
     ]
 }
 impl Mechanism<2> for SliderCrank {
@@ -161,15 +163,16 @@ impl Dynamics<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(-t1, t3, t0 * t2);
-        let t5 = prepared[2] * t4;
-        let t6 = mul_add(t2, t2 * prepared[4], prepared[5]);
-        let t7 = mul_add(t0, t2 * prepared[6], p.m2 * t5);
-        let t8 = mul_add(t0, t0 * prepared[7], prepared[8]);
-        out[(0, 0)] = t6;
-        out[(1, 0)] = t7;
-        out[(0, 1)] = t7;
-        out[(1, 1)] = t8;
+        let t4 = t0 * t2;
+        let t5 = mul_add(-t1, t3, t4);
+        let t6 = prepared[2] * t5;
+        let t7 = mul_add(t2, t2 * prepared[4], prepared[5]);
+        let t8 = mul_add(prepared[6], t4, p.m2 * t6);
+        let t9 = mul_add(t0, t0 * prepared[7], prepared[8]);
+        out[(0, 0)] = t7;
+        out[(1, 0)] = t8;
+        out[(0, 1)] = t8;
+        out[(1, 1)] = t9;
     }
     /// `C(q, q̇) q̇` (recursive Newton–Euler without gravity).
     fn coriolis_vector_into(
@@ -182,15 +185,19 @@ impl Dynamics<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(t1, t2, t0 * t3);
-        let t5 = prepared[2] * t4;
-        let t6 = p.m2 * t5;
-        let t7 = mul_add(t0, t3 * prepared[6], t6);
-        let t8 = mul_add(t1, t2 * prepared[6], t6);
-        let t9 = mul_add(qd[1], qd[1] * t8, qd[0] * qd[0] * t2 * t3 * prepared[4]);
-        let t10 = mul_add(qd[1], qd[1] * t0 * t1 * prepared[7], qd[0] * qd[0] * t7);
-        out[0] = t9;
-        out[1] = t10;
+        let t4 = t0 * t3;
+        let t5 = t1 * t2;
+        let t6 = t4 + t5;
+        let t7 = prepared[2] * t6;
+        let t8 = p.m2 * t7;
+        let t9 = mul_add(prepared[6], t4, t8);
+        let t10 = mul_add(prepared[6], t5, t8);
+        let t11 = qd[0] * qd[0];
+        let t12 = qd[1] * qd[1];
+        let t13 = mul_add(t10, t12, t2 * t3 * prepared[4] * t11);
+        let t14 = mul_add(t0, t1 * prepared[7] * t12, t9 * t11);
+        out[0] = t13;
+        out[1] = t14;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 2>, out: &mut SVector<f64, 2>) {
@@ -220,30 +227,29 @@ impl Dynamics<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(-t1, t3, t0 * t2);
-        let t5 = prepared[2] * t4;
-        let t6 = mul_add(t2, t2 * prepared[4], prepared[5]);
-        let t7 = mul_add(t0, t2 * prepared[6], p.m2 * t5);
-        let t8 = mul_add(t0, t0 * prepared[7], prepared[8]);
-        let t9 = mul_add(t1, t2, t0 * t3);
-        let t10 = prepared[2] * t9;
-        let t11 = p.m2 * t10;
-        let t12 = mul_add(t0, t3 * prepared[6], t11);
-        let t13 = mul_add(t1, t2 * prepared[6], t11);
-        let t14 = mul_add(qd[0], qd[0] * t2 * prepared[4], -prepared[18]);
-        let t15 = mul_add(
-            t3,
-            t14,
-            mul_add(qdd[1], t7, mul_add(qdd[0], t6, qd[1] * qd[1] * t13)),
-        );
-        let t16 = mul_add(qd[1], qd[1] * t0 * prepared[7], prepared[15]);
-        let t17 = mul_add(
-            t1,
-            t16,
-            mul_add(qdd[1], t8, mul_add(qdd[0], t7, qd[0] * qd[0] * t12)),
-        );
-        out[0] = t15;
-        out[1] = t17;
+        let t4 = t0 * t2;
+        let t5 = mul_add(-t1, t3, t4);
+        let t6 = prepared[2] * t5;
+        let t7 = t2 * prepared[4];
+        let t8 = mul_add(t2, t7, prepared[5]);
+        let t9 = mul_add(prepared[6], t4, p.m2 * t6);
+        let t10 = t0 * prepared[7];
+        let t11 = mul_add(t0, t10, prepared[8]);
+        let t12 = t0 * t3;
+        let t13 = t1 * t2;
+        let t14 = t12 + t13;
+        let t15 = prepared[2] * t14;
+        let t16 = p.m2 * t15;
+        let t17 = mul_add(prepared[6], t12, t16);
+        let t18 = mul_add(prepared[6], t13, t16);
+        let t19 = qd[0] * qd[0];
+        let t20 = mul_add(t7, t19, -prepared[18]);
+        let t21 = qd[1] * qd[1];
+        let t22 = mul_add(t3, t20, mul_add(qdd[1], t9, mul_add(qdd[0], t8, t18 * t21)));
+        let t23 = mul_add(t10, t21, prepared[15]);
+        let t24 = mul_add(t1, t23, mul_add(qdd[1], t11, mul_add(qdd[0], t9, t17 * t19)));
+        out[0] = t22;
+        out[1] = t24;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 2>, qd: &SVector<f64, 2>) -> f64 {
@@ -251,21 +257,23 @@ impl Dynamics<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = p.r * qd[1] * t0;
-        let t5 = mul_add(-p.l, qd[0] * t2, -t4);
-        let t6 = mul_add(-qd[0], t2 * prepared[0], -t4);
-        let t7 = mul_add(-qd[0], t3 * prepared[0], p.r * qd[1] * t1);
-        let t8 = mul_add(t7, t7, t6 * t6);
-        let t9 = mul_add(
-            t5,
-            t5 * prepared[12],
+        let t4 = p.r * qd[1];
+        let t5 = t0 * t4;
+        let t6 = t2 * qd[0];
+        let t7 = mul_add(-p.l, t6, -t5);
+        let t8 = mul_add(-prepared[0], t6, -t5);
+        let t9 = mul_add(-qd[0], t3 * prepared[0], t1 * t4);
+        let t10 = mul_add(t9, t9, t8 * t8);
+        let t11 = mul_add(
+            t7,
+            t7 * prepared[12],
             mul_add(
-                t8,
+                t10,
                 prepared[11],
                 mul_add(qd[1], qd[1] * prepared[10], qd[0] * qd[0] * prepared[9]),
             ),
         );
-        t9
+        t11
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 2>) -> f64 {
@@ -290,18 +298,20 @@ impl MassMatrixDot<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(t1, t2, t0 * t3);
-        let t5 = prepared[2] * t4;
-        let t6 = p.m2 * t5;
-        let t7 = mul_add(t0, t3 * prepared[6], t6);
-        let t8 = mul_add(t1, t2 * prepared[6], t6);
-        let t9 = qd[0] * t2 * t3 * prepared[16];
-        let t10 = mul_add(qd[1], t8, qd[0] * t7);
-        let t11 = qd[1] * t0 * t1 * prepared[17];
-        out[(0, 0)] = t9;
-        out[(1, 0)] = t10;
-        out[(0, 1)] = t10;
-        out[(1, 1)] = t11;
+        let t4 = t0 * t3;
+        let t5 = t1 * t2;
+        let t6 = t4 + t5;
+        let t7 = prepared[2] * t6;
+        let t8 = p.m2 * t7;
+        let t9 = mul_add(prepared[6], t4, t8);
+        let t10 = mul_add(prepared[6], t5, t8);
+        let t11 = qd[0] * t2 * t3 * prepared[16];
+        let t12 = mul_add(qd[1], t10, qd[0] * t9);
+        let t13 = qd[1] * t0 * t1 * prepared[17];
+        out[(0, 0)] = t11;
+        out[(1, 0)] = t12;
+        out[(0, 1)] = t12;
+        out[(1, 1)] = t13;
     }
 }
 impl CoriolisMatrix<2> for SliderCrank {
@@ -316,19 +326,21 @@ impl CoriolisMatrix<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(t1, t2, t0 * t3);
-        let t5 = prepared[2] * t4;
-        let t6 = p.m2 * t5;
-        let t7 = mul_add(t0, t3 * prepared[6], t6);
-        let t8 = mul_add(t1, t2 * prepared[6], t6);
-        let t9 = qd[0] * t2 * t3 * prepared[4];
-        let t10 = qd[0] * t7;
-        let t11 = qd[1] * t8;
-        let t12 = qd[1] * t0 * t1 * prepared[7];
-        out[(0, 0)] = t9;
-        out[(0, 1)] = t11;
-        out[(1, 0)] = t10;
-        out[(1, 1)] = t12;
+        let t4 = t0 * t3;
+        let t5 = t1 * t2;
+        let t6 = t4 + t5;
+        let t7 = prepared[2] * t6;
+        let t8 = p.m2 * t7;
+        let t9 = mul_add(prepared[6], t4, t8);
+        let t10 = mul_add(prepared[6], t5, t8);
+        let t11 = qd[0] * t2 * t3 * prepared[4];
+        let t12 = qd[0] * t9;
+        let t13 = qd[1] * t10;
+        let t14 = qd[1] * t0 * t1 * prepared[7];
+        out[(0, 0)] = t11;
+        out[(0, 1)] = t13;
+        out[(1, 0)] = t12;
+        out[(1, 1)] = t14;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
     fn joint_space_terms_into(
@@ -343,32 +355,37 @@ impl CoriolisMatrix<2> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(-t1, t3, t0 * t2);
-        let t5 = prepared[2] * t4;
-        let t6 = mul_add(t2, t2 * prepared[4], prepared[5]);
-        let t7 = mul_add(t0, t2 * prepared[6], p.m2 * t5);
-        let t8 = mul_add(t0, t0 * prepared[7], prepared[8]);
-        let t9 = t3 * prepared[14];
-        let t10 = t1 * prepared[15];
-        let t11 = mul_add(t1, t2, t0 * t3);
-        let t12 = prepared[2] * t11;
-        let t13 = p.m2 * t12;
-        let t14 = mul_add(t0, t3 * prepared[6], t13);
-        let t15 = mul_add(t1, t2 * prepared[6], t13);
-        let t16 = qd[0] * t2 * t3 * prepared[4];
-        let t17 = qd[0] * t14;
-        let t18 = qd[1] * t15;
-        let t19 = qd[1] * t0 * t1 * prepared[7];
-        m[(0, 0)] = t6;
-        m[(1, 0)] = t7;
-        m[(0, 1)] = t7;
-        m[(1, 1)] = t8;
-        c[(0, 0)] = t16;
-        c[(0, 1)] = t18;
-        c[(1, 0)] = t17;
-        c[(1, 1)] = t19;
-        gravity[0] = t9;
-        gravity[1] = t10;
+        let t4 = t0 * t2;
+        let t5 = mul_add(-t1, t3, t4);
+        let t6 = prepared[2] * t5;
+        let t7 = t2 * prepared[4];
+        let t8 = mul_add(t2, t7, prepared[5]);
+        let t9 = mul_add(prepared[6], t4, p.m2 * t6);
+        let t10 = t0 * prepared[7];
+        let t11 = mul_add(t0, t10, prepared[8]);
+        let t12 = t3 * prepared[14];
+        let t13 = t1 * prepared[15];
+        let t14 = t0 * t3;
+        let t15 = t1 * t2;
+        let t16 = t14 + t15;
+        let t17 = prepared[2] * t16;
+        let t18 = p.m2 * t17;
+        let t19 = mul_add(prepared[6], t14, t18);
+        let t20 = mul_add(prepared[6], t15, t18);
+        let t21 = qd[0] * t3 * t7;
+        let t22 = qd[0] * t19;
+        let t23 = qd[1] * t20;
+        let t24 = qd[1] * t1 * t10;
+        m[(0, 0)] = t8;
+        m[(1, 0)] = t9;
+        m[(0, 1)] = t9;
+        m[(1, 1)] = t11;
+        c[(0, 0)] = t21;
+        c[(0, 1)] = t23;
+        c[(1, 0)] = t22;
+        c[(1, 1)] = t24;
+        gravity[0] = t12;
+        gravity[1] = t13;
     }
 }
 impl Factorizations<2> for SliderCrank {
@@ -615,46 +632,48 @@ impl ReducedDynamics<2, 1> for SliderCrank {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[0]);
-        let t4 = mul_add(-t1, t3, t0 * t2);
-        let t5 = prepared[2] * t4;
-        let t6 = mul_add(t2, t2 * prepared[4], prepared[5]);
-        let t7 = mul_add(t0, t2 * prepared[6], p.m2 * t5);
-        let t8 = mul_add(t1, t2, t0 * t3);
-        let t9 = prepared[2] * t8;
-        let t10 = p.m2 * t9;
-        let t11 = mul_add(t0, t3 * prepared[6], t10);
-        let t12 = mul_add(t1, t2 * prepared[6], t10);
-        let t13 = t3 * prepared[19];
-        let t14 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
-        let t15 = sqrt(t14);
-        let t16 = 1.0 / t13;
-        let t17 = mul_add(p.r, qd[1] * t0, qd[0] * t1 * t2 * t16 * prepared[21]);
-        let t18 = t16 * t17;
-        let t19 = mul_add(-p.r, t1 * t6 * t16, t7);
-        let t20 = -t7 - t19;
-        let t21 = t16 * t20;
-        let t22 = t1 * t21;
-        let t23 = mul_add(p.r, t22, mul_add(t0, t0 * prepared[7], prepared[8]));
-        let t24 = mul_add(
-            -qd[0],
-            t1 * t2 * t3 * t16 * prepared[26],
-            mul_add(t6, t18, qd[1] * t12),
-        );
-        let t25 = mul_add(-p.r, qd[0] * t11 * t16, qd[1] * t0 * prepared[7]);
-        let t26 = mul_add(t1, t25, t7 * t18);
-        let t27 = mul_add(t3, t16 * prepared[27], prepared[15]);
+        let t4 = t0 * t2;
+        let t5 = mul_add(-t1, t3, t4);
+        let t6 = prepared[2] * t5;
+        let t7 = mul_add(t2, t2 * prepared[4], prepared[5]);
+        let t8 = mul_add(prepared[6], t4, p.m2 * t6);
+        let t9 = t1 * t2;
+        let t10 = t0 * t3;
+        let t11 = t10 + t9;
+        let t12 = prepared[2] * t11;
+        let t13 = p.m2 * t12;
+        let t14 = mul_add(prepared[6], t10, t13);
+        let t15 = mul_add(prepared[6], t9, t13);
+        let t16 = t3 * prepared[19];
+        let t17 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
+        let t18 = sqrt(t17);
+        let t19 = 1.0 / t16;
+        let t20 = t19 * qd[0];
+        let t21 = t0 * qd[1];
+        let t22 = t9 * t20;
+        let t23 = mul_add(p.r, t21, prepared[21] * t22);
+        let t24 = t19 * t23;
+        let t25 = mul_add(-p.r, t1 * t7 * t19, t8);
+        let t26 = -t8 - t25;
+        let t27 = t19 * t26;
         let t28 = t1 * t27;
-        let (det, scale) = (t13, t15);
+        let t29 = mul_add(p.r, t28, mul_add(t0, t0 * prepared[7], prepared[8]));
+        let t30 = mul_add(-t3, prepared[26] * t22, mul_add(t7, t24, qd[1] * t15));
+        let t31 = mul_add(-p.r, t14 * t20, prepared[7] * t21);
+        let t32 = mul_add(t1, t31, t8 * t24);
+        let t33 = mul_add(t3, t19 * prepared[27], prepared[15]);
+        let t34 = t1 * t33;
+        let (det, scale) = (t16, t18);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t23;
-        n1[(0, 0)] = t24;
-        n1[(1, 0)] = t26;
-        lg[0] = t28;
+        a[(0, 0)] = t29;
+        n1[(0, 0)] = t30;
+        n1[(1, 0)] = t32;
+        lg[0] = t34;
         Ok(())
     }
 }

@@ -112,70 +112,73 @@ fn prepare(p: &ToggleParams) -> [f64; 46] {
     let t6 = t0 * t1 * p.m2 * t5 * t5 / (p.r2 * p.r2);
     let t7 = p.r3 * p.r3;
     let t8 = 0.5 * p.r3;
-    let t9 = 0.3333333333333333 * t7 * p.m3;
-    let t10 = p.r5 * p.r5;
-    let t11 = 0.5 * p.r5;
-    let t12 = 0.3333333333333333 * t10 * p.m5;
-    let t13 = mul_add(t1, p.m5, mul_add(t0, p.m3, 0.5 * t6));
-    let t14 = abs(p.r3);
-    let t15 = atan2(p.r3, 0.0);
-    let t16 = abs(p.r5);
-    let t17 = atan2(p.r5, 0.0);
-    let t18 = 0.5 * p.r1 * p.r3;
-    let t19 = 0.5 * p.r4 * p.r5;
-    let t20 = t7 * p.mb;
-    let t21 = p.r1 * p.r3 * p.mb;
-    let t22 = t0 * p.mb;
-    let t23 = t10 * p.mc;
-    let t24 = p.r4 * p.r5 * p.mc;
-    let t25 = t1 * p.mc;
-    let t26 = 0.041666666666666664 * t10 * p.m5;
-    let t27 = 0.041666666666666664 * t7 * p.m3;
-    let t28 = 0.25 * t6;
-    let t29 = 0.5 * p.m3;
-    let t30 = 0.5 * p.m5;
-    let t31 = 0.5 * p.mb;
-    let t32 = 0.5 * p.mc;
-    let t33 = 2.0 * t22;
-    let t34 = 2.0 * t25;
-    let t35 = 2.0 * t23;
-    let t36 = 2.0 * t20;
-    let t37 = -p.f - p.h;
-    let t38 = -(p.r3 * p.r5);
-    let t39 = p.r3 * p.r4;
-    let t40 = p.r1 * p.r5;
-    let t41 = t7 * p.r4 * p.r5;
-    let t42 = t40 * p.r3 * p.r5;
-    let t43 = -(1.0 / t14);
-    let t44 = -(1.0 / t16);
-    let t45 = 1.0 / p.v_s;
-    let t46 = p.r3 * p.mb * p.mu * p.g0;
-    let t47 = p.r1 * p.mb * p.mu * p.g0;
-    let t48 = t24 * p.r3 * p.r5;
-    let t49 = t21 * p.r3 * p.r5;
+    let t9 = t7 * p.m3;
+    let t10 = 0.3333333333333333 * t9;
+    let t11 = p.r5 * p.r5;
+    let t12 = 0.5 * p.r5;
+    let t13 = t11 * p.m5;
+    let t14 = 0.3333333333333333 * t13;
+    let t15 = mul_add(t1, p.m5, mul_add(t0, p.m3, 0.5 * t6));
+    let t16 = abs(p.r3);
+    let t17 = atan2(p.r3, 0.0);
+    let t18 = abs(p.r5);
+    let t19 = atan2(p.r5, 0.0);
+    let t20 = p.r1 * p.r3;
+    let t21 = 0.5 * t20;
+    let t22 = p.r4 * p.r5;
+    let t23 = 0.5 * t22;
+    let t24 = t7 * p.mb;
+    let t25 = p.mb * t20;
+    let t26 = t0 * p.mb;
+    let t27 = t11 * p.mc;
+    let t28 = p.mc * t22;
+    let t29 = t1 * p.mc;
+    let t30 = 0.041666666666666664 * t13;
+    let t31 = 0.041666666666666664 * t9;
+    let t32 = 0.25 * t6;
+    let t33 = 0.5 * p.m3;
+    let t34 = 0.5 * p.m5;
+    let t35 = 0.5 * p.mb;
+    let t36 = 0.5 * p.mc;
+    let t37 = 2.0 * t26;
+    let t38 = 2.0 * t29;
+    let t39 = 2.0 * t27;
+    let t40 = 2.0 * t24;
+    let t41 = -p.f - p.h;
+    let t42 = p.r3 * p.r5;
+    let t43 = -t42;
+    let t44 = p.r3 * p.r4;
+    let t45 = p.r1 * p.r5;
+    let t46 = t7 * t22;
+    let t47 = t45 * t42;
+    let t48 = -(1.0 / t16);
+    let t49 = -(1.0 / t18);
+    let t50 = 1.0 / p.v_s;
+    let t51 = p.mb * p.mu;
+    let t52 = t51 * p.g0;
+    let t53 = p.r3 * t52;
+    let t54 = p.r1 * t52;
+    let t55 = t28 * t42;
+    let t56 = t25 * t42;
     [
         t4,
         t7,
-        t18,
+        t21,
         t0,
         t8,
-        t10,
-        t19,
-        t1,
         t11,
-        t20,
-        t9,
-        t21,
-        t22,
         t23,
+        t1,
         t12,
         t24,
+        t10,
         t25,
-        t13,
         t26,
         t27,
+        t14,
         t28,
         t29,
+        t15,
         t30,
         t31,
         t32,
@@ -188,18 +191,22 @@ fn prepare(p: &ToggleParams) -> [f64; 46] {
         t39,
         t40,
         t41,
-        t42,
         t43,
-        t15,
         t44,
-        t17,
         t45,
         t46,
         t47,
         t48,
+        t17,
         t49,
-        t14,
+        t19,
+        t50,
+        t53,
+        t54,
+        t55,
+        t56,
         t16,
+        t18,
     ]
 }
 impl Mechanism<3> for Toggle {
@@ -233,28 +240,30 @@ impl Dynamics<3> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t1, t3, t0 * t2);
-        let t10 = prepared[2] * t9;
-        let t11 = mul_add(t4, t7, t5 * t8);
-        let t12 = prepared[6] * t11;
-        let t13 = mul_add(t2, t2 * prepared[9], prepared[10]);
-        let t14 = mul_add(t0, t2 * prepared[11], p.m3 * t10);
-        let t15 = mul_add(t4, t4 * prepared[13], prepared[14]);
-        let t16 = mul_add(t4, t7 * prepared[15], p.m5 * t12);
-        let t17 = mul_add(
+        let t9 = t0 * t2;
+        let t10 = mul_add(t1, t3, t9);
+        let t11 = prepared[2] * t10;
+        let t12 = t4 * t7;
+        let t13 = mul_add(t5, t8, t12);
+        let t14 = prepared[6] * t13;
+        let t15 = mul_add(t2, t2 * prepared[9], prepared[10]);
+        let t16 = mul_add(prepared[11], t9, p.m3 * t11);
+        let t17 = mul_add(t4, t4 * prepared[13], prepared[14]);
+        let t18 = mul_add(prepared[15], t12, p.m5 * t14);
+        let t19 = mul_add(
             t7,
             t7 * prepared[16],
             mul_add(t0, t0 * prepared[12], prepared[17]),
         );
-        out[(0, 0)] = t15;
+        out[(0, 0)] = t17;
         out[(1, 0)] = 0.0;
         out[(0, 1)] = 0.0;
-        out[(1, 1)] = t13;
-        out[(2, 0)] = t16;
-        out[(0, 2)] = t16;
-        out[(2, 1)] = t14;
-        out[(1, 2)] = t14;
-        out[(2, 2)] = t17;
+        out[(1, 1)] = t15;
+        out[(2, 0)] = t18;
+        out[(0, 2)] = t18;
+        out[(2, 1)] = t16;
+        out[(1, 2)] = t16;
+        out[(2, 2)] = t19;
     }
     /// `C(q, q̇) q̇` (recursive Newton–Euler without gravity).
     fn coriolis_vector_into(
@@ -270,27 +279,30 @@ impl Dynamics<3> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t5, t7, -t4 * t8);
-        let t10 = prepared[6] * t9;
-        let t11 = mul_add(t5, t7 * prepared[15], p.m5 * t10);
-        let t12 = mul_add(-t1, t2, t0 * t3);
-        let t13 = prepared[2] * t12;
-        let t14 = mul_add(t0, t3 * prepared[11], p.m3 * t13);
-        let t15 = -t10;
-        let t16 = mul_add(t4, t8 * prepared[15], p.m5 * t15);
-        let t17 = -t13;
-        let t18 = mul_add(t1, t2 * prepared[11], p.m3 * t17);
-        let t19 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
-        let t20 = mul_add(qd[2], qd[2] * t16, qd[0] * qd[0] * t4 * t5 * prepared[13]);
-        let t21 = mul_add(qd[2], qd[2] * t18, qd[1] * qd[1] * t2 * t3 * prepared[9]);
-        let t22 = mul_add(
-            qd[2],
-            qd[2] * t19,
-            mul_add(qd[1], qd[1] * t14, qd[0] * qd[0] * t11),
-        );
-        out[0] = t20;
-        out[1] = t21;
-        out[2] = t22;
+        let t9 = t4 * t8;
+        let t10 = t5 * t7;
+        let t11 = t10 - t9;
+        let t12 = prepared[6] * t11;
+        let t13 = mul_add(prepared[15], t10, p.m5 * t12);
+        let t14 = t0 * t3;
+        let t15 = t1 * t2;
+        let t16 = t14 - t15;
+        let t17 = prepared[2] * t16;
+        let t18 = mul_add(prepared[11], t14, p.m3 * t17);
+        let t19 = -t12;
+        let t20 = mul_add(prepared[15], t9, p.m5 * t19);
+        let t21 = -t17;
+        let t22 = mul_add(prepared[11], t15, p.m3 * t21);
+        let t23 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
+        let t24 = qd[2] * qd[2];
+        let t25 = qd[0] * qd[0];
+        let t26 = mul_add(t20, t24, t4 * t5 * prepared[13] * t25);
+        let t27 = qd[1] * qd[1];
+        let t28 = mul_add(t22, t24, t2 * t3 * prepared[9] * t27);
+        let t29 = mul_add(t23, t24, mul_add(t18, t27, t13 * t25));
+        out[0] = t26;
+        out[1] = t28;
+        out[2] = t29;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
@@ -321,68 +333,61 @@ impl Dynamics<3> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t1, t3, t0 * t2);
-        let t10 = prepared[2] * t9;
-        let t11 = mul_add(t4, t7, t5 * t8);
-        let t12 = prepared[6] * t11;
-        let t13 = mul_add(t2, t2 * prepared[9], prepared[10]);
-        let t14 = mul_add(t0, t2 * prepared[11], p.m3 * t10);
-        let t15 = mul_add(t4, t4 * prepared[13], prepared[14]);
-        let t16 = mul_add(t4, t7 * prepared[15], p.m5 * t12);
-        let t17 = mul_add(
-            t7,
-            t7 * prepared[16],
-            mul_add(t0, t0 * prepared[12], prepared[17]),
-        );
-        let t18 = mul_add(t5, t7, -t4 * t8);
-        let t19 = prepared[6] * t18;
-        let t20 = mul_add(t5, t7 * prepared[15], p.m5 * t19);
-        let t21 = mul_add(-t1, t2, t0 * t3);
-        let t22 = prepared[2] * t21;
-        let t23 = mul_add(t0, t3 * prepared[11], p.m3 * t22);
-        let t24 = -t19;
-        let t25 = mul_add(t4, t8 * prepared[15], p.m5 * t24);
-        let t26 = -t22;
-        let t27 = mul_add(t1, t2 * prepared[11], p.m3 * t26);
-        let t28 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
-        let t29 = mul_add(
+        let t9 = t0 * t2;
+        let t10 = mul_add(t1, t3, t9);
+        let t11 = prepared[2] * t10;
+        let t12 = t4 * t7;
+        let t13 = mul_add(t5, t8, t12);
+        let t14 = prepared[6] * t13;
+        let t15 = t2 * prepared[9];
+        let t16 = mul_add(t2, t15, prepared[10]);
+        let t17 = mul_add(prepared[11], t9, p.m3 * t11);
+        let t18 = t4 * prepared[13];
+        let t19 = mul_add(t4, t18, prepared[14]);
+        let t20 = mul_add(prepared[15], t12, p.m5 * t14);
+        let t21 = t0 * prepared[12];
+        let t22 = t7 * prepared[16];
+        let t23 = mul_add(t7, t22, mul_add(t0, t21, prepared[17]));
+        let t24 = t4 * t8;
+        let t25 = t5 * t7;
+        let t26 = t25 - t24;
+        let t27 = prepared[6] * t26;
+        let t28 = mul_add(prepared[15], t25, p.m5 * t27);
+        let t29 = t0 * t3;
+        let t30 = t1 * t2;
+        let t31 = t29 - t30;
+        let t32 = prepared[2] * t31;
+        let t33 = mul_add(prepared[11], t29, p.m3 * t32);
+        let t34 = -t27;
+        let t35 = mul_add(prepared[15], t24, p.m5 * t34);
+        let t36 = -t32;
+        let t37 = mul_add(prepared[11], t30, p.m3 * t36);
+        let t38 = mul_add(t8, t22, t1 * t21);
+        let t39 = qd[2] * qd[2];
+        let t40 = qd[0] * qd[0];
+        let t41 = mul_add(
             qdd[2],
-            t16,
-            mul_add(
-                qdd[0],
-                t15,
-                mul_add(qd[2], qd[2] * t25, qd[0] * qd[0] * t4 * t5 * prepared[13]),
-            ),
+            t20,
+            mul_add(qdd[0], t19, mul_add(t35, t39, t5 * t18 * t40)),
         );
-        let t30 = mul_add(
-            qdd[2],
-            t14,
-            mul_add(
-                qdd[1],
-                t13,
-                mul_add(qd[2], qd[2] * t27, qd[1] * qd[1] * t2 * t3 * prepared[9]),
-            ),
-        );
-        let t31 = mul_add(
+        let t42 = qd[1] * qd[1];
+        let t43 = mul_add(
             qdd[2],
             t17,
+            mul_add(qdd[1], t16, mul_add(t37, t39, t3 * t15 * t42)),
+        );
+        let t44 = mul_add(
+            qdd[2],
+            t23,
             mul_add(
                 qdd[1],
-                t14,
-                mul_add(
-                    qdd[0],
-                    t16,
-                    mul_add(
-                        qd[2],
-                        qd[2] * t28,
-                        mul_add(qd[1], qd[1] * t23, qd[0] * qd[0] * t20),
-                    ),
-                ),
+                t17,
+                mul_add(qdd[0], t20, mul_add(t38, t39, mul_add(t33, t42, t28 * t40))),
             ),
         );
-        out[0] = t29;
-        out[1] = t30;
-        out[2] = t31;
+        out[0] = t41;
+        out[1] = t43;
+        out[2] = t44;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
@@ -391,29 +396,33 @@ impl Dynamics<3> for Toggle {
         let (t0, t1) = sin_cos(q[2]);
         let (t2, t3) = sin_cos(q[1]);
         let (t4, t5) = sin_cos(q[0]);
-        let t6 = p.r1 * qd[2] * t0;
-        let t7 = mul_add(-p.r3, qd[1] * t2, -t6);
-        let t8 = q[2] + prepared[0];
-        let (t9, t10) = sin_cos(t8);
-        let t11 = mul_add(-qd[1], t2 * prepared[4], -t6);
-        let t12 = mul_add(qd[1], t3 * prepared[4], p.r1 * qd[2] * t1);
-        let t13 = mul_add(t12, t12, t11 * t11);
-        let t14 = p.r4 * qd[2] * t9;
-        let t15 = mul_add(-qd[0], t4 * prepared[8], -t14);
-        let t16 = mul_add(qd[0], t5 * prepared[8], p.r4 * qd[2] * t10);
-        let t17 = mul_add(t16, t16, t15 * t15);
-        let t18 = mul_add(-p.r5, qd[0] * t4, -t14);
-        let t19 = mul_add(
-            t18,
-            t18 * prepared[24],
+        let t6 = p.r1 * qd[2];
+        let t7 = t0 * t6;
+        let t8 = t2 * qd[1];
+        let t9 = mul_add(-p.r3, t8, -t7);
+        let t10 = q[2] + prepared[0];
+        let (t11, t12) = sin_cos(t10);
+        let t13 = mul_add(-prepared[4], t8, -t7);
+        let t14 = mul_add(qd[1], t3 * prepared[4], t1 * t6);
+        let t15 = mul_add(t14, t14, t13 * t13);
+        let t16 = p.r4 * qd[2];
+        let t17 = t11 * t16;
+        let t18 = t4 * qd[0];
+        let t19 = mul_add(-prepared[8], t18, -t17);
+        let t20 = mul_add(qd[0], t5 * prepared[8], t12 * t16);
+        let t21 = mul_add(t20, t20, t19 * t19);
+        let t22 = mul_add(-p.r5, t18, -t17);
+        let t23 = mul_add(
+            t22,
+            t22 * prepared[24],
             mul_add(
-                t7,
-                t7 * prepared[23],
+                t9,
+                t9 * prepared[23],
                 mul_add(
-                    t17,
+                    t21,
                     prepared[22],
                     mul_add(
-                        t13,
+                        t15,
                         prepared[21],
                         mul_add(
                             qd[2],
@@ -428,7 +437,7 @@ impl Dynamics<3> for Toggle {
                 ),
             ),
         );
-        t19
+        t23
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 3>) -> f64 {
@@ -451,31 +460,35 @@ impl MassMatrixDot<3> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t5, t7, -t4 * t8);
-        let t10 = prepared[6] * t9;
-        let t11 = mul_add(t5, t7 * prepared[15], p.m5 * t10);
-        let t12 = mul_add(-t1, t2, t0 * t3);
-        let t13 = prepared[2] * t12;
-        let t14 = mul_add(t0, t3 * prepared[11], p.m3 * t13);
-        let t15 = -t10;
-        let t16 = mul_add(t4, t8 * prepared[15], p.m5 * t15);
-        let t17 = -t13;
-        let t18 = mul_add(t1, t2 * prepared[11], p.m3 * t17);
-        let t19 = mul_add(t8, t7 * prepared[26], t0 * t1 * prepared[25]);
-        let t20 = qd[0] * t4 * t5 * prepared[27];
-        let t21 = mul_add(qd[2], t16, qd[0] * t11);
-        let t22 = qd[1] * t2 * t3 * prepared[28];
-        let t23 = mul_add(qd[2], t18, qd[1] * t14);
-        let t24 = qd[2] * t19;
-        out[(0, 0)] = t20;
+        let t9 = t4 * t8;
+        let t10 = t5 * t7;
+        let t11 = t10 - t9;
+        let t12 = prepared[6] * t11;
+        let t13 = mul_add(prepared[15], t10, p.m5 * t12);
+        let t14 = t0 * t3;
+        let t15 = t1 * t2;
+        let t16 = t14 - t15;
+        let t17 = prepared[2] * t16;
+        let t18 = mul_add(prepared[11], t14, p.m3 * t17);
+        let t19 = -t12;
+        let t20 = mul_add(prepared[15], t9, p.m5 * t19);
+        let t21 = -t17;
+        let t22 = mul_add(prepared[11], t15, p.m3 * t21);
+        let t23 = mul_add(t8, t7 * prepared[26], t0 * t1 * prepared[25]);
+        let t24 = qd[0] * t4 * t5 * prepared[27];
+        let t25 = mul_add(qd[2], t20, qd[0] * t13);
+        let t26 = qd[1] * t2 * t3 * prepared[28];
+        let t27 = mul_add(qd[2], t22, qd[1] * t18);
+        let t28 = qd[2] * t23;
+        out[(0, 0)] = t24;
         out[(1, 0)] = 0.0;
         out[(0, 1)] = 0.0;
-        out[(1, 1)] = t22;
-        out[(2, 0)] = t21;
-        out[(0, 2)] = t21;
-        out[(2, 1)] = t23;
-        out[(1, 2)] = t23;
-        out[(2, 2)] = t24;
+        out[(1, 1)] = t26;
+        out[(2, 0)] = t25;
+        out[(0, 2)] = t25;
+        out[(2, 1)] = t27;
+        out[(1, 2)] = t27;
+        out[(2, 2)] = t28;
     }
 }
 impl CoriolisMatrix<3> for Toggle {
@@ -493,33 +506,37 @@ impl CoriolisMatrix<3> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t5, t7, -t4 * t8);
-        let t10 = prepared[6] * t9;
-        let t11 = mul_add(t5, t7 * prepared[15], p.m5 * t10);
-        let t12 = mul_add(-t1, t2, t0 * t3);
-        let t13 = prepared[2] * t12;
-        let t14 = mul_add(t0, t3 * prepared[11], p.m3 * t13);
-        let t15 = -t10;
-        let t16 = mul_add(t4, t8 * prepared[15], p.m5 * t15);
-        let t17 = -t13;
-        let t18 = mul_add(t1, t2 * prepared[11], p.m3 * t17);
-        let t19 = qd[0] * t4 * t5 * prepared[13];
-        let t20 = qd[0] * t11;
-        let t21 = qd[2] * t16;
-        let t22 = qd[1] * t2 * t3 * prepared[9];
-        let t23 = qd[1] * t14;
-        let t24 = qd[2] * t18;
-        let t25 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
-        let t26 = qd[2] * t25;
-        out[(0, 0)] = t19;
+        let t9 = t4 * t8;
+        let t10 = t5 * t7;
+        let t11 = t10 - t9;
+        let t12 = prepared[6] * t11;
+        let t13 = mul_add(prepared[15], t10, p.m5 * t12);
+        let t14 = t0 * t3;
+        let t15 = t1 * t2;
+        let t16 = t14 - t15;
+        let t17 = prepared[2] * t16;
+        let t18 = mul_add(prepared[11], t14, p.m3 * t17);
+        let t19 = -t12;
+        let t20 = mul_add(prepared[15], t9, p.m5 * t19);
+        let t21 = -t17;
+        let t22 = mul_add(prepared[11], t15, p.m3 * t21);
+        let t23 = qd[0] * t4 * t5 * prepared[13];
+        let t24 = qd[0] * t13;
+        let t25 = qd[2] * t20;
+        let t26 = qd[1] * t2 * t3 * prepared[9];
+        let t27 = qd[1] * t18;
+        let t28 = qd[2] * t22;
+        let t29 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
+        let t30 = qd[2] * t29;
+        out[(0, 0)] = t23;
         out[(0, 1)] = 0.0;
-        out[(0, 2)] = t21;
+        out[(0, 2)] = t25;
         out[(1, 0)] = 0.0;
-        out[(1, 1)] = t22;
-        out[(1, 2)] = t24;
-        out[(2, 0)] = t20;
-        out[(2, 1)] = t23;
-        out[(2, 2)] = t26;
+        out[(1, 1)] = t26;
+        out[(1, 2)] = t28;
+        out[(2, 0)] = t24;
+        out[(2, 1)] = t27;
+        out[(2, 2)] = t30;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
     fn joint_space_terms_into(
@@ -537,55 +554,61 @@ impl CoriolisMatrix<3> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t1, t3, t0 * t2);
-        let t10 = prepared[2] * t9;
-        let t11 = mul_add(t4, t7, t5 * t8);
-        let t12 = prepared[6] * t11;
-        let t13 = mul_add(t2, t2 * prepared[9], prepared[10]);
-        let t14 = mul_add(t0, t2 * prepared[11], p.m3 * t10);
-        let t15 = mul_add(t4, t4 * prepared[13], prepared[14]);
-        let t16 = mul_add(t4, t7 * prepared[15], p.m5 * t12);
-        let t17 = mul_add(
-            t7,
-            t7 * prepared[16],
-            mul_add(t0, t0 * prepared[12], prepared[17]),
-        );
-        let t18 = mul_add(t5, t7, -t4 * t8);
-        let t19 = prepared[6] * t18;
-        let t20 = mul_add(t5, t7 * prepared[15], p.m5 * t19);
-        let t21 = mul_add(-t1, t2, t0 * t3);
-        let t22 = prepared[2] * t21;
-        let t23 = mul_add(t0, t3 * prepared[11], p.m3 * t22);
-        let t24 = -t19;
-        let t25 = mul_add(t4, t8 * prepared[15], p.m5 * t24);
-        let t26 = -t22;
-        let t27 = mul_add(t1, t2 * prepared[11], p.m3 * t26);
-        let t28 = qd[0] * t4 * t5 * prepared[13];
-        let t29 = qd[0] * t20;
-        let t30 = qd[2] * t25;
-        let t31 = qd[1] * t2 * t3 * prepared[9];
-        let t32 = qd[1] * t23;
-        let t33 = qd[2] * t27;
-        let t34 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
-        let t35 = qd[2] * t34;
-        m[(0, 0)] = t15;
+        let t9 = t0 * t2;
+        let t10 = mul_add(t1, t3, t9);
+        let t11 = prepared[2] * t10;
+        let t12 = t4 * t7;
+        let t13 = mul_add(t5, t8, t12);
+        let t14 = prepared[6] * t13;
+        let t15 = t2 * prepared[9];
+        let t16 = mul_add(t2, t15, prepared[10]);
+        let t17 = mul_add(prepared[11], t9, p.m3 * t11);
+        let t18 = t4 * prepared[13];
+        let t19 = mul_add(t4, t18, prepared[14]);
+        let t20 = mul_add(prepared[15], t12, p.m5 * t14);
+        let t21 = t0 * prepared[12];
+        let t22 = t7 * prepared[16];
+        let t23 = mul_add(t7, t22, mul_add(t0, t21, prepared[17]));
+        let t24 = t4 * t8;
+        let t25 = t5 * t7;
+        let t26 = t25 - t24;
+        let t27 = prepared[6] * t26;
+        let t28 = mul_add(prepared[15], t25, p.m5 * t27);
+        let t29 = t0 * t3;
+        let t30 = t1 * t2;
+        let t31 = t29 - t30;
+        let t32 = prepared[2] * t31;
+        let t33 = mul_add(prepared[11], t29, p.m3 * t32);
+        let t34 = -t27;
+        let t35 = mul_add(prepared[15], t24, p.m5 * t34);
+        let t36 = -t32;
+        let t37 = mul_add(prepared[11], t30, p.m3 * t36);
+        let t38 = qd[0] * t5 * t18;
+        let t39 = qd[0] * t28;
+        let t40 = qd[2] * t35;
+        let t41 = qd[1] * t3 * t15;
+        let t42 = qd[1] * t33;
+        let t43 = qd[2] * t37;
+        let t44 = mul_add(t8, t22, t1 * t21);
+        let t45 = qd[2] * t44;
+        m[(0, 0)] = t19;
         m[(1, 0)] = 0.0;
         m[(0, 1)] = 0.0;
-        m[(1, 1)] = t13;
-        m[(2, 0)] = t16;
-        m[(0, 2)] = t16;
-        m[(2, 1)] = t14;
-        m[(1, 2)] = t14;
-        m[(2, 2)] = t17;
-        c[(0, 0)] = t28;
+        m[(1, 1)] = t16;
+        m[(2, 0)] = t20;
+        m[(0, 2)] = t20;
+        m[(2, 1)] = t17;
+        m[(1, 2)] = t17;
+        m[(2, 2)] = t23;
+        c[(0, 0)] = t38;
         c[(0, 1)] = 0.0;
-        c[(0, 2)] = t30;
+        c[(0, 2)] = t40;
         c[(1, 0)] = 0.0;
-        c[(1, 1)] = t31;
-        c[(1, 2)] = t33;
-        c[(2, 0)] = t29;
-        c[(2, 1)] = t32;
-        c[(2, 2)] = t35;
+        c[(1, 1)] = t41;
+        c[(1, 2)] = t43;
+        c[(2, 0)] = t39;
+        c[(2, 1)] = t42;
+        c[(2, 2)] = t45;
         gravity[0] = 0.0;
         gravity[1] = 0.0;
         gravity[2] = 0.0;
@@ -789,29 +812,31 @@ impl Factorizations<3> for Toggle {
         let t5 = mdot[(2, 2)] * f.l[(2, 0)];
         let t6 = mdot[(2, 0)] - t5;
         let t7 = t1 * t6;
-        let t8 = mul_add(-2.0, t4 * f.d[2], -t2);
-        let t9 = mul_add(f.l[(2, 1)], t8, mdot[(1, 1)]);
-        let t10 = f.l[(1, 0)] * t9;
-        let t11 = mul_add(-t7, f.d[2], -t5);
-        let t12 = mul_add(f.l[(2, 1)], t11, mul_add(-t4, f.l[(2, 0)] * f.d[2], -t10));
-        let t13 = t0 * t12;
-        let t14 = mul_add(-t13, f.d[1] * f.l[(1, 0)], -t7 * f.l[(2, 0)] * f.d[2]);
-        let t15 = mul_add(
+        let t8 = t4 * f.d[2];
+        let t9 = mul_add(-2.0, t8, -t2);
+        let t10 = mul_add(f.l[(2, 1)], t9, mdot[(1, 1)]);
+        let t11 = f.l[(1, 0)] * t10;
+        let t12 = t7 * f.d[2];
+        let t13 = -t12 - t5;
+        let t14 = mul_add(f.l[(2, 1)], t13, mul_add(-f.l[(2, 0)], t8, -t11));
+        let t15 = t0 * t14;
+        let t16 = mul_add(-t15, f.d[1] * f.l[(1, 0)], -f.l[(2, 0)] * t12);
+        let t17 = mul_add(
             2.0,
-            t14,
-            mul_add(-t10, f.l[(1, 0)], mul_add(-t5, f.l[(2, 0)], mdot[(0, 0)])),
+            t16,
+            mul_add(-t11, f.l[(1, 0)], mul_add(-t5, f.l[(2, 0)], mdot[(0, 0)])),
         );
         out.l[(0, 0)] = 0.0;
         out.l[(0, 1)] = 0.0;
         out.l[(0, 2)] = 0.0;
-        out.l[(1, 0)] = t13;
+        out.l[(1, 0)] = t15;
         out.l[(1, 1)] = 0.0;
         out.l[(1, 2)] = 0.0;
         out.l[(2, 0)] = t7;
         out.l[(2, 1)] = t4;
         out.l[(2, 2)] = 0.0;
-        out.d[0] = t15;
-        out.d[1] = t9;
+        out.d[0] = t17;
+        out.d[1] = t10;
         out.d[2] = mdot[(2, 2)];
     }
     /// `Φ̇` of [`Self::cholesky_upper_into`] from `Φ` and `Ṁ`.
@@ -934,44 +959,46 @@ impl ReducedMap<3, 1> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = t3 * t5 * prepared[30];
-        let t10 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
-        let t11 = sqrt(t10);
-        let t12 = mul_add(t8, t8 * prepared[7], t5 * t5 * prepared[5]);
-        let t13 = sqrt(t12);
-        let t14 = t11 * t13;
-        let t15 = 1.0 / t9;
-        let t16 = mul_add(-t3, t5 * t15 * prepared[33], -prepared[31]);
-        let t17 = t15 * t16;
-        let t18 = t8 * t17;
-        let t19 = t2 * t18;
-        let t20 = mul_add(
+        let t9 = t3 * t5;
+        let t10 = prepared[30] * t9;
+        let t11 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
+        let t12 = sqrt(t11);
+        let t13 = mul_add(t8, t8 * prepared[7], t5 * t5 * prepared[5]);
+        let t14 = sqrt(t13);
+        let t15 = t12 * t14;
+        let t16 = 1.0 / t10;
+        let t17 = t16 * t9;
+        let t18 = mul_add(-prepared[33], t17, -prepared[31]);
+        let t19 = t16 * t18;
+        let t20 = t8 * t19;
+        let t21 = t2 * t20;
+        let t22 = mul_add(
             -qd[2],
             t7 * prepared[31],
-            -qd[0] * t3 * t4 * t8 * t15 * prepared[33],
+            -qd[0] * t3 * t4 * t8 * t16 * prepared[33],
         );
-        let t21 = t15 * t20;
-        let t22 = mul_add(t3, t21, qd[1] * t19);
-        let t23 = mul_add(-t3, t5 * t15 * prepared[34], -prepared[32]);
-        let t24 = t15 * t23;
-        let t25 = t4 * t24;
-        let t26 = t1 * t25;
-        let t27 = mul_add(
+        let t23 = t16 * t22;
+        let t24 = mul_add(t3, t23, qd[1] * t21);
+        let t25 = mul_add(-prepared[34], t17, -prepared[32]);
+        let t26 = t16 * t25;
+        let t27 = t4 * t26;
+        let t28 = t1 * t27;
+        let t29 = mul_add(
             -qd[2],
             t0 * prepared[32],
-            -qd[1] * t1 * t2 * t5 * t15 * prepared[34],
+            -qd[1] * t1 * t2 * t5 * t16 * prepared[34],
         );
-        let t28 = t15 * t27;
-        let t29 = mul_add(t5, t28, qd[0] * t26);
-        let (det, scale) = (t9, t14);
+        let t30 = t16 * t29;
+        let t31 = mul_add(t5, t30, qd[0] * t28);
+        let (det, scale) = (t10, t15);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        out[(0, 0)] = t22;
-        out[(1, 0)] = t29;
+        out[(0, 0)] = t24;
+        out[(1, 0)] = t31;
         out[(2, 0)] = 0.0;
         Ok(())
     }
@@ -993,95 +1020,86 @@ impl ReducedDynamics<3, 1> for Toggle {
         let (t4, t5) = sin_cos(q[0]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
-        let t9 = mul_add(t1, t3, t0 * t2);
-        let t10 = prepared[2] * t9;
-        let t11 = mul_add(t4, t7, t5 * t8);
-        let t12 = prepared[6] * t11;
-        let t13 = mul_add(t2, t2 * prepared[9], prepared[10]);
-        let t14 = mul_add(t0, t2 * prepared[11], p.m3 * t10);
-        let t15 = mul_add(t4, t4 * prepared[13], prepared[14]);
-        let t16 = mul_add(t4, t7 * prepared[15], p.m5 * t12);
-        let t17 = mul_add(t5, t7, -t4 * t8);
-        let t18 = prepared[6] * t17;
-        let t19 = mul_add(t5, t7 * prepared[15], p.m5 * t18);
-        let t20 = mul_add(-t1, t2, t0 * t3);
-        let t21 = prepared[2] * t20;
-        let t22 = mul_add(t0, t3 * prepared[11], p.m3 * t21);
-        let t23 = -t18;
-        let t24 = mul_add(t4, t8 * prepared[15], p.m5 * t23);
-        let t25 = -t21;
-        let t26 = mul_add(t1, t2 * prepared[11], p.m3 * t25);
-        let t27 = mul_add(t8, t7 * prepared[16], t0 * t1 * prepared[12]);
-        let t28 = t3 * t5 * prepared[30];
-        let t29 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
-        let t30 = sqrt(t29);
-        let t31 = mul_add(t8, t8 * prepared[7], t5 * t5 * prepared[5]);
-        let t32 = sqrt(t31);
-        let t33 = t30 * t32;
-        let t34 = 1.0 / t28;
-        let t35 = mul_add(-t3, t5 * t34 * prepared[33], -prepared[31]);
-        let t36 = t34 * t35;
-        let t37 = t8 * t36;
-        let t38 = t2 * t37;
-        let t39 = mul_add(
-            -qd[2],
-            t7 * prepared[31],
-            -qd[0] * t3 * t4 * t8 * t34 * prepared[33],
-        );
-        let t40 = t34 * t39;
-        let t41 = mul_add(t3, t40, qd[1] * t38);
-        let t42 = mul_add(-t3, t5 * t34 * prepared[34], -prepared[32]);
-        let t43 = t34 * t42;
-        let t44 = t4 * t43;
-        let t45 = t1 * t44;
-        let t46 = mul_add(
-            -qd[2],
-            t0 * prepared[32],
-            -qd[1] * t1 * t2 * t5 * t34 * prepared[34],
-        );
-        let t47 = t34 * t46;
-        let t48 = mul_add(t5, t47, qd[0] * t45);
-        let t49 = mul_add(t3, t8 * t15 * t34 * prepared[31], t16);
-        let t50 = mul_add(t1, t5 * t13 * t34 * prepared[32], t14);
-        let t51 = t16 + t49;
-        let t52 = prepared[31] * t51;
-        let t53 = t8 * t52;
-        let t54 = t14 + t50;
-        let t55 = prepared[32] * t54;
-        let t56 = t5 * t55;
-        let t57 = mul_add(t1, t56, t3 * t53);
-        let t58 = mul_add(
-            t34,
-            t57,
-            mul_add(t7, t7 * prepared[16], mul_add(t0, t0 * prepared[12], prepared[17])),
-        );
-        let t59 = mul_add(
-            qd[0],
-            t3 * t4 * t5 * t8 * t34 * prepared[42],
-            mul_add(t15, t41, qd[2] * t24),
-        );
-        let t60 = mul_add(
-            qd[1],
-            t1 * t2 * t3 * t5 * t34 * prepared[43],
-            mul_add(t13, t48, qd[2] * t26),
-        );
-        let t61 = mul_add(
-            qd[1],
-            t1 * t5 * t22 * prepared[32],
-            qd[0] * t3 * t8 * t19 * prepared[31],
-        );
-        let t62 = mul_add(t34, t61, mul_add(t14, t48, mul_add(t16, t41, qd[2] * t27)));
-        let (det, scale) = (t28, t33);
+        let t9 = t0 * t2;
+        let t10 = mul_add(t1, t3, t9);
+        let t11 = prepared[2] * t10;
+        let t12 = t4 * t7;
+        let t13 = mul_add(t5, t8, t12);
+        let t14 = prepared[6] * t13;
+        let t15 = mul_add(t2, t2 * prepared[9], prepared[10]);
+        let t16 = mul_add(prepared[11], t9, p.m3 * t11);
+        let t17 = mul_add(t4, t4 * prepared[13], prepared[14]);
+        let t18 = mul_add(prepared[15], t12, p.m5 * t14);
+        let t19 = t4 * t8;
+        let t20 = t5 * t7;
+        let t21 = t20 - t19;
+        let t22 = prepared[6] * t21;
+        let t23 = mul_add(prepared[15], t20, p.m5 * t22);
+        let t24 = t1 * t2;
+        let t25 = t0 * t3;
+        let t26 = t25 - t24;
+        let t27 = prepared[2] * t26;
+        let t28 = mul_add(prepared[11], t25, p.m3 * t27);
+        let t29 = -t22;
+        let t30 = mul_add(prepared[15], t19, p.m5 * t29);
+        let t31 = -t27;
+        let t32 = mul_add(prepared[11], t24, p.m3 * t31);
+        let t33 = t0 * prepared[12];
+        let t34 = t7 * prepared[16];
+        let t35 = mul_add(t8, t34, t1 * t33);
+        let t36 = t3 * t5 * prepared[30];
+        let t37 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
+        let t38 = sqrt(t37);
+        let t39 = mul_add(t8, t8 * prepared[7], t5 * t5 * prepared[5]);
+        let t40 = sqrt(t39);
+        let t41 = t38 * t40;
+        let t42 = 1.0 / t36;
+        let t43 = t3 * t42;
+        let t44 = t5 * t43;
+        let t45 = mul_add(-prepared[33], t44, -prepared[31]);
+        let t46 = t42 * t45;
+        let t47 = t8 * t46;
+        let t48 = t2 * t47;
+        let t49 = t19 * qd[0];
+        let t50 = mul_add(-qd[2], t7 * prepared[31], -prepared[33] * t43 * t49);
+        let t51 = t42 * t50;
+        let t52 = mul_add(t3, t51, qd[1] * t48);
+        let t53 = mul_add(-prepared[34], t44, -prepared[32]);
+        let t54 = t42 * t53;
+        let t55 = t4 * t54;
+        let t56 = t1 * t55;
+        let t57 = t24 * qd[1];
+        let t58 = mul_add(-qd[2], t0 * prepared[32], -t5 * t42 * prepared[34] * t57);
+        let t59 = t42 * t58;
+        let t60 = mul_add(t5, t59, qd[0] * t56);
+        let t61 = t8 * prepared[31];
+        let t62 = mul_add(t17, t43 * t61, t18);
+        let t63 = t1 * t5;
+        let t64 = t63 * prepared[32];
+        let t65 = mul_add(t15, t42 * t64, t16);
+        let t66 = t18 + t62;
+        let t67 = prepared[31] * t66;
+        let t68 = t8 * t67;
+        let t69 = t16 + t65;
+        let t70 = prepared[32] * t69;
+        let t71 = t5 * t70;
+        let t72 = mul_add(t1, t71, t3 * t68);
+        let t73 = mul_add(t42, t72, mul_add(t7, t34, mul_add(t0, t33, prepared[17])));
+        let t74 = mul_add(prepared[42], t44 * t49, mul_add(t17, t52, qd[2] * t30));
+        let t75 = mul_add(prepared[43], t44 * t57, mul_add(t15, t60, qd[2] * t32));
+        let t76 = mul_add(qd[1], t28 * t64, qd[0] * t3 * t23 * t61);
+        let t77 = mul_add(t42, t76, mul_add(t16, t60, mul_add(t18, t52, qd[2] * t35)));
+        let (det, scale) = (t36, t41);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
                 det,
                 scale,
             });
         }
-        a[(0, 0)] = t58;
-        n1[(0, 0)] = t59;
-        n1[(1, 0)] = t60;
-        n1[(2, 0)] = t62;
+        a[(0, 0)] = t73;
+        n1[(0, 0)] = t74;
+        n1[(1, 0)] = t75;
+        n1[(2, 0)] = t77;
         lg[0] = 0.0;
         Ok(())
     }
@@ -1202,11 +1220,12 @@ impl Constraints<3, 2> for Toggle {
         let t0 = sin(q[2]);
         let t1 = sin(q[1]);
         let t2 = sin(q[0]);
-        let t3 = mul_add(-p.r1, qd[2] * qd[2] * t0, -p.r3 * qd[1] * qd[1] * t1);
-        let t4 = q[2] + prepared[0];
-        let t5 = sin(t4);
-        let t6 = mul_add(-p.r4, qd[2] * qd[2] * t5, -p.r5 * qd[0] * qd[0] * t2);
-        out[0] = t3;
-        out[1] = t6;
+        let t3 = qd[2] * qd[2];
+        let t4 = mul_add(-p.r1, t0 * t3, -p.r3 * qd[1] * qd[1] * t1);
+        let t5 = q[2] + prepared[0];
+        let t6 = sin(t5);
+        let t7 = mul_add(-p.r4, t6 * t3, -p.r5 * qd[0] * qd[0] * t2);
+        out[0] = t4;
+        out[1] = t7;
     }
 }

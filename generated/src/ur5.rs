@@ -582,16 +582,18 @@ impl Dynamics<6> for Ur5 {
         let t120 = mul_add(t7, t119, t6 * t15);
         let t121 = mul_add(p.d4, t118, mul_add(-t6, t119, t7 * t15));
         let t122 = mul_add(t41, t7, -t17);
-        let t123 = mul_add(t4, t118, t5 * t7 * t11);
-        let t124 = mul_add(-t5, t118, t4 * t7 * t11);
-        let t125 = mul_add(-t4, t122, t5 * t121);
-        let t126 = mul_add(-p.a3, t6 * t11, mul_add(t5, t122, t4 * t121));
-        let t127 = mul_add(p.a3, t124, t120);
-        let t128 = mul_add(t3, t124, t2 * t123);
-        let t129 = mul_add(-t2, t126, t3 * t125);
-        let t130 = mul_add(-p.a2, t6 * t11, mul_add(t3, t126, t2 * t125));
-        let t131 = mul_add(p.a2, t128, t127);
-        let t132 = mul_add(t1, t130, t0 * t129);
+        let t123 = t7 * t11;
+        let t124 = mul_add(t4, t118, t5 * t123);
+        let t125 = mul_add(-t5, t118, t4 * t123);
+        let t126 = mul_add(-t4, t122, t5 * t121);
+        let t127 = t6 * t11;
+        let t128 = mul_add(-p.a3, t127, mul_add(t5, t122, t4 * t121));
+        let t129 = mul_add(p.a3, t125, t120);
+        let t130 = mul_add(t3, t125, t2 * t124);
+        let t131 = mul_add(-t2, t128, t3 * t126);
+        let t132 = mul_add(-p.a2, t127, mul_add(t3, t128, t2 * t126));
+        let t133 = mul_add(p.a2, t130, t129);
+        let t134 = mul_add(t1, t132, t0 * t131);
         out[(0, 0)] = t92;
         out[(1, 0)] = t91;
         out[(0, 1)] = t91;
@@ -617,12 +619,12 @@ impl Dynamics<6> for Ur5 {
         out[(4, 3)] = t38;
         out[(3, 4)] = t38;
         out[(4, 4)] = t23;
-        out[(5, 0)] = t132;
-        out[(0, 5)] = t132;
-        out[(5, 1)] = t131;
-        out[(1, 5)] = t131;
-        out[(5, 2)] = t127;
-        out[(2, 5)] = t127;
+        out[(5, 0)] = t134;
+        out[(0, 5)] = t134;
+        out[(5, 1)] = t133;
+        out[(1, 5)] = t133;
+        out[(5, 2)] = t129;
+        out[(2, 5)] = t129;
         out[(5, 3)] = t120;
         out[(3, 5)] = t120;
         out[(5, 4)] = t17;
@@ -645,220 +647,224 @@ impl Dynamics<6> for Ur5 {
         let (t8, t9) = sin_cos(q[5]);
         let t10 = t1 * qd[0];
         let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
-        let t12 = qd[0] * t0 * t3;
-        let t13 = qd[0] * t1 * t2;
-        let t14 = t12 + t13;
-        let t15 = qd[0] * t1 * t3;
-        let t16 = qd[0] * t0 * t2;
-        let t17 = t15 - t16;
-        let t18 = mul_add(t10, t16, t3 * t11);
-        let t19 = p.a2 * t18;
-        let t20 = mul_add(-t2, t11, t10 * t12);
-        let t21 = p.a2 * t20;
-        let t22 = qd[1] + qd[2];
-        let t23 = t15 - t16;
-        let t24 = mul_add(qd[1], t23, qd[2] * t17);
-        let t25 = -t13 - t12;
-        let t26 = mul_add(qd[1], t25, -qd[2] * t14);
-        let t27 = t22 * t22;
-        let t28 = mul_add(-t17, t17, -t27);
-        let t29 = mul_add(-t14, t14, -t27);
-        let t30 = mul_add(t14, t22, -t26);
-        let t31 = mul_add(t17, t22, t24);
-        let t32 = mul_add(t4, t17, t5 * t14);
-        let t33 = mul_add(-t4, t14, t5 * t17);
-        let t34 = mul_add(p.a3, t28, t19);
-        let t35 = mul_add(p.a3, t14 * t17, t21);
-        let t36 = mul_add(t4, t35, t5 * t34);
-        let t37 = mul_add(-t4, t34, t5 * t35);
-        let t38 = qd[3] + t22;
-        let t39 = mul_add(qd[3], t33, mul_add(t4, t26, t5 * t24));
-        let t40 = mul_add(-qd[3], t32, mul_add(-t4, t24, t5 * t26));
-        let t41 = t33 * t33;
-        let t42 = t38 * t38;
-        let t43 = -t41 - t42;
-        let t44 = t32 * t32;
-        let t45 = -t42 - t44;
-        let t46 = t32 * t38;
-        let t47 = t46 - t40;
-        let t48 = t33 * t38;
-        let t49 = t48 + t39;
-        let t50 = mul_add(t6, t38, t7 * t32);
-        let t51 = mul_add(-t6, t32, t7 * t38);
-        let t52 = t46 + t40;
-        let t53 = t48 - t39;
-        let t54 = -t41 - t44;
-        let t55 = mul_add(p.d4, t52, t36);
-        let t56 = mul_add(p.d4, t53, t37);
-        let t57 = qd[4] - t33;
-        let t58 = mul_add(qd[4], t51, t7 * t39);
-        let t59 = mul_add(-qd[4], t50, -t6 * t39);
-        let t60 = t51 * t51;
-        let t61 = t57 * t57;
-        let t62 = -t60 - t61;
-        let t63 = t50 * t51;
-        let t64 = t40 + t63;
-        let t65 = t63 - t40;
-        let t66 = t50 * t50;
-        let t67 = -t61 - t66;
-        let t68 = t50 * t57;
-        let t69 = t68 - t59;
-        let t70 = t51 * t57;
-        let t71 = t70 + t58;
-        let t72 = mul_add(-t8, t57, t9 * t50);
-        let t73 = mul_add(-t9, t57, -t8 * t50);
-        let t74 = t68 + t59;
-        let t75 = t70 - t58;
-        let t76 = -t60 - t66;
-        let t77 = qd[5] + t51;
-        let t78 = mul_add(qd[5], t73, mul_add(t8, t40, t9 * t58));
-        let t79 = mul_add(-qd[5], t72, mul_add(-t8, t58, t9 * t40));
-        let t80 = t77 * t77;
-        let t81 = mul_add(-t73, t73, -t80);
-        let t82 = t72 * t73;
-        let t83 = t82 - t59;
-        let t84 = t82 + t59;
-        let t85 = mul_add(-t72, t72, -t80);
-        let t86 = mul_add(t72, t77, -t79);
-        let t87 = mul_add(t73, t77, t78);
-        let t88 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t89 = mul_add(qd[0], t88, qd[1] * prepared[37]);
-        let t90 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t91 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t92 = mul_add(qd[0], t91, qd[1] * prepared[42]);
-        let t93 = mul_add(
-            -t17,
+        let t12 = t0 * qd[0];
+        let t13 = t3 * t12;
+        let t14 = t2 * t10;
+        let t15 = t13 + t14;
+        let t16 = t3 * t10;
+        let t17 = t2 * t12;
+        let t18 = t16 - t17;
+        let t19 = mul_add(t10, t17, t3 * t11);
+        let t20 = p.a2 * t19;
+        let t21 = mul_add(-t2, t11, t10 * t13);
+        let t22 = p.a2 * t21;
+        let t23 = qd[1] + qd[2];
+        let t24 = t16 - t17;
+        let t25 = mul_add(qd[1], t24, qd[2] * t18);
+        let t26 = -t14 - t13;
+        let t27 = mul_add(qd[1], t26, -qd[2] * t15);
+        let t28 = t23 * t23;
+        let t29 = mul_add(-t18, t18, -t28);
+        let t30 = mul_add(-t15, t15, -t28);
+        let t31 = mul_add(t15, t23, -t27);
+        let t32 = mul_add(t18, t23, t25);
+        let t33 = mul_add(t4, t18, t5 * t15);
+        let t34 = mul_add(-t4, t15, t5 * t18);
+        let t35 = mul_add(p.a3, t29, t20);
+        let t36 = t15 * t18;
+        let t37 = mul_add(p.a3, t36, t22);
+        let t38 = mul_add(t4, t37, t5 * t35);
+        let t39 = mul_add(-t4, t35, t5 * t37);
+        let t40 = qd[3] + t23;
+        let t41 = mul_add(qd[3], t34, mul_add(t4, t27, t5 * t25));
+        let t42 = mul_add(-qd[3], t33, mul_add(-t4, t25, t5 * t27));
+        let t43 = t34 * t34;
+        let t44 = t40 * t40;
+        let t45 = -t43 - t44;
+        let t46 = t33 * t33;
+        let t47 = -t44 - t46;
+        let t48 = t33 * t40;
+        let t49 = t48 - t42;
+        let t50 = t34 * t40;
+        let t51 = t50 + t41;
+        let t52 = mul_add(t6, t40, t7 * t33);
+        let t53 = mul_add(-t6, t33, t7 * t40);
+        let t54 = t48 + t42;
+        let t55 = t50 - t41;
+        let t56 = -t43 - t46;
+        let t57 = mul_add(p.d4, t54, t38);
+        let t58 = mul_add(p.d4, t55, t39);
+        let t59 = qd[4] - t34;
+        let t60 = mul_add(qd[4], t53, t7 * t41);
+        let t61 = mul_add(-qd[4], t52, -t6 * t41);
+        let t62 = t53 * t53;
+        let t63 = t59 * t59;
+        let t64 = -t62 - t63;
+        let t65 = t52 * t53;
+        let t66 = t42 + t65;
+        let t67 = t65 - t42;
+        let t68 = t52 * t52;
+        let t69 = -t63 - t68;
+        let t70 = t52 * t59;
+        let t71 = t70 - t61;
+        let t72 = t53 * t59;
+        let t73 = t72 + t60;
+        let t74 = mul_add(-t8, t59, t9 * t52);
+        let t75 = mul_add(-t9, t59, -t8 * t52);
+        let t76 = t70 + t61;
+        let t77 = t72 - t60;
+        let t78 = -t62 - t68;
+        let t79 = qd[5] + t53;
+        let t80 = mul_add(qd[5], t75, mul_add(t8, t42, t9 * t60));
+        let t81 = mul_add(-qd[5], t74, mul_add(-t8, t60, t9 * t42));
+        let t82 = t79 * t79;
+        let t83 = mul_add(-t75, t75, -t82);
+        let t84 = t74 * t75;
+        let t85 = t84 - t61;
+        let t86 = t84 + t61;
+        let t87 = mul_add(-t74, t74, -t82);
+        let t88 = mul_add(t74, t79, -t81);
+        let t89 = mul_add(t75, t79, t80);
+        let t90 = t1 * prepared[36];
+        let t91 = mul_add(t0, prepared[34], -t90);
+        let t92 = mul_add(qd[0], t91, qd[1] * prepared[37]);
+        let t93 = mul_add(-qd[1], prepared[38], -prepared[36] * t12);
+        let t94 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t95 = mul_add(qd[0], t94, qd[1] * prepared[42]);
+        let t96 = mul_add(
+            -t18,
             prepared[28],
-            mul_add(t22, prepared[29], t14 * prepared[26]),
+            mul_add(t23, prepared[29], t15 * prepared[26]),
         );
-        let t94 = mul_add(-t22, prepared[30], -t14 * prepared[28]);
-        let t95 = mul_add(
-            -t17,
+        let t97 = mul_add(-t23, prepared[30], -t15 * prepared[28]);
+        let t98 = mul_add(
+            -t18,
             prepared[30],
-            mul_add(t22, prepared[43], t14 * prepared[29]),
+            mul_add(t23, prepared[43], t15 * prepared[29]),
         );
-        let t96 = mul_add(qd[0], qd[1] * t0 * prepared[31], p.a3 * t30);
-        let t97 = mul_add(
-            -t38,
+        let t99 = t12 * qd[1];
+        let t100 = mul_add(prepared[31], t99, p.a3 * t31);
+        let t101 = mul_add(
+            -t40,
             prepared[21],
-            mul_add(t33, prepared[20], t32 * prepared[18]),
+            mul_add(t34, prepared[20], t33 * prepared[18]),
         );
-        let t98 = mul_add(t38, prepared[22], t32 * prepared[20]);
-        let t99 = mul_add(
-            -t32,
-            prepared[21],
-            mul_add(t38, prepared[19], t33 * prepared[22]),
-        );
-        let t100 = mul_add(p.d4, t54, t96);
-        let t101 = mul_add(t6, t100, t7 * t55);
-        let t102 = mul_add(t7, t100, -t6 * t55);
+        let t102 = mul_add(t40, prepared[22], t33 * prepared[20]);
         let t103 = mul_add(
-            -t57,
+            -t33,
+            prepared[21],
+            mul_add(t40, prepared[19], t34 * prepared[22]),
+        );
+        let t104 = mul_add(p.d4, t56, t100);
+        let t105 = mul_add(t6, t104, t7 * t57);
+        let t106 = mul_add(t7, t104, -t6 * t57);
+        let t107 = mul_add(
+            -t59,
             prepared[12],
-            mul_add(-t51, prepared[11], t50 * prepared[9]),
+            mul_add(-t53, prepared[11], t52 * prepared[9]),
         );
-        let t104 = mul_add(-t50, prepared[11], t57 * prepared[13]);
-        let t105 = mul_add(
-            -t50,
+        let t108 = mul_add(-t52, prepared[11], t59 * prepared[13]);
+        let t109 = mul_add(
+            -t52,
             prepared[12],
-            mul_add(t57, prepared[10], t51 * prepared[13]),
+            mul_add(t59, prepared[10], t53 * prepared[13]),
         );
-        let t106 = mul_add(p.d5, t74, t101);
-        let t107 = mul_add(p.d5, t75, t102);
-        let t108 = mul_add(p.d5, t76, -t56);
-        let t109 = mul_add(-t8, t108, t9 * t106);
-        let t110 = mul_add(-t9, t108, -t8 * t106);
-        let t111 = mul_add(t83, prepared[1], t81 * prepared[0]);
-        let t112 = mul_add(t85, prepared[1], t84 * prepared[0]);
-        let t113 = mul_add(t87, prepared[1], t86 * prepared[0]);
-        let t114 = mul_add(
-            -t77,
-            prepared[5],
-            mul_add(-t73, prepared[3], t72 * prepared[2]),
-        );
-        let t115 = mul_add(-t77, prepared[4], -t72 * prepared[3]);
-        let t116 = mul_add(
-            -t73,
-            prepared[4],
-            mul_add(-t72, prepared[5], t77 * prepared[7]),
-        );
-        let t117 = mul_add(
-            prepared[1],
-            t107,
-            mul_add(
-                -t77,
-                t115,
-                mul_add(
-                    t73,
-                    t116,
-                    mul_add(
-                        -t59,
-                        prepared[5],
-                        mul_add(-t79, prepared[3], t78 * prepared[2]),
-                    ),
-                ),
-            ),
-        );
+        let t110 = mul_add(p.d5, t76, t105);
+        let t111 = mul_add(p.d5, t77, t106);
+        let t112 = mul_add(p.d5, t78, -t58);
+        let t113 = mul_add(-t8, t112, t9 * t110);
+        let t114 = mul_add(-t9, t112, -t8 * t110);
+        let t115 = mul_add(t85, prepared[1], t83 * prepared[0]);
+        let t116 = mul_add(t87, prepared[1], t86 * prepared[0]);
+        let t117 = mul_add(t89, prepared[1], t88 * prepared[0]);
         let t118 = mul_add(
-            -prepared[0],
-            t107,
-            mul_add(
-                -t72,
-                t116,
-                mul_add(t77, t114, mul_add(-t59, prepared[4], -t78 * prepared[3])),
-            ),
+            -t79,
+            prepared[5],
+            mul_add(-t75, prepared[3], t74 * prepared[2]),
         );
-        let t119 = mul_add(
-            -prepared[1],
-            t109,
+        let t119 = mul_add(-t79, prepared[4], -t74 * prepared[3]);
+        let t120 = mul_add(
+            -t75,
+            prepared[4],
+            mul_add(-t74, prepared[5], t79 * prepared[7]),
+        );
+        let t121 = mul_add(
+            prepared[1],
+            t111,
             mul_add(
-                prepared[0],
-                t110,
+                -t79,
+                t119,
                 mul_add(
-                    -t73,
-                    t114,
+                    t75,
+                    t120,
                     mul_add(
-                        t72,
-                        t115,
-                        mul_add(
-                            -t79,
-                            prepared[4],
-                            mul_add(-t78, prepared[5], t59 * prepared[7]),
-                        ),
+                        -t61,
+                        prepared[5],
+                        mul_add(-t81, prepared[3], t80 * prepared[2]),
                     ),
                 ),
             ),
         );
-        let t120 = mul_add(-t8, t112, t9 * t111);
-        let t121 = mul_add(t64, prepared[14], mul_add(t62, prepared[8], t120));
-        let t122 = mul_add(t67, prepared[14], mul_add(t65, prepared[8], t113));
-        let t123 = mul_add(
-            -t9,
-            t112,
-            mul_add(-t8, t111, mul_add(t71, prepared[14], t69 * prepared[8])),
+        let t122 = mul_add(
+            -prepared[0],
+            t111,
+            mul_add(
+                -t74,
+                t120,
+                mul_add(t79, t118, mul_add(-t61, prepared[4], -t80 * prepared[3])),
+            ),
         );
-        let t124 = mul_add(
-            -p.d5,
+        let t123 = mul_add(
+            -prepared[1],
             t113,
             mul_add(
+                prepared[0],
+                t114,
+                mul_add(
+                    -t75,
+                    t118,
+                    mul_add(
+                        t74,
+                        t119,
+                        mul_add(
+                            -t81,
+                            prepared[4],
+                            mul_add(-t80, prepared[5], t61 * prepared[7]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t124 = mul_add(-t8, t116, t9 * t115);
+        let t125 = mul_add(t66, prepared[14], mul_add(t64, prepared[8], t124));
+        let t126 = mul_add(t69, prepared[14], mul_add(t67, prepared[8], t117));
+        let t127 = mul_add(
+            -t9,
+            t116,
+            mul_add(-t8, t115, mul_add(t73, prepared[14], t71 * prepared[8])),
+        );
+        let t128 = mul_add(
+            -p.d5,
+            t117,
+            mul_add(
                 -t8,
-                t118,
+                t122,
                 mul_add(
                     t9,
-                    t117,
+                    t121,
                     mul_add(
-                        -t56,
+                        -t58,
                         prepared[14],
                         mul_add(
-                            -t57,
-                            t104,
+                            -t59,
+                            t108,
                             mul_add(
-                                t51,
-                                t105,
+                                t53,
+                                t109,
                                 mul_add(
-                                    -t59,
+                                    -t61,
                                     prepared[11],
-                                    mul_add(t40, prepared[12], t58 * prepared[9]),
+                                    mul_add(t42, prepared[12], t60 * prepared[9]),
                                 ),
                             ),
                         ),
@@ -866,45 +872,45 @@ impl Dynamics<6> for Ur5 {
                 ),
             ),
         );
-        let t125 = mul_add(
+        let t129 = mul_add(
             p.d5,
-            t120,
+            t124,
             mul_add(
-                t56,
+                t58,
                 prepared[8],
                 mul_add(
-                    -t50,
-                    t105,
+                    -t52,
+                    t109,
                     mul_add(
-                        t57,
-                        t103,
-                        mul_add(-t40, prepared[13], mul_add(-t58, prepared[11], t119)),
+                        t59,
+                        t107,
+                        mul_add(-t42, prepared[13], mul_add(-t60, prepared[11], t123)),
                     ),
                 ),
             ),
         );
-        let t126 = mul_add(
+        let t130 = mul_add(
             -t9,
-            t118,
+            t122,
             mul_add(
                 -t8,
-                t117,
+                t121,
                 mul_add(
                     -prepared[14],
-                    t101,
+                    t105,
                     mul_add(
                         prepared[8],
-                        t102,
+                        t106,
                         mul_add(
-                            -t51,
-                            t103,
+                            -t53,
+                            t107,
                             mul_add(
-                                t50,
-                                t104,
+                                t52,
+                                t108,
                                 mul_add(
-                                    -t40,
+                                    -t42,
                                     prepared[10],
-                                    mul_add(-t58, prepared[12], t59 * prepared[13]),
+                                    mul_add(-t60, prepared[12], t61 * prepared[13]),
                                 ),
                             ),
                         ),
@@ -912,164 +918,169 @@ impl Dynamics<6> for Ur5 {
                 ),
             ),
         );
-        let t127 = mul_add(-t6, t122, t7 * t121);
-        let t128 = mul_add(t32, t33 * prepared[44], mul_add(t43, prepared[16], t127));
-        let t129 = mul_add(t45, prepared[44], mul_add(t32, t33 * prepared[16], -t123));
-        let t130 = mul_add(
+        let t131 = mul_add(-t6, t126, t7 * t125);
+        let t132 = t33 * t34;
+        let t133 = mul_add(prepared[44], t132, mul_add(t45, prepared[16], t131));
+        let t134 = mul_add(t47, prepared[44], mul_add(prepared[16], t132, -t127));
+        let t135 = mul_add(
             t7,
-            t122,
-            mul_add(t6, t121, mul_add(t49, prepared[44], t47 * prepared[16])),
+            t126,
+            mul_add(t6, t125, mul_add(t51, prepared[44], t49 * prepared[16])),
         );
-        let t131 = mul_add(
-            p.d4,
-            t123,
-            mul_add(
-                -t6,
-                t125,
-                mul_add(
-                    t7,
-                    t124,
-                    mul_add(
-                        t96,
-                        prepared[44],
-                        mul_add(
-                            -t38,
-                            t98,
-                            mul_add(
-                                t33,
-                                t99,
-                                mul_add(t40, prepared[20], t39 * prepared[18]),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t132 = mul_add(
+        let t136 = mul_add(
             p.d4,
             t127,
             mul_add(
-                -prepared[16],
-                t96,
-                mul_add(-t32, t99, mul_add(t38, t97, mul_add(t39, prepared[20], -t126))),
-            ),
-        );
-        let t133 = mul_add(
-            t7,
-            t125,
-            mul_add(
-                t6,
-                t124,
+                -t6,
+                t129,
                 mul_add(
-                    -t36,
-                    prepared[44],
+                    t7,
+                    t128,
                     mul_add(
-                        t37,
-                        prepared[16],
+                        t100,
+                        prepared[44],
                         mul_add(
-                            -t33,
-                            t97,
+                            -t40,
+                            t102,
                             mul_add(
-                                t32,
-                                t98,
-                                mul_add(-t39, prepared[21], t40 * prepared[22]),
+                                t34,
+                                t103,
+                                mul_add(t42, prepared[20], t41 * prepared[18]),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t134 = mul_add(t5, t129, t4 * t128);
-        let t135 = mul_add(
-            -t4,
-            t129,
-            mul_add(t5, t128, mul_add(t14, t17 * prepared[25], t28 * prepared[24])),
+        let t137 = mul_add(
+            p.d4,
+            t131,
+            mul_add(
+                -prepared[16],
+                t100,
+                mul_add(
+                    -t33,
+                    t103,
+                    mul_add(t40, t101, mul_add(t41, prepared[20], -t130)),
+                ),
+            ),
         );
-        let t136 = mul_add(t29, prepared[25], mul_add(t14, t17 * prepared[24], t134));
-        let t137 = mul_add(t31, prepared[25], mul_add(t30, prepared[24], t130));
         let t138 = mul_add(
-            qd[0],
-            qd[1] * t0 * prepared[45],
+            t7,
+            t129,
+            mul_add(
+                t6,
+                t128,
+                mul_add(
+                    -t38,
+                    prepared[44],
+                    mul_add(
+                        t39,
+                        prepared[16],
+                        mul_add(
+                            -t34,
+                            t101,
+                            mul_add(
+                                t33,
+                                t102,
+                                mul_add(-t41, prepared[21], t42 * prepared[22]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t139 = mul_add(t5, t134, t4 * t133);
+        let t140 = mul_add(
+            -t4,
+            t134,
+            mul_add(t5, t133, mul_add(prepared[25], t36, t29 * prepared[24])),
+        );
+        let t141 = mul_add(t30, prepared[25], mul_add(prepared[24], t36, t139));
+        let t142 = mul_add(t32, prepared[25], mul_add(t31, prepared[24], t135));
+        let t143 = mul_add(
+            prepared[45],
+            t99,
             mul_add(
                 -t4,
-                t132,
+                t137,
                 mul_add(
                     t5,
-                    t131,
+                    t136,
                     mul_add(
-                        -t22,
-                        t94,
+                        -t23,
+                        t97,
                         mul_add(
-                            t17,
-                            t95,
-                            mul_add(-t26, prepared[28], t24 * prepared[26]),
+                            t18,
+                            t98,
+                            mul_add(-t27, prepared[28], t25 * prepared[26]),
                         ),
                     ),
                 ),
             ),
         );
-        let t139 = mul_add(
-            -qd[0],
-            qd[1] * t0 * prepared[46],
+        let t144 = mul_add(
+            -prepared[46],
+            t99,
             mul_add(
                 -p.a3,
-                t130,
+                t135,
                 mul_add(
                     t5,
-                    t132,
+                    t137,
                     mul_add(
                         t4,
-                        t131,
-                        mul_add(-t14, t95, mul_add(t22, t93, -t24 * prepared[28])),
+                        t136,
+                        mul_add(-t15, t98, mul_add(t23, t96, -t25 * prepared[28])),
                     ),
                 ),
             ),
         );
-        let t140 = mul_add(
+        let t145 = mul_add(
             p.a3,
-            t134,
+            t139,
             mul_add(
-                -t19,
+                -t20,
                 prepared[25],
                 mul_add(
-                    t21,
+                    t22,
                     prepared[24],
                     mul_add(
-                        -t17,
-                        t93,
+                        -t18,
+                        t96,
                         mul_add(
-                            t14,
-                            t94,
-                            mul_add(-t26, prepared[30], mul_add(t24, prepared[29], t133)),
+                            t15,
+                            t97,
+                            mul_add(-t27, prepared[30], mul_add(t25, prepared[29], t138)),
                         ),
                     ),
                 ),
             ),
         );
-        let t141 = mul_add(t3, t136, t2 * t135);
-        let t142 = mul_add(t0, prepared[36], t1 * prepared[34]);
-        let t143 = mul_add(qd[1], t142, t1 * t92);
-        let t144 = mul_add(
+        let t146 = mul_add(t3, t141, t2 * t140);
+        let t147 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t148 = mul_add(qd[1], t147, t1 * t95);
+        let t149 = mul_add(
             qd[0],
-            t143,
-            mul_add(-t2, t139, mul_add(t3, t138, -qd[1] * t90)),
+            t148,
+            mul_add(-t2, t144, mul_add(t3, t143, -qd[1] * t93)),
         );
-        let t145 = mul_add(-t0, t92, -qd[1] * t1 * prepared[36]);
-        let t146 = mul_add(
+        let t150 = mul_add(-t0, t95, -qd[1] * t90);
+        let t151 = mul_add(
             qd[0],
-            t145,
-            mul_add(-p.a2, t137, mul_add(t3, t139, mul_add(t2, t138, qd[1] * t89))),
+            t150,
+            mul_add(-p.a2, t142, mul_add(t3, t144, mul_add(t2, t143, qd[1] * t92))),
         );
-        let t147 = mul_add(t0, prepared[38], t1 * prepared[37]);
-        let t148 = mul_add(qd[1], t147, mul_add(-t1, t89, t0 * t90));
-        let t149 = mul_add(qd[0], t148, mul_add(p.a2, t141, t140));
-        let t150 = mul_add(t1, t146, t0 * t144);
-        out[0] = t150;
-        out[1] = t149;
-        out[2] = t140;
-        out[3] = t133;
-        out[4] = t126;
-        out[5] = t119;
+        let t152 = mul_add(t0, prepared[38], t1 * prepared[37]);
+        let t153 = mul_add(qd[1], t152, mul_add(-t1, t92, t0 * t93));
+        let t154 = mul_add(qd[0], t153, mul_add(p.a2, t146, t145));
+        let t155 = mul_add(t1, t151, t0 * t149);
+        out[0] = t155;
+        out[1] = t154;
+        out[2] = t145;
+        out[3] = t138;
+        out[4] = t130;
+        out[5] = t123;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
@@ -1085,28 +1096,29 @@ impl Dynamics<6> for Ur5 {
         let t13 = 9.81 * t12;
         let t14 = mul_add(t4, t13, t5 * t11);
         let t15 = mul_add(-t4, t11, t5 * t13);
-        let t16 = mul_add(t8, t15, t7 * t9 * t14);
-        let t17 = mul_add(-t7, t8 * t14, t9 * t15);
-        let t18 = mul_add(-t8, prepared[1], mul_add(t9, prepared[0], prepared[8]));
-        let t19 = mul_add(-t6, prepared[14], mul_add(t7, t18, prepared[16]));
-        let t20 = mul_add(t9, prepared[1], mul_add(t8, prepared[0], prepared[17]));
-        let t21 = mul_add(-t4, t20, mul_add(t5, t19, prepared[24]));
-        let t22 = mul_add(t5, t20, mul_add(t4, t19, prepared[25]));
-        let t23 = mul_add(-t2, t22, mul_add(t3, t21, prepared[32]));
-        let t24 = mul_add(t3, t22, mul_add(t2, t21, prepared[33]));
-        let t25 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t26 = mul_add(-t6, t18, -t7 * prepared[14]);
-        let t27 = t14 * t26;
-        let t28 = mul_add(-t14, t20, t15 * t19);
-        let t29 = mul_add(-t11, t22, t13 * t21);
-        let t30 = mul_add(-t0, t24, t1 * t23);
-        let t31 = 9.81 * t30;
+        let t16 = t7 * t14;
+        let t17 = mul_add(t8, t15, t9 * t16);
+        let t18 = mul_add(-t8, t16, t9 * t15);
+        let t19 = mul_add(-t8, prepared[1], mul_add(t9, prepared[0], prepared[8]));
+        let t20 = mul_add(-t6, prepared[14], mul_add(t7, t19, prepared[16]));
+        let t21 = mul_add(t9, prepared[1], mul_add(t8, prepared[0], prepared[17]));
+        let t22 = mul_add(-t4, t21, mul_add(t5, t20, prepared[24]));
+        let t23 = mul_add(t5, t21, mul_add(t4, t20, prepared[25]));
+        let t24 = mul_add(-t2, t23, mul_add(t3, t22, prepared[32]));
+        let t25 = mul_add(t3, t23, mul_add(t2, t22, prepared[33]));
+        let t26 = mul_add(-t17, prepared[1], t18 * prepared[0]);
+        let t27 = mul_add(-t6, t19, -t7 * prepared[14]);
+        let t28 = t14 * t27;
+        let t29 = mul_add(-t14, t21, t15 * t20);
+        let t30 = mul_add(-t11, t23, t13 * t22);
+        let t31 = mul_add(-t0, t25, t1 * t24);
+        let t32 = 9.81 * t31;
         out[0] = 0.0;
-        out[1] = t31;
-        out[2] = t29;
-        out[3] = t28;
-        out[4] = t27;
-        out[5] = t25;
+        out[1] = t32;
+        out[2] = t30;
+        out[3] = t29;
+        out[4] = t28;
+        out[5] = t26;
     }
     /// Joint friction `F(q̇)` (viscous and Coulomb).
     fn friction_into(&self, qd: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
@@ -1133,464 +1145,461 @@ impl Dynamics<6> for Ur5 {
         let (t4, t5) = sin_cos(q[3]);
         let (t6, t7) = sin_cos(q[4]);
         let (t8, t9) = sin_cos(q[5]);
-        let t10 = qd[0] * qd[1] * t0;
-        let t11 = t1 * qd[0];
-        let t12 = mul_add(-qd[1], qd[1], -t11 * t11);
-        let t13 = mul_add(t1, t2, t0 * t3);
-        let t14 = qd[0] * t13;
-        let t15 = mul_add(-t0, t2, t1 * t3);
-        let t16 = qd[0] * t15;
-        let t17 = qd[1] + qd[2];
-        let t18 = t17 * t17;
-        let t19 = mul_add(-t16, t16, -t18);
-        let t20 = t14 * t16;
-        let t21 = mul_add(-t14, t14, -t18);
-        let t22 = mul_add(t4, t16, t5 * t14);
-        let t23 = mul_add(-t4, t14, t5 * t16);
-        let t24 = qd[3] + t17;
-        let t25 = t23 * t23;
+        let t10 = t0 * qd[0];
+        let t11 = qd[1] * t10;
+        let t12 = t1 * qd[0];
+        let t13 = mul_add(-qd[1], qd[1], -t12 * t12);
+        let t14 = mul_add(t1, t2, t0 * t3);
+        let t15 = qd[0] * t14;
+        let t16 = mul_add(-t0, t2, t1 * t3);
+        let t17 = qd[0] * t16;
+        let t18 = qd[1] + qd[2];
+        let t19 = t18 * t18;
+        let t20 = mul_add(-t17, t17, -t19);
+        let t21 = t15 * t17;
+        let t22 = mul_add(-t15, t15, -t19);
+        let t23 = mul_add(t4, t17, t5 * t15);
+        let t24 = mul_add(-t4, t15, t5 * t17);
+        let t25 = qd[3] + t18;
         let t26 = t24 * t24;
-        let t27 = -t25 - t26;
-        let t28 = t22 * t23;
-        let t29 = t22 * t22;
-        let t30 = -t26 - t29;
-        let t31 = t22 * t24;
-        let t32 = t23 * t24;
-        let t33 = mul_add(t6, t24, t7 * t22);
-        let t34 = mul_add(-t6, t22, t7 * t24);
-        let t35 = -t25 - t29;
-        let t36 = qd[4] - t23;
-        let t37 = t34 * t34;
-        let t38 = t36 * t36;
-        let t39 = -t37 - t38;
-        let t40 = t33 * t34;
-        let t41 = t33 * t33;
-        let t42 = -t38 - t41;
-        let t43 = t33 * t36;
-        let t44 = t34 * t36;
-        let t45 = mul_add(-t8, t36, t9 * t33);
-        let t46 = mul_add(-t9, t36, -t8 * t33);
-        let t47 = -t37 - t41;
-        let t48 = qd[5] + t34;
-        let t49 = t48 * t48;
-        let t50 = mul_add(-t46, t46, -t49);
-        let t51 = t45 * t46;
-        let t52 = mul_add(-t45, t45, -t49);
-        let t53 = qdd[0] * t1;
-        let t54 = mul_add(qdd[0], t0, t11 * qd[1]);
-        let t55 = t53 - t10;
-        let t56 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
-        let t57 = mul_add(2.0, t10, -t53);
-        let t58 = mul_add(p.a2, t12, 9.81 * t0);
-        let t59 = mul_add(p.a2, t56, 9.81 * t1);
-        let t60 = mul_add(t2, t59, t3 * t58);
-        let t61 = mul_add(-t2, t58, t3 * t59);
-        let t62 = qdd[1] + qdd[2];
-        let t63 = mul_add(t2, t55, mul_add(t3, t54, qd[2] * t16));
-        let t64 = mul_add(-t2, t54, mul_add(t3, t55, -qd[2] * t14));
-        let t65 = t20 - t62;
-        let t66 = t20 + t62;
-        let t67 = mul_add(t14, t17, -t64);
-        let t68 = mul_add(t16, t17, t63);
-        let t69 = mul_add(p.a3, t19, t60);
-        let t70 = mul_add(p.a3, t66, t61);
-        let t71 = mul_add(p.a3, t67, p.a2 * t57);
-        let t72 = mul_add(t4, t70, t5 * t69);
-        let t73 = mul_add(-t4, t69, t5 * t70);
-        let t74 = qdd[3] + t62;
-        let t75 = mul_add(t4, t64, mul_add(t5, t63, qd[3] * t23));
-        let t76 = mul_add(-t4, t63, mul_add(t5, t64, -qd[3] * t22));
-        let t77 = t28 - t74;
-        let t78 = t28 + t74;
-        let t79 = t31 - t76;
-        let t80 = t32 + t75;
-        let t81 = t31 + t76;
-        let t82 = t32 - t75;
-        let t83 = mul_add(p.d4, t81, t72);
+        let t27 = t25 * t25;
+        let t28 = -t26 - t27;
+        let t29 = t23 * t24;
+        let t30 = t23 * t23;
+        let t31 = -t27 - t30;
+        let t32 = t23 * t25;
+        let t33 = t24 * t25;
+        let t34 = mul_add(t6, t25, t7 * t23);
+        let t35 = mul_add(-t6, t23, t7 * t25);
+        let t36 = -t26 - t30;
+        let t37 = qd[4] - t24;
+        let t38 = t35 * t35;
+        let t39 = t37 * t37;
+        let t40 = -t38 - t39;
+        let t41 = t34 * t35;
+        let t42 = t34 * t34;
+        let t43 = -t39 - t42;
+        let t44 = t34 * t37;
+        let t45 = t35 * t37;
+        let t46 = mul_add(-t8, t37, t9 * t34);
+        let t47 = mul_add(-t9, t37, -t8 * t34);
+        let t48 = -t38 - t42;
+        let t49 = qd[5] + t35;
+        let t50 = t49 * t49;
+        let t51 = mul_add(-t47, t47, -t50);
+        let t52 = t46 * t47;
+        let t53 = mul_add(-t46, t46, -t50);
+        let t54 = qdd[0] * t1;
+        let t55 = mul_add(qdd[0], t0, t12 * qd[1]);
+        let t56 = t54 - t11;
+        let t57 = mul_add(t10, t12, qdd[1]);
+        let t58 = mul_add(2.0, t11, -t54);
+        let t59 = mul_add(p.a2, t13, 9.81 * t0);
+        let t60 = mul_add(p.a2, t57, 9.81 * t1);
+        let t61 = mul_add(t2, t60, t3 * t59);
+        let t62 = mul_add(-t2, t59, t3 * t60);
+        let t63 = qdd[1] + qdd[2];
+        let t64 = mul_add(t2, t56, mul_add(t3, t55, qd[2] * t17));
+        let t65 = mul_add(-t2, t55, mul_add(t3, t56, -qd[2] * t15));
+        let t66 = t21 - t63;
+        let t67 = t21 + t63;
+        let t68 = mul_add(t15, t18, -t65);
+        let t69 = mul_add(t17, t18, t64);
+        let t70 = mul_add(p.a3, t20, t61);
+        let t71 = mul_add(p.a3, t67, t62);
+        let t72 = mul_add(p.a3, t68, p.a2 * t58);
+        let t73 = mul_add(t4, t71, t5 * t70);
+        let t74 = mul_add(-t4, t70, t5 * t71);
+        let t75 = qdd[3] + t63;
+        let t76 = mul_add(t4, t65, mul_add(t5, t64, qd[3] * t24));
+        let t77 = mul_add(-t4, t64, mul_add(t5, t65, -qd[3] * t23));
+        let t78 = t29 - t75;
+        let t79 = t29 + t75;
+        let t80 = t32 - t77;
+        let t81 = t33 + t76;
+        let t82 = t32 + t77;
+        let t83 = t33 - t76;
         let t84 = mul_add(p.d4, t82, t73);
-        let t85 = mul_add(p.d4, t35, t71);
-        let t86 = mul_add(t6, t85, t7 * t83);
-        let t87 = mul_add(-t6, t83, t7 * t85);
-        let t88 = qdd[4] - t76;
-        let t89 = mul_add(t6, t74, mul_add(t7, t75, qd[4] * t34));
-        let t90 = mul_add(-t6, t75, mul_add(t7, t74, -qd[4] * t33));
-        let t91 = t40 - t88;
-        let t92 = t40 + t88;
-        let t93 = t43 - t90;
-        let t94 = t44 + t89;
-        let t95 = t43 + t90;
-        let t96 = t44 - t89;
-        let t97 = mul_add(p.d5, t95, t86);
+        let t85 = mul_add(p.d4, t83, t74);
+        let t86 = mul_add(p.d4, t36, t72);
+        let t87 = mul_add(t6, t86, t7 * t84);
+        let t88 = mul_add(-t6, t84, t7 * t86);
+        let t89 = qdd[4] - t77;
+        let t90 = mul_add(t6, t75, mul_add(t7, t76, qd[4] * t35));
+        let t91 = mul_add(-t6, t76, mul_add(t7, t75, -qd[4] * t34));
+        let t92 = t41 - t89;
+        let t93 = t41 + t89;
+        let t94 = t44 - t91;
+        let t95 = t45 + t90;
+        let t96 = t44 + t91;
+        let t97 = t45 - t90;
         let t98 = mul_add(p.d5, t96, t87);
-        let t99 = qdd[5] + t90;
-        let t100 = mul_add(-t8, t88, mul_add(t9, t89, qd[5] * t46));
-        let t101 = mul_add(-t9, t88, mul_add(-t8, t89, -qd[5] * t45));
-        let t102 = t51 - t99;
-        let t103 = t51 + t99;
-        let t104 = mul_add(t45, t48, -t101);
-        let t105 = mul_add(t46, t48, t100);
-        let t106 = mul_add(-t1, prepared[36], t0 * prepared[34]);
-        let t107 = mul_add(qd[0], t106, qd[1] * prepared[37]);
-        let t108 = mul_add(-qd[1], prepared[38], -qd[0] * t0 * prepared[36]);
-        let t109 = mul_add(-t1, prepared[38], t0 * prepared[37]);
-        let t110 = mul_add(qd[0], t109, qd[1] * prepared[42]);
-        let t111 = mul_add(
-            -t16,
+        let t99 = mul_add(p.d5, t97, t88);
+        let t100 = qdd[5] + t91;
+        let t101 = mul_add(-t8, t89, mul_add(t9, t90, qd[5] * t47));
+        let t102 = mul_add(-t9, t89, mul_add(-t8, t90, -qd[5] * t46));
+        let t103 = t52 - t100;
+        let t104 = t52 + t100;
+        let t105 = mul_add(t46, t49, -t102);
+        let t106 = mul_add(t47, t49, t101);
+        let t107 = mul_add(-t1, prepared[36], t0 * prepared[34]);
+        let t108 = mul_add(qd[0], t107, qd[1] * prepared[37]);
+        let t109 = mul_add(-qd[1], prepared[38], -prepared[36] * t10);
+        let t110 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t111 = mul_add(qd[0], t110, qd[1] * prepared[42]);
+        let t112 = mul_add(
+            -t17,
             prepared[28],
-            mul_add(t17, prepared[29], t14 * prepared[26]),
+            mul_add(t18, prepared[29], t15 * prepared[26]),
         );
-        let t112 = mul_add(-t17, prepared[30], -t14 * prepared[28]);
-        let t113 = mul_add(
-            -t16,
-            prepared[30],
-            mul_add(t17, prepared[43], t14 * prepared[29]),
-        );
+        let t113 = mul_add(-t18, prepared[30], -t15 * prepared[28]);
         let t114 = mul_add(
-            -t24,
-            prepared[21],
-            mul_add(t23, prepared[20], t22 * prepared[18]),
+            -t17,
+            prepared[30],
+            mul_add(t18, prepared[43], t15 * prepared[29]),
         );
-        let t115 = mul_add(t24, prepared[22], t22 * prepared[20]);
-        let t116 = mul_add(
-            -t22,
+        let t115 = mul_add(
+            -t25,
             prepared[21],
-            mul_add(t24, prepared[19], t23 * prepared[22]),
+            mul_add(t24, prepared[20], t23 * prepared[18]),
         );
+        let t116 = mul_add(t25, prepared[22], t23 * prepared[20]);
         let t117 = mul_add(
-            -t36,
-            prepared[12],
-            mul_add(-t34, prepared[11], t33 * prepared[9]),
+            -t23,
+            prepared[21],
+            mul_add(t25, prepared[19], t24 * prepared[22]),
         );
-        let t118 = mul_add(-t33, prepared[11], t36 * prepared[13]);
-        let t119 = mul_add(
-            -t33,
+        let t118 = mul_add(
+            -t37,
             prepared[12],
-            mul_add(t36, prepared[10], t34 * prepared[13]),
+            mul_add(-t35, prepared[11], t34 * prepared[9]),
         );
+        let t119 = mul_add(-t34, prepared[11], t37 * prepared[13]);
         let t120 = mul_add(
-            -t48,
+            -t34,
+            prepared[12],
+            mul_add(t37, prepared[10], t35 * prepared[13]),
+        );
+        let t121 = mul_add(
+            -t49,
             prepared[5],
-            mul_add(-t46, prepared[3], t45 * prepared[2]),
+            mul_add(-t47, prepared[3], t46 * prepared[2]),
         );
-        let t121 = mul_add(-t48, prepared[4], -t45 * prepared[3]);
-        let t122 = mul_add(
-            -t46,
+        let t122 = mul_add(-t49, prepared[4], -t46 * prepared[3]);
+        let t123 = mul_add(
+            -t47,
             prepared[4],
-            mul_add(-t45, prepared[5], t48 * prepared[7]),
+            mul_add(-t46, prepared[5], t49 * prepared[7]),
         );
-        let t123 = mul_add(p.d5, t47, -t84);
-        let t124 = mul_add(-t8, t123, t9 * t97);
-        let t125 = mul_add(-t9, t123, -t8 * t97);
-        let t126 = mul_add(t102, prepared[1], t50 * prepared[0]);
-        let t127 = mul_add(t103, prepared[0], t52 * prepared[1]);
-        let t128 = mul_add(t105, prepared[1], t104 * prepared[0]);
-        let t129 = mul_add(
-            t98,
+        let t124 = mul_add(p.d5, t48, -t85);
+        let t125 = mul_add(-t8, t124, t9 * t98);
+        let t126 = mul_add(-t9, t124, -t8 * t98);
+        let t127 = mul_add(t103, prepared[1], t51 * prepared[0]);
+        let t128 = mul_add(t104, prepared[0], t53 * prepared[1]);
+        let t129 = mul_add(t106, prepared[1], t105 * prepared[0]);
+        let t130 = mul_add(
+            t99,
             prepared[1],
             mul_add(
-                -t99,
+                -t100,
                 prepared[5],
                 mul_add(
-                    -t101,
+                    -t102,
                     prepared[3],
-                    mul_add(t100, prepared[2], mul_add(-t48, t121, t46 * t122)),
+                    mul_add(t101, prepared[2], mul_add(-t49, t122, t47 * t123)),
                 ),
-            ),
-        );
-        let t130 = mul_add(
-            -t98,
-            prepared[0],
-            mul_add(
-                -t99,
-                prepared[4],
-                mul_add(-t100, prepared[3], mul_add(-t45, t122, t48 * t120)),
             ),
         );
         let t131 = mul_add(
+            -t99,
+            prepared[0],
+            mul_add(
+                -t100,
+                prepared[4],
+                mul_add(-t101, prepared[3], mul_add(-t46, t123, t49 * t121)),
+            ),
+        );
+        let t132 = mul_add(
             -prepared[1],
-            t124,
+            t125,
             mul_add(
                 prepared[0],
-                t125,
+                t126,
                 mul_add(
-                    -t101,
+                    -t102,
                     prepared[4],
                     mul_add(
-                        -t100,
+                        -t101,
                         prepared[5],
-                        mul_add(t99, prepared[7], mul_add(-t46, t120, t45 * t121)),
+                        mul_add(t100, prepared[7], mul_add(-t47, t121, t46 * t122)),
                     ),
                 ),
             ),
         );
-        let t132 = mul_add(-t8, t127, t9 * t126);
-        let t133 = mul_add(t91, prepared[14], mul_add(t39, prepared[8], t132));
-        let t134 = mul_add(t92, prepared[8], mul_add(t42, prepared[14], t128));
-        let t135 = mul_add(
-            -t9,
-            t127,
-            mul_add(-t8, t126, mul_add(t94, prepared[14], t93 * prepared[8])),
-        );
+        let t133 = mul_add(-t8, t128, t9 * t127);
+        let t134 = mul_add(t92, prepared[14], mul_add(t40, prepared[8], t133));
+        let t135 = mul_add(t93, prepared[8], mul_add(t43, prepared[14], t129));
         let t136 = mul_add(
-            -p.d5,
+            -t9,
             t128,
-            mul_add(
-                -t8,
-                t130,
-                mul_add(
-                    t9,
-                    t129,
-                    mul_add(
-                        -t84,
-                        prepared[14],
-                        mul_add(
-                            -t88,
-                            prepared[12],
-                            mul_add(
-                                -t90,
-                                prepared[11],
-                                mul_add(t89, prepared[9], mul_add(-t36, t118, t34 * t119)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(-t8, t127, mul_add(t95, prepared[14], t94 * prepared[8])),
         );
         let t137 = mul_add(
-            p.d5,
-            t132,
+            -p.d5,
+            t129,
             mul_add(
-                t84,
-                prepared[8],
+                -t8,
+                t131,
                 mul_add(
-                    -t89,
-                    prepared[11],
+                    t9,
+                    t130,
                     mul_add(
-                        t88,
-                        prepared[13],
-                        mul_add(-t33, t119, mul_add(t36, t117, t131)),
+                        -t85,
+                        prepared[14],
+                        mul_add(
+                            -t89,
+                            prepared[12],
+                            mul_add(
+                                -t91,
+                                prepared[11],
+                                mul_add(t90, prepared[9], mul_add(-t37, t119, t35 * t120)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t138 = mul_add(
+            p.d5,
+            t133,
+            mul_add(
+                t85,
+                prepared[8],
+                mul_add(
+                    -t90,
+                    prepared[11],
+                    mul_add(
+                        t89,
+                        prepared[13],
+                        mul_add(-t34, t120, mul_add(t37, t118, t132)),
+                    ),
+                ),
+            ),
+        );
+        let t139 = mul_add(
             -t9,
-            t130,
+            t131,
             mul_add(
                 -t8,
-                t129,
+                t130,
                 mul_add(
-                    -t86,
+                    -t87,
                     prepared[14],
                     mul_add(
-                        t87,
+                        t88,
                         prepared[8],
                         mul_add(
-                            -t89,
+                            -t90,
                             prepared[12],
                             mul_add(
-                                t88,
+                                t89,
                                 prepared[10],
-                                mul_add(t90, prepared[13], mul_add(-t34, t117, t33 * t118)),
+                                mul_add(t91, prepared[13], mul_add(-t35, t118, t34 * t119)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t139 = mul_add(-t6, t134, t7 * t133);
-        let t140 = mul_add(t77, prepared[44], mul_add(t27, prepared[16], t139));
-        let t141 = mul_add(t78, prepared[16], mul_add(t30, prepared[44], -t135));
-        let t142 = mul_add(
-            t7,
-            t134,
-            mul_add(t6, t133, mul_add(t80, prepared[44], t79 * prepared[16])),
-        );
+        let t140 = mul_add(-t6, t135, t7 * t134);
+        let t141 = mul_add(t78, prepared[44], mul_add(t28, prepared[16], t140));
+        let t142 = mul_add(t79, prepared[16], mul_add(t31, prepared[44], -t136));
         let t143 = mul_add(
-            p.d4,
+            t7,
             t135,
-            mul_add(
-                -t6,
-                t137,
-                mul_add(
-                    t7,
-                    t136,
-                    mul_add(
-                        t71,
-                        prepared[44],
-                        mul_add(
-                            -t74,
-                            prepared[21],
-                            mul_add(
-                                t76,
-                                prepared[20],
-                                mul_add(t75, prepared[18], mul_add(-t24, t115, t23 * t116)),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+            mul_add(t6, t134, mul_add(t81, prepared[44], t80 * prepared[16])),
         );
         let t144 = mul_add(
             p.d4,
-            t139,
+            t136,
             mul_add(
-                -t71,
-                prepared[16],
+                -t6,
+                t138,
                 mul_add(
-                    t74,
-                    prepared[22],
+                    t7,
+                    t137,
                     mul_add(
-                        t75,
-                        prepared[20],
-                        mul_add(-t22, t116, mul_add(t24, t114, -t138)),
+                        t72,
+                        prepared[44],
+                        mul_add(
+                            -t75,
+                            prepared[21],
+                            mul_add(
+                                t77,
+                                prepared[20],
+                                mul_add(t76, prepared[18], mul_add(-t25, t116, t24 * t117)),
+                            ),
+                        ),
                     ),
                 ),
             ),
         );
         let t145 = mul_add(
+            p.d4,
+            t140,
+            mul_add(
+                -t72,
+                prepared[16],
+                mul_add(
+                    t75,
+                    prepared[22],
+                    mul_add(
+                        t76,
+                        prepared[20],
+                        mul_add(-t23, t117, mul_add(t25, t115, -t139)),
+                    ),
+                ),
+            ),
+        );
+        let t146 = mul_add(
             t7,
-            t137,
+            t138,
             mul_add(
                 t6,
-                t136,
+                t137,
                 mul_add(
-                    -t72,
+                    -t73,
                     prepared[44],
                     mul_add(
-                        t73,
+                        t74,
                         prepared[16],
                         mul_add(
-                            -t75,
+                            -t76,
                             prepared[21],
                             mul_add(
-                                t74,
+                                t75,
                                 prepared[19],
-                                mul_add(t76, prepared[22], mul_add(-t23, t114, t22 * t115)),
+                                mul_add(t77, prepared[22], mul_add(-t24, t115, t23 * t116)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t146 = mul_add(t5, t141, t4 * t140);
-        let t147 = mul_add(
+        let t147 = mul_add(t5, t142, t4 * t141);
+        let t148 = mul_add(
             -t4,
-            t141,
-            mul_add(t5, t140, mul_add(t65, prepared[25], t19 * prepared[24])),
-        );
-        let t148 = mul_add(t66, prepared[24], mul_add(t21, prepared[25], t146));
-        let t149 = mul_add(t68, prepared[25], mul_add(t67, prepared[24], t142));
-        let t150 = mul_add(
-            -t4,
-            t144,
-            mul_add(
-                t5,
-                t143,
-                mul_add(
-                    t57,
-                    prepared[47],
-                    mul_add(
-                        -t64,
-                        prepared[28],
-                        mul_add(
-                            t62,
-                            prepared[29],
-                            mul_add(t63, prepared[26], mul_add(-t17, t112, t16 * t113)),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t151 = mul_add(
-            -p.a3,
             t142,
+            mul_add(t5, t141, mul_add(t66, prepared[25], t20 * prepared[24])),
+        );
+        let t149 = mul_add(t67, prepared[24], mul_add(t22, prepared[25], t147));
+        let t150 = mul_add(t69, prepared[25], mul_add(t68, prepared[24], t143));
+        let t151 = mul_add(
+            -t4,
+            t145,
             mul_add(
                 t5,
                 t144,
                 mul_add(
-                    t4,
-                    t143,
+                    t58,
+                    prepared[47],
                     mul_add(
-                        -t57,
-                        prepared[48],
+                        -t65,
+                        prepared[28],
                         mul_add(
-                            -t62,
-                            prepared[30],
-                            mul_add(-t63, prepared[28], mul_add(-t14, t113, t17 * t111)),
+                            t63,
+                            prepared[29],
+                            mul_add(t64, prepared[26], mul_add(-t18, t113, t17 * t114)),
                         ),
                     ),
                 ),
             ),
         );
         let t152 = mul_add(
-            p.a3,
-            t146,
+            -p.a3,
+            t143,
             mul_add(
-                -t60,
+                t5,
+                t145,
+                mul_add(
+                    t4,
+                    t144,
+                    mul_add(
+                        -t58,
+                        prepared[48],
+                        mul_add(
+                            -t63,
+                            prepared[30],
+                            mul_add(-t64, prepared[28], mul_add(-t15, t114, t18 * t112)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t153 = mul_add(
+            p.a3,
+            t147,
+            mul_add(
+                -t61,
                 prepared[25],
                 mul_add(
-                    t61,
+                    t62,
                     prepared[24],
                     mul_add(
-                        -t64,
+                        -t65,
                         prepared[30],
                         mul_add(
-                            t62,
+                            t63,
                             prepared[43],
                             mul_add(
-                                t63,
+                                t64,
                                 prepared[29],
-                                mul_add(-t16, t111, mul_add(t14, t112, t145)),
+                                mul_add(-t17, t112, mul_add(t15, t113, t146)),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t153 = mul_add(t3, t148, t2 * t147);
-        let t154 = mul_add(
-            -t2,
-            t151,
-            mul_add(
-                t3,
-                t150,
-                mul_add(
-                    -t55,
-                    prepared[36],
-                    mul_add(
-                        qdd[1],
-                        prepared[37],
-                        mul_add(t54, prepared[34], mul_add(-qd[1], t108, t11 * t110)),
-                    ),
-                ),
-            ),
-        );
+        let t154 = mul_add(t3, t149, t2 * t148);
         let t155 = mul_add(
-            -p.a2,
-            t149,
+            -t2,
+            t152,
             mul_add(
                 t3,
                 t151,
                 mul_add(
-                    t2,
-                    t150,
+                    -t56,
+                    prepared[36],
                     mul_add(
-                        -qdd[1],
-                        prepared[38],
-                        mul_add(
-                            -t54,
-                            prepared[36],
-                            mul_add(-qd[0], t0 * t110, qd[1] * t107),
-                        ),
+                        qdd[1],
+                        prepared[37],
+                        mul_add(t55, prepared[34], mul_add(-qd[1], t109, t12 * t111)),
                     ),
                 ),
             ),
         );
-        let t156 = mul_add(-t1, t107, t0 * t108);
-        let t157 = mul_add(
+        let t156 = mul_add(
+            -p.a2,
+            t150,
+            mul_add(
+                t3,
+                t152,
+                mul_add(
+                    t2,
+                    t151,
+                    mul_add(
+                        -qdd[1],
+                        prepared[38],
+                        mul_add(-t55, prepared[36], mul_add(-t111, t10, qd[1] * t108)),
+                    ),
+                ),
+            ),
+        );
+        let t157 = mul_add(-t1, t108, t0 * t109);
+        let t158 = mul_add(
             qd[0],
-            t156,
+            t157,
             mul_add(
                 t1,
                 prepared[50],
@@ -1599,27 +1608,27 @@ impl Dynamics<6> for Ur5 {
                     prepared[49],
                     mul_add(
                         p.a2,
-                        t153,
+                        t154,
                         mul_add(
-                            -t55,
+                            -t56,
                             prepared[38],
                             mul_add(
                                 qdd[1],
                                 prepared[42],
-                                mul_add(t54, prepared[37], t152),
+                                mul_add(t55, prepared[37], t153),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t158 = mul_add(t1, t155, mul_add(t0, t154, qdd[0] * prepared[39]));
-        out[0] = t158;
-        out[1] = t157;
-        out[2] = t152;
-        out[3] = t145;
-        out[4] = t138;
-        out[5] = t131;
+        let t159 = mul_add(t1, t156, mul_add(t0, t155, qdd[0] * prepared[39]));
+        out[0] = t159;
+        out[1] = t158;
+        out[2] = t153;
+        out[3] = t146;
+        out[4] = t139;
+        out[5] = t132;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
@@ -1645,36 +1654,38 @@ impl Dynamics<6> for Ur5 {
         let t22 = mul_add(-t9, t20, -t8 * t18);
         let t23 = qd[5] + t19;
         let t24 = p.a2 * qd[0] * t1;
-        let t25 = mul_add(p.a3, t14, p.a2 * qd[1] * t3);
-        let t26 = mul_add(-p.a3, t13, -t24);
-        let t27 = mul_add(t4, t25, p.a2 * qd[1] * t2 * t5);
-        let t28 = mul_add(-p.a2, qd[1] * t2 * t4, t5 * t25);
-        let t29 = mul_add(p.d4, t16, t27);
-        let t30 = mul_add(-p.d4, t15, t28);
-        let t31 = mul_add(t6, t26, t7 * t29);
-        let t32 = mul_add(-t6, t29, t7 * t26);
-        let t33 = mul_add(p.d5, t19, t31);
-        let t34 = mul_add(-p.d5, t18, t32);
-        let t35 = mul_add(t8, t30, t9 * t33);
-        let t36 = mul_add(-t8, t33, t9 * t30);
-        let t37 = mul_add(-t13, prepared[24], t11 * prepared[25]);
-        let t38 = mul_add(-t16, prepared[16], t15 * prepared[44]);
-        let t39 = mul_add(-t19, prepared[8], t18 * prepared[14]);
-        let t40 = mul_add(-t22, prepared[0], t21 * prepared[1]);
-        let t41 = mul_add(t0, prepared[52], -t1 * prepared[36]);
-        let t42 = mul_add(qd[0], t41, qd[1] * prepared[37]);
-        let t43 = mul_add(
+        let t25 = p.a2 * qd[1];
+        let t26 = mul_add(p.a3, t14, t3 * t25);
+        let t27 = mul_add(-p.a3, t13, -t24);
+        let t28 = t2 * t25;
+        let t29 = mul_add(t4, t26, t5 * t28);
+        let t30 = mul_add(-t4, t28, t5 * t26);
+        let t31 = mul_add(p.d4, t16, t29);
+        let t32 = mul_add(-p.d4, t15, t30);
+        let t33 = mul_add(t6, t27, t7 * t31);
+        let t34 = mul_add(-t6, t31, t7 * t27);
+        let t35 = mul_add(p.d5, t19, t33);
+        let t36 = mul_add(-p.d5, t18, t34);
+        let t37 = mul_add(t8, t32, t9 * t35);
+        let t38 = mul_add(-t8, t35, t9 * t32);
+        let t39 = mul_add(-t13, prepared[24], t11 * prepared[25]);
+        let t40 = mul_add(-t16, prepared[16], t15 * prepared[44]);
+        let t41 = mul_add(-t19, prepared[8], t18 * prepared[14]);
+        let t42 = mul_add(-t22, prepared[0], t21 * prepared[1]);
+        let t43 = mul_add(t0, prepared[52], -t1 * prepared[36]);
+        let t44 = mul_add(qd[0], t43, qd[1] * prepared[37]);
+        let t45 = mul_add(
             t0,
-            t42,
+            t44,
             mul_add(qd[0], prepared[51], -qd[1] * t1 * prepared[38]),
         );
-        let t44 = mul_add(-t2, prepared[47], t3 * prepared[48]);
-        let t45 = mul_add(
+        let t46 = mul_add(-t2, prepared[47], t3 * prepared[48]);
+        let t47 = mul_add(
             qd[1],
-            t44,
+            t46,
             mul_add(t14, prepared[55], mul_add(-t13, prepared[30], t11 * prepared[29])),
         );
-        let t46 = mul_add(
+        let t48 = mul_add(
             t17,
             prepared[57],
             mul_add(
@@ -1683,11 +1694,11 @@ impl Dynamics<6> for Ur5 {
                 mul_add(
                     t16,
                     prepared[22],
-                    mul_add(-t27, prepared[44], t28 * prepared[16]),
+                    mul_add(-t29, prepared[44], t30 * prepared[16]),
                 ),
             ),
         );
-        let t47 = mul_add(
+        let t49 = mul_add(
             t20,
             prepared[59],
             mul_add(
@@ -1696,57 +1707,57 @@ impl Dynamics<6> for Ur5 {
                 mul_add(
                     t19,
                     prepared[13],
-                    mul_add(-t31, prepared[14], t32 * prepared[8]),
+                    mul_add(-t33, prepared[14], t34 * prepared[8]),
                 ),
             ),
         );
-        let t48 = mul_add(
+        let t50 = mul_add(
             t23,
             prepared[61],
             mul_add(
                 -t22,
                 prepared[4],
-                mul_add(-t21, prepared[5], mul_add(-t35, prepared[1], t36 * prepared[0])),
+                mul_add(-t21, prepared[5], mul_add(-t37, prepared[1], t38 * prepared[0])),
             ),
         );
-        let t49 = mul_add(t15, prepared[56], t16 * prepared[20]);
-        let t50 = mul_add(t11, prepared[54], -t13 * prepared[28]);
-        let t51 = mul_add(t18, prepared[58], -t19 * prepared[11]);
-        let t52 = mul_add(t21, prepared[60], -t22 * prepared[3]);
-        let t53 = mul_add(
+        let t51 = mul_add(t15, prepared[56], t16 * prepared[20]);
+        let t52 = mul_add(t11, prepared[54], -t13 * prepared[28]);
+        let t53 = mul_add(t18, prepared[58], -t19 * prepared[11]);
+        let t54 = mul_add(t21, prepared[60], -t22 * prepared[3]);
+        let t55 = mul_add(
             t21,
-            t52,
+            t54,
             mul_add(
                 t18,
-                t51,
+                t53,
                 mul_add(
                     t11,
-                    t50,
+                    t52,
                     mul_add(
                         t15,
-                        t49,
+                        t51,
                         mul_add(
                             t23,
-                            t48,
+                            t50,
                             mul_add(
                                 t20,
-                                t47,
+                                t49,
                                 mul_add(
                                     t17,
-                                    t46,
+                                    t48,
                                     mul_add(
                                         t14,
-                                        t45,
+                                        t47,
                                         mul_add(
                                             qd[0],
-                                            t43,
+                                            t45,
                                             mul_add(
                                                 qd[1],
                                                 qd[1] * prepared[53],
                                                 mul_add(
-                                                    t34,
-                                                    t40,
-                                                    mul_add(-t30, t39, mul_add(t26, t38, -t24 * t37)),
+                                                    t36,
+                                                    t42,
+                                                    mul_add(-t32, t41, mul_add(t27, t40, -t24 * t39)),
                                                 ),
                                             ),
                                         ),
@@ -1758,7 +1769,7 @@ impl Dynamics<6> for Ur5 {
                 ),
             ),
         );
-        t53
+        t55
     }
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 6>) -> f64 {
@@ -1774,12 +1785,13 @@ impl Dynamics<6> for Ur5 {
         let t13 = 9.81 * t12;
         let t14 = mul_add(t4, t13, t5 * t11);
         let t15 = mul_add(-t4, t11, t5 * t13);
-        let t16 = mul_add(t8, t15, t7 * t9 * t14);
-        let t17 = mul_add(-t7, t8 * t14, t9 * t15);
-        let t18 = mul_add(t6, prepared[14], mul_add(-t7, prepared[8], -prepared[16]));
-        let t19 = mul_add(
+        let t16 = t7 * t14;
+        let t17 = mul_add(t8, t15, t9 * t16);
+        let t18 = mul_add(-t8, t16, t9 * t15);
+        let t19 = mul_add(t6, prepared[14], mul_add(-t7, prepared[8], -prepared[16]));
+        let t20 = mul_add(
             t14,
-            t18,
+            t19,
             mul_add(
                 t1,
                 prepared[49],
@@ -1787,10 +1799,10 @@ impl Dynamics<6> for Ur5 {
                     t0,
                     prepared[50],
                     mul_add(
-                        -t17,
+                        -t18,
                         prepared[1],
                         mul_add(
-                            -t16,
+                            -t17,
                             prepared[0],
                             mul_add(
                                 -t15,
@@ -1806,7 +1818,7 @@ impl Dynamics<6> for Ur5 {
                 ),
             ),
         );
-        t19
+        t20
     }
 }
 impl MassMatrixDot<6> for Ur5 {
@@ -1990,154 +2002,154 @@ impl MassMatrixDot<6> for Ur5 {
         let t173 = t6 * t171;
         let t174 = mul_add(p.d4, t170, t172 - t173);
         let t175 = mul_add(t66, t7, -t36);
-        let t176 = t5 * t7 * t15;
-        let t177 = t4 * t170;
-        let t178 = t176 + t177;
-        let t179 = t4 * t7 * t15;
-        let t180 = t5 * t170;
-        let t181 = t179 - t180;
-        let t182 = t5 * t174;
-        let t183 = t4 * t175;
-        let t184 = t182 - t183;
-        let t185 = t4 * t174;
-        let t186 = t5 * t175;
-        let t187 = mul_add(-p.a3, t6 * t15, t185 + t186);
-        let t188 = t3 * t184;
-        let t189 = t2 * t187;
-        let t190 = t188 - t189;
-        let t191 = t2 * t184;
-        let t192 = t3 * t187;
-        let t193 = mul_add(-p.a2, t6 * t15, t191 + t192);
-        let t194 = -t13 - t14;
-        let t195 = qd[5] * t194;
-        let t196 = t11 - t10;
+        let t176 = t7 * t15;
+        let t177 = t5 * t176;
+        let t178 = t4 * t170;
+        let t179 = t177 + t178;
+        let t180 = t4 * t176;
+        let t181 = t5 * t170;
+        let t182 = t180 - t181;
+        let t183 = t5 * t174;
+        let t184 = t4 * t175;
+        let t185 = t183 - t184;
+        let t186 = t4 * t174;
+        let t187 = t5 * t175;
+        let t188 = t6 * t15;
+        let t189 = mul_add(-p.a3, t188, t186 + t187);
+        let t190 = t3 * t185;
+        let t191 = t2 * t189;
+        let t192 = t190 - t191;
+        let t193 = t2 * t185;
+        let t194 = t3 * t189;
+        let t195 = mul_add(-p.a2, t188, t193 + t194);
+        let t196 = -t13 - t14;
         let t197 = qd[5] * t196;
-        let t198 = t19 * qd[5];
-        let t199 = mul_add(-t23, qd[5], t198);
-        let t200 = t17 * qd[5];
-        let t201 = mul_add(-t16, qd[5], -t200);
-        let t202 = prepared[6] * t197;
-        let t203 = mul_add(-t200, t8, t198 * t9);
-        let t204 = mul_add(-t29, qd[5], mul_add(t9, t199, t202 + t203));
-        let t205 = t26 + t25;
-        let t206 = qd[5] * t205;
-        let t207 = mul_add(-t8, t9 * prepared[63], -t27);
-        let t208 = mul_add(qd[5], t207, mul_add(-p.d5, t195, -t8 * t199));
-        let t209 = t21 - t20;
-        let t210 = qd[5] * t209;
-        let t211 = mul_add(t6, t195, t38 * qd[4]);
-        let t212 = mul_add(-t39, qd[4], t211);
-        let t213 = t6 * t206;
-        let t214 = mul_add(-t47, qd[4], -t213);
-        let t215 = mul_add(-t53, qd[4], mul_add(t7, t204, t214));
-        let t216 = t7 * t206;
-        let t217 = mul_add(-t45, qd[4], t216);
-        let t218 = mul_add(-t202, t6, mul_add(-t55, qd[4], t217));
-        let t219 = -t57 - t58;
-        let t220 = mul_add(qd[4], t219, mul_add(-t6, t210, t7 * t208));
-        let t221 = prepared[15] * t212;
-        let t222 = mul_add(-t8, t201, -qd[5] * t9 * t24);
-        let t223 = t221 - t203 + t222;
-        let t224 = mul_add(-t41, qd[4], t7 * t195);
-        let t225 = mul_add(-t42, qd[4], t224);
-        let t226 = -t197;
-        let t227 = -t61 - t62;
-        let t228 = mul_add(qd[4], t227, mul_add(-t6, t218, mul_add(t7, t215, t221)));
-        let t229 = -t220;
-        let t230 = mul_add(-t76, qd[3], t5 * t225);
-        let t231 = mul_add(-t4, t226, mul_add(-t77, qd[3], t230));
-        let t232 = mul_add(t4, t225, t73 * qd[3]);
-        let t233 = mul_add(-t74, qd[3], mul_add(t5, t226, t232));
-        let t234 = mul_add(-t4, t229, -t82 * qd[3]);
-        let t235 = mul_add(-t88, qd[3], mul_add(t5, t228, t234));
-        let t236 = mul_add(-t80, qd[3], t5 * t229);
-        let t237 = mul_add(-t4, t223, mul_add(-t90, qd[3], t236));
-        let t238 = mul_add(t4, t228, mul_add(t79, qd[3], t236));
-        let t239 = mul_add(-t83, qd[3], mul_add(t5, t223, -t234));
-        let t240 = prepared[23] * t231;
-        let t241 = mul_add(-t4, t91, t5 * t89);
-        let t242 = mul_add(qd[3], t241, mul_add(t5, t239, mul_add(t4, t238, t240)));
-        let t243 = -t97 - t98;
-        let t244 = mul_add(qd[3], t243, mul_add(-t4, t237, t5 * t235));
-        let t245 = t95 - t96;
-        let t246 = mul_add(
+        let t198 = t11 - t10;
+        let t199 = qd[5] * t198;
+        let t200 = t19 * qd[5];
+        let t201 = mul_add(-t23, qd[5], t200);
+        let t202 = t17 * qd[5];
+        let t203 = mul_add(-t16, qd[5], -t202);
+        let t204 = prepared[6] * t199;
+        let t205 = mul_add(-t202, t8, t200 * t9);
+        let t206 = mul_add(-t29, qd[5], mul_add(t9, t201, t204 + t205));
+        let t207 = t26 + t25;
+        let t208 = qd[5] * t207;
+        let t209 = mul_add(-t8, t9 * prepared[63], -t27);
+        let t210 = mul_add(qd[5], t209, mul_add(-p.d5, t197, -t8 * t201));
+        let t211 = t21 - t20;
+        let t212 = qd[5] * t211;
+        let t213 = mul_add(t6, t197, t38 * qd[4]);
+        let t214 = mul_add(-t39, qd[4], t213);
+        let t215 = t6 * t208;
+        let t216 = mul_add(-t47, qd[4], -t215);
+        let t217 = mul_add(-t53, qd[4], mul_add(t7, t206, t216));
+        let t218 = t7 * t208;
+        let t219 = mul_add(-t45, qd[4], t218);
+        let t220 = mul_add(-t204, t6, mul_add(-t55, qd[4], t219));
+        let t221 = -t57 - t58;
+        let t222 = mul_add(qd[4], t221, mul_add(-t6, t212, t7 * t210));
+        let t223 = prepared[15] * t214;
+        let t224 = mul_add(-t8, t203, -qd[5] * t9 * t24);
+        let t225 = t223 - t205 + t224;
+        let t226 = mul_add(-t41, qd[4], t7 * t197);
+        let t227 = mul_add(-t42, qd[4], t226);
+        let t228 = -t199;
+        let t229 = -t61 - t62;
+        let t230 = mul_add(qd[4], t229, mul_add(-t6, t220, mul_add(t7, t217, t223)));
+        let t231 = -t222;
+        let t232 = mul_add(-t76, qd[3], t5 * t227);
+        let t233 = mul_add(-t4, t228, mul_add(-t77, qd[3], t232));
+        let t234 = mul_add(t4, t227, t73 * qd[3]);
+        let t235 = mul_add(-t74, qd[3], mul_add(t5, t228, t234));
+        let t236 = mul_add(-t4, t231, -t82 * qd[3]);
+        let t237 = mul_add(-t88, qd[3], mul_add(t5, t230, t236));
+        let t238 = mul_add(-t80, qd[3], t5 * t231);
+        let t239 = mul_add(-t4, t225, mul_add(-t90, qd[3], t238));
+        let t240 = mul_add(t4, t230, mul_add(t79, qd[3], t238));
+        let t241 = mul_add(-t83, qd[3], mul_add(t5, t225, -t236));
+        let t242 = prepared[23] * t233;
+        let t243 = mul_add(-t4, t91, t5 * t89);
+        let t244 = mul_add(qd[3], t243, mul_add(t5, t241, mul_add(t4, t240, t242)));
+        let t245 = -t97 - t98;
+        let t246 = mul_add(qd[3], t245, mul_add(-t4, t239, t5 * t237));
+        let t247 = t95 - t96;
+        let t248 = mul_add(
             qd[3],
-            t245,
-            mul_add(-p.a3, t233, mul_add(t5, t237, t4 * t235)),
+            t247,
+            mul_add(-p.a3, t235, mul_add(t5, t239, t4 * t237)),
         );
-        let t247 = mul_add(-t109, qd[2], t3 * t231);
-        let t248 = mul_add(-t2, t233, mul_add(-t110, qd[2], t247));
-        let t249 = t106 - t107;
-        let t250 = mul_add(qd[2], t249, mul_add(t3, t233, t2 * t231));
-        let t251 = mul_add(-t2, t246, -t115 * qd[2]);
-        let t252 = mul_add(-t121, qd[2], mul_add(t3, t244, t251));
-        let t253 = mul_add(-t113, qd[2], t3 * t246);
-        let t254 = mul_add(-t2, t242, mul_add(-t123, qd[2], t253));
-        let t255 = mul_add(t2, t244, mul_add(t112, qd[2], t253));
-        let t256 = mul_add(-t116, qd[2], mul_add(t3, t242, -t251));
-        let t257 = prepared[31] * t248;
-        let t258 = mul_add(-t2, t124, t3 * t122);
-        let t259 = mul_add(qd[2], t258, mul_add(t3, t256, mul_add(t2, t255, t257)));
-        let t260 = -t130 - t131;
-        let t261 = mul_add(qd[2], t260, mul_add(-t2, t254, t3 * t252));
-        let t262 = t128 - t129;
-        let t263 = mul_add(
+        let t249 = mul_add(-t109, qd[2], t3 * t233);
+        let t250 = mul_add(-t2, t235, mul_add(-t110, qd[2], t249));
+        let t251 = t106 - t107;
+        let t252 = mul_add(qd[2], t251, mul_add(t3, t235, t2 * t233));
+        let t253 = mul_add(-t2, t248, -t115 * qd[2]);
+        let t254 = mul_add(-t121, qd[2], mul_add(t3, t246, t253));
+        let t255 = mul_add(-t113, qd[2], t3 * t248);
+        let t256 = mul_add(-t2, t244, mul_add(-t123, qd[2], t255));
+        let t257 = mul_add(t2, t246, mul_add(t112, qd[2], t255));
+        let t258 = mul_add(-t116, qd[2], mul_add(t3, t244, -t253));
+        let t259 = prepared[31] * t250;
+        let t260 = mul_add(-t2, t124, t3 * t122);
+        let t261 = mul_add(qd[2], t260, mul_add(t3, t258, mul_add(t2, t257, t259)));
+        let t262 = -t130 - t131;
+        let t263 = mul_add(qd[2], t262, mul_add(-t2, t256, t3 * t254));
+        let t264 = t128 - t129;
+        let t265 = mul_add(
             qd[2],
-            t262,
-            mul_add(-p.a2, t250, mul_add(t3, t254, t2 * t252)),
+            t264,
+            mul_add(-p.a2, t252, mul_add(t3, t256, t2 * t254)),
         );
-        let t264 = mul_add(qd[1], t133, t263);
-        let t265 = mul_add(t1, t264, mul_add(t0, t261, -t137 * qd[1]));
-        let t266 = mul_add(-t0, t132, t138);
-        let t267 = mul_add(qd[1], t266, mul_add(t1, t259, t0 * t263));
-        let t268 = mul_add(-t0, t140, t1 * t139);
-        let t269 = mul_add(qd[1], t268, mul_add(t1, t267, t0 * t265));
-        let t270 = p.d4 * t197;
-        let t271 = t59 - t60;
-        let t272 = mul_add(
+        let t266 = mul_add(qd[1], t133, t265);
+        let t267 = mul_add(t1, t266, mul_add(t0, t263, -t137 * qd[1]));
+        let t268 = mul_add(-t0, t132, t138);
+        let t269 = mul_add(qd[1], t268, mul_add(t1, t261, t0 * t265));
+        let t270 = mul_add(-t0, t140, t1 * t139);
+        let t271 = mul_add(qd[1], t270, mul_add(t1, t269, t0 * t267));
+        let t272 = p.d4 * t199;
+        let t273 = t59 - t60;
+        let t274 = mul_add(
             qd[4],
-            t271,
-            mul_add(-p.d4, t225, mul_add(t7, t218, t6 * t215)),
+            t273,
+            mul_add(-p.d4, t227, mul_add(t7, t220, t6 * t217)),
         );
-        let t273 = t51 - t50;
-        let t274 = mul_add(qd[4], t273, mul_add(-t7, t210, -t6 * t208));
-        let t275 = t270 + t274;
-        let t276 = -t92 - t93;
-        let t277 = mul_add(qd[3], t276, mul_add(-t4, t275, t5 * t272));
-        let t278 = mul_add(-p.a3, t212, t277);
-        let t279 = t85 - t86;
-        let t280 = mul_add(qd[3], t279, mul_add(t5, t275, t4 * t272));
-        let t281 = t2 * t280;
-        let t282 = t3 * t280;
-        let t283 = -t125 - t126;
-        let t284 = mul_add(qd[2], t283, mul_add(t3, t278, -t281));
-        let t285 = mul_add(-p.a2, t212, t284);
-        let t286 = t118 - t119;
-        let t287 = mul_add(qd[2], t286, mul_add(t2, t278, t282));
-        let t288 = t1 * t287;
-        let t289 = mul_add(-t0, t136, t1 * t135);
-        let t290 = mul_add(qd[1], t289, mul_add(t0, t285, t288));
-        let t291 = t284;
-        let t292 = mul_add(-t0, t127, t1 * t120);
-        let t293 = mul_add(qd[1], t292, mul_add(t0, t291, t288));
-        let t294 = t277;
+        let t275 = t51 - t50;
+        let t276 = mul_add(qd[4], t275, mul_add(-t7, t212, -t6 * t210));
+        let t277 = t272 + t276;
+        let t278 = -t92 - t93;
+        let t279 = mul_add(qd[3], t278, mul_add(-t4, t277, t5 * t274));
+        let t280 = mul_add(-p.a3, t214, t279);
+        let t281 = t85 - t86;
+        let t282 = mul_add(qd[3], t281, mul_add(t5, t277, t4 * t274));
+        let t283 = t2 * t282;
+        let t284 = t3 * t282;
+        let t285 = -t125 - t126;
+        let t286 = mul_add(qd[2], t285, mul_add(t3, t280, -t283));
+        let t287 = mul_add(-p.a2, t214, t286);
+        let t288 = t118 - t119;
+        let t289 = mul_add(qd[2], t288, mul_add(t2, t280, t284));
+        let t290 = t1 * t289;
+        let t291 = mul_add(-t0, t136, t1 * t135);
+        let t292 = mul_add(qd[1], t291, mul_add(t0, t287, t290));
+        let t293 = mul_add(-t0, t127, t1 * t120);
+        let t294 = mul_add(qd[1], t293, mul_add(t0, t286, t290));
         let t295 = -t150 - t151;
-        let t296 = mul_add(qd[2], t295, mul_add(t3, t294, -t281));
+        let t296 = mul_add(qd[2], t295, mul_add(t3, t279, -t283));
         let t297 = t147 - t148;
-        let t298 = mul_add(qd[2], t297, mul_add(t2, t294, t282));
+        let t298 = mul_add(qd[2], t297, mul_add(t2, t279, t284));
         let t299 = mul_add(-t0, t152, t1 * t149);
         let t300 = mul_add(qd[1], t299, mul_add(t1, t298, t0 * t296));
-        let t301 = t222 - t203;
-        let t302 = mul_add(-t155, qd[4], -t211);
-        let t303 = mul_add(t153, qd[4], t224);
+        let t301 = t224 - t205;
+        let t302 = mul_add(-t155, qd[4], -t213);
+        let t303 = mul_add(t153, qd[4], t226);
         let t304 = mul_add(p.d4, t302, -t301);
         let t305 = -t161 - t162;
-        let t306 = mul_add(qd[3], t305, mul_add(-t4, t304, t5 * t220));
+        let t306 = mul_add(qd[3], t305, mul_add(-t4, t304, t5 * t222));
         let t307 = t158 - t159;
         let t308 = mul_add(
             qd[3],
             t307,
-            mul_add(-p.a3, t303, mul_add(t5, t304, t4 * t220)),
+            mul_add(-p.a3, t303, mul_add(t5, t304, t4 * t222)),
         );
         let t309 = -t167 - t168;
         let t310 = mul_add(qd[2], t309, mul_add(-t2, t308, t3 * t306));
@@ -2149,125 +2161,128 @@ impl MassMatrixDot<6> for Ur5 {
         );
         let t313 = mul_add(-t0, t169, t1 * t166);
         let t314 = mul_add(qd[1], t313, mul_add(t1, t312, t0 * t310));
-        let t315 = -t195;
-        let t316 = mul_add(-qd[4], t22, -p.d5 * t197);
-        let t317 = mul_add(
-            t6,
-            t316,
-            mul_add(p.d4, t315, mul_add(-qd[4], t7 * t171, t216)),
-        );
-        let t318 = mul_add(-t66, qd[4] * t6, mul_add(t270, t7, -t210));
-        let t319 = -t185 - t186;
-        let t320 = mul_add(qd[3], t319, mul_add(-t4, t318, t5 * t317));
-        let t321 = t182 - t183;
-        let t322 = mul_add(-t6, t197, -qd[4] * t7 * t15);
-        let t323 = mul_add(
-            p.a3,
-            t322,
-            mul_add(qd[3], t321, mul_add(t5, t318, t4 * t317)),
-        );
-        let t324 = -t191 - t192;
-        let t325 = mul_add(qd[2], t324, mul_add(-t2, t323, t3 * t320));
-        let t326 = t188 - t189;
-        let t327 = mul_add(-t6, t197, -qd[4] * t7 * t15);
+        let t315 = -t197;
+        let t316 = t199 * p.d5;
+        let t317 = mul_add(-qd[4], t22, -t316);
+        let t318 = t7 * qd[4];
+        let t319 = mul_add(t6, t317, mul_add(p.d4, t315, mul_add(-t171, t318, t218)));
+        let t320 = t6 * qd[4];
+        let t321 = mul_add(-t66, t320, mul_add(t272, t7, -t212));
+        let t322 = -t186 - t187;
+        let t323 = mul_add(qd[3], t322, mul_add(-t4, t321, t5 * t319));
+        let t324 = t183 - t184;
+        let t325 = t6 * t199;
+        let t326 = t176 * qd[4];
+        let t327 = -t326 - t325;
         let t328 = mul_add(
-            p.a2,
+            p.a3,
             t327,
-            mul_add(qd[2], t326, mul_add(t3, t323, t2 * t320)),
+            mul_add(qd[3], t324, mul_add(t5, t321, t4 * t319)),
         );
-        let t329 = mul_add(-t0, t193, t1 * t190);
-        let t330 = mul_add(qd[1], t329, mul_add(t1, t328, t0 * t325));
-        let t331 = mul_add(t6, t204, mul_add(t44, qd[4], t217));
-        let t332 = p.d5 * t7 * t197;
-        let t333 = mul_add(t202, t7, mul_add(-t48, qd[4], -t214));
-        let t334 = qd[4] * t7 * t54;
-        let t335 = t6 * t331;
-        let t336 = t7 * t333;
-        let t337 = qd[4] * t6 * t56;
-        let t338 = t240 + t334 + t335 + t336 - t337;
-        let t339 = t257 + t338;
-        let t340 = -t233;
-        let t341 = mul_add(t2, t340, mul_add(qd[2], t3 * t141, t247));
-        let t342 = mul_add(p.a2, t341, t338);
-        let t343 = t5 * t197;
-        let t344 = mul_add(-t145, qd[3], t343 - t232);
-        let t345 = t4 * t197;
-        let t346 = mul_add(t143, qd[3], t345 + t230);
-        let t347 = p.a3 * t346;
-        let t348 = mul_add(-t2, t146, t3 * t144);
-        let t349 = mul_add(qd[2], t348, mul_add(t3, t346, t2 * t344));
-        let t350 = t334 + t335 + t336 - t337;
-        let t351 = mul_add(p.a2, t349, t347 + t350);
-        let t352 = mul_add(-t2, t4, t3 * t5);
-        let t353 = mul_add(t3, t5, -t2 * t4);
-        let t354 = mul_add(qd[3], t353, qd[2] * t352);
-        let t355 = mul_add(t3, t4, t2 * t5);
-        let t356 = mul_add(t302, t355, t154 * t354);
-        let t357 = mul_add(t4, t302, qd[3] * t5 * t154);
-        let t358 = p.a3 * t357;
-        let t359 = mul_add(p.a2, t356, t358 - t274);
-        let t360 = t172 * qd[4];
-        let t361 = t173 * qd[4];
-        let t362 = t180 - t179;
-        let t363 = mul_add(
+        let t329 = -t193 - t194;
+        let t330 = mul_add(qd[2], t329, mul_add(-t2, t328, t3 * t323));
+        let t331 = t190 - t191;
+        let t332 = -t326 - t325;
+        let t333 = mul_add(
+            p.a2,
+            t332,
+            mul_add(qd[2], t331, mul_add(t3, t328, t2 * t323)),
+        );
+        let t334 = mul_add(-t0, t195, t1 * t192);
+        let t335 = mul_add(qd[1], t334, mul_add(t1, t333, t0 * t330));
+        let t336 = mul_add(t6, t206, mul_add(t44, qd[4], t219));
+        let t337 = t7 * t316;
+        let t338 = mul_add(t204, t7, mul_add(-t48, qd[4], -t216));
+        let t339 = t54 * t318;
+        let t340 = t6 * t336;
+        let t341 = t7 * t338;
+        let t342 = t56 * t320;
+        let t343 = t242 + t339 + t340 + t341 - t342;
+        let t344 = t259 + t343;
+        let t345 = -t235;
+        let t346 = mul_add(t2, t345, mul_add(qd[2], t3 * t141, t249));
+        let t347 = mul_add(p.a2, t346, t343);
+        let t348 = t5 * t199;
+        let t349 = mul_add(-t145, qd[3], t348 - t234);
+        let t350 = t4 * t199;
+        let t351 = mul_add(t143, qd[3], t350 + t232);
+        let t352 = p.a3 * t351;
+        let t353 = mul_add(-t2, t146, t3 * t144);
+        let t354 = mul_add(qd[2], t353, mul_add(t3, t351, t2 * t349));
+        let t355 = t339 + t340 + t341 - t342;
+        let t356 = mul_add(p.a2, t354, t352 + t355);
+        let t357 = t2 * t4;
+        let t358 = t3 * t5;
+        let t359 = t358 - t357;
+        let t360 = t358 - t357;
+        let t361 = mul_add(qd[3], t360, qd[2] * t359);
+        let t362 = mul_add(t3, t4, t2 * t5);
+        let t363 = mul_add(t302, t362, t154 * t361);
+        let t364 = mul_add(t4, t302, qd[3] * t5 * t154);
+        let t365 = p.a3 * t364;
+        let t366 = mul_add(p.a2, t363, t365 - t276);
+        let t367 = t172 * qd[4];
+        let t368 = t173 * qd[4];
+        let t369 = t181 - t180;
+        let t370 = t188 * qd[4];
+        let t371 = mul_add(
             qd[3],
-            t362,
-            mul_add(t4, t315, mul_add(-qd[4], t5 * t6 * t15, t343 * t7)),
+            t369,
+            mul_add(t4, t315, mul_add(-t5, t370, t348 * t7)),
         );
-        let t364 = t176 + t177;
-        let t365 = mul_add(
+        let t372 = t177 + t178;
+        let t373 = mul_add(
             qd[3],
-            t364,
-            mul_add(-t5, t315, mul_add(-qd[4], t4 * t6 * t15, t345 * t7)),
+            t372,
+            mul_add(-t5, t315, mul_add(-t4, t370, t350 * t7)),
         );
-        let t366 = mul_add(-t2, t181, t3 * t178);
-        let t367 = mul_add(qd[2], t366, mul_add(t3, t365, t2 * t363));
-        let t368 = mul_add(p.a3, t365, t213 + t332 + t360 - t361);
-        let t369 = mul_add(p.a2, t367, t368);
-        let t370 = t240 + t350;
-        let t371 = t350;
-        let t372 = t347 + t371;
-        let t373 = -t274;
-        let t374 = t358 + t373;
-        let t375 = t368;
-        let t376 = t371;
-        let t377 = t373;
-        let t378 = t213 + t332 + t360 - t361;
-        out[(0, 0)] = t269;
-        out[(1, 0)] = t290;
-        out[(0, 1)] = t290;
-        out[(1, 1)] = t339;
-        out[(2, 0)] = t293;
-        out[(0, 2)] = t293;
-        out[(2, 1)] = t342;
-        out[(1, 2)] = t342;
-        out[(2, 2)] = t370;
+        let t374 = mul_add(-t2, t182, t3 * t179);
+        let t375 = mul_add(qd[2], t374, mul_add(t3, t373, t2 * t371));
+        let t376 = mul_add(p.a3, t373, t215 + t337 + t367 - t368);
+        let t377 = mul_add(p.a2, t375, t376);
+        let t378 = t242 + t355;
+        let t379 = t352 + t355;
+        let t380 = -t276;
+        let t381 = t365 + t380;
+        let t382 = t376;
+        let t383 = t355;
+        let t384 = t380;
+        let t385 = t215 + t337 + t367 - t368;
+        out[(0, 0)] = t271;
+        out[(1, 0)] = t292;
+        out[(0, 1)] = t292;
+        out[(1, 1)] = t344;
+        out[(2, 0)] = t294;
+        out[(0, 2)] = t294;
+        out[(2, 1)] = t347;
+        out[(1, 2)] = t347;
+        out[(2, 2)] = t378;
         out[(3, 0)] = t300;
         out[(0, 3)] = t300;
-        out[(3, 1)] = t351;
-        out[(1, 3)] = t351;
-        out[(3, 2)] = t372;
-        out[(2, 3)] = t372;
-        out[(3, 3)] = t376;
+        out[(3, 1)] = t356;
+        out[(1, 3)] = t356;
+        out[(3, 2)] = t379;
+        out[(2, 3)] = t379;
+        out[(3, 3)] = t383;
         out[(4, 0)] = t314;
         out[(0, 4)] = t314;
-        out[(4, 1)] = t359;
-        out[(1, 4)] = t359;
-        out[(4, 2)] = t374;
-        out[(2, 4)] = t374;
-        out[(4, 3)] = t377;
-        out[(3, 4)] = t377;
+        out[(4, 1)] = t366;
+        out[(1, 4)] = t366;
+        out[(4, 2)] = t381;
+        out[(2, 4)] = t381;
+        out[(4, 3)] = t384;
+        out[(3, 4)] = t384;
         out[(4, 4)] = t301;
-        out[(5, 0)] = t330;
-        out[(0, 5)] = t330;
-        out[(5, 1)] = t369;
-        out[(1, 5)] = t369;
-        out[(5, 2)] = t375;
-        out[(2, 5)] = t375;
-        out[(5, 3)] = t378;
-        out[(3, 5)] = t378;
-        out[(5, 4)] = t210;
-        out[(4, 5)] = t210;
+        out[(5, 0)] = t335;
+        out[(0, 5)] = t335;
+        out[(5, 1)] = t377;
+        out[(1, 5)] = t377;
+        out[(5, 2)] = t382;
+        out[(2, 5)] = t382;
+        out[(5, 3)] = t385;
+        out[(3, 5)] = t385;
+        out[(5, 4)] = t212;
+        out[(4, 5)] = t212;
         out[(5, 5)] = 0.0;
     }
 }
@@ -2400,583 +2415,593 @@ impl CoriolisMatrix<6> for Ur5 {
         let t121 = mul_add(-t4, t120, t5 * t39);
         let t122 = mul_add(t5, t120, t4 * t39);
         let t123 = mul_add(-p.a3, t119, t122);
-        let t124 = mul_add(-t2, t4, t3 * t5);
-        let t125 = t118 * t124;
-        let t126 = t3 * t121;
-        let t127 = mul_add(-t2, t123, t126);
-        let t128 = t2 * t121;
-        let t129 = mul_add(t3, t123, t128);
-        let t130 = mul_add(-p.a2, t119, t129);
-        let t131 = t1 * t127;
-        let t132 = mul_add(-t0, t130, t131);
-        let t133 = -t10;
-        let t134 = t22 + prepared[7];
-        let t135 = mul_add(-t6, t134, t7 * t15);
-        let t136 = p.d4 * t133;
-        let t137 = t47 * t7;
-        let t138 = t136 + t135;
-        let t139 = t137 - t17;
-        let t140 = t5 * t7 * t11;
-        let t141 = t4 * t133;
-        let t142 = t140 + t141;
-        let t143 = t4 * t7 * t11;
-        let t144 = t5 * t133;
-        let t145 = t143 - t144;
-        let t146 = mul_add(-t4, t139, t5 * t138);
-        let t147 = p.a3 * t6 * t11;
-        let t148 = mul_add(t5, t139, t4 * t138);
-        let t149 = t148 - t147;
-        let t150 = t3 * t142;
-        let t151 = mul_add(-t2, t145, t150);
-        let t152 = t3 * t146;
-        let t153 = mul_add(-t2, t149, t152);
-        let t154 = t2 * t146;
-        let t155 = p.a2 * t6 * t11;
-        let t156 = mul_add(t3, t149, t154);
-        let t157 = t156 - t155;
-        let t158 = t1 * t153;
-        let t159 = mul_add(-t0, t157, t158);
-        let t160 = t96 - t101;
-        let t161 = t98 + t100;
-        let t162 = mul_add(t1, t161, t0 * t160);
-        let t163 = -t79;
-        let t164 = -t85;
-        let t165 = -t86;
-        let t166 = prepared[31] * t163;
-        let t167 = mul_add(-t2, t86, mul_add(t3, t85, t166 + t91));
-        let t168 = mul_add(-t2, t165, mul_add(t3, t164, -t91));
-        let t169 = mul_add(t3, t165, mul_add(t2, t164, mul_add(-p.a2, t77, t89)));
-        let t170 = mul_add(t0, t168, t1 * t169);
-        let t171 = mul_add(t1, t167, t0 * t169);
-        let t172 = mul_add(t1, t171, t0 * t170);
-        let t173 = -t87;
-        let t174 = t0 * t173;
-        let t175 = t104 + t174;
-        let t176 = -t115;
-        let t177 = mul_add(t0, t176, t116);
-        let t178 = p.a2 * t111;
-        let t179 = -t129;
-        let t180 = mul_add(t0, t179, t131);
-        let t181 = p.a2 * t125;
-        let t182 = -t156;
-        let t183 = mul_add(t0, t182, t158);
-        let t184 = p.a2 * t151;
-        let t185 = -t59;
-        let t186 = -t65;
-        let t187 = -t66;
-        let t188 = prepared[23] * t185;
-        let t189 = mul_add(-t4, t66, mul_add(t5, t65, t188 + t73));
-        let t190 = mul_add(-t4, t187, mul_add(t5, t186, -t73));
-        let t191 = mul_add(t5, t187, mul_add(t4, t186, mul_add(-p.a3, t57, t71)));
-        let t192 = t3 * t185;
-        let t193 = mul_add(-t2, t57, t192);
-        let t194 = mul_add(t3, t57, t2 * t185);
-        let t195 = t2 * t191;
-        let t196 = mul_add(t3, t190, -t195);
-        let t197 = t3 * t191;
-        let t198 = mul_add(-t2, t189, t197);
-        let t199 = mul_add(t2, t190, t197);
-        let t200 = mul_add(t3, t189, t195);
-        let t201 = prepared[31] * t193;
-        let t202 = mul_add(t3, t200, mul_add(t2, t199, t201));
-        let t203 = mul_add(-t2, t198, t3 * t196);
-        let t204 = mul_add(-p.a2, t194, mul_add(t3, t198, t2 * t196));
-        let t205 = mul_add(t0, t203, t1 * t204);
-        let t206 = mul_add(t1, t202, t0 * t204);
-        let t207 = mul_add(t1, t206, t0 * t205);
-        let t208 = -t67;
-        let t209 = mul_add(t3, t208, -t114);
-        let t210 = mul_add(t2, t208, t112);
+        let t124 = t2 * t4;
+        let t125 = t3 * t5;
+        let t126 = t125 - t124;
+        let t127 = t118 * t126;
+        let t128 = t3 * t121;
+        let t129 = mul_add(-t2, t123, t128);
+        let t130 = t2 * t121;
+        let t131 = mul_add(t3, t123, t130);
+        let t132 = mul_add(-p.a2, t119, t131);
+        let t133 = t1 * t129;
+        let t134 = mul_add(-t0, t132, t133);
+        let t135 = -t10;
+        let t136 = t22 + prepared[7];
+        let t137 = mul_add(-t6, t136, t7 * t15);
+        let t138 = p.d4 * t135;
+        let t139 = t47 * t7;
+        let t140 = t138 + t137;
+        let t141 = t139 - t17;
+        let t142 = t7 * t11;
+        let t143 = t5 * t142;
+        let t144 = t4 * t135;
+        let t145 = t143 + t144;
+        let t146 = t4 * t142;
+        let t147 = t5 * t135;
+        let t148 = t146 - t147;
+        let t149 = mul_add(-t4, t141, t5 * t140);
+        let t150 = t6 * t11;
+        let t151 = p.a3 * t150;
+        let t152 = mul_add(t5, t141, t4 * t140);
+        let t153 = t152 - t151;
+        let t154 = t3 * t145;
+        let t155 = mul_add(-t2, t148, t154);
+        let t156 = t3 * t149;
+        let t157 = mul_add(-t2, t153, t156);
+        let t158 = t2 * t149;
+        let t159 = p.a2 * t150;
+        let t160 = mul_add(t3, t153, t158);
+        let t161 = t160 - t159;
+        let t162 = t1 * t157;
+        let t163 = mul_add(-t0, t161, t162);
+        let t164 = t96 - t101;
+        let t165 = t98 + t100;
+        let t166 = mul_add(t1, t165, t0 * t164);
+        let t167 = -t79;
+        let t168 = -t85;
+        let t169 = -t86;
+        let t170 = prepared[31] * t167;
+        let t171 = mul_add(-t2, t86, mul_add(t3, t85, t170 + t91));
+        let t172 = mul_add(-t2, t169, mul_add(t3, t168, -t91));
+        let t173 = mul_add(t3, t169, mul_add(t2, t168, mul_add(-p.a2, t77, t89)));
+        let t174 = mul_add(t0, t172, t1 * t173);
+        let t175 = mul_add(t1, t171, t0 * t173);
+        let t176 = mul_add(t1, t175, t0 * t174);
+        let t177 = -t87;
+        let t178 = t0 * t177;
+        let t179 = t104 + t178;
+        let t180 = -t115;
+        let t181 = mul_add(t0, t180, t116);
+        let t182 = p.a2 * t111;
+        let t183 = -t131;
+        let t184 = mul_add(t0, t183, t133);
+        let t185 = p.a2 * t127;
+        let t186 = -t160;
+        let t187 = mul_add(t0, t186, t162);
+        let t188 = p.a2 * t155;
+        let t189 = -t59;
+        let t190 = -t65;
+        let t191 = -t66;
+        let t192 = prepared[23] * t189;
+        let t193 = mul_add(-t4, t66, mul_add(t5, t65, t192 + t73));
+        let t194 = mul_add(-t4, t191, mul_add(t5, t190, -t73));
+        let t195 = mul_add(t5, t191, mul_add(t4, t190, mul_add(-p.a3, t57, t71)));
+        let t196 = t3 * t189;
+        let t197 = mul_add(-t2, t57, t196);
+        let t198 = mul_add(t3, t57, t2 * t189);
+        let t199 = t2 * t195;
+        let t200 = mul_add(t3, t194, -t199);
+        let t201 = t3 * t195;
+        let t202 = mul_add(-t2, t193, t201);
+        let t203 = mul_add(t2, t194, t201);
+        let t204 = mul_add(t3, t193, t199);
+        let t205 = prepared[31] * t197;
+        let t206 = mul_add(t3, t204, mul_add(t2, t203, t205));
+        let t207 = mul_add(-t2, t202, t3 * t200);
+        let t208 = mul_add(-p.a2, t198, mul_add(t3, t202, t2 * t200));
+        let t209 = mul_add(t0, t207, t1 * t208);
+        let t210 = mul_add(t1, t206, t0 * t208);
         let t211 = mul_add(t1, t210, t0 * t209);
-        let t212 = t188 + t201;
-        let t213 = -t57;
-        let t214 = mul_add(t2, t213, t192);
-        let t215 = mul_add(p.a2, t214, t188);
-        let t216 = -t109;
-        let t217 = p.a3 * t108;
-        let t218 = mul_add(t2, t216, t110);
-        let t219 = mul_add(p.a2, t218, t217);
-        let t220 = -t122;
-        let t221 = mul_add(t3, t220, -t128);
-        let t222 = mul_add(t2, t220, t126);
-        let t223 = mul_add(t1, t222, t0 * t221);
-        let t224 = p.a3 * t5 * t118;
-        let t225 = t181 + t224;
-        let t226 = -t148;
-        let t227 = mul_add(t3, t226, -t154);
-        let t228 = mul_add(t2, t226, t152);
-        let t229 = mul_add(t1, t228, t0 * t227);
-        let t230 = -t145;
-        let t231 = p.a3 * t142;
-        let t232 = mul_add(t2, t230, t150);
-        let t233 = mul_add(p.a2, t232, t231);
-        let t234 = -t40;
-        let t235 = -t41;
-        let t236 = -t34;
-        let t237 = t32 * prepared[15];
-        let t238 = mul_add(-t6, t235, mul_add(t7, t234, t237 - t53));
-        let t239 = t4 * t42;
-        let t240 = mul_add(t5, t238, -t239);
-        let t241 = t5 * t42;
-        let t242 = mul_add(-t237, t4, t241);
-        let t243 = mul_add(t4, t238, t241);
-        let t244 = mul_add(t237, t5, t239);
-        let t245 = p.a3 * t5 * t236;
-        let t246 = t5 * prepared[23] * t236;
-        let t247 = mul_add(t5, t244, mul_add(t4, t243, t246));
-        let t248 = mul_add(-t4, t242, t5 * t240);
-        let t249 = mul_add(-p.a3, t236, t240);
-        let t250 = mul_add(t4, t249, t5 * t242);
-        let t251 = mul_add(-t2, t4, t3 * t5);
-        let t252 = t236 * t251;
-        let t253 = mul_add(t3, t4, t2 * t5);
-        let t254 = t236 * t253;
-        let t255 = t2 * t250;
-        let t256 = mul_add(t3, t248, -t255);
-        let t257 = t3 * t250;
-        let t258 = mul_add(-t2, t247, t257);
-        let t259 = mul_add(t2, t248, t257);
-        let t260 = mul_add(t3, t247, t255);
-        let t261 = p.a2 * t252;
-        let t262 = prepared[31] * t252;
-        let t263 = mul_add(t3, t260, mul_add(t2, t259, t262));
-        let t264 = mul_add(-t2, t258, t3 * t256);
-        let t265 = mul_add(-p.a2, t254, mul_add(t3, t258, t2 * t256));
-        let t266 = mul_add(t0, t264, t1 * t265);
-        let t267 = mul_add(t1, t263, t0 * t265);
-        let t268 = mul_add(t1, t267, t0 * t266);
-        let t269 = mul_add(-p.d4, t236, mul_add(t7, t235, mul_add(t6, t234, t50)));
-        let t270 = -t39;
-        let t271 = mul_add(-t4, t270, t5 * t269);
-        let t272 = mul_add(-p.a3, t32, t271);
-        let t273 = mul_add(t5, t270, t4 * t269);
-        let t274 = t2 * t273;
-        let t275 = t3 * t273;
-        let t276 = mul_add(t3, t272, -t274);
-        let t277 = mul_add(-p.a2, t32, t276);
-        let t278 = mul_add(t2, t272, t275);
-        let t279 = t1 * t278;
-        let t280 = mul_add(t0, t277, t279);
-        let t281 = t7 * t40;
-        let t282 = t6 * t41;
-        let t283 = t246 + t281 - t282 + t53;
-        let t284 = t262 + t283;
-        let t285 = mul_add(t0, t276, t279);
-        let t286 = t261 + t283;
-        let t287 = t281 - t282 + t53;
-        let t288 = t246 + t287;
-        let t289 = mul_add(t3, t271, -t274);
-        let t290 = mul_add(t2, t271, t275);
-        let t291 = mul_add(t1, t290, t0 * t289);
-        let t292 = t245 + t261 + t287;
-        let t293 = t245 + t287;
-        let t294 = -t119;
-        let t295 = mul_add(-p.d4, t4 * t294, t5 * t43);
-        let t296 = mul_add(-p.a3, t118, mul_add(p.d4, t5 * t294, t4 * t43));
-        let t297 = mul_add(-t2, t296, t3 * t295);
-        let t298 = mul_add(-p.a2, t118, mul_add(t3, t296, t2 * t295));
+        let t212 = -t67;
+        let t213 = mul_add(t3, t212, -t114);
+        let t214 = mul_add(t2, t212, t112);
+        let t215 = mul_add(t1, t214, t0 * t213);
+        let t216 = t192 + t205;
+        let t217 = -t57;
+        let t218 = mul_add(t2, t217, t196);
+        let t219 = mul_add(p.a2, t218, t192);
+        let t220 = -t109;
+        let t221 = p.a3 * t108;
+        let t222 = mul_add(t2, t220, t110);
+        let t223 = mul_add(p.a2, t222, t221);
+        let t224 = -t122;
+        let t225 = mul_add(t3, t224, -t130);
+        let t226 = mul_add(t2, t224, t128);
+        let t227 = mul_add(t1, t226, t0 * t225);
+        let t228 = t118 * p.a3;
+        let t229 = t5 * t228;
+        let t230 = t185 + t229;
+        let t231 = -t152;
+        let t232 = mul_add(t3, t231, -t158);
+        let t233 = mul_add(t2, t231, t156);
+        let t234 = mul_add(t1, t233, t0 * t232);
+        let t235 = -t148;
+        let t236 = p.a3 * t145;
+        let t237 = mul_add(t2, t235, t154);
+        let t238 = mul_add(p.a2, t237, t236);
+        let t239 = -t40;
+        let t240 = -t41;
+        let t241 = -t34;
+        let t242 = t32 * prepared[15];
+        let t243 = mul_add(-t6, t240, mul_add(t7, t239, t242 - t53));
+        let t244 = t4 * t42;
+        let t245 = mul_add(t5, t243, -t244);
+        let t246 = t5 * t42;
+        let t247 = mul_add(-t242, t4, t246);
+        let t248 = mul_add(t4, t243, t246);
+        let t249 = mul_add(t242, t5, t244);
+        let t250 = t5 * t241;
+        let t251 = p.a3 * t250;
+        let t252 = prepared[23] * t250;
+        let t253 = mul_add(t5, t249, mul_add(t4, t248, t252));
+        let t254 = mul_add(-t4, t247, t5 * t245);
+        let t255 = mul_add(-p.a3, t241, t245);
+        let t256 = mul_add(t4, t255, t5 * t247);
+        let t257 = t125 - t124;
+        let t258 = t241 * t257;
+        let t259 = t2 * t5;
+        let t260 = t3 * t4;
+        let t261 = t259 + t260;
+        let t262 = t241 * t261;
+        let t263 = t2 * t256;
+        let t264 = mul_add(t3, t254, -t263);
+        let t265 = t3 * t256;
+        let t266 = mul_add(-t2, t253, t265);
+        let t267 = mul_add(t2, t254, t265);
+        let t268 = mul_add(t3, t253, t263);
+        let t269 = p.a2 * t258;
+        let t270 = prepared[31] * t258;
+        let t271 = mul_add(t3, t268, mul_add(t2, t267, t270));
+        let t272 = mul_add(-t2, t266, t3 * t264);
+        let t273 = mul_add(-p.a2, t262, mul_add(t3, t266, t2 * t264));
+        let t274 = mul_add(t0, t272, t1 * t273);
+        let t275 = mul_add(t1, t271, t0 * t273);
+        let t276 = mul_add(t1, t275, t0 * t274);
+        let t277 = mul_add(-p.d4, t241, mul_add(t7, t240, mul_add(t6, t239, t50)));
+        let t278 = -t39;
+        let t279 = mul_add(-t4, t278, t5 * t277);
+        let t280 = mul_add(-p.a3, t32, t279);
+        let t281 = mul_add(t5, t278, t4 * t277);
+        let t282 = t2 * t281;
+        let t283 = t3 * t281;
+        let t284 = mul_add(t3, t280, -t282);
+        let t285 = mul_add(-p.a2, t32, t284);
+        let t286 = mul_add(t2, t280, t283);
+        let t287 = t1 * t286;
+        let t288 = mul_add(t0, t285, t287);
+        let t289 = t7 * t40;
+        let t290 = t6 * t41;
+        let t291 = t252 + t289 - t290 + t53;
+        let t292 = t270 + t291;
+        let t293 = mul_add(t0, t284, t287);
+        let t294 = t269 + t291;
+        let t295 = t289 - t290 + t53;
+        let t296 = t252 + t295;
+        let t297 = mul_add(t3, t279, -t282);
+        let t298 = mul_add(t2, t279, t283);
         let t299 = mul_add(t1, t298, t0 * t297);
-        let t300 = mul_add(t3, t4, t2 * t5);
-        let t301 = t294 * t300;
-        let t302 = mul_add(p.a3, t4 * t294, t39);
-        let t303 = mul_add(p.a2, t301, t302);
-        let t304 = t47 * t6;
-        let t305 = mul_add(-t7, t134, -t6 * t15);
-        let t306 = mul_add(t304, t4, t5 * t305);
-        let t307 = p.a3 * t7 * t11;
-        let t308 = mul_add(-t304, t5, mul_add(t4, t305, -t307));
-        let t309 = mul_add(-t2, t308, t3 * t306);
-        let t310 = p.a2 * t7 * t11;
-        let t311 = mul_add(t3, t308, mul_add(t2, t306, -t310));
-        let t312 = mul_add(t1, t311, t0 * t309);
-        let t313 = t147 * t4;
-        let t314 = mul_add(-t3, t4, -t2 * t5);
-        let t315 = t11 * t314;
-        let t316 = t6 * t315;
-        let t317 = p.a2 * t316;
-        let t318 = t135 - t313;
-        let t319 = t317 + t318;
-        let t320 = -t13;
-        let t321 = prepared[6] * t133;
-        let t322 = mul_add(-t12, t8, t9 * t16);
-        let t323 = t321 + t28 + t322;
-        let t324 = mul_add(-t8, t9 * prepared[63], -t18 - t20 - t22);
-        let t325 = -t15;
-        let t326 = t6 * t17;
-        let t327 = mul_add(t7, t323, -t326);
-        let t328 = t7 * t17;
-        let t329 = mul_add(-t321, t6, t328);
-        let t330 = mul_add(-t6, t325, t7 * t324);
-        let t331 = t6 * t11 * prepared[15];
-        let t332 = mul_add(-t8, t320, -t21);
-        let t333 = t331 - t322 + t332;
-        let t334 = mul_add(-t6, t329, mul_add(t7, t327, t331));
-        let t335 = -t330;
-        let t336 = mul_add(-t4, t10, t140);
-        let t337 = mul_add(t5, t10, t143);
-        let t338 = t4 * t335;
-        let t339 = mul_add(t5, t334, -t338);
-        let t340 = t5 * t335;
-        let t341 = mul_add(-t4, t333, t340);
-        let t342 = mul_add(t4, t334, t340);
-        let t343 = mul_add(t5, t333, t338);
-        let t344 = prepared[23] * t336;
-        let t345 = mul_add(t5, t343, mul_add(t4, t342, t344));
-        let t346 = mul_add(-t4, t341, t5 * t339);
-        let t347 = mul_add(-p.a3, t337, mul_add(t5, t341, t4 * t339));
-        let t348 = t3 * t336;
-        let t349 = mul_add(-t2, t337, t348);
-        let t350 = mul_add(t3, t337, t2 * t336);
-        let t351 = t2 * t347;
-        let t352 = mul_add(t3, t346, -t351);
-        let t353 = t3 * t347;
-        let t354 = mul_add(-t2, t345, t353);
-        let t355 = mul_add(t2, t346, t353);
-        let t356 = mul_add(t3, t345, t351);
-        let t357 = prepared[31] * t349;
-        let t358 = mul_add(t3, t356, mul_add(t2, t355, t357));
-        let t359 = mul_add(-t2, t354, t3 * t352);
-        let t360 = mul_add(-p.a2, t350, mul_add(t3, t354, t2 * t352));
-        let t361 = mul_add(t0, t359, t1 * t360);
-        let t362 = mul_add(t1, t358, t0 * t360);
-        let t363 = mul_add(t1, t362, t0 * t361);
-        let t364 = mul_add(t7, t329, mul_add(t6, t327, -t137));
-        let t365 = mul_add(-t7, t325, -t6 * t324);
-        let t366 = t136 + t365;
-        let t367 = mul_add(-t4, t366, t5 * t364);
-        let t368 = t367 - t147;
-        let t369 = mul_add(t5, t366, t4 * t364);
-        let t370 = t2 * t369;
-        let t371 = t3 * t369;
-        let t372 = mul_add(t3, t368, -t370);
-        let t373 = t372 - t155;
-        let t374 = mul_add(t2, t368, t371);
-        let t375 = t1 * t374;
-        let t376 = mul_add(t0, t373, t375);
-        let t377 = mul_add(t6, t323, t328);
-        let t378 = p.d5 * t7 * t133;
-        let t379 = mul_add(t321, t7, t326);
-        let t380 = t6 * t377;
-        let t381 = t7 * t379;
-        let t382 = t344 + t380 + t381;
-        let t383 = t357 + t382;
-        let t384 = mul_add(t0, t372, t375);
-        let t385 = -t337;
-        let t386 = mul_add(t2, t385, t348);
-        let t387 = mul_add(p.a2, t386, t382);
-        let t388 = t380 + t381;
-        let t389 = t344 + t388;
-        let t390 = mul_add(t3, t367, -t370);
-        let t391 = mul_add(t2, t367, t371);
-        let t392 = mul_add(t1, t391, t0 * t390);
-        let t393 = t233 + t388;
-        let t394 = t231 + t388;
-        let t395 = t332 - t322;
-        let t396 = -t304 - t395;
-        let t397 = mul_add(-t4, t396, t5 * t330);
-        let t398 = mul_add(t5, t396, mul_add(t4, t330, -t307));
-        let t399 = mul_add(-t2, t398, t3 * t397);
-        let t400 = mul_add(t3, t398, mul_add(t2, t397, -t310));
+        let t300 = t251 + t269 + t295;
+        let t301 = t251 + t295;
+        let t302 = -t119;
+        let t303 = t4 * t302;
+        let t304 = mul_add(-p.d4, t303, t5 * t43);
+        let t305 = mul_add(p.d4, t5 * t302, mul_add(t4, t43, -t228));
+        let t306 = mul_add(-t2, t305, t3 * t304);
+        let t307 = mul_add(-p.a2, t118, mul_add(t3, t305, t2 * t304));
+        let t308 = mul_add(t1, t307, t0 * t306);
+        let t309 = t259 + t260;
+        let t310 = t302 * t309;
+        let t311 = mul_add(p.a3, t303, t39);
+        let t312 = mul_add(p.a2, t310, t311);
+        let t313 = t47 * t6;
+        let t314 = mul_add(-t7, t136, -t6 * t15);
+        let t315 = mul_add(t313, t4, t5 * t314);
+        let t316 = p.a3 * t142;
+        let t317 = mul_add(-t313, t5, mul_add(t4, t314, -t316));
+        let t318 = mul_add(-t2, t317, t3 * t315);
+        let t319 = p.a2 * t142;
+        let t320 = mul_add(t3, t317, mul_add(t2, t315, -t319));
+        let t321 = mul_add(t1, t320, t0 * t318);
+        let t322 = t151 * t4;
+        let t323 = -t259 - t260;
+        let t324 = t11 * t323;
+        let t325 = t6 * t324;
+        let t326 = p.a2 * t325;
+        let t327 = t137 - t322;
+        let t328 = t326 + t327;
+        let t329 = -t13;
+        let t330 = prepared[6] * t135;
+        let t331 = mul_add(-t12, t8, t9 * t16);
+        let t332 = t330 + t28 + t331;
+        let t333 = mul_add(-t8, t9 * prepared[63], -t18 - t20 - t22);
+        let t334 = -t15;
+        let t335 = t6 * t17;
+        let t336 = mul_add(t7, t332, -t335);
+        let t337 = t7 * t17;
+        let t338 = mul_add(-t330, t6, t337);
+        let t339 = mul_add(-t6, t334, t7 * t333);
+        let t340 = prepared[15] * t150;
+        let t341 = mul_add(-t8, t329, -t21);
+        let t342 = t340 - t331 + t341;
+        let t343 = mul_add(-t6, t338, mul_add(t7, t336, t340));
+        let t344 = -t339;
+        let t345 = mul_add(-t4, t10, t143);
+        let t346 = mul_add(t5, t10, t146);
+        let t347 = t4 * t344;
+        let t348 = mul_add(t5, t343, -t347);
+        let t349 = t5 * t344;
+        let t350 = mul_add(-t4, t342, t349);
+        let t351 = mul_add(t4, t343, t349);
+        let t352 = mul_add(t5, t342, t347);
+        let t353 = prepared[23] * t345;
+        let t354 = mul_add(t5, t352, mul_add(t4, t351, t353));
+        let t355 = mul_add(-t4, t350, t5 * t348);
+        let t356 = mul_add(-p.a3, t346, mul_add(t5, t350, t4 * t348));
+        let t357 = t3 * t345;
+        let t358 = mul_add(-t2, t346, t357);
+        let t359 = mul_add(t3, t346, t2 * t345);
+        let t360 = t2 * t356;
+        let t361 = mul_add(t3, t355, -t360);
+        let t362 = t3 * t356;
+        let t363 = mul_add(-t2, t354, t362);
+        let t364 = mul_add(t2, t355, t362);
+        let t365 = mul_add(t3, t354, t360);
+        let t366 = prepared[31] * t358;
+        let t367 = mul_add(t3, t365, mul_add(t2, t364, t366));
+        let t368 = mul_add(-t2, t363, t3 * t361);
+        let t369 = mul_add(-p.a2, t359, mul_add(t3, t363, t2 * t361));
+        let t370 = mul_add(t0, t368, t1 * t369);
+        let t371 = mul_add(t1, t367, t0 * t369);
+        let t372 = mul_add(t1, t371, t0 * t370);
+        let t373 = mul_add(t7, t338, mul_add(t6, t336, -t139));
+        let t374 = mul_add(-t7, t334, -t6 * t333);
+        let t375 = t138 + t374;
+        let t376 = mul_add(-t4, t375, t5 * t373);
+        let t377 = t376 - t151;
+        let t378 = mul_add(t5, t375, t4 * t373);
+        let t379 = t2 * t378;
+        let t380 = t3 * t378;
+        let t381 = mul_add(t3, t377, -t379);
+        let t382 = t381 - t159;
+        let t383 = mul_add(t2, t377, t380);
+        let t384 = t1 * t383;
+        let t385 = mul_add(t0, t382, t384);
+        let t386 = mul_add(t6, t332, t337);
+        let t387 = p.d5 * t7 * t135;
+        let t388 = mul_add(t330, t7, t335);
+        let t389 = t6 * t386;
+        let t390 = t7 * t388;
+        let t391 = t353 + t389 + t390;
+        let t392 = t366 + t391;
+        let t393 = mul_add(t0, t381, t384);
+        let t394 = -t346;
+        let t395 = mul_add(t2, t394, t357);
+        let t396 = mul_add(p.a2, t395, t391);
+        let t397 = t389 + t390;
+        let t398 = t353 + t397;
+        let t399 = mul_add(t3, t376, -t379);
+        let t400 = mul_add(t2, t376, t380);
         let t401 = mul_add(t1, t400, t0 * t399);
-        let t402 = t317 - t313 - t365;
-        let t403 = -t365;
-        let t404 = t403 - t313;
-        let t405 = -t11;
-        let t406 = mul_add(p.d4, t405, mul_add(-p.d5, t6 * t133, t328));
-        let t407 = mul_add(t136, t7, t15);
-        let t408 = mul_add(-t4, t407, t5 * t406);
-        let t409 = mul_add(-p.a3, t6 * t133, mul_add(t5, t407, t4 * t406));
-        let t410 = mul_add(-t2, t409, t3 * t408);
-        let t411 = mul_add(-p.a2, t6 * t133, mul_add(t3, t409, t2 * t408));
-        let t412 = mul_add(t1, t411, t0 * t410);
-        let t413 = mul_add(t4, t405, t144 * t7);
-        let t414 = mul_add(-t5, t405, t141 * t7);
-        let t415 = mul_add(t3, t414, t2 * t413);
-        let t416 = mul_add(p.a3, t414, t326 + t378);
-        let t417 = mul_add(p.a2, t415, t416);
-        let t418 = t326 + t378;
-        let t419 = mul_add(
+        let t402 = t238 + t397;
+        let t403 = t236 + t397;
+        let t404 = t341 - t331;
+        let t405 = -t313 - t404;
+        let t406 = mul_add(-t4, t405, t5 * t339);
+        let t407 = mul_add(t5, t405, mul_add(t4, t339, -t316));
+        let t408 = mul_add(-t2, t407, t3 * t406);
+        let t409 = mul_add(t3, t407, mul_add(t2, t406, -t319));
+        let t410 = mul_add(t1, t409, t0 * t408);
+        let t411 = t326 - t322 - t374;
+        let t412 = -t374;
+        let t413 = t412 - t322;
+        let t414 = -t11;
+        let t415 = t6 * t135;
+        let t416 = mul_add(p.d4, t414, mul_add(-p.d5, t415, t337));
+        let t417 = mul_add(t138, t7, t15);
+        let t418 = mul_add(-t4, t417, t5 * t416);
+        let t419 = mul_add(-p.a3, t415, mul_add(t5, t417, t4 * t416));
+        let t420 = mul_add(-t2, t419, t3 * t418);
+        let t421 = mul_add(-p.a2, t415, mul_add(t3, t419, t2 * t418));
+        let t422 = mul_add(t1, t421, t0 * t420);
+        let t423 = mul_add(t4, t414, t147 * t7);
+        let t424 = mul_add(-t5, t414, t144 * t7);
+        let t425 = mul_add(t3, t424, t2 * t423);
+        let t426 = mul_add(p.a3, t424, t335 + t387);
+        let t427 = mul_add(p.a2, t425, t426);
+        let t428 = t335 + t387;
+        let t429 = mul_add(
             qd[5],
-            t363,
+            t372,
             mul_add(
                 qd[4],
-                t268,
-                mul_add(qd[3], t207, mul_add(qd[2], t172, qd[1] * t162)),
+                t276,
+                mul_add(qd[3], t211, mul_add(qd[2], t176, qd[1] * t166)),
             ),
         );
-        let t420 = qd[2] * t175;
-        let t421 = qd[3] * t211;
-        let t422 = mul_add(
-            t166,
+        let t430 = qd[2] * t179;
+        let t431 = qd[3] * t215;
+        let t432 = mul_add(
+            t170,
             qd[2],
-            mul_add(qd[5], t383, mul_add(qd[4], t284, qd[3] * t212)),
+            mul_add(qd[5], t392, mul_add(qd[4], t292, qd[3] * t216)),
         );
-        let t423 = mul_add(t188, qd[3], mul_add(qd[5], t389, qd[4] * t288));
-        let t424 = mul_add(qd[5], t388, qd[4] * t287);
-        let t425 = qd[5] * t403;
-        let t426 = qd[4] * t135;
-        let t427 = 0.5 * t419;
-        let t428 = mul_add(
+        let t433 = mul_add(t192, qd[3], mul_add(qd[5], t398, qd[4] * t296));
+        let t434 = mul_add(qd[5], t397, qd[4] * t295);
+        let t435 = qd[5] * t412;
+        let t436 = qd[4] * t137;
+        let t437 = 0.5 * t429;
+        let t438 = mul_add(
             qd[5],
-            t159,
+            t163,
             mul_add(
                 qd[4],
-                t132,
-                mul_add(qd[3], t117, mul_add(qd[2], t106, qd[0] * t162)),
+                t134,
+                mul_add(qd[3], t117, mul_add(qd[2], t106, qd[0] * t166)),
             ),
         );
-        let t429 = mul_add(qd[5], t376, mul_add(qd[4], t280, t420 + t421));
-        let t430 = mul_add(2.0, qd[1] * t99, t428 + t429);
-        let t431 = t429 - t428;
-        let t432 = 0.5 * t430;
-        let t433 = 0.5 * t431;
-        let t434 = mul_add(
+        let t439 = mul_add(qd[5], t385, mul_add(qd[4], t288, t430 + t431));
+        let t440 = mul_add(2.0, qd[1] * t99, t438 + t439);
+        let t441 = t439 - t438;
+        let t442 = 0.5 * t440;
+        let t443 = 0.5 * t441;
+        let t444 = mul_add(
             qd[5],
-            t183,
+            t187,
             mul_add(
                 qd[4],
-                t180,
-                mul_add(qd[3], t177, mul_add(qd[1], t175, qd[0] * t172)),
+                t184,
+                mul_add(qd[3], t181, mul_add(qd[1], t179, qd[0] * t176)),
             ),
         );
-        let t435 = mul_add(
+        let t445 = mul_add(
             qd[5],
-            t384,
-            mul_add(qd[4], t285, mul_add(qd[1], t106, t421)),
+            t393,
+            mul_add(qd[4], t293, mul_add(qd[1], t106, t431)),
         );
-        let t436 = mul_add(2.0, t420, t434 + t435);
-        let t437 = t435 - t434;
-        let t438 = 0.5 * t436;
-        let t439 = 0.5 * t437;
-        let t440 = qd[1] + qd[2];
-        let t441 = mul_add(
-            t211,
-            t440,
-            mul_add(qd[5], t229, mul_add(qd[4], t223, qd[0] * t207)),
+        let t446 = mul_add(2.0, t430, t444 + t445);
+        let t447 = t445 - t444;
+        let t448 = 0.5 * t446;
+        let t449 = 0.5 * t447;
+        let t450 = qd[1] + qd[2];
+        let t451 = mul_add(
+            t215,
+            t450,
+            mul_add(qd[5], t234, mul_add(qd[4], t227, qd[0] * t211)),
         );
-        let t442 = mul_add(
-            qd[5],
-            t392,
-            mul_add(qd[4], t291, mul_add(qd[2], t177, qd[1] * t117)),
-        );
-        let t443 = mul_add(2.0, t421, t441 + t442);
-        let t444 = t442 - t441;
-        let t445 = 0.5 * t443;
-        let t446 = 0.5 * t444;
-        let t447 = mul_add(
-            qd[5],
-            t312,
-            mul_add(
-                qd[3],
-                t291,
-                mul_add(qd[2], t285, mul_add(qd[1], t280, qd[0] * t268)),
-            ),
-        );
-        let t448 = mul_add(
+        let t452 = mul_add(
             qd[5],
             t401,
-            mul_add(qd[3], t223, mul_add(qd[2], t180, qd[1] * t132)),
+            mul_add(qd[4], t299, mul_add(qd[2], t181, qd[1] * t117)),
         );
-        let t449 = mul_add(2.0, qd[4] * t299, t447 + t448);
-        let t450 = t448 - t447;
-        let t451 = 0.5 * t449;
-        let t452 = 0.5 * t450;
-        let t453 = mul_add(
-            qd[4],
-            t401,
+        let t453 = mul_add(2.0, t431, t451 + t452);
+        let t454 = t452 - t451;
+        let t455 = 0.5 * t453;
+        let t456 = 0.5 * t454;
+        let t457 = mul_add(
+            qd[5],
+            t321,
             mul_add(
                 qd[3],
-                t392,
-                mul_add(qd[2], t384, mul_add(qd[1], t376, qd[0] * t363)),
+                t299,
+                mul_add(qd[2], t293, mul_add(qd[1], t288, qd[0] * t276)),
             ),
         );
-        let t454 = mul_add(
-            qd[4],
-            t312,
-            mul_add(qd[3], t229, mul_add(qd[2], t183, qd[1] * t159)),
+        let t458 = mul_add(
+            qd[5],
+            t410,
+            mul_add(qd[3], t227, mul_add(qd[2], t184, qd[1] * t134)),
         );
-        let t455 = mul_add(2.0, qd[5] * t412, t453 + t454);
-        let t456 = t454 - t453;
-        let t457 = 0.5 * t455;
-        let t458 = 0.5 * t456;
-        let t459 = 0.5 * t422;
-        let t460 = t105 + t174;
-        let t461 = mul_add(
-            t166,
+        let t459 = mul_add(2.0, qd[4] * t308, t457 + t458);
+        let t460 = t458 - t457;
+        let t461 = 0.5 * t459;
+        let t462 = 0.5 * t460;
+        let t463 = mul_add(
+            qd[4],
+            t410,
+            mul_add(
+                qd[3],
+                t401,
+                mul_add(qd[2], t393, mul_add(qd[1], t385, qd[0] * t372)),
+            ),
+        );
+        let t464 = mul_add(
+            qd[4],
+            t321,
+            mul_add(qd[3], t234, mul_add(qd[2], t187, qd[1] * t163)),
+        );
+        let t465 = mul_add(2.0, qd[5] * t422, t463 + t464);
+        let t466 = t464 - t463;
+        let t467 = 0.5 * t465;
+        let t468 = 0.5 * t466;
+        let t469 = 0.5 * t432;
+        let t470 = t105 + t178;
+        let t471 = mul_add(
+            t170,
             qd[1],
             mul_add(
-                t184,
+                t188,
                 qd[5],
-                mul_add(t181, qd[4], mul_add(t178, qd[3], qd[0] * t460)),
+                mul_add(t185, qd[4], mul_add(t182, qd[3], qd[0] * t470)),
             ),
         );
-        let t462 = mul_add(qd[5], t387, mul_add(qd[4], t286, qd[3] * t215));
-        let t463 = mul_add(2.0, p.a2 * qd[2] * t103, t461 + t462);
-        let t464 = t462 - t461;
-        let t465 = 0.5 * t463;
-        let t466 = 0.5 * t464;
-        let t467 = t211 - t117;
-        let t468 = mul_add(
+        let t472 = mul_add(qd[5], t396, mul_add(qd[4], t294, qd[3] * t219));
+        let t473 = mul_add(2.0, p.a2 * qd[2] * t103, t471 + t472);
+        let t474 = t472 - t471;
+        let t475 = 0.5 * t473;
+        let t476 = 0.5 * t474;
+        let t477 = t215 - t117;
+        let t478 = mul_add(
             qd[5],
-            t233,
+            t238,
             mul_add(
                 qd[4],
-                t225,
-                mul_add(qd[2], t215, mul_add(qd[1], t212, qd[0] * t467)),
+                t230,
+                mul_add(qd[2], t219, mul_add(qd[1], t216, qd[0] * t477)),
             ),
         );
-        let t469 = mul_add(qd[5], t393, mul_add(qd[4], t292, t178 * qd[2]));
-        let t470 = mul_add(2.0, qd[3] * t219, t468 + t469);
-        let t471 = t469 - t468;
-        let t472 = 0.5 * t470;
-        let t473 = 0.5 * t471;
-        let t474 = t280 - t132;
-        let t475 = mul_add(
+        let t479 = mul_add(qd[5], t402, mul_add(qd[4], t300, t182 * qd[2]));
+        let t480 = mul_add(2.0, qd[3] * t223, t478 + t479);
+        let t481 = t479 - t478;
+        let t482 = 0.5 * t480;
+        let t483 = 0.5 * t481;
+        let t484 = t288 - t134;
+        let t485 = mul_add(
             qd[5],
-            t319,
+            t328,
             mul_add(
                 qd[3],
-                t292,
-                mul_add(qd[2], t286, mul_add(qd[1], t284, qd[0] * t474)),
+                t300,
+                mul_add(qd[2], t294, mul_add(qd[1], t292, qd[0] * t484)),
             ),
         );
-        let t476 = mul_add(qd[5], t402, mul_add(qd[3], t225, t181 * qd[2]));
-        let t477 = mul_add(2.0, qd[4] * t303, t475 + t476);
-        let t478 = t476 - t475;
-        let t479 = 0.5 * t477;
-        let t480 = 0.5 * t478;
-        let t481 = t376 - t159;
-        let t482 = mul_add(
+        let t486 = mul_add(qd[5], t411, mul_add(qd[3], t230, t185 * qd[2]));
+        let t487 = mul_add(2.0, qd[4] * t312, t485 + t486);
+        let t488 = t486 - t485;
+        let t489 = 0.5 * t487;
+        let t490 = 0.5 * t488;
+        let t491 = t385 - t163;
+        let t492 = mul_add(
             qd[4],
-            t402,
+            t411,
             mul_add(
                 qd[3],
-                t393,
-                mul_add(qd[2], t387, mul_add(qd[1], t383, qd[0] * t481)),
+                t402,
+                mul_add(qd[2], t396, mul_add(qd[1], t392, qd[0] * t491)),
             ),
         );
-        let t483 = mul_add(qd[4], t319, mul_add(qd[3], t233, t184 * qd[2]));
-        let t484 = mul_add(2.0, qd[5] * t417, t482 + t483);
-        let t485 = t483 - t482;
-        let t486 = 0.5 * t484;
-        let t487 = 0.5 * t485;
-        let t488 = 0.5 * t423;
-        let t489 = t211 - t177;
-        let t490 = t215 - t178;
-        let t491 = mul_add(
-            t188,
+        let t493 = mul_add(qd[4], t328, mul_add(qd[3], t238, t188 * qd[2]));
+        let t494 = mul_add(2.0, qd[5] * t427, t492 + t493);
+        let t495 = t493 - t492;
+        let t496 = 0.5 * t494;
+        let t497 = 0.5 * t495;
+        let t498 = 0.5 * t433;
+        let t499 = t215 - t181;
+        let t500 = t219 - t182;
+        let t501 = mul_add(
+            t192,
             qd[2],
             mul_add(
-                t231,
+                t236,
                 qd[5],
-                mul_add(t224, qd[4], mul_add(qd[1], t490, qd[0] * t489)),
+                mul_add(t229, qd[4], mul_add(qd[1], t500, qd[0] * t499)),
             ),
         );
-        let t492 = mul_add(qd[5], t394, qd[4] * t293);
-        let t493 = mul_add(2.0, t217 * qd[3], t491 + t492);
-        let t494 = t492 - t491;
-        let t495 = 0.5 * t493;
-        let t496 = 0.5 * t494;
-        let t497 = t285 - t180;
-        let t498 = t286 - t181;
-        let t499 = mul_add(
+        let t502 = mul_add(qd[5], t403, qd[4] * t301);
+        let t503 = mul_add(2.0, t221 * qd[3], t501 + t502);
+        let t504 = t502 - t501;
+        let t505 = 0.5 * t503;
+        let t506 = 0.5 * t504;
+        let t507 = t293 - t184;
+        let t508 = t294 - t185;
+        let t509 = mul_add(
             qd[5],
-            t318,
+            t327,
             mul_add(
                 qd[3],
-                t293,
-                mul_add(qd[2], t288, mul_add(qd[1], t498, qd[0] * t497)),
+                t301,
+                mul_add(qd[2], t296, mul_add(qd[1], t508, qd[0] * t507)),
             ),
         );
-        let t500 = mul_add(qd[5], t404, t224 * qd[3]);
-        let t501 = mul_add(2.0, qd[4] * t302, t499 + t500);
-        let t502 = t500 - t499;
-        let t503 = 0.5 * t501;
-        let t504 = 0.5 * t502;
-        let t505 = t384 - t183;
-        let t506 = t387 - t184;
-        let t507 = mul_add(
-            qd[4],
-            t404,
-            mul_add(
-                qd[3],
-                t394,
-                mul_add(qd[2], t389, mul_add(qd[1], t506, qd[0] * t505)),
-            ),
-        );
-        let t508 = mul_add(qd[4], t318, t231 * qd[3]);
-        let t509 = mul_add(2.0, qd[5] * t416, t507 + t508);
-        let t510 = t508 - t507;
-        let t511 = 0.5 * t509;
-        let t512 = 0.5 * t510;
-        let t513 = 0.5 * t424;
-        let t514 = t291 - t223;
-        let t515 = t292 - t225;
-        let t516 = t293 - t224;
+        let t510 = mul_add(qd[5], t413, t229 * qd[3]);
+        let t511 = mul_add(2.0, qd[4] * t311, t509 + t510);
+        let t512 = t510 - t509;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t512;
+        let t515 = t393 - t187;
+        let t516 = t396 - t188;
         let t517 = mul_add(
-            qd[5],
-            t135,
+            qd[4],
+            t413,
             mul_add(
                 qd[3],
-                t287,
-                mul_add(qd[2], t516, mul_add(qd[1], t515, qd[0] * t514)),
+                t403,
+                mul_add(qd[2], t398, mul_add(qd[1], t516, qd[0] * t515)),
             ),
         );
-        let t518 = mul_add(2.0, qd[4] * t39, t425 + t517);
-        let t519 = t425 - t517;
-        let t520 = 0.5 * t518;
+        let t518 = mul_add(qd[4], t327, t236 * qd[3]);
+        let t519 = mul_add(2.0, qd[5] * t426, t517 + t518);
+        let t520 = t518 - t517;
         let t521 = 0.5 * t519;
-        let t522 = t392 - t229;
-        let t523 = qd[1] + qd[2] + qd[3];
-        let t524 = mul_add(t388, t523, mul_add(qd[4], t403, qd[0] * t522));
-        let t525 = mul_add(2.0, qd[5] * t418, t426 + t524);
-        let t526 = t426 - t524;
-        let t527 = 0.5 * t525;
-        let t528 = 0.5 * t526;
-        let t529 = 0.5 * qd[5] * t395;
-        let t530 = t401 - t312;
-        let t531 = t403 - t135;
-        let t532 = qd[1] + qd[2] + qd[3];
-        let t533 = mul_add(t531, t532, mul_add(qd[4], t395, qd[0] * t530));
-        let t534 = mul_add(0.5, t533, qd[5] * t325);
-        let t535 = -t533;
-        let t536 = t534;
+        let t522 = 0.5 * t520;
+        let t523 = 0.5 * t434;
+        let t524 = t299 - t227;
+        let t525 = t300 - t230;
+        let t526 = t301 - t229;
+        let t527 = mul_add(
+            qd[5],
+            t137,
+            mul_add(
+                qd[3],
+                t295,
+                mul_add(qd[2], t526, mul_add(qd[1], t525, qd[0] * t524)),
+            ),
+        );
+        let t528 = mul_add(2.0, qd[4] * t39, t435 + t527);
+        let t529 = t435 - t527;
+        let t530 = 0.5 * t528;
+        let t531 = 0.5 * t529;
+        let t532 = t401 - t234;
+        let t533 = qd[1] + qd[2] + qd[3];
+        let t534 = mul_add(t397, t533, mul_add(qd[4], t412, qd[0] * t532));
+        let t535 = mul_add(2.0, qd[5] * t428, t436 + t534);
+        let t536 = t436 - t534;
         let t537 = 0.5 * t535;
-        out[(0, 0)] = t427;
-        out[(0, 1)] = t432;
-        out[(0, 2)] = t438;
-        out[(0, 3)] = t445;
-        out[(0, 4)] = t451;
-        out[(0, 5)] = t457;
-        out[(1, 0)] = t433;
-        out[(1, 1)] = t459;
-        out[(1, 2)] = t465;
-        out[(1, 3)] = t472;
-        out[(1, 4)] = t479;
-        out[(1, 5)] = t486;
-        out[(2, 0)] = t439;
-        out[(2, 1)] = t466;
-        out[(2, 2)] = t488;
-        out[(2, 3)] = t495;
-        out[(2, 4)] = t503;
-        out[(2, 5)] = t511;
-        out[(3, 0)] = t446;
-        out[(3, 1)] = t473;
-        out[(3, 2)] = t496;
-        out[(3, 3)] = t513;
-        out[(3, 4)] = t520;
-        out[(3, 5)] = t527;
-        out[(4, 0)] = t452;
-        out[(4, 1)] = t480;
-        out[(4, 2)] = t504;
-        out[(4, 3)] = t521;
-        out[(4, 4)] = t529;
-        out[(4, 5)] = t536;
-        out[(5, 0)] = t458;
-        out[(5, 1)] = t487;
-        out[(5, 2)] = t512;
-        out[(5, 3)] = t528;
-        out[(5, 4)] = t537;
+        let t538 = 0.5 * t536;
+        let t539 = 0.5 * qd[5] * t404;
+        let t540 = t410 - t321;
+        let t541 = t412 - t137;
+        let t542 = qd[1] + qd[2] + qd[3];
+        let t543 = mul_add(t541, t542, mul_add(qd[4], t404, qd[0] * t540));
+        let t544 = mul_add(0.5, t543, qd[5] * t334);
+        let t545 = -t543;
+        let t546 = t544;
+        let t547 = 0.5 * t545;
+        out[(0, 0)] = t437;
+        out[(0, 1)] = t442;
+        out[(0, 2)] = t448;
+        out[(0, 3)] = t455;
+        out[(0, 4)] = t461;
+        out[(0, 5)] = t467;
+        out[(1, 0)] = t443;
+        out[(1, 1)] = t469;
+        out[(1, 2)] = t475;
+        out[(1, 3)] = t482;
+        out[(1, 4)] = t489;
+        out[(1, 5)] = t496;
+        out[(2, 0)] = t449;
+        out[(2, 1)] = t476;
+        out[(2, 2)] = t498;
+        out[(2, 3)] = t505;
+        out[(2, 4)] = t513;
+        out[(2, 5)] = t521;
+        out[(3, 0)] = t456;
+        out[(3, 1)] = t483;
+        out[(3, 2)] = t506;
+        out[(3, 3)] = t523;
+        out[(3, 4)] = t530;
+        out[(3, 5)] = t537;
+        out[(4, 0)] = t462;
+        out[(4, 1)] = t490;
+        out[(4, 2)] = t514;
+        out[(4, 3)] = t531;
+        out[(4, 4)] = t539;
+        out[(4, 5)] = t546;
+        out[(5, 0)] = t468;
+        out[(5, 1)] = t497;
+        out[(5, 2)] = t522;
+        out[(5, 3)] = t538;
+        out[(5, 4)] = t547;
         out[(5, 5)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -3001,778 +3026,789 @@ impl CoriolisMatrix<6> for Ur5 {
         let t13 = 9.81 * t12;
         let t14 = mul_add(t4, t13, t5 * t11);
         let t15 = mul_add(-t4, t11, t5 * t13);
-        let t16 = mul_add(t8, t15, t7 * t9 * t14);
-        let t17 = mul_add(-t7, t8 * t14, t9 * t15);
-        let t18 = mul_add(-t8, prepared[1], t9 * prepared[0]);
-        let t19 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
-        let t20 = t8 * prepared[3];
-        let t21 = mul_add(t9, prepared[2], t20);
-        let t22 = t9 * prepared[3];
-        let t23 = mul_add(-t9, prepared[5], t8 * prepared[4]);
-        let t24 = mul_add(-t8, prepared[2], t22);
-        let t25 = mul_add(t9, prepared[4], t8 * prepared[5]);
-        let t26 = t9 * t21;
-        let t27 = t20 * t9;
-        let t28 = t8 * t24;
-        let t29 = t22 * t9;
-        let t30 = p.d5 * t19;
-        let t31 = t19 * prepared[6];
-        let t32 = t31 + prepared[7];
-        let t33 = prepared[8] + t18;
-        let t34 = t26 + t27 + t31 + prepared[9];
-        let t35 = prepared[10] - t27 - t28;
-        let t36 = t23 - prepared[11];
-        let t37 = mul_add(-t8, t21, t29);
-        let t38 = mul_add(-p.d5, t18, t37 - prepared[12]);
-        let t39 = prepared[13] + t25;
-        let t40 = t7 * t33;
-        let t41 = mul_add(-t6, prepared[14], t40);
-        let t42 = t6 * t33;
-        let t43 = t7 * prepared[14];
-        let t44 = t42 + t43;
-        let t45 = t6 * t36;
-        let t46 = mul_add(t7, t34, -t45);
-        let t47 = t7 * t36;
-        let t48 = mul_add(-t6, t32, t47);
-        let t49 = mul_add(-t6, t39, t7 * t38);
-        let t50 = mul_add(t6, t34, t47);
-        let t51 = mul_add(t7, t32, t45);
-        let t52 = mul_add(t7, t39, t6 * t38);
-        let t53 = -t52;
-        let t54 = t44 * prepared[15];
-        let t55 = t54 + t35;
-        let t56 = p.d4 * t19;
-        let t57 = prepared[16] + t41;
-        let t58 = prepared[17] - t19;
-        let t59 = mul_add(-t6, t48, t7 * t46);
-        let t60 = t54 + prepared[18] + t59;
-        let t61 = mul_add(t7, t51, t6 * t50);
-        let t62 = prepared[19] + t61;
-        let t63 = prepared[20] - t49;
-        let t64 = mul_add(t7, t48, t6 * t46);
-        let t65 = mul_add(-p.d4, t41, t64 - prepared[21]);
-        let t66 = t56 + prepared[22] - t52;
-        let t67 = t5 * t57;
-        let t68 = mul_add(-t4, t58, t67);
-        let t69 = t4 * t57;
-        let t70 = mul_add(t5, t58, t69);
-        let t71 = t4 * t63;
-        let t72 = mul_add(t5, t60, -t71);
-        let t73 = t5 * t63;
-        let t74 = mul_add(-t4, t55, t73);
-        let t75 = mul_add(-t4, t66, t5 * t65);
-        let t76 = mul_add(t4, t60, t73);
-        let t77 = mul_add(t5, t55, t71);
-        let t78 = mul_add(t5, t66, t4 * t65);
-        let t79 = t68 * prepared[23];
-        let t80 = mul_add(t5, t77, mul_add(t4, t76, t79));
-        let t81 = prepared[24] + t68;
-        let t82 = prepared[25] + t70;
-        let t83 = mul_add(-t4, t74, t5 * t72);
-        let t84 = prepared[26] + t83;
-        let t85 = t79 + prepared[27] + t61;
-        let t86 = mul_add(t5, t74, t4 * t72);
-        let t87 = mul_add(-p.a3, t70, t86 - prepared[28]);
-        let t88 = mul_add(-p.a3, t44, prepared[29] + t75);
-        let t89 = t78 - prepared[30];
-        let t90 = t3 * t81;
-        let t91 = mul_add(-t2, t82, t90);
-        let t92 = t2 * t81;
-        let t93 = mul_add(t3, t82, t92);
-        let t94 = t2 * t87;
-        let t95 = mul_add(t3, t84, -t94);
-        let t96 = t3 * t87;
-        let t97 = mul_add(-t2, t80, t96);
-        let t98 = mul_add(-t2, t89, t3 * t88);
-        let t99 = mul_add(t2, t84, t96);
-        let t100 = mul_add(t3, t80, t94);
-        let t101 = mul_add(t3, t89, t2 * t88);
-        let t102 = t91 * prepared[31];
-        let t103 = mul_add(t3, t100, mul_add(t2, t99, t102));
-        let t104 = prepared[32] + t91;
-        let t105 = prepared[33] + t93;
-        let t106 = mul_add(-t2, t97, t3 * t95);
-        let t107 = prepared[34] + t106;
-        let t108 = t79 + t102 + prepared[35] + t61;
-        let t109 = mul_add(t3, t97, t2 * t95);
-        let t110 = mul_add(-p.a2, t93, t109 - prepared[36]);
-        let t111 = mul_add(-p.a2, t44, prepared[37] + t98);
-        let t112 = t101 - prepared[38];
-        let t113 = t0 * t110;
-        let t114 = mul_add(t1, t107, -t113);
-        let t115 = t1 * t110;
-        let t116 = mul_add(-t0, t103, t115);
-        let t117 = mul_add(-t0, t112, t1 * t111);
-        let t118 = mul_add(t0, t107, t115);
-        let t119 = mul_add(t1, t103, t113);
-        let t120 = mul_add(t1, t112, t0 * t111);
-        let t121 = mul_add(t1, t119, mul_add(t0, t118, prepared[39]));
-        let t122 = -t82;
-        let t123 = mul_add(t3, t122, -t92);
-        let t124 = mul_add(t2, t122, t90);
-        let t125 = mul_add(p.a2, t124, t85);
-        let t126 = t1 * t98;
-        let t127 = t0 * t101;
-        let t128 = t126 - t127;
-        let t129 = mul_add(t1, t101, t0 * t98);
-        let t130 = prepared[40] + t19;
-        let t131 = mul_add(t5, t130, -t69);
-        let t132 = mul_add(t4, t130, t67);
-        let t133 = mul_add(p.a3, t132, t62);
-        let t134 = t3 * t131;
-        let t135 = mul_add(-t2, t132, t134);
-        let t136 = mul_add(t3, t132, t2 * t131);
-        let t137 = t3 * t75;
-        let t138 = mul_add(-t2, t78, t137);
-        let t139 = t2 * t75;
-        let t140 = mul_add(t3, t78, t139);
-        let t141 = mul_add(p.a2, t136, t133);
-        let t142 = t1 * t138;
-        let t143 = mul_add(-t0, t140, t142);
-        let t144 = mul_add(t1, t140, t0 * t138);
-        let t145 = mul_add(t7, prepared[41], -t42);
-        let t146 = mul_add(t6, prepared[41], t40);
-        let t147 = mul_add(p.d4, t145, -t35);
-        let t148 = mul_add(-t4, t147, t5 * t49);
-        let t149 = mul_add(t5, t147, t4 * t49);
-        let t150 = mul_add(-p.a3, t146, t149);
-        let t151 = mul_add(p.a3, t4 * t145, t52);
-        let t152 = mul_add(-t2, t4, t3 * t5);
-        let t153 = t145 * t152;
-        let t154 = mul_add(t3, t4, t2 * t5);
-        let t155 = t145 * t154;
-        let t156 = t3 * t148;
-        let t157 = mul_add(-t2, t150, t156);
-        let t158 = t2 * t148;
-        let t159 = mul_add(t3, t150, t158);
-        let t160 = mul_add(-p.a2, t146, t159);
-        let t161 = mul_add(p.a2, t155, t151);
-        let t162 = t1 * t157;
-        let t163 = mul_add(-t0, t160, t162);
-        let t164 = mul_add(t1, t160, t0 * t157);
-        let t165 = -t18;
-        let t166 = t30 + prepared[7];
-        let t167 = mul_add(-t6, t166, t7 * t23);
-        let t168 = mul_add(t7, t166, t6 * t23);
-        let t169 = p.d4 * t165;
-        let t170 = t56 * t7;
-        let t171 = t169 + t167;
-        let t172 = t170 - t25;
-        let t173 = t5 * t7 * t19;
-        let t174 = t4 * t165;
-        let t175 = t173 + t174;
-        let t176 = t4 * t7 * t19;
-        let t177 = t5 * t165;
-        let t178 = t176 - t177;
-        let t179 = mul_add(-t4, t172, t5 * t171);
-        let t180 = p.a3 * t6 * t19;
-        let t181 = mul_add(t5, t172, t4 * t171);
-        let t182 = t181 - t180;
-        let t183 = mul_add(p.a3, t178, t168);
-        let t184 = t3 * t175;
-        let t185 = mul_add(-t2, t178, t184);
-        let t186 = mul_add(t3, t178, t2 * t175);
-        let t187 = t3 * t179;
-        let t188 = mul_add(-t2, t182, t187);
-        let t189 = t2 * t179;
-        let t190 = p.a2 * t6 * t19;
-        let t191 = mul_add(t3, t182, t189);
-        let t192 = t191 - t190;
-        let t193 = mul_add(p.a2, t186, t183);
-        let t194 = t1 * t188;
-        let t195 = mul_add(-t0, t192, t194);
-        let t196 = mul_add(t1, t192, t0 * t188);
-        let t197 = mul_add(-t16, prepared[1], t17 * prepared[0]);
-        let t198 = -t43 - t42;
-        let t199 = t14 * t198;
-        let t200 = mul_add(-t14, t58, t15 * t57);
-        let t201 = mul_add(-t11, t82, t13 * t81);
-        let t202 = mul_add(-t0, t105, t1 * t104);
-        let t203 = 9.81 * t202;
-        let t204 = t114 - t119;
-        let t205 = t116 + t118;
-        let t206 = mul_add(t1, t205, t0 * t204);
-        let t207 = -t93;
-        let t208 = -t99;
-        let t209 = -t100;
-        let t210 = prepared[31] * t207;
-        let t211 = mul_add(-t2, t100, mul_add(t3, t99, t210 + t109));
-        let t212 = mul_add(-t2, t209, mul_add(t3, t208, -t109));
-        let t213 = mul_add(t3, t209, mul_add(t2, t208, mul_add(-p.a2, t91, t106)));
-        let t214 = mul_add(t0, t212, t1 * t213);
-        let t215 = mul_add(t1, t211, t0 * t213);
-        let t216 = mul_add(t1, t215, t0 * t214);
+        let t16 = t7 * t14;
+        let t17 = mul_add(t8, t15, t9 * t16);
+        let t18 = mul_add(-t8, t16, t9 * t15);
+        let t19 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t20 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t21 = t8 * prepared[3];
+        let t22 = mul_add(t9, prepared[2], t21);
+        let t23 = t9 * prepared[3];
+        let t24 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t25 = mul_add(-t8, prepared[2], t23);
+        let t26 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t27 = t9 * t22;
+        let t28 = t21 * t9;
+        let t29 = t8 * t25;
+        let t30 = t23 * t9;
+        let t31 = p.d5 * t20;
+        let t32 = t20 * prepared[6];
+        let t33 = t32 + prepared[7];
+        let t34 = prepared[8] + t19;
+        let t35 = t27 + t28 + t32 + prepared[9];
+        let t36 = prepared[10] - t28 - t29;
+        let t37 = t24 - prepared[11];
+        let t38 = mul_add(-t8, t22, t30);
+        let t39 = mul_add(-p.d5, t19, t38 - prepared[12]);
+        let t40 = prepared[13] + t26;
+        let t41 = t7 * t34;
+        let t42 = mul_add(-t6, prepared[14], t41);
+        let t43 = t6 * t34;
+        let t44 = t7 * prepared[14];
+        let t45 = t43 + t44;
+        let t46 = t6 * t37;
+        let t47 = mul_add(t7, t35, -t46);
+        let t48 = t7 * t37;
+        let t49 = mul_add(-t6, t33, t48);
+        let t50 = mul_add(-t6, t40, t7 * t39);
+        let t51 = mul_add(t6, t35, t48);
+        let t52 = mul_add(t7, t33, t46);
+        let t53 = mul_add(t7, t40, t6 * t39);
+        let t54 = -t53;
+        let t55 = t45 * prepared[15];
+        let t56 = t55 + t36;
+        let t57 = p.d4 * t20;
+        let t58 = prepared[16] + t42;
+        let t59 = prepared[17] - t20;
+        let t60 = mul_add(-t6, t49, t7 * t47);
+        let t61 = t55 + prepared[18] + t60;
+        let t62 = mul_add(t7, t52, t6 * t51);
+        let t63 = prepared[19] + t62;
+        let t64 = prepared[20] - t50;
+        let t65 = mul_add(t7, t49, t6 * t47);
+        let t66 = mul_add(-p.d4, t42, t65 - prepared[21]);
+        let t67 = t57 + prepared[22] - t53;
+        let t68 = t5 * t58;
+        let t69 = mul_add(-t4, t59, t68);
+        let t70 = t4 * t58;
+        let t71 = mul_add(t5, t59, t70);
+        let t72 = t4 * t64;
+        let t73 = mul_add(t5, t61, -t72);
+        let t74 = t5 * t64;
+        let t75 = mul_add(-t4, t56, t74);
+        let t76 = mul_add(-t4, t67, t5 * t66);
+        let t77 = mul_add(t4, t61, t74);
+        let t78 = mul_add(t5, t56, t72);
+        let t79 = mul_add(t5, t67, t4 * t66);
+        let t80 = t69 * prepared[23];
+        let t81 = mul_add(t5, t78, mul_add(t4, t77, t80));
+        let t82 = prepared[24] + t69;
+        let t83 = prepared[25] + t71;
+        let t84 = mul_add(-t4, t75, t5 * t73);
+        let t85 = prepared[26] + t84;
+        let t86 = t80 + prepared[27] + t62;
+        let t87 = mul_add(t5, t75, t4 * t73);
+        let t88 = mul_add(-p.a3, t71, t87 - prepared[28]);
+        let t89 = mul_add(-p.a3, t45, prepared[29] + t76);
+        let t90 = t79 - prepared[30];
+        let t91 = t3 * t82;
+        let t92 = mul_add(-t2, t83, t91);
+        let t93 = t2 * t82;
+        let t94 = mul_add(t3, t83, t93);
+        let t95 = t2 * t88;
+        let t96 = mul_add(t3, t85, -t95);
+        let t97 = t3 * t88;
+        let t98 = mul_add(-t2, t81, t97);
+        let t99 = mul_add(-t2, t90, t3 * t89);
+        let t100 = mul_add(t2, t85, t97);
+        let t101 = mul_add(t3, t81, t95);
+        let t102 = mul_add(t3, t90, t2 * t89);
+        let t103 = t92 * prepared[31];
+        let t104 = mul_add(t3, t101, mul_add(t2, t100, t103));
+        let t105 = prepared[32] + t92;
+        let t106 = prepared[33] + t94;
+        let t107 = mul_add(-t2, t98, t3 * t96);
+        let t108 = prepared[34] + t107;
+        let t109 = t80 + t103 + prepared[35] + t62;
+        let t110 = mul_add(t3, t98, t2 * t96);
+        let t111 = mul_add(-p.a2, t94, t110 - prepared[36]);
+        let t112 = mul_add(-p.a2, t45, prepared[37] + t99);
+        let t113 = t102 - prepared[38];
+        let t114 = t0 * t111;
+        let t115 = mul_add(t1, t108, -t114);
+        let t116 = t1 * t111;
+        let t117 = mul_add(-t0, t104, t116);
+        let t118 = mul_add(-t0, t113, t1 * t112);
+        let t119 = mul_add(t0, t108, t116);
+        let t120 = mul_add(t1, t104, t114);
+        let t121 = mul_add(t1, t113, t0 * t112);
+        let t122 = mul_add(t1, t120, mul_add(t0, t119, prepared[39]));
+        let t123 = -t83;
+        let t124 = mul_add(t3, t123, -t93);
+        let t125 = mul_add(t2, t123, t91);
+        let t126 = mul_add(p.a2, t125, t86);
+        let t127 = t1 * t99;
+        let t128 = t0 * t102;
+        let t129 = t127 - t128;
+        let t130 = mul_add(t1, t102, t0 * t99);
+        let t131 = prepared[40] + t20;
+        let t132 = mul_add(t5, t131, -t70);
+        let t133 = mul_add(t4, t131, t68);
+        let t134 = mul_add(p.a3, t133, t63);
+        let t135 = t3 * t132;
+        let t136 = mul_add(-t2, t133, t135);
+        let t137 = mul_add(t3, t133, t2 * t132);
+        let t138 = t3 * t76;
+        let t139 = mul_add(-t2, t79, t138);
+        let t140 = t2 * t76;
+        let t141 = mul_add(t3, t79, t140);
+        let t142 = mul_add(p.a2, t137, t134);
+        let t143 = t1 * t139;
+        let t144 = mul_add(-t0, t141, t143);
+        let t145 = mul_add(t1, t141, t0 * t139);
+        let t146 = mul_add(t7, prepared[41], -t43);
+        let t147 = mul_add(t6, prepared[41], t41);
+        let t148 = mul_add(p.d4, t146, -t36);
+        let t149 = mul_add(-t4, t148, t5 * t50);
+        let t150 = mul_add(t5, t148, t4 * t50);
+        let t151 = mul_add(-p.a3, t147, t150);
+        let t152 = t146 * p.a3;
+        let t153 = mul_add(t4, t152, t53);
+        let t154 = t2 * t4;
+        let t155 = t3 * t5;
+        let t156 = t155 - t154;
+        let t157 = t146 * t156;
+        let t158 = t2 * t5;
+        let t159 = t3 * t4;
+        let t160 = t158 + t159;
+        let t161 = t146 * t160;
+        let t162 = t3 * t149;
+        let t163 = mul_add(-t2, t151, t162);
+        let t164 = t2 * t149;
+        let t165 = mul_add(t3, t151, t164);
+        let t166 = mul_add(-p.a2, t147, t165);
+        let t167 = mul_add(p.a2, t161, t153);
+        let t168 = t1 * t163;
+        let t169 = mul_add(-t0, t166, t168);
+        let t170 = mul_add(t1, t166, t0 * t163);
+        let t171 = -t19;
+        let t172 = t31 + prepared[7];
+        let t173 = mul_add(-t6, t172, t7 * t24);
+        let t174 = mul_add(t7, t172, t6 * t24);
+        let t175 = p.d4 * t171;
+        let t176 = t57 * t7;
+        let t177 = t175 + t173;
+        let t178 = t176 - t26;
+        let t179 = t7 * t20;
+        let t180 = t5 * t179;
+        let t181 = t4 * t171;
+        let t182 = t180 + t181;
+        let t183 = t4 * t179;
+        let t184 = t5 * t171;
+        let t185 = t183 - t184;
+        let t186 = mul_add(-t4, t178, t5 * t177);
+        let t187 = t6 * t20;
+        let t188 = p.a3 * t187;
+        let t189 = mul_add(t5, t178, t4 * t177);
+        let t190 = t189 - t188;
+        let t191 = mul_add(p.a3, t185, t174);
+        let t192 = t3 * t182;
+        let t193 = mul_add(-t2, t185, t192);
+        let t194 = mul_add(t3, t185, t2 * t182);
+        let t195 = t3 * t186;
+        let t196 = mul_add(-t2, t190, t195);
+        let t197 = t2 * t186;
+        let t198 = p.a2 * t187;
+        let t199 = mul_add(t3, t190, t197);
+        let t200 = t199 - t198;
+        let t201 = mul_add(p.a2, t194, t191);
+        let t202 = t1 * t196;
+        let t203 = mul_add(-t0, t200, t202);
+        let t204 = mul_add(t1, t200, t0 * t196);
+        let t205 = mul_add(-t17, prepared[1], t18 * prepared[0]);
+        let t206 = -t44 - t43;
+        let t207 = t14 * t206;
+        let t208 = mul_add(-t14, t59, t15 * t58);
+        let t209 = mul_add(-t11, t83, t13 * t82);
+        let t210 = mul_add(-t0, t106, t1 * t105);
+        let t211 = 9.81 * t210;
+        let t212 = t115 - t120;
+        let t213 = t117 + t119;
+        let t214 = mul_add(t1, t213, t0 * t212);
+        let t215 = -t94;
+        let t216 = -t100;
         let t217 = -t101;
-        let t218 = t0 * t217;
-        let t219 = t126 + t218;
-        let t220 = -t140;
-        let t221 = mul_add(t0, t220, t142);
-        let t222 = p.a2 * t135;
-        let t223 = -t159;
-        let t224 = mul_add(t0, t223, t162);
-        let t225 = p.a2 * t153;
-        let t226 = -t191;
-        let t227 = mul_add(t0, t226, t194);
-        let t228 = p.a2 * t185;
-        let t229 = -t70;
-        let t230 = -t76;
-        let t231 = -t77;
-        let t232 = prepared[23] * t229;
-        let t233 = mul_add(-t4, t77, mul_add(t5, t76, t232 + t86));
-        let t234 = mul_add(-t4, t231, mul_add(t5, t230, -t86));
-        let t235 = mul_add(t5, t231, mul_add(t4, t230, mul_add(-p.a3, t68, t83)));
-        let t236 = t3 * t229;
-        let t237 = mul_add(-t2, t68, t236);
-        let t238 = mul_add(t3, t68, t2 * t229);
-        let t239 = t2 * t235;
-        let t240 = mul_add(t3, t234, -t239);
-        let t241 = t3 * t235;
-        let t242 = mul_add(-t2, t233, t241);
-        let t243 = mul_add(t2, t234, t241);
-        let t244 = mul_add(t3, t233, t239);
-        let t245 = prepared[31] * t237;
-        let t246 = mul_add(t3, t244, mul_add(t2, t243, t245));
-        let t247 = mul_add(-t2, t242, t3 * t240);
-        let t248 = mul_add(-p.a2, t238, mul_add(t3, t242, t2 * t240));
-        let t249 = mul_add(t0, t247, t1 * t248);
-        let t250 = mul_add(t1, t246, t0 * t248);
-        let t251 = mul_add(t1, t250, t0 * t249);
-        let t252 = -t78;
-        let t253 = mul_add(t3, t252, -t139);
-        let t254 = mul_add(t2, t252, t137);
-        let t255 = mul_add(t1, t254, t0 * t253);
-        let t256 = t232 + t245;
-        let t257 = -t68;
-        let t258 = mul_add(t2, t257, t236);
-        let t259 = mul_add(p.a2, t258, t232);
-        let t260 = -t132;
-        let t261 = p.a3 * t131;
-        let t262 = mul_add(t2, t260, t134);
-        let t263 = mul_add(p.a2, t262, t261);
-        let t264 = -t149;
-        let t265 = mul_add(t3, t264, -t158);
-        let t266 = mul_add(t2, t264, t156);
-        let t267 = mul_add(t1, t266, t0 * t265);
-        let t268 = p.a3 * t5 * t145;
-        let t269 = t225 + t268;
-        let t270 = -t181;
-        let t271 = mul_add(t3, t270, -t189);
-        let t272 = mul_add(t2, t270, t187);
-        let t273 = mul_add(t1, t272, t0 * t271);
-        let t274 = -t178;
-        let t275 = p.a3 * t175;
-        let t276 = mul_add(t2, t274, t184);
-        let t277 = mul_add(p.a2, t276, t275);
-        let t278 = -t50;
-        let t279 = -t51;
-        let t280 = -t44;
-        let t281 = t41 * prepared[15];
-        let t282 = mul_add(-t6, t279, mul_add(t7, t278, t281 - t64));
-        let t283 = t4 * t52;
-        let t284 = mul_add(t5, t282, -t283);
-        let t285 = t5 * t52;
-        let t286 = mul_add(-t281, t4, t285);
-        let t287 = mul_add(t4, t282, t285);
-        let t288 = mul_add(t281, t5, t283);
-        let t289 = p.a3 * t5 * t280;
-        let t290 = t5 * prepared[23] * t280;
-        let t291 = mul_add(t5, t288, mul_add(t4, t287, t290));
-        let t292 = mul_add(-t4, t286, t5 * t284);
-        let t293 = mul_add(-p.a3, t280, t284);
-        let t294 = mul_add(t4, t293, t5 * t286);
-        let t295 = mul_add(-t2, t4, t3 * t5);
-        let t296 = t280 * t295;
-        let t297 = mul_add(t3, t4, t2 * t5);
-        let t298 = t280 * t297;
-        let t299 = t2 * t294;
-        let t300 = mul_add(t3, t292, -t299);
-        let t301 = t3 * t294;
-        let t302 = mul_add(-t2, t291, t301);
-        let t303 = mul_add(t2, t292, t301);
-        let t304 = mul_add(t3, t291, t299);
-        let t305 = p.a2 * t296;
-        let t306 = prepared[31] * t296;
-        let t307 = mul_add(t3, t304, mul_add(t2, t303, t306));
-        let t308 = mul_add(-t2, t302, t3 * t300);
-        let t309 = mul_add(-p.a2, t298, mul_add(t3, t302, t2 * t300));
-        let t310 = mul_add(t0, t308, t1 * t309);
-        let t311 = mul_add(t1, t307, t0 * t309);
-        let t312 = mul_add(t1, t311, t0 * t310);
-        let t313 = mul_add(-p.d4, t280, mul_add(t7, t279, mul_add(t6, t278, t59)));
-        let t314 = -t49;
-        let t315 = mul_add(-t4, t314, t5 * t313);
-        let t316 = mul_add(-p.a3, t41, t315);
-        let t317 = mul_add(t5, t314, t4 * t313);
-        let t318 = t2 * t317;
-        let t319 = t3 * t317;
-        let t320 = mul_add(t3, t316, -t318);
-        let t321 = mul_add(-p.a2, t41, t320);
-        let t322 = mul_add(t2, t316, t319);
-        let t323 = t1 * t322;
-        let t324 = mul_add(t0, t321, t323);
-        let t325 = t7 * t50;
-        let t326 = t6 * t51;
-        let t327 = t290 + t325 - t326 + t64;
-        let t328 = t306 + t327;
-        let t329 = mul_add(t0, t320, t323);
-        let t330 = t305 + t327;
-        let t331 = t325 - t326 + t64;
-        let t332 = t290 + t331;
-        let t333 = mul_add(t3, t315, -t318);
-        let t334 = mul_add(t2, t315, t319);
-        let t335 = mul_add(t1, t334, t0 * t333);
-        let t336 = t289 + t305 + t331;
-        let t337 = t289 + t331;
-        let t338 = -t146;
-        let t339 = mul_add(-p.d4, t4 * t338, t5 * t53);
-        let t340 = mul_add(-p.a3, t145, mul_add(p.d4, t5 * t338, t4 * t53));
-        let t341 = mul_add(-t2, t340, t3 * t339);
-        let t342 = mul_add(-p.a2, t145, mul_add(t3, t340, t2 * t339));
-        let t343 = mul_add(t1, t342, t0 * t341);
-        let t344 = mul_add(t3, t4, t2 * t5);
-        let t345 = t338 * t344;
-        let t346 = mul_add(p.a3, t4 * t338, t49);
-        let t347 = mul_add(p.a2, t345, t346);
-        let t348 = t56 * t6;
-        let t349 = -t168;
-        let t350 = mul_add(t348, t4, t5 * t349);
-        let t351 = p.a3 * t7 * t19;
-        let t352 = mul_add(-t348, t5, mul_add(t4, t349, -t351));
-        let t353 = mul_add(-t2, t352, t3 * t350);
-        let t354 = p.a2 * t7 * t19;
-        let t355 = mul_add(t3, t352, mul_add(t2, t350, -t354));
-        let t356 = mul_add(t1, t355, t0 * t353);
-        let t357 = t180 * t4;
-        let t358 = mul_add(-t3, t4, -t2 * t5);
-        let t359 = t19 * t358;
-        let t360 = t6 * t359;
-        let t361 = p.a2 * t360;
-        let t362 = t167 - t357;
-        let t363 = t361 + t362;
-        let t364 = -t21;
-        let t365 = prepared[6] * t165;
-        let t366 = mul_add(-t20, t8, t9 * t24);
-        let t367 = t365 + t37 + t366;
-        let t368 = mul_add(-t8, t9 * prepared[63], -t26 - t28 - t30);
-        let t369 = -t23;
-        let t370 = t6 * t25;
-        let t371 = mul_add(t7, t367, -t370);
-        let t372 = t7 * t25;
-        let t373 = mul_add(-t365, t6, t372);
-        let t374 = mul_add(-t6, t369, t7 * t368);
-        let t375 = t6 * t19 * prepared[15];
-        let t376 = mul_add(-t8, t364, -t29);
-        let t377 = t375 - t366 + t376;
-        let t378 = mul_add(-t6, t373, mul_add(t7, t371, t375));
-        let t379 = -t374;
-        let t380 = mul_add(-t4, t18, t173);
-        let t381 = mul_add(t5, t18, t176);
-        let t382 = t4 * t379;
-        let t383 = mul_add(t5, t378, -t382);
-        let t384 = t5 * t379;
-        let t385 = mul_add(-t4, t377, t384);
-        let t386 = mul_add(t4, t378, t384);
-        let t387 = mul_add(t5, t377, t382);
-        let t388 = prepared[23] * t380;
-        let t389 = mul_add(t5, t387, mul_add(t4, t386, t388));
-        let t390 = mul_add(-t4, t385, t5 * t383);
-        let t391 = mul_add(-p.a3, t381, mul_add(t5, t385, t4 * t383));
-        let t392 = t3 * t380;
-        let t393 = mul_add(-t2, t381, t392);
-        let t394 = mul_add(t3, t381, t2 * t380);
-        let t395 = t2 * t391;
-        let t396 = mul_add(t3, t390, -t395);
-        let t397 = t3 * t391;
-        let t398 = mul_add(-t2, t389, t397);
-        let t399 = mul_add(t2, t390, t397);
-        let t400 = mul_add(t3, t389, t395);
-        let t401 = prepared[31] * t393;
-        let t402 = mul_add(t3, t400, mul_add(t2, t399, t401));
-        let t403 = mul_add(-t2, t398, t3 * t396);
-        let t404 = mul_add(-p.a2, t394, mul_add(t3, t398, t2 * t396));
-        let t405 = mul_add(t0, t403, t1 * t404);
-        let t406 = mul_add(t1, t402, t0 * t404);
-        let t407 = mul_add(t1, t406, t0 * t405);
-        let t408 = mul_add(t7, t373, mul_add(t6, t371, -t170));
-        let t409 = mul_add(-t7, t369, -t6 * t368);
-        let t410 = t169 + t409;
-        let t411 = mul_add(-t4, t410, t5 * t408);
-        let t412 = t411 - t180;
-        let t413 = mul_add(t5, t410, t4 * t408);
-        let t414 = t2 * t413;
-        let t415 = t3 * t413;
-        let t416 = mul_add(t3, t412, -t414);
-        let t417 = t416 - t190;
-        let t418 = mul_add(t2, t412, t415);
-        let t419 = t1 * t418;
-        let t420 = mul_add(t0, t417, t419);
-        let t421 = mul_add(t6, t367, t372);
-        let t422 = p.d5 * t7 * t165;
-        let t423 = mul_add(t365, t7, t370);
-        let t424 = t6 * t421;
-        let t425 = t7 * t423;
-        let t426 = t388 + t424 + t425;
-        let t427 = t401 + t426;
-        let t428 = mul_add(t0, t416, t419);
-        let t429 = -t381;
-        let t430 = mul_add(t2, t429, t392);
-        let t431 = mul_add(p.a2, t430, t426);
-        let t432 = t424 + t425;
-        let t433 = t388 + t432;
-        let t434 = mul_add(t3, t411, -t414);
-        let t435 = mul_add(t2, t411, t415);
-        let t436 = mul_add(t1, t435, t0 * t434);
-        let t437 = t277 + t432;
-        let t438 = t275 + t432;
-        let t439 = t376 - t366;
-        let t440 = -t348 - t439;
-        let t441 = mul_add(-t4, t440, t5 * t374);
-        let t442 = mul_add(t5, t440, mul_add(t4, t374, -t351));
-        let t443 = mul_add(-t2, t442, t3 * t441);
-        let t444 = mul_add(t3, t442, mul_add(t2, t441, -t354));
-        let t445 = mul_add(t1, t444, t0 * t443);
-        let t446 = t361 - t357 - t409;
-        let t447 = -t409;
-        let t448 = t447 - t357;
-        let t449 = -t19;
-        let t450 = mul_add(p.d4, t449, mul_add(-p.d5, t6 * t165, t372));
-        let t451 = mul_add(t169, t7, t23);
-        let t452 = mul_add(-t4, t451, t5 * t450);
-        let t453 = mul_add(-p.a3, t6 * t165, mul_add(t5, t451, t4 * t450));
-        let t454 = mul_add(-t2, t453, t3 * t452);
-        let t455 = mul_add(-p.a2, t6 * t165, mul_add(t3, t453, t2 * t452));
-        let t456 = mul_add(t1, t455, t0 * t454);
-        let t457 = mul_add(t4, t449, t177 * t7);
-        let t458 = mul_add(-t5, t449, t174 * t7);
-        let t459 = mul_add(t3, t458, t2 * t457);
-        let t460 = mul_add(p.a3, t458, t370 + t422);
-        let t461 = mul_add(p.a2, t459, t460);
-        let t462 = t370 + t422;
-        let t463 = mul_add(
+        let t218 = prepared[31] * t215;
+        let t219 = mul_add(-t2, t101, mul_add(t3, t100, t218 + t110));
+        let t220 = mul_add(-t2, t217, mul_add(t3, t216, -t110));
+        let t221 = mul_add(t3, t217, mul_add(t2, t216, mul_add(-p.a2, t92, t107)));
+        let t222 = mul_add(t0, t220, t1 * t221);
+        let t223 = mul_add(t1, t219, t0 * t221);
+        let t224 = mul_add(t1, t223, t0 * t222);
+        let t225 = -t102;
+        let t226 = t0 * t225;
+        let t227 = t127 + t226;
+        let t228 = -t141;
+        let t229 = mul_add(t0, t228, t143);
+        let t230 = p.a2 * t136;
+        let t231 = -t165;
+        let t232 = mul_add(t0, t231, t168);
+        let t233 = p.a2 * t157;
+        let t234 = -t199;
+        let t235 = mul_add(t0, t234, t202);
+        let t236 = p.a2 * t193;
+        let t237 = -t71;
+        let t238 = -t77;
+        let t239 = -t78;
+        let t240 = prepared[23] * t237;
+        let t241 = mul_add(-t4, t78, mul_add(t5, t77, t240 + t87));
+        let t242 = mul_add(-t4, t239, mul_add(t5, t238, -t87));
+        let t243 = mul_add(t5, t239, mul_add(t4, t238, mul_add(-p.a3, t69, t84)));
+        let t244 = t3 * t237;
+        let t245 = mul_add(-t2, t69, t244);
+        let t246 = mul_add(t3, t69, t2 * t237);
+        let t247 = t2 * t243;
+        let t248 = mul_add(t3, t242, -t247);
+        let t249 = t3 * t243;
+        let t250 = mul_add(-t2, t241, t249);
+        let t251 = mul_add(t2, t242, t249);
+        let t252 = mul_add(t3, t241, t247);
+        let t253 = prepared[31] * t245;
+        let t254 = mul_add(t3, t252, mul_add(t2, t251, t253));
+        let t255 = mul_add(-t2, t250, t3 * t248);
+        let t256 = mul_add(-p.a2, t246, mul_add(t3, t250, t2 * t248));
+        let t257 = mul_add(t0, t255, t1 * t256);
+        let t258 = mul_add(t1, t254, t0 * t256);
+        let t259 = mul_add(t1, t258, t0 * t257);
+        let t260 = -t79;
+        let t261 = mul_add(t3, t260, -t140);
+        let t262 = mul_add(t2, t260, t138);
+        let t263 = mul_add(t1, t262, t0 * t261);
+        let t264 = t240 + t253;
+        let t265 = -t69;
+        let t266 = mul_add(t2, t265, t244);
+        let t267 = mul_add(p.a2, t266, t240);
+        let t268 = -t133;
+        let t269 = p.a3 * t132;
+        let t270 = mul_add(t2, t268, t135);
+        let t271 = mul_add(p.a2, t270, t269);
+        let t272 = -t150;
+        let t273 = mul_add(t3, t272, -t164);
+        let t274 = mul_add(t2, t272, t162);
+        let t275 = mul_add(t1, t274, t0 * t273);
+        let t276 = t5 * t152;
+        let t277 = t233 + t276;
+        let t278 = -t189;
+        let t279 = mul_add(t3, t278, -t197);
+        let t280 = mul_add(t2, t278, t195);
+        let t281 = mul_add(t1, t280, t0 * t279);
+        let t282 = -t185;
+        let t283 = p.a3 * t182;
+        let t284 = mul_add(t2, t282, t192);
+        let t285 = mul_add(p.a2, t284, t283);
+        let t286 = -t51;
+        let t287 = -t52;
+        let t288 = -t45;
+        let t289 = t42 * prepared[15];
+        let t290 = mul_add(-t6, t287, mul_add(t7, t286, t289 - t65));
+        let t291 = t4 * t53;
+        let t292 = mul_add(t5, t290, -t291);
+        let t293 = t5 * t53;
+        let t294 = mul_add(-t289, t4, t293);
+        let t295 = mul_add(t4, t290, t293);
+        let t296 = mul_add(t289, t5, t291);
+        let t297 = t5 * t288;
+        let t298 = p.a3 * t297;
+        let t299 = prepared[23] * t297;
+        let t300 = mul_add(t5, t296, mul_add(t4, t295, t299));
+        let t301 = mul_add(-t4, t294, t5 * t292);
+        let t302 = mul_add(-p.a3, t288, t292);
+        let t303 = mul_add(t4, t302, t5 * t294);
+        let t304 = t155 - t154;
+        let t305 = t288 * t304;
+        let t306 = t158 + t159;
+        let t307 = t288 * t306;
+        let t308 = t2 * t303;
+        let t309 = mul_add(t3, t301, -t308);
+        let t310 = t3 * t303;
+        let t311 = mul_add(-t2, t300, t310);
+        let t312 = mul_add(t2, t301, t310);
+        let t313 = mul_add(t3, t300, t308);
+        let t314 = p.a2 * t305;
+        let t315 = prepared[31] * t305;
+        let t316 = mul_add(t3, t313, mul_add(t2, t312, t315));
+        let t317 = mul_add(-t2, t311, t3 * t309);
+        let t318 = mul_add(-p.a2, t307, mul_add(t3, t311, t2 * t309));
+        let t319 = mul_add(t0, t317, t1 * t318);
+        let t320 = mul_add(t1, t316, t0 * t318);
+        let t321 = mul_add(t1, t320, t0 * t319);
+        let t322 = mul_add(-p.d4, t288, mul_add(t7, t287, mul_add(t6, t286, t60)));
+        let t323 = -t50;
+        let t324 = mul_add(-t4, t323, t5 * t322);
+        let t325 = mul_add(-p.a3, t42, t324);
+        let t326 = mul_add(t5, t323, t4 * t322);
+        let t327 = t2 * t326;
+        let t328 = t3 * t326;
+        let t329 = mul_add(t3, t325, -t327);
+        let t330 = mul_add(-p.a2, t42, t329);
+        let t331 = mul_add(t2, t325, t328);
+        let t332 = t1 * t331;
+        let t333 = mul_add(t0, t330, t332);
+        let t334 = t7 * t51;
+        let t335 = t6 * t52;
+        let t336 = t299 + t334 - t335 + t65;
+        let t337 = t315 + t336;
+        let t338 = mul_add(t0, t329, t332);
+        let t339 = t314 + t336;
+        let t340 = t334 - t335 + t65;
+        let t341 = t299 + t340;
+        let t342 = mul_add(t3, t324, -t327);
+        let t343 = mul_add(t2, t324, t328);
+        let t344 = mul_add(t1, t343, t0 * t342);
+        let t345 = t298 + t314 + t340;
+        let t346 = t298 + t340;
+        let t347 = -t147;
+        let t348 = t4 * t347;
+        let t349 = mul_add(-p.d4, t348, t5 * t54);
+        let t350 = mul_add(p.d4, t5 * t347, mul_add(t4, t54, -t152));
+        let t351 = mul_add(-t2, t350, t3 * t349);
+        let t352 = mul_add(-p.a2, t146, mul_add(t3, t350, t2 * t349));
+        let t353 = mul_add(t1, t352, t0 * t351);
+        let t354 = t158 + t159;
+        let t355 = t347 * t354;
+        let t356 = mul_add(p.a3, t348, t50);
+        let t357 = mul_add(p.a2, t355, t356);
+        let t358 = t57 * t6;
+        let t359 = -t174;
+        let t360 = mul_add(t358, t4, t5 * t359);
+        let t361 = p.a3 * t179;
+        let t362 = mul_add(-t358, t5, mul_add(t4, t359, -t361));
+        let t363 = mul_add(-t2, t362, t3 * t360);
+        let t364 = p.a2 * t179;
+        let t365 = mul_add(t3, t362, mul_add(t2, t360, -t364));
+        let t366 = mul_add(t1, t365, t0 * t363);
+        let t367 = t188 * t4;
+        let t368 = -t158 - t159;
+        let t369 = t20 * t368;
+        let t370 = t6 * t369;
+        let t371 = p.a2 * t370;
+        let t372 = t173 - t367;
+        let t373 = t371 + t372;
+        let t374 = -t22;
+        let t375 = prepared[6] * t171;
+        let t376 = mul_add(-t21, t8, t9 * t25);
+        let t377 = t375 + t38 + t376;
+        let t378 = mul_add(-t8, t9 * prepared[63], -t27 - t29 - t31);
+        let t379 = -t24;
+        let t380 = t6 * t26;
+        let t381 = mul_add(t7, t377, -t380);
+        let t382 = t7 * t26;
+        let t383 = mul_add(-t375, t6, t382);
+        let t384 = mul_add(-t6, t379, t7 * t378);
+        let t385 = prepared[15] * t187;
+        let t386 = mul_add(-t8, t374, -t30);
+        let t387 = t385 - t376 + t386;
+        let t388 = mul_add(-t6, t383, mul_add(t7, t381, t385));
+        let t389 = -t384;
+        let t390 = mul_add(-t4, t19, t180);
+        let t391 = mul_add(t5, t19, t183);
+        let t392 = t4 * t389;
+        let t393 = mul_add(t5, t388, -t392);
+        let t394 = t5 * t389;
+        let t395 = mul_add(-t4, t387, t394);
+        let t396 = mul_add(t4, t388, t394);
+        let t397 = mul_add(t5, t387, t392);
+        let t398 = prepared[23] * t390;
+        let t399 = mul_add(t5, t397, mul_add(t4, t396, t398));
+        let t400 = mul_add(-t4, t395, t5 * t393);
+        let t401 = mul_add(-p.a3, t391, mul_add(t5, t395, t4 * t393));
+        let t402 = t3 * t390;
+        let t403 = mul_add(-t2, t391, t402);
+        let t404 = mul_add(t3, t391, t2 * t390);
+        let t405 = t2 * t401;
+        let t406 = mul_add(t3, t400, -t405);
+        let t407 = t3 * t401;
+        let t408 = mul_add(-t2, t399, t407);
+        let t409 = mul_add(t2, t400, t407);
+        let t410 = mul_add(t3, t399, t405);
+        let t411 = prepared[31] * t403;
+        let t412 = mul_add(t3, t410, mul_add(t2, t409, t411));
+        let t413 = mul_add(-t2, t408, t3 * t406);
+        let t414 = mul_add(-p.a2, t404, mul_add(t3, t408, t2 * t406));
+        let t415 = mul_add(t0, t413, t1 * t414);
+        let t416 = mul_add(t1, t412, t0 * t414);
+        let t417 = mul_add(t1, t416, t0 * t415);
+        let t418 = mul_add(t7, t383, mul_add(t6, t381, -t176));
+        let t419 = mul_add(-t7, t379, -t6 * t378);
+        let t420 = t175 + t419;
+        let t421 = mul_add(-t4, t420, t5 * t418);
+        let t422 = t421 - t188;
+        let t423 = mul_add(t5, t420, t4 * t418);
+        let t424 = t2 * t423;
+        let t425 = t3 * t423;
+        let t426 = mul_add(t3, t422, -t424);
+        let t427 = t426 - t198;
+        let t428 = mul_add(t2, t422, t425);
+        let t429 = t1 * t428;
+        let t430 = mul_add(t0, t427, t429);
+        let t431 = mul_add(t6, t377, t382);
+        let t432 = p.d5 * t7 * t171;
+        let t433 = mul_add(t375, t7, t380);
+        let t434 = t6 * t431;
+        let t435 = t7 * t433;
+        let t436 = t398 + t434 + t435;
+        let t437 = t411 + t436;
+        let t438 = mul_add(t0, t426, t429);
+        let t439 = -t391;
+        let t440 = mul_add(t2, t439, t402);
+        let t441 = mul_add(p.a2, t440, t436);
+        let t442 = t434 + t435;
+        let t443 = t398 + t442;
+        let t444 = mul_add(t3, t421, -t424);
+        let t445 = mul_add(t2, t421, t425);
+        let t446 = mul_add(t1, t445, t0 * t444);
+        let t447 = t285 + t442;
+        let t448 = t283 + t442;
+        let t449 = t386 - t376;
+        let t450 = -t358 - t449;
+        let t451 = mul_add(-t4, t450, t5 * t384);
+        let t452 = mul_add(t5, t450, mul_add(t4, t384, -t361));
+        let t453 = mul_add(-t2, t452, t3 * t451);
+        let t454 = mul_add(t3, t452, mul_add(t2, t451, -t364));
+        let t455 = mul_add(t1, t454, t0 * t453);
+        let t456 = t371 - t367 - t419;
+        let t457 = -t419;
+        let t458 = t457 - t367;
+        let t459 = -t20;
+        let t460 = t6 * t171;
+        let t461 = mul_add(p.d4, t459, mul_add(-p.d5, t460, t382));
+        let t462 = mul_add(t175, t7, t24);
+        let t463 = mul_add(-t4, t462, t5 * t461);
+        let t464 = mul_add(-p.a3, t460, mul_add(t5, t462, t4 * t461));
+        let t465 = mul_add(-t2, t464, t3 * t463);
+        let t466 = mul_add(-p.a2, t460, mul_add(t3, t464, t2 * t463));
+        let t467 = mul_add(t1, t466, t0 * t465);
+        let t468 = mul_add(t4, t459, t184 * t7);
+        let t469 = mul_add(-t5, t459, t181 * t7);
+        let t470 = mul_add(t3, t469, t2 * t468);
+        let t471 = mul_add(p.a3, t469, t380 + t432);
+        let t472 = mul_add(p.a2, t470, t471);
+        let t473 = t380 + t432;
+        let t474 = mul_add(
             qd[5],
-            t407,
+            t417,
             mul_add(
                 qd[4],
-                t312,
-                mul_add(qd[3], t251, mul_add(qd[2], t216, qd[1] * t206)),
+                t321,
+                mul_add(qd[3], t259, mul_add(qd[2], t224, qd[1] * t214)),
             ),
         );
-        let t464 = qd[2] * t219;
-        let t465 = qd[3] * t255;
-        let t466 = mul_add(
-            t210,
+        let t475 = qd[2] * t227;
+        let t476 = qd[3] * t263;
+        let t477 = mul_add(
+            t218,
             qd[2],
-            mul_add(qd[5], t427, mul_add(qd[4], t328, qd[3] * t256)),
+            mul_add(qd[5], t437, mul_add(qd[4], t337, qd[3] * t264)),
         );
-        let t467 = mul_add(t232, qd[3], mul_add(qd[5], t433, qd[4] * t332));
-        let t468 = mul_add(qd[5], t432, qd[4] * t331);
-        let t469 = qd[5] * t447;
-        let t470 = qd[4] * t167;
-        let t471 = 0.5 * t463;
-        let t472 = mul_add(
+        let t478 = mul_add(t240, qd[3], mul_add(qd[5], t443, qd[4] * t341));
+        let t479 = mul_add(qd[5], t442, qd[4] * t340);
+        let t480 = qd[5] * t457;
+        let t481 = qd[4] * t173;
+        let t482 = 0.5 * t474;
+        let t483 = mul_add(
             qd[5],
-            t195,
+            t203,
             mul_add(
                 qd[4],
-                t163,
-                mul_add(qd[3], t143, mul_add(qd[2], t128, qd[0] * t206)),
+                t169,
+                mul_add(qd[3], t144, mul_add(qd[2], t129, qd[0] * t214)),
             ),
         );
-        let t473 = mul_add(qd[5], t420, mul_add(qd[4], t324, t464 + t465));
-        let t474 = mul_add(2.0, qd[1] * t117, t472 + t473);
-        let t475 = t473 - t472;
-        let t476 = 0.5 * t474;
-        let t477 = 0.5 * t475;
-        let t478 = mul_add(
+        let t484 = mul_add(qd[5], t430, mul_add(qd[4], t333, t475 + t476));
+        let t485 = mul_add(2.0, qd[1] * t118, t483 + t484);
+        let t486 = t484 - t483;
+        let t487 = 0.5 * t485;
+        let t488 = 0.5 * t486;
+        let t489 = mul_add(
             qd[5],
-            t227,
+            t235,
             mul_add(
                 qd[4],
-                t224,
-                mul_add(qd[3], t221, mul_add(qd[1], t219, qd[0] * t216)),
+                t232,
+                mul_add(qd[3], t229, mul_add(qd[1], t227, qd[0] * t224)),
             ),
         );
-        let t479 = mul_add(
+        let t490 = mul_add(
             qd[5],
-            t428,
-            mul_add(qd[4], t329, mul_add(qd[1], t128, t465)),
+            t438,
+            mul_add(qd[4], t338, mul_add(qd[1], t129, t476)),
         );
-        let t480 = mul_add(2.0, t464, t478 + t479);
-        let t481 = t479 - t478;
-        let t482 = 0.5 * t480;
-        let t483 = 0.5 * t481;
-        let t484 = qd[1] + qd[2];
-        let t485 = mul_add(
-            t255,
-            t484,
-            mul_add(qd[5], t273, mul_add(qd[4], t267, qd[0] * t251)),
+        let t491 = mul_add(2.0, t475, t489 + t490);
+        let t492 = t490 - t489;
+        let t493 = 0.5 * t491;
+        let t494 = 0.5 * t492;
+        let t495 = qd[1] + qd[2];
+        let t496 = mul_add(
+            t263,
+            t495,
+            mul_add(qd[5], t281, mul_add(qd[4], t275, qd[0] * t259)),
         );
-        let t486 = mul_add(
-            qd[5],
-            t436,
-            mul_add(qd[4], t335, mul_add(qd[2], t221, qd[1] * t143)),
-        );
-        let t487 = mul_add(2.0, t465, t485 + t486);
-        let t488 = t486 - t485;
-        let t489 = 0.5 * t487;
-        let t490 = 0.5 * t488;
-        let t491 = mul_add(
-            qd[5],
-            t356,
-            mul_add(
-                qd[3],
-                t335,
-                mul_add(qd[2], t329, mul_add(qd[1], t324, qd[0] * t312)),
-            ),
-        );
-        let t492 = mul_add(
-            qd[5],
-            t445,
-            mul_add(qd[3], t267, mul_add(qd[2], t224, qd[1] * t163)),
-        );
-        let t493 = mul_add(2.0, qd[4] * t343, t491 + t492);
-        let t494 = t492 - t491;
-        let t495 = 0.5 * t493;
-        let t496 = 0.5 * t494;
         let t497 = mul_add(
-            qd[4],
-            t445,
+            qd[5],
+            t446,
+            mul_add(qd[4], t344, mul_add(qd[2], t229, qd[1] * t144)),
+        );
+        let t498 = mul_add(2.0, t476, t496 + t497);
+        let t499 = t497 - t496;
+        let t500 = 0.5 * t498;
+        let t501 = 0.5 * t499;
+        let t502 = mul_add(
+            qd[5],
+            t366,
             mul_add(
                 qd[3],
-                t436,
-                mul_add(qd[2], t428, mul_add(qd[1], t420, qd[0] * t407)),
+                t344,
+                mul_add(qd[2], t338, mul_add(qd[1], t333, qd[0] * t321)),
             ),
         );
-        let t498 = mul_add(
-            qd[4],
-            t356,
-            mul_add(qd[3], t273, mul_add(qd[2], t227, qd[1] * t195)),
+        let t503 = mul_add(
+            qd[5],
+            t455,
+            mul_add(qd[3], t275, mul_add(qd[2], t232, qd[1] * t169)),
         );
-        let t499 = mul_add(2.0, qd[5] * t456, t497 + t498);
-        let t500 = t498 - t497;
-        let t501 = 0.5 * t499;
-        let t502 = 0.5 * t500;
-        let t503 = 0.5 * t466;
-        let t504 = t127 + t218;
-        let t505 = mul_add(
-            t210,
+        let t504 = mul_add(2.0, qd[4] * t353, t502 + t503);
+        let t505 = t503 - t502;
+        let t506 = 0.5 * t504;
+        let t507 = 0.5 * t505;
+        let t508 = mul_add(
+            qd[4],
+            t455,
+            mul_add(
+                qd[3],
+                t446,
+                mul_add(qd[2], t438, mul_add(qd[1], t430, qd[0] * t417)),
+            ),
+        );
+        let t509 = mul_add(
+            qd[4],
+            t366,
+            mul_add(qd[3], t281, mul_add(qd[2], t235, qd[1] * t203)),
+        );
+        let t510 = mul_add(2.0, qd[5] * t467, t508 + t509);
+        let t511 = t509 - t508;
+        let t512 = 0.5 * t510;
+        let t513 = 0.5 * t511;
+        let t514 = 0.5 * t477;
+        let t515 = t128 + t226;
+        let t516 = mul_add(
+            t218,
             qd[1],
             mul_add(
-                t228,
+                t236,
                 qd[5],
-                mul_add(t225, qd[4], mul_add(t222, qd[3], qd[0] * t504)),
+                mul_add(t233, qd[4], mul_add(t230, qd[3], qd[0] * t515)),
             ),
         );
-        let t506 = mul_add(qd[5], t431, mul_add(qd[4], t330, qd[3] * t259));
-        let t507 = mul_add(2.0, p.a2 * qd[2] * t123, t505 + t506);
-        let t508 = t506 - t505;
-        let t509 = 0.5 * t507;
-        let t510 = 0.5 * t508;
-        let t511 = t255 - t143;
-        let t512 = mul_add(
+        let t517 = mul_add(qd[5], t441, mul_add(qd[4], t339, qd[3] * t267));
+        let t518 = mul_add(2.0, p.a2 * qd[2] * t124, t516 + t517);
+        let t519 = t517 - t516;
+        let t520 = 0.5 * t518;
+        let t521 = 0.5 * t519;
+        let t522 = t263 - t144;
+        let t523 = mul_add(
             qd[5],
-            t277,
+            t285,
             mul_add(
                 qd[4],
-                t269,
-                mul_add(qd[2], t259, mul_add(qd[1], t256, qd[0] * t511)),
+                t277,
+                mul_add(qd[2], t267, mul_add(qd[1], t264, qd[0] * t522)),
             ),
         );
-        let t513 = mul_add(qd[5], t437, mul_add(qd[4], t336, t222 * qd[2]));
-        let t514 = mul_add(2.0, qd[3] * t263, t512 + t513);
-        let t515 = t513 - t512;
-        let t516 = 0.5 * t514;
-        let t517 = 0.5 * t515;
-        let t518 = t324 - t163;
-        let t519 = mul_add(
+        let t524 = mul_add(qd[5], t447, mul_add(qd[4], t345, t230 * qd[2]));
+        let t525 = mul_add(2.0, qd[3] * t271, t523 + t524);
+        let t526 = t524 - t523;
+        let t527 = 0.5 * t525;
+        let t528 = 0.5 * t526;
+        let t529 = t333 - t169;
+        let t530 = mul_add(
             qd[5],
-            t363,
+            t373,
             mul_add(
                 qd[3],
-                t336,
-                mul_add(qd[2], t330, mul_add(qd[1], t328, qd[0] * t518)),
+                t345,
+                mul_add(qd[2], t339, mul_add(qd[1], t337, qd[0] * t529)),
             ),
         );
-        let t520 = mul_add(qd[5], t446, mul_add(qd[3], t269, t225 * qd[2]));
-        let t521 = mul_add(2.0, qd[4] * t347, t519 + t520);
-        let t522 = t520 - t519;
-        let t523 = 0.5 * t521;
-        let t524 = 0.5 * t522;
-        let t525 = t420 - t195;
-        let t526 = mul_add(
+        let t531 = mul_add(qd[5], t456, mul_add(qd[3], t277, t233 * qd[2]));
+        let t532 = mul_add(2.0, qd[4] * t357, t530 + t531);
+        let t533 = t531 - t530;
+        let t534 = 0.5 * t532;
+        let t535 = 0.5 * t533;
+        let t536 = t430 - t203;
+        let t537 = mul_add(
             qd[4],
-            t446,
+            t456,
             mul_add(
                 qd[3],
-                t437,
-                mul_add(qd[2], t431, mul_add(qd[1], t427, qd[0] * t525)),
+                t447,
+                mul_add(qd[2], t441, mul_add(qd[1], t437, qd[0] * t536)),
             ),
         );
-        let t527 = mul_add(qd[4], t363, mul_add(qd[3], t277, t228 * qd[2]));
-        let t528 = mul_add(2.0, qd[5] * t461, t526 + t527);
-        let t529 = t527 - t526;
-        let t530 = 0.5 * t528;
-        let t531 = 0.5 * t529;
-        let t532 = 0.5 * t467;
-        let t533 = t255 - t221;
-        let t534 = t259 - t222;
-        let t535 = mul_add(
-            t232,
+        let t538 = mul_add(qd[4], t373, mul_add(qd[3], t285, t236 * qd[2]));
+        let t539 = mul_add(2.0, qd[5] * t472, t537 + t538);
+        let t540 = t538 - t537;
+        let t541 = 0.5 * t539;
+        let t542 = 0.5 * t540;
+        let t543 = 0.5 * t478;
+        let t544 = t263 - t229;
+        let t545 = t267 - t230;
+        let t546 = mul_add(
+            t240,
             qd[2],
             mul_add(
-                t275,
+                t283,
                 qd[5],
-                mul_add(t268, qd[4], mul_add(qd[1], t534, qd[0] * t533)),
+                mul_add(t276, qd[4], mul_add(qd[1], t545, qd[0] * t544)),
             ),
         );
-        let t536 = mul_add(qd[5], t438, qd[4] * t337);
-        let t537 = mul_add(2.0, t261 * qd[3], t535 + t536);
-        let t538 = t536 - t535;
-        let t539 = 0.5 * t537;
-        let t540 = 0.5 * t538;
-        let t541 = t329 - t224;
-        let t542 = t330 - t225;
-        let t543 = mul_add(
+        let t547 = mul_add(qd[5], t448, qd[4] * t346);
+        let t548 = mul_add(2.0, t269 * qd[3], t546 + t547);
+        let t549 = t547 - t546;
+        let t550 = 0.5 * t548;
+        let t551 = 0.5 * t549;
+        let t552 = t338 - t232;
+        let t553 = t339 - t233;
+        let t554 = mul_add(
             qd[5],
-            t362,
+            t372,
             mul_add(
                 qd[3],
-                t337,
-                mul_add(qd[2], t332, mul_add(qd[1], t542, qd[0] * t541)),
+                t346,
+                mul_add(qd[2], t341, mul_add(qd[1], t553, qd[0] * t552)),
             ),
         );
-        let t544 = mul_add(qd[5], t448, t268 * qd[3]);
-        let t545 = mul_add(2.0, qd[4] * t346, t543 + t544);
-        let t546 = t544 - t543;
-        let t547 = 0.5 * t545;
-        let t548 = 0.5 * t546;
-        let t549 = t428 - t227;
-        let t550 = t431 - t228;
-        let t551 = mul_add(
+        let t555 = mul_add(qd[5], t458, t276 * qd[3]);
+        let t556 = mul_add(2.0, qd[4] * t356, t554 + t555);
+        let t557 = t555 - t554;
+        let t558 = 0.5 * t556;
+        let t559 = 0.5 * t557;
+        let t560 = t438 - t235;
+        let t561 = t441 - t236;
+        let t562 = mul_add(
             qd[4],
-            t448,
+            t458,
             mul_add(
                 qd[3],
-                t438,
-                mul_add(qd[2], t433, mul_add(qd[1], t550, qd[0] * t549)),
+                t448,
+                mul_add(qd[2], t443, mul_add(qd[1], t561, qd[0] * t560)),
             ),
         );
-        let t552 = mul_add(qd[4], t362, t275 * qd[3]);
-        let t553 = mul_add(2.0, qd[5] * t460, t551 + t552);
-        let t554 = t552 - t551;
-        let t555 = 0.5 * t553;
-        let t556 = 0.5 * t554;
-        let t557 = 0.5 * t468;
-        let t558 = t335 - t267;
-        let t559 = t336 - t269;
-        let t560 = t337 - t268;
-        let t561 = mul_add(
+        let t563 = mul_add(qd[4], t372, t283 * qd[3]);
+        let t564 = mul_add(2.0, qd[5] * t471, t562 + t563);
+        let t565 = t563 - t562;
+        let t566 = 0.5 * t564;
+        let t567 = 0.5 * t565;
+        let t568 = 0.5 * t479;
+        let t569 = t344 - t275;
+        let t570 = t345 - t277;
+        let t571 = t346 - t276;
+        let t572 = mul_add(
             qd[5],
-            t167,
+            t173,
             mul_add(
                 qd[3],
-                t331,
-                mul_add(qd[2], t560, mul_add(qd[1], t559, qd[0] * t558)),
+                t340,
+                mul_add(qd[2], t571, mul_add(qd[1], t570, qd[0] * t569)),
             ),
         );
-        let t562 = mul_add(2.0, qd[4] * t49, t469 + t561);
-        let t563 = t469 - t561;
-        let t564 = 0.5 * t562;
-        let t565 = 0.5 * t563;
-        let t566 = t436 - t273;
-        let t567 = qd[1] + qd[2] + qd[3];
-        let t568 = mul_add(t432, t567, mul_add(qd[4], t447, qd[0] * t566));
-        let t569 = mul_add(2.0, qd[5] * t462, t470 + t568);
-        let t570 = t470 - t568;
-        let t571 = 0.5 * t569;
-        let t572 = 0.5 * t570;
-        let t573 = 0.5 * qd[5] * t439;
-        let t574 = t445 - t356;
-        let t575 = t447 - t167;
-        let t576 = qd[1] + qd[2] + qd[3];
-        let t577 = mul_add(t575, t576, mul_add(qd[4], t439, qd[0] * t574));
-        let t578 = mul_add(0.5, t577, qd[5] * t369);
-        let t579 = -t577;
-        let t580 = t578;
-        let t581 = 0.5 * t579;
-        m[(0, 0)] = t121;
-        m[(1, 0)] = t120;
-        m[(0, 1)] = t120;
-        m[(1, 1)] = t108;
-        m[(2, 0)] = t129;
-        m[(0, 2)] = t129;
-        m[(2, 1)] = t125;
-        m[(1, 2)] = t125;
-        m[(2, 2)] = t85;
-        m[(3, 0)] = t144;
-        m[(0, 3)] = t144;
-        m[(3, 1)] = t141;
-        m[(1, 3)] = t141;
-        m[(3, 2)] = t133;
-        m[(2, 3)] = t133;
-        m[(3, 3)] = t62;
-        m[(4, 0)] = t164;
-        m[(0, 4)] = t164;
-        m[(4, 1)] = t161;
-        m[(1, 4)] = t161;
-        m[(4, 2)] = t151;
-        m[(2, 4)] = t151;
-        m[(4, 3)] = t52;
-        m[(3, 4)] = t52;
-        m[(4, 4)] = t35;
-        m[(5, 0)] = t196;
-        m[(0, 5)] = t196;
-        m[(5, 1)] = t193;
-        m[(1, 5)] = t193;
-        m[(5, 2)] = t183;
-        m[(2, 5)] = t183;
-        m[(5, 3)] = t168;
-        m[(3, 5)] = t168;
-        m[(5, 4)] = t25;
-        m[(4, 5)] = t25;
+        let t573 = mul_add(2.0, qd[4] * t50, t480 + t572);
+        let t574 = t480 - t572;
+        let t575 = 0.5 * t573;
+        let t576 = 0.5 * t574;
+        let t577 = t446 - t281;
+        let t578 = qd[1] + qd[2] + qd[3];
+        let t579 = mul_add(t442, t578, mul_add(qd[4], t457, qd[0] * t577));
+        let t580 = mul_add(2.0, qd[5] * t473, t481 + t579);
+        let t581 = t481 - t579;
+        let t582 = 0.5 * t580;
+        let t583 = 0.5 * t581;
+        let t584 = 0.5 * qd[5] * t449;
+        let t585 = t455 - t366;
+        let t586 = t457 - t173;
+        let t587 = qd[1] + qd[2] + qd[3];
+        let t588 = mul_add(t586, t587, mul_add(qd[4], t449, qd[0] * t585));
+        let t589 = mul_add(0.5, t588, qd[5] * t379);
+        let t590 = -t588;
+        let t591 = t589;
+        let t592 = 0.5 * t590;
+        m[(0, 0)] = t122;
+        m[(1, 0)] = t121;
+        m[(0, 1)] = t121;
+        m[(1, 1)] = t109;
+        m[(2, 0)] = t130;
+        m[(0, 2)] = t130;
+        m[(2, 1)] = t126;
+        m[(1, 2)] = t126;
+        m[(2, 2)] = t86;
+        m[(3, 0)] = t145;
+        m[(0, 3)] = t145;
+        m[(3, 1)] = t142;
+        m[(1, 3)] = t142;
+        m[(3, 2)] = t134;
+        m[(2, 3)] = t134;
+        m[(3, 3)] = t63;
+        m[(4, 0)] = t170;
+        m[(0, 4)] = t170;
+        m[(4, 1)] = t167;
+        m[(1, 4)] = t167;
+        m[(4, 2)] = t153;
+        m[(2, 4)] = t153;
+        m[(4, 3)] = t53;
+        m[(3, 4)] = t53;
+        m[(4, 4)] = t36;
+        m[(5, 0)] = t204;
+        m[(0, 5)] = t204;
+        m[(5, 1)] = t201;
+        m[(1, 5)] = t201;
+        m[(5, 2)] = t191;
+        m[(2, 5)] = t191;
+        m[(5, 3)] = t174;
+        m[(3, 5)] = t174;
+        m[(5, 4)] = t26;
+        m[(4, 5)] = t26;
         m[(5, 5)] = prepared[7];
-        c[(0, 0)] = t471;
-        c[(0, 1)] = t476;
-        c[(0, 2)] = t482;
-        c[(0, 3)] = t489;
-        c[(0, 4)] = t495;
-        c[(0, 5)] = t501;
-        c[(1, 0)] = t477;
-        c[(1, 1)] = t503;
-        c[(1, 2)] = t509;
-        c[(1, 3)] = t516;
-        c[(1, 4)] = t523;
-        c[(1, 5)] = t530;
-        c[(2, 0)] = t483;
-        c[(2, 1)] = t510;
-        c[(2, 2)] = t532;
-        c[(2, 3)] = t539;
-        c[(2, 4)] = t547;
-        c[(2, 5)] = t555;
-        c[(3, 0)] = t490;
-        c[(3, 1)] = t517;
-        c[(3, 2)] = t540;
-        c[(3, 3)] = t557;
-        c[(3, 4)] = t564;
-        c[(3, 5)] = t571;
-        c[(4, 0)] = t496;
-        c[(4, 1)] = t524;
-        c[(4, 2)] = t548;
-        c[(4, 3)] = t565;
-        c[(4, 4)] = t573;
-        c[(4, 5)] = t580;
-        c[(5, 0)] = t502;
-        c[(5, 1)] = t531;
-        c[(5, 2)] = t556;
-        c[(5, 3)] = t572;
-        c[(5, 4)] = t581;
+        c[(0, 0)] = t482;
+        c[(0, 1)] = t487;
+        c[(0, 2)] = t493;
+        c[(0, 3)] = t500;
+        c[(0, 4)] = t506;
+        c[(0, 5)] = t512;
+        c[(1, 0)] = t488;
+        c[(1, 1)] = t514;
+        c[(1, 2)] = t520;
+        c[(1, 3)] = t527;
+        c[(1, 4)] = t534;
+        c[(1, 5)] = t541;
+        c[(2, 0)] = t494;
+        c[(2, 1)] = t521;
+        c[(2, 2)] = t543;
+        c[(2, 3)] = t550;
+        c[(2, 4)] = t558;
+        c[(2, 5)] = t566;
+        c[(3, 0)] = t501;
+        c[(3, 1)] = t528;
+        c[(3, 2)] = t551;
+        c[(3, 3)] = t568;
+        c[(3, 4)] = t575;
+        c[(3, 5)] = t582;
+        c[(4, 0)] = t507;
+        c[(4, 1)] = t535;
+        c[(4, 2)] = t559;
+        c[(4, 3)] = t576;
+        c[(4, 4)] = t584;
+        c[(4, 5)] = t591;
+        c[(5, 0)] = t513;
+        c[(5, 1)] = t542;
+        c[(5, 2)] = t567;
+        c[(5, 3)] = t583;
+        c[(5, 4)] = t592;
         c[(5, 5)] = 0.0;
         gravity[0] = 0.0;
-        gravity[1] = t203;
-        gravity[2] = t201;
-        gravity[3] = t200;
-        gravity[4] = t199;
-        gravity[5] = t197;
+        gravity[1] = t211;
+        gravity[2] = t209;
+        gravity[3] = t208;
+        gravity[4] = t207;
+        gravity[5] = t205;
     }
 }
 impl Factorizations<6> for Ur5 {
@@ -4101,91 +4137,93 @@ impl Factorizations<6> for Ur5 {
         out: &mut SMatrix<f64, 6, 6>,
     ) -> Result<(), NotPositiveDefinite> {
         let t0 = 1.0 / m[(0, 0)];
-        let t1 = mul_add(-m[(1, 0)], m[(1, 0)] * t0, m[(1, 1)]);
-        let t2 = mul_add(-m[(1, 0)], m[(2, 0)] * t0, m[(2, 1)]);
-        let t3 = mul_add(-m[(1, 0)], m[(3, 0)] * t0, m[(3, 1)]);
-        let t4 = mul_add(-m[(1, 0)], m[(4, 0)] * t0, m[(4, 1)]);
-        let t5 = mul_add(-m[(1, 0)], m[(5, 0)] * t0, m[(5, 1)]);
-        let t6 = 1.0 / t1;
-        let t7 = mul_add(-t2, t2 * t6, mul_add(-m[(2, 0)], m[(2, 0)] * t0, m[(2, 2)]));
-        let t8 = mul_add(-t2, t3 * t6, mul_add(-m[(2, 0)], m[(3, 0)] * t0, m[(3, 2)]));
-        let t9 = mul_add(-t2, t4 * t6, mul_add(-m[(2, 0)], m[(4, 0)] * t0, m[(4, 2)]));
-        let t10 = mul_add(-t2, t5 * t6, mul_add(-m[(2, 0)], m[(5, 0)] * t0, m[(5, 2)]));
-        let t11 = 1.0 / t7;
-        let t12 = mul_add(
-            -t8,
-            t8 * t11,
-            mul_add(-t3, t3 * t6, mul_add(-m[(3, 0)], m[(3, 0)] * t0, m[(3, 3)])),
+        let t1 = t0 * m[(1, 0)];
+        let t2 = mul_add(-m[(1, 0)], t1, m[(1, 1)]);
+        let t3 = mul_add(-m[(2, 0)], t1, m[(2, 1)]);
+        let t4 = mul_add(-m[(3, 0)], t1, m[(3, 1)]);
+        let t5 = mul_add(-m[(4, 0)], t1, m[(4, 1)]);
+        let t6 = mul_add(-m[(5, 0)], t1, m[(5, 1)]);
+        let t7 = 1.0 / t2;
+        let t8 = t0 * m[(2, 0)];
+        let t9 = t3 * t7;
+        let t10 = mul_add(-t3, t9, mul_add(-m[(2, 0)], t8, m[(2, 2)]));
+        let t11 = mul_add(-t4, t9, mul_add(-m[(3, 0)], t8, m[(3, 2)]));
+        let t12 = mul_add(-t5, t9, mul_add(-m[(4, 0)], t8, m[(4, 2)]));
+        let t13 = mul_add(-t6, t9, mul_add(-m[(5, 0)], t8, m[(5, 2)]));
+        let t14 = 1.0 / t10;
+        let t15 = t0 * m[(3, 0)];
+        let t16 = t4 * t7;
+        let t17 = t11 * t14;
+        let t18 = mul_add(
+            -t11,
+            t17,
+            mul_add(-t4, t16, mul_add(-m[(3, 0)], t15, m[(3, 3)])),
         );
-        let t13 = mul_add(
-            -t8,
-            t9 * t11,
-            mul_add(-t3, t4 * t6, mul_add(-m[(3, 0)], m[(4, 0)] * t0, m[(4, 3)])),
-        );
-        let t14 = mul_add(
-            -t8,
-            t10 * t11,
-            mul_add(-t3, t5 * t6, mul_add(-m[(3, 0)], m[(5, 0)] * t0, m[(5, 3)])),
-        );
-        let t15 = 1.0 / t12;
-        let t16 = mul_add(
-            -t13,
-            t13 * t15,
-            mul_add(
-                -t9,
-                t9 * t11,
-                mul_add(-t4, t4 * t6, mul_add(-m[(4, 0)], m[(4, 0)] * t0, m[(4, 4)])),
-            ),
-        );
-        let t17 = mul_add(
-            -t13,
-            t14 * t15,
-            mul_add(
-                -t9,
-                t10 * t11,
-                mul_add(-t4, t5 * t6, mul_add(-m[(4, 0)], m[(5, 0)] * t0, m[(5, 4)])),
-            ),
-        );
-        let t18 = 1.0 / t16;
         let t19 = mul_add(
-            -t17,
-            t17 * t18,
+            -t12,
+            t17,
+            mul_add(-t5, t16, mul_add(-m[(4, 0)], t15, m[(4, 3)])),
+        );
+        let t20 = mul_add(
+            -t13,
+            t17,
+            mul_add(-t6, t16, mul_add(-m[(5, 0)], t15, m[(5, 3)])),
+        );
+        let t21 = 1.0 / t18;
+        let t22 = t0 * m[(4, 0)];
+        let t23 = t5 * t7;
+        let t24 = t12 * t14;
+        let t25 = t19 * t21;
+        let t26 = mul_add(
+            -t19,
+            t25,
+            mul_add(-t12, t24, mul_add(-t5, t23, mul_add(-m[(4, 0)], t22, m[(4, 4)]))),
+        );
+        let t27 = mul_add(
+            -t20,
+            t25,
+            mul_add(-t13, t24, mul_add(-t6, t23, mul_add(-m[(5, 0)], t22, m[(5, 4)]))),
+        );
+        let t28 = 1.0 / t26;
+        let t29 = mul_add(
+            -t27,
+            t27 * t28,
             mul_add(
-                -t14,
-                t14 * t15,
+                -t20,
+                t20 * t21,
                 mul_add(
-                    -t10,
-                    t10 * t11,
-                    mul_add(-t5, t5 * t6, mul_add(-m[(5, 0)], m[(5, 0)] * t0, m[(5, 5)])),
+                    -t13,
+                    t13 * t14,
+                    mul_add(-t6, t6 * t7, mul_add(-m[(5, 0)], m[(5, 0)] * t0, m[(5, 5)])),
                 ),
             ),
         );
-        let t20 = sqrt(m[(0, 0)]);
-        let t21 = 1.0 / t20;
-        let t22 = m[(1, 0)] * t21;
-        let t23 = m[(2, 0)] * t21;
-        let t24 = m[(3, 0)] * t21;
-        let t25 = m[(4, 0)] * t21;
-        let t26 = m[(5, 0)] * t21;
-        let t27 = sqrt(t1);
-        let t28 = 1.0 / t27;
-        let t29 = t2 * t28;
-        let t30 = t3 * t28;
-        let t31 = t4 * t28;
-        let t32 = t5 * t28;
-        let t33 = sqrt(t7);
-        let t34 = 1.0 / t33;
-        let t35 = t8 * t34;
-        let t36 = t9 * t34;
-        let t37 = t10 * t34;
-        let t38 = sqrt(t12);
-        let t39 = 1.0 / t38;
-        let t40 = t13 * t39;
-        let t41 = t14 * t39;
-        let t42 = sqrt(t16);
-        let t43 = 1.0 / t42;
-        let t44 = t17 * t43;
-        let t45 = sqrt(t19);
+        let t30 = sqrt(m[(0, 0)]);
+        let t31 = 1.0 / t30;
+        let t32 = m[(1, 0)] * t31;
+        let t33 = m[(2, 0)] * t31;
+        let t34 = m[(3, 0)] * t31;
+        let t35 = m[(4, 0)] * t31;
+        let t36 = m[(5, 0)] * t31;
+        let t37 = sqrt(t2);
+        let t38 = 1.0 / t37;
+        let t39 = t3 * t38;
+        let t40 = t4 * t38;
+        let t41 = t5 * t38;
+        let t42 = t6 * t38;
+        let t43 = sqrt(t10);
+        let t44 = 1.0 / t43;
+        let t45 = t11 * t44;
+        let t46 = t12 * t44;
+        let t47 = t13 * t44;
+        let t48 = sqrt(t18);
+        let t49 = 1.0 / t48;
+        let t50 = t19 * t49;
+        let t51 = t20 * t49;
+        let t52 = sqrt(t26);
+        let t53 = 1.0 / t52;
+        let t54 = t27 * t53;
+        let t55 = sqrt(t29);
         let v = m[(0, 0)];
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
@@ -4193,77 +4231,77 @@ impl Factorizations<6> for Ur5 {
                 value: v,
             });
         }
-        let v = t1;
+        let v = t2;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: v,
             });
         }
-        let v = t7;
+        let v = t10;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: v,
             });
         }
-        let v = t12;
+        let v = t18;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: v,
             });
         }
-        let v = t16;
+        let v = t26;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: v,
             });
         }
-        let v = t19;
+        let v = t29;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: v,
             });
         }
-        out[(0, 0)] = t20;
-        out[(0, 1)] = t22;
-        out[(0, 2)] = t23;
-        out[(0, 3)] = t24;
-        out[(0, 4)] = t25;
-        out[(0, 5)] = t26;
+        out[(0, 0)] = t30;
+        out[(0, 1)] = t32;
+        out[(0, 2)] = t33;
+        out[(0, 3)] = t34;
+        out[(0, 4)] = t35;
+        out[(0, 5)] = t36;
         out[(1, 0)] = 0.0;
-        out[(1, 1)] = t27;
-        out[(1, 2)] = t29;
-        out[(1, 3)] = t30;
-        out[(1, 4)] = t31;
-        out[(1, 5)] = t32;
+        out[(1, 1)] = t37;
+        out[(1, 2)] = t39;
+        out[(1, 3)] = t40;
+        out[(1, 4)] = t41;
+        out[(1, 5)] = t42;
         out[(2, 0)] = 0.0;
         out[(2, 1)] = 0.0;
-        out[(2, 2)] = t33;
-        out[(2, 3)] = t35;
-        out[(2, 4)] = t36;
-        out[(2, 5)] = t37;
+        out[(2, 2)] = t43;
+        out[(2, 3)] = t45;
+        out[(2, 4)] = t46;
+        out[(2, 5)] = t47;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = 0.0;
         out[(3, 2)] = 0.0;
-        out[(3, 3)] = t38;
-        out[(3, 4)] = t40;
-        out[(3, 5)] = t41;
+        out[(3, 3)] = t48;
+        out[(3, 4)] = t50;
+        out[(3, 5)] = t51;
         out[(4, 0)] = 0.0;
         out[(4, 1)] = 0.0;
         out[(4, 2)] = 0.0;
         out[(4, 3)] = 0.0;
-        out[(4, 4)] = t42;
-        out[(4, 5)] = t44;
+        out[(4, 4)] = t52;
+        out[(4, 5)] = t54;
         out[(5, 0)] = 0.0;
         out[(5, 1)] = 0.0;
         out[(5, 2)] = 0.0;
         out[(5, 3)] = 0.0;
         out[(5, 4)] = 0.0;
-        out[(5, 5)] = t45;
+        out[(5, 5)] = t55;
         Ok(())
     }
     /// `(L̇, Ṅ)` of [`Self::ldlt_from_base_into`] from its factor `f` and `Ṁ` (`out.l` strictly lower).
@@ -4586,161 +4624,170 @@ impl Factorizations<6> for Ur5 {
         let t24 = mul_add(-t5, f.l[(5, 0)], -t9 * f.l[(5, 4)]);
         let t25 = mul_add(f.d[5], t24, mdot[(4, 0)] - t23);
         let t26 = t3 * t25;
-        let t27 = mul_add(-t14, f.l[(4, 3)] * f.d[4], -t6 * f.l[(5, 3)] * f.d[5]);
-        let t28 = mul_add(2.0, t27, mul_add(-t11, f.l[(4, 3)], mdot[(3, 3)]));
-        let t29 = f.l[(3, 2)] * t28;
-        let t30 = mul_add(-t6, f.l[(5, 2)], -t7 * f.l[(5, 3)]);
-        let t31 = mul_add(-t18, f.d[4], -t15);
-        let t32 = mul_add(
+        let t27 = t14 * f.d[4];
+        let t28 = mul_add(-f.l[(4, 3)], t27, -t6 * f.l[(5, 3)] * f.d[5]);
+        let t29 = mul_add(2.0, t28, mul_add(-t11, f.l[(4, 3)], mdot[(3, 3)]));
+        let t30 = f.l[(3, 2)] * t29;
+        let t31 = mul_add(-t6, f.l[(5, 2)], -t7 * f.l[(5, 3)]);
+        let t32 = t18 * f.d[4];
+        let t33 = -t32 - t15;
+        let t34 = mul_add(
             f.l[(4, 3)],
-            t31,
-            mul_add(f.d[5], t30, mul_add(-t14, f.l[(4, 2)] * f.d[4], mdot[(3, 2)] - t29)),
+            t33,
+            mul_add(f.d[5], t31, mul_add(-f.l[(4, 2)], t27, mdot[(3, 2)] - t30)),
         );
-        let t33 = t2 * t32;
-        let t34 = f.l[(3, 1)] * t28;
-        let t35 = mul_add(-t6, f.l[(5, 1)], -t8 * f.l[(5, 3)]);
-        let t36 = mul_add(-t22, f.d[4], -t19);
-        let t37 = mul_add(
+        let t35 = t2 * t34;
+        let t36 = f.l[(3, 1)] * t29;
+        let t37 = mul_add(-t6, f.l[(5, 1)], -t8 * f.l[(5, 3)]);
+        let t38 = t22 * f.d[4];
+        let t39 = -t38 - t19;
+        let t40 = mul_add(
             f.l[(4, 3)],
-            t36,
-            mul_add(f.d[5], t35, mul_add(-t14, f.l[(4, 1)] * f.d[4], mdot[(3, 1)] - t34)),
+            t39,
+            mul_add(f.d[5], t37, mul_add(-f.l[(4, 1)], t27, mdot[(3, 1)] - t36)),
         );
-        let t38 = t2 * t37;
-        let t39 = f.l[(3, 0)] * t28;
-        let t40 = mul_add(-t6, f.l[(5, 0)], -t9 * f.l[(5, 3)]);
-        let t41 = mul_add(-t26, f.d[4], -t23);
-        let t42 = mul_add(
+        let t41 = t2 * t40;
+        let t42 = f.l[(3, 0)] * t29;
+        let t43 = mul_add(-t6, f.l[(5, 0)], -t9 * f.l[(5, 3)]);
+        let t44 = t26 * f.d[4];
+        let t45 = -t44 - t23;
+        let t46 = mul_add(
             f.l[(4, 3)],
-            t41,
-            mul_add(f.d[5], t40, mul_add(-t14, f.l[(4, 0)] * f.d[4], mdot[(3, 0)] - t39)),
+            t45,
+            mul_add(f.d[5], t43, mul_add(-f.l[(4, 0)], t27, mdot[(3, 0)] - t42)),
         );
-        let t43 = t2 * t42;
-        let t44 = mul_add(
-            -t33,
-            f.l[(3, 2)] * f.d[3],
-            mul_add(-t18, f.l[(4, 2)] * f.d[4], -t7 * f.l[(5, 2)] * f.d[5]),
+        let t47 = t2 * t46;
+        let t48 = t35 * f.d[3];
+        let t49 = mul_add(
+            -f.l[(3, 2)],
+            t48,
+            mul_add(-f.l[(4, 2)], t32, -t7 * f.l[(5, 2)] * f.d[5]),
         );
-        let t45 = mul_add(
-            2.0,
-            t44,
-            mul_add(-t29, f.l[(3, 2)], mul_add(-t15, f.l[(4, 2)], mdot[(2, 2)])),
-        );
-        let t46 = f.l[(2, 1)] * t45;
-        let t47 = mul_add(-t7, f.l[(5, 1)], -t8 * f.l[(5, 2)]);
-        let t48 = mul_add(-t22, f.d[4], -t19);
-        let t49 = mul_add(-t38, f.d[3], -t34);
         let t50 = mul_add(
-            f.l[(3, 2)],
+            2.0,
             t49,
-            mul_add(
-                f.l[(4, 2)],
-                t48,
-                mul_add(
-                    f.d[5],
-                    t47,
-                    mul_add(
-                        -t33,
-                        f.l[(3, 1)] * f.d[3],
-                        mul_add(-t18, f.l[(4, 1)] * f.d[4], mdot[(2, 1)] - t46),
-                    ),
-                ),
-            ),
+            mul_add(-t30, f.l[(3, 2)], mul_add(-t15, f.l[(4, 2)], mdot[(2, 2)])),
         );
-        let t51 = t1 * t50;
-        let t52 = f.l[(2, 0)] * t45;
-        let t53 = mul_add(-t7, f.l[(5, 0)], -t9 * f.l[(5, 2)]);
-        let t54 = mul_add(-t26, f.d[4], -t23);
-        let t55 = mul_add(-t43, f.d[3], -t39);
+        let t51 = f.l[(2, 1)] * t50;
+        let t52 = mul_add(-t7, f.l[(5, 1)], -t8 * f.l[(5, 2)]);
+        let t53 = -t38 - t19;
+        let t54 = t41 * f.d[3];
+        let t55 = -t54 - t36;
         let t56 = mul_add(
             f.l[(3, 2)],
             t55,
             mul_add(
                 f.l[(4, 2)],
-                t54,
+                t53,
                 mul_add(
                     f.d[5],
-                    t53,
+                    t52,
                     mul_add(
-                        -t33,
-                        f.l[(3, 0)] * f.d[3],
-                        mul_add(-t18, f.l[(4, 0)] * f.d[4], mdot[(2, 0)] - t52),
+                        -f.l[(3, 1)],
+                        t48,
+                        mul_add(-f.l[(4, 1)], t32, mdot[(2, 1)] - t51),
                     ),
                 ),
             ),
         );
         let t57 = t1 * t56;
-        let t58 = mul_add(
-            -t51,
-            f.l[(2, 1)] * f.d[2],
+        let t58 = f.l[(2, 0)] * t50;
+        let t59 = mul_add(-t7, f.l[(5, 0)], -t9 * f.l[(5, 2)]);
+        let t60 = -t44 - t23;
+        let t61 = t47 * f.d[3];
+        let t62 = -t61 - t42;
+        let t63 = mul_add(
+            f.l[(3, 2)],
+            t62,
             mul_add(
-                -t38,
-                f.l[(3, 1)] * f.d[3],
-                mul_add(-t22, f.l[(4, 1)] * f.d[4], -t8 * f.l[(5, 1)] * f.d[5]),
+                f.l[(4, 2)],
+                t60,
+                mul_add(
+                    f.d[5],
+                    t59,
+                    mul_add(
+                        -f.l[(3, 0)],
+                        t48,
+                        mul_add(-f.l[(4, 0)], t32, mdot[(2, 0)] - t58),
+                    ),
+                ),
             ),
         );
-        let t59 = mul_add(
+        let t64 = t1 * t63;
+        let t65 = t57 * f.d[2];
+        let t66 = mul_add(
+            -f.l[(2, 1)],
+            t65,
+            mul_add(
+                -f.l[(3, 1)],
+                t54,
+                mul_add(-f.l[(4, 1)], t38, -t8 * f.l[(5, 1)] * f.d[5]),
+            ),
+        );
+        let t67 = mul_add(
             2.0,
-            t58,
+            t66,
             mul_add(
-                -t46,
+                -t51,
                 f.l[(2, 1)],
-                mul_add(-t34, f.l[(3, 1)], mul_add(-t19, f.l[(4, 1)], mdot[(1, 1)])),
+                mul_add(-t36, f.l[(3, 1)], mul_add(-t19, f.l[(4, 1)], mdot[(1, 1)])),
             ),
         );
-        let t60 = f.l[(1, 0)] * t59;
-        let t61 = mul_add(-t8, f.l[(5, 0)], -t9 * f.l[(5, 1)]);
-        let t62 = mul_add(-t26, f.d[4], -t23);
-        let t63 = mul_add(-t43, f.d[3], -t39);
-        let t64 = mul_add(-t57, f.d[2], -t52);
-        let t65 = mul_add(
+        let t68 = f.l[(1, 0)] * t67;
+        let t69 = mul_add(-t8, f.l[(5, 0)], -t9 * f.l[(5, 1)]);
+        let t70 = -t44 - t23;
+        let t71 = -t61 - t42;
+        let t72 = t64 * f.d[2];
+        let t73 = -t72 - t58;
+        let t74 = mul_add(
             f.l[(2, 1)],
-            t64,
+            t73,
             mul_add(
                 f.l[(3, 1)],
-                t63,
+                t71,
                 mul_add(
                     f.l[(4, 1)],
-                    t62,
+                    t70,
                     mul_add(
                         f.d[5],
-                        t61,
+                        t69,
                         mul_add(
-                            -t51,
-                            f.l[(2, 0)] * f.d[2],
+                            -f.l[(2, 0)],
+                            t65,
                             mul_add(
-                                -t38,
-                                f.l[(3, 0)] * f.d[3],
-                                mul_add(-t22, f.l[(4, 0)] * f.d[4], mdot[(1, 0)] - t60),
+                                -f.l[(3, 0)],
+                                t54,
+                                mul_add(-f.l[(4, 0)], t38, mdot[(1, 0)] - t68),
                             ),
                         ),
                     ),
                 ),
             ),
         );
-        let t66 = t0 * t65;
-        let t67 = mul_add(
-            -t66,
+        let t75 = t0 * t74;
+        let t76 = mul_add(
+            -t75,
             f.l[(1, 0)] * f.d[1],
             mul_add(
-                -t57,
-                f.l[(2, 0)] * f.d[2],
+                -f.l[(2, 0)],
+                t72,
                 mul_add(
-                    -t43,
-                    f.l[(3, 0)] * f.d[3],
-                    mul_add(-t26, f.l[(4, 0)] * f.d[4], -t9 * f.l[(5, 0)] * f.d[5]),
+                    -f.l[(3, 0)],
+                    t61,
+                    mul_add(-f.l[(4, 0)], t44, -t9 * f.l[(5, 0)] * f.d[5]),
                 ),
             ),
         );
-        let t68 = mul_add(
+        let t77 = mul_add(
             2.0,
-            t67,
+            t76,
             mul_add(
-                -t60,
+                -t68,
                 f.l[(1, 0)],
                 mul_add(
-                    -t52,
+                    -t58,
                     f.l[(2, 0)],
-                    mul_add(-t39, f.l[(3, 0)], mul_add(-t23, f.l[(4, 0)], mdot[(0, 0)])),
+                    mul_add(-t42, f.l[(3, 0)], mul_add(-t23, f.l[(4, 0)], mdot[(0, 0)])),
                 ),
             ),
         );
@@ -4750,21 +4797,21 @@ impl Factorizations<6> for Ur5 {
         out.l[(0, 3)] = 0.0;
         out.l[(0, 4)] = 0.0;
         out.l[(0, 5)] = 0.0;
-        out.l[(1, 0)] = t66;
+        out.l[(1, 0)] = t75;
         out.l[(1, 1)] = 0.0;
         out.l[(1, 2)] = 0.0;
         out.l[(1, 3)] = 0.0;
         out.l[(1, 4)] = 0.0;
         out.l[(1, 5)] = 0.0;
-        out.l[(2, 0)] = t57;
-        out.l[(2, 1)] = t51;
+        out.l[(2, 0)] = t64;
+        out.l[(2, 1)] = t57;
         out.l[(2, 2)] = 0.0;
         out.l[(2, 3)] = 0.0;
         out.l[(2, 4)] = 0.0;
         out.l[(2, 5)] = 0.0;
-        out.l[(3, 0)] = t43;
-        out.l[(3, 1)] = t38;
-        out.l[(3, 2)] = t33;
+        out.l[(3, 0)] = t47;
+        out.l[(3, 1)] = t41;
+        out.l[(3, 2)] = t35;
         out.l[(3, 3)] = 0.0;
         out.l[(3, 4)] = 0.0;
         out.l[(3, 5)] = 0.0;
@@ -4780,10 +4827,10 @@ impl Factorizations<6> for Ur5 {
         out.l[(5, 3)] = t6;
         out.l[(5, 4)] = t5;
         out.l[(5, 5)] = 0.0;
-        out.d[0] = t68;
-        out.d[1] = t59;
-        out.d[2] = t45;
-        out.d[3] = t28;
+        out.d[0] = t77;
+        out.d[1] = t67;
+        out.d[2] = t50;
+        out.d[3] = t29;
         out.d[4] = t10;
         out.d[5] = 0.0;
     }
@@ -5121,9 +5168,10 @@ impl FrameKinematics<6> for Ur5 {
                 let t18 = t0 * t17;
                 let t19 = t6 + t7;
                 let t20 = t9 - t8;
-                let t21 = mul_add(p.a3, t12, p.a2 * t1 * t3);
-                let t22 = mul_add(p.a3, t16, p.a2 * t0 * t3);
-                let t23 = mul_add(p.a3, t19, mul_add(p.a2, t2, p.d1));
+                let t21 = t3 * p.a2;
+                let t22 = mul_add(p.a3, t12, t1 * t21);
+                let t23 = mul_add(p.a3, t16, t0 * t21);
+                let t24 = mul_add(p.a3, t19, mul_add(p.a2, t2, p.d1));
                 rotation[(0, 0)] = t12;
                 rotation[(0, 1)] = t14;
                 rotation[(0, 2)] = t0;
@@ -5133,9 +5181,9 @@ impl FrameKinematics<6> for Ur5 {
                 rotation[(2, 0)] = t19;
                 rotation[(2, 1)] = t20;
                 rotation[(2, 2)] = 0.0;
-                position[0] = t21;
-                position[1] = t22;
-                position[2] = t23;
+                position[0] = t22;
+                position[1] = t23;
+                position[2] = t24;
                 Ok(())
             }
             3 => {
@@ -5169,8 +5217,9 @@ impl FrameKinematics<6> for Ur5 {
                 let t30 = -t24;
                 let t31 = -t26;
                 let t32 = -t28;
-                let t33 = mul_add(p.d4, t0, mul_add(p.a3, t14, p.a2 * t1 * t3));
-                let t34 = mul_add(-p.d4, t1, mul_add(p.a3, t18, p.a2 * t0 * t3));
+                let t33 = t3 * p.a2;
+                let t34 = mul_add(p.d4, t0, mul_add(p.a3, t14, t1 * t33));
+                let t35 = mul_add(-p.d4, t1, mul_add(p.a3, t18, t0 * t33));
                 rotation[(0, 0)] = t23;
                 rotation[(0, 1)] = t0;
                 rotation[(0, 2)] = t30;
@@ -5180,8 +5229,8 @@ impl FrameKinematics<6> for Ur5 {
                 rotation[(2, 0)] = t27;
                 rotation[(2, 1)] = 0.0;
                 rotation[(2, 2)] = t32;
-                position[0] = t33;
-                position[1] = t34;
+                position[0] = t34;
+                position[1] = t35;
                 position[2] = t29;
                 Ok(())
             }
@@ -5218,17 +5267,18 @@ impl FrameKinematics<6> for Ur5 {
                 let t33 = mul_add(-t1, t9, -t8 * t26);
                 let t34 = t9 * t28;
                 let t35 = -(t8 * t28);
-                let t36 = mul_add(
-                    -p.d5,
-                    t25,
-                    mul_add(p.d4, t0, mul_add(p.a3, t15, p.a2 * t1 * t3)),
-                );
+                let t36 = t3 * p.a2;
                 let t37 = mul_add(
                     -p.d5,
-                    t27,
-                    mul_add(-p.d4, t1, mul_add(p.a3, t19, p.a2 * t0 * t3)),
+                    t25,
+                    mul_add(p.d4, t0, mul_add(p.a3, t15, t1 * t36)),
                 );
                 let t38 = mul_add(
+                    -p.d5,
+                    t27,
+                    mul_add(-p.d4, t1, mul_add(p.a3, t19, t0 * t36)),
+                );
+                let t39 = mul_add(
                     -p.d5,
                     t29,
                     mul_add(p.a3, t22, mul_add(p.a2, t2, p.d1)),
@@ -5242,9 +5292,9 @@ impl FrameKinematics<6> for Ur5 {
                 rotation[(2, 0)] = t34;
                 rotation[(2, 1)] = t29;
                 rotation[(2, 2)] = t35;
-                position[0] = t36;
-                position[1] = t37;
-                position[2] = t38;
+                position[0] = t37;
+                position[1] = t38;
+                position[2] = t39;
                 Ok(())
             }
             5 => {
@@ -5284,27 +5334,21 @@ impl FrameKinematics<6> for Ur5 {
                 let t38 = mul_add(-t10, t32, t11 * t27);
                 let t39 = mul_add(t10, t29, t11 * t34);
                 let t40 = mul_add(-t10, t34, t11 * t29);
-                let t41 = mul_add(t10, t31, t9 * t11 * t30);
-                let t42 = mul_add(-t9, t10 * t30, t11 * t31);
-                let t43 = mul_add(
+                let t41 = t9 * t30;
+                let t42 = mul_add(t10, t31, t11 * t41);
+                let t43 = mul_add(-t10, t41, t11 * t31);
+                let t44 = t3 * p.a2;
+                let t45 = mul_add(
                     p.d6,
                     t33,
-                    mul_add(
-                        -p.d5,
-                        t27,
-                        mul_add(p.d4, t0, mul_add(p.a3, t17, p.a2 * t1 * t3)),
-                    ),
+                    mul_add(-p.d5, t27, mul_add(p.d4, t0, mul_add(p.a3, t17, t1 * t44))),
                 );
-                let t44 = mul_add(
+                let t46 = mul_add(
                     p.d6,
                     t35,
-                    mul_add(
-                        -p.d5,
-                        t29,
-                        mul_add(-p.d4, t1, mul_add(p.a3, t21, p.a2 * t0 * t3)),
-                    ),
+                    mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, t0 * t44))),
                 );
-                let t45 = mul_add(
+                let t47 = mul_add(
                     t36,
                     p.d6,
                     mul_add(-p.d5, t31, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1))),
@@ -5315,12 +5359,12 @@ impl FrameKinematics<6> for Ur5 {
                 rotation[(1, 0)] = t39;
                 rotation[(1, 1)] = t40;
                 rotation[(1, 2)] = t35;
-                rotation[(2, 0)] = t41;
-                rotation[(2, 1)] = t42;
+                rotation[(2, 0)] = t42;
+                rotation[(2, 1)] = t43;
                 rotation[(2, 2)] = t36;
-                position[0] = t43;
-                position[1] = t44;
-                position[2] = t45;
+                position[0] = t45;
+                position[1] = t46;
+                position[2] = t47;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -5381,25 +5425,27 @@ impl FrameKinematics<6> for Ur5 {
                 let (t0, t1) = sin_cos(q[0]);
                 let (t2, t3) = sin_cos(q[1]);
                 let t4 = -t1;
-                let t5 = p.a2 * t1 * t3;
-                let t6 = p.a2 * t3;
-                let t7 = t1 * t2 * prepared[64];
-                let t8 = t0 * t2 * prepared[64];
-                let t9 = t0 * t3 * prepared[64];
-                out[(0, 0)] = t9;
-                out[(0, 1)] = t7;
+                let t5 = t3 * p.a2;
+                let t6 = t1 * t5;
+                let t7 = t5;
+                let t8 = t1 * t2 * prepared[64];
+                let t9 = t0 * prepared[64];
+                let t10 = t2 * t9;
+                let t11 = t3 * t9;
+                out[(0, 0)] = t11;
+                out[(0, 1)] = t8;
                 out[(0, 2)] = 0.0;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t5;
-                out[(1, 1)] = t8;
+                out[(1, 0)] = t6;
+                out[(1, 1)] = t10;
                 out[(1, 2)] = 0.0;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t6;
+                out[(2, 1)] = t7;
                 out[(2, 2)] = 0.0;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
@@ -5431,38 +5477,42 @@ impl FrameKinematics<6> for Ur5 {
                 let (t2, t3) = sin_cos(q[1]);
                 let (t4, t5) = sin_cos(q[2]);
                 let t6 = -t1;
-                let t7 = mul_add(-t2, t4, t3 * t5);
-                let t8 = t1 * t7;
-                let t9 = mul_add(-t2, t4, t3 * t5);
-                let t10 = t0 * t9;
-                let t11 = mul_add(t3, t4, t2 * t5);
-                let t12 = p.a3 * t8;
-                let t13 = p.a3 * t10;
-                let t14 = mul_add(p.a2, t1 * t3, t12);
-                let t15 = mul_add(p.a2, t0 * t3, t13);
-                let t16 = mul_add(t12, t1, t13 * t0);
-                let t17 = mul_add(p.a3, t11, p.a2 * t2);
-                let t18 = -(t1 * t17);
-                let t19 = -(t0 * t17);
-                let t20 = mul_add(t1, t14, t0 * t15);
-                let t21 = -t15;
-                let t22 = t1 * t11 * prepared[65];
-                let t23 = t0 * t11 * prepared[65];
-                out[(0, 0)] = t21;
-                out[(0, 1)] = t18;
-                out[(0, 2)] = t22;
+                let t7 = t2 * t4;
+                let t8 = t3 * t5;
+                let t9 = t8 - t7;
+                let t10 = t1 * t9;
+                let t11 = t8 - t7;
+                let t12 = t0 * t11;
+                let t13 = mul_add(t3, t4, t2 * t5);
+                let t14 = p.a3 * t10;
+                let t15 = p.a3 * t12;
+                let t16 = t3 * p.a2;
+                let t17 = mul_add(t1, t16, t14);
+                let t18 = mul_add(t0, t16, t15);
+                let t19 = mul_add(t14, t1, t15 * t0);
+                let t20 = mul_add(p.a3, t13, p.a2 * t2);
+                let t21 = -(t1 * t20);
+                let t22 = -(t0 * t20);
+                let t23 = mul_add(t1, t17, t0 * t18);
+                let t24 = -t18;
+                let t25 = t13 * prepared[65];
+                let t26 = t1 * t25;
+                let t27 = t0 * t25;
+                out[(0, 0)] = t24;
+                out[(0, 1)] = t21;
+                out[(0, 2)] = t26;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t14;
-                out[(1, 1)] = t19;
-                out[(1, 2)] = t23;
+                out[(1, 0)] = t17;
+                out[(1, 1)] = t22;
+                out[(1, 2)] = t27;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t20;
-                out[(2, 2)] = t16;
+                out[(2, 1)] = t23;
+                out[(2, 2)] = t19;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5493,40 +5543,42 @@ impl FrameKinematics<6> for Ur5 {
                 let (t2, t3) = sin_cos(q[1]);
                 let (t4, t5) = sin_cos(q[2]);
                 let t6 = -t1;
-                let t7 = mul_add(-t2, t4, t3 * t5);
-                let t8 = t1 * t7;
-                let t9 = mul_add(-t2, t4, t3 * t5);
-                let t10 = t0 * t9;
-                let t11 = mul_add(t3, t4, t2 * t5);
-                let t12 = mul_add(p.d4, t0, p.a3 * t8);
-                let t13 = mul_add(p.a2, t1 * t3, t12);
-                let t14 = mul_add(-p.d4, t1, p.a3 * t10);
-                let t15 = mul_add(p.a2, t0 * t3, t14);
-                let t16 = mul_add(p.a3, t11, p.a2 * t2);
-                let t17 = -(t1 * t16);
-                let t18 = -(t0 * t16);
-                let t19 = t12;
-                let t20 = t14;
-                let t21 = mul_add(t1, t19, t0 * t20);
-                let t22 = mul_add(t1, t13, t0 * t15);
-                let t23 = -t15;
-                let t24 = t1 * t11 * prepared[65];
-                let t25 = t0 * t11 * prepared[65];
-                out[(0, 0)] = t23;
-                out[(0, 1)] = t17;
-                out[(0, 2)] = t24;
+                let t7 = t2 * t4;
+                let t8 = t3 * t5;
+                let t9 = t8 - t7;
+                let t10 = t1 * t9;
+                let t11 = t8 - t7;
+                let t12 = t0 * t11;
+                let t13 = mul_add(t3, t4, t2 * t5);
+                let t14 = mul_add(p.d4, t0, p.a3 * t10);
+                let t15 = t3 * p.a2;
+                let t16 = mul_add(t1, t15, t14);
+                let t17 = mul_add(-p.d4, t1, p.a3 * t12);
+                let t18 = mul_add(t0, t15, t17);
+                let t19 = mul_add(p.a3, t13, p.a2 * t2);
+                let t20 = -(t1 * t19);
+                let t21 = -(t0 * t19);
+                let t22 = mul_add(t1, t14, t0 * t17);
+                let t23 = mul_add(t1, t16, t0 * t18);
+                let t24 = -t18;
+                let t25 = t13 * prepared[65];
+                let t26 = t1 * t25;
+                let t27 = t0 * t25;
+                out[(0, 0)] = t24;
+                out[(0, 1)] = t20;
+                out[(0, 2)] = t26;
                 out[(0, 3)] = 0.0;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t13;
-                out[(1, 1)] = t18;
-                out[(1, 2)] = t25;
+                out[(1, 0)] = t16;
+                out[(1, 1)] = t21;
+                out[(1, 2)] = t27;
                 out[(1, 3)] = 0.0;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t22;
-                out[(2, 2)] = t21;
+                out[(2, 1)] = t23;
+                out[(2, 2)] = t22;
                 out[(2, 3)] = 0.0;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
@@ -5581,41 +5633,40 @@ impl FrameKinematics<6> for Ur5 {
                 let t30 = -t25;
                 let t31 = p.d5 * t25;
                 let t32 = mul_add(-p.d5, t23, p.d4 * t0);
-                let t33 = mul_add(p.a2, t1 * t3, t26 + t32);
-                let t34 = mul_add(-p.d5, t24, -p.d4 * t1);
-                let t35 = mul_add(p.a2, t0 * t3, t27 + t34);
-                let t36 = t32;
-                let t37 = t34;
-                let t38 = t31 * t1;
-                let t39 = t31 * t0;
-                let t40 = mul_add(t1, t36, t0 * t37);
-                let t41 = t26 + t36;
-                let t42 = t27 + t37;
-                let t43 = mul_add(p.a3, t21, -t31);
-                let t44 = -(t1 * t43);
-                let t45 = -(t0 * t43);
-                let t46 = mul_add(t1, t41, t0 * t42);
-                let t47 = mul_add(p.a2, t2, t43);
-                let t48 = -(t1 * t47);
-                let t49 = -(t0 * t47);
-                let t50 = mul_add(t1, t33, t0 * t35);
-                let t51 = -t35;
-                out[(0, 0)] = t51;
-                out[(0, 1)] = t48;
-                out[(0, 2)] = t44;
-                out[(0, 3)] = t38;
+                let t33 = t3 * p.a2;
+                let t34 = mul_add(t1, t33, t26 + t32);
+                let t35 = mul_add(-p.d5, t24, -p.d4 * t1);
+                let t36 = mul_add(t0, t33, t27 + t35);
+                let t37 = t31 * t1;
+                let t38 = t31 * t0;
+                let t39 = mul_add(t1, t32, t0 * t35);
+                let t40 = t26 + t32;
+                let t41 = t27 + t35;
+                let t42 = mul_add(p.a3, t21, -t31);
+                let t43 = -(t1 * t42);
+                let t44 = -(t0 * t42);
+                let t45 = mul_add(t1, t40, t0 * t41);
+                let t46 = mul_add(p.a2, t2, t42);
+                let t47 = -(t1 * t46);
+                let t48 = -(t0 * t46);
+                let t49 = mul_add(t1, t34, t0 * t36);
+                let t50 = -t36;
+                out[(0, 0)] = t50;
+                out[(0, 1)] = t47;
+                out[(0, 2)] = t43;
+                out[(0, 3)] = t37;
                 out[(0, 4)] = 0.0;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t33;
-                out[(1, 1)] = t49;
-                out[(1, 2)] = t45;
-                out[(1, 3)] = t39;
+                out[(1, 0)] = t34;
+                out[(1, 1)] = t48;
+                out[(1, 2)] = t44;
+                out[(1, 3)] = t38;
                 out[(1, 4)] = 0.0;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t50;
-                out[(2, 2)] = t46;
-                out[(2, 3)] = t40;
+                out[(2, 1)] = t49;
+                out[(2, 2)] = t45;
+                out[(2, 3)] = t39;
                 out[(2, 4)] = 0.0;
                 out[(2, 5)] = 0.0;
                 out[(3, 0)] = 0.0;
@@ -5677,48 +5728,47 @@ impl FrameKinematics<6> for Ur5 {
                 let t39 = p.d4 * t0;
                 let t40 = p.d4 * t1;
                 let t41 = mul_add(p.d6, t33, -p.d5 * t26);
-                let t42 = mul_add(p.a2, t1 * t3, t31 + t39 + t41);
-                let t43 = mul_add(p.d6, t35, -p.d5 * t28);
-                let t44 = mul_add(p.a2, t0 * t3, t32 - t40 + t43);
-                let t45 = t41;
-                let t46 = t43;
-                let t47 = mul_add(t37, p.d6, -p.d5 * t30);
-                let t48 = mul_add(t30, t46, -t28 * t47);
-                let t49 = mul_add(t26, t47, -t30 * t45);
-                let t50 = mul_add(t28, t45, -t26 * t46);
-                let t51 = t39 + t45;
-                let t52 = t46 - t40;
-                let t53 = -(t1 * t47);
-                let t54 = -(t0 * t47);
-                let t55 = mul_add(t1, t51, t0 * t52);
-                let t56 = t31 + t51;
-                let t57 = t32 + t52;
-                let t58 = mul_add(p.a3, t23, t47);
-                let t59 = -(t1 * t58);
-                let t60 = -(t0 * t58);
-                let t61 = mul_add(t1, t56, t0 * t57);
-                let t62 = mul_add(p.a2, t2, t58);
-                let t63 = -(t1 * t62);
-                let t64 = -(t0 * t62);
-                let t65 = mul_add(t1, t42, t0 * t44);
-                let t66 = -t44;
-                out[(0, 0)] = t66;
-                out[(0, 1)] = t63;
-                out[(0, 2)] = t59;
-                out[(0, 3)] = t53;
-                out[(0, 4)] = t48;
+                let t42 = t3 * p.a2;
+                let t43 = mul_add(t1, t42, t31 + t39 + t41);
+                let t44 = mul_add(p.d6, t35, -p.d5 * t28);
+                let t45 = mul_add(t0, t42, t32 - t40 + t44);
+                let t46 = mul_add(t37, p.d6, -p.d5 * t30);
+                let t47 = mul_add(t30, t44, -t28 * t46);
+                let t48 = mul_add(t26, t46, -t30 * t41);
+                let t49 = mul_add(t28, t41, -t26 * t44);
+                let t50 = t39 + t41;
+                let t51 = t44 - t40;
+                let t52 = -(t1 * t46);
+                let t53 = -(t0 * t46);
+                let t54 = mul_add(t1, t50, t0 * t51);
+                let t55 = t31 + t50;
+                let t56 = t32 + t51;
+                let t57 = mul_add(p.a3, t23, t46);
+                let t58 = -(t1 * t57);
+                let t59 = -(t0 * t57);
+                let t60 = mul_add(t1, t55, t0 * t56);
+                let t61 = mul_add(p.a2, t2, t57);
+                let t62 = -(t1 * t61);
+                let t63 = -(t0 * t61);
+                let t64 = mul_add(t1, t43, t0 * t45);
+                let t65 = -t45;
+                out[(0, 0)] = t65;
+                out[(0, 1)] = t62;
+                out[(0, 2)] = t58;
+                out[(0, 3)] = t52;
+                out[(0, 4)] = t47;
                 out[(0, 5)] = 0.0;
-                out[(1, 0)] = t42;
-                out[(1, 1)] = t64;
-                out[(1, 2)] = t60;
-                out[(1, 3)] = t54;
-                out[(1, 4)] = t49;
+                out[(1, 0)] = t43;
+                out[(1, 1)] = t63;
+                out[(1, 2)] = t59;
+                out[(1, 3)] = t53;
+                out[(1, 4)] = t48;
                 out[(1, 5)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t65;
-                out[(2, 2)] = t61;
-                out[(2, 3)] = t55;
-                out[(2, 4)] = t50;
+                out[(2, 1)] = t64;
+                out[(2, 2)] = t60;
+                out[(2, 3)] = t54;
+                out[(2, 4)] = t49;
                 out[(2, 5)] = 0.0;
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t0;
@@ -5807,27 +5857,29 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t38 = mul_add(-t10, t32, t11 * t27);
         let t39 = mul_add(t10, t29, t11 * t34);
         let t40 = mul_add(-t10, t34, t11 * t29);
-        let t41 = mul_add(t10, t31, t9 * t11 * t30);
-        let t42 = mul_add(-t9, t10 * t30, t11 * t31);
-        let t43 = mul_add(
+        let t41 = t9 * t30;
+        let t42 = mul_add(t10, t31, t11 * t41);
+        let t43 = mul_add(-t10, t41, t11 * t31);
+        let t44 = t3 * p.a2;
+        let t45 = mul_add(
             p.d6,
             t33,
-            mul_add(-p.d5, t27, mul_add(p.d4, t0, mul_add(p.a3, t17, p.a2 * t1 * t3))),
+            mul_add(-p.d5, t27, mul_add(p.d4, t0, mul_add(p.a3, t17, t1 * t44))),
         );
-        let t44 = mul_add(
+        let t46 = mul_add(
             p.d6,
             t35,
-            mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, p.a2 * t0 * t3))),
+            mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, t0 * t44))),
         );
-        let t45 = mul_add(
+        let t47 = mul_add(
             t36,
             p.d6,
             mul_add(-p.d5, t31, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1))),
         );
-        out[0] = t43;
-        out[1] = t44;
-        out[2] = t45;
-        let phi = rotation_vector([[t37, t38, t33], [t39, t40, t35], [t41, t42, t36]]);
+        out[0] = t45;
+        out[1] = t46;
+        out[2] = t47;
+        let phi = rotation_vector([[t37, t38, t33], [t39, t40, t35], [t42, t43, t36]]);
         out[3] = phi[0];
         out[4] = phi[1];
         out[5] = phi[2];
@@ -5874,68 +5926,71 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t41 = -t32;
         let t42 = -(t8 * t34);
         let t43 = -t36;
-        let t44 = mul_add(
+        let t44 = t3 * p.a2;
+        let t45 = mul_add(
             p.d6,
             t37,
-            mul_add(-p.d5, t28, mul_add(p.d4, t0, mul_add(p.a3, t16, p.a2 * t1 * t3))),
+            mul_add(-p.d5, t28, mul_add(p.d4, t0, mul_add(p.a3, t16, t1 * t44))),
         );
-        let t45 = -t20;
-        let t46 = -t22;
-        let t47 = t7 * t45;
-        let t48 = mul_add(t6, t46, t47);
-        let t49 = t6 * t45;
-        let t50 = mul_add(t7, t46, -t49);
-        let t51 = mul_add(-t8, t48, t39);
-        let t52 = mul_add(
+        let t46 = -t20;
+        let t47 = -t22;
+        let t48 = t7 * t46;
+        let t49 = mul_add(t6, t47, t48);
+        let t50 = t6 * t46;
+        let t51 = mul_add(t7, t47, -t50);
+        let t52 = mul_add(-t8, t49, t39);
+        let t53 = mul_add(
             p.d6,
-            t51,
-            mul_add(-p.d5, t50, mul_add(p.a3, t45, mul_add(p.d4, t1, -p.a2 * t0 * t3))),
+            t52,
+            mul_add(-p.d5, t51, mul_add(p.a3, t46, mul_add(p.d4, t1, -t0 * t44))),
         );
-        let t53 = -t16;
-        let t54 = mul_add(t6, t53, t27);
-        let t55 = mul_add(t7, t53, -t25);
-        let t56 = mul_add(-p.d6, t8 * t54, mul_add(-p.d5, t55, p.a3 * t18));
-        let t57 = mul_add(-p.a2, t1 * t2, t56);
-        let t58 = t56;
-        let t59 = -t26;
-        let t60 = mul_add(-p.d6, t8 * t28, -p.d5 * t59);
-        let t61 = mul_add(-t0, t8, -t9 * t26);
-        let t62 = p.d6 * t61;
-        let t63 = t31 + t49;
-        let t64 = t47 - t29;
-        let t65 = mul_add(-p.d6, t8 * t63, mul_add(-p.d5, t64, p.a3 * t22));
-        let t66 = mul_add(-p.a2, t0 * t2, t65);
-        let t67 = t65;
-        let t68 = -t30;
-        let t69 = mul_add(-p.d6, t8 * t32, -p.d5 * t68);
-        let t70 = mul_add(t1, t8, -t9 * t30);
-        let t71 = p.d6 * t70;
-        let t72 = -t23;
-        let t73 = mul_add(t6, t72, t35);
-        let t74 = mul_add(t7, t72, -t33);
-        let t75 = mul_add(-p.d6, t8 * t73, mul_add(-p.d5, t74, p.a3 * t24));
-        let t76 = mul_add(p.a2, t3, t75);
-        let t77 = t75;
-        let t78 = -t34;
-        let t79 = mul_add(-p.d6, t8 * t36, -p.d5 * t78);
-        let t80 = t9 * t34 * prepared[66];
-        out[(0, 0)] = t52;
-        out[(0, 1)] = t57;
-        out[(0, 2)] = t58;
-        out[(0, 3)] = t60;
-        out[(0, 4)] = t62;
+        let t54 = -t16;
+        let t55 = mul_add(t6, t54, t27);
+        let t56 = mul_add(t7, t54, -t25);
+        let t57 = t8 * p.d6;
+        let t58 = mul_add(-t55, t57, mul_add(-p.d5, t56, p.a3 * t18));
+        let t59 = t2 * p.a2;
+        let t60 = mul_add(-t1, t59, t58);
+        let t61 = t58;
+        let t62 = -t26;
+        let t63 = mul_add(-t28, t57, -p.d5 * t62);
+        let t64 = mul_add(-t0, t8, -t9 * t26);
+        let t65 = p.d6 * t64;
+        let t66 = t31 + t50;
+        let t67 = t48 - t29;
+        let t68 = mul_add(-t66, t57, mul_add(-p.d5, t67, p.a3 * t22));
+        let t69 = mul_add(-t0, t59, t68);
+        let t70 = t68;
+        let t71 = -t30;
+        let t72 = mul_add(-t32, t57, -p.d5 * t71);
+        let t73 = mul_add(t1, t8, -t9 * t30);
+        let t74 = p.d6 * t73;
+        let t75 = -t23;
+        let t76 = mul_add(t6, t75, t35);
+        let t77 = mul_add(t7, t75, -t33);
+        let t78 = mul_add(-t76, t57, mul_add(-p.d5, t77, p.a3 * t24));
+        let t79 = t44 + t78;
+        let t80 = t78;
+        let t81 = -t34;
+        let t82 = mul_add(-t36, t57, -p.d5 * t81);
+        let t83 = t9 * t34 * prepared[66];
+        out[(0, 0)] = t53;
+        out[(0, 1)] = t60;
+        out[(0, 2)] = t61;
+        out[(0, 3)] = t63;
+        out[(0, 4)] = t65;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t44;
-        out[(1, 1)] = t66;
-        out[(1, 2)] = t67;
-        out[(1, 3)] = t69;
-        out[(1, 4)] = t71;
+        out[(1, 0)] = t45;
+        out[(1, 1)] = t69;
+        out[(1, 2)] = t70;
+        out[(1, 3)] = t72;
+        out[(1, 4)] = t74;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t76;
-        out[(2, 2)] = t77;
-        out[(2, 3)] = t79;
-        out[(2, 4)] = t80;
+        out[(2, 1)] = t79;
+        out[(2, 2)] = t80;
+        out[(2, 3)] = t82;
+        out[(2, 4)] = t83;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = t0;
@@ -6013,170 +6068,175 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t52 = t8 * t47;
         let t53 = t42 - t52;
         let t54 = p.d5 * t50;
-        let t55 = mul_add(-p.a2, t0 * t3, t51 - t54);
-        let t56 = mul_add(p.d6, t53, mul_add(p.d4, t1, t55));
-        let t57 = -t16;
-        let t58 = t6 * t57;
-        let t59 = t27 + t58;
-        let t60 = t7 * t57;
-        let t61 = t60 - t25;
-        let t62 = mul_add(-p.d6, t8 * t59, mul_add(-p.d5, t61, p.a3 * t18));
-        let t63 = mul_add(-t14, t1, t62);
-        let t64 = t62;
-        let t65 = -t26;
-        let t66 = mul_add(-p.d6, t8 * t28, -p.d5 * t65);
-        let t67 = mul_add(-t0, t8, -t9 * t26);
-        let t68 = t32 + t49;
-        let t69 = t45 - t30;
-        let t70 = -t31;
-        let t71 = mul_add(-t9, t31, t41);
-        let t72 = -t23;
-        let t73 = t6 * t72;
-        let t74 = t37 + t73;
-        let t75 = t7 * t72;
-        let t76 = t75 - t35;
-        let t77 = -t36;
-        let t78 = -t18;
-        let t79 = mul_add(t6, t78, t60);
-        let t80 = mul_add(t7, t78, -t58);
-        let t81 = p.a3 * t57;
-        let t82 = t8 * t79;
-        let t83 = -t39 - t82;
-        let t84 = p.d5 * t80;
-        let t85 = mul_add(-p.a2, t1 * t3, t81 - t84);
-        let t86 = mul_add(p.d6, t83, mul_add(-p.d4, t0, t85));
-        let t87 = t33 + t48;
-        let t88 = t29 - t46;
-        let t89 = mul_add(-p.d6, t8 * t87, mul_add(-p.d5, t88, p.a3 * t44));
-        let t90 = mul_add(t14, t0, t89);
-        let t91 = t89;
+        let t55 = t3 * p.a2;
+        let t56 = mul_add(-t0, t55, t51 - t54);
+        let t57 = mul_add(p.d6, t53, mul_add(p.d4, t1, t56));
+        let t58 = -t16;
+        let t59 = t6 * t58;
+        let t60 = t27 + t59;
+        let t61 = t7 * t58;
+        let t62 = t61 - t25;
+        let t63 = t8 * p.d6;
+        let t64 = mul_add(-t60, t63, mul_add(-p.d5, t62, p.a3 * t18));
+        let t65 = mul_add(-t14, t1, t64);
+        let t66 = -t26;
+        let t67 = mul_add(-t28, t63, -p.d5 * t66);
+        let t68 = mul_add(-t0, t8, -t9 * t26);
+        let t69 = t32 + t49;
+        let t70 = t45 - t30;
+        let t71 = -t31;
+        let t72 = mul_add(-t9, t31, t41);
+        let t73 = -t23;
+        let t74 = t6 * t73;
+        let t75 = t37 + t74;
+        let t76 = t7 * t73;
+        let t77 = t76 - t35;
+        let t78 = -t36;
+        let t79 = -t18;
+        let t80 = mul_add(t6, t79, t61);
+        let t81 = mul_add(t7, t79, -t59);
+        let t82 = p.a3 * t58;
+        let t83 = t8 * t80;
+        let t84 = -t39 - t83;
+        let t85 = p.d5 * t81;
+        let t86 = mul_add(-t1, t55, t82 - t85);
+        let t87 = mul_add(p.d6, t84, mul_add(-p.d4, t0, t86));
+        let t88 = t33 + t48;
+        let t89 = t29 - t46;
+        let t90 = mul_add(-t88, t63, mul_add(-p.d5, t89, p.a3 * t44));
+        let t91 = mul_add(t14, t0, t90);
         let t92 = -t47;
-        let t93 = mul_add(-p.d6, t8 * t50, -p.d5 * t92);
+        let t93 = mul_add(-t50, t63, -p.d5 * t92);
         let t94 = mul_add(-t9, t47, -t41);
-        let t95 = mul_add(
-            p.d6,
-            qd[4] * t94,
-            mul_add(qd[3], t93, mul_add(qd[2], t91, mul_add(qd[1], t90, qd[0] * t86))),
+        let t95 = p.d6 * qd[4];
+        let t96 = mul_add(
+            t94,
+            t95,
+            mul_add(qd[3], t93, mul_add(qd[2], t90, mul_add(qd[1], t91, qd[0] * t87))),
         );
-        let t96 = t82 * p.d6;
-        let t97 = t85 - t96;
-        let t98 = t81 - t84 - t96;
-        let t99 = -t59;
-        let t100 = mul_add(-p.d6, t8 * t61, -p.d5 * t99);
-        let t101 = mul_add(-p.d6, qd[4] * t9 * t59, mul_add(qd[3], t100, qd[2] * t98));
-        let t102 = mul_add(qd[1], t97, mul_add(qd[0], t90, t101));
-        let t103 = mul_add(qd[1], t98, mul_add(qd[0], t91, t101));
-        let t104 = -t28;
-        let t105 = mul_add(-p.d6, t8 * t65, -p.d5 * t104);
-        let t106 = qd[1] + qd[2];
-        let t107 = mul_add(
-            t100,
-            t106,
-            mul_add(-p.d6, qd[4] * t9 * t28, mul_add(qd[3], t105, qd[0] * t93)),
+        let t97 = t83 * p.d6;
+        let t98 = t86 - t97;
+        let t99 = t82 - t85 - t97;
+        let t100 = -t60;
+        let t101 = mul_add(-t62, t63, -p.d5 * t100);
+        let t102 = t9 * t95;
+        let t103 = mul_add(-t60, t102, mul_add(qd[3], t101, qd[2] * t99));
+        let t104 = mul_add(qd[1], t98, mul_add(qd[0], t91, t103));
+        let t105 = mul_add(qd[1], t99, mul_add(qd[0], t90, t103));
+        let t106 = -t28;
+        let t107 = mul_add(-t66, t63, -p.d5 * t106);
+        let t108 = qd[1] + qd[2];
+        let t109 = mul_add(
+            t101,
+            t108,
+            mul_add(-t28, t102, mul_add(qd[3], t107, qd[0] * t93)),
         );
-        let t108 = -t40;
-        let t109 = -qd[1] - qd[2];
-        let t110 = mul_add(t59, t109, -qd[3] * t28);
-        let t111 = mul_add(t9, t110, mul_add(qd[4], t108, qd[0] * t94));
-        let t112 = p.d6 * t111;
-        let t113 = mul_add(
-            p.d6,
-            qd[4] * t67,
-            mul_add(qd[3], t66, mul_add(qd[2], t64, mul_add(qd[1], t63, qd[0] * t56))),
+        let t110 = -t40;
+        let t111 = -qd[1] - qd[2];
+        let t112 = t28 * qd[3];
+        let t113 = mul_add(t60, t111, -t112);
+        let t114 = mul_add(t9, t113, mul_add(qd[4], t110, qd[0] * t94));
+        let t115 = p.d6 * t114;
+        let t116 = mul_add(
+            t68,
+            t95,
+            mul_add(qd[3], t67, mul_add(qd[2], t64, mul_add(qd[1], t65, qd[0] * t57))),
         );
-        let t114 = t52 * p.d6;
-        let t115 = t55 - t114;
-        let t116 = t51 - t54 - t114;
-        let t117 = -t68;
-        let t118 = mul_add(-p.d6, t8 * t69, -p.d5 * t117);
-        let t119 = mul_add(-p.d6, qd[4] * t9 * t68, mul_add(qd[3], t118, qd[2] * t116));
-        let t120 = mul_add(qd[1], t115, mul_add(qd[0], t63, t119));
-        let t121 = mul_add(qd[1], t116, mul_add(qd[0], t64, t119));
-        let t122 = -t34;
-        let t123 = mul_add(-p.d6, t8 * t70, -p.d5 * t122);
-        let t124 = qd[1] + qd[2];
-        let t125 = mul_add(
-            t118,
-            t124,
-            mul_add(-p.d6, qd[4] * t9 * t34, mul_add(qd[3], t123, qd[0] * t66)),
+        let t117 = t52 * p.d6;
+        let t118 = t56 - t117;
+        let t119 = t51 - t54 - t117;
+        let t120 = -t69;
+        let t121 = mul_add(-t70, t63, -p.d5 * t120);
+        let t122 = mul_add(-t69, t102, mul_add(qd[3], t121, qd[2] * t119));
+        let t123 = mul_add(qd[1], t118, mul_add(qd[0], t65, t122));
+        let t124 = mul_add(qd[1], t119, mul_add(qd[0], t64, t122));
+        let t125 = -t34;
+        let t126 = mul_add(-t71, t63, -p.d5 * t125);
+        let t127 = qd[1] + qd[2];
+        let t128 = mul_add(
+            t121,
+            t127,
+            mul_add(-t34, t102, mul_add(qd[3], t126, qd[0] * t67)),
         );
-        let t126 = mul_add(t8, t31, t42);
-        let t127 = -qd[1] - qd[2];
-        let t128 = mul_add(t68, t127, -qd[3] * t34);
-        let t129 = mul_add(t9, t128, mul_add(qd[4], t126, qd[0] * t67));
-        let t130 = p.d6 * t129;
-        let t131 = -t24;
-        let t132 = mul_add(t6, t131, t75);
-        let t133 = mul_add(t7, t131, -t73);
-        let t134 = mul_add(-p.d6, t8 * t132, mul_add(-p.d5, t133, p.a3 * t72));
-        let t135 = t134 - t14;
-        let t136 = t134;
-        let t137 = -t74;
-        let t138 = mul_add(-p.d6, t8 * t76, -p.d5 * t137);
-        let t139 = mul_add(-p.d6, qd[4] * t9 * t74, mul_add(qd[3], t138, qd[2] * t136));
-        let t140 = mul_add(qd[1], t135, t139);
-        let t141 = mul_add(qd[1], t136, t139);
-        let t142 = -t38;
-        let t143 = mul_add(-p.d6, t8 * t77, -p.d5 * t142);
-        let t144 = qd[1] + qd[2];
-        let t145 = mul_add(t138, t144, mul_add(-p.d6, qd[4] * t9 * t38, qd[3] * t143));
-        let t146 = -qd[1] - qd[2];
-        let t147 = mul_add(t74, t146, -qd[3] * t38);
-        let t148 = mul_add(t9, t147, qd[4] * t8 * t36);
-        let t149 = p.d6 * t148;
-        let t150 = qd[0] * t1;
-        let t151 = -qd[1] - qd[2];
-        let t152 = mul_add(t61, t151, mul_add(-qd[3], t65, -qd[0] * t50));
-        let t153 = -qd[1] - qd[2];
-        let t154 = mul_add(t59, t153, -qd[3] * t28);
-        let t155 = mul_add(t8, t154, mul_add(qd[4], t67, qd[0] * t53));
-        let t156 = qd[0] * t0;
-        let t157 = -qd[1] - qd[2];
-        let t158 = mul_add(t69, t157, mul_add(-qd[3], t70, -qd[0] * t28));
-        let t159 = -qd[1] - qd[2];
-        let t160 = mul_add(t68, t159, -qd[3] * t34);
-        let t161 = mul_add(t8, t160, mul_add(qd[4], t71, qd[0] * t40));
+        let t129 = mul_add(t8, t31, t42);
+        let t130 = -qd[1] - qd[2];
+        let t131 = t34 * qd[3];
+        let t132 = mul_add(t69, t130, -t131);
+        let t133 = mul_add(t9, t132, mul_add(qd[4], t129, qd[0] * t68));
+        let t134 = p.d6 * t133;
+        let t135 = -t24;
+        let t136 = mul_add(t6, t135, t76);
+        let t137 = mul_add(t7, t135, -t74);
+        let t138 = mul_add(-t136, t63, mul_add(-p.d5, t137, p.a3 * t73));
+        let t139 = t138 - t14;
+        let t140 = -t75;
+        let t141 = mul_add(-t77, t63, -p.d5 * t140);
+        let t142 = mul_add(-t75, t102, mul_add(qd[3], t141, qd[2] * t138));
+        let t143 = mul_add(qd[1], t139, t142);
+        let t144 = mul_add(qd[1], t138, t142);
+        let t145 = -t38;
+        let t146 = mul_add(-t78, t63, -p.d5 * t145);
+        let t147 = qd[1] + qd[2];
+        let t148 = mul_add(t141, t147, mul_add(-t38, t102, qd[3] * t146));
+        let t149 = -qd[1] - qd[2];
+        let t150 = t38 * qd[3];
+        let t151 = mul_add(t75, t149, -t150);
+        let t152 = t36 * qd[4];
+        let t153 = mul_add(t9, t151, t8 * t152);
+        let t154 = p.d6 * t153;
+        let t155 = qd[0] * t1;
+        let t156 = -qd[1] - qd[2];
+        let t157 = mul_add(t62, t156, mul_add(-qd[3], t66, -qd[0] * t50));
+        let t158 = -qd[1] - qd[2];
+        let t159 = mul_add(t60, t158, -t112);
+        let t160 = mul_add(t8, t159, mul_add(qd[4], t68, qd[0] * t53));
+        let t161 = qd[0] * t0;
         let t162 = -qd[1] - qd[2];
-        let t163 = mul_add(t76, t162, -qd[3] * t77);
+        let t163 = mul_add(t70, t162, mul_add(-qd[3], t71, -qd[0] * t28));
         let t164 = -qd[1] - qd[2];
-        let t165 = mul_add(t74, t164, -qd[3] * t38);
-        let t166 = mul_add(t8, t165, -qd[4] * t9 * t36);
-        out[(0, 0)] = t95;
-        out[(0, 1)] = t102;
-        out[(0, 2)] = t103;
-        out[(0, 3)] = t107;
-        out[(0, 4)] = t112;
+        let t165 = mul_add(t69, t164, -t131);
+        let t166 = mul_add(t8, t165, mul_add(qd[4], t72, qd[0] * t40));
+        let t167 = -qd[1] - qd[2];
+        let t168 = mul_add(t77, t167, -qd[3] * t78);
+        let t169 = -qd[1] - qd[2];
+        let t170 = mul_add(t75, t169, -t150);
+        let t171 = mul_add(t8, t170, -t9 * t152);
+        out[(0, 0)] = t96;
+        out[(0, 1)] = t104;
+        out[(0, 2)] = t105;
+        out[(0, 3)] = t109;
+        out[(0, 4)] = t115;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t113;
-        out[(1, 1)] = t120;
-        out[(1, 2)] = t121;
-        out[(1, 3)] = t125;
-        out[(1, 4)] = t130;
+        out[(1, 0)] = t116;
+        out[(1, 1)] = t123;
+        out[(1, 2)] = t124;
+        out[(1, 3)] = t128;
+        out[(1, 4)] = t134;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t140;
-        out[(2, 2)] = t141;
-        out[(2, 3)] = t145;
-        out[(2, 4)] = t149;
+        out[(2, 1)] = t143;
+        out[(2, 2)] = t144;
+        out[(2, 3)] = t148;
+        out[(2, 4)] = t154;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t150;
-        out[(3, 2)] = t150;
-        out[(3, 3)] = t150;
-        out[(3, 4)] = t152;
-        out[(3, 5)] = t155;
+        out[(3, 1)] = t155;
+        out[(3, 2)] = t155;
+        out[(3, 3)] = t155;
+        out[(3, 4)] = t157;
+        out[(3, 5)] = t160;
         out[(4, 0)] = 0.0;
-        out[(4, 1)] = t156;
-        out[(4, 2)] = t156;
-        out[(4, 3)] = t156;
-        out[(4, 4)] = t158;
-        out[(4, 5)] = t161;
+        out[(4, 1)] = t161;
+        out[(4, 2)] = t161;
+        out[(4, 3)] = t161;
+        out[(4, 4)] = t163;
+        out[(4, 5)] = t166;
         out[(5, 0)] = 0.0;
         out[(5, 1)] = 0.0;
         out[(5, 2)] = 0.0;
         out[(5, 3)] = 0.0;
-        out[(5, 4)] = t163;
-        out[(5, 5)] = t166;
+        out[(5, 4)] = t168;
+        out[(5, 5)] = t171;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -6235,164 +6295,169 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         let t52 = t8 * t47;
         let t53 = t42 - t52;
         let t54 = p.d5 * t50;
-        let t55 = mul_add(-p.a2, t0 * t3, t51 - t54);
-        let t56 = mul_add(p.d6, t53, mul_add(p.d4, t1, t55));
-        let t57 = -t16;
-        let t58 = t6 * t57;
-        let t59 = t27 + t58;
-        let t60 = t7 * t57;
-        let t61 = t60 - t25;
-        let t62 = mul_add(-p.d6, t8 * t59, mul_add(-p.d5, t61, p.a3 * t18));
-        let t63 = mul_add(-t14, t1, t62);
-        let t64 = t62;
-        let t65 = -t26;
-        let t66 = mul_add(-p.d6, t8 * t28, -p.d5 * t65);
-        let t67 = mul_add(-t0, t8, -t9 * t26);
-        let t68 = t32 + t49;
-        let t69 = t45 - t30;
-        let t70 = -t31;
-        let t71 = mul_add(-t9, t31, t41);
-        let t72 = -t23;
-        let t73 = t6 * t72;
-        let t74 = t37 + t73;
-        let t75 = t7 * t72;
-        let t76 = t75 - t35;
-        let t77 = -t36;
-        let t78 = -t18;
-        let t79 = mul_add(t6, t78, t60);
-        let t80 = mul_add(t7, t78, -t58);
-        let t81 = p.a3 * t57;
-        let t82 = t8 * t79;
-        let t83 = -t39 - t82;
-        let t84 = p.d5 * t80;
-        let t85 = mul_add(-p.a2, t1 * t3, t81 - t84);
-        let t86 = mul_add(p.d6, t83, mul_add(-p.d4, t0, t85));
-        let t87 = t33 + t48;
-        let t88 = t29 - t46;
-        let t89 = mul_add(-p.d6, t8 * t87, mul_add(-p.d5, t88, p.a3 * t44));
-        let t90 = mul_add(t14, t0, t89);
-        let t91 = t89;
+        let t55 = t3 * p.a2;
+        let t56 = mul_add(-t0, t55, t51 - t54);
+        let t57 = mul_add(p.d6, t53, mul_add(p.d4, t1, t56));
+        let t58 = -t16;
+        let t59 = t6 * t58;
+        let t60 = t27 + t59;
+        let t61 = t7 * t58;
+        let t62 = t61 - t25;
+        let t63 = t8 * p.d6;
+        let t64 = mul_add(-t60, t63, mul_add(-p.d5, t62, p.a3 * t18));
+        let t65 = mul_add(-t14, t1, t64);
+        let t66 = -t26;
+        let t67 = mul_add(-t28, t63, -p.d5 * t66);
+        let t68 = mul_add(-t0, t8, -t9 * t26);
+        let t69 = t32 + t49;
+        let t70 = t45 - t30;
+        let t71 = -t31;
+        let t72 = mul_add(-t9, t31, t41);
+        let t73 = -t23;
+        let t74 = t6 * t73;
+        let t75 = t37 + t74;
+        let t76 = t7 * t73;
+        let t77 = t76 - t35;
+        let t78 = -t36;
+        let t79 = -t18;
+        let t80 = mul_add(t6, t79, t61);
+        let t81 = mul_add(t7, t79, -t59);
+        let t82 = p.a3 * t58;
+        let t83 = t8 * t80;
+        let t84 = -t39 - t83;
+        let t85 = p.d5 * t81;
+        let t86 = mul_add(-t1, t55, t82 - t85);
+        let t87 = mul_add(p.d6, t84, mul_add(-p.d4, t0, t86));
+        let t88 = t33 + t48;
+        let t89 = t29 - t46;
+        let t90 = mul_add(-t88, t63, mul_add(-p.d5, t89, p.a3 * t44));
+        let t91 = mul_add(t14, t0, t90);
         let t92 = -t47;
-        let t93 = mul_add(-p.d6, t8 * t50, -p.d5 * t92);
+        let t93 = mul_add(-t50, t63, -p.d5 * t92);
         let t94 = mul_add(-t9, t47, -t41);
-        let t95 = mul_add(
-            p.d6,
-            qd[4] * t94,
-            mul_add(qd[3], t93, mul_add(qd[2], t91, mul_add(qd[1], t90, qd[0] * t86))),
+        let t95 = p.d6 * qd[4];
+        let t96 = mul_add(
+            t94,
+            t95,
+            mul_add(qd[3], t93, mul_add(qd[2], t90, mul_add(qd[1], t91, qd[0] * t87))),
         );
-        let t96 = t82 * p.d6;
-        let t97 = t85 - t96;
-        let t98 = t81 - t84 - t96;
-        let t99 = -t59;
-        let t100 = mul_add(-p.d6, t8 * t61, -p.d5 * t99);
-        let t101 = mul_add(-p.d6, qd[4] * t9 * t59, mul_add(qd[3], t100, qd[2] * t98));
-        let t102 = mul_add(qd[1], t97, mul_add(qd[0], t90, t101));
-        let t103 = mul_add(qd[1], t98, mul_add(qd[0], t91, t101));
-        let t104 = -t28;
-        let t105 = mul_add(-p.d6, t8 * t65, -p.d5 * t104);
-        let t106 = qd[1] + qd[2];
-        let t107 = mul_add(
-            t100,
-            t106,
-            mul_add(-p.d6, qd[4] * t9 * t28, mul_add(qd[3], t105, qd[0] * t93)),
+        let t97 = t83 * p.d6;
+        let t98 = t86 - t97;
+        let t99 = t82 - t85 - t97;
+        let t100 = -t60;
+        let t101 = mul_add(-t62, t63, -p.d5 * t100);
+        let t102 = t9 * t95;
+        let t103 = mul_add(-t60, t102, mul_add(qd[3], t101, qd[2] * t99));
+        let t104 = mul_add(qd[1], t98, mul_add(qd[0], t91, t103));
+        let t105 = mul_add(qd[1], t99, mul_add(qd[0], t90, t103));
+        let t106 = -t28;
+        let t107 = mul_add(-t66, t63, -p.d5 * t106);
+        let t108 = qd[1] + qd[2];
+        let t109 = mul_add(
+            t101,
+            t108,
+            mul_add(-t28, t102, mul_add(qd[3], t107, qd[0] * t93)),
         );
-        let t108 = -t40;
-        let t109 = -qd[1] - qd[2];
-        let t110 = mul_add(t59, t109, -qd[3] * t28);
-        let t111 = mul_add(t9, t110, mul_add(qd[4], t108, qd[0] * t94));
-        let t112 = p.d6 * t111;
-        let t113 = mul_add(
-            p.d6,
-            qd[4] * t67,
-            mul_add(qd[3], t66, mul_add(qd[2], t64, mul_add(qd[1], t63, qd[0] * t56))),
+        let t110 = -t40;
+        let t111 = -qd[1] - qd[2];
+        let t112 = t28 * qd[3];
+        let t113 = mul_add(t60, t111, -t112);
+        let t114 = mul_add(t9, t113, mul_add(qd[4], t110, qd[0] * t94));
+        let t115 = p.d6 * t114;
+        let t116 = mul_add(
+            t68,
+            t95,
+            mul_add(qd[3], t67, mul_add(qd[2], t64, mul_add(qd[1], t65, qd[0] * t57))),
         );
-        let t114 = t52 * p.d6;
-        let t115 = t55 - t114;
-        let t116 = t51 - t54 - t114;
-        let t117 = -t68;
-        let t118 = mul_add(-p.d6, t8 * t69, -p.d5 * t117);
-        let t119 = mul_add(-p.d6, qd[4] * t9 * t68, mul_add(qd[3], t118, qd[2] * t116));
-        let t120 = mul_add(qd[1], t115, mul_add(qd[0], t63, t119));
-        let t121 = mul_add(qd[1], t116, mul_add(qd[0], t64, t119));
-        let t122 = -t34;
-        let t123 = mul_add(-p.d6, t8 * t70, -p.d5 * t122);
-        let t124 = qd[1] + qd[2];
-        let t125 = mul_add(
-            t118,
-            t124,
-            mul_add(-p.d6, qd[4] * t9 * t34, mul_add(qd[3], t123, qd[0] * t66)),
+        let t117 = t52 * p.d6;
+        let t118 = t56 - t117;
+        let t119 = t51 - t54 - t117;
+        let t120 = -t69;
+        let t121 = mul_add(-t70, t63, -p.d5 * t120);
+        let t122 = mul_add(-t69, t102, mul_add(qd[3], t121, qd[2] * t119));
+        let t123 = mul_add(qd[1], t118, mul_add(qd[0], t65, t122));
+        let t124 = mul_add(qd[1], t119, mul_add(qd[0], t64, t122));
+        let t125 = -t34;
+        let t126 = mul_add(-t71, t63, -p.d5 * t125);
+        let t127 = qd[1] + qd[2];
+        let t128 = mul_add(
+            t121,
+            t127,
+            mul_add(-t34, t102, mul_add(qd[3], t126, qd[0] * t67)),
         );
-        let t126 = mul_add(t8, t31, t42);
-        let t127 = -qd[1] - qd[2];
-        let t128 = mul_add(t68, t127, -qd[3] * t34);
-        let t129 = mul_add(t9, t128, mul_add(qd[4], t126, qd[0] * t67));
-        let t130 = p.d6 * t129;
-        let t131 = -t24;
-        let t132 = mul_add(t6, t131, t75);
-        let t133 = mul_add(t7, t131, -t73);
-        let t134 = mul_add(-p.d6, t8 * t132, mul_add(-p.d5, t133, p.a3 * t72));
-        let t135 = t134 - t14;
-        let t136 = t134;
-        let t137 = -t74;
-        let t138 = mul_add(-p.d6, t8 * t76, -p.d5 * t137);
-        let t139 = mul_add(-p.d6, qd[4] * t9 * t74, mul_add(qd[3], t138, qd[2] * t136));
-        let t140 = mul_add(qd[1], t135, t139);
-        let t141 = mul_add(qd[1], t136, t139);
-        let t142 = -t38;
-        let t143 = mul_add(-p.d6, t8 * t77, -p.d5 * t142);
-        let t144 = qd[1] + qd[2];
-        let t145 = mul_add(t138, t144, mul_add(-p.d6, qd[4] * t9 * t38, qd[3] * t143));
-        let t146 = -qd[1] - qd[2];
-        let t147 = mul_add(t74, t146, -qd[3] * t38);
-        let t148 = mul_add(t9, t147, qd[4] * t8 * t36);
-        let t149 = p.d6 * t148;
-        let t150 = -qd[1] - qd[2];
-        let t151 = mul_add(t61, t150, mul_add(-qd[3], t65, -qd[0] * t50));
-        let t152 = -qd[1] - qd[2];
-        let t153 = mul_add(t59, t152, -qd[3] * t28);
-        let t154 = mul_add(t8, t153, mul_add(qd[4], t67, qd[0] * t53));
+        let t129 = mul_add(t8, t31, t42);
+        let t130 = -qd[1] - qd[2];
+        let t131 = t34 * qd[3];
+        let t132 = mul_add(t69, t130, -t131);
+        let t133 = mul_add(t9, t132, mul_add(qd[4], t129, qd[0] * t68));
+        let t134 = p.d6 * t133;
+        let t135 = -t24;
+        let t136 = mul_add(t6, t135, t76);
+        let t137 = mul_add(t7, t135, -t74);
+        let t138 = mul_add(-t136, t63, mul_add(-p.d5, t137, p.a3 * t73));
+        let t139 = t138 - t14;
+        let t140 = -t75;
+        let t141 = mul_add(-t77, t63, -p.d5 * t140);
+        let t142 = mul_add(-t75, t102, mul_add(qd[3], t141, qd[2] * t138));
+        let t143 = mul_add(qd[1], t139, t142);
+        let t144 = mul_add(qd[1], t138, t142);
+        let t145 = -t38;
+        let t146 = mul_add(-t78, t63, -p.d5 * t145);
+        let t147 = qd[1] + qd[2];
+        let t148 = mul_add(t141, t147, mul_add(-t38, t102, qd[3] * t146));
+        let t149 = -qd[1] - qd[2];
+        let t150 = t38 * qd[3];
+        let t151 = mul_add(t75, t149, -t150);
+        let t152 = t36 * qd[4];
+        let t153 = mul_add(t9, t151, t8 * t152);
+        let t154 = p.d6 * t153;
         let t155 = -qd[1] - qd[2];
-        let t156 = mul_add(t69, t155, mul_add(-qd[3], t70, -qd[0] * t28));
+        let t156 = mul_add(t62, t155, mul_add(-qd[3], t66, -qd[0] * t50));
         let t157 = -qd[1] - qd[2];
-        let t158 = mul_add(t68, t157, -qd[3] * t34);
-        let t159 = mul_add(t8, t158, mul_add(qd[4], t71, qd[0] * t40));
+        let t158 = mul_add(t60, t157, -t112);
+        let t159 = mul_add(t8, t158, mul_add(qd[4], t68, qd[0] * t53));
         let t160 = -qd[1] - qd[2];
-        let t161 = mul_add(t76, t160, -qd[3] * t77);
+        let t161 = mul_add(t70, t160, mul_add(-qd[3], t71, -qd[0] * t28));
         let t162 = -qd[1] - qd[2];
-        let t163 = mul_add(t74, t162, -qd[3] * t38);
-        let t164 = mul_add(t8, t163, -qd[4] * t9 * t36);
-        let t165 = mul_add(
+        let t163 = mul_add(t69, t162, -t131);
+        let t164 = mul_add(t8, t163, mul_add(qd[4], t72, qd[0] * t40));
+        let t165 = -qd[1] - qd[2];
+        let t166 = mul_add(t77, t165, -qd[3] * t78);
+        let t167 = -qd[1] - qd[2];
+        let t168 = mul_add(t75, t167, -t150);
+        let t169 = mul_add(t8, t168, -t9 * t152);
+        let t170 = mul_add(
             qd[4],
-            t112,
-            mul_add(qd[3], t107, mul_add(qd[2], t103, mul_add(qd[1], t102, qd[0] * t95))),
+            t115,
+            mul_add(qd[3], t109, mul_add(qd[2], t105, mul_add(qd[1], t104, qd[0] * t96))),
         );
-        let t166 = mul_add(
+        let t171 = mul_add(
             qd[4],
-            t130,
+            t134,
             mul_add(
                 qd[3],
-                t125,
-                mul_add(qd[2], t121, mul_add(qd[1], t120, qd[0] * t113)),
+                t128,
+                mul_add(qd[2], t124, mul_add(qd[1], t123, qd[0] * t116)),
             ),
         );
-        let t167 = mul_add(
+        let t172 = mul_add(
             qd[4],
-            t149,
-            mul_add(qd[3], t145, mul_add(qd[2], t141, qd[1] * t140)),
+            t154,
+            mul_add(qd[3], t148, mul_add(qd[2], t144, qd[1] * t143)),
         );
-        let t168 = qd[1] + qd[2] + qd[3];
-        let t169 = t1 * t168;
-        let t170 = mul_add(qd[0], t169, mul_add(qd[5], t154, qd[4] * t151));
-        let t171 = qd[1] + qd[2] + qd[3];
-        let t172 = t0 * t171;
-        let t173 = mul_add(qd[0], t172, mul_add(qd[5], t159, qd[4] * t156));
-        let t174 = mul_add(qd[5], t164, qd[4] * t161);
-        out[0] = t165;
-        out[1] = t166;
-        out[2] = t167;
-        out[3] = t170;
-        out[4] = t173;
-        out[5] = t174;
+        let t173 = qd[1] + qd[2] + qd[3];
+        let t174 = t1 * t173;
+        let t175 = mul_add(qd[0], t174, mul_add(qd[5], t159, qd[4] * t156));
+        let t176 = qd[1] + qd[2] + qd[3];
+        let t177 = t0 * t176;
+        let t178 = mul_add(qd[0], t177, mul_add(qd[5], t164, qd[4] * t161));
+        let t179 = mul_add(qd[5], t169, qd[4] * t166);
+        out[0] = t170;
+        out[1] = t171;
+        out[2] = t172;
+        out[3] = t175;
+        out[4] = t178;
+        out[5] = t179;
     }
 }
 /// Task `flange_rpy` on link `wrist_3`: `x = [x, y, z, roll, pitch, yaw]`.
@@ -6438,35 +6503,37 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t36 = -(t8 * t30);
         let t37 = mul_add(t10, t27, t11 * t32);
         let t38 = mul_add(t10, t29, t11 * t34);
-        let t39 = mul_add(t10, t31, t9 * t11 * t30);
-        let t40 = mul_add(-t9, t10 * t30, t11 * t31);
-        let t41 = mul_add(
+        let t39 = t9 * t30;
+        let t40 = mul_add(t10, t31, t11 * t39);
+        let t41 = mul_add(-t10, t39, t11 * t31);
+        let t42 = t3 * p.a2;
+        let t43 = mul_add(
             p.d6,
             t33,
-            mul_add(-p.d5, t27, mul_add(p.d4, t0, mul_add(p.a3, t17, p.a2 * t1 * t3))),
+            mul_add(-p.d5, t27, mul_add(p.d4, t0, mul_add(p.a3, t17, t1 * t42))),
         );
-        let t42 = mul_add(
+        let t44 = mul_add(
             p.d6,
             t35,
-            mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, p.a2 * t0 * t3))),
+            mul_add(-p.d5, t29, mul_add(-p.d4, t1, mul_add(p.a3, t21, t0 * t42))),
         );
-        let t43 = mul_add(
+        let t45 = mul_add(
             t36,
             p.d6,
             mul_add(-p.d5, t31, mul_add(p.a3, t24, mul_add(p.a2, t2, p.d1))),
         );
-        let t44 = atan2(t38, t37);
-        let t45 = mul_add(t38, t38, t37 * t37);
-        let t46 = sqrt(t45);
-        let t47 = -t39;
-        let t48 = atan2(t47, t46);
-        let t49 = atan2(t40, t36);
-        out[0] = t41;
-        out[1] = t42;
-        out[2] = t43;
-        out[3] = t49;
-        out[4] = t48;
-        out[5] = t44;
+        let t46 = atan2(t38, t37);
+        let t47 = mul_add(t38, t38, t37 * t37);
+        let t48 = sqrt(t47);
+        let t49 = -t40;
+        let t50 = atan2(t49, t48);
+        let t51 = atan2(t41, t36);
+        out[0] = t43;
+        out[1] = t44;
+        out[2] = t45;
+        out[3] = t51;
+        out[4] = t50;
+        out[5] = t46;
     }
     fn jacobian_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.model.params;
@@ -6516,148 +6583,154 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t48 = t11 * t33;
         let t49 = mul_add(-t10, t41, t48);
         let t50 = t10 * t37;
-        let t51 = mul_add(t9, t11 * t35, t50);
-        let t52 = t11 * t37;
-        let t53 = mul_add(-t9, t10 * t35, t52);
-        let t54 = mul_add(
+        let t51 = t9 * t11;
+        let t52 = mul_add(t35, t51, t50);
+        let t53 = t11 * t37;
+        let t54 = t9 * t35;
+        let t55 = mul_add(-t10, t54, t53);
+        let t56 = t3 * p.a2;
+        let t57 = mul_add(
             p.d6,
             t39,
-            mul_add(-p.d5, t29, mul_add(p.d4, t0, mul_add(p.a3, t17, p.a2 * t1 * t3))),
+            mul_add(-p.d5, t29, mul_add(p.d4, t0, mul_add(p.a3, t17, t1 * t56))),
         );
-        let t55 = t44 * t44;
-        let t56 = mul_add(t47, t47, t55);
-        let t57 = sqrt(t56);
-        let t58 = -t21;
-        let t59 = -t23;
-        let t60 = t7 * t58;
-        let t61 = mul_add(t6, t59, t60);
-        let t62 = t6 * t58;
-        let t63 = mul_add(t7, t59, -t62);
-        let t64 = mul_add(-t8, t61, t42);
-        let t65 = mul_add(
+        let t58 = t44 * t44;
+        let t59 = mul_add(t47, t47, t58);
+        let t60 = sqrt(t59);
+        let t61 = -t21;
+        let t62 = -t23;
+        let t63 = t7 * t61;
+        let t64 = mul_add(t6, t62, t63);
+        let t65 = t6 * t61;
+        let t66 = mul_add(t7, t62, -t65);
+        let t67 = mul_add(-t8, t64, t42);
+        let t68 = mul_add(
             p.d6,
-            t64,
-            mul_add(-p.d5, t63, mul_add(p.a3, t58, mul_add(p.d4, t1, -p.a2 * t0 * t3))),
+            t67,
+            mul_add(-p.d5, t66, mul_add(p.a3, t61, mul_add(p.d4, t1, -t0 * t56))),
         );
-        let t66 = -t17;
-        let t67 = mul_add(t6, t66, t28);
-        let t68 = mul_add(t7, t66, -t26);
-        let t69 = mul_add(-p.d6, t8 * t67, mul_add(-p.d5, t68, p.a3 * t19));
-        let t70 = mul_add(-p.a2, t1 * t2, t69);
-        let t71 = t69;
-        let t72 = -t27;
-        let t73 = mul_add(-p.d6, t8 * t29, -p.d5 * t72);
-        let t74 = -t38;
-        let t75 = p.d6 * t74;
-        let t76 = t32 + t62;
-        let t77 = t60 - t30;
-        let t78 = mul_add(-p.d6, t8 * t76, mul_add(-p.d5, t77, p.a3 * t23));
-        let t79 = mul_add(-p.a2, t0 * t2, t78);
-        let t80 = t78;
-        let t81 = -t31;
-        let t82 = mul_add(-p.d6, t8 * t33, -p.d5 * t81);
-        let t83 = -t41;
-        let t84 = p.d6 * t83;
-        let t85 = -t24;
-        let t86 = mul_add(t6, t85, t36);
-        let t87 = mul_add(t7, t85, -t34);
-        let t88 = mul_add(-p.d6, t8 * t86, mul_add(-p.d5, t87, p.a3 * t25));
-        let t89 = mul_add(p.a2, t3, t88);
-        let t90 = t88;
-        let t91 = -t35;
-        let t92 = mul_add(-p.d6, t8 * t37, -p.d5 * t91);
-        let t93 = t8 * t35;
-        let t94 = t93 * t93;
-        let t95 = mul_add(t53, t53, t94);
-        let t96 = mul_add(-t9, t10 * t86, t11 * t87);
-        let t97 = mul_add(t53, t86, -t35 * t96);
-        let t98 = t8 * t97;
-        let t99 = 1.0 / t95;
-        let t100 = t98 * t99;
-        let t101 = mul_add(-t50, t9, t11 * t91);
-        let t102 = mul_add(t37, t53, -t35 * t101);
+        let t69 = -t17;
+        let t70 = mul_add(t6, t69, t28);
+        let t71 = mul_add(t7, t69, -t26);
+        let t72 = t8 * p.d6;
+        let t73 = mul_add(-t70, t72, mul_add(-p.d5, t71, p.a3 * t19));
+        let t74 = t2 * p.a2;
+        let t75 = mul_add(-t1, t74, t73);
+        let t76 = t73;
+        let t77 = -t27;
+        let t78 = mul_add(-t29, t72, -p.d5 * t77);
+        let t79 = -t38;
+        let t80 = p.d6 * t79;
+        let t81 = t32 + t65;
+        let t82 = t63 - t30;
+        let t83 = mul_add(-t81, t72, mul_add(-p.d5, t82, p.a3 * t23));
+        let t84 = mul_add(-t0, t74, t83);
+        let t85 = t83;
+        let t86 = -t31;
+        let t87 = mul_add(-t33, t72, -p.d5 * t86);
+        let t88 = -t41;
+        let t89 = p.d6 * t88;
+        let t90 = -t24;
+        let t91 = mul_add(t6, t90, t36);
+        let t92 = mul_add(t7, t90, -t34);
+        let t93 = mul_add(-t91, t72, mul_add(-p.d5, t92, p.a3 * t25));
+        let t94 = t56 + t93;
+        let t95 = t93;
+        let t96 = -t35;
+        let t97 = mul_add(-t37, t72, -p.d5 * t96);
+        let t98 = t8 * t35;
+        let t99 = t98 * t98;
+        let t100 = mul_add(t55, t55, t99);
+        let t101 = mul_add(-t9, t10 * t91, t11 * t92);
+        let t102 = mul_add(t55, t91, -t35 * t101);
         let t103 = t8 * t102;
-        let t104 = t103 * t99;
-        let t105 = mul_add(t9, t35 * t53, -t94 * t10);
-        let t106 = t105 * t99;
-        let t107 = -t51;
-        let t108 = -(t8 * t35 * t107 * t99);
-        let t109 = mul_add(t9, t61, t40);
-        let t110 = mul_add(t10, t63, t11 * t109);
-        let t111 = t110 + t47;
-        let t112 = t44 * t111;
-        let t113 = mul_add(t51, t51, t57 * t57);
-        let t114 = t51 * t112 / (t57 * t113);
-        let t115 = mul_add(t10, t68, t9 * t11 * t67);
-        let t116 = mul_add(t10, t77, t9 * t11 * t76);
-        let t117 = mul_add(t10, t87, t9 * t11 * t86);
-        let t118 = mul_add(t47, t116, t44 * t115);
-        let t119 = 1.0 / t57;
-        let t120 = mul_add(t51, t118 * t119, -t57 * t117);
-        let t121 = 1.0 / t113;
-        let t122 = t120 * t121;
-        let t123 = mul_add(t10, t72, t45 * t9);
-        let t124 = mul_add(t10, t81, t48 * t9);
-        let t125 = mul_add(t10, t91, t52 * t9);
-        let t126 = mul_add(t47, t124, t44 * t123);
-        let t127 = mul_add(t51, t126 * t119, -t57 * t125);
-        let t128 = t127 * t121;
-        let t129 = mul_add(t43, t47, t39 * t44);
-        let t130 = t11 * t129;
-        let t131 = mul_add(t51, t130 * t119, t8 * t11 * t35 * t57);
-        let t132 = t131 * t121;
-        let t133 = mul_add(t47, t49, t44 * t46);
-        let t134 = mul_add(t51, t133 * t119, -t53 * t57);
-        let t135 = t134 * t121;
-        let t136 = mul_add(-t47, t110, t55);
-        let t137 = 1.0 / t56;
-        let t138 = t136 * t137;
-        let t139 = mul_add(-t47, t115, t44 * t116);
-        let t140 = t139 * t137;
-        let t141 = mul_add(-t47, t123, t44 * t124);
-        let t142 = t141 * t137;
-        let t143 = mul_add(-t39, t47, t43 * t44);
-        let t144 = t11 * t143;
-        let t145 = t144 * t137;
-        let t146 = mul_add(-t46, t47, t44 * t49);
-        let t147 = t146 * t137;
-        let t148 = t9 * t35 * prepared[66];
-        out[(0, 0)] = t65;
-        out[(0, 1)] = t70;
-        out[(0, 2)] = t71;
-        out[(0, 3)] = t73;
-        out[(0, 4)] = t75;
+        let t104 = 1.0 / t100;
+        let t105 = t103 * t104;
+        let t106 = mul_add(-t50, t9, t11 * t96);
+        let t107 = mul_add(t37, t55, -t35 * t106);
+        let t108 = t8 * t107;
+        let t109 = t108 * t104;
+        let t110 = mul_add(t55, t54, -t99 * t10);
+        let t111 = t110 * t104;
+        let t112 = -t52;
+        let t113 = -(t112 * t104 * t98);
+        let t114 = mul_add(t9, t64, t40);
+        let t115 = mul_add(t10, t66, t11 * t114);
+        let t116 = t115 + t47;
+        let t117 = t44 * t116;
+        let t118 = mul_add(t52, t52, t60 * t60);
+        let t119 = t52 * t117 / (t60 * t118);
+        let t120 = mul_add(t10, t71, t70 * t51);
+        let t121 = mul_add(t10, t82, t81 * t51);
+        let t122 = mul_add(t10, t92, t91 * t51);
+        let t123 = mul_add(t47, t121, t44 * t120);
+        let t124 = 1.0 / t60;
+        let t125 = t52 * t124;
+        let t126 = mul_add(t123, t125, -t60 * t122);
+        let t127 = 1.0 / t118;
+        let t128 = t126 * t127;
+        let t129 = mul_add(t10, t77, t45 * t9);
+        let t130 = mul_add(t10, t86, t48 * t9);
+        let t131 = mul_add(t10, t96, t53 * t9);
+        let t132 = mul_add(t47, t130, t44 * t129);
+        let t133 = mul_add(t132, t125, -t60 * t131);
+        let t134 = t133 * t127;
+        let t135 = mul_add(t43, t47, t39 * t44);
+        let t136 = t11 * t135;
+        let t137 = mul_add(t136, t125, t11 * t60 * t98);
+        let t138 = t137 * t127;
+        let t139 = mul_add(t47, t49, t44 * t46);
+        let t140 = mul_add(t139, t125, -t55 * t60);
+        let t141 = t140 * t127;
+        let t142 = mul_add(-t47, t115, t58);
+        let t143 = 1.0 / t59;
+        let t144 = t142 * t143;
+        let t145 = mul_add(-t47, t120, t44 * t121);
+        let t146 = t145 * t143;
+        let t147 = mul_add(-t47, t129, t44 * t130);
+        let t148 = t147 * t143;
+        let t149 = mul_add(-t39, t47, t43 * t44);
+        let t150 = t11 * t149;
+        let t151 = t150 * t143;
+        let t152 = mul_add(-t46, t47, t44 * t49);
+        let t153 = t152 * t143;
+        let t154 = prepared[66] * t54;
+        out[(0, 0)] = t68;
+        out[(0, 1)] = t75;
+        out[(0, 2)] = t76;
+        out[(0, 3)] = t78;
+        out[(0, 4)] = t80;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t54;
-        out[(1, 1)] = t79;
-        out[(1, 2)] = t80;
-        out[(1, 3)] = t82;
-        out[(1, 4)] = t84;
+        out[(1, 0)] = t57;
+        out[(1, 1)] = t84;
+        out[(1, 2)] = t85;
+        out[(1, 3)] = t87;
+        out[(1, 4)] = t89;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t89;
-        out[(2, 2)] = t90;
-        out[(2, 3)] = t92;
-        out[(2, 4)] = t148;
+        out[(2, 1)] = t94;
+        out[(2, 2)] = t95;
+        out[(2, 3)] = t97;
+        out[(2, 4)] = t154;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t100;
-        out[(3, 2)] = t100;
-        out[(3, 3)] = t104;
-        out[(3, 4)] = t106;
-        out[(3, 5)] = t108;
-        out[(4, 0)] = t114;
-        out[(4, 1)] = t122;
-        out[(4, 2)] = t122;
-        out[(4, 3)] = t128;
-        out[(4, 4)] = t132;
-        out[(4, 5)] = t135;
-        out[(5, 0)] = t138;
-        out[(5, 1)] = t140;
-        out[(5, 2)] = t140;
-        out[(5, 3)] = t142;
-        out[(5, 4)] = t145;
-        out[(5, 5)] = t147;
+        out[(3, 1)] = t105;
+        out[(3, 2)] = t105;
+        out[(3, 3)] = t109;
+        out[(3, 4)] = t111;
+        out[(3, 5)] = t113;
+        out[(4, 0)] = t119;
+        out[(4, 1)] = t128;
+        out[(4, 2)] = t128;
+        out[(4, 3)] = t134;
+        out[(4, 4)] = t138;
+        out[(4, 5)] = t141;
+        out[(5, 0)] = t144;
+        out[(5, 1)] = t146;
+        out[(5, 2)] = t146;
+        out[(5, 3)] = t148;
+        out[(5, 4)] = t151;
+        out[(5, 5)] = t153;
     }
     fn jacobian_dot_into(
         &self,
@@ -6717,665 +6790,704 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t54 = mul_add(t11, t46, t53);
         let t55 = t11 * t36;
         let t56 = mul_add(-t10, t46, t55);
-        let t57 = t9 * t11 * t38;
-        let t58 = t10 * t40;
-        let t59 = t57 + t58;
-        let t60 = t11 * t40;
-        let t61 = mul_add(-t9, t10 * t38, t60);
-        let t62 = t50 * t50;
-        let t63 = mul_add(t54, t54, t62);
-        let t64 = sqrt(t63);
-        let t65 = -t22;
-        let t66 = -t24;
-        let t67 = t7 * t65;
-        let t68 = t6 * t66;
-        let t69 = t67 + t68;
-        let t70 = t7 * t66;
-        let t71 = t6 * t65;
-        let t72 = t70 - t71;
-        let t73 = p.a3 * t65;
-        let t74 = t8 * t69;
-        let t75 = t47 - t74;
-        let t76 = p.d5 * t72;
-        let t77 = mul_add(-p.a2, t0 * t3, t73 - t76);
-        let t78 = mul_add(p.d6, t75, mul_add(p.d4, t1, t77));
-        let t79 = -t18;
-        let t80 = t6 * t79;
-        let t81 = t29 + t80;
-        let t82 = t7 * t79;
-        let t83 = t82 - t27;
-        let t84 = mul_add(-p.d6, t8 * t81, mul_add(-p.d5, t83, p.a3 * t20));
-        let t85 = mul_add(-t16, t1, t84);
-        let t86 = -t28;
-        let t87 = mul_add(-p.d6, t8 * t30, -p.d5 * t86);
-        let t88 = -t42;
-        let t89 = t34 + t71;
-        let t90 = t67 - t32;
-        let t91 = -t33;
-        let t92 = -t46;
-        let t93 = -t25;
-        let t94 = t6 * t93;
-        let t95 = t39 + t94;
-        let t96 = t7 * t93;
-        let t97 = t96 - t37;
-        let t98 = -t38;
-        let t99 = -t20;
-        let t100 = mul_add(t6, t99, t82);
-        let t101 = mul_add(t7, t99, -t80);
-        let t102 = p.a3 * t79;
-        let t103 = t8 * t100;
-        let t104 = -t43 - t103;
-        let t105 = p.d5 * t101;
-        let t106 = mul_add(-p.a2, t1 * t3, t102 - t105);
-        let t107 = mul_add(p.d6, t104, mul_add(-p.d4, t0, t106));
-        let t108 = t35 + t70;
-        let t109 = t31 - t68;
-        let t110 = mul_add(-p.d6, t8 * t108, mul_add(-p.d5, t109, p.a3 * t66));
-        let t111 = mul_add(t16, t0, t110);
-        let t112 = -t69;
-        let t113 = mul_add(-p.d6, t8 * t72, -p.d5 * t112);
-        let t114 = t9 * t69;
-        let t115 = -t45 - t114;
-        let t116 = mul_add(
-            p.d6,
-            qd[4] * t115,
+        let t57 = t9 * t11;
+        let t58 = t38 * t57;
+        let t59 = t10 * t40;
+        let t60 = t58 + t59;
+        let t61 = t11 * t40;
+        let t62 = t9 * t38;
+        let t63 = mul_add(-t10, t62, t61);
+        let t64 = t50 * t50;
+        let t65 = mul_add(t54, t54, t64);
+        let t66 = sqrt(t65);
+        let t67 = -t22;
+        let t68 = -t24;
+        let t69 = t7 * t67;
+        let t70 = t6 * t68;
+        let t71 = t69 + t70;
+        let t72 = t7 * t68;
+        let t73 = t6 * t67;
+        let t74 = t72 - t73;
+        let t75 = p.a3 * t67;
+        let t76 = t8 * t71;
+        let t77 = t47 - t76;
+        let t78 = p.d5 * t74;
+        let t79 = t3 * p.a2;
+        let t80 = mul_add(-t0, t79, t75 - t78);
+        let t81 = mul_add(p.d6, t77, mul_add(p.d4, t1, t80));
+        let t82 = -t18;
+        let t83 = t6 * t82;
+        let t84 = t29 + t83;
+        let t85 = t7 * t82;
+        let t86 = t85 - t27;
+        let t87 = t8 * p.d6;
+        let t88 = mul_add(-t84, t87, mul_add(-p.d5, t86, p.a3 * t20));
+        let t89 = mul_add(-t16, t1, t88);
+        let t90 = -t28;
+        let t91 = mul_add(-t30, t87, -p.d5 * t90);
+        let t92 = -t42;
+        let t93 = t34 + t73;
+        let t94 = t69 - t32;
+        let t95 = -t33;
+        let t96 = -t46;
+        let t97 = -t25;
+        let t98 = t6 * t97;
+        let t99 = t39 + t98;
+        let t100 = t7 * t97;
+        let t101 = t100 - t37;
+        let t102 = -t38;
+        let t103 = -t20;
+        let t104 = mul_add(t6, t103, t85);
+        let t105 = mul_add(t7, t103, -t83);
+        let t106 = p.a3 * t82;
+        let t107 = t8 * t104;
+        let t108 = -t43 - t107;
+        let t109 = p.d5 * t105;
+        let t110 = mul_add(-t1, t79, t106 - t109);
+        let t111 = mul_add(p.d6, t108, mul_add(-p.d4, t0, t110));
+        let t112 = t35 + t72;
+        let t113 = t31 - t70;
+        let t114 = mul_add(-t112, t87, mul_add(-p.d5, t113, p.a3 * t68));
+        let t115 = mul_add(t16, t0, t114);
+        let t116 = -t71;
+        let t117 = mul_add(-t74, t87, -p.d5 * t116);
+        let t118 = t9 * t71;
+        let t119 = -t45 - t118;
+        let t120 = p.d6 * qd[4];
+        let t121 = mul_add(
+            t119,
+            t120,
             mul_add(
                 qd[3],
-                t113,
-                mul_add(qd[2], t110, mul_add(qd[1], t111, qd[0] * t107)),
+                t117,
+                mul_add(qd[2], t114, mul_add(qd[1], t115, qd[0] * t111)),
             ),
         );
-        let t117 = t103 * p.d6;
-        let t118 = t106 - t117;
-        let t119 = t102 - t105 - t117;
-        let t120 = -t81;
-        let t121 = mul_add(-p.d6, t8 * t83, -p.d5 * t120);
-        let t122 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t121, qd[2] * t119));
-        let t123 = mul_add(qd[1], t118, mul_add(qd[0], t111, t122));
-        let t124 = mul_add(qd[1], t119, mul_add(qd[0], t110, t122));
-        let t125 = -t30;
-        let t126 = mul_add(-p.d6, t8 * t86, -p.d5 * t125);
-        let t127 = qd[1] + qd[2];
-        let t128 = mul_add(
-            t121,
-            t127,
-            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t126, qd[0] * t113)),
-        );
-        let t129 = -t44;
-        let t130 = -qd[1] - qd[2];
-        let t131 = mul_add(t81, t130, -qd[3] * t30);
-        let t132 = mul_add(t9, t131, mul_add(qd[4], t129, qd[0] * t115));
-        let t133 = p.d6 * t132;
+        let t122 = t107 * p.d6;
+        let t123 = t110 - t122;
+        let t124 = t106 - t109 - t122;
+        let t125 = -t84;
+        let t126 = mul_add(-t86, t87, -p.d5 * t125);
+        let t127 = t9 * t120;
+        let t128 = mul_add(-t84, t127, mul_add(qd[3], t126, qd[2] * t124));
+        let t129 = mul_add(qd[1], t123, mul_add(qd[0], t115, t128));
+        let t130 = mul_add(qd[1], t124, mul_add(qd[0], t114, t128));
+        let t131 = -t30;
+        let t132 = mul_add(-t90, t87, -p.d5 * t131);
+        let t133 = qd[1] + qd[2];
         let t134 = mul_add(
-            p.d6,
-            qd[4] * t88,
-            mul_add(qd[3], t87, mul_add(qd[2], t84, mul_add(qd[1], t85, qd[0] * t78))),
+            t126,
+            t133,
+            mul_add(-t30, t127, mul_add(qd[3], t132, qd[0] * t117)),
         );
-        let t135 = t74 * p.d6;
-        let t136 = t77 - t135;
-        let t137 = t73 - t76 - t135;
-        let t138 = -t89;
-        let t139 = mul_add(-p.d6, t8 * t90, -p.d5 * t138);
-        let t140 = mul_add(-p.d6, qd[4] * t9 * t89, mul_add(qd[3], t139, qd[2] * t137));
-        let t141 = mul_add(qd[1], t136, mul_add(qd[0], t85, t140));
-        let t142 = mul_add(qd[1], t137, mul_add(qd[0], t84, t140));
-        let t143 = -t36;
-        let t144 = mul_add(-p.d6, t8 * t91, -p.d5 * t143);
-        let t145 = qd[1] + qd[2];
-        let t146 = mul_add(
-            t139,
+        let t135 = -t44;
+        let t136 = -qd[1] - qd[2];
+        let t137 = mul_add(t84, t136, -qd[3] * t30);
+        let t138 = mul_add(t9, t137, mul_add(qd[4], t135, qd[0] * t119));
+        let t139 = p.d6 * t138;
+        let t140 = mul_add(
+            t92,
+            t120,
+            mul_add(qd[3], t91, mul_add(qd[2], t88, mul_add(qd[1], t89, qd[0] * t81))),
+        );
+        let t141 = t76 * p.d6;
+        let t142 = t80 - t141;
+        let t143 = t75 - t78 - t141;
+        let t144 = -t93;
+        let t145 = mul_add(-t94, t87, -p.d5 * t144);
+        let t146 = mul_add(-t93, t127, mul_add(qd[3], t145, qd[2] * t143));
+        let t147 = mul_add(qd[1], t142, mul_add(qd[0], t89, t146));
+        let t148 = mul_add(qd[1], t143, mul_add(qd[0], t88, t146));
+        let t149 = -t36;
+        let t150 = mul_add(-t95, t87, -p.d5 * t149);
+        let t151 = qd[1] + qd[2];
+        let t152 = mul_add(
             t145,
-            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t144, qd[0] * t87)),
+            t151,
+            mul_add(-t36, t127, mul_add(qd[3], t150, qd[0] * t91)),
         );
-        let t147 = -t48;
-        let t148 = -qd[1] - qd[2];
-        let t149 = mul_add(t89, t148, -qd[3] * t36);
-        let t150 = mul_add(t9, t149, mul_add(qd[4], t147, qd[0] * t88));
-        let t151 = p.d6 * t150;
-        let t152 = -t26;
-        let t153 = mul_add(t6, t152, t96);
-        let t154 = mul_add(t7, t152, -t94);
-        let t155 = mul_add(-p.d6, t8 * t153, mul_add(-p.d5, t154, p.a3 * t93));
-        let t156 = t155 - t16;
-        let t157 = -t95;
-        let t158 = mul_add(-p.d6, t8 * t97, -p.d5 * t157);
-        let t159 = mul_add(-p.d6, qd[4] * t9 * t95, mul_add(qd[3], t158, qd[2] * t155));
-        let t160 = mul_add(qd[1], t156, t159);
-        let t161 = mul_add(qd[1], t155, t159);
-        let t162 = -t40;
-        let t163 = mul_add(-p.d6, t8 * t98, -p.d5 * t162);
-        let t164 = qd[1] + qd[2];
-        let t165 = mul_add(t158, t164, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t163));
-        let t166 = -qd[1] - qd[2];
-        let t167 = mul_add(t95, t166, -qd[3] * t40);
-        let t168 = mul_add(t9, t167, qd[4] * t8 * t38);
-        let t169 = p.d6 * t168;
-        let t170 = t8 * t38;
-        let t171 = t170 * t170;
-        let t172 = mul_add(t61, t61, t171);
-        let t173 = t11 * t97;
-        let t174 = mul_add(-t9, t10 * t95, t173);
-        let t175 = mul_add(t61, t95, -t38 * t174);
-        let t176 = t8 * t175;
-        let t177 = t11 * t98;
-        let t178 = mul_add(-t58, t9, t177);
-        let t179 = mul_add(t40, t61, -t38 * t178);
-        let t180 = t8 * t179;
-        let t181 = mul_add(t9, t38 * t61, -t171 * t10);
-        let t182 = -t59;
-        let t183 = -t115;
-        let t184 = t10 * t72;
-        let t185 = mul_add(t11, t183, t184);
-        let t186 = t50 * t185;
-        let t187 = mul_add(t50, t54, t186);
-        let t188 = mul_add(t59, t59, t64 * t64);
-        let t189 = mul_add(t10, t83, t9 * t11 * t81);
-        let t190 = mul_add(t10, t90, t9 * t11 * t89);
-        let t191 = t10 * t97;
-        let t192 = mul_add(t9, t11 * t95, t191);
-        let t193 = t50 * t189;
-        let t194 = mul_add(t54, t190, t193);
-        let t195 = 1.0 / t64;
-        let t196 = mul_add(t59, t194 * t195, -t64 * t192);
-        let t197 = mul_add(t10, t86, t51 * t9);
-        let t198 = mul_add(t10, t91, t55 * t9);
-        let t199 = t10 * t98;
-        let t200 = mul_add(t60, t9, t199);
-        let t201 = t50 * t197;
-        let t202 = mul_add(t54, t198, t201);
-        let t203 = mul_add(t59, t202 * t195, -t64 * t200);
-        let t204 = t11 * t44 * t50;
-        let t205 = mul_add(t11, t48 * t54, t204);
-        let t206 = mul_add(t59, t205 * t195, t8 * t11 * t38 * t64);
-        let t207 = t50 * t52;
-        let t208 = mul_add(t54, t56, t207);
-        let t209 = mul_add(t59, t208 * t195, -t61 * t64);
-        let t210 = t54 * t185;
-        let t211 = t62 - t210;
-        let t212 = t50 * t190;
-        let t213 = t54 * t189;
-        let t214 = t212 - t213;
-        let t215 = t50 * t198;
-        let t216 = t54 * t197;
-        let t217 = t215 - t216;
-        let t218 = t11 * t48 * t50;
-        let t219 = t11 * t44 * t54;
-        let t220 = t218 - t219;
-        let t221 = t50 * t56;
-        let t222 = t52 * t54;
-        let t223 = t221 - t222;
-        let t224 = t8 * t8 * t38 * t95;
-        let t225 = mul_add(t61, t174, t224);
-        let t226 = 2.0 * t225;
-        let t227 = mul_add(-t9, t10 * t153, t11 * t154);
-        let t228 = mul_add(t61, t153, -t38 * t227);
-        let t229 = t8 * t228;
-        let t230 = 1.0 / t172;
-        let t231 = 1.0 / (t172 * t172);
-        let t232 = mul_add(-t176, t226 * t231, t229 * t230);
-        let t233 = t8 * t8 * t38 * t40;
-        let t234 = mul_add(t61, t178, t233);
-        let t235 = 2.0 * t234;
-        let t236 = mul_add(-t191, t9, t11 * t157);
-        let t237 = mul_add(t95, t178, -t40 * t174);
-        let t238 = t8 * t237;
-        let t239 = mul_add(t61, t97, -t38 * t236);
-        let t240 = t8 * t239;
-        let t241 = t238 + t240;
-        let t242 = mul_add(-t176, t235 * t231, t241 * t230);
-        let t243 = t8 * t9 * t38 * t38;
-        let t244 = mul_add(t8, t10 * t38 * t61, t243);
-        let t245 = 2.0 * t244;
-        let t246 = t9 * t38 * t174;
-        let t247 = t9 * t61 * t95;
-        let t248 = t247 - t246;
-        let t249 = mul_add(-t176, t245 * t231, t248 * t230);
-        let t250 = -t192;
-        let t251 = t8 * t38 * t250;
-        let t252 = t8 * t95 * t182;
-        let t253 = t252 - t251;
-        let t254 = mul_add(-2.0, t61 * t176 * t182 * t231, t253 * t230);
-        let t255 = qd[1] + qd[2];
-        let t256 = mul_add(
-            t232,
-            t255,
-            mul_add(qd[5], t254, mul_add(qd[4], t249, qd[3] * t242)),
+        let t153 = -t48;
+        let t154 = -qd[1] - qd[2];
+        let t155 = mul_add(t93, t154, -qd[3] * t36);
+        let t156 = mul_add(t9, t155, mul_add(qd[4], t153, qd[0] * t92));
+        let t157 = p.d6 * t156;
+        let t158 = -t26;
+        let t159 = mul_add(t6, t158, t100);
+        let t160 = mul_add(t7, t158, -t98);
+        let t161 = mul_add(-t159, t87, mul_add(-p.d5, t160, p.a3 * t97));
+        let t162 = t161 - t16;
+        let t163 = -t99;
+        let t164 = mul_add(-t101, t87, -p.d5 * t163);
+        let t165 = mul_add(-t99, t127, mul_add(qd[3], t164, qd[2] * t161));
+        let t166 = mul_add(qd[1], t162, t165);
+        let t167 = mul_add(qd[1], t161, t165);
+        let t168 = -t40;
+        let t169 = mul_add(-t102, t87, -p.d5 * t168);
+        let t170 = qd[1] + qd[2];
+        let t171 = mul_add(t164, t170, mul_add(-t40, t127, qd[3] * t169));
+        let t172 = -qd[1] - qd[2];
+        let t173 = mul_add(t99, t172, -qd[3] * t40);
+        let t174 = t8 * t38;
+        let t175 = mul_add(t9, t173, qd[4] * t174);
+        let t176 = p.d6 * t175;
+        let t177 = t174 * t174;
+        let t178 = mul_add(t63, t63, t177);
+        let t179 = t11 * t101;
+        let t180 = t9 * t10;
+        let t181 = mul_add(-t99, t180, t179);
+        let t182 = mul_add(t63, t99, -t38 * t181);
+        let t183 = t8 * t182;
+        let t184 = t11 * t102;
+        let t185 = mul_add(-t59, t9, t184);
+        let t186 = mul_add(t40, t63, -t38 * t185);
+        let t187 = t8 * t186;
+        let t188 = mul_add(t63, t62, -t177 * t10);
+        let t189 = -t60;
+        let t190 = -t119;
+        let t191 = t10 * t74;
+        let t192 = mul_add(t11, t190, t191);
+        let t193 = t50 * t192;
+        let t194 = mul_add(t50, t54, t193);
+        let t195 = mul_add(t60, t60, t66 * t66);
+        let t196 = mul_add(t10, t86, t84 * t57);
+        let t197 = mul_add(t10, t94, t93 * t57);
+        let t198 = t10 * t101;
+        let t199 = mul_add(t99, t57, t198);
+        let t200 = t50 * t196;
+        let t201 = mul_add(t54, t197, t200);
+        let t202 = 1.0 / t66;
+        let t203 = t60 * t202;
+        let t204 = mul_add(t201, t203, -t66 * t199);
+        let t205 = mul_add(t10, t90, t51 * t9);
+        let t206 = mul_add(t10, t95, t55 * t9);
+        let t207 = t10 * t102;
+        let t208 = mul_add(t61, t9, t207);
+        let t209 = t50 * t205;
+        let t210 = mul_add(t54, t206, t209);
+        let t211 = mul_add(t210, t203, -t66 * t208);
+        let t212 = t11 * t44;
+        let t213 = t50 * t212;
+        let t214 = t11 * t48;
+        let t215 = mul_add(t54, t214, t213);
+        let t216 = t11 * t174;
+        let t217 = mul_add(t215, t203, t66 * t216);
+        let t218 = t50 * t52;
+        let t219 = mul_add(t54, t56, t218);
+        let t220 = mul_add(t219, t203, -t63 * t66);
+        let t221 = t54 * t192;
+        let t222 = t64 - t221;
+        let t223 = t50 * t197;
+        let t224 = t54 * t196;
+        let t225 = t223 - t224;
+        let t226 = t50 * t206;
+        let t227 = t54 * t205;
+        let t228 = t226 - t227;
+        let t229 = t50 * t214;
+        let t230 = t54 * t212;
+        let t231 = t229 - t230;
+        let t232 = t50 * t56;
+        let t233 = t52 * t54;
+        let t234 = t232 - t233;
+        let t235 = t8 * t99;
+        let t236 = t174 * t235;
+        let t237 = mul_add(t63, t181, t236);
+        let t238 = 2.0 * t237;
+        let t239 = mul_add(-t159, t180, t11 * t160);
+        let t240 = mul_add(t63, t159, -t38 * t239);
+        let t241 = t8 * t240;
+        let t242 = 1.0 / t178;
+        let t243 = 1.0 / (t178 * t178);
+        let t244 = t183 * t243;
+        let t245 = mul_add(-t238, t244, t241 * t242);
+        let t246 = t8 * t40;
+        let t247 = t174 * t246;
+        let t248 = mul_add(t63, t185, t247);
+        let t249 = 2.0 * t248;
+        let t250 = mul_add(-t198, t9, t11 * t163);
+        let t251 = mul_add(t99, t185, -t40 * t181);
+        let t252 = t8 * t251;
+        let t253 = mul_add(t63, t101, -t38 * t250);
+        let t254 = t8 * t253;
+        let t255 = t252 + t254;
+        let t256 = mul_add(-t249, t244, t255 * t242);
+        let t257 = t174 * t62;
+        let t258 = t10 * t174;
+        let t259 = mul_add(t63, t258, t257);
+        let t260 = 2.0 * t259;
+        let t261 = t181 * t62;
+        let t262 = t9 * t63;
+        let t263 = t99 * t262;
+        let t264 = t263 - t261;
+        let t265 = mul_add(-t260, t244, t264 * t242);
+        let t266 = -t199;
+        let t267 = t266 * t174;
+        let t268 = t189 * t235;
+        let t269 = t268 - t267;
+        let t270 = t189 * t243;
+        let t271 = t63 * t270;
+        let t272 = mul_add(-2.0, t183 * t271, t269 * t242);
+        let t273 = qd[1] + qd[2];
+        let t274 = mul_add(
+            t245,
+            t273,
+            mul_add(qd[5], t272, mul_add(qd[4], t265, qd[3] * t256)),
         );
-        let t257 = t240 - t238;
-        let t258 = mul_add(-t180, t226 * t231, t257 * t230);
-        let t259 = mul_add(-t199, t9, t11 * t162);
-        let t260 = mul_add(t61, t98, -t38 * t259);
-        let t261 = t8 * t260;
-        let t262 = mul_add(-t180, t235 * t231, t261 * t230);
-        let t263 = t9 * t38 * t178;
-        let t264 = t9 * t40 * t61;
-        let t265 = t264 - t263;
-        let t266 = mul_add(-t180, t245 * t231, t265 * t230);
-        let t267 = -t200;
-        let t268 = t8 * t38 * t267;
-        let t269 = t8 * t40 * t182;
-        let t270 = t269 - t268;
-        let t271 = mul_add(-2.0, t61 * t180 * t182 * t231, t270 * t230);
-        let t272 = qd[1] + qd[2];
-        let t273 = mul_add(
-            t258,
-            t272,
-            mul_add(qd[5], t271, mul_add(qd[4], t266, qd[3] * t262)),
+        let t275 = t254 - t252;
+        let t276 = t187 * t243;
+        let t277 = mul_add(-t238, t276, t275 * t242);
+        let t278 = mul_add(-t207, t9, t11 * t168);
+        let t279 = mul_add(t63, t102, -t38 * t278);
+        let t280 = t8 * t279;
+        let t281 = mul_add(-t249, t276, t280 * t242);
+        let t282 = t185 * t62;
+        let t283 = t40 * t262;
+        let t284 = t283 - t282;
+        let t285 = mul_add(-t260, t276, t284 * t242);
+        let t286 = -t208;
+        let t287 = t286 * t174;
+        let t288 = t189 * t246;
+        let t289 = t288 - t287;
+        let t290 = mul_add(-2.0, t187 * t271, t289 * t242);
+        let t291 = qd[1] + qd[2];
+        let t292 = mul_add(
+            t277,
+            t291,
+            mul_add(qd[5], t290, mul_add(qd[4], t285, qd[3] * t281)),
         );
-        let t274 = mul_add(-2.0, t224 * t10, t246 + t247);
-        let t275 = mul_add(-t181, t226 * t231, t274 * t230);
-        let t276 = mul_add(-2.0, t233 * t10, t263 + t264);
-        let t277 = mul_add(-t181, t235 * t231, t276 * t230);
-        let t278 = t8 * t38 * t61;
-        let t279 = mul_add(-t243, t10, -t278);
-        let t280 = mul_add(-t181, t245 * t231, t279 * t230);
-        let t281 = t171 * t11;
-        let t282 = t9 * t38 * t182;
-        let t283 = t282 - t281;
-        let t284 = mul_add(-2.0, t61 * t181 * t182 * t231, t283 * t230);
-        let t285 = qd[1] + qd[2];
-        let t286 = mul_add(
-            t275,
-            t285,
-            mul_add(qd[5], t284, mul_add(qd[4], t280, qd[3] * t277)),
-        );
-        let t287 = -t252 - t251;
-        let t288 = mul_add(t230, t287, t8 * t38 * t182 * t226 * t231);
-        let t289 = -t269 - t268;
-        let t290 = mul_add(t230, t289, t8 * t38 * t182 * t235 * t231);
-        let t291 = -t282 - t281;
-        let t292 = mul_add(t230, t291, t8 * t38 * t182 * t245 * t231);
-        let t293 = -t61;
-        let t294 = mul_add(-t8, t38 * t293 * t230, 2.0 * t278 * t182 * t182 * t231);
-        let t295 = qd[1] + qd[2];
-        let t296 = mul_add(
-            t288,
+        let t293 = mul_add(-2.0, t236 * t10, t261 + t263);
+        let t294 = t188 * t243;
+        let t295 = mul_add(-t238, t294, t293 * t242);
+        let t296 = mul_add(-2.0, t247 * t10, t282 + t283);
+        let t297 = mul_add(-t249, t294, t296 * t242);
+        let t298 = t63 * t174;
+        let t299 = mul_add(-t257, t10, -t298);
+        let t300 = mul_add(-t260, t294, t299 * t242);
+        let t301 = t177 * t11;
+        let t302 = t189 * t62;
+        let t303 = t302 - t301;
+        let t304 = mul_add(-2.0, t188 * t271, t303 * t242);
+        let t305 = qd[1] + qd[2];
+        let t306 = mul_add(
             t295,
-            mul_add(qd[5], t294, mul_add(qd[4], t292, qd[3] * t290)),
+            t305,
+            mul_add(qd[5], t304, mul_add(qd[4], t300, qd[3] * t297)),
         );
-        let t297 = t9 * t100;
-        let t298 = t297 - t41;
-        let t299 = t10 * t101;
-        let t300 = mul_add(t11, t298, t299);
-        let t301 = mul_add(t50, t300, mul_add(t185, t185, t62 + t210));
-        let t302 = 1.0 / (t64 * t64 * t64 * t188);
-        let t303 = 1.0 / (t64 * t188);
-        let t304 = 1.0 / (t64 * t188 * t188);
-        let t305 = mul_add(-2.0, t187 * t187 * t304, t301 * t303);
-        let t306 = mul_add(-t187, t187 * t302, t305);
-        let t307 = t59 * t306;
-        let t308 = mul_add(t10, t109, t9 * t11 * t108);
-        let t309 = mul_add(t50, t308, mul_add(t185, t189, t212 + t213));
-        let t310 = mul_add(2.0, t194, 2.0 * t59 * t192);
-        let t311 = mul_add(-t59, t310 * t304, t192 * t303);
-        let t312 = mul_add(t187, t311, t59 * t309 * t303);
-        let t313 = mul_add(-t59, t187 * t194 * t302, t312);
-        let t314 = mul_add(t10, t112, t9 * t11 * t72);
-        let t315 = mul_add(t50, t314, mul_add(t185, t197, t215 + t216));
-        let t316 = mul_add(2.0, t202, 2.0 * t59 * t200);
-        let t317 = mul_add(-t59, t316 * t304, t200 * t303);
-        let t318 = mul_add(t187, t317, t59 * t315 * t303);
-        let t319 = mul_add(-t59, t187 * t202 * t302, t318);
-        let t320 = mul_add(t50, t75, t44 * t185);
-        let t321 = mul_add(t11, t320, t218 + t219);
-        let t322 = mul_add(2.0, t205, -2.0 * t8 * t11 * t38 * t59);
-        let t323 = mul_add(-t59, t322 * t304, -t8 * t11 * t38 * t303);
-        let t324 = mul_add(t187, t323, t59 * t321 * t303);
-        let t325 = mul_add(-t59, t187 * t205 * t302, t324);
-        let t326 = mul_add(t11, t72, -t10 * t183);
-        let t327 = mul_add(t50, t326, mul_add(t52, t185, t221 + t222));
-        let t328 = mul_add(2.0, t208, 2.0 * t59 * t61);
-        let t329 = mul_add(-t59, t328 * t304, t61 * t303);
-        let t330 = mul_add(t187, t329, t59 * t327 * t303);
-        let t331 = mul_add(-t59, t187 * t208 * t302, t330);
-        let t332 = qd[1] + qd[2];
-        let t333 = mul_add(
-            t313,
-            t332,
+        let t307 = -t268 - t267;
+        let t308 = t174 * t270;
+        let t309 = mul_add(t242, t307, t238 * t308);
+        let t310 = -t288 - t287;
+        let t311 = mul_add(t242, t310, t249 * t308);
+        let t312 = -t302 - t301;
+        let t313 = mul_add(t242, t312, t260 * t308);
+        let t314 = -t63;
+        let t315 = mul_add(-t314, t242 * t174, 2.0 * t298 * t189 * t270);
+        let t316 = qd[1] + qd[2];
+        let t317 = mul_add(
+            t309,
+            t316,
+            mul_add(qd[5], t315, mul_add(qd[4], t313, qd[3] * t311)),
+        );
+        let t318 = t9 * t104;
+        let t319 = t318 - t41;
+        let t320 = t10 * t105;
+        let t321 = mul_add(t11, t319, t320);
+        let t322 = mul_add(t50, t321, mul_add(t192, t192, t64 + t221));
+        let t323 = 1.0 / (t66 * t66 * t66 * t195);
+        let t324 = 1.0 / (t66 * t195);
+        let t325 = 1.0 / (t66 * t195 * t195);
+        let t326 = t194 * t194;
+        let t327 = mul_add(-2.0, t325 * t326, t322 * t324);
+        let t328 = mul_add(-t323, t326, t327);
+        let t329 = t60 * t328;
+        let t330 = mul_add(t10, t113, t112 * t57);
+        let t331 = mul_add(t50, t330, mul_add(t192, t196, t223 + t224));
+        let t332 = mul_add(2.0, t201, 2.0 * t60 * t199);
+        let t333 = t60 * t325;
+        let t334 = mul_add(-t332, t333, t199 * t324);
+        let t335 = t60 * t324;
+        let t336 = mul_add(t194, t334, t331 * t335);
+        let t337 = t60 * t194;
+        let t338 = t323 * t337;
+        let t339 = mul_add(-t201, t338, t336);
+        let t340 = mul_add(t10, t116, t74 * t57);
+        let t341 = mul_add(t50, t340, mul_add(t192, t205, t226 + t227));
+        let t342 = mul_add(2.0, t210, 2.0 * t60 * t208);
+        let t343 = mul_add(-t342, t333, t208 * t324);
+        let t344 = mul_add(t194, t343, t341 * t335);
+        let t345 = mul_add(-t210, t338, t344);
+        let t346 = mul_add(t50, t77, t44 * t192);
+        let t347 = mul_add(t11, t346, t229 + t230);
+        let t348 = mul_add(2.0, t215, -2.0 * t60 * t216);
+        let t349 = mul_add(-t348, t333, -t324 * t216);
+        let t350 = mul_add(t194, t349, t347 * t335);
+        let t351 = mul_add(-t215, t338, t350);
+        let t352 = mul_add(t11, t74, -t10 * t190);
+        let t353 = mul_add(t50, t352, mul_add(t52, t192, t232 + t233));
+        let t354 = mul_add(2.0, t219, 2.0 * t60 * t63);
+        let t355 = mul_add(-t354, t333, t63 * t324);
+        let t356 = mul_add(t194, t355, t353 * t335);
+        let t357 = mul_add(-t219, t338, t356);
+        let t358 = qd[1] + qd[2];
+        let t359 = mul_add(
+            t339,
+            t358,
             mul_add(
                 qd[5],
-                t331,
-                mul_add(qd[4], t325, mul_add(qd[3], t319, qd[0] * t307)),
+                t357,
+                mul_add(qd[4], t351, mul_add(qd[3], t345, qd[0] * t329)),
             ),
         );
-        let t334 = 1.0 / (t64 * t64 * t64);
-        let t335 = mul_add(t59, t309, -t187 * t192);
-        let t336 = t195 * t335;
-        let t337 = mul_add(-t59, t187 * t194 * t334, t336);
-        let t338 = 1.0 / t188;
-        let t339 = 1.0 / (t188 * t188);
-        let t340 = mul_add(-2.0, t187 * t196 * t339, t337 * t338);
-        let t341 = mul_add(t297, t11, t299);
-        let t342 = mul_add(t114, t11, t184);
-        let t343 = mul_add(t10, t154, t9 * t11 * t153);
-        let t344 = mul_add(
+        let t360 = 1.0 / (t66 * t66 * t66);
+        let t361 = mul_add(t60, t331, -t194 * t199);
+        let t362 = t202 * t361;
+        let t363 = t201 * t360;
+        let t364 = mul_add(-t337, t363, t362);
+        let t365 = 1.0 / t195;
+        let t366 = 1.0 / (t195 * t195);
+        let t367 = t204 * t366;
+        let t368 = mul_add(-2.0, t194 * t367, t364 * t365);
+        let t369 = mul_add(t318, t11, t320);
+        let t370 = mul_add(t118, t11, t191);
+        let t371 = mul_add(t10, t160, t159 * t57);
+        let t372 = mul_add(
             t54,
-            t342,
-            mul_add(t190, t190, mul_add(t50, t341, t189 * t189)),
+            t370,
+            mul_add(t197, t197, mul_add(t50, t369, t196 * t196)),
         );
-        let t345 = mul_add(-t194, t194 * t334, t344 * t195);
-        let t346 = mul_add(t59, t345, -t64 * t343);
-        let t347 = mul_add(-t196, t310 * t339, t346 * t338);
-        let t348 = mul_add(t10, t120, t9 * t11 * t83);
-        let t349 = mul_add(t10, t138, t9 * t11 * t90);
-        let t350 = mul_add(t10, t157, t173 * t9);
-        let t351 = mul_add(
+        let t373 = mul_add(-t201, t363, t372 * t202);
+        let t374 = mul_add(t60, t373, -t66 * t371);
+        let t375 = mul_add(-t332, t367, t374 * t365);
+        let t376 = mul_add(t10, t125, t86 * t57);
+        let t377 = mul_add(t10, t144, t94 * t57);
+        let t378 = mul_add(t10, t163, t179 * t9);
+        let t379 = mul_add(
             t54,
-            t349,
-            mul_add(t190, t198, mul_add(t50, t348, t189 * t197)),
+            t377,
+            mul_add(t197, t206, mul_add(t50, t376, t196 * t205)),
         );
-        let t352 = mul_add(-t194, t202 * t334, t351 * t195);
-        let t353 = mul_add(t59, t352, -t64 * t350);
-        let t354 = mul_add(t194, t200, -t192 * t202);
-        let t355 = t195 * t354;
-        let t356 = t353 + t355;
-        let t357 = mul_add(-t196, t316 * t339, t356 * t338);
-        let t358 = mul_add(-t54, t89, -t50 * t81);
-        let t359 = mul_add(t8, t358, mul_add(t48, t190, t44 * t189));
-        let t360 = t11 * t359;
-        let t361 = mul_add(-t194, t205 * t334, t360 * t195);
-        let t362 = mul_add(t59, t361, t8 * t11 * t64 * t95);
-        let t363 = mul_add(-t8, t11 * t38 * t194, -t192 * t205);
-        let t364 = t195 * t363;
-        let t365 = t362 + t364;
-        let t366 = mul_add(-t196, t322 * t339, t365 * t338);
-        let t367 = mul_add(t11, t83, -t9 * t10 * t81);
-        let t368 = mul_add(t11, t90, -t9 * t10 * t89);
-        let t369 = mul_add(
+        let t380 = mul_add(-t210, t363, t379 * t202);
+        let t381 = mul_add(t60, t380, -t66 * t378);
+        let t382 = mul_add(t201, t208, -t199 * t210);
+        let t383 = t202 * t382;
+        let t384 = t381 + t383;
+        let t385 = mul_add(-t342, t367, t384 * t365);
+        let t386 = mul_add(-t54, t93, -t50 * t84);
+        let t387 = mul_add(t8, t386, mul_add(t48, t197, t44 * t196));
+        let t388 = t11 * t387;
+        let t389 = mul_add(-t215, t363, t388 * t202);
+        let t390 = mul_add(t60, t389, t11 * t66 * t235);
+        let t391 = mul_add(-t201, t216, -t199 * t215);
+        let t392 = t202 * t391;
+        let t393 = t390 + t392;
+        let t394 = mul_add(-t348, t367, t393 * t365);
+        let t395 = mul_add(t11, t86, -t84 * t180);
+        let t396 = mul_add(t11, t94, -t93 * t180);
+        let t397 = mul_add(
             t54,
-            t368,
-            mul_add(t56, t190, mul_add(t50, t367, t52 * t189)),
+            t396,
+            mul_add(t56, t197, mul_add(t50, t395, t52 * t196)),
         );
-        let t370 = mul_add(-t194, t208 * t334, t369 * t195);
-        let t371 = mul_add(t59, t370, -t64 * t174);
-        let t372 = mul_add(t61, t194, -t192 * t208);
-        let t373 = t195 * t372;
-        let t374 = t371 + t373;
-        let t375 = mul_add(-t196, t328 * t339, t374 * t338);
-        let t376 = qd[1] + qd[2];
-        let t377 = mul_add(
-            t347,
-            t376,
+        let t398 = mul_add(-t219, t363, t397 * t202);
+        let t399 = mul_add(t60, t398, -t66 * t181);
+        let t400 = mul_add(t63, t201, -t199 * t219);
+        let t401 = t202 * t400;
+        let t402 = t399 + t401;
+        let t403 = mul_add(-t354, t367, t402 * t365);
+        let t404 = qd[1] + qd[2];
+        let t405 = mul_add(
+            t375,
+            t404,
             mul_add(
                 qd[5],
-                t375,
-                mul_add(qd[4], t366, mul_add(qd[3], t357, qd[0] * t340)),
+                t403,
+                mul_add(qd[4], t394, mul_add(qd[3], t385, qd[0] * t368)),
             ),
         );
-        let t378 = mul_add(t59, t315, -t187 * t200);
-        let t379 = t195 * t378;
-        let t380 = mul_add(-t59, t187 * t202 * t334, t379);
-        let t381 = mul_add(-2.0, t187 * t203 * t339, t380 * t338);
-        let t382 = t353 - t355;
-        let t383 = mul_add(-t203, t310 * t339, t382 * t338);
-        let t384 = mul_add(t10, t125, t9 * t11 * t86);
-        let t385 = mul_add(t10, t143, t9 * t11 * t91);
-        let t386 = mul_add(t10, t162, t177 * t9);
-        let t387 = mul_add(
+        let t406 = mul_add(t60, t341, -t194 * t208);
+        let t407 = t202 * t406;
+        let t408 = t210 * t360;
+        let t409 = mul_add(-t337, t408, t407);
+        let t410 = t211 * t366;
+        let t411 = mul_add(-2.0, t194 * t410, t409 * t365);
+        let t412 = t381 - t383;
+        let t413 = mul_add(-t332, t410, t412 * t365);
+        let t414 = mul_add(t10, t131, t90 * t57);
+        let t415 = mul_add(t10, t149, t95 * t57);
+        let t416 = mul_add(t10, t168, t184 * t9);
+        let t417 = mul_add(
             t54,
-            t385,
-            mul_add(t198, t198, mul_add(t50, t384, t197 * t197)),
+            t415,
+            mul_add(t206, t206, mul_add(t50, t414, t205 * t205)),
         );
-        let t388 = mul_add(-t202, t202 * t334, t387 * t195);
-        let t389 = mul_add(t59, t388, -t64 * t386);
-        let t390 = mul_add(-t203, t316 * t339, t389 * t338);
-        let t391 = mul_add(t48, t198, t44 * t197);
-        let t392 = mul_add(-t55, t54, -t51 * t50);
-        let t393 = mul_add(t8, t392, t11 * t391);
-        let t394 = mul_add(-t202, t205 * t334, t393 * t195);
-        let t395 = mul_add(t59, t394, t60 * t8 * t64);
-        let t396 = mul_add(-t8, t11 * t38 * t202, -t200 * t205);
-        let t397 = t195 * t396;
-        let t398 = t395 + t397;
-        let t399 = mul_add(-t203, t322 * t339, t398 * t338);
-        let t400 = mul_add(t11, t86, -t49 * t9);
-        let t401 = mul_add(t11, t91, -t53 * t9);
-        let t402 = mul_add(
+        let t418 = mul_add(-t210, t408, t417 * t202);
+        let t419 = mul_add(t60, t418, -t66 * t416);
+        let t420 = mul_add(-t342, t410, t419 * t365);
+        let t421 = mul_add(t48, t206, t44 * t205);
+        let t422 = mul_add(-t55, t54, -t51 * t50);
+        let t423 = mul_add(t8, t422, t11 * t421);
+        let t424 = mul_add(-t215, t408, t423 * t202);
+        let t425 = mul_add(t60, t424, t61 * t8 * t66);
+        let t426 = mul_add(-t210, t216, -t208 * t215);
+        let t427 = t202 * t426;
+        let t428 = t425 + t427;
+        let t429 = mul_add(-t348, t410, t428 * t365);
+        let t430 = mul_add(t11, t90, -t49 * t9);
+        let t431 = mul_add(t11, t95, -t53 * t9);
+        let t432 = mul_add(
             t54,
-            t401,
-            mul_add(t56, t198, mul_add(t50, t400, t52 * t197)),
+            t431,
+            mul_add(t56, t206, mul_add(t50, t430, t52 * t205)),
         );
-        let t403 = mul_add(-t202, t208 * t334, t402 * t195);
-        let t404 = mul_add(t59, t403, -t64 * t178);
-        let t405 = mul_add(t61, t202, -t200 * t208);
-        let t406 = t195 * t405;
-        let t407 = t404 + t406;
-        let t408 = mul_add(-t203, t328 * t339, t407 * t338);
-        let t409 = qd[1] + qd[2];
-        let t410 = mul_add(
-            t383,
-            t409,
+        let t433 = mul_add(-t219, t408, t432 * t202);
+        let t434 = mul_add(t60, t433, -t66 * t185);
+        let t435 = mul_add(t63, t210, -t208 * t219);
+        let t436 = t202 * t435;
+        let t437 = t434 + t436;
+        let t438 = mul_add(-t354, t410, t437 * t365);
+        let t439 = qd[1] + qd[2];
+        let t440 = mul_add(
+            t413,
+            t439,
             mul_add(
                 qd[5],
-                t408,
-                mul_add(qd[4], t399, mul_add(qd[3], t390, qd[0] * t381)),
+                t438,
+                mul_add(qd[4], t429, mul_add(qd[3], t420, qd[0] * t411)),
             ),
         );
-        let t411 = mul_add(t59, t321, t8 * t11 * t38 * t187);
-        let t412 = t195 * t411;
-        let t413 = mul_add(-t59, t187 * t205 * t334, t412);
-        let t414 = mul_add(-2.0, t187 * t206 * t339, t413 * t338);
-        let t415 = t362 - t364;
-        let t416 = mul_add(-t206, t310 * t339, t415 * t338);
-        let t417 = t395 - t397;
-        let t418 = mul_add(-t206, t316 * t339, t417 * t338);
-        let t419 = mul_add(t48, t48, t44 * t44);
-        let t420 = mul_add(t11, t419, mul_add(t54, t92, t50 * t88));
-        let t421 = t11 * t420;
-        let t422 = mul_add(-t205, t205 * t334, t421 * t195);
-        let t423 = mul_add(t59, t422, t57 * t64);
-        let t424 = mul_add(-t206, t322 * t339, t423 * t338);
-        let t425 = mul_add(t48, t56, t44 * t52);
-        let t426 = mul_add(-t48, t54, -t44 * t50);
-        let t427 = mul_add(t10, t426, t11 * t425);
-        let t428 = mul_add(-t205, t208 * t334, t427 * t195);
-        let t429 = mul_add(t59, t428, -t8 * t10 * t38 * t64);
-        let t430 = mul_add(t61, t205, t8 * t11 * t38 * t208);
-        let t431 = t195 * t430;
-        let t432 = t429 + t431;
-        let t433 = mul_add(-t206, t328 * t339, t432 * t338);
-        let t434 = qd[1] + qd[2];
-        let t435 = mul_add(
-            t416,
-            t434,
+        let t441 = mul_add(t60, t347, t194 * t216);
+        let t442 = t202 * t441;
+        let t443 = t215 * t360;
+        let t444 = mul_add(-t337, t443, t442);
+        let t445 = t217 * t366;
+        let t446 = mul_add(-2.0, t194 * t445, t444 * t365);
+        let t447 = t390 - t392;
+        let t448 = mul_add(-t332, t445, t447 * t365);
+        let t449 = t425 - t427;
+        let t450 = mul_add(-t342, t445, t449 * t365);
+        let t451 = mul_add(t48, t48, t44 * t44);
+        let t452 = mul_add(t11, t451, mul_add(t54, t96, t50 * t92));
+        let t453 = t11 * t452;
+        let t454 = mul_add(-t215, t443, t453 * t202);
+        let t455 = mul_add(t60, t454, t58 * t66);
+        let t456 = mul_add(-t348, t445, t455 * t365);
+        let t457 = mul_add(t48, t56, t44 * t52);
+        let t458 = mul_add(-t48, t54, -t44 * t50);
+        let t459 = mul_add(t10, t458, t11 * t457);
+        let t460 = mul_add(-t219, t443, t459 * t202);
+        let t461 = mul_add(t60, t460, -t66 * t258);
+        let t462 = mul_add(t63, t215, t219 * t216);
+        let t463 = t202 * t462;
+        let t464 = t461 + t463;
+        let t465 = mul_add(-t354, t445, t464 * t365);
+        let t466 = qd[1] + qd[2];
+        let t467 = mul_add(
+            t448,
+            t466,
             mul_add(
                 qd[5],
-                t433,
-                mul_add(qd[4], t424, mul_add(qd[3], t418, qd[0] * t414)),
+                t465,
+                mul_add(qd[4], t456, mul_add(qd[3], t450, qd[0] * t446)),
             ),
         );
-        let t436 = mul_add(t59, t327, -t61 * t187);
-        let t437 = t195 * t436;
-        let t438 = mul_add(-t59, t187 * t208 * t334, t437);
-        let t439 = mul_add(-2.0, t187 * t209 * t339, t438 * t338);
-        let t440 = t371 - t373;
-        let t441 = mul_add(-t209, t310 * t339, t440 * t338);
-        let t442 = t404 - t406;
-        let t443 = mul_add(-t209, t316 * t339, t442 * t338);
-        let t444 = t429 - t431;
-        let t445 = mul_add(-t209, t322 * t339, t444 * t338);
-        let t446 = -t50;
-        let t447 = -t54;
-        let t448 = mul_add(t54, t447, mul_add(t56, t56, mul_add(t50, t446, t52 * t52)));
-        let t449 = mul_add(-t208, t208 * t334, t448 * t195);
-        let t450 = mul_add(t59, t449, -t64 * t182);
-        let t451 = mul_add(-t209, t328 * t339, t450 * t338);
-        let t452 = qd[1] + qd[2];
-        let t453 = mul_add(
-            t441,
-            t452,
+        let t468 = mul_add(t60, t353, -t63 * t194);
+        let t469 = t202 * t468;
+        let t470 = t219 * t360;
+        let t471 = mul_add(-t337, t470, t469);
+        let t472 = t220 * t366;
+        let t473 = mul_add(-2.0, t194 * t472, t471 * t365);
+        let t474 = t399 - t401;
+        let t475 = mul_add(-t332, t472, t474 * t365);
+        let t476 = t434 - t436;
+        let t477 = mul_add(-t342, t472, t476 * t365);
+        let t478 = t461 - t463;
+        let t479 = mul_add(-t348, t472, t478 * t365);
+        let t480 = -t50;
+        let t481 = -t54;
+        let t482 = mul_add(t54, t481, mul_add(t56, t56, mul_add(t50, t480, t52 * t52)));
+        let t483 = mul_add(-t219, t470, t482 * t202);
+        let t484 = mul_add(t60, t483, -t66 * t189);
+        let t485 = mul_add(-t354, t472, t484 * t365);
+        let t486 = qd[1] + qd[2];
+        let t487 = mul_add(
+            t475,
+            t486,
             mul_add(
                 qd[5],
-                t451,
-                mul_add(qd[4], t445, mul_add(qd[3], t443, qd[0] * t439)),
+                t485,
+                mul_add(qd[4], t479, mul_add(qd[3], t477, qd[0] * t473)),
             ),
         );
-        let t454 = mul_add(-t54, t300, t186);
-        let t455 = 1.0 / t63;
-        let t456 = 1.0 / (t63 * t63);
-        let t457 = mul_add(-2.0, t187 * t211 * t456, t454 * t455);
-        let t458 = t185 * t190;
-        let t459 = t54 * t308;
-        let t460 = mul_add(2.0, t193, -t458 - t459);
-        let t461 = mul_add(-2.0, t194 * t211 * t456, t460 * t455);
-        let t462 = t185 * t198;
-        let t463 = t54 * t314;
-        let t464 = mul_add(2.0, t201, -t462 - t463);
-        let t465 = mul_add(-2.0, t202 * t211 * t456, t464 * t455);
-        let t466 = t11 * t48 * t185;
-        let t467 = t11 * t54 * t75;
-        let t468 = mul_add(2.0, t204, -t466 - t467);
-        let t469 = mul_add(-2.0, t205 * t211 * t456, t468 * t455);
-        let t470 = t56 * t185;
-        let t471 = t54 * t326;
-        let t472 = mul_add(2.0, t207, -t470 - t471);
-        let t473 = mul_add(-2.0, t208 * t211 * t456, t472 * t455);
-        let t474 = qd[1] + qd[2];
-        let t475 = mul_add(
-            t461,
-            t474,
-            mul_add(
-                qd[5],
-                t473,
-                mul_add(qd[4], t469, mul_add(qd[3], t465, qd[0] * t457)),
-            ),
-        );
-        let t476 = t458 - t459;
-        let t477 = mul_add(-2.0, t187 * t214 * t456, t476 * t455);
-        let t478 = mul_add(-t54, t341, t50 * t342);
-        let t479 = mul_add(-2.0, t194 * t214 * t456, t478 * t455);
-        let t480 = mul_add(-t189, t198, t190 * t197);
-        let t481 = mul_add(-t54, t348, t50 * t349);
-        let t482 = t480 + t481;
-        let t483 = mul_add(-2.0, t202 * t214 * t456, t482 * t455);
-        let t484 = mul_add(-t48, t189, t44 * t190);
-        let t485 = t11 * t484;
-        let t486 = mul_add(t54, t81, -t50 * t89);
-        let t487 = t11 * t486;
-        let t488 = t8 * t487;
-        let t489 = t485 + t488;
-        let t490 = mul_add(-2.0, t205 * t214 * t456, t489 * t455);
-        let t491 = mul_add(-t56, t189, t52 * t190);
-        let t492 = mul_add(-t54, t367, t50 * t368);
-        let t493 = t491 + t492;
-        let t494 = mul_add(-2.0, t208 * t214 * t456, t493 * t455);
-        let t495 = qd[1] + qd[2];
-        let t496 = mul_add(
-            t479,
-            t495,
-            mul_add(
-                qd[5],
-                t494,
-                mul_add(qd[4], t490, mul_add(qd[3], t483, qd[0] * t477)),
-            ),
-        );
-        let t497 = t462 - t463;
-        let t498 = mul_add(-2.0, t187 * t217 * t456, t497 * t455);
-        let t499 = t481 - t480;
-        let t500 = mul_add(-2.0, t194 * t217 * t456, t499 * t455);
-        let t501 = mul_add(-t54, t384, t50 * t385);
-        let t502 = mul_add(-2.0, t202 * t217 * t456, t501 * t455);
-        let t503 = mul_add(-t48, t197, t44 * t198);
-        let t504 = t11 * t503;
-        let t505 = mul_add(t51, t54, -t55 * t50);
-        let t506 = t8 * t505;
-        let t507 = t504 + t506;
-        let t508 = mul_add(-2.0, t205 * t217 * t456, t507 * t455);
-        let t509 = mul_add(-t56, t197, t52 * t198);
-        let t510 = mul_add(-t54, t400, t50 * t401);
-        let t511 = t509 + t510;
-        let t512 = mul_add(-2.0, t208 * t217 * t456, t511 * t455);
+        let t488 = mul_add(-t54, t321, t193);
+        let t489 = 1.0 / t65;
+        let t490 = 1.0 / (t65 * t65);
+        let t491 = 2.0 * t194 * t490;
+        let t492 = mul_add(-t222, t491, t488 * t489);
+        let t493 = t192 * t197;
+        let t494 = t54 * t330;
+        let t495 = mul_add(2.0, t200, -t493 - t494);
+        let t496 = 2.0 * t201 * t490;
+        let t497 = mul_add(-t222, t496, t495 * t489);
+        let t498 = t192 * t206;
+        let t499 = t54 * t340;
+        let t500 = mul_add(2.0, t209, -t498 - t499);
+        let t501 = 2.0 * t210 * t490;
+        let t502 = mul_add(-t222, t501, t500 * t489);
+        let t503 = t192 * t214;
+        let t504 = t11 * t54 * t77;
+        let t505 = mul_add(2.0, t213, -t503 - t504);
+        let t506 = 2.0 * t215 * t490;
+        let t507 = mul_add(-t222, t506, t505 * t489);
+        let t508 = t56 * t192;
+        let t509 = t54 * t352;
+        let t510 = mul_add(2.0, t218, -t508 - t509);
+        let t511 = 2.0 * t219 * t490;
+        let t512 = mul_add(-t222, t511, t510 * t489);
         let t513 = qd[1] + qd[2];
         let t514 = mul_add(
-            t500,
+            t497,
             t513,
             mul_add(
                 qd[5],
                 t512,
-                mul_add(qd[4], t508, mul_add(qd[3], t502, qd[0] * t498)),
+                mul_add(qd[4], t507, mul_add(qd[3], t502, qd[0] * t492)),
             ),
         );
-        let t515 = t466 - t467;
-        let t516 = mul_add(-2.0, t187 * t220 * t456, t515 * t455);
-        let t517 = t488 - t485;
-        let t518 = mul_add(-2.0, t194 * t220 * t456, t517 * t455);
-        let t519 = t506 - t504;
-        let t520 = mul_add(-2.0, t202 * t220 * t456, t519 * t455);
-        let t521 = mul_add(-t54, t88, t50 * t92);
-        let t522 = t11 * t521;
-        let t523 = mul_add(-2.0, t205 * t220 * t456, t522 * t455);
-        let t524 = mul_add(-t44, t56, t48 * t52);
-        let t525 = t11 * t524;
-        let t526 = mul_add(t44, t54, -t48 * t50);
-        let t527 = t10 * t526;
-        let t528 = t525 + t527;
-        let t529 = mul_add(-2.0, t208 * t220 * t456, t528 * t455);
-        let t530 = qd[1] + qd[2];
-        let t531 = mul_add(
+        let t515 = t493 - t494;
+        let t516 = mul_add(-t225, t491, t515 * t489);
+        let t517 = mul_add(-t54, t369, t50 * t370);
+        let t518 = mul_add(-t225, t496, t517 * t489);
+        let t519 = mul_add(-t196, t206, t197 * t205);
+        let t520 = mul_add(-t54, t376, t50 * t377);
+        let t521 = t519 + t520;
+        let t522 = mul_add(-t225, t501, t521 * t489);
+        let t523 = mul_add(-t48, t196, t44 * t197);
+        let t524 = t11 * t523;
+        let t525 = mul_add(t54, t84, -t50 * t93);
+        let t526 = t11 * t525;
+        let t527 = t8 * t526;
+        let t528 = t524 + t527;
+        let t529 = mul_add(-t225, t506, t528 * t489);
+        let t530 = mul_add(-t56, t196, t52 * t197);
+        let t531 = mul_add(-t54, t395, t50 * t396);
+        let t532 = t530 + t531;
+        let t533 = mul_add(-t225, t511, t532 * t489);
+        let t534 = qd[1] + qd[2];
+        let t535 = mul_add(
             t518,
-            t530,
+            t534,
             mul_add(
                 qd[5],
-                t529,
-                mul_add(qd[4], t523, mul_add(qd[3], t520, qd[0] * t516)),
+                t533,
+                mul_add(qd[4], t529, mul_add(qd[3], t522, qd[0] * t516)),
             ),
         );
-        let t532 = t470 - t471;
-        let t533 = mul_add(-2.0, t187 * t223 * t456, t532 * t455);
-        let t534 = t492 - t491;
-        let t535 = mul_add(-2.0, t194 * t223 * t456, t534 * t455);
-        let t536 = t510 - t509;
-        let t537 = mul_add(-2.0, t202 * t223 * t456, t536 * t455);
-        let t538 = t527 - t525;
-        let t539 = mul_add(-2.0, t205 * t223 * t456, t538 * t455);
-        let t540 = mul_add(-t54, t446, t50 * t447);
-        let t541 = mul_add(-2.0, t208 * t223 * t456, t540 * t455);
-        let t542 = qd[1] + qd[2];
-        let t543 = mul_add(
-            t535,
-            t542,
+        let t536 = t498 - t499;
+        let t537 = mul_add(-t228, t491, t536 * t489);
+        let t538 = t520 - t519;
+        let t539 = mul_add(-t228, t496, t538 * t489);
+        let t540 = mul_add(-t54, t414, t50 * t415);
+        let t541 = mul_add(-t228, t501, t540 * t489);
+        let t542 = mul_add(-t48, t205, t44 * t206);
+        let t543 = t11 * t542;
+        let t544 = mul_add(t51, t54, -t55 * t50);
+        let t545 = t8 * t544;
+        let t546 = t543 + t545;
+        let t547 = mul_add(-t228, t506, t546 * t489);
+        let t548 = mul_add(-t56, t205, t52 * t206);
+        let t549 = mul_add(-t54, t430, t50 * t431);
+        let t550 = t548 + t549;
+        let t551 = mul_add(-t228, t511, t550 * t489);
+        let t552 = qd[1] + qd[2];
+        let t553 = mul_add(
+            t539,
+            t552,
             mul_add(
                 qd[5],
-                t541,
-                mul_add(qd[4], t539, mul_add(qd[3], t537, qd[0] * t533)),
+                t551,
+                mul_add(qd[4], t547, mul_add(qd[3], t541, qd[0] * t537)),
             ),
         );
-        out[(0, 0)] = t116;
-        out[(0, 1)] = t123;
-        out[(0, 2)] = t124;
-        out[(0, 3)] = t128;
-        out[(0, 4)] = t133;
+        let t554 = t503 - t504;
+        let t555 = mul_add(-t231, t491, t554 * t489);
+        let t556 = t527 - t524;
+        let t557 = mul_add(-t231, t496, t556 * t489);
+        let t558 = t545 - t543;
+        let t559 = mul_add(-t231, t501, t558 * t489);
+        let t560 = mul_add(-t54, t92, t50 * t96);
+        let t561 = t11 * t560;
+        let t562 = mul_add(-t231, t506, t561 * t489);
+        let t563 = mul_add(-t44, t56, t48 * t52);
+        let t564 = t11 * t563;
+        let t565 = mul_add(t44, t54, -t48 * t50);
+        let t566 = t10 * t565;
+        let t567 = t564 + t566;
+        let t568 = mul_add(-t231, t511, t567 * t489);
+        let t569 = qd[1] + qd[2];
+        let t570 = mul_add(
+            t557,
+            t569,
+            mul_add(
+                qd[5],
+                t568,
+                mul_add(qd[4], t562, mul_add(qd[3], t559, qd[0] * t555)),
+            ),
+        );
+        let t571 = t508 - t509;
+        let t572 = mul_add(-t234, t491, t571 * t489);
+        let t573 = t531 - t530;
+        let t574 = mul_add(-t234, t496, t573 * t489);
+        let t575 = t549 - t548;
+        let t576 = mul_add(-t234, t501, t575 * t489);
+        let t577 = t566 - t564;
+        let t578 = mul_add(-t234, t506, t577 * t489);
+        let t579 = mul_add(-t54, t480, t50 * t481);
+        let t580 = mul_add(-t234, t511, t579 * t489);
+        let t581 = qd[1] + qd[2];
+        let t582 = mul_add(
+            t574,
+            t581,
+            mul_add(
+                qd[5],
+                t580,
+                mul_add(qd[4], t578, mul_add(qd[3], t576, qd[0] * t572)),
+            ),
+        );
+        out[(0, 0)] = t121;
+        out[(0, 1)] = t129;
+        out[(0, 2)] = t130;
+        out[(0, 3)] = t134;
+        out[(0, 4)] = t139;
         out[(0, 5)] = 0.0;
-        out[(1, 0)] = t134;
-        out[(1, 1)] = t141;
-        out[(1, 2)] = t142;
-        out[(1, 3)] = t146;
-        out[(1, 4)] = t151;
+        out[(1, 0)] = t140;
+        out[(1, 1)] = t147;
+        out[(1, 2)] = t148;
+        out[(1, 3)] = t152;
+        out[(1, 4)] = t157;
         out[(1, 5)] = 0.0;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t160;
-        out[(2, 2)] = t161;
-        out[(2, 3)] = t165;
-        out[(2, 4)] = t169;
+        out[(2, 1)] = t166;
+        out[(2, 2)] = t167;
+        out[(2, 3)] = t171;
+        out[(2, 4)] = t176;
         out[(2, 5)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t256;
-        out[(3, 2)] = t256;
-        out[(3, 3)] = t273;
-        out[(3, 4)] = t286;
-        out[(3, 5)] = t296;
-        out[(4, 0)] = t333;
-        out[(4, 1)] = t377;
-        out[(4, 2)] = t377;
-        out[(4, 3)] = t410;
-        out[(4, 4)] = t435;
-        out[(4, 5)] = t453;
-        out[(5, 0)] = t475;
-        out[(5, 1)] = t496;
-        out[(5, 2)] = t496;
-        out[(5, 3)] = t514;
-        out[(5, 4)] = t531;
-        out[(5, 5)] = t543;
+        out[(3, 1)] = t274;
+        out[(3, 2)] = t274;
+        out[(3, 3)] = t292;
+        out[(3, 4)] = t306;
+        out[(3, 5)] = t317;
+        out[(4, 0)] = t359;
+        out[(4, 1)] = t405;
+        out[(4, 2)] = t405;
+        out[(4, 3)] = t440;
+        out[(4, 4)] = t467;
+        out[(4, 5)] = t487;
+        out[(5, 0)] = t514;
+        out[(5, 1)] = t535;
+        out[(5, 2)] = t535;
+        out[(5, 3)] = t553;
+        out[(5, 4)] = t570;
+        out[(5, 5)] = t582;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -7435,683 +7547,722 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         let t54 = mul_add(t11, t46, t53);
         let t55 = t11 * t36;
         let t56 = mul_add(-t10, t46, t55);
-        let t57 = t9 * t11 * t38;
-        let t58 = t10 * t40;
-        let t59 = t57 + t58;
-        let t60 = t11 * t40;
-        let t61 = mul_add(-t9, t10 * t38, t60);
-        let t62 = t50 * t50;
-        let t63 = mul_add(t54, t54, t62);
-        let t64 = sqrt(t63);
-        let t65 = -t22;
-        let t66 = -t24;
-        let t67 = t7 * t65;
-        let t68 = t6 * t66;
-        let t69 = t67 + t68;
-        let t70 = t7 * t66;
-        let t71 = t6 * t65;
-        let t72 = t70 - t71;
-        let t73 = p.a3 * t65;
-        let t74 = t8 * t69;
-        let t75 = t47 - t74;
-        let t76 = p.d5 * t72;
-        let t77 = mul_add(-p.a2, t0 * t3, t73 - t76);
-        let t78 = mul_add(p.d6, t75, mul_add(p.d4, t1, t77));
-        let t79 = -t18;
-        let t80 = t6 * t79;
-        let t81 = t29 + t80;
-        let t82 = t7 * t79;
-        let t83 = t82 - t27;
-        let t84 = mul_add(-p.d6, t8 * t81, mul_add(-p.d5, t83, p.a3 * t20));
-        let t85 = mul_add(-t16, t1, t84);
-        let t86 = -t28;
-        let t87 = mul_add(-p.d6, t8 * t30, -p.d5 * t86);
-        let t88 = -t42;
-        let t89 = t34 + t71;
-        let t90 = t67 - t32;
-        let t91 = -t33;
-        let t92 = -t46;
-        let t93 = -t25;
-        let t94 = t6 * t93;
-        let t95 = t39 + t94;
-        let t96 = t7 * t93;
-        let t97 = t96 - t37;
-        let t98 = -t38;
-        let t99 = -t20;
-        let t100 = mul_add(t6, t99, t82);
-        let t101 = mul_add(t7, t99, -t80);
-        let t102 = p.a3 * t79;
-        let t103 = t8 * t100;
-        let t104 = -t43 - t103;
-        let t105 = p.d5 * t101;
-        let t106 = mul_add(-p.a2, t1 * t3, t102 - t105);
-        let t107 = mul_add(p.d6, t104, mul_add(-p.d4, t0, t106));
-        let t108 = t35 + t70;
-        let t109 = t31 - t68;
-        let t110 = mul_add(-p.d6, t8 * t108, mul_add(-p.d5, t109, p.a3 * t66));
-        let t111 = mul_add(t16, t0, t110);
-        let t112 = -t69;
-        let t113 = mul_add(-p.d6, t8 * t72, -p.d5 * t112);
-        let t114 = t9 * t69;
-        let t115 = -t45 - t114;
-        let t116 = mul_add(
-            p.d6,
-            qd[4] * t115,
+        let t57 = t9 * t11;
+        let t58 = t38 * t57;
+        let t59 = t10 * t40;
+        let t60 = t58 + t59;
+        let t61 = t11 * t40;
+        let t62 = t9 * t38;
+        let t63 = mul_add(-t10, t62, t61);
+        let t64 = t50 * t50;
+        let t65 = mul_add(t54, t54, t64);
+        let t66 = sqrt(t65);
+        let t67 = -t22;
+        let t68 = -t24;
+        let t69 = t7 * t67;
+        let t70 = t6 * t68;
+        let t71 = t69 + t70;
+        let t72 = t7 * t68;
+        let t73 = t6 * t67;
+        let t74 = t72 - t73;
+        let t75 = p.a3 * t67;
+        let t76 = t8 * t71;
+        let t77 = t47 - t76;
+        let t78 = p.d5 * t74;
+        let t79 = t3 * p.a2;
+        let t80 = mul_add(-t0, t79, t75 - t78);
+        let t81 = mul_add(p.d6, t77, mul_add(p.d4, t1, t80));
+        let t82 = -t18;
+        let t83 = t6 * t82;
+        let t84 = t29 + t83;
+        let t85 = t7 * t82;
+        let t86 = t85 - t27;
+        let t87 = t8 * p.d6;
+        let t88 = mul_add(-t84, t87, mul_add(-p.d5, t86, p.a3 * t20));
+        let t89 = mul_add(-t16, t1, t88);
+        let t90 = -t28;
+        let t91 = mul_add(-t30, t87, -p.d5 * t90);
+        let t92 = -t42;
+        let t93 = t34 + t73;
+        let t94 = t69 - t32;
+        let t95 = -t33;
+        let t96 = -t46;
+        let t97 = -t25;
+        let t98 = t6 * t97;
+        let t99 = t39 + t98;
+        let t100 = t7 * t97;
+        let t101 = t100 - t37;
+        let t102 = -t38;
+        let t103 = -t20;
+        let t104 = mul_add(t6, t103, t85);
+        let t105 = mul_add(t7, t103, -t83);
+        let t106 = p.a3 * t82;
+        let t107 = t8 * t104;
+        let t108 = -t43 - t107;
+        let t109 = p.d5 * t105;
+        let t110 = mul_add(-t1, t79, t106 - t109);
+        let t111 = mul_add(p.d6, t108, mul_add(-p.d4, t0, t110));
+        let t112 = t35 + t72;
+        let t113 = t31 - t70;
+        let t114 = mul_add(-t112, t87, mul_add(-p.d5, t113, p.a3 * t68));
+        let t115 = mul_add(t16, t0, t114);
+        let t116 = -t71;
+        let t117 = mul_add(-t74, t87, -p.d5 * t116);
+        let t118 = t9 * t71;
+        let t119 = -t45 - t118;
+        let t120 = p.d6 * qd[4];
+        let t121 = mul_add(
+            t119,
+            t120,
             mul_add(
                 qd[3],
-                t113,
-                mul_add(qd[2], t110, mul_add(qd[1], t111, qd[0] * t107)),
+                t117,
+                mul_add(qd[2], t114, mul_add(qd[1], t115, qd[0] * t111)),
             ),
         );
-        let t117 = t103 * p.d6;
-        let t118 = t106 - t117;
-        let t119 = t102 - t105 - t117;
-        let t120 = -t81;
-        let t121 = mul_add(-p.d6, t8 * t83, -p.d5 * t120);
-        let t122 = mul_add(-p.d6, qd[4] * t9 * t81, mul_add(qd[3], t121, qd[2] * t119));
-        let t123 = mul_add(qd[1], t118, mul_add(qd[0], t111, t122));
-        let t124 = mul_add(qd[1], t119, mul_add(qd[0], t110, t122));
-        let t125 = -t30;
-        let t126 = mul_add(-p.d6, t8 * t86, -p.d5 * t125);
-        let t127 = qd[1] + qd[2];
-        let t128 = mul_add(
-            t121,
-            t127,
-            mul_add(-p.d6, qd[4] * t9 * t30, mul_add(qd[3], t126, qd[0] * t113)),
-        );
-        let t129 = -t44;
-        let t130 = -qd[1] - qd[2];
-        let t131 = mul_add(t81, t130, -qd[3] * t30);
-        let t132 = mul_add(t9, t131, mul_add(qd[4], t129, qd[0] * t115));
-        let t133 = p.d6 * t132;
+        let t122 = t107 * p.d6;
+        let t123 = t110 - t122;
+        let t124 = t106 - t109 - t122;
+        let t125 = -t84;
+        let t126 = mul_add(-t86, t87, -p.d5 * t125);
+        let t127 = t9 * t120;
+        let t128 = mul_add(-t84, t127, mul_add(qd[3], t126, qd[2] * t124));
+        let t129 = mul_add(qd[1], t123, mul_add(qd[0], t115, t128));
+        let t130 = mul_add(qd[1], t124, mul_add(qd[0], t114, t128));
+        let t131 = -t30;
+        let t132 = mul_add(-t90, t87, -p.d5 * t131);
+        let t133 = qd[1] + qd[2];
         let t134 = mul_add(
-            p.d6,
-            qd[4] * t88,
-            mul_add(qd[3], t87, mul_add(qd[2], t84, mul_add(qd[1], t85, qd[0] * t78))),
-        );
-        let t135 = t74 * p.d6;
-        let t136 = t77 - t135;
-        let t137 = t73 - t76 - t135;
-        let t138 = -t89;
-        let t139 = mul_add(-p.d6, t8 * t90, -p.d5 * t138);
-        let t140 = mul_add(-p.d6, qd[4] * t9 * t89, mul_add(qd[3], t139, qd[2] * t137));
-        let t141 = mul_add(qd[1], t136, mul_add(qd[0], t85, t140));
-        let t142 = mul_add(qd[1], t137, mul_add(qd[0], t84, t140));
-        let t143 = -t36;
-        let t144 = mul_add(-p.d6, t8 * t91, -p.d5 * t143);
-        let t145 = qd[1] + qd[2];
-        let t146 = mul_add(
-            t139,
-            t145,
-            mul_add(-p.d6, qd[4] * t9 * t36, mul_add(qd[3], t144, qd[0] * t87)),
-        );
-        let t147 = -t48;
-        let t148 = -qd[1] - qd[2];
-        let t149 = mul_add(t89, t148, -qd[3] * t36);
-        let t150 = mul_add(t9, t149, mul_add(qd[4], t147, qd[0] * t88));
-        let t151 = p.d6 * t150;
-        let t152 = -t26;
-        let t153 = mul_add(t6, t152, t96);
-        let t154 = mul_add(t7, t152, -t94);
-        let t155 = mul_add(-p.d6, t8 * t153, mul_add(-p.d5, t154, p.a3 * t93));
-        let t156 = t155 - t16;
-        let t157 = -t95;
-        let t158 = mul_add(-p.d6, t8 * t97, -p.d5 * t157);
-        let t159 = mul_add(-p.d6, qd[4] * t9 * t95, mul_add(qd[3], t158, qd[2] * t155));
-        let t160 = mul_add(qd[1], t156, t159);
-        let t161 = mul_add(qd[1], t155, t159);
-        let t162 = -t40;
-        let t163 = mul_add(-p.d6, t8 * t98, -p.d5 * t162);
-        let t164 = qd[1] + qd[2];
-        let t165 = mul_add(t158, t164, mul_add(-p.d6, qd[4] * t9 * t40, qd[3] * t163));
-        let t166 = -qd[1] - qd[2];
-        let t167 = mul_add(t95, t166, -qd[3] * t40);
-        let t168 = mul_add(t9, t167, qd[4] * t8 * t38);
-        let t169 = p.d6 * t168;
-        let t170 = mul_add(
-            qd[4],
+            t126,
             t133,
-            mul_add(
-                qd[3],
-                t128,
-                mul_add(qd[2], t124, mul_add(qd[1], t123, qd[0] * t116)),
-            ),
+            mul_add(-t30, t127, mul_add(qd[3], t132, qd[0] * t117)),
         );
-        let t171 = mul_add(
-            qd[4],
+        let t135 = -t44;
+        let t136 = -qd[1] - qd[2];
+        let t137 = mul_add(t84, t136, -qd[3] * t30);
+        let t138 = mul_add(t9, t137, mul_add(qd[4], t135, qd[0] * t119));
+        let t139 = p.d6 * t138;
+        let t140 = mul_add(
+            t92,
+            t120,
+            mul_add(qd[3], t91, mul_add(qd[2], t88, mul_add(qd[1], t89, qd[0] * t81))),
+        );
+        let t141 = t76 * p.d6;
+        let t142 = t80 - t141;
+        let t143 = t75 - t78 - t141;
+        let t144 = -t93;
+        let t145 = mul_add(-t94, t87, -p.d5 * t144);
+        let t146 = mul_add(-t93, t127, mul_add(qd[3], t145, qd[2] * t143));
+        let t147 = mul_add(qd[1], t142, mul_add(qd[0], t89, t146));
+        let t148 = mul_add(qd[1], t143, mul_add(qd[0], t88, t146));
+        let t149 = -t36;
+        let t150 = mul_add(-t95, t87, -p.d5 * t149);
+        let t151 = qd[1] + qd[2];
+        let t152 = mul_add(
+            t145,
             t151,
+            mul_add(-t36, t127, mul_add(qd[3], t150, qd[0] * t91)),
+        );
+        let t153 = -t48;
+        let t154 = -qd[1] - qd[2];
+        let t155 = mul_add(t93, t154, -qd[3] * t36);
+        let t156 = mul_add(t9, t155, mul_add(qd[4], t153, qd[0] * t92));
+        let t157 = p.d6 * t156;
+        let t158 = -t26;
+        let t159 = mul_add(t6, t158, t100);
+        let t160 = mul_add(t7, t158, -t98);
+        let t161 = mul_add(-t159, t87, mul_add(-p.d5, t160, p.a3 * t97));
+        let t162 = t161 - t16;
+        let t163 = -t99;
+        let t164 = mul_add(-t101, t87, -p.d5 * t163);
+        let t165 = mul_add(-t99, t127, mul_add(qd[3], t164, qd[2] * t161));
+        let t166 = mul_add(qd[1], t162, t165);
+        let t167 = mul_add(qd[1], t161, t165);
+        let t168 = -t40;
+        let t169 = mul_add(-t102, t87, -p.d5 * t168);
+        let t170 = qd[1] + qd[2];
+        let t171 = mul_add(t164, t170, mul_add(-t40, t127, qd[3] * t169));
+        let t172 = -qd[1] - qd[2];
+        let t173 = mul_add(t99, t172, -qd[3] * t40);
+        let t174 = t8 * t38;
+        let t175 = mul_add(t9, t173, qd[4] * t174);
+        let t176 = p.d6 * t175;
+        let t177 = mul_add(
+            qd[4],
+            t139,
             mul_add(
                 qd[3],
-                t146,
-                mul_add(qd[2], t142, mul_add(qd[1], t141, qd[0] * t134)),
+                t134,
+                mul_add(qd[2], t130, mul_add(qd[1], t129, qd[0] * t121)),
             ),
         );
-        let t172 = mul_add(
+        let t178 = mul_add(
             qd[4],
-            t169,
-            mul_add(qd[3], t165, mul_add(qd[2], t161, qd[1] * t160)),
+            t157,
+            mul_add(
+                qd[3],
+                t152,
+                mul_add(qd[2], t148, mul_add(qd[1], t147, qd[0] * t140)),
+            ),
         );
-        let t173 = t8 * t38;
-        let t174 = t173 * t173;
-        let t175 = mul_add(t61, t61, t174);
-        let t176 = t11 * t97;
-        let t177 = mul_add(-t9, t10 * t95, t176);
-        let t178 = mul_add(t61, t95, -t38 * t177);
-        let t179 = t8 * t178;
-        let t180 = t11 * t98;
-        let t181 = mul_add(-t58, t9, t180);
-        let t182 = mul_add(t40, t61, -t38 * t181);
-        let t183 = t8 * t182;
-        let t184 = mul_add(t9, t38 * t61, -t174 * t10);
-        let t185 = -t59;
-        let t186 = -t115;
-        let t187 = t10 * t72;
-        let t188 = mul_add(t11, t186, t187);
-        let t189 = t50 * t188;
-        let t190 = mul_add(t50, t54, t189);
-        let t191 = mul_add(t59, t59, t64 * t64);
-        let t192 = mul_add(t10, t83, t9 * t11 * t81);
-        let t193 = mul_add(t10, t90, t9 * t11 * t89);
-        let t194 = t10 * t97;
-        let t195 = mul_add(t9, t11 * t95, t194);
-        let t196 = t50 * t192;
-        let t197 = mul_add(t54, t193, t196);
-        let t198 = 1.0 / t64;
-        let t199 = mul_add(t59, t197 * t198, -t64 * t195);
-        let t200 = mul_add(t10, t86, t51 * t9);
-        let t201 = mul_add(t10, t91, t55 * t9);
-        let t202 = t10 * t98;
-        let t203 = mul_add(t60, t9, t202);
-        let t204 = t50 * t200;
-        let t205 = mul_add(t54, t201, t204);
-        let t206 = mul_add(t59, t205 * t198, -t64 * t203);
-        let t207 = t11 * t44 * t50;
-        let t208 = mul_add(t11, t48 * t54, t207);
-        let t209 = mul_add(t59, t208 * t198, t8 * t11 * t38 * t64);
-        let t210 = t50 * t52;
-        let t211 = mul_add(t54, t56, t210);
-        let t212 = mul_add(t59, t211 * t198, -t61 * t64);
-        let t213 = t54 * t188;
-        let t214 = t62 - t213;
-        let t215 = t50 * t193;
-        let t216 = t54 * t192;
-        let t217 = t215 - t216;
-        let t218 = t50 * t201;
-        let t219 = t54 * t200;
-        let t220 = t218 - t219;
-        let t221 = t11 * t48 * t50;
-        let t222 = t11 * t44 * t54;
-        let t223 = t221 - t222;
-        let t224 = t50 * t56;
-        let t225 = t52 * t54;
-        let t226 = t224 - t225;
-        let t227 = t8 * t8 * t38 * t95;
-        let t228 = mul_add(t61, t177, t227);
-        let t229 = 2.0 * t228;
-        let t230 = mul_add(-t9, t10 * t153, t11 * t154);
-        let t231 = mul_add(t61, t153, -t38 * t230);
-        let t232 = t8 * t231;
-        let t233 = 1.0 / t175;
-        let t234 = 1.0 / (t175 * t175);
-        let t235 = mul_add(-t179, t229 * t234, t232 * t233);
-        let t236 = t8 * t8 * t38 * t40;
-        let t237 = mul_add(t61, t181, t236);
-        let t238 = 2.0 * t237;
-        let t239 = mul_add(-t194, t9, t11 * t157);
-        let t240 = mul_add(t95, t181, -t40 * t177);
-        let t241 = t8 * t240;
-        let t242 = mul_add(t61, t97, -t38 * t239);
-        let t243 = t8 * t242;
-        let t244 = t241 + t243;
-        let t245 = mul_add(-t179, t238 * t234, t244 * t233);
-        let t246 = t8 * t9 * t38 * t38;
-        let t247 = mul_add(t8, t10 * t38 * t61, t246);
-        let t248 = 2.0 * t247;
-        let t249 = t9 * t38 * t177;
-        let t250 = t9 * t61 * t95;
-        let t251 = t250 - t249;
-        let t252 = mul_add(-t179, t248 * t234, t251 * t233);
-        let t253 = -t195;
-        let t254 = t8 * t38 * t253;
-        let t255 = t8 * t95 * t185;
-        let t256 = t255 - t254;
-        let t257 = mul_add(-2.0, t61 * t179 * t185 * t234, t256 * t233);
-        let t258 = qd[1] + qd[2];
-        let t259 = mul_add(
-            t235,
-            t258,
-            mul_add(qd[5], t257, mul_add(qd[4], t252, qd[3] * t245)),
+        let t179 = mul_add(
+            qd[4],
+            t176,
+            mul_add(qd[3], t171, mul_add(qd[2], t167, qd[1] * t166)),
         );
-        let t260 = t243 - t241;
-        let t261 = mul_add(-t183, t229 * t234, t260 * t233);
-        let t262 = mul_add(-t202, t9, t11 * t162);
-        let t263 = mul_add(t61, t98, -t38 * t262);
-        let t264 = t8 * t263;
-        let t265 = mul_add(-t183, t238 * t234, t264 * t233);
-        let t266 = t9 * t38 * t181;
-        let t267 = t9 * t40 * t61;
-        let t268 = t267 - t266;
-        let t269 = mul_add(-t183, t248 * t234, t268 * t233);
-        let t270 = -t203;
-        let t271 = t8 * t38 * t270;
-        let t272 = t8 * t40 * t185;
-        let t273 = t272 - t271;
-        let t274 = mul_add(-2.0, t61 * t183 * t185 * t234, t273 * t233);
-        let t275 = qd[1] + qd[2];
-        let t276 = mul_add(
-            t261,
-            t275,
-            mul_add(qd[5], t274, mul_add(qd[4], t269, qd[3] * t265)),
+        let t180 = t174 * t174;
+        let t181 = mul_add(t63, t63, t180);
+        let t182 = t11 * t101;
+        let t183 = t9 * t10;
+        let t184 = mul_add(-t99, t183, t182);
+        let t185 = mul_add(t63, t99, -t38 * t184);
+        let t186 = t8 * t185;
+        let t187 = t11 * t102;
+        let t188 = mul_add(-t59, t9, t187);
+        let t189 = mul_add(t40, t63, -t38 * t188);
+        let t190 = t8 * t189;
+        let t191 = mul_add(t63, t62, -t180 * t10);
+        let t192 = -t60;
+        let t193 = -t119;
+        let t194 = t10 * t74;
+        let t195 = mul_add(t11, t193, t194);
+        let t196 = t50 * t195;
+        let t197 = mul_add(t50, t54, t196);
+        let t198 = mul_add(t60, t60, t66 * t66);
+        let t199 = mul_add(t10, t86, t84 * t57);
+        let t200 = mul_add(t10, t94, t93 * t57);
+        let t201 = t10 * t101;
+        let t202 = mul_add(t99, t57, t201);
+        let t203 = t50 * t199;
+        let t204 = mul_add(t54, t200, t203);
+        let t205 = 1.0 / t66;
+        let t206 = t60 * t205;
+        let t207 = mul_add(t204, t206, -t66 * t202);
+        let t208 = mul_add(t10, t90, t51 * t9);
+        let t209 = mul_add(t10, t95, t55 * t9);
+        let t210 = t10 * t102;
+        let t211 = mul_add(t61, t9, t210);
+        let t212 = t50 * t208;
+        let t213 = mul_add(t54, t209, t212);
+        let t214 = mul_add(t213, t206, -t66 * t211);
+        let t215 = t11 * t44;
+        let t216 = t50 * t215;
+        let t217 = t11 * t48;
+        let t218 = mul_add(t54, t217, t216);
+        let t219 = t11 * t174;
+        let t220 = mul_add(t218, t206, t66 * t219);
+        let t221 = t50 * t52;
+        let t222 = mul_add(t54, t56, t221);
+        let t223 = mul_add(t222, t206, -t63 * t66);
+        let t224 = t54 * t195;
+        let t225 = t64 - t224;
+        let t226 = t50 * t200;
+        let t227 = t54 * t199;
+        let t228 = t226 - t227;
+        let t229 = t50 * t209;
+        let t230 = t54 * t208;
+        let t231 = t229 - t230;
+        let t232 = t50 * t217;
+        let t233 = t54 * t215;
+        let t234 = t232 - t233;
+        let t235 = t50 * t56;
+        let t236 = t52 * t54;
+        let t237 = t235 - t236;
+        let t238 = t8 * t99;
+        let t239 = t174 * t238;
+        let t240 = mul_add(t63, t184, t239);
+        let t241 = 2.0 * t240;
+        let t242 = mul_add(-t159, t183, t11 * t160);
+        let t243 = mul_add(t63, t159, -t38 * t242);
+        let t244 = t8 * t243;
+        let t245 = 1.0 / t181;
+        let t246 = 1.0 / (t181 * t181);
+        let t247 = t186 * t246;
+        let t248 = mul_add(-t241, t247, t244 * t245);
+        let t249 = t8 * t40;
+        let t250 = t174 * t249;
+        let t251 = mul_add(t63, t188, t250);
+        let t252 = 2.0 * t251;
+        let t253 = mul_add(-t201, t9, t11 * t163);
+        let t254 = mul_add(t99, t188, -t40 * t184);
+        let t255 = t8 * t254;
+        let t256 = mul_add(t63, t101, -t38 * t253);
+        let t257 = t8 * t256;
+        let t258 = t255 + t257;
+        let t259 = mul_add(-t252, t247, t258 * t245);
+        let t260 = t174 * t62;
+        let t261 = t10 * t174;
+        let t262 = mul_add(t63, t261, t260);
+        let t263 = 2.0 * t262;
+        let t264 = t184 * t62;
+        let t265 = t9 * t63;
+        let t266 = t99 * t265;
+        let t267 = t266 - t264;
+        let t268 = mul_add(-t263, t247, t267 * t245);
+        let t269 = -t202;
+        let t270 = t269 * t174;
+        let t271 = t192 * t238;
+        let t272 = t271 - t270;
+        let t273 = t192 * t246;
+        let t274 = t63 * t273;
+        let t275 = mul_add(-2.0, t186 * t274, t272 * t245);
+        let t276 = qd[1] + qd[2];
+        let t277 = mul_add(
+            t248,
+            t276,
+            mul_add(qd[5], t275, mul_add(qd[4], t268, qd[3] * t259)),
         );
-        let t277 = mul_add(-2.0, t227 * t10, t249 + t250);
-        let t278 = mul_add(-t184, t229 * t234, t277 * t233);
-        let t279 = mul_add(-2.0, t236 * t10, t266 + t267);
-        let t280 = mul_add(-t184, t238 * t234, t279 * t233);
-        let t281 = t8 * t38 * t61;
-        let t282 = mul_add(-t246, t10, -t281);
-        let t283 = mul_add(-t184, t248 * t234, t282 * t233);
-        let t284 = t174 * t11;
-        let t285 = t9 * t38 * t185;
-        let t286 = t285 - t284;
-        let t287 = mul_add(-2.0, t61 * t184 * t185 * t234, t286 * t233);
-        let t288 = qd[1] + qd[2];
-        let t289 = mul_add(
-            t278,
-            t288,
-            mul_add(qd[5], t287, mul_add(qd[4], t283, qd[3] * t280)),
+        let t278 = t257 - t255;
+        let t279 = t190 * t246;
+        let t280 = mul_add(-t241, t279, t278 * t245);
+        let t281 = mul_add(-t210, t9, t11 * t168);
+        let t282 = mul_add(t63, t102, -t38 * t281);
+        let t283 = t8 * t282;
+        let t284 = mul_add(-t252, t279, t283 * t245);
+        let t285 = t188 * t62;
+        let t286 = t40 * t265;
+        let t287 = t286 - t285;
+        let t288 = mul_add(-t263, t279, t287 * t245);
+        let t289 = -t211;
+        let t290 = t289 * t174;
+        let t291 = t192 * t249;
+        let t292 = t291 - t290;
+        let t293 = mul_add(-2.0, t190 * t274, t292 * t245);
+        let t294 = qd[1] + qd[2];
+        let t295 = mul_add(
+            t280,
+            t294,
+            mul_add(qd[5], t293, mul_add(qd[4], t288, qd[3] * t284)),
         );
-        let t290 = -t255 - t254;
-        let t291 = mul_add(t233, t290, t8 * t38 * t185 * t229 * t234);
-        let t292 = -t272 - t271;
-        let t293 = mul_add(t233, t292, t8 * t38 * t185 * t238 * t234);
-        let t294 = -t285 - t284;
-        let t295 = mul_add(t233, t294, t8 * t38 * t185 * t248 * t234);
-        let t296 = -t61;
-        let t297 = mul_add(-t8, t38 * t296 * t233, 2.0 * t281 * t185 * t185 * t234);
-        let t298 = qd[1] + qd[2];
-        let t299 = mul_add(
-            t291,
+        let t296 = mul_add(-2.0, t239 * t10, t264 + t266);
+        let t297 = t191 * t246;
+        let t298 = mul_add(-t241, t297, t296 * t245);
+        let t299 = mul_add(-2.0, t250 * t10, t285 + t286);
+        let t300 = mul_add(-t252, t297, t299 * t245);
+        let t301 = t63 * t174;
+        let t302 = mul_add(-t260, t10, -t301);
+        let t303 = mul_add(-t263, t297, t302 * t245);
+        let t304 = t180 * t11;
+        let t305 = t192 * t62;
+        let t306 = t305 - t304;
+        let t307 = mul_add(-2.0, t191 * t274, t306 * t245);
+        let t308 = qd[1] + qd[2];
+        let t309 = mul_add(
             t298,
-            mul_add(qd[5], t297, mul_add(qd[4], t295, qd[3] * t293)),
+            t308,
+            mul_add(qd[5], t307, mul_add(qd[4], t303, qd[3] * t300)),
         );
-        let t300 = t9 * t100;
-        let t301 = t300 - t41;
-        let t302 = t10 * t101;
-        let t303 = mul_add(t11, t301, t302);
-        let t304 = mul_add(t50, t303, mul_add(t188, t188, t62 + t213));
-        let t305 = 1.0 / (t64 * t64 * t64 * t191);
-        let t306 = 1.0 / (t64 * t191);
-        let t307 = 1.0 / (t64 * t191 * t191);
-        let t308 = mul_add(-2.0, t190 * t190 * t307, t304 * t306);
-        let t309 = mul_add(-t190, t190 * t305, t308);
-        let t310 = t59 * t309;
-        let t311 = mul_add(t10, t109, t9 * t11 * t108);
-        let t312 = mul_add(t50, t311, mul_add(t188, t192, t215 + t216));
-        let t313 = mul_add(2.0, t197, 2.0 * t59 * t195);
-        let t314 = mul_add(-t59, t313 * t307, t195 * t306);
-        let t315 = mul_add(t190, t314, t59 * t312 * t306);
-        let t316 = mul_add(-t59, t190 * t197 * t305, t315);
-        let t317 = mul_add(t10, t112, t9 * t11 * t72);
-        let t318 = mul_add(t50, t317, mul_add(t188, t200, t218 + t219));
-        let t319 = mul_add(2.0, t205, 2.0 * t59 * t203);
-        let t320 = mul_add(-t59, t319 * t307, t203 * t306);
-        let t321 = mul_add(t190, t320, t59 * t318 * t306);
-        let t322 = mul_add(-t59, t190 * t205 * t305, t321);
-        let t323 = mul_add(t50, t75, t44 * t188);
-        let t324 = mul_add(t11, t323, t221 + t222);
-        let t325 = mul_add(2.0, t208, -2.0 * t8 * t11 * t38 * t59);
-        let t326 = mul_add(-t59, t325 * t307, -t8 * t11 * t38 * t306);
-        let t327 = mul_add(t190, t326, t59 * t324 * t306);
-        let t328 = mul_add(-t59, t190 * t208 * t305, t327);
-        let t329 = mul_add(t11, t72, -t10 * t186);
-        let t330 = mul_add(t50, t329, mul_add(t52, t188, t224 + t225));
-        let t331 = mul_add(2.0, t211, 2.0 * t59 * t61);
-        let t332 = mul_add(-t59, t331 * t307, t61 * t306);
-        let t333 = mul_add(t190, t332, t59 * t330 * t306);
-        let t334 = mul_add(-t59, t190 * t211 * t305, t333);
-        let t335 = qd[1] + qd[2];
-        let t336 = mul_add(
-            t316,
-            t335,
+        let t310 = -t271 - t270;
+        let t311 = t174 * t273;
+        let t312 = mul_add(t245, t310, t241 * t311);
+        let t313 = -t291 - t290;
+        let t314 = mul_add(t245, t313, t252 * t311);
+        let t315 = -t305 - t304;
+        let t316 = mul_add(t245, t315, t263 * t311);
+        let t317 = -t63;
+        let t318 = mul_add(-t317, t245 * t174, 2.0 * t301 * t192 * t273);
+        let t319 = qd[1] + qd[2];
+        let t320 = mul_add(
+            t312,
+            t319,
+            mul_add(qd[5], t318, mul_add(qd[4], t316, qd[3] * t314)),
+        );
+        let t321 = t9 * t104;
+        let t322 = t321 - t41;
+        let t323 = t10 * t105;
+        let t324 = mul_add(t11, t322, t323);
+        let t325 = mul_add(t50, t324, mul_add(t195, t195, t64 + t224));
+        let t326 = 1.0 / (t66 * t66 * t66 * t198);
+        let t327 = 1.0 / (t66 * t198);
+        let t328 = 1.0 / (t66 * t198 * t198);
+        let t329 = t197 * t197;
+        let t330 = mul_add(-2.0, t328 * t329, t325 * t327);
+        let t331 = mul_add(-t326, t329, t330);
+        let t332 = t60 * t331;
+        let t333 = mul_add(t10, t113, t112 * t57);
+        let t334 = mul_add(t50, t333, mul_add(t195, t199, t226 + t227));
+        let t335 = mul_add(2.0, t204, 2.0 * t60 * t202);
+        let t336 = t60 * t328;
+        let t337 = mul_add(-t335, t336, t202 * t327);
+        let t338 = t60 * t327;
+        let t339 = mul_add(t197, t337, t334 * t338);
+        let t340 = t60 * t197;
+        let t341 = t326 * t340;
+        let t342 = mul_add(-t204, t341, t339);
+        let t343 = mul_add(t10, t116, t74 * t57);
+        let t344 = mul_add(t50, t343, mul_add(t195, t208, t229 + t230));
+        let t345 = mul_add(2.0, t213, 2.0 * t60 * t211);
+        let t346 = mul_add(-t345, t336, t211 * t327);
+        let t347 = mul_add(t197, t346, t344 * t338);
+        let t348 = mul_add(-t213, t341, t347);
+        let t349 = mul_add(t50, t77, t44 * t195);
+        let t350 = mul_add(t11, t349, t232 + t233);
+        let t351 = mul_add(2.0, t218, -2.0 * t60 * t219);
+        let t352 = mul_add(-t351, t336, -t327 * t219);
+        let t353 = mul_add(t197, t352, t350 * t338);
+        let t354 = mul_add(-t218, t341, t353);
+        let t355 = mul_add(t11, t74, -t10 * t193);
+        let t356 = mul_add(t50, t355, mul_add(t52, t195, t235 + t236));
+        let t357 = mul_add(2.0, t222, 2.0 * t60 * t63);
+        let t358 = mul_add(-t357, t336, t63 * t327);
+        let t359 = mul_add(t197, t358, t356 * t338);
+        let t360 = mul_add(-t222, t341, t359);
+        let t361 = qd[1] + qd[2];
+        let t362 = mul_add(
+            t342,
+            t361,
             mul_add(
                 qd[5],
-                t334,
-                mul_add(qd[4], t328, mul_add(qd[3], t322, qd[0] * t310)),
+                t360,
+                mul_add(qd[4], t354, mul_add(qd[3], t348, qd[0] * t332)),
             ),
         );
-        let t337 = 1.0 / (t64 * t64 * t64);
-        let t338 = mul_add(t59, t312, -t190 * t195);
-        let t339 = t198 * t338;
-        let t340 = mul_add(-t59, t190 * t197 * t337, t339);
-        let t341 = 1.0 / t191;
-        let t342 = 1.0 / (t191 * t191);
-        let t343 = mul_add(-2.0, t190 * t199 * t342, t340 * t341);
-        let t344 = mul_add(t300, t11, t302);
-        let t345 = mul_add(t114, t11, t187);
-        let t346 = mul_add(t10, t154, t9 * t11 * t153);
-        let t347 = mul_add(
+        let t363 = 1.0 / (t66 * t66 * t66);
+        let t364 = mul_add(t60, t334, -t197 * t202);
+        let t365 = t205 * t364;
+        let t366 = t204 * t363;
+        let t367 = mul_add(-t340, t366, t365);
+        let t368 = 1.0 / t198;
+        let t369 = 1.0 / (t198 * t198);
+        let t370 = t207 * t369;
+        let t371 = mul_add(-2.0, t197 * t370, t367 * t368);
+        let t372 = mul_add(t321, t11, t323);
+        let t373 = mul_add(t118, t11, t194);
+        let t374 = mul_add(t10, t160, t159 * t57);
+        let t375 = mul_add(
             t54,
-            t345,
-            mul_add(t193, t193, mul_add(t50, t344, t192 * t192)),
+            t373,
+            mul_add(t200, t200, mul_add(t50, t372, t199 * t199)),
         );
-        let t348 = mul_add(-t197, t197 * t337, t347 * t198);
-        let t349 = mul_add(t59, t348, -t64 * t346);
-        let t350 = mul_add(-t199, t313 * t342, t349 * t341);
-        let t351 = mul_add(t10, t120, t9 * t11 * t83);
-        let t352 = mul_add(t10, t138, t9 * t11 * t90);
-        let t353 = mul_add(t10, t157, t176 * t9);
-        let t354 = mul_add(
+        let t376 = mul_add(-t204, t366, t375 * t205);
+        let t377 = mul_add(t60, t376, -t66 * t374);
+        let t378 = mul_add(-t335, t370, t377 * t368);
+        let t379 = mul_add(t10, t125, t86 * t57);
+        let t380 = mul_add(t10, t144, t94 * t57);
+        let t381 = mul_add(t10, t163, t182 * t9);
+        let t382 = mul_add(
             t54,
-            t352,
-            mul_add(t193, t201, mul_add(t50, t351, t192 * t200)),
+            t380,
+            mul_add(t200, t209, mul_add(t50, t379, t199 * t208)),
         );
-        let t355 = mul_add(-t197, t205 * t337, t354 * t198);
-        let t356 = mul_add(t59, t355, -t64 * t353);
-        let t357 = mul_add(t197, t203, -t195 * t205);
-        let t358 = t198 * t357;
-        let t359 = t356 + t358;
-        let t360 = mul_add(-t199, t319 * t342, t359 * t341);
-        let t361 = mul_add(-t54, t89, -t50 * t81);
-        let t362 = mul_add(t8, t361, mul_add(t48, t193, t44 * t192));
-        let t363 = t11 * t362;
-        let t364 = mul_add(-t197, t208 * t337, t363 * t198);
-        let t365 = mul_add(t59, t364, t8 * t11 * t64 * t95);
-        let t366 = mul_add(-t8, t11 * t38 * t197, -t195 * t208);
-        let t367 = t198 * t366;
-        let t368 = t365 + t367;
-        let t369 = mul_add(-t199, t325 * t342, t368 * t341);
-        let t370 = mul_add(t11, t83, -t9 * t10 * t81);
-        let t371 = mul_add(t11, t90, -t9 * t10 * t89);
-        let t372 = mul_add(
+        let t383 = mul_add(-t213, t366, t382 * t205);
+        let t384 = mul_add(t60, t383, -t66 * t381);
+        let t385 = mul_add(t204, t211, -t202 * t213);
+        let t386 = t205 * t385;
+        let t387 = t384 + t386;
+        let t388 = mul_add(-t345, t370, t387 * t368);
+        let t389 = mul_add(-t54, t93, -t50 * t84);
+        let t390 = mul_add(t8, t389, mul_add(t48, t200, t44 * t199));
+        let t391 = t11 * t390;
+        let t392 = mul_add(-t218, t366, t391 * t205);
+        let t393 = mul_add(t60, t392, t11 * t66 * t238);
+        let t394 = mul_add(-t204, t219, -t202 * t218);
+        let t395 = t205 * t394;
+        let t396 = t393 + t395;
+        let t397 = mul_add(-t351, t370, t396 * t368);
+        let t398 = mul_add(t11, t86, -t84 * t183);
+        let t399 = mul_add(t11, t94, -t93 * t183);
+        let t400 = mul_add(
             t54,
-            t371,
-            mul_add(t56, t193, mul_add(t50, t370, t52 * t192)),
+            t399,
+            mul_add(t56, t200, mul_add(t50, t398, t52 * t199)),
         );
-        let t373 = mul_add(-t197, t211 * t337, t372 * t198);
-        let t374 = mul_add(t59, t373, -t64 * t177);
-        let t375 = mul_add(t61, t197, -t195 * t211);
-        let t376 = t198 * t375;
-        let t377 = t374 + t376;
-        let t378 = mul_add(-t199, t331 * t342, t377 * t341);
-        let t379 = qd[1] + qd[2];
-        let t380 = mul_add(
-            t350,
-            t379,
+        let t401 = mul_add(-t222, t366, t400 * t205);
+        let t402 = mul_add(t60, t401, -t66 * t184);
+        let t403 = mul_add(t63, t204, -t202 * t222);
+        let t404 = t205 * t403;
+        let t405 = t402 + t404;
+        let t406 = mul_add(-t357, t370, t405 * t368);
+        let t407 = qd[1] + qd[2];
+        let t408 = mul_add(
+            t378,
+            t407,
             mul_add(
                 qd[5],
-                t378,
-                mul_add(qd[4], t369, mul_add(qd[3], t360, qd[0] * t343)),
+                t406,
+                mul_add(qd[4], t397, mul_add(qd[3], t388, qd[0] * t371)),
             ),
         );
-        let t381 = mul_add(t59, t318, -t190 * t203);
-        let t382 = t198 * t381;
-        let t383 = mul_add(-t59, t190 * t205 * t337, t382);
-        let t384 = mul_add(-2.0, t190 * t206 * t342, t383 * t341);
-        let t385 = t356 - t358;
-        let t386 = mul_add(-t206, t313 * t342, t385 * t341);
-        let t387 = mul_add(t10, t125, t9 * t11 * t86);
-        let t388 = mul_add(t10, t143, t9 * t11 * t91);
-        let t389 = mul_add(t10, t162, t180 * t9);
-        let t390 = mul_add(
+        let t409 = mul_add(t60, t344, -t197 * t211);
+        let t410 = t205 * t409;
+        let t411 = t213 * t363;
+        let t412 = mul_add(-t340, t411, t410);
+        let t413 = t214 * t369;
+        let t414 = mul_add(-2.0, t197 * t413, t412 * t368);
+        let t415 = t384 - t386;
+        let t416 = mul_add(-t335, t413, t415 * t368);
+        let t417 = mul_add(t10, t131, t90 * t57);
+        let t418 = mul_add(t10, t149, t95 * t57);
+        let t419 = mul_add(t10, t168, t187 * t9);
+        let t420 = mul_add(
             t54,
-            t388,
-            mul_add(t201, t201, mul_add(t50, t387, t200 * t200)),
+            t418,
+            mul_add(t209, t209, mul_add(t50, t417, t208 * t208)),
         );
-        let t391 = mul_add(-t205, t205 * t337, t390 * t198);
-        let t392 = mul_add(t59, t391, -t64 * t389);
-        let t393 = mul_add(-t206, t319 * t342, t392 * t341);
-        let t394 = mul_add(t48, t201, t44 * t200);
-        let t395 = mul_add(-t55, t54, -t51 * t50);
-        let t396 = mul_add(t8, t395, t11 * t394);
-        let t397 = mul_add(-t205, t208 * t337, t396 * t198);
-        let t398 = mul_add(t59, t397, t60 * t8 * t64);
-        let t399 = mul_add(-t8, t11 * t38 * t205, -t203 * t208);
-        let t400 = t198 * t399;
-        let t401 = t398 + t400;
-        let t402 = mul_add(-t206, t325 * t342, t401 * t341);
-        let t403 = mul_add(t11, t86, -t49 * t9);
-        let t404 = mul_add(t11, t91, -t53 * t9);
-        let t405 = mul_add(
+        let t421 = mul_add(-t213, t411, t420 * t205);
+        let t422 = mul_add(t60, t421, -t66 * t419);
+        let t423 = mul_add(-t345, t413, t422 * t368);
+        let t424 = mul_add(t48, t209, t44 * t208);
+        let t425 = mul_add(-t55, t54, -t51 * t50);
+        let t426 = mul_add(t8, t425, t11 * t424);
+        let t427 = mul_add(-t218, t411, t426 * t205);
+        let t428 = mul_add(t60, t427, t61 * t8 * t66);
+        let t429 = mul_add(-t213, t219, -t211 * t218);
+        let t430 = t205 * t429;
+        let t431 = t428 + t430;
+        let t432 = mul_add(-t351, t413, t431 * t368);
+        let t433 = mul_add(t11, t90, -t49 * t9);
+        let t434 = mul_add(t11, t95, -t53 * t9);
+        let t435 = mul_add(
             t54,
-            t404,
-            mul_add(t56, t201, mul_add(t50, t403, t52 * t200)),
+            t434,
+            mul_add(t56, t209, mul_add(t50, t433, t52 * t208)),
         );
-        let t406 = mul_add(-t205, t211 * t337, t405 * t198);
-        let t407 = mul_add(t59, t406, -t64 * t181);
-        let t408 = mul_add(t61, t205, -t203 * t211);
-        let t409 = t198 * t408;
-        let t410 = t407 + t409;
-        let t411 = mul_add(-t206, t331 * t342, t410 * t341);
-        let t412 = qd[1] + qd[2];
-        let t413 = mul_add(
-            t386,
-            t412,
+        let t436 = mul_add(-t222, t411, t435 * t205);
+        let t437 = mul_add(t60, t436, -t66 * t188);
+        let t438 = mul_add(t63, t213, -t211 * t222);
+        let t439 = t205 * t438;
+        let t440 = t437 + t439;
+        let t441 = mul_add(-t357, t413, t440 * t368);
+        let t442 = qd[1] + qd[2];
+        let t443 = mul_add(
+            t416,
+            t442,
             mul_add(
                 qd[5],
-                t411,
-                mul_add(qd[4], t402, mul_add(qd[3], t393, qd[0] * t384)),
+                t441,
+                mul_add(qd[4], t432, mul_add(qd[3], t423, qd[0] * t414)),
             ),
         );
-        let t414 = mul_add(t59, t324, t8 * t11 * t38 * t190);
-        let t415 = t198 * t414;
-        let t416 = mul_add(-t59, t190 * t208 * t337, t415);
-        let t417 = mul_add(-2.0, t190 * t209 * t342, t416 * t341);
-        let t418 = t365 - t367;
-        let t419 = mul_add(-t209, t313 * t342, t418 * t341);
-        let t420 = t398 - t400;
-        let t421 = mul_add(-t209, t319 * t342, t420 * t341);
-        let t422 = mul_add(t48, t48, t44 * t44);
-        let t423 = mul_add(t11, t422, mul_add(t54, t92, t50 * t88));
-        let t424 = t11 * t423;
-        let t425 = mul_add(-t208, t208 * t337, t424 * t198);
-        let t426 = mul_add(t59, t425, t57 * t64);
-        let t427 = mul_add(-t209, t325 * t342, t426 * t341);
-        let t428 = mul_add(t48, t56, t44 * t52);
-        let t429 = mul_add(-t48, t54, -t44 * t50);
-        let t430 = mul_add(t10, t429, t11 * t428);
-        let t431 = mul_add(-t208, t211 * t337, t430 * t198);
-        let t432 = mul_add(t59, t431, -t8 * t10 * t38 * t64);
-        let t433 = mul_add(t61, t208, t8 * t11 * t38 * t211);
-        let t434 = t198 * t433;
-        let t435 = t432 + t434;
-        let t436 = mul_add(-t209, t331 * t342, t435 * t341);
-        let t437 = qd[1] + qd[2];
-        let t438 = mul_add(
-            t419,
-            t437,
+        let t444 = mul_add(t60, t350, t197 * t219);
+        let t445 = t205 * t444;
+        let t446 = t218 * t363;
+        let t447 = mul_add(-t340, t446, t445);
+        let t448 = t220 * t369;
+        let t449 = mul_add(-2.0, t197 * t448, t447 * t368);
+        let t450 = t393 - t395;
+        let t451 = mul_add(-t335, t448, t450 * t368);
+        let t452 = t428 - t430;
+        let t453 = mul_add(-t345, t448, t452 * t368);
+        let t454 = mul_add(t48, t48, t44 * t44);
+        let t455 = mul_add(t11, t454, mul_add(t54, t96, t50 * t92));
+        let t456 = t11 * t455;
+        let t457 = mul_add(-t218, t446, t456 * t205);
+        let t458 = mul_add(t60, t457, t58 * t66);
+        let t459 = mul_add(-t351, t448, t458 * t368);
+        let t460 = mul_add(t48, t56, t44 * t52);
+        let t461 = mul_add(-t48, t54, -t44 * t50);
+        let t462 = mul_add(t10, t461, t11 * t460);
+        let t463 = mul_add(-t222, t446, t462 * t205);
+        let t464 = mul_add(t60, t463, -t66 * t261);
+        let t465 = mul_add(t63, t218, t222 * t219);
+        let t466 = t205 * t465;
+        let t467 = t464 + t466;
+        let t468 = mul_add(-t357, t448, t467 * t368);
+        let t469 = qd[1] + qd[2];
+        let t470 = mul_add(
+            t451,
+            t469,
             mul_add(
                 qd[5],
-                t436,
-                mul_add(qd[4], t427, mul_add(qd[3], t421, qd[0] * t417)),
+                t468,
+                mul_add(qd[4], t459, mul_add(qd[3], t453, qd[0] * t449)),
             ),
         );
-        let t439 = mul_add(t59, t330, -t61 * t190);
-        let t440 = t198 * t439;
-        let t441 = mul_add(-t59, t190 * t211 * t337, t440);
-        let t442 = mul_add(-2.0, t190 * t212 * t342, t441 * t341);
-        let t443 = t374 - t376;
-        let t444 = mul_add(-t212, t313 * t342, t443 * t341);
-        let t445 = t407 - t409;
-        let t446 = mul_add(-t212, t319 * t342, t445 * t341);
-        let t447 = t432 - t434;
-        let t448 = mul_add(-t212, t325 * t342, t447 * t341);
-        let t449 = -t50;
-        let t450 = -t54;
-        let t451 = mul_add(t54, t450, mul_add(t56, t56, mul_add(t50, t449, t52 * t52)));
-        let t452 = mul_add(-t211, t211 * t337, t451 * t198);
-        let t453 = mul_add(t59, t452, -t64 * t185);
-        let t454 = mul_add(-t212, t331 * t342, t453 * t341);
-        let t455 = qd[1] + qd[2];
-        let t456 = mul_add(
-            t444,
-            t455,
+        let t471 = mul_add(t60, t356, -t63 * t197);
+        let t472 = t205 * t471;
+        let t473 = t222 * t363;
+        let t474 = mul_add(-t340, t473, t472);
+        let t475 = t223 * t369;
+        let t476 = mul_add(-2.0, t197 * t475, t474 * t368);
+        let t477 = t402 - t404;
+        let t478 = mul_add(-t335, t475, t477 * t368);
+        let t479 = t437 - t439;
+        let t480 = mul_add(-t345, t475, t479 * t368);
+        let t481 = t464 - t466;
+        let t482 = mul_add(-t351, t475, t481 * t368);
+        let t483 = -t50;
+        let t484 = -t54;
+        let t485 = mul_add(t54, t484, mul_add(t56, t56, mul_add(t50, t483, t52 * t52)));
+        let t486 = mul_add(-t222, t473, t485 * t205);
+        let t487 = mul_add(t60, t486, -t66 * t192);
+        let t488 = mul_add(-t357, t475, t487 * t368);
+        let t489 = qd[1] + qd[2];
+        let t490 = mul_add(
+            t478,
+            t489,
             mul_add(
                 qd[5],
-                t454,
-                mul_add(qd[4], t448, mul_add(qd[3], t446, qd[0] * t442)),
+                t488,
+                mul_add(qd[4], t482, mul_add(qd[3], t480, qd[0] * t476)),
             ),
         );
-        let t457 = mul_add(-t54, t303, t189);
-        let t458 = 1.0 / t63;
-        let t459 = 1.0 / (t63 * t63);
-        let t460 = mul_add(-2.0, t190 * t214 * t459, t457 * t458);
-        let t461 = t188 * t193;
-        let t462 = t54 * t311;
-        let t463 = mul_add(2.0, t196, -t461 - t462);
-        let t464 = mul_add(-2.0, t197 * t214 * t459, t463 * t458);
-        let t465 = t188 * t201;
-        let t466 = t54 * t317;
-        let t467 = mul_add(2.0, t204, -t465 - t466);
-        let t468 = mul_add(-2.0, t205 * t214 * t459, t467 * t458);
-        let t469 = t11 * t48 * t188;
-        let t470 = t11 * t54 * t75;
-        let t471 = mul_add(2.0, t207, -t469 - t470);
-        let t472 = mul_add(-2.0, t208 * t214 * t459, t471 * t458);
-        let t473 = t56 * t188;
-        let t474 = t54 * t329;
-        let t475 = mul_add(2.0, t210, -t473 - t474);
-        let t476 = mul_add(-2.0, t211 * t214 * t459, t475 * t458);
-        let t477 = qd[1] + qd[2];
-        let t478 = mul_add(
-            t464,
-            t477,
-            mul_add(
-                qd[5],
-                t476,
-                mul_add(qd[4], t472, mul_add(qd[3], t468, qd[0] * t460)),
-            ),
-        );
-        let t479 = t461 - t462;
-        let t480 = mul_add(-2.0, t190 * t217 * t459, t479 * t458);
-        let t481 = mul_add(-t54, t344, t50 * t345);
-        let t482 = mul_add(-2.0, t197 * t217 * t459, t481 * t458);
-        let t483 = mul_add(-t192, t201, t193 * t200);
-        let t484 = mul_add(-t54, t351, t50 * t352);
-        let t485 = t483 + t484;
-        let t486 = mul_add(-2.0, t205 * t217 * t459, t485 * t458);
-        let t487 = mul_add(-t48, t192, t44 * t193);
-        let t488 = t11 * t487;
-        let t489 = mul_add(t54, t81, -t50 * t89);
-        let t490 = t11 * t489;
-        let t491 = t8 * t490;
-        let t492 = t488 + t491;
-        let t493 = mul_add(-2.0, t208 * t217 * t459, t492 * t458);
-        let t494 = mul_add(-t56, t192, t52 * t193);
-        let t495 = mul_add(-t54, t370, t50 * t371);
-        let t496 = t494 + t495;
-        let t497 = mul_add(-2.0, t211 * t217 * t459, t496 * t458);
-        let t498 = qd[1] + qd[2];
-        let t499 = mul_add(
-            t482,
-            t498,
-            mul_add(
-                qd[5],
-                t497,
-                mul_add(qd[4], t493, mul_add(qd[3], t486, qd[0] * t480)),
-            ),
-        );
-        let t500 = t465 - t466;
-        let t501 = mul_add(-2.0, t190 * t220 * t459, t500 * t458);
-        let t502 = t484 - t483;
-        let t503 = mul_add(-2.0, t197 * t220 * t459, t502 * t458);
-        let t504 = mul_add(-t54, t387, t50 * t388);
-        let t505 = mul_add(-2.0, t205 * t220 * t459, t504 * t458);
-        let t506 = mul_add(-t48, t200, t44 * t201);
-        let t507 = t11 * t506;
-        let t508 = mul_add(t51, t54, -t55 * t50);
-        let t509 = t8 * t508;
-        let t510 = t507 + t509;
-        let t511 = mul_add(-2.0, t208 * t220 * t459, t510 * t458);
-        let t512 = mul_add(-t56, t200, t52 * t201);
-        let t513 = mul_add(-t54, t403, t50 * t404);
-        let t514 = t512 + t513;
-        let t515 = mul_add(-2.0, t211 * t220 * t459, t514 * t458);
+        let t491 = mul_add(-t54, t324, t196);
+        let t492 = 1.0 / t65;
+        let t493 = 1.0 / (t65 * t65);
+        let t494 = 2.0 * t197 * t493;
+        let t495 = mul_add(-t225, t494, t491 * t492);
+        let t496 = t195 * t200;
+        let t497 = t54 * t333;
+        let t498 = mul_add(2.0, t203, -t496 - t497);
+        let t499 = 2.0 * t204 * t493;
+        let t500 = mul_add(-t225, t499, t498 * t492);
+        let t501 = t195 * t209;
+        let t502 = t54 * t343;
+        let t503 = mul_add(2.0, t212, -t501 - t502);
+        let t504 = 2.0 * t213 * t493;
+        let t505 = mul_add(-t225, t504, t503 * t492);
+        let t506 = t195 * t217;
+        let t507 = t11 * t54 * t77;
+        let t508 = mul_add(2.0, t216, -t506 - t507);
+        let t509 = 2.0 * t218 * t493;
+        let t510 = mul_add(-t225, t509, t508 * t492);
+        let t511 = t56 * t195;
+        let t512 = t54 * t355;
+        let t513 = mul_add(2.0, t221, -t511 - t512);
+        let t514 = 2.0 * t222 * t493;
+        let t515 = mul_add(-t225, t514, t513 * t492);
         let t516 = qd[1] + qd[2];
         let t517 = mul_add(
-            t503,
+            t500,
             t516,
             mul_add(
                 qd[5],
                 t515,
-                mul_add(qd[4], t511, mul_add(qd[3], t505, qd[0] * t501)),
+                mul_add(qd[4], t510, mul_add(qd[3], t505, qd[0] * t495)),
             ),
         );
-        let t518 = t469 - t470;
-        let t519 = mul_add(-2.0, t190 * t223 * t459, t518 * t458);
-        let t520 = t491 - t488;
-        let t521 = mul_add(-2.0, t197 * t223 * t459, t520 * t458);
-        let t522 = t509 - t507;
-        let t523 = mul_add(-2.0, t205 * t223 * t459, t522 * t458);
-        let t524 = mul_add(-t54, t88, t50 * t92);
-        let t525 = t11 * t524;
-        let t526 = mul_add(-2.0, t208 * t223 * t459, t525 * t458);
-        let t527 = mul_add(-t44, t56, t48 * t52);
-        let t528 = t11 * t527;
-        let t529 = mul_add(t44, t54, -t48 * t50);
-        let t530 = t10 * t529;
-        let t531 = t528 + t530;
-        let t532 = mul_add(-2.0, t211 * t223 * t459, t531 * t458);
-        let t533 = qd[1] + qd[2];
-        let t534 = mul_add(
+        let t518 = t496 - t497;
+        let t519 = mul_add(-t228, t494, t518 * t492);
+        let t520 = mul_add(-t54, t372, t50 * t373);
+        let t521 = mul_add(-t228, t499, t520 * t492);
+        let t522 = mul_add(-t199, t209, t200 * t208);
+        let t523 = mul_add(-t54, t379, t50 * t380);
+        let t524 = t522 + t523;
+        let t525 = mul_add(-t228, t504, t524 * t492);
+        let t526 = mul_add(-t48, t199, t44 * t200);
+        let t527 = t11 * t526;
+        let t528 = mul_add(t54, t84, -t50 * t93);
+        let t529 = t11 * t528;
+        let t530 = t8 * t529;
+        let t531 = t527 + t530;
+        let t532 = mul_add(-t228, t509, t531 * t492);
+        let t533 = mul_add(-t56, t199, t52 * t200);
+        let t534 = mul_add(-t54, t398, t50 * t399);
+        let t535 = t533 + t534;
+        let t536 = mul_add(-t228, t514, t535 * t492);
+        let t537 = qd[1] + qd[2];
+        let t538 = mul_add(
             t521,
-            t533,
+            t537,
             mul_add(
                 qd[5],
-                t532,
-                mul_add(qd[4], t526, mul_add(qd[3], t523, qd[0] * t519)),
+                t536,
+                mul_add(qd[4], t532, mul_add(qd[3], t525, qd[0] * t519)),
             ),
         );
-        let t535 = t473 - t474;
-        let t536 = mul_add(-2.0, t190 * t226 * t459, t535 * t458);
-        let t537 = t495 - t494;
-        let t538 = mul_add(-2.0, t197 * t226 * t459, t537 * t458);
-        let t539 = t513 - t512;
-        let t540 = mul_add(-2.0, t205 * t226 * t459, t539 * t458);
-        let t541 = t530 - t528;
-        let t542 = mul_add(-2.0, t208 * t226 * t459, t541 * t458);
-        let t543 = mul_add(-t54, t449, t50 * t450);
-        let t544 = mul_add(-2.0, t211 * t226 * t459, t543 * t458);
-        let t545 = qd[1] + qd[2];
-        let t546 = mul_add(
+        let t539 = t501 - t502;
+        let t540 = mul_add(-t231, t494, t539 * t492);
+        let t541 = t523 - t522;
+        let t542 = mul_add(-t231, t499, t541 * t492);
+        let t543 = mul_add(-t54, t417, t50 * t418);
+        let t544 = mul_add(-t231, t504, t543 * t492);
+        let t545 = mul_add(-t48, t208, t44 * t209);
+        let t546 = t11 * t545;
+        let t547 = mul_add(t51, t54, -t55 * t50);
+        let t548 = t8 * t547;
+        let t549 = t546 + t548;
+        let t550 = mul_add(-t231, t509, t549 * t492);
+        let t551 = mul_add(-t56, t208, t52 * t209);
+        let t552 = mul_add(-t54, t433, t50 * t434);
+        let t553 = t551 + t552;
+        let t554 = mul_add(-t231, t514, t553 * t492);
+        let t555 = qd[1] + qd[2];
+        let t556 = mul_add(
+            t542,
+            t555,
+            mul_add(
+                qd[5],
+                t554,
+                mul_add(qd[4], t550, mul_add(qd[3], t544, qd[0] * t540)),
+            ),
+        );
+        let t557 = t506 - t507;
+        let t558 = mul_add(-t234, t494, t557 * t492);
+        let t559 = t530 - t527;
+        let t560 = mul_add(-t234, t499, t559 * t492);
+        let t561 = t548 - t546;
+        let t562 = mul_add(-t234, t504, t561 * t492);
+        let t563 = mul_add(-t54, t92, t50 * t96);
+        let t564 = t11 * t563;
+        let t565 = mul_add(-t234, t509, t564 * t492);
+        let t566 = mul_add(-t44, t56, t48 * t52);
+        let t567 = t11 * t566;
+        let t568 = mul_add(t44, t54, -t48 * t50);
+        let t569 = t10 * t568;
+        let t570 = t567 + t569;
+        let t571 = mul_add(-t234, t514, t570 * t492);
+        let t572 = qd[1] + qd[2];
+        let t573 = mul_add(
+            t560,
+            t572,
+            mul_add(
+                qd[5],
+                t571,
+                mul_add(qd[4], t565, mul_add(qd[3], t562, qd[0] * t558)),
+            ),
+        );
+        let t574 = t511 - t512;
+        let t575 = mul_add(-t237, t494, t574 * t492);
+        let t576 = t534 - t533;
+        let t577 = mul_add(-t237, t499, t576 * t492);
+        let t578 = t552 - t551;
+        let t579 = mul_add(-t237, t504, t578 * t492);
+        let t580 = t569 - t567;
+        let t581 = mul_add(-t237, t509, t580 * t492);
+        let t582 = mul_add(-t54, t483, t50 * t484);
+        let t583 = mul_add(-t237, t514, t582 * t492);
+        let t584 = qd[1] + qd[2];
+        let t585 = mul_add(
+            t577,
+            t584,
+            mul_add(
+                qd[5],
+                t583,
+                mul_add(qd[4], t581, mul_add(qd[3], t579, qd[0] * t575)),
+            ),
+        );
+        let t586 = qd[1] + qd[2];
+        let t587 = mul_add(
+            t277,
+            t586,
+            mul_add(qd[5], t320, mul_add(qd[4], t309, qd[3] * t295)),
+        );
+        let t588 = qd[1] + qd[2];
+        let t589 = mul_add(
+            t408,
+            t588,
+            mul_add(
+                qd[5],
+                t490,
+                mul_add(qd[4], t470, mul_add(qd[3], t443, qd[0] * t362)),
+            ),
+        );
+        let t590 = qd[1] + qd[2];
+        let t591 = mul_add(
             t538,
-            t545,
+            t590,
             mul_add(
                 qd[5],
-                t544,
-                mul_add(qd[4], t542, mul_add(qd[3], t540, qd[0] * t536)),
+                t585,
+                mul_add(qd[4], t573, mul_add(qd[3], t556, qd[0] * t517)),
             ),
         );
-        let t547 = qd[1] + qd[2];
-        let t548 = mul_add(
-            t259,
-            t547,
-            mul_add(qd[5], t299, mul_add(qd[4], t289, qd[3] * t276)),
-        );
-        let t549 = qd[1] + qd[2];
-        let t550 = mul_add(
-            t380,
-            t549,
-            mul_add(
-                qd[5],
-                t456,
-                mul_add(qd[4], t438, mul_add(qd[3], t413, qd[0] * t336)),
-            ),
-        );
-        let t551 = qd[1] + qd[2];
-        let t552 = mul_add(
-            t499,
-            t551,
-            mul_add(
-                qd[5],
-                t546,
-                mul_add(qd[4], t534, mul_add(qd[3], t517, qd[0] * t478)),
-            ),
-        );
-        out[0] = t170;
-        out[1] = t171;
-        out[2] = t172;
-        out[3] = t548;
-        out[4] = t550;
-        out[5] = t552;
+        out[0] = t177;
+        out[1] = t178;
+        out[2] = t179;
+        out[3] = t587;
+        out[4] = t589;
+        out[5] = t591;
     }
 }

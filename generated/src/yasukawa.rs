@@ -336,85 +336,89 @@ impl Dynamics<3> for Yasukawa {
         let (t2, t3) = sin_cos(q[2]);
         let t4 = t1 * qd[0];
         let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
-        let t6 = qd[0] * t0 * t3;
-        let t7 = qd[0] * t1 * t2;
-        let t8 = t6 + t7;
-        let t9 = qd[0] * t1 * t3;
-        let t10 = qd[0] * t0 * t2;
-        let t11 = t9 - t10;
-        let t12 = mul_add(t4, t10, t3 * t5);
-        let t13 = p.l2 * t12;
-        let t14 = mul_add(-t2, t5, t4 * t6);
-        let t15 = p.l2 * t14;
-        let t16 = qd[1] + qd[2];
-        let t17 = t9 - t10;
-        let t18 = mul_add(qd[1], t17, qd[2] * t11);
-        let t19 = -t7 - t6;
-        let t20 = mul_add(qd[1], t19, -qd[2] * t8);
-        let t21 = t16 * t16;
-        let t22 = mul_add(-t11, t11, -t21);
-        let t23 = mul_add(-t8, t8, -t21);
-        let t24 = mul_add(t8, t16, -t20);
-        let t25 = mul_add(t11, t16, t18);
-        let t26 = mul_add(t1, prepared[11], t0 * prepared[9]);
-        let t27 = mul_add(qd[0], t26, qd[1] * prepared[12]);
-        let t28 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
-        let t29 = mul_add(t1, prepared[13], t0 * prepared[12]);
-        let t30 = mul_add(qd[0], t29, qd[1] * prepared[16]);
-        let t31 = mul_add(t8, t11 * prepared[1], t22 * prepared[0]);
-        let t32 = mul_add(t23, prepared[1], t8 * t11 * prepared[0]);
-        let t33 = mul_add(t25, prepared[1], t24 * prepared[0]);
-        let t34 = mul_add(t16, prepared[4], mul_add(t11, prepared[3], t8 * prepared[2]));
-        let t35 = mul_add(t16, prepared[5], t8 * prepared[3]);
-        let t36 = mul_add(
-            t16,
+        let t6 = t0 * qd[0];
+        let t7 = t3 * t6;
+        let t8 = t2 * t4;
+        let t9 = t7 + t8;
+        let t10 = t3 * t4;
+        let t11 = t2 * t6;
+        let t12 = t10 - t11;
+        let t13 = mul_add(t4, t11, t3 * t5);
+        let t14 = p.l2 * t13;
+        let t15 = mul_add(-t2, t5, t4 * t7);
+        let t16 = p.l2 * t15;
+        let t17 = qd[1] + qd[2];
+        let t18 = t10 - t11;
+        let t19 = mul_add(qd[1], t18, qd[2] * t12);
+        let t20 = -t8 - t7;
+        let t21 = mul_add(qd[1], t20, -qd[2] * t9);
+        let t22 = t17 * t17;
+        let t23 = mul_add(-t12, t12, -t22);
+        let t24 = mul_add(-t9, t9, -t22);
+        let t25 = mul_add(t9, t17, -t21);
+        let t26 = mul_add(t12, t17, t19);
+        let t27 = t1 * prepared[11];
+        let t28 = mul_add(t0, prepared[9], t27);
+        let t29 = mul_add(qd[0], t28, qd[1] * prepared[12]);
+        let t30 = mul_add(qd[1], prepared[13], prepared[11] * t6);
+        let t31 = mul_add(t1, prepared[13], t0 * prepared[12]);
+        let t32 = mul_add(qd[0], t31, qd[1] * prepared[16]);
+        let t33 = t9 * t12;
+        let t34 = mul_add(prepared[1], t33, t23 * prepared[0]);
+        let t35 = mul_add(t24, prepared[1], prepared[0] * t33);
+        let t36 = mul_add(t26, prepared[1], t25 * prepared[0]);
+        let t37 = mul_add(t17, prepared[4], mul_add(t12, prepared[3], t9 * prepared[2]));
+        let t38 = mul_add(t17, prepared[5], t9 * prepared[3]);
+        let t39 = mul_add(
+            t17,
             prepared[15],
-            mul_add(t11, prepared[5], t8 * prepared[4]),
+            mul_add(t12, prepared[5], t9 * prepared[4]),
         );
-        let t37 = mul_add(
-            qd[0],
-            qd[1] * t0 * prepared[17],
+        let t40 = t6 * qd[1];
+        let t41 = mul_add(
+            prepared[17],
+            t40,
             mul_add(
-                -t16,
-                t35,
-                mul_add(t11, t36, mul_add(t20, prepared[3], t18 * prepared[2])),
+                -t17,
+                t38,
+                mul_add(t12, t39, mul_add(t21, prepared[3], t19 * prepared[2])),
             ),
         );
-        let t38 = mul_add(
-            -qd[0],
-            qd[1] * t0 * prepared[18],
-            mul_add(-t8, t36, mul_add(t16, t34, t18 * prepared[3])),
+        let t42 = mul_add(
+            -prepared[18],
+            t40,
+            mul_add(-t9, t39, mul_add(t17, t37, t19 * prepared[3])),
         );
-        let t39 = mul_add(
-            -t13,
+        let t43 = mul_add(
+            -t14,
             prepared[1],
             mul_add(
-                t15,
+                t16,
                 prepared[0],
                 mul_add(
-                    -t11,
-                    t34,
-                    mul_add(t8, t35, mul_add(t20, prepared[5], t18 * prepared[4])),
+                    -t12,
+                    t37,
+                    mul_add(t9, t38, mul_add(t21, prepared[5], t19 * prepared[4])),
                 ),
             ),
         );
-        let t40 = mul_add(t3, t32, t2 * t31);
-        let t41 = mul_add(-t0, prepared[11], t1 * prepared[9]);
-        let t42 = mul_add(qd[1], t41, t1 * t30);
-        let t43 = mul_add(qd[0], t42, mul_add(-t2, t38, mul_add(t3, t37, -qd[1] * t28)));
-        let t44 = mul_add(-t0, t30, qd[1] * t1 * prepared[11]);
-        let t45 = mul_add(
+        let t44 = mul_add(t3, t35, t2 * t34);
+        let t45 = mul_add(-t0, prepared[11], t1 * prepared[9]);
+        let t46 = mul_add(qd[1], t45, t1 * t32);
+        let t47 = mul_add(qd[0], t46, mul_add(-t2, t42, mul_add(t3, t41, -qd[1] * t30)));
+        let t48 = mul_add(-t0, t32, qd[1] * t27);
+        let t49 = mul_add(
             qd[0],
-            t44,
-            mul_add(-p.l2, t33, mul_add(t3, t38, mul_add(t2, t37, qd[1] * t27))),
+            t48,
+            mul_add(-p.l2, t36, mul_add(t3, t42, mul_add(t2, t41, qd[1] * t29))),
         );
-        let t46 = mul_add(-t0, prepared[13], t1 * prepared[12]);
-        let t47 = mul_add(qd[1], t46, mul_add(-t1, t27, t0 * t28));
-        let t48 = mul_add(qd[0], t47, mul_add(p.l2, t40, t39));
-        let t49 = mul_add(t1, t45, t0 * t43);
-        out[0] = t49;
-        out[1] = t48;
-        out[2] = t39;
+        let t50 = mul_add(-t0, prepared[13], t1 * prepared[12]);
+        let t51 = mul_add(qd[1], t50, mul_add(-t1, t29, t0 * t30));
+        let t52 = mul_add(qd[0], t51, mul_add(p.l2, t44, t43));
+        let t53 = mul_add(t1, t49, t0 * t47);
+        out[0] = t53;
+        out[1] = t52;
+        out[2] = t43;
     }
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
@@ -453,131 +457,128 @@ impl Dynamics<3> for Yasukawa {
         let prepared = &self.prepared;
         let (t0, t1) = sin_cos(q[1]);
         let (t2, t3) = sin_cos(q[2]);
-        let t4 = qd[0] * qd[1] * t0;
-        let t5 = t1 * qd[0];
-        let t6 = mul_add(-qd[1], qd[1], -t5 * t5);
-        let t7 = mul_add(t1, t2, t0 * t3);
-        let t8 = qd[0] * t7;
-        let t9 = mul_add(-t0, t2, t1 * t3);
-        let t10 = qd[0] * t9;
-        let t11 = qd[1] + qd[2];
-        let t12 = t11 * t11;
-        let t13 = mul_add(-t10, t10, -t12);
-        let t14 = t8 * t10;
-        let t15 = mul_add(-t8, t8, -t12);
-        let t16 = qdd[0] * t1;
-        let t17 = mul_add(qdd[0], t0, t5 * qd[1]);
-        let t18 = t16 - t4;
-        let t19 = mul_add(qd[0], qd[0] * t0 * t1, qdd[1]);
-        let t20 = mul_add(2.0, t4, -t16);
-        let t21 = mul_add(p.l2, t6, 9.81 * t0);
-        let t22 = mul_add(p.l2, t19, 9.81 * t1);
-        let t23 = mul_add(t2, t22, t3 * t21);
-        let t24 = mul_add(-t2, t21, t3 * t22);
-        let t25 = qdd[1] + qdd[2];
-        let t26 = mul_add(t2, t18, mul_add(t3, t17, qd[2] * t10));
-        let t27 = mul_add(-t2, t17, mul_add(t3, t18, -qd[2] * t8));
-        let t28 = t14 - t25;
-        let t29 = t14 + t25;
-        let t30 = mul_add(t8, t11, -t27);
-        let t31 = mul_add(t10, t11, t26);
-        let t32 = mul_add(t1, prepared[11], t0 * prepared[9]);
-        let t33 = mul_add(qd[0], t32, qd[1] * prepared[12]);
-        let t34 = mul_add(qd[1], prepared[13], qd[0] * t0 * prepared[11]);
-        let t35 = mul_add(t1, prepared[13], t0 * prepared[12]);
-        let t36 = mul_add(qd[0], t35, qd[1] * prepared[16]);
-        let t37 = mul_add(t11, prepared[4], mul_add(t10, prepared[3], t8 * prepared[2]));
-        let t38 = mul_add(t11, prepared[5], t8 * prepared[3]);
-        let t39 = mul_add(
-            t11,
+        let t4 = t0 * qd[0];
+        let t5 = qd[1] * t4;
+        let t6 = t1 * qd[0];
+        let t7 = mul_add(-qd[1], qd[1], -t6 * t6);
+        let t8 = mul_add(t1, t2, t0 * t3);
+        let t9 = qd[0] * t8;
+        let t10 = mul_add(-t0, t2, t1 * t3);
+        let t11 = qd[0] * t10;
+        let t12 = qd[1] + qd[2];
+        let t13 = t12 * t12;
+        let t14 = mul_add(-t11, t11, -t13);
+        let t15 = t9 * t11;
+        let t16 = mul_add(-t9, t9, -t13);
+        let t17 = qdd[0] * t1;
+        let t18 = mul_add(qdd[0], t0, t6 * qd[1]);
+        let t19 = t17 - t5;
+        let t20 = mul_add(t4, t6, qdd[1]);
+        let t21 = mul_add(2.0, t5, -t17);
+        let t22 = mul_add(p.l2, t7, 9.81 * t0);
+        let t23 = mul_add(p.l2, t20, 9.81 * t1);
+        let t24 = mul_add(t2, t23, t3 * t22);
+        let t25 = mul_add(-t2, t22, t3 * t23);
+        let t26 = qdd[1] + qdd[2];
+        let t27 = mul_add(t2, t19, mul_add(t3, t18, qd[2] * t11));
+        let t28 = mul_add(-t2, t18, mul_add(t3, t19, -qd[2] * t9));
+        let t29 = t15 - t26;
+        let t30 = t15 + t26;
+        let t31 = mul_add(t9, t12, -t28);
+        let t32 = mul_add(t11, t12, t27);
+        let t33 = mul_add(t1, prepared[11], t0 * prepared[9]);
+        let t34 = mul_add(qd[0], t33, qd[1] * prepared[12]);
+        let t35 = mul_add(qd[1], prepared[13], prepared[11] * t4);
+        let t36 = mul_add(t1, prepared[13], t0 * prepared[12]);
+        let t37 = mul_add(qd[0], t36, qd[1] * prepared[16]);
+        let t38 = mul_add(t12, prepared[4], mul_add(t11, prepared[3], t9 * prepared[2]));
+        let t39 = mul_add(t12, prepared[5], t9 * prepared[3]);
+        let t40 = mul_add(
+            t12,
             prepared[15],
-            mul_add(t10, prepared[5], t8 * prepared[4]),
+            mul_add(t11, prepared[5], t9 * prepared[4]),
         );
-        let t40 = mul_add(t28, prepared[1], t13 * prepared[0]);
-        let t41 = mul_add(t29, prepared[0], t15 * prepared[1]);
-        let t42 = mul_add(t31, prepared[1], t30 * prepared[0]);
-        let t43 = mul_add(
-            t20,
+        let t41 = mul_add(t29, prepared[1], t14 * prepared[0]);
+        let t42 = mul_add(t30, prepared[0], t16 * prepared[1]);
+        let t43 = mul_add(t32, prepared[1], t31 * prepared[0]);
+        let t44 = mul_add(
+            t21,
             prepared[19],
             mul_add(
-                t25,
+                t26,
                 prepared[4],
                 mul_add(
-                    t27,
+                    t28,
                     prepared[3],
-                    mul_add(t26, prepared[2], mul_add(-t11, t38, t10 * t39)),
+                    mul_add(t27, prepared[2], mul_add(-t12, t39, t11 * t40)),
                 ),
-            ),
-        );
-        let t44 = mul_add(
-            -t20,
-            prepared[20],
-            mul_add(
-                t25,
-                prepared[5],
-                mul_add(t26, prepared[3], mul_add(-t8, t39, t11 * t37)),
             ),
         );
         let t45 = mul_add(
-            -t23,
+            -t21,
+            prepared[20],
+            mul_add(
+                t26,
+                prepared[5],
+                mul_add(t27, prepared[3], mul_add(-t9, t40, t12 * t38)),
+            ),
+        );
+        let t46 = mul_add(
+            -t24,
             prepared[1],
             mul_add(
-                t24,
+                t25,
                 prepared[0],
                 mul_add(
-                    t25,
+                    t26,
                     prepared[15],
                     mul_add(
-                        t27,
+                        t28,
                         prepared[5],
-                        mul_add(t26, prepared[4], mul_add(-t10, t37, t8 * t38)),
+                        mul_add(t27, prepared[4], mul_add(-t11, t38, t9 * t39)),
                     ),
                 ),
             ),
         );
-        let t46 = mul_add(t3, t41, t2 * t40);
-        let t47 = mul_add(
-            -t2,
-            t44,
-            mul_add(
-                t3,
-                t43,
-                mul_add(
-                    qdd[1],
-                    prepared[12],
-                    mul_add(
-                        t18,
-                        prepared[11],
-                        mul_add(t17, prepared[9], mul_add(-qd[1], t34, t5 * t36)),
-                    ),
-                ),
-            ),
-        );
+        let t47 = mul_add(t3, t42, t2 * t41);
         let t48 = mul_add(
-            -p.l2,
-            t42,
+            -t2,
+            t45,
             mul_add(
                 t3,
                 t44,
                 mul_add(
-                    t2,
-                    t43,
+                    qdd[1],
+                    prepared[12],
                     mul_add(
-                        qdd[1],
-                        prepared[13],
-                        mul_add(
-                            t17,
-                            prepared[11],
-                            mul_add(-qd[0], t0 * t36, qd[1] * t33),
-                        ),
+                        t19,
+                        prepared[11],
+                        mul_add(t18, prepared[9], mul_add(-qd[1], t35, t6 * t37)),
                     ),
                 ),
             ),
         );
-        let t49 = mul_add(-t1, t33, t0 * t34);
-        let t50 = mul_add(
+        let t49 = mul_add(
+            -p.l2,
+            t43,
+            mul_add(
+                t3,
+                t45,
+                mul_add(
+                    t2,
+                    t44,
+                    mul_add(
+                        qdd[1],
+                        prepared[13],
+                        mul_add(t18, prepared[11], mul_add(-t37, t4, qd[1] * t34)),
+                    ),
+                ),
+            ),
+        );
+        let t50 = mul_add(-t1, t34, t0 * t35);
+        let t51 = mul_add(
             qd[0],
-            t49,
+            t50,
             mul_add(
                 t1,
                 prepared[22],
@@ -586,20 +587,20 @@ impl Dynamics<3> for Yasukawa {
                     prepared[21],
                     mul_add(
                         p.l2,
-                        t46,
+                        t47,
                         mul_add(
                             qdd[1],
                             prepared[16],
-                            mul_add(t18, prepared[13], mul_add(t17, prepared[12], t45)),
+                            mul_add(t19, prepared[13], mul_add(t18, prepared[12], t46)),
                         ),
                     ),
                 ),
             ),
         );
-        let t51 = mul_add(t1, t48, mul_add(t0, t47, qdd[0] * prepared[14]));
-        out[0] = t51;
-        out[1] = t50;
-        out[2] = t45;
+        let t52 = mul_add(t1, t49, mul_add(t0, t48, qdd[0] * prepared[14]));
+        out[0] = t52;
+        out[1] = t51;
+        out[2] = t46;
     }
     /// Kinetic energy `½ q̇ᵀ M q̇`, from the link velocities.
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
@@ -771,36 +772,37 @@ impl CoriolisMatrix<3> for Yasukawa {
         let t38 = -t11;
         let t39 = t0 * t38;
         let t40 = t28 + t39;
-        let t41 = p.l2 * qd[2] * t27;
-        let t42 = p.l2 * qd[1] * t27;
-        let t43 = t21 - t26;
-        let t44 = t23 + t25;
-        let t45 = mul_add(t1, t44, t0 * t43);
-        let t46 = 0.5 * t45;
-        let t47 = mul_add(t1, t37, t0 * t36);
-        let t48 = 0.5 * t47;
-        let t49 = mul_add(qd[2], t48, qd[1] * t46);
-        let t50 = t39 - t29;
-        let t51 = mul_add(0.5, t50, t28);
-        let t52 = mul_add(qd[2], t51, mul_add(qd[0], t46, qd[1] * t24));
-        let t53 = mul_add(qd[1], t51, mul_add(qd[0], t48, qd[2] * t40));
-        let t54 = -t46;
-        let t55 = t29 + t39;
-        let t56 = 0.5 * t55;
-        let t57 = mul_add(qd[2], t56, qd[0] * t54);
-        let t58 = mul_add(qd[0], t56, t41 + t42);
-        let t59 = -t48;
-        let t60 = -t56;
-        let t61 = mul_add(qd[1], t60, qd[0] * t59);
-        let t62 = mul_add(qd[0], t60, -t42);
-        out[(0, 0)] = t49;
-        out[(0, 1)] = t52;
-        out[(0, 2)] = t53;
-        out[(1, 0)] = t57;
-        out[(1, 1)] = t41;
-        out[(1, 2)] = t58;
-        out[(2, 0)] = t61;
-        out[(2, 1)] = t62;
+        let t41 = t27 * p.l2;
+        let t42 = qd[2] * t41;
+        let t43 = qd[1] * t41;
+        let t44 = t21 - t26;
+        let t45 = t23 + t25;
+        let t46 = mul_add(t1, t45, t0 * t44);
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(t1, t37, t0 * t36);
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(qd[2], t49, qd[1] * t47);
+        let t51 = t39 - t29;
+        let t52 = mul_add(0.5, t51, t28);
+        let t53 = mul_add(qd[2], t52, mul_add(qd[0], t47, qd[1] * t24));
+        let t54 = mul_add(qd[1], t52, mul_add(qd[0], t49, qd[2] * t40));
+        let t55 = -t47;
+        let t56 = t29 + t39;
+        let t57 = 0.5 * t56;
+        let t58 = mul_add(qd[2], t57, qd[0] * t55);
+        let t59 = mul_add(qd[0], t57, t42 + t43);
+        let t60 = -t49;
+        let t61 = -t57;
+        let t62 = mul_add(qd[1], t61, qd[0] * t60);
+        let t63 = mul_add(qd[0], t61, -t43);
+        out[(0, 0)] = t50;
+        out[(0, 1)] = t53;
+        out[(0, 2)] = t54;
+        out[(1, 0)] = t58;
+        out[(1, 1)] = t42;
+        out[(1, 2)] = t59;
+        out[(2, 0)] = t62;
+        out[(2, 1)] = t63;
         out[(2, 2)] = 0.0;
     }
     /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
@@ -869,28 +871,29 @@ impl CoriolisMatrix<3> for Yasukawa {
         let t54 = -t15;
         let t55 = t0 * t54;
         let t56 = t40 + t55;
-        let t57 = p.l2 * qd[2] * t38;
-        let t58 = p.l2 * qd[1] * t38;
-        let t59 = t30 - t35;
-        let t60 = t32 + t34;
-        let t61 = mul_add(t1, t60, t0 * t59);
-        let t62 = 0.5 * t61;
-        let t63 = mul_add(t1, t53, t0 * t52);
-        let t64 = 0.5 * t63;
-        let t65 = mul_add(qd[2], t64, qd[1] * t62);
-        let t66 = t55 - t41;
-        let t67 = mul_add(0.5, t66, t40);
-        let t68 = mul_add(qd[2], t67, mul_add(qd[0], t62, qd[1] * t33));
-        let t69 = mul_add(qd[1], t67, mul_add(qd[0], t64, qd[2] * t56));
-        let t70 = -t62;
-        let t71 = t41 + t55;
-        let t72 = 0.5 * t71;
-        let t73 = mul_add(qd[2], t72, qd[0] * t70);
-        let t74 = mul_add(qd[0], t72, t57 + t58);
-        let t75 = -t64;
-        let t76 = -t72;
-        let t77 = mul_add(qd[1], t76, qd[0] * t75);
-        let t78 = mul_add(qd[0], t76, -t58);
+        let t57 = t38 * p.l2;
+        let t58 = qd[2] * t57;
+        let t59 = qd[1] * t57;
+        let t60 = t30 - t35;
+        let t61 = t32 + t34;
+        let t62 = mul_add(t1, t61, t0 * t60);
+        let t63 = 0.5 * t62;
+        let t64 = mul_add(t1, t53, t0 * t52);
+        let t65 = 0.5 * t64;
+        let t66 = mul_add(qd[2], t65, qd[1] * t63);
+        let t67 = t55 - t41;
+        let t68 = mul_add(0.5, t67, t40);
+        let t69 = mul_add(qd[2], t68, mul_add(qd[0], t63, qd[1] * t33));
+        let t70 = mul_add(qd[1], t68, mul_add(qd[0], t65, qd[2] * t56));
+        let t71 = -t63;
+        let t72 = t41 + t55;
+        let t73 = 0.5 * t72;
+        let t74 = mul_add(qd[2], t73, qd[0] * t71);
+        let t75 = mul_add(qd[0], t73, t58 + t59);
+        let t76 = -t65;
+        let t77 = -t73;
+        let t78 = mul_add(qd[1], t77, qd[0] * t76);
+        let t79 = mul_add(qd[0], t77, -t59);
         m[(0, 0)] = t37;
         m[(1, 0)] = t36;
         m[(0, 1)] = t36;
@@ -900,14 +903,14 @@ impl CoriolisMatrix<3> for Yasukawa {
         m[(2, 1)] = t39;
         m[(1, 2)] = t39;
         m[(2, 2)] = prepared[15];
-        c[(0, 0)] = t65;
-        c[(0, 1)] = t68;
-        c[(0, 2)] = t69;
-        c[(1, 0)] = t73;
-        c[(1, 1)] = t57;
-        c[(1, 2)] = t74;
-        c[(2, 0)] = t77;
-        c[(2, 1)] = t78;
+        c[(0, 0)] = t66;
+        c[(0, 1)] = t69;
+        c[(0, 2)] = t70;
+        c[(1, 0)] = t74;
+        c[(1, 1)] = t58;
+        c[(1, 2)] = t75;
+        c[(2, 0)] = t78;
+        c[(2, 1)] = t79;
         c[(2, 2)] = 0.0;
         gravity[0] = 0.0;
         gravity[1] = t45;
@@ -1020,18 +1023,19 @@ impl Factorizations<3> for Yasukawa {
         out: &mut SMatrix<f64, 3, 3>,
     ) -> Result<(), NotPositiveDefinite> {
         let t0 = 1.0 / m[(0, 0)];
-        let t1 = mul_add(-m[(1, 0)], m[(1, 0)] * t0, m[(1, 1)]);
-        let t2 = mul_add(-m[(1, 0)], m[(2, 0)] * t0, m[(2, 1)]);
-        let t3 = 1.0 / t1;
-        let t4 = mul_add(-t2, t2 * t3, mul_add(-m[(2, 0)], m[(2, 0)] * t0, m[(2, 2)]));
-        let t5 = sqrt(m[(0, 0)]);
-        let t6 = 1.0 / t5;
-        let t7 = m[(1, 0)] * t6;
-        let t8 = m[(2, 0)] * t6;
-        let t9 = sqrt(t1);
-        let t10 = 1.0 / t9;
-        let t11 = t2 * t10;
-        let t12 = sqrt(t4);
+        let t1 = t0 * m[(1, 0)];
+        let t2 = mul_add(-m[(1, 0)], t1, m[(1, 1)]);
+        let t3 = mul_add(-m[(2, 0)], t1, m[(2, 1)]);
+        let t4 = 1.0 / t2;
+        let t5 = mul_add(-t3, t3 * t4, mul_add(-m[(2, 0)], m[(2, 0)] * t0, m[(2, 2)]));
+        let t6 = sqrt(m[(0, 0)]);
+        let t7 = 1.0 / t6;
+        let t8 = m[(1, 0)] * t7;
+        let t9 = m[(2, 0)] * t7;
+        let t10 = sqrt(t2);
+        let t11 = 1.0 / t10;
+        let t12 = t3 * t11;
+        let t13 = sqrt(t5);
         let v = m[(0, 0)];
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
@@ -1039,29 +1043,29 @@ impl Factorizations<3> for Yasukawa {
                 value: v,
             });
         }
-        let v = t1;
+        let v = t2;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: v,
             });
         }
-        let v = t4;
+        let v = t5;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: v,
             });
         }
-        out[(0, 0)] = t5;
-        out[(0, 1)] = t7;
-        out[(0, 2)] = t8;
+        out[(0, 0)] = t6;
+        out[(0, 1)] = t8;
+        out[(0, 2)] = t9;
         out[(1, 0)] = 0.0;
-        out[(1, 1)] = t9;
-        out[(1, 2)] = t11;
+        out[(1, 1)] = t10;
+        out[(1, 2)] = t12;
         out[(2, 0)] = 0.0;
         out[(2, 1)] = 0.0;
-        out[(2, 2)] = t12;
+        out[(2, 2)] = t13;
         Ok(())
     }
     /// `(L̇, Ṅ)` of [`Self::ldlt_from_base_into`] from its factor `f` and `Ṁ` (`out.l` strictly lower).
@@ -1242,9 +1246,10 @@ impl FrameKinematics<3> for Yasukawa {
                 let t18 = t0 * t17;
                 let t19 = t6 + t7;
                 let t20 = t9 - t8;
-                let t21 = mul_add(p.l3, t12, p.l2 * t1 * t3);
-                let t22 = mul_add(p.l3, t16, p.l2 * t0 * t3);
-                let t23 = mul_add(p.l3, t19, mul_add(p.l2, t2, p.l1));
+                let t21 = t3 * p.l2;
+                let t22 = mul_add(p.l3, t12, t1 * t21);
+                let t23 = mul_add(p.l3, t16, t0 * t21);
+                let t24 = mul_add(p.l3, t19, mul_add(p.l2, t2, p.l1));
                 rotation[(0, 0)] = t12;
                 rotation[(0, 1)] = t14;
                 rotation[(0, 2)] = t0;
@@ -1254,9 +1259,9 @@ impl FrameKinematics<3> for Yasukawa {
                 rotation[(2, 0)] = t19;
                 rotation[(2, 1)] = t20;
                 rotation[(2, 2)] = 0.0;
-                position[0] = t21;
-                position[1] = t22;
-                position[2] = t23;
+                position[0] = t22;
+                position[1] = t23;
+                position[2] = t24;
                 Ok(())
             }
             _ => Err(UnknownFrame(frame)),
@@ -1299,19 +1304,21 @@ impl FrameKinematics<3> for Yasukawa {
                 let (t0, t1) = sin_cos(q[0]);
                 let (t2, t3) = sin_cos(q[1]);
                 let t4 = -t1;
-                let t5 = p.l2 * t1 * t3;
-                let t6 = p.l2 * t3;
-                let t7 = t1 * t2 * prepared[30];
-                let t8 = t0 * t2 * prepared[30];
-                let t9 = t0 * t3 * prepared[30];
-                out[(0, 0)] = t9;
-                out[(0, 1)] = t7;
+                let t5 = t3 * p.l2;
+                let t6 = t1 * t5;
+                let t7 = t5;
+                let t8 = t1 * t2 * prepared[30];
+                let t9 = t0 * prepared[30];
+                let t10 = t2 * t9;
+                let t11 = t3 * t9;
+                out[(0, 0)] = t11;
+                out[(0, 1)] = t8;
                 out[(0, 2)] = 0.0;
-                out[(1, 0)] = t5;
-                out[(1, 1)] = t8;
+                out[(1, 0)] = t6;
+                out[(1, 1)] = t10;
                 out[(1, 2)] = 0.0;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t6;
+                out[(2, 1)] = t7;
                 out[(2, 2)] = 0.0;
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t0;
@@ -1331,32 +1338,36 @@ impl FrameKinematics<3> for Yasukawa {
                 let (t2, t3) = sin_cos(q[1]);
                 let (t4, t5) = sin_cos(q[2]);
                 let t6 = -t1;
-                let t7 = mul_add(-t2, t4, t3 * t5);
-                let t8 = t1 * t7;
-                let t9 = mul_add(-t2, t4, t3 * t5);
-                let t10 = t0 * t9;
-                let t11 = mul_add(t3, t4, t2 * t5);
-                let t12 = p.l3 * t8;
-                let t13 = p.l3 * t10;
-                let t14 = mul_add(p.l2, t1 * t3, t12);
-                let t15 = mul_add(p.l2, t0 * t3, t13);
-                let t16 = mul_add(t12, t1, t13 * t0);
-                let t17 = mul_add(p.l3, t11, p.l2 * t2);
-                let t18 = -(t1 * t17);
-                let t19 = -(t0 * t17);
-                let t20 = mul_add(t1, t14, t0 * t15);
-                let t21 = -t15;
-                let t22 = t1 * t11 * prepared[31];
-                let t23 = t0 * t11 * prepared[31];
-                out[(0, 0)] = t21;
-                out[(0, 1)] = t18;
-                out[(0, 2)] = t22;
-                out[(1, 0)] = t14;
-                out[(1, 1)] = t19;
-                out[(1, 2)] = t23;
+                let t7 = t2 * t4;
+                let t8 = t3 * t5;
+                let t9 = t8 - t7;
+                let t10 = t1 * t9;
+                let t11 = t8 - t7;
+                let t12 = t0 * t11;
+                let t13 = mul_add(t3, t4, t2 * t5);
+                let t14 = p.l3 * t10;
+                let t15 = p.l3 * t12;
+                let t16 = t3 * p.l2;
+                let t17 = mul_add(t1, t16, t14);
+                let t18 = mul_add(t0, t16, t15);
+                let t19 = mul_add(t14, t1, t15 * t0);
+                let t20 = mul_add(p.l3, t13, p.l2 * t2);
+                let t21 = -(t1 * t20);
+                let t22 = -(t0 * t20);
+                let t23 = mul_add(t1, t17, t0 * t18);
+                let t24 = -t18;
+                let t25 = t13 * prepared[31];
+                let t26 = t1 * t25;
+                let t27 = t0 * t25;
+                out[(0, 0)] = t24;
+                out[(0, 1)] = t21;
+                out[(0, 2)] = t26;
+                out[(1, 0)] = t17;
+                out[(1, 1)] = t22;
+                out[(1, 2)] = t27;
                 out[(2, 0)] = 0.0;
-                out[(2, 1)] = t20;
-                out[(2, 2)] = t16;
+                out[(2, 1)] = t23;
+                out[(2, 2)] = t19;
                 out[(3, 0)] = 0.0;
                 out[(3, 1)] = t0;
                 out[(3, 2)] = t0;
@@ -1395,20 +1406,23 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
         let (t0, t1) = sin_cos(q[0]);
         let (t2, t3) = sin_cos(q[1]);
         let (t4, t5) = sin_cos(q[2]);
-        let t6 = mul_add(-t2, t4, t3 * t5);
-        let t7 = t1 * t6;
-        let t8 = mul_add(-t2, t4, t3 * t5);
-        let t9 = t0 * t8;
-        let t10 = mul_add(t3, t4, t2 * t5);
-        let t11 = mul_add(p.l3, t7, p.l2 * t1 * t3);
-        let t12 = mul_add(p.l3, t9, p.l2 * t0 * t3);
-        let t13 = mul_add(p.l3, t10, mul_add(p.l2, t2, p.l1));
-        let t14 = q[1] + q[2];
-        out[0] = t11;
-        out[1] = t12;
-        out[2] = t13;
+        let t6 = t2 * t4;
+        let t7 = t3 * t5;
+        let t8 = t7 - t6;
+        let t9 = t1 * t8;
+        let t10 = t7 - t6;
+        let t11 = t0 * t10;
+        let t12 = mul_add(t3, t4, t2 * t5);
+        let t13 = t3 * p.l2;
+        let t14 = mul_add(p.l3, t9, t1 * t13);
+        let t15 = mul_add(p.l3, t11, t0 * t13);
+        let t16 = mul_add(p.l3, t12, mul_add(p.l2, t2, p.l1));
+        let t17 = q[1] + q[2];
+        out[0] = t14;
+        out[1] = t15;
+        out[2] = t16;
         out[3] = q[0];
-        out[4] = t14;
+        out[4] = t17;
     }
     fn jacobian_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 5, 3>) {
         let p = &self.model.params;
@@ -1419,30 +1433,34 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
         let t7 = t3 * t5;
         let t8 = t7 - t6;
         let t9 = t1 * t8;
-        let t10 = mul_add(-t2, t5, -t3 * t4);
-        let t11 = t1 * t10;
-        let t12 = mul_add(-t2, t5, -t3 * t4);
-        let t13 = t0 * t12;
-        let t14 = t7 - t6;
-        let t15 = mul_add(p.l3, t9, p.l2 * t1 * t3);
-        let t16 = t6 - t7;
-        let t17 = t0 * t16;
-        let t18 = mul_add(p.l3, t17, -p.l2 * t0 * t3);
-        let t19 = p.l3 * t11;
-        let t20 = mul_add(-p.l2, t1 * t2, t19);
-        let t21 = p.l3 * t13;
-        let t22 = mul_add(-p.l2, t0 * t2, t21);
-        let t23 = p.l3 * t14;
-        let t24 = mul_add(p.l2, t3, t23);
-        out[(0, 0)] = t18;
-        out[(0, 1)] = t20;
-        out[(0, 2)] = t19;
-        out[(1, 0)] = t15;
-        out[(1, 1)] = t22;
-        out[(1, 2)] = t21;
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = -t11 - t10;
+        let t13 = t1 * t12;
+        let t14 = -t11 - t10;
+        let t15 = t0 * t14;
+        let t16 = t7 - t6;
+        let t17 = t3 * p.l2;
+        let t18 = mul_add(p.l3, t9, t1 * t17);
+        let t19 = t6 - t7;
+        let t20 = t0 * t19;
+        let t21 = mul_add(p.l3, t20, -t0 * t17);
+        let t22 = p.l3 * t13;
+        let t23 = t2 * p.l2;
+        let t24 = mul_add(-t1, t23, t22);
+        let t25 = p.l3 * t15;
+        let t26 = mul_add(-t0, t23, t25);
+        let t27 = p.l3 * t16;
+        let t28 = t17 + t27;
+        out[(0, 0)] = t21;
+        out[(0, 1)] = t24;
+        out[(0, 2)] = t22;
+        out[(1, 0)] = t18;
+        out[(1, 1)] = t26;
+        out[(1, 2)] = t25;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t24;
-        out[(2, 2)] = t23;
+        out[(2, 1)] = t28;
+        out[(2, 2)] = t27;
         out[(3, 0)] = 1.0;
         out[(3, 1)] = 0.0;
         out[(3, 2)] = 0.0;
@@ -1465,43 +1483,46 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
         let t8 = p.l2 * t2;
         let t9 = -t7 - t6;
         let t10 = t1 * t9;
-        let t11 = mul_add(t2, t4, -t3 * t5);
-        let t12 = t0 * t11;
-        let t13 = p.l3 * t12;
-        let t14 = mul_add(-p.l2, t0 * t3, t13);
-        let t15 = p.l3 * t10;
-        let t16 = mul_add(-t8, t1, t15);
-        let t17 = mul_add(t2, t4, -t3 * t5);
-        let t18 = t1 * t17;
-        let t19 = p.l3 * t18;
-        let t20 = mul_add(-p.l2, t1 * t3, t19);
-        let t21 = t7 + t6;
-        let t22 = t0 * t21;
-        let t23 = p.l3 * t22;
-        let t24 = mul_add(t8, t0, t23);
-        let t25 = mul_add(t23, qd[2], mul_add(qd[1], t24, qd[0] * t20));
-        let t26 = t19 * qd[2];
-        let t27 = mul_add(qd[1], t20, mul_add(qd[0], t24, t26));
-        let t28 = mul_add(t19, qd[1], mul_add(t23, qd[0], t26));
-        let t29 = mul_add(t15, qd[2], mul_add(qd[1], t16, qd[0] * t14));
-        let t30 = t13 * qd[2];
-        let t31 = mul_add(qd[1], t14, mul_add(qd[0], t16, t30));
-        let t32 = mul_add(t13, qd[1], mul_add(t15, qd[0], t30));
-        let t33 = -t6 - t7;
-        let t34 = p.l3 * t33;
-        let t35 = t34 - t8;
-        let t36 = t34 * qd[2];
-        let t37 = mul_add(qd[1], t35, t36);
-        let t38 = mul_add(t34, qd[1], t36);
-        out[(0, 0)] = t25;
-        out[(0, 1)] = t27;
-        out[(0, 2)] = t28;
-        out[(1, 0)] = t29;
-        out[(1, 1)] = t31;
-        out[(1, 2)] = t32;
+        let t11 = t2 * t4;
+        let t12 = t3 * t5;
+        let t13 = t11 - t12;
+        let t14 = t0 * t13;
+        let t15 = p.l3 * t14;
+        let t16 = t3 * p.l2;
+        let t17 = mul_add(-t0, t16, t15);
+        let t18 = p.l3 * t10;
+        let t19 = mul_add(-t8, t1, t18);
+        let t20 = t11 - t12;
+        let t21 = t1 * t20;
+        let t22 = p.l3 * t21;
+        let t23 = mul_add(-t1, t16, t22);
+        let t24 = t7 + t6;
+        let t25 = t0 * t24;
+        let t26 = p.l3 * t25;
+        let t27 = mul_add(t8, t0, t26);
+        let t28 = mul_add(t26, qd[2], mul_add(qd[1], t27, qd[0] * t23));
+        let t29 = t22 * qd[2];
+        let t30 = mul_add(qd[1], t23, mul_add(qd[0], t27, t29));
+        let t31 = mul_add(t22, qd[1], mul_add(t26, qd[0], t29));
+        let t32 = mul_add(t18, qd[2], mul_add(qd[1], t19, qd[0] * t17));
+        let t33 = t15 * qd[2];
+        let t34 = mul_add(qd[1], t17, mul_add(qd[0], t19, t33));
+        let t35 = mul_add(t15, qd[1], mul_add(t18, qd[0], t33));
+        let t36 = -t6 - t7;
+        let t37 = p.l3 * t36;
+        let t38 = t37 - t8;
+        let t39 = t37 * qd[2];
+        let t40 = mul_add(qd[1], t38, t39);
+        let t41 = mul_add(t37, qd[1], t39);
+        out[(0, 0)] = t28;
+        out[(0, 1)] = t30;
+        out[(0, 2)] = t31;
+        out[(1, 0)] = t32;
+        out[(1, 1)] = t34;
+        out[(1, 2)] = t35;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t37;
-        out[(2, 2)] = t38;
+        out[(2, 1)] = t40;
+        out[(2, 2)] = t41;
         out[(3, 0)] = 0.0;
         out[(3, 1)] = 0.0;
         out[(3, 2)] = 0.0;
@@ -1524,40 +1545,43 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
         let t8 = p.l2 * t2;
         let t9 = -t7 - t6;
         let t10 = t1 * t9;
-        let t11 = mul_add(t2, t4, -t3 * t5);
-        let t12 = t0 * t11;
-        let t13 = p.l3 * t12;
-        let t14 = mul_add(-p.l2, t0 * t3, t13);
-        let t15 = p.l3 * t10;
-        let t16 = mul_add(-t8, t1, t15);
-        let t17 = mul_add(t2, t4, -t3 * t5);
-        let t18 = t1 * t17;
-        let t19 = p.l3 * t18;
-        let t20 = mul_add(-p.l2, t1 * t3, t19);
-        let t21 = t7 + t6;
-        let t22 = t0 * t21;
-        let t23 = p.l3 * t22;
-        let t24 = mul_add(t8, t0, t23);
-        let t25 = mul_add(t23, qd[2], mul_add(qd[1], t24, qd[0] * t20));
-        let t26 = t19 * qd[2];
-        let t27 = mul_add(qd[1], t20, mul_add(qd[0], t24, t26));
-        let t28 = mul_add(t19, qd[1], mul_add(t23, qd[0], t26));
-        let t29 = mul_add(t15, qd[2], mul_add(qd[1], t16, qd[0] * t14));
-        let t30 = t13 * qd[2];
-        let t31 = mul_add(qd[1], t14, mul_add(qd[0], t16, t30));
-        let t32 = mul_add(t13, qd[1], mul_add(t15, qd[0], t30));
-        let t33 = -t6 - t7;
-        let t34 = p.l3 * t33;
-        let t35 = t34 - t8;
-        let t36 = t34 * qd[2];
-        let t37 = mul_add(qd[1], t35, t36);
-        let t38 = mul_add(t34, qd[1], t36);
-        let t39 = mul_add(qd[2], t28, mul_add(qd[1], t27, qd[0] * t25));
-        let t40 = mul_add(qd[2], t32, mul_add(qd[1], t31, qd[0] * t29));
-        let t41 = mul_add(qd[2], t38, qd[1] * t37);
-        out[0] = t39;
-        out[1] = t40;
-        out[2] = t41;
+        let t11 = t2 * t4;
+        let t12 = t3 * t5;
+        let t13 = t11 - t12;
+        let t14 = t0 * t13;
+        let t15 = p.l3 * t14;
+        let t16 = t3 * p.l2;
+        let t17 = mul_add(-t0, t16, t15);
+        let t18 = p.l3 * t10;
+        let t19 = mul_add(-t8, t1, t18);
+        let t20 = t11 - t12;
+        let t21 = t1 * t20;
+        let t22 = p.l3 * t21;
+        let t23 = mul_add(-t1, t16, t22);
+        let t24 = t7 + t6;
+        let t25 = t0 * t24;
+        let t26 = p.l3 * t25;
+        let t27 = mul_add(t8, t0, t26);
+        let t28 = mul_add(t26, qd[2], mul_add(qd[1], t27, qd[0] * t23));
+        let t29 = t22 * qd[2];
+        let t30 = mul_add(qd[1], t23, mul_add(qd[0], t27, t29));
+        let t31 = mul_add(t22, qd[1], mul_add(t26, qd[0], t29));
+        let t32 = mul_add(t18, qd[2], mul_add(qd[1], t19, qd[0] * t17));
+        let t33 = t15 * qd[2];
+        let t34 = mul_add(qd[1], t17, mul_add(qd[0], t19, t33));
+        let t35 = mul_add(t15, qd[1], mul_add(t18, qd[0], t33));
+        let t36 = -t6 - t7;
+        let t37 = p.l3 * t36;
+        let t38 = t37 - t8;
+        let t39 = t37 * qd[2];
+        let t40 = mul_add(qd[1], t38, t39);
+        let t41 = mul_add(t37, qd[1], t39);
+        let t42 = mul_add(qd[2], t31, mul_add(qd[1], t30, qd[0] * t28));
+        let t43 = mul_add(qd[2], t35, mul_add(qd[1], t34, qd[0] * t32));
+        let t44 = mul_add(qd[2], t41, qd[1] * t40);
+        out[0] = t42;
+        out[1] = t43;
+        out[2] = t44;
         out[3] = 0.0;
         out[4] = 0.0;
     }
@@ -1575,17 +1599,20 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
         let (t0, t1) = sin_cos(q[0]);
         let (t2, t3) = sin_cos(q[1]);
         let (t4, t5) = sin_cos(q[2]);
-        let t6 = mul_add(-t2, t4, t3 * t5);
-        let t7 = t1 * t6;
-        let t8 = mul_add(-t2, t4, t3 * t5);
-        let t9 = t0 * t8;
-        let t10 = mul_add(t3, t4, t2 * t5);
-        let t11 = mul_add(p.l3, t7, p.l2 * t1 * t3);
-        let t12 = mul_add(p.l3, t9, p.l2 * t0 * t3);
-        let t13 = mul_add(p.l3, t10, mul_add(p.l2, t2, p.l1));
-        out[0] = t11;
-        out[1] = t12;
-        out[2] = t13;
+        let t6 = t2 * t4;
+        let t7 = t3 * t5;
+        let t8 = t7 - t6;
+        let t9 = t1 * t8;
+        let t10 = t7 - t6;
+        let t11 = t0 * t10;
+        let t12 = mul_add(t3, t4, t2 * t5);
+        let t13 = t3 * p.l2;
+        let t14 = mul_add(p.l3, t9, t1 * t13);
+        let t15 = mul_add(p.l3, t11, t0 * t13);
+        let t16 = mul_add(p.l3, t12, mul_add(p.l2, t2, p.l1));
+        out[0] = t14;
+        out[1] = t15;
+        out[2] = t16;
     }
     fn jacobian_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.model.params;
@@ -1596,30 +1623,34 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
         let t7 = t3 * t5;
         let t8 = t7 - t6;
         let t9 = t1 * t8;
-        let t10 = mul_add(-t2, t5, -t3 * t4);
-        let t11 = t1 * t10;
-        let t12 = mul_add(-t2, t5, -t3 * t4);
-        let t13 = t0 * t12;
-        let t14 = t7 - t6;
-        let t15 = mul_add(p.l3, t9, p.l2 * t1 * t3);
-        let t16 = t6 - t7;
-        let t17 = t0 * t16;
-        let t18 = mul_add(p.l3, t17, -p.l2 * t0 * t3);
-        let t19 = p.l3 * t11;
-        let t20 = mul_add(-p.l2, t1 * t2, t19);
-        let t21 = p.l3 * t13;
-        let t22 = mul_add(-p.l2, t0 * t2, t21);
-        let t23 = p.l3 * t14;
-        let t24 = mul_add(p.l2, t3, t23);
-        out[(0, 0)] = t18;
-        out[(0, 1)] = t20;
-        out[(0, 2)] = t19;
-        out[(1, 0)] = t15;
-        out[(1, 1)] = t22;
-        out[(1, 2)] = t21;
+        let t10 = t2 * t5;
+        let t11 = t3 * t4;
+        let t12 = -t11 - t10;
+        let t13 = t1 * t12;
+        let t14 = -t11 - t10;
+        let t15 = t0 * t14;
+        let t16 = t7 - t6;
+        let t17 = t3 * p.l2;
+        let t18 = mul_add(p.l3, t9, t1 * t17);
+        let t19 = t6 - t7;
+        let t20 = t0 * t19;
+        let t21 = mul_add(p.l3, t20, -t0 * t17);
+        let t22 = p.l3 * t13;
+        let t23 = t2 * p.l2;
+        let t24 = mul_add(-t1, t23, t22);
+        let t25 = p.l3 * t15;
+        let t26 = mul_add(-t0, t23, t25);
+        let t27 = p.l3 * t16;
+        let t28 = t17 + t27;
+        out[(0, 0)] = t21;
+        out[(0, 1)] = t24;
+        out[(0, 2)] = t22;
+        out[(1, 0)] = t18;
+        out[(1, 1)] = t26;
+        out[(1, 2)] = t25;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t24;
-        out[(2, 2)] = t23;
+        out[(2, 1)] = t28;
+        out[(2, 2)] = t27;
     }
     fn jacobian_dot_into(
         &self,
@@ -1636,43 +1667,46 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
         let t8 = p.l2 * t2;
         let t9 = -t7 - t6;
         let t10 = t1 * t9;
-        let t11 = mul_add(t2, t4, -t3 * t5);
-        let t12 = t0 * t11;
-        let t13 = p.l3 * t12;
-        let t14 = mul_add(-p.l2, t0 * t3, t13);
-        let t15 = p.l3 * t10;
-        let t16 = mul_add(-t8, t1, t15);
-        let t17 = mul_add(t2, t4, -t3 * t5);
-        let t18 = t1 * t17;
-        let t19 = p.l3 * t18;
-        let t20 = mul_add(-p.l2, t1 * t3, t19);
-        let t21 = t7 + t6;
-        let t22 = t0 * t21;
-        let t23 = p.l3 * t22;
-        let t24 = mul_add(t8, t0, t23);
-        let t25 = mul_add(t23, qd[2], mul_add(qd[1], t24, qd[0] * t20));
-        let t26 = t19 * qd[2];
-        let t27 = mul_add(qd[1], t20, mul_add(qd[0], t24, t26));
-        let t28 = mul_add(t19, qd[1], mul_add(t23, qd[0], t26));
-        let t29 = mul_add(t15, qd[2], mul_add(qd[1], t16, qd[0] * t14));
-        let t30 = t13 * qd[2];
-        let t31 = mul_add(qd[1], t14, mul_add(qd[0], t16, t30));
-        let t32 = mul_add(t13, qd[1], mul_add(t15, qd[0], t30));
-        let t33 = -t6 - t7;
-        let t34 = p.l3 * t33;
-        let t35 = t34 - t8;
-        let t36 = t34 * qd[2];
-        let t37 = mul_add(qd[1], t35, t36);
-        let t38 = mul_add(t34, qd[1], t36);
-        out[(0, 0)] = t25;
-        out[(0, 1)] = t27;
-        out[(0, 2)] = t28;
-        out[(1, 0)] = t29;
-        out[(1, 1)] = t31;
-        out[(1, 2)] = t32;
+        let t11 = t2 * t4;
+        let t12 = t3 * t5;
+        let t13 = t11 - t12;
+        let t14 = t0 * t13;
+        let t15 = p.l3 * t14;
+        let t16 = t3 * p.l2;
+        let t17 = mul_add(-t0, t16, t15);
+        let t18 = p.l3 * t10;
+        let t19 = mul_add(-t8, t1, t18);
+        let t20 = t11 - t12;
+        let t21 = t1 * t20;
+        let t22 = p.l3 * t21;
+        let t23 = mul_add(-t1, t16, t22);
+        let t24 = t7 + t6;
+        let t25 = t0 * t24;
+        let t26 = p.l3 * t25;
+        let t27 = mul_add(t8, t0, t26);
+        let t28 = mul_add(t26, qd[2], mul_add(qd[1], t27, qd[0] * t23));
+        let t29 = t22 * qd[2];
+        let t30 = mul_add(qd[1], t23, mul_add(qd[0], t27, t29));
+        let t31 = mul_add(t22, qd[1], mul_add(t26, qd[0], t29));
+        let t32 = mul_add(t18, qd[2], mul_add(qd[1], t19, qd[0] * t17));
+        let t33 = t15 * qd[2];
+        let t34 = mul_add(qd[1], t17, mul_add(qd[0], t19, t33));
+        let t35 = mul_add(t15, qd[1], mul_add(t18, qd[0], t33));
+        let t36 = -t6 - t7;
+        let t37 = p.l3 * t36;
+        let t38 = t37 - t8;
+        let t39 = t37 * qd[2];
+        let t40 = mul_add(qd[1], t38, t39);
+        let t41 = mul_add(t37, qd[1], t39);
+        out[(0, 0)] = t28;
+        out[(0, 1)] = t30;
+        out[(0, 2)] = t31;
+        out[(1, 0)] = t32;
+        out[(1, 1)] = t34;
+        out[(1, 2)] = t35;
         out[(2, 0)] = 0.0;
-        out[(2, 1)] = t37;
-        out[(2, 2)] = t38;
+        out[(2, 1)] = t40;
+        out[(2, 2)] = t41;
     }
     fn jacobian_dot_qd_into(
         &self,
@@ -1689,39 +1723,42 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
         let t8 = p.l2 * t2;
         let t9 = -t7 - t6;
         let t10 = t1 * t9;
-        let t11 = mul_add(t2, t4, -t3 * t5);
-        let t12 = t0 * t11;
-        let t13 = p.l3 * t12;
-        let t14 = mul_add(-p.l2, t0 * t3, t13);
-        let t15 = p.l3 * t10;
-        let t16 = mul_add(-t8, t1, t15);
-        let t17 = mul_add(t2, t4, -t3 * t5);
-        let t18 = t1 * t17;
-        let t19 = p.l3 * t18;
-        let t20 = mul_add(-p.l2, t1 * t3, t19);
-        let t21 = t7 + t6;
-        let t22 = t0 * t21;
-        let t23 = p.l3 * t22;
-        let t24 = mul_add(t8, t0, t23);
-        let t25 = mul_add(t23, qd[2], mul_add(qd[1], t24, qd[0] * t20));
-        let t26 = t19 * qd[2];
-        let t27 = mul_add(qd[1], t20, mul_add(qd[0], t24, t26));
-        let t28 = mul_add(t19, qd[1], mul_add(t23, qd[0], t26));
-        let t29 = mul_add(t15, qd[2], mul_add(qd[1], t16, qd[0] * t14));
-        let t30 = t13 * qd[2];
-        let t31 = mul_add(qd[1], t14, mul_add(qd[0], t16, t30));
-        let t32 = mul_add(t13, qd[1], mul_add(t15, qd[0], t30));
-        let t33 = -t6 - t7;
-        let t34 = p.l3 * t33;
-        let t35 = t34 - t8;
-        let t36 = t34 * qd[2];
-        let t37 = mul_add(qd[1], t35, t36);
-        let t38 = mul_add(t34, qd[1], t36);
-        let t39 = mul_add(qd[2], t28, mul_add(qd[1], t27, qd[0] * t25));
-        let t40 = mul_add(qd[2], t32, mul_add(qd[1], t31, qd[0] * t29));
-        let t41 = mul_add(qd[2], t38, qd[1] * t37);
-        out[0] = t39;
-        out[1] = t40;
-        out[2] = t41;
+        let t11 = t2 * t4;
+        let t12 = t3 * t5;
+        let t13 = t11 - t12;
+        let t14 = t0 * t13;
+        let t15 = p.l3 * t14;
+        let t16 = t3 * p.l2;
+        let t17 = mul_add(-t0, t16, t15);
+        let t18 = p.l3 * t10;
+        let t19 = mul_add(-t8, t1, t18);
+        let t20 = t11 - t12;
+        let t21 = t1 * t20;
+        let t22 = p.l3 * t21;
+        let t23 = mul_add(-t1, t16, t22);
+        let t24 = t7 + t6;
+        let t25 = t0 * t24;
+        let t26 = p.l3 * t25;
+        let t27 = mul_add(t8, t0, t26);
+        let t28 = mul_add(t26, qd[2], mul_add(qd[1], t27, qd[0] * t23));
+        let t29 = t22 * qd[2];
+        let t30 = mul_add(qd[1], t23, mul_add(qd[0], t27, t29));
+        let t31 = mul_add(t22, qd[1], mul_add(t26, qd[0], t29));
+        let t32 = mul_add(t18, qd[2], mul_add(qd[1], t19, qd[0] * t17));
+        let t33 = t15 * qd[2];
+        let t34 = mul_add(qd[1], t17, mul_add(qd[0], t19, t33));
+        let t35 = mul_add(t15, qd[1], mul_add(t18, qd[0], t33));
+        let t36 = -t6 - t7;
+        let t37 = p.l3 * t36;
+        let t38 = t37 - t8;
+        let t39 = t37 * qd[2];
+        let t40 = mul_add(qd[1], t38, t39);
+        let t41 = mul_add(t37, qd[1], t39);
+        let t42 = mul_add(qd[2], t31, mul_add(qd[1], t30, qd[0] * t28));
+        let t43 = mul_add(qd[2], t35, mul_add(qd[1], t34, qd[0] * t32));
+        let t44 = mul_add(qd[2], t41, qd[1] * t40);
+        out[0] = t42;
+        out[1] = t43;
+        out[2] = t44;
     }
 }

@@ -6,8 +6,8 @@ use super::fma::arrange;
 use super::ir::{Ir, Rhs, Style, Term, Val};
 use super::stats::OpStats;
 use super::{
-    common_factor, inline, lower, partial_sums, reciprocal, scaling, split, squares, sum_reuse,
-    term_reuse,
+    common_factor, inline, lower, pairs, partial_sums, reciprocal, scaling, split, squares,
+    sum_reuse, term_reuse,
 };
 use crate::expr::{Func, Graph, Id, Sym};
 use proc_macro2::{Ident, Literal, TokenStream};
@@ -49,6 +49,7 @@ pub struct Passes {
     pub term_reuse: bool,
     pub squares: bool,
     pub common_factor: bool,
+    pub pairs: bool,
     pub scaling: bool,
     pub fma: bool,
 }
@@ -61,6 +62,7 @@ impl Passes {
         term_reuse: true,
         squares: true,
         common_factor: true,
+        pairs: true,
         scaling: true,
         fma: true,
     };
@@ -72,6 +74,7 @@ impl Passes {
         term_reuse: false,
         squares: false,
         common_factor: false,
+        pairs: false,
         scaling: false,
         fma: false,
     };
@@ -104,6 +107,9 @@ pub fn optimize(g: &Graph, roots: &[Id], passes: Passes) -> Ir {
     }
     if passes.term_reuse {
         term_reuse::run(&mut ir);
+    }
+    if passes.pairs {
+        pairs::run(&mut ir);
     }
     if passes.scaling {
         scaling::run(&mut ir);

@@ -13,6 +13,7 @@ mod inline;
 mod ir;
 mod kinematics;
 mod lower;
+mod pairs;
 mod partial_sums;
 #[cfg(test)]
 mod pass_tests;

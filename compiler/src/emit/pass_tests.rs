@@ -373,3 +373,53 @@ fn squares_take_the_root_of_even_products() {
     assert!(after.arithmetic() < before.arithmetic(), "{text}");
     insta::assert_snapshot!(text);
 }
+
+#[test]
+fn scaling_moves_a_shared_coefficient_into_its_readers() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 4);
+    // a = 2·x₀ + 2·x₁ read by x₂ + 3a and x₃ − 5a: stored as x₀ + x₁, the readers take 6 and
+    // −10 (`sum_terms_whole`: the DAG keeps `a` as a sum of its own).
+    let a = g.sum_terms(0.0, [(x[0], 2.0), (x[1], 2.0)]);
+    let s1 = g.sum_terms_whole(0.0, [(x[2], 1.0), (a, 3.0)]);
+    let s2 = g.sum_terms_whole(0.0, [(x[3], 1.0), (a, -5.0)]);
+    let roots = [s1, s2];
+    let (_, before) = run(&g, &roots, Passes::NONE);
+    let (text, after) = run(&g, &roots, only(|p| p.scaling = true));
+    assert_eq!((before.add, before.mul), (3, 4));
+    assert_eq!((after.add, after.mul), (3, 2));
+    assert!(text.contains("6.0 *") && text.contains("10.0 *"), "{text}");
+    insta::assert_snapshot!(text);
+}
+
+#[test]
+fn scaling_keeps_outputs_and_lists_it_cannot_improve() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 3);
+    // 3·x₀x₁ is an output and read by x₂ + a: nothing to move.
+    let p = g.prod(&[x[0], x[1]]);
+    let a = g.scale(p, 3.0);
+    let s = g.sum_terms(0.0, [(x[2], 1.0), (a, 1.0)]);
+    let roots = [a, s];
+    let (none, before) = run(&g, &roots, Passes::NONE);
+    let (text, after) = run(&g, &roots, only(|p| p.scaling = true));
+    assert_eq!(before, after);
+    assert_eq!(none, text);
+}
+
+#[test]
+fn pairs_share_two_factors_of_several_products() {
+    let mut g = Graph::new();
+    let x = syms(&mut g, 5);
+    // x₀x₁x₂, x₀x₁x₃, 2·x₀x₁x₄: x₀x₁ once, then one multiplication less in each.
+    let a = g.prod(&[x[0], x[1], x[2]]);
+    let b = g.prod(&[x[0], x[1], x[3]]);
+    let c = g.prod(&[x[0], x[1], x[4]]);
+    let c = g.scale(c, 2.0);
+    let roots = [a, b, c];
+    let (_, before) = run(&g, &roots, Passes::NONE);
+    let (text, after) = run(&g, &roots, only(|p| p.pairs = true));
+    assert_eq!(before.mul, 7);
+    assert_eq!(after.mul, 5);
+    insta::assert_snapshot!(text);
+}

@@ -231,7 +231,7 @@ fn apply(ir: &mut Ir, s: &[f64]) {
 
 /// Statements left as a plain copy `t = v` (a product or sum whose coefficient is now 1) are
 /// removed, their readers reading `v`.
-fn alias(ir: &mut Ir) {
+pub(super) fn alias(ir: &mut Ir) {
     let mut to: Vec<Option<Val>> = vec![None; ir.next as usize];
     let out: Vec<bool> = {
         let mut o = vec![false; ir.next as usize];
