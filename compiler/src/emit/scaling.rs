@@ -11,7 +11,7 @@ use super::ir::{Ir, Rhs, Val};
 /// How a temporary's scale may be chosen.
 #[derive(Copy, Clone, PartialEq)]
 enum Kind {
-    /// Defined and read only by sums and products (outside denominators).
+    /// Defined by a sum or product, read only by sums and products' numerators.
     Free,
     /// Output, or defined or read otherwise: stored as is.
     Pinned,
@@ -61,7 +61,7 @@ pub fn run(ir: &mut Ir) {
         }
     }
     let gr = Graph { kind, def, users };
-    let base = total(ir, &gr, &vec![1.0; n]);
+    let base = total(ir, &vec![1.0; n]);
     let mut best: Option<(usize, Vec<f64>)> = None;
     for lazy in [false, true] {
         let mut s = vec![1.0; n];
@@ -69,7 +69,7 @@ pub fn run(ir: &mut Ir) {
             defer(ir, &gr, &mut s);
         }
         improve(ir, &gr, &mut s);
-        let c = total(ir, &gr, &s);
+        let c = total(ir, &s);
         if c < base && best.as_ref().is_none_or(|b| c < b.0) {
             best = Some((c, s));
         }
@@ -131,7 +131,7 @@ fn cost(ir: &Ir, s: &[f64], i: usize) -> Option<usize> {
     })
 }
 
-fn total(ir: &Ir, _gr: &Graph, s: &[f64]) -> usize {
+fn total(ir: &Ir, s: &[f64]) -> usize {
     (0..ir.stmts.len())
         .map(|i| cost(ir, s, i).unwrap_or(usize::MAX / 4))
         .sum()
@@ -194,7 +194,6 @@ fn improve(ir: &Ir, gr: &Graph, s: &mut [f64]) {
             let keep = s[t];
             let mut best = (local(s, t), keep);
             let mut cands = candidates(ir, s, i);
-            // dividing out the current scale again, and the scales the readers carry
             cands.push(keep);
             for k in cands {
                 s[t] = k;
@@ -229,8 +228,8 @@ fn apply(ir: &mut Ir, s: &[f64]) {
     }
 }
 
-/// Statements left as a plain copy `t = v` (a product or sum whose coefficient is now 1) are
-/// removed, their readers reading `v`.
+/// Statements left as a plain copy `t = v` (a product or sum whose coefficient is now 1, a
+/// product whose factors became one pair) are removed, their readers reading `v`.
 pub(super) fn alias(ir: &mut Ir) {
     let mut to: Vec<Option<Val>> = vec![None; ir.next as usize];
     let out: Vec<bool> = {
