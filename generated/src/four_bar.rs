@@ -150,8 +150,7 @@ impl Dynamics<3> for FourBar {
     fn mass_matrix_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = mul_add(t1, t3, t0 * t2);
         let t5 = prepared[6] * t4;
         let t6 = p.m3 * t5;
@@ -174,8 +173,7 @@ impl Dynamics<3> for FourBar {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = mul_add(-t1, t2, t0 * t3);
         let t5 = prepared[6] * t4;
         let t6 = -t5;
@@ -215,8 +213,7 @@ impl Dynamics<3> for FourBar {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = cos(q[1]);
         let t5 = mul_add(t1, t3, t0 * t2);
         let t6 = prepared[6] * t5;
@@ -236,8 +233,7 @@ impl Dynamics<3> for FourBar {
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = p.a * qd[2];
         let t5 = qd[0] * prepared[1];
         let t6 = mul_add(-t2, t5, -t0 * t4);
@@ -276,8 +272,7 @@ impl MassMatrixDot<3> for FourBar {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = mul_add(-t1, t2, t0 * t3);
         let t5 = prepared[6] * t4;
         let t6 = -t5;
@@ -304,8 +299,7 @@ impl CoriolisMatrix<3> for FourBar {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = mul_add(-t1, t2, t0 * t3);
         let t5 = prepared[6] * t4;
         let t6 = -t5;
@@ -332,8 +326,7 @@ impl CoriolisMatrix<3> for FourBar {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[2], q[0]]);
         let t4 = cos(q[1]);
         let t5 = mul_add(t1, t3, t0 * t2);
         let t6 = prepared[6] * t5;
@@ -592,9 +585,7 @@ impl ReducedMap<3, 1> for FourBar {
         out: &mut SMatrix<f64, 3, 1>,
     ) -> Result<(), SingularConfiguration> {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[0], q[1]]);
         let t6 = mul_add(-t3, t4, t2 * t5);
         let t7 = prepared[21] * t6;
         let t8 = mul_add(
@@ -637,9 +628,7 @@ impl ReducedMap<3, 1> for FourBar {
         out: &mut SMatrix<f64, 3, 1>,
     ) -> Result<(), SingularConfiguration> {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[0], q[1]]);
         let t6 = mul_add(-t3, t4, t2 * t5);
         let t7 = prepared[21] * t6;
         let t8 = mul_add(
@@ -704,9 +693,7 @@ impl ReducedDynamics<3, 1> for FourBar {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[0], q[1]]);
         let t6 = t0 * t2;
         let t7 = t1 * t3;
         let t8 = t6 + t7;
@@ -811,9 +798,7 @@ impl Constraints<3, 2> for FourBar {
     /// `Φ(Q)`.
     fn constraint_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 2>) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[0], q[1]]);
         let t6 = mul_add(-p.c, t5, mul_add(p.b, t3, mul_add(p.a, t1, -p.d)));
         let t7 = mul_add(-p.c, t4, mul_add(p.b, t2, p.a * t0));
         out[0] = t6;
@@ -827,21 +812,19 @@ impl Constraints<3, 2> for FourBar {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let t2 = p.a * t1;
-        let (t3, t4) = sin_cos(q[0]);
-        let (t5, t6) = sin_cos(q[1]);
-        let t7 = p.b * t4;
-        let t8 = p.c * t5;
-        let t9 = t3 * prepared[2];
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[0], q[1]]);
+        let t6 = p.a * t1;
+        let t7 = p.b * t3;
+        let t8 = p.c * t4;
+        let t9 = t2 * prepared[2];
         let t10 = t0 * prepared[3];
-        let t11 = t6 * prepared[20];
+        let t11 = t5 * prepared[20];
         out[(0, 0)] = t9;
         out[(0, 1)] = t8;
         out[(0, 2)] = t10;
         out[(1, 0)] = t7;
         out[(1, 1)] = t11;
-        out[(1, 2)] = t2;
+        out[(1, 2)] = t6;
     }
     /// `Φ̇_Q Q̇`.
     fn constraint_bias_into(
@@ -851,9 +834,7 @@ impl Constraints<3, 2> for FourBar {
         out: &mut SVector<f64, 2>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[0], q[1]]);
         let t6 = p.a * qd[2];
         let t7 = t6 * qd[2];
         let t8 = p.b * qd[0];

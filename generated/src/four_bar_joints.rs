@@ -181,8 +181,7 @@ impl Dynamics<3> for FourBarJoints {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = cos(q[2]);
         let t5 = t0 * t2;
         let t6 = mul_add(t1, t3, -t5);
@@ -212,8 +211,7 @@ impl Dynamics<3> for FourBarJoints {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = cos(q[2]);
         let t5 = qd[0] + qd[1];
         let t6 = mul_add(-p.a, qd[0] * qd[0], 9.81 * t0);
@@ -249,8 +247,7 @@ impl Dynamics<3> for FourBarJoints {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 3>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = sin(q[2]);
         let t5 = mul_add(-t1, t2, -t0 * t3);
         let t6 = 9.81 * t5;
@@ -316,8 +313,7 @@ impl CoriolisMatrix<3> for FourBarJoints {
         gravity: &mut SVector<f64, 3>,
     ) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = cos(q[2]);
         let t5 = t0 * t2;
         let t6 = mul_add(t1, t3, -t5);
@@ -596,8 +592,7 @@ impl FrameKinematics<3> for FourBarJoints {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = p.a * t0;
                 let t5 = mul_add(t1, t3, -t0 * t2);
                 let t6 = mul_add(-t1, t2, -t0 * t3);
@@ -734,9 +729,7 @@ impl ReducedMap<3, 1> for FourBarJoints {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = mul_add(t1, t3, -t0 * t2);
         let t7 = mul_add(-t1, t2, -t0 * t3);
         let t8 = p.b * t6;
@@ -785,9 +778,7 @@ impl ReducedMap<3, 1> for FourBarJoints {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = mul_add(t1, t3, -t0 * t2);
         let t7 = mul_add(-t1, t2, -t0 * t3);
         let t8 = p.a * t1;
@@ -860,9 +851,7 @@ impl ReducedDynamics<3, 1> for FourBarJoints {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t0 * t2;
         let t7 = t1 * t3;
         let t8 = t7 - t6;
@@ -974,9 +963,7 @@ impl Constraints<3, 2> for FourBarJoints {
     /// `Φ(Q)`.
     fn constraint_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 2>) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = mul_add(t1, t3, -t0 * t2);
         let t7 = mul_add(t1, t2, t0 * t3);
         let t8 = mul_add(-p.c, t5, mul_add(p.b, t6, mul_add(p.a, t1, -p.d)));
@@ -992,9 +979,7 @@ impl Constraints<3, 2> for FourBarJoints {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = mul_add(t1, t3, -t0 * t2);
         let t7 = mul_add(-t1, t2, -t0 * t3);
         let t8 = p.b * t6;
@@ -1018,9 +1003,7 @@ impl Constraints<3, 2> for FourBarJoints {
         out: &mut SVector<f64, 2>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = mul_add(-t1, t2, -t0 * t3);
         let t7 = p.b * t6;
         let t8 = mul_add(-p.a, t0, t7);

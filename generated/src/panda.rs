@@ -616,12 +616,14 @@ impl Dynamics<7> for Panda {
     fn mass_matrix_into(&self, q: &SVector<f64, 7>, out: &mut SMatrix<f64, 7, 7>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = mul_add(-t10, prepared[1], t11 * prepared[0]);
         let t13 = mul_add(t11, prepared[1], t10 * prepared[0]);
         let t14 = t10 * prepared[3];
@@ -845,12 +847,14 @@ impl Dynamics<7> for Panda {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qd[0] * t1;
         let t13 = t0 * qd[0];
         let t14 = qd[1] * t13;
@@ -1410,12 +1414,14 @@ impl Dynamics<7> for Panda {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 7>, out: &mut SVector<f64, 7>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = t0 * t3;
         let t13 = mul_add(t1, t4, -t5 * t12);
         let t14 = 9.81 * t13;
@@ -1475,12 +1481,14 @@ impl Dynamics<7> for Panda {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = t0 * t3;
         let t13 = t0 * t2;
         let t14 = qd[0] * t1;
@@ -2055,12 +2063,14 @@ impl Dynamics<7> for Panda {
     fn kinetic_energy(&self, q: &SVector<f64, 7>, qd: &SVector<f64, 7>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qd[0] * t1;
         let t13 = t0 * qd[0];
         let t14 = mul_add(-t3, t13, qd[1] * t2);
@@ -2222,12 +2232,14 @@ impl Dynamics<7> for Panda {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 7>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = t0 * t3;
         let t13 = mul_add(-t1, t4, t5 * t12);
         let t14 = 9.81 * t13;
@@ -2291,12 +2303,14 @@ impl MassMatrixDot<7> for Panda {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = t11 * prepared[0];
         let t13 = t10 * prepared[1];
         let t14 = t12 - t13;
@@ -2911,12 +2925,14 @@ impl CoriolisMatrix<7> for Panda {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qd[0] * t1;
         let t13 = t0 * qd[0];
         let t14 = mul_add(-t3, t13, qd[1] * t2);
@@ -3761,12 +3777,14 @@ impl CoriolisMatrix<7> for Panda {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = t0 * t3;
         let t13 = mul_add(t1, t4, -t5 * t12);
         let t14 = 9.81 * t13;
@@ -6735,18 +6753,17 @@ impl FrameKinematics<7> for Panda {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let t5 = -t3;
-                let t6 = -t4;
-                let t7 = t1 * t4;
-                let t8 = -(t1 * t3);
-                let t9 = t0 * t4;
-                let t10 = -(t0 * t3);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+                let t4 = -t0;
+                let t5 = -t2;
+                let t6 = -t3;
+                let t7 = t1 * t3;
+                let t8 = -(t1 * t2);
+                let t9 = t0 * t3;
+                let t10 = -(t0 * t2);
                 rotation[(0, 0)] = t7;
                 rotation[(0, 1)] = t8;
-                rotation[(0, 2)] = t2;
+                rotation[(0, 2)] = t4;
                 rotation[(1, 0)] = t9;
                 rotation[(1, 1)] = t10;
                 rotation[(1, 2)] = t1;
@@ -6760,9 +6777,7 @@ impl FrameKinematics<7> for Panda {
             }
             2 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = t2 * t4;
                 let t7 = t1 * t2;
                 let t8 = t0 * t2;
@@ -6793,10 +6808,12 @@ impl FrameKinematics<7> for Panda {
             }
             3 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
+                let ([t0, t2, t4, t6], [t1, t3, t5, t7]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                ]);
                 let t8 = t0 * t4;
                 let t9 = t1 * t3;
                 let t10 = mul_add(t5, t9, -t8);
@@ -6835,11 +6852,13 @@ impl FrameKinematics<7> for Panda {
             }
             4 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
+                let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                ]);
                 let t10 = t0 * t4;
                 let t11 = t1 * t3;
                 let t12 = mul_add(t5, t11, -t10);
@@ -6894,12 +6913,14 @@ impl FrameKinematics<7> for Panda {
             }
             5 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
-                let (t10, t11) = sin_cos(q[5]);
+                let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                    q[5],
+                ]);
                 let t12 = t0 * t4;
                 let t13 = t1 * t3;
                 let t14 = mul_add(t5, t13, -t12);
@@ -6963,13 +6984,15 @@ impl FrameKinematics<7> for Panda {
             }
             6 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
-                let (t10, t11) = sin_cos(q[5]);
-                let (t12, t13) = sin_cos(q[6]);
+                let ([t0, t2, t4, t6, t8, t10, t12], [t1, t3, t5, t7, t9, t11, t13]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                    q[5],
+                    q[6],
+                ]);
                 let t14 = t0 * t4;
                 let t15 = t1 * t3;
                 let t16 = mul_add(t5, t15, -t14);
@@ -7157,16 +7180,15 @@ impl FrameKinematics<7> for Panda {
             2 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let t5 = t1 * t3;
-                let t6 = t0 * t3;
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+                let t4 = -t0;
+                let t5 = t1 * t2;
+                let t6 = t0 * t2;
                 let t7 = t5 * p.d3;
-                let t8 = t4 * p.d3;
+                let t8 = t3 * p.d3;
                 let t9 = t1 * t8;
                 let t10 = t0 * t8;
-                let t11 = t3 * prepared[82];
+                let t11 = t2 * prepared[82];
                 let t12 = t6 * prepared[82];
                 out[(0, 0)] = t12;
                 out[(0, 1)] = t9;
@@ -7190,7 +7212,7 @@ impl FrameKinematics<7> for Panda {
                 out[(2, 5)] = 0.0;
                 out[(2, 6)] = 0.0;
                 out[(3, 0)] = 0.0;
-                out[(3, 1)] = t2;
+                out[(3, 1)] = t4;
                 out[(3, 2)] = t5;
                 out[(3, 3)] = 0.0;
                 out[(3, 4)] = 0.0;
@@ -7205,7 +7227,7 @@ impl FrameKinematics<7> for Panda {
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
-                out[(5, 2)] = t4;
+                out[(5, 2)] = t3;
                 out[(5, 3)] = 0.0;
                 out[(5, 4)] = 0.0;
                 out[(5, 5)] = 0.0;
@@ -7214,27 +7236,25 @@ impl FrameKinematics<7> for Panda {
             }
             3 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let (t5, t6) = sin_cos(q[2]);
-                let t7 = t1 * t3;
-                let t8 = t0 * t3;
-                let t9 = t0 * t5;
-                let t10 = t1 * t4;
-                let t11 = mul_add(t6, t10, -t9);
-                let t12 = t0 * t6;
-                let t13 = mul_add(-t5, t10, -t12);
-                let t14 = mul_add(t1, t5, t12 * t4);
-                let t15 = mul_add(-t9, t4, t1 * t6);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
+                let t6 = -t0;
+                let t7 = t1 * t2;
+                let t8 = t0 * t2;
+                let t9 = t0 * t4;
+                let t10 = t1 * t3;
+                let t11 = mul_add(t5, t10, -t9);
+                let t12 = t0 * t5;
+                let t13 = mul_add(-t4, t10, -t12);
+                let t14 = mul_add(t1, t4, t12 * t3);
+                let t15 = mul_add(-t9, t3, t1 * t5);
                 let t16 = -t13;
                 let t17 = -t15;
-                let t18 = -(t3 * t5);
+                let t18 = -(t2 * t4);
                 let t19 = mul_add(t7, p.d3, p.a4 * t11);
                 let t20 = mul_add(t8, p.d3, p.a4 * t14);
-                let t21 = mul_add(p.d3, t4, -p.a4 * t3 * t6);
-                let t22 = mul_add(-t4, t20, t8 * t21);
-                let t23 = mul_add(-t7, t21, t4 * t19);
+                let t21 = mul_add(p.d3, t3, -p.a4 * t2 * t5);
+                let t22 = mul_add(-t3, t20, t8 * t21);
+                let t23 = mul_add(-t7, t21, t3 * t19);
                 let t24 = mul_add(-t8, t19, t7 * t20);
                 let t25 = t1 * t21;
                 let t26 = t0 * t21;
@@ -7262,7 +7282,7 @@ impl FrameKinematics<7> for Panda {
                 out[(2, 5)] = 0.0;
                 out[(2, 6)] = 0.0;
                 out[(3, 0)] = 0.0;
-                out[(3, 1)] = t2;
+                out[(3, 1)] = t6;
                 out[(3, 2)] = t7;
                 out[(3, 3)] = t16;
                 out[(3, 4)] = 0.0;
@@ -7277,7 +7297,7 @@ impl FrameKinematics<7> for Panda {
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
-                out[(5, 2)] = t4;
+                out[(5, 2)] = t3;
                 out[(5, 3)] = t18;
                 out[(5, 4)] = 0.0;
                 out[(5, 5)] = 0.0;
@@ -7286,30 +7306,32 @@ impl FrameKinematics<7> for Panda {
             }
             4 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let (t5, t6) = sin_cos(q[2]);
-                let (t7, t8) = sin_cos(q[3]);
-                let t9 = t1 * t3;
-                let t10 = t0 * t3;
-                let t11 = t0 * t5;
-                let t12 = t1 * t4;
-                let t13 = mul_add(t6, t12, -t11);
-                let t14 = t0 * t6;
-                let t15 = mul_add(-t5, t12, -t14);
-                let t16 = mul_add(t1, t5, t14 * t4);
-                let t17 = mul_add(-t11, t4, t1 * t6);
-                let t18 = mul_add(t9, t7, t8 * t13);
-                let t19 = mul_add(-t7, t13, t9 * t8);
+                let ([t0, t2, t4, t6], [t1, t3, t5, t7]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                ]);
+                let t8 = -t0;
+                let t9 = t1 * t2;
+                let t10 = t0 * t2;
+                let t11 = t0 * t4;
+                let t12 = t1 * t3;
+                let t13 = mul_add(t5, t12, -t11);
+                let t14 = t0 * t5;
+                let t15 = mul_add(-t4, t12, -t14);
+                let t16 = mul_add(t1, t4, t14 * t3);
+                let t17 = mul_add(-t11, t3, t1 * t5);
+                let t18 = mul_add(t9, t6, t7 * t13);
+                let t19 = mul_add(-t6, t13, t9 * t7);
                 let t20 = -t15;
-                let t21 = mul_add(t10, t7, t8 * t16);
-                let t22 = mul_add(-t7, t16, t10 * t8);
+                let t21 = mul_add(t10, t6, t7 * t16);
+                let t22 = mul_add(-t6, t16, t10 * t7);
                 let t23 = -t17;
-                let t24 = t3 * t6;
-                let t25 = mul_add(t4, t7, -t8 * t24);
-                let t26 = mul_add(t4, t8, t7 * t24);
-                let t27 = -(t3 * t5);
+                let t24 = t2 * t5;
+                let t25 = mul_add(t3, t6, -t7 * t24);
+                let t26 = mul_add(t3, t7, t6 * t24);
+                let t27 = -(t2 * t4);
                 let t28 = mul_add(p.d5, t19, p.a5 * t18);
                 let t29 = mul_add(t9, p.d3, mul_add(p.a4, t13, t28));
                 let t30 = mul_add(p.d5, t22, p.a5 * t21);
@@ -7318,9 +7340,9 @@ impl FrameKinematics<7> for Panda {
                 let t33 = mul_add(-t27, t30, -t17 * t32);
                 let t34 = mul_add(t15, t32, t27 * t28);
                 let t35 = mul_add(t17, t28, -t15 * t30);
-                let t36 = mul_add(p.d3, t4, mul_add(-p.a4, t24, t32));
-                let t37 = mul_add(-t4, t31, t10 * t36);
-                let t38 = mul_add(-t9, t36, t4 * t29);
+                let t36 = mul_add(p.d3, t3, mul_add(-p.a4, t24, t32));
+                let t37 = mul_add(-t3, t31, t10 * t36);
+                let t38 = mul_add(-t9, t36, t3 * t29);
                 let t39 = mul_add(-t10, t29, t9 * t31);
                 let t40 = t1 * t36;
                 let t41 = t0 * t36;
@@ -7348,7 +7370,7 @@ impl FrameKinematics<7> for Panda {
                 out[(2, 5)] = 0.0;
                 out[(2, 6)] = 0.0;
                 out[(3, 0)] = 0.0;
-                out[(3, 1)] = t2;
+                out[(3, 1)] = t8;
                 out[(3, 2)] = t9;
                 out[(3, 3)] = t20;
                 out[(3, 4)] = t19;
@@ -7363,7 +7385,7 @@ impl FrameKinematics<7> for Panda {
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
-                out[(5, 2)] = t4;
+                out[(5, 2)] = t3;
                 out[(5, 3)] = t27;
                 out[(5, 4)] = t26;
                 out[(5, 5)] = 0.0;
@@ -7372,34 +7394,36 @@ impl FrameKinematics<7> for Panda {
             }
             5 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let (t5, t6) = sin_cos(q[2]);
-                let (t7, t8) = sin_cos(q[3]);
-                let (t9, t10) = sin_cos(q[4]);
-                let t11 = t1 * t3;
-                let t12 = t0 * t3;
-                let t13 = t0 * t5;
-                let t14 = t1 * t4;
-                let t15 = mul_add(t6, t14, -t13);
-                let t16 = t0 * t6;
-                let t17 = mul_add(-t5, t14, -t16);
-                let t18 = mul_add(t1, t5, t16 * t4);
-                let t19 = mul_add(-t13, t4, t1 * t6);
-                let t20 = mul_add(t11, t7, t8 * t15);
-                let t21 = mul_add(-t7, t15, t11 * t8);
+                let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                ]);
+                let t10 = -t0;
+                let t11 = t1 * t2;
+                let t12 = t0 * t2;
+                let t13 = t0 * t4;
+                let t14 = t1 * t3;
+                let t15 = mul_add(t5, t14, -t13);
+                let t16 = t0 * t5;
+                let t17 = mul_add(-t4, t14, -t16);
+                let t18 = mul_add(t1, t4, t16 * t3);
+                let t19 = mul_add(-t13, t3, t1 * t5);
+                let t20 = mul_add(t11, t6, t7 * t15);
+                let t21 = mul_add(-t6, t15, t11 * t7);
                 let t22 = -t17;
-                let t23 = mul_add(t12, t7, t8 * t18);
-                let t24 = mul_add(-t7, t18, t12 * t8);
+                let t23 = mul_add(t12, t6, t7 * t18);
+                let t24 = mul_add(-t6, t18, t12 * t7);
                 let t25 = -t19;
-                let t26 = t3 * t6;
-                let t27 = mul_add(t4, t7, -t8 * t26);
-                let t28 = mul_add(t4, t8, t7 * t26);
-                let t29 = -(t3 * t5);
-                let t30 = mul_add(-t9, t20, t10 * t17);
-                let t31 = mul_add(-t9, t23, t10 * t19);
-                let t32 = mul_add(-t9, t27, -t29 * t10);
+                let t26 = t2 * t5;
+                let t27 = mul_add(t3, t6, -t7 * t26);
+                let t28 = mul_add(t3, t7, t6 * t26);
+                let t29 = -(t2 * t4);
+                let t30 = mul_add(-t8, t20, t9 * t17);
+                let t31 = mul_add(-t8, t23, t9 * t19);
+                let t32 = mul_add(-t8, t27, -t29 * t9);
                 let t33 = -t30;
                 let t34 = -t31;
                 let t35 = -t32;
@@ -7411,9 +7435,9 @@ impl FrameKinematics<7> for Panda {
                 let t41 = mul_add(-t29, t38, -t19 * t40);
                 let t42 = mul_add(t17, t40, t29 * t36);
                 let t43 = mul_add(t19, t36, -t17 * t38);
-                let t44 = mul_add(p.d3, t4, mul_add(-p.a4, t26, t40));
-                let t45 = mul_add(-t4, t39, t12 * t44);
-                let t46 = mul_add(-t11, t44, t4 * t37);
+                let t44 = mul_add(p.d3, t3, mul_add(-p.a4, t26, t40));
+                let t45 = mul_add(-t3, t39, t12 * t44);
+                let t46 = mul_add(-t11, t44, t3 * t37);
                 let t47 = mul_add(-t12, t37, t11 * t39);
                 let t48 = t1 * t44;
                 let t49 = t0 * t44;
@@ -7441,7 +7465,7 @@ impl FrameKinematics<7> for Panda {
                 out[(2, 5)] = 0.0;
                 out[(2, 6)] = 0.0;
                 out[(3, 0)] = 0.0;
-                out[(3, 1)] = t2;
+                out[(3, 1)] = t10;
                 out[(3, 2)] = t11;
                 out[(3, 3)] = t22;
                 out[(3, 4)] = t21;
@@ -7456,7 +7480,7 @@ impl FrameKinematics<7> for Panda {
                 out[(4, 6)] = 0.0;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
-                out[(5, 2)] = t4;
+                out[(5, 2)] = t3;
                 out[(5, 3)] = t29;
                 out[(5, 4)] = t28;
                 out[(5, 5)] = t35;
@@ -7465,48 +7489,50 @@ impl FrameKinematics<7> for Panda {
             }
             6 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let (t5, t6) = sin_cos(q[2]);
-                let (t7, t8) = sin_cos(q[3]);
-                let (t9, t10) = sin_cos(q[4]);
-                let (t11, t12) = sin_cos(q[5]);
-                let t13 = t1 * t3;
-                let t14 = t0 * t3;
-                let t15 = t0 * t5;
-                let t16 = t1 * t4;
-                let t17 = mul_add(t6, t16, -t15);
-                let t18 = t0 * t6;
-                let t19 = mul_add(-t5, t16, -t18);
-                let t20 = mul_add(t1, t5, t18 * t4);
-                let t21 = mul_add(-t15, t4, t1 * t6);
-                let t22 = mul_add(t13, t7, t8 * t17);
-                let t23 = mul_add(-t7, t17, t13 * t8);
+                let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                    q[5],
+                ]);
+                let t12 = -t0;
+                let t13 = t1 * t2;
+                let t14 = t0 * t2;
+                let t15 = t0 * t4;
+                let t16 = t1 * t3;
+                let t17 = mul_add(t5, t16, -t15);
+                let t18 = t0 * t5;
+                let t19 = mul_add(-t4, t16, -t18);
+                let t20 = mul_add(t1, t4, t18 * t3);
+                let t21 = mul_add(-t15, t3, t1 * t5);
+                let t22 = mul_add(t13, t6, t7 * t17);
+                let t23 = mul_add(-t6, t17, t13 * t7);
                 let t24 = -t19;
-                let t25 = mul_add(t14, t7, t8 * t20);
-                let t26 = mul_add(-t7, t20, t14 * t8);
+                let t25 = mul_add(t14, t6, t7 * t20);
+                let t26 = mul_add(-t6, t20, t14 * t7);
                 let t27 = -t21;
-                let t28 = t3 * t6;
-                let t29 = mul_add(t4, t7, -t8 * t28);
-                let t30 = mul_add(t4, t8, t7 * t28);
-                let t31 = -(t3 * t5);
-                let t32 = mul_add(t9, t19, t10 * t22);
-                let t33 = mul_add(-t9, t22, t10 * t19);
-                let t34 = mul_add(t9, t21, t10 * t25);
-                let t35 = mul_add(-t9, t25, t10 * t21);
-                let t36 = mul_add(t10, t29, -t31 * t9);
-                let t37 = mul_add(-t9, t29, -t31 * t10);
+                let t28 = t2 * t5;
+                let t29 = mul_add(t3, t6, -t7 * t28);
+                let t30 = mul_add(t3, t7, t6 * t28);
+                let t31 = -(t2 * t4);
+                let t32 = mul_add(t8, t19, t9 * t22);
+                let t33 = mul_add(-t8, t22, t9 * t19);
+                let t34 = mul_add(t8, t21, t9 * t25);
+                let t35 = mul_add(-t8, t25, t9 * t21);
+                let t36 = mul_add(t9, t29, -t31 * t8);
+                let t37 = mul_add(-t8, t29, -t31 * t9);
                 let t38 = p.a5 * t22;
                 let t39 = p.a5 * t25;
-                let t40 = mul_add(t11, t23, t12 * t32);
-                let t41 = mul_add(-t11, t32, t12 * t23);
+                let t40 = mul_add(t10, t23, t11 * t32);
+                let t41 = mul_add(-t10, t32, t11 * t23);
                 let t42 = -t33;
-                let t43 = mul_add(t11, t26, t12 * t34);
-                let t44 = mul_add(-t11, t34, t12 * t26);
+                let t43 = mul_add(t10, t26, t11 * t34);
+                let t44 = mul_add(-t10, t34, t11 * t26);
                 let t45 = -t35;
-                let t46 = mul_add(t11, t30, t12 * t36);
-                let t47 = mul_add(-t11, t36, t12 * t30);
+                let t46 = mul_add(t10, t30, t11 * t36);
+                let t47 = mul_add(-t10, t36, t11 * t30);
                 let t48 = -t37;
                 let t49 = -t41;
                 let t50 = -t44;
@@ -7531,9 +7557,9 @@ impl FrameKinematics<7> for Panda {
                 let t69 = mul_add(-t31, t67, -t21 * t68);
                 let t70 = mul_add(t19, t68, t31 * t66);
                 let t71 = mul_add(t21, t66, -t19 * t67);
-                let t72 = mul_add(p.d3, t4, mul_add(-p.a4, t28, t68));
-                let t73 = mul_add(-t4, t58, t14 * t72);
-                let t74 = mul_add(-t13, t72, t4 * t56);
+                let t72 = mul_add(p.d3, t3, mul_add(-p.a4, t28, t68));
+                let t73 = mul_add(-t3, t58, t14 * t72);
+                let t74 = mul_add(-t13, t72, t3 * t56);
                 let t75 = mul_add(-t14, t56, t13 * t58);
                 let t76 = t1 * t72;
                 let t77 = t0 * t72;
@@ -7561,7 +7587,7 @@ impl FrameKinematics<7> for Panda {
                 out[(2, 5)] = t61;
                 out[(2, 6)] = 0.0;
                 out[(3, 0)] = 0.0;
-                out[(3, 1)] = t2;
+                out[(3, 1)] = t12;
                 out[(3, 2)] = t13;
                 out[(3, 3)] = t24;
                 out[(3, 4)] = t23;
@@ -7576,7 +7602,7 @@ impl FrameKinematics<7> for Panda {
                 out[(4, 6)] = t50;
                 out[(5, 0)] = 1.0;
                 out[(5, 1)] = 0.0;
-                out[(5, 2)] = t4;
+                out[(5, 2)] = t3;
                 out[(5, 3)] = t31;
                 out[(5, 4)] = t30;
                 out[(5, 5)] = t48;
@@ -7611,13 +7637,15 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
     const ORIENTATION: Option<usize> = Some(3);
     fn value_into(&self, q: &SVector<f64, 7>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
-        let (t12, t13) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10, t12], [t1, t3, t5, t7, t9, t11, t13]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t14 = t0 * t4;
         let t15 = t1 * t3;
         let t16 = mul_add(t5, t15, -t14);
@@ -7685,58 +7713,60 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 7>, out: &mut SMatrix<f64, 6, 7>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let t2 = -t0;
-        let (t3, t4) = sin_cos(q[1]);
-        let (t5, t6) = sin_cos(q[2]);
-        let (t7, t8) = sin_cos(q[3]);
-        let (t9, t10) = sin_cos(q[4]);
-        let (t11, t12) = sin_cos(q[5]);
-        let t13 = t4 * t7;
-        let t14 = t4 * t8;
-        let t15 = t3 * t5;
-        let t16 = t9 * t15;
-        let t17 = t10 * t15;
-        let t18 = t1 * t3;
-        let t19 = t0 * t3;
-        let t20 = t0 * t5;
-        let t21 = t1 * t4;
-        let t22 = mul_add(t6, t21, -t20);
-        let t23 = t0 * t6;
-        let t24 = mul_add(-t5, t21, -t23);
-        let t25 = mul_add(t1, t5, t23 * t4);
-        let t26 = mul_add(-t20, t4, t1 * t6);
-        let t27 = t18 * t7;
-        let t28 = mul_add(t8, t22, t27);
-        let t29 = t18 * t8;
-        let t30 = mul_add(-t7, t22, t29);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t12 = -t0;
+        let t13 = t3 * t6;
+        let t14 = t3 * t7;
+        let t15 = t2 * t4;
+        let t16 = t8 * t15;
+        let t17 = t9 * t15;
+        let t18 = t1 * t2;
+        let t19 = t0 * t2;
+        let t20 = t0 * t4;
+        let t21 = t1 * t3;
+        let t22 = mul_add(t5, t21, -t20);
+        let t23 = t0 * t5;
+        let t24 = mul_add(-t4, t21, -t23);
+        let t25 = mul_add(t1, t4, t23 * t3);
+        let t26 = mul_add(-t20, t3, t1 * t5);
+        let t27 = t18 * t6;
+        let t28 = mul_add(t7, t22, t27);
+        let t29 = t18 * t7;
+        let t30 = mul_add(-t6, t22, t29);
         let t31 = -t24;
-        let t32 = t19 * t7;
-        let t33 = mul_add(t8, t25, t32);
-        let t34 = t19 * t8;
-        let t35 = mul_add(-t7, t25, t34);
+        let t32 = t19 * t6;
+        let t33 = mul_add(t7, t25, t32);
+        let t34 = t19 * t7;
+        let t35 = mul_add(-t6, t25, t34);
         let t36 = -t26;
-        let t37 = t3 * t6;
-        let t38 = mul_add(-t8, t37, t13);
-        let t39 = mul_add(t7, t37, t14);
+        let t37 = t2 * t5;
+        let t38 = mul_add(-t7, t37, t13);
+        let t39 = mul_add(t6, t37, t14);
         let t40 = -t15;
-        let t41 = mul_add(t9, t24, t10 * t28);
-        let t42 = t10 * t24;
-        let t43 = mul_add(-t9, t28, t42);
-        let t44 = mul_add(t9, t26, t10 * t33);
-        let t45 = t10 * t26;
-        let t46 = mul_add(-t9, t33, t45);
-        let t47 = mul_add(t10, t38, t16);
-        let t48 = mul_add(-t9, t38, t17);
-        let t49 = mul_add(t11, t30, t12 * t41);
-        let t50 = t12 * t30;
-        let t51 = mul_add(-t11, t41, t50);
+        let t41 = mul_add(t8, t24, t9 * t28);
+        let t42 = t9 * t24;
+        let t43 = mul_add(-t8, t28, t42);
+        let t44 = mul_add(t8, t26, t9 * t33);
+        let t45 = t9 * t26;
+        let t46 = mul_add(-t8, t33, t45);
+        let t47 = mul_add(t9, t38, t16);
+        let t48 = mul_add(-t8, t38, t17);
+        let t49 = mul_add(t10, t30, t11 * t41);
+        let t50 = t11 * t30;
+        let t51 = mul_add(-t10, t41, t50);
         let t52 = -t43;
-        let t53 = t12 * t35;
-        let t54 = mul_add(-t11, t44, t53);
+        let t53 = t11 * t35;
+        let t54 = mul_add(-t10, t44, t53);
         let t55 = -t46;
-        let t56 = t12 * t39;
-        let t57 = mul_add(-t11, t47, t56);
+        let t56 = t11 * t39;
+        let t57 = mul_add(-t10, t47, t56);
         let t58 = -t48;
         let t59 = -t51;
         let t60 = -t54;
@@ -7748,74 +7778,74 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         );
         let t63 = -t25;
         let t64 = -t26;
-        let t65 = mul_add(t8, t63, -t32);
-        let t66 = mul_add(-t7, t63, -t34);
-        let t67 = mul_add(t9, t64, t10 * t65);
-        let t68 = mul_add(t11, t66, t12 * t67);
+        let t65 = mul_add(t7, t63, -t32);
+        let t66 = mul_add(-t6, t63, -t34);
+        let t67 = mul_add(t8, t64, t9 * t65);
+        let t68 = mul_add(t10, t66, t11 * t67);
         let t69 = mul_add(
             p.a7,
             t68,
             mul_add(p.d5, t66, mul_add(p.a5, t65, mul_add(p.a4, t63, -t19 * p.d3))),
         );
-        let t70 = mul_add(t13, t1, -t29 * t6);
-        let t71 = mul_add(t27, t6, t14 * t1);
-        let t72 = mul_add(t16, t1, t10 * t70);
-        let t73 = mul_add(t11, t71, t12 * t72);
-        let t74 = t6 * p.a4;
+        let t70 = mul_add(t13, t1, -t29 * t5);
+        let t71 = mul_add(t27, t5, t14 * t1);
+        let t72 = mul_add(t16, t1, t9 * t70);
+        let t73 = mul_add(t10, t71, t11 * t72);
+        let t74 = t5 * p.a4;
         let t75 = mul_add(
             p.a7,
             t73,
             mul_add(p.d5, t71, mul_add(p.a5, t70, mul_add(-t18, t74, p.d3 * t21))),
         );
         let t76 = -t22;
-        let t77 = mul_add(t9, t76, t42 * t8);
-        let t78 = t7 * t11;
-        let t79 = mul_add(-t24, t78, t12 * t77);
-        let t80 = t7 * p.d5;
-        let t81 = t8 * p.a5;
+        let t77 = mul_add(t8, t76, t42 * t7);
+        let t78 = t6 * t10;
+        let t79 = mul_add(-t24, t78, t11 * t77);
+        let t80 = t6 * p.d5;
+        let t81 = t7 * p.a5;
         let t82 = p.a4 + t81 - t80;
         let t83 = mul_add(t24, t82, p.a7 * t79);
         let t84 = -t28;
-        let t85 = mul_add(t11, t84, t50 * t10);
+        let t85 = mul_add(t10, t84, t50 * t9);
         let t86 = mul_add(p.a7, t85, mul_add(p.d5, t84, p.a5 * t30));
-        let t87 = t12 * p.a7;
+        let t87 = t11 * p.a7;
         let t88 = t43 * t87;
         let t89 = p.a7 * t51;
-        let t90 = mul_add(t13, t0, -t34 * t6);
-        let t91 = mul_add(t32, t6, t14 * t0);
-        let t92 = mul_add(t16, t0, t10 * t90);
-        let t93 = mul_add(t11, t91, t12 * t92);
+        let t90 = mul_add(t13, t0, -t34 * t5);
+        let t91 = mul_add(t32, t5, t14 * t0);
+        let t92 = mul_add(t16, t0, t9 * t90);
+        let t93 = mul_add(t10, t91, t11 * t92);
         let t94 = mul_add(
             p.a7,
             t93,
-            mul_add(p.d5, t91, mul_add(p.a5, t90, mul_add(-t19, t74, p.d3 * t0 * t4))),
+            mul_add(p.d5, t91, mul_add(p.a5, t90, mul_add(-t19, t74, p.d3 * t0 * t3))),
         );
-        let t95 = mul_add(t9, t63, t45 * t8);
-        let t96 = mul_add(-t26, t78, t12 * t95);
+        let t95 = mul_add(t8, t63, t45 * t7);
+        let t96 = mul_add(-t26, t78, t11 * t95);
         let t97 = p.a4 + t81 - t80;
         let t98 = mul_add(t26, t97, p.a7 * t96);
         let t99 = -t33;
-        let t100 = mul_add(t11, t99, t53 * t10);
+        let t100 = mul_add(t10, t99, t53 * t9);
         let t101 = mul_add(p.a7, t100, mul_add(p.d5, t99, p.a5 * t35));
         let t102 = t46 * t87;
         let t103 = p.a7 * t54;
-        let t104 = t3 * t7;
-        let t105 = t3 * t8;
-        let t106 = mul_add(-t14, t6, -t104);
-        let t107 = mul_add(t13, t6, -t105);
-        let t108 = mul_add(t10, t106, t4 * t5 * t9);
-        let t109 = mul_add(t11, t107, t12 * t108);
+        let t104 = t2 * t6;
+        let t105 = t2 * t7;
+        let t106 = mul_add(-t14, t5, -t104);
+        let t107 = mul_add(t13, t5, -t105);
+        let t108 = mul_add(t9, t106, t3 * t4 * t8);
+        let t109 = mul_add(t10, t107, t11 * t108);
         let t110 = mul_add(
             p.a7,
             t109,
-            mul_add(p.d5, t107, mul_add(p.a5, t106, mul_add(-t4, t74, -p.d3 * t3))),
+            mul_add(p.d5, t107, mul_add(p.a5, t106, mul_add(-t3, t74, -p.d3 * t2))),
         );
-        let t111 = mul_add(t17, t8, t9 * t37);
-        let t112 = mul_add(-t104, t5 * t11, t12 * t111);
-        let t113 = mul_add(-t104, p.d5, mul_add(t105, p.a5, p.a4 * t3));
-        let t114 = mul_add(t5, t113, p.a7 * t112);
+        let t111 = mul_add(t17, t7, t8 * t37);
+        let t112 = mul_add(-t104, t4 * t10, t11 * t111);
+        let t113 = mul_add(-t104, p.d5, mul_add(t105, p.a5, p.a4 * t2));
+        let t114 = mul_add(t4, t113, p.a7 * t112);
         let t115 = -t38;
-        let t116 = mul_add(t11, t115, t56 * t10);
+        let t116 = mul_add(t10, t115, t56 * t9);
         let t117 = mul_add(p.a7, t116, mul_add(p.d5, t115, p.a5 * t39));
         let t118 = t48 * t87;
         let t119 = p.a7 * t57;
@@ -7841,7 +7871,7 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         out[(2, 5)] = t119;
         out[(2, 6)] = 0.0;
         out[(3, 0)] = 0.0;
-        out[(3, 1)] = t2;
+        out[(3, 1)] = t12;
         out[(3, 2)] = t18;
         out[(3, 3)] = t31;
         out[(3, 4)] = t30;
@@ -7856,7 +7886,7 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         out[(4, 6)] = t60;
         out[(5, 0)] = 1.0;
         out[(5, 1)] = 0.0;
-        out[(5, 2)] = t4;
+        out[(5, 2)] = t3;
         out[(5, 3)] = t40;
         out[(5, 4)] = t39;
         out[(5, 5)] = t58;
@@ -7869,12 +7899,14 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         out: &mut SMatrix<f64, 6, 7>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t7 * t12;
         let t14 = t3 * t6;
@@ -8314,12 +8346,14 @@ impl TaskMap<7, 6> for PandaFlange<'_> {
         out: &mut SVector<f64, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t7 * t12;
         let t14 = t3 * t6;
@@ -9451,12 +9485,14 @@ impl Panda {
         out: &mut SMatrix<f64, 7, 43>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qd[0] * t1;
         let t13 = t0 * qd[0];
         let t14 = qd[1] * t13;
@@ -10210,12 +10246,14 @@ impl Panda {
         qd: &SVector<f64, 7>,
     ) -> SVector<f64, 43> {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qd[0] * t1;
         let t13 = -(t12 * qd[1]);
         let t14 = t0 * qd[0];
@@ -10542,12 +10580,14 @@ impl StandardRegressor<7, 70> for Panda {
         out: &mut SMatrix<f64, 7, 70>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qd[0] * t1;
         let t13 = qdd[0] * t0;
         let t14 = -t13;
@@ -11674,12 +11714,14 @@ impl BaseRegressor<7, 43> for Panda {
         out: &mut SMatrix<f64, 7, 43>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
-        let (t10, t11) = sin_cos(q[6]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
         let t12 = qdd[0] * t0;
         let t13 = -t12;
         let t14 = qdd[0] * t1;

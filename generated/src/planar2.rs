@@ -147,8 +147,7 @@ impl Dynamics<2> for Planar2 {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 2>, out: &mut SVector<f64, 2>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = t0 * t2;
         let t5 = mul_add(t1, t3, -t4);
         let t6 = 9.81 * t5;
@@ -174,8 +173,7 @@ impl Dynamics<2> for Planar2 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = qd[0] + qd[1];
         let t5 = mul_add(-p.l1, qd[0] * qd[0], 9.81 * t0);
         let t6 = mul_add(p.l1, qdd[0], 9.81 * t1);
@@ -204,8 +202,7 @@ impl Dynamics<2> for Planar2 {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 2>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = mul_add(-t1, t2, -t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(t0, prepared[8], -t5 * prepared[0]);
@@ -260,8 +257,7 @@ impl CoriolisMatrix<2> for Planar2 {
         gravity: &mut SVector<f64, 2>,
     ) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = t0 * t2;
         let t5 = mul_add(t1, t3, -t4);
         let t6 = 9.81 * t5;
@@ -470,8 +466,7 @@ impl FrameKinematics<2> for Planar2 {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = mul_add(t1, t3, -t0 * t2);
                 let t5 = mul_add(-t1, t2, -t0 * t3);
                 let t6 = -t5;
@@ -526,8 +521,7 @@ impl FrameKinematics<2> for Planar2 {
             1 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = mul_add(t1, t3, -t0 * t2);
                 let t5 = mul_add(t1, t2, t0 * t3);
                 let t6 = p.l2 * t4;

@@ -420,8 +420,7 @@ impl FrameKinematics<2> for Planar2Contact {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = mul_add(-t0, t2, t1 * t3);
                 let t5 = mul_add(-t0, t3, -t1 * t2);
                 let t6 = -t5;
@@ -476,8 +475,7 @@ impl FrameKinematics<2> for Planar2Contact {
             1 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = mul_add(-t0, t2, t1 * t3);
                 let t5 = mul_add(t0, t3, t1 * t2);
                 let t6 = p.l2 * t4;
@@ -518,8 +516,7 @@ impl TaskMap<2, 2> for Planar2ContactTip<'_> {
     const COORDINATES: [&'static str; 2] = ["x", "y"];
     fn value_into(&self, q: &SVector<f64, 2>, out: &mut SVector<f64, 2>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = mul_add(-t0, t2, t1 * t3);
         let t5 = mul_add(t0, t3, t1 * t2);
         let t6 = mul_add(p.l2, t4, p.l1 * t1);
@@ -529,8 +526,7 @@ impl TaskMap<2, 2> for Planar2ContactTip<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 2>, out: &mut SMatrix<f64, 2, 2>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = mul_add(-t0, t2, t1 * t3);
         let t5 = mul_add(-t0, t3, -t1 * t2);
         let t6 = p.l2 * t4;
@@ -549,8 +545,7 @@ impl TaskMap<2, 2> for Planar2ContactTip<'_> {
         out: &mut SMatrix<f64, 2, 2>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = mul_add(-t0, t3, -t1 * t2);
         let t5 = p.l2 * t4;
         let t6 = mul_add(-p.l1, t0, t5);
@@ -575,8 +570,7 @@ impl TaskMap<2, 2> for Planar2ContactTip<'_> {
         out: &mut SVector<f64, 2>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = mul_add(-t0, t3, -t1 * t2);
         let t5 = p.l2 * t4;
         let t6 = mul_add(-p.l1, t0, t5);

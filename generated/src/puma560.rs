@@ -452,11 +452,13 @@ impl Dynamics<6> for Puma560 {
     fn mass_matrix_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
         let t11 = t8 * prepared[3];
         let t12 = mul_add(t9, prepared[2], t11);
@@ -631,11 +633,13 @@ impl Dynamics<6> for Puma560 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t1 * qd[0];
         let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
         let t12 = t0 * qd[0];
@@ -1094,11 +1098,13 @@ impl Dynamics<6> for Puma560 {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(t1, t2, t0 * t3);
         let t11 = 9.81 * t10;
         let t12 = mul_add(t1, t3, -t0 * t2);
@@ -1150,11 +1156,13 @@ impl Dynamics<6> for Puma560 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t0 * qd[0];
         let t11 = qd[1] * t10;
         let t12 = t1 * qd[0];
@@ -1640,11 +1648,13 @@ impl Dynamics<6> for Puma560 {
     fn kinetic_energy(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(t1, t2, t0 * t3);
         let t11 = qd[0] * t10;
         let t12 = mul_add(-t0, t2, t1 * t3);
@@ -1778,11 +1788,13 @@ impl Dynamics<6> for Puma560 {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 6>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(-t1, t2, -t0 * t3);
         let t11 = 9.81 * t10;
         let t12 = mul_add(-t1, t3, t0 * t2);
@@ -1836,11 +1848,13 @@ impl MassMatrixDot<6> for Puma560 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t9 * prepared[0];
         let t11 = t8 * prepared[1];
         let t12 = t8 * prepared[0];
@@ -2299,11 +2313,13 @@ impl CoriolisMatrix<6> for Puma560 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(-t8, prepared[1], t9 * prepared[0]);
         let t11 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
         let t12 = t8 * prepared[3];
@@ -3044,11 +3060,13 @@ impl CoriolisMatrix<6> for Puma560 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(t1, t2, t0 * t3);
         let t11 = 9.81 * t10;
         let t12 = mul_add(t1, t3, -t0 * t2);
@@ -5175,8 +5193,7 @@ impl FrameKinematics<6> for Puma560 {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = t1 * t3;
                 let t5 = -(t1 * t2);
                 let t6 = t0 * t3;
@@ -5201,14 +5218,12 @@ impl FrameKinematics<6> for Puma560 {
             }
             2 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let t2 = -t0;
-                let (t3, t4) = sin_cos(q[1]);
-                let (t5, t6) = sin_cos(q[2]);
-                let t7 = t3 * t6;
-                let t8 = t4 * t5;
-                let t9 = t3 * t5;
-                let t10 = t4 * t6;
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
+                let t6 = -t0;
+                let t7 = t2 * t5;
+                let t8 = t3 * t4;
+                let t9 = t2 * t4;
+                let t10 = t3 * t5;
                 let t11 = t10 - t9;
                 let t12 = t1 * t11;
                 let t13 = -t8 - t7;
@@ -5219,12 +5234,12 @@ impl FrameKinematics<6> for Puma560 {
                 let t18 = t0 * t17;
                 let t19 = t7 + t8;
                 let t20 = t10 - t9;
-                let t21 = t4 * p.a2;
+                let t21 = t3 * p.a2;
                 let t22 = mul_add(p.d3, t0, mul_add(p.a3, t12, t1 * t21));
                 let t23 = mul_add(-p.d3, t1, mul_add(p.a3, t16, t0 * t21));
-                let t24 = mul_add(p.a3, t19, mul_add(p.a2, t3, p.d1));
+                let t24 = mul_add(p.a3, t19, mul_add(p.a2, t2, p.d1));
                 rotation[(0, 0)] = t12;
-                rotation[(0, 1)] = t2;
+                rotation[(0, 1)] = t6;
                 rotation[(0, 2)] = t14;
                 rotation[(1, 0)] = t16;
                 rotation[(1, 1)] = t1;
@@ -5239,10 +5254,12 @@ impl FrameKinematics<6> for Puma560 {
             }
             3 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
+                let ([t0, t2, t4, t6], [t1, t3, t5, t7]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                ]);
                 let t8 = t2 * t5;
                 let t9 = t3 * t4;
                 let t10 = t2 * t4;
@@ -5297,11 +5314,13 @@ impl FrameKinematics<6> for Puma560 {
             }
             4 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
+                let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                ]);
                 let t10 = t2 * t5;
                 let t11 = t3 * t4;
                 let t12 = t2 * t4;
@@ -5360,12 +5379,14 @@ impl FrameKinematics<6> for Puma560 {
             }
             5 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
-                let (t10, t11) = sin_cos(q[5]);
+                let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                    q[5],
+                ]);
                 let t12 = t2 * t5;
                 let t13 = t3 * t4;
                 let t14 = t2 * t4;
@@ -5483,8 +5504,7 @@ impl FrameKinematics<6> for Puma560 {
             1 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = -t1;
                 let t5 = t3 * p.a2;
                 let t6 = t1 * t5;
@@ -5534,9 +5554,7 @@ impl FrameKinematics<6> for Puma560 {
             2 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = -t1;
                 let t7 = t2 * t4;
                 let t8 = t3 * t5;
@@ -5599,9 +5617,7 @@ impl FrameKinematics<6> for Puma560 {
             }
             3 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = t2 * t5;
                 let t7 = t3 * t4;
                 let t8 = t2 * t4;
@@ -5671,10 +5687,12 @@ impl FrameKinematics<6> for Puma560 {
             }
             4 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
+                let ([t0, t2, t4, t6], [t1, t3, t5, t7]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                ]);
                 let t8 = t2 * t5;
                 let t9 = t3 * t4;
                 let t10 = t2 * t4;
@@ -5749,11 +5767,13 @@ impl FrameKinematics<6> for Puma560 {
             }
             5 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
+                let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                ]);
                 let t10 = t2 * t5;
                 let t11 = t3 * t4;
                 let t12 = t2 * t4;
@@ -5859,12 +5879,14 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
     const ORIENTATION: Option<usize> = Some(3);
     fn value_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t3 * t4;
         let t14 = t2 * t4;
@@ -5911,11 +5933,13 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+        ]);
         let t10 = t2 * t5;
         let t11 = t3 * t4;
         let t12 = t2 * t4;
@@ -6002,11 +6026,13 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         out: &mut SMatrix<f64, 6, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+        ]);
         let t10 = t2 * t5;
         let t11 = t3 * t4;
         let t12 = t2 * t4;
@@ -6154,11 +6180,13 @@ impl TaskMap<6, 6> for Puma560Flange<'_> {
         out: &mut SVector<f64, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+        ]);
         let t10 = t2 * t5;
         let t11 = t3 * t4;
         let t12 = t2 * t4;
@@ -6852,11 +6880,13 @@ impl Puma560 {
         out: &mut SMatrix<f64, 6, 36>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = 9.81 * t1;
         let t11 = t1 * qd[0];
         let t12 = t11 * t11;
@@ -7406,11 +7436,13 @@ impl Puma560 {
         qd: &SVector<f64, 6>,
     ) -> SVector<f64, 36> {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t1 * qd[0];
         let t11 = qd[1] * t10;
         let t12 = t0 * qd[0];
@@ -7698,11 +7730,13 @@ impl StandardRegressor<6, 60> for Puma560 {
         out: &mut SMatrix<f64, 6, 60>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = p.a3 * p.a3;
         let t11 = p.d3 * p.d3;
         let t12 = t10 + t11;
@@ -8593,11 +8627,13 @@ impl BaseRegressor<6, 36> for Puma560 {
         out: &mut SMatrix<f64, 6, 36>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = qdd[0] * t0;
         let t11 = qdd[0] * t1;
         let t12 = 9.81 * t1;

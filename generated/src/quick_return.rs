@@ -199,19 +199,18 @@ impl Dynamics<3> for QuickReturn {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let t2 = q[1] - 1.5707963267948966;
-        let (t3, t4) = sin_cos(t2);
-        let (t5, t6) = sin_cos(q[1]);
-        let t7 = mul_add(t1, t3, -t0 * t4);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+        let t4 = q[1] - 1.5707963267948966;
+        let (t5, t6) = sin_cos(t4);
+        let t7 = mul_add(t1, t5, -t0 * t6);
         let t8 = prepared[4] * t7;
-        let t9 = mul_add(-t0, t5 * prepared[8], p.m2 * t8);
+        let t9 = mul_add(-t0, t2 * prepared[8], p.m2 * t8);
         let t10 = -t8;
-        let t11 = mul_add(t1, t6 * prepared[8], p.m2 * t10);
+        let t11 = mul_add(t1, t3 * prepared[8], p.m2 * t10);
         let t12 = qd[0] * qd[0];
         let t13 = qd[1] * qd[1];
         let t14 = mul_add(-t0, t1 * prepared[6] * t12, t11 * t13);
-        let t15 = mul_add(t6, t5 * prepared[9] * t13, t9 * t12);
+        let t15 = mul_add(t3, t2 * prepared[9] * t13, t9 * t12);
         out[0] = t14;
         out[1] = t15;
         out[2] = 0.0;
@@ -240,23 +239,22 @@ impl Dynamics<3> for QuickReturn {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let t2 = q[1] - 1.5707963267948966;
-        let (t3, t4) = sin_cos(t2);
-        let (t5, t6) = sin_cos(q[1]);
-        let t7 = mul_add(t1, t4, t0 * t3);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+        let t4 = q[1] - 1.5707963267948966;
+        let (t5, t6) = sin_cos(t4);
+        let t7 = mul_add(t1, t6, t0 * t5);
         let t8 = prepared[4] * t7;
         let t9 = t1 * prepared[6];
         let t10 = mul_add(t1, t9, prepared[7]);
         let t11 = t1 * prepared[8];
-        let t12 = mul_add(t5, t11, p.m2 * t8);
-        let t13 = t5 * prepared[9];
-        let t14 = mul_add(t5, t13, prepared[10]);
-        let t15 = mul_add(t1, t3, -t0 * t4);
+        let t12 = mul_add(t2, t11, p.m2 * t8);
+        let t13 = t2 * prepared[9];
+        let t14 = mul_add(t2, t13, prepared[10]);
+        let t15 = mul_add(t1, t5, -t0 * t6);
         let t16 = prepared[4] * t15;
-        let t17 = mul_add(-t0, t5 * prepared[8], p.m2 * t16);
+        let t17 = mul_add(-t0, t2 * prepared[8], p.m2 * t16);
         let t18 = -t16;
-        let t19 = mul_add(t6, t11, p.m2 * t18);
+        let t19 = mul_add(t3, t11, p.m2 * t18);
         let t20 = qd[0] * qd[0];
         let t21 = qd[1] * qd[1];
         let t22 = mul_add(
@@ -267,7 +265,7 @@ impl Dynamics<3> for QuickReturn {
         let t23 = mul_add(
             qdd[1],
             t14,
-            mul_add(qdd[0], t12, mul_add(t6, t13 * t21, t17 * t20)),
+            mul_add(qdd[0], t12, mul_add(t3, t13 * t21, t17 * t20)),
         );
         let t24 = qdd[2] * prepared[19];
         out[0] = t22;
@@ -320,21 +318,20 @@ impl MassMatrixDot<3> for QuickReturn {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let t2 = q[1] - 1.5707963267948966;
-        let (t3, t4) = sin_cos(t2);
-        let (t5, t6) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+        let t4 = q[1] - 1.5707963267948966;
+        let (t5, t6) = sin_cos(t4);
         let t7 = t0 * qd[0];
         let t8 = t1 * prepared[16] * t7;
-        let t9 = t6 * qd[1];
-        let t10 = t5 * prepared[17] * t9;
-        let t11 = t0 * t4;
-        let t12 = t1 * t3;
+        let t9 = t3 * qd[1];
+        let t10 = t2 * prepared[17] * t9;
+        let t11 = t0 * t6;
+        let t12 = t1 * t5;
         let t13 = t12 - t11;
         let t14 = t11 - t12;
         let t15 = mul_add(qd[1], t14, qd[0] * t13);
         let t16 = prepared[4] * t15;
-        let t17 = mul_add(-t5, t7, t1 * t9);
+        let t17 = mul_add(-t2, t7, t1 * t9);
         let t18 = mul_add(prepared[8], t17, p.m2 * t16);
         out[(0, 0)] = t8;
         out[(1, 0)] = t18;
@@ -357,18 +354,17 @@ impl CoriolisMatrix<3> for QuickReturn {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let t2 = q[1] - 1.5707963267948966;
-        let (t3, t4) = sin_cos(t2);
-        let (t5, t6) = sin_cos(q[1]);
-        let t7 = mul_add(t1, t3, -t0 * t4);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+        let t4 = q[1] - 1.5707963267948966;
+        let (t5, t6) = sin_cos(t4);
+        let t7 = mul_add(t1, t5, -t0 * t6);
         let t8 = prepared[4] * t7;
-        let t9 = mul_add(-t0, t5 * prepared[8], p.m2 * t8);
+        let t9 = mul_add(-t0, t2 * prepared[8], p.m2 * t8);
         let t10 = -t8;
-        let t11 = mul_add(t1, t6 * prepared[8], p.m2 * t10);
+        let t11 = mul_add(t1, t3 * prepared[8], p.m2 * t10);
         let t12 = qd[0] * t9;
         let t13 = qd[1] * t11;
-        let t14 = qd[1] * t6 * t5 * prepared[9];
+        let t14 = qd[1] * t3 * t2 * prepared[9];
         let t15 = qd[0] * t0 * t1 * prepared[18];
         out[(0, 0)] = t15;
         out[(0, 1)] = t13;
@@ -391,25 +387,24 @@ impl CoriolisMatrix<3> for QuickReturn {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let t2 = q[1] - 1.5707963267948966;
-        let (t3, t4) = sin_cos(t2);
-        let (t5, t6) = sin_cos(q[1]);
-        let t7 = mul_add(t1, t4, t0 * t3);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+        let t4 = q[1] - 1.5707963267948966;
+        let (t5, t6) = sin_cos(t4);
+        let t7 = mul_add(t1, t6, t0 * t5);
         let t8 = prepared[4] * t7;
         let t9 = mul_add(t1, t1 * prepared[6], prepared[7]);
         let t10 = t1 * prepared[8];
-        let t11 = mul_add(t5, t10, p.m2 * t8);
-        let t12 = t5 * prepared[9];
-        let t13 = mul_add(t5, t12, prepared[10]);
-        let t14 = mul_add(t1, t3, -t0 * t4);
+        let t11 = mul_add(t2, t10, p.m2 * t8);
+        let t12 = t2 * prepared[9];
+        let t13 = mul_add(t2, t12, prepared[10]);
+        let t14 = mul_add(t1, t5, -t0 * t6);
         let t15 = prepared[4] * t14;
-        let t16 = mul_add(-t0, t5 * prepared[8], p.m2 * t15);
+        let t16 = mul_add(-t0, t2 * prepared[8], p.m2 * t15);
         let t17 = -t15;
-        let t18 = mul_add(t6, t10, p.m2 * t17);
+        let t18 = mul_add(t3, t10, p.m2 * t17);
         let t19 = qd[0] * t16;
         let t20 = qd[1] * t18;
-        let t21 = qd[1] * t6 * t12;
+        let t21 = qd[1] * t3 * t12;
         let t22 = qd[0] * t0 * t1 * prepared[18];
         m[(0, 0)] = t9;
         m[(1, 0)] = t11;
@@ -674,8 +669,7 @@ impl ReducedMap<3, 1> for QuickReturn {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[2]]);
         let t4 = cos(q[1]);
         let t5 = p.r * t3;
         let t6 = p.d + t5;
@@ -713,9 +707,7 @@ impl ReducedMap<3, 1> for QuickReturn {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[2], q[1]]);
         let t6 = p.r * t3;
         let t7 = p.d + t6;
         let t8 = t2 * p.r;
@@ -782,11 +774,9 @@ impl ReducedDynamics<3, 1> for QuickReturn {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[2]);
-        let t4 = q[1] - 1.5707963267948966;
-        let (t5, t6) = sin_cos(t4);
-        let (t7, t8) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[2], q[1]]);
+        let t6 = q[1] - 1.5707963267948966;
+        let (t7, t8) = sin_cos(t6);
         let t9 = p.r * t3;
         let t10 = p.d + t9;
         let t11 = t2 * p.r;
@@ -797,25 +787,25 @@ impl ReducedDynamics<3, 1> for QuickReturn {
         let t16 = mul_add(-t0, t10, t12);
         let t17 = mul_add(t9, t0, -t12);
         let t18 = -t17;
-        let t19 = t8 * p.s;
+        let t19 = t5 * p.s;
         let t20 = t14 * t19;
         let t21 = mul_add(t15, t15, t14 * t14);
         let t22 = sqrt(t21);
         let t23 = 1.0 / t20;
-        let t24 = mul_add(t1, t6, t0 * t5);
+        let t24 = mul_add(t1, t8, t0 * t7);
         let t25 = prepared[4] * t24;
         let t26 = mul_add(t1, t1 * prepared[6], prepared[7]);
-        let t27 = mul_add(t1, t7 * prepared[8], p.m2 * t25);
-        let t28 = mul_add(t7, t7 * prepared[9], prepared[10]);
-        let t29 = mul_add(t1, t5, -t0 * t6);
+        let t27 = mul_add(t1, t4 * prepared[8], p.m2 * t25);
+        let t28 = mul_add(t4, t4 * prepared[9], prepared[10]);
+        let t29 = mul_add(t1, t7, -t0 * t8);
         let t30 = prepared[4] * t29;
-        let t31 = t0 * t7;
+        let t31 = t0 * t4;
         let t32 = mul_add(-prepared[8], t31, p.m2 * t30);
         let t33 = -t30;
-        let t34 = t1 * t8;
+        let t34 = t1 * t5;
         let t35 = mul_add(prepared[8], t34, p.m2 * t33);
-        let t36 = t8 * prepared[20];
-        let t37 = t8 * t36;
+        let t36 = t5 * prepared[20];
+        let t37 = t5 * t36;
         let t38 = mul_add(t0, t0 * prepared[0], t37);
         let t39 = sqrt(t38);
         let t40 = t22 * t39;
@@ -827,13 +817,13 @@ impl ReducedDynamics<3, 1> for QuickReturn {
         let t46 = mul_add(-t36, t45, p.s);
         let t47 = t23 * t46;
         let t48 = t15 * t47;
-        let t49 = t7 * t48;
+        let t49 = t4 * t48;
         let t50 = mul_add(t17, t42, -t18 * t19);
         let t51 = t23 * t50;
         let t52 = mul_add(qd[2], t51, mul_add(qd[1], t49, qd[0] * t44));
         let t53 = mul_add(-t0, t17, -t1 * t15);
         let t54 = t41 * prepared[22];
-        let t55 = t8 * t54;
+        let t55 = t5 * t54;
         let t56 = mul_add(p.l, t53, t0 * t16 * t55);
         let t57 = t23 * t56;
         let t58 = mul_add(t17, t55, -p.l * t18);
@@ -858,7 +848,7 @@ impl ReducedDynamics<3, 1> for QuickReturn {
         let t77 = mul_add(-prepared[28], t61, -p.s * qd[0] * t32);
         let t78 = t23 * t77;
         let t79 = t15 * t78;
-        let t80 = mul_add(t8, t79, mul_add(t28, t62, t27 * t52));
+        let t80 = mul_add(t5, t79, mul_add(t28, t62, t27 * t52));
         let (det, scale) = (t20, t40);
         if !(det.abs() > 1e-9 * scale) {
             return Err(SingularConfiguration {
@@ -940,8 +930,7 @@ impl Constraints<3, 2> for QuickReturn {
     /// `Φ(Q)`.
     fn constraint_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 2>) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[2]]);
         let t4 = sin(q[1]);
         let t5 = mul_add(p.r, t3, p.d);
         let t6 = mul_add(-p.r, t1 * t2, t0 * t5);
@@ -958,8 +947,7 @@ impl Constraints<3, 2> for QuickReturn {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[2]]);
         let t4 = cos(q[1]);
         let t5 = p.s * t4;
         let t6 = p.r * t3;
@@ -983,8 +971,7 @@ impl Constraints<3, 2> for QuickReturn {
         out: &mut SVector<f64, 2>,
     ) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[2]]);
         let t4 = p.r * t3;
         let t5 = sin(q[1]);
         let t6 = p.d + t4;

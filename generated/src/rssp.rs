@@ -191,9 +191,7 @@ impl Dynamics<4> for Rssp {
     fn mass_matrix_into(&self, q: &SVector<f64, 4>, out: &mut SMatrix<f64, 4, 4>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * t5 * prepared[5];
         let t7 = mul_add(t1, t3, t0 * t2);
         let t8 = prepared[6] * t7;
@@ -229,9 +227,7 @@ impl Dynamics<4> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = mul_add(-t1, t2, t0 * t3);
         let t7 = prepared[6] * t6;
         let t8 = t5 * t7;
@@ -260,8 +256,7 @@ impl Dynamics<4> for Rssp {
     fn gravity_into(&self, q: &SVector<f64, 4>, out: &mut SVector<f64, 4>) {
         let prepared = &self.prepared;
         let t0 = cos(q[3]);
-        let (t1, t2) = sin_cos(q[0]);
-        let (t3, t4) = sin_cos(q[1]);
+        let ([t1, t3], [t2, t4]) = sin_cos_n([q[0], q[1]]);
         let t5 = t2 * t4 * prepared[15];
         let t6 = t1 * t3 * prepared[16];
         let t7 = t0 * prepared[17];
@@ -288,9 +283,7 @@ impl Dynamics<4> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = p.m3 * qdd[2];
         let t7 = t0 * t2;
         let t8 = t1 * t3;
@@ -345,9 +338,7 @@ impl Dynamics<4> for Rssp {
     fn kinetic_energy(&self, q: &SVector<f64, 4>, qd: &SVector<f64, 4>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * qd[0];
         let t7 = t4 * qd[1];
         let t8 = mul_add(-t3, t7, -t2 * t6);
@@ -391,9 +382,7 @@ impl MassMatrixDot<4> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = mul_add(-t1, t2, t0 * t3);
         let t7 = prepared[6] * t6;
         let t8 = t5 * t7;
@@ -435,9 +424,7 @@ impl CoriolisMatrix<4> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = mul_add(-t1, t2, t0 * t3);
         let t7 = prepared[6] * t6;
         let t8 = t5 * t7;
@@ -486,9 +473,7 @@ impl CoriolisMatrix<4> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * t5 * prepared[5];
         let t7 = t0 * t2;
         let t8 = t1 * t3;
@@ -890,9 +875,7 @@ impl ReducedMap<4, 1> for Rssp {
         out: &mut SMatrix<f64, 4, 1>,
     ) -> Result<(), SingularConfiguration> {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * t5 * prepared[4];
         let t7 = t3 * t5;
         let t8 = t5 * prepared[22] * t7;
@@ -935,9 +918,7 @@ impl ReducedMap<4, 1> for Rssp {
         out: &mut SMatrix<f64, 4, 1>,
     ) -> Result<(), SingularConfiguration> {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * t5;
         let t7 = prepared[4] * t6;
         let t8 = t3 * t5;
@@ -1013,9 +994,7 @@ impl ReducedDynamics<4, 1> for Rssp {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * t5;
         let t7 = prepared[4] * t6;
         let t8 = t0 * t2;
@@ -1183,9 +1162,7 @@ impl Constraints<4, 3> for Rssp {
     /// `Φ(Q)`.
     fn constraint_into(&self, q: &SVector<f64, 4>, out: &mut SVector<f64, 3>) {
         let p = &self.params;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t5 * p.l;
         let t7 = mul_add(t3, t6, mul_add(p.r, t1, -q[2]));
         let t8 = mul_add(t2, t6, mul_add(p.r, t0, -p.e));
@@ -1202,18 +1179,16 @@ impl Constraints<4, 3> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let t2 = p.r * t1;
-        let (t3, t4) = sin_cos(q[0]);
-        let (t5, t6) = sin_cos(q[1]);
-        let t7 = t6 * p.l;
-        let t8 = t4 * t7;
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
+        let t6 = p.r * t1;
+        let t7 = t5 * p.l;
+        let t8 = t3 * t7;
         let t9 = t7;
-        let t10 = t3 * prepared[2];
-        let t11 = t6 * t10;
-        let t12 = t4 * t5 * prepared[2];
+        let t10 = t2 * prepared[2];
+        let t11 = t5 * t10;
+        let t12 = t3 * t4 * prepared[2];
         let t13 = t0 * prepared[3];
-        let t14 = t5 * t10;
+        let t14 = t4 * t10;
         out[(0, 0)] = t11;
         out[(0, 1)] = t12;
         out[(0, 2)] = -1.0;
@@ -1221,7 +1196,7 @@ impl Constraints<4, 3> for Rssp {
         out[(1, 0)] = t8;
         out[(1, 1)] = t14;
         out[(1, 2)] = 0.0;
-        out[(1, 3)] = t2;
+        out[(1, 3)] = t6;
         out[(2, 0)] = 0.0;
         out[(2, 1)] = t9;
         out[(2, 2)] = 0.0;
@@ -1236,9 +1211,7 @@ impl Constraints<4, 3> for Rssp {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[3]);
-        let (t2, t3) = sin_cos(q[0]);
-        let (t4, t5) = sin_cos(q[1]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[3], q[0], q[1]]);
         let t6 = t4 * qd[1];
         let t7 = t3 * t5;
         let t8 = mul_add(t2, t6, -qd[0] * t7);

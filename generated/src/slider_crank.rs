@@ -161,8 +161,7 @@ impl Dynamics<2> for SliderCrank {
     fn mass_matrix_into(&self, q: &SVector<f64, 2>, out: &mut SMatrix<f64, 2, 2>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t2;
         let t5 = mul_add(-t1, t3, t4);
         let t6 = prepared[2] * t5;
@@ -183,8 +182,7 @@ impl Dynamics<2> for SliderCrank {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t3;
         let t5 = t1 * t2;
         let t6 = t4 + t5;
@@ -225,8 +223,7 @@ impl Dynamics<2> for SliderCrank {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t2;
         let t5 = mul_add(-t1, t3, t4);
         let t6 = prepared[2] * t5;
@@ -255,8 +252,7 @@ impl Dynamics<2> for SliderCrank {
     fn kinetic_energy(&self, q: &SVector<f64, 2>, qd: &SVector<f64, 2>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = p.r * qd[1];
         let t5 = t0 * t4;
         let t6 = t2 * qd[0];
@@ -296,8 +292,7 @@ impl MassMatrixDot<2> for SliderCrank {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t3;
         let t5 = t1 * t2;
         let t6 = t4 + t5;
@@ -324,8 +319,7 @@ impl CoriolisMatrix<2> for SliderCrank {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t3;
         let t5 = t1 * t2;
         let t6 = t4 + t5;
@@ -353,8 +347,7 @@ impl CoriolisMatrix<2> for SliderCrank {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t2;
         let t5 = mul_add(-t1, t3, t4);
         let t6 = prepared[2] * t5;
@@ -598,8 +591,7 @@ impl ReducedMap<2, 1> for SliderCrank {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t3 * prepared[19];
         let t5 = mul_add(t1, t1 * prepared[3], t3 * t3 * prepared[1]);
         let t6 = sqrt(t5);
@@ -630,8 +622,7 @@ impl ReducedDynamics<2, 1> for SliderCrank {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[0]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[0]]);
         let t4 = t0 * t2;
         let t5 = mul_add(-t1, t3, t4);
         let t6 = prepared[2] * t5;

@@ -235,9 +235,7 @@ impl Dynamics<3> for Toggle {
     fn mass_matrix_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t0 * t2;
@@ -274,9 +272,7 @@ impl Dynamics<3> for Toggle {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t4 * t8;
@@ -328,9 +324,7 @@ impl Dynamics<3> for Toggle {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t0 * t2;
@@ -393,9 +387,7 @@ impl Dynamics<3> for Toggle {
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = p.r1 * qd[2];
         let t7 = t0 * t6;
         let t8 = t2 * qd[1];
@@ -455,9 +447,7 @@ impl MassMatrixDot<3> for Toggle {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t4 * t8;
@@ -501,9 +491,7 @@ impl CoriolisMatrix<3> for Toggle {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t4 * t8;
@@ -549,9 +537,7 @@ impl CoriolisMatrix<3> for Toggle {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t0 * t2;
@@ -954,9 +940,7 @@ impl ReducedMap<3, 1> for Toggle {
         out: &mut SMatrix<f64, 3, 1>,
     ) -> Result<(), SingularConfiguration> {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t3 * t5;
@@ -1015,9 +999,7 @@ impl ReducedDynamics<3, 1> for Toggle {
     ) -> Result<(), SingularConfiguration> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[2]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[0]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[2], q[1], q[0]]);
         let t6 = q[2] + prepared[0];
         let (t7, t8) = sin_cos(t6);
         let t9 = t0 * t2;

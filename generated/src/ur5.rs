@@ -460,11 +460,13 @@ impl Dynamics<6> for Ur5 {
     fn mass_matrix_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(-t8, prepared[1], t9 * prepared[0]);
         let t11 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
         let t12 = t8 * prepared[3];
@@ -640,11 +642,13 @@ impl Dynamics<6> for Ur5 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t1 * qd[0];
         let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
         let t12 = t0 * qd[0];
@@ -1085,11 +1089,13 @@ impl Dynamics<6> for Ur5 {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(t1, t2, t0 * t3);
         let t11 = 9.81 * t10;
         let t12 = mul_add(t1, t3, -t0 * t2);
@@ -1140,11 +1146,13 @@ impl Dynamics<6> for Ur5 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t0 * qd[0];
         let t11 = qd[1] * t10;
         let t12 = t1 * qd[0];
@@ -1634,11 +1642,13 @@ impl Dynamics<6> for Ur5 {
     fn kinetic_energy(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(t1, t2, t0 * t3);
         let t11 = qd[0] * t10;
         let t12 = mul_add(-t0, t2, t1 * t3);
@@ -1774,11 +1784,13 @@ impl Dynamics<6> for Ur5 {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 6>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(-t1, t2, -t0 * t3);
         let t11 = 9.81 * t10;
         let t12 = mul_add(-t1, t3, t0 * t2);
@@ -1831,11 +1843,13 @@ impl MassMatrixDot<6> for Ur5 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t9 * prepared[0];
         let t11 = t8 * prepared[1];
         let t12 = t10 - t11;
@@ -2296,11 +2310,13 @@ impl CoriolisMatrix<6> for Ur5 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(-t8, prepared[1], t9 * prepared[0]);
         let t11 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
         let t12 = t8 * prepared[3];
@@ -3015,11 +3031,13 @@ impl CoriolisMatrix<6> for Ur5 {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = mul_add(t1, t2, t0 * t3);
         let t11 = 9.81 * t10;
         let t12 = mul_add(t1, t3, -t0 * t2);
@@ -5124,8 +5142,7 @@ impl FrameKinematics<6> for Ur5 {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = t1 * t3;
                 let t5 = -(t1 * t2);
                 let t6 = t0 * t3;
@@ -5150,9 +5167,7 @@ impl FrameKinematics<6> for Ur5 {
             }
             2 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = t2 * t5;
                 let t7 = t3 * t4;
                 let t8 = t2 * t4;
@@ -5188,10 +5203,12 @@ impl FrameKinematics<6> for Ur5 {
             }
             3 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
+                let ([t0, t2, t4, t6], [t1, t3, t5, t7]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                ]);
                 let t8 = t2 * t5;
                 let t9 = t3 * t4;
                 let t10 = t2 * t4;
@@ -5236,11 +5253,13 @@ impl FrameKinematics<6> for Ur5 {
             }
             4 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
+                let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                ]);
                 let t10 = t2 * t5;
                 let t11 = t3 * t4;
                 let t12 = t2 * t4;
@@ -5299,12 +5318,14 @@ impl FrameKinematics<6> for Ur5 {
             }
             5 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
-                let (t10, t11) = sin_cos(q[5]);
+                let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                    q[5],
+                ]);
                 let t12 = t2 * t5;
                 let t13 = t3 * t4;
                 let t14 = t2 * t4;
@@ -5422,8 +5443,7 @@ impl FrameKinematics<6> for Ur5 {
             1 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = -t1;
                 let t5 = t3 * p.a2;
                 let t6 = t1 * t5;
@@ -5473,9 +5493,7 @@ impl FrameKinematics<6> for Ur5 {
             2 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = -t1;
                 let t7 = t2 * t4;
                 let t8 = t3 * t5;
@@ -5539,9 +5557,7 @@ impl FrameKinematics<6> for Ur5 {
             3 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = -t1;
                 let t7 = t2 * t4;
                 let t8 = t3 * t5;
@@ -5604,10 +5620,12 @@ impl FrameKinematics<6> for Ur5 {
             }
             4 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
+                let ([t0, t2, t4, t6], [t1, t3, t5, t7]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                ]);
                 let t8 = t2 * t5;
                 let t9 = t3 * t4;
                 let t10 = t2 * t4;
@@ -5691,11 +5709,13 @@ impl FrameKinematics<6> for Ur5 {
             }
             5 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
-                let (t6, t7) = sin_cos(q[3]);
-                let (t8, t9) = sin_cos(q[4]);
+                let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+                    q[0],
+                    q[1],
+                    q[2],
+                    q[3],
+                    q[4],
+                ]);
                 let t10 = t2 * t5;
                 let t11 = t3 * t4;
                 let t12 = t2 * t4;
@@ -5822,12 +5842,14 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
     const ORIENTATION: Option<usize> = Some(3);
     fn value_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t3 * t4;
         let t14 = t2 * t4;
@@ -5887,11 +5909,13 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
     fn jacobian_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.model.params;
         let prepared = &self.model.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+        ]);
         let t10 = t2 * t5;
         let t11 = t3 * t4;
         let t12 = t2 * t4;
@@ -6018,11 +6042,13 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         out: &mut SMatrix<f64, 6, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+        ]);
         let t10 = t2 * t5;
         let t11 = t3 * t4;
         let t12 = t2 * t4;
@@ -6245,11 +6271,13 @@ impl TaskMap<6, 6> for Ur5Flange<'_> {
         out: &mut SVector<f64, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+        ]);
         let t10 = t2 * t5;
         let t11 = t3 * t4;
         let t12 = t2 * t4;
@@ -6470,12 +6498,14 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
     const COORDINATES: [&'static str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
     fn value_into(&self, q: &SVector<f64, 6>, out: &mut SVector<f64, 6>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t3 * t4;
         let t14 = t2 * t4;
@@ -6538,12 +6568,14 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
     fn jacobian_into(&self, q: &SVector<f64, 6>, out: &mut SMatrix<f64, 6, 6>) {
         let p = &self.model.params;
         let prepared = &self.model.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t3 * t4;
         let t14 = t2 * t4;
@@ -6739,12 +6771,14 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         out: &mut SMatrix<f64, 6, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t3 * t4;
         let t14 = t2 * t4;
@@ -7496,12 +7530,14 @@ impl TaskMap<6, 6> for Ur5FlangeRpy<'_> {
         out: &mut SVector<f64, 6>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
-        let (t6, t7) = sin_cos(q[3]);
-        let (t8, t9) = sin_cos(q[4]);
-        let (t10, t11) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t12 = t2 * t5;
         let t13 = t3 * t4;
         let t14 = t2 * t4;

@@ -289,8 +289,7 @@ impl Dynamics<3> for Yasukawa {
     fn mass_matrix_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
         let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
         let t6 = t2 * prepared[3];
@@ -332,8 +331,7 @@ impl Dynamics<3> for Yasukawa {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = t1 * qd[0];
         let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
         let t6 = t0 * qd[0];
@@ -423,8 +421,7 @@ impl Dynamics<3> for Yasukawa {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(t1, t2, t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(t1, t3, -t0 * t2);
@@ -455,8 +452,7 @@ impl Dynamics<3> for Yasukawa {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = t0 * qd[0];
         let t5 = qd[1] * t4;
         let t6 = t1 * qd[0];
@@ -606,8 +602,7 @@ impl Dynamics<3> for Yasukawa {
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(t1, t2, t0 * t3);
         let t5 = qd[0] * t4;
         let t6 = mul_add(-t0, t2, t1 * t3);
@@ -635,8 +630,7 @@ impl Dynamics<3> for Yasukawa {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 3>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t1, t2, -t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(-t1, t3, t0 * t2);
@@ -663,8 +657,7 @@ impl MassMatrixDot<3> for Yasukawa {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
         let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
         let t6 = t2 * prepared[3];
@@ -733,8 +726,7 @@ impl CoriolisMatrix<3> for Yasukawa {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
         let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
         let t6 = t2 * prepared[3];
@@ -816,8 +808,7 @@ impl CoriolisMatrix<3> for Yasukawa {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(t1, t2, t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(t1, t3, -t0 * t2);
@@ -1202,8 +1193,7 @@ impl FrameKinematics<3> for Yasukawa {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = t1 * t3;
                 let t5 = -(t1 * t2);
                 let t6 = t0 * t3;
@@ -1228,9 +1218,7 @@ impl FrameKinematics<3> for Yasukawa {
             }
             2 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = t2 * t5;
                 let t7 = t3 * t4;
                 let t8 = t2 * t4;
@@ -1301,8 +1289,7 @@ impl FrameKinematics<3> for Yasukawa {
             1 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = -t1;
                 let t5 = t3 * p.l2;
                 let t6 = t1 * t5;
@@ -1334,9 +1321,7 @@ impl FrameKinematics<3> for Yasukawa {
             2 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = -t1;
                 let t7 = t2 * t4;
                 let t8 = t3 * t5;
@@ -1403,9 +1388,7 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
     const COORDINATES: [&'static str; 5] = ["x", "y", "z", "q1", "q2 + q3"];
     fn value_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 5>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1426,9 +1409,7 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 5, 3>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1475,9 +1456,7 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
         out: &mut SMatrix<f64, 5, 3>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;
@@ -1537,9 +1516,7 @@ impl TaskMap<3, 5> for YasukawaTool<'_> {
         out: &mut SVector<f64, 5>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;
@@ -1596,9 +1573,7 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
     const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
     fn value_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1616,9 +1591,7 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1659,9 +1632,7 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
         out: &mut SMatrix<f64, 3, 3>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;
@@ -1715,9 +1686,7 @@ impl TaskMap<3, 3> for YasukawaPosition<'_> {
         out: &mut SVector<f64, 3>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;

@@ -301,8 +301,7 @@ impl Dynamics<3> for YasukawaHeavy {
     fn mass_matrix_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
         let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
         let t6 = t2 * prepared[3];
@@ -344,8 +343,7 @@ impl Dynamics<3> for YasukawaHeavy {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = t1 * qd[0];
         let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
         let t6 = t0 * qd[0];
@@ -435,8 +433,7 @@ impl Dynamics<3> for YasukawaHeavy {
     /// Gravity torques `G(q)`.
     fn gravity_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(t1, t2, t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(t1, t3, -t0 * t2);
@@ -470,8 +467,7 @@ impl Dynamics<3> for YasukawaHeavy {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = t0 * qd[0];
         let t5 = qd[1] * t4;
         let t6 = t1 * qd[0];
@@ -630,8 +626,7 @@ impl Dynamics<3> for YasukawaHeavy {
     fn kinetic_energy(&self, q: &SVector<f64, 3>, qd: &SVector<f64, 3>) -> f64 {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(t1, t2, t0 * t3);
         let t5 = qd[0] * t4;
         let t6 = mul_add(-t0, t2, t1 * t3);
@@ -659,8 +654,7 @@ impl Dynamics<3> for YasukawaHeavy {
     /// Potential energy of gravity (zero with every centre of mass at the base origin).
     fn potential_energy(&self, q: &SVector<f64, 3>) -> f64 {
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t1, t2, -t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(-t1, t3, t0 * t2);
@@ -687,8 +681,7 @@ impl MassMatrixDot<3> for YasukawaHeavy {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
         let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
         let t6 = t2 * prepared[3];
@@ -757,8 +750,7 @@ impl CoriolisMatrix<3> for YasukawaHeavy {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
         let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
         let t6 = t2 * prepared[3];
@@ -840,8 +832,7 @@ impl CoriolisMatrix<3> for YasukawaHeavy {
     ) {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = mul_add(t1, t2, t0 * t3);
         let t5 = 9.81 * t4;
         let t6 = mul_add(t1, t3, -t0 * t2);
@@ -1226,8 +1217,7 @@ impl FrameKinematics<3> for YasukawaHeavy {
             }
             1 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = t1 * t3;
                 let t5 = -(t1 * t2);
                 let t6 = t0 * t3;
@@ -1252,9 +1242,7 @@ impl FrameKinematics<3> for YasukawaHeavy {
             }
             2 => {
                 let p = &self.params;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = t2 * t5;
                 let t7 = t3 * t4;
                 let t8 = t2 * t4;
@@ -1325,8 +1313,7 @@ impl FrameKinematics<3> for YasukawaHeavy {
             1 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
+                let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
                 let t4 = -t1;
                 let t5 = t3 * p.l2;
                 let t6 = t1 * t5;
@@ -1358,9 +1345,7 @@ impl FrameKinematics<3> for YasukawaHeavy {
             2 => {
                 let p = &self.params;
                 let prepared = &self.prepared;
-                let (t0, t1) = sin_cos(q[0]);
-                let (t2, t3) = sin_cos(q[1]);
-                let (t4, t5) = sin_cos(q[2]);
+                let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
                 let t6 = -t1;
                 let t7 = t2 * t4;
                 let t8 = t3 * t5;
@@ -1429,9 +1414,7 @@ impl TaskMap<3, 5> for YasukawaHeavyTool<'_> {
     const COORDINATES: [&'static str; 5] = ["x", "y", "z", "q1", "q2 + q3"];
     fn value_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 5>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1452,9 +1435,7 @@ impl TaskMap<3, 5> for YasukawaHeavyTool<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 5, 3>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1501,9 +1482,7 @@ impl TaskMap<3, 5> for YasukawaHeavyTool<'_> {
         out: &mut SMatrix<f64, 5, 3>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;
@@ -1563,9 +1542,7 @@ impl TaskMap<3, 5> for YasukawaHeavyTool<'_> {
         out: &mut SVector<f64, 5>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;
@@ -1622,9 +1599,7 @@ impl TaskMap<3, 3> for YasukawaHeavyPosition<'_> {
     const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
     fn value_into(&self, q: &SVector<f64, 3>, out: &mut SVector<f64, 3>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1642,9 +1617,7 @@ impl TaskMap<3, 3> for YasukawaHeavyPosition<'_> {
     }
     fn jacobian_into(&self, q: &SVector<f64, 3>, out: &mut SMatrix<f64, 3, 3>) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t4;
         let t7 = t3 * t5;
         let t8 = t7 - t6;
@@ -1685,9 +1658,7 @@ impl TaskMap<3, 3> for YasukawaHeavyPosition<'_> {
         out: &mut SMatrix<f64, 3, 3>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;
@@ -1741,9 +1712,7 @@ impl TaskMap<3, 3> for YasukawaHeavyPosition<'_> {
         out: &mut SVector<f64, 3>,
     ) {
         let p = &self.model.params;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
-        let (t4, t5) = sin_cos(q[2]);
+        let ([t0, t2, t4], [t1, t3, t5]) = sin_cos_n([q[0], q[1], q[2]]);
         let t6 = t2 * t5;
         let t7 = t3 * t4;
         let t8 = p.l2 * t2;

@@ -64,6 +64,7 @@ pub mod sim;
 pub mod smc;
 pub mod so3;
 pub mod trajectory;
+mod trig;
 
 pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};

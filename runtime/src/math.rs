@@ -54,6 +54,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+pub use crate::trig::sin_cos_n;
+
 /// Four-quadrant arctangent of `y / x`.
 #[inline(always)]
 #[must_use]

@@ -3,7 +3,7 @@
 //! exactly the emitted code.
 
 use super::fma::arrange;
-use super::ir::{Ir, Rhs, Style, Term, Val};
+use super::ir::{Ir, Rhs, Stmt, Style, Term, Val};
 use super::stats::OpStats;
 use super::{
     common_factor, inline, lower, pairs, partial_sums, reciprocal, scaling, split, squares,
@@ -154,7 +154,24 @@ pub fn print(
         param,
         input,
     };
+    // The sine–cosine pairs of leaves (joint angles) are independent of every other statement:
+    // one batched call at the first of them (`sin_cos_n`, branch-free and vectorized) costs
+    // far less than a library call per angle.
+    let batched: Vec<&Stmt> = ir
+        .stmts
+        .iter()
+        .filter(|s| matches!(s.rhs, Rhs::SinCos { arg, .. } if !matches!(arg, Val::Tmp(_))))
+        .collect();
+    let batch = batched.len() >= 2;
     for s in &ir.stmts {
+        if batch && batched.first().is_some_and(|b| std::ptr::eq(*b, s)) {
+            let stmt = p.sin_cos_batch(&batched);
+            p.body.stmts.push(stmt);
+            continue;
+        }
+        if batch && batched.iter().any(|b| std::ptr::eq(*b, s)) {
+            continue;
+        }
         let rhs = p.rhs(&s.rhs, style);
         let dst = p.name(s.dst);
         let stmt = if let Rhs::SinCos { cos, .. } = s.rhs {
@@ -178,6 +195,21 @@ struct Printer<'a> {
 }
 
 impl Printer<'_> {
+    /// `let ([s₀, s₁, …], [c₀, c₁, …]) = sin_cos_n([a₀, a₁, …]);` for sine–cosine statements
+    /// whose arguments are leaves.
+    fn sin_cos_batch(&mut self, stmts: &[&Stmt]) -> TokenStream {
+        let (mut args, mut sines, mut cosines) = (Vec::new(), Vec::new(), Vec::new());
+        for s in stmts {
+            if let Rhs::SinCos { arg, cos } = s.rhs {
+                self.body.stats.sin_cos += 1;
+                args.push(self.val(arg));
+                sines.push(self.name(s.dst));
+                cosines.push(self.name(cos));
+            }
+        }
+        quote!(let ([#(#sines),*], [#(#cosines),*]) = sin_cos_n([#(#args),*]);)
+    }
+
     fn name(&mut self, t: u32) -> Ident {
         let n = self.names.len();
         self.names

@@ -35,7 +35,7 @@ pub const RESERVED_MODULES: [&str; 7] = [
 /// generated code uses. A struct of the generated module with one of these names would shadow
 /// them (a struct with named fields lives in the type namespace only, so `Ok`, `Some`, ... do
 /// not clash with the variants the code calls).
-pub const SHADOWED: [&str; 46] = [
+pub const SHADOWED: [&str; 47] = [
     "Constraints",
     "ReducedDynamics",
     "ReducedMap",
@@ -65,6 +65,7 @@ pub const SHADOWED: [&str; 46] = [
     "sign",
     "sin",
     "sin_cos",
+    "sin_cos_n",
     "sqrt",
     "tan",
     "tanh",
