@@ -15,7 +15,7 @@
 //! passes and FMA).
 
 use criterion::measurement::WallTime;
-use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
+use criterion::{criterion_group, BenchmarkGroup, Criterion};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::{CoriolisMatrix, Dynamics};
 // By path rather than `iqv_tests::rng`: fma_ab.sh builds this file in a scratch crate that depends
@@ -25,6 +25,7 @@ use iqv_runtime::{CoriolisMatrix, Dynamics};
 mod rng;
 use rng::Rng;
 use std::hint::black_box;
+use std::time::Instant;
 
 /// The four files, in a module that may bring its own `mul_add`.
 macro_rules! models {
@@ -201,4 +202,121 @@ fn fma(c: &mut Criterion) {
 }
 
 criterion_group!(benches, fma);
-criterion_main!(benches);
+
+/// Calls of one variant per timed sample, and samples per variant: the minimum over many short
+/// samples, the two variants alternating sample by sample, is what a loaded machine leaves
+/// comparable (a preemption only ever adds time, and both variants see the same load).
+const CALLS: usize = 64;
+const SAMPLES: usize = 400;
+
+/// The minimum time per call of `f` and of `u`, sampled alternately.
+fn interleaved(mut f: impl FnMut(usize), mut u: impl FnMut(usize)) -> (f64, f64) {
+    let (mut best_f, mut best_u) = (f64::INFINITY, f64::INFINITY);
+    let mut time = |g: &mut dyn FnMut(usize)| {
+        let t = Instant::now();
+        for i in 0..CALLS {
+            g(i);
+        }
+        t.elapsed().as_secs_f64() * 1e9 / CALLS as f64
+    };
+    for _ in 0..SAMPLES {
+        best_f = best_f.min(time(&mut f));
+        best_u = best_u.min(time(&mut u));
+    }
+    (best_f, best_u)
+}
+
+/// `FMA_INTERLEAVED=1`: one line per model and quantity, `fused ns`, `unfused ns` and their
+/// ratio, measured by [`interleaved`] instead of criterion (fma_ab.sh uses this).
+fn interleaved_model<const N: usize, A, B>(name: &str, a: A, b: B)
+where
+    A: Dynamics<N> + CoriolisMatrix<N>,
+    B: Dynamics<N> + CoriolisMatrix<N>,
+{
+    let xs = states::<N>();
+    check_agreement(&a, &b, &xs);
+    let (a, b) = (black_box(&a), black_box(&b));
+    let n = xs.len();
+    let mut out = SMatrix::<f64, N, N>::zeros();
+    let mut v = SVector::<f64, N>::zeros();
+    let mut rows = Vec::new();
+    let (f, u) = {
+        let out2 = &mut SMatrix::<f64, N, N>::zeros();
+        interleaved(
+            |i| {
+                a.mass_matrix_into(black_box(&xs[i % n].0), &mut out);
+                black_box(&out);
+            },
+            |i| {
+                b.mass_matrix_into(black_box(&xs[i % n].0), out2);
+                black_box(&*out2);
+            },
+        )
+    };
+    rows.push(("mass_matrix", f, u));
+    let (f, u) = {
+        let v2 = &mut SVector::<f64, N>::zeros();
+        interleaved(
+            |i| {
+                let (q, qd, qdd) = &xs[i % n];
+                a.inverse_dynamics_into(black_box(q), black_box(qd), black_box(qdd), &mut v);
+                black_box(&v);
+            },
+            |i| {
+                let (q, qd, qdd) = &xs[i % n];
+                b.inverse_dynamics_into(black_box(q), black_box(qd), black_box(qdd), v2);
+                black_box(&*v2);
+            },
+        )
+    };
+    rows.push(("inverse_dynamics", f, u));
+    let (f, u) = {
+        let out2 = &mut SMatrix::<f64, N, N>::zeros();
+        interleaved(
+            |i| {
+                let x = &xs[i % n];
+                a.coriolis_matrix_into(black_box(&x.0), black_box(&x.1), &mut out);
+                black_box(&out);
+            },
+            |i| {
+                let x = &xs[i % n];
+                b.coriolis_matrix_into(black_box(&x.0), black_box(&x.1), out2);
+                black_box(&*out2);
+            },
+        )
+    };
+    rows.push(("coriolis_matrix", f, u));
+    for (q, f, u) in rows {
+        println!("{name}/{q}\t{f:.1}\t{u:.1}\t{:.3}", u / f);
+    }
+}
+
+fn main() {
+    if std::env::var_os("FMA_INTERLEAVED").is_some() {
+        use fused as f;
+        use unfused as u;
+        interleaved_model::<6, _, _>(
+            "puma560",
+            f::puma560::Puma560::default(),
+            u::puma560::Puma560::default(),
+        );
+        interleaved_model::<7, _, _>(
+            "panda",
+            f::panda::Panda::default(),
+            u::panda::Panda::default(),
+        );
+        interleaved_model::<6, _, _>(
+            "puma560_baked",
+            f::puma560_baked::Puma560::default(),
+            u::puma560_baked::Puma560::default(),
+        );
+        interleaved_model::<7, _, _>(
+            "panda_baked",
+            f::panda_baked::Panda::default(),
+            u::panda_baked::Panda::default(),
+        );
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

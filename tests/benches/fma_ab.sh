@@ -9,6 +9,7 @@
 #
 #   tests/benches/fma_ab.sh                 # ROUNDS=3 MEASURE=3 (seconds per function)
 #   BUILDS=native IQV=target/release/iqv tests/benches/fma_ab.sh   # the same-run A/B only
+#   METHOD=criterion tests/benches/fma_ab.sh   # criterion medians per round instead (noisier)
 #
 # The bench is also `cargo bench -p iqv-tests --bench fma`; here it is built in a scratch crate
 # that depends on the runtime only (the two release builds skip the compiler and the bundled
@@ -102,6 +103,49 @@ BUILDS=${BUILDS:-"default native"}
 echo "building the bench ($BUILDS)" >&2
 for build in $BUILDS; do bench "$build" --no-run; done
 grep -q -m1 ' fma' /proc/cpuinfo || echo "warning: this CPU has no FMA; native = default" >&2
+
+if [ "${METHOD:-interleaved}" = interleaved ]; then
+  # The bench's FMA_INTERLEAVED mode: fused and unfused alternate sample by sample inside one
+  # process (minimum over 400 samples of 64 calls each), so their ratio survives a loaded machine.
+  for round in $(seq "$ROUNDS"); do
+    for build in $BUILDS; do
+      echo "round $round/$ROUNDS: $build (interleaved)" >&2
+      FMA_INTERLEAVED=1 bench "$build" >"$OUT/$round.$build.tsv"
+    done
+  done
+  CPU=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
+  COMMIT=$(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown)
+  python3 - "$OUT" "$ROUNDS" "$CPU" "$COMMIT" "$BUILDS" <<'PY' | tee "$OUT/results.md"
+import statistics, sys
+out, rounds, cpu, commit, builds = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5].split()
+t = {}  # (build, row) -> [(fused ns, unfused ns)] per round
+for r in range(1, rounds + 1):
+    for build in builds:
+        for line in open(f"{out}/{r}.{build}.tsv"):
+            row, f, u, _ = line.rstrip("\n").split("\t")
+            t.setdefault((build, row), []).append((float(f), float(u)))
+rows = sorted({row for (_, row) in t})
+def cell(build, row):
+    if (build, row) not in t:
+        return "–", "–"
+    xs = t[(build, row)]
+    f = min(a for a, _ in xs)
+    rs = sorted(u / a for a, u in xs)
+    return f"{f:.0f}", f"{min(rs):.3f} / {statistics.median(rs):.3f} / {max(rs):.3f}"
+print(f"FMA A/B, {rounds} rounds, interleaved: fused and unfused alternate sample by sample in one "
+      f"process, minimum time per call over 400 samples of 64 calls; ratio cells min / median / max "
+      f"over the rounds of unfused / fused; {cpu}; iqv {commit}.\n")
+head = "| model/quantity | " + " | ".join(f"{b}: fused ns | {b}: unfused / fused" for b in builds) + " |"
+print(head)
+print("|---|" + "--:|--:|" * len(builds))
+for row in rows:
+    cells = []
+    for b in builds:
+        cells.extend(cell(b, row))
+    print(f"| {row} | " + " | ".join(cells) + " |")
+PY
+  exit 0
+fi
 
 for round in $(seq "$ROUNDS"); do
   for build in $BUILDS; do
