@@ -42,15 +42,21 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
         "none (report only; `herman` report C1 line)",
     ));
 
+    // Fig. 2(i) is a log plot: "reduced faster" read as a steeper ln K after t_f = 1 s (when
+    // θ_d stops and K must go to 0) and a lower K at the end.
     let (kg, kc) = (k_end(dd_gvc), k_end(ddcl));
+    let (sg, sc) = (
+        dd_gvc.ln_slope("T", 1.0, HORIZON),
+        ddcl.ln_slope("T", 1.0, HORIZON),
+    );
     v.push(Claim::new(
         "C2",
-        "DDArm: K decays faster with GVC than CL (Fig. 2(i))",
-        format!("K(2 s) GVC {kg:.2e} J vs CL {kc:.2e} J"),
-        Verdict::grade(kg < 0.1 * kc, kg < kc),
-        "holds if K_GVC(2 s) < K_CL(2 s)/10",
-        "",
-        "none (report only; Fig. 2's gains are not in the notes, §6.1's set is used)",
+        "DDArm: K is reduced faster with GVC than with CL (Fig. 2(i))",
+        format!("fitted d ln K/dt on [1, 2] s GVC {sg:.2} vs CL {sc:.2} 1/s; K(2 s) GVC {kg:.2e} vs CL {kc:.2e} J"),
+        Verdict::grade(sg < sc - 1.0 && kg < 0.1 * kc, sg < sc || kg < kc),
+        "holds if GVC's ln K falls faster by > 1 per s over [1, 2] s and K_GVC(2 s) < K_CL(2 s)/10",
+        "Fig. 2's gains are on a missing page (§6.1's GVC set and Fig. 4's CL set are used) and the DDArm is a reconstruction of the lost Table 1 [R]",
+        "tests/tests/herman_more.rs::c2_gvc_reduces_the_ddarm_kinetic_energy_faster",
     ));
 
     let (tg, tc) = (gvc.convergence(1e-3), cl.convergence(1e-3));
@@ -207,4 +213,49 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
         "tests/tests/herman_joint.rs::c12_kinetic_energy_decays_faster_with_nqv",
     ));
     v
+}
+
+/// The p. 275 remark: CL needs a bigger k_D than the IQV controllers' to give comparable
+/// results, from the CL k_D sweeps of [`crate::herman_kd`].
+pub fn kd_claim(sweeps: &[&crate::herman_kd::Sweep]) -> Claim {
+    use crate::herman_kd::KD_GRID;
+    let parts: Vec<String> = sweeps
+        .iter()
+        .map(|s| {
+            let at10 = s
+                .chapter()
+                .map_or("not run".into(), |p| time(p.t_conv, HORIZON));
+            let m = s
+                .matched
+                .map_or(format!("none up to {}", KD_GRID[KD_GRID.len() - 1]), |p| {
+                    format!(
+                        "k_D ≈ {:.1} (t {}, max|τ| {:.0} vs {:.0} N·m)",
+                        p.kd,
+                        time(p.t_conv, HORIZON),
+                        p.max_tau,
+                        s.reference.max_tau
+                    )
+                });
+            format!(
+                "{} vs {} (t {}): CL k_D=10 t {at10}, matches from {m}",
+                s.robot,
+                s.reference_label,
+                time(s.reference.t_conv, HORIZON)
+            )
+        })
+        .collect();
+    let needs_more = |s: &crate::herman_kd::Sweep| {
+        s.chapter().is_some_and(|p| !p.matches(&s.reference))
+            && s.matched.is_some_and(|p| p.kd > KD_GRID[0])
+    };
+    let n = sweeps.iter().filter(|s| needs_more(s)).count();
+    Claim::new(
+        "C22 (k_D)",
+        "CL needs a bigger k_D to give results comparable to the IQV controller's (p. 275)",
+        parts.join("; "),
+        Verdict::grade(n == sweeps.len() && n > 0, n > 0),
+        "holds if, on each robot, CL with k_D = 10 settles (‖e‖ < 1e-3) later than the IQV run (GVC or NQV) and a larger k_D found by the sweep settles no later",
+        "",
+        "tests/tests/herman_more.rs::classical_needs_a_larger_kd_to_match_gvc",
+    )
 }

@@ -240,3 +240,63 @@ pub fn ln_slope(r: &OpRun, name: &str, t0: f64, t1: f64) -> f64 {
     });
     num / den
 }
+
+/// The verdicts on Fig. 5 (the desired motion, as reconstructed) and on the orientation-error
+/// components of Fig. 7(b, d).
+pub fn claims_more(ngvc: &[OpRun; 2]) -> Vec<Claim> {
+    use crate::herman_op::{desired_extent, orientation_settling, TF_GVC, TF_NGVC};
+    let t = |x| time(x, HORIZON);
+    let mut v = Vec::new();
+
+    let ext = [desired_extent(TF_GVC), desired_extent(TF_NGVC)];
+    // The paper's curves are read off a plot: each extent within ±25 % of it.
+    let shape = |d: &crate::herman_op::DesiredExtent| {
+        d.pz_highest
+            && (1.5..=2.5).contains(&d.pz_max)
+            && (-1.9..=-1.1).contains(&d.pxy_min)
+            && d.o_range.0 >= -2.5
+            && d.o_range.1 <= 1.9
+    };
+    let whole = |d: &crate::herman_op::DesiredExtent| d.moving_until >= 0.9 * HORIZON;
+    let fmt = |d: &crate::herman_op::DesiredExtent| {
+        format!(
+            "t_f = {} s: max p_dz {:.2} m, min(p_dx, p_dy) {:.2} m, o_d {:.2}…{:.2} rad, moving until {:.2} s",
+            d.t_f, d.pz_max, d.pxy_min, d.o_range.0, d.o_range.1, d.moving_until
+        )
+    };
+    v.push(Claim::new(
+        "Fig. 5",
+        "desired motion: p_dz highest (≈ 2 m), p_dx, p_dy down to ≈ −1.5 m, o_d within ≈ −2…1.5 rad, over the whole 3 s",
+        ext.iter().map(fmt).collect::<Vec<_>>().join("; "),
+        Verdict::grade(
+            ext.iter().all(|d| shape(d) && whole(d)),
+            ext.iter().any(shape),
+        ),
+        "holds if, for both cases, p_dz is highest throughout, the extents are within ±25 % of the paper's and x_d moves until ≥ 2.7 s",
+        "x_d is reconstructed as FK(θ_d) with the §6.1 quintic (the chapter shows x_d only as a plot [R]); with the cases' t_f = 2 s and 1 s it stops at t_f, where Fig. 5 evolves over the whole 3 s (the note's t_f ≈ 3 s reading is not the one run)",
+        "tests/tests/herman_more.rs::fig5_desired_operational_motion",
+    ));
+
+    let (ng, cl) = (&ngvc[0], &ngvc[1]);
+    let n = orientation_settling(ng, 1e-3);
+    let c = orientation_settling(cl, 1e-2);
+    let near = n.iter().all(|x| x.is_some_and(|x| (x - 1.5).abs() <= 0.5));
+    let cl_slow = c.iter().any(Option::is_none);
+    let cl_all_slow = c.iter().all(Option::is_none);
+    v.push(Claim::new(
+        "C18 (e_o)",
+        "NGVC orientation errors → 0 after ≈ 1.5 s; CL's not at steady state by 3 s (Fig. 7(b, d))",
+        format!(
+            "|e_oφ|, |e_oϑ| NGVC < 1e-3 from {} / {}; CL < 1e-2 from {} / {}",
+            t(n[0]),
+            t(n[1]),
+            t(c[0]),
+            t(c[1])
+        ),
+        Verdict::grade(near && cl_all_slow, n.iter().all(Option::is_some) && cl_slow),
+        "holds if both NGVC components settle (< 1e-3) in 1.5 ± 0.5 s and neither CL component settles (< 1e-2) by 3 s",
+        "",
+        "tests/tests/herman_more.rs::fig7_orientation_error_components",
+    ));
+    v
+}

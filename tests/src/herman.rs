@@ -11,7 +11,10 @@
 //! | Fig. 3 CL | Yasukawa | classical (28) | 10 | 30 | – |
 //! | C4 CL | Yasukawa | classical | 10 | 15 | – |
 //! | Fig. 4 NQV | DDArm | NQV (42) | 10 | 15 | 150 |
-//! | Fig. 4 CL | DDArm | classical | 10 | 15 | – |
+//! | Fig. 4 CL (also Fig. 2's CL) | DDArm | classical | 10 | 15 | – |
+//! | Fig. 2 GVC [R: gains not in the notes] | DDArm | GVC (30), R1 | 10 | 15 | 150 |
+//!
+//! The CL runs with a larger k_D (p. 275) are in [`crate::herman_kd`].
 
 use iqv_runtime::control::joint::{Gains, GvcWeighting, JointController, Law};
 use iqv_runtime::nalgebra::SVector;
@@ -87,6 +90,27 @@ impl Run {
         self.column(name).first().copied().unwrap_or(f64::NAN)
     }
 
+    /// Least-squares slope of `ln` of a column against `t` over `[t0, t1]` (1/s): the decay
+    /// rate a reader takes from a log-scale plot such as Fig. 2(i).
+    pub fn ln_slope(&self, name: &str, t0: f64, t1: f64) -> f64 {
+        let pts: Vec<(f64, f64)> = self
+            .log
+            .t()
+            .iter()
+            .zip(self.column(name))
+            .filter(|(t, y)| **t >= t0 && **t <= t1 && **y > 0.0)
+            .map(|(t, y)| (*t, y.ln()))
+            .collect();
+        let n = pts.len() as f64;
+        let (mt, my) = pts
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (t, y)| (a + t / n, b + y / n));
+        let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
+            (a + (t - mt) * (y - my), b + (t - mt) * (t - mt))
+        });
+        num / den
+    }
+
     /// Time integral of a column (trapezoidal).
     pub fn integral(&self, name: &str) -> f64 {
         let (t, y) = (self.log.t(), self.column(name));
@@ -151,7 +175,8 @@ pub fn ddarm() -> Result<[Run; 2], SimError> {
     ])
 }
 
-/// The DDArm under GVC (Fig. 2, for C1: the note has no gains for it; §6.1's GVC set is used).
+/// The DDArm under GVC (Fig. 2, C1 and C2; the note has no gains for it, §6.1's GVC set is
+/// used, and Fig. 4's CL run, k_D = 10 and Λ = 15, is its CL).
 pub fn ddarm_gvc() -> Result<Run, SimError> {
     let m = iqv_models::ddarm::Ddarm::default();
     run(&m, "GVC", Law::Gvc(GvcWeighting::R1), 10.0, 15.0, 150.0)
@@ -314,6 +339,16 @@ pub fn report(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> String {
         "C12 DDArm: K(2 s) NQV {:.2e} J vs CL {:.2e} J",
         nqv.last("T"),
         ddcl.last("T")
+    );
+    let _ = writeln!(
+        s,
+        "C2  DDArm (Fig. 2): K(2 s) GVC {:.2e} J vs CL {:.2e} J; fitted d ln K/dt on [1, 2] s GVC {:.2} vs CL {:.2} 1/s; t(‖e‖<1e-3) GVC {} vs CL {}",
+        dd_gvc.last("T"),
+        ddcl.last("T"),
+        dd_gvc.ln_slope("T", 1.0, HORIZON),
+        ddcl.ln_slope("T", 1.0, HORIZON),
+        fmt_time(dd_gvc.convergence(1e-3)),
+        fmt_time(ddcl.convergence(1e-3)),
     );
     let n3 = dominance(dd_gvc, "N");
     let _ = writeln!(

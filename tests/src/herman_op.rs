@@ -113,6 +113,27 @@ pub fn run(
     Ok(OpRun { label, law, log })
 }
 
+/// The desired task `x_d(t) = FK(θ_d(t))` of a run with joint quintic duration `t_f` (Fig. 5:
+/// `[p_dx, p_dy, p_dz, o_dφ, o_dϑ]`), sampled at `times`; one row per time.
+pub fn desired(t_f: f64, times: &[f64]) -> Vec<[f64; 5]> {
+    let model = YasukawaHeavy::default();
+    let joints = Quintic::new(*trajectory().start(), *trajectory().goal(), t_f).expect("t_f > 0");
+    let map = YasukawaHeavyTool { model: &model };
+    let reference = TaskFromJoints::<3, _, _> { joints, map };
+    times
+        .iter()
+        .map(|&t| {
+            let x = reference.sample_task::<5>(t).q;
+            [x[0], x[1], x[2], x[3], x[4]]
+        })
+        .collect()
+}
+
+/// `t_f` of the Fig. 5–6 case.
+pub const TF_GVC: f64 = 2.0;
+/// `t_f` of the Fig. 7–8 case.
+pub const TF_NGVC: f64 = 1.0;
+
 /// The Fig. 5–6 case: GVC (R1 and R2) against CL.
 pub fn gvc_case() -> Result<[OpRun; 3], SimError> {
     Ok([
@@ -123,7 +144,7 @@ pub fn gvc_case() -> Result<[OpRun; 3], SimError> {
             20.0,
             20.0,
             1.0,
-            2.0,
+            TF_GVC,
         )?,
         run(
             "GVC R2",
@@ -132,17 +153,17 @@ pub fn gvc_case() -> Result<[OpRun; 3], SimError> {
             20.0,
             20.0,
             1.0,
-            2.0,
+            TF_GVC,
         )?,
-        run("CL", Law::Classical, 20.0, 20.0, 20.0, 1.0, 2.0)?,
+        run("CL", Law::Classical, 20.0, 20.0, 20.0, 1.0, TF_GVC)?,
     ])
 }
 
 /// The Fig. 7–8 case: NGVC against CL.
 pub fn ngvc_case() -> Result<[OpRun; 2], SimError> {
     Ok([
-        run("NGVC", Law::Ngvc, 4.0, 20.0, 5.0, 0.25, 1.0)?,
-        run("CL", Law::Classical, 4.0, 20.0, 5.0, 0.25, 1.0)?,
+        run("NGVC", Law::Ngvc, 4.0, 20.0, 5.0, 0.25, TF_NGVC)?,
+        run("CL", Law::Classical, 4.0, 20.0, 5.0, 0.25, TF_NGVC)?,
     ])
 }
 
@@ -230,5 +251,83 @@ pub fn report(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> String {
         .map(|i| ng.max_abs_between(&format!("K{i}"), 0.0, HORIZON))
         .collect();
     let _ = writeln!(s, "C21 NGVC: peak K_k {:.0} / {:.0} / {:.0} J (claim: K3 dominant, K peak ≈ 140 J); K(2 s) NGVC {:.2e} vs CL {:.2e} J", kmax[0], kmax[1], kmax[2], ng.at("T", 2.0), cl7.at("T", 2.0));
+    s
+}
+
+/// The extent of the desired motion of Fig. 5 over `[0, HORIZON]`.
+#[derive(Debug, Clone, Copy)]
+pub struct DesiredExtent {
+    pub t_f: f64,
+    /// Largest p_dz [m].
+    pub pz_max: f64,
+    /// Smallest of p_dx, p_dy [m].
+    pub pxy_min: f64,
+    /// Range of o_dφ and o_dϑ together [rad].
+    pub o_range: (f64, f64),
+    /// Whether p_dz is the highest position curve at every sample.
+    pub pz_highest: bool,
+    /// Last time x_d still moves (|ẋ_d| > 1e-6 by finite differences) [s].
+    pub moving_until: f64,
+}
+
+/// [`DesiredExtent`] of the desired task with joint quintic duration `t_f`, on a 2 ms grid.
+pub fn desired_extent(t_f: f64) -> DesiredExtent {
+    let times: Vec<f64> = (0..=1500).map(|i| f64::from(i) * 2e-3).collect();
+    let x = desired(t_f, &times);
+    let fold = |f: &dyn Fn(&[f64; 5]) -> f64, init: f64, m: fn(f64, f64) -> f64| {
+        x.iter().fold(init, |a, r| m(a, f(r)))
+    };
+    let moving_until = x
+        .windows(2)
+        .zip(&times)
+        .filter(|(w, _)| (0..5).any(|k| (w[1][k] - w[0][k]).abs() > 1e-6 * 2e-3))
+        .map(|(_, t)| *t)
+        .fold(0.0, f64::max);
+    DesiredExtent {
+        t_f,
+        pz_max: fold(&|r| r[2], f64::NEG_INFINITY, f64::max),
+        pxy_min: fold(&|r| r[0].min(r[1]), f64::INFINITY, f64::min),
+        o_range: (
+            fold(&|r| r[3].min(r[4]), f64::INFINITY, f64::min),
+            fold(&|r| r[3].max(r[4]), f64::NEG_INFINITY, f64::max),
+        ),
+        pz_highest: x.iter().all(|r| r[2] >= r[0] && r[2] >= r[1]),
+        moving_until,
+    }
+}
+
+/// Time after which each orientation-error component (e_oφ, e_oϑ: Fig. 7(b, d)) stays below
+/// `threshold`.
+pub fn orientation_settling(r: &OpRun, threshold: f64) -> [Option<f64>; 2] {
+    ["ex4", "ex5"].map(|c| r.column_convergence(c, threshold))
+}
+
+/// The report lines of Fig. 5 and Fig. 7(b, d).
+pub fn report_more(_gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "\nFig. 5, desired motion x_d = FK(θ_d) [R] over [0, {HORIZON}] s (paper: p_dz highest, up to ≈ 2 m; p_dx, p_dy down to ≈ −1.5 m; o_d within ≈ −2…1.5 rad; moving over the whole 3 s):");
+    for tf in [TF_GVC, TF_NGVC] {
+        let d = desired_extent(tf);
+        let _ = writeln!(
+            s,
+            "  t_f = {tf} s: max p_dz {:.2} m (highest throughout: {}), min(p_dx, p_dy) {:.2} m, o_d {:.2}…{:.2} rad, moving until {:.2} s",
+            d.pz_max, d.pz_highest, d.pxy_min, d.o_range.0, d.o_range.1, d.moving_until
+        );
+    }
+    let (ng, cl) = (&ngvc[0], &ngvc[1]);
+    let [a, b] = orientation_settling(ng, 1e-3);
+    let [c, d] = orientation_settling(cl, 1e-2);
+    let _ = writeln!(
+        s,
+        "Fig. 7(b, d), orientation-error components: NGVC |e_oφ|, |e_oϑ| < 1e-3 from {} / {}; CL < 1e-2 from {} / {}; |e_o| at 3 s NGVC ({:.1e}, {:.1e}), CL ({:.1e}, {:.1e}) rad",
+        t(a),
+        t(b),
+        t(c),
+        t(d),
+        ng.last("ex4"),
+        ng.last("ex5"),
+        cl.last("ex4"),
+        cl.last("ex5")
+    );
     s
 }

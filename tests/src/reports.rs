@@ -64,6 +64,9 @@ pub fn herman(out: Option<&Path>) -> Result<Report, Error> {
     let yas = crate::herman::yasukawa()?;
     let dd = crate::herman::ddarm()?;
     let dd_gvc = crate::herman::ddarm_gvc()?;
+    let kd_yas = crate::herman_kd::yasukawa(&yas[0])?;
+    let kd_dd = crate::herman_kd::ddarm(&dd_gvc)?;
+    let kd_nqv = crate::herman_kd::ddarm_nqv(&dd[0])?;
     if let Some(out) = out {
         for (robot, runs) in [("yasukawa", &yas[..]), ("ddarm", &dd[..])] {
             for r in runs {
@@ -74,11 +77,37 @@ pub fn herman(out: Option<&Path>) -> Result<Report, Error> {
                 r.log.write_csv(out.join(format!("{robot}_{name}.csv")))?;
             }
         }
-        wrote(crate::plot::joint_space_figures(out, &yas, &dd)?);
+        dd_gvc.log.write_csv(out.join("ddarm_GVC.csv"))?;
+        let dd_matched = crate::herman_kd::matched_run(
+            &iqv_models::ddarm::Ddarm::default(),
+            &kd_dd,
+            "CL (k_D matched)",
+        )?;
+        wrote(crate::plot_herman_more::joint_space_figures(
+            out,
+            &yas,
+            &dd,
+            &dd_gvc,
+            &[&kd_yas, &kd_dd, &kd_nqv],
+            dd_matched.as_ref(),
+        )?);
     }
-    let body = crate::herman::report(&yas, &dd, &dd_gvc);
-    let claims = crate::claims_herman::claims(&yas, &dd, &dd_gvc);
-    Report::new("herman", "Herman 2011, joint space (C1–C12)", body, claims).save(out)
+    let mut body = crate::herman::report(&yas, &dd, &dd_gvc);
+    body.push_str(
+        "\nCL with a larger k_D (p. 275), settling t(‖e‖<1e-3) compared with the IQV run:\n",
+    );
+    body.push_str(&crate::herman_kd::report(&kd_yas));
+    body.push_str(&crate::herman_kd::report(&kd_dd));
+    body.push_str(&crate::herman_kd::report(&kd_nqv));
+    let mut claims = crate::claims_herman::claims(&yas, &dd, &dd_gvc);
+    claims.push(crate::claims_herman::kd_claim(&[&kd_yas, &kd_dd, &kd_nqv]));
+    Report::new(
+        "herman",
+        "Herman 2011, joint space (C1–C12, C22 k_D)",
+        body,
+        claims,
+    )
+    .save(out)
 }
 
 /// Herman's operational-space experiments (Figs. 5–8).
@@ -94,9 +123,12 @@ pub fn herman_op(out: Option<&Path>) -> Result<Report, Error> {
             }
         }
         wrote(crate::plot_op::figures(out, &gvc, &ngvc)?);
+        wrote(crate::plot_herman_more::operational_figures(out, &ngvc)?);
     }
-    let body = crate::herman_op::report(&gvc, &ngvc);
-    let claims = crate::claims_op::claims(&gvc, &ngvc);
+    let mut body = crate::herman_op::report(&gvc, &ngvc);
+    body.push_str(&crate::herman_op::report_more(&gvc, &ngvc));
+    let mut claims = crate::claims_op::claims(&gvc, &ngvc);
+    claims.extend(crate::claims_op::claims_more(&ngvc));
     let title = "Herman 2011, operational space (C13–C21)";
     Report::new("herman_op", title, body, claims).save(out)
 }
