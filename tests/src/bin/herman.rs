@@ -1,6 +1,7 @@
 //! Runs Herman's joint-space experiments and prints the report:
 //! `cargo run --release -p iqv-tests --bin herman [-- OUT_DIR]` (CSV logs, the report and the
-//! SVG figures `fig3_yasukawa.svg`, `fig4_ddarm.svg` go to OUT_DIR, default `target/herman`).
+//! SVG figures `fig2_ddarm_gvc.svg`, `fig3_yasukawa.svg`, `fig4_ddarm.svg`, `fig_cl_kd.svg` go to
+//! OUT_DIR, default `target/herman`).
 
 use std::path::PathBuf;
 
