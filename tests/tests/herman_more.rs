@@ -107,6 +107,9 @@ fn classical_needs_a_larger_kd_to_match_gvc() {
     assert!(s.matched.is_some_and(|m| m.kd <= 80.0), "{:?}", s.matched);
 }
 
+/// A run's name, its total K and its K1..K3.
+type EnergySplit<'a> = (&'a str, &'a [f64], [&'a [f64]; 3]);
+
 /// max |T − ΣK_k| relative to max T.
 fn split_residual(t: &[f64], k: [&[f64]; 3]) -> f64 {
     let peak = t.iter().fold(0.0f64, |a, b| a.max(b.abs()));
@@ -121,7 +124,7 @@ fn total_kinetic_energy_is_the_sum_of_the_quasi_velocity_terms() {
     let gvc = &yasukawa()[0];
     let (ddgvc, _) = fig2();
     let ng = &ngvc()[0];
-    let cases: [(&str, &[f64], [&[f64]; 3]); 3] = [
+    let cases: [EnergySplit; 3] = [
         (
             "Fig. 3(g) GVC",
             gvc.column("T"),
