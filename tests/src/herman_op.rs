@@ -314,6 +314,12 @@ pub fn report_more(_gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> String {
             d.pz_max, d.pz_highest, d.pxy_min, d.o_range.0, d.o_range.1, d.moving_until
         );
     }
+    let d = desired_extent(3.0);
+    let _ = writeln!(
+        s,
+        "  (not run: the note's t_f ≈ 3 s reading moves until {:.2} s, max p_dz {:.2} m, min(p_dx, p_dy) {:.2} m)",
+        d.moving_until, d.pz_max, d.pxy_min
+    );
     let (ng, cl) = (&ngvc[0], &ngvc[1]);
     let [a, b] = orientation_settling(ng, 1e-3);
     let [c, d] = orientation_settling(cl, 1e-2);

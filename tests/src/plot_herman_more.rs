@@ -113,7 +113,8 @@ fn torque_panel(title: String, run: &Run) -> Panel {
 
 /// Fig. 2: the DDArm under GVC (30) against CL (28) with §6.1's gains (the chapter's Fig. 2
 /// gains are on a missing page), and CL with the k_D of the sweep that matches GVC, if found.
-pub fn ddarm_gvc_figure(gvc: &Run, cl: &Run, cl_matched: Option<&Run>) -> Figure {
+/// `cl_matched` is that run and its k_D.
+pub fn ddarm_gvc_figure(gvc: &Run, cl: &Run, cl_matched: Option<(&Run, f64)>) -> Figure {
     let t = gvc.log.t();
     let mut norms = vec![
         Series::new(gvc.label, t, &gvc.err_norm).colour(0),
@@ -123,14 +124,15 @@ pub fn ddarm_gvc_figure(gvc: &Run, cl: &Run, cl_matched: Option<&Run>) -> Figure
         Series::new(gvc.label, t, gvc.column("T")).colour(0),
         Series::new("CL k_D=10", cl.log.t(), cl.column("T")).colour(1),
     ];
-    if let Some(m) = cl_matched {
+    if let Some((m, kd)) = cl_matched {
+        let name = format!("CL k_D={kd:.1} (matches GVC)");
         norms.push(
-            Series::new(m.label, m.log.t(), &m.err_norm)
+            Series::new(&name, m.log.t(), &m.err_norm)
                 .colour(2)
                 .dashed(),
         );
         energies.push(
-            Series::new(m.label, m.log.t(), m.column("T"))
+            Series::new(name, m.log.t(), m.column("T"))
                 .colour(2)
                 .dashed(),
         );
@@ -349,7 +351,7 @@ pub fn joint_space_figures(
     dd: &[Run; 2],
     dd_gvc: &Run,
     sweeps: &[&Sweep],
-    dd_matched: Option<&Run>,
+    dd_matched: Option<(&Run, f64)>,
 ) -> Result<Vec<PathBuf>, PlotError> {
     write(
         out,

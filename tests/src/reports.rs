@@ -89,7 +89,7 @@ pub fn herman(out: Option<&Path>) -> Result<Report, Error> {
             &dd,
             &dd_gvc,
             &[&kd_yas, &kd_dd, &kd_nqv],
-            dd_matched.as_ref(),
+            dd_matched.as_ref().zip(kd_dd.matched.map(|p| p.kd)),
         )?);
     }
     let mut body = crate::herman::report(&yas, &dd, &dd_gvc);

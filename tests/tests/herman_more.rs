@@ -298,7 +298,7 @@ fn new_figures_render() {
         nqv,
         herman::run(&Ddarm::default(), "CL", Law::Classical, 10.0, 15.0, 0.0).unwrap(),
     ];
-    let paths = more::joint_space_figures(&dir, yas, &dd, gvc, &[s], Some(cl)).unwrap();
+    let paths = more::joint_space_figures(&dir, yas, &dd, gvc, &[s], Some((cl, 10.0))).unwrap();
     let ops = more::operational_figures(&dir, ngvc()).unwrap();
     for p in paths.iter().chain(&ops) {
         let svg = std::fs::read_to_string(p).unwrap();
