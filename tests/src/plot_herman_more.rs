@@ -301,6 +301,33 @@ pub fn ngvc_fig7(runs: &[OpRun; 2]) -> Figure {
         .panel(Panel::new("(f) CL: torques", T, "τ [N·m]").with_series(op_cols(cl, &TAU)))
 }
 
+/// Fig. 8(b). Where two entries coincide (with the reconstructed arm Φ12 ≡ Φ13 ≡ 0), the
+/// later one is dashed and the title says so, so neither hides the other.
+fn off_diagonal(ng: &OpRun) -> Panel {
+    let cols = [("Phi12", "Φ12"), ("Phi13", "Φ13"), ("Phi23", "Φ23")];
+    let same = |a: &str, b: &str| {
+        let (x, y) = (ng.column(a), ng.column(b));
+        x.len() == y.len() && x.iter().zip(y).all(|(p, q)| (p - q).abs() <= 1e-12)
+    };
+    let mut notes = Vec::new();
+    let series = op_cols(ng, &cols).into_iter().enumerate().map(|(i, s)| {
+        match (0..i).find(|&j| same(cols[j].0, cols[i].0)) {
+            Some(j) => {
+                notes.push(format!("{} = {}: dashed", cols[i].1, cols[j].1));
+                s.dashed()
+            }
+            None => s,
+        }
+    });
+    let series: Vec<Series> = series.collect();
+    let title = if notes.is_empty() {
+        "(b) Φ off-diagonal".to_string()
+    } else {
+        format!("(b) Φ off-diagonal ({})", notes.join(", "))
+    };
+    Panel::new(title, T, "Φ_ki [√(kg)·m]").with_series(series)
+}
+
 /// Fig. 8 in the paper's order: Φ diagonal (a), off-diagonal (b), K_k with the total K (c),
 /// ln K of both laws (d).
 pub fn ngvc_fig8(runs: &[OpRun; 2]) -> Figure {
@@ -316,12 +343,7 @@ pub fn ngvc_fig8(runs: &[OpRun; 2]) -> Figure {
                 &[("Phi11", "Φ11"), ("Phi22", "Φ22"), ("Phi33", "Φ33")],
             )),
         )
-        .panel(
-            Panel::new("(b) Φ off-diagonal", T, "Φ_ki [√(kg)·m]").with_series(op_cols(
-                ng,
-                &[("Phi12", "Φ12"), ("Phi13", "Φ13"), ("Phi23", "Φ23")],
-            )),
-        )
+        .panel(off_diagonal(ng))
         .panel(Panel::new("(c) NGVC: K1..K3 and total K (dashed)", T, "K [J]").with_series(kin))
         .panel(
             Panel::new("(d) ln K", T, "K [J]").log_y().with_series(

@@ -308,6 +308,29 @@ fn new_figures_render() {
             p.display()
         );
     }
+    // Coinciding curves stay distinguishable (issue 16: "Φ12 hides under Φ13"): in every new
+    // figure, two series with the same points differ in line style.
+    let figs = [
+        more::ngvc_fig8(ngvc()),
+        more::ngvc_fig7(ngvc()),
+        more::ddarm_gvc_figure(gvc, cl, None),
+        more::yasukawa_figure(yas),
+    ];
+    let mut coinciding = 0;
+    for fig in &figs {
+        for p in &fig.panels {
+            for (i, a) in p.series.iter().enumerate() {
+                for b in &p.series[i + 1..] {
+                    if a.points == b.points {
+                        coinciding += 1;
+                        assert_ne!(a.style, b.style, "{}: {} hides {}", p.title, b.name, a.name);
+                    }
+                }
+            }
+        }
+    }
+    // Φ12 ≡ Φ13 ≡ 0 with the reconstructed arm (the C20 row), so at least that pair is checked.
+    assert!(coinciding >= 1);
     let fig2 = more::ddarm_gvc_figure(gvc, cl, None);
     assert_eq!(fig2.panels.len(), 10, "(a) twice, (b)…(i)");
     assert!(fig2.panels.last().unwrap().title.starts_with("(i)"));
