@@ -1,6 +1,7 @@
 //! Herman's operational-space experiments: `cargo run --release -p iqv-tests --bin herman_op
-//! [-- OUT_DIR]` prints the report and writes it, the CSV logs and the SVG figures to OUT_DIR
-//! (default `target/herman_op`).
+//! [-- OUT_DIR]` prints the report and writes it, the CSV logs and the SVG figures (`fig5_desired_op`,
+//! `fig6_yasukawa_op`, `fig7_yasukawa_op`, `fig7_ngvc`, `fig8_ngvc`) to OUT_DIR (default
+//! `target/herman_op`).
 
 use std::path::PathBuf;
 
