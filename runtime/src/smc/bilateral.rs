@@ -40,6 +40,17 @@
 //! a mismatch, such as `d_e = 0` in free motion, is left to the observer). `J_b` is singular when
 //! `d_h + d_e = 0` ([`ControlError::Singular`]).
 //!
+//! **Scaling** ([`BilateralManifold::with_scaling`], "bilateral control with scaling position and
+//! force", §4): a position scale `α` and a force scale `β` turn the two goals into
+//! `x_s = α x_m` and `f_h + β f_e = 0` (micromanipulation: `α < 1`, the slave moves less than
+//! the hand, `β > 1`, the operator feels the environment amplified). The same structure with
+//! `e_x = x_s − α x_m`, `σ_b2 = k_f (f_h + β f_e)`:
+//! ```text
+//! J_b = [[−α, 1], [k_f d_h, k_f β d_e]],   C_b = [[−c_bx α, c_bx], [k_f k_h, k_f β k_e]],
+//! ξ   = [0 ; −k_f (d_h ẋ_op + k_h x_op + β (d_e ẋ_e + k_e x_e))]
+//! ```
+//! (`α = β = 1` is the unscaled manifold above).
+//!
 //! In sliding `σ_b = 0`: `ė_x = −c_bx e_x` and `d_h ė_mo + k_h e_mo + d_e ė_se + k_e e_se = 0`
 //! (in free motion the master follows the operator with no force; in contact the common mode
 //! settles where the two springs balance).
@@ -148,6 +159,9 @@ pub struct BilateralManifold {
     k_f: f64,
     operator: SpringDamper,
     environment: SpringDamper,
+    /// Position scale `α` (`x_s = α x_m`) and force scale `β` (`f_h = −β f_e`).
+    alpha: f64,
+    beta: f64,
 }
 
 impl BilateralManifold {
@@ -174,7 +188,32 @@ impl BilateralManifold {
             k_f,
             operator,
             environment,
+            alpha: 1.0,
+            beta: 1.0,
         })
+    }
+
+    /// The manifold with position scale `α` (`x_s = α x_m`) and force scale `β`
+    /// (`f_h + β f_e = 0`), see the module documentation.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if `α` or `β` is not finite and positive.
+    pub fn with_scaling(mut self, alpha: f64, beta: f64) -> Result<Self, InvalidGain> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        if !(ok(alpha) && ok(beta)) {
+            return Err(InvalidGain(
+                "position and force scales must be finite and positive",
+            ));
+        }
+        self.alpha = alpha;
+        self.beta = beta;
+        Ok(self)
+    }
+
+    /// The position scale `α` and the force scale `β` (1, 1 unless scaled).
+    #[must_use]
+    pub fn scaling(&self) -> (f64, f64) {
+        (self.alpha, self.beta)
     }
 
     /// The position slope `c_bx`.
@@ -201,36 +240,36 @@ impl BilateralManifold {
         &self.environment
     }
 
-    /// `J_b = [[−1, 1], [k_f d_h, k_f d_e]]`.
+    /// `J_b = [[−α, 1], [k_f d_h, k_f β d_e]]`.
     #[must_use]
     pub fn jacobian(&self) -> Matrix2<f64> {
         Matrix2::new(
-            -1.0,
+            -self.alpha,
             1.0,
             self.k_f * self.operator.damping,
-            self.k_f * self.environment.damping,
+            self.k_f * self.beta * self.environment.damping,
         )
     }
 
-    /// `C_b = [[−c_bx, c_bx], [k_f k_h, k_f k_e]]`.
+    /// `C_b = [[−c_bx α, c_bx], [k_f k_h, k_f β k_e]]`.
     #[must_use]
     pub fn position_matrix(&self) -> Matrix2<f64> {
         Matrix2::new(
-            -self.c_bx,
+            -self.c_bx * self.alpha,
             self.c_bx,
             self.k_f * self.operator.stiffness,
-            self.k_f * self.environment.stiffness,
+            self.k_f * self.beta * self.environment.stiffness,
         )
     }
 
-    /// `ξ = [0 ; −k_f (d_h ẋ_op + k_h x_op + d_e ẋ_e + k_e x_e)]`.
+    /// `ξ = [0 ; −k_f (d_h ẋ_op + k_h x_op + β (d_e ẋ_e + k_e x_e))]`.
     #[must_use]
     pub fn offset(&self, operator: &Motion, environment: &Motion) -> Vector2<f64> {
         Vector2::new(
             0.0,
             -self.k_f
                 * (self.operator.force(operator.x, operator.xd)
-                    + self.environment.force(environment.x, environment.xd)),
+                    + self.beta * self.environment.force(environment.x, environment.xd)),
         )
     }
 
@@ -246,7 +285,8 @@ impl BilateralManifold {
         self.jacobian() * qd + self.position_matrix() * q + self.offset(operator, environment)
     }
 
-    /// `σ_b = [ė_x + c_bx e_x ; k_f (f_h + f_e)]` from the measured forces.
+    /// `σ_b = [ė_x + c_bx e_x ; k_f (f_h + β f_e)]` (`e_x = x_s − α x_m`) from the measured
+    /// forces.
     #[must_use]
     pub fn sigma_measured(
         &self,
@@ -256,8 +296,8 @@ impl BilateralManifold {
         f_e: f64,
     ) -> Vector2<f64> {
         Vector2::new(
-            (qd[1] - qd[0]) + self.c_bx * (q[1] - q[0]),
-            self.k_f * (f_h + f_e),
+            (qd[1] - self.alpha * qd[0]) + self.c_bx * (q[1] - self.alpha * q[0]),
+            self.k_f * (f_h + self.beta * f_e),
         )
     }
 }
@@ -480,6 +520,28 @@ mod tests {
     /// moves with the sliding motion, so it decays with the sliding modes rather than at ρ; a
     /// slope `c_bx = 8 ≪ ρ = 150` and an observer at `l = 2000` (above the force mode of the
     /// sliding motion, `(k_h + k_e)/(d_h + d_e) = 88` 1/s) keep that tail small.
+    #[test]
+    fn scaled_model_and_measured_forms_agree() {
+        let m = manifold().with_scaling(0.25, 4.0).unwrap();
+        let (q, qd) = (Vector2::new(0.1, 0.03), Vector2::new(-0.4, 0.2));
+        let (op, env) = (Motion::new(0.08, 0.2), Motion::new(0.025, -0.05));
+        let f_h = m.operator().force(q[0] - op.x, qd[0] - op.xd);
+        let f_e = m.environment().force(q[1] - env.x, qd[1] - env.xd);
+        let a = m.sigma_model(&q, &qd, &op, &env);
+        let b = m.sigma_measured(&q, &qd, f_h, f_e);
+        let want = Vector2::new(
+            (qd[1] - 0.25 * qd[0]) + m.c_bx() * (q[1] - 0.25 * q[0]),
+            m.k_f() * (f_h + 4.0 * f_e),
+        );
+        assert!((a - b).amax() < 1e-12, "{a} vs {b}");
+        assert!((b - want).amax() < 1e-12, "{b} vs {want}");
+        assert_eq!(manifold().scaling(), (1.0, 1.0));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(manifold().with_scaling(bad, 1.0).is_err());
+            assert!(manifold().with_scaling(1.0, bad).is_err());
+        }
+    }
+
     #[test]
     fn the_sliding_dynamics_hold_on_the_nominal_plant() {
         let c_bx = 8.0;

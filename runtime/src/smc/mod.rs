@@ -65,6 +65,8 @@
 //! * [`force`]: the force task (26)–(27) on contact directions `Φ_x`; [`hybrid`]: hybrid
 //!   position/force control (28)–(31) with row selections; [`motion_force`]: the combined
 //!   motion/force manifold `σ_xλ` (32) with force limits.
+//! * [`dob`]: the disturbance-observer alternative (the observer on the task velocity,
+//!   the reference acceleration fed forward), for comparison with the equivalent-control one.
 //! * [`posture`]: the null-space posture torque `τ₀`; [`controllers`]: [`Controller`] adapters
 //!   holding a generated model and a reference, for the closed loops of [`crate::sim`].
 //!
@@ -84,6 +86,7 @@ pub mod bilateral;
 pub mod configuration;
 pub mod constraint;
 pub mod controllers;
+pub mod dob;
 pub mod factored;
 pub mod force;
 pub mod hybrid;
@@ -124,6 +127,7 @@ pub use bilateral::{BilateralManifold, BilateralTask, Motion, SpringDamper};
 pub use configuration::ConfigurationTask;
 pub use constraint::{AffineTaskConstraint, TaskConstraint};
 pub use controllers::{ConfigurationController, ConstraintController, OperationalController};
+pub use dob::DobTask;
 pub use force::ForceTask;
 pub use hybrid::HybridTask;
 pub use law::{Convergence, Limits, SlidingLaw};
