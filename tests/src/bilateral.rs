@@ -436,3 +436,137 @@ pub fn demo() -> Result<Demo, DemoError> {
     let replay = replay(&sc, &bilateral, &ReplaySettings::standard(&sc))?;
     Ok(Demo { bilateral, replay })
 }
+
+/// Bilateral control with scaled position and force (§4: "bilateral control with scaling
+/// position and force … can be solved in the same way"): the slave moves `α` times the master
+/// and the operator feels `β` times the environment force, `x_s = α x_m`, `f_h + β f_e = 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scaling {
+    pub alpha: f64,
+    pub beta: f64,
+}
+
+impl Scaling {
+    /// `α = 0.5`, `β = 3` (micromanipulation-like: motion scaled down, force scaled up) \[R\].
+    pub const STANDARD: Scaling = Scaling {
+        alpha: 0.5,
+        beta: 3.0,
+    };
+}
+
+impl Scenario {
+    /// [`Scenario::standard`] with the manifold scaled by `s` and the wall moved to 20 mm, so
+    /// that the operator's 60 mm excursion (30 mm at the slave) reaches it.
+    pub fn scaled(s: Scaling) -> Result<Self, DemoError> {
+        let mut sc = Scenario::standard();
+        sc.manifold = sc.manifold.with_scaling(s.alpha, s.beta)?;
+        sc.wall.x_e = 0.02;
+        Ok(sc)
+    }
+
+    /// The master's static position in the hold phase (`x_op = reach`, at rest) where the
+    /// scaled force balance `f_h + β f_e = 0` holds with the slave at `α x_m` in contact:
+    /// `k_h (x − reach) + β k_e (α x − x_e) = 0` (true contacts).
+    pub fn scaled_equilibrium(&self) -> f64 {
+        let (alpha, beta) = self.manifold.scaling();
+        let (k_h, k_e) = (self.operator.stiffness(), self.wall.contact.stiffness());
+        (k_h * self.reach + beta * k_e * self.wall.x_e) / (k_h + beta * alpha * k_e)
+    }
+}
+
+/// How well a (scaled) session holds its two relations, measured on the devices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScaledErrors {
+    /// Largest `|x_s − α x_m|` over the run \[m\].
+    pub position: f64,
+    /// Largest `|f_h + β f_e|` in contact, 50 ms after each contact switch excluded \[N\].
+    pub force: f64,
+    /// Largest `β f_e` (the force the operator should feel) \[N\].
+    pub peak_force: f64,
+    /// Largest `x_m`, `x_s` \[m\] (the ratio shows the scaling).
+    pub master_peak: f64,
+    pub slave_peak: f64,
+}
+
+/// The relations of `log` under scaling `s`.
+pub fn scaled_errors(log: &BilateralLog, s: Scaling) -> ScaledErrors {
+    let max_abs = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0f64, |a, x| a.max(x.abs()));
+    let switches: Vec<f64> = log
+        .contact_intervals()
+        .iter()
+        .flat_map(|&(a, e)| [a, e])
+        .collect();
+    ScaledErrors {
+        position: max_abs(
+            &mut log
+                .x_s
+                .iter()
+                .zip(&log.x_m)
+                .map(|(xs, xm)| xs - s.alpha * xm),
+        ),
+        force: max_abs(&mut (0..log.t.len()).filter_map(|i| {
+            let settled = log.contact[i] && switches.iter().all(|w| (log.t[i] - w).abs() > 0.05);
+            settled.then(|| log.f_h[i] + s.beta * log.f_e[i])
+        })),
+        peak_force: max_abs(&mut log.f_e.iter().map(|f| s.beta * f)),
+        master_peak: max_abs(&mut log.x_m.iter().copied()),
+        slave_peak: max_abs(&mut log.x_s.iter().copied()),
+    }
+}
+
+/// One replay of the moved-wall study: the wall moved by `shift`, force weight `k h`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MovedWall {
+    /// `x_e^rep − x_e^rec` \[m\].
+    pub shift: f64,
+    /// The replay manifold's force weight `k h` \[m/(N s)\] (0: position-only replay).
+    pub kh: f64,
+    /// Mean `f_rep − f_rec` and `x_rep − x_rec` over the hold phase (see [`HOLD`]).
+    pub force_error: f64,
+    pub position_error: f64,
+    /// (37) in the hold phase: `f_rep − f_rec = −K_e Δ c_bx/(c_bx + k h K_e)` (static, linear
+    /// contact, contact kept) \[N\].
+    pub predicted: f64,
+    /// Recorded mean force over the hold phase \[N\].
+    pub recorded: f64,
+    pub log: ReplayLog,
+}
+
+/// The hold phase of [`Scenario::standard`]'s operator, settled: `[1.3, 1.9]` s.
+pub const HOLD: (f64, f64) = (1.3, 1.9);
+
+/// Replays the recording of `log` with the wall moved by each of `shifts`, for the force
+/// weights `k h` of `khs` (with `k = 2`, `h = kh/2`; `kh = 0` is a position-only replay).
+pub fn moved_wall(
+    sc: &Scenario,
+    log: &BilateralLog,
+    shifts: &[f64],
+    khs: &[f64],
+) -> Result<Vec<MovedWall>, DemoError> {
+    let mut out = Vec::new();
+    for &kh in khs {
+        for &shift in shifts {
+            let mut set = ReplaySettings::standard(sc);
+            set.h = kh / set.k;
+            set.wall.x_e += shift;
+            let r = replay(sc, log, &set)?;
+            let mean = |f: &dyn Fn(usize) -> f64| {
+                let idx: Vec<usize> = (0..r.t.len())
+                    .filter(|&i| r.t[i] >= HOLD.0 && r.t[i] <= HOLD.1)
+                    .collect();
+                idx.iter().map(|&i| f(i)).sum::<f64>() / idx.len().max(1) as f64
+            };
+            let k_e = sc.wall.contact.stiffness();
+            out.push(MovedWall {
+                shift,
+                kh,
+                force_error: mean(&|i| r.f_rep[i] - r.f_rec[i]),
+                position_error: mean(&|i| r.x_rep[i] - r.x_rec[i]),
+                predicted: -k_e * shift * set.c_bx / (set.c_bx + kh * k_e),
+                recorded: mean(&|i| r.f_rec[i]),
+                log: r,
+            });
+        }
+    }
+    Ok(out)
+}

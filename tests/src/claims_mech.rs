@@ -1,6 +1,6 @@
 //! Verdicts on the mechanism papers' claims: Fung & Chang's §4 checklist (F1–F9,
 //! mechanisms.md §7) and Šabanović & Uzunović's planar-contact and bilateral results (S1–S6,
-//! mechanisms.md §8), from the `fung` and `sabanovic` runs.
+//! mechanisms.md §8; S7–S11 in [`crate::claims_smc`]), from the `fung` and `sabanovic` runs.
 
 use crate::bilateral::Demo;
 use crate::fung::{FungRun, MechRun, THETA_D};
@@ -274,15 +274,6 @@ pub fn sabanovic(m: &SabanovicMeasured) -> Vec<Claim> {
         "holds if the replay stays within 1 mm of the recording",
         "",
         "tests/tests/smc_bilateral.rs::the_replay_without_operator_follows_the_recording",
-    ));
-    v.push(Claim::new(
-        "S7",
-        "functional-relationship task (13), scaled bilateral control, the disturbance-observer comparison, y-force panels of Figs. 3 and 6",
-        "not built".to_string(),
-        Verdict::NotReproducible,
-        "not run yet",
-        "listed in issue 16 part 2",
-        "none",
     ));
     v
 }

@@ -32,6 +32,7 @@ pub mod bilateral;
 pub mod claims_herman;
 pub mod claims_mech;
 pub mod claims_op;
+pub mod claims_smc;
 pub mod herman;
 pub mod herman_op;
 pub mod plot;
@@ -63,6 +64,9 @@ pub mod plot_fung;
 pub mod plot_sabanovic;
 pub mod regressor_oracle;
 pub mod sabanovic;
+pub mod sabanovic_dob;
+pub mod sabanovic_functional;
+pub mod sabanovic_more;
 
 /// Maximal runs of `true` in `flags`, as `[t_first, t_last]`.
 pub fn intervals(t: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {

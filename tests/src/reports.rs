@@ -230,13 +230,17 @@ pub fn sabanovic(out: Option<&Path>) -> Result<Report, Error> {
         band[0], band[1], hybrid.contacts.transitions
     )?;
     let demo = crate::bilateral::demo()?;
-    let claims = crate::claims_mech::sabanovic(&SabanovicMeasured {
+    let more = crate::sabanovic_more::run(&mut r, &summaries, &demo)?;
+    let mut claims = crate::claims_mech::sabanovic(&SabanovicMeasured {
         compliant: [&summaries[0], &summaries[1]],
         stiff: [&summaries[2], &summaries[3]],
         ref_radius: compliant.ref_radius,
         force_ref: compliant.force_ref,
         demo: &demo,
     });
+    claims.extend(crate::claims_smc::sabanovic_more(
+        &more.measured(&summaries),
+    ));
     // The bilateral and replay numbers are in the S5/S6 rows of the table.
     if let Some(out) = out {
         wrote(crate::plot_bilateral::figures(out, &demo)?);
@@ -245,8 +249,9 @@ pub fn sabanovic(out: Option<&Path>) -> Result<Report, Error> {
             .map(|(regime, setup, law, run)| (*regime, *setup, *law, run))
             .collect();
         wrote(crate::plot_sabanovic::figures(out, &refs, &force, &hybrid)?);
+        wrote(more.figures(out)?);
     }
-    let title = "Šabanović & Uzunović 2022, observer-based SMC (S1–S7)";
+    let title = "Šabanović & Uzunović 2022, observer-based SMC (S1–S11)";
     Report::new("sabanovic", title, r, claims).save(out)
 }
 

@@ -422,6 +422,11 @@ pub struct ContactSummary {
     pub force_samples: usize,
     /// Share of those samples in which the force limit of (32) was binding.
     pub regulated_share: f64,
+    /// RMS and largest |λ_y| over the same samples \[N\] (the y-force panels of Figs. 3 and 6:
+    /// y has no force reference, `h = 0` on that row; on the frictionless circle λ_y is the
+    /// normal force's y-component).
+    pub y_force_rms: f64,
+    pub y_force_max: f64,
 }
 
 /// The summary of `run` (see [`ContactSummary`]).
@@ -431,6 +436,7 @@ pub fn summarize(setup: &ContactSetup, run: &ContactRun) -> ContactSummary {
     let settled = |t: f64| intervals.iter().any(|&(a, b)| t >= a + 0.1 && t < b - 0.1);
     let (mut free, mut ey, mut f2, mut fmax) = (0.0f64, 0.0f64, 0.0, 0.0f64);
     let (mut nf, mut nreg) = (0usize, 0usize);
+    let (mut fy2, mut fymax) = (0.0, 0.0f64);
     for i in 0..run.t.len() {
         let (x, r) = (run.x[i], run.x_ref[i]);
         let e = ((x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2)).sqrt();
@@ -445,6 +451,9 @@ pub fn summarize(setup: &ContactSetup, run: &ContactRun) -> ContactSummary {
             fmax = fmax.max(df.abs());
             nf += 1;
             nreg += usize::from(run.force_regulated[i]);
+            let fy = run.lambda[i][1];
+            fy2 += fy * fy;
+            fymax = fymax.max(fy.abs());
         }
     }
     ContactSummary {
@@ -456,6 +465,8 @@ pub fn summarize(setup: &ContactSetup, run: &ContactRun) -> ContactSummary {
         force_max: fmax,
         force_samples: nf,
         regulated_share: nreg as f64 / nf.max(1) as f64,
+        y_force_rms: (fy2 / nf.max(1) as f64).sqrt(),
+        y_force_max: fymax,
     }
 }
 
