@@ -181,10 +181,7 @@ fn new_figures_carry_their_data() {
     let fig = scaled_figure(s, &log);
     let rel = &fig.panels[3].series[0].points;
     let e = scaled_errors(&log, s);
-    let drawn_max = rel
-        .iter()
-        .zip(&log.contact)
-        .fold(0.0f64, |m, (p, _)| m.max(p.1.abs()));
+    let drawn_max = rel.iter().fold(0.0f64, |m, p| m.max(p.1.abs()));
     assert!(
         drawn_max >= e.force,
         "the force relation panel draws f_h + βf_e"
@@ -214,8 +211,6 @@ fn new_figures_carry_their_data() {
     let fig = dob_figure(&ds, &runs);
     assert_eq!(fig.panels[0].series.len(), 3);
     assert_eq!(fig.panels[1].series.len(), 2);
-    for f in [fig] {
-        let svg = f.to_svg_string().unwrap();
-        assert!(svg.contains("disturbance observer"));
-    }
+    let svg = fig.to_svg_string().unwrap();
+    assert!(svg.contains("disturbance observer"));
 }
