@@ -88,7 +88,7 @@ pub fn sabanovic_more(m: &MoreMeasured) -> Vec<Claim> {
         "S10",
         "Figs. 3 and 6: y-direction position and interaction force, (i) vs (ii)",
         format!(
-            "λ_y in contact, max (RMS): compliant (i) {:.2} ({:.2}) N, (ii) {:.2} ({:.2}) N; stiff (i) {:.2} ({:.2}) N, (ii) {:.2} ({:.2}) N",
+            "λ_y in the middle of the contact phases (0.1 s trimmed at each end), max (RMS): compliant (i) {:.2} ({:.2}) N, (ii) {:.2} ({:.2}) N; stiff (i) {:.2} ({:.2}) N, (ii) {:.2} ({:.2}) N",
             o.y_force_max, o.y_force_rms, c.y_force_max, c.y_force_rms, so.y_force_max, so.y_force_rms, sc.y_force_max, sc.y_force_rms
         ),
         Verdict::grade(contrast(o, c) && contrast(so, sc), contrast(o, c) || contrast(so, sc)),

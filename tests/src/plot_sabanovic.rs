@@ -168,6 +168,10 @@ pub fn functional_figure(setup: &FunctionalSetup, run: &FunctionalRun) -> Figure
     let cam: Vec<f64> = run.q.iter().map(|q| setup.radius * q[0].sin()).collect();
     let mm = |v: Vec<f64>| -> Vec<f64> { v.iter().map(|x| 1e3 * x).collect() };
     let step = [(setup.t_step, setup.t_end)];
+    // (c), (d) from 0.5 s, the window of S7's bands (the start-up transient hides them).
+    let from = run.t.iter().position(|t| *t >= 0.5).unwrap_or(0);
+    let tail = |v: Vec<f64>| -> Vec<f64> { v[from.min(v.len())..].to_vec() };
+    let tt = &t[from.min(t.len())..];
     Figure::new(2, 2)
         .size(1200, 760)
         .title("Functional relationship (13): slider q2 held on r sin q1 while q1 follows θ_ref (step load shaded)")
@@ -180,14 +184,14 @@ pub fn functional_figure(setup: &FunctionalSetup, run: &FunctionalRun) -> Figure
             Series::new("r sin q1", t, &mm(cam)).colour(1).dashed(),
         ]))
         .panel(
-            Panel::new("(c) relation error ξ1 = q2 − r sin q1", T, "ξ1 [mm]")
+            Panel::new("(c) relation error ξ1 = q2 − r sin q1, from 0.5 s", T, "ξ1 [mm]")
                 .shade(step)
-                .series(Series::new("ξ1", t, &mm(col(&run.xi, 0)))),
+                .series(Series::new("ξ1", tt, &tail(mm(col(&run.xi, 0))))),
         )
         .panel(
-            Panel::new("(d) rotary error ξ2 = q1 − θ_ref", T, "ξ2 [mrad]")
+            Panel::new("(d) rotary error ξ2 = q1 − θ_ref, from 0.5 s", T, "ξ2 [mrad]")
                 .shade(step)
-                .series(Series::new("ξ2", t, &mm(col(&run.xi, 1)))),
+                .series(Series::new("ξ2", tt, &tail(mm(col(&run.xi, 1))))),
         )
 }
 
@@ -198,14 +202,18 @@ pub fn dob_figure(setup: &DobSetup, runs: &[DobRun]) -> Figure {
     let err = |r: &DobRun| -> Vec<f64> { r.error.iter().map(|e| 1e3 * e).collect() };
     let fy = |r: &DobRun| -> Vec<f64> { r.force.iter().map(|f| f[1]).collect() };
     let mut a = Panel::new("(a) tracking error, all three", T, "‖e‖ [mm]").shade(step);
-    let mut b = Panel::new("(b) tracking error, EC vs DOB", T, "‖e‖ [mm]").shade(step);
+    // (b) from 0.5 s: the start-up transient would hide the EC/DOB difference.
+    let mut b = Panel::new("(b) tracking error, EC vs DOB, from 0.5 s", T, "‖e‖ [mm]").shade(step);
     let mut c = Panel::new("(c) y task force", T, "f_y [N]").shade(step);
     for (i, (which, r)) in Estimator::ALL.iter().zip(runs).enumerate() {
         let s = Series::new(which.label(), &r.t, &err(r)).colour(i);
         let s = if i == 1 { s.dashed() } else { s };
         a = a.series(s.clone());
         if i < 2 {
-            b = b.series(s);
+            let from = r.t.iter().position(|t| *t >= 0.5).unwrap_or(0);
+            let e = err(r);
+            let z = Series::new(which.label(), &r.t[from..], &e[from..]).colour(i);
+            b = b.series(if i == 1 { z.dashed() } else { z });
             let f = Series::new(which.label(), &r.t, &fy(r)).colour(i);
             c = c.series(if i == 1 { f.dashed() } else { f });
         }

@@ -194,14 +194,18 @@ fn new_figures_carry_their_data() {
     assert_eq!(pts.len(), 2);
     assert!((pts[0].1 - moved[0].force_error).abs() < 1e-12);
     let fs = FunctionalSetup {
-        t_end: 0.5,
+        t_end: 1.0,
         ..FunctionalSetup::default()
     };
     let fr = functional::run(&fs).unwrap();
     let fig = functional_figure(&fs, &fr);
-    assert!((fig.panels[2].series[0].points[0].1 - 1e3 * fr.xi[0][0]).abs() < 1e-12);
+    // (c) starts at 0.5 s with the plant's ξ1 there, in mm.
+    let i = fr.t.iter().position(|t| *t >= 0.5).unwrap();
+    let p0 = fig.panels[2].series[0].points[0];
+    assert_eq!(p0.0, fr.t[i]);
+    assert!((p0.1 - 1e3 * fr.xi[i][0]).abs() < 1e-12);
     let ds = DobSetup {
-        t_end: 0.3,
+        t_end: 0.6,
         ..DobSetup::default()
     };
     let runs: Vec<_> = Estimator::ALL
@@ -211,6 +215,7 @@ fn new_figures_carry_their_data() {
     let fig = dob_figure(&ds, &runs);
     assert_eq!(fig.panels[0].series.len(), 3);
     assert_eq!(fig.panels[1].series.len(), 2);
+    assert!(fig.panels[1].series[0].points[0].0 >= 0.5);
     let svg = fig.to_svg_string().unwrap();
     assert!(svg.contains("disturbance observer"));
 }
