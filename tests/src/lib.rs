@@ -57,6 +57,10 @@ macro_rules! bundled_models {
     };
 }
 pub mod fung;
+pub mod fung_cases;
+pub mod fung_chapter;
+pub mod fung_experiments;
+pub mod fung_report;
 pub mod planar_oracle;
 pub mod plot_bilateral;
 pub mod plot_fung;
