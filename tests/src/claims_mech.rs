@@ -1,4 +1,5 @@
-//! Verdicts on the mechanism papers' claims: Fung & Chang's §4 checklist (F1–F9,
+//! Verdicts on the mechanism papers' claims: Fung & Chang's §4 checklist (F1–F9; F10–F16 in
+//! [`crate::claims_fung`],
 //! mechanisms.md §7) and Šabanović & Uzunović's planar-contact and bilateral results (S1–S6,
 //! mechanisms.md §8), from the `fung` and `sabanovic` runs.
 
@@ -17,6 +18,8 @@ pub struct FungMeasured<'a> {
     /// Toggle without and with joint friction, and their x_B.
     pub toggle: &'a [MechRun<3, 2>; 2],
     pub toggle_xb: &'a [Vec<f64>; 2],
+    /// The issue-16 experiments (F10–F16).
+    pub extra: &'a crate::fung_report::Extra,
 }
 
 fn first_last(v: &[f64]) -> (f64, f64) {
@@ -156,15 +159,7 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         "",
         "tests/tests/mechanisms_more.rs::toggle_crank_reaches_5_76_rad_with_and_without_friction",
     ));
-    v.push(Claim::new(
-        "F10",
-        "robustness to friction F_B, external forces F_E, P, F_C; force error arbitrarily small by K (§3, §4)",
-        "no run with a non-zero applied force unknown to the controller, no study of K".to_string(),
-        Verdict::NotReproducible,
-        "not run yet",
-        "the experiments are listed in issue 16 part 2",
-        "none",
-    ));
+    v.extend(crate::claims_fung::claims(m.extra));
     v
 }
 

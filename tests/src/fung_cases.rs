@@ -94,6 +94,16 @@ impl<const N: usize, const K: usize> CaseRun<N, K> {
             .fold(0.0, |a, i| a.max((self.lambda[i] - self.lambda_d).amax()))
     }
 
+    /// RMS of |λ − λ_d| (largest multiplier) from `from` on.
+    pub fn force_rms_after(&self, from: f64) -> f64 {
+        let idx: Vec<usize> = self.window(from).collect();
+        let sq = idx
+            .iter()
+            .map(|&i| (self.lambda[i] - self.lambda_d).amax().powi(2))
+            .sum::<f64>();
+        (sq / idx.len().max(1) as f64).sqrt()
+    }
+
     /// Mean of λ − λ_d over `from..`, per multiplier.
     pub fn force_bias_after(&self, from: f64) -> SVector<f64, K> {
         let idx: Vec<usize> = self.window(from).collect();

@@ -148,15 +148,38 @@ pub fn text(e: &Extra) -> Result<String, std::fmt::Error> {
         let (stroke, ratio) = periodic_stroke(r);
         writeln!(
             s,
-            "quick-return periodic (θ_d = π + 2π t, {} turns, P on the working stroke), {label}: after the first turn |e| ≤ {:.2e} rad, |λ − λ_d| ≤ {:.3} N; stroke {stroke:.3} m, time ratio {ratio:.2}",
+            "quick-return periodic (θ_d = π + 2π t, {} turns, P on the working stroke), {label}: after the first turn |e| ≤ {:.2e} rad, |λ − λ_d| ≤ {:.3} N (RMS {:.3} N: the sgn switching flips U along Φ_Qᵀ as well); stroke {stroke:.3} m, time ratio {ratio:.2} (both fixed by the [R] geometry)",
             crate::fung_experiments::QR_CYCLES,
             r.error_after(PERIODIC_FROM),
-            r.force_error_after(PERIODIC_FROM)
+            r.force_error_after(PERIODIC_FROM),
+            r.force_rms_after(PERIODIC_FROM)
         )?;
     }
     let l = &e.lambda_start;
-    writeln!(s, "\nλ(0) (standard sign, λ_d = −15; the chapter's Fig. 6a starts at 0): exact controller and plant {:.3} (→ {:.3}); chapter's representation in both {:.3} (→ {:.3}); chapter's in the controller on the exact plant {:.3} (→ {:.3}; μ = m2 g = {:.3} N predicted between them); passive at rest, U = 0: exact {:.3}, chapter {:.3}; sampled sensor reading 0 before t = 0: reading {:.1}, plant {:.3}, plant λ on the last 0.5 s in [{:.3}, {:.3}]",
+    writeln!(s, "\nλ(0) (standard sign, λ_d = −15; the chapter's Fig. 6a starts at 0): exact controller and plant {:.3} (→ {:.3}); chapter's representation in both {:.3} (→ {:.3}); chapter's in the controller on the exact plant {:.3} (→ {:.3}; μ = m2 g = {:.3} N predicted between them); passive at rest, U = 0: exact {:.3}, chapter {:.3}; sampled sensor (K = 1) reading 0 before t = 0: reading {:.1}, plant {:.3}, plant λ logged every 10th sample on the last 0.5 s in [{:.3}, {:.3}] (it alternates from sample to sample: K = 1 is the one-sample loop's stability limit)",
         l.exact.0, l.exact.1, l.chapter.0, l.chapter.1, l.chapter_on_exact.0, l.chapter_on_exact.1, l.mu,
         l.passive.0, l.passive.1, l.sampled.0, l.sampled.1, l.sampled_tail.0, l.sampled_tail.1)?;
     Ok(s)
+}
+
+/// The chapter's constraint forces at the end of the nominal quick-return and toggle runs
+/// (Figs. 8b–d, 11b–d; `f = Φ_Qᵀ λ_std`, the chapter's sign) and the toggle's x_C.
+pub fn constraint_force_line(
+    qr: &crate::fung::MechRun<3, 2>,
+    tg: &[crate::fung::MechRun<3, 2>; 2],
+) -> String {
+    let qrm = QuickReturn::default();
+    let tgm = iqv_models::toggle::Toggle::default();
+    let last = |f: Vec<iqv_runtime::nalgebra::SVector<f64, 3>>| {
+        f.last().map_or([f64::NAN; 3], |f| [f[0], f[1], f[2]])
+    };
+    let fq = last(x::constraint_forces(&qrm, &qr.q, &qr.lambda_plant));
+    let ft = last(x::constraint_forces(&tgm, &tg[0].q, &tg[0].lambda_plant));
+    let xc: Vec<f64> = tg[0].q.iter().map(|q| tgm.x_c(q)).collect();
+    format!(
+        "constraint forces at the end (plant λ, chapter sign): quick-return f1..f3 = ({:.3}, {:.3}, {:.3}); toggle f1..f3 = ({:.3}, {:.3}, {:.3}); toggle x_C {:.4} → {:.4} m",
+        fq[0], fq[1], fq[2], ft[0], ft[1], ft[2],
+        xc.first().copied().unwrap_or(f64::NAN),
+        xc.last().copied().unwrap_or(f64::NAN)
+    )
 }

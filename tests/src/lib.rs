@@ -29,6 +29,7 @@ pub mod imported {
 
 pub mod baseline;
 pub mod bilateral;
+pub mod claims_fung;
 pub mod claims_herman;
 pub mod claims_mech;
 pub mod claims_op;

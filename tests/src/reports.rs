@@ -171,19 +171,24 @@ pub fn fung(out: Option<&Path>) -> Result<Report, Error> {
         "toggle: crank torques differ by at most {du:.4} N·m of {peak:.4} N·m ({:.1} %)",
         100.0 * du / peak
     )?;
+    writeln!(r, "{}", crate::fung_report::constraint_force_line(&qr, &tg))?;
+    let extra = crate::fung_report::run().map_err(e)?;
+    write!(r, "{}", crate::fung_report::text(&extra)?)?;
     let claims = crate::claims_mech::fung(&FungMeasured {
         slider: &slider,
         quick_return: &qr,
         qr_xc: &qr_xc,
         toggle: &tg,
         toggle_xb: &tg_xb,
+        extra: &extra,
     });
     if let Some(out) = out {
         wrote(crate::plot_fung::figures(
             out, &slider, &qr, qr_xc, &tg, tg_xb,
         )?);
+        wrote(crate::plot_fung::extra_figures(out, &qr, &tg, &extra)?);
     }
-    let title = "Fung & Chang 2011, closed-chain mechanisms (F1–F10)";
+    let title = "Fung & Chang 2011, closed-chain mechanisms (F1–F16)";
     Report::new("fung", title, r, claims).save(out)
 }
 
