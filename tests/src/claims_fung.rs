@@ -172,7 +172,7 @@ pub fn claims(e: &Extra) -> Vec<Claim> {
         ),
         Verdict::grade(p_track && p_force, p_track),
         "holds if, after the first turn, |e| ≤ 0.02 rad and |λ − λ_d| ≤ 1 % of 15 N (stroke and time ratio are fixed by the [R] geometry, not results)",
-        "the crank tracks, but in sliding s1 chatters about 0 and ϕ = ±α flips the whole Y1, including its part along Φ_Qᵀ: with a moving crank Y1 is large, so λ jumps by tens of N at each switch",
+        "the crank tracks, but where s1 crosses 0 the switch ϕ = ±α flips the whole Y1, including its part along Φ_Qᵀ; with a moving crank Y1 is large, so λ leaves the band in spikes of tens to a hundred N",
         "tests/tests/fung_disturbance.rs::periodic_quick_return_tracks_but_the_multipliers_chatter",
     ));
     let l = &e.lambda_start;

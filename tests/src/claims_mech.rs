@@ -68,7 +68,7 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         format!("plant λ (last 0.5 s) {lam:.3}, λ(0) {lam0:.2} (standard sign: λ_d = −15)"),
         Verdict::grade(conv && lam0.abs() <= 1.0, conv),
         "holds if λ is within 1 % of λ_d and starts within 1 of 0",
-        "the plant's λ(0) starts near its reference, as the controller's does (the chapter's starts at 0, not explained)",
+        "the plant's λ(0) starts near its reference, as the controller's does; no representation starts at 0 (F15)",
         "tests/tests/fung_slider_crank.rs::multiplier_and_constraint_forces_reach_the_references",
     ));
     let f1 = s.tail_mean(&s.f.iter().map(|f| f[0]).collect::<Vec<_>>(), 0.5);

@@ -185,7 +185,7 @@ pub fn k_figure(e: &crate::fung_report::Extra) -> Figure {
                 curve("λ from the model (the law as built)", &e.k_model, 0),
                 curve("ideal force sensor", &e.k_sensor, 1),
                 curve(
-                    "sampled sensor (diverges for K ≥ 1, not drawn)",
+                    "sampled sensor (K = 1 undamped, K > 1 diverges: not drawn)",
                     &e.k_sampled,
                     2,
                 )
