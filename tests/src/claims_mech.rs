@@ -155,7 +155,7 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
             100.0 * du / peak
         ),
         Verdict::grade(du <= 0.1 * peak, du <= 0.25 * peak),
-        "holds if the difference is ≤ 10 % of the peak torque",
+        "holds if the difference is ≤ 10 % of the peak torque (the friction is told to the controller exactly, so this shows its cancellation, not robustness: unaware, see F12)",
         "",
         "tests/tests/mechanisms_more.rs::toggle_crank_reaches_5_76_rad_with_and_without_friction",
     ));
