@@ -1,4 +1,5 @@
-//! Verdicts on the mechanism papers' claims: Fung & Chang's §4 checklist (F1–F9,
+//! Verdicts on the mechanism papers' claims: Fung & Chang's §4 checklist (F1–F9; F10–F16 in
+//! [`crate::claims_fung`],
 //! mechanisms.md §7) and Šabanović & Uzunović's planar-contact and bilateral results (S1–S6,
 //! mechanisms.md §8; S7–S11 in [`crate::claims_smc`]), from the `fung` and `sabanovic` runs.
 
@@ -17,6 +18,8 @@ pub struct FungMeasured<'a> {
     /// Toggle without and with joint friction, and their x_B.
     pub toggle: &'a [MechRun<3, 2>; 2],
     pub toggle_xb: &'a [Vec<f64>; 2],
+    /// The issue-16 experiments (F10–F16).
+    pub extra: &'a crate::fung_report::Extra,
 }
 
 fn first_last(v: &[f64]) -> (f64, f64) {
@@ -65,7 +68,7 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
         format!("plant λ (last 0.5 s) {lam:.3}, λ(0) {lam0:.2} (standard sign: λ_d = −15)"),
         Verdict::grade(conv && lam0.abs() <= 1.0, conv),
         "holds if λ is within 1 % of λ_d and starts within 1 of 0",
-        "the plant's λ(0) starts near its reference, as the controller's does (the chapter's starts at 0, not explained)",
+        "the plant's λ(0) starts near its reference, as the controller's does; no representation starts at 0 (F15)",
         "tests/tests/fung_slider_crank.rs::multiplier_and_constraint_forces_reach_the_references",
     ));
     let f1 = s.tail_mean(&s.f.iter().map(|f| f[0]).collect::<Vec<_>>(), 0.5);
@@ -152,19 +155,11 @@ pub fn fung(m: &FungMeasured) -> Vec<Claim> {
             100.0 * du / peak
         ),
         Verdict::grade(du <= 0.1 * peak, du <= 0.25 * peak),
-        "holds if the difference is ≤ 10 % of the peak torque",
+        "holds if the difference is ≤ 10 % of the peak torque (the friction is told to the controller exactly, so this shows its cancellation, not robustness: unaware, see F12)",
         "",
         "tests/tests/mechanisms_more.rs::toggle_crank_reaches_5_76_rad_with_and_without_friction",
     ));
-    v.push(Claim::new(
-        "F10",
-        "robustness to friction F_B, external forces F_E, P, F_C; force error arbitrarily small by K (§3, §4)",
-        "no run with a non-zero applied force unknown to the controller, no study of K".to_string(),
-        Verdict::NotReproducible,
-        "not run yet",
-        "the experiments are listed in issue 16 part 2",
-        "none",
-    ));
+    v.extend(crate::claims_fung::claims(m.extra));
     v
 }
 

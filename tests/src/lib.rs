@@ -29,6 +29,7 @@ pub mod imported {
 
 pub mod baseline;
 pub mod bilateral;
+pub mod claims_fung;
 pub mod claims_herman;
 pub mod claims_mech;
 pub mod claims_op;
@@ -59,6 +60,10 @@ macro_rules! bundled_models {
     };
 }
 pub mod fung;
+pub mod fung_cases;
+pub mod fung_chapter;
+pub mod fung_experiments;
+pub mod fung_report;
 pub mod planar_oracle;
 pub mod plot_bilateral;
 pub mod plot_fung;
