@@ -3,8 +3,18 @@
 use crate::herman::{dominance, max_torque, max_torque_difference, Run, HORIZON};
 use crate::verdict::{time, Claim, Verdict};
 
-/// The reconstructed models stand in for the lost parameter tables.
-const TABLES: &str = "depends on the lost Tables 1–2 (the DDArm/Yasukawa parameters are reconstructions [R]; sensitivity study: issue 16)";
+/// The reconstructed models stand in for the lost parameter tables; the sensitivity study
+/// (`crate::sensitivity`) says whether other plausible parameters would change the verdict.
+fn tables(id: &str) -> String {
+    format!(
+        "depends on the lost Tables 1–2 (the DDArm/Yasukawa parameters are reconstructions [R]); {}",
+        crate::sensitivity_report::cited(id)
+    )
+}
+
+/// Why no table can make N3 the largest on the §6.1 motion (C1, C6).
+const N3_BOUND: &str = "structurally, N3 = 1/(M⁻¹)₃₃ ≤ M33 and M22 − M33 = J2 + m2 c2² + m3 l2 (l2 + 2 c3 cos θ3) > 0 \
+while cos θ3 ≥ 0 (all of this motion), so N3 < N2 = M22 for in-plane links whatever the table holds";
 
 fn pct(x: f64) -> String {
     format!("{:.0} %", 100.0 * x)
@@ -31,16 +41,7 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
     let t = |x| time(x, HORIZON);
     let mut v = Vec::new();
 
-    let n = dominance(dd_gvc, "N");
-    v.push(Claim::new(
-        "C1",
-        "DDArm + GVC: N3 dominant, K3 large (Fig. 2(h))",
-        shares(n, "N"),
-        Verdict::grade(n[2] >= 0.5, n[2] > 0.0),
-        "holds if N3 is the largest N_k at least half of the time",
-        TABLES,
-        "none (report only; `herman` report C1 line)",
-    ));
+    v.push(c1(dd_gvc));
 
     let (kg, kc) = (k_end(dd_gvc), k_end(ddcl));
     v.push(Claim::new(
@@ -105,16 +106,7 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
         "tests/tests/herman_joint.rs::c5_gvc_torques_are_close_to_classical",
     ));
 
-    let n = dominance(gvc, "N");
-    v.push(Claim::new(
-        "C6",
-        "Yasukawa + GVC: N3 dominant almost all the time, N2 in 0.4–0.6 s (Fig. 3(f))",
-        shares(n, "N"),
-        Verdict::grade(n[2] >= 0.5, n[2] > 0.0),
-        "holds if N3 is the largest N_k at least half of the time",
-        TABLES,
-        "none (report only; `herman` report C6 line)",
-    ));
+    v.push(c6(gvc));
 
     let k: Vec<f64> = (1..=3).map(|i| gvc.integral(&format!("K{i}"))).collect();
     let sum: f64 = k.iter().sum();
@@ -185,16 +177,7 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
         "tests/tests/herman_joint.rs::c10_nqv_demands_a_large_initial_torque_on_joint_3",
     ));
 
-    let (ds, ks) = (dominance(nqv, "D"), dominance(nqv, "K"));
-    v.push(Claim::new(
-        "C11",
-        "DDArm + NQV: D3 dominant; K3 dominant (Fig. 4(d,e))",
-        format!("{}; {}", shares(ds, "D"), shares(ks, "K")),
-        Verdict::grade(ds[2] >= 0.5 && ks[2] >= 0.5, ds[2] >= 0.5 || ks[2] >= 0.5),
-        "holds if D3 and K3 are each the largest at least half of the time",
-        TABLES,
-        "none (report only; `herman` report C11 line)",
-    ));
+    v.push(c11(nqv));
 
     let (kn, kc) = (k_end(nqv), k_end(ddcl));
     v.push(Claim::new(
@@ -207,4 +190,46 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
         "tests/tests/herman_joint.rs::c12_kinetic_energy_decays_faster_with_nqv",
     ));
     v
+}
+
+/// C1 from the DDArm GVC run (also rerun by the sensitivity study on other parameter sets).
+pub fn c1(dd_gvc: &Run) -> Claim {
+    let n = dominance(dd_gvc, "N");
+    Claim::new(
+        "C1",
+        "DDArm + GVC: N3 dominant, K3 large (Fig. 2(h))",
+        shares(n, "N"),
+        Verdict::grade(n[2] >= 0.5, n[2] > 0.0),
+        "holds if N3 is the largest N_k at least half of the time",
+        &format!("{}; {N3_BOUND}", tables("C1")),
+        "none (report only; `herman` report C1 line)",
+    )
+}
+
+/// C6 from the Yasukawa GVC run.
+pub fn c6(gvc: &Run) -> Claim {
+    let n = dominance(gvc, "N");
+    Claim::new(
+        "C6",
+        "Yasukawa + GVC: N3 dominant almost all the time, N2 in 0.4–0.6 s (Fig. 3(f))",
+        shares(n, "N"),
+        Verdict::grade(n[2] >= 0.5, n[2] > 0.0),
+        "holds if N3 is the largest N_k at least half of the time",
+        &format!("{}; {N3_BOUND}", tables("C6")),
+        "none (report only; `herman` report C6 line)",
+    )
+}
+
+/// C11 from the DDArm NQV run.
+pub fn c11(nqv: &Run) -> Claim {
+    let (ds, ks) = (dominance(nqv, "D"), dominance(nqv, "K"));
+    Claim::new(
+        "C11",
+        "DDArm + NQV: D3 dominant; K3 dominant (Fig. 4(d,e))",
+        format!("{}; {}", shares(ds, "D"), shares(ks, "K")),
+        Verdict::grade(ds[2] >= 0.5 && ks[2] >= 0.5, ds[2] >= 0.5 || ks[2] >= 0.5),
+        "holds if D3 and K3 are each the largest at least half of the time",
+        &tables("C11"),
+        "none (report only; `herman` report C11 line)",
+    )
 }

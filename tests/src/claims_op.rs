@@ -4,6 +4,7 @@
 
 use crate::herman_op::{max_torque, OpRun, HORIZON};
 use crate::verdict::{time, Claim, Verdict};
+use iqv_models::yasukawa_heavy::YasukawaHeavyParams as P;
 
 const TABLE2: &str = "the heavy Yasukawa arm is a reconstruction of the lost Table 2 [R]";
 
@@ -150,61 +151,10 @@ pub fn claims(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> Vec<Claim> {
         "tests/tests/herman_op.rs::c18_c19_c21_ngvc_converges_with_comparable_torques",
     ));
 
-    let diag = ["Phi11", "Phi22", "Phi33"].map(|c| range(ng, c));
-    let off = ["Phi12", "Phi13", "Phi23"].map(|c| range(ng, c));
-    // Each entry on its own: the diagonal within −0.5…5, an off-diagonal entry varying within −0.3…1.
-    let in_range = diag
-        .iter()
-        .filter(|&&(lo, hi)| lo >= -0.5 && hi <= 5.0)
-        .count()
-        + off
-            .iter()
-            .filter(|&&(lo, hi)| lo >= -0.3 && hi <= 1.0 && hi - lo > 0.05)
-            .count();
-    let fmt = |(lo, hi): (f64, f64)| {
-        if lo.is_finite() {
-            format!("{:.2}…{:.2}", lo + 0.0, hi + 0.0)
-        } else {
-            "not logged".to_string()
-        }
-    };
-    v.push(Claim::new(
-        "C20",
-        "Φ11, Φ22, Φ33 within ≈ 0–4; Φ12, Φ13, Φ23 within ≈ −0.2…0.8 (Fig. 8(a,b))",
-        format!(
-            "Φ11 {}, Φ22 {}, Φ33 {}; Φ12 {}, Φ13 {}, Φ23 {}",
-            fmt(diag[0]), fmt(diag[1]), fmt(diag[2]), fmt(off[0]), fmt(off[1]), fmt(off[2])
-        ),
-        Verdict::grade(in_range == 6, in_range >= 3),
-        "holds if each diagonal entry stays in −0.5…5 and each off-diagonal entry varies within −0.3…1 (partly: 3 of the 6)",
-        "Φ12 and Φ13 are identically zero and Φ11, Φ22 reach ≈ 3× the paper's range: likely the reconstructed heavy arm (lost Table 2); whether the paper orders or scales Φ differently is not known",
-        "none (report only; logged Phi columns of the NGVC run)",
-    ));
+    v.push(c20(ng));
+    v.push(c21(ng, cl7));
 
-    let kmax: Vec<f64> = (1..=3)
-        .map(|i| ng.max_abs_between(&format!("K{i}"), 0.0, HORIZON))
-        .collect();
     let ktot = ng.max_abs_between("T", 0.0, HORIZON);
-    let k3_top = kmax[2] >= kmax[0] && kmax[2] >= kmax[1];
-    let peak_ok = (70.0..=280.0).contains(&ktot);
-    let decay = ng.at("T", 2.0) < cl7.at("T", 2.0);
-    v.push(Claim::new(
-        "C21",
-        "NGVC: K3 dominant, K peak ≈ 140 J; after ≈ 1 s K_NGVC decays faster (Fig. 8(c,d))",
-        format!(
-            "peak K_k {:.0} / {:.0} / {:.0} J, peak K {ktot:.0} J; K(2 s) NGVC {:.2e} vs CL {:.2e} J",
-            kmax[0],
-            kmax[1],
-            kmax[2],
-            ng.at("T", 2.0),
-            cl7.at("T", 2.0)
-        ),
-        Verdict::grade(k3_top && peak_ok && decay, decay),
-        "holds if K3 has the largest peak, peak K is within a factor 2 of 140 J and K_NGVC(2 s) < K_CL(2 s)",
-        TABLE2,
-        "tests/tests/herman_op.rs::c18_c19_c21_ngvc_converges_with_comparable_torques",
-    ));
-
     // The paper's axes: Q3 of GVC reaches ≈ 600 N·m (Fig. 6(h)), K peaks at ≈ 140 J (Fig. 8(c)).
     let tau_ratio = r2.max_abs_between("tau3", 0.0, HORIZON) / 600.0;
     let k_ratio = ktot / 140.0;
@@ -239,4 +189,74 @@ pub fn ln_slope(r: &OpRun, name: &str, t0: f64, t1: f64) -> f64 {
         (a + (t - mt) * (y - my), b + (t - mt) * (t - mt))
     });
     num / den
+}
+
+/// C20 from the NGVC run (also rerun by the sensitivity study on other parameter sets).
+pub fn c20(ng: &OpRun) -> Claim {
+    let diag = ["Phi11", "Phi22", "Phi33"].map(|c| range(ng, c));
+    let off = ["Phi12", "Phi13", "Phi23"].map(|c| range(ng, c));
+    // Each entry on its own: the diagonal within −0.5…5, an off-diagonal entry varying within −0.3…1.
+    let in_range = diag
+        .iter()
+        .filter(|&&(lo, hi)| lo >= -0.5 && hi <= 5.0)
+        .count()
+        + off
+            .iter()
+            .filter(|&&(lo, hi)| lo >= -0.3 && hi <= 1.0 && hi - lo > 0.05)
+            .count();
+    let fmt = |(lo, hi): (f64, f64)| {
+        if lo.is_finite() {
+            format!("{:.2}…{:.2}", lo + 0.0, hi + 0.0)
+        } else {
+            "not logged".to_string()
+        }
+    };
+    Claim::new(
+        "C20",
+        "Φ11, Φ22, Φ33 within ≈ 0–4; Φ12, Φ13, Φ23 within ≈ −0.2…0.8 (Fig. 8(a,b))",
+        format!(
+            "Φ11 {}, Φ22 {}, Φ33 {}; Φ12 {}, Φ13 {}, Φ23 {}",
+            fmt(diag[0]), fmt(diag[1]), fmt(diag[2]), fmt(off[0]), fmt(off[1]), fmt(off[2])
+        ),
+        Verdict::grade(in_range == 6, in_range >= 3),
+        "holds if each diagonal entry stays in −0.5…5 and each off-diagonal entry varies within −0.3…1 (partly: 3 of the 6)",
+        &format!(
+            "Φ12 and Φ13 are identically zero (in-plane links) and Φ11, Φ22 reach ≈ 3× the paper's range; {}; \
+             the lost Table 2 cannot be the cause: Herman's published m3 = {} kg at l2 = {} m give Φ11 = √M11 ≥ √m3·l2 = {:.2} \
+             whenever the upper arm is horizontal, as at the end of the motion; so either the chapter scales Φ differently \
+             or its override list is read wrongly here (note §5.1)",
+            crate::sensitivity_report::cited("C20"),
+            P::DEFAULT.m3,
+            P::DEFAULT.l2,
+            P::DEFAULT.m3.sqrt() * P::DEFAULT.l2
+        ),
+        "none (report only; logged Phi columns of the NGVC run)",
+    )
+}
+
+/// C21 from the NGVC run and its CL comparison.
+pub fn c21(ng: &OpRun, cl7: &OpRun) -> Claim {
+    let kmax: Vec<f64> = (1..=3)
+        .map(|i| ng.max_abs_between(&format!("K{i}"), 0.0, HORIZON))
+        .collect();
+    let ktot = ng.max_abs_between("T", 0.0, HORIZON);
+    let k3_top = kmax[2] >= kmax[0] && kmax[2] >= kmax[1];
+    let peak_ok = (70.0..=280.0).contains(&ktot);
+    let decay = ng.at("T", 2.0) < cl7.at("T", 2.0);
+    Claim::new(
+        "C21",
+        "NGVC: K3 dominant, K peak ≈ 140 J; after ≈ 1 s K_NGVC decays faster (Fig. 8(c,d))",
+        format!(
+            "peak K_k {:.0} / {:.0} / {:.0} J, peak K {ktot:.0} J; K(2 s) NGVC {:.2e} vs CL {:.2e} J",
+            kmax[0],
+            kmax[1],
+            kmax[2],
+            ng.at("T", 2.0),
+            cl7.at("T", 2.0)
+        ),
+        Verdict::grade(k3_top && peak_ok && decay, decay),
+        "holds if K3 has the largest peak, peak K is within a factor 2 of 140 J and K_NGVC(2 s) < K_CL(2 s)",
+        &format!("{TABLE2}; {}", crate::sensitivity_report::cited("C21")),
+        "tests/tests/herman_op.rs::c18_c19_c21_ngvc_converges_with_comparable_torques",
+    )
 }

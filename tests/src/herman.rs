@@ -136,25 +136,38 @@ pub fn run<M: Dynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorization
 pub fn yasukawa() -> Result<[Run; 3], SimError> {
     let m = iqv_models::yasukawa::Yasukawa::default();
     Ok([
-        run(&m, "GVC", Law::Gvc(GvcWeighting::R1), 10.0, 15.0, 150.0)?,
+        yasukawa_gvc(&m)?,
         run(&m, "CL", Law::Classical, 10.0, 30.0, 0.0)?,
         run(&m, "CL (Λ=15)", Law::Classical, 10.0, 15.0, 0.0)?,
     ])
 }
 
+/// The Fig. 3 GVC run on a Yasukawa arm with any parameters (the sensitivity study's C6).
+pub fn yasukawa_gvc(m: &iqv_models::yasukawa::Yasukawa) -> Result<Run, SimError> {
+    run(m, "GVC", Law::Gvc(GvcWeighting::R1), 10.0, 15.0, 150.0)
+}
+
 /// The DDArm experiment (Fig. 4): NQV against CL with the same k_D and Λ.
 pub fn ddarm() -> Result<[Run; 2], SimError> {
-    let m = iqv_models::ddarm::Ddarm::default();
+    ddarm_on(&iqv_models::ddarm::Ddarm::default())
+}
+
+/// The Fig. 4 runs on a DDArm with any parameters (the sensitivity study's C11).
+pub fn ddarm_on(m: &iqv_models::ddarm::Ddarm) -> Result<[Run; 2], SimError> {
     Ok([
-        run(&m, "NQV", Law::Nqv, 10.0, 15.0, 150.0)?,
-        run(&m, "CL", Law::Classical, 10.0, 15.0, 0.0)?,
+        run(m, "NQV", Law::Nqv, 10.0, 15.0, 150.0)?,
+        run(m, "CL", Law::Classical, 10.0, 15.0, 0.0)?,
     ])
 }
 
 /// The DDArm under GVC (Fig. 2, for C1: the note has no gains for it; §6.1's GVC set is used).
 pub fn ddarm_gvc() -> Result<Run, SimError> {
-    let m = iqv_models::ddarm::Ddarm::default();
-    run(&m, "GVC", Law::Gvc(GvcWeighting::R1), 10.0, 15.0, 150.0)
+    ddarm_gvc_on(&iqv_models::ddarm::Ddarm::default())
+}
+
+/// The C1 run on a DDArm with any parameters (the sensitivity study).
+pub fn ddarm_gvc_on(m: &iqv_models::ddarm::Ddarm) -> Result<Run, SimError> {
+    run(m, "GVC", Law::Gvc(GvcWeighting::R1), 10.0, 15.0, 150.0)
 }
 
 fn fmt_time(t: Option<f64>) -> String {

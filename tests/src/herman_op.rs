@@ -91,9 +91,32 @@ pub fn run(
     damping: f64,
     t_f: f64,
 ) -> Result<OpRun, SimError> {
-    let model = YasukawaHeavy::default();
+    run_on(
+        &YasukawaHeavy::default(),
+        label,
+        law,
+        kd,
+        lambda,
+        kp,
+        damping,
+        t_f,
+    )
+}
+
+/// [`run`] on a heavy arm with any parameters (the sensitivity study).
+#[allow(clippy::too_many_arguments)]
+pub fn run_on(
+    model: &YasukawaHeavy,
+    label: &'static str,
+    law: Law,
+    kd: f64,
+    lambda: f64,
+    kp: f64,
+    damping: f64,
+    t_f: f64,
+) -> Result<OpRun, SimError> {
     let joints = Quintic::new(*trajectory().start(), *trajectory().goal(), t_f).expect("t_f > 0");
-    let map = YasukawaHeavyTool { model: &model };
+    let map = YasukawaHeavyTool { model };
     let reference = TaskFromJoints::<3, _, _> { joints, map };
     let gains = TaskGains {
         kd: SVector::repeat(kd),
@@ -101,8 +124,8 @@ pub fn run(
         kp: SVector::repeat(kp),
         damping,
     };
-    let mut ctl = TaskController::new(&model, map, reference, law, gains);
-    let plant = Plant::new(&model);
+    let mut ctl = TaskController::new(model, map, reference, law, gains);
+    let plant = Plant::new(model);
     let q0 = trajectory().start() + SVector::repeat(0.2);
     let opts = Rk4Options {
         log_every: 2e-3,
@@ -140,9 +163,14 @@ pub fn gvc_case() -> Result<[OpRun; 3], SimError> {
 
 /// The Fig. 7–8 case: NGVC against CL.
 pub fn ngvc_case() -> Result<[OpRun; 2], SimError> {
+    ngvc_case_on(&YasukawaHeavy::default())
+}
+
+/// The Fig. 7–8 case on a heavy arm with any parameters (the sensitivity study's C20, C21).
+pub fn ngvc_case_on(m: &YasukawaHeavy) -> Result<[OpRun; 2], SimError> {
     Ok([
-        run("NGVC", Law::Ngvc, 4.0, 20.0, 5.0, 0.25, 1.0)?,
-        run("CL", Law::Classical, 4.0, 20.0, 5.0, 0.25, 1.0)?,
+        run_on(m, "NGVC", Law::Ngvc, 4.0, 20.0, 5.0, 0.25, 1.0)?,
+        run_on(m, "CL", Law::Classical, 4.0, 20.0, 5.0, 0.25, 1.0)?,
     ])
 }
 

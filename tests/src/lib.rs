@@ -37,6 +37,8 @@ pub mod herman_op;
 pub mod plot;
 pub mod plot_op;
 pub mod reports;
+pub mod sensitivity;
+pub mod sensitivity_report;
 pub mod verdict;
 
 /// Calls `$callback! { module::Type[DOF], ... }` with every bundled model, so a test file

@@ -300,3 +300,16 @@ pub fn reproduction_md(reports: &[Report]) -> String {
     }
     s
 }
+
+/// `REPRODUCTION.md` with the sensitivity study's section (`sensitivity_report::section`) after
+/// the verdict tables; [`without_sensitivity`] undoes it.
+pub fn with_sensitivity(md: &str, section: &str) -> String {
+    format!("{md}\n{section}")
+}
+
+/// The part of `REPRODUCTION.md` before the sensitivity section (all of it if there is none):
+/// what `reproduction_md` writes, which the freshness test compares.
+pub fn without_sensitivity(md: &str) -> &str {
+    let heading = format!("\n{}", crate::sensitivity_report::HEADING);
+    md.split_once(&heading).map_or(md, |(before, _)| before)
+}

@@ -2,7 +2,7 @@
 //! experiments as the reports (`iqv_tests::reports`, without writing CSV/SVG files), so it checks
 //! every verdict and every measured number in the file, not a cheaper stand-in.
 
-use iqv_tests::reports::{all, reproduction_md, Report, COMMAND};
+use iqv_tests::reports::{all, reproduction_md, without_sensitivity, Report, COMMAND};
 use iqv_tests::verdict::Verdict;
 use iqv_tests::workspace_root;
 use std::sync::OnceLock;
@@ -20,7 +20,9 @@ fn reports() -> &'static [Report] {
 fn reproduction_md_is_fresh() {
     let want = reproduction_md(reports());
     let path = workspace_root().join("REPRODUCTION.md");
-    let have = std::fs::read_to_string(&path).unwrap_or_default();
+    let file = std::fs::read_to_string(&path).unwrap_or_default();
+    // The sensitivity section is left to `tests/tests/sensitivity.rs` (its full study is slow).
+    let have = without_sensitivity(&file);
     if have != want {
         let first = have
             .lines()
