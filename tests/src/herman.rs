@@ -134,11 +134,15 @@ pub fn run<M: Dynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorization
 
 /// The Yasukawa experiment (Fig. 3): GVC, CL with Λ = 30, CL with GVC's Λ = 15.
 pub fn yasukawa() -> Result<[Run; 3], SimError> {
-    let m = iqv_models::yasukawa::Yasukawa::default();
+    yasukawa_on(&iqv_models::yasukawa::Yasukawa::default())
+}
+
+/// The Fig. 3 runs on a Yasukawa arm with any parameters (the sensitivity study).
+pub fn yasukawa_on(m: &iqv_models::yasukawa::Yasukawa) -> Result<[Run; 3], SimError> {
     Ok([
-        yasukawa_gvc(&m)?,
-        run(&m, "CL", Law::Classical, 10.0, 30.0, 0.0)?,
-        run(&m, "CL (Λ=15)", Law::Classical, 10.0, 15.0, 0.0)?,
+        yasukawa_gvc(m)?,
+        run(m, "CL", Law::Classical, 10.0, 30.0, 0.0)?,
+        run(m, "CL (Λ=15)", Law::Classical, 10.0, 15.0, 0.0)?,
     ])
 }
 

@@ -17,7 +17,7 @@ use crate::claims_op::{c20, c21};
 use crate::herman::{ddarm_gvc_on, ddarm_on, yasukawa_gvc, Run};
 use crate::herman_op::{ngvc_case_on, OpRun, HORIZON};
 use crate::rng::Rng;
-use crate::verdict::Verdict;
+use crate::verdict::{Claim, Verdict};
 use iqv_models::ddarm::{Ddarm, DdarmParams};
 use iqv_models::yasukawa::{Yasukawa, YasukawaParams};
 use iqv_models::yasukawa_heavy::{YasukawaHeavy, YasukawaHeavyParams};
@@ -293,6 +293,39 @@ impl Arm {
     }
 }
 
+impl Arm {
+    /// Every claim of the reports judged on this arm (not only the study's), for the set `v`:
+    /// the arm's runs on `v`, the other arms' runs nominal.
+    pub fn all_verdicts(self, v: &Values) -> Result<Vec<(&'static str, Verdict)>, SimError> {
+        use crate::herman::{ddarm, ddarm_gvc, yasukawa};
+        use crate::herman_op::gvc_case;
+        let (claims, ids): (Vec<Claim>, &[&str]) = match self {
+            Arm::Ddarm => {
+                let m = Ddarm::new(DdarmParams::DEFAULT.with_values(v));
+                let c =
+                    crate::claims_herman::claims(&yasukawa()?, &ddarm_on(&m)?, &ddarm_gvc_on(&m)?);
+                (c, &["C1", "C2", "C9", "C10", "C11", "C12"])
+            }
+            Arm::Yasukawa => {
+                let m = Yasukawa::new(YasukawaParams::DEFAULT.with_values(v));
+                let yas = crate::herman::yasukawa_on(&m)?;
+                let c = crate::claims_herman::claims(&yas, &ddarm()?, &ddarm_gvc()?);
+                (c, &["C3", "C4", "C5", "C6", "C7", "C8"])
+            }
+            Arm::Heavy => {
+                let m = YasukawaHeavy::new(YasukawaHeavyParams::DEFAULT.with_values(v));
+                let c = crate::claims_op::claims(&gvc_case()?, &ngvc_case_on(&m)?);
+                (c, &["C18", "C19", "C20", "C21"])
+            }
+        };
+        Ok(claims
+            .iter()
+            .filter(|c| ids.contains(&c.id))
+            .map(|c| (c.id, c.verdict))
+            .collect())
+    }
+}
+
 /// The metric each claim's analysis ranks (one per claim, in `Arm::claims` order), the value
 /// from which on it favours the claim, and its direction (+1: larger favours the claim).
 pub fn metric(id: &str) -> (&'static str, &'static str, f64) {
@@ -339,6 +372,23 @@ fn candidates(i: usize, v: &Values, nominal: &Values) -> [f64; 5] {
             lin(-0.05, 0.05)
         }
     }
+}
+
+/// `start` with each parameter of `moves` (index, +1 up / −1 down), in order, pushed to the end of
+/// its range in that direction, skipping a move that would make the set implausible: the corner
+/// the rank correlations point to.
+pub fn corner(arm: Arm, start: &Values, moves: &[(usize, f64)]) -> Values {
+    let (nominal, fixed) = (arm.nominal(), arm.fixed());
+    let mut v = *start;
+    for &(i, up) in moves.iter().filter(|m| !fixed[m.0]) {
+        let c = candidates(i, &v, &nominal);
+        let mut w = v;
+        w[i] = if up > 0.0 { c[4] } else { c[0] };
+        if check(&w).is_ok() {
+            v = w;
+        }
+    }
+    v
 }
 
 /// The best set a coordinate search finds for claim `c` (index in `Arm::claims`), starting from

@@ -4,12 +4,14 @@
 //! and the numbers the claims' reason lines cite ([`CITED`], checked against a full run by the
 //! `reproduce` binary).
 
-use crate::sensitivity::{check, climb, metric, study, Arm, Sample, Study, NAMES, RULES};
+use crate::sensitivity::{
+    check, climb, corner, metric, study, Arm, Sample, Study, Values, NAMES, RULES,
+};
 use crate::verdict::Verdict;
 use std::fmt::Write as _;
 
 /// Kept samples per arm in the full study (`reproduce`), and the seed of the first arm.
-pub const COUNT: usize = 500;
+pub const COUNT: usize = 300;
 pub const SEED: u64 = 16;
 
 /// The heading of the REPRODUCTION.md section (the freshness test stops there).
@@ -20,7 +22,10 @@ const HINGE_RHO: f64 = 0.3;
 
 /// The coordinate search after the random study: over this many parameters (largest |ρ|
 /// first), for at most this many passes.
-pub const SEARCH: (usize, usize) = (8, 3);
+pub const SEARCH: (usize, usize) = (8, 4);
+
+/// The corner start moves the parameters with at least this |ρ| (smaller ones are noise).
+const CORNER_RHO: f64 = 0.1;
 
 /// The study of all three arms with `count` samples each.
 pub fn run(count: usize) -> Result<Vec<Study>, String> {
@@ -47,7 +52,7 @@ pub struct Summary {
     pub hinges: Vec<(&'static str, f64)>,
     /// The coordinate search's end point (verdict, metric), started from the sample with the
     /// metric most in the claim's favour, if a search was run.
-    pub searched: Option<(Verdict, f64)>,
+    pub searched: Option<(Verdict, f64, Values)>,
 }
 
 /// Average ranks (ties share their mean rank).
@@ -128,8 +133,21 @@ pub fn summarize(s: &Study, search: Option<(usize, usize)>) -> Vec<Summary> {
                         (dir * a.outcome.metrics[c]).total_cmp(&(dir * b.outcome.metrics[c]))
                     })
                     .unwrap_or(&s.nominal);
-                let end = climb(s.arm, c, start, &order, passes);
-                (end.outcome.verdicts[c], end.outcome.metrics[c])
+                // A second search from the corner the (not negligible) correlations point to.
+                let moves: Vec<(usize, f64)> = rho
+                    .iter()
+                    .filter(|r| r.1.abs() >= CORNER_RHO)
+                    .map(|&(i, r)| (i, dir * r))
+                    .collect();
+                let v = corner(s.arm, &start.values, &moves);
+                let mut end = climb(s.arm, c, start, &order, passes);
+                if let Ok(outcome) = s.arm.evaluate(&v) {
+                    let other = climb(s.arm, c, &Sample { values: v, outcome }, &order, passes);
+                    if dir * (other.outcome.metrics[c] - end.outcome.metrics[c]) > 0.0 {
+                        end = other;
+                    }
+                }
+                (end.outcome.verdicts[c], end.outcome.metrics[c], end.values)
             });
             Summary {
                 id,
@@ -170,41 +188,41 @@ pub const CITED: [Cited; 5] = [
         id: "C1",
         holds: 0,
         partly: 0,
-        of: 0,
-        hinges: ["", ""],
-        searched: None,
+        of: 300,
+        hinges: ["cx3", ""],
+        searched: Some(Verdict::DoesNotHold),
     },
     Cited {
         id: "C11",
         holds: 0,
         partly: 0,
-        of: 0,
-        hinges: ["", ""],
-        searched: None,
+        of: 300,
+        hinges: ["cx3", "m3"],
+        searched: Some(Verdict::Holds),
     },
     Cited {
         id: "C6",
         holds: 0,
         partly: 0,
-        of: 0,
-        hinges: ["", ""],
-        searched: None,
+        of: 300,
+        hinges: ["cx3", "cx2"],
+        searched: Some(Verdict::DoesNotHold),
     },
     Cited {
         id: "C20",
         holds: 0,
-        partly: 0,
-        of: 0,
-        hinges: ["", ""],
-        searched: None,
+        partly: 37,
+        of: 300,
+        hinges: ["cx3", "l3"],
+        searched: Some(Verdict::HoldsPartly),
     },
     Cited {
         id: "C21",
         holds: 0,
-        partly: 0,
-        of: 0,
-        hinges: ["", ""],
-        searched: None,
+        partly: 300,
+        of: 300,
+        hinges: ["cz3", "cy3"],
+        searched: Some(Verdict::HoldsPartly),
     },
 ];
 
@@ -240,7 +258,7 @@ pub fn cited(id: &str) -> String {
         )
     });
     format!(
-        "sensitivity study (REPRODUCTION.md, last section): holds in {} and partly in {} of {} plausible parameter sets{search}; its metric hinges most on {hinges}",
+        "sensitivity study (REPRODUCTION.md, \"Sensitivity to the lost parameter tables\"): holds in {} and partly in {} of {} plausible parameter sets{search}; its metric hinges most on {hinges}",
         c.holds, c.partly, c.of
     )
 }
@@ -303,7 +321,9 @@ pub fn section(studies: &[Study], summaries: &[Summary]) -> String {
          parameter with it (listed when |ρ| ≥ {HINGE_RHO}). To look past random draws, a coordinate \
          search then starts from the most favourable kept set and moves the {} parameters of largest \
          |ρ| one at a time to five points across their ranges, keeping plausible moves that favour \
-         the claim ({} passes at most).\n",
+         the claim ({} passes at most); a second search starts from the corner the correlations point to \
+         (every parameter with |ρ| ≥ {CORNER_RHO}, by decreasing |ρ|, pushed to the favourable end of its \
+         range unless that makes the set implausible), and the better end is reported.\n",
         SEARCH.0, SEARCH.1
     );
     let _ = writeln!(s, "| arm | seed | kept | rejected draws | failed runs |");
@@ -326,7 +346,7 @@ pub fn section(studies: &[Study], summaries: &[Summary]) -> String {
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
     for sm in summaries {
         let (name, good, _) = metric(sm.id);
-        let searched = sm.searched.map_or("not run".to_string(), |(v, m)| {
+        let searched = sm.searched.map_or("not run".to_string(), |(v, m, _)| {
             format!("{:.3} ({})", m, v.label())
         });
         let _ = writeln!(
@@ -342,6 +362,40 @@ pub fn section(studies: &[Study], summaries: &[Summary]) -> String {
             sm.metric_range.1,
             fmt_hinges(&sm.hinges)
         );
+    }
+    for sm in summaries {
+        let Some((Verdict::Holds, _, v)) = &sm.searched else {
+            continue;
+        };
+        let nominal = sm.arm.nominal();
+        let fixed = sm.arm.fixed();
+        let changed: Vec<String> = (0..NAMES.len())
+            .filter(|&i| !fixed[i] && v[i] != nominal[i])
+            .map(|i| format!("{} {:.3} ({:.3})", NAMES[i], v[i], nominal[i]))
+            .collect();
+        let _ = writeln!(
+            s,
+            "\n{} holds on the search's end set, {} (value and, in brackets, the model file's): {}.",
+            sm.id,
+            sm.arm.name(),
+            changed.join(", ")
+        );
+        match sm.arm.all_verdicts(v) {
+            Ok(all) => {
+                let list: Vec<String> = all
+                    .iter()
+                    .map(|(id, x)| format!("{id} {}", x.label()))
+                    .collect();
+                let _ = writeln!(
+                    s,
+                    "On that set every claim judged on this arm comes out: {}.",
+                    list.join(", ")
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(s, "Rerunning this arm's other claims on it failed: {e}.");
+            }
+        }
     }
     s
 }
