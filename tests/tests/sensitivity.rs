@@ -130,7 +130,7 @@ fn check_refuses_the_chapters_invalid_gvc_list_and_other_bad_sets() {
     let mut v = Arm::Heavy.nominal();
     v[index("jzz2").unwrap()] = 2.0;
     assert!(check(&v).unwrap_err().contains("triangle"));
-    assert!(!independently_valid(&v).is_ok());
+    assert!(independently_valid(&v).is_err());
     let mut v = Arm::Ddarm.nominal();
     v[index("jxy2").unwrap()] = 0.5; // |J_xy| > √(J_xx J_yy): indefinite
     assert!(check(&v).unwrap_err().contains("positive definite"));
