@@ -374,6 +374,13 @@ fn candidates(i: usize, v: &Values, nominal: &Values) -> [f64; 5] {
     }
 }
 
+/// Whether parameter `i` of `v` sits at an end of its sampling range (to 0.1 %).
+pub fn at_range_end(arm: Arm, v: &Values, i: usize) -> bool {
+    let c = candidates(i, v, &arm.nominal());
+    let near = |x: f64| (v[i] - x).abs() <= 1e-3 * x.abs().max(1e-9);
+    !arm.fixed()[i] && (near(c[0]) || near(c[4]))
+}
+
 /// `start` with each parameter of `moves` (index, +1 up / −1 down), in order, pushed to the end of
 /// its range in that direction, skipping a move that would make the set implausible: the corner
 /// the rank correlations point to.

@@ -5,7 +5,7 @@
 //! `reproduce` binary).
 
 use crate::sensitivity::{
-    check, climb, corner, metric, study, Arm, Sample, Study, Values, NAMES, RULES,
+    at_range_end, check, climb, corner, metric, study, Arm, Sample, Study, Values, NAMES, RULES,
 };
 use crate::verdict::Verdict;
 use std::fmt::Write as _;
@@ -371,11 +371,14 @@ pub fn section(studies: &[Study], summaries: &[Summary]) -> String {
         let fixed = sm.arm.fixed();
         let changed: Vec<String> = (0..NAMES.len())
             .filter(|&i| !fixed[i] && v[i] != nominal[i])
-            .map(|i| format!("{} {:.3} ({:.3})", NAMES[i], v[i], nominal[i]))
+            .map(|i| {
+                let end = if at_range_end(sm.arm, v, i) { "*" } else { "" };
+                format!("{}{end} {:.3} ({:.3})", NAMES[i], v[i], nominal[i])
+            })
             .collect();
         let _ = writeln!(
             s,
-            "\n{} holds on the search's end set, {} (value and, in brackets, the model file's): {}.",
+            "\n{} holds on the search's end set, {} (value and, in brackets, the model file's; * at an end of its range): {}.",
             sm.id,
             sm.arm.name(),
             changed.join(", ")
