@@ -12,7 +12,9 @@
 //!   carries it (parallel-axis theorem), and joints hanging on the child hang on that link
 //!   instead, with the fixed transform composed into their origin. The composed rotation is
 //!   converted back to roll–pitch–yaw with a method that stays accurate at gimbal lock.
-//!   Massless leaves (tool frames) vanish in the process.
+//!   Every merged link, and every link fixed to the base, stays a named frame (`frames:`, its
+//!   origin in the carrying link frame, in `base` for links fixed to the base), so tool frames
+//!   such as `tool0` remain task targets.
 //! * `floating`, `planar` and `spherical` joints are errors (unless left out with
 //!   `base_link`/`tip_link`).
 //! * The URDF is read by `urdf/parse.rs` (visuals, collisions, materials, limits, gazebo and
@@ -494,8 +496,9 @@ struct Body {
     axis: Vec3,
     /// Mass properties of the link and of everything fixed to it, in the link frame.
     parts: Vec<MassProps>,
-    /// Links merged into this body through fixed joints: (link, fixed joint).
-    merged: Vec<(usize, usize)>,
+    /// Links merged into this body through fixed joints: (link, fixed joint, the link's frame
+    /// in this body's link frame).
+    merged: Vec<(usize, usize, Frame)>,
 }
 
 /// How the depth-first walk reached a link.
@@ -519,6 +522,8 @@ struct Imported {
     bodies: Vec<Body>,
     /// Links fixed to the base (their mass properties are dropped).
     fixed_to_base: Vec<usize>,
+    /// Their frames in the base frame, in the same order.
+    base_frames: Vec<Frame>,
     /// Whether some link's inertia violates the triangle inequality.
     triangle_violated: Vec<usize>,
     /// Links whose inertia was rounding noise that is not positive semi-definite (set to zero).
@@ -549,6 +554,7 @@ fn walk(
         base,
         bodies: Vec::new(),
         fixed_to_base: Vec::new(),
+        base_frames: Vec::new(),
         triangle_violated: Vec::new(),
         noise_zeroed: Vec::new(),
         visited: 0,
@@ -565,8 +571,11 @@ fn walk(
             Via::Base => (None, None),
             Via::Fixed { joint, body, frame } => {
                 match body {
-                    Some(b) => out.bodies[b].merged.push((l, joint)),
-                    None => out.fixed_to_base.push(l),
+                    Some(b) => out.bodies[b].merged.push((l, joint, frame)),
+                    None => {
+                        out.fixed_to_base.push(l);
+                        out.base_frames.push(frame);
+                    }
                 }
                 (body, Some(frame))
             }
@@ -951,22 +960,19 @@ fn write_yaml(
     let lname = |l: usize| prose(tree.link_name(l));
     let jname = |j: usize| prose(&robot.joints[j].name);
 
-    // Output link names: URDF names, except that `base` is reserved for the ground.
+    // Output link (and frame) names: URDF names, except that `base` is reserved for the ground.
     let urdf_names: BTreeSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-    let link_names: Vec<String> = imp
-        .bodies
-        .iter()
-        .map(|b| {
-            let n = tree.link_name(b.link);
-            if n != "base" {
-                return n.to_string();
-            }
-            (1..)
-                .map(|k| format!("base_{k}"))
-                .find(|c| !urdf_names.contains(c.as_str()))
-                .unwrap_or_default()
-        })
-        .collect();
+    let out_name = |l: usize| {
+        let n = tree.link_name(l);
+        if n != "base" {
+            return n.to_string();
+        }
+        (1..)
+            .map(|k| format!("base_{k}"))
+            .find(|c| !urdf_names.contains(c.as_str()))
+            .unwrap_or_default()
+    };
+    let link_names: Vec<String> = imp.bodies.iter().map(|b| out_name(b.link)).collect();
     // Parameter suffixes: snake_case link names, made unique.
     let mut used = BTreeSet::new();
     let suffixes: Vec<String> = link_names
@@ -1040,7 +1046,7 @@ fn write_yaml(
         .iter()
         .zip(&link_names)
         .flat_map(|(b, n)| {
-            b.merged.iter().map(move |&(l, j)| {
+            b.merged.iter().map(move |&(l, j, _)| {
                 format!("`{}` into `{}` (joint `{}`)", lname(l), prose(n), jname(j))
             })
         })
@@ -1171,7 +1177,7 @@ fn write_yaml(
     for ((b, s), n) in imp.bodies.iter().zip(&suffixes).zip(&link_names) {
         let _ = writeln!(y, "  - name: {}", yaml_str(n));
         let _ = writeln!(y, "    joint: {}", yaml_str(&robot.joints[b.joint].name));
-        for &(l, j) in &b.merged {
+        for &(l, j, _) in &b.merged {
             let _ = writeln!(
                 y,
                 "    # includes link `{}` (fixed joint `{}`){}",
@@ -1206,6 +1212,31 @@ fn write_yaml(
         y.push_str("friction:\n");
         let _ = writeln!(y, "  viscous: {}", nums(&viscous));
         let _ = writeln!(y, "  coulomb: {}", nums(&coulomb));
+    }
+
+    // Named frames: links fixed to the base, then the merged links body by body.
+    let on_base = imp.fixed_to_base.iter().zip(&imp.base_frames);
+    let frames: Vec<(usize, String, &Frame)> = on_base
+        .map(|(&l, f)| (l, "base".to_string(), f))
+        .chain(
+            imp.bodies
+                .iter()
+                .zip(&link_names)
+                .flat_map(|(b, n)| b.merged.iter().map(move |(l, _, f)| (*l, yaml_str(n), f))),
+        )
+        .collect();
+    if !frames.is_empty() {
+        y.push_str("frames:\n");
+        for (l, on, f) in frames {
+            let _ = writeln!(y, "  - name: {}", yaml_str(&out_name(l)));
+            let _ = writeln!(y, "    link: {on}");
+            let _ = writeln!(
+                y,
+                "    origin: {{ xyz: {}, rpy: {} }}",
+                nums(&tidy_vec(f.pos)),
+                nums(&tidy_vec(matrix_to_rpy(&f.rot)))
+            );
+        }
     }
     y
 }

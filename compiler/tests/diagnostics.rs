@@ -60,6 +60,8 @@ const CASES: &[(&str, &str, &str)] = &[
         "tasks.tip.coordinates[1]",
     ),
     ("task_shadowed_parameter.yaml", "E0062", "parameters.x"),
+    ("frame_unknown_link.yaml", "E0063", "frames[0].link"),
+    ("frame_duplicate.yaml", "E0020", "frames[1].name"),
     ("mechanism_with_joints.yaml", "E0070", "joints"),
     ("mechanism_independent.yaml", "E0071", "independent[0]"),
     ("mechanism_constraint_count.yaml", "E0072", "constraints"),
@@ -144,6 +146,14 @@ fn hints_name_the_fix() {
     );
     let (text, _) = render("missing_joint.yaml");
     assert!(text.contains("did you mean `shoulder`?"), "{text}");
+    let (text, _) = render("frame_unknown_link.yaml");
+    assert!(text.contains("did you mean `forearm`?"), "{text}");
+    // A frame named like a link frame is a duplicate too.
+    let (text, _) = render("frame_duplicate.yaml");
+    assert!(
+        text.contains("frame `forearm` is already a link frame"),
+        "{text}"
+    );
     let (text, _) = render("non_unit_axis.yaml");
     assert!(
         text.contains("normalise it: [0.7071067811865475, 0.7071067811865475, 0]"),

@@ -793,3 +793,72 @@ proptest::proptest! {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Named frames.
+
+const UR5: &str = include_str!("fixtures/urdf/ur5_robot.urdf");
+
+/// Every URDF link that is not a joint's link and not the root is a named frame of the import,
+/// at the URDF pose of that link (its carrying link's pose composed with the frame origin, by
+/// the forward kinematics of this file) at random joint values.
+fn frames_match_the_urdf(urdf: &str, model: &Model, expected: &[&str]) {
+    let robot = urdf_rs::read_from_string(urdf).unwrap();
+    let n = model.numeric(None);
+    let got: Vec<&str> = n.frames.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(got, expected);
+    let mut seed = 0x5eed_u64;
+    for _ in 0..20 {
+        let mut q = BTreeMap::new();
+        for j in &n.joints {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            q.insert(
+                j.name.as_str(),
+                ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 6.0,
+            );
+        }
+        let qv: Vec<f64> = n.joints.iter().map(|j| q[j.name.as_str()]).collect();
+        let (uposes, mposes) = (urdf_fk(&robot, &q), model_fk(&n, &qv));
+        for f in &n.frames {
+            let carrier = f.joint.map_or(ID, |j| mposes[j]);
+            // The importer renames a URDF link `base` (the ground's name) to `base_1`.
+            let urdf_name = if f.name == "base_1" { "base" } else { &f.name };
+            let want = uposes[urdf_name];
+            assert_same_pose(
+                &format!("frame {}", f.name),
+                &carrier.then(&pose(&f.origin)),
+                &want,
+            );
+        }
+    }
+}
+
+#[test]
+fn merged_links_stay_named_frames_at_their_urdf_pose() {
+    let (yaml, model) = import(ARM3, &ImportOptions::default());
+    assert!(
+        yaml.contains("frames:\n  - name: base_link\n    link: base\n"),
+        "{yaml}"
+    );
+    frames_match_the_urdf(ARM3, &model, &["base_link", "sensor", "tool0"]);
+    let (yaml, model) = import(UR5, &ImportOptions::default());
+    assert!(
+        yaml.contains("  - name: tool0\n    link: wrist_3_link\n"),
+        "{yaml}"
+    );
+    frames_match_the_urdf(UR5, &model, &["base_link", "base_1", "ee_link", "tool0"]);
+    // A task on `tool0` resolves to its frame, after the six link frames.
+    let with_task = format!("{yaml}tasks:\n  tool: {{ link: tool0, coordinates: [x, y, z] }}\n");
+    let (m, _) = iqv_compiler::load_model_str("ur5.yaml", &with_task).unwrap();
+    assert_eq!(m.tasks[0].frame, 6 + 3);
+    // A chain cut at the tip keeps only the frames of links on the path: `tool0` is beyond
+    // the tip, `base` (fixed to `base_link`) off the path.
+    let opts = ImportOptions {
+        tip_link: Some("wrist_2_link".into()),
+        ..Default::default()
+    };
+    let (_, model) = import(UR5, &opts);
+    frames_match_the_urdf(UR5, &model, &["base_link"]);
+}

@@ -311,3 +311,23 @@ fn selections_compile_and_missing_traits_fail_on_the_bound() {
         outcome.failures
     );
 }
+
+#[test]
+fn a_named_frame_is_selected_and_targeted_by_name() {
+    let src = "name: arm\n\
+               joints:\n  - { name: q1, type: revolute, dh: { a: 1 } }\n\
+               links:\n  - { name: l1, joint: q1, mass: 1, com: [-0.5, 0, 0], inertia: { xx: 0.1, yy: 0.1, zz: 0.1 } }\n\
+               frames:\n  - { name: tool, link: l1, origin: { xyz: [0.1, 0, 0], rpy: [0, 0, 0.5] } }\n\
+               tasks:\n  tip: { link: tool, point: [0.2, 0, 0], coordinates: [x, y] }\n";
+    let full = gen(src, None, &[]).unwrap();
+    assert!(full
+        .code
+        .contains(r#"const FRAMES: &'static [&'static str] = &["l1", "tool"];"#));
+    assert!(full.code.contains("Task `tip` on frame `tool`"));
+    let only = gen(src, Some(&["frame:tool"]), &[]).unwrap();
+    assert!(only
+        .code
+        .contains(r#"const FRAMES: &'static [&'static str] = &["tool"];"#));
+    let e = gen(src, Some(&["frame:tol"]), &[]).unwrap_err();
+    assert!(e.to_string().contains("did you mean `frame:tool`?"), "{e}");
+}

@@ -1,18 +1,20 @@
-//! Base-frame poses and geometric Jacobians of every link frame.
+//! Base-frame poses and geometric Jacobians of every link frame, then of the named frames.
 
 use super::algebra::{self, M3, V3};
-use super::bodies::Body;
+use super::bodies::{pose, Body};
 use super::Frame;
-use crate::expr::Graph;
+use crate::expr::{Graph, Id};
 use crate::model::Model;
 
-/// World poses of the motion frames, then of the link frames, and the geometric Jacobians.
+/// World poses of the motion frames, then of the link frames, and the geometric Jacobians;
+/// then the named frames (`model.frames`), each its link frame times its fixed origin.
 pub(super) fn frames(
     model: &Model,
     g: &mut Graph,
     bs: &[Body],
     afters: &[(M3, V3)],
     order: &[usize],
+    params: &[Id],
 ) -> Vec<Frame> {
     let n = bs.len();
     let ident = algebra::identity(g);
@@ -32,15 +34,11 @@ pub(super) fn frames(
     }
     // Joint axes in base coordinates.
     let axes: Vec<V3> = (0..n).map(|i| algebra::mul_v(g, &rw[i], bs[i].u)).collect();
-    let mut out = Vec::with_capacity(n);
-    for i in 0..n {
-        let (ra, pa) = &afters[i];
-        let rot = algebra::mul_m(g, &rw[i], ra);
-        let off = algebra::mul_v(g, &rw[i], *pa);
-        let pos = algebra::add(g, pw[i], off);
+    // Jacobian of a point at `pos` on the link of joint `i` (`None`: the base, all zero).
+    let jacobian = |g: &mut Graph, pos: V3, i: Option<usize>| {
         let z = g.zero();
         let mut jac = vec![vec![z; n]; 6];
-        let mut j = Some(i);
+        let mut j = i;
         while let Some(k) = j {
             let a = axes[k];
             let (lin, ang) = if bs[k].revolute {
@@ -55,6 +53,15 @@ pub(super) fn frames(
             }
             j = bs[k].parent;
         }
+        jac
+    };
+    let mut out = Vec::with_capacity(n + model.frames.len());
+    for i in 0..n {
+        let (ra, pa) = &afters[i];
+        let rot = algebra::mul_m(g, &rw[i], ra);
+        let off = algebra::mul_v(g, &rw[i], *pa);
+        let pos = algebra::add(g, pw[i], off);
+        let jac = jacobian(g, pos, Some(i));
         let j = &model.joints[i];
         out.push(Frame {
             name: j
@@ -64,6 +71,23 @@ pub(super) fn frames(
             rotation: rot,
             position: pos,
             jacobian: jac,
+        });
+    }
+    for f in &model.frames {
+        let (ro, po) = pose(g, &f.origin, params);
+        let (rl, pl) = match f.joint {
+            Some(i) => (out[i].rotation, out[i].position),
+            None => (ident, zero),
+        };
+        let rotation = algebra::mul_m(g, &rl, &ro);
+        let off = algebra::mul_v(g, &rl, po);
+        let position = algebra::add(g, pl, off);
+        let jacobian = jacobian(g, position, f.joint);
+        out.push(Frame {
+            name: f.name.clone(),
+            rotation,
+            position,
+            jacobian,
         });
     }
     out

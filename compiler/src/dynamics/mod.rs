@@ -78,7 +78,8 @@ pub struct Quantities {
     pub inverse_dynamics: Vec<Id>,
     pub kinetic_energy: Id,
     pub potential_energy: Id,
-    /// World pose and geometric Jacobian of every link frame, in joint order.
+    /// World pose and geometric Jacobian of every link frame, in joint order, then of the
+    /// named frames.
     pub frames: Vec<Frame>,
     /// Task maps, in model order.
     pub tasks: Vec<TaskQuantities>,
@@ -131,10 +132,10 @@ pub struct ConstraintQuantities {
     pub reduced_gravity: Vec<Id>,
 }
 
-/// A link frame in base coordinates.
+/// A link frame or named frame in base coordinates.
 #[derive(Clone, Debug)]
 pub struct Frame {
-    /// The link's name (or the joint's, for a joint without a link).
+    /// The link's name (or the joint's, for a joint without a link), or the named frame's.
     pub name: String,
     /// Columns are the frame's axes in base coordinates.
     pub rotation: [[Id; 3]; 3],
@@ -227,7 +228,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         christoffel::christoffel_tree(g, &mass_matrix, &bs, order, &inp, &mut dm)
     };
 
-    let frames = frames::frames(model, g, &bs, &afters, order);
+    let frames = frames::frames(model, g, &bs, &afters, order, &inp.params);
     let tasks = tasks::tasks(model, g, &inp, &frames, &mut dm);
     // A joint tree closed by loops: constraints from the link frames' kinematics.
     let constraints = model.mechanism.as_ref().map(|mech| {

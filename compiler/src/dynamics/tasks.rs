@@ -24,7 +24,7 @@ pub(super) fn tasks(
     let n = model.dof();
     let mut out = Vec::new();
     for t in &model.tasks {
-        let f = &frames[t.joint];
+        let f = &frames[t.frame];
         let point = expr3(g, &t.point, &inp.params);
         let r = f.rotation;
         let rp = algebra::mul_v(g, &r, point);

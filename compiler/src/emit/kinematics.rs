@@ -1,4 +1,5 @@
-//! `FrameKinematics` and `TaskMap` impls: link-frame poses, geometric Jacobians and task maps.
+//! `FrameKinematics` and `TaskMap` impls: link-frame and named-frame poses, geometric Jacobians
+//! and task maps.
 
 use super::stats::OpStats;
 use super::{bind, body, camel, checks, doc_attr, lower_discard};
@@ -154,9 +155,14 @@ pub fn tasks(
         let task_ty = format_ident!("{}{}", camel(&model.name), camel(&t.name));
         let name = &t.name;
         let coords: Vec<&str> = t.coordinate_text.iter().map(String::as_str).collect();
-        let link = &qs.frames[t.joint].name;
+        let link = &qs.frames[t.frame].name;
+        let on = if t.frame < model.joints.len() {
+            "link"
+        } else {
+            "frame"
+        };
         let doc = doc_attr(&format!(
-            "Task `{name}` on link `{link}`: `x = [{}]`.",
+            "Task `{name}` on {on} `{link}`: `x = [{}]`.",
             coords.join(", ")
         ));
         let params = quote!(self.model);

@@ -18,11 +18,12 @@ pub(super) fn lower_mechanism(
     gravity: Option<[Expr; 3]>,
 ) -> Result<(Model, Report), Report> {
     let coordinates = f.coordinates.clone().unwrap_or_default();
-    for key in ["joints", "links", "friction", "tasks"] {
+    for key in ["joints", "links", "friction", "frames", "tasks"] {
         let present = match key {
             "joints" => !f.joints.is_empty(),
             "links" => !f.links.is_empty(),
             "friction" => f.friction.is_some(),
+            "frames" => !f.frames.is_empty(),
             _ => !f.tasks.0.is_empty(),
         };
         if present {
@@ -294,6 +295,7 @@ pub(super) fn lower_mechanism(
             gravity,
             joints: Vec::new(),
             order: Vec::new(),
+            frames: Vec::new(),
             tasks: Vec::new(),
             mechanism: Some(Mechanism {
                 coordinates,

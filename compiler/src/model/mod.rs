@@ -7,6 +7,7 @@
 mod closed;
 mod ctx;
 pub mod expr;
+mod frames;
 pub(crate) mod inertia;
 pub mod names;
 mod numeric;
@@ -16,7 +17,7 @@ mod tasks;
 mod tree;
 
 pub use expr::Expr;
-pub use numeric::{NumericJoint, NumericLink, NumericModel, Pose};
+pub use numeric::{NumericFrame, NumericJoint, NumericLink, NumericModel, Pose};
 
 use crate::diag::{Diagnostic, Report};
 use crate::parse::syntax::BinOp;
@@ -24,6 +25,7 @@ use crate::parse::Parsed;
 use closed::{lower_mechanism, lower_tree_closure};
 use ctx::Ctx;
 use expr::did_you_mean;
+use frames::lower_frames;
 use tasks::lower_tasks;
 use tree::{lower_joint, lower_link, topological_order};
 
@@ -98,12 +100,22 @@ pub struct Model {
     pub joints: Vec<Joint>,
     /// Joint indices with every parent before its children.
     pub order: Vec<usize>,
+    /// Named frames fixed to links, after the link frames in `FrameKinematics::FRAMES`.
+    pub frames: Vec<NamedFrame>,
     /// Operational-space task maps.
     pub tasks: Vec<Task>,
     /// A closed-chain mechanism in coordinates `Q` (then `joints` is empty).
     pub mechanism: Option<Mechanism>,
     /// The model file's `generate:` list (`None`: everything); see [`select`].
     pub generate: Option<select::Request>,
+}
+
+/// A frame fixed to the link of `joint` (`None`: the base), at `origin` in that link frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedFrame {
+    pub name: String,
+    pub joint: Option<usize>,
+    pub origin: Vec<Elem>,
 }
 
 /// A closed-chain mechanism: rigid bodies placed by pose expressions in the generalized
@@ -187,13 +199,14 @@ pub const TASK_VARIABLES: [&str; 15] = [
 /// the rotation vector `log R`, with the angular-velocity Jacobian as their Jacobian rows.
 pub const ORIENTATION: &str = "orientation";
 
-/// An operational-space task: coordinates of a point on the link of `joint`.
+/// An operational-space task: coordinates of a point in frame `frame`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Task {
     pub name: String,
-    /// The joint whose link carries the point.
-    pub joint: usize,
-    /// The point in that link's frame.
+    /// The frame carrying the point, in `FrameKinematics::FRAMES` order: joint `j`'s link
+    /// frame is `j`, named frame `k` is `joints.len() + k`.
+    pub frame: usize,
+    /// The point in that frame.
     pub point: [Expr; 3],
     /// Coordinate expressions over [`TASK_VARIABLES`], joint variables and parameters (the
     /// plain coordinates; the orientation's three are not among them).
@@ -521,7 +534,8 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
         }
     }
 
-    let tasks = lower_tasks(&mut cx, f, &link_of);
+    let frames = lower_frames(&mut cx, f, &link_of);
+    let tasks = lower_tasks(&mut cx, f, &link_of, &frames);
     let closed = !f.independent.is_empty()
         || !f.constraints.is_empty()
         || !f.loops.is_empty()
@@ -559,6 +573,7 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
             gravity,
             joints,
             order,
+            frames,
             tasks,
             mechanism: tree_mechanism,
             generate: None,

@@ -87,6 +87,16 @@ pub struct NumericModel {
     pub gravity: [f64; 3],
     /// In generalized-coordinate order.
     pub joints: Vec<NumericJoint>,
+    /// Named frames, as [`super::Model::frames`].
+    pub frames: Vec<NumericFrame>,
+}
+
+/// A named frame: fixed to the link of `joint` (`None`: the base) at `origin` in its frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NumericFrame {
+    pub name: String,
+    pub joint: Option<usize>,
+    pub origin: Pose,
 }
 
 fn pose_of(elems: &[Elem], p: &[f64]) -> Pose {
@@ -152,6 +162,13 @@ impl Model {
                 self.gravity[2].eval(p),
             ],
             joints,
+            frames: (self.frames.iter())
+                .map(|f| NumericFrame {
+                    name: f.name.clone(),
+                    joint: f.joint,
+                    origin: pose_of(&f.origin, p),
+                })
+                .collect(),
         }
     }
 }

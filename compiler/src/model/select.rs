@@ -36,7 +36,7 @@ pub const GROUPS: &[(&str, &str)] = &[
 /// Groups that [`Selection::all`] leaves out: a model opts in with `generate: [all, regressor]`.
 pub const OPT_IN: &[&str] = &["regressor"];
 
-/// Prefix of one link frame (`frame:<link>`) and of one task (`task:<name>`).
+/// Prefix of one frame (`frame:<link>` or a named frame) and of one task (`task:<name>`).
 pub const FRAME_PREFIX: &str = "frame:";
 pub const TASK_PREFIX: &str = "task:";
 
@@ -50,7 +50,7 @@ pub struct Selection {
     pub constraints: bool,
     /// `StandardRegressor` and `BaseRegressor` (off unless asked for).
     pub regressor: bool,
-    /// Per link frame, in joint order.
+    /// Per frame, in `FRAMES` order (link frames in joint order, then named frames).
     pub frames: Vec<bool>,
     /// Per task, in model order.
     pub tasks: Vec<bool>,
@@ -127,8 +127,9 @@ enum Item {
     Task(usize),
 }
 
-/// Link-frame names as `FrameKinematics::FRAMES` lists them: the link's name, or the joint's
-/// for a joint without a link (the same rule as `dynamics::frames`).
+/// Frame names as `FrameKinematics::FRAMES` lists them: per joint the link's name, or the
+/// joint's for a joint without a link (the same rule as `dynamics::frames`), then the named
+/// frames.
 pub fn frame_names(model: &Model) -> Vec<String> {
     model
         .joints
@@ -138,6 +139,7 @@ pub fn frame_names(model: &Model) -> Vec<String> {
                 .as_ref()
                 .map_or_else(|| j.name.clone(), |l| l.name.clone())
         })
+        .chain(model.frames.iter().map(|f| f.name.clone()))
         .collect()
 }
 

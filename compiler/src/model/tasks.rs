@@ -1,15 +1,17 @@
-//! Operational-space tasks: coordinates of a point on a link.
+//! Operational-space tasks: coordinates of a point on a link or a named frame.
 
 use super::ctx::Ctx;
 use super::expr::did_you_mean;
-use super::{names, Expr, Task, ORIENTATION, TASK_VARIABLES};
+use super::{names, Expr, NamedFrame, Task, ORIENTATION, TASK_VARIABLES};
 use crate::diag::Diagnostic;
 use crate::parse::ast;
 
+/// The tasks; each names the link (looked up first) or the named frame that carries its point.
 pub(super) fn lower_tasks(
     cx: &mut Ctx<'_>,
     f: &ast::ModelFile,
     link_of: &[Option<usize>],
+    frames: &[NamedFrame],
 ) -> Vec<Task> {
     let mut vars: Vec<String> = TASK_VARIABLES.iter().map(|s| s.to_string()).collect();
     vars.extend(f.joints.iter().map(|j| j.name.clone()));
@@ -68,12 +70,11 @@ pub(super) fn lower_tasks(
                     .label("duplicate"),
             );
         }
-        let joint = f
-            .links
-            .iter()
-            .position(|l| l.name == t.link)
-            .and_then(|li| link_of.iter().position(|x| *x == Some(li)));
-        if joint.is_none() {
+        let frame = match f.links.iter().position(|l| l.name == t.link) {
+            Some(li) => link_of.iter().position(|x| *x == Some(li)),
+            None => (frames.iter().position(|fr| fr.name == t.link)).map(|k| f.joints.len() + k),
+        };
+        if frame.is_none() {
             let mut d = Diagnostic::error(
                 "E0060",
                 format!(
@@ -83,7 +84,9 @@ pub(super) fn lower_tasks(
             )
             .at(format!("{path}.link"))
             .label("unknown link");
-            if let Some(c) = did_you_mean(&t.link, f.links.iter().map(|l| l.name.as_str())) {
+            let known = (f.links.iter().map(|l| l.name.as_str()))
+                .chain(frames.iter().map(|fr| fr.name.as_str()));
+            if let Some(c) = did_you_mean(&t.link, known) {
                 d = d.help(format!("did you mean `{c}`?"));
             }
             cx.report(d);
@@ -149,15 +152,15 @@ pub(super) fn lower_tasks(
                 coordinate_text.push(raw.0.clone());
             }
         }
-        if let (Some(joint), Some(point), Some(coordinates), None) = (
-            joint,
+        if let (Some(frame), Some(point), Some(coordinates), None) = (
+            frame,
             point,
             coords.into_iter().collect::<Option<Vec<_>>>(),
             orientation_at.get(1),
         ) {
             out.push(Task {
                 name: name.clone(),
-                joint,
+                frame,
                 point,
                 coordinates,
                 orientation,

@@ -133,6 +133,9 @@ pub struct ModelFile {
     #[serde(default)]
     pub links: Vec<LinkSrc>,
     pub friction: Option<FrictionSrc>,
+    /// Named frames fixed to a link (tool frames, frames merged away by an importer).
+    #[serde(default)]
+    pub frames: Vec<FrameSrc>,
     /// Operational-space task maps, by name (declaration order kept).
     #[serde(default)]
     pub tasks: Named<TaskSrc>,
@@ -283,9 +286,9 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSrc {
-    /// The link carrying the point.
+    /// The link (or named frame) carrying the point.
     pub link: String,
-    /// The point in the link frame (default: the link frame's origin).
+    /// The point in that frame (default: its origin).
     pub point: Option<Vec<RawExpr>>,
     pub coordinates: Vec<RawExpr>,
     /// Expected number of coordinates (a check).
@@ -373,6 +376,16 @@ pub struct LinkSrc {
     pub com: Option<Vec<RawExpr>>,
     /// Inertia tensor about the centre of mass, in link-frame axes.
     pub inertia: Option<InertiaSrc>,
+}
+
+/// A named frame fixed to `link` (`base` for the ground): `origin` places it in the link
+/// frame as a joint origin places a joint frame (default: the link frame itself).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameSrc {
+    pub name: String,
+    pub link: String,
+    pub origin: Option<OriginSrc>,
 }
 
 /// The six independent components of a symmetric inertia tensor; omitted ones are 0.

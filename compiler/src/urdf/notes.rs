@@ -106,7 +106,7 @@ pub(super) fn notes(
     kept.insert(base);
     for b in &imp.bodies {
         kept.insert(b.link);
-        kept.extend(b.merged.iter().map(|&(l, _)| l));
+        kept.extend(b.merged.iter().map(|&(l, _, _)| l));
     }
     if let Some(tip) = tip {
         let dropped: Vec<usize> = (0..robot.links.len())
