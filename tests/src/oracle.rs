@@ -77,6 +77,8 @@ pub struct Oracle<const N: usize> {
     /// Joint indices ordered so that every parent precedes its children.
     order: [usize; N],
     gravity: Vector3<f64>,
+    /// Named frames: the carrying joint's link (`None`: the base) and the fixed origin in it.
+    named: Vec<(Option<usize>, Matrix3<f64>, Vector3<f64>)>,
 }
 
 fn pose(p: &Pose) -> (Matrix3<f64>, Vector3<f64>) {
@@ -172,12 +174,21 @@ impl<const N: usize> Oracle<N> {
         }
         let mut order_v: Vec<usize> = (0..N).collect();
         order_v.sort_by_key(|&i| depth[i]);
+        let mut named = Vec::with_capacity(model.frames.len());
+        for f in &model.frames {
+            if f.joint.is_some_and(|j| j >= N) {
+                return Err(format!("frame `{}`: invalid joint index", f.name));
+            }
+            let (r, p) = pose(&f.origin);
+            named.push((f.joint, r, p));
+        }
         let bodies: [Body; N] = bodies.try_into().expect("length checked");
         let order: [usize; N] = order_v.try_into().expect("length checked");
         Ok(Oracle {
             bodies,
             order,
             gravity: Vector3::new(model.gravity[0], model.gravity[1], model.gravity[2]),
+            named,
         })
     }
 
@@ -322,6 +333,17 @@ impl<const N: usize> Oracle<N> {
             *o = (f.rot[i], f.pos[i]);
         }
         out
+    }
+
+    /// World pose of each named frame: its link's pose composed with the fixed origin.
+    pub fn named_frame_poses(&self, q: &SVector<f64, N>) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
+        let f = self.frames(q);
+        (self.named.iter())
+            .map(|(j, r, p)| match j {
+                Some(i) => (f.rot[*i] * r, f.pos[*i] + f.rot[*i] * p),
+                None => (*r, *p),
+            })
+            .collect()
     }
 
     /// World position of each link's centre of mass.

@@ -106,6 +106,75 @@ mod frames {
     iqv_tests::bundled_models!(models);
 }
 
+/// Named frames (issue 13): the UR10 as imported keeps the links merged through fixed joints
+/// (`tool0`, `ee_link`) and those fixed to the base. The oracle places each as its link's pose
+/// (its own forward kinematics) times the fixed origin; the generated pose must agree, and the
+/// generated Jacobian must give the oracle's velocities (central differences of its poses).
+#[test]
+fn named_frames_are_the_link_pose_times_the_fixed_origin() {
+    use iqv_tests::imported::ur10::Ur10;
+    let path = workspace_root().join("tests/models/ur10.yaml");
+    let (m, _) = iqv_compiler::load_model(&path).unwrap();
+    let o = Oracle::<6>::new(&m.numeric(None)).unwrap();
+    let gen = Ur10::default();
+    assert_eq!(
+        Ur10::FRAMES[6..],
+        ["base_link", "base_1", "ee_link", "tool0"]
+    );
+    assert_eq!(Ur10::frame_index("tool0"), Some(9));
+    let tool = gen.tool();
+    let mut rng = Rng::new(0x13);
+    for _ in 0..100 {
+        let (q, qd, _) = rng.state::<6>();
+        let h = 1e-6;
+        let poses = o.named_frame_poses(&q);
+        let (plus, minus) = (
+            o.named_frame_poses(&(q + qd * h)),
+            o.named_frame_poses(&(q - qd * h)),
+        );
+        assert_eq!(poses.len(), 4);
+        for (k, (want_r, want_p)) in poses.iter().enumerate() {
+            let (mut r, mut p) = (Matrix3::zeros(), Vector3::zeros());
+            gen.frame_pose_into(6 + k, &q, &mut r, &mut p).unwrap();
+            assert!(
+                (r - want_r).amax() < 1e-12 && (p - want_p).amax() < 1e-12,
+                "frame {}: pose\n{r}{p} vs\n{want_r}{want_p}",
+                Ur10::FRAMES[6 + k]
+            );
+            let mut j = SMatrix::<f64, 6, 6>::zeros();
+            gen.frame_jacobian_into(6 + k, &q, &mut j).unwrap();
+            let v = j * qd;
+            let pdot = (plus[k].1 - minus[k].1) / (2.0 * h);
+            let w = (plus[k].0 - minus[k].0) / (2.0 * h) * want_r.transpose();
+            let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            let (lin, ang) = (v.fixed_rows::<3>(0), v.fixed_rows::<3>(3));
+            assert!(
+                (lin - pdot).amax() < 1e-6 * (1.0 + pdot.amax())
+                    && (ang - omega).amax() < 1e-6 * (1.0 + omega.amax()),
+                "frame {}: v {lin} ω {ang} vs {pdot} {omega}",
+                Ur10::FRAMES[6 + k]
+            );
+        }
+        // The frames fixed to the base do not move.
+        assert!(pdot_free(&poses[..2], &plus[..2]));
+        // The task on `tool0` is its origin.
+        assert!((tool.value(&q) - poses[3].1).amax() < 1e-12);
+    }
+    task("ur10 tool0", &tool);
+    let (mut r, mut p) = (Matrix3::zeros(), Vector3::zeros());
+    assert_eq!(
+        gen.frame_pose_into(10, &SVector::zeros(), &mut r, &mut p),
+        Err(UnknownFrame(10))
+    );
+}
+
+/// Whether two lists of poses are equal (frames that do not move with `q`).
+fn pdot_free(a: &[(Matrix3<f64>, Vector3<f64>)], b: &[(Matrix3<f64>, Vector3<f64>)]) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| (x.0 - y.0).amax() == 0.0 && (x.1 - y.1).amax() == 0.0)
+}
+
 #[test]
 fn yasukawa_task_jacobians_match_finite_differences() {
     let m = iqv_models::yasukawa::Yasukawa::default();
