@@ -12,5 +12,11 @@ pub use crate::math::{
 pub use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
 pub use crate::physical::{link_from_standard, reproduces, NonPhysicalKind, NonPhysicalParameters};
 pub use crate::regressor::{BaseRegressor, StandardRegressor};
-pub use crate::so3::rotation_vector;
 pub use nalgebra::{SMatrix, SVector};
+
+/// `log R` of a row-major rotation matrix ([`crate::so3::rotation_vector`]), concrete in `f64`
+/// so that generated code calls no generic function.
+#[must_use]
+pub fn rotation_vector(r: [[f64; 3]; 3]) -> [f64; 3] {
+    crate::so3::rotation_vector(r)
+}

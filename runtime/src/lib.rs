@@ -5,8 +5,10 @@
 //! The generated code implements the traits in [`model`] (`M(q)`, `C(q, q̇)`, `G(q)`, inverse
 //! dynamics, energies), [`factor`] (the inertia factorizations), [`kinematics`] (frames and task
 //! maps), [`constrained`] (closed chains) and [`regressor`], and imports everything it needs
-//! from [`codegen`], so it never names nalgebra or `libm` directly. The crate is `#![no_std]`;
-//! enable either the `std` (default) or the `libm` feature for floating-point math.
+//! from [`codegen`] ([`codegen_f32`] for single precision), so it never names nalgebra or `libm`
+//! directly. The traits are generic over the scalar, [`Real`] (`f64` by default, or `f32`).
+//! The crate is `#![no_std]`; enable either the `std` (default) or the `libm` feature for
+//! floating-point math.
 //!
 //! Where to start:
 //!
@@ -49,6 +51,7 @@ extern crate std;
 compile_error!("iqv-runtime needs one of the features `std` or `libm` for floating-point math");
 
 pub mod codegen;
+pub mod codegen_f32;
 pub mod constrained;
 pub mod control;
 pub mod excitation;
@@ -58,6 +61,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod physical;
+pub mod real;
 pub mod regressor;
 #[cfg(feature = "std")]
 pub mod sim;
@@ -70,6 +74,7 @@ pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
 pub use nalgebra;
+pub use real::Real;
 pub use regressor::{BaseRegressor, StandardRegressor};
 
 /// Includes a mechanism module generated into `$OUT_DIR` by `iqv_compiler::Config::compile`.

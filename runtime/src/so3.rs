@@ -9,24 +9,26 @@
 //! expressed in the base frame, so that its rate is `ω_d − ω` near zero and its size is the
 //! angle between the two frames (at most π), whatever the two rotation vectors are. Unlike a
 //! difference of roll–pitch–yaw angles it has no ±π wrap and no singularity at pitch = ±π/2.
+//!
+//! The functions are generic over the scalar ([`Real`]); for `f64` they do the same operations
+//! in the same order as the `f64`-only version did, so `f64` results are unchanged bit for bit.
 
-use crate::math::{atan2, sin_cos, sqrt};
+use crate::real::Real;
 use nalgebra::{Matrix3, Vector3};
 
-/// Below this angle the series of `sin θ / θ` and `(1 − cos θ) / θ²` are used (their next terms
-/// are below 1e-17 there).
-const SMALL: f64 = 1e-4;
+// Below `S::SMALL_ANGLE` the series of `sin θ / θ` and `(1 − cos θ) / θ²` are used (1e-4 for
+// f64, where their next terms are below 1e-17).
 
 /// `exp(φ̂)`: the rotation by `|φ|` about `φ` (Rodrigues' formula).
 #[must_use]
-pub fn exp(phi: &Vector3<f64>) -> Matrix3<f64> {
+pub fn exp<S: Real>(phi: &Vector3<S>) -> Matrix3<S> {
     let t2 = phi.norm_squared();
-    let t = sqrt(t2);
-    let (a, b) = if t < SMALL {
-        (1.0 - t2 / 6.0, 0.5 - t2 / 24.0)
+    let t = t2.root();
+    let (a, b) = if t < S::SMALL_ANGLE {
+        (S::of(1.0) - t2 / S::of(6.0), S::of(0.5) - t2 / S::of(24.0))
     } else {
-        let (s, c) = sin_cos(t);
-        (s / t, (1.0 - c) / t2)
+        let (s, c) = t.sincos();
+        (s / t, (S::of(1.0) - c) / t2)
     };
     let k = phi.cross_matrix();
     Matrix3::identity() + k * a + k * k * b
@@ -39,47 +41,49 @@ pub fn exp(phi: &Vector3<f64>) -> Matrix3<f64> {
 /// (1 − cos θ) a aᵀ` near π, where the skew part vanishes (at exactly π, `φ` and `−φ` are the
 /// same rotation; the sign follows the skew part while it is nonzero).
 #[must_use]
-pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
+pub fn log<S: Real>(r: &Matrix3<S>) -> Vector3<S> {
+    let half = S::of(0.5);
     // vee(R − Rᵀ)/2 = sin θ · a.
     let v = Vector3::new(
         r[(2, 1)] - r[(1, 2)],
         r[(0, 2)] - r[(2, 0)],
         r[(1, 0)] - r[(0, 1)],
-    ) * 0.5;
+    ) * half;
     let s = v.norm();
-    let c = (r.trace() - 1.0) * 0.5;
-    let theta = atan2(s, c);
-    if c > -0.5 {
+    let c = (r.trace() - S::of(1.0)) * half;
+    let theta = s.arctan2(c);
+    if c > -half {
         // θ < 2π/3: the skew part carries the axis well.
-        let k = if theta < SMALL {
-            1.0 + theta * theta / 6.0
+        let k = if theta < S::SMALL_ANGLE {
+            S::of(1.0) + theta * theta / S::of(6.0)
         } else {
             theta / s
         };
         return v * k;
     }
-    // Near π: the column of the symmetric part with the largest diagonal entry.
-    let b = (r + r.transpose()) * 0.5 - Matrix3::identity() * c;
+    // Near π: the column of the symmetric part with the largest diagonal entry (compared
+    // exactly in f64, which orders NaN as `f64::total_cmp` does).
+    let b = (r + r.transpose()) * half - Matrix3::identity() * c;
     let i = (0..3)
-        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
+        .max_by(|&i, &j| b[(i, i)].wide().total_cmp(&b[(j, j)].wide()))
         .unwrap_or(0);
     let col = b.column(i).into_owned();
     let norm = col.norm();
-    if norm.is_nan() || norm <= 0.0 {
+    if norm.wide().is_nan() || norm <= S::of(0.0) {
         // Not a rotation (or NaN): pass the NaN/zero on rather than panic.
-        return v * f64::NAN;
+        return v * S::of(f64::NAN);
     }
     let mut axis = col / norm;
-    if axis.dot(&v) < 0.0 {
+    if axis.dot(&v) < S::of(0.0) {
         axis = -axis;
     }
     axis * theta
 }
 
 /// `log R` of a row-major rotation matrix, as the generated `value` of an `orientation`
-/// task writes it.
+/// task writes it (the facades export it concretely, `codegen::rotation_vector`).
 #[must_use]
-pub fn rotation_vector(r: [[f64; 3]; 3]) -> [f64; 3] {
+pub fn rotation_vector<S: Real>(r: [[S; 3]; 3]) -> [S; 3] {
     let m = Matrix3::new(
         r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
     );
@@ -91,7 +95,7 @@ pub fn rotation_vector(r: [[f64; 3]; 3]) -> [f64; 3] {
 /// that takes orientation `b` to orientation `a` (both rotation vectors). `|a ⊖ b| ≤ π` is the
 /// angle between them, continuous in both however often either rotates through π.
 #[must_use]
-pub fn difference(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+pub fn difference<S: Real>(a: &Vector3<S>, b: &Vector3<S>) -> Vector3<S> {
     log(&(exp(a) * exp(b).transpose()))
 }
 
@@ -170,7 +174,7 @@ mod tests {
             let got = log(&r);
             assert!((got - a * t).norm() <= 1e-16 + 1e-14 * t, "{t}: {got:?}");
         }
-        assert_eq!(log(&Matrix3::identity()), Vector3::zeros());
+        assert_eq!(log(&Matrix3::<f64>::identity()), Vector3::zeros());
     }
 
     /// θ → π from below, and exactly π, where the skew part vanishes: the symmetric part gives
@@ -240,6 +244,51 @@ mod tests {
     fn non_finite_input_is_not_a_panic() {
         let r = Matrix3::from_element(f64::NAN);
         assert!(log(&r).iter().all(|x| x.is_nan()));
-        assert!(log(&Matrix3::zeros()).iter().all(|x| !x.is_infinite()));
+        assert!(log(&Matrix3::<f64>::zeros())
+            .iter()
+            .all(|x| !x.is_infinite()));
+        let r = Matrix3::from_element(f32::NAN);
+        assert!(log(&r).iter().all(|x| x.is_nan()));
+    }
+
+    /// The f32 functions agree with f64 to a few ε (relative to the angle) over the whole
+    /// range, including the series band (θ < 0.01) and near π.
+    #[test]
+    fn f32_agrees_with_f64() {
+        let mut rng = Rng(2024);
+        let eps = f64::from(f32::EPSILON);
+        for k in 0..3000 {
+            let angle = match k % 3 {
+                0 => PI * (rng.next() + 1.0) * 0.5,
+                1 => 0.02 * (rng.next() + 1.0) * 0.5,
+                _ => PI - 0.5 * (rng.next() + 1.0) * 0.5,
+            };
+            let phi = rng.unit() * angle;
+            // Compare at the same (rounded) input, so only the computation differs.
+            let phi32 = phi.map(|x| x as f32);
+            let phi64 = phi32.map(f64::from);
+            let e32 = exp(&phi32).map(f64::from);
+            let e64 = exp(&phi64);
+            assert!(
+                (e32 - e64).amax() < 8.0 * eps,
+                "exp at {angle}: {:e}",
+                (e32 - e64).amax()
+            );
+            let r32 = e64.map(|x| x as f32);
+            let l32 = log(&r32).map(f64::from);
+            let l64 = log(&r32.map(f64::from));
+            assert!(
+                (l32 - l64).norm() < 64.0 * eps * (1.0 + angle),
+                "log at {angle}: {:e}",
+                (l32 - l64).norm()
+            );
+        }
+        let rows = [[1.0f32, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]];
+        let got = rotation_vector(rows);
+        assert!(
+            (got[0] - core::f32::consts::FRAC_PI_2).abs() < 4e-7,
+            "{got:?}"
+        );
+        assert_eq!((got[1], got[2]), (0.0, 0.0));
     }
 }

@@ -12,7 +12,8 @@ fn runtime_source(file: &str) -> String {
         .unwrap_or_else(|e| panic!("read runtime/src/{file}: {e}"))
 }
 
-/// The names `pub use a::b::{X, Y};` and `pub use a::b::Z;` items export.
+/// The names `pub use a::b::{X, Y};` and `pub use a::b::Z;` items export, then those of
+/// `pub fn name(` items.
 fn exported_names(src: &str) -> Vec<String> {
     let mut names = Vec::new();
     for item in src.split("pub use ").skip(1) {
@@ -27,6 +28,13 @@ fn exported_names(src: &str) -> Vec<String> {
                 .filter(|n| !n.is_empty())
                 .map(String::from),
         );
+    }
+    for item in src.split("\npub fn ").skip(1) {
+        let ident: String = item
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        names.push(ident);
     }
     names
 }
@@ -79,6 +87,21 @@ fn every_facade_export_is_a_shadowed_name() {
     );
 }
 
+/// Single-precision code imports `codegen_f32` instead of `codegen`: a name only one of them
+/// has would compile in one scalar and not the other, or escape `SHADOWED`.
+#[test]
+fn both_facades_export_the_same_names() {
+    let mut f64_names = exported_names(&runtime_source("codegen.rs"));
+    let mut f32_names = exported_names(&runtime_source("codegen_f32.rs"));
+    f64_names.sort();
+    f32_names.sort();
+    assert!(f32_names.len() > 20, "parsed only {f32_names:?}");
+    assert_eq!(
+        f64_names, f32_names,
+        "codegen.rs and codegen_f32.rs export different names"
+    );
+}
+
 #[test]
 fn every_trait_method_of_a_generated_model_is_known() {
     // The traits implemented by the model type itself. `Mechanism` has only associated
@@ -116,8 +139,8 @@ fn every_trait_method_of_a_generated_model_is_known() {
 #[test]
 fn the_parsers_of_this_test_find_what_they_should() {
     // The helpers above decide the verdicts, so they get a check of their own.
-    let src = "pub use a::{X, Y,\n  Z};\npub use b::W;\npub trait T<const N: usize>: U {\n    fn f(&self) {}\n    fn g_into(&self, x: &mut [f64]) { if true { } }\n}\npub trait V { fn h(); }";
-    assert_eq!(exported_names(src), ["X", "Y", "Z", "W"]);
+    let src = "pub use a::{X, Y,\n  Z};\npub use b::W;\npub fn k_2(x: f64) {}\npub trait T<const N: usize>: U {\n    fn f(&self) {}\n    fn g_into(&self, x: &mut [f64]) { if true { } }\n}\npub trait V { fn h(); }";
+    assert_eq!(exported_names(src), ["X", "Y", "Z", "W", "k_2"]);
     assert_eq!(trait_methods(src, "T"), ["f", "g_into"]);
     assert_eq!(trait_methods(src, "V"), ["h"]);
 }
