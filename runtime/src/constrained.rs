@@ -11,10 +11,11 @@
 
 use crate::control::{check, ControlError, Index};
 use crate::model::{CoriolisMatrix, Dynamics};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// Holonomic constraints of an `N`-coordinate mechanism with `K` constraints.
-pub trait Constraints<const N: usize, const K: usize> {
+pub trait Constraints<const N: usize, const K: usize, S: Real = f64> {
     /// Indices of the independent coordinates `q ⊂ Q`.
     const INDEPENDENT: &'static [usize];
     /// Indices of the coordinates that carry actuator inputs (`B_u` as a selection).
@@ -29,48 +30,38 @@ pub trait Constraints<const N: usize, const K: usize> {
     fn closed_form_candidates(
         &self,
         stage: usize,
-        q: &SVector<f64, N>,
-    ) -> Option<(usize, [f64; 2], bool)>;
+        q: &SVector<S, N>,
+    ) -> Option<(usize, [S; 2], bool)>;
     /// Generalized applied forces `Q_A(Q, Q̇) = Σ J_Pᵀ F + J_ωᵀ τ` of the model's `forces` (base-
     /// frame forces at body points and torques on the bodies).
-    fn applied_forces_into(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
-    );
+    fn applied_forces_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SVector<S, N>);
     /// `Φ(Q)`.
-    fn constraint_into(&self, q: &SVector<f64, N>, out: &mut SVector<f64, K>);
+    fn constraint_into(&self, q: &SVector<S, N>, out: &mut SVector<S, K>);
     /// `Φ_Q = ∂Φ/∂Q`.
-    fn constraint_jacobian_into(&self, q: &SVector<f64, N>, out: &mut SMatrix<f64, K, N>);
+    fn constraint_jacobian_into(&self, q: &SVector<S, N>, out: &mut SMatrix<S, K, N>);
     /// `Φ̇_Q Q̇` (the acceleration-level bias: `Φ̈ = Φ_Q Q̈ + Φ̇_Q Q̇`).
-    fn constraint_bias_into(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SVector<f64, K>,
-    );
+    fn constraint_bias_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SVector<S, K>);
 
     /// By-value `Q_A(Q, Q̇)`.
-    fn applied_forces(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+    fn applied_forces(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, N> {
         let mut out = SVector::zeros();
         self.applied_forces_into(q, qd, &mut out);
         out
     }
     /// By-value `Φ(Q)`.
-    fn constraint(&self, q: &SVector<f64, N>) -> SVector<f64, K> {
+    fn constraint(&self, q: &SVector<S, N>) -> SVector<S, K> {
         let mut out = SVector::zeros();
         self.constraint_into(q, &mut out);
         out
     }
     /// By-value `Φ_Q`.
-    fn constraint_jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, K, N> {
+    fn constraint_jacobian(&self, q: &SVector<S, N>) -> SMatrix<S, K, N> {
         let mut out = SMatrix::zeros();
         self.constraint_jacobian_into(q, &mut out);
         out
     }
     /// By-value `Φ̇_Q Q̇`.
-    fn constraint_bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, K> {
+    fn constraint_bias(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, K> {
         let mut out = SVector::zeros();
         self.constraint_bias_into(q, qd, &mut out);
         out
@@ -110,19 +101,19 @@ impl From<SingularConfiguration> for ControlError {
 
 /// The reduced map `L(q) = ∂Q/∂q = [−Φ_p⁻¹Φ_q ; I]` (rows in coordinate order) of an
 /// `N`-coordinate mechanism with `D` independent coordinates, and its rate.
-pub trait ReducedMap<const N: usize, const D: usize> {
+pub trait ReducedMap<const N: usize, const D: usize, S: Real = f64> {
     /// `L(Q)`; an error at a dead point (`Φ_p` singular).
     fn reduced_map_into(
         &self,
-        q: &SVector<f64, N>,
-        out: &mut SMatrix<f64, N, D>,
+        q: &SVector<S, N>,
+        out: &mut SMatrix<S, N, D>,
     ) -> Result<(), SingularConfiguration>;
     /// `L̇(Q, Q̇) = Σ_k ∂L/∂Q_k Q̇_k`.
     fn reduced_map_dot_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SMatrix<f64, N, D>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        out: &mut SMatrix<S, N, D>,
     ) -> Result<(), SingularConfiguration>;
 }
 
@@ -131,15 +122,17 @@ pub trait ReducedMap<const N: usize, const D: usize> {
 /// `A = LᵀML` (d×d, the Lyapunov weight of the controller), `N1 = ML̇ + CL` (n×d) and `LᵀG`.
 /// Generated models emit the three in one fused body; [`reduced_dynamics_composed`] computes
 /// them from `M`, `C`, `G`, `L` and `L̇` (the baseline it is benchmarked against).
-pub trait ReducedDynamics<const N: usize, const D: usize>: ReducedMap<N, D> {
+pub trait ReducedDynamics<const N: usize, const D: usize, S: Real = f64>:
+    ReducedMap<N, D, S>
+{
     /// `A`, `N1` and `LᵀG` at `(Q, Q̇)`; an error at a dead point.
     fn reduced_dynamics_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        a: &mut SMatrix<f64, D, D>,
-        n1: &mut SMatrix<f64, N, D>,
-        lg: &mut SVector<f64, D>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        a: &mut SMatrix<S, D, D>,
+        n1: &mut SMatrix<S, N, D>,
+        lg: &mut SVector<S, D>,
     ) -> Result<(), SingularConfiguration>;
 }
 

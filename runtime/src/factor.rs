@@ -5,6 +5,7 @@
 //! functions take an already computed `M` (and `Ṁ` for the rates), so a controller step
 //! evaluates the dynamics once and factors the result.
 
+use crate::real::Real;
 use core::fmt;
 use nalgebra::{SMatrix, SVector};
 
@@ -25,12 +26,12 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::NotPositiveDefinite>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Ldlt<const N: usize> {
-    pub l: SMatrix<f64, N, N>,
-    pub d: SVector<f64, N>,
+pub struct Ldlt<const N: usize, S: Real = f64> {
+    pub l: SMatrix<S, N, N>,
+    pub d: SVector<S, N>,
 }
 
-impl<const N: usize> Default for Ldlt<N> {
+impl<const N: usize, S: Real> Default for Ldlt<N, S> {
     fn default() -> Self {
         Ldlt {
             l: SMatrix::identity(),
@@ -63,34 +64,39 @@ impl core::error::Error for NotPositiveDefinite {}
 ///
 /// The `_dot` functions require a factor produced by the matching factorization (positive
 /// pivots); they cannot fail.
-pub trait Factorizations<const N: usize> {
+pub trait Factorizations<const N: usize, S: Real = f64> {
     /// `M = L N Lᵀ`, eliminating from joint 1 (GVC).
     fn ldlt_from_base_into(
         &self,
-        m: &SMatrix<f64, N, N>,
-        out: &mut Ldlt<N>,
+        m: &SMatrix<S, N, N>,
+        out: &mut Ldlt<N, S>,
     ) -> Result<(), NotPositiveDefinite>;
     /// `M = Wᵀ D W`, eliminating from joint n (NQV).
     fn ldlt_from_tip_into(
         &self,
-        m: &SMatrix<f64, N, N>,
-        out: &mut Ldlt<N>,
+        m: &SMatrix<S, N, N>,
+        out: &mut Ldlt<N, S>,
     ) -> Result<(), NotPositiveDefinite>;
     /// `M = ΦᵀΦ`, `Φ` upper triangular (NGVC).
     fn cholesky_upper_into(
         &self,
-        m: &SMatrix<f64, N, N>,
-        out: &mut SMatrix<f64, N, N>,
+        m: &SMatrix<S, N, N>,
+        out: &mut SMatrix<S, N, N>,
     ) -> Result<(), NotPositiveDefinite>;
     /// `(L̇, Ṅ)` from `f = (L, N)` and `Ṁ`.
-    fn ldlt_from_base_dot_into(&self, f: &Ldlt<N>, mdot: &SMatrix<f64, N, N>, out: &mut Ldlt<N>);
+    fn ldlt_from_base_dot_into(
+        &self,
+        f: &Ldlt<N, S>,
+        mdot: &SMatrix<S, N, N>,
+        out: &mut Ldlt<N, S>,
+    );
     /// `(Ẇ, Ḋ)` from `f = (W, D)` and `Ṁ`.
-    fn ldlt_from_tip_dot_into(&self, f: &Ldlt<N>, mdot: &SMatrix<f64, N, N>, out: &mut Ldlt<N>);
+    fn ldlt_from_tip_dot_into(&self, f: &Ldlt<N, S>, mdot: &SMatrix<S, N, N>, out: &mut Ldlt<N, S>);
     /// `Φ̇` from `Φ` and `Ṁ`.
     fn cholesky_upper_dot_into(
         &self,
-        phi: &SMatrix<f64, N, N>,
-        mdot: &SMatrix<f64, N, N>,
-        out: &mut SMatrix<f64, N, N>,
+        phi: &SMatrix<S, N, N>,
+        mdot: &SMatrix<S, N, N>,
+        out: &mut SMatrix<S, N, N>,
     );
 }

@@ -1,6 +1,7 @@
 //! Kinematics implemented by generated code: link-frame poses, geometric Jacobians and
 //! operational-space task maps `x(q)` with their analytic Jacobians.
 
+use crate::real::Real;
 use core::fmt;
 use nalgebra::{SMatrix, SVector};
 
@@ -19,7 +20,7 @@ impl core::error::Error for UnknownFrame {}
 /// Poses and geometric Jacobians of link frames: `frame` indexes `FRAMES`. By default every
 /// link frame is generated, in joint order (index = joint index); a model's `generate:` list can
 /// name single frames (`frame:<link>`), and then `FRAMES` lists only those, in joint order.
-pub trait FrameKinematics<const N: usize> {
+pub trait FrameKinematics<const N: usize, S: Real = f64> {
     /// The generated link frames' names.
     const FRAMES: &'static [&'static str];
 
@@ -27,9 +28,9 @@ pub trait FrameKinematics<const N: usize> {
     fn frame_pose_into(
         &self,
         frame: usize,
-        q: &SVector<f64, N>,
-        rotation: &mut SMatrix<f64, 3, 3>,
-        position: &mut SVector<f64, 3>,
+        q: &SVector<S, N>,
+        rotation: &mut SMatrix<S, 3, 3>,
+        position: &mut SVector<S, 3>,
     ) -> Result<(), UnknownFrame>;
 
     /// Geometric Jacobian of frame `frame`: rows 0–2 map `q̇` to the origin's linear velocity,
@@ -37,8 +38,8 @@ pub trait FrameKinematics<const N: usize> {
     fn frame_jacobian_into(
         &self,
         frame: usize,
-        q: &SVector<f64, N>,
-        out: &mut SMatrix<f64, 6, N>,
+        q: &SVector<S, N>,
+        out: &mut SMatrix<S, 6, N>,
     ) -> Result<(), UnknownFrame>;
 
     /// The index of a frame by name.
@@ -64,7 +65,7 @@ pub trait FrameKinematics<const N: usize> {
 ///   tool-pointing-down pose roll is ±π, so a small rotation reads as almost a full turn and a
 ///   controller turns the long way), and at pitch = ±π/2 the Jacobian loses rank (gimbal lock).
 ///   Use them only for orientations that stay away from both.
-pub trait TaskMap<const N: usize, const M: usize> {
+pub trait TaskMap<const N: usize, const M: usize, S: Real = f64> {
     /// The task's name.
     const NAME: &'static str;
     /// The coordinate expressions as written in the model.
@@ -74,29 +75,19 @@ pub trait TaskMap<const N: usize, const M: usize> {
     const ORIENTATION: Option<usize> = None;
 
     /// `x(q)`.
-    fn value_into(&self, q: &SVector<f64, N>, out: &mut SVector<f64, M>);
+    fn value_into(&self, q: &SVector<S, N>, out: &mut SVector<S, M>);
     /// The analytic Jacobian `J = ∂x/∂q` (on [`ORIENTATION`](Self::ORIENTATION) rows the
     /// angular-velocity rows of the geometric Jacobian).
-    fn jacobian_into(&self, q: &SVector<f64, N>, out: &mut SMatrix<f64, M, N>);
+    fn jacobian_into(&self, q: &SVector<S, N>, out: &mut SMatrix<S, M, N>);
     /// `J̇(q, q̇)`.
-    fn jacobian_dot_into(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SMatrix<f64, M, N>,
-    );
+    fn jacobian_dot_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SMatrix<S, M, N>);
     /// `J̇(q, q̇) q̇`.
-    fn jacobian_dot_qd_into(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SVector<f64, M>,
-    );
+    fn jacobian_dot_qd_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SVector<S, M>);
 
     /// `a ⊖ b`: `a − b`, except on the [`ORIENTATION`](Self::ORIENTATION) rows, where it is
     /// the rotation vector of `exp(a) exp(b)ᵀ` ([`crate::so3::difference`], base coordinates,
     /// at most π long). The task error of a controller is `x_d ⊖ x`.
-    fn difference_into(&self, a: &SVector<f64, M>, b: &SVector<f64, M>, out: &mut SVector<f64, M>) {
+    fn difference_into(&self, a: &SVector<S, M>, b: &SVector<S, M>, out: &mut SVector<S, M>) {
         *out = a - b;
         if let Some(k) = Self::ORIENTATION {
             if k + 3 <= M {
@@ -110,32 +101,32 @@ pub trait TaskMap<const N: usize, const M: usize> {
     }
 
     /// By-value `a ⊖ b`.
-    fn difference(&self, a: &SVector<f64, M>, b: &SVector<f64, M>) -> SVector<f64, M> {
+    fn difference(&self, a: &SVector<S, M>, b: &SVector<S, M>) -> SVector<S, M> {
         let mut out = SVector::zeros();
         self.difference_into(a, b, &mut out);
         out
     }
 
     /// By-value `x(q)`.
-    fn value(&self, q: &SVector<f64, N>) -> SVector<f64, M> {
+    fn value(&self, q: &SVector<S, N>) -> SVector<S, M> {
         let mut out = SVector::zeros();
         self.value_into(q, &mut out);
         out
     }
     /// By-value `J(q)`.
-    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, M, N> {
+    fn jacobian(&self, q: &SVector<S, N>) -> SMatrix<S, M, N> {
         let mut out = SMatrix::zeros();
         self.jacobian_into(q, &mut out);
         out
     }
     /// By-value `J̇(q, q̇)`.
-    fn jacobian_dot(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, M, N> {
+    fn jacobian_dot(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SMatrix<S, M, N> {
         let mut out = SMatrix::zeros();
         self.jacobian_dot_into(q, qd, &mut out);
         out
     }
     /// By-value `J̇ q̇`.
-    fn jacobian_dot_qd(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, M> {
+    fn jacobian_dot_qd(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, M> {
         let mut out = SVector::zeros();
         self.jacobian_dot_qd_into(q, qd, &mut out);
         out

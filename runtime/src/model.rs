@@ -2,8 +2,10 @@
 //!
 //! The degree of freedom is a const generic so every quantity is a fixed-size nalgebra matrix and
 //! nothing allocates. The hot calls write into out-parameters; the by-value forms are default
-//! methods built on them.
+//! methods built on them. The scalar `S` is `f64` unless a model was generated in `f32`
+//! (`Dynamics<N, f32>`); a model type implements one scalar, so `M: Dynamics<N>` means `f64`.
 
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// Static facts about a generated mechanism with `N` generalized coordinates.
@@ -20,53 +22,48 @@ pub trait Mechanism<const N: usize> {
 /// whose generated size grows at most with `n²`. The `n³` ones, `Ṁ` and the matrix `C`, are
 /// the separate traits [`MassMatrixDot`] and [`CoriolisMatrix`], so a model generated without
 /// them (`generate:` in the model file) leaves a controller that needs them a compile error.
-pub trait Dynamics<const N: usize>: Mechanism<N> {
+pub trait Dynamics<const N: usize, S: Real = f64>: Mechanism<N> {
     /// Joint-space inertia matrix `M(q)` (symmetric positive definite for a valid model).
-    fn mass_matrix_into(&self, q: &SVector<f64, N>, out: &mut SMatrix<f64, N, N>);
+    fn mass_matrix_into(&self, q: &SVector<S, N>, out: &mut SMatrix<S, N, N>);
     /// Coriolis/centrifugal torques `C(q, q̇) q̇` (computed by recursive Newton–Euler).
-    fn coriolis_vector_into(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
-    );
+    fn coriolis_vector_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SVector<S, N>);
     /// Gravity torques `G(q)`.
-    fn gravity_into(&self, q: &SVector<f64, N>, out: &mut SVector<f64, N>);
+    fn gravity_into(&self, q: &SVector<S, N>, out: &mut SVector<S, N>);
     /// Joint friction torques `F(q̇)` (viscous and Coulomb).
-    fn friction_into(&self, qd: &SVector<f64, N>, out: &mut SVector<f64, N>);
+    fn friction_into(&self, qd: &SVector<S, N>, out: &mut SVector<S, N>);
     /// Inverse dynamics `τ = M q̈ + C q̇ + G + F`.
     fn inverse_dynamics_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qdd: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        qdd: &SVector<S, N>,
+        out: &mut SVector<S, N>,
     );
     /// Kinetic energy `½ q̇ᵀ M q̇` (computed from the link velocities).
-    fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64;
+    fn kinetic_energy(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> S;
     /// Potential energy of gravity, zero with every link's centre of mass at the base origin.
-    fn potential_energy(&self, q: &SVector<f64, N>) -> f64;
+    fn potential_energy(&self, q: &SVector<S, N>) -> S;
 
     /// By-value form of [`Dynamics::mass_matrix_into`].
-    fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+    fn mass_matrix(&self, q: &SVector<S, N>) -> SMatrix<S, N, N> {
         let mut out = SMatrix::zeros();
         self.mass_matrix_into(q, &mut out);
         out
     }
     /// By-value form of [`Dynamics::coriolis_vector_into`].
-    fn coriolis_vector(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+    fn coriolis_vector(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, N> {
         let mut out = SVector::zeros();
         self.coriolis_vector_into(q, qd, &mut out);
         out
     }
     /// By-value form of [`Dynamics::gravity_into`].
-    fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+    fn gravity(&self, q: &SVector<S, N>) -> SVector<S, N> {
         let mut out = SVector::zeros();
         self.gravity_into(q, &mut out);
         out
     }
     /// By-value form of [`Dynamics::friction_into`].
-    fn friction(&self, qd: &SVector<f64, N>) -> SVector<f64, N> {
+    fn friction(&self, qd: &SVector<S, N>) -> SVector<S, N> {
         let mut out = SVector::zeros();
         self.friction_into(qd, &mut out);
         out
@@ -74,31 +71,31 @@ pub trait Dynamics<const N: usize>: Mechanism<N> {
     /// By-value form of [`Dynamics::inverse_dynamics_into`].
     fn inverse_dynamics(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qdd: &SVector<f64, N>,
-    ) -> SVector<f64, N> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        qdd: &SVector<S, N>,
+    ) -> SVector<S, N> {
         let mut out = SVector::zeros();
         self.inverse_dynamics_into(q, qd, qdd, &mut out);
         out
     }
     /// Total mechanical energy `T + V`.
-    fn total_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
+    fn total_energy(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> S {
         self.kinetic_energy(q, qd) + self.potential_energy(q)
     }
 }
 
 /// `Ṁ(q, q̇)`, generated unless the model's selection leaves it out (`mass_matrix_dot`).
-pub trait MassMatrixDot<const N: usize>: Mechanism<N> {
+pub trait MassMatrixDot<const N: usize, S: Real = f64>: Mechanism<N> {
     /// Time derivative `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SMatrix<f64, N, N>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        out: &mut SMatrix<S, N, N>,
     );
     /// By-value form of [`MassMatrixDot::mass_matrix_dot_into`].
-    fn mass_matrix_dot(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+    fn mass_matrix_dot(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SMatrix<S, N, N> {
         let mut out = SMatrix::zeros();
         self.mass_matrix_dot_into(q, qd, &mut out);
         out
@@ -107,26 +104,26 @@ pub trait MassMatrixDot<const N: usize>: Mechanism<N> {
 
 /// The Christoffel-form Coriolis matrix `C(q, q̇)` (so `Ṁ − 2C` is skew-symmetric),
 /// generated unless the model's selection leaves it out (`coriolis_matrix`).
-pub trait CoriolisMatrix<const N: usize>: Mechanism<N> {
+pub trait CoriolisMatrix<const N: usize, S: Real = f64>: Mechanism<N> {
     /// Coriolis/centrifugal matrix `C(q, q̇)` in Christoffel form.
     fn coriolis_matrix_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        out: &mut SMatrix<f64, N, N>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        out: &mut SMatrix<S, N, N>,
     );
     /// `M(q)`, `C(q, q̇)` and `G(q)` in one call: one fused body (shared trigonometry and
     /// subexpressions) for the three quantities a controller step needs.
     fn joint_space_terms_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        m: &mut SMatrix<f64, N, N>,
-        c: &mut SMatrix<f64, N, N>,
-        gravity: &mut SVector<f64, N>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        m: &mut SMatrix<S, N, N>,
+        c: &mut SMatrix<S, N, N>,
+        gravity: &mut SVector<S, N>,
     );
     /// By-value form of [`CoriolisMatrix::coriolis_matrix_into`].
-    fn coriolis_matrix(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+    fn coriolis_matrix(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SMatrix<S, N, N> {
         let mut out = SMatrix::zeros();
         self.coriolis_matrix_into(q, qd, &mut out);
         out

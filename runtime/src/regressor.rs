@@ -13,26 +13,27 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::model::Mechanism;
+use crate::real::Real;
 
 /// The regressor of the standard parameters: `Y(q, q̇, q̈) π = τ` (friction included).
-pub trait StandardRegressor<const N: usize, const P: usize>: Mechanism<N> {
+pub trait StandardRegressor<const N: usize, const P: usize, S: Real = f64>: Mechanism<N> {
     /// The model's current standard parameters `π` in the documented order.
-    fn standard_parameters(&self) -> SVector<f64, P>;
+    fn standard_parameters(&self) -> SVector<S, P>;
     /// `Y(q, q̇, q̈)`, so that `Y π` is the inverse dynamics `τ`.
     fn standard_regressor_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qdd: &SVector<f64, N>,
-        out: &mut SMatrix<f64, N, P>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        qdd: &SVector<S, N>,
+        out: &mut SMatrix<S, N, P>,
     );
     /// By-value form of [`StandardRegressor::standard_regressor_into`].
     fn standard_regressor(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qdd: &SVector<f64, N>,
-    ) -> SMatrix<f64, N, P> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        qdd: &SVector<S, N>,
+    ) -> SMatrix<S, N, P> {
         let mut out = SMatrix::zeros();
         self.standard_regressor_into(q, qd, qdd, &mut out);
         out
@@ -43,26 +44,26 @@ pub trait StandardRegressor<const N: usize, const P: usize>: Mechanism<N> {
 /// `Y_b(q, q̇, q̇_r, q̈_r) π_b = M(q) q̈_r + C(q, q̇) q̇_r + G(q) + F(q̇)` with `C` the
 /// Christoffel-form Coriolis matrix (`Ṁ − 2C` skew), so with `q̇_r = q̇, q̈_r = q̈` it is the
 /// base regressor of `τ`.
-pub trait BaseRegressor<const N: usize, const B: usize>: Mechanism<N> {
+pub trait BaseRegressor<const N: usize, const B: usize, S: Real = f64>: Mechanism<N> {
     /// `π_b` of the model's current parameters.
-    fn base_parameters(&self) -> SVector<f64, B>;
+    fn base_parameters(&self) -> SVector<S, B>;
     /// `Y_b(q, q̇, q̇_r, q̈_r)`.
     fn base_regressor_into(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qd_r: &SVector<f64, N>,
-        qdd_r: &SVector<f64, N>,
-        out: &mut SMatrix<f64, N, B>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        qd_r: &SVector<S, N>,
+        qdd_r: &SVector<S, N>,
+        out: &mut SMatrix<S, N, B>,
     );
     /// By-value form of [`BaseRegressor::base_regressor_into`].
     fn base_regressor(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        qd_r: &SVector<f64, N>,
-        qdd_r: &SVector<f64, N>,
-    ) -> SMatrix<f64, N, B> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        qd_r: &SVector<S, N>,
+        qdd_r: &SVector<S, N>,
+    ) -> SMatrix<S, N, B> {
         let mut out = SMatrix::zeros();
         self.base_regressor_into(q, qd, qd_r, qdd_r, &mut out);
         out
