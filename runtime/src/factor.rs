@@ -10,7 +10,8 @@ use core::fmt;
 use nalgebra::{SMatrix, SVector};
 
 /// `M = L · diag(d) · Lᵀ` (or `Wᵀ · diag(d) · W` from the tip), `l` unit lower triangular.
-/// For the rates, `l` holds `L̇` (strictly lower) and `d` holds `ḋ`.
+/// For the rates, `l` holds `L̇` (strictly lower) and `d` holds `ḋ`. `S` is the model's
+/// scalar (`Ldlt<N>` is `f64`).
 ///
 /// # Example
 /// ```
@@ -45,6 +46,8 @@ impl<const N: usize, S: Real> Default for Ldlt<N, S> {
 pub struct NotPositiveDefinite {
     /// The joint whose pivot failed (`q` index).
     pub joint: usize,
+    /// The pivot, exactly (an `f32` pivot widened by [`Real::wide`]): one error type for both
+    /// scalars.
     pub value: f64,
 }
 
