@@ -5,11 +5,13 @@
 //! functions take an already computed `M` (and `Ṁ` for the rates), so a controller step
 //! evaluates the dynamics once and factors the result.
 
+use crate::real::Real;
 use core::fmt;
 use nalgebra::{SMatrix, SVector};
 
 /// `M = L · diag(d) · Lᵀ` (or `Wᵀ · diag(d) · W` from the tip), `l` unit lower triangular.
-/// For the rates, `l` holds `L̇` (strictly lower) and `d` holds `ḋ`.
+/// For the rates, `l` holds `L̇` (strictly lower) and `d` holds `ḋ`. `S` is the model's
+/// scalar (`Ldlt<N>` is `f64`).
 ///
 /// # Example
 /// ```
@@ -25,12 +27,12 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::NotPositiveDefinite>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Ldlt<const N: usize> {
-    pub l: SMatrix<f64, N, N>,
-    pub d: SVector<f64, N>,
+pub struct Ldlt<const N: usize, S: Real = f64> {
+    pub l: SMatrix<S, N, N>,
+    pub d: SVector<S, N>,
 }
 
-impl<const N: usize> Default for Ldlt<N> {
+impl<const N: usize, S: Real> Default for Ldlt<N, S> {
     fn default() -> Self {
         Ldlt {
             l: SMatrix::identity(),
@@ -44,6 +46,8 @@ impl<const N: usize> Default for Ldlt<N> {
 pub struct NotPositiveDefinite {
     /// The joint whose pivot failed (`q` index).
     pub joint: usize,
+    /// The pivot, exactly (an `f32` pivot widened by [`Real::wide`]): one error type for both
+    /// scalars.
     pub value: f64,
 }
 
@@ -63,34 +67,39 @@ impl core::error::Error for NotPositiveDefinite {}
 ///
 /// The `_dot` functions require a factor produced by the matching factorization (positive
 /// pivots); they cannot fail.
-pub trait Factorizations<const N: usize> {
+pub trait Factorizations<const N: usize, S: Real = f64> {
     /// `M = L N Lᵀ`, eliminating from joint 1 (GVC).
     fn ldlt_from_base_into(
         &self,
-        m: &SMatrix<f64, N, N>,
-        out: &mut Ldlt<N>,
+        m: &SMatrix<S, N, N>,
+        out: &mut Ldlt<N, S>,
     ) -> Result<(), NotPositiveDefinite>;
     /// `M = Wᵀ D W`, eliminating from joint n (NQV).
     fn ldlt_from_tip_into(
         &self,
-        m: &SMatrix<f64, N, N>,
-        out: &mut Ldlt<N>,
+        m: &SMatrix<S, N, N>,
+        out: &mut Ldlt<N, S>,
     ) -> Result<(), NotPositiveDefinite>;
     /// `M = ΦᵀΦ`, `Φ` upper triangular (NGVC).
     fn cholesky_upper_into(
         &self,
-        m: &SMatrix<f64, N, N>,
-        out: &mut SMatrix<f64, N, N>,
+        m: &SMatrix<S, N, N>,
+        out: &mut SMatrix<S, N, N>,
     ) -> Result<(), NotPositiveDefinite>;
     /// `(L̇, Ṅ)` from `f = (L, N)` and `Ṁ`.
-    fn ldlt_from_base_dot_into(&self, f: &Ldlt<N>, mdot: &SMatrix<f64, N, N>, out: &mut Ldlt<N>);
+    fn ldlt_from_base_dot_into(
+        &self,
+        f: &Ldlt<N, S>,
+        mdot: &SMatrix<S, N, N>,
+        out: &mut Ldlt<N, S>,
+    );
     /// `(Ẇ, Ḋ)` from `f = (W, D)` and `Ṁ`.
-    fn ldlt_from_tip_dot_into(&self, f: &Ldlt<N>, mdot: &SMatrix<f64, N, N>, out: &mut Ldlt<N>);
+    fn ldlt_from_tip_dot_into(&self, f: &Ldlt<N, S>, mdot: &SMatrix<S, N, N>, out: &mut Ldlt<N, S>);
     /// `Φ̇` from `Φ` and `Ṁ`.
     fn cholesky_upper_dot_into(
         &self,
-        phi: &SMatrix<f64, N, N>,
-        mdot: &SMatrix<f64, N, N>,
-        out: &mut SMatrix<f64, N, N>,
+        phi: &SMatrix<S, N, N>,
+        mdot: &SMatrix<S, N, N>,
+        out: &mut SMatrix<S, N, N>,
     );
 }
