@@ -12,7 +12,8 @@ pub use crate::constrained::{Constraints, ReducedDynamics, ReducedMap, SingularC
 pub use crate::factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use crate::kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use crate::math::f32::{
-    abs, acos, asin, atan2, cos, exp, ln, mul_add, powf, sign, sin, sin_cos, sqrt, tan, tanh,
+    abs, acos, asin, atan2, cos, exp, ln, mul_add, powf, sign, sin, sin_cos, sin_cos_n, sqrt, tan,
+    tanh,
 };
 pub use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
 pub use crate::physical::{link_from_standard, reproduces, NonPhysicalKind, NonPhysicalParameters};

@@ -178,6 +178,20 @@ pub mod f32 {
         }
     }
 
+    /// The batch form of [`sin_cos`] that generated code calls for its joint angles. In `f32`
+    /// it is one library call per angle: the branch-free `f64` kernels of `crate::trig` have no
+    /// single-precision counterpart yet.
+    #[inline(always)]
+    #[must_use]
+    pub fn sin_cos_n<const K: usize>(x: [f32; K]) -> ([f32; K], [f32; K]) {
+        let mut s = [0.0; K];
+        let mut c = [0.0; K];
+        for i in 0..K {
+            (s[i], c[i]) = sin_cos(x[i]);
+        }
+        (s, c)
+    }
+
     /// Four-quadrant arctangent of `y / x`.
     #[inline(always)]
     #[must_use]
