@@ -18,6 +18,20 @@ fn crossing(a: &OpRun, b: &OpRun) -> Option<f64> {
     }
 }
 
+/// The smallest and largest ratio `a/b` of column `name` over the samples from `from` on (both
+/// runs are logged on the same grid).
+pub fn error_ratio_range(a: &OpRun, b: &OpRun, name: &str, from: f64) -> (f64, f64) {
+    a.log
+        .t()
+        .iter()
+        .zip(a.column(name).iter().zip(b.column(name)))
+        .filter(|(t, _)| **t >= from)
+        .fold(
+            (f64::INFINITY, f64::NEG_INFINITY),
+            |(lo, hi), (_, (x, y))| (lo.min(x / y), hi.max(x / y)),
+        )
+}
+
 fn range(r: &OpRun, name: &str) -> (f64, f64) {
     r.column(name)
         .iter()
@@ -45,15 +59,14 @@ pub fn claims(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> Vec<Claim> {
         "tests/tests/herman_op.rs::c13_gvc_converges_in_about_two_seconds_and_classical_does_not",
     ));
     let t1 = r1.convergence(1e-2);
-    let same = (r1.last("ep_norm") - cl.last("ep_norm")).abs() <= 0.1 * cl.last("ep_norm");
+    let (lo, hi) = error_ratio_range(r1, cl, "ep_norm", 1.0);
+    let same = lo >= 0.8 && hi <= 1.25;
     v.push(Claim::new(
         "C13 (R1)",
         "the same with GVC's weighting as printed (R1)",
         format!(
-            "t(‖e‖<1e-2) R1 {}; ‖e_p‖(3 s) R1 {:.2e} vs CL {:.2e}",
-            t(t1),
-            r1.last("ep_norm"),
-            cl.last("ep_norm")
+            "t(‖e‖<1e-2) R1 {}; ‖e_p‖ R1 / CL ×{lo:.3}…×{hi:.3} at every sample of [1, 3] s",
+            t(t1)
         ),
         Verdict::grade(t1.is_some_and(|x| (x - 2.0).abs() <= 0.5), t1.is_some() && !same),
         "holds if R1 converges in 2 ± 0.5 s",

@@ -36,9 +36,10 @@ fn c13_gvc_converges_in_about_two_seconds_and_classical_does_not() {
     let t2 = t2.expect("inertia-weighted GVC converges");
     assert!(t2 < 2.6, "{t2}");
     assert!(cl.convergence(1e-2).is_none(), "CL needs more than 3 s");
-    // The reconstruction finding: the unweighted R1 law behaves like CL here (note §4.6).
-    let (e1, ec) = (r1.last("ep_norm"), cl.last("ep_norm"));
-    assert!((e1 - ec).abs() < 0.2 * ec, "R1 {e1} vs CL {ec}");
+    // The reconstruction finding: the unweighted R1 law behaves like CL here (note §4.6): its
+    // position error is within −20 %…+25 % of CL's at every sample after the motion's first second.
+    let (lo, hi) = iqv_tests::claims_op::error_ratio_range(r1, cl, "ep_norm", 1.0);
+    assert!(lo >= 0.8 && hi <= 1.25, "‖e_p‖ R1 / CL ×{lo}…×{hi}");
 }
 
 #[test]
