@@ -6,7 +6,8 @@
 //! note. Nothing here panics on data; layout mistakes (more panels than grid cells, a figure
 //! too small for its grid) are [`PlotError`]s.
 
-use plotters::coord::Shift;
+use crate::draw::draw_panel;
+use crate::layout::Layout;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -42,7 +43,7 @@ pub enum PlotError {
     },
 }
 
-fn draw_err(e: impl std::fmt::Display) -> PlotError {
+pub(crate) fn draw_err(e: impl std::fmt::Display) -> PlotError {
     PlotError::Draw(e.to_string())
 }
 
@@ -65,21 +66,21 @@ pub const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 // plotters' SVG text comes out at size / 1.24 px.
-const TITLE_SIZE: u32 = 18;
-const DESC_SIZE: u32 = 16;
-const TICK_SIZE: u32 = 14;
-const LEGEND_SIZE: u32 = 15;
-const SUPTITLE_SIZE: u32 = 23;
+pub(crate) const TITLE_SIZE: u32 = 18;
+pub(crate) const DESC_SIZE: u32 = 16;
+pub(crate) const TICK_SIZE: u32 = 14;
+pub(crate) const LEGEND_SIZE: u32 = 15;
+pub(crate) const SUPTITLE_SIZE: u32 = 23;
 /// Pixel sizes of the chart furniture, used by the layout and the legend placement.
-const X_LABEL_AREA: u32 = 46;
-const Y_LABEL_AREA: u32 = 74;
-const MARGIN: u32 = 10;
-const LEGEND_MARGIN: u32 = 6;
-const LEGEND_SAMPLE: u32 = 26;
-const X_TICKS: usize = 7;
-const Y_TICKS: usize = 6;
+pub(crate) const X_LABEL_AREA: u32 = 46;
+pub(crate) const Y_LABEL_AREA: u32 = 74;
+pub(crate) const MARGIN: u32 = 10;
+pub(crate) const LEGEND_MARGIN: u32 = 6;
+pub(crate) const LEGEND_SAMPLE: u32 = 26;
+pub(crate) const X_TICKS: usize = 7;
+pub(crate) const Y_TICKS: usize = 6;
 
 /// How a line is stroked.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -87,6 +88,19 @@ pub enum LineStyle {
     #[default]
     Solid,
     Dashed,
+    /// Short dots: a third style for a line that lies on two others.
+    Dotted,
+}
+
+impl LineStyle {
+    /// `(dash, gap)` in px, `None` for a solid line.
+    pub fn dash(self) -> Option<(u32, u32)> {
+        match self {
+            LineStyle::Solid => None,
+            LineStyle::Dashed => Some((6, 4)),
+            LineStyle::Dotted => Some((2, 3)),
+        }
+    }
 }
 
 /// One named line of a panel.
@@ -123,6 +137,13 @@ impl Series {
         self
     }
 
+    /// Drawn dotted.
+    #[must_use]
+    pub fn dotted(mut self) -> Self {
+        self.style = LineStyle::Dotted;
+        self
+    }
+
     /// Drawn in `PALETTE[i % PALETTE.len()]`.
     #[must_use]
     pub fn colour(mut self, i: usize) -> Self {
@@ -141,8 +162,19 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Plot `ln y` of the positive values.
     pub log_y: bool,
-    /// x intervals `[x0, x1]` shaded over the full height (e.g. contact phases).
+    /// x intervals `[x0, x1]` shaded over the full height (e.g. contact phases). Each is
+    /// drawn at least 1 px wide, consecutive ones in alternating tints with a mark at the
+    /// start, so that touching intervals stay countable.
     pub shaded: Vec<(f64, f64)>,
+    /// Draw both axes at the same px per unit (for geometry: paths, circles).
+    pub equal_aspect: bool,
+    /// The y axis shows at least `[lo, hi]` (e.g. the paper's range).
+    pub y_show: Option<(f64, f64)>,
+    /// The y range is fitted to the points with `x ≥` this only (e.g. past a t = 0 spike);
+    /// the lines are clipped at the axes and a note names what went off scale.
+    pub y_fit_after: Option<f64>,
+    /// Caption lines drawn under the title, off the data (e.g. "Φ12 (dashed) lies on Φ13").
+    pub notes: Vec<String>,
 }
 
 impl Panel {
@@ -180,6 +212,35 @@ impl Panel {
         self
     }
 
+    /// Equal px per unit on both axes (the wider range sets the scale, the other axis grows).
+    #[must_use]
+    pub fn equal_aspect(mut self) -> Self {
+        self.equal_aspect = true;
+        self
+    }
+
+    /// The y axis shows at least `[lo, hi]` (e.g. the range of the paper's figure).
+    #[must_use]
+    pub fn show_y(mut self, lo: f64, hi: f64) -> Self {
+        self.y_show = Some((lo.min(hi), lo.max(hi)));
+        self
+    }
+
+    /// Fit the y range to the points with `x ≥ x_min` (plus [`Panel::show_y`]); what lies
+    /// outside is clipped and noted under the title.
+    #[must_use]
+    pub fn y_fit_after(mut self, x_min: f64) -> Self {
+        self.y_fit_after = Some(x_min);
+        self
+    }
+
+    /// A caption line under the title.
+    #[must_use]
+    pub fn note(mut self, text: impl Into<String>) -> Self {
+        self.notes.push(text.into());
+        self
+    }
+
     /// Natural-log y axis.
     #[must_use]
     pub fn log_y(mut self) -> Self {
@@ -198,7 +259,7 @@ impl Panel {
 
     /// The drawable pieces of series `k`: maximal runs of finite (and, on a log axis,
     /// positive, then mapped to `ln y`) points.
-    fn segments(&self, k: usize) -> Vec<Vec<(f64, f64)>> {
+    pub(crate) fn segments(&self, k: usize) -> Vec<Vec<(f64, f64)>> {
         let mut out = Vec::new();
         let mut cur = Vec::new();
         for &(x, y) in &self.series[k].points {
@@ -308,8 +369,28 @@ impl Figure {
     /// A layout problem ([`PlotError::TooManyPanels`], [`PlotError::TooSmall`]) or a drawing
     /// error from `plotters`.
     pub fn to_svg_string(&self) -> Result<String, PlotError> {
+        self.render().map(|(svg, _)| svg)
+    }
+
+    /// The geometry of the drawn figure (see [`Layout`]), from the same pass that draws it.
+    ///
+    /// # Errors
+    /// As [`Figure::to_svg_string`].
+    pub fn layout(&self) -> Result<Layout, PlotError> {
+        self.render().map(|(_, layout)| layout)
+    }
+
+    /// The SVG document and its [`Layout`].
+    ///
+    /// # Errors
+    /// As [`Figure::to_svg_string`].
+    pub fn render(&self) -> Result<(String, Layout), PlotError> {
         self.check()?;
         let mut svg = String::new();
+        let mut layout = Layout {
+            size: self.size,
+            panels: Vec::with_capacity(self.panels.len()),
+        };
         {
             let root = SVGBackend::with_string(&mut svg, self.size).into_drawing_area();
             root.fill(&WHITE).map_err(draw_err)?;
@@ -321,11 +402,11 @@ impl Figure {
             };
             let cells = body.split_evenly((self.rows, self.cols));
             for (panel, cell) in self.panels.iter().zip(&cells) {
-                draw_panel(panel, cell)?;
+                layout.panels.push(draw_panel(panel, cell)?);
             }
             root.present().map_err(draw_err)?;
         }
-        Ok(svg)
+        Ok((svg, layout))
     }
 
     /// Writes [`Figure::to_svg_string`] to `path` (see [`write_atomically`]).
@@ -374,322 +455,4 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
-}
-
-/// `[lo, hi]` of the finite values, padded; a unit range when there are none, a widened one
-/// when they are all equal.
-fn axis_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo > hi {
-        return (0.0, 1.0);
-    }
-    let span = hi - lo;
-    // Keep a span the tick generator can work with even for (nearly) constant data.
-    let min_span = 1e-9 * lo.abs().max(hi.abs()).max(1e-12);
-    if !span.is_finite() {
-        // Data near ±f64::MAX: no padding (it would overflow).
-        return (lo.max(-f64::MAX / 4.0), hi.min(f64::MAX / 4.0));
-    }
-    if span < min_span {
-        let half = 0.5 * lo.abs().max(hi.abs()).max(1.0) * if lo == 0.0 { 1.0 } else { 0.1 };
-        let mid = 0.5 * (lo + hi);
-        return (mid - half, mid + half);
-    }
-    (lo - pad * span, hi + pad * span)
-}
-
-/// The tick spacing `plotters` picks for `[lo, hi]` with at most `max_ticks` ticks (a port of
-/// its `compute_f64_key_points` search over 1, 2, 5 × 10^k, so the labels get the decimals the
-/// ticks need).
-fn tick_step(lo: f64, hi: f64, max_ticks: usize) -> f64 {
-    let span = hi - lo;
-    if !(span.is_finite() && span > f64::EPSILON) || max_ticks == 0 {
-        return 1.0;
-    }
-    let max = max_ticks as f64;
-    let rem_euclid = |a: f64, b: f64| {
-        let r = a - (a / b).floor() * b;
-        if (r - b).abs() < f64::EPSILON {
-            0.0
-        } else {
-            r
-        }
-    };
-    let mut scale = 10f64.powf(span.log10().floor());
-    if 1.0 + (span / scale).floor() > max {
-        scale *= 10.0;
-    }
-    // Bounded: the scale shrinks tenfold per round and the tick count grows with it.
-    for _ in 0..64 {
-        let old = scale;
-        for nxt in [2.0, 5.0, 10.0] {
-            let step = old / nxt;
-            let mut left = lo - rem_euclid(lo, step);
-            if left < lo {
-                left += step;
-            }
-            let right = hi - rem_euclid(hi, step);
-            if (1.0 + (right - left) / step).round() > max {
-                return scale;
-            }
-            scale = step;
-        }
-    }
-    scale
-}
-
-/// A tick label: as many decimals as the tick spacing needs, scientific notation for very
-/// large or very small magnitudes.
-fn tick_label(v: f64, lo: f64, hi: f64, max_ticks: usize) -> String {
-    let step = tick_step(lo, hi, max_ticks);
-    if v == 0.0 || v.abs() < step * 1e-6 {
-        return "0".into();
-    }
-    if !(1e-2..1e5).contains(&lo.abs().max(hi.abs())) {
-        return format!("{v:.1e}");
-    }
-    // `ceil` with a little slack: 10^-1 computes as 0.0999…, whose log is just below −1.
-    let decimals = (-step.log10() - 1e-9).ceil().clamp(0.0, 6.0) as usize;
-    format!("{v:.decimals$}")
-}
-
-/// Where a `legend`-sized box (px) inside a plotting area of `area` px covers the fewest
-/// points of the lines: the eight usual spots first (upper right preferred), then a grid.
-fn legend_position(
-    segments: &[Vec<Vec<(f64, f64)>>],
-    (x0, x1): (f64, f64),
-    (y0, y1): (f64, f64),
-    area: (u32, u32),
-    legend: (i32, i32),
-) -> SeriesLabelPosition {
-    const INSET: f64 = 5.0;
-    const SLACK: f64 = 4.0;
-    let (aw, ah) = (f64::from(area.0), f64::from(area.1));
-    let (lw, lh) = (f64::from(legend.0), f64::from(legend.1));
-    let to_px = |(x, y): (f64, f64)| ((x - x0) / (x1 - x0) * aw, (y1 - y) / (y1 - y0) * ah);
-    // The lines as pixel points, filled in so that no step is longer than 4 px.
-    let mut pts = Vec::new();
-    for seg in segments.iter().flatten() {
-        let mut prev: Option<(f64, f64)> = None;
-        for &p in seg {
-            let q = to_px(p);
-            if let Some(a) = prev {
-                let n = ((q.0 - a.0).hypot(q.1 - a.1) / 4.0).ceil().min(1000.0) as usize;
-                for k in 1..n {
-                    let f = k as f64 / n as f64;
-                    pts.push((a.0 + f * (q.0 - a.0), a.1 + f * (q.1 - a.1)));
-                }
-            }
-            pts.push(q);
-            prev = Some(q);
-        }
-    }
-    let (left, right, centre) = (
-        INSET,
-        (aw - lw - INSET).max(0.0),
-        ((aw - lw) / 2.0).max(0.0),
-    );
-    let (top, bottom, middle) = (
-        INSET,
-        (ah - lh - INSET).max(0.0),
-        ((ah - lh) / 2.0).max(0.0),
-    );
-    use SeriesLabelPosition as P;
-    let mut candidates = vec![
-        (P::UpperRight, right, top),
-        (P::UpperLeft, left, top),
-        (P::LowerRight, right, bottom),
-        (P::LowerLeft, left, bottom),
-        (P::UpperMiddle, centre, top),
-        (P::LowerMiddle, centre, bottom),
-        (P::MiddleRight, right, middle),
-        (P::MiddleLeft, left, middle),
-    ];
-    const GRID: usize = 8;
-    for i in 0..=GRID {
-        for j in 0..=GRID {
-            let x = left + (right - left) * i as f64 / GRID as f64;
-            let y = top + (bottom - top) * j as f64 / GRID as f64;
-            candidates.push((P::Coordinate(x as i32, y as i32), x, y));
-        }
-    }
-    let covered = |x: f64, y: f64| {
-        pts.iter()
-            .filter(|&&(u, v)| {
-                (x - SLACK..=x + lw + SLACK).contains(&u)
-                    && (y - SLACK..=y + lh + SLACK).contains(&v)
-            })
-            .count()
-    };
-    let mut best = (usize::MAX, P::UpperRight);
-    for (pos, x, y) in candidates {
-        let c = covered(x, y);
-        if c < best.0 {
-            best = (c, pos);
-        }
-        if c == 0 {
-            break;
-        }
-    }
-    best.1
-}
-
-fn draw_panel(panel: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError> {
-    let segments: Vec<Vec<Vec<(f64, f64)>>> =
-        (0..panel.series.len()).map(|k| panel.segments(k)).collect();
-    let all = || segments.iter().flatten().flatten();
-    let has_data = all().next().is_some();
-    // The x range covers every finite x, drawable or not, so panels over the same time span
-    // line up even when a log panel drops its t = 0 point.
-    let (x0, x1) = axis_range(
-        panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0)),
-        0.0,
-    );
-    let (y0, y1) = axis_range(all().map(|p| p.1), 0.05);
-
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, (FONT, TITLE_SIZE))
-        .margin(MARGIN)
-        .margin_right(2 * MARGIN)
-        .x_label_area_size(X_LABEL_AREA)
-        .y_label_area_size(Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(draw_err)?;
-    let x_fmt = |v: &f64| tick_label(*v, x0, x1, X_TICKS);
-    let y_fmt = |v: &f64| tick_label(*v, y0, y1, Y_TICKS);
-    chart
-        .configure_mesh()
-        .x_desc(&panel.x_label)
-        .y_desc(panel.y_desc())
-        .axis_desc_style((FONT, DESC_SIZE))
-        .label_style((FONT, TICK_SIZE))
-        .x_labels(X_TICKS)
-        .y_labels(Y_TICKS)
-        .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .bold_line_style(RGBColor(215, 215, 215))
-        .light_line_style(RGBColor(242, 242, 242))
-        .draw()
-        .map_err(draw_err)?;
-
-    let bands = panel
-        .shaded
-        .iter()
-        .filter(|(a, b)| a.is_finite() && b.is_finite() && a.max(x0) < b.min(x1))
-        .map(|&(a, b)| {
-            Rectangle::new(
-                [(a.max(x0), y0), (b.min(x1), y1)],
-                RGBColor(255, 200, 120).mix(0.3).filled(),
-            )
-        });
-    chart.draw_series(bands).map_err(draw_err)?;
-
-    if !has_data {
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-        let style = TextStyle::from((FONT, DESC_SIZE).into_font())
-            .color(&RGBColor(120, 120, 120))
-            .pos(plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Center,
-            ));
-        chart
-            .draw_series(std::iter::once(Text::new("no data", (cx, cy), style)))
-            .map_err(draw_err)?;
-    }
-
-    let mut labels = Vec::new();
-    for (k, (series, segs)) in panel.series.iter().zip(&segments).enumerate() {
-        let colour = PALETTE[series.colour.unwrap_or(k) % PALETTE.len()];
-        let style = colour.stroke_width(if series.style == LineStyle::Dashed {
-            2
-        } else {
-            1
-        });
-        let label = if segs.is_empty() {
-            format!("{} (no data)", series.name)
-        } else {
-            series.name.clone()
-        };
-        if !series.name.is_empty() {
-            labels.push(label.clone());
-        }
-        let mut labelled = false;
-        for seg in segs {
-            let anno = if seg.len() == 1 {
-                // A lone point (its neighbours are missing) would be an invisible line.
-                chart.draw_series(std::iter::once(Circle::new(seg[0], 2, style.filled())))
-            } else {
-                match series.style {
-                    LineStyle::Solid => {
-                        chart.draw_series(LineSeries::new(seg.iter().copied(), style))
-                    }
-                    LineStyle::Dashed => {
-                        chart.draw_series(DashedLineSeries::new(seg.iter().copied(), 6, 4, style))
-                    }
-                }
-            }
-            .map_err(draw_err)?;
-            if !labelled {
-                labelled = true;
-                if !series.name.is_empty() {
-                    anno.label(&label).legend(legend_mark(series.style, style));
-                }
-            }
-        }
-        if !labelled && !series.name.is_empty() {
-            chart
-                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-                .map_err(draw_err)?
-                .label(&label)
-                .legend(legend_mark(series.style, style));
-        }
-    }
-
-    if !labels.is_empty() {
-        let font: TextStyle = (FONT, LEGEND_SIZE).into_font().into();
-        let mut text = MultiLineText::<(i32, i32), &str>::new((0, 0), &font);
-        for l in &labels {
-            text.push_line(l.as_str());
-        }
-        // The box plotters will draw: text, the line sample area and the margins.
-        let (w, h) = text.estimate_dimension().map_err(draw_err)?;
-        let size = (
-            w + LEGEND_SAMPLE as i32 + 2 * LEGEND_MARGIN as i32,
-            h + 2 * LEGEND_MARGIN as i32,
-        );
-        let area = chart.plotting_area().dim_in_pixel();
-        let pos = legend_position(&segments, (x0, x1), (y0, y1), area, size);
-        chart
-            .configure_series_labels()
-            .position(pos)
-            .margin(LEGEND_MARGIN)
-            .legend_area_size(LEGEND_SAMPLE)
-            .label_font(font.clone())
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .draw()
-            .map_err(draw_err)?;
-    }
-    Ok(())
-}
-
-/// The legend's line sample for a series.
-fn legend_mark<DB: DrawingBackend>(
-    line: LineStyle,
-    style: ShapeStyle,
-) -> impl Fn((i32, i32)) -> DynElement<'static, DB, (i32, i32)> {
-    move |(x, y)| match line {
-        LineStyle::Solid => PathElement::new(vec![(x, y), (x + 20, y)], style).into_dyn(),
-        LineStyle::Dashed => {
-            plotters::element::DashedPathElement::new(vec![(x, y), (x + 20, y)], 6, 3, style)
-                .into_dyn()
-        }
-    }
 }
