@@ -177,6 +177,76 @@ fn off_scale_note(panel: &Panel, raw: &[Segments], (y0, y1): (f64, f64)) -> Opti
     ))
 }
 
+/// Data tolerance for two lines to coincide: this share of the y span (≈ 5 px on a panel)…
+const SAME_LINE: f64 = 0.02;
+/// …at this share of the samples; looser than the layout's pixel test (90 % of 2 px cells)
+/// so that every pair it finds is restyled.
+const SAME_SHARE: f64 = 0.6;
+
+/// The style each series is drawn in: a series that lies on an earlier one drawn in the same
+/// style gets the first of dashed, dotted, solid that none of the lines it lies on uses, and
+/// a note says so (unless [`Panel::keep_styles`]). Two series lie on each other when they
+/// have the same x samples and their drawn y differ by at most 2 % of the y span at 60 % of
+/// them ("lies mostly on" when not at all).
+fn distinguish(
+    panel: &Panel,
+    raw: &[Segments],
+    (y0, y1): (f64, f64),
+) -> (Vec<LineStyle>, Vec<String>) {
+    let mut styles: Vec<LineStyle> = panel.series.iter().map(|s| s.style).collect();
+    let mut notes = Vec::new();
+    if panel.keep_styles {
+        return (styles, notes);
+    }
+    let tol = SAME_LINE * (y1 - y0);
+    let flat: Vec<Vec<(f64, f64)>> = raw.iter().map(|s| s.concat()).collect();
+    // The share of common samples within `tol`; 0 unless the x samples agree.
+    let share = |a: &[(f64, f64)], b: &[(f64, f64)]| {
+        if a.is_empty() || a.len() != b.len() || a.iter().zip(b).any(|(p, q)| p.0 != q.0) {
+            return 0.0;
+        }
+        let near = a
+            .iter()
+            .zip(b)
+            .filter(|(p, q)| (p.1 - q.1).abs() <= tol)
+            .count();
+        near as f64 / a.len() as f64
+    };
+    for j in 1..flat.len() {
+        let shares: Vec<(usize, f64)> = (0..j)
+            .map(|i| (i, share(&flat[i], &flat[j])))
+            .filter(|&(_, f)| f >= SAME_SHARE)
+            .collect();
+        let on: Vec<usize> = shares.iter().map(|&(i, _)| i).collect();
+        let mostly = if shares.iter().all(|&(_, f)| f >= 1.0) {
+            ""
+        } else {
+            "mostly "
+        };
+        if on.is_empty() || !on.iter().any(|&i| styles[i] == styles[j]) {
+            continue;
+        }
+        let free = [LineStyle::Dashed, LineStyle::Dotted, LineStyle::Solid]
+            .into_iter()
+            .find(|st| on.iter().all(|&i| styles[i] != *st));
+        if let Some(st) = free {
+            styles[j] = st;
+        }
+        let names: Vec<&str> = on.iter().map(|&i| panel.series[i].name.as_str()).collect();
+        let how = match styles[j] {
+            LineStyle::Solid => "solid",
+            LineStyle::Dashed => "dashed",
+            LineStyle::Dotted => "dotted",
+        };
+        notes.push(format!(
+            "{} ({how}) lies {mostly}on {}",
+            panel.series[j].name,
+            names.join(", ")
+        ));
+    }
+    (styles, notes)
+}
+
 /// Draws `panel` into `area` and returns what was drawn where.
 pub(crate) fn draw_panel(
     panel: &Panel,
@@ -234,7 +304,9 @@ pub(crate) fn draw_panel(
         .map_err(draw_err)?;
     let note_font = (FONT, NOTE_SIZE).into_font().color(&RGBColor(90, 90, 90));
     let mut notes = panel.notes.clone();
-    for n in &panel.notes {
+    let (styles, same) = distinguish(panel, &raw, yr);
+    notes.extend(same);
+    for n in &notes {
         inner = inner.titled(n, note_font.clone()).map_err(draw_err)?;
     }
     // Lines kept for the notes that depend on the final ranges (off-scale lines, crowded
@@ -409,8 +481,9 @@ pub(crate) fn draw_panel(
 
     let mut label_iter = labels.iter();
     for (k, (series, segs)) in panel.series.iter().zip(&drawn).enumerate() {
+        let line = styles[k];
         let colour = series.colour.unwrap_or(k) % PALETTE.len();
-        let style = PALETTE[colour].stroke_width(match series.style {
+        let style = PALETTE[colour].stroke_width(match line {
             LineStyle::Solid => 1,
             _ => 2,
         });
@@ -425,7 +498,7 @@ pub(crate) fn draw_panel(
                 // A lone point (its neighbours are missing) would be an invisible line.
                 chart.draw_series(std::iter::once(Circle::new(seg[0], 2, style.filled())))
             } else {
-                match series.style.dash() {
+                match line.dash() {
                     None => chart.draw_series(LineSeries::new(seg.iter().copied(), style)),
                     Some((on, off)) => chart.draw_series(DashedLineSeries::new(
                         seg.iter().copied(),
@@ -439,7 +512,7 @@ pub(crate) fn draw_panel(
             if !labelled {
                 labelled = true;
                 if let Some(l) = label {
-                    anno.label(l).legend(legend_mark(series.style, style));
+                    anno.label(l).legend(legend_mark(line, style));
                 }
             }
         }
@@ -448,11 +521,11 @@ pub(crate) fn draw_panel(
                 .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
                 .map_err(draw_err)?
                 .label(l)
-                .legend(legend_mark(series.style, style));
+                .legend(legend_mark(line, style));
         }
         layout.series.push(SeriesLayout {
             name: series.name.clone(),
-            style: series.style,
+            style: line,
             colour,
             px: segs
                 .iter()

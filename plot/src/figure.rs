@@ -173,8 +173,11 @@ pub struct Panel {
     /// The y range is fitted to the points with `x ≥` this only (e.g. past a t = 0 spike);
     /// the lines are clipped at the axes and a note names what went off scale.
     pub y_fit_after: Option<f64>,
-    /// Caption lines drawn under the title, off the data (e.g. "Φ12 (dashed) lies on Φ13").
+    /// Caption lines drawn under the title, off the data.
     pub notes: Vec<String>,
+    /// Draw every series in its own style even where two lines lie on each other (by default
+    /// the later one is restyled dashed or dotted and a note says "B (dashed) lies on A").
+    pub keep_styles: bool,
 }
 
 impl Panel {
@@ -231,6 +234,13 @@ impl Panel {
     #[must_use]
     pub fn y_fit_after(mut self, x_min: f64) -> Self {
         self.y_fit_after = Some(x_min);
+        self
+    }
+
+    /// Keep every series' style even where lines coincide (see [`Panel::keep_styles`]).
+    #[must_use]
+    pub fn keep_styles(mut self) -> Self {
+        self.keep_styles = true;
         self
     }
 

@@ -46,7 +46,7 @@ pub fn bilateral_figure(d: &Demo) -> Figure {
                 .series(Series::new("e_x", t, &mm(&b.position_error()))),
         )
         .panel(
-            Panel::new("(d) force sum f_h + f_e", T, "[N]")
+            Panel::new("(d) force sum f_h + f_e", T, "f_h + f_e [N]")
                 .shade(contact.iter().copied())
                 .series(Series::new("f_h + f_e", t, &b.force_sum())),
         )
@@ -71,8 +71,8 @@ pub fn replay_figure(d: &Demo) -> Figure {
     let contact = intervals(t, &r.contact);
     let dx: Vec<f64> = r.x_rep.iter().zip(&r.x_rec).map(|(a, b)| a - b).collect();
     let df: Vec<f64> = r.f_rep.iter().zip(&r.f_rec).map(|(a, b)| a - b).collect();
-    Figure::new(2, 2)
-        .size(1200, 720)
+    Figure::new(3, 2)
+        .size(1200, 1040)
         .title("Haptic motion reproduction (36)–(37): replay without the operator vs the recording")
         .panel(
             Panel::new("(a) slave position", T, "x [mm]")
@@ -91,15 +91,17 @@ pub fn replay_figure(d: &Demo) -> Figure {
                 ]),
         )
         .panel(
-            Panel::new("(c) replay errors", T, "[mm], [N]")
+            Panel::new("(c) replay position error", T, "x_rep − x_rec [mm]")
                 .shade(contact.iter().copied())
-                .with_series([
-                    Series::new("x_rep − x_rec [mm]", t, &mm(&dx)).colour(0),
-                    Series::new("f_rep − f_rec [N]", t, &df).colour(1),
-                ]),
+                .series(Series::new("x_rep − x_rec", t, &mm(&dx)).colour(0)),
         )
         .panel(
-            Panel::new("(d) replay manifold σ", T, "σ [m/s]").series(Series::new("σ", t, &r.sigma)),
+            Panel::new("(d) replay force error", T, "f_rep − f_rec [N]")
+                .shade(contact.iter().copied())
+                .series(Series::new("f_rep − f_rec", t, &df).colour(1)),
+        )
+        .panel(
+            Panel::new("(e) replay manifold σ", T, "σ [m/s]").series(Series::new("σ", t, &r.sigma)),
         )
 }
 

@@ -33,13 +33,15 @@ pub fn contact_figure(setup: &ContactSetup, run: &ContactRun, law: Law, regime: 
         .size(1200, 800)
         .title(format!("{} — {regime}; contact phases shaded", law.label()))
         .panel(
-            Panel::new("(a) tip path and obstacle", "x [m]", "y [m]").with_series([
-                Series::new("obstacle", &circle_x, &circle_y).colour(3),
-                Series::new("reference", &col(&run.x_ref, 0), &col(&run.x_ref, 1))
-                    .colour(1)
-                    .dashed(),
-                Series::new("tip", &col(&run.x, 0), &col(&run.x, 1)).colour(0),
-            ]),
+            Panel::new("(a) tip path and obstacle", "x [m]", "y [m]")
+                .equal_aspect()
+                .with_series([
+                    Series::new("obstacle", &circle_x, &circle_y).colour(3),
+                    Series::new("reference", &col(&run.x_ref, 0), &col(&run.x_ref, 1))
+                        .colour(1)
+                        .dashed(),
+                    Series::new("tip", &col(&run.x, 0), &col(&run.x, 1)).colour(0),
+                ]),
         )
         .panel(
             Panel::new("(b) x position", T, "x [m]")
@@ -74,8 +76,8 @@ pub fn contact_figure(setup: &ContactSetup, run: &ContactRun, law: Law, regime: 
 /// The force task and the hybrid task: force against reference and the sliding variables.
 pub fn task_figure(force: &TaskRun, hybrid: &TaskRun) -> Figure {
     let sig = |r: &TaskRun, i: usize| -> Vec<f64> { r.sigma.iter().map(|s| s[i]).collect() };
-    Figure::new(2, 2)
-        .size(1200, 800)
+    Figure::new(3, 2)
+        .size(1200, 1040)
         .title("Force task (26)–(27) and hybrid task (28)–(31) on the obstacle (plant heavier than nominal, joint friction)")
         .panel(Panel::new("(a) force task: normal force", T, "λ [N]").with_series([
             Series::new("λ", &force.t, &force.force).colour(0),
@@ -84,14 +86,16 @@ pub fn task_figure(force: &TaskRun, hybrid: &TaskRun) -> Figure {
         .panel(Panel::new("(b) force task: σ_λ = (λ − λ_ref)/D_e", T, "σ [m/s]").with_series([
             Series::new("σ_λ", &force.t, &sig(force, 0)).colour(0),
         ]))
-        .panel(Panel::new("(c) hybrid: y tracking and x force", T, "[m], [N/100]").with_series([
+        .panel(Panel::new("(c) hybrid: y tracking", T, "y [m]").with_series([
             Series::new("y", &hybrid.t, &col(&hybrid.x, 1)).colour(0),
             Series::new("y_ref", &hybrid.t, &col(&hybrid.x_ref, 1)).colour(1).dashed(),
-            Series::new("λ_x/100", &hybrid.t, &hybrid.force.iter().map(|f| f / 100.0).collect::<Vec<_>>()).colour(2),
         ]))
         .panel(Panel::new("(d) hybrid: sliding variables", T, "σ [m/s]").with_series([
             Series::new("σ_x (y row)", &hybrid.t, &sig(hybrid, 0)).colour(0),
             Series::new("σ_λf (x row)", &hybrid.t, &sig(hybrid, 1)).colour(1),
+        ]))
+        .panel(Panel::new("(e) hybrid: x force", T, "λ_x [N]").with_series([
+            Series::new("λ_x", &hybrid.t, &hybrid.force).colour(2),
         ]))
 }
 

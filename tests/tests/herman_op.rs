@@ -229,9 +229,23 @@ fn operational_space_figures_render() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("herman_op_figures");
     std::fs::create_dir_all(&dir).unwrap();
     let paths = iqv_tests::plot_op::figures(&dir, gvc(), ngvc()).unwrap();
+    assert_eq!(paths.len(), 3, "Figs. 6, 7 and 8");
     for (p, titles) in paths.iter().zip([
-        ["(a) GVC R2: position errors", "(e) ln‖e_p‖", "(h) torques"],
-        ["(f) NGVC: Φ entries", "(g) NGVC: K1..K3", "(h) ln K"],
+        [
+            "(a) GVC R2: position errors",
+            "(f) ln‖e_p‖",
+            "(i) CL: joint torques",
+        ],
+        [
+            "(a) NGVC: position errors",
+            "(b) NGVC: orientation errors",
+            "(f) CL: joint torques",
+        ],
+        [
+            "(b) NGVC: other entries of Φ",
+            "(c) NGVC: K1..K3",
+            "(d) ln K",
+        ],
     ]) {
         let svg = std::fs::read_to_string(p).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));

@@ -1,5 +1,6 @@
 //! The SVG figures of Herman's joint-space experiments, and the plot helper on degenerate data.
 
+use iqv_plot::{Layout, PanelLayout, SeriesLayout};
 use iqv_runtime::control::joint::Law;
 use iqv_runtime::sim::Log;
 use iqv_tests::herman::{self, Run};
@@ -218,4 +219,327 @@ fn layout_mistakes_are_errors() {
         Err(e @ PlotError::Io { .. }) => assert!(e.to_string().contains("no/such/dir")),
         other => panic!("expected an I/O error, got {other:?}"),
     }
+}
+
+// ---- What a reader sees: checks on the drawn geometry (`Figure::layout`). ----
+
+/// Renders `fig` and fails with every defect [`Layout::problems`] finds (a legend over an
+/// extremum, coinciding lines in one style, unequal scales on an equal-aspect panel, an axis
+/// label without exactly one unit after a quantity).
+fn trustworthy(name: &str, fig: &Figure) -> Layout {
+    let layout = fig.layout().expect("renders");
+    let problems = layout.problems();
+    assert!(problems.is_empty(), "{name}:\n  {}", problems.join("\n  "));
+    // A "B (dashed) lies on A" note is true of the drawing.
+    for p in &layout.panels {
+        for note in p.notes.iter().filter(|n| n.contains(" lies on ")) {
+            let pairs = p.coinciding_pairs();
+            assert!(
+                !pairs.is_empty(),
+                "{name}: {}: {note:?} but no coinciding lines",
+                p.title
+            );
+        }
+    }
+    layout
+}
+
+/// The panel titled `prefix…`.
+fn panel<'a>(layout: &'a Layout, prefix: &str) -> &'a PanelLayout {
+    layout
+        .panel(prefix)
+        .unwrap_or_else(|| panic!("no panel {prefix}"))
+}
+
+/// The series named `name`.
+fn series<'a>(p: &'a PanelLayout, name: &str) -> (usize, &'a SeriesLayout) {
+    p.series
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.name == name)
+        .unwrap_or_else(|| panic!("{}: no series {name}", p.title))
+}
+
+fn letters(layout: &Layout) -> String {
+    layout
+        .panels
+        .iter()
+        .filter_map(|p| p.title.strip_prefix('(')?.chars().next())
+        .collect()
+}
+
+#[test]
+fn layout_checks_fail_on_the_defects_they_name() {
+    let t: Vec<f64> = (0..=400).map(|i| f64::from(i) * 0.01).collect();
+    // A fast sine fills the whole panel: no corner is free until headroom is added.
+    let fill: Vec<f64> = t.iter().map(|t| (40.0 * t).sin()).collect();
+    let zero = vec![0.0; t.len()];
+    let angles: Vec<f64> = (0..=180)
+        .map(|k| f64::from(k) * std::f64::consts::TAU / 180.0)
+        .collect();
+    let (cx, cy): (Vec<f64>, Vec<f64>) = angles
+        .iter()
+        .map(|a| (2.0 + 0.1 * a.cos(), 0.1 * a.sin()))
+        .unzip();
+    let mut spike = fill.clone();
+    spike[0] = -9000.0;
+    spike[1] = -4000.0;
+    let base = |p: Panel| Figure::new(1, 1).size(500, 360).panel(p);
+    let filled = Panel::new("filled", "t [s]", "y [m]").with_series([
+        Series::new("sine", &t, &fill),
+        Series::new("zero", &t, &zero),
+    ]);
+
+    // The legend goes where it covers no line at all, not just no extremum.
+    let l = trustworthy("filled", &base(filled.clone()));
+    let p = &l.panels[0];
+    assert_eq!(
+        p.legend_overlap(),
+        0,
+        "legend {:?} over the lines",
+        p.legend
+    );
+    let legend = p.legend.expect("a legend");
+    assert!(p.area.contains((legend.x0, legend.y0)) && p.area.contains((legend.x1, legend.y1)));
+
+    // Coinciding lines: restyled and noted by default; kept alike on request, and then the
+    // check fails.
+    let pair = |keep: bool| {
+        let p = Panel::new("pair", "t [s]", "y [m]")
+            .with_series([Series::new("a", &t, &fill), Series::new("b", &t, &fill)]);
+        base(if keep { p.keep_styles() } else { p })
+    };
+    let l = trustworthy("pair", &pair(false));
+    assert_ne!(l.panels[0].series[0].style, l.panels[0].series[1].style);
+    assert_eq!(l.panels[0].notes, ["b (dashed) lies on a"]);
+    let bad = pair(true).layout().unwrap().problems();
+    assert!(bad.iter().any(|e| e.contains("coincide")), "{bad:?}");
+
+    // Equal aspect: the circle is round, and without the flag it is not.
+    let circle = |eq: bool| {
+        let p = Panel::new("circle", "x [m]", "y [m]").series(Series::new("c", &cx, &cy));
+        base(if eq { p.equal_aspect() } else { p })
+    };
+    let l = trustworthy("circle", &circle(true));
+    let p = &l.panels[0];
+    assert!((p.x.px_per_unit() / p.y.px_per_unit() - 1.0).abs() < 0.01);
+    let px = &p.series[0].px[0];
+    let bbox = px.iter().fold(
+        [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |b, q| [b[0].min(q.0), b[1].max(q.0), b[2].min(q.1), b[3].max(q.1)],
+    );
+    let (dx, dy) = (bbox[1] - bbox[0], bbox[3] - bbox[2]);
+    assert!(
+        (dx / dy - 1.0).abs() < 0.03,
+        "circle drawn {dx:.1} × {dy:.1} px"
+    );
+    let stretched = circle(false).layout().unwrap();
+    let q = &stretched.panels[0];
+    assert!(
+        q.x.px_per_unit() / q.y.px_per_unit() < 0.9,
+        "the unflagged circle is an ellipse"
+    );
+    let mut flagged = stretched.clone();
+    flagged.panels[0].equal_aspect = true;
+    assert!(flagged
+        .problems()
+        .iter()
+        .any(|e| e.contains("equal-aspect")));
+
+    // A spike at t = 0 does not set the axis: the range past it, plus the shown range, with
+    // the spike clipped at the edge and noted.
+    let l = trustworthy(
+        "spike",
+        &base(
+            Panel::new("spike", "t [s]", "τ [N·m]")
+                .series(Series::new("τ1", &t, &spike))
+                .y_fit_after(0.05)
+                .show_y(-2.0, 3.0),
+        ),
+    );
+    let p = &l.panels[0];
+    assert!(p.y.shows(-2.0, 3.0) && p.y.lo > -10.0, "{:?}", p.y);
+    let (lo, hi) = p.series[0].y_range().unwrap();
+    assert!(
+        lo >= p.y.lo && hi <= p.y.hi,
+        "drawn {lo}..{hi} outside {:?}",
+        p.y
+    );
+    assert!(
+        p.notes
+            .iter()
+            .any(|n| n.contains("off scale") && n.contains("τ1 -9.0e3")),
+        "{:?}",
+        p.notes
+    );
+    let unfitted =
+        base(Panel::new("spike", "t [s]", "τ [N·m]").series(Series::new("τ1", &t, &spike)))
+            .layout()
+            .unwrap();
+    assert!(unfitted.panels[0].y.lo < -9000.0);
+
+    // Touching intervals stay countable: one band each, each ≥ 1 px, and a note.
+    let touching: Vec<(f64, f64)> = (0..23)
+        .map(|k| {
+            (
+                1.0 + 0.004 * f64::from(k),
+                1.0 + 0.004 * f64::from(k) + 0.003,
+            )
+        })
+        .collect();
+    let l = trustworthy("bands", &base(filled.shade(touching)));
+    let p = &l.panels[0];
+    assert_eq!(p.bands.len(), 23);
+    assert!(p.bands.iter().all(|b| b.width() >= 0.99), "{:?}", p.bands);
+    assert!(
+        p.notes.iter().any(|n| n.starts_with("23 shaded intervals")),
+        "{:?}",
+        p.notes
+    );
+
+    // Units: one per axis, after a quantity.
+    for (label, ok) in [
+        ("[rad]", false),
+        ("[m], [N/100]", false),
+        ("λ", false),
+        ("θ [rad]", true),
+    ] {
+        let l = base(Panel::new("u", "t [s]", label).series(Series::new("s", &t, &fill)))
+            .layout()
+            .unwrap();
+        assert_eq!(l.problems().is_empty(), ok, "{label}: {:?}", l.problems());
+    }
+}
+
+#[test]
+fn joint_space_figures_are_trustworthy() {
+    let yas = herman::yasukawa().expect("Yasukawa runs");
+    let dd = herman::ddarm().expect("DDArm runs");
+    let l3 = trustworthy("Fig. 3", &yasukawa_figure(&yas));
+    assert_eq!(letters(&l3), "abcdefgh");
+    let l4 = trustworthy("Fig. 4", &ddarm_figure(&dd));
+    assert_eq!(letters(&l4), "abcdef");
+}
+
+#[test]
+fn operational_space_figures_are_trustworthy() {
+    use iqv_tests::{herman_op, plot_op};
+    let gvc = herman_op::gvc_case().expect("Fig. 6 runs");
+    let ngvc = herman_op::ngvc_case().expect("Fig. 7–8 runs");
+
+    let l6 = trustworthy("Fig. 6", &plot_op::gvc_figure(&gvc));
+    assert_eq!(letters(&l6), "abcdefghi", "the paper's panel order");
+    // (h): the t = 0 spike (−9000 N·m) no longer sets the axis; the paper's ≈ 600 N·m shows.
+    let h = panel(&l6, "(h)");
+    assert!(h.y.shows(0.0, 600.0) && h.y.lo > -3000.0, "{:?}", h.y);
+    assert!(
+        h.notes.iter().any(|n| n.contains("off scale")),
+        "{:?}",
+        h.notes
+    );
+    assert!(panel(&l6, "(i)").y.shows(-200.0, 200.0));
+    assert!(panel(&l6, "(b)").y.shows(-0.4, 0.0));
+    // R1 lay under CL in (e)–(g): where they coincide they now differ in style.
+    for prefix in ["(e)", "(f)", "(g)"] {
+        let p = panel(&l6, prefix);
+        let (i, r1) = series(p, "GVC R1");
+        let (j, cl) = series(p, "CL");
+        let pairs = p.coinciding_pairs();
+        if pairs.contains(&(i.min(j), i.max(j))) {
+            assert_ne!(r1.style, cl.style, "{prefix}");
+        }
+    }
+
+    let l7 = trustworthy("Fig. 7", &plot_op::ngvc_figure(&ngvc));
+    assert_eq!(letters(&l7), "abcdef");
+    // The largest torque peak is not under the legend.
+    for prefix in ["(e)", "(f)"] {
+        let p = panel(&l7, prefix);
+        assert!(p.legend_covers().is_empty());
+        assert_eq!(p.legend_overlap(), 0, "{prefix}: legend over the lines");
+    }
+
+    let l8 = trustworthy("Fig. 8", &plot_op::ngvc_phi_figure(&ngvc));
+    assert_eq!(letters(&l8), "abcd");
+    let b = panel(&l8, "(b)");
+    let (i, p12) = series(b, "Φ12");
+    let (j, p13) = series(b, "Φ13");
+    assert!(
+        b.coinciding_pairs().contains(&(i, j)),
+        "Φ12 and Φ13 are both zero"
+    );
+    assert_ne!(p12.style, p13.style, "Φ13 hid under Φ12");
+    assert!(b.y.shows(-0.2, 0.8) && panel(&l8, "(a)").y.shows(0.0, 4.0));
+}
+
+#[test]
+fn contact_figures_are_trustworthy() {
+    use iqv_tests::plot_sabanovic::{contact_figure, task_figure};
+    use iqv_tests::sabanovic::{run_contact, run_force_task, run_hybrid_task, ContactSetup, Law};
+    // The stiff obstacle under the classical law: the run with many short contacts.
+    let stiff = ContactSetup::stiff();
+    let run = run_contact(&stiff, Law::Classical).expect("contact run");
+    let l = trustworthy(
+        "contact",
+        &contact_figure(&stiff, &run, Law::Classical, "stiff"),
+    );
+    // (a) draws the circular obstacle round: equal scales, and a round drawn circle.
+    let a = panel(&l, "(a)");
+    assert!(
+        (a.x.px_per_unit() / a.y.px_per_unit() - 1.0).abs() < 0.01,
+        "{:?} {:?}",
+        a.x,
+        a.y
+    );
+    let (_, circle) = series(a, "obstacle");
+    let b = circle.px.iter().flatten().fold(
+        [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |b, q| [b[0].min(q.0), b[1].max(q.0), b[2].min(q.1), b[3].max(q.1)],
+    );
+    let (w, h) = (b[1] - b[0], b[3] - b[2]);
+    assert!(
+        (w / h - 1.0).abs() < 0.03,
+        "obstacle drawn {w:.1} × {h:.1} px"
+    );
+    // Every contact interval is its own band, not merged.
+    let n = run.contact_intervals().len();
+    assert!(n >= 20, "{n} contacts");
+    for prefix in ["(b)", "(c)", "(d)"] {
+        let p = panel(&l, prefix);
+        assert_eq!(p.bands.len(), n, "{prefix}");
+        assert!(p.bands.iter().all(|b| b.width() >= 0.99));
+    }
+    let compliant = ContactSetup::default();
+    let force = run_force_task(&compliant, 1.0).expect("force task");
+    let hybrid = run_hybrid_task(&compliant, 1.0).expect("hybrid task");
+    trustworthy("tasks", &task_figure(&force, &hybrid));
+}
+
+#[test]
+fn bilateral_and_mechanism_figures_are_trustworthy() {
+    use iqv_runtime::control::fung::{Actuation, Switching};
+    use iqv_tests::{bilateral, fung, plot_bilateral, plot_fung};
+    let d = bilateral::demo().expect("demo runs");
+    trustworthy("bilateral", &plot_bilateral::bilateral_figure(&d));
+    trustworthy("replay", &plot_bilateral::replay_figure(&d));
+    let slider = fung::slider_crank(Actuation::AllCoordinates, Switching::Sign, 1.0).unwrap();
+    trustworthy("slider-crank", &plot_fung::slider_crank_figure(&slider));
+    let qr = fung::quick_return().unwrap();
+    let qrm = iqv_models::quick_return::QuickReturn::default();
+    let xc = qr.q.iter().map(|q| qrm.x_c(q)).collect();
+    trustworthy("quick-return", &plot_fung::quick_return_figure(&qr, xc));
+    let tg = fung::toggle().unwrap();
+    let tgm = iqv_models::toggle::Toggle::default();
+    let xb = [0, 1].map(|i| tg[i].q.iter().map(|q| tgm.x_b(q)).collect::<Vec<f64>>());
+    trustworthy("toggle", &plot_fung::toggle_figure(&tg, xb));
 }
