@@ -177,52 +177,23 @@ fn off_scale_note(panel: &Panel, raw: &[Segments], (y0, y1): (f64, f64)) -> Opti
     ))
 }
 
-/// Data tolerance for two lines to coincide: this share of the y span (≈ 5 px on a panel)…
-const SAME_LINE: f64 = 0.02;
-/// …at this share of the samples; looser than the layout's pixel test (90 % of 2 px cells)
-/// so that every pair it finds is restyled.
-const SAME_SHARE: f64 = 0.6;
-
-/// The style each series is drawn in: a series that lies on an earlier one drawn in the same
-/// style gets the first of dashed, dotted, solid that none of the lines it lies on uses, and
-/// a note says so (unless [`Panel::keep_styles`]). Two series lie on each other when they
-/// have the same x samples and their drawn y differ by at most 2 % of the y span at 60 % of
-/// them ("lies mostly on" when not at all).
-fn distinguish(
-    panel: &Panel,
-    raw: &[Segments],
-    (y0, y1): (f64, f64),
-) -> (Vec<LineStyle>, Vec<String>) {
+/// The style each series is drawn in: a series whose drawn line lies on an earlier one in
+/// the same style (the layout's test: [`crate::layout::coinciding`] on the pixels) gets the
+/// first of dashed, dotted, solid that none of the lines it lies on uses, and a note says so
+/// (unless [`Panel::keep_styles`]).
+fn distinguish(panel: &Panel, px: &[Segments]) -> (Vec<LineStyle>, Vec<String>) {
     let mut styles: Vec<LineStyle> = panel.series.iter().map(|s| s.style).collect();
     let mut notes = Vec::new();
     if panel.keep_styles {
         return (styles, notes);
     }
-    let tol = SAME_LINE * (y1 - y0);
-    let flat: Vec<Vec<(f64, f64)>> = raw.iter().map(|s| s.concat()).collect();
-    // The share of common samples within `tol`; 0 unless the x samples agree.
-    let share = |a: &[(f64, f64)], b: &[(f64, f64)]| {
-        if a.is_empty() || a.len() != b.len() || a.iter().zip(b).any(|(p, q)| p.0 != q.0) {
-            return 0.0;
-        }
-        let near = a
+    let pairs = crate::layout::coinciding(px);
+    for j in 1..px.len() {
+        let on: Vec<usize> = pairs
             .iter()
-            .zip(b)
-            .filter(|(p, q)| (p.1 - q.1).abs() <= tol)
-            .count();
-        near as f64 / a.len() as f64
-    };
-    for j in 1..flat.len() {
-        let shares: Vec<(usize, f64)> = (0..j)
-            .map(|i| (i, share(&flat[i], &flat[j])))
-            .filter(|&(_, f)| f >= SAME_SHARE)
+            .filter(|&&(_, b)| b == j)
+            .map(|&(a, _)| a)
             .collect();
-        let on: Vec<usize> = shares.iter().map(|&(i, _)| i).collect();
-        let mostly = if shares.iter().all(|&(_, f)| f >= 1.0) {
-            ""
-        } else {
-            "mostly "
-        };
         if on.is_empty() || !on.iter().any(|&i| styles[i] == styles[j]) {
             continue;
         }
@@ -239,12 +210,73 @@ fn distinguish(
             LineStyle::Dotted => "dotted",
         };
         notes.push(format!(
-            "{} ({how}) lies {mostly}on {}",
+            "{} ({how}) lies on {}",
             panel.series[j].name,
             names.join(", ")
         ));
     }
     (styles, notes)
+}
+
+/// The legend spot for `drawn` lines, adding headroom above the data (and re-equalizing an
+/// equal-aspect panel) while no spot is free. Returns the clipped lines and the spot.
+#[allow(clippy::too_many_arguments)]
+fn place_legend(
+    panel: &Panel,
+    clip: &dyn Fn((f64, f64)) -> Vec<Segments>,
+    xr: &mut (f64, f64),
+    yr: &mut (f64, f64),
+    (aw, ah): (f64, f64),
+    legend_size: Option<(f64, f64)>,
+) -> (Vec<Segments>, Option<(f64, f64, usize)>) {
+    let mut drawn = clip(*yr);
+    let Some((lw, lh)) = legend_size else {
+        return (drawn, None);
+    };
+    let mut spot = None;
+    for round in 0..LEGEND_ROUNDS {
+        let pts = area_points(&drawn, *xr, *yr, (aw, ah));
+        let s = legend_spot(&pts, (aw, ah), (lw, lh));
+        spot = Some(s);
+        let need = lh + 2.0 * INSET + SLACK;
+        if s.2 == 0 || round + 1 == LEGEND_ROUNDS || need >= 0.8 * ah {
+            break;
+        }
+        // No free spot: raise the top so a band above the data holds the legend.
+        let top = drawn
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(f64::NEG_INFINITY, |m, p| m.max(p.1));
+        if !top.is_finite() {
+            break;
+        }
+        let top = top.max(yr.0);
+        yr.1 = (top * ah - need * yr.0) / (ah - need);
+        if panel.equal_aspect {
+            equalize(xr, yr, (aw, ah));
+        }
+        drawn = clip(*yr);
+    }
+    (drawn, spot)
+}
+
+fn chart_builder<'a, 'b, DB: DrawingBackend>(
+    inner: &'a DrawingArea<DB, Shift>,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(inner);
+    b.x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA);
+    b
+}
+
+/// The size of the plotting area a chart on `inner` gets.
+fn probe<DB: DrawingBackend>(inner: &DrawingArea<DB, Shift>) -> Result<(f64, f64), PlotError> {
+    let probe = chart_builder(inner)
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+        .map_err(draw_err)?;
+    let (w, h) = probe.plotting_area().dim_in_pixel();
+    Ok((f64::from(w.max(1)), f64::from(h.max(1))))
 }
 
 /// Draws `panel` into `area` and returns what was drawn where.
@@ -304,9 +336,7 @@ pub(crate) fn draw_panel(
         .map_err(draw_err)?;
     let note_font = (FONT, NOTE_SIZE).into_font().color(&RGBColor(90, 90, 90));
     let mut notes = panel.notes.clone();
-    let (styles, same) = distinguish(panel, &raw, yr);
-    notes.extend(same);
-    for n in &notes {
+    for n in &panel.notes {
         inner = inner.titled(n, note_font.clone()).map_err(draw_err)?;
     }
     // Lines kept for the notes that depend on the final ranges (off-scale lines, crowded
@@ -323,19 +353,7 @@ pub(crate) fn draw_panel(
         inner = rest;
         late_areas.push(top);
     }
-    let builder = |inner| {
-        let mut b = ChartBuilder::on(inner);
-        b.x_label_area_size(X_LABEL_AREA)
-            .y_label_area_size(Y_LABEL_AREA);
-        b
-    };
-    let (aw, ah) = {
-        let probe = builder(&inner)
-            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
-            .map_err(draw_err)?;
-        let (w, h) = probe.plotting_area().dim_in_pixel();
-        (f64::from(w.max(1)), f64::from(h.max(1)))
-    };
+    let (mut aw, mut ah) = probe(&inner)?;
     if panel.equal_aspect {
         equalize(&mut xr, &mut yr, (aw, ah));
     }
@@ -368,34 +386,46 @@ pub(crate) fn draw_panel(
             f64::from(h + 2 * LEGEND_MARGIN as i32),
         ))
     };
-    let mut drawn = clip(yr);
-    let mut spot = None;
-    if let Some((lw, lh)) = legend_size {
-        for round in 0..LEGEND_ROUNDS {
-            let pts = area_points(&drawn, xr, yr, (aw, ah));
-            let s = legend_spot(&pts, (aw, ah), (lw, lh));
-            spot = Some(s);
-            let need = lh + 2.0 * INSET + SLACK;
-            if s.2 == 0 || round + 1 == LEGEND_ROUNDS || need >= 0.8 * ah {
-                break;
-            }
-            // No free spot: raise the top so a band above the data holds the legend.
-            let top = drawn
-                .iter()
-                .flatten()
-                .flatten()
-                .fold(f64::NEG_INFINITY, |m, p| m.max(p.1));
-            if !top.is_finite() {
-                break;
-            }
-            let top = top.max(yr.0);
-            yr.1 = (top * ah - need * yr.0) / (ah - need);
-            if panel.equal_aspect {
-                equalize(&mut xr, &mut yr, (aw, ah));
-            }
-            drawn = clip(yr);
+    let (mut drawn, mut spot) = place_legend(panel, &clip, &mut xr, &mut yr, (aw, ah), legend_size);
+    // Lines that lie on each other get different styles, and a note each; the notes take
+    // room, so the legend is placed again in the shorter area.
+    let rel_px = |drawn: &[Segments],
+                  xr: (f64, f64),
+                  yr: (f64, f64),
+                  (aw, ah): (f64, f64)|
+     -> Vec<Segments> {
+        drawn
+            .iter()
+            .map(|segs| {
+                segs.iter()
+                    .map(|seg| {
+                        seg.iter()
+                            .map(|&(x, y)| {
+                                (
+                                    (x - xr.0) / (xr.1 - xr.0) * aw,
+                                    (yr.1 - y) / (yr.1 - yr.0) * ah,
+                                )
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let (styles, same) = distinguish(panel, &rel_px(&drawn, xr, yr, (aw, ah)));
+    if !same.is_empty() {
+        for n in &same {
+            let (top, rest) = inner.split_vertically(line_h);
+            inner = rest;
+            top.titled(n, note_font.clone()).map_err(draw_err)?;
         }
+        (aw, ah) = probe(&inner)?;
+        if panel.equal_aspect {
+            equalize(&mut xr, &mut yr, (aw, ah));
+        }
+        (drawn, spot) = place_legend(panel, &clip, &mut xr, &mut yr, (aw, ah), legend_size);
     }
+    notes.extend(same);
     let (x0, x1) = xr;
     let (y0, y1) = yr;
     let (bands, close) = band_spans(panel, xr, aw);
@@ -412,7 +442,7 @@ pub(crate) fn draw_panel(
         top.titled(&note, note_font.clone()).map_err(draw_err)?;
         notes.push(note);
     }
-    let mut chart = builder(&inner)
+    let mut chart = chart_builder(&inner)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(draw_err)?;
     let x_fmt = |v: &f64| tick_label(*v, x0, x1, X_TICKS);

@@ -98,24 +98,7 @@ impl SeriesLayout {
 
     /// The set of `cell`-px grid cells the drawn lines pass through.
     fn cells(&self, cell: f64) -> HashSet<(i64, i64)> {
-        let mut out = HashSet::new();
-        let key = |(x, y): (f64, f64)| ((x / cell).floor() as i64, (y / cell).floor() as i64);
-        for seg in &self.px {
-            for w in seg.windows(2) {
-                let (a, b) = (w[0], w[1]);
-                let n = ((b.0 - a.0).hypot(b.1 - a.1) / (0.5 * cell))
-                    .ceil()
-                    .clamp(1.0, 10_000.0) as usize;
-                for k in 0..=n {
-                    let f = k as f64 / n as f64;
-                    out.insert(key((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1))));
-                }
-            }
-            if let [p] = seg.as_slice() {
-                out.insert(key(*p));
-            }
-        }
-        out
+        cells(&self.px, cell)
     }
 }
 
@@ -148,31 +131,11 @@ const COINCIDE_CELL: f64 = 2.0;
 const COINCIDE_SHARE: f64 = 0.9;
 
 impl PanelLayout {
-    /// Pairs `(i, j)`, `i < j`, of series whose drawn lines lie on each other: at least 90 %
-    /// of the shorter one's pixels (2 px cells, one cell of slack) are on the other.
+    /// Pairs `(i, j)`, `i < j`, of series whose drawn lines lie on each other (see
+    /// [`coinciding`]).
     pub fn coinciding_pairs(&self) -> Vec<(usize, usize)> {
-        let cells: Vec<_> = self.series.iter().map(|s| s.cells(COINCIDE_CELL)).collect();
-        let mut out = Vec::new();
-        for i in 0..cells.len() {
-            for j in i + 1..cells.len() {
-                let (a, b) = if cells[i].len() <= cells[j].len() {
-                    (&cells[i], &cells[j])
-                } else {
-                    (&cells[j], &cells[i])
-                };
-                if a.is_empty() {
-                    continue;
-                }
-                let near = |&(x, y): &(i64, i64)| {
-                    (-1..=1).any(|dx| (-1..=1).any(|dy| b.contains(&(x + dx, y + dy))))
-                };
-                let shared = a.iter().filter(|c| near(c)).count();
-                if shared as f64 >= COINCIDE_SHARE * a.len() as f64 {
-                    out.push((i, j));
-                }
-            }
-        }
-        out
+        let px: Vec<Vec<Vec<(f64, f64)>>> = self.series.iter().map(|s| s.px.clone()).collect();
+        coinciding(&px)
     }
 
     /// The (series, extremum) pairs whose extremum point lies in the legend box.
@@ -239,6 +202,55 @@ impl PanelLayout {
         }
         out
     }
+}
+
+/// Pairs `(i, j)`, `i < j`, of pixel polylines that lie on each other: at least 90 % of the
+/// shorter one's 2 px cells are next to a cell of the other.
+pub fn coinciding(px: &[Vec<Vec<(f64, f64)>>]) -> Vec<(usize, usize)> {
+    let cells: Vec<_> = px.iter().map(|s| cells(s, COINCIDE_CELL)).collect();
+    let mut out = Vec::new();
+    for i in 0..cells.len() {
+        for j in i + 1..cells.len() {
+            let (a, b) = if cells[i].len() <= cells[j].len() {
+                (&cells[i], &cells[j])
+            } else {
+                (&cells[j], &cells[i])
+            };
+            if a.is_empty() {
+                continue;
+            }
+            let near = |&(x, y): &(i64, i64)| {
+                (-1..=1).any(|dx| (-1..=1).any(|dy| b.contains(&(x + dx, y + dy))))
+            };
+            let shared = a.iter().filter(|c| near(c)).count();
+            if shared as f64 >= COINCIDE_SHARE * a.len() as f64 {
+                out.push((i, j));
+            }
+        }
+    }
+    out
+}
+
+/// The set of `cell`-px grid cells the polylines pass through.
+fn cells(px: &[Vec<(f64, f64)>], cell: f64) -> HashSet<(i64, i64)> {
+    let mut out = HashSet::new();
+    let key = |(x, y): (f64, f64)| ((x / cell).floor() as i64, (y / cell).floor() as i64);
+    for seg in px {
+        for w in seg.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let n = ((b.0 - a.0).hypot(b.1 - a.1) / (0.5 * cell))
+                .ceil()
+                .clamp(1.0, 10_000.0) as usize;
+            for k in 0..=n {
+                let f = k as f64 / n as f64;
+                out.insert(key((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1))));
+            }
+        }
+        if let [p] = seg.as_slice() {
+            out.insert(key(*p));
+        }
+    }
+    out
 }
 
 /// The geometry of a whole figure.

@@ -341,7 +341,7 @@ fn layout_checks_fail_on_the_defects_they_name() {
     let stretched = circle(false).layout().unwrap();
     let q = &stretched.panels[0];
     assert!(
-        q.x.px_per_unit() / q.y.px_per_unit() < 0.9,
+        (q.x.px_per_unit() / q.y.px_per_unit() - 1.0).abs() > 0.1,
         "the unflagged circle is an ellipse"
     );
     let mut flagged = stretched.clone();
@@ -373,7 +373,7 @@ fn layout_checks_fail_on_the_defects_they_name() {
     assert!(
         p.notes
             .iter()
-            .any(|n| n.contains("off scale") && n.contains("τ1 -9.0e3")),
+            .any(|n| n.contains("off scale") && n.contains("τ1 -9000")),
         "{:?}",
         p.notes
     );
