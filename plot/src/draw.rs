@@ -177,6 +177,9 @@ fn off_scale_note(panel: &Panel, raw: &[Segments], (y0, y1): (f64, f64)) -> Opti
     ))
 }
 
+/// Share of shared pixel cells from which two lines are drawn apart.
+const RESTYLE_SHARE: f64 = 0.75;
+
 /// The style each series is drawn in: a series whose drawn line lies on an earlier one in
 /// the same style (the layout's test: [`crate::layout::coinciding`] on the pixels) gets the
 /// first of dashed, dotted, solid that none of the lines it lies on uses, and a note says so
@@ -187,13 +190,27 @@ fn distinguish(panel: &Panel, px: &[Segments]) -> (Vec<LineStyle>, Vec<String>) 
     if panel.keep_styles {
         return (styles, notes);
     }
-    let pairs = crate::layout::coinciding(px);
+    // Looser than the layout's 90 %, so that a pair it finds is restyled whatever the
+    // alignment of its pixel grid; "mostly" below 95 %.
+    let pairs: Vec<(usize, usize, f64)> = crate::layout::overlaps(px)
+        .into_iter()
+        .filter(|&(_, _, f)| f >= RESTYLE_SHARE)
+        .collect();
     for j in 1..px.len() {
         let on: Vec<usize> = pairs
             .iter()
-            .filter(|&&(_, b)| b == j)
-            .map(|&(a, _)| a)
+            .filter(|&&(_, b, _)| b == j)
+            .map(|&(a, _, _)| a)
             .collect();
+        let mostly = if pairs
+            .iter()
+            .filter(|&&(_, b, _)| b == j)
+            .all(|&(_, _, f)| f >= 0.95)
+        {
+            ""
+        } else {
+            "mostly "
+        };
         if on.is_empty() || !on.iter().any(|&i| styles[i] == styles[j]) {
             continue;
         }
@@ -210,7 +227,7 @@ fn distinguish(panel: &Panel, px: &[Segments]) -> (Vec<LineStyle>, Vec<String>) 
             LineStyle::Dotted => "dotted",
         };
         notes.push(format!(
-            "{} ({how}) lies on {}",
+            "{} ({how}) lies {mostly}on {}",
             panel.series[j].name,
             names.join(", ")
         ));

@@ -207,6 +207,16 @@ impl PanelLayout {
 /// Pairs `(i, j)`, `i < j`, of pixel polylines that lie on each other: at least 90 % of the
 /// shorter one's 2 px cells are next to a cell of the other.
 pub fn coinciding(px: &[Vec<Vec<(f64, f64)>>]) -> Vec<(usize, usize)> {
+    overlaps(px)
+        .into_iter()
+        .filter(|&(_, _, f)| f >= COINCIDE_SHARE)
+        .map(|(i, j, _)| (i, j))
+        .collect()
+}
+
+/// For each pair `(i, j)`, `i < j`, of pixel polylines with data, the share of the shorter
+/// one's 2 px cells that are next to a cell of the other.
+pub fn overlaps(px: &[Vec<Vec<(f64, f64)>>]) -> Vec<(usize, usize, f64)> {
     let cells: Vec<_> = px.iter().map(|s| cells(s, COINCIDE_CELL)).collect();
     let mut out = Vec::new();
     for i in 0..cells.len() {
@@ -223,9 +233,7 @@ pub fn coinciding(px: &[Vec<Vec<(f64, f64)>>]) -> Vec<(usize, usize)> {
                 (-1..=1).any(|dx| (-1..=1).any(|dy| b.contains(&(x + dx, y + dy))))
             };
             let shared = a.iter().filter(|c| near(c)).count();
-            if shared as f64 >= COINCIDE_SHARE * a.len() as f64 {
-                out.push((i, j));
-            }
+            out.push((i, j, shared as f64 / a.len() as f64));
         }
     }
     out
@@ -234,7 +242,9 @@ pub fn coinciding(px: &[Vec<Vec<(f64, f64)>>]) -> Vec<(usize, usize)> {
 /// The set of `cell`-px grid cells the polylines pass through.
 fn cells(px: &[Vec<(f64, f64)>], cell: f64) -> HashSet<(i64, i64)> {
     let mut out = HashSet::new();
-    let key = |(x, y): (f64, f64)| ((x / cell).floor() as i64, (y / cell).floor() as i64);
+    // Clamped so that a neighbour key (±1) cannot overflow, whatever the data.
+    let k = |v: f64| (v / cell).floor().clamp(-1e15, 1e15) as i64;
+    let key = |(x, y): (f64, f64)| (k(x), k(y));
     for seg in px {
         for w in seg.windows(2) {
             let (a, b) = (w[0], w[1]);
