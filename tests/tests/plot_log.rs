@@ -104,7 +104,7 @@ fn a_simulator_log_is_plotted_with_named_channels_units_and_phases() {
     assert_eq!(polylines(&svg), 2 * channels.len());
     // The phase is shaded (translucent rectangles), not drawn as a line.
     assert!(!text.iter().any(|t| t.starts_with("bent")));
-    assert!(svg.contains("opacity=\"0.3\""), "no shaded band");
+    assert!(svg.contains("fill=\"#FFC878\""), "no shaded band");
 
     // A channel subset, by name and pattern.
     let fig = LogPlot {
@@ -148,5 +148,20 @@ fn a_constrained_simulator_log_is_plotted_too() {
     for c in ["q1", "q2", "qd1", "qd2", "u1", "u2", "lambda1", "phi_drift"] {
         assert!(text.iter().any(|t| t == c), "legend entry {c} missing");
     }
-    assert_eq!(polylines(&svg), 2 * 9);
+    // Lines that lie on each other (the drifts, both ≈ 0) are restyled dashed, and a dashed
+    // line is many polylines: count the drawn series on the layout instead.
+    assert!(polylines(&svg) >= 2 * 9);
+    let layout = fig.layout().unwrap();
+    let drawn: usize = layout
+        .panels
+        .iter()
+        .flat_map(|p| &p.series)
+        .filter(|s| !s.px.is_empty())
+        .count();
+    assert_eq!(drawn, 9);
+    assert!(
+        layout.problems().iter().all(|e| !e.contains("coincide")),
+        "{:?}",
+        layout.problems()
+    );
 }
