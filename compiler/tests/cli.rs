@@ -534,7 +534,8 @@ fn plot_draws_a_log_with_channel_names_units_and_phases() {
     }
     assert_eq!(polylines(&doc), 2 * 9);
     assert!(!has_text(&doc, "contact"), "a phase is shaded, not drawn");
-    assert!(doc.contains("opacity=\"0.3\""), "no shaded band");
+    // The band's fill (iqv-plot shades in alternating tints, the first this one).
+    assert!(doc.contains("fill=\"#FFC878\""), "no shaded band");
 
     let out = iqv(&[
         "plot",
