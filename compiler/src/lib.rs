@@ -165,6 +165,7 @@ pub fn generate_model(
         &dynamics::Options {
             bake_parameters: opts.bake_parameters,
             skip_christoffel: !selection.needs_christoffel(),
+            forward_dynamics: selection.dynamics && selection.forward_dynamics,
             ..Default::default()
         },
     );

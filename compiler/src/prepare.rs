@@ -63,6 +63,7 @@ pub fn for_each_root(qs: &mut Quantities, f: &mut dyn FnMut(&mut Id)) {
         frames,
         tasks,
         constraints,
+        forward_dynamics,
     } = qs;
     for m in [mass_matrix, mass_matrix_dot, coriolis_matrix] {
         m.iter_mut().flatten().for_each(&mut *f);
@@ -107,6 +108,10 @@ pub fn for_each_root(qs: &mut Quantities, f: &mut dyn FnMut(&mut Id)) {
         c.reduced_inertia.iter_mut().flatten().for_each(&mut *f);
         c.n1.iter_mut().flatten().for_each(&mut *f);
         c.reduced_gravity.iter_mut().for_each(&mut *f);
+    }
+    if let Some(fd) = forward_dynamics {
+        fd.qdd.iter_mut().for_each(&mut *f);
+        fd.pivots.iter_mut().for_each(|p| f(&mut p.1));
     }
 }
 

@@ -266,6 +266,7 @@ impl Dynamics<3> for FourBar {
         t4
     }
 }
+impl ForwardDynamics<3> for FourBar {}
 impl MassMatrixDot<3> for FourBar {
     /// `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(

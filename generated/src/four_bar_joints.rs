@@ -41,12 +41,12 @@ impl Default for FourBarJointsParams {
 ///
 /// `four_bar_joints`: 3 degrees of freedom, `q = [crank, coupler, rocker]` (origin/axis).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 21 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 23 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FourBarJoints {
     params: FourBarJointsParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 21],
+    prepared: [f64; 23],
 }
 impl FourBarJoints {
     /// Number of generalized coordinates.
@@ -78,7 +78,7 @@ impl Default for FourBarJoints {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
+fn prepare(p: &FourBarJointsParams) -> [f64; 23] {
     let t0 = p.b * p.b;
     let t1 = t0 * p.m3;
     let t2 = p.b * p.m3;
@@ -107,6 +107,8 @@ fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
     let t25 = -p.a;
     let t26 = -p.c;
     let t27 = p.b * p.c;
+    let t28 = 3.0 / (p.b * p.b * p.m3);
+    let t29 = 3.0 / (p.c * p.c * p.m4);
     [
         t15,
         t3,
@@ -129,6 +131,8 @@ fn prepare(p: &FourBarJointsParams) -> [f64; 21] {
         t27,
         t0,
         t5,
+        t28,
+        t29,
     ]
 }
 impl Mechanism<3> for FourBarJoints {
@@ -256,6 +260,66 @@ impl Dynamics<3> for FourBarJoints {
         let t6 = 9.81 * t5;
         let t7 = mul_add(-t6, prepared[1], mul_add(t4, prepared[6], t0 * prepared[10]));
         t7
+    }
+}
+impl ForwardDynamics<3> for FourBarJoints {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 35, ltdl, b = C q̇ + G + F: 39).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 3>,
+        qd: &SVector<f64, 3>,
+        tau: &SVector<f64, 3>,
+        out: &mut SVector<f64, 3>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[1]);
+        let t4 = cos(q[2]);
+        let t5 = qd[0] + qd[1];
+        let t6 = mul_add(-p.a, qd[0] * qd[0], 9.81 * t0);
+        let t7 = mul_add(-t2, t6, 9.81 * t1 * t3);
+        let t8 = mul_add(t3, prepared[4], prepared[5]);
+        let t9 = t7 * prepared[1];
+        let t10 = tau[1] - t9;
+        let t11 = mul_add(-t4, prepared[6], tau[2]);
+        let t12 = t8 * prepared[21];
+        let t13 = mul_add(-t8, t12, mul_add(t3, prepared[0], prepared[3]));
+        let t14 = mul_add(
+            -t10,
+            t12,
+            mul_add(-t1, prepared[10], mul_add(t2, t5 * t5 * prepared[4], tau[0] - t9)),
+        );
+        let t15 = 1.0 / t13;
+        let t16 = t14 * t15;
+        let t17 = t11 * prepared[22];
+        let t18 = mul_add(-t16, t8, t10);
+        let t19 = prepared[21] * t18;
+        let v = prepared[5];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = prepared[9];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t13;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t16;
+        out[1] = t19;
+        out[2] = t17;
+        Ok(())
     }
 }
 impl MassMatrixDot<3> for FourBarJoints {

@@ -248,12 +248,12 @@ impl Default for PandaParams {
 ///
 /// `panda`: 7 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6, q7]` (modified DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 83 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 84 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panda {
     params: PandaParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 83],
+    prepared: [f64; 84],
 }
 impl Panda {
     /// Number of generalized coordinates.
@@ -285,7 +285,7 @@ impl Default for Panda {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &PandaParams) -> [f64; 83] {
+fn prepare(p: &PandaParams) -> [f64; 84] {
     let t0 = p.d1 + p.c1z;
     let t1 = mul_add(p.c1y, p.c1y, p.c1x * p.c1x);
     let t2 = p.m2 * p.c2x;
@@ -443,6 +443,7 @@ fn prepare(p: &PandaParams) -> [f64; 83] {
     let t154 = 2.0 * t55;
     let t155 = 0.5 * p.a7;
     let t156 = -p.d3;
+    let t157 = 1.0 / t63;
     [
         t55,
         t56,
@@ -527,6 +528,7 @@ fn prepare(p: &PandaParams) -> [f64; 83] {
         t154,
         t155,
         t156,
+        t157,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -2279,6 +2281,1073 @@ impl Dynamics<7> for Panda {
             ),
         );
         t25
+    }
+}
+impl ForwardDynamics<7> for Panda {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 1231, ltdl, b = C q̇ + G + F: 1275).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 7>,
+        qd: &SVector<f64, 7>,
+        tau: &SVector<f64, 7>,
+        out: &mut SVector<f64, 7>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let (t10, t11) = sin_cos(q[6]);
+        let t12 = t0 * t3;
+        let t13 = t0 * t2;
+        let t14 = qd[0] * t1;
+        let t15 = t0 * qd[0];
+        let t16 = qd[1] * t15;
+        let t17 = qd[1] * t2;
+        let t18 = mul_add(-t12, qd[0], t17);
+        let t19 = qd[1] * t3;
+        let t20 = mul_add(t13, qd[0], t19);
+        let t21 = qd[2] + t14;
+        let t22 = mul_add(qd[2], t20, -t14 * t19);
+        let t23 = mul_add(-qd[2], t18, t14 * t17);
+        let t24 = t20 * t20;
+        let t25 = mul_add(-t21, t21, -t24);
+        let t26 = mul_add(t18, t20, -t16);
+        let t27 = t18 * t21;
+        let t28 = t27 - t23;
+        let t29 = mul_add(t4, t21, t5 * t18);
+        let t30 = mul_add(-t4, t18, t5 * t21);
+        let t31 = t27 + t23;
+        let t32 = mul_add(t20, t21, -t22);
+        let t33 = mul_add(-t18, t18, -t24);
+        let t34 = qd[3] - t20;
+        let t35 = mul_add(qd[3], t30, mul_add(-t16, t4, t5 * t22));
+        let t36 = mul_add(-qd[3], t29, mul_add(-t16, t5, -t4 * t22));
+        let t37 = t34 * t34;
+        let t38 = mul_add(-t30, t30, -t37);
+        let t39 = t29 * t30;
+        let t40 = t23 + t39;
+        let t41 = t39 - t23;
+        let t42 = mul_add(-t29, t29, -t37);
+        let t43 = mul_add(t29, t34, -t36);
+        let t44 = mul_add(t30, t34, t35);
+        let t45 = mul_add(-t6, t34, t7 * t29);
+        let t46 = mul_add(-t7, t34, -t6 * t29);
+        let t47 = qd[4] + t30;
+        let t48 = mul_add(qd[4], t46, mul_add(t6, t23, t7 * t35));
+        let t49 = mul_add(-qd[4], t45, mul_add(-t6, t35, t7 * t23));
+        let t50 = t46 * t46;
+        let t51 = t47 * t47;
+        let t52 = -t50 - t51;
+        let t53 = t45 * t46;
+        let t54 = t53 - t36;
+        let t55 = t53 + t36;
+        let t56 = t45 * t45;
+        let t57 = -t51 - t56;
+        let t58 = t45 * t47;
+        let t59 = t58 - t49;
+        let t60 = t46 * t47;
+        let t61 = t60 + t48;
+        let t62 = mul_add(t8, t47, t9 * t45);
+        let t63 = mul_add(-t8, t45, t9 * t47);
+        let t64 = t58 + t49;
+        let t65 = t60 - t48;
+        let t66 = -t50 - t56;
+        let t67 = qd[5] - t46;
+        let t68 = mul_add(qd[5], t63, mul_add(t8, t36, t9 * t48));
+        let t69 = mul_add(-qd[5], t62, mul_add(-t8, t48, t9 * t36));
+        let t70 = t67 * t67;
+        let t71 = mul_add(-t63, t63, -t70);
+        let t72 = t62 * t63;
+        let t73 = t49 + t72;
+        let t74 = t72 - t49;
+        let t75 = mul_add(-t62, t62, -t70);
+        let t76 = mul_add(t62, t67, -t69);
+        let t77 = mul_add(t63, t67, t68);
+        let t78 = mul_add(t10, t67, t11 * t62);
+        let t79 = mul_add(-t10, t62, t11 * t67);
+        let t80 = qd[6] - t63;
+        let t81 = mul_add(qd[6], t79, mul_add(-t10, t49, t11 * t68));
+        let t82 = mul_add(-qd[6], t78, mul_add(-t11, t49, -t10 * t68));
+        let t83 = t80 * t80;
+        let t84 = mul_add(-t79, t79, -t83);
+        let t85 = t78 * t79;
+        let t86 = t69 + t85;
+        let t87 = t85 - t69;
+        let t88 = mul_add(-t78, t78, -t83);
+        let t89 = mul_add(t78, t80, -t82);
+        let t90 = mul_add(t79, t80, t81);
+        let t91 = mul_add(p.d3, t31, mul_add(p.a4, t25, -9.81 * t12));
+        let t92 = mul_add(p.d3, t32, mul_add(p.a4, t26, 9.81 * t13));
+        let t93 = mul_add(p.d3, t33, mul_add(p.a4, t28, 9.81 * t1));
+        let t94 = mul_add(t4, t93, t5 * t91);
+        let t95 = mul_add(-t4, t91, t5 * t93);
+        let t96 = mul_add(p.a5, t38, t94);
+        let t97 = mul_add(p.a5, t41, t95);
+        let t98 = mul_add(p.d5, t66, t97);
+        let t99 = mul_add(-t10, prepared[1], t11 * prepared[0]);
+        let t100 = mul_add(t11, prepared[1], t10 * prepared[0]);
+        let t101 = t10 * prepared[3];
+        let t102 = mul_add(t11, prepared[2], -t101);
+        let t103 = t11 * prepared[3];
+        let t104 = mul_add(-t10, prepared[5], t11 * prepared[4]);
+        let t105 = mul_add(t10, prepared[2], t103);
+        let t106 = mul_add(t11, prepared[5], t10 * prepared[4]);
+        let t107 = t101 * t11;
+        let t108 = t99 * prepared[6];
+        let t109 = t108 + prepared[7];
+        let t110 = prepared[8] + t99;
+        let t111 = mul_add(t11, t102, prepared[9] - t107);
+        let t112 = prepared[11] - t104;
+        let t113 = mul_add(
+            -p.a7,
+            t100,
+            mul_add(t103, t11, mul_add(t10, t102, prepared[12])),
+        );
+        let t114 = prepared[13] - t106;
+        let t115 = t9 * t110;
+        let t116 = mul_add(-t8, prepared[14], t115);
+        let t117 = t8 * t110;
+        let t118 = mul_add(t9, prepared[14], t117);
+        let t119 = t8 * t112;
+        let t120 = mul_add(t9, t111, -t119);
+        let t121 = t9 * t112;
+        let t122 = mul_add(-t8, t109, t121);
+        let t123 = mul_add(-t8, t114, t9 * t113);
+        let t124 = mul_add(t8, t111, t121);
+        let t125 = mul_add(t9, t109, t119);
+        let t126 = t118 * prepared[15];
+        let t127 = mul_add(t10, t105, t107 + t108 + prepared[10]);
+        let t128 = t126 + t127;
+        let t129 = prepared[16] + t116;
+        let t130 = prepared[17] - t100;
+        let t131 = mul_add(-t8, t122, mul_add(t9, t120, t126 + prepared[18]));
+        let t132 = prepared[20] - t123;
+        let t133 = mul_add(
+            -p.d5,
+            t116,
+            mul_add(t9, t122, mul_add(t8, t120, prepared[21])),
+        );
+        let t134 = mul_add(-t9, t114, -t8 * t113);
+        let t135 = mul_add(p.d5, t100, prepared[22] + t134);
+        let t136 = t7 * t129;
+        let t137 = mul_add(-t6, t130, t136);
+        let t138 = t6 * t129;
+        let t139 = mul_add(-t7, t130, -t138);
+        let t140 = t6 * t132;
+        let t141 = mul_add(t7, t131, -t140);
+        let t142 = t7 * t132;
+        let t143 = mul_add(-t6, t128, t142);
+        let t144 = mul_add(-t6, t135, t7 * t133);
+        let t145 = mul_add(-t6, t131, -t142);
+        let t146 = mul_add(-t7, t128, -t140);
+        let t147 = t137 * prepared[23];
+        let t148 = mul_add(t9, t125, mul_add(t8, t124, prepared[19]));
+        let t149 = t147 + t148;
+        let t150 = prepared[24] + t137;
+        let t151 = prepared[25] + t118;
+        let t152 = mul_add(-t6, t143, mul_add(t7, t141, prepared[26]));
+        let t153 = mul_add(-p.a5, t118, prepared[28] + t144);
+        let t154 = mul_add(
+            -p.a5,
+            t139,
+            mul_add(-t7, t143, mul_add(-t6, t141, prepared[29])),
+        );
+        let t155 = mul_add(-t7, t135, -t6 * t133);
+        let t156 = prepared[30] + t155;
+        let t157 = t5 * t150;
+        let t158 = mul_add(-t4, t151, t157);
+        let t159 = t4 * t150;
+        let t160 = mul_add(t5, t151, t159);
+        let t161 = t4 * t153;
+        let t162 = mul_add(t5, t152, -t161);
+        let t163 = t5 * t153;
+        let t164 = mul_add(-t4, t149, t163);
+        let t165 = mul_add(-t4, t156, t5 * t154);
+        let t166 = mul_add(t4, t152, t163);
+        let t167 = mul_add(t5, t149, t161);
+        let t168 = mul_add(t5, t156, t4 * t154);
+        let t169 = t158 * prepared[31];
+        let t170 = t160 * prepared[32];
+        let t171 = mul_add(-t7, t146, mul_add(-t6, t145, t147 + prepared[27]));
+        let t172 = t169 + t170 + t171;
+        let t173 = mul_add(-t4, t164, mul_add(t5, t162, t170 + prepared[35]));
+        let t174 = mul_add(t5, t167, mul_add(t4, t166, t169 + prepared[36]));
+        let t175 = mul_add(p.a4, t139, prepared[37] - t165);
+        let t176 = mul_add(
+            -p.d3,
+            t158,
+            mul_add(-p.a4, t160, mul_add(t5, t164, mul_add(t4, t162, prepared[38]))),
+        );
+        let t177 = mul_add(p.d3, t139, prepared[39] - t168);
+        let t178 = t2 * t175;
+        let t179 = mul_add(t3, t173, -t178);
+        let t180 = t3 * t175;
+        let t181 = mul_add(-t2, t172, t180);
+        let t182 = mul_add(-t2, t177, t3 * t176);
+        let t183 = mul_add(t2, t173, t180);
+        let t184 = mul_add(t3, t172, t178);
+        let t185 = mul_add(-t2, t181, mul_add(t3, t179, prepared[42]));
+        let t186 = prepared[44] - t182;
+        let t187 = mul_add(t3, t181, mul_add(t2, t179, prepared[45]));
+        let t188 = mul_add(-t3, t177, -t2 * t176);
+        let t189 = prepared[46] + t188;
+        let t190 = mul_add(-t0, t185, -t1 * t186);
+        let t191 = t1 * t174;
+        let t192 = mul_add(-t0, t186, -t191);
+        let t193 = prepared[48] - t118;
+        let t194 = mul_add(t5, t193, -t159);
+        let t195 = mul_add(t4, t193, t157);
+        let t196 = mul_add(-p.a4, t195, mul_add(p.d3, t194, -t171));
+        let t197 = mul_add(-t2, t196, t3 * t165);
+        let t198 = prepared[49] + t100;
+        let t199 = mul_add(t7, t198, -t138);
+        let t200 = mul_add(-t6, t198, -t136);
+        let t201 = mul_add(-p.a5, t200, t148);
+        let t202 = mul_add(p.d3, t200, mul_add(-t4, t201, t5 * t144));
+        let t203 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t204 = mul_add(t199, t203, -t155);
+        let t205 = mul_add(-p.a4, t200, mul_add(t5, t201, t4 * t144));
+        let t206 = mul_add(-t2, t204, t3 * t202);
+        let t207 = mul_add(t9, prepared[50], -t117);
+        let t208 = mul_add(t8, prepared[50], t115);
+        let t209 = mul_add(p.d5, t207, -t127);
+        let t210 = mul_add(-t6, t209, t7 * t123);
+        let t211 = t6 * t207;
+        let t212 = mul_add(p.a5, t211, -t134);
+        let t213 = t7 * t207;
+        let t214 = mul_add(-t4, t208, t5 * t213);
+        let t215 = mul_add(t5, t208, t4 * t213);
+        let t216 = mul_add(-p.d3, t211, mul_add(-t4, t212, t5 * t210));
+        let t217 = mul_add(-p.a5, t208, mul_add(t7, t209, t6 * t123));
+        let t218 = mul_add(-p.a4, t215, mul_add(p.d3, t214, t217));
+        let t219 = mul_add(p.a4, t211, mul_add(t5, t212, t4 * t210));
+        let t220 = mul_add(-t2, t218, t3 * t216);
+        let t221 = -t100;
+        let t222 = mul_add(-p.a7, t99, prepared[51]);
+        let t223 = mul_add(t9, t222, t8 * t104);
+        let t224 = mul_add(p.d5, t99, mul_add(-t8, t222, t9 * t104));
+        let t225 = t9 * t221;
+        let t226 = mul_add(p.d5, t225, -t106);
+        let t227 = mul_add(t6, t99, t7 * t225);
+        let t228 = mul_add(-t6, t225, t7 * t99);
+        let t229 = mul_add(-t6, t226, t7 * t224);
+        let t230 = mul_add(-p.a5, t228, t223);
+        let t231 = t8 * t221;
+        let t232 = mul_add(p.a5, t231, mul_add(-t7, t226, -t6 * t224));
+        let t233 = mul_add(-t4, t231, t5 * t227);
+        let t234 = mul_add(t5, t231, t4 * t227);
+        let t235 = mul_add(p.d3, t228, mul_add(-t4, t230, t5 * t229));
+        let t236 = mul_add(-p.a4, t234, mul_add(p.d3, t233, -t232));
+        let t237 = mul_add(-p.a4, t228, mul_add(t5, t230, t4 * t229));
+        let t238 = mul_add(-t2, t236, t3 * t235);
+        let t239 = mul_add(t3, t236, t2 * t235);
+        let t240 = mul_add(-t0, t238, t1 * t237);
+        let t241 = t14 * prepared[44];
+        let t242 = qd[1] * prepared[45];
+        let t243 = mul_add(-prepared[42], t15, t242 - t241);
+        let t244 = mul_add(-prepared[44], t15, qd[1] * prepared[46]);
+        let t245 = mul_add(
+            -t14,
+            prepared[46],
+            mul_add(-prepared[45], t15, qd[1] * prepared[43]),
+        );
+        let t246 = mul_add(
+            t21,
+            prepared[38],
+            mul_add(t20, prepared[37], t18 * prepared[35]),
+        );
+        let t247 = mul_add(t21, prepared[39], t18 * prepared[37]);
+        let t248 = mul_add(
+            t21,
+            prepared[36],
+            mul_add(t20, prepared[39], t18 * prepared[38]),
+        );
+        let t249 = mul_add(
+            t34,
+            prepared[29],
+            mul_add(t30, prepared[28], t29 * prepared[26]),
+        );
+        let t250 = mul_add(t34, prepared[30], t29 * prepared[28]);
+        let t251 = mul_add(
+            t34,
+            prepared[27],
+            mul_add(t30, prepared[30], t29 * prepared[29]),
+        );
+        let t252 = mul_add(
+            t47,
+            prepared[21],
+            mul_add(t46, prepared[20], t45 * prepared[18]),
+        );
+        let t253 = mul_add(t47, prepared[22], t45 * prepared[20]);
+        let t254 = mul_add(
+            t47,
+            prepared[19],
+            mul_add(t46, prepared[22], t45 * prepared[21]),
+        );
+        let t255 = mul_add(
+            t67,
+            prepared[12],
+            mul_add(t63, prepared[11], t62 * prepared[9]),
+        );
+        let t256 = mul_add(t67, prepared[13], t62 * prepared[11]);
+        let t257 = mul_add(
+            t67,
+            prepared[10],
+            mul_add(t63, prepared[13], t62 * prepared[12]),
+        );
+        let t258 = mul_add(t86, prepared[1], t84 * prepared[0]);
+        let t259 = mul_add(t88, prepared[1], t87 * prepared[0]);
+        let t260 = mul_add(t90, prepared[1], t89 * prepared[0]);
+        let t261 = mul_add(
+            t80,
+            prepared[4],
+            mul_add(t79, prepared[3], t78 * prepared[2]),
+        );
+        let t262 = mul_add(t80, prepared[5], t78 * prepared[3]);
+        let t263 = mul_add(
+            t80,
+            prepared[7],
+            mul_add(t79, prepared[5], t78 * prepared[4]),
+        );
+        let t264 = mul_add(t11, t259, t10 * t258);
+        let t265 = mul_add(
+            -t10,
+            t259,
+            mul_add(t11, t258, mul_add(t73, prepared[14], t71 * prepared[8])),
+        );
+        let t266 = mul_add(t75, prepared[14], mul_add(t74, prepared[8], -t260));
+        let t267 = mul_add(t77, prepared[14], mul_add(t76, prepared[8], t264));
+        let t268 = mul_add(-t8, t266, t9 * t265);
+        let t269 = mul_add(t54, prepared[17], mul_add(t52, prepared[16], t268));
+        let t270 = mul_add(t57, prepared[17], mul_add(t55, prepared[16], -t267));
+        let t271 = mul_add(
+            t9,
+            t266,
+            mul_add(t8, t265, mul_add(t61, prepared[17], t59 * prepared[16])),
+        );
+        let t272 = mul_add(-t7, t270, -t6 * t269);
+        let t273 = mul_add(
+            -t6,
+            t270,
+            mul_add(t7, t269, mul_add(t40, prepared[25], t38 * prepared[24])),
+        );
+        let t274 = mul_add(t42, prepared[25], mul_add(t41, prepared[24], t271));
+        let t275 = mul_add(t44, prepared[25], mul_add(t43, prepared[24], t272));
+        let t276 = mul_add(-t4, t274, t5 * t273);
+        let t277 = mul_add(t5, t274, t4 * t273);
+        let t278 = mul_add(p.a5, t43, -t92);
+        let t279 = mul_add(-t6, t278, t7 * t96);
+        let t280 = mul_add(-t7, t278, -t6 * t96);
+        let t281 = mul_add(p.d5, t64, t279);
+        let t282 = mul_add(p.d5, t65, t280);
+        let t283 = mul_add(t9, t281, t8 * t98);
+        let t284 = mul_add(-t8, t281, t9 * t98);
+        let t285 = mul_add(p.a7, t71, t283);
+        let t286 = mul_add(p.a7, t74, t284);
+        let t287 = mul_add(p.a7, t76, -t282);
+        let t288 = mul_add(t10, t287, t11 * t285);
+        let t289 = mul_add(-t10, t285, t11 * t287);
+        let t290 = mul_add(
+            -prepared[1],
+            t286,
+            mul_add(
+                -t80,
+                t262,
+                mul_add(
+                    t79,
+                    t263,
+                    mul_add(
+                        -t69,
+                        prepared[4],
+                        mul_add(t82, prepared[3], t81 * prepared[2]),
+                    ),
+                ),
+            ),
+        );
+        let t291 = mul_add(
+            prepared[0],
+            t286,
+            mul_add(
+                -t78,
+                t263,
+                mul_add(t80, t261, mul_add(-t69, prepared[5], t81 * prepared[3])),
+            ),
+        );
+        let t292 = mul_add(
+            -t10,
+            t291,
+            mul_add(
+                t11,
+                t290,
+                mul_add(
+                    -prepared[14],
+                    t282,
+                    mul_add(
+                        -t67,
+                        t256,
+                        mul_add(
+                            t63,
+                            t257,
+                            mul_add(
+                                -t49,
+                                prepared[12],
+                                mul_add(t69, prepared[11], t68 * prepared[9]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t293 = mul_add(
+            prepared[1],
+            t288,
+            mul_add(
+                -prepared[0],
+                t289,
+                mul_add(
+                    t79,
+                    t261,
+                    mul_add(
+                        -t78,
+                        t262,
+                        mul_add(
+                            t69,
+                            prepared[7],
+                            mul_add(-t82, prepared[5], -t81 * prepared[4]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t294 = mul_add(
+            prepared[8],
+            t282,
+            mul_add(
+                -p.a7,
+                t264,
+                mul_add(
+                    -t62,
+                    t257,
+                    mul_add(
+                        t67,
+                        t255,
+                        mul_add(-t49, prepared[13], mul_add(t68, prepared[11], t293)),
+                    ),
+                ),
+            ),
+        );
+        let t295 = mul_add(
+            -t8,
+            t294,
+            mul_add(
+                t9,
+                t292,
+                mul_add(
+                    t97,
+                    prepared[17],
+                    mul_add(
+                        p.d5,
+                        t267,
+                        mul_add(
+                            -t47,
+                            t253,
+                            mul_add(
+                                t46,
+                                t254,
+                                mul_add(
+                                    t36,
+                                    prepared[21],
+                                    mul_add(t49, prepared[20], t48 * prepared[18]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t296 = mul_add(
+            -t11,
+            t291,
+            mul_add(
+                -t10,
+                t290,
+                mul_add(
+                    prepared[14],
+                    t283,
+                    mul_add(
+                        -prepared[8],
+                        t284,
+                        mul_add(
+                            p.a7,
+                            t260,
+                            mul_add(
+                                t63,
+                                t255,
+                                mul_add(
+                                    -t62,
+                                    t256,
+                                    mul_add(
+                                        t49,
+                                        prepared[10],
+                                        mul_add(-t69, prepared[13], -t68 * prepared[12]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t297 = mul_add(
+            -t97,
+            prepared[16],
+            mul_add(
+                p.d5,
+                t268,
+                mul_add(
+                    -t45,
+                    t254,
+                    mul_add(
+                        t47,
+                        t252,
+                        mul_add(t36, prepared[22], mul_add(t48, prepared[20], t296)),
+                    ),
+                ),
+            ),
+        );
+        let t298 = mul_add(
+            -t6,
+            t297,
+            mul_add(
+                t7,
+                t295,
+                mul_add(
+                    -t92,
+                    prepared[25],
+                    mul_add(
+                        -t34,
+                        t250,
+                        mul_add(
+                            t30,
+                            t251,
+                            mul_add(
+                                -t23,
+                                prepared[29],
+                                mul_add(t36, prepared[28], t35 * prepared[26]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t299 = mul_add(
+            t9,
+            t294,
+            mul_add(
+                t8,
+                t292,
+                mul_add(
+                    -prepared[17],
+                    t279,
+                    mul_add(
+                        prepared[16],
+                        t280,
+                        mul_add(
+                            -t46,
+                            t252,
+                            mul_add(
+                                t45,
+                                t253,
+                                mul_add(
+                                    t36,
+                                    prepared[19],
+                                    mul_add(t49, prepared[22], t48 * prepared[21]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t300 = mul_add(
+            t92,
+            prepared[24],
+            mul_add(
+                -p.a5,
+                t272,
+                mul_add(
+                    -t29,
+                    t251,
+                    mul_add(
+                        t34,
+                        t249,
+                        mul_add(-t23, prepared[30], mul_add(t35, prepared[28], t299)),
+                    ),
+                ),
+            ),
+        );
+        let t301 = mul_add(
+            -t4,
+            t300,
+            mul_add(
+                t5,
+                t298,
+                mul_add(
+                    t1,
+                    prepared[52],
+                    mul_add(
+                        p.d3,
+                        t275,
+                        mul_add(
+                            -t21,
+                            t247,
+                            mul_add(
+                                t20,
+                                t248,
+                                mul_add(
+                                    -t16,
+                                    prepared[38],
+                                    mul_add(t23, prepared[37], t22 * prepared[35]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t302 = mul_add(
+            t7,
+            t297,
+            mul_add(
+                t6,
+                t295,
+                mul_add(
+                    t94,
+                    prepared[25],
+                    mul_add(
+                        -t95,
+                        prepared[24],
+                        mul_add(
+                            -p.a5,
+                            t271,
+                            mul_add(
+                                t30,
+                                t249,
+                                mul_add(
+                                    -t29,
+                                    t250,
+                                    mul_add(
+                                        t23,
+                                        prepared[27],
+                                        mul_add(-t36, prepared[30], -t35 * prepared[29]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t303 = mul_add(
+            -t1,
+            prepared[53],
+            mul_add(
+                -p.a4,
+                t277,
+                mul_add(
+                    p.d3,
+                    t276,
+                    mul_add(
+                        -t18,
+                        t248,
+                        mul_add(
+                            t21,
+                            t246,
+                            mul_add(-t16, prepared[39], mul_add(t22, prepared[37], t302)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t304 = mul_add(-qd[1], prepared[42], -t245);
+        let t305 = mul_add(
+            t14,
+            t304,
+            mul_add(
+                -t2,
+                t303,
+                mul_add(t3, t301, mul_add(-qd[1], t244, t16 * prepared[44])),
+            ),
+        );
+        let t306 = mul_add(
+            -t5,
+            t300,
+            mul_add(
+                -t4,
+                t298,
+                mul_add(
+                    -t12,
+                    prepared[52],
+                    mul_add(
+                        -t13,
+                        prepared[53],
+                        mul_add(
+                            p.a4,
+                            t275,
+                            mul_add(
+                                t20,
+                                t246,
+                                mul_add(
+                                    -t18,
+                                    t247,
+                                    mul_add(
+                                        t16,
+                                        prepared[36],
+                                        mul_add(-t23, prepared[39], -t22 * prepared[38]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t307 = t243 - t241;
+        let t308 = mul_add(qd[1], t307, mul_add(t245, t15, t306));
+        let t309 = tau[6] + t293;
+        let t310 = t106 * prepared[83];
+        let t311 = mul_add(-t106, t310, t127);
+        let t312 = mul_add(-t223, t310, -t134);
+        let t313 = mul_add(-t232, t310, -t217);
+        let t314 = mul_add(-t237, t310, t219);
+        let t315 = mul_add(-t239, t310, mul_add(t3, t218, t2 * t216));
+        let t316 = mul_add(-t240, t310, mul_add(-t0, t220, t1 * t219));
+        let t317 = 1.0 / t311;
+        let t318 = t223 * prepared[83];
+        let t319 = t312 * t317;
+        let t320 = mul_add(-t312, t319, mul_add(-t223, t318, t148));
+        let t321 = mul_add(-t313, t319, mul_add(-t232, t318, t155));
+        let t322 = mul_add(-t314, t319, mul_add(-t237, t318, t205));
+        let t323 = mul_add(
+            -t315,
+            t319,
+            mul_add(-t239, t318, mul_add(t3, t204, t2 * t202)),
+        );
+        let t324 = mul_add(
+            -t316,
+            t319,
+            mul_add(-t240, t318, mul_add(-t0, t206, t1 * t205)),
+        );
+        let t325 = 1.0 / t320;
+        let t326 = t232 * prepared[83];
+        let t327 = t313 * t317;
+        let t328 = t321 * t325;
+        let t329 = mul_add(
+            -t321,
+            t328,
+            mul_add(-t313, t327, mul_add(-t232, t326, t171)),
+        );
+        let t330 = mul_add(
+            -t322,
+            t328,
+            mul_add(-t314, t327, mul_add(-t237, t326, t168)),
+        );
+        let t331 = mul_add(
+            -t323,
+            t328,
+            mul_add(-t315, t327, mul_add(-t239, t326, mul_add(t3, t196, t2 * t165))),
+        );
+        let t332 = mul_add(
+            -t324,
+            t328,
+            mul_add(-t316, t327, mul_add(-t240, t326, mul_add(-t0, t197, t1 * t168))),
+        );
+        let t333 = 1.0 / t329;
+        let t334 = t237 * prepared[83];
+        let t335 = t314 * t317;
+        let t336 = t322 * t325;
+        let t337 = t330 * t333;
+        let t338 = mul_add(
+            -t330,
+            t337,
+            mul_add(-t322, t336, mul_add(-t314, t335, mul_add(-t237, t334, t174))),
+        );
+        let t339 = mul_add(
+            -t331,
+            t337,
+            mul_add(-t323, t336, mul_add(-t315, t335, mul_add(-t239, t334, -t188))),
+        );
+        let t340 = mul_add(
+            -t332,
+            t337,
+            mul_add(
+                -t324,
+                t336,
+                mul_add(-t316, t335, mul_add(-t240, t334, mul_add(-t0, t182, t191))),
+            ),
+        );
+        let t341 = 1.0 / t338;
+        let t342 = t239 * prepared[83];
+        let t343 = t315 * t317;
+        let t344 = t323 * t325;
+        let t345 = t331 * t333;
+        let t346 = t339 * t341;
+        let t347 = mul_add(
+            -t339,
+            t346,
+            mul_add(
+                -t331,
+                t345,
+                mul_add(
+                    -t323,
+                    t344,
+                    mul_add(
+                        -t315,
+                        t343,
+                        mul_add(
+                            -t239,
+                            t342,
+                            mul_add(t3, t184, mul_add(t2, t183, prepared[43])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t348 = mul_add(
+            -t340,
+            t346,
+            mul_add(
+                -t332,
+                t345,
+                mul_add(
+                    -t324,
+                    t344,
+                    mul_add(
+                        -t316,
+                        t343,
+                        mul_add(-t240, t342, mul_add(-t1, t189, -t0 * t187)),
+                    ),
+                ),
+            ),
+        );
+        let t349 = 1.0 / t347;
+        let t350 = t240 * prepared[83];
+        let t351 = t316 * t317;
+        let t352 = t324 * t325;
+        let t353 = t332 * t333;
+        let t354 = t340 * t341;
+        let t355 = t348 * t349;
+        let t356 = mul_add(
+            -t348,
+            t355,
+            mul_add(
+                -t340,
+                t354,
+                mul_add(
+                    -t332,
+                    t353,
+                    mul_add(
+                        -t324,
+                        t352,
+                        mul_add(
+                            -t316,
+                            t351,
+                            mul_add(
+                                -t240,
+                                t350,
+                                mul_add(-t1, t192, mul_add(-t0, t190, prepared[47])),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t357 = mul_add(-t309, t310, tau[5] + t296);
+        let t358 = mul_add(-t357, t319, mul_add(-t309, t318, tau[4] - t299));
+        let t359 = mul_add(
+            -t358,
+            t328,
+            mul_add(-t357, t327, mul_add(-t309, t326, tau[3] + t302)),
+        );
+        let t360 = mul_add(
+            -t359,
+            t337,
+            mul_add(
+                -t358,
+                t336,
+                mul_add(-t357, t335, mul_add(-t309, t334, tau[2] + t306)),
+            ),
+        );
+        let t361 = t242 - t243;
+        let t362 = mul_add(qd[0], t244, -prepared[54]);
+        let t363 = mul_add(
+            t0,
+            t362,
+            mul_add(
+                t14,
+                t361,
+                mul_add(
+                    -t360,
+                    t346,
+                    mul_add(
+                        -t359,
+                        t345,
+                        mul_add(
+                            -t358,
+                            t344,
+                            mul_add(
+                                -t357,
+                                t343,
+                                mul_add(
+                                    -t309,
+                                    t342,
+                                    mul_add(
+                                        -t3,
+                                        t303,
+                                        mul_add(
+                                            -t2,
+                                            t301,
+                                            mul_add(
+                                                t1,
+                                                prepared[55],
+                                                mul_add(-t16, prepared[46], tau[1]),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t364 = mul_add(
+            -t363,
+            t355,
+            mul_add(
+                -t360,
+                t354,
+                mul_add(
+                    -t359,
+                    t353,
+                    mul_add(
+                        -t358,
+                        t352,
+                        mul_add(
+                            -t357,
+                            t351,
+                            mul_add(
+                                -t309,
+                                t350,
+                                mul_add(t1, t308, mul_add(t0, t305, tau[0])),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t365 = 1.0 / t356;
+        let t366 = t364 * t365;
+        let t367 = t348 * t364 / (t347 * t356);
+        let t368 = mul_add(t363, t349, -t367);
+        let t369 = t340 * t364 / (t338 * t356);
+        let t370 = mul_add(-t339, t368, t360);
+        let t371 = mul_add(t341, t370, -t369);
+        let t372 = t332 * t364 / (t329 * t356);
+        let t373 = mul_add(-t331, t368, mul_add(-t330, t371, t359));
+        let t374 = mul_add(t333, t373, -t372);
+        let t375 = t324 * t364 / (t320 * t356);
+        let t376 = mul_add(
+            -t323,
+            t368,
+            mul_add(-t322, t371, mul_add(-t321, t374, t358)),
+        );
+        let t377 = mul_add(t325, t376, -t375);
+        let t378 = t316 * t364 / (t311 * t356);
+        let t379 = mul_add(
+            -t315,
+            t368,
+            mul_add(-t314, t371, mul_add(-t313, t374, mul_add(-t312, t377, t357))),
+        );
+        let t380 = mul_add(t317, t379, -t378);
+        let t381 = mul_add(
+            -t366,
+            t240,
+            mul_add(
+                -t239,
+                t368,
+                mul_add(
+                    -t237,
+                    t371,
+                    mul_add(
+                        -t232,
+                        t374,
+                        mul_add(-t223, t377, mul_add(-t106, t380, t309)),
+                    ),
+                ),
+            ),
+        );
+        let t382 = prepared[83] * t381;
+        let v = prepared[7];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: v,
+            });
+        }
+        let v = t311;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t320;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t329;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t338;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t347;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t356;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t366;
+        out[1] = t368;
+        out[2] = t371;
+        out[3] = t374;
+        out[4] = t377;
+        out[5] = t380;
+        out[6] = t382;
+        Ok(())
     }
 }
 impl MassMatrixDot<7> for Panda {

@@ -44,12 +44,12 @@ impl Default for Planar2Params {
 ///
 /// `planar2`: 2 degrees of freedom, `q = [q1, q2]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 15 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 16 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Planar2 {
     params: Planar2Params,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 15],
+    prepared: [f64; 16],
 }
 impl Planar2 {
     /// Number of generalized coordinates.
@@ -81,7 +81,7 @@ impl Default for Planar2 {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Planar2Params) -> [f64; 15] {
+fn prepare(p: &Planar2Params) -> [f64; 16] {
     let t0 = p.m1 * p.lc1;
     let t1 = p.m2 * p.lc2;
     let t2 = mul_add(t1, p.lc2, p.i2);
@@ -100,7 +100,8 @@ fn prepare(p: &Planar2Params) -> [f64; 15] {
     let t15 = -t8;
     let t16 = -p.l1;
     let t17 = -p.l2;
-    [t1, t8, t4, t9, t6, t2, t10, t7, t11, t12, t13, t14, t15, t16, t17]
+    let t18 = 1.0 / t2;
+    [t1, t8, t4, t9, t6, t2, t10, t7, t11, t12, t13, t14, t15, t16, t17, t18]
 }
 impl Mechanism<2> for Planar2 {
     const NAME: &'static str = "planar2";
@@ -210,6 +211,55 @@ impl Dynamics<2> for Planar2 {
         let t5 = 9.81 * t4;
         let t6 = mul_add(t0, prepared[8], -t5 * prepared[0]);
         t6
+    }
+}
+impl ForwardDynamics<2> for Planar2 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 32, ltdl, b = C q̇ + G + F: 36).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 2>,
+        qd: &SVector<f64, 2>,
+        tau: &SVector<f64, 2>,
+        out: &mut SVector<f64, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[0]);
+        let (t2, t3) = sin_cos(q[1]);
+        let t4 = qd[0] + qd[1];
+        let t5 = mul_add(-p.l1, qd[0] * qd[0], 9.81 * t0);
+        let t6 = mul_add(-t2, t5, 9.81 * t1 * t3);
+        let t7 = mul_add(t3, prepared[1], prepared[5]);
+        let t8 = t6 * prepared[0];
+        let t9 = tau[1] - t8;
+        let t10 = t7 * prepared[15];
+        let t11 = mul_add(-t7, t10, mul_add(t3, prepared[3], prepared[4]));
+        let t12 = mul_add(
+            -t9,
+            t10,
+            mul_add(-t1, prepared[8], mul_add(t2, t4 * t4 * prepared[1], tau[0] - t8)),
+        );
+        let t13 = 1.0 / t11;
+        let t14 = t12 * t13;
+        let t15 = mul_add(-t14, t7, t9);
+        let t16 = prepared[15] * t15;
+        let v = prepared[5];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t11;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t14;
+        out[1] = t16;
+        Ok(())
     }
 }
 impl MassMatrixDot<2> for Planar2 {

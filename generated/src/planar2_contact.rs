@@ -32,12 +32,12 @@ impl Default for Planar2ContactParams {
 ///
 /// `planar2_contact`: 2 degrees of freedom, `q = [q1, q2]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 12 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 13 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Planar2Contact {
     params: Planar2ContactParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 12],
+    prepared: [f64; 13],
 }
 impl Planar2Contact {
     /// Number of generalized coordinates.
@@ -69,7 +69,7 @@ impl Default for Planar2Contact {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Planar2ContactParams) -> [f64; 12] {
+fn prepare(p: &Planar2ContactParams) -> [f64; 13] {
     let t0 = p.l2 * p.m2;
     let t1 = t0 * p.l2;
     let t2 = p.m1 + p.m2;
@@ -85,7 +85,8 @@ fn prepare(p: &Planar2ContactParams) -> [f64; 12] {
     let t12 = -t7;
     let t13 = -p.l1;
     let t14 = -p.l2;
-    [t7, t8, t5, t1, t0, t6, t9, t10, t11, t12, t13, t14]
+    let t15 = 1.0 / (p.l2 * p.l2 * p.m2);
+    [t7, t8, t5, t1, t0, t6, t9, t10, t11, t12, t13, t14, t15]
 }
 impl Mechanism<2> for Planar2Contact {
     const NAME: &'static str = "planar2_contact";
@@ -167,6 +168,48 @@ impl Dynamics<2> for Planar2Contact {
     fn potential_energy(&self, q: &SVector<f64, 2>) -> f64 {
         let _ = q;
         0.0
+    }
+}
+impl ForwardDynamics<2> for Planar2Contact {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 23, ltdl, b = C q̇ + G + F: 23).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 2>,
+        qd: &SVector<f64, 2>,
+        tau: &SVector<f64, 2>,
+        out: &mut SVector<f64, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[1]);
+        let t2 = qd[0] + qd[1];
+        let t3 = mul_add(t1, prepared[0], prepared[3]);
+        let t4 = t0 * prepared[0];
+        let t5 = qd[0] * qd[0] * t4;
+        let t6 = tau[1] - t5;
+        let t7 = t3 * prepared[12];
+        let t8 = mul_add(-t3, t7, mul_add(t1, prepared[1], prepared[2]));
+        let t9 = mul_add(-t6, t7, mul_add(t2, t2 * t4, tau[0] - t5));
+        let t10 = 1.0 / t8;
+        let t11 = t9 * t10;
+        let t12 = mul_add(-t11, t3, t6);
+        let t13 = prepared[12] * t12;
+        let v = prepared[3];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t8;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t11;
+        out[1] = t13;
+        Ok(())
     }
 }
 impl MassMatrixDot<2> for Planar2Contact {

@@ -161,12 +161,12 @@ impl Default for Puma560Params {
 ///
 /// `puma560`: 6 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 65 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 66 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Puma560 {
     params: Puma560Params,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 65],
+    prepared: [f64; 66],
 }
 impl Puma560 {
     /// Number of generalized coordinates.
@@ -198,7 +198,7 @@ impl Default for Puma560 {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Puma560Params) -> [f64; 65] {
+fn prepare(p: &Puma560Params) -> [f64; 66] {
     let t0 = p.d1 + p.c1y;
     let t1 = mul_add(p.c1z, p.c1z, p.c1x * p.c1x);
     let t2 = p.a2 + p.c2x;
@@ -326,6 +326,7 @@ fn prepare(p: &Puma560Params) -> [f64; 65] {
     let t124 = 9.81 * t123;
     let t125 = -p.a2;
     let t126 = -p.a3;
+    let t127 = 1.0 / t53;
     [
         t45,
         t46,
@@ -392,6 +393,7 @@ fn prepare(p: &Puma560Params) -> [f64; 65] {
         t98,
         t125,
         t126,
+        t127,
     ]
 }
 impl Mechanism<6> for Puma560 {
@@ -1824,6 +1826,827 @@ impl Dynamics<6> for Puma560 {
             ),
         );
         t21
+    }
+}
+impl ForwardDynamics<6> for Puma560 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 985, ltdl, b = C q̇ + G + F: 1021).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 6>,
+        qd: &SVector<f64, 6>,
+        tau: &SVector<f64, 6>,
+        out: &mut SVector<f64, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let (t4, t5) = sin_cos(q[3]);
+        let (t6, t7) = sin_cos(q[4]);
+        let (t8, t9) = sin_cos(q[5]);
+        let t10 = t1 * qd[0];
+        let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
+        let t12 = t0 * qd[0];
+        let t13 = t3 * t12;
+        let t14 = t2 * t10;
+        let t15 = t13 + t14;
+        let t16 = t3 * t10;
+        let t17 = t2 * t12;
+        let t18 = t16 - t17;
+        let t19 = qd[1] + qd[2];
+        let t20 = t16 - t17;
+        let t21 = mul_add(qd[1], t20, qd[2] * t18);
+        let t22 = -t14 - t13;
+        let t23 = mul_add(qd[1], t22, -qd[2] * t15);
+        let t24 = t18 * t18;
+        let t25 = t19 * t19;
+        let t26 = -t24 - t25;
+        let t27 = t15 * t15;
+        let t28 = -t25 - t27;
+        let t29 = t15 * t19;
+        let t30 = t29 - t23;
+        let t31 = t18 * t19;
+        let t32 = t31 + t21;
+        let t33 = mul_add(-t4, t19, t5 * t15);
+        let t34 = mul_add(-t5, t19, -t4 * t15);
+        let t35 = t29 + t23;
+        let t36 = t31 - t21;
+        let t37 = -t24 - t27;
+        let t38 = qd[3] + t18;
+        let t39 = mul_add(qd[3], t34, t5 * t21);
+        let t40 = mul_add(-qd[3], t33, -t4 * t21);
+        let t41 = t34 * t34;
+        let t42 = t38 * t38;
+        let t43 = -t41 - t42;
+        let t44 = t33 * t34;
+        let t45 = t44 - t23;
+        let t46 = t44 + t23;
+        let t47 = t33 * t33;
+        let t48 = -t42 - t47;
+        let t49 = t33 * t38;
+        let t50 = t49 - t40;
+        let t51 = t34 * t38;
+        let t52 = t51 + t39;
+        let t53 = mul_add(t6, t38, t7 * t33);
+        let t54 = mul_add(-t6, t33, t7 * t38);
+        let t55 = t49 + t40;
+        let t56 = t51 - t39;
+        let t57 = -t41 - t47;
+        let t58 = qd[4] - t34;
+        let t59 = mul_add(qd[4], t54, mul_add(t6, t23, t7 * t39));
+        let t60 = mul_add(-qd[4], t53, mul_add(-t6, t39, t7 * t23));
+        let t61 = t58 * t58;
+        let t62 = mul_add(-t54, t54, -t61);
+        let t63 = t53 * t54;
+        let t64 = t40 + t63;
+        let t65 = t63 - t40;
+        let t66 = mul_add(-t53, t53, -t61);
+        let t67 = mul_add(t53, t58, -t60);
+        let t68 = mul_add(t54, t58, t59);
+        let t69 = mul_add(-t8, t58, t9 * t53);
+        let t70 = mul_add(-t9, t58, -t8 * t53);
+        let t71 = qd[5] + t54;
+        let t72 = mul_add(qd[5], t70, mul_add(t8, t40, t9 * t59));
+        let t73 = mul_add(-qd[5], t69, mul_add(-t8, t59, t9 * t40));
+        let t74 = t71 * t71;
+        let t75 = mul_add(-t70, t70, -t74);
+        let t76 = t69 * t70;
+        let t77 = t76 - t60;
+        let t78 = t76 + t60;
+        let t79 = mul_add(-t69, t69, -t74);
+        let t80 = mul_add(t69, t71, -t73);
+        let t81 = mul_add(t70, t71, t72);
+        let t82 = mul_add(p.a2, t11, 9.81 * t0);
+        let t83 = mul_add(p.a2, qd[0] * t12, 9.81);
+        let t84 = t1 * t83;
+        let t85 = mul_add(t2, t84, t3 * t82);
+        let t86 = mul_add(t3, t84, -t2 * t82);
+        let t87 = mul_add(p.d3, t35, mul_add(p.a3, t26, t85));
+        let t88 = t15 * t18;
+        let t89 = mul_add(p.d3, t36, mul_add(p.a3, t88, t86));
+        let t90 = mul_add(p.d4, t57, t89);
+        let t91 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t92 = t8 * prepared[3];
+        let t93 = mul_add(t9, prepared[2], t92);
+        let t94 = t9 * prepared[3];
+        let t95 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t96 = mul_add(-t8, prepared[2], t94);
+        let t97 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t98 = t92 * t9;
+        let t99 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t100 = prepared[6] + t99;
+        let t101 = mul_add(t9, t93, t98 + prepared[7]);
+        let t102 = t95 - prepared[9];
+        let t103 = mul_add(-t8, t93, mul_add(t94, t9, prepared[10]));
+        let t104 = prepared[11] + t97;
+        let t105 = t7 * t100;
+        let t106 = mul_add(-t6, prepared[12], t105);
+        let t107 = t6 * t100;
+        let t108 = mul_add(t7, prepared[12], t107);
+        let t109 = t6 * t102;
+        let t110 = mul_add(t7, t101, -t109);
+        let t111 = t7 * t102;
+        let t112 = t6 * prepared[13];
+        let t113 = t111 - t112;
+        let t114 = mul_add(-t6, t104, t7 * t103);
+        let t115 = mul_add(t6, t101, t111);
+        let t116 = t7 * prepared[13];
+        let t117 = t109 + t116;
+        let t118 = t108 * prepared[14];
+        let t119 = mul_add(-t8, t96, prepared[8] - t98);
+        let t120 = t118 + t119;
+        let t121 = p.d4 * t91;
+        let t122 = prepared[15] + t106;
+        let t123 = prepared[16] - t91;
+        let t124 = mul_add(-t6, t113, mul_add(t7, t110, t118 + prepared[17]));
+        let t125 = prepared[19] - t114;
+        let t126 = mul_add(
+            -p.d4,
+            t106,
+            mul_add(t7, t113, mul_add(t6, t110, -prepared[20])),
+        );
+        let t127 = mul_add(-t7, t104, -t6 * t103);
+        let t128 = t121 + prepared[21] + t127;
+        let t129 = t5 * t122;
+        let t130 = mul_add(-t4, t123, t129);
+        let t131 = t4 * t122;
+        let t132 = mul_add(-t5, t123, -t131);
+        let t133 = t4 * t125;
+        let t134 = mul_add(t5, t124, -t133);
+        let t135 = t5 * t125;
+        let t136 = mul_add(-t4, t120, t135);
+        let t137 = mul_add(-t4, t128, t5 * t126);
+        let t138 = mul_add(-t4, t124, -t135);
+        let t139 = mul_add(-t5, t120, -t133);
+        let t140 = t4 * t138;
+        let t141 = t5 * t139;
+        let t142 = t130 * prepared[22];
+        let t143 = t132 * prepared[23];
+        let t144 = mul_add(t7, t117, mul_add(t6, t115, prepared[18]));
+        let t145 = t142 + t143 + t144;
+        let t146 = prepared[24] + t130;
+        let t147 = prepared[25] + t108;
+        let t148 = mul_add(-t4, t136, mul_add(t5, t134, t143 + prepared[26]));
+        let t149 = mul_add(-p.a3, t108, prepared[28] + t137);
+        let t150 = mul_add(
+            -p.d3,
+            t130,
+            mul_add(-p.a3, t132, mul_add(-t5, t136, mul_add(-t4, t134, prepared[29]))),
+        );
+        let t151 = mul_add(-t5, t128, -t4 * t126);
+        let t152 = mul_add(-p.d3, t108, prepared[30] + t151);
+        let t153 = t3 * t146;
+        let t154 = mul_add(-t2, t147, t153);
+        let t155 = mul_add(t3, t147, t2 * t146);
+        let t156 = t2 * t149;
+        let t157 = mul_add(t3, t148, -t156);
+        let t158 = t3 * t149;
+        let t159 = mul_add(-t2, t145, t158);
+        let t160 = mul_add(-t2, t152, t3 * t150);
+        let t161 = mul_add(t2, t148, t158);
+        let t162 = mul_add(t3, t145, t156);
+        let t163 = mul_add(t3, t152, t2 * t150);
+        let t164 = t154 * prepared[31];
+        let t165 = mul_add(t3, t162, mul_add(t2, t161, t164));
+        let t166 = mul_add(-t2, t159, mul_add(t3, t157, prepared[34]));
+        let t167 = mul_add(
+            -p.a2,
+            t155,
+            mul_add(t3, t159, mul_add(t2, t157, -prepared[36])),
+        );
+        let t168 = mul_add(-p.a2, t132, prepared[37] + t160);
+        let t169 = t163 - prepared[38];
+        let t170 = mul_add(t0, t166, t1 * t167);
+        let t171 = mul_add(t1, t165, t0 * t167);
+        let t172 = prepared[40] - t108;
+        let t173 = mul_add(t2, t172, t153);
+        let t174 = prepared[41] + t91;
+        let t175 = mul_add(t5, t174, -t131);
+        let t176 = mul_add(-t4, t174, -t129);
+        let t177 = mul_add(-p.a3, t176, mul_add(p.d3, t175, t144));
+        let t178 = mul_add(-t2, t177, t3 * t137);
+        let t179 = mul_add(-p.a2, t176, mul_add(t3, t177, t2 * t137));
+        let t180 = mul_add(t7, prepared[42], -t107);
+        let t181 = mul_add(t6, prepared[42], t105);
+        let t182 = mul_add(p.d4, t180, -t119);
+        let t183 = mul_add(-p.d3, t181, mul_add(-t4, t182, t5 * t114));
+        let t184 = mul_add(p.a3, t4, p.d3 * t5);
+        let t185 = mul_add(t180, t184, -t127);
+        let t186 = mul_add(t3, t181, t2 * t5 * t180);
+        let t187 = mul_add(-t2, t185, t3 * t183);
+        let t188 = mul_add(p.a2, t4 * t180, mul_add(t3, t185, t2 * t183));
+        let t189 = -t99;
+        let t190 = mul_add(t6, t95, t116);
+        let t191 = mul_add(p.d4, t189, mul_add(t7, t95, -t112));
+        let t192 = mul_add(t121, t7, -t97);
+        let t193 = t7 * t91;
+        let t194 = mul_add(t4, t189, t5 * t193);
+        let t195 = mul_add(-t4, t193, t5 * t189);
+        let t196 = t6 * t91;
+        let t197 = mul_add(-p.d3, t196, mul_add(-t4, t192, t5 * t191));
+        let t198 = mul_add(-p.a3, t195, mul_add(p.d3, t194, t190));
+        let t199 = mul_add(p.a3, t196, mul_add(-t5, t192, -t4 * t191));
+        let t200 = mul_add(t3, t196, t2 * t194);
+        let t201 = mul_add(-t2, t198, t3 * t197);
+        let t202 = mul_add(-p.a2, t195, mul_add(t3, t198, t2 * t197));
+        let t203 = mul_add(p.a2, t200, t199);
+        let t204 = mul_add(t1, t202, t0 * t201);
+        let t205 = t1 * prepared[36];
+        let t206 = mul_add(t0, prepared[34], -t205);
+        let t207 = mul_add(qd[0], t206, qd[1] * prepared[37]);
+        let t208 = mul_add(-qd[1], prepared[38], -prepared[36] * t12);
+        let t209 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t210 = mul_add(qd[0], t209, qd[1] * prepared[43]);
+        let t211 = mul_add(
+            t19,
+            prepared[29],
+            mul_add(t18, prepared[28], t15 * prepared[26]),
+        );
+        let t212 = mul_add(t19, prepared[30], t15 * prepared[28]);
+        let t213 = mul_add(
+            t19,
+            prepared[27],
+            mul_add(t18, prepared[30], t15 * prepared[29]),
+        );
+        let t214 = t12 * qd[1];
+        let t215 = mul_add(prepared[31], t214, mul_add(p.d3, t37, p.a3 * t30));
+        let t216 = mul_add(
+            -t38,
+            prepared[20],
+            mul_add(t34, prepared[19], t33 * prepared[17]),
+        );
+        let t217 = mul_add(t38, prepared[21], t33 * prepared[19]);
+        let t218 = mul_add(
+            -t33,
+            prepared[20],
+            mul_add(t38, prepared[18], t34 * prepared[21]),
+        );
+        let t219 = mul_add(
+            -t54,
+            prepared[9],
+            mul_add(t58, prepared[10], t53 * prepared[7]),
+        );
+        let t220 = mul_add(-t53, prepared[9], t58 * prepared[11]);
+        let t221 = mul_add(
+            t58,
+            prepared[8],
+            mul_add(t54, prepared[11], t53 * prepared[10]),
+        );
+        let t222 = mul_add(t77, prepared[1], t75 * prepared[0]);
+        let t223 = mul_add(t79, prepared[1], t78 * prepared[0]);
+        let t224 = mul_add(
+            -t71,
+            prepared[5],
+            mul_add(-t70, prepared[3], t69 * prepared[2]),
+        );
+        let t225 = mul_add(-t71, prepared[4], -t69 * prepared[3]);
+        let t226 = mul_add(
+            -t70,
+            prepared[4],
+            mul_add(-t69, prepared[5], t71 * prepared[13]),
+        );
+        let t227 = mul_add(
+            -t8,
+            t223,
+            mul_add(t9, t222, mul_add(t64, prepared[12], t62 * prepared[6])),
+        );
+        let t228 = mul_add(
+            t81,
+            prepared[1],
+            mul_add(t80, prepared[0], mul_add(t66, prepared[12], t65 * prepared[6])),
+        );
+        let t229 = mul_add(
+            -t9,
+            t223,
+            mul_add(-t8, t222, mul_add(t68, prepared[12], t67 * prepared[6])),
+        );
+        let t230 = mul_add(-t6, t228, t7 * t227);
+        let t231 = mul_add(t45, prepared[16], mul_add(t43, prepared[15], t230));
+        let t232 = mul_add(t48, prepared[16], mul_add(t46, prepared[15], -t229));
+        let t233 = mul_add(
+            t7,
+            t228,
+            mul_add(t6, t227, mul_add(t52, prepared[16], t50 * prepared[15])),
+        );
+        let t234 = mul_add(-t4, t232, t5 * t231);
+        let t235 = mul_add(-t5, t232, -t4 * t231);
+        let t236 = mul_add(prepared[25], t88, mul_add(t26, prepared[24], t234));
+        let t237 = mul_add(t28, prepared[25], mul_add(prepared[24], t88, t233));
+        let t238 = mul_add(t32, prepared[25], mul_add(t30, prepared[24], t235));
+        let t239 = mul_add(t3, t237, t2 * t236);
+        let t240 = mul_add(-t4, t215, t5 * t87);
+        let t241 = mul_add(-t5, t215, -t4 * t87);
+        let t242 = mul_add(p.d4, t55, t240);
+        let t243 = mul_add(p.d4, t56, t241);
+        let t244 = mul_add(t7, t242, t6 * t90);
+        let t245 = mul_add(-t6, t242, t7 * t90);
+        let t246 = mul_add(t8, t243, t9 * t244);
+        let t247 = mul_add(-t8, t244, t9 * t243);
+        let t248 = mul_add(
+            prepared[1],
+            t245,
+            mul_add(
+                -t71,
+                t225,
+                mul_add(
+                    t70,
+                    t226,
+                    mul_add(
+                        -t60,
+                        prepared[5],
+                        mul_add(-t73, prepared[3], t72 * prepared[2]),
+                    ),
+                ),
+            ),
+        );
+        let t249 = mul_add(
+            -prepared[0],
+            t245,
+            mul_add(
+                -t69,
+                t226,
+                mul_add(t71, t224, mul_add(-t60, prepared[4], -t72 * prepared[3])),
+            ),
+        );
+        let t250 = mul_add(
+            -t8,
+            t249,
+            mul_add(
+                t9,
+                t248,
+                mul_add(
+                    -prepared[12],
+                    t243,
+                    mul_add(
+                        -t58,
+                        t220,
+                        mul_add(
+                            t54,
+                            t221,
+                            mul_add(
+                                -t40,
+                                prepared[10],
+                                mul_add(-t60, prepared[9], t59 * prepared[7]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t251 = mul_add(
+            -prepared[1],
+            t246,
+            mul_add(
+                prepared[0],
+                t247,
+                mul_add(
+                    -t70,
+                    t224,
+                    mul_add(
+                        t69,
+                        t225,
+                        mul_add(
+                            -t73,
+                            prepared[4],
+                            mul_add(-t72, prepared[5], t60 * prepared[13]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t252 = mul_add(
+            prepared[6],
+            t243,
+            mul_add(
+                -t53,
+                t221,
+                mul_add(
+                    t58,
+                    t219,
+                    mul_add(-t40, prepared[11], mul_add(-t59, prepared[9], t251)),
+                ),
+            ),
+        );
+        let t253 = mul_add(
+            -t6,
+            t252,
+            mul_add(
+                t7,
+                t250,
+                mul_add(
+                    t89,
+                    prepared[16],
+                    mul_add(
+                        p.d4,
+                        t229,
+                        mul_add(
+                            -t38,
+                            t217,
+                            mul_add(
+                                t34,
+                                t218,
+                                mul_add(
+                                    -t23,
+                                    prepared[20],
+                                    mul_add(t40, prepared[19], t39 * prepared[17]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t254 = mul_add(
+            t9,
+            t249,
+            mul_add(
+                t8,
+                t248,
+                mul_add(
+                    prepared[12],
+                    t244,
+                    mul_add(
+                        -prepared[6],
+                        t245,
+                        mul_add(
+                            t54,
+                            t219,
+                            mul_add(
+                                -t53,
+                                t220,
+                                mul_add(
+                                    t40,
+                                    prepared[8],
+                                    mul_add(-t60, prepared[11], -t59 * prepared[10]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t255 = mul_add(
+            -t89,
+            prepared[15],
+            mul_add(
+                p.d4,
+                t230,
+                mul_add(
+                    -t33,
+                    t218,
+                    mul_add(
+                        t38,
+                        t216,
+                        mul_add(t23, prepared[21], mul_add(t39, prepared[19], t254)),
+                    ),
+                ),
+            ),
+        );
+        let t256 = mul_add(
+            -t4,
+            t255,
+            mul_add(
+                t5,
+                t253,
+                mul_add(
+                    prepared[44],
+                    t214,
+                    mul_add(
+                        -p.d3,
+                        t233,
+                        mul_add(
+                            -t19,
+                            t212,
+                            mul_add(
+                                t18,
+                                t213,
+                                mul_add(t23, prepared[28], t21 * prepared[26]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t257 = mul_add(
+            t7,
+            t252,
+            mul_add(
+                t6,
+                t250,
+                mul_add(
+                    -prepared[16],
+                    t240,
+                    mul_add(
+                        prepared[15],
+                        t241,
+                        mul_add(
+                            -t34,
+                            t216,
+                            mul_add(
+                                t33,
+                                t217,
+                                mul_add(
+                                    -t39,
+                                    prepared[20],
+                                    mul_add(t23, prepared[18], t40 * prepared[21]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t258 = mul_add(
+            -prepared[45],
+            t214,
+            mul_add(
+                -p.a3,
+                t235,
+                mul_add(
+                    p.d3,
+                    t234,
+                    mul_add(
+                        -t15,
+                        t213,
+                        mul_add(t19, t211, mul_add(t21, prepared[28], t257)),
+                    ),
+                ),
+            ),
+        );
+        let t259 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t260 = mul_add(qd[1], t259, t1 * t210);
+        let t261 = mul_add(
+            qd[0],
+            t260,
+            mul_add(-t2, t258, mul_add(t3, t256, -qd[1] * t208)),
+        );
+        let t262 = mul_add(-t0, t210, -qd[1] * t205);
+        let t263 = mul_add(
+            qd[0],
+            t262,
+            mul_add(t3, t258, mul_add(t2, t256, mul_add(-p.a2, t238, qd[1] * t207))),
+        );
+        let t264 = tau[5] - t251;
+        let t265 = t97 * prepared[65];
+        let t266 = mul_add(-t97, t265, t119);
+        let t267 = mul_add(-t190, t265, -t127);
+        let t268 = mul_add(p.a3, t181, mul_add(-t5, t182, -t4 * t114));
+        let t269 = mul_add(-t199, t265, t268);
+        let t270 = mul_add(-t203, t265, mul_add(p.a2, t186, t268));
+        let t271 = mul_add(-t204, t265, mul_add(t1, t188, t0 * t187));
+        let t272 = 1.0 / t266;
+        let t273 = t190 * prepared[65];
+        let t274 = t267 * t272;
+        let t275 = mul_add(-t267, t274, mul_add(-t190, t273, t144));
+        let t276 = mul_add(-t269, t274, mul_add(-t199, t273, t151));
+        let t277 = mul_add(
+            -t270,
+            t274,
+            mul_add(-t203, t273, mul_add(p.a2, t2 * t175, t151)),
+        );
+        let t278 = mul_add(
+            -t271,
+            t274,
+            mul_add(-t204, t273, mul_add(t1, t179, t0 * t178)),
+        );
+        let t279 = 1.0 / t275;
+        let t280 = t142 - t140 - t141 + prepared[27];
+        let t281 = t199 * prepared[65];
+        let t282 = t269 * t272;
+        let t283 = t276 * t279;
+        let t284 = mul_add(
+            -t276,
+            t283,
+            mul_add(-t269, t282, mul_add(-t199, t281, t280)),
+        );
+        let t285 = mul_add(
+            -t277,
+            t283,
+            mul_add(-t270, t282, mul_add(-t203, t281, mul_add(p.a2, t173, t280))),
+        );
+        let t286 = mul_add(
+            -t278,
+            t283,
+            mul_add(-t271, t282, mul_add(-t204, t281, mul_add(t1, t163, t0 * t160))),
+        );
+        let t287 = 1.0 / t284;
+        let t288 = t203 * prepared[65];
+        let t289 = t270 * t272;
+        let t290 = t277 * t279;
+        let t291 = t285 * t287;
+        let t292 = mul_add(
+            -t285,
+            t291,
+            mul_add(
+                -t277,
+                t290,
+                mul_add(
+                    -t270,
+                    t289,
+                    mul_add(-t203, t288, t142 - t140 - t141 + t164 + prepared[35]),
+                ),
+            ),
+        );
+        let t293 = mul_add(
+            -t286,
+            t291,
+            mul_add(
+                -t278,
+                t290,
+                mul_add(-t271, t289, mul_add(-t204, t288, mul_add(t1, t169, t0 * t168))),
+            ),
+        );
+        let t294 = 1.0 / t292;
+        let t295 = t204 * prepared[65];
+        let t296 = t271 * t272;
+        let t297 = t278 * t279;
+        let t298 = t286 * t287;
+        let t299 = t293 * t294;
+        let t300 = mul_add(
+            -t293,
+            t299,
+            mul_add(
+                -t286,
+                t298,
+                mul_add(
+                    -t278,
+                    t297,
+                    mul_add(
+                        -t271,
+                        t296,
+                        mul_add(
+                            -t204,
+                            t295,
+                            mul_add(t1, t171, mul_add(t0, t170, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t301 = mul_add(-t264, t265, tau[4] + t254);
+        let t302 = mul_add(-t301, t274, mul_add(-t264, t273, tau[3] - t257));
+        let t303 = mul_add(
+            t5,
+            t255,
+            mul_add(
+                t4,
+                t253,
+                mul_add(
+                    t85,
+                    prepared[25],
+                    mul_add(
+                        -t86,
+                        prepared[24],
+                        mul_add(
+                            -p.a3,
+                            t233,
+                            mul_add(
+                                t18,
+                                t211,
+                                mul_add(
+                                    -t15,
+                                    t212,
+                                    mul_add(-t23, prepared[30], -t21 * prepared[29]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t304 = mul_add(
+            -t302,
+            t283,
+            mul_add(-t301, t282, mul_add(-t264, t281, tau[2] + t303)),
+        );
+        let t305 = mul_add(-t0, prepared[38], -t1 * prepared[37]);
+        let t306 = mul_add(qd[1], t305, mul_add(t1, t207, -t0 * t208));
+        let t307 = mul_add(
+            qd[0],
+            t306,
+            mul_add(
+                -t304,
+                t291,
+                mul_add(
+                    -t302,
+                    t290,
+                    mul_add(
+                        -t301,
+                        t289,
+                        mul_add(
+                            -t264,
+                            t288,
+                            mul_add(
+                                -t1,
+                                prepared[49],
+                                mul_add(
+                                    t0,
+                                    prepared[48],
+                                    mul_add(-p.a2, t239, tau[1] + t303),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t308 = mul_add(
+            -t307,
+            t299,
+            mul_add(
+                -t304,
+                t298,
+                mul_add(
+                    -t302,
+                    t297,
+                    mul_add(
+                        -t301,
+                        t296,
+                        mul_add(
+                            -t264,
+                            t295,
+                            mul_add(-t1, t263, mul_add(-t0, t261, tau[0])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t309 = 1.0 / t300;
+        let t310 = t308 * t309;
+        let t311 = t293 * t308 / (t292 * t300);
+        let t312 = mul_add(t307, t294, -t311);
+        let t313 = t286 * t308 / (t284 * t300);
+        let t314 = mul_add(-t285, t312, t304);
+        let t315 = mul_add(t287, t314, -t313);
+        let t316 = t278 * t308 / (t275 * t300);
+        let t317 = mul_add(-t277, t312, mul_add(-t276, t315, t302));
+        let t318 = mul_add(t279, t317, -t316);
+        let t319 = t271 * t308 / (t266 * t300);
+        let t320 = mul_add(
+            -t270,
+            t312,
+            mul_add(-t269, t315, mul_add(-t267, t318, t301)),
+        );
+        let t321 = mul_add(t272, t320, -t319);
+        let t322 = mul_add(
+            -t310,
+            t204,
+            mul_add(
+                -t203,
+                t312,
+                mul_add(-t199, t315, mul_add(-t190, t318, mul_add(-t97, t321, t264))),
+            ),
+        );
+        let t323 = prepared[65] * t322;
+        let v = prepared[13];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t266;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t275;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t284;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t292;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t300;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t310;
+        out[1] = t312;
+        out[2] = t315;
+        out[3] = t318;
+        out[4] = t321;
+        out[5] = t323;
+        Ok(())
     }
 }
 impl MassMatrixDot<6> for Puma560 {

@@ -310,6 +310,7 @@ impl Dynamics<3> for QuickReturn {
         0.0
     }
 }
+impl ForwardDynamics<3> for QuickReturn {}
 impl MassMatrixDot<3> for QuickReturn {
     /// `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(

@@ -381,6 +381,7 @@ impl Dynamics<4> for Rssp {
         t4
     }
 }
+impl ForwardDynamics<4> for Rssp {}
 impl MassMatrixDot<4> for Rssp {
     /// `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(

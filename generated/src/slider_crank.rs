@@ -286,6 +286,7 @@ impl Dynamics<2> for SliderCrank {
         t3
     }
 }
+impl ForwardDynamics<2> for SliderCrank {}
 impl MassMatrixDot<2> for SliderCrank {
     /// `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(

@@ -445,6 +445,7 @@ impl Dynamics<3> for Toggle {
         0.0
     }
 }
+impl ForwardDynamics<3> for Toggle {}
 impl MassMatrixDot<3> for Toggle {
     /// `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(

@@ -128,12 +128,12 @@ impl Default for YasukawaHeavyParams {
 ///
 /// `yasukawa_heavy`: 3 degrees of freedom, `q = [q1, q2, q3]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 32 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 33 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct YasukawaHeavy {
     params: YasukawaHeavyParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 32],
+    prepared: [f64; 33],
 }
 impl YasukawaHeavy {
     /// Number of generalized coordinates.
@@ -165,7 +165,7 @@ impl Default for YasukawaHeavy {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &YasukawaHeavyParams) -> [f64; 32] {
+fn prepare(p: &YasukawaHeavyParams) -> [f64; 33] {
     let t0 = p.l1 + p.cy1;
     let t1 = mul_add(p.cz1, p.cz1, p.cx1 * p.cx1);
     let t2 = p.m2 * p.cx2;
@@ -219,6 +219,7 @@ fn prepare(p: &YasukawaHeavyParams) -> [f64; 32] {
     let t50 = 2.0 * t21;
     let t51 = -p.l2;
     let t52 = -p.l3;
+    let t53 = 1.0 / t20;
     [
         t12,
         t13,
@@ -252,6 +253,7 @@ fn prepare(p: &YasukawaHeavyParams) -> [f64; 32] {
         t50,
         t51,
         t52,
+        t53,
     ]
 }
 impl Mechanism<3> for YasukawaHeavy {
@@ -675,6 +677,190 @@ impl Dynamics<3> for YasukawaHeavy {
             ),
         );
         t8
+    }
+}
+impl ForwardDynamics<3> for YasukawaHeavy {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 247, ltdl, b = C q̇ + G + F: 257).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 3>,
+        qd: &SVector<f64, 3>,
+        tau: &SVector<f64, 3>,
+        out: &mut SVector<f64, 3>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[1]);
+        let (t2, t3) = sin_cos(q[2]);
+        let t4 = t1 * qd[0];
+        let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
+        let t6 = t0 * qd[0];
+        let t7 = t3 * t6;
+        let t8 = t2 * t4;
+        let t9 = t7 + t8;
+        let t10 = t3 * t4;
+        let t11 = t2 * t6;
+        let t12 = t10 - t11;
+        let t13 = qd[1] + qd[2];
+        let t14 = t10 - t11;
+        let t15 = mul_add(qd[1], t14, qd[2] * t12);
+        let t16 = -t8 - t7;
+        let t17 = mul_add(qd[1], t16, -qd[2] * t9);
+        let t18 = t13 * t13;
+        let t19 = mul_add(-t12, t12, -t18);
+        let t20 = mul_add(-t9, t9, -t18);
+        let t21 = mul_add(t9, t13, -t17);
+        let t22 = mul_add(t12, t13, t15);
+        let t23 = mul_add(p.l2, t5, 9.81 * t0);
+        let t24 = mul_add(p.l2, qd[0] * t6, 9.81);
+        let t25 = t1 * t24;
+        let t26 = mul_add(t2, t25, t3 * t23);
+        let t27 = mul_add(t3, t25, -t2 * t23);
+        let t28 = mul_add(-t2, prepared[1], t3 * prepared[0]);
+        let t29 = mul_add(t3, prepared[1], t2 * prepared[0]);
+        let t30 = t2 * prepared[3];
+        let t31 = mul_add(t3, prepared[2], -t30);
+        let t32 = t3 * prepared[3];
+        let t33 = mul_add(-t2, prepared[5], t3 * prepared[4]);
+        let t34 = mul_add(t2, prepared[2], t32);
+        let t35 = mul_add(t3, prepared[5], t2 * prepared[4]);
+        let t36 = t30 * t3;
+        let t37 = t28 * prepared[6];
+        let t38 = mul_add(t2, t34, t36 + t37);
+        let t39 = mul_add(t3, t31, prepared[9] - t36);
+        let t40 = mul_add(-p.l2, t29, mul_add(t32, t3, mul_add(t2, t31, prepared[11])));
+        let t41 = prepared[12] + t33;
+        let t42 = prepared[13] + t35;
+        let t43 = mul_add(t0, t39, t1 * t40);
+        let t44 = mul_add(t1, t38, t0 * t40);
+        let t45 = mul_add(p.l2, t28, prepared[15]);
+        let t46 = mul_add(t1, t35, t0 * t33);
+        let t47 = t1 * prepared[11];
+        let t48 = mul_add(t0, prepared[9], t47);
+        let t49 = mul_add(qd[0], t48, qd[1] * prepared[12]);
+        let t50 = mul_add(qd[1], prepared[13], prepared[11] * t6);
+        let t51 = mul_add(t1, prepared[13], t0 * prepared[12]);
+        let t52 = mul_add(qd[0], t51, qd[1] * prepared[16]);
+        let t53 = t9 * t12;
+        let t54 = mul_add(prepared[1], t53, t19 * prepared[0]);
+        let t55 = mul_add(t20, prepared[1], prepared[0] * t53);
+        let t56 = mul_add(t22, prepared[1], t21 * prepared[0]);
+        let t57 = mul_add(t13, prepared[4], mul_add(t12, prepared[3], t9 * prepared[2]));
+        let t58 = mul_add(t13, prepared[5], t9 * prepared[3]);
+        let t59 = mul_add(
+            t13,
+            prepared[15],
+            mul_add(t12, prepared[5], t9 * prepared[4]),
+        );
+        let t60 = t6 * qd[1];
+        let t61 = mul_add(
+            prepared[17],
+            t60,
+            mul_add(
+                -t13,
+                t58,
+                mul_add(t12, t59, mul_add(t17, prepared[3], t15 * prepared[2])),
+            ),
+        );
+        let t62 = mul_add(
+            -prepared[18],
+            t60,
+            mul_add(-t9, t59, mul_add(t13, t57, t15 * prepared[3])),
+        );
+        let t63 = mul_add(t3, t55, t2 * t54);
+        let t64 = mul_add(-t0, prepared[11], t1 * prepared[9]);
+        let t65 = mul_add(qd[1], t64, t1 * t52);
+        let t66 = mul_add(qd[0], t65, mul_add(-t2, t62, mul_add(t3, t61, -qd[1] * t50)));
+        let t67 = mul_add(-t0, t52, qd[1] * t47);
+        let t68 = mul_add(
+            qd[0],
+            t67,
+            mul_add(-p.l2, t56, mul_add(t3, t62, mul_add(t2, t61, qd[1] * t49))),
+        );
+        let t69 = mul_add(
+            t26,
+            prepared[1],
+            mul_add(
+                -t27,
+                prepared[0],
+                mul_add(
+                    t12,
+                    t57,
+                    mul_add(-t9, t58, mul_add(-t17, prepared[5], -t15 * prepared[4])),
+                ),
+            ),
+        );
+        let t70 = mul_add(-p.fv3, qd[2], tau[2] + t69);
+        let t71 = t45 * prepared[32];
+        let t72 = mul_add(-t45, t71, t37 + prepared[10]);
+        let t73 = mul_add(-t46, t71, mul_add(t1, t42, t0 * t41));
+        let t74 = 1.0 / t72;
+        let t75 = t46 * prepared[32];
+        let t76 = t73 * t74;
+        let t77 = mul_add(
+            -t73,
+            t76,
+            mul_add(-t46, t75, mul_add(t1, t44, mul_add(t0, t43, prepared[14]))),
+        );
+        let t78 = mul_add(t0, prepared[13], -t1 * prepared[12]);
+        let t79 = mul_add(qd[1], t78, mul_add(t1, t49, -t0 * t50));
+        let t80 = mul_add(
+            qd[0],
+            t79,
+            mul_add(
+                -t70,
+                t71,
+                mul_add(
+                    -t1,
+                    prepared[22],
+                    mul_add(
+                        t0,
+                        prepared[21],
+                        mul_add(-p.l2, t63, mul_add(-p.fv2, qd[1], tau[1] + t69)),
+                    ),
+                ),
+            ),
+        );
+        let t81 = mul_add(
+            -t80,
+            t76,
+            mul_add(
+                -t70,
+                t75,
+                mul_add(-t1, t68, mul_add(-t0, t66, mul_add(-p.fv1, qd[0], tau[0]))),
+            ),
+        );
+        let t82 = 1.0 / t77;
+        let t83 = t81 * t82;
+        let t84 = t73 * t81 / (t72 * t77);
+        let t85 = mul_add(t80, t74, -t84);
+        let t86 = mul_add(-t83, t46, mul_add(-t45, t85, t70));
+        let t87 = prepared[32] * t86;
+        let v = prepared[15];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t72;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t77;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t83;
+        out[1] = t85;
+        out[2] = t87;
+        Ok(())
     }
 }
 impl MassMatrixDot<3> for YasukawaHeavy {

@@ -5,6 +5,7 @@
 
 pub use crate::constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use crate::factor::{Factorizations, Ldlt, NotPositiveDefinite};
+pub use crate::forward::ForwardDynamics;
 pub use crate::kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use crate::math::{
     abs, acos, asin, atan2, cos, exp, ln, mul_add, powf, sign, sin, sin_cos, sqrt, tan, tanh,

@@ -53,6 +53,7 @@ pub mod constrained;
 pub mod control;
 pub mod excitation;
 pub mod factor;
+pub mod forward;
 pub mod identify;
 pub mod kinematics;
 pub mod math;
@@ -67,6 +68,7 @@ pub mod trajectory;
 
 pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
+pub use forward::ForwardDynamics;
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
 pub use nalgebra;

@@ -100,5 +100,7 @@ pub(super) fn derive_mechanism(
         frames: Vec::new(),
         tasks: Vec::new(),
         constraints: Some(cq),
+        // Not a joint tree: the numeric default of `ForwardDynamics`.
+        forward_dynamics: None,
     }
 }

@@ -12,6 +12,7 @@
 //! - `christoffel`: `Ṁ` and the skew form `C = ½(Ṁ + S)` from memoised partial derivatives
 //!   `∂M/∂q_k` (`partials`) or one forward-mode rate pass (`rates`), or `C` by the recursion
 //!   over the tree (`coriolis`) and `Ṁ = C + Cᵀ`, whichever costs less;
+//! - `forward`: forward dynamics `q̈ = M⁻¹(τ − b)` by `M = LᵀDL` from the tips;
 //! - `energy`: kinetic energy from classical origin velocities, potential energy;
 //! - `frames`, `tasks`: link-frame poses, geometric Jacobians and task maps;
 //! - `mechanism`, `pose_body`, `constraints`: closed chains from first principles.
@@ -29,6 +30,7 @@ mod coriolis;
 mod coriolis_tests;
 mod crba;
 mod energy;
+pub mod forward;
 mod frames;
 pub mod grouping;
 mod mechanism;
@@ -59,6 +61,8 @@ pub struct Options {
     pub standard_parameters: bool,
     /// Leave `Ṁ` and `C` empty (no `n³` partials) when nothing selected needs them.
     pub skip_christoffel: bool,
+    /// Build the forward dynamics ([`Quantities::forward_dynamics`]).
+    pub forward_dynamics: bool,
 }
 
 /// The symbolic quantities of one mechanism, all nodes of one graph.
@@ -84,6 +88,8 @@ pub struct Quantities {
     pub tasks: Vec<TaskQuantities>,
     /// Holonomic constraints of a closed-chain mechanism.
     pub constraints: Option<ConstraintQuantities>,
+    /// `q̈(q, q̇, τ)` of a joint tree, if [`Options::forward_dynamics`].
+    pub forward_dynamics: Option<forward::ForwardQuantities>,
 }
 
 /// One step of a closed-form dependent solution: constraint `A sin p + B cos p + C = 0` (or
@@ -237,6 +243,20 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         constraints::reduced_dynamics(g, &mut cq, &mass_matrix, &coriolis_matrix, &gravity_torque);
         cq
     });
+    // Last, so that its trial candidates and nodes cannot reorder any other quantity's sums.
+    let forward_dynamics = opts.forward_dynamics.then(|| {
+        let terms = forward::Terms {
+            bs: &bs,
+            order,
+            inp: &inp,
+            gravity,
+            mass_matrix: &mass_matrix,
+            coriolis_vector: &coriolis_vector,
+            gravity_torque: &gravity_torque,
+            friction: &friction,
+        };
+        forward::forward_dynamics(g, &terms)
+    });
 
     Quantities {
         dof: n,
@@ -252,5 +272,6 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         frames,
         tasks,
         constraints,
+        forward_dynamics,
     }
 }

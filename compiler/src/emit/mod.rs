@@ -9,6 +9,7 @@ pub mod checks;
 mod common_factor;
 mod factor;
 mod fma;
+mod forward;
 mod inline;
 mod ir;
 mod kinematics;
@@ -385,6 +386,15 @@ pub fn emit(
         group.push(item);
     }
 
+    // The `ForwardDynamics` impl needs `Dynamics` (its supertrait).
+    let forward_impl = if sel.dynamics {
+        if qs.forward_dynamics.is_some() {
+            tell("forward_dynamics");
+        }
+        forward::emit(model, g, qs, &quote!(#ty), &mut stats)
+    } else {
+        quote!()
+    };
     if sel.coriolis_matrix {
         tell("joint_space_terms");
         fns_c.push(terms_fn(model, g, qs, &vec_ty, &mat_ty, &mut stats));
@@ -609,6 +619,8 @@ pub fn emit(
         }
 
         #dynamics_impl
+
+        #forward_impl
 
         #mass_matrix_dot_impl
 

@@ -35,7 +35,7 @@ pub const RESERVED_MODULES: [&str; 7] = [
 /// generated code uses. A struct of the generated module with one of these names would shadow
 /// them (a struct with named fields lives in the type namespace only, so `Ok`, `Some`, ... do
 /// not clash with the variants the code calls).
-pub const SHADOWED: [&str; 46] = [
+pub const SHADOWED: [&str; 47] = [
     "Constraints",
     "ReducedDynamics",
     "ReducedMap",
@@ -43,6 +43,7 @@ pub const SHADOWED: [&str; 46] = [
     "Factorizations",
     "Ldlt",
     "NotPositiveDefinite",
+    "ForwardDynamics",
     "FrameKinematics",
     "TaskMap",
     "UnknownFrame",
@@ -87,7 +88,7 @@ pub const SHADOWED: [&str; 46] = [
 /// Methods every generated model type has, inherent (`new`, `params`, `set_params`,
 /// `with_params`) or from the runtime traits it implements (including their provided methods):
 /// a task accessor or output method of the same name would clash or shadow them.
-pub const MODEL_METHODS: [&str; 62] = [
+pub const MODEL_METHODS: [&str; 63] = [
     "new",
     "params",
     "set_params",
@@ -134,6 +135,7 @@ pub const MODEL_METHODS: [&str; 62] = [
     "constraint_jacobian_into",
     "first_bad_pivot",
     "forward_dynamics",
+    "forward_dynamics_into",
     "project_velocity",
     "reduced_dynamics_composed",
     "reduced_dynamics_into",

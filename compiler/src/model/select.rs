@@ -11,6 +11,10 @@ use crate::diag::Diagnostic;
 /// The selectable groups, each one trait impl of the generated model type, and what it holds.
 pub const GROUPS: &[(&str, &str)] = &[
     ("dynamics", "`Dynamics`: M, C q̇, G, F, τ and the energies"),
+    (
+        "forward_dynamics",
+        "`ForwardDynamics`: q̈ by the tree's M = LᵀDL (without it, the numeric default)",
+    ),
     ("mass_matrix_dot", "`MassMatrixDot`: Ṁ"),
     (
         "coriolis_matrix",
@@ -44,6 +48,9 @@ pub const TASK_PREFIX: &str = "task:";
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Selection {
     pub dynamics: bool,
+    /// The generated `ForwardDynamics` override (emitted with `dynamics` only; without it the
+    /// impl is empty, the runtime's numeric default).
+    pub forward_dynamics: bool,
     pub mass_matrix_dot: bool,
     pub coriolis_matrix: bool,
     pub factorizations: bool,
@@ -71,6 +78,7 @@ impl Selection {
     fn uniform(model: &Model, on: bool) -> Selection {
         Selection {
             dynamics: on,
+            forward_dynamics: on,
             mass_matrix_dot: on,
             coriolis_matrix: on,
             factorizations: on,
@@ -85,6 +93,7 @@ impl Selection {
     fn uniform_for(s: &Selection, on: bool) -> Selection {
         Selection {
             dynamics: on,
+            forward_dynamics: on,
             mass_matrix_dot: on,
             coriolis_matrix: on,
             factorizations: on,
@@ -106,6 +115,7 @@ impl Selection {
         match item {
             Item::Group(g) => match *g {
                 "dynamics" => self.dynamics = on,
+                "forward_dynamics" => self.forward_dynamics = on,
                 "mass_matrix_dot" => self.mass_matrix_dot = on,
                 "coriolis_matrix" => self.coriolis_matrix = on,
                 "factorizations" => self.factorizations = on,

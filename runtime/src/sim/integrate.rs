@@ -6,7 +6,7 @@ use super::limits::{
 };
 use super::{Log, Plant, SimError, SimFailure};
 use crate::control::Controller;
-use crate::model::Dynamics;
+use crate::forward::ForwardDynamics;
 use core::fmt;
 use nalgebra::SVector;
 
@@ -235,7 +235,7 @@ impl<const N: usize> fmt::Debug for Rk45Options<'_, N> {
 }
 
 /// The plant, the controller and the log of one run.
-struct Loop<'p, 'm, 'c, const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> {
+struct Loop<'p, 'm, 'c, const N: usize, M: ForwardDynamics<N> + ?Sized, C: Controller<N> + ?Sized> {
     plant: &'p Plant<'m, N, M>,
     controller: &'c mut C,
     channels: Option<&'p Channels<N>>,
@@ -244,7 +244,9 @@ struct Loop<'p, 'm, 'c, const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N
     max_rows: usize,
 }
 
-impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_, '_, '_, N, M, C> {
+impl<const N: usize, M: ForwardDynamics<N> + ?Sized, C: Controller<N> + ?Sized>
+    Loop<'_, '_, '_, N, M, C>
+{
     fn torque(
         &mut self,
         t: f64,
@@ -356,7 +358,7 @@ pub fn simulate_rk4<const N: usize, M, C>(
     log_every: f64,
 ) -> Result<Log, SimFailure>
 where
-    M: Dynamics<N> + ?Sized,
+    M: ForwardDynamics<N> + ?Sized,
     C: Controller<N> + ?Sized,
 {
     let opts = Rk4Options {
@@ -388,7 +390,7 @@ pub fn simulate_rk4_with<const N: usize, M, C>(
     opts: &Rk4Options<'_, N>,
 ) -> Result<Log, SimFailure>
 where
-    M: Dynamics<N> + ?Sized,
+    M: ForwardDynamics<N> + ?Sized,
     C: Controller<N> + ?Sized,
 {
     let dt = opts.dt;
@@ -551,7 +553,9 @@ fn error_norm<const N: usize>(
     (sum / count).sqrt()
 }
 
-impl<const N: usize, M: Dynamics<N> + ?Sized, C: Controller<N> + ?Sized> Loop<'_, '_, '_, N, M, C> {
+impl<const N: usize, M: ForwardDynamics<N> + ?Sized, C: Controller<N> + ?Sized>
+    Loop<'_, '_, '_, N, M, C>
+{
     /// A Dormand–Prince step of size `h` from `(t, q, q̇)` with `q̈ = qdd` there (FSAL).
     #[allow(clippy::too_many_arguments)]
     fn dopri_step(
@@ -681,7 +685,7 @@ pub fn simulate_rk45<const N: usize, M, C>(
     opts: &Rk45Options<'_, N>,
 ) -> Result<Log, SimFailure>
 where
-    M: Dynamics<N> + ?Sized,
+    M: ForwardDynamics<N> + ?Sized,
     C: Controller<N> + ?Sized,
 {
     let Rk45Options {

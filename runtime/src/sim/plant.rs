@@ -1,9 +1,9 @@
 //! The simulated robot: a generated model plus terms the controller does not know about.
 
 use super::SimError;
-use crate::model::Dynamics;
+use crate::forward::ForwardDynamics;
 use core::fmt;
-use nalgebra::{Cholesky, SMatrix, SVector};
+use nalgebra::{SMatrix, SVector};
 
 /// The plant of a closed-loop simulation.
 ///
@@ -31,7 +31,7 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 /// assert!(qdd.iter().all(|a| a.is_finite()));
 /// # Ok::<(), iqv_runtime::sim::SimError>(())
 /// ```
-pub struct Plant<'a, const N: usize, M: Dynamics<N> + ?Sized> {
+pub struct Plant<'a, const N: usize, M: ForwardDynamics<N> + ?Sized> {
     /// The rigid-body model that moves.
     pub model: &'a M,
     /// Additional viscous joint friction `b` (N·m·s/rad per joint), on top of the model's own
@@ -41,7 +41,7 @@ pub struct Plant<'a, const N: usize, M: Dynamics<N> + ?Sized> {
     pub disturbance: Option<&'a dyn Fn(f64) -> SVector<f64, N>>,
 }
 
-impl<'a, const N: usize, M: Dynamics<N> + ?Sized> Plant<'a, N, M> {
+impl<'a, const N: usize, M: ForwardDynamics<N> + ?Sized> Plant<'a, N, M> {
     /// The bare model: no extra friction, no disturbance.
     #[must_use]
     pub fn new(model: &'a M) -> Self {
@@ -68,11 +68,11 @@ impl<'a, const N: usize, M: Dynamics<N> + ?Sized> Plant<'a, N, M> {
 
     /// Joint accelerations under the torque `tau` at time `t` and state `(q, q̇)`.
     ///
-    /// Does not allocate (nalgebra's Cholesky on a fixed-size matrix works in place on the
-    /// stack).
+    /// The model's [`ForwardDynamics`] on `τ + τ_dist(t) − b ∘ q̇` (the generated factorization
+    /// for a generated model); does not allocate.
     ///
     /// # Errors
-    /// [`SimError::NotPositiveDefinite`] if the Cholesky factorization of `M(q)` fails;
+    /// [`SimError::NotPositiveDefinite`] if a pivot of `M(q)` is not positive;
     /// [`SimError::NonFinite`] if `M`, the right-hand side or the result is NaN or infinite.
     pub fn forward_dynamics(
         &self,
@@ -81,13 +81,36 @@ impl<'a, const N: usize, M: Dynamics<N> + ?Sized> Plant<'a, N, M> {
         qd: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, SimError> {
+        let mut force = *tau;
+        if let Some(d) = self.disturbance {
+            force += d(t);
+        }
+        force -= self.extra_viscous.component_mul(qd);
+        let mut qdd = SVector::<f64, N>::zeros();
+        let solved = self.model.forward_dynamics_into(q, qd, &force, &mut qdd);
+        let finite = qdd.iter().all(|a| a.is_finite());
+        match solved {
+            Ok(()) if finite => Ok(qdd),
+            // Cold path: the first failing quantity, in the order the checks always had.
+            _ => Err(self.diagnose(t, q, qd, &force)),
+        }
+    }
+
+    /// Why the forward dynamics failed: a non-finite `M(q)`, else a non-finite force
+    /// `τ − C q̇ − G − F` (a diverging velocity), else a failed pivot, else a non-finite `q̈`.
+    fn diagnose(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        force: &SVector<f64, N>,
+    ) -> SimError {
         let mut m = SMatrix::<f64, N, N>::zeros();
         self.model.mass_matrix_into(q, &mut m);
-        SimError::check_finite(t, "plant M(q) (column-major entry)", m.as_slice())?;
-        let mut rhs = *tau;
-        if let Some(d) = self.disturbance {
-            rhs += d(t);
+        if let Err(e) = SimError::check_finite(t, "plant M(q) (column-major entry)", m.as_slice()) {
+            return e;
         }
+        let mut rhs = *force;
         let mut tmp = SVector::<f64, N>::zeros();
         self.model.coriolis_vector_into(q, qd, &mut tmp);
         rhs -= tmp;
@@ -95,27 +118,33 @@ impl<'a, const N: usize, M: Dynamics<N> + ?Sized> Plant<'a, N, M> {
         rhs -= tmp;
         self.model.friction_into(qd, &mut tmp);
         rhs -= tmp;
-        rhs -= self.extra_viscous.component_mul(qd);
         if rhs.iter().any(|x| !x.is_finite()) {
             // Usually a run-away velocity overflowed C q̇ (and turned every joint NaN): name the
             // joint with the fastest velocity, the one that diverged.
             let index = qd.iamax();
-            return Err(SimError::NonFinite {
+            return SimError::NonFinite {
                 t,
                 quantity:
                     "plant force τ − C q̇ − G − F (a diverging velocity: the fastest joint's q̇)",
                 index,
                 value: qd[index],
-            });
+            };
         }
-        let chol = Cholesky::new(m).ok_or(SimError::NotPositiveDefinite { t })?;
-        chol.solve_mut(&mut rhs);
-        SimError::check_finite(t, "plant acceleration q̈", rhs.as_slice())?;
-        Ok(rhs)
+        let mut qdd = SVector::<f64, N>::zeros();
+        if self
+            .model
+            .forward_dynamics_into(q, qd, force, &mut qdd)
+            .is_err()
+        {
+            return SimError::NotPositiveDefinite { t };
+        }
+        SimError::check_finite(t, "plant acceleration q̈", qdd.as_slice())
+            .err()
+            .unwrap_or(SimError::NotPositiveDefinite { t })
     }
 }
 
-impl<const N: usize, M: Dynamics<N> + ?Sized> Clone for Plant<'_, N, M> {
+impl<const N: usize, M: ForwardDynamics<N> + ?Sized> Clone for Plant<'_, N, M> {
     fn clone(&self) -> Self {
         Self {
             model: self.model,
@@ -125,7 +154,7 @@ impl<const N: usize, M: Dynamics<N> + ?Sized> Clone for Plant<'_, N, M> {
     }
 }
 
-impl<const N: usize, M: Dynamics<N> + ?Sized> fmt::Debug for Plant<'_, N, M> {
+impl<const N: usize, M: ForwardDynamics<N> + ?Sized> fmt::Debug for Plant<'_, N, M> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Plant")
             .field("model", &M::NAME)

@@ -1,0 +1,241 @@
+//! Forward dynamics `q̈ = M⁻¹(τ − b)` of a joint tree as one straight-line body.
+//!
+//! Featherstone's `LTDL` factorization (RBDA §6.5): `M = LᵀDL`, eliminating from the tips
+//! (every joint after its descendants), so that `L` has the branch sparsity of the tree (entry
+//! `L_ki` only for `i` an ancestor of `k`): no fill-in, and the structural zeros of `M` between
+//! branches are never touched. Then `Lᵀy = b`, `z = D⁻¹y`, `Lq̈ = z`, each a sweep along the
+//! ancestor chains. It runs on the dynamics graph over `M`'s own nodes, so the body shares all of
+//! `M` and the bias `b = C q̇ + G + F` (the `ID(q, q̇, 0)` of the plan) with nothing recomputed;
+//! the torque `τ` is `Sym::Input(i)`. The `n` pivots `D_k` are returned for the emitter to test
+//! (`> 0`) before anything is written.
+//!
+//! Two forms of the bias are candidates: one Newton–Euler pass with gravity and `q̈ = 0`, or the
+//! sum of the `C q̇` and composite-moment `G` nodes already built; the emitter's exact count of
+//! the whole body (after the prepare rewrite, on a scratch copy of the graph) picks one, as the
+//! Coriolis-matrix choice does. The articulated-body algorithm is not built (see
+//! ARCHITECTURE.md "Generated forward dynamics").
+
+use super::algebra::V3;
+use super::bodies::{Body, Inputs};
+use super::newton_euler;
+use crate::expr::{Graph, Id, Sym};
+
+/// The generated forward dynamics and how it was built.
+#[derive(Clone, Debug)]
+pub struct ForwardQuantities {
+    /// `q̈`, in joint order.
+    pub qdd: Vec<Id>,
+    /// `(joint, D_joint)` in elimination order (tips first): each must be positive.
+    pub pivots: Vec<(usize, Id)>,
+    /// The chosen bias form and the count of every candidate, `(name, add+mul+div)`.
+    pub chosen: &'static str,
+    pub costs: Vec<(&'static str, usize)>,
+}
+
+/// The bias forms, by name.
+const NE: &str = "ltdl, b by Newton-Euler";
+const CG: &str = "ltdl, b = C q̇ + G + F";
+
+/// Everything the candidates are built from.
+pub(super) struct Terms<'a> {
+    pub bs: &'a [Body],
+    pub order: &'a [usize],
+    pub inp: &'a Inputs,
+    pub gravity: V3,
+    pub mass_matrix: &'a [Vec<Id>],
+    pub coriolis_vector: &'a [Id],
+    pub gravity_torque: &'a [Id],
+    pub friction: &'a [Id],
+}
+
+/// Builds both candidates on scratch copies, keeps the cheaper (the first on a tie) and builds
+/// it on `g`.
+pub(super) fn forward_dynamics(g: &mut Graph, t: &Terms<'_>) -> ForwardQuantities {
+    let mut costs = Vec::new();
+    for form in [NE, CG] {
+        let mut scratch = g.clone();
+        let (qdd, pivots) = build(&mut scratch, t, form);
+        let mut roots = qdd;
+        roots.extend(pivots.iter().map(|p| p.1));
+        let (roots, _) = crate::prepare::rewrite(&mut scratch, &roots);
+        costs.push((form, crate::emit::arithmetic(&scratch, &roots)));
+    }
+    let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
+    let (qdd, pivots) = build(g, t, chosen);
+    ForwardQuantities {
+        qdd,
+        pivots,
+        chosen,
+        costs,
+    }
+}
+
+fn build(g: &mut Graph, t: &Terms<'_>, form: &str) -> (Vec<Id>, Vec<(usize, Id)>) {
+    let n = t.bs.len();
+    let rigid = if form == NE {
+        let zeros = vec![g.zero(); n];
+        newton_euler::newton_euler(g, t.bs, t.order, &t.inp.qd, &zeros, Some(t.gravity))
+    } else {
+        (0..n)
+            .map(|i| {
+                g.sum_terms_whole(
+                    0.0,
+                    [(t.coriolis_vector[i], 1.0), (t.gravity_torque[i], 1.0)],
+                )
+            })
+            .collect()
+    };
+    let b: Vec<Id> = (0..n)
+        .map(|i| {
+            let tau = g.sym(Sym::Input(i as u32));
+            g.sum_terms_whole(0.0, [(tau, 1.0), (rigid[i], -1.0), (t.friction[i], -1.0)])
+        })
+        .collect();
+    let parents: Vec<Option<usize>> = t.bs.iter().map(|b| b.parent).collect();
+    ltdl_solve(g, &parents, t.order, t.mass_matrix, b)
+}
+
+/// The proper ancestors of `k`, nearest first.
+fn ancestors(parents: &[Option<usize>], k: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut i = parents[k];
+    while let Some(p) = i {
+        out.push(p);
+        i = parents[p];
+    }
+    out
+}
+
+/// `M x = b` by `M = LᵀDL` from the tips. `order` lists every joint after its parent. Returns `x`
+/// and the pivots `(joint, D)` in elimination order.
+pub(super) fn ltdl_solve(
+    g: &mut Graph,
+    parents: &[Option<usize>],
+    order: &[usize],
+    m: &[Vec<Id>],
+    mut x: Vec<Id>,
+) -> (Vec<Id>, Vec<(usize, Id)>) {
+    let n = parents.len();
+    let anc: Vec<Vec<usize>> = (0..n).map(|k| ancestors(parents, k)).collect();
+    // h[k][i] for i = k or an ancestor of k: the working copy of M, then L (below) and D.
+    let mut h: Vec<Vec<Id>> = m.to_vec();
+    let mut pivots = Vec::with_capacity(n);
+    for &k in order.iter().rev() {
+        let d = h[k][k];
+        pivots.push((k, d));
+        for (a, &i) in anc[k].iter().enumerate() {
+            let l = g.div(h[k][i], d);
+            // H_ij −= L_ki H_kj for j = i and the ancestors of i (the rest of k's chain).
+            for &j in &anc[k][a..] {
+                let prod = g.mul(l, h[k][j]);
+                h[i][j] = g.sum_terms_whole(0.0, [(h[i][j], 1.0), (prod, -1.0)]);
+            }
+            h[k][i] = l;
+        }
+    }
+    // Lᵀ y = b, tips first: y_k is final once every descendant has been subtracted.
+    for &k in order.iter().rev() {
+        for &i in &anc[k] {
+            let prod = g.mul(h[k][i], x[k]);
+            x[i] = g.sum_terms_whole(0.0, [(x[i], 1.0), (prod, -1.0)]);
+        }
+    }
+    for (k, xk) in x.iter_mut().enumerate() {
+        *xk = g.div(*xk, h[k][k]);
+    }
+    // L q̈ = z, base first.
+    for &k in order {
+        let terms: Vec<(Id, f64)> = anc[k]
+            .iter()
+            .map(|&i| (g.mul(h[k][i], x[i]), -1.0))
+            .collect();
+        if !terms.is_empty() {
+            x[k] = g.sum_terms_whole(0.0, std::iter::once((x[k], 1.0)).chain(terms));
+        }
+    }
+    (x, pivots)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ltdl_solve;
+    use crate::expr::{Graph, Sym};
+    use std::collections::HashMap;
+
+    /// A random symmetric positive definite matrix with the sparsity of `parents` (entries only
+    /// between a joint and its ancestors) solved symbolically, then evaluated.
+    #[test]
+    fn solves_a_tree_structured_system() {
+        // Two branches 0 → 2 → 4 → 1 and 2 → 5 → 6, and a second root 3, coordinates not in
+        // topological order.
+        let parents = [None, Some(4), Some(0), None, Some(2), Some(2), Some(5)];
+        let order = [0, 2, 4, 1, 5, 6, 3];
+        let n = parents.len();
+        let related = |i: usize, j: usize| {
+            let up = |mut a: usize, b: usize| loop {
+                if a == b {
+                    return true;
+                }
+                match parents[a] {
+                    Some(p) => a = p,
+                    None => return false,
+                }
+            };
+            up(i, j) || up(j, i)
+        };
+        // M = Σ over joints of a positive "composite" contribution: diagonally dominant.
+        let mut vals = vec![vec![0.0; n]; n];
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
+        };
+        for i in 0..n {
+            for j in 0..i {
+                if related(i, j) {
+                    let v = rnd();
+                    vals[i][j] = v;
+                    vals[j][i] = v;
+                }
+            }
+            vals[i][i] = 4.0 + rnd();
+        }
+        let mut g = Graph::new();
+        let mut slot = 0u32;
+        let mut env = HashMap::new();
+        let mut m = vec![vec![g.zero(); n]; n];
+        for i in 0..n {
+            for j in 0..=i {
+                if related(i, j) {
+                    let s = g.sym(Sym::Input(slot));
+                    env.insert(Sym::Input(slot), vals[i][j]);
+                    slot += 1;
+                    m[i][j] = s;
+                    m[j][i] = s;
+                }
+            }
+        }
+        let bvals: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let b: Vec<_> = bvals
+            .iter()
+            .map(|&v| {
+                let s = g.sym(Sym::Input(slot));
+                env.insert(Sym::Input(slot), v);
+                slot += 1;
+                s
+            })
+            .collect();
+        let (x, pivots) = ltdl_solve(&mut g, &parents, &order, &m, b);
+        assert_eq!(pivots.len(), n);
+        let xv = g.eval(&x, &|s| env[&s]);
+        for i in 0..n {
+            let r: f64 = (0..n).map(|j| vals[i][j] * xv[j]).sum::<f64>() - bvals[i];
+            assert!(r.abs() < 1e-12, "row {i}: residual {r}");
+        }
+        for (_, d) in pivots {
+            assert!(g.eval1(d, &|s| env[&s]) > 0.0);
+        }
+    }
+}
