@@ -20,7 +20,7 @@ use iqv_runtime::sim::{
     TorqueUpdate,
 };
 use iqv_runtime::trajectory::Quintic;
-use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations, MassMatrixDot};
+use iqv_runtime::{CoriolisMatrix, Factorizations, ForwardDynamics, MassMatrixDot};
 use std::f64::consts::PI;
 use std::fmt::Write;
 
@@ -105,7 +105,7 @@ fn gains(kd: f64, lambda: f64, kp: f64) -> Gains<3> {
 }
 
 /// Simulates one law on `model` with the §6.1 set-up.
-pub fn run<M: Dynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorizations<3>>(
+pub fn run<M: ForwardDynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorizations<3>>(
     model: &M,
     label: &'static str,
     law: Law,

@@ -22,7 +22,7 @@ use iqv_runtime::smc::{
     ProjectedTask, SlidingLaw, TaskConstraint,
 };
 use iqv_runtime::trajectory::{Quintic, SetPoint, Trajectory};
-use iqv_runtime::{CoriolisMatrix, Dynamics, Mechanism, TaskMap};
+use iqv_runtime::{CoriolisMatrix, Dynamics, ForwardDynamics, Mechanism, TaskMap};
 
 /// Sample time of the controller (and RK4 step); `l T = 0.1` for the observer below.
 const DT: f64 = 5e-4;
@@ -56,6 +56,9 @@ impl<const N: usize, M: Mechanism<N>> Mechanism<N> for Rough<'_, M, N> {
     const JOINT_NAMES: [&'static str; N] = M::JOINT_NAMES;
     const PARAMETER_NAMES: &'static [&'static str] = M::PARAMETER_NAMES;
 }
+
+// The numeric forward dynamics of the perturbed terms.
+impl<const N: usize, M: Dynamics<N>> ForwardDynamics<N> for Rough<'_, M, N> {}
 
 impl<const N: usize, M: Dynamics<N>> Dynamics<N> for Rough<'_, M, N> {
     fn mass_matrix_into(&self, q: &SVector<f64, N>, out: &mut SMatrix<f64, N, N>) {
@@ -213,7 +216,7 @@ impl<const K: usize> Run<K> {
 
 /// Simulates `ctl` on `plant` from rest at `q0` and evaluates `truth(t, q, q̇, τ, q̈)` at
 /// every logged row, with `q̈` the true plant's acceleration under the applied torque.
-fn simulate<const N: usize, const K: usize, Tru: Dynamics<N>>(
+fn simulate<const N: usize, const K: usize, Tru: ForwardDynamics<N>>(
     plant: &Plant<'_, N, Tru>,
     ctl: &mut impl Controller<N>,
     q0: SVector<f64, N>,
@@ -259,7 +262,7 @@ fn observer<const M: usize>(kind: Discretization) -> Observer<M> {
 
 /// Tracks `traj` from `q0` with law `law`; logs the true `τ_eq = τ − A_n σ̇`.
 #[allow(clippy::too_many_arguments)]
-fn configuration_run<const N: usize, Nom: Dynamics<N>, Tru: Dynamics<N>>(
+fn configuration_run<const N: usize, Nom: Dynamics<N>, Tru: ForwardDynamics<N>>(
     nominal: &Nom,
     plant: &Plant<'_, N, Tru>,
     traj: Quintic<N>,
@@ -444,7 +447,7 @@ fn constraint_run<const N: usize, const P: usize, Nom, Tru, Cst, T>(
 ) -> Run<P>
 where
     Nom: Dynamics<N> + CoriolisMatrix<N>,
-    Tru: Dynamics<N>,
+    Tru: ForwardDynamics<N>,
     Cst: TaskConstraint<N, P> + Copy,
     T: Trajectory<N>,
 {
@@ -569,7 +572,7 @@ fn operational_run<const N: usize, const M: usize, Nom, Tru, F, R, T>(
 ) -> Run<M>
 where
     Nom: Dynamics<N> + CoriolisMatrix<N>,
-    Tru: Dynamics<N>,
+    Tru: ForwardDynamics<N>,
     F: TaskMap<N, M> + Copy,
     R: TaskReference<M> + Copy,
     T: Trajectory<N>,

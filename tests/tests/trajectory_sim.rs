@@ -12,7 +12,7 @@ use iqv_runtime::sim::{
 use iqv_runtime::trajectory::{
     CubicSpline, Outside, Polynomial, Quintic, Reference, SetPoint, Trajectory, TrajectoryError,
 };
-use iqv_runtime::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
+use iqv_runtime::{CoriolisMatrix, Dynamics, ForwardDynamics, MassMatrixDot, Mechanism};
 use std::f64::consts::FRAC_PI_2;
 
 // ---------------------------------------------------------------------------------------------
@@ -100,6 +100,9 @@ impl Mechanism<1> for Oscillator {
     const JOINT_NAMES: [&'static str; 1] = ["x"];
     const PARAMETER_NAMES: &'static [&'static str] = &["m", "k", "c"];
 }
+
+// The numeric default: a hand-written model opts in.
+impl ForwardDynamics<1> for Oscillator {}
 
 impl Dynamics<1> for Oscillator {
     fn mass_matrix_into(&self, _q: &SVector<f64, 1>, out: &mut SMatrix<f64, 1, 1>) {

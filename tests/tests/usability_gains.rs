@@ -18,8 +18,9 @@ use iqv_runtime::control::gains::{disturbance_bound, task_gains, Design};
 use iqv_runtime::control::joint::{GvcWeighting, JointController, Law};
 use iqv_runtime::control::operational::{TaskController, TaskFromJoints};
 use iqv_runtime::factor::Factorizations;
+use iqv_runtime::forward::ForwardDynamics;
 use iqv_runtime::kinematics::TaskMap;
-use iqv_runtime::model::{CoriolisMatrix, Dynamics, MassMatrixDot};
+use iqv_runtime::model::{CoriolisMatrix, MassMatrixDot};
 use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::sim::{simulate_rk4_with, Plant, Rk4Options};
 use iqv_runtime::trajectory::{Quintic, Trajectory};
@@ -59,7 +60,7 @@ fn track<const N: usize, M>(
     law: Law,
 ) -> Outcome
 where
-    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+    M: ForwardDynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
 {
     let (start, goal) = (SVector::from(start), SVector::from(goal));
     let traj = Quintic::new(start, goal, MOVE).unwrap();
@@ -98,7 +99,7 @@ where
 
 fn table<const N: usize, M>(name: &str, model: &M, plant: &M, start: [f64; N], goal: [f64; N])
 where
-    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+    M: ForwardDynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
 {
     let mm = model.mass_matrix(&SVector::from(start));
     let diag = mm.diagonal();
@@ -280,7 +281,7 @@ fn flange_track<M, F>(
     start: SVector<f64, 6>,
     goal: SVector<f64, 6>,
 ) where
-    M: Dynamics<6> + CoriolisMatrix<6> + MassMatrixDot<6> + Factorizations<6>,
+    M: ForwardDynamics<6> + CoriolisMatrix<6> + MassMatrixDot<6> + Factorizations<6>,
     F: TaskMap<6, 6> + Copy,
 {
     let plant = Plant::new(plant_model);

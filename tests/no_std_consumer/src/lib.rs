@@ -3,7 +3,7 @@
 
 use iqv_models::planar2::Planar2;
 use iqv_runtime::nalgebra::Vector2;
-use iqv_runtime::Dynamics;
+use iqv_runtime::{Dynamics, ForwardDynamics};
 
 /// Inverse dynamics of the planar arm, callable from C on a microcontroller.
 #[no_mangle]
@@ -19,6 +19,32 @@ pub extern "C" fn planar2_torque(q: *const f64, qd: *const f64, qdd: *const f64,
     let t = unsafe { core::slice::from_raw_parts_mut(tau, 2) };
     t[0] = out[0];
     t[1] = out[1];
+}
+
+/// Forward dynamics of the planar arm (the generated `LᵀDL`): returns 0, or `1 + joint` of the
+/// pivot that failed (a massless link), leaving `qdd` unwritten.
+#[no_mangle]
+pub extern "C" fn planar2_acceleration(
+    q: *const f64,
+    qd: *const f64,
+    tau: *const f64,
+    qdd: *mut f64,
+) -> i32 {
+    let read = |p: *const f64| -> Vector2<f64> {
+        let s = unsafe { core::slice::from_raw_parts(p, 2) };
+        Vector2::new(s[0], s[1])
+    };
+    let arm = Planar2::default();
+    let mut out = Vector2::zeros();
+    match arm.forward_dynamics_into(&read(q), &read(qd), &read(tau), &mut out) {
+        Ok(()) => {
+            let a = unsafe { core::slice::from_raw_parts_mut(qdd, 2) };
+            a[0] = out[0];
+            a[1] = out[1];
+            0
+        }
+        Err(e) => 1 + e.joint as i32,
+    }
 }
 
 #[panic_handler]

@@ -1,0 +1,66 @@
+//! Generated forward dynamics (`M = LᵀDL` from the tips, one straight-line body) against the
+//! numeric baseline every `Dynamics` gets by default: generated `M`, `C q̇`, `G`, `F`, then
+//! nalgebra's Cholesky (`iqv_runtime::forward::numeric_forward_dynamics_into`). Each group holds
+//! `generated` and `numeric` for one model: read the ratio.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use iqv_runtime::forward::numeric_forward_dynamics_into;
+use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::ForwardDynamics;
+use iqv_tests::rng::Rng;
+use std::hint::black_box;
+
+type State<const N: usize> = (SVector<f64, N>, SVector<f64, N>, SVector<f64, N>);
+
+fn states<const N: usize>() -> Vec<State<N>> {
+    let mut rng = Rng::new(7);
+    (0..64)
+        .map(|_| {
+            let (q, qd, _) = rng.state::<N>();
+            (q, qd, rng.svector(-20.0, 20.0))
+        })
+        .collect()
+}
+
+fn bench_model<const N: usize, M: ForwardDynamics<N> + Default>(c: &mut Criterion, name: &str) {
+    let gen = M::default();
+    let xs = states::<N>();
+    let mut g = c.benchmark_group(format!("{name}/forward_dynamics"));
+    g.bench_function("generated", |b| {
+        let mut out = SVector::<f64, N>::zeros();
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            let (q, qd, tau) = &xs[i];
+            let r =
+                gen.forward_dynamics_into(black_box(q), black_box(qd), black_box(tau), &mut out);
+            black_box((r, &out));
+        })
+    });
+    g.bench_function("numeric", |b| {
+        let mut out = SVector::<f64, N>::zeros();
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            let (q, qd, tau) = &xs[i];
+            let r = numeric_forward_dynamics_into(
+                &gen,
+                black_box(q),
+                black_box(qd),
+                black_box(tau),
+                &mut out,
+            );
+            black_box((r, &out));
+        })
+    });
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    bench_model::<6, iqv_models::puma560::Puma560>(c, "puma560");
+    bench_model::<7, iqv_models::panda::Panda>(c, "panda");
+    bench_model::<6, iqv_models::ur5::Ur5>(c, "ur5");
+}
+
+criterion_group!(forward, benches);
+criterion_main!(forward);

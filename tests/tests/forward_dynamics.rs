@@ -1,0 +1,103 @@
+//! The generated forward dynamics (`ForwardDynamics`, `M = LᵀDL` from the tips) of every bundled
+//! serial/tree model against the independent oracle: `M q̈ + C q̇ + G + F = τ` with the oracle's
+//! `M`, `C q̇`, `G` at 100 random states each; the numeric default agrees; a massless leaf is a
+//! located pivot error, not a NaN.
+
+use iqv_runtime::forward::numeric_forward_dynamics_into;
+use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::sim::{Plant, SimError};
+use iqv_runtime::{Dynamics, ForwardDynamics, NotPositiveDefinite};
+use iqv_tests::oracle::Oracle;
+use iqv_tests::rng::Rng;
+use iqv_tests::workspace_root;
+
+const STATES: usize = 100;
+const REL: f64 = 1e-10;
+
+fn oracle<const N: usize>(model: &str) -> Oracle<N> {
+    let path = workspace_root()
+        .join("models")
+        .join(format!("{model}.yaml"));
+    let (m, _) = iqv_compiler::load_model(&path).unwrap_or_else(|e| panic!("{e}"));
+    Oracle::new(&m.numeric(None)).unwrap()
+}
+
+fn check<const N: usize, M: ForwardDynamics<N> + Default>(model: &str) {
+    let gen = M::default();
+    let ora = oracle::<N>(model);
+    let mut rng = Rng::new(0xfd ^ model.len() as u64);
+    for _ in 0..STATES {
+        let (q, qd, _) = rng.state::<N>();
+        let tau: SVector<f64, N> = rng.svector(-20.0, 20.0);
+        let qdd = gen
+            .forward_dynamics(&q, &qd, &tau)
+            .unwrap_or_else(|e| panic!("{model}: {e} at {q}"));
+        let m = ora.mass_matrix(&q);
+        let (c, g, f) = (ora.coriolis(&q, &qd), ora.gravity(&q), ora.friction(&qd));
+        let residual = m * qdd + c + g + f - tau;
+        let scale = (m * qdd).amax() + c.amax() + g.amax() + f.amax() + tau.amax();
+        assert!(
+            residual.amax() <= REL * scale,
+            "{model}: M q̈ + C q̇ + G + F − τ = {residual} (scale {scale:e}) at q = {q}"
+        );
+        let mut numeric = SVector::zeros();
+        numeric_forward_dynamics_into(&gen, &q, &qd, &tau, &mut numeric).unwrap();
+        assert!(
+            (numeric - qdd).amax() <= 1e-8 * (1.0 + qdd.amax()),
+            "{model}: generated {qdd} vs numeric {numeric}"
+        );
+    }
+}
+
+macro_rules! models {
+    ($($module:ident :: $ty:ident [$n:literal]),* $(,)?) => {
+        $(
+            #[test]
+            fn $module() {
+                check::<$n, iqv_models::$module::$ty>(stringify!($module));
+            }
+        )*
+    };
+}
+
+iqv_tests::bundled_models!(models);
+
+#[test]
+fn a_massless_leaf_is_a_located_pivot_error() {
+    use iqv_models::planar2::{Planar2, Planar2Params};
+    let arm = Planar2::new(Planar2Params {
+        m2: 0.0,
+        i2: 0.0,
+        ..Planar2Params::DEFAULT
+    });
+    let (q, qd, tau) = (
+        SVector::from([0.3, -0.7]),
+        SVector::from([0.2, 0.1]),
+        SVector::from([1.0, 0.0]),
+    );
+    let mut out = SVector::<f64, 2>::repeat(7.0);
+    // Generated: the tip is eliminated first, its pivot is its own (zero) inertia.
+    let e = arm
+        .forward_dynamics_into(&q, &qd, &tau, &mut out)
+        .unwrap_err();
+    assert_eq!(
+        e,
+        NotPositiveDefinite {
+            joint: 1,
+            value: 0.0
+        }
+    );
+    assert_eq!(out, SVector::<f64, 2>::repeat(7.0), "nothing written on failure");
+    assert!(e.to_string().contains("joint 1"), "{e}");
+    // Numeric default (Cholesky from the base): the same joint.
+    let e = numeric_forward_dynamics_into(&arm, &q, &qd, &tau, &mut out).unwrap_err();
+    assert_eq!(e.joint, 1);
+    assert!(e.value.abs() < 1e-12, "{e:?}");
+    // The simulator reports it as such, not as a NaN.
+    let r = Plant::new(&arm).forward_dynamics(0.5, &q, &qd, &tau);
+    assert_eq!(r, Err(SimError::NotPositiveDefinite { t: 0.5 }));
+    // And the regular arm is fine at the same state.
+    let ok = Planar2::default().forward_dynamics(&q, &qd, &tau).unwrap();
+    let back = Planar2::default().inverse_dynamics(&q, &qd, &ok);
+    assert!((back - tau).amax() < 1e-12);
+}
