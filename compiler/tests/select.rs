@@ -117,6 +117,8 @@ fn a_selection_emits_exactly_the_selected_items_with_unchanged_bodies() {
             "Default",
             "Default",
             "Dynamics",
+            // Empty (the numeric default): `forward_dynamics` was not selected.
+            "ForwardDynamics",
             "FrameKinematics",
             "Mechanism"
         ],
@@ -125,6 +127,13 @@ fn a_selection_emits_exactly_the_selected_items_with_unchanged_bodies() {
     );
     let dynamics = &sel["Dynamics for Puma560"];
     assert_eq!(dynamics, &full["Dynamics for Puma560"]);
+    assert!(sel["ForwardDynamics for Puma560"].is_empty());
+    assert!(full["ForwardDynamics for Puma560"].contains_key("forward_dynamics_into"));
+    let fd = gen(&src, Some(&["dynamics", "forward_dynamics"]), &[]).unwrap();
+    assert_eq!(
+        impls(&fd.code)["ForwardDynamics for Puma560"],
+        full["ForwardDynamics for Puma560"]
+    );
     assert!(!dynamics.contains_key("coriolis_matrix_into"));
     let frames = &sel["FrameKinematics for Puma560"];
     assert_eq!(frames["FRAMES"], "& [\"link6\"]");
@@ -199,6 +208,7 @@ fn the_model_list_and_the_options_combine() {
             "Default",
             "Default",
             "Dynamics",
+            "ForwardDynamics",
             "Mechanism"
         ]
     );
