@@ -87,7 +87,11 @@ fn a_massless_leaf_is_a_located_pivot_error() {
             value: 0.0
         }
     );
-    assert_eq!(out, SVector::<f64, 2>::repeat(7.0), "nothing written on failure");
+    assert_eq!(
+        out,
+        SVector::<f64, 2>::repeat(7.0),
+        "nothing written on failure"
+    );
     assert!(e.to_string().contains("joint 1"), "{e}");
     // Numeric default (Cholesky from the base): the same joint.
     let e = numeric_forward_dynamics_into(&arm, &q, &qd, &tau, &mut out).unwrap_err();
