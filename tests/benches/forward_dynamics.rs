@@ -34,7 +34,7 @@ fn bench_model<const N: usize, M: ForwardDynamics<N> + Default>(c: &mut Criterio
             let (q, qd, tau) = &xs[i];
             let r =
                 gen.forward_dynamics_into(black_box(q), black_box(qd), black_box(tau), &mut out);
-            black_box((r, &out));
+            let _ = black_box((r, &out));
         })
     });
     g.bench_function("numeric", |b| {
@@ -50,7 +50,7 @@ fn bench_model<const N: usize, M: ForwardDynamics<N> + Default>(c: &mut Criterio
                 black_box(tau),
                 &mut out,
             );
-            black_box((r, &out));
+            let _ = black_box((r, &out));
         })
     });
     g.finish();
