@@ -43,6 +43,7 @@ pub const SHADOWED: [&str; 47] = [
     "Factorizations",
     "Ldlt",
     "NotPositiveDefinite",
+    "ForwardDynamics",
     "FrameKinematics",
     "TaskMap",
     "UnknownFrame",
@@ -88,7 +89,7 @@ pub const SHADOWED: [&str; 47] = [
 /// Methods every generated model type has, inherent (`new`, `params`, `set_params`,
 /// `with_params`) or from the runtime traits it implements (including their provided methods):
 /// a task accessor or output method of the same name would clash or shadow them.
-pub const MODEL_METHODS: [&str; 62] = [
+pub const MODEL_METHODS: [&str; 63] = [
     "new",
     "params",
     "set_params",
@@ -135,6 +136,7 @@ pub const MODEL_METHODS: [&str; 62] = [
     "constraint_jacobian_into",
     "first_bad_pivot",
     "forward_dynamics",
+    "forward_dynamics_into",
     "project_velocity",
     "reduced_dynamics_composed",
     "reduced_dynamics_into",
