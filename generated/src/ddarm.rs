@@ -660,8 +660,7 @@ impl ForwardDynamics<3> for Ddarm {
     ) -> Result<(), NotPositiveDefinite> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
         let t4 = t1 * qd[0];
         let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
         let t6 = t0 * qd[0];

@@ -270,8 +270,7 @@ impl ForwardDynamics<3> for FourBarJoints {
     ) -> Result<(), NotPositiveDefinite> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = cos(q[2]);
         let t5 = qd[0] + qd[1];
         let t6 = mul_add(-p.a, qd[0] * qd[0], 9.81 * t0);

@@ -221,8 +221,7 @@ impl ForwardDynamics<2> for Planar2 {
     ) -> Result<(), NotPositiveDefinite> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[0]);
-        let (t2, t3) = sin_cos(q[1]);
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
         let t4 = qd[0] + qd[1];
         let t5 = mul_add(-p.l1, qd[0] * qd[0], 9.81 * t0);
         let t6 = mul_add(-t2, t5, 9.81 * t1 * t3);

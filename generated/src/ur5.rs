@@ -1846,11 +1846,13 @@ impl ForwardDynamics<6> for Ur5 {
     ) -> Result<(), NotPositiveDefinite> {
         let p = &self.params;
         let prepared = &self.prepared;
-        let (t0, t1) = sin_cos(q[1]);
-        let (t2, t3) = sin_cos(q[2]);
-        let (t4, t5) = sin_cos(q[3]);
-        let (t6, t7) = sin_cos(q[4]);
-        let (t8, t9) = sin_cos(q[5]);
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let t10 = t1 * qd[0];
         let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
         let t12 = t0 * qd[0];
