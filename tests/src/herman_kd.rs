@@ -7,7 +7,7 @@
 use crate::herman::{run, Run};
 use iqv_runtime::control::joint::Law;
 use iqv_runtime::sim::SimError;
-use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations, MassMatrixDot};
+use iqv_runtime::{CoriolisMatrix, Factorizations, ForwardDynamics, MassMatrixDot};
 
 /// The settling threshold of the comparison (the note's t_conv).
 pub const THRESHOLD: f64 = 1e-3;
@@ -74,7 +74,7 @@ impl Sweep {
 }
 
 /// Sweeps CL's k_D on `model` with slope `lambda` against `reference` (run with k_D = `ref_kd`).
-pub fn sweep<M: Dynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorizations<3>>(
+pub fn sweep<M: ForwardDynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorizations<3>>(
     model: &M,
     robot: &'static str,
     reference: &Run,
@@ -138,7 +138,9 @@ pub fn ddarm_nqv(nqv: &Run) -> Result<Sweep, SimError> {
 }
 
 /// The matched CL run itself (for the figures), re-simulated at the matched k_D.
-pub fn matched_run<M: Dynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorizations<3>>(
+pub fn matched_run<
+    M: ForwardDynamics<3> + CoriolisMatrix<3> + MassMatrixDot<3> + Factorizations<3>,
+>(
     model: &M,
     sweep: &Sweep,
     label: &'static str,

@@ -63,7 +63,7 @@ fn c2_gvc_reduces_the_ddarm_kinetic_energy_faster() {
 /// its own, not taken from the sweep's table) and half the bisection step below it does not.
 fn check_sweep<M>(model: &M, s: &Sweep)
 where
-    M: iqv_runtime::Dynamics<3>
+    M: iqv_runtime::ForwardDynamics<3>
         + iqv_runtime::CoriolisMatrix<3>
         + iqv_runtime::MassMatrixDot<3>
         + iqv_runtime::Factorizations<3>,
