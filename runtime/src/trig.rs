@@ -13,6 +13,10 @@
 //! Outside `|x| ≤ LIMIT` (and for NaN and ±∞) the whole batch falls back to the library
 //! `sin_cos`, so huge arguments keep their exact Payne–Hanek reduction and NaN stays NaN.
 
+// fdlibm's constants, digit for digit as published (so they can be checked against the source);
+// PIO2_1 is a 33-bit truncation of π/2 on purpose, not an approximation of FRAC_PI_2.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
 /// Above this, the two-piece reduction loses accuracy: the batch uses the library instead.
 const LIMIT: f64 = 1.0e5;
 

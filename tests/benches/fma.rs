@@ -212,7 +212,7 @@ const SAMPLES: usize = 400;
 /// The minimum time per call of `f` and of `u`, sampled alternately.
 fn interleaved(mut f: impl FnMut(usize), mut u: impl FnMut(usize)) -> (f64, f64) {
     let (mut best_f, mut best_u) = (f64::INFINITY, f64::INFINITY);
-    let mut time = |g: &mut dyn FnMut(usize)| {
+    let time = |g: &mut dyn FnMut(usize)| {
         let t = Instant::now();
         for i in 0..CALLS {
             g(i);
