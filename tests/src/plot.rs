@@ -9,6 +9,10 @@ use std::path::{Path, PathBuf};
 
 const T_LABEL: &str = "t [s]";
 
+/// The error axis of Figs. 3(b), 3(c), 4(a), 4(b): "[−0.25, 0.05] rad" (iqv_theory.md §1, E4).
+const E_LO: f64 = -0.25;
+const E_HI: f64 = 0.05;
+
 /// Series `prefix1..prefix3` of a run, coloured by joint.
 fn joint_series(run: &Run, prefix: &str, legend: &str) -> Vec<Series> {
     (1..=3)
@@ -56,8 +60,8 @@ pub fn yasukawa_figure(yasukawa: &[Run; 3]) -> Figure {
     let [gvc, cl, _] = yasukawa;
     let traj = herman::trajectory();
     let t = gvc.log.t();
-    let desired = Panel::new("(a) desired joint velocities", T_LABEL, "q̇d [rad/s]").with_series(
-        (0..3).map(|i| {
+    let desired = Panel::new("(a) desired joint velocities", T_LABEL, "q̇d [rad/s]")
+        .with_series((0..3).map(|i| {
             let s = Series::from_fn(format!("q̇d{}", i + 1), t, |t| traj.sample(t).qd[i]);
             // Joints 1 and 2 both move by −π: q̇d2 lies on q̇d1 and is dashed to show both.
             if i == 1 {
@@ -65,8 +69,9 @@ pub fn yasukawa_figure(yasukawa: &[Run; 3]) -> Figure {
             } else {
                 s
             }
-        }),
-    );
+        }))
+        // iqv_theory.md §6.1: "Fig. 3(a)'s v_d axis spans ±6".
+        .show_y(-6.0, 6.0);
     Figure::new(4, 2)
         .size(1200, 1360)
         .title("Fig. 3 — Yasukawa, joint space: GVC vs classical (CL)")
@@ -77,7 +82,8 @@ pub fn yasukawa_figure(yasukawa: &[Run; 3]) -> Figure {
                 T_LABEL,
                 "e [rad]",
             )
-            .with_series(joint_series(gvc, "e", "e")),
+            .with_series(joint_series(gvc, "e", "e"))
+            .show_y(E_LO, E_HI),
         )
         .panel(
             Panel::new(
@@ -85,7 +91,8 @@ pub fn yasukawa_figure(yasukawa: &[Run; 3]) -> Figure {
                 T_LABEL,
                 "e [rad]",
             )
-            .with_series(joint_series(cl, "e", "e")),
+            .with_series(joint_series(cl, "e", "e"))
+            .show_y(E_LO, E_HI),
         )
         .panel(
             Panel::new(
@@ -94,23 +101,32 @@ pub fn yasukawa_figure(yasukawa: &[Run; 3]) -> Figure {
                 "‖e‖ [rad]",
             )
             .log_y()
-            .with_series([gvc, cl].map(|r| Series::new(r.label, r.log.t(), &r.err_norm))),
+            .with_series([gvc, cl].map(|r| Series::new(r.label, r.log.t(), &r.err_norm)))
+            // §1 E5: the top tick of Fig. 3(d) is ln‖e‖ = 0 (the bottom is not stated; the
+            // lower end here is ‖e(0)‖ = 0.2·√3, a point of the data).
+            .show_y(0.2 * 3f64.sqrt(), 1.0),
         )
-        .panel(torque_panel(
-            &format!(
-                "(e) torques: {} (solid) vs {} (dashed)",
-                gvc.label, cl.label
-            ),
-            gvc,
-            cl,
-        ))
+        // §5 (Table 2 placeholder): the magnitudes seen in Fig. 3 are |Q| ≲ 200 Nm, N ≲ 10 kgm²,
+        // K_peak ≈ 150 J (§1 E5).
+        .panel(
+            torque_panel(
+                &format!(
+                    "(e) torques: {} (solid) vs {} (dashed)",
+                    gvc.label, cl.label
+                ),
+                gvc,
+                cl,
+            )
+            .show_y(-200.0, 200.0),
+        )
         .panel(
             Panel::new(
                 format!("(f) {}: inertias N1..N3", gvc.label),
                 T_LABEL,
                 "N [kg·m²]",
             )
-            .with_series(joint_series(gvc, "N", "N")),
+            .with_series(joint_series(gvc, "N", "N"))
+            .show_y(0.0, 10.0),
         )
         .panel(
             Panel::new(
@@ -118,14 +134,16 @@ pub fn yasukawa_figure(yasukawa: &[Run; 3]) -> Figure {
                 T_LABEL,
                 "K [J]",
             )
-            .with_series(joint_series(gvc, "K", "K")),
+            .with_series(joint_series(gvc, "K", "K"))
+            .show_y(0.0, 150.0),
         )
-        .panel(log_panel(
-            "(h) ln K: total kinetic energy",
-            "K [J]",
-            yasukawa,
-            |r| r.column("T"),
-        ))
+        // §1 E5: "Fig. 3(h) runs from +10 down to −25" (ln K).
+        .panel(
+            log_panel("(h) ln K: total kinetic energy", "K [J]", yasukawa, |r| {
+                r.column("T")
+            })
+            .show_y((-25f64).exp(), 10f64.exp()),
+        )
 }
 
 /// Fig. 4 of the chapter: the DDArm runs `[NQV, CL]` of [`herman::ddarm`].
@@ -140,7 +158,8 @@ pub fn ddarm_figure(ddarm: &[Run; 2]) -> Figure {
                 T_LABEL,
                 "e [rad]",
             )
-            .with_series(joint_series(nqv, "e", "e")),
+            .with_series(joint_series(nqv, "e", "e"))
+            .show_y(E_LO, E_HI),
         )
         .panel(
             Panel::new(
@@ -148,8 +167,10 @@ pub fn ddarm_figure(ddarm: &[Run; 2]) -> Figure {
                 T_LABEL,
                 "e [rad]",
             )
-            .with_series(joint_series(cl, "e", "e")),
+            .with_series(joint_series(cl, "e", "e"))
+            .show_y(E_LO, E_HI),
         )
+        // (c)–(f): iqv_theory.md states no range for them.
         .panel(torque_panel(
             &format!(
                 "(c) torques: {} (solid) vs {} (dashed)",

@@ -1,4 +1,6 @@
-//! Paper-style figures of Fung & Chang's experiments (Figs. 5–11).
+//! Paper-style figures of Fung & Chang's experiments: one figure per chapter figure (Figs. 5–11),
+//! panels in the chapter's order and letters (its §4 text: "Figure 5(a) … 5(d)", "Figures
+//! 9(a)-(c) show … θ1, θ2 and θ5", …), and the issue-16 studies.
 
 use crate::fung::{FungRun, MechRun};
 use crate::plot::{Figure, Panel, PlotError, Series};
@@ -10,18 +12,81 @@ fn s(name: &str, t: &[f64], y: Vec<f64>, colour: usize) -> Series {
     Series::new(name, t, &y).colour(colour)
 }
 
-/// Figs. 5–6: the slider-crank.
-pub fn slider_crank_figure(r: &FungRun) -> Figure {
+/// The chapter's sign of a multiplier column (λ_paper = −λ_std).
+fn chapter_lambda<const N: usize, const K: usize>(r: &MechRun<N, K>, i: usize) -> Vec<f64> {
+    r.lambda_plant.iter().map(|l| -l[i]).collect()
+}
+
+/// Fig. 5 (chapter §4.1): (a) crank angle, (b) slider position, (c) applied torque τ,
+/// (d) sliding surface s1 — the order of the chapter's text ("Figure 5(a) … 5(d)").
+pub fn fig5_slider_crank(r: &FungRun) -> Figure {
     let t = &r.t;
-    Figure::new(3, 2)
-        .size(1200, 1040)
-        .title("Figs. 5–6 — slider-crank, force/motion SMC (standard sign; λ and f in the chapter's sign)")
-        .panel(Panel::new("(a) angles", T, "θ, φ [rad]").with_series([s("θ", t, r.theta.clone(), 0), s("φ", t, r.phi.clone(), 1)]))
-        .panel(Panel::new("(b) slider position x_B (+ lp)", T, "x_B [m]").with_series([s("x_B", t, r.x_b.clone(), 0)]))
-        .panel(Panel::new("(c) generalized forces", T, "u [N·m]").with_series([s("u_θ (crank) [N·m]", t, r.u.iter().map(|u| u[1]).collect(), 0), s("u_φ [N·m]", t, r.u.iter().map(|u| u[0]).collect(), 1)]))
-        .panel(Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series([s("s1", t, r.s1.clone(), 0)]))
-        .panel(Panel::new("(e) multiplier λ (chapter sign)", T, "λ [N]").with_series([s("λ", t, r.lambda_plant.iter().map(|l| -l).collect(), 0)]))
-        .panel(Panel::new("(f) constraint forces", T, "f [N]").with_series([s("f1", t, r.f.iter().map(|f| f[0]).collect(), 0), s("f2", t, r.f.iter().map(|f| f[1]).collect(), 1)]))
+    Figure::new(2, 2)
+        .size(1200, 760)
+        .title("Fig. 5 — slider-crank, force/motion SMC (standard sign)")
+        .panel(
+            Panel::new("(a) crank angle θ (and rod angle φ)", T, "θ, φ [rad]")
+                .with_series([s("θ", t, r.theta.clone(), 0), s("φ", t, r.phi.clone(), 1)]),
+        )
+        .panel(
+            Panel::new("(b) slider position x_B (+ lp)", T, "x_B [m]").with_series([s(
+                "x_B",
+                t,
+                r.x_b.clone(),
+                0,
+            )]),
+        )
+        .panel(
+            Panel::new("(c) applied torque τ", T, "u [N·m]").with_series([
+                s(
+                    "u_θ (crank) [N·m]",
+                    t,
+                    r.u.iter().map(|u| u[1]).collect(),
+                    0,
+                ),
+                s("u_φ [N·m]", t, r.u.iter().map(|u| u[0]).collect(), 1),
+            ]),
+        )
+        .panel(
+            Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series([s(
+                "s1",
+                t,
+                r.s1.clone(),
+                0,
+            )]),
+        )
+}
+
+/// Fig. 6: (a) the multiplier λ_C, (b) and (c) the constraint forces of joints 1 and 2.
+pub fn fig6_slider_crank(r: &FungRun) -> Figure {
+    let t = &r.t;
+    Figure::new(3, 1)
+        .size(800, 900)
+        .title("Fig. 6 — slider-crank multiplier and constraint forces (chapter sign)")
+        .panel(
+            Panel::new("(a) Lagrange multiplier λ_C", T, "λ [N]").with_series([s(
+                "λ",
+                t,
+                r.lambda_plant.iter().map(|l| -l).collect(),
+                0,
+            )]),
+        )
+        .panel(
+            Panel::new("(b) constraint force f1 (joint 1)", T, "f1 [N]").with_series([s(
+                "f1",
+                t,
+                r.f.iter().map(|f| f[0]).collect(),
+                0,
+            )]),
+        )
+        .panel(
+            Panel::new("(c) constraint force f2 (joint 2)", T, "f2 [N]").with_series([s(
+                "f2",
+                t,
+                r.f.iter().map(|f| f[1]).collect(),
+                0,
+            )]),
+        )
 }
 
 fn coords<const N: usize, const K: usize>(r: &MechRun<N, K>, names: &[&str]) -> Vec<Series> {
@@ -32,23 +97,22 @@ fn coords<const N: usize, const K: usize>(r: &MechRun<N, K>, names: &[&str]) -> 
         .collect()
 }
 
-/// Figs. 7–8: the quick-return mechanism.
-pub fn quick_return_figure(r: &MechRun<3, 2>, x_c: Vec<f64>) -> Figure {
+/// Fig. 7 (chapter §4.2): (a) crank angle, (b) ram position x_C, (c) τ, (d) s1.
+pub fn fig7_quick_return(r: &MechRun<3, 2>, x_c: Vec<f64>) -> Figure {
     let t = &r.t;
-    Figure::new(3, 2)
-        .size(1200, 1040)
-        .title("Figs. 7–8 — quick-return, force/motion SMC (reconstructed parameters)")
+    Figure::new(2, 2)
+        .size(1200, 760)
+        .title("Fig. 7 — quick-return, force/motion SMC (reconstructed parameters)")
         .panel(
-            Panel::new("(a) angles", T, "φ, β, θ [rad]").with_series(coords(r, &["φ", "β", "θ"])),
+            Panel::new("(a) crank angle θ (and φ, β)", T, "φ, β, θ [rad]")
+                .with_series(coords(r, &["φ", "β", "θ"])),
         )
         .panel(Panel::new("(b) ram position x_C", T, "x_C [m]").with_series([s("x_C", t, x_c, 0)]))
         .panel(
-            Panel::new("(c) crank torque", T, "u_θ [N·m]").with_series([s(
-                "u_θ",
-                t,
-                r.u.iter().map(|u| u[2]).collect(),
-                0,
-            )]),
+            Panel::new("(c) applied torque τ (and rocker force u_φ)", T, "u [N·m]").with_series([
+                s("u_θ (crank)", t, r.u.iter().map(|u| u[2]).collect(), 0),
+                s("u_φ (rocker)", t, r.u.iter().map(|u| u[0]).collect(), 1),
+            ]),
         )
         .panel(
             Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series([s(
@@ -58,38 +122,110 @@ pub fn quick_return_figure(r: &MechRun<3, 2>, x_c: Vec<f64>) -> Figure {
                 0,
             )]),
         )
-        .panel(
-            Panel::new("(e) multipliers (chapter sign)", T, "λ [N]").with_series([
-                s("λ1", t, r.lambda_plant.iter().map(|l| -l[0]).collect(), 0),
-                s("λ2", t, r.lambda_plant.iter().map(|l| -l[1]).collect(), 1),
-            ]),
-        )
-        .panel(
-            Panel::new("(f) rocker generalized force", T, "u_φ [N·m]").with_series([s(
-                "u_φ",
-                t,
-                r.u.iter().map(|u| u[0]).collect(),
-                0,
-            )]),
-        )
 }
 
-/// Figs. 9–11: the toggle mechanism with and without joint friction.
-pub fn toggle_figure(runs: &[MechRun<3, 2>; 2], x_b: [Vec<f64>; 2]) -> Figure {
+fn forces<const N: usize, const K: usize, M: iqv_runtime::Constraints<N, K>>(
+    m: &M,
+    r: &MechRun<N, K>,
+) -> Vec<iqv_runtime::nalgebra::SVector<f64, N>> {
+    crate::fung_experiments::constraint_forces(m, &r.q, &r.lambda_plant)
+}
+
+fn col(f: &[iqv_runtime::nalgebra::SVector<f64, 3>], i: usize) -> Vec<f64> {
+    f.iter().map(|f| f[i]).collect()
+}
+
+/// Fig. 8: (a) the multipliers λ_C, (b)–(d) the constraint forces f = Φ_Qᵀλ of joints 1–3.
+pub fn fig8_quick_return(r: &MechRun<3, 2>) -> Figure {
+    let f = forces(&iqv_models::quick_return::QuickReturn::default(), r);
+    let t = &r.t;
+    Figure::new(2, 2)
+        .size(1200, 760)
+        .title("Fig. 8 — quick-return multipliers and constraint forces f = Φ_Qᵀλ (plant λ, chapter sign)")
+        .panel(Panel::new("(a) Lagrange multipliers λ_C", T, "λ [N]").with_series([s("λ1", t, chapter_lambda(r, 0), 0), s("λ2", t, chapter_lambda(r, 1), 1)]))
+        .panel(Panel::new("(b) f1 (on φ)", T, "f1 [N·m]").with_series([s("f1", t, col(&f, 0), 0)]))
+        .panel(Panel::new("(c) f2 (on β)", T, "f2 [N·m]").with_series([s("f2", t, col(&f, 1), 0)]))
+        .panel(Panel::new("(d) f3 (on θ)", T, "f3 [N·m]").with_series([s("f3", t, col(&f, 2), 0)]))
+}
+
+/// No friction solid, with friction dashed.
+fn pair(a: &MechRun<3, 2>, b: &MechRun<3, 2>, ya: Vec<f64>, yb: Vec<f64>) -> [Series; 2] {
+    [
+        s("no friction", &a.t, ya, 0),
+        s("with friction", &b.t, yb, 1).dashed(),
+    ]
+}
+
+/// Fig. 9 (chapter §4.3): the toggle's angles (a) θ1, (b) θ2, (c) θ5, without and with joint
+/// friction (coordinates Q = [θ5 θ2 θ1]).
+pub fn fig9_toggle(runs: &[MechRun<3, 2>; 2]) -> Figure {
     let [a, b] = runs;
-    let t = &a.t;
+    let angle = |letter: &str, name: &str, i: usize| {
+        Panel::new(
+            format!("({letter}) angle {name}"),
+            T,
+            format!("{name} [rad]"),
+        )
+        .with_series(pair(a, b, a.coordinate(i), b.coordinate(i)))
+    };
+    Figure::new(3, 1)
+        .size(800, 900)
+        .title("Fig. 9 — toggle angles without and with joint friction (reconstructed; friction told to the controller, as F9)")
+        .panel(angle("a", "θ1", 2))
+        .panel(angle("b", "θ2", 1))
+        .panel(angle("c", "θ5", 0))
+}
+
+/// Fig. 10: (a) slider B, (b) slider C, (c) τ, (d) s1, without and with friction; (e), not in
+/// the chapter, the torque difference behind "τ almost identical".
+pub fn fig10_toggle(runs: &[MechRun<3, 2>; 2], x_b: [Vec<f64>; 2]) -> Figure {
+    let m = iqv_models::toggle::Toggle::default();
+    let [a, b] = runs;
+    let [xba, xbb] = x_b;
+    let xc = |r: &MechRun<3, 2>| r.q.iter().map(|q| m.x_c(q)).collect::<Vec<f64>>();
+    let tau = |r: &MechRun<3, 2>| r.u.iter().map(|u| u[2]).collect::<Vec<f64>>();
     Figure::new(3, 2)
         .size(1200, 1040)
-        .title("Figs. 9–11 — toggle, force/motion SMC, without and with joint friction (reconstructed)")
-        .panel(Panel::new("(a) angles (no friction)", T, "θ [rad]").with_series(coords(a, &["θ5", "θ2", "θ1"])))
-        .panel(Panel::new("(b) slider position x_B", T, "x_B [m]").with_series([s("no friction", t, x_b[0].clone(), 0), s("with friction", &b.t, x_b[1].clone(), 1).dashed()]))
-        .panel(Panel::new("(c) crank torque", T, "u_θ1 [N·m]").with_series([s("no friction", t, a.u.iter().map(|u| u[2]).collect(), 0), s("with friction", &b.t, b.u.iter().map(|u| u[2]).collect(), 1).dashed()]))
-        .panel(Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series([s("no friction", t, a.s1.clone(), 0), s("with friction", &b.t, b.s1.clone(), 1).dashed()]))
-        .panel(Panel::new("(e) multipliers (chapter sign)", T, "λ [N]").with_series([s("λ1", t, a.lambda_plant.iter().map(|l| -l[0]).collect(), 0), s("λ2", t, a.lambda_plant.iter().map(|l| -l[1]).collect(), 1)]))
-        .panel(Panel::new("(f) torque difference (friction − none)", T, "Δu_θ1 [N·m]").with_series([s("Δu", t, a.u.iter().zip(&b.u).map(|(x, y)| y[2] - x[2]).collect(), 0)]))
+        .title("Fig. 10 — toggle sliders, torque and sliding surface without and with joint friction (reconstructed)")
+        .panel(Panel::new("(a) slider position x_B", T, "x_B [m]").with_series(pair(a, b, xba, xbb)))
+        .panel(Panel::new("(b) slider position x_C", T, "x_C [m]").with_series(pair(a, b, xc(a), xc(b))))
+        .panel(Panel::new("(c) applied torque τ", T, "u_θ1 [N·m]").with_series(pair(a, b, tau(a), tau(b))))
+        .panel(Panel::new("(d) sliding surface s1", T, "s1 [rad/s]").with_series(pair(a, b, a.s1.clone(), b.s1.clone())))
+        .panel(Panel::new("(e) torque difference (friction − none; not in the chapter)", T, "Δu_θ1 [N·m]").with_series([s("Δu", &a.t, a.u.iter().zip(&b.u).map(|(x, y)| y[2] - x[2]).collect(), 0)]))
 }
 
-/// Writes the three figures into `out`.
+/// Fig. 11: (a) the multipliers λ_C, (b)–(d) the constraint forces f1–f3 (friction dashed).
+pub fn fig11_toggle(runs: &[MechRun<3, 2>; 2]) -> Figure {
+    let m = iqv_models::toggle::Toggle::default();
+    let [a, b] = runs;
+    let (fa, fb) = (forces(&m, a), forces(&m, b));
+    let force = |letter: &str, i: usize, on: &str| {
+        let n = i + 1;
+        Panel::new(
+            format!("({letter}) f{n} (on {on})"),
+            T,
+            format!("f{n} [N·m]"),
+        )
+        .with_series(pair(a, b, col(&fa, i), col(&fb, i)))
+    };
+    let lambda = |r: &MechRun<3, 2>, i: usize, what: &str, c: usize| {
+        let x = s(&format!("λ{} {what}", i + 1), &r.t, chapter_lambda(r, i), c);
+        if what == "no friction" {
+            x
+        } else {
+            x.dashed()
+        }
+    };
+    Figure::new(2, 2)
+        .size(1200, 760)
+        .title("Fig. 11 — toggle multipliers and constraint forces f = Φ_Qᵀλ (plant λ, chapter sign; reconstructed)")
+        .panel(Panel::new("(a) Lagrange multipliers λ_C", T, "λ [N]").with_series([lambda(a, 0, "no friction", 0), lambda(a, 1, "no friction", 1), lambda(b, 0, "with friction", 2), lambda(b, 1, "with friction", 3)]))
+        .panel(force("b", 0, "θ5"))
+        .panel(force("c", 1, "θ2"))
+        .panel(force("d", 2, "θ1"))
+}
+
+/// Writes Figs. 5–11 into `out`, one SVG per chapter figure.
 pub fn figures(
     out: &Path,
     slider: &FungRun,
@@ -98,15 +234,29 @@ pub fn figures(
     toggle: &[MechRun<3, 2>; 2],
     toggle_xb: [Vec<f64>; 2],
 ) -> Result<Vec<PathBuf>, PlotError> {
-    let paths = [
-        out.join("fig5_6_slider_crank.svg"),
-        out.join("fig7_8_quick_return.svg"),
-        out.join("fig9_11_toggle.svg"),
+    let figs = [
+        ("fig5_slider_crank.svg", fig5_slider_crank(slider)),
+        ("fig6_slider_crank.svg", fig6_slider_crank(slider)),
+        ("fig7_quick_return.svg", fig7_quick_return(qr, qr_xc)),
+        ("fig8_quick_return.svg", fig8_quick_return(qr)),
+        ("fig9_toggle.svg", fig9_toggle(toggle)),
+        ("fig10_toggle.svg", fig10_toggle(toggle, toggle_xb)),
+        ("fig11_toggle.svg", fig11_toggle(toggle)),
     ];
-    slider_crank_figure(slider).write_svg(&paths[0])?;
-    quick_return_figure(qr, qr_xc).write_svg(&paths[1])?;
-    toggle_figure(toggle, toggle_xb).write_svg(&paths[2])?;
-    Ok(paths.to_vec())
+    write_all(out, figs)
+}
+
+fn write_all<const M: usize>(
+    out: &Path,
+    figs: [(&str, Figure); M],
+) -> Result<Vec<PathBuf>, PlotError> {
+    let mut paths = Vec::new();
+    for (name, fig) in figs {
+        let p = out.join(name);
+        fig.write_svg(&p)?;
+        paths.push(p);
+    }
+    Ok(paths)
 }
 
 fn lambda_series<const N: usize, const K: usize>(
@@ -243,75 +393,14 @@ pub fn periodic_figure(e: &crate::fung_report::Extra) -> Figure {
         ]))
 }
 
-fn forces<const N: usize, const K: usize, M: iqv_runtime::Constraints<N, K>>(
-    m: &M,
-    r: &MechRun<N, K>,
-) -> Vec<iqv_runtime::nalgebra::SVector<f64, N>> {
-    crate::fung_experiments::constraint_forces(m, &r.q, &r.lambda_plant)
-}
-
-/// Fig. 8(b–d): the quick-return's constraint forces f1–f3.
-pub fn quick_return_forces_figure(r: &MechRun<3, 2>) -> Figure {
-    let f = forces(&iqv_models::quick_return::QuickReturn::default(), r);
-    let col = |i: usize| f.iter().map(|f| f[i]).collect::<Vec<f64>>();
-    Figure::new(3, 1)
-        .size(800, 900)
-        .title("Fig. 8(b–d) — quick-return constraint forces f = Φ_Qᵀλ (plant λ, chapter sign)")
-        .panel(Panel::new("(b) f1 (on φ)", T, "f1 [N·m]").with_series([s("f1", &r.t, col(0), 0)]))
-        .panel(Panel::new("(c) f2 (on β)", T, "f2 [N·m]").with_series([s("f2", &r.t, col(1), 0)]))
-        .panel(Panel::new("(d) f3 (on θ)", T, "f3 [N·m]").with_series([s("f3", &r.t, col(2), 0)]))
-}
-
-/// Figs. 9, 10(b), 11(b–d): the toggle's angles with and without friction side by side, x_C,
-/// and the constraint forces f1–f3 (friction dashed).
-pub fn toggle_more_figure(runs: &[MechRun<3, 2>; 2]) -> Figure {
-    let m = iqv_models::toggle::Toggle::default();
-    let [a, b] = runs;
-    let fa = forces(&m, a);
-    let fb = forces(&m, b);
-    let col = |f: &[iqv_runtime::nalgebra::SVector<f64, 3>], i: usize| {
-        f.iter().map(|f| f[i]).collect::<Vec<f64>>()
-    };
-    let pair = |i: usize| {
-        [
-            s("no friction", &a.t, col(&fa, i), 0),
-            s("with friction", &b.t, col(&fb, i), 1).dashed(),
-        ]
-    };
-    let xc = |r: &MechRun<3, 2>| r.q.iter().map(|q| m.x_c(q)).collect::<Vec<f64>>();
-    Figure::new(3, 2)
-        .size(1200, 1040)
-        .title("Figs. 9, 10(b), 11(b–d) — toggle without and with friction (reconstructed; friction told to the controller, as F9)")
-        .panel(Panel::new("(a) angles, no friction", T, "angle [rad]").with_series(coords(a, &["θ5", "θ2", "θ1"])))
-        .panel(Panel::new("(b) angles, with friction", T, "angle [rad]").with_series(coords(b, &["θ5", "θ2", "θ1"])))
-        .panel(Panel::new("(c) Fig. 10(b): slider position x_C", T, "x_C [m]").with_series([s("no friction", &a.t, xc(a), 0), s("with friction", &b.t, xc(b), 1).dashed()]))
-        .panel(Panel::new("(d) Fig. 11(b): f1 (on θ5)", T, "f1 [N·m]").with_series(pair(0)))
-        .panel(Panel::new("(e) Fig. 11(c): f2 (on θ2)", T, "f2 [N·m]").with_series(pair(1)))
-        .panel(Panel::new("(f) Fig. 11(d): f3 (on θ1)", T, "f3 [N·m]").with_series(pair(2)))
-}
-
 /// Writes the issue-16 figures into `out`.
-pub fn extra_figures(
-    out: &Path,
-    qr: &MechRun<3, 2>,
-    toggle: &[MechRun<3, 2>; 2],
-    e: &crate::fung_report::Extra,
-) -> Result<Vec<PathBuf>, PlotError> {
-    let figs = [
-        ("fung_disturbances.svg", disturbance_figure(e)),
-        ("fung_force_gain.svg", k_figure(e)),
-        ("fung_quick_return_periodic.svg", periodic_figure(e)),
-        (
-            "fig8bcd_quick_return_forces.svg",
-            quick_return_forces_figure(qr),
-        ),
-        ("fig9_10b_11_toggle_more.svg", toggle_more_figure(toggle)),
-    ];
-    let mut paths = Vec::new();
-    for (name, fig) in figs {
-        let p = out.join(name);
-        fig.write_svg(&p)?;
-        paths.push(p);
-    }
-    Ok(paths)
+pub fn extra_figures(out: &Path, e: &crate::fung_report::Extra) -> Result<Vec<PathBuf>, PlotError> {
+    write_all(
+        out,
+        [
+            ("fung_disturbances.svg", disturbance_figure(e)),
+            ("fung_force_gain.svg", k_figure(e)),
+            ("fung_quick_return_periodic.svg", periodic_figure(e)),
+        ],
+    )
 }

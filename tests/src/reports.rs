@@ -218,7 +218,7 @@ pub fn fung(out: Option<&Path>) -> Result<Report, Error> {
         wrote(crate::plot_fung::figures(
             out, &slider, &qr, qr_xc, &tg, tg_xb,
         )?);
-        wrote(crate::plot_fung::extra_figures(out, &qr, &tg, &extra)?);
+        wrote(crate::plot_fung::extra_figures(out, &extra)?);
     }
     let title = "Fung & Chang 2011, closed-chain mechanisms (F1–F16)";
     Report::new("fung", title, r, claims).save(out)

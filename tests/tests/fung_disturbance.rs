@@ -224,15 +224,11 @@ fn issue_16_figures_render_with_their_data() {
     let e = extra();
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fung_issue16");
     std::fs::create_dir_all(&dir).unwrap();
-    let qr = iqv_tests::fung::quick_return().unwrap();
-    let tg = iqv_tests::fung::toggle().unwrap();
-    let paths = iqv_tests::plot_fung::extra_figures(&dir, &qr, &tg, e).unwrap();
+    let paths = iqv_tests::plot_fung::extra_figures(&dir, e).unwrap();
     for (p, title) in paths.iter().zip([
         "(f) toggle, F_C + friction: multiplier λ1",
         "(a) steady force error",
         "(b) ram position x_C",
-        "(d) f3 (on θ)",
-        "(b) angles, with friction",
     ]) {
         let svg = std::fs::read_to_string(p).unwrap();
         assert!(

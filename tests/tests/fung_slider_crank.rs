@@ -112,9 +112,13 @@ fn fung_figures_render() {
     let xb = [0, 1].map(|i| tg[i].q.iter().map(|q| tgm.x_b(q)).collect::<Vec<f64>>());
     let paths = iqv_tests::plot_fung::figures(&dir, nominal(), &qr, xc, &tg, xb).unwrap();
     for (p, title) in paths.iter().zip([
-        "(f) constraint forces",
+        "(d) sliding surface s1",
+        "(c) constraint force f2 (joint 2)",
         "(b) ram position x_C",
-        "(f) torque difference",
+        "(d) f3 (on θ)",
+        "(c) angle θ5",
+        "(e) torque difference",
+        "(d) f3 (on θ1)",
     ]) {
         let svg = std::fs::read_to_string(p).unwrap();
         assert!(

@@ -424,6 +424,39 @@ fn joint_space_figures_are_trustworthy() {
     assert_eq!(letters(&l3), "abcdefgh");
     let l4 = trustworthy("Fig. 4", &ddarm_figure(&dd));
     assert_eq!(letters(&l4), "abcdef");
+    // The paper's ranges (iqv_theory.md §1 E4/E5, §5, §6.1) are on the axes; ln panels in ln.
+    let fig3 = [
+        ("(a)", -6.0, 6.0),
+        ("(b)", -0.25, 0.05),
+        ("(c)", -0.25, 0.05),
+        ("(d)", -1.0, 0.0),
+        ("(e)", -200.0, 200.0),
+        ("(f)", 0.0, 10.0),
+        ("(g)", 0.0, 150.0),
+        ("(h)", -25.0, 10.0),
+    ];
+    let more3 = iqv_tests::plot_herman_more::yasukawa_figure(&yas)
+        .layout()
+        .expect("renders");
+    for (prefix, lo, hi) in fig3 {
+        for l in [&l3, &more3] {
+            let p = l
+                .panels
+                .iter()
+                .rfind(|p| p.title.starts_with(prefix))
+                .unwrap_or_else(|| panic!("no panel {prefix}"));
+            assert!(p.y.shows(lo, hi), "Fig. 3{prefix}: {:?}", p.y);
+        }
+    }
+    let more4 = iqv_tests::plot_herman_more::ddarm_figure(&dd)
+        .layout()
+        .expect("renders");
+    for l in [&l4, &more4] {
+        for prefix in ["(a)", "(b)"] {
+            let y = panel(l, prefix).y;
+            assert!(y.shows(-0.25, 0.05), "Fig. 4{prefix}: {y:?}");
+        }
+    }
 }
 
 #[test]
@@ -528,18 +561,87 @@ fn contact_figures_are_trustworthy() {
 #[test]
 fn bilateral_and_mechanism_figures_are_trustworthy() {
     use iqv_runtime::control::fung::{Actuation, Switching};
-    use iqv_tests::{bilateral, fung, plot_bilateral, plot_fung};
+    use iqv_tests::{bilateral, fung, plot_bilateral, plot_fung as pf};
     let d = bilateral::demo().expect("demo runs");
     trustworthy("bilateral", &plot_bilateral::bilateral_figure(&d));
     trustworthy("replay", &plot_bilateral::replay_figure(&d));
     let slider = fung::slider_crank(Actuation::AllCoordinates, Switching::Sign, 1.0).unwrap();
-    trustworthy("slider-crank", &plot_fung::slider_crank_figure(&slider));
     let qr = fung::quick_return().unwrap();
     let qrm = iqv_models::quick_return::QuickReturn::default();
     let xc = qr.q.iter().map(|q| qrm.x_c(q)).collect();
-    trustworthy("quick-return", &plot_fung::quick_return_figure(&qr, xc));
     let tg = fung::toggle().unwrap();
     let tgm = iqv_models::toggle::Toggle::default();
     let xb = [0, 1].map(|i| tg[i].q.iter().map(|q| tgm.x_b(q)).collect::<Vec<f64>>());
-    trustworthy("toggle", &plot_fung::toggle_figure(&tg, xb));
+    // The chapter's panel order and letters (§4 text of Fung & Chang: "Figure 5(a) … 5(d)",
+    // "Figures 9(a)-(c) show … θ1, θ2 and θ5", "Figure 11(a) … λC and 11(b)-(d) … f1, f2, f3").
+    let chapter = [
+        (
+            "Fig. 5",
+            pf::fig5_slider_crank(&slider),
+            vec![
+                "(a) crank angle θ",
+                "(b) slider position x_B",
+                "(c) applied torque τ",
+                "(d) sliding surface s1",
+            ],
+        ),
+        (
+            "Fig. 6",
+            pf::fig6_slider_crank(&slider),
+            vec![
+                "(a) Lagrange multiplier λ_C",
+                "(b) constraint force f1",
+                "(c) constraint force f2",
+            ],
+        ),
+        (
+            "Fig. 7",
+            pf::fig7_quick_return(&qr, xc),
+            vec![
+                "(a) crank angle θ",
+                "(b) ram position x_C",
+                "(c) applied torque τ",
+                "(d) sliding surface s1",
+            ],
+        ),
+        (
+            "Fig. 8",
+            pf::fig8_quick_return(&qr),
+            vec!["(a) Lagrange multipliers λ_C", "(b) f1", "(c) f2", "(d) f3"],
+        ),
+        (
+            "Fig. 9",
+            pf::fig9_toggle(&tg),
+            vec!["(a) angle θ1", "(b) angle θ2", "(c) angle θ5"],
+        ),
+        (
+            "Fig. 10",
+            pf::fig10_toggle(&tg, xb),
+            vec![
+                "(a) slider position x_B",
+                "(b) slider position x_C",
+                "(c) applied torque τ",
+                "(d) sliding surface s1",
+                "(e) torque difference",
+            ],
+        ),
+        (
+            "Fig. 11",
+            pf::fig11_toggle(&tg),
+            vec!["(a) Lagrange multipliers λ_C", "(b) f1", "(c) f2", "(d) f3"],
+        ),
+    ];
+    for (name, fig, titles) in chapter {
+        let l = trustworthy(name, &fig);
+        let drawn: Vec<&str> = l.panels.iter().map(|p| p.title.as_str()).collect();
+        assert_eq!(drawn.len(), titles.len(), "{name}: {drawn:?}");
+        for (d, t) in drawn.iter().zip(&titles) {
+            assert!(
+                d.starts_with(t),
+                "{name}: panel {d:?}, the chapter has {t:?}"
+            );
+        }
+        let expected: String = ('a'..).take(titles.len()).collect();
+        assert_eq!(letters(&l), expected, "{name}");
+    }
 }
