@@ -208,18 +208,22 @@ pub fn fig11_toggle(runs: &[MechRun<3, 2>; 2]) -> Figure {
         )
         .with_series(pair(a, b, col(&fa, i), col(&fb, i)))
     };
-    let lambda = |r: &MechRun<3, 2>, i: usize, what: &str, c: usize| {
-        let x = s(&format!("λ{} {what}", i + 1), &r.t, chapter_lambda(r, i), c);
-        if what == "no friction" {
-            x
-        } else {
-            x.dashed()
-        }
-    };
+    // λ1, λ2 and their friction runs lie on one another (four lines, three styles): the
+    // friction run is given by its largest gap from the nominal one instead.
+    let gap = a
+        .lambda_plant
+        .iter()
+        .zip(&b.lambda_plant)
+        .flat_map(|(x, y)| [(x[0] - y[0]).abs(), (x[1] - y[1]).abs()])
+        .fold(0.0f64, f64::max);
     Figure::new(2, 2)
         .size(1200, 760)
         .title("Fig. 11 — toggle multipliers and constraint forces f = Φ_Qᵀλ (plant λ, chapter sign; reconstructed)")
-        .panel(Panel::new("(a) Lagrange multipliers λ_C", T, "λ [N]").with_series([lambda(a, 0, "no friction", 0), lambda(a, 1, "no friction", 1), lambda(b, 0, "with friction", 2), lambda(b, 1, "with friction", 3)]))
+        .panel(
+            Panel::new("(a) Lagrange multipliers λ_C (no friction)", T, "λ [N]")
+                .with_series([s("λ1", &a.t, chapter_lambda(a, 0), 0), s("λ2", &a.t, chapter_lambda(a, 1), 1)])
+                .note(format!("with friction (not drawn): max |λ_friction − λ_none| = {gap:.3} N")),
+        )
         .panel(force("b", 0, "θ5"))
         .panel(force("c", 1, "θ2"))
         .panel(force("d", 2, "θ1"))
