@@ -222,7 +222,7 @@ pub fn fig11_toggle(runs: &[MechRun<3, 2>; 2]) -> Figure {
         .panel(
             Panel::new("(a) Lagrange multipliers λ_C (no friction)", T, "λ [N]")
                 .with_series([s("λ1", &a.t, chapter_lambda(a, 0), 0), s("λ2", &a.t, chapter_lambda(a, 1), 1)])
-                .note(format!("with friction (not drawn): max |λ_friction − λ_none| = {gap:.3} N")),
+                .note(format!("with friction (not drawn): max |λ_friction − λ_none| = {gap:.1e} N")),
         )
         .panel(force("b", 0, "θ5"))
         .panel(force("c", 1, "θ2"))
