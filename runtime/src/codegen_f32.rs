@@ -10,6 +10,8 @@
 
 pub use crate::constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use crate::factor::{Factorizations, Ldlt, NotPositiveDefinite};
+// `ForwardDynamics` is `f64`-only for now (it extends `Dynamics<N>`); exported for the same names.
+pub use crate::forward::ForwardDynamics;
 pub use crate::kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use crate::math::f32::{
     abs, acos, asin, atan2, cos, exp, ln, mul_add, powf, sign, sin, sin_cos, sin_cos_n, sqrt, tan,

@@ -83,6 +83,12 @@ pub fn yasukawa_figure(yas: &[Run; 3]) -> Figure {
     let mut fig = crate::plot::yasukawa_figure(yas);
     let gvc = &yas[0];
     fig.panels.insert(0, desired_positions(gvc.log.t()));
+    // The paper's (a) holds θ_d and q̇_d: here they are (a) and (a′), so no letter repeats.
+    if let Some(p) = fig.panels.get_mut(1) {
+        if let Some(rest) = p.title.strip_prefix("(a) ") {
+            p.title = format!("(a′) {rest}");
+        }
+    }
     let per_row = fig.size.1 / u32::try_from(fig.rows.max(1)).unwrap_or(1);
     fig.rows += 1;
     fig.size.1 += per_row;

@@ -193,6 +193,14 @@ fn total_kinetic_energy_is_the_sum_of_the_quasi_velocity_terms() {
 fn fig3a_draws_the_tracked_desired_positions() {
     let gvc = &yasukawa()[0];
     let fig = more::yasukawa_figure(yasukawa());
+    // No panel letter repeats once θ_d has its own panel.
+    let letters: Vec<&str> = fig
+        .panels
+        .iter()
+        .filter_map(|p| p.title.split_once(") ").map(|(l, _)| l))
+        .collect();
+    let unique: std::collections::BTreeSet<&&str> = letters.iter().collect();
+    assert_eq!(unique.len(), letters.len(), "repeated letters: {letters:?}");
     let p = &fig.panels[0];
     assert!(p.title.contains("θd"), "{}", p.title);
     assert_eq!(p.series.len(), 3);
