@@ -439,7 +439,9 @@ fn joint_space_figures_are_trustworthy() {
         .layout()
         .expect("renders");
     for (prefix, lo, hi) in fig3 {
-        for l in [&l3, &more3] {
+        // plot_herman_more's Fig. 3 draws θ_d as its own (a), the velocities as (a′).
+        let more_prefix = if prefix == "(a)" { "(a′)" } else { prefix };
+        for (l, prefix) in [(&l3, prefix), (&more3, more_prefix)] {
             let p = l
                 .panels
                 .iter()
