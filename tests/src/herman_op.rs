@@ -286,15 +286,15 @@ pub fn report(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> String {
 #[derive(Debug, Clone, Copy)]
 pub struct DesiredExtent {
     pub t_f: f64,
-    /// Largest p_dz [m].
+    /// Largest p_dz \[m\].
     pub pz_max: f64,
-    /// Smallest of p_dx, p_dy [m].
+    /// Smallest of p_dx, p_dy \[m\].
     pub pxy_min: f64,
-    /// Range of o_dφ and o_dϑ together [rad].
+    /// Range of o_dφ and o_dϑ together \[rad\].
     pub o_range: (f64, f64),
     /// Whether p_dz is the highest position curve at every sample.
     pub pz_highest: bool,
-    /// Last time x_d still moves (|ẋ_d| > 1e-6 by finite differences) [s].
+    /// Last time x_d still moves (|ẋ_d| > 1e-6 by finite differences) \[s\].
     pub moving_until: f64,
 }
 

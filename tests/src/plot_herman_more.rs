@@ -247,7 +247,7 @@ pub fn kd_sweep_figure(sweeps: &[&Sweep]) -> Figure {
 const P_LABELS: [&str; 3] = ["p_dx", "p_dy", "p_dz"];
 const O_LABELS: [&str; 2] = ["o_dφ", "o_dϑ"];
 
-/// Fig. 5: the desired task x_d = FK(θ_d) [R], for the Fig. 6 case (t_f = 2 s, solid) and the
+/// Fig. 5: the desired task x_d = FK(θ_d) \[R\], for the Fig. 6 case (t_f = 2 s, solid) and the
 /// Fig. 7–8 case (t_f = 1 s, dashed; the chapter uses one Fig. 5 for both).
 pub fn desired_op_figure(t: &[f64]) -> Figure {
     let cases = [(herman_op::TF_GVC, false), (herman_op::TF_NGVC, true)];

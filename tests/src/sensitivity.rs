@@ -399,7 +399,7 @@ pub fn corner(arm: Arm, start: &Values, moves: &[(usize, f64)]) -> Values {
 }
 
 /// The best set a coordinate search finds for claim `c` (index in `Arm::claims`), starting from
-/// `start`: for each parameter in `order` it tries [`candidates`], keeps a plausible change that
+/// `start`: for each parameter in `order` it tries `candidates`, keeps a plausible change that
 /// moves the metric toward the claim, and repeats for `passes` passes (or until nothing moves).
 pub fn climb(arm: Arm, c: usize, start: &Sample, order: &[usize], passes: usize) -> Sample {
     let dir = metric(arm.claims()[c]).2;

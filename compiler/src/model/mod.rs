@@ -1,4 +1,4 @@
-//! Stage 2: validation. A [`ast::ModelFile`] becomes a [`Model`] with resolved names, typed
+//! Stage 2: validation. A [`crate::parse::ast::ModelFile`] becomes a [`Model`] with resolved names, typed
 //! indices and a topological joint order — or a list of diagnostics that say where and why not.
 //!
 //! Joint placement of every kind (standard DH, modified DH, URDF origin) is normalised here to
