@@ -1,5 +1,5 @@
 //! The disturbance-observer alternative next to the equivalent-control observer (Šabanović &
-//! Uzunović, the remark under (13) and ref. [22]; `iqv_runtime::smc::dob`), on one task and one
+//! Uzunović, the remark under (13) and ref. \[22\]; `iqv_runtime::smc::dob`), on one task and one
 //! disturbance: the contact arm's tip follows a fast circle in free motion (the obstacle moved
 //! out of reach), the plant heavier than nominal with joint friction, and a 5 N step force
 //! pushes the tip along y from `t_step` on. Three controllers, same `C`, `ρ` and observer

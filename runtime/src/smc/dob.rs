@@ -2,7 +2,7 @@
 //! unified task model (14) `ż = v`, `v̇ = Ω (f − f_dis)`.
 //!
 //! In plain terms: instead of estimating the whole equivalent control `f_eq` from the sliding
-//! variable, a classical disturbance observer (the paper's remark under (13), its ref. [22])
+//! variable, a classical disturbance observer (the paper's remark under (13), its ref. \[22\])
 //! estimates only the disturbance `f_dis` from the task *velocity*, and the controller adds the
 //! known part itself: the reference acceleration and the manifold slope through the nominal
 //! inertia. Same gains as the other tasks (`C`, the observer's `l`, the law's `ρ`), plus one
