@@ -36,8 +36,9 @@ struct Cli {
 #[derive(Args, Debug, Clone, Default)]
 struct Select {
     /// Generate only these (comma-separated), replacing the model's `generate:` list:
-    /// dynamics, mass_matrix_dot, coriolis_matrix, factorizations, frames, tasks, constraints,
-    /// all (every default group), regressor (opt-in), frame:<link>, task:<name>.
+    /// dynamics, forward_dynamics, mass_matrix_dot, coriolis_matrix, factorizations, frames,
+    /// tasks, constraints, all (every default group), regressor (opt-in), frame:<link>,
+    /// task:<name>.
     #[arg(long, value_delimiter = ',', value_name = "QUANTITIES")]
     only: Option<Vec<String>>,
     /// Leave these out (comma-separated, same names).
