@@ -101,7 +101,7 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
 pub fn sin_cos_n<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
     let mut s = [0.0; K];
     let mut c = [0.0; K];
-    // `!(a <= b)` is true for NaN too.
+    // NaN fails the comparison, so a NaN angle (like ±∞) sends the batch to the library.
     if x.iter().fold(true, |ok, v| ok & (v.abs() <= LIMIT)) {
         for i in 0..K {
             (s[i], c[i]) = sin_cos_reduced(x[i]);
