@@ -1,7 +1,7 @@
 //! Verdicts on Herman's joint-space claims (C1–C12, IQV note §7) from the `herman` runs.
 
 use crate::herman::{dominance, max_torque, max_torque_difference, Run, HORIZON};
-use crate::verdict::{time, Claim, Verdict};
+use crate::verdict::{ratio_range, time, Claim, Verdict};
 
 /// The reconstructed models stand in for the lost parameter tables; the sensitivity study
 /// (`crate::sensitivity`) says whether other plausible parameters would change the verdict.
@@ -78,16 +78,7 @@ pub fn claims(yas: &[Run; 3], dd: &[Run; 2], dd_gvc: &Run) -> Vec<Claim> {
     ));
 
     // Over the settling phase after t_f = 1 s, every log row (the two CL runs share the grid).
-    let ratios: Vec<f64> = cl
-        .log
-        .t()
-        .iter()
-        .zip(cl15.err_norm.iter().zip(&cl.err_norm))
-        .filter(|(t, _)| **t >= 1.0)
-        .map(|(_, (a, b))| a / b)
-        .collect();
-    let lo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = ratio_range(cl.log.t(), &cl15.err_norm, &cl.err_norm, 1.0, f64::INFINITY);
     v.push(Claim::new(
         "C4",
         "CL with GVC's set (Λ = 15) is worse than CL with Λ = 30 (p. 269)",

@@ -3,7 +3,7 @@
 //! printed weighting, gets its own row.
 
 use crate::herman_op::{max_torque, OpRun, HORIZON};
-use crate::verdict::{time, Claim, Verdict};
+use crate::verdict::{ratio_range, time, Claim, Verdict};
 use iqv_models::yasukawa_heavy::YasukawaHeavyParams as P;
 
 const TABLE2: &str = "the heavy Yasukawa arm is a reconstruction of the lost Table 2 [R]";
@@ -16,20 +16,6 @@ fn crossing(a: &OpRun, b: &OpRun) -> Option<f64> {
         None => ta.first().copied(),
         Some(i) => ta.get(i + 1).copied(),
     }
-}
-
-/// The smallest and largest ratio `a/b` of column `name` over the samples from `from` on (both
-/// runs are logged on the same grid).
-pub fn error_ratio_range(a: &OpRun, b: &OpRun, name: &str, from: f64) -> (f64, f64) {
-    a.log
-        .t()
-        .iter()
-        .zip(a.column(name).iter().zip(b.column(name)))
-        .filter(|(t, _)| **t >= from)
-        .fold(
-            (f64::INFINITY, f64::NEG_INFINITY),
-            |(lo, hi), (_, (x, y))| (lo.min(x / y), hi.max(x / y)),
-        )
 }
 
 fn range(r: &OpRun, name: &str) -> (f64, f64) {
@@ -59,7 +45,13 @@ pub fn claims(gvc: &[OpRun; 3], ngvc: &[OpRun; 2]) -> Vec<Claim> {
         "tests/tests/herman_op.rs::c13_gvc_converges_in_about_two_seconds_and_classical_does_not",
     ));
     let t1 = r1.convergence(1e-2);
-    let (lo, hi) = error_ratio_range(r1, cl, "ep_norm", 1.0);
+    let (lo, hi) = ratio_range(
+        r1.log.t(),
+        r1.column("ep_norm"),
+        cl.column("ep_norm"),
+        1.0,
+        f64::INFINITY,
+    );
     let same = lo >= 0.8 && hi <= 1.25;
     v.push(Claim::new(
         "C13 (R1)",

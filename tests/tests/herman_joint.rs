@@ -4,6 +4,7 @@
 
 use iqv_runtime::control::joint::{GvcWeighting, Law};
 use iqv_tests::herman::{self, max_torque, max_torque_difference, Run};
+use iqv_tests::verdict::ratio_range;
 use std::sync::OnceLock;
 
 fn yasukawa() -> &'static [Run; 3] {
@@ -26,17 +27,6 @@ fn c3_gvc_converges_faster_than_classical() {
     // "ln‖e‖_GVC distinctly below ln‖e‖_CL": more than two orders of magnitude at 2 s.
     let (eg, ec) = (gvc.err_norm.last().unwrap(), cl.err_norm.last().unwrap());
     assert!(eg * 100.0 < *ec, "‖e‖(2 s): GVC {eg:e}, CL {ec:e}");
-}
-
-/// `min` and `max` of `a/b` over the rows with `t0 ≤ t ≤ t1` (two runs on the same log grid).
-fn ratio_range(t: &[f64], a: &[f64], b: &[f64], t0: f64, t1: f64) -> (f64, f64) {
-    t.iter()
-        .zip(a.iter().zip(b))
-        .filter(|(t, _)| **t >= t0 && **t <= t1)
-        .map(|(_, (a, b))| a / b)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-            (lo.min(r), hi.max(r))
-        })
 }
 
 #[test]

@@ -38,7 +38,13 @@ fn c13_gvc_converges_in_about_two_seconds_and_classical_does_not() {
     assert!(cl.convergence(1e-2).is_none(), "CL needs more than 3 s");
     // The reconstruction finding: the unweighted R1 law behaves like CL here (note §4.6): its
     // position error is within −20 %…+25 % of CL's at every sample after the motion's first second.
-    let (lo, hi) = iqv_tests::claims_op::error_ratio_range(r1, cl, "ep_norm", 1.0);
+    let (lo, hi) = iqv_tests::verdict::ratio_range(
+        r1.log.t(),
+        r1.column("ep_norm"),
+        cl.column("ep_norm"),
+        1.0,
+        f64::INFINITY,
+    );
     assert!(lo >= 0.8 && hi <= 1.25, "‖e_p‖ R1 / CL ×{lo}…×{hi}");
 }
 
