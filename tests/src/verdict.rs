@@ -123,6 +123,18 @@ pub fn time(t: Option<f64>, horizon: f64) -> String {
     t.map_or(format!("> {horizon} s"), |v| format!("{v:.2} s"))
 }
 
+/// The smallest and largest ratio `a/b` over the samples with `t0 ≤ t ≤ t1` (two runs logged on
+/// the same grid `t`): a claim "A is worse than B" checked at every sample, not at one instant.
+pub fn ratio_range(t: &[f64], a: &[f64], b: &[f64], t0: f64, t1: f64) -> (f64, f64) {
+    t.iter()
+        .zip(a.iter().zip(b))
+        .filter(|(t, _)| **t >= t0 && **t <= t1)
+        .map(|(_, (a, b))| a / b)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(r), hi.max(r))
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,16 +148,4 @@ mod tests {
         assert!(s.contains("| **does not hold** | rule; why |"));
         assert!(s.contains("2 claims: 1 hold, 0 hold partly, 1 do not hold"));
     }
-}
-
-/// The smallest and largest ratio `a/b` over the samples with `t0 ≤ t ≤ t1` (two runs logged on
-/// the same grid `t`): a claim "A is worse than B" checked at every sample, not at one instant.
-pub fn ratio_range(t: &[f64], a: &[f64], b: &[f64], t0: f64, t1: f64) -> (f64, f64) {
-    t.iter()
-        .zip(a.iter().zip(b))
-        .filter(|(t, _)| **t >= t0 && **t <= t1)
-        .map(|(_, (a, b))| a / b)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-            (lo.min(r), hi.max(r))
-        })
 }
