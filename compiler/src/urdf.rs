@@ -29,7 +29,9 @@
 //! * `<dynamics damping friction>` becomes viscous and Coulomb friction. Joint limits,
 //!   calibration, safety controllers, visuals and collisions are ignored.
 //! * Every mass, centre-of-mass coordinate and inertia component is a named parameter
-//!   (`m_<link>`, `cx_<link>`, …, `ixx_<link>`, …) so it can be tuned without editing the model.
+//!   (`m_<link>`, `cx_<link>`, …, `ixx_<link>`, …) so it can be tuned without editing the model,
+//!   unless there are more than [`MAX_PARAMETERS`] of them (over 100 moving links): then they
+//!   are numbers, with a warning ([`ImportOptions::inertials`], [`Inertials`]).
 //! * Opt-in ([`ImportOptions::snap_angles`], [`snap`]): origin angles close to a multiple of π/2
 //!   become that multiple, each change listed in the doc string.
 //!
@@ -45,6 +47,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 
 pub use scan::MAX_URDF_DEPTH;
+
+use crate::model::MAX_PARAMETERS;
 
 use urdf_rs::{Inertial, JointType, Robot};
 
@@ -62,6 +66,37 @@ pub struct ImportOptions {
     /// Snap joint and inertial origin angles within this many radians of a multiple of π/2 to
     /// it ([`snap::snap_urdf`]); default: keep every angle as written.
     pub snap_angles: Option<f64>,
+    /// Whether masses, centres of mass and inertias are named parameters or numbers.
+    pub inertials: Inertials,
+}
+
+/// How the importer writes each link's ten inertial values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Inertials {
+    /// Named parameters while they fit in [`MAX_PARAMETERS`] (ten per moving link), numbers
+    /// otherwise, with a warning in [`Import::notes`].
+    #[default]
+    Auto,
+    /// Always named parameters (`m_<link>`, `cx_<link>`, …); past [`MAX_PARAMETERS`] the model
+    /// does not load (E0046).
+    Named,
+    /// Always numbers, written into `links:`: no parameter struct fields, and the values fold
+    /// into the generated code as with `--bake`.
+    Inline,
+}
+
+/// Inertial values per moving link when they are named parameters.
+pub const PARAMETERS_PER_LINK: usize = 10;
+
+impl Inertials {
+    /// Whether a model of `links` moving links gets named inertial parameters.
+    pub fn named(self, links: usize) -> bool {
+        match self {
+            Inertials::Auto => links * PARAMETERS_PER_LINK <= MAX_PARAMETERS,
+            Inertials::Named => true,
+            Inertials::Inline => false,
+        }
+    }
 }
 
 /// Why a URDF could not be imported.
@@ -854,9 +889,20 @@ fn convert(
             }
         }
     }
+    let links = imported.bodies.len();
+    let named = opts.inertials.named(links);
+    let mut notes = notes::notes(&tree, &imported, base, tip);
+    if !named && opts.inertials == Inertials::Auto {
+        notes.push(format!(
+            "warning: {links} moving links would need {} inertial parameters, more than the \
+             {MAX_PARAMETERS} a model may declare (E0046): their masses, centres of mass and \
+             inertias are written as numbers instead (fixed at generation time, like `--bake`)",
+            links * PARAMETERS_PER_LINK
+        ));
+    }
     Ok(Import {
-        yaml: write_yaml(&tree, &imported, opts, tip, &snap_doc),
-        notes: notes::notes(&tree, &imported, base, tip),
+        yaml: write_yaml(&tree, &imported, opts, tip, &snap_doc, named),
+        notes,
     })
 }
 
@@ -949,12 +995,31 @@ fn prose(s: &str) -> String {
         .collect()
 }
 
+/// A body's inertial values with their parameter prefixes, in the order written: mass, centre
+/// of mass, inertia `xx, yy, zz, xy, xz, yz`.
+fn inertial_values(p: &MassProps) -> [(&'static str, f64); PARAMETERS_PER_LINK] {
+    let i = &p.inertia;
+    [
+        ("m", p.mass),
+        ("cx", p.com[0]),
+        ("cy", p.com[1]),
+        ("cz", p.com[2]),
+        ("ixx", i[0][0]),
+        ("iyy", i[1][1]),
+        ("izz", i[2][2]),
+        ("ixy", i[0][1]),
+        ("ixz", i[0][2]),
+        ("iyz", i[1][2]),
+    ]
+}
+
 fn write_yaml(
     tree: &Tree<'_>,
     imp: &Imported,
     opts: &ImportOptions,
     tip: Option<usize>,
     snap_doc: &[String],
+    named: bool,
 ) -> String {
     let robot = tree.robot;
     let lname = |l: usize| prose(tree.link_name(l));
@@ -1057,12 +1122,25 @@ fn write_yaml(
             merged.join(", ")
         ));
     }
-    doc.push(
+    doc.push(if named {
         "Masses, centres of mass and inertias (about the centre of mass, in link axes) are the \
          parameters `m_<link>`, `cx_<link>`…, `ixx_<link>`…; links without `<inertial>` are \
          massless."
-            .to_string(),
-    );
+            .to_string()
+    } else {
+        format!(
+            "Masses, centres of mass and inertias (about the centre of mass, in link axes) are \
+             numbers, not parameters{}; links without `<inertial>` are massless.",
+            if opts.inertials == Inertials::Auto {
+                format!(
+                    " ({} of them would exceed the {MAX_PARAMETERS} parameters a model may declare)",
+                    imp.bodies.len() * PARAMETERS_PER_LINK
+                )
+            } else {
+                String::new()
+            }
+        )
+    });
     let has_friction = imp.bodies.iter().any(|b| {
         robot.joints[b.joint]
             .dynamics
@@ -1125,23 +1203,13 @@ fn write_yaml(
 
     // Parameters.
     let props: Vec<MassProps> = imp.bodies.iter().map(|b| combine(&b.parts)).collect();
-    y.push_str("parameters:\n");
-    for ((p, s), n) in props.iter().zip(&suffixes).zip(&link_names) {
-        let i = &p.inertia;
-        let _ = writeln!(y, "  # {}", prose(n));
-        for (key, v) in [
-            ("m", p.mass),
-            ("cx", p.com[0]),
-            ("cy", p.com[1]),
-            ("cz", p.com[2]),
-            ("ixx", i[0][0]),
-            ("iyy", i[1][1]),
-            ("izz", i[2][2]),
-            ("ixy", i[0][1]),
-            ("ixz", i[0][2]),
-            ("iyz", i[1][2]),
-        ] {
-            let _ = writeln!(y, "  {key}_{s}: {}", num(v));
+    if named {
+        y.push_str("parameters:\n");
+        for ((p, s), n) in props.iter().zip(&suffixes).zip(&link_names) {
+            let _ = writeln!(y, "  # {}", prose(n));
+            for (key, v) in inertial_values(p) {
+                let _ = writeln!(y, "  {key}_{s}: {}", num(v));
+            }
         }
     }
 
@@ -1174,7 +1242,13 @@ fn write_yaml(
 
     // Links.
     y.push_str("links:\n");
-    for ((b, s), n) in imp.bodies.iter().zip(&suffixes).zip(&link_names) {
+    for (((b, s), n), p) in imp
+        .bodies
+        .iter()
+        .zip(&suffixes)
+        .zip(&link_names)
+        .zip(&props)
+    {
         let _ = writeln!(y, "  - name: {}", yaml_str(n));
         let _ = writeln!(y, "    joint: {}", yaml_str(&robot.joints[b.joint].name));
         for &(l, j, _) in &b.merged {
@@ -1190,12 +1264,23 @@ fn write_yaml(
                 }
             );
         }
-        let _ = writeln!(y, "    mass: m_{s}");
-        let _ = writeln!(y, "    com: [cx_{s}, cy_{s}, cz_{s}]");
-        let _ = writeln!(
-            y,
-            "    inertia: {{ xx: ixx_{s}, yy: iyy_{s}, zz: izz_{s}, xy: ixy_{s}, xz: ixz_{s}, yz: iyz_{s} }}"
-        );
+        if named {
+            let _ = writeln!(y, "    mass: m_{s}");
+            let _ = writeln!(y, "    com: [cx_{s}, cy_{s}, cz_{s}]");
+            let _ = writeln!(
+                y,
+                "    inertia: {{ xx: ixx_{s}, yy: iyy_{s}, zz: izz_{s}, xy: ixy_{s}, xz: ixz_{s}, yz: iyz_{s} }}"
+            );
+        } else {
+            let v = inertial_values(p).map(|(_, v)| num(v));
+            let _ = writeln!(y, "    mass: {}", v[0]);
+            let _ = writeln!(y, "    com: [{}, {}, {}]", v[1], v[2], v[3]);
+            let _ = writeln!(
+                y,
+                "    inertia: {{ xx: {}, yy: {}, zz: {}, xy: {}, xz: {}, yz: {} }}",
+                v[4], v[5], v[6], v[7], v[8], v[9]
+            );
+        }
     }
 
     if has_friction {

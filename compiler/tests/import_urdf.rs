@@ -862,3 +862,109 @@ fn merged_links_stay_named_frames_at_their_urdf_pose() {
     let (_, model) = import(UR5, &opts);
     frames_match_the_urdf(UR5, &model, &["base_link"]);
 }
+
+/// A chain of `n` revolute links, each with a full inertia, hanging from `base_link`.
+fn long_chain(n: usize) -> String {
+    let mut u = String::from("<robot name=\"long chain\">\n  <link name=\"base_link\"/>\n");
+    for k in 1..=n {
+        let m = 1.0 + k as f64 / 64.0;
+        u.push_str(&format!(
+            "  <link name=\"l{k}\"><inertial><origin xyz=\"0.1 0.01 {c}\" rpy=\"0 0.3 0\"/>\
+             <mass value=\"{m}\"/><inertia ixx=\"0.02\" iyy=\"0.03\" izz=\"0.04\" ixy=\"0.001\" \
+             ixz=\"-0.002\" iyz=\"0.003\"/></inertial></link>\n",
+            c = 0.001 * k as f64
+        ));
+        let parent = if k == 1 {
+            "base_link".to_string()
+        } else {
+            format!("l{}", k - 1)
+        };
+        let axis = ["0 0 1", "0 1 0", "1 0 0"][k % 3];
+        u.push_str(&format!(
+            "  <joint name=\"j{k}\" type=\"revolute\"><parent link=\"{parent}\"/><child \
+             link=\"l{k}\"/><origin xyz=\"0.2 0 0.05\" rpy=\"0.1 0 0\"/><axis xyz=\"{axis}\"/>\
+             <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n"
+        ));
+    }
+    u.push_str("</robot>\n");
+    u
+}
+
+#[test]
+fn inertials_past_the_parameter_limit_are_written_as_numbers_with_a_warning() {
+    use iqv_compiler::model::MAX_PARAMETERS;
+    use iqv_compiler::urdf::{import as import_with_notes, Inertials, PARAMETERS_PER_LINK};
+    // The largest chain whose inertials fit keeps its parameters, one more link does not.
+    let fits = MAX_PARAMETERS / PARAMETERS_PER_LINK;
+    let urdf = long_chain(fits);
+    let at_limit = import_with_notes(&urdf, &ImportOptions::default()).unwrap();
+    assert!(at_limit.notes.is_empty(), "{:?}", at_limit.notes);
+    let (_, model) = import(&urdf, &ImportOptions::default());
+    assert_eq!(model.params.len(), MAX_PARAMETERS);
+
+    let urdf = long_chain(fits + 1);
+    let past = import_with_notes(&urdf, &ImportOptions::default()).unwrap();
+    let warning = format!(
+        "warning: {} moving links would need {} inertial parameters, more than the \
+         {MAX_PARAMETERS} a model may declare (E0046)",
+        fits + 1,
+        (fits + 1) * PARAMETERS_PER_LINK
+    );
+    assert!(
+        past.notes.iter().any(|n| n.starts_with(&warning)),
+        "{:?}",
+        past.notes
+    );
+    assert!(!past.yaml.contains("parameters:"), "{}", past.yaml);
+    // The model lowers, without parameters and without warnings, and is the same mechanism as
+    // the URDF (frames and every body's mass properties).
+    let (_, model) = import(&urdf, &ImportOptions::default());
+    assert!(model.params.is_empty());
+    assert_eq!(model.dof(), fits + 1);
+    assert!(
+        model.doc.contains("are numbers, not parameters ("),
+        "{}",
+        model.doc
+    );
+    let q: BTreeMap<&str, f64> = BTreeMap::from([("j1", 0.4), ("j50", -0.7), ("j101", 1.1)]);
+    let names: Vec<(String, String)> = (1..=fits + 1)
+        .map(|k| (format!("j{k}"), format!("l{k}")))
+        .collect();
+    let bodies: Vec<(&str, &str, &[&str])> = names
+        .iter()
+        .map(|(j, l)| (j.as_str(), l.as_str(), &[][..]))
+        .collect();
+    check_against_urdf(&urdf, &model.numeric(None), &q, &bodies);
+
+    // Asked for, named parameters past the limit are refused when the model loads.
+    let yaml = urdf_to_yaml(
+        &urdf,
+        &ImportOptions {
+            inertials: Inertials::Named,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let err = iqv_compiler::load_model_str("x.yaml", &yaml).unwrap_err();
+    let err = err.to_string();
+    assert!(err.contains("E0046"), "{err}");
+}
+
+#[test]
+fn inline_inertials_are_the_same_numbers_as_the_parameters() {
+    use iqv_compiler::urdf::{import as import_with_notes, Inertials};
+    let inline = ImportOptions {
+        inertials: Inertials::Inline,
+        ..Default::default()
+    };
+    for urdf in [PLANAR, ARM3] {
+        let (named_yaml, named) = import(urdf, &ImportOptions::default());
+        let (inline_yaml, inlined) = import(urdf, &inline);
+        assert!(named_yaml.contains("parameters:"));
+        assert!(!inline_yaml.contains("parameters:") && inlined.params.is_empty());
+        // Exactly the same numbers: the defaults round-trip, and so do the inline values.
+        assert_eq!(named.numeric(None), inlined.numeric(None));
+        // Chosen explicitly, it is not a warning.
+        assert!(import_with_notes(urdf, &inline).unwrap().notes.is_empty());
+    }
+}

@@ -4,7 +4,7 @@
 mod plot;
 mod progress;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use iqv_compiler::input::{self, Limits};
 use iqv_compiler::output::check_unique_generated;
 use iqv_compiler::Generated;
@@ -143,6 +143,11 @@ enum Command {
         /// Also write the URDF with the snapped angles here (for other tools to load).
         #[arg(long, value_name = "PATH", requires = "snap_angles")]
         snapped_urdf: Option<PathBuf>,
+        /// Link masses, centres of mass and inertias: named parameters (`m_<link>`, …) while
+        /// they fit in the 1000-parameter limit, numbers past it with a warning (`auto`); or
+        /// always `named` (past the limit the model does not load, E0046), or always `inline`.
+        #[arg(long, value_enum, default_value_t = InertialsArg::Auto)]
+        inertials: InertialsArg,
         /// Print every stage on stderr (by default only once the import has taken more than a
         /// second).
         #[arg(long)]
@@ -543,6 +548,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             tip_link,
             snap_angles,
             snapped_urdf,
+            inertials,
             progress,
         } => {
             let stages = Stages::new(urdf.display().to_string(), progress, false);
@@ -567,6 +573,11 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                 base_link,
                 tip_link,
                 snap_angles,
+                inertials: match inertials {
+                    InertialsArg::Auto => iqv_compiler::urdf::Inertials::Auto,
+                    InertialsArg::Named => iqv_compiler::urdf::Inertials::Named,
+                    InertialsArg::Inline => iqv_compiler::urdf::Inertials::Inline,
+                },
             };
             stages.stage("converting to a model");
             let imported = iqv_compiler::urdf::import(&text, &opts).map_err(usage)?;
@@ -592,6 +603,14 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// `import-urdf --inertials` (the CLI's copy of [`iqv_compiler::urdf::Inertials`]).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum InertialsArg {
+    Auto,
+    Named,
+    Inline,
 }
 
 /// Progress lines on stderr: every stage with `always`, else only once the model has taken
