@@ -4,7 +4,10 @@
 
 use std::collections::BTreeSet;
 
-use super::{list, Frame, Imported, Tree};
+use super::geometry::Frame;
+use super::list;
+use super::tree::Tree;
+use super::walk::Imported;
 use urdf_rs::JointType;
 
 /// At most this many link names are listed in one note.

@@ -1,0 +1,450 @@
+//! Output: the imported bodies written as model YAML (names made valid, numbers that round-trip,
+//! the doc string that says what the import changed).
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+use urdf_rs::JointType;
+
+use super::geometry::{matrix_to_rpy, tidy_vec, Frame};
+use super::mass::{combine, MassProps};
+use super::tree::Tree;
+use super::walk::Imported;
+use super::{list, ImportOptions, Inertials, PARAMETERS_PER_LINK};
+use crate::model::MAX_PARAMETERS;
+
+use crate::model::RUST_KEYWORDS;
+
+/// Lowercase ASCII letters, digits and single `_` (other characters become `_`), no leading or
+/// trailing `_`; possibly empty.
+pub(super) fn snake(s: &str) -> String {
+    let mut out = String::new();
+    for c in s.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.is_empty() && !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    while out.ends_with('_') {
+        out.pop();
+    }
+    out
+}
+
+/// A model name: a snake_case identifier that is not a Rust keyword.
+pub(super) fn model_name(s: &str) -> String {
+    let n = snake(s);
+    if n.is_empty() {
+        "robot".to_string()
+    } else if n.starts_with(|c: char| c.is_ascii_digit()) {
+        format!("robot_{n}")
+    } else if RUST_KEYWORDS.contains(&n.as_str()) {
+        format!("{n}_robot")
+    } else {
+        n
+    }
+}
+
+/// A number that reads back as the same `f64` (and never `-0.0`).
+pub(super) fn num(x: f64) -> String {
+    let x = if x == 0.0 { 0.0 } else { x };
+    format!("{x:?}")
+}
+
+pub(super) fn nums(v: &[f64]) -> String {
+    format!(
+        "[{}]",
+        v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// A YAML string: plain when that is unambiguous, double-quoted otherwise.
+pub(super) fn yaml_str(s: &str) -> String {
+    const RESERVED: [&str; 13] = [
+        "null", "true", "false", "yes", "no", "on", "off", "y", "n", "inf", "infinity", "nan", "",
+    ];
+    let plain = s.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/'))
+        && !RESERVED.contains(&s.to_ascii_lowercase().as_str());
+    if plain {
+        return s.to_string();
+    }
+    let mut out = String::from('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}') => {
+                let _ = write!(out, "\\u{:04x}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A name for prose (doc string, comments): control characters replaced.
+pub(super) fn prose(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}') {
+                '?'
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// A body's inertial values with their parameter prefixes, in the order written: mass, centre
+/// of mass, inertia `xx, yy, zz, xy, xz, yz`.
+pub(super) fn inertial_values(p: &MassProps) -> [(&'static str, f64); PARAMETERS_PER_LINK] {
+    let i = &p.inertia;
+    [
+        ("m", p.mass),
+        ("cx", p.com[0]),
+        ("cy", p.com[1]),
+        ("cz", p.com[2]),
+        ("ixx", i[0][0]),
+        ("iyy", i[1][1]),
+        ("izz", i[2][2]),
+        ("ixy", i[0][1]),
+        ("ixz", i[0][2]),
+        ("iyz", i[1][2]),
+    ]
+}
+
+pub(super) fn write_yaml(
+    tree: &Tree<'_>,
+    imp: &Imported,
+    opts: &ImportOptions,
+    tip: Option<usize>,
+    snap_doc: &[String],
+    named: bool,
+) -> String {
+    let robot = tree.robot;
+    let lname = |l: usize| prose(tree.link_name(l));
+    let jname = |j: usize| prose(&robot.joints[j].name);
+
+    // Output link (and frame) names: URDF names, except that `base` is reserved for the ground.
+    let urdf_names: BTreeSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    let out_name = |l: usize| {
+        let n = tree.link_name(l);
+        if n != "base" {
+            return n.to_string();
+        }
+        (1..)
+            .map(|k| format!("base_{k}"))
+            .find(|c| !urdf_names.contains(c.as_str()))
+            .unwrap_or_default()
+    };
+    let link_names: Vec<String> = imp.bodies.iter().map(|b| out_name(b.link)).collect();
+    // Parameter suffixes: snake_case link names, made unique.
+    let mut used = BTreeSet::new();
+    let suffixes: Vec<String> = link_names
+        .iter()
+        .map(|n| {
+            let s = match snake(n) {
+                s if s.is_empty() => "link".to_string(),
+                s => s,
+            };
+            let unique = (1..)
+                .map(|k| {
+                    if k == 1 {
+                        s.clone()
+                    } else {
+                        format!("{s}_{k}")
+                    }
+                })
+                .find(|c| !used.contains(c))
+                .unwrap_or_default();
+            used.insert(unique.clone());
+            unique
+        })
+        .collect();
+
+    // Doc string.
+    let mut doc = vec![format!(
+        "Imported from the URDF robot `{}` by `iqv import-urdf`.",
+        prose(&robot.name)
+    )];
+    match tip {
+        Some(t) => doc.push(format!(
+            "Only the chain from link `{}` to link `{}` is imported.",
+            lname(imp.base),
+            lname(t)
+        )),
+        None if opts.base_link.is_some() && imp.visited < robot.links.len() => doc.push(format!(
+            "Only link `{}` and the links below it are imported.",
+            lname(imp.base)
+        )),
+        None => {}
+    }
+    let mut base_line = format!(
+        "Link `{}` is the fixed base; its mass properties are not part of the model",
+        lname(imp.base)
+    );
+    if imp.fixed_to_base.is_empty() {
+        base_line.push('.');
+    } else {
+        let names: Vec<String> = imp.fixed_to_base.iter().map(|&l| lname(l)).collect();
+        let _ = write!(
+            base_line,
+            ", nor are those of the links fixed to it ({}).",
+            list(&names)
+        );
+    }
+    doc.push(base_line);
+    let continuous = imp
+        .bodies
+        .iter()
+        .any(|b| robot.joints[b.joint].joint_type == JointType::Continuous);
+    doc.push(format!(
+        "{}Joint limits, calibration and safety controllers are not imported.",
+        if continuous {
+            "Continuous joints are revolute joints here. "
+        } else {
+            ""
+        }
+    ));
+    let merged: Vec<String> = imp
+        .bodies
+        .iter()
+        .zip(&link_names)
+        .flat_map(|(b, n)| {
+            b.merged.iter().map(move |&(l, j, _)| {
+                format!("`{}` into `{}` (joint `{}`)", lname(l), prose(n), jname(j))
+            })
+        })
+        .collect();
+    if !merged.is_empty() {
+        doc.push(format!(
+            "Links on fixed joints are merged into the link that carries them: {}.",
+            merged.join(", ")
+        ));
+    }
+    doc.push(if named {
+        "Masses, centres of mass and inertias (about the centre of mass, in link axes) are the \
+         parameters `m_<link>`, `cx_<link>`…, `ixx_<link>`…; links without `<inertial>` are \
+         massless."
+            .to_string()
+    } else {
+        format!(
+            "Masses, centres of mass and inertias (about the centre of mass, in link axes) are \
+             numbers, not parameters{}; links without `<inertial>` are massless.",
+            if opts.inertials == Inertials::Auto {
+                format!(
+                    " ({} of them would exceed the {MAX_PARAMETERS} parameters a model may declare)",
+                    imp.bodies.len() * PARAMETERS_PER_LINK
+                )
+            } else {
+                String::new()
+            }
+        )
+    });
+    let has_friction = imp.bodies.iter().any(|b| {
+        robot.joints[b.joint]
+            .dynamics
+            .as_ref()
+            .is_some_and(|d| d.damping != 0.0 || d.friction != 0.0)
+    });
+    if has_friction {
+        doc.push(
+            "Joint friction comes from `<dynamics>`: damping is viscous, friction is Coulomb \
+             friction."
+                .to_string(),
+        );
+    }
+    if !imp.triangle_violated.is_empty() {
+        let names: Vec<String> = imp.triangle_violated.iter().map(|&l| lname(l)).collect();
+        doc.push(format!(
+            "The inertias of {} violate the triangle inequality; the check is a warning here.",
+            list(&names)
+        ));
+    }
+    if !imp.noise_zeroed.is_empty() {
+        let names: Vec<String> = imp.noise_zeroed.iter().map(|&l| lname(l)).collect();
+        doc.push(format!(
+            "The URDF inertias of {} are rounding noise (below the link's mass at 1 µm) and not \
+             positive semi-definite; they are imported as zero (point masses).",
+            list(&names)
+        ));
+    }
+    for b in &imp.bodies {
+        if let Some(m) = &robot.joints[b.joint].mimic {
+            doc.push(format!(
+                "WARNING: joint `{}` mimics joint `{}` in the URDF (multiplier {}, offset {}); \
+                 here it is an independent coordinate and the coupling is not enforced.",
+                jname(b.joint),
+                prose(&m.joint),
+                m.multiplier.unwrap_or(1.0),
+                m.offset.unwrap_or(0.0)
+            ));
+        }
+    }
+
+    doc.extend(snap_doc.iter().map(|l| prose(l)));
+
+    let mut y = String::new();
+    let _ = writeln!(
+        y,
+        "# Generated by `iqv import-urdf` from the URDF robot `{}`.",
+        prose(&robot.name)
+    );
+    let name = model_name(opts.name.as_deref().unwrap_or(&robot.name));
+    let _ = writeln!(y, "name: {name}");
+    y.push_str("doc: |-\n");
+    for line in &doc {
+        let _ = writeln!(y, "  {line}");
+    }
+    y.push_str("gravity: [0, 0, -9.81]\n");
+    if !imp.triangle_violated.is_empty() {
+        y.push_str("checks: { triangle_inequality: warn }\n");
+    }
+
+    // Parameters.
+    let props: Vec<MassProps> = imp.bodies.iter().map(|b| combine(&b.parts)).collect();
+    if named {
+        y.push_str("parameters:\n");
+        for ((p, s), n) in props.iter().zip(&suffixes).zip(&link_names) {
+            let _ = writeln!(y, "  # {}", prose(n));
+            for (key, v) in inertial_values(p) {
+                let _ = writeln!(y, "  {key}_{s}: {}", num(v));
+            }
+        }
+    }
+
+    // Joints.
+    y.push_str("joints:\n");
+    for b in &imp.bodies {
+        let j = &robot.joints[b.joint];
+        let kind = match j.joint_type {
+            JointType::Prismatic => "prismatic",
+            _ => "revolute",
+        };
+        let parent = match b.parent {
+            None => "base".to_string(),
+            Some(p) => yaml_str(&link_names[p]),
+        };
+        let _ = writeln!(y, "  - name: {}", yaml_str(&j.name));
+        if j.joint_type == JointType::Continuous {
+            y.push_str("    # continuous in the URDF\n");
+        }
+        let _ = writeln!(y, "    type: {kind}");
+        let _ = writeln!(y, "    parent: {parent}");
+        let _ = writeln!(
+            y,
+            "    origin: {{ xyz: {}, rpy: {} }}",
+            nums(&b.xyz),
+            nums(&b.rpy)
+        );
+        let _ = writeln!(y, "    axis: {}", nums(&b.axis));
+    }
+
+    // Links.
+    y.push_str("links:\n");
+    for (((b, s), n), p) in imp
+        .bodies
+        .iter()
+        .zip(&suffixes)
+        .zip(&link_names)
+        .zip(&props)
+    {
+        let _ = writeln!(y, "  - name: {}", yaml_str(n));
+        let _ = writeln!(y, "    joint: {}", yaml_str(&robot.joints[b.joint].name));
+        for &(l, j, _) in &b.merged {
+            let _ = writeln!(
+                y,
+                "    # includes link `{}` (fixed joint `{}`){}",
+                lname(l),
+                jname(j),
+                if robot.links[l].inertial.mass.value == 0.0 {
+                    ", massless"
+                } else {
+                    ""
+                }
+            );
+        }
+        if named {
+            let _ = writeln!(y, "    mass: m_{s}");
+            let _ = writeln!(y, "    com: [cx_{s}, cy_{s}, cz_{s}]");
+            let _ = writeln!(
+                y,
+                "    inertia: {{ xx: ixx_{s}, yy: iyy_{s}, zz: izz_{s}, xy: ixy_{s}, xz: ixz_{s}, yz: iyz_{s} }}"
+            );
+        } else {
+            let v = inertial_values(p).map(|(_, v)| num(v));
+            let _ = writeln!(y, "    mass: {}", v[0]);
+            let _ = writeln!(y, "    com: [{}, {}, {}]", v[1], v[2], v[3]);
+            let _ = writeln!(
+                y,
+                "    inertia: {{ xx: {}, yy: {}, zz: {}, xy: {}, xz: {}, yz: {} }}",
+                v[4], v[5], v[6], v[7], v[8], v[9]
+            );
+        }
+    }
+
+    if has_friction {
+        let (viscous, coulomb): (Vec<f64>, Vec<f64>) = imp
+            .bodies
+            .iter()
+            .map(|b| {
+                robot.joints[b.joint]
+                    .dynamics
+                    .as_ref()
+                    .map_or((0.0, 0.0), |d| (d.damping, d.friction))
+            })
+            .unzip();
+        y.push_str("friction:\n");
+        let _ = writeln!(y, "  viscous: {}", nums(&viscous));
+        let _ = writeln!(y, "  coulomb: {}", nums(&coulomb));
+    }
+
+    // Named frames: links fixed to the base, then the merged links body by body.
+    let on_base = imp.fixed_to_base.iter().zip(&imp.base_frames);
+    let frames: Vec<(usize, String, &Frame)> = on_base
+        .map(|(&l, f)| (l, "base".to_string(), f))
+        .chain(
+            imp.bodies
+                .iter()
+                .zip(&link_names)
+                .flat_map(|(b, n)| b.merged.iter().map(move |(l, _, f)| (*l, yaml_str(n), f))),
+        )
+        .collect();
+    if !frames.is_empty() {
+        y.push_str("frames:\n");
+        for (l, on, f) in frames {
+            let _ = writeln!(y, "  - name: {}", yaml_str(&out_name(l)));
+            let _ = writeln!(y, "    link: {on}");
+            let _ = writeln!(
+                y,
+                "    origin: {{ xyz: {}, rpy: {} }}",
+                nums(&tidy_vec(f.pos)),
+                nums(&tidy_vec(matrix_to_rpy(&f.rot)))
+            );
+        }
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_sanitised() {
+        assert_eq!(model_name("UR5e Arm"), "ur5e_arm");
+        assert_eq!(model_name("3-DOF  arm!"), "robot_3_dof_arm");
+        assert_eq!(model_name("type"), "type_robot");
+        assert_eq!(model_name("--"), "robot");
+        assert_eq!(yaml_str("link_1"), "link_1");
+        assert_eq!(yaml_str("a: b"), "\"a: b\"");
+        assert_eq!(yaml_str("yes"), "\"yes\"");
+        assert_eq!(yaml_str("1st"), "\"1st\"");
+        assert_eq!(num(-0.0), "0.0");
+        assert_eq!(num(1e-5), "1e-5");
+    }
+}
