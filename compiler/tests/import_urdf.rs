@@ -968,3 +968,35 @@ fn inline_inertials_are_the_same_numbers_as_the_parameters() {
         assert!(import_with_notes(urdf, &inline).unwrap().notes.is_empty());
     }
 }
+
+#[test]
+fn cli_warns_on_stderr_and_takes_the_inertials_option() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("import_urdf_inertials");
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("chain101.urdf");
+    std::fs::write(&urdf, long_chain(101)).unwrap();
+    let run = |extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_iqv"))
+            .arg("import-urdf")
+            .arg(&urdf)
+            .args(extra)
+            .output()
+            .expect("run iqv");
+        let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+        (o.status.success(), text(&o.stdout), text(&o.stderr))
+    };
+    let (ok, yaml, err) = run(&[]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("warning: 101 moving links would need 1010 inertial parameters"),
+        "{err}"
+    );
+    assert!(!yaml.contains("parameters:") && yaml.contains("    mass: "));
+    let (ok, _, err) = run(&["--inertials", "named"]);
+    assert!(!ok && err.contains("E0046"), "{err}");
+    let (ok, yaml, err) = run(&["--inertials", "inline"]);
+    assert!(ok && !err.contains("warning"), "{err}");
+    assert!(!yaml.contains("parameters:"));
+    let (ok, _, err) = run(&["--inertials", "some"]);
+    assert!(!ok && err.contains("named"), "{err}");
+}
