@@ -136,6 +136,9 @@ pub(crate) fn guard(
     })
 }
 
+/// The last stage [`generate_model`] tells its [`Progress`]: the model is generated.
+pub const DONE: &str = "done";
+
 /// Compiles a validated model. `warnings` is the report of [`load_model_str`] (its source
 /// locates the diagnostics of generation). Fails where the generation-time checks find a
 /// constant that is invalid (a singular mass matrix, constraints that never determine the
@@ -224,6 +227,7 @@ pub fn generate_model(
         },
     )
     .map_err(|found| Error::Model(vec![fail(warnings.clone(), found)]))?;
+    tell(DONE);
     Ok(Generated {
         module: model.name.clone(),
         dof: model.dof(),

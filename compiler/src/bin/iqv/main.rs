@@ -340,7 +340,8 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             for m in &models {
                 let t = Instant::now();
                 let opts = GenerateOptions {
-                    progress: (!quiet).then(|| progress_printer(m, progress)),
+                    progress: (!quiet)
+                        .then(|| progress::per_file(&m.display().to_string(), progress)),
                     ..base.clone()
                 };
                 match compile_file(m, &opts, limits) {
@@ -615,17 +616,6 @@ enum InertialsArg {
 
 /// Progress lines on stderr: every stage with `always`, else only once the model has taken
 /// more than a second (short generations stay quiet).
-fn progress_printer(model: &Path, always: bool) -> iqv_compiler::Progress {
-    let start = Instant::now();
-    let name = model.display().to_string();
-    iqv_compiler::Progress(std::sync::Arc::new(move |stage: &str| {
-        let t = start.elapsed().as_secs_f64();
-        if always || t >= 1.0 {
-            eprintln!("{name}: {t:7.1} s  {stage}");
-        }
-    }))
-}
-
 fn rel(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
 }
