@@ -14,6 +14,7 @@
 
 use super::bodies::{Body, Inputs};
 use super::coriolis;
+use super::mimic::Reduction;
 use super::partials::q_sym;
 use super::rates::Rates;
 use crate::expr::{Differentiator, Graph, Id};
@@ -44,23 +45,32 @@ pub(super) fn christoffel(
     build(g, mass_matrix, None, inp, dm)
 }
 
+/// A joint tree for the recursive `C`: its bodies, their order, the joint velocities and, with
+/// mimic joints, the reduction to the coordinates (`AᵀCA`).
+pub(super) struct Tree<'a> {
+    pub(super) bs: &'a [Body],
+    pub(super) order: &'a [usize],
+    pub(super) joint_qd: &'a [Id],
+    pub(super) reduction: Option<&'a Reduction>,
+}
+
 /// [`christoffel`] for a joint tree, where the recursive `C` ([`super::coriolis`]) and
-/// `Ṁ = C + Cᵀ` from it are candidates too.
+/// `Ṁ = C + Cᵀ` from it are candidates too. `mass_matrix` and `inp` are in the coordinates
+/// (with mimic joints, `M_r`: its partials give the reduced forms directly).
 pub(super) fn christoffel_tree(
     g: &mut Graph,
     mass_matrix: &[Vec<Id>],
-    bs: &[Body],
-    order: &[usize],
+    tree: &Tree<'_>,
     inp: &Inputs,
     dm: &mut Differentiator,
 ) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
-    build(g, mass_matrix, Some((bs, order)), inp, dm)
+    build(g, mass_matrix, Some(tree), inp, dm)
 }
 
 fn build(
     g: &mut Graph,
     mass_matrix: &[Vec<Id>],
-    tree: Option<(&[Body], &[usize])>,
+    tree: Option<&Tree<'_>>,
     inp: &Inputs,
     dm: &mut Differentiator,
 ) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
@@ -86,8 +96,12 @@ fn build(
     let skew = skew_form(g, &dmdq, &inp.qd);
     let classic = christoffel_sums(g, &dmdq, &inp.qd);
     let mut c = cheaper(g, skew, classic);
-    if let Some((bs, order)) = tree {
-        let rec = coriolis::coriolis(g, bs, order, &inp.qd);
+    if let Some(t) = tree {
+        let rec = coriolis::coriolis(g, t.bs, t.order, t.joint_qd);
+        let rec = match t.reduction {
+            Some(r) => r.matrix(g, &rec, false),
+            None => rec,
+        };
         let sym: Vec<Vec<Id>> = (0..n)
             .map(|i| {
                 (0..n)

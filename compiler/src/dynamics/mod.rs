@@ -34,6 +34,7 @@ pub mod forward;
 mod frames;
 pub mod grouping;
 mod mechanism;
+mod mimic;
 mod newton_euler;
 mod partials;
 mod pose_body;
@@ -190,16 +191,32 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     if let Some(mech) = model.mechanism.as_ref().filter(|_| model.joints.is_empty()) {
         return mechanism::derive_mechanism(model, mech, g, &inp);
     }
-    let (bs, afters) = bodies(model, g, &inp);
+    // Mimic joints: the bodies see joint inputs that are expressions of the coordinates, and
+    // the joint-level outputs are reduced (`mimic`). Without them `jinp` is `inp`.
+    let reduction = mimic::Reduction::new(model, g, &inp.params);
+    let joint_inputs = reduction.as_ref().map(|r| r.joint_inputs(g, model, &inp));
+    let jinp = joint_inputs.as_ref().unwrap_or(&inp);
+    let reduce = |g: &mut Graph, v: Vec<Id>| match &reduction {
+        Some(r) => r.vector(g, &v),
+        None => v,
+    };
+    let (bs, afters) = bodies(model, g, jinp);
     let order = &model.order;
     let (bs, grounded) = grouping::group(g, bs, order, !opts.standard_parameters);
     let gravity = expr3(g, &model.gravity, &inp.params);
-    let zeros = vec![g.zero(); n];
+    let zeros = vec![g.zero(); model.joints.len()];
 
     let mass_matrix = crba::crba(g, &bs, order);
+    let mass_matrix = match &reduction {
+        Some(r) => r.matrix(g, &mass_matrix, true),
+        None => mass_matrix,
+    };
     let gravity_torque = newton_euler::gravity_torques(g, &bs, order, gravity);
-    let coriolis_vector = newton_euler::newton_euler(g, &bs, order, &inp.qd, &zeros, None);
-    let rigid = newton_euler::newton_euler(g, &bs, order, &inp.qd, &inp.qdd, Some(gravity));
+    let gravity_torque = reduce(g, gravity_torque);
+    let coriolis_vector = newton_euler::newton_euler(g, &bs, order, &jinp.qd, &zeros, None);
+    let coriolis_vector = reduce(g, coriolis_vector);
+    let rigid = newton_euler::newton_euler(g, &bs, order, &jinp.qd, &jinp.qdd, Some(gravity));
+    let rigid = reduce(g, rigid);
 
     let friction: Vec<Id> = model
         .joints
@@ -208,19 +225,20 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         .map(|(i, j)| {
             let fv = j.viscous.to_dag(g, &inp.params);
             let fc = j.coulomb.to_dag(g, &inp.params);
-            let visc = g.mul(fv, inp.qd[i]);
-            let sgn = g.call(crate::expr::Func::Sign, inp.qd[i]);
+            let visc = g.mul(fv, jinp.qd[i]);
+            let sgn = g.call(crate::expr::Func::Sign, jinp.qd[i]);
             let coul = g.mul(fc, sgn);
             g.add(visc, coul)
         })
         .collect();
+    let friction = reduce(g, friction);
     let inverse_dynamics: Vec<Id> = rigid
         .iter()
         .zip(&friction)
         .map(|(&t, &f)| g.add(t, f))
         .collect();
 
-    let kinetic_energy = energy::kinetic(g, &bs, order, &inp.qd);
+    let kinetic_energy = energy::kinetic(g, &bs, order, &jinp.qd);
     let potential_energy = energy::potential(g, &bs, order, gravity);
     let potential_energy = grounded.potential(g, potential_energy, gravity);
 
@@ -231,11 +249,22 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     let (mass_matrix_dot, coriolis_matrix) = if opts.skip_christoffel {
         (Vec::new(), Vec::new())
     } else {
-        christoffel::christoffel_tree(g, &mass_matrix, &bs, order, &inp, &mut dm)
+        let tree = christoffel::Tree {
+            bs: &bs,
+            order,
+            joint_qd: &jinp.qd,
+            reduction: reduction.as_ref(),
+        };
+        christoffel::christoffel_tree(g, &mass_matrix, &tree, &inp, &mut dm)
     };
 
-    let frames = frames::frames(model, g, &bs, &afters, order, &inp.params);
-    let tasks = tasks::tasks(model, g, &inp, &frames, &mut dm);
+    let mut frames = frames::frames(model, g, &bs, &afters, order, &inp.params);
+    if let Some(r) = &reduction {
+        for f in &mut frames {
+            f.jacobian = r.columns(g, &f.jacobian);
+        }
+    }
+    let tasks = tasks::tasks(model, g, &inp, &jinp.q, &frames, &mut dm);
     // A joint tree closed by loops: constraints from the link frames' kinematics.
     let constraints = model.mechanism.as_ref().map(|mech| {
         let placed: Vec<(M3, V3)> = frames.iter().map(|f| (f.rotation, f.position)).collect();
@@ -245,7 +274,9 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         cq
     });
     // Last, so that its trial candidates and nodes cannot reorder any other quantity's sums.
-    let forward_dynamics = opts.forward_dynamics.then(|| {
+    // Not with mimic joints: the LᵀDL factorization follows the tree's sparsity, which `M_r`
+    // does not have (the runtime's numeric default is used instead).
+    let forward_dynamics = (opts.forward_dynamics && reduction.is_none()).then(|| {
         let terms = forward::Terms {
             bs: &bs,
             order,

@@ -13,11 +13,14 @@ use super::{Frame, TaskQuantities};
 use crate::expr::{Differentiator, Graph, Id};
 use crate::model::Model;
 
-/// Task values and their Jacobians, by exact differentiation.
+/// Task values and their Jacobians, by exact differentiation in the coordinates `inp`; the joint
+/// variables a coordinate expression names are `joint_q` (a mimic joint's is an expression of
+/// its coordinate).
 pub(super) fn tasks(
     model: &Model,
     g: &mut Graph,
     inp: &Inputs,
+    joint_q: &[Id],
     frames: &[Frame],
     dm: &mut Differentiator,
 ) -> Vec<TaskQuantities> {
@@ -45,7 +48,7 @@ pub(super) fn tasks(
             vars.extend_from_slice(row);
         }
         vars.extend([roll, pitch, yaw]);
-        vars.extend(inp.q.iter().copied());
+        vars.extend(joint_q.iter().copied());
         let value: Vec<Id> = t
             .coordinates
             .iter()

@@ -38,7 +38,8 @@ fn coordinate_path(model: &Model, i: usize) -> String {
     if model.joints.is_empty() {
         format!("coordinates[{i}]")
     } else {
-        format!("joints[{i}]")
+        // Mimic joints are no coordinates.
+        format!("joints[{}]", model.coordinate_joints().get(i).unwrap_or(&i))
     }
 }
 
@@ -46,7 +47,7 @@ fn coordinate_path(model: &Model, i: usize) -> String {
 fn coordinate_name(model: &Model, i: usize) -> &str {
     match &model.mechanism {
         Some(m) => m.coordinates.get(i).map_or("?", String::as_str),
-        None => model.joints.get(i).map_or("?", |j| j.name.as_str()),
+        None => (model.coordinate_joints().get(i)).map_or("?", |&j| model.joints[j].name.as_str()),
     }
 }
 

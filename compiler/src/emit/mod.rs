@@ -483,7 +483,9 @@ pub fn emit(
         .collect();
     let joint_names: Vec<&str> = match &model.mechanism {
         Some(m) => m.coordinates.iter().map(String::as_str).collect(),
-        None => model.joints.iter().map(|j| j.name.as_str()).collect(),
+        None => (model.coordinate_joints().into_iter())
+            .map(|j| model.joints[j].name.as_str())
+            .collect(),
     };
     let param_names: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
 

@@ -9,6 +9,7 @@ mod ctx;
 pub mod expr;
 mod frames;
 pub(crate) mod inertia;
+mod mimic;
 pub mod names;
 mod numeric;
 mod pose;
@@ -17,6 +18,7 @@ mod tasks;
 mod tree;
 
 pub use expr::Expr;
+pub use mimic::Mimic;
 pub use numeric::{NumericFrame, NumericJoint, NumericLink, NumericModel, Pose};
 
 use crate::diag::{Diagnostic, Report};
@@ -87,6 +89,8 @@ pub struct Joint {
     pub link: Option<Link>,
     pub viscous: Expr,
     pub coulomb: Expr,
+    /// `Some`: the joint follows another joint and is no generalized coordinate.
+    pub mimic: Option<Mimic>,
 }
 
 /// A validated mechanism.
@@ -96,7 +100,8 @@ pub struct Model {
     pub doc: String,
     pub params: Vec<Param>,
     pub gravity: [Expr; 3],
-    /// Joints in generalized-coordinate order: `q[i]` belongs to `joints[i]`.
+    /// Joints in generalized-coordinate order: `q[i]` belongs to `joints[i]`, except that mimic
+    /// joints are no coordinates ([`Model::coordinate_joints`]).
     pub joints: Vec<Joint>,
     /// Joint indices with every parent before its children.
     pub order: Vec<usize>,
@@ -230,7 +235,7 @@ impl Model {
     pub fn dof(&self) -> usize {
         match &self.mechanism {
             Some(m) => m.coordinates.len(),
-            None => self.joints.len(),
+            None => self.joints.iter().filter(|j| j.mimic.is_none()).count(),
         }
     }
 
@@ -329,6 +334,7 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
     };
 
     if f.coordinates.is_some() {
+        mimic::reject_in_mechanism(&mut cx, f);
         return lower_mechanism(file_name, source, f, cx, params, gravity);
     }
     // `independent`, `constraints`, `loops`, `outputs` and `actuated` make a joint tree a
@@ -541,6 +547,7 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
         || !f.loops.is_empty()
         || !f.outputs.0.is_empty()
         || f.actuated.is_some();
+    let mimics = mimic::lower_mimics(&mut cx, f, closed);
     let tree_mechanism = if closed {
         lower_tree_closure(&mut cx, f, &link_of)
     } else {
@@ -564,6 +571,9 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
     for (j, (v, c)) in joints.iter_mut().zip(viscous.into_iter().zip(coulomb)) {
         j.viscous = v;
         j.coulomb = c;
+    }
+    for (j, m) in joints.iter_mut().zip(mimics) {
+        j.mimic = m;
     }
     Ok((
         Model {

@@ -78,6 +78,8 @@ pub struct NumericJoint {
     pub link: NumericLink,
     pub viscous: f64,
     pub coulomb: f64,
+    /// `Some((k, a, b))`: a mimic joint, `q = a·q_k + b` with `k` an independent joint.
+    pub mimic: Option<(usize, f64, f64)>,
 }
 
 /// A model with numbers in place of expressions.
@@ -85,7 +87,7 @@ pub struct NumericJoint {
 pub struct NumericModel {
     pub name: String,
     pub gravity: [f64; 3],
-    /// In generalized-coordinate order.
+    /// In generalized-coordinate order (mimic joints included: they are no coordinates).
     pub joints: Vec<NumericJoint>,
     /// Named frames, as [`super::Model::frames`].
     pub frames: Vec<NumericFrame>,
@@ -151,6 +153,8 @@ impl Model {
                     link,
                     viscous: j.viscous.eval(p),
                     coulomb: j.coulomb.eval(p),
+                    mimic: (j.mimic.as_ref())
+                        .map(|m| (m.joint, m.multiplier.eval(p), m.offset.eval(p))),
                 }
             })
             .collect();

@@ -304,6 +304,17 @@ pub(super) fn attach(
 /// reduced dynamics `Lᵀ(M L q̈ + …)` is not linear in the standard parameters of a joint tree's
 /// links alone, and is not built).
 fn unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
+    if name.trim() == "regressor" && model.has_mimic() {
+        // E0105: the regressor is derived on its own graph, without the mimic reduction.
+        return Some(
+            Diagnostic::error(
+                "E0105",
+                "the regressor is not available for a model with mimic joints",
+            )
+            .label("mimic joints")
+            .help("remove `regressor` from the selection, or make the mimic joints independent (drop `mimic:`)"),
+        );
+    }
     (name.trim() == "regressor" && (model.mechanism.is_some() || model.joints.is_empty())).then(|| {
         Diagnostic::error(
             "E0102",

@@ -182,6 +182,7 @@ pub(super) fn lower_joint(
         link,
         viscous: Expr::num(0.0),
         coulomb: Expr::num(0.0),
+        mimic: None,
     })
 }
 

@@ -340,6 +340,8 @@ pub struct JointSrc {
     pub axis: Option<Vec<RawExpr>>,
     /// Constant added to the joint variable (with `origin`; DH uses `theta`/`d`).
     pub offset: Option<RawExpr>,
+    /// `q = multiplier · q_joint + offset`: this joint follows another and is no coordinate.
+    pub mimic: Option<MimicSrc>,
 }
 
 /// DH parameters; for a revolute joint `theta` is the offset of the joint variable, for a
@@ -436,4 +438,14 @@ pub struct ForceSrc {
     pub force: Option<Vec<RawExpr>>,
     /// About the plane normal (planar body) or base-frame components (spatial body).
     pub torque: Option<ScalarOrVector>,
+}
+
+/// `mimic: { joint: j, multiplier: a, offset: b }` on a joint: its variable is `a·q_j + b`
+/// (defaults `a = 1`, `b = 0`), as URDF's `<mimic>`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MimicSrc {
+    pub joint: String,
+    pub multiplier: Option<RawExpr>,
+    pub offset: Option<RawExpr>,
 }
