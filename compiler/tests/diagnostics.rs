@@ -101,6 +101,15 @@ const CASES: &[(&str, &str, &str)] = &[
     ("division_identically_zero.yaml", "E0013", "joints[0].dh.a"),
     ("generate_unknown.yaml", "E0100", "generate[1]"),
     ("generate_unknown_frame.yaml", "E0100", "generate[1]"),
+    ("mimic_unknown_joint.yaml", "E0027", "joints[1].mimic.joint"),
+    ("mimic_cycle.yaml", "E0027", "joints[1].mimic.joint"),
+    (
+        "mimic_zero_multiplier.yaml",
+        "E0028",
+        "joints[1].mimic.multiplier",
+    ),
+    ("mimic_closed_chain.yaml", "E0029", "joints[1].mimic"),
+    ("mimic_regressor.yaml", "E0105", "generate[1]"),
 ];
 
 #[test]
@@ -146,6 +155,12 @@ fn hints_name_the_fix() {
     );
     let (text, _) = render("missing_joint.yaml");
     assert!(text.contains("did you mean `shoulder`?"), "{text}");
+    let (text, _) = render("mimic_unknown_joint.yaml");
+    assert!(text.contains("did you mean `finger_left`?"), "{text}");
+    // A cycle of mimic joints is reported once, not once per member.
+    let (text, err) = render("mimic_cycle.yaml");
+    assert_eq!(err.reports()[0].diagnostics.len(), 1, "{text}");
+    assert!(text.contains("q2 → q3 → q2"), "{text}");
     let (text, _) = render("frame_unknown_link.yaml");
     assert!(text.contains("did you mean `forearm`?"), "{text}");
     // A frame named like a link frame is a duplicate too.

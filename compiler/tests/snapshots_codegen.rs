@@ -31,6 +31,23 @@ fn emitted_module_of_the_tiny_fixture() {
     insta::assert_snapshot!("tiny_baked_parameters", baked.code);
 }
 
+/// Mimic joints (issue 13): two coordinates, the right finger's joint `−q_left + 0.002` in the
+/// bodies and reduced out of every joint-level quantity.
+#[test]
+fn emitted_module_of_the_mimic_fixture() {
+    let src = include_str!("fixtures/ok/tiny_mimic.yaml");
+    let opts = GenerateOptions {
+        regenerate: Some("cargo insta review".into()),
+        ..GenerateOptions::default()
+    };
+    let g = generate_str("fixtures/ok/tiny_mimic.yaml", src, &opts).unwrap();
+    assert_eq!(g.dof, 2);
+    assert!(g
+        .code
+        .contains(r#"JOINT_NAMES: [&'static str; 2] = ["wrist", "left"]"#));
+    insta::assert_snapshot!("tiny_mimic_runtime_parameters", g.code);
+}
+
 #[test]
 fn generation_is_deterministic() {
     let src = std::fs::read_to_string(root().join("models/puma560.yaml")).unwrap();

@@ -508,6 +508,22 @@ pub fn emit(
         joint_names.join(", "),
         dedup(&placements).join(", ")
     ));
+    let mimics: Vec<String> = (model.joints.iter())
+        .filter_map(|j| {
+            let m = j.mimic.as_ref()?;
+            Some(format!(
+                "`{}` follows `{}`",
+                j.name, model.joints[m.joint].name
+            ))
+        })
+        .collect();
+    if !mimics.is_empty() {
+        struct_doc.push_str(&format!(
+            " Mimic joints (no coordinates; `q = multiplier · q_joint + offset` as the model file \
+             gives them): {}.",
+            mimics.join(", ")
+        ));
+    }
     let n_prepared = prepared.defs.len();
     if opts.baked {
         struct_doc.push_str(

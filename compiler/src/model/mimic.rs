@@ -39,15 +39,6 @@ impl Model {
     }
 }
 
-/// E0029 for `mimic:` in a model with declared `coordinates` (a closed chain of pose bodies).
-pub(super) fn reject_in_mechanism(cx: &mut Ctx<'_>, f: &ast::ModelFile) {
-    for (i, j) in f.joints.iter().enumerate() {
-        if j.mimic.is_some() {
-            cx.report(closed_chain(&j.name, i));
-        }
-    }
-}
-
 fn closed_chain(name: &str, i: usize) -> Diagnostic {
     Diagnostic::error(
         "E0029",

@@ -334,7 +334,6 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
     };
 
     if f.coordinates.is_some() {
-        mimic::reject_in_mechanism(&mut cx, f);
         return lower_mechanism(file_name, source, f, cx, params, gravity);
     }
     // `independent`, `constraints`, `loops`, `outputs` and `actuated` make a joint tree a
