@@ -35,6 +35,8 @@ mod frames;
 pub mod grouping;
 mod mechanism;
 mod mimic;
+#[cfg(test)]
+mod mimic_tests;
 mod newton_euler;
 mod partials;
 mod pose_body;
