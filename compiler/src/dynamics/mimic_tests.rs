@@ -104,7 +104,11 @@ fn check(name: &str, src: &str) {
         let cqd: Vec<f64> = (0..n)
             .map(|i| (0..n).map(|j| w[i * n + j] * v[j]).sum())
             .collect();
-        close(&at(&[qs.coriolis_vector.clone()]), &cqd, "Aᵀ(C q̇) vs C_r q̇");
+        close(
+            &at(std::slice::from_ref(&qs.coriolis_vector)),
+            &cqd,
+            "Aᵀ(C q̇) vs C_r q̇",
+        );
     }
 }
 
