@@ -5,7 +5,10 @@
 //! link poses, Jacobians and the task against the oracle's poses.
 
 use iqv_runtime::nalgebra::{Matrix3, SMatrix, SVector, Vector3};
-use iqv_runtime::{CoriolisMatrix, Dynamics, FrameKinematics, MassMatrixDot, Mechanism, TaskMap};
+use iqv_runtime::{
+    CoriolisMatrix, Dynamics, Factorizations, ForwardDynamics, FrameKinematics, Ldlt,
+    MassMatrixDot, Mechanism, TaskMap,
+};
 use iqv_tests::imported::gripper::{Gripper, GripperParams};
 use iqv_tests::oracle_mimic::Reduced;
 use iqv_tests::rng::Rng;
@@ -96,6 +99,25 @@ fn matches_oracle(gen: &Gripper, o: &Reduced<6, 3>, seed: u64) {
             err < 1e-6 * (1.0 + md.amax()),
             "Ṁ vs finite difference {err:e}"
         );
+
+        // Forward dynamics (the runtime's numeric default: no generated LᵀDL with mimic
+        // joints) against the oracle's own reduced solve, and the generated M_r = L D Lᵀ.
+        let tau = rng.svector::<3>(-2.0, 2.0);
+        let want = o
+            .forward_dynamics(&q, &qd, &tau)
+            .expect("M_r positive definite");
+        let got = gen
+            .forward_dynamics(&q, &qd, &tau)
+            .expect("M_r positive definite");
+        assert!(
+            (got - want).amax() < 1e-8 * (1.0 + want.amax()),
+            "q̈ {got} vs {want}"
+        );
+        let mut f = Ldlt::default();
+        gen.ldlt_from_base_into(&m, &mut f)
+            .expect("M_r positive definite");
+        let ldl = f.l * SMatrix::from_diagonal(&f.d) * f.l.transpose();
+        assert!((ldl - m).amax() < 1e-12 * (1.0 + m.amax()), "L D Lᵀ ≠ M_r");
 
         let ke = gen.kinetic_energy(&q, &qd);
         assert!(
