@@ -217,6 +217,10 @@ fn check_implies_generate_and_compile() {
     let mut units = Vec::new();
     let mut owner = Vec::new(); // unit -> (case, variant)
     let mut accepted = 0;
+    // Accepted random cases with mimic joints (`models::add_mimics`).
+    let mimic = (fronts.iter().zip(&cases))
+        .filter(|(f, c)| !matches!(f, Front::Rejected) && c.label.contains(", mimic"))
+        .count();
     for (i, f) in fronts.into_iter().enumerate() {
         match f {
             Front::Rejected => {}
@@ -254,7 +258,7 @@ fn check_implies_generate_and_compile() {
     violations.sort_by_key(|v| v.0);
 
     eprintln!(
-        "invariant: seed {seed:#x}, {} cases ({n_random} random + {n_bundled} bundled mutations + {n_sweep} name sweep + {} reproducers), {accepted} accepted by check, \
+        "invariant: seed {seed:#x}, {} cases ({n_random} random + {n_bundled} bundled mutations + {n_sweep} name sweep + {} reproducers), {accepted} accepted by check ({mimic} with mimic joints), \
          {} units ({:.1} MB) compiled in 2 editions; generation {gen_secs:.1} s, cargo check {:?} s, total {:.1} s",
         cases.len(),
         cases.len() - n_random - n_bundled - n_sweep,

@@ -600,10 +600,12 @@ pub fn random_case(seed: u64, i: usize) -> Case {
         out: String::new(),
     };
     g.header(&name);
+    let mut tree_joints = None;
     match kind {
         0 | 1 => {
             let (joints, links) = joints_and_links(&mut g, kind == 1);
             tasks(&mut g, &joints, &links);
+            tree_joints = Some(joints);
         }
         2 => {
             let (joints, links) = joints_and_links(&mut g, true);
@@ -616,10 +618,60 @@ pub fn random_case(seed: u64, i: usize) -> Case {
         }
         _ => pose_mechanism(&mut g),
     }
-    let yaml = g.out;
+    let (yaml, mimic) = match tree_joints {
+        Some(joints) => add_mimics(g.out, &joints, seed, i),
+        None => (g.out, false),
+    };
+    let kind = if mimic {
+        format!("{}, mimic", KINDS[kind])
+    } else {
+        KINDS[kind].to_string()
+    };
     Case {
-        label: format!("random #{i} ({}, seed {seed:#x})", KINDS[kind]),
+        label: format!("random #{i} ({kind}, seed {seed:#x})"),
         yaml,
         compile_baked: true,
     }
+}
+
+/// Mimic joints (issue 13) on about half of the serial and tree cases, drawn from a stream of
+/// their own so that every other draw, and so every case without them, stays as it was: some
+/// joint lines get `mimic:` of an earlier joint (rarely a later one, which may close a cycle:
+/// E0027), with a constant multiplier and offset.
+fn add_mimics(yaml: String, joints: &[String], seed: u64, i: usize) -> (String, bool) {
+    let mut rng = Rng::for_case(seed ^ 0x313c_0005, i as u64);
+    if joints.len() < 2 || !rng.chance(0.5) {
+        return (yaml, false);
+    }
+    let mut out = String::with_capacity(yaml.len() + 64);
+    let (mut in_joints, mut j, mut added) = (false, 0, false);
+    for line in yaml.lines() {
+        if line == "joints:" {
+            in_joints = true;
+        } else if in_joints && !line.starts_with("  - {") {
+            in_joints = false;
+        }
+        let mut line = line.to_string();
+        if in_joints && line.starts_with("  - {") {
+            if j > 0 && line.ends_with(" }") && rng.chance(0.5) {
+                let master = if rng.chance(0.9) {
+                    rng.below(j)
+                } else {
+                    rng.below(joints.len())
+                };
+                let a = rng.pick(&["-1", "1", "0.5", "-2.5", "1e-3"]);
+                let b = rng.pick(&["0", "0.1", "-0.7"]);
+                line.truncate(line.len() - 2);
+                line.push_str(&format!(
+                    ", mimic: {{ joint: {}, multiplier: {a}, offset: {b} }} }}",
+                    q(&joints[master])
+                ));
+                added = true;
+            }
+            j += 1;
+        }
+        out.push_str(&line);
+        out.push('\n');
+    }
+    (out, added)
 }
