@@ -519,8 +519,8 @@ pub fn emit(
         .collect();
     if !mimics.is_empty() {
         struct_doc.push_str(&format!(
-            " Mimic joints (no coordinates; `q = multiplier · q_joint + offset` as the model file \
-             gives them): {}.",
+            " Mimic joints (no coordinates; `q = a · q_joint + b` from the model file's `mimic:`, \
+             chains composed): {}.",
             mimics.join(", ")
         ));
     }
