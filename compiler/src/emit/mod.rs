@@ -483,7 +483,9 @@ pub fn emit(
         .collect();
     let joint_names: Vec<&str> = match &model.mechanism {
         Some(m) => m.coordinates.iter().map(String::as_str).collect(),
-        None => model.joints.iter().map(|j| j.name.as_str()).collect(),
+        None => (model.coordinate_joints().into_iter())
+            .map(|j| model.joints[j].name.as_str())
+            .collect(),
     };
     let param_names: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
 
@@ -506,6 +508,22 @@ pub fn emit(
         joint_names.join(", "),
         dedup(&placements).join(", ")
     ));
+    let mimics: Vec<String> = (model.joints.iter())
+        .filter_map(|j| {
+            let m = j.mimic.as_ref()?;
+            Some(format!(
+                "`{}` follows `{}`",
+                j.name, model.joints[m.joint].name
+            ))
+        })
+        .collect();
+    if !mimics.is_empty() {
+        struct_doc.push_str(&format!(
+            " Mimic joints (no coordinates; `q = a · q_joint + b` from the model file's `mimic:`, \
+             chains composed): {}.",
+            mimics.join(", ")
+        ));
+    }
     let n_prepared = prepared.defs.len();
     if opts.baked {
         struct_doc.push_str(
