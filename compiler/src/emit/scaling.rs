@@ -61,7 +61,11 @@ pub fn run(ir: &mut Ir) {
         }
     }
     let gr = Graph { kind, def, users };
-    let base = total(ir, &vec![1.0; n]);
+    // A coefficient that is not a normal number as given (a subnormal constant of an extreme
+    // model) stays exact: no scaling at all then, since every candidate would still carry it.
+    let Some(base) = total(ir, &vec![1.0; n]) else {
+        return;
+    };
     let mut best: Option<(usize, Vec<f64>)> = None;
     for lazy in [false, true] {
         let mut s = vec![1.0; n];
@@ -69,9 +73,11 @@ pub fn run(ir: &mut Ir) {
             defer(ir, &gr, &mut s);
         }
         improve(ir, &gr, &mut s);
-        let c = total(ir, &s);
-        if c < base && best.as_ref().is_none_or(|b| c < b.0) {
-            best = Some((c, s));
+        // Only scales whose every coefficient is a normal number are applied.
+        if let Some(c) = total(ir, &s) {
+            if c < base && best.as_ref().is_none_or(|b| c < b.0) {
+                best = Some((c, s));
+            }
         }
     }
     if let Some((_, s)) = best {
@@ -131,10 +137,10 @@ fn cost(ir: &Ir, s: &[f64], i: usize) -> Option<usize> {
     })
 }
 
-fn total(ir: &Ir, s: &[f64]) -> usize {
-    (0..ir.stmts.len())
-        .map(|i| cost(ir, s, i).unwrap_or(usize::MAX / 4))
-        .sum()
+/// The cost of every statement with scales `s`, or `None` if one has a coefficient that is
+/// not a normal number.
+fn total(ir: &Ir, s: &[f64]) -> Option<usize> {
+    (0..ir.stmts.len()).map(|i| cost(ir, s, i)).sum()
 }
 
 /// The statements whose cost depends on the scale of `t`.
@@ -282,4 +288,74 @@ pub(super) fn alias(ir: &mut Ir) {
         }
     }
     ir.stmts.retain(|s| to[s.dst as usize].is_none());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::emit::ir::{Stmt, Term};
+    use crate::expr::Sym;
+
+    fn q(i: u32) -> Val {
+        Val::Sym(Sym::Q(i))
+    }
+
+    /// `t0 = 3·q0` (free), `t1 = 2·t0 + q1` and `t2 = k·q2 + q1` (outputs).
+    fn fixture(k: f64) -> Ir {
+        let sum = |terms: Vec<Term>| Rhs::Sum { c: 0.0, terms };
+        Ir {
+            stmts: vec![
+                Stmt {
+                    dst: 0,
+                    rhs: Rhs::Prod {
+                        k: 3.0,
+                        num: vec![q(0)],
+                        den: vec![],
+                    },
+                },
+                Stmt {
+                    dst: 1,
+                    rhs: sum(vec![Term::new(2.0, Val::Tmp(0)), Term::new(1.0, q(1))]),
+                },
+                Stmt {
+                    dst: 2,
+                    rhs: sum(vec![Term::new(k, q(2)), Term::new(1.0, q(1))]),
+                },
+            ],
+            outputs: vec![Val::Tmp(1), Val::Tmp(2)],
+            next: 3,
+        }
+    }
+
+    fn env(s: Sym) -> f64 {
+        match s {
+            Sym::Q(i) => [0.7, -1.3, 2.1][i as usize],
+            _ => 0.0,
+        }
+    }
+
+    #[test]
+    fn a_scale_saving_a_multiplication_is_applied() {
+        let mut ir = fixture(4.0);
+        let before = ir.eval(&env);
+        run(&mut ir);
+        assert_eq!(
+            total(&ir, &[1.0; 3]),
+            Some(total(&fixture(4.0), &[1.0; 3]).unwrap() - 1)
+        );
+        let after = ir.eval(&env);
+        for (o, (a, b)) in ir.outputs.iter().zip(before[1..].iter().zip(&after[1..])) {
+            assert!((a - b).abs() <= 1e-15 * a.abs(), "{o:?}: {a} vs {b}");
+        }
+    }
+
+    /// A subnormal coefficient in a statement no scale can fix used to let a cheaper but still
+    /// irregular choice through, and `apply` then panicked (`IQV_INVARIANT_CASES=400`, case
+    /// 91 of seed 0x11c0de): the list is now left as it is.
+    #[test]
+    fn a_subnormal_coefficient_leaves_the_list_exact() {
+        let mut ir = fixture(5e-324);
+        run(&mut ir);
+        assert_eq!(ir, fixture(5e-324));
+    }
 }
