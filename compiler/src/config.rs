@@ -3,7 +3,7 @@
 use crate::input::{self, Limits};
 use crate::module_index::{self, Entry};
 use crate::output::check_unique_generated;
-use crate::{display_path, write_if_changed, Error, GenerateOptions, Generated};
+use crate::{display_path, write_if_changed, Error, GenerateOptions, Generated, Scalar};
 use std::path::{Path, PathBuf};
 
 /// Compiles model files into `$OUT_DIR` (or a chosen directory) from a build script.
@@ -31,6 +31,7 @@ pub struct Config {
     only: Option<Vec<String>>,
     skip: Vec<String>,
     required: Vec<String>,
+    scalar: Scalar,
 }
 
 impl Config {
@@ -48,6 +49,15 @@ impl Config {
     /// Bakes parameter defaults into the generated code as constants.
     pub fn bake_parameters(&mut self, bake: bool) -> &mut Config {
         self.bake_parameters = bake;
+        self
+    }
+
+    /// The floating-point type of the generated code (default [`Scalar::F64`]). With
+    /// [`Scalar::F32`] the modules implement `Dynamics<N, f32>` and the other traits for `f32`,
+    /// through `iqv_runtime::codegen_f32`; every constant is rounded once to the nearest `f32`.
+    /// A model must then leave out the `regressor` group (E0105), and gets no `ForwardDynamics`.
+    pub fn scalar(&mut self, scalar: Scalar) -> &mut Config {
+        self.scalar = scalar;
         self
     }
 
@@ -116,6 +126,7 @@ impl Config {
             only: self.only.clone(),
             skip: self.skip.clone(),
             progress: None,
+            scalar: self.scalar,
         };
         let mut done = Vec::new();
         let mut failed = Vec::new();

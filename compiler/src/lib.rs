@@ -23,7 +23,7 @@ pub mod urdf;
 
 pub use config::Config;
 pub use diag::{Diagnostic, Error, Report, Severity};
-pub use emit::OpStats;
+pub use emit::{OpStats, Scalar};
 pub use input::Limits;
 pub use output::write_if_changed;
 
@@ -60,6 +60,10 @@ pub struct GenerateOptions {
     /// Told each stage as it starts (the CLI prints progress for long generations); `None`
     /// for silence, which is what a build script wants.
     pub progress: Option<Progress>,
+    /// The floating-point type of the generated code (default `f64`). With `f32` the module
+    /// implements the traits for `f32`, has no `ForwardDynamics` (an `f64`-only trait) and
+    /// cannot have the regressor group (E0105).
+    pub scalar: Scalar,
 }
 
 /// A callback told the name of each generation stage as it starts ("deriving", "checking",
@@ -157,6 +161,12 @@ pub fn generate_model(
             r.diagnostics.extend(found);
             Error::Model(vec![r])
         })?;
+    if opts.scalar == Scalar::F32 && selection.regressor {
+        let mut r = warnings.clone();
+        r.diagnostics
+            .push(f32_regressor(model, opts, &warnings.source));
+        return Err(Error::Model(vec![r]));
+    }
     tell("deriving");
     let mut g = expr::Graph::new();
     let mut qs = dynamics::derive(
@@ -165,7 +175,10 @@ pub fn generate_model(
         &dynamics::Options {
             bake_parameters: opts.bake_parameters,
             skip_christoffel: !selection.needs_christoffel(),
-            forward_dynamics: selection.dynamics && selection.forward_dynamics,
+            // `ForwardDynamics` is an `f64` trait: an `f32` module has none.
+            forward_dynamics: selection.dynamics
+                && selection.forward_dynamics
+                && opts.scalar == Scalar::F64,
             ..Default::default()
         },
     );
@@ -183,11 +196,14 @@ pub fn generate_model(
         }
     };
     tell("checking");
-    let mut found = emit::checks::constants(model, &g, &qs);
+    let mut found = emit::checks::constants(model, &g, &qs, opts.scalar);
     // A singular M or Φ_p explains any division by zero that follows from it: report only it.
     if !found.iter().any(Diagnostic::is_error) {
         let kernels = (!found.iter().any(|d| d.code == "E0042")).then_some(&kernels);
         found.extend(emit::checks::non_finite(model, &g, &qs, kernels));
+        if opts.scalar == Scalar::F32 {
+            found.extend(emit::checks::f32_range(model, &g, &qs, kernels));
+        }
     }
     let fail = |mut warnings: Report, found: Vec<Diagnostic>| {
         let locator = parse::Locator::new(&warnings.source);
@@ -221,6 +237,7 @@ pub fn generate_model(
             baked: opts.bake_parameters,
             selection: Some(selection),
             progress: opts.progress.clone(),
+            scalar: opts.scalar,
         },
     )
     .map_err(|found| Error::Model(vec![fail(warnings.clone(), found)]))?;
@@ -232,6 +249,27 @@ pub fn generate_model(
         warnings,
         graph_nodes: g.len(),
     })
+}
+
+/// E0105: the regressor group in single precision (its parameter maps are `f64` for now).
+/// Located at the model's `generate:` when the group comes from there.
+fn f32_regressor(model: &model::Model, opts: &GenerateOptions, source: &str) -> Diagnostic {
+    let from_model = opts.only.is_none() && model.generate.is_some();
+    let d = Diagnostic::error(
+        "E0105",
+        "the regressor cannot be generated in `f32` yet: its parameter maps are `f64`-only",
+    )
+    .help(if from_model {
+        "leave it out of this `f32` module (`--skip regressor`, `Config::skip(&[\"regressor\"])`), or generate in `f64`"
+    } else {
+        "leave `regressor` out of `--only`/`Config::quantities` for this `f32` module, or generate in `f64`"
+    });
+    if from_model {
+        let loc = parse::Locator::new(source).node(source, "generate");
+        d.at("generate").label("selects the regressor").located(loc)
+    } else {
+        d
+    }
 }
 
 /// Everything [`generate_str`] checks (with run-time parameters), without keeping the code:

@@ -4,6 +4,7 @@
 
 use super::fma::arrange;
 use super::ir::{Ir, Rhs, Stmt, Style, Term, Val};
+use super::scalar::Scalar;
 use super::stats::OpStats;
 use super::{
     common_factor, inline, lower, pairs, partial_sums, reciprocal, scaling, split, squares,
@@ -22,19 +23,6 @@ pub struct Body {
     pub stats: OpStats,
     pub uses_params: bool,
     pub uses: HashSet<&'static str>,
-}
-
-/// A float literal that always parses back to the same value (`{:?}` prints `1.0`, `1e-20`).
-pub fn float(v: f64) -> TokenStream {
-    let text = format!("{:?}", v.abs());
-    let lit: Literal = text
-        .parse()
-        .unwrap_or_else(|_| panic!("internal compiler error: float literal {text}"));
-    if v < 0.0 {
-        quote!(-#lit)
-    } else {
-        quote!(#lit)
-    }
 }
 
 /// How a kernel input slot (`Sym::Input`) is read, and which argument that uses.
@@ -117,15 +105,16 @@ pub fn optimize(g: &Graph, roots: &[Id], passes: Passes) -> Ir {
     ir
 }
 
-/// Emits the nodes needed for `roots`. `param` names parameter `i` (`p.m1`); `input` reads
-/// kernel input slots.
+/// Emits the nodes needed for `roots`, literals in `scalar`. `param` names parameter `i`
+/// (`p.m1`); `input` reads kernel input slots.
 pub fn emit(
     g: &Graph,
     roots: &[Id],
     param: &dyn Fn(usize) -> TokenStream,
     input: InputFn<'_>,
+    scalar: Scalar,
 ) -> Body {
-    emit_with(g, roots, param, input, Passes::ALL)
+    emit_with(g, roots, param, input, Passes::ALL, scalar)
 }
 
 /// [`emit`] with a choice of passes.
@@ -135,10 +124,11 @@ pub fn emit_with(
     param: &dyn Fn(usize) -> TokenStream,
     input: InputFn<'_>,
     passes: Passes,
+    scalar: Scalar,
 ) -> Body {
     let mut ir = optimize(g, roots, passes);
     split::run(&mut ir);
-    print(&ir, param, input, Style { fma: passes.fma })
+    print(&ir, param, input, Style { fma: passes.fma }, scalar)
 }
 
 /// Prints `ir` as `let` statements, counting what is printed.
@@ -147,12 +137,14 @@ pub fn print(
     param: &dyn Fn(usize) -> TokenStream,
     input: InputFn<'_>,
     style: Style,
+    scalar: Scalar,
 ) -> Body {
     let mut p = Printer {
         body: Body::default(),
         names: HashMap::with_capacity(ir.stmts.len()),
         param,
         input,
+        scalar,
     };
     // The sine–cosine pairs of leaves (joint angles) are independent of every other statement:
     // one batched call at the first of them (`sin_cos_n`, branch-free and vectorized) costs
@@ -192,6 +184,7 @@ struct Printer<'a> {
     names: HashMap<u32, Ident>,
     param: &'a dyn Fn(usize) -> TokenStream,
     input: InputFn<'a>,
+    scalar: Scalar,
 }
 
 impl Printer<'_> {
@@ -227,7 +220,7 @@ impl Printer<'_> {
                 });
                 return quote!(#id);
             }
-            Val::Const(c) => return float(f64::from_bits(c)),
+            Val::Const(c) => return self.scalar.float(f64::from_bits(c)),
             Val::Sym(Sym::Param(i)) => {
                 self.body.uses_params = true;
                 return (self.param)(i as usize);
@@ -267,12 +260,12 @@ impl Printer<'_> {
                 // A coefficient other than ±1 is a literal carrying the sign (`-0.5 * x`).
                 let mut items: Vec<TokenStream> = Vec::new();
                 if k.abs() != 1.0 {
-                    items.push(float(k));
+                    items.push(self.scalar.float(k));
                 }
                 st.mul += (num.len() + items.len()).saturating_sub(1);
                 items.extend(num.iter().map(|f| self.val(*f)));
                 if items.is_empty() {
-                    items.push(float(1.0));
+                    items.push(self.scalar.float(1.0));
                 }
                 let mut out = join(&items, quote!(*));
                 let st = &mut self.body.stats;
@@ -335,7 +328,7 @@ impl Printer<'_> {
         self.body.stats.mul += t.muls();
         let mut items = Vec::with_capacity(t.fs.len() + 1);
         if t.k.abs() != 1.0 {
-            items.push(float(t.k.abs()));
+            items.push(self.scalar.float(t.k.abs()));
         }
         items.extend(t.fs.iter().map(|f| self.val(*f)));
         join(&items, quote!(*))
@@ -351,14 +344,14 @@ impl Printer<'_> {
             signed.push((m, t.k < 0.0));
         }
         if c != 0.0 {
-            signed.push((float(c.abs()), c < 0.0));
+            signed.push((self.scalar.float(c.abs()), c < 0.0));
         }
         let mut out = self.signed_sum(signed);
         for t in fused {
             self.body.stats.fma += 1;
             let (x, y) = if t.k.abs() != 1.0 {
                 self.body.stats.mul += t.fs.len() - 1;
-                (float(t.k), self.product(&t.fs))
+                (self.scalar.float(t.k), self.product(&t.fs))
             } else {
                 self.body.stats.mul += t.fs.len() - 2;
                 let first = self.val(t.fs[0]);

@@ -6,6 +6,7 @@
 use crate::decompose::Kernels;
 use crate::diag::Diagnostic;
 use crate::dynamics::Quantities;
+use crate::emit::scalar::{to_f32, Scalar};
 use crate::expr::{Func, Graph, Id, Node};
 use crate::model::Model;
 
@@ -23,9 +24,10 @@ pub fn pivot_ok(v: f64) -> bool {
     v > 0.0 && v.is_finite()
 }
 
-/// The dead-point test of the reduced map: `|det Φ_p|` above `1e-9 ·` the row-norm product.
-pub fn det_ok(det: f64, scale: f64) -> bool {
-    det.abs() > 1e-9 * scale
+/// The dead-point test of the reduced map: `|det Φ_p|` above the scalar's tolerance (`1e-9`
+/// for `f64`, [`Scalar::det_tol`]) times the row-norm product.
+pub fn det_ok(det: f64, scale: f64, scalar: Scalar) -> bool {
+    det.abs() > scalar.det_tol() * scale
 }
 
 /// The feasibility test of a closed-form stage.
@@ -59,8 +61,8 @@ fn constraints_path(model: &Model) -> &'static str {
 }
 
 /// Diagnostics of the constant checks (errors and warnings, unlocated: the caller locates them
-/// by path).
-pub fn constants(model: &Model, g: &Graph, qs: &Quantities) -> Vec<Diagnostic> {
+/// by path), for code in `scalar`.
+pub fn constants(model: &Model, g: &Graph, qs: &Quantities, scalar: Scalar) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     // A structurally zero diagonal entry of M: the factorization pivots of that coordinate are
     // the constant 0 and M is singular for every q.
@@ -94,7 +96,7 @@ pub fn constants(model: &Model, g: &Graph, qs: &Quantities) -> Vec<Diagnostic> {
         return out;
     };
     if let (Some(det), Some(scale)) = (g.as_const(cq.det), g.as_const(cq.det_scale)) {
-        if !det_ok(det, scale) {
+        if !det_ok(det, scale, scalar) {
             out.push(
                 Diagnostic::error(
                     "E0043",
@@ -280,6 +282,108 @@ pub fn non_finite(
         .label("a division by zero or a value out of range")
         .help("check the constant parts of these expressions (a divisor that cancels to 0, ln or sqrt of a constant out of range, huge values)"),
     )
+}
+
+/// The constants (and coefficients) of the nodes needed for `roots`.
+fn constants_of(g: &Graph, roots: &[Id]) -> Vec<f64> {
+    let mut out = Vec::new();
+    for id in g.reachable(roots) {
+        match g.node(id) {
+            Node::Const(c) => out.push(c.get()),
+            Node::Add(c, ts) => {
+                out.push(c.get());
+                out.extend(ts.iter().map(|t| t.1.get()));
+            }
+            Node::Mul(c, _) => out.push(c.get()),
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The range of single precision (E0048), for `--scalar f32`: a finite constant beyond
+/// `f32::MAX` (it would be `inf`) is an error; a nonzero one that rounds to 0 or to a subnormal
+/// (below `f32::MIN_POSITIVE`, precision lost) is a warning. Each names the quantity: the first
+/// offending constant of a parameter default, a part of the model, or the factorizations.
+pub fn f32_range(
+    model: &Model,
+    g: &Graph,
+    qs: &Quantities,
+    kernels: Option<&Kernels>,
+) -> Vec<Diagnostic> {
+    let mut found: Vec<(String, String, Vec<f64>)> = model
+        .params
+        .iter()
+        .map(|p| {
+            (
+                format!("the default of parameter `{}`", p.name),
+                format!("parameters.{}", p.name),
+                vec![p.default],
+            )
+        })
+        .collect();
+    for (what, path, roots) in groups(model, qs) {
+        let values = constants_of(g, &roots);
+        found.push((what, path, values));
+    }
+    if let Some(k) = kernels {
+        let roots: Vec<Id> = k
+            .kernels
+            .iter()
+            .flat_map(|k| {
+                let mut v = match &k.output {
+                    crate::decompose::Output::Matrix(v) => v.clone(),
+                    crate::decompose::Output::Ldlt { l, d } => l.iter().chain(d).copied().collect(),
+                };
+                v.extend(k.pivots.iter().map(|p| p.1));
+                v
+            })
+            .collect();
+        found.push((
+            "the factorizations".to_string(),
+            String::new(),
+            constants_of(&k.graph, &roots),
+        ));
+    }
+    let mut out = Vec::new();
+    for (what, path, values) in found {
+        let finite = values.iter().copied().filter(|v| v.is_finite());
+        if let Some(v) = finite.clone().find(|v| to_f32(*v).is_infinite()) {
+            out.push(
+                Diagnostic::error(
+                    "E0048",
+                    format!(
+                        "{what} has the constant {v:e}, beyond the range of `f32` (largest {:e})",
+                        f32::MAX
+                    ),
+                )
+                .at(path.clone())
+                .label("would be infinite in single precision")
+                .help("change the units of the model so that its constants stay below 3.4e38, or generate in `f64`"),
+            );
+        }
+        if let Some(v) = finite
+            .clone()
+            .find(|v| *v != 0.0 && to_f32(*v).abs() < f32::MIN_POSITIVE)
+        {
+            let r = to_f32(v);
+            let became = if r == 0.0 {
+                "0".to_string()
+            } else {
+                format!("the subnormal {r:e}, with fewer significant bits")
+            };
+            out.push(
+                Diagnostic::warning(
+                    "E0048",
+                    format!("{what} has the constant {v:e}, which is {became} in `f32`"),
+                )
+                .at(path)
+                .label("below the normal range of single precision (1.2e-38)")
+                .help("change the units of the model so that its constants stay above 1.2e-38, or generate in `f64`"),
+            );
+        }
+    }
+    out
 }
 
 /// The statement limit, for a function of `stmts` statements.

@@ -1,5 +1,6 @@
 //! The `Factorizations` impl: the kernels of `decompose` as straight-line functions.
 
+use super::scalar::Scalar;
 use super::stats::OpStats;
 use super::{body, checks, doc_attr, lower_discard};
 use crate::decompose::{Arg, Kernel, Kernels, Output, Slot};
@@ -31,10 +32,13 @@ pub fn emit(
     kernels: &Kernels,
     n: usize,
     ty: &TokenStream,
+    scalar: Scalar,
 ) -> (TokenStream, Vec<(String, OpStats)>) {
     let nlit = Literal::usize_unsuffixed(n);
-    let mat = quote!(SMatrix<f64, #nlit, #nlit>);
-    let ldlt = quote!(Ldlt<#nlit>);
+    let s = scalar.ty();
+    let sarg = scalar.trait_arg();
+    let mat = quote!(SMatrix<#s, #nlit, #nlit>);
+    let ldlt = quote!(Ldlt<#nlit #sarg>);
     let mut fns = Vec::new();
     let mut stats = Vec::new();
     for k in &kernels.kernels {
@@ -51,7 +55,9 @@ pub fn emit(
             .iter()
             .position(|p| g.as_const(p.1).is_some_and(|v| !checks::pivot_ok(v)));
         if let Some(f) = failing {
-            fns.push(always_failing(kernels, k, f, &mat, &ldlt, &mut stats));
+            fns.push(always_failing(
+                kernels, k, f, &mat, &ldlt, scalar, &mut stats,
+            ));
             continue;
         }
         let tested: Vec<(usize, Id)> = k
@@ -69,6 +75,7 @@ pub fn emit(
                 let s = &kernels.slots[slot as usize];
                 (read(s), s.arg)
             },
+            scalar,
         );
         stats.push((k.name.trim_end_matches("_into").to_string(), b.stats));
         let refs = &b.outputs;
@@ -106,11 +113,12 @@ pub fn emit(
             .zip(pivot_refs)
             .map(|((joint, _), r)| {
                 let joint = Literal::usize_unsuffixed(*joint);
+                let value = scalar.wide(quote!(v));
                 // Only non-constant pivots are tested, so `v` is never an untyped literal.
                 quote! {
                     let v = #r;
                     if !(v > 0.0 && v.is_finite()) {
-                        return Err(NotPositiveDefinite { joint: #joint, value: v });
+                        return Err(NotPositiveDefinite { joint: #joint, value: #value });
                     }
                 }
             })
@@ -150,7 +158,7 @@ pub fn emit(
     }
     (
         quote! {
-            impl Factorizations<#nlit> for #ty {
+            impl Factorizations<#nlit #sarg> for #ty {
                 #(#fns)*
             }
         },
@@ -179,6 +187,7 @@ fn always_failing(
     failing: usize,
     mat: &TokenStream,
     ldlt: &TokenStream,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let g = &kernels.graph;
@@ -196,21 +205,24 @@ fn always_failing(
             let s = &kernels.slots[slot as usize];
             (read(s), s.arg)
         },
+        scalar,
     );
     stats.push((k.name.trim_end_matches("_into").to_string(), b.stats));
+    let value = scalar.wide(quote!(v));
     let checks = before.iter().zip(&b.outputs).map(|((joint, _), r)| {
         let joint = Literal::usize_unsuffixed(*joint);
         quote! {
             let v = #r;
             if !(v > 0.0 && v.is_finite()) {
-                return Err(NotPositiveDefinite { joint: #joint, value: v });
+                return Err(NotPositiveDefinite { joint: #joint, value: #value });
             }
         }
     });
     let (joint, pivot) = k.pivots[failing];
     let joint = Literal::usize_unsuffixed(joint);
     let pivot = g.as_const(pivot).unwrap_or(0.0);
-    let value = body::float(pivot);
+    // The error's field is `f64` whatever the scalar: the exact folded value.
+    let value = Scalar::F64.float(pivot);
     let mut names: Vec<&str> = k.args.iter().map(|a| a.0).collect();
     names.push("out");
     let discard = lower_discard(&names, &b.uses);

@@ -53,6 +53,8 @@ pub(super) fn emit(
             let k = Literal::usize_unsuffixed(k as usize);
             (quote!(tau[#k]), "tau")
         },
+        // `ForwardDynamics` extends `Dynamics<N>`, so it exists in `f64` only.
+        super::Scalar::F64,
     );
     // The row names the candidate (the articulated-body algorithm would be `/aba`).
     stats.push(("forward_dynamics/ltdl".to_string(), b.stats));
@@ -79,7 +81,10 @@ pub(super) fn emit(
             text.push_str(&format!(
                 "\n\nAlways fails: the pivot of joint {joint} is the constant {value}."
             ));
-            let (jl, vl) = (Literal::usize_unsuffixed(joint), body::float(value));
+            let (jl, vl) = (
+                Literal::usize_unsuffixed(joint),
+                super::Scalar::F64.float(value),
+            );
             (
                 lower_discard(&["q", "qd", "tau", "out"], &b.uses),
                 quote!(Err(NotPositiveDefinite { joint: #jl, value: #vl })),

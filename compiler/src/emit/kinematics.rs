@@ -1,6 +1,7 @@
 //! `FrameKinematics` and `TaskMap` impls: link-frame and named-frame poses, geometric Jacobians
 //! and task maps.
 
+use super::scalar::Scalar;
 use super::stats::OpStats;
 use super::{bind, body, camel, checks, doc_attr, lower_discard};
 use crate::dynamics::Quantities;
@@ -17,6 +18,7 @@ fn straight(
     roots: &[Id],
     args: &[&str],
     owner: TokenStream,
+    scalar: Scalar,
 ) -> (TokenStream, Vec<TokenStream>, OpStats) {
     let b = body::emit(
         g,
@@ -26,6 +28,7 @@ fn straight(
             quote!(p.#f)
         },
         &|_| unreachable!("internal compiler error: kernel input in a kinematics function"),
+        scalar,
     );
     let discard = lower_discard(args, &b.uses);
     let bind = bind(&owner, &b);
@@ -83,8 +86,15 @@ fn orientation_writes(outs: &[TokenStream], k: usize) -> Vec<TokenStream> {
 }
 
 /// `impl FrameKinematics<N>` for the model.
-pub fn frames(model: &Model, g: &Graph, qs: &Quantities, ty: &TokenStream) -> TokenStream {
+pub fn frames(
+    model: &Model,
+    g: &Graph,
+    qs: &Quantities,
+    ty: &TokenStream,
+    scalar: Scalar,
+) -> TokenStream {
     let n = qs.dof;
+    let (s, sarg) = (scalar.ty(), scalar.trait_arg());
     let nlit = lit(n);
     let names: Vec<&str> = qs.frames.iter().map(|f| f.name.as_str()).collect();
     let mut pose_arms = Vec::new();
@@ -93,26 +103,26 @@ pub fn frames(model: &Model, g: &Graph, qs: &Quantities, ty: &TokenStream) -> To
         let klit = lit(k);
         let mut roots: Vec<Id> = f.rotation.iter().flatten().copied().collect();
         roots.extend(f.position);
-        let (stmts, outs, _) = straight(model, g, &roots, &["q"], quote!(self));
+        let (stmts, outs, _) = straight(model, g, &roots, &["q"], quote!(self), scalar);
         let mut writes = matrix_writes(&quote!(rotation), &outs[..9], 3);
         writes.extend(vector_writes(&quote!(position), &outs[9..]));
         pose_arms.push(quote!(#klit => { #stmts #(#writes)* Ok(()) }));
         let roots: Vec<Id> = f.jacobian.iter().flatten().copied().collect();
-        let (stmts, outs, _) = straight(model, g, &roots, &["q"], quote!(self));
+        let (stmts, outs, _) = straight(model, g, &roots, &["q"], quote!(self), scalar);
         let writes = matrix_writes(&quote!(out), &outs, n);
         jac_arms.push(quote!(#klit => { #stmts #(#writes)* Ok(()) }));
     }
     quote! {
-        impl FrameKinematics<#nlit> for #ty {
+        impl FrameKinematics<#nlit #sarg> for #ty {
             const FRAMES: &'static [&'static str] = &[#(#names),*];
 
             /// Rotation (columns = frame axes in base coordinates) and origin of a link frame.
             fn frame_pose_into(
                 &self,
                 frame: usize,
-                q: &SVector<f64, #nlit>,
-                rotation: &mut SMatrix<f64, 3, 3>,
-                position: &mut SVector<f64, 3>,
+                q: &SVector<#s, #nlit>,
+                rotation: &mut SMatrix<#s, 3, 3>,
+                position: &mut SVector<#s, 3>,
             ) -> Result<(), UnknownFrame> {
                 match frame {
                     #(#pose_arms)*
@@ -125,8 +135,8 @@ pub fn frames(model: &Model, g: &Graph, qs: &Quantities, ty: &TokenStream) -> To
             fn frame_jacobian_into(
                 &self,
                 frame: usize,
-                q: &SVector<f64, #nlit>,
-                out: &mut SMatrix<f64, 6, #nlit>,
+                q: &SVector<#s, #nlit>,
+                out: &mut SMatrix<#s, 6, #nlit>,
             ) -> Result<(), UnknownFrame> {
                 match frame {
                     #(#jac_arms)*
@@ -143,10 +153,12 @@ pub fn tasks(
     g: &Graph,
     qs: &Quantities,
     ty: &TokenStream,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let n = qs.dof;
     let nlit = lit(n);
+    let (s, sarg) = (scalar.ty(), scalar.trait_arg());
     let mut items = Vec::new();
     let mut accessors = Vec::new();
     for (t, tq) in model.tasks.iter().zip(&qs.tasks) {
@@ -171,12 +183,13 @@ pub fn tasks(
         if let Some((_, r)) = &tq.orientation {
             val_roots.extend(r.iter().flatten());
         }
-        let (s_val, o_val, st_val) = straight(model, g, &val_roots, &["q"], params.clone());
+        let (s_val, o_val, st_val) = straight(model, g, &val_roots, &["q"], params.clone(), scalar);
         let jac: Vec<Id> = tq.jacobian.iter().flatten().copied().collect();
-        let (s_jac, o_jac, st_jac) = straight(model, g, &jac, &["q"], params.clone());
+        let (s_jac, o_jac, st_jac) = straight(model, g, &jac, &["q"], params.clone(), scalar);
         let jd: Vec<Id> = tq.jacobian_dot.iter().flatten().copied().collect();
-        let (s_jd, o_jd, _) = straight(model, g, &jd, &["q", "qd"], params.clone());
-        let (s_jdq, o_jdq, st_jdq) = straight(model, g, &tq.jacobian_dot_qd, &["q", "qd"], params);
+        let (s_jd, o_jd, _) = straight(model, g, &jd, &["q", "qd"], params.clone(), scalar);
+        let (s_jdq, o_jdq, st_jdq) =
+            straight(model, g, &tq.jacobian_dot_qd, &["q", "qd"], params, scalar);
         stats.push((format!("{name}_value"), st_val));
         stats.push((format!("{name}_jacobian"), st_jac));
         stats.push((format!("{name}_jacobian_dot_qd"), st_jdq));
@@ -213,26 +226,26 @@ pub fn tasks(
                 pub model: &'a #ty,
             }
 
-            impl TaskMap<#nlit, #mlit> for #task_ty<'_> {
+            impl TaskMap<#nlit, #mlit #sarg> for #task_ty<'_> {
                 const NAME: &'static str = #name;
                 const COORDINATES: [&'static str; #mlit] = [#(#coords),*];
                 #orientation
 
-                fn value_into(&self, q: &SVector<f64, #nlit>, out: &mut SVector<f64, #mlit>) {
+                fn value_into(&self, q: &SVector<#s, #nlit>, out: &mut SVector<#s, #mlit>) {
                     #s_val
                     #(#w_val)*
                 }
 
-                fn jacobian_into(&self, q: &SVector<f64, #nlit>, out: &mut SMatrix<f64, #mlit, #nlit>) {
+                fn jacobian_into(&self, q: &SVector<#s, #nlit>, out: &mut SMatrix<#s, #mlit, #nlit>) {
                     #s_jac
                     #(#w_jac)*
                 }
 
                 fn jacobian_dot_into(
                     &self,
-                    q: &SVector<f64, #nlit>,
-                    qd: &SVector<f64, #nlit>,
-                    out: &mut SMatrix<f64, #mlit, #nlit>,
+                    q: &SVector<#s, #nlit>,
+                    qd: &SVector<#s, #nlit>,
+                    out: &mut SMatrix<#s, #mlit, #nlit>,
                 ) {
                     #s_jd
                     #(#w_jd)*
@@ -240,9 +253,9 @@ pub fn tasks(
 
                 fn jacobian_dot_qd_into(
                     &self,
-                    q: &SVector<f64, #nlit>,
-                    qd: &SVector<f64, #nlit>,
-                    out: &mut SVector<f64, #mlit>,
+                    q: &SVector<#s, #nlit>,
+                    qd: &SVector<#s, #nlit>,
+                    out: &mut SVector<#s, #mlit>,
                 ) {
                     #s_jdq
                     #(#w_jdq)*
@@ -267,19 +280,21 @@ pub fn constraints(
     g: &Graph,
     qs: &Quantities,
     ty: &TokenStream,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let Some(cq) = &qs.constraints else {
         return quote!();
     };
+    let (s, sarg) = (scalar.ty(), scalar.trait_arg());
     let n = qs.dof;
     let k = cq.phi.len();
     let (nlit, klit) = (lit(n), lit(k));
     let params = quote!(self);
-    let (s_phi, o_phi, st_phi) = straight(model, g, &cq.phi, &["q"], params.clone());
+    let (s_phi, o_phi, st_phi) = straight(model, g, &cq.phi, &["q"], params.clone(), scalar);
     let jac: Vec<Id> = cq.jacobian.iter().flatten().copied().collect();
-    let (s_jac, o_jac, st_jac) = straight(model, g, &jac, &["q"], params.clone());
-    let (s_b, o_b, st_b) = straight(model, g, &cq.bias, &["q", "qd"], params);
+    let (s_jac, o_jac, st_jac) = straight(model, g, &jac, &["q"], params.clone(), scalar);
+    let (s_b, o_b, st_b) = straight(model, g, &cq.bias, &["q", "qd"], params, scalar);
     stats.push(("constraint".to_string(), st_phi));
     stats.push(("constraint_jacobian".to_string(), st_jac));
     stats.push(("constraint_bias".to_string(), st_b));
@@ -291,7 +306,7 @@ pub fn constraints(
     let mut stage_arms = Vec::new();
     for (k, st) in cq.closed_form.iter().enumerate() {
         let roots = [st.candidates[0], st.candidates[1], st.ratio, st.scale];
-        let (body, outs, _) = straight(model, g, &roots, &["q"], quote!(self));
+        let (body, outs, _) = straight(model, g, &roots, &["q"], quote!(self), scalar);
         let (c0, c1, ratio, scale) = (&outs[0], &outs[1], &outs[2], &outs[3]);
         let (klit, coord) = (lit(k), lit(st.coordinate));
         // A linear stage has ratio 0 and its two candidates equal.
@@ -301,7 +316,7 @@ pub fn constraints(
         let test = match (g.as_const(st.ratio), g.as_const(st.scale)) {
             (Some(r), Some(s)) if checks::stage_ok(r, s) => quote!(),
             _ => quote! {
-                let (ratio, scale): (f64, f64) = (#ratio, #scale);
+                let (ratio, scale): (#s, #s) = (#ratio, #scale);
                 if !(ratio.abs() <= 1.0 && scale != 0.0 && scale.is_finite()) {
                     return None;
                 }
@@ -316,7 +331,7 @@ pub fn constraints(
         });
     }
     let actuated = cq.actuated.iter().map(|&i| lit(i));
-    let (s_qa, o_qa, st_qa) = straight(model, g, &cq.applied, &["q", "qd"], quote!(self));
+    let (s_qa, o_qa, st_qa) = straight(model, g, &cq.applied, &["q", "qd"], quote!(self), scalar);
     stats.push(("applied_forces".to_string(), st_qa));
     let w_qa = vector_writes(&out, &o_qa);
     let d = cq.independent.len();
@@ -324,11 +339,11 @@ pub fn constraints(
     let lmap: Vec<Id> = cq.reduced_map.iter().flatten().copied().collect();
     let mut roots = lmap.clone();
     roots.extend([cq.det, cq.det_scale]);
-    let (s_l, o_l, st_l) = straight(model, g, &roots, &["q"], quote!(self));
+    let (s_l, o_l, st_l) = straight(model, g, &roots, &["q"], quote!(self), scalar);
     let ldot: Vec<Id> = cq.reduced_map_dot.iter().flatten().copied().collect();
     let mut roots = ldot.clone();
     roots.extend([cq.det, cq.det_scale]);
-    let (s_ld, o_ld, _) = straight(model, g, &roots, &["q", "qd"], quote!(self));
+    let (s_ld, o_ld, _) = straight(model, g, &roots, &["q", "qd"], quote!(self), scalar);
     stats.push(("reduced_map".to_string(), st_l));
     // The last two outputs are `det Φ_p` and its scale, for the check.
     let writes = |outs: &[TokenStream]| matrix_writes(&out, &outs[..outs.len() - 2], d);
@@ -336,7 +351,7 @@ pub fn constraints(
     // map that is singular everywhere).
     let folded = matches!(
         (g.as_const(cq.det), g.as_const(cq.det_scale)),
-        (Some(d), Some(s)) if checks::det_ok(d, s)
+        (Some(d), Some(s)) if checks::det_ok(d, s, scalar)
     );
     let check = |outs: &[TokenStream]| -> TokenStream {
         let (det, scale) = (&outs[outs.len() - 2], &outs[outs.len() - 1]);
@@ -345,14 +360,22 @@ pub fn constraints(
         }
         // A constant det or scale would be an untyped literal: type the pair then.
         let ty = if g.as_const(cq.det).is_some() || g.as_const(cq.det_scale).is_some() {
-            quote!(: (f64, f64))
+            quote!(: (#s, #s))
         } else {
             quote!()
         };
+        let tol = Scalar::F64.float(scalar.det_tol());
+        let error = match scalar {
+            Scalar::F64 => quote!(SingularConfiguration { det, scale }),
+            Scalar::F32 => quote!(SingularConfiguration {
+                det: f64::from(det),
+                scale: f64::from(scale),
+            }),
+        };
         quote! {
             let (det, scale) #ty = (#det, #scale);
-            if !(det.abs() > 1e-9 * scale) {
-                return Err(SingularConfiguration { det, scale });
+            if !(det.abs() > #tol * scale) {
+                return Err(#error);
             }
         }
     };
@@ -362,7 +385,7 @@ pub fn constraints(
     roots.extend(cq.n1.iter().flatten());
     roots.extend(&cq.reduced_gravity);
     roots.extend([cq.det, cq.det_scale]);
-    let (s_rd, o_rd, st_rd) = straight(model, g, &roots, &["q", "qd"], quote!(self));
+    let (s_rd, o_rd, st_rd) = straight(model, g, &roots, &["q", "qd"], quote!(self), scalar);
     stats.push(("reduced_dynamics".to_string(), st_rd));
     let c_rd = check(&o_rd);
     let (nd, dd) = (n * d, d * d);
@@ -372,8 +395,8 @@ pub fn constraints(
     let mut output_fns = Vec::new();
     let mut output_names = Vec::new();
     for (name, y, rate) in &cq.outputs {
-        let (s_y, o_y, _) = straight(model, g, &[*y], &["q"], quote!(self));
-        let (s_r, o_r, _) = straight(model, g, &[*rate], &["q", "qd"], quote!(self));
+        let (s_y, o_y, _) = straight(model, g, &[*y], &["q"], quote!(self), scalar);
+        let (s_r, o_r, _) = straight(model, g, &[*rate], &["q", "qd"], quote!(self), scalar);
         let (f, fr) = (format_ident!("{}", name), format_ident!("{}_rate", name));
         let (y0, r0) = (&o_y[0], &o_r[0]);
         let (doc, doc_r) = (
@@ -383,12 +406,12 @@ pub fn constraints(
         output_names.push(name.clone());
         output_fns.push(quote! {
             #doc
-            pub fn #f(&self, q: &SVector<f64, #nlit>) -> f64 {
+            pub fn #f(&self, q: &SVector<#s, #nlit>) -> #s {
                 #s_y
                 #y0
             }
             #doc_r
-            pub fn #fr(&self, q: &SVector<f64, #nlit>, qd: &SVector<f64, #nlit>) -> f64 {
+            pub fn #fr(&self, q: &SVector<#s, #nlit>, qd: &SVector<#s, #nlit>) -> #s {
                 #s_r
                 #r0
             }
@@ -404,12 +427,12 @@ pub fn constraints(
     quote! {
         #outputs_impl
 
-        impl ReducedMap<#nlit, #dlit> for #ty {
+        impl ReducedMap<#nlit, #dlit #sarg> for #ty {
             /// `L(q) = [−Φ_p⁻¹Φ_q ; I]`.
             fn reduced_map_into(
                 &self,
-                q: &SVector<f64, #nlit>,
-                out: &mut SMatrix<f64, #nlit, #dlit>,
+                q: &SVector<#s, #nlit>,
+                out: &mut SMatrix<#s, #nlit, #dlit>,
             ) -> Result<(), SingularConfiguration> {
                 #s_l
                 #c_l
@@ -420,9 +443,9 @@ pub fn constraints(
             /// `L̇(Q, Q̇)`.
             fn reduced_map_dot_into(
                 &self,
-                q: &SVector<f64, #nlit>,
-                qd: &SVector<f64, #nlit>,
-                out: &mut SMatrix<f64, #nlit, #dlit>,
+                q: &SVector<#s, #nlit>,
+                qd: &SVector<#s, #nlit>,
+                out: &mut SMatrix<#s, #nlit, #dlit>,
             ) -> Result<(), SingularConfiguration> {
                 #s_ld
                 #c_ld
@@ -431,15 +454,15 @@ pub fn constraints(
             }
         }
 
-        impl ReducedDynamics<#nlit, #dlit> for #ty {
+        impl ReducedDynamics<#nlit, #dlit #sarg> for #ty {
             /// `A = LᵀML`, `N1 = ML̇ + CL` and `LᵀG`.
             fn reduced_dynamics_into(
                 &self,
-                q: &SVector<f64, #nlit>,
-                qd: &SVector<f64, #nlit>,
-                a: &mut SMatrix<f64, #dlit, #dlit>,
-                n1: &mut SMatrix<f64, #nlit, #dlit>,
-                lg: &mut SVector<f64, #dlit>,
+                q: &SVector<#s, #nlit>,
+                qd: &SVector<#s, #nlit>,
+                a: &mut SMatrix<#s, #dlit, #dlit>,
+                n1: &mut SMatrix<#s, #nlit, #dlit>,
+                lg: &mut SVector<#s, #dlit>,
             ) -> Result<(), SingularConfiguration> {
                 #s_rd
                 #c_rd
@@ -448,7 +471,7 @@ pub fn constraints(
             }
         }
 
-        impl Constraints<#nlit, #klit> for #ty {
+        impl Constraints<#nlit, #klit #sarg> for #ty {
             const INDEPENDENT: &'static [usize] = &[#(#independent),*];
             const ACTUATED: &'static [usize] = &[#(#actuated),*];
             const CLOSED_FORM_STAGES: usize = #n_stages;
@@ -457,8 +480,8 @@ pub fn constraints(
             fn closed_form_candidates(
                 &self,
                 stage: usize,
-                q: &SVector<f64, #nlit>,
-            ) -> Option<(usize, [f64; 2], bool)> {
+                q: &SVector<#s, #nlit>,
+            ) -> Option<(usize, [#s; 2], bool)> {
                 let _ = q;
                 match stage {
                     #(#stage_arms)*
@@ -469,22 +492,22 @@ pub fn constraints(
             /// Generalized applied forces `Q_A(Q, Q̇)`.
             fn applied_forces_into(
                 &self,
-                q: &SVector<f64, #nlit>,
-                qd: &SVector<f64, #nlit>,
-                out: &mut SVector<f64, #nlit>,
+                q: &SVector<#s, #nlit>,
+                qd: &SVector<#s, #nlit>,
+                out: &mut SVector<#s, #nlit>,
             ) {
                 #s_qa
                 #(#w_qa)*
             }
 
             /// `Φ(Q)`.
-            fn constraint_into(&self, q: &SVector<f64, #nlit>, out: &mut SVector<f64, #klit>) {
+            fn constraint_into(&self, q: &SVector<#s, #nlit>, out: &mut SVector<#s, #klit>) {
                 #s_phi
                 #(#w_phi)*
             }
 
             /// `Φ_Q = ∂Φ/∂Q`.
-            fn constraint_jacobian_into(&self, q: &SVector<f64, #nlit>, out: &mut SMatrix<f64, #klit, #nlit>) {
+            fn constraint_jacobian_into(&self, q: &SVector<#s, #nlit>, out: &mut SMatrix<#s, #klit, #nlit>) {
                 #s_jac
                 #(#mat_w)*
             }
@@ -492,9 +515,9 @@ pub fn constraints(
             /// `Φ̇_Q Q̇`.
             fn constraint_bias_into(
                 &self,
-                q: &SVector<f64, #nlit>,
-                qd: &SVector<f64, #nlit>,
-                out: &mut SVector<f64, #klit>,
+                q: &SVector<#s, #nlit>,
+                qd: &SVector<#s, #nlit>,
+                out: &mut SVector<#s, #klit>,
             ) {
                 #s_b
                 #(#w_b)*

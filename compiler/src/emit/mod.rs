@@ -20,6 +20,7 @@ mod partial_sums;
 mod pass_tests;
 mod reciprocal;
 pub mod regressor;
+pub mod scalar;
 mod scaling;
 mod split;
 mod squares;
@@ -36,6 +37,7 @@ use crate::model::{names, Model, Placement};
 use crate::prepare::Prepared;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
+pub use scalar::Scalar;
 pub use stats::OpStats;
 
 /// How the module is emitted.
@@ -51,6 +53,8 @@ pub struct EmitOptions {
     pub selection: Option<Selection>,
     /// Told the name of each function before it is emitted (the CLI's progress lines).
     pub progress: Option<crate::Progress>,
+    /// The floating-point type of the module.
+    pub scalar: Scalar,
 }
 
 /// The emitted module and its per-function operation counts.
@@ -182,15 +186,17 @@ pub(crate) fn bind(owner: &TokenStream, body: &body::Body) -> TokenStream {
     quote!(#p #k)
 }
 
-/// `fn prepare(p: &Params) -> [f64; K]`: the parameter-time values, one straight line.
+/// `fn prepare(p: &Params) -> [S; K]`: the parameter-time values, one straight line.
 fn prepare_fn(
     model: &Model,
     g: &Graph,
     prepared: &Prepared,
     params_ty: &proc_macro2::Ident,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let k = Literal::usize_unsuffixed(prepared.defs.len());
+    let s = scalar.ty();
     let body = body::emit(
         g,
         &prepared.defs,
@@ -199,6 +205,7 @@ fn prepare_fn(
             quote!(p.#f)
         },
         &|_| unreachable!("internal compiler error: kernel input in a prepared value"),
+        scalar,
     );
     stats.push(("prepare".to_string(), body.stats));
     let discard = if body.uses_params {
@@ -211,7 +218,7 @@ fn prepare_fn(
     quote! {
         /// The parameter-only subexpressions of every function, computed once per parameter
         /// change (`new`, `set_params`, `with_params`).
-        fn prepare(p: &#params_ty) -> [f64; #k] {
+        fn prepare(p: &#params_ty) -> [#s; #k] {
             #discard
             #(#stmts)*
             [#(#outs),*]
@@ -266,8 +273,11 @@ pub fn emit(
     let params_ty = format_ident!("{}Params", camel(&model.name));
     let name = &model.name;
 
-    let vec_ty = quote!(SVector<f64, #nlit>);
-    let mat_ty = quote!(SMatrix<f64, #nlit, #nlit>);
+    let scalar = opts.scalar;
+    let s = scalar.ty();
+    let sarg = scalar.trait_arg();
+    let vec_ty = quote!(SVector<#s, #nlit>);
+    let mat_ty = quote!(SMatrix<#s, #nlit, #nlit>);
 
     let all = Selection::all(model);
     let sel = opts.selection.as_ref().unwrap_or(&all);
@@ -280,7 +290,7 @@ pub fn emit(
     let prepare_item = if prepared.defs.is_empty() {
         quote!()
     } else {
-        prepare_fn(model, g, prepared, &params_ty, &mut stats)
+        prepare_fn(model, g, prepared, &params_ty, scalar, &mut stats)
     };
     // Per trait: `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`.
     let (mut fns, mut fns_md, mut fns_c) = (Vec::new(), Vec::new(), Vec::new());
@@ -302,6 +312,7 @@ pub fn emit(
                 quote!(p.#f)
             },
             &|_| unreachable!("internal compiler error: kernel input in a dynamics function"),
+            scalar,
         );
         stats.push((spec.name.trim_end_matches("_into").to_string(), body.stats));
         let fname = format_ident!("{}", spec.name);
@@ -333,7 +344,7 @@ pub fn emit(
                 let o = &outs[0];
                 quote! {
                     #doc
-                    fn #fname(&self, #(#args),*) -> f64 {
+                    fn #fname(&self, #(#args),*) -> #s {
                         #discard
                         #bind_params
                         #(#stmts)*
@@ -386,8 +397,9 @@ pub fn emit(
         group.push(item);
     }
 
-    // The `ForwardDynamics` impl needs `Dynamics` (its supertrait).
-    let forward_impl = if sel.dynamics {
+    // The `ForwardDynamics` impl needs `Dynamics` (its supertrait), which it extends in `f64`
+    // only: an `f32` module has none (and does not derive it, see `generate_model`).
+    let forward_impl = if sel.dynamics && scalar == Scalar::F64 {
         if qs.forward_dynamics.is_some() {
             tell("forward_dynamics");
         }
@@ -397,11 +409,11 @@ pub fn emit(
     };
     if sel.coriolis_matrix {
         tell("joint_space_terms");
-        fns_c.push(terms_fn(model, g, qs, &vec_ty, &mat_ty, &mut stats));
+        fns_c.push(terms_fn(model, g, qs, &vec_ty, &mat_ty, scalar, &mut stats));
     }
     let (factor_impl, factor_stats) = if sel.factorizations {
         tell("factorizations");
-        factor::emit(kernels, n, &quote!(#ty))
+        factor::emit(kernels, n, &quote!(#ty), scalar)
     } else {
         (quote!(), Vec::new())
     };
@@ -415,13 +427,13 @@ pub fn emit(
         quote!()
     } else {
         tell("frames");
-        kinematics::frames(model, g, &frames_qs, &quote!(#ty))
+        kinematics::frames(model, g, &frames_qs, &quote!(#ty), scalar)
     };
     let constraints_impl = if sel.constraints {
         if qs.constraints.is_some() {
             tell("constraints");
         }
-        kinematics::constraints(model, g, qs, &quote!(#ty), &mut stats)
+        kinematics::constraints(model, g, qs, &quote!(#ty), scalar, &mut stats)
     } else {
         quote!()
     };
@@ -436,8 +448,10 @@ pub fn emit(
     if !tasks_qs.tasks.is_empty() {
         tell("tasks");
     }
-    let task_items = kinematics::tasks(&tasks_model, g, &tasks_qs, &quote!(#ty), &mut stats);
-    // The regressor on a graph of its own (selection rejects it for closed chains, E0102).
+    let task_items =
+        kinematics::tasks(&tasks_model, g, &tasks_qs, &quote!(#ty), scalar, &mut stats);
+    // The regressor on a graph of its own (selection rejects it for closed chains, E0102;
+    // `generate_model` for `f32`, E0105: its `f64` parameter maps stay for now).
     let regressor_items = match sel.regressor {
         true => {
             tell("regressor");
@@ -448,17 +462,17 @@ pub fn emit(
         false => quote!(),
     };
     let dynamics_impl = if sel.dynamics {
-        quote!(impl Dynamics<#nlit> for #ty { #(#fns)* })
+        quote!(impl Dynamics<#nlit #sarg> for #ty { #(#fns)* })
     } else {
         quote!()
     };
     let mass_matrix_dot_impl = if sel.mass_matrix_dot {
-        quote!(impl MassMatrixDot<#nlit> for #ty { #(#fns_md)* })
+        quote!(impl MassMatrixDot<#nlit #sarg> for #ty { #(#fns_md)* })
     } else {
         quote!()
     };
     let coriolis_impl = if sel.coriolis_matrix {
-        quote!(impl CoriolisMatrix<#nlit> for #ty { #(#fns_c)* })
+        quote!(impl CoriolisMatrix<#nlit #sarg> for #ty { #(#fns_c)* })
     } else {
         quote!()
     };
@@ -468,8 +482,11 @@ pub fn emit(
         .iter()
         .map(|p| {
             let f = format_ident!("{}", p.name);
-            let doc = doc_attr(&format!("Default: `{:?}`.", p.default));
-            quote!(#doc pub #f: f64,)
+            let doc = match scalar {
+                Scalar::F64 => doc_attr(&format!("Default: `{:?}`.", p.default)),
+                Scalar::F32 => doc_attr(&format!("Default: `{:?}`.", scalar::to_f32(p.default))),
+            };
+            quote!(#doc pub #f: #s,)
         })
         .collect();
     let defaults: Vec<TokenStream> = model
@@ -477,7 +494,7 @@ pub fn emit(
         .iter()
         .map(|p| {
             let f = format_ident!("{}", p.name);
-            let v = body::float(p.default);
+            let v = scalar.float(p.default);
             quote!(#f: #v,)
         })
         .collect();
@@ -521,6 +538,12 @@ pub fn emit(
              NaN or infinite parameter propagates into every output that depends on it."
         ));
     }
+    if scalar == Scalar::F32 {
+        struct_doc.push_str(
+            "\n\nSingle precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). \
+             `ForwardDynamics` is `f64`-only, so this module has none.",
+        );
+    }
     let struct_doc = doc_attr(&struct_doc);
     let params_doc = doc_attr(&format!(
         "Run-time parameters of [`{ty}`]; `Default` gives the values of `{}`.",
@@ -543,7 +566,7 @@ pub fn emit(
             quote! {
                 params: #params_ty,
                 /// `prepare(&params)`: read by every function, never written apart from `params`.
-                prepared: [f64; #k],
+                prepared: [#s; #k],
             },
             quote! {
                 /// A model with the given parameters; computes the prepared values.
@@ -554,8 +577,9 @@ pub fn emit(
             },
         )
     };
+    let facade = scalar.facade();
     let file = quote! {
-        use ::iqv_runtime::codegen::*;
+        #facade
 
         #params_doc
         #[derive(Clone, Debug, PartialEq)]
@@ -647,8 +671,14 @@ pub fn emit(
     if !too_long.is_empty() {
         return Err(too_long);
     }
+    let precision = match scalar {
+        Scalar::F64 => "",
+        Scalar::F32 => {
+            "// Single precision (`f32`): every constant is the nearest `f32` of its `f64` value.\n"
+        }
+    };
     let header = format!(
-        "// @generated by iqv-compiler {} from `{}`. Do not edit.\n// Regenerate with `{}`.\n\n",
+        "// @generated by iqv-compiler {} from `{}`. Do not edit.\n{precision}// Regenerate with `{}`.\n\n",
         env!("CARGO_PKG_VERSION"),
         names::one_line(&opts.source),
         names::one_line(&opts.regenerate)
@@ -715,6 +745,7 @@ fn terms_fn(
     qs: &Quantities,
     vec_ty: &TokenStream,
     mat_ty: &TokenStream,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let n = qs.dof;
@@ -730,6 +761,7 @@ fn terms_fn(
             quote!(p.#f)
         },
         &|_| unreachable!("internal compiler error: kernel input in a dynamics function"),
+        scalar,
     );
     stats.push(("joint_space_terms".to_string(), body.stats));
     let outs = &body.outputs;

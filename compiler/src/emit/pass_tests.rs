@@ -55,7 +55,7 @@ fn no_input(_: u32) -> (TokenStream, &'static str) {
 }
 
 fn stats(ir: &Ir, fma: bool) -> OpStats {
-    body::print(ir, &param, &no_input, Style { fma }).stats
+    body::print(ir, &param, &no_input, Style { fma }, super::Scalar::F64).stats
 }
 
 /// `roots` with `passes`, checked against the DAG; returns the printed function and its counts.
@@ -64,7 +64,13 @@ fn run(g: &Graph, roots: &[Id], passes: Passes) -> (String, OpStats) {
     assert_agrees(g, roots, &ir);
     split::run(&mut ir);
     assert_agrees(g, roots, &ir);
-    let b = body::print(&ir, &param, &no_input, Style { fma: passes.fma });
+    let b = body::print(
+        &ir,
+        &param,
+        &no_input,
+        Style { fma: passes.fma },
+        super::Scalar::F64,
+    );
     let (stmts, outs) = (&b.stmts, &b.outputs);
     let n = proc_macro2::Literal::usize_unsuffixed(outs.len());
     let f = quote!(fn f() -> [f64; #n] { #(#stmts)* [#(#outs),*] });

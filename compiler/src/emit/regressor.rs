@@ -42,6 +42,8 @@ fn emit_body(model: &Model, r: &Regressors, roots: &[Id], reads: &Reads) -> Body
             let k = lit(k as usize);
             (quote!(qd_r[#k]), "qd_r")
         },
+        // `f64` only for now (`--scalar f32` with the regressor is E0105).
+        super::Scalar::F64,
     )
 }
 

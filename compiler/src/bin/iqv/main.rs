@@ -32,7 +32,8 @@ struct Cli {
     max_yaml_expansion: u64,
 }
 
-/// Which quantities to generate (names as in the model file's `generate:` list).
+/// Which quantities to generate (names as in the model file's `generate:` list), and in which
+/// scalar.
 #[derive(Args, Debug, Clone, Default)]
 struct Select {
     /// Generate only these (comma-separated), replacing the model's `generate:` list:
@@ -44,6 +45,10 @@ struct Select {
     /// Leave these out (comma-separated, same names).
     #[arg(long, value_delimiter = ',', value_name = "QUANTITIES")]
     skip: Vec<String>,
+    /// Floating-point type of the generated code: f64, or f32 for single-precision FPUs
+    /// (constants rounded once; no ForwardDynamics; the regressor is not available).
+    #[arg(long, default_value = "f64", value_name = "f32|f64")]
+    scalar: iqv_compiler::Scalar,
 }
 
 impl Select {
@@ -52,6 +57,7 @@ impl Select {
             bake_parameters: bake,
             only: self.only,
             skip: self.skip,
+            scalar: self.scalar,
             ..GenerateOptions::default()
         }
     }
