@@ -1,5 +1,6 @@
 //! The invariant: if `iqv check` accepts a model, `iqv generate` with the same options succeeds
-//! (no error, no panic) — with run-time parameters, and with baked parameters (`--bake`) — and
+//! (no error, no panic) — with run-time parameters, with baked parameters (`--bake`), and in
+//! single precision (`--scalar f32`, run-time parameters) — and
 //! its output compiles, with warnings allowed, in an edition 2021 and an edition 2024 crate.
 //!
 //! The cases are random valid-looking models (`invariant/models.rs`) and mutations of every
@@ -22,7 +23,7 @@ mod invariant;
 use invariant::batch::{self, Batch, Unit};
 use invariant::{models, mutate, sweep, Case};
 use iqv_compiler::input::check_str_with;
-use iqv_compiler::{generate_str, Error, GenerateOptions, Limits};
+use iqv_compiler::{generate_str, Error, GenerateOptions, Limits, Scalar};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -44,7 +45,7 @@ fn env_u64(name: &str) -> Option<u64> {
 /// What happened to one case before rustc.
 enum Front {
     Rejected,
-    /// Generated code, run-time parameters then baked.
+    /// Generated code: run-time parameters, baked, then f32.
     Generated(Vec<(&'static str, Unit)>),
     /// A violation before rustc: generate failed or something panicked.
     Violation(String),
@@ -67,9 +68,16 @@ fn front(case: &Case) -> Front {
     let file = "model.yaml";
     let mut units = Vec::new();
     let mut accepted = false;
-    for (variant, bake) in [("params", false), ("baked", true)] {
+    // Single precision with run-time parameters as a third variant (issue 15): its own
+    // checks (E0048, E0105) decide what it accepts, and its code must compile as well.
+    for (variant, bake, scalar) in [
+        ("params", false, Scalar::F64),
+        ("baked", true, Scalar::F64),
+        ("f32", false, Scalar::F32),
+    ] {
         let opts = GenerateOptions {
             bake_parameters: bake,
+            scalar,
             ..GenerateOptions::default()
         };
         // `check_str_with` is what `iqv check [--bake]` runs (validation and the

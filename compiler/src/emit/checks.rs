@@ -322,7 +322,9 @@ pub fn f32_range(
             )
         })
         .collect();
-    for (what, path, roots) in groups(model, qs) {
+    // The most specific part first (the dynamics include the friction and the frames), each
+    // constant reported once.
+    for (what, path, roots) in groups(model, qs).into_iter().rev() {
         let values = constants_of(g, &roots);
         found.push((what, path, values));
     }
@@ -346,8 +348,15 @@ pub fn f32_range(
         ));
     }
     let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for (what, path, values) in found {
-        let finite = values.iter().copied().filter(|v| v.is_finite());
+        let new: Vec<f64> = values
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite() && !seen.contains(&v.to_bits()))
+            .collect();
+        seen.extend(values.iter().map(|v| v.to_bits()));
+        let finite = new.iter().copied();
         if let Some(v) = finite.clone().find(|v| to_f32(*v).is_infinite()) {
             out.push(
                 Diagnostic::error(
