@@ -107,6 +107,47 @@ fn check_reports_errors_and_fails() {
 }
 
 #[test]
+fn scalar_f32_on_generate_check_and_stats() {
+    let out = iqv(&[
+        "generate",
+        "--quiet",
+        "--scalar",
+        "f32",
+        "models/planar2.yaml",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let code = text(&out.stdout);
+    assert!(code.contains("impl Dynamics<2, f32> for Planar2"), "{code}");
+    // puma560 selects the regressor: refused, with the way out.
+    let chk = iqv(&["check", "--scalar", "f32", "models/puma560.yaml"]);
+    assert_eq!(chk.status.code(), Some(1));
+    let err = text(&chk.stderr);
+    assert!(
+        err.contains("error[E0105]") && err.contains("--skip regressor"),
+        "{err}"
+    );
+    let chk = iqv(&[
+        "check",
+        "--scalar",
+        "f32",
+        "--skip",
+        "regressor",
+        "models/puma560.yaml",
+    ]);
+    assert!(chk.status.success(), "{}", text(&chk.stderr));
+    let stats = iqv(&["stats", "--scalar", "f32", "models/planar2.yaml"]);
+    assert!(stats.status.success());
+    assert!(text(&stats.stdout).contains("inverse_dynamics"));
+    let bad = iqv(&["generate", "--scalar", "f16", "models/planar2.yaml"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        text(&bad.stderr).contains("expected `f32` or `f64`"),
+        "{}",
+        text(&bad.stderr)
+    );
+}
+
+#[test]
 fn generate_writes_nothing_when_any_model_fails() {
     let dir = scratch("cli_atomic");
     let out = iqv(&[

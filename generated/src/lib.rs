@@ -9,6 +9,11 @@
 //! joint_space_puma` (also `operational_pose_ur5`, `slider_crank_fung`, `observer_yasukawa`).
 #![no_std]
 
+/// The serial models and the slider-crank in single precision (`--scalar f32`), feature
+/// `f32`: `iqv_models::f32::puma560::Puma560` implements `Dynamics<6, f32>`, ...
+#[cfg(feature = "f32")]
+pub mod f32;
+
 /// Herman's DDArm, 3-DOF direct-drive arm (reconstructed parameters).
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)]

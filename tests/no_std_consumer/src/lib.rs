@@ -47,6 +47,26 @@ pub extern "C" fn planar2_acceleration(
     }
 }
 
+/// Inverse dynamics of the planar arm in single precision (`iqv_models::f32`, `libm`'s `f32`
+/// math): the path for an FPU without `f64`.
+#[no_mangle]
+pub extern "C" fn planar2_torque_f32(
+    q: *const f32,
+    qd: *const f32,
+    qdd: *const f32,
+    tau: *mut f32,
+) {
+    let read = |p: *const f32| -> Vector2<f32> {
+        let s = unsafe { core::slice::from_raw_parts(p, 2) };
+        Vector2::new(s[0], s[1])
+    };
+    let arm = iqv_models::f32::planar2::Planar2::default();
+    let out = arm.inverse_dynamics(&read(q), &read(qd), &read(qdd));
+    let t = unsafe { core::slice::from_raw_parts_mut(tau, 2) };
+    t[0] = out[0];
+    t[1] = out[1];
+}
+
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
     loop {}

@@ -537,7 +537,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                 return Ok(ExitCode::FAILURE);
             }
             if out.stale.is_empty() {
-                println!("generated/ is up to date ({} models)", out.files.len());
+                println!("generated/ is up to date ({} files)", out.files.len());
             }
             Ok(ExitCode::SUCCESS)
         }
