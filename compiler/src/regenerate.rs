@@ -102,8 +102,15 @@ pub fn run_with_progress(
         if F32_MODELS.contains(&g.module.as_str()) {
             let (m, _) = input::load_model_str_with(&rel, &source, &Limits::default())?;
             let regressor = crate::model::select::resolve(&m, None, &[]).is_ok_and(|s| s.regressor);
+            let per_model = progress.map(|p| {
+                let (p, rel) = (p.clone(), rel.clone());
+                crate::Progress(std::sync::Arc::new(move |stage: &str| {
+                    p.stage(&format!("{rel} (f32): {stage}"));
+                }))
+            });
             let opts = GenerateOptions {
                 scalar: Scalar::F32,
+                progress: per_model,
                 skip: if regressor {
                     vec!["regressor".to_string()]
                 } else {
