@@ -189,3 +189,35 @@ fn f32_and_f64_have_the_same_operation_counts() {
         );
     }
 }
+
+/// `Config::scalar` from a build script: the written module is the `f32` one, and a model
+/// that selects the regressor fails the whole call (nothing written).
+#[test]
+fn config_scalar_writes_f32_modules() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("config_scalar_f32");
+    let _ = std::fs::remove_dir_all(&out);
+    let written = iqv_compiler::Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .scalar(Scalar::F32)
+        .compile(&[root().join("models/planar2.yaml")])
+        .unwrap();
+    assert_eq!(written[0].module, "planar2");
+    let code = std::fs::read_to_string(out.join("planar2.rs")).unwrap();
+    assert!(code.contains("impl Dynamics<2, f32> for Planar2"), "{code}");
+    let _ = std::fs::remove_dir_all(&out);
+    let e = iqv_compiler::Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .scalar(Scalar::F32)
+        .compile(&[
+            root().join("models/planar2.yaml"),
+            root().join("models/panda.yaml"),
+        ])
+        .unwrap_err();
+    assert_eq!(codes(&e), ["E0105"], "{e}");
+    assert!(
+        !out.join("planar2.rs").exists(),
+        "written although the call failed"
+    );
+}
