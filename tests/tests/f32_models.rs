@@ -5,15 +5,17 @@
 //! first so that the `f64` code sees the same inputs: what is compared is the error of the
 //! `f32` computation alone. The metric is normwise, `‖y₃₂ − y₆₄‖∞ / ‖y₆₄‖∞`, with the norm of
 //! `C q̇` floored at `1e-3 ·` that of `τ` (a relative error of `C q̇` at `q̇ ≈ 0` means nothing).
-//! The largest errors seen (x86-64, 2026-12-24) are 2.5e-6 for `τ` and 1.4e-5 for `C q̇`
-//! (yasukawa); the bound, `TOLERANCE`, is 7 times that: it catches a wrong constant or a
-//! missing term (errors of order 1), and a loss of precision well beyond rounding.
+//! The largest errors seen (x86-64, 2026-12-24) are 2.5e-6 for `τ`, 6.8e-7 for `Φ` and
+//! 1.4e-5 for `C q̇` (yasukawa); the bound, `TOLERANCE`, is 7 times that: it catches a wrong
+//! constant or a missing term (errors of order 1), and a loss of precision well beyond
+//! rounding. Normwise errors are dominated by the large entries: the small ones (the PUMA's
+//! wrist pivots) need the componentwise metric of the study.
 
 use iqv_runtime::nalgebra::{SMatrix, SVector};
-use iqv_runtime::{Dynamics, Mechanism};
+use iqv_runtime::{Dynamics, Factorizations, Mechanism};
 use iqv_tests::rng::Rng;
 
-/// The largest normwise relative error accepted for `M`, `C q̇`, `G` and `τ`.
+/// The largest normwise relative error accepted for `M`, `C q̇`, `G`, `τ` and `Φ`.
 const TOLERANCE: f64 = 1e-4;
 const STATES: usize = 1000;
 
@@ -26,14 +28,15 @@ fn rel<const R: usize, const C: usize>(
     d.amax() / b.amax().max(floor).max(f64::MIN_POSITIVE)
 }
 
-/// Largest errors of `M`, `C q̇`, `G`, `τ` over the states.
-fn compare<const N: usize, A: Dynamics<N>, B: Dynamics<N, f32>>(
-    a: &A,
-    b: &B,
-    seed: u64,
-) -> [f64; 4] {
+/// Largest errors of `M`, `C q̇`, `G`, `τ` and the upper Cholesky factor `Φ` of `M` over the
+/// states (`Φ` of each scalar's own `M`: the error of `M` and of the factorization together).
+fn compare<const N: usize, A, B>(a: &A, b: &B, seed: u64) -> [f64; 5]
+where
+    A: Dynamics<N> + Factorizations<N>,
+    B: Dynamics<N, f32> + Factorizations<N, f32>,
+{
     let mut rng = Rng::new(seed);
-    let mut worst = [0.0f64; 4];
+    let mut worst = [0.0f64; 5];
     let round = |v: SVector<f64, N>| v.map(|x| x as f32);
     for _ in 0..STATES {
         let q32 = round(rng.svector::<N>(-std::f64::consts::PI, std::f64::consts::PI));
@@ -46,8 +49,19 @@ fn compare<const N: usize, A: Dynamics<N>, B: Dynamics<N, f32>>(
         );
         let tau = a.inverse_dynamics(&q, &qd, &qdd);
         let floor = 1e-3 * tau.amax();
+        let (m, m32) = (a.mass_matrix(&q), b.mass_matrix(&q32));
+        let mut phi = SMatrix::<f64, N, N>::zeros();
+        let mut phi32 = SMatrix::<f32, N, N>::zeros();
+        let f64_ok = a.cholesky_upper_into(&m, &mut phi).is_ok();
+        let f32_ok = b.cholesky_upper_into(&m32, &mut phi32).is_ok();
+        assert_eq!(
+            f64_ok,
+            f32_ok,
+            "{}: the factorization fails in one scalar only",
+            A::NAME
+        );
         let errs = [
-            rel(&b.mass_matrix(&q32), &a.mass_matrix(&q), 0.0),
+            rel(&m32, &m, 0.0),
             rel(
                 &b.coriolis_vector(&q32, &qd32),
                 &a.coriolis_vector(&q, &qd),
@@ -55,6 +69,7 @@ fn compare<const N: usize, A: Dynamics<N>, B: Dynamics<N, f32>>(
             ),
             rel(&b.gravity(&q32), &a.gravity(&q), floor),
             rel(&b.inverse_dynamics(&q32, &qd32, &qdd32), &tau, 0.0),
+            if f64_ok { rel(&phi32, &phi, 0.0) } else { 0.0 },
         ];
         for (w, e) in worst.iter_mut().zip(errs) {
             assert!(e.is_finite(), "{}: a non-finite error", A::NAME);
@@ -130,11 +145,11 @@ fn f32_models_agree_with_f64() {
             ),
         ),
     ];
-    let mut table = String::from("model            M         C q̇       G         τ\n");
+    let mut table = String::from("model            M         C q̇       G         τ         Φ\n");
     for (name, e) in &results {
         table.push_str(&format!(
-            "{name:<16} {:.2e}  {:.2e}  {:.2e}  {:.2e}\n",
-            e[0], e[1], e[2], e[3]
+            "{name:<16} {:.2e}  {:.2e}  {:.2e}  {:.2e}  {:.2e}\n",
+            e[0], e[1], e[2], e[3], e[4]
         ));
     }
     eprintln!("largest normwise relative error of f32 against f64, {STATES} states:\n{table}");
