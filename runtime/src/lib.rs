@@ -56,6 +56,7 @@ pub mod constrained;
 pub mod control;
 pub mod excitation;
 pub mod factor;
+pub mod floating;
 pub mod forward;
 pub mod identify;
 pub mod kinematics;
