@@ -101,6 +101,8 @@ const CASES: &[(&str, &str, &str)] = &[
     ("division_identically_zero.yaml", "E0013", "joints[0].dh.a"),
     ("generate_unknown.yaml", "E0100", "generate[1]"),
     ("generate_unknown_frame.yaml", "E0100", "generate[1]"),
+    ("floating_without_root.yaml", "E0051", "base"),
+    ("floating_closed_chain.yaml", "E0052", "coordinates"),
 ];
 
 #[test]

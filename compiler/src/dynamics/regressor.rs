@@ -130,9 +130,10 @@ fn jacobian(g: &mut Graph, d: &mut Differentiator, roots: &[Id], syms: &[Sym]) -
         .collect()
 }
 
-/// Derives the regressors of a joint tree (`None` for a closed-chain mechanism).
+/// Derives the regressors of a fixed-base joint tree (`None` for a closed-chain mechanism or a
+/// floating base).
 pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
-    if model.mechanism.is_some() || model.joints.is_empty() {
+    if model.mechanism.is_some() || model.joints.is_empty() || model.floating.is_some() {
         return None;
     }
     let n = model.dof();

@@ -308,6 +308,7 @@ pub(super) fn lower_mechanism(
                 actuated,
             }),
             generate: None,
+            floating: None,
         },
         report,
     ))

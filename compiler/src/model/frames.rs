@@ -45,7 +45,7 @@ pub(super) fn lower_frames(
             );
             ok = false;
         }
-        let joint = if fr.link == "base" {
+        let joint = if fr.link == "base" || super::floating::is_root_link_name(f, &fr.link) {
             Some(None)
         } else {
             f.links

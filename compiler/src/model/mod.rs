@@ -7,6 +7,7 @@
 mod closed;
 mod ctx;
 pub mod expr;
+mod floating;
 mod frames;
 pub(crate) mod inertia;
 pub mod names;
@@ -108,6 +109,9 @@ pub struct Model {
     pub mechanism: Option<Mechanism>,
     /// The model file's `generate:` list (`None`: everything); see [`select`].
     pub generate: Option<select::Request>,
+    /// The root body of a floating base (`base: floating`; `None`: fixed to the ground). Joints
+    /// with `parent == None` hang on it.
+    pub floating: Option<Link>,
 }
 
 /// A frame fixed to the link of `joint` (`None`: the base), at `origin` in that link frame.
@@ -328,6 +332,7 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
         None => Some([Expr::num(0.0), Expr::num(0.0), Expr::num(-9.81)]),
     };
 
+    floating::check_supported(&mut cx, f);
     if f.coordinates.is_some() {
         return lower_mechanism(file_name, source, f, cx, params, gravity);
     }
@@ -391,6 +396,9 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
     let mut link_of: Vec<Option<usize>> = vec![None; f.joints.len()];
     for (li, l) in f.links.iter().enumerate() {
         let path = format!("links[{li}].joint");
+        if floating::is_root_link(f, l) {
+            continue;
+        }
         match joint_names.iter().position(|n| *n == l.joint) {
             None => {
                 let mut d = Diagnostic::error(
@@ -404,6 +412,8 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
                 .label("unknown joint");
                 if let Some(c) = did_you_mean(&l.joint, joint_names.iter().copied()) {
                     d = d.help(format!("did you mean `{c}`?"));
+                } else if l.joint == "base" {
+                    d = d.help("the fixed ground carries no link; for a free-floating root body add `base: floating`");
                 }
                 cx.report(d);
             }
@@ -534,6 +544,7 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
         }
     }
 
+    let root = floating::lower_root(&mut cx, f);
     let frames = lower_frames(&mut cx, f, &link_of);
     let tasks = lower_tasks(&mut cx, f, &link_of, &frames);
     let closed = !f.independent.is_empty()
@@ -577,6 +588,7 @@ pub fn lower(file_name: &str, source: &str, parsed: &Parsed) -> Result<(Model, R
             tasks,
             mechanism: tree_mechanism,
             generate: None,
+            floating: root,
         },
         report,
     ))

@@ -89,6 +89,8 @@ pub struct NumericModel {
     pub joints: Vec<NumericJoint>,
     /// Named frames, as [`super::Model::frames`].
     pub frames: Vec<NumericFrame>,
+    /// The root body of a floating base, as [`super::Model::floating`] (`None`: fixed base).
+    pub floating: Option<NumericLink>,
 }
 
 /// A named frame: fixed to the link of `joint` (`None`: the base) at `origin` in its frame.
@@ -169,6 +171,18 @@ impl Model {
                     origin: pose_of(&f.origin, p),
                 })
                 .collect(),
+            floating: self.floating.as_ref().map(|l| numeric_link(l, p)),
         }
+    }
+}
+
+/// A link's mass properties at parameter values `p`.
+fn numeric_link(l: &super::Link, p: &[f64]) -> NumericLink {
+    let i: Vec<f64> = l.inertia.iter().map(|e| e.eval(p)).collect();
+    NumericLink {
+        name: l.name.clone(),
+        mass: l.mass.eval(p),
+        com: [l.com[0].eval(p), l.com[1].eval(p), l.com[2].eval(p)],
+        inertia: [[i[0], i[3], i[4]], [i[3], i[1], i[5]], [i[4], i[5], i[2]]],
     }
 }

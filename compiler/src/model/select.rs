@@ -322,6 +322,16 @@ pub fn resolve(
     only: Option<&[String]>,
     skip: &[String],
 ) -> Result<Selection, Vec<Diagnostic>> {
+    if model.floating.is_some() {
+        // Lowered, checked and evaluated (`Model::numeric`, the test oracles), not yet derived.
+        return Err(vec![Diagnostic::error(
+            "E0104",
+            format!("model `{}`: floating bases are not generated yet", model.name),
+        )
+        .at("base")
+        .label("`base: floating`")
+        .help("the model lowers and evaluates (`load_model`, `Model::numeric`: what the numeric test oracle reads), but code generation for floating bases is not built yet; without `base: floating` the joints generate on a fixed root body")]);
+    }
     let mut errors = Vec::new();
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
         let mut out = Vec::new();

@@ -165,6 +165,21 @@ pub struct ModelFile {
     /// Which quantities to generate (default: everything): trait groups such as `dynamics`,
     /// `frame:<link>`, `task:<name>`; see `model::select`.
     pub generate: Option<Vec<String>>,
+    /// `fixed` (default: the joints hang on the ground) or `floating` (a free-floating root
+    /// body, the link with `joint: base`; see `model::floating`).
+    #[serde(default)]
+    pub base: BaseKind,
+}
+
+/// How the model is attached to the world.
+#[derive(Copy, Clone, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseKind {
+    /// Fixed to the ground (`base`).
+    #[default]
+    Fixed,
+    /// A free-floating root body (six degrees of freedom, Pinocchio's free flyer).
+    Floating,
 }
 
 /// A rigid body whose pose is given by expressions of the coordinates: planar (`x`, `y`,

@@ -218,8 +218,13 @@ fn base_params(
             m.display()
         ));
         let Some(r) = iqv_compiler::dynamics::regressor::derive(&model, bake) else {
+            let (code, what) = if model.floating.is_some() {
+                ("E0104", "a floating base (not generated yet)")
+            } else {
+                ("E0102", "a closed-chain mechanism")
+            };
             eprintln!(
-                "error[E0102]: {}: the regressor is not available for a closed-chain mechanism",
+                "error[{code}]: {}: the regressor is not available for {what}",
                 m.display()
             );
             ok = false;
