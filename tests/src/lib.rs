@@ -3,6 +3,7 @@
 
 pub mod arms;
 pub mod oracle;
+pub mod oracle_floating;
 pub mod rng;
 
 use std::path::PathBuf;
