@@ -9,8 +9,8 @@ It loads solo12.urdf with Pinocchio's free flyer, writes the same robot as an iq
 (`base: floating`, joint placements, axes and body inertias read from Pinocchio's model, so both
 sides compute one model; the foot frames as named frames), draws random states (base position,
 random unit quaternion, joint angles, v, v̇, τ) and writes Pinocchio's rnea, crba, generalized
-gravity, kinetic and potential energy, aba and the LOCAL_WORLD_ALIGNED foot Jacobians and
-positions, then runs the ignored test `oracle_floating::pinocchio_solo12`, which reads them and
+gravity, kinetic and potential energy, aba and the LOCAL_WORLD_ALIGNED foot Jacobians,
+positions and classical accelerations at v̇ = 0 (J̇ v), then runs the ignored test `oracle_floating::pinocchio_solo12`, which reads them and
 prints the largest differences.
 """
 
@@ -104,6 +104,7 @@ def main():
         T = pin.computeKineticEnergy(model, data, q, v)
         V = pin.computePotentialEnergy(model, data, q)
         aba = pin.aba(model, data, q, v, tau_r)
+        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         rows = {"q": q, "v": v, "a": a, "tau": tau, "g": g, "M": M.flatten(), "T": [T],
@@ -113,6 +114,8 @@ def main():
             J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
             rows["J_" + name.lower()] = J.flatten()
             rows["p_" + name.lower()] = data.oMf[fid].translation
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            rows["a_" + name.lower()] = np.concatenate([acc.linear, acc.angular])
         for k, x in rows.items():
             lines.append(k + " " + " ".join(repr(float(y)) for y in x))
         lines.append("")

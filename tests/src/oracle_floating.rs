@@ -611,6 +611,27 @@ impl<const NV: usize, const NQ: usize> FloatingOracle<NV, NQ> {
             .collect()
     }
 
+    /// `J̇ v` of each named frame (world-aligned, at its origin): the classical acceleration of
+    /// the frame origin and the angular acceleration at `v̇ = 0` without gravity, so that the
+    /// frame's acceleration is `J v̇ + J̇ v` (Pinocchio's `getFrameClassicalAcceleration`,
+    /// `LOCAL_WORLD_ALIGNED`, after `forwardKinematics(q, v, 0)`).
+    pub fn named_frame_jdot_v(
+        &self,
+        q: &SVector<f64, NQ>,
+        v: &SVector<f64, NV>,
+    ) -> Vec<SVector<f64, 6>> {
+        let g = self.geometry(q);
+        let m = self.motion(&g, q, v, &SVector::zeros(), &Vector3::zeros());
+        (self.named.iter())
+            .map(|(j, _, p)| {
+                let k = Self::body(*j);
+                let r = g.pos[k] + g.rot[k] * p - g.c[k];
+                let a = m.a[k] + m.dw[k].cross(&r) + m.w[k].cross(&m.w[k].cross(&r));
+                SVector::<f64, 6>::new(a.x, a.y, a.z, m.dw[k].x, m.dw[k].y, m.dw[k].z)
+            })
+            .collect()
+    }
+
     /// `q̇ = G(q) v`: `ṗ = R v_b`, `d quat/dt = ½ Q(quat) ω_b`, joints `q̇_j = v_j`.
     pub fn configuration_rate(
         &self,

@@ -298,6 +298,30 @@ fn jacobians_match_finite_differences_along_integrate() {
     assert!(worst < 1e-8, "{worst:e}");
 }
 
+/// `J̇ v` of the named frames is the central difference of `J(q(t)) v` along `q(t) = q ⊕ v t`
+/// (`v` constant): the frame acceleration is then `J v̇ + J̇ v`.
+#[test]
+fn jdot_v_matches_finite_differences_of_the_jacobian() {
+    let o = oracle();
+    let mut rng = Rng::new(10);
+    let h = 1e-6;
+    let mut worst = 0.0f64;
+    for _ in 0..50 {
+        let (q, v, _) = state(&mut rng);
+        let (qp, qm) = (
+            floating::integrate(&q, &v, h),
+            floating::integrate(&q, &v, -h),
+        );
+        let (jp, jm) = (o.named_frame_jacobians(&qp), o.named_frame_jacobians(&qm));
+        for (k, jdv) in o.named_frame_jdot_v(&q, &v).iter().enumerate() {
+            let fd = (jp[k] - jm[k]) * v / (2.0 * h);
+            worst = worst.max(rel(jdv, &fd));
+        }
+    }
+    println!("J̇ v vs finite differences of J v: {worst:.1e}");
+    assert!(worst < 1e-7, "{worst:e}");
+}
+
 /// Forward dynamics inverts Newton–Euler at 100 random states.
 #[test]
 fn forward_dynamics_inverts_rnea() {
@@ -436,6 +460,7 @@ fn pinocchio_solo12() {
         note("(cond M, not a difference)", sv.max() / sv.min());
         let jacs = o.named_frame_jacobians(&q);
         let poses = o.named_frame_poses(&q);
+        let jdv = o.named_frame_jdot_v(&q, &v);
         for (k, foot) in ["fl_foot", "fr_foot", "hl_foot", "hr_foot"]
             .iter()
             .enumerate()
@@ -450,6 +475,10 @@ fn pinocchio_solo12() {
             note(
                 "foot position",
                 d(poses[k].1.as_slice(), &row(&format!("p_{foot}"))),
+            );
+            note(
+                "foot J̇ v (classical, LWA)",
+                d(jdv[k].as_slice(), &row(&format!("a_{foot}"))),
             );
         }
         states += 1;
