@@ -405,6 +405,116 @@ fn momentum_is_conserved_in_zero_gravity() {
     assert!(p0.linear.norm() > 0.1 && p0.angular.norm() > 0.1);
 }
 
+/// A random floating tree of 8 joints (random parents, listed children first, revolute and
+/// prismatic, random unit axes and joint origins, off-centre masses): the same cross-checks as
+/// on the quadruped, so the oracle does not pass by the shape of one fixture.
+fn random_tree(rng: &mut Rng) -> String {
+    let f = |x: f64| format!("{x:.6}");
+    let mut links = vec![format!(
+        "  - {{ name: root, joint: base, mass: {}, com: [{}, {}, {}], inertia: {{ xx: 0.05, yy: 0.07, zz: 0.09, xy: 0.004 }} }}",
+        f(rng.uniform(1.0, 4.0)),
+        f(rng.uniform(-0.1, 0.1)),
+        f(rng.uniform(-0.1, 0.1)),
+        f(rng.uniform(-0.1, 0.1))
+    )];
+    let mut joints = Vec::new();
+    for i in 0..8 {
+        let parent = match (rng.next_u64() % (i as u64 + 1)) as usize {
+            0 => "base".to_string(),
+            p => format!("l{}", p - 1),
+        };
+        let kind = if rng.next_u64() % 4 == 0 {
+            "prismatic"
+        } else {
+            "revolute"
+        };
+        let axis: SVector<f64, 3> = rng.svector(-1.0, 1.0);
+        let axis = axis / axis.norm();
+        // Axes at full precision: six decimals would miss unit length by more than the
+        // lowering allows.
+        joints.push(format!(
+            "  - {{ name: j{i}, type: {kind}, parent: {parent}, origin: {{ xyz: [{}, {}, {}], rpy: [{}, {}, {}] }}, axis: [{:?}, {:?}, {:?}] }}",
+            f(rng.uniform(-0.3, 0.3)),
+            f(rng.uniform(-0.3, 0.3)),
+            f(rng.uniform(-0.3, 0.3)),
+            f(rng.uniform(-1.0, 1.0)),
+            f(rng.uniform(-1.0, 1.0)),
+            f(rng.uniform(-1.0, 1.0)),
+            axis[0],
+            axis[1],
+            axis[2]
+        ));
+        let (a, b, c) = (
+            rng.uniform(1.0, 2.0),
+            rng.uniform(1.0, 2.0),
+            rng.uniform(1.0, 2.0),
+        );
+        links.push(format!(
+            "  - {{ name: l{i}, joint: j{i}, mass: {}, com: [{}, {}, {}], inertia: {{ xx: {}, yy: {}, zz: {}, yz: {} }} }}",
+            f(rng.uniform(0.2, 1.5)),
+            f(rng.uniform(-0.2, 0.2)),
+            f(rng.uniform(-0.2, 0.2)),
+            f(rng.uniform(-0.2, 0.2)),
+            f(a * 1e-2),
+            f(b * 1e-2),
+            f(c * 1e-2),
+            f(0.1e-2)
+        ));
+    }
+    joints.reverse();
+    format!(
+        "name: tree\nbase: floating\ngravity: [0.5, 0.3, -9.81]\nlinks:\n{}\njoints:\n{}\n",
+        links.join("\n"),
+        joints.join("\n")
+    )
+}
+
+#[test]
+fn random_trees_pass_the_same_cross_checks() {
+    let mut rng = Rng::new(11);
+    let (mut worst, mut worst_fd) = (0.0f64, 0.0f64);
+    for _ in 0..10 {
+        let yaml = random_tree(&mut rng);
+        let nm = numeric(&yaml);
+        let o = FloatingOracle::<14, 15>::new(&nm).expect("oracle builds");
+        let fixed = Oracle::<8>::new(&nm).expect("fixed oracle");
+        for _ in 0..10 {
+            let mut q: SVector<f64, 15> = rng.svector(-2.0, 2.0);
+            let n = q.fixed_rows::<4>(3).norm();
+            for i in 3..7 {
+                q[i] /= n;
+            }
+            let v: SVector<f64, 14> = rng.svector(-1.0, 1.0);
+            let vd: SVector<f64, 14> = rng.svector(-1.0, 1.0);
+            let m = o.mass_matrix(&q);
+            assert!(m.cholesky().is_some());
+            let id = |a: &SVector<f64, 14>| o.inverse_dynamics(&q, &v, a);
+            for k in 0..14 {
+                let mut e = SVector::<f64, 14>::zeros();
+                e[k] = 1.0;
+                worst = worst.max(rel(&(id(&(vd + e)) - id(&vd)), &m.column(k).into_owned()));
+            }
+            let t = o.kinetic_energy(&q, &v);
+            worst = worst.max((t - 0.5 * v.dot(&(m * v))).abs() / t.max(1.0));
+            let mo = o.momentum(&q, &v);
+            let rt = floating::momentum_world(&q, &m, &v);
+            worst = worst.max(
+                (mo.linear - rt.linear)
+                    .amax()
+                    .max((mo.angular - rt.angular).amax()),
+            );
+            let qj = SVector::<f64, 8>::from_fn(|i, _| q[7 + i]);
+            let mj = SMatrix::<f64, 8, 8>::from_fn(|r, c| m[(6 + r, 6 + c)]);
+            worst = worst.max(rel(&mj, &fixed.mass_matrix(&qj)));
+            let back = o.forward_dynamics(&q, &v, &id(&vd)).expect("regular");
+            worst_fd = worst_fd.max(rel(&back, &vd));
+        }
+    }
+    println!("random floating trees: {worst:.1e} (FD∘ID {worst_fd:.1e})");
+    assert!(worst < 1e-12, "{worst:e}");
+    assert!(worst_fd < 1e-10, "{worst_fd:e}");
+}
+
 /// The oracle against Pinocchio on solo12: `tests/pinocchio/floating_oracle.py` writes the model
 /// and Pinocchio's results into `$IQV_PIN_FLOATING` and runs this (not part of CI).
 #[test]
