@@ -423,7 +423,7 @@ fn random_tree(rng: &mut Rng) -> String {
             0 => "base".to_string(),
             p => format!("l{}", p - 1),
         };
-        let kind = if rng.next_u64() % 4 == 0 {
+        let kind = if rng.uniform(0.0, 1.0) < 0.25 {
             "prismatic"
         } else {
             "revolute"

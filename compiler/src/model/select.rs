@@ -330,7 +330,7 @@ pub fn resolve(
         )
         .at("base")
         .label("`base: floating`")
-        .help("the model lowers and evaluates (`load_model`, `Model::numeric`: what the numeric test oracle reads), but code generation for floating bases is not built yet; without `base: floating` the joints generate on a fixed root body")]);
+        .help("code generation for floating bases is not built yet (the model lowers and `Model::numeric` evaluates it for the test oracle); to generate the joints on a fixed base, remove `base: floating` and the root link (`joint: base`)")]);
     }
     let mut errors = Vec::new();
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
