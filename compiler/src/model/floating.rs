@@ -185,6 +185,17 @@ frames:
         let mech = "name: m\nbase: floating\ncoordinates: [a]\nbodies: [{ name: b, pose: {x: a, y: 0, angle: 0}, mass: 1, inertia: 1 }]\n";
         let e = lowered(mech).unwrap_err();
         assert!(e.contains("E0052") && e.contains("`coordinates`"), "{e}");
+        let task = format!("{QUAD}tasks:\n  body: {{ link: trunk, coordinates: [x] }}\n");
+        let e = lowered(&task).unwrap_err();
+        assert!(
+            e.contains("E0060") && e.contains("floating root link"),
+            "{e}"
+        );
+        let task = format!("{QUAD}tasks:\n  body: {{ link: imu, coordinates: [x] }}\n");
+        assert!(
+            lowered(&task).is_ok(),
+            "a task on a frame on the root lowers"
+        );
         let bad = QUAD.replace("base: floating", "base: flying");
         assert!(lowered(&bad).unwrap_err().contains("floating"));
     }

@@ -74,7 +74,20 @@ pub(super) fn lower_tasks(
             Some(li) => link_of.iter().position(|x| *x == Some(li)),
             None => (frames.iter().position(|fr| fr.name == t.link)).map(|k| f.joints.len() + k),
         };
-        if frame.is_none() {
+        if frame.is_none() && super::floating::is_root_link_name(f, &t.link) {
+            cx.report(
+                Diagnostic::error(
+                    "E0060",
+                    format!(
+                        "task `{name}` is on the floating root link `{}`: not supported yet",
+                        t.link
+                    ),
+                )
+                .at(format!("{path}.link"))
+                .label("the root body")
+                .help("declare a named frame on the root link (`frames:`) and put the task on it"),
+            );
+        } else if frame.is_none() {
             let mut d = Diagnostic::error(
                 "E0060",
                 format!(
