@@ -110,6 +110,8 @@ const CASES: &[(&str, &str, &str)] = &[
     ),
     ("mimic_closed_chain.yaml", "E0029", "joints[1].mimic"),
     ("mimic_regressor.yaml", "E0105", "generate[1]"),
+    ("floating_without_root.yaml", "E0051", "base"),
+    ("floating_closed_chain.yaml", "E0052", "coordinates"),
 ];
 
 #[test]

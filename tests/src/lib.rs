@@ -4,6 +4,7 @@
 pub mod arms;
 pub mod oracle;
 pub mod oracle_mimic;
+pub mod oracle_floating;
 pub mod rng;
 
 use std::path::PathBuf;

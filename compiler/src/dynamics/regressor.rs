@@ -130,10 +130,14 @@ fn jacobian(g: &mut Graph, d: &mut Differentiator, roots: &[Id], syms: &[Sym]) -
         .collect()
 }
 
-/// Derives the regressors of a joint tree (`None` for a closed-chain mechanism, and for mimic
-/// joints, which it does not reduce).
+/// Derives the regressors of a fixed-base joint tree (`None` for a closed-chain mechanism, a
+/// floating base, and for mimic joints, which it does not reduce).
 pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
-    if model.mechanism.is_some() || model.joints.is_empty() || model.has_mimic() {
+    if model.mechanism.is_some()
+        || model.joints.is_empty()
+        || model.has_mimic()
+        || model.floating.is_some()
+    {
         return None;
     }
     let n = model.dof();

@@ -333,6 +333,16 @@ pub fn resolve(
     only: Option<&[String]>,
     skip: &[String],
 ) -> Result<Selection, Vec<Diagnostic>> {
+    if model.floating.is_some() {
+        // Lowered, checked and evaluated (`Model::numeric`, the test oracles), not yet derived.
+        return Err(vec![Diagnostic::error(
+            "E0104",
+            format!("model `{}`: floating bases are not generated yet", model.name),
+        )
+        .at("base")
+        .label("`base: floating`")
+        .help("code generation for floating bases is not built yet (the model lowers and `Model::numeric` evaluates it for the test oracle); to generate the joints on a fixed base, remove `base: floating` and the root link (`joint: base`)")]);
+    }
     let mut errors = Vec::new();
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
         let mut out = Vec::new();
