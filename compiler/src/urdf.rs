@@ -21,9 +21,11 @@
 //!   transmission blocks are skipped unread); every error carries a line and column.
 //! * An inertia tensor that is not positive semi-definite but below the link mass at 1 µm is
 //!   rounding noise (iCub) and imported as zero.
-//! * Mimic joints are imported as independent coordinates; the doc string and [`Import::notes`]
-//!   (stderr) warn about each, and the notes also give the mass a tip or base link leaves out and
-//!   say when a legged robot is imported fixed-base.
+//! * Mimic joints become the model's `mimic:` (`q_j = a q_master + b`, no coordinate) when
+//!   their master joint is imported too, else (or with [`MimicImport::Independent`]) independent
+//!   coordinates; the doc string and [`Import::notes`] (stderr) say which for each, and the notes
+//!   also give the mass a tip or base link leaves out and say when a legged robot is imported
+//!   fixed-base.
 //! * `<inertial><origin rpy>` is applied: the inertia is rotated into link axes
 //!   (`I_link = R·I·Rᵀ`). Links without `<inertial>` are massless.
 //! * `<dynamics damping friction>` becomes viscous and Coulomb friction. Joint limits,
@@ -40,6 +42,7 @@
 
 mod geometry;
 mod mass;
+mod mimic;
 mod notes;
 mod parse;
 mod scan;
@@ -49,6 +52,7 @@ mod walk;
 mod yaml;
 
 pub use geometry::{matrix_to_rpy, rpy_to_matrix};
+pub use mimic::MimicImport;
 pub use scan::MAX_URDF_DEPTH;
 
 use crate::model::MAX_PARAMETERS;
@@ -72,6 +76,8 @@ pub struct ImportOptions {
     pub snap_angles: Option<f64>,
     /// Whether masses, centres of mass and inertias are named parameters or numbers.
     pub inertials: Inertials,
+    /// Whether `<mimic>` joints become the model's `mimic:` (default) or independent joints.
+    pub mimic: MimicImport,
 }
 
 /// How the importer writes each link's ten inertial values.
@@ -344,7 +350,7 @@ fn convert(
     }
     let links = imported.bodies.len();
     let named = opts.inertials.named(links);
-    let mut notes = notes::notes(&tree, &imported, base, tip);
+    let mut notes = notes::notes(&tree, &imported, base, tip, opts.mimic);
     if !named && opts.inertials == Inertials::Auto {
         notes.push(format!(
             "warning: {links} moving links would need {} inertial parameters, more than the \

@@ -257,10 +257,28 @@ fn import_urdf_says_on_stderr_what_it_left_out() {
     assert!(
         err.contains(
             "warning: joint `r_knee` mimics joint `l_knee` (multiplier -1, offset 0.5); it is \
-             imported as an independent coordinate"
+             imported as `mimic:`"
         ),
         "{err}"
     );
+    assert!(text(&legs.stdout).contains("mimic: { joint: l_knee, multiplier: -1.0, offset: 0.5 }"));
+    // `--mimic independent`: the same warning says the coupling is not enforced.
+    let indep = iqv(&[
+        "import-urdf",
+        "compiler/tests/fixtures/urdf/legs2.urdf",
+        "--mimic",
+        "independent",
+    ]);
+    assert!(indep.status.success(), "{}", text(&indep.stderr));
+    assert!(
+        text(&indep.stderr).contains(
+            "warning: joint `r_knee` mimics joint `l_knee` (multiplier -1, offset 0.5); it is \
+             imported as an independent coordinate (--mimic independent)"
+        ),
+        "{}",
+        text(&indep.stderr)
+    );
+    assert!(!text(&indep.stdout).contains("mimic:"));
     // The notes are on stderr only: stdout is the model.
     assert!(!text(&legs.stdout).contains("looks like a legged"));
 

@@ -662,18 +662,88 @@ fn errors_name_the_offending_joint_or_link() {
     assert!(msg.contains("no revolute"), "{msg}");
 }
 
-#[test]
-fn mimic_joints_are_independent_with_a_warning() {
-    let mimic = PLANAR.replace(
+/// The planar fixture with `elbow` mimicking `shoulder`: `q_elbow = −2 q_shoulder + 0.1`.
+fn planar_mimic() -> String {
+    PLANAR.replace(
         r#"<limit lower="-2.5""#,
         r#"<mimic joint="shoulder" multiplier="-2" offset="0.1"/><limit lower="-2.5""#,
+    )
+}
+
+#[test]
+fn mimic_joints_become_the_models_mimic_by_default() {
+    let urdf = planar_mimic();
+    let (yaml, model) = import(&urdf, &ImportOptions::default());
+    assert!(
+        yaml.contains("mimic: { joint: shoulder, multiplier: -2.0, offset: 0.1 }"),
+        "{yaml}"
     );
-    let (_, model) = import(&mimic, &ImportOptions::default());
+    // One coordinate; both bodies kept, each still the URDF's link frame at its joint value.
+    assert_eq!(model.dof(), 1);
+    let n = model.numeric(None);
+    assert_eq!(n.joints[1].mimic, Some((0, -2.0, 0.1)));
+    assert_eq!(n.joints[0].mimic, None);
+    let q = BTreeMap::from([("shoulder", 0.4), ("elbow", -2.0 * 0.4 + 0.1)]);
+    check_against_urdf(
+        &urdf,
+        &n,
+        &q,
+        &[("shoulder", "link1", &[]), ("elbow", "link2", &[])],
+    );
+    let notes = iqv_compiler::urdf::import(&urdf, &ImportOptions::default())
+        .unwrap()
+        .notes;
+    assert!(
+        notes.iter().any(
+            |l| l.starts_with("warning: joint `elbow` mimics joint `shoulder`")
+                && l.contains("no coordinate")
+                && l.contains("--mimic independent")
+        ),
+        "{notes:?}"
+    );
+    assert!(!model.doc.contains("WARNING"), "{}", model.doc);
+}
+
+#[test]
+fn mimic_independent_keeps_every_joint_a_coordinate_with_a_warning() {
+    let opts = ImportOptions {
+        mimic: iqv_compiler::urdf::MimicImport::Independent,
+        ..ImportOptions::default()
+    };
+    let urdf = planar_mimic();
+    let (yaml, model) = import(&urdf, &opts);
+    assert!(!yaml.contains("mimic:"), "{yaml}");
     assert_eq!(model.dof(), 2);
     assert!(
-        model
-            .doc
-            .contains("WARNING: joint `elbow` mimics joint `shoulder`"),
+        model.doc.contains(
+            "WARNING: joint `elbow` mimics joint `shoulder` in the URDF (multiplier -2, offset \
+             0.1); here it is an independent coordinate (--mimic independent)"
+        ),
+        "{}",
+        model.doc
+    );
+    let notes = iqv_compiler::urdf::import(&urdf, &opts).unwrap().notes;
+    assert!(
+        notes
+            .iter()
+            .any(|l| l.contains("independent coordinate (--mimic independent)")),
+        "{notes:?}"
+    );
+}
+
+#[test]
+fn a_mimic_joint_whose_master_is_left_out_stays_independent() {
+    // With `link1` as the base, `shoulder` is not imported: `elbow` cannot follow it.
+    let opts = ImportOptions {
+        base_link: Some("link1".into()),
+        ..ImportOptions::default()
+    };
+    let urdf = planar_mimic();
+    let (yaml, model) = import(&urdf, &opts);
+    assert!(!yaml.contains("mimic:"), "{yaml}");
+    assert_eq!(model.dof(), 1);
+    assert!(
+        model.doc.contains("(its master joint is not imported)"),
         "{}",
         model.doc
     );

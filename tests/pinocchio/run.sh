@@ -168,7 +168,8 @@ for robot in $ROBOTS; do
   fi
   log "$robot: import $urdf ${import_args[*]}, generate (run-time parameters and --bake)"
   # The summaries (operation counts per function) go to a log; it is printed if a step fails.
-  quiet "$WORK/logs/$robot.import.log" "$IQV" import-urdf "$urdf" --name "$robot" \
+  # Mimic joints stay independent coordinates, as Pinocchio loads the URDF.
+  quiet "$WORK/logs/$robot.import.log" "$IQV" import-urdf "$urdf" --name "$robot" --mimic independent \
     ${import_args[@]+"${import_args[@]}"} -o "$WORK/models/$robot.yaml"
   urdf=$(pin_urdf "$robot")
   # The default groups plus the opt-in regressor (StandardRegressor, BaseRegressor).

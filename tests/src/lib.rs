@@ -3,8 +3,8 @@
 
 pub mod arms;
 pub mod oracle;
-pub mod oracle_mimic;
 pub mod oracle_floating;
+pub mod oracle_mimic;
 pub mod rng;
 
 use std::path::PathBuf;

@@ -102,6 +102,7 @@ pub(super) fn notes(
     imp: &Imported,
     base: usize,
     tip: Option<usize>,
+    how: super::mimic::MimicImport,
 ) -> Vec<String> {
     let robot = tree.robot;
     let mut notes = Vec::new();
@@ -159,16 +160,19 @@ pub(super) fn notes(
         ));
     }
     for b in &imp.bodies {
-        if let Some(m) = &robot.joints[b.joint].mimic {
-            notes.push(format!(
-                "warning: joint `{}` mimics joint `{}` (multiplier {}, offset {}); it is \
-                 imported as an independent coordinate and the coupling is not enforced",
-                robot.joints[b.joint].name,
-                m.joint,
-                m.multiplier.unwrap_or(1.0),
-                m.offset.unwrap_or(0.0)
-            ));
-        }
+        let (Some(m), Some(c)) = (
+            &robot.joints[b.joint].mimic,
+            super::mimic::coupling(robot, imp, how, b.joint),
+        ) else {
+            continue;
+        };
+        notes.push(super::mimic::note(
+            &robot.joints[b.joint].name,
+            &m.joint,
+            m.multiplier.unwrap_or(1.0),
+            m.offset.unwrap_or(0.0),
+            &c,
+        ));
     }
     notes
 }

@@ -8,6 +8,7 @@ use urdf_rs::JointType;
 
 use super::geometry::{matrix_to_rpy, tidy_vec, Frame};
 use super::mass::{combine, MassProps};
+use super::mimic;
 use super::tree::Tree;
 use super::walk::Imported;
 use super::{list, ImportOptions, Inertials, PARAMETERS_PER_LINK};
@@ -274,16 +275,27 @@ pub(super) fn write_yaml(
         ));
     }
     for b in &imp.bodies {
-        if let Some(m) = &robot.joints[b.joint].mimic {
-            doc.push(format!(
-                "WARNING: joint `{}` mimics joint `{}` in the URDF (multiplier {}, offset {}); \
-                 here it is an independent coordinate and the coupling is not enforced.",
+        let (Some(m), Some(c)) = (
+            &robot.joints[b.joint].mimic,
+            mimic::coupling(robot, imp, opts.mimic, b.joint),
+        ) else {
+            continue;
+        };
+        let (a, off) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        doc.push(match c {
+            mimic::Coupling::Reduced { .. } => format!(
+                "Joint `{}` mimics joint `{}` in the URDF (multiplier {a}, offset {off}): it is \
+                 no coordinate here (`mimic:`).",
                 jname(b.joint),
                 prose(&m.joint),
-                m.multiplier.unwrap_or(1.0),
-                m.offset.unwrap_or(0.0)
-            ));
-        }
+            ),
+            mimic::Coupling::Independent(why) => format!(
+                "WARNING: joint `{}` mimics joint `{}` in the URDF (multiplier {a}, offset {off}); \
+                 here it is an independent coordinate ({why}) and the coupling is not enforced.",
+                jname(b.joint),
+                prose(&m.joint),
+            ),
+        });
     }
 
     doc.extend(snap_doc.iter().map(|l| prose(l)));
@@ -342,6 +354,20 @@ pub(super) fn write_yaml(
             nums(&b.rpy)
         );
         let _ = writeln!(y, "    axis: {}", nums(&b.axis));
+        if let Some(mimic::Coupling::Reduced {
+            master,
+            multiplier,
+            offset,
+        }) = mimic::coupling(robot, imp, opts.mimic, b.joint)
+        {
+            let _ = writeln!(
+                y,
+                "    mimic: {{ joint: {}, multiplier: {}, offset: {} }}",
+                yaml_str(&master),
+                num(multiplier),
+                num(offset)
+            );
+        }
     }
 
     // Links.

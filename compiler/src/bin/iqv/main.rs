@@ -154,6 +154,12 @@ enum Command {
         /// always `named` (past the limit the model does not load, E0046), or always `inline`.
         #[arg(long, value_enum, default_value_t = InertialsArg::Auto)]
         inertials: InertialsArg,
+        /// `<mimic>` joints: `reduce` writes the coupling as the model's `mimic:` (the joint is
+        /// no coordinate; needs its master joint imported, else it stays independent), or
+        /// `independent` keeps every joint a coordinate, the coupling not enforced (as
+        /// Pinocchio loads a URDF). A warning on stderr names each mimic joint either way.
+        #[arg(long, value_enum, default_value_t = MimicArg::Reduce)]
+        mimic: MimicArg,
         /// Print every stage on stderr (by default only once the import has taken more than a
         /// second).
         #[arg(long)]
@@ -561,6 +567,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             snap_angles,
             snapped_urdf,
             inertials,
+            mimic,
             progress,
         } => {
             let stages = Stages::new(urdf.display().to_string(), progress, false);
@@ -589,6 +596,10 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                     InertialsArg::Auto => iqv_compiler::urdf::Inertials::Auto,
                     InertialsArg::Named => iqv_compiler::urdf::Inertials::Named,
                     InertialsArg::Inline => iqv_compiler::urdf::Inertials::Inline,
+                },
+                mimic: match mimic {
+                    MimicArg::Reduce => iqv_compiler::urdf::MimicImport::Reduce,
+                    MimicArg::Independent => iqv_compiler::urdf::MimicImport::Independent,
                 },
             };
             stages.stage("converting to a model");
@@ -625,8 +636,13 @@ enum InertialsArg {
     Inline,
 }
 
-/// Progress lines on stderr: every stage with `always`, else only once the model has taken
-/// more than a second (short generations stay quiet).
+/// `import-urdf --mimic` (the CLI's copy of [`iqv_compiler::urdf::MimicImport`]).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum MimicArg {
+    Reduce,
+    Independent,
+}
+
 fn rel(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
 }
