@@ -15,6 +15,7 @@
 //! The quintic and the zero-end-velocity spline are therefore C¹ for all `t` (the quintic is C²);
 //! a held polynomial is C¹ at its ends only if its end velocities are zero.
 
+use crate::real::Real;
 use core::fmt;
 use nalgebra::SVector;
 
@@ -27,24 +28,49 @@ use nalgebra::SVector;
 /// let r = Reference::hold(SVector::from([0.3, -0.1]));
 /// assert_eq!(r.qd, SVector::<f64, 2>::zeros());
 /// ```
+///
+/// Trajectories are sampled in `f64` (so `t` keeps its resolution over long runs); a controller
+/// in another scalar rounds the sample once with [`Reference::cast`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reference<const N: usize> {
+pub struct Reference<const N: usize, S: Real = f64> {
     /// Desired position `q_d`.
-    pub q: SVector<f64, N>,
+    pub q: SVector<S, N>,
     /// Desired velocity `q̇_d`.
-    pub qd: SVector<f64, N>,
+    pub qd: SVector<S, N>,
     /// Desired acceleration `q̈_d`.
-    pub qdd: SVector<f64, N>,
+    pub qdd: SVector<S, N>,
 }
 
-impl<const N: usize> Reference<N> {
+impl<const N: usize, S: Real> Reference<N, S> {
     /// Standing still at `q` (zero velocity and acceleration).
     #[must_use]
-    pub fn hold(q: SVector<f64, N>) -> Self {
+    pub fn hold(q: SVector<S, N>) -> Self {
         Self {
             q,
             qd: SVector::zeros(),
             qdd: SVector::zeros(),
+        }
+    }
+
+    /// The same reference in scalar `T`: each entry rounded once (exact when widening, the
+    /// identity for the same scalar).
+    ///
+    /// # Example
+    /// ```
+    /// use iqv_runtime::nalgebra::SVector;
+    /// use iqv_runtime::trajectory::Reference;
+    /// let r = Reference::hold(SVector::from([0.1, -0.1]));
+    /// let single = r.cast::<f32>();
+    /// assert_eq!(single.q, SVector::from([0.1f32, -0.1]));
+    /// assert_eq!(single.cast::<f64>().q, SVector::from([f64::from(0.1f32), f64::from(-0.1f32)]));
+    /// ```
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> Reference<N, T> {
+        let c = |v: &SVector<S, N>| v.map(|x| T::of(x.wide()));
+        Reference {
+            q: c(&self.q),
+            qd: c(&self.qd),
+            qdd: c(&self.qdd),
         }
     }
 }

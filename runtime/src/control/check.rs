@@ -2,76 +2,81 @@
 //! becomes a [`ControlError`] that names the quantity, the entry and the value, so a failure
 //! deep inside a projection or the constrained dynamics says where it happened.
 
+//!
+//! Every check is generic over the scalar ([`Real`]); the error keeps the offending value
+//! widened to `f64` (exact), so there is one error type for both precisions.
+
 use super::{ControlError, Index};
 use crate::factor::NotPositiveDefinite;
+use crate::real::Real;
 use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
 /// The first non-finite entry of `v`, as an error at `at(position)`.
-fn first(
+fn first<S: Real>(
     quantity: &'static str,
-    v: &[f64],
+    v: &[S],
     at: impl Fn(usize) -> Index,
 ) -> Result<(), ControlError> {
-    match v.iter().position(|x| !x.is_finite()) {
+    match v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         None => Ok(()),
-        Some(i) => Err(ControlError::NonFiniteValue {
+        Some((i, x)) => Err(ControlError::NonFiniteValue {
             quantity,
             index: at(i),
-            value: v[i],
+            value: x.wide(),
         }),
     }
 }
 
 /// A scalar (a time, a gain, a measured force).
-pub(crate) fn scalar(quantity: &'static str, x: f64) -> Result<(), ControlError> {
+pub(crate) fn scalar<S: Real>(quantity: &'static str, x: S) -> Result<(), ControlError> {
     first(quantity, &[x], |_| Index::Scalar)
 }
 
 /// A joint-space vector: the error names the joint.
-pub(crate) fn joints<const N: usize>(
+pub(crate) fn joints<const N: usize, S: Real>(
     quantity: &'static str,
-    v: &SVector<f64, N>,
+    v: &SVector<S, N>,
 ) -> Result<(), ControlError> {
     first(quantity, v.as_slice(), Index::Joint)
 }
 
 /// A task- or constraint-space vector: the error names the row.
-pub(crate) fn rows<const R: usize>(
+pub(crate) fn rows<const R: usize, S: Real>(
     quantity: &'static str,
-    v: &SVector<f64, R>,
+    v: &SVector<S, R>,
 ) -> Result<(), ControlError> {
     first(quantity, v.as_slice(), Index::Row)
 }
 
 /// A matrix: the error names the entry (the first in column-major order).
-pub(crate) fn matrix<const R: usize, const C: usize>(
+pub(crate) fn matrix<const R: usize, const C: usize, S: Real>(
     quantity: &'static str,
-    m: &SMatrix<f64, R, C>,
+    m: &SMatrix<S, R, C>,
 ) -> Result<(), ControlError> {
     first(quantity, m.as_slice(), |i| Index::Entry(i % R, i / R))
 }
 
 /// `v` itself if it is finite (a joint-space result), else the error at its first bad joint.
-pub(crate) fn checked_joints<const N: usize>(
+pub(crate) fn checked_joints<const N: usize, S: Real>(
     quantity: &'static str,
-    v: SVector<f64, N>,
-) -> Result<SVector<f64, N>, ControlError> {
+    v: SVector<S, N>,
+) -> Result<SVector<S, N>, ControlError> {
     joints(quantity, &v).map(|()| v)
 }
 
 /// `v` itself if it is finite (a task-space result), else the error at its first bad row.
-pub(crate) fn checked_rows<const R: usize>(
+pub(crate) fn checked_rows<const R: usize, S: Real>(
     quantity: &'static str,
-    v: SVector<f64, R>,
-) -> Result<SVector<f64, R>, ControlError> {
+    v: SVector<S, R>,
+) -> Result<SVector<S, R>, ControlError> {
     rows(quantity, &v).map(|()| v)
 }
 
 /// The inputs of a control step: time, positions and velocities.
-pub(crate) fn state<const N: usize>(
+pub(crate) fn state<const N: usize, S: Real>(
     t: f64,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
 ) -> Result<(), ControlError> {
     scalar("t", t)?;
     joints("q", q)?;
@@ -80,9 +85,9 @@ pub(crate) fn state<const N: usize>(
 
 /// Checks a sum of named terms (the torque of a law): the first term with a non-finite entry
 /// is reported with its joint, or `"torque (sum)"` if every term is finite but the sum is not.
-pub(crate) fn terms<const N: usize>(
-    terms: &[(&'static str, &SVector<f64, N>)],
-    sum: &SVector<f64, N>,
+pub(crate) fn terms<const N: usize, S: Real>(
+    terms: &[(&'static str, &SVector<S, N>)],
+    sum: &SVector<S, N>,
 ) -> Result<(), ControlError> {
     if sum.iter().all(|x| x.is_finite()) {
         return Ok(());
@@ -93,36 +98,42 @@ pub(crate) fn terms<const N: usize>(
     joints("torque (sum)", sum)
 }
 
+/// `Σ x` in iteration order, from `−0`: the same additions as `Iterator::sum` of `f64`.
+pub(crate) fn sum<S: Real>(terms: impl Iterator<Item = S>) -> S {
+    terms.fold(-S::zero(), |a, b| a + b)
+}
+
 /// The pivots of `m = L D Lᵀ` (only the lower triangle is read) up to the first that is not
 /// positive and finite: `Err((index, pivot))` there, else `Ok` with the smallest pivot.
-fn ldlt_pivots<const K: usize>(m: &SMatrix<f64, K, K>) -> Result<(usize, f64), (usize, f64)> {
-    let mut l = SMatrix::<f64, K, K>::identity();
-    let mut d = SVector::<f64, K>::zeros();
-    let mut smallest = (0, f64::INFINITY);
+fn ldlt_pivots<const K: usize, S: Real>(
+    m: &SMatrix<S, K, K>,
+) -> Result<(usize, f64), (usize, f64)> {
+    let mut l = SMatrix::<S, K, K>::identity();
+    let mut d = SVector::<S, K>::zeros();
+    let mut smallest = (0, S::of(f64::INFINITY));
     for j in 0..K {
-        d[j] = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)] * d[k]).sum::<f64>();
-        if !(d[j] > 0.0 && d[j].is_finite()) {
-            return Err((j, d[j]));
+        d[j] = m[(j, j)] - sum((0..j).map(|k| l[(j, k)] * l[(j, k)] * d[k]));
+        if !(d[j] > S::zero() && d[j].is_finite()) {
+            return Err((j, d[j].wide()));
         }
         if d[j] < smallest.1 {
             smallest = (j, d[j]);
         }
         for i in j + 1..K {
-            l[(i, j)] =
-                (m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)] * d[k]).sum::<f64>()) / d[j];
+            l[(i, j)] = (m[(i, j)] - sum((0..j).map(|k| l[(i, k)] * l[(j, k)] * d[k]))) / d[j];
         }
     }
-    Ok(smallest)
+    Ok((smallest.0, smallest.1.wide()))
 }
 
 /// The Cholesky factor of a symmetric matrix that must be positive definite for an inverse
 /// (a Schur complement `J M⁻¹ Jᵀ`, normal equations): a non-finite entry is
 /// [`ControlError::NonFiniteValue`], a failed factorization [`ControlError::Singular`] at the
 /// first non-positive `LDLᵀ` pivot (or the smallest one, if only rounding made Cholesky fail).
-pub(crate) fn cholesky<const K: usize>(
+pub(crate) fn cholesky<const K: usize, S: Real>(
     quantity: &'static str,
-    m: SMatrix<f64, K, K>,
-) -> Result<Cholesky<f64, Const<K>>, ControlError> {
+    m: SMatrix<S, K, K>,
+) -> Result<Cholesky<S, Const<K>>, ControlError> {
     matrix(quantity, &m)?;
     m.cholesky().ok_or_else(|| {
         let (pivot, value) = ldlt_pivots(&m).unwrap_or_else(|bad| bad);
@@ -138,10 +149,10 @@ pub(crate) fn cholesky<const K: usize>(
 /// [`ControlError::NonFiniteValue`], a failed factorization
 /// [`ControlError::NotPositiveDefinite`] at the joint of the first bad `LDLᵀ` pivot (the
 /// smallest pivot if only rounding made Cholesky fail).
-pub(crate) fn inertia_cholesky<const N: usize>(
+pub(crate) fn inertia_cholesky<const N: usize, S: Real>(
     quantity: &'static str,
-    m: &SMatrix<f64, N, N>,
-) -> Result<Cholesky<f64, Const<N>>, ControlError> {
+    m: &SMatrix<S, N, N>,
+) -> Result<Cholesky<S, Const<N>>, ControlError> {
     matrix(quantity, m)?;
     m.cholesky().ok_or_else(|| {
         let (joint, value) = ldlt_pivots(m).unwrap_or_else(|bad| bad);
@@ -152,10 +163,10 @@ pub(crate) fn inertia_cholesky<const N: usize>(
 /// The inverse of a square matrix: a non-finite entry is [`ControlError::NonFiniteValue`], a
 /// singular matrix [`ControlError::Singular`] at the smallest pivot of Gaussian elimination
 /// with partial pivoting.
-pub(crate) fn inverse<const K: usize>(
+pub(crate) fn inverse<const K: usize, S: Real>(
     quantity: &'static str,
-    m: SMatrix<f64, K, K>,
-) -> Result<SMatrix<f64, K, K>, ControlError> {
+    m: SMatrix<S, K, K>,
+) -> Result<SMatrix<S, K, K>, ControlError> {
     matrix(quantity, &m)?;
     m.try_inverse().ok_or_else(|| {
         let (pivot, value) = smallest_lu_pivot(m);
@@ -168,28 +179,30 @@ pub(crate) fn inverse<const K: usize>(
 }
 
 /// The pivot of smallest magnitude of `P m = L U` (partial pivoting), with its index.
-fn smallest_lu_pivot<const K: usize>(mut a: SMatrix<f64, K, K>) -> (usize, f64) {
-    let mut smallest = (0, f64::INFINITY);
+fn smallest_lu_pivot<const K: usize, S: Real>(mut a: SMatrix<S, K, K>) -> (usize, f64) {
+    let mut smallest = (0, S::of(f64::INFINITY));
     for c in 0..K {
+        // `wide` is exact, so the order is that of the scalar's magnitudes.
         let p = (c..K)
-            .max_by(|&i, &j| a[(i, c)].abs().total_cmp(&a[(j, c)].abs()))
+            .max_by(|&i, &j| a[(i, c)].abs().wide().total_cmp(&a[(j, c)].abs().wide()))
             .unwrap_or(c);
         a.swap_rows(c, p);
         let pivot = a[(c, c)];
         if pivot.abs() < smallest.1.abs() {
             smallest = (c, pivot);
         }
-        if pivot == 0.0 {
+        if pivot == S::zero() {
             continue;
         }
         for r in c + 1..K {
             let f = a[(r, c)] / pivot;
             for k in c..K {
-                a[(r, k)] -= f * a[(c, k)];
+                let v = f * a[(c, k)];
+                a[(r, k)] -= v;
             }
         }
     }
-    smallest
+    (smallest.0, smallest.1.wide())
 }
 
 #[cfg(all(test, feature = "std"))]
@@ -228,7 +241,7 @@ mod tests {
             scalar("t", f64::NAN).unwrap_err().to_string(),
             "non-finite t (NaN)"
         );
-        assert!(state(0.0, &v, &v).is_err() && checked_rows("x", Vector3::zeros()).is_ok());
+        assert!(state(0.0, &v, &v).is_err() && checked_rows("x", Vector3::<f64>::zeros()).is_ok());
     }
 
     #[test]

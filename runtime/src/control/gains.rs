@@ -70,6 +70,7 @@ use crate::factor::{Factorizations, Ldlt};
 use crate::kinematics::TaskMap;
 use crate::math::sqrt;
 use crate::model::Dynamics;
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// The physical choices the gains follow from.
@@ -171,33 +172,34 @@ impl Design {
 /// `m_i = 1 / (M⁻¹)_ii`: the inertia joint `i` shows when the other joints move freely (see
 /// the module docs: a diagonal gain `κ m` gives every joint its own rate exactly `κ`, and the
 /// loop's fastest mode at most `n κ`, where `κ diag(M)` has no such bound).
-fn effective_inertia<const N: usize>(
-    mm: &SMatrix<f64, N, N>,
-) -> Result<SVector<f64, N>, ControlError> {
+fn effective_inertia<const N: usize, S: Real>(
+    mm: &SMatrix<S, N, N>,
+) -> Result<SVector<S, N>, ControlError> {
     let chol = super::check::inertia_cholesky("M(q_ref)", mm)?;
     let inv = chol.inverse();
-    let m = inv.diagonal().map(|x| 1.0 / x);
+    let m = inv.diagonal().map(|x| S::one() / x);
     super::check::joints("effective inertia 1/(M⁻¹)_ii", &m)?;
     Ok(m)
 }
 
-fn mass_matrix<const N: usize, M: Dynamics<N>>(
+fn mass_matrix<const N: usize, S: Real, M: Dynamics<N, S>>(
     model: &M,
-    q_ref: &SVector<f64, N>,
-) -> Result<SMatrix<f64, N, N>, ControlError> {
+    q_ref: &SVector<S, N>,
+) -> Result<SMatrix<S, N, N>, ControlError> {
     let mm = model.mass_matrix(q_ref);
     super::check::matrix("M(q_ref)", &mm)?;
     Ok(mm)
 }
 
 /// The velocity gain `k_D` of `law` (in its elimination `ordering`) with `K_v = κ M(q_ref)`.
-fn velocity_gain<const N: usize, M: Dynamics<N> + Factorizations<N>>(
+fn velocity_gain<const N: usize, S: Real, M: Dynamics<N, S> + Factorizations<N, S>>(
     model: &M,
     law: Law,
     ordering: Ordering,
-    mm: &SMatrix<f64, N, N>,
+    mm: &SMatrix<S, N, N>,
     kappa: f64,
-) -> Result<SVector<f64, N>, ControlError> {
+) -> Result<SVector<S, N>, ControlError> {
+    let kappa = S::of(kappa);
     Ok(match law {
         Law::Classical => effective_inertia(mm)? * kappa,
         Law::Gvc(GvcWeighting::R1) => {
@@ -214,25 +216,26 @@ fn velocity_gain<const N: usize, M: Dynamics<N> + Factorizations<N>>(
 
 /// Joint-space gains of `law` (eliminated in `ordering`, usually [`Law::default_ordering`])
 /// for the error dynamics of `design`, scaled by the inertia at `q_ref` (see the module docs).
+/// The rates are computed in `f64` and rounded once to the model's scalar `S`.
 ///
 /// # Errors
 /// [`ControlError::InvalidDesign`] for a non-positive or non-finite bandwidth or damping;
 /// [`ControlError::NotPositiveDefinite`] if `M(q_ref)` is not; [`ControlError::NonFiniteValue`]
 /// if `M(q_ref)` has a NaN.
-pub fn joint_gains<const N: usize, M: Dynamics<N> + Factorizations<N>>(
+pub fn joint_gains<const N: usize, S: Real, M: Dynamics<N, S> + Factorizations<N, S>>(
     model: &M,
     law: Law,
     ordering: Ordering,
-    q_ref: &SVector<f64, N>,
+    q_ref: &SVector<S, N>,
     design: &Design,
-) -> Result<Gains<N>, ControlError> {
+) -> Result<Gains<N, S>, ControlError> {
     design.check()?;
     let r = design.rates(law);
     let mm = mass_matrix(model, q_ref)?;
     Ok(Gains {
         kd: velocity_gain(model, law, ordering, &mm, r.velocity)?,
-        slope: SVector::repeat(r.surface),
-        kp: effective_inertia(&mm)? * r.position,
+        slope: SVector::repeat(S::of(r.surface)),
+        kp: effective_inertia(&mm)? * S::of(r.position),
     })
 }
 
@@ -242,17 +245,17 @@ pub fn joint_gains<const N: usize, M: Dynamics<N> + Factorizations<N>>(
 ///
 /// # Errors
 /// [`ControlError::NonFiniteValue`] if the model or the inputs are not finite.
-pub fn disturbance_bound<const N: usize, M: Dynamics<N>>(
+pub fn disturbance_bound<const N: usize, S: Real, M: Dynamics<N, S>>(
     model: &M,
-    q_ref: &SVector<f64, N>,
+    q_ref: &SVector<S, N>,
     relative_error: f64,
-    max_acceleration: &SVector<f64, N>,
-) -> Result<SVector<f64, N>, ControlError> {
+    max_acceleration: &SVector<S, N>,
+) -> Result<SVector<S, N>, ControlError> {
     super::check::scalar("relative_error", relative_error)?;
     super::check::joints("max_acceleration", max_acceleration)?;
     let mm = mass_matrix(model, q_ref)?;
     let g = model.gravity(q_ref);
-    let d = (g.abs() + mm.abs() * max_acceleration.abs()) * relative_error.abs();
+    let d = (g.abs() + mm.abs() * max_acceleration.abs()) * S::of(relative_error.abs());
     super::check::joints("disturbance bound", &d)?;
     Ok(d)
 }
@@ -263,27 +266,27 @@ pub fn disturbance_bound<const N: usize, M: Dynamics<N>>(
 ///
 /// # Errors
 /// As [`joint_gains`]; [`ControlError::NonFiniteValue`] for a non-finite `d` or `η`.
-pub fn boundary_layer<const N: usize, M: Dynamics<N>>(
+pub fn boundary_layer<const N: usize, S: Real, M: Dynamics<N, S>>(
     model: &M,
     law: Law,
-    q_ref: &SVector<f64, N>,
+    q_ref: &SVector<S, N>,
     design: &Design,
-    disturbance: &SVector<f64, N>,
+    disturbance: &SVector<S, N>,
     margin: f64,
-) -> Result<Switching<N>, ControlError> {
+) -> Result<Switching<N, S>, ControlError> {
     design.check()?;
     super::check::joints("disturbance", disturbance)?;
     super::check::scalar("margin", margin)?;
-    let lambda = design.rates(law).surface;
+    let lambda = S::of(design.rates(law).surface);
     let m = effective_inertia(&mass_matrix(model, q_ref)?)?;
-    let gain = disturbance.abs() * (1.0 + margin.abs());
+    let gain = disturbance.abs() * S::of(1.0 + margin.abs());
     // A zero gain with a positive width is no switching at all (and no division by zero).
     let width = SVector::from_fn(|i, _| {
         let w = gain[i] / (lambda * m[i]);
-        if w.is_finite() && w > 0.0 {
+        if w.is_finite() && w > S::zero() {
             w
         } else {
-            1.0
+            S::one()
         }
     });
     Ok(Switching::Saturation { gain, width })

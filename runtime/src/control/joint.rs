@@ -72,8 +72,8 @@
 
 use super::{ControlError, Controller};
 use crate::factor::{Factorizations, Ldlt};
-use crate::math::sqrt;
 use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot};
+use crate::real::Real;
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
@@ -212,17 +212,50 @@ pub enum Form {
 /// # Ok::<(), iqv_runtime::control::ControlError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Switching<const N: usize> {
+pub enum Switching<const N: usize, S: Real = f64> {
     None,
     /// `K_i sgn(s_i)`.
     Sign {
-        gain: SVector<f64, N>,
+        gain: SVector<S, N>,
     },
     /// `K_i sat(s_i / φ_i)`: a boundary layer of width `φ_i` around the sliding surface.
     Saturation {
-        gain: SVector<f64, N>,
-        width: SVector<f64, N>,
+        gain: SVector<S, N>,
+        width: SVector<S, N>,
     },
+}
+
+impl<const N: usize, S: Real> Switching<N, S> {
+    /// The same term in scalar `T` (each value rounded once, exact when widening).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> Switching<N, T> {
+        match self {
+            Switching::None => Switching::None,
+            Switching::Sign { gain } => Switching::Sign { gain: cast(gain) },
+            Switching::Saturation { gain, width } => Switching::Saturation {
+                gain: cast(gain),
+                width: cast(width),
+            },
+        }
+    }
+}
+
+/// `v` in scalar `T`: rounded once from its exact `f64` value.
+pub(crate) fn cast<const N: usize, S: Real, T: Real>(v: &SVector<S, N>) -> SVector<T, N> {
+    v.map(|x| T::of(x.wide()))
+}
+
+/// `x` clamped to `[−1, 1]`, with the comparisons of `f64::clamp` (NaN stays NaN).
+pub(crate) fn saturate<S: Real>(x: S) -> S {
+    let one = S::one();
+    let mut x = x;
+    if x < -one {
+        x = -one;
+    }
+    if x > one {
+        x = one;
+    }
+    x
 }
 
 /// Diagonal gains (the chapter's gains are all diagonal). [`super::gains::joint_gains`]
@@ -245,36 +278,48 @@ pub enum Switching<const N: usize> {
 /// # Ok::<(), iqv_runtime::control::ControlError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Gains<const N: usize> {
+pub struct Gains<const N: usize, S: Real = f64> {
     /// Velocity gain `k_D` on the sliding variable (torque per rad/s for the classical law, per
     /// quasi-velocity for the others: see the module table).
-    pub kd: SVector<f64, N>,
+    pub kd: SVector<S, N>,
     /// Slope `Λ` [1/s] of the sliding surface `s = ė + Λe` (was `lambda`).
-    pub slope: SVector<f64, N>,
+    pub slope: SVector<S, N>,
     /// Position gain; ignored by the classical law.
-    pub kp: SVector<f64, N>,
+    pub kp: SVector<S, N>,
+}
+
+impl<const N: usize, S: Real> Gains<N, S> {
+    /// The same gains in scalar `T` (each value rounded once, exact when widening).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> Gains<N, T> {
+        Gains {
+            kd: cast(&self.kd),
+            slope: cast(&self.slope),
+            kp: cast(&self.kp),
+        }
+    }
 }
 
 /// What the last step computed, for logs and plots.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Diagnostics<const N: usize> {
-    pub e: SVector<f64, N>,
-    pub s: SVector<f64, N>,
-    pub tau: SVector<f64, N>,
+pub struct Diagnostics<const N: usize, S: Real = f64> {
+    pub e: SVector<S, N>,
+    pub s: SVector<S, N>,
+    pub tau: SVector<S, N>,
     /// `N_k` (GVC, NGVC) or `D_k` (NQV); the GVC `N_k` for the classical law.
-    pub pivots: SVector<f64, N>,
+    pub pivots: SVector<S, N>,
     /// `Φ` (NGVC), `Φ_Q` (NQV), `Lᵀ` (GVC and classical).
-    pub factor: SMatrix<f64, N, N>,
+    pub factor: SMatrix<S, N, N>,
     /// `ν = Lᵀ q̇` (GVC, classical) or `ϑ = Φ q̇` (NQV, NGVC).
-    pub quasi_velocity: SVector<f64, N>,
+    pub quasi_velocity: SVector<S, N>,
     /// Kinetic energy per quasi-velocity: `½ N_k ν_k²` or `½ ϑ_k²`.
-    pub energy_split: SVector<f64, N>,
-    pub kinetic_energy: f64,
+    pub energy_split: SVector<S, N>,
+    pub kinetic_energy: S,
     /// The law's Lyapunov function (see the module table).
-    pub lyapunov: f64,
+    pub lyapunov: S,
 }
 
-impl<const N: usize> Default for Diagnostics<N> {
+impl<const N: usize, S: Real> Default for Diagnostics<N, S> {
     fn default() -> Self {
         Diagnostics {
             e: SVector::zeros(),
@@ -284,8 +329,8 @@ impl<const N: usize> Default for Diagnostics<N> {
             factor: SMatrix::zeros(),
             quasi_velocity: SVector::zeros(),
             energy_split: SVector::zeros(),
-            kinetic_energy: 0.0,
-            lyapunov: 0.0,
+            kinetic_energy: S::zero(),
+            lyapunov: S::zero(),
         }
     }
 }
@@ -316,23 +361,23 @@ impl<const N: usize> Default for Diagnostics<N> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct JointController<'a, const N: usize, M, T> {
+pub struct JointController<'a, const N: usize, M, T, S: Real = f64> {
     pub model: &'a M,
     pub trajectory: T,
     pub law: Law,
-    pub gains: Gains<N>,
+    pub gains: Gains<N, S>,
     pub form: Form,
-    pub switching: Switching<N>,
+    pub switching: Switching<N, S>,
     /// Add the model's friction at the reference velocity, `F(q̇_r)` (default on).
     pub friction_compensation: bool,
     /// Elimination order; `None` = the law's own ([`Law::default_ordering`]).
     pub ordering: Option<Ordering>,
-    last: Diagnostics<N>,
+    last: Diagnostics<N, S>,
 }
 
-impl<'a, const N: usize, M, T> JointController<'a, N, M, T>
+impl<'a, const N: usize, M, T, S: Real> JointController<'a, N, M, T, S>
 where
-    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+    M: Dynamics<N, S> + CoriolisMatrix<N, S> + MassMatrixDot<N, S> + Factorizations<N, S>,
     T: Trajectory<N>,
 {
     /// A controller with the gains of [`super::gains::joint_gains`] for `design` at `q_ref`
@@ -345,9 +390,9 @@ where
         model: &'a M,
         trajectory: T,
         law: Law,
-        q_ref: &SVector<f64, N>,
+        q_ref: &SVector<S, N>,
         design: &super::gains::Design,
-        disturbance: Option<(&SVector<f64, N>, f64)>,
+        disturbance: Option<(&SVector<S, N>, f64)>,
     ) -> Result<Self, ControlError> {
         let gains = super::gains::joint_gains(model, law, law.default_ordering(), q_ref, design)?;
         let mut c = Self::new(model, trajectory, law, gains);
@@ -358,7 +403,7 @@ where
     }
 
     /// A controller in torque form without switching term.
-    pub fn new(model: &'a M, trajectory: T, law: Law, gains: Gains<N>) -> Self {
+    pub fn new(model: &'a M, trajectory: T, law: Law, gains: Gains<N, S>) -> Self {
         JointController {
             model,
             trajectory,
@@ -378,7 +423,7 @@ where
     }
 
     /// `(L, N)` with `M = L N Lᵀ` in the chosen order (`L = Wᵀ` from the tip).
-    fn gvc_factor(&self, mm: &SMatrix<f64, N, N>) -> Result<Ldlt<N>, ControlError> {
+    fn gvc_factor(&self, mm: &SMatrix<S, N, N>) -> Result<Ldlt<N, S>, ControlError> {
         let mut f = Ldlt::default();
         match self.ordering() {
             Ordering::FromBase => self.model.ldlt_from_base_into(mm, &mut f)?,
@@ -391,19 +436,20 @@ where
     }
 
     /// The quantities of the last step.
-    pub fn last(&self) -> &Diagnostics<N> {
+    pub fn last(&self) -> &Diagnostics<N, S> {
         &self.last
     }
 
-    /// One control step; also fills [`JointController::last`].
+    /// One control step in the model's scalar `S` (the trajectory is sampled in `f64` and
+    /// rounded, so `t` keeps its resolution); also fills [`JointController::last`].
     pub fn step(
         &mut self,
         t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
         super::check::state(t, q, qd)?;
-        let r = self.trajectory.sample(t);
+        let r = self.trajectory.sample(t).cast::<S>();
         super::check::joints("reference q_d", &r.q)?;
         super::check::joints("reference qd_d", &r.qd)?;
         super::check::joints("reference qdd_d", &r.qdd)?;
@@ -429,6 +475,8 @@ where
         };
         let feedforward = mm * qdd_r + c * qd_r + grav + fric;
 
+        // `x * ½`, not `½ * x` (no scalar-times-matrix for generic `S`): the same product.
+        let half = S::of(0.5);
         let mut d = Diagnostics {
             e,
             s,
@@ -443,7 +491,7 @@ where
                 d.pivots = f.d;
                 d.factor = lt;
                 d.quasi_velocity = nu;
-                d.energy_split = 0.5 * f.d.component_mul(&nu.component_mul(&nu));
+                d.energy_split = f.d.component_mul(&nu.component_mul(&nu)) * half;
                 let xi = lt * s;
                 let weight = match self.law {
                     Law::Gvc(GvcWeighting::R2) => n * kd,
@@ -451,11 +499,12 @@ where
                 };
                 match self.law {
                     Law::Classical => {
-                        d.lyapunov = 0.5 * s.dot(&(mm * s));
+                        d.lyapunov = s.dot(&(mm * s)) * half;
                         feedforward + kd * s
                     }
                     _ => {
-                        d.lyapunov = 0.5 * xi.dot(&(n * xi)) + 0.5 * e.dot(&g.kp.component_mul(&e));
+                        d.lyapunov =
+                            xi.dot(&(n * xi)) * half + e.dot(&g.kp.component_mul(&e)) * half;
                         match self.form {
                             Form::Torque => feedforward + f.l * weight * xi + kp_e,
                             Form::QuasiVelocity => self.gvc_quasi_velocity(
@@ -481,8 +530,8 @@ where
                 d.pivots = pivots;
                 d.factor = phi;
                 d.quasi_velocity = theta;
-                d.energy_split = 0.5 * theta.component_mul(&theta);
-                d.lyapunov = 0.5 * zeta.dot(&zeta) + 0.5 * e.dot(&g.kp.component_mul(&e));
+                d.energy_split = theta.component_mul(&theta) * half;
+                d.lyapunov = zeta.dot(&zeta) * half + e.dot(&g.kp.component_mul(&e)) * half;
                 match self.form {
                     Form::Torque => feedforward + phi.transpose() * (kd * zeta) + kp_e,
                     Form::QuasiVelocity => {
@@ -515,7 +564,7 @@ where
             &tau,
         )?;
         d.tau = tau;
-        d.kinetic_energy = 0.5 * qd.dot(&(mm * qd));
+        d.kinetic_energy = qd.dot(&(mm * qd)) * half;
         self.last = d;
         Ok(tau)
     }
@@ -523,12 +572,12 @@ where
     /// `(Φ, pivots)` of the normalized law: NQV `Φ_Q = D^½ W`, NGVC the upper Cholesky factor.
     fn normalized_factor(
         &self,
-        mm: &SMatrix<f64, N, N>,
-    ) -> Result<(SMatrix<f64, N, N>, SVector<f64, N>), ControlError> {
+        mm: &SMatrix<S, N, N>,
+    ) -> Result<(SMatrix<S, N, N>, SVector<S, N>), ControlError> {
         if self.ordering() == Ordering::FromTip {
             let mut f = Ldlt::default();
             self.model.ldlt_from_tip_into(mm, &mut f)?;
-            let sqrt_d = f.d.map(sqrt);
+            let sqrt_d = f.d.map(S::root);
             Ok((SMatrix::from_diagonal(&sqrt_d) * f.l, f.d))
         } else {
             let mut phi = SMatrix::zeros();
@@ -540,11 +589,11 @@ where
     /// `Φ̇` of [`Self::normalized_factor`].
     fn normalized_factor_rate(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        mm: &SMatrix<f64, N, N>,
-        phi: &SMatrix<f64, N, N>,
-    ) -> Result<SMatrix<f64, N, N>, ControlError> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        mm: &SMatrix<S, N, N>,
+        phi: &SMatrix<S, N, N>,
+    ) -> Result<SMatrix<S, N, N>, ControlError> {
         let md = self.model.mass_matrix_dot(q, qd);
         let mut out = SMatrix::zeros();
         if self.ordering() == Ordering::FromTip {
@@ -553,8 +602,8 @@ where
             self.model.ldlt_from_tip_into(mm, &mut f)?;
             let mut fd = Ldlt::default();
             self.model.ldlt_from_tip_dot_into(&f, &md, &mut fd);
-            let sqrt_d = f.d.map(sqrt);
-            let half = fd.d.component_div(&sqrt_d) * 0.5;
+            let sqrt_d = f.d.map(S::root);
+            let half = fd.d.component_div(&sqrt_d) * S::of(0.5);
             out = SMatrix::from_diagonal(&half) * f.l + SMatrix::from_diagonal(&sqrt_d) * fd.l;
         } else {
             self.model.cholesky_upper_dot_into(phi, &md, &mut out);
@@ -566,17 +615,17 @@ where
     #[allow(clippy::too_many_arguments)]
     fn gvc_quasi_velocity(
         &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        mm: &SMatrix<f64, N, N>,
-        c: &SMatrix<f64, N, N>,
-        f: &Ldlt<N>,
-        qd_r: &SVector<f64, N>,
-        qdd_r: &SVector<f64, N>,
-        g_f: &SVector<f64, N>,
-        w_xi: &SVector<f64, N>,
-        kp_e: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        mm: &SMatrix<S, N, N>,
+        c: &SMatrix<S, N, N>,
+        f: &Ldlt<N, S>,
+        qd_r: &SVector<S, N>,
+        qdd_r: &SVector<S, N>,
+        g_f: &SVector<S, N>,
+        w_xi: &SVector<S, N>,
+        kp_e: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
         let md = self.model.mass_matrix_dot(q, qd);
         let mut fd = Ldlt::default();
         match self.ordering() {
@@ -603,21 +652,23 @@ where
         Ok(f.l * pi)
     }
 
-    fn switching_term(&self, s: &SVector<f64, N>) -> SVector<f64, N> {
+    fn switching_term(&self, s: &SVector<S, N>) -> SVector<S, N> {
         match &self.switching {
             Switching::None => SVector::zeros(),
-            Switching::Sign { gain } => gain.component_mul(&s.map(crate::math::sign)),
+            Switching::Sign { gain } => gain.component_mul(&s.map(S::sgn)),
             Switching::Saturation { gain, width } => {
-                let sat = s.zip_map(width, |si, w| (si / w).clamp(-1.0, 1.0));
+                let sat = s.zip_map(width, |si, w| saturate(si / w));
                 gain.component_mul(&sat)
             }
         }
     }
 }
 
-impl<const N: usize, M, T> Controller<N> for JointController<'_, N, M, T>
+/// The `f64` boundary: `q`, `q̇` rounded to `S`, the torque widened (both the identity for
+/// `f64`).
+impl<const N: usize, M, T, S: Real> Controller<N> for JointController<'_, N, M, T, S>
 where
-    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+    M: Dynamics<N, S> + CoriolisMatrix<N, S> + MassMatrixDot<N, S> + Factorizations<N, S>,
     T: Trajectory<N>,
 {
     fn torque(
@@ -626,7 +677,8 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        self.step(t, q, qd)
+        let tau = self.step(t, &q.map(S::of), &qd.map(S::of))?;
+        Ok(tau.map(Real::wide))
     }
 
     fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
@@ -649,13 +701,13 @@ where
                 (qv, d.quasi_velocity[i]),
                 ("K", d.energy_split[i]),
             ] {
-                sink(name.set(prefix, DIGITS[i]), v);
+                sink(name.set(prefix, DIGITS[i]), v.wide());
             }
         }
         // The factor's triangle (upper for Lᵀ and Φ, lower for Φ_Q), so the columns are the
         // same at every step.
         super::log_factor(sink, &d.factor, self.ordering() == Ordering::FromTip);
         // (The simulation log has the kinetic energy as `T`.)
-        sink("lyapunov", d.lyapunov);
+        sink("lyapunov", d.lyapunov.wide());
     }
 }

@@ -30,6 +30,7 @@ pub mod gains;
 pub mod joint;
 pub mod operational;
 
+use crate::real::Real;
 use core::fmt;
 use nalgebra::SVector;
 
@@ -205,6 +206,11 @@ impl core::error::Error for ControlError {
 }
 
 /// A state-feedback control law.
+///
+/// The interface is `f64` whatever the scalar a controller computes in: a controller generic
+/// over [`Real`] (`JointController<'_, N, M, T, f32>` on an `f32` model) rounds `q`, `q̇` to its
+/// scalar on the way in and widens the torque on the way out, so the simulators of
+/// [`crate::sim`] close the loop on an `f64` plant either way.
 pub trait Controller<const N: usize> {
     /// The torque at time `t` and state `(q, q̇)`.
     fn torque(
@@ -252,30 +258,33 @@ impl ArrayString {
     }
 }
 
-/// Logs `prefix1 … prefixK` for the entries of `v` (up to twelve).
-pub(crate) fn log_vector<const K: usize>(
+/// Logs `prefix1 … prefixK` for the entries of `v` (up to twelve), widened to `f64`.
+pub(crate) fn log_vector<const K: usize, S: Real>(
     sink: &mut dyn FnMut(&str, f64),
     prefix: &str,
-    v: &SVector<f64, K>,
+    v: &SVector<S, K>,
 ) {
     let mut name = ArrayString::default();
     for i in 0..K.min(DIGITS.len()) {
-        sink(name.set(prefix, DIGITS[i]), v[i]);
+        sink(name.set(prefix, DIGITS[i]), v[i].wide());
     }
 }
 
 /// Logs the triangle of a factor that can be non-zero (`Phi11`, `Phi12`, …): the lower one for
 /// `Φ_Q` (elimination from the tip), the upper one otherwise, so the columns never change.
-pub(crate) fn log_factor<const N: usize>(
+pub(crate) fn log_factor<const N: usize, S: Real>(
     sink: &mut dyn FnMut(&str, f64),
-    factor: &nalgebra::SMatrix<f64, N, N>,
+    factor: &nalgebra::SMatrix<S, N, N>,
     lower: bool,
 ) {
     let mut name = ArrayString::default();
     for i in 0..N.min(DIGITS.len()) {
         for j in 0..N.min(DIGITS.len()) {
             if (lower && i >= j) || (!lower && i <= j) {
-                sink(name.set2("Phi", DIGITS[i], DIGITS[j]), factor[(i, j)]);
+                sink(
+                    name.set2("Phi", DIGITS[i], DIGITS[j]),
+                    factor[(i, j)].wide(),
+                );
             }
         }
     }

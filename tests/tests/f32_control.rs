@@ -1,0 +1,383 @@
+//! The controllers in single precision (issue 15, I5): each law, generic over the scalar, gives
+//! on an `f32` model the torque it gives on the `f64` model, to the rounding of `f32`.
+//!
+//! The `f32` models here are hand-written: [`Single`] wraps a generated `f64` model and rounds
+//! each of its results to `f32` (inputs are widened exactly). The laws' own arithmetic then runs
+//! in `f32`, which is what these tests measure; the generated `f32` models are tested elsewhere.
+
+use iqv_models::planar2::Planar2;
+use iqv_models::puma560::Puma560;
+use iqv_runtime::control::gains::{boundary_layer, disturbance_bound, joint_gains, Design};
+use iqv_runtime::control::joint::{Form, GvcWeighting, JointController, Law, Ordering, Switching};
+use iqv_runtime::control::{ControlError, Controller, Index};
+use iqv_runtime::nalgebra::{SMatrix, SVector};
+use iqv_runtime::trajectory::Quintic;
+use iqv_runtime::{
+    CoriolisMatrix, Dynamics, Factorizations, Ldlt, MassMatrixDot, Mechanism, NotPositiveDefinite,
+    Real,
+};
+use iqv_tests::rng::Rng;
+
+/// An `f32` model: the `f64` model `M` evaluated at the widened inputs, its results rounded.
+#[derive(Default)]
+struct Single<M>(M);
+
+fn wide<const R: usize, const C: usize>(m: &SMatrix<f32, R, C>) -> SMatrix<f64, R, C> {
+    m.map(Real::wide)
+}
+
+fn round<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> SMatrix<f32, R, C> {
+    m.map(f32::of)
+}
+
+fn round_ldlt<const N: usize>(f: &Ldlt<N>) -> Ldlt<N, f32> {
+    Ldlt {
+        l: round(&f.l),
+        d: round(&f.d),
+    }
+}
+
+fn wide_ldlt<const N: usize>(f: &Ldlt<N, f32>) -> Ldlt<N> {
+    Ldlt {
+        l: wide(&f.l),
+        d: wide(&f.d),
+    }
+}
+
+impl<const N: usize, M: Mechanism<N>> Mechanism<N> for Single<M> {
+    const NAME: &'static str = M::NAME;
+    const JOINT_NAMES: [&'static str; N] = M::JOINT_NAMES;
+    const PARAMETER_NAMES: &'static [&'static str] = M::PARAMETER_NAMES;
+}
+
+impl<const N: usize, M: Dynamics<N>> Dynamics<N, f32> for Single<M> {
+    fn mass_matrix_into(&self, q: &SVector<f32, N>, out: &mut SMatrix<f32, N, N>) {
+        *out = round(&self.0.mass_matrix(&wide(q)));
+    }
+    fn coriolis_vector_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SVector<f32, N>,
+    ) {
+        *out = round(&self.0.coriolis_vector(&wide(q), &wide(qd)));
+    }
+    fn gravity_into(&self, q: &SVector<f32, N>, out: &mut SVector<f32, N>) {
+        *out = round(&self.0.gravity(&wide(q)));
+    }
+    fn friction_into(&self, qd: &SVector<f32, N>, out: &mut SVector<f32, N>) {
+        *out = round(&self.0.friction(&wide(qd)));
+    }
+    fn inverse_dynamics_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        qdd: &SVector<f32, N>,
+        out: &mut SVector<f32, N>,
+    ) {
+        *out = round(&self.0.inverse_dynamics(&wide(q), &wide(qd), &wide(qdd)));
+    }
+    fn kinetic_energy(&self, q: &SVector<f32, N>, qd: &SVector<f32, N>) -> f32 {
+        f32::of(self.0.kinetic_energy(&wide(q), &wide(qd)))
+    }
+    fn potential_energy(&self, q: &SVector<f32, N>) -> f32 {
+        f32::of(self.0.potential_energy(&wide(q)))
+    }
+}
+
+impl<const N: usize, M: MassMatrixDot<N>> MassMatrixDot<N, f32> for Single<M> {
+    fn mass_matrix_dot_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SMatrix<f32, N, N>,
+    ) {
+        *out = round(&self.0.mass_matrix_dot(&wide(q), &wide(qd)));
+    }
+}
+
+impl<const N: usize, M: CoriolisMatrix<N>> CoriolisMatrix<N, f32> for Single<M> {
+    fn coriolis_matrix_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SMatrix<f32, N, N>,
+    ) {
+        *out = round(&self.0.coriolis_matrix(&wide(q), &wide(qd)));
+    }
+    fn joint_space_terms_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        m: &mut SMatrix<f32, N, N>,
+        c: &mut SMatrix<f32, N, N>,
+        gravity: &mut SVector<f32, N>,
+    ) {
+        let (mut m64, mut c64, mut g64) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+        self.0
+            .joint_space_terms_into(&wide(q), &wide(qd), &mut m64, &mut c64, &mut g64);
+        (*m, *c, *gravity) = (round(&m64), round(&c64), round(&g64));
+    }
+}
+
+impl<const N: usize, M: Factorizations<N>> Factorizations<N, f32> for Single<M> {
+    fn ldlt_from_base_into(
+        &self,
+        m: &SMatrix<f32, N, N>,
+        out: &mut Ldlt<N, f32>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let mut f = Ldlt::default();
+        self.0.ldlt_from_base_into(&wide(m), &mut f)?;
+        *out = round_ldlt(&f);
+        Ok(())
+    }
+    fn ldlt_from_tip_into(
+        &self,
+        m: &SMatrix<f32, N, N>,
+        out: &mut Ldlt<N, f32>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let mut f = Ldlt::default();
+        self.0.ldlt_from_tip_into(&wide(m), &mut f)?;
+        *out = round_ldlt(&f);
+        Ok(())
+    }
+    fn cholesky_upper_into(
+        &self,
+        m: &SMatrix<f32, N, N>,
+        out: &mut SMatrix<f32, N, N>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let mut phi = SMatrix::zeros();
+        self.0.cholesky_upper_into(&wide(m), &mut phi)?;
+        *out = round(&phi);
+        Ok(())
+    }
+    fn ldlt_from_base_dot_into(
+        &self,
+        f: &Ldlt<N, f32>,
+        mdot: &SMatrix<f32, N, N>,
+        out: &mut Ldlt<N, f32>,
+    ) {
+        let mut fd = Ldlt::default();
+        self.0
+            .ldlt_from_base_dot_into(&wide_ldlt(f), &wide(mdot), &mut fd);
+        *out = round_ldlt(&fd);
+    }
+    fn ldlt_from_tip_dot_into(
+        &self,
+        f: &Ldlt<N, f32>,
+        mdot: &SMatrix<f32, N, N>,
+        out: &mut Ldlt<N, f32>,
+    ) {
+        let mut fd = Ldlt::default();
+        self.0
+            .ldlt_from_tip_dot_into(&wide_ldlt(f), &wide(mdot), &mut fd);
+        *out = round_ldlt(&fd);
+    }
+    fn cholesky_upper_dot_into(
+        &self,
+        phi: &SMatrix<f32, N, N>,
+        mdot: &SMatrix<f32, N, N>,
+        out: &mut SMatrix<f32, N, N>,
+    ) {
+        let mut o = SMatrix::zeros();
+        self.0
+            .cholesky_upper_dot_into(&wide(phi), &wide(mdot), &mut o);
+        *out = round(&o);
+    }
+}
+
+const LAWS: [Law; 5] = [
+    Law::Classical,
+    Law::Gvc(GvcWeighting::R1),
+    Law::Gvc(GvcWeighting::R2),
+    Law::Nqv,
+    Law::Ngvc,
+];
+
+/// `‖a − b‖∞ / ‖b‖∞` (with `‖b‖∞` at least 1e-3 of `scale`, so a torque near zero is compared
+/// with the torques of the state around it).
+fn relative<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>, scale: f64) -> f64 {
+    (a - b).amax() / b.amax().max(1e-3 * scale)
+}
+
+/// Every law and form, with gains from a design and a boundary layer, on `M` in `f32` and
+/// `f64`: the same torque to `tol` relative, over random states along a random trajectory.
+fn joint_laws_agree<const N: usize, M>(model: &str, tol: f64)
+where
+    M: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N> + Default,
+{
+    let (m64, m32) = (M::default(), Single(M::default()));
+    let mut rng = Rng::new(0xf32 + model.len() as u64);
+    let design = Design::new(30.0, 0.8);
+    let mut worst = 0.0_f64;
+    for law in LAWS {
+        for form in [Form::Torque, Form::QuasiVelocity] {
+            for _ in 0..20 {
+                let start: SVector<f64, N> = rng.svector(-1.5, 1.5);
+                let traj = Quintic::new(start, rng.svector(-1.5, 1.5), 1.0).unwrap();
+                let q_ref = start.map(f32::of).map(Real::wide);
+                let d = disturbance_bound(&m64, &q_ref, 0.2, &SVector::repeat(3.0)).unwrap();
+                let mut c64 =
+                    JointController::from_design(&m64, traj, law, &q_ref, &design, Some((&d, 0.5)))
+                        .unwrap();
+                let (q_ref32, d32) = (q_ref.map(f32::of), d.map(f32::of));
+                let mut c32 = JointController::from_design(
+                    &m32,
+                    traj,
+                    law,
+                    &q_ref32,
+                    &design,
+                    Some((&d32, 0.5)),
+                )
+                .unwrap();
+                c64.form = form;
+                c32.form = form;
+                // The states are f32 values, so both controllers see the same inputs.
+                let (q, qd, _) = rng.state::<N>();
+                let (q, qd) = (
+                    q.map(f32::of).map(Real::wide),
+                    qd.map(f32::of).map(Real::wide),
+                );
+                let t = rng.uniform(0.0, 1.2);
+                let a = c32.torque(t, &q, &qd).unwrap();
+                let b = c64.torque(t, &q, &qd).unwrap();
+                let scale = m64.gravity(&q).amax().max(1.0);
+                let err = relative(&a, &b, scale);
+                worst = worst.max(err);
+                assert!(err < tol, "{model} {law:?} {form:?}: {a} vs {b} ({err:e})");
+                // The f32 step itself, without the f64 boundary, is the same computation.
+                let direct = c32.step(t, &q.map(f32::of), &qd.map(f32::of)).unwrap();
+                assert_eq!(direct.map(Real::wide), a);
+                // The diagnostics are the f32 quantities, widened.
+                assert_eq!(c32.last().tau, direct);
+                let mut lyapunov = f64::NAN;
+                c32.diagnostics(&mut |name, v| {
+                    if name == "lyapunov" {
+                        lyapunov = v;
+                    }
+                });
+                assert_eq!(lyapunov, c32.last().lyapunov.wide());
+            }
+        }
+    }
+    eprintln!("{model}: worst relative torque difference f32 vs f64 {worst:e}");
+    // Not zero: the laws' arithmetic really ran in f32.
+    assert!(worst > 0.0);
+}
+
+#[test]
+fn joint_laws_in_f32_match_f64_on_planar2() {
+    joint_laws_agree::<2, Planar2>("planar2", 1e-4);
+}
+
+#[test]
+fn joint_laws_in_f32_match_f64_on_puma560() {
+    joint_laws_agree::<6, Puma560>("puma560", 1e-4);
+}
+
+/// The gain design in `f32` is the `f64` design rounded (to a few ulps: the model's `M` is
+/// rounded before the factorization), for every law and both orderings.
+#[test]
+fn gains_in_f32_match_f64() {
+    let (m64, m32) = (Puma560::default(), Single(Puma560::default()));
+    let q = SVector::from([0.1f32, -0.6, 0.5, 0.2, 0.4, -0.3]);
+    let design = Design::for_sample_time(1e-3);
+    let close = |a: &SVector<f32, 6>, b: &SVector<f64, 6>| {
+        let a = a.map(Real::wide);
+        (a - b).amax() <= 1e-4 * b.amax()
+    };
+    for law in LAWS {
+        for ordering in [Ordering::FromBase, Ordering::FromTip] {
+            let g32 = joint_gains(&m32, law, ordering, &q, &design).unwrap();
+            let g64 = joint_gains(&m64, law, ordering, &q.map(Real::wide), &design).unwrap();
+            assert!(close(&g32.kd, &g64.kd), "{law:?} {ordering:?} kd");
+            assert!(close(&g32.kp, &g64.kp), "{law:?} {ordering:?} kp");
+            assert_eq!(
+                g32.slope.map(Real::wide),
+                g64.slope.map(|x| f64::from(f32::of(x)))
+            );
+            // The f64 gains rounded are the same gains, to rounding.
+            let cast = g64.cast::<f32>();
+            assert!(close(&cast.kd, &g64.kd) && close(&cast.kp, &g64.kp));
+        }
+        let d = SVector::repeat(2.0f32);
+        let s32 = boundary_layer(&m32, law, &q, &design, &d, 0.5).unwrap();
+        let s64 = boundary_layer(
+            &m64,
+            law,
+            &q.map(Real::wide),
+            &design,
+            &d.map(Real::wide),
+            0.5,
+        )
+        .unwrap();
+        match (s32, s64) {
+            (
+                Switching::Saturation { gain: g, width: w },
+                Switching::Saturation {
+                    gain: g64,
+                    width: w64,
+                },
+            ) => {
+                assert!(close(&g, &g64) && close(&w, &w64), "{law:?}");
+                assert_eq!(
+                    s64.cast::<f32>(),
+                    Switching::Saturation {
+                        gain: g64.map(f32::of),
+                        width: w64.map(f32::of)
+                    }
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+/// Failures in `f32` are the same errors, with the exact `f32` value widened into the error.
+#[test]
+fn f32_errors_name_the_quantity_and_keep_the_value() {
+    let m32 = Single(Planar2::default());
+    let q = SVector::from([0.2f32, 0.4]);
+    let design = Design::new(30.0, 1.0);
+    let mut c = JointController::from_design(
+        &m32,
+        iqv_runtime::trajectory::SetPoint::new(SVector::from([0.5, 0.0])),
+        Law::Ngvc,
+        &q,
+        &design,
+        None,
+    )
+    .unwrap();
+    // 1e39 is finite in f64 and infinite in f32: the boundary's rounding is checked.
+    let e = c
+        .torque(0.0, &SVector::from([0.0, 1e39]), &SVector::zeros())
+        .unwrap_err();
+    assert_eq!(
+        e,
+        ControlError::NonFiniteValue {
+            quantity: "q",
+            index: Index::Joint(1),
+            value: f64::INFINITY
+        }
+    );
+    let e = c
+        .step(0.0, &q, &SVector::from([f32::NAN, 0.0]))
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        ControlError::NonFiniteValue { quantity: "qd", index: Index::Joint(0), value } if value.is_nan()
+    ));
+    // An indefinite "inertia" (negative masses) is reported at its pivot.
+    let bad = Single(
+        Planar2::default().with_params(iqv_models::planar2::Planar2Params {
+            m1: -1.0,
+            m2: -1.0,
+            ..Default::default()
+        }),
+    );
+    let e = joint_gains(&bad, Law::Classical, Ordering::FromBase, &q, &design).unwrap_err();
+    assert!(
+        matches!(e, ControlError::NotPositiveDefinite(p) if p.joint == 0 && p.value < 0.0),
+        "{e:?}"
+    );
+}
