@@ -7,14 +7,22 @@
 
 use iqv_models::planar2::Planar2;
 use iqv_models::puma560::Puma560;
-use iqv_runtime::control::gains::{boundary_layer, disturbance_bound, joint_gains, Design};
+use iqv_models::slider_crank::SliderCrank;
+use iqv_runtime::constrained::{solve_dependent, Constraints, ReducedMap, SingularConfiguration};
+use iqv_runtime::control::fung::{self, Actuation, FungController, FungGains};
+use iqv_runtime::control::gains::{
+    boundary_layer, disturbance_bound, joint_gains, task_gains, Design,
+};
 use iqv_runtime::control::joint::{Form, GvcWeighting, JointController, Law, Ordering, Switching};
+use iqv_runtime::control::operational::{
+    Direct, Inverse, PoseQuintic, Rounded, TaskController, TaskFromJoints,
+};
 use iqv_runtime::control::{ControlError, Controller, Index};
-use iqv_runtime::nalgebra::{SMatrix, SVector};
-use iqv_runtime::trajectory::Quintic;
+use iqv_runtime::nalgebra::{SMatrix, SVector, Vector1, Vector2};
+use iqv_runtime::trajectory::{Quintic, SetPoint};
 use iqv_runtime::{
     CoriolisMatrix, Dynamics, Factorizations, Ldlt, MassMatrixDot, Mechanism, NotPositiveDefinite,
-    Real,
+    Real, TaskMap,
 };
 use iqv_tests::rng::Rng;
 
@@ -184,6 +192,105 @@ impl<const N: usize, M: Factorizations<N>> Factorizations<N, f32> for Single<M> 
             .cholesky_upper_dot_into(&wide(phi), &wide(mdot), &mut o);
         *out = round(&o);
     }
+}
+
+/// An `f32` task map: the `f64` map at the widened inputs, its results rounded. `difference`
+/// is the trait's own, so the orientation error runs through `so3` in `f32`.
+#[derive(Clone, Copy)]
+struct SingleMap<F>(F);
+
+impl<const N: usize, const M: usize, F: TaskMap<N, M>> TaskMap<N, M, f32> for SingleMap<F> {
+    const NAME: &'static str = F::NAME;
+    const COORDINATES: [&'static str; M] = F::COORDINATES;
+    const ORIENTATION: Option<usize> = F::ORIENTATION;
+    fn value_into(&self, q: &SVector<f32, N>, out: &mut SVector<f32, M>) {
+        *out = round(&self.0.value(&wide(q)));
+    }
+    fn jacobian_into(&self, q: &SVector<f32, N>, out: &mut SMatrix<f32, M, N>) {
+        *out = round(&self.0.jacobian(&wide(q)));
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SMatrix<f32, M, N>,
+    ) {
+        *out = round(&self.0.jacobian_dot(&wide(q), &wide(qd)));
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SVector<f32, M>,
+    ) {
+        *out = round(&self.0.jacobian_dot_qd(&wide(q), &wide(qd)));
+    }
+}
+
+impl<const N: usize, const K: usize, M: Constraints<N, K>> Constraints<N, K, f32> for Single<M> {
+    const INDEPENDENT: &'static [usize] = M::INDEPENDENT;
+    const ACTUATED: &'static [usize] = M::ACTUATED;
+    const CLOSED_FORM_STAGES: usize = M::CLOSED_FORM_STAGES;
+    fn closed_form_candidates(
+        &self,
+        stage: usize,
+        q: &SVector<f32, N>,
+    ) -> Option<(usize, [f32; 2], bool)> {
+        self.0
+            .closed_form_candidates(stage, &wide(q))
+            .map(|(i, [a, b], ok)| (i, [f32::of(a), f32::of(b)], ok))
+    }
+    fn applied_forces_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SVector<f32, N>,
+    ) {
+        *out = round(&self.0.applied_forces(&wide(q), &wide(qd)));
+    }
+    fn constraint_into(&self, q: &SVector<f32, N>, out: &mut SVector<f32, K>) {
+        *out = round(&self.0.constraint(&wide(q)));
+    }
+    fn constraint_jacobian_into(&self, q: &SVector<f32, N>, out: &mut SMatrix<f32, K, N>) {
+        *out = round(&self.0.constraint_jacobian(&wide(q)));
+    }
+    fn constraint_bias_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SVector<f32, K>,
+    ) {
+        *out = round(&self.0.constraint_bias(&wide(q), &wide(qd)));
+    }
+}
+
+impl<const N: usize, const D: usize, M: ReducedMap<N, D>> ReducedMap<N, D, f32> for Single<M> {
+    fn reduced_map_into(
+        &self,
+        q: &SVector<f32, N>,
+        out: &mut SMatrix<f32, N, D>,
+    ) -> Result<(), SingularConfiguration> {
+        let mut l = SMatrix::zeros();
+        self.0.reduced_map_into(&wide(q), &mut l)?;
+        *out = round(&l);
+        Ok(())
+    }
+    fn reduced_map_dot_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        out: &mut SMatrix<f32, N, D>,
+    ) -> Result<(), SingularConfiguration> {
+        let mut l = SMatrix::zeros();
+        self.0.reduced_map_dot_into(&wide(q), &wide(qd), &mut l)?;
+        *out = round(&l);
+        Ok(())
+    }
+}
+
+/// `x` rounded to `f32` and widened back: an input both precisions see exactly.
+fn on_grid<const N: usize>(x: SVector<f64, N>) -> SVector<f64, N> {
+    x.map(f32::of).map(Real::wide)
 }
 
 const LAWS: [Law; 5] = [
@@ -380,4 +487,139 @@ fn f32_errors_name_the_quantity_and_keep_the_value() {
         matches!(e, ControlError::NotPositiveDefinite(p) if p.joint == 0 && p.value < 0.0),
         "{e:?}"
     );
+}
+
+/// The operational-space laws on the PUMA's flange pose (position and orientation, so the
+/// orientation error runs through `so3` in `f32`), both pseudo-inverses, with the reference
+/// from the joints (in `f32` through the `f32` map) and a task-space move ([`Rounded`]).
+#[test]
+fn task_laws_in_f32_match_f64_on_puma560() {
+    let (m64, m32) = (Puma560::default(), Single(Puma560::default()));
+    let (map64, map32) = (m64.flange(), SingleMap(m64.flange()));
+    let q_ref = on_grid(SVector::from([0.1, -0.6, 0.5, 0.2, 0.4, -0.3]));
+    let design = Design::new(30.0, 0.8);
+    let mut rng = Rng::new(0x7a5c);
+    let mut worst = 0.0_f64;
+    for law in LAWS {
+        let g64 = task_gains(&m64, &map64, law, &q_ref, &design, 1e-4).unwrap();
+        let g32 = task_gains(&m32, &map32, law, &q_ref.map(f32::of), &design, 1e-4).unwrap();
+        assert_eq!(g32.damping, 1e-4f32);
+        let joints = Quintic::new(q_ref, q_ref + SVector::repeat(0.3), 1.0).unwrap();
+        let goal = map64.value(&(q_ref + SVector::repeat(0.2)));
+        let pose = PoseQuintic::new(&map64, map64.value(&q_ref), goal, 1.0).unwrap();
+        for inverse in [Inverse::Left, Inverse::Right] {
+            for _ in 0..10 {
+                let q = on_grid(q_ref + rng.svector(-0.2, 0.2));
+                let qd = on_grid(rng.svector(-1.0, 1.0));
+                let t = rng.uniform(0.0, 1.2);
+                let mut a64 = TaskController::new(
+                    &m64,
+                    map64,
+                    TaskFromJoints::<6, _, _> { joints, map: map64 },
+                    law,
+                    g64,
+                );
+                let mut a32 = TaskController::new(
+                    &m32,
+                    map32,
+                    TaskFromJoints::<6, _, _> { joints, map: map32 },
+                    law,
+                    g32,
+                );
+                let mut b64 = TaskController::new(&m64, map64, pose, law, g64);
+                let mut b32 = TaskController::new(&m32, map32, Rounded(pose), law, g32);
+                (a64.inverse, a32.inverse, b64.inverse, b32.inverse) =
+                    (inverse, inverse, inverse, inverse);
+                let scale = m64.gravity(&q).amax().max(1.0);
+                for (x, y) in [
+                    (a32.torque(t, &q, &qd), a64.torque(t, &q, &qd)),
+                    (b32.torque(t, &q, &qd), b64.torque(t, &q, &qd)),
+                ] {
+                    let (x, y) = (x.unwrap(), y.unwrap());
+                    let err = relative(&x, &y, scale);
+                    worst = worst.max(err);
+                    assert!(err < 1e-4, "{law:?} {inverse:?}: {x} vs {y} ({err:e})");
+                }
+                assert_eq!(
+                    b32.last().tau.map(Real::wide),
+                    b32.torque(t, &q, &qd).unwrap()
+                );
+            }
+        }
+    }
+    eprintln!("puma560 flange: worst relative torque difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+    // A task-space move used directly, rounded for the f32 controller.
+    let line = Rounded(Direct(SetPoint::new(map64.value(&q_ref))));
+    let g32 = task_gains(&m32, &map32, Law::Ngvc, &q_ref.map(f32::of), &design, 1e-4).unwrap();
+    let mut c = TaskController::new(&m32, map32, line, Law::Ngvc, g32);
+    let tau = c.torque(0.0, &q_ref, &SVector::zeros()).unwrap();
+    let g = m64.gravity(&q_ref);
+    // At rest on the reference: the torque is gravity (the errors are rounding only).
+    assert!((tau - g).amax() < 1e-4 * g.amax(), "{tau} vs {g}");
+}
+
+/// Fung & Chang's law on the slider-crank in `f32`: the same input and multiplier as in `f64`
+/// for each actuation (the declared one is an error in both: the crank declares both
+/// coordinates), with `sgn` and a boundary layer.
+#[test]
+fn fung_law_in_f32_matches_f64_on_the_slider_crank() {
+    let (m64, m32) = (SliderCrank::default(), Single(SliderCrank::default()));
+    let gains = FungGains {
+        slope: Vector1::new(5.0),
+        alpha: 1.0,
+        k: 1.0,
+        lambda_d: Vector1::new(-15.0),
+    };
+    let target = SetPoint::new(Vector1::new(5.76));
+    let mut worst = 0.0_f64;
+    for actuation in [
+        Actuation::AllCoordinates,
+        Actuation::Independent,
+        Actuation::Declared,
+    ] {
+        for switching in [
+            fung::Switching::Sign,
+            fung::Switching::Saturation { width: 0.01 },
+        ] {
+            let mut c64 = FungController::<2, 1, 1, _, _>::new(&m64, target, gains);
+            let mut c32 =
+                FungController::<2, 1, 1, _, _, f32>::new(&m32, target, gains.cast::<f32>());
+            assert_eq!(c32.actuation, Actuation::AllCoordinates);
+            (c64.actuation, c32.actuation) = (actuation, actuation);
+            (c64.switching, c32.switching) = (switching, switching);
+            for k in 0..10 {
+                let theta = 4.0 + 0.1 * f64::from(k);
+                let q = solve_dependent::<2, 1, _>(&m64, &Vector2::new(-0.3, theta), 1e-14, 50)
+                    .unwrap();
+                let (q, qd) = (
+                    on_grid(q),
+                    on_grid(Vector2::new(0.4, -1.0 + 0.2 * f64::from(k))),
+                );
+                let t = 0.01 * f64::from(k);
+                let a = c32.step(t, &q.map(f32::of), &qd.map(f32::of), &SVector::zeros());
+                let b = c64.step(t, &q, &qd, &SVector::zeros());
+                match (a, b) {
+                    (Ok(a), Ok(b)) => {
+                        let err = relative(&a.u.map(Real::wide), &b.u, 1.0).max(relative(
+                            &a.lambda.map(Real::wide),
+                            &b.lambda,
+                            1.0,
+                        ));
+                        worst = worst.max(err);
+                        assert!(err < 1e-4, "{actuation:?} {switching:?}: {a:?} vs {b:?}");
+                        // e = θ − θ_d, both rounded to f32 first (the reference is cast).
+                        assert_eq!(a.e[0], f32::of(q[1]) - f32::of(5.76));
+                    }
+                    (Err(a), Err(b)) => {
+                        assert_eq!(actuation, Actuation::Declared);
+                        assert_eq!(a, b);
+                    }
+                    other => panic!("{actuation:?} {switching:?}: {other:?}"),
+                }
+            }
+        }
+    }
+    eprintln!("slider-crank: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
 }

@@ -64,9 +64,11 @@
 //! [`Actuation::Declared`], which drives the declared coordinates `B` with the same reduced
 //! motion, `U = B (LᵀB)⁻¹ LᵀU0`.
 
+use super::joint::{cast, saturate};
 use super::ControlError;
 use crate::constrained::{Constraints, ReducedMap};
 use crate::model::{CoriolisMatrix, Dynamics};
+use crate::real::Real;
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
@@ -96,7 +98,12 @@ impl Actuation {
     /// coordinate (the default of the YAML), otherwise [`Actuation::Declared`].
     #[must_use]
     pub fn from_model<const N: usize, const K: usize, M: Constraints<N, K>>() -> Self {
-        let all = (0..N).all(|i| M::ACTUATED.contains(&i));
+        Self::of_actuated::<N>(M::ACTUATED)
+    }
+
+    /// [`Actuation::from_model`] from the model's `ACTUATED` list (any scalar).
+    fn of_actuated<const N: usize>(actuated: &[usize]) -> Self {
+        let all = (0..N).all(|i| actuated.contains(&i));
         if all {
             Actuation::AllCoordinates
         } else {
@@ -106,7 +113,8 @@ impl Actuation {
 }
 
 /// The switching function of (25) (was `Switch`; the same name as the joint-space laws'
-/// [`super::joint::Switching`]).
+/// [`super::joint::Switching`]). The width is `f64` for every scalar: a controller in `f32`
+/// rounds it when it divides by it.
 ///
 /// # Example
 /// ```
@@ -137,29 +145,42 @@ pub enum Switching {
 /// # let _ = gains;
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FungGains<const D: usize, const K: usize> {
+pub struct FungGains<const D: usize, const K: usize, S: Real = f64> {
     /// Slope Λ [1/s] of the sliding surface `s1 = ė_m + Λe_m` (was `lambda`; λ is the
     /// constraint multiplier here).
-    pub slope: SVector<f64, D>,
+    pub slope: SVector<S, D>,
     /// α (the switching magnitude; 1 in the chapter).
-    pub alpha: f64,
+    pub alpha: S,
     /// Force-error gain K.
-    pub k: f64,
+    pub k: S,
     /// Desired multiplier, standard sign.
-    pub lambda_d: SVector<f64, K>,
+    pub lambda_d: SVector<S, K>,
+}
+
+impl<const D: usize, const K: usize, S: Real> FungGains<D, K, S> {
+    /// The same gains in scalar `T` (each value rounded once, exact when widening).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> FungGains<D, K, T> {
+        FungGains {
+            slope: cast(&self.slope),
+            alpha: T::of(self.alpha.wide()),
+            k: T::of(self.k.wide()),
+            lambda_d: cast(&self.lambda_d),
+        }
+    }
 }
 
 /// What the last step computed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FungStep<const N: usize, const D: usize, const K: usize> {
+pub struct FungStep<const N: usize, const D: usize, const K: usize, S: Real = f64> {
     /// Generalized force on the coordinates.
-    pub u: SVector<f64, N>,
-    pub s1: SVector<f64, D>,
-    pub e: SVector<f64, D>,
+    pub u: SVector<S, N>,
+    pub s1: SVector<S, D>,
+    pub e: SVector<S, D>,
     /// The multiplier this `u` produces (standard sign).
-    pub lambda: SVector<f64, K>,
+    pub lambda: SVector<S, K>,
     /// The commanded multiplier λ_c.
-    pub lambda_c: SVector<f64, K>,
+    pub lambda_c: SVector<S, K>,
 }
 
 /// The force/motion controller for an `N`-coordinate mechanism with `K` constraints and `D`
@@ -179,49 +200,51 @@ pub struct FungStep<const N: usize, const D: usize, const K: usize> {
 /// # let _ = ctl;
 /// ```
 #[derive(Clone, Debug)]
-pub struct FungController<'a, const N: usize, const K: usize, const D: usize, M, T> {
+pub struct FungController<'a, const N: usize, const K: usize, const D: usize, M, T, S: Real = f64> {
     pub model: &'a M,
     pub trajectory: T,
-    pub gains: FungGains<D, K>,
+    pub gains: FungGains<D, K, S>,
     /// The switching function (was `switch`).
     pub switching: Switching,
     /// Which coordinates carry inputs; [`FungController::new`] takes the model's `actuated:`.
     pub actuation: Actuation,
 }
 
-impl<'a, const N: usize, const K: usize, const D: usize, M, T> FungController<'a, N, K, D, M, T>
+impl<'a, const N: usize, const K: usize, const D: usize, M, T, S: Real>
+    FungController<'a, N, K, D, M, T, S>
 where
-    M: Dynamics<N> + CoriolisMatrix<N> + Constraints<N, K> + ReducedMap<N, D>,
+    M: Dynamics<N, S> + CoriolisMatrix<N, S> + Constraints<N, K, S> + ReducedMap<N, D, S>,
     T: Trajectory<D>,
 {
     /// The law with `sgn` switching and the model's declared actuation
     /// ([`Actuation::from_model`]).
-    pub fn new(model: &'a M, trajectory: T, gains: FungGains<D, K>) -> Self {
+    pub fn new(model: &'a M, trajectory: T, gains: FungGains<D, K, S>) -> Self {
         FungController {
             model,
             trajectory,
             gains,
             switching: Switching::Sign,
-            actuation: Actuation::from_model::<N, K, M>(),
+            actuation: Actuation::of_actuated::<N>(<M as Constraints<N, K, S>>::ACTUATED),
         }
     }
 
-    /// One step at `(Q, Q̇)` with applied forces `q_a`.
+    /// One step at `(Q, Q̇)` with applied forces `q_a`, in the model's scalar `S` (the
+    /// trajectory is sampled in `f64` and rounded).
     pub fn step(
         &self,
         t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        q_a: &SVector<f64, N>,
-    ) -> Result<FungStep<N, D, K>, ControlError> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        q_a: &SVector<S, N>,
+    ) -> Result<FungStep<N, D, K, S>, ControlError> {
         super::check::state(t, q, qd)?;
         super::check::joints("applied forces Q_A", q_a)?;
         let m = self.model;
         let g = &self.gains;
-        let indep = <M as Constraints<N, K>>::INDEPENDENT;
-        let qi = SVector::<f64, D>::from_fn(|i, _| q[indep[i]]);
-        let qdi = SVector::<f64, D>::from_fn(|i, _| qd[indep[i]]);
-        let r = self.trajectory.sample(t);
+        let indep = <M as Constraints<N, K, S>>::INDEPENDENT;
+        let qi = SVector::<S, D>::from_fn(|i, _| q[indep[i]]);
+        let qdi = SVector::<S, D>::from_fn(|i, _| qd[indep[i]]);
+        let r = self.trajectory.sample(t).cast::<S>();
         let e = qi - r.q;
         let ed = qdi - r.qd;
         let s1 = ed + g.slope.component_mul(&e);
@@ -230,7 +253,7 @@ where
 
         let (mut mm, mut c, mut grav) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
         m.joint_space_terms_into(q, qd, &mut mm, &mut c, &mut grav);
-        let (mut l, mut ld) = (SMatrix::<f64, N, D>::zeros(), SMatrix::<f64, N, D>::zeros());
+        let (mut l, mut ld) = (SMatrix::<S, N, D>::zeros(), SMatrix::<S, N, D>::zeros());
         m.reduced_map_into(q, &mut l)?;
         m.reduced_map_dot_into(q, qd, &mut ld)?;
         let n1 = mm * ld + c * l;
@@ -238,21 +261,23 @@ where
         let sw = s1.dot(&(l.transpose() * y1));
         let phi = -g.alpha
             * match self.switching {
-                Switching::Sign => crate::math::sign(sw),
-                Switching::Saturation { width } => (sw / width).clamp(-1.0, 1.0),
+                Switching::Sign => sw.sgn(),
+                Switching::Saturation { width } => saturate(sw / S::of(width)),
             };
         let u_motion = y1 * phi - l * s1 - q_a;
         let u0 = match self.actuation {
             Actuation::AllCoordinates => u_motion,
             Actuation::Independent => {
                 let reduced = l.transpose() * u_motion;
-                let mut u = SVector::<f64, N>::zeros();
+                let mut u = SVector::<S, N>::zeros();
                 for (i, &k) in indep.iter().enumerate() {
                     u[k] = reduced[i];
                 }
                 u
             }
-            Actuation::Declared => declared_input::<N, K, D, M>(&l, &u_motion)?,
+            Actuation::Declared => {
+                declared_input_of::<N, D, S>(<M as Constraints<N, K, S>>::ACTUATED, &l, &u_motion)?
+            }
         };
         // λ0: the multiplier of U0 alone (KKT through the Schur complement).
         let jq = m.constraint_jacobian(q);
@@ -265,7 +290,7 @@ where
         let lambda0 = schur.solve(&(jq * chol.solve(&rhs) + bias));
         let (lambda, lambda_c, u) = match self.actuation {
             Actuation::AllCoordinates => {
-                let lambda = g.lambda_d + lambda0 / (1.0 + g.k);
+                let lambda = g.lambda_d + lambda0 / (S::one() + g.k);
                 let lambda_c = g.lambda_d - (lambda - g.lambda_d) * g.k;
                 (lambda, lambda_c, u0 + jq.transpose() * lambda_c)
             }
@@ -284,12 +309,21 @@ where
     }
 }
 
-/// `U = B (LᵀB)⁻¹ LᵀU0` on the declared coordinates `B` (the same reduced force `LᵀU`).
+/// [`declared_input_of`] with the `ACTUATED` list of the `f64` model `M`.
+#[cfg(test)]
 fn declared_input<const N: usize, const K: usize, const D: usize, M: Constraints<N, K>>(
     l: &SMatrix<f64, N, D>,
     u_motion: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, ControlError> {
-    let act = M::ACTUATED;
+    declared_input_of::<N, D, f64>(M::ACTUATED, l, u_motion)
+}
+
+/// `U = B (LᵀB)⁻¹ LᵀU0` on the declared coordinates `B = act` (the same reduced force `LᵀU`).
+fn declared_input_of<const N: usize, const D: usize, S: Real>(
+    act: &[usize],
+    l: &SMatrix<S, N, D>,
+    u_motion: &SVector<S, N>,
+) -> Result<SVector<S, N>, ControlError> {
     if act.len() != D || act.iter().any(|&k| k >= N) {
         return Err(ControlError::InvalidActuation {
             actuated: act.len(),
@@ -297,7 +331,7 @@ fn declared_input<const N: usize, const K: usize, const D: usize, M: Constraints
         });
     }
     // (LᵀB)_ij = L[act[j], i]
-    let ltb = SMatrix::<f64, D, D>::from_fn(|i, j| l[(act[j], i)]);
+    let ltb = SMatrix::<S, D, D>::from_fn(|i, j| l[(act[j], i)]);
     let w = ltb
         .try_inverse()
         .map(|inv| inv * (l.transpose() * u_motion))
@@ -305,7 +339,7 @@ fn declared_input<const N: usize, const K: usize, const D: usize, M: Constraints
             actuated: act.len(),
             independent: D,
         })?;
-    let mut u = SVector::<f64, N>::zeros();
+    let mut u = SVector::<S, N>::zeros();
     for (j, &k) in act.iter().enumerate() {
         u[k] = w[j];
     }

@@ -300,17 +300,17 @@ pub fn boundary_layer<const N: usize, S: Real, M: Dynamics<N, S>>(
 ///
 /// # Errors
 /// As [`joint_gains`]; [`ControlError::NonFiniteValue`] for a non-finite or negative damping.
-pub fn task_gains<const N: usize, const K: usize, M, F>(
+pub fn task_gains<const N: usize, const K: usize, S: Real, M, F>(
     model: &M,
     map: &F,
     law: Law,
-    q_ref: &SVector<f64, N>,
+    q_ref: &SVector<S, N>,
     design: &Design,
     damping: f64,
-) -> Result<TaskGains<N, K>, ControlError>
+) -> Result<TaskGains<N, K, S>, ControlError>
 where
-    M: Dynamics<N> + Factorizations<N>,
-    F: TaskMap<N, K>,
+    M: Dynamics<N, S> + Factorizations<N, S>,
+    F: TaskMap<N, K, S>,
 {
     design.check()?;
     if !(damping.is_finite() && damping >= 0.0) {
@@ -331,19 +331,20 @@ where
     let j = map.jacobian(q_ref);
     super::check::matrix("J(q_ref)", &j)?;
     let minv_jt = chol.solve(&j.transpose());
+    let position = S::of(r.position);
     let kp = SVector::from_fn(|i, _| {
         let w = (j.row(i) * minv_jt.column(i))[(0, 0)];
-        if w > 0.0 && w.is_finite() {
-            r.position / w
+        if w > S::zero() && w.is_finite() {
+            position / w
         } else {
-            0.0
+            S::zero()
         }
     });
     Ok(TaskGains {
         kd,
-        slope: SVector::repeat(r.surface),
+        slope: SVector::repeat(S::of(r.surface)),
         kp,
-        damping,
+        damping: S::of(damping),
     })
 }
 

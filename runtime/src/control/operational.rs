@@ -61,6 +61,7 @@ use crate::factor::{Factorizations, Ldlt};
 use crate::kinematics::TaskMap;
 use crate::math::sqrt;
 use crate::model::{CoriolisMatrix, Dynamics};
+use crate::real::Real;
 use crate::trajectory::{Reference, Trajectory};
 use nalgebra::{SMatrix, SVector};
 
@@ -101,16 +102,29 @@ pub enum Inverse {
 /// # let _ = gains;
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskGains<const N: usize, const M: usize> {
+pub struct TaskGains<const N: usize, const M: usize, S: Real = f64> {
     /// On the joint-space sliding variable (through `K_v`).
-    pub kd: SVector<f64, N>,
+    pub kd: SVector<S, N>,
     /// Slope Λ [1/s] of the task-space surface, on the task error (was `lambda`; Λ is
     /// printed with 6 entries in Herman's chapter, all equal).
-    pub slope: SVector<f64, M>,
+    pub slope: SVector<S, M>,
     /// Position gain on the task error (through `Jᵀ`).
-    pub kp: SVector<f64, M>,
+    pub kp: SVector<S, M>,
     /// Damping ρ (δ) of the pseudo-inverse.
-    pub damping: f64,
+    pub damping: S,
+}
+
+impl<const N: usize, const M: usize, S: Real> TaskGains<N, M, S> {
+    /// The same gains in scalar `T` (each value rounded once, exact when widening).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> TaskGains<N, M, T> {
+        TaskGains {
+            kd: super::joint::cast(&self.kd),
+            slope: super::joint::cast(&self.slope),
+            kp: super::joint::cast(&self.kp),
+            damping: T::of(self.damping.wide()),
+        }
+    }
 }
 
 /// Desired task motion `x_d = f(q_d(t))` from a joint trajectory (the note's reconstruction of
@@ -143,7 +157,15 @@ impl<const N: usize, T: Trajectory<N>, F> TaskFromJoints<N, T, F> {
     where
         F: TaskMap<N, M>,
     {
-        let r = self.joints.sample(t);
+        self.sample_in(t)
+    }
+
+    /// The task reference at `t` in the map's scalar (the joint sample rounded once).
+    fn sample_in<const M: usize, S: Real>(&self, t: f64) -> Reference<M, S>
+    where
+        F: TaskMap<N, M, S>,
+    {
+        let r = self.joints.sample(t).cast::<S>();
         Reference {
             q: self.map.value(&r.q),
             qd: self.map.jacobian(&r.q) * r.qd,
@@ -226,16 +248,16 @@ impl<const M: usize> TaskReference<M> for PoseQuintic<M> {
 
 /// Quantities of the last step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskDiagnostics<const N: usize, const M: usize> {
-    pub e: SVector<f64, M>,
-    pub s: SVector<f64, N>,
-    pub tau: SVector<f64, N>,
+pub struct TaskDiagnostics<const N: usize, const M: usize, S: Real = f64> {
+    pub e: SVector<S, M>,
+    pub s: SVector<S, N>,
+    pub tau: SVector<S, N>,
     /// `N_k` (GVC, NGVC, classical) or `D_k` (NQV).
-    pub pivots: SVector<f64, N>,
+    pub pivots: SVector<S, N>,
     /// `Lᵀ` (GVC, classical) or `Φ` (normalized laws).
-    pub factor: SMatrix<f64, N, N>,
+    pub factor: SMatrix<S, N, N>,
     /// Kinetic energy per quasi-velocity.
-    pub energy_split: SVector<f64, N>,
+    pub energy_split: SVector<S, N>,
 }
 
 /// An operational-space controller on task map `F` with desired task motion `R`.
@@ -263,29 +285,31 @@ pub struct TaskDiagnostics<const N: usize, const M: usize> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct TaskController<'a, const N: usize, const M: usize, Mdl, F, R> {
+pub struct TaskController<'a, const N: usize, const M: usize, Mdl, F, R, S: Real = f64> {
     pub model: &'a Mdl,
     pub map: F,
     /// Desired task motion: `reference(t) -> (x_d, ẋ_d, ẍ_d)` as a [`Reference<M>`].
     pub reference: R,
     pub law: Law,
-    pub gains: TaskGains<N, M>,
+    pub gains: TaskGains<N, M, S>,
     pub inverse: Inverse,
     /// Add `F(q̇_r)` (default on; the chapter's feedforward `F q̇_r`).
     pub friction_compensation: bool,
-    last: TaskDiagnostics<N, M>,
+    last: TaskDiagnostics<N, M, S>,
 }
 
-/// Something that gives the desired task motion at a time.
-pub trait TaskReference<const M: usize> {
-    fn task_reference(&self, t: f64) -> Reference<M>;
+/// Something that gives the desired task motion at a time, in scalar `S` (`t` is always
+/// `f64`, so it keeps its resolution).
+pub trait TaskReference<const M: usize, S: Real = f64> {
+    fn task_reference(&self, t: f64) -> Reference<M, S>;
 }
 
-impl<const N: usize, const M: usize, T: Trajectory<N>, F: TaskMap<N, M>> TaskReference<M>
-    for TaskFromJoints<N, T, F>
+/// In the map's scalar: the joint sample is rounded once, then mapped.
+impl<const N: usize, const M: usize, S: Real, T: Trajectory<N>, F: TaskMap<N, M, S>>
+    TaskReference<M, S> for TaskFromJoints<N, T, F>
 {
-    fn task_reference(&self, t: f64) -> Reference<M> {
-        self.sample_task(t)
+    fn task_reference(&self, t: f64) -> Reference<M, S> {
+        self.sample_in(t)
     }
 }
 
@@ -312,14 +336,36 @@ impl<const M: usize, T: Trajectory<M>> TaskReference<M> for Direct<T> {
     }
 }
 
-impl<'a, const N: usize, const M: usize, Mdl, F, R> TaskController<'a, N, M, Mdl, F, R>
+/// An `f64` task reference ([`Direct`], [`PoseQuintic`], …) for a controller in another
+/// scalar: sampled in `f64`, each sample rounded once to `S`. (The `f64` references implement
+/// only `TaskReference<M>`, so a call on them never needs a type annotation.)
+///
+/// # Example
+/// ```
+/// use iqv_runtime::control::operational::{Direct, Rounded, TaskReference};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::trajectory::SetPoint;
+/// let x = Rounded(Direct(SetPoint::new(SVector::from([0.1, 0.2]))));
+/// let r: iqv_runtime::trajectory::Reference<2, f32> = x.task_reference(1.0);
+/// assert_eq!(r.q, SVector::from([0.1f32, 0.2]));
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct Rounded<R>(pub R);
+
+impl<const M: usize, S: Real, R: TaskReference<M>> TaskReference<M, S> for Rounded<R> {
+    fn task_reference(&self, t: f64) -> Reference<M, S> {
+        self.0.task_reference(t).cast()
+    }
+}
+
+impl<'a, const N: usize, const M: usize, Mdl, F, R, S: Real> TaskController<'a, N, M, Mdl, F, R, S>
 where
-    Mdl: Dynamics<N> + CoriolisMatrix<N> + Factorizations<N>,
-    F: TaskMap<N, M>,
-    R: TaskReference<M>,
+    Mdl: Dynamics<N, S> + CoriolisMatrix<N, S> + Factorizations<N, S>,
+    F: TaskMap<N, M, S>,
+    R: TaskReference<M, S>,
 {
     /// A controller with the pseudo-inverse chosen by shape and friction feedforward on.
-    pub fn new(model: &'a Mdl, map: F, reference: R, law: Law, gains: TaskGains<N, M>) -> Self {
+    pub fn new(model: &'a Mdl, map: F, reference: R, law: Law, gains: TaskGains<N, M, S>) -> Self {
         TaskController {
             model,
             map,
@@ -340,16 +386,16 @@ where
     }
 
     /// The quantities of the last step.
-    pub fn last(&self) -> &TaskDiagnostics<N, M> {
+    pub fn last(&self) -> &TaskDiagnostics<N, M, S> {
         &self.last
     }
 
     /// `(J♯, J̇♯)`.
     fn pseudo_inverse(
         &self,
-        j: &SMatrix<f64, M, N>,
-        jd: &SMatrix<f64, M, N>,
-    ) -> Result<(SMatrix<f64, N, M>, SMatrix<f64, N, M>), ControlError> {
+        j: &SMatrix<S, M, N>,
+        jd: &SMatrix<S, M, N>,
+    ) -> Result<(SMatrix<S, N, M>, SMatrix<S, N, M>), ControlError> {
         let rho = self.gains.damping;
         let left = match self.inverse {
             Inverse::Left => true,
@@ -357,14 +403,14 @@ where
             Inverse::ByShape => M >= N,
         };
         if left {
-            let a = j.transpose() * j + SMatrix::<f64, N, N>::identity() * rho;
+            let a = j.transpose() * j + SMatrix::<S, N, N>::identity() * rho;
             let ai = super::check::cholesky("JᵀJ + ρI", a)?.inverse();
             let pinv = ai * j.transpose();
             let ad = jd.transpose() * j + j.transpose() * jd;
             let pinv_dot = -(ai * ad * ai * j.transpose()) + ai * jd.transpose();
             Ok((pinv, pinv_dot))
         } else {
-            let b = j * j.transpose() + SMatrix::<f64, M, M>::identity() * rho;
+            let b = j * j.transpose() + SMatrix::<S, M, M>::identity() * rho;
             let bi = super::check::cholesky("JJᵀ + ρI", b)?.inverse();
             let pinv = j.transpose() * bi;
             let bd = jd * j.transpose() + j * jd.transpose();
@@ -377,9 +423,9 @@ where
     pub fn step(
         &mut self,
         t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
         super::check::state(t, q, qd)?;
         let g = &self.gains;
         let r = self.reference.task_reference(t);
@@ -404,7 +450,7 @@ where
         } else {
             SVector::zeros()
         };
-        let kd = SMatrix::<f64, N, N>::from_diagonal(&g.kd);
+        let kd = SMatrix::<S, N, N>::from_diagonal(&g.kd);
         // K_v = Bᵀ W B with the law's factor B and weight W.
         let (b, pivots, weight) = match self.law {
             Law::Classical | Law::Gvc(_) => {
@@ -419,7 +465,7 @@ where
             Law::Nqv => {
                 let mut f = Ldlt::default();
                 m.ldlt_from_tip_into(&mm, &mut f)?;
-                (SMatrix::from_diagonal(&f.d.map(sqrt)) * f.l, f.d, kd)
+                (SMatrix::from_diagonal(&f.d.map(S::root)) * f.l, f.d, kd)
             }
             Law::Ngvc => {
                 let mut phi = SMatrix::zeros();
@@ -444,11 +490,13 @@ where
             &tau,
         )?;
         let quasi = b * qd;
+        // `x * ½` for `½ * x` (no scalar-times-matrix for generic `S`): the same product.
+        let half = S::of(0.5);
         let energy_split = match self.law {
             Law::Classical | Law::Gvc(_) => {
-                0.5 * pivots.component_mul(&quasi.component_mul(&quasi))
+                pivots.component_mul(&quasi.component_mul(&quasi)) * half
             }
-            _ => 0.5 * quasi.component_mul(&quasi),
+            _ => quasi.component_mul(&quasi) * half,
         };
         self.last = TaskDiagnostics {
             e,
@@ -462,12 +510,14 @@ where
     }
 }
 
-impl<const N: usize, const M: usize, Mdl, F, R> Controller<N>
-    for TaskController<'_, N, M, Mdl, F, R>
+/// The `f64` boundary: `q`, `q̇` rounded to `S`, the torque widened (both the identity for
+/// `f64`).
+impl<const N: usize, const M: usize, Mdl, F, R, S: Real> Controller<N>
+    for TaskController<'_, N, M, Mdl, F, R, S>
 where
-    Mdl: Dynamics<N> + CoriolisMatrix<N> + Factorizations<N>,
-    F: TaskMap<N, M>,
-    R: TaskReference<M>,
+    Mdl: Dynamics<N, S> + CoriolisMatrix<N, S> + Factorizations<N, S>,
+    F: TaskMap<N, M, S>,
+    R: TaskReference<M, S>,
 {
     fn torque(
         &mut self,
@@ -475,7 +525,8 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        self.step(t, q, qd)
+        let tau = self.step(t, &q.map(S::of), &qd.map(S::of))?;
+        Ok(tau.map(Real::wide))
     }
 
     fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
@@ -490,13 +541,14 @@ where
                 (pivot, d.pivots[i]),
                 ("K", d.energy_split[i]),
             ] {
-                sink(name.set(prefix, DIGITS[i]), v);
+                sink(name.set(prefix, DIGITS[i]), v.wide());
             }
         }
         super::log_factor(sink, &d.factor, self.law == Law::Nqv);
         // Position and orientation error norms (first three coordinates, then the rest).
-        let p = (0..M.min(3)).map(|i| d.e[i] * d.e[i]).sum::<f64>();
-        let o = (M.min(3)..M).map(|i| d.e[i] * d.e[i]).sum::<f64>();
+        let e = d.e.map(Real::wide);
+        let p = (0..M.min(3)).map(|i| e[i] * e[i]).sum::<f64>();
+        let o = (M.min(3)..M).map(|i| e[i] * e[i]).sum::<f64>();
         sink("ep_norm", sqrt(p));
         sink("eo_norm", sqrt(o));
     }
