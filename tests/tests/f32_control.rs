@@ -623,3 +623,101 @@ fn fung_law_in_f32_matches_f64_on_the_slider_crank() {
     eprintln!("slider-crank: worst relative difference f32 vs f64 {worst:e}");
     assert!(worst > 0.0);
 }
+
+/// The configuration-space observer task of `smc` (the equivalent-control observer and the
+/// sliding law) in `f32` on the Yasukawa arm: fed the same sequence of samples as in `f64`,
+/// every law, discretization and a torque limit give the same torques, sample after sample
+/// (the observer's state carries the rounding along).
+#[test]
+fn configuration_task_in_f32_matches_f64_on_yasukawa() {
+    use iqv_models::yasukawa::Yasukawa;
+    use iqv_runtime::smc::{
+        ConfigurationController, ConfigurationTask, Convergence, Discretization, Limits, Observer,
+        SlidingLaw,
+    };
+    fn task<S: Real>(
+        convergence: Convergence<3, S>,
+        kind: Discretization,
+        limit: Option<f64>,
+    ) -> ConfigurationTask<3, S> {
+        let mut law = SlidingLaw::new(convergence).unwrap();
+        if let Some(max) = limit {
+            law = law.with_limits(Limits::symmetric(SVector::repeat(S::of(max))).unwrap());
+        }
+        let observer = Observer::new(SVector::repeat(S::of(200.0)), kind).unwrap();
+        ConfigurationTask::new(SVector::repeat(S::of(10.0)), law, observer).unwrap()
+    }
+    let (m64, m32) = (Yasukawa::default(), Single(Yasukawa::default()));
+    let laws: [Convergence<3>; 5] = [
+        Convergence::Linear { rho: 25.0 },
+        Convergence::LinearPlusSign {
+            rho: 25.0,
+            rho1: 0.5,
+        },
+        Convergence::Power {
+            rho: 25.0,
+            eta: 0.5,
+        },
+        Convergence::Relay {
+            gain: SVector::repeat(40.0),
+        },
+        Convergence::UnitVector {
+            gain: SVector::repeat(40.0),
+        },
+    ];
+    let cast = |c: &Convergence<3>| -> Convergence<3, f32> {
+        match *c {
+            Convergence::Linear { rho } => Convergence::Linear { rho: f32::of(rho) },
+            Convergence::LinearPlusSign { rho, rho1 } => Convergence::LinearPlusSign {
+                rho: f32::of(rho),
+                rho1: f32::of(rho1),
+            },
+            Convergence::Power { rho, eta } => Convergence::Power {
+                rho: f32::of(rho),
+                eta: f32::of(eta),
+            },
+            Convergence::Relay { gain } => Convergence::Relay {
+                gain: gain.map(f32::of),
+            },
+            Convergence::UnitVector { gain } => Convergence::UnitVector {
+                gain: gain.map(f32::of),
+            },
+        }
+    };
+    let goal = SetPoint::new(SVector::from([0.3, 0.2, 0.9]));
+    let mut worst = 0.0_f64;
+    for law in &laws {
+        for kind in [
+            Discretization::ExplicitStep,
+            Discretization::ZeroOrderHold,
+            Discretization::FilteredDifference,
+        ] {
+            for limit in [None, Some(30.0)] {
+                let mut c64 = ConfigurationController::new(&m64, goal, task(*law, kind, limit));
+                let mut c32 =
+                    ConfigurationController::new(&m32, goal, task(cast(law), kind, limit));
+                let mut rng = Rng::new(0x5c);
+                for k in 0..50 {
+                    let t = 1e-3 * f64::from(k);
+                    // A path near the start (continuous enough for the observer).
+                    let q = on_grid(
+                        SVector::from([0.0, 0.3, 0.8]) * (1.0 - t) + rng.svector(-1e-3, 1e-3),
+                    );
+                    let qd = on_grid(SVector::from([0.5, -0.2, 0.1]) + rng.svector(-1e-2, 1e-2));
+                    let a = c32.torque(t, &q, &qd).unwrap();
+                    let b = c64.torque(t, &q, &qd).unwrap();
+                    let scale = m64.gravity(&q).amax().max(1.0);
+                    let err = relative(&a, &b, scale);
+                    worst = worst.max(err);
+                    assert!(
+                        err < 1e-4,
+                        "{law:?} {kind:?} {limit:?} sample {k}: {a} vs {b}"
+                    );
+                    assert_eq!(c32.task.last().torque.map(Real::wide), a);
+                }
+            }
+        }
+    }
+    eprintln!("yasukawa configuration task: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+}

@@ -16,22 +16,23 @@ use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::{log_vector, InvalidGain};
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// Quantities of the last step of a task, for logging.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskStep<const N: usize, const M: usize> {
+pub struct TaskStep<const N: usize, const M: usize, S: Real = f64> {
     /// The sliding variable `σ`.
-    pub sigma: SVector<f64, M>,
+    pub sigma: SVector<S, M>,
     /// The estimate `f̂_eq` used in this step.
-    pub estimate: SVector<f64, M>,
+    pub estimate: SVector<S, M>,
     /// The task force `f` (after limits).
-    pub force: SVector<f64, M>,
+    pub force: SVector<S, M>,
     /// The joint torque.
-    pub torque: SVector<f64, N>,
+    pub torque: SVector<S, N>,
 }
 
-impl<const N: usize, const M: usize> Default for TaskStep<N, M> {
+impl<const N: usize, const M: usize, S: Real> Default for TaskStep<N, M, S> {
     fn default() -> Self {
         Self {
             sigma: SVector::zeros(),
@@ -42,7 +43,7 @@ impl<const N: usize, const M: usize> Default for TaskStep<N, M> {
     }
 }
 
-impl<const N: usize, const M: usize> TaskStep<N, M> {
+impl<const N: usize, const M: usize, S: Real> TaskStep<N, M, S> {
     /// Logs `sigma1…`, `ueq1…` (the estimate) and `f1…`.
     pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         log_vector(sink, "sigma", &self.sigma);
@@ -66,27 +67,27 @@ impl<const N: usize, const M: usize> TaskStep<N, M> {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ConfigurationTask<const N: usize> {
+pub struct ConfigurationTask<const N: usize, S: Real = f64> {
     /// `C_q = diag(c)` of the manifold (1/s, positive).
-    c: SVector<f64, N>,
+    c: SVector<S, N>,
     /// The control law (20).
-    pub law: SlidingLaw<N>,
+    pub law: SlidingLaw<N, S>,
     /// The observer (6) on `Γ = A_n⁻¹`.
-    pub observer: Observer<N>,
-    last: TaskStep<N, N>,
+    pub observer: Observer<N, S>,
+    last: TaskStep<N, N, S>,
 }
 
-impl<const N: usize> ConfigurationTask<N> {
+impl<const N: usize, S: Real> ConfigurationTask<N, S> {
     /// A task with manifold slopes `c`, law and observer.
     ///
     /// # Errors
     /// [`InvalidGain`] if some `cᵢ` is not finite and positive.
     pub fn new(
-        c: SVector<f64, N>,
-        law: SlidingLaw<N>,
-        observer: Observer<N>,
+        c: SVector<S, N>,
+        law: SlidingLaw<N, S>,
+        observer: Observer<N, S>,
     ) -> Result<Self, InvalidGain> {
-        if !c.iter().all(|x| x.is_finite() && *x > 0.0) {
+        if !c.iter().all(|x| x.is_finite() && *x > S::zero()) {
             return Err(InvalidGain("manifold slopes C must be finite and positive"));
         }
         Ok(Self {
@@ -99,23 +100,19 @@ impl<const N: usize> ConfigurationTask<N> {
 
     /// The manifold slopes `C_q`.
     #[must_use]
-    pub fn slopes(&self) -> &SVector<f64, N> {
+    pub fn slopes(&self) -> &SVector<S, N> {
         &self.c
     }
 
     /// The quantities of the last step.
     #[must_use]
-    pub fn last(&self) -> &TaskStep<N, N> {
+    pub fn last(&self) -> &TaskStep<N, N, S> {
         &self.last
     }
 
     /// `σ_q = ė + C_q e`.
     #[must_use]
-    pub fn sliding_variable(
-        &self,
-        e: &SVector<f64, N>,
-        e_dot: &SVector<f64, N>,
-    ) -> SVector<f64, N> {
+    pub fn sliding_variable(&self, e: &SVector<S, N>, e_dot: &SVector<S, N>) -> SVector<S, N> {
         e_dot + self.c.component_mul(e)
     }
 
@@ -129,10 +126,10 @@ impl<const N: usize> ConfigurationTask<N> {
     pub fn step(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        e: &SVector<f64, N>,
-        e_dot: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        e: &SVector<S, N>,
+        e_dot: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
         check::joints("joint error e", e)?;
         check::joints("joint error rate ė", e_dot)?;
         check::matrix("nominal inertia A_n", a_n)?;

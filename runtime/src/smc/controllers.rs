@@ -16,6 +16,7 @@ use crate::control::operational::TaskReference;
 use crate::control::{check, ControlError, Controller};
 use crate::math::sqrt;
 use crate::model::{CoriolisMatrix, Dynamics};
+use crate::real::Real;
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
@@ -65,22 +66,22 @@ impl SampleClock {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct ConfigurationController<'a, const N: usize, Mdl, T> {
+pub struct ConfigurationController<'a, const N: usize, Mdl, T, S: Real = f64> {
     /// The nominal model (`A_n` only).
     pub model: &'a Mdl,
     /// `q_ref(t)`.
     pub trajectory: T,
     /// The task with its observer.
-    pub task: ConfigurationTask<N>,
+    pub task: ConfigurationTask<N, S>,
     clock: SampleClock,
-    e: SVector<f64, N>,
+    e: SVector<S, N>,
 }
 
-impl<'a, const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>>
-    ConfigurationController<'a, N, Mdl, T>
+impl<'a, const N: usize, S: Real, Mdl: Dynamics<N, S>, T: Trajectory<N>>
+    ConfigurationController<'a, N, Mdl, T, S>
 {
     /// A controller for `task` on `model` tracking `trajectory`.
-    pub fn new(model: &'a Mdl, trajectory: T, task: ConfigurationTask<N>) -> Self {
+    pub fn new(model: &'a Mdl, trajectory: T, task: ConfigurationTask<N, S>) -> Self {
         Self {
             model,
             trajectory,
@@ -92,13 +93,15 @@ impl<'a, const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>>
 
     /// The last joint error `q − q_ref`.
     #[must_use]
-    pub fn error(&self) -> &SVector<f64, N> {
+    pub fn error(&self) -> &SVector<S, N> {
         &self.e
     }
 }
 
-impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
-    for ConfigurationController<'_, N, Mdl, T>
+/// The `f64` boundary: `q`, `q̇` and the reference rounded to `S`, the torque widened (all the
+/// identity for `f64`); the sample time stays `f64`.
+impl<const N: usize, S: Real, Mdl: Dynamics<N, S>, T: Trajectory<N>> Controller<N>
+    for ConfigurationController<'_, N, Mdl, T, S>
 {
     fn torque(
         &mut self,
@@ -106,19 +109,21 @@ impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        check::state(t, q, qd)?;
+        let (q, qd) = (q.map(S::of), qd.map(S::of));
+        check::state(t, &q, &qd)?;
         let dt = self.clock.tick(t);
-        let r = self.trajectory.sample(t);
+        let r = self.trajectory.sample(t).cast::<S>();
         let mut a_n = SMatrix::zeros();
-        self.model.mass_matrix_into(q, &mut a_n);
+        self.model.mass_matrix_into(&q, &mut a_n);
         self.e = q - r.q;
-        self.task.step(dt, &a_n, &self.e, &(qd - r.qd))
+        let tau = self.task.step(dt, &a_n, &self.e, &(qd - r.qd))?;
+        Ok(tau.map(Real::wide))
     }
 
     /// `sigma1…`, `ueq1…`, `f1…` and `e_norm` (‖q − q_ref‖).
     fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.task.diagnostics(sink);
-        sink("e_norm", self.e.norm());
+        sink("e_norm", self.e.norm().wide());
     }
 }
 

@@ -22,8 +22,9 @@
 
 use super::InvalidGain;
 use crate::control::{check, ControlError};
-use crate::math::{powf, sign};
-use nalgebra::{SMatrix, SVector};
+use crate::math::powf;
+use crate::real::Real;
+use nalgebra::{RealField, SMatrix, SVector};
 
 /// The convergence term of the law.
 ///
@@ -39,32 +40,32 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Convergence<const M: usize> {
+pub enum Convergence<const M: usize, S: Real = f64> {
     /// `f = −K sign(σ)`, `K = diag(gain)` (no observer).
-    Relay { gain: SVector<f64, M> },
+    Relay { gain: SVector<S, M> },
     /// `f = −K σ/‖σ‖` (0 at `σ = 0`), `K = diag(gain)` (no observer).
-    UnitVector { gain: SVector<f64, M> },
+    UnitVector { gain: SVector<S, M> },
     /// `f = f̂_eq − ρΩ⁻¹σ − ρ₁Ω⁻¹ sign σ`.
-    LinearPlusSign { rho: f64, rho1: f64 },
+    LinearPlusSign { rho: S, rho1: S },
     /// `f = f̂_eq − ρΩ⁻¹‖σ‖^η sign σ` with `0 < η < 1`.
-    Power { rho: f64, eta: f64 },
+    Power { rho: S, eta: S },
     /// `f = f̂_eq − ρΩ⁻¹σ` (the discrete-time law).
-    Linear { rho: f64 },
+    Linear { rho: S },
 }
 
-impl<const M: usize> Convergence<M> {
+impl<const M: usize, S: Real> Convergence<M, S> {
     fn validate(&self) -> Result<(), InvalidGain> {
-        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let positive = |x: S| x.is_finite() && x > S::zero();
         match *self {
             Convergence::Relay { gain } | Convergence::UnitVector { gain } => {
-                if !gain.iter().all(|g| g.is_finite() && *g >= 0.0) {
+                if !gain.iter().all(|g| g.is_finite() && *g >= S::zero()) {
                     return Err(InvalidGain(
                         "switching gains must be finite and non-negative",
                     ));
                 }
             }
             Convergence::LinearPlusSign { rho, rho1 } => {
-                if !(positive(rho) && rho1.is_finite() && rho1 >= 0.0) {
+                if !(positive(rho) && rho1.is_finite() && rho1 >= S::zero()) {
                     return Err(InvalidGain("need ρ > 0 and ρ₁ ≥ 0, finite"));
                 }
             }
@@ -72,7 +73,7 @@ impl<const M: usize> Convergence<M> {
                 if !positive(rho) {
                     return Err(InvalidGain("ρ must be finite and positive"));
                 }
-                if !(eta > 0.0 && eta < 1.0) {
+                if !(eta > S::zero() && eta < S::one()) {
                     return Err(InvalidGain("the exponent η must lie in (0, 1)"));
                 }
             }
@@ -99,17 +100,17 @@ impl<const M: usize> Convergence<M> {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits<const M: usize> {
-    lower: SVector<f64, M>,
-    upper: SVector<f64, M>,
+pub struct Limits<const M: usize, S: Real = f64> {
+    lower: SVector<S, M>,
+    upper: SVector<S, M>,
 }
 
-impl<const M: usize> Limits<M> {
+impl<const M: usize, S: Real> Limits<M, S> {
     /// Bounds with `lower ≤ upper` componentwise (infinite bounds allowed, NaN not).
     ///
     /// # Errors
     /// [`InvalidGain`] if a bound is NaN or `lower > upper`.
-    pub fn new(lower: SVector<f64, M>, upper: SVector<f64, M>) -> Result<Self, InvalidGain> {
+    pub fn new(lower: SVector<S, M>, upper: SVector<S, M>) -> Result<Self, InvalidGain> {
         if (0..M).all(|i| lower[i] <= upper[i]) {
             Ok(Self { lower, upper })
         } else {
@@ -121,14 +122,15 @@ impl<const M: usize> Limits<M> {
     ///
     /// # Errors
     /// [`InvalidGain`] if some `maxᵢ` is negative or NaN.
-    pub fn symmetric(max: SVector<f64, M>) -> Result<Self, InvalidGain> {
+    pub fn symmetric(max: SVector<S, M>) -> Result<Self, InvalidGain> {
         Self::new(-max, max)
     }
 
     /// `f` clamped into the bounds.
     #[must_use]
-    pub fn clamp(&self, f: &SVector<f64, M>) -> SVector<f64, M> {
-        SVector::from_fn(|i, _| f[i].max(self.lower[i]).min(self.upper[i]))
+    pub fn clamp(&self, f: &SVector<S, M>) -> SVector<S, M> {
+        // `RealField::max`/`min` are `f64::max`/`min` for `f64` (NaN ignored, as before).
+        SVector::from_fn(|i, _| RealField::min(RealField::max(f[i], self.lower[i]), self.upper[i]))
     }
 }
 
@@ -144,17 +146,17 @@ impl<const M: usize> Limits<M> {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SlidingLaw<const M: usize> {
-    convergence: Convergence<M>,
-    limits: Option<Limits<M>>,
+pub struct SlidingLaw<const M: usize, S: Real = f64> {
+    convergence: Convergence<M, S>,
+    limits: Option<Limits<M, S>>,
 }
 
-impl<const M: usize> SlidingLaw<M> {
+impl<const M: usize, S: Real> SlidingLaw<M, S> {
     /// A law without limits.
     ///
     /// # Errors
     /// [`InvalidGain`] for gains out of range (ρ ≤ 0, η ∉ (0, 1), negative switching gains).
-    pub fn new(convergence: Convergence<M>) -> Result<Self, InvalidGain> {
+    pub fn new(convergence: Convergence<M, S>) -> Result<Self, InvalidGain> {
         convergence.validate()?;
         Ok(Self {
             convergence,
@@ -164,20 +166,20 @@ impl<const M: usize> SlidingLaw<M> {
 
     /// With actuator limits (the `sat` of (20)).
     #[must_use]
-    pub fn with_limits(mut self, limits: Limits<M>) -> Self {
+    pub fn with_limits(mut self, limits: Limits<M, S>) -> Self {
         self.limits = Some(limits);
         self
     }
 
     /// The convergence term.
     #[must_use]
-    pub fn convergence(&self) -> &Convergence<M> {
+    pub fn convergence(&self) -> &Convergence<M, S> {
         &self.convergence
     }
 
     /// The limits, if any.
     #[must_use]
-    pub fn limits(&self) -> Option<&Limits<M>> {
+    pub fn limits(&self) -> Option<&Limits<M, S>> {
         self.limits.as_ref()
     }
 
@@ -193,20 +195,23 @@ impl<const M: usize> SlidingLaw<M> {
     /// The ideal reaching rate `ρΨ(σ)` (19), so that `σ̇ = −ρΨ(σ)` when `f̂_eq = f_eq`; for the
     /// relay and unit-vector laws, which have no such form, the switching force itself.
     #[must_use]
-    pub fn reaching(&self, sigma: &SVector<f64, M>) -> SVector<f64, M> {
-        let signs = sigma.map(sign);
+    pub fn reaching(&self, sigma: &SVector<S, M>) -> SVector<S, M> {
+        let signs = sigma.map(S::sgn);
         match self.convergence {
             Convergence::Relay { gain } => gain.component_mul(&signs),
             Convergence::UnitVector { gain } => {
                 let n = sigma.norm();
-                if n > 0.0 {
+                if n > S::zero() {
                     gain.component_mul(sigma) / n
                 } else {
                     SVector::zeros()
                 }
             }
             Convergence::LinearPlusSign { rho, rho1 } => sigma * rho + signs * rho1,
-            Convergence::Power { rho, eta } => signs * (rho * powf(sigma.norm(), eta)),
+            // In `f64`, rounded once (`Real` has no power function yet).
+            Convergence::Power { rho, eta } => {
+                signs * (rho * S::of(powf(sigma.norm().wide(), eta.wide())))
+            }
             Convergence::Linear { rho } => sigma * rho,
         }
     }
@@ -218,10 +223,10 @@ impl<const M: usize> SlidingLaw<M> {
     /// [`ControlError::NonFiniteValue`] for non-finite inputs or output.
     pub fn force(
         &self,
-        f_eq_hat: &SVector<f64, M>,
-        sigma: &SVector<f64, M>,
-        inertia: &SMatrix<f64, M, M>,
-    ) -> Result<SVector<f64, M>, ControlError> {
+        f_eq_hat: &SVector<S, M>,
+        sigma: &SVector<S, M>,
+        inertia: &SMatrix<S, M, M>,
+    ) -> Result<SVector<S, M>, ControlError> {
         check::rows("sliding variable σ", sigma)?;
         check::rows("equivalent-force estimate f̂_eq", f_eq_hat)?;
         check::matrix("task inertia", inertia)?;

@@ -33,6 +33,7 @@
 use super::InvalidGain;
 use crate::control::{check, ControlError};
 use crate::math::exp;
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// How [`Observer::update`] advances the observer between samples.
@@ -55,24 +56,24 @@ pub enum Discretization {
 
 /// `ξ̇ = −Lξ + L(u + LΓ⁻¹σ)` of the continuous observer (6), for a caller-side integrator.
 #[must_use]
-pub fn rate<const M: usize>(
-    l: &SVector<f64, M>,
-    xi: &SVector<f64, M>,
-    u: &SVector<f64, M>,
-    sigma: &SVector<f64, M>,
-    gamma_inv: &SMatrix<f64, M, M>,
-) -> SVector<f64, M> {
+pub fn rate<const M: usize, S: Real>(
+    l: &SVector<S, M>,
+    xi: &SVector<S, M>,
+    u: &SVector<S, M>,
+    sigma: &SVector<S, M>,
+    gamma_inv: &SMatrix<S, M, M>,
+) -> SVector<S, M> {
     l.component_mul(&(u + l.component_mul(&(gamma_inv * sigma)) - xi))
 }
 
 /// `û_eq = ξ − LΓ⁻¹σ` of the continuous observer (6).
 #[must_use]
-pub fn output<const M: usize>(
-    l: &SVector<f64, M>,
-    xi: &SVector<f64, M>,
-    sigma: &SVector<f64, M>,
-    gamma_inv: &SMatrix<f64, M, M>,
-) -> SVector<f64, M> {
+pub fn output<const M: usize, S: Real>(
+    l: &SVector<S, M>,
+    xi: &SVector<S, M>,
+    sigma: &SVector<S, M>,
+    gamma_inv: &SMatrix<S, M, M>,
+) -> SVector<S, M> {
     xi - l.component_mul(&(gamma_inv * sigma))
 }
 
@@ -92,35 +93,36 @@ pub fn output<const M: usize>(
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Observer<const M: usize> {
-    l: SVector<f64, M>,
+pub struct Observer<const M: usize, S: Real = f64> {
+    l: SVector<S, M>,
     kind: Discretization,
-    initial: SVector<f64, M>,
+    initial: SVector<S, M>,
     started: bool,
     /// ξ_k (explicit step, ZOH).
-    xi: SVector<f64, M>,
+    xi: SVector<S, M>,
     /// Current sample k: û_k, σ_k, `LΓ_k⁻¹σ_k` and u_k.
-    estimate: SVector<f64, M>,
-    sigma: SVector<f64, M>,
-    drive: SVector<f64, M>,
-    u: SVector<f64, M>,
+    estimate: SVector<S, M>,
+    sigma: SVector<S, M>,
+    drive: SVector<S, M>,
+    u: SVector<S, M>,
     /// Previous sample k − 1 (filtered difference) and the interval between them.
     has_prev: bool,
-    prev_estimate: SVector<f64, M>,
-    prev_sigma: SVector<f64, M>,
-    prev_u: SVector<f64, M>,
+    prev_estimate: SVector<S, M>,
+    prev_sigma: SVector<S, M>,
+    prev_u: SVector<S, M>,
     dt: f64,
-    /// `e^{−L dt}` for the cached `dt`.
-    decay: SVector<f64, M>,
+    /// `e^{−L dt}` for the cached `dt` (computed in `f64` from the `f64` sample time and
+    /// rounded once: it changes only with `dt`).
+    decay: SVector<S, M>,
 }
 
-impl<const M: usize> Observer<M> {
+impl<const M: usize, S: Real> Observer<M, S> {
     /// An observer with bandwidths `l` (rad/s, all finite and positive), estimate 0 at start.
     ///
     /// # Errors
     /// [`InvalidGain`] if some `lᵢ` is not finite and positive.
-    pub fn new(l: SVector<f64, M>, kind: Discretization) -> Result<Self, InvalidGain> {
-        if !l.iter().all(|x| x.is_finite() && *x > 0.0) {
+    pub fn new(l: SVector<S, M>, kind: Discretization) -> Result<Self, InvalidGain> {
+        if !l.iter().all(|x| x.is_finite() && *x > S::zero()) {
             return Err(InvalidGain(
                 "observer bandwidths must be finite and positive",
             ));
@@ -140,13 +142,13 @@ impl<const M: usize> Observer<M> {
             prev_sigma: SVector::zeros(),
             prev_u: SVector::zeros(),
             dt: 0.0,
-            decay: SVector::repeat(1.0),
+            decay: SVector::repeat(S::one()),
         })
     }
 
     /// Starts from the estimate `u0` instead of 0 (e.g. nominal gravity).
     #[must_use]
-    pub fn with_initial_estimate(mut self, u0: SVector<f64, M>) -> Self {
+    pub fn with_initial_estimate(mut self, u0: SVector<S, M>) -> Self {
         self.initial = u0;
         self.reset();
         self
@@ -162,7 +164,7 @@ impl<const M: usize> Observer<M> {
 
     /// The bandwidths `lᵢ`.
     #[must_use]
-    pub fn bandwidth(&self) -> &SVector<f64, M> {
+    pub fn bandwidth(&self) -> &SVector<S, M> {
         &self.l
     }
 
@@ -174,7 +176,7 @@ impl<const M: usize> Observer<M> {
 
     /// The estimate `û_eq` of the current sample.
     #[must_use]
-    pub fn estimate(&self) -> &SVector<f64, M> {
+    pub fn estimate(&self) -> &SVector<S, M> {
         &self.estimate
     }
 
@@ -191,11 +193,11 @@ impl<const M: usize> Observer<M> {
     pub fn update(
         &mut self,
         dt: f64,
-        sigma: &SVector<f64, M>,
-        gamma_inv: &SMatrix<f64, M, M>,
-    ) -> Result<SVector<f64, M>, ControlError> {
-        let unstable =
-            self.kind == Discretization::ExplicitStep && self.l.iter().any(|l| l * dt >= 2.0);
+        sigma: &SVector<S, M>,
+        gamma_inv: &SMatrix<S, M, M>,
+    ) -> Result<SVector<S, M>, ControlError> {
+        let unstable = self.kind == Discretization::ExplicitStep
+            && self.l.iter().any(|l| l.wide() * dt >= 2.0);
         if !(dt.is_finite() && dt >= 0.0) || unstable {
             return Err(ControlError::InvalidStep { dt });
         }
@@ -214,16 +216,16 @@ impl<const M: usize> Observer<M> {
         if dt > 0.0 {
             if dt != self.dt {
                 self.dt = dt;
-                self.decay = self.l.map(|l| exp(-l * dt));
+                self.decay = self.l.map(|l| S::of(exp(-l.wide() * dt)));
             }
             let held = self.u + self.drive;
             match self.kind {
                 Discretization::ExplicitStep => {
-                    self.xi += self.l.component_mul(&(held - self.xi)) * dt;
+                    self.xi += self.l.component_mul(&(held - self.xi)) * S::of(dt);
                 }
                 Discretization::ZeroOrderHold => {
                     self.xi = self.decay.component_mul(&self.xi)
-                        + (SVector::repeat(1.0) - self.decay).component_mul(&held);
+                        + (SVector::repeat(S::one()) - self.decay).component_mul(&held);
                 }
                 Discretization::FilteredDifference => {}
             }
@@ -237,9 +239,10 @@ impl<const M: usize> Observer<M> {
         let estimate = match self.kind {
             Discretization::ExplicitStep | Discretization::ZeroOrderHold => self.xi - drive,
             Discretization::FilteredDifference if self.has_prev => {
-                let differenced = self.prev_u - gamma_inv * (sigma - self.prev_sigma) / self.dt;
+                let differenced =
+                    self.prev_u - gamma_inv * (sigma - self.prev_sigma) / S::of(self.dt);
                 self.decay.component_mul(&self.prev_estimate)
-                    + (SVector::repeat(1.0) - self.decay).component_mul(&differenced)
+                    + (SVector::repeat(S::one()) - self.decay).component_mul(&differenced)
             }
             Discretization::FilteredDifference => self.estimate,
         };
@@ -255,7 +258,7 @@ impl<const M: usize> Observer<M> {
     ///
     /// # Errors
     /// [`ControlError::NonFiniteValue`] for a non-finite input (the stored input is unchanged).
-    pub fn apply(&mut self, u: &SVector<f64, M>) -> Result<(), ControlError> {
+    pub fn apply(&mut self, u: &SVector<S, M>) -> Result<(), ControlError> {
         check::rows("observer input u", u)?;
         self.u = *u;
         Ok(())
