@@ -721,3 +721,53 @@ fn configuration_task_in_f32_matches_f64_on_yasukawa() {
     eprintln!("yasukawa configuration task: worst relative difference f32 vs f64 {worst:e}");
     assert!(worst > 0.0);
 }
+
+/// The operational-space observer task of `smc` with a null-space posture in `f32` on the
+/// Yasukawa tool position: the same torques as in `f64` over a sequence of samples (the
+/// projection's LDLᵀ inverses and the posture's bias terms in `f32`).
+#[test]
+fn operational_task_in_f32_matches_f64_on_yasukawa() {
+    use iqv_models::yasukawa::Yasukawa;
+    use iqv_runtime::smc::{
+        Convergence, Discretization, Observer, OperationalController, OperationalTask, Posture,
+        SlidingLaw,
+    };
+    fn task<S: Real>() -> OperationalTask<3, 3, S> {
+        OperationalTask::new(
+            SVector::repeat(S::of(10.0)),
+            SlidingLaw::new(Convergence::Linear { rho: S::of(25.0) }).unwrap(),
+            Observer::new(SVector::repeat(S::of(200.0)), Discretization::ZeroOrderHold).unwrap(),
+        )
+        .unwrap()
+    }
+    let (m64, m32) = (Yasukawa::default(), Single(Yasukawa::default()));
+    let (map64, map32) = (m64.position(), SingleMap(m64.position()));
+    let q0 = on_grid(SVector::from([0.0, 0.3, 0.8]));
+    let goal = map64.value(&q0) + SVector::from([0.05, 0.0, 0.0]);
+    let gains = (SVector::repeat(25.0), SVector::repeat(10.0));
+    let p64 = Posture::new(SetPoint::new(q0), gains.0, gains.1).unwrap();
+    let p32 = Posture::new(
+        SetPoint::new(q0),
+        gains.0.map(f32::of),
+        gains.1.map(f32::of),
+    )
+    .unwrap();
+    let line = Direct(SetPoint::new(goal));
+    let mut c64 = OperationalController::new(&m64, map64, line, p64, task());
+    let mut c32 = OperationalController::new(&m32, map32, Rounded(line), p32, task());
+    let mut rng = Rng::new(0x0b5);
+    let mut worst = 0.0_f64;
+    for k in 0..50 {
+        let t = 1e-3 * f64::from(k);
+        let q = on_grid(q0 + rng.svector(-1e-3, 1e-3));
+        let qd = on_grid(rng.svector(-1e-2, 1e-2));
+        let a = c32.torque(t, &q, &qd).unwrap();
+        let b = c64.torque(t, &q, &qd).unwrap();
+        let err = relative(&a, &b, m64.gravity(&q).amax().max(1.0));
+        worst = worst.max(err);
+        assert!(err < 1e-4, "sample {k}: {a} vs {b} ({err:e})");
+    }
+    eprintln!("yasukawa operational task: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+    assert!(c32.task.null_space_leak() < 1e-4);
+}

@@ -2,17 +2,18 @@
 //! closures of [`crate::constrained`] (the same `Φ_q`, `Φ̇_q q̇` and projector code serves both).
 
 use crate::kinematics::TaskMap;
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// A holonomic task constraint of an `N`-DOF model.
-pub trait TaskConstraint<const N: usize, const P: usize> {
+pub trait TaskConstraint<const N: usize, const P: usize, S: Real = f64> {
     /// `φ(q)`.
-    fn value(&self, q: &SVector<f64, N>) -> SVector<f64, P>;
+    fn value(&self, q: &SVector<S, N>) -> SVector<S, P>;
     /// `Φ_q = ∂φ/∂q`.
-    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, P, N>;
+    fn jacobian(&self, q: &SVector<S, N>) -> SMatrix<S, P, N>;
     /// `Φ̇_q q̇` (so `φ̈ = Φ_q q̈ + Φ̇_q q̇`); the control does not need it (it is part of the
     /// estimated equivalent control), but a feedforward or a check of the estimate does.
-    fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, P>;
+    fn bias(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, P>;
 }
 
 /// `φ(q) = S (x(q) ⊖ x₀)` for a generated task map `x(q) ∈ ℝᴹ` (`⊖` is
@@ -38,27 +39,27 @@ pub trait TaskConstraint<const N: usize, const P: usize> {
 /// assert!(line.value(&q).amax() < 1e-12);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AffineTaskConstraint<F, const M: usize, const P: usize> {
+pub struct AffineTaskConstraint<F, const M: usize, const P: usize, S: Real = f64> {
     /// The task map.
     pub map: F,
     /// `S`.
-    pub selection: SMatrix<f64, P, M>,
+    pub selection: SMatrix<S, P, M>,
     /// `x₀`.
-    pub origin: SVector<f64, M>,
+    pub origin: SVector<S, M>,
 }
 
-impl<const N: usize, const M: usize, const P: usize, F: TaskMap<N, M>> TaskConstraint<N, P>
-    for AffineTaskConstraint<F, M, P>
+impl<const N: usize, const M: usize, const P: usize, S: Real, F: TaskMap<N, M, S>>
+    TaskConstraint<N, P, S> for AffineTaskConstraint<F, M, P, S>
 {
-    fn value(&self, q: &SVector<f64, N>) -> SVector<f64, P> {
+    fn value(&self, q: &SVector<S, N>) -> SVector<S, P> {
         self.selection * self.map.difference(&self.map.value(q), &self.origin)
     }
 
-    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, P, N> {
+    fn jacobian(&self, q: &SVector<S, N>) -> SMatrix<S, P, N> {
         self.selection * self.map.jacobian(q)
     }
 
-    fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, P> {
+    fn bias(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, P> {
         self.selection * self.map.jacobian_dot_qd(q, qd)
     }
 }

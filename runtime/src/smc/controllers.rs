@@ -154,7 +154,7 @@ impl<const N: usize, S: Real, Mdl: Dynamics<N, S>, T: Trajectory<N>> Controller<
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, T> {
+pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, T, S: Real = f64> {
     /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
     pub model: &'a Mdl,
     /// The task map `x(q)`.
@@ -162,18 +162,19 @@ pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, 
     /// `x_ref(t)`.
     pub reference: R,
     /// The null-space posture `τ₀`.
-    pub posture: Posture<N, T>,
+    pub posture: Posture<N, T, S>,
     /// The task with its observer.
-    pub task: OperationalTask<N, M>,
+    pub task: OperationalTask<N, M, S>,
     clock: SampleClock,
-    e: SVector<f64, M>,
+    e: SVector<S, M>,
 }
 
-impl<'a, const N: usize, const M: usize, Mdl, F, R, T> OperationalController<'a, N, M, Mdl, F, R, T>
+impl<'a, const N: usize, const M: usize, Mdl, F, R, T, S: Real>
+    OperationalController<'a, N, M, Mdl, F, R, T, S>
 where
-    Mdl: Dynamics<N>,
-    F: crate::kinematics::TaskMap<N, M>,
-    R: TaskReference<M>,
+    Mdl: Dynamics<N, S>,
+    F: crate::kinematics::TaskMap<N, M, S>,
+    R: TaskReference<M, S>,
     T: Trajectory<N>,
 {
     /// A controller for `task` on `model` and `map` tracking `reference`, with `posture`.
@@ -181,8 +182,8 @@ where
         model: &'a Mdl,
         map: F,
         reference: R,
-        posture: Posture<N, T>,
-        task: OperationalTask<N, M>,
+        posture: Posture<N, T, S>,
+        task: OperationalTask<N, M, S>,
     ) -> Self {
         Self {
             model,
@@ -198,17 +199,18 @@ where
     /// The last task error `x ⊖ x_ref` ([`crate::kinematics::TaskMap::difference`]: `x − x_ref`
     /// except on `orientation` rows, which hold `log(R R_refᵀ)`).
     #[must_use]
-    pub fn error(&self) -> &SVector<f64, M> {
+    pub fn error(&self) -> &SVector<S, M> {
         &self.e
     }
 }
 
-impl<const N: usize, const M: usize, Mdl, F, R, T> Controller<N>
-    for OperationalController<'_, N, M, Mdl, F, R, T>
+/// The `f64` boundary, as for [`ConfigurationController`].
+impl<const N: usize, const M: usize, Mdl, F, R, T, S: Real> Controller<N>
+    for OperationalController<'_, N, M, Mdl, F, R, T, S>
 where
-    Mdl: Dynamics<N> + CoriolisMatrix<N>,
-    F: crate::kinematics::TaskMap<N, M>,
-    R: TaskReference<M>,
+    Mdl: Dynamics<N, S> + CoriolisMatrix<N, S>,
+    F: crate::kinematics::TaskMap<N, M, S>,
+    R: TaskReference<M, S>,
     T: Trajectory<N>,
 {
     fn torque(
@@ -217,6 +219,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
+        let (q, qd) = (&q.map(S::of), &qd.map(S::of));
         check::state(t, q, qd)?;
         let dt = self.clock.tick(t);
         let r = self.reference.task_reference(t);
@@ -224,14 +227,15 @@ where
         let j = self.map.jacobian(q);
         self.e = self.map.difference(&self.map.value(q), &r.q);
         let e_dot = j * qd - r.qd;
-        Ok(self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0)
+        let tau = self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0;
+        Ok(tau.map(Real::wide))
     }
 
     /// `sigma1…`, `ueq1…`, `f1…`, `null_leak`, `ex1…` (x − x_ref) and `ex_norm`.
     fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.task.diagnostics(sink);
         log_vector(sink, "ex", &self.e);
-        sink("ex_norm", sqrt(self.e.norm_squared()));
+        sink("ex_norm", sqrt(self.e.norm_squared().wide()));
     }
 }
 
@@ -263,31 +267,32 @@ where
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct ConstraintController<'a, const N: usize, const P: usize, Mdl, Cst, T> {
+pub struct ConstraintController<'a, const N: usize, const P: usize, Mdl, Cst, T, S: Real = f64> {
     /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
     pub model: &'a Mdl,
     /// `φ(q)`.
     pub constraint: Cst,
     /// The null-space posture `τ₀`.
-    pub posture: Posture<N, T>,
+    pub posture: Posture<N, T, S>,
     /// The task with its observer.
-    pub task: ConstraintTask<N, P>,
+    pub task: ConstraintTask<N, P, S>,
     clock: SampleClock,
-    phi: SVector<f64, P>,
+    phi: SVector<S, P>,
 }
 
-impl<'a, const N: usize, const P: usize, Mdl, Cst, T> ConstraintController<'a, N, P, Mdl, Cst, T>
+impl<'a, const N: usize, const P: usize, Mdl, Cst, T, S: Real>
+    ConstraintController<'a, N, P, Mdl, Cst, T, S>
 where
-    Mdl: Dynamics<N>,
-    Cst: TaskConstraint<N, P>,
+    Mdl: Dynamics<N, S>,
+    Cst: TaskConstraint<N, P, S>,
     T: Trajectory<N>,
 {
     /// A controller holding `constraint` with `task` on `model`, with `posture`.
     pub fn new(
         model: &'a Mdl,
         constraint: Cst,
-        posture: Posture<N, T>,
-        task: ConstraintTask<N, P>,
+        posture: Posture<N, T, S>,
+        task: ConstraintTask<N, P, S>,
     ) -> Self {
         Self {
             model,
@@ -301,16 +306,17 @@ where
 
     /// The last constraint value `φ(q)`.
     #[must_use]
-    pub fn residual(&self) -> &SVector<f64, P> {
+    pub fn residual(&self) -> &SVector<S, P> {
         &self.phi
     }
 }
 
-impl<const N: usize, const P: usize, Mdl, Cst, T> Controller<N>
-    for ConstraintController<'_, N, P, Mdl, Cst, T>
+/// The `f64` boundary, as for [`ConfigurationController`].
+impl<const N: usize, const P: usize, Mdl, Cst, T, S: Real> Controller<N>
+    for ConstraintController<'_, N, P, Mdl, Cst, T, S>
 where
-    Mdl: Dynamics<N> + CoriolisMatrix<N>,
-    Cst: TaskConstraint<N, P>,
+    Mdl: Dynamics<N, S> + CoriolisMatrix<N, S>,
+    Cst: TaskConstraint<N, P, S>,
     T: Trajectory<N>,
 {
     fn torque(
@@ -319,15 +325,17 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
+        let (q, qd) = (&q.map(S::of), &qd.map(S::of));
         check::state(t, q, qd)?;
         let dt = self.clock.tick(t);
         let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
         let jac = self.constraint.jacobian(q);
         self.phi = self.constraint.value(q);
-        Ok(self
+        let tau = self
             .task
             .step(dt, &a_n, &jac, &self.phi, &(jac * qd), &tau0)?
-            .0)
+            .0;
+        Ok(tau.map(Real::wide))
     }
 
     /// `sigma1…`, `ueq1…`, `f1…`, `null_leak` and `phi1…`.

@@ -15,6 +15,7 @@
 
 use super::InvalidGain;
 use crate::model::{CoriolisMatrix, Dynamics};
+use crate::real::Real;
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
@@ -32,29 +33,25 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Posture<const N: usize, T> {
+pub struct Posture<const N: usize, T, S: Real = f64> {
     /// The desired joint motion `q_d(t)`.
     pub trajectory: T,
-    kp: SVector<f64, N>,
-    kd: SVector<f64, N>,
+    kp: SVector<S, N>,
+    kd: SVector<S, N>,
     /// Add the nominal `C q̇ + G` (default on).
     pub bias_compensation: bool,
 }
 
-impl<const N: usize, T: Trajectory<N>> Posture<N, T> {
+impl<const N: usize, T: Trajectory<N>, S: Real> Posture<N, T, S> {
     /// A posture PD with stiffness `kp` (1/s²) and damping `kd` (1/s), both non-negative.
     ///
     /// # Errors
     /// [`InvalidGain`] for negative or non-finite gains.
-    pub fn new(
-        trajectory: T,
-        kp: SVector<f64, N>,
-        kd: SVector<f64, N>,
-    ) -> Result<Self, InvalidGain> {
+    pub fn new(trajectory: T, kp: SVector<S, N>, kd: SVector<S, N>) -> Result<Self, InvalidGain> {
         if !kp
             .iter()
             .chain(kd.iter())
-            .all(|x| x.is_finite() && *x >= 0.0)
+            .all(|x| x.is_finite() && *x >= S::zero())
         {
             return Err(InvalidGain("posture gains must be finite and non-negative"));
         }
@@ -72,12 +69,12 @@ impl<const N: usize, T: Trajectory<N>> Posture<N, T> {
     pub fn torque_with(
         &self,
         t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        a_n: &SMatrix<f64, N, N>,
-        bias: &SVector<f64, N>,
-    ) -> SVector<f64, N> {
-        let r = self.trajectory.sample(t);
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        a_n: &SMatrix<S, N, N>,
+        bias: &SVector<S, N>,
+    ) -> SVector<S, N> {
+        let r = self.trajectory.sample(t).cast::<S>();
         let a0 = r.qdd + self.kp.component_mul(&(r.q - q)) + self.kd.component_mul(&(r.qd - qd));
         let mut tau0 = a_n * a0;
         if self.bias_compensation {
@@ -87,13 +84,13 @@ impl<const N: usize, T: Trajectory<N>> Posture<N, T> {
     }
 
     /// `τ₀` with `A_n`, `C q̇` and `G` from the nominal `model`; returns `(τ₀, A_n)`.
-    pub fn torque<Mdl: Dynamics<N> + CoriolisMatrix<N> + ?Sized>(
+    pub fn torque<Mdl: Dynamics<N, S> + CoriolisMatrix<N, S> + ?Sized>(
         &self,
         model: &Mdl,
         t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+    ) -> (SVector<S, N>, SMatrix<S, N, N>) {
         let mut a_n = SMatrix::zeros();
         let mut bias = SVector::zeros();
         if self.bias_compensation {

@@ -28,6 +28,7 @@ use super::observer::Observer;
 use super::projector::{inertia_inverse, project_with_inverse, Projection};
 use super::InvalidGain;
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// A sliding-mode task on an `M`-dimensional task coordinate of an `N`-DOF model, owning its
@@ -47,32 +48,32 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ProjectedTask<const N: usize, const M: usize> {
-    c: SVector<f64, M>,
+pub struct ProjectedTask<const N: usize, const M: usize, S: Real = f64> {
+    c: SVector<S, M>,
     /// The control law (20).
-    pub law: SlidingLaw<M>,
+    pub law: SlidingLaw<M, S>,
     /// The observer (6) on `Γ = Ω`.
-    pub observer: Observer<M>,
-    last: TaskStep<N, M>,
-    null_leak: f64,
+    pub observer: Observer<M, S>,
+    last: TaskStep<N, M, S>,
+    null_leak: S,
 }
 
 /// The constraint task (22)–(23): `e = φ`, `ė = Φ_q q̇`.
-pub type ConstraintTask<const N: usize, const P: usize> = ProjectedTask<N, P>;
+pub type ConstraintTask<const N: usize, const P: usize, S = f64> = ProjectedTask<N, P, S>;
 /// The operational task (24)–(25): `e = x − x_ref`, `ė = J q̇ − ẋ_ref`.
-pub type OperationalTask<const N: usize, const M: usize> = ProjectedTask<N, M>;
+pub type OperationalTask<const N: usize, const M: usize, S = f64> = ProjectedTask<N, M, S>;
 
-impl<const N: usize, const M: usize> ProjectedTask<N, M> {
+impl<const N: usize, const M: usize, S: Real> ProjectedTask<N, M, S> {
     /// A task with manifold slopes `c` (`C = diag(c)`), law and observer.
     ///
     /// # Errors
     /// [`InvalidGain`] if some `cᵢ` is not finite and positive.
     pub fn new(
-        c: SVector<f64, M>,
-        law: SlidingLaw<M>,
-        observer: Observer<M>,
+        c: SVector<S, M>,
+        law: SlidingLaw<M, S>,
+        observer: Observer<M, S>,
     ) -> Result<Self, InvalidGain> {
-        if !c.iter().all(|x| x.is_finite() && *x > 0.0) {
+        if !c.iter().all(|x| x.is_finite() && *x > S::zero()) {
             return Err(InvalidGain("manifold slopes C must be finite and positive"));
         }
         Ok(Self {
@@ -80,38 +81,38 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
             law,
             observer,
             last: TaskStep::default(),
-            null_leak: 0.0,
+            null_leak: S::zero(),
         })
     }
 
     /// A task used only through [`ProjectedTask::step_sigma`], where the caller forms `σ` (the
     /// slopes `C` are then unused and set to 1).
     #[must_use]
-    pub fn for_manifold(law: SlidingLaw<M>, observer: Observer<M>) -> Self {
+    pub fn for_manifold(law: SlidingLaw<M, S>, observer: Observer<M, S>) -> Self {
         Self {
-            c: SVector::repeat(1.0),
+            c: SVector::repeat(S::one()),
             law,
             observer,
             last: TaskStep::default(),
-            null_leak: 0.0,
+            null_leak: S::zero(),
         }
     }
 
     /// The manifold slopes.
     #[must_use]
-    pub fn slopes(&self) -> &SVector<f64, M> {
+    pub fn slopes(&self) -> &SVector<S, M> {
         &self.c
     }
 
     /// The quantities of the last step.
     #[must_use]
-    pub fn last(&self) -> &TaskStep<N, M> {
+    pub fn last(&self) -> &TaskStep<N, M, S> {
         &self.last
     }
 
     /// `max |Φ Γ|` of the last step (zero to rounding: `τ₀` does not reach the task).
     #[must_use]
-    pub fn null_space_leak(&self) -> f64 {
+    pub fn null_space_leak(&self) -> S {
         self.null_leak
     }
 
@@ -127,12 +128,12 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
     pub fn step(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        e: &SVector<f64, M>,
-        e_dot: &SVector<f64, M>,
-        tau0: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        e: &SVector<S, M>,
+        e_dot: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
         check::rows("task error e", e)?;
         check::rows("task error rate ė", e_dot)?;
         let sigma = e_dot + self.c.component_mul(e);
@@ -149,11 +150,11 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
     pub fn step_sigma(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        sigma: &SVector<f64, M>,
-        tau0: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        sigma: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
         self.step_sigma_inv(dt, inertia_inverse(a_n)?, jacobian, sigma, tau0)
     }
 
@@ -165,11 +166,11 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
     pub fn step_sigma_inv(
         &mut self,
         dt: f64,
-        a_inv: SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        sigma: &SVector<f64, M>,
-        tau0: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        a_inv: SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        sigma: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
         check::rows("sliding variable σ", sigma)?;
         check::joints("null-space torque τ₀", tau0)?;
         let p = project_with_inverse(a_inv, jacobian)?;
@@ -194,6 +195,6 @@ impl<const N: usize, const M: usize> ProjectedTask<N, M> {
     /// Logs `sigma1…`, `ueq1…`, `f1…` and `null_leak` (`max |Φ Γ|`) of the last step.
     pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.last.diagnostics(sink);
-        sink("null_leak", self.null_leak);
+        sink("null_leak", self.null_leak.wide());
     }
 }

@@ -15,31 +15,45 @@
 
 use crate::control::{check, ControlError, Index};
 use crate::factor::NotPositiveDefinite;
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// A pivot `d_j ≤ RANK_TOLERANCE · m_jj` of `LDLᵀ` counts as zero (the row is dependent on the
 /// earlier ones to about the square root of this, 1e-5 in angle).
+/// In another scalar the test uses the larger of this and the scalar's own
+/// [`Real::RANK_TOL`] (`f32`: 1e-4).
 pub const RANK_TOLERANCE: f64 = 1e-10;
+
+/// [`RANK_TOLERANCE`] in scalar `S`, never below `S::RANK_TOL` (exactly 1e-10 for `f64`).
+fn rank_tolerance<S: Real>() -> S {
+    let tol = S::of(RANK_TOLERANCE);
+    if tol > S::RANK_TOL {
+        tol
+    } else {
+        S::RANK_TOL
+    }
+}
 
 /// The task-space quantities of (23)/(25) at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Projection<const N: usize, const P: usize> {
+pub struct Projection<const N: usize, const P: usize, S: Real = f64> {
     /// `A_n⁻¹`.
-    pub a_inv: SMatrix<f64, N, N>,
+    pub a_inv: SMatrix<S, N, N>,
     /// `Ω = Φ A_n⁻¹ Φᵀ` (the task's inverse inertia, the Γ of the observer (6)).
-    pub omega: SMatrix<f64, P, P>,
+    pub omega: SMatrix<S, P, P>,
     /// `M_φ = Ω⁻¹` (the task inertia `M_φ` or `M_n`).
-    pub inertia: SMatrix<f64, P, P>,
+    pub inertia: SMatrix<S, P, P>,
     /// `Φ^# = A_n⁻¹ Φᵀ M_φ`, the dynamically consistent generalized inverse.
-    pub inverse: SMatrix<f64, N, P>,
+    pub inverse: SMatrix<S, N, P>,
     /// `Γ = I − Φ^# Φ`.
-    pub null_space: SMatrix<f64, N, N>,
+    pub null_space: SMatrix<S, N, N>,
 }
 
 /// Why an `LDLᵀ` stopped: the pivot index and value, and whether it was negative (indefinite)
 /// or merely below the rank tolerance.
 struct BadPivot {
     index: usize,
+    /// The pivot, widened (exact).
     value: f64,
     negative: bool,
 }
@@ -57,20 +71,23 @@ impl BadPivot {
 
 /// `m⁻¹` of a symmetric matrix by `LDLᵀ` with the relative pivot test (only the lower triangle
 /// of `m` is read).
-fn ldlt_inverse<const K: usize>(m: &SMatrix<f64, K, K>) -> Result<SMatrix<f64, K, K>, BadPivot> {
-    let mut l = SMatrix::<f64, K, K>::identity();
-    let mut d = SVector::<f64, K>::zeros();
+fn ldlt_inverse<const K: usize, S: Real>(
+    m: &SMatrix<S, K, K>,
+) -> Result<SMatrix<S, K, K>, BadPivot> {
+    let tol = rank_tolerance::<S>();
+    let mut l = SMatrix::<S, K, K>::identity();
+    let mut d = SVector::<S, K>::zeros();
     for j in 0..K {
         let mut dj = m[(j, j)];
         for k in 0..j {
             dj -= l[(j, k)] * l[(j, k)] * d[k];
         }
-        let accepted = dj.is_finite() && dj > RANK_TOLERANCE * m[(j, j)].abs();
+        let accepted = dj.is_finite() && dj > tol * m[(j, j)].abs();
         if !accepted {
             return Err(BadPivot {
                 index: j,
-                value: dj,
-                negative: dj < -RANK_TOLERANCE * m[(j, j)].abs(),
+                value: dj.wide(),
+                negative: dj < -tol * m[(j, j)].abs(),
             });
         }
         d[j] = dj;
@@ -83,20 +100,20 @@ fn ldlt_inverse<const K: usize>(m: &SMatrix<f64, K, K>) -> Result<SMatrix<f64, K
         }
     }
     // L⁻¹ by forward substitution, then m⁻¹ = L⁻ᵀ D⁻¹ L⁻¹.
-    let mut li = SMatrix::<f64, K, K>::identity();
+    let mut li = SMatrix::<S, K, K>::identity();
     for c in 0..K {
         for i in c + 1..K {
-            let mut v = 0.0;
+            let mut v = S::zero();
             for k in c..i {
                 v -= l[(i, k)] * li[(k, c)];
             }
             li[(i, c)] = v;
         }
     }
-    let mut inv = SMatrix::<f64, K, K>::zeros();
+    let mut inv = SMatrix::<S, K, K>::zeros();
     for i in 0..K {
         for j in 0..=i {
-            let mut v = 0.0;
+            let mut v = S::zero();
             for k in i..K {
                 v += li[(k, i)] * li[(k, j)] / d[k];
             }
@@ -112,9 +129,9 @@ fn ldlt_inverse<const K: usize>(m: &SMatrix<f64, K, K>) -> Result<SMatrix<f64, K
 ///
 /// # Errors
 /// As above.
-pub fn inertia_inverse<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-) -> Result<SMatrix<f64, N, N>, ControlError> {
+pub fn inertia_inverse<const N: usize, S: Real>(
+    a: &SMatrix<S, N, N>,
+) -> Result<SMatrix<S, N, N>, ControlError> {
     check::matrix("nominal inertia A_n", a)?;
     ldlt_inverse(a).map_err(|p| {
         if p.negative {
@@ -133,10 +150,10 @@ pub fn inertia_inverse<const N: usize>(
 /// # Errors
 /// [`ControlError::NonFiniteValue`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] if `a`
 /// has a negative pivot; [`ControlError::Singular`] if `a` or `Φ A⁻¹ Φᵀ` is rank-deficient.
-pub fn project<const N: usize, const P: usize>(
-    a: &SMatrix<f64, N, N>,
-    phi: &SMatrix<f64, P, N>,
-) -> Result<Projection<N, P>, ControlError> {
+pub fn project<const N: usize, const P: usize, S: Real>(
+    a: &SMatrix<S, N, N>,
+    phi: &SMatrix<S, P, N>,
+) -> Result<Projection<N, P, S>, ControlError> {
     check::matrix("task Jacobian Φ", phi)?;
     project_with_inverse(inertia_inverse(a)?, phi)
 }
@@ -145,15 +162,15 @@ pub fn project<const N: usize, const P: usize>(
 ///
 /// # Errors
 /// [`ControlError::NonFiniteValue`] or [`ControlError::Singular`] as for [`project`].
-pub fn project_with_inverse<const N: usize, const P: usize>(
-    a_inv: SMatrix<f64, N, N>,
-    phi: &SMatrix<f64, P, N>,
-) -> Result<Projection<N, P>, ControlError> {
+pub fn project_with_inverse<const N: usize, const P: usize, S: Real>(
+    a_inv: SMatrix<S, N, N>,
+    phi: &SMatrix<S, P, N>,
+) -> Result<Projection<N, P, S>, ControlError> {
     check::matrix("task Jacobian Φ", phi)?;
     check::matrix("A_n⁻¹", &a_inv)?;
     let a_inv_phi_t = a_inv * phi.transpose();
     let omega = phi * a_inv_phi_t;
-    let omega = (omega + omega.transpose()) * 0.5;
+    let omega = (omega + omega.transpose()) * S::of(0.5);
     let (inertia, inverse, null_space) = complete(&omega, &a_inv_phi_t, phi)?;
     Ok(Projection {
         a_inv,
@@ -167,14 +184,14 @@ pub fn project_with_inverse<const N: usize, const P: usize>(
 /// The rest of the projection from the symmetric `Ω = Φ A⁻¹ Φᵀ` and `A⁻¹Φᵀ`, however they were
 /// formed: `M_φ = Ω⁻¹`, `Φ^# = A⁻¹Φᵀ M_φ`, `Γ = I − Φ^# Φ`.
 #[allow(clippy::type_complexity)]
-pub(crate) fn complete<const N: usize, const P: usize>(
-    omega: &SMatrix<f64, P, P>,
-    a_inv_phi_t: &SMatrix<f64, N, P>,
-    phi: &SMatrix<f64, P, N>,
-) -> Result<(SMatrix<f64, P, P>, SMatrix<f64, N, P>, SMatrix<f64, N, N>), ControlError> {
+pub(crate) fn complete<const N: usize, const P: usize, S: Real>(
+    omega: &SMatrix<S, P, P>,
+    a_inv_phi_t: &SMatrix<S, N, P>,
+    phi: &SMatrix<S, P, N>,
+) -> Result<(SMatrix<S, P, P>, SMatrix<S, N, P>, SMatrix<S, N, N>), ControlError> {
     let inertia = ldlt_inverse(omega).map_err(|p| p.singular("Φ A_n⁻¹ Φᵀ"))?;
     let inverse = a_inv_phi_t * inertia;
-    let null_space = SMatrix::<f64, N, N>::identity() - inverse * phi;
+    let null_space = SMatrix::<S, N, N>::identity() - inverse * phi;
     check::matrix("task inertia M_φ", &inertia)?;
     check::matrix("null-space projector Γ", &null_space)?;
     Ok((inertia, inverse, null_space))
