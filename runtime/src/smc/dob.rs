@@ -35,6 +35,7 @@ use super::observer::Observer;
 use super::projector::project;
 use super::InvalidGain;
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// A task-space tracking task (`M` task coordinates of an `N`-joint arm) on a disturbance
@@ -55,27 +56,27 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DobTask<const N: usize, const M: usize> {
-    c: SVector<f64, M>,
+pub struct DobTask<const N: usize, const M: usize, S: Real = f64> {
+    c: SVector<S, M>,
     /// The reaching law (its estimate input is `f̂_dis` plus the feed-forward).
-    pub law: SlidingLaw<M>,
+    pub law: SlidingLaw<M, S>,
     /// The observer, driven by the task velocity `v`: its estimate is `f̂_dis`.
-    pub observer: Observer<M>,
-    last: TaskStep<N, M>,
+    pub observer: Observer<M, S>,
+    last: TaskStep<N, M, S>,
 }
 
-impl<const N: usize, const M: usize> DobTask<N, M> {
+impl<const N: usize, const M: usize, S: Real> DobTask<N, M, S> {
     /// A task with manifold slopes `c`, law and observer.
     ///
     /// # Errors
     /// [`InvalidGain`] if some `cᵢ` is not finite and positive, or if the law is a relay or
     /// unit-vector law (those ignore any estimate, so a disturbance observer has no role).
     pub fn new(
-        c: SVector<f64, M>,
-        law: SlidingLaw<M>,
-        observer: Observer<M>,
+        c: SVector<S, M>,
+        law: SlidingLaw<M, S>,
+        observer: Observer<M, S>,
     ) -> Result<Self, InvalidGain> {
-        if !c.iter().all(|x| x.is_finite() && *x > 0.0) {
+        if !c.iter().all(|x| x.is_finite() && *x > S::zero()) {
             return Err(InvalidGain("manifold slopes C must be finite and positive"));
         }
         if !law.uses_observer() {
@@ -93,7 +94,7 @@ impl<const N: usize, const M: usize> DobTask<N, M> {
 
     /// The quantities of the last step (`estimate` is `f̂_dis`).
     #[must_use]
-    pub fn last(&self) -> &TaskStep<N, M> {
+    pub fn last(&self) -> &TaskStep<N, M, S> {
         &self.last
     }
 
@@ -108,14 +109,14 @@ impl<const N: usize, const M: usize> DobTask<N, M> {
     pub fn step(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        e: &SVector<f64, M>,
-        e_dot: &SVector<f64, M>,
-        v: &SVector<f64, M>,
-        accel_ref: &SVector<f64, M>,
-        tau0: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        e: &SVector<S, M>,
+        e_dot: &SVector<S, M>,
+        v: &SVector<S, M>,
+        accel_ref: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
         check::rows("task error e", e)?;
         check::rows("task error rate ė", e_dot)?;
         check::rows("reference acceleration v̇_ref", accel_ref)?;

@@ -12,19 +12,20 @@
 use super::projector::complete;
 use crate::control::{check, ControlError};
 use crate::factor::Ldlt;
+use crate::real::Real;
 use nalgebra::SMatrix;
 
 /// The task-space quantities of (23)/(25) at one configuration (no `A_n⁻¹`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaskProjection<const N: usize, const P: usize> {
+pub struct TaskProjection<const N: usize, const P: usize, S: Real = f64> {
     /// `Ω = Φ A_n⁻¹ Φᵀ`.
-    pub omega: SMatrix<f64, P, P>,
+    pub omega: SMatrix<S, P, P>,
     /// `M_φ = Ω⁻¹`.
-    pub inertia: SMatrix<f64, P, P>,
+    pub inertia: SMatrix<S, P, P>,
     /// `Φ^# = A_n⁻¹ Φᵀ M_φ`.
-    pub inverse: SMatrix<f64, N, P>,
+    pub inverse: SMatrix<S, N, P>,
     /// `Γ = I − Φ^# Φ`.
-    pub null_space: SMatrix<f64, N, N>,
+    pub null_space: SMatrix<S, N, N>,
 }
 
 /// The projection for `A_n = L N Lᵀ` (`f.l` unit lower, `f.d = N`, positive) and Jacobian `phi`.
@@ -33,19 +34,19 @@ pub struct TaskProjection<const N: usize, const P: usize> {
 /// [`ControlError::NonFiniteValue`] for NaN/∞ inputs; [`ControlError::NotPositiveDefinite`] for a
 /// pivot `N_j ≤ 0`; [`ControlError::Singular`] if `Ω` is
 /// rank-deficient (relative pivot test of [`super::projector::RANK_TOLERANCE`]).
-pub fn project_with_factor<const N: usize, const P: usize>(
-    f: &Ldlt<N>,
-    phi: &SMatrix<f64, P, N>,
-) -> Result<TaskProjection<N, P>, ControlError> {
+pub fn project_with_factor<const N: usize, const P: usize, S: Real>(
+    f: &Ldlt<N, S>,
+    phi: &SMatrix<S, P, N>,
+) -> Result<TaskProjection<N, P, S>, ControlError> {
     check::matrix("task Jacobian Φ", phi)?;
     check::matrix("factor L of A_n", &f.l)?;
     check::joints("pivots N of A_n", &f.d)?;
     // A factor built by hand (not by the generated code, which checks) may carry a bad pivot.
-    if let Some(joint) = f.d.iter().position(|&d| d <= 0.0) {
+    if let Some((joint, d)) = f.d.iter().enumerate().find(|(_, &d)| d <= S::zero()) {
         return Err(ControlError::NotPositiveDefinite(
             crate::factor::NotPositiveDefinite {
                 joint,
-                value: f.d[joint],
+                value: d.wide(),
             },
         ));
     }
@@ -62,15 +63,15 @@ pub fn project_with_factor<const N: usize, const P: usize>(
     }
     let mut z = y;
     for i in 0..N {
-        let inv = 1.0 / f.d[i];
+        let inv = S::one() / f.d[i];
         for c in 0..P {
             z[(i, c)] *= inv;
         }
     }
-    let mut omega = SMatrix::<f64, P, P>::zeros();
+    let mut omega = SMatrix::<S, P, P>::zeros();
     for r in 0..P {
         for c in 0..=r {
-            let mut v = 0.0;
+            let mut v = S::zero();
             for k in 0..N {
                 v += y[(k, r)] * z[(k, c)];
             }

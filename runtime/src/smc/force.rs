@@ -32,6 +32,7 @@ use super::projected::ProjectedTask;
 use super::projector::{project, project_with_inverse};
 use super::InvalidGain;
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// The force task on `R` contact directions of an `M`-dimensional task of an `N`-DOF model.
@@ -50,24 +51,24 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForceTask<const N: usize, const M: usize, const R: usize> {
-    damping: SVector<f64, R>,
+pub struct ForceTask<const N: usize, const M: usize, const R: usize, S: Real = f64> {
+    damping: SVector<S, R>,
     /// The law, observer and joint-space projection on `Φ_x J`.
-    pub inner: ProjectedTask<N, R>,
-    leak: f64,
+    pub inner: ProjectedTask<N, R, S>,
+    leak: S,
 }
 
-impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
+impl<const N: usize, const M: usize, const R: usize, S: Real> ForceTask<N, M, R, S> {
     /// A force task with the nominal contact damping `D_e = diag(damping) > 0`.
     ///
     /// # Errors
     /// [`InvalidGain`] for a non-positive or non-finite damping.
     pub fn new(
-        damping: SVector<f64, R>,
-        law: SlidingLaw<R>,
-        observer: Observer<R>,
+        damping: SVector<S, R>,
+        law: SlidingLaw<R, S>,
+        observer: Observer<R, S>,
     ) -> Result<Self, InvalidGain> {
-        if !damping.iter().all(|d| d.is_finite() && *d > 0.0) {
+        if !damping.iter().all(|d| d.is_finite() && *d > S::zero()) {
             return Err(InvalidGain(
                 "contact damping D_e must be finite and positive",
             ));
@@ -75,20 +76,20 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
         Ok(Self {
             damping,
             inner: ProjectedTask::for_manifold(law, observer),
-            leak: 0.0,
+            leak: S::zero(),
         })
     }
 
     /// The quantities of the last step (`σ` is the scaled force error).
     #[must_use]
-    pub fn last(&self) -> &TaskStep<N, R> {
+    pub fn last(&self) -> &TaskStep<N, R, S> {
         self.inner.last()
     }
 
     /// `max |Φ_x M_n⁻¹ Γ_λᵀ|` of the last step: zero to rounding, `f₀` does not push along the
     /// contact directions.
     #[must_use]
-    pub fn secondary_leak(&self) -> f64 {
+    pub fn secondary_leak(&self) -> S {
         self.leak
     }
 
@@ -105,13 +106,13 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
     pub fn step(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        phi_x: &SMatrix<f64, R, M>,
-        lambda: &SVector<f64, R>,
-        lambda_ref: &SVector<f64, R>,
-        f0: &SVector<f64, M>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        phi_x: &SMatrix<S, R, M>,
+        lambda: &SVector<S, R>,
+        lambda_ref: &SVector<S, R>,
+        f0: &SVector<S, M>,
+    ) -> Result<SVector<S, N>, ControlError> {
         check::matrix("contact directions Φ_x", phi_x)?;
         check::rows("contact force λ", lambda)?;
         check::rows("force reference λ_ref", lambda_ref)?;
@@ -133,7 +134,7 @@ impl<const N: usize, const M: usize, const R: usize> ForceTask<N, M, R> {
     /// Logs the inner task's channels and `leak` (`max |Φ_x M_n⁻¹ Γ_λᵀ|`).
     pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.inner.diagnostics(sink);
-        sink("leak", self.leak);
+        sink("leak", self.leak.wide());
     }
 }
 

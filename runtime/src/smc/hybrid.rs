@@ -24,6 +24,7 @@ use super::projected::ProjectedTask;
 use super::projector::inertia_inverse;
 use super::InvalidGain;
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// A hybrid task on an `M`-dimensional task coordinate of an `N`-DOF model: `MX` motion rows,
@@ -47,18 +48,26 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HybridTask<const N: usize, const M: usize, const MX: usize, const MF: usize> {
-    c: SVector<f64, M>,
-    h: SVector<f64, MF>,
-    motion_rows: SMatrix<f64, MX, M>,
-    force_rows: SMatrix<f64, MF, M>,
+pub struct HybridTask<
+    const N: usize,
+    const M: usize,
+    const MX: usize,
+    const MF: usize,
+    S: Real = f64,
+> {
+    c: SVector<S, M>,
+    h: SVector<S, MF>,
+    motion_rows: SMatrix<S, MX, M>,
+    force_rows: SMatrix<S, MF, M>,
     /// The motion block (`σ_x`).
-    pub motion: ProjectedTask<N, MX>,
+    pub motion: ProjectedTask<N, MX, S>,
     /// The force block (`σ_λf`).
-    pub force: ProjectedTask<N, MF>,
+    pub force: ProjectedTask<N, MF, S>,
 }
 
-impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTask<N, M, MX, MF> {
+impl<const N: usize, const M: usize, const MX: usize, const MF: usize, S: Real>
+    HybridTask<N, M, MX, MF, S>
+{
     /// `force_rows` lists the task rows that are force controlled (the others are motion
     /// controlled, in order); `c > 0` the slopes, `h > 0` the force weights of the force rows.
     ///
@@ -67,17 +76,21 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
     /// gains are finite and positive.
     pub fn new(
         force_rows: [usize; MF],
-        c: SVector<f64, M>,
-        h: SVector<f64, MF>,
-        motion: (SlidingLaw<MX>, Observer<MX>),
-        force: (SlidingLaw<MF>, Observer<MF>),
+        c: SVector<S, M>,
+        h: SVector<S, MF>,
+        motion: (SlidingLaw<MX, S>, Observer<MX, S>),
+        force: (SlidingLaw<MF, S>, Observer<MF, S>),
     ) -> Result<Self, InvalidGain> {
         if MX + MF != M {
             return Err(InvalidGain(
                 "motion and force rows must add up to the task dimension",
             ));
         }
-        if !c.iter().chain(h.iter()).all(|x| x.is_finite() && *x > 0.0) {
+        if !c
+            .iter()
+            .chain(h.iter())
+            .all(|x| x.is_finite() && *x > S::zero())
+        {
             return Err(InvalidGain(
                 "slopes C and force weights h must be finite and positive",
             ));
@@ -89,17 +102,17 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
             }
             is_force[r] = true;
         }
-        let mut s = SMatrix::<f64, MX, M>::zeros();
-        let mut s_perp = SMatrix::<f64, MF, M>::zeros();
+        let mut s = SMatrix::<S, MX, M>::zeros();
+        let mut s_perp = SMatrix::<S, MF, M>::zeros();
         let mut k = 0;
         for (r, force) in is_force.iter().enumerate() {
             if !force {
-                s[(k, r)] = 1.0;
+                s[(k, r)] = S::one();
                 k += 1;
             }
         }
         for (i, &r) in force_rows.iter().enumerate() {
-            s_perp[(i, r)] = 1.0;
+            s_perp[(i, r)] = S::one();
         }
         Ok(Self {
             c,
@@ -113,13 +126,13 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
 
     /// The selections `S` (motion rows) and `S⊥` (force rows).
     #[must_use]
-    pub fn selections(&self) -> (&SMatrix<f64, MX, M>, &SMatrix<f64, MF, M>) {
+    pub fn selections(&self) -> (&SMatrix<S, MX, M>, &SMatrix<S, MF, M>) {
         (&self.motion_rows, &self.force_rows)
     }
 
     /// The last steps of the motion and the force block.
     #[must_use]
-    pub fn last(&self) -> (&TaskStep<N, MX>, &TaskStep<N, MF>) {
+    pub fn last(&self) -> (&TaskStep<N, MX, S>, &TaskStep<N, MF, S>) {
         (self.motion.last(), self.force.last())
     }
 
@@ -131,12 +144,12 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize> HybridTas
     pub fn step(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        e: &SVector<f64, M>,
-        e_dot: &SVector<f64, M>,
-        lambda_f: &SVector<f64, MF>,
-    ) -> Result<SVector<f64, N>, ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        e: &SVector<S, M>,
+        e_dot: &SVector<S, M>,
+        lambda_f: &SVector<S, MF>,
+    ) -> Result<SVector<S, N>, ControlError> {
         check::rows("task error e", e)?;
         check::rows("task error rate ė", e_dot)?;
         check::rows("contact force λ_f", lambda_f)?;

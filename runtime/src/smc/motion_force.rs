@@ -28,6 +28,7 @@ use super::projected::ProjectedTask;
 use super::projector::Projection;
 use super::InvalidGain;
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// The task (32) on an `M`-dimensional task coordinate of an `N`-DOF model.
@@ -48,32 +49,32 @@ use nalgebra::{SMatrix, SVector};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MotionForceTask<const N: usize, const M: usize> {
-    c: SVector<f64, M>,
-    h: SVector<f64, M>,
-    lambda_min: SVector<f64, M>,
-    lambda_max: SVector<f64, M>,
+pub struct MotionForceTask<const N: usize, const M: usize, S: Real = f64> {
+    c: SVector<S, M>,
+    h: SVector<S, M>,
+    lambda_min: SVector<S, M>,
+    lambda_max: SVector<S, M>,
     /// The law, observer and projection (σ formed here).
-    pub inner: ProjectedTask<N, M>,
-    motion: SVector<f64, M>,
+    pub inner: ProjectedTask<N, M, S>,
+    motion: SVector<S, M>,
 }
 
-impl<const N: usize, const M: usize> MotionForceTask<N, M> {
+impl<const N: usize, const M: usize, S: Real> MotionForceTask<N, M, S> {
     /// Slopes `C = diag(c) > 0`, force weights `H = diag(h) ≥ 0` (0: a pure motion row), no
     /// force limits.
     ///
     /// # Errors
     /// [`InvalidGain`] for non-positive slopes or negative / non-finite weights.
     pub fn new(
-        c: SVector<f64, M>,
-        h: SVector<f64, M>,
-        law: SlidingLaw<M>,
-        observer: Observer<M>,
+        c: SVector<S, M>,
+        h: SVector<S, M>,
+        law: SlidingLaw<M, S>,
+        observer: Observer<M, S>,
     ) -> Result<Self, InvalidGain> {
-        if !c.iter().all(|x| x.is_finite() && *x > 0.0) {
+        if !c.iter().all(|x| x.is_finite() && *x > S::zero()) {
             return Err(InvalidGain("manifold slopes C must be finite and positive"));
         }
-        if !h.iter().all(|x| x.is_finite() && *x >= 0.0) {
+        if !h.iter().all(|x| x.is_finite() && *x >= S::zero()) {
             return Err(InvalidGain(
                 "force weights H must be finite and non-negative",
             ));
@@ -81,8 +82,8 @@ impl<const N: usize, const M: usize> MotionForceTask<N, M> {
         Ok(Self {
             c,
             h,
-            lambda_min: SVector::repeat(f64::NEG_INFINITY),
-            lambda_max: SVector::repeat(f64::INFINITY),
+            lambda_min: SVector::repeat(S::of(f64::NEG_INFINITY)),
+            lambda_max: SVector::repeat(S::of(f64::INFINITY)),
             inner: ProjectedTask::for_manifold(law, observer),
             motion: SVector::zeros(),
         })
@@ -95,15 +96,15 @@ impl<const N: usize, const M: usize> MotionForceTask<N, M> {
     /// row with `h = 0` (which has no force term to limit).
     pub fn with_force_limits(
         mut self,
-        lambda_min: SVector<f64, M>,
-        lambda_max: SVector<f64, M>,
+        lambda_min: SVector<S, M>,
+        lambda_max: SVector<S, M>,
     ) -> Result<Self, InvalidGain> {
         for i in 0..M {
             let (lo, hi) = (lambda_min[i], lambda_max[i]);
-            if lo.is_nan() || hi.is_nan() || lo > hi {
+            if lo.wide().is_nan() || hi.wide().is_nan() || lo > hi {
                 return Err(InvalidGain("force limits need λ_min ≤ λ_max"));
             }
-            if self.h[i] == 0.0 && (lo.is_finite() || hi.is_finite()) {
+            if self.h[i] == S::zero() && (lo.is_finite() || hi.is_finite()) {
                 return Err(InvalidGain("a force limit needs h > 0 on its row"));
             }
         }
@@ -114,13 +115,13 @@ impl<const N: usize, const M: usize> MotionForceTask<N, M> {
 
     /// The motion part `sat(ė + Ce)` of the last step.
     #[must_use]
-    pub fn motion_part(&self) -> &SVector<f64, M> {
+    pub fn motion_part(&self) -> &SVector<S, M> {
         &self.motion
     }
 
     /// The quantities of the last step.
     #[must_use]
-    pub fn last(&self) -> &TaskStep<N, M> {
+    pub fn last(&self) -> &TaskStep<N, M, S> {
         self.inner.last()
     }
 
@@ -134,24 +135,32 @@ impl<const N: usize, const M: usize> MotionForceTask<N, M> {
     pub fn step(
         &mut self,
         dt: f64,
-        a_n: &SMatrix<f64, N, N>,
-        jacobian: &SMatrix<f64, M, N>,
-        e: &SVector<f64, M>,
-        e_dot: &SVector<f64, M>,
-        lambda: &SVector<f64, M>,
-        tau0: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, N>, Projection<N, M>), ControlError> {
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        e: &SVector<S, M>,
+        e_dot: &SVector<S, M>,
+        lambda: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
         check::rows("task error e", e)?;
         check::rows("task error rate ė", e_dot)?;
         check::rows("contact force λ", lambda)?;
         let mut motion = e_dot + self.c.component_mul(e);
         for i in 0..M {
-            if self.h[i] > 0.0 {
+            if self.h[i] > S::zero() {
                 let (lo, hi) = (
                     -self.h[i] * self.lambda_max[i],
                     -self.h[i] * self.lambda_min[i],
                 );
-                motion[i] = motion[i].clamp(lo, hi);
+                // `f64::clamp`'s comparisons (lo ≤ hi here: the limits are validated).
+                let mut m = motion[i];
+                if m < lo {
+                    m = lo;
+                }
+                if m > hi {
+                    m = hi;
+                }
+                motion[i] = m;
             }
         }
         self.motion = motion;
