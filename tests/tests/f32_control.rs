@@ -771,3 +771,45 @@ fn operational_task_in_f32_matches_f64_on_yasukawa() {
     assert!(worst > 0.0);
     assert!(c32.task.null_space_leak() < 1e-4);
 }
+
+/// The projection of `smc` (23)/(25) in `f32`, from an inverted `A_n` and from its `L N Lᵀ`
+/// factor (no inverse), against `f64` for the PUMA's flange position (3 rows, so the null
+/// space is 3-D): the task inertia and the null-space projector to `f32` rounding, and `Φ Γ`
+/// as small as `f32` allows.
+#[test]
+fn task_projection_in_f32_matches_f64_on_puma560() {
+    use iqv_runtime::smc::factored::project_with_factor;
+    use iqv_runtime::smc::project;
+    let m64 = Puma560::default();
+    let map = m64.flange();
+    let mut rng = Rng::new(0x9a0);
+    fn close<const R: usize, const C: usize>(
+        a: &SMatrix<f32, R, C>,
+        b: &SMatrix<f64, R, C>,
+    ) -> f64 {
+        (a.map(Real::wide) - b).amax() / b.amax()
+    }
+    let mut worst = 0.0_f64;
+    for _ in 0..20 {
+        let q = on_grid(SVector::from([0.1, -0.6, 0.5, 0.2, 0.4, -0.3]) + rng.svector(-0.3, 0.3));
+        let a = m64.mass_matrix(&q);
+        let j: SMatrix<f64, 3, 6> = map.jacobian(&q).fixed_rows::<3>(0).into_owned();
+        let p64 = project(&a, &j).unwrap();
+        let p32 = project(&a.map(f32::of), &j.map(f32::of)).unwrap();
+        let mut f = Ldlt::default();
+        m64.ldlt_from_base_into(&a, &mut f).unwrap();
+        let t32 = project_with_factor(&round_ldlt(&f), &j.map(f32::of)).unwrap();
+        for err in [
+            close(&p32.inertia, &p64.inertia),
+            close(&p32.null_space, &p64.null_space),
+            close(&t32.inertia, &p64.inertia),
+            close(&t32.null_space, &p64.null_space),
+        ] {
+            worst = worst.max(err);
+            assert!(err < 1e-4, "{err:e}");
+        }
+        assert!((j.map(f32::of) * p32.null_space).amax() < 1e-5);
+    }
+    eprintln!("puma560 projection: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+}
