@@ -61,31 +61,32 @@ use super::observer::Observer;
 use super::projector::project;
 use super::{log_vector, InvalidGain};
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{Matrix2, Vector2};
 
 /// A spring-damper contact `f = d ė + k e` (damping `d`, stiffness `k`, both ≥ 0).
 ///
 /// # Example
 /// ```
-/// use iqv_runtime::smc::SpringDamper;
+/// use iqv_runtime::smc::SpringDamper<S>;
 /// // A stiff wall: 2 kN/m, 20 N·s/m.
 /// let wall = SpringDamper::new(20.0, 2000.0)?;
 /// assert_eq!(wall.force(0.01, 0.0), 20.0); // 1 cm of penetration
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpringDamper {
-    damping: f64,
-    stiffness: f64,
+pub struct SpringDamper<S: Real = f64> {
+    damping: S,
+    stiffness: S,
 }
 
-impl SpringDamper {
+impl<S: Real> SpringDamper<S> {
     /// A contact with damping `d` (N s/m) and stiffness `k` (N/m).
     ///
     /// # Errors
     /// [`InvalidGain`] if `d` or `k` is negative or not finite.
-    pub fn new(damping: f64, stiffness: f64) -> Result<Self, InvalidGain> {
-        let ok = |x: f64| x.is_finite() && x >= 0.0;
+    pub fn new(damping: S, stiffness: S) -> Result<Self, InvalidGain> {
+        let ok = |x: S| x.is_finite() && x >= S::zero();
         if ok(damping) && ok(stiffness) {
             Ok(Self { damping, stiffness })
         } else {
@@ -97,19 +98,19 @@ impl SpringDamper {
 
     /// The damping `d`.
     #[must_use]
-    pub fn damping(&self) -> f64 {
+    pub fn damping(&self) -> S {
         self.damping
     }
 
     /// The stiffness `k`.
     #[must_use]
-    pub fn stiffness(&self) -> f64 {
+    pub fn stiffness(&self) -> S {
         self.stiffness
     }
 
     /// `d ė + k e`.
     #[must_use]
-    pub fn force(&self, e: f64, e_dot: f64) -> f64 {
+    pub fn force(&self, e: S, e_dot: S) -> S {
         self.damping * e_dot + self.stiffness * e
     }
 }
@@ -118,22 +119,22 @@ impl SpringDamper {
 ///
 /// # Example
 /// ```
-/// use iqv_runtime::smc::Motion;
+/// use iqv_runtime::smc::Motion<S>;
 /// let operator = Motion::new(0.05, 0.1); // position 5 cm, moving at 10 cm/s
 /// # let _ = operator;
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Motion {
+pub struct Motion<S: Real = f64> {
     /// Position.
-    pub x: f64,
+    pub x: S,
     /// Velocity.
-    pub xd: f64,
+    pub xd: S,
 }
 
-impl Motion {
+impl<S: Real> Motion<S> {
     /// `(x, ẋ)`.
     #[must_use]
-    pub fn new(x: f64, xd: f64) -> Self {
+    pub fn new(x: S, xd: S) -> Self {
         Self { x, xd }
     }
 }
@@ -142,7 +143,7 @@ impl Motion {
 ///
 /// # Example
 /// ```
-/// use iqv_runtime::smc::{BilateralManifold, SpringDamper};
+/// use iqv_runtime::smc::{BilateralManifold<S>, SpringDamper<S>};
 /// // Position error decays at 20 1/s; force balance weighted 0.05; hand and wall contacts.
 /// let manifold = BilateralManifold::new(
 ///     20.0,
@@ -154,17 +155,17 @@ impl Motion {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BilateralManifold {
-    c_bx: f64,
-    k_f: f64,
-    operator: SpringDamper,
-    environment: SpringDamper,
+pub struct BilateralManifold<S: Real = f64> {
+    c_bx: S,
+    k_f: S,
+    operator: SpringDamper<S>,
+    environment: SpringDamper<S>,
     /// Position scale `α` (`x_s = α x_m`) and force scale `β` (`f_h = −β f_e`).
-    alpha: f64,
-    beta: f64,
+    alpha: S,
+    beta: S,
 }
 
-impl BilateralManifold {
+impl<S: Real> BilateralManifold<S> {
     /// A manifold with position slope `c_bx` (1/s), force scale `k_f` (m/(N s), so that both
     /// rows of `σ_b` are velocities) and the nominal contacts of the operator (`d_h`, `k_h`)
     /// and the environment (`d_e`, `k_e`).
@@ -172,15 +173,15 @@ impl BilateralManifold {
     /// # Errors
     /// [`InvalidGain`] if `c_bx` or `k_f` is not finite and positive.
     pub fn new(
-        c_bx: f64,
-        k_f: f64,
-        operator: SpringDamper,
-        environment: SpringDamper,
+        c_bx: S,
+        k_f: S,
+        operator: SpringDamper<S>,
+        environment: SpringDamper<S>,
     ) -> Result<Self, InvalidGain> {
-        if !(c_bx.is_finite() && c_bx > 0.0) {
+        if !(c_bx.is_finite() && c_bx > S::zero()) {
             return Err(InvalidGain("c_bx must be finite and positive"));
         }
-        if !(k_f.is_finite() && k_f > 0.0) {
+        if !(k_f.is_finite() && k_f > S::zero()) {
             return Err(InvalidGain("k_f must be finite and positive"));
         }
         Ok(Self {
@@ -188,8 +189,8 @@ impl BilateralManifold {
             k_f,
             operator,
             environment,
-            alpha: 1.0,
-            beta: 1.0,
+            alpha: S::one(),
+            beta: S::one(),
         })
     }
 
@@ -198,8 +199,8 @@ impl BilateralManifold {
     ///
     /// # Errors
     /// [`InvalidGain`] if `α` or `β` is not finite and positive.
-    pub fn with_scaling(mut self, alpha: f64, beta: f64) -> Result<Self, InvalidGain> {
-        let ok = |x: f64| x.is_finite() && x > 0.0;
+    pub fn with_scaling(mut self, alpha: S, beta: S) -> Result<Self, InvalidGain> {
+        let ok = |x: S| x.is_finite() && x > S::zero();
         if !(ok(alpha) && ok(beta)) {
             return Err(InvalidGain(
                 "position and force scales must be finite and positive",
@@ -212,40 +213,40 @@ impl BilateralManifold {
 
     /// The position scale `α` and the force scale `β` (1, 1 unless scaled).
     #[must_use]
-    pub fn scaling(&self) -> (f64, f64) {
+    pub fn scaling(&self) -> (S, S) {
         (self.alpha, self.beta)
     }
 
     /// The position slope `c_bx`.
     #[must_use]
-    pub fn c_bx(&self) -> f64 {
+    pub fn c_bx(&self) -> S {
         self.c_bx
     }
 
     /// The force scale `k_f`.
     #[must_use]
-    pub fn k_f(&self) -> f64 {
+    pub fn k_f(&self) -> S {
         self.k_f
     }
 
     /// The nominal operator contact (`d_h`, `k_h`).
     #[must_use]
-    pub fn operator(&self) -> &SpringDamper {
+    pub fn operator(&self) -> &SpringDamper<S> {
         &self.operator
     }
 
     /// The nominal environment contact (`d_e`, `k_e`).
     #[must_use]
-    pub fn environment(&self) -> &SpringDamper {
+    pub fn environment(&self) -> &SpringDamper<S> {
         &self.environment
     }
 
     /// `J_b = [[−α, 1], [k_f d_h, k_f β d_e]]`.
     #[must_use]
-    pub fn jacobian(&self) -> Matrix2<f64> {
+    pub fn jacobian(&self) -> Matrix2<S> {
         Matrix2::new(
             -self.alpha,
-            1.0,
+            S::one(),
             self.k_f * self.operator.damping,
             self.k_f * self.beta * self.environment.damping,
         )
@@ -253,7 +254,7 @@ impl BilateralManifold {
 
     /// `C_b = [[−c_bx α, c_bx], [k_f k_h, k_f β k_e]]`.
     #[must_use]
-    pub fn position_matrix(&self) -> Matrix2<f64> {
+    pub fn position_matrix(&self) -> Matrix2<S> {
         Matrix2::new(
             -self.c_bx * self.alpha,
             self.c_bx,
@@ -264,9 +265,9 @@ impl BilateralManifold {
 
     /// `ξ = [0 ; −k_f (d_h ẋ_op + k_h x_op + β (d_e ẋ_e + k_e x_e))]`.
     #[must_use]
-    pub fn offset(&self, operator: &Motion, environment: &Motion) -> Vector2<f64> {
+    pub fn offset(&self, operator: &Motion<S>, environment: &Motion<S>) -> Vector2<S> {
         Vector2::new(
-            0.0,
+            S::zero(),
             -self.k_f
                 * (self.operator.force(operator.x, operator.xd)
                     + self.beta * self.environment.force(environment.x, environment.xd)),
@@ -277,24 +278,18 @@ impl BilateralManifold {
     #[must_use]
     pub fn sigma_model(
         &self,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        operator: &Motion,
-        environment: &Motion,
-    ) -> Vector2<f64> {
+        q: &Vector2<S>,
+        qd: &Vector2<S>,
+        operator: &Motion<S>,
+        environment: &Motion<S>,
+    ) -> Vector2<S> {
         self.jacobian() * qd + self.position_matrix() * q + self.offset(operator, environment)
     }
 
     /// `σ_b = [ė_x + c_bx e_x ; k_f (f_h + β f_e)]` (`e_x = x_s − α x_m`) from the measured
     /// forces.
     #[must_use]
-    pub fn sigma_measured(
-        &self,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        f_h: f64,
-        f_e: f64,
-    ) -> Vector2<f64> {
+    pub fn sigma_measured(&self, q: &Vector2<S>, qd: &Vector2<S>, f_h: S, f_e: S) -> Vector2<S> {
         Vector2::new(
             (qd[1] - self.alpha * qd[0]) + self.c_bx * (q[1] - self.alpha * q[0]),
             self.k_f * (f_h + self.beta * f_e),
@@ -308,7 +303,7 @@ impl BilateralManifold {
 /// # Example
 /// ```
 /// use iqv_runtime::nalgebra::{SVector, Vector2};
-/// use iqv_runtime::smc::{BilateralManifold, BilateralTask, Convergence, Discretization, Observer, SlidingLaw, SpringDamper};
+/// use iqv_runtime::smc::{BilateralManifold<S>, BilateralTask, Convergence, Discretization, Observer, SlidingLaw, SpringDamper<S>};
 /// let manifold = BilateralManifold::new(20.0, 0.05, SpringDamper::new(5.0, 300.0)?, SpringDamper::new(20.0, 2000.0)?)?;
 /// let mut task = BilateralTask::new(
 ///     manifold,
@@ -322,29 +317,29 @@ impl BilateralManifold {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BilateralTask {
+pub struct BilateralTask<S: Real = f64> {
     /// The manifold (34); a caller may swap it, e.g. to the contact model in contact.
-    pub manifold: BilateralManifold,
-    a_n: Vector2<f64>,
+    pub manifold: BilateralManifold<S>,
+    a_n: Vector2<S>,
     /// The control law (20) on `f_b`.
-    pub law: SlidingLaw<2>,
+    pub law: SlidingLaw<2, S>,
     /// The observer (6) on `Γ = J_b A⁻¹ J_bᵀ`.
-    pub observer: Observer<2>,
-    last: TaskStep<2, 2>,
+    pub observer: Observer<2, S>,
+    last: TaskStep<2, 2, S>,
 }
 
-impl BilateralTask {
+impl<S: Real> BilateralTask<S> {
     /// A task with the nominal inertias `a_n = [â_m, â_s]` (kg, finite and positive).
     ///
     /// # Errors
     /// [`InvalidGain`] if an inertia is not finite and positive.
     pub fn new(
-        manifold: BilateralManifold,
-        a_n: Vector2<f64>,
-        law: SlidingLaw<2>,
-        observer: Observer<2>,
+        manifold: BilateralManifold<S>,
+        a_n: Vector2<S>,
+        law: SlidingLaw<2, S>,
+        observer: Observer<2, S>,
     ) -> Result<Self, InvalidGain> {
-        if !a_n.iter().all(|a| a.is_finite() && *a > 0.0) {
+        if !a_n.iter().all(|a| a.is_finite() && *a > S::zero()) {
             return Err(InvalidGain(
                 "nominal inertias a_m, a_s must be finite and positive",
             ));
@@ -360,7 +355,7 @@ impl BilateralTask {
 
     /// The nominal inertias `[â_m, â_s]`.
     #[must_use]
-    pub fn nominal_inertia(&self) -> &Vector2<f64> {
+    pub fn nominal_inertia(&self) -> &Vector2<S> {
         &self.a_n
     }
 
@@ -368,7 +363,7 @@ impl BilateralTask {
     ///
     /// # Errors
     /// [`ControlError::Singular`] if `J_b` is singular (`d_h + d_e = 0`).
-    pub fn inverse_inertia(&self) -> Result<(Matrix2<f64>, Matrix2<f64>), ControlError> {
+    pub fn inverse_inertia(&self) -> Result<(Matrix2<S>, Matrix2<S>), ControlError> {
         let p = project(
             &Matrix2::from_diagonal(&self.a_n),
             &self.manifold.jacobian(),
@@ -378,7 +373,7 @@ impl BilateralTask {
 
     /// The quantities of the last step (`torque` is `τ_b = [τ_m, τ_s]`).
     #[must_use]
-    pub fn last(&self) -> &TaskStep<2, 2> {
+    pub fn last(&self) -> &TaskStep<2, 2, S> {
         &self.last
     }
 
@@ -392,11 +387,11 @@ impl BilateralTask {
     pub fn step_measured(
         &mut self,
         dt: f64,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        f_h: f64,
-        f_e: f64,
-    ) -> Result<Vector2<f64>, ControlError> {
+        q: &Vector2<S>,
+        qd: &Vector2<S>,
+        f_h: S,
+        f_e: S,
+    ) -> Result<Vector2<S>, ControlError> {
         check::joints("device position q", q)?;
         check::joints("device velocity q̇", qd)?;
         check::scalar("operator force f_h", f_h)?;
@@ -413,11 +408,11 @@ impl BilateralTask {
     pub fn step_model(
         &mut self,
         dt: f64,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        operator: &Motion,
-        environment: &Motion,
-    ) -> Result<Vector2<f64>, ControlError> {
+        q: &Vector2<S>,
+        qd: &Vector2<S>,
+        operator: &Motion<S>,
+        environment: &Motion<S>,
+    ) -> Result<Vector2<S>, ControlError> {
         check::joints("device position q", q)?;
         check::joints("device velocity q̇", qd)?;
         check::scalar("operator position x_op", operator.x)?;
@@ -432,11 +427,7 @@ impl BilateralTask {
     ///
     /// # Errors
     /// As [`BilateralTask::step_measured`].
-    pub fn step_sigma(
-        &mut self,
-        dt: f64,
-        sigma: &Vector2<f64>,
-    ) -> Result<Vector2<f64>, ControlError> {
+    pub fn step_sigma(&mut self, dt: f64, sigma: &Vector2<S>) -> Result<Vector2<S>, ControlError> {
         check::rows("bilateral sliding variable σ_b", sigma)?;
         let (_, gamma_inv) = self.inverse_inertia()?;
         let estimate = self.observer.update(dt, sigma, &gamma_inv)?;
