@@ -813,3 +813,57 @@ fn task_projection_in_f32_matches_f64_on_puma560() {
     eprintln!("puma560 projection: worst relative difference f32 vs f64 {worst:e}");
     assert!(worst > 0.0);
 }
+
+/// The bilateral (master–slave) task of `smc` in `f32`, with position and force scaling: fed
+/// the same measured states and forces as in `f64`, the same device torques sample after
+/// sample.
+#[test]
+fn bilateral_task_in_f32_matches_f64() {
+    use iqv_runtime::nalgebra::Vector2;
+    use iqv_runtime::smc::{
+        BilateralManifold, BilateralTask, Convergence, Discretization, Observer, SlidingLaw,
+        SpringDamper,
+    };
+    fn task<S: Real>() -> BilateralTask<S> {
+        let of = S::of;
+        let manifold = BilateralManifold::new(
+            of(20.0),
+            of(0.5),
+            SpringDamper::new(of(15.0), of(500.0)).unwrap(),
+            SpringDamper::new(of(40.0), of(5000.0)).unwrap(),
+        )
+        .unwrap()
+        .with_scaling(of(0.5), of(2.0))
+        .unwrap();
+        BilateralTask::new(
+            manifold,
+            Vector2::new(of(0.8), of(1.2)),
+            SlidingLaw::new(Convergence::Linear { rho: of(30.0) }).unwrap(),
+            Observer::new(Vector2::repeat(of(300.0)), Discretization::ZeroOrderHold).unwrap(),
+        )
+        .unwrap()
+    }
+    let (mut t64, mut t32) = (task::<f64>(), task::<f32>());
+    let mut rng = Rng::new(0xb1);
+    let mut worst = 0.0_f64;
+    for k in 0..100 {
+        let dt = if k == 0 { 0.0 } else { 1e-3 };
+        let q = on_grid(Vector2::new(0.01, 0.005) + rng.svector(-1e-3, 1e-3));
+        let qd: Vector2<f64> = on_grid(rng.svector(-0.05, 0.05));
+        let (f_h, f_e) = (
+            f32::of(rng.uniform(-2.0, 2.0)),
+            f32::of(rng.uniform(-1.0, 1.0)),
+        );
+        let a = t32
+            .step_measured(dt, &q.map(f32::of), &qd.map(f32::of), f_h, f_e)
+            .unwrap();
+        let b = t64
+            .step_measured(dt, &q, &qd, f_h.wide(), f_e.wide())
+            .unwrap();
+        let err = relative(&a.map(Real::wide), &b, 1.0);
+        worst = worst.max(err);
+        assert!(err < 1e-4, "sample {k}: {a} vs {b} ({err:e})");
+    }
+    eprintln!("bilateral task: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+}
