@@ -61,32 +61,31 @@ use super::observer::Observer;
 use super::projector::project;
 use super::{log_vector, InvalidGain};
 use crate::control::{check, ControlError};
-use crate::real::Real;
 use nalgebra::{Matrix2, Vector2};
 
 /// A spring-damper contact `f = d ė + k e` (damping `d`, stiffness `k`, both ≥ 0).
 ///
 /// # Example
 /// ```
-/// use iqv_runtime::smc::SpringDamper<S>;
+/// use iqv_runtime::smc::SpringDamper;
 /// // A stiff wall: 2 kN/m, 20 N·s/m.
 /// let wall = SpringDamper::new(20.0, 2000.0)?;
 /// assert_eq!(wall.force(0.01, 0.0), 20.0); // 1 cm of penetration
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpringDamper<S: Real = f64> {
-    damping: S,
-    stiffness: S,
+pub struct SpringDamper {
+    damping: f64,
+    stiffness: f64,
 }
 
-impl<S: Real> SpringDamper<S> {
+impl SpringDamper {
     /// A contact with damping `d` (N s/m) and stiffness `k` (N/m).
     ///
     /// # Errors
     /// [`InvalidGain`] if `d` or `k` is negative or not finite.
-    pub fn new(damping: S, stiffness: S) -> Result<Self, InvalidGain> {
-        let ok = |x: S| x.is_finite() && x >= S::zero();
+    pub fn new(damping: f64, stiffness: f64) -> Result<Self, InvalidGain> {
+        let ok = |x: f64| x.is_finite() && x >= 0.0;
         if ok(damping) && ok(stiffness) {
             Ok(Self { damping, stiffness })
         } else {
@@ -98,19 +97,19 @@ impl<S: Real> SpringDamper<S> {
 
     /// The damping `d`.
     #[must_use]
-    pub fn damping(&self) -> S {
+    pub fn damping(&self) -> f64 {
         self.damping
     }
 
     /// The stiffness `k`.
     #[must_use]
-    pub fn stiffness(&self) -> S {
+    pub fn stiffness(&self) -> f64 {
         self.stiffness
     }
 
     /// `d ė + k e`.
     #[must_use]
-    pub fn force(&self, e: S, e_dot: S) -> S {
+    pub fn force(&self, e: f64, e_dot: f64) -> f64 {
         self.damping * e_dot + self.stiffness * e
     }
 }
@@ -119,22 +118,22 @@ impl<S: Real> SpringDamper<S> {
 ///
 /// # Example
 /// ```
-/// use iqv_runtime::smc::Motion<S>;
+/// use iqv_runtime::smc::Motion;
 /// let operator = Motion::new(0.05, 0.1); // position 5 cm, moving at 10 cm/s
 /// # let _ = operator;
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Motion<S: Real = f64> {
+pub struct Motion {
     /// Position.
-    pub x: S,
+    pub x: f64,
     /// Velocity.
-    pub xd: S,
+    pub xd: f64,
 }
 
-impl<S: Real> Motion<S> {
+impl Motion {
     /// `(x, ẋ)`.
     #[must_use]
-    pub fn new(x: S, xd: S) -> Self {
+    pub fn new(x: f64, xd: f64) -> Self {
         Self { x, xd }
     }
 }
@@ -143,7 +142,7 @@ impl<S: Real> Motion<S> {
 ///
 /// # Example
 /// ```
-/// use iqv_runtime::smc::{BilateralManifold<S>, SpringDamper<S>};
+/// use iqv_runtime::smc::{BilateralManifold, SpringDamper};
 /// // Position error decays at 20 1/s; force balance weighted 0.05; hand and wall contacts.
 /// let manifold = BilateralManifold::new(
 ///     20.0,
@@ -155,17 +154,17 @@ impl<S: Real> Motion<S> {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BilateralManifold<S: Real = f64> {
-    c_bx: S,
-    k_f: S,
-    operator: SpringDamper<S>,
-    environment: SpringDamper<S>,
+pub struct BilateralManifold {
+    c_bx: f64,
+    k_f: f64,
+    operator: SpringDamper,
+    environment: SpringDamper,
     /// Position scale `α` (`x_s = α x_m`) and force scale `β` (`f_h = −β f_e`).
-    alpha: S,
-    beta: S,
+    alpha: f64,
+    beta: f64,
 }
 
-impl<S: Real> BilateralManifold<S> {
+impl BilateralManifold {
     /// A manifold with position slope `c_bx` (1/s), force scale `k_f` (m/(N s), so that both
     /// rows of `σ_b` are velocities) and the nominal contacts of the operator (`d_h`, `k_h`)
     /// and the environment (`d_e`, `k_e`).
@@ -173,15 +172,15 @@ impl<S: Real> BilateralManifold<S> {
     /// # Errors
     /// [`InvalidGain`] if `c_bx` or `k_f` is not finite and positive.
     pub fn new(
-        c_bx: S,
-        k_f: S,
-        operator: SpringDamper<S>,
-        environment: SpringDamper<S>,
+        c_bx: f64,
+        k_f: f64,
+        operator: SpringDamper,
+        environment: SpringDamper,
     ) -> Result<Self, InvalidGain> {
-        if !(c_bx.is_finite() && c_bx > S::zero()) {
+        if !(c_bx.is_finite() && c_bx > 0.0) {
             return Err(InvalidGain("c_bx must be finite and positive"));
         }
-        if !(k_f.is_finite() && k_f > S::zero()) {
+        if !(k_f.is_finite() && k_f > 0.0) {
             return Err(InvalidGain("k_f must be finite and positive"));
         }
         Ok(Self {
@@ -189,8 +188,8 @@ impl<S: Real> BilateralManifold<S> {
             k_f,
             operator,
             environment,
-            alpha: S::one(),
-            beta: S::one(),
+            alpha: 1.0,
+            beta: 1.0,
         })
     }
 
@@ -199,8 +198,8 @@ impl<S: Real> BilateralManifold<S> {
     ///
     /// # Errors
     /// [`InvalidGain`] if `α` or `β` is not finite and positive.
-    pub fn with_scaling(mut self, alpha: S, beta: S) -> Result<Self, InvalidGain> {
-        let ok = |x: S| x.is_finite() && x > S::zero();
+    pub fn with_scaling(mut self, alpha: f64, beta: f64) -> Result<Self, InvalidGain> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
         if !(ok(alpha) && ok(beta)) {
             return Err(InvalidGain(
                 "position and force scales must be finite and positive",
@@ -213,40 +212,40 @@ impl<S: Real> BilateralManifold<S> {
 
     /// The position scale `α` and the force scale `β` (1, 1 unless scaled).
     #[must_use]
-    pub fn scaling(&self) -> (S, S) {
+    pub fn scaling(&self) -> (f64, f64) {
         (self.alpha, self.beta)
     }
 
     /// The position slope `c_bx`.
     #[must_use]
-    pub fn c_bx(&self) -> S {
+    pub fn c_bx(&self) -> f64 {
         self.c_bx
     }
 
     /// The force scale `k_f`.
     #[must_use]
-    pub fn k_f(&self) -> S {
+    pub fn k_f(&self) -> f64 {
         self.k_f
     }
 
     /// The nominal operator contact (`d_h`, `k_h`).
     #[must_use]
-    pub fn operator(&self) -> &SpringDamper<S> {
+    pub fn operator(&self) -> &SpringDamper {
         &self.operator
     }
 
     /// The nominal environment contact (`d_e`, `k_e`).
     #[must_use]
-    pub fn environment(&self) -> &SpringDamper<S> {
+    pub fn environment(&self) -> &SpringDamper {
         &self.environment
     }
 
     /// `J_b = [[−α, 1], [k_f d_h, k_f β d_e]]`.
     #[must_use]
-    pub fn jacobian(&self) -> Matrix2<S> {
+    pub fn jacobian(&self) -> Matrix2<f64> {
         Matrix2::new(
             -self.alpha,
-            S::one(),
+            1.0,
             self.k_f * self.operator.damping,
             self.k_f * self.beta * self.environment.damping,
         )
@@ -254,7 +253,7 @@ impl<S: Real> BilateralManifold<S> {
 
     /// `C_b = [[−c_bx α, c_bx], [k_f k_h, k_f β k_e]]`.
     #[must_use]
-    pub fn position_matrix(&self) -> Matrix2<S> {
+    pub fn position_matrix(&self) -> Matrix2<f64> {
         Matrix2::new(
             -self.c_bx * self.alpha,
             self.c_bx,
@@ -265,9 +264,9 @@ impl<S: Real> BilateralManifold<S> {
 
     /// `ξ = [0 ; −k_f (d_h ẋ_op + k_h x_op + β (d_e ẋ_e + k_e x_e))]`.
     #[must_use]
-    pub fn offset(&self, operator: &Motion<S>, environment: &Motion<S>) -> Vector2<S> {
+    pub fn offset(&self, operator: &Motion, environment: &Motion) -> Vector2<f64> {
         Vector2::new(
-            S::zero(),
+            0.0,
             -self.k_f
                 * (self.operator.force(operator.x, operator.xd)
                     + self.beta * self.environment.force(environment.x, environment.xd)),
@@ -278,18 +277,24 @@ impl<S: Real> BilateralManifold<S> {
     #[must_use]
     pub fn sigma_model(
         &self,
-        q: &Vector2<S>,
-        qd: &Vector2<S>,
-        operator: &Motion<S>,
-        environment: &Motion<S>,
-    ) -> Vector2<S> {
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        operator: &Motion,
+        environment: &Motion,
+    ) -> Vector2<f64> {
         self.jacobian() * qd + self.position_matrix() * q + self.offset(operator, environment)
     }
 
     /// `σ_b = [ė_x + c_bx e_x ; k_f (f_h + β f_e)]` (`e_x = x_s − α x_m`) from the measured
     /// forces.
     #[must_use]
-    pub fn sigma_measured(&self, q: &Vector2<S>, qd: &Vector2<S>, f_h: S, f_e: S) -> Vector2<S> {
+    pub fn sigma_measured(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        f_h: f64,
+        f_e: f64,
+    ) -> Vector2<f64> {
         Vector2::new(
             (qd[1] - self.alpha * qd[0]) + self.c_bx * (q[1] - self.alpha * q[0]),
             self.k_f * (f_h + self.beta * f_e),
@@ -303,7 +308,7 @@ impl<S: Real> BilateralManifold<S> {
 /// # Example
 /// ```
 /// use iqv_runtime::nalgebra::{SVector, Vector2};
-/// use iqv_runtime::smc::{BilateralManifold<S>, BilateralTask, Convergence, Discretization, Observer, SlidingLaw, SpringDamper<S>};
+/// use iqv_runtime::smc::{BilateralManifold, BilateralTask, Convergence, Discretization, Observer, SlidingLaw, SpringDamper};
 /// let manifold = BilateralManifold::new(20.0, 0.05, SpringDamper::new(5.0, 300.0)?, SpringDamper::new(20.0, 2000.0)?)?;
 /// let mut task = BilateralTask::new(
 ///     manifold,
@@ -317,29 +322,29 @@ impl<S: Real> BilateralManifold<S> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BilateralTask<S: Real = f64> {
+pub struct BilateralTask {
     /// The manifold (34); a caller may swap it, e.g. to the contact model in contact.
-    pub manifold: BilateralManifold<S>,
-    a_n: Vector2<S>,
+    pub manifold: BilateralManifold,
+    a_n: Vector2<f64>,
     /// The control law (20) on `f_b`.
-    pub law: SlidingLaw<2, S>,
+    pub law: SlidingLaw<2>,
     /// The observer (6) on `Γ = J_b A⁻¹ J_bᵀ`.
-    pub observer: Observer<2, S>,
-    last: TaskStep<2, 2, S>,
+    pub observer: Observer<2>,
+    last: TaskStep<2, 2>,
 }
 
-impl<S: Real> BilateralTask<S> {
+impl BilateralTask {
     /// A task with the nominal inertias `a_n = [â_m, â_s]` (kg, finite and positive).
     ///
     /// # Errors
     /// [`InvalidGain`] if an inertia is not finite and positive.
     pub fn new(
-        manifold: BilateralManifold<S>,
-        a_n: Vector2<S>,
-        law: SlidingLaw<2, S>,
-        observer: Observer<2, S>,
+        manifold: BilateralManifold,
+        a_n: Vector2<f64>,
+        law: SlidingLaw<2>,
+        observer: Observer<2>,
     ) -> Result<Self, InvalidGain> {
-        if !a_n.iter().all(|a| a.is_finite() && *a > S::zero()) {
+        if !a_n.iter().all(|a| a.is_finite() && *a > 0.0) {
             return Err(InvalidGain(
                 "nominal inertias a_m, a_s must be finite and positive",
             ));
@@ -355,7 +360,7 @@ impl<S: Real> BilateralTask<S> {
 
     /// The nominal inertias `[â_m, â_s]`.
     #[must_use]
-    pub fn nominal_inertia(&self) -> &Vector2<S> {
+    pub fn nominal_inertia(&self) -> &Vector2<f64> {
         &self.a_n
     }
 
@@ -363,7 +368,7 @@ impl<S: Real> BilateralTask<S> {
     ///
     /// # Errors
     /// [`ControlError::Singular`] if `J_b` is singular (`d_h + d_e = 0`).
-    pub fn inverse_inertia(&self) -> Result<(Matrix2<S>, Matrix2<S>), ControlError> {
+    pub fn inverse_inertia(&self) -> Result<(Matrix2<f64>, Matrix2<f64>), ControlError> {
         let p = project(
             &Matrix2::from_diagonal(&self.a_n),
             &self.manifold.jacobian(),
@@ -373,7 +378,7 @@ impl<S: Real> BilateralTask<S> {
 
     /// The quantities of the last step (`torque` is `τ_b = [τ_m, τ_s]`).
     #[must_use]
-    pub fn last(&self) -> &TaskStep<2, 2, S> {
+    pub fn last(&self) -> &TaskStep<2, 2> {
         &self.last
     }
 
@@ -387,11 +392,11 @@ impl<S: Real> BilateralTask<S> {
     pub fn step_measured(
         &mut self,
         dt: f64,
-        q: &Vector2<S>,
-        qd: &Vector2<S>,
-        f_h: S,
-        f_e: S,
-    ) -> Result<Vector2<S>, ControlError> {
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        f_h: f64,
+        f_e: f64,
+    ) -> Result<Vector2<f64>, ControlError> {
         check::joints("device position q", q)?;
         check::joints("device velocity q̇", qd)?;
         check::scalar("operator force f_h", f_h)?;
@@ -408,11 +413,11 @@ impl<S: Real> BilateralTask<S> {
     pub fn step_model(
         &mut self,
         dt: f64,
-        q: &Vector2<S>,
-        qd: &Vector2<S>,
-        operator: &Motion<S>,
-        environment: &Motion<S>,
-    ) -> Result<Vector2<S>, ControlError> {
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        operator: &Motion,
+        environment: &Motion,
+    ) -> Result<Vector2<f64>, ControlError> {
         check::joints("device position q", q)?;
         check::joints("device velocity q̇", qd)?;
         check::scalar("operator position x_op", operator.x)?;
@@ -427,7 +432,11 @@ impl<S: Real> BilateralTask<S> {
     ///
     /// # Errors
     /// As [`BilateralTask::step_measured`].
-    pub fn step_sigma(&mut self, dt: f64, sigma: &Vector2<S>) -> Result<Vector2<S>, ControlError> {
+    pub fn step_sigma(
+        &mut self,
+        dt: f64,
+        sigma: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, ControlError> {
         check::rows("bilateral sliding variable σ_b", sigma)?;
         let (_, gamma_inv) = self.inverse_inertia()?;
         let estimate = self.observer.update(dt, sigma, &gamma_inv)?;
