@@ -19,7 +19,7 @@ use iqv_runtime::control::operational::{
 };
 use iqv_runtime::control::{ControlError, Controller, Index};
 use iqv_runtime::nalgebra::{SMatrix, SVector, Vector1, Vector2};
-use iqv_runtime::trajectory::{Quintic, SetPoint};
+use iqv_runtime::trajectory::{Quintic, SetPoint, Trajectory};
 use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations, Ldlt, MassMatrixDot, Real, TaskMap};
 use iqv_tests::rng::Rng;
 
@@ -545,4 +545,40 @@ fn task_projection_in_f32_matches_f64_on_puma560() {
     }
     eprintln!("puma560 projection: worst relative difference f32 vs f64 {worst:e}");
     assert!(worst > 0.0);
+}
+
+/// The precision boundary in a closed loop: an `f32` controller on the `f64` plant (the study's
+/// setup) tracks a PUMA move as the `f64` controller does, for each law: the trajectories agree
+/// to far below the tracking error itself.
+#[test]
+fn an_f32_controller_closes_the_loop_on_the_f64_plant() {
+    use iqv_runtime::sim::{simulate_rk4, Plant};
+    let (m64, m32) = (Puma560::default(), Single(Puma560::default()));
+    let start = on_grid(SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]));
+    let goal = SVector::from([0.8, 0.2, -0.3, 0.8, -0.4, 0.8]);
+    let traj = Quintic::new(start, goal, 1.0).unwrap();
+    let design = Design::for_sample_time(1e-3);
+    let plant = Plant::new(&m64);
+    for law in [Law::Gvc(GvcWeighting::R1), Law::Ngvc, Law::Classical] {
+        let mut c64 = JointController::from_design(&m64, traj, law, &start, &design, None).unwrap();
+        let mut c32 =
+            JointController::from_design(&m32, traj, law, &start.map(f32::of), &design, None)
+                .unwrap();
+        let z = SVector::zeros();
+        let a = simulate_rk4(&plant, &mut c64, start, z, 1.2, 1e-3, 0.01).unwrap();
+        let b = simulate_rk4(&plant, &mut c32, start, z, 1.2, 1e-3, 0.01).unwrap();
+        assert_eq!(a.len(), b.len());
+        assert!(
+            (a.t()[a.len() - 1] - 1.2).abs() < 1e-9,
+            "the run ends at t = 1.2 s"
+        );
+        let (mut tracking, mut apart) = (0.0_f64, 0.0_f64);
+        for i in 0..a.len() {
+            let (qa, qb) = (a.q::<6>(i).unwrap(), b.q::<6>(i).unwrap());
+            tracking = tracking.max((traj.sample(a.t()[i]).q - qa).amax());
+            apart = apart.max((qa - qb).amax());
+        }
+        eprintln!("{law:?}: tracking error {tracking:e} rad, f32 vs f64 paths {apart:e} rad");
+        assert!(apart > 0.0 && apart < 1e-2 * tracking.max(1e-4), "{law:?}");
+    }
 }
