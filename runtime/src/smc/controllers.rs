@@ -16,6 +16,7 @@ use crate::control::operational::TaskReference;
 use crate::control::{check, ControlError, Controller};
 use crate::math::sqrt;
 use crate::model::{CoriolisMatrix, Dynamics};
+use crate::real::Real;
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
 
@@ -65,22 +66,22 @@ impl SampleClock {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct ConfigurationController<'a, const N: usize, Mdl, T> {
+pub struct ConfigurationController<'a, const N: usize, Mdl, T, S: Real = f64> {
     /// The nominal model (`A_n` only).
     pub model: &'a Mdl,
     /// `q_ref(t)`.
     pub trajectory: T,
     /// The task with its observer.
-    pub task: ConfigurationTask<N>,
+    pub task: ConfigurationTask<N, S>,
     clock: SampleClock,
-    e: SVector<f64, N>,
+    e: SVector<S, N>,
 }
 
-impl<'a, const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>>
-    ConfigurationController<'a, N, Mdl, T>
+impl<'a, const N: usize, S: Real, Mdl: Dynamics<N, S>, T: Trajectory<N>>
+    ConfigurationController<'a, N, Mdl, T, S>
 {
     /// A controller for `task` on `model` tracking `trajectory`.
-    pub fn new(model: &'a Mdl, trajectory: T, task: ConfigurationTask<N>) -> Self {
+    pub fn new(model: &'a Mdl, trajectory: T, task: ConfigurationTask<N, S>) -> Self {
         Self {
             model,
             trajectory,
@@ -92,13 +93,15 @@ impl<'a, const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>>
 
     /// The last joint error `q − q_ref`.
     #[must_use]
-    pub fn error(&self) -> &SVector<f64, N> {
+    pub fn error(&self) -> &SVector<S, N> {
         &self.e
     }
 }
 
-impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
-    for ConfigurationController<'_, N, Mdl, T>
+/// The `f64` boundary: `q`, `q̇` and the reference rounded to `S`, the torque widened (all the
+/// identity for `f64`); the sample time stays `f64`.
+impl<const N: usize, S: Real, Mdl: Dynamics<N, S>, T: Trajectory<N>> Controller<N>
+    for ConfigurationController<'_, N, Mdl, T, S>
 {
     fn torque(
         &mut self,
@@ -106,19 +109,21 @@ impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        check::state(t, q, qd)?;
+        let (q, qd) = (q.map(S::of), qd.map(S::of));
+        check::state(t, &q, &qd)?;
         let dt = self.clock.tick(t);
-        let r = self.trajectory.sample(t);
+        let r = self.trajectory.sample(t).cast::<S>();
         let mut a_n = SMatrix::zeros();
-        self.model.mass_matrix_into(q, &mut a_n);
+        self.model.mass_matrix_into(&q, &mut a_n);
         self.e = q - r.q;
-        self.task.step(dt, &a_n, &self.e, &(qd - r.qd))
+        let tau = self.task.step(dt, &a_n, &self.e, &(qd - r.qd))?;
+        Ok(tau.map(Real::wide))
     }
 
     /// `sigma1…`, `ueq1…`, `f1…` and `e_norm` (‖q − q_ref‖).
     fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.task.diagnostics(sink);
-        sink("e_norm", self.e.norm());
+        sink("e_norm", self.e.norm().wide());
     }
 }
 
@@ -149,7 +154,7 @@ impl<const N: usize, Mdl: Dynamics<N>, T: Trajectory<N>> Controller<N>
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, T> {
+pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, T, S: Real = f64> {
     /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
     pub model: &'a Mdl,
     /// The task map `x(q)`.
@@ -157,18 +162,19 @@ pub struct OperationalController<'a, const N: usize, const M: usize, Mdl, F, R, 
     /// `x_ref(t)`.
     pub reference: R,
     /// The null-space posture `τ₀`.
-    pub posture: Posture<N, T>,
+    pub posture: Posture<N, T, S>,
     /// The task with its observer.
-    pub task: OperationalTask<N, M>,
+    pub task: OperationalTask<N, M, S>,
     clock: SampleClock,
-    e: SVector<f64, M>,
+    e: SVector<S, M>,
 }
 
-impl<'a, const N: usize, const M: usize, Mdl, F, R, T> OperationalController<'a, N, M, Mdl, F, R, T>
+impl<'a, const N: usize, const M: usize, Mdl, F, R, T, S: Real>
+    OperationalController<'a, N, M, Mdl, F, R, T, S>
 where
-    Mdl: Dynamics<N>,
-    F: crate::kinematics::TaskMap<N, M>,
-    R: TaskReference<M>,
+    Mdl: Dynamics<N, S>,
+    F: crate::kinematics::TaskMap<N, M, S>,
+    R: TaskReference<M, S>,
     T: Trajectory<N>,
 {
     /// A controller for `task` on `model` and `map` tracking `reference`, with `posture`.
@@ -176,8 +182,8 @@ where
         model: &'a Mdl,
         map: F,
         reference: R,
-        posture: Posture<N, T>,
-        task: OperationalTask<N, M>,
+        posture: Posture<N, T, S>,
+        task: OperationalTask<N, M, S>,
     ) -> Self {
         Self {
             model,
@@ -193,17 +199,18 @@ where
     /// The last task error `x ⊖ x_ref` ([`crate::kinematics::TaskMap::difference`]: `x − x_ref`
     /// except on `orientation` rows, which hold `log(R R_refᵀ)`).
     #[must_use]
-    pub fn error(&self) -> &SVector<f64, M> {
+    pub fn error(&self) -> &SVector<S, M> {
         &self.e
     }
 }
 
-impl<const N: usize, const M: usize, Mdl, F, R, T> Controller<N>
-    for OperationalController<'_, N, M, Mdl, F, R, T>
+/// The `f64` boundary, as for [`ConfigurationController`].
+impl<const N: usize, const M: usize, Mdl, F, R, T, S: Real> Controller<N>
+    for OperationalController<'_, N, M, Mdl, F, R, T, S>
 where
-    Mdl: Dynamics<N> + CoriolisMatrix<N>,
-    F: crate::kinematics::TaskMap<N, M>,
-    R: TaskReference<M>,
+    Mdl: Dynamics<N, S> + CoriolisMatrix<N, S>,
+    F: crate::kinematics::TaskMap<N, M, S>,
+    R: TaskReference<M, S>,
     T: Trajectory<N>,
 {
     fn torque(
@@ -212,6 +219,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
+        let (q, qd) = (&q.map(S::of), &qd.map(S::of));
         check::state(t, q, qd)?;
         let dt = self.clock.tick(t);
         let r = self.reference.task_reference(t);
@@ -219,14 +227,15 @@ where
         let j = self.map.jacobian(q);
         self.e = self.map.difference(&self.map.value(q), &r.q);
         let e_dot = j * qd - r.qd;
-        Ok(self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0)
+        let tau = self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0;
+        Ok(tau.map(Real::wide))
     }
 
     /// `sigma1…`, `ueq1…`, `f1…`, `null_leak`, `ex1…` (x − x_ref) and `ex_norm`.
     fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.task.diagnostics(sink);
         log_vector(sink, "ex", &self.e);
-        sink("ex_norm", sqrt(self.e.norm_squared()));
+        sink("ex_norm", sqrt(self.e.norm_squared().wide()));
     }
 }
 
@@ -258,31 +267,32 @@ where
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct ConstraintController<'a, const N: usize, const P: usize, Mdl, Cst, T> {
+pub struct ConstraintController<'a, const N: usize, const P: usize, Mdl, Cst, T, S: Real = f64> {
     /// The nominal model (`A_n`, and `C q̇ + G` for the posture).
     pub model: &'a Mdl,
     /// `φ(q)`.
     pub constraint: Cst,
     /// The null-space posture `τ₀`.
-    pub posture: Posture<N, T>,
+    pub posture: Posture<N, T, S>,
     /// The task with its observer.
-    pub task: ConstraintTask<N, P>,
+    pub task: ConstraintTask<N, P, S>,
     clock: SampleClock,
-    phi: SVector<f64, P>,
+    phi: SVector<S, P>,
 }
 
-impl<'a, const N: usize, const P: usize, Mdl, Cst, T> ConstraintController<'a, N, P, Mdl, Cst, T>
+impl<'a, const N: usize, const P: usize, Mdl, Cst, T, S: Real>
+    ConstraintController<'a, N, P, Mdl, Cst, T, S>
 where
-    Mdl: Dynamics<N>,
-    Cst: TaskConstraint<N, P>,
+    Mdl: Dynamics<N, S>,
+    Cst: TaskConstraint<N, P, S>,
     T: Trajectory<N>,
 {
     /// A controller holding `constraint` with `task` on `model`, with `posture`.
     pub fn new(
         model: &'a Mdl,
         constraint: Cst,
-        posture: Posture<N, T>,
-        task: ConstraintTask<N, P>,
+        posture: Posture<N, T, S>,
+        task: ConstraintTask<N, P, S>,
     ) -> Self {
         Self {
             model,
@@ -296,16 +306,17 @@ where
 
     /// The last constraint value `φ(q)`.
     #[must_use]
-    pub fn residual(&self) -> &SVector<f64, P> {
+    pub fn residual(&self) -> &SVector<S, P> {
         &self.phi
     }
 }
 
-impl<const N: usize, const P: usize, Mdl, Cst, T> Controller<N>
-    for ConstraintController<'_, N, P, Mdl, Cst, T>
+/// The `f64` boundary, as for [`ConfigurationController`].
+impl<const N: usize, const P: usize, Mdl, Cst, T, S: Real> Controller<N>
+    for ConstraintController<'_, N, P, Mdl, Cst, T, S>
 where
-    Mdl: Dynamics<N> + CoriolisMatrix<N>,
-    Cst: TaskConstraint<N, P>,
+    Mdl: Dynamics<N, S> + CoriolisMatrix<N, S>,
+    Cst: TaskConstraint<N, P, S>,
     T: Trajectory<N>,
 {
     fn torque(
@@ -314,15 +325,17 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
+        let (q, qd) = (&q.map(S::of), &qd.map(S::of));
         check::state(t, q, qd)?;
         let dt = self.clock.tick(t);
         let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
         let jac = self.constraint.jacobian(q);
         self.phi = self.constraint.value(q);
-        Ok(self
+        let tau = self
             .task
             .step(dt, &a_n, &jac, &self.phi, &(jac * qd), &tau0)?
-            .0)
+            .0;
+        Ok(tau.map(Real::wide))
     }
 
     /// `sigma1…`, `ueq1…`, `f1…`, `null_leak` and `phi1…`.
