@@ -757,3 +757,21 @@ fn long_commands_report_their_stages_on_stderr() {
         "{err}"
     );
 }
+
+#[test]
+fn mimic_models_count_coordinates_and_refuse_base_params_with_their_own_code() {
+    let chk = iqv(&["check", "tests/models/gripper.yaml"]);
+    assert!(chk.status.success(), "{}", text(&chk.stderr));
+    assert!(
+        text(&chk.stdout).contains("ok (3 coordinates,"),
+        "{}",
+        text(&chk.stdout)
+    );
+    let bp = iqv(&["base-params", "tests/models/gripper.yaml"]);
+    assert_eq!(bp.status.code(), Some(1));
+    let err = text(&bp.stderr);
+    assert!(
+        err.contains("error[E0105]") && err.contains("a model with mimic joints"),
+        "{err}"
+    );
+}

@@ -237,6 +237,8 @@ fn base_params(
         let Some(r) = iqv_compiler::dynamics::regressor::derive(&model, bake) else {
             let (code, what) = if model.floating.is_some() {
                 ("E0104", "a floating base (not generated yet)")
+            } else if model.has_mimic() {
+                ("E0105", "a model with mimic joints")
             } else {
                 ("E0102", "a closed-chain mechanism")
             };
@@ -414,7 +416,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                             "{}: ok ({} {}, {} parameters, {} warning{})",
                             m.display(),
                             model.dof(),
-                            if model.mechanism.is_some() {
+                            if model.mechanism.is_some() || model.has_mimic() {
                                 "coordinates"
                             } else {
                                 "joints"
