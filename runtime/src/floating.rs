@@ -230,16 +230,9 @@ mod tests {
     use super::*;
     use nalgebra::{Matrix6, UnitQuaternion, Vector6};
 
-    /// xorshift64*, uniform in `[-1, 1)`.
-    struct Rng(u64);
+    use crate::test_rng::Rng;
+
     impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-            (x as f64) / (1u64 << 52) as f64 - 1.0
-        }
         fn config(&mut self) -> SVector<f64, 9> {
             let mut q = SVector::<f64, 9>::from_fn(|_, _| 0.0);
             for i in 0..9 {

@@ -69,6 +69,8 @@ pub mod regressor;
 pub mod sim;
 pub mod smc;
 pub mod so3;
+#[cfg(test)]
+mod test_rng;
 pub mod trajectory;
 mod trig;
 

@@ -105,16 +105,9 @@ mod tests {
     use core::f64::consts::PI;
     use nalgebra::{Rotation3, Unit};
 
-    /// A deterministic generator (xorshift64*), uniform in `[-1, 1)`.
-    struct Rng(u64);
+    use crate::test_rng::Rng;
+
     impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-            (x as f64) / (1u64 << 52) as f64 - 1.0
-        }
         fn unit(&mut self) -> Vector3<f64> {
             loop {
                 let v = Vector3::new(self.next(), self.next(), self.next());

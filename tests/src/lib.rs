@@ -2,6 +2,7 @@
 //! PRNG and path helpers.
 
 pub mod arms;
+pub mod ode;
 pub mod oracle;
 pub mod oracle_floating;
 pub mod oracle_mimic;

@@ -244,18 +244,7 @@ fn conserves_energy() {
     let (dt, steps) = (2.5e-4, 4000);
     let (mut drift, mut scale) = (0.0f64, gen.kinetic_energy(&q, &qd));
     for _ in 0..steps {
-        let k1 = (qd, accel(&q, &qd));
-        let k2 = (
-            qd + k1.1 * (dt / 2.0),
-            accel(&(q + k1.0 * (dt / 2.0)), &(qd + k1.1 * (dt / 2.0))),
-        );
-        let k3 = (
-            qd + k2.1 * (dt / 2.0),
-            accel(&(q + k2.0 * (dt / 2.0)), &(qd + k2.1 * (dt / 2.0))),
-        );
-        let k4 = (qd + k3.1 * dt, accel(&(q + k3.0 * dt), &(qd + k3.1 * dt)));
-        q += (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (dt / 6.0);
-        qd += (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0);
+        iqv_tests::ode::rk4_step(&mut q, &mut qd, dt, &accel);
         drift = drift.max((gen.total_energy(&q, &qd) - e0).abs());
         scale = scale
             .max(gen.kinetic_energy(&q, &qd))
