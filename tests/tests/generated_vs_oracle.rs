@@ -124,7 +124,7 @@ fn energy<const N: usize, M: Dynamics<N> + Default>(model: &str) {
     let (dt, steps) = (2.5e-4, 8000);
     let (mut drift, mut scale) = (0.0f64, gen.kinetic_energy(&q, &qd));
     for _ in 0..steps {
-        iqv_tests::ode::rk4_step(&mut q, &mut qd, dt, &accel);
+        iqv_tests::ode::rk4_step(&mut q, &mut qd, dt, accel);
         drift = drift.max((gen.total_energy(&q, &qd) - e0).abs());
         scale = scale
             .max(gen.kinetic_energy(&q, &qd))
