@@ -72,6 +72,15 @@ impl Late {
         (self.sink)(line);
     }
 
+    /// Prints `line` now, or holds it back until `due` (`None`: not at all).
+    pub fn say(&self, line: String, now: bool, due: Option<Instant>) {
+        if now {
+            self.print(&line);
+        } else {
+            self.hold(due.map(|d| (d, line)));
+        }
+    }
+
     /// Holds `line` back until `due` (replacing a held-back earlier stage); `None` drops it.
     pub fn hold(&self, line: Option<(Instant, String)>) {
         if let Ok(mut p) = self.pending.lock() {
@@ -119,11 +128,8 @@ impl Stages {
         }
         let t = self.start.elapsed();
         let line = format!("{}: {:7.1} s  {stage}", self.what, t.as_secs_f64());
-        if self.always || now || t >= AFTER {
-            self.late.print(&line);
-        } else {
-            self.late.hold(Some((self.start + AFTER, line)));
-        }
+        let now = self.always || now || t >= AFTER;
+        self.late.say(line, now, Some(self.start + AFTER));
     }
 }
 
@@ -143,11 +149,8 @@ fn per_file_to(name: &str, always: bool, sink: Sink, tick: Duration) -> iqv_comp
     iqv_compiler::Progress(Arc::new(move |stage: &str| {
         let t = start.elapsed();
         let line = format!("{name}: {:7.1} s  {stage}", t.as_secs_f64());
-        if always || t >= AFTER {
-            late.print(&line);
-        } else {
-            late.hold((!is_done(stage)).then_some((start + AFTER, line)));
-        }
+        let due = (!is_done(stage)).then_some(start + AFTER);
+        late.say(line, always || t >= AFTER, due);
     }))
 }
 
@@ -185,17 +188,14 @@ fn per_model_to(what: &str, always: bool, sink: Sink, tick: Duration) -> iqv_com
         };
         let t = now - start;
         let line = format!("{what}: {:7.1} s  {stage}", t.as_secs_f64());
-        if always || (first && t >= AFTER) || model_time >= AFTER {
-            late.print(&line);
+        // Held until the quiet time of the command (a first stage) or of its model ends.
+        let due = if first {
+            start + AFTER
         } else {
-            // Due when the quiet time of the command (a first stage) or of its model ends.
-            let due = if first {
-                start + AFTER
-            } else {
-                now - model_time + AFTER
-            };
-            late.hold((!is_done(stage)).then_some((due, line)));
-        }
+            now - model_time + AFTER
+        };
+        let print = always || (first && t >= AFTER) || model_time >= AFTER;
+        late.say(line, print, (!is_done(stage)).then_some(due));
     }))
 }
 
