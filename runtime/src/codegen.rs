@@ -11,7 +11,7 @@ pub use crate::math::{
     abs, acos, asin, atan2, cos, exp, ln, mul_add, powf, sign, sin, sin_cos, sin_cos_n, sqrt, tan,
     tanh,
 };
-pub use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
+pub use crate::model::{CoriolisMatrix, Dynamics, FloatingBase, MassMatrixDot, Mechanism};
 pub use crate::physical::{link_from_standard, reproduces, NonPhysicalKind, NonPhysicalParameters};
 pub use crate::regressor::{BaseRegressor, StandardRegressor};
 pub use nalgebra::{SMatrix, SVector};

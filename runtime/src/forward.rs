@@ -26,7 +26,7 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 /// assert!((arm.inverse_dynamics(&q, &qd, &qdd) - tau).amax() < 1e-10);
 /// # Ok::<(), iqv_runtime::NotPositiveDefinite>(())
 /// ```
-pub trait ForwardDynamics<const N: usize>: Dynamics<N> {
+pub trait ForwardDynamics<const N: usize, const NQ: usize = N>: Dynamics<N, f64, NQ> {
     /// Joint accelerations `q̈` with `M q̈ + C q̇ + G + F = τ`, written to `out`.
     ///
     /// # Errors
@@ -34,7 +34,7 @@ pub trait ForwardDynamics<const N: usize>: Dynamics<N> {
     /// finite), e.g. a massless leaf link; `out` is then unspecified.
     fn forward_dynamics_into(
         &self,
-        q: &SVector<f64, N>,
+        q: &SVector<f64, NQ>,
         qd: &SVector<f64, N>,
         tau: &SVector<f64, N>,
         out: &mut SVector<f64, N>,
@@ -48,7 +48,7 @@ pub trait ForwardDynamics<const N: usize>: Dynamics<N> {
     /// As [`ForwardDynamics::forward_dynamics_into`].
     fn forward_dynamics(
         &self,
-        q: &SVector<f64, N>,
+        q: &SVector<f64, NQ>,
         qd: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, NotPositiveDefinite> {
@@ -64,9 +64,13 @@ pub trait ForwardDynamics<const N: usize>: Dynamics<N> {
 ///
 /// # Errors
 /// [`NotPositiveDefinite`] at the first pivot of `M`'s `LDLᵀ` that is not positive.
-pub fn numeric_forward_dynamics_into<const N: usize, M: Dynamics<N> + ?Sized>(
+pub fn numeric_forward_dynamics_into<
+    const N: usize,
+    const NQ: usize,
+    M: Dynamics<N, f64, NQ> + ?Sized,
+>(
     model: &M,
-    q: &SVector<f64, N>,
+    q: &SVector<f64, NQ>,
     qd: &SVector<f64, N>,
     tau: &SVector<f64, N>,
     out: &mut SVector<f64, N>,

@@ -20,7 +20,11 @@ impl core::error::Error for UnknownFrame {}
 /// Poses and geometric Jacobians of link frames: `frame` indexes `FRAMES`. By default every
 /// link frame is generated, in joint order (index = joint index); a model's `generate:` list can
 /// name single frames (`frame:<link>`), and then `FRAMES` lists only those, in joint order.
-pub trait FrameKinematics<const N: usize, S: Real = f64> {
+///
+/// A floating-base model (`NQ = N + 1`, [`crate::model::FloatingBase`]) gives poses and
+/// Jacobians in world axes (Pinocchio's `LOCAL_WORLD_ALIGNED`): `N = n_v` Jacobian columns,
+/// `q` of length `NQ`; for a fixed base, world = base coordinates.
+pub trait FrameKinematics<const N: usize, S: Real = f64, const NQ: usize = N> {
     /// The generated link frames' names.
     const FRAMES: &'static [&'static str];
 
@@ -28,7 +32,7 @@ pub trait FrameKinematics<const N: usize, S: Real = f64> {
     fn frame_pose_into(
         &self,
         frame: usize,
-        q: &SVector<S, N>,
+        q: &SVector<S, NQ>,
         rotation: &mut SMatrix<S, 3, 3>,
         position: &mut SVector<S, 3>,
     ) -> Result<(), UnknownFrame>;
@@ -38,7 +42,7 @@ pub trait FrameKinematics<const N: usize, S: Real = f64> {
     fn frame_jacobian_into(
         &self,
         frame: usize,
-        q: &SVector<S, N>,
+        q: &SVector<S, NQ>,
         out: &mut SMatrix<S, 6, N>,
     ) -> Result<(), UnknownFrame>;
 
@@ -48,7 +52,8 @@ pub trait FrameKinematics<const N: usize, S: Real = f64> {
     }
 }
 
-/// An operational-space task `x = f(q) ∈ ℝᴹ` of an `N`-DOF model.
+/// An operational-space task `x = f(q) ∈ ℝᴹ` of an `N`-DOF model (`N = n_v` columns of `J`; `q`
+/// has `NQ` entries, `N` unless the base floats, and `q̇` is then the velocity `v`).
 ///
 /// Two kinds of orientation coordinates exist:
 ///
@@ -65,7 +70,7 @@ pub trait FrameKinematics<const N: usize, S: Real = f64> {
 ///   tool-pointing-down pose roll is ±π, so a small rotation reads as almost a full turn and a
 ///   controller turns the long way), and at pitch = ±π/2 the Jacobian loses rank (gimbal lock).
 ///   Use them only for orientations that stay away from both.
-pub trait TaskMap<const N: usize, const M: usize, S: Real = f64> {
+pub trait TaskMap<const N: usize, const M: usize, S: Real = f64, const NQ: usize = N> {
     /// The task's name.
     const NAME: &'static str;
     /// The coordinate expressions as written in the model.
@@ -75,14 +80,14 @@ pub trait TaskMap<const N: usize, const M: usize, S: Real = f64> {
     const ORIENTATION: Option<usize> = None;
 
     /// `x(q)`.
-    fn value_into(&self, q: &SVector<S, N>, out: &mut SVector<S, M>);
+    fn value_into(&self, q: &SVector<S, NQ>, out: &mut SVector<S, M>);
     /// The analytic Jacobian `J = ∂x/∂q` (on [`ORIENTATION`](Self::ORIENTATION) rows the
     /// angular-velocity rows of the geometric Jacobian).
-    fn jacobian_into(&self, q: &SVector<S, N>, out: &mut SMatrix<S, M, N>);
+    fn jacobian_into(&self, q: &SVector<S, NQ>, out: &mut SMatrix<S, M, N>);
     /// `J̇(q, q̇)`.
-    fn jacobian_dot_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SMatrix<S, M, N>);
+    fn jacobian_dot_into(&self, q: &SVector<S, NQ>, qd: &SVector<S, N>, out: &mut SMatrix<S, M, N>);
     /// `J̇(q, q̇) q̇`.
-    fn jacobian_dot_qd_into(&self, q: &SVector<S, N>, qd: &SVector<S, N>, out: &mut SVector<S, M>);
+    fn jacobian_dot_qd_into(&self, q: &SVector<S, NQ>, qd: &SVector<S, N>, out: &mut SVector<S, M>);
 
     /// `a ⊖ b`: `a − b`, except on the [`ORIENTATION`](Self::ORIENTATION) rows, where it is
     /// the rotation vector of `exp(a) exp(b)ᵀ` ([`crate::so3::difference`], base coordinates,
@@ -108,25 +113,25 @@ pub trait TaskMap<const N: usize, const M: usize, S: Real = f64> {
     }
 
     /// By-value `x(q)`.
-    fn value(&self, q: &SVector<S, N>) -> SVector<S, M> {
+    fn value(&self, q: &SVector<S, NQ>) -> SVector<S, M> {
         let mut out = SVector::zeros();
         self.value_into(q, &mut out);
         out
     }
     /// By-value `J(q)`.
-    fn jacobian(&self, q: &SVector<S, N>) -> SMatrix<S, M, N> {
+    fn jacobian(&self, q: &SVector<S, NQ>) -> SMatrix<S, M, N> {
         let mut out = SMatrix::zeros();
         self.jacobian_into(q, &mut out);
         out
     }
     /// By-value `J̇(q, q̇)`.
-    fn jacobian_dot(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SMatrix<S, M, N> {
+    fn jacobian_dot(&self, q: &SVector<S, NQ>, qd: &SVector<S, N>) -> SMatrix<S, M, N> {
         let mut out = SMatrix::zeros();
         self.jacobian_dot_into(q, qd, &mut out);
         out
     }
     /// By-value `J̇ q̇`.
-    fn jacobian_dot_qd(&self, q: &SVector<S, N>, qd: &SVector<S, N>) -> SVector<S, M> {
+    fn jacobian_dot_qd(&self, q: &SVector<S, NQ>, qd: &SVector<S, N>) -> SVector<S, M> {
         let mut out = SVector::zeros();
         self.jacobian_dot_qd_into(q, qd, &mut out);
         out

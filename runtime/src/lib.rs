@@ -78,7 +78,7 @@ pub use constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfigur
 pub use factor::{Factorizations, Ldlt, NotPositiveDefinite};
 pub use forward::ForwardDynamics;
 pub use kinematics::{FrameKinematics, TaskMap, UnknownFrame};
-pub use model::{CoriolisMatrix, Dynamics, MassMatrixDot, Mechanism};
+pub use model::{CoriolisMatrix, Dynamics, FloatingBase, MassMatrixDot, Mechanism};
 pub use nalgebra;
 pub use real::Real;
 pub use regressor::{BaseRegressor, StandardRegressor};

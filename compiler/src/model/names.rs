@@ -35,7 +35,7 @@ pub const RESERVED_MODULES: [&str; 7] = [
 /// generated code uses. A struct of the generated module with one of these names would shadow
 /// them (a struct with named fields lives in the type namespace only, so `Ok`, `Some`, ... do
 /// not clash with the variants the code calls).
-pub const SHADOWED: [&str; 48] = [
+pub const SHADOWED: [&str; 49] = [
     "Constraints",
     "ReducedDynamics",
     "ReducedMap",
@@ -74,6 +74,7 @@ pub const SHADOWED: [&str; 48] = [
     "Dynamics",
     "MassMatrixDot",
     "Mechanism",
+    "FloatingBase",
     "SMatrix",
     "SVector",
     "Default",
