@@ -6,7 +6,8 @@
 //! [`simulate_rk4`] runs the loop as a digital controller would (one torque per sample,
 //! held), logs time, `q`, `q̇`, `τ` and the controller's diagnostics into a [`Log`] (columns by
 //! name, CSV), and on failure returns a [`SimFailure`] that says when and why and keeps the
-//! log up to that point. Closed chains have their own simulator, [`dae::simulate_constrained`].
+//! log up to that point. Closed chains have their own simulator, [`dae::simulate_constrained`];
+//! floating bases a passive one, [`floating::simulate_floating`].
 //!
 //! [`Controller`]: crate::control::Controller
 //!
@@ -39,6 +40,7 @@
 
 pub mod contact;
 pub mod dae;
+pub mod floating;
 mod integrate;
 mod limits;
 mod log;
