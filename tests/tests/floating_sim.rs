@@ -222,6 +222,30 @@ fn steps_match_the_oracle_rk4() {
         (q, v) = o.rk4_step(&q, &v, &zero, 1e-3).unwrap();
     }
     assert_eq!(log.len(), 51);
+    let names = FloatingLog::<NV, NQ>::names();
+    let at = |n: &str| names.iter().position(|x| x == n);
+    assert_eq!(names.len(), 1 + NQ + 2 * NV + 8);
+    assert_eq!(
+        (at("qw"), at("q1"), at("q7"), at("wz"), at("qd1")),
+        (Some(7), Some(8), Some(14), Some(20), Some(21))
+    );
+    assert_eq!(
+        (at("tau_nz"), at("tau1"), at("T"), at("Lz")),
+        (Some(33), Some(34), Some(41), Some(48))
+    );
+    let csv = log.to_csv_string();
+    let row1: Vec<f64> = csv
+        .lines()
+        .nth(2)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(row1.len(), names.len());
+    assert_eq!(
+        (row1[0], row1[21], row1[41]),
+        (log.rows()[1].t, log.rows()[1].v[6], log.rows()[1].kinetic)
+    );
 }
 
 /// The trait impls forward to the oracle: the runtime's numeric forward dynamics (through

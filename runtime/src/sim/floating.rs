@@ -132,16 +132,27 @@ impl<const NV: usize, const NQ: usize> FloatingLog<NV, NQ> {
         self.rhs_evaluations
     }
 
-    /// Column names of [`FloatingLog::to_csv_string`]: `t`, `q1..q{NQ}`, `v1..v{NV}`,
-    /// `tau1..tau{NV}`, `T`, `V`, `Px, Py, Pz` (linear momentum), `Lx, Ly, Lz` (angular
-    /// momentum about the world origin), all world axes.
+    /// Column names of [`FloatingLog::to_csv_string`]: `t`; `q`: `px, py, pz, qx, qy, qz, qw`,
+    /// joints `q1…`; `v`: `vx, vy, vz, wx, wy, wz` (base frame), joints `qd1…`; `τ`:
+    /// `tau_fx … tau_nz` (the base wrench, zero), `tau1…`; `T`, `V`; the world momentum
+    /// `Px, Py, Pz`, `Lx, Ly, Lz` (about the world origin).
     #[must_use]
     pub fn names() -> Vec<String> {
+        let fixed = |names: &mut Vec<String>, base: &[&str], joint: &str, n: usize| {
+            names.extend(base.iter().map(|b| String::from(*b)));
+            names.extend((1..=n.saturating_sub(base.len())).map(|i| format!("{joint}{i}")));
+        };
         let mut names = Vec::with_capacity(1 + NQ + 2 * NV + 8);
         names.push(String::from("t"));
-        names.extend((1..=NQ).map(|i| format!("q{i}")));
-        names.extend((1..=NV).map(|i| format!("v{i}")));
-        names.extend((1..=NV).map(|i| format!("tau{i}")));
+        fixed(
+            &mut names,
+            &["px", "py", "pz", "qx", "qy", "qz", "qw"],
+            "q",
+            NQ,
+        );
+        fixed(&mut names, &["vx", "vy", "vz", "wx", "wy", "wz"], "qd", NV);
+        let wrench = ["tau_fx", "tau_fy", "tau_fz", "tau_nx", "tau_ny", "tau_nz"];
+        fixed(&mut names, &wrench, "tau", NV);
         for n in ["T", "V", "Px", "Py", "Pz", "Lx", "Ly", "Lz"] {
             names.push(String::from(n));
         }
@@ -546,8 +557,8 @@ mod tests {
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
         assert_eq!(header.len(), 1 + 7 + 12 + 8);
         assert_eq!(
-            (header[1], header[8], header[20], header[27]),
-            ("q1", "v1", "T", "Lz")
+            (header[1], header[7], header[8], header[14], header[20], header[27]),
+            ("px", "qw", "vx", "tau_fx", "T", "Lz")
         );
         assert_eq!(lines.count(), log.len());
     }
