@@ -4,6 +4,10 @@
 //!
 //! * The root link of the imported tree (the URDF root, or [`ImportOptions::base_link`]) is the
 //!   fixed ground `base`; its mass properties, and those of links fixed to it, are dropped.
+//!   With [`ImportOptions::floating`] it is instead a free-floating root body (`base: floating`,
+//!   the link with `joint: base`) carrying its own mass properties and those of the links fixed
+//!   to it; a URDF `floating` joint on the root link makes its child that body (the root link
+//!   above it, the world, is left out).
 //! * `revolute` and `continuous` joints become `revolute`, `prismatic` stays `prismatic`. Their
 //!   `<origin>` becomes `origin: { xyz, rpy }` (the same convention: the child frame in the parent
 //!   link frame is `Trans(xyz)·Rz(yaw)·Ry(pitch)·Rx(roll)·motion(axis, q)`) and the axis is
@@ -15,8 +19,8 @@
 //!   Every merged link, and every link fixed to the base, stays a named frame (`frames:`, its
 //!   origin in the carrying link frame, in `base` for links fixed to the base), so tool frames
 //!   such as `tool0` remain task targets.
-//! * `floating`, `planar` and `spherical` joints are errors (unless left out with
-//!   `base_link`/`tip_link`).
+//! * `planar` and `spherical` joints, and `floating` joints other than one on the root link with
+//!   [`ImportOptions::floating`], are errors (unless left out with `base_link`/`tip_link`).
 //! * The URDF is read by `urdf/parse.rs` (visuals, collisions, materials, limits, gazebo and
 //!   transmission blocks are skipped unread); every error carries a line and column.
 //! * An inertia tensor that is not positive semi-definite but below the link mass at 1 µm is
@@ -78,6 +82,10 @@ pub struct ImportOptions {
     pub inertials: Inertials,
     /// Whether `<mimic>` joints become the model's `mimic:` (default) or independent joints.
     pub mimic: MimicImport,
+    /// A free-floating base (`base: floating`): the base link is the root body, with its mass
+    /// properties and those of the links fixed to it. Default: the base link is the fixed
+    /// ground and its mass is dropped.
+    pub floating: bool,
 }
 
 /// How the importer writes each link's ten inertial values.
@@ -177,6 +185,19 @@ pub enum ImportError {
          and fixed joints can be imported (leave it out by choosing the base and tip links)"
     )]
     UnsupportedJoint { joint: String, kind: String },
+    /// A `floating` joint on the base link, imported without [`ImportOptions::floating`].
+    #[error(
+        "joint `{joint}` is a `floating` joint: import with a floating base (`iqv import-urdf \
+         --floating`) to make link `{child}` the free-floating base, or choose `{child}` as the \
+         base link to fix it to the ground"
+    )]
+    FloatingJoint { joint: String, child: String },
+    /// [`ImportOptions::floating`] with a robot that has no mass at all.
+    #[error(
+        "the robot below link `{base}` has no mass: a floating base needs mass (its mass matrix \
+         would be zero); give the links `<inertial>` elements or import it fixed-base"
+    )]
+    MasslessFloating { base: String },
     #[error("joint `{joint}` has a zero axis")]
     ZeroAxis { joint: String },
     #[error("{what} contains a number that is not finite")]
@@ -284,6 +305,7 @@ fn locate(e: ImportError, parsed: &parse::Parsed) -> ImportError {
         ImportError::MultipleParents { second: j, .. }
         | ImportError::UnknownLink { joint: j, .. }
         | ImportError::UnsupportedJoint { joint: j, .. }
+        | ImportError::FloatingJoint { joint: j, .. }
         | ImportError::ZeroAxis { joint: j }
         | ImportError::NegativeFriction { joint: j, .. } => joint(j, 0),
         ImportError::NegativeMass { link: l, .. }
@@ -317,14 +339,35 @@ fn convert(
         (None, Some(t)) => tree.top_of(t)?,
         (None, None) => tree.root()?,
     };
+    // `--floating` on a URDF with a `floating` joint on the base: its child is the root body.
+    let free_joint = opts
+        .floating
+        .then(|| {
+            (tree.child_joints[base].iter().copied())
+                .find(|&j| robot.joints[j].joint_type == urdf_rs::JointType::Floating)
+        })
+        .flatten();
+    let base = free_joint.map_or(base, |j| tree.joint_links[j].1);
     let only = tip.map(|t| tree.path(base, t)).transpose()?;
-    let imported = walk(&tree, base, only.as_ref())?;
+    let imported = walk(&tree, base, only.as_ref(), opts.floating)?;
     if imported.bodies.is_empty() {
         return Err(ImportError::NoMovingJoints {
             base: tree.link_name(base).to_string(),
         });
     }
-    if opts.base_link.is_none() && tip.is_none() && imported.visited < robot.links.len() {
+    if let Some(root) = &imported.root {
+        let moving: f64 = imported.bodies.iter().flat_map(|b| &b.parts).map(|p| p.mass).sum();
+        if moving + root.iter().map(|p| p.mass).sum::<f64>() <= 0.0 {
+            return Err(ImportError::MasslessFloating {
+                base: tree.link_name(base).to_string(),
+            });
+        }
+    }
+    if opts.base_link.is_none()
+        && tip.is_none()
+        && free_joint.is_none()
+        && imported.visited < robot.links.len()
+    {
         // One root and every link has at most one parent: the rest hang in a cycle.
         let lost = (0..robot.links.len())
             .find(|&l| tree.top_of(l).is_err())
@@ -348,9 +391,13 @@ fn convert(
             }
         }
     }
-    let links = imported.bodies.len();
+    // The root body of a floating base has its ten parameters too.
+    let links = imported.bodies.len() + usize::from(opts.floating);
     let named = opts.inertials.named(links);
     let mut notes = notes::notes(&tree, &imported, base, tip, opts.mimic);
+    if let Some(j) = free_joint {
+        notes.extend(notes::free_joint(&tree, j));
+    }
     if !named && opts.inertials == Inertials::Auto {
         notes.push(format!(
             "warning: {links} moving links would need {} inertial parameters, more than the \
@@ -360,7 +407,7 @@ fn convert(
         ));
     }
     Ok(Import {
-        yaml: write_yaml(&tree, &imported, opts, tip, &snap_doc, named),
+        yaml: write_yaml(&tree, &imported, opts, tip, free_joint, &snap_doc, named),
         notes,
     })
 }

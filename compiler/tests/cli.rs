@@ -251,7 +251,7 @@ fn import_urdf_says_on_stderr_what_it_left_out() {
     assert!(
         err.contains("note: this looks like a legged robot (2 chains of moving joints reach down from root link `trunk`)")
             && err.contains("imported fixed-base: its mass (5.000 kg) is dropped")
-            && err.contains("issue 13"),
+            && err.contains("`--floating` gives it a free-floating base"),
         "{err}"
     );
     assert!(

@@ -1,6 +1,6 @@
 //! What the import changed about the robot, said on stderr by the CLI (the YAML `doc:` is read
-//! later, if ever): mass left out with a tip link, a legged robot imported fixed-base, mimic
-//! couplings not enforced.
+//! later, if ever): mass left out with a tip link, a legged robot imported fixed-base, the
+//! floating base and its mass, mimic couplings not enforced.
 
 use std::collections::BTreeSet;
 
@@ -142,22 +142,9 @@ pub(super) fn notes(
             some_names(tree, &above)
         ));
     }
-    if let Some((kg, chains)) = legged(tree, root) {
-        let trunk = if root == base {
-            format!("its mass ({kg:.3} kg) is dropped")
-        } else {
-            format!(
-                "`{}` is fixed to the ground instead, and the trunk `{}` ({kg:.3} kg) is dropped",
-                tree.link_name(base),
-                tree.link_name(root)
-            )
-        };
-        notes.push(format!(
-            "note: this looks like a legged robot ({chains} chains of moving joints reach down \
-             from root link `{}`), but it is imported fixed-base: {trunk}. Floating bases are the \
-             next step of issue 13.",
-            tree.link_name(root)
-        ));
+    match &imp.root {
+        None => notes.extend(legged_note(tree, root, base)),
+        Some(parts) => notes.push(floating_note(tree, imp, parts)),
     }
     for b in &imp.bodies {
         let (Some(m), Some(c)) = (
@@ -172,6 +159,77 @@ pub(super) fn notes(
             m.multiplier.unwrap_or(1.0),
             m.offset.unwrap_or(0.0),
             &c,
+        ));
+    }
+    notes
+}
+
+/// A fixed-base import of what looks like a legged robot: says what is dropped and points to
+/// `--floating`.
+fn legged_note(tree: &Tree<'_>, root: usize, base: usize) -> Option<String> {
+    let (kg, chains) = legged(tree, root)?;
+    let trunk = if root == base {
+        format!("its mass ({kg:.3} kg) is dropped")
+    } else {
+        format!(
+            "`{}` is fixed to the ground instead, and the trunk `{}` ({kg:.3} kg) is dropped",
+            tree.link_name(base),
+            tree.link_name(root)
+        )
+    };
+    Some(format!(
+        "note: this looks like a legged robot ({chains} chains of moving joints reach down from \
+         root link `{}`), but it is imported fixed-base: {trunk}. `--floating` gives it a \
+         free-floating base.",
+        tree.link_name(root)
+    ))
+}
+
+/// The floating base: which link, its mass (with the links fixed to it) and the robot's.
+fn floating_note(tree: &Tree<'_>, imp: &Imported, root: &[super::mass::MassProps]) -> String {
+    let kg: f64 = root.iter().map(|p| p.mass).sum();
+    let all = kg + (imp.bodies.iter().flat_map(|b| &b.parts))
+        .map(|p| p.mass)
+        .sum::<f64>();
+    let with = if imp.fixed_to_base.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " with the links fixed to it ({})",
+            some_names(tree, &imp.fixed_to_base)
+        )
+    };
+    let massless = if kg == 0.0 {
+        "; it is massless: the base's mass and inertia are those of the links on its joints"
+    } else {
+        ""
+    };
+    format!(
+        "warning: link `{}` is a free-floating base (`base: floating`, q = [position (3), \
+         quaternion x y z w (4), joints], v = [linear, angular velocity in the base frame, joint \
+         rates]): {kg:.3} kg{with}, of {all:.3} kg in all{massless}",
+        tree.link_name(imp.base)
+    )
+}
+
+/// A URDF `floating` joint taken for the floating base: says so, and that its `<origin>` (a
+/// constant offset of the base pose) is not imported.
+pub(super) fn free_joint(tree: &Tree<'_>, j: usize) -> Vec<String> {
+    let joint = &tree.robot.joints[j];
+    let (above, below) = tree.joint_links[j];
+    let mut notes = vec![format!(
+        "note: floating joint `{}` is the floating base: link `{}` is its root body, link `{}` \
+         (the world) is not part of the model",
+        joint.name,
+        tree.link_name(below),
+        tree.link_name(above)
+    )];
+    if *joint.origin.xyz != [0.0; 3] || *joint.origin.rpy != [0.0; 3] {
+        notes.push(format!(
+            "warning: the `<origin>` of floating joint `{}` is not imported: the base pose in q \
+             is the world pose of link `{}` itself",
+            joint.name,
+            tree.link_name(below)
         ));
     }
     notes

@@ -1,5 +1,6 @@
 //! The depth-first walk from the base link: moving joints become bodies, links on fixed
-//! joints are merged into the body that carries them, and every inertia is checked.
+//! joints are merged into the body that carries them, and every inertia is checked. With a
+//! floating base the base link and the links fixed to it are one more body, the root.
 
 use std::collections::BTreeSet;
 
@@ -51,6 +52,9 @@ pub(super) struct Imported {
     pub(super) fixed_to_base: Vec<usize>,
     /// Their frames in the base frame, in the same order.
     pub(super) base_frames: Vec<Frame>,
+    /// A floating base: the mass properties of the base link and of the links fixed to it, in
+    /// the base link frame (`None`: a fixed base, whose mass properties are dropped unchecked).
+    pub(super) root: Option<Vec<MassProps>>,
     /// Whether some link's inertia violates the triangle inequality.
     pub(super) triangle_violated: Vec<usize>,
     /// Links whose inertia was rounding noise that is not positive semi-definite (set to zero).
@@ -74,10 +78,13 @@ pub(super) fn check_finite(
     }
 }
 
+/// The walk from `base` (`floating`: the base link is a free-floating root body whose mass
+/// counts; else the fixed ground).
 pub(super) fn walk(
     tree: &Tree<'_>,
     base: usize,
     only: Option<&BTreeSet<usize>>,
+    floating: bool,
 ) -> Result<Imported, ImportError> {
     let robot = tree.robot;
     let mut out = Imported {
@@ -85,6 +92,7 @@ pub(super) fn walk(
         bodies: Vec::new(),
         fixed_to_base: Vec::new(),
         base_frames: Vec::new(),
+        root: floating.then(Vec::new),
         triangle_violated: Vec::new(),
         noise_zeroed: Vec::new(),
         visited: 0,
@@ -148,58 +156,14 @@ pub(super) fn walk(
             }
         };
 
-        // Mass properties (the base's are dropped unchecked).
-        if let Some(b) = body {
-            let link = &robot.links[l];
-            let inertial = &link.inertial;
-            let i = &inertial.inertia;
-            check_finite(
-                &[
-                    inertial.mass.value,
-                    i.ixx,
-                    i.ixy,
-                    i.ixz,
-                    i.iyy,
-                    i.iyz,
-                    i.izz,
-                ]
-                .into_iter()
-                .chain(*inertial.origin.xyz)
-                .chain(*inertial.origin.rpy)
-                .collect::<Vec<_>>(),
-                || format!("the `<inertial>` of link `{}`", link.name),
-            )?;
-            if inertial.mass.value < 0.0 {
-                return Err(ImportError::NegativeMass {
-                    link: link.name.clone(),
-                    mass: inertial.mass.value,
-                });
+        // Mass properties (a fixed base's are dropped unchecked).
+        if body.is_some() || out.root.is_some() {
+            let props = checked_props(tree, l, frame.as_ref(), &mut out)?;
+            match (body, out.root.as_mut()) {
+                (Some(b), _) => out.bodies[b].parts.push(props),
+                (None, Some(root)) => root.push(props),
+                (None, None) => {}
             }
-            let tensor = [
-                [i.ixx, i.ixy, i.ixz],
-                [i.ixy, i.iyy, i.iyz],
-                [i.ixz, i.iyz, i.izz],
-            ];
-            let eig = symmetric_eigenvalues(tensor);
-            let scale = eig.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
-            let mut inertial = inertial.clone();
-            if eig[0] < -1e-12 * scale {
-                // iCub writes `ixz="1.35525e-20"` and zeros for a 0.27 kg link: below the
-                // inertia of its mass at 1 µm, that is rounding noise of a point mass.
-                if scale > inertial.mass.value * NOISE_RADIUS * NOISE_RADIUS {
-                    return Err(ImportError::NotPositiveSemiDefinite {
-                        link: link.name.clone(),
-                        moments: eig,
-                    });
-                }
-                inertial.inertia = urdf_rs::Inertia::default();
-                out.noise_zeroed.push(l);
-            } else if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9) {
-                out.triangle_violated.push(l);
-            }
-            out.bodies[b]
-                .parts
-                .push(mass_props(&inertial, frame.as_ref()));
         }
 
         // Children, pushed in reverse so that they are visited in declaration order.
@@ -236,6 +200,13 @@ pub(super) fn walk(
                         frame,
                     }
                 }
+                // Under the root: the URDF's way of saying "floating base".
+                JointType::Floating if l == base && body.is_none() => {
+                    return Err(ImportError::FloatingJoint {
+                        joint: j.name.clone(),
+                        child: tree.link_name(child).to_string(),
+                    })
+                }
                 JointType::Floating | JointType::Planar | JointType::Spherical => {
                     return Err(ImportError::UnsupportedJoint {
                         joint: j.name.clone(),
@@ -247,4 +218,63 @@ pub(super) fn walk(
         }
     }
     Ok(out)
+}
+
+/// Link `l`'s mass properties in `frame` (`None`: its own), checked: finite, mass not
+/// negative, inertia positive semi-definite (rounding noise of a point mass is zeroed, a
+/// triangle-inequality violation recorded).
+fn checked_props(
+    tree: &Tree<'_>,
+    l: usize,
+    frame: Option<&Frame>,
+    out: &mut Imported,
+) -> Result<MassProps, ImportError> {
+    let link = &tree.robot.links[l];
+    let inertial = &link.inertial;
+    let i = &inertial.inertia;
+    check_finite(
+        &[
+            inertial.mass.value,
+            i.ixx,
+            i.ixy,
+            i.ixz,
+            i.iyy,
+            i.iyz,
+            i.izz,
+        ]
+        .into_iter()
+        .chain(*inertial.origin.xyz)
+        .chain(*inertial.origin.rpy)
+        .collect::<Vec<_>>(),
+        || format!("the `<inertial>` of link `{}`", link.name),
+    )?;
+    if inertial.mass.value < 0.0 {
+        return Err(ImportError::NegativeMass {
+            link: link.name.clone(),
+            mass: inertial.mass.value,
+        });
+    }
+    let tensor = [
+        [i.ixx, i.ixy, i.ixz],
+        [i.ixy, i.iyy, i.iyz],
+        [i.ixz, i.iyz, i.izz],
+    ];
+    let eig = symmetric_eigenvalues(tensor);
+    let scale = eig.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
+    let mut inertial = inertial.clone();
+    if eig[0] < -1e-12 * scale {
+        // iCub writes `ixz="1.35525e-20"` and zeros for a 0.27 kg link: below the
+        // inertia of its mass at 1 µm, that is rounding noise of a point mass.
+        if scale > inertial.mass.value * NOISE_RADIUS * NOISE_RADIUS {
+            return Err(ImportError::NotPositiveSemiDefinite {
+                link: link.name.clone(),
+                moments: eig,
+            });
+        }
+        inertial.inertia = urdf_rs::Inertia::default();
+        out.noise_zeroed.push(l);
+    } else if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9) {
+        out.triangle_violated.push(l);
+    }
+    Ok(mass_props(&inertial, frame))
 }

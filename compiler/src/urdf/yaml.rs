@@ -123,6 +123,7 @@ pub(super) fn write_yaml(
     imp: &Imported,
     opts: &ImportOptions,
     tip: Option<usize>,
+    free_joint: Option<usize>,
     snap_doc: &[String],
     named: bool,
 ) -> String {
@@ -143,10 +144,13 @@ pub(super) fn write_yaml(
             .unwrap_or_default()
     };
     let link_names: Vec<String> = imp.bodies.iter().map(|b| out_name(b.link)).collect();
-    // Parameter suffixes: snake_case link names, made unique.
+    // The root body of a floating base.
+    let root_name = imp.root.as_ref().map(|_| out_name(imp.base));
+    // Parameter suffixes: snake_case link names (the root's first), made unique.
     let mut used = BTreeSet::new();
-    let suffixes: Vec<String> = link_names
+    let mut suffixes: Vec<String> = root_name
         .iter()
+        .chain(&link_names)
         .map(|n| {
             let s = match snake(n) {
                 s if s.is_empty() => "link".to_string(),
@@ -166,6 +170,7 @@ pub(super) fn write_yaml(
             unique
         })
         .collect();
+    let root_suffix = root_name.as_ref().map(|_| suffixes.remove(0));
 
     // Doc string.
     let mut doc = vec![format!(
@@ -184,21 +189,53 @@ pub(super) fn write_yaml(
         )),
         None => {}
     }
-    let mut base_line = format!(
-        "Link `{}` is the fixed base; its mass properties are not part of the model",
-        lname(imp.base)
-    );
-    if imp.fixed_to_base.is_empty() {
-        base_line.push('.');
+    let fixed_names: Vec<String> = imp.fixed_to_base.iter().map(|&l| lname(l)).collect();
+    let mut base_line = if imp.root.is_some() {
+        format!(
+            "Link `{}`{} is the free-floating base (`base: floating`, the link with `joint: \
+             base`): q starts with its position and unit quaternion (x, y, z, w) in the world, v \
+             with its linear and angular velocity in its own frame",
+            lname(imp.base),
+            match &root_name {
+                Some(r) if r != tree.link_name(imp.base) => {
+                    format!(" (`{}` here: `base` names the ground)", prose(r))
+                }
+                _ => String::new(),
+            }
+        )
     } else {
-        let names: Vec<String> = imp.fixed_to_base.iter().map(|&l| lname(l)).collect();
-        let _ = write!(
-            base_line,
-            ", nor are those of the links fixed to it ({}).",
-            list(&names)
-        );
+        format!(
+            "Link `{}` is the fixed base; its mass properties are not part of the model",
+            lname(imp.base)
+        )
+    };
+    match (&imp.root, fixed_names.is_empty()) {
+        (_, true) => base_line.push('.'),
+        (Some(_), false) => {
+            let _ = write!(
+                base_line,
+                "; the links fixed to it ({}) are merged into it.",
+                list(&fixed_names)
+            );
+        }
+        (None, false) => {
+            let _ = write!(
+                base_line,
+                ", nor are those of the links fixed to it ({}).",
+                list(&fixed_names)
+            );
+        }
     }
     doc.push(base_line);
+    if let Some(j) = free_joint {
+        let above = tree.joint_links[j].0;
+        doc.push(format!(
+            "The URDF's floating joint `{}` is this base; link `{}` above it, the world, is not \
+             part of the model.",
+            jname(j),
+            lname(above)
+        ));
+    }
     let continuous = imp
         .bodies
         .iter()
@@ -239,7 +276,7 @@ pub(super) fn write_yaml(
             if opts.inertials == Inertials::Auto {
                 format!(
                     " ({} of them would exceed the {MAX_PARAMETERS} parameters a model may declare)",
-                    imp.bodies.len() * PARAMETERS_PER_LINK
+                    (imp.bodies.len() + usize::from(imp.root.is_some())) * PARAMETERS_PER_LINK
                 )
             } else {
                 String::new()
@@ -313,15 +350,20 @@ pub(super) fn write_yaml(
         let _ = writeln!(y, "  {line}");
     }
     y.push_str("gravity: [0, 0, -9.81]\n");
+    if imp.root.is_some() {
+        y.push_str("base: floating\n");
+    }
     if !imp.triangle_violated.is_empty() {
         y.push_str("checks: { triangle_inequality: warn }\n");
     }
 
     // Parameters.
     let props: Vec<MassProps> = imp.bodies.iter().map(|b| combine(&b.parts)).collect();
+    let root_props = imp.root.as_deref().map(combine);
     if named {
         y.push_str("parameters:\n");
-        for ((p, s), n) in props.iter().zip(&suffixes).zip(&link_names) {
+        let root = root_props.iter().zip(&root_suffix).zip(&root_name);
+        for ((p, s), n) in root.chain(props.iter().zip(&suffixes).zip(&link_names)) {
             let _ = writeln!(y, "  # {}", prose(n));
             for (key, v) in inertial_values(p) {
                 let _ = writeln!(y, "  {key}_{s}: {}", num(v));
@@ -337,9 +379,10 @@ pub(super) fn write_yaml(
             JointType::Prismatic => "prismatic",
             _ => "revolute",
         };
-        let parent = match b.parent {
-            None => "base".to_string(),
-            Some(p) => yaml_str(&link_names[p]),
+        let parent = match (b.parent, &root_name) {
+            (None, Some(r)) => yaml_str(r),
+            (None, None) => "base".to_string(),
+            (Some(p), _) => yaml_str(&link_names[p]),
         };
         let _ = writeln!(y, "  - name: {}", yaml_str(&j.name));
         if j.joint_type == JointType::Continuous {
@@ -370,18 +413,24 @@ pub(super) fn write_yaml(
         }
     }
 
-    // Links.
+    // Links: the floating base's root body first.
     y.push_str("links:\n");
-    for (((b, s), n), p) in imp
-        .bodies
-        .iter()
-        .zip(&suffixes)
-        .zip(&link_names)
-        .zip(&props)
-    {
+    let root_link = (root_props.iter().zip(&root_suffix).zip(&root_name)).map(|((p, s), n)| {
+        let fixed: Vec<(usize, usize)> = (imp.fixed_to_base.iter())
+            .filter_map(|&l| Some((l, tree.parent_joint[l]?)))
+            .collect();
+        ("base".to_string(), fixed, s, n, p)
+    });
+    let moving = (imp.bodies.iter().zip(&suffixes).zip(&link_names).zip(&props)).map(
+        |(((b, s), n), p)| {
+            let merged = b.merged.iter().map(|&(l, j, _)| (l, j)).collect();
+            (yaml_str(&robot.joints[b.joint].name), merged, s, n, p)
+        },
+    );
+    for (joint, merged, s, n, p) in root_link.chain(moving) {
         let _ = writeln!(y, "  - name: {}", yaml_str(n));
-        let _ = writeln!(y, "    joint: {}", yaml_str(&robot.joints[b.joint].name));
-        for &(l, j, _) in &b.merged {
+        let _ = writeln!(y, "    joint: {joint}");
+        for (l, j) in merged {
             let _ = writeln!(
                 y,
                 "    # includes link `{}` (fixed joint `{}`){}",
@@ -431,8 +480,9 @@ pub(super) fn write_yaml(
 
     // Named frames: links fixed to the base, then the merged links body by body.
     let on_base = imp.fixed_to_base.iter().zip(&imp.base_frames);
+    let base_name = root_name.as_deref().map_or("base".to_string(), yaml_str);
     let frames: Vec<(usize, String, &Frame)> = on_base
-        .map(|(&l, f)| (l, "base".to_string(), f))
+        .map(|(&l, f)| (l, base_name.clone(), f))
         .chain(
             imp.bodies
                 .iter()

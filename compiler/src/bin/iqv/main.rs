@@ -160,6 +160,12 @@ enum Command {
         /// Pinocchio loads a URDF). A warning on stderr names each mimic joint either way.
         #[arg(long, value_enum, default_value_t = MimicArg::Reduce)]
         mimic: MimicArg,
+        /// A free-floating base (`base: floating`): the base link is a root body with six
+        /// degrees of freedom, carrying its mass and that of the links fixed to it (default: the
+        /// fixed ground, its mass dropped). A URDF `floating` joint on the root link makes its
+        /// child that body.
+        #[arg(long)]
+        floating: bool,
         /// Print every stage on stderr (by default only once the import has taken more than a
         /// second).
         #[arg(long)]
@@ -570,6 +576,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
             snapped_urdf,
             inertials,
             mimic,
+            floating,
             progress,
         } => {
             let stages = Stages::new(urdf.display().to_string(), progress, false);
@@ -603,6 +610,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                     MimicArg::Reduce => iqv_compiler::urdf::MimicImport::Reduce,
                     MimicArg::Independent => iqv_compiler::urdf::MimicImport::Independent,
                 },
+                floating,
             };
             stages.stage("converting to a model");
             let imported = iqv_compiler::urdf::import(&text, &opts).map_err(usage)?;
