@@ -356,7 +356,12 @@ fn convert(
         });
     }
     if let Some(root) = &imported.root {
-        let moving: f64 = imported.bodies.iter().flat_map(|b| &b.parts).map(|p| p.mass).sum();
+        let moving: f64 = imported
+            .bodies
+            .iter()
+            .flat_map(|b| &b.parts)
+            .map(|p| p.mass)
+            .sum();
         if moving + root.iter().map(|p| p.mass).sum::<f64>() <= 0.0 {
             return Err(ImportError::MasslessFloating {
                 base: tree.link_name(base).to_string(),

@@ -210,7 +210,56 @@ fn import_urdf_produces_a_loadable_model() {
     assert!(check.status.success(), "{}", text(&check.stderr));
     let bad = iqv(&["import-urdf", "compiler/tests/fixtures/urdf/floating.urdf"]);
     assert_eq!(bad.status.code(), Some(1));
-    assert!(text(&bad.stderr).contains("floating"));
+    assert!(
+        text(&bad.stderr).contains("--floating"),
+        "{}",
+        text(&bad.stderr)
+    );
+}
+
+#[test]
+fn import_urdf_floating_says_so_on_stderr_and_checks() {
+    let dir = scratch("cli_urdf_floating");
+    let dest = dir.join("legs2.yaml");
+    let out = iqv(&[
+        "import-urdf",
+        "--floating",
+        "compiler/tests/fixtures/urdf/legs2.urdf",
+        "-o",
+        dest.to_str().unwrap(),
+    ]);
+    let err = text(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains(
+            "warning: link `trunk` is a free-floating base (`base: floating`, q = [position (3), \
+             quaternion x y z w (4), joints]"
+        ) && err.contains("5.000 kg, of 8.000 kg in all"),
+        "{err}"
+    );
+    assert!(!err.contains("legged"), "{err}");
+    let yaml = std::fs::read_to_string(&dest).unwrap();
+    assert!(yaml.contains("\nbase: floating\n") && yaml.contains("    joint: base\n"));
+    // `check` lowers it; until floating bases are generated (E0104) that is its only error.
+    let check = iqv(&["check", dest.to_str().unwrap()]);
+    let err = text(&check.stderr);
+    assert!(
+        check.status.success() || (err.contains("E0104") && err.matches("error[").count() == 1),
+        "{err}"
+    );
+    // The URDF's floating joint on the root is the base with `--floating`.
+    let free = iqv(&[
+        "import-urdf",
+        "--floating",
+        "compiler/tests/fixtures/urdf/floating.urdf",
+    ]);
+    let err = text(&free.stderr);
+    assert!(free.status.success(), "{err}");
+    assert!(
+        err.contains("note: floating joint `free_base` is the floating base: link `body`"),
+        "{err}"
+    );
+    assert!(text(&free.stdout).contains("  - name: body\n    joint: base\n"));
 }
 
 #[test]

@@ -188,9 +188,10 @@ fn legged_note(tree: &Tree<'_>, root: usize, base: usize) -> Option<String> {
 /// The floating base: which link, its mass (with the links fixed to it) and the robot's.
 fn floating_note(tree: &Tree<'_>, imp: &Imported, root: &[super::mass::MassProps]) -> String {
     let kg: f64 = root.iter().map(|p| p.mass).sum();
-    let all = kg + (imp.bodies.iter().flat_map(|b| &b.parts))
-        .map(|p| p.mass)
-        .sum::<f64>();
+    let all = kg
+        + (imp.bodies.iter().flat_map(|b| &b.parts))
+            .map(|p| p.mass)
+            .sum::<f64>();
     let with = if imp.fixed_to_base.is_empty() {
         String::new()
     } else {

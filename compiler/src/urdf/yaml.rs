@@ -198,7 +198,7 @@ pub(super) fn write_yaml(
             lname(imp.base),
             match &root_name {
                 Some(r) if r != tree.link_name(imp.base) => {
-                    format!(" (`{}` here: `base` names the ground)", prose(r))
+                    format!(" (`{}` here: `base` is a reserved name)", prose(r))
                 }
                 _ => String::new(),
             }
@@ -421,12 +421,16 @@ pub(super) fn write_yaml(
             .collect();
         ("base".to_string(), fixed, s, n, p)
     });
-    let moving = (imp.bodies.iter().zip(&suffixes).zip(&link_names).zip(&props)).map(
-        |(((b, s), n), p)| {
-            let merged = b.merged.iter().map(|&(l, j, _)| (l, j)).collect();
-            (yaml_str(&robot.joints[b.joint].name), merged, s, n, p)
-        },
-    );
+    let moving = (imp
+        .bodies
+        .iter()
+        .zip(&suffixes)
+        .zip(&link_names)
+        .zip(&props))
+    .map(|(((b, s), n), p)| {
+        let merged = b.merged.iter().map(|&(l, j, _)| (l, j)).collect();
+        (yaml_str(&robot.joints[b.joint].name), merged, s, n, p)
+    });
     for (joint, merged, s, n, p) in root_link.chain(moving) {
         let _ = writeln!(y, "  - name: {}", yaml_str(n));
         let _ = writeln!(y, "    joint: {joint}");

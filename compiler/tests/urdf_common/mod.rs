@@ -333,4 +333,3 @@ pub fn check_against_urdf(
     }
     assert_same_body("whole mechanism", &combine(&all_model), &combine(&all_urdf));
 }
-
