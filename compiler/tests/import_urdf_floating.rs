@@ -298,3 +298,90 @@ fn a_massless_root_is_a_warning_and_a_massless_robot_an_error() {
     // Fixed-base, the same robot imports (a massless chain is the user's business there).
     assert!(import(&none, &ImportOptions::default()).is_ok());
 }
+
+/// The vendored imports of `tests/fixtures/floating/`: file, URDF below example-robot-data's
+/// `robots/`, model name, total mass by Pinocchio 4.1.0 (`computeTotalMass`, free flyer).
+const VENDORED: &[(&str, &str, &str, f64)] = &[
+    (
+        "solo12.yaml",
+        "solo_description/robots/solo12.urdf",
+        "solo12",
+        2.5000027900000004,
+    ),
+    (
+        "go1.yaml",
+        "go1_description/urdf/go1.urdf",
+        "go1",
+        13.100529,
+    ),
+    (
+        "anymal.yaml",
+        "anymal_b_simple_description/robots/anymal.urdf",
+        "anymal",
+        30.475397462000007,
+    ),
+];
+
+fn vendored(file: &str) -> String {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/floating");
+    std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"))
+}
+
+#[test]
+fn vendored_legged_robots_lower_with_their_whole_mass() {
+    for &(file, _, name, mass) in VENDORED {
+        let yaml = vendored(file);
+        let (model, _) = iqv_compiler::load_model_str(file, &yaml)
+            .unwrap_or_else(|e| panic!("{file} does not load:\n{e}"));
+        assert_eq!(model.name, name);
+        let n = model.numeric(None);
+        assert!(n.floating.is_some(), "{file}");
+        assert_eq!(n.joints.len(), 12, "{file}");
+        assert_close(&format!("{file} mass"), &[total_mass(&n)], &[mass], 1e-12);
+        // Every foot is a named frame (merged through its fixed joint) or a link.
+        let feet = (n.frames.iter().map(|f| &f.name))
+            .chain(n.joints.iter().map(|j| &j.link.name))
+            .filter(|f| f.to_lowercase().contains("foot"))
+            .count();
+        assert_eq!(feet, 4, "{file}");
+    }
+}
+
+/// With `IQV_EXAMPLE_ROBOT_DATA` = example-robot-data's `robots/` directory: the vendored files
+/// are what the importer writes today, and match their URDFs' forward kinematics and masses.
+#[test]
+fn vendored_legged_robots_reimport_from_their_urdfs() {
+    let Some(dir) = std::env::var_os("IQV_EXAMPLE_ROBOT_DATA") else {
+        println!(
+            "skipped: IQV_EXAMPLE_ROBOT_DATA is not set (example-robot-data's robots/ directory; \
+             the URDFs are not in the repository)"
+        );
+        return;
+    };
+    for &(file, urdf, name, _) in VENDORED {
+        let path = std::path::Path::new(&dir).join(urdf);
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            println!("skipped {file}: {} not readable", path.display());
+            continue;
+        };
+        let opts = ImportOptions {
+            name: Some(name.into()),
+            ..floating()
+        };
+        let (imp, model) = import_floating(&text, &opts);
+        assert!(
+            imp.yaml == vendored(file),
+            "{file} differs from a fresh import of {}: re-vendor it (MODELS.md)",
+            path.display()
+        );
+        let robot = urdf_rs::read_from_string(&text).unwrap();
+        let root = (robot.links.iter())
+            .find(|l| !robot.joints.iter().any(|j| j.child.link == l.name))
+            .unwrap();
+        check_floating(&text, &model.numeric(None), &root.name, 20);
+        println!(
+            "{file}: re-imported from {}, poses and masses match",
+            path.display()
+        );
+    }
+}
