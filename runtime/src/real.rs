@@ -43,6 +43,13 @@ pub trait Real: RealField + Copy + LowerExp {
     /// Sign with `sgn(±0) = 0` and `sgn(NaN) = NaN` ([`crate::math::sign`]).
     #[must_use]
     fn sgn(self) -> Self;
+    /// `e^self` (not `exp`: simba's `ComplexField::exp` would make `x.exp()` ambiguous, and
+    /// for `f32` without `std` simba's is not the facade's).
+    #[must_use]
+    fn exponential(self) -> Self;
+    /// `self` raised to the real power `y` ([`crate::math::powf`]).
+    #[must_use]
+    fn pow(self, y: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -78,6 +85,14 @@ impl Real for f64 {
     #[inline(always)]
     fn sgn(self) -> Self {
         crate::math::sign(self)
+    }
+    #[inline(always)]
+    fn exponential(self) -> Self {
+        crate::math::exp(self)
+    }
+    #[inline(always)]
+    fn pow(self, y: Self) -> Self {
+        crate::math::powf(self, y)
     }
 }
 
@@ -119,6 +134,14 @@ impl Real for f32 {
     #[inline(always)]
     fn sgn(self) -> Self {
         crate::math::f32::sign(self)
+    }
+    #[inline(always)]
+    fn exponential(self) -> Self {
+        crate::math::f32::exp(self)
+    }
+    #[inline(always)]
+    fn pow(self, y: Self) -> Self {
+        crate::math::f32::powf(self, y)
     }
 }
 
@@ -190,12 +213,16 @@ mod tests {
             assert_eq!(x.abs().root(), crate::math::sqrt(x.abs()));
             assert_eq!(x.arctan2(0.4), crate::math::atan2(x, 0.4));
             assert_eq!(x.sgn(), crate::math::sign(x));
+            assert_eq!(x.exponential(), crate::math::exp(x));
+            assert_eq!(x.abs().pow(0.7), crate::math::powf(x.abs(), 0.7));
             assert_eq!(x.fmadd(1.5, -0.25), crate::math::mul_add(x, 1.5, -0.25));
             let y = f32::of(x);
             assert_eq!(y.sincos(), crate::math::f32::sin_cos(y));
             assert_eq!(y.abs().root(), crate::math::f32::sqrt(y.abs()));
             assert_eq!(y.arctan2(0.4), crate::math::f32::atan2(y, 0.4));
             assert_eq!(y.sgn(), crate::math::f32::sign(y));
+            assert_eq!(y.exponential(), crate::math::f32::exp(y));
+            assert_eq!(y.abs().pow(0.7), crate::math::f32::powf(y.abs(), 0.7));
             assert_eq!(
                 y.fmadd(1.5, -0.25),
                 crate::math::f32::mul_add(y, 1.5, -0.25)

@@ -22,7 +22,6 @@
 
 use super::InvalidGain;
 use crate::control::{check, ControlError};
-use crate::math::powf;
 use crate::real::Real;
 use nalgebra::{RealField, SMatrix, SVector};
 
@@ -208,10 +207,7 @@ impl<const M: usize, S: Real> SlidingLaw<M, S> {
                 }
             }
             Convergence::LinearPlusSign { rho, rho1 } => sigma * rho + signs * rho1,
-            // In `f64`, rounded once (`Real` has no power function yet).
-            Convergence::Power { rho, eta } => {
-                signs * (rho * S::of(powf(sigma.norm().wide(), eta.wide())))
-            }
+            Convergence::Power { rho, eta } => signs * (rho * sigma.norm().pow(eta)),
             Convergence::Linear { rho } => sigma * rho,
         }
     }

@@ -32,7 +32,6 @@
 
 use super::InvalidGain;
 use crate::control::{check, ControlError};
-use crate::math::exp;
 use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
@@ -216,7 +215,7 @@ impl<const M: usize, S: Real> Observer<M, S> {
         if dt > 0.0 {
             if dt != self.dt {
                 self.dt = dt;
-                self.decay = self.l.map(|l| S::of(exp(-l.wide() * dt)));
+                self.decay = self.l.map(|l| (-l * S::of(dt)).exponential());
             }
             let held = self.u + self.drive;
             match self.kind {
