@@ -70,6 +70,7 @@
 //! Gains for any model from a bandwidth, a damping ratio and a disturbance bound:
 //! [`super::gains`] (and [`JointController::from_design`]).
 
+use super::step::{self, JointStep, StepRecord};
 use super::{ControlError, Controller};
 use crate::factor::{Factorizations, Ldlt};
 use crate::model::{CoriolisMatrix, Dynamics, MassMatrixDot};
@@ -422,17 +423,16 @@ where
         self.ordering.unwrap_or(self.law.default_ordering())
     }
 
-    /// `(L, N)` with `M = L N Lᵀ` in the chosen order (`L = Wᵀ` from the tip).
-    fn gvc_factor(&self, mm: &SMatrix<S, N, N>) -> Result<Ldlt<N, S>, ControlError> {
-        let mut f = Ldlt::default();
-        match self.ordering() {
-            Ordering::FromBase => self.model.ldlt_from_base_into(mm, &mut f)?,
-            Ordering::FromTip => {
-                self.model.ldlt_from_tip_into(mm, &mut f)?;
-                f.l = f.l.transpose();
-            }
+    /// The fixed-rate step's state for this controller's settings ([`super::step`]).
+    pub fn step_state(&self) -> JointStep<N, S> {
+        JointStep {
+            law: self.law,
+            gains: self.gains,
+            switching: self.switching,
+            friction_compensation: self.friction_compensation,
+            ordering: self.ordering(),
+            last: StepRecord::default(),
         }
-        Ok(f)
     }
 
     /// The quantities of the last step.
@@ -441,39 +441,21 @@ where
     }
 
     /// One control step in the model's scalar `S` (the trajectory is sampled in `f64` and
-    /// rounded, so `t` keeps its resolution); also fills [`JointController::last`].
+    /// rounded, so `t` keeps its resolution); also fills [`JointController::last`]. In torque
+    /// form the torque is the fixed-rate step's ([`super::step`], the same code).
     pub fn step(
         &mut self,
         t: f64,
         q: &SVector<S, N>,
         qd: &SVector<S, N>,
     ) -> Result<SVector<S, N>, ControlError> {
-        super::check::state(t, q, qd)?;
+        super::check::scalar("t", t)?;
         let r = self.trajectory.sample(t).cast::<S>();
-        super::check::joints("reference q_d", &r.q)?;
-        super::check::joints("reference qd_d", &r.qd)?;
-        super::check::joints("reference qdd_d", &r.qdd)?;
+        let mut st = self.step_state();
+        let tm = step::terms(self.model, &st, q, qd, &r)?;
+        let (e, s, mm) = (tm.e, tm.s, tm.mm);
         let g = &self.gains;
-        let e = r.q - q;
-        let ed = r.qd - qd;
-        let qd_r = r.qd + g.slope.component_mul(&e);
-        let qdd_r = r.qdd + g.slope.component_mul(&ed);
-        let s = qd_r - qd;
-
-        let m = self.model;
-        let (mut mm, mut c, mut grav) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
-        m.joint_space_terms_into(q, qd, &mut mm, &mut c, &mut grav);
-        let fric = if self.friction_compensation {
-            m.friction(&qd_r)
-        } else {
-            SVector::zeros()
-        };
         let kd = SMatrix::from_diagonal(&g.kd);
-        let kp_e = match self.law {
-            Law::Classical => SVector::zeros(),
-            _ => g.kp.component_mul(&e),
-        };
-        let feedforward = mm * qdd_r + c * qd_r + grav + fric;
 
         // `x * ½`, not `½ * x` (no scalar-times-matrix for generic `S`): the same product.
         let half = S::of(0.5);
@@ -484,7 +466,8 @@ where
         };
         let tau = match self.law {
             Law::Classical | Law::Gvc(_) => {
-                let f = self.gvc_factor(&mm)?;
+                // The classical law factors too, for the diagnostics only.
+                let f = step::gvc_factor(self.model, st.ordering, &mm)?;
                 let lt = f.l.transpose();
                 let n = SMatrix::from_diagonal(&f.d);
                 let nu = lt * qd;
@@ -493,38 +476,35 @@ where
                 d.quasi_velocity = nu;
                 d.energy_split = f.d.component_mul(&nu.component_mul(&nu)) * half;
                 let xi = lt * s;
-                let weight = match self.law {
-                    Law::Gvc(GvcWeighting::R2) => n * kd,
-                    _ => kd,
-                };
                 match self.law {
-                    Law::Classical => {
-                        d.lyapunov = s.dot(&(mm * s)) * half;
-                        feedforward + kd * s
-                    }
-                    _ => {
+                    Law::Gvc(w) => {
+                        let weight = step::gvc_weight(w, &g.kd, &f);
                         d.lyapunov =
                             xi.dot(&(n * xi)) * half + e.dot(&g.kp.component_mul(&e)) * half;
                         match self.form {
-                            Form::Torque => feedforward + f.l * weight * xi + kp_e,
+                            Form::Torque => step::gvc_torque(&tm, &f, &weight),
                             Form::QuasiVelocity => self.gvc_quasi_velocity(
                                 q,
                                 qd,
                                 &mm,
-                                &c,
+                                &tm.c,
                                 &f,
-                                &qd_r,
-                                &qdd_r,
-                                &(grav + fric),
+                                &tm.qd_r,
+                                &tm.qdd_r,
+                                &(tm.grav + tm.fric),
                                 &(weight * xi),
-                                &kp_e,
+                                &tm.kp_e,
                             )?,
                         }
+                    }
+                    _ => {
+                        d.lyapunov = s.dot(&(mm * s)) * half;
+                        step::classical_torque(&st, &tm)
                     }
                 }
             }
             Law::Nqv | Law::Ngvc => {
-                let (phi, pivots) = self.normalized_factor(&mm)?;
+                let (phi, pivots) = step::normalized_factor(self.model, st.ordering, &mm)?;
                 let theta = phi * qd;
                 let zeta = phi * s;
                 d.pivots = pivots;
@@ -533,60 +513,34 @@ where
                 d.energy_split = theta.component_mul(&theta) * half;
                 d.lyapunov = zeta.dot(&zeta) * half + e.dot(&g.kp.component_mul(&e)) * half;
                 match self.form {
-                    Form::Torque => feedforward + phi.transpose() * (kd * zeta) + kp_e,
+                    Form::Torque => step::normalized_torque(&st, &tm, &phi),
                     Form::QuasiVelocity => {
                         let phid = self.normalized_factor_rate(q, qd, &mm, &phi)?;
                         let phi_inv = super::check::inverse("factor Φ", phi)?;
                         let phi_inv_t = phi_inv.transpose();
                         // ε = ϑ̇_r + C_ϑ ϑ_r + Φ⁻ᵀ(G + F) + k_D ζ + Φ⁻ᵀ k_P e, τ = Φᵀ ε
+                        let (qd_r, qdd_r) = (tm.qd_r, tm.qdd_r);
                         let theta_r = phi * qd_r;
                         let theta_r_dot = phid * qd_r + phi * qdd_r;
-                        let c_theta = phi_inv_t * c * phi_inv - phid * phi_inv;
+                        let c_theta = phi_inv_t * tm.c * phi_inv - phid * phi_inv;
                         let eps = theta_r_dot
                             + c_theta * theta_r
-                            + phi_inv_t * (grav + fric)
+                            + phi_inv_t * (tm.grav + tm.fric)
                             + kd * zeta
-                            + phi_inv_t * kp_e;
+                            + phi_inv_t * tm.kp_e;
                         phi.transpose() * eps
                     }
                 }
             }
         };
-        let switching = self.switching_term(&s);
-        let feedback = tau - feedforward;
-        let tau = tau + switching;
-        super::check::terms(
-            &[
-                ("torque: feedforward M q̈_r + C q̇_r + G + F", &feedforward),
-                ("torque: feedback K_v s + k_P e", &feedback),
-                ("torque: switching term", &switching),
-            ],
-            &tau,
-        )?;
+        let tau = step::finish(&mut st, &tm, tau)?;
         d.tau = tau;
         d.kinetic_energy = qd.dot(&(mm * qd)) * half;
         self.last = d;
         Ok(tau)
     }
 
-    /// `(Φ, pivots)` of the normalized law: NQV `Φ_Q = D^½ W`, NGVC the upper Cholesky factor.
-    fn normalized_factor(
-        &self,
-        mm: &SMatrix<S, N, N>,
-    ) -> Result<(SMatrix<S, N, N>, SVector<S, N>), ControlError> {
-        if self.ordering() == Ordering::FromTip {
-            let mut f = Ldlt::default();
-            self.model.ldlt_from_tip_into(mm, &mut f)?;
-            let sqrt_d = f.d.map(S::root);
-            Ok((SMatrix::from_diagonal(&sqrt_d) * f.l, f.d))
-        } else {
-            let mut phi = SMatrix::zeros();
-            self.model.cholesky_upper_into(mm, &mut phi)?;
-            Ok((phi, phi.diagonal().map(|x| x * x)))
-        }
-    }
-
-    /// `Φ̇` of [`Self::normalized_factor`].
+    /// `Φ̇` of the normalized factor `Φ` (`step::normalized_factor`).
     fn normalized_factor_rate(
         &self,
         q: &SVector<S, N>,
@@ -650,17 +604,6 @@ where
         let n = SMatrix::from_diagonal(&f.d);
         let pi = n * nu_r_dot + c_nu * nu_r + upsilon.transpose() * (g_f + kp_e) + w_xi;
         Ok(f.l * pi)
-    }
-
-    fn switching_term(&self, s: &SVector<S, N>) -> SVector<S, N> {
-        match &self.switching {
-            Switching::None => SVector::zeros(),
-            Switching::Sign { gain } => gain.component_mul(&s.map(S::sgn)),
-            Switching::Saturation { gain, width } => {
-                let sat = s.zip_map(width, |si, w| saturate(si / w));
-                gain.component_mul(&sat)
-            }
-        }
     }
 }
 

@@ -29,6 +29,7 @@ pub mod fung;
 pub mod gains;
 pub mod joint;
 pub mod operational;
+pub mod step;
 
 use crate::real::Real;
 use core::fmt;
