@@ -25,6 +25,7 @@ mod scaling;
 mod split;
 mod squares;
 pub mod stats;
+pub mod step_cost;
 mod sum_reuse;
 mod term_reuse;
 

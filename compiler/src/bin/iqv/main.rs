@@ -8,7 +8,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use iqv_compiler::input::{self, Limits};
 use iqv_compiler::output::check_unique_generated;
 use iqv_compiler::Generated;
-use iqv_compiler::{display_path, emit::stats, regenerate, synthetic, Error, GenerateOptions};
+use iqv_compiler::{
+    display_path,
+    emit::{stats, step_cost},
+    regenerate, synthetic, Error, GenerateOptions,
+};
 use progress::Stages;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -489,6 +493,7 @@ fn run(cmd: Command, limits: &Limits) -> Result<ExitCode, Error> {
                 for (f, s) in &g.stats {
                     println!("  {f:<22}{s}");
                 }
+                print_step_rows(g);
             }
             if rows.len() > 1 {
                 println!(
@@ -671,5 +676,31 @@ fn summary(g: &Generated, dof: &str, dest: &str, elapsed: std::time::Duration) {
     eprintln!("  {:<22}{}", "function", stats::HEADER);
     for (f, s) in &g.stats {
         eprintln!("  {f:<22}{s}");
+    }
+}
+
+/// The fixed-rate controller step's worst-case counts (`step:<law>`: the kernels it calls plus
+/// its own arithmetic, `emit::step_cost`) and what they predict for a Cortex-M4F, labelled as
+/// the estimate it is.
+fn print_step_rows(g: &Generated) {
+    let rows = step_cost::rows(&g.stats, g.dof);
+    if rows.is_empty() {
+        return;
+    }
+    for (f, s) in &rows {
+        println!("  {f:<22}{s}");
+    }
+    println!(
+        "  Cortex-M4F estimate, f32, not measured (1 cycle per add/mul, div 14, libm sqrt 50-100, \
+         sin_cos 120-200, x1.5-2.5 for spills; f64 there is soft-float, 30-50x):"
+    );
+    for (f, s) in &rows {
+        let (lo, hi) = step_cost::cortex_m4f_cycles(s);
+        // At 168 MHz (an STM32F4).
+        println!(
+            "  {f:<22}{lo:>7}-{hi} cycles, {:.0}-{:.0} us at 168 MHz",
+            lo as f64 / 168.0,
+            hi as f64 / 168.0
+        );
     }
 }
