@@ -1,0 +1,102 @@
+//! Every fixed-rate step on the `f32` PUMA 560 and Panda, with a panic handler that calls an
+//! undefined symbol: the release link fails ("undefined reference to
+//! `iqv_step_reaches_a_panic`") if the optimised, LTO-linked steps keep any path to a panic.
+//! `tests/tests/no_panic_step.rs` builds it and also reads the symbols with `nm`.
+//!
+//! On a microcontroller target replace `_start` by the board's entry (`cortex-m-rt`'s
+//! `#[entry]`); the check is the same link.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use iqv_models::f32::panda::Panda;
+use iqv_models::f32::puma560::Puma560;
+use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
+use iqv_runtime::control::step::{self, JointStep};
+use iqv_runtime::control::ControlError;
+use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::trajectory::Reference;
+use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations};
+
+extern "C" {
+    /// Never defined: referenced only from the panic handler.
+    fn iqv_step_reaches_a_panic() -> !;
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    // SAFETY: never runs; the link fails if this is reachable at all.
+    unsafe { iqv_step_reaches_a_panic() }
+}
+
+/// Every law, both orderings, both switching terms, on `model`; returns the sum of the torques.
+fn all_steps<const N: usize, M>(model: &M) -> f32
+where
+    M: Dynamics<N, f32> + CoriolisMatrix<N, f32> + Factorizations<N, f32>,
+{
+    let v = |x: f32| black_box(SVector::<f32, N>::repeat(x));
+    let gains = Gains {
+        kd: v(20.0),
+        slope: v(10.0),
+        kp: v(50.0),
+    };
+    let (q, qd) = (v(0.1), v(-0.2));
+    let r = Reference {
+        q: v(0.3),
+        qd: v(0.0),
+        qdd: v(0.0),
+    };
+    let switchings = [
+        Switching::None,
+        Switching::Sign { gain: v(1.0) },
+        Switching::Saturation {
+            gain: v(1.0),
+            width: v(0.05),
+        },
+    ];
+    let mut total = 0.0;
+    let mut add = |tau: Result<SVector<f32, N>, ControlError>| match tau {
+        Ok(t) => total += t.sum(),
+        Err(_) => total -= 1.0,
+    };
+    for switching in switchings {
+        for ordering in [Ordering::FromBase, Ordering::FromTip] {
+            for law in [
+                Law::Classical,
+                Law::Gvc(GvcWeighting::R1),
+                Law::Gvc(GvcWeighting::R2),
+                Law::Nqv,
+                Law::Ngvc,
+            ] {
+                let mut st = JointStep::new(black_box(law), gains);
+                st.ordering = black_box(ordering);
+                st.switching = switching;
+                st.friction_compensation = black_box(true);
+                add(step::classical(model, &mut st, &q, &qd, &r));
+                add(step::gvc(model, &mut st, GvcWeighting::R1, &q, &qd, &r));
+                add(step::gvc(model, &mut st, GvcWeighting::R2, &q, &qd, &r));
+                add(step::normalized(model, &mut st, &q, &qd, &r));
+                add(step::step(model, &mut st, &q, &qd, &r));
+            }
+        }
+    }
+    total
+}
+
+/// The entry point of the freestanding Linux binary (never run: the test only links it).
+#[cfg(target_os = "linux")]
+#[no_mangle]
+pub extern "C" fn _start() -> ! {
+    let puma = black_box(Puma560::default());
+    let panda = black_box(Panda::default());
+    black_box(all_steps(&puma));
+    black_box(all_steps(&panda));
+    #[cfg(feature = "reachable-panic")]
+    {
+        let i = black_box(7usize);
+        black_box([1.0f32; 3][i]);
+    }
+    loop {
+        core::hint::spin_loop();
+    }
+}
