@@ -10,11 +10,13 @@
 //!
 //! # Cost
 //! One step is the emitted kernels it calls (`joint_space_terms`, `friction` and the law's
-//! factorization, counted exactly by `iqv stats`) plus the numeric part here, whose worst case
-//! (friction compensation on, saturation switching) is [`numeric_cost`]. `iqv stats` prints the
-//! sum as the `step:<law>` rows; the compiler's copy of the closed form
-//! (`compiler/src/emit/step_cost.rs`) is pinned to this code by an operation-counting scalar
-//! (`tests/tests/step_cost.rs`).
+//! factorization, counted exactly by `iqv stats`) plus the arithmetic here, a closed form in N
+//! per law in its worst case (friction compensation on, saturation switching). `iqv stats`
+//! prints the sum as the `step:<law>` rows, with what they predict for a Cortex-M4F; the
+//! closed form (`compiler/src/emit/step_cost.rs`) is pinned to this code by an
+//! operation-counting scalar (`tests/opcount/tests/step_cost.rs`). nalgebra's generic
+//! matrix-vector product costs `3N² − N` multiplications (its `gemv` scales by `α = β = 1`,
+//! which the compiler folds away for `f32`/`f64`), so the count is an upper bound.
 //!
 //! ```
 //! use iqv_models::planar2::Planar2;

@@ -110,8 +110,8 @@ pub struct Observer<const M: usize, S: Real = f64> {
     prev_sigma: SVector<S, M>,
     prev_u: SVector<S, M>,
     dt: f64,
-    /// `e^{−L dt}` for the cached `dt` (computed in `f64` from the `f64` sample time and
-    /// rounded once: it changes only with `dt`).
+    /// `e^{−L dt}` for the cached `dt` (in `S`, with `dt` rounded once; recomputed only when
+    /// `dt` changes).
     decay: SVector<S, M>,
 }
 
