@@ -69,7 +69,7 @@ use super::ControlError;
 use crate::constrained::{Constraints, ReducedMap};
 use crate::model::{CoriolisMatrix, Dynamics};
 use crate::real::Real;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Reference, Trajectory};
 use nalgebra::{SMatrix, SVector};
 
 /// Which coordinates carry actuator inputs.
@@ -229,7 +229,7 @@ where
     }
 
     /// One step at `(Q, Q̇)` with applied forces `q_a`, in the model's scalar `S` (the
-    /// trajectory is sampled in `f64` and rounded).
+    /// trajectory is sampled in `f64` and rounded); the law is [`step_at`].
     pub fn step(
         &self,
         t: f64,
@@ -237,76 +237,112 @@ where
         qd: &SVector<S, N>,
         q_a: &SVector<S, N>,
     ) -> Result<FungStep<N, D, K, S>, ControlError> {
-        super::check::state(t, q, qd)?;
-        super::check::joints("applied forces Q_A", q_a)?;
-        let m = self.model;
-        let g = &self.gains;
-        let indep = <M as Constraints<N, K, S>>::INDEPENDENT;
-        let qi = SVector::<S, D>::from_fn(|i, _| q[indep[i]]);
-        let qdi = SVector::<S, D>::from_fn(|i, _| qd[indep[i]]);
+        super::check::scalar("t", t)?;
+        // q and q̇ are checked before the sample, as they always were.
+        super::check::joints("q", q)?;
+        super::check::joints("qd", qd)?;
         let r = self.trajectory.sample(t).cast::<S>();
-        let e = qi - r.q;
-        let ed = qdi - r.qd;
-        let s1 = ed + g.slope.component_mul(&e);
-        let qd_r = r.qd - g.slope.component_mul(&e);
-        let qdd_r = r.qdd - g.slope.component_mul(&ed);
-
-        let (mut mm, mut c, mut grav) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
-        m.joint_space_terms_into(q, qd, &mut mm, &mut c, &mut grav);
-        let (mut l, mut ld) = (SMatrix::<S, N, D>::zeros(), SMatrix::<S, N, D>::zeros());
-        m.reduced_map_into(q, &mut l)?;
-        m.reduced_map_dot_into(q, qd, &mut ld)?;
-        let n1 = mm * ld + c * l;
-        let y1 = mm * l * qdd_r + n1 * qd_r + grav;
-        let sw = s1.dot(&(l.transpose() * y1));
-        let phi = -g.alpha
-            * match self.switching {
-                Switching::Sign => sw.sgn(),
-                Switching::Saturation { width } => saturate(sw / S::of(width)),
-            };
-        let u_motion = y1 * phi - l * s1 - q_a;
-        let u0 = match self.actuation {
-            Actuation::AllCoordinates => u_motion,
-            Actuation::Independent => {
-                let reduced = l.transpose() * u_motion;
-                let mut u = SVector::<S, N>::zeros();
-                for (i, &k) in indep.iter().enumerate() {
-                    u[k] = reduced[i];
-                }
-                u
-            }
-            Actuation::Declared => {
-                declared_input_of::<N, D, S>(<M as Constraints<N, K, S>>::ACTUATED, &l, &u_motion)?
-            }
-        };
-        // λ0: the multiplier of U0 alone (KKT through the Schur complement).
-        let jq = m.constraint_jacobian(q);
-        let bias = m.constraint_bias(q, qd);
-        let chol = super::check::inertia_cholesky("M(Q)", &mm)?;
-        let rhs = u0 + q_a - c * qd - grav - m.friction(qd);
-        let minv_jt = chol.solve(&jq.transpose());
-        let schur = jq * minv_jt;
-        let schur = super::check::cholesky("Φ_Q M⁻¹ Φ_Qᵀ", schur)?;
-        let lambda0 = schur.solve(&(jq * chol.solve(&rhs) + bias));
-        let (lambda, lambda_c, u) = match self.actuation {
-            Actuation::AllCoordinates => {
-                let lambda = g.lambda_d + lambda0 / (S::one() + g.k);
-                let lambda_c = g.lambda_d - (lambda - g.lambda_d) * g.k;
-                (lambda, lambda_c, u0 + jq.transpose() * lambda_c)
-            }
-            // Φ_Qᵀλ_c is not realisable with these inputs: λ is what the dynamics give.
-            Actuation::Independent | Actuation::Declared => (lambda0, SVector::zeros(), u0),
-        };
-        super::check::joints("input U", &u)?;
-        super::check::rows("multiplier λ", &lambda)?;
-        Ok(FungStep {
-            u,
-            s1,
-            e,
-            lambda,
-            lambda_c,
-        })
+        step_at(
+            self.model,
+            &self.gains,
+            self.switching,
+            self.actuation,
+            q,
+            qd,
+            q_a,
+            &r,
+        )
     }
+}
+
+/// The fixed-rate step of the law (for an interrupt handler, `super::step::fung`): at
+/// `(Q, Q̇)` with applied forces `q_a` and the reference sample `r` of the independent
+/// coordinates; nothing allocated, no time, no `f64`.
+///
+/// # Errors
+/// A non-finite input or result, a failed factorization of `M` or of the Schur complement,
+/// or an invalid declared actuation ([`ControlError`]).
+#[allow(clippy::too_many_arguments)]
+pub fn step_at<const N: usize, const K: usize, const D: usize, M, S: Real>(
+    m: &M,
+    g: &FungGains<D, K, S>,
+    switching: Switching,
+    actuation: Actuation,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+    q_a: &SVector<S, N>,
+    r: &Reference<D, S>,
+) -> Result<FungStep<N, D, K, S>, ControlError>
+where
+    M: Dynamics<N, S> + CoriolisMatrix<N, S> + Constraints<N, K, S> + ReducedMap<N, D, S>,
+{
+    super::check::joints("q", q)?;
+    super::check::joints("qd", qd)?;
+    super::check::joints("applied forces Q_A", q_a)?;
+    let indep = <M as Constraints<N, K, S>>::INDEPENDENT;
+    let qi = SVector::<S, D>::from_fn(|i, _| q[indep[i]]);
+    let qdi = SVector::<S, D>::from_fn(|i, _| qd[indep[i]]);
+    let e = qi - r.q;
+    let ed = qdi - r.qd;
+    let s1 = ed + g.slope.component_mul(&e);
+    let qd_r = r.qd - g.slope.component_mul(&e);
+    let qdd_r = r.qdd - g.slope.component_mul(&ed);
+
+    let (mut mm, mut c, mut grav) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+    m.joint_space_terms_into(q, qd, &mut mm, &mut c, &mut grav);
+    let (mut l, mut ld) = (SMatrix::<S, N, D>::zeros(), SMatrix::<S, N, D>::zeros());
+    m.reduced_map_into(q, &mut l)?;
+    m.reduced_map_dot_into(q, qd, &mut ld)?;
+    let n1 = mm * ld + c * l;
+    let y1 = mm * l * qdd_r + n1 * qd_r + grav;
+    let sw = s1.dot(&(l.transpose() * y1));
+    let phi = -g.alpha
+        * match switching {
+            Switching::Sign => sw.sgn(),
+            Switching::Saturation { width } => saturate(sw / S::of(width)),
+        };
+    let u_motion = y1 * phi - l * s1 - q_a;
+    let u0 = match actuation {
+        Actuation::AllCoordinates => u_motion,
+        Actuation::Independent => {
+            let reduced = l.transpose() * u_motion;
+            let mut u = SVector::<S, N>::zeros();
+            for (i, &k) in indep.iter().enumerate() {
+                u[k] = reduced[i];
+            }
+            u
+        }
+        Actuation::Declared => {
+            declared_input_of::<N, D, S>(<M as Constraints<N, K, S>>::ACTUATED, &l, &u_motion)?
+        }
+    };
+    // λ0: the multiplier of U0 alone (KKT through the Schur complement).
+    let jq = m.constraint_jacobian(q);
+    let bias = m.constraint_bias(q, qd);
+    let chol = super::check::inertia_cholesky("M(Q)", &mm)?;
+    let rhs = u0 + q_a - c * qd - grav - m.friction(qd);
+    let minv_jt = chol.solve(&jq.transpose());
+    let schur = jq * minv_jt;
+    let schur = super::check::cholesky("Φ_Q M⁻¹ Φ_Qᵀ", schur)?;
+    let lambda0 = schur.solve(&(jq * chol.solve(&rhs) + bias));
+    let (lambda, lambda_c, u) = match actuation {
+        Actuation::AllCoordinates => {
+            let lambda = g.lambda_d + lambda0 / (S::one() + g.k);
+            let lambda_c = g.lambda_d - (lambda - g.lambda_d) * g.k;
+            (lambda, lambda_c, u0 + jq.transpose() * lambda_c)
+        }
+        // Φ_Qᵀλ_c is not realisable with these inputs: λ is what the dynamics give.
+        Actuation::Independent | Actuation::Declared => (lambda0, SVector::zeros(), u0),
+    };
+    super::check::joints("input U", &u)?;
+    super::check::rows("multiplier λ", &lambda)?;
+    Ok(FungStep {
+        u,
+        s1,
+        e,
+        lambda,
+        lambda_c,
+    })
 }
 
 /// [`declared_input_of`] with the `ACTUATED` list of the `f64` model `M`.

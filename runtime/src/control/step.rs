@@ -35,6 +35,9 @@
 //! # Ok::<(), iqv_runtime::control::ControlError>(())
 //! ```
 
+/// Fung & Chang's force/motion law on a constrained mechanism, as a fixed-rate step: it keeps no
+/// state between samples, so the caller owns only its gains ([`super::fung::step_at`]).
+pub use super::fung::step_at as fung;
 use super::joint::{saturate, Gains, GvcWeighting, Law, Ordering, Switching};
 use super::{check, ControlError};
 use crate::factor::{Factorizations, Ldlt};

@@ -1,4 +1,4 @@
-//! Every fixed-rate step on the `f32` PUMA 560 and Panda, with a panic handler that calls an
+//! Every fixed-rate step on the `f32` PUMA 560 and Panda (and Fung & Chang's on the slider-crank), with a panic handler that calls an
 //! undefined symbol: the release link fails ("undefined reference to
 //! `iqv_step_reaches_a_panic`") if the optimised, LTO-linked steps keep any path to a panic.
 //! `tests/tests/no_panic_step.rs` builds it and also reads the symbols with `nm`.
@@ -11,6 +11,8 @@
 use core::hint::black_box;
 use iqv_models::f32::panda::Panda;
 use iqv_models::f32::puma560::Puma560;
+use iqv_models::f32::slider_crank::SliderCrank;
+use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
 use iqv_runtime::control::step::{self, JointStep};
 use iqv_runtime::control::ControlError;
@@ -83,6 +85,41 @@ where
     total
 }
 
+/// Fung & Chang's step on the slider-crank, every actuation and switching function.
+fn fung_steps(model: &SliderCrank) -> f32 {
+    let gains = FungGains {
+        slope: black_box(SVector::repeat(5.0)),
+        alpha: black_box(1.0),
+        k: black_box(1.0),
+        lambda_d: black_box(SVector::repeat(-15.0)),
+    };
+    let (q, qd, q_a) = (
+        black_box(SVector::from([5.7, 0.3])),
+        black_box(SVector::from([0.1, 0.0])),
+        black_box(SVector::zeros()),
+    );
+    let r = Reference::hold(black_box(SVector::repeat(5.76)));
+    let mut total = 0.0;
+    for switching in [
+        FungSwitching::Sign,
+        FungSwitching::Saturation { width: 0.01 },
+    ] {
+        for actuation in [
+            Actuation::AllCoordinates,
+            Actuation::Independent,
+            Actuation::Declared,
+        ] {
+            match step::fung::<2, 1, 1, _, f32>(
+                model, &gains, switching, actuation, &q, &qd, &q_a, &r,
+            ) {
+                Ok(s) => total += s.u.sum() + s.lambda.sum(),
+                Err(_) => total -= 1.0,
+            }
+        }
+    }
+    total
+}
+
 /// The entry point of the freestanding Linux binary (never run: the test only links it).
 #[cfg(target_os = "linux")]
 #[no_mangle]
@@ -91,6 +128,7 @@ pub extern "C" fn _start() -> ! {
     let panda = black_box(Panda::default());
     black_box(all_steps(&puma));
     black_box(all_steps(&panda));
+    black_box(fung_steps(&black_box(SliderCrank::default())));
     #[cfg(feature = "reachable-panic")]
     {
         let i = black_box(7usize);
