@@ -1,8 +1,10 @@
 //! The no-panic link check (issue 15, plan I7): `tests/no_panic` calls every fixed-rate step
-//! (`iqv_runtime::control::step`) on the `f32` PUMA 560 and Panda, and its panic handler calls a
-//! symbol nobody defines, so its release link (panic = abort, fat LTO, one codegen unit,
-//! `--gc-sections`) succeeds only if no panic path survives in the steps. The symbols are read
-//! again with `nm`, and a negative control (one reachable bounds check) must fail to link.
+//! (`iqv_runtime::control::step`: the joint laws, the operational laws' `step_at` on the flange
+//! pose, Fung & Chang's on the slider-crank) on the `f32` PUMA 560, Panda and slider-crank, and
+//! its panic handler calls a symbol nobody defines, so its release link (panic = abort, fat
+//! LTO, one codegen unit, `--gc-sections`) succeeds only if no panic path survives in the
+//! steps. The symbols are read again with `nm`, and a negative control (one reachable bounds
+//! check) must fail to link.
 //! Its own workspace, built with its own target dir, as `no_std_build.rs` does the consumer.
 
 use iqv_tests::workspace_root;

@@ -419,7 +419,7 @@ where
         }
     }
 
-    /// One control step.
+    /// One control step: the reference at `t`, then [`TaskController::step_at`].
     pub fn step(
         &mut self,
         t: f64,
@@ -427,8 +427,26 @@ where
         qd: &SVector<S, N>,
     ) -> Result<SVector<S, N>, ControlError> {
         super::check::state(t, q, qd)?;
-        let g = &self.gains;
         let r = self.reference.task_reference(t);
+        self.step_at(q, qd, &r)
+    }
+
+    /// The fixed-rate step (for an interrupt handler, `super::step`): the task reference sample
+    /// `r` in, the torque out; the controller itself is the caller-owned state, and
+    /// `self.reference` is not read.
+    ///
+    /// # Errors
+    /// A non-finite input, reference or torque, a failed factorization of `M` or of the damped
+    /// `JᵀJ + ρI` / `JJᵀ + ρI` ([`ControlError`]).
+    pub fn step_at(
+        &mut self,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        r: &Reference<M, S>,
+    ) -> Result<SVector<S, N>, ControlError> {
+        super::check::joints("q", q)?;
+        super::check::joints("qd", qd)?;
+        let g = &self.gains;
         super::check::rows("task reference x_d", &r.q)?;
         super::check::rows("task reference xd_d", &r.qd)?;
         super::check::rows("task reference xdd_d", &r.qdd)?;

@@ -6,7 +6,8 @@
 //! [`ControlError`]: a non-finite input, a failed pivot, a non-finite torque), there is no `f64`
 //! and no time: the caller samples its reference. Torque form only (the quasi-velocity form
 //! inverts the factor). [`super::joint::JointController::step`] runs the same code, so each law
-//! has one source, and the step is bitwise the controller's torque.
+//! has one source, and the step is bitwise the controller's torque. Fung & Chang's law
+//! ([`fung`]) and the operational laws (`TaskController::step_at`) have the same form.
 //!
 //! # Cost
 //! One step is the emitted kernels it calls (`joint_space_terms`, `friction` and the law's
@@ -36,7 +37,9 @@
 //! ```
 
 /// Fung & Chang's force/motion law on a constrained mechanism, as a fixed-rate step: it keeps no
-/// state between samples, so the caller owns only its gains ([`super::fung::step_at`]).
+/// state between samples, so the caller owns only its gains ([`super::fung::step_at`]). The
+/// operational-space laws' step is [`super::operational::TaskController::step_at`] (the
+/// controller is the caller-owned state).
 pub use super::fung::step_at as fung;
 use super::joint::{saturate, Gains, GvcWeighting, Law, Ordering, Switching};
 use super::{check, ControlError};

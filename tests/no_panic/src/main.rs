@@ -1,4 +1,5 @@
-//! Every fixed-rate step on the `f32` PUMA 560 and Panda (and Fung & Chang's on the slider-crank), with a panic handler that calls an
+//! Every fixed-rate step on the `f32` PUMA 560 and Panda (joint laws, operational laws on the
+//! flange pose) and Fung & Chang's on the slider-crank, with a panic handler that calls an
 //! undefined symbol: the release link fails ("undefined reference to
 //! `iqv_step_reaches_a_panic`") if the optimised, LTO-linked steps keep any path to a panic.
 //! `tests/tests/no_panic_step.rs` builds it and also reads the symbols with `nm`.
@@ -14,10 +15,12 @@ use iqv_models::f32::puma560::Puma560;
 use iqv_models::f32::slider_crank::SliderCrank;
 use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
+use iqv_runtime::control::operational::{Inverse, TaskController, TaskGains, TaskReference};
 use iqv_runtime::control::step::{self, JointStep};
 use iqv_runtime::control::ControlError;
 use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::trajectory::Reference;
+use iqv_runtime::TaskMap;
 use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations};
 
 extern "C" {
@@ -85,6 +88,52 @@ where
     total
 }
 
+/// `TaskController::step_at` never reads its time-based reference: this one is only a type.
+struct NoReference;
+
+impl<const M: usize> TaskReference<M, f32> for NoReference {
+    fn task_reference(&self, _: f64) -> Reference<M, f32> {
+        Reference::hold(SVector::zeros())
+    }
+}
+
+/// The operational-space laws (50)/(55)/(59) on the task map `map`, both pseudo-inverses.
+fn task_steps<const N: usize, const M: usize, Mdl, F>(model: &Mdl, map: F) -> f32
+where
+    Mdl: Dynamics<N, f32> + CoriolisMatrix<N, f32> + Factorizations<N, f32>,
+    F: TaskMap<N, M, f32> + Copy,
+{
+    let gains = TaskGains {
+        kd: black_box(SVector::repeat(20.0)),
+        slope: black_box(SVector::repeat(10.0)),
+        kp: black_box(SVector::repeat(50.0)),
+        damping: black_box(1e-4),
+    };
+    let (q, qd) = (
+        black_box(SVector::repeat(0.1)),
+        black_box(SVector::repeat(-0.2)),
+    );
+    let r = Reference::hold(black_box(SVector::repeat(0.3)));
+    let mut total = 0.0;
+    for law in [
+        Law::Classical,
+        Law::Gvc(GvcWeighting::R1),
+        Law::Gvc(GvcWeighting::R2),
+        Law::Nqv,
+        Law::Ngvc,
+    ] {
+        for inverse in [Inverse::Left, Inverse::Right] {
+            let mut ctl = TaskController::new(model, map, NoReference, black_box(law), gains);
+            ctl.inverse = black_box(inverse);
+            match ctl.step_at(&q, &qd, &r) {
+                Ok(t) => total += t.sum(),
+                Err(_) => total -= 1.0,
+            }
+        }
+    }
+    total
+}
+
 /// Fung & Chang's step on the slider-crank, every actuation and switching function.
 fn fung_steps(model: &SliderCrank) -> f32 {
     let gains = FungGains {
@@ -128,6 +177,8 @@ pub extern "C" fn _start() -> ! {
     let panda = black_box(Panda::default());
     black_box(all_steps(&puma));
     black_box(all_steps(&panda));
+    black_box(task_steps(&puma, puma.flange()));
+    black_box(task_steps(&panda, panda.flange()));
     black_box(fung_steps(&black_box(SliderCrank::default())));
     #[cfg(feature = "reachable-panic")]
     {
