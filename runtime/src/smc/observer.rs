@@ -32,7 +32,6 @@
 
 use super::InvalidGain;
 use crate::control::{check, ControlError};
-use crate::math::exp;
 use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
@@ -111,8 +110,8 @@ pub struct Observer<const M: usize, S: Real = f64> {
     prev_sigma: SVector<S, M>,
     prev_u: SVector<S, M>,
     dt: f64,
-    /// `e^{−L dt}` for the cached `dt` (computed in `f64` from the `f64` sample time and
-    /// rounded once: it changes only with `dt`).
+    /// `e^{−L dt}` for the cached `dt` (in `S`, with `dt` rounded once; recomputed only when
+    /// `dt` changes).
     decay: SVector<S, M>,
 }
 
@@ -216,7 +215,7 @@ impl<const M: usize, S: Real> Observer<M, S> {
         if dt > 0.0 {
             if dt != self.dt {
                 self.dt = dt;
-                self.decay = self.l.map(|l| S::of(exp(-l.wide() * dt)));
+                self.decay = self.l.map(|l| (-l * S::of(dt)).exponential());
             }
             let held = self.u + self.drive;
             match self.kind {
