@@ -1,6 +1,9 @@
 //! Test support for the iqv workspace: an independent numeric dynamics oracle, a deterministic
 //! PRNG and path helpers.
 
+pub mod accuracy;
+pub mod accuracy_loops;
+pub mod accuracy_report;
 pub mod arms;
 pub mod ode;
 pub mod oracle;
