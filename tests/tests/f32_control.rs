@@ -582,3 +582,195 @@ fn an_f32_controller_closes_the_loop_on_the_f64_plant() {
         assert!(apart > 0.0 && apart < 1e-2 * tracking.max(1e-4), "{law:?}");
     }
 }
+
+/// Slotine–Li adaptive control in `f32` on the PUMA's base regressor (36 parameters): fed the
+/// same samples as in `f64`, with a box projection, a boundary layer and the truth for the
+/// diagnostics, the torques and the estimate stay the `f64` ones to `f32` rounding while the
+/// estimate moves (the update carries the rounding along, sample after sample).
+#[test]
+fn adaptive_law_in_f32_matches_f64_on_puma560() {
+    use iqv_runtime::control::adaptive::{AdaptiveController, AdaptiveGains, Bounds};
+    use iqv_runtime::BaseRegressor;
+    let (m64, m32) = (Puma560::default(), Single(Puma560::default()));
+    let start = on_grid(SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]));
+    let traj = Quintic::new(start, start + SVector::repeat(0.5), 1.0).unwrap();
+    let gains = AdaptiveGains::<6, 36> {
+        slope: SVector::repeat(8.0),
+        kd: SVector::from([40.0, 60.0, 15.0, 0.3, 0.3, 0.05]),
+        gamma: SVector::repeat(0.5),
+    };
+    let pi = m64.base_parameters();
+    // The estimate starts 30 % off; the truth is the model's own parameters.
+    let pi0 = on_grid(pi * 1.3);
+    let bounds = Bounds::around(&pi0, &pi0.map(|p| 0.5 * p.abs() + 0.5));
+    let switching = Switching::Saturation {
+        gain: SVector::repeat(0.5),
+        width: SVector::repeat(0.05),
+    };
+    let mut c64 = AdaptiveController::new(&m64, traj, gains);
+    let mut c32 = AdaptiveController::new(&m32, traj, gains.cast::<f32>());
+    (c64.bounds, c32.bounds) = (Some(bounds), Some(bounds.cast()));
+    (c64.switching, c32.switching) = (switching, switching.cast());
+    (c64.truth, c32.truth) = (Some(pi), Some(pi.map(f32::of)));
+    c64.reset(pi0);
+    c32.reset(pi0.map(f32::of));
+    let mut rng = Rng::new(0xada);
+    let (mut worst, mut worst_pi) = (0.0_f64, 0.0_f64);
+    for k in 0..200 {
+        let t = 1e-3 * f64::from(k);
+        let r = traj.sample(t);
+        let q = on_grid(r.q + rng.svector(-1e-2, 1e-2));
+        let qd = on_grid(r.qd + rng.svector(-1e-1, 1e-1));
+        let a = c32.torque(t, &q, &qd).unwrap();
+        let b = c64.torque(t, &q, &qd).unwrap();
+        let err = relative(&a, &b, m64.gravity(&q).amax().max(1.0));
+        let e_pi = relative(&c32.estimate().map(Real::wide), c64.estimate(), 1.0);
+        (worst, worst_pi) = (worst.max(err), worst_pi.max(e_pi));
+        assert!(err < 1e-4, "sample {k}: {a} vs {b} ({err:e})");
+        assert!(e_pi < 1e-5, "sample {k}: estimate {e_pi:e}");
+        assert_eq!(c32.last().tau.map(Real::wide), a);
+        let (l32, l64) = (c32.last().lyapunov.wide(), c64.last().lyapunov);
+        assert!((l32 - l64).abs() <= 1e-3 * l64.abs(), "{l32} vs {l64}");
+    }
+    // The estimate moved away from its start (the adaptation ran), in both scalars alike.
+    assert!((c64.estimate() - pi0).amax() > 1e-6);
+    eprintln!("puma560 adaptive: worst relative torque {worst:e}, estimate {worst_pi:e}");
+    assert!(worst > 0.0);
+}
+
+/// The bilateral master–slave task of `smc` (33)–(35) in `f32`: fed the same samples as in
+/// `f64` (σ_b from the measured forces and from the contact models, with position and force
+/// scaling), the same torques sample after sample.
+#[test]
+fn bilateral_task_in_f32_matches_f64() {
+    use iqv_runtime::smc::{
+        BilateralManifold, BilateralTask, Convergence, Discretization, Motion, Observer,
+        SlidingLaw, SpringDamper,
+    };
+    fn task<S: Real>(m: BilateralManifold<S>) -> BilateralTask<S> {
+        BilateralTask::from_parts(
+            m,
+            Vector2::new(S::of(0.5), S::of(0.8)),
+            SlidingLaw::new(Convergence::Linear { rho: S::of(25.0) }).unwrap(),
+            Observer::new(Vector2::repeat(S::of(200.0)), Discretization::ZeroOrderHold).unwrap(),
+        )
+        .unwrap()
+    }
+    let manifold = BilateralManifold::new(
+        20.0,
+        0.05,
+        SpringDamper::new(5.0, 300.0).unwrap(),
+        SpringDamper::new(20.0, 2000.0).unwrap(),
+    )
+    .unwrap();
+    let mut worst = 0.0_f64;
+    for m in [manifold, manifold.with_scaling(0.5, 2.0).unwrap()] {
+        let (mut t64, mut t32) = (task(m), task(m.cast::<f32>()));
+        let mut rng = Rng::new(0xb11);
+        for k in 0..100 {
+            let dt = if k == 0 { 0.0 } else { 1e-3 };
+            let q = on_grid(Vector2::new(0.01, 0.012) + rng.svector(-1e-3, 1e-3));
+            let qd = on_grid(rng.svector::<2>(-0.1, 0.1));
+            let (f_h, f_e) = (
+                f32::of(rng.uniform(0.5, 1.5)),
+                f32::of(rng.uniform(-1.5, 0.0)),
+            );
+            let (a, b) = if k % 2 == 0 {
+                (
+                    t32.step_measured(dt, &q.map(f32::of), &qd.map(f32::of), f_h, f_e)
+                        .unwrap()
+                        .map(Real::wide),
+                    t64.step_measured(dt, &q, &qd, f_h.wide(), f_e.wide())
+                        .unwrap(),
+                )
+            } else {
+                let (op, env) = (Motion::new(0.011, 0.01), Motion::new(0.0125, 0.0));
+                let op32 = Motion::new(f32::of(op.x), f32::of(op.xd));
+                let env32 = Motion::new(f32::of(env.x), f32::of(env.xd));
+                let (op, env) = (
+                    Motion::new(op32.x.wide(), op32.xd.wide()),
+                    Motion::new(env32.x.wide(), env32.xd.wide()),
+                );
+                (
+                    t32.step_model(dt, &q.map(f32::of), &qd.map(f32::of), &op32, &env32)
+                        .unwrap()
+                        .map(Real::wide),
+                    t64.step_model(dt, &q, &qd, &op, &env).unwrap(),
+                )
+            };
+            let err = relative(&a, &b, 1.0);
+            worst = worst.max(err);
+            assert!(err < 1e-4, "sample {k}: {a} vs {b} ({err:e})");
+            assert_eq!(t32.last().torque.map(Real::wide), a);
+        }
+    }
+    eprintln!("bilateral task: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+}
+
+/// Motion reproduction (36)–(37) in `f32`: a recording made in `f32` from the same states
+/// interpolates as the `f64` one, and the replay task gives the same forces sample after
+/// sample; the free functions agree to rounding.
+#[test]
+fn reproduction_in_f32_matches_f64() {
+    use iqv_runtime::smc::reproduction::{nominal_gain, sliding_pole};
+    use iqv_runtime::smc::{
+        Convergence, Discretization, Observer, Recorder, ReplayTask, Sample, SlidingLaw,
+    };
+    fn replay<S: Real>(k_rep: S) -> ReplayTask<S> {
+        ReplayTask::new(
+            S::of(1.0),
+            S::of(0.01),
+            k_rep,
+            SlidingLaw::new(Convergence::Linear { rho: S::of(50.0) }).unwrap(),
+            Observer::new(Vector1::new(S::of(400.0)), Discretization::ZeroOrderHold).unwrap(),
+        )
+        .unwrap()
+    }
+    let (c_bx, dt, n) = (20.0, 1e-3, 200);
+    let x = |t: f64| f32::of(0.05 * (3.0 * t).sin());
+    let v = |t: f64| f32::of(0.15 * (3.0 * t).cos());
+    let f = |t: f64| f32::of(2.0 + (5.0 * t).sin());
+    let mut buf64 = vec![Sample::default(); n];
+    let mut buf32 = vec![Sample::<f32>::default(); n];
+    let mut r64 = Recorder::new(&mut buf64, c_bx).unwrap();
+    let mut r32 = Recorder::over(&mut buf32, f32::of(c_bx)).unwrap();
+    for i in 0..n {
+        let t = i as f64 * dt;
+        r64.push(t, x(t).wide(), v(t).wide(), f(t).wide()).unwrap();
+        r32.push(t, x(t), v(t), f(t)).unwrap();
+    }
+    let (rec64, rec32) = (r64.recording().unwrap(), r32.recording().unwrap());
+    assert_eq!(rec32.span(), rec64.span());
+    let k_rep = nominal_gain(0.8, 1.0, 0.01, 20.0);
+    let k_rep32 = nominal_gain(0.8f32, 1.0, 0.01, 20.0);
+    assert!((k_rep32.wide() - k_rep).abs() < 1e-6 * k_rep);
+    let pole = sliding_pole(c_bx, 1.0, 0.01, 20.0, 2000.0);
+    let pole32 = sliding_pole(20.0f32, 1.0, 0.01, 20.0, 2000.0);
+    assert!((pole32.wide() - pole).abs() < 1e-6 * pole);
+    let (mut t64, mut t32) = (replay(k_rep), replay(f32::of(k_rep)));
+    let mut rng = Rng::new(0x4e9);
+    let mut worst = 0.0_f64;
+    for k in 0..150 {
+        let t = k as f64 * dt + 0.5 * dt;
+        let (s64, f64_rec) = rec64.at(t);
+        let (s32, f32_rec) = rec32.at(t);
+        assert!((s32.wide() - s64).abs() <= 1e-6 * s64.abs().max(1.0));
+        assert!((f32_rec.wide() - f64_rec).abs() <= 1e-6 * f64_rec.abs().max(1.0));
+        let step = if k == 0 { 0.0 } else { dt };
+        let (xs, vs, fe) = (
+            f32::of(x(t).wide() + rng.uniform(-1e-3, 1e-3)),
+            f32::of(v(t).wide() + rng.uniform(-1e-2, 1e-2)),
+            f32::of(f(t).wide() + rng.uniform(-0.1, 0.1)),
+        );
+        let a = t32.step(step, t, &rec32, xs, vs, fe).unwrap().wide();
+        let b = t64
+            .step(step, t, &rec64, xs.wide(), vs.wide(), fe.wide())
+            .unwrap();
+        let err = (a - b).abs() / b.abs().max(1.0);
+        worst = worst.max(err);
+        assert!(err < 1e-4, "sample {k}: {a} vs {b} ({err:e})");
+    }
+    eprintln!("reproduction: worst relative difference f32 vs f64 {worst:e}");
+    assert!(worst > 0.0);
+}

@@ -35,9 +35,16 @@
 //! back in time is [`ControlError::InvalidStep`]. `P` is the projection onto the box
 //! [`Bounds`]: with a diagonal `Γ` it is the projection in the `Γ⁻¹` metric, so when the true
 //! parameters are inside the box it never increases `π̃ᵀΓ⁻¹π̃`.
+//!
+//! Scalar: the gains, bounds, estimate and diagnostics are in the regressor's scalar `S`
+//! (`f64` unless `R: BaseRegressor<N, B, f32>`); the `f64` [`Controller`] boundary rounds `q`,
+//! `q̇` in and widens `τ` out, the trajectory is sampled in `f64` and rounded, the sample time
+//! stays `f64`.
 
+use super::check;
 use super::joint::Switching;
 use super::{ControlError, Controller};
+use crate::real::Real;
 use crate::regressor::BaseRegressor;
 use crate::trajectory::Trajectory;
 use nalgebra::{SMatrix, SVector};
@@ -57,13 +64,25 @@ use nalgebra::{SMatrix, SVector};
 /// # let _ = gains;
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AdaptiveGains<const N: usize, const B: usize> {
+pub struct AdaptiveGains<const N: usize, const B: usize, S: Real = f64> {
     /// `Λ`: bandwidth of the sliding surface (1/s), positive.
-    pub slope: SVector<f64, N>,
+    pub slope: SVector<S, N>,
     /// `K_D`: damping on `s`, positive.
-    pub kd: SVector<f64, N>,
+    pub kd: SVector<S, N>,
     /// `Γ`: adaptation rate per base parameter, non-negative (0 freezes a parameter).
-    pub gamma: SVector<f64, B>,
+    pub gamma: SVector<S, B>,
+}
+
+impl<const N: usize, const B: usize, S: Real> AdaptiveGains<N, B, S> {
+    /// The same gains in scalar `T` (each value rounded once, exact when widening).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> AdaptiveGains<N, B, T> {
+        AdaptiveGains {
+            slope: super::joint::cast(&self.slope),
+            kd: super::joint::cast(&self.kd),
+            gamma: super::joint::cast(&self.gamma),
+        }
+    }
 }
 
 /// Box bounds of the parameter projection: `lower ≤ π̂ ≤ upper` (each may be infinite).
@@ -78,22 +97,31 @@ pub struct AdaptiveGains<const N: usize, const B: usize> {
 /// assert_eq!(b.upper, SVector::from([3.0, 0.75, 0.1875]));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bounds<const B: usize> {
-    pub lower: SVector<f64, B>,
-    pub upper: SVector<f64, B>,
+pub struct Bounds<const B: usize, S: Real = f64> {
+    pub lower: SVector<S, B>,
+    pub upper: SVector<S, B>,
 }
 
-impl<const B: usize> Bounds<B> {
+impl<const B: usize, S: Real> Bounds<B, S> {
     /// `center ± width` per parameter (`width ≥ 0`).
     #[must_use]
-    pub fn around(center: &SVector<f64, B>, width: &SVector<f64, B>) -> Self {
+    pub fn around(center: &SVector<S, B>, width: &SVector<S, B>) -> Self {
         Bounds {
             lower: center - width.abs(),
             upper: center + width.abs(),
         }
     }
 
-    fn project(&self, p: &mut SVector<f64, B>) {
+    /// The same bounds in scalar `T` (each value rounded once, exact when widening).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> Bounds<B, T> {
+        Bounds {
+            lower: super::joint::cast(&self.lower),
+            upper: super::joint::cast(&self.upper),
+        }
+    }
+
+    fn project(&self, p: &mut SVector<S, B>) {
         for i in 0..B {
             p[i] = p[i].max(self.lower[i]).min(self.upper[i]);
         }
@@ -102,32 +130,33 @@ impl<const B: usize> Bounds<B> {
 
 /// What the last step computed, for logs and plots.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AdaptiveDiagnostics<const N: usize> {
-    pub e: SVector<f64, N>,
-    pub s: SVector<f64, N>,
-    pub tau: SVector<f64, N>,
+pub struct AdaptiveDiagnostics<const N: usize, S: Real = f64> {
+    pub e: SVector<S, N>,
+    pub s: SVector<S, N>,
+    pub tau: SVector<S, N>,
     /// `‖π̂ − π‖` (NaN without [`AdaptiveController::truth`]).
-    pub parameter_error: f64,
+    pub parameter_error: S,
     /// `½ π̃ᵀ Γ⁻¹ π̃` over the adapted parameters (NaN without the truth).
-    pub parameter_energy: f64,
+    pub parameter_energy: S,
     /// `½ sᵀ M s` with the true `M` (`M s` from the regressor at the truth; NaN without it).
-    pub sliding_energy: f64,
+    pub sliding_energy: S,
     /// `V` = the two energies above (NaN without the truth).
-    pub lyapunov: f64,
+    pub lyapunov: S,
     /// How many parameters the projection held at a bound in this step.
     pub projected: usize,
 }
 
-impl<const N: usize> Default for AdaptiveDiagnostics<N> {
+impl<const N: usize, S: Real> Default for AdaptiveDiagnostics<N, S> {
     fn default() -> Self {
+        let nan = S::of(f64::NAN);
         AdaptiveDiagnostics {
             e: SVector::zeros(),
             s: SVector::zeros(),
             tau: SVector::zeros(),
-            parameter_error: f64::NAN,
-            parameter_energy: f64::NAN,
-            sliding_energy: f64::NAN,
-            lyapunov: f64::NAN,
+            parameter_error: nan,
+            parameter_energy: nan,
+            sliding_energy: nan,
+            lyapunov: nan,
             projected: 0,
         }
     }
@@ -157,29 +186,29 @@ impl<const N: usize> Default for AdaptiveDiagnostics<N> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct AdaptiveController<'a, const N: usize, const B: usize, R, T> {
+pub struct AdaptiveController<'a, const N: usize, const B: usize, R, T, S: Real = f64> {
     pub model: &'a R,
     pub trajectory: T,
-    pub gains: AdaptiveGains<N, B>,
+    pub gains: AdaptiveGains<N, B, S>,
     /// Optional switching term, as in the other sliding-mode laws (`+K sat(s/φ)` or `+K sgn s`).
-    pub switching: Switching<N>,
+    pub switching: Switching<N, S>,
     /// Projection of the estimate (none: unbounded).
-    pub bounds: Option<Bounds<B>>,
+    pub bounds: Option<Bounds<B, S>>,
     /// The true base parameters, when known (simulation): only for the diagnostics.
-    pub truth: Option<SVector<f64, B>>,
-    estimate: SVector<f64, B>,
+    pub truth: Option<SVector<S, B>>,
+    estimate: SVector<S, B>,
     /// `(t, Γ Y_bᵀ s)` of the last call: the rate applied over the next interval.
-    pending: Option<(f64, SVector<f64, B>)>,
-    last: AdaptiveDiagnostics<N>,
+    pending: Option<(f64, SVector<S, B>)>,
+    last: AdaptiveDiagnostics<N, S>,
 }
 
-impl<'a, const N: usize, const B: usize, R, T> AdaptiveController<'a, N, B, R, T>
+impl<'a, const N: usize, const B: usize, R, T, S: Real> AdaptiveController<'a, N, B, R, T, S>
 where
-    R: BaseRegressor<N, B>,
+    R: BaseRegressor<N, B, S>,
     T: Trajectory<N>,
 {
     /// A controller starting from the model's own parameters, `π̂(0) = model.base_parameters()`.
-    pub fn new(model: &'a R, trajectory: T, gains: AdaptiveGains<N, B>) -> Self {
+    pub fn new(model: &'a R, trajectory: T, gains: AdaptiveGains<N, B, S>) -> Self {
         AdaptiveController {
             model,
             trajectory,
@@ -194,12 +223,12 @@ where
     }
 
     /// The current estimate `π̂`.
-    pub fn estimate(&self) -> &SVector<f64, B> {
+    pub fn estimate(&self) -> &SVector<S, B> {
         &self.estimate
     }
 
     /// Restart from `estimate` (projected), forgetting the pending update.
-    pub fn reset(&mut self, estimate: SVector<f64, B>) {
+    pub fn reset(&mut self, estimate: SVector<S, B>) {
         self.estimate = estimate;
         if let Some(b) = &self.bounds {
             b.project(&mut self.estimate);
@@ -208,25 +237,25 @@ where
     }
 
     /// The quantities of the last step.
-    pub fn last(&self) -> &AdaptiveDiagnostics<N> {
+    pub fn last(&self) -> &AdaptiveDiagnostics<N, S> {
         &self.last
     }
 
     /// One control step at sample time `t`: applies the pending adaptation over
-    /// `t − t_prev`, then computes the torque with the new estimate.
+    /// `t − t_prev`, then computes the torque with the new estimate, all in the scalar `S`.
     pub fn step(
         &mut self,
         t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, ControlError> {
-        super::check::state(t, q, qd)?;
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
+        check::state(t, q, qd)?;
         if let Some((t_prev, _)) = self.pending {
             if t < t_prev {
                 return Err(ControlError::InvalidStep { dt: t - t_prev });
             }
         }
-        let r = self.trajectory.sample(t);
+        let r = self.trajectory.sample(t).cast::<S>();
         let g = &self.gains;
         let e = r.q - q;
         let ed = r.qd - qd;
@@ -237,7 +266,7 @@ where
         // π̂_k = P(π̂_{k−1} + h Γ Y_{k−1}ᵀ s_{k−1}).
         let mut projected = 0;
         if let Some((t_prev, rate)) = self.pending {
-            let next = self.estimate + rate * (t - t_prev);
+            let next = self.estimate + rate * S::of(t - t_prev);
             self.estimate = next;
             if let Some(b) = &self.bounds {
                 b.project(&mut self.estimate);
@@ -245,12 +274,12 @@ where
             }
         }
 
-        let mut y = SMatrix::<f64, N, B>::zeros();
+        let mut y = SMatrix::<S, N, B>::zeros();
         self.model.base_regressor_into(q, qd, &qd_r, &qdd_r, &mut y);
         let tau = y * self.estimate + g.kd.component_mul(&s) + self.switching_term(&s);
         let rate = g.gamma.component_mul(&(y.transpose() * s));
-        super::check::joints("adaptive torque Y π̂ + k_D s + switching", &tau)?;
-        super::check::rows("adaptation rate Γ Yᵀ s", &rate)?;
+        check::joints("adaptive torque Y π̂ + k_D s + switching", &tau)?;
+        check::rows("adaptation rate Γ Yᵀ s", &rate)?;
         self.pending = Some((t, rate));
 
         let mut d = AdaptiveDiagnostics {
@@ -263,37 +292,39 @@ where
         if let Some(truth) = &self.truth {
             let err = self.estimate - truth;
             d.parameter_error = err.norm();
-            d.parameter_energy = 0.5
-                * (0..B)
-                    .filter(|&i| g.gamma[i] > 0.0)
-                    .map(|i| err[i] * err[i] / g.gamma[i])
-                    .sum::<f64>();
+            d.parameter_energy = check::sum(
+                (0..B)
+                    .filter(|&i| g.gamma[i] > S::zero())
+                    .map(|i| err[i] * err[i] / g.gamma[i]),
+            ) * S::of(0.5);
             // M s = Y_b(q, 0, 0, s) π − Y_b(q, 0, 0, 0) π (gravity cancels, F(0) = 0).
             let zero = SVector::zeros();
             let ys = self.model.base_regressor(q, &zero, &zero, &s);
             let y0 = self.model.base_regressor(q, &zero, &zero, &zero);
-            d.sliding_energy = 0.5 * s.dot(&((ys - y0) * truth));
+            d.sliding_energy = s.dot(&((ys - y0) * truth)) * S::of(0.5);
             d.lyapunov = d.sliding_energy + d.parameter_energy;
         }
         self.last = d;
         Ok(tau)
     }
 
-    fn switching_term(&self, s: &SVector<f64, N>) -> SVector<f64, N> {
+    fn switching_term(&self, s: &SVector<S, N>) -> SVector<S, N> {
         match &self.switching {
             Switching::None => SVector::zeros(),
-            Switching::Sign { gain } => gain.component_mul(&s.map(crate::math::sign)),
+            Switching::Sign { gain } => gain.component_mul(&s.map(S::sgn)),
             Switching::Saturation { gain, width } => {
-                let sat = s.zip_map(width, |si, w| (si / w).clamp(-1.0, 1.0));
+                let sat = s.zip_map(width, |si, w| super::joint::saturate(si / w));
                 gain.component_mul(&sat)
             }
         }
     }
 }
 
-impl<const N: usize, const B: usize, R, T> Controller<N> for AdaptiveController<'_, N, B, R, T>
+/// The `f64` boundary: `q`, `q̇` rounded to `S`, the torque widened (the identity for `f64`).
+impl<const N: usize, const B: usize, R, T, S: Real> Controller<N>
+    for AdaptiveController<'_, N, B, R, T, S>
 where
-    R: BaseRegressor<N, B>,
+    R: BaseRegressor<N, B, S>,
     T: Trajectory<N>,
 {
     fn torque(
@@ -302,7 +333,8 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, ControlError> {
-        self.step(t, q, qd)
+        let tau = self.step(t, &q.map(S::of), &qd.map(S::of))?;
+        Ok(tau.map(Real::wide))
     }
 
     /// `e1…`, `s1…`, the estimate `pi1…` (up to twelve), and with the truth the parameter
@@ -312,10 +344,10 @@ where
         super::log_vector(sink, "e", &d.e);
         super::log_vector(sink, "s", &d.s);
         super::log_vector(sink, "pi", &self.estimate);
-        sink("param_error", d.parameter_error);
-        sink("param_energy", d.parameter_energy);
-        sink("sliding_energy", d.sliding_energy);
-        sink("lyapunov", d.lyapunov);
+        sink("param_error", d.parameter_error.wide());
+        sink("param_energy", d.parameter_energy.wide());
+        sink("sliding_energy", d.sliding_energy.wide());
+        sink("lyapunov", d.lyapunov.wide());
         sink("projected", d.projected as f64);
     }
 }

@@ -54,6 +54,10 @@
 //! In sliding `σ_b = 0`: `ė_x = −c_bx e_x` and `d_h ė_mo + k_h e_mo + d_e ė_se + k_e e_se = 0`
 //! (in free motion the master follows the operator with no force; in contact the common mode
 //! settles where the two springs balance).
+//!
+//! Scalar: every type is generic over `S: Real = f64` (the sample time `dt` stays `f64`).
+//! [`BilateralTask::new`] is the `f64` constructor (its callers pass literals);
+//! [`BilateralTask::from_parts`] builds a task in any scalar.
 
 use super::configuration::TaskStep;
 use super::law::SlidingLaw;
@@ -61,6 +65,7 @@ use super::observer::Observer;
 use super::projector::project;
 use super::{log_vector, InvalidGain};
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use nalgebra::{Matrix2, Vector2};
 
 /// A spring-damper contact `f = d ė + k e` (damping `d`, stiffness `k`, both ≥ 0).
@@ -74,18 +79,18 @@ use nalgebra::{Matrix2, Vector2};
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpringDamper {
-    damping: f64,
-    stiffness: f64,
+pub struct SpringDamper<S: Real = f64> {
+    damping: S,
+    stiffness: S,
 }
 
-impl SpringDamper {
+impl<S: Real> SpringDamper<S> {
     /// A contact with damping `d` (N s/m) and stiffness `k` (N/m).
     ///
     /// # Errors
     /// [`InvalidGain`] if `d` or `k` is negative or not finite.
-    pub fn new(damping: f64, stiffness: f64) -> Result<Self, InvalidGain> {
-        let ok = |x: f64| x.is_finite() && x >= 0.0;
+    pub fn new(damping: S, stiffness: S) -> Result<Self, InvalidGain> {
+        let ok = |x: S| x.is_finite() && x >= S::zero();
         if ok(damping) && ok(stiffness) {
             Ok(Self { damping, stiffness })
         } else {
@@ -97,20 +102,29 @@ impl SpringDamper {
 
     /// The damping `d`.
     #[must_use]
-    pub fn damping(&self) -> f64 {
+    pub fn damping(&self) -> S {
         self.damping
     }
 
     /// The stiffness `k`.
     #[must_use]
-    pub fn stiffness(&self) -> f64 {
+    pub fn stiffness(&self) -> S {
         self.stiffness
     }
 
     /// `d ė + k e`.
     #[must_use]
-    pub fn force(&self, e: f64, e_dot: f64) -> f64 {
+    pub fn force(&self, e: S, e_dot: S) -> S {
         self.damping * e_dot + self.stiffness * e
+    }
+
+    /// The same contact in scalar `T` (each value rounded once).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> SpringDamper<T> {
+        SpringDamper {
+            damping: T::of(self.damping.wide()),
+            stiffness: T::of(self.stiffness.wide()),
+        }
     }
 }
 
@@ -123,17 +137,17 @@ impl SpringDamper {
 /// # let _ = operator;
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Motion {
+pub struct Motion<S: Real = f64> {
     /// Position.
-    pub x: f64,
+    pub x: S,
     /// Velocity.
-    pub xd: f64,
+    pub xd: S,
 }
 
-impl Motion {
+impl<S: Real> Motion<S> {
     /// `(x, ẋ)`.
     #[must_use]
-    pub fn new(x: f64, xd: f64) -> Self {
+    pub fn new(x: S, xd: S) -> Self {
         Self { x, xd }
     }
 }
@@ -154,17 +168,17 @@ impl Motion {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BilateralManifold {
-    c_bx: f64,
-    k_f: f64,
-    operator: SpringDamper,
-    environment: SpringDamper,
+pub struct BilateralManifold<S: Real = f64> {
+    c_bx: S,
+    k_f: S,
+    operator: SpringDamper<S>,
+    environment: SpringDamper<S>,
     /// Position scale `α` (`x_s = α x_m`) and force scale `β` (`f_h = −β f_e`).
-    alpha: f64,
-    beta: f64,
+    alpha: S,
+    beta: S,
 }
 
-impl BilateralManifold {
+impl<S: Real> BilateralManifold<S> {
     /// A manifold with position slope `c_bx` (1/s), force scale `k_f` (m/(N s), so that both
     /// rows of `σ_b` are velocities) and the nominal contacts of the operator (`d_h`, `k_h`)
     /// and the environment (`d_e`, `k_e`).
@@ -172,15 +186,15 @@ impl BilateralManifold {
     /// # Errors
     /// [`InvalidGain`] if `c_bx` or `k_f` is not finite and positive.
     pub fn new(
-        c_bx: f64,
-        k_f: f64,
-        operator: SpringDamper,
-        environment: SpringDamper,
+        c_bx: S,
+        k_f: S,
+        operator: SpringDamper<S>,
+        environment: SpringDamper<S>,
     ) -> Result<Self, InvalidGain> {
-        if !(c_bx.is_finite() && c_bx > 0.0) {
+        if !(c_bx.is_finite() && c_bx > S::zero()) {
             return Err(InvalidGain("c_bx must be finite and positive"));
         }
-        if !(k_f.is_finite() && k_f > 0.0) {
+        if !(k_f.is_finite() && k_f > S::zero()) {
             return Err(InvalidGain("k_f must be finite and positive"));
         }
         Ok(Self {
@@ -188,9 +202,22 @@ impl BilateralManifold {
             k_f,
             operator,
             environment,
-            alpha: 1.0,
-            beta: 1.0,
+            alpha: S::one(),
+            beta: S::one(),
         })
+    }
+
+    /// The same manifold in scalar `T` (each value rounded once).
+    #[must_use]
+    pub fn cast<T: Real>(&self) -> BilateralManifold<T> {
+        BilateralManifold {
+            c_bx: T::of(self.c_bx.wide()),
+            k_f: T::of(self.k_f.wide()),
+            operator: self.operator.cast(),
+            environment: self.environment.cast(),
+            alpha: T::of(self.alpha.wide()),
+            beta: T::of(self.beta.wide()),
+        }
     }
 
     /// The manifold with position scale `α` (`x_s = α x_m`) and force scale `β`
@@ -198,8 +225,8 @@ impl BilateralManifold {
     ///
     /// # Errors
     /// [`InvalidGain`] if `α` or `β` is not finite and positive.
-    pub fn with_scaling(mut self, alpha: f64, beta: f64) -> Result<Self, InvalidGain> {
-        let ok = |x: f64| x.is_finite() && x > 0.0;
+    pub fn with_scaling(mut self, alpha: S, beta: S) -> Result<Self, InvalidGain> {
+        let ok = |x: S| x.is_finite() && x > S::zero();
         if !(ok(alpha) && ok(beta)) {
             return Err(InvalidGain(
                 "position and force scales must be finite and positive",
@@ -212,40 +239,40 @@ impl BilateralManifold {
 
     /// The position scale `α` and the force scale `β` (1, 1 unless scaled).
     #[must_use]
-    pub fn scaling(&self) -> (f64, f64) {
+    pub fn scaling(&self) -> (S, S) {
         (self.alpha, self.beta)
     }
 
     /// The position slope `c_bx`.
     #[must_use]
-    pub fn c_bx(&self) -> f64 {
+    pub fn c_bx(&self) -> S {
         self.c_bx
     }
 
     /// The force scale `k_f`.
     #[must_use]
-    pub fn k_f(&self) -> f64 {
+    pub fn k_f(&self) -> S {
         self.k_f
     }
 
     /// The nominal operator contact (`d_h`, `k_h`).
     #[must_use]
-    pub fn operator(&self) -> &SpringDamper {
+    pub fn operator(&self) -> &SpringDamper<S> {
         &self.operator
     }
 
     /// The nominal environment contact (`d_e`, `k_e`).
     #[must_use]
-    pub fn environment(&self) -> &SpringDamper {
+    pub fn environment(&self) -> &SpringDamper<S> {
         &self.environment
     }
 
     /// `J_b = [[−α, 1], [k_f d_h, k_f β d_e]]`.
     #[must_use]
-    pub fn jacobian(&self) -> Matrix2<f64> {
+    pub fn jacobian(&self) -> Matrix2<S> {
         Matrix2::new(
             -self.alpha,
-            1.0,
+            S::one(),
             self.k_f * self.operator.damping,
             self.k_f * self.beta * self.environment.damping,
         )
@@ -253,7 +280,7 @@ impl BilateralManifold {
 
     /// `C_b = [[−c_bx α, c_bx], [k_f k_h, k_f β k_e]]`.
     #[must_use]
-    pub fn position_matrix(&self) -> Matrix2<f64> {
+    pub fn position_matrix(&self) -> Matrix2<S> {
         Matrix2::new(
             -self.c_bx * self.alpha,
             self.c_bx,
@@ -264,9 +291,9 @@ impl BilateralManifold {
 
     /// `ξ = [0 ; −k_f (d_h ẋ_op + k_h x_op + β (d_e ẋ_e + k_e x_e))]`.
     #[must_use]
-    pub fn offset(&self, operator: &Motion, environment: &Motion) -> Vector2<f64> {
+    pub fn offset(&self, operator: &Motion<S>, environment: &Motion<S>) -> Vector2<S> {
         Vector2::new(
-            0.0,
+            S::zero(),
             -self.k_f
                 * (self.operator.force(operator.x, operator.xd)
                     + self.beta * self.environment.force(environment.x, environment.xd)),
@@ -277,24 +304,18 @@ impl BilateralManifold {
     #[must_use]
     pub fn sigma_model(
         &self,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        operator: &Motion,
-        environment: &Motion,
-    ) -> Vector2<f64> {
+        q: &Vector2<S>,
+        qd: &Vector2<S>,
+        operator: &Motion<S>,
+        environment: &Motion<S>,
+    ) -> Vector2<S> {
         self.jacobian() * qd + self.position_matrix() * q + self.offset(operator, environment)
     }
 
     /// `σ_b = [ė_x + c_bx e_x ; k_f (f_h + β f_e)]` (`e_x = x_s − α x_m`) from the measured
     /// forces.
     #[must_use]
-    pub fn sigma_measured(
-        &self,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        f_h: f64,
-        f_e: f64,
-    ) -> Vector2<f64> {
+    pub fn sigma_measured(&self, q: &Vector2<S>, qd: &Vector2<S>, f_h: S, f_e: S) -> Vector2<S> {
         Vector2::new(
             (qd[1] - self.alpha * qd[0]) + self.c_bx * (q[1] - self.alpha * q[0]),
             self.k_f * (f_h + self.beta * f_e),
@@ -322,19 +343,21 @@ impl BilateralManifold {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BilateralTask {
+pub struct BilateralTask<S: Real = f64> {
     /// The manifold (34); a caller may swap it, e.g. to the contact model in contact.
-    pub manifold: BilateralManifold,
-    a_n: Vector2<f64>,
+    pub manifold: BilateralManifold<S>,
+    a_n: Vector2<S>,
     /// The control law (20) on `f_b`.
-    pub law: SlidingLaw<2>,
+    pub law: SlidingLaw<2, S>,
     /// The observer (6) on `Γ = J_b A⁻¹ J_bᵀ`.
-    pub observer: Observer<2>,
-    last: TaskStep<2, 2>,
+    pub observer: Observer<2, S>,
+    last: TaskStep<2, 2, S>,
 }
 
 impl BilateralTask {
-    /// A task with the nominal inertias `a_n = [â_m, â_s]` (kg, finite and positive).
+    /// A task with the nominal inertias `a_n = [â_m, â_s]` (kg, finite and positive), in
+    /// `f64` ([`BilateralTask::from_parts`] for any scalar: pinned, so that a caller's float
+    /// literals need no annotation).
     ///
     /// # Errors
     /// [`InvalidGain`] if an inertia is not finite and positive.
@@ -344,7 +367,22 @@ impl BilateralTask {
         law: SlidingLaw<2>,
         observer: Observer<2>,
     ) -> Result<Self, InvalidGain> {
-        if !a_n.iter().all(|a| a.is_finite() && *a > 0.0) {
+        Self::from_parts(manifold, a_n, law, observer)
+    }
+}
+
+impl<S: Real> BilateralTask<S> {
+    /// [`BilateralTask::new`] in the scalar `S`.
+    ///
+    /// # Errors
+    /// [`InvalidGain`] if an inertia is not finite and positive.
+    pub fn from_parts(
+        manifold: BilateralManifold<S>,
+        a_n: Vector2<S>,
+        law: SlidingLaw<2, S>,
+        observer: Observer<2, S>,
+    ) -> Result<Self, InvalidGain> {
+        if !a_n.iter().all(|a| a.is_finite() && *a > S::zero()) {
             return Err(InvalidGain(
                 "nominal inertias a_m, a_s must be finite and positive",
             ));
@@ -360,7 +398,7 @@ impl BilateralTask {
 
     /// The nominal inertias `[â_m, â_s]`.
     #[must_use]
-    pub fn nominal_inertia(&self) -> &Vector2<f64> {
+    pub fn nominal_inertia(&self) -> &Vector2<S> {
         &self.a_n
     }
 
@@ -368,7 +406,7 @@ impl BilateralTask {
     ///
     /// # Errors
     /// [`ControlError::Singular`] if `J_b` is singular (`d_h + d_e = 0`).
-    pub fn inverse_inertia(&self) -> Result<(Matrix2<f64>, Matrix2<f64>), ControlError> {
+    pub fn inverse_inertia(&self) -> Result<(Matrix2<S>, Matrix2<S>), ControlError> {
         let p = project(
             &Matrix2::from_diagonal(&self.a_n),
             &self.manifold.jacobian(),
@@ -378,7 +416,7 @@ impl BilateralTask {
 
     /// The quantities of the last step (`torque` is `τ_b = [τ_m, τ_s]`).
     #[must_use]
-    pub fn last(&self) -> &TaskStep<2, 2> {
+    pub fn last(&self) -> &TaskStep<2, 2, S> {
         &self.last
     }
 
@@ -392,11 +430,11 @@ impl BilateralTask {
     pub fn step_measured(
         &mut self,
         dt: f64,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        f_h: f64,
-        f_e: f64,
-    ) -> Result<Vector2<f64>, ControlError> {
+        q: &Vector2<S>,
+        qd: &Vector2<S>,
+        f_h: S,
+        f_e: S,
+    ) -> Result<Vector2<S>, ControlError> {
         check::joints("device position q", q)?;
         check::joints("device velocity q̇", qd)?;
         check::scalar("operator force f_h", f_h)?;
@@ -413,11 +451,11 @@ impl BilateralTask {
     pub fn step_model(
         &mut self,
         dt: f64,
-        q: &Vector2<f64>,
-        qd: &Vector2<f64>,
-        operator: &Motion,
-        environment: &Motion,
-    ) -> Result<Vector2<f64>, ControlError> {
+        q: &Vector2<S>,
+        qd: &Vector2<S>,
+        operator: &Motion<S>,
+        environment: &Motion<S>,
+    ) -> Result<Vector2<S>, ControlError> {
         check::joints("device position q", q)?;
         check::joints("device velocity q̇", qd)?;
         check::scalar("operator position x_op", operator.x)?;
@@ -432,11 +470,7 @@ impl BilateralTask {
     ///
     /// # Errors
     /// As [`BilateralTask::step_measured`].
-    pub fn step_sigma(
-        &mut self,
-        dt: f64,
-        sigma: &Vector2<f64>,
-    ) -> Result<Vector2<f64>, ControlError> {
+    pub fn step_sigma(&mut self, dt: f64, sigma: &Vector2<S>) -> Result<Vector2<S>, ControlError> {
         check::rows("bilateral sliding variable σ_b", sigma)?;
         let (_, gamma_inv) = self.inverse_inertia()?;
         let estimate = self.observer.update(dt, sigma, &gamma_inv)?;

@@ -30,12 +30,18 @@
 //! Storage: the runtime never allocates. A [`Recorder`] fills a caller-provided
 //! `&mut [Sample]`, and a [`Recording`] borrows a `&[Sample]` (linearly interpolated in time,
 //! held beyond its ends).
+//!
+//! Scalar: the recorded values, the task and its gains are generic over `S: Real = f64`;
+//! times stay `f64` (a recording of minutes keeps its millisecond resolution).
+//! [`Sample::record`] is the `f64` constructor (its callers pass literals);
+//! [`Sample::from_state`] records in any scalar (and [`Recorder::new`], [`Recorder::over`]).
 
 use super::configuration::TaskStep;
 use super::law::SlidingLaw;
 use super::observer::Observer;
 use super::InvalidGain;
 use crate::control::{check, ControlError};
+use crate::real::Real;
 use core::fmt;
 use nalgebra::{Matrix1, Vector1};
 
@@ -48,19 +54,29 @@ use nalgebra::{Matrix1, Vector1};
 /// assert!((s.sigma_x - 0.25).abs() < 1e-15); // c_bx x + ẋ
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Sample {
+pub struct Sample<S: Real = f64> {
     /// Time (s).
     pub t: f64,
     /// `σ_bx^rec = c_bx x^rec + ẋ^rec` (m/s).
-    pub sigma_x: f64,
+    pub sigma_x: S,
     /// `f_e^rec` (N).
-    pub f_e: f64,
+    pub f_e: S,
 }
 
 impl Sample {
-    /// The sample of the state `(x, ẋ)` and force `f_e` at `t` for the slope `c_bx`.
+    /// The sample of the state `(x, ẋ)` and force `f_e` at `t` for the slope `c_bx`, in
+    /// `f64` (pinned, so that a caller's float literals need no annotation;
+    /// [`Sample::from_state`] for any scalar).
     #[must_use]
     pub fn record(t: f64, c_bx: f64, x: f64, xd: f64, f_e: f64) -> Self {
+        Self::from_state(t, c_bx, x, xd, f_e)
+    }
+}
+
+impl<S: Real> Sample<S> {
+    /// [`Sample::record`] in the scalar `S`.
+    #[must_use]
+    pub fn from_state(t: f64, c_bx: S, x: S, xd: S, f_e: S) -> Self {
         Self {
             t,
             sigma_x: c_bx * x + xd,
@@ -105,8 +121,8 @@ impl core::error::Error for RecordError {
     }
 }
 
-fn check_slope(c_bx: f64) -> Result<(), RecordError> {
-    if c_bx.is_finite() && c_bx > 0.0 {
+fn check_slope<S: Real>(c_bx: S) -> Result<(), RecordError> {
+    if c_bx.is_finite() && c_bx > S::zero() {
         Ok(())
     } else {
         Err(RecordError::Gain(InvalidGain(
@@ -115,7 +131,7 @@ fn check_slope(c_bx: f64) -> Result<(), RecordError> {
     }
 }
 
-fn check_sample(s: &Sample, prev: Option<&Sample>) -> Result<(), RecordError> {
+fn check_sample<S: Real>(s: &Sample<S>, prev: Option<&Sample<S>>) -> Result<(), RecordError> {
     if !(s.t.is_finite() && s.sigma_x.is_finite() && s.f_e.is_finite()) {
         return Err(RecordError::NonFinite);
     }
@@ -140,18 +156,29 @@ fn check_sample(s: &Sample, prev: Option<&Sample>) -> Result<(), RecordError> {
 /// # Ok::<(), iqv_runtime::smc::RecordError>(())
 /// ```
 #[derive(Debug)]
-pub struct Recorder<'a> {
-    buf: &'a mut [Sample],
+pub struct Recorder<'a, S: Real = f64> {
+    buf: &'a mut [Sample<S>],
     len: usize,
-    c_bx: f64,
+    c_bx: S,
 }
 
 impl<'a> Recorder<'a> {
-    /// An empty recorder over `buf` for the slope `c_bx`.
+    /// An empty recorder over `buf` for the slope `c_bx`, in `f64` (pinned, so that a
+    /// caller's float literals need no annotation; [`Recorder::over`] for any scalar).
     ///
     /// # Errors
     /// [`RecordError::Gain`] if `c_bx` is not finite and positive.
     pub fn new(buf: &'a mut [Sample], c_bx: f64) -> Result<Self, RecordError> {
+        Recorder::over(buf, c_bx)
+    }
+}
+
+impl<'a, S: Real> Recorder<'a, S> {
+    /// [`Recorder::new`] in the scalar `S`.
+    ///
+    /// # Errors
+    /// [`RecordError::Gain`] if `c_bx` is not finite and positive.
+    pub fn over(buf: &'a mut [Sample<S>], c_bx: S) -> Result<Self, RecordError> {
         check_slope(c_bx)?;
         Ok(Self { buf, len: 0, c_bx })
     }
@@ -161,8 +188,8 @@ impl<'a> Recorder<'a> {
     /// # Errors
     /// [`RecordError::Full`], [`RecordError::NonFinite`] or [`RecordError::NotIncreasing`]; the
     /// recording is unchanged.
-    pub fn push(&mut self, t: f64, x: f64, xd: f64, f_e: f64) -> Result<(), RecordError> {
-        let s = Sample::record(t, self.c_bx, x, xd, f_e);
+    pub fn push(&mut self, t: f64, x: S, xd: S, f_e: S) -> Result<(), RecordError> {
+        let s = Sample::from_state(t, self.c_bx, x, xd, f_e);
         check_sample(&s, self.samples().last())?;
         let slot = self.buf.get_mut(self.len).ok_or(RecordError::Full)?;
         *slot = s;
@@ -172,7 +199,7 @@ impl<'a> Recorder<'a> {
 
     /// The samples recorded so far.
     #[must_use]
-    pub fn samples(&self) -> &[Sample] {
+    pub fn samples(&self) -> &[Sample<S>] {
         &self.buf[..self.len]
     }
 
@@ -198,7 +225,7 @@ impl<'a> Recorder<'a> {
     ///
     /// # Errors
     /// [`RecordError::Empty`] if nothing was recorded.
-    pub fn recording(&self) -> Result<Recording<'_>, RecordError> {
+    pub fn recording(&self) -> Result<Recording<'_, S>, RecordError> {
         Recording::new(self.samples(), self.c_bx)
     }
 }
@@ -214,18 +241,18 @@ impl<'a> Recorder<'a> {
 /// # Ok::<(), iqv_runtime::smc::RecordError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Recording<'a> {
-    samples: &'a [Sample],
-    c_bx: f64,
+pub struct Recording<'a, S: Real = f64> {
+    samples: &'a [Sample<S>],
+    c_bx: S,
 }
 
-impl<'a> Recording<'a> {
+impl<'a, S: Real> Recording<'a, S> {
     /// Checks and wraps `samples` recorded with the slope `c_bx`.
     ///
     /// # Errors
     /// [`RecordError::Empty`], [`RecordError::NonFinite`], [`RecordError::NotIncreasing`] or
     /// [`RecordError::Gain`].
-    pub fn new(samples: &'a [Sample], c_bx: f64) -> Result<Self, RecordError> {
+    pub fn new(samples: &'a [Sample<S>], c_bx: S) -> Result<Self, RecordError> {
         check_slope(c_bx)?;
         if samples.is_empty() {
             return Err(RecordError::Empty);
@@ -240,13 +267,13 @@ impl<'a> Recording<'a> {
 
     /// The samples.
     #[must_use]
-    pub fn samples(&self) -> &'a [Sample] {
+    pub fn samples(&self) -> &'a [Sample<S>] {
         self.samples
     }
 
     /// The slope `c_bx` of `σ_bx^rec`.
     #[must_use]
-    pub fn c_bx(&self) -> f64 {
+    pub fn c_bx(&self) -> S {
         self.c_bx
     }
 
@@ -259,7 +286,7 @@ impl<'a> Recording<'a> {
     /// `(σ_bx^rec(t), f_e^rec(t))`, linear between samples and held beyond the ends
     /// (a non-finite `t` gives the first sample).
     #[must_use]
-    pub fn at(&self, t: f64) -> (f64, f64) {
+    pub fn at(&self, t: f64) -> (S, S) {
         let s = self.samples;
         // Index of the first sample later than t.
         let i = s.partition_point(|x| x.t <= t);
@@ -271,7 +298,8 @@ impl<'a> Recording<'a> {
             return (last.sigma_x, last.f_e);
         }
         let (a, b) = (&s[i - 1], &s[i]);
-        let w = (t - a.t) / (b.t - a.t);
+        // The weight in f64 (times are f64), rounded once.
+        let w = S::of((t - a.t) / (b.t - a.t));
         (
             a.sigma_x + w * (b.sigma_x - a.sigma_x),
             a.f_e + w * (b.f_e - a.f_e),
@@ -282,15 +310,15 @@ impl<'a> Recording<'a> {
 /// `K^rep = (1 + k h D̂_e)/â`: how the replay manifold (36) responds to the replay force for a
 /// nominal inertia `â` and contact damping `D̂_e` (0 in free motion).
 #[must_use]
-pub fn nominal_gain(a_n: f64, k: f64, h: f64, d_e: f64) -> f64 {
-    (1.0 + k * h * d_e) / a_n
+pub fn nominal_gain<S: Real>(a_n: S, k: S, h: S, d_e: S) -> S {
+    (S::one() + k * h * d_e) / a_n
 }
 
 /// The pole `(c_bx + k h K_e)/(1 + k h D_e)` (1/s) of the sliding dynamics (37): the rate at
 /// which the replay error decays in an unchanged environment.
 #[must_use]
-pub fn sliding_pole(c_bx: f64, k: f64, h: f64, d_e: f64, k_e: f64) -> f64 {
-    (c_bx + k * h * k_e) / (1.0 + k * h * d_e)
+pub fn sliding_pole<S: Real>(c_bx: S, k: S, h: S, d_e: S, k_e: S) -> S {
+    (c_bx + k * h * k_e) / (S::one() + k * h * d_e)
 }
 
 /// The replay task (36): manifold weights `k`, `h`, nominal `K^rep`, law and observer.
@@ -313,19 +341,19 @@ pub fn sliding_pole(c_bx: f64, k: f64, h: f64, d_e: f64, k_e: f64) -> f64 {
 /// # Ok::<(), iqv_runtime::smc::InvalidGain>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReplayTask {
-    k: f64,
-    h: f64,
-    k_rep: f64,
+pub struct ReplayTask<S: Real = f64> {
+    k: S,
+    h: S,
+    k_rep: S,
     /// The control law (20) on the replay force.
-    pub law: SlidingLaw<1>,
+    pub law: SlidingLaw<1, S>,
     /// The observer (6) on `Γ = K^rep`.
-    pub observer: Observer<1>,
-    last: TaskStep<1, 1>,
-    reference: (f64, f64),
+    pub observer: Observer<1, S>,
+    last: TaskStep<1, 1, S>,
+    reference: (S, S),
 }
 
-impl ReplayTask {
+impl<S: Real> ReplayTask<S> {
     /// A task with the force weights `k ≥ 0`, `h ≥ 0` (`k h` in m/(N s)) and the nominal inverse
     /// inertia `K^rep > 0` (1/kg, see [`nominal_gain`]).
     ///
@@ -333,16 +361,17 @@ impl ReplayTask {
     /// [`InvalidGain`] for a negative or non-finite `k`, `h`, or a `K^rep` that is not finite
     /// and positive.
     pub fn new(
-        k: f64,
-        h: f64,
-        k_rep: f64,
-        law: SlidingLaw<1>,
-        observer: Observer<1>,
+        k: S,
+        h: S,
+        k_rep: S,
+        law: SlidingLaw<1, S>,
+        observer: Observer<1, S>,
     ) -> Result<Self, InvalidGain> {
-        if !(k.is_finite() && k >= 0.0 && h.is_finite() && h >= 0.0) {
+        let zero = S::zero();
+        if !(k.is_finite() && k >= zero && h.is_finite() && h >= zero) {
             return Err(InvalidGain("k and h must be finite and non-negative"));
         }
-        if !(k_rep.is_finite() && k_rep > 0.0) {
+        if !(k_rep.is_finite() && k_rep > zero) {
             return Err(InvalidGain("K^rep must be finite and positive"));
         }
         Ok(Self {
@@ -352,31 +381,31 @@ impl ReplayTask {
             law,
             observer,
             last: TaskStep::default(),
-            reference: (0.0, 0.0),
+            reference: (zero, zero),
         })
     }
 
     /// The force weight `k h` of the manifold.
     #[must_use]
-    pub fn force_weight(&self) -> f64 {
+    pub fn force_weight(&self) -> S {
         self.k * self.h
     }
 
     /// `K^rep`.
     #[must_use]
-    pub fn gain(&self) -> f64 {
+    pub fn gain(&self) -> S {
         self.k_rep
     }
 
     /// The quantities of the last step.
     #[must_use]
-    pub fn last(&self) -> &TaskStep<1, 1> {
+    pub fn last(&self) -> &TaskStep<1, 1, S> {
         &self.last
     }
 
     /// `(σ_bx^rec, f_e^rec)` used in the last step.
     #[must_use]
-    pub fn reference(&self) -> (f64, f64) {
+    pub fn reference(&self) -> (S, S) {
         self.reference
     }
 
@@ -386,12 +415,12 @@ impl ReplayTask {
     /// [`ControlError::NonFiniteValue`] for non-finite inputs.
     pub fn sigma(
         &self,
-        recording: &Recording<'_>,
+        recording: &Recording<'_, S>,
         t: f64,
-        x: f64,
-        xd: f64,
-        f_e: f64,
-    ) -> Result<f64, ControlError> {
+        x: S,
+        xd: S,
+        f_e: S,
+    ) -> Result<S, ControlError> {
         check::scalar("replay time t", t)?;
         check::scalar("replay position x", x)?;
         check::scalar("replay velocity ẋ", xd)?;
@@ -412,13 +441,13 @@ impl ReplayTask {
         &mut self,
         dt: f64,
         t: f64,
-        recording: &Recording<'_>,
-        x: f64,
-        xd: f64,
-        f_e: f64,
-    ) -> Result<f64, ControlError> {
+        recording: &Recording<'_, S>,
+        x: S,
+        xd: S,
+        f_e: S,
+    ) -> Result<S, ControlError> {
         let sigma = Vector1::new(self.sigma(recording, t, x, xd, f_e)?);
-        let inertia = Matrix1::new(1.0 / self.k_rep);
+        let inertia = Matrix1::new(S::one() / self.k_rep);
         let estimate = self.observer.update(dt, &sigma, &inertia)?;
         let force = self.law.force(&estimate, &sigma, &inertia)?;
         self.observer.apply(&force)?;
@@ -435,8 +464,8 @@ impl ReplayTask {
     /// Logs `sigma1`, `ueq1`, `f1`, and the reference `sigma_rec`, `fe_rec` of the last step.
     pub fn diagnostics(&self, sink: &mut dyn FnMut(&str, f64)) {
         self.last.diagnostics(sink);
-        sink("sigma_rec", self.reference.0);
-        sink("fe_rec", self.reference.1);
+        sink("sigma_rec", self.reference.0.wide());
+        sink("fe_rec", self.reference.1.wide());
     }
 }
 

@@ -275,3 +275,25 @@ impl<const N: usize, const D: usize, M: ReducedMap<N, D>> ReducedMap<N, D, f32> 
 pub fn on_grid<const N: usize>(x: SVector<f64, N>) -> SVector<f64, N> {
     x.map(f32::of).map(Real::wide)
 }
+
+impl<const N: usize, const B: usize, M: iqv_runtime::BaseRegressor<N, B>>
+    iqv_runtime::BaseRegressor<N, B, f32> for Single<M>
+{
+    fn base_parameters(&self) -> SVector<f32, B> {
+        round(&self.0.base_parameters())
+    }
+    fn base_regressor_into(
+        &self,
+        q: &SVector<f32, N>,
+        qd: &SVector<f32, N>,
+        qd_r: &SVector<f32, N>,
+        qdd_r: &SVector<f32, N>,
+        out: &mut SMatrix<f32, N, B>,
+    ) {
+        *out = round(
+            &self
+                .0
+                .base_regressor(&wide(q), &wide(qd), &wide(qd_r), &wide(qdd_r)),
+        );
+    }
+}
