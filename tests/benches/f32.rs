@@ -1,0 +1,133 @@
+//! The single-precision cost (issue 15, I9): `M`, `τ` and one controller step (GVC R1 and
+//! NGVC, gains from `Design::for_sample_time(1e-3)`) on the `f32` and the `f64` models of the
+//! PUMA 560 and the Panda, in one run. Read the `f32`/`f64` ratio per group. On x86-64 scalar
+//! SSE has the same latency for both, so expect a ratio near 1; on an FPU without `f64` (a
+//! Cortex-M4F) `f64` is emulated in software and the ratio is the point.
+//!
+//! `cargo bench -p iqv-tests --bench f32 -- --warm-up-time 0.5 --measurement-time 1.5 --noplot`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use iqv_runtime::control::gains::Design;
+use iqv_runtime::control::joint::{GvcWeighting, JointController, Law};
+use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::trajectory::Quintic;
+use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations, MassMatrixDot, Real};
+use iqv_tests::rng::Rng;
+use std::hint::black_box;
+
+/// 64 states `(t, q, q̇, q̈)`, on the `f32` grid so both scalars see the same values.
+type States<const N: usize> = Vec<(f64, SVector<f64, N>, SVector<f64, N>, SVector<f64, N>)>;
+
+fn states<const N: usize>() -> States<N> {
+    let mut rng = Rng::new(0xf32);
+    let on_grid = |v: SVector<f64, N>| v.map(f32::of).map(Real::wide);
+    (0..64)
+        .map(|_| {
+            let (q, qd, qdd) = rng.state::<N>();
+            (rng.uniform(0.0, 1.0), on_grid(q), on_grid(qd), on_grid(qdd))
+        })
+        .collect()
+}
+
+fn bench_model<const N: usize, A, B>(c: &mut Criterion, a: &A, b: &B, name: &str)
+where
+    A: Dynamics<N> + CoriolisMatrix<N> + MassMatrixDot<N> + Factorizations<N>,
+    B: Dynamics<N, f32> + CoriolisMatrix<N, f32> + MassMatrixDot<N, f32> + Factorizations<N, f32>,
+{
+    let s64 = states::<N>();
+    let s32: Vec<_> = s64
+        .iter()
+        .map(|(t, q, qd, qdd)| (*t, q.map(f32::of), qd.map(f32::of), qdd.map(f32::of)))
+        .collect();
+    let n = s64.len();
+
+    let mut group = c.benchmark_group(format!("{name}/mass_matrix"));
+    group.bench_function("f64", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            black_box(a.mass_matrix(black_box(&s64[i].1)))
+        })
+    });
+    group.bench_function("f32", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            black_box(b.mass_matrix(black_box(&s32[i].1)))
+        })
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group(format!("{name}/inverse_dynamics"));
+    group.bench_function("f64", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (_, q, qd, qdd) = &s64[i];
+            black_box(a.inverse_dynamics(black_box(q), black_box(qd), black_box(qdd)))
+        })
+    });
+    group.bench_function("f32", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (_, q, qd, qdd) = &s32[i];
+            black_box(b.inverse_dynamics(black_box(q), black_box(qd), black_box(qdd)))
+        })
+    });
+    group.finish();
+
+    let start = s64[0].1;
+    let traj = Quintic::new(start, s64[1].1, 1.0).unwrap();
+    let design = Design::for_sample_time(1e-3);
+    for (label, law) in [("gvc", Law::Gvc(GvcWeighting::R1)), ("ngvc", Law::Ngvc)] {
+        let mut c64 = JointController::from_design(a, traj, law, &start, &design, None).unwrap();
+        let mut c32 =
+            JointController::from_design(b, traj, law, &start.map(f32::of), &design, None).unwrap();
+        let mut group = c.benchmark_group(format!("{name}/step_{label}"));
+        group.bench_function("f64", |bch| {
+            let mut i = 0;
+            bch.iter(|| {
+                i = (i + 1) % n;
+                let (t, q, qd, _) = &s64[i];
+                black_box(c64.step(*t, black_box(q), black_box(qd)).unwrap())
+            })
+        });
+        group.bench_function("f32", |bch| {
+            let mut i = 0;
+            bch.iter(|| {
+                i = (i + 1) % n;
+                let (t, q, qd, _) = &s32[i];
+                black_box(c32.step(*t, black_box(q), black_box(qd)).unwrap())
+            })
+        });
+        group.finish();
+    }
+}
+
+fn benches(c: &mut Criterion) {
+    use iqv_models::f32 as s;
+    use iqv_models::{panda, puma560};
+    bench_model::<6, _, _>(
+        c,
+        &puma560::Puma560::default(),
+        &s::puma560::Puma560::default(),
+        "puma560",
+    );
+    bench_model::<7, _, _>(
+        c,
+        &panda::Panda::default(),
+        &s::panda::Panda::default(),
+        "panda",
+    );
+}
+
+criterion_group! {
+    name = f32_cost;
+    config = Criterion::default()
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_millis(1500))
+        .sample_size(30);
+    targets = benches
+}
+criterion_main!(f32_cost);
