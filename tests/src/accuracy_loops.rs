@@ -172,6 +172,12 @@ pub fn observer_loop() -> Result<LoopRow, String> {
     )
 }
 
+/// The input `u(t, Q, Q̇)` of one of the two crank controllers.
+type CrankLaw<'a> =
+    dyn FnMut(f64, &Vector2<f64>, &Vector2<f64>) -> Result<Vector2<f64>, ControlError> + 'a;
+/// The sample times and coordinates of a crank run.
+type CrankRun = (Vec<f64>, Vec<Vector2<f64>>);
+
 /// Fung & Chang's law on the slider-crank (the set-up of [`crate::fung`], all coordinates
 /// actuated, `sgn` switching) sampled at 1 kHz: the input is held over five 0.2 ms RK4 steps
 /// of the constrained `f64` plant. The error is the crank angle's, `θ − θ_d`.
@@ -197,12 +203,7 @@ pub fn fung_loop() -> Result<LoopRow, String> {
     let q0 = solve_dependent::<2, 1, _>(&a, &Vector2::new(-0.3, THETA0), 1e-14, 50).map_err(e)?;
     let q0 = q0.map(f32::of).map(Real::wide);
     let (samples, sub) = (2000, 5);
-    let run = |u_of: &mut dyn FnMut(
-        f64,
-        &Vector2<f64>,
-        &Vector2<f64>,
-    ) -> Result<Vector2<f64>, ControlError>|
-     -> Result<(Vec<f64>, Vec<Vector2<f64>>), ControlError> {
+    let run = |u_of: &mut CrankLaw<'_>| -> Result<CrankRun, ControlError> {
         let (mut q, mut qd) = (q0, Vector2::zeros());
         let (mut t_log, mut q_log) = (Vec::new(), Vec::new());
         for i in 0..=samples {

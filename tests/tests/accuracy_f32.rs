@@ -57,8 +57,8 @@ fn the_study_covers_every_serial_model() {
             "yasukawa_heavy"
         ]
     );
-    assert!(STATES >= 1000);
     for m in &s.models {
+        assert!(m.by_ratio.len() >= 1000, "{}: too few states", m.name);
         for q in [
             "M", "C q̇", "G", "τ", "L (base)", "N (base)", "W (tip)", "D (tip)", "Φ",
         ] {
@@ -67,7 +67,7 @@ fn the_study_covers_every_serial_model() {
         assert_eq!(
             m.by_ratio.len(),
             STATES,
-            "{}: a factorization failed",
+            "{}: a factorization failed (or too few states)",
             m.name
         );
     }
