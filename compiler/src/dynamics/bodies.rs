@@ -2,7 +2,7 @@
 
 use super::algebra::{self, Sym3, M3, V3};
 use crate::expr::{Graph, Id};
-use crate::model::{Elem, Expr, JointKind, Model};
+use crate::model::{Elem, Expr, JointKind, Link, Model};
 
 /// A rigid body in its motion frame, with the transform from its parent's motion frame.
 pub(super) struct Body {
@@ -112,6 +112,37 @@ pub(super) fn expr3(g: &mut Graph, e: &[Expr; 3], params: &[Id]) -> V3 {
     ]
 }
 
+/// Mass, first moment `m·c` and rotational inertia about the origin of a link whose frame is
+/// `(ra, pa)` in the body's frame.
+pub(super) fn link_inertia(
+    g: &mut Graph,
+    l: &Link,
+    ra: &M3,
+    pa: V3,
+    params: &[Id],
+) -> (Id, V3, Sym3) {
+    let m = l.mass.to_dag(g, params);
+    let c_link = expr3(g, &l.com, params);
+    let rc = algebra::mul_v(g, ra, c_link);
+    let c = algebra::add(g, pa, rc);
+    let ic: Sym3 = [0, 1, 2, 3, 4, 5].map(|k| l.inertia[k].to_dag(g, params));
+    let ic = algebra::rotate_sym(g, ra, &ic);
+    let h = algebra::scale(g, c, m);
+    // Ī = I_c + m (|c|² 1 − c cᵀ)
+    let cc = algebra::dot(g, &c, &c);
+    let mut ibar = ic;
+    for (k, (a, b)) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
+        .into_iter()
+        .enumerate()
+    {
+        let ab = g.mul(c[a], c[b]);
+        let shift = if a == b { g.sub(cc, ab) } else { g.neg(ab) };
+        let shift = g.mul(m, shift);
+        ibar[k] = g.add(ic[k], shift);
+    }
+    (m, h, ibar)
+}
+
 /// Bodies in joint order, and each joint's `after` pose (link frame in the motion frame).
 pub(super) fn bodies(model: &Model, g: &mut Graph, inp: &Inputs) -> (Vec<Body>, Vec<(M3, V3)>) {
     let params = &inp.params;
@@ -156,28 +187,7 @@ pub(super) fn bodies(model: &Model, g: &mut Graph, inp: &Inputs) -> (Vec<Body>, 
                 let z = g.zero();
                 (z, [z; 3], [z; 6])
             }
-            Some(l) => {
-                let m = l.mass.to_dag(g, params);
-                let c_link = expr3(g, &l.com, params);
-                let rc = algebra::mul_v(g, ra, c_link);
-                let c = algebra::add(g, *pa, rc);
-                let ic: Sym3 = [0, 1, 2, 3, 4, 5].map(|k| l.inertia[k].to_dag(g, params));
-                let ic = algebra::rotate_sym(g, ra, &ic);
-                let h = algebra::scale(g, c, m);
-                // Ī = I_c + m (|c|² 1 − c cᵀ)
-                let cc = algebra::dot(g, &c, &c);
-                let mut ibar = ic;
-                for (k, (a, b)) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
-                    .into_iter()
-                    .enumerate()
-                {
-                    let ab = g.mul(c[a], c[b]);
-                    let shift = if a == b { g.sub(cc, ab) } else { g.neg(ab) };
-                    let shift = g.mul(m, shift);
-                    ibar[k] = g.add(ic[k], shift);
-                }
-                (m, h, ibar)
-            }
+            Some(l) => link_inertia(g, l, ra, *pa, params),
         };
         out.push(Body {
             parent: j.parent,

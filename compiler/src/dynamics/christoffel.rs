@@ -17,6 +17,7 @@ use super::coriolis;
 use super::mimic::Reduction;
 use super::partials::q_sym;
 use super::rates::Rates;
+use super::root::{Root, BASE_NQ};
 use crate::expr::{Differentiator, Graph, Id};
 
 /// `a + k·b` as one addition of two already-built values (not re-adding their terms).
@@ -113,6 +114,36 @@ fn build(
         c = cheaper(g, c, rec);
     }
     (mass_matrix_dot, c)
+}
+
+/// `Ṁ` and `C` of a floating tree: `C` by the recursion only (the Christoffel sums and the skew
+/// form assume `v = q̇`, which the base twist is not: they would miss the Boltzmann–Hamel
+/// terms), `Ṁ` by one rate pass over the joint coordinates (`M` does not depend on the base
+/// pose) or as `C + Cᵀ`, whichever costs less.
+pub(super) fn christoffel_floating(
+    g: &mut Graph,
+    mass_matrix: &[Vec<Id>],
+    tree: &Tree<'_>,
+    root: &Root,
+    dm: &mut Differentiator,
+) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    let n = mass_matrix.len();
+    let mut v = vec![g.zero(); BASE_NQ];
+    v.extend_from_slice(tree.joint_qd);
+    let mut rates = Rates::new(&v);
+    let rated: Vec<Vec<Id>> = mass_matrix
+        .iter()
+        .map(|row| row.iter().map(|&m| rates.rate(g, dm, m)).collect())
+        .collect();
+    let rec = coriolis::coriolis_root(g, tree.bs, tree.order, tree.joint_qd, Some(root));
+    let sym: Vec<Vec<Id>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| add_whole(g, rec[i][j], rec[j][i], 1.0))
+                .collect()
+        })
+        .collect();
+    (cheaper(g, rated, sym), rec)
 }
 
 /// The cheaper of two matrices (the first on a tie).

@@ -21,6 +21,7 @@ use super::algebra::{self, V3};
 use super::algebra::{Sym3, M3};
 use super::bodies::Body;
 use super::crba::{inertia_through, inertia_up};
+use super::root::{spatial_slot, Root, BASE_NV};
 use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up, Spatial};
 use crate::expr::{Graph, Id};
 
@@ -75,22 +76,48 @@ fn skew(g: &mut Graph, u: V3) -> M3 {
 
 /// The Christoffel `C(q, q̇)` of the tree `bs` (bodies in joint order, `order` parents first).
 pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -> Vec<Vec<Id>> {
+    coriolis_root(g, bs, order, qd, None)
+}
+
+/// Component `i` (`[linear; angular]`) of a spatial `[angular; linear]` vector.
+fn slot(f: Spatial, i: usize) -> Id {
+    match spatial_slot(i) {
+        (true, a) => f.0[a],
+        (false, a) => f.1[a],
+    }
+}
+
+/// [`coriolis`] with a floating `root`: one body with the six unit columns `S = I₆` in its
+/// frame, `Ṡ = 0` (its parent, the world, is at rest) and twist `(ω_b, v_b)`, the first six rows
+/// and columns. Without a root this is the fixed-base recursion exactly.
+pub(super) fn coriolis_root(
+    g: &mut Graph,
+    bs: &[Body],
+    order: &[usize],
+    qd: &[Id],
+    root: Option<&Root>,
+) -> Vec<Vec<Id>> {
     let n = bs.len();
     let z3 = algebra::zero3(g);
     let one = g.one();
+    let v_root: Option<Spatial> = root.map(|r| (r.w, r.v));
     // Forward: body velocities v_j and Ṡ_j = (X_j v_parent) × S_j.
     let mut v: Vec<Spatial> = vec![(z3, z3); n];
     let mut sdot: Vec<Spatial> = vec![(z3, z3); n];
     let s: Vec<Spatial> = bs.iter().map(|b| s_times(g, b, one)).collect();
     for &j in order {
         let b = &bs[j];
-        let Some(p) = b.parent else {
-            v[j] = s_times(g, b, qd[j]);
-            continue;
+        let vp = match (b.parent, v_root) {
+            (Some(p), _) => v[p],
+            (None, Some(vr)) => vr,
+            (None, None) => {
+                v[j] = s_times(g, b, qd[j]);
+                continue;
+            }
         };
-        let w = algebra::mul_v(g, &b.e, v[p].0);
-        let rw = algebra::cross(g, b.r, v[p].0);
-        let d = algebra::sub(g, v[p].1, rw);
+        let w = algebra::mul_v(g, &b.e, vp.0);
+        let rw = algebra::cross(g, b.r, vp.0);
+        let d = algebra::sub(g, vp.1, rw);
         let pre = (w, algebra::mul_v(g, &b.e, d));
         sdot[j] = motion_cross(g, pre, s[j]);
         let sj = s_times(g, b, qd[j]);
@@ -100,14 +127,22 @@ pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -
     let mut mc: Vec<Id> = bs.iter().map(|b| b.mass).collect();
     let mut hc: Vec<V3> = bs.iter().map(|b| b.h).collect();
     let mut ic: Vec<_> = bs.iter().map(|b| b.ibar).collect();
+    let mut rc = root.map(|r| (r.mass, r.h, r.ibar));
     for &i in order.iter().rev() {
-        if let Some(p) = bs[i].parent {
-            let (h_up, i_up) = inertia_up(g, &bs[i], mc[i], hc[i], &ic[i]);
-            mc[p] = g.add(mc[p], mc[i]);
-            hc[p] = algebra::add(g, hc[p], h_up);
-            for k in 0..6 {
-                ic[p][k] = g.add(ic[p][k], i_up[k]);
-            }
+        if bs[i].parent.is_none() && rc.is_none() {
+            continue;
+        }
+        let (h_up, i_up) = inertia_up(g, &bs[i], mc[i], hc[i], &ic[i]);
+        let mi = mc[i];
+        let (m, h, ib) = match (bs[i].parent, rc.as_mut()) {
+            (Some(p), _) => (&mut mc[p], &mut hc[p], &mut ic[p]),
+            (None, Some((m, h, ib))) => (m, h, ib),
+            (None, None) => continue,
+        };
+        *m = g.add(*m, mi);
+        *h = algebra::add(g, *h, h_up);
+        for k in 0..6 {
+            ib[k] = g.add(ib[k], i_up[k]);
         }
     }
     let f: Vec<Spatial> = (0..n)
@@ -115,16 +150,22 @@ pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -
         .collect();
     // Σ_{c ≻ d} q̇_c F_c in frame d: the subtree's momentum relative to v_d.
     let mut rel: Vec<Spatial> = vec![(z3, z3); n];
+    let mut rel_root: Spatial = (z3, z3);
     for &j in order.iter().rev() {
-        if let Some(p) = bs[j].parent {
-            let fq = (
-                algebra::scale(g, f[j].0, qd[j]),
-                algebra::scale(g, f[j].1, qd[j]),
-            );
-            let here = add6(g, rel[j], fq);
-            let up = xform_force_up(g, &bs[j], here);
-            rel[p] = add6(g, rel[p], up);
+        if bs[j].parent.is_none() && root.is_none() {
+            continue;
         }
+        let fq = (
+            algebra::scale(g, f[j].0, qd[j]),
+            algebra::scale(g, f[j].1, qd[j]),
+        );
+        let here = add6(g, rel[j], fq);
+        let up = xform_force_up(g, &bs[j], here);
+        let target = match bs[j].parent {
+            Some(p) => &mut rel[p],
+            None => &mut rel_root,
+        };
+        *target = add6(g, *target, up);
     }
     // The rate of the composite inertias' local coordinates, `Ĩ_d = Σ_c X_cᵀ (Ĩ_c + q̇_c D_c) X_c`
     // with `D_c = S_c ×* I^c_c − I^c_c S_c ×` (inertia-shaped, no mass): a rotation about `u`
@@ -132,9 +173,12 @@ pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -
     let zero = g.zero();
     let mut rh: Vec<V3> = vec![z3; n];
     let mut ri: Vec<Sym3> = vec![[zero; 6]; n];
+    let (mut rh_root, mut ri_root): (V3, Sym3) = (z3, [zero; 6]);
     for &j in order.iter().rev() {
         let b = &bs[j];
-        let Some(p) = b.parent else { continue };
+        if b.parent.is_none() && root.is_none() {
+            continue;
+        }
         let (dh, di) = if b.revolute {
             let uh = algebra::cross(g, b.u, hc[j]);
             let k = skew(g, b.u);
@@ -159,9 +203,13 @@ pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -
             g.add(ri[j][k], x)
         });
         let (h_up, i_up) = inertia_through(g, &b.e, b.r, zero, hsum, &isum);
-        rh[p] = algebra::add(g, rh[p], h_up);
+        let (th, ti) = match b.parent {
+            Some(p) => (&mut rh[p], &mut ri[p]),
+            None => (&mut rh_root, &mut ri_root),
+        };
+        *th = algebra::add(g, *th, h_up);
         for k in 0..6 {
-            ri[p][k] = g.add(ri[p][k], i_up[k]);
+            ti[k] = g.add(ti[k], i_up[k]);
         }
     }
     let mut y = Vec::with_capacity(n);
@@ -178,10 +226,11 @@ pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -
         y.push(add6_whole(g, fdot, pt, 1.0));
         zz.push(add6_whole(g, fdot, pt, -1.0));
     }
-    let mut c = vec![vec![g.zero(); n]; n];
+    let off = if root.is_some() { BASE_NV } else { 0 };
+    let mut c = vec![vec![g.zero(); n + off]; n + off];
     for d in 0..n {
         let cdd = s_dot(g, &bs[d], y[d]);
-        c[d][d] = g.scale(cdd, 0.5);
+        c[off + d][off + d] = g.scale(cdd, 0.5);
         let (mut ff, mut fy, mut fz) = (f[d], y[d], zz[d]);
         let mut j = d;
         while let Some(a) = bs[j].parent {
@@ -190,11 +239,47 @@ pub(super) fn coriolis(g: &mut Graph, bs: &[Body], order: &[usize], qd: &[Id]) -
             fz = xform_force_up(g, &bs[j], fz);
             j = a;
             let up = s_dot(g, &bs[a], fy);
-            c[a][d] = g.scale(up, 0.5);
+            c[off + a][off + d] = g.scale(up, 0.5);
             let low = s_dot(g, &bs[a], fz);
             let sf = dot6(g, sdot[a], ff);
-            c[d][a] = g.sum_terms(0.0, [(low, 0.5), (sf, 1.0)]);
+            c[off + d][off + a] = g.sum_terms(0.0, [(low, 0.5), (sf, 1.0)]);
+        }
+        if off > 0 {
+            // The root's columns: `Ṡ_root = 0`, so only the carried `y` and `z` remain.
+            fy = xform_force_up(g, &bs[j], fy);
+            fz = xform_force_up(g, &bs[j], fz);
+            for k in 0..BASE_NV {
+                c[k][off + d] = g.scale(slot(fy, k), 0.5);
+                c[off + d][k] = g.scale(slot(fz, k), 0.5);
+            }
+        }
+    }
+    if let (Some((m, h, ib)), Some(vr)) = (rc, v_root) {
+        let iv = inertia_mul(g, m, h, &ib, vr);
+        let hr = add6(g, iv, rel_root);
+        for k in 0..BASE_NV {
+            let e = unit(g, k);
+            let fk = inertia_mul(g, m, h, &ib, e);
+            let q = force_cross(g, vr, fk);
+            let loc = inertia_mul(g, zero, rh_root, &ri_root, e);
+            let fdot = add6(g, q, loc);
+            let t = force_cross(g, e, hr);
+            let yk = add6_whole(g, fdot, t, 1.0);
+            for (i, row) in c.iter_mut().enumerate().take(BASE_NV) {
+                row[k] = g.scale(slot(yk, i), 0.5);
+            }
         }
     }
     c
+}
+
+/// The spatial unit vector of base component `k` (`[linear; angular]` order).
+fn unit(g: &mut Graph, k: usize) -> Spatial {
+    let (mut a, mut l) = (algebra::zero3(g), algebra::zero3(g));
+    let one = g.one();
+    match spatial_slot(k) {
+        (true, i) => a[i] = one,
+        (false, i) => l[i] = one,
+    }
+    (a, l)
 }

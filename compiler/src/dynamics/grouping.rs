@@ -39,6 +39,7 @@
 use super::algebra::{self, Sym3, V3};
 use super::bodies::{bodies, expr3, Body, Inputs};
 use super::crba::inertia_through;
+use super::root::Root;
 use crate::expr::{Graph, Id, Node, Sym};
 use crate::model::Model;
 
@@ -66,9 +67,22 @@ struct Moved {
 /// Groups the bodies' inertias into base parameters (when `enabled`), tip to base.
 pub(super) fn group(
     g: &mut Graph,
+    bs: Vec<Body>,
+    order: &[usize],
+    enabled: bool,
+) -> (Vec<Body>, Grounded) {
+    group_root(g, bs, order, enabled, None)
+}
+
+/// [`group`] with a floating `root`: what the children of the root leave invariant moves into
+/// the root body (which moves nothing further: six degrees of freedom leave nothing
+/// invariant), so nothing is grounded.
+pub(super) fn group_root(
+    g: &mut Graph,
     mut bs: Vec<Body>,
     order: &[usize],
     enabled: bool,
+    mut root: Option<&mut Root>,
 ) -> (Vec<Body>, Grounded) {
     let mut grounded = algebra::zero3(g);
     if !enabled {
@@ -88,7 +102,16 @@ pub(super) fn group(
                     q.ibar[k] = g.add(q.ibar[k], i_up[k]);
                 }
             }
-            None => grounded = algebra::add(g, grounded, h_up),
+            None => match root.as_deref_mut() {
+                Some(r) => {
+                    r.mass = g.add(r.mass, moved.mass);
+                    r.h = algebra::add(g, r.h, h_up);
+                    for k in 0..6 {
+                        r.ibar[k] = g.add(r.ibar[k], i_up[k]);
+                    }
+                }
+                None => grounded = algebra::add(g, grounded, h_up),
+            },
         }
     }
     (bs, Grounded { h: grounded })

@@ -46,6 +46,7 @@ mod recursion_tests;
 pub mod regressor;
 #[cfg(test)]
 mod rnea;
+mod root;
 mod spatial;
 mod tasks;
 
@@ -168,6 +169,72 @@ pub struct TaskQuantities {
     pub jacobian_dot_qd: Vec<Id>,
 }
 
+/// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
+/// the root body in every recursion, the six base rows and columns first, `C` by the
+/// recursion only; no frames, tasks or forward dynamics yet.
+fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
+    let n = model.joints.len();
+    let mut rt = root::root(model, g, &inp.params)
+        .expect("internal compiler error: a floating model without its root");
+    let (bs, _) = bodies(model, g, inp);
+    let order = &model.order;
+    let (bs, _) = grouping::group_root(g, bs, order, !opts.standard_parameters, Some(&mut rt));
+    let gravity = expr3(g, &model.gravity, &inp.params);
+    let zeros = vec![g.zero(); n];
+    let mass_matrix = crba::crba_root(g, &bs, order, Some(&rt));
+    let gravity_torque = newton_euler::gravity_torques_root(g, &bs, order, gravity, Some(&rt));
+    let moving = rt.without(g, false);
+    let coriolis_vector =
+        newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &zeros, None, Some(&moving));
+    let rigid =
+        newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &inp.qdd, Some(gravity), Some(&rt));
+    let z = g.zero();
+    let mut friction = vec![z; root::BASE_NV];
+    for (i, j) in model.joints.iter().enumerate() {
+        let fv = j.viscous.to_dag(g, &inp.params);
+        let fc = j.coulomb.to_dag(g, &inp.params);
+        let visc = g.mul(fv, inp.qd[i]);
+        let sgn = g.call(crate::expr::Func::Sign, inp.qd[i]);
+        let coul = g.mul(fc, sgn);
+        friction.push(g.add(visc, coul));
+    }
+    let inverse_dynamics: Vec<Id> = rigid
+        .iter()
+        .zip(&friction)
+        .map(|(&t, &f)| g.add(t, f))
+        .collect();
+    let kinetic_energy = energy::kinetic_root(g, &bs, order, &inp.qd, Some(&rt));
+    let potential_energy = energy::potential_root(g, &bs, order, gravity, Some(&rt));
+    let mut dm = Differentiator::new();
+    let (mass_matrix_dot, coriolis_matrix) = if opts.skip_christoffel {
+        (Vec::new(), Vec::new())
+    } else {
+        let tree = christoffel::Tree {
+            bs: &bs,
+            order,
+            joint_qd: &inp.qd,
+            reduction: None,
+        };
+        christoffel::christoffel_floating(g, &mass_matrix, &tree, &rt, &mut dm)
+    };
+    Quantities {
+        dof: n + root::BASE_NV,
+        mass_matrix,
+        mass_matrix_dot,
+        coriolis_matrix,
+        coriolis_vector,
+        gravity: gravity_torque,
+        friction,
+        inverse_dynamics,
+        kinetic_energy,
+        potential_energy,
+        frames: Vec::new(),
+        tasks: Vec::new(),
+        constraints: None,
+        forward_dynamics: None,
+    }
+}
+
 /// Derives every quantity of [`Quantities`] for `model` into `g`.
 pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     let n = model.dof();
@@ -184,12 +251,20 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         })
         .collect();
     let idx = |i: usize| u32::try_from(i).expect("internal compiler error: too many joints");
+    // A floating base's pose and twist come first: joint `j` is `q[7 + j]`, `v[6 + j]`.
+    let (oq, ov) = match model.floating {
+        Some(_) => (root::BASE_NQ, root::BASE_NV),
+        None => (0, 0),
+    };
     let inp = Inputs {
-        q: (0..n).map(|i| g.sym(Sym::Q(idx(i)))).collect(),
-        qd: (0..n).map(|i| g.sym(Sym::Qd(idx(i)))).collect(),
-        qdd: (0..n).map(|i| g.sym(Sym::Qdd(idx(i)))).collect(),
+        q: (0..n).map(|i| g.sym(Sym::Q(idx(oq + i)))).collect(),
+        qd: (0..n).map(|i| g.sym(Sym::Qd(idx(ov + i)))).collect(),
+        qdd: (0..n).map(|i| g.sym(Sym::Qdd(idx(ov + i)))).collect(),
         params,
     };
+    if model.floating.is_some() {
+        return derive_floating(model, g, opts, &inp);
+    }
     if let Some(mech) = model.mechanism.as_ref().filter(|_| model.joints.is_empty()) {
         return mechanism::derive_mechanism(model, mech, g, &inp);
     }

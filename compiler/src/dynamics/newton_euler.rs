@@ -13,6 +13,7 @@
 
 use super::algebra::{self, V3};
 use super::bodies::Body;
+use super::root::Root;
 use crate::expr::{Graph, Id};
 
 /// Angular velocity, angular acceleration and origin acceleration of one body, in its frame.
@@ -64,14 +65,36 @@ pub(super) fn newton_euler(
     qdd: &[Id],
     gravity: Option<V3>,
 ) -> Vec<Id> {
+    newton_euler_root(g, bs, order, qd, qdd, gravity, None)
+}
+
+/// [`newton_euler`] on a floating `root` (its twist and twist rate as given): the root's own
+/// force and moment, plus those its children pass up, are the six base rows in front of the
+/// joints'. Without a root this is the fixed-base recursion exactly.
+pub(super) fn newton_euler_root(
+    g: &mut Graph,
+    bs: &[Body],
+    order: &[usize],
+    qd: &[Id],
+    qdd: &[Id],
+    gravity: Option<V3>,
+    root: Option<&Root>,
+) -> Vec<Id> {
     let n = bs.len();
     let z3 = algebra::zero3(g);
-    let base = Motion {
-        w: z3,
-        wd: z3,
-        vd: match gravity {
-            Some(gv) => [g.neg(gv[0]), g.neg(gv[1]), g.neg(gv[2])],
-            None => z3,
+    let base = match root {
+        None => Motion {
+            w: z3,
+            wd: z3,
+            vd: match gravity {
+                Some(gv) => [g.neg(gv[0]), g.neg(gv[1]), g.neg(gv[2])],
+                None => z3,
+            },
+        },
+        Some(r) => Motion {
+            w: r.w,
+            wd: r.wd,
+            vd: r.origin_acceleration(g, gravity),
         },
     };
     let mut mo = vec![base; n];
@@ -115,21 +138,40 @@ pub(super) fn newton_euler(
         let moment = algebra::add(g, iwd, gyro);
         f[j] = (force, algebra::add(g, moment, hv));
     }
+    // The root's own force and moment, as a body's.
+    let mut froot = root.map(|r| {
+        let mv = algebra::scale(g, base.vd, r.mass);
+        let uh = u_times(g, &base, r.h);
+        let force = algebra::add(g, mv, uh);
+        let iwd = algebra::sym_mul_v(g, &r.ibar, base.wd);
+        let iw = algebra::sym_mul_v(g, &r.ibar, base.w);
+        let gyro = algebra::cross(g, base.w, iw);
+        let hv = algebra::cross(g, r.h, base.vd);
+        let moment = algebra::add(g, iwd, gyro);
+        (force, algebra::add(g, moment, hv))
+    });
     // Backward: f_j = F_j + Σ E_cᵀ f_c, n_j = N_j + Σ (E_cᵀ n_c + r_c × E_cᵀ f_c).
     let mut tau = vec![g.zero(); n];
     for &j in order.iter().rev() {
         let b = &bs[j];
         let (force, moment) = f[j];
         tau[j] = algebra::dot(g, &b.u, if b.revolute { &moment } else { &force });
-        if let Some(p) = b.parent {
+        let target = match b.parent {
+            Some(p) => Some(&mut f[p]),
+            None => froot.as_mut(),
+        };
+        if let Some(t) = target {
             let fu = b.up(g, force);
             let nu = b.up(g, moment);
             let rf = algebra::cross(g, b.r, fu);
             let nu = algebra::add(g, nu, rf);
-            f[p] = (algebra::add(g, f[p].0, fu), algebra::add(g, f[p].1, nu));
+            *t = (algebra::add(g, t.0, fu), algebra::add(g, t.1, nu));
         }
     }
-    tau
+    match froot {
+        Some((force, moment)) => force.into_iter().chain(moment).chain(tau).collect(),
+        None => tau,
+    }
 }
 
 /// Gravity torques from composite first moments: with `ĝ_j = −g` in body `j`'s frame and
@@ -138,8 +180,24 @@ pub(super) fn newton_euler(
 /// the Newton–Euler recursion at `q̇ = q̈ = 0` with the body forces `m V̇`, `h × V̇` summed before
 /// they are moved, so each link costs one rotation of `ĝ` and one of `H`.
 pub(super) fn gravity_torques(g: &mut Graph, bs: &[Body], order: &[usize], gravity: V3) -> Vec<Id> {
+    gravity_torques_root(g, bs, order, gravity, None)
+}
+
+/// [`gravity_torques`] on a floating `root`: `ĝ = R_bᵀ(−g)` at the root, whose rows are
+/// `[M ĝ; H × ĝ]` of the whole robot (`H` its first moment about the base origin).
+pub(super) fn gravity_torques_root(
+    g: &mut Graph,
+    bs: &[Body],
+    order: &[usize],
+    gravity: V3,
+    root: Option<&Root>,
+) -> Vec<Id> {
     let n = bs.len();
     let down = [g.neg(gravity[0]), g.neg(gravity[1]), g.neg(gravity[2])];
+    let down = match root {
+        Some(r) => r.to_base(g, down),
+        None => down,
+    };
     let mut gl = vec![down; n];
     for &j in order {
         let gp = bs[j].parent.map_or(down, |p| gl[p]);
@@ -147,6 +205,7 @@ pub(super) fn gravity_torques(g: &mut Graph, bs: &[Body], order: &[usize], gravi
     }
     let mut mass: Vec<Id> = bs.iter().map(|b| b.mass).collect();
     let mut first: Vec<V3> = bs.iter().map(|b| b.h).collect();
+    let mut total = root.map(|r| (r.mass, r.h));
     let mut tau = vec![g.zero(); n];
     for &j in order.iter().rev() {
         let b = &bs[j];
@@ -157,13 +216,27 @@ pub(super) fn gravity_torques(g: &mut Graph, bs: &[Body], order: &[usize], gravi
             let f = algebra::scale(g, gl[j], mass[j]);
             algebra::dot(g, &b.u, &f)
         };
-        if let Some(p) = b.parent {
-            let up = b.up(g, first[j]);
-            let mr = algebra::scale(g, b.r, mass[j]);
-            let moved = algebra::add(g, up, mr);
-            first[p] = algebra::add(g, first[p], moved);
-            mass[p] = g.add(mass[p], mass[j]);
+        if b.parent.is_none() && total.is_none() {
+            continue;
         }
+        let up = b.up(g, first[j]);
+        let mj = mass[j];
+        let mr = algebra::scale(g, b.r, mj);
+        let moved = algebra::add(g, up, mr);
+        let (m, h) = match (b.parent, total.as_mut()) {
+            (Some(p), _) => (&mut mass[p], &mut first[p]),
+            (None, Some((m, h))) => (m, h),
+            (None, None) => continue,
+        };
+        *h = algebra::add(g, *h, moved);
+        *m = g.add(*m, mj);
     }
-    tau
+    match total {
+        Some((m, h)) => {
+            let force = algebra::scale(g, down, m);
+            let moment = algebra::cross(g, h, down);
+            force.into_iter().chain(moment).chain(tau).collect()
+        }
+        None => tau,
+    }
 }

@@ -4,6 +4,7 @@
 
 use super::algebra::{self, V3};
 use super::bodies::Body;
+use super::root::Root;
 use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up_whole, xform_motion, Spatial};
 use crate::expr::{Graph, Id};
 
@@ -16,12 +17,44 @@ pub(super) fn rnea(
     qdd: &[Id],
     gravity: Option<V3>,
 ) -> (Vec<Id>, Vec<Spatial>) {
+    rnea_root(g, bs, order, qd, qdd, gravity, None)
+}
+
+/// [`rnea`] with a free-flyer `root` (`S = I₆` in its frame, at the root's twist and twist
+/// rate): the root's spatial force, reordered to `[force; moment]`, is the six rows in front.
+pub(super) fn rnea_root(
+    g: &mut Graph,
+    bs: &[Body],
+    order: &[usize],
+    qd: &[Id],
+    qdd: &[Id],
+    gravity: Option<V3>,
+    root: Option<&Root>,
+) -> (Vec<Id>, Vec<Spatial>) {
     let n = bs.len();
     let z3 = algebra::zero3(g);
     let base_acc = match gravity {
         // A fictitious base acceleration −g accounts for gravity (Featherstone).
         Some(gv) => (z3, [g.neg(gv[0]), g.neg(gv[1]), g.neg(gv[2])]),
         None => (z3, z3),
+    };
+    // The root: its spatial velocity and acceleration (the world's −g moved into its frame).
+    let (base_vel, base_acc, mut froot) = match root {
+        None => ((z3, z3), base_acc, None),
+        Some(r) => {
+            let gl = algebra::mul_tv(g, &r.rot, base_acc.1);
+            let a = (r.wd, algebra::add(g, r.vd, gl));
+            let v = (r.w, r.v);
+            let ia = inertia_mul(g, r.mass, r.h, &r.ibar, a);
+            let iv = inertia_mul(g, r.mass, r.h, &r.ibar, v);
+            let t1 = algebra::cross(g, v.0, iv.0);
+            let t2 = algebra::cross(g, v.1, iv.1);
+            let t3 = algebra::cross(g, v.0, iv.1);
+            let fa = algebra::add(g, t1, t2);
+            let f0 = algebra::add(g, ia.0, fa);
+            let f1 = algebra::add(g, ia.1, t3);
+            (v, a, Some((f0, f1)))
+        }
     };
     let mut v: Vec<Spatial> = vec![(z3, z3); n];
     let mut a: Vec<Spatial> = vec![(z3, z3); n];
@@ -30,7 +63,7 @@ pub(super) fn rnea(
         let b = &bs[i];
         let (vp, ap) = match b.parent {
             Some(p) => (v[p], a[p]),
-            None => ((z3, z3), base_acc),
+            None => (base_vel, base_acc),
         };
         let vj = s_times(g, b, qd[i]);
         let xv = xform_motion(g, b, vp);
@@ -62,10 +95,20 @@ pub(super) fn rnea(
     for &i in order.iter().rev() {
         let b = &bs[i];
         tau[i] = s_dot(g, b, f[i]);
-        if let Some(p) = b.parent {
-            let up = xform_force_up_whole(g, b, f[i]);
-            f[p] = (algebra::add(g, f[p].0, up.0), algebra::add(g, f[p].1, up.1));
+        if b.parent.is_none() && froot.is_none() {
+            continue;
+        }
+        let up = xform_force_up_whole(g, b, f[i]);
+        let target = match b.parent {
+            Some(p) => Some(&mut f[p]),
+            None => froot.as_mut(),
+        };
+        if let Some(t) = target {
+            *t = (algebra::add(g, t.0, up.0), algebra::add(g, t.1, up.1));
         }
     }
-    (tau, v)
+    match froot {
+        Some((n, f)) => (f.into_iter().chain(n).chain(tau).collect(), v),
+        None => (tau, v),
+    }
 }
