@@ -88,8 +88,8 @@ fn slot(f: Spatial, i: usize) -> Id {
 }
 
 /// [`coriolis`] with a floating `root`: one body with the six unit columns `S = I₆` in its
-/// frame, `Ṡ = 0` (its parent, the world, is at rest) and twist `(ω_b, v_b)`, the first six rows
-/// and columns. Without a root this is the fixed-base recursion exactly.
+/// frame, twist `v_r = (ω_b, v_b)` and `Ṡ = v_r × S` (Pinocchio's `ov[i] × J` of the free
+/// flyer), the first six rows and columns. Without a root this is the fixed-base recursion exactly.
 pub(super) fn coriolis_root(
     g: &mut Graph,
     bs: &[Body],
@@ -226,6 +226,16 @@ pub(super) fn coriolis_root(
         y.push(add6_whole(g, fdot, pt, 1.0));
         zz.push(add6_whole(g, fdot, pt, -1.0));
     }
+    // The root's `Ṡ = v_root × S` (its columns move with it: `S × S ≠ 0` for six columns, so
+    // unlike a one-column joint's this is not `X v_parent × S = 0`).
+    let sdot_root: Option<Vec<Spatial>> = v_root.map(|vr| {
+        (0..BASE_NV)
+            .map(|k| {
+                let e = unit(g, k);
+                motion_cross(g, vr, e)
+            })
+            .collect()
+    });
     let off = if root.is_some() { BASE_NV } else { 0 };
     let mut c = vec![vec![g.zero(); n + off]; n + off];
     for d in 0..n {
@@ -244,27 +254,30 @@ pub(super) fn coriolis_root(
             let sf = dot6(g, sdot[a], ff);
             c[off + d][off + a] = g.sum_terms(0.0, [(low, 0.5), (sf, 1.0)]);
         }
-        if off > 0 {
-            // The root's columns: `Ṡ_root = 0`, so only the carried `y` and `z` remain.
+        if let Some(sr) = &sdot_root {
+            ff = xform_force_up(g, &bs[j], ff);
             fy = xform_force_up(g, &bs[j], fy);
             fz = xform_force_up(g, &bs[j], fz);
-            for k in 0..BASE_NV {
+            for (k, &sk) in sr.iter().enumerate() {
                 c[k][off + d] = g.scale(slot(fy, k), 0.5);
-                c[off + d][k] = g.scale(slot(fz, k), 0.5);
+                let sf = dot6(g, sk, ff);
+                c[off + d][k] = g.sum_terms(0.0, [(slot(fz, k), 0.5), (sf, 1.0)]);
             }
         }
     }
-    if let (Some((m, h, ib)), Some(vr)) = (rc, v_root) {
+    if let (Some((m, h, ib)), Some(vr), Some(sr)) = (rc, v_root, &sdot_root) {
         let iv = inertia_mul(g, m, h, &ib, vr);
         let hr = add6(g, iv, rel_root);
-        for k in 0..BASE_NV {
+        for (k, &sk) in sr.iter().enumerate() {
             let e = unit(g, k);
             let fk = inertia_mul(g, m, h, &ib, e);
             let q = force_cross(g, vr, fk);
             let loc = inertia_mul(g, zero, rh_root, &ri_root, e);
             let fdot = add6(g, q, loc);
+            let p = inertia_mul(g, m, h, &ib, sk);
             let t = force_cross(g, e, hr);
-            let yk = add6_whole(g, fdot, t, 1.0);
+            let pt = add6(g, p, t);
+            let yk = add6_whole(g, fdot, pt, 1.0);
             for (i, row) in c.iter_mut().enumerate().take(BASE_NV) {
                 row[k] = g.scale(slot(yk, i), 0.5);
             }

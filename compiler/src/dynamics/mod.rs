@@ -47,6 +47,8 @@ pub mod regressor;
 #[cfg(test)]
 mod rnea;
 mod root;
+#[cfg(test)]
+mod root_tests;
 mod spatial;
 mod tasks;
 
