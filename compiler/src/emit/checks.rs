@@ -71,6 +71,21 @@ pub fn constants(model: &Model, g: &Graph, qs: &Quantities, scalar: Scalar) -> V
         if !g.is_zero(qs.mass_matrix[i][i]) {
             continue;
         }
+        // A floating base's six rows come first.
+        let base = if model.floating.is_some() { 6 } else { 0 };
+        if i < base {
+            out.push(
+                Diagnostic::error(
+                    "E0042",
+                    "the mass matrix is singular for every q: the floating base and its joints move no mass or inertia along one of its six directions",
+                )
+                .at("base")
+                .label("floating base")
+                .help("give the root link (`joint: base`) a mass and a rotational inertia"),
+            );
+            continue;
+        }
+        let i = i - base;
         let name = coordinate_name(model, i);
         let path = coordinate_path(model, i);
         let d = if model.mechanism.is_none() {

@@ -163,6 +163,15 @@ fn specs(qs: &Quantities) -> Vec<FnSpec> {
     ]
 }
 
+/// The velocity coordinates of a floating base, in front of the joints' (`JOINT_NAMES`).
+const BASE_V_NAMES: [&str; 6] = [
+    "base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
+];
+/// Its configuration coordinates (`FloatingBase::CONFIGURATION_NAMES`).
+const BASE_Q_NAMES: [&str; 7] = [
+    "base_px", "base_py", "base_pz", "base_qx", "base_qy", "base_qz", "base_qw",
+];
+
 /// `#[doc]` attributes for `text`, one per line, with control characters neutralised (see
 /// [`names::doc_lines`]): every doc the module carries goes through here.
 pub(crate) fn doc_attr(text: &str) -> TokenStream {
@@ -278,6 +287,17 @@ pub fn emit(
     let sarg = scalar.trait_arg();
     let vec_ty = quote!(SVector<#s, #nlit>);
     let mat_ty = quote!(SMatrix<#s, #nlit, #nlit>);
+    // A floating base: `q` has `n_q = n_v + 1` entries (the quaternion), everything else `n_v`,
+    // and the trait impls name both (`Dynamics<NV, f64, NQ>`, the scalar spelled out).
+    let floating = model.floating.is_some();
+    let nq = n + usize::from(floating);
+    let nqlit = Literal::usize_unsuffixed(nq);
+    let q_ty = quote!(SVector<#s, #nqlit>);
+    let tr = if floating {
+        quote!(#nlit, #s, #nqlit)
+    } else {
+        quote!(#nlit #sarg)
+    };
 
     let all = Selection::all(model);
     let sel = opts.selection.as_ref().unwrap_or(&all);
@@ -321,8 +341,9 @@ pub fn emit(
             .args
             .iter()
             .map(|a| {
+                let ty = if *a == "q" { &q_ty } else { &vec_ty };
                 let a = format_ident!("{}", a);
-                quote!(#a: &#vec_ty)
+                quote!(#a: &#ty)
             })
             .collect();
         let unused: Vec<_> = spec
@@ -399,7 +420,7 @@ pub fn emit(
 
     // The `ForwardDynamics` impl needs `Dynamics` (its supertrait), which it extends in `f64`
     // only: an `f32` module has none (and does not derive it, see `generate_model`).
-    let forward_impl = if sel.dynamics && scalar == Scalar::F64 {
+    let forward_impl = if sel.dynamics && scalar == Scalar::F64 && !floating {
         if qs.forward_dynamics.is_some() {
             tell("forward_dynamics");
         }
@@ -409,7 +430,8 @@ pub fn emit(
     };
     if sel.coriolis_matrix {
         tell("joint_space_terms");
-        fns_c.push(terms_fn(model, g, qs, &vec_ty, &mat_ty, scalar, &mut stats));
+        let tys = [&q_ty, &vec_ty, &mat_ty];
+        fns_c.push(terms_fn(model, g, qs, tys, scalar, &mut stats));
     }
     let (factor_impl, factor_stats) = if sel.factorizations {
         tell("factorizations");
@@ -462,17 +484,17 @@ pub fn emit(
         false => quote!(),
     };
     let dynamics_impl = if sel.dynamics {
-        quote!(impl Dynamics<#nlit #sarg> for #ty { #(#fns)* })
+        quote!(impl Dynamics<#tr> for #ty { #(#fns)* })
     } else {
         quote!()
     };
     let mass_matrix_dot_impl = if sel.mass_matrix_dot {
-        quote!(impl MassMatrixDot<#nlit #sarg> for #ty { #(#fns_md)* })
+        quote!(impl MassMatrixDot<#tr> for #ty { #(#fns_md)* })
     } else {
         quote!()
     };
     let coriolis_impl = if sel.coriolis_matrix {
-        quote!(impl CoriolisMatrix<#nlit #sarg> for #ty { #(#fns_c)* })
+        quote!(impl CoriolisMatrix<#tr> for #ty { #(#fns_c)* })
     } else {
         quote!()
     };
@@ -498,12 +520,20 @@ pub fn emit(
             quote!(#f: #v,)
         })
         .collect();
-    let joint_names: Vec<&str> = match &model.mechanism {
+    let mut joint_names: Vec<&str> = match &model.mechanism {
         Some(m) => m.coordinates.iter().map(String::as_str).collect(),
         None => (model.coordinate_joints().into_iter())
             .map(|j| model.joints[j].name.as_str())
             .collect(),
     };
+    let configuration_names: Vec<&str> = BASE_Q_NAMES
+        .iter()
+        .copied()
+        .chain(joint_names.iter().copied())
+        .collect();
+    if floating {
+        joint_names.splice(0..0, BASE_V_NAMES);
+    }
     let param_names: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
 
     let placements: Vec<&str> = model
@@ -520,11 +550,28 @@ pub fn emit(
         struct_doc.push_str(&model.doc);
         struct_doc.push_str("\n\n");
     }
-    struct_doc.push_str(&format!(
-        "`{name}`: {n} degrees of freedom, `q = [{}]` ({}).",
-        joint_names.join(", "),
-        dedup(&placements).join(", ")
-    ));
+    match &model.floating {
+        None => struct_doc.push_str(&format!(
+            "`{name}`: {n} degrees of freedom, `q = [{}]` ({}).",
+            joint_names.join(", "),
+            dedup(&placements).join(", ")
+        )),
+        Some(root) => struct_doc.push_str(&format!(
+            "`{name}`: a floating base (root link `{}`, Pinocchio's free flyer) and {} joints ({}): \
+             {n} velocity coordinates `v = [{}]`, {nq} configuration coordinates `q = [{}]`. \
+             The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the \
+             quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, \
+             `G`, `C v` are the wrench on the base in the base frame (force, then moment about \
+             the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these \
+             quasi-velocities, so `Ṁ − 2C` is skew. Frames, tasks and the generated forward \
+             dynamics are not generated for floating bases yet.",
+            root.name,
+            n - 6,
+            dedup(&placements).join(", "),
+            joint_names.join(", "),
+            configuration_names.join(", "),
+        )),
+    }
     let mimics: Vec<String> = (model.joints.iter())
         .filter_map(|j| {
             let m = j.mimic.as_ref()?;
@@ -596,6 +643,23 @@ pub fn emit(
         )
     };
     let facade = scalar.facade();
+    let mech = if floating {
+        quote!(#nlit, #nqlit)
+    } else {
+        quote!(#nlit)
+    };
+    let floating_impl = match &model.floating {
+        Some(root) => {
+            let root = root.name.as_str();
+            quote! {
+                impl FloatingBase<#nlit, #nqlit> for #ty {
+                    const CONFIGURATION_NAMES: [&'static str; #nqlit] = [#(#configuration_names),*];
+                    const ROOT_LINK: &'static str = #root;
+                }
+            }
+        }
+        None => quote!(),
+    };
     let file = quote! {
         #facade
 
@@ -654,11 +718,13 @@ pub fn emit(
 
         #prepare_item
 
-        impl Mechanism<#nlit> for #ty {
+        impl Mechanism<#mech> for #ty {
             const NAME: &'static str = #name;
             const JOINT_NAMES: [&'static str; #nlit] = [#(#joint_names),*];
             const PARAMETER_NAMES: &'static [&'static str] = &[#(#param_names),*];
         }
+
+        #floating_impl
 
         #dynamics_impl
 
@@ -761,8 +827,7 @@ fn terms_fn(
     model: &Model,
     g: &Graph,
     qs: &Quantities,
-    vec_ty: &TokenStream,
-    mat_ty: &TokenStream,
+    [q_ty, vec_ty, mat_ty]: [&TokenStream; 3],
     scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
@@ -827,7 +892,7 @@ fn terms_fn(
         /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
         fn joint_space_terms_into(
             &self,
-            q: &#vec_ty,
+            q: &#q_ty,
             qd: &#vec_ty,
             m: &mut #mat_ty,
             c: &mut #mat_ty,

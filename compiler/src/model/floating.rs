@@ -200,16 +200,54 @@ frames:
         assert!(lowered(&bad).unwrap_err().contains("floating"));
     }
 
-    /// Generation stops with E0104 (not a wrong fixed-base module, not a panic); the regressor
-    /// path refuses it too.
+    /// Generation builds the dynamics of a floating base; what is not built for it yet (tasks,
+    /// frames, the regressor) is E0104 when asked for, not a wrong fixed-base module or a panic.
     #[test]
-    fn generation_is_refused_until_built() {
-        let e = crate::generate_str("m.yaml", QUAD, &Default::default()).unwrap_err();
-        let text = e.to_string();
+    fn generation_of_what_is_built() {
+        let no_frames = QUAD.split("frames:").next().unwrap();
+        let massless = crate::generate_str("m.yaml", no_frames, &Default::default())
+            .unwrap_err()
+            .to_string();
         assert!(
-            text.contains("E0104") && text.contains("floating bases are not generated yet"),
+            massless.contains("E0042") && massless.contains("joint `shoulder` moves no mass"),
+            "{massless}"
+        );
+        let no_frames = no_frames.replace(
+            "{ name: arm, joint: shoulder, mass: 0.3 }",
+            "{ name: arm, joint: shoulder, mass: 0.3, com: [0, 0.1, 0] }",
+        );
+        let no_frames = no_frames.as_str();
+        let code = crate::generate_str("m.yaml", no_frames, &Default::default())
+            .expect("a floating tree generates")
+            .code;
+        assert!(
+            code.contains("impl Dynamics<9, f64, 10> for Hopper"),
+            "{code}"
+        );
+        assert!(code.contains("impl FloatingBase<9, 10> for Hopper"));
+        assert!(!code.contains("FrameKinematics"));
+        let task = format!("{no_frames}tasks:\n  hand: {{ link: arm, coordinates: [x] }}\n");
+        let text = crate::generate_str("m.yaml", &task, &Default::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            text.contains("E0104")
+                && text.contains("a task map is not generated for floating bases yet"),
             "{text}"
         );
+        for only in ["frames", "regressor", "forward_dynamics"] {
+            let opts = crate::GenerateOptions {
+                only: Some(vec![only.to_string()]),
+                ..Default::default()
+            };
+            let text = crate::generate_str("m.yaml", no_frames, &opts)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                text.contains("E0104") && text.contains("not generated for floating bases yet"),
+                "{only}: {text}"
+            );
+        }
         let m = lowered(QUAD).unwrap();
         assert!(crate::dynamics::regressor::derive(&m, true).is_none());
     }

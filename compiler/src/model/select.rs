@@ -325,6 +325,50 @@ fn unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
     })
 }
 
+/// The flag of the `only` list in diagnostics.
+const GENERATE: &str = "the quantities to generate";
+
+/// E0104: a part of generation not built for floating bases yet (`what`).
+fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
+    Diagnostic::error(
+        "E0104",
+        format!(
+            "model `{}`: {what} is not generated for floating bases yet",
+            model.name
+        ),
+    )
+    .at("base")
+    .label("`base: floating`")
+    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix` and `Factorizations` (`FloatingBase` too); frames, tasks, the generated forward dynamics, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
+}
+
+/// E0104 for a floating model whose file asks for what is not built for it (mimic joints,
+/// tasks), before any selection.
+fn floating_refusal(model: &Model) -> Option<Diagnostic> {
+    model.floating.as_ref()?;
+    if model.has_mimic() {
+        return Some(floating_not_yet(model, "a model with mimic joints"));
+    }
+    (!model.tasks.is_empty()).then(|| floating_not_yet(model, "a task map"))
+}
+
+/// E0104 for a name in `only` that a floating model does not generate yet.
+fn floating_unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
+    model.floating.as_ref()?;
+    let name = name.trim();
+    let what = match name {
+        "frames" => "`frames`".to_string(),
+        "tasks" => "`tasks`".to_string(),
+        "forward_dynamics" => "`forward_dynamics`".to_string(),
+        "regressor" => "the regressor".to_string(),
+        _ if name.starts_with(FRAME_PREFIX) || name.starts_with(TASK_PREFIX) => {
+            format!("`{name}`")
+        }
+        _ => return None,
+    };
+    Some(floating_not_yet(model, &what))
+}
+
 /// The effective selection: `only` (the options') or else the model's `generate:` or else
 /// everything, minus `skip`. Unknown names in the options are E0101 (not located: they come
 /// from the command line or the build script), with the closest known name.
@@ -333,21 +377,16 @@ pub fn resolve(
     only: Option<&[String]>,
     skip: &[String],
 ) -> Result<Selection, Vec<Diagnostic>> {
-    if model.floating.is_some() {
-        // Lowered, checked and evaluated (`Model::numeric`, the test oracles), not yet derived.
-        return Err(vec![Diagnostic::error(
-            "E0104",
-            format!("model `{}`: floating bases are not generated yet", model.name),
-        )
-        .at("base")
-        .label("`base: floating`")
-        .help("code generation for floating bases is not built yet (the model lowers and `Model::numeric` evaluates it for the test oracle); to generate the joints on a fixed base, remove `base: floating` and the root link (`joint: base`)")]);
+    if let Some(d) = floating_refusal(model) {
+        return Err(vec![d]);
     }
     let mut errors = Vec::new();
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
         let mut out = Vec::new();
         for n in names {
-            if let Some(d) = unsupported(model, n) {
+            let generating = flag == GENERATE;
+            let floating = generating.then(|| floating_unsupported(model, n)).flatten();
+            if let Some(d) = floating.or_else(|| unsupported(model, n)) {
                 errors.push(d);
                 continue;
             }
@@ -363,7 +402,7 @@ pub fn resolve(
         out
     };
     let base: Option<Vec<Item>> = match only {
-        Some(o) => Some(items(&mut o.iter(), "the quantities to generate")),
+        Some(o) => Some(items(&mut o.iter(), GENERATE)),
         None => model.generate.as_ref().map(|r| {
             // Checked at lowering: every name resolves.
             r.names
@@ -388,6 +427,14 @@ pub fn resolve(
     };
     for i in &skipped {
         sel.apply(i, false);
+    }
+    if model.floating.is_some() {
+        // What is not built for floating bases yet stays out of the default selection.
+        if sel.regressor {
+            return Err(vec![floating_not_yet(model, "the regressor")]);
+        }
+        sel.forward_dynamics = false;
+        sel.frames.iter_mut().for_each(|f| *f = false);
     }
     Ok(sel)
 }
