@@ -247,7 +247,8 @@ pub fn generate_model(
     tell(DONE);
     Ok(Generated {
         module: model.name.clone(),
-        dof: model.dof(),
+        // Velocity coordinates (`n_v`: a floating base's six first).
+        dof: qs.dof,
         code: emitted.code,
         stats: emitted.stats,
         warnings,

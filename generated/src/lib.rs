@@ -59,6 +59,12 @@ pub mod rssp;
 #[allow(clippy::all, clippy::pedantic)]
 pub mod quick_return;
 
+/// Solo-12 quadruped on a floating base (example-robot-data URDF, BSD-3-Clause): `Dynamics<18,
+/// f64, 19>`, `FloatingBase<18, 19>`.
+#[rustfmt::skip]
+#[allow(clippy::all, clippy::pedantic)]
+pub mod solo12;
+
 /// Fung & Chang's slider-crank mechanism (closed chain, Q = [phi, theta]).
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)]

@@ -1,0 +1,135 @@
+//! The generated floating-base model (`models/solo12.yaml`, `iqv_models::solo12`) against the
+//! independent free-flyer oracle (`iqv_tests::oracle_floating`) at random states: `M`, `C v`,
+//! `G`, `τ`, `T`, `V` at relative 1e-10; the generated `C` through `C·v = C v`, `Ṁ − 2C`
+//! skew and `Ṁ = C + Cᵀ`, and `Ṁ` against central differences of the oracle's `M` along
+//! `q ⊕ v t`. The model's sizes and names: `Dynamics<18, f64, 19>`, `FloatingBase<18, 19>`.
+
+use iqv_models::solo12::Solo12;
+use iqv_runtime::floating;
+use iqv_runtime::{CoriolisMatrix, Dynamics, FloatingBase, MassMatrixDot, Mechanism};
+use iqv_tests::oracle_floating::FloatingOracle;
+use iqv_tests::rng::Rng;
+use nalgebra::{SMatrix, SVector};
+
+const NV: usize = 18;
+const NQ: usize = 19;
+const STATES: usize = 120;
+
+fn oracle() -> FloatingOracle<NV, NQ> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/solo12.yaml");
+    let src = std::fs::read_to_string(path).expect("models/solo12.yaml");
+    let (model, _) = iqv_compiler::load_model_str("solo12.yaml", &src)
+        .unwrap_or_else(|e| panic!("solo12 does not load: {e}"));
+    FloatingOracle::new(&model.numeric(None)).expect("oracle builds")
+}
+
+/// A random configuration (unit quaternion, joints in ±1.5 rad), velocity and acceleration.
+fn state(rng: &mut Rng) -> (SVector<f64, NQ>, SVector<f64, NV>, SVector<f64, NV>) {
+    let mut q: SVector<f64, NQ> = rng.svector(-1.5, 1.5);
+    let n = q.fixed_rows::<4>(3).norm();
+    for i in 3..7 {
+        q[i] /= n;
+    }
+    (q, rng.svector(-2.0, 2.0), rng.svector(-3.0, 3.0))
+}
+
+/// `max |a − b| / max |b|`: normwise relative to the quantity's largest entry (stricter than
+/// an absolute error where that is below one).
+fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
+    (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
+}
+
+#[test]
+fn sizes_and_names() {
+    assert_eq!(Solo12::DOF, NV);
+    assert_eq!(<Solo12 as Mechanism<NV, NQ>>::NAME, "solo12");
+    let v = <Solo12 as Mechanism<NV, NQ>>::JOINT_NAMES;
+    assert_eq!(
+        &v[..7],
+        ["base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz", "FL_HAA"]
+    );
+    let q = <Solo12 as FloatingBase<NV, NQ>>::CONFIGURATION_NAMES;
+    assert_eq!(
+        &q[..8],
+        ["base_px", "base_py", "base_pz", "base_qx", "base_qy", "base_qz", "base_qw", "FL_HAA"]
+    );
+    assert_eq!(&q[7..], &v[6..]);
+    assert_eq!(<Solo12 as FloatingBase<NV, NQ>>::ROOT_LINK, "base_link");
+}
+
+#[test]
+fn dynamics_match_the_oracle() {
+    let model = Solo12::default();
+    let o = oracle();
+    let mut rng = Rng::new(0x5010_0012);
+    let mut worst = [0.0f64; 6];
+    for _ in 0..STATES {
+        let (q, v, a) = state(&mut rng);
+        let errs = [
+            rel(&model.mass_matrix(&q), &o.mass_matrix(&q)),
+            rel(&model.coriolis_vector(&q, &v), &o.coriolis(&q, &v)),
+            rel(&model.gravity(&q), &o.gravity(&q)),
+            rel(
+                &model.inverse_dynamics(&q, &v, &a),
+                &(o.inverse_dynamics(&q, &v, &a) + o.friction(&v)),
+            ),
+            (model.kinetic_energy(&q, &v) - o.kinetic_energy(&q, &v)).abs()
+                / o.kinetic_energy(&q, &v).abs().max(1.0),
+            (model.potential_energy(&q) - o.potential_energy(&q)).abs()
+                / o.potential_energy(&q).abs().max(1.0),
+        ];
+        for (w, e) in worst.iter_mut().zip(errs) {
+            *w = w.max(e);
+        }
+    }
+    let names = ["M", "C v", "G", "tau", "T", "V"];
+    for (n, w) in names.iter().zip(worst) {
+        assert!(w < 1e-10, "{n}: worst relative error {w:e}");
+    }
+    eprintln!(
+        "solo12 vs oracle, worst relative errors over {STATES} states: {names:?} = {worst:?}"
+    );
+}
+
+#[test]
+fn coriolis_matrix_and_mass_matrix_rate() {
+    let model = Solo12::default();
+    let o = oracle();
+    let mut rng = Rng::new(0x5010_0013);
+    let (mut w_cv, mut w_skew, mut w_sum, mut w_fd) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..STATES {
+        let (q, v, _) = state(&mut rng);
+        let c = model.coriolis_matrix(&q, &v);
+        let md = model.mass_matrix_dot(&q, &v);
+        w_cv = w_cv.max(rel(&(c * v), &o.coriolis(&q, &v)));
+        let s = md - 2.0 * c;
+        let scale = md.amax().max(c.amax()).max(1.0);
+        w_skew = w_skew.max((s + s.transpose()).amax() / scale);
+        w_sum = w_sum.max(rel(&(c + c.transpose()), &md));
+        // Ṁ along q ⊕ v t: central differences of the oracle's M (its error is O(h²)).
+        let h = 1e-5;
+        let plus = o.mass_matrix(&floating::integrate(&q, &v, h));
+        let minus = o.mass_matrix(&floating::integrate(&q, &v, -h));
+        let fd = (plus - minus) / (2.0 * h);
+        w_fd = w_fd.max((fd - md).amax() / md.amax().max(1.0));
+    }
+    eprintln!("solo12: C·v {w_cv:.1e}, Ṁ − 2C skew {w_skew:.1e}, C + Cᵀ vs Ṁ {w_sum:.1e}, Ṁ vs finite differences {w_fd:.1e}");
+    assert!(w_cv < 1e-10, "C·v vs the oracle's C v: {w_cv:e}");
+    assert!(w_skew < 1e-10, "Ṁ − 2C not skew: {w_skew:e}");
+    assert!(w_sum < 1e-10, "C + Cᵀ vs Ṁ: {w_sum:e}");
+    assert!(w_fd < 1e-7, "Ṁ vs finite differences: {w_fd:e}");
+}
+
+#[test]
+fn joint_space_terms_agree_with_the_separate_functions() {
+    let model = Solo12::default();
+    let mut rng = Rng::new(0x5010_0014);
+    for _ in 0..10 {
+        let (q, v, _) = state(&mut rng);
+        let (mut m, mut c, mut g) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+        model.joint_space_terms_into(&q, &v, &mut m, &mut c, &mut g);
+        assert!(rel(&m, &model.mass_matrix(&q)) < 1e-12);
+        assert!(rel(&c, &model.coriolis_matrix(&q, &v)) < 1e-12);
+        assert!(rel(&g, &model.gravity(&q)) < 1e-12);
+    }
+}
