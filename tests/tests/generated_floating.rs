@@ -2,11 +2,14 @@
 //! independent free-flyer oracle (`iqv_tests::oracle_floating`) at random states: `M`, `C v`,
 //! `G`, `τ`, `T`, `V` at relative 1e-10; the generated `C` through `C·v = C v`, `Ṁ − 2C`
 //! skew and `Ṁ = C + Cᵀ`, and `Ṁ` against central differences of the oracle's `M` along
-//! `q ⊕ v t`. The model's sizes and names: `Dynamics<18, f64, 19>`, `FloatingBase<18, 19>`.
+//! `q ⊕ v t`; every link and named frame's world pose and world-aligned Jacobian (`n_v` columns), and the
+//! Jacobian against the rate of the pose along `q ⊕ v t`. The model's sizes and names: `Dynamics<18, f64, 19>`, `FloatingBase<18, 19>`.
 
 use iqv_models::solo12::Solo12;
 use iqv_runtime::floating;
-use iqv_runtime::{CoriolisMatrix, Dynamics, FloatingBase, MassMatrixDot, Mechanism};
+use iqv_runtime::{
+    CoriolisMatrix, Dynamics, FloatingBase, FrameKinematics, MassMatrixDot, Mechanism,
+};
 use iqv_tests::oracle_floating::FloatingOracle;
 use iqv_tests::rng::Rng;
 use nalgebra::{SMatrix, SVector};
@@ -132,4 +135,62 @@ fn joint_space_terms_agree_with_the_separate_functions() {
         assert!(rel(&c, &model.coriolis_matrix(&q, &v)) < 1e-12);
         assert!(rel(&g, &model.gravity(&q)) < 1e-12);
     }
+}
+
+#[test]
+fn frames_match_the_oracle() {
+    let model = Solo12::default();
+    let o = oracle();
+    let frames = <Solo12 as FrameKinematics<NV, f64, NQ>>::FRAMES;
+    // The twelve link frames, then the four feet (named frames: the merged URDF foot links).
+    assert_eq!(frames.len(), 16, "{frames:?}");
+    assert_eq!(frames[12], "FL_FOOT");
+    let mut rng = Rng::new(0x5010_0015);
+    let (mut w_pose, mut w_jac, mut w_rate) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..STATES {
+        let (q, v, _) = state(&mut rng);
+        // The oracle lists the root body first; the named frames after the link frames.
+        let poses: Vec<_> = (o.body_poses(&q).into_iter().skip(1))
+            .chain(o.named_frame_poses(&q))
+            .collect();
+        let jacs: Vec<_> = (o.body_jacobians(&q).into_iter().skip(1))
+            .chain(o.named_frame_jacobians(&q))
+            .collect();
+        for k in 0..frames.len() {
+            let (mut r, mut p) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
+            model.frame_pose_into(k, &q, &mut r, &mut p).unwrap();
+            let mut j = SMatrix::<f64, 6, NV>::zeros();
+            model.frame_jacobian_into(k, &q, &mut j).unwrap();
+            let (ro, po) = poses[k];
+            w_pose = w_pose.max((r - ro).amax()).max(rel(&p, &po));
+            w_jac = w_jac.max(rel(&j, &jacs[k]));
+            // J v is the rate of the pose: the origin's velocity and ω from Ṙ Rᵀ.
+            let h = 1e-6;
+            let (mut rp, mut pp) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
+            let (mut rm, mut pm) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
+            model
+                .frame_pose_into(k, &floating::integrate(&q, &v, h), &mut rp, &mut pp)
+                .unwrap();
+            model
+                .frame_pose_into(k, &floating::integrate(&q, &v, -h), &mut rm, &mut pm)
+                .unwrap();
+            let pd = (pp - pm) / (2.0 * h);
+            let w = ((rp - rm) / (2.0 * h)) * r.transpose();
+            let jv = j * v;
+            let fd = SVector::<f64, 6>::new(pd.x, pd.y, pd.z, w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+            w_rate = w_rate.max(rel(&jv, &fd));
+        }
+    }
+    eprintln!(
+        "solo12 frames: pose {w_pose:.1e}, Jacobian {w_jac:.1e}, J v vs pose rate {w_rate:.1e}"
+    );
+    assert!(
+        w_pose < 1e-10 && w_jac < 1e-10,
+        "pose {w_pose:e}, Jacobian {w_jac:e}"
+    );
+    assert!(w_rate < 1e-7, "J v vs the rate of the pose: {w_rate:e}");
+    let mut j = SMatrix::<f64, 6, NV>::zeros();
+    assert!(model
+        .frame_jacobian_into(16, &SVector::zeros(), &mut j)
+        .is_err());
 }

@@ -2,6 +2,7 @@
 
 use super::algebra::{self, M3, V3};
 use super::bodies::{pose, Body};
+use super::root::{Root, BASE_NV};
 use super::Frame;
 use crate::expr::{Graph, Id};
 use crate::model::Model;
@@ -91,4 +92,54 @@ pub(super) fn frames(
         });
     }
     out
+}
+
+/// The frames of a floating base in the world (plan 1.4): `frames` relative to the root (as
+/// [`frames`] gives them) composed with the base pose `(R_b, p_b)`, and their Jacobians over
+/// `v = [v_b | ω_b | q̇]`, rows world-aligned (Pinocchio's `LOCAL_WORLD_ALIGNED`): base
+/// columns linear `[R_b, −R_b [p_rel]×]`, angular `[0, R_b]`, joint columns `R_b J_rel`.
+pub(super) fn in_world(g: &mut Graph, frames: Vec<Frame>, root: &Root) -> Vec<Frame> {
+    let rb = root.rot;
+    frames
+        .into_iter()
+        .map(|f| {
+            let rotation = algebra::mul_m(g, &rb, &f.rotation);
+            let moved = algebra::mul_v(g, &rb, f.position);
+            let position = algebra::add(g, root.pos, moved);
+            let n = f.jacobian[0].len();
+            let z = g.zero();
+            let mut jac = vec![vec![z; BASE_NV + n]; 6];
+            let p = f.position;
+            for k in 0..3 {
+                // Column k of R_b and of −R_b [p]× = R_b (e_k × p).
+                for r in 0..3 {
+                    jac[r][k] = rb[r][k];
+                    jac[3 + r][3 + k] = rb[r][k];
+                }
+                let mut ek = [z; 3];
+                ek[k] = g.one();
+                let ekp = algebra::cross(g, ek, p);
+                let col = algebra::mul_v(g, &rb, ekp);
+                for r in 0..3 {
+                    jac[r][3 + k] = col[r];
+                }
+            }
+            for c in 0..n {
+                let lin = [0, 1, 2].map(|r| f.jacobian[r][c]);
+                let ang = [3, 4, 5].map(|r| f.jacobian[r][c]);
+                let lin = algebra::mul_v(g, &rb, lin);
+                let ang = algebra::mul_v(g, &rb, ang);
+                for r in 0..3 {
+                    jac[r][BASE_NV + c] = lin[r];
+                    jac[3 + r][BASE_NV + c] = ang[r];
+                }
+            }
+            Frame {
+                name: f.name,
+                rotation,
+                position,
+                jacobian: jac,
+            }
+        })
+        .collect()
 }

@@ -173,12 +173,12 @@ pub struct TaskQuantities {
 
 /// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
 /// the root body in every recursion, the six base rows and columns first, `C` by the
-/// recursion only; no frames, tasks or forward dynamics yet.
+/// recursion only, the frames in the world; no tasks or forward dynamics yet.
 fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
     let n = model.joints.len();
     let mut rt = root::root(model, g, &inp.params)
         .expect("internal compiler error: a floating model without its root");
-    let (bs, _) = bodies(model, g, inp);
+    let (bs, afters) = bodies(model, g, inp);
     let order = &model.order;
     let (bs, _) = grouping::group_root(g, bs, order, !opts.standard_parameters, Some(&mut rt));
     let gravity = expr3(g, &model.gravity, &inp.params);
@@ -219,6 +219,8 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         };
         christoffel::christoffel_floating(g, &mass_matrix, &tree, &rt, &mut dm)
     };
+    let relative = frames::frames(model, g, &bs, &afters, order, &inp.params);
+    let frames = frames::in_world(g, relative, &rt);
     Quantities {
         dof: n + root::BASE_NV,
         mass_matrix,
@@ -230,7 +232,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         inverse_dynamics,
         kinetic_energy,
         potential_energy,
-        frames: Vec::new(),
+        frames,
         tasks: Vec::new(),
         constraints: None,
         forward_dynamics: None,

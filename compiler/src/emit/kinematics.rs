@@ -96,6 +96,14 @@ pub fn frames(
     let n = qs.dof;
     let (s, sarg) = (scalar.ty(), scalar.trait_arg());
     let nlit = lit(n);
+    // A floating base: `q` has `n_v + 1` entries, poses and Jacobian rows are in the world.
+    let floating = model.floating.is_some();
+    let nqlit = lit(n + usize::from(floating));
+    let tr = if floating {
+        quote!(#nlit, #s, #nqlit)
+    } else {
+        quote!(#nlit #sarg)
+    };
     let names: Vec<&str> = qs.frames.iter().map(|f| f.name.as_str()).collect();
     let mut pose_arms = Vec::new();
     let mut jac_arms = Vec::new();
@@ -113,14 +121,14 @@ pub fn frames(
         jac_arms.push(quote!(#klit => { #stmts #(#writes)* Ok(()) }));
     }
     quote! {
-        impl FrameKinematics<#nlit #sarg> for #ty {
+        impl FrameKinematics<#tr> for #ty {
             const FRAMES: &'static [&'static str] = &[#(#names),*];
 
             /// Rotation (columns = frame axes in base coordinates) and origin of a link frame.
             fn frame_pose_into(
                 &self,
                 frame: usize,
-                q: &SVector<#s, #nlit>,
+                q: &SVector<#s, #nqlit>,
                 rotation: &mut SMatrix<#s, 3, 3>,
                 position: &mut SVector<#s, 3>,
             ) -> Result<(), UnknownFrame> {
@@ -135,7 +143,7 @@ pub fn frames(
             fn frame_jacobian_into(
                 &self,
                 frame: usize,
-                q: &SVector<#s, #nlit>,
+                q: &SVector<#s, #nqlit>,
                 out: &mut SMatrix<#s, 6, #nlit>,
             ) -> Result<(), UnknownFrame> {
                 match frame {

@@ -200,8 +200,8 @@ frames:
         assert!(lowered(&bad).unwrap_err().contains("floating"));
     }
 
-    /// Generation builds the dynamics of a floating base; what is not built for it yet (tasks,
-    /// frames, the regressor) is E0104 when asked for, not a wrong fixed-base module or a panic.
+    /// Generation builds the dynamics and frames of a floating base; what is not built for it yet
+    /// (tasks, the regressor, forward dynamics) is E0104 when asked for, not a wrong fixed-base module or a panic.
     #[test]
     fn generation_of_what_is_built() {
         let no_frames = QUAD.split("frames:").next().unwrap();
@@ -225,7 +225,7 @@ frames:
             "{code}"
         );
         assert!(code.contains("impl FloatingBase<9, 10> for Hopper"));
-        assert!(!code.contains("FrameKinematics"));
+        assert!(code.contains("impl FrameKinematics<9, f64, 10> for Hopper"));
         let task = format!("{no_frames}tasks:\n  hand: {{ link: arm, coordinates: [x] }}\n");
         let text = crate::generate_str("m.yaml", &task, &Default::default())
             .unwrap_err()
@@ -235,7 +235,7 @@ frames:
                 && text.contains("a task map is not generated for floating bases yet"),
             "{text}"
         );
-        for only in ["frames", "regressor", "forward_dynamics"] {
+        for only in ["tasks", "regressor", "forward_dynamics"] {
             let opts = crate::GenerateOptions {
                 only: Some(vec![only.to_string()]),
                 ..Default::default()

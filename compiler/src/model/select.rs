@@ -339,7 +339,7 @@ fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
     )
     .at("base")
     .label("`base: floating`")
-    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix` and `Factorizations` (`FloatingBase` too); frames, tasks, the generated forward dynamics, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
+    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics` and `FloatingBase`; tasks, the generated forward dynamics, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
 }
 
 /// E0104 for a floating model whose file asks for what is not built for it (mimic joints,
@@ -357,11 +357,10 @@ fn floating_unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
     model.floating.as_ref()?;
     let name = name.trim();
     let what = match name {
-        "frames" => "`frames`".to_string(),
         "tasks" => "`tasks`".to_string(),
         "forward_dynamics" => "`forward_dynamics`".to_string(),
         "regressor" => "the regressor".to_string(),
-        _ if name.starts_with(FRAME_PREFIX) || name.starts_with(TASK_PREFIX) => {
+        _ if name.starts_with(TASK_PREFIX) => {
             format!("`{name}`")
         }
         _ => return None,
@@ -434,7 +433,6 @@ pub fn resolve(
             return Err(vec![floating_not_yet(model, "the regressor")]);
         }
         sel.forward_dynamics = false;
-        sel.frames.iter_mut().for_each(|f| *f = false);
     }
     Ok(sel)
 }
