@@ -563,8 +563,9 @@ pub fn emit(
              quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, \
              `G`, `C v` are the wrench on the base in the base frame (force, then moment about \
              the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these \
-             quasi-velocities, so `Ṁ − 2C` is skew. Frames, tasks and the generated forward \
-             dynamics are not generated for floating bases yet.",
+             quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian \
+             rows in world axes over `v`. Tasks and the generated forward dynamics are not \
+             generated for floating bases yet.",
             root.name,
             n - 6,
             dedup(&placements).join(", "),
