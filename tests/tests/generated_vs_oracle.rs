@@ -164,11 +164,13 @@ iqv_tests::bundled_models!(models);
 #[test]
 fn every_bundled_model_is_covered() {
     let files = iqv_compiler::regenerate::model_files(&workspace_root()).unwrap();
-    let (mut serial, mut mechanisms) = (Vec::new(), Vec::new());
+    let (mut serial, mut mechanisms, mut floating) = (Vec::new(), Vec::new(), Vec::new());
     for p in &files {
         let name = p.file_stem().unwrap().to_string_lossy().into_owned();
         let (model, _) = iqv_compiler::load_model(p).unwrap();
-        if model.mechanism.is_some() {
+        if model.floating.is_some() {
+            floating.push(name);
+        } else if model.mechanism.is_some() {
             mechanisms.push(name);
         } else {
             serial.push(name);
@@ -191,5 +193,11 @@ fn every_bundled_model_is_covered() {
             "toggle"
         ],
         "add new mechanisms to tests/tests/mechanisms*.rs (rssp: spatial_mechanism.rs)"
+    );
+    // Floating bases have their own oracle (`oracle_floating`), in generated_floating.rs.
+    assert_eq!(
+        floating,
+        ["solo12"],
+        "add new floating models to tests/tests/generated_floating.rs"
     );
 }
