@@ -9,16 +9,37 @@
 //! the torque `τ` is `Sym::Input(i)`. The `n` pivots `D_k` are returned for the emitter to test
 //! (`> 0`) before anything is written.
 //!
-//! Two forms of the bias are candidates: one Newton–Euler pass with gravity and `q̈ = 0`, or the
-//! sum of the `C q̇` and composite-moment `G` nodes already built; the emitter's exact count of
-//! the whole body (after the prepare rewrite, on a scratch copy of the graph) picks one, as the
-//! Coriolis-matrix choice does. The articulated-body algorithm is not built (see
-//! ARCHITECTURE.md "Generated forward dynamics").
+//! Three candidates: `LᵀDL` with the bias by one Newton–Euler pass with gravity and `q̈ = 0`, or
+//! as the sum of the `C q̇` and composite-moment `G` nodes already built, and the articulated-body
+//! algorithm ([`super::aba`], which needs no `M`). Each is built on a scratch copy of the graph
+//! and counted exactly by the emitter (after the prepare rewrite), as the Coriolis-matrix choice
+//! is; the cheapest is built on the real graph.
 
+use super::aba::aba;
 use super::algebra::V3;
 use super::bodies::{Body, Inputs};
 use super::newton_euler;
+use crate::emit::OpStats;
 use crate::expr::{Graph, Id, Sym};
+
+/// The two algorithms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Algorithm {
+    /// `M = LᵀDL` from the tips and two sparse triangular solves.
+    Ltdl,
+    /// The articulated-body algorithm.
+    Aba,
+}
+
+impl Algorithm {
+    /// The short name (`iqv stats` rows: `forward_dynamics/ltdl`, `forward_dynamics/aba`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Ltdl => "ltdl",
+            Algorithm::Aba => "aba",
+        }
+    }
+}
 
 /// The generated forward dynamics and how it was built.
 #[derive(Clone, Debug)]
@@ -27,14 +48,24 @@ pub struct ForwardQuantities {
     pub qdd: Vec<Id>,
     /// `(joint, D_joint)` in elimination order (tips first): each must be positive.
     pub pivots: Vec<(usize, Id)>,
-    /// The chosen bias form and the count of every candidate, `(name, add+mul+div)`.
+    /// The chosen candidate, its algorithm and the count of every candidate built,
+    /// `(name, add+mul+div)`.
     pub chosen: &'static str,
+    pub algorithm: Algorithm,
     pub costs: Vec<(&'static str, usize)>,
+    /// The cheapest candidate of the algorithm not chosen and its counts, if it was built.
+    pub other: Option<(Algorithm, OpStats)>,
 }
 
-/// The bias forms, by name.
+/// The candidates, by name.
 const NE: &str = "ltdl, b by Newton-Euler";
 const CG: &str = "ltdl, b = C q̇ + G + F";
+const ABA: &str = "aba";
+const CANDIDATES: [(&str, Algorithm); 3] = [
+    (NE, Algorithm::Ltdl),
+    (CG, Algorithm::Ltdl),
+    (ABA, Algorithm::Aba),
+];
 
 /// Everything the candidates are built from.
 pub(super) struct Terms<'a> {
@@ -48,30 +79,73 @@ pub(super) struct Terms<'a> {
     pub friction: &'a [Id],
 }
 
-/// Builds both candidates on scratch copies, keeps the cheaper (the first on a tie) and builds
-/// it on `g`.
-pub(super) fn forward_dynamics(g: &mut Graph, t: &Terms<'_>) -> ForwardQuantities {
+/// Builds the candidates (those of `only`, if given) on scratch copies, keeps the cheapest (the
+/// first on a tie) and builds it on `g`.
+pub(super) fn forward_dynamics(
+    g: &mut Graph,
+    t: &Terms<'_>,
+    only: Option<Algorithm>,
+) -> ForwardQuantities {
     let mut costs = Vec::new();
-    for form in [NE, CG] {
+    for (form, alg) in CANDIDATES {
+        if only.is_some_and(|a| a != alg) {
+            continue;
+        }
         let mut scratch = g.clone();
-        let (qdd, pivots) = build(&mut scratch, t, form);
-        let mut roots = qdd;
-        roots.extend(pivots.iter().map(|p| p.1));
-        let (roots, _) = crate::prepare::rewrite(&mut scratch, &roots);
+        let roots = prepared_roots(&mut scratch, t, form);
         costs.push((form, crate::emit::arithmetic(&scratch, &roots)));
     }
+    let algorithm_of = |form: &str| {
+        CANDIDATES
+            .iter()
+            .find(|c| c.0 == form)
+            .map_or(Algorithm::Ltdl, |c| c.1)
+    };
     let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
+    let algorithm = algorithm_of(chosen);
+    // The full counts of the other algorithm's cheapest candidate, for `iqv stats`.
+    let other = costs
+        .iter()
+        .filter(|c| algorithm_of(c.0) != algorithm)
+        .min_by_key(|c| c.1)
+        .map(|c| {
+            let mut scratch = g.clone();
+            let roots = prepared_roots(&mut scratch, t, c.0);
+            (
+                algorithm_of(c.0),
+                crate::emit::stats::of_body(&scratch, &roots),
+            )
+        });
     let (qdd, pivots) = build(g, t, chosen);
     ForwardQuantities {
         qdd,
         pivots,
         chosen,
+        algorithm,
         costs,
+        other,
     }
+}
+
+/// The candidate `form` built on `g` and rewritten as `prepare` will: `q̈`, then the pivots.
+fn prepared_roots(g: &mut Graph, t: &Terms<'_>, form: &str) -> Vec<Id> {
+    let (qdd, pivots) = build(g, t, form);
+    let mut roots = qdd;
+    roots.extend(pivots.iter().map(|p| p.1));
+    crate::prepare::rewrite(g, &roots).0
 }
 
 fn build(g: &mut Graph, t: &Terms<'_>, form: &str) -> (Vec<Id>, Vec<(usize, Id)>) {
     let n = t.bs.len();
+    if form == ABA {
+        let forcing: Vec<Id> = (0..n)
+            .map(|i| {
+                let tau = g.sym(Sym::Input(i as u32));
+                g.sum_terms_whole(0.0, [(tau, 1.0), (t.friction[i], -1.0)])
+            })
+            .collect();
+        return aba(g, t.bs, t.order, &t.inp.qd, &forcing, t.gravity);
+    }
     let rigid = if form == NE {
         let zeros = vec![g.zero(); n];
         newton_euler::newton_euler(g, t.bs, t.order, &t.inp.qd, &zeros, Some(t.gravity))

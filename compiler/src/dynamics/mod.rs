@@ -12,7 +12,8 @@
 //! - `christoffel`: `Ṁ` and the skew form `C = ½(Ṁ + S)` from memoised partial derivatives
 //!   `∂M/∂q_k` (`partials`) or one forward-mode rate pass (`rates`), or `C` by the recursion
 //!   over the tree (`coriolis`) and `Ṁ = C + Cᵀ`, whichever costs less;
-//! - `forward`: forward dynamics `q̈ = M⁻¹(τ − b)` by `M = LᵀDL` from the tips;
+//! - `forward`: forward dynamics `q̈ = M⁻¹(τ − b)` by `M = LᵀDL` from the tips or by the
+//!   articulated-body algorithm (`aba`), whichever costs less;
 //! - `energy`: kinetic energy from classical origin velocities, potential energy;
 //! - `frames`, `tasks`: link-frame poses, geometric Jacobians and task maps;
 //! - `mechanism`, `pose_body`, `constraints`: closed chains from first principles.
@@ -21,6 +22,7 @@
 //! motion), where the motion subspace is the constant axis `u`: for DH joints `u = z`, so `S`
 //! selects one component and the projections cost nothing.
 
+mod aba;
 mod algebra;
 mod bodies;
 mod christoffel;
@@ -66,6 +68,8 @@ pub struct Options {
     pub skip_christoffel: bool,
     /// Build the forward dynamics ([`Quantities::forward_dynamics`]).
     pub forward_dynamics: bool,
+    /// Build only this forward-dynamics algorithm instead of the cheaper (for tests).
+    pub forward_algorithm: Option<forward::Algorithm>,
 }
 
 /// The symbolic quantities of one mechanism, all nodes of one graph.
@@ -289,7 +293,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
             gravity_torque: &gravity_torque,
             friction: &friction,
         };
-        forward::forward_dynamics(g, &terms)
+        forward::forward_dynamics(g, &terms, opts.forward_algorithm)
     });
 
     Quantities {

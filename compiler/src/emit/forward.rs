@@ -1,9 +1,9 @@
-//! The `ForwardDynamics` impl: the generated `LᵀDL` body of `dynamics::forward`, or an empty
-//! impl (the runtime's numeric default) where it is not built.
+//! The `ForwardDynamics` impl: the generated `LᵀDL` or articulated-body body of
+//! `dynamics::forward`, or an empty impl (the runtime's numeric default) where it is not built.
 
 use super::stats::OpStats;
 use super::{bind, body, checks, doc_attr, lower_discard};
-use crate::dynamics::forward::ForwardQuantities;
+use crate::dynamics::forward::{Algorithm, ForwardQuantities};
 use crate::dynamics::Quantities;
 use crate::expr::{Graph, Id};
 use crate::model::Model;
@@ -56,8 +56,12 @@ pub(super) fn emit(
         // `ForwardDynamics` extends `Dynamics<N>`, so it exists in `f64` only.
         super::Scalar::F64,
     );
-    // The row names the candidate (the articulated-body algorithm would be `/aba`).
-    stats.push(("forward_dynamics/ltdl".to_string(), b.stats));
+    // The row names the algorithm.
+    stats.push((format!("forward_dynamics/{}", fd.algorithm.name()), b.stats));
+    // The algorithm not chosen, measured on a scratch graph and not emitted.
+    if let Some((alg, s)) = fd.other {
+        stats.push((format!("  ({} unused)", alg.name()), s));
+    }
     let checks = tested
         .iter()
         .zip(&b.outputs[n_out..])
@@ -128,12 +132,19 @@ fn doc(fd: &ForwardQuantities) -> String {
         .iter()
         .map(|(name, c)| format!("{name}: {c}"))
         .collect();
+    let how = match fd.algorithm {
+        Algorithm::Ltdl => format!(
+            "by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no \
+             fill-in) and two sparse triangular solves, bias form `{}`",
+            fd.chosen
+        ),
+        Algorithm::Aba => "by the articulated-body algorithm (Featherstone's ABA, one reciprocal \
+             per articulated inertia `D` about a joint axis)"
+            .to_string(),
+    };
     format!(
-        "Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's \
-         LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every \
-         pivot tested before anything is written. Bias form `{}`, the cheaper by operation count \
-         ({}).",
-        fd.chosen,
+        "Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` {how}, every pivot tested before anything \
+         is written. The cheapest candidate by operation count (add+mul+div: {}).",
         costs.join(", ")
     )
 }

@@ -69,3 +69,11 @@ impl fmt::Display for OpStats {
 
 /// Header matching [`OpStats`]'s `Display`.
 pub const HEADER: &str = "    add     mul   div    fma   neg  sin/cos  sqrt other";
+
+/// The counts of the body emitted for `roots` (every pass, `f64`), for a candidate that is
+/// measured but not emitted (the forward-dynamics algorithm not chosen).
+pub fn of_body(g: &crate::expr::Graph, roots: &[crate::expr::Id]) -> OpStats {
+    let name = |_: usize| proc_macro2::TokenStream::new();
+    let input = |_: u32| (proc_macro2::TokenStream::new(), "tau");
+    super::body::emit(g, roots, &name, &input, super::Scalar::F64).stats
+}
