@@ -1836,7 +1836,7 @@ impl Dynamics<6> for Ur5 {
     }
 }
 impl ForwardDynamics<6> for Ur5 {
-    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, every pivot tested before anything is written. Bias form `ltdl, b by Newton-Euler`, the cheaper by operation count (ltdl, b by Newton-Euler: 971, ltdl, b = C q̇ + G + F: 1005).
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 971, ltdl, b = C q̇ + G + F: 1005, aba: 1301).
     fn forward_dynamics_into(
         &self,
         q: &SVector<f64, 6>,

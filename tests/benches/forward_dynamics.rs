@@ -60,6 +60,7 @@ fn benches(c: &mut Criterion) {
     bench_model::<6, iqv_models::puma560::Puma560>(c, "puma560");
     bench_model::<7, iqv_models::panda::Panda>(c, "panda");
     bench_model::<6, iqv_models::ur5::Ur5>(c, "ur5");
+    bench_model::<12, iqv_tests::imported::quadruped12::Quadruped12>(c, "quadruped12");
 }
 
 criterion_group!(forward, benches);
