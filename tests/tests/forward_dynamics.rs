@@ -1,5 +1,5 @@
 //! The generated forward dynamics (`ForwardDynamics`, `M = LᵀDL` from the tips) of every bundled
-//! serial/tree model against the independent oracle: `M q̈ + C q̇ + G + F = τ` with the oracle's
+//! serial/tree model (and a fixed-base quadruped) against the independent oracle: `M q̈ + C q̇ + G + F = τ` with the oracle's
 //! `M`, `C q̇`, `G` at 100 random states each; the numeric default agrees; a massless leaf is a
 //! located pivot error, not a NaN.
 
@@ -14,17 +14,21 @@ use iqv_tests::workspace_root;
 const STATES: usize = 100;
 const REL: f64 = 1e-10;
 
-fn oracle<const N: usize>(model: &str) -> Oracle<N> {
-    let path = workspace_root()
-        .join("models")
-        .join(format!("{model}.yaml"));
-    let (m, _) = iqv_compiler::load_model(&path).unwrap_or_else(|e| panic!("{e}"));
+fn oracle<const N: usize>(path: &std::path::Path) -> Oracle<N> {
+    let (m, _) = iqv_compiler::load_model(path).unwrap_or_else(|e| panic!("{e}"));
     Oracle::new(&m.numeric(None)).unwrap()
 }
 
 fn check<const N: usize, M: ForwardDynamics<N> + Default>(model: &str) {
+    let path = workspace_root()
+        .join("models")
+        .join(format!("{model}.yaml"));
+    check_at::<N, M>(model, &path);
+}
+
+fn check_at<const N: usize, M: ForwardDynamics<N> + Default>(model: &str, path: &std::path::Path) {
     let gen = M::default();
-    let ora = oracle::<N>(model);
+    let ora = oracle::<N>(path);
     let mut rng = Rng::new(0xfd ^ model.len() as u64);
     for _ in 0..STATES {
         let (q, qd, _) = rng.state::<N>();
@@ -61,6 +65,13 @@ macro_rules! models {
 }
 
 iqv_tests::bundled_models!(models);
+
+/// A branched tree: four 3-joint legs on a fixed base (`tests/models/quadruped12.yaml`).
+#[test]
+fn quadruped12() {
+    let path = workspace_root().join("tests/models/quadruped12.yaml");
+    check_at::<12, iqv_tests::imported::quadruped12::Quadruped12>("quadruped12", &path);
+}
 
 #[test]
 fn a_massless_leaf_is_a_located_pivot_error() {
