@@ -112,6 +112,11 @@ pub fn for_each_root(qs: &mut Quantities, f: &mut dyn FnMut(&mut Id)) {
     if let Some(fd) = forward_dynamics {
         fd.qdd.iter_mut().for_each(&mut *f);
         fd.pivots.iter_mut().for_each(|p| f(&mut p.1));
+        fd.inverse_mass_matrix
+            .iter_mut()
+            .flatten()
+            .for_each(&mut *f);
+        fd.inverse_pivots.iter_mut().for_each(|p| f(&mut p.1));
     }
 }
 

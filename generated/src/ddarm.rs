@@ -192,25 +192,25 @@ fn prepare(p: &DdarmParams) -> [f64; 33] {
     let t32 = mul_add(-p.m2, t8, -p.jyy2 - t27);
     let t33 = mul_add(p.m2, t7, p.jxx2 + t32);
     let t34 = mul_add(p.m1, t1, p.jyy1 - t32 - t24);
-    let t35 = 2.0 * p.l2;
-    let t36 = t30 + t20;
-    let t37 = t26 * p.cy3;
-    let t38 = 2.0 * t37;
-    let t39 = t26 * p.cx3;
-    let t40 = 2.0 * t39;
-    let t41 = 9.81 * t3;
-    let t42 = 9.81 * t29;
-    let t43 = 0.5 * t34;
-    let t44 = 0.5 * t33;
-    let t45 = 0.5 * t30;
-    let t46 = 0.5 * t25;
-    let t47 = 0.5 * t20;
-    let t48 = mul_add(p.l1, t28, p.m1 * t0);
-    let t49 = 9.81 * t48;
-    let t50 = 2.0 * t21;
-    let t51 = -p.l2;
-    let t52 = -p.l3;
-    let t53 = 1.0 / t20;
+    let t35 = 1.0 / t20;
+    let t36 = 2.0 * p.l2;
+    let t37 = t30 + t20;
+    let t38 = t26 * p.cy3;
+    let t39 = 2.0 * t38;
+    let t40 = t26 * p.cx3;
+    let t41 = 2.0 * t40;
+    let t42 = 9.81 * t3;
+    let t43 = 9.81 * t29;
+    let t44 = 0.5 * t34;
+    let t45 = 0.5 * t33;
+    let t46 = 0.5 * t30;
+    let t47 = 0.5 * t25;
+    let t48 = 0.5 * t20;
+    let t49 = mul_add(p.l1, t28, p.m1 * t0);
+    let t50 = 9.81 * t49;
+    let t51 = 2.0 * t21;
+    let t52 = -p.l2;
+    let t53 = -p.l3;
     [
         t12,
         t13,
@@ -218,33 +218,33 @@ fn prepare(p: &DdarmParams) -> [f64; 33] {
         t21,
         t22,
         t23,
-        t35,
+        t36,
         t29,
         t3,
         t33,
-        t36,
+        t37,
         t10,
         t31,
         t11,
         t34,
         t20,
         t30,
-        t38,
-        t40,
-        t37,
         t39,
         t41,
+        t38,
+        t40,
         t42,
         t43,
         t44,
         t45,
         t46,
         t47,
-        t49,
+        t48,
         t50,
         t51,
         t52,
         t53,
+        t35,
     ]
 }
 impl Mechanism<3> for Ddarm {
@@ -821,6 +821,96 @@ impl ForwardDynamics<3> for Ddarm {
         out[0] = t83;
         out[1] = t85;
         out[2] = t87;
+        Ok(())
+    }
+}
+impl Ddarm {
+    /// `M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 3>,
+        out: &mut SMatrix<f64, 3, 3>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
+        let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
+        let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
+        let t6 = t2 * prepared[3];
+        let t7 = mul_add(t3, prepared[2], -t6);
+        let t8 = t3 * prepared[3];
+        let t9 = mul_add(-t2, prepared[5], t3 * prepared[4]);
+        let t10 = mul_add(t2, prepared[2], t8);
+        let t11 = mul_add(t3, prepared[5], t2 * prepared[4]);
+        let t12 = t6 * t3;
+        let t13 = t4 * prepared[6];
+        let t14 = mul_add(t2, t10, t12 + t13);
+        let t15 = mul_add(t3, t7, prepared[9] - t12);
+        let t16 = mul_add(-p.l2, t5, mul_add(t8, t3, mul_add(t2, t7, prepared[11])));
+        let t17 = prepared[12] + t9;
+        let t18 = prepared[13] + t11;
+        let t19 = mul_add(t0, t15, t1 * t16);
+        let t20 = mul_add(t1, t14, t0 * t16);
+        let t21 = mul_add(p.l2, t4, prepared[15]);
+        let t22 = mul_add(t1, t11, t0 * t9);
+        let t23 = t21 * prepared[32];
+        let t24 = mul_add(-t21, t23, t13 + prepared[10]);
+        let t25 = mul_add(-t22, t23, mul_add(t1, t18, t0 * t17));
+        let t26 = t22 * prepared[32];
+        let t27 = 1.0 / t24;
+        let t28 = t25 * t25;
+        let t29 = mul_add(
+            -t27,
+            t28,
+            mul_add(-t26, t22, mul_add(t1, t20, mul_add(t0, t19, prepared[14]))),
+        );
+        let t30 = 1.0 / t29;
+        let t31 = 1.0 / (t24 * t29);
+        let t32 = t25 * t31;
+        let t33 = -t32;
+        let t34 = t26 * t30;
+        let t35 = mul_add(t23, t32, -t34);
+        let t36 = t28 / (t24 * t24 * t29);
+        let t37 = t27 + t36;
+        let t38 = mul_add(-t33, t26, -t37 * t23);
+        let t39 = t27 * t23;
+        let t40 = mul_add(t25, t39, -t26);
+        let t41 = mul_add(t33, t40, -t39);
+        let t42 = mul_add(-t40, t34, mul_add(-t41, t23, prepared[32]));
+        let v = prepared[15];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t24;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t29;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t30;
+        out[(1, 0)] = t33;
+        out[(0, 1)] = t33;
+        out[(1, 1)] = t37;
+        out[(2, 0)] = t35;
+        out[(0, 2)] = t35;
+        out[(2, 1)] = t38;
+        out[(1, 2)] = t38;
+        out[(2, 2)] = t42;
         Ok(())
     }
 }

@@ -41,12 +41,12 @@ impl Default for FourBarJointsParams {
 ///
 /// `four_bar_joints`: 3 degrees of freedom, `q = [crank, coupler, rocker]` (origin/axis).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 23 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 25 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FourBarJoints {
     params: FourBarJointsParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 23],
+    prepared: [f64; 25],
 }
 impl FourBarJoints {
     /// Number of generalized coordinates.
@@ -78,7 +78,7 @@ impl Default for FourBarJoints {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &FourBarJointsParams) -> [f64; 23] {
+fn prepare(p: &FourBarJointsParams) -> [f64; 25] {
     let t0 = p.b * p.b;
     let t1 = t0 * p.m3;
     let t2 = p.b * p.m3;
@@ -94,45 +94,50 @@ fn prepare(p: &FourBarJointsParams) -> [f64; 23] {
     let t12 = p.a * t11;
     let t13 = t4 + t12;
     let t14 = t12;
-    let t15 = t8 * p.b;
-    let t16 = 0.5 * t15;
-    let t17 = 4.905 * p.c * p.m4;
-    let t18 = 4.905 * t2;
-    let t19 = -0.5 * t15;
-    let t20 = 9.81 * t10;
-    let t21 = 0.5 * t14;
-    let t22 = 0.16666666666666666 * t6;
-    let t23 = 0.16666666666666666 * t1;
-    let t24 = -t15;
-    let t25 = -p.a;
-    let t26 = -p.c;
-    let t27 = p.b * p.c;
-    let t28 = 3.0 / (p.b * p.b * p.m3);
-    let t29 = 3.0 / (p.c * p.c * p.m4);
+    let t15 = 1.0 / (p.b * p.b * p.m3);
+    let t16 = 3.0 * t15;
+    let t17 = 3.0 / (p.c * p.c * p.m4);
+    let t18 = t8 * p.b;
+    let t19 = 0.5 * t18;
+    let t20 = 4.905 * p.c * p.m4;
+    let t21 = 4.905 * t2;
+    let t22 = -0.5 * t18;
+    let t23 = 9.81 * t10;
+    let t24 = 0.5 * t14;
+    let t25 = 0.16666666666666666 * t6;
+    let t26 = 0.16666666666666666 * t1;
+    let t27 = -t18;
+    let t28 = -p.a;
+    let t29 = -p.c;
+    let t30 = p.b * p.c;
+    let t31 = -3.0 * t15;
+    let t32 = 9.0 / (p.b * p.b * p.b * p.b * p.m3 * p.m3);
     [
-        t15,
+        t18,
         t3,
         t10,
         t13,
-        t16,
+        t19,
         t4,
-        t17,
-        t18,
-        t14,
-        t7,
         t20,
         t21,
-        t22,
+        t14,
+        t7,
         t23,
         t24,
-        t19,
         t25,
         t26,
         t27,
-        t0,
-        t5,
+        t22,
         t28,
         t29,
+        t30,
+        t0,
+        t5,
+        t16,
+        t17,
+        t31,
+        t32,
     ]
 }
 impl Mechanism<3> for FourBarJoints {
@@ -315,6 +320,58 @@ impl ForwardDynamics<3> for FourBarJoints {
         out[0] = t16;
         out[1] = t19;
         out[2] = t17;
+        Ok(())
+    }
+}
+impl FourBarJoints {
+    /// `M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 3>,
+        out: &mut SMatrix<f64, 3, 3>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let prepared = &self.prepared;
+        let t0 = cos(q[1]);
+        let t1 = mul_add(t0, prepared[4], prepared[5]);
+        let t2 = t1 * t1;
+        let t3 = mul_add(-prepared[21], t2, mul_add(t0, prepared[0], prepared[3]));
+        let t4 = 1.0 / t3;
+        let t5 = t1 * prepared[23] * t4;
+        let t6 = mul_add(prepared[24], t4 * t2, prepared[21]);
+        let v = prepared[5];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = prepared[9];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t3;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t4;
+        out[(1, 0)] = t5;
+        out[(0, 1)] = t5;
+        out[(1, 1)] = t6;
+        out[(2, 0)] = 0.0;
+        out[(0, 2)] = 0.0;
+        out[(2, 1)] = 0.0;
+        out[(1, 2)] = 0.0;
+        out[(2, 2)] = prepared[22];
         Ok(())
     }
 }

@@ -403,47 +403,47 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
     let t114 = mul_add(p.m1, t1, p.i1zz - t112);
     let t115 = -t73;
     let t116 = 2.0 * t64;
-    let t117 = 2.0 * p.a7;
-    let t118 = 2.0 * p.d5;
-    let t119 = 2.0 * p.a5;
-    let t120 = 2.0 * p.a4;
-    let t121 = 2.0 * p.d3;
-    let t122 = t110;
-    let t123 = -t91;
-    let t124 = -t81;
-    let t125 = -t63;
-    let t126 = 9.81 * t101;
-    let t127 = 9.81 * t100;
-    let t128 = 9.81 * t110;
-    let t129 = 9.81 * t2;
-    let t130 = 0.5 * t114;
-    let t131 = 0.5 * t113;
-    let t132 = 0.5 * t111;
-    let t133 = 0.5 * t108;
-    let t134 = 0.5 * t103;
-    let t135 = 0.5 * t95;
-    let t136 = 0.5 * t92;
-    let t137 = 0.5 * t86;
-    let t138 = 0.5 * t83;
-    let t139 = 0.5 * t77;
-    let t140 = 0.5 * t74;
-    let t141 = 0.5 * t68;
-    let t142 = 0.5 * t63;
-    let t143 = mul_add(p.d1, t109, p.m1 * t0);
-    let t144 = 9.81 * t143;
-    let t145 = 2.0 * t64;
-    let t146 = 2.0 * t75;
-    let t147 = 2.0 * t42;
-    let t148 = 2.0 * t93;
-    let t149 = 2.0 * t104;
-    let t150 = 2.0 * t10;
-    let t151 = 0.5 * p.a4;
-    let t152 = 0.5 * p.a5;
-    let t153 = 2.0 * t56;
-    let t154 = 2.0 * t55;
-    let t155 = 0.5 * p.a7;
-    let t156 = -p.d3;
-    let t157 = 1.0 / t63;
+    let t117 = 1.0 / t63;
+    let t118 = 2.0 * p.a7;
+    let t119 = 2.0 * p.d5;
+    let t120 = 2.0 * p.a5;
+    let t121 = 2.0 * p.a4;
+    let t122 = 2.0 * p.d3;
+    let t123 = t110;
+    let t124 = -t91;
+    let t125 = -t81;
+    let t126 = -t63;
+    let t127 = 9.81 * t101;
+    let t128 = 9.81 * t100;
+    let t129 = 9.81 * t110;
+    let t130 = 9.81 * t2;
+    let t131 = 0.5 * t114;
+    let t132 = 0.5 * t113;
+    let t133 = 0.5 * t111;
+    let t134 = 0.5 * t108;
+    let t135 = 0.5 * t103;
+    let t136 = 0.5 * t95;
+    let t137 = 0.5 * t92;
+    let t138 = 0.5 * t86;
+    let t139 = 0.5 * t83;
+    let t140 = 0.5 * t77;
+    let t141 = 0.5 * t74;
+    let t142 = 0.5 * t68;
+    let t143 = 0.5 * t63;
+    let t144 = mul_add(p.d1, t109, p.m1 * t0);
+    let t145 = 9.81 * t144;
+    let t146 = 2.0 * t64;
+    let t147 = 2.0 * t75;
+    let t148 = 2.0 * t42;
+    let t149 = 2.0 * t93;
+    let t150 = 2.0 * t104;
+    let t151 = 2.0 * t10;
+    let t152 = 0.5 * p.a4;
+    let t153 = 0.5 * p.a5;
+    let t154 = 2.0 * t56;
+    let t155 = 2.0 * t55;
+    let t156 = 0.5 * p.a7;
+    let t157 = -p.d3;
     [
         t55,
         t56,
@@ -451,7 +451,7 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t64,
         t65,
         t66,
-        t117,
+        t118,
         t63,
         t72,
         t77,
@@ -460,7 +460,7 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t53,
         t54,
         t73,
-        t118,
+        t119,
         t34,
         t81,
         t86,
@@ -468,7 +468,7 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t42,
         t43,
         t84,
-        t119,
+        t120,
         t90,
         t91,
         t95,
@@ -476,8 +476,8 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t93,
         t31,
         t32,
-        t120,
         t121,
+        t122,
         t100,
         t101,
         t108,
@@ -486,17 +486,16 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t105,
         t106,
         t2,
-        t122,
+        t123,
         t113,
         t111,
         t10,
         t11,
         t12,
         t114,
-        t123,
         t124,
-        t115,
         t125,
+        t115,
         t126,
         t127,
         t128,
@@ -514,10 +513,10 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t140,
         t141,
         t142,
-        t144,
+        t143,
         t145,
-        t116,
         t146,
+        t116,
         t147,
         t148,
         t149,
@@ -529,6 +528,7 @@ fn prepare(p: &PandaParams) -> [f64; 84] {
         t155,
         t156,
         t157,
+        t117,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -3361,6 +3361,668 @@ impl ForwardDynamics<7> for Panda {
         out[4] = t377;
         out[5] = t380;
         out[6] = t382;
+        Ok(())
+    }
+}
+impl Panda {
+    /// `M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 7>,
+        out: &mut SMatrix<f64, 7, 7>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = mul_add(-t10, prepared[1], t11 * prepared[0]);
+        let t13 = mul_add(t11, prepared[1], t10 * prepared[0]);
+        let t14 = t10 * prepared[3];
+        let t15 = mul_add(t11, prepared[2], -t14);
+        let t16 = t11 * prepared[3];
+        let t17 = mul_add(-t10, prepared[5], t11 * prepared[4]);
+        let t18 = mul_add(t10, prepared[2], t16);
+        let t19 = mul_add(t11, prepared[5], t10 * prepared[4]);
+        let t20 = t14 * t11;
+        let t21 = t12 * prepared[6];
+        let t22 = t21 + prepared[7];
+        let t23 = prepared[8] + t12;
+        let t24 = mul_add(t11, t15, prepared[9] - t20);
+        let t25 = prepared[11] - t17;
+        let t26 = mul_add(
+            -p.a7,
+            t13,
+            mul_add(t16, t11, mul_add(t10, t15, prepared[12])),
+        );
+        let t27 = prepared[13] - t19;
+        let t28 = t9 * t23;
+        let t29 = mul_add(-t8, prepared[14], t28);
+        let t30 = t8 * t23;
+        let t31 = mul_add(t9, prepared[14], t30);
+        let t32 = t8 * t25;
+        let t33 = mul_add(t9, t24, -t32);
+        let t34 = t9 * t25;
+        let t35 = mul_add(-t8, t22, t34);
+        let t36 = mul_add(-t8, t27, t9 * t26);
+        let t37 = mul_add(t8, t24, t34);
+        let t38 = mul_add(t9, t22, t32);
+        let t39 = t31 * prepared[15];
+        let t40 = mul_add(t10, t18, t20 + t21 + prepared[10]);
+        let t41 = t39 + t40;
+        let t42 = prepared[16] + t29;
+        let t43 = prepared[17] - t13;
+        let t44 = mul_add(-t8, t35, mul_add(t9, t33, t39 + prepared[18]));
+        let t45 = prepared[20] - t36;
+        let t46 = mul_add(-p.d5, t29, mul_add(t9, t35, mul_add(t8, t33, prepared[21])));
+        let t47 = mul_add(-t9, t27, -t8 * t26);
+        let t48 = mul_add(p.d5, t13, prepared[22] + t47);
+        let t49 = t7 * t42;
+        let t50 = mul_add(-t6, t43, t49);
+        let t51 = t6 * t42;
+        let t52 = mul_add(-t7, t43, -t51);
+        let t53 = t6 * t45;
+        let t54 = mul_add(t7, t44, -t53);
+        let t55 = t7 * t45;
+        let t56 = mul_add(-t6, t41, t55);
+        let t57 = mul_add(-t6, t48, t7 * t46);
+        let t58 = mul_add(-t6, t44, -t55);
+        let t59 = mul_add(-t7, t41, -t53);
+        let t60 = t50 * prepared[23];
+        let t61 = mul_add(t9, t38, mul_add(t8, t37, prepared[19]));
+        let t62 = t60 + t61;
+        let t63 = prepared[24] + t50;
+        let t64 = prepared[25] + t31;
+        let t65 = mul_add(-t6, t56, mul_add(t7, t54, prepared[26]));
+        let t66 = mul_add(-p.a5, t31, prepared[28] + t57);
+        let t67 = mul_add(
+            -p.a5,
+            t52,
+            mul_add(-t7, t56, mul_add(-t6, t54, prepared[29])),
+        );
+        let t68 = mul_add(-t7, t48, -t6 * t46);
+        let t69 = prepared[30] + t68;
+        let t70 = t5 * t63;
+        let t71 = mul_add(-t4, t64, t70);
+        let t72 = t4 * t63;
+        let t73 = mul_add(t5, t64, t72);
+        let t74 = t4 * t66;
+        let t75 = mul_add(t5, t65, -t74);
+        let t76 = t5 * t66;
+        let t77 = mul_add(-t4, t62, t76);
+        let t78 = mul_add(-t4, t69, t5 * t67);
+        let t79 = mul_add(t4, t65, t76);
+        let t80 = mul_add(t5, t62, t74);
+        let t81 = mul_add(t5, t69, t4 * t67);
+        let t82 = t71 * prepared[31];
+        let t83 = t73 * prepared[32];
+        let t84 = mul_add(-t7, t59, mul_add(-t6, t58, t60 + prepared[27]));
+        let t85 = t82 + t83 + t84;
+        let t86 = mul_add(-t4, t77, mul_add(t5, t75, t83 + prepared[35]));
+        let t87 = mul_add(t5, t80, mul_add(t4, t79, t82 + prepared[36]));
+        let t88 = mul_add(p.a4, t52, prepared[37] - t78);
+        let t89 = mul_add(
+            -p.d3,
+            t71,
+            mul_add(-p.a4, t73, mul_add(t5, t77, mul_add(t4, t75, prepared[38]))),
+        );
+        let t90 = mul_add(p.d3, t52, prepared[39] - t81);
+        let t91 = t2 * t88;
+        let t92 = mul_add(t3, t86, -t91);
+        let t93 = t3 * t88;
+        let t94 = mul_add(-t2, t85, t93);
+        let t95 = mul_add(-t2, t90, t3 * t89);
+        let t96 = mul_add(t2, t86, t93);
+        let t97 = mul_add(t3, t85, t91);
+        let t98 = mul_add(-t2, t94, mul_add(t3, t92, prepared[42]));
+        let t99 = prepared[44] - t95;
+        let t100 = mul_add(t3, t94, mul_add(t2, t92, prepared[45]));
+        let t101 = mul_add(-t3, t90, -t2 * t89);
+        let t102 = prepared[46] + t101;
+        let t103 = mul_add(-t0, t98, -t1 * t99);
+        let t104 = t1 * t87;
+        let t105 = mul_add(-t0, t99, -t104);
+        let t106 = prepared[48] - t31;
+        let t107 = mul_add(t5, t106, -t72);
+        let t108 = mul_add(t4, t106, t70);
+        let t109 = mul_add(-p.a4, t108, mul_add(p.d3, t107, -t84));
+        let t110 = mul_add(-t2, t109, t3 * t78);
+        let t111 = prepared[49] + t13;
+        let t112 = mul_add(t7, t111, -t51);
+        let t113 = mul_add(-t6, t111, -t49);
+        let t114 = mul_add(-p.a5, t113, t61);
+        let t115 = mul_add(p.d3, t113, mul_add(-t4, t114, t5 * t57));
+        let t116 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t117 = mul_add(t112, t116, -t68);
+        let t118 = mul_add(-p.a4, t113, mul_add(t5, t114, t4 * t57));
+        let t119 = mul_add(-t2, t117, t3 * t115);
+        let t120 = mul_add(t9, prepared[50], -t30);
+        let t121 = mul_add(t8, prepared[50], t28);
+        let t122 = mul_add(p.d5, t120, -t40);
+        let t123 = mul_add(-t6, t122, t7 * t36);
+        let t124 = t6 * t120;
+        let t125 = mul_add(p.a5, t124, -t47);
+        let t126 = t7 * t120;
+        let t127 = mul_add(-t4, t121, t5 * t126);
+        let t128 = mul_add(t5, t121, t4 * t126);
+        let t129 = mul_add(-p.d3, t124, mul_add(-t4, t125, t5 * t123));
+        let t130 = mul_add(-p.a5, t121, mul_add(t7, t122, t6 * t36));
+        let t131 = mul_add(-p.a4, t128, mul_add(p.d3, t127, t130));
+        let t132 = mul_add(p.a4, t124, mul_add(t5, t125, t4 * t123));
+        let t133 = mul_add(-t2, t131, t3 * t129);
+        let t134 = -t13;
+        let t135 = mul_add(-p.a7, t12, prepared[51]);
+        let t136 = mul_add(t9, t135, t8 * t17);
+        let t137 = mul_add(p.d5, t12, mul_add(-t8, t135, t9 * t17));
+        let t138 = t9 * t134;
+        let t139 = mul_add(p.d5, t138, -t19);
+        let t140 = mul_add(t6, t12, t7 * t138);
+        let t141 = mul_add(-t6, t138, t7 * t12);
+        let t142 = mul_add(-t6, t139, t7 * t137);
+        let t143 = mul_add(-p.a5, t141, t136);
+        let t144 = t8 * t134;
+        let t145 = mul_add(p.a5, t144, mul_add(-t7, t139, -t6 * t137));
+        let t146 = mul_add(-t4, t144, t5 * t140);
+        let t147 = mul_add(t5, t144, t4 * t140);
+        let t148 = mul_add(p.d3, t141, mul_add(-t4, t143, t5 * t142));
+        let t149 = mul_add(-p.a4, t147, mul_add(p.d3, t146, -t145));
+        let t150 = mul_add(-p.a4, t141, mul_add(t5, t143, t4 * t142));
+        let t151 = mul_add(-t2, t149, t3 * t148);
+        let t152 = mul_add(t3, t149, t2 * t148);
+        let t153 = mul_add(-t0, t151, t1 * t150);
+        let t154 = t19 * prepared[83];
+        let t155 = mul_add(-t19, t154, t40);
+        let t156 = mul_add(-t136, t154, -t47);
+        let t157 = mul_add(-t145, t154, -t130);
+        let t158 = mul_add(-t150, t154, t132);
+        let t159 = mul_add(-t152, t154, mul_add(t3, t131, t2 * t129));
+        let t160 = mul_add(-t153, t154, mul_add(-t0, t133, t1 * t132));
+        let t161 = t136 * prepared[83];
+        let t162 = t145 * prepared[83];
+        let t163 = t150 * prepared[83];
+        let t164 = t152 * prepared[83];
+        let t165 = t153 * prepared[83];
+        let t166 = 1.0 / t155;
+        let t167 = t156 * t166;
+        let t168 = mul_add(-t156, t167, mul_add(-t161, t136, t61));
+        let t169 = t157 * t166;
+        let t170 = mul_add(-t156, t169, mul_add(-t161, t145, t68));
+        let t171 = t158 * t166;
+        let t172 = mul_add(-t156, t171, mul_add(-t161, t150, t118));
+        let t173 = t159 * t166;
+        let t174 = mul_add(
+            -t156,
+            t173,
+            mul_add(-t161, t152, mul_add(t3, t117, t2 * t115)),
+        );
+        let t175 = t160 * t166;
+        let t176 = mul_add(
+            -t156,
+            t175,
+            mul_add(-t161, t153, mul_add(-t0, t119, t1 * t118)),
+        );
+        let t177 = 1.0 / t168;
+        let t178 = t170 * t177;
+        let t179 = mul_add(-t170, t178, mul_add(-t157, t169, mul_add(-t162, t145, t84)));
+        let t180 = t172 * t177;
+        let t181 = mul_add(-t170, t180, mul_add(-t158, t169, mul_add(-t162, t150, t81)));
+        let t182 = t174 * t177;
+        let t183 = mul_add(
+            -t170,
+            t182,
+            mul_add(-t159, t169, mul_add(-t162, t152, mul_add(t3, t109, t2 * t78))),
+        );
+        let t184 = t176 * t177;
+        let t185 = mul_add(
+            -t170,
+            t184,
+            mul_add(-t160, t169, mul_add(-t162, t153, mul_add(-t0, t110, t1 * t81))),
+        );
+        let t186 = 1.0 / t179;
+        let t187 = t181 * t186;
+        let t188 = mul_add(
+            -t181,
+            t187,
+            mul_add(-t172, t180, mul_add(-t158, t171, mul_add(-t163, t150, t87))),
+        );
+        let t189 = mul_add(
+            -t183,
+            t187,
+            mul_add(-t174, t180, mul_add(-t159, t171, mul_add(-t163, t152, -t101))),
+        );
+        let t190 = mul_add(
+            -t185,
+            t187,
+            mul_add(
+                -t176,
+                t180,
+                mul_add(-t160, t171, mul_add(-t163, t153, mul_add(-t0, t95, t104))),
+            ),
+        );
+        let t191 = 1.0 / t188;
+        let t192 = t189 * t191;
+        let t193 = t183 * t186;
+        let t194 = mul_add(
+            -t189,
+            t192,
+            mul_add(
+                -t183,
+                t193,
+                mul_add(
+                    -t174,
+                    t182,
+                    mul_add(
+                        -t159,
+                        t173,
+                        mul_add(
+                            -t164,
+                            t152,
+                            mul_add(t3, t97, mul_add(t2, t96, prepared[43])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t195 = mul_add(
+            -t190,
+            t192,
+            mul_add(
+                -t185,
+                t193,
+                mul_add(
+                    -t176,
+                    t182,
+                    mul_add(
+                        -t160,
+                        t173,
+                        mul_add(-t164, t153, mul_add(-t1, t102, -t0 * t100)),
+                    ),
+                ),
+            ),
+        );
+        let t196 = 1.0 / t194;
+        let t197 = t190 * t191;
+        let t198 = t195 * t196;
+        let t199 = t185 * t186;
+        let t200 = mul_add(
+            -t195,
+            t198,
+            mul_add(
+                -t190,
+                t197,
+                mul_add(
+                    -t185,
+                    t199,
+                    mul_add(
+                        -t176,
+                        t184,
+                        mul_add(
+                            -t160,
+                            t175,
+                            mul_add(
+                                -t165,
+                                t153,
+                                mul_add(-t1, t105, mul_add(-t0, t103, prepared[47])),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t201 = 1.0 / t200;
+        let t202 = 1.0 / (t194 * t200);
+        let t203 = -(t195 * t202);
+        let t204 = 1.0 / (t188 * t200);
+        let t205 = 1.0 / (t188 * t194 * t200);
+        let t206 = t190 * t204;
+        let t207 = t189 * t195;
+        let t208 = mul_add(t205, t207, -t206);
+        let t209 = 1.0 / (t179 * t200);
+        let t210 = 1.0 / (t179 * t194 * t200);
+        let t211 = t185 * t209;
+        let t212 = t195 * t210;
+        let t213 = mul_add(t183, t212, mul_add(-t208, t187, -t211));
+        let t214 = 1.0 / (t168 * t200);
+        let t215 = 1.0 / (t168 * t194 * t200);
+        let t216 = mul_add(-t172, t208, -t170 * t213);
+        let t217 = t176 * t214;
+        let t218 = t195 * t215;
+        let t219 = mul_add(t177, t216, mul_add(t174, t218, -t217));
+        let t220 = 1.0 / (t155 * t200);
+        let t221 = 1.0 / (t155 * t194 * t200);
+        let t222 = mul_add(-t158, t208, mul_add(-t157, t213, -t156 * t219));
+        let t223 = t160 * t220;
+        let t224 = t195 * t221;
+        let t225 = mul_add(t166, t222, mul_add(t159, t224, -t223));
+        let t226 = t165 * t201;
+        let t227 = mul_add(
+            -t203,
+            t164,
+            mul_add(
+                -t163,
+                t208,
+                mul_add(-t162, t213, mul_add(-t161, t219, mul_add(-t225, t154, -t226))),
+            ),
+        );
+        let t228 = t195 * t195 / (t194 * t194 * t200);
+        let t229 = t196 + t228;
+        let t230 = mul_add(t190, t195 * t205, -t229 * t192);
+        let t231 = mul_add(-t183, t229, -t181 * t230);
+        let t232 = mul_add(t186, t231, t185 * t212);
+        let t233 = mul_add(-t174, t229, mul_add(-t172, t230, -t170 * t232));
+        let t234 = mul_add(t177, t233, t176 * t218);
+        let t235 = mul_add(
+            -t159,
+            t229,
+            mul_add(-t158, t230, mul_add(-t157, t232, -t156 * t234)),
+        );
+        let t236 = mul_add(t166, t235, t160 * t224);
+        let t237 = mul_add(
+            -t203,
+            t165,
+            mul_add(
+                -t164,
+                t229,
+                mul_add(
+                    -t163,
+                    t230,
+                    mul_add(-t162, t232, mul_add(-t161, t234, -t236 * t154)),
+                ),
+            ),
+        );
+        let t238 = 1.0 / (t188 * t194);
+        let t239 = mul_add(t238, t207, -t197);
+        let t240 = mul_add(-t189, t238, t203 * t239);
+        let t241 = mul_add(-t239, t206, mul_add(-t240, t192, t191));
+        let t242 = mul_add(-t183, t240, -t181 * t241);
+        let t243 = mul_add(t186, t242, -t239 * t211);
+        let t244 = mul_add(-t174, t240, mul_add(-t172, t241, -t170 * t243));
+        let t245 = mul_add(t177, t244, -t239 * t217);
+        let t246 = mul_add(
+            -t159,
+            t240,
+            mul_add(-t158, t241, mul_add(-t157, t243, -t156 * t245)),
+        );
+        let t247 = mul_add(t166, t246, -t239 * t223);
+        let t248 = mul_add(
+            -t239,
+            t226,
+            mul_add(
+                -t164,
+                t240,
+                mul_add(
+                    -t163,
+                    t241,
+                    mul_add(-t162, t243, mul_add(-t161, t245, -t247 * t154)),
+                ),
+            ),
+        );
+        let t249 = 1.0 / (t179 * t188);
+        let t250 = t181 * t249;
+        let t251 = mul_add(t189, t250, -t193);
+        let t252 = mul_add(-t251, t198, mul_add(t190, t250, -t199));
+        let t253 = mul_add(t203, t252, t251 * t196);
+        let t254 = mul_add(-t252, t206, mul_add(-t253, t192, -t250));
+        let t255 = mul_add(-t183, t253, mul_add(-t181, t254, 1.0));
+        let t256 = mul_add(t186, t255, -t252 * t211);
+        let t257 = mul_add(-t174, t253, mul_add(-t172, t254, -t170 * t256));
+        let t258 = mul_add(t177, t257, -t252 * t217);
+        let t259 = mul_add(
+            -t159,
+            t253,
+            mul_add(-t158, t254, mul_add(-t157, t256, -t156 * t258)),
+        );
+        let t260 = mul_add(t166, t259, -t252 * t223);
+        let t261 = mul_add(
+            -t252,
+            t226,
+            mul_add(
+                -t164,
+                t253,
+                mul_add(
+                    -t163,
+                    t254,
+                    mul_add(-t162, t256, mul_add(-t161, t258, -t260 * t154)),
+                ),
+            ),
+        );
+        let t262 = 1.0 / (t168 * t179);
+        let t263 = t170 * t262;
+        let t264 = mul_add(t181, t263, -t180);
+        let t265 = mul_add(-t264, t192, mul_add(t183, t263, -t182));
+        let t266 = mul_add(
+            -t265,
+            t198,
+            mul_add(-t264, t197, mul_add(t185, t263, -t184)),
+        );
+        let t267 = mul_add(t203, t266, t265 * t196);
+        let t268 = mul_add(-t189, t267, t264);
+        let t269 = mul_add(t191, t268, -t266 * t206);
+        let t270 = mul_add(-t183, t267, -t181 * t269);
+        let t271 = mul_add(t186, t270, mul_add(-t266, t211, -t263));
+        let t272 = mul_add(-t174, t267, mul_add(-t172, t269, mul_add(-t170, t271, 1.0)));
+        let t273 = mul_add(t177, t272, -t266 * t217);
+        let t274 = mul_add(
+            -t159,
+            t267,
+            mul_add(-t158, t269, mul_add(-t157, t271, -t156 * t273)),
+        );
+        let t275 = mul_add(t166, t274, -t266 * t223);
+        let t276 = mul_add(
+            -t266,
+            t226,
+            mul_add(
+                -t164,
+                t267,
+                mul_add(
+                    -t163,
+                    t269,
+                    mul_add(-t162, t271, mul_add(-t161, t273, -t275 * t154)),
+                ),
+            ),
+        );
+        let t277 = 1.0 / (t155 * t168);
+        let t278 = t156 * t277;
+        let t279 = mul_add(t170, t278, -t169);
+        let t280 = mul_add(-t279, t187, mul_add(t172, t278, -t171));
+        let t281 = mul_add(
+            -t280,
+            t192,
+            mul_add(-t279, t193, mul_add(t174, t278, -t173)),
+        );
+        let t282 = mul_add(
+            -t281,
+            t198,
+            mul_add(-t280, t197, mul_add(-t279, t199, mul_add(t176, t278, -t175))),
+        );
+        let t283 = mul_add(t203, t282, t281 * t196);
+        let t284 = mul_add(-t189, t283, t280);
+        let t285 = mul_add(t191, t284, -t282 * t206);
+        let t286 = mul_add(-t183, t283, mul_add(-t181, t285, t279));
+        let t287 = mul_add(t186, t286, -t282 * t211);
+        let t288 = mul_add(-t174, t283, mul_add(-t172, t285, -t170 * t287));
+        let t289 = mul_add(t177, t288, mul_add(-t282, t217, -t278));
+        let t290 = mul_add(
+            -t159,
+            t283,
+            mul_add(-t158, t285, mul_add(-t157, t287, mul_add(-t156, t289, 1.0))),
+        );
+        let t291 = mul_add(t166, t290, -t282 * t223);
+        let t292 = mul_add(
+            -t282,
+            t226,
+            mul_add(
+                -t164,
+                t283,
+                mul_add(
+                    -t163,
+                    t285,
+                    mul_add(-t162, t287, mul_add(-t161, t289, -t291 * t154)),
+                ),
+            ),
+        );
+        let t293 = mul_add(t154, t167, -t161);
+        let t294 = mul_add(-t293, t178, mul_add(t154, t169, -t162));
+        let t295 = mul_add(
+            -t294,
+            t187,
+            mul_add(-t293, t180, mul_add(t154, t171, -t163)),
+        );
+        let t296 = mul_add(
+            -t295,
+            t192,
+            mul_add(-t294, t193, mul_add(-t293, t182, mul_add(t154, t173, -t164))),
+        );
+        let t297 = mul_add(
+            -t296,
+            t198,
+            mul_add(
+                -t295,
+                t197,
+                mul_add(-t294, t199, mul_add(-t293, t184, mul_add(t154, t175, -t165))),
+            ),
+        );
+        let t298 = mul_add(t203, t297, t296 * t196);
+        let t299 = mul_add(-t189, t298, t295);
+        let t300 = mul_add(t191, t299, -t297 * t206);
+        let t301 = mul_add(-t183, t298, mul_add(-t181, t300, t294));
+        let t302 = mul_add(t186, t301, -t297 * t211);
+        let t303 = mul_add(
+            -t174,
+            t298,
+            mul_add(-t172, t300, mul_add(-t170, t302, t293)),
+        );
+        let t304 = mul_add(t177, t303, -t297 * t217);
+        let t305 = mul_add(
+            -t159,
+            t298,
+            mul_add(-t158, t300, mul_add(-t157, t302, mul_add(-t156, t304, -t154))),
+        );
+        let t306 = mul_add(t166, t305, -t297 * t223);
+        let t307 = mul_add(
+            -t297,
+            t226,
+            mul_add(
+                -t164,
+                t298,
+                mul_add(
+                    -t163,
+                    t300,
+                    mul_add(
+                        -t162,
+                        t302,
+                        mul_add(-t161, t304, mul_add(-t306, t154, prepared[83])),
+                    ),
+                ),
+            ),
+        );
+        let v = prepared[7];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: v,
+            });
+        }
+        let v = t155;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t168;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t179;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t188;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t194;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t200;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t201;
+        out[(1, 0)] = t203;
+        out[(0, 1)] = t203;
+        out[(1, 1)] = t229;
+        out[(2, 0)] = t208;
+        out[(0, 2)] = t208;
+        out[(2, 1)] = t230;
+        out[(1, 2)] = t230;
+        out[(2, 2)] = t241;
+        out[(3, 0)] = t213;
+        out[(0, 3)] = t213;
+        out[(3, 1)] = t232;
+        out[(1, 3)] = t232;
+        out[(3, 2)] = t243;
+        out[(2, 3)] = t243;
+        out[(3, 3)] = t256;
+        out[(4, 0)] = t219;
+        out[(0, 4)] = t219;
+        out[(4, 1)] = t234;
+        out[(1, 4)] = t234;
+        out[(4, 2)] = t245;
+        out[(2, 4)] = t245;
+        out[(4, 3)] = t258;
+        out[(3, 4)] = t258;
+        out[(4, 4)] = t273;
+        out[(5, 0)] = t225;
+        out[(0, 5)] = t225;
+        out[(5, 1)] = t236;
+        out[(1, 5)] = t236;
+        out[(5, 2)] = t247;
+        out[(2, 5)] = t247;
+        out[(5, 3)] = t260;
+        out[(3, 5)] = t260;
+        out[(5, 4)] = t275;
+        out[(4, 5)] = t275;
+        out[(5, 5)] = t291;
+        out[(6, 0)] = t227;
+        out[(0, 6)] = t227;
+        out[(6, 1)] = t237;
+        out[(1, 6)] = t237;
+        out[(6, 2)] = t248;
+        out[(2, 6)] = t248;
+        out[(6, 3)] = t261;
+        out[(3, 6)] = t261;
+        out[(6, 4)] = t276;
+        out[(4, 6)] = t276;
+        out[(6, 5)] = t292;
+        out[(5, 6)] = t292;
+        out[(6, 6)] = t307;
         Ok(())
     }
 }

@@ -32,12 +32,12 @@ impl Default for Planar2ContactParams {
 ///
 /// `planar2_contact`: 2 degrees of freedom, `q = [q1, q2]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 13 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 15 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Planar2Contact {
     params: Planar2ContactParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f64; 13],
+    prepared: [f64; 15],
 }
 impl Planar2Contact {
     /// Number of generalized coordinates.
@@ -69,7 +69,7 @@ impl Default for Planar2Contact {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Planar2ContactParams) -> [f64; 13] {
+fn prepare(p: &Planar2ContactParams) -> [f64; 15] {
     let t0 = p.l2 * p.m2;
     let t1 = t0 * p.l2;
     let t2 = p.m1 + p.m2;
@@ -77,16 +77,18 @@ fn prepare(p: &Planar2ContactParams) -> [f64; 13] {
     let t4 = p.l1 * t3;
     let t5 = t1 + t4;
     let t6 = t4;
-    let t7 = t0 * p.l1;
-    let t8 = 2.0 * t7;
-    let t9 = 0.5 * t6;
-    let t10 = 0.5 * t1;
-    let t11 = -2.0 * t7;
-    let t12 = -t7;
-    let t13 = -p.l1;
-    let t14 = -p.l2;
-    let t15 = 1.0 / (p.l2 * p.l2 * p.m2);
-    [t7, t8, t5, t1, t0, t6, t9, t10, t11, t12, t13, t14, t15]
+    let t7 = 1.0 / (p.l2 * p.l2 * p.m2);
+    let t8 = t0 * p.l1;
+    let t9 = 2.0 * t8;
+    let t10 = 0.5 * t6;
+    let t11 = 0.5 * t1;
+    let t12 = -2.0 * t8;
+    let t13 = -t8;
+    let t14 = -p.l1;
+    let t15 = -p.l2;
+    let t16 = -t7;
+    let t17 = 1.0 / (p.l2 * p.l2 * p.l2 * p.l2 * p.m2 * p.m2);
+    [t8, t9, t5, t1, t0, t6, t10, t11, t12, t13, t14, t15, t7, t16, t17]
 }
 impl Mechanism<2> for Planar2Contact {
     const NAME: &'static str = "planar2_contact";
@@ -209,6 +211,46 @@ impl ForwardDynamics<2> for Planar2Contact {
         }
         out[0] = t11;
         out[1] = t13;
+        Ok(())
+    }
+}
+impl Planar2Contact {
+    /// `M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 2>,
+        out: &mut SMatrix<f64, 2, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let prepared = &self.prepared;
+        let t0 = cos(q[1]);
+        let t1 = mul_add(t0, prepared[0], prepared[3]);
+        let t2 = t1 * t1;
+        let t3 = mul_add(-prepared[12], t2, mul_add(t0, prepared[1], prepared[2]));
+        let t4 = 1.0 / t3;
+        let t5 = t1 * prepared[13] * t4;
+        let t6 = mul_add(prepared[14], t4 * t2, prepared[12]);
+        let v = prepared[3];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t3;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t4;
+        out[(1, 0)] = t5;
+        out[(0, 1)] = t5;
+        out[(1, 1)] = t6;
         Ok(())
     }
 }

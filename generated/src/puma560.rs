@@ -298,35 +298,35 @@ fn prepare(p: &Puma560Params) -> [f64; 66] {
     let t96 = mul_add(p.m1, t1, p.i1yy - t94 - t86);
     let t97 = -t60;
     let t98 = 2.0 * t54;
-    let t99 = 2.0 * p.d4;
-    let t100 = 2.0 * p.a3;
-    let t101 = 2.0 * p.d3;
-    let t102 = 2.0 * p.a2;
-    let t103 = t82 + t92;
-    let t104 = -t80;
-    let t105 = -t68;
-    let t106 = p.a2 * t80;
-    let t107 = 2.0 * t106;
-    let t108 = p.a2 * t79;
-    let t109 = 2.0 * t108;
-    let t110 = 9.81 * t4;
-    let t111 = 9.81 * t91;
-    let t112 = 0.5 * t96;
-    let t113 = 0.5 * t95;
-    let t114 = 0.5 * t92;
-    let t115 = 0.5 * t87;
-    let t116 = 0.5 * t82;
-    let t117 = 0.5 * t73;
-    let t118 = 0.5 * t70;
-    let t119 = 0.5 * t64;
-    let t120 = 0.5 * t62;
-    let t121 = 0.5 * t58;
-    let t122 = 0.5 * t53;
-    let t123 = mul_add(p.d1, t90, p.m1 * t0);
-    let t124 = 9.81 * t123;
-    let t125 = -p.a2;
-    let t126 = -p.a3;
-    let t127 = 1.0 / t53;
+    let t99 = 1.0 / t53;
+    let t100 = 2.0 * p.d4;
+    let t101 = 2.0 * p.a3;
+    let t102 = 2.0 * p.d3;
+    let t103 = 2.0 * p.a2;
+    let t104 = t82 + t92;
+    let t105 = -t80;
+    let t106 = -t68;
+    let t107 = p.a2 * t80;
+    let t108 = 2.0 * t107;
+    let t109 = p.a2 * t79;
+    let t110 = 2.0 * t109;
+    let t111 = 9.81 * t4;
+    let t112 = 9.81 * t91;
+    let t113 = 0.5 * t96;
+    let t114 = 0.5 * t95;
+    let t115 = 0.5 * t92;
+    let t116 = 0.5 * t87;
+    let t117 = 0.5 * t82;
+    let t118 = 0.5 * t73;
+    let t119 = 0.5 * t70;
+    let t120 = 0.5 * t64;
+    let t121 = 0.5 * t62;
+    let t122 = 0.5 * t58;
+    let t123 = 0.5 * t53;
+    let t124 = mul_add(p.d1, t90, p.m1 * t0);
+    let t125 = 9.81 * t124;
+    let t126 = -p.a2;
+    let t127 = -p.a3;
     [
         t45,
         t46,
@@ -342,7 +342,7 @@ fn prepare(p: &Puma560Params) -> [f64; 66] {
         t44,
         t60,
         t53,
-        t99,
+        t100,
         t24,
         t68,
         t73,
@@ -350,8 +350,8 @@ fn prepare(p: &Puma560Params) -> [f64; 66] {
         t32,
         t33,
         t71,
-        t100,
         t101,
+        t102,
         t79,
         t80,
         t87,
@@ -359,24 +359,23 @@ fn prepare(p: &Puma560Params) -> [f64; 66] {
         t83,
         t84,
         t85,
-        t102,
+        t103,
         t91,
         t4,
         t95,
-        t103,
+        t104,
         t11,
         t93,
         t12,
         t96,
-        t104,
         t105,
+        t106,
         t97,
         t92,
-        t107,
-        t109,
-        t106,
         t108,
         t110,
+        t107,
+        t109,
         t111,
         t112,
         t113,
@@ -389,11 +388,12 @@ fn prepare(p: &Puma560Params) -> [f64; 66] {
         t120,
         t121,
         t122,
-        t124,
-        t98,
+        t123,
         t125,
+        t98,
         t126,
         t127,
+        t99,
     ]
 }
 impl Mechanism<6> for Puma560 {
@@ -2660,6 +2660,459 @@ impl ForwardDynamics<6> for Puma560 {
         out[3] = t318;
         out[4] = t321;
         out[5] = t323;
+        Ok(())
+    }
+}
+impl Puma560 {
+    /// `M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 6>,
+        out: &mut SMatrix<f64, 6, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t11 = t8 * prepared[3];
+        let t12 = mul_add(t9, prepared[2], t11);
+        let t13 = t9 * prepared[3];
+        let t14 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t15 = mul_add(-t8, prepared[2], t13);
+        let t16 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t17 = t11 * t9;
+        let t18 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t19 = prepared[6] + t18;
+        let t20 = mul_add(t9, t12, t17 + prepared[7]);
+        let t21 = t14 - prepared[9];
+        let t22 = mul_add(-t8, t12, mul_add(t13, t9, prepared[10]));
+        let t23 = prepared[11] + t16;
+        let t24 = t7 * t19;
+        let t25 = mul_add(-t6, prepared[12], t24);
+        let t26 = t6 * t19;
+        let t27 = mul_add(t7, prepared[12], t26);
+        let t28 = t6 * t21;
+        let t29 = mul_add(t7, t20, -t28);
+        let t30 = t7 * t21;
+        let t31 = t6 * prepared[13];
+        let t32 = t30 - t31;
+        let t33 = mul_add(-t6, t23, t7 * t22);
+        let t34 = mul_add(t6, t20, t30);
+        let t35 = t7 * prepared[13];
+        let t36 = t28 + t35;
+        let t37 = t27 * prepared[14];
+        let t38 = mul_add(-t8, t15, prepared[8] - t17);
+        let t39 = t37 + t38;
+        let t40 = p.d4 * t10;
+        let t41 = prepared[15] + t25;
+        let t42 = prepared[16] - t10;
+        let t43 = mul_add(-t6, t32, mul_add(t7, t29, t37 + prepared[17]));
+        let t44 = prepared[19] - t33;
+        let t45 = mul_add(-p.d4, t25, mul_add(t7, t32, mul_add(t6, t29, -prepared[20])));
+        let t46 = mul_add(-t7, t23, -t6 * t22);
+        let t47 = t40 + prepared[21] + t46;
+        let t48 = t5 * t41;
+        let t49 = mul_add(-t4, t42, t48);
+        let t50 = t4 * t41;
+        let t51 = mul_add(-t5, t42, -t50);
+        let t52 = t4 * t44;
+        let t53 = mul_add(t5, t43, -t52);
+        let t54 = t5 * t44;
+        let t55 = mul_add(-t4, t39, t54);
+        let t56 = mul_add(-t4, t47, t5 * t45);
+        let t57 = mul_add(-t4, t43, -t54);
+        let t58 = mul_add(-t5, t39, -t52);
+        let t59 = t4 * t57;
+        let t60 = t5 * t58;
+        let t61 = t49 * prepared[22];
+        let t62 = t51 * prepared[23];
+        let t63 = mul_add(t7, t36, mul_add(t6, t34, prepared[18]));
+        let t64 = t61 + t62 + t63;
+        let t65 = prepared[24] + t49;
+        let t66 = prepared[25] + t27;
+        let t67 = mul_add(-t4, t55, mul_add(t5, t53, t62 + prepared[26]));
+        let t68 = mul_add(-p.a3, t27, prepared[28] + t56);
+        let t69 = mul_add(
+            -p.d3,
+            t49,
+            mul_add(-p.a3, t51, mul_add(-t5, t55, mul_add(-t4, t53, prepared[29]))),
+        );
+        let t70 = mul_add(-t5, t47, -t4 * t45);
+        let t71 = mul_add(-p.d3, t27, prepared[30] + t70);
+        let t72 = t3 * t65;
+        let t73 = mul_add(-t2, t66, t72);
+        let t74 = mul_add(t3, t66, t2 * t65);
+        let t75 = t2 * t68;
+        let t76 = mul_add(t3, t67, -t75);
+        let t77 = t3 * t68;
+        let t78 = mul_add(-t2, t64, t77);
+        let t79 = mul_add(-t2, t71, t3 * t69);
+        let t80 = mul_add(t2, t67, t77);
+        let t81 = mul_add(t3, t64, t75);
+        let t82 = mul_add(t3, t71, t2 * t69);
+        let t83 = t73 * prepared[31];
+        let t84 = mul_add(t3, t81, mul_add(t2, t80, t83));
+        let t85 = mul_add(-t2, t78, mul_add(t3, t76, prepared[34]));
+        let t86 = mul_add(-p.a2, t74, mul_add(t3, t78, mul_add(t2, t76, -prepared[36])));
+        let t87 = mul_add(-p.a2, t51, prepared[37] + t79);
+        let t88 = t82 - prepared[38];
+        let t89 = mul_add(t0, t85, t1 * t86);
+        let t90 = mul_add(t1, t84, t0 * t86);
+        let t91 = prepared[40] - t27;
+        let t92 = mul_add(t2, t91, t72);
+        let t93 = prepared[41] + t10;
+        let t94 = mul_add(t5, t93, -t50);
+        let t95 = mul_add(-t4, t93, -t48);
+        let t96 = mul_add(-p.a3, t95, mul_add(p.d3, t94, t63));
+        let t97 = mul_add(-t2, t96, t3 * t56);
+        let t98 = mul_add(-p.a2, t95, mul_add(t3, t96, t2 * t56));
+        let t99 = mul_add(t7, prepared[42], -t26);
+        let t100 = mul_add(t6, prepared[42], t24);
+        let t101 = mul_add(p.d4, t99, -t38);
+        let t102 = mul_add(-p.d3, t100, mul_add(-t4, t101, t5 * t33));
+        let t103 = mul_add(p.a3, t4, p.d3 * t5);
+        let t104 = mul_add(t99, t103, -t46);
+        let t105 = mul_add(t3, t100, t2 * t5 * t99);
+        let t106 = mul_add(-t2, t104, t3 * t102);
+        let t107 = mul_add(p.a2, t4 * t99, mul_add(t3, t104, t2 * t102));
+        let t108 = -t18;
+        let t109 = mul_add(t6, t14, t35);
+        let t110 = mul_add(p.d4, t108, mul_add(t7, t14, -t31));
+        let t111 = mul_add(t40, t7, -t16);
+        let t112 = t7 * t10;
+        let t113 = mul_add(t4, t108, t5 * t112);
+        let t114 = mul_add(-t4, t112, t5 * t108);
+        let t115 = t6 * t10;
+        let t116 = mul_add(-p.d3, t115, mul_add(-t4, t111, t5 * t110));
+        let t117 = mul_add(-p.a3, t114, mul_add(p.d3, t113, t109));
+        let t118 = mul_add(p.a3, t115, mul_add(-t5, t111, -t4 * t110));
+        let t119 = mul_add(t3, t115, t2 * t113);
+        let t120 = mul_add(-t2, t117, t3 * t116);
+        let t121 = mul_add(-p.a2, t114, mul_add(t3, t117, t2 * t116));
+        let t122 = mul_add(p.a2, t119, t118);
+        let t123 = mul_add(t1, t121, t0 * t120);
+        let t124 = t16 * prepared[65];
+        let t125 = mul_add(-t16, t124, t38);
+        let t126 = mul_add(-t109, t124, -t46);
+        let t127 = mul_add(p.a3, t100, mul_add(-t5, t101, -t4 * t33));
+        let t128 = mul_add(-t118, t124, t127);
+        let t129 = mul_add(-t122, t124, mul_add(p.a2, t105, t127));
+        let t130 = mul_add(-t123, t124, mul_add(t1, t107, t0 * t106));
+        let t131 = t109 * prepared[65];
+        let t132 = t118 * prepared[65];
+        let t133 = t122 * prepared[65];
+        let t134 = t123 * prepared[65];
+        let t135 = 1.0 / t125;
+        let t136 = t126 * t135;
+        let t137 = mul_add(-t126, t136, mul_add(-t131, t109, t63));
+        let t138 = t128 * t135;
+        let t139 = mul_add(-t126, t138, mul_add(-t131, t118, t70));
+        let t140 = t129 * t135;
+        let t141 = mul_add(
+            -t126,
+            t140,
+            mul_add(-t131, t122, mul_add(p.a2, t2 * t94, t70)),
+        );
+        let t142 = t130 * t135;
+        let t143 = mul_add(
+            -t126,
+            t142,
+            mul_add(-t131, t123, mul_add(t1, t98, t0 * t97)),
+        );
+        let t144 = 1.0 / t137;
+        let t145 = t61 - t59 - t60 + prepared[27];
+        let t146 = t139 * t144;
+        let t147 = mul_add(
+            -t139,
+            t146,
+            mul_add(-t128, t138, mul_add(-t132, t118, t145)),
+        );
+        let t148 = mul_add(
+            -t141,
+            t146,
+            mul_add(-t129, t138, mul_add(-t132, t122, mul_add(p.a2, t92, t145))),
+        );
+        let t149 = mul_add(
+            -t143,
+            t146,
+            mul_add(-t130, t138, mul_add(-t132, t123, mul_add(t1, t82, t0 * t79))),
+        );
+        let t150 = 1.0 / t147;
+        let t151 = t148 * t150;
+        let t152 = t141 * t144;
+        let t153 = mul_add(
+            -t148,
+            t151,
+            mul_add(
+                -t141,
+                t152,
+                mul_add(
+                    -t129,
+                    t140,
+                    mul_add(-t133, t122, t61 - t59 - t60 + t83 + prepared[35]),
+                ),
+            ),
+        );
+        let t154 = mul_add(
+            -t149,
+            t151,
+            mul_add(
+                -t143,
+                t152,
+                mul_add(-t130, t140, mul_add(-t133, t123, mul_add(t1, t88, t0 * t87))),
+            ),
+        );
+        let t155 = 1.0 / t153;
+        let t156 = t149 * t150;
+        let t157 = t154 * t155;
+        let t158 = t143 * t144;
+        let t159 = mul_add(
+            -t154,
+            t157,
+            mul_add(
+                -t149,
+                t156,
+                mul_add(
+                    -t143,
+                    t158,
+                    mul_add(
+                        -t130,
+                        t142,
+                        mul_add(
+                            -t134,
+                            t123,
+                            mul_add(t1, t90, mul_add(t0, t89, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t160 = 1.0 / t159;
+        let t161 = 1.0 / (t153 * t159);
+        let t162 = -(t154 * t161);
+        let t163 = 1.0 / (t147 * t159);
+        let t164 = 1.0 / (t147 * t153 * t159);
+        let t165 = t149 * t163;
+        let t166 = t148 * t154;
+        let t167 = mul_add(t164, t166, -t165);
+        let t168 = 1.0 / (t137 * t159);
+        let t169 = 1.0 / (t137 * t153 * t159);
+        let t170 = t143 * t168;
+        let t171 = t154 * t169;
+        let t172 = mul_add(t141, t171, mul_add(-t167, t146, -t170));
+        let t173 = 1.0 / (t125 * t159);
+        let t174 = 1.0 / (t125 * t153 * t159);
+        let t175 = mul_add(-t128, t167, -t126 * t172);
+        let t176 = t130 * t173;
+        let t177 = t154 * t174;
+        let t178 = mul_add(t135, t175, mul_add(t129, t177, -t176));
+        let t179 = t134 * t160;
+        let t180 = mul_add(
+            -t162,
+            t133,
+            mul_add(-t132, t167, mul_add(-t131, t172, mul_add(-t178, t124, -t179))),
+        );
+        let t181 = t154 * t154 / (t153 * t153 * t159);
+        let t182 = t155 + t181;
+        let t183 = mul_add(t149, t154 * t164, -t182 * t151);
+        let t184 = mul_add(-t141, t182, -t139 * t183);
+        let t185 = mul_add(t144, t184, t143 * t171);
+        let t186 = mul_add(-t129, t182, mul_add(-t128, t183, -t126 * t185));
+        let t187 = mul_add(t135, t186, t130 * t177);
+        let t188 = mul_add(
+            -t162,
+            t134,
+            mul_add(
+                -t133,
+                t182,
+                mul_add(-t132, t183, mul_add(-t131, t185, -t187 * t124)),
+            ),
+        );
+        let t189 = 1.0 / (t147 * t153);
+        let t190 = mul_add(t189, t166, -t156);
+        let t191 = mul_add(-t148, t189, t162 * t190);
+        let t192 = mul_add(-t190, t165, mul_add(-t191, t151, t150));
+        let t193 = mul_add(-t141, t191, -t139 * t192);
+        let t194 = mul_add(t144, t193, -t190 * t170);
+        let t195 = mul_add(-t129, t191, mul_add(-t128, t192, -t126 * t194));
+        let t196 = mul_add(t135, t195, -t190 * t176);
+        let t197 = mul_add(
+            -t190,
+            t179,
+            mul_add(
+                -t133,
+                t191,
+                mul_add(-t132, t192, mul_add(-t131, t194, -t196 * t124)),
+            ),
+        );
+        let t198 = 1.0 / (t137 * t147);
+        let t199 = t139 * t198;
+        let t200 = mul_add(t148, t199, -t152);
+        let t201 = mul_add(-t200, t157, mul_add(t149, t199, -t158));
+        let t202 = mul_add(t162, t201, t200 * t155);
+        let t203 = mul_add(-t201, t165, mul_add(-t202, t151, -t199));
+        let t204 = mul_add(-t141, t202, mul_add(-t139, t203, 1.0));
+        let t205 = mul_add(t144, t204, -t201 * t170);
+        let t206 = mul_add(-t129, t202, mul_add(-t128, t203, -t126 * t205));
+        let t207 = mul_add(t135, t206, -t201 * t176);
+        let t208 = mul_add(
+            -t201,
+            t179,
+            mul_add(
+                -t133,
+                t202,
+                mul_add(-t132, t203, mul_add(-t131, t205, -t207 * t124)),
+            ),
+        );
+        let t209 = 1.0 / (t125 * t137);
+        let t210 = t126 * t209;
+        let t211 = mul_add(t139, t210, -t138);
+        let t212 = mul_add(-t211, t151, mul_add(t141, t210, -t140));
+        let t213 = mul_add(
+            -t212,
+            t157,
+            mul_add(-t211, t156, mul_add(t143, t210, -t142)),
+        );
+        let t214 = mul_add(t162, t213, t212 * t155);
+        let t215 = mul_add(-t148, t214, t211);
+        let t216 = mul_add(t150, t215, -t213 * t165);
+        let t217 = mul_add(-t141, t214, -t139 * t216);
+        let t218 = mul_add(t144, t217, mul_add(-t213, t170, -t210));
+        let t219 = mul_add(-t129, t214, mul_add(-t128, t216, mul_add(-t126, t218, 1.0)));
+        let t220 = mul_add(t135, t219, -t213 * t176);
+        let t221 = mul_add(
+            -t213,
+            t179,
+            mul_add(
+                -t133,
+                t214,
+                mul_add(-t132, t216, mul_add(-t131, t218, -t220 * t124)),
+            ),
+        );
+        let t222 = mul_add(t124, t136, -t131);
+        let t223 = mul_add(-t222, t146, mul_add(t124, t138, -t132));
+        let t224 = mul_add(
+            -t223,
+            t151,
+            mul_add(-t222, t152, mul_add(t124, t140, -t133)),
+        );
+        let t225 = mul_add(
+            -t224,
+            t157,
+            mul_add(-t223, t156, mul_add(-t222, t158, mul_add(t124, t142, -t134))),
+        );
+        let t226 = mul_add(t162, t225, t224 * t155);
+        let t227 = mul_add(-t148, t226, t223);
+        let t228 = mul_add(t150, t227, -t225 * t165);
+        let t229 = mul_add(-t141, t226, mul_add(-t139, t228, t222));
+        let t230 = mul_add(t144, t229, -t225 * t170);
+        let t231 = mul_add(
+            -t129,
+            t226,
+            mul_add(-t128, t228, mul_add(-t126, t230, -t124)),
+        );
+        let t232 = mul_add(t135, t231, -t225 * t176);
+        let t233 = mul_add(
+            -t225,
+            t179,
+            mul_add(
+                -t133,
+                t226,
+                mul_add(
+                    -t132,
+                    t228,
+                    mul_add(-t131, t230, mul_add(-t232, t124, prepared[65])),
+                ),
+            ),
+        );
+        let v = prepared[13];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t125;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t137;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t147;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t153;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t159;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t160;
+        out[(1, 0)] = t162;
+        out[(0, 1)] = t162;
+        out[(1, 1)] = t182;
+        out[(2, 0)] = t167;
+        out[(0, 2)] = t167;
+        out[(2, 1)] = t183;
+        out[(1, 2)] = t183;
+        out[(2, 2)] = t192;
+        out[(3, 0)] = t172;
+        out[(0, 3)] = t172;
+        out[(3, 1)] = t185;
+        out[(1, 3)] = t185;
+        out[(3, 2)] = t194;
+        out[(2, 3)] = t194;
+        out[(3, 3)] = t205;
+        out[(4, 0)] = t178;
+        out[(0, 4)] = t178;
+        out[(4, 1)] = t187;
+        out[(1, 4)] = t187;
+        out[(4, 2)] = t196;
+        out[(2, 4)] = t196;
+        out[(4, 3)] = t207;
+        out[(3, 4)] = t207;
+        out[(4, 4)] = t220;
+        out[(5, 0)] = t180;
+        out[(0, 5)] = t180;
+        out[(5, 1)] = t188;
+        out[(1, 5)] = t188;
+        out[(5, 2)] = t197;
+        out[(2, 5)] = t197;
+        out[(5, 3)] = t208;
+        out[(3, 5)] = t208;
+        out[(5, 4)] = t221;
+        out[(4, 5)] = t221;
+        out[(5, 5)] = t233;
         Ok(())
     }
 }

@@ -307,37 +307,37 @@ fn prepare(p: &Ur5Params) -> [f64; 68] {
     );
     let t113 = -t78;
     let t114 = 2.0 * t72;
-    let t115 = 2.0 * p.d5;
-    let t116 = 2.0 * p.d4;
-    let t117 = t87;
-    let t118 = 2.0 * p.a3;
-    let t119 = t91 + t99;
-    let t120 = 2.0 * p.a2;
-    let t121 = t119 + t107;
-    let t122 = -t117;
-    let t123 = t19 * p.a2;
-    let t124 = 2.0 * t123;
-    let t125 = p.a2 * t96;
-    let t126 = 2.0 * t125;
-    let t127 = 9.81 * t6;
-    let t128 = 9.81 * t105;
-    let t129 = 0.5 * t112;
-    let t130 = 0.5 * t110;
-    let t131 = 0.5 * t107;
-    let t132 = 0.5 * t102;
-    let t133 = 0.5 * t99;
-    let t134 = 0.5 * t93;
-    let t135 = 0.5 * t91;
-    let t136 = 0.5 * t84;
-    let t137 = 0.5 * t82;
-    let t138 = 0.5 * t75;
-    let t139 = 0.5 * t71;
-    let t140 = mul_add(p.d1, t104, p.m1 * t0);
-    let t141 = 9.81 * t140;
-    let t142 = -p.a2;
-    let t143 = -p.a3;
-    let t144 = -p.d6;
-    let t145 = 1.0 / t71;
+    let t115 = 1.0 / t71;
+    let t116 = 2.0 * p.d5;
+    let t117 = 2.0 * p.d4;
+    let t118 = t87;
+    let t119 = 2.0 * p.a3;
+    let t120 = t91 + t99;
+    let t121 = 2.0 * p.a2;
+    let t122 = t120 + t107;
+    let t123 = -t118;
+    let t124 = t19 * p.a2;
+    let t125 = 2.0 * t124;
+    let t126 = p.a2 * t96;
+    let t127 = 2.0 * t126;
+    let t128 = 9.81 * t6;
+    let t129 = 9.81 * t105;
+    let t130 = 0.5 * t112;
+    let t131 = 0.5 * t110;
+    let t132 = 0.5 * t107;
+    let t133 = 0.5 * t102;
+    let t134 = 0.5 * t99;
+    let t135 = 0.5 * t93;
+    let t136 = 0.5 * t91;
+    let t137 = 0.5 * t84;
+    let t138 = 0.5 * t82;
+    let t139 = 0.5 * t75;
+    let t140 = 0.5 * t71;
+    let t141 = mul_add(p.d1, t104, p.m1 * t0);
+    let t142 = 9.81 * t141;
+    let t143 = -p.a2;
+    let t144 = -p.a3;
+    let t145 = -p.d6;
     [
         t61,
         t62,
@@ -345,7 +345,7 @@ fn prepare(p: &Ur5Params) -> [f64; 68] {
         t72,
         t74,
         t73,
-        t115,
+        t116,
         t71,
         t47,
         t84,
@@ -354,41 +354,40 @@ fn prepare(p: &Ur5Params) -> [f64; 68] {
         t57,
         t83,
         t78,
-        t116,
-        t33,
         t117,
+        t33,
+        t118,
         t93,
         t91,
         t42,
         t43,
         t92,
-        t118,
+        t119,
         t96,
         t19,
         t102,
-        t119,
+        t120,
         t28,
         t100,
         t29,
-        t120,
+        t121,
         t105,
         t6,
         t110,
-        t121,
+        t122,
         t14,
         t108,
         t15,
         t112,
-        t122,
+        t123,
         t113,
         t107,
         t99,
         t87,
-        t124,
-        t126,
-        t123,
         t125,
         t127,
+        t124,
+        t126,
         t128,
         t129,
         t130,
@@ -401,12 +400,13 @@ fn prepare(p: &Ur5Params) -> [f64; 68] {
         t137,
         t138,
         t139,
-        t141,
-        t114,
+        t140,
         t142,
+        t114,
         t143,
         t144,
         t145,
+        t115,
     ]
 }
 impl Mechanism<6> for Ur5 {
@@ -2639,6 +2639,461 @@ impl ForwardDynamics<6> for Ur5 {
         out[3] = t322;
         out[4] = t325;
         out[5] = t327;
+        Ok(())
+    }
+}
+impl Ur5 {
+    /// `M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 6>,
+        out: &mut SMatrix<f64, 6, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t11 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t12 = t8 * prepared[3];
+        let t13 = mul_add(t9, prepared[2], t12);
+        let t14 = t9 * prepared[3];
+        let t15 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t16 = mul_add(-t8, prepared[2], t14);
+        let t17 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t18 = t12 * t9;
+        let t19 = t11 * prepared[6];
+        let t20 = t19 + prepared[7];
+        let t21 = prepared[8] + t10;
+        let t22 = mul_add(t9, t13, t18 + t19 + prepared[9]);
+        let t23 = t15 - prepared[11];
+        let t24 = mul_add(
+            -p.d5,
+            t10,
+            mul_add(-t8, t13, mul_add(t14, t9, -prepared[12])),
+        );
+        let t25 = prepared[13] + t17;
+        let t26 = t7 * t21;
+        let t27 = mul_add(-t6, prepared[14], t26);
+        let t28 = t6 * t21;
+        let t29 = mul_add(t7, prepared[14], t28);
+        let t30 = t6 * t23;
+        let t31 = mul_add(t7, t22, -t30);
+        let t32 = t7 * t23;
+        let t33 = mul_add(-t6, t20, t32);
+        let t34 = mul_add(-t6, t25, t7 * t24);
+        let t35 = mul_add(t6, t22, t32);
+        let t36 = mul_add(t7, t20, t30);
+        let t37 = t6 * t35;
+        let t38 = t7 * t36;
+        let t39 = t29 * prepared[15];
+        let t40 = mul_add(-t8, t16, prepared[10] - t18);
+        let t41 = t39 + t40;
+        let t42 = p.d4 * t11;
+        let t43 = prepared[16] + t27;
+        let t44 = prepared[17] - t11;
+        let t45 = mul_add(-t6, t33, mul_add(t7, t31, t39 + prepared[18]));
+        let t46 = prepared[20] - t34;
+        let t47 = mul_add(-p.d4, t27, mul_add(t7, t33, mul_add(t6, t31, -prepared[21])));
+        let t48 = mul_add(-t7, t25, -t6 * t24);
+        let t49 = t42 + prepared[22] + t48;
+        let t50 = t5 * t43;
+        let t51 = mul_add(-t4, t44, t50);
+        let t52 = t4 * t43;
+        let t53 = mul_add(t5, t44, t52);
+        let t54 = t4 * t46;
+        let t55 = mul_add(t5, t45, -t54);
+        let t56 = t5 * t46;
+        let t57 = mul_add(-t4, t41, t56);
+        let t58 = mul_add(-t4, t49, t5 * t47);
+        let t59 = mul_add(t4, t45, t56);
+        let t60 = mul_add(t5, t41, t54);
+        let t61 = mul_add(t5, t49, t4 * t47);
+        let t62 = t51 * prepared[23];
+        let t63 = mul_add(t5, t60, mul_add(t4, t59, t62));
+        let t64 = prepared[24] + t51;
+        let t65 = prepared[25] + t53;
+        let t66 = mul_add(-t4, t57, mul_add(t5, t55, prepared[26]));
+        let t67 = mul_add(-p.a3, t53, mul_add(t5, t57, mul_add(t4, t55, -prepared[28])));
+        let t68 = mul_add(-p.a3, t29, prepared[29] + t58);
+        let t69 = t61 - prepared[30];
+        let t70 = t3 * t64;
+        let t71 = mul_add(-t2, t65, t70);
+        let t72 = mul_add(t3, t65, t2 * t64);
+        let t73 = t2 * t67;
+        let t74 = mul_add(t3, t66, -t73);
+        let t75 = t3 * t67;
+        let t76 = mul_add(-t2, t63, t75);
+        let t77 = mul_add(-t2, t69, t3 * t68);
+        let t78 = mul_add(t2, t66, t75);
+        let t79 = mul_add(t3, t63, t73);
+        let t80 = mul_add(t3, t69, t2 * t68);
+        let t81 = t71 * prepared[31];
+        let t82 = mul_add(t3, t79, mul_add(t2, t78, t81));
+        let t83 = mul_add(-t2, t76, mul_add(t3, t74, prepared[34]));
+        let t84 = mul_add(-p.a2, t72, mul_add(t3, t76, mul_add(t2, t74, -prepared[36])));
+        let t85 = mul_add(-p.a2, t29, prepared[37] + t77);
+        let t86 = t80 - prepared[38];
+        let t87 = mul_add(t0, t83, t1 * t84);
+        let t88 = mul_add(t1, t82, t0 * t84);
+        let t89 = -t65;
+        let t90 = mul_add(t2, t89, t70);
+        let t91 = prepared[40] + t11;
+        let t92 = mul_add(t5, t91, -t52);
+        let t93 = mul_add(t4, t91, t50);
+        let t94 = p.a3 * t93;
+        let t95 = mul_add(t3, t93, t2 * t92);
+        let t96 = mul_add(-t2, t61, t3 * t58);
+        let t97 = mul_add(t3, t61, t2 * t58);
+        let t98 = mul_add(t7, prepared[41], -t28);
+        let t99 = mul_add(t6, prepared[41], t26);
+        let t100 = mul_add(p.d4, t98, -t40);
+        let t101 = mul_add(-t4, t100, t5 * t34);
+        let t102 = mul_add(-p.a3, t99, mul_add(t5, t100, t4 * t34));
+        let t103 = mul_add(t3, t4, t2 * t5);
+        let t104 = t98 * t103;
+        let t105 = mul_add(-t2, t102, t3 * t101);
+        let t106 = mul_add(-p.a2, t99, mul_add(t3, t102, t2 * t101));
+        let t107 = -t10;
+        let t108 = mul_add(p.d5, t11, prepared[7]);
+        let t109 = mul_add(t7, t108, t6 * t15);
+        let t110 = mul_add(p.d4, t107, mul_add(-t6, t108, t7 * t15));
+        let t111 = mul_add(t42, t7, -t17);
+        let t112 = t7 * t11;
+        let t113 = mul_add(t4, t107, t5 * t112);
+        let t114 = mul_add(-t5, t107, t4 * t112);
+        let t115 = mul_add(-t4, t111, t5 * t110);
+        let t116 = t6 * t11;
+        let t117 = mul_add(-p.a3, t116, mul_add(t5, t111, t4 * t110));
+        let t118 = mul_add(p.a3, t114, t109);
+        let t119 = mul_add(t3, t114, t2 * t113);
+        let t120 = mul_add(-t2, t117, t3 * t115);
+        let t121 = mul_add(-p.a2, t116, mul_add(t3, t117, t2 * t115));
+        let t122 = mul_add(p.a2, t119, t118);
+        let t123 = mul_add(t1, t121, t0 * t120);
+        let t124 = t17 * prepared[67];
+        let t125 = mul_add(-t17, t124, t40);
+        let t126 = mul_add(-t109, t124, -t48);
+        let t127 = mul_add(p.a3, t4 * t98, -t48);
+        let t128 = mul_add(-t118, t124, t127);
+        let t129 = mul_add(-t122, t124, mul_add(p.a2, t104, t127));
+        let t130 = mul_add(-t123, t124, mul_add(t1, t106, t0 * t105));
+        let t131 = t109 * prepared[67];
+        let t132 = t118 * prepared[67];
+        let t133 = t122 * prepared[67];
+        let t134 = t123 * prepared[67];
+        let t135 = 1.0 / t125;
+        let t136 = t37 + t38 + prepared[19];
+        let t137 = t126 * t135;
+        let t138 = mul_add(-t126, t137, mul_add(-t131, t109, t136));
+        let t139 = t128 * t135;
+        let t140 = mul_add(-t126, t139, mul_add(-t131, t118, t94 + t136));
+        let t141 = t37 + t38;
+        let t142 = t129 * t135;
+        let t143 = mul_add(
+            -t126,
+            t142,
+            mul_add(-t131, t122, mul_add(p.a2, t95, prepared[19] + t94 + t141)),
+        );
+        let t144 = t130 * t135;
+        let t145 = mul_add(
+            -t126,
+            t144,
+            mul_add(-t131, t123, mul_add(t1, t97, t0 * t96)),
+        );
+        let t146 = 1.0 / t138;
+        let t147 = t62 + prepared[27];
+        let t148 = t140 * t146;
+        let t149 = mul_add(
+            -t140,
+            t148,
+            mul_add(-t128, t139, mul_add(-t132, t118, t141 + t147)),
+        );
+        let t150 = mul_add(
+            -t143,
+            t148,
+            mul_add(-t129, t139, mul_add(-t132, t122, mul_add(p.a2, t90, t147 + t141))),
+        );
+        let t151 = mul_add(
+            -t145,
+            t148,
+            mul_add(-t130, t139, mul_add(-t132, t123, mul_add(t1, t80, t0 * t77))),
+        );
+        let t152 = 1.0 / t149;
+        let t153 = t150 * t152;
+        let t154 = t143 * t146;
+        let t155 = mul_add(
+            -t150,
+            t153,
+            mul_add(
+                -t143,
+                t154,
+                mul_add(
+                    -t129,
+                    t142,
+                    mul_add(-t133, t122, t62 + t81 + prepared[35] + t141),
+                ),
+            ),
+        );
+        let t156 = mul_add(
+            -t151,
+            t153,
+            mul_add(
+                -t145,
+                t154,
+                mul_add(-t130, t142, mul_add(-t133, t123, mul_add(t1, t86, t0 * t85))),
+            ),
+        );
+        let t157 = 1.0 / t155;
+        let t158 = t151 * t152;
+        let t159 = t156 * t157;
+        let t160 = t145 * t146;
+        let t161 = mul_add(
+            -t156,
+            t159,
+            mul_add(
+                -t151,
+                t158,
+                mul_add(
+                    -t145,
+                    t160,
+                    mul_add(
+                        -t130,
+                        t144,
+                        mul_add(
+                            -t134,
+                            t123,
+                            mul_add(t1, t88, mul_add(t0, t87, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t162 = 1.0 / t161;
+        let t163 = 1.0 / (t155 * t161);
+        let t164 = -(t156 * t163);
+        let t165 = 1.0 / (t149 * t161);
+        let t166 = 1.0 / (t149 * t155 * t161);
+        let t167 = t151 * t165;
+        let t168 = t150 * t156;
+        let t169 = mul_add(t166, t168, -t167);
+        let t170 = 1.0 / (t138 * t161);
+        let t171 = 1.0 / (t138 * t155 * t161);
+        let t172 = t145 * t170;
+        let t173 = t156 * t171;
+        let t174 = mul_add(t143, t173, mul_add(-t169, t148, -t172));
+        let t175 = 1.0 / (t125 * t161);
+        let t176 = 1.0 / (t125 * t155 * t161);
+        let t177 = mul_add(-t128, t169, -t126 * t174);
+        let t178 = t130 * t175;
+        let t179 = t156 * t176;
+        let t180 = mul_add(t135, t177, mul_add(t129, t179, -t178));
+        let t181 = t134 * t162;
+        let t182 = mul_add(
+            -t164,
+            t133,
+            mul_add(-t132, t169, mul_add(-t131, t174, mul_add(-t180, t124, -t181))),
+        );
+        let t183 = t156 * t156 / (t155 * t155 * t161);
+        let t184 = t157 + t183;
+        let t185 = mul_add(t151, t156 * t166, -t184 * t153);
+        let t186 = mul_add(-t143, t184, -t140 * t185);
+        let t187 = mul_add(t146, t186, t145 * t173);
+        let t188 = mul_add(-t129, t184, mul_add(-t128, t185, -t126 * t187));
+        let t189 = mul_add(t135, t188, t130 * t179);
+        let t190 = mul_add(
+            -t164,
+            t134,
+            mul_add(
+                -t133,
+                t184,
+                mul_add(-t132, t185, mul_add(-t131, t187, -t189 * t124)),
+            ),
+        );
+        let t191 = 1.0 / (t149 * t155);
+        let t192 = mul_add(t191, t168, -t158);
+        let t193 = mul_add(-t150, t191, t164 * t192);
+        let t194 = mul_add(-t192, t167, mul_add(-t193, t153, t152));
+        let t195 = mul_add(-t143, t193, -t140 * t194);
+        let t196 = mul_add(t146, t195, -t192 * t172);
+        let t197 = mul_add(-t129, t193, mul_add(-t128, t194, -t126 * t196));
+        let t198 = mul_add(t135, t197, -t192 * t178);
+        let t199 = mul_add(
+            -t192,
+            t181,
+            mul_add(
+                -t133,
+                t193,
+                mul_add(-t132, t194, mul_add(-t131, t196, -t198 * t124)),
+            ),
+        );
+        let t200 = 1.0 / (t138 * t149);
+        let t201 = t140 * t200;
+        let t202 = mul_add(t150, t201, -t154);
+        let t203 = mul_add(-t202, t159, mul_add(t151, t201, -t160));
+        let t204 = mul_add(t164, t203, t202 * t157);
+        let t205 = mul_add(-t203, t167, mul_add(-t204, t153, -t201));
+        let t206 = mul_add(-t143, t204, mul_add(-t140, t205, 1.0));
+        let t207 = mul_add(t146, t206, -t203 * t172);
+        let t208 = mul_add(-t129, t204, mul_add(-t128, t205, -t126 * t207));
+        let t209 = mul_add(t135, t208, -t203 * t178);
+        let t210 = mul_add(
+            -t203,
+            t181,
+            mul_add(
+                -t133,
+                t204,
+                mul_add(-t132, t205, mul_add(-t131, t207, -t209 * t124)),
+            ),
+        );
+        let t211 = 1.0 / (t125 * t138);
+        let t212 = t126 * t211;
+        let t213 = mul_add(t140, t212, -t139);
+        let t214 = mul_add(-t213, t153, mul_add(t143, t212, -t142));
+        let t215 = mul_add(
+            -t214,
+            t159,
+            mul_add(-t213, t158, mul_add(t145, t212, -t144)),
+        );
+        let t216 = mul_add(t164, t215, t214 * t157);
+        let t217 = mul_add(-t150, t216, t213);
+        let t218 = mul_add(t152, t217, -t215 * t167);
+        let t219 = mul_add(-t143, t216, -t140 * t218);
+        let t220 = mul_add(t146, t219, mul_add(-t215, t172, -t212));
+        let t221 = mul_add(-t129, t216, mul_add(-t128, t218, mul_add(-t126, t220, 1.0)));
+        let t222 = mul_add(t135, t221, -t215 * t178);
+        let t223 = mul_add(
+            -t215,
+            t181,
+            mul_add(
+                -t133,
+                t216,
+                mul_add(-t132, t218, mul_add(-t131, t220, -t222 * t124)),
+            ),
+        );
+        let t224 = mul_add(t124, t137, -t131);
+        let t225 = mul_add(-t224, t148, mul_add(t124, t139, -t132));
+        let t226 = mul_add(
+            -t225,
+            t153,
+            mul_add(-t224, t154, mul_add(t124, t142, -t133)),
+        );
+        let t227 = mul_add(
+            -t226,
+            t159,
+            mul_add(-t225, t158, mul_add(-t224, t160, mul_add(t124, t144, -t134))),
+        );
+        let t228 = mul_add(t164, t227, t226 * t157);
+        let t229 = mul_add(-t150, t228, t225);
+        let t230 = mul_add(t152, t229, -t227 * t167);
+        let t231 = mul_add(-t143, t228, mul_add(-t140, t230, t224));
+        let t232 = mul_add(t146, t231, -t227 * t172);
+        let t233 = mul_add(
+            -t129,
+            t228,
+            mul_add(-t128, t230, mul_add(-t126, t232, -t124)),
+        );
+        let t234 = mul_add(t135, t233, -t227 * t178);
+        let t235 = mul_add(
+            -t227,
+            t181,
+            mul_add(
+                -t133,
+                t228,
+                mul_add(
+                    -t132,
+                    t230,
+                    mul_add(-t131, t232, mul_add(-t234, t124, prepared[67])),
+                ),
+            ),
+        );
+        let v = prepared[7];
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t125;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t138;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t149;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t155;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t161;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t162;
+        out[(1, 0)] = t164;
+        out[(0, 1)] = t164;
+        out[(1, 1)] = t184;
+        out[(2, 0)] = t169;
+        out[(0, 2)] = t169;
+        out[(2, 1)] = t185;
+        out[(1, 2)] = t185;
+        out[(2, 2)] = t194;
+        out[(3, 0)] = t174;
+        out[(0, 3)] = t174;
+        out[(3, 1)] = t187;
+        out[(1, 3)] = t187;
+        out[(3, 2)] = t196;
+        out[(2, 3)] = t196;
+        out[(3, 3)] = t207;
+        out[(4, 0)] = t180;
+        out[(0, 4)] = t180;
+        out[(4, 1)] = t189;
+        out[(1, 4)] = t189;
+        out[(4, 2)] = t198;
+        out[(2, 4)] = t198;
+        out[(4, 3)] = t209;
+        out[(3, 4)] = t209;
+        out[(4, 4)] = t222;
+        out[(5, 0)] = t182;
+        out[(0, 5)] = t182;
+        out[(5, 1)] = t190;
+        out[(1, 5)] = t190;
+        out[(5, 2)] = t199;
+        out[(2, 5)] = t199;
+        out[(5, 3)] = t210;
+        out[(3, 5)] = t210;
+        out[(5, 4)] = t223;
+        out[(4, 5)] = t223;
+        out[(5, 5)] = t235;
         Ok(())
     }
 }

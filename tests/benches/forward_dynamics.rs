@@ -1,12 +1,14 @@
 //! Generated forward dynamics (`M = LᵀDL` from the tips, one straight-line body) against the
 //! numeric baseline every `Dynamics` gets by default: generated `M`, `C q̇`, `G`, `F`, then
 //! nalgebra's Cholesky (`iqv_runtime::forward::numeric_forward_dynamics_into`). Each group holds
-//! `generated` and `numeric` for one model: read the ratio.
+//! `generated` and `numeric` for one model: read the ratio. The `inverse_mass_matrix` groups
+//! compare the generated `M⁻¹` from the same factors with generated `M` and nalgebra's
+//! `Cholesky::inverse`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use iqv_runtime::forward::numeric_forward_dynamics_into;
-use iqv_runtime::nalgebra::SVector;
-use iqv_runtime::ForwardDynamics;
+use iqv_runtime::nalgebra::{Cholesky, SMatrix, SVector};
+use iqv_runtime::{Dynamics, ForwardDynamics};
 use iqv_tests::rng::Rng;
 use std::hint::black_box;
 
@@ -56,11 +58,50 @@ fn bench_model<const N: usize, M: ForwardDynamics<N> + Default>(c: &mut Criterio
     g.finish();
 }
 
+/// `M(q)⁻¹`: the generated body from the `LᵀDL` factors against generated `M` and nalgebra's
+/// `Cholesky::inverse`.
+macro_rules! bench_inverse {
+    ($c:expr, $n:literal, $ty:ty, $name:literal) => {{
+        let gen = <$ty>::default();
+        let xs = states::<$n>();
+        let mut g = $c.benchmark_group(concat!($name, "/inverse_mass_matrix"));
+        g.bench_function("generated", |b| {
+            let mut out = SMatrix::<f64, $n, $n>::zeros();
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) % xs.len();
+                let r = gen.inverse_mass_matrix_into(black_box(&xs[i].0), &mut out);
+                let _ = black_box((r, &out));
+            })
+        });
+        g.bench_function("numeric", |b| {
+            let mut m = SMatrix::<f64, $n, $n>::zeros();
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) % xs.len();
+                gen.mass_matrix_into(black_box(&xs[i].0), &mut m);
+                let inv = Cholesky::new(m).map(|c| c.inverse());
+                let _ = black_box(inv);
+            })
+        });
+        g.finish();
+    }};
+}
+
 fn benches(c: &mut Criterion) {
     bench_model::<6, iqv_models::puma560::Puma560>(c, "puma560");
     bench_model::<7, iqv_models::panda::Panda>(c, "panda");
     bench_model::<6, iqv_models::ur5::Ur5>(c, "ur5");
     bench_model::<12, iqv_tests::imported::quadruped12::Quadruped12>(c, "quadruped12");
+    bench_inverse!(c, 6, iqv_models::puma560::Puma560, "puma560");
+    bench_inverse!(c, 7, iqv_models::panda::Panda, "panda");
+    bench_inverse!(c, 6, iqv_models::ur5::Ur5, "ur5");
+    bench_inverse!(
+        c,
+        12,
+        iqv_tests::imported::quadruped12::Quadruped12,
+        "quadruped12"
+    );
 }
 
 criterion_group!(forward, benches);

@@ -1,10 +1,11 @@
-//! The generated forward dynamics (`ForwardDynamics`, `M = LᵀDL` from the tips) of every bundled
-//! serial/tree model (and a fixed-base quadruped) against the independent oracle: `M q̈ + C q̇ + G + F = τ` with the oracle's
-//! `M`, `C q̇`, `G` at 100 random states each; the numeric default agrees; a massless leaf is a
-//! located pivot error, not a NaN.
+//! The generated forward dynamics (`ForwardDynamics`, the algorithm each model's count chose) of
+//! every bundled serial/tree model and a fixed-base quadruped against the independent oracle:
+//! `M q̈ + C q̇ + G + F = τ` with the oracle's `M`, `C q̇`, `G` at 100 random states each; the
+//! numeric default agrees; a massless leaf is a located pivot error, not a NaN. The generated `M⁻¹` (inherent `inverse_mass_matrix_into`,
+//! from the same `LᵀDL` factors) times the oracle's `M` is the identity.
 
 use iqv_runtime::forward::numeric_forward_dynamics_into;
-use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::sim::{Plant, SimError};
 use iqv_runtime::{Dynamics, ForwardDynamics, NotPositiveDefinite};
 use iqv_tests::oracle::Oracle;
@@ -19,14 +20,50 @@ fn oracle<const N: usize>(path: &std::path::Path) -> Oracle<N> {
     Oracle::new(&m.numeric(None)).unwrap()
 }
 
-fn check<const N: usize, M: ForwardDynamics<N> + Default>(model: &str) {
+fn check<const N: usize, M: ForwardDynamics<N> + InverseMass<N> + Default>(model: &str) {
     let path = workspace_root()
         .join("models")
         .join(format!("{model}.yaml"));
     check_at::<N, M>(model, &path);
 }
 
-fn check_at<const N: usize, M: ForwardDynamics<N> + Default>(model: &str, path: &std::path::Path) {
+/// The generated inherent `inverse_mass_matrix_into`, for the generic check.
+trait InverseMass<const N: usize> {
+    fn inverse(&self, q: &SVector<f64, N>) -> Result<SMatrix<f64, N, N>, NotPositiveDefinite>;
+}
+
+macro_rules! inverse_mass {
+    ($($path:ident :: $module:ident :: $ty:ident [$n:literal]),* $(,)?) => {
+        $(
+            impl InverseMass<$n> for $path::$module::$ty {
+                fn inverse(
+                    &self,
+                    q: &SVector<f64, $n>,
+                ) -> Result<SMatrix<f64, $n, $n>, NotPositiveDefinite> {
+                    let mut out = SMatrix::repeat(7.0);
+                    self.inverse_mass_matrix_into(q, &mut out).map(|()| out)
+                }
+            }
+        )*
+    };
+}
+
+macro_rules! inverse_mass_models {
+    ($($module:ident :: $ty:ident [$n:literal]),* $(,)?) => {
+        inverse_mass!($(iqv_models :: $module :: $ty [$n]),*);
+    };
+}
+
+iqv_tests::bundled_models!(inverse_mass_models);
+mod imported {
+    pub use iqv_tests::imported::quadruped12;
+}
+inverse_mass!(imported::quadruped12::Quadruped12[12]);
+
+fn check_at<const N: usize, M: ForwardDynamics<N> + InverseMass<N> + Default>(
+    model: &str,
+    path: &std::path::Path,
+) {
     let gen = M::default();
     let ora = oracle::<N>(path);
     let mut rng = Rng::new(0xfd ^ model.len() as u64);
@@ -50,6 +87,17 @@ fn check_at<const N: usize, M: ForwardDynamics<N> + Default>(model: &str, path: 
             (numeric - qdd).amax() <= 1e-8 * (1.0 + qdd.amax()),
             "{model}: generated {qdd} vs numeric {numeric}"
         );
+        // M⁻¹ from the same factors: the oracle's M times it is the identity.
+        let inv = gen
+            .inverse(&q)
+            .unwrap_or_else(|e| panic!("{model}: {e} at {q}"));
+        let err = (m * inv - SMatrix::<f64, N, N>::identity()).amax();
+        let cond = m.amax() * inv.amax();
+        assert!(
+            err <= REL * N as f64 * cond,
+            "{model}: M M⁻¹ − 1 = {err:e} (‖M‖‖M⁻¹‖ {cond:e}) at q = {q}"
+        );
+        assert_eq!(inv, inv.transpose(), "{model}: M⁻¹ symmetric");
     }
 }
 
@@ -104,6 +152,11 @@ fn a_massless_leaf_is_a_located_pivot_error() {
         "nothing written on failure"
     );
     assert!(e.to_string().contains("joint 1"), "{e}");
+    // M⁻¹ from the same factors fails at the same pivot, writing nothing.
+    let mut inv = SMatrix::<f64, 2, 2>::repeat(7.0);
+    let ei = arm.inverse_mass_matrix_into(&q, &mut inv).unwrap_err();
+    assert_eq!(ei, e);
+    assert_eq!(inv, SMatrix::<f64, 2, 2>::repeat(7.0));
     // Numeric default (Cholesky from the base): the same joint.
     let e = numeric_forward_dynamics_into(&arm, &q, &qd, &tau, &mut out).unwrap_err();
     assert_eq!(e.joint, 1);

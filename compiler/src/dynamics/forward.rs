@@ -55,6 +55,9 @@ pub struct ForwardQuantities {
     pub costs: Vec<(&'static str, usize)>,
     /// The cheapest candidate of the algorithm not chosen and its counts, if it was built.
     pub other: Option<(Algorithm, OpStats)>,
+    /// `M⁻¹` (full, symmetric entries share one node) from the `LᵀDL` factors, and their pivots.
+    pub inverse_mass_matrix: Vec<Vec<Id>>,
+    pub inverse_pivots: Vec<(usize, Id)>,
 }
 
 /// The candidates, by name.
@@ -117,6 +120,9 @@ pub(super) fn forward_dynamics(
             )
         });
     let (qdd, pivots) = build(g, t, chosen);
+    let parents: Vec<Option<usize>> = t.bs.iter().map(|b| b.parent).collect();
+    let (inverse_mass_matrix, inverse_pivots) =
+        inverse_mass_matrix(g, &parents, t.order, t.mass_matrix);
     ForwardQuantities {
         qdd,
         pivots,
@@ -124,7 +130,34 @@ pub(super) fn forward_dynamics(
         algorithm,
         costs,
         other,
+        inverse_mass_matrix,
+        inverse_pivots,
     }
+}
+
+/// `M⁻¹` column by column, `M x = e_j` by [`ltdl_solve`]: the graph interns the factors once,
+/// and the zeros of `e_j` fold (`Lᵀ y = e_j` touches only `j`'s ancestors).
+pub(super) fn inverse_mass_matrix(
+    g: &mut Graph,
+    parents: &[Option<usize>],
+    order: &[usize],
+    m: &[Vec<Id>],
+) -> (Vec<Vec<Id>>, Vec<(usize, Id)>) {
+    let n = parents.len();
+    let (zero, one) = (g.zero(), g.one());
+    let mut inv = vec![vec![zero; n]; n];
+    let mut pivots = Vec::new();
+    for j in 0..n {
+        let e: Vec<Id> = (0..n).map(|i| if i == j { one } else { zero }).collect();
+        let (x, p) = ltdl_solve(g, parents, order, m, e);
+        pivots = p;
+        // The lower triangle from the columns solved so far, mirrored: one node per pair.
+        for (i, xi) in x.into_iter().enumerate().skip(j) {
+            inv[i][j] = xi;
+            inv[j][i] = xi;
+        }
+    }
+    (inv, pivots)
 }
 
 /// The candidate `form` built on `g` and rewritten as `prepare` will: `q̈`, then the pivots.

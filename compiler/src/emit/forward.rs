@@ -10,7 +10,8 @@ use crate::model::Model;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-/// `impl ForwardDynamics<N> for Ty`, with the generated override when `qs` has one.
+/// `impl ForwardDynamics<N> for Ty`, with the generated override when `qs` has one, and the
+/// inherent `inverse_mass_matrix_into` from the same `LᵀDL` factors.
 pub(super) fn emit(
     model: &Model,
     g: &Graph,
@@ -24,13 +25,115 @@ pub(super) fn emit(
         return quote!(impl ForwardDynamics<#nlit> for #ty {});
     };
     let vec_ty = quote!(SVector<f64, #nlit>);
-    // Constant pivots are decided here: a valid one needs no test, the first invalid one makes
-    // the function fail always (after the tests of the pivots eliminated before it).
-    let failing = fd
-        .pivots
+    let mat_ty = quote!(SMatrix<f64, #nlit, #nlit>);
+    let c = checked(model, g, &fd.qdd, &fd.pivots, &["q", "qd", "tau"]);
+    // The row names the algorithm.
+    stats.push((format!("forward_dynamics/{}", fd.algorithm.name()), c.stats));
+    // The algorithm not chosen, measured on a scratch graph and not emitted.
+    if let Some((alg, s)) = fd.other {
+        stats.push((format!("  ({} unused)", alg.name()), s));
+    }
+    let mut text = doc(fd);
+    text.push_str(&c.always_fails);
+    let doc = doc_attr(&text);
+    let body = &c.body;
+    let writes = c.outputs.iter().enumerate().map(|(i, o)| {
+        let i = Literal::usize_unsuffixed(i);
+        quote!(out[#i] = #o;)
+    });
+    let tail = c.tail(quote!(#(#writes)*));
+    // M⁻¹: the lower triangle, mirrored.
+    let lower: Vec<Id> = (0..n)
+        .flat_map(|i| (0..=i).map(move |j| (i, j)))
+        .map(|(i, j)| fd.inverse_mass_matrix[i][j])
+        .collect();
+    let ci = checked(model, g, &lower, &fd.inverse_pivots, &["q"]);
+    stats.push(("inverse_mass_matrix".to_string(), ci.stats));
+    let mut itext =
+        "`M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s \
+        `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written."
+            .to_string();
+    itext.push_str(&ci.always_fails);
+    let idoc = doc_attr(&itext);
+    let ibody = &ci.body;
+    let pairs: Vec<(usize, usize)> = (0..n).flat_map(|i| (0..=i).map(move |j| (i, j))).collect();
+    let iwrites = ci.outputs.iter().zip(&pairs).map(|(o, &(i, j))| {
+        let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+        if i == j {
+            quote!(out[(#il, #il)] = #o;)
+        } else {
+            quote!(out[(#il, #jl)] = #o; out[(#jl, #il)] = #o;)
+        }
+    });
+    let itail = ci.tail(quote!(#(#iwrites)*));
+    quote! {
+        impl ForwardDynamics<#nlit> for #ty {
+            #doc
+            fn forward_dynamics_into(
+                &self,
+                q: &#vec_ty,
+                qd: &#vec_ty,
+                tau: &#vec_ty,
+                out: &mut #vec_ty,
+            ) -> Result<(), NotPositiveDefinite> {
+                #body
+                #tail
+            }
+        }
+        impl #ty {
+            #idoc
+            ///
+            /// # Errors
+            /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+            /// finite); `out` is then unchanged.
+            pub fn inverse_mass_matrix_into(
+                &self,
+                q: &#vec_ty,
+                out: &mut #mat_ty,
+            ) -> Result<(), NotPositiveDefinite> {
+                #ibody
+                #itail
+            }
+        }
+    }
+}
+
+/// A body whose outputs are written only after its pivots have been tested.
+struct Checked {
+    stats: OpStats,
+    /// Discards, parameter bindings, statements and pivot tests.
+    body: TokenStream,
+    /// The outputs' expressions (empty when the function always fails).
+    outputs: Vec<TokenStream>,
+    /// The doc sentence of a function that always fails (else empty), and its error.
+    always_fails: String,
+    error: Option<TokenStream>,
+}
+
+impl Checked {
+    /// `writes` then `Ok(())`, or the constant error.
+    fn tail(&self, writes: TokenStream) -> TokenStream {
+        match &self.error {
+            Some(e) => e.clone(),
+            None => quote!(#writes Ok(())),
+        }
+    }
+}
+
+/// `outputs` and the tests of `pivots` (elimination order) as one body over the arguments
+/// `args` (and `out`). Constant pivots are decided here: a valid one needs no test, the first
+/// invalid one makes the function fail always (after the tests of the pivots before it).
+fn checked(
+    model: &Model,
+    g: &Graph,
+    outputs: &[Id],
+    pivots: &[(usize, Id)],
+    args: &[&str],
+) -> Checked {
+    let failing = pivots
         .iter()
         .position(|p| g.as_const(p.1).is_some_and(|v| !checks::pivot_ok(v)));
-    let considered = &fd.pivots[..failing.unwrap_or(fd.pivots.len())];
+    let considered = &pivots[..failing.unwrap_or(pivots.len())];
     let tested: Vec<(usize, Id)> = considered
         .iter()
         .copied()
@@ -38,7 +141,7 @@ pub(super) fn emit(
         .collect();
     let mut roots: Vec<Id> = match failing {
         Some(_) => Vec::new(),
-        None => fd.qdd.clone(),
+        None => outputs.to_vec(),
     };
     let n_out = roots.len();
     roots.extend(tested.iter().map(|p| p.1));
@@ -56,12 +159,6 @@ pub(super) fn emit(
         // `ForwardDynamics` extends `Dynamics<N>`, so it exists in `f64` only.
         super::Scalar::F64,
     );
-    // The row names the algorithm.
-    stats.push((format!("forward_dynamics/{}", fd.algorithm.name()), b.stats));
-    // The algorithm not chosen, measured on a scratch graph and not emitted.
-    if let Some((alg, s)) = fd.other {
-        stats.push((format!("  ({} unused)", alg.name()), s));
-    }
     let checks = tested
         .iter()
         .zip(&b.outputs[n_out..])
@@ -77,52 +174,35 @@ pub(super) fn emit(
         });
     let bind_params = bind(&quote!(self), &b);
     let stmts = &b.stmts;
-    let mut text = doc(fd);
-    let (discard, tail) = match failing {
+    let (discard, always_fails, error) = match failing {
         Some(f) => {
-            let (joint, pivot) = fd.pivots[f];
+            let (joint, pivot) = pivots[f];
             let value = g.as_const(pivot).unwrap_or(0.0);
-            text.push_str(&format!(
-                "\n\nAlways fails: the pivot of joint {joint} is the constant {value}."
-            ));
             let (jl, vl) = (
                 Literal::usize_unsuffixed(joint),
                 super::Scalar::F64.float(value),
             );
+            let mut all = args.to_vec();
+            all.push("out");
             (
-                lower_discard(&["q", "qd", "tau", "out"], &b.uses),
-                quote!(Err(NotPositiveDefinite { joint: #jl, value: #vl })),
+                lower_discard(&all, &b.uses),
+                format!("\n\nAlways fails: the pivot of joint {joint} is the constant {value}."),
+                Some(quote!(Err(NotPositiveDefinite { joint: #jl, value: #vl }))),
             )
         }
-        None => {
-            let writes = b.outputs[..n_out].iter().enumerate().map(|(i, o)| {
-                let i = Literal::usize_unsuffixed(i);
-                quote!(out[#i] = #o;)
-            });
-            (
-                lower_discard(&["q", "qd", "tau"], &b.uses),
-                quote!(#(#writes)* Ok(())),
-            )
-        }
+        None => (lower_discard(args, &b.uses), String::new(), None),
     };
-    let doc = doc_attr(&text);
-    quote! {
-        impl ForwardDynamics<#nlit> for #ty {
-            #doc
-            fn forward_dynamics_into(
-                &self,
-                q: &#vec_ty,
-                qd: &#vec_ty,
-                tau: &#vec_ty,
-                out: &mut #vec_ty,
-            ) -> Result<(), NotPositiveDefinite> {
-                #discard
-                #bind_params
-                #(#stmts)*
-                #(#checks)*
-                #tail
-            }
-        }
+    Checked {
+        stats: b.stats,
+        body: quote! {
+            #discard
+            #bind_params
+            #(#stmts)*
+            #(#checks)*
+        },
+        outputs: b.outputs[..n_out].to_vec(),
+        always_fails,
+        error,
     }
 }
 

@@ -89,7 +89,7 @@ pub const SHADOWED: [&str; 48] = [
 /// Methods every generated model type has, inherent (`new`, `params`, `set_params`,
 /// `with_params`) or from the runtime traits it implements (including their provided methods):
 /// a task accessor or output method of the same name would clash or shadow them.
-pub const MODEL_METHODS: [&str; 63] = [
+pub const MODEL_METHODS: [&str; 64] = [
     "new",
     "params",
     "set_params",
@@ -113,6 +113,8 @@ pub const MODEL_METHODS: [&str; 63] = [
     "mass_matrix_dot",
     "mass_matrix_dot_into",
     "mass_matrix_into",
+    // Inherent, from the forward dynamics' `LᵀDL` factors.
+    "inverse_mass_matrix_into",
     "potential_energy",
     "total_energy",
     "cholesky_upper_dot_into",
