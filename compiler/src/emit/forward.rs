@@ -49,10 +49,10 @@ pub(super) fn emit(
         .collect();
     let ci = checked(model, g, &lower, &fd.inverse_pivots, &["q"]);
     stats.push(("inverse_mass_matrix".to_string(), ci.stats));
-    let mut itext =
-        "`M(q)⁻¹` from `M = LᵀDL` from the tips (the factors of `forward_dynamics_into`'s \
-        `LᵀDL`): the columns solve `M x = e_j`, every pivot tested before anything is written."
-            .to_string();
+    let mut itext = "`M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch \
+        sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written \
+        (measured faster than `M` and nalgebra's `Cholesky::inverse`)."
+        .to_string();
     itext.push_str(&ci.always_fails);
     let idoc = doc_attr(&itext);
     let ibody = &ci.body;
