@@ -190,7 +190,9 @@ fn skip_removes_one_trait_and_keeps_the_rest() {
     ] {
         assert_eq!(s[k], f[k], "{k}");
     }
-    assert!(g.code.lines().count() < full.code.lines().count() / 2);
+    // C, the kernels and a task are most of it (5549 of 10555 lines left since `M⁻¹`, which
+    // stays, joined the forward dynamics).
+    assert!(g.code.lines().count() < full.code.lines().count() * 11 / 20);
 }
 
 #[test]
