@@ -23,7 +23,7 @@ pub const DT: f64 = 1e-3;
 pub const SETTLE: f64 = 0.3;
 /// The slider-crank's set-point move takes ≈ 0.8 s: its error is measured from here on.
 pub const FUNG_SETTLE: f64 = 1.0;
-/// The initial error of the joint loops in every joint [rad].
+/// The initial error of the joint loops in every joint (rad).
 pub const Q0_OFFSET: f64 = 0.02;
 
 /// One loop in both scalars: max and RMS tracking error of each after [`SETTLE`], and the

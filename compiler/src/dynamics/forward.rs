@@ -11,7 +11,7 @@
 //!
 //! Three candidates: `LᵀDL` with the bias by one Newton–Euler pass with gravity and `q̈ = 0`, or
 //! as the sum of the `C q̇` and composite-moment `G` nodes already built, and the articulated-body
-//! algorithm ([`super::aba`], which needs no `M`). Each is built on a scratch copy of the graph
+//! algorithm (`dynamics::aba`, which needs no `M`). Each is built on a scratch copy of the graph
 //! and counted exactly by the emitter (after the prepare rewrite), as the Coriolis-matrix choice
 //! is; the cheapest is built on the real graph.
 

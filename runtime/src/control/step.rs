@@ -32,7 +32,10 @@
 //! let r = Reference::hold(SVector::from([0.3, 0.1]));
 //! // In the interrupt handler: measure, step, write the command.
 //! let tau = step::step(&arm, &mut st, &SVector::from([0.25, 0.1]), &SVector::zeros(), &r)?;
-//! assert!(tau[0] > 0.0 || tau[0] <= 0.0);
+//! assert!(tau.iter().all(|t| t.is_finite()));
+//! // The record keeps what the step computed: the error e = q_d − q and the command.
+//! assert!((st.last.e[0] - 0.05).abs() < 1e-12 && st.last.e[1] == 0.0);
+//! assert_eq!(st.last.tau, tau);
 //! # Ok::<(), iqv_runtime::control::ControlError>(())
 //! ```
 
