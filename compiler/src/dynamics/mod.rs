@@ -177,7 +177,8 @@ pub struct TaskQuantities {
 
 /// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
 /// the root body in every recursion, the six base rows and columns first, `C` by the
-/// recursion only, the frames in the world; no tasks or forward dynamics yet.
+/// recursion only, the frames in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`); no
+/// forward dynamics yet.
 fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
     let n = model.joints.len();
     let mut rt = root::root(model, g, &inp.params)
@@ -225,6 +226,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
     };
     let relative = frames::frames(model, g, &bs, &afters, order, &inp.params);
     let frames = frames::in_world(g, relative, &rt);
+    let tasks = tasks::tasks(model, g, inp, &inp.q, &frames, &mut dm, Some(&rt.rot));
     Quantities {
         dof: n + root::BASE_NV,
         mass_matrix,
@@ -237,7 +239,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         kinetic_energy,
         potential_energy,
         frames,
-        tasks: Vec::new(),
+        tasks,
         constraints: None,
         forward_dynamics: None,
     }
@@ -349,7 +351,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
             f.jacobian = r.columns(g, &f.jacobian);
         }
     }
-    let tasks = tasks::tasks(model, g, &inp, &jinp.q, &frames, &mut dm);
+    let tasks = tasks::tasks(model, g, &inp, &jinp.q, &frames, &mut dm, None);
     // A joint tree closed by loops: constraints from the link frames' kinematics.
     let constraints = model.mechanism.as_ref().map(|mech| {
         let placed: Vec<(M3, V3)> = frames.iter().map(|f| (f.rotation, f.position)).collect();

@@ -167,11 +167,19 @@ pub fn tasks(
     let n = qs.dof;
     let nlit = lit(n);
     let (s, sarg) = (scalar.ty(), scalar.trait_arg());
+    // A floating base: `q` has `n_v + 1` entries, the Jacobians `n_v` columns (`J_v`).
+    let floating = model.floating.is_some();
+    let nqlit = lit(n + usize::from(floating));
     let mut items = Vec::new();
     let mut accessors = Vec::new();
     for (t, tq) in model.tasks.iter().zip(&qs.tasks) {
         let m = tq.jacobian.len();
         let mlit = lit(m);
+        let tr = if floating {
+            quote!(#nlit, #mlit, #s, #nqlit)
+        } else {
+            quote!(#nlit, #mlit #sarg)
+        };
         let task_ty = format_ident!("{}{}", camel(&model.name), camel(&t.name));
         let name = &t.name;
         let coords: Vec<&str> = t.coordinate_text.iter().map(String::as_str).collect();
@@ -234,24 +242,24 @@ pub fn tasks(
                 pub model: &'a #ty,
             }
 
-            impl TaskMap<#nlit, #mlit #sarg> for #task_ty<'_> {
+            impl TaskMap<#tr> for #task_ty<'_> {
                 const NAME: &'static str = #name;
                 const COORDINATES: [&'static str; #mlit] = [#(#coords),*];
                 #orientation
 
-                fn value_into(&self, q: &SVector<#s, #nlit>, out: &mut SVector<#s, #mlit>) {
+                fn value_into(&self, q: &SVector<#s, #nqlit>, out: &mut SVector<#s, #mlit>) {
                     #s_val
                     #(#w_val)*
                 }
 
-                fn jacobian_into(&self, q: &SVector<#s, #nlit>, out: &mut SMatrix<#s, #mlit, #nlit>) {
+                fn jacobian_into(&self, q: &SVector<#s, #nqlit>, out: &mut SMatrix<#s, #mlit, #nlit>) {
                     #s_jac
                     #(#w_jac)*
                 }
 
                 fn jacobian_dot_into(
                     &self,
-                    q: &SVector<#s, #nlit>,
+                    q: &SVector<#s, #nqlit>,
                     qd: &SVector<#s, #nlit>,
                     out: &mut SMatrix<#s, #mlit, #nlit>,
                 ) {
@@ -261,7 +269,7 @@ pub fn tasks(
 
                 fn jacobian_dot_qd_into(
                     &self,
-                    q: &SVector<#s, #nlit>,
+                    q: &SVector<#s, #nqlit>,
                     qd: &SVector<#s, #nlit>,
                     out: &mut SVector<#s, #mlit>,
                 ) {

@@ -201,7 +201,7 @@ frames:
     }
 
     /// Generation builds the dynamics and frames of a floating base; what is not built for it yet
-    /// (tasks, the regressor, forward dynamics) is E0104 when asked for, not a wrong fixed-base module or a panic.
+    /// (the regressor, forward dynamics) is E0104 when asked for, not a wrong fixed-base module or a panic.
     #[test]
     fn generation_of_what_is_built() {
         let no_frames = QUAD.split("frames:").next().unwrap();
@@ -227,15 +227,14 @@ frames:
         assert!(code.contains("impl FloatingBase<9, 10> for Hopper"));
         assert!(code.contains("impl FrameKinematics<9, f64, 10> for Hopper"));
         let task = format!("{no_frames}tasks:\n  hand: {{ link: arm, coordinates: [x] }}\n");
-        let text = crate::generate_str("m.yaml", &task, &Default::default())
-            .unwrap_err()
-            .to_string();
+        let code = crate::generate_str("m.yaml", &task, &Default::default())
+            .expect("a task on a floating base generates")
+            .code;
         assert!(
-            text.contains("E0104")
-                && text.contains("a task map is not generated for floating bases yet"),
-            "{text}"
+            code.contains("impl TaskMap<9, 1, f64, 10> for HopperHand"),
+            "{code}"
         );
-        for only in ["tasks", "regressor", "forward_dynamics"] {
+        for only in ["regressor", "forward_dynamics"] {
             let opts = crate::GenerateOptions {
                 only: Some(vec![only.to_string()]),
                 ..Default::default()

@@ -339,17 +339,16 @@ fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
     )
     .at("base")
     .label("`base: floating`")
-    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics` and `FloatingBase`; tasks, the generated forward dynamics, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
+    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase` and the task maps; the generated forward dynamics, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
 }
 
-/// E0104 for a floating model whose file asks for what is not built for it (mimic joints,
-/// tasks), before any selection.
+/// E0104 for a floating model whose file asks for what is not built for it (mimic joints),
+/// before any selection.
 fn floating_refusal(model: &Model) -> Option<Diagnostic> {
     model.floating.as_ref()?;
-    if model.has_mimic() {
-        return Some(floating_not_yet(model, "a model with mimic joints"));
-    }
-    (!model.tasks.is_empty()).then(|| floating_not_yet(model, "a task map"))
+    model
+        .has_mimic()
+        .then(|| floating_not_yet(model, "a model with mimic joints"))
 }
 
 /// E0104 for a name in `only` that a floating model does not generate yet.
@@ -357,15 +356,11 @@ fn floating_unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
     model.floating.as_ref()?;
     let name = name.trim();
     let what = match name {
-        "tasks" => "`tasks`".to_string(),
-        "forward_dynamics" => "`forward_dynamics`".to_string(),
-        "regressor" => "the regressor".to_string(),
-        _ if name.starts_with(TASK_PREFIX) => {
-            format!("`{name}`")
-        }
+        "forward_dynamics" => "`forward_dynamics`",
+        "regressor" => "the regressor",
         _ => return None,
     };
-    Some(floating_not_yet(model, &what))
+    Some(floating_not_yet(model, what))
 }
 
 /// The effective selection: `only` (the options') or else the model's `generate:` or else
