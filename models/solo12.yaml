@@ -9,9 +9,9 @@ doc: |-
   Links on fixed joints are merged into the link that carries them: `FL_FOOT` into `FL_LOWER_LEG` (joint `FL_ANKLE`), `FR_FOOT` into `FR_LOWER_LEG` (joint `FR_ANKLE`), `HL_FOOT` into `HL_LOWER_LEG` (joint `HL_ANKLE`), `HR_FOOT` into `HR_LOWER_LEG` (joint `HR_ANKLE`).
   Masses, centres of mass and inertias (about the centre of mass, in link axes) are numbers, not parameters; links without `<inertial>` are massless.
 base: floating
-# The dynamics, Ṁ, C and the link frames: the 18×18 factorization kernels would triple the
-# module (24 k lines).
-generate: [dynamics, mass_matrix_dot, coriolis_matrix, frames]
+# The dynamics, Ṁ, C, the link frames and the foot tasks: the 18×18 factorization kernels
+# would triple the module (24 k lines).
+generate: [dynamics, mass_matrix_dot, coriolis_matrix, frames, tasks]
 gravity: [0, 0, -9.81]
 joints:
   - name: FL_HAA
@@ -157,3 +157,12 @@ frames:
   - name: HR_FOOT
     link: HR_LOWER_LEG
     origin: { xyz: [0.0, -0.008, -0.16], rpy: [0.0, 0.0, 0.0] }
+tasks:
+  # The contact points (feet) for whole-body and contact control: world positions, their
+  # Jacobians over v (n_v columns) and J̇ v.
+  fl_foot: { link: FL_FOOT, coordinates: [x, y, z], dimension: 3 }
+  fr_foot: { link: FR_FOOT, coordinates: [x, y, z], dimension: 3 }
+  hl_foot: { link: HL_FOOT, coordinates: [x, y, z], dimension: 3 }
+  hr_foot: { link: HR_FOOT, coordinates: [x, y, z], dimension: 3 }
+  # A full pose on one foot: orientation rows are the world angular rows.
+  fl_foot_pose: { link: FL_FOOT, coordinates: [x, y, z, orientation], dimension: 6 }

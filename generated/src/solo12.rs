@@ -15594,3 +15594,9864 @@ impl FrameKinematics<18, f64, 19> for Solo12 {
         }
     }
 }
+impl Solo12 {
+    /// The task map `fl_foot`.
+    pub fn fl_foot(&self) -> Solo12FlFoot<'_> {
+        Solo12FlFoot { model: self }
+    }
+    /// The task map `fr_foot`.
+    pub fn fr_foot(&self) -> Solo12FrFoot<'_> {
+        Solo12FrFoot { model: self }
+    }
+    /// The task map `hl_foot`.
+    pub fn hl_foot(&self) -> Solo12HlFoot<'_> {
+        Solo12HlFoot { model: self }
+    }
+    /// The task map `hr_foot`.
+    pub fn hr_foot(&self) -> Solo12HrFoot<'_> {
+        Solo12HrFoot { model: self }
+    }
+    /// The task map `fl_foot_pose`.
+    pub fn fl_foot_pose(&self) -> Solo12FlFootPose<'_> {
+        Solo12FlFootPose { model: self }
+    }
+}
+/// Task `fl_foot` on frame `FL_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12FlFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12FlFoot<'_> {
+    const NAME: &'static str = "fl_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 + 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, t22 + 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, 0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = t67;
+        out[(0, 7)] = t77;
+        out[(0, 8)] = t78;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = t95;
+        out[(1, 7)] = t96;
+        out[(1, 8)] = t97;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = t112;
+        out[(2, 7)] = t113;
+        out[(2, 8)] = t114;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t43;
+        let t55 = q[5] * t45;
+        let t56 = q[4] * t41;
+        let t57 = q[3] * t43;
+        let t58 = q[6] * t45;
+        let t59 = q[5] * t41;
+        let t60 = q[6] * t43;
+        let t61 = q[3] * t45;
+        let t62 = q[5] * t43;
+        let t63 = q[4] * t45;
+        let t64 = t36 + t39;
+        let t65 = 0.16 * t64;
+        let t66 = mul_add(-0.059449999999999996, t27, t65);
+        let t67 = t34 - t38;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(0.059449999999999996, t28, t68);
+        let t70 = mul_add(t29, t31, -t30 * t32);
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(-0.16, t30, t71);
+        let t73 = mul_add(-t34, t31, -t33 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t33, t74);
+        let t76 = mul_add(t36, t31, t35 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(0.16, t35, t77);
+        let t79 = q[3] * t41;
+        let t80 = q[6] * t41;
+        let t81 = q[4] * t49;
+        let t82 = q[5] * t51;
+        let t83 = -t81 - t82;
+        let t84 = 4.0 * t83;
+        let t85 = mul_add(-q[5], t53, -q[6] * t51);
+        let t86 = 2.0 * t85;
+        let t87 = mul_add(q[3], t49, q[4] * t47);
+        let t88 = 2.0 * t87;
+        let t89 = t86 + t88;
+        let t90 = mul_add(q[4], t53, q[6] * t49);
+        let t91 = 2.0 * t90;
+        let t92 = mul_add(q[3], t51, q[5] * t47);
+        let t93 = 2.0 * t92;
+        let t94 = t91 + t93;
+        let t95 = 2.0 * t43;
+        let t96 = 2.0 * t45;
+        let t97 = q[5] * t95;
+        let t98 = q[4] * t96;
+        let t99 = mul_add(-0.5, t98, t62 - t63);
+        let t100 = mul_add(0.5, t97, t99);
+        let t101 = -4.0 * t41;
+        let t102 = q[6] * t95;
+        let t103 = q[3] * t96;
+        let t104 = mul_add(-0.5, t103, mul_add(2.0, t59, t60 - t61));
+        let t105 = mul_add(q[5], t101, t102);
+        let t106 = mul_add(0.5, t105, t104);
+        let t107 = -t95;
+        let t108 = q[6] * t96;
+        let t109 = q[3] * t107;
+        let t110 = mul_add(0.5, t108, mul_add(-2.0, t56, t57 + t58));
+        let t111 = mul_add(-q[4], t101, -t109);
+        let t112 = mul_add(0.5, t111, t110);
+        let t113 = q[5] * t96;
+        let t114 = q[4] * t107;
+        let t115 = mul_add(0.5, t113, t54 + t55);
+        let t116 = mul_add(-0.5, t114, t115);
+        let t117 = mul_add(q[5], t69, q[4] * t66);
+        let t118 = 2.0 * t117;
+        let t119 = q[3] * t66;
+        let t120 = q[6] * t69;
+        let t121 = t119 + t120;
+        let t122 = 2.0 * t121;
+        let t123 = q[6] * t66;
+        let t124 = q[3] * t69;
+        let t125 = t124 - t123;
+        let t126 = 2.0 * t125;
+        let t127 = q[5] * t66;
+        let t128 = q[4] * t69;
+        let t129 = t128 - t127;
+        let t130 = 2.0 * t129;
+        let t131 = mul_add(
+            -q[3],
+            t130,
+            mul_add(-q[4], t126, mul_add(q[5], t122, q[6] * t118)),
+        );
+        let t132 = 0.5 * t131;
+        let t133 = q[4] * t75;
+        let t134 = q[5] * t78;
+        let t135 = t133 + t134;
+        let t136 = 2.0 * t135;
+        let t137 = q[4] * t72;
+        let t138 = q[3] * t75;
+        let t139 = q[6] * t78;
+        let t140 = t138 + t139;
+        let t141 = mul_add(2.0, t140, -4.0 * t137);
+        let t142 = q[5] * t72;
+        let t143 = q[6] * t75;
+        let t144 = q[3] * t78;
+        let t145 = t144 - t143;
+        let t146 = mul_add(2.0, t145, -4.0 * t142);
+        let t147 = q[5] * t75;
+        let t148 = q[4] * t78;
+        let t149 = t148 - t147;
+        let t150 = 2.0 * t149;
+        let t151 = mul_add(
+            -q[3],
+            t150,
+            mul_add(-q[4], t146, mul_add(q[5], t141, q[6] * t136)),
+        );
+        let t152 = 0.5 * t151;
+        let t153 = q[4] * t74;
+        let t154 = q[5] * t77;
+        let t155 = t153 + t154;
+        let t156 = 2.0 * t155;
+        let t157 = q[4] * t71;
+        let t158 = q[3] * t74;
+        let t159 = q[6] * t77;
+        let t160 = t158 + t159;
+        let t161 = mul_add(2.0, t160, -4.0 * t157);
+        let t162 = q[5] * t71;
+        let t163 = q[6] * t74;
+        let t164 = q[3] * t77;
+        let t165 = t164 - t163;
+        let t166 = mul_add(2.0, t165, -4.0 * t162);
+        let t167 = q[5] * t74;
+        let t168 = q[4] * t77;
+        let t169 = t168 - t167;
+        let t170 = 2.0 * t169;
+        let t171 = mul_add(
+            -q[3],
+            t170,
+            mul_add(-q[4], t166, mul_add(q[5], t161, q[6] * t156)),
+        );
+        let t172 = 0.5 * t171;
+        let t173 = mul_add(
+            qd[8],
+            t172,
+            mul_add(
+                qd[7],
+                t152,
+                mul_add(
+                    qd[6],
+                    t132,
+                    mul_add(
+                        t53,
+                        t116,
+                        mul_add(t51, t112, mul_add(t49, t106, t47 * t100)),
+                    ),
+                ),
+            ),
+        );
+        let t174 = mul_add(0.5, t102, -t104);
+        let t175 = q[6] * t101;
+        let t176 = t175 - t97;
+        let t177 = mul_add(0.5, t176, t99);
+        let t178 = q[3] * t101;
+        let t179 = t178 - t114;
+        let t180 = mul_add(0.5, t179, -t115);
+        let t181 = mul_add(0.5, t109, t110);
+        let t182 = mul_add(
+            -q[4],
+            t130,
+            mul_add(-q[5], t118, mul_add(q[3], t126, q[6] * t122)),
+        );
+        let t183 = 0.5 * t182;
+        let t184 = mul_add(
+            -q[4],
+            t150,
+            mul_add(-q[5], t136, mul_add(q[3], t146, q[6] * t141)),
+        );
+        let t185 = 0.5 * t184;
+        let t186 = mul_add(
+            -q[4],
+            t170,
+            mul_add(-q[5], t156, mul_add(q[3], t166, q[6] * t161)),
+        );
+        let t187 = 0.5 * t186;
+        let t188 = mul_add(
+            qd[8],
+            t187,
+            mul_add(
+                qd[7],
+                t185,
+                mul_add(
+                    qd[6],
+                    t183,
+                    mul_add(
+                        t53,
+                        t181,
+                        mul_add(t51, t180, mul_add(t49, t177, t47 * t174)),
+                    ),
+                ),
+            ),
+        );
+        let t189 = q[3] * t95;
+        let t190 = mul_add(0.5, t108, -t58);
+        let t191 = mul_add(-0.5, t189, -t57);
+        let t192 = mul_add(2.0, t56, t190 + t191);
+        let t193 = q[4] * t95;
+        let t194 = mul_add(0.5, t193, t54);
+        let t195 = -t113 - t178;
+        let t196 = mul_add(0.5, t195, t55 + t194);
+        let t197 = mul_add(-q[5], t107, t98 + t175);
+        let t198 = mul_add(0.5, t197, t62 - t63);
+        let t199 = mul_add(-0.5, t103, t61);
+        let t200 = mul_add(0.5, q[6] * t107, mul_add(-2.0, t59, t199 - t60));
+        let t201 = mul_add(
+            -q[5],
+            t130,
+            mul_add(-q[3], t122, mul_add(q[6], t126, q[4] * t118)),
+        );
+        let t202 = 0.5 * t201;
+        let t203 = mul_add(
+            -q[5],
+            t150,
+            mul_add(-q[3], t141, mul_add(q[6], t146, q[4] * t136)),
+        );
+        let t204 = 0.5 * t203;
+        let t205 = mul_add(
+            -q[5],
+            t170,
+            mul_add(-q[3], t161, mul_add(q[6], t166, q[4] * t156)),
+        );
+        let t206 = 0.5 * t205;
+        let t207 = mul_add(
+            qd[8],
+            t206,
+            mul_add(
+                qd[7],
+                t204,
+                mul_add(
+                    qd[6],
+                    t202,
+                    mul_add(
+                        t53,
+                        t200,
+                        mul_add(t51, t198, mul_add(t49, t196, t47 * t192)),
+                    ),
+                ),
+            ),
+        );
+        let t208 = -t69;
+        let t209 = mul_add(t14, t66, t12 * t208);
+        let t210 = -t78;
+        let t211 = mul_add(t14, t75, t12 * t210);
+        let t212 = -t77;
+        let t213 = mul_add(t14, t74, t12 * t212);
+        let t214 = mul_add(
+            qd[8],
+            t213,
+            mul_add(
+                qd[7],
+                t211,
+                mul_add(
+                    qd[6],
+                    t209,
+                    mul_add(
+                        t53,
+                        t130,
+                        mul_add(t51, t126, mul_add(t49, t122, t47 * t118)),
+                    ),
+                ),
+            ),
+        );
+        let t215 = t29 + t37;
+        let t216 = 0.16 * t215;
+        let t217 = -t68;
+        let t218 = mul_add(t14, t65, mul_add(t12, t217, t10 * t216));
+        let t219 = 0.16 * t37;
+        let t220 = 0.16 * t38;
+        let t221 = 0.16 * t39;
+        let t222 = mul_add(t14, t221, mul_add(t12, t220, t10 * t219));
+        let t223 = qd[8] * t222;
+        let t224 = mul_add(
+            qd[7],
+            t218,
+            mul_add(
+                qd[6],
+                t211,
+                mul_add(
+                    t53,
+                    t150,
+                    mul_add(t51, t146, mul_add(t49, t141, mul_add(t47, t136, t223))),
+                ),
+            ),
+        );
+        let t225 = mul_add(
+            qd[7],
+            t222,
+            mul_add(
+                qd[6],
+                t213,
+                mul_add(
+                    t53,
+                    t170,
+                    mul_add(t51, t166, mul_add(t49, t161, mul_add(t47, t156, t223))),
+                ),
+            ),
+        );
+        let t226 = t88 - t86;
+        let t227 = q[3] * t47;
+        let t228 = -t82 - t227;
+        let t229 = 4.0 * t228;
+        let t230 = q[5] * t49;
+        let t231 = q[4] * t51;
+        let t232 = q[3] * t53;
+        let t233 = mul_add(-q[6], t47, -t232);
+        let t234 = 2.0 * t233;
+        let t235 = t230 + t231;
+        let t236 = 2.0 * t235;
+        let t237 = t234 + t236;
+        let t238 = -4.0 * t43;
+        let t239 = 2.0 * t41;
+        let t240 = -t96;
+        let t241 = q[6] * t238;
+        let t242 = q[5] * t239;
+        let t243 = t61 - t59;
+        let t244 = mul_add(-q[3], t240, t241 + t242);
+        let t245 = mul_add(0.5, t244, t243);
+        let t246 = q[6] * t239;
+        let t247 = mul_add(2.0, t62, -t63 - t80);
+        let t248 = t246 - t98;
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[4] * t238;
+        let t251 = q[3] * t239;
+        let t252 = t55 + t79;
+        let t253 = t113 - t250 - t251;
+        let t254 = mul_add(0.5, t253, t252);
+        let t255 = q[4] * t239;
+        let t256 = mul_add(-2.0, t57, t56 - t58);
+        let t257 = mul_add(q[6], t240, -t255);
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = mul_add(-2.0, t120, -4.0 * t119);
+        let t260 = mul_add(2.0, t128, -4.0 * t127);
+        let t261 = mul_add(-q[4], t260, q[6] * t259);
+        let t262 = t2 + t0;
+        let t263 = mul_add(t69, t262, 0.5 * t261);
+        let t264 = t137 - t139;
+        let t265 = mul_add(2.0, t264, -4.0 * t138);
+        let t266 = q[3] * t72;
+        let t267 = t134 + t266;
+        let t268 = 2.0 * t267;
+        let t269 = q[6] * t72;
+        let t270 = t148 + t269;
+        let t271 = mul_add(2.0, t270, -4.0 * t147);
+        let t272 = t142 - t144;
+        let t273 = 2.0 * t272;
+        let t274 = mul_add(
+            -q[3],
+            t273,
+            mul_add(-q[4], t271, mul_add(q[5], t268, q[6] * t265)),
+        );
+        let t275 = 0.5 * t274;
+        let t276 = t157 - t159;
+        let t277 = mul_add(2.0, t276, -4.0 * t158);
+        let t278 = q[3] * t71;
+        let t279 = t154 + t278;
+        let t280 = 2.0 * t279;
+        let t281 = q[6] * t71;
+        let t282 = t168 + t281;
+        let t283 = mul_add(2.0, t282, -4.0 * t167);
+        let t284 = t162 - t164;
+        let t285 = 2.0 * t284;
+        let t286 = mul_add(
+            -q[3],
+            t285,
+            mul_add(-q[4], t283, mul_add(q[5], t280, q[6] * t277)),
+        );
+        let t287 = 0.5 * t286;
+        let t288 = mul_add(
+            qd[8],
+            t287,
+            mul_add(
+                qd[7],
+                t275,
+                mul_add(
+                    qd[6],
+                    t263,
+                    mul_add(
+                        t53,
+                        t258,
+                        mul_add(t51, t254, mul_add(t49, t249, t47 * t245)),
+                    ),
+                ),
+            ),
+        );
+        let t289 = q[4] * t240;
+        let t290 = mul_add(-q[5], t238, t246 - t289);
+        let t291 = mul_add(0.5, t290, -t247);
+        let t292 = t103 - t242;
+        let t293 = mul_add(0.5, t292, t243);
+        let t294 = mul_add(q[3], t238, t108 - t255);
+        let t295 = mul_add(0.5, t294, -t256);
+        let t296 = q[5] * t240;
+        let t297 = t251 - t296;
+        let t298 = mul_add(0.5, t297, t252);
+        let t299 = mul_add(-q[5], t259, q[3] * t260);
+        let t300 = t8 + t3;
+        let t301 = mul_add(t69, t300, 0.5 * t299);
+        let t302 = mul_add(
+            -q[4],
+            t273,
+            mul_add(-q[5], t265, mul_add(q[3], t271, q[6] * t268)),
+        );
+        let t303 = 0.5 * t302;
+        let t304 = mul_add(
+            -q[4],
+            t285,
+            mul_add(-q[5], t277, mul_add(q[3], t283, q[6] * t280)),
+        );
+        let t305 = 0.5 * t304;
+        let t306 = mul_add(
+            qd[8],
+            t305,
+            mul_add(
+                qd[7],
+                t303,
+                mul_add(
+                    qd[6],
+                    t301,
+                    mul_add(
+                        t53,
+                        t298,
+                        mul_add(t51, t295, mul_add(t49, t293, t47 * t291)),
+                    ),
+                ),
+            ),
+        );
+        let t307 = t250 - t251 - t296;
+        let t308 = mul_add(0.5, t307, -t252);
+        let t309 = mul_add(0.5, t255, t56);
+        let t310 = mul_add(-2.0, t57, t190 + t309);
+        let t311 = t241 - t242;
+        let t312 = mul_add(0.5, t311, t199 - t59);
+        let t313 = mul_add(0.5, t246, t80);
+        let t314 = mul_add(0.5, t289, mul_add(-2.0, t62, t63 + t313));
+        let t315 = mul_add(q[6], t260, q[4] * t259);
+        let t316 = 0.5 * t315;
+        let t317 = mul_add(
+            -q[5],
+            t273,
+            mul_add(-q[3], t268, mul_add(q[6], t271, q[4] * t265)),
+        );
+        let t318 = 0.5 * t317;
+        let t319 = mul_add(
+            -q[5],
+            t285,
+            mul_add(-q[3], t280, mul_add(q[6], t283, q[4] * t277)),
+        );
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            qd[8],
+            t320,
+            mul_add(
+                qd[7],
+                t318,
+                mul_add(
+                    qd[6],
+                    t316,
+                    mul_add(
+                        t53,
+                        t314,
+                        mul_add(t51, t312, mul_add(t49, t310, t47 * t308)),
+                    ),
+                ),
+            ),
+        );
+        let t322 = mul_add(t20, t66, t18 * t208);
+        let t323 = mul_add(t20, t75, t18 * t210);
+        let t324 = mul_add(t20, t74, t18 * t212);
+        let t325 = t230 - t232;
+        let t326 = t69 * t325;
+        let t327 = mul_add(
+            2.0,
+            t326,
+            mul_add(
+                qd[8],
+                t324,
+                mul_add(
+                    qd[7],
+                    t323,
+                    mul_add(qd[6], t322, mul_add(t51, t260, t47 * t259)),
+                ),
+            ),
+        );
+        let t328 = mul_add(t20, t65, mul_add(t18, t217, t16 * t216));
+        let t329 = mul_add(t20, t221, mul_add(t18, t220, t16 * t219));
+        let t330 = qd[8] * t329;
+        let t331 = mul_add(
+            qd[7],
+            t328,
+            mul_add(
+                qd[6],
+                t323,
+                mul_add(
+                    t53,
+                    t273,
+                    mul_add(t51, t271, mul_add(t49, t268, mul_add(t47, t265, t330))),
+                ),
+            ),
+        );
+        let t332 = mul_add(
+            qd[7],
+            t329,
+            mul_add(
+                qd[6],
+                t324,
+                mul_add(
+                    t53,
+                    t285,
+                    mul_add(t51, t283, mul_add(t49, t280, mul_add(t47, t277, t330))),
+                ),
+            ),
+        );
+        let t333 = t93 - t91;
+        let t334 = t236 - t234;
+        let t335 = -t81 - t227;
+        let t336 = 4.0 * t335;
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t56);
+        let t339 = mul_add(-0.5, t255, t191 + t338);
+        let t340 = -t239;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t79);
+        let t343 = mul_add(-0.5, t341, t342 - t194);
+        let t344 = mul_add(-2.0, t63, t62 - t80);
+        let t345 = t97 + t246;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t61, t59 + t60);
+        let t349 = t102 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t124, 2.0 * t123);
+        let t352 = mul_add(-4.0, t128, 2.0 * t127);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t66, t354, 0.5 * t353);
+        let t356 = t142 + t143;
+        let t357 = mul_add(2.0, t356, -4.0 * t144);
+        let t358 = t147 - t269;
+        let t359 = mul_add(2.0, t358, -4.0 * t148);
+        let t360 = t133 + t266;
+        let t361 = 2.0 * t360;
+        let t362 = t138 - t137;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t162 + t163;
+        let t367 = mul_add(2.0, t366, -4.0 * t164);
+        let t368 = t167 - t281;
+        let t369 = mul_add(2.0, t368, -4.0 * t168);
+        let t370 = t153 + t278;
+        let t371 = 2.0 * t370;
+        let t372 = t158 - t157;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[8],
+            t375,
+            mul_add(
+                qd[7],
+                t365,
+                mul_add(
+                    qd[6],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t251 - t193;
+        let t378 = mul_add(0.5, t377, t54 - t342);
+        let t379 = mul_add(-q[4], t340, t189);
+        let t380 = mul_add(0.5, t379, t338 - t57);
+        let t381 = t102 - t242;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t97);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[8],
+            t390,
+            mul_add(
+                qd[7],
+                t388,
+                mul_add(
+                    qd[6],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t97);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t63, t313 - t62));
+        let t394 = mul_add(-q[3], t337, t102 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t309 + t191;
+        let t397 = mul_add(-0.5, t341, t79 + t194);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t66, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[8],
+            t404,
+            mul_add(
+                qd[7],
+                t402,
+                mul_add(
+                    qd[6],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t66, t24 * t208);
+        let t407 = mul_add(t26, t75, t24 * t210);
+        let t408 = mul_add(t26, t74, t24 * t212);
+        let t409 = t231 + t232;
+        let t410 = t66 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[8],
+                t408,
+                mul_add(
+                    qd[7],
+                    t407,
+                    mul_add(qd[6], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t65, mul_add(t24, t217, t22 * t216));
+        let t413 = mul_add(t26, t221, mul_add(t24, t220, t22 * t219));
+        let t414 = qd[8] * t413;
+        let t415 = mul_add(
+            qd[7],
+            t412,
+            mul_add(
+                qd[6],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[7],
+            t413,
+            mul_add(
+                qd[6],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t84;
+        out[(0, 1)] = t89;
+        out[(0, 2)] = t94;
+        out[(0, 3)] = t173;
+        out[(0, 4)] = t188;
+        out[(0, 5)] = t207;
+        out[(0, 6)] = t214;
+        out[(0, 7)] = t224;
+        out[(0, 8)] = t225;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t226;
+        out[(1, 1)] = t229;
+        out[(1, 2)] = t237;
+        out[(1, 3)] = t288;
+        out[(1, 4)] = t306;
+        out[(1, 5)] = t321;
+        out[(1, 6)] = t327;
+        out[(1, 7)] = t331;
+        out[(1, 8)] = t332;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t333;
+        out[(2, 1)] = t334;
+        out[(2, 2)] = t336;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = t411;
+        out[(2, 7)] = t415;
+        out[(2, 8)] = t416;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t43;
+        let t55 = q[5] * t45;
+        let t56 = q[4] * t41;
+        let t57 = q[3] * t43;
+        let t58 = q[6] * t45;
+        let t59 = q[5] * t41;
+        let t60 = q[6] * t43;
+        let t61 = q[3] * t45;
+        let t62 = q[5] * t43;
+        let t63 = q[4] * t45;
+        let t64 = t36 + t39;
+        let t65 = 0.16 * t64;
+        let t66 = mul_add(-0.059449999999999996, t27, t65);
+        let t67 = t34 - t38;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(0.059449999999999996, t28, t68);
+        let t70 = mul_add(t29, t31, -t30 * t32);
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(-0.16, t30, t71);
+        let t73 = mul_add(-t34, t31, -t33 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t33, t74);
+        let t76 = mul_add(t36, t31, t35 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(0.16, t35, t77);
+        let t79 = q[3] * t41;
+        let t80 = q[6] * t41;
+        let t81 = q[4] * t49;
+        let t82 = q[5] * t51;
+        let t83 = -t81 - t82;
+        let t84 = 4.0 * t83;
+        let t85 = mul_add(-q[5], t53, -q[6] * t51);
+        let t86 = 2.0 * t85;
+        let t87 = mul_add(q[3], t49, q[4] * t47);
+        let t88 = 2.0 * t87;
+        let t89 = t86 + t88;
+        let t90 = mul_add(q[4], t53, q[6] * t49);
+        let t91 = 2.0 * t90;
+        let t92 = mul_add(q[3], t51, q[5] * t47);
+        let t93 = 2.0 * t92;
+        let t94 = t91 + t93;
+        let t95 = 2.0 * t43;
+        let t96 = 2.0 * t45;
+        let t97 = q[5] * t95;
+        let t98 = q[4] * t96;
+        let t99 = mul_add(-0.5, t98, t62 - t63);
+        let t100 = mul_add(0.5, t97, t99);
+        let t101 = -4.0 * t41;
+        let t102 = q[6] * t95;
+        let t103 = q[3] * t96;
+        let t104 = mul_add(-0.5, t103, mul_add(2.0, t59, t60 - t61));
+        let t105 = mul_add(q[5], t101, t102);
+        let t106 = mul_add(0.5, t105, t104);
+        let t107 = -t95;
+        let t108 = q[6] * t96;
+        let t109 = q[3] * t107;
+        let t110 = mul_add(0.5, t108, mul_add(-2.0, t56, t57 + t58));
+        let t111 = mul_add(-q[4], t101, -t109);
+        let t112 = mul_add(0.5, t111, t110);
+        let t113 = q[5] * t96;
+        let t114 = q[4] * t107;
+        let t115 = mul_add(0.5, t113, t54 + t55);
+        let t116 = mul_add(-0.5, t114, t115);
+        let t117 = mul_add(q[5], t69, q[4] * t66);
+        let t118 = 2.0 * t117;
+        let t119 = q[3] * t66;
+        let t120 = q[6] * t69;
+        let t121 = t119 + t120;
+        let t122 = 2.0 * t121;
+        let t123 = q[6] * t66;
+        let t124 = q[3] * t69;
+        let t125 = t124 - t123;
+        let t126 = 2.0 * t125;
+        let t127 = q[5] * t66;
+        let t128 = q[4] * t69;
+        let t129 = t128 - t127;
+        let t130 = 2.0 * t129;
+        let t131 = mul_add(
+            -q[3],
+            t130,
+            mul_add(-q[4], t126, mul_add(q[5], t122, q[6] * t118)),
+        );
+        let t132 = 0.5 * t131;
+        let t133 = q[4] * t75;
+        let t134 = q[5] * t78;
+        let t135 = t133 + t134;
+        let t136 = 2.0 * t135;
+        let t137 = q[4] * t72;
+        let t138 = q[3] * t75;
+        let t139 = q[6] * t78;
+        let t140 = t138 + t139;
+        let t141 = mul_add(2.0, t140, -4.0 * t137);
+        let t142 = q[5] * t72;
+        let t143 = q[6] * t75;
+        let t144 = q[3] * t78;
+        let t145 = t144 - t143;
+        let t146 = mul_add(2.0, t145, -4.0 * t142);
+        let t147 = q[5] * t75;
+        let t148 = q[4] * t78;
+        let t149 = t148 - t147;
+        let t150 = 2.0 * t149;
+        let t151 = mul_add(
+            -q[3],
+            t150,
+            mul_add(-q[4], t146, mul_add(q[5], t141, q[6] * t136)),
+        );
+        let t152 = 0.5 * t151;
+        let t153 = q[4] * t74;
+        let t154 = q[5] * t77;
+        let t155 = t153 + t154;
+        let t156 = 2.0 * t155;
+        let t157 = q[4] * t71;
+        let t158 = q[3] * t74;
+        let t159 = q[6] * t77;
+        let t160 = t158 + t159;
+        let t161 = mul_add(2.0, t160, -4.0 * t157);
+        let t162 = q[5] * t71;
+        let t163 = q[6] * t74;
+        let t164 = q[3] * t77;
+        let t165 = t164 - t163;
+        let t166 = mul_add(2.0, t165, -4.0 * t162);
+        let t167 = q[5] * t74;
+        let t168 = q[4] * t77;
+        let t169 = t168 - t167;
+        let t170 = 2.0 * t169;
+        let t171 = mul_add(
+            -q[3],
+            t170,
+            mul_add(-q[4], t166, mul_add(q[5], t161, q[6] * t156)),
+        );
+        let t172 = 0.5 * t171;
+        let t173 = mul_add(
+            qd[8],
+            t172,
+            mul_add(
+                qd[7],
+                t152,
+                mul_add(
+                    qd[6],
+                    t132,
+                    mul_add(
+                        t53,
+                        t116,
+                        mul_add(t51, t112, mul_add(t49, t106, t47 * t100)),
+                    ),
+                ),
+            ),
+        );
+        let t174 = mul_add(0.5, t102, -t104);
+        let t175 = q[6] * t101;
+        let t176 = t175 - t97;
+        let t177 = mul_add(0.5, t176, t99);
+        let t178 = q[3] * t101;
+        let t179 = t178 - t114;
+        let t180 = mul_add(0.5, t179, -t115);
+        let t181 = mul_add(0.5, t109, t110);
+        let t182 = mul_add(
+            -q[4],
+            t130,
+            mul_add(-q[5], t118, mul_add(q[3], t126, q[6] * t122)),
+        );
+        let t183 = 0.5 * t182;
+        let t184 = mul_add(
+            -q[4],
+            t150,
+            mul_add(-q[5], t136, mul_add(q[3], t146, q[6] * t141)),
+        );
+        let t185 = 0.5 * t184;
+        let t186 = mul_add(
+            -q[4],
+            t170,
+            mul_add(-q[5], t156, mul_add(q[3], t166, q[6] * t161)),
+        );
+        let t187 = 0.5 * t186;
+        let t188 = mul_add(
+            qd[8],
+            t187,
+            mul_add(
+                qd[7],
+                t185,
+                mul_add(
+                    qd[6],
+                    t183,
+                    mul_add(
+                        t53,
+                        t181,
+                        mul_add(t51, t180, mul_add(t49, t177, t47 * t174)),
+                    ),
+                ),
+            ),
+        );
+        let t189 = q[3] * t95;
+        let t190 = mul_add(0.5, t108, -t58);
+        let t191 = mul_add(-0.5, t189, -t57);
+        let t192 = mul_add(2.0, t56, t190 + t191);
+        let t193 = q[4] * t95;
+        let t194 = mul_add(0.5, t193, t54);
+        let t195 = -t113 - t178;
+        let t196 = mul_add(0.5, t195, t55 + t194);
+        let t197 = mul_add(-q[5], t107, t98 + t175);
+        let t198 = mul_add(0.5, t197, t62 - t63);
+        let t199 = mul_add(-0.5, t103, t61);
+        let t200 = mul_add(0.5, q[6] * t107, mul_add(-2.0, t59, t199 - t60));
+        let t201 = mul_add(
+            -q[5],
+            t130,
+            mul_add(-q[3], t122, mul_add(q[6], t126, q[4] * t118)),
+        );
+        let t202 = 0.5 * t201;
+        let t203 = mul_add(
+            -q[5],
+            t150,
+            mul_add(-q[3], t141, mul_add(q[6], t146, q[4] * t136)),
+        );
+        let t204 = 0.5 * t203;
+        let t205 = mul_add(
+            -q[5],
+            t170,
+            mul_add(-q[3], t161, mul_add(q[6], t166, q[4] * t156)),
+        );
+        let t206 = 0.5 * t205;
+        let t207 = mul_add(
+            qd[8],
+            t206,
+            mul_add(
+                qd[7],
+                t204,
+                mul_add(
+                    qd[6],
+                    t202,
+                    mul_add(
+                        t53,
+                        t200,
+                        mul_add(t51, t198, mul_add(t49, t196, t47 * t192)),
+                    ),
+                ),
+            ),
+        );
+        let t208 = -t69;
+        let t209 = mul_add(t14, t66, t12 * t208);
+        let t210 = -t78;
+        let t211 = mul_add(t14, t75, t12 * t210);
+        let t212 = -t77;
+        let t213 = mul_add(t14, t74, t12 * t212);
+        let t214 = mul_add(
+            qd[8],
+            t213,
+            mul_add(
+                qd[7],
+                t211,
+                mul_add(
+                    qd[6],
+                    t209,
+                    mul_add(
+                        t53,
+                        t130,
+                        mul_add(t51, t126, mul_add(t49, t122, t47 * t118)),
+                    ),
+                ),
+            ),
+        );
+        let t215 = t29 + t37;
+        let t216 = 0.16 * t215;
+        let t217 = -t68;
+        let t218 = mul_add(t14, t65, mul_add(t12, t217, t10 * t216));
+        let t219 = 0.16 * t37;
+        let t220 = 0.16 * t38;
+        let t221 = 0.16 * t39;
+        let t222 = mul_add(t14, t221, mul_add(t12, t220, t10 * t219));
+        let t223 = qd[8] * t222;
+        let t224 = mul_add(
+            qd[7],
+            t218,
+            mul_add(
+                qd[6],
+                t211,
+                mul_add(
+                    t53,
+                    t150,
+                    mul_add(t51, t146, mul_add(t49, t141, mul_add(t47, t136, t223))),
+                ),
+            ),
+        );
+        let t225 = mul_add(
+            qd[7],
+            t222,
+            mul_add(
+                qd[6],
+                t213,
+                mul_add(
+                    t53,
+                    t170,
+                    mul_add(t51, t166, mul_add(t49, t161, mul_add(t47, t156, t223))),
+                ),
+            ),
+        );
+        let t226 = t88 - t86;
+        let t227 = q[3] * t47;
+        let t228 = -t82 - t227;
+        let t229 = 4.0 * t228;
+        let t230 = q[5] * t49;
+        let t231 = q[4] * t51;
+        let t232 = q[3] * t53;
+        let t233 = mul_add(-q[6], t47, -t232);
+        let t234 = 2.0 * t233;
+        let t235 = t230 + t231;
+        let t236 = 2.0 * t235;
+        let t237 = t234 + t236;
+        let t238 = -4.0 * t43;
+        let t239 = 2.0 * t41;
+        let t240 = -t96;
+        let t241 = q[6] * t238;
+        let t242 = q[5] * t239;
+        let t243 = t61 - t59;
+        let t244 = mul_add(-q[3], t240, t241 + t242);
+        let t245 = mul_add(0.5, t244, t243);
+        let t246 = q[6] * t239;
+        let t247 = mul_add(2.0, t62, -t63 - t80);
+        let t248 = t246 - t98;
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[4] * t238;
+        let t251 = q[3] * t239;
+        let t252 = t55 + t79;
+        let t253 = t113 - t250 - t251;
+        let t254 = mul_add(0.5, t253, t252);
+        let t255 = q[4] * t239;
+        let t256 = mul_add(-2.0, t57, t56 - t58);
+        let t257 = mul_add(q[6], t240, -t255);
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = mul_add(-2.0, t120, -4.0 * t119);
+        let t260 = mul_add(2.0, t128, -4.0 * t127);
+        let t261 = mul_add(-q[4], t260, q[6] * t259);
+        let t262 = t2 + t0;
+        let t263 = mul_add(t69, t262, 0.5 * t261);
+        let t264 = t137 - t139;
+        let t265 = mul_add(2.0, t264, -4.0 * t138);
+        let t266 = q[3] * t72;
+        let t267 = t134 + t266;
+        let t268 = 2.0 * t267;
+        let t269 = q[6] * t72;
+        let t270 = t148 + t269;
+        let t271 = mul_add(2.0, t270, -4.0 * t147);
+        let t272 = t142 - t144;
+        let t273 = 2.0 * t272;
+        let t274 = mul_add(
+            -q[3],
+            t273,
+            mul_add(-q[4], t271, mul_add(q[5], t268, q[6] * t265)),
+        );
+        let t275 = 0.5 * t274;
+        let t276 = t157 - t159;
+        let t277 = mul_add(2.0, t276, -4.0 * t158);
+        let t278 = q[3] * t71;
+        let t279 = t154 + t278;
+        let t280 = 2.0 * t279;
+        let t281 = q[6] * t71;
+        let t282 = t168 + t281;
+        let t283 = mul_add(2.0, t282, -4.0 * t167);
+        let t284 = t162 - t164;
+        let t285 = 2.0 * t284;
+        let t286 = mul_add(
+            -q[3],
+            t285,
+            mul_add(-q[4], t283, mul_add(q[5], t280, q[6] * t277)),
+        );
+        let t287 = 0.5 * t286;
+        let t288 = mul_add(
+            qd[8],
+            t287,
+            mul_add(
+                qd[7],
+                t275,
+                mul_add(
+                    qd[6],
+                    t263,
+                    mul_add(
+                        t53,
+                        t258,
+                        mul_add(t51, t254, mul_add(t49, t249, t47 * t245)),
+                    ),
+                ),
+            ),
+        );
+        let t289 = q[4] * t240;
+        let t290 = mul_add(-q[5], t238, t246 - t289);
+        let t291 = mul_add(0.5, t290, -t247);
+        let t292 = t103 - t242;
+        let t293 = mul_add(0.5, t292, t243);
+        let t294 = mul_add(q[3], t238, t108 - t255);
+        let t295 = mul_add(0.5, t294, -t256);
+        let t296 = q[5] * t240;
+        let t297 = t251 - t296;
+        let t298 = mul_add(0.5, t297, t252);
+        let t299 = mul_add(-q[5], t259, q[3] * t260);
+        let t300 = t8 + t3;
+        let t301 = mul_add(t69, t300, 0.5 * t299);
+        let t302 = mul_add(
+            -q[4],
+            t273,
+            mul_add(-q[5], t265, mul_add(q[3], t271, q[6] * t268)),
+        );
+        let t303 = 0.5 * t302;
+        let t304 = mul_add(
+            -q[4],
+            t285,
+            mul_add(-q[5], t277, mul_add(q[3], t283, q[6] * t280)),
+        );
+        let t305 = 0.5 * t304;
+        let t306 = mul_add(
+            qd[8],
+            t305,
+            mul_add(
+                qd[7],
+                t303,
+                mul_add(
+                    qd[6],
+                    t301,
+                    mul_add(
+                        t53,
+                        t298,
+                        mul_add(t51, t295, mul_add(t49, t293, t47 * t291)),
+                    ),
+                ),
+            ),
+        );
+        let t307 = t250 - t251 - t296;
+        let t308 = mul_add(0.5, t307, -t252);
+        let t309 = mul_add(0.5, t255, t56);
+        let t310 = mul_add(-2.0, t57, t190 + t309);
+        let t311 = t241 - t242;
+        let t312 = mul_add(0.5, t311, t199 - t59);
+        let t313 = mul_add(0.5, t246, t80);
+        let t314 = mul_add(0.5, t289, mul_add(-2.0, t62, t63 + t313));
+        let t315 = mul_add(q[6], t260, q[4] * t259);
+        let t316 = 0.5 * t315;
+        let t317 = mul_add(
+            -q[5],
+            t273,
+            mul_add(-q[3], t268, mul_add(q[6], t271, q[4] * t265)),
+        );
+        let t318 = 0.5 * t317;
+        let t319 = mul_add(
+            -q[5],
+            t285,
+            mul_add(-q[3], t280, mul_add(q[6], t283, q[4] * t277)),
+        );
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            qd[8],
+            t320,
+            mul_add(
+                qd[7],
+                t318,
+                mul_add(
+                    qd[6],
+                    t316,
+                    mul_add(
+                        t53,
+                        t314,
+                        mul_add(t51, t312, mul_add(t49, t310, t47 * t308)),
+                    ),
+                ),
+            ),
+        );
+        let t322 = mul_add(t20, t66, t18 * t208);
+        let t323 = mul_add(t20, t75, t18 * t210);
+        let t324 = mul_add(t20, t74, t18 * t212);
+        let t325 = t230 - t232;
+        let t326 = t69 * t325;
+        let t327 = mul_add(
+            2.0,
+            t326,
+            mul_add(
+                qd[8],
+                t324,
+                mul_add(
+                    qd[7],
+                    t323,
+                    mul_add(qd[6], t322, mul_add(t51, t260, t47 * t259)),
+                ),
+            ),
+        );
+        let t328 = mul_add(t20, t65, mul_add(t18, t217, t16 * t216));
+        let t329 = mul_add(t20, t221, mul_add(t18, t220, t16 * t219));
+        let t330 = qd[8] * t329;
+        let t331 = mul_add(
+            qd[7],
+            t328,
+            mul_add(
+                qd[6],
+                t323,
+                mul_add(
+                    t53,
+                    t273,
+                    mul_add(t51, t271, mul_add(t49, t268, mul_add(t47, t265, t330))),
+                ),
+            ),
+        );
+        let t332 = mul_add(
+            qd[7],
+            t329,
+            mul_add(
+                qd[6],
+                t324,
+                mul_add(
+                    t53,
+                    t285,
+                    mul_add(t51, t283, mul_add(t49, t280, mul_add(t47, t277, t330))),
+                ),
+            ),
+        );
+        let t333 = t93 - t91;
+        let t334 = t236 - t234;
+        let t335 = -t81 - t227;
+        let t336 = 4.0 * t335;
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t56);
+        let t339 = mul_add(-0.5, t255, t191 + t338);
+        let t340 = -t239;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t79);
+        let t343 = mul_add(-0.5, t341, t342 - t194);
+        let t344 = mul_add(-2.0, t63, t62 - t80);
+        let t345 = t97 + t246;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t61, t59 + t60);
+        let t349 = t102 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t124, 2.0 * t123);
+        let t352 = mul_add(-4.0, t128, 2.0 * t127);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t66, t354, 0.5 * t353);
+        let t356 = t142 + t143;
+        let t357 = mul_add(2.0, t356, -4.0 * t144);
+        let t358 = t147 - t269;
+        let t359 = mul_add(2.0, t358, -4.0 * t148);
+        let t360 = t133 + t266;
+        let t361 = 2.0 * t360;
+        let t362 = t138 - t137;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t162 + t163;
+        let t367 = mul_add(2.0, t366, -4.0 * t164);
+        let t368 = t167 - t281;
+        let t369 = mul_add(2.0, t368, -4.0 * t168);
+        let t370 = t153 + t278;
+        let t371 = 2.0 * t370;
+        let t372 = t158 - t157;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[8],
+            t375,
+            mul_add(
+                qd[7],
+                t365,
+                mul_add(
+                    qd[6],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t251 - t193;
+        let t378 = mul_add(0.5, t377, t54 - t342);
+        let t379 = mul_add(-q[4], t340, t189);
+        let t380 = mul_add(0.5, t379, t338 - t57);
+        let t381 = t102 - t242;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t97);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[8],
+            t390,
+            mul_add(
+                qd[7],
+                t388,
+                mul_add(
+                    qd[6],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t97);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t63, t313 - t62));
+        let t394 = mul_add(-q[3], t337, t102 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t309 + t191;
+        let t397 = mul_add(-0.5, t341, t79 + t194);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t66, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[8],
+            t404,
+            mul_add(
+                qd[7],
+                t402,
+                mul_add(
+                    qd[6],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t66, t24 * t208);
+        let t407 = mul_add(t26, t75, t24 * t210);
+        let t408 = mul_add(t26, t74, t24 * t212);
+        let t409 = t231 + t232;
+        let t410 = t66 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[8],
+                t408,
+                mul_add(
+                    qd[7],
+                    t407,
+                    mul_add(qd[6], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t65, mul_add(t24, t217, t22 * t216));
+        let t413 = mul_add(t26, t221, mul_add(t24, t220, t22 * t219));
+        let t414 = qd[8] * t413;
+        let t415 = mul_add(
+            qd[7],
+            t412,
+            mul_add(
+                qd[6],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[7],
+            t413,
+            mul_add(
+                qd[6],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[8],
+            t225,
+            mul_add(
+                qd[7],
+                t224,
+                mul_add(
+                    qd[6],
+                    t214,
+                    mul_add(
+                        qd[5],
+                        t207,
+                        mul_add(
+                            qd[4],
+                            t188,
+                            mul_add(
+                                qd[3],
+                                t173,
+                                mul_add(qd[2], t94, mul_add(qd[1], t89, qd[0] * t84)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[8],
+            t332,
+            mul_add(
+                qd[7],
+                t331,
+                mul_add(
+                    qd[6],
+                    t327,
+                    mul_add(
+                        qd[5],
+                        t321,
+                        mul_add(
+                            qd[4],
+                            t306,
+                            mul_add(
+                                qd[3],
+                                t288,
+                                mul_add(qd[2], t237, mul_add(qd[1], t229, qd[0] * t226)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[8],
+            t416,
+            mul_add(
+                qd[7],
+                t415,
+                mul_add(
+                    qd[6],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t336, mul_add(qd[1], t334, qd[0] * t333)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `fr_foot` on frame `FR_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12FrFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12FrFoot<'_> {
+    const NAME: &'static str = "fr_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 + 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, -t22 - 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, -t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, -0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = t67;
+        out[(0, 10)] = t77;
+        out[(0, 11)] = t78;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = t95;
+        out[(1, 10)] = t96;
+        out[(1, 11)] = t97;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = t112;
+        out[(2, 10)] = t113;
+        out[(2, 11)] = t114;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[11],
+            t188,
+            mul_add(
+                qd[10],
+                t168,
+                mul_add(
+                    qd[9],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[11],
+            t203,
+            mul_add(
+                qd[10],
+                t201,
+                mul_add(
+                    qd[9],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[11],
+            t222,
+            mul_add(
+                qd[10],
+                t220,
+                mul_add(
+                    qd[9],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[11],
+            t229,
+            mul_add(
+                qd[10],
+                t227,
+                mul_add(
+                    qd[9],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[11] * t238;
+        let t240 = mul_add(
+            qd[10],
+            t234,
+            mul_add(
+                qd[9],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[10],
+            t238,
+            mul_add(
+                qd[9],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[11],
+            t291,
+            mul_add(
+                qd[10],
+                t279,
+                mul_add(
+                    qd[9],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[11],
+            t309,
+            mul_add(
+                qd[10],
+                t307,
+                mul_add(
+                    qd[9],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[11],
+            t324,
+            mul_add(
+                qd[10],
+                t322,
+                mul_add(
+                    qd[9],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[11],
+                t328,
+                mul_add(
+                    qd[10],
+                    t327,
+                    mul_add(qd[9], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[11] * t333;
+        let t335 = mul_add(
+            qd[10],
+            t332,
+            mul_add(
+                qd[9],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[10],
+            t333,
+            mul_add(
+                qd[9],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[11],
+            t375,
+            mul_add(
+                qd[10],
+                t365,
+                mul_add(
+                    qd[9],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[11],
+            t390,
+            mul_add(
+                qd[10],
+                t388,
+                mul_add(
+                    qd[9],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[11],
+            t404,
+            mul_add(
+                qd[10],
+                t402,
+                mul_add(
+                    qd[9],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[11],
+                t408,
+                mul_add(
+                    qd[10],
+                    t407,
+                    mul_add(qd[9], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[11] * t413;
+        let t415 = mul_add(
+            qd[10],
+            t412,
+            mul_add(
+                qd[9],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[10],
+            t413,
+            mul_add(
+                qd[9],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t62;
+        out[(0, 2)] = t67;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t204;
+        out[(0, 5)] = t223;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = t230;
+        out[(0, 10)] = t240;
+        out[(0, 11)] = t241;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t68;
+        out[(1, 1)] = t71;
+        out[(1, 2)] = t79;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = t310;
+        out[(1, 5)] = t325;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = t331;
+        out[(1, 10)] = t335;
+        out[(1, 11)] = t336;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t80;
+        out[(2, 1)] = t81;
+        out[(2, 2)] = t83;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = t411;
+        out[(2, 10)] = t415;
+        out[(2, 11)] = t416;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[11],
+            t188,
+            mul_add(
+                qd[10],
+                t168,
+                mul_add(
+                    qd[9],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[11],
+            t203,
+            mul_add(
+                qd[10],
+                t201,
+                mul_add(
+                    qd[9],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[11],
+            t222,
+            mul_add(
+                qd[10],
+                t220,
+                mul_add(
+                    qd[9],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[11],
+            t229,
+            mul_add(
+                qd[10],
+                t227,
+                mul_add(
+                    qd[9],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[11] * t238;
+        let t240 = mul_add(
+            qd[10],
+            t234,
+            mul_add(
+                qd[9],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[10],
+            t238,
+            mul_add(
+                qd[9],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[11],
+            t291,
+            mul_add(
+                qd[10],
+                t279,
+                mul_add(
+                    qd[9],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[11],
+            t309,
+            mul_add(
+                qd[10],
+                t307,
+                mul_add(
+                    qd[9],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[11],
+            t324,
+            mul_add(
+                qd[10],
+                t322,
+                mul_add(
+                    qd[9],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[11],
+                t328,
+                mul_add(
+                    qd[10],
+                    t327,
+                    mul_add(qd[9], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[11] * t333;
+        let t335 = mul_add(
+            qd[10],
+            t332,
+            mul_add(
+                qd[9],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[10],
+            t333,
+            mul_add(
+                qd[9],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[11],
+            t375,
+            mul_add(
+                qd[10],
+                t365,
+                mul_add(
+                    qd[9],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[11],
+            t390,
+            mul_add(
+                qd[10],
+                t388,
+                mul_add(
+                    qd[9],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[11],
+            t404,
+            mul_add(
+                qd[10],
+                t402,
+                mul_add(
+                    qd[9],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[11],
+                t408,
+                mul_add(
+                    qd[10],
+                    t407,
+                    mul_add(qd[9], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[11] * t413;
+        let t415 = mul_add(
+            qd[10],
+            t412,
+            mul_add(
+                qd[9],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[10],
+            t413,
+            mul_add(
+                qd[9],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[11],
+            t241,
+            mul_add(
+                qd[10],
+                t240,
+                mul_add(
+                    qd[9],
+                    t230,
+                    mul_add(
+                        qd[5],
+                        t223,
+                        mul_add(
+                            qd[4],
+                            t204,
+                            mul_add(
+                                qd[3],
+                                t189,
+                                mul_add(qd[2], t67, mul_add(qd[1], t62, qd[0] * t57)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[11],
+            t336,
+            mul_add(
+                qd[10],
+                t335,
+                mul_add(
+                    qd[9],
+                    t331,
+                    mul_add(
+                        qd[5],
+                        t325,
+                        mul_add(
+                            qd[4],
+                            t310,
+                            mul_add(
+                                qd[3],
+                                t292,
+                                mul_add(qd[2], t79, mul_add(qd[1], t71, qd[0] * t68)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[11],
+            t416,
+            mul_add(
+                qd[10],
+                t415,
+                mul_add(
+                    qd[9],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t83, mul_add(qd[1], t81, qd[0] * t80)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `hl_foot` on frame `HL_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12HlFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12HlFoot<'_> {
+    const NAME: &'static str = "hl_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 - 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, t22 + 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, 0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = t67;
+        out[(0, 13)] = t77;
+        out[(0, 14)] = t78;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = t95;
+        out[(1, 13)] = t96;
+        out[(1, 14)] = t97;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = t112;
+        out[(2, 13)] = t113;
+        out[(2, 14)] = t114;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(-0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[14],
+            t188,
+            mul_add(
+                qd[13],
+                t168,
+                mul_add(
+                    qd[12],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[14],
+            t203,
+            mul_add(
+                qd[13],
+                t201,
+                mul_add(
+                    qd[12],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[14],
+            t222,
+            mul_add(
+                qd[13],
+                t220,
+                mul_add(
+                    qd[12],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[14],
+            t229,
+            mul_add(
+                qd[13],
+                t227,
+                mul_add(
+                    qd[12],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[14] * t238;
+        let t240 = mul_add(
+            qd[13],
+            t234,
+            mul_add(
+                qd[12],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[13],
+            t238,
+            mul_add(
+                qd[12],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[14],
+            t291,
+            mul_add(
+                qd[13],
+                t279,
+                mul_add(
+                    qd[12],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[14],
+            t309,
+            mul_add(
+                qd[13],
+                t307,
+                mul_add(
+                    qd[12],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[14],
+            t324,
+            mul_add(
+                qd[13],
+                t322,
+                mul_add(
+                    qd[12],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[14],
+                t328,
+                mul_add(
+                    qd[13],
+                    t327,
+                    mul_add(qd[12], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[14] * t333;
+        let t335 = mul_add(
+            qd[13],
+            t332,
+            mul_add(
+                qd[12],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[13],
+            t333,
+            mul_add(
+                qd[12],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[14],
+            t375,
+            mul_add(
+                qd[13],
+                t365,
+                mul_add(
+                    qd[12],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[14],
+            t390,
+            mul_add(
+                qd[13],
+                t388,
+                mul_add(
+                    qd[12],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[14],
+            t404,
+            mul_add(
+                qd[13],
+                t402,
+                mul_add(
+                    qd[12],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[14],
+                t408,
+                mul_add(
+                    qd[13],
+                    t407,
+                    mul_add(qd[12], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[14] * t413;
+        let t415 = mul_add(
+            qd[13],
+            t412,
+            mul_add(
+                qd[12],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[13],
+            t413,
+            mul_add(
+                qd[12],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t62;
+        out[(0, 2)] = t67;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t204;
+        out[(0, 5)] = t223;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = t230;
+        out[(0, 13)] = t240;
+        out[(0, 14)] = t241;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t68;
+        out[(1, 1)] = t71;
+        out[(1, 2)] = t79;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = t310;
+        out[(1, 5)] = t325;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = t331;
+        out[(1, 13)] = t335;
+        out[(1, 14)] = t336;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t80;
+        out[(2, 1)] = t81;
+        out[(2, 2)] = t83;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = t411;
+        out[(2, 13)] = t415;
+        out[(2, 14)] = t416;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(-0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[14],
+            t188,
+            mul_add(
+                qd[13],
+                t168,
+                mul_add(
+                    qd[12],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[14],
+            t203,
+            mul_add(
+                qd[13],
+                t201,
+                mul_add(
+                    qd[12],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[14],
+            t222,
+            mul_add(
+                qd[13],
+                t220,
+                mul_add(
+                    qd[12],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[14],
+            t229,
+            mul_add(
+                qd[13],
+                t227,
+                mul_add(
+                    qd[12],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[14] * t238;
+        let t240 = mul_add(
+            qd[13],
+            t234,
+            mul_add(
+                qd[12],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[13],
+            t238,
+            mul_add(
+                qd[12],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[14],
+            t291,
+            mul_add(
+                qd[13],
+                t279,
+                mul_add(
+                    qd[12],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[14],
+            t309,
+            mul_add(
+                qd[13],
+                t307,
+                mul_add(
+                    qd[12],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[14],
+            t324,
+            mul_add(
+                qd[13],
+                t322,
+                mul_add(
+                    qd[12],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[14],
+                t328,
+                mul_add(
+                    qd[13],
+                    t327,
+                    mul_add(qd[12], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[14] * t333;
+        let t335 = mul_add(
+            qd[13],
+            t332,
+            mul_add(
+                qd[12],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[13],
+            t333,
+            mul_add(
+                qd[12],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[14],
+            t375,
+            mul_add(
+                qd[13],
+                t365,
+                mul_add(
+                    qd[12],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[14],
+            t390,
+            mul_add(
+                qd[13],
+                t388,
+                mul_add(
+                    qd[12],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[14],
+            t404,
+            mul_add(
+                qd[13],
+                t402,
+                mul_add(
+                    qd[12],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[14],
+                t408,
+                mul_add(
+                    qd[13],
+                    t407,
+                    mul_add(qd[12], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[14] * t413;
+        let t415 = mul_add(
+            qd[13],
+            t412,
+            mul_add(
+                qd[12],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[13],
+            t413,
+            mul_add(
+                qd[12],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[14],
+            t241,
+            mul_add(
+                qd[13],
+                t240,
+                mul_add(
+                    qd[12],
+                    t230,
+                    mul_add(
+                        qd[5],
+                        t223,
+                        mul_add(
+                            qd[4],
+                            t204,
+                            mul_add(
+                                qd[3],
+                                t189,
+                                mul_add(qd[2], t67, mul_add(qd[1], t62, qd[0] * t57)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[14],
+            t336,
+            mul_add(
+                qd[13],
+                t335,
+                mul_add(
+                    qd[12],
+                    t331,
+                    mul_add(
+                        qd[5],
+                        t325,
+                        mul_add(
+                            qd[4],
+                            t310,
+                            mul_add(
+                                qd[3],
+                                t292,
+                                mul_add(qd[2], t79, mul_add(qd[1], t71, qd[0] * t68)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[14],
+            t416,
+            mul_add(
+                qd[13],
+                t415,
+                mul_add(
+                    qd[12],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t83, mul_add(qd[1], t81, qd[0] * t80)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `hr_foot` on frame `HR_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12HrFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12HrFoot<'_> {
+    const NAME: &'static str = "hr_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 - 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, -t22 - 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, -t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, -0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = t67;
+        out[(0, 16)] = t77;
+        out[(0, 17)] = t78;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = t95;
+        out[(1, 16)] = t96;
+        out[(1, 17)] = t97;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = t112;
+        out[(2, 16)] = t113;
+        out[(2, 17)] = t114;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[17],
+            t188,
+            mul_add(
+                qd[16],
+                t168,
+                mul_add(
+                    qd[15],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[17],
+            t203,
+            mul_add(
+                qd[16],
+                t201,
+                mul_add(
+                    qd[15],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[17],
+            t222,
+            mul_add(
+                qd[16],
+                t220,
+                mul_add(
+                    qd[15],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[17],
+            t229,
+            mul_add(
+                qd[16],
+                t227,
+                mul_add(
+                    qd[15],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[17] * t238;
+        let t240 = mul_add(
+            qd[16],
+            t234,
+            mul_add(
+                qd[15],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[16],
+            t238,
+            mul_add(
+                qd[15],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[17],
+            t291,
+            mul_add(
+                qd[16],
+                t279,
+                mul_add(
+                    qd[15],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[17],
+            t309,
+            mul_add(
+                qd[16],
+                t307,
+                mul_add(
+                    qd[15],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[17],
+            t324,
+            mul_add(
+                qd[16],
+                t322,
+                mul_add(
+                    qd[15],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[17],
+                t328,
+                mul_add(
+                    qd[16],
+                    t327,
+                    mul_add(qd[15], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[17] * t333;
+        let t335 = mul_add(
+            qd[16],
+            t332,
+            mul_add(
+                qd[15],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[16],
+            t333,
+            mul_add(
+                qd[15],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[17],
+            t375,
+            mul_add(
+                qd[16],
+                t365,
+                mul_add(
+                    qd[15],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[17],
+            t390,
+            mul_add(
+                qd[16],
+                t388,
+                mul_add(
+                    qd[15],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[17],
+            t404,
+            mul_add(
+                qd[16],
+                t402,
+                mul_add(
+                    qd[15],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[17],
+                t408,
+                mul_add(
+                    qd[16],
+                    t407,
+                    mul_add(qd[15], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[17] * t413;
+        let t415 = mul_add(
+            qd[16],
+            t412,
+            mul_add(
+                qd[15],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[16],
+            t413,
+            mul_add(
+                qd[15],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t62;
+        out[(0, 2)] = t67;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t204;
+        out[(0, 5)] = t223;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = t230;
+        out[(0, 16)] = t240;
+        out[(0, 17)] = t241;
+        out[(1, 0)] = t68;
+        out[(1, 1)] = t71;
+        out[(1, 2)] = t79;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = t310;
+        out[(1, 5)] = t325;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = t331;
+        out[(1, 16)] = t335;
+        out[(1, 17)] = t336;
+        out[(2, 0)] = t80;
+        out[(2, 1)] = t81;
+        out[(2, 2)] = t83;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = t411;
+        out[(2, 16)] = t415;
+        out[(2, 17)] = t416;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[17],
+            t188,
+            mul_add(
+                qd[16],
+                t168,
+                mul_add(
+                    qd[15],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[17],
+            t203,
+            mul_add(
+                qd[16],
+                t201,
+                mul_add(
+                    qd[15],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[17],
+            t222,
+            mul_add(
+                qd[16],
+                t220,
+                mul_add(
+                    qd[15],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[17],
+            t229,
+            mul_add(
+                qd[16],
+                t227,
+                mul_add(
+                    qd[15],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[17] * t238;
+        let t240 = mul_add(
+            qd[16],
+            t234,
+            mul_add(
+                qd[15],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[16],
+            t238,
+            mul_add(
+                qd[15],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[17],
+            t291,
+            mul_add(
+                qd[16],
+                t279,
+                mul_add(
+                    qd[15],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[17],
+            t309,
+            mul_add(
+                qd[16],
+                t307,
+                mul_add(
+                    qd[15],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[17],
+            t324,
+            mul_add(
+                qd[16],
+                t322,
+                mul_add(
+                    qd[15],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[17],
+                t328,
+                mul_add(
+                    qd[16],
+                    t327,
+                    mul_add(qd[15], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[17] * t333;
+        let t335 = mul_add(
+            qd[16],
+            t332,
+            mul_add(
+                qd[15],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[16],
+            t333,
+            mul_add(
+                qd[15],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[17],
+            t375,
+            mul_add(
+                qd[16],
+                t365,
+                mul_add(
+                    qd[15],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[17],
+            t390,
+            mul_add(
+                qd[16],
+                t388,
+                mul_add(
+                    qd[15],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[17],
+            t404,
+            mul_add(
+                qd[16],
+                t402,
+                mul_add(
+                    qd[15],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[17],
+                t408,
+                mul_add(
+                    qd[16],
+                    t407,
+                    mul_add(qd[15], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[17] * t413;
+        let t415 = mul_add(
+            qd[16],
+            t412,
+            mul_add(
+                qd[15],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[16],
+            t413,
+            mul_add(
+                qd[15],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[17],
+            t241,
+            mul_add(
+                qd[16],
+                t240,
+                mul_add(
+                    qd[15],
+                    t230,
+                    mul_add(
+                        qd[5],
+                        t223,
+                        mul_add(
+                            qd[4],
+                            t204,
+                            mul_add(
+                                qd[3],
+                                t189,
+                                mul_add(qd[2], t67, mul_add(qd[1], t62, qd[0] * t57)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[17],
+            t336,
+            mul_add(
+                qd[16],
+                t335,
+                mul_add(
+                    qd[15],
+                    t331,
+                    mul_add(
+                        qd[5],
+                        t325,
+                        mul_add(
+                            qd[4],
+                            t310,
+                            mul_add(
+                                qd[3],
+                                t292,
+                                mul_add(qd[2], t79, mul_add(qd[1], t71, qd[0] * t68)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[17],
+            t416,
+            mul_add(
+                qd[16],
+                t415,
+                mul_add(
+                    qd[15],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t83, mul_add(qd[1], t81, qd[0] * t80)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `fl_foot_pose` on frame `FL_FOOT`: `x = [x, y, z, orientation.x, orientation.y, orientation.z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12FlFootPose<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 6, f64, 19> for Solo12FlFootPose<'_> {
+    const NAME: &'static str = "fl_foot_pose";
+    const COORDINATES: [&'static str; 6] = [
+        "x",
+        "y",
+        "z",
+        "orientation.x",
+        "orientation.y",
+        "orientation.z",
+    ];
+    const ORIENTATION: Option<usize> = Some(3);
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 6>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t29 * t31;
+        let t34 = t29 * t32;
+        let t35 = t27 * t30;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t32, -t33);
+        let t38 = mul_add(t30, t31, t34);
+        let t39 = mul_add(t35, t31, t34 * t27);
+        let t40 = mul_add(-t35, t32, t33 * t27);
+        let t41 = mul_add(-t36, t31, -t34 * t28);
+        let t42 = mul_add(-t33, t28, t36 * t32);
+        let t43 = -t29 - t38;
+        let t44 = mul_add(0.16, t43, 0.1946);
+        let t45 = t35 - t40;
+        let t46 = mul_add(0.16, t45, mul_add(0.059449999999999996, t28, 0.0875));
+        let t47 = -t36 - t42;
+        let t48 = mul_add(0.16, t47, 0.059449999999999996 * t27);
+        let t49 = mul_add(t14, t27, t12 * t28);
+        let t50 = mul_add(t20, t27, t18 * t28);
+        let t51 = mul_add(t26, t27, t24 * t28);
+        let t52 = mul_add(t14, t41, mul_add(t12, t39, t10 * t37));
+        let t53 = mul_add(t14, t42, mul_add(t12, t40, t10 * t38));
+        let t54 = mul_add(t20, t41, mul_add(t18, t39, t16 * t37));
+        let t55 = mul_add(t20, t42, mul_add(t18, t40, t16 * t38));
+        let t56 = mul_add(t26, t41, mul_add(t24, t39, t22 * t37));
+        let t57 = mul_add(t26, t42, mul_add(t24, t40, t22 * t38));
+        let t58 = mul_add(t14, t48, mul_add(t12, t46, mul_add(t10, t44, q[0])));
+        let t59 = mul_add(t20, t48, mul_add(t18, t46, mul_add(t16, t44, q[1])));
+        let t60 = mul_add(t26, t48, mul_add(t24, t46, mul_add(t22, t44, q[2])));
+        out[0] = t58;
+        out[1] = t59;
+        out[2] = t60;
+        let phi = rotation_vector([[t52, t49, t53], [t54, t50, t55], [t56, t51, t57]]);
+        out[3] = phi[0];
+        out[4] = phi[1];
+        out[5] = phi[2];
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 6, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(t14, t27, t12 * t28);
+        let t47 = mul_add(t20, t27, t18 * t28);
+        let t48 = mul_add(t26, t27, t24 * t28);
+        let t49 = q[4] * t43;
+        let t50 = q[5] * t45;
+        let t51 = t49 + t50;
+        let t52 = 2.0 * t51;
+        let t53 = q[4] * t41;
+        let t54 = q[3] * t43;
+        let t55 = q[6] * t45;
+        let t56 = t54 + t55;
+        let t57 = mul_add(2.0, t56, -4.0 * t53);
+        let t58 = q[5] * t41;
+        let t59 = q[6] * t43;
+        let t60 = q[3] * t45;
+        let t61 = t60 - t59;
+        let t62 = mul_add(2.0, t61, -4.0 * t58);
+        let t63 = q[5] * t43;
+        let t64 = q[4] * t45;
+        let t65 = t64 - t63;
+        let t66 = 2.0 * t65;
+        let t67 = -t45;
+        let t68 = t34 - t38;
+        let t69 = mul_add(0.16, t68, 0.059449999999999996 * t28);
+        let t70 = mul_add(t14, t69, t12 * t67);
+        let t71 = mul_add(t29, t31, -t30 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t30, t72);
+        let t74 = mul_add(-t34, t31, -t33 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(-0.16, t33, t75);
+        let t77 = mul_add(t36, t31, t35 * t32);
+        let t78 = 0.16 * t77;
+        let t79 = mul_add(0.16, t35, t78);
+        let t80 = mul_add(t14, t79, mul_add(t12, t76, t10 * t73));
+        let t81 = mul_add(t14, t78, mul_add(t12, t75, t10 * t72));
+        let t82 = mul_add(
+            -q[3],
+            t66,
+            mul_add(-q[4], t62, mul_add(q[5], t57, q[6] * t52)),
+        );
+        let t83 = 0.5 * t82;
+        let t84 = mul_add(
+            -q[4],
+            t66,
+            mul_add(-q[5], t52, mul_add(q[3], t62, q[6] * t57)),
+        );
+        let t85 = 0.5 * t84;
+        let t86 = mul_add(
+            -q[5],
+            t66,
+            mul_add(-q[3], t57, mul_add(q[6], t62, q[4] * t52)),
+        );
+        let t87 = 0.5 * t86;
+        let t88 = t53 - t55;
+        let t89 = mul_add(2.0, t88, -4.0 * t54);
+        let t90 = q[3] * t41;
+        let t91 = t50 + t90;
+        let t92 = 2.0 * t91;
+        let t93 = q[6] * t41;
+        let t94 = t64 + t93;
+        let t95 = mul_add(2.0, t94, -4.0 * t63);
+        let t96 = t58 - t60;
+        let t97 = 2.0 * t96;
+        let t98 = mul_add(t20, t69, t18 * t67);
+        let t99 = mul_add(t20, t79, mul_add(t18, t76, t16 * t73));
+        let t100 = mul_add(t20, t78, mul_add(t18, t75, t16 * t72));
+        let t101 = mul_add(
+            -q[3],
+            t97,
+            mul_add(-q[4], t95, mul_add(q[5], t92, q[6] * t89)),
+        );
+        let t102 = 0.5 * t101;
+        let t103 = mul_add(
+            -q[4],
+            t97,
+            mul_add(-q[5], t89, mul_add(q[3], t95, q[6] * t92)),
+        );
+        let t104 = 0.5 * t103;
+        let t105 = mul_add(
+            -q[5],
+            t97,
+            mul_add(-q[3], t92, mul_add(q[6], t95, q[4] * t89)),
+        );
+        let t106 = 0.5 * t105;
+        let t107 = t58 + t59;
+        let t108 = mul_add(2.0, t107, -4.0 * t60);
+        let t109 = t63 - t93;
+        let t110 = mul_add(2.0, t109, -4.0 * t64);
+        let t111 = t49 + t90;
+        let t112 = 2.0 * t111;
+        let t113 = t54 - t53;
+        let t114 = 2.0 * t113;
+        let t115 = mul_add(t26, t69, t24 * t67);
+        let t116 = mul_add(t26, t79, mul_add(t24, t76, t22 * t73));
+        let t117 = mul_add(t26, t78, mul_add(t24, t75, t22 * t72));
+        let t118 = mul_add(
+            -q[3],
+            t114,
+            mul_add(-q[4], t112, mul_add(q[5], t110, q[6] * t108)),
+        );
+        let t119 = 0.5 * t118;
+        let t120 = mul_add(
+            -q[4],
+            t114,
+            mul_add(-q[5], t108, mul_add(q[3], t112, q[6] * t110)),
+        );
+        let t121 = 0.5 * t120;
+        let t122 = mul_add(
+            -q[5],
+            t114,
+            mul_add(-q[3], t110, mul_add(q[6], t112, q[4] * t108)),
+        );
+        let t123 = 0.5 * t122;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t83;
+        out[(0, 4)] = t85;
+        out[(0, 5)] = t87;
+        out[(0, 6)] = t70;
+        out[(0, 7)] = t80;
+        out[(0, 8)] = t81;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t102;
+        out[(1, 4)] = t104;
+        out[(1, 5)] = t106;
+        out[(1, 6)] = t98;
+        out[(1, 7)] = t99;
+        out[(1, 8)] = t100;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t119;
+        out[(2, 4)] = t121;
+        out[(2, 5)] = t123;
+        out[(2, 6)] = t115;
+        out[(2, 7)] = t116;
+        out[(2, 8)] = t117;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+        out[(3, 0)] = 0.0;
+        out[(3, 1)] = 0.0;
+        out[(3, 2)] = 0.0;
+        out[(3, 3)] = t10;
+        out[(3, 4)] = t12;
+        out[(3, 5)] = t14;
+        out[(3, 6)] = t10;
+        out[(3, 7)] = t46;
+        out[(3, 8)] = t46;
+        out[(3, 9)] = 0.0;
+        out[(3, 10)] = 0.0;
+        out[(3, 11)] = 0.0;
+        out[(3, 12)] = 0.0;
+        out[(3, 13)] = 0.0;
+        out[(3, 14)] = 0.0;
+        out[(3, 15)] = 0.0;
+        out[(3, 16)] = 0.0;
+        out[(3, 17)] = 0.0;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = 0.0;
+        out[(4, 2)] = 0.0;
+        out[(4, 3)] = t16;
+        out[(4, 4)] = t18;
+        out[(4, 5)] = t20;
+        out[(4, 6)] = t16;
+        out[(4, 7)] = t47;
+        out[(4, 8)] = t47;
+        out[(4, 9)] = 0.0;
+        out[(4, 10)] = 0.0;
+        out[(4, 11)] = 0.0;
+        out[(4, 12)] = 0.0;
+        out[(4, 13)] = 0.0;
+        out[(4, 14)] = 0.0;
+        out[(4, 15)] = 0.0;
+        out[(4, 16)] = 0.0;
+        out[(4, 17)] = 0.0;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = t22;
+        out[(5, 4)] = t24;
+        out[(5, 5)] = t26;
+        out[(5, 6)] = t22;
+        out[(5, 7)] = t48;
+        out[(5, 8)] = t48;
+        out[(5, 9)] = 0.0;
+        out[(5, 10)] = 0.0;
+        out[(5, 11)] = 0.0;
+        out[(5, 12)] = 0.0;
+        out[(5, 13)] = 0.0;
+        out[(5, 14)] = 0.0;
+        out[(5, 15)] = 0.0;
+        out[(5, 16)] = 0.0;
+        out[(5, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 6, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-t12, t27, t14 * t28);
+        let t47 = mul_add(-t18, t27, t20 * t28);
+        let t48 = mul_add(t26, t28, -t24 * t27);
+        let t49 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t50 = 0.5 * t49;
+        let t51 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t52 = 0.5 * t51;
+        let t53 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t54 = 0.5 * t53;
+        let t55 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t56 = 0.5 * t55;
+        let t57 = q[4] * t43;
+        let t58 = q[5] * t45;
+        let t59 = q[4] * t41;
+        let t60 = q[3] * t43;
+        let t61 = q[6] * t45;
+        let t62 = q[5] * t41;
+        let t63 = q[6] * t43;
+        let t64 = q[3] * t45;
+        let t65 = q[5] * t43;
+        let t66 = q[4] * t45;
+        let t67 = t36 + t39;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(-0.059449999999999996, t27, t68);
+        let t70 = t34 - t38;
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(0.059449999999999996, t28, t71);
+        let t73 = mul_add(t29, t31, -t30 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t30, t74);
+        let t76 = mul_add(-t34, t31, -t33 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(-0.16, t33, t77);
+        let t79 = mul_add(t36, t31, t35 * t32);
+        let t80 = 0.16 * t79;
+        let t81 = mul_add(0.16, t35, t80);
+        let t82 = q[3] * t41;
+        let t83 = q[6] * t41;
+        let t84 = q[4] * t52;
+        let t85 = q[5] * t54;
+        let t86 = -t84 - t85;
+        let t87 = 4.0 * t86;
+        let t88 = mul_add(-q[5], t56, -q[6] * t54);
+        let t89 = 2.0 * t88;
+        let t90 = mul_add(q[3], t52, q[4] * t50);
+        let t91 = 2.0 * t90;
+        let t92 = t89 + t91;
+        let t93 = mul_add(q[4], t56, q[6] * t52);
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(q[3], t54, q[5] * t50);
+        let t96 = 2.0 * t95;
+        let t97 = t94 + t96;
+        let t98 = 2.0 * t43;
+        let t99 = 2.0 * t45;
+        let t100 = q[5] * t98;
+        let t101 = q[4] * t99;
+        let t102 = mul_add(-0.5, t101, t65 - t66);
+        let t103 = mul_add(0.5, t100, t102);
+        let t104 = -4.0 * t41;
+        let t105 = q[6] * t98;
+        let t106 = q[3] * t99;
+        let t107 = mul_add(-0.5, t106, mul_add(2.0, t62, t63 - t64));
+        let t108 = mul_add(q[5], t104, t105);
+        let t109 = mul_add(0.5, t108, t107);
+        let t110 = -t98;
+        let t111 = q[6] * t99;
+        let t112 = q[3] * t110;
+        let t113 = mul_add(0.5, t111, mul_add(-2.0, t59, t60 + t61));
+        let t114 = mul_add(-q[4], t104, -t112);
+        let t115 = mul_add(0.5, t114, t113);
+        let t116 = q[5] * t99;
+        let t117 = q[4] * t110;
+        let t118 = mul_add(0.5, t116, t57 + t58);
+        let t119 = mul_add(-0.5, t117, t118);
+        let t120 = mul_add(q[5], t72, q[4] * t69);
+        let t121 = 2.0 * t120;
+        let t122 = q[3] * t69;
+        let t123 = q[6] * t72;
+        let t124 = t122 + t123;
+        let t125 = 2.0 * t124;
+        let t126 = q[6] * t69;
+        let t127 = q[3] * t72;
+        let t128 = t127 - t126;
+        let t129 = 2.0 * t128;
+        let t130 = q[5] * t69;
+        let t131 = q[4] * t72;
+        let t132 = t131 - t130;
+        let t133 = 2.0 * t132;
+        let t134 = mul_add(
+            -q[3],
+            t133,
+            mul_add(-q[4], t129, mul_add(q[5], t125, q[6] * t121)),
+        );
+        let t135 = 0.5 * t134;
+        let t136 = q[4] * t78;
+        let t137 = q[5] * t81;
+        let t138 = t136 + t137;
+        let t139 = 2.0 * t138;
+        let t140 = q[4] * t75;
+        let t141 = q[3] * t78;
+        let t142 = q[6] * t81;
+        let t143 = t141 + t142;
+        let t144 = mul_add(2.0, t143, -4.0 * t140);
+        let t145 = q[5] * t75;
+        let t146 = q[6] * t78;
+        let t147 = q[3] * t81;
+        let t148 = t147 - t146;
+        let t149 = mul_add(2.0, t148, -4.0 * t145);
+        let t150 = q[5] * t78;
+        let t151 = q[4] * t81;
+        let t152 = t151 - t150;
+        let t153 = 2.0 * t152;
+        let t154 = mul_add(
+            -q[3],
+            t153,
+            mul_add(-q[4], t149, mul_add(q[5], t144, q[6] * t139)),
+        );
+        let t155 = 0.5 * t154;
+        let t156 = q[4] * t77;
+        let t157 = q[5] * t80;
+        let t158 = t156 + t157;
+        let t159 = 2.0 * t158;
+        let t160 = q[4] * t74;
+        let t161 = q[3] * t77;
+        let t162 = q[6] * t80;
+        let t163 = t161 + t162;
+        let t164 = mul_add(2.0, t163, -4.0 * t160);
+        let t165 = q[5] * t74;
+        let t166 = q[6] * t77;
+        let t167 = q[3] * t80;
+        let t168 = t167 - t166;
+        let t169 = mul_add(2.0, t168, -4.0 * t165);
+        let t170 = q[5] * t77;
+        let t171 = q[4] * t80;
+        let t172 = t171 - t170;
+        let t173 = 2.0 * t172;
+        let t174 = mul_add(
+            -q[3],
+            t173,
+            mul_add(-q[4], t169, mul_add(q[5], t164, q[6] * t159)),
+        );
+        let t175 = 0.5 * t174;
+        let t176 = mul_add(
+            qd[8],
+            t175,
+            mul_add(
+                qd[7],
+                t155,
+                mul_add(
+                    qd[6],
+                    t135,
+                    mul_add(
+                        t56,
+                        t119,
+                        mul_add(t54, t115, mul_add(t52, t109, t50 * t103)),
+                    ),
+                ),
+            ),
+        );
+        let t177 = mul_add(0.5, t105, -t107);
+        let t178 = q[6] * t104;
+        let t179 = t178 - t100;
+        let t180 = mul_add(0.5, t179, t102);
+        let t181 = q[3] * t104;
+        let t182 = t181 - t117;
+        let t183 = mul_add(0.5, t182, -t118);
+        let t184 = mul_add(0.5, t112, t113);
+        let t185 = mul_add(
+            -q[4],
+            t133,
+            mul_add(-q[5], t121, mul_add(q[3], t129, q[6] * t125)),
+        );
+        let t186 = 0.5 * t185;
+        let t187 = mul_add(
+            -q[4],
+            t153,
+            mul_add(-q[5], t139, mul_add(q[3], t149, q[6] * t144)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            -q[4],
+            t173,
+            mul_add(-q[5], t159, mul_add(q[3], t169, q[6] * t164)),
+        );
+        let t190 = 0.5 * t189;
+        let t191 = mul_add(
+            qd[8],
+            t190,
+            mul_add(
+                qd[7],
+                t188,
+                mul_add(
+                    qd[6],
+                    t186,
+                    mul_add(
+                        t56,
+                        t184,
+                        mul_add(t54, t183, mul_add(t52, t180, t50 * t177)),
+                    ),
+                ),
+            ),
+        );
+        let t192 = q[3] * t98;
+        let t193 = mul_add(0.5, t111, -t61);
+        let t194 = mul_add(-0.5, t192, -t60);
+        let t195 = mul_add(2.0, t59, t193 + t194);
+        let t196 = q[4] * t98;
+        let t197 = mul_add(0.5, t196, t57);
+        let t198 = -t116 - t181;
+        let t199 = mul_add(0.5, t198, t58 + t197);
+        let t200 = mul_add(-q[5], t110, t101 + t178);
+        let t201 = mul_add(0.5, t200, t65 - t66);
+        let t202 = mul_add(-0.5, t106, t64);
+        let t203 = mul_add(0.5, q[6] * t110, mul_add(-2.0, t62, t202 - t63));
+        let t204 = mul_add(
+            -q[5],
+            t133,
+            mul_add(-q[3], t125, mul_add(q[6], t129, q[4] * t121)),
+        );
+        let t205 = 0.5 * t204;
+        let t206 = mul_add(
+            -q[5],
+            t153,
+            mul_add(-q[3], t144, mul_add(q[6], t149, q[4] * t139)),
+        );
+        let t207 = 0.5 * t206;
+        let t208 = mul_add(
+            -q[5],
+            t173,
+            mul_add(-q[3], t164, mul_add(q[6], t169, q[4] * t159)),
+        );
+        let t209 = 0.5 * t208;
+        let t210 = mul_add(
+            qd[8],
+            t209,
+            mul_add(
+                qd[7],
+                t207,
+                mul_add(
+                    qd[6],
+                    t205,
+                    mul_add(
+                        t56,
+                        t203,
+                        mul_add(t54, t201, mul_add(t52, t199, t50 * t195)),
+                    ),
+                ),
+            ),
+        );
+        let t211 = -t72;
+        let t212 = mul_add(t14, t69, t12 * t211);
+        let t213 = -t81;
+        let t214 = mul_add(t14, t78, t12 * t213);
+        let t215 = -t80;
+        let t216 = mul_add(t14, t77, t12 * t215);
+        let t217 = mul_add(
+            qd[8],
+            t216,
+            mul_add(
+                qd[7],
+                t214,
+                mul_add(
+                    qd[6],
+                    t212,
+                    mul_add(
+                        t56,
+                        t133,
+                        mul_add(t54, t129, mul_add(t52, t125, t50 * t121)),
+                    ),
+                ),
+            ),
+        );
+        let t218 = t29 + t37;
+        let t219 = 0.16 * t218;
+        let t220 = -t71;
+        let t221 = mul_add(t14, t68, mul_add(t12, t220, t10 * t219));
+        let t222 = 0.16 * t37;
+        let t223 = 0.16 * t38;
+        let t224 = 0.16 * t39;
+        let t225 = mul_add(t14, t224, mul_add(t12, t223, t10 * t222));
+        let t226 = qd[8] * t225;
+        let t227 = mul_add(
+            qd[7],
+            t221,
+            mul_add(
+                qd[6],
+                t214,
+                mul_add(
+                    t56,
+                    t153,
+                    mul_add(t54, t149, mul_add(t52, t144, mul_add(t50, t139, t226))),
+                ),
+            ),
+        );
+        let t228 = mul_add(
+            qd[7],
+            t225,
+            mul_add(
+                qd[6],
+                t216,
+                mul_add(
+                    t56,
+                    t173,
+                    mul_add(t54, t169, mul_add(t52, t164, mul_add(t50, t159, t226))),
+                ),
+            ),
+        );
+        let t229 = t91 - t89;
+        let t230 = q[3] * t50;
+        let t231 = -t85 - t230;
+        let t232 = 4.0 * t231;
+        let t233 = q[5] * t52;
+        let t234 = q[4] * t54;
+        let t235 = q[3] * t56;
+        let t236 = mul_add(-q[6], t50, -t235);
+        let t237 = 2.0 * t236;
+        let t238 = t233 + t234;
+        let t239 = 2.0 * t238;
+        let t240 = t237 + t239;
+        let t241 = -4.0 * t43;
+        let t242 = 2.0 * t41;
+        let t243 = -t99;
+        let t244 = q[6] * t241;
+        let t245 = q[5] * t242;
+        let t246 = t64 - t62;
+        let t247 = mul_add(-q[3], t243, t244 + t245);
+        let t248 = mul_add(0.5, t247, t246);
+        let t249 = q[6] * t242;
+        let t250 = mul_add(2.0, t65, -t66 - t83);
+        let t251 = t249 - t101;
+        let t252 = mul_add(0.5, t251, t250);
+        let t253 = q[4] * t241;
+        let t254 = q[3] * t242;
+        let t255 = t58 + t82;
+        let t256 = t116 - t253 - t254;
+        let t257 = mul_add(0.5, t256, t255);
+        let t258 = q[4] * t242;
+        let t259 = mul_add(-2.0, t60, t59 - t61);
+        let t260 = mul_add(q[6], t243, -t258);
+        let t261 = mul_add(0.5, t260, t259);
+        let t262 = mul_add(-2.0, t123, -4.0 * t122);
+        let t263 = mul_add(2.0, t131, -4.0 * t130);
+        let t264 = mul_add(-q[4], t263, q[6] * t262);
+        let t265 = t2 + t0;
+        let t266 = mul_add(t72, t265, 0.5 * t264);
+        let t267 = t140 - t142;
+        let t268 = mul_add(2.0, t267, -4.0 * t141);
+        let t269 = q[3] * t75;
+        let t270 = t137 + t269;
+        let t271 = 2.0 * t270;
+        let t272 = q[6] * t75;
+        let t273 = t151 + t272;
+        let t274 = mul_add(2.0, t273, -4.0 * t150);
+        let t275 = t145 - t147;
+        let t276 = 2.0 * t275;
+        let t277 = mul_add(
+            -q[3],
+            t276,
+            mul_add(-q[4], t274, mul_add(q[5], t271, q[6] * t268)),
+        );
+        let t278 = 0.5 * t277;
+        let t279 = t160 - t162;
+        let t280 = mul_add(2.0, t279, -4.0 * t161);
+        let t281 = q[3] * t74;
+        let t282 = t157 + t281;
+        let t283 = 2.0 * t282;
+        let t284 = q[6] * t74;
+        let t285 = t171 + t284;
+        let t286 = mul_add(2.0, t285, -4.0 * t170);
+        let t287 = t165 - t167;
+        let t288 = 2.0 * t287;
+        let t289 = mul_add(
+            -q[3],
+            t288,
+            mul_add(-q[4], t286, mul_add(q[5], t283, q[6] * t280)),
+        );
+        let t290 = 0.5 * t289;
+        let t291 = mul_add(
+            qd[8],
+            t290,
+            mul_add(
+                qd[7],
+                t278,
+                mul_add(
+                    qd[6],
+                    t266,
+                    mul_add(
+                        t56,
+                        t261,
+                        mul_add(t54, t257, mul_add(t52, t252, t50 * t248)),
+                    ),
+                ),
+            ),
+        );
+        let t292 = q[4] * t243;
+        let t293 = mul_add(-q[5], t241, t249 - t292);
+        let t294 = mul_add(0.5, t293, -t250);
+        let t295 = t106 - t245;
+        let t296 = mul_add(0.5, t295, t246);
+        let t297 = mul_add(q[3], t241, t111 - t258);
+        let t298 = mul_add(0.5, t297, -t259);
+        let t299 = q[5] * t243;
+        let t300 = t254 - t299;
+        let t301 = mul_add(0.5, t300, t255);
+        let t302 = mul_add(-q[5], t262, q[3] * t263);
+        let t303 = t8 + t3;
+        let t304 = mul_add(t72, t303, 0.5 * t302);
+        let t305 = mul_add(
+            -q[4],
+            t276,
+            mul_add(-q[5], t268, mul_add(q[3], t274, q[6] * t271)),
+        );
+        let t306 = 0.5 * t305;
+        let t307 = mul_add(
+            -q[4],
+            t288,
+            mul_add(-q[5], t280, mul_add(q[3], t286, q[6] * t283)),
+        );
+        let t308 = 0.5 * t307;
+        let t309 = mul_add(
+            qd[8],
+            t308,
+            mul_add(
+                qd[7],
+                t306,
+                mul_add(
+                    qd[6],
+                    t304,
+                    mul_add(
+                        t56,
+                        t301,
+                        mul_add(t54, t298, mul_add(t52, t296, t50 * t294)),
+                    ),
+                ),
+            ),
+        );
+        let t310 = t253 - t254 - t299;
+        let t311 = mul_add(0.5, t310, -t255);
+        let t312 = mul_add(0.5, t258, t59);
+        let t313 = mul_add(-2.0, t60, t193 + t312);
+        let t314 = t244 - t245;
+        let t315 = mul_add(0.5, t314, t202 - t62);
+        let t316 = mul_add(0.5, t249, t83);
+        let t317 = mul_add(0.5, t292, mul_add(-2.0, t65, t66 + t316));
+        let t318 = mul_add(q[6], t263, q[4] * t262);
+        let t319 = 0.5 * t318;
+        let t320 = mul_add(
+            -q[5],
+            t276,
+            mul_add(-q[3], t271, mul_add(q[6], t274, q[4] * t268)),
+        );
+        let t321 = 0.5 * t320;
+        let t322 = mul_add(
+            -q[5],
+            t288,
+            mul_add(-q[3], t283, mul_add(q[6], t286, q[4] * t280)),
+        );
+        let t323 = 0.5 * t322;
+        let t324 = mul_add(
+            qd[8],
+            t323,
+            mul_add(
+                qd[7],
+                t321,
+                mul_add(
+                    qd[6],
+                    t319,
+                    mul_add(
+                        t56,
+                        t317,
+                        mul_add(t54, t315, mul_add(t52, t313, t50 * t311)),
+                    ),
+                ),
+            ),
+        );
+        let t325 = mul_add(t20, t69, t18 * t211);
+        let t326 = mul_add(t20, t78, t18 * t213);
+        let t327 = mul_add(t20, t77, t18 * t215);
+        let t328 = t233 - t235;
+        let t329 = t72 * t328;
+        let t330 = mul_add(
+            2.0,
+            t329,
+            mul_add(
+                qd[8],
+                t327,
+                mul_add(
+                    qd[7],
+                    t326,
+                    mul_add(qd[6], t325, mul_add(t54, t263, t50 * t262)),
+                ),
+            ),
+        );
+        let t331 = mul_add(t20, t68, mul_add(t18, t220, t16 * t219));
+        let t332 = mul_add(t20, t224, mul_add(t18, t223, t16 * t222));
+        let t333 = qd[8] * t332;
+        let t334 = mul_add(
+            qd[7],
+            t331,
+            mul_add(
+                qd[6],
+                t326,
+                mul_add(
+                    t56,
+                    t276,
+                    mul_add(t54, t274, mul_add(t52, t271, mul_add(t50, t268, t333))),
+                ),
+            ),
+        );
+        let t335 = mul_add(
+            qd[7],
+            t332,
+            mul_add(
+                qd[6],
+                t327,
+                mul_add(
+                    t56,
+                    t288,
+                    mul_add(t54, t286, mul_add(t52, t283, mul_add(t50, t280, t333))),
+                ),
+            ),
+        );
+        let t336 = t96 - t94;
+        let t337 = t239 - t237;
+        let t338 = -t84 - t230;
+        let t339 = 4.0 * t338;
+        let t340 = -4.0 * t45;
+        let t341 = mul_add(0.5, q[6] * t340, t59);
+        let t342 = mul_add(-0.5, t258, t194 + t341);
+        let t343 = -t242;
+        let t344 = q[3] * t343;
+        let t345 = mul_add(0.5, q[5] * t340, -t82);
+        let t346 = mul_add(-0.5, t344, t345 - t197);
+        let t347 = mul_add(-2.0, t66, t65 - t83);
+        let t348 = t100 + t249;
+        let t349 = mul_add(0.5, t348, t347);
+        let t350 = q[5] * t343;
+        let t351 = mul_add(-2.0, t64, t62 + t63);
+        let t352 = t105 + t350;
+        let t353 = mul_add(0.5, t352, t351);
+        let t354 = mul_add(-4.0, t127, 2.0 * t126);
+        let t355 = mul_add(-4.0, t131, 2.0 * t130);
+        let t356 = mul_add(q[5], t355, q[6] * t354);
+        let t357 = -t1 - t0;
+        let t358 = mul_add(t69, t357, 0.5 * t356);
+        let t359 = t145 + t146;
+        let t360 = mul_add(2.0, t359, -4.0 * t147);
+        let t361 = t150 - t272;
+        let t362 = mul_add(2.0, t361, -4.0 * t151);
+        let t363 = t136 + t269;
+        let t364 = 2.0 * t363;
+        let t365 = t141 - t140;
+        let t366 = 2.0 * t365;
+        let t367 = mul_add(
+            -q[3],
+            t366,
+            mul_add(-q[4], t364, mul_add(q[5], t362, q[6] * t360)),
+        );
+        let t368 = 0.5 * t367;
+        let t369 = t165 + t166;
+        let t370 = mul_add(2.0, t369, -4.0 * t167);
+        let t371 = t170 - t284;
+        let t372 = mul_add(2.0, t371, -4.0 * t171);
+        let t373 = t156 + t281;
+        let t374 = 2.0 * t373;
+        let t375 = t161 - t160;
+        let t376 = 2.0 * t375;
+        let t377 = mul_add(
+            -q[3],
+            t376,
+            mul_add(-q[4], t374, mul_add(q[5], t372, q[6] * t370)),
+        );
+        let t378 = 0.5 * t377;
+        let t379 = mul_add(
+            qd[8],
+            t378,
+            mul_add(
+                qd[7],
+                t368,
+                mul_add(
+                    qd[6],
+                    t358,
+                    mul_add(
+                        t56,
+                        t353,
+                        mul_add(t54, t349, mul_add(t52, t346, t50 * t342)),
+                    ),
+                ),
+            ),
+        );
+        let t380 = t254 - t196;
+        let t381 = mul_add(0.5, t380, t57 - t345);
+        let t382 = mul_add(-q[4], t343, t192);
+        let t383 = mul_add(0.5, t382, t341 - t60);
+        let t384 = t105 - t245;
+        let t385 = mul_add(0.5, t384, -t351);
+        let t386 = mul_add(q[6], t343, -t100);
+        let t387 = mul_add(0.5, t386, t347);
+        let t388 = mul_add(-q[5], t354, q[6] * t355);
+        let t389 = 0.5 * t388;
+        let t390 = mul_add(
+            -q[4],
+            t366,
+            mul_add(-q[5], t360, mul_add(q[3], t364, q[6] * t362)),
+        );
+        let t391 = 0.5 * t390;
+        let t392 = mul_add(
+            -q[4],
+            t376,
+            mul_add(-q[5], t370, mul_add(q[3], t374, q[6] * t372)),
+        );
+        let t393 = 0.5 * t392;
+        let t394 = mul_add(
+            qd[8],
+            t393,
+            mul_add(
+                qd[7],
+                t391,
+                mul_add(
+                    qd[6],
+                    t389,
+                    mul_add(
+                        t56,
+                        t387,
+                        mul_add(t54, t385, mul_add(t52, t383, t50 * t381)),
+                    ),
+                ),
+            ),
+        );
+        let t395 = mul_add(q[4], t340, -t100);
+        let t396 = mul_add(0.5, t395, mul_add(2.0, t66, t316 - t65));
+        let t397 = mul_add(-q[3], t340, t105 - t350);
+        let t398 = mul_add(0.5, t397, t351);
+        let t399 = t312 + t194;
+        let t400 = mul_add(-0.5, t344, t82 + t197);
+        let t401 = mul_add(-q[3], t355, q[4] * t354);
+        let t402 = t7 - t4;
+        let t403 = mul_add(t69, t402, 0.5 * t401);
+        let t404 = mul_add(
+            -q[5],
+            t366,
+            mul_add(-q[3], t362, mul_add(q[6], t364, q[4] * t360)),
+        );
+        let t405 = 0.5 * t404;
+        let t406 = mul_add(
+            -q[5],
+            t376,
+            mul_add(-q[3], t372, mul_add(q[6], t374, q[4] * t370)),
+        );
+        let t407 = 0.5 * t406;
+        let t408 = mul_add(
+            qd[8],
+            t407,
+            mul_add(
+                qd[7],
+                t405,
+                mul_add(
+                    qd[6],
+                    t403,
+                    mul_add(
+                        t56,
+                        t400,
+                        mul_add(t54, t399, mul_add(t52, t398, t50 * t396)),
+                    ),
+                ),
+            ),
+        );
+        let t409 = mul_add(t26, t69, t24 * t211);
+        let t410 = mul_add(t26, t78, t24 * t213);
+        let t411 = mul_add(t26, t77, t24 * t215);
+        let t412 = t234 + t235;
+        let t413 = t69 * t412;
+        let t414 = mul_add(
+            2.0,
+            t413,
+            mul_add(
+                qd[8],
+                t411,
+                mul_add(
+                    qd[7],
+                    t410,
+                    mul_add(qd[6], t409, mul_add(t52, t355, t50 * t354)),
+                ),
+            ),
+        );
+        let t415 = mul_add(t26, t68, mul_add(t24, t220, t22 * t219));
+        let t416 = mul_add(t26, t224, mul_add(t24, t223, t22 * t222));
+        let t417 = qd[8] * t416;
+        let t418 = mul_add(
+            qd[7],
+            t415,
+            mul_add(
+                qd[6],
+                t410,
+                mul_add(
+                    t56,
+                    t366,
+                    mul_add(t54, t364, mul_add(t52, t362, mul_add(t50, t360, t417))),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[7],
+            t416,
+            mul_add(
+                qd[6],
+                t411,
+                mul_add(
+                    t56,
+                    t376,
+                    mul_add(t54, t374, mul_add(t52, t372, mul_add(t50, t370, t417))),
+                ),
+            ),
+        );
+        let t420 = q[4] * t28;
+        let t421 = q[5] * t27;
+        let t422 = t420 + t421;
+        let t423 = 2.0 * t422;
+        let t424 = q[3] * t28;
+        let t425 = q[6] * t27;
+        let t426 = t424 + t425;
+        let t427 = 2.0 * t426;
+        let t428 = q[6] * t28;
+        let t429 = q[3] * t27;
+        let t430 = t429 - t428;
+        let t431 = 2.0 * t430;
+        let t432 = q[5] * t28;
+        let t433 = q[4] * t27;
+        let t434 = t433 - t432;
+        let t435 = 2.0 * t434;
+        let t436 = mul_add(
+            qd[6],
+            t46,
+            mul_add(t56, t435, mul_add(t54, t431, mul_add(t52, t427, t50 * t423))),
+        );
+        let t437 = mul_add(-2.0, t425, -4.0 * t424);
+        let t438 = mul_add(2.0, t433, -4.0 * t432);
+        let t439 = mul_add(-t429, t56, t421 * t52);
+        let t440 = mul_add(
+            2.0,
+            t439,
+            mul_add(qd[6], t47, mul_add(t54, t438, t50 * t437)),
+        );
+        let t441 = mul_add(-4.0, t429, 2.0 * t428);
+        let t442 = mul_add(-4.0, t433, 2.0 * t432);
+        let t443 = mul_add(t424, t56, t420 * t54);
+        let t444 = mul_add(
+            2.0,
+            t443,
+            mul_add(qd[6], t48, mul_add(t52, t442, t50 * t441)),
+        );
+        out[(0, 0)] = t87;
+        out[(0, 1)] = t92;
+        out[(0, 2)] = t97;
+        out[(0, 3)] = t176;
+        out[(0, 4)] = t191;
+        out[(0, 5)] = t210;
+        out[(0, 6)] = t217;
+        out[(0, 7)] = t227;
+        out[(0, 8)] = t228;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t229;
+        out[(1, 1)] = t232;
+        out[(1, 2)] = t240;
+        out[(1, 3)] = t291;
+        out[(1, 4)] = t309;
+        out[(1, 5)] = t324;
+        out[(1, 6)] = t330;
+        out[(1, 7)] = t334;
+        out[(1, 8)] = t335;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t336;
+        out[(2, 1)] = t337;
+        out[(2, 2)] = t339;
+        out[(2, 3)] = t379;
+        out[(2, 4)] = t394;
+        out[(2, 5)] = t408;
+        out[(2, 6)] = t414;
+        out[(2, 7)] = t418;
+        out[(2, 8)] = t419;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+        out[(3, 0)] = 0.0;
+        out[(3, 1)] = 0.0;
+        out[(3, 2)] = 0.0;
+        out[(3, 3)] = t87;
+        out[(3, 4)] = t92;
+        out[(3, 5)] = t97;
+        out[(3, 6)] = t87;
+        out[(3, 7)] = t436;
+        out[(3, 8)] = t436;
+        out[(3, 9)] = 0.0;
+        out[(3, 10)] = 0.0;
+        out[(3, 11)] = 0.0;
+        out[(3, 12)] = 0.0;
+        out[(3, 13)] = 0.0;
+        out[(3, 14)] = 0.0;
+        out[(3, 15)] = 0.0;
+        out[(3, 16)] = 0.0;
+        out[(3, 17)] = 0.0;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = 0.0;
+        out[(4, 2)] = 0.0;
+        out[(4, 3)] = t229;
+        out[(4, 4)] = t232;
+        out[(4, 5)] = t240;
+        out[(4, 6)] = t229;
+        out[(4, 7)] = t440;
+        out[(4, 8)] = t440;
+        out[(4, 9)] = 0.0;
+        out[(4, 10)] = 0.0;
+        out[(4, 11)] = 0.0;
+        out[(4, 12)] = 0.0;
+        out[(4, 13)] = 0.0;
+        out[(4, 14)] = 0.0;
+        out[(4, 15)] = 0.0;
+        out[(4, 16)] = 0.0;
+        out[(4, 17)] = 0.0;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = t336;
+        out[(5, 4)] = t337;
+        out[(5, 5)] = t339;
+        out[(5, 6)] = t336;
+        out[(5, 7)] = t444;
+        out[(5, 8)] = t444;
+        out[(5, 9)] = 0.0;
+        out[(5, 10)] = 0.0;
+        out[(5, 11)] = 0.0;
+        out[(5, 12)] = 0.0;
+        out[(5, 13)] = 0.0;
+        out[(5, 14)] = 0.0;
+        out[(5, 15)] = 0.0;
+        out[(5, 16)] = 0.0;
+        out[(5, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 6>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-t12, t27, t14 * t28);
+        let t47 = mul_add(-t18, t27, t20 * t28);
+        let t48 = mul_add(t26, t28, -t24 * t27);
+        let t49 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t50 = 0.5 * t49;
+        let t51 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t52 = 0.5 * t51;
+        let t53 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t54 = 0.5 * t53;
+        let t55 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t56 = 0.5 * t55;
+        let t57 = q[4] * t43;
+        let t58 = q[5] * t45;
+        let t59 = q[4] * t41;
+        let t60 = q[3] * t43;
+        let t61 = q[6] * t45;
+        let t62 = q[5] * t41;
+        let t63 = q[6] * t43;
+        let t64 = q[3] * t45;
+        let t65 = q[5] * t43;
+        let t66 = q[4] * t45;
+        let t67 = t36 + t39;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(-0.059449999999999996, t27, t68);
+        let t70 = t34 - t38;
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(0.059449999999999996, t28, t71);
+        let t73 = mul_add(t29, t31, -t30 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t30, t74);
+        let t76 = mul_add(-t34, t31, -t33 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(-0.16, t33, t77);
+        let t79 = mul_add(t36, t31, t35 * t32);
+        let t80 = 0.16 * t79;
+        let t81 = mul_add(0.16, t35, t80);
+        let t82 = q[3] * t41;
+        let t83 = q[6] * t41;
+        let t84 = q[4] * t52;
+        let t85 = q[5] * t54;
+        let t86 = -t84 - t85;
+        let t87 = 4.0 * t86;
+        let t88 = mul_add(-q[5], t56, -q[6] * t54);
+        let t89 = 2.0 * t88;
+        let t90 = mul_add(q[3], t52, q[4] * t50);
+        let t91 = 2.0 * t90;
+        let t92 = t89 + t91;
+        let t93 = mul_add(q[4], t56, q[6] * t52);
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(q[3], t54, q[5] * t50);
+        let t96 = 2.0 * t95;
+        let t97 = t94 + t96;
+        let t98 = 2.0 * t43;
+        let t99 = 2.0 * t45;
+        let t100 = q[5] * t98;
+        let t101 = q[4] * t99;
+        let t102 = mul_add(-0.5, t101, t65 - t66);
+        let t103 = mul_add(0.5, t100, t102);
+        let t104 = -4.0 * t41;
+        let t105 = q[6] * t98;
+        let t106 = q[3] * t99;
+        let t107 = mul_add(-0.5, t106, mul_add(2.0, t62, t63 - t64));
+        let t108 = mul_add(q[5], t104, t105);
+        let t109 = mul_add(0.5, t108, t107);
+        let t110 = -t98;
+        let t111 = q[6] * t99;
+        let t112 = q[3] * t110;
+        let t113 = mul_add(0.5, t111, mul_add(-2.0, t59, t60 + t61));
+        let t114 = mul_add(-q[4], t104, -t112);
+        let t115 = mul_add(0.5, t114, t113);
+        let t116 = q[5] * t99;
+        let t117 = q[4] * t110;
+        let t118 = mul_add(0.5, t116, t57 + t58);
+        let t119 = mul_add(-0.5, t117, t118);
+        let t120 = mul_add(q[5], t72, q[4] * t69);
+        let t121 = 2.0 * t120;
+        let t122 = q[3] * t69;
+        let t123 = q[6] * t72;
+        let t124 = t122 + t123;
+        let t125 = 2.0 * t124;
+        let t126 = q[6] * t69;
+        let t127 = q[3] * t72;
+        let t128 = t127 - t126;
+        let t129 = 2.0 * t128;
+        let t130 = q[5] * t69;
+        let t131 = q[4] * t72;
+        let t132 = t131 - t130;
+        let t133 = 2.0 * t132;
+        let t134 = mul_add(
+            -q[3],
+            t133,
+            mul_add(-q[4], t129, mul_add(q[5], t125, q[6] * t121)),
+        );
+        let t135 = 0.5 * t134;
+        let t136 = q[4] * t78;
+        let t137 = q[5] * t81;
+        let t138 = t136 + t137;
+        let t139 = 2.0 * t138;
+        let t140 = q[4] * t75;
+        let t141 = q[3] * t78;
+        let t142 = q[6] * t81;
+        let t143 = t141 + t142;
+        let t144 = mul_add(2.0, t143, -4.0 * t140);
+        let t145 = q[5] * t75;
+        let t146 = q[6] * t78;
+        let t147 = q[3] * t81;
+        let t148 = t147 - t146;
+        let t149 = mul_add(2.0, t148, -4.0 * t145);
+        let t150 = q[5] * t78;
+        let t151 = q[4] * t81;
+        let t152 = t151 - t150;
+        let t153 = 2.0 * t152;
+        let t154 = mul_add(
+            -q[3],
+            t153,
+            mul_add(-q[4], t149, mul_add(q[5], t144, q[6] * t139)),
+        );
+        let t155 = 0.5 * t154;
+        let t156 = q[4] * t77;
+        let t157 = q[5] * t80;
+        let t158 = t156 + t157;
+        let t159 = 2.0 * t158;
+        let t160 = q[4] * t74;
+        let t161 = q[3] * t77;
+        let t162 = q[6] * t80;
+        let t163 = t161 + t162;
+        let t164 = mul_add(2.0, t163, -4.0 * t160);
+        let t165 = q[5] * t74;
+        let t166 = q[6] * t77;
+        let t167 = q[3] * t80;
+        let t168 = t167 - t166;
+        let t169 = mul_add(2.0, t168, -4.0 * t165);
+        let t170 = q[5] * t77;
+        let t171 = q[4] * t80;
+        let t172 = t171 - t170;
+        let t173 = 2.0 * t172;
+        let t174 = mul_add(
+            -q[3],
+            t173,
+            mul_add(-q[4], t169, mul_add(q[5], t164, q[6] * t159)),
+        );
+        let t175 = 0.5 * t174;
+        let t176 = mul_add(
+            qd[8],
+            t175,
+            mul_add(
+                qd[7],
+                t155,
+                mul_add(
+                    qd[6],
+                    t135,
+                    mul_add(
+                        t56,
+                        t119,
+                        mul_add(t54, t115, mul_add(t52, t109, t50 * t103)),
+                    ),
+                ),
+            ),
+        );
+        let t177 = mul_add(0.5, t105, -t107);
+        let t178 = q[6] * t104;
+        let t179 = t178 - t100;
+        let t180 = mul_add(0.5, t179, t102);
+        let t181 = q[3] * t104;
+        let t182 = t181 - t117;
+        let t183 = mul_add(0.5, t182, -t118);
+        let t184 = mul_add(0.5, t112, t113);
+        let t185 = mul_add(
+            -q[4],
+            t133,
+            mul_add(-q[5], t121, mul_add(q[3], t129, q[6] * t125)),
+        );
+        let t186 = 0.5 * t185;
+        let t187 = mul_add(
+            -q[4],
+            t153,
+            mul_add(-q[5], t139, mul_add(q[3], t149, q[6] * t144)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            -q[4],
+            t173,
+            mul_add(-q[5], t159, mul_add(q[3], t169, q[6] * t164)),
+        );
+        let t190 = 0.5 * t189;
+        let t191 = mul_add(
+            qd[8],
+            t190,
+            mul_add(
+                qd[7],
+                t188,
+                mul_add(
+                    qd[6],
+                    t186,
+                    mul_add(
+                        t56,
+                        t184,
+                        mul_add(t54, t183, mul_add(t52, t180, t50 * t177)),
+                    ),
+                ),
+            ),
+        );
+        let t192 = q[3] * t98;
+        let t193 = mul_add(0.5, t111, -t61);
+        let t194 = mul_add(-0.5, t192, -t60);
+        let t195 = mul_add(2.0, t59, t193 + t194);
+        let t196 = q[4] * t98;
+        let t197 = mul_add(0.5, t196, t57);
+        let t198 = -t116 - t181;
+        let t199 = mul_add(0.5, t198, t58 + t197);
+        let t200 = mul_add(-q[5], t110, t101 + t178);
+        let t201 = mul_add(0.5, t200, t65 - t66);
+        let t202 = mul_add(-0.5, t106, t64);
+        let t203 = mul_add(0.5, q[6] * t110, mul_add(-2.0, t62, t202 - t63));
+        let t204 = mul_add(
+            -q[5],
+            t133,
+            mul_add(-q[3], t125, mul_add(q[6], t129, q[4] * t121)),
+        );
+        let t205 = 0.5 * t204;
+        let t206 = mul_add(
+            -q[5],
+            t153,
+            mul_add(-q[3], t144, mul_add(q[6], t149, q[4] * t139)),
+        );
+        let t207 = 0.5 * t206;
+        let t208 = mul_add(
+            -q[5],
+            t173,
+            mul_add(-q[3], t164, mul_add(q[6], t169, q[4] * t159)),
+        );
+        let t209 = 0.5 * t208;
+        let t210 = mul_add(
+            qd[8],
+            t209,
+            mul_add(
+                qd[7],
+                t207,
+                mul_add(
+                    qd[6],
+                    t205,
+                    mul_add(
+                        t56,
+                        t203,
+                        mul_add(t54, t201, mul_add(t52, t199, t50 * t195)),
+                    ),
+                ),
+            ),
+        );
+        let t211 = -t72;
+        let t212 = mul_add(t14, t69, t12 * t211);
+        let t213 = -t81;
+        let t214 = mul_add(t14, t78, t12 * t213);
+        let t215 = -t80;
+        let t216 = mul_add(t14, t77, t12 * t215);
+        let t217 = mul_add(
+            qd[8],
+            t216,
+            mul_add(
+                qd[7],
+                t214,
+                mul_add(
+                    qd[6],
+                    t212,
+                    mul_add(
+                        t56,
+                        t133,
+                        mul_add(t54, t129, mul_add(t52, t125, t50 * t121)),
+                    ),
+                ),
+            ),
+        );
+        let t218 = t29 + t37;
+        let t219 = 0.16 * t218;
+        let t220 = -t71;
+        let t221 = mul_add(t14, t68, mul_add(t12, t220, t10 * t219));
+        let t222 = 0.16 * t37;
+        let t223 = 0.16 * t38;
+        let t224 = 0.16 * t39;
+        let t225 = mul_add(t14, t224, mul_add(t12, t223, t10 * t222));
+        let t226 = qd[8] * t225;
+        let t227 = mul_add(
+            qd[7],
+            t221,
+            mul_add(
+                qd[6],
+                t214,
+                mul_add(
+                    t56,
+                    t153,
+                    mul_add(t54, t149, mul_add(t52, t144, mul_add(t50, t139, t226))),
+                ),
+            ),
+        );
+        let t228 = mul_add(
+            qd[7],
+            t225,
+            mul_add(
+                qd[6],
+                t216,
+                mul_add(
+                    t56,
+                    t173,
+                    mul_add(t54, t169, mul_add(t52, t164, mul_add(t50, t159, t226))),
+                ),
+            ),
+        );
+        let t229 = t91 - t89;
+        let t230 = q[3] * t50;
+        let t231 = -t85 - t230;
+        let t232 = 4.0 * t231;
+        let t233 = q[5] * t52;
+        let t234 = q[4] * t54;
+        let t235 = q[3] * t56;
+        let t236 = mul_add(-q[6], t50, -t235);
+        let t237 = 2.0 * t236;
+        let t238 = t233 + t234;
+        let t239 = 2.0 * t238;
+        let t240 = t237 + t239;
+        let t241 = -4.0 * t43;
+        let t242 = 2.0 * t41;
+        let t243 = -t99;
+        let t244 = q[6] * t241;
+        let t245 = q[5] * t242;
+        let t246 = t64 - t62;
+        let t247 = mul_add(-q[3], t243, t244 + t245);
+        let t248 = mul_add(0.5, t247, t246);
+        let t249 = q[6] * t242;
+        let t250 = mul_add(2.0, t65, -t66 - t83);
+        let t251 = t249 - t101;
+        let t252 = mul_add(0.5, t251, t250);
+        let t253 = q[4] * t241;
+        let t254 = q[3] * t242;
+        let t255 = t58 + t82;
+        let t256 = t116 - t253 - t254;
+        let t257 = mul_add(0.5, t256, t255);
+        let t258 = q[4] * t242;
+        let t259 = mul_add(-2.0, t60, t59 - t61);
+        let t260 = mul_add(q[6], t243, -t258);
+        let t261 = mul_add(0.5, t260, t259);
+        let t262 = mul_add(-2.0, t123, -4.0 * t122);
+        let t263 = mul_add(2.0, t131, -4.0 * t130);
+        let t264 = mul_add(-q[4], t263, q[6] * t262);
+        let t265 = t2 + t0;
+        let t266 = mul_add(t72, t265, 0.5 * t264);
+        let t267 = t140 - t142;
+        let t268 = mul_add(2.0, t267, -4.0 * t141);
+        let t269 = q[3] * t75;
+        let t270 = t137 + t269;
+        let t271 = 2.0 * t270;
+        let t272 = q[6] * t75;
+        let t273 = t151 + t272;
+        let t274 = mul_add(2.0, t273, -4.0 * t150);
+        let t275 = t145 - t147;
+        let t276 = 2.0 * t275;
+        let t277 = mul_add(
+            -q[3],
+            t276,
+            mul_add(-q[4], t274, mul_add(q[5], t271, q[6] * t268)),
+        );
+        let t278 = 0.5 * t277;
+        let t279 = t160 - t162;
+        let t280 = mul_add(2.0, t279, -4.0 * t161);
+        let t281 = q[3] * t74;
+        let t282 = t157 + t281;
+        let t283 = 2.0 * t282;
+        let t284 = q[6] * t74;
+        let t285 = t171 + t284;
+        let t286 = mul_add(2.0, t285, -4.0 * t170);
+        let t287 = t165 - t167;
+        let t288 = 2.0 * t287;
+        let t289 = mul_add(
+            -q[3],
+            t288,
+            mul_add(-q[4], t286, mul_add(q[5], t283, q[6] * t280)),
+        );
+        let t290 = 0.5 * t289;
+        let t291 = mul_add(
+            qd[8],
+            t290,
+            mul_add(
+                qd[7],
+                t278,
+                mul_add(
+                    qd[6],
+                    t266,
+                    mul_add(
+                        t56,
+                        t261,
+                        mul_add(t54, t257, mul_add(t52, t252, t50 * t248)),
+                    ),
+                ),
+            ),
+        );
+        let t292 = q[4] * t243;
+        let t293 = mul_add(-q[5], t241, t249 - t292);
+        let t294 = mul_add(0.5, t293, -t250);
+        let t295 = t106 - t245;
+        let t296 = mul_add(0.5, t295, t246);
+        let t297 = mul_add(q[3], t241, t111 - t258);
+        let t298 = mul_add(0.5, t297, -t259);
+        let t299 = q[5] * t243;
+        let t300 = t254 - t299;
+        let t301 = mul_add(0.5, t300, t255);
+        let t302 = mul_add(-q[5], t262, q[3] * t263);
+        let t303 = t8 + t3;
+        let t304 = mul_add(t72, t303, 0.5 * t302);
+        let t305 = mul_add(
+            -q[4],
+            t276,
+            mul_add(-q[5], t268, mul_add(q[3], t274, q[6] * t271)),
+        );
+        let t306 = 0.5 * t305;
+        let t307 = mul_add(
+            -q[4],
+            t288,
+            mul_add(-q[5], t280, mul_add(q[3], t286, q[6] * t283)),
+        );
+        let t308 = 0.5 * t307;
+        let t309 = mul_add(
+            qd[8],
+            t308,
+            mul_add(
+                qd[7],
+                t306,
+                mul_add(
+                    qd[6],
+                    t304,
+                    mul_add(
+                        t56,
+                        t301,
+                        mul_add(t54, t298, mul_add(t52, t296, t50 * t294)),
+                    ),
+                ),
+            ),
+        );
+        let t310 = t253 - t254 - t299;
+        let t311 = mul_add(0.5, t310, -t255);
+        let t312 = mul_add(0.5, t258, t59);
+        let t313 = mul_add(-2.0, t60, t193 + t312);
+        let t314 = t244 - t245;
+        let t315 = mul_add(0.5, t314, t202 - t62);
+        let t316 = mul_add(0.5, t249, t83);
+        let t317 = mul_add(0.5, t292, mul_add(-2.0, t65, t66 + t316));
+        let t318 = mul_add(q[6], t263, q[4] * t262);
+        let t319 = 0.5 * t318;
+        let t320 = mul_add(
+            -q[5],
+            t276,
+            mul_add(-q[3], t271, mul_add(q[6], t274, q[4] * t268)),
+        );
+        let t321 = 0.5 * t320;
+        let t322 = mul_add(
+            -q[5],
+            t288,
+            mul_add(-q[3], t283, mul_add(q[6], t286, q[4] * t280)),
+        );
+        let t323 = 0.5 * t322;
+        let t324 = mul_add(
+            qd[8],
+            t323,
+            mul_add(
+                qd[7],
+                t321,
+                mul_add(
+                    qd[6],
+                    t319,
+                    mul_add(
+                        t56,
+                        t317,
+                        mul_add(t54, t315, mul_add(t52, t313, t50 * t311)),
+                    ),
+                ),
+            ),
+        );
+        let t325 = mul_add(t20, t69, t18 * t211);
+        let t326 = mul_add(t20, t78, t18 * t213);
+        let t327 = mul_add(t20, t77, t18 * t215);
+        let t328 = t233 - t235;
+        let t329 = t72 * t328;
+        let t330 = mul_add(
+            2.0,
+            t329,
+            mul_add(
+                qd[8],
+                t327,
+                mul_add(
+                    qd[7],
+                    t326,
+                    mul_add(qd[6], t325, mul_add(t54, t263, t50 * t262)),
+                ),
+            ),
+        );
+        let t331 = mul_add(t20, t68, mul_add(t18, t220, t16 * t219));
+        let t332 = mul_add(t20, t224, mul_add(t18, t223, t16 * t222));
+        let t333 = qd[8] * t332;
+        let t334 = mul_add(
+            qd[7],
+            t331,
+            mul_add(
+                qd[6],
+                t326,
+                mul_add(
+                    t56,
+                    t276,
+                    mul_add(t54, t274, mul_add(t52, t271, mul_add(t50, t268, t333))),
+                ),
+            ),
+        );
+        let t335 = mul_add(
+            qd[7],
+            t332,
+            mul_add(
+                qd[6],
+                t327,
+                mul_add(
+                    t56,
+                    t288,
+                    mul_add(t54, t286, mul_add(t52, t283, mul_add(t50, t280, t333))),
+                ),
+            ),
+        );
+        let t336 = t96 - t94;
+        let t337 = t239 - t237;
+        let t338 = -t84 - t230;
+        let t339 = 4.0 * t338;
+        let t340 = -4.0 * t45;
+        let t341 = mul_add(0.5, q[6] * t340, t59);
+        let t342 = mul_add(-0.5, t258, t194 + t341);
+        let t343 = -t242;
+        let t344 = q[3] * t343;
+        let t345 = mul_add(0.5, q[5] * t340, -t82);
+        let t346 = mul_add(-0.5, t344, t345 - t197);
+        let t347 = mul_add(-2.0, t66, t65 - t83);
+        let t348 = t100 + t249;
+        let t349 = mul_add(0.5, t348, t347);
+        let t350 = q[5] * t343;
+        let t351 = mul_add(-2.0, t64, t62 + t63);
+        let t352 = t105 + t350;
+        let t353 = mul_add(0.5, t352, t351);
+        let t354 = mul_add(-4.0, t127, 2.0 * t126);
+        let t355 = mul_add(-4.0, t131, 2.0 * t130);
+        let t356 = mul_add(q[5], t355, q[6] * t354);
+        let t357 = -t1 - t0;
+        let t358 = mul_add(t69, t357, 0.5 * t356);
+        let t359 = t145 + t146;
+        let t360 = mul_add(2.0, t359, -4.0 * t147);
+        let t361 = t150 - t272;
+        let t362 = mul_add(2.0, t361, -4.0 * t151);
+        let t363 = t136 + t269;
+        let t364 = 2.0 * t363;
+        let t365 = t141 - t140;
+        let t366 = 2.0 * t365;
+        let t367 = mul_add(
+            -q[3],
+            t366,
+            mul_add(-q[4], t364, mul_add(q[5], t362, q[6] * t360)),
+        );
+        let t368 = 0.5 * t367;
+        let t369 = t165 + t166;
+        let t370 = mul_add(2.0, t369, -4.0 * t167);
+        let t371 = t170 - t284;
+        let t372 = mul_add(2.0, t371, -4.0 * t171);
+        let t373 = t156 + t281;
+        let t374 = 2.0 * t373;
+        let t375 = t161 - t160;
+        let t376 = 2.0 * t375;
+        let t377 = mul_add(
+            -q[3],
+            t376,
+            mul_add(-q[4], t374, mul_add(q[5], t372, q[6] * t370)),
+        );
+        let t378 = 0.5 * t377;
+        let t379 = mul_add(
+            qd[8],
+            t378,
+            mul_add(
+                qd[7],
+                t368,
+                mul_add(
+                    qd[6],
+                    t358,
+                    mul_add(
+                        t56,
+                        t353,
+                        mul_add(t54, t349, mul_add(t52, t346, t50 * t342)),
+                    ),
+                ),
+            ),
+        );
+        let t380 = t254 - t196;
+        let t381 = mul_add(0.5, t380, t57 - t345);
+        let t382 = mul_add(-q[4], t343, t192);
+        let t383 = mul_add(0.5, t382, t341 - t60);
+        let t384 = t105 - t245;
+        let t385 = mul_add(0.5, t384, -t351);
+        let t386 = mul_add(q[6], t343, -t100);
+        let t387 = mul_add(0.5, t386, t347);
+        let t388 = mul_add(-q[5], t354, q[6] * t355);
+        let t389 = 0.5 * t388;
+        let t390 = mul_add(
+            -q[4],
+            t366,
+            mul_add(-q[5], t360, mul_add(q[3], t364, q[6] * t362)),
+        );
+        let t391 = 0.5 * t390;
+        let t392 = mul_add(
+            -q[4],
+            t376,
+            mul_add(-q[5], t370, mul_add(q[3], t374, q[6] * t372)),
+        );
+        let t393 = 0.5 * t392;
+        let t394 = mul_add(
+            qd[8],
+            t393,
+            mul_add(
+                qd[7],
+                t391,
+                mul_add(
+                    qd[6],
+                    t389,
+                    mul_add(
+                        t56,
+                        t387,
+                        mul_add(t54, t385, mul_add(t52, t383, t50 * t381)),
+                    ),
+                ),
+            ),
+        );
+        let t395 = mul_add(q[4], t340, -t100);
+        let t396 = mul_add(0.5, t395, mul_add(2.0, t66, t316 - t65));
+        let t397 = mul_add(-q[3], t340, t105 - t350);
+        let t398 = mul_add(0.5, t397, t351);
+        let t399 = t312 + t194;
+        let t400 = mul_add(-0.5, t344, t82 + t197);
+        let t401 = mul_add(-q[3], t355, q[4] * t354);
+        let t402 = t7 - t4;
+        let t403 = mul_add(t69, t402, 0.5 * t401);
+        let t404 = mul_add(
+            -q[5],
+            t366,
+            mul_add(-q[3], t362, mul_add(q[6], t364, q[4] * t360)),
+        );
+        let t405 = 0.5 * t404;
+        let t406 = mul_add(
+            -q[5],
+            t376,
+            mul_add(-q[3], t372, mul_add(q[6], t374, q[4] * t370)),
+        );
+        let t407 = 0.5 * t406;
+        let t408 = mul_add(
+            qd[8],
+            t407,
+            mul_add(
+                qd[7],
+                t405,
+                mul_add(
+                    qd[6],
+                    t403,
+                    mul_add(
+                        t56,
+                        t400,
+                        mul_add(t54, t399, mul_add(t52, t398, t50 * t396)),
+                    ),
+                ),
+            ),
+        );
+        let t409 = mul_add(t26, t69, t24 * t211);
+        let t410 = mul_add(t26, t78, t24 * t213);
+        let t411 = mul_add(t26, t77, t24 * t215);
+        let t412 = t234 + t235;
+        let t413 = t69 * t412;
+        let t414 = mul_add(
+            2.0,
+            t413,
+            mul_add(
+                qd[8],
+                t411,
+                mul_add(
+                    qd[7],
+                    t410,
+                    mul_add(qd[6], t409, mul_add(t52, t355, t50 * t354)),
+                ),
+            ),
+        );
+        let t415 = mul_add(t26, t68, mul_add(t24, t220, t22 * t219));
+        let t416 = mul_add(t26, t224, mul_add(t24, t223, t22 * t222));
+        let t417 = qd[8] * t416;
+        let t418 = mul_add(
+            qd[7],
+            t415,
+            mul_add(
+                qd[6],
+                t410,
+                mul_add(
+                    t56,
+                    t366,
+                    mul_add(t54, t364, mul_add(t52, t362, mul_add(t50, t360, t417))),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[7],
+            t416,
+            mul_add(
+                qd[6],
+                t411,
+                mul_add(
+                    t56,
+                    t376,
+                    mul_add(t54, t374, mul_add(t52, t372, mul_add(t50, t370, t417))),
+                ),
+            ),
+        );
+        let t420 = mul_add(
+            qd[8],
+            t228,
+            mul_add(
+                qd[7],
+                t227,
+                mul_add(
+                    qd[6],
+                    t217,
+                    mul_add(
+                        qd[5],
+                        t210,
+                        mul_add(
+                            qd[4],
+                            t191,
+                            mul_add(
+                                qd[3],
+                                t176,
+                                mul_add(qd[2], t97, mul_add(qd[1], t92, qd[0] * t87)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t421 = mul_add(
+            qd[8],
+            t335,
+            mul_add(
+                qd[7],
+                t334,
+                mul_add(
+                    qd[6],
+                    t330,
+                    mul_add(
+                        qd[5],
+                        t324,
+                        mul_add(
+                            qd[4],
+                            t309,
+                            mul_add(
+                                qd[3],
+                                t291,
+                                mul_add(qd[2], t240, mul_add(qd[1], t232, qd[0] * t229)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t422 = mul_add(
+            qd[8],
+            t419,
+            mul_add(
+                qd[7],
+                t418,
+                mul_add(
+                    qd[6],
+                    t414,
+                    mul_add(
+                        qd[5],
+                        t408,
+                        mul_add(
+                            qd[4],
+                            t394,
+                            mul_add(
+                                qd[3],
+                                t379,
+                                mul_add(qd[2], t339, mul_add(qd[1], t337, qd[0] * t336)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t423 = q[4] * t28;
+        let t424 = q[5] * t27;
+        let t425 = t423 + t424;
+        let t426 = 2.0 * t425;
+        let t427 = q[3] * t28;
+        let t428 = q[6] * t27;
+        let t429 = t427 + t428;
+        let t430 = 2.0 * t429;
+        let t431 = q[6] * t28;
+        let t432 = q[3] * t27;
+        let t433 = t432 - t431;
+        let t434 = 2.0 * t433;
+        let t435 = q[5] * t28;
+        let t436 = q[4] * t27;
+        let t437 = t436 - t435;
+        let t438 = 2.0 * t437;
+        let t439 = mul_add(
+            qd[6],
+            t46,
+            mul_add(t56, t438, mul_add(t54, t434, mul_add(t52, t430, t50 * t426))),
+        );
+        let t440 = mul_add(-2.0, t428, -4.0 * t427);
+        let t441 = mul_add(2.0, t436, -4.0 * t435);
+        let t442 = mul_add(-t432, t56, t424 * t52);
+        let t443 = mul_add(
+            2.0,
+            t442,
+            mul_add(qd[6], t47, mul_add(t54, t441, t50 * t440)),
+        );
+        let t444 = mul_add(-4.0, t432, 2.0 * t431);
+        let t445 = mul_add(-4.0, t436, 2.0 * t435);
+        let t446 = mul_add(t427, t56, t423 * t54);
+        let t447 = mul_add(
+            2.0,
+            t446,
+            mul_add(qd[6], t48, mul_add(t52, t445, t50 * t444)),
+        );
+        let t448 = qd[3] + qd[6];
+        let t449 = qd[7] + qd[8];
+        let t450 = mul_add(
+            t439,
+            t449,
+            mul_add(t87, t448, mul_add(qd[5], t97, qd[4] * t92)),
+        );
+        let t451 = qd[3] + qd[6];
+        let t452 = qd[7] + qd[8];
+        let t453 = mul_add(
+            t443,
+            t452,
+            mul_add(t229, t451, mul_add(qd[5], t240, qd[4] * t232)),
+        );
+        let t454 = qd[3] + qd[6];
+        let t455 = qd[7] + qd[8];
+        let t456 = mul_add(
+            t447,
+            t455,
+            mul_add(t336, t454, mul_add(qd[5], t339, qd[4] * t337)),
+        );
+        out[0] = t420;
+        out[1] = t421;
+        out[2] = t422;
+        out[3] = t450;
+        out[4] = t453;
+        out[5] = t456;
+    }
+}

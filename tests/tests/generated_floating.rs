@@ -3,12 +3,14 @@
 //! `G`, `τ`, `T`, `V` at relative 1e-10; the generated `C` through `C·v = C v`, `Ṁ − 2C`
 //! skew and `Ṁ = C + Cᵀ`, and `Ṁ` against central differences of the oracle's `M` along
 //! `q ⊕ v t`; every link and named frame's world pose and world-aligned Jacobian (`n_v` columns), and the
-//! Jacobian against the rate of the pose along `q ⊕ v t`. The model's sizes and names: `Dynamics<18, f64, 19>`, `FloatingBase<18, 19>`.
+//! Jacobian against the rate of the pose along `q ⊕ v t`; the foot tasks (`TaskMap<18, M, f64, 19>`):
+//! `x`, `J` and `J̇ v` against the oracle's named frames, `J v` and `J̇ v` against central
+//! differences of `x` along `q ⊕ v t`. The model's sizes and names: `Dynamics<18, f64, 19>`, `FloatingBase<18, 19>`.
 
-use iqv_models::solo12::Solo12;
+use iqv_models::solo12::{Solo12, Solo12FlFootPose};
 use iqv_runtime::floating;
 use iqv_runtime::{
-    CoriolisMatrix, Dynamics, FloatingBase, FrameKinematics, MassMatrixDot, Mechanism,
+    so3, CoriolisMatrix, Dynamics, FloatingBase, FrameKinematics, MassMatrixDot, Mechanism, TaskMap,
 };
 use iqv_tests::oracle_floating::FloatingOracle;
 use iqv_tests::rng::Rng;
@@ -193,4 +195,102 @@ fn frames_match_the_oracle() {
     assert!(model
         .frame_jacobian_into(16, &SVector::zeros(), &mut j)
         .is_err());
+}
+
+/// Worst errors of a task against the oracle's named frame `k` (rows `rows` of its Jacobian
+/// and `J̇ v`) and against central differences of the task's `x` along `q ⊕ v t` (position
+/// rows): `[x, J, J̇ v, J v (differences), J̇ v (differences), J̇·v vs J̇ v]`.
+fn task_errors<T: TaskMap<NV, M, f64, NQ>, const M: usize>(
+    task: &T,
+    o: &FloatingOracle<NV, NQ>,
+    k: usize,
+    rows: &[usize],
+    seed: u64,
+) -> [f64; 6] {
+    let mut rng = Rng::new(seed);
+    let mut worst = [0.0f64; 6];
+    for _ in 0..STATES {
+        let (q, v, _) = state(&mut rng);
+        let x = task.value(&q);
+        let j = task.jacobian(&q);
+        let jdv = task.jacobian_dot_qd(&q, &v);
+        let (ro, po) = o.named_frame_poses(&q)[k];
+        let jo = o.named_frame_jacobians(&q)[k];
+        let jdvo = o.named_frame_jdot_v(&q, &v)[k];
+        let mut e = [0.0f64; 6];
+        e[0] = rel(&x.fixed_rows::<3>(0).into_owned(), &po);
+        if T::ORIENTATION == Some(3) {
+            let phi = x.fixed_rows::<3>(3).into_owned();
+            e[0] = e[0].max((so3::exp(&phi) - ro).amax());
+        }
+        let pick = |m: &SMatrix<f64, 6, NV>| SMatrix::<f64, M, NV>::from_fn(|r, c| m[(rows[r], c)]);
+        e[1] = rel(&j, &pick(&jo));
+        e[2] = rel(&jdv, &SVector::<f64, M>::from_fn(|r, _| jdvo[rows[r]]));
+        // Along q ⊕ v t with v constant, ẋ = J v and ẍ = J̇ v.
+        let h = 1e-4;
+        let xp = task.value(&floating::integrate(&q, &v, h));
+        let xm = task.value(&floating::integrate(&q, &v, -h));
+        let (p, pp, pm) = (
+            [0, 1, 2].map(|r| x[r]),
+            [0, 1, 2].map(|r| xp[r]),
+            [0, 1, 2].map(|r| xm[r]),
+        );
+        // J v by a smaller step: the first difference's O(h²) error is the larger one.
+        let h1 = 1e-6;
+        let (x1p, x1m) = (
+            task.value(&floating::integrate(&q, &v, h1)),
+            task.value(&floating::integrate(&q, &v, -h1)),
+        );
+        let fd1 = SVector::<f64, 3>::from_fn(|r, _| (x1p[r] - x1m[r]) / (2.0 * h1));
+        let fd2 = SVector::<f64, 3>::from_fn(|r, _| (pp[r] - 2.0 * p[r] + pm[r]) / (h * h));
+        e[3] = rel(&(j * v).fixed_rows::<3>(0).into_owned(), &fd1);
+        e[4] = rel(&jdv.fixed_rows::<3>(0).into_owned(), &fd2);
+        e[5] = rel(&(task.jacobian_dot(&q, &v) * v), &jdv);
+        for (w, e) in worst.iter_mut().zip(e) {
+            *w = w.max(e);
+        }
+    }
+    worst
+}
+
+#[test]
+fn foot_tasks_match_the_oracle() {
+    let model = Solo12::default();
+    let o = oracle();
+    let names = [
+        "x",
+        "J",
+        "J̇ v",
+        "J v (differences)",
+        "J̇ v (differences)",
+        "J̇·v",
+    ];
+    let bounds = [1e-10, 1e-10, 1e-10, 1e-7, 1e-5, 1e-10];
+    // Named frames in order FL, FR, HL, HR (the oracle's named-frame index).
+    let feet = [
+        task_errors(&model.fl_foot(), &o, 0, &[0, 1, 2], 0x5010_0016),
+        task_errors(&model.fr_foot(), &o, 1, &[0, 1, 2], 0x5010_0017),
+        task_errors(&model.hl_foot(), &o, 2, &[0, 1, 2], 0x5010_0018),
+        task_errors(&model.hr_foot(), &o, 3, &[0, 1, 2], 0x5010_0019),
+        task_errors(
+            &model.fl_foot_pose(),
+            &o,
+            0,
+            &[0, 1, 2, 3, 4, 5],
+            0x5010_001a,
+        ),
+    ];
+    for (t, w) in ["fl_foot", "fr_foot", "hl_foot", "hr_foot", "fl_foot_pose"]
+        .iter()
+        .zip(feet)
+    {
+        eprintln!("solo12 task {t} over {STATES} states: {names:?} = {w:?}");
+        for ((n, e), b) in names.iter().zip(w).zip(bounds) {
+            assert!(e < b, "{t}: {n} worst relative error {e:e} (bound {b:e})");
+        }
+    }
+    assert_eq!(
+        <Solo12FlFootPose as TaskMap<NV, 6, f64, NQ>>::ORIENTATION,
+        Some(3)
+    );
 }
