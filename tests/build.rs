@@ -2,7 +2,9 @@
 //! constants, as `Config::bake_parameters(true)` gives a downstream crate), and the UR10 as
 //! imported from its URDF (`models/ur10.yaml`, run-time parameters), for the usability tests,
 //! the mimic-joint gripper fixture (`models/gripper.yaml`) and a fixed-base quadruped tree
-//! (`models/quadruped12.yaml`, dynamics and forward dynamics only).
+//! (`models/quadruped12.yaml`, dynamics and forward dynamics only); the floating-base Unitree Go1
+//! (`fixtures/floating/go1.yaml`, its vendored `import-urdf --floating` text with four foot
+//! tasks appended) with its dynamics, frames and tasks, for the oracle comparison.
 fn main() -> Result<(), iqv_compiler::Error> {
     let baked = ["../models/puma560.yaml", "../models/panda.yaml"];
     let imported = [
@@ -10,7 +12,8 @@ fn main() -> Result<(), iqv_compiler::Error> {
         "models/gripper.yaml",
         "models/quadruped12.yaml",
     ];
-    for m in baked.iter().chain(&imported) {
+    let go1 = "fixtures/floating/go1.yaml";
+    for m in baked.iter().chain(&imported).chain([&go1]) {
         println!("cargo:rerun-if-changed={m}");
     }
     // Directives off: the PUMA's documented triangle-inequality warning is not news here.
@@ -24,5 +27,21 @@ fn main() -> Result<(), iqv_compiler::Error> {
         .out_dir(&out)
         .cargo_directives(false)
         .compile(&imported)?;
+    // The fixture stays byte for byte the importer's output: the contact points (its merged
+    // foot links, named frames) are added here.
+    let text = std::fs::read_to_string(go1).expect("the go1 fixture is readable");
+    let path = std::path::Path::new(&out).join("go1_with_feet.yaml");
+    let feet = ["FR", "FL", "RR", "RL"]
+        .map(|l| {
+            let t = l.to_lowercase();
+            format!("  {t}_foot: {{ link: {l}_foot, coordinates: [x, y, z], dimension: 3 }}\n")
+        })
+        .concat();
+    std::fs::write(&path, format!("{text}tasks:\n{feet}")).expect("OUT_DIR is writable");
+    iqv_compiler::Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .quantities(&["dynamics", "frames", "tasks"])
+        .compile(&[path])?;
     Ok(())
 }
