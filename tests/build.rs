@@ -4,7 +4,7 @@
 //! the mimic-joint gripper fixture (`models/gripper.yaml`) and a fixed-base quadruped tree
 //! (`models/quadruped12.yaml`, dynamics and forward dynamics only); the floating-base Unitree Go1
 //! (`fixtures/floating/go1.yaml`, its vendored `import-urdf --floating` text with four foot
-//! tasks appended) with its dynamics, frames and tasks, for the oracle comparison.
+//! tasks appended) with its dynamics, leg and foot frames and tasks, for the oracle comparison.
 fn main() -> Result<(), iqv_compiler::Error> {
     let baked = ["../models/puma560.yaml", "../models/panda.yaml"];
     let imported = [
@@ -38,10 +38,18 @@ fn main() -> Result<(), iqv_compiler::Error> {
         })
         .concat();
     std::fs::write(&path, format!("{text}tasks:\n{feet}")).expect("OUT_DIR is writable");
+    // The twelve link frames and the four feet, not the 30 sensor and rotor frames (fixed on
+    // the base or a link, they would double the module and the crate's build time).
+    let mut only: Vec<String> = vec!["dynamics".into(), "tasks".into()];
+    for leg in ["FR", "FL", "RR", "RL"] {
+        for link in ["hip", "thigh", "calf", "foot"] {
+            only.push(format!("frame:{leg}_{link}"));
+        }
+    }
     iqv_compiler::Config::new()
         .out_dir(&out)
         .cargo_directives(false)
-        .quantities(&["dynamics", "frames", "tasks"])
+        .quantities(&only)
         .compile(&[path])?;
     Ok(())
 }

@@ -23,16 +23,23 @@ const NQ: usize = 19;
 const STATES: usize = 120;
 
 fn oracle() -> FloatingOracle<NV, NQ> {
-    oracle_of("models/solo12.yaml")
+    oracle_of("models/solo12.yaml").0
 }
 
-/// The oracle of a model file (relative to the workspace root).
-fn oracle_of(file: &str) -> FloatingOracle<NV, NQ> {
+/// The oracle of a model file (relative to the workspace root) and its frame names in the
+/// oracle's order (the link frames, then the named frames).
+fn oracle_of(file: &str) -> (FloatingOracle<NV, NQ>, Vec<String>) {
     let path = format!("{}/../{file}", env!("CARGO_MANIFEST_DIR"));
     let src = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{file}: {e}"));
     let (model, _) = iqv_compiler::load_model_str(file, &src)
         .unwrap_or_else(|e| panic!("{file} does not load: {e}"));
-    FloatingOracle::new(&model.numeric(None)).expect("oracle builds")
+    let links = model.joints.iter().map(|j| match &j.link {
+        Some(l) => l.name.clone(),
+        None => j.name.clone(),
+    });
+    let names = links.chain(model.frames.iter().map(|f| f.name.clone()));
+    let o = FloatingOracle::new(&model.numeric(None)).expect("oracle builds");
+    (o, names.collect())
 }
 
 /// A random configuration (unit quaternion, joints in ±1.5 rad), velocity and acceleration.
@@ -157,7 +164,7 @@ fn joint_space_terms_agree_with_the_separate_functions() {
 /// against the rate of the pose along `q ⊕ v t`; `frames` more than the model's is an error.
 fn frame_errors<D: FrameKinematics<NV, f64, NQ>>(
     model: &D,
-    o: &FloatingOracle<NV, NQ>,
+    (o, oracle_names): (&FloatingOracle<NV, NQ>, &[String]),
     seed: u64,
 ) -> [f64; 3] {
     let frames = D::FRAMES;
@@ -177,9 +184,12 @@ fn frame_errors<D: FrameKinematics<NV, f64, NQ>>(
             model.frame_pose_into(k, &q, &mut r, &mut p).unwrap();
             let mut j = SMatrix::<f64, 6, NV>::zeros();
             model.frame_jacobian_into(k, &q, &mut j).unwrap();
-            let (ro, po) = poses[k];
+            // A module may generate a selection of the frames: matched by name.
+            let ko = oracle_names.iter().position(|n| n == frames[k]);
+            let ko = ko.unwrap_or_else(|| panic!("frame {} not in the model", frames[k]));
+            let (ro, po) = poses[ko];
             w_pose = w_pose.max((r - ro).amax()).max(rel(&p, &po));
-            w_jac = w_jac.max(rel(&j, &jacs[k]));
+            w_jac = w_jac.max(rel(&j, &jacs[ko]));
             // J v is the rate of the pose: the origin's velocity and ω from Ṙ Rᵀ.
             let h = 1e-6;
             let (mut rp, mut pp) = (SMatrix::<f64, 3, 3>::zeros(), SVector::<f64, 3>::zeros());
@@ -216,7 +226,8 @@ fn frames_match_the_oracle() {
     // The twelve link frames, then the four feet (named frames: the merged URDF foot links).
     assert_eq!(frames.len(), 16, "{frames:?}");
     assert_eq!(frames[12], "FL_FOOT");
-    frame_errors(&Solo12::default(), &oracle(), 0x5010_0015);
+    let (o, names) = oracle_of("models/solo12.yaml");
+    frame_errors(&Solo12::default(), (&o, &names), 0x5010_0015);
 }
 
 /// Worst errors of a task against the oracle's named frame `k` (rows `rows` of its Jacobian
@@ -317,19 +328,23 @@ fn foot_tasks_match_the_oracle() {
     );
 }
 
-/// The named-frame index (the oracle's) of frame `name` of a model with `joints` joints.
-fn named_index<D: FrameKinematics<NV, f64, NQ>>(name: &str, joints: usize) -> usize {
-    let k = D::FRAMES.iter().position(|f| *f == name);
-    k.unwrap_or_else(|| panic!("no frame {name}: {:?}", D::FRAMES)) - joints
+/// The oracle's named-frame index of frame `name` (`names`: the oracle's frame names, the
+/// `joints` link frames first).
+fn named_index(names: &[String], name: &str, joints: usize) -> usize {
+    let k = names.iter().position(|f| f == name);
+    k.unwrap_or_else(|| panic!("no frame {name}: {names:?}")) - joints
 }
 
 #[test]
 fn go1_matches_the_oracle() {
     let model = Go1::default();
-    let o = oracle_of("tests/fixtures/floating/go1.yaml");
+    let (o, oracle_names) = oracle_of("tests/fixtures/floating/go1.yaml");
     assert_eq!(<Go1 as FloatingBase<NV, NQ>>::ROOT_LINK, "base_1");
     dynamics_errors(&model, &o, 0x0601_0001);
-    frame_errors(&model, &o, 0x0601_0002);
+    // The leg links and the feet (`tests/build.rs` selects them).
+    let frames = <Go1 as FrameKinematics<NV, f64, NQ>>::FRAMES;
+    assert_eq!(frames.len(), 16, "{frames:?}");
+    frame_errors(&model, (&o, &oracle_names), 0x0601_0002);
     let names = [
         "x",
         "J",
@@ -343,28 +358,28 @@ fn go1_matches_the_oracle() {
         task_errors(
             &model.fr_foot(),
             &o,
-            named_index::<Go1>("FR_foot", 12),
+            named_index(&oracle_names, "FR_foot", 12),
             &[0, 1, 2],
             0x0601_0003,
         ),
         task_errors(
             &model.fl_foot(),
             &o,
-            named_index::<Go1>("FL_foot", 12),
+            named_index(&oracle_names, "FL_foot", 12),
             &[0, 1, 2],
             0x0601_0004,
         ),
         task_errors(
             &model.rr_foot(),
             &o,
-            named_index::<Go1>("RR_foot", 12),
+            named_index(&oracle_names, "RR_foot", 12),
             &[0, 1, 2],
             0x0601_0005,
         ),
         task_errors(
             &model.rl_foot(),
             &o,
-            named_index::<Go1>("RL_foot", 12),
+            named_index(&oracle_names, "RL_foot", 12),
             &[0, 1, 2],
             0x0601_0006,
         ),
