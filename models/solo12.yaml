@@ -9,9 +9,9 @@ doc: |-
   Links on fixed joints are merged into the link that carries them: `FL_FOOT` into `FL_LOWER_LEG` (joint `FL_ANKLE`), `FR_FOOT` into `FR_LOWER_LEG` (joint `FR_ANKLE`), `HL_FOOT` into `HL_LOWER_LEG` (joint `HL_ANKLE`), `HR_FOOT` into `HR_LOWER_LEG` (joint `HR_ANKLE`).
   Masses, centres of mass and inertias (about the centre of mass, in link axes) are numbers, not parameters; links without `<inertial>` are massless.
 base: floating
-# The dynamics, Ṁ, C and the link frames: the 18×18 factorization kernels would triple the
+# The dynamics, the forward dynamics, Ṁ, C and the link frames: the 18×18 factorization kernels would triple the
 # module (24 k lines).
-generate: [dynamics, mass_matrix_dot, coriolis_matrix, frames]
+generate: [dynamics, forward_dynamics, mass_matrix_dot, coriolis_matrix, frames]
 gravity: [0, 0, -9.81]
 joints:
   - name: FL_HAA

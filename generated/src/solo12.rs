@@ -20,7 +20,7 @@ impl Default for Solo12Params {
 /// Links on fixed joints are merged into the link that carries them: `FL_FOOT` into `FL_LOWER_LEG` (joint `FL_ANKLE`), `FR_FOOT` into `FR_LOWER_LEG` (joint `FR_ANKLE`), `HL_FOOT` into `HL_LOWER_LEG` (joint `HL_ANKLE`), `HR_FOOT` into `HR_LOWER_LEG` (joint `HR_ANKLE`).
 /// Masses, centres of mass and inertias (about the centre of mass, in link axes) are numbers, not parameters; links without `<inertial>` are massless.
 ///
-/// `solo12`: a floating base (root link `base_link`, Pinocchio's free flyer) and 12 joints (origin/axis): 18 velocity coordinates `v = [base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`, 19 configuration coordinates `q = [base_px, base_py, base_pz, base_qx, base_qy, base_qz, base_qw, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`. The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, `G`, `C v` are the wrench on the base in the base frame (force, then moment about the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian rows in world axes over `v`. Tasks and the generated forward dynamics are not generated for floating bases yet.
+/// `solo12`: a floating base (root link `base_link`, Pinocchio's free flyer) and 12 joints (origin/axis): 18 velocity coordinates `v = [base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`, 19 configuration coordinates `q = [base_px, base_py, base_pz, base_qx, base_qy, base_qz, base_qw, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`. The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, `G`, `C v` are the wrench on the base in the base frame (force, then moment about the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian rows in world axes over `v`. Tasks are not generated for floating bases yet.
 ///
 /// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 0 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
@@ -3773,6 +3773,7039 @@ impl Dynamics<18, f64, 19> for Solo12 {
             ),
         );
         t52
+    }
+}
+impl ForwardDynamics<18, 19> for Solo12 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. The floating base's six coordinates are eliminated last, as one dense 6×6 block on which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's). The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 3311, ltdl, b = C q̇ + G + F: 3442).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        tau: &SVector<f64, 18>,
+        out: &mut SVector<f64, 18>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let t0 = mul_add(-q[4], q[6], q[3] * q[5]);
+        let t1 = mul_add(q[3], q[6], q[4] * q[5]);
+        let t2 = mul_add(-q[4], q[4], -q[3] * q[3]);
+        let t3 = t2 + 0.5;
+        let (
+            [t4,
+            t6,
+            t8,
+            t10,
+            t12,
+            t14,
+            t16,
+            t18,
+            t20,
+            t22,
+            t24,
+            t26,
+            ],
+            [t5,
+            t7,
+            t9,
+            t11,
+            t13,
+            t15,
+            t17,
+            t19,
+            t21,
+            t23,
+            t25,
+            t27,
+            ],
+        ) = sin_cos_n([
+            q[7],
+            q[8],
+            q[9],
+            q[10],
+            q[11],
+            q[12],
+            q[13],
+            q[14],
+            q[15],
+            q[16],
+            q[17],
+            q[18],
+        ]);
+        let t28 = mul_add(
+            -0.0005396092213171668,
+            t26 * t26,
+            0.0012314405367172161 * t27,
+        );
+        let t29 = mul_add(-0.0038482516772413004, t26, -2.0453744564999998e-6);
+        let t30 = mul_add(-0.0038482516772413004, t27, -0.01771278698415);
+        let t31 = mul_add(0.0012314405367172161, t27, 0.0028381974208050668);
+        let t32 = mul_add(-0.0005396092213171668, t27 * t27, -0.0022644781431582876);
+        let t33 = mul_add(-0.00017761436535496225, t26, -3.959544277738894e-8);
+        let t34 = mul_add(-0.0005396092213171668, t27, -0.0006157202683586081);
+        let t35 = mul_add(t26, t34, -1.609852873477455e-7);
+        let t36 = mul_add(-0.00017761436535496225, t27, -0.0005461134539102453);
+        let t37 = mul_add(
+            -0.0005396092213171668,
+            t20 * t20,
+            0.0012314405367172161 * t21,
+        );
+        let t38 = mul_add(-0.0038482516772413004, t20, 2.0453744564999998e-6);
+        let t39 = mul_add(-0.0038482516772413004, t21, -0.01771278698415);
+        let t40 = mul_add(0.0012314405367172161, t21, 0.0028381974208050668);
+        let t41 = mul_add(-0.0005396092213171668, t21 * t21, -0.0022644781431582876);
+        let t42 = mul_add(0.00017761436535496225, t20, -3.959544277738894e-8);
+        let t43 = mul_add(-0.0005396092213171668, t21, -0.0006157202683586081);
+        let t44 = mul_add(t20, t43, 1.609852873477455e-7);
+        let t45 = mul_add(0.00017761436535496225, t21, 0.0005461134539102453);
+        let t46 = mul_add(
+            -0.0005396092213171668,
+            t14 * t14,
+            0.0012314405367172161 * t15,
+        );
+        let t47 = mul_add(-0.0038482516772413004, t14, -2.0453744564999998e-6);
+        let t48 = mul_add(-0.0038482516772413004, t15, -0.01771278698415);
+        let t49 = mul_add(0.0012314405367172161, t15, 0.0028381974208050668);
+        let t50 = mul_add(-0.0005396092213171668, t15 * t15, -0.0022644781431582876);
+        let t51 = mul_add(-0.00017761436535496225, t14, -3.959544277738894e-8);
+        let t52 = mul_add(-0.0005396092213171668, t15, -0.0006157202683586081);
+        let t53 = mul_add(t14, t52, -1.609852873477455e-7);
+        let t54 = mul_add(-0.00017761436535496225, t15, -0.0005461134539102453);
+        let t55 = mul_add(-0.0005396092213171668, t8 * t8, 0.0012314405367172161 * t9);
+        let t56 = mul_add(-0.0038482516772413004, t8, 2.0453744564999998e-6);
+        let t57 = mul_add(-0.0038482516772413004, t9, -0.01771278698415);
+        let t58 = mul_add(0.0012314405367172161, t9, 0.0028381974208050668);
+        let t59 = mul_add(-0.0005396092213171668, t9 * t9, -0.0022644781431582876);
+        let t60 = mul_add(0.00017761436535496225, t8, -3.959544277738894e-8);
+        let t61 = mul_add(-0.0005396092213171668, t9, -0.0006157202683586081);
+        let t62 = mul_add(t8, t61, 1.609852873477455e-7);
+        let t63 = mul_add(0.00017761436535496225, t9, 0.0005461134539102453);
+        let t64 = t24 * t30;
+        let t65 = mul_add(t25, t29, t64);
+        let t66 = t25 * t30;
+        let t67 = mul_add(-t24, t29, t66);
+        let t68 = t24 * t35;
+        let t69 = mul_add(t25, t28, t68);
+        let t70 = t25 * t35;
+        let t71 = mul_add(t24, t32, t70);
+        let t72 = mul_add(-t24, t28, t70);
+        let t73 = mul_add(t25, t32, -t68);
+        let t74 = t25 * t69;
+        let t75 = t24 * t71;
+        let t76 = mul_add(-t24, t72, t25 * t73);
+        let t77 = mul_add(-t24, t69, t25 * t71);
+        let t78 = mul_add(-t24, t33, t25 * t36);
+        let t79 = mul_add(0.014, t67, t78);
+        let t80 = t74 + t75 + 0.0031799702681776175;
+        let t81 = mul_add(0.0012314405367172161, t27, -0.00031067284737255115);
+        let t82 = mul_add(t24, t36, t25 * t33);
+        let t83 = mul_add(0.014, t65, t82 + 7.020015784149999e-5);
+        let t84 = t18 * t39;
+        let t85 = mul_add(t19, t38, t84);
+        let t86 = t19 * t39;
+        let t87 = mul_add(-t18, t38, t86);
+        let t88 = t18 * t44;
+        let t89 = mul_add(t19, t37, t88);
+        let t90 = t19 * t44;
+        let t91 = mul_add(t18, t41, t90);
+        let t92 = mul_add(-t18, t37, t90);
+        let t93 = mul_add(t19, t41, -t88);
+        let t94 = t19 * t89;
+        let t95 = t18 * t91;
+        let t96 = mul_add(-t18, t92, t19 * t93);
+        let t97 = mul_add(-t18, t89, t19 * t91);
+        let t98 = mul_add(-t18, t42, t19 * t45);
+        let t99 = mul_add(-0.014, t87, t98);
+        let t100 = t94 + t95 + 0.0031799702681776175;
+        let t101 = mul_add(0.0012314405367172161, t21, -0.00031067284737255115);
+        let t102 = mul_add(t18, t45, t19 * t42);
+        let t103 = mul_add(-0.014, t85, t102 - 7.020015784149999e-5);
+        let t104 = t12 * t48;
+        let t105 = mul_add(t13, t47, t104);
+        let t106 = t13 * t48;
+        let t107 = mul_add(-t12, t47, t106);
+        let t108 = t12 * t53;
+        let t109 = mul_add(t13, t46, t108);
+        let t110 = t13 * t53;
+        let t111 = mul_add(t12, t50, t110);
+        let t112 = mul_add(-t12, t46, t110);
+        let t113 = mul_add(t13, t50, -t108);
+        let t114 = t13 * t109;
+        let t115 = t12 * t111;
+        let t116 = mul_add(-t12, t112, t13 * t113);
+        let t117 = mul_add(-t12, t109, t13 * t111);
+        let t118 = mul_add(-t12, t51, t13 * t54);
+        let t119 = mul_add(0.014, t107, t118);
+        let t120 = t114 + t115 + 0.0031799702681776175;
+        let t121 = mul_add(0.0012314405367172161, t15, -0.00031067284737255115);
+        let t122 = mul_add(t12, t54, t13 * t51);
+        let t123 = mul_add(0.014, t105, t122 - 0.00016362015784149997);
+        let t124 = t6 * t57;
+        let t125 = mul_add(t7, t56, t124);
+        let t126 = t7 * t57;
+        let t127 = mul_add(-t6, t56, t126);
+        let t128 = t6 * t62;
+        let t129 = mul_add(t7, t55, t128);
+        let t130 = t7 * t62;
+        let t131 = mul_add(t6, t59, t130);
+        let t132 = mul_add(-t6, t55, t130);
+        let t133 = mul_add(t7, t59, -t128);
+        let t134 = t7 * t129;
+        let t135 = t6 * t131;
+        let t136 = mul_add(-t6, t132, t7 * t133);
+        let t137 = mul_add(-t6, t129, t7 * t131);
+        let t138 = mul_add(-t6, t60, t7 * t63);
+        let t139 = mul_add(-0.014, t127, t138);
+        let t140 = t134 + t135 + 0.0031799702681776175;
+        let t141 = mul_add(0.0012314405367172161, t9, -0.00031067284737255115);
+        let t142 = mul_add(t6, t63, t7 * t60);
+        let t143 = mul_add(-0.014, t125, t142 + 0.00016362015784149997);
+        let t144 = mul_add(-t22, t67, -0.008674079908742898 * t23);
+        let t145 = mul_add(t23, t67, -0.008674079908742898 * t22);
+        let t146 = t22 * t79;
+        let t147 = mul_add(t23, t81, -t146);
+        let t148 = t23 * t79;
+        let t149 = mul_add(-t22, t76, t148);
+        let t150 = mul_add(t22, t81, t148);
+        let t151 = mul_add(t23, t76, t146);
+        let t152 = mul_add(-t16, t87, 0.008674079908742898 * t17);
+        let t153 = mul_add(t17, t87, 0.008674079908742898 * t16);
+        let t154 = t16 * t99;
+        let t155 = mul_add(t17, t101, -t154);
+        let t156 = t17 * t99;
+        let t157 = mul_add(-t16, t96, t156);
+        let t158 = mul_add(t16, t101, t156);
+        let t159 = mul_add(t17, t96, t154);
+        let t160 = mul_add(-t10, t107, -0.008674079908742898 * t11);
+        let t161 = mul_add(t11, t107, -0.008674079908742898 * t10);
+        let t162 = t10 * t119;
+        let t163 = mul_add(t11, t121, -t162);
+        let t164 = t11 * t119;
+        let t165 = mul_add(-t10, t116, t164);
+        let t166 = mul_add(t10, t121, t164);
+        let t167 = mul_add(t11, t116, t162);
+        let t168 = mul_add(-t4, t127, 0.008674079908742898 * t5);
+        let t169 = mul_add(t5, t127, 0.008674079908742898 * t4);
+        let t170 = t4 * t139;
+        let t171 = mul_add(t5, t141, -t170);
+        let t172 = t5 * t139;
+        let t173 = mul_add(-t4, t136, t172);
+        let t174 = mul_add(t4, t141, t172);
+        let t175 = mul_add(t5, t136, t170);
+        let t176 = t65 + t85;
+        let t177 = t105 + t125;
+        let t178 = t176 + t177;
+        let t179 = t160 + t144;
+        let t180 = t168 + t152;
+        let t181 = t179 + t180;
+        let t182 = t169 + t161;
+        let t183 = t153 + t145;
+        let t184 = t182 + t183;
+        let t185 = t180 - t179;
+        let t186 = mul_add(
+            0.175,
+            t185,
+            t74 + t75 + t94 + t95 + t114 + t115 + t134 + t135 + 0.028756205778960462,
+        );
+        let t187 = t177 - t176;
+        let t188 = mul_add(
+            0.3892,
+            t187,
+            mul_add(
+                -t4,
+                t173,
+                mul_add(
+                    t5,
+                    t171,
+                    mul_add(
+                        -t10,
+                        t165,
+                        mul_add(
+                            t11,
+                            t163,
+                            mul_add(
+                                -t16,
+                                t157,
+                                mul_add(
+                                    t17,
+                                    t155,
+                                    mul_add(-t22, t149, mul_add(t23, t147, 0.06980556287725892)),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t189 = t168 - t144;
+        let t190 = 0.175 * t189;
+        let t191 = t125 - t65;
+        let t192 = 0.3892 * t191;
+        let t193 = t152 - t160;
+        let t194 = 0.175 * t193;
+        let t195 = t105 - t85;
+        let t196 = 0.3892 * t195;
+        let t197 = mul_add(
+            t5,
+            t175,
+            mul_add(
+                t4,
+                t174,
+                mul_add(
+                    t11,
+                    t167,
+                    mul_add(
+                        t10,
+                        t166,
+                        mul_add(
+                            t17,
+                            t159,
+                            mul_add(
+                                t16,
+                                t158,
+                                mul_add(
+                                    t23,
+                                    t151,
+                                    mul_add(
+                                        t22,
+                                        t150,
+                                        t190 + t192 + t194 + t196 + 0.08543630758350892,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t198 = mul_add(-t4, t137, t5 * t143);
+        let t199 = mul_add(-t10, t117, t11 * t123);
+        let t200 = mul_add(-t16, t97, t17 * t103);
+        let t201 = mul_add(-t22, t77, t23 * t83);
+        let t202 = t194 - t190;
+        let t203 = t196 - t192;
+        let t204 = mul_add(
+            0.22482014388489208,
+            t203,
+            mul_add(1.112, t202, t198 + t199 + t200 + t201),
+        );
+        let t205 = mul_add(t5, t137, t4 * t143);
+        let t206 = mul_add(t11, t117, t10 * t123);
+        let t207 = mul_add(t17, t97, t16 * t103);
+        let t208 = mul_add(t23, t77, t22 * t83);
+        let t209 = t183 - t182;
+        let t210 = mul_add(0.1946, t209, t205 + t206 + t207 + t208);
+        let t211 = t145 - t153 + t161 - t169;
+        let t212 = mul_add(
+            0.0875,
+            t211,
+            mul_add(
+                t5,
+                t173,
+                mul_add(
+                    t4,
+                    t171,
+                    mul_add(
+                        t11,
+                        t165,
+                        mul_add(
+                            t10,
+                            t163,
+                            mul_add(
+                                t17,
+                                t157,
+                                mul_add(t16, t155, mul_add(t23, t149, t22 * t147)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t213 = -t127;
+        let t214 = mul_add(t5, t213, -0.008674079908742898 * t4);
+        let t215 = mul_add(t4, t213, 0.008674079908742898 * t5);
+        let t216 = mul_add(0.0875, t215, t140);
+        let t217 = mul_add(-0.1946, t215, t198);
+        let t218 = mul_add(0.1946, t214, t205);
+        let t219 = mul_add(0.0038482516772413004, t8, -2.0453744564999998e-6);
+        let t220 = mul_add(t6, t219, t126);
+        let t221 = mul_add(t7, t219, -t124);
+        let t222 = mul_add(0.014, t221, t142);
+        let t223 = mul_add(-0.014, t220, t138);
+        let t224 = t4 * t221;
+        let t225 = t5 * t221;
+        let t226 = mul_add(0.0875, t225, t222);
+        let t227 = mul_add(-t4, t223, mul_add(t5, t58, -0.1946 * t225));
+        let t228 = mul_add(
+            t5,
+            t223,
+            mul_add(t4, t58, mul_add(-0.1946, t224, -0.0875 * t220)),
+        );
+        let t229 = mul_add(0.0006157202683586081, t9, 0.0005426192213171668);
+        let t230 = mul_add(t6, t8, -t7 * t9);
+        let t231 = 0.0038482516772413004 * t230;
+        let t232 = mul_add(t7, t8, t6 * t9);
+        let t233 = 0.0038482516772413004 * t232;
+        let t234 = 0.06015456062953991;
+        let t235 = t233 * t234;
+        let t236 = -0.06015456062953991;
+        let t237 = t231 * t236;
+        let t238 = t4 * t233;
+        let t239 = t5 * t233;
+        let t240 = t5 * t229;
+        let t241 = t4 * t229;
+        let t242 = mul_add(0.0875, t239, t235);
+        let t243 = mul_add(-t4, t237, mul_add(-0.1946, t239, t240));
+        let t244 = mul_add(
+            t5,
+            t237,
+            mul_add(-0.1946, t238, mul_add(-0.0875, t231, t241)),
+        );
+        let t245 = -t107;
+        let t246 = mul_add(t11, t245, 0.008674079908742898 * t10);
+        let t247 = mul_add(t10, t245, -0.008674079908742898 * t11);
+        let t248 = mul_add(-0.0875, t247, t120);
+        let t249 = mul_add(-0.1946, t247, t199);
+        let t250 = mul_add(0.1946, t246, t206);
+        let t251 = mul_add(0.0038482516772413004, t14, 2.0453744564999998e-6);
+        let t252 = mul_add(t12, t251, t106);
+        let t253 = mul_add(t13, t251, -t104);
+        let t254 = mul_add(-0.014, t253, t122);
+        let t255 = mul_add(0.014, t252, t118);
+        let t256 = t10 * t253;
+        let t257 = t11 * t253;
+        let t258 = mul_add(-0.0875, t257, t254);
+        let t259 = mul_add(-t10, t255, mul_add(t11, t49, -0.1946 * t257));
+        let t260 = mul_add(
+            t11,
+            t255,
+            mul_add(t10, t49, mul_add(-0.1946, t256, 0.0875 * t252)),
+        );
+        let t261 = mul_add(0.0006157202683586081, t15, 0.0005426192213171668);
+        let t262 = mul_add(t12, t14, -t13 * t15);
+        let t263 = 0.0038482516772413004 * t262;
+        let t264 = mul_add(t13, t14, t12 * t15);
+        let t265 = 0.0038482516772413004 * t264;
+        let t266 = -0.06015456062953991;
+        let t267 = t265 * t266;
+        let t268 = 0.06015456062953991;
+        let t269 = t263 * t268;
+        let t270 = t10 * t265;
+        let t271 = t11 * t265;
+        let t272 = t11 * t261;
+        let t273 = t10 * t261;
+        let t274 = mul_add(-0.0875, t271, t267);
+        let t275 = mul_add(-t10, t269, mul_add(-0.1946, t271, t272));
+        let t276 = mul_add(
+            t11,
+            t269,
+            mul_add(-0.1946, t270, mul_add(0.0875, t263, t273)),
+        );
+        let t277 = -t87;
+        let t278 = mul_add(t17, t277, -0.008674079908742898 * t16);
+        let t279 = mul_add(t16, t277, 0.008674079908742898 * t17);
+        let t280 = mul_add(0.0875, t279, t100);
+        let t281 = mul_add(0.1946, t279, t200);
+        let t282 = mul_add(-0.1946, t278, t207);
+        let t283 = mul_add(0.0038482516772413004, t20, -2.0453744564999998e-6);
+        let t284 = mul_add(t18, t283, t86);
+        let t285 = mul_add(t19, t283, -t84);
+        let t286 = mul_add(0.014, t285, t102);
+        let t287 = mul_add(-0.014, t284, t98);
+        let t288 = t16 * t285;
+        let t289 = t17 * t285;
+        let t290 = mul_add(0.0875, t289, t286);
+        let t291 = mul_add(-t16, t287, mul_add(t17, t40, 0.1946 * t289));
+        let t292 = mul_add(
+            t17,
+            t287,
+            mul_add(t16, t40, mul_add(0.1946, t288, -0.0875 * t284)),
+        );
+        let t293 = mul_add(0.0006157202683586081, t21, 0.0005426192213171668);
+        let t294 = mul_add(t18, t20, -t19 * t21);
+        let t295 = 0.0038482516772413004 * t294;
+        let t296 = mul_add(t19, t20, t18 * t21);
+        let t297 = 0.0038482516772413004 * t296;
+        let t298 = 0.06015456062953991;
+        let t299 = t297 * t298;
+        let t300 = -0.06015456062953991;
+        let t301 = t295 * t300;
+        let t302 = t16 * t297;
+        let t303 = t17 * t297;
+        let t304 = t17 * t293;
+        let t305 = t16 * t293;
+        let t306 = mul_add(0.0875, t303, t299);
+        let t307 = mul_add(-t16, t301, mul_add(0.1946, t303, t304));
+        let t308 = mul_add(
+            t17,
+            t301,
+            mul_add(0.1946, t302, mul_add(-0.0875, t295, t305)),
+        );
+        let t309 = -t67;
+        let t310 = mul_add(t23, t309, 0.008674079908742898 * t22);
+        let t311 = mul_add(t22, t309, -0.008674079908742898 * t23);
+        let t312 = mul_add(-0.0875, t311, t80);
+        let t313 = mul_add(0.1946, t311, t201);
+        let t314 = mul_add(-0.1946, t310, t208);
+        let t315 = mul_add(0.0038482516772413004, t26, 2.0453744564999998e-6);
+        let t316 = mul_add(t24, t315, t66);
+        let t317 = mul_add(t25, t315, -t64);
+        let t318 = mul_add(-0.014, t317, t82);
+        let t319 = mul_add(0.014, t316, t78);
+        let t320 = t22 * t317;
+        let t321 = t23 * t317;
+        let t322 = mul_add(-0.0875, t321, t318);
+        let t323 = mul_add(-t22, t319, mul_add(t23, t31, 0.1946 * t321));
+        let t324 = mul_add(
+            t23,
+            t319,
+            mul_add(t22, t31, mul_add(0.1946, t320, 0.0875 * t316)),
+        );
+        let t325 = mul_add(0.0006157202683586081, t27, 0.0005426192213171668);
+        let t326 = mul_add(t24, t26, -t25 * t27);
+        let t327 = 0.0038482516772413004 * t326;
+        let t328 = mul_add(t25, t26, t24 * t27);
+        let t329 = 0.0038482516772413004 * t328;
+        let t330 = -0.06015456062953991;
+        let t331 = t329 * t330;
+        let t332 = 0.06015456062953991;
+        let t333 = t327 * t332;
+        let t334 = t22 * t329;
+        let t335 = t23 * t329;
+        let t336 = t23 * t325;
+        let t337 = t22 * t325;
+        let t338 = mul_add(-0.0875, t335, t331);
+        let t339 = mul_add(-t22, t333, mul_add(0.1946, t335, t336));
+        let t340 = mul_add(
+            t23,
+            t333,
+            mul_add(0.1946, t334, mul_add(0.0875, t327, t337)),
+        );
+        let t341 = mul_add(qd[5], t4, qd[4] * t5);
+        let t342 = mul_add(-qd[4], t4, qd[5] * t5);
+        let t343 = qd[6] * t342;
+        let t344 = qd[6] * t341;
+        let t345 = qd[5] * qd[5];
+        let t346 = mul_add(-qd[4], qd[4], -t345);
+        let t347 = qd[3] * qd[4];
+        let t348 = mul_add(-qd[3], qd[3], -t345);
+        let t349 = qd[3] * qd[5];
+        let t350 = qd[4] * qd[5];
+        let t351 = qd[6] + qd[3];
+        let t352 = mul_add(t341, t351, t344);
+        let t353 = mul_add(-t351, t351, -t342 * t342);
+        let t354 = t341 * t342;
+        let t355 = mul_add(0.0031799702681776175, t351, 0.00016362015784149997 * t341);
+        let t356 = mul_add(0.00016362015784149997, t351, -0.003148870268177618 * t341);
+        let t357 = mul_add(qd[5], t10, qd[4] * t11);
+        let t358 = mul_add(-qd[4], t10, qd[5] * t11);
+        let t359 = qd[9] * t358;
+        let t360 = qd[9] * t357;
+        let t361 = qd[9] + qd[3];
+        let t362 = mul_add(t357, t361, t360);
+        let t363 = mul_add(-t361, t361, -t358 * t358);
+        let t364 = t357 * t358;
+        let t365 = mul_add(0.0031799702681776175, t361, -0.00016362015784149997 * t357);
+        let t366 = mul_add(-0.00016362015784149997, t361, -0.003148870268177618 * t357);
+        let t367 = mul_add(qd[5], t16, qd[4] * t17);
+        let t368 = mul_add(-qd[4], t16, qd[5] * t17);
+        let t369 = qd[12] * t368;
+        let t370 = qd[12] * t367;
+        let t371 = qd[12] + qd[3];
+        let t372 = mul_add(t367, t371, t370);
+        let t373 = mul_add(-t371, t371, -t368 * t368);
+        let t374 = t367 * t368;
+        let t375 = mul_add(0.0031799702681776175, t371, -7.020015784149999e-5 * t367);
+        let t376 = mul_add(-7.020015784149999e-5, t371, -0.003148870268177618 * t367);
+        let t377 = mul_add(qd[5], t22, qd[4] * t23);
+        let t378 = mul_add(-qd[4], t22, qd[5] * t23);
+        let t379 = qd[15] * t378;
+        let t380 = qd[15] * t377;
+        let t381 = qd[15] + qd[3];
+        let t382 = mul_add(t377, t381, t380);
+        let t383 = mul_add(-t381, t381, -t378 * t378);
+        let t384 = t377 * t378;
+        let t385 = mul_add(0.0031799702681776175, t381, 7.020015784149999e-5 * t377);
+        let t386 = mul_add(7.020015784149999e-5, t381, -0.003148870268177618 * t377);
+        let t387 = mul_add(-t6, t342, t7 * t351);
+        let t388 = mul_add(t7, t342, t6 * t351);
+        let t389 = qd[7] + t341;
+        let t390 = mul_add(-qd[7], t388, t344 * t6);
+        let t391 = mul_add(qd[7], t387, -t344 * t7);
+        let t392 = t389 * t389;
+        let t393 = t388 * t388;
+        let t394 = -t392 - t393;
+        let t395 = t387 * t388;
+        let t396 = t343 + t395;
+        let t397 = t387 * t389;
+        let t398 = t397 + t391;
+        let t399 = t388 * t389;
+        let t400 = t399 - t390;
+        let t401 = t395 - t343;
+        let t402 = t387 * t387;
+        let t403 = -t392 - t402;
+        let t404 = mul_add(-3.959544277738894e-8, t389, 1.609852873477455e-7 * t388);
+        let t405 = mul_add(
+            0.0022955781994879,
+            t389,
+            mul_add(0.0005461134539102453, t388, -3.959544277738894e-8 * t387),
+        );
+        let t406 = mul_add(
+            0.0005461134539102453,
+            t389,
+            mul_add(-0.0022644781431582876, t388, 1.609852873477455e-7 * t387),
+        );
+        let t407 = mul_add(-t12, t358, t13 * t361);
+        let t408 = mul_add(t13, t358, t12 * t361);
+        let t409 = qd[10] + t357;
+        let t410 = mul_add(-qd[10], t408, t360 * t12);
+        let t411 = mul_add(qd[10], t407, -t360 * t13);
+        let t412 = t409 * t409;
+        let t413 = t408 * t408;
+        let t414 = -t412 - t413;
+        let t415 = t407 * t408;
+        let t416 = t359 + t415;
+        let t417 = t407 * t409;
+        let t418 = t417 + t411;
+        let t419 = t408 * t409;
+        let t420 = t419 - t410;
+        let t421 = t415 - t359;
+        let t422 = t407 * t407;
+        let t423 = -t412 - t422;
+        let t424 = mul_add(-3.959544277738894e-8, t409, -1.609852873477455e-7 * t408);
+        let t425 = mul_add(
+            0.0022955781994879,
+            t409,
+            mul_add(-0.0005461134539102453, t408, -3.959544277738894e-8 * t407),
+        );
+        let t426 = mul_add(
+            -0.0005461134539102453,
+            t409,
+            mul_add(-0.0022644781431582876, t408, -1.609852873477455e-7 * t407),
+        );
+        let t427 = mul_add(-t18, t368, t19 * t371);
+        let t428 = mul_add(t19, t368, t18 * t371);
+        let t429 = qd[13] + t367;
+        let t430 = mul_add(-qd[13], t428, t370 * t18);
+        let t431 = mul_add(qd[13], t427, -t370 * t19);
+        let t432 = t429 * t429;
+        let t433 = t428 * t428;
+        let t434 = -t432 - t433;
+        let t435 = t427 * t428;
+        let t436 = t369 + t435;
+        let t437 = t427 * t429;
+        let t438 = t437 + t431;
+        let t439 = t428 * t429;
+        let t440 = t439 - t430;
+        let t441 = t435 - t369;
+        let t442 = t427 * t427;
+        let t443 = -t432 - t442;
+        let t444 = mul_add(-3.959544277738894e-8, t429, 1.609852873477455e-7 * t428);
+        let t445 = mul_add(
+            0.0022955781994879,
+            t429,
+            mul_add(0.0005461134539102453, t428, -3.959544277738894e-8 * t427),
+        );
+        let t446 = mul_add(
+            0.0005461134539102453,
+            t429,
+            mul_add(-0.0022644781431582876, t428, 1.609852873477455e-7 * t427),
+        );
+        let t447 = mul_add(-t24, t378, t25 * t381);
+        let t448 = mul_add(t25, t378, t24 * t381);
+        let t449 = qd[16] + t377;
+        let t450 = mul_add(-qd[16], t448, t380 * t24);
+        let t451 = mul_add(qd[16], t447, -t380 * t25);
+        let t452 = t449 * t449;
+        let t453 = t448 * t448;
+        let t454 = -t452 - t453;
+        let t455 = t447 * t448;
+        let t456 = t379 + t455;
+        let t457 = t447 * t449;
+        let t458 = t457 + t451;
+        let t459 = t448 * t449;
+        let t460 = t459 - t450;
+        let t461 = t455 - t379;
+        let t462 = t447 * t447;
+        let t463 = -t452 - t462;
+        let t464 = mul_add(-3.959544277738894e-8, t449, -1.609852873477455e-7 * t448);
+        let t465 = mul_add(
+            0.0022955781994879,
+            t449,
+            mul_add(-0.0005461134539102453, t448, -3.959544277738894e-8 * t447),
+        );
+        let t466 = mul_add(
+            -0.0005461134539102453,
+            t449,
+            mul_add(-0.0022644781431582876, t448, -1.609852873477455e-7 * t447),
+        );
+        let t467 = mul_add(-t8, t388, t9 * t387);
+        let t468 = mul_add(t9, t388, t8 * t387);
+        let t469 = t397 - t391;
+        let t470 = -t393 - t402;
+        let t471 = t399 + t390;
+        let t472 = qd[8] + t389;
+        let t473 = mul_add(qd[8], t467, mul_add(t9, t391, t8 * t390));
+        let t474 = mul_add(t467, t468, t343);
+        let t475 = qd[8] + t472;
+        let t476 = mul_add(t468, t475, mul_add(t8, t391, -t9 * t390));
+        let t477 = mul_add(-t472, t472, -t467 * t467);
+        let t478 = mul_add(0.0005426192213171668, t472, 3.3497340042275575e-5 * t468);
+        let t479 = mul_add(3.3497340042275575e-5, t472, -0.0005396092213171668 * t468);
+        let t480 = mul_add(
+            t467,
+            t478,
+            mul_add(-0.0005396092213171668, t473, 3.3497340042275575e-5 * t343),
+        );
+        let t481 = mul_add(-t14, t408, t15 * t407);
+        let t482 = mul_add(t15, t408, t14 * t407);
+        let t483 = t417 - t411;
+        let t484 = -t413 - t422;
+        let t485 = t419 + t410;
+        let t486 = qd[11] + t409;
+        let t487 = mul_add(qd[11], t481, mul_add(t15, t411, t14 * t410));
+        let t488 = mul_add(t481, t482, t359);
+        let t489 = qd[11] + t486;
+        let t490 = mul_add(t482, t489, mul_add(t14, t411, -t15 * t410));
+        let t491 = mul_add(-t486, t486, -t481 * t481);
+        let t492 = mul_add(0.0005426192213171668, t486, -3.3497340042275575e-5 * t482);
+        let t493 = mul_add(-3.3497340042275575e-5, t486, -0.0005396092213171668 * t482);
+        let t494 = mul_add(
+            t481,
+            t492,
+            mul_add(-0.0005396092213171668, t487, -3.3497340042275575e-5 * t359),
+        );
+        let t495 = mul_add(-t20, t428, t21 * t427);
+        let t496 = mul_add(t21, t428, t20 * t427);
+        let t497 = t437 - t431;
+        let t498 = -t433 - t442;
+        let t499 = t439 + t430;
+        let t500 = qd[14] + t429;
+        let t501 = mul_add(qd[14], t495, mul_add(t21, t431, t20 * t430));
+        let t502 = mul_add(t495, t496, t369);
+        let t503 = qd[14] + t500;
+        let t504 = mul_add(t496, t503, mul_add(t20, t431, -t21 * t430));
+        let t505 = mul_add(-t500, t500, -t495 * t495);
+        let t506 = mul_add(0.0005426192213171668, t500, 3.3497340042275575e-5 * t496);
+        let t507 = mul_add(3.3497340042275575e-5, t500, -0.0005396092213171668 * t496);
+        let t508 = mul_add(
+            t495,
+            t506,
+            mul_add(-0.0005396092213171668, t501, 3.3497340042275575e-5 * t369),
+        );
+        let t509 = mul_add(-t26, t448, t27 * t447);
+        let t510 = mul_add(t27, t448, t26 * t447);
+        let t511 = t457 - t451;
+        let t512 = -t453 - t462;
+        let t513 = t459 + t450;
+        let t514 = qd[17] + t449;
+        let t515 = mul_add(qd[17], t509, mul_add(t27, t451, t26 * t450));
+        let t516 = mul_add(t509, t510, t379);
+        let t517 = qd[17] + t514;
+        let t518 = mul_add(t510, t517, mul_add(t26, t451, -t27 * t450));
+        let t519 = mul_add(-t514, t514, -t509 * t509);
+        let t520 = mul_add(0.0005426192213171668, t514, -3.3497340042275575e-5 * t510);
+        let t521 = mul_add(-3.3497340042275575e-5, t514, -0.0005396092213171668 * t510);
+        let t522 = mul_add(
+            t509,
+            t520,
+            mul_add(-0.0005396092213171668, t515, -3.3497340042275575e-5 * t379),
+        );
+        let t523 = mul_add(-t26, t519, -t27 * t516);
+        let t524 = 0.0038482516772413004 * t523;
+        let t525 = mul_add(-t27, t519, t26 * t516);
+        let t526 = 0.0038482516772413004 * t525;
+        let t527 = mul_add(
+            -0.01771278698415,
+            t456,
+            mul_add(-2.0453744564999998e-6, t454, t524),
+        );
+        let t528 = mul_add(
+            -0.01771278698415,
+            t463,
+            mul_add(-2.0453744564999998e-6, t461, t526),
+        );
+        let t529 = mul_add(-t20, t505, -t21 * t502);
+        let t530 = 0.0038482516772413004 * t529;
+        let t531 = mul_add(-t21, t505, t20 * t502);
+        let t532 = 0.0038482516772413004 * t531;
+        let t533 = mul_add(
+            -0.01771278698415,
+            t436,
+            mul_add(2.0453744564999998e-6, t434, t530),
+        );
+        let t534 = mul_add(
+            -0.01771278698415,
+            t443,
+            mul_add(2.0453744564999998e-6, t441, t532),
+        );
+        let t535 = mul_add(-t14, t491, -t15 * t488);
+        let t536 = 0.0038482516772413004 * t535;
+        let t537 = mul_add(-t15, t491, t14 * t488);
+        let t538 = 0.0038482516772413004 * t537;
+        let t539 = mul_add(
+            -0.01771278698415,
+            t416,
+            mul_add(-2.0453744564999998e-6, t414, t536),
+        );
+        let t540 = mul_add(
+            -0.01771278698415,
+            t423,
+            mul_add(-2.0453744564999998e-6, t421, t538),
+        );
+        let t541 = mul_add(-t8, t477, -t9 * t474);
+        let t542 = 0.0038482516772413004 * t541;
+        let t543 = mul_add(-t9, t477, t8 * t474);
+        let t544 = 0.0038482516772413004 * t543;
+        let t545 = mul_add(
+            -0.01771278698415,
+            t396,
+            mul_add(2.0453744564999998e-6, t394, t542),
+        );
+        let t546 = mul_add(
+            -0.01771278698415,
+            t403,
+            mul_add(2.0453744564999998e-6, t401, t544),
+        );
+        let t547 = mul_add(t24, t528, t25 * t527);
+        let t548 = mul_add(-t24, t527, t25 * t528);
+        let t549 = mul_add(-0.008674079908742898, t382, t547);
+        let t550 = mul_add(
+            -0.0038482516772413004,
+            t518,
+            mul_add(
+                -0.01771278698415,
+                t460,
+                mul_add(-2.0453744564999998e-6, t458, -0.008674079908742898 * t383),
+            ),
+        );
+        let t551 = mul_add(-0.008674079908742898, t384, t548);
+        let t552 = mul_add(t18, t534, t19 * t533);
+        let t553 = mul_add(-t18, t533, t19 * t534);
+        let t554 = mul_add(0.008674079908742898, t372, t552);
+        let t555 = mul_add(
+            -0.0038482516772413004,
+            t504,
+            mul_add(
+                -0.01771278698415,
+                t440,
+                mul_add(2.0453744564999998e-6, t438, 0.008674079908742898 * t373),
+            ),
+        );
+        let t556 = mul_add(0.008674079908742898, t374, t553);
+        let t557 = mul_add(t12, t540, t13 * t539);
+        let t558 = mul_add(-t12, t539, t13 * t540);
+        let t559 = mul_add(-0.008674079908742898, t362, t557);
+        let t560 = mul_add(
+            -0.0038482516772413004,
+            t490,
+            mul_add(
+                -0.01771278698415,
+                t420,
+                mul_add(-2.0453744564999998e-6, t418, -0.008674079908742898 * t363),
+            ),
+        );
+        let t561 = mul_add(-0.008674079908742898, t364, t558);
+        let t562 = mul_add(t6, t546, t7 * t545);
+        let t563 = mul_add(-t6, t545, t7 * t546);
+        let t564 = mul_add(0.008674079908742898, t352, t562);
+        let t565 = mul_add(
+            -0.0038482516772413004,
+            t476,
+            mul_add(
+                -0.01771278698415,
+                t400,
+                mul_add(2.0453744564999998e-6, t398, 0.008674079908742898 * t353),
+            ),
+        );
+        let t566 = mul_add(0.008674079908742898, t354, t563);
+        let t567 = mul_add(-t22, t551, t23 * t550);
+        let t568 = mul_add(t23, t551, t22 * t550);
+        let t569 = mul_add(-t16, t556, t17 * t555);
+        let t570 = mul_add(t17, t556, t16 * t555);
+        let t571 = mul_add(-t10, t561, t11 * t560);
+        let t572 = mul_add(t11, t561, t10 * t560);
+        let t573 = mul_add(-t4, t566, t5 * t565);
+        let t574 = mul_add(t5, t566, t4 * t565);
+        let t575 = mul_add(-qd[1], qd[5], mul_add(qd[2], qd[4], 19.62 * t0));
+        let t576 = mul_add(-qd[2], qd[3], mul_add(qd[0], qd[5], 19.62 * t1));
+        let t577 = mul_add(-qd[0], qd[4], mul_add(qd[1], qd[3], 19.62 * t3));
+        let t578 = mul_add(0.1946, t346, t575);
+        let t579 = mul_add(0.0875, t347, t578);
+        let t580 = mul_add(0.1946, t347, t576);
+        let t581 = mul_add(0.0875, t348, t580);
+        let t582 = mul_add(0.1946, t349, t577);
+        let t583 = mul_add(0.0875, t350, t582);
+        let t584 = mul_add(-t4, t581, t5 * t583);
+        let t585 = mul_add(-0.0875, t347, t578);
+        let t586 = mul_add(-0.0875, t348, t580);
+        let t587 = mul_add(-0.0875, t350, t582);
+        let t588 = mul_add(-t10, t586, t11 * t587);
+        let t589 = mul_add(-0.1946, t346, t575);
+        let t590 = mul_add(0.0875, t347, t589);
+        let t591 = mul_add(-0.1946, t347, t576);
+        let t592 = mul_add(0.0875, t348, t591);
+        let t593 = mul_add(-0.1946, t349, t577);
+        let t594 = mul_add(0.0875, t350, t593);
+        let t595 = mul_add(-t16, t592, t17 * t594);
+        let t596 = mul_add(-0.0875, t347, t589);
+        let t597 = mul_add(-0.0875, t348, t591);
+        let t598 = mul_add(-0.0875, t350, t593);
+        let t599 = mul_add(-t22, t597, t23 * t598);
+        let t600 = mul_add(0.014, t352, t579);
+        let t601 = mul_add(t4, t583, mul_add(t5, t581, 0.014 * t353));
+        let t602 = mul_add(0.014, t354, t584);
+        let t603 = mul_add(-t6, t602, t7 * t600);
+        let t604 = mul_add(t7, t602, t6 * t600);
+        let t605 = mul_add(-0.014, t362, t585);
+        let t606 = mul_add(t10, t587, mul_add(t11, t586, -0.014 * t363));
+        let t607 = mul_add(-0.014, t364, t588);
+        let t608 = mul_add(-t12, t607, t13 * t605);
+        let t609 = mul_add(t13, t607, t12 * t605);
+        let t610 = mul_add(0.014, t372, t590);
+        let t611 = mul_add(t16, t594, mul_add(t17, t592, 0.014 * t373));
+        let t612 = mul_add(0.014, t374, t595);
+        let t613 = mul_add(-t18, t612, t19 * t610);
+        let t614 = mul_add(t19, t612, t18 * t610);
+        let t615 = mul_add(-0.014, t382, t596);
+        let t616 = mul_add(t22, t598, mul_add(t23, t597, -0.014 * t383));
+        let t617 = mul_add(-0.014, t384, t599);
+        let t618 = mul_add(-t24, t617, t25 * t615);
+        let t619 = mul_add(t25, t617, t24 * t615);
+        let t620 = mul_add(0.03745, t469, mul_add(-0.16, t396, t603));
+        let t621 = mul_add(0.03745, t470, mul_add(-0.16, t400, t601));
+        let t622 = mul_add(0.03745, t471, mul_add(-0.16, t403, t604));
+        let t623 = mul_add(-t8, t622, t9 * t620);
+        let t624 = mul_add(
+            0.0038482516772413004,
+            t621,
+            mul_add(-t468, t478, t472 * t479),
+        );
+        let t625 = mul_add(
+            -0.0038482516772413004,
+            t623,
+            mul_add(-t467, t479, 3.3497340042275575e-5 * t473),
+        );
+        let t626 = mul_add(0.0005426192213171668, t343, t625);
+        let t627 = mul_add(-0.03745, t483, mul_add(-0.16, t416, t608));
+        let t628 = mul_add(-0.03745, t484, mul_add(-0.16, t420, t606));
+        let t629 = mul_add(-0.03745, t485, mul_add(-0.16, t423, t609));
+        let t630 = mul_add(-t14, t629, t15 * t627);
+        let t631 = mul_add(
+            0.0038482516772413004,
+            t628,
+            mul_add(-t482, t492, t486 * t493),
+        );
+        let t632 = mul_add(
+            -0.0038482516772413004,
+            t630,
+            mul_add(-t481, t493, -3.3497340042275575e-5 * t487),
+        );
+        let t633 = mul_add(0.0005426192213171668, t359, t632);
+        let t634 = mul_add(0.03745, t497, mul_add(-0.16, t436, t613));
+        let t635 = mul_add(0.03745, t498, mul_add(-0.16, t440, t611));
+        let t636 = mul_add(0.03745, t499, mul_add(-0.16, t443, t614));
+        let t637 = mul_add(-t20, t636, t21 * t634);
+        let t638 = mul_add(
+            0.0038482516772413004,
+            t635,
+            mul_add(-t496, t506, t500 * t507),
+        );
+        let t639 = mul_add(
+            -0.0038482516772413004,
+            t637,
+            mul_add(-t495, t507, 3.3497340042275575e-5 * t501),
+        );
+        let t640 = mul_add(0.0005426192213171668, t369, t639);
+        let t641 = mul_add(-0.03745, t511, mul_add(-0.16, t456, t618));
+        let t642 = mul_add(-0.03745, t512, mul_add(-0.16, t460, t616));
+        let t643 = mul_add(-0.03745, t513, mul_add(-0.16, t463, t619));
+        let t644 = mul_add(-t26, t643, t27 * t641);
+        let t645 = mul_add(
+            0.0038482516772413004,
+            t642,
+            mul_add(-t510, t520, t514 * t521),
+        );
+        let t646 = mul_add(
+            -0.0038482516772413004,
+            t644,
+            mul_add(-t509, t521, -3.3497340042275575e-5 * t515),
+        );
+        let t647 = mul_add(0.0005426192213171668, t379, t646);
+        let t648 = mul_add(
+            t27,
+            t645,
+            mul_add(
+                0.01771278698415,
+                t616,
+                mul_add(
+                    t26,
+                    t522,
+                    mul_add(
+                        -0.03745,
+                        t526,
+                        mul_add(
+                            -0.0006157202683586081,
+                            t518,
+                            mul_add(
+                                -t448,
+                                t465,
+                                mul_add(
+                                    t449,
+                                    t466,
+                                    mul_add(
+                                        -1.609852873477455e-7,
+                                        t451,
+                                        -3.959544277738894e-8 * t379,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t649 = mul_add(
+            2.0453744564999998e-6,
+            t619,
+            mul_add(
+                -0.01771278698415,
+                t618,
+                mul_add(
+                    -0.16,
+                    t524,
+                    mul_add(
+                        -t447,
+                        t466,
+                        mul_add(
+                            t448,
+                            t464,
+                            mul_add(
+                                -0.0005461134539102453,
+                                t451,
+                                -3.959544277738894e-8 * t450,
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t650 = mul_add(0.0028381974208050668, t379, t646 + t649);
+        let t651 = mul_add(
+            -t26,
+            t645,
+            mul_add(
+                -2.0453744564999998e-6,
+                t616,
+                mul_add(
+                    t27,
+                    t522,
+                    mul_add(
+                        0.03745,
+                        t524,
+                        mul_add(
+                            -t449,
+                            t464,
+                            mul_add(
+                                t447,
+                                t465,
+                                mul_add(
+                                    -0.0022644781431582876,
+                                    t451,
+                                    mul_add(
+                                        -1.609852873477455e-7,
+                                        t450,
+                                        -0.0005461134539102453 * t379,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t652 = mul_add(
+            t21,
+            t638,
+            mul_add(
+                0.01771278698415,
+                t611,
+                mul_add(
+                    t20,
+                    t508,
+                    mul_add(
+                        0.03745,
+                        t532,
+                        mul_add(
+                            -0.0006157202683586081,
+                            t504,
+                            mul_add(
+                                -t428,
+                                t445,
+                                mul_add(
+                                    t429,
+                                    t446,
+                                    mul_add(
+                                        1.609852873477455e-7,
+                                        t431,
+                                        -3.959544277738894e-8 * t369,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t653 = mul_add(
+            -2.0453744564999998e-6,
+            t614,
+            mul_add(
+                -0.01771278698415,
+                t613,
+                mul_add(
+                    -0.16,
+                    t530,
+                    mul_add(
+                        -t427,
+                        t446,
+                        mul_add(
+                            t428,
+                            t444,
+                            mul_add(
+                                0.0005461134539102453,
+                                t431,
+                                -3.959544277738894e-8 * t430,
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t654 = mul_add(0.0028381974208050668, t369, t639 + t653);
+        let t655 = mul_add(
+            -t20,
+            t638,
+            mul_add(
+                2.0453744564999998e-6,
+                t611,
+                mul_add(
+                    t21,
+                    t508,
+                    mul_add(
+                        -0.03745,
+                        t530,
+                        mul_add(
+                            -t429,
+                            t444,
+                            mul_add(
+                                t427,
+                                t445,
+                                mul_add(
+                                    -0.0022644781431582876,
+                                    t431,
+                                    mul_add(
+                                        1.609852873477455e-7,
+                                        t430,
+                                        0.0005461134539102453 * t369,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t656 = mul_add(
+            t15,
+            t631,
+            mul_add(
+                0.01771278698415,
+                t606,
+                mul_add(
+                    t14,
+                    t494,
+                    mul_add(
+                        -0.03745,
+                        t538,
+                        mul_add(
+                            -0.0006157202683586081,
+                            t490,
+                            mul_add(
+                                -t408,
+                                t425,
+                                mul_add(
+                                    t409,
+                                    t426,
+                                    mul_add(
+                                        -1.609852873477455e-7,
+                                        t411,
+                                        -3.959544277738894e-8 * t359,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t657 = mul_add(
+            2.0453744564999998e-6,
+            t609,
+            mul_add(
+                -0.01771278698415,
+                t608,
+                mul_add(
+                    -0.16,
+                    t536,
+                    mul_add(
+                        -t407,
+                        t426,
+                        mul_add(
+                            t408,
+                            t424,
+                            mul_add(
+                                -0.0005461134539102453,
+                                t411,
+                                -3.959544277738894e-8 * t410,
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t658 = mul_add(0.0028381974208050668, t359, t632 + t657);
+        let t659 = mul_add(
+            -t14,
+            t631,
+            mul_add(
+                -2.0453744564999998e-6,
+                t606,
+                mul_add(
+                    t15,
+                    t494,
+                    mul_add(
+                        0.03745,
+                        t536,
+                        mul_add(
+                            -t409,
+                            t424,
+                            mul_add(
+                                t407,
+                                t425,
+                                mul_add(
+                                    -0.0022644781431582876,
+                                    t411,
+                                    mul_add(
+                                        -1.609852873477455e-7,
+                                        t410,
+                                        -0.0005461134539102453 * t359,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t660 = mul_add(
+            t9,
+            t624,
+            mul_add(
+                0.01771278698415,
+                t601,
+                mul_add(
+                    t8,
+                    t480,
+                    mul_add(
+                        0.03745,
+                        t544,
+                        mul_add(
+                            -0.0006157202683586081,
+                            t476,
+                            mul_add(
+                                -t388,
+                                t405,
+                                mul_add(
+                                    t389,
+                                    t406,
+                                    mul_add(
+                                        1.609852873477455e-7,
+                                        t391,
+                                        -3.959544277738894e-8 * t343,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t661 = mul_add(
+            -2.0453744564999998e-6,
+            t604,
+            mul_add(
+                -0.01771278698415,
+                t603,
+                mul_add(
+                    -0.16,
+                    t542,
+                    mul_add(
+                        -t387,
+                        t406,
+                        mul_add(
+                            t388,
+                            t404,
+                            mul_add(
+                                0.0005461134539102453,
+                                t391,
+                                -3.959544277738894e-8 * t390,
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t662 = mul_add(0.0028381974208050668, t343, t625 + t661);
+        let t663 = mul_add(
+            -t8,
+            t624,
+            mul_add(
+                2.0453744564999998e-6,
+                t601,
+                mul_add(
+                    t9,
+                    t480,
+                    mul_add(
+                        -0.03745,
+                        t542,
+                        mul_add(
+                            -t389,
+                            t404,
+                            mul_add(
+                                t387,
+                                t405,
+                                mul_add(
+                                    -0.0022644781431582876,
+                                    t391,
+                                    mul_add(
+                                        1.609852873477455e-7,
+                                        t390,
+                                        0.0005461134539102453 * t343,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t664 = mul_add(
+            t24,
+            t651,
+            mul_add(
+                t25,
+                t648,
+                mul_add(
+                    -0.008674079908742898,
+                    t599,
+                    mul_add(
+                        -0.014,
+                        t548,
+                        mul_add(-t378, t386, 7.020015784149999e-5 * t379),
+                    ),
+                ),
+            ),
+        );
+        let t665 = mul_add(
+            t378,
+            t385,
+            mul_add(-0.00031067284737255115, t379, t649 + t646),
+        );
+        let t666 = mul_add(
+            -t24,
+            t648,
+            mul_add(
+                t25,
+                t651,
+                mul_add(
+                    0.008674079908742898,
+                    t596,
+                    mul_add(0.014, t547, mul_add(-t377, t385, t381 * t386)),
+                ),
+            ),
+        );
+        let t667 = mul_add(
+            t18,
+            t655,
+            mul_add(
+                t19,
+                t652,
+                mul_add(
+                    0.008674079908742898,
+                    t595,
+                    mul_add(
+                        0.014,
+                        t553,
+                        mul_add(-t368, t376, -7.020015784149999e-5 * t369),
+                    ),
+                ),
+            ),
+        );
+        let t668 = mul_add(
+            t368,
+            t375,
+            mul_add(-0.00031067284737255115, t369, t653 + t639),
+        );
+        let t669 = mul_add(
+            -t18,
+            t652,
+            mul_add(
+                t19,
+                t655,
+                mul_add(
+                    -0.008674079908742898,
+                    t590,
+                    mul_add(-0.014, t552, mul_add(-t367, t375, t371 * t376)),
+                ),
+            ),
+        );
+        let t670 = mul_add(
+            t12,
+            t659,
+            mul_add(
+                t13,
+                t656,
+                mul_add(
+                    -0.008674079908742898,
+                    t588,
+                    mul_add(
+                        -0.014,
+                        t558,
+                        mul_add(-t358, t366, -0.00016362015784149997 * t359),
+                    ),
+                ),
+            ),
+        );
+        let t671 = mul_add(
+            t358,
+            t365,
+            mul_add(-0.00031067284737255115, t359, t657 + t632),
+        );
+        let t672 = mul_add(
+            -t12,
+            t656,
+            mul_add(
+                t13,
+                t659,
+                mul_add(
+                    0.008674079908742898,
+                    t585,
+                    mul_add(0.014, t557, mul_add(-t357, t365, t361 * t366)),
+                ),
+            ),
+        );
+        let t673 = mul_add(
+            t6,
+            t663,
+            mul_add(
+                t7,
+                t660,
+                mul_add(
+                    0.008674079908742898,
+                    t584,
+                    mul_add(
+                        0.014,
+                        t563,
+                        mul_add(-t342, t356, 0.00016362015784149997 * t343),
+                    ),
+                ),
+            ),
+        );
+        let t674 = mul_add(
+            t342,
+            t355,
+            mul_add(-0.00031067284737255115, t343, t661 + t625),
+        );
+        let t675 = mul_add(
+            -t6,
+            t660,
+            mul_add(
+                t7,
+                t663,
+                mul_add(
+                    -0.008674079908742898,
+                    t579,
+                    mul_add(-0.014, t562, mul_add(-t341, t355, t351 * t356)),
+                ),
+            ),
+        );
+        let t676 = t564 + t554;
+        let t677 = t559 + t549;
+        let t678 = mul_add(2.50000279, t575, t676 + t677);
+        let t679 = t567 + t569;
+        let t680 = t571 + t573;
+        let t681 = mul_add(2.50000279, t576, t679 + t680);
+        let t682 = t568 + t572;
+        let t683 = t570 + t574;
+        let t684 = mul_add(2.50000279, t577, t682 + t683);
+        let t685 = t683 - t682;
+        let t686 = mul_add(
+            0.0875,
+            t685,
+            mul_add(0.015630744706250005, t350, t673 + t670 + t667 + t664),
+        );
+        let t687 = t568 + t570 - t572 - t574;
+        let t688 = mul_add(
+            0.1946,
+            t687,
+            mul_add(
+                -t4,
+                t675,
+                mul_add(
+                    t5,
+                    t674,
+                    mul_add(
+                        -t10,
+                        t672,
+                        mul_add(
+                            t11,
+                            t671,
+                            mul_add(
+                                -t16,
+                                t669,
+                                mul_add(
+                                    t17,
+                                    t668,
+                                    mul_add(
+                                        -t22,
+                                        t666,
+                                        mul_add(t23, t665, -0.06939998287725893 * t349),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t689 = t680 - t679;
+        let t690 = t677 - t676;
+        let t691 = mul_add(
+            0.0875,
+            t690,
+            mul_add(
+                0.1946,
+                t689,
+                mul_add(
+                    t5,
+                    t675,
+                    mul_add(
+                        t4,
+                        t674,
+                        mul_add(
+                            t11,
+                            t672,
+                            mul_add(
+                                t10,
+                                t671,
+                                mul_add(
+                                    t17,
+                                    t669,
+                                    mul_add(
+                                        t16,
+                                        t668,
+                                        mul_add(
+                                            t23,
+                                            t666,
+                                            mul_add(t22, t665, 0.053769238171008926 * t347),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t692 = tau[0] - t678;
+        let t693 = tau[1] - t681;
+        let t694 = tau[2] - t684;
+        let t695 = tau[3] - t686;
+        let t696 = tau[4] - t688;
+        let t697 = tau[5] - t691;
+        let t698 = tau[6] - t673;
+        let t699 = tau[7] - t662;
+        let t700 = tau[8] - t626;
+        let t701 = tau[9] - t670;
+        let t702 = tau[10] - t658;
+        let t703 = tau[11] - t633;
+        let t704 = tau[12] - t667;
+        let t705 = tau[13] - t654;
+        let t706 = tau[14] - t640;
+        let t707 = tau[15] - t664;
+        let t708 = tau[16] - t650;
+        let t709 = tau[17] - t647;
+        let t710 = mul_add(-1842.9129686423128, t325 * t325, t31);
+        let t711 = mul_add(-1842.9129686423128, t325 * t331, t318);
+        let t712 = mul_add(-1842.9129686423128, t325 * t340, t324);
+        let t713 = mul_add(-1842.9129686423128, t325 * t339, t323);
+        let t714 = mul_add(-1842.9129686423128, t325 * t338, t322);
+        let t715 = mul_add(-1842.9129686423128, t336 * t329, t321);
+        let t716 = mul_add(1842.9129686423128, t337 * t329, -t320);
+        let t717 = mul_add(-1842.9129686423128, t325 * t327, t316);
+        let t718 = mul_add(-1842.9129686423128, t331 * t331, t80);
+        let t719 = mul_add(-1842.9129686423128, t331 * t340, t314);
+        let t720 = mul_add(-1842.9129686423128, t331 * t339, t313);
+        let t721 = mul_add(-1842.9129686423128, t331 * t338, t312);
+        let t722 = mul_add(-1842.9129686423128, t335 * t331, t311);
+        let t723 = mul_add(1842.9129686423128, t334 * t331, t310);
+        let t724 = mul_add(-1842.9129686423128, t340 * t340, t197);
+        let t725 = mul_add(-1842.9129686423128, t339 * t340, t212);
+        let t726 = mul_add(-1842.9129686423128, t338 * t340, t210);
+        let t727 = mul_add(1842.9129686423128, t334 * t340, t178);
+        let t728 = mul_add(-1842.9129686423128, t327 * t340, -t181);
+        let t729 = mul_add(-1842.9129686423128, t339 * t339, t188);
+        let t730 = mul_add(-1842.9129686423128, t338 * t339, t204);
+        let t731 = mul_add(-1842.9129686423128, t335 * t339, -t178);
+        let t732 = mul_add(-1842.9129686423128, t327 * t339, t184);
+        let t733 = mul_add(-1842.9129686423128, t338 * t338, t186);
+        let t734 = mul_add(-1842.9129686423128, t335 * t338, t181);
+        let t735 = mul_add(1842.9129686423128, t334 * t338, -t184);
+        let t736 = mul_add(-1842.9129686423128, t335 * t335, 2.50000279);
+        let t737 = mul_add(-1842.9129686423128, t334 * t334, 2.50000279);
+        let t738 = mul_add(-1842.9129686423128, t327 * t327, 2.50000279);
+        let t739 = mul_add(-1842.9129686423128, t293 * t293, t40);
+        let t740 = mul_add(-1842.9129686423128, t293 * t299, t286);
+        let t741 = mul_add(-1842.9129686423128, t293 * t308, t292);
+        let t742 = mul_add(-1842.9129686423128, t293 * t307, t291);
+        let t743 = mul_add(-1842.9129686423128, t293 * t306, t290);
+        let t744 = mul_add(-1842.9129686423128, t304 * t297, t289);
+        let t745 = mul_add(1842.9129686423128, t305 * t297, -t288);
+        let t746 = mul_add(-1842.9129686423128, t293 * t295, t284);
+        let t747 = mul_add(-1842.9129686423128, t299 * t299, t100);
+        let t748 = mul_add(-1842.9129686423128, t299 * t308, t282);
+        let t749 = mul_add(-1842.9129686423128, t299 * t307, t281);
+        let t750 = mul_add(-1842.9129686423128, t299 * t306, t280);
+        let t751 = mul_add(-1842.9129686423128, t303 * t299, t279);
+        let t752 = mul_add(1842.9129686423128, t302 * t299, t278);
+        let t753 = mul_add(-1842.9129686423128, t308 * t308, t724);
+        let t754 = mul_add(-1842.9129686423128, t307 * t308, t725);
+        let t755 = mul_add(-1842.9129686423128, t306 * t308, t726);
+        let t756 = mul_add(-t303, t308, -t335 * t340);
+        let t757 = 1842.9129686423128 * t756;
+        let t758 = mul_add(1842.9129686423128, t302 * t308, t727);
+        let t759 = mul_add(-1842.9129686423128, t295 * t308, t728);
+        let t760 = mul_add(-1842.9129686423128, t307 * t307, t729);
+        let t761 = mul_add(-1842.9129686423128, t306 * t307, t730);
+        let t762 = mul_add(-1842.9129686423128, t303 * t307, t731);
+        let t763 = mul_add(t302, t307, t334 * t339);
+        let t764 = 1842.9129686423128 * t763;
+        let t765 = mul_add(-1842.9129686423128, t295 * t307, t732);
+        let t766 = mul_add(-1842.9129686423128, t306 * t306, t733);
+        let t767 = mul_add(-1842.9129686423128, t303 * t306, t734);
+        let t768 = mul_add(1842.9129686423128, t302 * t306, t735);
+        let t769 = mul_add(-t295, t306, -t327 * t338);
+        let t770 = 1842.9129686423128 * t769;
+        let t771 = mul_add(-1842.9129686423128, t303 * t303, t736);
+        let t772 = mul_add(t302, t303, t334 * t335);
+        let t773 = 1842.9129686423128 * t772;
+        let t774 = mul_add(-t303, t295, -t335 * t327);
+        let t775 = 1842.9129686423128 * t774;
+        let t776 = mul_add(-1842.9129686423128, t302 * t302, t737);
+        let t777 = mul_add(t302, t295, t334 * t327);
+        let t778 = 1842.9129686423128 * t777;
+        let t779 = mul_add(-1842.9129686423128, t295 * t295, t738);
+        let t780 = mul_add(-1842.9129686423128, t261 * t261, t49);
+        let t781 = mul_add(-1842.9129686423128, t261 * t267, t254);
+        let t782 = mul_add(-1842.9129686423128, t261 * t276, t260);
+        let t783 = mul_add(-1842.9129686423128, t261 * t275, t259);
+        let t784 = mul_add(-1842.9129686423128, t261 * t274, t258);
+        let t785 = mul_add(-1842.9129686423128, t272 * t265, t257);
+        let t786 = mul_add(1842.9129686423128, t273 * t265, -t256);
+        let t787 = mul_add(-1842.9129686423128, t261 * t263, t252);
+        let t788 = mul_add(-1842.9129686423128, t267 * t267, t120);
+        let t789 = mul_add(-1842.9129686423128, t267 * t276, t250);
+        let t790 = mul_add(-1842.9129686423128, t267 * t275, t249);
+        let t791 = mul_add(-1842.9129686423128, t267 * t274, t248);
+        let t792 = mul_add(-1842.9129686423128, t271 * t267, t247);
+        let t793 = mul_add(1842.9129686423128, t270 * t267, t246);
+        let t794 = mul_add(-1842.9129686423128, t276 * t276, t753);
+        let t795 = mul_add(-1842.9129686423128, t275 * t276, t754);
+        let t796 = mul_add(-1842.9129686423128, t274 * t276, t755);
+        let t797 = mul_add(-1842.9129686423128, t271 * t276, t757);
+        let t798 = mul_add(1842.9129686423128, t270 * t276, t758);
+        let t799 = mul_add(-1842.9129686423128, t263 * t276, t759);
+        let t800 = mul_add(-1842.9129686423128, t275 * t275, t760);
+        let t801 = mul_add(-1842.9129686423128, t274 * t275, t761);
+        let t802 = mul_add(-1842.9129686423128, t271 * t275, t762);
+        let t803 = mul_add(1842.9129686423128, t270 * t275, t764);
+        let t804 = mul_add(-1842.9129686423128, t263 * t275, t765);
+        let t805 = mul_add(-1842.9129686423128, t274 * t274, t766);
+        let t806 = mul_add(-1842.9129686423128, t271 * t274, t767);
+        let t807 = mul_add(1842.9129686423128, t270 * t274, t768);
+        let t808 = mul_add(-1842.9129686423128, t263 * t274, t770);
+        let t809 = mul_add(-1842.9129686423128, t271 * t271, t771);
+        let t810 = mul_add(1842.9129686423128, t270 * t271, t773);
+        let t811 = mul_add(-1842.9129686423128, t271 * t263, t775);
+        let t812 = mul_add(-1842.9129686423128, t270 * t270, t776);
+        let t813 = mul_add(1842.9129686423128, t270 * t263, t778);
+        let t814 = mul_add(-1842.9129686423128, t263 * t263, t779);
+        let t815 = mul_add(-1842.9129686423128, t229 * t229, t58);
+        let t816 = mul_add(-1842.9129686423128, t229 * t235, t222);
+        let t817 = mul_add(-1842.9129686423128, t229 * t244, t228);
+        let t818 = mul_add(-1842.9129686423128, t229 * t243, t227);
+        let t819 = mul_add(-1842.9129686423128, t229 * t242, t226);
+        let t820 = mul_add(-1842.9129686423128, t240 * t233, t225);
+        let t821 = mul_add(1842.9129686423128, t241 * t233, -t224);
+        let t822 = mul_add(-1842.9129686423128, t229 * t231, t220);
+        let t823 = mul_add(-1842.9129686423128, t235 * t235, t140);
+        let t824 = mul_add(-1842.9129686423128, t235 * t244, t218);
+        let t825 = mul_add(-1842.9129686423128, t235 * t243, t217);
+        let t826 = mul_add(-1842.9129686423128, t235 * t242, t216);
+        let t827 = mul_add(-1842.9129686423128, t239 * t235, t215);
+        let t828 = mul_add(1842.9129686423128, t238 * t235, t214);
+        let t829 = mul_add(-1842.9129686423128, t244 * t244, t794);
+        let t830 = mul_add(-1842.9129686423128, t243 * t244, t795);
+        let t831 = mul_add(-1842.9129686423128, t242 * t244, t796);
+        let t832 = mul_add(-1842.9129686423128, t239 * t244, t797);
+        let t833 = mul_add(1842.9129686423128, t238 * t244, t798);
+        let t834 = mul_add(-1842.9129686423128, t231 * t244, t799);
+        let t835 = mul_add(-1842.9129686423128, t243 * t243, t800);
+        let t836 = mul_add(-1842.9129686423128, t242 * t243, t801);
+        let t837 = mul_add(-1842.9129686423128, t239 * t243, t802);
+        let t838 = mul_add(1842.9129686423128, t238 * t243, t803);
+        let t839 = mul_add(-1842.9129686423128, t231 * t243, t804);
+        let t840 = mul_add(-1842.9129686423128, t242 * t242, t805);
+        let t841 = mul_add(-1842.9129686423128, t239 * t242, t806);
+        let t842 = mul_add(1842.9129686423128, t238 * t242, t807);
+        let t843 = mul_add(-1842.9129686423128, t231 * t242, t808);
+        let t844 = mul_add(-1842.9129686423128, t239 * t239, t809);
+        let t845 = mul_add(1842.9129686423128, t238 * t239, t810);
+        let t846 = mul_add(-1842.9129686423128, t239 * t231, t811);
+        let t847 = mul_add(-1842.9129686423128, t238 * t238, t812);
+        let t848 = mul_add(1842.9129686423128, t238 * t231, t813);
+        let t849 = mul_add(-1842.9129686423128, t231 * t231, t814);
+        let t850 = 1.0 / t710;
+        let t851 = t711 * t850;
+        let t852 = mul_add(-t711, t851, t718);
+        let t853 = mul_add(-t712, t851, t719);
+        let t854 = mul_add(-t713, t851, t720);
+        let t855 = mul_add(-t714, t851, t721);
+        let t856 = mul_add(-t715, t851, t722);
+        let t857 = mul_add(-t716, t851, t723);
+        let t858 = mul_add(-t717, t851, -1842.9129686423128 * t327 * t331);
+        let t859 = t712 * t850;
+        let t860 = mul_add(-t712, t859, t829);
+        let t861 = mul_add(-t713, t859, t830);
+        let t862 = mul_add(-t714, t859, t831);
+        let t863 = mul_add(-t715, t859, t832);
+        let t864 = mul_add(-t716, t859, t833);
+        let t865 = mul_add(-t717, t859, t834);
+        let t866 = t713 * t850;
+        let t867 = mul_add(-t713, t866, t835);
+        let t868 = mul_add(-t714, t866, t836);
+        let t869 = mul_add(-t715, t866, t837);
+        let t870 = mul_add(-t716, t866, t838);
+        let t871 = mul_add(-t717, t866, t839);
+        let t872 = t714 * t850;
+        let t873 = mul_add(-t714, t872, t840);
+        let t874 = mul_add(-t715, t872, t841);
+        let t875 = mul_add(-t716, t872, t842);
+        let t876 = mul_add(-t717, t872, t843);
+        let t877 = t715 * t850;
+        let t878 = mul_add(-t715, t877, t844);
+        let t879 = mul_add(-t716, t877, t845);
+        let t880 = mul_add(-t717, t877, t846);
+        let t881 = t716 * t850;
+        let t882 = mul_add(-t716, t881, t847);
+        let t883 = mul_add(-t717, t881, t848);
+        let t884 = t717 * t850;
+        let t885 = mul_add(-t717, t884, t849);
+        let t886 = 1.0 / t739;
+        let t887 = t740 * t886;
+        let t888 = mul_add(-t740, t887, t747);
+        let t889 = mul_add(-t741, t887, t748);
+        let t890 = mul_add(-t742, t887, t749);
+        let t891 = mul_add(-t743, t887, t750);
+        let t892 = mul_add(-t744, t887, t751);
+        let t893 = mul_add(-t745, t887, t752);
+        let t894 = mul_add(-t746, t887, -1842.9129686423128 * t295 * t299);
+        let t895 = t741 * t886;
+        let t896 = mul_add(-t741, t895, t860);
+        let t897 = mul_add(-t742, t895, t861);
+        let t898 = mul_add(-t743, t895, t862);
+        let t899 = mul_add(-t744, t895, t863);
+        let t900 = mul_add(-t745, t895, t864);
+        let t901 = mul_add(-t746, t895, t865);
+        let t902 = t742 * t886;
+        let t903 = mul_add(-t742, t902, t867);
+        let t904 = mul_add(-t743, t902, t868);
+        let t905 = mul_add(-t744, t902, t869);
+        let t906 = mul_add(-t745, t902, t870);
+        let t907 = mul_add(-t746, t902, t871);
+        let t908 = t743 * t886;
+        let t909 = mul_add(-t743, t908, t873);
+        let t910 = mul_add(-t744, t908, t874);
+        let t911 = mul_add(-t745, t908, t875);
+        let t912 = mul_add(-t746, t908, t876);
+        let t913 = t744 * t886;
+        let t914 = mul_add(-t744, t913, t878);
+        let t915 = mul_add(-t745, t913, t879);
+        let t916 = mul_add(-t746, t913, t880);
+        let t917 = t745 * t886;
+        let t918 = mul_add(-t745, t917, t882);
+        let t919 = mul_add(-t746, t917, t883);
+        let t920 = t746 * t886;
+        let t921 = mul_add(-t746, t920, t885);
+        let t922 = 1.0 / t780;
+        let t923 = t781 * t922;
+        let t924 = mul_add(-t781, t923, t788);
+        let t925 = mul_add(-t782, t923, t789);
+        let t926 = mul_add(-t783, t923, t790);
+        let t927 = mul_add(-t784, t923, t791);
+        let t928 = mul_add(-t785, t923, t792);
+        let t929 = mul_add(-t786, t923, t793);
+        let t930 = mul_add(-t787, t923, -1842.9129686423128 * t263 * t267);
+        let t931 = t782 * t922;
+        let t932 = mul_add(-t782, t931, t896);
+        let t933 = mul_add(-t783, t931, t897);
+        let t934 = mul_add(-t784, t931, t898);
+        let t935 = mul_add(-t785, t931, t899);
+        let t936 = mul_add(-t786, t931, t900);
+        let t937 = mul_add(-t787, t931, t901);
+        let t938 = t783 * t922;
+        let t939 = mul_add(-t783, t938, t903);
+        let t940 = mul_add(-t784, t938, t904);
+        let t941 = mul_add(-t785, t938, t905);
+        let t942 = mul_add(-t786, t938, t906);
+        let t943 = mul_add(-t787, t938, t907);
+        let t944 = t784 * t922;
+        let t945 = mul_add(-t784, t944, t909);
+        let t946 = mul_add(-t785, t944, t910);
+        let t947 = mul_add(-t786, t944, t911);
+        let t948 = mul_add(-t787, t944, t912);
+        let t949 = t785 * t922;
+        let t950 = mul_add(-t785, t949, t914);
+        let t951 = mul_add(-t786, t949, t915);
+        let t952 = mul_add(-t787, t949, t916);
+        let t953 = t786 * t922;
+        let t954 = mul_add(-t786, t953, t918);
+        let t955 = mul_add(-t787, t953, t919);
+        let t956 = t787 * t922;
+        let t957 = mul_add(-t787, t956, t921);
+        let t958 = 1.0 / t815;
+        let t959 = t816 * t958;
+        let t960 = mul_add(-t816, t959, t823);
+        let t961 = mul_add(-t817, t959, t824);
+        let t962 = mul_add(-t818, t959, t825);
+        let t963 = mul_add(-t819, t959, t826);
+        let t964 = mul_add(-t820, t959, t827);
+        let t965 = mul_add(-t821, t959, t828);
+        let t966 = mul_add(-t822, t959, -1842.9129686423128 * t231 * t235);
+        let t967 = t817 * t958;
+        let t968 = mul_add(-t817, t967, t932);
+        let t969 = mul_add(-t818, t967, t933);
+        let t970 = mul_add(-t819, t967, t934);
+        let t971 = mul_add(-t820, t967, t935);
+        let t972 = mul_add(-t821, t967, t936);
+        let t973 = mul_add(-t822, t967, t937);
+        let t974 = t818 * t958;
+        let t975 = mul_add(-t818, t974, t939);
+        let t976 = mul_add(-t819, t974, t940);
+        let t977 = mul_add(-t820, t974, t941);
+        let t978 = mul_add(-t821, t974, t942);
+        let t979 = mul_add(-t822, t974, t943);
+        let t980 = t819 * t958;
+        let t981 = mul_add(-t819, t980, t945);
+        let t982 = mul_add(-t820, t980, t946);
+        let t983 = mul_add(-t821, t980, t947);
+        let t984 = mul_add(-t822, t980, t948);
+        let t985 = t820 * t958;
+        let t986 = mul_add(-t820, t985, t950);
+        let t987 = mul_add(-t821, t985, t951);
+        let t988 = mul_add(-t822, t985, t952);
+        let t989 = t821 * t958;
+        let t990 = mul_add(-t821, t989, t954);
+        let t991 = mul_add(-t822, t989, t955);
+        let t992 = t822 * t958;
+        let t993 = mul_add(-t822, t992, t957);
+        let t994 = 1.0 / t852;
+        let t995 = t853 * t994;
+        let t996 = mul_add(-t853, t995, t968);
+        let t997 = mul_add(-t854, t995, t969);
+        let t998 = mul_add(-t855, t995, t970);
+        let t999 = mul_add(-t856, t995, t971);
+        let t1000 = mul_add(-t857, t995, t972);
+        let t1001 = mul_add(-t858, t995, t973);
+        let t1002 = t854 * t994;
+        let t1003 = mul_add(-t854, t1002, t975);
+        let t1004 = mul_add(-t855, t1002, t976);
+        let t1005 = mul_add(-t856, t1002, t977);
+        let t1006 = mul_add(-t857, t1002, t978);
+        let t1007 = mul_add(-t858, t1002, t979);
+        let t1008 = t855 * t994;
+        let t1009 = mul_add(-t855, t1008, t981);
+        let t1010 = mul_add(-t856, t1008, t982);
+        let t1011 = mul_add(-t857, t1008, t983);
+        let t1012 = mul_add(-t858, t1008, t984);
+        let t1013 = t856 * t994;
+        let t1014 = mul_add(-t856, t1013, t986);
+        let t1015 = mul_add(-t857, t1013, t987);
+        let t1016 = mul_add(-t858, t1013, t988);
+        let t1017 = t857 * t994;
+        let t1018 = mul_add(-t857, t1017, t990);
+        let t1019 = mul_add(-t858, t1017, t991);
+        let t1020 = t858 * t994;
+        let t1021 = mul_add(-t858, t1020, t993);
+        let t1022 = 1.0 / t888;
+        let t1023 = t889 * t1022;
+        let t1024 = mul_add(-t889, t1023, t996);
+        let t1025 = mul_add(-t890, t1023, t997);
+        let t1026 = mul_add(-t891, t1023, t998);
+        let t1027 = mul_add(-t892, t1023, t999);
+        let t1028 = mul_add(-t893, t1023, t1000);
+        let t1029 = mul_add(-t894, t1023, t1001);
+        let t1030 = t890 * t1022;
+        let t1031 = mul_add(-t890, t1030, t1003);
+        let t1032 = mul_add(-t891, t1030, t1004);
+        let t1033 = mul_add(-t892, t1030, t1005);
+        let t1034 = mul_add(-t893, t1030, t1006);
+        let t1035 = mul_add(-t894, t1030, t1007);
+        let t1036 = t891 * t1022;
+        let t1037 = mul_add(-t891, t1036, t1009);
+        let t1038 = mul_add(-t892, t1036, t1010);
+        let t1039 = mul_add(-t893, t1036, t1011);
+        let t1040 = mul_add(-t894, t1036, t1012);
+        let t1041 = t892 * t1022;
+        let t1042 = mul_add(-t892, t1041, t1014);
+        let t1043 = mul_add(-t893, t1041, t1015);
+        let t1044 = mul_add(-t894, t1041, t1016);
+        let t1045 = t893 * t1022;
+        let t1046 = mul_add(-t893, t1045, t1018);
+        let t1047 = mul_add(-t894, t1045, t1019);
+        let t1048 = t894 * t1022;
+        let t1049 = mul_add(-t894, t1048, t1021);
+        let t1050 = 1.0 / t924;
+        let t1051 = t925 * t1050;
+        let t1052 = mul_add(-t925, t1051, t1024);
+        let t1053 = mul_add(-t926, t1051, t1025);
+        let t1054 = mul_add(-t927, t1051, t1026);
+        let t1055 = mul_add(-t928, t1051, t1027);
+        let t1056 = mul_add(-t929, t1051, t1028);
+        let t1057 = mul_add(-t930, t1051, t1029);
+        let t1058 = t926 * t1050;
+        let t1059 = mul_add(-t926, t1058, t1031);
+        let t1060 = mul_add(-t927, t1058, t1032);
+        let t1061 = mul_add(-t928, t1058, t1033);
+        let t1062 = mul_add(-t929, t1058, t1034);
+        let t1063 = mul_add(-t930, t1058, t1035);
+        let t1064 = t927 * t1050;
+        let t1065 = mul_add(-t927, t1064, t1037);
+        let t1066 = mul_add(-t928, t1064, t1038);
+        let t1067 = mul_add(-t929, t1064, t1039);
+        let t1068 = mul_add(-t930, t1064, t1040);
+        let t1069 = t928 * t1050;
+        let t1070 = mul_add(-t928, t1069, t1042);
+        let t1071 = mul_add(-t929, t1069, t1043);
+        let t1072 = mul_add(-t930, t1069, t1044);
+        let t1073 = t929 * t1050;
+        let t1074 = mul_add(-t929, t1073, t1046);
+        let t1075 = mul_add(-t930, t1073, t1047);
+        let t1076 = t930 * t1050;
+        let t1077 = mul_add(-t930, t1076, t1049);
+        let t1078 = 1.0 / t960;
+        let t1079 = t961 * t1078;
+        let t1080 = mul_add(-t961, t1079, t1052);
+        let t1081 = mul_add(-t962, t1079, t1053);
+        let t1082 = mul_add(-t963, t1079, t1054);
+        let t1083 = mul_add(-t964, t1079, t1055);
+        let t1084 = mul_add(-t965, t1079, t1056);
+        let t1085 = mul_add(-t966, t1079, t1057);
+        let t1086 = t962 * t1078;
+        let t1087 = mul_add(-t962, t1086, t1059);
+        let t1088 = mul_add(-t963, t1086, t1060);
+        let t1089 = mul_add(-t964, t1086, t1061);
+        let t1090 = mul_add(-t965, t1086, t1062);
+        let t1091 = mul_add(-t966, t1086, t1063);
+        let t1092 = t963 * t1078;
+        let t1093 = mul_add(-t963, t1092, t1065);
+        let t1094 = mul_add(-t964, t1092, t1066);
+        let t1095 = mul_add(-t965, t1092, t1067);
+        let t1096 = mul_add(-t966, t1092, t1068);
+        let t1097 = t964 * t1078;
+        let t1098 = mul_add(-t964, t1097, t1070);
+        let t1099 = mul_add(-t965, t1097, t1071);
+        let t1100 = mul_add(-t966, t1097, t1072);
+        let t1101 = t965 * t1078;
+        let t1102 = mul_add(-t965, t1101, t1074);
+        let t1103 = mul_add(-t966, t1101, t1075);
+        let t1104 = t966 * t1078;
+        let t1105 = mul_add(-t966, t1104, t1077);
+        let t1106 = 1.0 / t1080;
+        let t1107 = t1081 * t1106;
+        let t1108 = mul_add(-t1081, t1107, t1087);
+        let t1109 = mul_add(-t1082, t1107, t1088);
+        let t1110 = mul_add(-t1083, t1107, t1089);
+        let t1111 = mul_add(-t1084, t1107, t1090);
+        let t1112 = mul_add(-t1085, t1107, t1091);
+        let t1113 = t1082 * t1106;
+        let t1114 = mul_add(-t1082, t1113, t1093);
+        let t1115 = mul_add(-t1083, t1113, t1094);
+        let t1116 = mul_add(-t1084, t1113, t1095);
+        let t1117 = mul_add(-t1085, t1113, t1096);
+        let t1118 = t1083 * t1106;
+        let t1119 = mul_add(-t1083, t1118, t1098);
+        let t1120 = mul_add(-t1084, t1118, t1099);
+        let t1121 = mul_add(-t1085, t1118, t1100);
+        let t1122 = t1084 * t1106;
+        let t1123 = mul_add(-t1084, t1122, t1102);
+        let t1124 = mul_add(-t1085, t1122, t1103);
+        let t1125 = t1085 * t1106;
+        let t1126 = mul_add(-t1085, t1125, t1105);
+        let t1127 = 1.0 / t1108;
+        let t1128 = t1109 * t1127;
+        let t1129 = mul_add(-t1109, t1128, t1114);
+        let t1130 = mul_add(-t1110, t1128, t1115);
+        let t1131 = mul_add(-t1111, t1128, t1116);
+        let t1132 = mul_add(-t1112, t1128, t1117);
+        let t1133 = t1110 * t1127;
+        let t1134 = mul_add(-t1110, t1133, t1119);
+        let t1135 = mul_add(-t1111, t1133, t1120);
+        let t1136 = mul_add(-t1112, t1133, t1121);
+        let t1137 = t1111 * t1127;
+        let t1138 = mul_add(-t1111, t1137, t1123);
+        let t1139 = mul_add(-t1112, t1137, t1124);
+        let t1140 = t1112 * t1127;
+        let t1141 = mul_add(-t1112, t1140, t1126);
+        let t1142 = 1.0 / t1129;
+        let t1143 = t1130 * t1142;
+        let t1144 = mul_add(-t1130, t1143, t1134);
+        let t1145 = mul_add(-t1131, t1143, t1135);
+        let t1146 = mul_add(-t1132, t1143, t1136);
+        let t1147 = t1131 * t1142;
+        let t1148 = mul_add(-t1131, t1147, t1138);
+        let t1149 = mul_add(-t1132, t1147, t1139);
+        let t1150 = t1132 * t1142;
+        let t1151 = mul_add(-t1132, t1150, t1141);
+        let t1152 = 1.0 / t1144;
+        let t1153 = t1145 * t1152;
+        let t1154 = mul_add(-t1145, t1153, t1148);
+        let t1155 = mul_add(-t1146, t1153, t1149);
+        let t1156 = t1146 * t1152;
+        let t1157 = mul_add(-t1146, t1156, t1151);
+        let t1158 = 1.0 / t1154;
+        let t1159 = t1155 * t1158;
+        let t1160 = mul_add(-t1155, t1159, t1157);
+        let t1161 = mul_add(-1842.9129686423128, t325 * t709, t708);
+        let t1162 = mul_add(-1842.9129686423128, t331 * t709, t707);
+        let t1163 = mul_add(-1842.9129686423128, t340 * t709, t697);
+        let t1164 = mul_add(-1842.9129686423128, t339 * t709, t696);
+        let t1165 = mul_add(-1842.9129686423128, t338 * t709, t695);
+        let t1166 = mul_add(-1842.9129686423128, t335 * t709, t694);
+        let t1167 = mul_add(1842.9129686423128, t334 * t709, t693);
+        let t1168 = mul_add(-1842.9129686423128, t327 * t709, t692);
+        let t1169 = mul_add(-1842.9129686423128, t293 * t706, t705);
+        let t1170 = mul_add(-1842.9129686423128, t299 * t706, t704);
+        let t1171 = mul_add(-1842.9129686423128, t308 * t706, t1163);
+        let t1172 = mul_add(-1842.9129686423128, t307 * t706, t1164);
+        let t1173 = mul_add(-1842.9129686423128, t306 * t706, t1165);
+        let t1174 = mul_add(-1842.9129686423128, t303 * t706, t1166);
+        let t1175 = mul_add(1842.9129686423128, t302 * t706, t1167);
+        let t1176 = mul_add(-1842.9129686423128, t295 * t706, t1168);
+        let t1177 = mul_add(-1842.9129686423128, t261 * t703, t702);
+        let t1178 = mul_add(-1842.9129686423128, t267 * t703, t701);
+        let t1179 = mul_add(-1842.9129686423128, t276 * t703, t1171);
+        let t1180 = mul_add(-1842.9129686423128, t275 * t703, t1172);
+        let t1181 = mul_add(-1842.9129686423128, t274 * t703, t1173);
+        let t1182 = mul_add(-1842.9129686423128, t271 * t703, t1174);
+        let t1183 = mul_add(1842.9129686423128, t270 * t703, t1175);
+        let t1184 = mul_add(-1842.9129686423128, t263 * t703, t1176);
+        let t1185 = mul_add(-1842.9129686423128, t229 * t700, t699);
+        let t1186 = mul_add(-1842.9129686423128, t235 * t700, t698);
+        let t1187 = mul_add(-1842.9129686423128, t244 * t700, t1179);
+        let t1188 = mul_add(-1842.9129686423128, t243 * t700, t1180);
+        let t1189 = mul_add(-1842.9129686423128, t242 * t700, t1181);
+        let t1190 = mul_add(-1842.9129686423128, t239 * t700, t1182);
+        let t1191 = mul_add(1842.9129686423128, t238 * t700, t1183);
+        let t1192 = mul_add(-1842.9129686423128, t231 * t700, t1184);
+        let t1193 = mul_add(-t1161, t851, t1162);
+        let t1194 = mul_add(-t1161, t859, t1187);
+        let t1195 = mul_add(-t1161, t866, t1188);
+        let t1196 = mul_add(-t1161, t872, t1189);
+        let t1197 = mul_add(-t1161, t877, t1190);
+        let t1198 = mul_add(-t1161, t881, t1191);
+        let t1199 = mul_add(-t1161, t884, t1192);
+        let t1200 = mul_add(-t1169, t887, t1170);
+        let t1201 = mul_add(-t1169, t895, t1194);
+        let t1202 = mul_add(-t1169, t902, t1195);
+        let t1203 = mul_add(-t1169, t908, t1196);
+        let t1204 = mul_add(-t1169, t913, t1197);
+        let t1205 = mul_add(-t1169, t917, t1198);
+        let t1206 = mul_add(-t1169, t920, t1199);
+        let t1207 = mul_add(-t1177, t923, t1178);
+        let t1208 = mul_add(-t1177, t931, t1201);
+        let t1209 = mul_add(-t1177, t938, t1202);
+        let t1210 = mul_add(-t1177, t944, t1203);
+        let t1211 = mul_add(-t1177, t949, t1204);
+        let t1212 = mul_add(-t1177, t953, t1205);
+        let t1213 = mul_add(-t1177, t956, t1206);
+        let t1214 = mul_add(-t1185, t959, t1186);
+        let t1215 = mul_add(-t1185, t967, t1208);
+        let t1216 = mul_add(-t1185, t974, t1209);
+        let t1217 = mul_add(-t1185, t980, t1210);
+        let t1218 = mul_add(-t1185, t985, t1211);
+        let t1219 = mul_add(-t1185, t989, t1212);
+        let t1220 = mul_add(-t1185, t992, t1213);
+        let t1221 = mul_add(-t1193, t995, t1215);
+        let t1222 = mul_add(-t1193, t1002, t1216);
+        let t1223 = mul_add(-t1193, t1008, t1217);
+        let t1224 = mul_add(-t1193, t1013, t1218);
+        let t1225 = mul_add(-t1193, t1017, t1219);
+        let t1226 = mul_add(-t1193, t1020, t1220);
+        let t1227 = mul_add(-t1200, t1023, t1221);
+        let t1228 = mul_add(-t1200, t1030, t1222);
+        let t1229 = mul_add(-t1200, t1036, t1223);
+        let t1230 = mul_add(-t1200, t1041, t1224);
+        let t1231 = mul_add(-t1200, t1045, t1225);
+        let t1232 = mul_add(-t1200, t1048, t1226);
+        let t1233 = mul_add(-t1207, t1051, t1227);
+        let t1234 = mul_add(-t1207, t1058, t1228);
+        let t1235 = mul_add(-t1207, t1064, t1229);
+        let t1236 = mul_add(-t1207, t1069, t1230);
+        let t1237 = mul_add(-t1207, t1073, t1231);
+        let t1238 = mul_add(-t1207, t1076, t1232);
+        let t1239 = mul_add(-t1214, t1079, t1233);
+        let t1240 = mul_add(-t1214, t1086, t1234);
+        let t1241 = mul_add(-t1214, t1092, t1235);
+        let t1242 = mul_add(-t1214, t1097, t1236);
+        let t1243 = mul_add(-t1214, t1101, t1237);
+        let t1244 = mul_add(-t1214, t1104, t1238);
+        let t1245 = mul_add(-t1239, t1107, t1240);
+        let t1246 = mul_add(-t1239, t1113, t1241);
+        let t1247 = mul_add(-t1239, t1118, t1242);
+        let t1248 = mul_add(-t1239, t1122, t1243);
+        let t1249 = mul_add(-t1239, t1125, t1244);
+        let t1250 = mul_add(-t1245, t1128, t1246);
+        let t1251 = mul_add(-t1245, t1133, t1247);
+        let t1252 = mul_add(-t1245, t1137, t1248);
+        let t1253 = mul_add(-t1245, t1140, t1249);
+        let t1254 = mul_add(-t1250, t1143, t1251);
+        let t1255 = mul_add(-t1250, t1147, t1252);
+        let t1256 = mul_add(-t1250, t1150, t1253);
+        let t1257 = mul_add(-t1254, t1153, t1255);
+        let t1258 = mul_add(-t1254, t1156, t1256);
+        let t1259 = mul_add(-t1257, t1159, t1258);
+        let t1260 = 1.0 / t1160;
+        let t1261 = t1259 * t1260;
+        let t1262 = t1155 * t1259 / (t1154 * t1160);
+        let t1263 = mul_add(t1257, t1158, -t1262);
+        let t1264 = t1146 * t1259 / (t1144 * t1160);
+        let t1265 = mul_add(-t1145, t1263, t1254);
+        let t1266 = mul_add(t1152, t1265, -t1264);
+        let t1267 = t1132 * t1259 / (t1129 * t1160);
+        let t1268 = mul_add(-t1131, t1263, mul_add(-t1130, t1266, t1250));
+        let t1269 = mul_add(t1142, t1268, -t1267);
+        let t1270 = t1112 * t1259 / (t1108 * t1160);
+        let t1271 = mul_add(
+            -t1111,
+            t1263,
+            mul_add(-t1110, t1266, mul_add(-t1109, t1269, t1245)),
+        );
+        let t1272 = mul_add(t1127, t1271, -t1270);
+        let t1273 = t1085 * t1259 / (t1080 * t1160);
+        let t1274 = mul_add(
+            -t1084,
+            t1263,
+            mul_add(-t1083, t1266, mul_add(-t1082, t1269, mul_add(-t1081, t1272, t1239))),
+        );
+        let t1275 = mul_add(t1106, t1274, -t1273);
+        let t1276 = t966 * t1259 / (t960 * t1160);
+        let t1277 = mul_add(
+            -t965,
+            t1263,
+            mul_add(
+                -t964,
+                t1266,
+                mul_add(
+                    -t963,
+                    t1269,
+                    mul_add(-t962, t1272, mul_add(-t961, t1275, t1214)),
+                ),
+            ),
+        );
+        let t1278 = mul_add(t1078, t1277, -t1276);
+        let t1279 = t930 * t1259 / (t924 * t1160);
+        let t1280 = mul_add(
+            -t929,
+            t1263,
+            mul_add(
+                -t928,
+                t1266,
+                mul_add(
+                    -t927,
+                    t1269,
+                    mul_add(-t926, t1272, mul_add(-t925, t1275, t1207)),
+                ),
+            ),
+        );
+        let t1281 = mul_add(t1050, t1280, -t1279);
+        let t1282 = t894 * t1259 / (t888 * t1160);
+        let t1283 = mul_add(
+            -t893,
+            t1263,
+            mul_add(
+                -t892,
+                t1266,
+                mul_add(
+                    -t891,
+                    t1269,
+                    mul_add(-t890, t1272, mul_add(-t889, t1275, t1200)),
+                ),
+            ),
+        );
+        let t1284 = mul_add(t1022, t1283, -t1282);
+        let t1285 = t858 * t1259 / (t852 * t1160);
+        let t1286 = mul_add(
+            -t857,
+            t1263,
+            mul_add(
+                -t856,
+                t1266,
+                mul_add(
+                    -t855,
+                    t1269,
+                    mul_add(-t854, t1272, mul_add(-t853, t1275, t1193)),
+                ),
+            ),
+        );
+        let t1287 = mul_add(t994, t1286, -t1285);
+        let t1288 = t822 * t1259 / (t815 * t1160);
+        let t1289 = mul_add(
+            -t821,
+            t1263,
+            mul_add(
+                -t820,
+                t1266,
+                mul_add(
+                    -t819,
+                    t1269,
+                    mul_add(
+                        -t818,
+                        t1272,
+                        mul_add(-t817, t1275, mul_add(-t816, t1278, t1185)),
+                    ),
+                ),
+            ),
+        );
+        let t1290 = mul_add(t958, t1289, -t1288);
+        let t1291 = t787 * t1259 / (t780 * t1160);
+        let t1292 = mul_add(
+            -t786,
+            t1263,
+            mul_add(
+                -t785,
+                t1266,
+                mul_add(
+                    -t784,
+                    t1269,
+                    mul_add(
+                        -t783,
+                        t1272,
+                        mul_add(-t782, t1275, mul_add(-t781, t1281, t1177)),
+                    ),
+                ),
+            ),
+        );
+        let t1293 = mul_add(t922, t1292, -t1291);
+        let t1294 = t746 * t1259 / (t739 * t1160);
+        let t1295 = mul_add(
+            -t745,
+            t1263,
+            mul_add(
+                -t744,
+                t1266,
+                mul_add(
+                    -t743,
+                    t1269,
+                    mul_add(
+                        -t742,
+                        t1272,
+                        mul_add(-t741, t1275, mul_add(-t740, t1284, t1169)),
+                    ),
+                ),
+            ),
+        );
+        let t1296 = mul_add(t886, t1295, -t1294);
+        let t1297 = t717 * t1259 / (t710 * t1160);
+        let t1298 = mul_add(
+            -t716,
+            t1263,
+            mul_add(
+                -t715,
+                t1266,
+                mul_add(
+                    -t714,
+                    t1269,
+                    mul_add(
+                        -t713,
+                        t1272,
+                        mul_add(-t712, t1275, mul_add(-t711, t1287, t1161)),
+                    ),
+                ),
+            ),
+        );
+        let t1299 = mul_add(t850, t1298, -t1297);
+        let t1300 = mul_add(
+            -t1261,
+            t231,
+            mul_add(
+                t238,
+                t1263,
+                mul_add(
+                    -t239,
+                    t1266,
+                    mul_add(
+                        -t242,
+                        t1269,
+                        mul_add(
+                            -t243,
+                            t1272,
+                            mul_add(
+                                -t244,
+                                t1275,
+                                mul_add(-t235, t1278, mul_add(-t229, t1290, t700)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1301 = 1842.9129686423128 * t1300;
+        let t1302 = mul_add(
+            -t1261,
+            t263,
+            mul_add(
+                t270,
+                t1263,
+                mul_add(
+                    -t271,
+                    t1266,
+                    mul_add(
+                        -t274,
+                        t1269,
+                        mul_add(
+                            -t275,
+                            t1272,
+                            mul_add(
+                                -t276,
+                                t1275,
+                                mul_add(-t267, t1281, mul_add(-t261, t1293, t703)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1303 = 1842.9129686423128 * t1302;
+        let t1304 = mul_add(
+            -t1261,
+            t295,
+            mul_add(
+                t302,
+                t1263,
+                mul_add(
+                    -t303,
+                    t1266,
+                    mul_add(
+                        -t306,
+                        t1269,
+                        mul_add(
+                            -t307,
+                            t1272,
+                            mul_add(
+                                -t308,
+                                t1275,
+                                mul_add(-t299, t1284, mul_add(-t293, t1296, t706)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1305 = 1842.9129686423128 * t1304;
+        let t1306 = mul_add(
+            -t1261,
+            t327,
+            mul_add(
+                t334,
+                t1263,
+                mul_add(
+                    -t335,
+                    t1266,
+                    mul_add(
+                        -t338,
+                        t1269,
+                        mul_add(
+                            -t339,
+                            t1272,
+                            mul_add(
+                                -t340,
+                                t1275,
+                                mul_add(-t331, t1287, mul_add(-t325, t1299, t709)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1307 = 1842.9129686423128 * t1306;
+        let v = t710;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 16,
+                value: v,
+            });
+        }
+        let v = t739;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 13,
+                value: v,
+            });
+        }
+        let v = t780;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 10,
+                value: v,
+            });
+        }
+        let v = t815;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 7,
+                value: v,
+            });
+        }
+        let v = t852;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 15,
+                value: v,
+            });
+        }
+        let v = t888;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 12,
+                value: v,
+            });
+        }
+        let v = t924;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 9,
+                value: v,
+            });
+        }
+        let v = t960;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: v,
+            });
+        }
+        let v = t1080;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t1108;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t1129;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t1144;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t1154;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t1160;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t1261;
+        out[1] = t1263;
+        out[2] = t1266;
+        out[3] = t1269;
+        out[4] = t1272;
+        out[5] = t1275;
+        out[6] = t1278;
+        out[7] = t1290;
+        out[8] = t1301;
+        out[9] = t1281;
+        out[10] = t1293;
+        out[11] = t1303;
+        out[12] = t1284;
+        out[13] = t1296;
+        out[14] = t1305;
+        out[15] = t1287;
+        out[16] = t1299;
+        out[17] = t1307;
+        Ok(())
+    }
+}
+impl Solo12 {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`).
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 19>,
+        out: &mut SMatrix<f64, 18, 18>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let (
+            [t0,
+            t2,
+            t4,
+            t6,
+            t8,
+            t10,
+            t12,
+            t14,
+            t16,
+            t18,
+            t20,
+            t22,
+            ],
+            [t1,
+            t3,
+            t5,
+            t7,
+            t9,
+            t11,
+            t13,
+            t15,
+            t17,
+            t19,
+            t21,
+            t23,
+            ],
+        ) = sin_cos_n([
+            q[7],
+            q[8],
+            q[9],
+            q[10],
+            q[11],
+            q[12],
+            q[13],
+            q[14],
+            q[15],
+            q[16],
+            q[17],
+            q[18],
+        ]);
+        let t24 = mul_add(
+            -0.0005396092213171668,
+            t22 * t22,
+            0.0012314405367172161 * t23,
+        );
+        let t25 = mul_add(-0.0038482516772413004, t22, -2.0453744564999998e-6);
+        let t26 = mul_add(-0.0038482516772413004, t23, -0.01771278698415);
+        let t27 = mul_add(0.0012314405367172161, t23, 0.0028381974208050668);
+        let t28 = mul_add(-0.0005396092213171668, t23 * t23, -0.0022644781431582876);
+        let t29 = mul_add(-0.00017761436535496225, t22, -3.959544277738894e-8);
+        let t30 = mul_add(-0.0005396092213171668, t23, -0.0006157202683586081);
+        let t31 = mul_add(t22, t30, -1.609852873477455e-7);
+        let t32 = mul_add(-0.00017761436535496225, t23, -0.0005461134539102453);
+        let t33 = mul_add(
+            -0.0005396092213171668,
+            t16 * t16,
+            0.0012314405367172161 * t17,
+        );
+        let t34 = mul_add(-0.0038482516772413004, t16, 2.0453744564999998e-6);
+        let t35 = mul_add(-0.0038482516772413004, t17, -0.01771278698415);
+        let t36 = mul_add(0.0012314405367172161, t17, 0.0028381974208050668);
+        let t37 = mul_add(-0.0005396092213171668, t17 * t17, -0.0022644781431582876);
+        let t38 = mul_add(0.00017761436535496225, t16, -3.959544277738894e-8);
+        let t39 = mul_add(-0.0005396092213171668, t17, -0.0006157202683586081);
+        let t40 = mul_add(t16, t39, 1.609852873477455e-7);
+        let t41 = mul_add(0.00017761436535496225, t17, 0.0005461134539102453);
+        let t42 = mul_add(
+            -0.0005396092213171668,
+            t10 * t10,
+            0.0012314405367172161 * t11,
+        );
+        let t43 = mul_add(-0.0038482516772413004, t10, -2.0453744564999998e-6);
+        let t44 = mul_add(-0.0038482516772413004, t11, -0.01771278698415);
+        let t45 = mul_add(0.0012314405367172161, t11, 0.0028381974208050668);
+        let t46 = mul_add(-0.0005396092213171668, t11 * t11, -0.0022644781431582876);
+        let t47 = mul_add(-0.00017761436535496225, t10, -3.959544277738894e-8);
+        let t48 = mul_add(-0.0005396092213171668, t11, -0.0006157202683586081);
+        let t49 = mul_add(t10, t48, -1.609852873477455e-7);
+        let t50 = mul_add(-0.00017761436535496225, t11, -0.0005461134539102453);
+        let t51 = mul_add(-0.0005396092213171668, t4 * t4, 0.0012314405367172161 * t5);
+        let t52 = mul_add(-0.0038482516772413004, t4, 2.0453744564999998e-6);
+        let t53 = mul_add(-0.0038482516772413004, t5, -0.01771278698415);
+        let t54 = mul_add(0.0012314405367172161, t5, 0.0028381974208050668);
+        let t55 = mul_add(-0.0005396092213171668, t5 * t5, -0.0022644781431582876);
+        let t56 = mul_add(0.00017761436535496225, t4, -3.959544277738894e-8);
+        let t57 = mul_add(-0.0005396092213171668, t5, -0.0006157202683586081);
+        let t58 = mul_add(t4, t57, 1.609852873477455e-7);
+        let t59 = mul_add(0.00017761436535496225, t5, 0.0005461134539102453);
+        let t60 = t20 * t26;
+        let t61 = mul_add(t21, t25, t60);
+        let t62 = t21 * t26;
+        let t63 = mul_add(-t20, t25, t62);
+        let t64 = t20 * t31;
+        let t65 = mul_add(t21, t24, t64);
+        let t66 = t21 * t31;
+        let t67 = mul_add(t20, t28, t66);
+        let t68 = mul_add(-t20, t24, t66);
+        let t69 = mul_add(t21, t28, -t64);
+        let t70 = t21 * t65;
+        let t71 = t20 * t67;
+        let t72 = mul_add(-t20, t68, t21 * t69);
+        let t73 = mul_add(-t20, t65, t21 * t67);
+        let t74 = mul_add(-t20, t29, t21 * t32);
+        let t75 = mul_add(0.014, t63, t74);
+        let t76 = t70 + t71 + 0.0031799702681776175;
+        let t77 = mul_add(0.0012314405367172161, t23, -0.00031067284737255115);
+        let t78 = mul_add(t20, t32, t21 * t29);
+        let t79 = mul_add(0.014, t61, t78 + 7.020015784149999e-5);
+        let t80 = t14 * t35;
+        let t81 = mul_add(t15, t34, t80);
+        let t82 = t15 * t35;
+        let t83 = mul_add(-t14, t34, t82);
+        let t84 = t14 * t40;
+        let t85 = mul_add(t15, t33, t84);
+        let t86 = t15 * t40;
+        let t87 = mul_add(t14, t37, t86);
+        let t88 = mul_add(-t14, t33, t86);
+        let t89 = mul_add(t15, t37, -t84);
+        let t90 = t15 * t85;
+        let t91 = t14 * t87;
+        let t92 = mul_add(-t14, t88, t15 * t89);
+        let t93 = mul_add(-t14, t85, t15 * t87);
+        let t94 = mul_add(-t14, t38, t15 * t41);
+        let t95 = mul_add(-0.014, t83, t94);
+        let t96 = t90 + t91 + 0.0031799702681776175;
+        let t97 = mul_add(0.0012314405367172161, t17, -0.00031067284737255115);
+        let t98 = mul_add(t14, t41, t15 * t38);
+        let t99 = mul_add(-0.014, t81, t98 - 7.020015784149999e-5);
+        let t100 = t8 * t44;
+        let t101 = mul_add(t9, t43, t100);
+        let t102 = t9 * t44;
+        let t103 = mul_add(-t8, t43, t102);
+        let t104 = t8 * t49;
+        let t105 = mul_add(t9, t42, t104);
+        let t106 = t9 * t49;
+        let t107 = mul_add(t8, t46, t106);
+        let t108 = mul_add(-t8, t42, t106);
+        let t109 = mul_add(t9, t46, -t104);
+        let t110 = t9 * t105;
+        let t111 = t8 * t107;
+        let t112 = mul_add(-t8, t108, t9 * t109);
+        let t113 = mul_add(-t8, t105, t9 * t107);
+        let t114 = mul_add(-t8, t47, t9 * t50);
+        let t115 = mul_add(0.014, t103, t114);
+        let t116 = t110 + t111 + 0.0031799702681776175;
+        let t117 = mul_add(0.0012314405367172161, t11, -0.00031067284737255115);
+        let t118 = mul_add(t8, t50, t9 * t47);
+        let t119 = mul_add(0.014, t101, t118 - 0.00016362015784149997);
+        let t120 = t2 * t53;
+        let t121 = mul_add(t3, t52, t120);
+        let t122 = t3 * t53;
+        let t123 = mul_add(-t2, t52, t122);
+        let t124 = t2 * t58;
+        let t125 = mul_add(t3, t51, t124);
+        let t126 = t3 * t58;
+        let t127 = mul_add(t2, t55, t126);
+        let t128 = mul_add(-t2, t51, t126);
+        let t129 = mul_add(t3, t55, -t124);
+        let t130 = t3 * t125;
+        let t131 = t2 * t127;
+        let t132 = mul_add(-t2, t128, t3 * t129);
+        let t133 = mul_add(-t2, t125, t3 * t127);
+        let t134 = mul_add(-t2, t56, t3 * t59);
+        let t135 = mul_add(-0.014, t123, t134);
+        let t136 = t130 + t131 + 0.0031799702681776175;
+        let t137 = mul_add(0.0012314405367172161, t5, -0.00031067284737255115);
+        let t138 = mul_add(t2, t59, t3 * t56);
+        let t139 = mul_add(-0.014, t121, t138 + 0.00016362015784149997);
+        let t140 = mul_add(-t18, t63, -0.008674079908742898 * t19);
+        let t141 = mul_add(t19, t63, -0.008674079908742898 * t18);
+        let t142 = t18 * t75;
+        let t143 = mul_add(t19, t77, -t142);
+        let t144 = t19 * t75;
+        let t145 = mul_add(-t18, t72, t144);
+        let t146 = mul_add(t18, t77, t144);
+        let t147 = mul_add(t19, t72, t142);
+        let t148 = mul_add(-t12, t83, 0.008674079908742898 * t13);
+        let t149 = mul_add(t13, t83, 0.008674079908742898 * t12);
+        let t150 = t12 * t95;
+        let t151 = mul_add(t13, t97, -t150);
+        let t152 = t13 * t95;
+        let t153 = mul_add(-t12, t92, t152);
+        let t154 = mul_add(t12, t97, t152);
+        let t155 = mul_add(t13, t92, t150);
+        let t156 = mul_add(-t6, t103, -0.008674079908742898 * t7);
+        let t157 = mul_add(t7, t103, -0.008674079908742898 * t6);
+        let t158 = t6 * t115;
+        let t159 = mul_add(t7, t117, -t158);
+        let t160 = t7 * t115;
+        let t161 = mul_add(-t6, t112, t160);
+        let t162 = mul_add(t6, t117, t160);
+        let t163 = mul_add(t7, t112, t158);
+        let t164 = mul_add(-t0, t123, 0.008674079908742898 * t1);
+        let t165 = mul_add(t1, t123, 0.008674079908742898 * t0);
+        let t166 = t0 * t135;
+        let t167 = mul_add(t1, t137, -t166);
+        let t168 = t1 * t135;
+        let t169 = mul_add(-t0, t132, t168);
+        let t170 = mul_add(t0, t137, t168);
+        let t171 = mul_add(t1, t132, t166);
+        let t172 = t61 + t81;
+        let t173 = t101 + t121;
+        let t174 = t172 + t173;
+        let t175 = t156 + t140;
+        let t176 = t164 + t148;
+        let t177 = t175 + t176;
+        let t178 = t165 + t157;
+        let t179 = t149 + t141;
+        let t180 = t178 + t179;
+        let t181 = t176 - t175;
+        let t182 = mul_add(
+            0.175,
+            t181,
+            t70 + t71 + t90 + t91 + t110 + t111 + t130 + t131 + 0.028756205778960462,
+        );
+        let t183 = t173 - t172;
+        let t184 = mul_add(
+            0.3892,
+            t183,
+            mul_add(
+                -t0,
+                t169,
+                mul_add(
+                    t1,
+                    t167,
+                    mul_add(
+                        -t6,
+                        t161,
+                        mul_add(
+                            t7,
+                            t159,
+                            mul_add(
+                                -t12,
+                                t153,
+                                mul_add(
+                                    t13,
+                                    t151,
+                                    mul_add(-t18, t145, mul_add(t19, t143, 0.06980556287725892)),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t185 = t164 - t140;
+        let t186 = 0.175 * t185;
+        let t187 = t121 - t61;
+        let t188 = 0.3892 * t187;
+        let t189 = t148 - t156;
+        let t190 = 0.175 * t189;
+        let t191 = t101 - t81;
+        let t192 = 0.3892 * t191;
+        let t193 = mul_add(
+            t1,
+            t171,
+            mul_add(
+                t0,
+                t170,
+                mul_add(
+                    t7,
+                    t163,
+                    mul_add(
+                        t6,
+                        t162,
+                        mul_add(
+                            t13,
+                            t155,
+                            mul_add(
+                                t12,
+                                t154,
+                                mul_add(
+                                    t19,
+                                    t147,
+                                    mul_add(
+                                        t18,
+                                        t146,
+                                        t186 + t188 + t190 + t192 + 0.08543630758350892,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t194 = mul_add(-t0, t133, t1 * t139);
+        let t195 = mul_add(-t6, t113, t7 * t119);
+        let t196 = mul_add(-t12, t93, t13 * t99);
+        let t197 = mul_add(-t18, t73, t19 * t79);
+        let t198 = t190 - t186;
+        let t199 = t192 - t188;
+        let t200 = mul_add(
+            0.22482014388489208,
+            t199,
+            mul_add(1.112, t198, t194 + t195 + t196 + t197),
+        );
+        let t201 = mul_add(t1, t133, t0 * t139);
+        let t202 = mul_add(t7, t113, t6 * t119);
+        let t203 = mul_add(t13, t93, t12 * t99);
+        let t204 = mul_add(t19, t73, t18 * t79);
+        let t205 = t179 - t178;
+        let t206 = mul_add(0.1946, t205, t201 + t202 + t203 + t204);
+        let t207 = t141 - t149 + t157 - t165;
+        let t208 = mul_add(
+            0.0875,
+            t207,
+            mul_add(
+                t1,
+                t169,
+                mul_add(
+                    t0,
+                    t167,
+                    mul_add(
+                        t7,
+                        t161,
+                        mul_add(
+                            t6,
+                            t159,
+                            mul_add(
+                                t13,
+                                t153,
+                                mul_add(t12, t151, mul_add(t19, t145, t18 * t143)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t209 = -t123;
+        let t210 = mul_add(t1, t209, -0.008674079908742898 * t0);
+        let t211 = mul_add(t0, t209, 0.008674079908742898 * t1);
+        let t212 = mul_add(0.0875, t211, t136);
+        let t213 = mul_add(-0.1946, t211, t194);
+        let t214 = mul_add(0.1946, t210, t201);
+        let t215 = mul_add(0.0038482516772413004, t4, -2.0453744564999998e-6);
+        let t216 = mul_add(t2, t215, t122);
+        let t217 = mul_add(t3, t215, -t120);
+        let t218 = mul_add(0.014, t217, t138);
+        let t219 = mul_add(-0.014, t216, t134);
+        let t220 = t0 * t217;
+        let t221 = t1 * t217;
+        let t222 = mul_add(0.0875, t221, t218);
+        let t223 = mul_add(-t0, t219, mul_add(t1, t54, -0.1946 * t221));
+        let t224 = mul_add(
+            t1,
+            t219,
+            mul_add(t0, t54, mul_add(-0.1946, t220, -0.0875 * t216)),
+        );
+        let t225 = mul_add(0.0006157202683586081, t5, 0.0005426192213171668);
+        let t226 = mul_add(t2, t4, -t3 * t5);
+        let t227 = 0.0038482516772413004 * t226;
+        let t228 = mul_add(t3, t4, t2 * t5);
+        let t229 = 0.0038482516772413004 * t228;
+        let t230 = 0.06015456062953991;
+        let t231 = t229 * t230;
+        let t232 = -0.06015456062953991;
+        let t233 = t227 * t232;
+        let t234 = t0 * t229;
+        let t235 = t1 * t229;
+        let t236 = t1 * t225;
+        let t237 = t0 * t225;
+        let t238 = mul_add(0.0875, t235, t231);
+        let t239 = mul_add(-t0, t233, mul_add(-0.1946, t235, t236));
+        let t240 = mul_add(
+            t1,
+            t233,
+            mul_add(-0.1946, t234, mul_add(-0.0875, t227, t237)),
+        );
+        let t241 = -t103;
+        let t242 = mul_add(t7, t241, 0.008674079908742898 * t6);
+        let t243 = mul_add(t6, t241, -0.008674079908742898 * t7);
+        let t244 = mul_add(-0.0875, t243, t116);
+        let t245 = mul_add(-0.1946, t243, t195);
+        let t246 = mul_add(0.1946, t242, t202);
+        let t247 = mul_add(0.0038482516772413004, t10, 2.0453744564999998e-6);
+        let t248 = mul_add(t8, t247, t102);
+        let t249 = mul_add(t9, t247, -t100);
+        let t250 = mul_add(-0.014, t249, t118);
+        let t251 = mul_add(0.014, t248, t114);
+        let t252 = t6 * t249;
+        let t253 = t7 * t249;
+        let t254 = mul_add(-0.0875, t253, t250);
+        let t255 = mul_add(-t6, t251, mul_add(t7, t45, -0.1946 * t253));
+        let t256 = mul_add(
+            t7,
+            t251,
+            mul_add(t6, t45, mul_add(-0.1946, t252, 0.0875 * t248)),
+        );
+        let t257 = mul_add(0.0006157202683586081, t11, 0.0005426192213171668);
+        let t258 = mul_add(t8, t10, -t9 * t11);
+        let t259 = 0.0038482516772413004 * t258;
+        let t260 = mul_add(t9, t10, t8 * t11);
+        let t261 = 0.0038482516772413004 * t260;
+        let t262 = -0.06015456062953991;
+        let t263 = t261 * t262;
+        let t264 = 0.06015456062953991;
+        let t265 = t259 * t264;
+        let t266 = t6 * t261;
+        let t267 = t7 * t261;
+        let t268 = t7 * t257;
+        let t269 = t6 * t257;
+        let t270 = mul_add(-0.0875, t267, t263);
+        let t271 = mul_add(-t6, t265, mul_add(-0.1946, t267, t268));
+        let t272 = mul_add(
+            t7,
+            t265,
+            mul_add(-0.1946, t266, mul_add(0.0875, t259, t269)),
+        );
+        let t273 = -t83;
+        let t274 = mul_add(t13, t273, -0.008674079908742898 * t12);
+        let t275 = mul_add(t12, t273, 0.008674079908742898 * t13);
+        let t276 = mul_add(0.0875, t275, t96);
+        let t277 = mul_add(0.1946, t275, t196);
+        let t278 = mul_add(-0.1946, t274, t203);
+        let t279 = mul_add(0.0038482516772413004, t16, -2.0453744564999998e-6);
+        let t280 = mul_add(t14, t279, t82);
+        let t281 = mul_add(t15, t279, -t80);
+        let t282 = mul_add(0.014, t281, t98);
+        let t283 = mul_add(-0.014, t280, t94);
+        let t284 = t12 * t281;
+        let t285 = t13 * t281;
+        let t286 = mul_add(0.0875, t285, t282);
+        let t287 = mul_add(-t12, t283, mul_add(t13, t36, 0.1946 * t285));
+        let t288 = mul_add(
+            t13,
+            t283,
+            mul_add(t12, t36, mul_add(0.1946, t284, -0.0875 * t280)),
+        );
+        let t289 = mul_add(0.0006157202683586081, t17, 0.0005426192213171668);
+        let t290 = mul_add(t14, t16, -t15 * t17);
+        let t291 = 0.0038482516772413004 * t290;
+        let t292 = mul_add(t15, t16, t14 * t17);
+        let t293 = 0.0038482516772413004 * t292;
+        let t294 = 0.06015456062953991;
+        let t295 = t293 * t294;
+        let t296 = -0.06015456062953991;
+        let t297 = t291 * t296;
+        let t298 = t12 * t293;
+        let t299 = t13 * t293;
+        let t300 = t13 * t289;
+        let t301 = t12 * t289;
+        let t302 = mul_add(0.0875, t299, t295);
+        let t303 = mul_add(-t12, t297, mul_add(0.1946, t299, t300));
+        let t304 = mul_add(
+            t13,
+            t297,
+            mul_add(0.1946, t298, mul_add(-0.0875, t291, t301)),
+        );
+        let t305 = -t63;
+        let t306 = mul_add(t19, t305, 0.008674079908742898 * t18);
+        let t307 = mul_add(t18, t305, -0.008674079908742898 * t19);
+        let t308 = mul_add(-0.0875, t307, t76);
+        let t309 = mul_add(0.1946, t307, t197);
+        let t310 = mul_add(-0.1946, t306, t204);
+        let t311 = mul_add(0.0038482516772413004, t22, 2.0453744564999998e-6);
+        let t312 = mul_add(t20, t311, t62);
+        let t313 = mul_add(t21, t311, -t60);
+        let t314 = mul_add(-0.014, t313, t78);
+        let t315 = mul_add(0.014, t312, t74);
+        let t316 = t18 * t313;
+        let t317 = t19 * t313;
+        let t318 = mul_add(-0.0875, t317, t314);
+        let t319 = mul_add(-t18, t315, mul_add(t19, t27, 0.1946 * t317));
+        let t320 = mul_add(
+            t19,
+            t315,
+            mul_add(t18, t27, mul_add(0.1946, t316, 0.0875 * t312)),
+        );
+        let t321 = mul_add(0.0006157202683586081, t23, 0.0005426192213171668);
+        let t322 = mul_add(t20, t22, -t21 * t23);
+        let t323 = 0.0038482516772413004 * t322;
+        let t324 = mul_add(t21, t22, t20 * t23);
+        let t325 = 0.0038482516772413004 * t324;
+        let t326 = -0.06015456062953991;
+        let t327 = t325 * t326;
+        let t328 = 0.06015456062953991;
+        let t329 = t323 * t328;
+        let t330 = t18 * t325;
+        let t331 = t19 * t325;
+        let t332 = t19 * t321;
+        let t333 = t18 * t321;
+        let t334 = mul_add(-0.0875, t331, t327);
+        let t335 = mul_add(-t18, t329, mul_add(0.1946, t331, t332));
+        let t336 = mul_add(
+            t19,
+            t329,
+            mul_add(0.1946, t330, mul_add(0.0875, t323, t333)),
+        );
+        let t337 = mul_add(-1842.9129686423128, t321 * t321, t27);
+        let t338 = mul_add(-1842.9129686423128, t321 * t327, t314);
+        let t339 = mul_add(-1842.9129686423128, t321 * t336, t320);
+        let t340 = mul_add(-1842.9129686423128, t321 * t335, t319);
+        let t341 = mul_add(-1842.9129686423128, t321 * t334, t318);
+        let t342 = mul_add(-1842.9129686423128, t332 * t325, t317);
+        let t343 = mul_add(1842.9129686423128, t333 * t325, -t316);
+        let t344 = mul_add(-1842.9129686423128, t321 * t323, t312);
+        let t345 = mul_add(-1842.9129686423128, t327 * t327, t76);
+        let t346 = mul_add(-1842.9129686423128, t327 * t336, t310);
+        let t347 = mul_add(-1842.9129686423128, t327 * t335, t309);
+        let t348 = mul_add(-1842.9129686423128, t327 * t334, t308);
+        let t349 = mul_add(-1842.9129686423128, t331 * t327, t307);
+        let t350 = mul_add(1842.9129686423128, t330 * t327, t306);
+        let t351 = mul_add(-1842.9129686423128, t336 * t336, t193);
+        let t352 = mul_add(-1842.9129686423128, t335 * t336, t208);
+        let t353 = mul_add(-1842.9129686423128, t334 * t336, t206);
+        let t354 = mul_add(1842.9129686423128, t330 * t336, t174);
+        let t355 = mul_add(-1842.9129686423128, t323 * t336, -t177);
+        let t356 = mul_add(-1842.9129686423128, t335 * t335, t184);
+        let t357 = mul_add(-1842.9129686423128, t334 * t335, t200);
+        let t358 = mul_add(-1842.9129686423128, t331 * t335, -t174);
+        let t359 = mul_add(-1842.9129686423128, t323 * t335, t180);
+        let t360 = mul_add(-1842.9129686423128, t334 * t334, t182);
+        let t361 = mul_add(-1842.9129686423128, t331 * t334, t177);
+        let t362 = mul_add(1842.9129686423128, t330 * t334, -t180);
+        let t363 = mul_add(-1842.9129686423128, t331 * t331, 2.50000279);
+        let t364 = mul_add(-1842.9129686423128, t330 * t330, 2.50000279);
+        let t365 = mul_add(-1842.9129686423128, t323 * t323, 2.50000279);
+        let t366 = mul_add(-1842.9129686423128, t289 * t289, t36);
+        let t367 = mul_add(-1842.9129686423128, t289 * t295, t282);
+        let t368 = mul_add(-1842.9129686423128, t289 * t304, t288);
+        let t369 = mul_add(-1842.9129686423128, t289 * t303, t287);
+        let t370 = mul_add(-1842.9129686423128, t289 * t302, t286);
+        let t371 = mul_add(-1842.9129686423128, t300 * t293, t285);
+        let t372 = mul_add(1842.9129686423128, t301 * t293, -t284);
+        let t373 = mul_add(-1842.9129686423128, t289 * t291, t280);
+        let t374 = mul_add(-1842.9129686423128, t295 * t295, t96);
+        let t375 = mul_add(-1842.9129686423128, t295 * t304, t278);
+        let t376 = mul_add(-1842.9129686423128, t295 * t303, t277);
+        let t377 = mul_add(-1842.9129686423128, t295 * t302, t276);
+        let t378 = mul_add(-1842.9129686423128, t299 * t295, t275);
+        let t379 = mul_add(1842.9129686423128, t298 * t295, t274);
+        let t380 = mul_add(-1842.9129686423128, t304 * t304, t351);
+        let t381 = mul_add(-1842.9129686423128, t303 * t304, t352);
+        let t382 = mul_add(-1842.9129686423128, t302 * t304, t353);
+        let t383 = mul_add(-t299, t304, -t331 * t336);
+        let t384 = 1842.9129686423128 * t383;
+        let t385 = mul_add(1842.9129686423128, t298 * t304, t354);
+        let t386 = mul_add(-1842.9129686423128, t291 * t304, t355);
+        let t387 = mul_add(-1842.9129686423128, t303 * t303, t356);
+        let t388 = mul_add(-1842.9129686423128, t302 * t303, t357);
+        let t389 = mul_add(-1842.9129686423128, t299 * t303, t358);
+        let t390 = mul_add(t298, t303, t330 * t335);
+        let t391 = 1842.9129686423128 * t390;
+        let t392 = mul_add(-1842.9129686423128, t291 * t303, t359);
+        let t393 = mul_add(-1842.9129686423128, t302 * t302, t360);
+        let t394 = mul_add(-1842.9129686423128, t299 * t302, t361);
+        let t395 = mul_add(1842.9129686423128, t298 * t302, t362);
+        let t396 = mul_add(-t291, t302, -t323 * t334);
+        let t397 = 1842.9129686423128 * t396;
+        let t398 = mul_add(-1842.9129686423128, t299 * t299, t363);
+        let t399 = mul_add(t298, t299, t330 * t331);
+        let t400 = 1842.9129686423128 * t399;
+        let t401 = mul_add(-t299, t291, -t331 * t323);
+        let t402 = 1842.9129686423128 * t401;
+        let t403 = mul_add(-1842.9129686423128, t298 * t298, t364);
+        let t404 = mul_add(t298, t291, t330 * t323);
+        let t405 = 1842.9129686423128 * t404;
+        let t406 = mul_add(-1842.9129686423128, t291 * t291, t365);
+        let t407 = mul_add(-1842.9129686423128, t257 * t257, t45);
+        let t408 = mul_add(-1842.9129686423128, t257 * t263, t250);
+        let t409 = mul_add(-1842.9129686423128, t257 * t272, t256);
+        let t410 = mul_add(-1842.9129686423128, t257 * t271, t255);
+        let t411 = mul_add(-1842.9129686423128, t257 * t270, t254);
+        let t412 = mul_add(-1842.9129686423128, t268 * t261, t253);
+        let t413 = mul_add(1842.9129686423128, t269 * t261, -t252);
+        let t414 = mul_add(-1842.9129686423128, t257 * t259, t248);
+        let t415 = mul_add(-1842.9129686423128, t263 * t263, t116);
+        let t416 = mul_add(-1842.9129686423128, t263 * t272, t246);
+        let t417 = mul_add(-1842.9129686423128, t263 * t271, t245);
+        let t418 = mul_add(-1842.9129686423128, t263 * t270, t244);
+        let t419 = mul_add(-1842.9129686423128, t267 * t263, t243);
+        let t420 = mul_add(1842.9129686423128, t266 * t263, t242);
+        let t421 = mul_add(-1842.9129686423128, t272 * t272, t380);
+        let t422 = mul_add(-1842.9129686423128, t271 * t272, t381);
+        let t423 = mul_add(-1842.9129686423128, t270 * t272, t382);
+        let t424 = mul_add(-1842.9129686423128, t267 * t272, t384);
+        let t425 = mul_add(1842.9129686423128, t266 * t272, t385);
+        let t426 = mul_add(-1842.9129686423128, t259 * t272, t386);
+        let t427 = mul_add(-1842.9129686423128, t271 * t271, t387);
+        let t428 = mul_add(-1842.9129686423128, t270 * t271, t388);
+        let t429 = mul_add(-1842.9129686423128, t267 * t271, t389);
+        let t430 = mul_add(1842.9129686423128, t266 * t271, t391);
+        let t431 = mul_add(-1842.9129686423128, t259 * t271, t392);
+        let t432 = mul_add(-1842.9129686423128, t270 * t270, t393);
+        let t433 = mul_add(-1842.9129686423128, t267 * t270, t394);
+        let t434 = mul_add(1842.9129686423128, t266 * t270, t395);
+        let t435 = mul_add(-1842.9129686423128, t259 * t270, t397);
+        let t436 = mul_add(-1842.9129686423128, t267 * t267, t398);
+        let t437 = mul_add(1842.9129686423128, t266 * t267, t400);
+        let t438 = mul_add(-1842.9129686423128, t267 * t259, t402);
+        let t439 = mul_add(-1842.9129686423128, t266 * t266, t403);
+        let t440 = mul_add(1842.9129686423128, t266 * t259, t405);
+        let t441 = mul_add(-1842.9129686423128, t259 * t259, t406);
+        let t442 = mul_add(-1842.9129686423128, t225 * t225, t54);
+        let t443 = mul_add(-1842.9129686423128, t225 * t231, t218);
+        let t444 = mul_add(-1842.9129686423128, t225 * t240, t224);
+        let t445 = mul_add(-1842.9129686423128, t225 * t239, t223);
+        let t446 = mul_add(-1842.9129686423128, t225 * t238, t222);
+        let t447 = mul_add(-1842.9129686423128, t236 * t229, t221);
+        let t448 = mul_add(1842.9129686423128, t237 * t229, -t220);
+        let t449 = mul_add(-1842.9129686423128, t225 * t227, t216);
+        let t450 = mul_add(-1842.9129686423128, t231 * t231, t136);
+        let t451 = mul_add(-1842.9129686423128, t231 * t240, t214);
+        let t452 = mul_add(-1842.9129686423128, t231 * t239, t213);
+        let t453 = mul_add(-1842.9129686423128, t231 * t238, t212);
+        let t454 = mul_add(-1842.9129686423128, t235 * t231, t211);
+        let t455 = mul_add(1842.9129686423128, t234 * t231, t210);
+        let t456 = mul_add(-1842.9129686423128, t240 * t240, t421);
+        let t457 = mul_add(-1842.9129686423128, t239 * t240, t422);
+        let t458 = mul_add(-1842.9129686423128, t238 * t240, t423);
+        let t459 = mul_add(-1842.9129686423128, t235 * t240, t424);
+        let t460 = mul_add(1842.9129686423128, t234 * t240, t425);
+        let t461 = mul_add(-1842.9129686423128, t227 * t240, t426);
+        let t462 = mul_add(-1842.9129686423128, t239 * t239, t427);
+        let t463 = mul_add(-1842.9129686423128, t238 * t239, t428);
+        let t464 = mul_add(-1842.9129686423128, t235 * t239, t429);
+        let t465 = mul_add(1842.9129686423128, t234 * t239, t430);
+        let t466 = mul_add(-1842.9129686423128, t227 * t239, t431);
+        let t467 = mul_add(-1842.9129686423128, t238 * t238, t432);
+        let t468 = mul_add(-1842.9129686423128, t235 * t238, t433);
+        let t469 = mul_add(1842.9129686423128, t234 * t238, t434);
+        let t470 = mul_add(-1842.9129686423128, t227 * t238, t435);
+        let t471 = mul_add(-1842.9129686423128, t235 * t235, t436);
+        let t472 = mul_add(1842.9129686423128, t234 * t235, t437);
+        let t473 = mul_add(-1842.9129686423128, t235 * t227, t438);
+        let t474 = mul_add(-1842.9129686423128, t234 * t234, t439);
+        let t475 = mul_add(1842.9129686423128, t234 * t227, t440);
+        let t476 = mul_add(-1842.9129686423128, t227 * t227, t441);
+        let t477 = 1.0 / t337;
+        let t478 = t338 * t477;
+        let t479 = mul_add(-t338, t478, t345);
+        let t480 = t339 * t477;
+        let t481 = mul_add(-t338, t480, t346);
+        let t482 = t340 * t477;
+        let t483 = mul_add(-t338, t482, t347);
+        let t484 = t341 * t477;
+        let t485 = mul_add(-t338, t484, t348);
+        let t486 = t342 * t477;
+        let t487 = mul_add(-t338, t486, t349);
+        let t488 = t343 * t477;
+        let t489 = mul_add(-t338, t488, t350);
+        let t490 = t344 * t477;
+        let t491 = mul_add(-t338, t490, -1842.9129686423128 * t323 * t327);
+        let t492 = mul_add(-t339, t480, t456);
+        let t493 = mul_add(-t340, t480, t457);
+        let t494 = mul_add(-t341, t480, t458);
+        let t495 = mul_add(-t342, t480, t459);
+        let t496 = mul_add(-t343, t480, t460);
+        let t497 = mul_add(-t344, t480, t461);
+        let t498 = mul_add(-t340, t482, t462);
+        let t499 = mul_add(-t341, t482, t463);
+        let t500 = mul_add(-t342, t482, t464);
+        let t501 = mul_add(-t343, t482, t465);
+        let t502 = mul_add(-t344, t482, t466);
+        let t503 = mul_add(-t341, t484, t467);
+        let t504 = mul_add(-t342, t484, t468);
+        let t505 = mul_add(-t343, t484, t469);
+        let t506 = mul_add(-t344, t484, t470);
+        let t507 = mul_add(-t342, t486, t471);
+        let t508 = mul_add(-t343, t486, t472);
+        let t509 = mul_add(-t344, t486, t473);
+        let t510 = mul_add(-t343, t488, t474);
+        let t511 = mul_add(-t344, t488, t475);
+        let t512 = mul_add(-t344, t490, t476);
+        let t513 = 1.0 / t366;
+        let t514 = t367 * t513;
+        let t515 = mul_add(-t367, t514, t374);
+        let t516 = t368 * t513;
+        let t517 = mul_add(-t367, t516, t375);
+        let t518 = t369 * t513;
+        let t519 = mul_add(-t367, t518, t376);
+        let t520 = t370 * t513;
+        let t521 = mul_add(-t367, t520, t377);
+        let t522 = t371 * t513;
+        let t523 = mul_add(-t367, t522, t378);
+        let t524 = t372 * t513;
+        let t525 = mul_add(-t367, t524, t379);
+        let t526 = t373 * t513;
+        let t527 = mul_add(-t367, t526, -1842.9129686423128 * t291 * t295);
+        let t528 = mul_add(-t368, t516, t492);
+        let t529 = mul_add(-t369, t516, t493);
+        let t530 = mul_add(-t370, t516, t494);
+        let t531 = mul_add(-t371, t516, t495);
+        let t532 = mul_add(-t372, t516, t496);
+        let t533 = mul_add(-t373, t516, t497);
+        let t534 = mul_add(-t369, t518, t498);
+        let t535 = mul_add(-t370, t518, t499);
+        let t536 = mul_add(-t371, t518, t500);
+        let t537 = mul_add(-t372, t518, t501);
+        let t538 = mul_add(-t373, t518, t502);
+        let t539 = mul_add(-t370, t520, t503);
+        let t540 = mul_add(-t371, t520, t504);
+        let t541 = mul_add(-t372, t520, t505);
+        let t542 = mul_add(-t373, t520, t506);
+        let t543 = mul_add(-t371, t522, t507);
+        let t544 = mul_add(-t372, t522, t508);
+        let t545 = mul_add(-t373, t522, t509);
+        let t546 = mul_add(-t372, t524, t510);
+        let t547 = mul_add(-t373, t524, t511);
+        let t548 = mul_add(-t373, t526, t512);
+        let t549 = 1.0 / t407;
+        let t550 = t408 * t549;
+        let t551 = mul_add(-t408, t550, t415);
+        let t552 = t409 * t549;
+        let t553 = mul_add(-t408, t552, t416);
+        let t554 = t410 * t549;
+        let t555 = mul_add(-t408, t554, t417);
+        let t556 = t411 * t549;
+        let t557 = mul_add(-t408, t556, t418);
+        let t558 = t412 * t549;
+        let t559 = mul_add(-t408, t558, t419);
+        let t560 = t413 * t549;
+        let t561 = mul_add(-t408, t560, t420);
+        let t562 = t414 * t549;
+        let t563 = mul_add(-t408, t562, -1842.9129686423128 * t259 * t263);
+        let t564 = mul_add(-t409, t552, t528);
+        let t565 = mul_add(-t410, t552, t529);
+        let t566 = mul_add(-t411, t552, t530);
+        let t567 = mul_add(-t412, t552, t531);
+        let t568 = mul_add(-t413, t552, t532);
+        let t569 = mul_add(-t414, t552, t533);
+        let t570 = mul_add(-t410, t554, t534);
+        let t571 = mul_add(-t411, t554, t535);
+        let t572 = mul_add(-t412, t554, t536);
+        let t573 = mul_add(-t413, t554, t537);
+        let t574 = mul_add(-t414, t554, t538);
+        let t575 = mul_add(-t411, t556, t539);
+        let t576 = mul_add(-t412, t556, t540);
+        let t577 = mul_add(-t413, t556, t541);
+        let t578 = mul_add(-t414, t556, t542);
+        let t579 = mul_add(-t412, t558, t543);
+        let t580 = mul_add(-t413, t558, t544);
+        let t581 = mul_add(-t414, t558, t545);
+        let t582 = mul_add(-t413, t560, t546);
+        let t583 = mul_add(-t414, t560, t547);
+        let t584 = mul_add(-t414, t562, t548);
+        let t585 = 1.0 / t442;
+        let t586 = t443 * t585;
+        let t587 = mul_add(-t443, t586, t450);
+        let t588 = t444 * t585;
+        let t589 = mul_add(-t443, t588, t451);
+        let t590 = t445 * t585;
+        let t591 = mul_add(-t443, t590, t452);
+        let t592 = t446 * t585;
+        let t593 = mul_add(-t443, t592, t453);
+        let t594 = t447 * t585;
+        let t595 = mul_add(-t443, t594, t454);
+        let t596 = t448 * t585;
+        let t597 = mul_add(-t443, t596, t455);
+        let t598 = t449 * t585;
+        let t599 = mul_add(-t443, t598, -1842.9129686423128 * t227 * t231);
+        let t600 = mul_add(-t444, t588, t564);
+        let t601 = mul_add(-t445, t588, t565);
+        let t602 = mul_add(-t446, t588, t566);
+        let t603 = mul_add(-t447, t588, t567);
+        let t604 = mul_add(-t448, t588, t568);
+        let t605 = mul_add(-t449, t588, t569);
+        let t606 = mul_add(-t445, t590, t570);
+        let t607 = mul_add(-t446, t590, t571);
+        let t608 = mul_add(-t447, t590, t572);
+        let t609 = mul_add(-t448, t590, t573);
+        let t610 = mul_add(-t449, t590, t574);
+        let t611 = mul_add(-t446, t592, t575);
+        let t612 = mul_add(-t447, t592, t576);
+        let t613 = mul_add(-t448, t592, t577);
+        let t614 = mul_add(-t449, t592, t578);
+        let t615 = mul_add(-t447, t594, t579);
+        let t616 = mul_add(-t448, t594, t580);
+        let t617 = mul_add(-t449, t594, t581);
+        let t618 = mul_add(-t448, t596, t582);
+        let t619 = mul_add(-t449, t596, t583);
+        let t620 = mul_add(-t449, t598, t584);
+        let t621 = 1.0 / t479;
+        let t622 = t481 * t621;
+        let t623 = mul_add(-t481, t622, t600);
+        let t624 = t483 * t621;
+        let t625 = mul_add(-t481, t624, t601);
+        let t626 = t485 * t621;
+        let t627 = mul_add(-t481, t626, t602);
+        let t628 = t487 * t621;
+        let t629 = mul_add(-t481, t628, t603);
+        let t630 = t489 * t621;
+        let t631 = mul_add(-t481, t630, t604);
+        let t632 = t491 * t621;
+        let t633 = mul_add(-t481, t632, t605);
+        let t634 = mul_add(-t483, t624, t606);
+        let t635 = mul_add(-t485, t624, t607);
+        let t636 = mul_add(-t487, t624, t608);
+        let t637 = mul_add(-t489, t624, t609);
+        let t638 = mul_add(-t491, t624, t610);
+        let t639 = mul_add(-t485, t626, t611);
+        let t640 = mul_add(-t487, t626, t612);
+        let t641 = mul_add(-t489, t626, t613);
+        let t642 = mul_add(-t491, t626, t614);
+        let t643 = mul_add(-t487, t628, t615);
+        let t644 = mul_add(-t489, t628, t616);
+        let t645 = mul_add(-t491, t628, t617);
+        let t646 = mul_add(-t489, t630, t618);
+        let t647 = mul_add(-t491, t630, t619);
+        let t648 = mul_add(-t491, t632, t620);
+        let t649 = 1.0 / t515;
+        let t650 = t517 * t649;
+        let t651 = mul_add(-t517, t650, t623);
+        let t652 = t519 * t649;
+        let t653 = mul_add(-t517, t652, t625);
+        let t654 = t521 * t649;
+        let t655 = mul_add(-t517, t654, t627);
+        let t656 = t523 * t649;
+        let t657 = mul_add(-t517, t656, t629);
+        let t658 = t525 * t649;
+        let t659 = mul_add(-t517, t658, t631);
+        let t660 = t527 * t649;
+        let t661 = mul_add(-t517, t660, t633);
+        let t662 = mul_add(-t519, t652, t634);
+        let t663 = mul_add(-t521, t652, t635);
+        let t664 = mul_add(-t523, t652, t636);
+        let t665 = mul_add(-t525, t652, t637);
+        let t666 = mul_add(-t527, t652, t638);
+        let t667 = mul_add(-t521, t654, t639);
+        let t668 = mul_add(-t523, t654, t640);
+        let t669 = mul_add(-t525, t654, t641);
+        let t670 = mul_add(-t527, t654, t642);
+        let t671 = mul_add(-t523, t656, t643);
+        let t672 = mul_add(-t525, t656, t644);
+        let t673 = mul_add(-t527, t656, t645);
+        let t674 = mul_add(-t525, t658, t646);
+        let t675 = mul_add(-t527, t658, t647);
+        let t676 = mul_add(-t527, t660, t648);
+        let t677 = 1.0 / t551;
+        let t678 = t553 * t677;
+        let t679 = mul_add(-t553, t678, t651);
+        let t680 = t555 * t677;
+        let t681 = mul_add(-t553, t680, t653);
+        let t682 = t557 * t677;
+        let t683 = mul_add(-t553, t682, t655);
+        let t684 = t559 * t677;
+        let t685 = mul_add(-t553, t684, t657);
+        let t686 = t561 * t677;
+        let t687 = mul_add(-t553, t686, t659);
+        let t688 = t563 * t677;
+        let t689 = mul_add(-t553, t688, t661);
+        let t690 = mul_add(-t555, t680, t662);
+        let t691 = mul_add(-t557, t680, t663);
+        let t692 = mul_add(-t559, t680, t664);
+        let t693 = mul_add(-t561, t680, t665);
+        let t694 = mul_add(-t563, t680, t666);
+        let t695 = mul_add(-t557, t682, t667);
+        let t696 = mul_add(-t559, t682, t668);
+        let t697 = mul_add(-t561, t682, t669);
+        let t698 = mul_add(-t563, t682, t670);
+        let t699 = mul_add(-t559, t684, t671);
+        let t700 = mul_add(-t561, t684, t672);
+        let t701 = mul_add(-t563, t684, t673);
+        let t702 = mul_add(-t561, t686, t674);
+        let t703 = mul_add(-t563, t686, t675);
+        let t704 = mul_add(-t563, t688, t676);
+        let t705 = 1.0 / t587;
+        let t706 = t589 * t705;
+        let t707 = mul_add(-t589, t706, t679);
+        let t708 = t591 * t705;
+        let t709 = mul_add(-t589, t708, t681);
+        let t710 = t593 * t705;
+        let t711 = mul_add(-t589, t710, t683);
+        let t712 = t595 * t705;
+        let t713 = mul_add(-t589, t712, t685);
+        let t714 = t597 * t705;
+        let t715 = mul_add(-t589, t714, t687);
+        let t716 = t599 * t705;
+        let t717 = mul_add(-t589, t716, t689);
+        let t718 = mul_add(-t591, t708, t690);
+        let t719 = mul_add(-t593, t708, t691);
+        let t720 = mul_add(-t595, t708, t692);
+        let t721 = mul_add(-t597, t708, t693);
+        let t722 = mul_add(-t599, t708, t694);
+        let t723 = mul_add(-t593, t710, t695);
+        let t724 = mul_add(-t595, t710, t696);
+        let t725 = mul_add(-t597, t710, t697);
+        let t726 = mul_add(-t599, t710, t698);
+        let t727 = mul_add(-t595, t712, t699);
+        let t728 = mul_add(-t597, t712, t700);
+        let t729 = mul_add(-t599, t712, t701);
+        let t730 = mul_add(-t597, t714, t702);
+        let t731 = mul_add(-t599, t714, t703);
+        let t732 = mul_add(-t599, t716, t704);
+        let t733 = 1.0 / t707;
+        let t734 = t709 * t733;
+        let t735 = mul_add(-t709, t734, t718);
+        let t736 = t711 * t733;
+        let t737 = mul_add(-t709, t736, t719);
+        let t738 = t713 * t733;
+        let t739 = mul_add(-t709, t738, t720);
+        let t740 = t715 * t733;
+        let t741 = mul_add(-t709, t740, t721);
+        let t742 = t717 * t733;
+        let t743 = mul_add(-t709, t742, t722);
+        let t744 = mul_add(-t711, t736, t723);
+        let t745 = mul_add(-t713, t736, t724);
+        let t746 = mul_add(-t715, t736, t725);
+        let t747 = mul_add(-t717, t736, t726);
+        let t748 = mul_add(-t713, t738, t727);
+        let t749 = mul_add(-t715, t738, t728);
+        let t750 = mul_add(-t717, t738, t729);
+        let t751 = mul_add(-t715, t740, t730);
+        let t752 = mul_add(-t717, t740, t731);
+        let t753 = mul_add(-t717, t742, t732);
+        let t754 = 1.0 / t735;
+        let t755 = t737 * t754;
+        let t756 = mul_add(-t737, t755, t744);
+        let t757 = t739 * t754;
+        let t758 = mul_add(-t737, t757, t745);
+        let t759 = t741 * t754;
+        let t760 = mul_add(-t737, t759, t746);
+        let t761 = t743 * t754;
+        let t762 = mul_add(-t737, t761, t747);
+        let t763 = mul_add(-t739, t757, t748);
+        let t764 = mul_add(-t741, t757, t749);
+        let t765 = mul_add(-t743, t757, t750);
+        let t766 = mul_add(-t741, t759, t751);
+        let t767 = mul_add(-t743, t759, t752);
+        let t768 = mul_add(-t743, t761, t753);
+        let t769 = 1.0 / t756;
+        let t770 = t758 * t769;
+        let t771 = mul_add(-t758, t770, t763);
+        let t772 = mul_add(-t760, t770, t764);
+        let t773 = mul_add(-t762, t770, t765);
+        let t774 = t760 * t769;
+        let t775 = mul_add(-t760, t774, t766);
+        let t776 = mul_add(-t762, t774, t767);
+        let t777 = t762 * t769;
+        let t778 = mul_add(-t762, t777, t768);
+        let t779 = 1.0 / t771;
+        let t780 = t772 * t779;
+        let t781 = mul_add(-t772, t780, t775);
+        let t782 = mul_add(-t773, t780, t776);
+        let t783 = t773 * t779;
+        let t784 = mul_add(-t773, t783, t778);
+        let t785 = 1.0 / t781;
+        let t786 = t782 * t785;
+        let t787 = mul_add(-t782, t786, t784);
+        let t788 = 1.0 / t787;
+        let t789 = 1.0 / (t781 * t787);
+        let t790 = -(t782 * t789);
+        let t791 = 1.0 / (t771 * t787);
+        let t792 = 1.0 / (t771 * t781 * t787);
+        let t793 = t773 * t791;
+        let t794 = t772 * t782;
+        let t795 = mul_add(t792, t794, -t793);
+        let t796 = 1.0 / (t756 * t787);
+        let t797 = 1.0 / (t756 * t781 * t787);
+        let t798 = t762 * t796;
+        let t799 = t782 * t797;
+        let t800 = mul_add(t760, t799, mul_add(-t795, t770, -t798));
+        let t801 = 1.0 / (t735 * t787);
+        let t802 = 1.0 / (t735 * t781 * t787);
+        let t803 = mul_add(-t739, t795, -t737 * t800);
+        let t804 = t743 * t801;
+        let t805 = t782 * t802;
+        let t806 = mul_add(t754, t803, mul_add(t741, t805, -t804));
+        let t807 = 1.0 / (t707 * t787);
+        let t808 = 1.0 / (t707 * t781 * t787);
+        let t809 = mul_add(-t713, t795, mul_add(-t711, t800, -t709 * t806));
+        let t810 = t717 * t807;
+        let t811 = t782 * t808;
+        let t812 = mul_add(t733, t809, mul_add(t715, t811, -t810));
+        let t813 = 1.0 / (t587 * t787);
+        let t814 = 1.0 / (t587 * t781 * t787);
+        let t815 = mul_add(
+            -t595,
+            t795,
+            mul_add(-t593, t800, mul_add(-t591, t806, -t589 * t812)),
+        );
+        let t816 = t599 * t813;
+        let t817 = t782 * t814;
+        let t818 = mul_add(t705, t815, mul_add(t597, t817, -t816));
+        let t819 = 1.0 / (t551 * t787);
+        let t820 = 1.0 / (t551 * t781 * t787);
+        let t821 = mul_add(
+            -t559,
+            t795,
+            mul_add(-t557, t800, mul_add(-t555, t806, -t553 * t812)),
+        );
+        let t822 = t563 * t819;
+        let t823 = t782 * t820;
+        let t824 = mul_add(t677, t821, mul_add(t561, t823, -t822));
+        let t825 = 1.0 / (t515 * t787);
+        let t826 = 1.0 / (t515 * t781 * t787);
+        let t827 = mul_add(
+            -t523,
+            t795,
+            mul_add(-t521, t800, mul_add(-t519, t806, -t517 * t812)),
+        );
+        let t828 = t527 * t825;
+        let t829 = t782 * t826;
+        let t830 = mul_add(t649, t827, mul_add(t525, t829, -t828));
+        let t831 = 1.0 / (t479 * t787);
+        let t832 = 1.0 / (t479 * t781 * t787);
+        let t833 = mul_add(
+            -t487,
+            t795,
+            mul_add(-t485, t800, mul_add(-t483, t806, -t481 * t812)),
+        );
+        let t834 = t491 * t831;
+        let t835 = t782 * t832;
+        let t836 = mul_add(t621, t833, mul_add(t489, t835, -t834));
+        let t837 = 1.0 / (t442 * t787);
+        let t838 = 1.0 / (t442 * t781 * t787);
+        let t839 = mul_add(
+            -t447,
+            t795,
+            mul_add(
+                -t446,
+                t800,
+                mul_add(-t445, t806, mul_add(-t444, t812, -t443 * t818)),
+            ),
+        );
+        let t840 = t449 * t837;
+        let t841 = t782 * t838;
+        let t842 = mul_add(t585, t839, mul_add(t448, t841, -t840));
+        let t843 = 1.0 / (t407 * t787);
+        let t844 = 1.0 / (t407 * t781 * t787);
+        let t845 = mul_add(
+            -t412,
+            t795,
+            mul_add(
+                -t411,
+                t800,
+                mul_add(-t410, t806, mul_add(-t409, t812, -t408 * t824)),
+            ),
+        );
+        let t846 = t414 * t843;
+        let t847 = t782 * t844;
+        let t848 = mul_add(t549, t845, mul_add(t413, t847, -t846));
+        let t849 = 1.0 / (t366 * t787);
+        let t850 = 1.0 / (t366 * t781 * t787);
+        let t851 = mul_add(
+            -t371,
+            t795,
+            mul_add(
+                -t370,
+                t800,
+                mul_add(-t369, t806, mul_add(-t368, t812, -t367 * t830)),
+            ),
+        );
+        let t852 = t373 * t849;
+        let t853 = t782 * t850;
+        let t854 = mul_add(t513, t851, mul_add(t372, t853, -t852));
+        let t855 = 1.0 / (t337 * t787);
+        let t856 = 1.0 / (t337 * t781 * t787);
+        let t857 = mul_add(
+            -t342,
+            t795,
+            mul_add(
+                -t341,
+                t800,
+                mul_add(-t340, t806, mul_add(-t339, t812, -t338 * t836)),
+            ),
+        );
+        let t858 = t344 * t855;
+        let t859 = t782 * t856;
+        let t860 = mul_add(t477, t857, mul_add(t343, t859, -t858));
+        let t861 = t227 * t788;
+        let t862 = mul_add(
+            t790,
+            t234,
+            mul_add(
+                -t235,
+                t795,
+                mul_add(
+                    -t238,
+                    t800,
+                    mul_add(
+                        -t239,
+                        t806,
+                        mul_add(
+                            -t240,
+                            t812,
+                            mul_add(-t231, t818, mul_add(-t225, t842, -t861)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t863 = 1842.9129686423128 * t862;
+        let t864 = t259 * t788;
+        let t865 = mul_add(
+            t790,
+            t266,
+            mul_add(
+                -t267,
+                t795,
+                mul_add(
+                    -t270,
+                    t800,
+                    mul_add(
+                        -t271,
+                        t806,
+                        mul_add(
+                            -t272,
+                            t812,
+                            mul_add(-t263, t824, mul_add(-t257, t848, -t864)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t866 = 1842.9129686423128 * t865;
+        let t867 = t291 * t788;
+        let t868 = mul_add(
+            t790,
+            t298,
+            mul_add(
+                -t299,
+                t795,
+                mul_add(
+                    -t302,
+                    t800,
+                    mul_add(
+                        -t303,
+                        t806,
+                        mul_add(
+                            -t304,
+                            t812,
+                            mul_add(-t295, t830, mul_add(-t289, t854, -t867)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t869 = 1842.9129686423128 * t868;
+        let t870 = t323 * t788;
+        let t871 = mul_add(
+            t790,
+            t330,
+            mul_add(
+                -t331,
+                t795,
+                mul_add(
+                    -t334,
+                    t800,
+                    mul_add(
+                        -t335,
+                        t806,
+                        mul_add(
+                            -t336,
+                            t812,
+                            mul_add(-t327, t836, mul_add(-t321, t860, -t870)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t872 = 1842.9129686423128 * t871;
+        let t873 = t782 * t782 / (t781 * t781 * t787);
+        let t874 = t785 + t873;
+        let t875 = mul_add(t773, t782 * t792, -t874 * t780);
+        let t876 = mul_add(-t760, t874, -t758 * t875);
+        let t877 = mul_add(t769, t876, t762 * t799);
+        let t878 = mul_add(-t741, t874, mul_add(-t739, t875, -t737 * t877));
+        let t879 = mul_add(t754, t878, t743 * t805);
+        let t880 = mul_add(
+            -t715,
+            t874,
+            mul_add(-t713, t875, mul_add(-t711, t877, -t709 * t879)),
+        );
+        let t881 = mul_add(t733, t880, t717 * t811);
+        let t882 = mul_add(
+            -t597,
+            t874,
+            mul_add(
+                -t595,
+                t875,
+                mul_add(-t593, t877, mul_add(-t591, t879, -t589 * t881)),
+            ),
+        );
+        let t883 = mul_add(t705, t882, t599 * t817);
+        let t884 = mul_add(
+            -t561,
+            t874,
+            mul_add(
+                -t559,
+                t875,
+                mul_add(-t557, t877, mul_add(-t555, t879, -t553 * t881)),
+            ),
+        );
+        let t885 = mul_add(t677, t884, t563 * t823);
+        let t886 = mul_add(
+            -t525,
+            t874,
+            mul_add(
+                -t523,
+                t875,
+                mul_add(-t521, t877, mul_add(-t519, t879, -t517 * t881)),
+            ),
+        );
+        let t887 = mul_add(t649, t886, t527 * t829);
+        let t888 = mul_add(
+            -t489,
+            t874,
+            mul_add(
+                -t487,
+                t875,
+                mul_add(-t485, t877, mul_add(-t483, t879, -t481 * t881)),
+            ),
+        );
+        let t889 = mul_add(t621, t888, t491 * t835);
+        let t890 = mul_add(
+            -t448,
+            t874,
+            mul_add(
+                -t447,
+                t875,
+                mul_add(
+                    -t446,
+                    t877,
+                    mul_add(-t445, t879, mul_add(-t444, t881, -t443 * t883)),
+                ),
+            ),
+        );
+        let t891 = mul_add(t585, t890, t449 * t841);
+        let t892 = mul_add(
+            -t413,
+            t874,
+            mul_add(
+                -t412,
+                t875,
+                mul_add(
+                    -t411,
+                    t877,
+                    mul_add(-t410, t879, mul_add(-t409, t881, -t408 * t885)),
+                ),
+            ),
+        );
+        let t893 = mul_add(t549, t892, t414 * t847);
+        let t894 = mul_add(
+            -t372,
+            t874,
+            mul_add(
+                -t371,
+                t875,
+                mul_add(
+                    -t370,
+                    t877,
+                    mul_add(-t369, t879, mul_add(-t368, t881, -t367 * t887)),
+                ),
+            ),
+        );
+        let t895 = mul_add(t513, t894, t373 * t853);
+        let t896 = mul_add(
+            -t343,
+            t874,
+            mul_add(
+                -t342,
+                t875,
+                mul_add(
+                    -t341,
+                    t877,
+                    mul_add(-t340, t879, mul_add(-t339, t881, -t338 * t889)),
+                ),
+            ),
+        );
+        let t897 = mul_add(t477, t896, t344 * t859);
+        let t898 = mul_add(
+            -t790,
+            t227,
+            mul_add(
+                t234,
+                t874,
+                mul_add(
+                    -t235,
+                    t875,
+                    mul_add(
+                        -t238,
+                        t877,
+                        mul_add(
+                            -t239,
+                            t879,
+                            mul_add(-t240, t881, mul_add(-t231, t883, -t225 * t891)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t899 = 1842.9129686423128 * t898;
+        let t900 = mul_add(
+            -t790,
+            t259,
+            mul_add(
+                t266,
+                t874,
+                mul_add(
+                    -t267,
+                    t875,
+                    mul_add(
+                        -t270,
+                        t877,
+                        mul_add(
+                            -t271,
+                            t879,
+                            mul_add(-t272, t881, mul_add(-t263, t885, -t257 * t893)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t901 = 1842.9129686423128 * t900;
+        let t902 = mul_add(
+            -t790,
+            t291,
+            mul_add(
+                t298,
+                t874,
+                mul_add(
+                    -t299,
+                    t875,
+                    mul_add(
+                        -t302,
+                        t877,
+                        mul_add(
+                            -t303,
+                            t879,
+                            mul_add(-t304, t881, mul_add(-t295, t887, -t289 * t895)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t903 = 1842.9129686423128 * t902;
+        let t904 = mul_add(
+            -t790,
+            t323,
+            mul_add(
+                t330,
+                t874,
+                mul_add(
+                    -t331,
+                    t875,
+                    mul_add(
+                        -t334,
+                        t877,
+                        mul_add(
+                            -t335,
+                            t879,
+                            mul_add(-t336, t881, mul_add(-t327, t889, -t321 * t897)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t905 = 1842.9129686423128 * t904;
+        let t906 = 1.0 / (t771 * t781);
+        let t907 = mul_add(t906, t794, -t783);
+        let t908 = mul_add(-t772, t906, t790 * t907);
+        let t909 = mul_add(-t907, t793, mul_add(-t908, t780, t779));
+        let t910 = mul_add(-t760, t908, -t758 * t909);
+        let t911 = mul_add(t769, t910, -t907 * t798);
+        let t912 = mul_add(-t741, t908, mul_add(-t739, t909, -t737 * t911));
+        let t913 = mul_add(t754, t912, -t907 * t804);
+        let t914 = mul_add(
+            -t715,
+            t908,
+            mul_add(-t713, t909, mul_add(-t711, t911, -t709 * t913)),
+        );
+        let t915 = mul_add(t733, t914, -t907 * t810);
+        let t916 = mul_add(
+            -t597,
+            t908,
+            mul_add(
+                -t595,
+                t909,
+                mul_add(-t593, t911, mul_add(-t591, t913, -t589 * t915)),
+            ),
+        );
+        let t917 = mul_add(t705, t916, -t907 * t816);
+        let t918 = mul_add(
+            -t561,
+            t908,
+            mul_add(
+                -t559,
+                t909,
+                mul_add(-t557, t911, mul_add(-t555, t913, -t553 * t915)),
+            ),
+        );
+        let t919 = mul_add(t677, t918, -t907 * t822);
+        let t920 = mul_add(
+            -t525,
+            t908,
+            mul_add(
+                -t523,
+                t909,
+                mul_add(-t521, t911, mul_add(-t519, t913, -t517 * t915)),
+            ),
+        );
+        let t921 = mul_add(t649, t920, -t907 * t828);
+        let t922 = mul_add(
+            -t489,
+            t908,
+            mul_add(
+                -t487,
+                t909,
+                mul_add(-t485, t911, mul_add(-t483, t913, -t481 * t915)),
+            ),
+        );
+        let t923 = mul_add(t621, t922, -t907 * t834);
+        let t924 = mul_add(
+            -t448,
+            t908,
+            mul_add(
+                -t447,
+                t909,
+                mul_add(
+                    -t446,
+                    t911,
+                    mul_add(-t445, t913, mul_add(-t444, t915, -t443 * t917)),
+                ),
+            ),
+        );
+        let t925 = mul_add(t585, t924, -t907 * t840);
+        let t926 = mul_add(
+            -t413,
+            t908,
+            mul_add(
+                -t412,
+                t909,
+                mul_add(
+                    -t411,
+                    t911,
+                    mul_add(-t410, t913, mul_add(-t409, t915, -t408 * t919)),
+                ),
+            ),
+        );
+        let t927 = mul_add(t549, t926, -t907 * t846);
+        let t928 = mul_add(
+            -t372,
+            t908,
+            mul_add(
+                -t371,
+                t909,
+                mul_add(
+                    -t370,
+                    t911,
+                    mul_add(-t369, t913, mul_add(-t368, t915, -t367 * t921)),
+                ),
+            ),
+        );
+        let t929 = mul_add(t513, t928, -t907 * t852);
+        let t930 = mul_add(
+            -t343,
+            t908,
+            mul_add(
+                -t342,
+                t909,
+                mul_add(
+                    -t341,
+                    t911,
+                    mul_add(-t340, t913, mul_add(-t339, t915, -t338 * t923)),
+                ),
+            ),
+        );
+        let t931 = mul_add(t477, t930, -t907 * t858);
+        let t932 = mul_add(
+            -t907,
+            t861,
+            mul_add(
+                t234,
+                t908,
+                mul_add(
+                    -t235,
+                    t909,
+                    mul_add(
+                        -t238,
+                        t911,
+                        mul_add(
+                            -t239,
+                            t913,
+                            mul_add(-t240, t915, mul_add(-t231, t917, -t225 * t925)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t933 = 1842.9129686423128 * t932;
+        let t934 = mul_add(
+            -t907,
+            t864,
+            mul_add(
+                t266,
+                t908,
+                mul_add(
+                    -t267,
+                    t909,
+                    mul_add(
+                        -t270,
+                        t911,
+                        mul_add(
+                            -t271,
+                            t913,
+                            mul_add(-t272, t915, mul_add(-t263, t919, -t257 * t927)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t935 = 1842.9129686423128 * t934;
+        let t936 = mul_add(
+            -t907,
+            t867,
+            mul_add(
+                t298,
+                t908,
+                mul_add(
+                    -t299,
+                    t909,
+                    mul_add(
+                        -t302,
+                        t911,
+                        mul_add(
+                            -t303,
+                            t913,
+                            mul_add(-t304, t915, mul_add(-t295, t921, -t289 * t929)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t937 = 1842.9129686423128 * t936;
+        let t938 = mul_add(
+            -t907,
+            t870,
+            mul_add(
+                t330,
+                t908,
+                mul_add(
+                    -t331,
+                    t909,
+                    mul_add(
+                        -t334,
+                        t911,
+                        mul_add(
+                            -t335,
+                            t913,
+                            mul_add(-t336, t915, mul_add(-t327, t923, -t321 * t931)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t939 = 1842.9129686423128 * t938;
+        let t940 = 1.0 / (t756 * t771);
+        let t941 = t758 * t940;
+        let t942 = mul_add(t772, t941, -t774);
+        let t943 = mul_add(t773, t941, -t777);
+        let t944 = mul_add(-t942, t786, t943);
+        let t945 = mul_add(t790, t944, t942 * t785);
+        let t946 = mul_add(-t944, t793, mul_add(-t945, t780, -t941));
+        let t947 = mul_add(-t760, t945, mul_add(-t758, t946, 1.0));
+        let t948 = mul_add(t769, t947, -t944 * t798);
+        let t949 = mul_add(-t741, t945, mul_add(-t739, t946, -t737 * t948));
+        let t950 = mul_add(t754, t949, -t944 * t804);
+        let t951 = mul_add(
+            -t715,
+            t945,
+            mul_add(-t713, t946, mul_add(-t711, t948, -t709 * t950)),
+        );
+        let t952 = mul_add(t733, t951, -t944 * t810);
+        let t953 = mul_add(
+            -t597,
+            t945,
+            mul_add(
+                -t595,
+                t946,
+                mul_add(-t593, t948, mul_add(-t591, t950, -t589 * t952)),
+            ),
+        );
+        let t954 = mul_add(t705, t953, -t944 * t816);
+        let t955 = mul_add(
+            -t561,
+            t945,
+            mul_add(
+                -t559,
+                t946,
+                mul_add(-t557, t948, mul_add(-t555, t950, -t553 * t952)),
+            ),
+        );
+        let t956 = mul_add(t677, t955, -t944 * t822);
+        let t957 = mul_add(
+            -t525,
+            t945,
+            mul_add(
+                -t523,
+                t946,
+                mul_add(-t521, t948, mul_add(-t519, t950, -t517 * t952)),
+            ),
+        );
+        let t958 = mul_add(t649, t957, -t944 * t828);
+        let t959 = mul_add(
+            -t489,
+            t945,
+            mul_add(
+                -t487,
+                t946,
+                mul_add(-t485, t948, mul_add(-t483, t950, -t481 * t952)),
+            ),
+        );
+        let t960 = mul_add(t621, t959, -t944 * t834);
+        let t961 = mul_add(
+            -t448,
+            t945,
+            mul_add(
+                -t447,
+                t946,
+                mul_add(
+                    -t446,
+                    t948,
+                    mul_add(-t445, t950, mul_add(-t444, t952, -t443 * t954)),
+                ),
+            ),
+        );
+        let t962 = mul_add(t585, t961, -t944 * t840);
+        let t963 = mul_add(
+            -t413,
+            t945,
+            mul_add(
+                -t412,
+                t946,
+                mul_add(
+                    -t411,
+                    t948,
+                    mul_add(-t410, t950, mul_add(-t409, t952, -t408 * t956)),
+                ),
+            ),
+        );
+        let t964 = mul_add(t549, t963, -t944 * t846);
+        let t965 = mul_add(
+            -t372,
+            t945,
+            mul_add(
+                -t371,
+                t946,
+                mul_add(
+                    -t370,
+                    t948,
+                    mul_add(-t369, t950, mul_add(-t368, t952, -t367 * t958)),
+                ),
+            ),
+        );
+        let t966 = mul_add(t513, t965, -t944 * t852);
+        let t967 = mul_add(
+            -t343,
+            t945,
+            mul_add(
+                -t342,
+                t946,
+                mul_add(
+                    -t341,
+                    t948,
+                    mul_add(-t340, t950, mul_add(-t339, t952, -t338 * t960)),
+                ),
+            ),
+        );
+        let t968 = mul_add(t477, t967, -t944 * t858);
+        let t969 = mul_add(
+            -t944,
+            t861,
+            mul_add(
+                t234,
+                t945,
+                mul_add(
+                    -t235,
+                    t946,
+                    mul_add(
+                        -t238,
+                        t948,
+                        mul_add(
+                            -t239,
+                            t950,
+                            mul_add(-t240, t952, mul_add(-t231, t954, -t225 * t962)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t970 = 1842.9129686423128 * t969;
+        let t971 = mul_add(
+            -t944,
+            t864,
+            mul_add(
+                t266,
+                t945,
+                mul_add(
+                    -t267,
+                    t946,
+                    mul_add(
+                        -t270,
+                        t948,
+                        mul_add(
+                            -t271,
+                            t950,
+                            mul_add(-t272, t952, mul_add(-t263, t956, -t257 * t964)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t972 = 1842.9129686423128 * t971;
+        let t973 = mul_add(
+            -t944,
+            t867,
+            mul_add(
+                t298,
+                t945,
+                mul_add(
+                    -t299,
+                    t946,
+                    mul_add(
+                        -t302,
+                        t948,
+                        mul_add(
+                            -t303,
+                            t950,
+                            mul_add(-t304, t952, mul_add(-t295, t958, -t289 * t966)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t974 = 1842.9129686423128 * t973;
+        let t975 = mul_add(
+            -t944,
+            t870,
+            mul_add(
+                t330,
+                t945,
+                mul_add(
+                    -t331,
+                    t946,
+                    mul_add(
+                        -t334,
+                        t948,
+                        mul_add(
+                            -t335,
+                            t950,
+                            mul_add(-t336, t952, mul_add(-t327, t960, -t321 * t968)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t976 = 1842.9129686423128 * t975;
+        let t977 = 1.0 / (t735 * t756);
+        let t978 = t737 * t977;
+        let t979 = mul_add(t758, t978, -t757);
+        let t980 = mul_add(t760, t978, -t759);
+        let t981 = mul_add(t762, t978, -t761);
+        let t982 = mul_add(-t979, t780, t980);
+        let t983 = mul_add(-t979, t783, t981);
+        let t984 = mul_add(-t982, t786, t983);
+        let t985 = mul_add(t790, t984, t982 * t785);
+        let t986 = mul_add(-t772, t985, t979);
+        let t987 = mul_add(t779, t986, -t984 * t793);
+        let t988 = mul_add(-t760, t985, -t758 * t987);
+        let t989 = mul_add(t769, t988, mul_add(-t984, t798, -t978));
+        let t990 = mul_add(-t741, t985, mul_add(-t739, t987, mul_add(-t737, t989, 1.0)));
+        let t991 = mul_add(t754, t990, -t984 * t804);
+        let t992 = mul_add(
+            -t715,
+            t985,
+            mul_add(-t713, t987, mul_add(-t711, t989, -t709 * t991)),
+        );
+        let t993 = mul_add(t733, t992, -t984 * t810);
+        let t994 = mul_add(
+            -t597,
+            t985,
+            mul_add(
+                -t595,
+                t987,
+                mul_add(-t593, t989, mul_add(-t591, t991, -t589 * t993)),
+            ),
+        );
+        let t995 = mul_add(t705, t994, -t984 * t816);
+        let t996 = mul_add(
+            -t561,
+            t985,
+            mul_add(
+                -t559,
+                t987,
+                mul_add(-t557, t989, mul_add(-t555, t991, -t553 * t993)),
+            ),
+        );
+        let t997 = mul_add(t677, t996, -t984 * t822);
+        let t998 = mul_add(
+            -t525,
+            t985,
+            mul_add(
+                -t523,
+                t987,
+                mul_add(-t521, t989, mul_add(-t519, t991, -t517 * t993)),
+            ),
+        );
+        let t999 = mul_add(t649, t998, -t984 * t828);
+        let t1000 = mul_add(
+            -t489,
+            t985,
+            mul_add(
+                -t487,
+                t987,
+                mul_add(-t485, t989, mul_add(-t483, t991, -t481 * t993)),
+            ),
+        );
+        let t1001 = mul_add(t621, t1000, -t984 * t834);
+        let t1002 = mul_add(
+            -t448,
+            t985,
+            mul_add(
+                -t447,
+                t987,
+                mul_add(
+                    -t446,
+                    t989,
+                    mul_add(-t445, t991, mul_add(-t444, t993, -t443 * t995)),
+                ),
+            ),
+        );
+        let t1003 = mul_add(t585, t1002, -t984 * t840);
+        let t1004 = mul_add(
+            -t413,
+            t985,
+            mul_add(
+                -t412,
+                t987,
+                mul_add(
+                    -t411,
+                    t989,
+                    mul_add(-t410, t991, mul_add(-t409, t993, -t408 * t997)),
+                ),
+            ),
+        );
+        let t1005 = mul_add(t549, t1004, -t984 * t846);
+        let t1006 = mul_add(
+            -t372,
+            t985,
+            mul_add(
+                -t371,
+                t987,
+                mul_add(
+                    -t370,
+                    t989,
+                    mul_add(-t369, t991, mul_add(-t368, t993, -t367 * t999)),
+                ),
+            ),
+        );
+        let t1007 = mul_add(t513, t1006, -t984 * t852);
+        let t1008 = mul_add(
+            -t343,
+            t985,
+            mul_add(
+                -t342,
+                t987,
+                mul_add(
+                    -t341,
+                    t989,
+                    mul_add(-t340, t991, mul_add(-t339, t993, -t338 * t1001)),
+                ),
+            ),
+        );
+        let t1009 = mul_add(t477, t1008, -t984 * t858);
+        let t1010 = mul_add(
+            -t984,
+            t861,
+            mul_add(
+                t234,
+                t985,
+                mul_add(
+                    -t235,
+                    t987,
+                    mul_add(
+                        -t238,
+                        t989,
+                        mul_add(
+                            -t239,
+                            t991,
+                            mul_add(-t240, t993, mul_add(-t231, t995, -t225 * t1003)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1011 = 1842.9129686423128 * t1010;
+        let t1012 = mul_add(
+            -t984,
+            t864,
+            mul_add(
+                t266,
+                t985,
+                mul_add(
+                    -t267,
+                    t987,
+                    mul_add(
+                        -t270,
+                        t989,
+                        mul_add(
+                            -t271,
+                            t991,
+                            mul_add(-t272, t993, mul_add(-t263, t997, -t257 * t1005)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1013 = 1842.9129686423128 * t1012;
+        let t1014 = mul_add(
+            -t984,
+            t867,
+            mul_add(
+                t298,
+                t985,
+                mul_add(
+                    -t299,
+                    t987,
+                    mul_add(
+                        -t302,
+                        t989,
+                        mul_add(
+                            -t303,
+                            t991,
+                            mul_add(-t304, t993, mul_add(-t295, t999, -t289 * t1007)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1015 = 1842.9129686423128 * t1014;
+        let t1016 = mul_add(
+            -t984,
+            t870,
+            mul_add(
+                t330,
+                t985,
+                mul_add(
+                    -t331,
+                    t987,
+                    mul_add(
+                        -t334,
+                        t989,
+                        mul_add(
+                            -t335,
+                            t991,
+                            mul_add(-t336, t993, mul_add(-t327, t1001, -t321 * t1009)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1017 = 1842.9129686423128 * t1016;
+        let t1018 = 1.0 / (t707 * t735);
+        let t1019 = t709 * t1018;
+        let t1020 = mul_add(t737, t1019, -t736);
+        let t1021 = mul_add(t739, t1019, -t738);
+        let t1022 = mul_add(t741, t1019, -t740);
+        let t1023 = mul_add(t743, t1019, -t742);
+        let t1024 = mul_add(-t1020, t770, t1021);
+        let t1025 = mul_add(-t1020, t774, t1022);
+        let t1026 = mul_add(-t1020, t777, t1023);
+        let t1027 = mul_add(-t1024, t780, t1025);
+        let t1028 = mul_add(-t1024, t783, t1026);
+        let t1029 = mul_add(-t1027, t786, t1028);
+        let t1030 = mul_add(t790, t1029, t1027 * t785);
+        let t1031 = mul_add(-t772, t1030, t1024);
+        let t1032 = mul_add(t779, t1031, -t1029 * t793);
+        let t1033 = mul_add(-t760, t1030, mul_add(-t758, t1032, t1020));
+        let t1034 = mul_add(t769, t1033, -t1029 * t798);
+        let t1035 = mul_add(-t741, t1030, mul_add(-t739, t1032, -t737 * t1034));
+        let t1036 = mul_add(t754, t1035, mul_add(-t1029, t804, -t1019));
+        let t1037 = mul_add(
+            -t715,
+            t1030,
+            mul_add(-t713, t1032, mul_add(-t711, t1034, mul_add(-t709, t1036, 1.0))),
+        );
+        let t1038 = mul_add(t733, t1037, -t1029 * t810);
+        let t1039 = mul_add(
+            -t597,
+            t1030,
+            mul_add(
+                -t595,
+                t1032,
+                mul_add(-t593, t1034, mul_add(-t591, t1036, -t589 * t1038)),
+            ),
+        );
+        let t1040 = mul_add(t705, t1039, -t1029 * t816);
+        let t1041 = mul_add(
+            -t561,
+            t1030,
+            mul_add(
+                -t559,
+                t1032,
+                mul_add(-t557, t1034, mul_add(-t555, t1036, -t553 * t1038)),
+            ),
+        );
+        let t1042 = mul_add(t677, t1041, -t1029 * t822);
+        let t1043 = mul_add(
+            -t525,
+            t1030,
+            mul_add(
+                -t523,
+                t1032,
+                mul_add(-t521, t1034, mul_add(-t519, t1036, -t517 * t1038)),
+            ),
+        );
+        let t1044 = mul_add(t649, t1043, -t1029 * t828);
+        let t1045 = mul_add(
+            -t489,
+            t1030,
+            mul_add(
+                -t487,
+                t1032,
+                mul_add(-t485, t1034, mul_add(-t483, t1036, -t481 * t1038)),
+            ),
+        );
+        let t1046 = mul_add(t621, t1045, -t1029 * t834);
+        let t1047 = mul_add(
+            -t448,
+            t1030,
+            mul_add(
+                -t447,
+                t1032,
+                mul_add(
+                    -t446,
+                    t1034,
+                    mul_add(-t445, t1036, mul_add(-t444, t1038, -t443 * t1040)),
+                ),
+            ),
+        );
+        let t1048 = mul_add(t585, t1047, -t1029 * t840);
+        let t1049 = mul_add(
+            -t413,
+            t1030,
+            mul_add(
+                -t412,
+                t1032,
+                mul_add(
+                    -t411,
+                    t1034,
+                    mul_add(-t410, t1036, mul_add(-t409, t1038, -t408 * t1042)),
+                ),
+            ),
+        );
+        let t1050 = mul_add(t549, t1049, -t1029 * t846);
+        let t1051 = mul_add(
+            -t372,
+            t1030,
+            mul_add(
+                -t371,
+                t1032,
+                mul_add(
+                    -t370,
+                    t1034,
+                    mul_add(-t369, t1036, mul_add(-t368, t1038, -t367 * t1044)),
+                ),
+            ),
+        );
+        let t1052 = mul_add(t513, t1051, -t1029 * t852);
+        let t1053 = mul_add(
+            -t343,
+            t1030,
+            mul_add(
+                -t342,
+                t1032,
+                mul_add(
+                    -t341,
+                    t1034,
+                    mul_add(-t340, t1036, mul_add(-t339, t1038, -t338 * t1046)),
+                ),
+            ),
+        );
+        let t1054 = mul_add(t477, t1053, -t1029 * t858);
+        let t1055 = mul_add(
+            -t1029,
+            t861,
+            mul_add(
+                t234,
+                t1030,
+                mul_add(
+                    -t235,
+                    t1032,
+                    mul_add(
+                        -t238,
+                        t1034,
+                        mul_add(
+                            -t239,
+                            t1036,
+                            mul_add(-t240, t1038, mul_add(-t231, t1040, -t225 * t1048)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1056 = 1842.9129686423128 * t1055;
+        let t1057 = mul_add(
+            -t1029,
+            t864,
+            mul_add(
+                t266,
+                t1030,
+                mul_add(
+                    -t267,
+                    t1032,
+                    mul_add(
+                        -t270,
+                        t1034,
+                        mul_add(
+                            -t271,
+                            t1036,
+                            mul_add(-t272, t1038, mul_add(-t263, t1042, -t257 * t1050)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1058 = 1842.9129686423128 * t1057;
+        let t1059 = mul_add(
+            -t1029,
+            t867,
+            mul_add(
+                t298,
+                t1030,
+                mul_add(
+                    -t299,
+                    t1032,
+                    mul_add(
+                        -t302,
+                        t1034,
+                        mul_add(
+                            -t303,
+                            t1036,
+                            mul_add(-t304, t1038, mul_add(-t295, t1044, -t289 * t1052)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1060 = 1842.9129686423128 * t1059;
+        let t1061 = mul_add(
+            -t1029,
+            t870,
+            mul_add(
+                t330,
+                t1030,
+                mul_add(
+                    -t331,
+                    t1032,
+                    mul_add(
+                        -t334,
+                        t1034,
+                        mul_add(
+                            -t335,
+                            t1036,
+                            mul_add(-t336, t1038, mul_add(-t327, t1046, -t321 * t1054)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1062 = 1842.9129686423128 * t1061;
+        let t1063 = 1.0 / (t587 * t707);
+        let t1064 = t589 * t1063;
+        let t1065 = mul_add(t709, t1064, -t708);
+        let t1066 = mul_add(t711, t1064, -t710);
+        let t1067 = mul_add(t713, t1064, -t712);
+        let t1068 = mul_add(t715, t1064, -t714);
+        let t1069 = mul_add(t717, t1064, -t716);
+        let t1070 = mul_add(-t1065, t755, t1066);
+        let t1071 = mul_add(-t1065, t757, t1067);
+        let t1072 = mul_add(-t1065, t759, t1068);
+        let t1073 = mul_add(-t1065, t761, t1069);
+        let t1074 = mul_add(-t1070, t770, t1071);
+        let t1075 = mul_add(-t1070, t774, t1072);
+        let t1076 = mul_add(-t1070, t777, t1073);
+        let t1077 = mul_add(-t1074, t780, t1075);
+        let t1078 = mul_add(-t1074, t783, t1076);
+        let t1079 = mul_add(-t1077, t786, t1078);
+        let t1080 = mul_add(t790, t1079, t1077 * t785);
+        let t1081 = mul_add(-t772, t1080, t1074);
+        let t1082 = mul_add(t779, t1081, -t1079 * t793);
+        let t1083 = mul_add(-t760, t1080, mul_add(-t758, t1082, t1070));
+        let t1084 = mul_add(t769, t1083, -t1079 * t798);
+        let t1085 = mul_add(
+            -t741,
+            t1080,
+            mul_add(-t739, t1082, mul_add(-t737, t1084, t1065)),
+        );
+        let t1086 = mul_add(t754, t1085, -t1079 * t804);
+        let t1087 = mul_add(
+            -t715,
+            t1080,
+            mul_add(-t713, t1082, mul_add(-t711, t1084, -t709 * t1086)),
+        );
+        let t1088 = mul_add(t733, t1087, mul_add(-t1079, t810, -t1064));
+        let t1089 = mul_add(
+            -t597,
+            t1080,
+            mul_add(
+                -t595,
+                t1082,
+                mul_add(-t593, t1084, mul_add(-t591, t1086, mul_add(-t589, t1088, 1.0))),
+            ),
+        );
+        let t1090 = mul_add(t705, t1089, -t1079 * t816);
+        let t1091 = mul_add(
+            -t561,
+            t1080,
+            mul_add(
+                -t559,
+                t1082,
+                mul_add(-t557, t1084, mul_add(-t555, t1086, -t553 * t1088)),
+            ),
+        );
+        let t1092 = mul_add(t677, t1091, -t1079 * t822);
+        let t1093 = mul_add(
+            -t525,
+            t1080,
+            mul_add(
+                -t523,
+                t1082,
+                mul_add(-t521, t1084, mul_add(-t519, t1086, -t517 * t1088)),
+            ),
+        );
+        let t1094 = mul_add(t649, t1093, -t1079 * t828);
+        let t1095 = mul_add(
+            -t489,
+            t1080,
+            mul_add(
+                -t487,
+                t1082,
+                mul_add(-t485, t1084, mul_add(-t483, t1086, -t481 * t1088)),
+            ),
+        );
+        let t1096 = mul_add(t621, t1095, -t1079 * t834);
+        let t1097 = mul_add(
+            -t448,
+            t1080,
+            mul_add(
+                -t447,
+                t1082,
+                mul_add(
+                    -t446,
+                    t1084,
+                    mul_add(-t445, t1086, mul_add(-t444, t1088, -t443 * t1090)),
+                ),
+            ),
+        );
+        let t1098 = mul_add(t585, t1097, -t1079 * t840);
+        let t1099 = mul_add(
+            -t413,
+            t1080,
+            mul_add(
+                -t412,
+                t1082,
+                mul_add(
+                    -t411,
+                    t1084,
+                    mul_add(-t410, t1086, mul_add(-t409, t1088, -t408 * t1092)),
+                ),
+            ),
+        );
+        let t1100 = mul_add(t549, t1099, -t1079 * t846);
+        let t1101 = mul_add(
+            -t372,
+            t1080,
+            mul_add(
+                -t371,
+                t1082,
+                mul_add(
+                    -t370,
+                    t1084,
+                    mul_add(-t369, t1086, mul_add(-t368, t1088, -t367 * t1094)),
+                ),
+            ),
+        );
+        let t1102 = mul_add(t513, t1101, -t1079 * t852);
+        let t1103 = mul_add(
+            -t343,
+            t1080,
+            mul_add(
+                -t342,
+                t1082,
+                mul_add(
+                    -t341,
+                    t1084,
+                    mul_add(-t340, t1086, mul_add(-t339, t1088, -t338 * t1096)),
+                ),
+            ),
+        );
+        let t1104 = mul_add(t477, t1103, -t1079 * t858);
+        let t1105 = mul_add(
+            -t1079,
+            t861,
+            mul_add(
+                t234,
+                t1080,
+                mul_add(
+                    -t235,
+                    t1082,
+                    mul_add(
+                        -t238,
+                        t1084,
+                        mul_add(
+                            -t239,
+                            t1086,
+                            mul_add(-t240, t1088, mul_add(-t231, t1090, -t225 * t1098)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1106 = 1842.9129686423128 * t1105;
+        let t1107 = mul_add(
+            -t1079,
+            t864,
+            mul_add(
+                t266,
+                t1080,
+                mul_add(
+                    -t267,
+                    t1082,
+                    mul_add(
+                        -t270,
+                        t1084,
+                        mul_add(
+                            -t271,
+                            t1086,
+                            mul_add(-t272, t1088, mul_add(-t263, t1092, -t257 * t1100)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1108 = 1842.9129686423128 * t1107;
+        let t1109 = mul_add(
+            -t1079,
+            t867,
+            mul_add(
+                t298,
+                t1080,
+                mul_add(
+                    -t299,
+                    t1082,
+                    mul_add(
+                        -t302,
+                        t1084,
+                        mul_add(
+                            -t303,
+                            t1086,
+                            mul_add(-t304, t1088, mul_add(-t295, t1094, -t289 * t1102)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1110 = 1842.9129686423128 * t1109;
+        let t1111 = mul_add(
+            -t1079,
+            t870,
+            mul_add(
+                t330,
+                t1080,
+                mul_add(
+                    -t331,
+                    t1082,
+                    mul_add(
+                        -t334,
+                        t1084,
+                        mul_add(
+                            -t335,
+                            t1086,
+                            mul_add(-t336, t1088, mul_add(-t327, t1096, -t321 * t1104)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1112 = 1842.9129686423128 * t1111;
+        let t1113 = 1.0 / (t442 * t587);
+        let t1114 = t443 * t1113;
+        let t1115 = mul_add(t589, t1114, -t588);
+        let t1116 = mul_add(t591, t1114, -t590);
+        let t1117 = mul_add(t593, t1114, -t592);
+        let t1118 = mul_add(t595, t1114, -t594);
+        let t1119 = mul_add(t597, t1114, -t596);
+        let t1120 = mul_add(t599, t1114, -t598);
+        let t1121 = mul_add(-t1115, t734, t1116);
+        let t1122 = mul_add(-t1115, t736, t1117);
+        let t1123 = mul_add(-t1115, t738, t1118);
+        let t1124 = mul_add(-t1115, t740, t1119);
+        let t1125 = mul_add(-t1115, t742, t1120);
+        let t1126 = mul_add(-t1121, t755, t1122);
+        let t1127 = mul_add(-t1121, t757, t1123);
+        let t1128 = mul_add(-t1121, t759, t1124);
+        let t1129 = mul_add(-t1121, t761, t1125);
+        let t1130 = mul_add(-t1126, t770, t1127);
+        let t1131 = mul_add(-t1126, t774, t1128);
+        let t1132 = mul_add(-t1126, t777, t1129);
+        let t1133 = mul_add(-t1130, t780, t1131);
+        let t1134 = mul_add(-t1130, t783, t1132);
+        let t1135 = mul_add(-t1133, t786, t1134);
+        let t1136 = mul_add(t790, t1135, t1133 * t785);
+        let t1137 = mul_add(-t772, t1136, t1130);
+        let t1138 = mul_add(t779, t1137, -t1135 * t793);
+        let t1139 = mul_add(-t760, t1136, mul_add(-t758, t1138, t1126));
+        let t1140 = mul_add(t769, t1139, -t1135 * t798);
+        let t1141 = mul_add(
+            -t741,
+            t1136,
+            mul_add(-t739, t1138, mul_add(-t737, t1140, t1121)),
+        );
+        let t1142 = mul_add(t754, t1141, -t1135 * t804);
+        let t1143 = mul_add(
+            -t715,
+            t1136,
+            mul_add(-t713, t1138, mul_add(-t711, t1140, mul_add(-t709, t1142, t1115))),
+        );
+        let t1144 = mul_add(t733, t1143, -t1135 * t810);
+        let t1145 = mul_add(
+            -t597,
+            t1136,
+            mul_add(
+                -t595,
+                t1138,
+                mul_add(-t593, t1140, mul_add(-t591, t1142, -t589 * t1144)),
+            ),
+        );
+        let t1146 = mul_add(t705, t1145, mul_add(-t1135, t816, -t1114));
+        let t1147 = mul_add(
+            -t561,
+            t1136,
+            mul_add(
+                -t559,
+                t1138,
+                mul_add(-t557, t1140, mul_add(-t555, t1142, -t553 * t1144)),
+            ),
+        );
+        let t1148 = mul_add(t677, t1147, -t1135 * t822);
+        let t1149 = mul_add(
+            -t525,
+            t1136,
+            mul_add(
+                -t523,
+                t1138,
+                mul_add(-t521, t1140, mul_add(-t519, t1142, -t517 * t1144)),
+            ),
+        );
+        let t1150 = mul_add(t649, t1149, -t1135 * t828);
+        let t1151 = mul_add(
+            -t489,
+            t1136,
+            mul_add(
+                -t487,
+                t1138,
+                mul_add(-t485, t1140, mul_add(-t483, t1142, -t481 * t1144)),
+            ),
+        );
+        let t1152 = mul_add(t621, t1151, -t1135 * t834);
+        let t1153 = mul_add(
+            -t448,
+            t1136,
+            mul_add(
+                -t447,
+                t1138,
+                mul_add(
+                    -t446,
+                    t1140,
+                    mul_add(
+                        -t445,
+                        t1142,
+                        mul_add(-t444, t1144, mul_add(-t443, t1146, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1154 = mul_add(t585, t1153, -t1135 * t840);
+        let t1155 = mul_add(
+            -t413,
+            t1136,
+            mul_add(
+                -t412,
+                t1138,
+                mul_add(
+                    -t411,
+                    t1140,
+                    mul_add(-t410, t1142, mul_add(-t409, t1144, -t408 * t1148)),
+                ),
+            ),
+        );
+        let t1156 = mul_add(t549, t1155, -t1135 * t846);
+        let t1157 = mul_add(
+            -t372,
+            t1136,
+            mul_add(
+                -t371,
+                t1138,
+                mul_add(
+                    -t370,
+                    t1140,
+                    mul_add(-t369, t1142, mul_add(-t368, t1144, -t367 * t1150)),
+                ),
+            ),
+        );
+        let t1158 = mul_add(t513, t1157, -t1135 * t852);
+        let t1159 = mul_add(
+            -t343,
+            t1136,
+            mul_add(
+                -t342,
+                t1138,
+                mul_add(
+                    -t341,
+                    t1140,
+                    mul_add(-t340, t1142, mul_add(-t339, t1144, -t338 * t1152)),
+                ),
+            ),
+        );
+        let t1160 = mul_add(t477, t1159, -t1135 * t858);
+        let t1161 = mul_add(
+            -t1135,
+            t861,
+            mul_add(
+                t234,
+                t1136,
+                mul_add(
+                    -t235,
+                    t1138,
+                    mul_add(
+                        -t238,
+                        t1140,
+                        mul_add(
+                            -t239,
+                            t1142,
+                            mul_add(-t240, t1144, mul_add(-t231, t1146, -t225 * t1154)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1162 = 1842.9129686423128 * t1161;
+        let t1163 = mul_add(
+            -t1135,
+            t864,
+            mul_add(
+                t266,
+                t1136,
+                mul_add(
+                    -t267,
+                    t1138,
+                    mul_add(
+                        -t270,
+                        t1140,
+                        mul_add(
+                            -t271,
+                            t1142,
+                            mul_add(-t272, t1144, mul_add(-t263, t1148, -t257 * t1156)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1164 = 1842.9129686423128 * t1163;
+        let t1165 = mul_add(
+            -t1135,
+            t867,
+            mul_add(
+                t298,
+                t1136,
+                mul_add(
+                    -t299,
+                    t1138,
+                    mul_add(
+                        -t302,
+                        t1140,
+                        mul_add(
+                            -t303,
+                            t1142,
+                            mul_add(-t304, t1144, mul_add(-t295, t1150, -t289 * t1158)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1166 = 1842.9129686423128 * t1165;
+        let t1167 = mul_add(
+            -t1135,
+            t870,
+            mul_add(
+                t330,
+                t1136,
+                mul_add(
+                    -t331,
+                    t1138,
+                    mul_add(
+                        -t334,
+                        t1140,
+                        mul_add(
+                            -t335,
+                            t1142,
+                            mul_add(-t336, t1144, mul_add(-t327, t1152, -t321 * t1160)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1168 = 1842.9129686423128 * t1167;
+        let t1169 = mul_add(t225, t586, -t231);
+        let t1170 = 1842.9129686423128 * t1169;
+        let t1171 = mul_add(t225, t588, -t240);
+        let t1172 = 1842.9129686423128 * t1171;
+        let t1173 = mul_add(t225, t590, -t239);
+        let t1174 = 1842.9129686423128 * t1173;
+        let t1175 = mul_add(t225, t592, -t238);
+        let t1176 = 1842.9129686423128 * t1175;
+        let t1177 = mul_add(t225, t594, -t235);
+        let t1178 = 1842.9129686423128 * t1177;
+        let t1179 = mul_add(t225, t596, t234);
+        let t1180 = 1842.9129686423128 * t1179;
+        let t1181 = mul_add(t225, t598, -t227);
+        let t1182 = 1842.9129686423128 * t1181;
+        let t1183 = mul_add(-t1170, t706, t1172);
+        let t1184 = mul_add(-t1170, t708, t1174);
+        let t1185 = mul_add(-t1170, t710, t1176);
+        let t1186 = mul_add(-t1170, t712, t1178);
+        let t1187 = mul_add(-t1170, t714, t1180);
+        let t1188 = mul_add(-t1170, t716, t1182);
+        let t1189 = mul_add(-t1183, t734, t1184);
+        let t1190 = mul_add(-t1183, t736, t1185);
+        let t1191 = mul_add(-t1183, t738, t1186);
+        let t1192 = mul_add(-t1183, t740, t1187);
+        let t1193 = mul_add(-t1183, t742, t1188);
+        let t1194 = mul_add(-t1189, t755, t1190);
+        let t1195 = mul_add(-t1189, t757, t1191);
+        let t1196 = mul_add(-t1189, t759, t1192);
+        let t1197 = mul_add(-t1189, t761, t1193);
+        let t1198 = mul_add(-t1194, t770, t1195);
+        let t1199 = mul_add(-t1194, t774, t1196);
+        let t1200 = mul_add(-t1194, t777, t1197);
+        let t1201 = mul_add(-t1198, t780, t1199);
+        let t1202 = mul_add(-t1198, t783, t1200);
+        let t1203 = mul_add(-t1201, t786, t1202);
+        let t1204 = mul_add(t790, t1203, t1201 * t785);
+        let t1205 = mul_add(-t772, t1204, t1198);
+        let t1206 = mul_add(t779, t1205, -t1203 * t793);
+        let t1207 = mul_add(-t760, t1204, mul_add(-t758, t1206, t1194));
+        let t1208 = mul_add(t769, t1207, -t1203 * t798);
+        let t1209 = mul_add(
+            -t741,
+            t1204,
+            mul_add(-t739, t1206, mul_add(-t737, t1208, t1189)),
+        );
+        let t1210 = mul_add(t754, t1209, -t1203 * t804);
+        let t1211 = mul_add(
+            -t715,
+            t1204,
+            mul_add(-t713, t1206, mul_add(-t711, t1208, mul_add(-t709, t1210, t1183))),
+        );
+        let t1212 = mul_add(t733, t1211, -t1203 * t810);
+        let t1213 = mul_add(
+            -t597,
+            t1204,
+            mul_add(
+                -t595,
+                t1206,
+                mul_add(
+                    -t593,
+                    t1208,
+                    mul_add(-t591, t1210, mul_add(-t589, t1212, t1170)),
+                ),
+            ),
+        );
+        let t1214 = mul_add(t705, t1213, -t1203 * t816);
+        let t1215 = mul_add(
+            -t561,
+            t1204,
+            mul_add(
+                -t559,
+                t1206,
+                mul_add(-t557, t1208, mul_add(-t555, t1210, -t553 * t1212)),
+            ),
+        );
+        let t1216 = mul_add(t677, t1215, -t1203 * t822);
+        let t1217 = mul_add(
+            -t525,
+            t1204,
+            mul_add(
+                -t523,
+                t1206,
+                mul_add(-t521, t1208, mul_add(-t519, t1210, -t517 * t1212)),
+            ),
+        );
+        let t1218 = mul_add(t649, t1217, -t1203 * t828);
+        let t1219 = mul_add(
+            -t489,
+            t1204,
+            mul_add(
+                -t487,
+                t1206,
+                mul_add(-t485, t1208, mul_add(-t483, t1210, -t481 * t1212)),
+            ),
+        );
+        let t1220 = mul_add(t621, t1219, -t1203 * t834);
+        let t1221 = mul_add(
+            -1842.9129686423128,
+            t225,
+            mul_add(
+                -t448,
+                t1204,
+                mul_add(
+                    -t447,
+                    t1206,
+                    mul_add(
+                        -t446,
+                        t1208,
+                        mul_add(-t445, t1210, mul_add(-t444, t1212, -t443 * t1214)),
+                    ),
+                ),
+            ),
+        );
+        let t1222 = mul_add(t585, t1221, -t1203 * t840);
+        let t1223 = mul_add(
+            -t413,
+            t1204,
+            mul_add(
+                -t412,
+                t1206,
+                mul_add(
+                    -t411,
+                    t1208,
+                    mul_add(-t410, t1210, mul_add(-t409, t1212, -t408 * t1216)),
+                ),
+            ),
+        );
+        let t1224 = mul_add(t549, t1223, -t1203 * t846);
+        let t1225 = mul_add(
+            -t372,
+            t1204,
+            mul_add(
+                -t371,
+                t1206,
+                mul_add(
+                    -t370,
+                    t1208,
+                    mul_add(-t369, t1210, mul_add(-t368, t1212, -t367 * t1218)),
+                ),
+            ),
+        );
+        let t1226 = mul_add(t513, t1225, -t1203 * t852);
+        let t1227 = mul_add(
+            -t343,
+            t1204,
+            mul_add(
+                -t342,
+                t1206,
+                mul_add(
+                    -t341,
+                    t1208,
+                    mul_add(-t340, t1210, mul_add(-t339, t1212, -t338 * t1220)),
+                ),
+            ),
+        );
+        let t1228 = mul_add(t477, t1227, -t1203 * t858);
+        let t1229 = mul_add(
+            -t1203,
+            t861,
+            mul_add(
+                t234,
+                t1204,
+                mul_add(
+                    -t235,
+                    t1206,
+                    mul_add(
+                        -t238,
+                        t1208,
+                        mul_add(
+                            -t239,
+                            t1210,
+                            mul_add(-t240, t1212, mul_add(-t231, t1214, -t225 * t1222)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1230 = mul_add(1842.9129686423128, t1229, 1842.9129686423128);
+        let t1231 = mul_add(
+            -t1203,
+            t864,
+            mul_add(
+                t266,
+                t1204,
+                mul_add(
+                    -t267,
+                    t1206,
+                    mul_add(
+                        -t270,
+                        t1208,
+                        mul_add(
+                            -t271,
+                            t1210,
+                            mul_add(-t272, t1212, mul_add(-t263, t1216, -t257 * t1224)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1232 = 1842.9129686423128 * t1231;
+        let t1233 = mul_add(
+            -t1203,
+            t867,
+            mul_add(
+                t298,
+                t1204,
+                mul_add(
+                    -t299,
+                    t1206,
+                    mul_add(
+                        -t302,
+                        t1208,
+                        mul_add(
+                            -t303,
+                            t1210,
+                            mul_add(-t304, t1212, mul_add(-t295, t1218, -t289 * t1226)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1234 = 1842.9129686423128 * t1233;
+        let t1235 = mul_add(
+            -t1203,
+            t870,
+            mul_add(
+                t330,
+                t1204,
+                mul_add(
+                    -t331,
+                    t1206,
+                    mul_add(
+                        -t334,
+                        t1208,
+                        mul_add(
+                            -t335,
+                            t1210,
+                            mul_add(-t336, t1212, mul_add(-t327, t1220, -t321 * t1228)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1236 = 1842.9129686423128 * t1235;
+        let t1237 = 1.0 / (t551 * t707);
+        let t1238 = t553 * t1237;
+        let t1239 = mul_add(t709, t1238, -t680);
+        let t1240 = mul_add(t711, t1238, -t682);
+        let t1241 = mul_add(t713, t1238, -t684);
+        let t1242 = mul_add(t715, t1238, -t686);
+        let t1243 = mul_add(t717, t1238, -t688);
+        let t1244 = mul_add(-t1239, t755, t1240);
+        let t1245 = mul_add(-t1239, t757, t1241);
+        let t1246 = mul_add(-t1239, t759, t1242);
+        let t1247 = mul_add(-t1239, t761, t1243);
+        let t1248 = mul_add(-t1244, t770, t1245);
+        let t1249 = mul_add(-t1244, t774, t1246);
+        let t1250 = mul_add(-t1244, t777, t1247);
+        let t1251 = mul_add(-t1248, t780, t1249);
+        let t1252 = mul_add(-t1248, t783, t1250);
+        let t1253 = mul_add(-t1251, t786, t1252);
+        let t1254 = mul_add(t790, t1253, t1251 * t785);
+        let t1255 = mul_add(-t772, t1254, t1248);
+        let t1256 = mul_add(t779, t1255, -t1253 * t793);
+        let t1257 = mul_add(-t760, t1254, mul_add(-t758, t1256, t1244));
+        let t1258 = mul_add(t769, t1257, -t1253 * t798);
+        let t1259 = mul_add(
+            -t741,
+            t1254,
+            mul_add(-t739, t1256, mul_add(-t737, t1258, t1239)),
+        );
+        let t1260 = mul_add(t754, t1259, -t1253 * t804);
+        let t1261 = mul_add(
+            -t715,
+            t1254,
+            mul_add(-t713, t1256, mul_add(-t711, t1258, -t709 * t1260)),
+        );
+        let t1262 = mul_add(t733, t1261, mul_add(-t1253, t810, -t1238));
+        let t1263 = mul_add(
+            -t561,
+            t1254,
+            mul_add(
+                -t559,
+                t1256,
+                mul_add(-t557, t1258, mul_add(-t555, t1260, mul_add(-t553, t1262, 1.0))),
+            ),
+        );
+        let t1264 = mul_add(t677, t1263, -t1253 * t822);
+        let t1265 = mul_add(
+            -t525,
+            t1254,
+            mul_add(
+                -t523,
+                t1256,
+                mul_add(-t521, t1258, mul_add(-t519, t1260, -t517 * t1262)),
+            ),
+        );
+        let t1266 = mul_add(t649, t1265, -t1253 * t828);
+        let t1267 = mul_add(
+            -t489,
+            t1254,
+            mul_add(
+                -t487,
+                t1256,
+                mul_add(-t485, t1258, mul_add(-t483, t1260, -t481 * t1262)),
+            ),
+        );
+        let t1268 = mul_add(t621, t1267, -t1253 * t834);
+        let t1269 = mul_add(
+            -t413,
+            t1254,
+            mul_add(
+                -t412,
+                t1256,
+                mul_add(
+                    -t411,
+                    t1258,
+                    mul_add(-t410, t1260, mul_add(-t409, t1262, -t408 * t1264)),
+                ),
+            ),
+        );
+        let t1270 = mul_add(t549, t1269, -t1253 * t846);
+        let t1271 = mul_add(
+            -t372,
+            t1254,
+            mul_add(
+                -t371,
+                t1256,
+                mul_add(
+                    -t370,
+                    t1258,
+                    mul_add(-t369, t1260, mul_add(-t368, t1262, -t367 * t1266)),
+                ),
+            ),
+        );
+        let t1272 = mul_add(t513, t1271, -t1253 * t852);
+        let t1273 = mul_add(
+            -t343,
+            t1254,
+            mul_add(
+                -t342,
+                t1256,
+                mul_add(
+                    -t341,
+                    t1258,
+                    mul_add(-t340, t1260, mul_add(-t339, t1262, -t338 * t1268)),
+                ),
+            ),
+        );
+        let t1274 = mul_add(t477, t1273, -t1253 * t858);
+        let t1275 = mul_add(
+            -t1253,
+            t864,
+            mul_add(
+                t266,
+                t1254,
+                mul_add(
+                    -t267,
+                    t1256,
+                    mul_add(
+                        -t270,
+                        t1258,
+                        mul_add(
+                            -t271,
+                            t1260,
+                            mul_add(-t272, t1262, mul_add(-t263, t1264, -t257 * t1270)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1276 = 1842.9129686423128 * t1275;
+        let t1277 = mul_add(
+            -t1253,
+            t867,
+            mul_add(
+                t298,
+                t1254,
+                mul_add(
+                    -t299,
+                    t1256,
+                    mul_add(
+                        -t302,
+                        t1258,
+                        mul_add(
+                            -t303,
+                            t1260,
+                            mul_add(-t304, t1262, mul_add(-t295, t1266, -t289 * t1272)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1278 = 1842.9129686423128 * t1277;
+        let t1279 = mul_add(
+            -t1253,
+            t870,
+            mul_add(
+                t330,
+                t1254,
+                mul_add(
+                    -t331,
+                    t1256,
+                    mul_add(
+                        -t334,
+                        t1258,
+                        mul_add(
+                            -t335,
+                            t1260,
+                            mul_add(-t336, t1262, mul_add(-t327, t1268, -t321 * t1274)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1280 = 1842.9129686423128 * t1279;
+        let t1281 = 1.0 / (t407 * t551);
+        let t1282 = t408 * t1281;
+        let t1283 = mul_add(t553, t1282, -t552);
+        let t1284 = mul_add(t555, t1282, -t554);
+        let t1285 = mul_add(t557, t1282, -t556);
+        let t1286 = mul_add(t559, t1282, -t558);
+        let t1287 = mul_add(t561, t1282, -t560);
+        let t1288 = mul_add(t563, t1282, -t562);
+        let t1289 = mul_add(-t1283, t734, t1284);
+        let t1290 = mul_add(-t1283, t736, t1285);
+        let t1291 = mul_add(-t1283, t738, t1286);
+        let t1292 = mul_add(-t1283, t740, t1287);
+        let t1293 = mul_add(-t1283, t742, t1288);
+        let t1294 = mul_add(-t1289, t755, t1290);
+        let t1295 = mul_add(-t1289, t757, t1291);
+        let t1296 = mul_add(-t1289, t759, t1292);
+        let t1297 = mul_add(-t1289, t761, t1293);
+        let t1298 = mul_add(-t1294, t770, t1295);
+        let t1299 = mul_add(-t1294, t774, t1296);
+        let t1300 = mul_add(-t1294, t777, t1297);
+        let t1301 = mul_add(-t1298, t780, t1299);
+        let t1302 = mul_add(-t1298, t783, t1300);
+        let t1303 = mul_add(-t1301, t786, t1302);
+        let t1304 = mul_add(t790, t1303, t1301 * t785);
+        let t1305 = mul_add(-t772, t1304, t1298);
+        let t1306 = mul_add(t779, t1305, -t1303 * t793);
+        let t1307 = mul_add(-t760, t1304, mul_add(-t758, t1306, t1294));
+        let t1308 = mul_add(t769, t1307, -t1303 * t798);
+        let t1309 = mul_add(
+            -t741,
+            t1304,
+            mul_add(-t739, t1306, mul_add(-t737, t1308, t1289)),
+        );
+        let t1310 = mul_add(t754, t1309, -t1303 * t804);
+        let t1311 = mul_add(
+            -t715,
+            t1304,
+            mul_add(-t713, t1306, mul_add(-t711, t1308, mul_add(-t709, t1310, t1283))),
+        );
+        let t1312 = mul_add(t733, t1311, -t1303 * t810);
+        let t1313 = mul_add(
+            -t561,
+            t1304,
+            mul_add(
+                -t559,
+                t1306,
+                mul_add(-t557, t1308, mul_add(-t555, t1310, -t553 * t1312)),
+            ),
+        );
+        let t1314 = mul_add(t677, t1313, mul_add(-t1303, t822, -t1282));
+        let t1315 = mul_add(
+            -t525,
+            t1304,
+            mul_add(
+                -t523,
+                t1306,
+                mul_add(-t521, t1308, mul_add(-t519, t1310, -t517 * t1312)),
+            ),
+        );
+        let t1316 = mul_add(t649, t1315, -t1303 * t828);
+        let t1317 = mul_add(
+            -t489,
+            t1304,
+            mul_add(
+                -t487,
+                t1306,
+                mul_add(-t485, t1308, mul_add(-t483, t1310, -t481 * t1312)),
+            ),
+        );
+        let t1318 = mul_add(t621, t1317, -t1303 * t834);
+        let t1319 = mul_add(
+            -t413,
+            t1304,
+            mul_add(
+                -t412,
+                t1306,
+                mul_add(
+                    -t411,
+                    t1308,
+                    mul_add(
+                        -t410,
+                        t1310,
+                        mul_add(-t409, t1312, mul_add(-t408, t1314, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1320 = mul_add(t549, t1319, -t1303 * t846);
+        let t1321 = mul_add(
+            -t372,
+            t1304,
+            mul_add(
+                -t371,
+                t1306,
+                mul_add(
+                    -t370,
+                    t1308,
+                    mul_add(-t369, t1310, mul_add(-t368, t1312, -t367 * t1316)),
+                ),
+            ),
+        );
+        let t1322 = mul_add(t513, t1321, -t1303 * t852);
+        let t1323 = mul_add(
+            -t343,
+            t1304,
+            mul_add(
+                -t342,
+                t1306,
+                mul_add(
+                    -t341,
+                    t1308,
+                    mul_add(-t340, t1310, mul_add(-t339, t1312, -t338 * t1318)),
+                ),
+            ),
+        );
+        let t1324 = mul_add(t477, t1323, -t1303 * t858);
+        let t1325 = mul_add(
+            -t1303,
+            t864,
+            mul_add(
+                t266,
+                t1304,
+                mul_add(
+                    -t267,
+                    t1306,
+                    mul_add(
+                        -t270,
+                        t1308,
+                        mul_add(
+                            -t271,
+                            t1310,
+                            mul_add(-t272, t1312, mul_add(-t263, t1314, -t257 * t1320)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1326 = 1842.9129686423128 * t1325;
+        let t1327 = mul_add(
+            -t1303,
+            t867,
+            mul_add(
+                t298,
+                t1304,
+                mul_add(
+                    -t299,
+                    t1306,
+                    mul_add(
+                        -t302,
+                        t1308,
+                        mul_add(
+                            -t303,
+                            t1310,
+                            mul_add(-t304, t1312, mul_add(-t295, t1316, -t289 * t1322)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1328 = 1842.9129686423128 * t1327;
+        let t1329 = mul_add(
+            -t1303,
+            t870,
+            mul_add(
+                t330,
+                t1304,
+                mul_add(
+                    -t331,
+                    t1306,
+                    mul_add(
+                        -t334,
+                        t1308,
+                        mul_add(
+                            -t335,
+                            t1310,
+                            mul_add(-t336, t1312, mul_add(-t327, t1318, -t321 * t1324)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1330 = 1842.9129686423128 * t1329;
+        let t1331 = mul_add(t257, t550, -t263);
+        let t1332 = 1842.9129686423128 * t1331;
+        let t1333 = mul_add(t257, t552, -t272);
+        let t1334 = 1842.9129686423128 * t1333;
+        let t1335 = mul_add(t257, t554, -t271);
+        let t1336 = 1842.9129686423128 * t1335;
+        let t1337 = mul_add(t257, t556, -t270);
+        let t1338 = 1842.9129686423128 * t1337;
+        let t1339 = mul_add(t257, t558, -t267);
+        let t1340 = 1842.9129686423128 * t1339;
+        let t1341 = mul_add(t257, t560, t266);
+        let t1342 = 1842.9129686423128 * t1341;
+        let t1343 = mul_add(t257, t562, -t259);
+        let t1344 = 1842.9129686423128 * t1343;
+        let t1345 = mul_add(-t1332, t678, t1334);
+        let t1346 = mul_add(-t1332, t680, t1336);
+        let t1347 = mul_add(-t1332, t682, t1338);
+        let t1348 = mul_add(-t1332, t684, t1340);
+        let t1349 = mul_add(-t1332, t686, t1342);
+        let t1350 = mul_add(-t1332, t688, t1344);
+        let t1351 = mul_add(-t1345, t734, t1346);
+        let t1352 = mul_add(-t1345, t736, t1347);
+        let t1353 = mul_add(-t1345, t738, t1348);
+        let t1354 = mul_add(-t1345, t740, t1349);
+        let t1355 = mul_add(-t1345, t742, t1350);
+        let t1356 = mul_add(-t1351, t755, t1352);
+        let t1357 = mul_add(-t1351, t757, t1353);
+        let t1358 = mul_add(-t1351, t759, t1354);
+        let t1359 = mul_add(-t1351, t761, t1355);
+        let t1360 = mul_add(-t1356, t770, t1357);
+        let t1361 = mul_add(-t1356, t774, t1358);
+        let t1362 = mul_add(-t1356, t777, t1359);
+        let t1363 = mul_add(-t1360, t780, t1361);
+        let t1364 = mul_add(-t1360, t783, t1362);
+        let t1365 = mul_add(-t1363, t786, t1364);
+        let t1366 = mul_add(t790, t1365, t1363 * t785);
+        let t1367 = mul_add(-t772, t1366, t1360);
+        let t1368 = mul_add(t779, t1367, -t1365 * t793);
+        let t1369 = mul_add(-t760, t1366, mul_add(-t758, t1368, t1356));
+        let t1370 = mul_add(t769, t1369, -t1365 * t798);
+        let t1371 = mul_add(
+            -t741,
+            t1366,
+            mul_add(-t739, t1368, mul_add(-t737, t1370, t1351)),
+        );
+        let t1372 = mul_add(t754, t1371, -t1365 * t804);
+        let t1373 = mul_add(
+            -t715,
+            t1366,
+            mul_add(-t713, t1368, mul_add(-t711, t1370, mul_add(-t709, t1372, t1345))),
+        );
+        let t1374 = mul_add(t733, t1373, -t1365 * t810);
+        let t1375 = mul_add(
+            -t561,
+            t1366,
+            mul_add(
+                -t559,
+                t1368,
+                mul_add(
+                    -t557,
+                    t1370,
+                    mul_add(-t555, t1372, mul_add(-t553, t1374, t1332)),
+                ),
+            ),
+        );
+        let t1376 = mul_add(t677, t1375, -t1365 * t822);
+        let t1377 = mul_add(
+            -t525,
+            t1366,
+            mul_add(
+                -t523,
+                t1368,
+                mul_add(-t521, t1370, mul_add(-t519, t1372, -t517 * t1374)),
+            ),
+        );
+        let t1378 = mul_add(t649, t1377, -t1365 * t828);
+        let t1379 = mul_add(
+            -t489,
+            t1366,
+            mul_add(
+                -t487,
+                t1368,
+                mul_add(-t485, t1370, mul_add(-t483, t1372, -t481 * t1374)),
+            ),
+        );
+        let t1380 = mul_add(t621, t1379, -t1365 * t834);
+        let t1381 = mul_add(
+            -1842.9129686423128,
+            t257,
+            mul_add(
+                -t413,
+                t1366,
+                mul_add(
+                    -t412,
+                    t1368,
+                    mul_add(
+                        -t411,
+                        t1370,
+                        mul_add(-t410, t1372, mul_add(-t409, t1374, -t408 * t1376)),
+                    ),
+                ),
+            ),
+        );
+        let t1382 = mul_add(t549, t1381, -t1365 * t846);
+        let t1383 = mul_add(
+            -t372,
+            t1366,
+            mul_add(
+                -t371,
+                t1368,
+                mul_add(
+                    -t370,
+                    t1370,
+                    mul_add(-t369, t1372, mul_add(-t368, t1374, -t367 * t1378)),
+                ),
+            ),
+        );
+        let t1384 = mul_add(t513, t1383, -t1365 * t852);
+        let t1385 = mul_add(
+            -t343,
+            t1366,
+            mul_add(
+                -t342,
+                t1368,
+                mul_add(
+                    -t341,
+                    t1370,
+                    mul_add(-t340, t1372, mul_add(-t339, t1374, -t338 * t1380)),
+                ),
+            ),
+        );
+        let t1386 = mul_add(t477, t1385, -t1365 * t858);
+        let t1387 = mul_add(
+            -t1365,
+            t864,
+            mul_add(
+                t266,
+                t1366,
+                mul_add(
+                    -t267,
+                    t1368,
+                    mul_add(
+                        -t270,
+                        t1370,
+                        mul_add(
+                            -t271,
+                            t1372,
+                            mul_add(-t272, t1374, mul_add(-t263, t1376, -t257 * t1382)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1388 = mul_add(1842.9129686423128, t1387, 1842.9129686423128);
+        let t1389 = mul_add(
+            -t1365,
+            t867,
+            mul_add(
+                t298,
+                t1366,
+                mul_add(
+                    -t299,
+                    t1368,
+                    mul_add(
+                        -t302,
+                        t1370,
+                        mul_add(
+                            -t303,
+                            t1372,
+                            mul_add(-t304, t1374, mul_add(-t295, t1378, -t289 * t1384)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1390 = 1842.9129686423128 * t1389;
+        let t1391 = mul_add(
+            -t1365,
+            t870,
+            mul_add(
+                t330,
+                t1366,
+                mul_add(
+                    -t331,
+                    t1368,
+                    mul_add(
+                        -t334,
+                        t1370,
+                        mul_add(
+                            -t335,
+                            t1372,
+                            mul_add(-t336, t1374, mul_add(-t327, t1380, -t321 * t1386)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1392 = 1842.9129686423128 * t1391;
+        let t1393 = 1.0 / (t515 * t707);
+        let t1394 = t517 * t1393;
+        let t1395 = mul_add(t709, t1394, -t652);
+        let t1396 = mul_add(t711, t1394, -t654);
+        let t1397 = mul_add(t713, t1394, -t656);
+        let t1398 = mul_add(t715, t1394, -t658);
+        let t1399 = mul_add(t717, t1394, -t660);
+        let t1400 = mul_add(-t1395, t755, t1396);
+        let t1401 = mul_add(-t1395, t757, t1397);
+        let t1402 = mul_add(-t1395, t759, t1398);
+        let t1403 = mul_add(-t1395, t761, t1399);
+        let t1404 = mul_add(-t1400, t770, t1401);
+        let t1405 = mul_add(-t1400, t774, t1402);
+        let t1406 = mul_add(-t1400, t777, t1403);
+        let t1407 = mul_add(-t1404, t780, t1405);
+        let t1408 = mul_add(-t1404, t783, t1406);
+        let t1409 = mul_add(-t1407, t786, t1408);
+        let t1410 = mul_add(t790, t1409, t1407 * t785);
+        let t1411 = mul_add(-t772, t1410, t1404);
+        let t1412 = mul_add(t779, t1411, -t1409 * t793);
+        let t1413 = mul_add(-t760, t1410, mul_add(-t758, t1412, t1400));
+        let t1414 = mul_add(t769, t1413, -t1409 * t798);
+        let t1415 = mul_add(
+            -t741,
+            t1410,
+            mul_add(-t739, t1412, mul_add(-t737, t1414, t1395)),
+        );
+        let t1416 = mul_add(t754, t1415, -t1409 * t804);
+        let t1417 = mul_add(
+            -t715,
+            t1410,
+            mul_add(-t713, t1412, mul_add(-t711, t1414, -t709 * t1416)),
+        );
+        let t1418 = mul_add(t733, t1417, mul_add(-t1409, t810, -t1394));
+        let t1419 = mul_add(
+            -t525,
+            t1410,
+            mul_add(
+                -t523,
+                t1412,
+                mul_add(-t521, t1414, mul_add(-t519, t1416, mul_add(-t517, t1418, 1.0))),
+            ),
+        );
+        let t1420 = mul_add(t649, t1419, -t1409 * t828);
+        let t1421 = mul_add(
+            -t489,
+            t1410,
+            mul_add(
+                -t487,
+                t1412,
+                mul_add(-t485, t1414, mul_add(-t483, t1416, -t481 * t1418)),
+            ),
+        );
+        let t1422 = mul_add(t621, t1421, -t1409 * t834);
+        let t1423 = mul_add(
+            -t372,
+            t1410,
+            mul_add(
+                -t371,
+                t1412,
+                mul_add(
+                    -t370,
+                    t1414,
+                    mul_add(-t369, t1416, mul_add(-t368, t1418, -t367 * t1420)),
+                ),
+            ),
+        );
+        let t1424 = mul_add(t513, t1423, -t1409 * t852);
+        let t1425 = mul_add(
+            -t343,
+            t1410,
+            mul_add(
+                -t342,
+                t1412,
+                mul_add(
+                    -t341,
+                    t1414,
+                    mul_add(-t340, t1416, mul_add(-t339, t1418, -t338 * t1422)),
+                ),
+            ),
+        );
+        let t1426 = mul_add(t477, t1425, -t1409 * t858);
+        let t1427 = mul_add(
+            -t1409,
+            t867,
+            mul_add(
+                t298,
+                t1410,
+                mul_add(
+                    -t299,
+                    t1412,
+                    mul_add(
+                        -t302,
+                        t1414,
+                        mul_add(
+                            -t303,
+                            t1416,
+                            mul_add(-t304, t1418, mul_add(-t295, t1420, -t289 * t1424)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1428 = 1842.9129686423128 * t1427;
+        let t1429 = mul_add(
+            -t1409,
+            t870,
+            mul_add(
+                t330,
+                t1410,
+                mul_add(
+                    -t331,
+                    t1412,
+                    mul_add(
+                        -t334,
+                        t1414,
+                        mul_add(
+                            -t335,
+                            t1416,
+                            mul_add(-t336, t1418, mul_add(-t327, t1422, -t321 * t1426)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1430 = 1842.9129686423128 * t1429;
+        let t1431 = 1.0 / (t366 * t515);
+        let t1432 = t367 * t1431;
+        let t1433 = mul_add(t517, t1432, -t516);
+        let t1434 = mul_add(t519, t1432, -t518);
+        let t1435 = mul_add(t521, t1432, -t520);
+        let t1436 = mul_add(t523, t1432, -t522);
+        let t1437 = mul_add(t525, t1432, -t524);
+        let t1438 = mul_add(t527, t1432, -t526);
+        let t1439 = mul_add(-t1433, t734, t1434);
+        let t1440 = mul_add(-t1433, t736, t1435);
+        let t1441 = mul_add(-t1433, t738, t1436);
+        let t1442 = mul_add(-t1433, t740, t1437);
+        let t1443 = mul_add(-t1433, t742, t1438);
+        let t1444 = mul_add(-t1439, t755, t1440);
+        let t1445 = mul_add(-t1439, t757, t1441);
+        let t1446 = mul_add(-t1439, t759, t1442);
+        let t1447 = mul_add(-t1439, t761, t1443);
+        let t1448 = mul_add(-t1444, t770, t1445);
+        let t1449 = mul_add(-t1444, t774, t1446);
+        let t1450 = mul_add(-t1444, t777, t1447);
+        let t1451 = mul_add(-t1448, t780, t1449);
+        let t1452 = mul_add(-t1448, t783, t1450);
+        let t1453 = mul_add(-t1451, t786, t1452);
+        let t1454 = mul_add(t790, t1453, t1451 * t785);
+        let t1455 = mul_add(-t772, t1454, t1448);
+        let t1456 = mul_add(t779, t1455, -t1453 * t793);
+        let t1457 = mul_add(-t760, t1454, mul_add(-t758, t1456, t1444));
+        let t1458 = mul_add(t769, t1457, -t1453 * t798);
+        let t1459 = mul_add(
+            -t741,
+            t1454,
+            mul_add(-t739, t1456, mul_add(-t737, t1458, t1439)),
+        );
+        let t1460 = mul_add(t754, t1459, -t1453 * t804);
+        let t1461 = mul_add(
+            -t715,
+            t1454,
+            mul_add(-t713, t1456, mul_add(-t711, t1458, mul_add(-t709, t1460, t1433))),
+        );
+        let t1462 = mul_add(t733, t1461, -t1453 * t810);
+        let t1463 = mul_add(
+            -t525,
+            t1454,
+            mul_add(
+                -t523,
+                t1456,
+                mul_add(-t521, t1458, mul_add(-t519, t1460, -t517 * t1462)),
+            ),
+        );
+        let t1464 = mul_add(t649, t1463, mul_add(-t1453, t828, -t1432));
+        let t1465 = mul_add(
+            -t489,
+            t1454,
+            mul_add(
+                -t487,
+                t1456,
+                mul_add(-t485, t1458, mul_add(-t483, t1460, -t481 * t1462)),
+            ),
+        );
+        let t1466 = mul_add(t621, t1465, -t1453 * t834);
+        let t1467 = mul_add(
+            -t372,
+            t1454,
+            mul_add(
+                -t371,
+                t1456,
+                mul_add(
+                    -t370,
+                    t1458,
+                    mul_add(
+                        -t369,
+                        t1460,
+                        mul_add(-t368, t1462, mul_add(-t367, t1464, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1468 = mul_add(t513, t1467, -t1453 * t852);
+        let t1469 = mul_add(
+            -t343,
+            t1454,
+            mul_add(
+                -t342,
+                t1456,
+                mul_add(
+                    -t341,
+                    t1458,
+                    mul_add(-t340, t1460, mul_add(-t339, t1462, -t338 * t1466)),
+                ),
+            ),
+        );
+        let t1470 = mul_add(t477, t1469, -t1453 * t858);
+        let t1471 = mul_add(
+            -t1453,
+            t867,
+            mul_add(
+                t298,
+                t1454,
+                mul_add(
+                    -t299,
+                    t1456,
+                    mul_add(
+                        -t302,
+                        t1458,
+                        mul_add(
+                            -t303,
+                            t1460,
+                            mul_add(-t304, t1462, mul_add(-t295, t1464, -t289 * t1468)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1472 = 1842.9129686423128 * t1471;
+        let t1473 = mul_add(
+            -t1453,
+            t870,
+            mul_add(
+                t330,
+                t1454,
+                mul_add(
+                    -t331,
+                    t1456,
+                    mul_add(
+                        -t334,
+                        t1458,
+                        mul_add(
+                            -t335,
+                            t1460,
+                            mul_add(-t336, t1462, mul_add(-t327, t1466, -t321 * t1470)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1474 = 1842.9129686423128 * t1473;
+        let t1475 = mul_add(t289, t514, -t295);
+        let t1476 = 1842.9129686423128 * t1475;
+        let t1477 = mul_add(t289, t516, -t304);
+        let t1478 = 1842.9129686423128 * t1477;
+        let t1479 = mul_add(t289, t518, -t303);
+        let t1480 = 1842.9129686423128 * t1479;
+        let t1481 = mul_add(t289, t520, -t302);
+        let t1482 = 1842.9129686423128 * t1481;
+        let t1483 = mul_add(t289, t522, -t299);
+        let t1484 = 1842.9129686423128 * t1483;
+        let t1485 = mul_add(t289, t524, t298);
+        let t1486 = 1842.9129686423128 * t1485;
+        let t1487 = mul_add(t289, t526, -t291);
+        let t1488 = 1842.9129686423128 * t1487;
+        let t1489 = mul_add(-t1476, t650, t1478);
+        let t1490 = mul_add(-t1476, t652, t1480);
+        let t1491 = mul_add(-t1476, t654, t1482);
+        let t1492 = mul_add(-t1476, t656, t1484);
+        let t1493 = mul_add(-t1476, t658, t1486);
+        let t1494 = mul_add(-t1476, t660, t1488);
+        let t1495 = mul_add(-t1489, t734, t1490);
+        let t1496 = mul_add(-t1489, t736, t1491);
+        let t1497 = mul_add(-t1489, t738, t1492);
+        let t1498 = mul_add(-t1489, t740, t1493);
+        let t1499 = mul_add(-t1489, t742, t1494);
+        let t1500 = mul_add(-t1495, t755, t1496);
+        let t1501 = mul_add(-t1495, t757, t1497);
+        let t1502 = mul_add(-t1495, t759, t1498);
+        let t1503 = mul_add(-t1495, t761, t1499);
+        let t1504 = mul_add(-t1500, t770, t1501);
+        let t1505 = mul_add(-t1500, t774, t1502);
+        let t1506 = mul_add(-t1500, t777, t1503);
+        let t1507 = mul_add(-t1504, t780, t1505);
+        let t1508 = mul_add(-t1504, t783, t1506);
+        let t1509 = mul_add(-t1507, t786, t1508);
+        let t1510 = mul_add(t790, t1509, t1507 * t785);
+        let t1511 = mul_add(-t772, t1510, t1504);
+        let t1512 = mul_add(t779, t1511, -t1509 * t793);
+        let t1513 = mul_add(-t760, t1510, mul_add(-t758, t1512, t1500));
+        let t1514 = mul_add(t769, t1513, -t1509 * t798);
+        let t1515 = mul_add(
+            -t741,
+            t1510,
+            mul_add(-t739, t1512, mul_add(-t737, t1514, t1495)),
+        );
+        let t1516 = mul_add(t754, t1515, -t1509 * t804);
+        let t1517 = mul_add(
+            -t715,
+            t1510,
+            mul_add(-t713, t1512, mul_add(-t711, t1514, mul_add(-t709, t1516, t1489))),
+        );
+        let t1518 = mul_add(t733, t1517, -t1509 * t810);
+        let t1519 = mul_add(
+            -t525,
+            t1510,
+            mul_add(
+                -t523,
+                t1512,
+                mul_add(
+                    -t521,
+                    t1514,
+                    mul_add(-t519, t1516, mul_add(-t517, t1518, t1476)),
+                ),
+            ),
+        );
+        let t1520 = mul_add(t649, t1519, -t1509 * t828);
+        let t1521 = mul_add(
+            -t489,
+            t1510,
+            mul_add(
+                -t487,
+                t1512,
+                mul_add(-t485, t1514, mul_add(-t483, t1516, -t481 * t1518)),
+            ),
+        );
+        let t1522 = mul_add(t621, t1521, -t1509 * t834);
+        let t1523 = mul_add(
+            -1842.9129686423128,
+            t289,
+            mul_add(
+                -t372,
+                t1510,
+                mul_add(
+                    -t371,
+                    t1512,
+                    mul_add(
+                        -t370,
+                        t1514,
+                        mul_add(-t369, t1516, mul_add(-t368, t1518, -t367 * t1520)),
+                    ),
+                ),
+            ),
+        );
+        let t1524 = mul_add(t513, t1523, -t1509 * t852);
+        let t1525 = mul_add(
+            -t343,
+            t1510,
+            mul_add(
+                -t342,
+                t1512,
+                mul_add(
+                    -t341,
+                    t1514,
+                    mul_add(-t340, t1516, mul_add(-t339, t1518, -t338 * t1522)),
+                ),
+            ),
+        );
+        let t1526 = mul_add(t477, t1525, -t1509 * t858);
+        let t1527 = mul_add(
+            -t1509,
+            t867,
+            mul_add(
+                t298,
+                t1510,
+                mul_add(
+                    -t299,
+                    t1512,
+                    mul_add(
+                        -t302,
+                        t1514,
+                        mul_add(
+                            -t303,
+                            t1516,
+                            mul_add(-t304, t1518, mul_add(-t295, t1520, -t289 * t1524)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1528 = mul_add(1842.9129686423128, t1527, 1842.9129686423128);
+        let t1529 = mul_add(
+            -t1509,
+            t870,
+            mul_add(
+                t330,
+                t1510,
+                mul_add(
+                    -t331,
+                    t1512,
+                    mul_add(
+                        -t334,
+                        t1514,
+                        mul_add(
+                            -t335,
+                            t1516,
+                            mul_add(-t336, t1518, mul_add(-t327, t1522, -t321 * t1526)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1530 = 1842.9129686423128 * t1529;
+        let t1531 = 1.0 / (t479 * t707);
+        let t1532 = t481 * t1531;
+        let t1533 = mul_add(t709, t1532, -t624);
+        let t1534 = mul_add(t711, t1532, -t626);
+        let t1535 = mul_add(t713, t1532, -t628);
+        let t1536 = mul_add(t715, t1532, -t630);
+        let t1537 = mul_add(t717, t1532, -t632);
+        let t1538 = mul_add(-t1533, t755, t1534);
+        let t1539 = mul_add(-t1533, t757, t1535);
+        let t1540 = mul_add(-t1533, t759, t1536);
+        let t1541 = mul_add(-t1533, t761, t1537);
+        let t1542 = mul_add(-t1538, t770, t1539);
+        let t1543 = mul_add(-t1538, t774, t1540);
+        let t1544 = mul_add(-t1538, t777, t1541);
+        let t1545 = mul_add(-t1542, t780, t1543);
+        let t1546 = mul_add(-t1542, t783, t1544);
+        let t1547 = mul_add(-t1545, t786, t1546);
+        let t1548 = mul_add(t790, t1547, t1545 * t785);
+        let t1549 = mul_add(-t772, t1548, t1542);
+        let t1550 = mul_add(t779, t1549, -t1547 * t793);
+        let t1551 = mul_add(-t760, t1548, mul_add(-t758, t1550, t1538));
+        let t1552 = mul_add(t769, t1551, -t1547 * t798);
+        let t1553 = mul_add(
+            -t741,
+            t1548,
+            mul_add(-t739, t1550, mul_add(-t737, t1552, t1533)),
+        );
+        let t1554 = mul_add(t754, t1553, -t1547 * t804);
+        let t1555 = mul_add(
+            -t715,
+            t1548,
+            mul_add(-t713, t1550, mul_add(-t711, t1552, -t709 * t1554)),
+        );
+        let t1556 = mul_add(t733, t1555, mul_add(-t1547, t810, -t1532));
+        let t1557 = mul_add(
+            -t489,
+            t1548,
+            mul_add(
+                -t487,
+                t1550,
+                mul_add(-t485, t1552, mul_add(-t483, t1554, mul_add(-t481, t1556, 1.0))),
+            ),
+        );
+        let t1558 = mul_add(t621, t1557, -t1547 * t834);
+        let t1559 = mul_add(
+            -t343,
+            t1548,
+            mul_add(
+                -t342,
+                t1550,
+                mul_add(
+                    -t341,
+                    t1552,
+                    mul_add(-t340, t1554, mul_add(-t339, t1556, -t338 * t1558)),
+                ),
+            ),
+        );
+        let t1560 = mul_add(t477, t1559, -t1547 * t858);
+        let t1561 = mul_add(
+            -t1547,
+            t870,
+            mul_add(
+                t330,
+                t1548,
+                mul_add(
+                    -t331,
+                    t1550,
+                    mul_add(
+                        -t334,
+                        t1552,
+                        mul_add(
+                            -t335,
+                            t1554,
+                            mul_add(-t336, t1556, mul_add(-t327, t1558, -t321 * t1560)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1562 = 1842.9129686423128 * t1561;
+        let t1563 = 1.0 / (t337 * t479);
+        let t1564 = t338 * t1563;
+        let t1565 = mul_add(t481, t1564, -t480);
+        let t1566 = mul_add(t483, t1564, -t482);
+        let t1567 = mul_add(t485, t1564, -t484);
+        let t1568 = mul_add(t487, t1564, -t486);
+        let t1569 = mul_add(t489, t1564, -t488);
+        let t1570 = mul_add(t491, t1564, -t490);
+        let t1571 = mul_add(-t1565, t734, t1566);
+        let t1572 = mul_add(-t1565, t736, t1567);
+        let t1573 = mul_add(-t1565, t738, t1568);
+        let t1574 = mul_add(-t1565, t740, t1569);
+        let t1575 = mul_add(-t1565, t742, t1570);
+        let t1576 = mul_add(-t1571, t755, t1572);
+        let t1577 = mul_add(-t1571, t757, t1573);
+        let t1578 = mul_add(-t1571, t759, t1574);
+        let t1579 = mul_add(-t1571, t761, t1575);
+        let t1580 = mul_add(-t1576, t770, t1577);
+        let t1581 = mul_add(-t1576, t774, t1578);
+        let t1582 = mul_add(-t1576, t777, t1579);
+        let t1583 = mul_add(-t1580, t780, t1581);
+        let t1584 = mul_add(-t1580, t783, t1582);
+        let t1585 = mul_add(-t1583, t786, t1584);
+        let t1586 = mul_add(t790, t1585, t1583 * t785);
+        let t1587 = mul_add(-t772, t1586, t1580);
+        let t1588 = mul_add(t779, t1587, -t1585 * t793);
+        let t1589 = mul_add(-t760, t1586, mul_add(-t758, t1588, t1576));
+        let t1590 = mul_add(t769, t1589, -t1585 * t798);
+        let t1591 = mul_add(
+            -t741,
+            t1586,
+            mul_add(-t739, t1588, mul_add(-t737, t1590, t1571)),
+        );
+        let t1592 = mul_add(t754, t1591, -t1585 * t804);
+        let t1593 = mul_add(
+            -t715,
+            t1586,
+            mul_add(-t713, t1588, mul_add(-t711, t1590, mul_add(-t709, t1592, t1565))),
+        );
+        let t1594 = mul_add(t733, t1593, -t1585 * t810);
+        let t1595 = mul_add(
+            -t489,
+            t1586,
+            mul_add(
+                -t487,
+                t1588,
+                mul_add(-t485, t1590, mul_add(-t483, t1592, -t481 * t1594)),
+            ),
+        );
+        let t1596 = mul_add(t621, t1595, mul_add(-t1585, t834, -t1564));
+        let t1597 = mul_add(
+            -t343,
+            t1586,
+            mul_add(
+                -t342,
+                t1588,
+                mul_add(
+                    -t341,
+                    t1590,
+                    mul_add(
+                        -t340,
+                        t1592,
+                        mul_add(-t339, t1594, mul_add(-t338, t1596, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1598 = mul_add(t477, t1597, -t1585 * t858);
+        let t1599 = mul_add(
+            -t1585,
+            t870,
+            mul_add(
+                t330,
+                t1586,
+                mul_add(
+                    -t331,
+                    t1588,
+                    mul_add(
+                        -t334,
+                        t1590,
+                        mul_add(
+                            -t335,
+                            t1592,
+                            mul_add(-t336, t1594, mul_add(-t327, t1596, -t321 * t1598)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1600 = 1842.9129686423128 * t1599;
+        let t1601 = mul_add(t321, t478, -t327);
+        let t1602 = 1842.9129686423128 * t1601;
+        let t1603 = mul_add(t321, t480, -t336);
+        let t1604 = 1842.9129686423128 * t1603;
+        let t1605 = mul_add(t321, t482, -t335);
+        let t1606 = 1842.9129686423128 * t1605;
+        let t1607 = mul_add(t321, t484, -t334);
+        let t1608 = 1842.9129686423128 * t1607;
+        let t1609 = mul_add(t321, t486, -t331);
+        let t1610 = 1842.9129686423128 * t1609;
+        let t1611 = mul_add(t321, t488, t330);
+        let t1612 = 1842.9129686423128 * t1611;
+        let t1613 = mul_add(t321, t490, -t323);
+        let t1614 = 1842.9129686423128 * t1613;
+        let t1615 = mul_add(-t1602, t622, t1604);
+        let t1616 = mul_add(-t1602, t624, t1606);
+        let t1617 = mul_add(-t1602, t626, t1608);
+        let t1618 = mul_add(-t1602, t628, t1610);
+        let t1619 = mul_add(-t1602, t630, t1612);
+        let t1620 = mul_add(-t1602, t632, t1614);
+        let t1621 = mul_add(-t1615, t734, t1616);
+        let t1622 = mul_add(-t1615, t736, t1617);
+        let t1623 = mul_add(-t1615, t738, t1618);
+        let t1624 = mul_add(-t1615, t740, t1619);
+        let t1625 = mul_add(-t1615, t742, t1620);
+        let t1626 = mul_add(-t1621, t755, t1622);
+        let t1627 = mul_add(-t1621, t757, t1623);
+        let t1628 = mul_add(-t1621, t759, t1624);
+        let t1629 = mul_add(-t1621, t761, t1625);
+        let t1630 = mul_add(-t1626, t770, t1627);
+        let t1631 = mul_add(-t1626, t774, t1628);
+        let t1632 = mul_add(-t1626, t777, t1629);
+        let t1633 = mul_add(-t1630, t780, t1631);
+        let t1634 = mul_add(-t1630, t783, t1632);
+        let t1635 = mul_add(-t1633, t786, t1634);
+        let t1636 = mul_add(t790, t1635, t1633 * t785);
+        let t1637 = mul_add(-t772, t1636, t1630);
+        let t1638 = mul_add(t779, t1637, -t1635 * t793);
+        let t1639 = mul_add(-t760, t1636, mul_add(-t758, t1638, t1626));
+        let t1640 = mul_add(t769, t1639, -t1635 * t798);
+        let t1641 = mul_add(
+            -t741,
+            t1636,
+            mul_add(-t739, t1638, mul_add(-t737, t1640, t1621)),
+        );
+        let t1642 = mul_add(t754, t1641, -t1635 * t804);
+        let t1643 = mul_add(
+            -t715,
+            t1636,
+            mul_add(-t713, t1638, mul_add(-t711, t1640, mul_add(-t709, t1642, t1615))),
+        );
+        let t1644 = mul_add(t733, t1643, -t1635 * t810);
+        let t1645 = mul_add(
+            -t489,
+            t1636,
+            mul_add(
+                -t487,
+                t1638,
+                mul_add(
+                    -t485,
+                    t1640,
+                    mul_add(-t483, t1642, mul_add(-t481, t1644, t1602)),
+                ),
+            ),
+        );
+        let t1646 = mul_add(t621, t1645, -t1635 * t834);
+        let t1647 = mul_add(
+            -1842.9129686423128,
+            t321,
+            mul_add(
+                -t343,
+                t1636,
+                mul_add(
+                    -t342,
+                    t1638,
+                    mul_add(
+                        -t341,
+                        t1640,
+                        mul_add(-t340, t1642, mul_add(-t339, t1644, -t338 * t1646)),
+                    ),
+                ),
+            ),
+        );
+        let t1648 = mul_add(t477, t1647, -t1635 * t858);
+        let t1649 = mul_add(
+            -t1635,
+            t870,
+            mul_add(
+                t330,
+                t1636,
+                mul_add(
+                    -t331,
+                    t1638,
+                    mul_add(
+                        -t334,
+                        t1640,
+                        mul_add(
+                            -t335,
+                            t1642,
+                            mul_add(-t336, t1644, mul_add(-t327, t1646, -t321 * t1648)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1650 = mul_add(1842.9129686423128, t1649, 1842.9129686423128);
+        let v = t337;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 16,
+                value: v,
+            });
+        }
+        let v = t366;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 13,
+                value: v,
+            });
+        }
+        let v = t407;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 10,
+                value: v,
+            });
+        }
+        let v = t442;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 7,
+                value: v,
+            });
+        }
+        let v = t479;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 15,
+                value: v,
+            });
+        }
+        let v = t515;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 12,
+                value: v,
+            });
+        }
+        let v = t551;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 9,
+                value: v,
+            });
+        }
+        let v = t587;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: v,
+            });
+        }
+        let v = t707;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t735;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t756;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t771;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t781;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t787;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t788;
+        out[(1, 0)] = t790;
+        out[(0, 1)] = t790;
+        out[(1, 1)] = t874;
+        out[(2, 0)] = t795;
+        out[(0, 2)] = t795;
+        out[(2, 1)] = t875;
+        out[(1, 2)] = t875;
+        out[(2, 2)] = t909;
+        out[(3, 0)] = t800;
+        out[(0, 3)] = t800;
+        out[(3, 1)] = t877;
+        out[(1, 3)] = t877;
+        out[(3, 2)] = t911;
+        out[(2, 3)] = t911;
+        out[(3, 3)] = t948;
+        out[(4, 0)] = t806;
+        out[(0, 4)] = t806;
+        out[(4, 1)] = t879;
+        out[(1, 4)] = t879;
+        out[(4, 2)] = t913;
+        out[(2, 4)] = t913;
+        out[(4, 3)] = t950;
+        out[(3, 4)] = t950;
+        out[(4, 4)] = t991;
+        out[(5, 0)] = t812;
+        out[(0, 5)] = t812;
+        out[(5, 1)] = t881;
+        out[(1, 5)] = t881;
+        out[(5, 2)] = t915;
+        out[(2, 5)] = t915;
+        out[(5, 3)] = t952;
+        out[(3, 5)] = t952;
+        out[(5, 4)] = t993;
+        out[(4, 5)] = t993;
+        out[(5, 5)] = t1038;
+        out[(6, 0)] = t818;
+        out[(0, 6)] = t818;
+        out[(6, 1)] = t883;
+        out[(1, 6)] = t883;
+        out[(6, 2)] = t917;
+        out[(2, 6)] = t917;
+        out[(6, 3)] = t954;
+        out[(3, 6)] = t954;
+        out[(6, 4)] = t995;
+        out[(4, 6)] = t995;
+        out[(6, 5)] = t1040;
+        out[(5, 6)] = t1040;
+        out[(6, 6)] = t1090;
+        out[(7, 0)] = t842;
+        out[(0, 7)] = t842;
+        out[(7, 1)] = t891;
+        out[(1, 7)] = t891;
+        out[(7, 2)] = t925;
+        out[(2, 7)] = t925;
+        out[(7, 3)] = t962;
+        out[(3, 7)] = t962;
+        out[(7, 4)] = t1003;
+        out[(4, 7)] = t1003;
+        out[(7, 5)] = t1048;
+        out[(5, 7)] = t1048;
+        out[(7, 6)] = t1098;
+        out[(6, 7)] = t1098;
+        out[(7, 7)] = t1154;
+        out[(8, 0)] = t863;
+        out[(0, 8)] = t863;
+        out[(8, 1)] = t899;
+        out[(1, 8)] = t899;
+        out[(8, 2)] = t933;
+        out[(2, 8)] = t933;
+        out[(8, 3)] = t970;
+        out[(3, 8)] = t970;
+        out[(8, 4)] = t1011;
+        out[(4, 8)] = t1011;
+        out[(8, 5)] = t1056;
+        out[(5, 8)] = t1056;
+        out[(8, 6)] = t1106;
+        out[(6, 8)] = t1106;
+        out[(8, 7)] = t1162;
+        out[(7, 8)] = t1162;
+        out[(8, 8)] = t1230;
+        out[(9, 0)] = t824;
+        out[(0, 9)] = t824;
+        out[(9, 1)] = t885;
+        out[(1, 9)] = t885;
+        out[(9, 2)] = t919;
+        out[(2, 9)] = t919;
+        out[(9, 3)] = t956;
+        out[(3, 9)] = t956;
+        out[(9, 4)] = t997;
+        out[(4, 9)] = t997;
+        out[(9, 5)] = t1042;
+        out[(5, 9)] = t1042;
+        out[(9, 6)] = t1092;
+        out[(6, 9)] = t1092;
+        out[(9, 7)] = t1148;
+        out[(7, 9)] = t1148;
+        out[(9, 8)] = t1216;
+        out[(8, 9)] = t1216;
+        out[(9, 9)] = t1264;
+        out[(10, 0)] = t848;
+        out[(0, 10)] = t848;
+        out[(10, 1)] = t893;
+        out[(1, 10)] = t893;
+        out[(10, 2)] = t927;
+        out[(2, 10)] = t927;
+        out[(10, 3)] = t964;
+        out[(3, 10)] = t964;
+        out[(10, 4)] = t1005;
+        out[(4, 10)] = t1005;
+        out[(10, 5)] = t1050;
+        out[(5, 10)] = t1050;
+        out[(10, 6)] = t1100;
+        out[(6, 10)] = t1100;
+        out[(10, 7)] = t1156;
+        out[(7, 10)] = t1156;
+        out[(10, 8)] = t1224;
+        out[(8, 10)] = t1224;
+        out[(10, 9)] = t1270;
+        out[(9, 10)] = t1270;
+        out[(10, 10)] = t1320;
+        out[(11, 0)] = t866;
+        out[(0, 11)] = t866;
+        out[(11, 1)] = t901;
+        out[(1, 11)] = t901;
+        out[(11, 2)] = t935;
+        out[(2, 11)] = t935;
+        out[(11, 3)] = t972;
+        out[(3, 11)] = t972;
+        out[(11, 4)] = t1013;
+        out[(4, 11)] = t1013;
+        out[(11, 5)] = t1058;
+        out[(5, 11)] = t1058;
+        out[(11, 6)] = t1108;
+        out[(6, 11)] = t1108;
+        out[(11, 7)] = t1164;
+        out[(7, 11)] = t1164;
+        out[(11, 8)] = t1232;
+        out[(8, 11)] = t1232;
+        out[(11, 9)] = t1276;
+        out[(9, 11)] = t1276;
+        out[(11, 10)] = t1326;
+        out[(10, 11)] = t1326;
+        out[(11, 11)] = t1388;
+        out[(12, 0)] = t830;
+        out[(0, 12)] = t830;
+        out[(12, 1)] = t887;
+        out[(1, 12)] = t887;
+        out[(12, 2)] = t921;
+        out[(2, 12)] = t921;
+        out[(12, 3)] = t958;
+        out[(3, 12)] = t958;
+        out[(12, 4)] = t999;
+        out[(4, 12)] = t999;
+        out[(12, 5)] = t1044;
+        out[(5, 12)] = t1044;
+        out[(12, 6)] = t1094;
+        out[(6, 12)] = t1094;
+        out[(12, 7)] = t1150;
+        out[(7, 12)] = t1150;
+        out[(12, 8)] = t1218;
+        out[(8, 12)] = t1218;
+        out[(12, 9)] = t1266;
+        out[(9, 12)] = t1266;
+        out[(12, 10)] = t1316;
+        out[(10, 12)] = t1316;
+        out[(12, 11)] = t1378;
+        out[(11, 12)] = t1378;
+        out[(12, 12)] = t1420;
+        out[(13, 0)] = t854;
+        out[(0, 13)] = t854;
+        out[(13, 1)] = t895;
+        out[(1, 13)] = t895;
+        out[(13, 2)] = t929;
+        out[(2, 13)] = t929;
+        out[(13, 3)] = t966;
+        out[(3, 13)] = t966;
+        out[(13, 4)] = t1007;
+        out[(4, 13)] = t1007;
+        out[(13, 5)] = t1052;
+        out[(5, 13)] = t1052;
+        out[(13, 6)] = t1102;
+        out[(6, 13)] = t1102;
+        out[(13, 7)] = t1158;
+        out[(7, 13)] = t1158;
+        out[(13, 8)] = t1226;
+        out[(8, 13)] = t1226;
+        out[(13, 9)] = t1272;
+        out[(9, 13)] = t1272;
+        out[(13, 10)] = t1322;
+        out[(10, 13)] = t1322;
+        out[(13, 11)] = t1384;
+        out[(11, 13)] = t1384;
+        out[(13, 12)] = t1424;
+        out[(12, 13)] = t1424;
+        out[(13, 13)] = t1468;
+        out[(14, 0)] = t869;
+        out[(0, 14)] = t869;
+        out[(14, 1)] = t903;
+        out[(1, 14)] = t903;
+        out[(14, 2)] = t937;
+        out[(2, 14)] = t937;
+        out[(14, 3)] = t974;
+        out[(3, 14)] = t974;
+        out[(14, 4)] = t1015;
+        out[(4, 14)] = t1015;
+        out[(14, 5)] = t1060;
+        out[(5, 14)] = t1060;
+        out[(14, 6)] = t1110;
+        out[(6, 14)] = t1110;
+        out[(14, 7)] = t1166;
+        out[(7, 14)] = t1166;
+        out[(14, 8)] = t1234;
+        out[(8, 14)] = t1234;
+        out[(14, 9)] = t1278;
+        out[(9, 14)] = t1278;
+        out[(14, 10)] = t1328;
+        out[(10, 14)] = t1328;
+        out[(14, 11)] = t1390;
+        out[(11, 14)] = t1390;
+        out[(14, 12)] = t1428;
+        out[(12, 14)] = t1428;
+        out[(14, 13)] = t1472;
+        out[(13, 14)] = t1472;
+        out[(14, 14)] = t1528;
+        out[(15, 0)] = t836;
+        out[(0, 15)] = t836;
+        out[(15, 1)] = t889;
+        out[(1, 15)] = t889;
+        out[(15, 2)] = t923;
+        out[(2, 15)] = t923;
+        out[(15, 3)] = t960;
+        out[(3, 15)] = t960;
+        out[(15, 4)] = t1001;
+        out[(4, 15)] = t1001;
+        out[(15, 5)] = t1046;
+        out[(5, 15)] = t1046;
+        out[(15, 6)] = t1096;
+        out[(6, 15)] = t1096;
+        out[(15, 7)] = t1152;
+        out[(7, 15)] = t1152;
+        out[(15, 8)] = t1220;
+        out[(8, 15)] = t1220;
+        out[(15, 9)] = t1268;
+        out[(9, 15)] = t1268;
+        out[(15, 10)] = t1318;
+        out[(10, 15)] = t1318;
+        out[(15, 11)] = t1380;
+        out[(11, 15)] = t1380;
+        out[(15, 12)] = t1422;
+        out[(12, 15)] = t1422;
+        out[(15, 13)] = t1466;
+        out[(13, 15)] = t1466;
+        out[(15, 14)] = t1522;
+        out[(14, 15)] = t1522;
+        out[(15, 15)] = t1558;
+        out[(16, 0)] = t860;
+        out[(0, 16)] = t860;
+        out[(16, 1)] = t897;
+        out[(1, 16)] = t897;
+        out[(16, 2)] = t931;
+        out[(2, 16)] = t931;
+        out[(16, 3)] = t968;
+        out[(3, 16)] = t968;
+        out[(16, 4)] = t1009;
+        out[(4, 16)] = t1009;
+        out[(16, 5)] = t1054;
+        out[(5, 16)] = t1054;
+        out[(16, 6)] = t1104;
+        out[(6, 16)] = t1104;
+        out[(16, 7)] = t1160;
+        out[(7, 16)] = t1160;
+        out[(16, 8)] = t1228;
+        out[(8, 16)] = t1228;
+        out[(16, 9)] = t1274;
+        out[(9, 16)] = t1274;
+        out[(16, 10)] = t1324;
+        out[(10, 16)] = t1324;
+        out[(16, 11)] = t1386;
+        out[(11, 16)] = t1386;
+        out[(16, 12)] = t1426;
+        out[(12, 16)] = t1426;
+        out[(16, 13)] = t1470;
+        out[(13, 16)] = t1470;
+        out[(16, 14)] = t1526;
+        out[(14, 16)] = t1526;
+        out[(16, 15)] = t1560;
+        out[(15, 16)] = t1560;
+        out[(16, 16)] = t1598;
+        out[(17, 0)] = t872;
+        out[(0, 17)] = t872;
+        out[(17, 1)] = t905;
+        out[(1, 17)] = t905;
+        out[(17, 2)] = t939;
+        out[(2, 17)] = t939;
+        out[(17, 3)] = t976;
+        out[(3, 17)] = t976;
+        out[(17, 4)] = t1017;
+        out[(4, 17)] = t1017;
+        out[(17, 5)] = t1062;
+        out[(5, 17)] = t1062;
+        out[(17, 6)] = t1112;
+        out[(6, 17)] = t1112;
+        out[(17, 7)] = t1168;
+        out[(7, 17)] = t1168;
+        out[(17, 8)] = t1236;
+        out[(8, 17)] = t1236;
+        out[(17, 9)] = t1280;
+        out[(9, 17)] = t1280;
+        out[(17, 10)] = t1330;
+        out[(10, 17)] = t1330;
+        out[(17, 11)] = t1392;
+        out[(11, 17)] = t1392;
+        out[(17, 12)] = t1430;
+        out[(12, 17)] = t1430;
+        out[(17, 13)] = t1474;
+        out[(13, 17)] = t1474;
+        out[(17, 14)] = t1530;
+        out[(14, 17)] = t1530;
+        out[(17, 15)] = t1562;
+        out[(15, 17)] = t1562;
+        out[(17, 16)] = t1600;
+        out[(16, 17)] = t1600;
+        out[(17, 17)] = t1650;
+        Ok(())
     }
 }
 impl MassMatrixDot<18, f64, 19> for Solo12 {

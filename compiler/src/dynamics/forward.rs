@@ -19,6 +19,7 @@ use super::aba::aba;
 use super::algebra::V3;
 use super::bodies::{Body, Inputs};
 use super::newton_euler;
+use super::root::{Root, BASE_NV};
 use crate::emit::OpStats;
 use crate::expr::{Graph, Id, Sym};
 
@@ -160,12 +161,116 @@ pub(super) fn inverse_mass_matrix(
     (inv, pivots)
 }
 
-/// The candidate `form` built on `g` and rewritten as `prepare` will: `q̈`, then the pivots.
-fn prepared_roots(g: &mut Graph, t: &Terms<'_>, form: &str) -> Vec<Id> {
-    let (qdd, pivots) = build(g, t, form);
+/// The terms of a floating base: `n_v = 6 + n` rows, the root's first.
+pub(super) struct FloatingTerms<'a> {
+    pub bs: &'a [Body],
+    pub order: &'a [usize],
+    pub inp: &'a Inputs,
+    pub gravity: V3,
+    /// The root with its twist rate zero (its twist kept): the `ID(q, v, 0)` bias.
+    pub moving: &'a Root,
+    pub mass_matrix: &'a [Vec<Id>],
+    pub coriolis_vector: &'a [Id],
+    pub gravity_torque: &'a [Id],
+    pub friction: &'a [Id],
+}
+
+/// The tree of a floating base over `v`: the six base coordinates as a chain `0 ← 1 ← … ← 5`
+/// (so `LᵀDL` treats the root's 6×6 block as dense) and every joint on the root hung on `5`.
+/// Each leg then has the six base coordinates as its only ancestors outside itself: no fill-in
+/// below the root, and the zeros between legs are never touched. Returns the parents and an
+/// order that lists every coordinate after its parent.
+pub(super) fn floating_tree(
+    bs: &[Body],
+    order: &[usize],
+) -> (Vec<Option<usize>>, Vec<usize>) {
+    let base = (0..BASE_NV).map(|k| k.checked_sub(1));
+    let joints = bs
+        .iter()
+        .map(|b| Some(b.parent.map_or(BASE_NV - 1, |p| p + BASE_NV)));
+    let parents = base.chain(joints).collect();
+    let order = (0..BASE_NV).chain(order.iter().map(|&k| k + BASE_NV)).collect();
+    (parents, order)
+}
+
+/// Forward dynamics of a floating base, `v̇ = M⁻¹(τ − C v − G − F)` over `n_v`, by `LᵀDL` on
+/// [`floating_tree`] with either bias (the cheaper by exact count). The articulated-body
+/// algorithm is not built for a floating root (its 6×6 articulated inertia).
+pub(super) fn forward_dynamics_floating(g: &mut Graph, t: &FloatingTerms<'_>) -> ForwardQuantities {
+    let (parents, order) = floating_tree(t.bs, t.order);
+    let mut costs = Vec::new();
+    for form in [NE, CG] {
+        let mut scratch = g.clone();
+        let (qdd, pivots) = build_floating(&mut scratch, t, &parents, &order, form);
+        let roots = prepare_roots(&mut scratch, qdd, &pivots);
+        costs.push((form, crate::emit::arithmetic(&scratch, &roots)));
+    }
+    let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
+    let (qdd, pivots) = build_floating(g, t, &parents, &order, chosen);
+    let (inverse_mass_matrix, inverse_pivots) =
+        inverse_mass_matrix(g, &parents, &order, t.mass_matrix);
+    ForwardQuantities {
+        qdd,
+        pivots,
+        chosen,
+        algorithm: Algorithm::Ltdl,
+        costs,
+        other: None,
+        inverse_mass_matrix,
+        inverse_pivots,
+    }
+}
+
+/// `τ − b − F` with `b` by `form`, then `LᵀDL` on the floating tree.
+fn build_floating(
+    g: &mut Graph,
+    t: &FloatingTerms<'_>,
+    parents: &[Option<usize>],
+    order: &[usize],
+    form: &str,
+) -> (Vec<Id>, Vec<(usize, Id)>) {
+    let nv = parents.len();
+    let rigid = if form == NE {
+        let zeros = vec![g.zero(); t.bs.len()];
+        newton_euler::newton_euler_root(
+            g,
+            t.bs,
+            t.order,
+            &t.inp.qd,
+            &zeros,
+            Some(t.gravity),
+            Some(t.moving),
+        )
+    } else {
+        (0..nv)
+            .map(|i| {
+                g.sum_terms_whole(
+                    0.0,
+                    [(t.coriolis_vector[i], 1.0), (t.gravity_torque[i], 1.0)],
+                )
+            })
+            .collect()
+    };
+    let b: Vec<Id> = (0..nv)
+        .map(|i| {
+            let tau = g.sym(Sym::Input(i as u32));
+            g.sum_terms_whole(0.0, [(tau, 1.0), (rigid[i], -1.0), (t.friction[i], -1.0)])
+        })
+        .collect();
+    ltdl_solve(g, parents, order, t.mass_matrix, b)
+}
+
+/// `q̈` and the pivots rewritten as `prepare` will (the roots to count).
+fn prepare_roots(g: &mut Graph, qdd: Vec<Id>, pivots: &[(usize, Id)]) -> Vec<Id> {
     let mut roots = qdd;
     roots.extend(pivots.iter().map(|p| p.1));
     crate::prepare::rewrite(g, &roots).0
+}
+
+/// The candidate `form` built on `g` and rewritten as `prepare` will: `q̈`, then the pivots.
+fn prepared_roots(g: &mut Graph, t: &Terms<'_>, form: &str) -> Vec<Id> {
+    let (qdd, pivots) = build(g, t, form);
+    prepare_roots(g, qdd, &pivots)
 }
 
 fn build(g: &mut Graph, t: &Terms<'_>, form: &str) -> (Vec<Id>, Vec<(usize, Id)>) {

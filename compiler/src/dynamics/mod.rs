@@ -33,6 +33,8 @@ mod coriolis_tests;
 mod crba;
 mod energy;
 pub mod forward;
+#[cfg(test)]
+mod forward_floating_tests;
 mod frames;
 pub mod grouping;
 mod mechanism;
@@ -177,7 +179,7 @@ pub struct TaskQuantities {
 
 /// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
 /// the root body in every recursion, the six base rows and columns first, `C` by the
-/// recursion only, the frames in the world; no tasks or forward dynamics yet.
+/// recursion only, the frames in the world, forward dynamics by `LᵀDL` over `v`; no tasks yet.
 fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
     let n = model.joints.len();
     let mut rt = root::root(model, g, &inp.params)
@@ -225,6 +227,21 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
     };
     let relative = frames::frames(model, g, &bs, &afters, order, &inp.params);
     let frames = frames::in_world(g, relative, &rt);
+    // Last, as for a fixed base: its trial candidates cannot reorder any other quantity's sums.
+    let forward_dynamics = opts.forward_dynamics.then(|| {
+        let terms = forward::FloatingTerms {
+            bs: &bs,
+            order,
+            inp,
+            gravity,
+            moving: &moving,
+            mass_matrix: &mass_matrix,
+            coriolis_vector: &coriolis_vector,
+            gravity_torque: &gravity_torque,
+            friction: &friction,
+        };
+        forward::forward_dynamics_floating(g, &terms)
+    });
     Quantities {
         dof: n + root::BASE_NV,
         mass_matrix,
@@ -239,7 +256,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         frames,
         tasks: Vec::new(),
         constraints: None,
-        forward_dynamics: None,
+        forward_dynamics,
     }
 }
 

@@ -11,7 +11,7 @@ use crate::expr::{Graph, Id, Sym};
 
 /// A root with free inertial symbols `Param(10 n ..)`, twist `Qd(n..n+6)`, twist rate
 /// `Qdd(n..n+6)` (`[linear; angular]`) and a random pose.
-fn random_root(g: &mut Graph, rng: &mut Rng, n: usize) -> Root {
+pub(super) fn random_root(g: &mut Graph, rng: &mut Rng, n: usize) -> Root {
     let p = |g: &mut Graph, k: usize| g.sym(Sym::Param((10 * n + k) as u32));
     let mut quat = [rng.next(), rng.next(), rng.next(), rng.next()];
     let norm = quat.iter().map(|x| x * x).sum::<f64>().sqrt();

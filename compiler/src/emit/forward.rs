@@ -10,7 +10,7 @@ use crate::model::Model;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-/// `impl ForwardDynamics<N> for Ty`, with the generated override when `qs` has one, and the
+/// `impl ForwardDynamics<N> for Ty` (`<N_V, N_Q>` for a floating base), with the generated override when `qs` has one, and the
 /// inherent `inverse_mass_matrix_into` from the same `LᵀDL` factors.
 pub(super) fn emit(
     model: &Model,
@@ -21,8 +21,19 @@ pub(super) fn emit(
 ) -> TokenStream {
     let n = qs.dof;
     let nlit = Literal::usize_unsuffixed(n);
+    // A floating base: `q` has the quaternion's extra entry (`n_q = n_v + 1`).
+    let (trait_ty, q_ty) = match model.floating {
+        Some(_) => {
+            let nq = Literal::usize_unsuffixed(n + 1);
+            (
+                quote!(ForwardDynamics<#nlit, #nq>),
+                quote!(SVector<f64, #nq>),
+            )
+        }
+        None => (quote!(ForwardDynamics<#nlit>), quote!(SVector<f64, #nlit>)),
+    };
     let Some(fd) = &qs.forward_dynamics else {
-        return quote!(impl ForwardDynamics<#nlit> for #ty {});
+        return quote!(impl #trait_ty for #ty {});
     };
     let vec_ty = quote!(SVector<f64, #nlit>);
     let mat_ty = quote!(SMatrix<f64, #nlit, #nlit>);
@@ -33,7 +44,7 @@ pub(super) fn emit(
     if let Some((alg, s)) = fd.other {
         stats.push((format!("  ({} unused)", alg.name()), s));
     }
-    let mut text = doc(fd);
+    let mut text = doc(fd, model.floating.is_some());
     text.push_str(&c.always_fails);
     let doc = doc_attr(&text);
     let body = &c.body;
@@ -67,11 +78,11 @@ pub(super) fn emit(
     });
     let itail = ci.tail(quote!(#(#iwrites)*));
     quote! {
-        impl ForwardDynamics<#nlit> for #ty {
+        impl #trait_ty for #ty {
             #doc
             fn forward_dynamics_into(
                 &self,
-                q: &#vec_ty,
+                q: &#q_ty,
                 qd: &#vec_ty,
                 tau: &#vec_ty,
                 out: &mut #vec_ty,
@@ -88,7 +99,7 @@ pub(super) fn emit(
             /// finite); `out` is then unchanged.
             pub fn inverse_mass_matrix_into(
                 &self,
-                q: &#vec_ty,
+                q: &#q_ty,
                 out: &mut #mat_ty,
             ) -> Result<(), NotPositiveDefinite> {
                 #ibody
@@ -206,7 +217,7 @@ fn checked(
     }
 }
 
-fn doc(fd: &ForwardQuantities) -> String {
+fn doc(fd: &ForwardQuantities, floating: bool) -> String {
     let costs: Vec<String> = fd
         .costs
         .iter()
@@ -222,9 +233,16 @@ fn doc(fd: &ForwardQuantities) -> String {
              per articulated inertia `D` about a joint axis)"
             .to_string(),
     };
+    let base = if floating {
+        " The floating base's six coordinates are eliminated last, as one dense 6×6 block on \
+         which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and \
+         a pivot's `joint` is its index in `v` (0..6 the base's)."
+    } else {
+        ""
+    };
     format!(
         "Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` {how}, every pivot tested before anything \
-         is written. The cheapest candidate by operation count (add+mul+div: {}).",
+         is written.{base} The cheapest candidate by operation count (add+mul+div: {}).",
         costs.join(", ")
     )
 }

@@ -421,7 +421,7 @@ pub fn emit(
 
     // The `ForwardDynamics` impl needs `Dynamics` (its supertrait), which it extends in `f64`
     // only: an `f32` module has none (and does not derive it, see `generate_model`).
-    let forward_impl = if sel.dynamics && scalar == Scalar::F64 && !floating {
+    let forward_impl = if sel.dynamics && scalar == Scalar::F64 {
         if qs.forward_dynamics.is_some() {
             tell("forward_dynamics");
         }
@@ -565,8 +565,7 @@ pub fn emit(
              `G`, `C v` are the wrench on the base in the base frame (force, then moment about \
              the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these \
              quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian \
-             rows in world axes over `v`. Tasks and the generated forward dynamics are not \
-             generated for floating bases yet.",
+             rows in world axes over `v`. Tasks are not generated for floating bases yet.",
             root.name,
             n - 6,
             dedup(&placements).join(", "),

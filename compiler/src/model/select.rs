@@ -339,7 +339,7 @@ fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
     )
     .at("base")
     .label("`base: floating`")
-    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics` and `FloatingBase`; tasks, the generated forward dynamics, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
+    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase` and `ForwardDynamics`; tasks, the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
 }
 
 /// E0104 for a floating model whose file asks for what is not built for it (mimic joints,
@@ -358,7 +358,6 @@ fn floating_unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
     let name = name.trim();
     let what = match name {
         "tasks" => "`tasks`".to_string(),
-        "forward_dynamics" => "`forward_dynamics`".to_string(),
         "regressor" => "the regressor".to_string(),
         _ if name.starts_with(TASK_PREFIX) => {
             format!("`{name}`")
@@ -428,11 +427,10 @@ pub fn resolve(
         sel.apply(i, false);
     }
     if model.floating.is_some() {
-        // What is not built for floating bases yet stays out of the default selection.
+        // The regressor is not built for floating bases yet.
         if sel.regressor {
             return Err(vec![floating_not_yet(model, "the regressor")]);
         }
-        sel.forward_dynamics = false;
     }
     Ok(sel)
 }
