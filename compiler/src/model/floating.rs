@@ -201,7 +201,7 @@ frames:
     }
 
     /// Generation builds the dynamics and frames of a floating base; what is not built for it yet
-    /// (tasks, the regressor, forward dynamics) is E0104 when asked for, not a wrong fixed-base module or a panic.
+    /// (tasks, the regressor) is E0104 when asked for, not a wrong fixed-base module or a panic.
     #[test]
     fn generation_of_what_is_built() {
         let no_frames = QUAD.split("frames:").next().unwrap();
@@ -226,6 +226,9 @@ frames:
         );
         assert!(code.contains("impl FloatingBase<9, 10> for Hopper"));
         assert!(code.contains("impl FrameKinematics<9, f64, 10> for Hopper"));
+        // The generated forward dynamics over `v` (the default selection has it).
+        assert!(code.contains("impl ForwardDynamics<9, 10> for Hopper"));
+        assert!(code.contains("fn forward_dynamics_into("));
         let task = format!("{no_frames}tasks:\n  hand: {{ link: arm, coordinates: [x] }}\n");
         let text = crate::generate_str("m.yaml", &task, &Default::default())
             .unwrap_err()
@@ -235,7 +238,7 @@ frames:
                 && text.contains("a task map is not generated for floating bases yet"),
             "{text}"
         );
-        for only in ["tasks", "regressor", "forward_dynamics"] {
+        for only in ["tasks", "regressor"] {
             let opts = crate::GenerateOptions {
                 only: Some(vec![only.to_string()]),
                 ..Default::default()
