@@ -1,16 +1,18 @@
 //! The passive floating-base simulator (`iqv_runtime::sim::floating`) on the independent
 //! floating-base oracle (through its runtime trait impls): conservation of the world momentum
 //! in zero gravity, of `T + V`, `P_x`, `P_y` and `L_z` under gravity along `z`, agreement with
-//! the oracle's own RK4 step, and errors instead of NaN.
+//! the oracle's own RK4 step, and errors instead of NaN. Then the same conservation laws on
+//! the generated solo12 (`iqv_models::solo12`) with its generated forward dynamics.
 
 use iqv_compiler::model::NumericModel;
+use iqv_models::solo12::Solo12;
 use iqv_runtime::floating::Momentum;
 use iqv_runtime::sim::floating::{simulate_floating, FloatingLog, FloatingOptions, JointTorque};
 use iqv_runtime::sim::SimError;
-use iqv_runtime::{Dynamics, ForwardDynamics};
+use iqv_runtime::{Dynamics, ForwardDynamics, Mechanism, NotPositiveDefinite};
 use iqv_tests::oracle_floating::FloatingOracle;
 use iqv_tests::rng::Rng;
-use nalgebra::{SVector, Vector3};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 /// A quadruped-like tree (two legs, one ending in a prismatic joint, and an arm on a trunk with
 /// an off-centre centre of mass and full inertias), no friction.
@@ -83,10 +85,10 @@ fn run(
 }
 
 /// Largest `|x(t) − x(0)|` over the log, divided by `scale`.
-fn drift<const K: usize>(
-    log: &FloatingLog<NV, NQ>,
+fn drift<const V: usize, const Q: usize, const K: usize>(
+    log: &FloatingLog<V, Q>,
     scale: f64,
-    x: impl Fn(&iqv_runtime::sim::floating::FloatingSample<NV, NQ>) -> SVector<f64, K>,
+    x: impl Fn(&iqv_runtime::sim::floating::FloatingSample<V, Q>) -> SVector<f64, K>,
 ) -> f64 {
     let x0 = x(&log.rows()[0]);
     (log.rows().iter())
@@ -310,4 +312,174 @@ fn bad_input_is_an_error() {
     let o = FloatingOracle::<NV, NQ>::new(&model).expect("builds");
     let e = simulate_floating(&o, q0, v0, 0.1, &FloatingOptions::new(1e-3)).unwrap_err();
     assert_eq!(e.error, SimError::NotPositiveDefinite { t: 0.0 }, "{e}");
+}
+
+/// The generated solo12 without gravity: its generated forward dynamics with `τ + G(q)` (so
+/// `M v̇ = τ − C v`), `G` and `V` zero; everything else is the generated model's. Its gravity
+/// is baked into the module (no parameters), so this is how the zero-gravity run uses the
+/// generated `LᵀDL` body.
+struct Weightless(Solo12);
+
+impl Mechanism<18, 19> for Weightless {
+    const NAME: &'static str = "solo12 without gravity";
+    const JOINT_NAMES: [&'static str; 18] = <Solo12 as Mechanism<18, 19>>::JOINT_NAMES;
+    const PARAMETER_NAMES: &'static [&'static str] = &[];
+}
+
+impl Dynamics<18, f64, 19> for Weightless {
+    fn mass_matrix_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 18, 18>) {
+        self.0.mass_matrix_into(q, out);
+    }
+    fn coriolis_vector_into(
+        &self,
+        q: &SVector<f64, 19>,
+        v: &SVector<f64, 18>,
+        out: &mut SVector<f64, 18>,
+    ) {
+        self.0.coriolis_vector_into(q, v, out);
+    }
+    fn gravity_into(&self, _q: &SVector<f64, 19>, out: &mut SVector<f64, 18>) {
+        out.fill(0.0);
+    }
+    fn friction_into(&self, v: &SVector<f64, 18>, out: &mut SVector<f64, 18>) {
+        self.0.friction_into(v, out);
+    }
+    fn inverse_dynamics_into(
+        &self,
+        q: &SVector<f64, 19>,
+        v: &SVector<f64, 18>,
+        vd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 18>,
+    ) {
+        self.0.inverse_dynamics_into(q, v, vd, out);
+        *out -= self.0.gravity(q);
+    }
+    fn kinetic_energy(&self, q: &SVector<f64, 19>, v: &SVector<f64, 18>) -> f64 {
+        self.0.kinetic_energy(q, v)
+    }
+    fn potential_energy(&self, _q: &SVector<f64, 19>) -> f64 {
+        0.0
+    }
+}
+
+impl ForwardDynamics<18, 19> for Weightless {
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 19>,
+        v: &SVector<f64, 18>,
+        tau: &SVector<f64, 18>,
+        out: &mut SVector<f64, 18>,
+    ) -> Result<(), NotPositiveDefinite> {
+        self.0
+            .forward_dynamics_into(q, v, &(tau + self.0.gravity(q)), out)
+    }
+}
+
+/// A random solo12 state: unit quaternion, joints in ±1.5 rad, `v` in ±1.
+fn solo_state(seed: u64) -> (SVector<f64, 19>, SVector<f64, 18>) {
+    let mut rng = Rng::new(seed);
+    let q: SVector<f64, 19> = rng.svector(-1.5, 1.5);
+    (unit_solo(q), rng.svector(-1.0, 1.0))
+}
+
+fn unit_solo(mut q: SVector<f64, 19>) -> SVector<f64, 19> {
+    let n = q.fixed_rows::<4>(3).norm();
+    q.fixed_rows_mut::<4>(3).unscale_mut(n);
+    q
+}
+
+fn solo_run<M: ForwardDynamics<18, 19>>(model: &M, seed: u64) -> FloatingLog<18, 19> {
+    let (q0, v0) = solo_state(seed);
+    let opts = FloatingOptions {
+        log_every: 0.01,
+        ..FloatingOptions::new(DT)
+    };
+    simulate_floating(model, q0, v0, T_END, &opts).expect("the run succeeds")
+}
+
+/// The generated solo12 in zero gravity: the world linear and angular momentum stay constant
+/// to 1e-9 of their size over 2 s (the generated forward dynamics in every RK4 stage).
+#[test]
+fn generated_solo12_in_zero_gravity_conserves_the_world_momentum() {
+    let model = Weightless(Solo12::default());
+    for seed in [21, 22] {
+        let log = solo_run(&model, seed);
+        let m0 = log.rows()[0].momentum;
+        assert!(m0.linear.norm() > 0.1 && m0.angular.norm() > 0.01);
+        let dp = drift(&log, m0.linear.norm(), |r| linear(&r.momentum));
+        let dl = drift(&log, m0.angular.norm(), |r| angular(&r.momentum));
+        println!(
+            "solo12 seed {seed}, zero gravity: 2 s at dt {DT:e}: max |ΔP|/|P| {dp:.1e}, \
+             max |ΔL_O|/|L_O| {dl:.1e} (|P| {:.3}, |L_O| {:.3})",
+            m0.linear.norm(),
+            m0.angular.norm()
+        );
+        assert!(dp < 1e-9 && dl < 1e-9, "{dp:e} {dl:e}");
+        let last = log.rows()[log.len() - 1];
+        assert!(
+            (last.v - log.rows()[0].v).amax() > 0.05,
+            "the motion is not trivial"
+        );
+    }
+}
+
+/// The generated solo12 under its own gravity (`−9.81 z`): `T + V` constant to 1e-9 of
+/// `|T| + |V|`, `P_x`, `P_y` and `L_z` to 1e-9 of `|P|`, `|L_O|`.
+#[test]
+fn generated_solo12_under_gravity_conserves_energy() {
+    let model = Solo12::default();
+    for seed in [23, 24] {
+        let log = solo_run(&model, seed);
+        let r0 = log.rows()[0];
+        let scale = r0.kinetic.abs() + r0.potential.abs();
+        let de = drift(&log, scale, |r| {
+            SVector::<f64, 1>::new(r.kinetic + r.potential)
+        });
+        let (p0, l0) = (r0.momentum.linear.norm(), r0.momentum.angular.norm());
+        let dpxy = drift(&log, p0, |r| {
+            r.momentum.linear.fixed_rows::<2>(0).into_owned()
+        });
+        let dlz = drift(&log, l0, |r| SVector::<f64, 1>::new(r.momentum.angular.z));
+        let vmove = drift(&log, scale, |r| SVector::<f64, 1>::new(r.potential));
+        println!(
+            "solo12 seed {seed}, gravity: 2 s at dt {DT:e}: max |Δ(T+V)|/(|T|+|V|) {de:.1e}, \
+             max |ΔP_xy|/|P| {dpxy:.1e}, max |ΔL_z|/|L_O| {dlz:.1e} (V moves by {vmove:.2})"
+        );
+        assert!(
+            de < 1e-9 && dpxy < 1e-9 && dlz < 1e-9,
+            "{de:e} {dpxy:e} {dlz:e}"
+        );
+        assert!(vmove > 0.1, "gravity did work");
+    }
+}
+
+/// The generated solo12's simulated steps are the oracle's own RK4 steps (its independent
+/// forward dynamics), to 1e-10 of the state's size over 50 steps.
+#[test]
+fn generated_solo12_steps_match_the_oracle_rk4() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/solo12.yaml");
+    let src = std::fs::read_to_string(path).expect("models/solo12.yaml");
+    let (model, _) = iqv_compiler::load_model_str("solo12.yaml", &src).expect("loads");
+    let o = FloatingOracle::<18, 19>::new(&model.numeric(None)).expect("builds");
+    let (q0, v0) = solo_state(25);
+    let log = simulate_floating(
+        &Solo12::default(),
+        q0,
+        v0,
+        0.05,
+        &FloatingOptions::new(1e-3),
+    )
+    .expect("the run succeeds");
+    let (mut q, mut v) = (q0, v0);
+    let zero = SVector::<f64, 18>::zeros();
+    for r in log.rows() {
+        let scale = 1.0 + v.amax();
+        assert!(
+            (r.q - q).amax() < 1e-10 * scale && (r.v - v).amax() < 1e-10 * scale,
+            "t = {}",
+            r.t
+        );
+        (q, v) = o.rk4_step(&q, &v, &zero, 1e-3).expect("regular");
+    }
+    assert_eq!(log.len(), 51);
 }

@@ -48,7 +48,9 @@ fn forward_dynamics_match_the_oracle() {
     let mut worst = [0.0f64; 4];
     for _ in 0..STATES {
         let (q, v, tau) = state(&mut rng);
-        let vd = model.forward_dynamics(&q, &v, &tau).expect("M is positive definite");
+        let vd = model
+            .forward_dynamics(&q, &v, &tau)
+            .expect("M is positive definite");
         let m = o.mass_matrix(&q);
         let bias = o.coriolis(&q, &v) + o.gravity(&q) + o.friction(&v);
         // The residual of the oracle's equations of motion, relative to their largest term.
