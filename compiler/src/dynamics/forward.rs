@@ -180,16 +180,15 @@ pub(super) struct FloatingTerms<'a> {
 /// Each leg then has the six base coordinates as its only ancestors outside itself: no fill-in
 /// below the root, and the zeros between legs are never touched. Returns the parents and an
 /// order that lists every coordinate after its parent.
-pub(super) fn floating_tree(
-    bs: &[Body],
-    order: &[usize],
-) -> (Vec<Option<usize>>, Vec<usize>) {
+pub(super) fn floating_tree(bs: &[Body], order: &[usize]) -> (Vec<Option<usize>>, Vec<usize>) {
     let base = (0..BASE_NV).map(|k| k.checked_sub(1));
     let joints = bs
         .iter()
         .map(|b| Some(b.parent.map_or(BASE_NV - 1, |p| p + BASE_NV)));
     let parents = base.chain(joints).collect();
-    let order = (0..BASE_NV).chain(order.iter().map(|&k| k + BASE_NV)).collect();
+    let order = (0..BASE_NV)
+        .chain(order.iter().map(|&k| k + BASE_NV))
+        .collect();
     (parents, order)
 }
 

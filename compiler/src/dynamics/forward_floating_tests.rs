@@ -138,7 +138,10 @@ fn the_floating_tree_hangs_every_leg_on_the_dense_base_block() {
     let mut g = Graph::new();
     let (bs, order) = random_tree(&mut g, &mut rng, 6);
     let (parents, forder) = floating_tree(&bs, &order);
-    assert_eq!(&parents[..6], &[None, Some(0), Some(1), Some(2), Some(3), Some(4)]);
+    assert_eq!(
+        &parents[..6],
+        &[None, Some(0), Some(1), Some(2), Some(3), Some(4)]
+    );
     for (j, b) in bs.iter().enumerate() {
         assert_eq!(parents[6 + j], Some(b.parent.map_or(5, |p| p + 6)));
     }
