@@ -58,6 +58,50 @@ fn bench_model<const N: usize, M: ForwardDynamics<N> + Default>(c: &mut Criterio
     g.finish();
 }
 
+/// The floating-base solo12 (`n_v = 18`, `n_q = 19`): the generated `LᵀDL` over `v` against
+/// the numeric default, at random states with a unit quaternion.
+fn bench_solo12(c: &mut Criterion) {
+    use iqv_models::solo12::Solo12;
+    let gen = Solo12::default();
+    let mut rng = Rng::new(7);
+    let xs: Vec<(SVector<f64, 19>, SVector<f64, 18>, SVector<f64, 18>)> = (0..64)
+        .map(|_| {
+            let mut q: SVector<f64, 19> = rng.svector(-1.5, 1.5);
+            let n = q.fixed_rows::<4>(3).norm();
+            q.fixed_rows_mut::<4>(3).unscale_mut(n);
+            (q, rng.svector(-2.0, 2.0), rng.svector(-20.0, 20.0))
+        })
+        .collect();
+    let mut g = c.benchmark_group("solo12/forward_dynamics");
+    g.bench_function("generated", |b| {
+        let mut out = SVector::<f64, 18>::zeros();
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            let (q, v, tau) = &xs[i];
+            let r = gen.forward_dynamics_into(black_box(q), black_box(v), black_box(tau), &mut out);
+            let _ = black_box((r, &out));
+        })
+    });
+    g.bench_function("numeric", |b| {
+        let mut out = SVector::<f64, 18>::zeros();
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            let (q, v, tau) = &xs[i];
+            let r = numeric_forward_dynamics_into(
+                &gen,
+                black_box(q),
+                black_box(v),
+                black_box(tau),
+                &mut out,
+            );
+            let _ = black_box((r, &out));
+        })
+    });
+    g.finish();
+}
+
 /// `M(q)⁻¹`: the generated body from the `LᵀDL` factors against generated `M` and nalgebra's
 /// `Cholesky::inverse`.
 macro_rules! bench_inverse {
@@ -93,6 +137,7 @@ fn benches(c: &mut Criterion) {
     bench_model::<7, iqv_models::panda::Panda>(c, "panda");
     bench_model::<6, iqv_models::ur5::Ur5>(c, "ur5");
     bench_model::<12, iqv_tests::imported::quadruped12::Quadruped12>(c, "quadruped12");
+    bench_solo12(c);
     bench_inverse!(c, 6, iqv_models::puma560::Puma560, "puma560");
     bench_inverse!(c, 7, iqv_models::panda::Panda, "panda");
     bench_inverse!(c, 6, iqv_models::ur5::Ur5, "ur5");
