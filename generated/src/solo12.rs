@@ -3776,7 +3776,7 @@ impl Dynamics<18, f64, 19> for Solo12 {
     }
 }
 impl ForwardDynamics<18, 19> for Solo12 {
-    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. The floating base's six coordinates are eliminated last, as one dense 6×6 block on which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's). The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 3311, ltdl, b = C q̇ + G + F: 3442).
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by the articulated-body algorithm (Featherstone's ABA, one reciprocal per articulated inertia `D` about a joint axis), every pivot tested before anything is written. The floating base's six coordinates are eliminated last, as one dense 6×6 block on which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's). The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 3311, ltdl, b = C q̇ + G + F: 3442, aba: 3309).
     fn forward_dynamics_into(
         &self,
         q: &SVector<f64, 19>,
@@ -3829,1455 +3829,1521 @@ impl ForwardDynamics<18, 19> for Solo12 {
             q[17],
             q[18],
         ]);
-        let t28 = mul_add(
-            -0.0005396092213171668,
-            t26 * t26,
-            0.0012314405367172161 * t27,
+        let t28 = t26 * t26;
+        let t29 = t27 * t27;
+        let t30 = t26 * t27;
+        let t31 = mul_add(-0.0038482516772413004, t26, -2.0453744564999998e-6);
+        let t32 = t20 * t20;
+        let t33 = t21 * t21;
+        let t34 = t20 * t21;
+        let t35 = mul_add(-0.0038482516772413004, t20, 2.0453744564999998e-6);
+        let t36 = t14 * t14;
+        let t37 = t15 * t15;
+        let t38 = t14 * t15;
+        let t39 = mul_add(-0.0038482516772413004, t14, -2.0453744564999998e-6);
+        let t40 = t8 * t8;
+        let t41 = t9 * t9;
+        let t42 = t8 * t9;
+        let t43 = mul_add(-0.0038482516772413004, t8, 2.0453744564999998e-6);
+        let t44 = mul_add(0.0038482516772413004, t9, 0.01771278698415);
+        let t45 = mul_add(0.0038482516772413004, t15, 0.01771278698415);
+        let t46 = mul_add(0.0038482516772413004, t21, 0.01771278698415);
+        let t47 = mul_add(0.0038482516772413004, t27, 0.01771278698415);
+        let t48 = mul_add(qd[5], t4, qd[4] * t5);
+        let t49 = mul_add(-qd[4], t4, qd[5] * t5);
+        let t50 = qd[6] * t49;
+        let t51 = qd[6] * t48;
+        let t52 = qd[6] + qd[3];
+        let t53 = mul_add(0.00016362015784149997, t52, -0.003148870268177618 * t48);
+        let t54 = mul_add(qd[5], t10, qd[4] * t11);
+        let t55 = mul_add(-qd[4], t10, qd[5] * t11);
+        let t56 = qd[9] * t55;
+        let t57 = qd[9] * t54;
+        let t58 = qd[9] + qd[3];
+        let t59 = mul_add(-0.00016362015784149997, t58, -0.003148870268177618 * t54);
+        let t60 = mul_add(qd[5], t16, qd[4] * t17);
+        let t61 = mul_add(-qd[4], t16, qd[5] * t17);
+        let t62 = qd[12] * t61;
+        let t63 = qd[12] * t60;
+        let t64 = qd[12] + qd[3];
+        let t65 = mul_add(-7.020015784149999e-5, t64, -0.003148870268177618 * t60);
+        let t66 = mul_add(qd[5], t22, qd[4] * t23);
+        let t67 = mul_add(-qd[4], t22, qd[5] * t23);
+        let t68 = qd[15] * t67;
+        let t69 = qd[15] * t66;
+        let t70 = qd[15] + qd[3];
+        let t71 = mul_add(7.020015784149999e-5, t70, -0.003148870268177618 * t66);
+        let t72 = mul_add(-t6, t49, t7 * t52);
+        let t73 = mul_add(t7, t49, t6 * t52);
+        let t74 = qd[7] * t73;
+        let t75 = qd[7] * t72;
+        let t76 = qd[7] + t48;
+        let t77 = t76 * t76;
+        let t78 = mul_add(-t12, t55, t13 * t58);
+        let t79 = mul_add(t13, t55, t12 * t58);
+        let t80 = qd[10] * t79;
+        let t81 = qd[10] * t78;
+        let t82 = qd[10] + t54;
+        let t83 = t82 * t82;
+        let t84 = mul_add(-t18, t61, t19 * t64);
+        let t85 = mul_add(t19, t61, t18 * t64);
+        let t86 = qd[13] * t85;
+        let t87 = qd[13] * t84;
+        let t88 = qd[13] + t60;
+        let t89 = t88 * t88;
+        let t90 = mul_add(-t24, t67, t25 * t70);
+        let t91 = mul_add(t25, t67, t24 * t70);
+        let t92 = qd[16] * t91;
+        let t93 = qd[16] * t90;
+        let t94 = qd[16] + t66;
+        let t95 = t94 * t94;
+        let t96 = mul_add(-t8, t73, t9 * t72);
+        let t97 = mul_add(t9, t73, t8 * t72);
+        let t98 = qd[8] * t96;
+        let t99 = qd[8] + t76;
+        let t100 = mul_add(3.3497340042275575e-5, t99, -0.0005396092213171668 * t97);
+        let t101 = mul_add(-t14, t79, t15 * t78);
+        let t102 = mul_add(t15, t79, t14 * t78);
+        let t103 = qd[11] * t101;
+        let t104 = qd[11] + t82;
+        let t105 = mul_add(-3.3497340042275575e-5, t104, -0.0005396092213171668 * t102);
+        let t106 = mul_add(-t20, t85, t21 * t84);
+        let t107 = mul_add(t21, t85, t20 * t84);
+        let t108 = qd[14] * t106;
+        let t109 = qd[14] + t88;
+        let t110 = mul_add(3.3497340042275575e-5, t109, -0.0005396092213171668 * t107);
+        let t111 = mul_add(-t26, t91, t27 * t90);
+        let t112 = mul_add(t27, t91, t26 * t90);
+        let t113 = qd[17] * t111;
+        let t114 = qd[17] + t94;
+        let t115 = mul_add(-3.3497340042275575e-5, t114, -0.0005396092213171668 * t112);
+        let t116 = mul_add(-0.0875, qd[5], qd[0]);
+        let t117 = mul_add(0.1946, qd[5], qd[1]);
+        let t118 = mul_add(-0.1946, qd[4], qd[2]);
+        let t119 = mul_add(0.0875, qd[3], t118);
+        let t120 = mul_add(t4, t119, t5 * t117);
+        let t121 = mul_add(-t4, t117, t5 * t119);
+        let t122 = mul_add(0.0875, qd[5], qd[0]);
+        let t123 = mul_add(-0.0875, qd[3], t118);
+        let t124 = mul_add(t10, t123, t11 * t117);
+        let t125 = mul_add(-t10, t117, t11 * t123);
+        let t126 = mul_add(-0.1946, qd[5], qd[1]);
+        let t127 = mul_add(0.1946, qd[4], qd[2]);
+        let t128 = mul_add(0.0875, qd[3], t127);
+        let t129 = mul_add(t16, t128, t17 * t126);
+        let t130 = mul_add(-t16, t126, t17 * t128);
+        let t131 = mul_add(-0.0875, qd[3], t127);
+        let t132 = mul_add(t22, t131, t23 * t126);
+        let t133 = mul_add(-t22, t126, t23 * t131);
+        let t134 = mul_add(-0.014, t49, t116);
+        let t135 = mul_add(0.014, t52, t121);
+        let t136 = mul_add(-t6, t135, t7 * t134);
+        let t137 = mul_add(t7, t135, t6 * t134);
+        let t138 = mul_add(2.0453744564999998e-6, t73, 0.01771278698415 * t72);
+        let t139 = mul_add(0.014, t55, t122);
+        let t140 = mul_add(-0.014, t58, t125);
+        let t141 = mul_add(-t12, t140, t13 * t139);
+        let t142 = mul_add(t13, t140, t12 * t139);
+        let t143 = mul_add(-2.0453744564999998e-6, t79, 0.01771278698415 * t78);
+        let t144 = mul_add(-0.014, t61, t116);
+        let t145 = mul_add(0.014, t64, t130);
+        let t146 = mul_add(-t18, t145, t19 * t144);
+        let t147 = mul_add(t19, t145, t18 * t144);
+        let t148 = mul_add(2.0453744564999998e-6, t85, 0.01771278698415 * t84);
+        let t149 = mul_add(0.014, t67, t122);
+        let t150 = mul_add(-0.014, t70, t133);
+        let t151 = mul_add(-t24, t150, t25 * t149);
+        let t152 = mul_add(t25, t150, t24 * t149);
+        let t153 = mul_add(-2.0453744564999998e-6, t91, 0.01771278698415 * t90);
+        let t154 = mul_add(-0.16, t76, mul_add(-0.03745, t73, t136));
+        let t155 = mul_add(0.16, t72, t120);
+        let t156 = mul_add(0.03745, t72, t137);
+        let t157 = mul_add(-t8, t156, t9 * t154);
+        let t158 = mul_add(t9, t156, t8 * t154);
+        let t159 = mul_add(-0.16, t82, mul_add(0.03745, t79, t141));
+        let t160 = mul_add(0.16, t78, t124);
+        let t161 = mul_add(-0.03745, t78, t142);
+        let t162 = mul_add(-t14, t161, t15 * t159);
+        let t163 = mul_add(t15, t161, t14 * t159);
+        let t164 = mul_add(-0.16, t88, mul_add(-0.03745, t85, t146));
+        let t165 = mul_add(0.16, t84, t129);
+        let t166 = mul_add(0.03745, t84, t147);
+        let t167 = mul_add(-t20, t166, t21 * t164);
+        let t168 = mul_add(t21, t166, t20 * t164);
+        let t169 = mul_add(-0.16, t94, mul_add(0.03745, t91, t151));
+        let t170 = mul_add(0.16, t90, t132);
+        let t171 = mul_add(-0.03745, t90, t152);
+        let t172 = mul_add(-t26, t171, t27 * t169);
+        let t173 = mul_add(t27, t171, t26 * t169);
+        let t174 = mul_add(
+            -0.0038482516772413004,
+            t157,
+            mul_add(0.0005426192213171668, t99, 3.3497340042275575e-5 * t97),
         );
-        let t29 = mul_add(-0.0038482516772413004, t26, -2.0453744564999998e-6);
-        let t30 = mul_add(-0.0038482516772413004, t27, -0.01771278698415);
-        let t31 = mul_add(0.0012314405367172161, t27, 0.0028381974208050668);
-        let t32 = mul_add(-0.0005396092213171668, t27 * t27, -0.0022644781431582876);
-        let t33 = mul_add(-0.00017761436535496225, t26, -3.959544277738894e-8);
-        let t34 = mul_add(-0.0005396092213171668, t27, -0.0006157202683586081);
-        let t35 = mul_add(t26, t34, -1.609852873477455e-7);
-        let t36 = mul_add(-0.00017761436535496225, t27, -0.0005461134539102453);
-        let t37 = mul_add(
-            -0.0005396092213171668,
-            t20 * t20,
-            0.0012314405367172161 * t21,
+        let t175 = mul_add(
+            -0.0038482516772413004,
+            t162,
+            mul_add(0.0005426192213171668, t104, -3.3497340042275575e-5 * t102),
         );
-        let t38 = mul_add(-0.0038482516772413004, t20, 2.0453744564999998e-6);
-        let t39 = mul_add(-0.0038482516772413004, t21, -0.01771278698415);
-        let t40 = mul_add(0.0012314405367172161, t21, 0.0028381974208050668);
-        let t41 = mul_add(-0.0005396092213171668, t21 * t21, -0.0022644781431582876);
-        let t42 = mul_add(0.00017761436535496225, t20, -3.959544277738894e-8);
-        let t43 = mul_add(-0.0005396092213171668, t21, -0.0006157202683586081);
-        let t44 = mul_add(t20, t43, 1.609852873477455e-7);
-        let t45 = mul_add(0.00017761436535496225, t21, 0.0005461134539102453);
-        let t46 = mul_add(
-            -0.0005396092213171668,
-            t14 * t14,
-            0.0012314405367172161 * t15,
+        let t176 = mul_add(
+            -0.0038482516772413004,
+            t167,
+            mul_add(0.0005426192213171668, t109, 3.3497340042275575e-5 * t107),
         );
-        let t47 = mul_add(-0.0038482516772413004, t14, -2.0453744564999998e-6);
-        let t48 = mul_add(-0.0038482516772413004, t15, -0.01771278698415);
-        let t49 = mul_add(0.0012314405367172161, t15, 0.0028381974208050668);
-        let t50 = mul_add(-0.0005396092213171668, t15 * t15, -0.0022644781431582876);
-        let t51 = mul_add(-0.00017761436535496225, t14, -3.959544277738894e-8);
-        let t52 = mul_add(-0.0005396092213171668, t15, -0.0006157202683586081);
-        let t53 = mul_add(t14, t52, -1.609852873477455e-7);
-        let t54 = mul_add(-0.00017761436535496225, t15, -0.0005461134539102453);
-        let t55 = mul_add(-0.0005396092213171668, t8 * t8, 0.0012314405367172161 * t9);
-        let t56 = mul_add(-0.0038482516772413004, t8, 2.0453744564999998e-6);
-        let t57 = mul_add(-0.0038482516772413004, t9, -0.01771278698415);
-        let t58 = mul_add(0.0012314405367172161, t9, 0.0028381974208050668);
-        let t59 = mul_add(-0.0005396092213171668, t9 * t9, -0.0022644781431582876);
-        let t60 = mul_add(0.00017761436535496225, t8, -3.959544277738894e-8);
-        let t61 = mul_add(-0.0005396092213171668, t9, -0.0006157202683586081);
-        let t62 = mul_add(t8, t61, 1.609852873477455e-7);
-        let t63 = mul_add(0.00017761436535496225, t9, 0.0005461134539102453);
-        let t64 = t24 * t30;
-        let t65 = mul_add(t25, t29, t64);
-        let t66 = t25 * t30;
-        let t67 = mul_add(-t24, t29, t66);
-        let t68 = t24 * t35;
-        let t69 = mul_add(t25, t28, t68);
-        let t70 = t25 * t35;
-        let t71 = mul_add(t24, t32, t70);
-        let t72 = mul_add(-t24, t28, t70);
-        let t73 = mul_add(t25, t32, -t68);
-        let t74 = t25 * t69;
-        let t75 = t24 * t71;
-        let t76 = mul_add(-t24, t72, t25 * t73);
-        let t77 = mul_add(-t24, t69, t25 * t71);
-        let t78 = mul_add(-t24, t33, t25 * t36);
-        let t79 = mul_add(0.014, t67, t78);
-        let t80 = t74 + t75 + 0.0031799702681776175;
-        let t81 = mul_add(0.0012314405367172161, t27, -0.00031067284737255115);
-        let t82 = mul_add(t24, t36, t25 * t33);
-        let t83 = mul_add(0.014, t65, t82 + 7.020015784149999e-5);
-        let t84 = t18 * t39;
-        let t85 = mul_add(t19, t38, t84);
-        let t86 = t19 * t39;
-        let t87 = mul_add(-t18, t38, t86);
-        let t88 = t18 * t44;
-        let t89 = mul_add(t19, t37, t88);
-        let t90 = t19 * t44;
-        let t91 = mul_add(t18, t41, t90);
-        let t92 = mul_add(-t18, t37, t90);
-        let t93 = mul_add(t19, t41, -t88);
-        let t94 = t19 * t89;
-        let t95 = t18 * t91;
-        let t96 = mul_add(-t18, t92, t19 * t93);
-        let t97 = mul_add(-t18, t89, t19 * t91);
-        let t98 = mul_add(-t18, t42, t19 * t45);
-        let t99 = mul_add(-0.014, t87, t98);
-        let t100 = t94 + t95 + 0.0031799702681776175;
-        let t101 = mul_add(0.0012314405367172161, t21, -0.00031067284737255115);
-        let t102 = mul_add(t18, t45, t19 * t42);
-        let t103 = mul_add(-0.014, t85, t102 - 7.020015784149999e-5);
-        let t104 = t12 * t48;
-        let t105 = mul_add(t13, t47, t104);
-        let t106 = t13 * t48;
-        let t107 = mul_add(-t12, t47, t106);
-        let t108 = t12 * t53;
-        let t109 = mul_add(t13, t46, t108);
-        let t110 = t13 * t53;
-        let t111 = mul_add(t12, t50, t110);
-        let t112 = mul_add(-t12, t46, t110);
-        let t113 = mul_add(t13, t50, -t108);
-        let t114 = t13 * t109;
-        let t115 = t12 * t111;
-        let t116 = mul_add(-t12, t112, t13 * t113);
-        let t117 = mul_add(-t12, t109, t13 * t111);
-        let t118 = mul_add(-t12, t51, t13 * t54);
-        let t119 = mul_add(0.014, t107, t118);
-        let t120 = t114 + t115 + 0.0031799702681776175;
-        let t121 = mul_add(0.0012314405367172161, t15, -0.00031067284737255115);
-        let t122 = mul_add(t12, t54, t13 * t51);
-        let t123 = mul_add(0.014, t105, t122 - 0.00016362015784149997);
-        let t124 = t6 * t57;
-        let t125 = mul_add(t7, t56, t124);
-        let t126 = t7 * t57;
-        let t127 = mul_add(-t6, t56, t126);
-        let t128 = t6 * t62;
-        let t129 = mul_add(t7, t55, t128);
-        let t130 = t7 * t62;
-        let t131 = mul_add(t6, t59, t130);
-        let t132 = mul_add(-t6, t55, t130);
-        let t133 = mul_add(t7, t59, -t128);
-        let t134 = t7 * t129;
-        let t135 = t6 * t131;
-        let t136 = mul_add(-t6, t132, t7 * t133);
-        let t137 = mul_add(-t6, t129, t7 * t131);
-        let t138 = mul_add(-t6, t60, t7 * t63);
-        let t139 = mul_add(-0.014, t127, t138);
-        let t140 = t134 + t135 + 0.0031799702681776175;
-        let t141 = mul_add(0.0012314405367172161, t9, -0.00031067284737255115);
-        let t142 = mul_add(t6, t63, t7 * t60);
-        let t143 = mul_add(-0.014, t125, t142 + 0.00016362015784149997);
-        let t144 = mul_add(-t22, t67, -0.008674079908742898 * t23);
-        let t145 = mul_add(t23, t67, -0.008674079908742898 * t22);
-        let t146 = t22 * t79;
-        let t147 = mul_add(t23, t81, -t146);
-        let t148 = t23 * t79;
-        let t149 = mul_add(-t22, t76, t148);
-        let t150 = mul_add(t22, t81, t148);
-        let t151 = mul_add(t23, t76, t146);
-        let t152 = mul_add(-t16, t87, 0.008674079908742898 * t17);
-        let t153 = mul_add(t17, t87, 0.008674079908742898 * t16);
-        let t154 = t16 * t99;
-        let t155 = mul_add(t17, t101, -t154);
-        let t156 = t17 * t99;
-        let t157 = mul_add(-t16, t96, t156);
-        let t158 = mul_add(t16, t101, t156);
-        let t159 = mul_add(t17, t96, t154);
-        let t160 = mul_add(-t10, t107, -0.008674079908742898 * t11);
-        let t161 = mul_add(t11, t107, -0.008674079908742898 * t10);
-        let t162 = t10 * t119;
-        let t163 = mul_add(t11, t121, -t162);
-        let t164 = t11 * t119;
-        let t165 = mul_add(-t10, t116, t164);
-        let t166 = mul_add(t10, t121, t164);
-        let t167 = mul_add(t11, t116, t162);
-        let t168 = mul_add(-t4, t127, 0.008674079908742898 * t5);
-        let t169 = mul_add(t5, t127, 0.008674079908742898 * t4);
-        let t170 = t4 * t139;
-        let t171 = mul_add(t5, t141, -t170);
-        let t172 = t5 * t139;
-        let t173 = mul_add(-t4, t136, t172);
-        let t174 = mul_add(t4, t141, t172);
-        let t175 = mul_add(t5, t136, t170);
-        let t176 = t65 + t85;
-        let t177 = t105 + t125;
-        let t178 = t176 + t177;
-        let t179 = t160 + t144;
-        let t180 = t168 + t152;
-        let t181 = t179 + t180;
-        let t182 = t169 + t161;
-        let t183 = t153 + t145;
-        let t184 = t182 + t183;
-        let t185 = t180 - t179;
+        let t177 = mul_add(
+            -0.0038482516772413004,
+            t172,
+            mul_add(0.0005426192213171668, t114, -3.3497340042275575e-5 * t112),
+        );
+        let t178 = qd[6] * t121;
+        let t179 = qd[6] * t120;
+        let t180 = mul_add(
+            0.008674079908742898,
+            t121,
+            mul_add(0.0031799702681776175, t52, 0.00016362015784149997 * t48),
+        );
+        let t181 = qd[9] * t125;
+        let t182 = qd[9] * t124;
+        let t183 = mul_add(
+            -0.008674079908742898,
+            t125,
+            mul_add(0.0031799702681776175, t58, -0.00016362015784149997 * t54),
+        );
+        let t184 = qd[12] * t130;
+        let t185 = qd[12] * t129;
         let t186 = mul_add(
-            0.175,
-            t185,
-            t74 + t75 + t94 + t95 + t114 + t115 + t134 + t135 + 0.028756205778960462,
+            0.008674079908742898,
+            t130,
+            mul_add(0.0031799702681776175, t64, -7.020015784149999e-5 * t60),
         );
-        let t187 = t177 - t176;
-        let t188 = mul_add(
-            0.3892,
-            t187,
+        let t187 = qd[15] * t133;
+        let t188 = qd[15] * t132;
+        let t189 = mul_add(
+            -0.008674079908742898,
+            t133,
+            mul_add(0.0031799702681776175, t70, 7.020015784149999e-5 * t66),
+        );
+        let t190 = qd[7] * t137;
+        let t191 = qd[7] * t136;
+        let t192 = mul_add(
+            0.01771278698415,
+            t120,
+            mul_add(-3.959544277738894e-8, t76, 1.609852873477455e-7 * t73),
+        );
+        let t193 = mul_add(
+            -2.0453744564999998e-6,
+            t137,
             mul_add(
-                -t4,
-                t173,
+                -0.01771278698415,
+                t136,
                 mul_add(
-                    t5,
-                    t171,
-                    mul_add(
-                        -t10,
-                        t165,
-                        mul_add(
-                            t11,
-                            t163,
-                            mul_add(
-                                -t16,
-                                t157,
-                                mul_add(
-                                    t17,
-                                    t155,
-                                    mul_add(-t22, t149, mul_add(t23, t147, 0.06980556287725892)),
-                                ),
-                            ),
-                        ),
-                    ),
+                    0.0022955781994879,
+                    t76,
+                    mul_add(0.0005461134539102453, t73, -3.959544277738894e-8 * t72),
                 ),
             ),
         );
-        let t189 = t168 - t144;
-        let t190 = 0.175 * t189;
-        let t191 = t125 - t65;
-        let t192 = 0.3892 * t191;
-        let t193 = t152 - t160;
-        let t194 = 0.175 * t193;
-        let t195 = t105 - t85;
-        let t196 = 0.3892 * t195;
-        let t197 = mul_add(
-            t5,
-            t175,
+        let t194 = mul_add(
+            2.0453744564999998e-6,
+            t120,
             mul_add(
-                t4,
-                t174,
+                0.0005461134539102453,
+                t76,
+                mul_add(-0.0022644781431582876, t73, 1.609852873477455e-7 * t72),
+            ),
+        );
+        let t195 = t76 * t120;
+        let t196 = qd[10] * t142;
+        let t197 = qd[10] * t141;
+        let t198 = mul_add(
+            0.01771278698415,
+            t124,
+            mul_add(-3.959544277738894e-8, t82, -1.609852873477455e-7 * t79),
+        );
+        let t199 = mul_add(
+            2.0453744564999998e-6,
+            t142,
+            mul_add(
+                -0.01771278698415,
+                t141,
                 mul_add(
-                    t11,
-                    t167,
-                    mul_add(
-                        t10,
-                        t166,
-                        mul_add(
-                            t17,
-                            t159,
-                            mul_add(
-                                t16,
-                                t158,
-                                mul_add(
-                                    t23,
-                                    t151,
-                                    mul_add(
-                                        t22,
-                                        t150,
-                                        t190 + t192 + t194 + t196 + 0.08543630758350892,
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
+                    0.0022955781994879,
+                    t82,
+                    mul_add(-0.0005461134539102453, t79, -3.959544277738894e-8 * t78),
                 ),
             ),
         );
-        let t198 = mul_add(-t4, t137, t5 * t143);
-        let t199 = mul_add(-t10, t117, t11 * t123);
-        let t200 = mul_add(-t16, t97, t17 * t103);
-        let t201 = mul_add(-t22, t77, t23 * t83);
-        let t202 = t194 - t190;
-        let t203 = t196 - t192;
+        let t200 = mul_add(
+            -2.0453744564999998e-6,
+            t124,
+            mul_add(
+                -0.0005461134539102453,
+                t82,
+                mul_add(-0.0022644781431582876, t79, -1.609852873477455e-7 * t78),
+            ),
+        );
+        let t201 = t82 * t124;
+        let t202 = qd[13] * t147;
+        let t203 = qd[13] * t146;
         let t204 = mul_add(
-            0.22482014388489208,
-            t203,
-            mul_add(1.112, t202, t198 + t199 + t200 + t201),
+            0.01771278698415,
+            t129,
+            mul_add(-3.959544277738894e-8, t88, 1.609852873477455e-7 * t85),
         );
-        let t205 = mul_add(t5, t137, t4 * t143);
-        let t206 = mul_add(t11, t117, t10 * t123);
-        let t207 = mul_add(t17, t97, t16 * t103);
-        let t208 = mul_add(t23, t77, t22 * t83);
-        let t209 = t183 - t182;
-        let t210 = mul_add(0.1946, t209, t205 + t206 + t207 + t208);
-        let t211 = t145 - t153 + t161 - t169;
+        let t205 = mul_add(
+            -2.0453744564999998e-6,
+            t147,
+            mul_add(
+                -0.01771278698415,
+                t146,
+                mul_add(
+                    0.0022955781994879,
+                    t88,
+                    mul_add(0.0005461134539102453, t85, -3.959544277738894e-8 * t84),
+                ),
+            ),
+        );
+        let t206 = mul_add(
+            2.0453744564999998e-6,
+            t129,
+            mul_add(
+                0.0005461134539102453,
+                t88,
+                mul_add(-0.0022644781431582876, t85, 1.609852873477455e-7 * t84),
+            ),
+        );
+        let t207 = t88 * t129;
+        let t208 = qd[16] * t152;
+        let t209 = qd[16] * t151;
+        let t210 = mul_add(
+            0.01771278698415,
+            t132,
+            mul_add(-3.959544277738894e-8, t94, -1.609852873477455e-7 * t91),
+        );
+        let t211 = mul_add(
+            2.0453744564999998e-6,
+            t152,
+            mul_add(
+                -0.01771278698415,
+                t151,
+                mul_add(
+                    0.0022955781994879,
+                    t94,
+                    mul_add(-0.0005461134539102453, t91, -3.959544277738894e-8 * t90),
+                ),
+            ),
+        );
         let t212 = mul_add(
-            0.0875,
-            t211,
+            -2.0453744564999998e-6,
+            t132,
             mul_add(
-                t5,
-                t173,
+                -0.0005461134539102453,
+                t94,
+                mul_add(-0.0022644781431582876, t91, -1.609852873477455e-7 * t90),
+            ),
+        );
+        let t213 = t94 * t132;
+        let t214 = qd[8] * t158;
+        let t215 = mul_add(
+            -0.0038482516772413004,
+            t96 * t158,
+            mul_add(-t97, t174, t99 * t100),
+        );
+        let t216 = mul_add(-t99, t158, t97 * t155);
+        let t217 = mul_add(0.0038482516772413004, t216, -t96 * t100);
+        let t218 = mul_add(0.0038482516772413004, t157, t174);
+        let t219 = t96 * t218;
+        let t220 = mul_add(t99, t99, t96 * t96);
+        let t221 = 0.0038482516772413004 * t220;
+        let t222 = qd[11] * t163;
+        let t223 = mul_add(
+            -0.0038482516772413004,
+            t101 * t163,
+            mul_add(-t102, t175, t104 * t105),
+        );
+        let t224 = mul_add(-t104, t163, t102 * t160);
+        let t225 = mul_add(0.0038482516772413004, t224, -t101 * t105);
+        let t226 = mul_add(0.0038482516772413004, t162, t175);
+        let t227 = t101 * t226;
+        let t228 = mul_add(t104, t104, t101 * t101);
+        let t229 = 0.0038482516772413004 * t228;
+        let t230 = qd[14] * t168;
+        let t231 = mul_add(
+            -0.0038482516772413004,
+            t106 * t168,
+            mul_add(-t107, t176, t109 * t110),
+        );
+        let t232 = mul_add(-t109, t168, t107 * t165);
+        let t233 = mul_add(0.0038482516772413004, t232, -t106 * t110);
+        let t234 = mul_add(0.0038482516772413004, t167, t176);
+        let t235 = t106 * t234;
+        let t236 = mul_add(t109, t109, t106 * t106);
+        let t237 = 0.0038482516772413004 * t236;
+        let t238 = qd[17] * t173;
+        let t239 = mul_add(
+            -0.0038482516772413004,
+            t111 * t173,
+            mul_add(-t112, t177, t114 * t115),
+        );
+        let t240 = mul_add(-t114, t173, t112 * t170);
+        let t241 = mul_add(0.0038482516772413004, t240, -t111 * t115);
+        let t242 = mul_add(0.0038482516772413004, t172, t177);
+        let t243 = t111 * t242;
+        let t244 = mul_add(t114, t114, t111 * t111);
+        let t245 = 0.0038482516772413004 * t244;
+        let t246 = tau[17] - t241;
+        let t247 = mul_add(0.00023756289850532605, t238, -0.0005416771019705356 * t113);
+        let t248 = mul_add(0.02729177365933087, t238, -0.00023756289850532605 * t113);
+        let t249 = mul_add(-0.0617326823789311, t246, t243 + t247);
+        let t250 = mul_add(
+            -7.091992922587524,
+            t246,
+            mul_add(-0.0038482516772413004, t111 * t112, t248),
+        );
+        let t251 = -qd[17] - t114;
+        let t252 = t112 * t251;
+        let t253 = 0.0038482516772413004 * t252;
+        let t254 = mul_add(0.014449305969318559, t28, -t27);
+        let t255 = mul_add(8.89673054902446e-6, t30, 0.0006157202683586081 * t26);
+        let t256 = mul_add(-0.0012314405367172161, t254, -0.0005799538827571813 * t28);
+        let t257 = mul_add(0.00020154237152756273, t30, -3.959544277738894e-8);
+        let t258 = mul_add(-0.0005888506133062058, t30, -t255 - 1.609852873477455e-7);
+        let t259 = mul_add(-0.0006986694056788703, t29, 0.0022955781994879);
+        let t260 = mul_add(0.00020154237152756276, t29, -0.0005461134539102453);
+        let t261 = mul_add(0.0043666837854929395, t29, -0.01771278698415);
+        let t262 = mul_add(-0.0043666837854929395, t30, 2.0453744564999998e-6);
+        let t263 = mul_add(-0.0005977473438552302, t29, -0.0022644781431582876);
+        let t264 = mul_add(t26, t245, t27 * t250);
+        let t265 = mul_add(-t26, t250, t27 * t245);
+        let t266 = mul_add(
+            t26,
+            t249,
+            mul_add(
+                t27,
+                t239,
                 mul_add(
-                    t4,
-                    t171,
+                    -0.03745,
+                    t265,
                     mul_add(
-                        t11,
-                        t165,
+                        0.16,
+                        t253,
                         mul_add(
-                            t10,
-                            t163,
-                            mul_add(
-                                t17,
-                                t157,
-                                mul_add(t16, t155, mul_add(t23, t149, t22 * t147)),
-                            ),
+                            2.0453744564999998e-6,
+                            t213,
+                            mul_add(-t152, t153, mul_add(-t91, t211, t94 * t212)),
                         ),
                     ),
                 ),
             ),
         );
-        let t213 = -t127;
-        let t214 = mul_add(t5, t213, -0.008674079908742898 * t4);
-        let t215 = mul_add(t4, t213, 0.008674079908742898 * t5);
-        let t216 = mul_add(0.0875, t215, t140);
-        let t217 = mul_add(-0.1946, t215, t198);
-        let t218 = mul_add(0.1946, t214, t205);
-        let t219 = mul_add(0.0038482516772413004, t8, -2.0453744564999998e-6);
-        let t220 = mul_add(t6, t219, t126);
-        let t221 = mul_add(t7, t219, -t124);
-        let t222 = mul_add(0.014, t221, t142);
-        let t223 = mul_add(-0.014, t220, t138);
-        let t224 = t4 * t221;
-        let t225 = t5 * t221;
-        let t226 = mul_add(0.0875, t225, t222);
-        let t227 = mul_add(-t4, t223, mul_add(t5, t58, -0.1946 * t225));
-        let t228 = mul_add(
-            t5,
-            t223,
-            mul_add(t4, t58, mul_add(-0.1946, t224, -0.0875 * t220)),
+        let t267 = mul_add(-0.01771278698415, t152, -2.0453744564999998e-6 * t151);
+        let t268 = mul_add(
+            t94,
+            t267,
+            mul_add(-0.16, t264, mul_add(-t90, t212, mul_add(t91, t210, t241 + t246))),
         );
-        let t229 = mul_add(0.0006157202683586081, t9, 0.0005426192213171668);
-        let t230 = mul_add(t6, t8, -t7 * t9);
-        let t231 = 0.0038482516772413004 * t230;
-        let t232 = mul_add(t7, t8, t6 * t9);
-        let t233 = 0.0038482516772413004 * t232;
-        let t234 = 0.06015456062953991;
-        let t235 = t233 * t234;
-        let t236 = -0.06015456062953991;
-        let t237 = t231 * t236;
-        let t238 = t4 * t233;
-        let t239 = t5 * t233;
-        let t240 = t5 * t229;
-        let t241 = t4 * t229;
-        let t242 = mul_add(0.0875, t239, t235);
-        let t243 = mul_add(-t4, t237, mul_add(-0.1946, t239, t240));
-        let t244 = mul_add(
-            t5,
-            t237,
-            mul_add(-0.1946, t238, mul_add(-0.0875, t231, t241)),
-        );
-        let t245 = -t107;
-        let t246 = mul_add(t11, t245, 0.008674079908742898 * t10);
-        let t247 = mul_add(t10, t245, -0.008674079908742898 * t11);
-        let t248 = mul_add(-0.0875, t247, t120);
-        let t249 = mul_add(-0.1946, t247, t199);
-        let t250 = mul_add(0.1946, t246, t206);
-        let t251 = mul_add(0.0038482516772413004, t14, 2.0453744564999998e-6);
-        let t252 = mul_add(t12, t251, t106);
-        let t253 = mul_add(t13, t251, -t104);
-        let t254 = mul_add(-0.014, t253, t122);
-        let t255 = mul_add(0.014, t252, t118);
-        let t256 = t10 * t253;
-        let t257 = t11 * t253;
-        let t258 = mul_add(-0.0875, t257, t254);
-        let t259 = mul_add(-t10, t255, mul_add(t11, t49, -0.1946 * t257));
-        let t260 = mul_add(
-            t11,
-            t255,
-            mul_add(t10, t49, mul_add(-0.1946, t256, 0.0875 * t252)),
-        );
-        let t261 = mul_add(0.0006157202683586081, t15, 0.0005426192213171668);
-        let t262 = mul_add(t12, t14, -t13 * t15);
-        let t263 = 0.0038482516772413004 * t262;
-        let t264 = mul_add(t13, t14, t12 * t15);
-        let t265 = 0.0038482516772413004 * t264;
-        let t266 = -0.06015456062953991;
-        let t267 = t265 * t266;
-        let t268 = 0.06015456062953991;
-        let t269 = t263 * t268;
-        let t270 = t10 * t265;
-        let t271 = t11 * t265;
-        let t272 = t11 * t261;
-        let t273 = t10 * t261;
-        let t274 = mul_add(-0.0875, t271, t267);
-        let t275 = mul_add(-t10, t269, mul_add(-0.1946, t271, t272));
-        let t276 = mul_add(
-            t11,
-            t269,
-            mul_add(-0.1946, t270, mul_add(0.0875, t263, t273)),
-        );
-        let t277 = -t87;
-        let t278 = mul_add(t17, t277, -0.008674079908742898 * t16);
-        let t279 = mul_add(t16, t277, 0.008674079908742898 * t17);
-        let t280 = mul_add(0.0875, t279, t100);
-        let t281 = mul_add(0.1946, t279, t200);
-        let t282 = mul_add(-0.1946, t278, t207);
-        let t283 = mul_add(0.0038482516772413004, t20, -2.0453744564999998e-6);
-        let t284 = mul_add(t18, t283, t86);
-        let t285 = mul_add(t19, t283, -t84);
-        let t286 = mul_add(0.014, t285, t102);
-        let t287 = mul_add(-0.014, t284, t98);
-        let t288 = t16 * t285;
-        let t289 = t17 * t285;
-        let t290 = mul_add(0.0875, t289, t286);
-        let t291 = mul_add(-t16, t287, mul_add(t17, t40, 0.1946 * t289));
-        let t292 = mul_add(
-            t17,
-            t287,
-            mul_add(t16, t40, mul_add(0.1946, t288, -0.0875 * t284)),
-        );
-        let t293 = mul_add(0.0006157202683586081, t21, 0.0005426192213171668);
-        let t294 = mul_add(t18, t20, -t19 * t21);
-        let t295 = 0.0038482516772413004 * t294;
-        let t296 = mul_add(t19, t20, t18 * t21);
-        let t297 = 0.0038482516772413004 * t296;
-        let t298 = 0.06015456062953991;
-        let t299 = t297 * t298;
-        let t300 = -0.06015456062953991;
-        let t301 = t295 * t300;
-        let t302 = t16 * t297;
-        let t303 = t17 * t297;
-        let t304 = t17 * t293;
-        let t305 = t16 * t293;
-        let t306 = mul_add(0.0875, t303, t299);
-        let t307 = mul_add(-t16, t301, mul_add(0.1946, t303, t304));
-        let t308 = mul_add(
-            t17,
-            t301,
-            mul_add(0.1946, t302, mul_add(-0.0875, t295, t305)),
-        );
-        let t309 = -t67;
-        let t310 = mul_add(t23, t309, 0.008674079908742898 * t22);
-        let t311 = mul_add(t22, t309, -0.008674079908742898 * t23);
-        let t312 = mul_add(-0.0875, t311, t80);
-        let t313 = mul_add(0.1946, t311, t201);
-        let t314 = mul_add(-0.1946, t310, t208);
-        let t315 = mul_add(0.0038482516772413004, t26, 2.0453744564999998e-6);
-        let t316 = mul_add(t24, t315, t66);
-        let t317 = mul_add(t25, t315, -t64);
-        let t318 = mul_add(-0.014, t317, t82);
-        let t319 = mul_add(0.014, t316, t78);
-        let t320 = t22 * t317;
-        let t321 = t23 * t317;
-        let t322 = mul_add(-0.0875, t321, t318);
-        let t323 = mul_add(-t22, t319, mul_add(t23, t31, 0.1946 * t321));
-        let t324 = mul_add(
-            t23,
-            t319,
-            mul_add(t22, t31, mul_add(0.1946, t320, 0.0875 * t316)),
-        );
-        let t325 = mul_add(0.0006157202683586081, t27, 0.0005426192213171668);
-        let t326 = mul_add(t24, t26, -t25 * t27);
-        let t327 = 0.0038482516772413004 * t326;
-        let t328 = mul_add(t25, t26, t24 * t27);
-        let t329 = 0.0038482516772413004 * t328;
-        let t330 = -0.06015456062953991;
-        let t331 = t329 * t330;
-        let t332 = 0.06015456062953991;
-        let t333 = t327 * t332;
-        let t334 = t22 * t329;
-        let t335 = t23 * t329;
-        let t336 = t23 * t325;
-        let t337 = t22 * t325;
-        let t338 = mul_add(-0.0875, t335, t331);
-        let t339 = mul_add(-t22, t333, mul_add(0.1946, t335, t336));
-        let t340 = mul_add(
-            t23,
-            t333,
-            mul_add(0.1946, t334, mul_add(0.0875, t327, t337)),
-        );
-        let t341 = mul_add(qd[5], t4, qd[4] * t5);
-        let t342 = mul_add(-qd[4], t4, qd[5] * t5);
-        let t343 = qd[6] * t342;
-        let t344 = qd[6] * t341;
-        let t345 = qd[5] * qd[5];
-        let t346 = mul_add(-qd[4], qd[4], -t345);
-        let t347 = qd[3] * qd[4];
-        let t348 = mul_add(-qd[3], qd[3], -t345);
-        let t349 = qd[3] * qd[5];
-        let t350 = qd[4] * qd[5];
-        let t351 = qd[6] + qd[3];
-        let t352 = mul_add(t341, t351, t344);
-        let t353 = mul_add(-t351, t351, -t342 * t342);
-        let t354 = t341 * t342;
-        let t355 = mul_add(0.0031799702681776175, t351, 0.00016362015784149997 * t341);
-        let t356 = mul_add(0.00016362015784149997, t351, -0.003148870268177618 * t341);
-        let t357 = mul_add(qd[5], t10, qd[4] * t11);
-        let t358 = mul_add(-qd[4], t10, qd[5] * t11);
-        let t359 = qd[9] * t358;
-        let t360 = qd[9] * t357;
-        let t361 = qd[9] + qd[3];
-        let t362 = mul_add(t357, t361, t360);
-        let t363 = mul_add(-t361, t361, -t358 * t358);
-        let t364 = t357 * t358;
-        let t365 = mul_add(0.0031799702681776175, t361, -0.00016362015784149997 * t357);
-        let t366 = mul_add(-0.00016362015784149997, t361, -0.003148870268177618 * t357);
-        let t367 = mul_add(qd[5], t16, qd[4] * t17);
-        let t368 = mul_add(-qd[4], t16, qd[5] * t17);
-        let t369 = qd[12] * t368;
-        let t370 = qd[12] * t367;
-        let t371 = qd[12] + qd[3];
-        let t372 = mul_add(t367, t371, t370);
-        let t373 = mul_add(-t371, t371, -t368 * t368);
-        let t374 = t367 * t368;
-        let t375 = mul_add(0.0031799702681776175, t371, -7.020015784149999e-5 * t367);
-        let t376 = mul_add(-7.020015784149999e-5, t371, -0.003148870268177618 * t367);
-        let t377 = mul_add(qd[5], t22, qd[4] * t23);
-        let t378 = mul_add(-qd[4], t22, qd[5] * t23);
-        let t379 = qd[15] * t378;
-        let t380 = qd[15] * t377;
-        let t381 = qd[15] + qd[3];
-        let t382 = mul_add(t377, t381, t380);
-        let t383 = mul_add(-t381, t381, -t378 * t378);
-        let t384 = t377 * t378;
-        let t385 = mul_add(0.0031799702681776175, t381, 7.020015784149999e-5 * t377);
-        let t386 = mul_add(7.020015784149999e-5, t381, -0.003148870268177618 * t377);
-        let t387 = mul_add(-t6, t342, t7 * t351);
-        let t388 = mul_add(t7, t342, t6 * t351);
-        let t389 = qd[7] + t341;
-        let t390 = mul_add(-qd[7], t388, t344 * t6);
-        let t391 = mul_add(qd[7], t387, -t344 * t7);
-        let t392 = t389 * t389;
-        let t393 = t388 * t388;
-        let t394 = -t392 - t393;
-        let t395 = t387 * t388;
-        let t396 = t343 + t395;
-        let t397 = t387 * t389;
-        let t398 = t397 + t391;
-        let t399 = t388 * t389;
-        let t400 = t399 - t390;
-        let t401 = t395 - t343;
-        let t402 = t387 * t387;
-        let t403 = -t392 - t402;
-        let t404 = mul_add(-3.959544277738894e-8, t389, 1.609852873477455e-7 * t388);
-        let t405 = mul_add(
-            0.0022955781994879,
-            t389,
-            mul_add(0.0005461134539102453, t388, -3.959544277738894e-8 * t387),
-        );
-        let t406 = mul_add(
-            0.0005461134539102453,
-            t389,
-            mul_add(-0.0022644781431582876, t388, 1.609852873477455e-7 * t387),
-        );
-        let t407 = mul_add(-t12, t358, t13 * t361);
-        let t408 = mul_add(t13, t358, t12 * t361);
-        let t409 = qd[10] + t357;
-        let t410 = mul_add(-qd[10], t408, t360 * t12);
-        let t411 = mul_add(qd[10], t407, -t360 * t13);
-        let t412 = t409 * t409;
-        let t413 = t408 * t408;
-        let t414 = -t412 - t413;
-        let t415 = t407 * t408;
-        let t416 = t359 + t415;
-        let t417 = t407 * t409;
-        let t418 = t417 + t411;
-        let t419 = t408 * t409;
-        let t420 = t419 - t410;
-        let t421 = t415 - t359;
-        let t422 = t407 * t407;
-        let t423 = -t412 - t422;
-        let t424 = mul_add(-3.959544277738894e-8, t409, -1.609852873477455e-7 * t408);
-        let t425 = mul_add(
-            0.0022955781994879,
-            t409,
-            mul_add(-0.0005461134539102453, t408, -3.959544277738894e-8 * t407),
-        );
-        let t426 = mul_add(
-            -0.0005461134539102453,
-            t409,
-            mul_add(-0.0022644781431582876, t408, -1.609852873477455e-7 * t407),
-        );
-        let t427 = mul_add(-t18, t368, t19 * t371);
-        let t428 = mul_add(t19, t368, t18 * t371);
-        let t429 = qd[13] + t367;
-        let t430 = mul_add(-qd[13], t428, t370 * t18);
-        let t431 = mul_add(qd[13], t427, -t370 * t19);
-        let t432 = t429 * t429;
-        let t433 = t428 * t428;
-        let t434 = -t432 - t433;
-        let t435 = t427 * t428;
-        let t436 = t369 + t435;
-        let t437 = t427 * t429;
-        let t438 = t437 + t431;
-        let t439 = t428 * t429;
-        let t440 = t439 - t430;
-        let t441 = t435 - t369;
-        let t442 = t427 * t427;
-        let t443 = -t432 - t442;
-        let t444 = mul_add(-3.959544277738894e-8, t429, 1.609852873477455e-7 * t428);
-        let t445 = mul_add(
-            0.0022955781994879,
-            t429,
-            mul_add(0.0005461134539102453, t428, -3.959544277738894e-8 * t427),
-        );
-        let t446 = mul_add(
-            0.0005461134539102453,
-            t429,
-            mul_add(-0.0022644781431582876, t428, 1.609852873477455e-7 * t427),
-        );
-        let t447 = mul_add(-t24, t378, t25 * t381);
-        let t448 = mul_add(t25, t378, t24 * t381);
-        let t449 = qd[16] + t377;
-        let t450 = mul_add(-qd[16], t448, t380 * t24);
-        let t451 = mul_add(qd[16], t447, -t380 * t25);
-        let t452 = t449 * t449;
-        let t453 = t448 * t448;
-        let t454 = -t452 - t453;
-        let t455 = t447 * t448;
-        let t456 = t379 + t455;
-        let t457 = t447 * t449;
-        let t458 = t457 + t451;
-        let t459 = t448 * t449;
-        let t460 = t459 - t450;
-        let t461 = t455 - t379;
-        let t462 = t447 * t447;
-        let t463 = -t452 - t462;
-        let t464 = mul_add(-3.959544277738894e-8, t449, -1.609852873477455e-7 * t448);
-        let t465 = mul_add(
-            0.0022955781994879,
-            t449,
-            mul_add(-0.0005461134539102453, t448, -3.959544277738894e-8 * t447),
-        );
-        let t466 = mul_add(
-            -0.0005461134539102453,
-            t449,
-            mul_add(-0.0022644781431582876, t448, -1.609852873477455e-7 * t447),
-        );
-        let t467 = mul_add(-t8, t388, t9 * t387);
-        let t468 = mul_add(t9, t388, t8 * t387);
-        let t469 = t397 - t391;
-        let t470 = -t393 - t402;
-        let t471 = t399 + t390;
-        let t472 = qd[8] + t389;
-        let t473 = mul_add(qd[8], t467, mul_add(t9, t391, t8 * t390));
-        let t474 = mul_add(t467, t468, t343);
-        let t475 = qd[8] + t472;
-        let t476 = mul_add(t468, t475, mul_add(t8, t391, -t9 * t390));
-        let t477 = mul_add(-t472, t472, -t467 * t467);
-        let t478 = mul_add(0.0005426192213171668, t472, 3.3497340042275575e-5 * t468);
-        let t479 = mul_add(3.3497340042275575e-5, t472, -0.0005396092213171668 * t468);
-        let t480 = mul_add(
-            t467,
-            t478,
-            mul_add(-0.0005396092213171668, t473, 3.3497340042275575e-5 * t343),
-        );
-        let t481 = mul_add(-t14, t408, t15 * t407);
-        let t482 = mul_add(t15, t408, t14 * t407);
-        let t483 = t417 - t411;
-        let t484 = -t413 - t422;
-        let t485 = t419 + t410;
-        let t486 = qd[11] + t409;
-        let t487 = mul_add(qd[11], t481, mul_add(t15, t411, t14 * t410));
-        let t488 = mul_add(t481, t482, t359);
-        let t489 = qd[11] + t486;
-        let t490 = mul_add(t482, t489, mul_add(t14, t411, -t15 * t410));
-        let t491 = mul_add(-t486, t486, -t481 * t481);
-        let t492 = mul_add(0.0005426192213171668, t486, -3.3497340042275575e-5 * t482);
-        let t493 = mul_add(-3.3497340042275575e-5, t486, -0.0005396092213171668 * t482);
-        let t494 = mul_add(
-            t481,
-            t492,
-            mul_add(-0.0005396092213171668, t487, -3.3497340042275575e-5 * t359),
-        );
-        let t495 = mul_add(-t20, t428, t21 * t427);
-        let t496 = mul_add(t21, t428, t20 * t427);
-        let t497 = t437 - t431;
-        let t498 = -t433 - t442;
-        let t499 = t439 + t430;
-        let t500 = qd[14] + t429;
-        let t501 = mul_add(qd[14], t495, mul_add(t21, t431, t20 * t430));
-        let t502 = mul_add(t495, t496, t369);
-        let t503 = qd[14] + t500;
-        let t504 = mul_add(t496, t503, mul_add(t20, t431, -t21 * t430));
-        let t505 = mul_add(-t500, t500, -t495 * t495);
-        let t506 = mul_add(0.0005426192213171668, t500, 3.3497340042275575e-5 * t496);
-        let t507 = mul_add(3.3497340042275575e-5, t500, -0.0005396092213171668 * t496);
-        let t508 = mul_add(
-            t495,
-            t506,
-            mul_add(-0.0005396092213171668, t501, 3.3497340042275575e-5 * t369),
-        );
-        let t509 = mul_add(-t26, t448, t27 * t447);
-        let t510 = mul_add(t27, t448, t26 * t447);
-        let t511 = t457 - t451;
-        let t512 = -t453 - t462;
-        let t513 = t459 + t450;
-        let t514 = qd[17] + t449;
-        let t515 = mul_add(qd[17], t509, mul_add(t27, t451, t26 * t450));
-        let t516 = mul_add(t509, t510, t379);
-        let t517 = qd[17] + t514;
-        let t518 = mul_add(t510, t517, mul_add(t26, t451, -t27 * t450));
-        let t519 = mul_add(-t514, t514, -t509 * t509);
-        let t520 = mul_add(0.0005426192213171668, t514, -3.3497340042275575e-5 * t510);
-        let t521 = mul_add(-3.3497340042275575e-5, t514, -0.0005396092213171668 * t510);
-        let t522 = mul_add(
-            t509,
-            t520,
-            mul_add(-0.0005396092213171668, t515, -3.3497340042275575e-5 * t379),
-        );
-        let t523 = mul_add(-t26, t519, -t27 * t516);
-        let t524 = 0.0038482516772413004 * t523;
-        let t525 = mul_add(-t27, t519, t26 * t516);
-        let t526 = 0.0038482516772413004 * t525;
-        let t527 = mul_add(
-            -0.01771278698415,
-            t456,
-            mul_add(-2.0453744564999998e-6, t454, t524),
-        );
-        let t528 = mul_add(
-            -0.01771278698415,
-            t463,
-            mul_add(-2.0453744564999998e-6, t461, t526),
-        );
-        let t529 = mul_add(-t20, t505, -t21 * t502);
-        let t530 = 0.0038482516772413004 * t529;
-        let t531 = mul_add(-t21, t505, t20 * t502);
-        let t532 = 0.0038482516772413004 * t531;
-        let t533 = mul_add(
-            -0.01771278698415,
-            t436,
-            mul_add(2.0453744564999998e-6, t434, t530),
-        );
-        let t534 = mul_add(
-            -0.01771278698415,
-            t443,
-            mul_add(2.0453744564999998e-6, t441, t532),
-        );
-        let t535 = mul_add(-t14, t491, -t15 * t488);
-        let t536 = 0.0038482516772413004 * t535;
-        let t537 = mul_add(-t15, t491, t14 * t488);
-        let t538 = 0.0038482516772413004 * t537;
-        let t539 = mul_add(
-            -0.01771278698415,
-            t416,
-            mul_add(-2.0453744564999998e-6, t414, t536),
-        );
-        let t540 = mul_add(
-            -0.01771278698415,
-            t423,
-            mul_add(-2.0453744564999998e-6, t421, t538),
-        );
-        let t541 = mul_add(-t8, t477, -t9 * t474);
-        let t542 = 0.0038482516772413004 * t541;
-        let t543 = mul_add(-t9, t477, t8 * t474);
-        let t544 = 0.0038482516772413004 * t543;
-        let t545 = mul_add(
-            -0.01771278698415,
-            t396,
-            mul_add(2.0453744564999998e-6, t394, t542),
-        );
-        let t546 = mul_add(
-            -0.01771278698415,
-            t403,
-            mul_add(2.0453744564999998e-6, t401, t544),
-        );
-        let t547 = mul_add(t24, t528, t25 * t527);
-        let t548 = mul_add(-t24, t527, t25 * t528);
-        let t549 = mul_add(-0.008674079908742898, t382, t547);
-        let t550 = mul_add(
-            -0.0038482516772413004,
-            t518,
-            mul_add(
-                -0.01771278698415,
-                t460,
-                mul_add(-2.0453744564999998e-6, t458, -0.008674079908742898 * t383),
-            ),
-        );
-        let t551 = mul_add(-0.008674079908742898, t384, t548);
-        let t552 = mul_add(t18, t534, t19 * t533);
-        let t553 = mul_add(-t18, t533, t19 * t534);
-        let t554 = mul_add(0.008674079908742898, t372, t552);
-        let t555 = mul_add(
-            -0.0038482516772413004,
-            t504,
-            mul_add(
-                -0.01771278698415,
-                t440,
-                mul_add(2.0453744564999998e-6, t438, 0.008674079908742898 * t373),
-            ),
-        );
-        let t556 = mul_add(0.008674079908742898, t374, t553);
-        let t557 = mul_add(t12, t540, t13 * t539);
-        let t558 = mul_add(-t12, t539, t13 * t540);
-        let t559 = mul_add(-0.008674079908742898, t362, t557);
-        let t560 = mul_add(
-            -0.0038482516772413004,
-            t490,
-            mul_add(
-                -0.01771278698415,
-                t420,
-                mul_add(-2.0453744564999998e-6, t418, -0.008674079908742898 * t363),
-            ),
-        );
-        let t561 = mul_add(-0.008674079908742898, t364, t558);
-        let t562 = mul_add(t6, t546, t7 * t545);
-        let t563 = mul_add(-t6, t545, t7 * t546);
-        let t564 = mul_add(0.008674079908742898, t352, t562);
-        let t565 = mul_add(
-            -0.0038482516772413004,
-            t476,
-            mul_add(
-                -0.01771278698415,
-                t400,
-                mul_add(2.0453744564999998e-6, t398, 0.008674079908742898 * t353),
-            ),
-        );
-        let t566 = mul_add(0.008674079908742898, t354, t563);
-        let t567 = mul_add(-t22, t551, t23 * t550);
-        let t568 = mul_add(t23, t551, t22 * t550);
-        let t569 = mul_add(-t16, t556, t17 * t555);
-        let t570 = mul_add(t17, t556, t16 * t555);
-        let t571 = mul_add(-t10, t561, t11 * t560);
-        let t572 = mul_add(t11, t561, t10 * t560);
-        let t573 = mul_add(-t4, t566, t5 * t565);
-        let t574 = mul_add(t5, t566, t4 * t565);
-        let t575 = mul_add(-qd[1], qd[5], mul_add(qd[2], qd[4], 19.62 * t0));
-        let t576 = mul_add(-qd[2], qd[3], mul_add(qd[0], qd[5], 19.62 * t1));
-        let t577 = mul_add(-qd[0], qd[4], mul_add(qd[1], qd[3], 19.62 * t3));
-        let t578 = mul_add(0.1946, t346, t575);
-        let t579 = mul_add(0.0875, t347, t578);
-        let t580 = mul_add(0.1946, t347, t576);
-        let t581 = mul_add(0.0875, t348, t580);
-        let t582 = mul_add(0.1946, t349, t577);
-        let t583 = mul_add(0.0875, t350, t582);
-        let t584 = mul_add(-t4, t581, t5 * t583);
-        let t585 = mul_add(-0.0875, t347, t578);
-        let t586 = mul_add(-0.0875, t348, t580);
-        let t587 = mul_add(-0.0875, t350, t582);
-        let t588 = mul_add(-t10, t586, t11 * t587);
-        let t589 = mul_add(-0.1946, t346, t575);
-        let t590 = mul_add(0.0875, t347, t589);
-        let t591 = mul_add(-0.1946, t347, t576);
-        let t592 = mul_add(0.0875, t348, t591);
-        let t593 = mul_add(-0.1946, t349, t577);
-        let t594 = mul_add(0.0875, t350, t593);
-        let t595 = mul_add(-t16, t592, t17 * t594);
-        let t596 = mul_add(-0.0875, t347, t589);
-        let t597 = mul_add(-0.0875, t348, t591);
-        let t598 = mul_add(-0.0875, t350, t593);
-        let t599 = mul_add(-t22, t597, t23 * t598);
-        let t600 = mul_add(0.014, t352, t579);
-        let t601 = mul_add(t4, t583, mul_add(t5, t581, 0.014 * t353));
-        let t602 = mul_add(0.014, t354, t584);
-        let t603 = mul_add(-t6, t602, t7 * t600);
-        let t604 = mul_add(t7, t602, t6 * t600);
-        let t605 = mul_add(-0.014, t362, t585);
-        let t606 = mul_add(t10, t587, mul_add(t11, t586, -0.014 * t363));
-        let t607 = mul_add(-0.014, t364, t588);
-        let t608 = mul_add(-t12, t607, t13 * t605);
-        let t609 = mul_add(t13, t607, t12 * t605);
-        let t610 = mul_add(0.014, t372, t590);
-        let t611 = mul_add(t16, t594, mul_add(t17, t592, 0.014 * t373));
-        let t612 = mul_add(0.014, t374, t595);
-        let t613 = mul_add(-t18, t612, t19 * t610);
-        let t614 = mul_add(t19, t612, t18 * t610);
-        let t615 = mul_add(-0.014, t382, t596);
-        let t616 = mul_add(t22, t598, mul_add(t23, t597, -0.014 * t383));
-        let t617 = mul_add(-0.014, t384, t599);
-        let t618 = mul_add(-t24, t617, t25 * t615);
-        let t619 = mul_add(t25, t617, t24 * t615);
-        let t620 = mul_add(0.03745, t469, mul_add(-0.16, t396, t603));
-        let t621 = mul_add(0.03745, t470, mul_add(-0.16, t400, t601));
-        let t622 = mul_add(0.03745, t471, mul_add(-0.16, t403, t604));
-        let t623 = mul_add(-t8, t622, t9 * t620);
-        let t624 = mul_add(
-            0.0038482516772413004,
-            t621,
-            mul_add(-t468, t478, t472 * t479),
-        );
-        let t625 = mul_add(
-            -0.0038482516772413004,
-            t623,
-            mul_add(-t467, t479, 3.3497340042275575e-5 * t473),
-        );
-        let t626 = mul_add(0.0005426192213171668, t343, t625);
-        let t627 = mul_add(-0.03745, t483, mul_add(-0.16, t416, t608));
-        let t628 = mul_add(-0.03745, t484, mul_add(-0.16, t420, t606));
-        let t629 = mul_add(-0.03745, t485, mul_add(-0.16, t423, t609));
-        let t630 = mul_add(-t14, t629, t15 * t627);
-        let t631 = mul_add(
-            0.0038482516772413004,
-            t628,
-            mul_add(-t482, t492, t486 * t493),
-        );
-        let t632 = mul_add(
-            -0.0038482516772413004,
-            t630,
-            mul_add(-t481, t493, -3.3497340042275575e-5 * t487),
-        );
-        let t633 = mul_add(0.0005426192213171668, t359, t632);
-        let t634 = mul_add(0.03745, t497, mul_add(-0.16, t436, t613));
-        let t635 = mul_add(0.03745, t498, mul_add(-0.16, t440, t611));
-        let t636 = mul_add(0.03745, t499, mul_add(-0.16, t443, t614));
-        let t637 = mul_add(-t20, t636, t21 * t634);
-        let t638 = mul_add(
-            0.0038482516772413004,
-            t635,
-            mul_add(-t496, t506, t500 * t507),
-        );
-        let t639 = mul_add(
-            -0.0038482516772413004,
-            t637,
-            mul_add(-t495, t507, 3.3497340042275575e-5 * t501),
-        );
-        let t640 = mul_add(0.0005426192213171668, t369, t639);
-        let t641 = mul_add(-0.03745, t511, mul_add(-0.16, t456, t618));
-        let t642 = mul_add(-0.03745, t512, mul_add(-0.16, t460, t616));
-        let t643 = mul_add(-0.03745, t513, mul_add(-0.16, t463, t619));
-        let t644 = mul_add(-t26, t643, t27 * t641);
-        let t645 = mul_add(
-            0.0038482516772413004,
-            t642,
-            mul_add(-t510, t520, t514 * t521),
-        );
-        let t646 = mul_add(
-            -0.0038482516772413004,
-            t644,
-            mul_add(-t509, t521, -3.3497340042275575e-5 * t515),
-        );
-        let t647 = mul_add(0.0005426192213171668, t379, t646);
-        let t648 = mul_add(
-            t27,
-            t645,
-            mul_add(
-                0.01771278698415,
-                t616,
-                mul_add(
-                    t26,
-                    t522,
-                    mul_add(
-                        -0.03745,
-                        t526,
-                        mul_add(
-                            -0.0006157202683586081,
-                            t518,
-                            mul_add(
-                                -t448,
-                                t465,
-                                mul_add(
-                                    t449,
-                                    t466,
-                                    mul_add(
-                                        -1.609852873477455e-7,
-                                        t451,
-                                        -3.959544277738894e-8 * t379,
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t649 = mul_add(
-            2.0453744564999998e-6,
-            t619,
-            mul_add(
-                -0.01771278698415,
-                t618,
-                mul_add(
-                    -0.16,
-                    t524,
-                    mul_add(
-                        -t447,
-                        t466,
-                        mul_add(
-                            t448,
-                            t464,
-                            mul_add(
-                                -0.0005461134539102453,
-                                t451,
-                                -3.959544277738894e-8 * t450,
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t650 = mul_add(0.0028381974208050668, t379, t646 + t649);
-        let t651 = mul_add(
+        let t269 = mul_add(
             -t26,
-            t645,
+            t239,
             mul_add(
-                -2.0453744564999998e-6,
-                t616,
+                t27,
+                t249,
                 mul_add(
-                    t27,
-                    t522,
+                    0.03745,
+                    t264,
                     mul_add(
-                        0.03745,
-                        t524,
+                        t151,
+                        t153,
+                        mul_add(0.01771278698415, t213, mul_add(-t94, t210, t90 * t211)),
+                    ),
+                ),
+            ),
+        );
+        let t270 = mul_add(-t91, t153, mul_add(2.0453744564999998e-6, t95, t264));
+        let t271 = mul_add(-0.01771278698415, t91, -2.0453744564999998e-6 * t90);
+        let t272 = mul_add(t94, t271, t253);
+        let t273 = mul_add(t90, t153, mul_add(0.01771278698415, t95, t265));
+        let t274 = tau[14] - t233;
+        let t275 = mul_add(-0.00023756289850532605, t230, -0.0005416771019705356 * t108);
+        let t276 = mul_add(0.02729177365933087, t230, 0.00023756289850532605 * t108);
+        let t277 = mul_add(0.0617326823789311, t274, t235 + t275);
+        let t278 = mul_add(
+            -7.091992922587524,
+            t274,
+            mul_add(-0.0038482516772413004, t106 * t107, t276),
+        );
+        let t279 = -qd[14] - t109;
+        let t280 = t107 * t279;
+        let t281 = 0.0038482516772413004 * t280;
+        let t282 = mul_add(0.014449305969318559, t32, -t21);
+        let t283 = mul_add(8.89673054902446e-6, t34, 0.0006157202683586081 * t20);
+        let t284 = mul_add(-0.0012314405367172161, t282, -0.0005799538827571813 * t32);
+        let t285 = mul_add(-0.00020154237152756273, t34, -3.959544277738894e-8);
+        let t286 = mul_add(-0.0005888506133062058, t34, 1.609852873477455e-7 - t283);
+        let t287 = mul_add(-0.0006986694056788703, t33, 0.0022955781994879);
+        let t288 = mul_add(-0.00020154237152756276, t33, 0.0005461134539102453);
+        let t289 = mul_add(0.0043666837854929395, t33, -0.01771278698415);
+        let t290 = mul_add(-0.0043666837854929395, t34, -2.0453744564999998e-6);
+        let t291 = mul_add(-0.0005977473438552302, t33, -0.0022644781431582876);
+        let t292 = mul_add(t20, t237, t21 * t278);
+        let t293 = mul_add(-t20, t278, t21 * t237);
+        let t294 = mul_add(
+            t20,
+            t277,
+            mul_add(
+                t21,
+                t231,
+                mul_add(
+                    0.03745,
+                    t293,
+                    mul_add(
+                        0.16,
+                        t281,
                         mul_add(
-                            -t449,
-                            t464,
-                            mul_add(
-                                t447,
-                                t465,
-                                mul_add(
-                                    -0.0022644781431582876,
-                                    t451,
-                                    mul_add(
-                                        -1.609852873477455e-7,
-                                        t450,
-                                        -0.0005461134539102453 * t379,
-                                    ),
-                                ),
-                            ),
+                            -2.0453744564999998e-6,
+                            t207,
+                            mul_add(-t147, t148, mul_add(-t85, t205, t88 * t206)),
                         ),
                     ),
                 ),
             ),
         );
-        let t652 = mul_add(
-            t21,
-            t638,
-            mul_add(
-                0.01771278698415,
-                t611,
-                mul_add(
-                    t20,
-                    t508,
-                    mul_add(
-                        0.03745,
-                        t532,
-                        mul_add(
-                            -0.0006157202683586081,
-                            t504,
-                            mul_add(
-                                -t428,
-                                t445,
-                                mul_add(
-                                    t429,
-                                    t446,
-                                    mul_add(
-                                        1.609852873477455e-7,
-                                        t431,
-                                        -3.959544277738894e-8 * t369,
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+        let t295 = mul_add(-0.01771278698415, t147, 2.0453744564999998e-6 * t146);
+        let t296 = mul_add(
+            t88,
+            t295,
+            mul_add(-0.16, t292, mul_add(-t84, t206, mul_add(t85, t204, t233 + t274))),
         );
-        let t653 = mul_add(
-            -2.0453744564999998e-6,
-            t614,
-            mul_add(
-                -0.01771278698415,
-                t613,
-                mul_add(
-                    -0.16,
-                    t530,
-                    mul_add(
-                        -t427,
-                        t446,
-                        mul_add(
-                            t428,
-                            t444,
-                            mul_add(
-                                0.0005461134539102453,
-                                t431,
-                                -3.959544277738894e-8 * t430,
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t654 = mul_add(0.0028381974208050668, t369, t639 + t653);
-        let t655 = mul_add(
+        let t297 = mul_add(
             -t20,
-            t638,
+            t231,
             mul_add(
-                2.0453744564999998e-6,
-                t611,
+                t21,
+                t277,
                 mul_add(
-                    t21,
-                    t508,
+                    -0.03745,
+                    t292,
                     mul_add(
-                        -0.03745,
-                        t530,
+                        t146,
+                        t148,
+                        mul_add(0.01771278698415, t207, mul_add(-t88, t204, t84 * t205)),
+                    ),
+                ),
+            ),
+        );
+        let t298 = mul_add(-t85, t148, mul_add(-2.0453744564999998e-6, t89, t292));
+        let t299 = mul_add(-0.01771278698415, t85, 2.0453744564999998e-6 * t84);
+        let t300 = mul_add(t88, t299, t281);
+        let t301 = mul_add(t84, t148, mul_add(0.01771278698415, t89, t293));
+        let t302 = tau[11] - t225;
+        let t303 = mul_add(0.00023756289850532605, t222, -0.0005416771019705356 * t103);
+        let t304 = mul_add(0.02729177365933087, t222, -0.00023756289850532605 * t103);
+        let t305 = mul_add(-0.0617326823789311, t302, t227 + t303);
+        let t306 = mul_add(
+            -7.091992922587524,
+            t302,
+            mul_add(-0.0038482516772413004, t101 * t102, t304),
+        );
+        let t307 = -qd[11] - t104;
+        let t308 = t102 * t307;
+        let t309 = 0.0038482516772413004 * t308;
+        let t310 = mul_add(0.014449305969318559, t36, -t15);
+        let t311 = mul_add(8.89673054902446e-6, t38, 0.0006157202683586081 * t14);
+        let t312 = mul_add(-0.0012314405367172161, t310, -0.0005799538827571813 * t36);
+        let t313 = mul_add(0.00020154237152756273, t38, -3.959544277738894e-8);
+        let t314 = mul_add(-0.0005888506133062058, t38, -t311 - 1.609852873477455e-7);
+        let t315 = mul_add(-0.0006986694056788703, t37, 0.0022955781994879);
+        let t316 = mul_add(0.00020154237152756276, t37, -0.0005461134539102453);
+        let t317 = mul_add(0.0043666837854929395, t37, -0.01771278698415);
+        let t318 = mul_add(-0.0043666837854929395, t38, 2.0453744564999998e-6);
+        let t319 = mul_add(-0.0005977473438552302, t37, -0.0022644781431582876);
+        let t320 = mul_add(t14, t229, t15 * t306);
+        let t321 = mul_add(-t14, t306, t15 * t229);
+        let t322 = mul_add(
+            t14,
+            t305,
+            mul_add(
+                t15,
+                t223,
+                mul_add(
+                    -0.03745,
+                    t321,
+                    mul_add(
+                        0.16,
+                        t309,
                         mul_add(
-                            -t429,
-                            t444,
-                            mul_add(
-                                t427,
-                                t445,
-                                mul_add(
-                                    -0.0022644781431582876,
-                                    t431,
-                                    mul_add(
-                                        1.609852873477455e-7,
-                                        t430,
-                                        0.0005461134539102453 * t369,
-                                    ),
-                                ),
-                            ),
+                            2.0453744564999998e-6,
+                            t201,
+                            mul_add(-t142, t143, mul_add(-t79, t199, t82 * t200)),
                         ),
                     ),
                 ),
             ),
         );
-        let t656 = mul_add(
-            t15,
-            t631,
-            mul_add(
-                0.01771278698415,
-                t606,
-                mul_add(
-                    t14,
-                    t494,
-                    mul_add(
-                        -0.03745,
-                        t538,
-                        mul_add(
-                            -0.0006157202683586081,
-                            t490,
-                            mul_add(
-                                -t408,
-                                t425,
-                                mul_add(
-                                    t409,
-                                    t426,
-                                    mul_add(
-                                        -1.609852873477455e-7,
-                                        t411,
-                                        -3.959544277738894e-8 * t359,
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+        let t323 = mul_add(-0.01771278698415, t142, -2.0453744564999998e-6 * t141);
+        let t324 = mul_add(
+            t82,
+            t323,
+            mul_add(-0.16, t320, mul_add(-t78, t200, mul_add(t79, t198, t225 + t302))),
         );
-        let t657 = mul_add(
-            2.0453744564999998e-6,
-            t609,
-            mul_add(
-                -0.01771278698415,
-                t608,
-                mul_add(
-                    -0.16,
-                    t536,
-                    mul_add(
-                        -t407,
-                        t426,
-                        mul_add(
-                            t408,
-                            t424,
-                            mul_add(
-                                -0.0005461134539102453,
-                                t411,
-                                -3.959544277738894e-8 * t410,
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t658 = mul_add(0.0028381974208050668, t359, t632 + t657);
-        let t659 = mul_add(
+        let t325 = mul_add(
             -t14,
-            t631,
+            t223,
             mul_add(
-                -2.0453744564999998e-6,
-                t606,
+                t15,
+                t305,
                 mul_add(
-                    t15,
-                    t494,
+                    0.03745,
+                    t320,
                     mul_add(
-                        0.03745,
-                        t536,
+                        t141,
+                        t143,
+                        mul_add(0.01771278698415, t201, mul_add(-t82, t198, t78 * t199)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(-t79, t143, mul_add(2.0453744564999998e-6, t83, t320));
+        let t327 = mul_add(-0.01771278698415, t79, -2.0453744564999998e-6 * t78);
+        let t328 = mul_add(t82, t327, t309);
+        let t329 = mul_add(t78, t143, mul_add(0.01771278698415, t83, t321));
+        let t330 = tau[8] - t217;
+        let t331 = mul_add(-0.00023756289850532605, t214, -0.0005416771019705356 * t98);
+        let t332 = mul_add(0.02729177365933087, t214, 0.00023756289850532605 * t98);
+        let t333 = mul_add(0.0617326823789311, t330, t219 + t331);
+        let t334 = mul_add(
+            -7.091992922587524,
+            t330,
+            mul_add(-0.0038482516772413004, t96 * t97, t332),
+        );
+        let t335 = -qd[8] - t99;
+        let t336 = t97 * t335;
+        let t337 = 0.0038482516772413004 * t336;
+        let t338 = mul_add(0.014449305969318559, t40, -t9);
+        let t339 = mul_add(8.89673054902446e-6, t42, 0.0006157202683586081 * t8);
+        let t340 = mul_add(-0.0012314405367172161, t338, -0.0005799538827571813 * t40);
+        let t341 = mul_add(-0.00020154237152756273, t42, -3.959544277738894e-8);
+        let t342 = mul_add(-0.0005888506133062058, t42, 1.609852873477455e-7 - t339);
+        let t343 = mul_add(-0.0006986694056788703, t41, 0.0022955781994879);
+        let t344 = mul_add(-0.00020154237152756276, t41, 0.0005461134539102453);
+        let t345 = mul_add(0.0043666837854929395, t41, -0.01771278698415);
+        let t346 = mul_add(-0.0043666837854929395, t42, -2.0453744564999998e-6);
+        let t347 = mul_add(-0.0005977473438552302, t41, -0.0022644781431582876);
+        let t348 = mul_add(t8, t221, t9 * t334);
+        let t349 = mul_add(-t8, t334, t9 * t221);
+        let t350 = mul_add(
+            t8,
+            t333,
+            mul_add(
+                t9,
+                t215,
+                mul_add(
+                    0.03745,
+                    t349,
+                    mul_add(
+                        0.16,
+                        t337,
                         mul_add(
-                            -t409,
-                            t424,
-                            mul_add(
-                                t407,
-                                t425,
-                                mul_add(
-                                    -0.0022644781431582876,
-                                    t411,
-                                    mul_add(
-                                        -1.609852873477455e-7,
-                                        t410,
-                                        -0.0005461134539102453 * t359,
-                                    ),
-                                ),
-                            ),
+                            -2.0453744564999998e-6,
+                            t195,
+                            mul_add(-t137, t138, mul_add(-t73, t193, t76 * t194)),
                         ),
                     ),
                 ),
             ),
         );
-        let t660 = mul_add(
-            t9,
-            t624,
-            mul_add(
-                0.01771278698415,
-                t601,
-                mul_add(
-                    t8,
-                    t480,
-                    mul_add(
-                        0.03745,
-                        t544,
-                        mul_add(
-                            -0.0006157202683586081,
-                            t476,
-                            mul_add(
-                                -t388,
-                                t405,
-                                mul_add(
-                                    t389,
-                                    t406,
-                                    mul_add(
-                                        1.609852873477455e-7,
-                                        t391,
-                                        -3.959544277738894e-8 * t343,
-                                    ),
-                                ),
-                            ),
-                        ),
-                    ),
-                ),
-            ),
+        let t351 = mul_add(-0.01771278698415, t137, 2.0453744564999998e-6 * t136);
+        let t352 = mul_add(
+            t76,
+            t351,
+            mul_add(-0.16, t348, mul_add(-t72, t194, mul_add(t73, t192, t217 + t330))),
         );
-        let t661 = mul_add(
-            -2.0453744564999998e-6,
-            t604,
-            mul_add(
-                -0.01771278698415,
-                t603,
-                mul_add(
-                    -0.16,
-                    t542,
-                    mul_add(
-                        -t387,
-                        t406,
-                        mul_add(
-                            t388,
-                            t404,
-                            mul_add(
-                                0.0005461134539102453,
-                                t391,
-                                -3.959544277738894e-8 * t390,
-                            ),
-                        ),
-                    ),
-                ),
-            ),
-        );
-        let t662 = mul_add(0.0028381974208050668, t343, t625 + t661);
-        let t663 = mul_add(
+        let t353 = mul_add(
             -t8,
-            t624,
+            t215,
             mul_add(
-                2.0453744564999998e-6,
-                t601,
+                t9,
+                t333,
                 mul_add(
-                    t9,
-                    t480,
+                    -0.03745,
+                    t348,
                     mul_add(
-                        -0.03745,
-                        t542,
-                        mul_add(
-                            -t389,
-                            t404,
-                            mul_add(
-                                t387,
-                                t405,
-                                mul_add(
-                                    -0.0022644781431582876,
-                                    t391,
-                                    mul_add(
-                                        1.609852873477455e-7,
-                                        t390,
-                                        0.0005461134539102453 * t343,
-                                    ),
-                                ),
-                            ),
-                        ),
+                        t136,
+                        t138,
+                        mul_add(0.01771278698415, t195, mul_add(-t76, t192, t72 * t193)),
                     ),
                 ),
             ),
         );
-        let t664 = mul_add(
-            t24,
-            t651,
-            mul_add(
-                t25,
-                t648,
-                mul_add(
-                    -0.008674079908742898,
-                    t599,
-                    mul_add(
-                        -0.014,
-                        t548,
-                        mul_add(-t378, t386, 7.020015784149999e-5 * t379),
-                    ),
-                ),
-            ),
+        let t354 = mul_add(-t73, t138, mul_add(-2.0453744564999998e-6, t77, t348));
+        let t355 = mul_add(-0.01771278698415, t73, 2.0453744564999998e-6 * t72);
+        let t356 = mul_add(t76, t355, t337);
+        let t357 = mul_add(t72, t138, mul_add(0.01771278698415, t77, t349));
+        let t358 = tau[16] - t268;
+        let t359 = 1.0 / t259;
+        let t360 = t257 * t359;
+        let t361 = mul_add(-t257, t360, t256);
+        let t362 = mul_add(-t260, t360, t258);
+        let t363 = mul_add(-t261, t360, -0.0012596398220472672 * t30);
+        let t364 = mul_add(-t262, t360, 0.0012596398220472672 * t28);
+        let t365 = t260 * t359;
+        let t366 = mul_add(-t260, t365, t263);
+        let t367 = mul_add(-t261, t365, -0.0012596398220472672 * t29);
+        let t368 = mul_add(-t262, t365, 0.0012596398220472672 * t30);
+        let t369 = t261 * t359;
+        let t370 = mul_add(-t261, t369, -0.02729177365933087 * t29);
+        let t371 = mul_add(-t262, t369, 0.02729177365933087 * t30);
+        let t372 = t262 * t359;
+        let t373 = mul_add(-t262, t372, -0.02729177365933087 * t28);
+        let t374 = mul_add(
+            -t208,
+            t363,
+            mul_add(-t92, t361, mul_add(t209, t364, t93 * t362)),
         );
-        let t665 = mul_add(
-            t378,
-            t385,
-            mul_add(-0.00031067284737255115, t379, t649 + t646),
+        let t375 = mul_add(
+            -t208,
+            t367,
+            mul_add(-t92, t362, mul_add(t209, t368, t93 * t366)),
         );
-        let t666 = mul_add(
+        let t376 = mul_add(
+            -t208,
+            t370,
+            mul_add(-t92, t363, mul_add(t209, t371, t93 * t367)),
+        );
+        let t377 = mul_add(-t92, t47, t93 * t31);
+        let t378 = mul_add(
+            -t208,
+            t371,
+            mul_add(-t92, t364, mul_add(t209, t373, t93 * t368)),
+        );
+        let t379 = mul_add(t358, t360, t266 + t374);
+        let t380 = mul_add(t358, t365, t269 + t375);
+        let t381 = mul_add(t358, t369, t270 + t376);
+        let t382 = mul_add(t358, t372, t273 + t378);
+        let t383 = t24 * t362;
+        let t384 = mul_add(t25, t361, t383);
+        let t385 = t25 * t362;
+        let t386 = mul_add(t24, t366, t385);
+        let t387 = mul_add(-t24, t361, t385);
+        let t388 = mul_add(t25, t366, -t383);
+        let t389 = mul_add(t24, t386, t25 * t384);
+        let t390 = mul_add(-t24, t387, t25 * t388);
+        let t391 = mul_add(-t24, t384, t25 * t386);
+        let t392 = t24 * t371;
+        let t393 = mul_add(t25, t370, t392);
+        let t394 = t25 * t371;
+        let t395 = mul_add(t24, t373, t394);
+        let t396 = mul_add(-t24, t370, t394);
+        let t397 = mul_add(t25, t373, -t392);
+        let t398 = mul_add(t24, t395, t25 * t393);
+        let t399 = mul_add(-t24, t396, t25 * t397);
+        let t400 = mul_add(-t24, t393, t25 * t395);
+        let t401 = mul_add(t24, t367, t25 * t363);
+        let t402 = mul_add(-t24, t363, t25 * t367);
+        let t403 = mul_add(t25, t47, t24 * t31);
+        let t404 = mul_add(-t24, t47, t25 * t31);
+        let t405 = mul_add(t24, t368, t25 * t364);
+        let t406 = mul_add(-t24, t364, t25 * t368);
+        let t407 = mul_add(t24, t405, t25 * t401);
+        let t408 = mul_add(-t24, t401, t25 * t405);
+        let t409 = mul_add(t24, t406, t25 * t402);
+        let t410 = mul_add(-t24, t402, t25 * t406);
+        let t411 = mul_add(-0.014, t400, t407);
+        let t412 = t407 - t410;
+        let t413 = mul_add(0.014, t412, mul_add(-0.00019600000000000002, t400, t391));
+        let t414 = mul_add(0.028, t409, mul_add(0.00019600000000000002, t398, t390));
+        let t415 = mul_add(0.014, t400, t410);
+        let t416 = mul_add(
+            -0.028,
+            t408,
+            mul_add(0.00019600000000000002, t399, t389 + 0.0031799702681776175),
+        );
+        let t417 = mul_add(-0.014, t399, t408 - 0.008674079908742898);
+        let t418 = mul_add(0.014, t398, t409 + 0.008674079908742898);
+        let t419 = mul_add(t24, t382, t25 * t381);
+        let t420 = mul_add(-t24, t381, t25 * t382);
+        let t421 = mul_add(-t70, t132, t66 * t122);
+        let t422 = mul_add(
+            0.008674079908742898,
+            t421,
+            mul_add(t24, t380, mul_add(t25, t379, mul_add(-0.014, t420, -t67 * t71))),
+        );
+        let t423 = mul_add(0.008674079908742898, t133, t189);
+        let t424 = mul_add(t67, t423, t268 + t358);
+        let t425 = mul_add(
             -t24,
-            t648,
+            t379,
             mul_add(
                 t25,
-                t651,
+                t380,
                 mul_add(
-                    0.008674079908742898,
-                    t596,
-                    mul_add(0.014, t547, mul_add(-t377, t385, t381 * t386)),
-                ),
-            ),
-        );
-        let t667 = mul_add(
-            t18,
-            t655,
-            mul_add(
-                t19,
-                t652,
-                mul_add(
-                    0.008674079908742898,
-                    t595,
+                    0.014,
+                    t419,
                     mul_add(
-                        0.014,
-                        t553,
-                        mul_add(-t368, t376, -7.020015784149999e-5 * t369),
+                        -0.008674079908742898,
+                        t67 * t132,
+                        mul_add(-t66, t189, t70 * t71),
                     ),
                 ),
             ),
         );
-        let t668 = mul_add(
-            t368,
-            t375,
-            mul_add(-0.00031067284737255115, t369, t653 + t639),
+        let t426 = mul_add(-0.008674079908742898, t66 * t70, t419);
+        let t427 = mul_add(t70, t70, t67 * t67);
+        let t428 = mul_add(0.008674079908742898, t427, t272 + t377);
+        let t429 = mul_add(-0.008674079908742898, t66 * t67, t420);
+        let t430 = tau[13] - t296;
+        let t431 = 1.0 / t287;
+        let t432 = t285 * t431;
+        let t433 = mul_add(-t285, t432, t284);
+        let t434 = mul_add(-t288, t432, t286);
+        let t435 = mul_add(-t289, t432, 0.0012596398220472672 * t34);
+        let t436 = mul_add(-t290, t432, -0.0012596398220472672 * t32);
+        let t437 = t288 * t431;
+        let t438 = mul_add(-t288, t437, t291);
+        let t439 = mul_add(-t289, t437, 0.0012596398220472672 * t33);
+        let t440 = mul_add(-t290, t437, -0.0012596398220472672 * t34);
+        let t441 = t289 * t431;
+        let t442 = mul_add(-t289, t441, -0.02729177365933087 * t33);
+        let t443 = mul_add(-t290, t441, 0.02729177365933087 * t34);
+        let t444 = t290 * t431;
+        let t445 = mul_add(-t290, t444, -0.02729177365933087 * t32);
+        let t446 = mul_add(
+            -t202,
+            t435,
+            mul_add(-t86, t433, mul_add(t203, t436, t87 * t434)),
         );
-        let t669 = mul_add(
+        let t447 = mul_add(
+            -t202,
+            t439,
+            mul_add(-t86, t434, mul_add(t203, t440, t87 * t438)),
+        );
+        let t448 = mul_add(
+            -t202,
+            t442,
+            mul_add(-t86, t435, mul_add(t203, t443, t87 * t439)),
+        );
+        let t449 = mul_add(-t86, t46, t87 * t35);
+        let t450 = mul_add(
+            -t202,
+            t443,
+            mul_add(-t86, t436, mul_add(t203, t445, t87 * t440)),
+        );
+        let t451 = mul_add(t430, t432, t294 + t446);
+        let t452 = mul_add(t430, t437, t297 + t447);
+        let t453 = mul_add(t430, t441, t298 + t448);
+        let t454 = mul_add(t430, t444, t301 + t450);
+        let t455 = t18 * t434;
+        let t456 = mul_add(t19, t433, t455);
+        let t457 = t19 * t434;
+        let t458 = mul_add(t18, t438, t457);
+        let t459 = mul_add(-t18, t433, t457);
+        let t460 = mul_add(t19, t438, -t455);
+        let t461 = mul_add(t18, t458, t19 * t456);
+        let t462 = mul_add(-t18, t459, t19 * t460);
+        let t463 = mul_add(-t18, t456, t19 * t458);
+        let t464 = t18 * t443;
+        let t465 = mul_add(t19, t442, t464);
+        let t466 = t19 * t443;
+        let t467 = mul_add(t18, t445, t466);
+        let t468 = mul_add(-t18, t442, t466);
+        let t469 = mul_add(t19, t445, -t464);
+        let t470 = mul_add(t18, t467, t19 * t465);
+        let t471 = mul_add(-t18, t468, t19 * t469);
+        let t472 = mul_add(-t18, t465, t19 * t467);
+        let t473 = mul_add(t18, t439, t19 * t435);
+        let t474 = mul_add(-t18, t435, t19 * t439);
+        let t475 = mul_add(t19, t46, t18 * t35);
+        let t476 = mul_add(-t18, t46, t19 * t35);
+        let t477 = mul_add(t18, t440, t19 * t436);
+        let t478 = mul_add(-t18, t436, t19 * t440);
+        let t479 = mul_add(t18, t477, t19 * t473);
+        let t480 = mul_add(-t18, t473, t19 * t477);
+        let t481 = mul_add(t18, t478, t19 * t474);
+        let t482 = mul_add(-t18, t474, t19 * t478);
+        let t483 = mul_add(0.014, t472, t479);
+        let t484 = t482 - t479;
+        let t485 = mul_add(0.014, t484, mul_add(-0.00019600000000000002, t472, t463));
+        let t486 = mul_add(-0.028, t481, mul_add(0.00019600000000000002, t470, t462));
+        let t487 = mul_add(-0.014, t472, t482);
+        let t488 = mul_add(
+            0.028,
+            t480,
+            mul_add(0.00019600000000000002, t471, t461 + 0.0031799702681776175),
+        );
+        let t489 = mul_add(0.014, t471, t480 + 0.008674079908742898);
+        let t490 = mul_add(-0.014, t470, t481 - 0.008674079908742898);
+        let t491 = mul_add(t18, t454, t19 * t453);
+        let t492 = mul_add(-t18, t453, t19 * t454);
+        let t493 = mul_add(t64, t129, -t60 * t116);
+        let t494 = mul_add(
+            0.008674079908742898,
+            t493,
+            mul_add(t18, t452, mul_add(t19, t451, mul_add(0.014, t492, -t61 * t65))),
+        );
+        let t495 = mul_add(-0.008674079908742898, t130, t186);
+        let t496 = mul_add(t61, t495, t296 + t430);
+        let t497 = mul_add(
             -t18,
-            t652,
+            t451,
             mul_add(
                 t19,
-                t655,
+                t452,
                 mul_add(
-                    -0.008674079908742898,
-                    t590,
-                    mul_add(-0.014, t552, mul_add(-t367, t375, t371 * t376)),
-                ),
-            ),
-        );
-        let t670 = mul_add(
-            t12,
-            t659,
-            mul_add(
-                t13,
-                t656,
-                mul_add(
-                    -0.008674079908742898,
-                    t588,
+                    -0.014,
+                    t491,
                     mul_add(
-                        -0.014,
-                        t558,
-                        mul_add(-t358, t366, -0.00016362015784149997 * t359),
+                        0.008674079908742898,
+                        t61 * t129,
+                        mul_add(-t60, t186, t64 * t65),
                     ),
                 ),
             ),
         );
-        let t671 = mul_add(
-            t358,
-            t365,
-            mul_add(-0.00031067284737255115, t359, t657 + t632),
+        let t498 = mul_add(0.008674079908742898, t60 * t64, t491);
+        let t499 = mul_add(-t64, t64, -t61 * t61);
+        let t500 = mul_add(0.008674079908742898, t499, t300 + t449);
+        let t501 = mul_add(0.008674079908742898, t60 * t61, t492);
+        let t502 = tau[10] - t324;
+        let t503 = 1.0 / t315;
+        let t504 = t313 * t503;
+        let t505 = mul_add(-t313, t504, t312);
+        let t506 = mul_add(-t316, t504, t314);
+        let t507 = mul_add(-t317, t504, -0.0012596398220472672 * t38);
+        let t508 = mul_add(-t318, t504, 0.0012596398220472672 * t36);
+        let t509 = t316 * t503;
+        let t510 = mul_add(-t316, t509, t319);
+        let t511 = mul_add(-t317, t509, -0.0012596398220472672 * t37);
+        let t512 = mul_add(-t318, t509, 0.0012596398220472672 * t38);
+        let t513 = t317 * t503;
+        let t514 = mul_add(-t317, t513, -0.02729177365933087 * t37);
+        let t515 = mul_add(-t318, t513, 0.02729177365933087 * t38);
+        let t516 = t318 * t503;
+        let t517 = mul_add(-t318, t516, -0.02729177365933087 * t36);
+        let t518 = mul_add(
+            -t196,
+            t507,
+            mul_add(-t80, t505, mul_add(t197, t508, t81 * t506)),
         );
-        let t672 = mul_add(
+        let t519 = mul_add(
+            -t196,
+            t511,
+            mul_add(-t80, t506, mul_add(t197, t512, t81 * t510)),
+        );
+        let t520 = mul_add(
+            -t196,
+            t514,
+            mul_add(-t80, t507, mul_add(t197, t515, t81 * t511)),
+        );
+        let t521 = mul_add(-t80, t45, t81 * t39);
+        let t522 = mul_add(
+            -t196,
+            t515,
+            mul_add(-t80, t508, mul_add(t197, t517, t81 * t512)),
+        );
+        let t523 = mul_add(t502, t504, t322 + t518);
+        let t524 = mul_add(t502, t509, t325 + t519);
+        let t525 = mul_add(t502, t513, t326 + t520);
+        let t526 = mul_add(t502, t516, t329 + t522);
+        let t527 = t12 * t506;
+        let t528 = mul_add(t13, t505, t527);
+        let t529 = t13 * t506;
+        let t530 = mul_add(t12, t510, t529);
+        let t531 = mul_add(-t12, t505, t529);
+        let t532 = mul_add(t13, t510, -t527);
+        let t533 = mul_add(t12, t530, t13 * t528);
+        let t534 = mul_add(-t12, t531, t13 * t532);
+        let t535 = mul_add(-t12, t528, t13 * t530);
+        let t536 = t12 * t515;
+        let t537 = mul_add(t13, t514, t536);
+        let t538 = t13 * t515;
+        let t539 = mul_add(t12, t517, t538);
+        let t540 = mul_add(-t12, t514, t538);
+        let t541 = mul_add(t13, t517, -t536);
+        let t542 = mul_add(t12, t539, t13 * t537);
+        let t543 = mul_add(-t12, t540, t13 * t541);
+        let t544 = mul_add(-t12, t537, t13 * t539);
+        let t545 = mul_add(t12, t511, t13 * t507);
+        let t546 = mul_add(-t12, t507, t13 * t511);
+        let t547 = mul_add(t13, t45, t12 * t39);
+        let t548 = mul_add(-t12, t45, t13 * t39);
+        let t549 = mul_add(t12, t512, t13 * t508);
+        let t550 = mul_add(-t12, t508, t13 * t512);
+        let t551 = mul_add(t12, t549, t13 * t545);
+        let t552 = mul_add(-t12, t545, t13 * t549);
+        let t553 = mul_add(t12, t550, t13 * t546);
+        let t554 = mul_add(-t12, t546, t13 * t550);
+        let t555 = mul_add(-0.014, t544, t551);
+        let t556 = t551 - t554;
+        let t557 = mul_add(0.014, t556, mul_add(-0.00019600000000000002, t544, t535));
+        let t558 = mul_add(0.028, t553, mul_add(0.00019600000000000002, t542, t534));
+        let t559 = mul_add(0.014, t544, t554);
+        let t560 = mul_add(
+            -0.028,
+            t552,
+            mul_add(0.00019600000000000002, t543, t533 + 0.0031799702681776175),
+        );
+        let t561 = mul_add(-0.014, t543, t552 - 0.008674079908742898);
+        let t562 = mul_add(0.014, t542, t553 + 0.008674079908742898);
+        let t563 = mul_add(t12, t526, t13 * t525);
+        let t564 = mul_add(-t12, t525, t13 * t526);
+        let t565 = mul_add(-t58, t124, t54 * t122);
+        let t566 = mul_add(
+            0.008674079908742898,
+            t565,
+            mul_add(t12, t524, mul_add(t13, t523, mul_add(-0.014, t564, -t55 * t59))),
+        );
+        let t567 = mul_add(0.008674079908742898, t125, t183);
+        let t568 = mul_add(t55, t567, t324 + t502);
+        let t569 = mul_add(
             -t12,
-            t656,
+            t523,
             mul_add(
                 t13,
-                t659,
+                t524,
                 mul_add(
-                    0.008674079908742898,
-                    t585,
-                    mul_add(0.014, t557, mul_add(-t357, t365, t361 * t366)),
-                ),
-            ),
-        );
-        let t673 = mul_add(
-            t6,
-            t663,
-            mul_add(
-                t7,
-                t660,
-                mul_add(
-                    0.008674079908742898,
-                    t584,
+                    0.014,
+                    t563,
                     mul_add(
-                        0.014,
-                        t563,
-                        mul_add(-t342, t356, 0.00016362015784149997 * t343),
+                        -0.008674079908742898,
+                        t55 * t124,
+                        mul_add(-t54, t183, t58 * t59),
                     ),
                 ),
             ),
         );
-        let t674 = mul_add(
-            t342,
-            t355,
-            mul_add(-0.00031067284737255115, t343, t661 + t625),
+        let t570 = mul_add(-0.008674079908742898, t54 * t58, t563);
+        let t571 = mul_add(t58, t58, t55 * t55);
+        let t572 = mul_add(0.008674079908742898, t571, t328 + t521);
+        let t573 = mul_add(-0.008674079908742898, t54 * t55, t564);
+        let t574 = tau[7] - t352;
+        let t575 = 1.0 / t343;
+        let t576 = t341 * t575;
+        let t577 = mul_add(-t341, t576, t340);
+        let t578 = mul_add(-t344, t576, t342);
+        let t579 = mul_add(-t345, t576, 0.0012596398220472672 * t42);
+        let t580 = mul_add(-t346, t576, -0.0012596398220472672 * t40);
+        let t581 = t344 * t575;
+        let t582 = mul_add(-t344, t581, t347);
+        let t583 = mul_add(-t345, t581, 0.0012596398220472672 * t41);
+        let t584 = mul_add(-t346, t581, -0.0012596398220472672 * t42);
+        let t585 = t345 * t575;
+        let t586 = mul_add(-t345, t585, -0.02729177365933087 * t41);
+        let t587 = mul_add(-t346, t585, 0.02729177365933087 * t42);
+        let t588 = t346 * t575;
+        let t589 = mul_add(-t346, t588, -0.02729177365933087 * t40);
+        let t590 = mul_add(
+            -t190,
+            t579,
+            mul_add(-t74, t577, mul_add(t191, t580, t75 * t578)),
         );
-        let t675 = mul_add(
+        let t591 = mul_add(
+            -t190,
+            t583,
+            mul_add(-t74, t578, mul_add(t191, t584, t75 * t582)),
+        );
+        let t592 = mul_add(
+            -t190,
+            t586,
+            mul_add(-t74, t579, mul_add(t191, t587, t75 * t583)),
+        );
+        let t593 = mul_add(-t74, t44, t75 * t43);
+        let t594 = mul_add(
+            -t190,
+            t587,
+            mul_add(-t74, t580, mul_add(t191, t589, t75 * t584)),
+        );
+        let t595 = mul_add(t574, t576, t350 + t590);
+        let t596 = mul_add(t574, t581, t353 + t591);
+        let t597 = mul_add(t574, t585, t354 + t592);
+        let t598 = mul_add(t574, t588, t357 + t594);
+        let t599 = t6 * t578;
+        let t600 = mul_add(t7, t577, t599);
+        let t601 = t7 * t578;
+        let t602 = mul_add(t6, t582, t601);
+        let t603 = mul_add(-t6, t577, t601);
+        let t604 = mul_add(t7, t582, -t599);
+        let t605 = mul_add(t6, t602, t7 * t600);
+        let t606 = mul_add(-t6, t603, t7 * t604);
+        let t607 = mul_add(-t6, t600, t7 * t602);
+        let t608 = t6 * t587;
+        let t609 = mul_add(t7, t586, t608);
+        let t610 = t7 * t587;
+        let t611 = mul_add(t6, t589, t610);
+        let t612 = mul_add(-t6, t586, t610);
+        let t613 = mul_add(t7, t589, -t608);
+        let t614 = mul_add(t6, t611, t7 * t609);
+        let t615 = mul_add(-t6, t612, t7 * t613);
+        let t616 = mul_add(-t6, t609, t7 * t611);
+        let t617 = mul_add(t6, t583, t7 * t579);
+        let t618 = mul_add(-t6, t579, t7 * t583);
+        let t619 = mul_add(t7, t44, t6 * t43);
+        let t620 = mul_add(-t6, t44, t7 * t43);
+        let t621 = mul_add(t6, t584, t7 * t580);
+        let t622 = mul_add(-t6, t580, t7 * t584);
+        let t623 = mul_add(t6, t621, t7 * t617);
+        let t624 = mul_add(-t6, t617, t7 * t621);
+        let t625 = mul_add(t6, t622, t7 * t618);
+        let t626 = mul_add(-t6, t618, t7 * t622);
+        let t627 = mul_add(0.014, t616, t623);
+        let t628 = t626 - t623;
+        let t629 = mul_add(0.014, t628, mul_add(-0.00019600000000000002, t616, t607));
+        let t630 = mul_add(-0.028, t625, mul_add(0.00019600000000000002, t614, t606));
+        let t631 = mul_add(-0.014, t616, t626);
+        let t632 = mul_add(
+            0.028,
+            t624,
+            mul_add(0.00019600000000000002, t615, t605 + 0.0031799702681776175),
+        );
+        let t633 = mul_add(0.014, t615, t624 + 0.008674079908742898);
+        let t634 = mul_add(-0.014, t614, t625 - 0.008674079908742898);
+        let t635 = mul_add(t6, t598, t7 * t597);
+        let t636 = mul_add(-t6, t597, t7 * t598);
+        let t637 = mul_add(t52, t120, -t48 * t116);
+        let t638 = mul_add(
+            0.008674079908742898,
+            t637,
+            mul_add(t6, t596, mul_add(t7, t595, mul_add(0.014, t636, -t49 * t53))),
+        );
+        let t639 = mul_add(-0.008674079908742898, t121, t180);
+        let t640 = mul_add(t49, t639, t352 + t574);
+        let t641 = mul_add(
             -t6,
-            t660,
+            t595,
             mul_add(
                 t7,
-                t663,
+                t596,
                 mul_add(
-                    -0.008674079908742898,
-                    t579,
-                    mul_add(-0.014, t562, mul_add(-t341, t355, t351 * t356)),
+                    -0.014,
+                    t635,
+                    mul_add(
+                        0.008674079908742898,
+                        t49 * t120,
+                        mul_add(-t48, t180, t52 * t53),
+                    ),
                 ),
             ),
         );
-        let t676 = t564 + t554;
-        let t677 = t559 + t549;
-        let t678 = mul_add(2.50000279, t575, t676 + t677);
-        let t679 = t567 + t569;
-        let t680 = t571 + t573;
-        let t681 = mul_add(2.50000279, t576, t679 + t680);
-        let t682 = t568 + t572;
-        let t683 = t570 + t574;
-        let t684 = mul_add(2.50000279, t577, t682 + t683);
-        let t685 = t683 - t682;
-        let t686 = mul_add(
-            0.0875,
-            t685,
-            mul_add(0.015630744706250005, t350, t673 + t670 + t667 + t664),
+        let t642 = mul_add(0.008674079908742898, t48 * t52, t635);
+        let t643 = mul_add(-t52, t52, -t49 * t49);
+        let t644 = mul_add(0.008674079908742898, t643, t356 + t593);
+        let t645 = mul_add(0.008674079908742898, t48 * t49, t636);
+        let t646 = tau[15] - t422;
+        let t647 = 1.0 / t416;
+        let t648 = mul_add(-4.928062160971512e-9, t647, -0.003148870268177618);
+        let t649 = t413 * t647;
+        let t650 = mul_add(-t413, t649, t414);
+        let t651 = mul_add(-t411, t649, t418);
+        let t652 = t403 * t647;
+        let t653 = mul_add(-t413, t652, t404);
+        let t654 = mul_add(-t417, t649, t415);
+        let t655 = t411 * t647;
+        let t656 = mul_add(-t411, t655, t398);
+        let t657 = mul_add(-t417, t655, t400);
+        let t658 = t417 * t647;
+        let t659 = mul_add(-t417, t658, t399);
+        let t660 = t187 * t403;
+        let t661 = t188 * t417;
+        let t662 = mul_add(t69, t413, t661 - t660);
+        let t663 = t647 * t662;
+        let t664 = mul_add(7.020015784149999e-5, t663, t68 * t648);
+        let t665 = mul_add(
+            -t188,
+            t654,
+            mul_add(-t69, t650, mul_add(-7.020015784149999e-5, t68 * t649, t187 * t653)),
         );
-        let t687 = t568 + t570 - t572 - t574;
-        let t688 = mul_add(
-            0.1946,
-            t687,
+        let t666 = mul_add(-7.020015784149999e-5, t68, -t660);
+        let t667 = t647 * t666;
+        let t668 = mul_add(t411, t667, mul_add(-t188, t657, -t69 * t651));
+        let t669 = mul_add(-7.020015784149999e-5, t68, t661 - t660);
+        let t670 = t647 * t669;
+        let t671 = mul_add(t403, t670, -t69 * t653);
+        let t672 = mul_add(-7.020015784149999e-5, t68, -t660);
+        let t673 = t647 * t672;
+        let t674 = mul_add(t417, t673, mul_add(-t188, t659, -t69 * t654));
+        let t675 = mul_add(7.020015784149999e-5, t646 * t647, t424 + t664);
+        let t676 = mul_add(t646, t649, t425 + t665);
+        let t677 = mul_add(t646, t655, t426 + t668);
+        let t678 = mul_add(t646, t652, t428 + t671);
+        let t679 = mul_add(t646, t658, t429 + t674);
+        let t680 = t22 * t649;
+        let t681 = mul_add(7.020015784149999e-5, t680, t23 * t648);
+        let t682 = t23 * t649;
+        let t683 = mul_add(-t22, t650, -7.020015784149999e-5 * t682);
+        let t684 = mul_add(t22, t648, -7.020015784149999e-5 * t682);
+        let t685 = mul_add(t23, t650, -7.020015784149999e-5 * t680);
+        let t686 = mul_add(-t22, t683, t23 * t681);
+        let t687 = mul_add(t23, t685, t22 * t684);
+        let t688 = mul_add(t23, t683, t22 * t681);
+        let t689 = t23 * t652;
+        let t690 = mul_add(-t22, t657, -t411 * t689);
+        let t691 = t22 * t652;
+        let t692 = t417 * t691;
+        let t693 = mul_add(-t403, t689, t692);
+        let t694 = t417 * t689;
+        let t695 = mul_add(-t22, t659, -t694);
+        let t696 = mul_add(-t411, t691, t23 * t657);
+        let t697 = mul_add(-t403, t691, -t694);
+        let t698 = mul_add(t23, t659, -t692);
+        let t699 = mul_add(-t22, t695, t23 * t693);
+        let t700 = mul_add(t23, t698, t22 * t697);
+        let t701 = mul_add(t23, t695, t22 * t693);
+        let t702 = mul_add(-t22, t651, -7.020015784149999e-5 * t23 * t655);
+        let t703 = mul_add(-7.020015784149999e-5, t22 * t655, t23 * t651);
+        let t704 = mul_add(-t22, t653, -7.020015784149999e-5 * t689);
+        let t705 = mul_add(-7.020015784149999e-5, t691, t23 * t653);
+        let t706 = mul_add(-t22, t654, -7.020015784149999e-5 * t23 * t658);
+        let t707 = mul_add(-7.020015784149999e-5, t22 * t658, t23 * t654);
+        let t708 = mul_add(-t22, t706, t23 * t704);
+        let t709 = mul_add(t23, t706, t22 * t704);
+        let t710 = mul_add(-t22, t707, t23 * t705);
+        let t711 = mul_add(t23, t707, t22 * t705);
+        let t712 = mul_add(0.1946, t708, -0.0875 * t702);
+        let t713 = mul_add(0.1946, t710, -0.0875 * t703);
+        let t714 = mul_add(0.1946, t690, -0.0875 * t656);
+        let t715 = mul_add(0.1946, t699, -0.0875 * t690);
+        let t716 = mul_add(0.1946, t701, -0.0875 * t696);
+        let t717 = mul_add(-0.1946, t715, 0.0875 * t714);
+        let t718 = mul_add(-t22, t679, t23 * t678);
+        let t719 = mul_add(t23, t679, t22 * t678);
+        let t720 = tau[12] - t494;
+        let t721 = 1.0 / t488;
+        let t722 = mul_add(-4.928062160971512e-9, t721, -0.003148870268177618);
+        let t723 = t485 * t721;
+        let t724 = mul_add(-t485, t723, t486);
+        let t725 = mul_add(-t483, t723, t490);
+        let t726 = t475 * t721;
+        let t727 = mul_add(-t485, t726, t476);
+        let t728 = mul_add(-t489, t723, t487);
+        let t729 = t483 * t721;
+        let t730 = mul_add(-t483, t729, t470);
+        let t731 = mul_add(-t489, t729, t472);
+        let t732 = t489 * t721;
+        let t733 = mul_add(-t489, t732, t471);
+        let t734 = t184 * t475;
+        let t735 = t185 * t489;
+        let t736 = mul_add(-t63, t485, t734 - t735);
+        let t737 = t721 * t736;
+        let t738 = mul_add(7.020015784149999e-5, t737, t62 * t722);
+        let t739 = mul_add(
+            -t185,
+            t728,
+            mul_add(-t63, t724, mul_add(7.020015784149999e-5, t62 * t723, t184 * t727)),
+        );
+        let t740 = mul_add(7.020015784149999e-5, t62, -t734);
+        let t741 = t721 * t740;
+        let t742 = mul_add(t483, t741, mul_add(-t185, t731, -t63 * t725));
+        let t743 = mul_add(7.020015784149999e-5, t62, t735 - t734);
+        let t744 = t721 * t743;
+        let t745 = mul_add(t475, t744, -t63 * t727);
+        let t746 = mul_add(7.020015784149999e-5, t62, -t734);
+        let t747 = t721 * t746;
+        let t748 = mul_add(t489, t747, mul_add(-t185, t733, -t63 * t728));
+        let t749 = mul_add(-7.020015784149999e-5, t720 * t721, t496 + t738);
+        let t750 = mul_add(t720, t723, t497 + t739);
+        let t751 = mul_add(t720, t729, t498 + t742);
+        let t752 = mul_add(t720, t726, t500 + t745);
+        let t753 = mul_add(t720, t732, t501 + t748);
+        let t754 = t16 * t723;
+        let t755 = mul_add(-7.020015784149999e-5, t754, t17 * t722);
+        let t756 = t17 * t723;
+        let t757 = mul_add(-t16, t724, 7.020015784149999e-5 * t756);
+        let t758 = mul_add(t16, t722, 7.020015784149999e-5 * t756);
+        let t759 = mul_add(t17, t724, 7.020015784149999e-5 * t754);
+        let t760 = mul_add(-t16, t757, t17 * t755);
+        let t761 = mul_add(t17, t759, t16 * t758);
+        let t762 = mul_add(t17, t757, t16 * t755);
+        let t763 = t17 * t726;
+        let t764 = mul_add(-t16, t731, -t483 * t763);
+        let t765 = t16 * t726;
+        let t766 = t489 * t765;
+        let t767 = mul_add(-t475, t763, t766);
+        let t768 = t489 * t763;
+        let t769 = mul_add(-t16, t733, -t768);
+        let t770 = mul_add(-t483, t765, t17 * t731);
+        let t771 = mul_add(-t475, t765, -t768);
+        let t772 = mul_add(t17, t733, -t766);
+        let t773 = mul_add(-t16, t769, t17 * t767);
+        let t774 = mul_add(t17, t772, t16 * t771);
+        let t775 = mul_add(t17, t769, t16 * t767);
+        let t776 = mul_add(-t16, t725, 7.020015784149999e-5 * t17 * t729);
+        let t777 = mul_add(7.020015784149999e-5, t16 * t729, t17 * t725);
+        let t778 = mul_add(-t16, t727, 7.020015784149999e-5 * t763);
+        let t779 = mul_add(7.020015784149999e-5, t765, t17 * t727);
+        let t780 = mul_add(-t16, t728, 7.020015784149999e-5 * t17 * t732);
+        let t781 = mul_add(7.020015784149999e-5, t16 * t732, t17 * t728);
+        let t782 = mul_add(-t16, t780, t17 * t778);
+        let t783 = mul_add(t17, t780, t16 * t778);
+        let t784 = mul_add(-t16, t781, t17 * t779);
+        let t785 = mul_add(t17, t781, t16 * t779);
+        let t786 = mul_add(0.1946, t782, 0.0875 * t776);
+        let t787 = mul_add(0.1946, t784, 0.0875 * t777);
+        let t788 = mul_add(0.1946, t764, 0.0875 * t730);
+        let t789 = mul_add(0.1946, t773, 0.0875 * t764);
+        let t790 = mul_add(0.1946, t775, 0.0875 * t770);
+        let t791 = mul_add(-0.1946, t789, -0.0875 * t788);
+        let t792 = mul_add(-t16, t753, t17 * t752);
+        let t793 = mul_add(t17, t753, t16 * t752);
+        let t794 = tau[9] - t566;
+        let t795 = 1.0 / t560;
+        let t796 = mul_add(-2.6771556052077363e-8, t795, -0.003148870268177618);
+        let t797 = t557 * t795;
+        let t798 = mul_add(-t557, t797, t558);
+        let t799 = mul_add(-t555, t797, t562);
+        let t800 = t547 * t795;
+        let t801 = mul_add(-t557, t800, t548);
+        let t802 = mul_add(-t561, t797, t559);
+        let t803 = t555 * t795;
+        let t804 = mul_add(-t555, t803, t542);
+        let t805 = mul_add(-t561, t803, t544);
+        let t806 = t561 * t795;
+        let t807 = mul_add(-t561, t806, t543);
+        let t808 = t181 * t547;
+        let t809 = t182 * t561;
+        let t810 = mul_add(-t57, t557, t808 - t809);
+        let t811 = t795 * t810;
+        let t812 = mul_add(0.00016362015784149997, t811, t56 * t796);
+        let t813 = mul_add(
+            -t182,
+            t802,
+            mul_add(-t57, t798, mul_add(0.00016362015784149997, t56 * t797, t181 * t801)),
+        );
+        let t814 = mul_add(0.00016362015784149997, t56, -t808);
+        let t815 = t795 * t814;
+        let t816 = mul_add(t555, t815, mul_add(-t182, t805, -t57 * t799));
+        let t817 = mul_add(0.00016362015784149997, t56, t809 - t808);
+        let t818 = t795 * t817;
+        let t819 = mul_add(t547, t818, -t57 * t801);
+        let t820 = mul_add(0.00016362015784149997, t56, -t808);
+        let t821 = t795 * t820;
+        let t822 = mul_add(t561, t821, mul_add(-t182, t807, -t57 * t802));
+        let t823 = mul_add(-0.00016362015784149997, t794 * t795, t568 + t812);
+        let t824 = mul_add(t794, t797, t569 + t813);
+        let t825 = mul_add(t794, t803, t570 + t816);
+        let t826 = mul_add(t794, t800, t572 + t819);
+        let t827 = mul_add(t794, t806, t573 + t822);
+        let t828 = t10 * t797;
+        let t829 = mul_add(-0.00016362015784149997, t828, t11 * t796);
+        let t830 = t11 * t797;
+        let t831 = mul_add(-t10, t798, 0.00016362015784149997 * t830);
+        let t832 = mul_add(t10, t796, 0.00016362015784149997 * t830);
+        let t833 = mul_add(t11, t798, 0.00016362015784149997 * t828);
+        let t834 = mul_add(-t10, t831, t11 * t829);
+        let t835 = mul_add(t11, t833, t10 * t832);
+        let t836 = mul_add(t11, t831, t10 * t829);
+        let t837 = t11 * t800;
+        let t838 = mul_add(-t10, t805, -t555 * t837);
+        let t839 = t10 * t800;
+        let t840 = t561 * t839;
+        let t841 = mul_add(-t547, t837, t840);
+        let t842 = t561 * t837;
+        let t843 = mul_add(-t10, t807, -t842);
+        let t844 = mul_add(-t555, t839, t11 * t805);
+        let t845 = mul_add(-t547, t839, -t842);
+        let t846 = mul_add(t11, t807, -t840);
+        let t847 = mul_add(-t10, t843, t11 * t841);
+        let t848 = mul_add(t11, t846, t10 * t845);
+        let t849 = mul_add(t11, t843, t10 * t841);
+        let t850 = mul_add(-t10, t799, 0.00016362015784149997 * t11 * t803);
+        let t851 = mul_add(0.00016362015784149997, t10 * t803, t11 * t799);
+        let t852 = mul_add(-t10, t801, 0.00016362015784149997 * t837);
+        let t853 = mul_add(0.00016362015784149997, t839, t11 * t801);
+        let t854 = mul_add(-t10, t802, 0.00016362015784149997 * t11 * t806);
+        let t855 = mul_add(0.00016362015784149997, t10 * t806, t11 * t802);
+        let t856 = mul_add(-t10, t854, t11 * t852);
+        let t857 = mul_add(t11, t854, t10 * t852);
+        let t858 = mul_add(-t10, t855, t11 * t853);
+        let t859 = mul_add(t11, t855, t10 * t853);
+        let t860 = mul_add(-0.1946, t856, -0.0875 * t850);
+        let t861 = mul_add(-0.1946, t858, -0.0875 * t851);
+        let t862 = mul_add(-0.1946, t838, -0.0875 * t804);
+        let t863 = mul_add(-0.1946, t847, -0.0875 * t838);
+        let t864 = mul_add(-0.1946, t849, -0.0875 * t844);
+        let t865 = mul_add(0.1946, t863, 0.0875 * t862);
+        let t866 = mul_add(-t10, t827, t11 * t826);
+        let t867 = mul_add(t11, t827, t10 * t826);
+        let t868 = tau[6] - t638;
+        let t869 = 1.0 / t632;
+        let t870 = mul_add(-2.6771556052077363e-8, t869, -0.003148870268177618);
+        let t871 = t629 * t869;
+        let t872 = mul_add(-t629, t871, t630);
+        let t873 = mul_add(-t627, t871, t634);
+        let t874 = t619 * t869;
+        let t875 = mul_add(-t629, t874, t620);
+        let t876 = mul_add(-t633, t871, t631);
+        let t877 = t627 * t869;
+        let t878 = mul_add(-t627, t877, t614);
+        let t879 = mul_add(-t633, t877, t616);
+        let t880 = t633 * t869;
+        let t881 = mul_add(-t633, t880, t615);
+        let t882 = t178 * t619;
+        let t883 = t179 * t633;
+        let t884 = mul_add(t51, t629, t883 - t882);
+        let t885 = t869 * t884;
+        let t886 = mul_add(0.00016362015784149997, t885, t50 * t870);
+        let t887 = mul_add(
+            -t179,
+            t876,
+            mul_add(
+                -t51,
+                t872,
+                mul_add(-0.00016362015784149997, t50 * t871, t178 * t875),
+            ),
+        );
+        let t888 = mul_add(-0.00016362015784149997, t50, -t882);
+        let t889 = t869 * t888;
+        let t890 = mul_add(t627, t889, mul_add(-t179, t879, -t51 * t873));
+        let t891 = mul_add(-0.00016362015784149997, t50, t883 - t882);
+        let t892 = t869 * t891;
+        let t893 = mul_add(t619, t892, -t51 * t875);
+        let t894 = mul_add(-0.00016362015784149997, t50, -t882);
+        let t895 = t869 * t894;
+        let t896 = mul_add(t633, t895, mul_add(-t179, t881, -t51 * t876));
+        let t897 = mul_add(0.00016362015784149997, t868 * t869, t640 + t886);
+        let t898 = mul_add(t868, t871, t641 + t887);
+        let t899 = mul_add(t868, t877, t642 + t890);
+        let t900 = mul_add(t868, t874, t644 + t893);
+        let t901 = mul_add(t868, t880, t645 + t896);
+        let t902 = t4 * t871;
+        let t903 = mul_add(0.00016362015784149997, t902, t5 * t870);
+        let t904 = t5 * t871;
+        let t905 = mul_add(-t4, t872, -0.00016362015784149997 * t904);
+        let t906 = mul_add(t4, t870, -0.00016362015784149997 * t904);
+        let t907 = mul_add(t5, t872, -0.00016362015784149997 * t902);
+        let t908 = mul_add(-t4, t905, t5 * t903);
+        let t909 = mul_add(t5, t907, t4 * t906);
+        let t910 = mul_add(t5, t905, t4 * t903);
+        let t911 = t5 * t874;
+        let t912 = mul_add(-t4, t879, -t627 * t911);
+        let t913 = t4 * t874;
+        let t914 = t633 * t913;
+        let t915 = mul_add(-t619, t911, t914);
+        let t916 = t633 * t911;
+        let t917 = mul_add(-t4, t881, -t916);
+        let t918 = mul_add(-t627, t913, t5 * t879);
+        let t919 = mul_add(-t619, t913, -t916);
+        let t920 = mul_add(t5, t881, -t914);
+        let t921 = mul_add(-t4, t917, t5 * t915);
+        let t922 = mul_add(t5, t920, t4 * t919);
+        let t923 = mul_add(t5, t917, t4 * t915);
+        let t924 = mul_add(-t4, t873, -0.00016362015784149997 * t5 * t877);
+        let t925 = mul_add(-0.00016362015784149997, t4 * t877, t5 * t873);
+        let t926 = mul_add(-t4, t875, -0.00016362015784149997 * t911);
+        let t927 = mul_add(-0.00016362015784149997, t913, t5 * t875);
+        let t928 = mul_add(-t4, t876, -0.00016362015784149997 * t5 * t880);
+        let t929 = mul_add(-0.00016362015784149997, t4 * t880, t5 * t876);
+        let t930 = mul_add(-t4, t928, t5 * t926);
+        let t931 = mul_add(t5, t928, t4 * t926);
+        let t932 = mul_add(-t4, t929, t5 * t927);
+        let t933 = mul_add(t5, t929, t4 * t927);
+        let t934 = mul_add(-0.1946, t930, 0.0875 * t924);
+        let t935 = mul_add(-0.1946, t932, 0.0875 * t925);
+        let t936 = mul_add(-0.1946, t912, 0.0875 * t878);
+        let t937 = mul_add(-0.1946, t921, 0.0875 * t912);
+        let t938 = mul_add(-0.1946, t923, 0.0875 * t918);
+        let t939 = mul_add(0.1946, t937, -0.0875 * t936);
+        let t940 = t700 + t922;
+        let t941 = 0.007656249999999999 * t940;
+        let t942 = t774 + t848;
+        let t943 = 0.007656249999999999 * t942;
+        let t944 = t941 + t943 + 0.016036324706249997;
+        let t945 = t931 - t709;
+        let t946 = 0.0875 * t945;
+        let t947 = t783 - t857;
+        let t948 = 0.0875 * t947;
+        let t949 = t943 - t941;
+        let t950 = mul_add(2.2239999999999998, t949, t946 + t948);
+        let t951 = t716 - t711 + t933 - t938;
+        let t952 = 0.0875 * t951;
+        let t953 = t785 - t790 - t859 + t864;
+        let t954 = 0.0875 * t953;
+        let t955 = t952 + t954;
+        let t956 = t918 - t696;
+        let t957 = 0.0875 * t956;
+        let t958 = t770 - t844;
+        let t959 = 0.0875 * t958;
+        let t960 = t957 + t959;
+        let t961 = t923 - t701;
+        let t962 = 0.0875 * t961;
+        let t963 = t775 - t849;
+        let t964 = 0.0875 * t963;
+        let t965 = t962 + t964;
+        let t966 = -t700 - t848;
+        let t967 = 0.0875 * t966;
+        let t968 = t774 + t922;
+        let t969 = 0.0875 * t968;
+        let t970 = t967 + t969;
+        let t971 = t969 - t967;
+        let t972 = t948 - t946;
+        let t973 = mul_add(
+            4.448,
+            t972,
+            mul_add(0.4327904, t971, t686 + t760 + t834 + t908 + 0.06980556287725892),
+        );
+        let t974 = t954 - t952;
+        let t975 = mul_add(
+            2.224,
+            t974,
+            t688 - t712 + t762 - t786 + t836 - t860 + t910 - t934,
+        );
+        let t976 = t959 - t957;
+        let t977 = mul_add(2.224, t976, t702 + t776 + t850 + t924);
+        let t978 = t964 - t962;
+        let t979 = mul_add(2.224, t978, t708 + t782 + t856 + t930);
+        let t980 = t700 + t774 - t848 - t922;
+        let t981 = mul_add(0.1946, t980, t709 + t783 + t857 + t931);
+        let t982 = -t713 - t787 - t861 - t935;
+        let t983 = mul_add(
+            2.0,
+            t982,
+            t687 - t717 + t761 - t791 + t835 - t865 + t909 - t939 + 0.08543630758350892,
+        );
+        let t984 = t703 - t714 - t788 - t862 - t936 + t777 + t851 + t925;
+        let t985 = t710 - t715 - t789 - t863 - t937 + t784 + t858 + t932;
+        let t986 = t962 - t964;
+        let t987 = mul_add(2.224, t986, t711 - t960 + t785 + t859 + t933);
+        let t988 = t656 + t730 + t804 + t878 + 2.50000279;
+        let t989 = t690 + t764 + t838 + t912;
+        let t990 = t696 + t770 + t844 + t918;
+        let t991 = t699 + t773 + t847 + t921 + 2.50000279;
+        let t992 = t701 + t775 + t849 + t923;
+        let t993 = t700 + t774 + t848 + t922 + 2.50000279;
+        let t994 = mul_add(-t4, t901, t5 * t900);
+        let t995 = mul_add(t5, t901, t4 * t900);
+        let t996 = t995 - t719;
+        let t997 = 0.0875 * t996;
+        let t998 = t793 - t867;
+        let t999 = 0.0875 * t998;
+        let t1000 = mul_add(
+            0.015630744706250005,
+            qd[4] * qd[5],
+            t422 + t494 + t566 + t638 + t646 + t720 + t794 + t868 + t997 + t999,
+        );
+        let t1001 = t999 - t997;
+        let t1002 = mul_add(
+            2.224,
+            t1001,
             mul_add(
                 -t4,
-                t675,
+                t898,
                 mul_add(
                     t5,
-                    t674,
+                    t897,
                     mul_add(
                         -t10,
-                        t672,
+                        t824,
                         mul_add(
                             t11,
-                            t671,
+                            t823,
                             mul_add(
                                 -t16,
-                                t669,
+                                t750,
                                 mul_add(
                                     t17,
-                                    t668,
+                                    t749,
                                     mul_add(
                                         -t22,
-                                        t666,
-                                        mul_add(t23, t665, -0.06939998287725893 * t349),
+                                        t676,
+                                        mul_add(t23, t675, -0.06939998287725893 * qd[3] * qd[5]),
                                     ),
                                 ),
                             ),
@@ -5286,36 +5352,36 @@ impl ForwardDynamics<18, 19> for Solo12 {
                 ),
             ),
         );
-        let t689 = t680 - t679;
-        let t690 = t677 - t676;
-        let t691 = mul_add(
-            0.0875,
-            t690,
+        let t1003 = t677 - t751 + t825 - t899;
+        let t1004 = t866 - t718 - t792 + t994;
+        let t1005 = mul_add(
+            0.1946,
+            t1004,
             mul_add(
-                0.1946,
-                t689,
+                0.0875,
+                t1003,
                 mul_add(
                     t5,
-                    t675,
+                    t898,
                     mul_add(
                         t4,
-                        t674,
+                        t897,
                         mul_add(
                             t11,
-                            t672,
+                            t824,
                             mul_add(
                                 t10,
-                                t671,
+                                t823,
                                 mul_add(
                                     t17,
-                                    t669,
+                                    t750,
                                     mul_add(
                                         t16,
-                                        t668,
+                                        t749,
                                         mul_add(
                                             t23,
-                                            t666,
-                                            mul_add(t22, t665, 0.053769238171008926 * t347),
+                                            t676,
+                                            mul_add(t22, t675, 0.053769238171008926 * qd[3] * qd[4]),
                                         ),
                                     ),
                                 ),
@@ -5325,954 +5391,452 @@ impl ForwardDynamics<18, 19> for Solo12 {
                 ),
             ),
         );
-        let t692 = tau[0] - t678;
-        let t693 = tau[1] - t681;
-        let t694 = tau[2] - t684;
-        let t695 = tau[3] - t686;
-        let t696 = tau[4] - t688;
-        let t697 = tau[5] - t691;
-        let t698 = tau[6] - t673;
-        let t699 = tau[7] - t662;
-        let t700 = tau[8] - t626;
-        let t701 = tau[9] - t670;
-        let t702 = tau[10] - t658;
-        let t703 = tau[11] - t633;
-        let t704 = tau[12] - t667;
-        let t705 = tau[13] - t654;
-        let t706 = tau[14] - t640;
-        let t707 = tau[15] - t664;
-        let t708 = tau[16] - t650;
-        let t709 = tau[17] - t647;
-        let t710 = mul_add(-1842.9129686423128, t325 * t325, t31);
-        let t711 = mul_add(-1842.9129686423128, t325 * t331, t318);
-        let t712 = mul_add(-1842.9129686423128, t325 * t340, t324);
-        let t713 = mul_add(-1842.9129686423128, t325 * t339, t323);
-        let t714 = mul_add(-1842.9129686423128, t325 * t338, t322);
-        let t715 = mul_add(-1842.9129686423128, t336 * t329, t321);
-        let t716 = mul_add(1842.9129686423128, t337 * t329, -t320);
-        let t717 = mul_add(-1842.9129686423128, t325 * t327, t316);
-        let t718 = mul_add(-1842.9129686423128, t331 * t331, t80);
-        let t719 = mul_add(-1842.9129686423128, t331 * t340, t314);
-        let t720 = mul_add(-1842.9129686423128, t331 * t339, t313);
-        let t721 = mul_add(-1842.9129686423128, t331 * t338, t312);
-        let t722 = mul_add(-1842.9129686423128, t335 * t331, t311);
-        let t723 = mul_add(1842.9129686423128, t334 * t331, t310);
-        let t724 = mul_add(-1842.9129686423128, t340 * t340, t197);
-        let t725 = mul_add(-1842.9129686423128, t339 * t340, t212);
-        let t726 = mul_add(-1842.9129686423128, t338 * t340, t210);
-        let t727 = mul_add(1842.9129686423128, t334 * t340, t178);
-        let t728 = mul_add(-1842.9129686423128, t327 * t340, -t181);
-        let t729 = mul_add(-1842.9129686423128, t339 * t339, t188);
-        let t730 = mul_add(-1842.9129686423128, t338 * t339, t204);
-        let t731 = mul_add(-1842.9129686423128, t335 * t339, -t178);
-        let t732 = mul_add(-1842.9129686423128, t327 * t339, t184);
-        let t733 = mul_add(-1842.9129686423128, t338 * t338, t186);
-        let t734 = mul_add(-1842.9129686423128, t335 * t338, t181);
-        let t735 = mul_add(1842.9129686423128, t334 * t338, -t184);
-        let t736 = mul_add(-1842.9129686423128, t335 * t335, 2.50000279);
-        let t737 = mul_add(-1842.9129686423128, t334 * t334, 2.50000279);
-        let t738 = mul_add(-1842.9129686423128, t327 * t327, 2.50000279);
-        let t739 = mul_add(-1842.9129686423128, t293 * t293, t40);
-        let t740 = mul_add(-1842.9129686423128, t293 * t299, t286);
-        let t741 = mul_add(-1842.9129686423128, t293 * t308, t292);
-        let t742 = mul_add(-1842.9129686423128, t293 * t307, t291);
-        let t743 = mul_add(-1842.9129686423128, t293 * t306, t290);
-        let t744 = mul_add(-1842.9129686423128, t304 * t297, t289);
-        let t745 = mul_add(1842.9129686423128, t305 * t297, -t288);
-        let t746 = mul_add(-1842.9129686423128, t293 * t295, t284);
-        let t747 = mul_add(-1842.9129686423128, t299 * t299, t100);
-        let t748 = mul_add(-1842.9129686423128, t299 * t308, t282);
-        let t749 = mul_add(-1842.9129686423128, t299 * t307, t281);
-        let t750 = mul_add(-1842.9129686423128, t299 * t306, t280);
-        let t751 = mul_add(-1842.9129686423128, t303 * t299, t279);
-        let t752 = mul_add(1842.9129686423128, t302 * t299, t278);
-        let t753 = mul_add(-1842.9129686423128, t308 * t308, t724);
-        let t754 = mul_add(-1842.9129686423128, t307 * t308, t725);
-        let t755 = mul_add(-1842.9129686423128, t306 * t308, t726);
-        let t756 = mul_add(-t303, t308, -t335 * t340);
-        let t757 = 1842.9129686423128 * t756;
-        let t758 = mul_add(1842.9129686423128, t302 * t308, t727);
-        let t759 = mul_add(-1842.9129686423128, t295 * t308, t728);
-        let t760 = mul_add(-1842.9129686423128, t307 * t307, t729);
-        let t761 = mul_add(-1842.9129686423128, t306 * t307, t730);
-        let t762 = mul_add(-1842.9129686423128, t303 * t307, t731);
-        let t763 = mul_add(t302, t307, t334 * t339);
-        let t764 = 1842.9129686423128 * t763;
-        let t765 = mul_add(-1842.9129686423128, t295 * t307, t732);
-        let t766 = mul_add(-1842.9129686423128, t306 * t306, t733);
-        let t767 = mul_add(-1842.9129686423128, t303 * t306, t734);
-        let t768 = mul_add(1842.9129686423128, t302 * t306, t735);
-        let t769 = mul_add(-t295, t306, -t327 * t338);
-        let t770 = 1842.9129686423128 * t769;
-        let t771 = mul_add(-1842.9129686423128, t303 * t303, t736);
-        let t772 = mul_add(t302, t303, t334 * t335);
-        let t773 = 1842.9129686423128 * t772;
-        let t774 = mul_add(-t303, t295, -t335 * t327);
-        let t775 = 1842.9129686423128 * t774;
-        let t776 = mul_add(-1842.9129686423128, t302 * t302, t737);
-        let t777 = mul_add(t302, t295, t334 * t327);
-        let t778 = 1842.9129686423128 * t777;
-        let t779 = mul_add(-1842.9129686423128, t295 * t295, t738);
-        let t780 = mul_add(-1842.9129686423128, t261 * t261, t49);
-        let t781 = mul_add(-1842.9129686423128, t261 * t267, t254);
-        let t782 = mul_add(-1842.9129686423128, t261 * t276, t260);
-        let t783 = mul_add(-1842.9129686423128, t261 * t275, t259);
-        let t784 = mul_add(-1842.9129686423128, t261 * t274, t258);
-        let t785 = mul_add(-1842.9129686423128, t272 * t265, t257);
-        let t786 = mul_add(1842.9129686423128, t273 * t265, -t256);
-        let t787 = mul_add(-1842.9129686423128, t261 * t263, t252);
-        let t788 = mul_add(-1842.9129686423128, t267 * t267, t120);
-        let t789 = mul_add(-1842.9129686423128, t267 * t276, t250);
-        let t790 = mul_add(-1842.9129686423128, t267 * t275, t249);
-        let t791 = mul_add(-1842.9129686423128, t267 * t274, t248);
-        let t792 = mul_add(-1842.9129686423128, t271 * t267, t247);
-        let t793 = mul_add(1842.9129686423128, t270 * t267, t246);
-        let t794 = mul_add(-1842.9129686423128, t276 * t276, t753);
-        let t795 = mul_add(-1842.9129686423128, t275 * t276, t754);
-        let t796 = mul_add(-1842.9129686423128, t274 * t276, t755);
-        let t797 = mul_add(-1842.9129686423128, t271 * t276, t757);
-        let t798 = mul_add(1842.9129686423128, t270 * t276, t758);
-        let t799 = mul_add(-1842.9129686423128, t263 * t276, t759);
-        let t800 = mul_add(-1842.9129686423128, t275 * t275, t760);
-        let t801 = mul_add(-1842.9129686423128, t274 * t275, t761);
-        let t802 = mul_add(-1842.9129686423128, t271 * t275, t762);
-        let t803 = mul_add(1842.9129686423128, t270 * t275, t764);
-        let t804 = mul_add(-1842.9129686423128, t263 * t275, t765);
-        let t805 = mul_add(-1842.9129686423128, t274 * t274, t766);
-        let t806 = mul_add(-1842.9129686423128, t271 * t274, t767);
-        let t807 = mul_add(1842.9129686423128, t270 * t274, t768);
-        let t808 = mul_add(-1842.9129686423128, t263 * t274, t770);
-        let t809 = mul_add(-1842.9129686423128, t271 * t271, t771);
-        let t810 = mul_add(1842.9129686423128, t270 * t271, t773);
-        let t811 = mul_add(-1842.9129686423128, t271 * t263, t775);
-        let t812 = mul_add(-1842.9129686423128, t270 * t270, t776);
-        let t813 = mul_add(1842.9129686423128, t270 * t263, t778);
-        let t814 = mul_add(-1842.9129686423128, t263 * t263, t779);
-        let t815 = mul_add(-1842.9129686423128, t229 * t229, t58);
-        let t816 = mul_add(-1842.9129686423128, t229 * t235, t222);
-        let t817 = mul_add(-1842.9129686423128, t229 * t244, t228);
-        let t818 = mul_add(-1842.9129686423128, t229 * t243, t227);
-        let t819 = mul_add(-1842.9129686423128, t229 * t242, t226);
-        let t820 = mul_add(-1842.9129686423128, t240 * t233, t225);
-        let t821 = mul_add(1842.9129686423128, t241 * t233, -t224);
-        let t822 = mul_add(-1842.9129686423128, t229 * t231, t220);
-        let t823 = mul_add(-1842.9129686423128, t235 * t235, t140);
-        let t824 = mul_add(-1842.9129686423128, t235 * t244, t218);
-        let t825 = mul_add(-1842.9129686423128, t235 * t243, t217);
-        let t826 = mul_add(-1842.9129686423128, t235 * t242, t216);
-        let t827 = mul_add(-1842.9129686423128, t239 * t235, t215);
-        let t828 = mul_add(1842.9129686423128, t238 * t235, t214);
-        let t829 = mul_add(-1842.9129686423128, t244 * t244, t794);
-        let t830 = mul_add(-1842.9129686423128, t243 * t244, t795);
-        let t831 = mul_add(-1842.9129686423128, t242 * t244, t796);
-        let t832 = mul_add(-1842.9129686423128, t239 * t244, t797);
-        let t833 = mul_add(1842.9129686423128, t238 * t244, t798);
-        let t834 = mul_add(-1842.9129686423128, t231 * t244, t799);
-        let t835 = mul_add(-1842.9129686423128, t243 * t243, t800);
-        let t836 = mul_add(-1842.9129686423128, t242 * t243, t801);
-        let t837 = mul_add(-1842.9129686423128, t239 * t243, t802);
-        let t838 = mul_add(1842.9129686423128, t238 * t243, t803);
-        let t839 = mul_add(-1842.9129686423128, t231 * t243, t804);
-        let t840 = mul_add(-1842.9129686423128, t242 * t242, t805);
-        let t841 = mul_add(-1842.9129686423128, t239 * t242, t806);
-        let t842 = mul_add(1842.9129686423128, t238 * t242, t807);
-        let t843 = mul_add(-1842.9129686423128, t231 * t242, t808);
-        let t844 = mul_add(-1842.9129686423128, t239 * t239, t809);
-        let t845 = mul_add(1842.9129686423128, t238 * t239, t810);
-        let t846 = mul_add(-1842.9129686423128, t239 * t231, t811);
-        let t847 = mul_add(-1842.9129686423128, t238 * t238, t812);
-        let t848 = mul_add(1842.9129686423128, t238 * t231, t813);
-        let t849 = mul_add(-1842.9129686423128, t231 * t231, t814);
-        let t850 = 1.0 / t710;
-        let t851 = t711 * t850;
-        let t852 = mul_add(-t711, t851, t718);
-        let t853 = mul_add(-t712, t851, t719);
-        let t854 = mul_add(-t713, t851, t720);
-        let t855 = mul_add(-t714, t851, t721);
-        let t856 = mul_add(-t715, t851, t722);
-        let t857 = mul_add(-t716, t851, t723);
-        let t858 = mul_add(-t717, t851, -1842.9129686423128 * t327 * t331);
-        let t859 = t712 * t850;
-        let t860 = mul_add(-t712, t859, t829);
-        let t861 = mul_add(-t713, t859, t830);
-        let t862 = mul_add(-t714, t859, t831);
-        let t863 = mul_add(-t715, t859, t832);
-        let t864 = mul_add(-t716, t859, t833);
-        let t865 = mul_add(-t717, t859, t834);
-        let t866 = t713 * t850;
-        let t867 = mul_add(-t713, t866, t835);
-        let t868 = mul_add(-t714, t866, t836);
-        let t869 = mul_add(-t715, t866, t837);
-        let t870 = mul_add(-t716, t866, t838);
-        let t871 = mul_add(-t717, t866, t839);
-        let t872 = t714 * t850;
-        let t873 = mul_add(-t714, t872, t840);
-        let t874 = mul_add(-t715, t872, t841);
-        let t875 = mul_add(-t716, t872, t842);
-        let t876 = mul_add(-t717, t872, t843);
-        let t877 = t715 * t850;
-        let t878 = mul_add(-t715, t877, t844);
-        let t879 = mul_add(-t716, t877, t845);
-        let t880 = mul_add(-t717, t877, t846);
-        let t881 = t716 * t850;
-        let t882 = mul_add(-t716, t881, t847);
-        let t883 = mul_add(-t717, t881, t848);
-        let t884 = t717 * t850;
-        let t885 = mul_add(-t717, t884, t849);
-        let t886 = 1.0 / t739;
-        let t887 = t740 * t886;
-        let t888 = mul_add(-t740, t887, t747);
-        let t889 = mul_add(-t741, t887, t748);
-        let t890 = mul_add(-t742, t887, t749);
-        let t891 = mul_add(-t743, t887, t750);
-        let t892 = mul_add(-t744, t887, t751);
-        let t893 = mul_add(-t745, t887, t752);
-        let t894 = mul_add(-t746, t887, -1842.9129686423128 * t295 * t299);
-        let t895 = t741 * t886;
-        let t896 = mul_add(-t741, t895, t860);
-        let t897 = mul_add(-t742, t895, t861);
-        let t898 = mul_add(-t743, t895, t862);
-        let t899 = mul_add(-t744, t895, t863);
-        let t900 = mul_add(-t745, t895, t864);
-        let t901 = mul_add(-t746, t895, t865);
-        let t902 = t742 * t886;
-        let t903 = mul_add(-t742, t902, t867);
-        let t904 = mul_add(-t743, t902, t868);
-        let t905 = mul_add(-t744, t902, t869);
-        let t906 = mul_add(-t745, t902, t870);
-        let t907 = mul_add(-t746, t902, t871);
-        let t908 = t743 * t886;
-        let t909 = mul_add(-t743, t908, t873);
-        let t910 = mul_add(-t744, t908, t874);
-        let t911 = mul_add(-t745, t908, t875);
-        let t912 = mul_add(-t746, t908, t876);
-        let t913 = t744 * t886;
-        let t914 = mul_add(-t744, t913, t878);
-        let t915 = mul_add(-t745, t913, t879);
-        let t916 = mul_add(-t746, t913, t880);
-        let t917 = t745 * t886;
-        let t918 = mul_add(-t745, t917, t882);
-        let t919 = mul_add(-t746, t917, t883);
-        let t920 = t746 * t886;
-        let t921 = mul_add(-t746, t920, t885);
-        let t922 = 1.0 / t780;
-        let t923 = t781 * t922;
-        let t924 = mul_add(-t781, t923, t788);
-        let t925 = mul_add(-t782, t923, t789);
-        let t926 = mul_add(-t783, t923, t790);
-        let t927 = mul_add(-t784, t923, t791);
-        let t928 = mul_add(-t785, t923, t792);
-        let t929 = mul_add(-t786, t923, t793);
-        let t930 = mul_add(-t787, t923, -1842.9129686423128 * t263 * t267);
-        let t931 = t782 * t922;
-        let t932 = mul_add(-t782, t931, t896);
-        let t933 = mul_add(-t783, t931, t897);
-        let t934 = mul_add(-t784, t931, t898);
-        let t935 = mul_add(-t785, t931, t899);
-        let t936 = mul_add(-t786, t931, t900);
-        let t937 = mul_add(-t787, t931, t901);
-        let t938 = t783 * t922;
-        let t939 = mul_add(-t783, t938, t903);
-        let t940 = mul_add(-t784, t938, t904);
-        let t941 = mul_add(-t785, t938, t905);
-        let t942 = mul_add(-t786, t938, t906);
-        let t943 = mul_add(-t787, t938, t907);
-        let t944 = t784 * t922;
-        let t945 = mul_add(-t784, t944, t909);
-        let t946 = mul_add(-t785, t944, t910);
-        let t947 = mul_add(-t786, t944, t911);
-        let t948 = mul_add(-t787, t944, t912);
-        let t949 = t785 * t922;
-        let t950 = mul_add(-t785, t949, t914);
-        let t951 = mul_add(-t786, t949, t915);
-        let t952 = mul_add(-t787, t949, t916);
-        let t953 = t786 * t922;
-        let t954 = mul_add(-t786, t953, t918);
-        let t955 = mul_add(-t787, t953, t919);
-        let t956 = t787 * t922;
-        let t957 = mul_add(-t787, t956, t921);
-        let t958 = 1.0 / t815;
-        let t959 = t816 * t958;
-        let t960 = mul_add(-t816, t959, t823);
-        let t961 = mul_add(-t817, t959, t824);
-        let t962 = mul_add(-t818, t959, t825);
-        let t963 = mul_add(-t819, t959, t826);
-        let t964 = mul_add(-t820, t959, t827);
-        let t965 = mul_add(-t821, t959, t828);
-        let t966 = mul_add(-t822, t959, -1842.9129686423128 * t231 * t235);
-        let t967 = t817 * t958;
-        let t968 = mul_add(-t817, t967, t932);
-        let t969 = mul_add(-t818, t967, t933);
-        let t970 = mul_add(-t819, t967, t934);
-        let t971 = mul_add(-t820, t967, t935);
-        let t972 = mul_add(-t821, t967, t936);
-        let t973 = mul_add(-t822, t967, t937);
-        let t974 = t818 * t958;
-        let t975 = mul_add(-t818, t974, t939);
-        let t976 = mul_add(-t819, t974, t940);
-        let t977 = mul_add(-t820, t974, t941);
-        let t978 = mul_add(-t821, t974, t942);
-        let t979 = mul_add(-t822, t974, t943);
-        let t980 = t819 * t958;
-        let t981 = mul_add(-t819, t980, t945);
-        let t982 = mul_add(-t820, t980, t946);
-        let t983 = mul_add(-t821, t980, t947);
-        let t984 = mul_add(-t822, t980, t948);
-        let t985 = t820 * t958;
-        let t986 = mul_add(-t820, t985, t950);
-        let t987 = mul_add(-t821, t985, t951);
-        let t988 = mul_add(-t822, t985, t952);
-        let t989 = t821 * t958;
-        let t990 = mul_add(-t821, t989, t954);
-        let t991 = mul_add(-t822, t989, t955);
-        let t992 = t822 * t958;
-        let t993 = mul_add(-t822, t992, t957);
-        let t994 = 1.0 / t852;
-        let t995 = t853 * t994;
-        let t996 = mul_add(-t853, t995, t968);
-        let t997 = mul_add(-t854, t995, t969);
-        let t998 = mul_add(-t855, t995, t970);
-        let t999 = mul_add(-t856, t995, t971);
-        let t1000 = mul_add(-t857, t995, t972);
-        let t1001 = mul_add(-t858, t995, t973);
-        let t1002 = t854 * t994;
-        let t1003 = mul_add(-t854, t1002, t975);
-        let t1004 = mul_add(-t855, t1002, t976);
-        let t1005 = mul_add(-t856, t1002, t977);
-        let t1006 = mul_add(-t857, t1002, t978);
-        let t1007 = mul_add(-t858, t1002, t979);
-        let t1008 = t855 * t994;
-        let t1009 = mul_add(-t855, t1008, t981);
-        let t1010 = mul_add(-t856, t1008, t982);
-        let t1011 = mul_add(-t857, t1008, t983);
-        let t1012 = mul_add(-t858, t1008, t984);
-        let t1013 = t856 * t994;
-        let t1014 = mul_add(-t856, t1013, t986);
-        let t1015 = mul_add(-t857, t1013, t987);
-        let t1016 = mul_add(-t858, t1013, t988);
-        let t1017 = t857 * t994;
-        let t1018 = mul_add(-t857, t1017, t990);
-        let t1019 = mul_add(-t858, t1017, t991);
-        let t1020 = t858 * t994;
-        let t1021 = mul_add(-t858, t1020, t993);
-        let t1022 = 1.0 / t888;
-        let t1023 = t889 * t1022;
-        let t1024 = mul_add(-t889, t1023, t996);
-        let t1025 = mul_add(-t890, t1023, t997);
-        let t1026 = mul_add(-t891, t1023, t998);
-        let t1027 = mul_add(-t892, t1023, t999);
-        let t1028 = mul_add(-t893, t1023, t1000);
-        let t1029 = mul_add(-t894, t1023, t1001);
-        let t1030 = t890 * t1022;
-        let t1031 = mul_add(-t890, t1030, t1003);
-        let t1032 = mul_add(-t891, t1030, t1004);
-        let t1033 = mul_add(-t892, t1030, t1005);
-        let t1034 = mul_add(-t893, t1030, t1006);
-        let t1035 = mul_add(-t894, t1030, t1007);
-        let t1036 = t891 * t1022;
-        let t1037 = mul_add(-t891, t1036, t1009);
-        let t1038 = mul_add(-t892, t1036, t1010);
-        let t1039 = mul_add(-t893, t1036, t1011);
-        let t1040 = mul_add(-t894, t1036, t1012);
-        let t1041 = t892 * t1022;
-        let t1042 = mul_add(-t892, t1041, t1014);
-        let t1043 = mul_add(-t893, t1041, t1015);
-        let t1044 = mul_add(-t894, t1041, t1016);
-        let t1045 = t893 * t1022;
-        let t1046 = mul_add(-t893, t1045, t1018);
-        let t1047 = mul_add(-t894, t1045, t1019);
-        let t1048 = t894 * t1022;
-        let t1049 = mul_add(-t894, t1048, t1021);
-        let t1050 = 1.0 / t924;
-        let t1051 = t925 * t1050;
-        let t1052 = mul_add(-t925, t1051, t1024);
-        let t1053 = mul_add(-t926, t1051, t1025);
-        let t1054 = mul_add(-t927, t1051, t1026);
-        let t1055 = mul_add(-t928, t1051, t1027);
-        let t1056 = mul_add(-t929, t1051, t1028);
-        let t1057 = mul_add(-t930, t1051, t1029);
-        let t1058 = t926 * t1050;
-        let t1059 = mul_add(-t926, t1058, t1031);
-        let t1060 = mul_add(-t927, t1058, t1032);
-        let t1061 = mul_add(-t928, t1058, t1033);
-        let t1062 = mul_add(-t929, t1058, t1034);
-        let t1063 = mul_add(-t930, t1058, t1035);
-        let t1064 = t927 * t1050;
-        let t1065 = mul_add(-t927, t1064, t1037);
-        let t1066 = mul_add(-t928, t1064, t1038);
-        let t1067 = mul_add(-t929, t1064, t1039);
-        let t1068 = mul_add(-t930, t1064, t1040);
-        let t1069 = t928 * t1050;
-        let t1070 = mul_add(-t928, t1069, t1042);
-        let t1071 = mul_add(-t929, t1069, t1043);
-        let t1072 = mul_add(-t930, t1069, t1044);
-        let t1073 = t929 * t1050;
-        let t1074 = mul_add(-t929, t1073, t1046);
-        let t1075 = mul_add(-t930, t1073, t1047);
-        let t1076 = t930 * t1050;
-        let t1077 = mul_add(-t930, t1076, t1049);
-        let t1078 = 1.0 / t960;
-        let t1079 = t961 * t1078;
-        let t1080 = mul_add(-t961, t1079, t1052);
-        let t1081 = mul_add(-t962, t1079, t1053);
-        let t1082 = mul_add(-t963, t1079, t1054);
-        let t1083 = mul_add(-t964, t1079, t1055);
-        let t1084 = mul_add(-t965, t1079, t1056);
-        let t1085 = mul_add(-t966, t1079, t1057);
-        let t1086 = t962 * t1078;
-        let t1087 = mul_add(-t962, t1086, t1059);
-        let t1088 = mul_add(-t963, t1086, t1060);
-        let t1089 = mul_add(-t964, t1086, t1061);
-        let t1090 = mul_add(-t965, t1086, t1062);
-        let t1091 = mul_add(-t966, t1086, t1063);
-        let t1092 = t963 * t1078;
-        let t1093 = mul_add(-t963, t1092, t1065);
-        let t1094 = mul_add(-t964, t1092, t1066);
-        let t1095 = mul_add(-t965, t1092, t1067);
-        let t1096 = mul_add(-t966, t1092, t1068);
-        let t1097 = t964 * t1078;
-        let t1098 = mul_add(-t964, t1097, t1070);
-        let t1099 = mul_add(-t965, t1097, t1071);
-        let t1100 = mul_add(-t966, t1097, t1072);
-        let t1101 = t965 * t1078;
-        let t1102 = mul_add(-t965, t1101, t1074);
-        let t1103 = mul_add(-t966, t1101, t1075);
-        let t1104 = t966 * t1078;
-        let t1105 = mul_add(-t966, t1104, t1077);
-        let t1106 = 1.0 / t1080;
-        let t1107 = t1081 * t1106;
-        let t1108 = mul_add(-t1081, t1107, t1087);
-        let t1109 = mul_add(-t1082, t1107, t1088);
-        let t1110 = mul_add(-t1083, t1107, t1089);
-        let t1111 = mul_add(-t1084, t1107, t1090);
-        let t1112 = mul_add(-t1085, t1107, t1091);
-        let t1113 = t1082 * t1106;
-        let t1114 = mul_add(-t1082, t1113, t1093);
-        let t1115 = mul_add(-t1083, t1113, t1094);
-        let t1116 = mul_add(-t1084, t1113, t1095);
-        let t1117 = mul_add(-t1085, t1113, t1096);
-        let t1118 = t1083 * t1106;
-        let t1119 = mul_add(-t1083, t1118, t1098);
-        let t1120 = mul_add(-t1084, t1118, t1099);
-        let t1121 = mul_add(-t1085, t1118, t1100);
-        let t1122 = t1084 * t1106;
-        let t1123 = mul_add(-t1084, t1122, t1102);
-        let t1124 = mul_add(-t1085, t1122, t1103);
-        let t1125 = t1085 * t1106;
-        let t1126 = mul_add(-t1085, t1125, t1105);
-        let t1127 = 1.0 / t1108;
-        let t1128 = t1109 * t1127;
-        let t1129 = mul_add(-t1109, t1128, t1114);
-        let t1130 = mul_add(-t1110, t1128, t1115);
-        let t1131 = mul_add(-t1111, t1128, t1116);
-        let t1132 = mul_add(-t1112, t1128, t1117);
-        let t1133 = t1110 * t1127;
-        let t1134 = mul_add(-t1110, t1133, t1119);
-        let t1135 = mul_add(-t1111, t1133, t1120);
-        let t1136 = mul_add(-t1112, t1133, t1121);
-        let t1137 = t1111 * t1127;
-        let t1138 = mul_add(-t1111, t1137, t1123);
-        let t1139 = mul_add(-t1112, t1137, t1124);
-        let t1140 = t1112 * t1127;
-        let t1141 = mul_add(-t1112, t1140, t1126);
-        let t1142 = 1.0 / t1129;
-        let t1143 = t1130 * t1142;
-        let t1144 = mul_add(-t1130, t1143, t1134);
-        let t1145 = mul_add(-t1131, t1143, t1135);
-        let t1146 = mul_add(-t1132, t1143, t1136);
-        let t1147 = t1131 * t1142;
-        let t1148 = mul_add(-t1131, t1147, t1138);
-        let t1149 = mul_add(-t1132, t1147, t1139);
-        let t1150 = t1132 * t1142;
-        let t1151 = mul_add(-t1132, t1150, t1141);
-        let t1152 = 1.0 / t1144;
-        let t1153 = t1145 * t1152;
-        let t1154 = mul_add(-t1145, t1153, t1148);
-        let t1155 = mul_add(-t1146, t1153, t1149);
-        let t1156 = t1146 * t1152;
-        let t1157 = mul_add(-t1146, t1156, t1151);
-        let t1158 = 1.0 / t1154;
-        let t1159 = t1155 * t1158;
-        let t1160 = mul_add(-t1155, t1159, t1157);
-        let t1161 = mul_add(-1842.9129686423128, t325 * t709, t708);
-        let t1162 = mul_add(-1842.9129686423128, t331 * t709, t707);
-        let t1163 = mul_add(-1842.9129686423128, t340 * t709, t697);
-        let t1164 = mul_add(-1842.9129686423128, t339 * t709, t696);
-        let t1165 = mul_add(-1842.9129686423128, t338 * t709, t695);
-        let t1166 = mul_add(-1842.9129686423128, t335 * t709, t694);
-        let t1167 = mul_add(1842.9129686423128, t334 * t709, t693);
-        let t1168 = mul_add(-1842.9129686423128, t327 * t709, t692);
-        let t1169 = mul_add(-1842.9129686423128, t293 * t706, t705);
-        let t1170 = mul_add(-1842.9129686423128, t299 * t706, t704);
-        let t1171 = mul_add(-1842.9129686423128, t308 * t706, t1163);
-        let t1172 = mul_add(-1842.9129686423128, t307 * t706, t1164);
-        let t1173 = mul_add(-1842.9129686423128, t306 * t706, t1165);
-        let t1174 = mul_add(-1842.9129686423128, t303 * t706, t1166);
-        let t1175 = mul_add(1842.9129686423128, t302 * t706, t1167);
-        let t1176 = mul_add(-1842.9129686423128, t295 * t706, t1168);
-        let t1177 = mul_add(-1842.9129686423128, t261 * t703, t702);
-        let t1178 = mul_add(-1842.9129686423128, t267 * t703, t701);
-        let t1179 = mul_add(-1842.9129686423128, t276 * t703, t1171);
-        let t1180 = mul_add(-1842.9129686423128, t275 * t703, t1172);
-        let t1181 = mul_add(-1842.9129686423128, t274 * t703, t1173);
-        let t1182 = mul_add(-1842.9129686423128, t271 * t703, t1174);
-        let t1183 = mul_add(1842.9129686423128, t270 * t703, t1175);
-        let t1184 = mul_add(-1842.9129686423128, t263 * t703, t1176);
-        let t1185 = mul_add(-1842.9129686423128, t229 * t700, t699);
-        let t1186 = mul_add(-1842.9129686423128, t235 * t700, t698);
-        let t1187 = mul_add(-1842.9129686423128, t244 * t700, t1179);
-        let t1188 = mul_add(-1842.9129686423128, t243 * t700, t1180);
-        let t1189 = mul_add(-1842.9129686423128, t242 * t700, t1181);
-        let t1190 = mul_add(-1842.9129686423128, t239 * t700, t1182);
-        let t1191 = mul_add(1842.9129686423128, t238 * t700, t1183);
-        let t1192 = mul_add(-1842.9129686423128, t231 * t700, t1184);
-        let t1193 = mul_add(-t1161, t851, t1162);
-        let t1194 = mul_add(-t1161, t859, t1187);
-        let t1195 = mul_add(-t1161, t866, t1188);
-        let t1196 = mul_add(-t1161, t872, t1189);
-        let t1197 = mul_add(-t1161, t877, t1190);
-        let t1198 = mul_add(-t1161, t881, t1191);
-        let t1199 = mul_add(-t1161, t884, t1192);
-        let t1200 = mul_add(-t1169, t887, t1170);
-        let t1201 = mul_add(-t1169, t895, t1194);
-        let t1202 = mul_add(-t1169, t902, t1195);
-        let t1203 = mul_add(-t1169, t908, t1196);
-        let t1204 = mul_add(-t1169, t913, t1197);
-        let t1205 = mul_add(-t1169, t917, t1198);
-        let t1206 = mul_add(-t1169, t920, t1199);
-        let t1207 = mul_add(-t1177, t923, t1178);
-        let t1208 = mul_add(-t1177, t931, t1201);
-        let t1209 = mul_add(-t1177, t938, t1202);
-        let t1210 = mul_add(-t1177, t944, t1203);
-        let t1211 = mul_add(-t1177, t949, t1204);
-        let t1212 = mul_add(-t1177, t953, t1205);
-        let t1213 = mul_add(-t1177, t956, t1206);
-        let t1214 = mul_add(-t1185, t959, t1186);
-        let t1215 = mul_add(-t1185, t967, t1208);
-        let t1216 = mul_add(-t1185, t974, t1209);
-        let t1217 = mul_add(-t1185, t980, t1210);
-        let t1218 = mul_add(-t1185, t985, t1211);
-        let t1219 = mul_add(-t1185, t989, t1212);
-        let t1220 = mul_add(-t1185, t992, t1213);
-        let t1221 = mul_add(-t1193, t995, t1215);
-        let t1222 = mul_add(-t1193, t1002, t1216);
-        let t1223 = mul_add(-t1193, t1008, t1217);
-        let t1224 = mul_add(-t1193, t1013, t1218);
-        let t1225 = mul_add(-t1193, t1017, t1219);
-        let t1226 = mul_add(-t1193, t1020, t1220);
-        let t1227 = mul_add(-t1200, t1023, t1221);
-        let t1228 = mul_add(-t1200, t1030, t1222);
-        let t1229 = mul_add(-t1200, t1036, t1223);
-        let t1230 = mul_add(-t1200, t1041, t1224);
-        let t1231 = mul_add(-t1200, t1045, t1225);
-        let t1232 = mul_add(-t1200, t1048, t1226);
-        let t1233 = mul_add(-t1207, t1051, t1227);
-        let t1234 = mul_add(-t1207, t1058, t1228);
-        let t1235 = mul_add(-t1207, t1064, t1229);
-        let t1236 = mul_add(-t1207, t1069, t1230);
-        let t1237 = mul_add(-t1207, t1073, t1231);
-        let t1238 = mul_add(-t1207, t1076, t1232);
-        let t1239 = mul_add(-t1214, t1079, t1233);
-        let t1240 = mul_add(-t1214, t1086, t1234);
-        let t1241 = mul_add(-t1214, t1092, t1235);
-        let t1242 = mul_add(-t1214, t1097, t1236);
-        let t1243 = mul_add(-t1214, t1101, t1237);
-        let t1244 = mul_add(-t1214, t1104, t1238);
-        let t1245 = mul_add(-t1239, t1107, t1240);
-        let t1246 = mul_add(-t1239, t1113, t1241);
-        let t1247 = mul_add(-t1239, t1118, t1242);
-        let t1248 = mul_add(-t1239, t1122, t1243);
-        let t1249 = mul_add(-t1239, t1125, t1244);
-        let t1250 = mul_add(-t1245, t1128, t1246);
-        let t1251 = mul_add(-t1245, t1133, t1247);
-        let t1252 = mul_add(-t1245, t1137, t1248);
-        let t1253 = mul_add(-t1245, t1140, t1249);
-        let t1254 = mul_add(-t1250, t1143, t1251);
-        let t1255 = mul_add(-t1250, t1147, t1252);
-        let t1256 = mul_add(-t1250, t1150, t1253);
-        let t1257 = mul_add(-t1254, t1153, t1255);
-        let t1258 = mul_add(-t1254, t1156, t1256);
-        let t1259 = mul_add(-t1257, t1159, t1258);
-        let t1260 = 1.0 / t1160;
-        let t1261 = t1259 * t1260;
-        let t1262 = t1155 * t1259 / (t1154 * t1160);
-        let t1263 = mul_add(t1257, t1158, -t1262);
-        let t1264 = t1146 * t1259 / (t1144 * t1160);
-        let t1265 = mul_add(-t1145, t1263, t1254);
-        let t1266 = mul_add(t1152, t1265, -t1264);
-        let t1267 = t1132 * t1259 / (t1129 * t1160);
-        let t1268 = mul_add(-t1131, t1263, mul_add(-t1130, t1266, t1250));
-        let t1269 = mul_add(t1142, t1268, -t1267);
-        let t1270 = t1112 * t1259 / (t1108 * t1160);
-        let t1271 = mul_add(
-            -t1111,
-            t1263,
-            mul_add(-t1110, t1266, mul_add(-t1109, t1269, t1245)),
+        let t1006 = mul_add(-qd[1], qd[5], qd[2] * qd[4]);
+        let t1007 = mul_add(2.50000279, t1006, t677 + t751 + t825 + t899);
+        let t1008 = mul_add(-qd[2], qd[3], qd[0] * qd[5]);
+        let t1009 = mul_add(2.50000279, t1008, t718 + t792 + t866 + t994);
+        let t1010 = mul_add(-qd[0], qd[4], qd[1] * qd[3]);
+        let t1011 = mul_add(2.50000279, t1010, t719 + t793 + t867 + t995);
+        let t1012 = tau[0] - t1007;
+        let t1013 = tau[1] - t1009;
+        let t1014 = tau[2] - t1011;
+        let t1015 = tau[3] - t1000;
+        let t1016 = tau[4] - t1002;
+        let t1017 = tau[5] - t1005;
+        let t1018 = 1.0 / t983;
+        let t1019 = t975 * t1018;
+        let t1020 = mul_add(-t975, t1019, t973);
+        let t1021 = t955 * t1018;
+        let t1022 = mul_add(-t975, t1021, t950);
+        let t1023 = mul_add(-t987, t1019, t981);
+        let t1024 = mul_add(-t985, t1019, t979);
+        let t1025 = mul_add(-t984, t1019, t977);
+        let t1026 = mul_add(-t955, t1021, t944);
+        let t1027 = mul_add(-t987, t1021, t970);
+        let t1028 = mul_add(-t985, t1021, t965);
+        let t1029 = mul_add(-t984, t1021, t960);
+        let t1030 = t987 * t1018;
+        let t1031 = mul_add(-t987, t1030, t993);
+        let t1032 = t985 * t1018;
+        let t1033 = mul_add(-t987, t1032, t992);
+        let t1034 = t984 * t1018;
+        let t1035 = mul_add(-t987, t1034, t990);
+        let t1036 = mul_add(-t985, t1032, t991);
+        let t1037 = mul_add(-t985, t1034, t989);
+        let t1038 = mul_add(-t984, t1034, t988);
+        let t1039 = 1.0 / t1020;
+        let t1040 = t1022 * t1039;
+        let t1041 = mul_add(-t1022, t1040, t1026);
+        let t1042 = mul_add(-t1023, t1040, t1027);
+        let t1043 = mul_add(-t1024, t1040, t1028);
+        let t1044 = mul_add(-t1025, t1040, t1029);
+        let t1045 = t1023 * t1039;
+        let t1046 = mul_add(-t1023, t1045, t1031);
+        let t1047 = mul_add(-t1024, t1045, t1033);
+        let t1048 = mul_add(-t1025, t1045, t1035);
+        let t1049 = t1024 * t1039;
+        let t1050 = mul_add(-t1024, t1049, t1036);
+        let t1051 = mul_add(-t1025, t1049, t1037);
+        let t1052 = t1025 * t1039;
+        let t1053 = mul_add(-t1025, t1052, t1038);
+        let t1054 = 1.0 / t1041;
+        let t1055 = t1042 * t1054;
+        let t1056 = mul_add(-t1042, t1055, t1046);
+        let t1057 = mul_add(-t1043, t1055, t1047);
+        let t1058 = mul_add(-t1044, t1055, t1048);
+        let t1059 = t1043 * t1054;
+        let t1060 = mul_add(-t1043, t1059, t1050);
+        let t1061 = mul_add(-t1044, t1059, t1051);
+        let t1062 = t1044 * t1054;
+        let t1063 = mul_add(-t1044, t1062, t1053);
+        let t1064 = 1.0 / t1056;
+        let t1065 = t1057 * t1064;
+        let t1066 = mul_add(-t1057, t1065, t1060);
+        let t1067 = mul_add(-t1058, t1065, t1061);
+        let t1068 = t1058 * t1064;
+        let t1069 = mul_add(-t1058, t1068, t1063);
+        let t1070 = 1.0 / t1066;
+        let t1071 = t1067 * t1070;
+        let t1072 = mul_add(-t1067, t1071, t1069);
+        let t1073 = mul_add(-t1017, t1019, t1016);
+        let t1074 = mul_add(-t1017, t1021, t1015);
+        let t1075 = mul_add(-t1017, t1030, t1014);
+        let t1076 = mul_add(-t1017, t1032, t1013);
+        let t1077 = mul_add(-t1017, t1034, t1012);
+        let t1078 = mul_add(-t1073, t1040, t1074);
+        let t1079 = mul_add(-t1073, t1045, t1075);
+        let t1080 = mul_add(-t1073, t1049, t1076);
+        let t1081 = mul_add(-t1073, t1052, t1077);
+        let t1082 = mul_add(-t1078, t1055, t1079);
+        let t1083 = mul_add(-t1078, t1059, t1080);
+        let t1084 = mul_add(-t1078, t1062, t1081);
+        let t1085 = mul_add(-t1082, t1065, t1083);
+        let t1086 = mul_add(-t1082, t1068, t1084);
+        let t1087 = mul_add(-t1085, t1071, t1086);
+        let t1088 = t1087 / t1072;
+        let t1089 = t1067 * t1087 / (t1066 * t1072);
+        let t1090 = mul_add(t1085, t1070, -t1089);
+        let t1091 = t1058 * t1087 / (t1056 * t1072);
+        let t1092 = mul_add(-t1057, t1090, t1082);
+        let t1093 = mul_add(t1064, t1092, -t1091);
+        let t1094 = t1044 * t1087 / (t1041 * t1072);
+        let t1095 = mul_add(-t1043, t1090, mul_add(-t1042, t1093, t1078));
+        let t1096 = mul_add(t1054, t1095, -t1094);
+        let t1097 = t1025 * t1087 / (t1020 * t1072);
+        let t1098 = mul_add(
+            -t1024,
+            t1090,
+            mul_add(-t1023, t1093, mul_add(-t1022, t1096, t1073)),
         );
-        let t1272 = mul_add(t1127, t1271, -t1270);
-        let t1273 = t1085 * t1259 / (t1080 * t1160);
-        let t1274 = mul_add(
-            -t1084,
-            t1263,
-            mul_add(-t1083, t1266, mul_add(-t1082, t1269, mul_add(-t1081, t1272, t1239))),
+        let t1099 = mul_add(t1039, t1098, -t1097);
+        let t1100 = t984 * t1087 / (t983 * t1072);
+        let t1101 = mul_add(
+            -t985,
+            t1090,
+            mul_add(-t987, t1093, mul_add(-t955, t1096, mul_add(-t975, t1099, t1017))),
         );
-        let t1275 = mul_add(t1106, t1274, -t1273);
-        let t1276 = t966 * t1259 / (t960 * t1160);
-        let t1277 = mul_add(
-            -t965,
-            t1263,
+        let t1102 = mul_add(t1018, t1101, -t1100);
+        let t1103 = mul_add(-19.62, t0, t1088);
+        let t1104 = mul_add(-19.62, t1, t1090);
+        let t1105 = mul_add(-19.62, t3, t1093);
+        let t1106 = mul_add(-0.0875, t1102, t1088);
+        let t1107 = mul_add(0.1946, t1102, t1090);
+        let t1108 = mul_add(-0.1946, t1099, t1093);
+        let t1109 = mul_add(0.0875, t1096, t1108);
+        let t1110 = mul_add(t4, t1102, mul_add(t5, t1099, t50));
+        let t1111 = mul_add(-t4, t1099, mul_add(t5, t1102, -t51));
+        let t1112 = mul_add(t4, t1109, mul_add(t5, t1107, t178));
+        let t1113 = mul_add(-t4, t1107, mul_add(t5, t1109, -t179));
+        let t1114 = mul_add(
+            t633,
+            t1113,
             mul_add(
-                -t964,
-                t1266,
+                t619,
+                t1112,
                 mul_add(
-                    -t963,
-                    t1269,
-                    mul_add(-t962, t1272, mul_add(-t961, t1275, t1214)),
-                ),
-            ),
-        );
-        let t1278 = mul_add(t1078, t1277, -t1276);
-        let t1279 = t930 * t1259 / (t924 * t1160);
-        let t1280 = mul_add(
-            -t929,
-            t1263,
-            mul_add(
-                -t928,
-                t1266,
-                mul_add(
-                    -t927,
-                    t1269,
-                    mul_add(-t926, t1272, mul_add(-t925, t1275, t1207)),
-                ),
-            ),
-        );
-        let t1281 = mul_add(t1050, t1280, -t1279);
-        let t1282 = t894 * t1259 / (t888 * t1160);
-        let t1283 = mul_add(
-            -t893,
-            t1263,
-            mul_add(
-                -t892,
-                t1266,
-                mul_add(
-                    -t891,
-                    t1269,
-                    mul_add(-t890, t1272, mul_add(-t889, t1275, t1200)),
-                ),
-            ),
-        );
-        let t1284 = mul_add(t1022, t1283, -t1282);
-        let t1285 = t858 * t1259 / (t852 * t1160);
-        let t1286 = mul_add(
-            -t857,
-            t1263,
-            mul_add(
-                -t856,
-                t1266,
-                mul_add(
-                    -t855,
-                    t1269,
-                    mul_add(-t854, t1272, mul_add(-t853, t1275, t1193)),
-                ),
-            ),
-        );
-        let t1287 = mul_add(t994, t1286, -t1285);
-        let t1288 = t822 * t1259 / (t815 * t1160);
-        let t1289 = mul_add(
-            -t821,
-            t1263,
-            mul_add(
-                -t820,
-                t1266,
-                mul_add(
-                    -t819,
-                    t1269,
+                    t627,
+                    t1106,
                     mul_add(
-                        -t818,
-                        t1272,
-                        mul_add(-t817, t1275, mul_add(-t816, t1278, t1185)),
+                        t629,
+                        t1111,
+                        mul_add(t632, t1096, 0.00016362015784149997 * t1110),
                     ),
                 ),
             ),
         );
-        let t1290 = mul_add(t958, t1289, -t1288);
-        let t1291 = t787 * t1259 / (t780 * t1160);
-        let t1292 = mul_add(
-            -t786,
-            t1263,
+        let t1115 = t868 - t1114;
+        let t1116 = t1115 * t869;
+        let t1117 = t1116 + t1096;
+        let t1118 = mul_add(0.0875, t1102, t1088);
+        let t1119 = mul_add(-0.0875, t1096, t1108);
+        let t1120 = mul_add(t10, t1102, mul_add(t11, t1099, t56));
+        let t1121 = mul_add(-t10, t1099, mul_add(t11, t1102, -t57));
+        let t1122 = mul_add(t10, t1119, mul_add(t11, t1107, t181));
+        let t1123 = mul_add(-t10, t1107, mul_add(t11, t1119, -t182));
+        let t1124 = mul_add(
+            t561,
+            t1123,
             mul_add(
-                -t785,
-                t1266,
+                t547,
+                t1122,
                 mul_add(
-                    -t784,
-                    t1269,
+                    t555,
+                    t1118,
                     mul_add(
-                        -t783,
-                        t1272,
-                        mul_add(-t782, t1275, mul_add(-t781, t1281, t1177)),
+                        t557,
+                        t1121,
+                        mul_add(t560, t1096, -0.00016362015784149997 * t1120),
                     ),
                 ),
             ),
         );
-        let t1293 = mul_add(t922, t1292, -t1291);
-        let t1294 = t746 * t1259 / (t739 * t1160);
-        let t1295 = mul_add(
-            -t745,
-            t1263,
+        let t1125 = t794 - t1124;
+        let t1126 = t1125 * t795;
+        let t1127 = t1126 + t1096;
+        let t1128 = mul_add(-0.1946, t1102, t1090);
+        let t1129 = mul_add(0.1946, t1099, t1093);
+        let t1130 = mul_add(0.0875, t1096, t1129);
+        let t1131 = mul_add(t16, t1102, mul_add(t17, t1099, t62));
+        let t1132 = mul_add(-t16, t1099, mul_add(t17, t1102, -t63));
+        let t1133 = mul_add(t16, t1130, mul_add(t17, t1128, t184));
+        let t1134 = mul_add(-t16, t1128, mul_add(t17, t1130, -t185));
+        let t1135 = mul_add(
+            t489,
+            t1134,
             mul_add(
-                -t744,
-                t1266,
+                t475,
+                t1133,
                 mul_add(
-                    -t743,
-                    t1269,
+                    t483,
+                    t1106,
                     mul_add(
-                        -t742,
-                        t1272,
-                        mul_add(-t741, t1275, mul_add(-t740, t1284, t1169)),
+                        t485,
+                        t1132,
+                        mul_add(t488, t1096, -7.020015784149999e-5 * t1131),
                     ),
                 ),
             ),
         );
-        let t1296 = mul_add(t886, t1295, -t1294);
-        let t1297 = t717 * t1259 / (t710 * t1160);
-        let t1298 = mul_add(
-            -t716,
-            t1263,
+        let t1136 = t720 - t1135;
+        let t1137 = t1136 * t721;
+        let t1138 = t1137 + t1096;
+        let t1139 = mul_add(-0.0875, t1096, t1129);
+        let t1140 = mul_add(t22, t1102, mul_add(t23, t1099, t68));
+        let t1141 = mul_add(-t22, t1099, mul_add(t23, t1102, -t69));
+        let t1142 = mul_add(t22, t1139, mul_add(t23, t1128, t187));
+        let t1143 = mul_add(-t22, t1128, mul_add(t23, t1139, -t188));
+        let t1144 = mul_add(
+            t417,
+            t1143,
             mul_add(
-                -t715,
-                t1266,
+                t403,
+                t1142,
                 mul_add(
-                    -t714,
-                    t1269,
+                    t411,
+                    t1118,
                     mul_add(
-                        -t713,
-                        t1272,
-                        mul_add(-t712, t1275, mul_add(-t711, t1287, t1161)),
+                        t413,
+                        t1141,
+                        mul_add(t416, t1096, 7.020015784149999e-5 * t1140),
                     ),
                 ),
             ),
         );
-        let t1299 = mul_add(t850, t1298, -t1297);
-        let t1300 = mul_add(
-            -t1261,
-            t231,
+        let t1145 = t646 - t1144;
+        let t1146 = t1145 * t647;
+        let t1147 = t1146 + t1096;
+        let t1148 = mul_add(-0.014, t1111, t1106);
+        let t1149 = mul_add(0.014, t1117, t1113);
+        let t1150 = mul_add(-t6, t1111, mul_add(t7, t1117, -t74));
+        let t1151 = mul_add(t7, t1111, mul_add(t6, t1117, t75));
+        let t1152 = mul_add(-t6, t1149, mul_add(t7, t1148, -t190));
+        let t1153 = mul_add(t7, t1149, mul_add(t6, t1148, t191));
+        let t1154 = mul_add(
+            t346,
+            t1153,
             mul_add(
-                t238,
-                t1263,
-                mul_add(
-                    -t239,
-                    t1266,
-                    mul_add(
-                        -t242,
-                        t1269,
-                        mul_add(
-                            -t243,
-                            t1272,
-                            mul_add(
-                                -t244,
-                                t1275,
-                                mul_add(-t235, t1278, mul_add(-t229, t1290, t700)),
-                            ),
-                        ),
-                    ),
-                ),
+                t345,
+                t1152,
+                mul_add(t344, t1151, mul_add(t343, t1110, t341 * t1150)),
             ),
         );
-        let t1301 = 1842.9129686423128 * t1300;
-        let t1302 = mul_add(
-            -t1261,
-            t263,
+        let t1155 = t574 - t1154;
+        let t1156 = t1155 * t575;
+        let t1157 = t1156 + t1110;
+        let t1158 = mul_add(0.014, t1121, t1118);
+        let t1159 = mul_add(-0.014, t1127, t1123);
+        let t1160 = mul_add(-t12, t1121, mul_add(t13, t1127, -t80));
+        let t1161 = mul_add(t13, t1121, mul_add(t12, t1127, t81));
+        let t1162 = mul_add(-t12, t1159, mul_add(t13, t1158, -t196));
+        let t1163 = mul_add(t13, t1159, mul_add(t12, t1158, t197));
+        let t1164 = mul_add(
+            t318,
+            t1163,
             mul_add(
-                t270,
-                t1263,
-                mul_add(
-                    -t271,
-                    t1266,
-                    mul_add(
-                        -t274,
-                        t1269,
-                        mul_add(
-                            -t275,
-                            t1272,
-                            mul_add(
-                                -t276,
-                                t1275,
-                                mul_add(-t267, t1281, mul_add(-t261, t1293, t703)),
-                            ),
-                        ),
-                    ),
-                ),
+                t317,
+                t1162,
+                mul_add(t316, t1161, mul_add(t315, t1120, t313 * t1160)),
             ),
         );
-        let t1303 = 1842.9129686423128 * t1302;
-        let t1304 = mul_add(
-            -t1261,
-            t295,
+        let t1165 = t502 - t1164;
+        let t1166 = t1165 * t503;
+        let t1167 = t1166 + t1120;
+        let t1168 = mul_add(-0.014, t1132, t1106);
+        let t1169 = mul_add(0.014, t1138, t1134);
+        let t1170 = mul_add(-t18, t1132, mul_add(t19, t1138, -t86));
+        let t1171 = mul_add(t19, t1132, mul_add(t18, t1138, t87));
+        let t1172 = mul_add(-t18, t1169, mul_add(t19, t1168, -t202));
+        let t1173 = mul_add(t19, t1169, mul_add(t18, t1168, t203));
+        let t1174 = mul_add(
+            t290,
+            t1173,
             mul_add(
-                t302,
-                t1263,
-                mul_add(
-                    -t303,
-                    t1266,
-                    mul_add(
-                        -t306,
-                        t1269,
-                        mul_add(
-                            -t307,
-                            t1272,
-                            mul_add(
-                                -t308,
-                                t1275,
-                                mul_add(-t299, t1284, mul_add(-t293, t1296, t706)),
-                            ),
-                        ),
-                    ),
-                ),
+                t289,
+                t1172,
+                mul_add(t288, t1171, mul_add(t287, t1131, t285 * t1170)),
             ),
         );
-        let t1305 = 1842.9129686423128 * t1304;
-        let t1306 = mul_add(
-            -t1261,
-            t327,
+        let t1175 = t430 - t1174;
+        let t1176 = t1175 * t431;
+        let t1177 = t1176 + t1131;
+        let t1178 = mul_add(0.014, t1141, t1118);
+        let t1179 = mul_add(-0.014, t1147, t1143);
+        let t1180 = mul_add(-t24, t1141, mul_add(t25, t1147, -t92));
+        let t1181 = mul_add(t25, t1141, mul_add(t24, t1147, t93));
+        let t1182 = mul_add(-t24, t1179, mul_add(t25, t1178, -t208));
+        let t1183 = mul_add(t25, t1179, mul_add(t24, t1178, t209));
+        let t1184 = mul_add(
+            t262,
+            t1183,
             mul_add(
-                t334,
-                t1263,
-                mul_add(
-                    -t335,
-                    t1266,
-                    mul_add(
-                        -t338,
-                        t1269,
-                        mul_add(
-                            -t339,
-                            t1272,
-                            mul_add(
-                                -t340,
-                                t1275,
-                                mul_add(-t331, t1287, mul_add(-t325, t1299, t709)),
-                            ),
-                        ),
-                    ),
-                ),
+                t261,
+                t1182,
+                mul_add(t260, t1181, mul_add(t259, t1140, t257 * t1180)),
             ),
         );
-        let t1307 = 1842.9129686423128 * t1306;
-        let v = t710;
+        let t1185 = t358 - t1184;
+        let t1186 = t1185 * t359;
+        let t1187 = t1186 + t1140;
+        let t1188 = mul_add(-0.16, t1157, mul_add(-0.03745, t1151, t1152));
+        let t1189 = mul_add(0.03745, t1150, t1153);
+        let t1190 = mul_add(t9, t1151, mul_add(t8, t1150, t98));
+        let t1191 = mul_add(-t8, t1189, mul_add(t9, t1188, -t214));
+        let t1192 = mul_add(
+            -0.0038482516772413004,
+            t1191,
+            mul_add(3.3497340042275575e-5, t1190, 0.0005426192213171668 * t1157),
+        );
+        let t1193 = t330 - t1192;
+        let t1194 = 1842.9129686423128 * t1193;
+        let t1195 = mul_add(-0.16, t1167, mul_add(0.03745, t1161, t1162));
+        let t1196 = mul_add(-0.03745, t1160, t1163);
+        let t1197 = mul_add(t15, t1161, mul_add(t14, t1160, t103));
+        let t1198 = mul_add(-t14, t1196, mul_add(t15, t1195, -t222));
+        let t1199 = mul_add(
+            -0.0038482516772413004,
+            t1198,
+            mul_add(-3.3497340042275575e-5, t1197, 0.0005426192213171668 * t1167),
+        );
+        let t1200 = t302 - t1199;
+        let t1201 = 1842.9129686423128 * t1200;
+        let t1202 = mul_add(-0.16, t1177, mul_add(-0.03745, t1171, t1172));
+        let t1203 = mul_add(0.03745, t1170, t1173);
+        let t1204 = mul_add(t21, t1171, mul_add(t20, t1170, t108));
+        let t1205 = mul_add(-t20, t1203, mul_add(t21, t1202, -t230));
+        let t1206 = mul_add(
+            -0.0038482516772413004,
+            t1205,
+            mul_add(3.3497340042275575e-5, t1204, 0.0005426192213171668 * t1177),
+        );
+        let t1207 = t274 - t1206;
+        let t1208 = 1842.9129686423128 * t1207;
+        let t1209 = mul_add(-0.16, t1187, mul_add(0.03745, t1181, t1182));
+        let t1210 = mul_add(-0.03745, t1180, t1183);
+        let t1211 = mul_add(t27, t1181, mul_add(t26, t1180, t113));
+        let t1212 = mul_add(-t26, t1210, mul_add(t27, t1209, -t238));
+        let t1213 = mul_add(
+            -0.0038482516772413004,
+            t1212,
+            mul_add(-3.3497340042275575e-5, t1211, 0.0005426192213171668 * t1187),
+        );
+        let t1214 = t246 - t1213;
+        let t1215 = 1842.9129686423128 * t1214;
+        let v = t259;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 16,
                 value: v,
             });
         }
-        let v = t739;
+        let v = t287;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 13,
                 value: v,
             });
         }
-        let v = t780;
+        let v = t315;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 10,
                 value: v,
             });
         }
-        let v = t815;
+        let v = t343;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 7,
                 value: v,
             });
         }
-        let v = t852;
+        let v = t416;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 15,
                 value: v,
             });
         }
-        let v = t888;
+        let v = t488;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 12,
                 value: v,
             });
         }
-        let v = t924;
+        let v = t560;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 9,
                 value: v,
             });
         }
-        let v = t960;
+        let v = t632;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 6,
                 value: v,
             });
         }
-        let v = t1080;
+        let v = t983;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: v,
             });
         }
-        let v = t1108;
+        let v = t1020;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: v,
             });
         }
-        let v = t1129;
+        let v = t1041;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: v,
             });
         }
-        let v = t1144;
+        let v = t1056;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: v,
             });
         }
-        let v = t1154;
+        let v = t1066;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: v,
             });
         }
-        let v = t1160;
+        let v = t1072;
         if !(v > 0.0 && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: v,
             });
         }
-        out[0] = t1261;
-        out[1] = t1263;
-        out[2] = t1266;
-        out[3] = t1269;
-        out[4] = t1272;
-        out[5] = t1275;
-        out[6] = t1278;
-        out[7] = t1290;
-        out[8] = t1301;
-        out[9] = t1281;
-        out[10] = t1293;
-        out[11] = t1303;
-        out[12] = t1284;
-        out[13] = t1296;
-        out[14] = t1305;
-        out[15] = t1287;
-        out[16] = t1299;
-        out[17] = t1307;
+        out[0] = t1103;
+        out[1] = t1104;
+        out[2] = t1105;
+        out[3] = t1096;
+        out[4] = t1099;
+        out[5] = t1102;
+        out[6] = t1116;
+        out[7] = t1156;
+        out[8] = t1194;
+        out[9] = t1126;
+        out[10] = t1166;
+        out[11] = t1201;
+        out[12] = t1137;
+        out[13] = t1176;
+        out[14] = t1208;
+        out[15] = t1146;
+        out[16] = t1186;
+        out[17] = t1215;
         Ok(())
     }
 }

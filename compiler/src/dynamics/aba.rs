@@ -15,6 +15,8 @@
 
 use super::algebra::{self, Sym3, M3, V3};
 use super::bodies::Body;
+use super::forward::ltdl_solve;
+use super::root::{spatial_slot, Root, BASE_NV};
 use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up, Spatial};
 use crate::expr::{Graph, Id};
 
@@ -29,8 +31,35 @@ pub(super) fn aba(
     forcing: &[Id],
     gravity: V3,
 ) -> (Vec<Id>, Vec<(usize, Id)>) {
+    aba_root(g, bs, order, qd, forcing, gravity, None)
+}
+
+/// [`aba`] with a floating root (`Some((root, τ_base))`, `τ_base` the base rows `[force;
+/// moment]` of `τ − F`): the joints on the root add their articulated inertias and biases to
+/// the root's, whose 6×6 system `Iᴬ ã = f − pᴬ` is solved by an unrolled `LDLᵀ` (six more
+/// pivots, eliminated last); `ã` is the root's acceleration less gravity's, `(0, R_bᵀ g)`.
+/// Then `v̇ = [v̇_b, ω̇_b, q̈]` and the pivots carry their index in `v` (joints `6 + i`).
+pub(super) fn aba_root(
+    g: &mut Graph,
+    bs: &[Body],
+    order: &[usize],
+    qd: &[Id],
+    forcing: &[Id],
+    gravity: V3,
+    root: Option<(&Root, [Id; 6])>,
+) -> (Vec<Id>, Vec<(usize, Id)>) {
     let n = bs.len();
     let z3 = algebra::zero3(g);
+    // The root's spatial velocity `[ω_b; v_b]` (base frame), its inertia and bias force.
+    let root_v: Spatial = root.map_or((z3, z3), |(r, _)| (r.w, r.v));
+    let (mut ia_root, mut pa_root) = match root {
+        Some((r, _)) => {
+            let m = rigid_parts(g, r.mass, r.h, &r.ibar);
+            let iv = inertia_mul(g, r.mass, r.h, &r.ibar, root_v);
+            (m, cross_force(g, root_v, iv))
+        }
+        None => ([[z3[0]; 6]; 6], (z3, z3)),
+    };
     // Pass 1: velocities, velocity products, rigid inertias and bias forces.
     let mut v: Vec<Spatial> = vec![(z3, z3); n];
     let mut c: Vec<Spatial> = vec![(z3, z3); n];
@@ -43,6 +72,7 @@ pub(super) fn aba(
         let b = &bs[i];
         let vp = match b.parent {
             Some(p) => motion_down(g, b, v[p]),
+            None if root.is_some() => motion_down(g, b, root_v),
             None => (z3, z3),
         };
         let sq = s_times(g, b, qd[i]);
@@ -66,8 +96,8 @@ pub(super) fn aba(
         let di = algebra::dot(g, &s6, &u6);
         let sp = s_dot(g, b, pa[i]);
         let ui = g.sum_terms_whole(0.0, [(forcing[i], 1.0), (sp, -1.0)]);
-        pivots.push((i, di));
-        if let Some(p) = b.parent {
+        pivots.push((i + if root.is_some() { BASE_NV } else { 0 }, di));
+        if b.parent.is_some() || root.is_some() {
             // U/D, shared by Iᵃ's rank-one update and pᵃ.
             let ud: Vec<Id> = u6.iter().map(|&x| g.div(x, di)).collect();
             let mut art = ia[i];
@@ -86,25 +116,54 @@ pub(super) fn aba(
                 g.sum_terms_whole(0.0, [(p6[k], 1.0), (ic[k], 1.0), (udu[k], 1.0)])
             });
             let up = inertia_up(g, b, &art);
+            let (ip, pp) = match b.parent {
+                Some(p) => (&mut ia[p], &mut pa[p]),
+                None => (&mut ia_root, &mut pa_root),
+            };
             for r in 0..6 {
                 for k in r..6 {
-                    let e = g.add(ia[p][r][k], up[r][k]);
-                    ia[p][r][k] = e;
-                    ia[p][k][r] = e;
+                    let e = g.add(ip[r][k], up[r][k]);
+                    ip[r][k] = e;
+                    ip[k][r] = e;
                 }
             }
             let f = xform_force_up(g, b, split(bias));
-            pa[p] = (algebra::add(g, pa[p].0, f.0), algebra::add(g, pa[p].1, f.1));
+            *pp = (algebra::add(g, pp.0, f.0), algebra::add(g, pp.1, f.1));
         }
         uu[i] = u6;
         d[i] = di;
         small_u[i] = ui;
     }
-    // Pass 3: accelerations, base first.
-    let base: Spatial = (
-        z3,
-        [g.neg(gravity[0]), g.neg(gravity[1]), g.neg(gravity[2])],
-    );
+    // The root: `Iᴬ ã = f − pᴬ` in `v` order (`[linear; angular]`), dense `LDLᵀ`.
+    let mut base_out = Vec::new();
+    let base: Spatial = match root {
+        Some((r, tau_base)) => {
+            let p6 = join(pa_root);
+            let at = |i: usize| {
+                let (ang, k) = spatial_slot(i);
+                k + if ang { 0 } else { 3 }
+            };
+            let m6: Vec<Vec<Id>> = (0..BASE_NV)
+                .map(|i| (0..BASE_NV).map(|j| ia_root[at(i)][at(j)]).collect())
+                .collect();
+            let rhs: Vec<Id> = (0..BASE_NV)
+                .map(|i| g.sum_terms_whole(0.0, [(tau_base[i], 1.0), (p6[at(i)], -1.0)]))
+                .collect();
+            let chain: Vec<Option<usize>> = (0..BASE_NV).map(|k| k.checked_sub(1)).collect();
+            let chain_order: Vec<usize> = (0..BASE_NV).collect();
+            let (x, root_pivots) = ltdl_solve(g, &chain, &chain_order, &m6, rhs);
+            pivots.extend(root_pivots);
+            let gb = r.to_base(g, gravity);
+            base_out = (0..BASE_NV)
+                .map(|i| if i < 3 { g.add(x[i], gb[i]) } else { x[i] })
+                .collect();
+            ([x[3], x[4], x[5]], [x[0], x[1], x[2]])
+        }
+        None => (
+            z3,
+            [g.neg(gravity[0]), g.neg(gravity[1]), g.neg(gravity[2])],
+        ),
+    };
     let mut a: Vec<Spatial> = vec![(z3, z3); n];
     let mut qdd = vec![z3[0]; n];
     for &i in order {
@@ -117,7 +176,8 @@ pub(super) fn aba(
         let sa = s_times(g, b, qdd[i]);
         a[i] = (algebra::add(g, ap.0, sa.0), algebra::add(g, ap.1, sa.1));
     }
-    (qdd, pivots)
+    base_out.extend(qdd);
+    (base_out, pivots)
 }
 
 fn join(s: Spatial) -> [Id; 6] {
@@ -157,17 +217,21 @@ fn cross_force(g: &mut Graph, v: Spatial, f: Spatial) -> Spatial {
 
 /// `[[Ī, ĥ], [ĥᵀ, m 1]]`, the spatial inertia of [`inertia_mul`].
 fn rigid(g: &mut Graph, b: &Body) -> Mat6 {
+    rigid_parts(g, b.mass, b.h, &b.ibar)
+}
+
+fn rigid_parts(g: &mut Graph, mass: Id, h: V3, ibar: &Sym3) -> Mat6 {
     let z = g.zero();
     let mut out = [[z; 6]; 6];
-    let ib = algebra::sym_to_m3(&b.ibar);
-    let hx = skew(g, b.h);
+    let ib = algebra::sym_to_m3(ibar);
+    let hx = skew(g, h);
     for r in 0..3 {
         for k in 0..3 {
             out[r][k] = ib[r][k];
             out[r][3 + k] = hx[r][k];
             out[3 + k][r] = hx[r][k];
         }
-        out[3 + r][3 + r] = b.mass;
+        out[3 + r][3 + r] = mass;
     }
     out
 }

@@ -15,7 +15,7 @@
 //! and counted exactly by the emitter (after the prepare rewrite), as the Coriolis-matrix choice
 //! is; the cheapest is built on the real graph.
 
-use super::aba::aba;
+use super::aba::{aba, aba_root};
 use super::algebra::V3;
 use super::bodies::{Body, Inputs};
 use super::newton_euler;
@@ -192,19 +192,46 @@ pub(super) fn floating_tree(bs: &[Body], order: &[usize]) -> (Vec<Option<usize>>
     (parents, order)
 }
 
-/// Forward dynamics of a floating base, `v̇ = M⁻¹(τ − C v − G − F)` over `n_v`, by `LᵀDL` on
-/// [`floating_tree`] with either bias (the cheaper by exact count). The articulated-body
-/// algorithm is not built for a floating root (its 6×6 articulated inertia).
-pub(super) fn forward_dynamics_floating(g: &mut Graph, t: &FloatingTerms<'_>) -> ForwardQuantities {
+/// Forward dynamics of a floating base, `v̇ = M⁻¹(τ − C v − G − F)` over `n_v`: `LᵀDL` on
+/// [`floating_tree`] with either bias, or the articulated-body algorithm with the root's 6×6
+/// articulated inertia (`aba_root`), the cheapest by exact count (those of `only`, if given).
+pub(super) fn forward_dynamics_floating(
+    g: &mut Graph,
+    t: &FloatingTerms<'_>,
+    only: Option<Algorithm>,
+) -> ForwardQuantities {
     let (parents, order) = floating_tree(t.bs, t.order);
+    let algorithm_of = |form: &str| {
+        CANDIDATES
+            .iter()
+            .find(|c| c.0 == form)
+            .map_or(Algorithm::Ltdl, |c| c.1)
+    };
     let mut costs = Vec::new();
-    for form in [NE, CG] {
+    for (form, alg) in CANDIDATES {
+        if only.is_some_and(|a| a != alg) {
+            continue;
+        }
         let mut scratch = g.clone();
         let (qdd, pivots) = build_floating(&mut scratch, t, &parents, &order, form);
         let roots = prepare_roots(&mut scratch, qdd, &pivots);
         costs.push((form, crate::emit::arithmetic(&scratch, &roots)));
     }
     let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
+    let algorithm = algorithm_of(chosen);
+    let other = costs
+        .iter()
+        .filter(|c| algorithm_of(c.0) != algorithm)
+        .min_by_key(|c| c.1)
+        .map(|c| {
+            let mut scratch = g.clone();
+            let (qdd, pivots) = build_floating(&mut scratch, t, &parents, &order, c.0);
+            let roots = prepare_roots(&mut scratch, qdd, &pivots);
+            (
+                algorithm_of(c.0),
+                crate::emit::stats::of_body(&scratch, &roots),
+            )
+        });
     let (qdd, pivots) = build_floating(g, t, &parents, &order, chosen);
     let (inverse_mass_matrix, inverse_pivots) =
         inverse_mass_matrix(g, &parents, &order, t.mass_matrix);
@@ -212,9 +239,9 @@ pub(super) fn forward_dynamics_floating(g: &mut Graph, t: &FloatingTerms<'_>) ->
         qdd,
         pivots,
         chosen,
-        algorithm: Algorithm::Ltdl,
+        algorithm,
         costs,
-        other: None,
+        other,
         inverse_mass_matrix,
         inverse_pivots,
     }
@@ -229,6 +256,24 @@ fn build_floating(
     form: &str,
 ) -> (Vec<Id>, Vec<(usize, Id)>) {
     let nv = parents.len();
+    let forcing: Vec<Id> = (0..nv)
+        .map(|i| {
+            let tau = g.sym(Sym::Input(i as u32));
+            g.sum_terms_whole(0.0, [(tau, 1.0), (t.friction[i], -1.0)])
+        })
+        .collect();
+    if form == ABA {
+        let base: [Id; BASE_NV] = std::array::from_fn(|i| forcing[i]);
+        return aba_root(
+            g,
+            t.bs,
+            t.order,
+            &t.inp.qd,
+            &forcing[BASE_NV..],
+            t.gravity,
+            Some((t.moving, base)),
+        );
+    }
     let rigid = if form == NE {
         let zeros = vec![g.zero(); t.bs.len()];
         newton_euler::newton_euler_root(
@@ -251,10 +296,7 @@ fn build_floating(
             .collect()
     };
     let b: Vec<Id> = (0..nv)
-        .map(|i| {
-            let tau = g.sym(Sym::Input(i as u32));
-            g.sum_terms_whole(0.0, [(tau, 1.0), (rigid[i], -1.0), (t.friction[i], -1.0)])
-        })
+        .map(|i| g.sum_terms_whole(0.0, [(forcing[i], 1.0), (rigid[i], -1.0)]))
         .collect();
     ltdl_solve(g, parents, order, t.mass_matrix, b)
 }

@@ -1,10 +1,11 @@
-//! Floating-base forward dynamics (`forward::forward_dynamics_floating`) on random floating
-//! trees with physical inertias, evaluated on the DAG: `M v̇ + C v + G = τ` (CRBA `M`,
+//! Floating-base forward dynamics (`forward::forward_dynamics_floating`, `LᵀDL` and ABA with the
+//! root's 6×6 articulated inertia) on random floating trees with physical inertias, evaluated
+//! on the DAG: `M v̇ + C v + G = τ` (CRBA `M`,
 //! Newton–Euler `C v`, composite `G`), positive pivots, `M⁻¹ M = 1`, and no fill-in below the
 //! root (a leg's `L` row reaches only its own chain and the six base coordinates).
 
 use super::bodies::Inputs;
-use super::forward::{floating_tree, forward_dynamics_floating, FloatingTerms};
+use super::forward::{floating_tree, forward_dynamics_floating, Algorithm, FloatingTerms};
 use super::recursion_tests::{random_tree, Rng};
 use super::root_tests::random_root;
 use super::{crba, newton_euler};
@@ -87,42 +88,45 @@ fn floating_forward_dynamics_solves_the_equations_of_motion_on_random_trees() {
                 gravity_torque: &gt,
                 friction: &friction,
             };
-            let fd = forward_dynamics_floating(&mut g, &terms);
-            assert_eq!(fd.qdd.len(), n + 6);
-            assert_eq!(fd.pivots.len(), n + 6);
-            // The six base coordinates are eliminated last.
-            let last: Vec<usize> = fd.pivots[n..].iter().map(|p| p.0).collect();
-            assert_eq!(last, [5, 4, 3, 2, 1, 0]);
-            let flat: Vec<Id> = m.iter().flatten().copied().collect();
-            let inv: Vec<Id> = fd.inverse_mass_matrix.iter().flatten().copied().collect();
-            let nv = n + 6;
-            for _ in 0..3 {
-                let e = Env {
-                    params: physical(&mut rng, n + 1),
-                    qd: (0..nv).map(|_| 2.0 * rng.next()).collect(),
-                    tau: (0..nv).map(|_| 5.0 * rng.next()).collect(),
-                };
-                let x = eval(&g, &fd.qdd, &e);
-                let b: Vec<f64> = eval(&g, &cv, &e)
-                    .iter()
-                    .zip(eval(&g, &gt, &e))
-                    .map(|(c, g)| c + g)
-                    .collect();
-                let mv = eval(&g, &flat, &e);
-                for i in 0..nv {
-                    let mq: f64 = (0..nv).map(|j| mv[i * nv + j] * x[j]).sum();
-                    let r = mq + b[i] - e.tau[i];
-                    let scale = 1.0 + e.tau[i].abs() + b[i].abs() + mq.abs();
-                    assert!(r.abs() <= 1e-10 * scale, "n {n}, row {i}: residual {r}");
-                }
-                let pv = eval(&g, &fd.pivots.iter().map(|p| p.1).collect::<Vec<_>>(), &e);
-                assert!(pv.iter().all(|d| *d > 0.0), "n {n}: pivots {pv:?}");
-                let iv = eval(&g, &inv, &e);
-                for i in 0..nv {
-                    for j in 0..nv {
-                        let s: f64 = (0..nv).map(|k| iv[i * nv + k] * mv[k * nv + j]).sum();
-                        let want = if i == j { 1.0 } else { 0.0 };
-                        assert!((s - want).abs() <= 1e-9, "n {n}: (M⁻¹M)[{i}][{j}] = {s}");
+            for only in [Algorithm::Ltdl, Algorithm::Aba] {
+                let fd = forward_dynamics_floating(&mut g, &terms, Some(only));
+                assert_eq!(fd.algorithm, only);
+                assert_eq!(fd.qdd.len(), n + 6);
+                assert_eq!(fd.pivots.len(), n + 6);
+                // The six base coordinates are eliminated last.
+                let last: Vec<usize> = fd.pivots[n..].iter().map(|p| p.0).collect();
+                assert_eq!(last, [5, 4, 3, 2, 1, 0]);
+                let flat: Vec<Id> = m.iter().flatten().copied().collect();
+                let inv: Vec<Id> = fd.inverse_mass_matrix.iter().flatten().copied().collect();
+                let nv = n + 6;
+                for _ in 0..3 {
+                    let e = Env {
+                        params: physical(&mut rng, n + 1),
+                        qd: (0..nv).map(|_| 2.0 * rng.next()).collect(),
+                        tau: (0..nv).map(|_| 5.0 * rng.next()).collect(),
+                    };
+                    let x = eval(&g, &fd.qdd, &e);
+                    let b: Vec<f64> = eval(&g, &cv, &e)
+                        .iter()
+                        .zip(eval(&g, &gt, &e))
+                        .map(|(c, g)| c + g)
+                        .collect();
+                    let mv = eval(&g, &flat, &e);
+                    for i in 0..nv {
+                        let mq: f64 = (0..nv).map(|j| mv[i * nv + j] * x[j]).sum();
+                        let r = mq + b[i] - e.tau[i];
+                        let scale = 1.0 + e.tau[i].abs() + b[i].abs() + mq.abs();
+                        assert!(r.abs() <= 1e-10 * scale, "n {n}, row {i}: residual {r}");
+                    }
+                    let pv = eval(&g, &fd.pivots.iter().map(|p| p.1).collect::<Vec<_>>(), &e);
+                    assert!(pv.iter().all(|d| *d > 0.0), "n {n}: pivots {pv:?}");
+                    let iv = eval(&g, &inv, &e);
+                    for i in 0..nv {
+                        for j in 0..nv {
+                            let s: f64 = (0..nv).map(|k| iv[i * nv + k] * mv[k * nv + j]).sum();
+                            let want = if i == j { 1.0 } else { 0.0 };
+                            assert!((s - want).abs() <= 1e-9, "n {n}: (M⁻¹M)[{i}][{j}] = {s}");
+                        }
                     }
                 }
             }
@@ -186,14 +190,16 @@ fn a_massless_floating_robot_has_a_zero_pivot_not_a_nan() {
         gravity_torque: &gt,
         friction: &friction,
     };
-    let fd = forward_dynamics_floating(&mut g, &terms);
     let e = Env {
         params: vec![0.0; 10 * (n + 1)],
         qd: vec![0.5; n + 6],
         tau: vec![1.0; n + 6],
     };
-    // The first pivot eliminated (a tip) is exactly zero: the emitted test returns `Err` before
-    // its reciprocal is taken.
-    let d = eval(&g, &[fd.pivots[0].1], &e)[0];
-    assert_eq!(d, 0.0);
+    // The first pivot eliminated (a tip) is exactly zero, by either algorithm: the emitted test
+    // returns `Err` before its reciprocal is taken.
+    for only in [Algorithm::Ltdl, Algorithm::Aba] {
+        let fd = forward_dynamics_floating(&mut g, &terms, Some(only));
+        let d = eval(&g, &[fd.pivots[0].1], &e)[0];
+        assert_eq!(d, 0.0, "{only:?}");
+    }
 }

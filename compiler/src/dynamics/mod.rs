@@ -240,7 +240,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
             gravity_torque: &gravity_torque,
             friction: &friction,
         };
-        forward::forward_dynamics_floating(g, &terms)
+        forward::forward_dynamics_floating(g, &terms, opts.forward_algorithm)
     });
     Quantities {
         dof: n + root::BASE_NV,
