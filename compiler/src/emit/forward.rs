@@ -233,12 +233,18 @@ fn doc(fd: &ForwardQuantities, floating: bool) -> String {
              per articulated inertia `D` about a joint axis)"
             .to_string(),
     };
-    let base = if floating {
-        " The floating base's six coordinates are eliminated last, as one dense 6×6 block on \
-         which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and \
-         a pivot's `joint` is its index in `v` (0..6 the base's)."
-    } else {
-        ""
+    let base = match (floating, fd.algorithm) {
+        (false, _) => "",
+        (true, Algorithm::Ltdl) => {
+            " The floating base's six coordinates are eliminated last, as one dense 6×6 block on \
+             which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, \
+             and a pivot's `joint` is its index in `v` (0..6 the base's)."
+        }
+        (true, Algorithm::Aba) => {
+            " The floating root's 6×6 articulated inertia is solved last by an unrolled `LDLᵀ` \
+             (six more pivots); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and a pivot's `joint` is \
+             its index in `v` (0..6 the base's)."
+        }
     };
     format!(
         "Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` {how}, every pivot tested before anything \
