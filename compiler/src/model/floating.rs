@@ -237,7 +237,8 @@ frames:
             code.contains("impl TaskMap<9, 1, f64, 10> for HopperHand"),
             "{code}"
         );
-        for only in ["regressor"] {
+        {
+            let only = "regressor";
             let opts = crate::GenerateOptions {
                 only: Some(vec![only.to_string()]),
                 ..Default::default()
