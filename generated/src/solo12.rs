@@ -20,7 +20,7 @@ impl Default for Solo12Params {
 /// Links on fixed joints are merged into the link that carries them: `FL_FOOT` into `FL_LOWER_LEG` (joint `FL_ANKLE`), `FR_FOOT` into `FR_LOWER_LEG` (joint `FR_ANKLE`), `HL_FOOT` into `HL_LOWER_LEG` (joint `HL_ANKLE`), `HR_FOOT` into `HR_LOWER_LEG` (joint `HR_ANKLE`).
 /// Masses, centres of mass and inertias (about the centre of mass, in link axes) are numbers, not parameters; links without `<inertial>` are massless.
 ///
-/// `solo12`: a floating base (root link `base_link`, Pinocchio's free flyer) and 12 joints (origin/axis): 18 velocity coordinates `v = [base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`, 19 configuration coordinates `q = [base_px, base_py, base_pz, base_qx, base_qy, base_qz, base_qw, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`. The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, `G`, `C v` are the wrench on the base in the base frame (force, then moment about the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian rows in world axes over `v`. Tasks and the generated forward dynamics are not generated for floating bases yet.
+/// `solo12`: a floating base (root link `base_link`, Pinocchio's free flyer) and 12 joints (origin/axis): 18 velocity coordinates `v = [base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`, 19 configuration coordinates `q = [base_px, base_py, base_pz, base_qx, base_qy, base_qz, base_qw, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`. The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, `G`, `C v` are the wrench on the base in the base frame (force, then moment about the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian rows in world axes over `v`. Tasks are not generated for floating bases yet.
 ///
 /// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 0 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
@@ -3773,6 +3773,6603 @@ impl Dynamics<18, f64, 19> for Solo12 {
             ),
         );
         t52
+    }
+}
+impl ForwardDynamics<18, 19> for Solo12 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by the articulated-body algorithm (Featherstone's ABA, one reciprocal per articulated inertia `D` about a joint axis), every pivot tested before anything is written. The floating root's 6×6 articulated inertia is solved last by an unrolled `LDLᵀ` (six more pivots); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's). The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 3311, ltdl, b = C q̇ + G + F: 3442, aba: 3309).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        tau: &SVector<f64, 18>,
+        out: &mut SVector<f64, 18>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let t0 = mul_add(-q[4], q[6], q[3] * q[5]);
+        let t1 = mul_add(q[3], q[6], q[4] * q[5]);
+        let t2 = mul_add(-q[4], q[4], -q[3] * q[3]);
+        let t3 = t2 + 0.5;
+        let (
+            [t4,
+            t6,
+            t8,
+            t10,
+            t12,
+            t14,
+            t16,
+            t18,
+            t20,
+            t22,
+            t24,
+            t26,
+            ],
+            [t5,
+            t7,
+            t9,
+            t11,
+            t13,
+            t15,
+            t17,
+            t19,
+            t21,
+            t23,
+            t25,
+            t27,
+            ],
+        ) = sin_cos_n([
+            q[7],
+            q[8],
+            q[9],
+            q[10],
+            q[11],
+            q[12],
+            q[13],
+            q[14],
+            q[15],
+            q[16],
+            q[17],
+            q[18],
+        ]);
+        let t28 = t26 * t26;
+        let t29 = t27 * t27;
+        let t30 = t26 * t27;
+        let t31 = mul_add(-0.0038482516772413004, t26, -2.0453744564999998e-6);
+        let t32 = t20 * t20;
+        let t33 = t21 * t21;
+        let t34 = t20 * t21;
+        let t35 = mul_add(-0.0038482516772413004, t20, 2.0453744564999998e-6);
+        let t36 = t14 * t14;
+        let t37 = t15 * t15;
+        let t38 = t14 * t15;
+        let t39 = mul_add(-0.0038482516772413004, t14, -2.0453744564999998e-6);
+        let t40 = t8 * t8;
+        let t41 = t9 * t9;
+        let t42 = t8 * t9;
+        let t43 = mul_add(-0.0038482516772413004, t8, 2.0453744564999998e-6);
+        let t44 = mul_add(0.0038482516772413004, t9, 0.01771278698415);
+        let t45 = mul_add(0.0038482516772413004, t15, 0.01771278698415);
+        let t46 = mul_add(0.0038482516772413004, t21, 0.01771278698415);
+        let t47 = mul_add(0.0038482516772413004, t27, 0.01771278698415);
+        let t48 = mul_add(qd[5], t4, qd[4] * t5);
+        let t49 = mul_add(-qd[4], t4, qd[5] * t5);
+        let t50 = qd[6] * t49;
+        let t51 = qd[6] * t48;
+        let t52 = qd[6] + qd[3];
+        let t53 = mul_add(0.00016362015784149997, t52, -0.003148870268177618 * t48);
+        let t54 = mul_add(qd[5], t10, qd[4] * t11);
+        let t55 = mul_add(-qd[4], t10, qd[5] * t11);
+        let t56 = qd[9] * t55;
+        let t57 = qd[9] * t54;
+        let t58 = qd[9] + qd[3];
+        let t59 = mul_add(-0.00016362015784149997, t58, -0.003148870268177618 * t54);
+        let t60 = mul_add(qd[5], t16, qd[4] * t17);
+        let t61 = mul_add(-qd[4], t16, qd[5] * t17);
+        let t62 = qd[12] * t61;
+        let t63 = qd[12] * t60;
+        let t64 = qd[12] + qd[3];
+        let t65 = mul_add(-7.020015784149999e-5, t64, -0.003148870268177618 * t60);
+        let t66 = mul_add(qd[5], t22, qd[4] * t23);
+        let t67 = mul_add(-qd[4], t22, qd[5] * t23);
+        let t68 = qd[15] * t67;
+        let t69 = qd[15] * t66;
+        let t70 = qd[15] + qd[3];
+        let t71 = mul_add(7.020015784149999e-5, t70, -0.003148870268177618 * t66);
+        let t72 = mul_add(-t6, t49, t7 * t52);
+        let t73 = mul_add(t7, t49, t6 * t52);
+        let t74 = qd[7] * t73;
+        let t75 = qd[7] * t72;
+        let t76 = qd[7] + t48;
+        let t77 = t76 * t76;
+        let t78 = mul_add(-t12, t55, t13 * t58);
+        let t79 = mul_add(t13, t55, t12 * t58);
+        let t80 = qd[10] * t79;
+        let t81 = qd[10] * t78;
+        let t82 = qd[10] + t54;
+        let t83 = t82 * t82;
+        let t84 = mul_add(-t18, t61, t19 * t64);
+        let t85 = mul_add(t19, t61, t18 * t64);
+        let t86 = qd[13] * t85;
+        let t87 = qd[13] * t84;
+        let t88 = qd[13] + t60;
+        let t89 = t88 * t88;
+        let t90 = mul_add(-t24, t67, t25 * t70);
+        let t91 = mul_add(t25, t67, t24 * t70);
+        let t92 = qd[16] * t91;
+        let t93 = qd[16] * t90;
+        let t94 = qd[16] + t66;
+        let t95 = t94 * t94;
+        let t96 = mul_add(-t8, t73, t9 * t72);
+        let t97 = mul_add(t9, t73, t8 * t72);
+        let t98 = qd[8] * t96;
+        let t99 = qd[8] + t76;
+        let t100 = mul_add(3.3497340042275575e-5, t99, -0.0005396092213171668 * t97);
+        let t101 = mul_add(-t14, t79, t15 * t78);
+        let t102 = mul_add(t15, t79, t14 * t78);
+        let t103 = qd[11] * t101;
+        let t104 = qd[11] + t82;
+        let t105 = mul_add(-3.3497340042275575e-5, t104, -0.0005396092213171668 * t102);
+        let t106 = mul_add(-t20, t85, t21 * t84);
+        let t107 = mul_add(t21, t85, t20 * t84);
+        let t108 = qd[14] * t106;
+        let t109 = qd[14] + t88;
+        let t110 = mul_add(3.3497340042275575e-5, t109, -0.0005396092213171668 * t107);
+        let t111 = mul_add(-t26, t91, t27 * t90);
+        let t112 = mul_add(t27, t91, t26 * t90);
+        let t113 = qd[17] * t111;
+        let t114 = qd[17] + t94;
+        let t115 = mul_add(-3.3497340042275575e-5, t114, -0.0005396092213171668 * t112);
+        let t116 = mul_add(-0.0875, qd[5], qd[0]);
+        let t117 = mul_add(0.1946, qd[5], qd[1]);
+        let t118 = mul_add(-0.1946, qd[4], qd[2]);
+        let t119 = mul_add(0.0875, qd[3], t118);
+        let t120 = mul_add(t4, t119, t5 * t117);
+        let t121 = mul_add(-t4, t117, t5 * t119);
+        let t122 = mul_add(0.0875, qd[5], qd[0]);
+        let t123 = mul_add(-0.0875, qd[3], t118);
+        let t124 = mul_add(t10, t123, t11 * t117);
+        let t125 = mul_add(-t10, t117, t11 * t123);
+        let t126 = mul_add(-0.1946, qd[5], qd[1]);
+        let t127 = mul_add(0.1946, qd[4], qd[2]);
+        let t128 = mul_add(0.0875, qd[3], t127);
+        let t129 = mul_add(t16, t128, t17 * t126);
+        let t130 = mul_add(-t16, t126, t17 * t128);
+        let t131 = mul_add(-0.0875, qd[3], t127);
+        let t132 = mul_add(t22, t131, t23 * t126);
+        let t133 = mul_add(-t22, t126, t23 * t131);
+        let t134 = mul_add(-0.014, t49, t116);
+        let t135 = mul_add(0.014, t52, t121);
+        let t136 = mul_add(-t6, t135, t7 * t134);
+        let t137 = mul_add(t7, t135, t6 * t134);
+        let t138 = mul_add(2.0453744564999998e-6, t73, 0.01771278698415 * t72);
+        let t139 = mul_add(0.014, t55, t122);
+        let t140 = mul_add(-0.014, t58, t125);
+        let t141 = mul_add(-t12, t140, t13 * t139);
+        let t142 = mul_add(t13, t140, t12 * t139);
+        let t143 = mul_add(-2.0453744564999998e-6, t79, 0.01771278698415 * t78);
+        let t144 = mul_add(-0.014, t61, t116);
+        let t145 = mul_add(0.014, t64, t130);
+        let t146 = mul_add(-t18, t145, t19 * t144);
+        let t147 = mul_add(t19, t145, t18 * t144);
+        let t148 = mul_add(2.0453744564999998e-6, t85, 0.01771278698415 * t84);
+        let t149 = mul_add(0.014, t67, t122);
+        let t150 = mul_add(-0.014, t70, t133);
+        let t151 = mul_add(-t24, t150, t25 * t149);
+        let t152 = mul_add(t25, t150, t24 * t149);
+        let t153 = mul_add(-2.0453744564999998e-6, t91, 0.01771278698415 * t90);
+        let t154 = mul_add(-0.16, t76, mul_add(-0.03745, t73, t136));
+        let t155 = mul_add(0.16, t72, t120);
+        let t156 = mul_add(0.03745, t72, t137);
+        let t157 = mul_add(-t8, t156, t9 * t154);
+        let t158 = mul_add(t9, t156, t8 * t154);
+        let t159 = mul_add(-0.16, t82, mul_add(0.03745, t79, t141));
+        let t160 = mul_add(0.16, t78, t124);
+        let t161 = mul_add(-0.03745, t78, t142);
+        let t162 = mul_add(-t14, t161, t15 * t159);
+        let t163 = mul_add(t15, t161, t14 * t159);
+        let t164 = mul_add(-0.16, t88, mul_add(-0.03745, t85, t146));
+        let t165 = mul_add(0.16, t84, t129);
+        let t166 = mul_add(0.03745, t84, t147);
+        let t167 = mul_add(-t20, t166, t21 * t164);
+        let t168 = mul_add(t21, t166, t20 * t164);
+        let t169 = mul_add(-0.16, t94, mul_add(0.03745, t91, t151));
+        let t170 = mul_add(0.16, t90, t132);
+        let t171 = mul_add(-0.03745, t90, t152);
+        let t172 = mul_add(-t26, t171, t27 * t169);
+        let t173 = mul_add(t27, t171, t26 * t169);
+        let t174 = mul_add(
+            -0.0038482516772413004,
+            t157,
+            mul_add(0.0005426192213171668, t99, 3.3497340042275575e-5 * t97),
+        );
+        let t175 = mul_add(
+            -0.0038482516772413004,
+            t162,
+            mul_add(0.0005426192213171668, t104, -3.3497340042275575e-5 * t102),
+        );
+        let t176 = mul_add(
+            -0.0038482516772413004,
+            t167,
+            mul_add(0.0005426192213171668, t109, 3.3497340042275575e-5 * t107),
+        );
+        let t177 = mul_add(
+            -0.0038482516772413004,
+            t172,
+            mul_add(0.0005426192213171668, t114, -3.3497340042275575e-5 * t112),
+        );
+        let t178 = qd[6] * t121;
+        let t179 = qd[6] * t120;
+        let t180 = mul_add(
+            0.008674079908742898,
+            t121,
+            mul_add(0.0031799702681776175, t52, 0.00016362015784149997 * t48),
+        );
+        let t181 = qd[9] * t125;
+        let t182 = qd[9] * t124;
+        let t183 = mul_add(
+            -0.008674079908742898,
+            t125,
+            mul_add(0.0031799702681776175, t58, -0.00016362015784149997 * t54),
+        );
+        let t184 = qd[12] * t130;
+        let t185 = qd[12] * t129;
+        let t186 = mul_add(
+            0.008674079908742898,
+            t130,
+            mul_add(0.0031799702681776175, t64, -7.020015784149999e-5 * t60),
+        );
+        let t187 = qd[15] * t133;
+        let t188 = qd[15] * t132;
+        let t189 = mul_add(
+            -0.008674079908742898,
+            t133,
+            mul_add(0.0031799702681776175, t70, 7.020015784149999e-5 * t66),
+        );
+        let t190 = qd[7] * t137;
+        let t191 = qd[7] * t136;
+        let t192 = mul_add(
+            0.01771278698415,
+            t120,
+            mul_add(-3.959544277738894e-8, t76, 1.609852873477455e-7 * t73),
+        );
+        let t193 = mul_add(
+            -2.0453744564999998e-6,
+            t137,
+            mul_add(
+                -0.01771278698415,
+                t136,
+                mul_add(
+                    0.0022955781994879,
+                    t76,
+                    mul_add(0.0005461134539102453, t73, -3.959544277738894e-8 * t72),
+                ),
+            ),
+        );
+        let t194 = mul_add(
+            2.0453744564999998e-6,
+            t120,
+            mul_add(
+                0.0005461134539102453,
+                t76,
+                mul_add(-0.0022644781431582876, t73, 1.609852873477455e-7 * t72),
+            ),
+        );
+        let t195 = t76 * t120;
+        let t196 = qd[10] * t142;
+        let t197 = qd[10] * t141;
+        let t198 = mul_add(
+            0.01771278698415,
+            t124,
+            mul_add(-3.959544277738894e-8, t82, -1.609852873477455e-7 * t79),
+        );
+        let t199 = mul_add(
+            2.0453744564999998e-6,
+            t142,
+            mul_add(
+                -0.01771278698415,
+                t141,
+                mul_add(
+                    0.0022955781994879,
+                    t82,
+                    mul_add(-0.0005461134539102453, t79, -3.959544277738894e-8 * t78),
+                ),
+            ),
+        );
+        let t200 = mul_add(
+            -2.0453744564999998e-6,
+            t124,
+            mul_add(
+                -0.0005461134539102453,
+                t82,
+                mul_add(-0.0022644781431582876, t79, -1.609852873477455e-7 * t78),
+            ),
+        );
+        let t201 = t82 * t124;
+        let t202 = qd[13] * t147;
+        let t203 = qd[13] * t146;
+        let t204 = mul_add(
+            0.01771278698415,
+            t129,
+            mul_add(-3.959544277738894e-8, t88, 1.609852873477455e-7 * t85),
+        );
+        let t205 = mul_add(
+            -2.0453744564999998e-6,
+            t147,
+            mul_add(
+                -0.01771278698415,
+                t146,
+                mul_add(
+                    0.0022955781994879,
+                    t88,
+                    mul_add(0.0005461134539102453, t85, -3.959544277738894e-8 * t84),
+                ),
+            ),
+        );
+        let t206 = mul_add(
+            2.0453744564999998e-6,
+            t129,
+            mul_add(
+                0.0005461134539102453,
+                t88,
+                mul_add(-0.0022644781431582876, t85, 1.609852873477455e-7 * t84),
+            ),
+        );
+        let t207 = t88 * t129;
+        let t208 = qd[16] * t152;
+        let t209 = qd[16] * t151;
+        let t210 = mul_add(
+            0.01771278698415,
+            t132,
+            mul_add(-3.959544277738894e-8, t94, -1.609852873477455e-7 * t91),
+        );
+        let t211 = mul_add(
+            2.0453744564999998e-6,
+            t152,
+            mul_add(
+                -0.01771278698415,
+                t151,
+                mul_add(
+                    0.0022955781994879,
+                    t94,
+                    mul_add(-0.0005461134539102453, t91, -3.959544277738894e-8 * t90),
+                ),
+            ),
+        );
+        let t212 = mul_add(
+            -2.0453744564999998e-6,
+            t132,
+            mul_add(
+                -0.0005461134539102453,
+                t94,
+                mul_add(-0.0022644781431582876, t91, -1.609852873477455e-7 * t90),
+            ),
+        );
+        let t213 = t94 * t132;
+        let t214 = qd[8] * t158;
+        let t215 = mul_add(
+            -0.0038482516772413004,
+            t96 * t158,
+            mul_add(-t97, t174, t99 * t100),
+        );
+        let t216 = mul_add(-t99, t158, t97 * t155);
+        let t217 = mul_add(0.0038482516772413004, t216, -t96 * t100);
+        let t218 = mul_add(0.0038482516772413004, t157, t174);
+        let t219 = t96 * t218;
+        let t220 = mul_add(t99, t99, t96 * t96);
+        let t221 = 0.0038482516772413004 * t220;
+        let t222 = qd[11] * t163;
+        let t223 = mul_add(
+            -0.0038482516772413004,
+            t101 * t163,
+            mul_add(-t102, t175, t104 * t105),
+        );
+        let t224 = mul_add(-t104, t163, t102 * t160);
+        let t225 = mul_add(0.0038482516772413004, t224, -t101 * t105);
+        let t226 = mul_add(0.0038482516772413004, t162, t175);
+        let t227 = t101 * t226;
+        let t228 = mul_add(t104, t104, t101 * t101);
+        let t229 = 0.0038482516772413004 * t228;
+        let t230 = qd[14] * t168;
+        let t231 = mul_add(
+            -0.0038482516772413004,
+            t106 * t168,
+            mul_add(-t107, t176, t109 * t110),
+        );
+        let t232 = mul_add(-t109, t168, t107 * t165);
+        let t233 = mul_add(0.0038482516772413004, t232, -t106 * t110);
+        let t234 = mul_add(0.0038482516772413004, t167, t176);
+        let t235 = t106 * t234;
+        let t236 = mul_add(t109, t109, t106 * t106);
+        let t237 = 0.0038482516772413004 * t236;
+        let t238 = qd[17] * t173;
+        let t239 = mul_add(
+            -0.0038482516772413004,
+            t111 * t173,
+            mul_add(-t112, t177, t114 * t115),
+        );
+        let t240 = mul_add(-t114, t173, t112 * t170);
+        let t241 = mul_add(0.0038482516772413004, t240, -t111 * t115);
+        let t242 = mul_add(0.0038482516772413004, t172, t177);
+        let t243 = t111 * t242;
+        let t244 = mul_add(t114, t114, t111 * t111);
+        let t245 = 0.0038482516772413004 * t244;
+        let t246 = tau[17] - t241;
+        let t247 = mul_add(0.00023756289850532605, t238, -0.0005416771019705356 * t113);
+        let t248 = mul_add(0.02729177365933087, t238, -0.00023756289850532605 * t113);
+        let t249 = mul_add(-0.0617326823789311, t246, t243 + t247);
+        let t250 = mul_add(
+            -7.091992922587524,
+            t246,
+            mul_add(-0.0038482516772413004, t111 * t112, t248),
+        );
+        let t251 = -qd[17] - t114;
+        let t252 = t112 * t251;
+        let t253 = 0.0038482516772413004 * t252;
+        let t254 = mul_add(0.014449305969318559, t28, -t27);
+        let t255 = mul_add(8.89673054902446e-6, t30, 0.0006157202683586081 * t26);
+        let t256 = mul_add(-0.0012314405367172161, t254, -0.0005799538827571813 * t28);
+        let t257 = mul_add(0.00020154237152756273, t30, -3.959544277738894e-8);
+        let t258 = mul_add(-0.0005888506133062058, t30, -t255 - 1.609852873477455e-7);
+        let t259 = mul_add(-0.0006986694056788703, t29, 0.0022955781994879);
+        let t260 = mul_add(0.00020154237152756276, t29, -0.0005461134539102453);
+        let t261 = mul_add(0.0043666837854929395, t29, -0.01771278698415);
+        let t262 = mul_add(-0.0043666837854929395, t30, 2.0453744564999998e-6);
+        let t263 = mul_add(-0.0005977473438552302, t29, -0.0022644781431582876);
+        let t264 = mul_add(t26, t245, t27 * t250);
+        let t265 = mul_add(-t26, t250, t27 * t245);
+        let t266 = mul_add(
+            t26,
+            t249,
+            mul_add(
+                t27,
+                t239,
+                mul_add(
+                    -0.03745,
+                    t265,
+                    mul_add(
+                        0.16,
+                        t253,
+                        mul_add(
+                            2.0453744564999998e-6,
+                            t213,
+                            mul_add(-t152, t153, mul_add(-t91, t211, t94 * t212)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t267 = mul_add(-0.01771278698415, t152, -2.0453744564999998e-6 * t151);
+        let t268 = mul_add(
+            t94,
+            t267,
+            mul_add(-0.16, t264, mul_add(-t90, t212, mul_add(t91, t210, t241 + t246))),
+        );
+        let t269 = mul_add(
+            -t26,
+            t239,
+            mul_add(
+                t27,
+                t249,
+                mul_add(
+                    0.03745,
+                    t264,
+                    mul_add(
+                        t151,
+                        t153,
+                        mul_add(0.01771278698415, t213, mul_add(-t94, t210, t90 * t211)),
+                    ),
+                ),
+            ),
+        );
+        let t270 = mul_add(-t91, t153, mul_add(2.0453744564999998e-6, t95, t264));
+        let t271 = mul_add(-0.01771278698415, t91, -2.0453744564999998e-6 * t90);
+        let t272 = mul_add(t94, t271, t253);
+        let t273 = mul_add(t90, t153, mul_add(0.01771278698415, t95, t265));
+        let t274 = tau[14] - t233;
+        let t275 = mul_add(-0.00023756289850532605, t230, -0.0005416771019705356 * t108);
+        let t276 = mul_add(0.02729177365933087, t230, 0.00023756289850532605 * t108);
+        let t277 = mul_add(0.0617326823789311, t274, t235 + t275);
+        let t278 = mul_add(
+            -7.091992922587524,
+            t274,
+            mul_add(-0.0038482516772413004, t106 * t107, t276),
+        );
+        let t279 = -qd[14] - t109;
+        let t280 = t107 * t279;
+        let t281 = 0.0038482516772413004 * t280;
+        let t282 = mul_add(0.014449305969318559, t32, -t21);
+        let t283 = mul_add(8.89673054902446e-6, t34, 0.0006157202683586081 * t20);
+        let t284 = mul_add(-0.0012314405367172161, t282, -0.0005799538827571813 * t32);
+        let t285 = mul_add(-0.00020154237152756273, t34, -3.959544277738894e-8);
+        let t286 = mul_add(-0.0005888506133062058, t34, 1.609852873477455e-7 - t283);
+        let t287 = mul_add(-0.0006986694056788703, t33, 0.0022955781994879);
+        let t288 = mul_add(-0.00020154237152756276, t33, 0.0005461134539102453);
+        let t289 = mul_add(0.0043666837854929395, t33, -0.01771278698415);
+        let t290 = mul_add(-0.0043666837854929395, t34, -2.0453744564999998e-6);
+        let t291 = mul_add(-0.0005977473438552302, t33, -0.0022644781431582876);
+        let t292 = mul_add(t20, t237, t21 * t278);
+        let t293 = mul_add(-t20, t278, t21 * t237);
+        let t294 = mul_add(
+            t20,
+            t277,
+            mul_add(
+                t21,
+                t231,
+                mul_add(
+                    0.03745,
+                    t293,
+                    mul_add(
+                        0.16,
+                        t281,
+                        mul_add(
+                            -2.0453744564999998e-6,
+                            t207,
+                            mul_add(-t147, t148, mul_add(-t85, t205, t88 * t206)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t295 = mul_add(-0.01771278698415, t147, 2.0453744564999998e-6 * t146);
+        let t296 = mul_add(
+            t88,
+            t295,
+            mul_add(-0.16, t292, mul_add(-t84, t206, mul_add(t85, t204, t233 + t274))),
+        );
+        let t297 = mul_add(
+            -t20,
+            t231,
+            mul_add(
+                t21,
+                t277,
+                mul_add(
+                    -0.03745,
+                    t292,
+                    mul_add(
+                        t146,
+                        t148,
+                        mul_add(0.01771278698415, t207, mul_add(-t88, t204, t84 * t205)),
+                    ),
+                ),
+            ),
+        );
+        let t298 = mul_add(-t85, t148, mul_add(-2.0453744564999998e-6, t89, t292));
+        let t299 = mul_add(-0.01771278698415, t85, 2.0453744564999998e-6 * t84);
+        let t300 = mul_add(t88, t299, t281);
+        let t301 = mul_add(t84, t148, mul_add(0.01771278698415, t89, t293));
+        let t302 = tau[11] - t225;
+        let t303 = mul_add(0.00023756289850532605, t222, -0.0005416771019705356 * t103);
+        let t304 = mul_add(0.02729177365933087, t222, -0.00023756289850532605 * t103);
+        let t305 = mul_add(-0.0617326823789311, t302, t227 + t303);
+        let t306 = mul_add(
+            -7.091992922587524,
+            t302,
+            mul_add(-0.0038482516772413004, t101 * t102, t304),
+        );
+        let t307 = -qd[11] - t104;
+        let t308 = t102 * t307;
+        let t309 = 0.0038482516772413004 * t308;
+        let t310 = mul_add(0.014449305969318559, t36, -t15);
+        let t311 = mul_add(8.89673054902446e-6, t38, 0.0006157202683586081 * t14);
+        let t312 = mul_add(-0.0012314405367172161, t310, -0.0005799538827571813 * t36);
+        let t313 = mul_add(0.00020154237152756273, t38, -3.959544277738894e-8);
+        let t314 = mul_add(-0.0005888506133062058, t38, -t311 - 1.609852873477455e-7);
+        let t315 = mul_add(-0.0006986694056788703, t37, 0.0022955781994879);
+        let t316 = mul_add(0.00020154237152756276, t37, -0.0005461134539102453);
+        let t317 = mul_add(0.0043666837854929395, t37, -0.01771278698415);
+        let t318 = mul_add(-0.0043666837854929395, t38, 2.0453744564999998e-6);
+        let t319 = mul_add(-0.0005977473438552302, t37, -0.0022644781431582876);
+        let t320 = mul_add(t14, t229, t15 * t306);
+        let t321 = mul_add(-t14, t306, t15 * t229);
+        let t322 = mul_add(
+            t14,
+            t305,
+            mul_add(
+                t15,
+                t223,
+                mul_add(
+                    -0.03745,
+                    t321,
+                    mul_add(
+                        0.16,
+                        t309,
+                        mul_add(
+                            2.0453744564999998e-6,
+                            t201,
+                            mul_add(-t142, t143, mul_add(-t79, t199, t82 * t200)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t323 = mul_add(-0.01771278698415, t142, -2.0453744564999998e-6 * t141);
+        let t324 = mul_add(
+            t82,
+            t323,
+            mul_add(-0.16, t320, mul_add(-t78, t200, mul_add(t79, t198, t225 + t302))),
+        );
+        let t325 = mul_add(
+            -t14,
+            t223,
+            mul_add(
+                t15,
+                t305,
+                mul_add(
+                    0.03745,
+                    t320,
+                    mul_add(
+                        t141,
+                        t143,
+                        mul_add(0.01771278698415, t201, mul_add(-t82, t198, t78 * t199)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(-t79, t143, mul_add(2.0453744564999998e-6, t83, t320));
+        let t327 = mul_add(-0.01771278698415, t79, -2.0453744564999998e-6 * t78);
+        let t328 = mul_add(t82, t327, t309);
+        let t329 = mul_add(t78, t143, mul_add(0.01771278698415, t83, t321));
+        let t330 = tau[8] - t217;
+        let t331 = mul_add(-0.00023756289850532605, t214, -0.0005416771019705356 * t98);
+        let t332 = mul_add(0.02729177365933087, t214, 0.00023756289850532605 * t98);
+        let t333 = mul_add(0.0617326823789311, t330, t219 + t331);
+        let t334 = mul_add(
+            -7.091992922587524,
+            t330,
+            mul_add(-0.0038482516772413004, t96 * t97, t332),
+        );
+        let t335 = -qd[8] - t99;
+        let t336 = t97 * t335;
+        let t337 = 0.0038482516772413004 * t336;
+        let t338 = mul_add(0.014449305969318559, t40, -t9);
+        let t339 = mul_add(8.89673054902446e-6, t42, 0.0006157202683586081 * t8);
+        let t340 = mul_add(-0.0012314405367172161, t338, -0.0005799538827571813 * t40);
+        let t341 = mul_add(-0.00020154237152756273, t42, -3.959544277738894e-8);
+        let t342 = mul_add(-0.0005888506133062058, t42, 1.609852873477455e-7 - t339);
+        let t343 = mul_add(-0.0006986694056788703, t41, 0.0022955781994879);
+        let t344 = mul_add(-0.00020154237152756276, t41, 0.0005461134539102453);
+        let t345 = mul_add(0.0043666837854929395, t41, -0.01771278698415);
+        let t346 = mul_add(-0.0043666837854929395, t42, -2.0453744564999998e-6);
+        let t347 = mul_add(-0.0005977473438552302, t41, -0.0022644781431582876);
+        let t348 = mul_add(t8, t221, t9 * t334);
+        let t349 = mul_add(-t8, t334, t9 * t221);
+        let t350 = mul_add(
+            t8,
+            t333,
+            mul_add(
+                t9,
+                t215,
+                mul_add(
+                    0.03745,
+                    t349,
+                    mul_add(
+                        0.16,
+                        t337,
+                        mul_add(
+                            -2.0453744564999998e-6,
+                            t195,
+                            mul_add(-t137, t138, mul_add(-t73, t193, t76 * t194)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t351 = mul_add(-0.01771278698415, t137, 2.0453744564999998e-6 * t136);
+        let t352 = mul_add(
+            t76,
+            t351,
+            mul_add(-0.16, t348, mul_add(-t72, t194, mul_add(t73, t192, t217 + t330))),
+        );
+        let t353 = mul_add(
+            -t8,
+            t215,
+            mul_add(
+                t9,
+                t333,
+                mul_add(
+                    -0.03745,
+                    t348,
+                    mul_add(
+                        t136,
+                        t138,
+                        mul_add(0.01771278698415, t195, mul_add(-t76, t192, t72 * t193)),
+                    ),
+                ),
+            ),
+        );
+        let t354 = mul_add(-t73, t138, mul_add(-2.0453744564999998e-6, t77, t348));
+        let t355 = mul_add(-0.01771278698415, t73, 2.0453744564999998e-6 * t72);
+        let t356 = mul_add(t76, t355, t337);
+        let t357 = mul_add(t72, t138, mul_add(0.01771278698415, t77, t349));
+        let t358 = tau[16] - t268;
+        let t359 = 1.0 / t259;
+        let t360 = t257 * t359;
+        let t361 = mul_add(-t257, t360, t256);
+        let t362 = mul_add(-t260, t360, t258);
+        let t363 = mul_add(-t261, t360, -0.0012596398220472672 * t30);
+        let t364 = mul_add(-t262, t360, 0.0012596398220472672 * t28);
+        let t365 = t260 * t359;
+        let t366 = mul_add(-t260, t365, t263);
+        let t367 = mul_add(-t261, t365, -0.0012596398220472672 * t29);
+        let t368 = mul_add(-t262, t365, 0.0012596398220472672 * t30);
+        let t369 = t261 * t359;
+        let t370 = mul_add(-t261, t369, -0.02729177365933087 * t29);
+        let t371 = mul_add(-t262, t369, 0.02729177365933087 * t30);
+        let t372 = t262 * t359;
+        let t373 = mul_add(-t262, t372, -0.02729177365933087 * t28);
+        let t374 = mul_add(
+            -t208,
+            t363,
+            mul_add(-t92, t361, mul_add(t209, t364, t93 * t362)),
+        );
+        let t375 = mul_add(
+            -t208,
+            t367,
+            mul_add(-t92, t362, mul_add(t209, t368, t93 * t366)),
+        );
+        let t376 = mul_add(
+            -t208,
+            t370,
+            mul_add(-t92, t363, mul_add(t209, t371, t93 * t367)),
+        );
+        let t377 = mul_add(-t92, t47, t93 * t31);
+        let t378 = mul_add(
+            -t208,
+            t371,
+            mul_add(-t92, t364, mul_add(t209, t373, t93 * t368)),
+        );
+        let t379 = mul_add(t358, t360, t266 + t374);
+        let t380 = mul_add(t358, t365, t269 + t375);
+        let t381 = mul_add(t358, t369, t270 + t376);
+        let t382 = mul_add(t358, t372, t273 + t378);
+        let t383 = t24 * t362;
+        let t384 = mul_add(t25, t361, t383);
+        let t385 = t25 * t362;
+        let t386 = mul_add(t24, t366, t385);
+        let t387 = mul_add(-t24, t361, t385);
+        let t388 = mul_add(t25, t366, -t383);
+        let t389 = mul_add(t24, t386, t25 * t384);
+        let t390 = mul_add(-t24, t387, t25 * t388);
+        let t391 = mul_add(-t24, t384, t25 * t386);
+        let t392 = t24 * t371;
+        let t393 = mul_add(t25, t370, t392);
+        let t394 = t25 * t371;
+        let t395 = mul_add(t24, t373, t394);
+        let t396 = mul_add(-t24, t370, t394);
+        let t397 = mul_add(t25, t373, -t392);
+        let t398 = mul_add(t24, t395, t25 * t393);
+        let t399 = mul_add(-t24, t396, t25 * t397);
+        let t400 = mul_add(-t24, t393, t25 * t395);
+        let t401 = mul_add(t24, t367, t25 * t363);
+        let t402 = mul_add(-t24, t363, t25 * t367);
+        let t403 = mul_add(t25, t47, t24 * t31);
+        let t404 = mul_add(-t24, t47, t25 * t31);
+        let t405 = mul_add(t24, t368, t25 * t364);
+        let t406 = mul_add(-t24, t364, t25 * t368);
+        let t407 = mul_add(t24, t405, t25 * t401);
+        let t408 = mul_add(-t24, t401, t25 * t405);
+        let t409 = mul_add(t24, t406, t25 * t402);
+        let t410 = mul_add(-t24, t402, t25 * t406);
+        let t411 = mul_add(-0.014, t400, t407);
+        let t412 = t407 - t410;
+        let t413 = mul_add(0.014, t412, mul_add(-0.00019600000000000002, t400, t391));
+        let t414 = mul_add(0.028, t409, mul_add(0.00019600000000000002, t398, t390));
+        let t415 = mul_add(0.014, t400, t410);
+        let t416 = mul_add(
+            -0.028,
+            t408,
+            mul_add(0.00019600000000000002, t399, t389 + 0.0031799702681776175),
+        );
+        let t417 = mul_add(-0.014, t399, t408 - 0.008674079908742898);
+        let t418 = mul_add(0.014, t398, t409 + 0.008674079908742898);
+        let t419 = mul_add(t24, t382, t25 * t381);
+        let t420 = mul_add(-t24, t381, t25 * t382);
+        let t421 = mul_add(-t70, t132, t66 * t122);
+        let t422 = mul_add(
+            0.008674079908742898,
+            t421,
+            mul_add(t24, t380, mul_add(t25, t379, mul_add(-0.014, t420, -t67 * t71))),
+        );
+        let t423 = mul_add(0.008674079908742898, t133, t189);
+        let t424 = mul_add(t67, t423, t268 + t358);
+        let t425 = mul_add(
+            -t24,
+            t379,
+            mul_add(
+                t25,
+                t380,
+                mul_add(
+                    0.014,
+                    t419,
+                    mul_add(
+                        -0.008674079908742898,
+                        t67 * t132,
+                        mul_add(-t66, t189, t70 * t71),
+                    ),
+                ),
+            ),
+        );
+        let t426 = mul_add(-0.008674079908742898, t66 * t70, t419);
+        let t427 = mul_add(t70, t70, t67 * t67);
+        let t428 = mul_add(0.008674079908742898, t427, t272 + t377);
+        let t429 = mul_add(-0.008674079908742898, t66 * t67, t420);
+        let t430 = tau[13] - t296;
+        let t431 = 1.0 / t287;
+        let t432 = t285 * t431;
+        let t433 = mul_add(-t285, t432, t284);
+        let t434 = mul_add(-t288, t432, t286);
+        let t435 = mul_add(-t289, t432, 0.0012596398220472672 * t34);
+        let t436 = mul_add(-t290, t432, -0.0012596398220472672 * t32);
+        let t437 = t288 * t431;
+        let t438 = mul_add(-t288, t437, t291);
+        let t439 = mul_add(-t289, t437, 0.0012596398220472672 * t33);
+        let t440 = mul_add(-t290, t437, -0.0012596398220472672 * t34);
+        let t441 = t289 * t431;
+        let t442 = mul_add(-t289, t441, -0.02729177365933087 * t33);
+        let t443 = mul_add(-t290, t441, 0.02729177365933087 * t34);
+        let t444 = t290 * t431;
+        let t445 = mul_add(-t290, t444, -0.02729177365933087 * t32);
+        let t446 = mul_add(
+            -t202,
+            t435,
+            mul_add(-t86, t433, mul_add(t203, t436, t87 * t434)),
+        );
+        let t447 = mul_add(
+            -t202,
+            t439,
+            mul_add(-t86, t434, mul_add(t203, t440, t87 * t438)),
+        );
+        let t448 = mul_add(
+            -t202,
+            t442,
+            mul_add(-t86, t435, mul_add(t203, t443, t87 * t439)),
+        );
+        let t449 = mul_add(-t86, t46, t87 * t35);
+        let t450 = mul_add(
+            -t202,
+            t443,
+            mul_add(-t86, t436, mul_add(t203, t445, t87 * t440)),
+        );
+        let t451 = mul_add(t430, t432, t294 + t446);
+        let t452 = mul_add(t430, t437, t297 + t447);
+        let t453 = mul_add(t430, t441, t298 + t448);
+        let t454 = mul_add(t430, t444, t301 + t450);
+        let t455 = t18 * t434;
+        let t456 = mul_add(t19, t433, t455);
+        let t457 = t19 * t434;
+        let t458 = mul_add(t18, t438, t457);
+        let t459 = mul_add(-t18, t433, t457);
+        let t460 = mul_add(t19, t438, -t455);
+        let t461 = mul_add(t18, t458, t19 * t456);
+        let t462 = mul_add(-t18, t459, t19 * t460);
+        let t463 = mul_add(-t18, t456, t19 * t458);
+        let t464 = t18 * t443;
+        let t465 = mul_add(t19, t442, t464);
+        let t466 = t19 * t443;
+        let t467 = mul_add(t18, t445, t466);
+        let t468 = mul_add(-t18, t442, t466);
+        let t469 = mul_add(t19, t445, -t464);
+        let t470 = mul_add(t18, t467, t19 * t465);
+        let t471 = mul_add(-t18, t468, t19 * t469);
+        let t472 = mul_add(-t18, t465, t19 * t467);
+        let t473 = mul_add(t18, t439, t19 * t435);
+        let t474 = mul_add(-t18, t435, t19 * t439);
+        let t475 = mul_add(t19, t46, t18 * t35);
+        let t476 = mul_add(-t18, t46, t19 * t35);
+        let t477 = mul_add(t18, t440, t19 * t436);
+        let t478 = mul_add(-t18, t436, t19 * t440);
+        let t479 = mul_add(t18, t477, t19 * t473);
+        let t480 = mul_add(-t18, t473, t19 * t477);
+        let t481 = mul_add(t18, t478, t19 * t474);
+        let t482 = mul_add(-t18, t474, t19 * t478);
+        let t483 = mul_add(0.014, t472, t479);
+        let t484 = t482 - t479;
+        let t485 = mul_add(0.014, t484, mul_add(-0.00019600000000000002, t472, t463));
+        let t486 = mul_add(-0.028, t481, mul_add(0.00019600000000000002, t470, t462));
+        let t487 = mul_add(-0.014, t472, t482);
+        let t488 = mul_add(
+            0.028,
+            t480,
+            mul_add(0.00019600000000000002, t471, t461 + 0.0031799702681776175),
+        );
+        let t489 = mul_add(0.014, t471, t480 + 0.008674079908742898);
+        let t490 = mul_add(-0.014, t470, t481 - 0.008674079908742898);
+        let t491 = mul_add(t18, t454, t19 * t453);
+        let t492 = mul_add(-t18, t453, t19 * t454);
+        let t493 = mul_add(t64, t129, -t60 * t116);
+        let t494 = mul_add(
+            0.008674079908742898,
+            t493,
+            mul_add(t18, t452, mul_add(t19, t451, mul_add(0.014, t492, -t61 * t65))),
+        );
+        let t495 = mul_add(-0.008674079908742898, t130, t186);
+        let t496 = mul_add(t61, t495, t296 + t430);
+        let t497 = mul_add(
+            -t18,
+            t451,
+            mul_add(
+                t19,
+                t452,
+                mul_add(
+                    -0.014,
+                    t491,
+                    mul_add(
+                        0.008674079908742898,
+                        t61 * t129,
+                        mul_add(-t60, t186, t64 * t65),
+                    ),
+                ),
+            ),
+        );
+        let t498 = mul_add(0.008674079908742898, t60 * t64, t491);
+        let t499 = mul_add(-t64, t64, -t61 * t61);
+        let t500 = mul_add(0.008674079908742898, t499, t300 + t449);
+        let t501 = mul_add(0.008674079908742898, t60 * t61, t492);
+        let t502 = tau[10] - t324;
+        let t503 = 1.0 / t315;
+        let t504 = t313 * t503;
+        let t505 = mul_add(-t313, t504, t312);
+        let t506 = mul_add(-t316, t504, t314);
+        let t507 = mul_add(-t317, t504, -0.0012596398220472672 * t38);
+        let t508 = mul_add(-t318, t504, 0.0012596398220472672 * t36);
+        let t509 = t316 * t503;
+        let t510 = mul_add(-t316, t509, t319);
+        let t511 = mul_add(-t317, t509, -0.0012596398220472672 * t37);
+        let t512 = mul_add(-t318, t509, 0.0012596398220472672 * t38);
+        let t513 = t317 * t503;
+        let t514 = mul_add(-t317, t513, -0.02729177365933087 * t37);
+        let t515 = mul_add(-t318, t513, 0.02729177365933087 * t38);
+        let t516 = t318 * t503;
+        let t517 = mul_add(-t318, t516, -0.02729177365933087 * t36);
+        let t518 = mul_add(
+            -t196,
+            t507,
+            mul_add(-t80, t505, mul_add(t197, t508, t81 * t506)),
+        );
+        let t519 = mul_add(
+            -t196,
+            t511,
+            mul_add(-t80, t506, mul_add(t197, t512, t81 * t510)),
+        );
+        let t520 = mul_add(
+            -t196,
+            t514,
+            mul_add(-t80, t507, mul_add(t197, t515, t81 * t511)),
+        );
+        let t521 = mul_add(-t80, t45, t81 * t39);
+        let t522 = mul_add(
+            -t196,
+            t515,
+            mul_add(-t80, t508, mul_add(t197, t517, t81 * t512)),
+        );
+        let t523 = mul_add(t502, t504, t322 + t518);
+        let t524 = mul_add(t502, t509, t325 + t519);
+        let t525 = mul_add(t502, t513, t326 + t520);
+        let t526 = mul_add(t502, t516, t329 + t522);
+        let t527 = t12 * t506;
+        let t528 = mul_add(t13, t505, t527);
+        let t529 = t13 * t506;
+        let t530 = mul_add(t12, t510, t529);
+        let t531 = mul_add(-t12, t505, t529);
+        let t532 = mul_add(t13, t510, -t527);
+        let t533 = mul_add(t12, t530, t13 * t528);
+        let t534 = mul_add(-t12, t531, t13 * t532);
+        let t535 = mul_add(-t12, t528, t13 * t530);
+        let t536 = t12 * t515;
+        let t537 = mul_add(t13, t514, t536);
+        let t538 = t13 * t515;
+        let t539 = mul_add(t12, t517, t538);
+        let t540 = mul_add(-t12, t514, t538);
+        let t541 = mul_add(t13, t517, -t536);
+        let t542 = mul_add(t12, t539, t13 * t537);
+        let t543 = mul_add(-t12, t540, t13 * t541);
+        let t544 = mul_add(-t12, t537, t13 * t539);
+        let t545 = mul_add(t12, t511, t13 * t507);
+        let t546 = mul_add(-t12, t507, t13 * t511);
+        let t547 = mul_add(t13, t45, t12 * t39);
+        let t548 = mul_add(-t12, t45, t13 * t39);
+        let t549 = mul_add(t12, t512, t13 * t508);
+        let t550 = mul_add(-t12, t508, t13 * t512);
+        let t551 = mul_add(t12, t549, t13 * t545);
+        let t552 = mul_add(-t12, t545, t13 * t549);
+        let t553 = mul_add(t12, t550, t13 * t546);
+        let t554 = mul_add(-t12, t546, t13 * t550);
+        let t555 = mul_add(-0.014, t544, t551);
+        let t556 = t551 - t554;
+        let t557 = mul_add(0.014, t556, mul_add(-0.00019600000000000002, t544, t535));
+        let t558 = mul_add(0.028, t553, mul_add(0.00019600000000000002, t542, t534));
+        let t559 = mul_add(0.014, t544, t554);
+        let t560 = mul_add(
+            -0.028,
+            t552,
+            mul_add(0.00019600000000000002, t543, t533 + 0.0031799702681776175),
+        );
+        let t561 = mul_add(-0.014, t543, t552 - 0.008674079908742898);
+        let t562 = mul_add(0.014, t542, t553 + 0.008674079908742898);
+        let t563 = mul_add(t12, t526, t13 * t525);
+        let t564 = mul_add(-t12, t525, t13 * t526);
+        let t565 = mul_add(-t58, t124, t54 * t122);
+        let t566 = mul_add(
+            0.008674079908742898,
+            t565,
+            mul_add(t12, t524, mul_add(t13, t523, mul_add(-0.014, t564, -t55 * t59))),
+        );
+        let t567 = mul_add(0.008674079908742898, t125, t183);
+        let t568 = mul_add(t55, t567, t324 + t502);
+        let t569 = mul_add(
+            -t12,
+            t523,
+            mul_add(
+                t13,
+                t524,
+                mul_add(
+                    0.014,
+                    t563,
+                    mul_add(
+                        -0.008674079908742898,
+                        t55 * t124,
+                        mul_add(-t54, t183, t58 * t59),
+                    ),
+                ),
+            ),
+        );
+        let t570 = mul_add(-0.008674079908742898, t54 * t58, t563);
+        let t571 = mul_add(t58, t58, t55 * t55);
+        let t572 = mul_add(0.008674079908742898, t571, t328 + t521);
+        let t573 = mul_add(-0.008674079908742898, t54 * t55, t564);
+        let t574 = tau[7] - t352;
+        let t575 = 1.0 / t343;
+        let t576 = t341 * t575;
+        let t577 = mul_add(-t341, t576, t340);
+        let t578 = mul_add(-t344, t576, t342);
+        let t579 = mul_add(-t345, t576, 0.0012596398220472672 * t42);
+        let t580 = mul_add(-t346, t576, -0.0012596398220472672 * t40);
+        let t581 = t344 * t575;
+        let t582 = mul_add(-t344, t581, t347);
+        let t583 = mul_add(-t345, t581, 0.0012596398220472672 * t41);
+        let t584 = mul_add(-t346, t581, -0.0012596398220472672 * t42);
+        let t585 = t345 * t575;
+        let t586 = mul_add(-t345, t585, -0.02729177365933087 * t41);
+        let t587 = mul_add(-t346, t585, 0.02729177365933087 * t42);
+        let t588 = t346 * t575;
+        let t589 = mul_add(-t346, t588, -0.02729177365933087 * t40);
+        let t590 = mul_add(
+            -t190,
+            t579,
+            mul_add(-t74, t577, mul_add(t191, t580, t75 * t578)),
+        );
+        let t591 = mul_add(
+            -t190,
+            t583,
+            mul_add(-t74, t578, mul_add(t191, t584, t75 * t582)),
+        );
+        let t592 = mul_add(
+            -t190,
+            t586,
+            mul_add(-t74, t579, mul_add(t191, t587, t75 * t583)),
+        );
+        let t593 = mul_add(-t74, t44, t75 * t43);
+        let t594 = mul_add(
+            -t190,
+            t587,
+            mul_add(-t74, t580, mul_add(t191, t589, t75 * t584)),
+        );
+        let t595 = mul_add(t574, t576, t350 + t590);
+        let t596 = mul_add(t574, t581, t353 + t591);
+        let t597 = mul_add(t574, t585, t354 + t592);
+        let t598 = mul_add(t574, t588, t357 + t594);
+        let t599 = t6 * t578;
+        let t600 = mul_add(t7, t577, t599);
+        let t601 = t7 * t578;
+        let t602 = mul_add(t6, t582, t601);
+        let t603 = mul_add(-t6, t577, t601);
+        let t604 = mul_add(t7, t582, -t599);
+        let t605 = mul_add(t6, t602, t7 * t600);
+        let t606 = mul_add(-t6, t603, t7 * t604);
+        let t607 = mul_add(-t6, t600, t7 * t602);
+        let t608 = t6 * t587;
+        let t609 = mul_add(t7, t586, t608);
+        let t610 = t7 * t587;
+        let t611 = mul_add(t6, t589, t610);
+        let t612 = mul_add(-t6, t586, t610);
+        let t613 = mul_add(t7, t589, -t608);
+        let t614 = mul_add(t6, t611, t7 * t609);
+        let t615 = mul_add(-t6, t612, t7 * t613);
+        let t616 = mul_add(-t6, t609, t7 * t611);
+        let t617 = mul_add(t6, t583, t7 * t579);
+        let t618 = mul_add(-t6, t579, t7 * t583);
+        let t619 = mul_add(t7, t44, t6 * t43);
+        let t620 = mul_add(-t6, t44, t7 * t43);
+        let t621 = mul_add(t6, t584, t7 * t580);
+        let t622 = mul_add(-t6, t580, t7 * t584);
+        let t623 = mul_add(t6, t621, t7 * t617);
+        let t624 = mul_add(-t6, t617, t7 * t621);
+        let t625 = mul_add(t6, t622, t7 * t618);
+        let t626 = mul_add(-t6, t618, t7 * t622);
+        let t627 = mul_add(0.014, t616, t623);
+        let t628 = t626 - t623;
+        let t629 = mul_add(0.014, t628, mul_add(-0.00019600000000000002, t616, t607));
+        let t630 = mul_add(-0.028, t625, mul_add(0.00019600000000000002, t614, t606));
+        let t631 = mul_add(-0.014, t616, t626);
+        let t632 = mul_add(
+            0.028,
+            t624,
+            mul_add(0.00019600000000000002, t615, t605 + 0.0031799702681776175),
+        );
+        let t633 = mul_add(0.014, t615, t624 + 0.008674079908742898);
+        let t634 = mul_add(-0.014, t614, t625 - 0.008674079908742898);
+        let t635 = mul_add(t6, t598, t7 * t597);
+        let t636 = mul_add(-t6, t597, t7 * t598);
+        let t637 = mul_add(t52, t120, -t48 * t116);
+        let t638 = mul_add(
+            0.008674079908742898,
+            t637,
+            mul_add(t6, t596, mul_add(t7, t595, mul_add(0.014, t636, -t49 * t53))),
+        );
+        let t639 = mul_add(-0.008674079908742898, t121, t180);
+        let t640 = mul_add(t49, t639, t352 + t574);
+        let t641 = mul_add(
+            -t6,
+            t595,
+            mul_add(
+                t7,
+                t596,
+                mul_add(
+                    -0.014,
+                    t635,
+                    mul_add(
+                        0.008674079908742898,
+                        t49 * t120,
+                        mul_add(-t48, t180, t52 * t53),
+                    ),
+                ),
+            ),
+        );
+        let t642 = mul_add(0.008674079908742898, t48 * t52, t635);
+        let t643 = mul_add(-t52, t52, -t49 * t49);
+        let t644 = mul_add(0.008674079908742898, t643, t356 + t593);
+        let t645 = mul_add(0.008674079908742898, t48 * t49, t636);
+        let t646 = tau[15] - t422;
+        let t647 = 1.0 / t416;
+        let t648 = mul_add(-4.928062160971512e-9, t647, -0.003148870268177618);
+        let t649 = t413 * t647;
+        let t650 = mul_add(-t413, t649, t414);
+        let t651 = mul_add(-t411, t649, t418);
+        let t652 = t403 * t647;
+        let t653 = mul_add(-t413, t652, t404);
+        let t654 = mul_add(-t417, t649, t415);
+        let t655 = t411 * t647;
+        let t656 = mul_add(-t411, t655, t398);
+        let t657 = mul_add(-t417, t655, t400);
+        let t658 = t417 * t647;
+        let t659 = mul_add(-t417, t658, t399);
+        let t660 = t187 * t403;
+        let t661 = t188 * t417;
+        let t662 = mul_add(t69, t413, t661 - t660);
+        let t663 = t647 * t662;
+        let t664 = mul_add(7.020015784149999e-5, t663, t68 * t648);
+        let t665 = mul_add(
+            -t188,
+            t654,
+            mul_add(-t69, t650, mul_add(-7.020015784149999e-5, t68 * t649, t187 * t653)),
+        );
+        let t666 = mul_add(-7.020015784149999e-5, t68, -t660);
+        let t667 = t647 * t666;
+        let t668 = mul_add(t411, t667, mul_add(-t188, t657, -t69 * t651));
+        let t669 = mul_add(-7.020015784149999e-5, t68, t661 - t660);
+        let t670 = t647 * t669;
+        let t671 = mul_add(t403, t670, -t69 * t653);
+        let t672 = mul_add(-7.020015784149999e-5, t68, -t660);
+        let t673 = t647 * t672;
+        let t674 = mul_add(t417, t673, mul_add(-t188, t659, -t69 * t654));
+        let t675 = mul_add(7.020015784149999e-5, t646 * t647, t424 + t664);
+        let t676 = mul_add(t646, t649, t425 + t665);
+        let t677 = mul_add(t646, t655, t426 + t668);
+        let t678 = mul_add(t646, t652, t428 + t671);
+        let t679 = mul_add(t646, t658, t429 + t674);
+        let t680 = t22 * t649;
+        let t681 = mul_add(7.020015784149999e-5, t680, t23 * t648);
+        let t682 = t23 * t649;
+        let t683 = mul_add(-t22, t650, -7.020015784149999e-5 * t682);
+        let t684 = mul_add(t22, t648, -7.020015784149999e-5 * t682);
+        let t685 = mul_add(t23, t650, -7.020015784149999e-5 * t680);
+        let t686 = mul_add(-t22, t683, t23 * t681);
+        let t687 = mul_add(t23, t685, t22 * t684);
+        let t688 = mul_add(t23, t683, t22 * t681);
+        let t689 = t23 * t652;
+        let t690 = mul_add(-t22, t657, -t411 * t689);
+        let t691 = t22 * t652;
+        let t692 = t417 * t691;
+        let t693 = mul_add(-t403, t689, t692);
+        let t694 = t417 * t689;
+        let t695 = mul_add(-t22, t659, -t694);
+        let t696 = mul_add(-t411, t691, t23 * t657);
+        let t697 = mul_add(-t403, t691, -t694);
+        let t698 = mul_add(t23, t659, -t692);
+        let t699 = mul_add(-t22, t695, t23 * t693);
+        let t700 = mul_add(t23, t698, t22 * t697);
+        let t701 = mul_add(t23, t695, t22 * t693);
+        let t702 = mul_add(-t22, t651, -7.020015784149999e-5 * t23 * t655);
+        let t703 = mul_add(-7.020015784149999e-5, t22 * t655, t23 * t651);
+        let t704 = mul_add(-t22, t653, -7.020015784149999e-5 * t689);
+        let t705 = mul_add(-7.020015784149999e-5, t691, t23 * t653);
+        let t706 = mul_add(-t22, t654, -7.020015784149999e-5 * t23 * t658);
+        let t707 = mul_add(-7.020015784149999e-5, t22 * t658, t23 * t654);
+        let t708 = mul_add(-t22, t706, t23 * t704);
+        let t709 = mul_add(t23, t706, t22 * t704);
+        let t710 = mul_add(-t22, t707, t23 * t705);
+        let t711 = mul_add(t23, t707, t22 * t705);
+        let t712 = mul_add(0.1946, t708, -0.0875 * t702);
+        let t713 = mul_add(0.1946, t710, -0.0875 * t703);
+        let t714 = mul_add(0.1946, t690, -0.0875 * t656);
+        let t715 = mul_add(0.1946, t699, -0.0875 * t690);
+        let t716 = mul_add(0.1946, t701, -0.0875 * t696);
+        let t717 = mul_add(-0.1946, t715, 0.0875 * t714);
+        let t718 = mul_add(-t22, t679, t23 * t678);
+        let t719 = mul_add(t23, t679, t22 * t678);
+        let t720 = tau[12] - t494;
+        let t721 = 1.0 / t488;
+        let t722 = mul_add(-4.928062160971512e-9, t721, -0.003148870268177618);
+        let t723 = t485 * t721;
+        let t724 = mul_add(-t485, t723, t486);
+        let t725 = mul_add(-t483, t723, t490);
+        let t726 = t475 * t721;
+        let t727 = mul_add(-t485, t726, t476);
+        let t728 = mul_add(-t489, t723, t487);
+        let t729 = t483 * t721;
+        let t730 = mul_add(-t483, t729, t470);
+        let t731 = mul_add(-t489, t729, t472);
+        let t732 = t489 * t721;
+        let t733 = mul_add(-t489, t732, t471);
+        let t734 = t184 * t475;
+        let t735 = t185 * t489;
+        let t736 = mul_add(-t63, t485, t734 - t735);
+        let t737 = t721 * t736;
+        let t738 = mul_add(7.020015784149999e-5, t737, t62 * t722);
+        let t739 = mul_add(
+            -t185,
+            t728,
+            mul_add(-t63, t724, mul_add(7.020015784149999e-5, t62 * t723, t184 * t727)),
+        );
+        let t740 = mul_add(7.020015784149999e-5, t62, -t734);
+        let t741 = t721 * t740;
+        let t742 = mul_add(t483, t741, mul_add(-t185, t731, -t63 * t725));
+        let t743 = mul_add(7.020015784149999e-5, t62, t735 - t734);
+        let t744 = t721 * t743;
+        let t745 = mul_add(t475, t744, -t63 * t727);
+        let t746 = mul_add(7.020015784149999e-5, t62, -t734);
+        let t747 = t721 * t746;
+        let t748 = mul_add(t489, t747, mul_add(-t185, t733, -t63 * t728));
+        let t749 = mul_add(-7.020015784149999e-5, t720 * t721, t496 + t738);
+        let t750 = mul_add(t720, t723, t497 + t739);
+        let t751 = mul_add(t720, t729, t498 + t742);
+        let t752 = mul_add(t720, t726, t500 + t745);
+        let t753 = mul_add(t720, t732, t501 + t748);
+        let t754 = t16 * t723;
+        let t755 = mul_add(-7.020015784149999e-5, t754, t17 * t722);
+        let t756 = t17 * t723;
+        let t757 = mul_add(-t16, t724, 7.020015784149999e-5 * t756);
+        let t758 = mul_add(t16, t722, 7.020015784149999e-5 * t756);
+        let t759 = mul_add(t17, t724, 7.020015784149999e-5 * t754);
+        let t760 = mul_add(-t16, t757, t17 * t755);
+        let t761 = mul_add(t17, t759, t16 * t758);
+        let t762 = mul_add(t17, t757, t16 * t755);
+        let t763 = t17 * t726;
+        let t764 = mul_add(-t16, t731, -t483 * t763);
+        let t765 = t16 * t726;
+        let t766 = t489 * t765;
+        let t767 = mul_add(-t475, t763, t766);
+        let t768 = t489 * t763;
+        let t769 = mul_add(-t16, t733, -t768);
+        let t770 = mul_add(-t483, t765, t17 * t731);
+        let t771 = mul_add(-t475, t765, -t768);
+        let t772 = mul_add(t17, t733, -t766);
+        let t773 = mul_add(-t16, t769, t17 * t767);
+        let t774 = mul_add(t17, t772, t16 * t771);
+        let t775 = mul_add(t17, t769, t16 * t767);
+        let t776 = mul_add(-t16, t725, 7.020015784149999e-5 * t17 * t729);
+        let t777 = mul_add(7.020015784149999e-5, t16 * t729, t17 * t725);
+        let t778 = mul_add(-t16, t727, 7.020015784149999e-5 * t763);
+        let t779 = mul_add(7.020015784149999e-5, t765, t17 * t727);
+        let t780 = mul_add(-t16, t728, 7.020015784149999e-5 * t17 * t732);
+        let t781 = mul_add(7.020015784149999e-5, t16 * t732, t17 * t728);
+        let t782 = mul_add(-t16, t780, t17 * t778);
+        let t783 = mul_add(t17, t780, t16 * t778);
+        let t784 = mul_add(-t16, t781, t17 * t779);
+        let t785 = mul_add(t17, t781, t16 * t779);
+        let t786 = mul_add(0.1946, t782, 0.0875 * t776);
+        let t787 = mul_add(0.1946, t784, 0.0875 * t777);
+        let t788 = mul_add(0.1946, t764, 0.0875 * t730);
+        let t789 = mul_add(0.1946, t773, 0.0875 * t764);
+        let t790 = mul_add(0.1946, t775, 0.0875 * t770);
+        let t791 = mul_add(-0.1946, t789, -0.0875 * t788);
+        let t792 = mul_add(-t16, t753, t17 * t752);
+        let t793 = mul_add(t17, t753, t16 * t752);
+        let t794 = tau[9] - t566;
+        let t795 = 1.0 / t560;
+        let t796 = mul_add(-2.6771556052077363e-8, t795, -0.003148870268177618);
+        let t797 = t557 * t795;
+        let t798 = mul_add(-t557, t797, t558);
+        let t799 = mul_add(-t555, t797, t562);
+        let t800 = t547 * t795;
+        let t801 = mul_add(-t557, t800, t548);
+        let t802 = mul_add(-t561, t797, t559);
+        let t803 = t555 * t795;
+        let t804 = mul_add(-t555, t803, t542);
+        let t805 = mul_add(-t561, t803, t544);
+        let t806 = t561 * t795;
+        let t807 = mul_add(-t561, t806, t543);
+        let t808 = t181 * t547;
+        let t809 = t182 * t561;
+        let t810 = mul_add(-t57, t557, t808 - t809);
+        let t811 = t795 * t810;
+        let t812 = mul_add(0.00016362015784149997, t811, t56 * t796);
+        let t813 = mul_add(
+            -t182,
+            t802,
+            mul_add(-t57, t798, mul_add(0.00016362015784149997, t56 * t797, t181 * t801)),
+        );
+        let t814 = mul_add(0.00016362015784149997, t56, -t808);
+        let t815 = t795 * t814;
+        let t816 = mul_add(t555, t815, mul_add(-t182, t805, -t57 * t799));
+        let t817 = mul_add(0.00016362015784149997, t56, t809 - t808);
+        let t818 = t795 * t817;
+        let t819 = mul_add(t547, t818, -t57 * t801);
+        let t820 = mul_add(0.00016362015784149997, t56, -t808);
+        let t821 = t795 * t820;
+        let t822 = mul_add(t561, t821, mul_add(-t182, t807, -t57 * t802));
+        let t823 = mul_add(-0.00016362015784149997, t794 * t795, t568 + t812);
+        let t824 = mul_add(t794, t797, t569 + t813);
+        let t825 = mul_add(t794, t803, t570 + t816);
+        let t826 = mul_add(t794, t800, t572 + t819);
+        let t827 = mul_add(t794, t806, t573 + t822);
+        let t828 = t10 * t797;
+        let t829 = mul_add(-0.00016362015784149997, t828, t11 * t796);
+        let t830 = t11 * t797;
+        let t831 = mul_add(-t10, t798, 0.00016362015784149997 * t830);
+        let t832 = mul_add(t10, t796, 0.00016362015784149997 * t830);
+        let t833 = mul_add(t11, t798, 0.00016362015784149997 * t828);
+        let t834 = mul_add(-t10, t831, t11 * t829);
+        let t835 = mul_add(t11, t833, t10 * t832);
+        let t836 = mul_add(t11, t831, t10 * t829);
+        let t837 = t11 * t800;
+        let t838 = mul_add(-t10, t805, -t555 * t837);
+        let t839 = t10 * t800;
+        let t840 = t561 * t839;
+        let t841 = mul_add(-t547, t837, t840);
+        let t842 = t561 * t837;
+        let t843 = mul_add(-t10, t807, -t842);
+        let t844 = mul_add(-t555, t839, t11 * t805);
+        let t845 = mul_add(-t547, t839, -t842);
+        let t846 = mul_add(t11, t807, -t840);
+        let t847 = mul_add(-t10, t843, t11 * t841);
+        let t848 = mul_add(t11, t846, t10 * t845);
+        let t849 = mul_add(t11, t843, t10 * t841);
+        let t850 = mul_add(-t10, t799, 0.00016362015784149997 * t11 * t803);
+        let t851 = mul_add(0.00016362015784149997, t10 * t803, t11 * t799);
+        let t852 = mul_add(-t10, t801, 0.00016362015784149997 * t837);
+        let t853 = mul_add(0.00016362015784149997, t839, t11 * t801);
+        let t854 = mul_add(-t10, t802, 0.00016362015784149997 * t11 * t806);
+        let t855 = mul_add(0.00016362015784149997, t10 * t806, t11 * t802);
+        let t856 = mul_add(-t10, t854, t11 * t852);
+        let t857 = mul_add(t11, t854, t10 * t852);
+        let t858 = mul_add(-t10, t855, t11 * t853);
+        let t859 = mul_add(t11, t855, t10 * t853);
+        let t860 = mul_add(-0.1946, t856, -0.0875 * t850);
+        let t861 = mul_add(-0.1946, t858, -0.0875 * t851);
+        let t862 = mul_add(-0.1946, t838, -0.0875 * t804);
+        let t863 = mul_add(-0.1946, t847, -0.0875 * t838);
+        let t864 = mul_add(-0.1946, t849, -0.0875 * t844);
+        let t865 = mul_add(0.1946, t863, 0.0875 * t862);
+        let t866 = mul_add(-t10, t827, t11 * t826);
+        let t867 = mul_add(t11, t827, t10 * t826);
+        let t868 = tau[6] - t638;
+        let t869 = 1.0 / t632;
+        let t870 = mul_add(-2.6771556052077363e-8, t869, -0.003148870268177618);
+        let t871 = t629 * t869;
+        let t872 = mul_add(-t629, t871, t630);
+        let t873 = mul_add(-t627, t871, t634);
+        let t874 = t619 * t869;
+        let t875 = mul_add(-t629, t874, t620);
+        let t876 = mul_add(-t633, t871, t631);
+        let t877 = t627 * t869;
+        let t878 = mul_add(-t627, t877, t614);
+        let t879 = mul_add(-t633, t877, t616);
+        let t880 = t633 * t869;
+        let t881 = mul_add(-t633, t880, t615);
+        let t882 = t178 * t619;
+        let t883 = t179 * t633;
+        let t884 = mul_add(t51, t629, t883 - t882);
+        let t885 = t869 * t884;
+        let t886 = mul_add(0.00016362015784149997, t885, t50 * t870);
+        let t887 = mul_add(
+            -t179,
+            t876,
+            mul_add(
+                -t51,
+                t872,
+                mul_add(-0.00016362015784149997, t50 * t871, t178 * t875),
+            ),
+        );
+        let t888 = mul_add(-0.00016362015784149997, t50, -t882);
+        let t889 = t869 * t888;
+        let t890 = mul_add(t627, t889, mul_add(-t179, t879, -t51 * t873));
+        let t891 = mul_add(-0.00016362015784149997, t50, t883 - t882);
+        let t892 = t869 * t891;
+        let t893 = mul_add(t619, t892, -t51 * t875);
+        let t894 = mul_add(-0.00016362015784149997, t50, -t882);
+        let t895 = t869 * t894;
+        let t896 = mul_add(t633, t895, mul_add(-t179, t881, -t51 * t876));
+        let t897 = mul_add(0.00016362015784149997, t868 * t869, t640 + t886);
+        let t898 = mul_add(t868, t871, t641 + t887);
+        let t899 = mul_add(t868, t877, t642 + t890);
+        let t900 = mul_add(t868, t874, t644 + t893);
+        let t901 = mul_add(t868, t880, t645 + t896);
+        let t902 = t4 * t871;
+        let t903 = mul_add(0.00016362015784149997, t902, t5 * t870);
+        let t904 = t5 * t871;
+        let t905 = mul_add(-t4, t872, -0.00016362015784149997 * t904);
+        let t906 = mul_add(t4, t870, -0.00016362015784149997 * t904);
+        let t907 = mul_add(t5, t872, -0.00016362015784149997 * t902);
+        let t908 = mul_add(-t4, t905, t5 * t903);
+        let t909 = mul_add(t5, t907, t4 * t906);
+        let t910 = mul_add(t5, t905, t4 * t903);
+        let t911 = t5 * t874;
+        let t912 = mul_add(-t4, t879, -t627 * t911);
+        let t913 = t4 * t874;
+        let t914 = t633 * t913;
+        let t915 = mul_add(-t619, t911, t914);
+        let t916 = t633 * t911;
+        let t917 = mul_add(-t4, t881, -t916);
+        let t918 = mul_add(-t627, t913, t5 * t879);
+        let t919 = mul_add(-t619, t913, -t916);
+        let t920 = mul_add(t5, t881, -t914);
+        let t921 = mul_add(-t4, t917, t5 * t915);
+        let t922 = mul_add(t5, t920, t4 * t919);
+        let t923 = mul_add(t5, t917, t4 * t915);
+        let t924 = mul_add(-t4, t873, -0.00016362015784149997 * t5 * t877);
+        let t925 = mul_add(-0.00016362015784149997, t4 * t877, t5 * t873);
+        let t926 = mul_add(-t4, t875, -0.00016362015784149997 * t911);
+        let t927 = mul_add(-0.00016362015784149997, t913, t5 * t875);
+        let t928 = mul_add(-t4, t876, -0.00016362015784149997 * t5 * t880);
+        let t929 = mul_add(-0.00016362015784149997, t4 * t880, t5 * t876);
+        let t930 = mul_add(-t4, t928, t5 * t926);
+        let t931 = mul_add(t5, t928, t4 * t926);
+        let t932 = mul_add(-t4, t929, t5 * t927);
+        let t933 = mul_add(t5, t929, t4 * t927);
+        let t934 = mul_add(-0.1946, t930, 0.0875 * t924);
+        let t935 = mul_add(-0.1946, t932, 0.0875 * t925);
+        let t936 = mul_add(-0.1946, t912, 0.0875 * t878);
+        let t937 = mul_add(-0.1946, t921, 0.0875 * t912);
+        let t938 = mul_add(-0.1946, t923, 0.0875 * t918);
+        let t939 = mul_add(0.1946, t937, -0.0875 * t936);
+        let t940 = t700 + t922;
+        let t941 = 0.007656249999999999 * t940;
+        let t942 = t774 + t848;
+        let t943 = 0.007656249999999999 * t942;
+        let t944 = t941 + t943 + 0.016036324706249997;
+        let t945 = t931 - t709;
+        let t946 = 0.0875 * t945;
+        let t947 = t783 - t857;
+        let t948 = 0.0875 * t947;
+        let t949 = t943 - t941;
+        let t950 = mul_add(2.2239999999999998, t949, t946 + t948);
+        let t951 = t716 - t711 + t933 - t938;
+        let t952 = 0.0875 * t951;
+        let t953 = t785 - t790 - t859 + t864;
+        let t954 = 0.0875 * t953;
+        let t955 = t952 + t954;
+        let t956 = t918 - t696;
+        let t957 = 0.0875 * t956;
+        let t958 = t770 - t844;
+        let t959 = 0.0875 * t958;
+        let t960 = t957 + t959;
+        let t961 = t923 - t701;
+        let t962 = 0.0875 * t961;
+        let t963 = t775 - t849;
+        let t964 = 0.0875 * t963;
+        let t965 = t962 + t964;
+        let t966 = -t700 - t848;
+        let t967 = 0.0875 * t966;
+        let t968 = t774 + t922;
+        let t969 = 0.0875 * t968;
+        let t970 = t967 + t969;
+        let t971 = t969 - t967;
+        let t972 = t948 - t946;
+        let t973 = mul_add(
+            4.448,
+            t972,
+            mul_add(0.4327904, t971, t686 + t760 + t834 + t908 + 0.06980556287725892),
+        );
+        let t974 = t954 - t952;
+        let t975 = mul_add(
+            2.224,
+            t974,
+            t688 - t712 + t762 - t786 + t836 - t860 + t910 - t934,
+        );
+        let t976 = t959 - t957;
+        let t977 = mul_add(2.224, t976, t702 + t776 + t850 + t924);
+        let t978 = t964 - t962;
+        let t979 = mul_add(2.224, t978, t708 + t782 + t856 + t930);
+        let t980 = t700 + t774 - t848 - t922;
+        let t981 = mul_add(0.1946, t980, t709 + t783 + t857 + t931);
+        let t982 = -t713 - t787 - t861 - t935;
+        let t983 = mul_add(
+            2.0,
+            t982,
+            t687 - t717 + t761 - t791 + t835 - t865 + t909 - t939 + 0.08543630758350892,
+        );
+        let t984 = t703 - t714 - t788 - t862 - t936 + t777 + t851 + t925;
+        let t985 = t710 - t715 - t789 - t863 - t937 + t784 + t858 + t932;
+        let t986 = t962 - t964;
+        let t987 = mul_add(2.224, t986, t711 - t960 + t785 + t859 + t933);
+        let t988 = t656 + t730 + t804 + t878 + 2.50000279;
+        let t989 = t690 + t764 + t838 + t912;
+        let t990 = t696 + t770 + t844 + t918;
+        let t991 = t699 + t773 + t847 + t921 + 2.50000279;
+        let t992 = t701 + t775 + t849 + t923;
+        let t993 = t700 + t774 + t848 + t922 + 2.50000279;
+        let t994 = mul_add(-t4, t901, t5 * t900);
+        let t995 = mul_add(t5, t901, t4 * t900);
+        let t996 = t995 - t719;
+        let t997 = 0.0875 * t996;
+        let t998 = t793 - t867;
+        let t999 = 0.0875 * t998;
+        let t1000 = mul_add(
+            0.015630744706250005,
+            qd[4] * qd[5],
+            t422 + t494 + t566 + t638 + t646 + t720 + t794 + t868 + t997 + t999,
+        );
+        let t1001 = t999 - t997;
+        let t1002 = mul_add(
+            2.224,
+            t1001,
+            mul_add(
+                -t4,
+                t898,
+                mul_add(
+                    t5,
+                    t897,
+                    mul_add(
+                        -t10,
+                        t824,
+                        mul_add(
+                            t11,
+                            t823,
+                            mul_add(
+                                -t16,
+                                t750,
+                                mul_add(
+                                    t17,
+                                    t749,
+                                    mul_add(
+                                        -t22,
+                                        t676,
+                                        mul_add(t23, t675, -0.06939998287725893 * qd[3] * qd[5]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1003 = t677 - t751 + t825 - t899;
+        let t1004 = t866 - t718 - t792 + t994;
+        let t1005 = mul_add(
+            0.1946,
+            t1004,
+            mul_add(
+                0.0875,
+                t1003,
+                mul_add(
+                    t5,
+                    t898,
+                    mul_add(
+                        t4,
+                        t897,
+                        mul_add(
+                            t11,
+                            t824,
+                            mul_add(
+                                t10,
+                                t823,
+                                mul_add(
+                                    t17,
+                                    t750,
+                                    mul_add(
+                                        t16,
+                                        t749,
+                                        mul_add(
+                                            t23,
+                                            t676,
+                                            mul_add(t22, t675, 0.053769238171008926 * qd[3] * qd[4]),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1006 = mul_add(-qd[1], qd[5], qd[2] * qd[4]);
+        let t1007 = mul_add(2.50000279, t1006, t677 + t751 + t825 + t899);
+        let t1008 = mul_add(-qd[2], qd[3], qd[0] * qd[5]);
+        let t1009 = mul_add(2.50000279, t1008, t718 + t792 + t866 + t994);
+        let t1010 = mul_add(-qd[0], qd[4], qd[1] * qd[3]);
+        let t1011 = mul_add(2.50000279, t1010, t719 + t793 + t867 + t995);
+        let t1012 = tau[0] - t1007;
+        let t1013 = tau[1] - t1009;
+        let t1014 = tau[2] - t1011;
+        let t1015 = tau[3] - t1000;
+        let t1016 = tau[4] - t1002;
+        let t1017 = tau[5] - t1005;
+        let t1018 = 1.0 / t983;
+        let t1019 = t975 * t1018;
+        let t1020 = mul_add(-t975, t1019, t973);
+        let t1021 = t955 * t1018;
+        let t1022 = mul_add(-t975, t1021, t950);
+        let t1023 = mul_add(-t987, t1019, t981);
+        let t1024 = mul_add(-t985, t1019, t979);
+        let t1025 = mul_add(-t984, t1019, t977);
+        let t1026 = mul_add(-t955, t1021, t944);
+        let t1027 = mul_add(-t987, t1021, t970);
+        let t1028 = mul_add(-t985, t1021, t965);
+        let t1029 = mul_add(-t984, t1021, t960);
+        let t1030 = t987 * t1018;
+        let t1031 = mul_add(-t987, t1030, t993);
+        let t1032 = t985 * t1018;
+        let t1033 = mul_add(-t987, t1032, t992);
+        let t1034 = t984 * t1018;
+        let t1035 = mul_add(-t987, t1034, t990);
+        let t1036 = mul_add(-t985, t1032, t991);
+        let t1037 = mul_add(-t985, t1034, t989);
+        let t1038 = mul_add(-t984, t1034, t988);
+        let t1039 = 1.0 / t1020;
+        let t1040 = t1022 * t1039;
+        let t1041 = mul_add(-t1022, t1040, t1026);
+        let t1042 = mul_add(-t1023, t1040, t1027);
+        let t1043 = mul_add(-t1024, t1040, t1028);
+        let t1044 = mul_add(-t1025, t1040, t1029);
+        let t1045 = t1023 * t1039;
+        let t1046 = mul_add(-t1023, t1045, t1031);
+        let t1047 = mul_add(-t1024, t1045, t1033);
+        let t1048 = mul_add(-t1025, t1045, t1035);
+        let t1049 = t1024 * t1039;
+        let t1050 = mul_add(-t1024, t1049, t1036);
+        let t1051 = mul_add(-t1025, t1049, t1037);
+        let t1052 = t1025 * t1039;
+        let t1053 = mul_add(-t1025, t1052, t1038);
+        let t1054 = 1.0 / t1041;
+        let t1055 = t1042 * t1054;
+        let t1056 = mul_add(-t1042, t1055, t1046);
+        let t1057 = mul_add(-t1043, t1055, t1047);
+        let t1058 = mul_add(-t1044, t1055, t1048);
+        let t1059 = t1043 * t1054;
+        let t1060 = mul_add(-t1043, t1059, t1050);
+        let t1061 = mul_add(-t1044, t1059, t1051);
+        let t1062 = t1044 * t1054;
+        let t1063 = mul_add(-t1044, t1062, t1053);
+        let t1064 = 1.0 / t1056;
+        let t1065 = t1057 * t1064;
+        let t1066 = mul_add(-t1057, t1065, t1060);
+        let t1067 = mul_add(-t1058, t1065, t1061);
+        let t1068 = t1058 * t1064;
+        let t1069 = mul_add(-t1058, t1068, t1063);
+        let t1070 = 1.0 / t1066;
+        let t1071 = t1067 * t1070;
+        let t1072 = mul_add(-t1067, t1071, t1069);
+        let t1073 = mul_add(-t1017, t1019, t1016);
+        let t1074 = mul_add(-t1017, t1021, t1015);
+        let t1075 = mul_add(-t1017, t1030, t1014);
+        let t1076 = mul_add(-t1017, t1032, t1013);
+        let t1077 = mul_add(-t1017, t1034, t1012);
+        let t1078 = mul_add(-t1073, t1040, t1074);
+        let t1079 = mul_add(-t1073, t1045, t1075);
+        let t1080 = mul_add(-t1073, t1049, t1076);
+        let t1081 = mul_add(-t1073, t1052, t1077);
+        let t1082 = mul_add(-t1078, t1055, t1079);
+        let t1083 = mul_add(-t1078, t1059, t1080);
+        let t1084 = mul_add(-t1078, t1062, t1081);
+        let t1085 = mul_add(-t1082, t1065, t1083);
+        let t1086 = mul_add(-t1082, t1068, t1084);
+        let t1087 = mul_add(-t1085, t1071, t1086);
+        let t1088 = t1087 / t1072;
+        let t1089 = t1067 * t1087 / (t1066 * t1072);
+        let t1090 = mul_add(t1085, t1070, -t1089);
+        let t1091 = t1058 * t1087 / (t1056 * t1072);
+        let t1092 = mul_add(-t1057, t1090, t1082);
+        let t1093 = mul_add(t1064, t1092, -t1091);
+        let t1094 = t1044 * t1087 / (t1041 * t1072);
+        let t1095 = mul_add(-t1043, t1090, mul_add(-t1042, t1093, t1078));
+        let t1096 = mul_add(t1054, t1095, -t1094);
+        let t1097 = t1025 * t1087 / (t1020 * t1072);
+        let t1098 = mul_add(
+            -t1024,
+            t1090,
+            mul_add(-t1023, t1093, mul_add(-t1022, t1096, t1073)),
+        );
+        let t1099 = mul_add(t1039, t1098, -t1097);
+        let t1100 = t984 * t1087 / (t983 * t1072);
+        let t1101 = mul_add(
+            -t985,
+            t1090,
+            mul_add(-t987, t1093, mul_add(-t955, t1096, mul_add(-t975, t1099, t1017))),
+        );
+        let t1102 = mul_add(t1018, t1101, -t1100);
+        let t1103 = mul_add(-19.62, t0, t1088);
+        let t1104 = mul_add(-19.62, t1, t1090);
+        let t1105 = mul_add(-19.62, t3, t1093);
+        let t1106 = mul_add(-0.0875, t1102, t1088);
+        let t1107 = mul_add(0.1946, t1102, t1090);
+        let t1108 = mul_add(-0.1946, t1099, t1093);
+        let t1109 = mul_add(0.0875, t1096, t1108);
+        let t1110 = mul_add(t4, t1102, mul_add(t5, t1099, t50));
+        let t1111 = mul_add(-t4, t1099, mul_add(t5, t1102, -t51));
+        let t1112 = mul_add(t4, t1109, mul_add(t5, t1107, t178));
+        let t1113 = mul_add(-t4, t1107, mul_add(t5, t1109, -t179));
+        let t1114 = mul_add(
+            t633,
+            t1113,
+            mul_add(
+                t619,
+                t1112,
+                mul_add(
+                    t627,
+                    t1106,
+                    mul_add(
+                        t629,
+                        t1111,
+                        mul_add(t632, t1096, 0.00016362015784149997 * t1110),
+                    ),
+                ),
+            ),
+        );
+        let t1115 = t868 - t1114;
+        let t1116 = t1115 * t869;
+        let t1117 = t1116 + t1096;
+        let t1118 = mul_add(0.0875, t1102, t1088);
+        let t1119 = mul_add(-0.0875, t1096, t1108);
+        let t1120 = mul_add(t10, t1102, mul_add(t11, t1099, t56));
+        let t1121 = mul_add(-t10, t1099, mul_add(t11, t1102, -t57));
+        let t1122 = mul_add(t10, t1119, mul_add(t11, t1107, t181));
+        let t1123 = mul_add(-t10, t1107, mul_add(t11, t1119, -t182));
+        let t1124 = mul_add(
+            t561,
+            t1123,
+            mul_add(
+                t547,
+                t1122,
+                mul_add(
+                    t555,
+                    t1118,
+                    mul_add(
+                        t557,
+                        t1121,
+                        mul_add(t560, t1096, -0.00016362015784149997 * t1120),
+                    ),
+                ),
+            ),
+        );
+        let t1125 = t794 - t1124;
+        let t1126 = t1125 * t795;
+        let t1127 = t1126 + t1096;
+        let t1128 = mul_add(-0.1946, t1102, t1090);
+        let t1129 = mul_add(0.1946, t1099, t1093);
+        let t1130 = mul_add(0.0875, t1096, t1129);
+        let t1131 = mul_add(t16, t1102, mul_add(t17, t1099, t62));
+        let t1132 = mul_add(-t16, t1099, mul_add(t17, t1102, -t63));
+        let t1133 = mul_add(t16, t1130, mul_add(t17, t1128, t184));
+        let t1134 = mul_add(-t16, t1128, mul_add(t17, t1130, -t185));
+        let t1135 = mul_add(
+            t489,
+            t1134,
+            mul_add(
+                t475,
+                t1133,
+                mul_add(
+                    t483,
+                    t1106,
+                    mul_add(
+                        t485,
+                        t1132,
+                        mul_add(t488, t1096, -7.020015784149999e-5 * t1131),
+                    ),
+                ),
+            ),
+        );
+        let t1136 = t720 - t1135;
+        let t1137 = t1136 * t721;
+        let t1138 = t1137 + t1096;
+        let t1139 = mul_add(-0.0875, t1096, t1129);
+        let t1140 = mul_add(t22, t1102, mul_add(t23, t1099, t68));
+        let t1141 = mul_add(-t22, t1099, mul_add(t23, t1102, -t69));
+        let t1142 = mul_add(t22, t1139, mul_add(t23, t1128, t187));
+        let t1143 = mul_add(-t22, t1128, mul_add(t23, t1139, -t188));
+        let t1144 = mul_add(
+            t417,
+            t1143,
+            mul_add(
+                t403,
+                t1142,
+                mul_add(
+                    t411,
+                    t1118,
+                    mul_add(
+                        t413,
+                        t1141,
+                        mul_add(t416, t1096, 7.020015784149999e-5 * t1140),
+                    ),
+                ),
+            ),
+        );
+        let t1145 = t646 - t1144;
+        let t1146 = t1145 * t647;
+        let t1147 = t1146 + t1096;
+        let t1148 = mul_add(-0.014, t1111, t1106);
+        let t1149 = mul_add(0.014, t1117, t1113);
+        let t1150 = mul_add(-t6, t1111, mul_add(t7, t1117, -t74));
+        let t1151 = mul_add(t7, t1111, mul_add(t6, t1117, t75));
+        let t1152 = mul_add(-t6, t1149, mul_add(t7, t1148, -t190));
+        let t1153 = mul_add(t7, t1149, mul_add(t6, t1148, t191));
+        let t1154 = mul_add(
+            t346,
+            t1153,
+            mul_add(
+                t345,
+                t1152,
+                mul_add(t344, t1151, mul_add(t343, t1110, t341 * t1150)),
+            ),
+        );
+        let t1155 = t574 - t1154;
+        let t1156 = t1155 * t575;
+        let t1157 = t1156 + t1110;
+        let t1158 = mul_add(0.014, t1121, t1118);
+        let t1159 = mul_add(-0.014, t1127, t1123);
+        let t1160 = mul_add(-t12, t1121, mul_add(t13, t1127, -t80));
+        let t1161 = mul_add(t13, t1121, mul_add(t12, t1127, t81));
+        let t1162 = mul_add(-t12, t1159, mul_add(t13, t1158, -t196));
+        let t1163 = mul_add(t13, t1159, mul_add(t12, t1158, t197));
+        let t1164 = mul_add(
+            t318,
+            t1163,
+            mul_add(
+                t317,
+                t1162,
+                mul_add(t316, t1161, mul_add(t315, t1120, t313 * t1160)),
+            ),
+        );
+        let t1165 = t502 - t1164;
+        let t1166 = t1165 * t503;
+        let t1167 = t1166 + t1120;
+        let t1168 = mul_add(-0.014, t1132, t1106);
+        let t1169 = mul_add(0.014, t1138, t1134);
+        let t1170 = mul_add(-t18, t1132, mul_add(t19, t1138, -t86));
+        let t1171 = mul_add(t19, t1132, mul_add(t18, t1138, t87));
+        let t1172 = mul_add(-t18, t1169, mul_add(t19, t1168, -t202));
+        let t1173 = mul_add(t19, t1169, mul_add(t18, t1168, t203));
+        let t1174 = mul_add(
+            t290,
+            t1173,
+            mul_add(
+                t289,
+                t1172,
+                mul_add(t288, t1171, mul_add(t287, t1131, t285 * t1170)),
+            ),
+        );
+        let t1175 = t430 - t1174;
+        let t1176 = t1175 * t431;
+        let t1177 = t1176 + t1131;
+        let t1178 = mul_add(0.014, t1141, t1118);
+        let t1179 = mul_add(-0.014, t1147, t1143);
+        let t1180 = mul_add(-t24, t1141, mul_add(t25, t1147, -t92));
+        let t1181 = mul_add(t25, t1141, mul_add(t24, t1147, t93));
+        let t1182 = mul_add(-t24, t1179, mul_add(t25, t1178, -t208));
+        let t1183 = mul_add(t25, t1179, mul_add(t24, t1178, t209));
+        let t1184 = mul_add(
+            t262,
+            t1183,
+            mul_add(
+                t261,
+                t1182,
+                mul_add(t260, t1181, mul_add(t259, t1140, t257 * t1180)),
+            ),
+        );
+        let t1185 = t358 - t1184;
+        let t1186 = t1185 * t359;
+        let t1187 = t1186 + t1140;
+        let t1188 = mul_add(-0.16, t1157, mul_add(-0.03745, t1151, t1152));
+        let t1189 = mul_add(0.03745, t1150, t1153);
+        let t1190 = mul_add(t9, t1151, mul_add(t8, t1150, t98));
+        let t1191 = mul_add(-t8, t1189, mul_add(t9, t1188, -t214));
+        let t1192 = mul_add(
+            -0.0038482516772413004,
+            t1191,
+            mul_add(3.3497340042275575e-5, t1190, 0.0005426192213171668 * t1157),
+        );
+        let t1193 = t330 - t1192;
+        let t1194 = 1842.9129686423128 * t1193;
+        let t1195 = mul_add(-0.16, t1167, mul_add(0.03745, t1161, t1162));
+        let t1196 = mul_add(-0.03745, t1160, t1163);
+        let t1197 = mul_add(t15, t1161, mul_add(t14, t1160, t103));
+        let t1198 = mul_add(-t14, t1196, mul_add(t15, t1195, -t222));
+        let t1199 = mul_add(
+            -0.0038482516772413004,
+            t1198,
+            mul_add(-3.3497340042275575e-5, t1197, 0.0005426192213171668 * t1167),
+        );
+        let t1200 = t302 - t1199;
+        let t1201 = 1842.9129686423128 * t1200;
+        let t1202 = mul_add(-0.16, t1177, mul_add(-0.03745, t1171, t1172));
+        let t1203 = mul_add(0.03745, t1170, t1173);
+        let t1204 = mul_add(t21, t1171, mul_add(t20, t1170, t108));
+        let t1205 = mul_add(-t20, t1203, mul_add(t21, t1202, -t230));
+        let t1206 = mul_add(
+            -0.0038482516772413004,
+            t1205,
+            mul_add(3.3497340042275575e-5, t1204, 0.0005426192213171668 * t1177),
+        );
+        let t1207 = t274 - t1206;
+        let t1208 = 1842.9129686423128 * t1207;
+        let t1209 = mul_add(-0.16, t1187, mul_add(0.03745, t1181, t1182));
+        let t1210 = mul_add(-0.03745, t1180, t1183);
+        let t1211 = mul_add(t27, t1181, mul_add(t26, t1180, t113));
+        let t1212 = mul_add(-t26, t1210, mul_add(t27, t1209, -t238));
+        let t1213 = mul_add(
+            -0.0038482516772413004,
+            t1212,
+            mul_add(-3.3497340042275575e-5, t1211, 0.0005426192213171668 * t1187),
+        );
+        let t1214 = t246 - t1213;
+        let t1215 = 1842.9129686423128 * t1214;
+        let v = t259;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 16,
+                value: v,
+            });
+        }
+        let v = t287;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 13,
+                value: v,
+            });
+        }
+        let v = t315;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 10,
+                value: v,
+            });
+        }
+        let v = t343;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 7,
+                value: v,
+            });
+        }
+        let v = t416;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 15,
+                value: v,
+            });
+        }
+        let v = t488;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 12,
+                value: v,
+            });
+        }
+        let v = t560;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 9,
+                value: v,
+            });
+        }
+        let v = t632;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: v,
+            });
+        }
+        let v = t983;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t1020;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t1041;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t1056;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t1066;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t1072;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[0] = t1103;
+        out[1] = t1104;
+        out[2] = t1105;
+        out[3] = t1096;
+        out[4] = t1099;
+        out[5] = t1102;
+        out[6] = t1116;
+        out[7] = t1156;
+        out[8] = t1194;
+        out[9] = t1126;
+        out[10] = t1166;
+        out[11] = t1201;
+        out[12] = t1137;
+        out[13] = t1176;
+        out[14] = t1208;
+        out[15] = t1146;
+        out[16] = t1186;
+        out[17] = t1215;
+        Ok(())
+    }
+}
+impl Solo12 {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`).
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f64, 19>,
+        out: &mut SMatrix<f64, 18, 18>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let (
+            [t0,
+            t2,
+            t4,
+            t6,
+            t8,
+            t10,
+            t12,
+            t14,
+            t16,
+            t18,
+            t20,
+            t22,
+            ],
+            [t1,
+            t3,
+            t5,
+            t7,
+            t9,
+            t11,
+            t13,
+            t15,
+            t17,
+            t19,
+            t21,
+            t23,
+            ],
+        ) = sin_cos_n([
+            q[7],
+            q[8],
+            q[9],
+            q[10],
+            q[11],
+            q[12],
+            q[13],
+            q[14],
+            q[15],
+            q[16],
+            q[17],
+            q[18],
+        ]);
+        let t24 = mul_add(
+            -0.0005396092213171668,
+            t22 * t22,
+            0.0012314405367172161 * t23,
+        );
+        let t25 = mul_add(-0.0038482516772413004, t22, -2.0453744564999998e-6);
+        let t26 = mul_add(-0.0038482516772413004, t23, -0.01771278698415);
+        let t27 = mul_add(0.0012314405367172161, t23, 0.0028381974208050668);
+        let t28 = mul_add(-0.0005396092213171668, t23 * t23, -0.0022644781431582876);
+        let t29 = mul_add(-0.00017761436535496225, t22, -3.959544277738894e-8);
+        let t30 = mul_add(-0.0005396092213171668, t23, -0.0006157202683586081);
+        let t31 = mul_add(t22, t30, -1.609852873477455e-7);
+        let t32 = mul_add(-0.00017761436535496225, t23, -0.0005461134539102453);
+        let t33 = mul_add(
+            -0.0005396092213171668,
+            t16 * t16,
+            0.0012314405367172161 * t17,
+        );
+        let t34 = mul_add(-0.0038482516772413004, t16, 2.0453744564999998e-6);
+        let t35 = mul_add(-0.0038482516772413004, t17, -0.01771278698415);
+        let t36 = mul_add(0.0012314405367172161, t17, 0.0028381974208050668);
+        let t37 = mul_add(-0.0005396092213171668, t17 * t17, -0.0022644781431582876);
+        let t38 = mul_add(0.00017761436535496225, t16, -3.959544277738894e-8);
+        let t39 = mul_add(-0.0005396092213171668, t17, -0.0006157202683586081);
+        let t40 = mul_add(t16, t39, 1.609852873477455e-7);
+        let t41 = mul_add(0.00017761436535496225, t17, 0.0005461134539102453);
+        let t42 = mul_add(
+            -0.0005396092213171668,
+            t10 * t10,
+            0.0012314405367172161 * t11,
+        );
+        let t43 = mul_add(-0.0038482516772413004, t10, -2.0453744564999998e-6);
+        let t44 = mul_add(-0.0038482516772413004, t11, -0.01771278698415);
+        let t45 = mul_add(0.0012314405367172161, t11, 0.0028381974208050668);
+        let t46 = mul_add(-0.0005396092213171668, t11 * t11, -0.0022644781431582876);
+        let t47 = mul_add(-0.00017761436535496225, t10, -3.959544277738894e-8);
+        let t48 = mul_add(-0.0005396092213171668, t11, -0.0006157202683586081);
+        let t49 = mul_add(t10, t48, -1.609852873477455e-7);
+        let t50 = mul_add(-0.00017761436535496225, t11, -0.0005461134539102453);
+        let t51 = mul_add(-0.0005396092213171668, t4 * t4, 0.0012314405367172161 * t5);
+        let t52 = mul_add(-0.0038482516772413004, t4, 2.0453744564999998e-6);
+        let t53 = mul_add(-0.0038482516772413004, t5, -0.01771278698415);
+        let t54 = mul_add(0.0012314405367172161, t5, 0.0028381974208050668);
+        let t55 = mul_add(-0.0005396092213171668, t5 * t5, -0.0022644781431582876);
+        let t56 = mul_add(0.00017761436535496225, t4, -3.959544277738894e-8);
+        let t57 = mul_add(-0.0005396092213171668, t5, -0.0006157202683586081);
+        let t58 = mul_add(t4, t57, 1.609852873477455e-7);
+        let t59 = mul_add(0.00017761436535496225, t5, 0.0005461134539102453);
+        let t60 = t20 * t26;
+        let t61 = mul_add(t21, t25, t60);
+        let t62 = t21 * t26;
+        let t63 = mul_add(-t20, t25, t62);
+        let t64 = t20 * t31;
+        let t65 = mul_add(t21, t24, t64);
+        let t66 = t21 * t31;
+        let t67 = mul_add(t20, t28, t66);
+        let t68 = mul_add(-t20, t24, t66);
+        let t69 = mul_add(t21, t28, -t64);
+        let t70 = t21 * t65;
+        let t71 = t20 * t67;
+        let t72 = mul_add(-t20, t68, t21 * t69);
+        let t73 = mul_add(-t20, t65, t21 * t67);
+        let t74 = mul_add(-t20, t29, t21 * t32);
+        let t75 = mul_add(0.014, t63, t74);
+        let t76 = t70 + t71 + 0.0031799702681776175;
+        let t77 = mul_add(0.0012314405367172161, t23, -0.00031067284737255115);
+        let t78 = mul_add(t20, t32, t21 * t29);
+        let t79 = mul_add(0.014, t61, t78 + 7.020015784149999e-5);
+        let t80 = t14 * t35;
+        let t81 = mul_add(t15, t34, t80);
+        let t82 = t15 * t35;
+        let t83 = mul_add(-t14, t34, t82);
+        let t84 = t14 * t40;
+        let t85 = mul_add(t15, t33, t84);
+        let t86 = t15 * t40;
+        let t87 = mul_add(t14, t37, t86);
+        let t88 = mul_add(-t14, t33, t86);
+        let t89 = mul_add(t15, t37, -t84);
+        let t90 = t15 * t85;
+        let t91 = t14 * t87;
+        let t92 = mul_add(-t14, t88, t15 * t89);
+        let t93 = mul_add(-t14, t85, t15 * t87);
+        let t94 = mul_add(-t14, t38, t15 * t41);
+        let t95 = mul_add(-0.014, t83, t94);
+        let t96 = t90 + t91 + 0.0031799702681776175;
+        let t97 = mul_add(0.0012314405367172161, t17, -0.00031067284737255115);
+        let t98 = mul_add(t14, t41, t15 * t38);
+        let t99 = mul_add(-0.014, t81, t98 - 7.020015784149999e-5);
+        let t100 = t8 * t44;
+        let t101 = mul_add(t9, t43, t100);
+        let t102 = t9 * t44;
+        let t103 = mul_add(-t8, t43, t102);
+        let t104 = t8 * t49;
+        let t105 = mul_add(t9, t42, t104);
+        let t106 = t9 * t49;
+        let t107 = mul_add(t8, t46, t106);
+        let t108 = mul_add(-t8, t42, t106);
+        let t109 = mul_add(t9, t46, -t104);
+        let t110 = t9 * t105;
+        let t111 = t8 * t107;
+        let t112 = mul_add(-t8, t108, t9 * t109);
+        let t113 = mul_add(-t8, t105, t9 * t107);
+        let t114 = mul_add(-t8, t47, t9 * t50);
+        let t115 = mul_add(0.014, t103, t114);
+        let t116 = t110 + t111 + 0.0031799702681776175;
+        let t117 = mul_add(0.0012314405367172161, t11, -0.00031067284737255115);
+        let t118 = mul_add(t8, t50, t9 * t47);
+        let t119 = mul_add(0.014, t101, t118 - 0.00016362015784149997);
+        let t120 = t2 * t53;
+        let t121 = mul_add(t3, t52, t120);
+        let t122 = t3 * t53;
+        let t123 = mul_add(-t2, t52, t122);
+        let t124 = t2 * t58;
+        let t125 = mul_add(t3, t51, t124);
+        let t126 = t3 * t58;
+        let t127 = mul_add(t2, t55, t126);
+        let t128 = mul_add(-t2, t51, t126);
+        let t129 = mul_add(t3, t55, -t124);
+        let t130 = t3 * t125;
+        let t131 = t2 * t127;
+        let t132 = mul_add(-t2, t128, t3 * t129);
+        let t133 = mul_add(-t2, t125, t3 * t127);
+        let t134 = mul_add(-t2, t56, t3 * t59);
+        let t135 = mul_add(-0.014, t123, t134);
+        let t136 = t130 + t131 + 0.0031799702681776175;
+        let t137 = mul_add(0.0012314405367172161, t5, -0.00031067284737255115);
+        let t138 = mul_add(t2, t59, t3 * t56);
+        let t139 = mul_add(-0.014, t121, t138 + 0.00016362015784149997);
+        let t140 = mul_add(-t18, t63, -0.008674079908742898 * t19);
+        let t141 = mul_add(t19, t63, -0.008674079908742898 * t18);
+        let t142 = t18 * t75;
+        let t143 = mul_add(t19, t77, -t142);
+        let t144 = t19 * t75;
+        let t145 = mul_add(-t18, t72, t144);
+        let t146 = mul_add(t18, t77, t144);
+        let t147 = mul_add(t19, t72, t142);
+        let t148 = mul_add(-t12, t83, 0.008674079908742898 * t13);
+        let t149 = mul_add(t13, t83, 0.008674079908742898 * t12);
+        let t150 = t12 * t95;
+        let t151 = mul_add(t13, t97, -t150);
+        let t152 = t13 * t95;
+        let t153 = mul_add(-t12, t92, t152);
+        let t154 = mul_add(t12, t97, t152);
+        let t155 = mul_add(t13, t92, t150);
+        let t156 = mul_add(-t6, t103, -0.008674079908742898 * t7);
+        let t157 = mul_add(t7, t103, -0.008674079908742898 * t6);
+        let t158 = t6 * t115;
+        let t159 = mul_add(t7, t117, -t158);
+        let t160 = t7 * t115;
+        let t161 = mul_add(-t6, t112, t160);
+        let t162 = mul_add(t6, t117, t160);
+        let t163 = mul_add(t7, t112, t158);
+        let t164 = mul_add(-t0, t123, 0.008674079908742898 * t1);
+        let t165 = mul_add(t1, t123, 0.008674079908742898 * t0);
+        let t166 = t0 * t135;
+        let t167 = mul_add(t1, t137, -t166);
+        let t168 = t1 * t135;
+        let t169 = mul_add(-t0, t132, t168);
+        let t170 = mul_add(t0, t137, t168);
+        let t171 = mul_add(t1, t132, t166);
+        let t172 = t61 + t81;
+        let t173 = t101 + t121;
+        let t174 = t172 + t173;
+        let t175 = t156 + t140;
+        let t176 = t164 + t148;
+        let t177 = t175 + t176;
+        let t178 = t165 + t157;
+        let t179 = t149 + t141;
+        let t180 = t178 + t179;
+        let t181 = t176 - t175;
+        let t182 = mul_add(
+            0.175,
+            t181,
+            t70 + t71 + t90 + t91 + t110 + t111 + t130 + t131 + 0.028756205778960462,
+        );
+        let t183 = t173 - t172;
+        let t184 = mul_add(
+            0.3892,
+            t183,
+            mul_add(
+                -t0,
+                t169,
+                mul_add(
+                    t1,
+                    t167,
+                    mul_add(
+                        -t6,
+                        t161,
+                        mul_add(
+                            t7,
+                            t159,
+                            mul_add(
+                                -t12,
+                                t153,
+                                mul_add(
+                                    t13,
+                                    t151,
+                                    mul_add(-t18, t145, mul_add(t19, t143, 0.06980556287725892)),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t185 = t164 - t140;
+        let t186 = 0.175 * t185;
+        let t187 = t121 - t61;
+        let t188 = 0.3892 * t187;
+        let t189 = t148 - t156;
+        let t190 = 0.175 * t189;
+        let t191 = t101 - t81;
+        let t192 = 0.3892 * t191;
+        let t193 = mul_add(
+            t1,
+            t171,
+            mul_add(
+                t0,
+                t170,
+                mul_add(
+                    t7,
+                    t163,
+                    mul_add(
+                        t6,
+                        t162,
+                        mul_add(
+                            t13,
+                            t155,
+                            mul_add(
+                                t12,
+                                t154,
+                                mul_add(
+                                    t19,
+                                    t147,
+                                    mul_add(
+                                        t18,
+                                        t146,
+                                        t186 + t188 + t190 + t192 + 0.08543630758350892,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t194 = mul_add(-t0, t133, t1 * t139);
+        let t195 = mul_add(-t6, t113, t7 * t119);
+        let t196 = mul_add(-t12, t93, t13 * t99);
+        let t197 = mul_add(-t18, t73, t19 * t79);
+        let t198 = t190 - t186;
+        let t199 = t192 - t188;
+        let t200 = mul_add(
+            0.22482014388489208,
+            t199,
+            mul_add(1.112, t198, t194 + t195 + t196 + t197),
+        );
+        let t201 = mul_add(t1, t133, t0 * t139);
+        let t202 = mul_add(t7, t113, t6 * t119);
+        let t203 = mul_add(t13, t93, t12 * t99);
+        let t204 = mul_add(t19, t73, t18 * t79);
+        let t205 = t179 - t178;
+        let t206 = mul_add(0.1946, t205, t201 + t202 + t203 + t204);
+        let t207 = t141 - t149 + t157 - t165;
+        let t208 = mul_add(
+            0.0875,
+            t207,
+            mul_add(
+                t1,
+                t169,
+                mul_add(
+                    t0,
+                    t167,
+                    mul_add(
+                        t7,
+                        t161,
+                        mul_add(
+                            t6,
+                            t159,
+                            mul_add(
+                                t13,
+                                t153,
+                                mul_add(t12, t151, mul_add(t19, t145, t18 * t143)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t209 = -t123;
+        let t210 = mul_add(t1, t209, -0.008674079908742898 * t0);
+        let t211 = mul_add(t0, t209, 0.008674079908742898 * t1);
+        let t212 = mul_add(0.0875, t211, t136);
+        let t213 = mul_add(-0.1946, t211, t194);
+        let t214 = mul_add(0.1946, t210, t201);
+        let t215 = mul_add(0.0038482516772413004, t4, -2.0453744564999998e-6);
+        let t216 = mul_add(t2, t215, t122);
+        let t217 = mul_add(t3, t215, -t120);
+        let t218 = mul_add(0.014, t217, t138);
+        let t219 = mul_add(-0.014, t216, t134);
+        let t220 = t0 * t217;
+        let t221 = t1 * t217;
+        let t222 = mul_add(0.0875, t221, t218);
+        let t223 = mul_add(-t0, t219, mul_add(t1, t54, -0.1946 * t221));
+        let t224 = mul_add(
+            t1,
+            t219,
+            mul_add(t0, t54, mul_add(-0.1946, t220, -0.0875 * t216)),
+        );
+        let t225 = mul_add(0.0006157202683586081, t5, 0.0005426192213171668);
+        let t226 = mul_add(t2, t4, -t3 * t5);
+        let t227 = 0.0038482516772413004 * t226;
+        let t228 = mul_add(t3, t4, t2 * t5);
+        let t229 = 0.0038482516772413004 * t228;
+        let t230 = 0.06015456062953991;
+        let t231 = t229 * t230;
+        let t232 = -0.06015456062953991;
+        let t233 = t227 * t232;
+        let t234 = t0 * t229;
+        let t235 = t1 * t229;
+        let t236 = t1 * t225;
+        let t237 = t0 * t225;
+        let t238 = mul_add(0.0875, t235, t231);
+        let t239 = mul_add(-t0, t233, mul_add(-0.1946, t235, t236));
+        let t240 = mul_add(
+            t1,
+            t233,
+            mul_add(-0.1946, t234, mul_add(-0.0875, t227, t237)),
+        );
+        let t241 = -t103;
+        let t242 = mul_add(t7, t241, 0.008674079908742898 * t6);
+        let t243 = mul_add(t6, t241, -0.008674079908742898 * t7);
+        let t244 = mul_add(-0.0875, t243, t116);
+        let t245 = mul_add(-0.1946, t243, t195);
+        let t246 = mul_add(0.1946, t242, t202);
+        let t247 = mul_add(0.0038482516772413004, t10, 2.0453744564999998e-6);
+        let t248 = mul_add(t8, t247, t102);
+        let t249 = mul_add(t9, t247, -t100);
+        let t250 = mul_add(-0.014, t249, t118);
+        let t251 = mul_add(0.014, t248, t114);
+        let t252 = t6 * t249;
+        let t253 = t7 * t249;
+        let t254 = mul_add(-0.0875, t253, t250);
+        let t255 = mul_add(-t6, t251, mul_add(t7, t45, -0.1946 * t253));
+        let t256 = mul_add(
+            t7,
+            t251,
+            mul_add(t6, t45, mul_add(-0.1946, t252, 0.0875 * t248)),
+        );
+        let t257 = mul_add(0.0006157202683586081, t11, 0.0005426192213171668);
+        let t258 = mul_add(t8, t10, -t9 * t11);
+        let t259 = 0.0038482516772413004 * t258;
+        let t260 = mul_add(t9, t10, t8 * t11);
+        let t261 = 0.0038482516772413004 * t260;
+        let t262 = -0.06015456062953991;
+        let t263 = t261 * t262;
+        let t264 = 0.06015456062953991;
+        let t265 = t259 * t264;
+        let t266 = t6 * t261;
+        let t267 = t7 * t261;
+        let t268 = t7 * t257;
+        let t269 = t6 * t257;
+        let t270 = mul_add(-0.0875, t267, t263);
+        let t271 = mul_add(-t6, t265, mul_add(-0.1946, t267, t268));
+        let t272 = mul_add(
+            t7,
+            t265,
+            mul_add(-0.1946, t266, mul_add(0.0875, t259, t269)),
+        );
+        let t273 = -t83;
+        let t274 = mul_add(t13, t273, -0.008674079908742898 * t12);
+        let t275 = mul_add(t12, t273, 0.008674079908742898 * t13);
+        let t276 = mul_add(0.0875, t275, t96);
+        let t277 = mul_add(0.1946, t275, t196);
+        let t278 = mul_add(-0.1946, t274, t203);
+        let t279 = mul_add(0.0038482516772413004, t16, -2.0453744564999998e-6);
+        let t280 = mul_add(t14, t279, t82);
+        let t281 = mul_add(t15, t279, -t80);
+        let t282 = mul_add(0.014, t281, t98);
+        let t283 = mul_add(-0.014, t280, t94);
+        let t284 = t12 * t281;
+        let t285 = t13 * t281;
+        let t286 = mul_add(0.0875, t285, t282);
+        let t287 = mul_add(-t12, t283, mul_add(t13, t36, 0.1946 * t285));
+        let t288 = mul_add(
+            t13,
+            t283,
+            mul_add(t12, t36, mul_add(0.1946, t284, -0.0875 * t280)),
+        );
+        let t289 = mul_add(0.0006157202683586081, t17, 0.0005426192213171668);
+        let t290 = mul_add(t14, t16, -t15 * t17);
+        let t291 = 0.0038482516772413004 * t290;
+        let t292 = mul_add(t15, t16, t14 * t17);
+        let t293 = 0.0038482516772413004 * t292;
+        let t294 = 0.06015456062953991;
+        let t295 = t293 * t294;
+        let t296 = -0.06015456062953991;
+        let t297 = t291 * t296;
+        let t298 = t12 * t293;
+        let t299 = t13 * t293;
+        let t300 = t13 * t289;
+        let t301 = t12 * t289;
+        let t302 = mul_add(0.0875, t299, t295);
+        let t303 = mul_add(-t12, t297, mul_add(0.1946, t299, t300));
+        let t304 = mul_add(
+            t13,
+            t297,
+            mul_add(0.1946, t298, mul_add(-0.0875, t291, t301)),
+        );
+        let t305 = -t63;
+        let t306 = mul_add(t19, t305, 0.008674079908742898 * t18);
+        let t307 = mul_add(t18, t305, -0.008674079908742898 * t19);
+        let t308 = mul_add(-0.0875, t307, t76);
+        let t309 = mul_add(0.1946, t307, t197);
+        let t310 = mul_add(-0.1946, t306, t204);
+        let t311 = mul_add(0.0038482516772413004, t22, 2.0453744564999998e-6);
+        let t312 = mul_add(t20, t311, t62);
+        let t313 = mul_add(t21, t311, -t60);
+        let t314 = mul_add(-0.014, t313, t78);
+        let t315 = mul_add(0.014, t312, t74);
+        let t316 = t18 * t313;
+        let t317 = t19 * t313;
+        let t318 = mul_add(-0.0875, t317, t314);
+        let t319 = mul_add(-t18, t315, mul_add(t19, t27, 0.1946 * t317));
+        let t320 = mul_add(
+            t19,
+            t315,
+            mul_add(t18, t27, mul_add(0.1946, t316, 0.0875 * t312)),
+        );
+        let t321 = mul_add(0.0006157202683586081, t23, 0.0005426192213171668);
+        let t322 = mul_add(t20, t22, -t21 * t23);
+        let t323 = 0.0038482516772413004 * t322;
+        let t324 = mul_add(t21, t22, t20 * t23);
+        let t325 = 0.0038482516772413004 * t324;
+        let t326 = -0.06015456062953991;
+        let t327 = t325 * t326;
+        let t328 = 0.06015456062953991;
+        let t329 = t323 * t328;
+        let t330 = t18 * t325;
+        let t331 = t19 * t325;
+        let t332 = t19 * t321;
+        let t333 = t18 * t321;
+        let t334 = mul_add(-0.0875, t331, t327);
+        let t335 = mul_add(-t18, t329, mul_add(0.1946, t331, t332));
+        let t336 = mul_add(
+            t19,
+            t329,
+            mul_add(0.1946, t330, mul_add(0.0875, t323, t333)),
+        );
+        let t337 = mul_add(-1842.9129686423128, t321 * t321, t27);
+        let t338 = mul_add(-1842.9129686423128, t321 * t327, t314);
+        let t339 = mul_add(-1842.9129686423128, t321 * t336, t320);
+        let t340 = mul_add(-1842.9129686423128, t321 * t335, t319);
+        let t341 = mul_add(-1842.9129686423128, t321 * t334, t318);
+        let t342 = mul_add(-1842.9129686423128, t332 * t325, t317);
+        let t343 = mul_add(1842.9129686423128, t333 * t325, -t316);
+        let t344 = mul_add(-1842.9129686423128, t321 * t323, t312);
+        let t345 = mul_add(-1842.9129686423128, t327 * t327, t76);
+        let t346 = mul_add(-1842.9129686423128, t327 * t336, t310);
+        let t347 = mul_add(-1842.9129686423128, t327 * t335, t309);
+        let t348 = mul_add(-1842.9129686423128, t327 * t334, t308);
+        let t349 = mul_add(-1842.9129686423128, t331 * t327, t307);
+        let t350 = mul_add(1842.9129686423128, t330 * t327, t306);
+        let t351 = mul_add(-1842.9129686423128, t336 * t336, t193);
+        let t352 = mul_add(-1842.9129686423128, t335 * t336, t208);
+        let t353 = mul_add(-1842.9129686423128, t334 * t336, t206);
+        let t354 = mul_add(1842.9129686423128, t330 * t336, t174);
+        let t355 = mul_add(-1842.9129686423128, t323 * t336, -t177);
+        let t356 = mul_add(-1842.9129686423128, t335 * t335, t184);
+        let t357 = mul_add(-1842.9129686423128, t334 * t335, t200);
+        let t358 = mul_add(-1842.9129686423128, t331 * t335, -t174);
+        let t359 = mul_add(-1842.9129686423128, t323 * t335, t180);
+        let t360 = mul_add(-1842.9129686423128, t334 * t334, t182);
+        let t361 = mul_add(-1842.9129686423128, t331 * t334, t177);
+        let t362 = mul_add(1842.9129686423128, t330 * t334, -t180);
+        let t363 = mul_add(-1842.9129686423128, t331 * t331, 2.50000279);
+        let t364 = mul_add(-1842.9129686423128, t330 * t330, 2.50000279);
+        let t365 = mul_add(-1842.9129686423128, t323 * t323, 2.50000279);
+        let t366 = mul_add(-1842.9129686423128, t289 * t289, t36);
+        let t367 = mul_add(-1842.9129686423128, t289 * t295, t282);
+        let t368 = mul_add(-1842.9129686423128, t289 * t304, t288);
+        let t369 = mul_add(-1842.9129686423128, t289 * t303, t287);
+        let t370 = mul_add(-1842.9129686423128, t289 * t302, t286);
+        let t371 = mul_add(-1842.9129686423128, t300 * t293, t285);
+        let t372 = mul_add(1842.9129686423128, t301 * t293, -t284);
+        let t373 = mul_add(-1842.9129686423128, t289 * t291, t280);
+        let t374 = mul_add(-1842.9129686423128, t295 * t295, t96);
+        let t375 = mul_add(-1842.9129686423128, t295 * t304, t278);
+        let t376 = mul_add(-1842.9129686423128, t295 * t303, t277);
+        let t377 = mul_add(-1842.9129686423128, t295 * t302, t276);
+        let t378 = mul_add(-1842.9129686423128, t299 * t295, t275);
+        let t379 = mul_add(1842.9129686423128, t298 * t295, t274);
+        let t380 = mul_add(-1842.9129686423128, t304 * t304, t351);
+        let t381 = mul_add(-1842.9129686423128, t303 * t304, t352);
+        let t382 = mul_add(-1842.9129686423128, t302 * t304, t353);
+        let t383 = mul_add(-t299, t304, -t331 * t336);
+        let t384 = 1842.9129686423128 * t383;
+        let t385 = mul_add(1842.9129686423128, t298 * t304, t354);
+        let t386 = mul_add(-1842.9129686423128, t291 * t304, t355);
+        let t387 = mul_add(-1842.9129686423128, t303 * t303, t356);
+        let t388 = mul_add(-1842.9129686423128, t302 * t303, t357);
+        let t389 = mul_add(-1842.9129686423128, t299 * t303, t358);
+        let t390 = mul_add(t298, t303, t330 * t335);
+        let t391 = 1842.9129686423128 * t390;
+        let t392 = mul_add(-1842.9129686423128, t291 * t303, t359);
+        let t393 = mul_add(-1842.9129686423128, t302 * t302, t360);
+        let t394 = mul_add(-1842.9129686423128, t299 * t302, t361);
+        let t395 = mul_add(1842.9129686423128, t298 * t302, t362);
+        let t396 = mul_add(-t291, t302, -t323 * t334);
+        let t397 = 1842.9129686423128 * t396;
+        let t398 = mul_add(-1842.9129686423128, t299 * t299, t363);
+        let t399 = mul_add(t298, t299, t330 * t331);
+        let t400 = 1842.9129686423128 * t399;
+        let t401 = mul_add(-t299, t291, -t331 * t323);
+        let t402 = 1842.9129686423128 * t401;
+        let t403 = mul_add(-1842.9129686423128, t298 * t298, t364);
+        let t404 = mul_add(t298, t291, t330 * t323);
+        let t405 = 1842.9129686423128 * t404;
+        let t406 = mul_add(-1842.9129686423128, t291 * t291, t365);
+        let t407 = mul_add(-1842.9129686423128, t257 * t257, t45);
+        let t408 = mul_add(-1842.9129686423128, t257 * t263, t250);
+        let t409 = mul_add(-1842.9129686423128, t257 * t272, t256);
+        let t410 = mul_add(-1842.9129686423128, t257 * t271, t255);
+        let t411 = mul_add(-1842.9129686423128, t257 * t270, t254);
+        let t412 = mul_add(-1842.9129686423128, t268 * t261, t253);
+        let t413 = mul_add(1842.9129686423128, t269 * t261, -t252);
+        let t414 = mul_add(-1842.9129686423128, t257 * t259, t248);
+        let t415 = mul_add(-1842.9129686423128, t263 * t263, t116);
+        let t416 = mul_add(-1842.9129686423128, t263 * t272, t246);
+        let t417 = mul_add(-1842.9129686423128, t263 * t271, t245);
+        let t418 = mul_add(-1842.9129686423128, t263 * t270, t244);
+        let t419 = mul_add(-1842.9129686423128, t267 * t263, t243);
+        let t420 = mul_add(1842.9129686423128, t266 * t263, t242);
+        let t421 = mul_add(-1842.9129686423128, t272 * t272, t380);
+        let t422 = mul_add(-1842.9129686423128, t271 * t272, t381);
+        let t423 = mul_add(-1842.9129686423128, t270 * t272, t382);
+        let t424 = mul_add(-1842.9129686423128, t267 * t272, t384);
+        let t425 = mul_add(1842.9129686423128, t266 * t272, t385);
+        let t426 = mul_add(-1842.9129686423128, t259 * t272, t386);
+        let t427 = mul_add(-1842.9129686423128, t271 * t271, t387);
+        let t428 = mul_add(-1842.9129686423128, t270 * t271, t388);
+        let t429 = mul_add(-1842.9129686423128, t267 * t271, t389);
+        let t430 = mul_add(1842.9129686423128, t266 * t271, t391);
+        let t431 = mul_add(-1842.9129686423128, t259 * t271, t392);
+        let t432 = mul_add(-1842.9129686423128, t270 * t270, t393);
+        let t433 = mul_add(-1842.9129686423128, t267 * t270, t394);
+        let t434 = mul_add(1842.9129686423128, t266 * t270, t395);
+        let t435 = mul_add(-1842.9129686423128, t259 * t270, t397);
+        let t436 = mul_add(-1842.9129686423128, t267 * t267, t398);
+        let t437 = mul_add(1842.9129686423128, t266 * t267, t400);
+        let t438 = mul_add(-1842.9129686423128, t267 * t259, t402);
+        let t439 = mul_add(-1842.9129686423128, t266 * t266, t403);
+        let t440 = mul_add(1842.9129686423128, t266 * t259, t405);
+        let t441 = mul_add(-1842.9129686423128, t259 * t259, t406);
+        let t442 = mul_add(-1842.9129686423128, t225 * t225, t54);
+        let t443 = mul_add(-1842.9129686423128, t225 * t231, t218);
+        let t444 = mul_add(-1842.9129686423128, t225 * t240, t224);
+        let t445 = mul_add(-1842.9129686423128, t225 * t239, t223);
+        let t446 = mul_add(-1842.9129686423128, t225 * t238, t222);
+        let t447 = mul_add(-1842.9129686423128, t236 * t229, t221);
+        let t448 = mul_add(1842.9129686423128, t237 * t229, -t220);
+        let t449 = mul_add(-1842.9129686423128, t225 * t227, t216);
+        let t450 = mul_add(-1842.9129686423128, t231 * t231, t136);
+        let t451 = mul_add(-1842.9129686423128, t231 * t240, t214);
+        let t452 = mul_add(-1842.9129686423128, t231 * t239, t213);
+        let t453 = mul_add(-1842.9129686423128, t231 * t238, t212);
+        let t454 = mul_add(-1842.9129686423128, t235 * t231, t211);
+        let t455 = mul_add(1842.9129686423128, t234 * t231, t210);
+        let t456 = mul_add(-1842.9129686423128, t240 * t240, t421);
+        let t457 = mul_add(-1842.9129686423128, t239 * t240, t422);
+        let t458 = mul_add(-1842.9129686423128, t238 * t240, t423);
+        let t459 = mul_add(-1842.9129686423128, t235 * t240, t424);
+        let t460 = mul_add(1842.9129686423128, t234 * t240, t425);
+        let t461 = mul_add(-1842.9129686423128, t227 * t240, t426);
+        let t462 = mul_add(-1842.9129686423128, t239 * t239, t427);
+        let t463 = mul_add(-1842.9129686423128, t238 * t239, t428);
+        let t464 = mul_add(-1842.9129686423128, t235 * t239, t429);
+        let t465 = mul_add(1842.9129686423128, t234 * t239, t430);
+        let t466 = mul_add(-1842.9129686423128, t227 * t239, t431);
+        let t467 = mul_add(-1842.9129686423128, t238 * t238, t432);
+        let t468 = mul_add(-1842.9129686423128, t235 * t238, t433);
+        let t469 = mul_add(1842.9129686423128, t234 * t238, t434);
+        let t470 = mul_add(-1842.9129686423128, t227 * t238, t435);
+        let t471 = mul_add(-1842.9129686423128, t235 * t235, t436);
+        let t472 = mul_add(1842.9129686423128, t234 * t235, t437);
+        let t473 = mul_add(-1842.9129686423128, t235 * t227, t438);
+        let t474 = mul_add(-1842.9129686423128, t234 * t234, t439);
+        let t475 = mul_add(1842.9129686423128, t234 * t227, t440);
+        let t476 = mul_add(-1842.9129686423128, t227 * t227, t441);
+        let t477 = 1.0 / t337;
+        let t478 = t338 * t477;
+        let t479 = mul_add(-t338, t478, t345);
+        let t480 = t339 * t477;
+        let t481 = mul_add(-t338, t480, t346);
+        let t482 = t340 * t477;
+        let t483 = mul_add(-t338, t482, t347);
+        let t484 = t341 * t477;
+        let t485 = mul_add(-t338, t484, t348);
+        let t486 = t342 * t477;
+        let t487 = mul_add(-t338, t486, t349);
+        let t488 = t343 * t477;
+        let t489 = mul_add(-t338, t488, t350);
+        let t490 = t344 * t477;
+        let t491 = mul_add(-t338, t490, -1842.9129686423128 * t323 * t327);
+        let t492 = mul_add(-t339, t480, t456);
+        let t493 = mul_add(-t340, t480, t457);
+        let t494 = mul_add(-t341, t480, t458);
+        let t495 = mul_add(-t342, t480, t459);
+        let t496 = mul_add(-t343, t480, t460);
+        let t497 = mul_add(-t344, t480, t461);
+        let t498 = mul_add(-t340, t482, t462);
+        let t499 = mul_add(-t341, t482, t463);
+        let t500 = mul_add(-t342, t482, t464);
+        let t501 = mul_add(-t343, t482, t465);
+        let t502 = mul_add(-t344, t482, t466);
+        let t503 = mul_add(-t341, t484, t467);
+        let t504 = mul_add(-t342, t484, t468);
+        let t505 = mul_add(-t343, t484, t469);
+        let t506 = mul_add(-t344, t484, t470);
+        let t507 = mul_add(-t342, t486, t471);
+        let t508 = mul_add(-t343, t486, t472);
+        let t509 = mul_add(-t344, t486, t473);
+        let t510 = mul_add(-t343, t488, t474);
+        let t511 = mul_add(-t344, t488, t475);
+        let t512 = mul_add(-t344, t490, t476);
+        let t513 = 1.0 / t366;
+        let t514 = t367 * t513;
+        let t515 = mul_add(-t367, t514, t374);
+        let t516 = t368 * t513;
+        let t517 = mul_add(-t367, t516, t375);
+        let t518 = t369 * t513;
+        let t519 = mul_add(-t367, t518, t376);
+        let t520 = t370 * t513;
+        let t521 = mul_add(-t367, t520, t377);
+        let t522 = t371 * t513;
+        let t523 = mul_add(-t367, t522, t378);
+        let t524 = t372 * t513;
+        let t525 = mul_add(-t367, t524, t379);
+        let t526 = t373 * t513;
+        let t527 = mul_add(-t367, t526, -1842.9129686423128 * t291 * t295);
+        let t528 = mul_add(-t368, t516, t492);
+        let t529 = mul_add(-t369, t516, t493);
+        let t530 = mul_add(-t370, t516, t494);
+        let t531 = mul_add(-t371, t516, t495);
+        let t532 = mul_add(-t372, t516, t496);
+        let t533 = mul_add(-t373, t516, t497);
+        let t534 = mul_add(-t369, t518, t498);
+        let t535 = mul_add(-t370, t518, t499);
+        let t536 = mul_add(-t371, t518, t500);
+        let t537 = mul_add(-t372, t518, t501);
+        let t538 = mul_add(-t373, t518, t502);
+        let t539 = mul_add(-t370, t520, t503);
+        let t540 = mul_add(-t371, t520, t504);
+        let t541 = mul_add(-t372, t520, t505);
+        let t542 = mul_add(-t373, t520, t506);
+        let t543 = mul_add(-t371, t522, t507);
+        let t544 = mul_add(-t372, t522, t508);
+        let t545 = mul_add(-t373, t522, t509);
+        let t546 = mul_add(-t372, t524, t510);
+        let t547 = mul_add(-t373, t524, t511);
+        let t548 = mul_add(-t373, t526, t512);
+        let t549 = 1.0 / t407;
+        let t550 = t408 * t549;
+        let t551 = mul_add(-t408, t550, t415);
+        let t552 = t409 * t549;
+        let t553 = mul_add(-t408, t552, t416);
+        let t554 = t410 * t549;
+        let t555 = mul_add(-t408, t554, t417);
+        let t556 = t411 * t549;
+        let t557 = mul_add(-t408, t556, t418);
+        let t558 = t412 * t549;
+        let t559 = mul_add(-t408, t558, t419);
+        let t560 = t413 * t549;
+        let t561 = mul_add(-t408, t560, t420);
+        let t562 = t414 * t549;
+        let t563 = mul_add(-t408, t562, -1842.9129686423128 * t259 * t263);
+        let t564 = mul_add(-t409, t552, t528);
+        let t565 = mul_add(-t410, t552, t529);
+        let t566 = mul_add(-t411, t552, t530);
+        let t567 = mul_add(-t412, t552, t531);
+        let t568 = mul_add(-t413, t552, t532);
+        let t569 = mul_add(-t414, t552, t533);
+        let t570 = mul_add(-t410, t554, t534);
+        let t571 = mul_add(-t411, t554, t535);
+        let t572 = mul_add(-t412, t554, t536);
+        let t573 = mul_add(-t413, t554, t537);
+        let t574 = mul_add(-t414, t554, t538);
+        let t575 = mul_add(-t411, t556, t539);
+        let t576 = mul_add(-t412, t556, t540);
+        let t577 = mul_add(-t413, t556, t541);
+        let t578 = mul_add(-t414, t556, t542);
+        let t579 = mul_add(-t412, t558, t543);
+        let t580 = mul_add(-t413, t558, t544);
+        let t581 = mul_add(-t414, t558, t545);
+        let t582 = mul_add(-t413, t560, t546);
+        let t583 = mul_add(-t414, t560, t547);
+        let t584 = mul_add(-t414, t562, t548);
+        let t585 = 1.0 / t442;
+        let t586 = t443 * t585;
+        let t587 = mul_add(-t443, t586, t450);
+        let t588 = t444 * t585;
+        let t589 = mul_add(-t443, t588, t451);
+        let t590 = t445 * t585;
+        let t591 = mul_add(-t443, t590, t452);
+        let t592 = t446 * t585;
+        let t593 = mul_add(-t443, t592, t453);
+        let t594 = t447 * t585;
+        let t595 = mul_add(-t443, t594, t454);
+        let t596 = t448 * t585;
+        let t597 = mul_add(-t443, t596, t455);
+        let t598 = t449 * t585;
+        let t599 = mul_add(-t443, t598, -1842.9129686423128 * t227 * t231);
+        let t600 = mul_add(-t444, t588, t564);
+        let t601 = mul_add(-t445, t588, t565);
+        let t602 = mul_add(-t446, t588, t566);
+        let t603 = mul_add(-t447, t588, t567);
+        let t604 = mul_add(-t448, t588, t568);
+        let t605 = mul_add(-t449, t588, t569);
+        let t606 = mul_add(-t445, t590, t570);
+        let t607 = mul_add(-t446, t590, t571);
+        let t608 = mul_add(-t447, t590, t572);
+        let t609 = mul_add(-t448, t590, t573);
+        let t610 = mul_add(-t449, t590, t574);
+        let t611 = mul_add(-t446, t592, t575);
+        let t612 = mul_add(-t447, t592, t576);
+        let t613 = mul_add(-t448, t592, t577);
+        let t614 = mul_add(-t449, t592, t578);
+        let t615 = mul_add(-t447, t594, t579);
+        let t616 = mul_add(-t448, t594, t580);
+        let t617 = mul_add(-t449, t594, t581);
+        let t618 = mul_add(-t448, t596, t582);
+        let t619 = mul_add(-t449, t596, t583);
+        let t620 = mul_add(-t449, t598, t584);
+        let t621 = 1.0 / t479;
+        let t622 = t481 * t621;
+        let t623 = mul_add(-t481, t622, t600);
+        let t624 = t483 * t621;
+        let t625 = mul_add(-t481, t624, t601);
+        let t626 = t485 * t621;
+        let t627 = mul_add(-t481, t626, t602);
+        let t628 = t487 * t621;
+        let t629 = mul_add(-t481, t628, t603);
+        let t630 = t489 * t621;
+        let t631 = mul_add(-t481, t630, t604);
+        let t632 = t491 * t621;
+        let t633 = mul_add(-t481, t632, t605);
+        let t634 = mul_add(-t483, t624, t606);
+        let t635 = mul_add(-t485, t624, t607);
+        let t636 = mul_add(-t487, t624, t608);
+        let t637 = mul_add(-t489, t624, t609);
+        let t638 = mul_add(-t491, t624, t610);
+        let t639 = mul_add(-t485, t626, t611);
+        let t640 = mul_add(-t487, t626, t612);
+        let t641 = mul_add(-t489, t626, t613);
+        let t642 = mul_add(-t491, t626, t614);
+        let t643 = mul_add(-t487, t628, t615);
+        let t644 = mul_add(-t489, t628, t616);
+        let t645 = mul_add(-t491, t628, t617);
+        let t646 = mul_add(-t489, t630, t618);
+        let t647 = mul_add(-t491, t630, t619);
+        let t648 = mul_add(-t491, t632, t620);
+        let t649 = 1.0 / t515;
+        let t650 = t517 * t649;
+        let t651 = mul_add(-t517, t650, t623);
+        let t652 = t519 * t649;
+        let t653 = mul_add(-t517, t652, t625);
+        let t654 = t521 * t649;
+        let t655 = mul_add(-t517, t654, t627);
+        let t656 = t523 * t649;
+        let t657 = mul_add(-t517, t656, t629);
+        let t658 = t525 * t649;
+        let t659 = mul_add(-t517, t658, t631);
+        let t660 = t527 * t649;
+        let t661 = mul_add(-t517, t660, t633);
+        let t662 = mul_add(-t519, t652, t634);
+        let t663 = mul_add(-t521, t652, t635);
+        let t664 = mul_add(-t523, t652, t636);
+        let t665 = mul_add(-t525, t652, t637);
+        let t666 = mul_add(-t527, t652, t638);
+        let t667 = mul_add(-t521, t654, t639);
+        let t668 = mul_add(-t523, t654, t640);
+        let t669 = mul_add(-t525, t654, t641);
+        let t670 = mul_add(-t527, t654, t642);
+        let t671 = mul_add(-t523, t656, t643);
+        let t672 = mul_add(-t525, t656, t644);
+        let t673 = mul_add(-t527, t656, t645);
+        let t674 = mul_add(-t525, t658, t646);
+        let t675 = mul_add(-t527, t658, t647);
+        let t676 = mul_add(-t527, t660, t648);
+        let t677 = 1.0 / t551;
+        let t678 = t553 * t677;
+        let t679 = mul_add(-t553, t678, t651);
+        let t680 = t555 * t677;
+        let t681 = mul_add(-t553, t680, t653);
+        let t682 = t557 * t677;
+        let t683 = mul_add(-t553, t682, t655);
+        let t684 = t559 * t677;
+        let t685 = mul_add(-t553, t684, t657);
+        let t686 = t561 * t677;
+        let t687 = mul_add(-t553, t686, t659);
+        let t688 = t563 * t677;
+        let t689 = mul_add(-t553, t688, t661);
+        let t690 = mul_add(-t555, t680, t662);
+        let t691 = mul_add(-t557, t680, t663);
+        let t692 = mul_add(-t559, t680, t664);
+        let t693 = mul_add(-t561, t680, t665);
+        let t694 = mul_add(-t563, t680, t666);
+        let t695 = mul_add(-t557, t682, t667);
+        let t696 = mul_add(-t559, t682, t668);
+        let t697 = mul_add(-t561, t682, t669);
+        let t698 = mul_add(-t563, t682, t670);
+        let t699 = mul_add(-t559, t684, t671);
+        let t700 = mul_add(-t561, t684, t672);
+        let t701 = mul_add(-t563, t684, t673);
+        let t702 = mul_add(-t561, t686, t674);
+        let t703 = mul_add(-t563, t686, t675);
+        let t704 = mul_add(-t563, t688, t676);
+        let t705 = 1.0 / t587;
+        let t706 = t589 * t705;
+        let t707 = mul_add(-t589, t706, t679);
+        let t708 = t591 * t705;
+        let t709 = mul_add(-t589, t708, t681);
+        let t710 = t593 * t705;
+        let t711 = mul_add(-t589, t710, t683);
+        let t712 = t595 * t705;
+        let t713 = mul_add(-t589, t712, t685);
+        let t714 = t597 * t705;
+        let t715 = mul_add(-t589, t714, t687);
+        let t716 = t599 * t705;
+        let t717 = mul_add(-t589, t716, t689);
+        let t718 = mul_add(-t591, t708, t690);
+        let t719 = mul_add(-t593, t708, t691);
+        let t720 = mul_add(-t595, t708, t692);
+        let t721 = mul_add(-t597, t708, t693);
+        let t722 = mul_add(-t599, t708, t694);
+        let t723 = mul_add(-t593, t710, t695);
+        let t724 = mul_add(-t595, t710, t696);
+        let t725 = mul_add(-t597, t710, t697);
+        let t726 = mul_add(-t599, t710, t698);
+        let t727 = mul_add(-t595, t712, t699);
+        let t728 = mul_add(-t597, t712, t700);
+        let t729 = mul_add(-t599, t712, t701);
+        let t730 = mul_add(-t597, t714, t702);
+        let t731 = mul_add(-t599, t714, t703);
+        let t732 = mul_add(-t599, t716, t704);
+        let t733 = 1.0 / t707;
+        let t734 = t709 * t733;
+        let t735 = mul_add(-t709, t734, t718);
+        let t736 = t711 * t733;
+        let t737 = mul_add(-t709, t736, t719);
+        let t738 = t713 * t733;
+        let t739 = mul_add(-t709, t738, t720);
+        let t740 = t715 * t733;
+        let t741 = mul_add(-t709, t740, t721);
+        let t742 = t717 * t733;
+        let t743 = mul_add(-t709, t742, t722);
+        let t744 = mul_add(-t711, t736, t723);
+        let t745 = mul_add(-t713, t736, t724);
+        let t746 = mul_add(-t715, t736, t725);
+        let t747 = mul_add(-t717, t736, t726);
+        let t748 = mul_add(-t713, t738, t727);
+        let t749 = mul_add(-t715, t738, t728);
+        let t750 = mul_add(-t717, t738, t729);
+        let t751 = mul_add(-t715, t740, t730);
+        let t752 = mul_add(-t717, t740, t731);
+        let t753 = mul_add(-t717, t742, t732);
+        let t754 = 1.0 / t735;
+        let t755 = t737 * t754;
+        let t756 = mul_add(-t737, t755, t744);
+        let t757 = t739 * t754;
+        let t758 = mul_add(-t737, t757, t745);
+        let t759 = t741 * t754;
+        let t760 = mul_add(-t737, t759, t746);
+        let t761 = t743 * t754;
+        let t762 = mul_add(-t737, t761, t747);
+        let t763 = mul_add(-t739, t757, t748);
+        let t764 = mul_add(-t741, t757, t749);
+        let t765 = mul_add(-t743, t757, t750);
+        let t766 = mul_add(-t741, t759, t751);
+        let t767 = mul_add(-t743, t759, t752);
+        let t768 = mul_add(-t743, t761, t753);
+        let t769 = 1.0 / t756;
+        let t770 = t758 * t769;
+        let t771 = mul_add(-t758, t770, t763);
+        let t772 = mul_add(-t760, t770, t764);
+        let t773 = mul_add(-t762, t770, t765);
+        let t774 = t760 * t769;
+        let t775 = mul_add(-t760, t774, t766);
+        let t776 = mul_add(-t762, t774, t767);
+        let t777 = t762 * t769;
+        let t778 = mul_add(-t762, t777, t768);
+        let t779 = 1.0 / t771;
+        let t780 = t772 * t779;
+        let t781 = mul_add(-t772, t780, t775);
+        let t782 = mul_add(-t773, t780, t776);
+        let t783 = t773 * t779;
+        let t784 = mul_add(-t773, t783, t778);
+        let t785 = 1.0 / t781;
+        let t786 = t782 * t785;
+        let t787 = mul_add(-t782, t786, t784);
+        let t788 = 1.0 / t787;
+        let t789 = 1.0 / (t781 * t787);
+        let t790 = -(t782 * t789);
+        let t791 = 1.0 / (t771 * t787);
+        let t792 = 1.0 / (t771 * t781 * t787);
+        let t793 = t773 * t791;
+        let t794 = t772 * t782;
+        let t795 = mul_add(t792, t794, -t793);
+        let t796 = 1.0 / (t756 * t787);
+        let t797 = 1.0 / (t756 * t781 * t787);
+        let t798 = t762 * t796;
+        let t799 = t782 * t797;
+        let t800 = mul_add(t760, t799, mul_add(-t795, t770, -t798));
+        let t801 = 1.0 / (t735 * t787);
+        let t802 = 1.0 / (t735 * t781 * t787);
+        let t803 = mul_add(-t739, t795, -t737 * t800);
+        let t804 = t743 * t801;
+        let t805 = t782 * t802;
+        let t806 = mul_add(t754, t803, mul_add(t741, t805, -t804));
+        let t807 = 1.0 / (t707 * t787);
+        let t808 = 1.0 / (t707 * t781 * t787);
+        let t809 = mul_add(-t713, t795, mul_add(-t711, t800, -t709 * t806));
+        let t810 = t717 * t807;
+        let t811 = t782 * t808;
+        let t812 = mul_add(t733, t809, mul_add(t715, t811, -t810));
+        let t813 = 1.0 / (t587 * t787);
+        let t814 = 1.0 / (t587 * t781 * t787);
+        let t815 = mul_add(
+            -t595,
+            t795,
+            mul_add(-t593, t800, mul_add(-t591, t806, -t589 * t812)),
+        );
+        let t816 = t599 * t813;
+        let t817 = t782 * t814;
+        let t818 = mul_add(t705, t815, mul_add(t597, t817, -t816));
+        let t819 = 1.0 / (t551 * t787);
+        let t820 = 1.0 / (t551 * t781 * t787);
+        let t821 = mul_add(
+            -t559,
+            t795,
+            mul_add(-t557, t800, mul_add(-t555, t806, -t553 * t812)),
+        );
+        let t822 = t563 * t819;
+        let t823 = t782 * t820;
+        let t824 = mul_add(t677, t821, mul_add(t561, t823, -t822));
+        let t825 = 1.0 / (t515 * t787);
+        let t826 = 1.0 / (t515 * t781 * t787);
+        let t827 = mul_add(
+            -t523,
+            t795,
+            mul_add(-t521, t800, mul_add(-t519, t806, -t517 * t812)),
+        );
+        let t828 = t527 * t825;
+        let t829 = t782 * t826;
+        let t830 = mul_add(t649, t827, mul_add(t525, t829, -t828));
+        let t831 = 1.0 / (t479 * t787);
+        let t832 = 1.0 / (t479 * t781 * t787);
+        let t833 = mul_add(
+            -t487,
+            t795,
+            mul_add(-t485, t800, mul_add(-t483, t806, -t481 * t812)),
+        );
+        let t834 = t491 * t831;
+        let t835 = t782 * t832;
+        let t836 = mul_add(t621, t833, mul_add(t489, t835, -t834));
+        let t837 = 1.0 / (t442 * t787);
+        let t838 = 1.0 / (t442 * t781 * t787);
+        let t839 = mul_add(
+            -t447,
+            t795,
+            mul_add(
+                -t446,
+                t800,
+                mul_add(-t445, t806, mul_add(-t444, t812, -t443 * t818)),
+            ),
+        );
+        let t840 = t449 * t837;
+        let t841 = t782 * t838;
+        let t842 = mul_add(t585, t839, mul_add(t448, t841, -t840));
+        let t843 = 1.0 / (t407 * t787);
+        let t844 = 1.0 / (t407 * t781 * t787);
+        let t845 = mul_add(
+            -t412,
+            t795,
+            mul_add(
+                -t411,
+                t800,
+                mul_add(-t410, t806, mul_add(-t409, t812, -t408 * t824)),
+            ),
+        );
+        let t846 = t414 * t843;
+        let t847 = t782 * t844;
+        let t848 = mul_add(t549, t845, mul_add(t413, t847, -t846));
+        let t849 = 1.0 / (t366 * t787);
+        let t850 = 1.0 / (t366 * t781 * t787);
+        let t851 = mul_add(
+            -t371,
+            t795,
+            mul_add(
+                -t370,
+                t800,
+                mul_add(-t369, t806, mul_add(-t368, t812, -t367 * t830)),
+            ),
+        );
+        let t852 = t373 * t849;
+        let t853 = t782 * t850;
+        let t854 = mul_add(t513, t851, mul_add(t372, t853, -t852));
+        let t855 = 1.0 / (t337 * t787);
+        let t856 = 1.0 / (t337 * t781 * t787);
+        let t857 = mul_add(
+            -t342,
+            t795,
+            mul_add(
+                -t341,
+                t800,
+                mul_add(-t340, t806, mul_add(-t339, t812, -t338 * t836)),
+            ),
+        );
+        let t858 = t344 * t855;
+        let t859 = t782 * t856;
+        let t860 = mul_add(t477, t857, mul_add(t343, t859, -t858));
+        let t861 = t227 * t788;
+        let t862 = mul_add(
+            t790,
+            t234,
+            mul_add(
+                -t235,
+                t795,
+                mul_add(
+                    -t238,
+                    t800,
+                    mul_add(
+                        -t239,
+                        t806,
+                        mul_add(
+                            -t240,
+                            t812,
+                            mul_add(-t231, t818, mul_add(-t225, t842, -t861)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t863 = 1842.9129686423128 * t862;
+        let t864 = t259 * t788;
+        let t865 = mul_add(
+            t790,
+            t266,
+            mul_add(
+                -t267,
+                t795,
+                mul_add(
+                    -t270,
+                    t800,
+                    mul_add(
+                        -t271,
+                        t806,
+                        mul_add(
+                            -t272,
+                            t812,
+                            mul_add(-t263, t824, mul_add(-t257, t848, -t864)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t866 = 1842.9129686423128 * t865;
+        let t867 = t291 * t788;
+        let t868 = mul_add(
+            t790,
+            t298,
+            mul_add(
+                -t299,
+                t795,
+                mul_add(
+                    -t302,
+                    t800,
+                    mul_add(
+                        -t303,
+                        t806,
+                        mul_add(
+                            -t304,
+                            t812,
+                            mul_add(-t295, t830, mul_add(-t289, t854, -t867)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t869 = 1842.9129686423128 * t868;
+        let t870 = t323 * t788;
+        let t871 = mul_add(
+            t790,
+            t330,
+            mul_add(
+                -t331,
+                t795,
+                mul_add(
+                    -t334,
+                    t800,
+                    mul_add(
+                        -t335,
+                        t806,
+                        mul_add(
+                            -t336,
+                            t812,
+                            mul_add(-t327, t836, mul_add(-t321, t860, -t870)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t872 = 1842.9129686423128 * t871;
+        let t873 = t782 * t782 / (t781 * t781 * t787);
+        let t874 = t785 + t873;
+        let t875 = mul_add(t773, t782 * t792, -t874 * t780);
+        let t876 = mul_add(-t760, t874, -t758 * t875);
+        let t877 = mul_add(t769, t876, t762 * t799);
+        let t878 = mul_add(-t741, t874, mul_add(-t739, t875, -t737 * t877));
+        let t879 = mul_add(t754, t878, t743 * t805);
+        let t880 = mul_add(
+            -t715,
+            t874,
+            mul_add(-t713, t875, mul_add(-t711, t877, -t709 * t879)),
+        );
+        let t881 = mul_add(t733, t880, t717 * t811);
+        let t882 = mul_add(
+            -t597,
+            t874,
+            mul_add(
+                -t595,
+                t875,
+                mul_add(-t593, t877, mul_add(-t591, t879, -t589 * t881)),
+            ),
+        );
+        let t883 = mul_add(t705, t882, t599 * t817);
+        let t884 = mul_add(
+            -t561,
+            t874,
+            mul_add(
+                -t559,
+                t875,
+                mul_add(-t557, t877, mul_add(-t555, t879, -t553 * t881)),
+            ),
+        );
+        let t885 = mul_add(t677, t884, t563 * t823);
+        let t886 = mul_add(
+            -t525,
+            t874,
+            mul_add(
+                -t523,
+                t875,
+                mul_add(-t521, t877, mul_add(-t519, t879, -t517 * t881)),
+            ),
+        );
+        let t887 = mul_add(t649, t886, t527 * t829);
+        let t888 = mul_add(
+            -t489,
+            t874,
+            mul_add(
+                -t487,
+                t875,
+                mul_add(-t485, t877, mul_add(-t483, t879, -t481 * t881)),
+            ),
+        );
+        let t889 = mul_add(t621, t888, t491 * t835);
+        let t890 = mul_add(
+            -t448,
+            t874,
+            mul_add(
+                -t447,
+                t875,
+                mul_add(
+                    -t446,
+                    t877,
+                    mul_add(-t445, t879, mul_add(-t444, t881, -t443 * t883)),
+                ),
+            ),
+        );
+        let t891 = mul_add(t585, t890, t449 * t841);
+        let t892 = mul_add(
+            -t413,
+            t874,
+            mul_add(
+                -t412,
+                t875,
+                mul_add(
+                    -t411,
+                    t877,
+                    mul_add(-t410, t879, mul_add(-t409, t881, -t408 * t885)),
+                ),
+            ),
+        );
+        let t893 = mul_add(t549, t892, t414 * t847);
+        let t894 = mul_add(
+            -t372,
+            t874,
+            mul_add(
+                -t371,
+                t875,
+                mul_add(
+                    -t370,
+                    t877,
+                    mul_add(-t369, t879, mul_add(-t368, t881, -t367 * t887)),
+                ),
+            ),
+        );
+        let t895 = mul_add(t513, t894, t373 * t853);
+        let t896 = mul_add(
+            -t343,
+            t874,
+            mul_add(
+                -t342,
+                t875,
+                mul_add(
+                    -t341,
+                    t877,
+                    mul_add(-t340, t879, mul_add(-t339, t881, -t338 * t889)),
+                ),
+            ),
+        );
+        let t897 = mul_add(t477, t896, t344 * t859);
+        let t898 = mul_add(
+            -t790,
+            t227,
+            mul_add(
+                t234,
+                t874,
+                mul_add(
+                    -t235,
+                    t875,
+                    mul_add(
+                        -t238,
+                        t877,
+                        mul_add(
+                            -t239,
+                            t879,
+                            mul_add(-t240, t881, mul_add(-t231, t883, -t225 * t891)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t899 = 1842.9129686423128 * t898;
+        let t900 = mul_add(
+            -t790,
+            t259,
+            mul_add(
+                t266,
+                t874,
+                mul_add(
+                    -t267,
+                    t875,
+                    mul_add(
+                        -t270,
+                        t877,
+                        mul_add(
+                            -t271,
+                            t879,
+                            mul_add(-t272, t881, mul_add(-t263, t885, -t257 * t893)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t901 = 1842.9129686423128 * t900;
+        let t902 = mul_add(
+            -t790,
+            t291,
+            mul_add(
+                t298,
+                t874,
+                mul_add(
+                    -t299,
+                    t875,
+                    mul_add(
+                        -t302,
+                        t877,
+                        mul_add(
+                            -t303,
+                            t879,
+                            mul_add(-t304, t881, mul_add(-t295, t887, -t289 * t895)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t903 = 1842.9129686423128 * t902;
+        let t904 = mul_add(
+            -t790,
+            t323,
+            mul_add(
+                t330,
+                t874,
+                mul_add(
+                    -t331,
+                    t875,
+                    mul_add(
+                        -t334,
+                        t877,
+                        mul_add(
+                            -t335,
+                            t879,
+                            mul_add(-t336, t881, mul_add(-t327, t889, -t321 * t897)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t905 = 1842.9129686423128 * t904;
+        let t906 = 1.0 / (t771 * t781);
+        let t907 = mul_add(t906, t794, -t783);
+        let t908 = mul_add(-t772, t906, t790 * t907);
+        let t909 = mul_add(-t907, t793, mul_add(-t908, t780, t779));
+        let t910 = mul_add(-t760, t908, -t758 * t909);
+        let t911 = mul_add(t769, t910, -t907 * t798);
+        let t912 = mul_add(-t741, t908, mul_add(-t739, t909, -t737 * t911));
+        let t913 = mul_add(t754, t912, -t907 * t804);
+        let t914 = mul_add(
+            -t715,
+            t908,
+            mul_add(-t713, t909, mul_add(-t711, t911, -t709 * t913)),
+        );
+        let t915 = mul_add(t733, t914, -t907 * t810);
+        let t916 = mul_add(
+            -t597,
+            t908,
+            mul_add(
+                -t595,
+                t909,
+                mul_add(-t593, t911, mul_add(-t591, t913, -t589 * t915)),
+            ),
+        );
+        let t917 = mul_add(t705, t916, -t907 * t816);
+        let t918 = mul_add(
+            -t561,
+            t908,
+            mul_add(
+                -t559,
+                t909,
+                mul_add(-t557, t911, mul_add(-t555, t913, -t553 * t915)),
+            ),
+        );
+        let t919 = mul_add(t677, t918, -t907 * t822);
+        let t920 = mul_add(
+            -t525,
+            t908,
+            mul_add(
+                -t523,
+                t909,
+                mul_add(-t521, t911, mul_add(-t519, t913, -t517 * t915)),
+            ),
+        );
+        let t921 = mul_add(t649, t920, -t907 * t828);
+        let t922 = mul_add(
+            -t489,
+            t908,
+            mul_add(
+                -t487,
+                t909,
+                mul_add(-t485, t911, mul_add(-t483, t913, -t481 * t915)),
+            ),
+        );
+        let t923 = mul_add(t621, t922, -t907 * t834);
+        let t924 = mul_add(
+            -t448,
+            t908,
+            mul_add(
+                -t447,
+                t909,
+                mul_add(
+                    -t446,
+                    t911,
+                    mul_add(-t445, t913, mul_add(-t444, t915, -t443 * t917)),
+                ),
+            ),
+        );
+        let t925 = mul_add(t585, t924, -t907 * t840);
+        let t926 = mul_add(
+            -t413,
+            t908,
+            mul_add(
+                -t412,
+                t909,
+                mul_add(
+                    -t411,
+                    t911,
+                    mul_add(-t410, t913, mul_add(-t409, t915, -t408 * t919)),
+                ),
+            ),
+        );
+        let t927 = mul_add(t549, t926, -t907 * t846);
+        let t928 = mul_add(
+            -t372,
+            t908,
+            mul_add(
+                -t371,
+                t909,
+                mul_add(
+                    -t370,
+                    t911,
+                    mul_add(-t369, t913, mul_add(-t368, t915, -t367 * t921)),
+                ),
+            ),
+        );
+        let t929 = mul_add(t513, t928, -t907 * t852);
+        let t930 = mul_add(
+            -t343,
+            t908,
+            mul_add(
+                -t342,
+                t909,
+                mul_add(
+                    -t341,
+                    t911,
+                    mul_add(-t340, t913, mul_add(-t339, t915, -t338 * t923)),
+                ),
+            ),
+        );
+        let t931 = mul_add(t477, t930, -t907 * t858);
+        let t932 = mul_add(
+            -t907,
+            t861,
+            mul_add(
+                t234,
+                t908,
+                mul_add(
+                    -t235,
+                    t909,
+                    mul_add(
+                        -t238,
+                        t911,
+                        mul_add(
+                            -t239,
+                            t913,
+                            mul_add(-t240, t915, mul_add(-t231, t917, -t225 * t925)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t933 = 1842.9129686423128 * t932;
+        let t934 = mul_add(
+            -t907,
+            t864,
+            mul_add(
+                t266,
+                t908,
+                mul_add(
+                    -t267,
+                    t909,
+                    mul_add(
+                        -t270,
+                        t911,
+                        mul_add(
+                            -t271,
+                            t913,
+                            mul_add(-t272, t915, mul_add(-t263, t919, -t257 * t927)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t935 = 1842.9129686423128 * t934;
+        let t936 = mul_add(
+            -t907,
+            t867,
+            mul_add(
+                t298,
+                t908,
+                mul_add(
+                    -t299,
+                    t909,
+                    mul_add(
+                        -t302,
+                        t911,
+                        mul_add(
+                            -t303,
+                            t913,
+                            mul_add(-t304, t915, mul_add(-t295, t921, -t289 * t929)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t937 = 1842.9129686423128 * t936;
+        let t938 = mul_add(
+            -t907,
+            t870,
+            mul_add(
+                t330,
+                t908,
+                mul_add(
+                    -t331,
+                    t909,
+                    mul_add(
+                        -t334,
+                        t911,
+                        mul_add(
+                            -t335,
+                            t913,
+                            mul_add(-t336, t915, mul_add(-t327, t923, -t321 * t931)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t939 = 1842.9129686423128 * t938;
+        let t940 = 1.0 / (t756 * t771);
+        let t941 = t758 * t940;
+        let t942 = mul_add(t772, t941, -t774);
+        let t943 = mul_add(t773, t941, -t777);
+        let t944 = mul_add(-t942, t786, t943);
+        let t945 = mul_add(t790, t944, t942 * t785);
+        let t946 = mul_add(-t944, t793, mul_add(-t945, t780, -t941));
+        let t947 = mul_add(-t760, t945, mul_add(-t758, t946, 1.0));
+        let t948 = mul_add(t769, t947, -t944 * t798);
+        let t949 = mul_add(-t741, t945, mul_add(-t739, t946, -t737 * t948));
+        let t950 = mul_add(t754, t949, -t944 * t804);
+        let t951 = mul_add(
+            -t715,
+            t945,
+            mul_add(-t713, t946, mul_add(-t711, t948, -t709 * t950)),
+        );
+        let t952 = mul_add(t733, t951, -t944 * t810);
+        let t953 = mul_add(
+            -t597,
+            t945,
+            mul_add(
+                -t595,
+                t946,
+                mul_add(-t593, t948, mul_add(-t591, t950, -t589 * t952)),
+            ),
+        );
+        let t954 = mul_add(t705, t953, -t944 * t816);
+        let t955 = mul_add(
+            -t561,
+            t945,
+            mul_add(
+                -t559,
+                t946,
+                mul_add(-t557, t948, mul_add(-t555, t950, -t553 * t952)),
+            ),
+        );
+        let t956 = mul_add(t677, t955, -t944 * t822);
+        let t957 = mul_add(
+            -t525,
+            t945,
+            mul_add(
+                -t523,
+                t946,
+                mul_add(-t521, t948, mul_add(-t519, t950, -t517 * t952)),
+            ),
+        );
+        let t958 = mul_add(t649, t957, -t944 * t828);
+        let t959 = mul_add(
+            -t489,
+            t945,
+            mul_add(
+                -t487,
+                t946,
+                mul_add(-t485, t948, mul_add(-t483, t950, -t481 * t952)),
+            ),
+        );
+        let t960 = mul_add(t621, t959, -t944 * t834);
+        let t961 = mul_add(
+            -t448,
+            t945,
+            mul_add(
+                -t447,
+                t946,
+                mul_add(
+                    -t446,
+                    t948,
+                    mul_add(-t445, t950, mul_add(-t444, t952, -t443 * t954)),
+                ),
+            ),
+        );
+        let t962 = mul_add(t585, t961, -t944 * t840);
+        let t963 = mul_add(
+            -t413,
+            t945,
+            mul_add(
+                -t412,
+                t946,
+                mul_add(
+                    -t411,
+                    t948,
+                    mul_add(-t410, t950, mul_add(-t409, t952, -t408 * t956)),
+                ),
+            ),
+        );
+        let t964 = mul_add(t549, t963, -t944 * t846);
+        let t965 = mul_add(
+            -t372,
+            t945,
+            mul_add(
+                -t371,
+                t946,
+                mul_add(
+                    -t370,
+                    t948,
+                    mul_add(-t369, t950, mul_add(-t368, t952, -t367 * t958)),
+                ),
+            ),
+        );
+        let t966 = mul_add(t513, t965, -t944 * t852);
+        let t967 = mul_add(
+            -t343,
+            t945,
+            mul_add(
+                -t342,
+                t946,
+                mul_add(
+                    -t341,
+                    t948,
+                    mul_add(-t340, t950, mul_add(-t339, t952, -t338 * t960)),
+                ),
+            ),
+        );
+        let t968 = mul_add(t477, t967, -t944 * t858);
+        let t969 = mul_add(
+            -t944,
+            t861,
+            mul_add(
+                t234,
+                t945,
+                mul_add(
+                    -t235,
+                    t946,
+                    mul_add(
+                        -t238,
+                        t948,
+                        mul_add(
+                            -t239,
+                            t950,
+                            mul_add(-t240, t952, mul_add(-t231, t954, -t225 * t962)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t970 = 1842.9129686423128 * t969;
+        let t971 = mul_add(
+            -t944,
+            t864,
+            mul_add(
+                t266,
+                t945,
+                mul_add(
+                    -t267,
+                    t946,
+                    mul_add(
+                        -t270,
+                        t948,
+                        mul_add(
+                            -t271,
+                            t950,
+                            mul_add(-t272, t952, mul_add(-t263, t956, -t257 * t964)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t972 = 1842.9129686423128 * t971;
+        let t973 = mul_add(
+            -t944,
+            t867,
+            mul_add(
+                t298,
+                t945,
+                mul_add(
+                    -t299,
+                    t946,
+                    mul_add(
+                        -t302,
+                        t948,
+                        mul_add(
+                            -t303,
+                            t950,
+                            mul_add(-t304, t952, mul_add(-t295, t958, -t289 * t966)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t974 = 1842.9129686423128 * t973;
+        let t975 = mul_add(
+            -t944,
+            t870,
+            mul_add(
+                t330,
+                t945,
+                mul_add(
+                    -t331,
+                    t946,
+                    mul_add(
+                        -t334,
+                        t948,
+                        mul_add(
+                            -t335,
+                            t950,
+                            mul_add(-t336, t952, mul_add(-t327, t960, -t321 * t968)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t976 = 1842.9129686423128 * t975;
+        let t977 = 1.0 / (t735 * t756);
+        let t978 = t737 * t977;
+        let t979 = mul_add(t758, t978, -t757);
+        let t980 = mul_add(t760, t978, -t759);
+        let t981 = mul_add(t762, t978, -t761);
+        let t982 = mul_add(-t979, t780, t980);
+        let t983 = mul_add(-t979, t783, t981);
+        let t984 = mul_add(-t982, t786, t983);
+        let t985 = mul_add(t790, t984, t982 * t785);
+        let t986 = mul_add(-t772, t985, t979);
+        let t987 = mul_add(t779, t986, -t984 * t793);
+        let t988 = mul_add(-t760, t985, -t758 * t987);
+        let t989 = mul_add(t769, t988, mul_add(-t984, t798, -t978));
+        let t990 = mul_add(-t741, t985, mul_add(-t739, t987, mul_add(-t737, t989, 1.0)));
+        let t991 = mul_add(t754, t990, -t984 * t804);
+        let t992 = mul_add(
+            -t715,
+            t985,
+            mul_add(-t713, t987, mul_add(-t711, t989, -t709 * t991)),
+        );
+        let t993 = mul_add(t733, t992, -t984 * t810);
+        let t994 = mul_add(
+            -t597,
+            t985,
+            mul_add(
+                -t595,
+                t987,
+                mul_add(-t593, t989, mul_add(-t591, t991, -t589 * t993)),
+            ),
+        );
+        let t995 = mul_add(t705, t994, -t984 * t816);
+        let t996 = mul_add(
+            -t561,
+            t985,
+            mul_add(
+                -t559,
+                t987,
+                mul_add(-t557, t989, mul_add(-t555, t991, -t553 * t993)),
+            ),
+        );
+        let t997 = mul_add(t677, t996, -t984 * t822);
+        let t998 = mul_add(
+            -t525,
+            t985,
+            mul_add(
+                -t523,
+                t987,
+                mul_add(-t521, t989, mul_add(-t519, t991, -t517 * t993)),
+            ),
+        );
+        let t999 = mul_add(t649, t998, -t984 * t828);
+        let t1000 = mul_add(
+            -t489,
+            t985,
+            mul_add(
+                -t487,
+                t987,
+                mul_add(-t485, t989, mul_add(-t483, t991, -t481 * t993)),
+            ),
+        );
+        let t1001 = mul_add(t621, t1000, -t984 * t834);
+        let t1002 = mul_add(
+            -t448,
+            t985,
+            mul_add(
+                -t447,
+                t987,
+                mul_add(
+                    -t446,
+                    t989,
+                    mul_add(-t445, t991, mul_add(-t444, t993, -t443 * t995)),
+                ),
+            ),
+        );
+        let t1003 = mul_add(t585, t1002, -t984 * t840);
+        let t1004 = mul_add(
+            -t413,
+            t985,
+            mul_add(
+                -t412,
+                t987,
+                mul_add(
+                    -t411,
+                    t989,
+                    mul_add(-t410, t991, mul_add(-t409, t993, -t408 * t997)),
+                ),
+            ),
+        );
+        let t1005 = mul_add(t549, t1004, -t984 * t846);
+        let t1006 = mul_add(
+            -t372,
+            t985,
+            mul_add(
+                -t371,
+                t987,
+                mul_add(
+                    -t370,
+                    t989,
+                    mul_add(-t369, t991, mul_add(-t368, t993, -t367 * t999)),
+                ),
+            ),
+        );
+        let t1007 = mul_add(t513, t1006, -t984 * t852);
+        let t1008 = mul_add(
+            -t343,
+            t985,
+            mul_add(
+                -t342,
+                t987,
+                mul_add(
+                    -t341,
+                    t989,
+                    mul_add(-t340, t991, mul_add(-t339, t993, -t338 * t1001)),
+                ),
+            ),
+        );
+        let t1009 = mul_add(t477, t1008, -t984 * t858);
+        let t1010 = mul_add(
+            -t984,
+            t861,
+            mul_add(
+                t234,
+                t985,
+                mul_add(
+                    -t235,
+                    t987,
+                    mul_add(
+                        -t238,
+                        t989,
+                        mul_add(
+                            -t239,
+                            t991,
+                            mul_add(-t240, t993, mul_add(-t231, t995, -t225 * t1003)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1011 = 1842.9129686423128 * t1010;
+        let t1012 = mul_add(
+            -t984,
+            t864,
+            mul_add(
+                t266,
+                t985,
+                mul_add(
+                    -t267,
+                    t987,
+                    mul_add(
+                        -t270,
+                        t989,
+                        mul_add(
+                            -t271,
+                            t991,
+                            mul_add(-t272, t993, mul_add(-t263, t997, -t257 * t1005)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1013 = 1842.9129686423128 * t1012;
+        let t1014 = mul_add(
+            -t984,
+            t867,
+            mul_add(
+                t298,
+                t985,
+                mul_add(
+                    -t299,
+                    t987,
+                    mul_add(
+                        -t302,
+                        t989,
+                        mul_add(
+                            -t303,
+                            t991,
+                            mul_add(-t304, t993, mul_add(-t295, t999, -t289 * t1007)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1015 = 1842.9129686423128 * t1014;
+        let t1016 = mul_add(
+            -t984,
+            t870,
+            mul_add(
+                t330,
+                t985,
+                mul_add(
+                    -t331,
+                    t987,
+                    mul_add(
+                        -t334,
+                        t989,
+                        mul_add(
+                            -t335,
+                            t991,
+                            mul_add(-t336, t993, mul_add(-t327, t1001, -t321 * t1009)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1017 = 1842.9129686423128 * t1016;
+        let t1018 = 1.0 / (t707 * t735);
+        let t1019 = t709 * t1018;
+        let t1020 = mul_add(t737, t1019, -t736);
+        let t1021 = mul_add(t739, t1019, -t738);
+        let t1022 = mul_add(t741, t1019, -t740);
+        let t1023 = mul_add(t743, t1019, -t742);
+        let t1024 = mul_add(-t1020, t770, t1021);
+        let t1025 = mul_add(-t1020, t774, t1022);
+        let t1026 = mul_add(-t1020, t777, t1023);
+        let t1027 = mul_add(-t1024, t780, t1025);
+        let t1028 = mul_add(-t1024, t783, t1026);
+        let t1029 = mul_add(-t1027, t786, t1028);
+        let t1030 = mul_add(t790, t1029, t1027 * t785);
+        let t1031 = mul_add(-t772, t1030, t1024);
+        let t1032 = mul_add(t779, t1031, -t1029 * t793);
+        let t1033 = mul_add(-t760, t1030, mul_add(-t758, t1032, t1020));
+        let t1034 = mul_add(t769, t1033, -t1029 * t798);
+        let t1035 = mul_add(-t741, t1030, mul_add(-t739, t1032, -t737 * t1034));
+        let t1036 = mul_add(t754, t1035, mul_add(-t1029, t804, -t1019));
+        let t1037 = mul_add(
+            -t715,
+            t1030,
+            mul_add(-t713, t1032, mul_add(-t711, t1034, mul_add(-t709, t1036, 1.0))),
+        );
+        let t1038 = mul_add(t733, t1037, -t1029 * t810);
+        let t1039 = mul_add(
+            -t597,
+            t1030,
+            mul_add(
+                -t595,
+                t1032,
+                mul_add(-t593, t1034, mul_add(-t591, t1036, -t589 * t1038)),
+            ),
+        );
+        let t1040 = mul_add(t705, t1039, -t1029 * t816);
+        let t1041 = mul_add(
+            -t561,
+            t1030,
+            mul_add(
+                -t559,
+                t1032,
+                mul_add(-t557, t1034, mul_add(-t555, t1036, -t553 * t1038)),
+            ),
+        );
+        let t1042 = mul_add(t677, t1041, -t1029 * t822);
+        let t1043 = mul_add(
+            -t525,
+            t1030,
+            mul_add(
+                -t523,
+                t1032,
+                mul_add(-t521, t1034, mul_add(-t519, t1036, -t517 * t1038)),
+            ),
+        );
+        let t1044 = mul_add(t649, t1043, -t1029 * t828);
+        let t1045 = mul_add(
+            -t489,
+            t1030,
+            mul_add(
+                -t487,
+                t1032,
+                mul_add(-t485, t1034, mul_add(-t483, t1036, -t481 * t1038)),
+            ),
+        );
+        let t1046 = mul_add(t621, t1045, -t1029 * t834);
+        let t1047 = mul_add(
+            -t448,
+            t1030,
+            mul_add(
+                -t447,
+                t1032,
+                mul_add(
+                    -t446,
+                    t1034,
+                    mul_add(-t445, t1036, mul_add(-t444, t1038, -t443 * t1040)),
+                ),
+            ),
+        );
+        let t1048 = mul_add(t585, t1047, -t1029 * t840);
+        let t1049 = mul_add(
+            -t413,
+            t1030,
+            mul_add(
+                -t412,
+                t1032,
+                mul_add(
+                    -t411,
+                    t1034,
+                    mul_add(-t410, t1036, mul_add(-t409, t1038, -t408 * t1042)),
+                ),
+            ),
+        );
+        let t1050 = mul_add(t549, t1049, -t1029 * t846);
+        let t1051 = mul_add(
+            -t372,
+            t1030,
+            mul_add(
+                -t371,
+                t1032,
+                mul_add(
+                    -t370,
+                    t1034,
+                    mul_add(-t369, t1036, mul_add(-t368, t1038, -t367 * t1044)),
+                ),
+            ),
+        );
+        let t1052 = mul_add(t513, t1051, -t1029 * t852);
+        let t1053 = mul_add(
+            -t343,
+            t1030,
+            mul_add(
+                -t342,
+                t1032,
+                mul_add(
+                    -t341,
+                    t1034,
+                    mul_add(-t340, t1036, mul_add(-t339, t1038, -t338 * t1046)),
+                ),
+            ),
+        );
+        let t1054 = mul_add(t477, t1053, -t1029 * t858);
+        let t1055 = mul_add(
+            -t1029,
+            t861,
+            mul_add(
+                t234,
+                t1030,
+                mul_add(
+                    -t235,
+                    t1032,
+                    mul_add(
+                        -t238,
+                        t1034,
+                        mul_add(
+                            -t239,
+                            t1036,
+                            mul_add(-t240, t1038, mul_add(-t231, t1040, -t225 * t1048)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1056 = 1842.9129686423128 * t1055;
+        let t1057 = mul_add(
+            -t1029,
+            t864,
+            mul_add(
+                t266,
+                t1030,
+                mul_add(
+                    -t267,
+                    t1032,
+                    mul_add(
+                        -t270,
+                        t1034,
+                        mul_add(
+                            -t271,
+                            t1036,
+                            mul_add(-t272, t1038, mul_add(-t263, t1042, -t257 * t1050)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1058 = 1842.9129686423128 * t1057;
+        let t1059 = mul_add(
+            -t1029,
+            t867,
+            mul_add(
+                t298,
+                t1030,
+                mul_add(
+                    -t299,
+                    t1032,
+                    mul_add(
+                        -t302,
+                        t1034,
+                        mul_add(
+                            -t303,
+                            t1036,
+                            mul_add(-t304, t1038, mul_add(-t295, t1044, -t289 * t1052)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1060 = 1842.9129686423128 * t1059;
+        let t1061 = mul_add(
+            -t1029,
+            t870,
+            mul_add(
+                t330,
+                t1030,
+                mul_add(
+                    -t331,
+                    t1032,
+                    mul_add(
+                        -t334,
+                        t1034,
+                        mul_add(
+                            -t335,
+                            t1036,
+                            mul_add(-t336, t1038, mul_add(-t327, t1046, -t321 * t1054)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1062 = 1842.9129686423128 * t1061;
+        let t1063 = 1.0 / (t587 * t707);
+        let t1064 = t589 * t1063;
+        let t1065 = mul_add(t709, t1064, -t708);
+        let t1066 = mul_add(t711, t1064, -t710);
+        let t1067 = mul_add(t713, t1064, -t712);
+        let t1068 = mul_add(t715, t1064, -t714);
+        let t1069 = mul_add(t717, t1064, -t716);
+        let t1070 = mul_add(-t1065, t755, t1066);
+        let t1071 = mul_add(-t1065, t757, t1067);
+        let t1072 = mul_add(-t1065, t759, t1068);
+        let t1073 = mul_add(-t1065, t761, t1069);
+        let t1074 = mul_add(-t1070, t770, t1071);
+        let t1075 = mul_add(-t1070, t774, t1072);
+        let t1076 = mul_add(-t1070, t777, t1073);
+        let t1077 = mul_add(-t1074, t780, t1075);
+        let t1078 = mul_add(-t1074, t783, t1076);
+        let t1079 = mul_add(-t1077, t786, t1078);
+        let t1080 = mul_add(t790, t1079, t1077 * t785);
+        let t1081 = mul_add(-t772, t1080, t1074);
+        let t1082 = mul_add(t779, t1081, -t1079 * t793);
+        let t1083 = mul_add(-t760, t1080, mul_add(-t758, t1082, t1070));
+        let t1084 = mul_add(t769, t1083, -t1079 * t798);
+        let t1085 = mul_add(
+            -t741,
+            t1080,
+            mul_add(-t739, t1082, mul_add(-t737, t1084, t1065)),
+        );
+        let t1086 = mul_add(t754, t1085, -t1079 * t804);
+        let t1087 = mul_add(
+            -t715,
+            t1080,
+            mul_add(-t713, t1082, mul_add(-t711, t1084, -t709 * t1086)),
+        );
+        let t1088 = mul_add(t733, t1087, mul_add(-t1079, t810, -t1064));
+        let t1089 = mul_add(
+            -t597,
+            t1080,
+            mul_add(
+                -t595,
+                t1082,
+                mul_add(-t593, t1084, mul_add(-t591, t1086, mul_add(-t589, t1088, 1.0))),
+            ),
+        );
+        let t1090 = mul_add(t705, t1089, -t1079 * t816);
+        let t1091 = mul_add(
+            -t561,
+            t1080,
+            mul_add(
+                -t559,
+                t1082,
+                mul_add(-t557, t1084, mul_add(-t555, t1086, -t553 * t1088)),
+            ),
+        );
+        let t1092 = mul_add(t677, t1091, -t1079 * t822);
+        let t1093 = mul_add(
+            -t525,
+            t1080,
+            mul_add(
+                -t523,
+                t1082,
+                mul_add(-t521, t1084, mul_add(-t519, t1086, -t517 * t1088)),
+            ),
+        );
+        let t1094 = mul_add(t649, t1093, -t1079 * t828);
+        let t1095 = mul_add(
+            -t489,
+            t1080,
+            mul_add(
+                -t487,
+                t1082,
+                mul_add(-t485, t1084, mul_add(-t483, t1086, -t481 * t1088)),
+            ),
+        );
+        let t1096 = mul_add(t621, t1095, -t1079 * t834);
+        let t1097 = mul_add(
+            -t448,
+            t1080,
+            mul_add(
+                -t447,
+                t1082,
+                mul_add(
+                    -t446,
+                    t1084,
+                    mul_add(-t445, t1086, mul_add(-t444, t1088, -t443 * t1090)),
+                ),
+            ),
+        );
+        let t1098 = mul_add(t585, t1097, -t1079 * t840);
+        let t1099 = mul_add(
+            -t413,
+            t1080,
+            mul_add(
+                -t412,
+                t1082,
+                mul_add(
+                    -t411,
+                    t1084,
+                    mul_add(-t410, t1086, mul_add(-t409, t1088, -t408 * t1092)),
+                ),
+            ),
+        );
+        let t1100 = mul_add(t549, t1099, -t1079 * t846);
+        let t1101 = mul_add(
+            -t372,
+            t1080,
+            mul_add(
+                -t371,
+                t1082,
+                mul_add(
+                    -t370,
+                    t1084,
+                    mul_add(-t369, t1086, mul_add(-t368, t1088, -t367 * t1094)),
+                ),
+            ),
+        );
+        let t1102 = mul_add(t513, t1101, -t1079 * t852);
+        let t1103 = mul_add(
+            -t343,
+            t1080,
+            mul_add(
+                -t342,
+                t1082,
+                mul_add(
+                    -t341,
+                    t1084,
+                    mul_add(-t340, t1086, mul_add(-t339, t1088, -t338 * t1096)),
+                ),
+            ),
+        );
+        let t1104 = mul_add(t477, t1103, -t1079 * t858);
+        let t1105 = mul_add(
+            -t1079,
+            t861,
+            mul_add(
+                t234,
+                t1080,
+                mul_add(
+                    -t235,
+                    t1082,
+                    mul_add(
+                        -t238,
+                        t1084,
+                        mul_add(
+                            -t239,
+                            t1086,
+                            mul_add(-t240, t1088, mul_add(-t231, t1090, -t225 * t1098)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1106 = 1842.9129686423128 * t1105;
+        let t1107 = mul_add(
+            -t1079,
+            t864,
+            mul_add(
+                t266,
+                t1080,
+                mul_add(
+                    -t267,
+                    t1082,
+                    mul_add(
+                        -t270,
+                        t1084,
+                        mul_add(
+                            -t271,
+                            t1086,
+                            mul_add(-t272, t1088, mul_add(-t263, t1092, -t257 * t1100)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1108 = 1842.9129686423128 * t1107;
+        let t1109 = mul_add(
+            -t1079,
+            t867,
+            mul_add(
+                t298,
+                t1080,
+                mul_add(
+                    -t299,
+                    t1082,
+                    mul_add(
+                        -t302,
+                        t1084,
+                        mul_add(
+                            -t303,
+                            t1086,
+                            mul_add(-t304, t1088, mul_add(-t295, t1094, -t289 * t1102)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1110 = 1842.9129686423128 * t1109;
+        let t1111 = mul_add(
+            -t1079,
+            t870,
+            mul_add(
+                t330,
+                t1080,
+                mul_add(
+                    -t331,
+                    t1082,
+                    mul_add(
+                        -t334,
+                        t1084,
+                        mul_add(
+                            -t335,
+                            t1086,
+                            mul_add(-t336, t1088, mul_add(-t327, t1096, -t321 * t1104)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1112 = 1842.9129686423128 * t1111;
+        let t1113 = 1.0 / (t442 * t587);
+        let t1114 = t443 * t1113;
+        let t1115 = mul_add(t589, t1114, -t588);
+        let t1116 = mul_add(t591, t1114, -t590);
+        let t1117 = mul_add(t593, t1114, -t592);
+        let t1118 = mul_add(t595, t1114, -t594);
+        let t1119 = mul_add(t597, t1114, -t596);
+        let t1120 = mul_add(t599, t1114, -t598);
+        let t1121 = mul_add(-t1115, t734, t1116);
+        let t1122 = mul_add(-t1115, t736, t1117);
+        let t1123 = mul_add(-t1115, t738, t1118);
+        let t1124 = mul_add(-t1115, t740, t1119);
+        let t1125 = mul_add(-t1115, t742, t1120);
+        let t1126 = mul_add(-t1121, t755, t1122);
+        let t1127 = mul_add(-t1121, t757, t1123);
+        let t1128 = mul_add(-t1121, t759, t1124);
+        let t1129 = mul_add(-t1121, t761, t1125);
+        let t1130 = mul_add(-t1126, t770, t1127);
+        let t1131 = mul_add(-t1126, t774, t1128);
+        let t1132 = mul_add(-t1126, t777, t1129);
+        let t1133 = mul_add(-t1130, t780, t1131);
+        let t1134 = mul_add(-t1130, t783, t1132);
+        let t1135 = mul_add(-t1133, t786, t1134);
+        let t1136 = mul_add(t790, t1135, t1133 * t785);
+        let t1137 = mul_add(-t772, t1136, t1130);
+        let t1138 = mul_add(t779, t1137, -t1135 * t793);
+        let t1139 = mul_add(-t760, t1136, mul_add(-t758, t1138, t1126));
+        let t1140 = mul_add(t769, t1139, -t1135 * t798);
+        let t1141 = mul_add(
+            -t741,
+            t1136,
+            mul_add(-t739, t1138, mul_add(-t737, t1140, t1121)),
+        );
+        let t1142 = mul_add(t754, t1141, -t1135 * t804);
+        let t1143 = mul_add(
+            -t715,
+            t1136,
+            mul_add(-t713, t1138, mul_add(-t711, t1140, mul_add(-t709, t1142, t1115))),
+        );
+        let t1144 = mul_add(t733, t1143, -t1135 * t810);
+        let t1145 = mul_add(
+            -t597,
+            t1136,
+            mul_add(
+                -t595,
+                t1138,
+                mul_add(-t593, t1140, mul_add(-t591, t1142, -t589 * t1144)),
+            ),
+        );
+        let t1146 = mul_add(t705, t1145, mul_add(-t1135, t816, -t1114));
+        let t1147 = mul_add(
+            -t561,
+            t1136,
+            mul_add(
+                -t559,
+                t1138,
+                mul_add(-t557, t1140, mul_add(-t555, t1142, -t553 * t1144)),
+            ),
+        );
+        let t1148 = mul_add(t677, t1147, -t1135 * t822);
+        let t1149 = mul_add(
+            -t525,
+            t1136,
+            mul_add(
+                -t523,
+                t1138,
+                mul_add(-t521, t1140, mul_add(-t519, t1142, -t517 * t1144)),
+            ),
+        );
+        let t1150 = mul_add(t649, t1149, -t1135 * t828);
+        let t1151 = mul_add(
+            -t489,
+            t1136,
+            mul_add(
+                -t487,
+                t1138,
+                mul_add(-t485, t1140, mul_add(-t483, t1142, -t481 * t1144)),
+            ),
+        );
+        let t1152 = mul_add(t621, t1151, -t1135 * t834);
+        let t1153 = mul_add(
+            -t448,
+            t1136,
+            mul_add(
+                -t447,
+                t1138,
+                mul_add(
+                    -t446,
+                    t1140,
+                    mul_add(
+                        -t445,
+                        t1142,
+                        mul_add(-t444, t1144, mul_add(-t443, t1146, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1154 = mul_add(t585, t1153, -t1135 * t840);
+        let t1155 = mul_add(
+            -t413,
+            t1136,
+            mul_add(
+                -t412,
+                t1138,
+                mul_add(
+                    -t411,
+                    t1140,
+                    mul_add(-t410, t1142, mul_add(-t409, t1144, -t408 * t1148)),
+                ),
+            ),
+        );
+        let t1156 = mul_add(t549, t1155, -t1135 * t846);
+        let t1157 = mul_add(
+            -t372,
+            t1136,
+            mul_add(
+                -t371,
+                t1138,
+                mul_add(
+                    -t370,
+                    t1140,
+                    mul_add(-t369, t1142, mul_add(-t368, t1144, -t367 * t1150)),
+                ),
+            ),
+        );
+        let t1158 = mul_add(t513, t1157, -t1135 * t852);
+        let t1159 = mul_add(
+            -t343,
+            t1136,
+            mul_add(
+                -t342,
+                t1138,
+                mul_add(
+                    -t341,
+                    t1140,
+                    mul_add(-t340, t1142, mul_add(-t339, t1144, -t338 * t1152)),
+                ),
+            ),
+        );
+        let t1160 = mul_add(t477, t1159, -t1135 * t858);
+        let t1161 = mul_add(
+            -t1135,
+            t861,
+            mul_add(
+                t234,
+                t1136,
+                mul_add(
+                    -t235,
+                    t1138,
+                    mul_add(
+                        -t238,
+                        t1140,
+                        mul_add(
+                            -t239,
+                            t1142,
+                            mul_add(-t240, t1144, mul_add(-t231, t1146, -t225 * t1154)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1162 = 1842.9129686423128 * t1161;
+        let t1163 = mul_add(
+            -t1135,
+            t864,
+            mul_add(
+                t266,
+                t1136,
+                mul_add(
+                    -t267,
+                    t1138,
+                    mul_add(
+                        -t270,
+                        t1140,
+                        mul_add(
+                            -t271,
+                            t1142,
+                            mul_add(-t272, t1144, mul_add(-t263, t1148, -t257 * t1156)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1164 = 1842.9129686423128 * t1163;
+        let t1165 = mul_add(
+            -t1135,
+            t867,
+            mul_add(
+                t298,
+                t1136,
+                mul_add(
+                    -t299,
+                    t1138,
+                    mul_add(
+                        -t302,
+                        t1140,
+                        mul_add(
+                            -t303,
+                            t1142,
+                            mul_add(-t304, t1144, mul_add(-t295, t1150, -t289 * t1158)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1166 = 1842.9129686423128 * t1165;
+        let t1167 = mul_add(
+            -t1135,
+            t870,
+            mul_add(
+                t330,
+                t1136,
+                mul_add(
+                    -t331,
+                    t1138,
+                    mul_add(
+                        -t334,
+                        t1140,
+                        mul_add(
+                            -t335,
+                            t1142,
+                            mul_add(-t336, t1144, mul_add(-t327, t1152, -t321 * t1160)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1168 = 1842.9129686423128 * t1167;
+        let t1169 = mul_add(t225, t586, -t231);
+        let t1170 = 1842.9129686423128 * t1169;
+        let t1171 = mul_add(t225, t588, -t240);
+        let t1172 = 1842.9129686423128 * t1171;
+        let t1173 = mul_add(t225, t590, -t239);
+        let t1174 = 1842.9129686423128 * t1173;
+        let t1175 = mul_add(t225, t592, -t238);
+        let t1176 = 1842.9129686423128 * t1175;
+        let t1177 = mul_add(t225, t594, -t235);
+        let t1178 = 1842.9129686423128 * t1177;
+        let t1179 = mul_add(t225, t596, t234);
+        let t1180 = 1842.9129686423128 * t1179;
+        let t1181 = mul_add(t225, t598, -t227);
+        let t1182 = 1842.9129686423128 * t1181;
+        let t1183 = mul_add(-t1170, t706, t1172);
+        let t1184 = mul_add(-t1170, t708, t1174);
+        let t1185 = mul_add(-t1170, t710, t1176);
+        let t1186 = mul_add(-t1170, t712, t1178);
+        let t1187 = mul_add(-t1170, t714, t1180);
+        let t1188 = mul_add(-t1170, t716, t1182);
+        let t1189 = mul_add(-t1183, t734, t1184);
+        let t1190 = mul_add(-t1183, t736, t1185);
+        let t1191 = mul_add(-t1183, t738, t1186);
+        let t1192 = mul_add(-t1183, t740, t1187);
+        let t1193 = mul_add(-t1183, t742, t1188);
+        let t1194 = mul_add(-t1189, t755, t1190);
+        let t1195 = mul_add(-t1189, t757, t1191);
+        let t1196 = mul_add(-t1189, t759, t1192);
+        let t1197 = mul_add(-t1189, t761, t1193);
+        let t1198 = mul_add(-t1194, t770, t1195);
+        let t1199 = mul_add(-t1194, t774, t1196);
+        let t1200 = mul_add(-t1194, t777, t1197);
+        let t1201 = mul_add(-t1198, t780, t1199);
+        let t1202 = mul_add(-t1198, t783, t1200);
+        let t1203 = mul_add(-t1201, t786, t1202);
+        let t1204 = mul_add(t790, t1203, t1201 * t785);
+        let t1205 = mul_add(-t772, t1204, t1198);
+        let t1206 = mul_add(t779, t1205, -t1203 * t793);
+        let t1207 = mul_add(-t760, t1204, mul_add(-t758, t1206, t1194));
+        let t1208 = mul_add(t769, t1207, -t1203 * t798);
+        let t1209 = mul_add(
+            -t741,
+            t1204,
+            mul_add(-t739, t1206, mul_add(-t737, t1208, t1189)),
+        );
+        let t1210 = mul_add(t754, t1209, -t1203 * t804);
+        let t1211 = mul_add(
+            -t715,
+            t1204,
+            mul_add(-t713, t1206, mul_add(-t711, t1208, mul_add(-t709, t1210, t1183))),
+        );
+        let t1212 = mul_add(t733, t1211, -t1203 * t810);
+        let t1213 = mul_add(
+            -t597,
+            t1204,
+            mul_add(
+                -t595,
+                t1206,
+                mul_add(
+                    -t593,
+                    t1208,
+                    mul_add(-t591, t1210, mul_add(-t589, t1212, t1170)),
+                ),
+            ),
+        );
+        let t1214 = mul_add(t705, t1213, -t1203 * t816);
+        let t1215 = mul_add(
+            -t561,
+            t1204,
+            mul_add(
+                -t559,
+                t1206,
+                mul_add(-t557, t1208, mul_add(-t555, t1210, -t553 * t1212)),
+            ),
+        );
+        let t1216 = mul_add(t677, t1215, -t1203 * t822);
+        let t1217 = mul_add(
+            -t525,
+            t1204,
+            mul_add(
+                -t523,
+                t1206,
+                mul_add(-t521, t1208, mul_add(-t519, t1210, -t517 * t1212)),
+            ),
+        );
+        let t1218 = mul_add(t649, t1217, -t1203 * t828);
+        let t1219 = mul_add(
+            -t489,
+            t1204,
+            mul_add(
+                -t487,
+                t1206,
+                mul_add(-t485, t1208, mul_add(-t483, t1210, -t481 * t1212)),
+            ),
+        );
+        let t1220 = mul_add(t621, t1219, -t1203 * t834);
+        let t1221 = mul_add(
+            -1842.9129686423128,
+            t225,
+            mul_add(
+                -t448,
+                t1204,
+                mul_add(
+                    -t447,
+                    t1206,
+                    mul_add(
+                        -t446,
+                        t1208,
+                        mul_add(-t445, t1210, mul_add(-t444, t1212, -t443 * t1214)),
+                    ),
+                ),
+            ),
+        );
+        let t1222 = mul_add(t585, t1221, -t1203 * t840);
+        let t1223 = mul_add(
+            -t413,
+            t1204,
+            mul_add(
+                -t412,
+                t1206,
+                mul_add(
+                    -t411,
+                    t1208,
+                    mul_add(-t410, t1210, mul_add(-t409, t1212, -t408 * t1216)),
+                ),
+            ),
+        );
+        let t1224 = mul_add(t549, t1223, -t1203 * t846);
+        let t1225 = mul_add(
+            -t372,
+            t1204,
+            mul_add(
+                -t371,
+                t1206,
+                mul_add(
+                    -t370,
+                    t1208,
+                    mul_add(-t369, t1210, mul_add(-t368, t1212, -t367 * t1218)),
+                ),
+            ),
+        );
+        let t1226 = mul_add(t513, t1225, -t1203 * t852);
+        let t1227 = mul_add(
+            -t343,
+            t1204,
+            mul_add(
+                -t342,
+                t1206,
+                mul_add(
+                    -t341,
+                    t1208,
+                    mul_add(-t340, t1210, mul_add(-t339, t1212, -t338 * t1220)),
+                ),
+            ),
+        );
+        let t1228 = mul_add(t477, t1227, -t1203 * t858);
+        let t1229 = mul_add(
+            -t1203,
+            t861,
+            mul_add(
+                t234,
+                t1204,
+                mul_add(
+                    -t235,
+                    t1206,
+                    mul_add(
+                        -t238,
+                        t1208,
+                        mul_add(
+                            -t239,
+                            t1210,
+                            mul_add(-t240, t1212, mul_add(-t231, t1214, -t225 * t1222)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1230 = mul_add(1842.9129686423128, t1229, 1842.9129686423128);
+        let t1231 = mul_add(
+            -t1203,
+            t864,
+            mul_add(
+                t266,
+                t1204,
+                mul_add(
+                    -t267,
+                    t1206,
+                    mul_add(
+                        -t270,
+                        t1208,
+                        mul_add(
+                            -t271,
+                            t1210,
+                            mul_add(-t272, t1212, mul_add(-t263, t1216, -t257 * t1224)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1232 = 1842.9129686423128 * t1231;
+        let t1233 = mul_add(
+            -t1203,
+            t867,
+            mul_add(
+                t298,
+                t1204,
+                mul_add(
+                    -t299,
+                    t1206,
+                    mul_add(
+                        -t302,
+                        t1208,
+                        mul_add(
+                            -t303,
+                            t1210,
+                            mul_add(-t304, t1212, mul_add(-t295, t1218, -t289 * t1226)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1234 = 1842.9129686423128 * t1233;
+        let t1235 = mul_add(
+            -t1203,
+            t870,
+            mul_add(
+                t330,
+                t1204,
+                mul_add(
+                    -t331,
+                    t1206,
+                    mul_add(
+                        -t334,
+                        t1208,
+                        mul_add(
+                            -t335,
+                            t1210,
+                            mul_add(-t336, t1212, mul_add(-t327, t1220, -t321 * t1228)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1236 = 1842.9129686423128 * t1235;
+        let t1237 = 1.0 / (t551 * t707);
+        let t1238 = t553 * t1237;
+        let t1239 = mul_add(t709, t1238, -t680);
+        let t1240 = mul_add(t711, t1238, -t682);
+        let t1241 = mul_add(t713, t1238, -t684);
+        let t1242 = mul_add(t715, t1238, -t686);
+        let t1243 = mul_add(t717, t1238, -t688);
+        let t1244 = mul_add(-t1239, t755, t1240);
+        let t1245 = mul_add(-t1239, t757, t1241);
+        let t1246 = mul_add(-t1239, t759, t1242);
+        let t1247 = mul_add(-t1239, t761, t1243);
+        let t1248 = mul_add(-t1244, t770, t1245);
+        let t1249 = mul_add(-t1244, t774, t1246);
+        let t1250 = mul_add(-t1244, t777, t1247);
+        let t1251 = mul_add(-t1248, t780, t1249);
+        let t1252 = mul_add(-t1248, t783, t1250);
+        let t1253 = mul_add(-t1251, t786, t1252);
+        let t1254 = mul_add(t790, t1253, t1251 * t785);
+        let t1255 = mul_add(-t772, t1254, t1248);
+        let t1256 = mul_add(t779, t1255, -t1253 * t793);
+        let t1257 = mul_add(-t760, t1254, mul_add(-t758, t1256, t1244));
+        let t1258 = mul_add(t769, t1257, -t1253 * t798);
+        let t1259 = mul_add(
+            -t741,
+            t1254,
+            mul_add(-t739, t1256, mul_add(-t737, t1258, t1239)),
+        );
+        let t1260 = mul_add(t754, t1259, -t1253 * t804);
+        let t1261 = mul_add(
+            -t715,
+            t1254,
+            mul_add(-t713, t1256, mul_add(-t711, t1258, -t709 * t1260)),
+        );
+        let t1262 = mul_add(t733, t1261, mul_add(-t1253, t810, -t1238));
+        let t1263 = mul_add(
+            -t561,
+            t1254,
+            mul_add(
+                -t559,
+                t1256,
+                mul_add(-t557, t1258, mul_add(-t555, t1260, mul_add(-t553, t1262, 1.0))),
+            ),
+        );
+        let t1264 = mul_add(t677, t1263, -t1253 * t822);
+        let t1265 = mul_add(
+            -t525,
+            t1254,
+            mul_add(
+                -t523,
+                t1256,
+                mul_add(-t521, t1258, mul_add(-t519, t1260, -t517 * t1262)),
+            ),
+        );
+        let t1266 = mul_add(t649, t1265, -t1253 * t828);
+        let t1267 = mul_add(
+            -t489,
+            t1254,
+            mul_add(
+                -t487,
+                t1256,
+                mul_add(-t485, t1258, mul_add(-t483, t1260, -t481 * t1262)),
+            ),
+        );
+        let t1268 = mul_add(t621, t1267, -t1253 * t834);
+        let t1269 = mul_add(
+            -t413,
+            t1254,
+            mul_add(
+                -t412,
+                t1256,
+                mul_add(
+                    -t411,
+                    t1258,
+                    mul_add(-t410, t1260, mul_add(-t409, t1262, -t408 * t1264)),
+                ),
+            ),
+        );
+        let t1270 = mul_add(t549, t1269, -t1253 * t846);
+        let t1271 = mul_add(
+            -t372,
+            t1254,
+            mul_add(
+                -t371,
+                t1256,
+                mul_add(
+                    -t370,
+                    t1258,
+                    mul_add(-t369, t1260, mul_add(-t368, t1262, -t367 * t1266)),
+                ),
+            ),
+        );
+        let t1272 = mul_add(t513, t1271, -t1253 * t852);
+        let t1273 = mul_add(
+            -t343,
+            t1254,
+            mul_add(
+                -t342,
+                t1256,
+                mul_add(
+                    -t341,
+                    t1258,
+                    mul_add(-t340, t1260, mul_add(-t339, t1262, -t338 * t1268)),
+                ),
+            ),
+        );
+        let t1274 = mul_add(t477, t1273, -t1253 * t858);
+        let t1275 = mul_add(
+            -t1253,
+            t864,
+            mul_add(
+                t266,
+                t1254,
+                mul_add(
+                    -t267,
+                    t1256,
+                    mul_add(
+                        -t270,
+                        t1258,
+                        mul_add(
+                            -t271,
+                            t1260,
+                            mul_add(-t272, t1262, mul_add(-t263, t1264, -t257 * t1270)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1276 = 1842.9129686423128 * t1275;
+        let t1277 = mul_add(
+            -t1253,
+            t867,
+            mul_add(
+                t298,
+                t1254,
+                mul_add(
+                    -t299,
+                    t1256,
+                    mul_add(
+                        -t302,
+                        t1258,
+                        mul_add(
+                            -t303,
+                            t1260,
+                            mul_add(-t304, t1262, mul_add(-t295, t1266, -t289 * t1272)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1278 = 1842.9129686423128 * t1277;
+        let t1279 = mul_add(
+            -t1253,
+            t870,
+            mul_add(
+                t330,
+                t1254,
+                mul_add(
+                    -t331,
+                    t1256,
+                    mul_add(
+                        -t334,
+                        t1258,
+                        mul_add(
+                            -t335,
+                            t1260,
+                            mul_add(-t336, t1262, mul_add(-t327, t1268, -t321 * t1274)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1280 = 1842.9129686423128 * t1279;
+        let t1281 = 1.0 / (t407 * t551);
+        let t1282 = t408 * t1281;
+        let t1283 = mul_add(t553, t1282, -t552);
+        let t1284 = mul_add(t555, t1282, -t554);
+        let t1285 = mul_add(t557, t1282, -t556);
+        let t1286 = mul_add(t559, t1282, -t558);
+        let t1287 = mul_add(t561, t1282, -t560);
+        let t1288 = mul_add(t563, t1282, -t562);
+        let t1289 = mul_add(-t1283, t734, t1284);
+        let t1290 = mul_add(-t1283, t736, t1285);
+        let t1291 = mul_add(-t1283, t738, t1286);
+        let t1292 = mul_add(-t1283, t740, t1287);
+        let t1293 = mul_add(-t1283, t742, t1288);
+        let t1294 = mul_add(-t1289, t755, t1290);
+        let t1295 = mul_add(-t1289, t757, t1291);
+        let t1296 = mul_add(-t1289, t759, t1292);
+        let t1297 = mul_add(-t1289, t761, t1293);
+        let t1298 = mul_add(-t1294, t770, t1295);
+        let t1299 = mul_add(-t1294, t774, t1296);
+        let t1300 = mul_add(-t1294, t777, t1297);
+        let t1301 = mul_add(-t1298, t780, t1299);
+        let t1302 = mul_add(-t1298, t783, t1300);
+        let t1303 = mul_add(-t1301, t786, t1302);
+        let t1304 = mul_add(t790, t1303, t1301 * t785);
+        let t1305 = mul_add(-t772, t1304, t1298);
+        let t1306 = mul_add(t779, t1305, -t1303 * t793);
+        let t1307 = mul_add(-t760, t1304, mul_add(-t758, t1306, t1294));
+        let t1308 = mul_add(t769, t1307, -t1303 * t798);
+        let t1309 = mul_add(
+            -t741,
+            t1304,
+            mul_add(-t739, t1306, mul_add(-t737, t1308, t1289)),
+        );
+        let t1310 = mul_add(t754, t1309, -t1303 * t804);
+        let t1311 = mul_add(
+            -t715,
+            t1304,
+            mul_add(-t713, t1306, mul_add(-t711, t1308, mul_add(-t709, t1310, t1283))),
+        );
+        let t1312 = mul_add(t733, t1311, -t1303 * t810);
+        let t1313 = mul_add(
+            -t561,
+            t1304,
+            mul_add(
+                -t559,
+                t1306,
+                mul_add(-t557, t1308, mul_add(-t555, t1310, -t553 * t1312)),
+            ),
+        );
+        let t1314 = mul_add(t677, t1313, mul_add(-t1303, t822, -t1282));
+        let t1315 = mul_add(
+            -t525,
+            t1304,
+            mul_add(
+                -t523,
+                t1306,
+                mul_add(-t521, t1308, mul_add(-t519, t1310, -t517 * t1312)),
+            ),
+        );
+        let t1316 = mul_add(t649, t1315, -t1303 * t828);
+        let t1317 = mul_add(
+            -t489,
+            t1304,
+            mul_add(
+                -t487,
+                t1306,
+                mul_add(-t485, t1308, mul_add(-t483, t1310, -t481 * t1312)),
+            ),
+        );
+        let t1318 = mul_add(t621, t1317, -t1303 * t834);
+        let t1319 = mul_add(
+            -t413,
+            t1304,
+            mul_add(
+                -t412,
+                t1306,
+                mul_add(
+                    -t411,
+                    t1308,
+                    mul_add(
+                        -t410,
+                        t1310,
+                        mul_add(-t409, t1312, mul_add(-t408, t1314, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1320 = mul_add(t549, t1319, -t1303 * t846);
+        let t1321 = mul_add(
+            -t372,
+            t1304,
+            mul_add(
+                -t371,
+                t1306,
+                mul_add(
+                    -t370,
+                    t1308,
+                    mul_add(-t369, t1310, mul_add(-t368, t1312, -t367 * t1316)),
+                ),
+            ),
+        );
+        let t1322 = mul_add(t513, t1321, -t1303 * t852);
+        let t1323 = mul_add(
+            -t343,
+            t1304,
+            mul_add(
+                -t342,
+                t1306,
+                mul_add(
+                    -t341,
+                    t1308,
+                    mul_add(-t340, t1310, mul_add(-t339, t1312, -t338 * t1318)),
+                ),
+            ),
+        );
+        let t1324 = mul_add(t477, t1323, -t1303 * t858);
+        let t1325 = mul_add(
+            -t1303,
+            t864,
+            mul_add(
+                t266,
+                t1304,
+                mul_add(
+                    -t267,
+                    t1306,
+                    mul_add(
+                        -t270,
+                        t1308,
+                        mul_add(
+                            -t271,
+                            t1310,
+                            mul_add(-t272, t1312, mul_add(-t263, t1314, -t257 * t1320)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1326 = 1842.9129686423128 * t1325;
+        let t1327 = mul_add(
+            -t1303,
+            t867,
+            mul_add(
+                t298,
+                t1304,
+                mul_add(
+                    -t299,
+                    t1306,
+                    mul_add(
+                        -t302,
+                        t1308,
+                        mul_add(
+                            -t303,
+                            t1310,
+                            mul_add(-t304, t1312, mul_add(-t295, t1316, -t289 * t1322)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1328 = 1842.9129686423128 * t1327;
+        let t1329 = mul_add(
+            -t1303,
+            t870,
+            mul_add(
+                t330,
+                t1304,
+                mul_add(
+                    -t331,
+                    t1306,
+                    mul_add(
+                        -t334,
+                        t1308,
+                        mul_add(
+                            -t335,
+                            t1310,
+                            mul_add(-t336, t1312, mul_add(-t327, t1318, -t321 * t1324)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1330 = 1842.9129686423128 * t1329;
+        let t1331 = mul_add(t257, t550, -t263);
+        let t1332 = 1842.9129686423128 * t1331;
+        let t1333 = mul_add(t257, t552, -t272);
+        let t1334 = 1842.9129686423128 * t1333;
+        let t1335 = mul_add(t257, t554, -t271);
+        let t1336 = 1842.9129686423128 * t1335;
+        let t1337 = mul_add(t257, t556, -t270);
+        let t1338 = 1842.9129686423128 * t1337;
+        let t1339 = mul_add(t257, t558, -t267);
+        let t1340 = 1842.9129686423128 * t1339;
+        let t1341 = mul_add(t257, t560, t266);
+        let t1342 = 1842.9129686423128 * t1341;
+        let t1343 = mul_add(t257, t562, -t259);
+        let t1344 = 1842.9129686423128 * t1343;
+        let t1345 = mul_add(-t1332, t678, t1334);
+        let t1346 = mul_add(-t1332, t680, t1336);
+        let t1347 = mul_add(-t1332, t682, t1338);
+        let t1348 = mul_add(-t1332, t684, t1340);
+        let t1349 = mul_add(-t1332, t686, t1342);
+        let t1350 = mul_add(-t1332, t688, t1344);
+        let t1351 = mul_add(-t1345, t734, t1346);
+        let t1352 = mul_add(-t1345, t736, t1347);
+        let t1353 = mul_add(-t1345, t738, t1348);
+        let t1354 = mul_add(-t1345, t740, t1349);
+        let t1355 = mul_add(-t1345, t742, t1350);
+        let t1356 = mul_add(-t1351, t755, t1352);
+        let t1357 = mul_add(-t1351, t757, t1353);
+        let t1358 = mul_add(-t1351, t759, t1354);
+        let t1359 = mul_add(-t1351, t761, t1355);
+        let t1360 = mul_add(-t1356, t770, t1357);
+        let t1361 = mul_add(-t1356, t774, t1358);
+        let t1362 = mul_add(-t1356, t777, t1359);
+        let t1363 = mul_add(-t1360, t780, t1361);
+        let t1364 = mul_add(-t1360, t783, t1362);
+        let t1365 = mul_add(-t1363, t786, t1364);
+        let t1366 = mul_add(t790, t1365, t1363 * t785);
+        let t1367 = mul_add(-t772, t1366, t1360);
+        let t1368 = mul_add(t779, t1367, -t1365 * t793);
+        let t1369 = mul_add(-t760, t1366, mul_add(-t758, t1368, t1356));
+        let t1370 = mul_add(t769, t1369, -t1365 * t798);
+        let t1371 = mul_add(
+            -t741,
+            t1366,
+            mul_add(-t739, t1368, mul_add(-t737, t1370, t1351)),
+        );
+        let t1372 = mul_add(t754, t1371, -t1365 * t804);
+        let t1373 = mul_add(
+            -t715,
+            t1366,
+            mul_add(-t713, t1368, mul_add(-t711, t1370, mul_add(-t709, t1372, t1345))),
+        );
+        let t1374 = mul_add(t733, t1373, -t1365 * t810);
+        let t1375 = mul_add(
+            -t561,
+            t1366,
+            mul_add(
+                -t559,
+                t1368,
+                mul_add(
+                    -t557,
+                    t1370,
+                    mul_add(-t555, t1372, mul_add(-t553, t1374, t1332)),
+                ),
+            ),
+        );
+        let t1376 = mul_add(t677, t1375, -t1365 * t822);
+        let t1377 = mul_add(
+            -t525,
+            t1366,
+            mul_add(
+                -t523,
+                t1368,
+                mul_add(-t521, t1370, mul_add(-t519, t1372, -t517 * t1374)),
+            ),
+        );
+        let t1378 = mul_add(t649, t1377, -t1365 * t828);
+        let t1379 = mul_add(
+            -t489,
+            t1366,
+            mul_add(
+                -t487,
+                t1368,
+                mul_add(-t485, t1370, mul_add(-t483, t1372, -t481 * t1374)),
+            ),
+        );
+        let t1380 = mul_add(t621, t1379, -t1365 * t834);
+        let t1381 = mul_add(
+            -1842.9129686423128,
+            t257,
+            mul_add(
+                -t413,
+                t1366,
+                mul_add(
+                    -t412,
+                    t1368,
+                    mul_add(
+                        -t411,
+                        t1370,
+                        mul_add(-t410, t1372, mul_add(-t409, t1374, -t408 * t1376)),
+                    ),
+                ),
+            ),
+        );
+        let t1382 = mul_add(t549, t1381, -t1365 * t846);
+        let t1383 = mul_add(
+            -t372,
+            t1366,
+            mul_add(
+                -t371,
+                t1368,
+                mul_add(
+                    -t370,
+                    t1370,
+                    mul_add(-t369, t1372, mul_add(-t368, t1374, -t367 * t1378)),
+                ),
+            ),
+        );
+        let t1384 = mul_add(t513, t1383, -t1365 * t852);
+        let t1385 = mul_add(
+            -t343,
+            t1366,
+            mul_add(
+                -t342,
+                t1368,
+                mul_add(
+                    -t341,
+                    t1370,
+                    mul_add(-t340, t1372, mul_add(-t339, t1374, -t338 * t1380)),
+                ),
+            ),
+        );
+        let t1386 = mul_add(t477, t1385, -t1365 * t858);
+        let t1387 = mul_add(
+            -t1365,
+            t864,
+            mul_add(
+                t266,
+                t1366,
+                mul_add(
+                    -t267,
+                    t1368,
+                    mul_add(
+                        -t270,
+                        t1370,
+                        mul_add(
+                            -t271,
+                            t1372,
+                            mul_add(-t272, t1374, mul_add(-t263, t1376, -t257 * t1382)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1388 = mul_add(1842.9129686423128, t1387, 1842.9129686423128);
+        let t1389 = mul_add(
+            -t1365,
+            t867,
+            mul_add(
+                t298,
+                t1366,
+                mul_add(
+                    -t299,
+                    t1368,
+                    mul_add(
+                        -t302,
+                        t1370,
+                        mul_add(
+                            -t303,
+                            t1372,
+                            mul_add(-t304, t1374, mul_add(-t295, t1378, -t289 * t1384)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1390 = 1842.9129686423128 * t1389;
+        let t1391 = mul_add(
+            -t1365,
+            t870,
+            mul_add(
+                t330,
+                t1366,
+                mul_add(
+                    -t331,
+                    t1368,
+                    mul_add(
+                        -t334,
+                        t1370,
+                        mul_add(
+                            -t335,
+                            t1372,
+                            mul_add(-t336, t1374, mul_add(-t327, t1380, -t321 * t1386)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1392 = 1842.9129686423128 * t1391;
+        let t1393 = 1.0 / (t515 * t707);
+        let t1394 = t517 * t1393;
+        let t1395 = mul_add(t709, t1394, -t652);
+        let t1396 = mul_add(t711, t1394, -t654);
+        let t1397 = mul_add(t713, t1394, -t656);
+        let t1398 = mul_add(t715, t1394, -t658);
+        let t1399 = mul_add(t717, t1394, -t660);
+        let t1400 = mul_add(-t1395, t755, t1396);
+        let t1401 = mul_add(-t1395, t757, t1397);
+        let t1402 = mul_add(-t1395, t759, t1398);
+        let t1403 = mul_add(-t1395, t761, t1399);
+        let t1404 = mul_add(-t1400, t770, t1401);
+        let t1405 = mul_add(-t1400, t774, t1402);
+        let t1406 = mul_add(-t1400, t777, t1403);
+        let t1407 = mul_add(-t1404, t780, t1405);
+        let t1408 = mul_add(-t1404, t783, t1406);
+        let t1409 = mul_add(-t1407, t786, t1408);
+        let t1410 = mul_add(t790, t1409, t1407 * t785);
+        let t1411 = mul_add(-t772, t1410, t1404);
+        let t1412 = mul_add(t779, t1411, -t1409 * t793);
+        let t1413 = mul_add(-t760, t1410, mul_add(-t758, t1412, t1400));
+        let t1414 = mul_add(t769, t1413, -t1409 * t798);
+        let t1415 = mul_add(
+            -t741,
+            t1410,
+            mul_add(-t739, t1412, mul_add(-t737, t1414, t1395)),
+        );
+        let t1416 = mul_add(t754, t1415, -t1409 * t804);
+        let t1417 = mul_add(
+            -t715,
+            t1410,
+            mul_add(-t713, t1412, mul_add(-t711, t1414, -t709 * t1416)),
+        );
+        let t1418 = mul_add(t733, t1417, mul_add(-t1409, t810, -t1394));
+        let t1419 = mul_add(
+            -t525,
+            t1410,
+            mul_add(
+                -t523,
+                t1412,
+                mul_add(-t521, t1414, mul_add(-t519, t1416, mul_add(-t517, t1418, 1.0))),
+            ),
+        );
+        let t1420 = mul_add(t649, t1419, -t1409 * t828);
+        let t1421 = mul_add(
+            -t489,
+            t1410,
+            mul_add(
+                -t487,
+                t1412,
+                mul_add(-t485, t1414, mul_add(-t483, t1416, -t481 * t1418)),
+            ),
+        );
+        let t1422 = mul_add(t621, t1421, -t1409 * t834);
+        let t1423 = mul_add(
+            -t372,
+            t1410,
+            mul_add(
+                -t371,
+                t1412,
+                mul_add(
+                    -t370,
+                    t1414,
+                    mul_add(-t369, t1416, mul_add(-t368, t1418, -t367 * t1420)),
+                ),
+            ),
+        );
+        let t1424 = mul_add(t513, t1423, -t1409 * t852);
+        let t1425 = mul_add(
+            -t343,
+            t1410,
+            mul_add(
+                -t342,
+                t1412,
+                mul_add(
+                    -t341,
+                    t1414,
+                    mul_add(-t340, t1416, mul_add(-t339, t1418, -t338 * t1422)),
+                ),
+            ),
+        );
+        let t1426 = mul_add(t477, t1425, -t1409 * t858);
+        let t1427 = mul_add(
+            -t1409,
+            t867,
+            mul_add(
+                t298,
+                t1410,
+                mul_add(
+                    -t299,
+                    t1412,
+                    mul_add(
+                        -t302,
+                        t1414,
+                        mul_add(
+                            -t303,
+                            t1416,
+                            mul_add(-t304, t1418, mul_add(-t295, t1420, -t289 * t1424)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1428 = 1842.9129686423128 * t1427;
+        let t1429 = mul_add(
+            -t1409,
+            t870,
+            mul_add(
+                t330,
+                t1410,
+                mul_add(
+                    -t331,
+                    t1412,
+                    mul_add(
+                        -t334,
+                        t1414,
+                        mul_add(
+                            -t335,
+                            t1416,
+                            mul_add(-t336, t1418, mul_add(-t327, t1422, -t321 * t1426)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1430 = 1842.9129686423128 * t1429;
+        let t1431 = 1.0 / (t366 * t515);
+        let t1432 = t367 * t1431;
+        let t1433 = mul_add(t517, t1432, -t516);
+        let t1434 = mul_add(t519, t1432, -t518);
+        let t1435 = mul_add(t521, t1432, -t520);
+        let t1436 = mul_add(t523, t1432, -t522);
+        let t1437 = mul_add(t525, t1432, -t524);
+        let t1438 = mul_add(t527, t1432, -t526);
+        let t1439 = mul_add(-t1433, t734, t1434);
+        let t1440 = mul_add(-t1433, t736, t1435);
+        let t1441 = mul_add(-t1433, t738, t1436);
+        let t1442 = mul_add(-t1433, t740, t1437);
+        let t1443 = mul_add(-t1433, t742, t1438);
+        let t1444 = mul_add(-t1439, t755, t1440);
+        let t1445 = mul_add(-t1439, t757, t1441);
+        let t1446 = mul_add(-t1439, t759, t1442);
+        let t1447 = mul_add(-t1439, t761, t1443);
+        let t1448 = mul_add(-t1444, t770, t1445);
+        let t1449 = mul_add(-t1444, t774, t1446);
+        let t1450 = mul_add(-t1444, t777, t1447);
+        let t1451 = mul_add(-t1448, t780, t1449);
+        let t1452 = mul_add(-t1448, t783, t1450);
+        let t1453 = mul_add(-t1451, t786, t1452);
+        let t1454 = mul_add(t790, t1453, t1451 * t785);
+        let t1455 = mul_add(-t772, t1454, t1448);
+        let t1456 = mul_add(t779, t1455, -t1453 * t793);
+        let t1457 = mul_add(-t760, t1454, mul_add(-t758, t1456, t1444));
+        let t1458 = mul_add(t769, t1457, -t1453 * t798);
+        let t1459 = mul_add(
+            -t741,
+            t1454,
+            mul_add(-t739, t1456, mul_add(-t737, t1458, t1439)),
+        );
+        let t1460 = mul_add(t754, t1459, -t1453 * t804);
+        let t1461 = mul_add(
+            -t715,
+            t1454,
+            mul_add(-t713, t1456, mul_add(-t711, t1458, mul_add(-t709, t1460, t1433))),
+        );
+        let t1462 = mul_add(t733, t1461, -t1453 * t810);
+        let t1463 = mul_add(
+            -t525,
+            t1454,
+            mul_add(
+                -t523,
+                t1456,
+                mul_add(-t521, t1458, mul_add(-t519, t1460, -t517 * t1462)),
+            ),
+        );
+        let t1464 = mul_add(t649, t1463, mul_add(-t1453, t828, -t1432));
+        let t1465 = mul_add(
+            -t489,
+            t1454,
+            mul_add(
+                -t487,
+                t1456,
+                mul_add(-t485, t1458, mul_add(-t483, t1460, -t481 * t1462)),
+            ),
+        );
+        let t1466 = mul_add(t621, t1465, -t1453 * t834);
+        let t1467 = mul_add(
+            -t372,
+            t1454,
+            mul_add(
+                -t371,
+                t1456,
+                mul_add(
+                    -t370,
+                    t1458,
+                    mul_add(
+                        -t369,
+                        t1460,
+                        mul_add(-t368, t1462, mul_add(-t367, t1464, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1468 = mul_add(t513, t1467, -t1453 * t852);
+        let t1469 = mul_add(
+            -t343,
+            t1454,
+            mul_add(
+                -t342,
+                t1456,
+                mul_add(
+                    -t341,
+                    t1458,
+                    mul_add(-t340, t1460, mul_add(-t339, t1462, -t338 * t1466)),
+                ),
+            ),
+        );
+        let t1470 = mul_add(t477, t1469, -t1453 * t858);
+        let t1471 = mul_add(
+            -t1453,
+            t867,
+            mul_add(
+                t298,
+                t1454,
+                mul_add(
+                    -t299,
+                    t1456,
+                    mul_add(
+                        -t302,
+                        t1458,
+                        mul_add(
+                            -t303,
+                            t1460,
+                            mul_add(-t304, t1462, mul_add(-t295, t1464, -t289 * t1468)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1472 = 1842.9129686423128 * t1471;
+        let t1473 = mul_add(
+            -t1453,
+            t870,
+            mul_add(
+                t330,
+                t1454,
+                mul_add(
+                    -t331,
+                    t1456,
+                    mul_add(
+                        -t334,
+                        t1458,
+                        mul_add(
+                            -t335,
+                            t1460,
+                            mul_add(-t336, t1462, mul_add(-t327, t1466, -t321 * t1470)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1474 = 1842.9129686423128 * t1473;
+        let t1475 = mul_add(t289, t514, -t295);
+        let t1476 = 1842.9129686423128 * t1475;
+        let t1477 = mul_add(t289, t516, -t304);
+        let t1478 = 1842.9129686423128 * t1477;
+        let t1479 = mul_add(t289, t518, -t303);
+        let t1480 = 1842.9129686423128 * t1479;
+        let t1481 = mul_add(t289, t520, -t302);
+        let t1482 = 1842.9129686423128 * t1481;
+        let t1483 = mul_add(t289, t522, -t299);
+        let t1484 = 1842.9129686423128 * t1483;
+        let t1485 = mul_add(t289, t524, t298);
+        let t1486 = 1842.9129686423128 * t1485;
+        let t1487 = mul_add(t289, t526, -t291);
+        let t1488 = 1842.9129686423128 * t1487;
+        let t1489 = mul_add(-t1476, t650, t1478);
+        let t1490 = mul_add(-t1476, t652, t1480);
+        let t1491 = mul_add(-t1476, t654, t1482);
+        let t1492 = mul_add(-t1476, t656, t1484);
+        let t1493 = mul_add(-t1476, t658, t1486);
+        let t1494 = mul_add(-t1476, t660, t1488);
+        let t1495 = mul_add(-t1489, t734, t1490);
+        let t1496 = mul_add(-t1489, t736, t1491);
+        let t1497 = mul_add(-t1489, t738, t1492);
+        let t1498 = mul_add(-t1489, t740, t1493);
+        let t1499 = mul_add(-t1489, t742, t1494);
+        let t1500 = mul_add(-t1495, t755, t1496);
+        let t1501 = mul_add(-t1495, t757, t1497);
+        let t1502 = mul_add(-t1495, t759, t1498);
+        let t1503 = mul_add(-t1495, t761, t1499);
+        let t1504 = mul_add(-t1500, t770, t1501);
+        let t1505 = mul_add(-t1500, t774, t1502);
+        let t1506 = mul_add(-t1500, t777, t1503);
+        let t1507 = mul_add(-t1504, t780, t1505);
+        let t1508 = mul_add(-t1504, t783, t1506);
+        let t1509 = mul_add(-t1507, t786, t1508);
+        let t1510 = mul_add(t790, t1509, t1507 * t785);
+        let t1511 = mul_add(-t772, t1510, t1504);
+        let t1512 = mul_add(t779, t1511, -t1509 * t793);
+        let t1513 = mul_add(-t760, t1510, mul_add(-t758, t1512, t1500));
+        let t1514 = mul_add(t769, t1513, -t1509 * t798);
+        let t1515 = mul_add(
+            -t741,
+            t1510,
+            mul_add(-t739, t1512, mul_add(-t737, t1514, t1495)),
+        );
+        let t1516 = mul_add(t754, t1515, -t1509 * t804);
+        let t1517 = mul_add(
+            -t715,
+            t1510,
+            mul_add(-t713, t1512, mul_add(-t711, t1514, mul_add(-t709, t1516, t1489))),
+        );
+        let t1518 = mul_add(t733, t1517, -t1509 * t810);
+        let t1519 = mul_add(
+            -t525,
+            t1510,
+            mul_add(
+                -t523,
+                t1512,
+                mul_add(
+                    -t521,
+                    t1514,
+                    mul_add(-t519, t1516, mul_add(-t517, t1518, t1476)),
+                ),
+            ),
+        );
+        let t1520 = mul_add(t649, t1519, -t1509 * t828);
+        let t1521 = mul_add(
+            -t489,
+            t1510,
+            mul_add(
+                -t487,
+                t1512,
+                mul_add(-t485, t1514, mul_add(-t483, t1516, -t481 * t1518)),
+            ),
+        );
+        let t1522 = mul_add(t621, t1521, -t1509 * t834);
+        let t1523 = mul_add(
+            -1842.9129686423128,
+            t289,
+            mul_add(
+                -t372,
+                t1510,
+                mul_add(
+                    -t371,
+                    t1512,
+                    mul_add(
+                        -t370,
+                        t1514,
+                        mul_add(-t369, t1516, mul_add(-t368, t1518, -t367 * t1520)),
+                    ),
+                ),
+            ),
+        );
+        let t1524 = mul_add(t513, t1523, -t1509 * t852);
+        let t1525 = mul_add(
+            -t343,
+            t1510,
+            mul_add(
+                -t342,
+                t1512,
+                mul_add(
+                    -t341,
+                    t1514,
+                    mul_add(-t340, t1516, mul_add(-t339, t1518, -t338 * t1522)),
+                ),
+            ),
+        );
+        let t1526 = mul_add(t477, t1525, -t1509 * t858);
+        let t1527 = mul_add(
+            -t1509,
+            t867,
+            mul_add(
+                t298,
+                t1510,
+                mul_add(
+                    -t299,
+                    t1512,
+                    mul_add(
+                        -t302,
+                        t1514,
+                        mul_add(
+                            -t303,
+                            t1516,
+                            mul_add(-t304, t1518, mul_add(-t295, t1520, -t289 * t1524)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1528 = mul_add(1842.9129686423128, t1527, 1842.9129686423128);
+        let t1529 = mul_add(
+            -t1509,
+            t870,
+            mul_add(
+                t330,
+                t1510,
+                mul_add(
+                    -t331,
+                    t1512,
+                    mul_add(
+                        -t334,
+                        t1514,
+                        mul_add(
+                            -t335,
+                            t1516,
+                            mul_add(-t336, t1518, mul_add(-t327, t1522, -t321 * t1526)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1530 = 1842.9129686423128 * t1529;
+        let t1531 = 1.0 / (t479 * t707);
+        let t1532 = t481 * t1531;
+        let t1533 = mul_add(t709, t1532, -t624);
+        let t1534 = mul_add(t711, t1532, -t626);
+        let t1535 = mul_add(t713, t1532, -t628);
+        let t1536 = mul_add(t715, t1532, -t630);
+        let t1537 = mul_add(t717, t1532, -t632);
+        let t1538 = mul_add(-t1533, t755, t1534);
+        let t1539 = mul_add(-t1533, t757, t1535);
+        let t1540 = mul_add(-t1533, t759, t1536);
+        let t1541 = mul_add(-t1533, t761, t1537);
+        let t1542 = mul_add(-t1538, t770, t1539);
+        let t1543 = mul_add(-t1538, t774, t1540);
+        let t1544 = mul_add(-t1538, t777, t1541);
+        let t1545 = mul_add(-t1542, t780, t1543);
+        let t1546 = mul_add(-t1542, t783, t1544);
+        let t1547 = mul_add(-t1545, t786, t1546);
+        let t1548 = mul_add(t790, t1547, t1545 * t785);
+        let t1549 = mul_add(-t772, t1548, t1542);
+        let t1550 = mul_add(t779, t1549, -t1547 * t793);
+        let t1551 = mul_add(-t760, t1548, mul_add(-t758, t1550, t1538));
+        let t1552 = mul_add(t769, t1551, -t1547 * t798);
+        let t1553 = mul_add(
+            -t741,
+            t1548,
+            mul_add(-t739, t1550, mul_add(-t737, t1552, t1533)),
+        );
+        let t1554 = mul_add(t754, t1553, -t1547 * t804);
+        let t1555 = mul_add(
+            -t715,
+            t1548,
+            mul_add(-t713, t1550, mul_add(-t711, t1552, -t709 * t1554)),
+        );
+        let t1556 = mul_add(t733, t1555, mul_add(-t1547, t810, -t1532));
+        let t1557 = mul_add(
+            -t489,
+            t1548,
+            mul_add(
+                -t487,
+                t1550,
+                mul_add(-t485, t1552, mul_add(-t483, t1554, mul_add(-t481, t1556, 1.0))),
+            ),
+        );
+        let t1558 = mul_add(t621, t1557, -t1547 * t834);
+        let t1559 = mul_add(
+            -t343,
+            t1548,
+            mul_add(
+                -t342,
+                t1550,
+                mul_add(
+                    -t341,
+                    t1552,
+                    mul_add(-t340, t1554, mul_add(-t339, t1556, -t338 * t1558)),
+                ),
+            ),
+        );
+        let t1560 = mul_add(t477, t1559, -t1547 * t858);
+        let t1561 = mul_add(
+            -t1547,
+            t870,
+            mul_add(
+                t330,
+                t1548,
+                mul_add(
+                    -t331,
+                    t1550,
+                    mul_add(
+                        -t334,
+                        t1552,
+                        mul_add(
+                            -t335,
+                            t1554,
+                            mul_add(-t336, t1556, mul_add(-t327, t1558, -t321 * t1560)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1562 = 1842.9129686423128 * t1561;
+        let t1563 = 1.0 / (t337 * t479);
+        let t1564 = t338 * t1563;
+        let t1565 = mul_add(t481, t1564, -t480);
+        let t1566 = mul_add(t483, t1564, -t482);
+        let t1567 = mul_add(t485, t1564, -t484);
+        let t1568 = mul_add(t487, t1564, -t486);
+        let t1569 = mul_add(t489, t1564, -t488);
+        let t1570 = mul_add(t491, t1564, -t490);
+        let t1571 = mul_add(-t1565, t734, t1566);
+        let t1572 = mul_add(-t1565, t736, t1567);
+        let t1573 = mul_add(-t1565, t738, t1568);
+        let t1574 = mul_add(-t1565, t740, t1569);
+        let t1575 = mul_add(-t1565, t742, t1570);
+        let t1576 = mul_add(-t1571, t755, t1572);
+        let t1577 = mul_add(-t1571, t757, t1573);
+        let t1578 = mul_add(-t1571, t759, t1574);
+        let t1579 = mul_add(-t1571, t761, t1575);
+        let t1580 = mul_add(-t1576, t770, t1577);
+        let t1581 = mul_add(-t1576, t774, t1578);
+        let t1582 = mul_add(-t1576, t777, t1579);
+        let t1583 = mul_add(-t1580, t780, t1581);
+        let t1584 = mul_add(-t1580, t783, t1582);
+        let t1585 = mul_add(-t1583, t786, t1584);
+        let t1586 = mul_add(t790, t1585, t1583 * t785);
+        let t1587 = mul_add(-t772, t1586, t1580);
+        let t1588 = mul_add(t779, t1587, -t1585 * t793);
+        let t1589 = mul_add(-t760, t1586, mul_add(-t758, t1588, t1576));
+        let t1590 = mul_add(t769, t1589, -t1585 * t798);
+        let t1591 = mul_add(
+            -t741,
+            t1586,
+            mul_add(-t739, t1588, mul_add(-t737, t1590, t1571)),
+        );
+        let t1592 = mul_add(t754, t1591, -t1585 * t804);
+        let t1593 = mul_add(
+            -t715,
+            t1586,
+            mul_add(-t713, t1588, mul_add(-t711, t1590, mul_add(-t709, t1592, t1565))),
+        );
+        let t1594 = mul_add(t733, t1593, -t1585 * t810);
+        let t1595 = mul_add(
+            -t489,
+            t1586,
+            mul_add(
+                -t487,
+                t1588,
+                mul_add(-t485, t1590, mul_add(-t483, t1592, -t481 * t1594)),
+            ),
+        );
+        let t1596 = mul_add(t621, t1595, mul_add(-t1585, t834, -t1564));
+        let t1597 = mul_add(
+            -t343,
+            t1586,
+            mul_add(
+                -t342,
+                t1588,
+                mul_add(
+                    -t341,
+                    t1590,
+                    mul_add(
+                        -t340,
+                        t1592,
+                        mul_add(-t339, t1594, mul_add(-t338, t1596, 1.0)),
+                    ),
+                ),
+            ),
+        );
+        let t1598 = mul_add(t477, t1597, -t1585 * t858);
+        let t1599 = mul_add(
+            -t1585,
+            t870,
+            mul_add(
+                t330,
+                t1586,
+                mul_add(
+                    -t331,
+                    t1588,
+                    mul_add(
+                        -t334,
+                        t1590,
+                        mul_add(
+                            -t335,
+                            t1592,
+                            mul_add(-t336, t1594, mul_add(-t327, t1596, -t321 * t1598)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1600 = 1842.9129686423128 * t1599;
+        let t1601 = mul_add(t321, t478, -t327);
+        let t1602 = 1842.9129686423128 * t1601;
+        let t1603 = mul_add(t321, t480, -t336);
+        let t1604 = 1842.9129686423128 * t1603;
+        let t1605 = mul_add(t321, t482, -t335);
+        let t1606 = 1842.9129686423128 * t1605;
+        let t1607 = mul_add(t321, t484, -t334);
+        let t1608 = 1842.9129686423128 * t1607;
+        let t1609 = mul_add(t321, t486, -t331);
+        let t1610 = 1842.9129686423128 * t1609;
+        let t1611 = mul_add(t321, t488, t330);
+        let t1612 = 1842.9129686423128 * t1611;
+        let t1613 = mul_add(t321, t490, -t323);
+        let t1614 = 1842.9129686423128 * t1613;
+        let t1615 = mul_add(-t1602, t622, t1604);
+        let t1616 = mul_add(-t1602, t624, t1606);
+        let t1617 = mul_add(-t1602, t626, t1608);
+        let t1618 = mul_add(-t1602, t628, t1610);
+        let t1619 = mul_add(-t1602, t630, t1612);
+        let t1620 = mul_add(-t1602, t632, t1614);
+        let t1621 = mul_add(-t1615, t734, t1616);
+        let t1622 = mul_add(-t1615, t736, t1617);
+        let t1623 = mul_add(-t1615, t738, t1618);
+        let t1624 = mul_add(-t1615, t740, t1619);
+        let t1625 = mul_add(-t1615, t742, t1620);
+        let t1626 = mul_add(-t1621, t755, t1622);
+        let t1627 = mul_add(-t1621, t757, t1623);
+        let t1628 = mul_add(-t1621, t759, t1624);
+        let t1629 = mul_add(-t1621, t761, t1625);
+        let t1630 = mul_add(-t1626, t770, t1627);
+        let t1631 = mul_add(-t1626, t774, t1628);
+        let t1632 = mul_add(-t1626, t777, t1629);
+        let t1633 = mul_add(-t1630, t780, t1631);
+        let t1634 = mul_add(-t1630, t783, t1632);
+        let t1635 = mul_add(-t1633, t786, t1634);
+        let t1636 = mul_add(t790, t1635, t1633 * t785);
+        let t1637 = mul_add(-t772, t1636, t1630);
+        let t1638 = mul_add(t779, t1637, -t1635 * t793);
+        let t1639 = mul_add(-t760, t1636, mul_add(-t758, t1638, t1626));
+        let t1640 = mul_add(t769, t1639, -t1635 * t798);
+        let t1641 = mul_add(
+            -t741,
+            t1636,
+            mul_add(-t739, t1638, mul_add(-t737, t1640, t1621)),
+        );
+        let t1642 = mul_add(t754, t1641, -t1635 * t804);
+        let t1643 = mul_add(
+            -t715,
+            t1636,
+            mul_add(-t713, t1638, mul_add(-t711, t1640, mul_add(-t709, t1642, t1615))),
+        );
+        let t1644 = mul_add(t733, t1643, -t1635 * t810);
+        let t1645 = mul_add(
+            -t489,
+            t1636,
+            mul_add(
+                -t487,
+                t1638,
+                mul_add(
+                    -t485,
+                    t1640,
+                    mul_add(-t483, t1642, mul_add(-t481, t1644, t1602)),
+                ),
+            ),
+        );
+        let t1646 = mul_add(t621, t1645, -t1635 * t834);
+        let t1647 = mul_add(
+            -1842.9129686423128,
+            t321,
+            mul_add(
+                -t343,
+                t1636,
+                mul_add(
+                    -t342,
+                    t1638,
+                    mul_add(
+                        -t341,
+                        t1640,
+                        mul_add(-t340, t1642, mul_add(-t339, t1644, -t338 * t1646)),
+                    ),
+                ),
+            ),
+        );
+        let t1648 = mul_add(t477, t1647, -t1635 * t858);
+        let t1649 = mul_add(
+            -t1635,
+            t870,
+            mul_add(
+                t330,
+                t1636,
+                mul_add(
+                    -t331,
+                    t1638,
+                    mul_add(
+                        -t334,
+                        t1640,
+                        mul_add(
+                            -t335,
+                            t1642,
+                            mul_add(-t336, t1644, mul_add(-t327, t1646, -t321 * t1648)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t1650 = mul_add(1842.9129686423128, t1649, 1842.9129686423128);
+        let v = t337;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 16,
+                value: v,
+            });
+        }
+        let v = t366;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 13,
+                value: v,
+            });
+        }
+        let v = t407;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 10,
+                value: v,
+            });
+        }
+        let v = t442;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 7,
+                value: v,
+            });
+        }
+        let v = t479;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 15,
+                value: v,
+            });
+        }
+        let v = t515;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 12,
+                value: v,
+            });
+        }
+        let v = t551;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 9,
+                value: v,
+            });
+        }
+        let v = t587;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: v,
+            });
+        }
+        let v = t707;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: v,
+            });
+        }
+        let v = t735;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: v,
+            });
+        }
+        let v = t756;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: v,
+            });
+        }
+        let v = t771;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: v,
+            });
+        }
+        let v = t781;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: v,
+            });
+        }
+        let v = t787;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: v,
+            });
+        }
+        out[(0, 0)] = t788;
+        out[(1, 0)] = t790;
+        out[(0, 1)] = t790;
+        out[(1, 1)] = t874;
+        out[(2, 0)] = t795;
+        out[(0, 2)] = t795;
+        out[(2, 1)] = t875;
+        out[(1, 2)] = t875;
+        out[(2, 2)] = t909;
+        out[(3, 0)] = t800;
+        out[(0, 3)] = t800;
+        out[(3, 1)] = t877;
+        out[(1, 3)] = t877;
+        out[(3, 2)] = t911;
+        out[(2, 3)] = t911;
+        out[(3, 3)] = t948;
+        out[(4, 0)] = t806;
+        out[(0, 4)] = t806;
+        out[(4, 1)] = t879;
+        out[(1, 4)] = t879;
+        out[(4, 2)] = t913;
+        out[(2, 4)] = t913;
+        out[(4, 3)] = t950;
+        out[(3, 4)] = t950;
+        out[(4, 4)] = t991;
+        out[(5, 0)] = t812;
+        out[(0, 5)] = t812;
+        out[(5, 1)] = t881;
+        out[(1, 5)] = t881;
+        out[(5, 2)] = t915;
+        out[(2, 5)] = t915;
+        out[(5, 3)] = t952;
+        out[(3, 5)] = t952;
+        out[(5, 4)] = t993;
+        out[(4, 5)] = t993;
+        out[(5, 5)] = t1038;
+        out[(6, 0)] = t818;
+        out[(0, 6)] = t818;
+        out[(6, 1)] = t883;
+        out[(1, 6)] = t883;
+        out[(6, 2)] = t917;
+        out[(2, 6)] = t917;
+        out[(6, 3)] = t954;
+        out[(3, 6)] = t954;
+        out[(6, 4)] = t995;
+        out[(4, 6)] = t995;
+        out[(6, 5)] = t1040;
+        out[(5, 6)] = t1040;
+        out[(6, 6)] = t1090;
+        out[(7, 0)] = t842;
+        out[(0, 7)] = t842;
+        out[(7, 1)] = t891;
+        out[(1, 7)] = t891;
+        out[(7, 2)] = t925;
+        out[(2, 7)] = t925;
+        out[(7, 3)] = t962;
+        out[(3, 7)] = t962;
+        out[(7, 4)] = t1003;
+        out[(4, 7)] = t1003;
+        out[(7, 5)] = t1048;
+        out[(5, 7)] = t1048;
+        out[(7, 6)] = t1098;
+        out[(6, 7)] = t1098;
+        out[(7, 7)] = t1154;
+        out[(8, 0)] = t863;
+        out[(0, 8)] = t863;
+        out[(8, 1)] = t899;
+        out[(1, 8)] = t899;
+        out[(8, 2)] = t933;
+        out[(2, 8)] = t933;
+        out[(8, 3)] = t970;
+        out[(3, 8)] = t970;
+        out[(8, 4)] = t1011;
+        out[(4, 8)] = t1011;
+        out[(8, 5)] = t1056;
+        out[(5, 8)] = t1056;
+        out[(8, 6)] = t1106;
+        out[(6, 8)] = t1106;
+        out[(8, 7)] = t1162;
+        out[(7, 8)] = t1162;
+        out[(8, 8)] = t1230;
+        out[(9, 0)] = t824;
+        out[(0, 9)] = t824;
+        out[(9, 1)] = t885;
+        out[(1, 9)] = t885;
+        out[(9, 2)] = t919;
+        out[(2, 9)] = t919;
+        out[(9, 3)] = t956;
+        out[(3, 9)] = t956;
+        out[(9, 4)] = t997;
+        out[(4, 9)] = t997;
+        out[(9, 5)] = t1042;
+        out[(5, 9)] = t1042;
+        out[(9, 6)] = t1092;
+        out[(6, 9)] = t1092;
+        out[(9, 7)] = t1148;
+        out[(7, 9)] = t1148;
+        out[(9, 8)] = t1216;
+        out[(8, 9)] = t1216;
+        out[(9, 9)] = t1264;
+        out[(10, 0)] = t848;
+        out[(0, 10)] = t848;
+        out[(10, 1)] = t893;
+        out[(1, 10)] = t893;
+        out[(10, 2)] = t927;
+        out[(2, 10)] = t927;
+        out[(10, 3)] = t964;
+        out[(3, 10)] = t964;
+        out[(10, 4)] = t1005;
+        out[(4, 10)] = t1005;
+        out[(10, 5)] = t1050;
+        out[(5, 10)] = t1050;
+        out[(10, 6)] = t1100;
+        out[(6, 10)] = t1100;
+        out[(10, 7)] = t1156;
+        out[(7, 10)] = t1156;
+        out[(10, 8)] = t1224;
+        out[(8, 10)] = t1224;
+        out[(10, 9)] = t1270;
+        out[(9, 10)] = t1270;
+        out[(10, 10)] = t1320;
+        out[(11, 0)] = t866;
+        out[(0, 11)] = t866;
+        out[(11, 1)] = t901;
+        out[(1, 11)] = t901;
+        out[(11, 2)] = t935;
+        out[(2, 11)] = t935;
+        out[(11, 3)] = t972;
+        out[(3, 11)] = t972;
+        out[(11, 4)] = t1013;
+        out[(4, 11)] = t1013;
+        out[(11, 5)] = t1058;
+        out[(5, 11)] = t1058;
+        out[(11, 6)] = t1108;
+        out[(6, 11)] = t1108;
+        out[(11, 7)] = t1164;
+        out[(7, 11)] = t1164;
+        out[(11, 8)] = t1232;
+        out[(8, 11)] = t1232;
+        out[(11, 9)] = t1276;
+        out[(9, 11)] = t1276;
+        out[(11, 10)] = t1326;
+        out[(10, 11)] = t1326;
+        out[(11, 11)] = t1388;
+        out[(12, 0)] = t830;
+        out[(0, 12)] = t830;
+        out[(12, 1)] = t887;
+        out[(1, 12)] = t887;
+        out[(12, 2)] = t921;
+        out[(2, 12)] = t921;
+        out[(12, 3)] = t958;
+        out[(3, 12)] = t958;
+        out[(12, 4)] = t999;
+        out[(4, 12)] = t999;
+        out[(12, 5)] = t1044;
+        out[(5, 12)] = t1044;
+        out[(12, 6)] = t1094;
+        out[(6, 12)] = t1094;
+        out[(12, 7)] = t1150;
+        out[(7, 12)] = t1150;
+        out[(12, 8)] = t1218;
+        out[(8, 12)] = t1218;
+        out[(12, 9)] = t1266;
+        out[(9, 12)] = t1266;
+        out[(12, 10)] = t1316;
+        out[(10, 12)] = t1316;
+        out[(12, 11)] = t1378;
+        out[(11, 12)] = t1378;
+        out[(12, 12)] = t1420;
+        out[(13, 0)] = t854;
+        out[(0, 13)] = t854;
+        out[(13, 1)] = t895;
+        out[(1, 13)] = t895;
+        out[(13, 2)] = t929;
+        out[(2, 13)] = t929;
+        out[(13, 3)] = t966;
+        out[(3, 13)] = t966;
+        out[(13, 4)] = t1007;
+        out[(4, 13)] = t1007;
+        out[(13, 5)] = t1052;
+        out[(5, 13)] = t1052;
+        out[(13, 6)] = t1102;
+        out[(6, 13)] = t1102;
+        out[(13, 7)] = t1158;
+        out[(7, 13)] = t1158;
+        out[(13, 8)] = t1226;
+        out[(8, 13)] = t1226;
+        out[(13, 9)] = t1272;
+        out[(9, 13)] = t1272;
+        out[(13, 10)] = t1322;
+        out[(10, 13)] = t1322;
+        out[(13, 11)] = t1384;
+        out[(11, 13)] = t1384;
+        out[(13, 12)] = t1424;
+        out[(12, 13)] = t1424;
+        out[(13, 13)] = t1468;
+        out[(14, 0)] = t869;
+        out[(0, 14)] = t869;
+        out[(14, 1)] = t903;
+        out[(1, 14)] = t903;
+        out[(14, 2)] = t937;
+        out[(2, 14)] = t937;
+        out[(14, 3)] = t974;
+        out[(3, 14)] = t974;
+        out[(14, 4)] = t1015;
+        out[(4, 14)] = t1015;
+        out[(14, 5)] = t1060;
+        out[(5, 14)] = t1060;
+        out[(14, 6)] = t1110;
+        out[(6, 14)] = t1110;
+        out[(14, 7)] = t1166;
+        out[(7, 14)] = t1166;
+        out[(14, 8)] = t1234;
+        out[(8, 14)] = t1234;
+        out[(14, 9)] = t1278;
+        out[(9, 14)] = t1278;
+        out[(14, 10)] = t1328;
+        out[(10, 14)] = t1328;
+        out[(14, 11)] = t1390;
+        out[(11, 14)] = t1390;
+        out[(14, 12)] = t1428;
+        out[(12, 14)] = t1428;
+        out[(14, 13)] = t1472;
+        out[(13, 14)] = t1472;
+        out[(14, 14)] = t1528;
+        out[(15, 0)] = t836;
+        out[(0, 15)] = t836;
+        out[(15, 1)] = t889;
+        out[(1, 15)] = t889;
+        out[(15, 2)] = t923;
+        out[(2, 15)] = t923;
+        out[(15, 3)] = t960;
+        out[(3, 15)] = t960;
+        out[(15, 4)] = t1001;
+        out[(4, 15)] = t1001;
+        out[(15, 5)] = t1046;
+        out[(5, 15)] = t1046;
+        out[(15, 6)] = t1096;
+        out[(6, 15)] = t1096;
+        out[(15, 7)] = t1152;
+        out[(7, 15)] = t1152;
+        out[(15, 8)] = t1220;
+        out[(8, 15)] = t1220;
+        out[(15, 9)] = t1268;
+        out[(9, 15)] = t1268;
+        out[(15, 10)] = t1318;
+        out[(10, 15)] = t1318;
+        out[(15, 11)] = t1380;
+        out[(11, 15)] = t1380;
+        out[(15, 12)] = t1422;
+        out[(12, 15)] = t1422;
+        out[(15, 13)] = t1466;
+        out[(13, 15)] = t1466;
+        out[(15, 14)] = t1522;
+        out[(14, 15)] = t1522;
+        out[(15, 15)] = t1558;
+        out[(16, 0)] = t860;
+        out[(0, 16)] = t860;
+        out[(16, 1)] = t897;
+        out[(1, 16)] = t897;
+        out[(16, 2)] = t931;
+        out[(2, 16)] = t931;
+        out[(16, 3)] = t968;
+        out[(3, 16)] = t968;
+        out[(16, 4)] = t1009;
+        out[(4, 16)] = t1009;
+        out[(16, 5)] = t1054;
+        out[(5, 16)] = t1054;
+        out[(16, 6)] = t1104;
+        out[(6, 16)] = t1104;
+        out[(16, 7)] = t1160;
+        out[(7, 16)] = t1160;
+        out[(16, 8)] = t1228;
+        out[(8, 16)] = t1228;
+        out[(16, 9)] = t1274;
+        out[(9, 16)] = t1274;
+        out[(16, 10)] = t1324;
+        out[(10, 16)] = t1324;
+        out[(16, 11)] = t1386;
+        out[(11, 16)] = t1386;
+        out[(16, 12)] = t1426;
+        out[(12, 16)] = t1426;
+        out[(16, 13)] = t1470;
+        out[(13, 16)] = t1470;
+        out[(16, 14)] = t1526;
+        out[(14, 16)] = t1526;
+        out[(16, 15)] = t1560;
+        out[(15, 16)] = t1560;
+        out[(16, 16)] = t1598;
+        out[(17, 0)] = t872;
+        out[(0, 17)] = t872;
+        out[(17, 1)] = t905;
+        out[(1, 17)] = t905;
+        out[(17, 2)] = t939;
+        out[(2, 17)] = t939;
+        out[(17, 3)] = t976;
+        out[(3, 17)] = t976;
+        out[(17, 4)] = t1017;
+        out[(4, 17)] = t1017;
+        out[(17, 5)] = t1062;
+        out[(5, 17)] = t1062;
+        out[(17, 6)] = t1112;
+        out[(6, 17)] = t1112;
+        out[(17, 7)] = t1168;
+        out[(7, 17)] = t1168;
+        out[(17, 8)] = t1236;
+        out[(8, 17)] = t1236;
+        out[(17, 9)] = t1280;
+        out[(9, 17)] = t1280;
+        out[(17, 10)] = t1330;
+        out[(10, 17)] = t1330;
+        out[(17, 11)] = t1392;
+        out[(11, 17)] = t1392;
+        out[(17, 12)] = t1430;
+        out[(12, 17)] = t1430;
+        out[(17, 13)] = t1474;
+        out[(13, 17)] = t1474;
+        out[(17, 14)] = t1530;
+        out[(14, 17)] = t1530;
+        out[(17, 15)] = t1562;
+        out[(15, 17)] = t1562;
+        out[(17, 16)] = t1600;
+        out[(16, 17)] = t1600;
+        out[(17, 17)] = t1650;
+        Ok(())
     }
 }
 impl MassMatrixDot<18, f64, 19> for Solo12 {
@@ -15592,5 +22189,9866 @@ impl FrameKinematics<18, f64, 19> for Solo12 {
             }
             _ => Err(UnknownFrame(frame)),
         }
+    }
+}
+impl Solo12 {
+    /// The task map `fl_foot`.
+    pub fn fl_foot(&self) -> Solo12FlFoot<'_> {
+        Solo12FlFoot { model: self }
+    }
+    /// The task map `fr_foot`.
+    pub fn fr_foot(&self) -> Solo12FrFoot<'_> {
+        Solo12FrFoot { model: self }
+    }
+    /// The task map `hl_foot`.
+    pub fn hl_foot(&self) -> Solo12HlFoot<'_> {
+        Solo12HlFoot { model: self }
+    }
+    /// The task map `hr_foot`.
+    pub fn hr_foot(&self) -> Solo12HrFoot<'_> {
+        Solo12HrFoot { model: self }
+    }
+    /// The task map `fl_foot_pose`.
+    pub fn fl_foot_pose(&self) -> Solo12FlFootPose<'_> {
+        Solo12FlFootPose { model: self }
+    }
+}
+/// Task `fl_foot` on frame `FL_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12FlFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12FlFoot<'_> {
+    const NAME: &'static str = "fl_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 + 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, t22 + 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, 0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = t67;
+        out[(0, 7)] = t77;
+        out[(0, 8)] = t78;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = t95;
+        out[(1, 7)] = t96;
+        out[(1, 8)] = t97;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = t112;
+        out[(2, 7)] = t113;
+        out[(2, 8)] = t114;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t43;
+        let t55 = q[5] * t45;
+        let t56 = q[4] * t41;
+        let t57 = q[3] * t43;
+        let t58 = q[6] * t45;
+        let t59 = q[5] * t41;
+        let t60 = q[6] * t43;
+        let t61 = q[3] * t45;
+        let t62 = q[5] * t43;
+        let t63 = q[4] * t45;
+        let t64 = t36 + t39;
+        let t65 = 0.16 * t64;
+        let t66 = mul_add(-0.059449999999999996, t27, t65);
+        let t67 = t34 - t38;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(0.059449999999999996, t28, t68);
+        let t70 = mul_add(t29, t31, -t30 * t32);
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(-0.16, t30, t71);
+        let t73 = mul_add(-t34, t31, -t33 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t33, t74);
+        let t76 = mul_add(t36, t31, t35 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(0.16, t35, t77);
+        let t79 = q[3] * t41;
+        let t80 = q[6] * t41;
+        let t81 = q[4] * t49;
+        let t82 = q[5] * t51;
+        let t83 = -t81 - t82;
+        let t84 = 4.0 * t83;
+        let t85 = mul_add(-q[5], t53, -q[6] * t51);
+        let t86 = 2.0 * t85;
+        let t87 = mul_add(q[3], t49, q[4] * t47);
+        let t88 = 2.0 * t87;
+        let t89 = t86 + t88;
+        let t90 = mul_add(q[4], t53, q[6] * t49);
+        let t91 = 2.0 * t90;
+        let t92 = mul_add(q[3], t51, q[5] * t47);
+        let t93 = 2.0 * t92;
+        let t94 = t91 + t93;
+        let t95 = 2.0 * t43;
+        let t96 = 2.0 * t45;
+        let t97 = q[5] * t95;
+        let t98 = q[4] * t96;
+        let t99 = mul_add(-0.5, t98, t62 - t63);
+        let t100 = mul_add(0.5, t97, t99);
+        let t101 = -4.0 * t41;
+        let t102 = q[6] * t95;
+        let t103 = q[3] * t96;
+        let t104 = mul_add(-0.5, t103, mul_add(2.0, t59, t60 - t61));
+        let t105 = mul_add(q[5], t101, t102);
+        let t106 = mul_add(0.5, t105, t104);
+        let t107 = -t95;
+        let t108 = q[6] * t96;
+        let t109 = q[3] * t107;
+        let t110 = mul_add(0.5, t108, mul_add(-2.0, t56, t57 + t58));
+        let t111 = mul_add(-q[4], t101, -t109);
+        let t112 = mul_add(0.5, t111, t110);
+        let t113 = q[5] * t96;
+        let t114 = q[4] * t107;
+        let t115 = mul_add(0.5, t113, t54 + t55);
+        let t116 = mul_add(-0.5, t114, t115);
+        let t117 = mul_add(q[5], t69, q[4] * t66);
+        let t118 = 2.0 * t117;
+        let t119 = q[3] * t66;
+        let t120 = q[6] * t69;
+        let t121 = t119 + t120;
+        let t122 = 2.0 * t121;
+        let t123 = q[6] * t66;
+        let t124 = q[3] * t69;
+        let t125 = t124 - t123;
+        let t126 = 2.0 * t125;
+        let t127 = q[5] * t66;
+        let t128 = q[4] * t69;
+        let t129 = t128 - t127;
+        let t130 = 2.0 * t129;
+        let t131 = mul_add(
+            -q[3],
+            t130,
+            mul_add(-q[4], t126, mul_add(q[5], t122, q[6] * t118)),
+        );
+        let t132 = 0.5 * t131;
+        let t133 = q[4] * t75;
+        let t134 = q[5] * t78;
+        let t135 = t133 + t134;
+        let t136 = 2.0 * t135;
+        let t137 = q[4] * t72;
+        let t138 = q[3] * t75;
+        let t139 = q[6] * t78;
+        let t140 = t138 + t139;
+        let t141 = mul_add(2.0, t140, -4.0 * t137);
+        let t142 = q[5] * t72;
+        let t143 = q[6] * t75;
+        let t144 = q[3] * t78;
+        let t145 = t144 - t143;
+        let t146 = mul_add(2.0, t145, -4.0 * t142);
+        let t147 = q[5] * t75;
+        let t148 = q[4] * t78;
+        let t149 = t148 - t147;
+        let t150 = 2.0 * t149;
+        let t151 = mul_add(
+            -q[3],
+            t150,
+            mul_add(-q[4], t146, mul_add(q[5], t141, q[6] * t136)),
+        );
+        let t152 = 0.5 * t151;
+        let t153 = q[4] * t74;
+        let t154 = q[5] * t77;
+        let t155 = t153 + t154;
+        let t156 = 2.0 * t155;
+        let t157 = q[4] * t71;
+        let t158 = q[3] * t74;
+        let t159 = q[6] * t77;
+        let t160 = t158 + t159;
+        let t161 = mul_add(2.0, t160, -4.0 * t157);
+        let t162 = q[5] * t71;
+        let t163 = q[6] * t74;
+        let t164 = q[3] * t77;
+        let t165 = t164 - t163;
+        let t166 = mul_add(2.0, t165, -4.0 * t162);
+        let t167 = q[5] * t74;
+        let t168 = q[4] * t77;
+        let t169 = t168 - t167;
+        let t170 = 2.0 * t169;
+        let t171 = mul_add(
+            -q[3],
+            t170,
+            mul_add(-q[4], t166, mul_add(q[5], t161, q[6] * t156)),
+        );
+        let t172 = 0.5 * t171;
+        let t173 = mul_add(
+            qd[8],
+            t172,
+            mul_add(
+                qd[7],
+                t152,
+                mul_add(
+                    qd[6],
+                    t132,
+                    mul_add(
+                        t53,
+                        t116,
+                        mul_add(t51, t112, mul_add(t49, t106, t47 * t100)),
+                    ),
+                ),
+            ),
+        );
+        let t174 = mul_add(0.5, t102, -t104);
+        let t175 = q[6] * t101;
+        let t176 = t175 - t97;
+        let t177 = mul_add(0.5, t176, t99);
+        let t178 = q[3] * t101;
+        let t179 = t178 - t114;
+        let t180 = mul_add(0.5, t179, -t115);
+        let t181 = mul_add(0.5, t109, t110);
+        let t182 = mul_add(
+            -q[4],
+            t130,
+            mul_add(-q[5], t118, mul_add(q[3], t126, q[6] * t122)),
+        );
+        let t183 = 0.5 * t182;
+        let t184 = mul_add(
+            -q[4],
+            t150,
+            mul_add(-q[5], t136, mul_add(q[3], t146, q[6] * t141)),
+        );
+        let t185 = 0.5 * t184;
+        let t186 = mul_add(
+            -q[4],
+            t170,
+            mul_add(-q[5], t156, mul_add(q[3], t166, q[6] * t161)),
+        );
+        let t187 = 0.5 * t186;
+        let t188 = mul_add(
+            qd[8],
+            t187,
+            mul_add(
+                qd[7],
+                t185,
+                mul_add(
+                    qd[6],
+                    t183,
+                    mul_add(
+                        t53,
+                        t181,
+                        mul_add(t51, t180, mul_add(t49, t177, t47 * t174)),
+                    ),
+                ),
+            ),
+        );
+        let t189 = q[3] * t95;
+        let t190 = mul_add(0.5, t108, -t58);
+        let t191 = mul_add(-0.5, t189, -t57);
+        let t192 = mul_add(2.0, t56, t190 + t191);
+        let t193 = q[4] * t95;
+        let t194 = mul_add(0.5, t193, t54);
+        let t195 = -t113 - t178;
+        let t196 = mul_add(0.5, t195, t55 + t194);
+        let t197 = mul_add(-q[5], t107, t98 + t175);
+        let t198 = mul_add(0.5, t197, t62 - t63);
+        let t199 = mul_add(-0.5, t103, t61);
+        let t200 = mul_add(0.5, q[6] * t107, mul_add(-2.0, t59, t199 - t60));
+        let t201 = mul_add(
+            -q[5],
+            t130,
+            mul_add(-q[3], t122, mul_add(q[6], t126, q[4] * t118)),
+        );
+        let t202 = 0.5 * t201;
+        let t203 = mul_add(
+            -q[5],
+            t150,
+            mul_add(-q[3], t141, mul_add(q[6], t146, q[4] * t136)),
+        );
+        let t204 = 0.5 * t203;
+        let t205 = mul_add(
+            -q[5],
+            t170,
+            mul_add(-q[3], t161, mul_add(q[6], t166, q[4] * t156)),
+        );
+        let t206 = 0.5 * t205;
+        let t207 = mul_add(
+            qd[8],
+            t206,
+            mul_add(
+                qd[7],
+                t204,
+                mul_add(
+                    qd[6],
+                    t202,
+                    mul_add(
+                        t53,
+                        t200,
+                        mul_add(t51, t198, mul_add(t49, t196, t47 * t192)),
+                    ),
+                ),
+            ),
+        );
+        let t208 = -t69;
+        let t209 = mul_add(t14, t66, t12 * t208);
+        let t210 = -t78;
+        let t211 = mul_add(t14, t75, t12 * t210);
+        let t212 = -t77;
+        let t213 = mul_add(t14, t74, t12 * t212);
+        let t214 = mul_add(
+            qd[8],
+            t213,
+            mul_add(
+                qd[7],
+                t211,
+                mul_add(
+                    qd[6],
+                    t209,
+                    mul_add(
+                        t53,
+                        t130,
+                        mul_add(t51, t126, mul_add(t49, t122, t47 * t118)),
+                    ),
+                ),
+            ),
+        );
+        let t215 = t29 + t37;
+        let t216 = 0.16 * t215;
+        let t217 = -t68;
+        let t218 = mul_add(t14, t65, mul_add(t12, t217, t10 * t216));
+        let t219 = 0.16 * t37;
+        let t220 = 0.16 * t38;
+        let t221 = 0.16 * t39;
+        let t222 = mul_add(t14, t221, mul_add(t12, t220, t10 * t219));
+        let t223 = qd[8] * t222;
+        let t224 = mul_add(
+            qd[7],
+            t218,
+            mul_add(
+                qd[6],
+                t211,
+                mul_add(
+                    t53,
+                    t150,
+                    mul_add(t51, t146, mul_add(t49, t141, mul_add(t47, t136, t223))),
+                ),
+            ),
+        );
+        let t225 = mul_add(
+            qd[7],
+            t222,
+            mul_add(
+                qd[6],
+                t213,
+                mul_add(
+                    t53,
+                    t170,
+                    mul_add(t51, t166, mul_add(t49, t161, mul_add(t47, t156, t223))),
+                ),
+            ),
+        );
+        let t226 = t88 - t86;
+        let t227 = q[3] * t47;
+        let t228 = -t82 - t227;
+        let t229 = 4.0 * t228;
+        let t230 = q[5] * t49;
+        let t231 = q[4] * t51;
+        let t232 = q[3] * t53;
+        let t233 = mul_add(-q[6], t47, -t232);
+        let t234 = 2.0 * t233;
+        let t235 = t230 + t231;
+        let t236 = 2.0 * t235;
+        let t237 = t234 + t236;
+        let t238 = -4.0 * t43;
+        let t239 = 2.0 * t41;
+        let t240 = -t96;
+        let t241 = q[6] * t238;
+        let t242 = q[5] * t239;
+        let t243 = t61 - t59;
+        let t244 = mul_add(-q[3], t240, t241 + t242);
+        let t245 = mul_add(0.5, t244, t243);
+        let t246 = q[6] * t239;
+        let t247 = mul_add(2.0, t62, -t63 - t80);
+        let t248 = t246 - t98;
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[4] * t238;
+        let t251 = q[3] * t239;
+        let t252 = t55 + t79;
+        let t253 = t113 - t250 - t251;
+        let t254 = mul_add(0.5, t253, t252);
+        let t255 = q[4] * t239;
+        let t256 = mul_add(-2.0, t57, t56 - t58);
+        let t257 = mul_add(q[6], t240, -t255);
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = mul_add(-2.0, t120, -4.0 * t119);
+        let t260 = mul_add(2.0, t128, -4.0 * t127);
+        let t261 = mul_add(-q[4], t260, q[6] * t259);
+        let t262 = t2 + t0;
+        let t263 = mul_add(t69, t262, 0.5 * t261);
+        let t264 = t137 - t139;
+        let t265 = mul_add(2.0, t264, -4.0 * t138);
+        let t266 = q[3] * t72;
+        let t267 = t134 + t266;
+        let t268 = 2.0 * t267;
+        let t269 = q[6] * t72;
+        let t270 = t148 + t269;
+        let t271 = mul_add(2.0, t270, -4.0 * t147);
+        let t272 = t142 - t144;
+        let t273 = 2.0 * t272;
+        let t274 = mul_add(
+            -q[3],
+            t273,
+            mul_add(-q[4], t271, mul_add(q[5], t268, q[6] * t265)),
+        );
+        let t275 = 0.5 * t274;
+        let t276 = t157 - t159;
+        let t277 = mul_add(2.0, t276, -4.0 * t158);
+        let t278 = q[3] * t71;
+        let t279 = t154 + t278;
+        let t280 = 2.0 * t279;
+        let t281 = q[6] * t71;
+        let t282 = t168 + t281;
+        let t283 = mul_add(2.0, t282, -4.0 * t167);
+        let t284 = t162 - t164;
+        let t285 = 2.0 * t284;
+        let t286 = mul_add(
+            -q[3],
+            t285,
+            mul_add(-q[4], t283, mul_add(q[5], t280, q[6] * t277)),
+        );
+        let t287 = 0.5 * t286;
+        let t288 = mul_add(
+            qd[8],
+            t287,
+            mul_add(
+                qd[7],
+                t275,
+                mul_add(
+                    qd[6],
+                    t263,
+                    mul_add(
+                        t53,
+                        t258,
+                        mul_add(t51, t254, mul_add(t49, t249, t47 * t245)),
+                    ),
+                ),
+            ),
+        );
+        let t289 = q[4] * t240;
+        let t290 = mul_add(-q[5], t238, t246 - t289);
+        let t291 = mul_add(0.5, t290, -t247);
+        let t292 = t103 - t242;
+        let t293 = mul_add(0.5, t292, t243);
+        let t294 = mul_add(q[3], t238, t108 - t255);
+        let t295 = mul_add(0.5, t294, -t256);
+        let t296 = q[5] * t240;
+        let t297 = t251 - t296;
+        let t298 = mul_add(0.5, t297, t252);
+        let t299 = mul_add(-q[5], t259, q[3] * t260);
+        let t300 = t8 + t3;
+        let t301 = mul_add(t69, t300, 0.5 * t299);
+        let t302 = mul_add(
+            -q[4],
+            t273,
+            mul_add(-q[5], t265, mul_add(q[3], t271, q[6] * t268)),
+        );
+        let t303 = 0.5 * t302;
+        let t304 = mul_add(
+            -q[4],
+            t285,
+            mul_add(-q[5], t277, mul_add(q[3], t283, q[6] * t280)),
+        );
+        let t305 = 0.5 * t304;
+        let t306 = mul_add(
+            qd[8],
+            t305,
+            mul_add(
+                qd[7],
+                t303,
+                mul_add(
+                    qd[6],
+                    t301,
+                    mul_add(
+                        t53,
+                        t298,
+                        mul_add(t51, t295, mul_add(t49, t293, t47 * t291)),
+                    ),
+                ),
+            ),
+        );
+        let t307 = t250 - t251 - t296;
+        let t308 = mul_add(0.5, t307, -t252);
+        let t309 = mul_add(0.5, t255, t56);
+        let t310 = mul_add(-2.0, t57, t190 + t309);
+        let t311 = t241 - t242;
+        let t312 = mul_add(0.5, t311, t199 - t59);
+        let t313 = mul_add(0.5, t246, t80);
+        let t314 = mul_add(0.5, t289, mul_add(-2.0, t62, t63 + t313));
+        let t315 = mul_add(q[6], t260, q[4] * t259);
+        let t316 = 0.5 * t315;
+        let t317 = mul_add(
+            -q[5],
+            t273,
+            mul_add(-q[3], t268, mul_add(q[6], t271, q[4] * t265)),
+        );
+        let t318 = 0.5 * t317;
+        let t319 = mul_add(
+            -q[5],
+            t285,
+            mul_add(-q[3], t280, mul_add(q[6], t283, q[4] * t277)),
+        );
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            qd[8],
+            t320,
+            mul_add(
+                qd[7],
+                t318,
+                mul_add(
+                    qd[6],
+                    t316,
+                    mul_add(
+                        t53,
+                        t314,
+                        mul_add(t51, t312, mul_add(t49, t310, t47 * t308)),
+                    ),
+                ),
+            ),
+        );
+        let t322 = mul_add(t20, t66, t18 * t208);
+        let t323 = mul_add(t20, t75, t18 * t210);
+        let t324 = mul_add(t20, t74, t18 * t212);
+        let t325 = t230 - t232;
+        let t326 = t69 * t325;
+        let t327 = mul_add(
+            2.0,
+            t326,
+            mul_add(
+                qd[8],
+                t324,
+                mul_add(
+                    qd[7],
+                    t323,
+                    mul_add(qd[6], t322, mul_add(t51, t260, t47 * t259)),
+                ),
+            ),
+        );
+        let t328 = mul_add(t20, t65, mul_add(t18, t217, t16 * t216));
+        let t329 = mul_add(t20, t221, mul_add(t18, t220, t16 * t219));
+        let t330 = qd[8] * t329;
+        let t331 = mul_add(
+            qd[7],
+            t328,
+            mul_add(
+                qd[6],
+                t323,
+                mul_add(
+                    t53,
+                    t273,
+                    mul_add(t51, t271, mul_add(t49, t268, mul_add(t47, t265, t330))),
+                ),
+            ),
+        );
+        let t332 = mul_add(
+            qd[7],
+            t329,
+            mul_add(
+                qd[6],
+                t324,
+                mul_add(
+                    t53,
+                    t285,
+                    mul_add(t51, t283, mul_add(t49, t280, mul_add(t47, t277, t330))),
+                ),
+            ),
+        );
+        let t333 = t93 - t91;
+        let t334 = t236 - t234;
+        let t335 = -t81 - t227;
+        let t336 = 4.0 * t335;
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t56);
+        let t339 = mul_add(-0.5, t255, t191 + t338);
+        let t340 = -t239;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t79);
+        let t343 = mul_add(-0.5, t341, t342 - t194);
+        let t344 = mul_add(-2.0, t63, t62 - t80);
+        let t345 = t97 + t246;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t61, t59 + t60);
+        let t349 = t102 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t124, 2.0 * t123);
+        let t352 = mul_add(-4.0, t128, 2.0 * t127);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t66, t354, 0.5 * t353);
+        let t356 = t142 + t143;
+        let t357 = mul_add(2.0, t356, -4.0 * t144);
+        let t358 = t147 - t269;
+        let t359 = mul_add(2.0, t358, -4.0 * t148);
+        let t360 = t133 + t266;
+        let t361 = 2.0 * t360;
+        let t362 = t138 - t137;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t162 + t163;
+        let t367 = mul_add(2.0, t366, -4.0 * t164);
+        let t368 = t167 - t281;
+        let t369 = mul_add(2.0, t368, -4.0 * t168);
+        let t370 = t153 + t278;
+        let t371 = 2.0 * t370;
+        let t372 = t158 - t157;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[8],
+            t375,
+            mul_add(
+                qd[7],
+                t365,
+                mul_add(
+                    qd[6],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t251 - t193;
+        let t378 = mul_add(0.5, t377, t54 - t342);
+        let t379 = mul_add(-q[4], t340, t189);
+        let t380 = mul_add(0.5, t379, t338 - t57);
+        let t381 = t102 - t242;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t97);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[8],
+            t390,
+            mul_add(
+                qd[7],
+                t388,
+                mul_add(
+                    qd[6],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t97);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t63, t313 - t62));
+        let t394 = mul_add(-q[3], t337, t102 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t309 + t191;
+        let t397 = mul_add(-0.5, t341, t79 + t194);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t66, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[8],
+            t404,
+            mul_add(
+                qd[7],
+                t402,
+                mul_add(
+                    qd[6],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t66, t24 * t208);
+        let t407 = mul_add(t26, t75, t24 * t210);
+        let t408 = mul_add(t26, t74, t24 * t212);
+        let t409 = t231 + t232;
+        let t410 = t66 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[8],
+                t408,
+                mul_add(
+                    qd[7],
+                    t407,
+                    mul_add(qd[6], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t65, mul_add(t24, t217, t22 * t216));
+        let t413 = mul_add(t26, t221, mul_add(t24, t220, t22 * t219));
+        let t414 = qd[8] * t413;
+        let t415 = mul_add(
+            qd[7],
+            t412,
+            mul_add(
+                qd[6],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[7],
+            t413,
+            mul_add(
+                qd[6],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t84;
+        out[(0, 1)] = t89;
+        out[(0, 2)] = t94;
+        out[(0, 3)] = t173;
+        out[(0, 4)] = t188;
+        out[(0, 5)] = t207;
+        out[(0, 6)] = t214;
+        out[(0, 7)] = t224;
+        out[(0, 8)] = t225;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t226;
+        out[(1, 1)] = t229;
+        out[(1, 2)] = t237;
+        out[(1, 3)] = t288;
+        out[(1, 4)] = t306;
+        out[(1, 5)] = t321;
+        out[(1, 6)] = t327;
+        out[(1, 7)] = t331;
+        out[(1, 8)] = t332;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t333;
+        out[(2, 1)] = t334;
+        out[(2, 2)] = t336;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = t411;
+        out[(2, 7)] = t415;
+        out[(2, 8)] = t416;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t43;
+        let t55 = q[5] * t45;
+        let t56 = q[4] * t41;
+        let t57 = q[3] * t43;
+        let t58 = q[6] * t45;
+        let t59 = q[5] * t41;
+        let t60 = q[6] * t43;
+        let t61 = q[3] * t45;
+        let t62 = q[5] * t43;
+        let t63 = q[4] * t45;
+        let t64 = t36 + t39;
+        let t65 = 0.16 * t64;
+        let t66 = mul_add(-0.059449999999999996, t27, t65);
+        let t67 = t34 - t38;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(0.059449999999999996, t28, t68);
+        let t70 = mul_add(t29, t31, -t30 * t32);
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(-0.16, t30, t71);
+        let t73 = mul_add(-t34, t31, -t33 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t33, t74);
+        let t76 = mul_add(t36, t31, t35 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(0.16, t35, t77);
+        let t79 = q[3] * t41;
+        let t80 = q[6] * t41;
+        let t81 = q[4] * t49;
+        let t82 = q[5] * t51;
+        let t83 = -t81 - t82;
+        let t84 = 4.0 * t83;
+        let t85 = mul_add(-q[5], t53, -q[6] * t51);
+        let t86 = 2.0 * t85;
+        let t87 = mul_add(q[3], t49, q[4] * t47);
+        let t88 = 2.0 * t87;
+        let t89 = t86 + t88;
+        let t90 = mul_add(q[4], t53, q[6] * t49);
+        let t91 = 2.0 * t90;
+        let t92 = mul_add(q[3], t51, q[5] * t47);
+        let t93 = 2.0 * t92;
+        let t94 = t91 + t93;
+        let t95 = 2.0 * t43;
+        let t96 = 2.0 * t45;
+        let t97 = q[5] * t95;
+        let t98 = q[4] * t96;
+        let t99 = mul_add(-0.5, t98, t62 - t63);
+        let t100 = mul_add(0.5, t97, t99);
+        let t101 = -4.0 * t41;
+        let t102 = q[6] * t95;
+        let t103 = q[3] * t96;
+        let t104 = mul_add(-0.5, t103, mul_add(2.0, t59, t60 - t61));
+        let t105 = mul_add(q[5], t101, t102);
+        let t106 = mul_add(0.5, t105, t104);
+        let t107 = -t95;
+        let t108 = q[6] * t96;
+        let t109 = q[3] * t107;
+        let t110 = mul_add(0.5, t108, mul_add(-2.0, t56, t57 + t58));
+        let t111 = mul_add(-q[4], t101, -t109);
+        let t112 = mul_add(0.5, t111, t110);
+        let t113 = q[5] * t96;
+        let t114 = q[4] * t107;
+        let t115 = mul_add(0.5, t113, t54 + t55);
+        let t116 = mul_add(-0.5, t114, t115);
+        let t117 = mul_add(q[5], t69, q[4] * t66);
+        let t118 = 2.0 * t117;
+        let t119 = q[3] * t66;
+        let t120 = q[6] * t69;
+        let t121 = t119 + t120;
+        let t122 = 2.0 * t121;
+        let t123 = q[6] * t66;
+        let t124 = q[3] * t69;
+        let t125 = t124 - t123;
+        let t126 = 2.0 * t125;
+        let t127 = q[5] * t66;
+        let t128 = q[4] * t69;
+        let t129 = t128 - t127;
+        let t130 = 2.0 * t129;
+        let t131 = mul_add(
+            -q[3],
+            t130,
+            mul_add(-q[4], t126, mul_add(q[5], t122, q[6] * t118)),
+        );
+        let t132 = 0.5 * t131;
+        let t133 = q[4] * t75;
+        let t134 = q[5] * t78;
+        let t135 = t133 + t134;
+        let t136 = 2.0 * t135;
+        let t137 = q[4] * t72;
+        let t138 = q[3] * t75;
+        let t139 = q[6] * t78;
+        let t140 = t138 + t139;
+        let t141 = mul_add(2.0, t140, -4.0 * t137);
+        let t142 = q[5] * t72;
+        let t143 = q[6] * t75;
+        let t144 = q[3] * t78;
+        let t145 = t144 - t143;
+        let t146 = mul_add(2.0, t145, -4.0 * t142);
+        let t147 = q[5] * t75;
+        let t148 = q[4] * t78;
+        let t149 = t148 - t147;
+        let t150 = 2.0 * t149;
+        let t151 = mul_add(
+            -q[3],
+            t150,
+            mul_add(-q[4], t146, mul_add(q[5], t141, q[6] * t136)),
+        );
+        let t152 = 0.5 * t151;
+        let t153 = q[4] * t74;
+        let t154 = q[5] * t77;
+        let t155 = t153 + t154;
+        let t156 = 2.0 * t155;
+        let t157 = q[4] * t71;
+        let t158 = q[3] * t74;
+        let t159 = q[6] * t77;
+        let t160 = t158 + t159;
+        let t161 = mul_add(2.0, t160, -4.0 * t157);
+        let t162 = q[5] * t71;
+        let t163 = q[6] * t74;
+        let t164 = q[3] * t77;
+        let t165 = t164 - t163;
+        let t166 = mul_add(2.0, t165, -4.0 * t162);
+        let t167 = q[5] * t74;
+        let t168 = q[4] * t77;
+        let t169 = t168 - t167;
+        let t170 = 2.0 * t169;
+        let t171 = mul_add(
+            -q[3],
+            t170,
+            mul_add(-q[4], t166, mul_add(q[5], t161, q[6] * t156)),
+        );
+        let t172 = 0.5 * t171;
+        let t173 = mul_add(
+            qd[8],
+            t172,
+            mul_add(
+                qd[7],
+                t152,
+                mul_add(
+                    qd[6],
+                    t132,
+                    mul_add(
+                        t53,
+                        t116,
+                        mul_add(t51, t112, mul_add(t49, t106, t47 * t100)),
+                    ),
+                ),
+            ),
+        );
+        let t174 = mul_add(0.5, t102, -t104);
+        let t175 = q[6] * t101;
+        let t176 = t175 - t97;
+        let t177 = mul_add(0.5, t176, t99);
+        let t178 = q[3] * t101;
+        let t179 = t178 - t114;
+        let t180 = mul_add(0.5, t179, -t115);
+        let t181 = mul_add(0.5, t109, t110);
+        let t182 = mul_add(
+            -q[4],
+            t130,
+            mul_add(-q[5], t118, mul_add(q[3], t126, q[6] * t122)),
+        );
+        let t183 = 0.5 * t182;
+        let t184 = mul_add(
+            -q[4],
+            t150,
+            mul_add(-q[5], t136, mul_add(q[3], t146, q[6] * t141)),
+        );
+        let t185 = 0.5 * t184;
+        let t186 = mul_add(
+            -q[4],
+            t170,
+            mul_add(-q[5], t156, mul_add(q[3], t166, q[6] * t161)),
+        );
+        let t187 = 0.5 * t186;
+        let t188 = mul_add(
+            qd[8],
+            t187,
+            mul_add(
+                qd[7],
+                t185,
+                mul_add(
+                    qd[6],
+                    t183,
+                    mul_add(
+                        t53,
+                        t181,
+                        mul_add(t51, t180, mul_add(t49, t177, t47 * t174)),
+                    ),
+                ),
+            ),
+        );
+        let t189 = q[3] * t95;
+        let t190 = mul_add(0.5, t108, -t58);
+        let t191 = mul_add(-0.5, t189, -t57);
+        let t192 = mul_add(2.0, t56, t190 + t191);
+        let t193 = q[4] * t95;
+        let t194 = mul_add(0.5, t193, t54);
+        let t195 = -t113 - t178;
+        let t196 = mul_add(0.5, t195, t55 + t194);
+        let t197 = mul_add(-q[5], t107, t98 + t175);
+        let t198 = mul_add(0.5, t197, t62 - t63);
+        let t199 = mul_add(-0.5, t103, t61);
+        let t200 = mul_add(0.5, q[6] * t107, mul_add(-2.0, t59, t199 - t60));
+        let t201 = mul_add(
+            -q[5],
+            t130,
+            mul_add(-q[3], t122, mul_add(q[6], t126, q[4] * t118)),
+        );
+        let t202 = 0.5 * t201;
+        let t203 = mul_add(
+            -q[5],
+            t150,
+            mul_add(-q[3], t141, mul_add(q[6], t146, q[4] * t136)),
+        );
+        let t204 = 0.5 * t203;
+        let t205 = mul_add(
+            -q[5],
+            t170,
+            mul_add(-q[3], t161, mul_add(q[6], t166, q[4] * t156)),
+        );
+        let t206 = 0.5 * t205;
+        let t207 = mul_add(
+            qd[8],
+            t206,
+            mul_add(
+                qd[7],
+                t204,
+                mul_add(
+                    qd[6],
+                    t202,
+                    mul_add(
+                        t53,
+                        t200,
+                        mul_add(t51, t198, mul_add(t49, t196, t47 * t192)),
+                    ),
+                ),
+            ),
+        );
+        let t208 = -t69;
+        let t209 = mul_add(t14, t66, t12 * t208);
+        let t210 = -t78;
+        let t211 = mul_add(t14, t75, t12 * t210);
+        let t212 = -t77;
+        let t213 = mul_add(t14, t74, t12 * t212);
+        let t214 = mul_add(
+            qd[8],
+            t213,
+            mul_add(
+                qd[7],
+                t211,
+                mul_add(
+                    qd[6],
+                    t209,
+                    mul_add(
+                        t53,
+                        t130,
+                        mul_add(t51, t126, mul_add(t49, t122, t47 * t118)),
+                    ),
+                ),
+            ),
+        );
+        let t215 = t29 + t37;
+        let t216 = 0.16 * t215;
+        let t217 = -t68;
+        let t218 = mul_add(t14, t65, mul_add(t12, t217, t10 * t216));
+        let t219 = 0.16 * t37;
+        let t220 = 0.16 * t38;
+        let t221 = 0.16 * t39;
+        let t222 = mul_add(t14, t221, mul_add(t12, t220, t10 * t219));
+        let t223 = qd[8] * t222;
+        let t224 = mul_add(
+            qd[7],
+            t218,
+            mul_add(
+                qd[6],
+                t211,
+                mul_add(
+                    t53,
+                    t150,
+                    mul_add(t51, t146, mul_add(t49, t141, mul_add(t47, t136, t223))),
+                ),
+            ),
+        );
+        let t225 = mul_add(
+            qd[7],
+            t222,
+            mul_add(
+                qd[6],
+                t213,
+                mul_add(
+                    t53,
+                    t170,
+                    mul_add(t51, t166, mul_add(t49, t161, mul_add(t47, t156, t223))),
+                ),
+            ),
+        );
+        let t226 = t88 - t86;
+        let t227 = q[3] * t47;
+        let t228 = -t82 - t227;
+        let t229 = 4.0 * t228;
+        let t230 = q[5] * t49;
+        let t231 = q[4] * t51;
+        let t232 = q[3] * t53;
+        let t233 = mul_add(-q[6], t47, -t232);
+        let t234 = 2.0 * t233;
+        let t235 = t230 + t231;
+        let t236 = 2.0 * t235;
+        let t237 = t234 + t236;
+        let t238 = -4.0 * t43;
+        let t239 = 2.0 * t41;
+        let t240 = -t96;
+        let t241 = q[6] * t238;
+        let t242 = q[5] * t239;
+        let t243 = t61 - t59;
+        let t244 = mul_add(-q[3], t240, t241 + t242);
+        let t245 = mul_add(0.5, t244, t243);
+        let t246 = q[6] * t239;
+        let t247 = mul_add(2.0, t62, -t63 - t80);
+        let t248 = t246 - t98;
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[4] * t238;
+        let t251 = q[3] * t239;
+        let t252 = t55 + t79;
+        let t253 = t113 - t250 - t251;
+        let t254 = mul_add(0.5, t253, t252);
+        let t255 = q[4] * t239;
+        let t256 = mul_add(-2.0, t57, t56 - t58);
+        let t257 = mul_add(q[6], t240, -t255);
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = mul_add(-2.0, t120, -4.0 * t119);
+        let t260 = mul_add(2.0, t128, -4.0 * t127);
+        let t261 = mul_add(-q[4], t260, q[6] * t259);
+        let t262 = t2 + t0;
+        let t263 = mul_add(t69, t262, 0.5 * t261);
+        let t264 = t137 - t139;
+        let t265 = mul_add(2.0, t264, -4.0 * t138);
+        let t266 = q[3] * t72;
+        let t267 = t134 + t266;
+        let t268 = 2.0 * t267;
+        let t269 = q[6] * t72;
+        let t270 = t148 + t269;
+        let t271 = mul_add(2.0, t270, -4.0 * t147);
+        let t272 = t142 - t144;
+        let t273 = 2.0 * t272;
+        let t274 = mul_add(
+            -q[3],
+            t273,
+            mul_add(-q[4], t271, mul_add(q[5], t268, q[6] * t265)),
+        );
+        let t275 = 0.5 * t274;
+        let t276 = t157 - t159;
+        let t277 = mul_add(2.0, t276, -4.0 * t158);
+        let t278 = q[3] * t71;
+        let t279 = t154 + t278;
+        let t280 = 2.0 * t279;
+        let t281 = q[6] * t71;
+        let t282 = t168 + t281;
+        let t283 = mul_add(2.0, t282, -4.0 * t167);
+        let t284 = t162 - t164;
+        let t285 = 2.0 * t284;
+        let t286 = mul_add(
+            -q[3],
+            t285,
+            mul_add(-q[4], t283, mul_add(q[5], t280, q[6] * t277)),
+        );
+        let t287 = 0.5 * t286;
+        let t288 = mul_add(
+            qd[8],
+            t287,
+            mul_add(
+                qd[7],
+                t275,
+                mul_add(
+                    qd[6],
+                    t263,
+                    mul_add(
+                        t53,
+                        t258,
+                        mul_add(t51, t254, mul_add(t49, t249, t47 * t245)),
+                    ),
+                ),
+            ),
+        );
+        let t289 = q[4] * t240;
+        let t290 = mul_add(-q[5], t238, t246 - t289);
+        let t291 = mul_add(0.5, t290, -t247);
+        let t292 = t103 - t242;
+        let t293 = mul_add(0.5, t292, t243);
+        let t294 = mul_add(q[3], t238, t108 - t255);
+        let t295 = mul_add(0.5, t294, -t256);
+        let t296 = q[5] * t240;
+        let t297 = t251 - t296;
+        let t298 = mul_add(0.5, t297, t252);
+        let t299 = mul_add(-q[5], t259, q[3] * t260);
+        let t300 = t8 + t3;
+        let t301 = mul_add(t69, t300, 0.5 * t299);
+        let t302 = mul_add(
+            -q[4],
+            t273,
+            mul_add(-q[5], t265, mul_add(q[3], t271, q[6] * t268)),
+        );
+        let t303 = 0.5 * t302;
+        let t304 = mul_add(
+            -q[4],
+            t285,
+            mul_add(-q[5], t277, mul_add(q[3], t283, q[6] * t280)),
+        );
+        let t305 = 0.5 * t304;
+        let t306 = mul_add(
+            qd[8],
+            t305,
+            mul_add(
+                qd[7],
+                t303,
+                mul_add(
+                    qd[6],
+                    t301,
+                    mul_add(
+                        t53,
+                        t298,
+                        mul_add(t51, t295, mul_add(t49, t293, t47 * t291)),
+                    ),
+                ),
+            ),
+        );
+        let t307 = t250 - t251 - t296;
+        let t308 = mul_add(0.5, t307, -t252);
+        let t309 = mul_add(0.5, t255, t56);
+        let t310 = mul_add(-2.0, t57, t190 + t309);
+        let t311 = t241 - t242;
+        let t312 = mul_add(0.5, t311, t199 - t59);
+        let t313 = mul_add(0.5, t246, t80);
+        let t314 = mul_add(0.5, t289, mul_add(-2.0, t62, t63 + t313));
+        let t315 = mul_add(q[6], t260, q[4] * t259);
+        let t316 = 0.5 * t315;
+        let t317 = mul_add(
+            -q[5],
+            t273,
+            mul_add(-q[3], t268, mul_add(q[6], t271, q[4] * t265)),
+        );
+        let t318 = 0.5 * t317;
+        let t319 = mul_add(
+            -q[5],
+            t285,
+            mul_add(-q[3], t280, mul_add(q[6], t283, q[4] * t277)),
+        );
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            qd[8],
+            t320,
+            mul_add(
+                qd[7],
+                t318,
+                mul_add(
+                    qd[6],
+                    t316,
+                    mul_add(
+                        t53,
+                        t314,
+                        mul_add(t51, t312, mul_add(t49, t310, t47 * t308)),
+                    ),
+                ),
+            ),
+        );
+        let t322 = mul_add(t20, t66, t18 * t208);
+        let t323 = mul_add(t20, t75, t18 * t210);
+        let t324 = mul_add(t20, t74, t18 * t212);
+        let t325 = t230 - t232;
+        let t326 = t69 * t325;
+        let t327 = mul_add(
+            2.0,
+            t326,
+            mul_add(
+                qd[8],
+                t324,
+                mul_add(
+                    qd[7],
+                    t323,
+                    mul_add(qd[6], t322, mul_add(t51, t260, t47 * t259)),
+                ),
+            ),
+        );
+        let t328 = mul_add(t20, t65, mul_add(t18, t217, t16 * t216));
+        let t329 = mul_add(t20, t221, mul_add(t18, t220, t16 * t219));
+        let t330 = qd[8] * t329;
+        let t331 = mul_add(
+            qd[7],
+            t328,
+            mul_add(
+                qd[6],
+                t323,
+                mul_add(
+                    t53,
+                    t273,
+                    mul_add(t51, t271, mul_add(t49, t268, mul_add(t47, t265, t330))),
+                ),
+            ),
+        );
+        let t332 = mul_add(
+            qd[7],
+            t329,
+            mul_add(
+                qd[6],
+                t324,
+                mul_add(
+                    t53,
+                    t285,
+                    mul_add(t51, t283, mul_add(t49, t280, mul_add(t47, t277, t330))),
+                ),
+            ),
+        );
+        let t333 = t93 - t91;
+        let t334 = t236 - t234;
+        let t335 = -t81 - t227;
+        let t336 = 4.0 * t335;
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t56);
+        let t339 = mul_add(-0.5, t255, t191 + t338);
+        let t340 = -t239;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t79);
+        let t343 = mul_add(-0.5, t341, t342 - t194);
+        let t344 = mul_add(-2.0, t63, t62 - t80);
+        let t345 = t97 + t246;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t61, t59 + t60);
+        let t349 = t102 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t124, 2.0 * t123);
+        let t352 = mul_add(-4.0, t128, 2.0 * t127);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t66, t354, 0.5 * t353);
+        let t356 = t142 + t143;
+        let t357 = mul_add(2.0, t356, -4.0 * t144);
+        let t358 = t147 - t269;
+        let t359 = mul_add(2.0, t358, -4.0 * t148);
+        let t360 = t133 + t266;
+        let t361 = 2.0 * t360;
+        let t362 = t138 - t137;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t162 + t163;
+        let t367 = mul_add(2.0, t366, -4.0 * t164);
+        let t368 = t167 - t281;
+        let t369 = mul_add(2.0, t368, -4.0 * t168);
+        let t370 = t153 + t278;
+        let t371 = 2.0 * t370;
+        let t372 = t158 - t157;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[8],
+            t375,
+            mul_add(
+                qd[7],
+                t365,
+                mul_add(
+                    qd[6],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t251 - t193;
+        let t378 = mul_add(0.5, t377, t54 - t342);
+        let t379 = mul_add(-q[4], t340, t189);
+        let t380 = mul_add(0.5, t379, t338 - t57);
+        let t381 = t102 - t242;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t97);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[8],
+            t390,
+            mul_add(
+                qd[7],
+                t388,
+                mul_add(
+                    qd[6],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t97);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t63, t313 - t62));
+        let t394 = mul_add(-q[3], t337, t102 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t309 + t191;
+        let t397 = mul_add(-0.5, t341, t79 + t194);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t66, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[8],
+            t404,
+            mul_add(
+                qd[7],
+                t402,
+                mul_add(
+                    qd[6],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t66, t24 * t208);
+        let t407 = mul_add(t26, t75, t24 * t210);
+        let t408 = mul_add(t26, t74, t24 * t212);
+        let t409 = t231 + t232;
+        let t410 = t66 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[8],
+                t408,
+                mul_add(
+                    qd[7],
+                    t407,
+                    mul_add(qd[6], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t65, mul_add(t24, t217, t22 * t216));
+        let t413 = mul_add(t26, t221, mul_add(t24, t220, t22 * t219));
+        let t414 = qd[8] * t413;
+        let t415 = mul_add(
+            qd[7],
+            t412,
+            mul_add(
+                qd[6],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[7],
+            t413,
+            mul_add(
+                qd[6],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[8],
+            t225,
+            mul_add(
+                qd[7],
+                t224,
+                mul_add(
+                    qd[6],
+                    t214,
+                    mul_add(
+                        qd[5],
+                        t207,
+                        mul_add(
+                            qd[4],
+                            t188,
+                            mul_add(
+                                qd[3],
+                                t173,
+                                mul_add(qd[2], t94, mul_add(qd[1], t89, qd[0] * t84)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[8],
+            t332,
+            mul_add(
+                qd[7],
+                t331,
+                mul_add(
+                    qd[6],
+                    t327,
+                    mul_add(
+                        qd[5],
+                        t321,
+                        mul_add(
+                            qd[4],
+                            t306,
+                            mul_add(
+                                qd[3],
+                                t288,
+                                mul_add(qd[2], t237, mul_add(qd[1], t229, qd[0] * t226)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[8],
+            t416,
+            mul_add(
+                qd[7],
+                t415,
+                mul_add(
+                    qd[6],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t336, mul_add(qd[1], t334, qd[0] * t333)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `fr_foot` on frame `FR_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12FrFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12FrFoot<'_> {
+    const NAME: &'static str = "fr_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 + 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, -t22 - 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, -t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, -0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = t67;
+        out[(0, 10)] = t77;
+        out[(0, 11)] = t78;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = t95;
+        out[(1, 10)] = t96;
+        out[(1, 11)] = t97;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = t112;
+        out[(2, 10)] = t113;
+        out[(2, 11)] = t114;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[11],
+            t188,
+            mul_add(
+                qd[10],
+                t168,
+                mul_add(
+                    qd[9],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[11],
+            t203,
+            mul_add(
+                qd[10],
+                t201,
+                mul_add(
+                    qd[9],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[11],
+            t222,
+            mul_add(
+                qd[10],
+                t220,
+                mul_add(
+                    qd[9],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[11],
+            t229,
+            mul_add(
+                qd[10],
+                t227,
+                mul_add(
+                    qd[9],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[11] * t238;
+        let t240 = mul_add(
+            qd[10],
+            t234,
+            mul_add(
+                qd[9],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[10],
+            t238,
+            mul_add(
+                qd[9],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[11],
+            t291,
+            mul_add(
+                qd[10],
+                t279,
+                mul_add(
+                    qd[9],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[11],
+            t309,
+            mul_add(
+                qd[10],
+                t307,
+                mul_add(
+                    qd[9],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[11],
+            t324,
+            mul_add(
+                qd[10],
+                t322,
+                mul_add(
+                    qd[9],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[11],
+                t328,
+                mul_add(
+                    qd[10],
+                    t327,
+                    mul_add(qd[9], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[11] * t333;
+        let t335 = mul_add(
+            qd[10],
+            t332,
+            mul_add(
+                qd[9],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[10],
+            t333,
+            mul_add(
+                qd[9],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[11],
+            t375,
+            mul_add(
+                qd[10],
+                t365,
+                mul_add(
+                    qd[9],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[11],
+            t390,
+            mul_add(
+                qd[10],
+                t388,
+                mul_add(
+                    qd[9],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[11],
+            t404,
+            mul_add(
+                qd[10],
+                t402,
+                mul_add(
+                    qd[9],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[11],
+                t408,
+                mul_add(
+                    qd[10],
+                    t407,
+                    mul_add(qd[9], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[11] * t413;
+        let t415 = mul_add(
+            qd[10],
+            t412,
+            mul_add(
+                qd[9],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[10],
+            t413,
+            mul_add(
+                qd[9],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t62;
+        out[(0, 2)] = t67;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t204;
+        out[(0, 5)] = t223;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = t230;
+        out[(0, 10)] = t240;
+        out[(0, 11)] = t241;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t68;
+        out[(1, 1)] = t71;
+        out[(1, 2)] = t79;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = t310;
+        out[(1, 5)] = t325;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = t331;
+        out[(1, 10)] = t335;
+        out[(1, 11)] = t336;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t80;
+        out[(2, 1)] = t81;
+        out[(2, 2)] = t83;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = t411;
+        out[(2, 10)] = t415;
+        out[(2, 11)] = t416;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[10], q[11], q[12]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[11],
+            t188,
+            mul_add(
+                qd[10],
+                t168,
+                mul_add(
+                    qd[9],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[11],
+            t203,
+            mul_add(
+                qd[10],
+                t201,
+                mul_add(
+                    qd[9],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[11],
+            t222,
+            mul_add(
+                qd[10],
+                t220,
+                mul_add(
+                    qd[9],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[11],
+            t229,
+            mul_add(
+                qd[10],
+                t227,
+                mul_add(
+                    qd[9],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[11] * t238;
+        let t240 = mul_add(
+            qd[10],
+            t234,
+            mul_add(
+                qd[9],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[10],
+            t238,
+            mul_add(
+                qd[9],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[11],
+            t291,
+            mul_add(
+                qd[10],
+                t279,
+                mul_add(
+                    qd[9],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[11],
+            t309,
+            mul_add(
+                qd[10],
+                t307,
+                mul_add(
+                    qd[9],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[11],
+            t324,
+            mul_add(
+                qd[10],
+                t322,
+                mul_add(
+                    qd[9],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[11],
+                t328,
+                mul_add(
+                    qd[10],
+                    t327,
+                    mul_add(qd[9], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[11] * t333;
+        let t335 = mul_add(
+            qd[10],
+            t332,
+            mul_add(
+                qd[9],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[10],
+            t333,
+            mul_add(
+                qd[9],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[11],
+            t375,
+            mul_add(
+                qd[10],
+                t365,
+                mul_add(
+                    qd[9],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[11],
+            t390,
+            mul_add(
+                qd[10],
+                t388,
+                mul_add(
+                    qd[9],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[11],
+            t404,
+            mul_add(
+                qd[10],
+                t402,
+                mul_add(
+                    qd[9],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[11],
+                t408,
+                mul_add(
+                    qd[10],
+                    t407,
+                    mul_add(qd[9], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[11] * t413;
+        let t415 = mul_add(
+            qd[10],
+            t412,
+            mul_add(
+                qd[9],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[10],
+            t413,
+            mul_add(
+                qd[9],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[11],
+            t241,
+            mul_add(
+                qd[10],
+                t240,
+                mul_add(
+                    qd[9],
+                    t230,
+                    mul_add(
+                        qd[5],
+                        t223,
+                        mul_add(
+                            qd[4],
+                            t204,
+                            mul_add(
+                                qd[3],
+                                t189,
+                                mul_add(qd[2], t67, mul_add(qd[1], t62, qd[0] * t57)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[11],
+            t336,
+            mul_add(
+                qd[10],
+                t335,
+                mul_add(
+                    qd[9],
+                    t331,
+                    mul_add(
+                        qd[5],
+                        t325,
+                        mul_add(
+                            qd[4],
+                            t310,
+                            mul_add(
+                                qd[3],
+                                t292,
+                                mul_add(qd[2], t79, mul_add(qd[1], t71, qd[0] * t68)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[11],
+            t416,
+            mul_add(
+                qd[10],
+                t415,
+                mul_add(
+                    qd[9],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t83, mul_add(qd[1], t81, qd[0] * t80)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `hl_foot` on frame `HL_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12HlFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12HlFoot<'_> {
+    const NAME: &'static str = "hl_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 - 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, t22 + 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, 0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = t67;
+        out[(0, 13)] = t77;
+        out[(0, 14)] = t78;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = t95;
+        out[(1, 13)] = t96;
+        out[(1, 14)] = t97;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = t112;
+        out[(2, 13)] = t113;
+        out[(2, 14)] = t114;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(-0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[14],
+            t188,
+            mul_add(
+                qd[13],
+                t168,
+                mul_add(
+                    qd[12],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[14],
+            t203,
+            mul_add(
+                qd[13],
+                t201,
+                mul_add(
+                    qd[12],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[14],
+            t222,
+            mul_add(
+                qd[13],
+                t220,
+                mul_add(
+                    qd[12],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[14],
+            t229,
+            mul_add(
+                qd[13],
+                t227,
+                mul_add(
+                    qd[12],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[14] * t238;
+        let t240 = mul_add(
+            qd[13],
+            t234,
+            mul_add(
+                qd[12],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[13],
+            t238,
+            mul_add(
+                qd[12],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[14],
+            t291,
+            mul_add(
+                qd[13],
+                t279,
+                mul_add(
+                    qd[12],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[14],
+            t309,
+            mul_add(
+                qd[13],
+                t307,
+                mul_add(
+                    qd[12],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[14],
+            t324,
+            mul_add(
+                qd[13],
+                t322,
+                mul_add(
+                    qd[12],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[14],
+                t328,
+                mul_add(
+                    qd[13],
+                    t327,
+                    mul_add(qd[12], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[14] * t333;
+        let t335 = mul_add(
+            qd[13],
+            t332,
+            mul_add(
+                qd[12],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[13],
+            t333,
+            mul_add(
+                qd[12],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[14],
+            t375,
+            mul_add(
+                qd[13],
+                t365,
+                mul_add(
+                    qd[12],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[14],
+            t390,
+            mul_add(
+                qd[13],
+                t388,
+                mul_add(
+                    qd[12],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[14],
+            t404,
+            mul_add(
+                qd[13],
+                t402,
+                mul_add(
+                    qd[12],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[14],
+                t408,
+                mul_add(
+                    qd[13],
+                    t407,
+                    mul_add(qd[12], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[14] * t413;
+        let t415 = mul_add(
+            qd[13],
+            t412,
+            mul_add(
+                qd[12],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[13],
+            t413,
+            mul_add(
+                qd[12],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t62;
+        out[(0, 2)] = t67;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t204;
+        out[(0, 5)] = t223;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = t230;
+        out[(0, 13)] = t240;
+        out[(0, 14)] = t241;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t68;
+        out[(1, 1)] = t71;
+        out[(1, 2)] = t79;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = t310;
+        out[(1, 5)] = t325;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = t331;
+        out[(1, 13)] = t335;
+        out[(1, 14)] = t336;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t80;
+        out[(2, 1)] = t81;
+        out[(2, 2)] = t83;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = t411;
+        out[(2, 13)] = t415;
+        out[(2, 14)] = t416;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[13], q[14], q[15]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(-0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[14],
+            t188,
+            mul_add(
+                qd[13],
+                t168,
+                mul_add(
+                    qd[12],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[14],
+            t203,
+            mul_add(
+                qd[13],
+                t201,
+                mul_add(
+                    qd[12],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[14],
+            t222,
+            mul_add(
+                qd[13],
+                t220,
+                mul_add(
+                    qd[12],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[14],
+            t229,
+            mul_add(
+                qd[13],
+                t227,
+                mul_add(
+                    qd[12],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[14] * t238;
+        let t240 = mul_add(
+            qd[13],
+            t234,
+            mul_add(
+                qd[12],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[13],
+            t238,
+            mul_add(
+                qd[12],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[14],
+            t291,
+            mul_add(
+                qd[13],
+                t279,
+                mul_add(
+                    qd[12],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[14],
+            t309,
+            mul_add(
+                qd[13],
+                t307,
+                mul_add(
+                    qd[12],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[14],
+            t324,
+            mul_add(
+                qd[13],
+                t322,
+                mul_add(
+                    qd[12],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[14],
+                t328,
+                mul_add(
+                    qd[13],
+                    t327,
+                    mul_add(qd[12], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[14] * t333;
+        let t335 = mul_add(
+            qd[13],
+            t332,
+            mul_add(
+                qd[12],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[13],
+            t333,
+            mul_add(
+                qd[12],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[14],
+            t375,
+            mul_add(
+                qd[13],
+                t365,
+                mul_add(
+                    qd[12],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[14],
+            t390,
+            mul_add(
+                qd[13],
+                t388,
+                mul_add(
+                    qd[12],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[14],
+            t404,
+            mul_add(
+                qd[13],
+                t402,
+                mul_add(
+                    qd[12],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[14],
+                t408,
+                mul_add(
+                    qd[13],
+                    t407,
+                    mul_add(qd[12], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[14] * t413;
+        let t415 = mul_add(
+            qd[13],
+            t412,
+            mul_add(
+                qd[12],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[13],
+            t413,
+            mul_add(
+                qd[12],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[14],
+            t241,
+            mul_add(
+                qd[13],
+                t240,
+                mul_add(
+                    qd[12],
+                    t230,
+                    mul_add(
+                        qd[5],
+                        t223,
+                        mul_add(
+                            qd[4],
+                            t204,
+                            mul_add(
+                                qd[3],
+                                t189,
+                                mul_add(qd[2], t67, mul_add(qd[1], t62, qd[0] * t57)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[14],
+            t336,
+            mul_add(
+                qd[13],
+                t335,
+                mul_add(
+                    qd[12],
+                    t331,
+                    mul_add(
+                        qd[5],
+                        t325,
+                        mul_add(
+                            qd[4],
+                            t310,
+                            mul_add(
+                                qd[3],
+                                t292,
+                                mul_add(qd[2], t79, mul_add(qd[1], t71, qd[0] * t68)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[14],
+            t416,
+            mul_add(
+                qd[13],
+                t415,
+                mul_add(
+                    qd[12],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t83, mul_add(qd[1], t81, qd[0] * t80)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `hr_foot` on frame `HR_FOOT`: `x = [x, y, z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12HrFoot<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 3, f64, 19> for Solo12HrFoot<'_> {
+    const NAME: &'static str = "hr_foot";
+    const COORDINATES: [&'static str; 3] = ["x", "y", "z"];
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 3>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = t9 + 0.5;
+        let t11 = t3 - t8;
+        let t12 = t4 + t7;
+        let t13 = t3 + t8;
+        let t14 = -t0 - t2;
+        let t15 = t14 + 0.5;
+        let t16 = t5 - t6;
+        let t17 = t4 - t7;
+        let t18 = t5 + t6;
+        let t19 = -t0 - t1;
+        let t20 = t19 + 0.5;
+        let ([t21, t23, t25], [t22, t24, t26]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t27 = t21 * t24;
+        let t28 = t22 * t24;
+        let t29 = mul_add(t24, t25, t23 * t26);
+        let t30 = t23 * t25;
+        let t31 = mul_add(-t27, t26, t21 * t30);
+        let t32 = mul_add(-t22, t30, t28 * t26);
+        let t33 = -t23 - t29;
+        let t34 = t33 - 1.21625;
+        let t35 = t27 - t31;
+        let t36 = mul_add(2.6913372582001687, t35, -t22 - 1.471825063078217);
+        let t37 = -t28 - t32;
+        let t38 = mul_add(2.6913372582001687, t37, -t21);
+        let t39 = mul_add(
+            0.11889999999999999,
+            t12 * t38,
+            mul_add(0.11889999999999999, t11 * t36, mul_add(0.32, t10 * t34, q[0])),
+        );
+        let t40 = mul_add(
+            0.11889999999999999,
+            t16 * t38,
+            mul_add(0.11889999999999999, t15 * t36, mul_add(0.32, t13 * t34, q[1])),
+        );
+        let t41 = mul_add(
+            0.11889999999999999,
+            t20 * t38,
+            mul_add(0.11889999999999999, t18 * t36, mul_add(0.32, t17 * t34, q[2])),
+        );
+        out[0] = t39;
+        out[1] = t40;
+        out[2] = t41;
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 3, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = q[4] * t43;
+        let t47 = q[5] * t45;
+        let t48 = t46 + t47;
+        let t49 = 2.0 * t48;
+        let t50 = q[4] * t41;
+        let t51 = q[3] * t43;
+        let t52 = q[6] * t45;
+        let t53 = t51 + t52;
+        let t54 = mul_add(2.0, t53, -4.0 * t50);
+        let t55 = q[5] * t41;
+        let t56 = q[6] * t43;
+        let t57 = q[3] * t45;
+        let t58 = t57 - t56;
+        let t59 = mul_add(2.0, t58, -4.0 * t55);
+        let t60 = q[5] * t43;
+        let t61 = q[4] * t45;
+        let t62 = t61 - t60;
+        let t63 = 2.0 * t62;
+        let t64 = -t45;
+        let t65 = t34 - t38;
+        let t66 = mul_add(0.16, t65, -0.059449999999999996 * t28);
+        let t67 = mul_add(t14, t66, t12 * t64);
+        let t68 = mul_add(t29, t31, -t30 * t32);
+        let t69 = 0.16 * t68;
+        let t70 = mul_add(-0.16, t30, t69);
+        let t71 = mul_add(-t34, t31, -t33 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t33, t72);
+        let t74 = mul_add(t36, t31, t35 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(0.16, t35, t75);
+        let t77 = mul_add(t14, t76, mul_add(t12, t73, t10 * t70));
+        let t78 = mul_add(t14, t75, mul_add(t12, t72, t10 * t69));
+        let t79 = mul_add(
+            -q[3],
+            t63,
+            mul_add(-q[4], t59, mul_add(q[5], t54, q[6] * t49)),
+        );
+        let t80 = 0.5 * t79;
+        let t81 = mul_add(
+            -q[4],
+            t63,
+            mul_add(-q[5], t49, mul_add(q[3], t59, q[6] * t54)),
+        );
+        let t82 = 0.5 * t81;
+        let t83 = mul_add(
+            -q[5],
+            t63,
+            mul_add(-q[3], t54, mul_add(q[6], t59, q[4] * t49)),
+        );
+        let t84 = 0.5 * t83;
+        let t85 = t50 - t52;
+        let t86 = mul_add(2.0, t85, -4.0 * t51);
+        let t87 = q[3] * t41;
+        let t88 = t47 + t87;
+        let t89 = 2.0 * t88;
+        let t90 = q[6] * t41;
+        let t91 = t61 + t90;
+        let t92 = mul_add(2.0, t91, -4.0 * t60);
+        let t93 = t55 - t57;
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(t20, t66, t18 * t64);
+        let t96 = mul_add(t20, t76, mul_add(t18, t73, t16 * t70));
+        let t97 = mul_add(t20, t75, mul_add(t18, t72, t16 * t69));
+        let t98 = mul_add(
+            -q[3],
+            t94,
+            mul_add(-q[4], t92, mul_add(q[5], t89, q[6] * t86)),
+        );
+        let t99 = 0.5 * t98;
+        let t100 = mul_add(
+            -q[4],
+            t94,
+            mul_add(-q[5], t86, mul_add(q[3], t92, q[6] * t89)),
+        );
+        let t101 = 0.5 * t100;
+        let t102 = mul_add(
+            -q[5],
+            t94,
+            mul_add(-q[3], t89, mul_add(q[6], t92, q[4] * t86)),
+        );
+        let t103 = 0.5 * t102;
+        let t104 = t55 + t56;
+        let t105 = mul_add(2.0, t104, -4.0 * t57);
+        let t106 = t60 - t90;
+        let t107 = mul_add(2.0, t106, -4.0 * t61);
+        let t108 = t46 + t87;
+        let t109 = 2.0 * t108;
+        let t110 = t51 - t50;
+        let t111 = 2.0 * t110;
+        let t112 = mul_add(t26, t66, t24 * t64);
+        let t113 = mul_add(t26, t76, mul_add(t24, t73, t22 * t70));
+        let t114 = mul_add(t26, t75, mul_add(t24, t72, t22 * t69));
+        let t115 = mul_add(
+            -q[3],
+            t111,
+            mul_add(-q[4], t109, mul_add(q[5], t107, q[6] * t105)),
+        );
+        let t116 = 0.5 * t115;
+        let t117 = mul_add(
+            -q[4],
+            t111,
+            mul_add(-q[5], t105, mul_add(q[3], t109, q[6] * t107)),
+        );
+        let t118 = 0.5 * t117;
+        let t119 = mul_add(
+            -q[5],
+            t111,
+            mul_add(-q[3], t107, mul_add(q[6], t109, q[4] * t105)),
+        );
+        let t120 = 0.5 * t119;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t80;
+        out[(0, 4)] = t82;
+        out[(0, 5)] = t84;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = t67;
+        out[(0, 16)] = t77;
+        out[(0, 17)] = t78;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t99;
+        out[(1, 4)] = t101;
+        out[(1, 5)] = t103;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = t95;
+        out[(1, 16)] = t96;
+        out[(1, 17)] = t97;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t116;
+        out[(2, 4)] = t118;
+        out[(2, 5)] = t120;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = t112;
+        out[(2, 16)] = t113;
+        out[(2, 17)] = t114;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 3, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[17],
+            t188,
+            mul_add(
+                qd[16],
+                t168,
+                mul_add(
+                    qd[15],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[17],
+            t203,
+            mul_add(
+                qd[16],
+                t201,
+                mul_add(
+                    qd[15],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[17],
+            t222,
+            mul_add(
+                qd[16],
+                t220,
+                mul_add(
+                    qd[15],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[17],
+            t229,
+            mul_add(
+                qd[16],
+                t227,
+                mul_add(
+                    qd[15],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[17] * t238;
+        let t240 = mul_add(
+            qd[16],
+            t234,
+            mul_add(
+                qd[15],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[16],
+            t238,
+            mul_add(
+                qd[15],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[17],
+            t291,
+            mul_add(
+                qd[16],
+                t279,
+                mul_add(
+                    qd[15],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[17],
+            t309,
+            mul_add(
+                qd[16],
+                t307,
+                mul_add(
+                    qd[15],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[17],
+            t324,
+            mul_add(
+                qd[16],
+                t322,
+                mul_add(
+                    qd[15],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[17],
+                t328,
+                mul_add(
+                    qd[16],
+                    t327,
+                    mul_add(qd[15], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[17] * t333;
+        let t335 = mul_add(
+            qd[16],
+            t332,
+            mul_add(
+                qd[15],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[16],
+            t333,
+            mul_add(
+                qd[15],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[17],
+            t375,
+            mul_add(
+                qd[16],
+                t365,
+                mul_add(
+                    qd[15],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[17],
+            t390,
+            mul_add(
+                qd[16],
+                t388,
+                mul_add(
+                    qd[15],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[17],
+            t404,
+            mul_add(
+                qd[16],
+                t402,
+                mul_add(
+                    qd[15],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[17],
+                t408,
+                mul_add(
+                    qd[16],
+                    t407,
+                    mul_add(qd[15], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[17] * t413;
+        let t415 = mul_add(
+            qd[16],
+            t412,
+            mul_add(
+                qd[15],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[16],
+            t413,
+            mul_add(
+                qd[15],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        out[(0, 0)] = t57;
+        out[(0, 1)] = t62;
+        out[(0, 2)] = t67;
+        out[(0, 3)] = t189;
+        out[(0, 4)] = t204;
+        out[(0, 5)] = t223;
+        out[(0, 6)] = 0.0;
+        out[(0, 7)] = 0.0;
+        out[(0, 8)] = 0.0;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = t230;
+        out[(0, 16)] = t240;
+        out[(0, 17)] = t241;
+        out[(1, 0)] = t68;
+        out[(1, 1)] = t71;
+        out[(1, 2)] = t79;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = t310;
+        out[(1, 5)] = t325;
+        out[(1, 6)] = 0.0;
+        out[(1, 7)] = 0.0;
+        out[(1, 8)] = 0.0;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = t331;
+        out[(1, 16)] = t335;
+        out[(1, 17)] = t336;
+        out[(2, 0)] = t80;
+        out[(2, 1)] = t81;
+        out[(2, 2)] = t83;
+        out[(2, 3)] = t376;
+        out[(2, 4)] = t391;
+        out[(2, 5)] = t405;
+        out[(2, 6)] = 0.0;
+        out[(2, 7)] = 0.0;
+        out[(2, 8)] = 0.0;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = t411;
+        out[(2, 16)] = t415;
+        out[(2, 17)] = t416;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 3>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[16], q[17], q[18]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, -0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(-0.059449999999999996, t28, -0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, -0.059449999999999996 * t27);
+        let t46 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t47 = 0.5 * t46;
+        let t48 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t49 = 0.5 * t48;
+        let t50 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t51 = 0.5 * t50;
+        let t52 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t53 = 0.5 * t52;
+        let t54 = q[4] * t49;
+        let t55 = q[5] * t51;
+        let t56 = -t54 - t55;
+        let t57 = 4.0 * t56;
+        let t58 = mul_add(-q[5], t53, -q[6] * t51);
+        let t59 = 2.0 * t58;
+        let t60 = mul_add(q[3], t49, q[4] * t47);
+        let t61 = 2.0 * t60;
+        let t62 = t59 + t61;
+        let t63 = mul_add(q[4], t53, q[6] * t49);
+        let t64 = 2.0 * t63;
+        let t65 = mul_add(q[3], t51, q[5] * t47);
+        let t66 = 2.0 * t65;
+        let t67 = t64 + t66;
+        let t68 = t61 - t59;
+        let t69 = q[3] * t47;
+        let t70 = -t55 - t69;
+        let t71 = 4.0 * t70;
+        let t72 = q[5] * t49;
+        let t73 = q[4] * t51;
+        let t74 = q[3] * t53;
+        let t75 = mul_add(-q[6], t47, -t74);
+        let t76 = 2.0 * t75;
+        let t77 = t72 + t73;
+        let t78 = 2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = t66 - t64;
+        let t81 = t78 - t76;
+        let t82 = -t54 - t69;
+        let t83 = 4.0 * t82;
+        let t84 = q[4] * t43;
+        let t85 = q[5] * t45;
+        let t86 = q[4] * t41;
+        let t87 = q[3] * t43;
+        let t88 = q[6] * t45;
+        let t89 = q[5] * t41;
+        let t90 = q[6] * t43;
+        let t91 = q[3] * t45;
+        let t92 = q[5] * t43;
+        let t93 = q[4] * t45;
+        let t94 = t36 + t39;
+        let t95 = 0.16 * t94;
+        let t96 = mul_add(0.059449999999999996, t27, t95);
+        let t97 = t34 - t38;
+        let t98 = 0.16 * t97;
+        let t99 = mul_add(-0.059449999999999996, t28, t98);
+        let t100 = mul_add(t29, t31, -t30 * t32);
+        let t101 = 0.16 * t100;
+        let t102 = mul_add(-0.16, t30, t101);
+        let t103 = mul_add(-t34, t31, -t33 * t32);
+        let t104 = 0.16 * t103;
+        let t105 = mul_add(-0.16, t33, t104);
+        let t106 = mul_add(t36, t31, t35 * t32);
+        let t107 = 0.16 * t106;
+        let t108 = mul_add(0.16, t35, t107);
+        let t109 = q[3] * t41;
+        let t110 = q[6] * t41;
+        let t111 = 2.0 * t43;
+        let t112 = 2.0 * t45;
+        let t113 = q[5] * t111;
+        let t114 = q[4] * t112;
+        let t115 = mul_add(-0.5, t114, t92 - t93);
+        let t116 = mul_add(0.5, t113, t115);
+        let t117 = -4.0 * t41;
+        let t118 = q[6] * t111;
+        let t119 = q[3] * t112;
+        let t120 = mul_add(-0.5, t119, mul_add(2.0, t89, t90 - t91));
+        let t121 = mul_add(q[5], t117, t118);
+        let t122 = mul_add(0.5, t121, t120);
+        let t123 = -t111;
+        let t124 = q[6] * t112;
+        let t125 = q[3] * t123;
+        let t126 = mul_add(0.5, t124, mul_add(-2.0, t86, t87 + t88));
+        let t127 = mul_add(-q[4], t117, -t125);
+        let t128 = mul_add(0.5, t127, t126);
+        let t129 = q[5] * t112;
+        let t130 = q[4] * t123;
+        let t131 = mul_add(0.5, t129, t84 + t85);
+        let t132 = mul_add(-0.5, t130, t131);
+        let t133 = mul_add(q[5], t99, q[4] * t96);
+        let t134 = 2.0 * t133;
+        let t135 = q[3] * t96;
+        let t136 = q[6] * t99;
+        let t137 = t135 + t136;
+        let t138 = 2.0 * t137;
+        let t139 = q[6] * t96;
+        let t140 = q[3] * t99;
+        let t141 = t140 - t139;
+        let t142 = 2.0 * t141;
+        let t143 = q[5] * t96;
+        let t144 = q[4] * t99;
+        let t145 = t144 - t143;
+        let t146 = 2.0 * t145;
+        let t147 = mul_add(
+            -q[3],
+            t146,
+            mul_add(-q[4], t142, mul_add(q[5], t138, q[6] * t134)),
+        );
+        let t148 = 0.5 * t147;
+        let t149 = q[4] * t105;
+        let t150 = q[5] * t108;
+        let t151 = t149 + t150;
+        let t152 = 2.0 * t151;
+        let t153 = q[4] * t102;
+        let t154 = q[3] * t105;
+        let t155 = q[6] * t108;
+        let t156 = t154 + t155;
+        let t157 = mul_add(2.0, t156, -4.0 * t153);
+        let t158 = q[5] * t102;
+        let t159 = q[6] * t105;
+        let t160 = q[3] * t108;
+        let t161 = t160 - t159;
+        let t162 = mul_add(2.0, t161, -4.0 * t158);
+        let t163 = q[5] * t105;
+        let t164 = q[4] * t108;
+        let t165 = t164 - t163;
+        let t166 = 2.0 * t165;
+        let t167 = mul_add(
+            -q[3],
+            t166,
+            mul_add(-q[4], t162, mul_add(q[5], t157, q[6] * t152)),
+        );
+        let t168 = 0.5 * t167;
+        let t169 = q[4] * t104;
+        let t170 = q[5] * t107;
+        let t171 = t169 + t170;
+        let t172 = 2.0 * t171;
+        let t173 = q[4] * t101;
+        let t174 = q[3] * t104;
+        let t175 = q[6] * t107;
+        let t176 = t174 + t175;
+        let t177 = mul_add(2.0, t176, -4.0 * t173);
+        let t178 = q[5] * t101;
+        let t179 = q[6] * t104;
+        let t180 = q[3] * t107;
+        let t181 = t180 - t179;
+        let t182 = mul_add(2.0, t181, -4.0 * t178);
+        let t183 = q[5] * t104;
+        let t184 = q[4] * t107;
+        let t185 = t184 - t183;
+        let t186 = 2.0 * t185;
+        let t187 = mul_add(
+            -q[3],
+            t186,
+            mul_add(-q[4], t182, mul_add(q[5], t177, q[6] * t172)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            qd[17],
+            t188,
+            mul_add(
+                qd[16],
+                t168,
+                mul_add(
+                    qd[15],
+                    t148,
+                    mul_add(
+                        t53,
+                        t132,
+                        mul_add(t51, t128, mul_add(t49, t122, t47 * t116)),
+                    ),
+                ),
+            ),
+        );
+        let t190 = mul_add(0.5, t118, -t120);
+        let t191 = q[6] * t117;
+        let t192 = t191 - t113;
+        let t193 = mul_add(0.5, t192, t115);
+        let t194 = q[3] * t117;
+        let t195 = t194 - t130;
+        let t196 = mul_add(0.5, t195, -t131);
+        let t197 = mul_add(0.5, t125, t126);
+        let t198 = mul_add(
+            -q[4],
+            t146,
+            mul_add(-q[5], t134, mul_add(q[3], t142, q[6] * t138)),
+        );
+        let t199 = 0.5 * t198;
+        let t200 = mul_add(
+            -q[4],
+            t166,
+            mul_add(-q[5], t152, mul_add(q[3], t162, q[6] * t157)),
+        );
+        let t201 = 0.5 * t200;
+        let t202 = mul_add(
+            -q[4],
+            t186,
+            mul_add(-q[5], t172, mul_add(q[3], t182, q[6] * t177)),
+        );
+        let t203 = 0.5 * t202;
+        let t204 = mul_add(
+            qd[17],
+            t203,
+            mul_add(
+                qd[16],
+                t201,
+                mul_add(
+                    qd[15],
+                    t199,
+                    mul_add(
+                        t53,
+                        t197,
+                        mul_add(t51, t196, mul_add(t49, t193, t47 * t190)),
+                    ),
+                ),
+            ),
+        );
+        let t205 = q[3] * t111;
+        let t206 = mul_add(0.5, t124, -t88);
+        let t207 = mul_add(-0.5, t205, -t87);
+        let t208 = mul_add(2.0, t86, t206 + t207);
+        let t209 = q[4] * t111;
+        let t210 = mul_add(0.5, t209, t84);
+        let t211 = -t129 - t194;
+        let t212 = mul_add(0.5, t211, t85 + t210);
+        let t213 = mul_add(-q[5], t123, t114 + t191);
+        let t214 = mul_add(0.5, t213, t92 - t93);
+        let t215 = mul_add(-0.5, t119, t91);
+        let t216 = mul_add(0.5, q[6] * t123, mul_add(-2.0, t89, t215 - t90));
+        let t217 = mul_add(
+            -q[5],
+            t146,
+            mul_add(-q[3], t138, mul_add(q[6], t142, q[4] * t134)),
+        );
+        let t218 = 0.5 * t217;
+        let t219 = mul_add(
+            -q[5],
+            t166,
+            mul_add(-q[3], t157, mul_add(q[6], t162, q[4] * t152)),
+        );
+        let t220 = 0.5 * t219;
+        let t221 = mul_add(
+            -q[5],
+            t186,
+            mul_add(-q[3], t177, mul_add(q[6], t182, q[4] * t172)),
+        );
+        let t222 = 0.5 * t221;
+        let t223 = mul_add(
+            qd[17],
+            t222,
+            mul_add(
+                qd[16],
+                t220,
+                mul_add(
+                    qd[15],
+                    t218,
+                    mul_add(
+                        t53,
+                        t216,
+                        mul_add(t51, t214, mul_add(t49, t212, t47 * t208)),
+                    ),
+                ),
+            ),
+        );
+        let t224 = -t99;
+        let t225 = mul_add(t14, t96, t12 * t224);
+        let t226 = -t108;
+        let t227 = mul_add(t14, t105, t12 * t226);
+        let t228 = -t107;
+        let t229 = mul_add(t14, t104, t12 * t228);
+        let t230 = mul_add(
+            qd[17],
+            t229,
+            mul_add(
+                qd[16],
+                t227,
+                mul_add(
+                    qd[15],
+                    t225,
+                    mul_add(
+                        t53,
+                        t146,
+                        mul_add(t51, t142, mul_add(t49, t138, t47 * t134)),
+                    ),
+                ),
+            ),
+        );
+        let t231 = t29 + t37;
+        let t232 = 0.16 * t231;
+        let t233 = -t98;
+        let t234 = mul_add(t14, t95, mul_add(t12, t233, t10 * t232));
+        let t235 = 0.16 * t37;
+        let t236 = 0.16 * t38;
+        let t237 = 0.16 * t39;
+        let t238 = mul_add(t14, t237, mul_add(t12, t236, t10 * t235));
+        let t239 = qd[17] * t238;
+        let t240 = mul_add(
+            qd[16],
+            t234,
+            mul_add(
+                qd[15],
+                t227,
+                mul_add(
+                    t53,
+                    t166,
+                    mul_add(t51, t162, mul_add(t49, t157, mul_add(t47, t152, t239))),
+                ),
+            ),
+        );
+        let t241 = mul_add(
+            qd[16],
+            t238,
+            mul_add(
+                qd[15],
+                t229,
+                mul_add(
+                    t53,
+                    t186,
+                    mul_add(t51, t182, mul_add(t49, t177, mul_add(t47, t172, t239))),
+                ),
+            ),
+        );
+        let t242 = -4.0 * t43;
+        let t243 = 2.0 * t41;
+        let t244 = -t112;
+        let t245 = q[6] * t242;
+        let t246 = q[5] * t243;
+        let t247 = t91 - t89;
+        let t248 = mul_add(-q[3], t244, t245 + t246);
+        let t249 = mul_add(0.5, t248, t247);
+        let t250 = q[6] * t243;
+        let t251 = mul_add(2.0, t92, -t93 - t110);
+        let t252 = t250 - t114;
+        let t253 = mul_add(0.5, t252, t251);
+        let t254 = q[4] * t242;
+        let t255 = q[3] * t243;
+        let t256 = t85 + t109;
+        let t257 = t129 - t254 - t255;
+        let t258 = mul_add(0.5, t257, t256);
+        let t259 = q[4] * t243;
+        let t260 = mul_add(-2.0, t87, t86 - t88);
+        let t261 = mul_add(q[6], t244, -t259);
+        let t262 = mul_add(0.5, t261, t260);
+        let t263 = mul_add(-2.0, t136, -4.0 * t135);
+        let t264 = mul_add(2.0, t144, -4.0 * t143);
+        let t265 = mul_add(-q[4], t264, q[6] * t263);
+        let t266 = t2 + t0;
+        let t267 = mul_add(t99, t266, 0.5 * t265);
+        let t268 = t153 - t155;
+        let t269 = mul_add(2.0, t268, -4.0 * t154);
+        let t270 = q[3] * t102;
+        let t271 = t150 + t270;
+        let t272 = 2.0 * t271;
+        let t273 = q[6] * t102;
+        let t274 = t164 + t273;
+        let t275 = mul_add(2.0, t274, -4.0 * t163);
+        let t276 = t158 - t160;
+        let t277 = 2.0 * t276;
+        let t278 = mul_add(
+            -q[3],
+            t277,
+            mul_add(-q[4], t275, mul_add(q[5], t272, q[6] * t269)),
+        );
+        let t279 = 0.5 * t278;
+        let t280 = t173 - t175;
+        let t281 = mul_add(2.0, t280, -4.0 * t174);
+        let t282 = q[3] * t101;
+        let t283 = t170 + t282;
+        let t284 = 2.0 * t283;
+        let t285 = q[6] * t101;
+        let t286 = t184 + t285;
+        let t287 = mul_add(2.0, t286, -4.0 * t183);
+        let t288 = t178 - t180;
+        let t289 = 2.0 * t288;
+        let t290 = mul_add(
+            -q[3],
+            t289,
+            mul_add(-q[4], t287, mul_add(q[5], t284, q[6] * t281)),
+        );
+        let t291 = 0.5 * t290;
+        let t292 = mul_add(
+            qd[17],
+            t291,
+            mul_add(
+                qd[16],
+                t279,
+                mul_add(
+                    qd[15],
+                    t267,
+                    mul_add(
+                        t53,
+                        t262,
+                        mul_add(t51, t258, mul_add(t49, t253, t47 * t249)),
+                    ),
+                ),
+            ),
+        );
+        let t293 = q[4] * t244;
+        let t294 = mul_add(-q[5], t242, t250 - t293);
+        let t295 = mul_add(0.5, t294, -t251);
+        let t296 = t119 - t246;
+        let t297 = mul_add(0.5, t296, t247);
+        let t298 = mul_add(q[3], t242, t124 - t259);
+        let t299 = mul_add(0.5, t298, -t260);
+        let t300 = q[5] * t244;
+        let t301 = t255 - t300;
+        let t302 = mul_add(0.5, t301, t256);
+        let t303 = mul_add(-q[5], t263, q[3] * t264);
+        let t304 = t8 + t3;
+        let t305 = mul_add(t99, t304, 0.5 * t303);
+        let t306 = mul_add(
+            -q[4],
+            t277,
+            mul_add(-q[5], t269, mul_add(q[3], t275, q[6] * t272)),
+        );
+        let t307 = 0.5 * t306;
+        let t308 = mul_add(
+            -q[4],
+            t289,
+            mul_add(-q[5], t281, mul_add(q[3], t287, q[6] * t284)),
+        );
+        let t309 = 0.5 * t308;
+        let t310 = mul_add(
+            qd[17],
+            t309,
+            mul_add(
+                qd[16],
+                t307,
+                mul_add(
+                    qd[15],
+                    t305,
+                    mul_add(
+                        t53,
+                        t302,
+                        mul_add(t51, t299, mul_add(t49, t297, t47 * t295)),
+                    ),
+                ),
+            ),
+        );
+        let t311 = t254 - t255 - t300;
+        let t312 = mul_add(0.5, t311, -t256);
+        let t313 = mul_add(0.5, t259, t86);
+        let t314 = mul_add(-2.0, t87, t206 + t313);
+        let t315 = t245 - t246;
+        let t316 = mul_add(0.5, t315, t215 - t89);
+        let t317 = mul_add(0.5, t250, t110);
+        let t318 = mul_add(0.5, t293, mul_add(-2.0, t92, t93 + t317));
+        let t319 = mul_add(q[6], t264, q[4] * t263);
+        let t320 = 0.5 * t319;
+        let t321 = mul_add(
+            -q[5],
+            t277,
+            mul_add(-q[3], t272, mul_add(q[6], t275, q[4] * t269)),
+        );
+        let t322 = 0.5 * t321;
+        let t323 = mul_add(
+            -q[5],
+            t289,
+            mul_add(-q[3], t284, mul_add(q[6], t287, q[4] * t281)),
+        );
+        let t324 = 0.5 * t323;
+        let t325 = mul_add(
+            qd[17],
+            t324,
+            mul_add(
+                qd[16],
+                t322,
+                mul_add(
+                    qd[15],
+                    t320,
+                    mul_add(
+                        t53,
+                        t318,
+                        mul_add(t51, t316, mul_add(t49, t314, t47 * t312)),
+                    ),
+                ),
+            ),
+        );
+        let t326 = mul_add(t20, t96, t18 * t224);
+        let t327 = mul_add(t20, t105, t18 * t226);
+        let t328 = mul_add(t20, t104, t18 * t228);
+        let t329 = t72 - t74;
+        let t330 = t99 * t329;
+        let t331 = mul_add(
+            2.0,
+            t330,
+            mul_add(
+                qd[17],
+                t328,
+                mul_add(
+                    qd[16],
+                    t327,
+                    mul_add(qd[15], t326, mul_add(t51, t264, t47 * t263)),
+                ),
+            ),
+        );
+        let t332 = mul_add(t20, t95, mul_add(t18, t233, t16 * t232));
+        let t333 = mul_add(t20, t237, mul_add(t18, t236, t16 * t235));
+        let t334 = qd[17] * t333;
+        let t335 = mul_add(
+            qd[16],
+            t332,
+            mul_add(
+                qd[15],
+                t327,
+                mul_add(
+                    t53,
+                    t277,
+                    mul_add(t51, t275, mul_add(t49, t272, mul_add(t47, t269, t334))),
+                ),
+            ),
+        );
+        let t336 = mul_add(
+            qd[16],
+            t333,
+            mul_add(
+                qd[15],
+                t328,
+                mul_add(
+                    t53,
+                    t289,
+                    mul_add(t51, t287, mul_add(t49, t284, mul_add(t47, t281, t334))),
+                ),
+            ),
+        );
+        let t337 = -4.0 * t45;
+        let t338 = mul_add(0.5, q[6] * t337, t86);
+        let t339 = mul_add(-0.5, t259, t207 + t338);
+        let t340 = -t243;
+        let t341 = q[3] * t340;
+        let t342 = mul_add(0.5, q[5] * t337, -t109);
+        let t343 = mul_add(-0.5, t341, t342 - t210);
+        let t344 = mul_add(-2.0, t93, t92 - t110);
+        let t345 = t113 + t250;
+        let t346 = mul_add(0.5, t345, t344);
+        let t347 = q[5] * t340;
+        let t348 = mul_add(-2.0, t91, t89 + t90);
+        let t349 = t118 + t347;
+        let t350 = mul_add(0.5, t349, t348);
+        let t351 = mul_add(-4.0, t140, 2.0 * t139);
+        let t352 = mul_add(-4.0, t144, 2.0 * t143);
+        let t353 = mul_add(q[5], t352, q[6] * t351);
+        let t354 = -t1 - t0;
+        let t355 = mul_add(t96, t354, 0.5 * t353);
+        let t356 = t158 + t159;
+        let t357 = mul_add(2.0, t356, -4.0 * t160);
+        let t358 = t163 - t273;
+        let t359 = mul_add(2.0, t358, -4.0 * t164);
+        let t360 = t149 + t270;
+        let t361 = 2.0 * t360;
+        let t362 = t154 - t153;
+        let t363 = 2.0 * t362;
+        let t364 = mul_add(
+            -q[3],
+            t363,
+            mul_add(-q[4], t361, mul_add(q[5], t359, q[6] * t357)),
+        );
+        let t365 = 0.5 * t364;
+        let t366 = t178 + t179;
+        let t367 = mul_add(2.0, t366, -4.0 * t180);
+        let t368 = t183 - t285;
+        let t369 = mul_add(2.0, t368, -4.0 * t184);
+        let t370 = t169 + t282;
+        let t371 = 2.0 * t370;
+        let t372 = t174 - t173;
+        let t373 = 2.0 * t372;
+        let t374 = mul_add(
+            -q[3],
+            t373,
+            mul_add(-q[4], t371, mul_add(q[5], t369, q[6] * t367)),
+        );
+        let t375 = 0.5 * t374;
+        let t376 = mul_add(
+            qd[17],
+            t375,
+            mul_add(
+                qd[16],
+                t365,
+                mul_add(
+                    qd[15],
+                    t355,
+                    mul_add(
+                        t53,
+                        t350,
+                        mul_add(t51, t346, mul_add(t49, t343, t47 * t339)),
+                    ),
+                ),
+            ),
+        );
+        let t377 = t255 - t209;
+        let t378 = mul_add(0.5, t377, t84 - t342);
+        let t379 = mul_add(-q[4], t340, t205);
+        let t380 = mul_add(0.5, t379, t338 - t87);
+        let t381 = t118 - t246;
+        let t382 = mul_add(0.5, t381, -t348);
+        let t383 = mul_add(q[6], t340, -t113);
+        let t384 = mul_add(0.5, t383, t344);
+        let t385 = mul_add(-q[5], t351, q[6] * t352);
+        let t386 = 0.5 * t385;
+        let t387 = mul_add(
+            -q[4],
+            t363,
+            mul_add(-q[5], t357, mul_add(q[3], t361, q[6] * t359)),
+        );
+        let t388 = 0.5 * t387;
+        let t389 = mul_add(
+            -q[4],
+            t373,
+            mul_add(-q[5], t367, mul_add(q[3], t371, q[6] * t369)),
+        );
+        let t390 = 0.5 * t389;
+        let t391 = mul_add(
+            qd[17],
+            t390,
+            mul_add(
+                qd[16],
+                t388,
+                mul_add(
+                    qd[15],
+                    t386,
+                    mul_add(
+                        t53,
+                        t384,
+                        mul_add(t51, t382, mul_add(t49, t380, t47 * t378)),
+                    ),
+                ),
+            ),
+        );
+        let t392 = mul_add(q[4], t337, -t113);
+        let t393 = mul_add(0.5, t392, mul_add(2.0, t93, t317 - t92));
+        let t394 = mul_add(-q[3], t337, t118 - t347);
+        let t395 = mul_add(0.5, t394, t348);
+        let t396 = t313 + t207;
+        let t397 = mul_add(-0.5, t341, t109 + t210);
+        let t398 = mul_add(-q[3], t352, q[4] * t351);
+        let t399 = t7 - t4;
+        let t400 = mul_add(t96, t399, 0.5 * t398);
+        let t401 = mul_add(
+            -q[5],
+            t363,
+            mul_add(-q[3], t359, mul_add(q[6], t361, q[4] * t357)),
+        );
+        let t402 = 0.5 * t401;
+        let t403 = mul_add(
+            -q[5],
+            t373,
+            mul_add(-q[3], t369, mul_add(q[6], t371, q[4] * t367)),
+        );
+        let t404 = 0.5 * t403;
+        let t405 = mul_add(
+            qd[17],
+            t404,
+            mul_add(
+                qd[16],
+                t402,
+                mul_add(
+                    qd[15],
+                    t400,
+                    mul_add(
+                        t53,
+                        t397,
+                        mul_add(t51, t396, mul_add(t49, t395, t47 * t393)),
+                    ),
+                ),
+            ),
+        );
+        let t406 = mul_add(t26, t96, t24 * t224);
+        let t407 = mul_add(t26, t105, t24 * t226);
+        let t408 = mul_add(t26, t104, t24 * t228);
+        let t409 = t73 + t74;
+        let t410 = t96 * t409;
+        let t411 = mul_add(
+            2.0,
+            t410,
+            mul_add(
+                qd[17],
+                t408,
+                mul_add(
+                    qd[16],
+                    t407,
+                    mul_add(qd[15], t406, mul_add(t49, t352, t47 * t351)),
+                ),
+            ),
+        );
+        let t412 = mul_add(t26, t95, mul_add(t24, t233, t22 * t232));
+        let t413 = mul_add(t26, t237, mul_add(t24, t236, t22 * t235));
+        let t414 = qd[17] * t413;
+        let t415 = mul_add(
+            qd[16],
+            t412,
+            mul_add(
+                qd[15],
+                t407,
+                mul_add(
+                    t53,
+                    t363,
+                    mul_add(t51, t361, mul_add(t49, t359, mul_add(t47, t357, t414))),
+                ),
+            ),
+        );
+        let t416 = mul_add(
+            qd[16],
+            t413,
+            mul_add(
+                qd[15],
+                t408,
+                mul_add(
+                    t53,
+                    t373,
+                    mul_add(t51, t371, mul_add(t49, t369, mul_add(t47, t367, t414))),
+                ),
+            ),
+        );
+        let t417 = mul_add(
+            qd[17],
+            t241,
+            mul_add(
+                qd[16],
+                t240,
+                mul_add(
+                    qd[15],
+                    t230,
+                    mul_add(
+                        qd[5],
+                        t223,
+                        mul_add(
+                            qd[4],
+                            t204,
+                            mul_add(
+                                qd[3],
+                                t189,
+                                mul_add(qd[2], t67, mul_add(qd[1], t62, qd[0] * t57)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t418 = mul_add(
+            qd[17],
+            t336,
+            mul_add(
+                qd[16],
+                t335,
+                mul_add(
+                    qd[15],
+                    t331,
+                    mul_add(
+                        qd[5],
+                        t325,
+                        mul_add(
+                            qd[4],
+                            t310,
+                            mul_add(
+                                qd[3],
+                                t292,
+                                mul_add(qd[2], t79, mul_add(qd[1], t71, qd[0] * t68)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[17],
+            t416,
+            mul_add(
+                qd[16],
+                t415,
+                mul_add(
+                    qd[15],
+                    t411,
+                    mul_add(
+                        qd[5],
+                        t405,
+                        mul_add(
+                            qd[4],
+                            t391,
+                            mul_add(
+                                qd[3],
+                                t376,
+                                mul_add(qd[2], t83, mul_add(qd[1], t81, qd[0] * t80)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        out[0] = t417;
+        out[1] = t418;
+        out[2] = t419;
+    }
+}
+/// Task `fl_foot_pose` on frame `FL_FOOT`: `x = [x, y, z, orientation.x, orientation.y, orientation.z]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Solo12FlFootPose<'a> {
+    pub model: &'a Solo12,
+}
+impl TaskMap<18, 6, f64, 19> for Solo12FlFootPose<'_> {
+    const NAME: &'static str = "fl_foot_pose";
+    const COORDINATES: [&'static str; 6] = [
+        "x",
+        "y",
+        "z",
+        "orientation.x",
+        "orientation.y",
+        "orientation.z",
+    ];
+    const ORIENTATION: Option<usize> = Some(3);
+    fn value_into(&self, q: &SVector<f64, 19>, out: &mut SVector<f64, 6>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t29 * t31;
+        let t34 = t29 * t32;
+        let t35 = t27 * t30;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t32, -t33);
+        let t38 = mul_add(t30, t31, t34);
+        let t39 = mul_add(t35, t31, t34 * t27);
+        let t40 = mul_add(-t35, t32, t33 * t27);
+        let t41 = mul_add(-t36, t31, -t34 * t28);
+        let t42 = mul_add(-t33, t28, t36 * t32);
+        let t43 = -t29 - t38;
+        let t44 = mul_add(0.16, t43, 0.1946);
+        let t45 = t35 - t40;
+        let t46 = mul_add(0.16, t45, mul_add(0.059449999999999996, t28, 0.0875));
+        let t47 = -t36 - t42;
+        let t48 = mul_add(0.16, t47, 0.059449999999999996 * t27);
+        let t49 = mul_add(t14, t27, t12 * t28);
+        let t50 = mul_add(t20, t27, t18 * t28);
+        let t51 = mul_add(t26, t27, t24 * t28);
+        let t52 = mul_add(t14, t41, mul_add(t12, t39, t10 * t37));
+        let t53 = mul_add(t14, t42, mul_add(t12, t40, t10 * t38));
+        let t54 = mul_add(t20, t41, mul_add(t18, t39, t16 * t37));
+        let t55 = mul_add(t20, t42, mul_add(t18, t40, t16 * t38));
+        let t56 = mul_add(t26, t41, mul_add(t24, t39, t22 * t37));
+        let t57 = mul_add(t26, t42, mul_add(t24, t40, t22 * t38));
+        let t58 = mul_add(t14, t48, mul_add(t12, t46, mul_add(t10, t44, q[0])));
+        let t59 = mul_add(t20, t48, mul_add(t18, t46, mul_add(t16, t44, q[1])));
+        let t60 = mul_add(t26, t48, mul_add(t24, t46, mul_add(t22, t44, q[2])));
+        out[0] = t58;
+        out[1] = t59;
+        out[2] = t60;
+        let phi = rotation_vector([[t52, t49, t53], [t54, t50, t55], [t56, t51, t57]]);
+        out[3] = phi[0];
+        out[4] = phi[1];
+        out[5] = phi[2];
+    }
+    fn jacobian_into(&self, q: &SVector<f64, 19>, out: &mut SMatrix<f64, 6, 18>) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(t14, t27, t12 * t28);
+        let t47 = mul_add(t20, t27, t18 * t28);
+        let t48 = mul_add(t26, t27, t24 * t28);
+        let t49 = q[4] * t43;
+        let t50 = q[5] * t45;
+        let t51 = t49 + t50;
+        let t52 = 2.0 * t51;
+        let t53 = q[4] * t41;
+        let t54 = q[3] * t43;
+        let t55 = q[6] * t45;
+        let t56 = t54 + t55;
+        let t57 = mul_add(2.0, t56, -4.0 * t53);
+        let t58 = q[5] * t41;
+        let t59 = q[6] * t43;
+        let t60 = q[3] * t45;
+        let t61 = t60 - t59;
+        let t62 = mul_add(2.0, t61, -4.0 * t58);
+        let t63 = q[5] * t43;
+        let t64 = q[4] * t45;
+        let t65 = t64 - t63;
+        let t66 = 2.0 * t65;
+        let t67 = -t45;
+        let t68 = t34 - t38;
+        let t69 = mul_add(0.16, t68, 0.059449999999999996 * t28);
+        let t70 = mul_add(t14, t69, t12 * t67);
+        let t71 = mul_add(t29, t31, -t30 * t32);
+        let t72 = 0.16 * t71;
+        let t73 = mul_add(-0.16, t30, t72);
+        let t74 = mul_add(-t34, t31, -t33 * t32);
+        let t75 = 0.16 * t74;
+        let t76 = mul_add(-0.16, t33, t75);
+        let t77 = mul_add(t36, t31, t35 * t32);
+        let t78 = 0.16 * t77;
+        let t79 = mul_add(0.16, t35, t78);
+        let t80 = mul_add(t14, t79, mul_add(t12, t76, t10 * t73));
+        let t81 = mul_add(t14, t78, mul_add(t12, t75, t10 * t72));
+        let t82 = mul_add(
+            -q[3],
+            t66,
+            mul_add(-q[4], t62, mul_add(q[5], t57, q[6] * t52)),
+        );
+        let t83 = 0.5 * t82;
+        let t84 = mul_add(
+            -q[4],
+            t66,
+            mul_add(-q[5], t52, mul_add(q[3], t62, q[6] * t57)),
+        );
+        let t85 = 0.5 * t84;
+        let t86 = mul_add(
+            -q[5],
+            t66,
+            mul_add(-q[3], t57, mul_add(q[6], t62, q[4] * t52)),
+        );
+        let t87 = 0.5 * t86;
+        let t88 = t53 - t55;
+        let t89 = mul_add(2.0, t88, -4.0 * t54);
+        let t90 = q[3] * t41;
+        let t91 = t50 + t90;
+        let t92 = 2.0 * t91;
+        let t93 = q[6] * t41;
+        let t94 = t64 + t93;
+        let t95 = mul_add(2.0, t94, -4.0 * t63);
+        let t96 = t58 - t60;
+        let t97 = 2.0 * t96;
+        let t98 = mul_add(t20, t69, t18 * t67);
+        let t99 = mul_add(t20, t79, mul_add(t18, t76, t16 * t73));
+        let t100 = mul_add(t20, t78, mul_add(t18, t75, t16 * t72));
+        let t101 = mul_add(
+            -q[3],
+            t97,
+            mul_add(-q[4], t95, mul_add(q[5], t92, q[6] * t89)),
+        );
+        let t102 = 0.5 * t101;
+        let t103 = mul_add(
+            -q[4],
+            t97,
+            mul_add(-q[5], t89, mul_add(q[3], t95, q[6] * t92)),
+        );
+        let t104 = 0.5 * t103;
+        let t105 = mul_add(
+            -q[5],
+            t97,
+            mul_add(-q[3], t92, mul_add(q[6], t95, q[4] * t89)),
+        );
+        let t106 = 0.5 * t105;
+        let t107 = t58 + t59;
+        let t108 = mul_add(2.0, t107, -4.0 * t60);
+        let t109 = t63 - t93;
+        let t110 = mul_add(2.0, t109, -4.0 * t64);
+        let t111 = t49 + t90;
+        let t112 = 2.0 * t111;
+        let t113 = t54 - t53;
+        let t114 = 2.0 * t113;
+        let t115 = mul_add(t26, t69, t24 * t67);
+        let t116 = mul_add(t26, t79, mul_add(t24, t76, t22 * t73));
+        let t117 = mul_add(t26, t78, mul_add(t24, t75, t22 * t72));
+        let t118 = mul_add(
+            -q[3],
+            t114,
+            mul_add(-q[4], t112, mul_add(q[5], t110, q[6] * t108)),
+        );
+        let t119 = 0.5 * t118;
+        let t120 = mul_add(
+            -q[4],
+            t114,
+            mul_add(-q[5], t108, mul_add(q[3], t112, q[6] * t110)),
+        );
+        let t121 = 0.5 * t120;
+        let t122 = mul_add(
+            -q[5],
+            t114,
+            mul_add(-q[3], t110, mul_add(q[6], t112, q[4] * t108)),
+        );
+        let t123 = 0.5 * t122;
+        out[(0, 0)] = t10;
+        out[(0, 1)] = t12;
+        out[(0, 2)] = t14;
+        out[(0, 3)] = t83;
+        out[(0, 4)] = t85;
+        out[(0, 5)] = t87;
+        out[(0, 6)] = t70;
+        out[(0, 7)] = t80;
+        out[(0, 8)] = t81;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t16;
+        out[(1, 1)] = t18;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t102;
+        out[(1, 4)] = t104;
+        out[(1, 5)] = t106;
+        out[(1, 6)] = t98;
+        out[(1, 7)] = t99;
+        out[(1, 8)] = t100;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t22;
+        out[(2, 1)] = t24;
+        out[(2, 2)] = t26;
+        out[(2, 3)] = t119;
+        out[(2, 4)] = t121;
+        out[(2, 5)] = t123;
+        out[(2, 6)] = t115;
+        out[(2, 7)] = t116;
+        out[(2, 8)] = t117;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+        out[(3, 0)] = 0.0;
+        out[(3, 1)] = 0.0;
+        out[(3, 2)] = 0.0;
+        out[(3, 3)] = t10;
+        out[(3, 4)] = t12;
+        out[(3, 5)] = t14;
+        out[(3, 6)] = t10;
+        out[(3, 7)] = t46;
+        out[(3, 8)] = t46;
+        out[(3, 9)] = 0.0;
+        out[(3, 10)] = 0.0;
+        out[(3, 11)] = 0.0;
+        out[(3, 12)] = 0.0;
+        out[(3, 13)] = 0.0;
+        out[(3, 14)] = 0.0;
+        out[(3, 15)] = 0.0;
+        out[(3, 16)] = 0.0;
+        out[(3, 17)] = 0.0;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = 0.0;
+        out[(4, 2)] = 0.0;
+        out[(4, 3)] = t16;
+        out[(4, 4)] = t18;
+        out[(4, 5)] = t20;
+        out[(4, 6)] = t16;
+        out[(4, 7)] = t47;
+        out[(4, 8)] = t47;
+        out[(4, 9)] = 0.0;
+        out[(4, 10)] = 0.0;
+        out[(4, 11)] = 0.0;
+        out[(4, 12)] = 0.0;
+        out[(4, 13)] = 0.0;
+        out[(4, 14)] = 0.0;
+        out[(4, 15)] = 0.0;
+        out[(4, 16)] = 0.0;
+        out[(4, 17)] = 0.0;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = t22;
+        out[(5, 4)] = t24;
+        out[(5, 5)] = t26;
+        out[(5, 6)] = t22;
+        out[(5, 7)] = t48;
+        out[(5, 8)] = t48;
+        out[(5, 9)] = 0.0;
+        out[(5, 10)] = 0.0;
+        out[(5, 11)] = 0.0;
+        out[(5, 12)] = 0.0;
+        out[(5, 13)] = 0.0;
+        out[(5, 14)] = 0.0;
+        out[(5, 15)] = 0.0;
+        out[(5, 16)] = 0.0;
+        out[(5, 17)] = 0.0;
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SMatrix<f64, 6, 18>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-t12, t27, t14 * t28);
+        let t47 = mul_add(-t18, t27, t20 * t28);
+        let t48 = mul_add(t26, t28, -t24 * t27);
+        let t49 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t50 = 0.5 * t49;
+        let t51 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t52 = 0.5 * t51;
+        let t53 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t54 = 0.5 * t53;
+        let t55 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t56 = 0.5 * t55;
+        let t57 = q[4] * t43;
+        let t58 = q[5] * t45;
+        let t59 = q[4] * t41;
+        let t60 = q[3] * t43;
+        let t61 = q[6] * t45;
+        let t62 = q[5] * t41;
+        let t63 = q[6] * t43;
+        let t64 = q[3] * t45;
+        let t65 = q[5] * t43;
+        let t66 = q[4] * t45;
+        let t67 = t36 + t39;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(-0.059449999999999996, t27, t68);
+        let t70 = t34 - t38;
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(0.059449999999999996, t28, t71);
+        let t73 = mul_add(t29, t31, -t30 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t30, t74);
+        let t76 = mul_add(-t34, t31, -t33 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(-0.16, t33, t77);
+        let t79 = mul_add(t36, t31, t35 * t32);
+        let t80 = 0.16 * t79;
+        let t81 = mul_add(0.16, t35, t80);
+        let t82 = q[3] * t41;
+        let t83 = q[6] * t41;
+        let t84 = q[4] * t52;
+        let t85 = q[5] * t54;
+        let t86 = -t84 - t85;
+        let t87 = 4.0 * t86;
+        let t88 = mul_add(-q[5], t56, -q[6] * t54);
+        let t89 = 2.0 * t88;
+        let t90 = mul_add(q[3], t52, q[4] * t50);
+        let t91 = 2.0 * t90;
+        let t92 = t89 + t91;
+        let t93 = mul_add(q[4], t56, q[6] * t52);
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(q[3], t54, q[5] * t50);
+        let t96 = 2.0 * t95;
+        let t97 = t94 + t96;
+        let t98 = 2.0 * t43;
+        let t99 = 2.0 * t45;
+        let t100 = q[5] * t98;
+        let t101 = q[4] * t99;
+        let t102 = mul_add(-0.5, t101, t65 - t66);
+        let t103 = mul_add(0.5, t100, t102);
+        let t104 = -4.0 * t41;
+        let t105 = q[6] * t98;
+        let t106 = q[3] * t99;
+        let t107 = mul_add(-0.5, t106, mul_add(2.0, t62, t63 - t64));
+        let t108 = mul_add(q[5], t104, t105);
+        let t109 = mul_add(0.5, t108, t107);
+        let t110 = -t98;
+        let t111 = q[6] * t99;
+        let t112 = q[3] * t110;
+        let t113 = mul_add(0.5, t111, mul_add(-2.0, t59, t60 + t61));
+        let t114 = mul_add(-q[4], t104, -t112);
+        let t115 = mul_add(0.5, t114, t113);
+        let t116 = q[5] * t99;
+        let t117 = q[4] * t110;
+        let t118 = mul_add(0.5, t116, t57 + t58);
+        let t119 = mul_add(-0.5, t117, t118);
+        let t120 = mul_add(q[5], t72, q[4] * t69);
+        let t121 = 2.0 * t120;
+        let t122 = q[3] * t69;
+        let t123 = q[6] * t72;
+        let t124 = t122 + t123;
+        let t125 = 2.0 * t124;
+        let t126 = q[6] * t69;
+        let t127 = q[3] * t72;
+        let t128 = t127 - t126;
+        let t129 = 2.0 * t128;
+        let t130 = q[5] * t69;
+        let t131 = q[4] * t72;
+        let t132 = t131 - t130;
+        let t133 = 2.0 * t132;
+        let t134 = mul_add(
+            -q[3],
+            t133,
+            mul_add(-q[4], t129, mul_add(q[5], t125, q[6] * t121)),
+        );
+        let t135 = 0.5 * t134;
+        let t136 = q[4] * t78;
+        let t137 = q[5] * t81;
+        let t138 = t136 + t137;
+        let t139 = 2.0 * t138;
+        let t140 = q[4] * t75;
+        let t141 = q[3] * t78;
+        let t142 = q[6] * t81;
+        let t143 = t141 + t142;
+        let t144 = mul_add(2.0, t143, -4.0 * t140);
+        let t145 = q[5] * t75;
+        let t146 = q[6] * t78;
+        let t147 = q[3] * t81;
+        let t148 = t147 - t146;
+        let t149 = mul_add(2.0, t148, -4.0 * t145);
+        let t150 = q[5] * t78;
+        let t151 = q[4] * t81;
+        let t152 = t151 - t150;
+        let t153 = 2.0 * t152;
+        let t154 = mul_add(
+            -q[3],
+            t153,
+            mul_add(-q[4], t149, mul_add(q[5], t144, q[6] * t139)),
+        );
+        let t155 = 0.5 * t154;
+        let t156 = q[4] * t77;
+        let t157 = q[5] * t80;
+        let t158 = t156 + t157;
+        let t159 = 2.0 * t158;
+        let t160 = q[4] * t74;
+        let t161 = q[3] * t77;
+        let t162 = q[6] * t80;
+        let t163 = t161 + t162;
+        let t164 = mul_add(2.0, t163, -4.0 * t160);
+        let t165 = q[5] * t74;
+        let t166 = q[6] * t77;
+        let t167 = q[3] * t80;
+        let t168 = t167 - t166;
+        let t169 = mul_add(2.0, t168, -4.0 * t165);
+        let t170 = q[5] * t77;
+        let t171 = q[4] * t80;
+        let t172 = t171 - t170;
+        let t173 = 2.0 * t172;
+        let t174 = mul_add(
+            -q[3],
+            t173,
+            mul_add(-q[4], t169, mul_add(q[5], t164, q[6] * t159)),
+        );
+        let t175 = 0.5 * t174;
+        let t176 = mul_add(
+            qd[8],
+            t175,
+            mul_add(
+                qd[7],
+                t155,
+                mul_add(
+                    qd[6],
+                    t135,
+                    mul_add(
+                        t56,
+                        t119,
+                        mul_add(t54, t115, mul_add(t52, t109, t50 * t103)),
+                    ),
+                ),
+            ),
+        );
+        let t177 = mul_add(0.5, t105, -t107);
+        let t178 = q[6] * t104;
+        let t179 = t178 - t100;
+        let t180 = mul_add(0.5, t179, t102);
+        let t181 = q[3] * t104;
+        let t182 = t181 - t117;
+        let t183 = mul_add(0.5, t182, -t118);
+        let t184 = mul_add(0.5, t112, t113);
+        let t185 = mul_add(
+            -q[4],
+            t133,
+            mul_add(-q[5], t121, mul_add(q[3], t129, q[6] * t125)),
+        );
+        let t186 = 0.5 * t185;
+        let t187 = mul_add(
+            -q[4],
+            t153,
+            mul_add(-q[5], t139, mul_add(q[3], t149, q[6] * t144)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            -q[4],
+            t173,
+            mul_add(-q[5], t159, mul_add(q[3], t169, q[6] * t164)),
+        );
+        let t190 = 0.5 * t189;
+        let t191 = mul_add(
+            qd[8],
+            t190,
+            mul_add(
+                qd[7],
+                t188,
+                mul_add(
+                    qd[6],
+                    t186,
+                    mul_add(
+                        t56,
+                        t184,
+                        mul_add(t54, t183, mul_add(t52, t180, t50 * t177)),
+                    ),
+                ),
+            ),
+        );
+        let t192 = q[3] * t98;
+        let t193 = mul_add(0.5, t111, -t61);
+        let t194 = mul_add(-0.5, t192, -t60);
+        let t195 = mul_add(2.0, t59, t193 + t194);
+        let t196 = q[4] * t98;
+        let t197 = mul_add(0.5, t196, t57);
+        let t198 = -t116 - t181;
+        let t199 = mul_add(0.5, t198, t58 + t197);
+        let t200 = mul_add(-q[5], t110, t101 + t178);
+        let t201 = mul_add(0.5, t200, t65 - t66);
+        let t202 = mul_add(-0.5, t106, t64);
+        let t203 = mul_add(0.5, q[6] * t110, mul_add(-2.0, t62, t202 - t63));
+        let t204 = mul_add(
+            -q[5],
+            t133,
+            mul_add(-q[3], t125, mul_add(q[6], t129, q[4] * t121)),
+        );
+        let t205 = 0.5 * t204;
+        let t206 = mul_add(
+            -q[5],
+            t153,
+            mul_add(-q[3], t144, mul_add(q[6], t149, q[4] * t139)),
+        );
+        let t207 = 0.5 * t206;
+        let t208 = mul_add(
+            -q[5],
+            t173,
+            mul_add(-q[3], t164, mul_add(q[6], t169, q[4] * t159)),
+        );
+        let t209 = 0.5 * t208;
+        let t210 = mul_add(
+            qd[8],
+            t209,
+            mul_add(
+                qd[7],
+                t207,
+                mul_add(
+                    qd[6],
+                    t205,
+                    mul_add(
+                        t56,
+                        t203,
+                        mul_add(t54, t201, mul_add(t52, t199, t50 * t195)),
+                    ),
+                ),
+            ),
+        );
+        let t211 = -t72;
+        let t212 = mul_add(t14, t69, t12 * t211);
+        let t213 = -t81;
+        let t214 = mul_add(t14, t78, t12 * t213);
+        let t215 = -t80;
+        let t216 = mul_add(t14, t77, t12 * t215);
+        let t217 = mul_add(
+            qd[8],
+            t216,
+            mul_add(
+                qd[7],
+                t214,
+                mul_add(
+                    qd[6],
+                    t212,
+                    mul_add(
+                        t56,
+                        t133,
+                        mul_add(t54, t129, mul_add(t52, t125, t50 * t121)),
+                    ),
+                ),
+            ),
+        );
+        let t218 = t29 + t37;
+        let t219 = 0.16 * t218;
+        let t220 = -t71;
+        let t221 = mul_add(t14, t68, mul_add(t12, t220, t10 * t219));
+        let t222 = 0.16 * t37;
+        let t223 = 0.16 * t38;
+        let t224 = 0.16 * t39;
+        let t225 = mul_add(t14, t224, mul_add(t12, t223, t10 * t222));
+        let t226 = qd[8] * t225;
+        let t227 = mul_add(
+            qd[7],
+            t221,
+            mul_add(
+                qd[6],
+                t214,
+                mul_add(
+                    t56,
+                    t153,
+                    mul_add(t54, t149, mul_add(t52, t144, mul_add(t50, t139, t226))),
+                ),
+            ),
+        );
+        let t228 = mul_add(
+            qd[7],
+            t225,
+            mul_add(
+                qd[6],
+                t216,
+                mul_add(
+                    t56,
+                    t173,
+                    mul_add(t54, t169, mul_add(t52, t164, mul_add(t50, t159, t226))),
+                ),
+            ),
+        );
+        let t229 = t91 - t89;
+        let t230 = q[3] * t50;
+        let t231 = -t85 - t230;
+        let t232 = 4.0 * t231;
+        let t233 = q[5] * t52;
+        let t234 = q[4] * t54;
+        let t235 = q[3] * t56;
+        let t236 = mul_add(-q[6], t50, -t235);
+        let t237 = 2.0 * t236;
+        let t238 = t233 + t234;
+        let t239 = 2.0 * t238;
+        let t240 = t237 + t239;
+        let t241 = -4.0 * t43;
+        let t242 = 2.0 * t41;
+        let t243 = -t99;
+        let t244 = q[6] * t241;
+        let t245 = q[5] * t242;
+        let t246 = t64 - t62;
+        let t247 = mul_add(-q[3], t243, t244 + t245);
+        let t248 = mul_add(0.5, t247, t246);
+        let t249 = q[6] * t242;
+        let t250 = mul_add(2.0, t65, -t66 - t83);
+        let t251 = t249 - t101;
+        let t252 = mul_add(0.5, t251, t250);
+        let t253 = q[4] * t241;
+        let t254 = q[3] * t242;
+        let t255 = t58 + t82;
+        let t256 = t116 - t253 - t254;
+        let t257 = mul_add(0.5, t256, t255);
+        let t258 = q[4] * t242;
+        let t259 = mul_add(-2.0, t60, t59 - t61);
+        let t260 = mul_add(q[6], t243, -t258);
+        let t261 = mul_add(0.5, t260, t259);
+        let t262 = mul_add(-2.0, t123, -4.0 * t122);
+        let t263 = mul_add(2.0, t131, -4.0 * t130);
+        let t264 = mul_add(-q[4], t263, q[6] * t262);
+        let t265 = t2 + t0;
+        let t266 = mul_add(t72, t265, 0.5 * t264);
+        let t267 = t140 - t142;
+        let t268 = mul_add(2.0, t267, -4.0 * t141);
+        let t269 = q[3] * t75;
+        let t270 = t137 + t269;
+        let t271 = 2.0 * t270;
+        let t272 = q[6] * t75;
+        let t273 = t151 + t272;
+        let t274 = mul_add(2.0, t273, -4.0 * t150);
+        let t275 = t145 - t147;
+        let t276 = 2.0 * t275;
+        let t277 = mul_add(
+            -q[3],
+            t276,
+            mul_add(-q[4], t274, mul_add(q[5], t271, q[6] * t268)),
+        );
+        let t278 = 0.5 * t277;
+        let t279 = t160 - t162;
+        let t280 = mul_add(2.0, t279, -4.0 * t161);
+        let t281 = q[3] * t74;
+        let t282 = t157 + t281;
+        let t283 = 2.0 * t282;
+        let t284 = q[6] * t74;
+        let t285 = t171 + t284;
+        let t286 = mul_add(2.0, t285, -4.0 * t170);
+        let t287 = t165 - t167;
+        let t288 = 2.0 * t287;
+        let t289 = mul_add(
+            -q[3],
+            t288,
+            mul_add(-q[4], t286, mul_add(q[5], t283, q[6] * t280)),
+        );
+        let t290 = 0.5 * t289;
+        let t291 = mul_add(
+            qd[8],
+            t290,
+            mul_add(
+                qd[7],
+                t278,
+                mul_add(
+                    qd[6],
+                    t266,
+                    mul_add(
+                        t56,
+                        t261,
+                        mul_add(t54, t257, mul_add(t52, t252, t50 * t248)),
+                    ),
+                ),
+            ),
+        );
+        let t292 = q[4] * t243;
+        let t293 = mul_add(-q[5], t241, t249 - t292);
+        let t294 = mul_add(0.5, t293, -t250);
+        let t295 = t106 - t245;
+        let t296 = mul_add(0.5, t295, t246);
+        let t297 = mul_add(q[3], t241, t111 - t258);
+        let t298 = mul_add(0.5, t297, -t259);
+        let t299 = q[5] * t243;
+        let t300 = t254 - t299;
+        let t301 = mul_add(0.5, t300, t255);
+        let t302 = mul_add(-q[5], t262, q[3] * t263);
+        let t303 = t8 + t3;
+        let t304 = mul_add(t72, t303, 0.5 * t302);
+        let t305 = mul_add(
+            -q[4],
+            t276,
+            mul_add(-q[5], t268, mul_add(q[3], t274, q[6] * t271)),
+        );
+        let t306 = 0.5 * t305;
+        let t307 = mul_add(
+            -q[4],
+            t288,
+            mul_add(-q[5], t280, mul_add(q[3], t286, q[6] * t283)),
+        );
+        let t308 = 0.5 * t307;
+        let t309 = mul_add(
+            qd[8],
+            t308,
+            mul_add(
+                qd[7],
+                t306,
+                mul_add(
+                    qd[6],
+                    t304,
+                    mul_add(
+                        t56,
+                        t301,
+                        mul_add(t54, t298, mul_add(t52, t296, t50 * t294)),
+                    ),
+                ),
+            ),
+        );
+        let t310 = t253 - t254 - t299;
+        let t311 = mul_add(0.5, t310, -t255);
+        let t312 = mul_add(0.5, t258, t59);
+        let t313 = mul_add(-2.0, t60, t193 + t312);
+        let t314 = t244 - t245;
+        let t315 = mul_add(0.5, t314, t202 - t62);
+        let t316 = mul_add(0.5, t249, t83);
+        let t317 = mul_add(0.5, t292, mul_add(-2.0, t65, t66 + t316));
+        let t318 = mul_add(q[6], t263, q[4] * t262);
+        let t319 = 0.5 * t318;
+        let t320 = mul_add(
+            -q[5],
+            t276,
+            mul_add(-q[3], t271, mul_add(q[6], t274, q[4] * t268)),
+        );
+        let t321 = 0.5 * t320;
+        let t322 = mul_add(
+            -q[5],
+            t288,
+            mul_add(-q[3], t283, mul_add(q[6], t286, q[4] * t280)),
+        );
+        let t323 = 0.5 * t322;
+        let t324 = mul_add(
+            qd[8],
+            t323,
+            mul_add(
+                qd[7],
+                t321,
+                mul_add(
+                    qd[6],
+                    t319,
+                    mul_add(
+                        t56,
+                        t317,
+                        mul_add(t54, t315, mul_add(t52, t313, t50 * t311)),
+                    ),
+                ),
+            ),
+        );
+        let t325 = mul_add(t20, t69, t18 * t211);
+        let t326 = mul_add(t20, t78, t18 * t213);
+        let t327 = mul_add(t20, t77, t18 * t215);
+        let t328 = t233 - t235;
+        let t329 = t72 * t328;
+        let t330 = mul_add(
+            2.0,
+            t329,
+            mul_add(
+                qd[8],
+                t327,
+                mul_add(
+                    qd[7],
+                    t326,
+                    mul_add(qd[6], t325, mul_add(t54, t263, t50 * t262)),
+                ),
+            ),
+        );
+        let t331 = mul_add(t20, t68, mul_add(t18, t220, t16 * t219));
+        let t332 = mul_add(t20, t224, mul_add(t18, t223, t16 * t222));
+        let t333 = qd[8] * t332;
+        let t334 = mul_add(
+            qd[7],
+            t331,
+            mul_add(
+                qd[6],
+                t326,
+                mul_add(
+                    t56,
+                    t276,
+                    mul_add(t54, t274, mul_add(t52, t271, mul_add(t50, t268, t333))),
+                ),
+            ),
+        );
+        let t335 = mul_add(
+            qd[7],
+            t332,
+            mul_add(
+                qd[6],
+                t327,
+                mul_add(
+                    t56,
+                    t288,
+                    mul_add(t54, t286, mul_add(t52, t283, mul_add(t50, t280, t333))),
+                ),
+            ),
+        );
+        let t336 = t96 - t94;
+        let t337 = t239 - t237;
+        let t338 = -t84 - t230;
+        let t339 = 4.0 * t338;
+        let t340 = -4.0 * t45;
+        let t341 = mul_add(0.5, q[6] * t340, t59);
+        let t342 = mul_add(-0.5, t258, t194 + t341);
+        let t343 = -t242;
+        let t344 = q[3] * t343;
+        let t345 = mul_add(0.5, q[5] * t340, -t82);
+        let t346 = mul_add(-0.5, t344, t345 - t197);
+        let t347 = mul_add(-2.0, t66, t65 - t83);
+        let t348 = t100 + t249;
+        let t349 = mul_add(0.5, t348, t347);
+        let t350 = q[5] * t343;
+        let t351 = mul_add(-2.0, t64, t62 + t63);
+        let t352 = t105 + t350;
+        let t353 = mul_add(0.5, t352, t351);
+        let t354 = mul_add(-4.0, t127, 2.0 * t126);
+        let t355 = mul_add(-4.0, t131, 2.0 * t130);
+        let t356 = mul_add(q[5], t355, q[6] * t354);
+        let t357 = -t1 - t0;
+        let t358 = mul_add(t69, t357, 0.5 * t356);
+        let t359 = t145 + t146;
+        let t360 = mul_add(2.0, t359, -4.0 * t147);
+        let t361 = t150 - t272;
+        let t362 = mul_add(2.0, t361, -4.0 * t151);
+        let t363 = t136 + t269;
+        let t364 = 2.0 * t363;
+        let t365 = t141 - t140;
+        let t366 = 2.0 * t365;
+        let t367 = mul_add(
+            -q[3],
+            t366,
+            mul_add(-q[4], t364, mul_add(q[5], t362, q[6] * t360)),
+        );
+        let t368 = 0.5 * t367;
+        let t369 = t165 + t166;
+        let t370 = mul_add(2.0, t369, -4.0 * t167);
+        let t371 = t170 - t284;
+        let t372 = mul_add(2.0, t371, -4.0 * t171);
+        let t373 = t156 + t281;
+        let t374 = 2.0 * t373;
+        let t375 = t161 - t160;
+        let t376 = 2.0 * t375;
+        let t377 = mul_add(
+            -q[3],
+            t376,
+            mul_add(-q[4], t374, mul_add(q[5], t372, q[6] * t370)),
+        );
+        let t378 = 0.5 * t377;
+        let t379 = mul_add(
+            qd[8],
+            t378,
+            mul_add(
+                qd[7],
+                t368,
+                mul_add(
+                    qd[6],
+                    t358,
+                    mul_add(
+                        t56,
+                        t353,
+                        mul_add(t54, t349, mul_add(t52, t346, t50 * t342)),
+                    ),
+                ),
+            ),
+        );
+        let t380 = t254 - t196;
+        let t381 = mul_add(0.5, t380, t57 - t345);
+        let t382 = mul_add(-q[4], t343, t192);
+        let t383 = mul_add(0.5, t382, t341 - t60);
+        let t384 = t105 - t245;
+        let t385 = mul_add(0.5, t384, -t351);
+        let t386 = mul_add(q[6], t343, -t100);
+        let t387 = mul_add(0.5, t386, t347);
+        let t388 = mul_add(-q[5], t354, q[6] * t355);
+        let t389 = 0.5 * t388;
+        let t390 = mul_add(
+            -q[4],
+            t366,
+            mul_add(-q[5], t360, mul_add(q[3], t364, q[6] * t362)),
+        );
+        let t391 = 0.5 * t390;
+        let t392 = mul_add(
+            -q[4],
+            t376,
+            mul_add(-q[5], t370, mul_add(q[3], t374, q[6] * t372)),
+        );
+        let t393 = 0.5 * t392;
+        let t394 = mul_add(
+            qd[8],
+            t393,
+            mul_add(
+                qd[7],
+                t391,
+                mul_add(
+                    qd[6],
+                    t389,
+                    mul_add(
+                        t56,
+                        t387,
+                        mul_add(t54, t385, mul_add(t52, t383, t50 * t381)),
+                    ),
+                ),
+            ),
+        );
+        let t395 = mul_add(q[4], t340, -t100);
+        let t396 = mul_add(0.5, t395, mul_add(2.0, t66, t316 - t65));
+        let t397 = mul_add(-q[3], t340, t105 - t350);
+        let t398 = mul_add(0.5, t397, t351);
+        let t399 = t312 + t194;
+        let t400 = mul_add(-0.5, t344, t82 + t197);
+        let t401 = mul_add(-q[3], t355, q[4] * t354);
+        let t402 = t7 - t4;
+        let t403 = mul_add(t69, t402, 0.5 * t401);
+        let t404 = mul_add(
+            -q[5],
+            t366,
+            mul_add(-q[3], t362, mul_add(q[6], t364, q[4] * t360)),
+        );
+        let t405 = 0.5 * t404;
+        let t406 = mul_add(
+            -q[5],
+            t376,
+            mul_add(-q[3], t372, mul_add(q[6], t374, q[4] * t370)),
+        );
+        let t407 = 0.5 * t406;
+        let t408 = mul_add(
+            qd[8],
+            t407,
+            mul_add(
+                qd[7],
+                t405,
+                mul_add(
+                    qd[6],
+                    t403,
+                    mul_add(
+                        t56,
+                        t400,
+                        mul_add(t54, t399, mul_add(t52, t398, t50 * t396)),
+                    ),
+                ),
+            ),
+        );
+        let t409 = mul_add(t26, t69, t24 * t211);
+        let t410 = mul_add(t26, t78, t24 * t213);
+        let t411 = mul_add(t26, t77, t24 * t215);
+        let t412 = t234 + t235;
+        let t413 = t69 * t412;
+        let t414 = mul_add(
+            2.0,
+            t413,
+            mul_add(
+                qd[8],
+                t411,
+                mul_add(
+                    qd[7],
+                    t410,
+                    mul_add(qd[6], t409, mul_add(t52, t355, t50 * t354)),
+                ),
+            ),
+        );
+        let t415 = mul_add(t26, t68, mul_add(t24, t220, t22 * t219));
+        let t416 = mul_add(t26, t224, mul_add(t24, t223, t22 * t222));
+        let t417 = qd[8] * t416;
+        let t418 = mul_add(
+            qd[7],
+            t415,
+            mul_add(
+                qd[6],
+                t410,
+                mul_add(
+                    t56,
+                    t366,
+                    mul_add(t54, t364, mul_add(t52, t362, mul_add(t50, t360, t417))),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[7],
+            t416,
+            mul_add(
+                qd[6],
+                t411,
+                mul_add(
+                    t56,
+                    t376,
+                    mul_add(t54, t374, mul_add(t52, t372, mul_add(t50, t370, t417))),
+                ),
+            ),
+        );
+        let t420 = q[4] * t28;
+        let t421 = q[5] * t27;
+        let t422 = t420 + t421;
+        let t423 = 2.0 * t422;
+        let t424 = q[3] * t28;
+        let t425 = q[6] * t27;
+        let t426 = t424 + t425;
+        let t427 = 2.0 * t426;
+        let t428 = q[6] * t28;
+        let t429 = q[3] * t27;
+        let t430 = t429 - t428;
+        let t431 = 2.0 * t430;
+        let t432 = q[5] * t28;
+        let t433 = q[4] * t27;
+        let t434 = t433 - t432;
+        let t435 = 2.0 * t434;
+        let t436 = mul_add(
+            qd[6],
+            t46,
+            mul_add(t56, t435, mul_add(t54, t431, mul_add(t52, t427, t50 * t423))),
+        );
+        let t437 = mul_add(-2.0, t425, -4.0 * t424);
+        let t438 = mul_add(2.0, t433, -4.0 * t432);
+        let t439 = mul_add(-t429, t56, t421 * t52);
+        let t440 = mul_add(
+            2.0,
+            t439,
+            mul_add(qd[6], t47, mul_add(t54, t438, t50 * t437)),
+        );
+        let t441 = mul_add(-4.0, t429, 2.0 * t428);
+        let t442 = mul_add(-4.0, t433, 2.0 * t432);
+        let t443 = mul_add(t424, t56, t420 * t54);
+        let t444 = mul_add(
+            2.0,
+            t443,
+            mul_add(qd[6], t48, mul_add(t52, t442, t50 * t441)),
+        );
+        out[(0, 0)] = t87;
+        out[(0, 1)] = t92;
+        out[(0, 2)] = t97;
+        out[(0, 3)] = t176;
+        out[(0, 4)] = t191;
+        out[(0, 5)] = t210;
+        out[(0, 6)] = t217;
+        out[(0, 7)] = t227;
+        out[(0, 8)] = t228;
+        out[(0, 9)] = 0.0;
+        out[(0, 10)] = 0.0;
+        out[(0, 11)] = 0.0;
+        out[(0, 12)] = 0.0;
+        out[(0, 13)] = 0.0;
+        out[(0, 14)] = 0.0;
+        out[(0, 15)] = 0.0;
+        out[(0, 16)] = 0.0;
+        out[(0, 17)] = 0.0;
+        out[(1, 0)] = t229;
+        out[(1, 1)] = t232;
+        out[(1, 2)] = t240;
+        out[(1, 3)] = t291;
+        out[(1, 4)] = t309;
+        out[(1, 5)] = t324;
+        out[(1, 6)] = t330;
+        out[(1, 7)] = t334;
+        out[(1, 8)] = t335;
+        out[(1, 9)] = 0.0;
+        out[(1, 10)] = 0.0;
+        out[(1, 11)] = 0.0;
+        out[(1, 12)] = 0.0;
+        out[(1, 13)] = 0.0;
+        out[(1, 14)] = 0.0;
+        out[(1, 15)] = 0.0;
+        out[(1, 16)] = 0.0;
+        out[(1, 17)] = 0.0;
+        out[(2, 0)] = t336;
+        out[(2, 1)] = t337;
+        out[(2, 2)] = t339;
+        out[(2, 3)] = t379;
+        out[(2, 4)] = t394;
+        out[(2, 5)] = t408;
+        out[(2, 6)] = t414;
+        out[(2, 7)] = t418;
+        out[(2, 8)] = t419;
+        out[(2, 9)] = 0.0;
+        out[(2, 10)] = 0.0;
+        out[(2, 11)] = 0.0;
+        out[(2, 12)] = 0.0;
+        out[(2, 13)] = 0.0;
+        out[(2, 14)] = 0.0;
+        out[(2, 15)] = 0.0;
+        out[(2, 16)] = 0.0;
+        out[(2, 17)] = 0.0;
+        out[(3, 0)] = 0.0;
+        out[(3, 1)] = 0.0;
+        out[(3, 2)] = 0.0;
+        out[(3, 3)] = t87;
+        out[(3, 4)] = t92;
+        out[(3, 5)] = t97;
+        out[(3, 6)] = t87;
+        out[(3, 7)] = t436;
+        out[(3, 8)] = t436;
+        out[(3, 9)] = 0.0;
+        out[(3, 10)] = 0.0;
+        out[(3, 11)] = 0.0;
+        out[(3, 12)] = 0.0;
+        out[(3, 13)] = 0.0;
+        out[(3, 14)] = 0.0;
+        out[(3, 15)] = 0.0;
+        out[(3, 16)] = 0.0;
+        out[(3, 17)] = 0.0;
+        out[(4, 0)] = 0.0;
+        out[(4, 1)] = 0.0;
+        out[(4, 2)] = 0.0;
+        out[(4, 3)] = t229;
+        out[(4, 4)] = t232;
+        out[(4, 5)] = t240;
+        out[(4, 6)] = t229;
+        out[(4, 7)] = t440;
+        out[(4, 8)] = t440;
+        out[(4, 9)] = 0.0;
+        out[(4, 10)] = 0.0;
+        out[(4, 11)] = 0.0;
+        out[(4, 12)] = 0.0;
+        out[(4, 13)] = 0.0;
+        out[(4, 14)] = 0.0;
+        out[(4, 15)] = 0.0;
+        out[(4, 16)] = 0.0;
+        out[(4, 17)] = 0.0;
+        out[(5, 0)] = 0.0;
+        out[(5, 1)] = 0.0;
+        out[(5, 2)] = 0.0;
+        out[(5, 3)] = t336;
+        out[(5, 4)] = t337;
+        out[(5, 5)] = t339;
+        out[(5, 6)] = t336;
+        out[(5, 7)] = t444;
+        out[(5, 8)] = t444;
+        out[(5, 9)] = 0.0;
+        out[(5, 10)] = 0.0;
+        out[(5, 11)] = 0.0;
+        out[(5, 12)] = 0.0;
+        out[(5, 13)] = 0.0;
+        out[(5, 14)] = 0.0;
+        out[(5, 15)] = 0.0;
+        out[(5, 16)] = 0.0;
+        out[(5, 17)] = 0.0;
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        q: &SVector<f64, 19>,
+        qd: &SVector<f64, 18>,
+        out: &mut SVector<f64, 6>,
+    ) {
+        let t0 = q[3] * q[3];
+        let t1 = q[4] * q[4];
+        let t2 = q[5] * q[5];
+        let t3 = q[3] * q[4];
+        let t4 = q[3] * q[5];
+        let t5 = q[4] * q[5];
+        let t6 = q[3] * q[6];
+        let t7 = q[4] * q[6];
+        let t8 = q[5] * q[6];
+        let t9 = -t1 - t2;
+        let t10 = mul_add(2.0, t9, 1.0);
+        let t11 = t3 - t8;
+        let t12 = 2.0 * t11;
+        let t13 = t4 + t7;
+        let t14 = 2.0 * t13;
+        let t15 = t3 + t8;
+        let t16 = 2.0 * t15;
+        let t17 = -t0 - t2;
+        let t18 = mul_add(2.0, t17, 1.0);
+        let t19 = t5 - t6;
+        let t20 = 2.0 * t19;
+        let t21 = t4 - t7;
+        let t22 = 2.0 * t21;
+        let t23 = t5 + t6;
+        let t24 = 2.0 * t23;
+        let t25 = -t0 - t1;
+        let t26 = mul_add(2.0, t25, 1.0);
+        let ([t27, t29, t31], [t28, t30, t32]) = sin_cos_n([q[7], q[8], q[9]]);
+        let t33 = t27 * t29;
+        let t34 = t27 * t30;
+        let t35 = t28 * t29;
+        let t36 = t28 * t30;
+        let t37 = mul_add(t30, t31, t29 * t32);
+        let t38 = mul_add(-t34, t32, t33 * t31);
+        let t39 = mul_add(-t35, t31, t36 * t32);
+        let t40 = -t29 - t37;
+        let t41 = mul_add(0.16, t40, 0.1946);
+        let t42 = t34 - t38;
+        let t43 = mul_add(0.16, t42, mul_add(0.059449999999999996, t28, 0.0875));
+        let t44 = -t36 - t39;
+        let t45 = mul_add(0.16, t44, 0.059449999999999996 * t27);
+        let t46 = mul_add(-t12, t27, t14 * t28);
+        let t47 = mul_add(-t18, t27, t20 * t28);
+        let t48 = mul_add(t26, t28, -t24 * t27);
+        let t49 = mul_add(-q[5], qd[4], mul_add(q[4], qd[5], q[6] * qd[3]));
+        let t50 = 0.5 * t49;
+        let t51 = mul_add(-q[3], qd[5], mul_add(q[6], qd[4], q[5] * qd[3]));
+        let t52 = 0.5 * t51;
+        let t53 = mul_add(-q[4], qd[3], mul_add(q[6], qd[5], q[3] * qd[4]));
+        let t54 = 0.5 * t53;
+        let t55 = mul_add(-q[5], qd[5], mul_add(-q[4], qd[4], -q[3] * qd[3]));
+        let t56 = 0.5 * t55;
+        let t57 = q[4] * t43;
+        let t58 = q[5] * t45;
+        let t59 = q[4] * t41;
+        let t60 = q[3] * t43;
+        let t61 = q[6] * t45;
+        let t62 = q[5] * t41;
+        let t63 = q[6] * t43;
+        let t64 = q[3] * t45;
+        let t65 = q[5] * t43;
+        let t66 = q[4] * t45;
+        let t67 = t36 + t39;
+        let t68 = 0.16 * t67;
+        let t69 = mul_add(-0.059449999999999996, t27, t68);
+        let t70 = t34 - t38;
+        let t71 = 0.16 * t70;
+        let t72 = mul_add(0.059449999999999996, t28, t71);
+        let t73 = mul_add(t29, t31, -t30 * t32);
+        let t74 = 0.16 * t73;
+        let t75 = mul_add(-0.16, t30, t74);
+        let t76 = mul_add(-t34, t31, -t33 * t32);
+        let t77 = 0.16 * t76;
+        let t78 = mul_add(-0.16, t33, t77);
+        let t79 = mul_add(t36, t31, t35 * t32);
+        let t80 = 0.16 * t79;
+        let t81 = mul_add(0.16, t35, t80);
+        let t82 = q[3] * t41;
+        let t83 = q[6] * t41;
+        let t84 = q[4] * t52;
+        let t85 = q[5] * t54;
+        let t86 = -t84 - t85;
+        let t87 = 4.0 * t86;
+        let t88 = mul_add(-q[5], t56, -q[6] * t54);
+        let t89 = 2.0 * t88;
+        let t90 = mul_add(q[3], t52, q[4] * t50);
+        let t91 = 2.0 * t90;
+        let t92 = t89 + t91;
+        let t93 = mul_add(q[4], t56, q[6] * t52);
+        let t94 = 2.0 * t93;
+        let t95 = mul_add(q[3], t54, q[5] * t50);
+        let t96 = 2.0 * t95;
+        let t97 = t94 + t96;
+        let t98 = 2.0 * t43;
+        let t99 = 2.0 * t45;
+        let t100 = q[5] * t98;
+        let t101 = q[4] * t99;
+        let t102 = mul_add(-0.5, t101, t65 - t66);
+        let t103 = mul_add(0.5, t100, t102);
+        let t104 = -4.0 * t41;
+        let t105 = q[6] * t98;
+        let t106 = q[3] * t99;
+        let t107 = mul_add(-0.5, t106, mul_add(2.0, t62, t63 - t64));
+        let t108 = mul_add(q[5], t104, t105);
+        let t109 = mul_add(0.5, t108, t107);
+        let t110 = -t98;
+        let t111 = q[6] * t99;
+        let t112 = q[3] * t110;
+        let t113 = mul_add(0.5, t111, mul_add(-2.0, t59, t60 + t61));
+        let t114 = mul_add(-q[4], t104, -t112);
+        let t115 = mul_add(0.5, t114, t113);
+        let t116 = q[5] * t99;
+        let t117 = q[4] * t110;
+        let t118 = mul_add(0.5, t116, t57 + t58);
+        let t119 = mul_add(-0.5, t117, t118);
+        let t120 = mul_add(q[5], t72, q[4] * t69);
+        let t121 = 2.0 * t120;
+        let t122 = q[3] * t69;
+        let t123 = q[6] * t72;
+        let t124 = t122 + t123;
+        let t125 = 2.0 * t124;
+        let t126 = q[6] * t69;
+        let t127 = q[3] * t72;
+        let t128 = t127 - t126;
+        let t129 = 2.0 * t128;
+        let t130 = q[5] * t69;
+        let t131 = q[4] * t72;
+        let t132 = t131 - t130;
+        let t133 = 2.0 * t132;
+        let t134 = mul_add(
+            -q[3],
+            t133,
+            mul_add(-q[4], t129, mul_add(q[5], t125, q[6] * t121)),
+        );
+        let t135 = 0.5 * t134;
+        let t136 = q[4] * t78;
+        let t137 = q[5] * t81;
+        let t138 = t136 + t137;
+        let t139 = 2.0 * t138;
+        let t140 = q[4] * t75;
+        let t141 = q[3] * t78;
+        let t142 = q[6] * t81;
+        let t143 = t141 + t142;
+        let t144 = mul_add(2.0, t143, -4.0 * t140);
+        let t145 = q[5] * t75;
+        let t146 = q[6] * t78;
+        let t147 = q[3] * t81;
+        let t148 = t147 - t146;
+        let t149 = mul_add(2.0, t148, -4.0 * t145);
+        let t150 = q[5] * t78;
+        let t151 = q[4] * t81;
+        let t152 = t151 - t150;
+        let t153 = 2.0 * t152;
+        let t154 = mul_add(
+            -q[3],
+            t153,
+            mul_add(-q[4], t149, mul_add(q[5], t144, q[6] * t139)),
+        );
+        let t155 = 0.5 * t154;
+        let t156 = q[4] * t77;
+        let t157 = q[5] * t80;
+        let t158 = t156 + t157;
+        let t159 = 2.0 * t158;
+        let t160 = q[4] * t74;
+        let t161 = q[3] * t77;
+        let t162 = q[6] * t80;
+        let t163 = t161 + t162;
+        let t164 = mul_add(2.0, t163, -4.0 * t160);
+        let t165 = q[5] * t74;
+        let t166 = q[6] * t77;
+        let t167 = q[3] * t80;
+        let t168 = t167 - t166;
+        let t169 = mul_add(2.0, t168, -4.0 * t165);
+        let t170 = q[5] * t77;
+        let t171 = q[4] * t80;
+        let t172 = t171 - t170;
+        let t173 = 2.0 * t172;
+        let t174 = mul_add(
+            -q[3],
+            t173,
+            mul_add(-q[4], t169, mul_add(q[5], t164, q[6] * t159)),
+        );
+        let t175 = 0.5 * t174;
+        let t176 = mul_add(
+            qd[8],
+            t175,
+            mul_add(
+                qd[7],
+                t155,
+                mul_add(
+                    qd[6],
+                    t135,
+                    mul_add(
+                        t56,
+                        t119,
+                        mul_add(t54, t115, mul_add(t52, t109, t50 * t103)),
+                    ),
+                ),
+            ),
+        );
+        let t177 = mul_add(0.5, t105, -t107);
+        let t178 = q[6] * t104;
+        let t179 = t178 - t100;
+        let t180 = mul_add(0.5, t179, t102);
+        let t181 = q[3] * t104;
+        let t182 = t181 - t117;
+        let t183 = mul_add(0.5, t182, -t118);
+        let t184 = mul_add(0.5, t112, t113);
+        let t185 = mul_add(
+            -q[4],
+            t133,
+            mul_add(-q[5], t121, mul_add(q[3], t129, q[6] * t125)),
+        );
+        let t186 = 0.5 * t185;
+        let t187 = mul_add(
+            -q[4],
+            t153,
+            mul_add(-q[5], t139, mul_add(q[3], t149, q[6] * t144)),
+        );
+        let t188 = 0.5 * t187;
+        let t189 = mul_add(
+            -q[4],
+            t173,
+            mul_add(-q[5], t159, mul_add(q[3], t169, q[6] * t164)),
+        );
+        let t190 = 0.5 * t189;
+        let t191 = mul_add(
+            qd[8],
+            t190,
+            mul_add(
+                qd[7],
+                t188,
+                mul_add(
+                    qd[6],
+                    t186,
+                    mul_add(
+                        t56,
+                        t184,
+                        mul_add(t54, t183, mul_add(t52, t180, t50 * t177)),
+                    ),
+                ),
+            ),
+        );
+        let t192 = q[3] * t98;
+        let t193 = mul_add(0.5, t111, -t61);
+        let t194 = mul_add(-0.5, t192, -t60);
+        let t195 = mul_add(2.0, t59, t193 + t194);
+        let t196 = q[4] * t98;
+        let t197 = mul_add(0.5, t196, t57);
+        let t198 = -t116 - t181;
+        let t199 = mul_add(0.5, t198, t58 + t197);
+        let t200 = mul_add(-q[5], t110, t101 + t178);
+        let t201 = mul_add(0.5, t200, t65 - t66);
+        let t202 = mul_add(-0.5, t106, t64);
+        let t203 = mul_add(0.5, q[6] * t110, mul_add(-2.0, t62, t202 - t63));
+        let t204 = mul_add(
+            -q[5],
+            t133,
+            mul_add(-q[3], t125, mul_add(q[6], t129, q[4] * t121)),
+        );
+        let t205 = 0.5 * t204;
+        let t206 = mul_add(
+            -q[5],
+            t153,
+            mul_add(-q[3], t144, mul_add(q[6], t149, q[4] * t139)),
+        );
+        let t207 = 0.5 * t206;
+        let t208 = mul_add(
+            -q[5],
+            t173,
+            mul_add(-q[3], t164, mul_add(q[6], t169, q[4] * t159)),
+        );
+        let t209 = 0.5 * t208;
+        let t210 = mul_add(
+            qd[8],
+            t209,
+            mul_add(
+                qd[7],
+                t207,
+                mul_add(
+                    qd[6],
+                    t205,
+                    mul_add(
+                        t56,
+                        t203,
+                        mul_add(t54, t201, mul_add(t52, t199, t50 * t195)),
+                    ),
+                ),
+            ),
+        );
+        let t211 = -t72;
+        let t212 = mul_add(t14, t69, t12 * t211);
+        let t213 = -t81;
+        let t214 = mul_add(t14, t78, t12 * t213);
+        let t215 = -t80;
+        let t216 = mul_add(t14, t77, t12 * t215);
+        let t217 = mul_add(
+            qd[8],
+            t216,
+            mul_add(
+                qd[7],
+                t214,
+                mul_add(
+                    qd[6],
+                    t212,
+                    mul_add(
+                        t56,
+                        t133,
+                        mul_add(t54, t129, mul_add(t52, t125, t50 * t121)),
+                    ),
+                ),
+            ),
+        );
+        let t218 = t29 + t37;
+        let t219 = 0.16 * t218;
+        let t220 = -t71;
+        let t221 = mul_add(t14, t68, mul_add(t12, t220, t10 * t219));
+        let t222 = 0.16 * t37;
+        let t223 = 0.16 * t38;
+        let t224 = 0.16 * t39;
+        let t225 = mul_add(t14, t224, mul_add(t12, t223, t10 * t222));
+        let t226 = qd[8] * t225;
+        let t227 = mul_add(
+            qd[7],
+            t221,
+            mul_add(
+                qd[6],
+                t214,
+                mul_add(
+                    t56,
+                    t153,
+                    mul_add(t54, t149, mul_add(t52, t144, mul_add(t50, t139, t226))),
+                ),
+            ),
+        );
+        let t228 = mul_add(
+            qd[7],
+            t225,
+            mul_add(
+                qd[6],
+                t216,
+                mul_add(
+                    t56,
+                    t173,
+                    mul_add(t54, t169, mul_add(t52, t164, mul_add(t50, t159, t226))),
+                ),
+            ),
+        );
+        let t229 = t91 - t89;
+        let t230 = q[3] * t50;
+        let t231 = -t85 - t230;
+        let t232 = 4.0 * t231;
+        let t233 = q[5] * t52;
+        let t234 = q[4] * t54;
+        let t235 = q[3] * t56;
+        let t236 = mul_add(-q[6], t50, -t235);
+        let t237 = 2.0 * t236;
+        let t238 = t233 + t234;
+        let t239 = 2.0 * t238;
+        let t240 = t237 + t239;
+        let t241 = -4.0 * t43;
+        let t242 = 2.0 * t41;
+        let t243 = -t99;
+        let t244 = q[6] * t241;
+        let t245 = q[5] * t242;
+        let t246 = t64 - t62;
+        let t247 = mul_add(-q[3], t243, t244 + t245);
+        let t248 = mul_add(0.5, t247, t246);
+        let t249 = q[6] * t242;
+        let t250 = mul_add(2.0, t65, -t66 - t83);
+        let t251 = t249 - t101;
+        let t252 = mul_add(0.5, t251, t250);
+        let t253 = q[4] * t241;
+        let t254 = q[3] * t242;
+        let t255 = t58 + t82;
+        let t256 = t116 - t253 - t254;
+        let t257 = mul_add(0.5, t256, t255);
+        let t258 = q[4] * t242;
+        let t259 = mul_add(-2.0, t60, t59 - t61);
+        let t260 = mul_add(q[6], t243, -t258);
+        let t261 = mul_add(0.5, t260, t259);
+        let t262 = mul_add(-2.0, t123, -4.0 * t122);
+        let t263 = mul_add(2.0, t131, -4.0 * t130);
+        let t264 = mul_add(-q[4], t263, q[6] * t262);
+        let t265 = t2 + t0;
+        let t266 = mul_add(t72, t265, 0.5 * t264);
+        let t267 = t140 - t142;
+        let t268 = mul_add(2.0, t267, -4.0 * t141);
+        let t269 = q[3] * t75;
+        let t270 = t137 + t269;
+        let t271 = 2.0 * t270;
+        let t272 = q[6] * t75;
+        let t273 = t151 + t272;
+        let t274 = mul_add(2.0, t273, -4.0 * t150);
+        let t275 = t145 - t147;
+        let t276 = 2.0 * t275;
+        let t277 = mul_add(
+            -q[3],
+            t276,
+            mul_add(-q[4], t274, mul_add(q[5], t271, q[6] * t268)),
+        );
+        let t278 = 0.5 * t277;
+        let t279 = t160 - t162;
+        let t280 = mul_add(2.0, t279, -4.0 * t161);
+        let t281 = q[3] * t74;
+        let t282 = t157 + t281;
+        let t283 = 2.0 * t282;
+        let t284 = q[6] * t74;
+        let t285 = t171 + t284;
+        let t286 = mul_add(2.0, t285, -4.0 * t170);
+        let t287 = t165 - t167;
+        let t288 = 2.0 * t287;
+        let t289 = mul_add(
+            -q[3],
+            t288,
+            mul_add(-q[4], t286, mul_add(q[5], t283, q[6] * t280)),
+        );
+        let t290 = 0.5 * t289;
+        let t291 = mul_add(
+            qd[8],
+            t290,
+            mul_add(
+                qd[7],
+                t278,
+                mul_add(
+                    qd[6],
+                    t266,
+                    mul_add(
+                        t56,
+                        t261,
+                        mul_add(t54, t257, mul_add(t52, t252, t50 * t248)),
+                    ),
+                ),
+            ),
+        );
+        let t292 = q[4] * t243;
+        let t293 = mul_add(-q[5], t241, t249 - t292);
+        let t294 = mul_add(0.5, t293, -t250);
+        let t295 = t106 - t245;
+        let t296 = mul_add(0.5, t295, t246);
+        let t297 = mul_add(q[3], t241, t111 - t258);
+        let t298 = mul_add(0.5, t297, -t259);
+        let t299 = q[5] * t243;
+        let t300 = t254 - t299;
+        let t301 = mul_add(0.5, t300, t255);
+        let t302 = mul_add(-q[5], t262, q[3] * t263);
+        let t303 = t8 + t3;
+        let t304 = mul_add(t72, t303, 0.5 * t302);
+        let t305 = mul_add(
+            -q[4],
+            t276,
+            mul_add(-q[5], t268, mul_add(q[3], t274, q[6] * t271)),
+        );
+        let t306 = 0.5 * t305;
+        let t307 = mul_add(
+            -q[4],
+            t288,
+            mul_add(-q[5], t280, mul_add(q[3], t286, q[6] * t283)),
+        );
+        let t308 = 0.5 * t307;
+        let t309 = mul_add(
+            qd[8],
+            t308,
+            mul_add(
+                qd[7],
+                t306,
+                mul_add(
+                    qd[6],
+                    t304,
+                    mul_add(
+                        t56,
+                        t301,
+                        mul_add(t54, t298, mul_add(t52, t296, t50 * t294)),
+                    ),
+                ),
+            ),
+        );
+        let t310 = t253 - t254 - t299;
+        let t311 = mul_add(0.5, t310, -t255);
+        let t312 = mul_add(0.5, t258, t59);
+        let t313 = mul_add(-2.0, t60, t193 + t312);
+        let t314 = t244 - t245;
+        let t315 = mul_add(0.5, t314, t202 - t62);
+        let t316 = mul_add(0.5, t249, t83);
+        let t317 = mul_add(0.5, t292, mul_add(-2.0, t65, t66 + t316));
+        let t318 = mul_add(q[6], t263, q[4] * t262);
+        let t319 = 0.5 * t318;
+        let t320 = mul_add(
+            -q[5],
+            t276,
+            mul_add(-q[3], t271, mul_add(q[6], t274, q[4] * t268)),
+        );
+        let t321 = 0.5 * t320;
+        let t322 = mul_add(
+            -q[5],
+            t288,
+            mul_add(-q[3], t283, mul_add(q[6], t286, q[4] * t280)),
+        );
+        let t323 = 0.5 * t322;
+        let t324 = mul_add(
+            qd[8],
+            t323,
+            mul_add(
+                qd[7],
+                t321,
+                mul_add(
+                    qd[6],
+                    t319,
+                    mul_add(
+                        t56,
+                        t317,
+                        mul_add(t54, t315, mul_add(t52, t313, t50 * t311)),
+                    ),
+                ),
+            ),
+        );
+        let t325 = mul_add(t20, t69, t18 * t211);
+        let t326 = mul_add(t20, t78, t18 * t213);
+        let t327 = mul_add(t20, t77, t18 * t215);
+        let t328 = t233 - t235;
+        let t329 = t72 * t328;
+        let t330 = mul_add(
+            2.0,
+            t329,
+            mul_add(
+                qd[8],
+                t327,
+                mul_add(
+                    qd[7],
+                    t326,
+                    mul_add(qd[6], t325, mul_add(t54, t263, t50 * t262)),
+                ),
+            ),
+        );
+        let t331 = mul_add(t20, t68, mul_add(t18, t220, t16 * t219));
+        let t332 = mul_add(t20, t224, mul_add(t18, t223, t16 * t222));
+        let t333 = qd[8] * t332;
+        let t334 = mul_add(
+            qd[7],
+            t331,
+            mul_add(
+                qd[6],
+                t326,
+                mul_add(
+                    t56,
+                    t276,
+                    mul_add(t54, t274, mul_add(t52, t271, mul_add(t50, t268, t333))),
+                ),
+            ),
+        );
+        let t335 = mul_add(
+            qd[7],
+            t332,
+            mul_add(
+                qd[6],
+                t327,
+                mul_add(
+                    t56,
+                    t288,
+                    mul_add(t54, t286, mul_add(t52, t283, mul_add(t50, t280, t333))),
+                ),
+            ),
+        );
+        let t336 = t96 - t94;
+        let t337 = t239 - t237;
+        let t338 = -t84 - t230;
+        let t339 = 4.0 * t338;
+        let t340 = -4.0 * t45;
+        let t341 = mul_add(0.5, q[6] * t340, t59);
+        let t342 = mul_add(-0.5, t258, t194 + t341);
+        let t343 = -t242;
+        let t344 = q[3] * t343;
+        let t345 = mul_add(0.5, q[5] * t340, -t82);
+        let t346 = mul_add(-0.5, t344, t345 - t197);
+        let t347 = mul_add(-2.0, t66, t65 - t83);
+        let t348 = t100 + t249;
+        let t349 = mul_add(0.5, t348, t347);
+        let t350 = q[5] * t343;
+        let t351 = mul_add(-2.0, t64, t62 + t63);
+        let t352 = t105 + t350;
+        let t353 = mul_add(0.5, t352, t351);
+        let t354 = mul_add(-4.0, t127, 2.0 * t126);
+        let t355 = mul_add(-4.0, t131, 2.0 * t130);
+        let t356 = mul_add(q[5], t355, q[6] * t354);
+        let t357 = -t1 - t0;
+        let t358 = mul_add(t69, t357, 0.5 * t356);
+        let t359 = t145 + t146;
+        let t360 = mul_add(2.0, t359, -4.0 * t147);
+        let t361 = t150 - t272;
+        let t362 = mul_add(2.0, t361, -4.0 * t151);
+        let t363 = t136 + t269;
+        let t364 = 2.0 * t363;
+        let t365 = t141 - t140;
+        let t366 = 2.0 * t365;
+        let t367 = mul_add(
+            -q[3],
+            t366,
+            mul_add(-q[4], t364, mul_add(q[5], t362, q[6] * t360)),
+        );
+        let t368 = 0.5 * t367;
+        let t369 = t165 + t166;
+        let t370 = mul_add(2.0, t369, -4.0 * t167);
+        let t371 = t170 - t284;
+        let t372 = mul_add(2.0, t371, -4.0 * t171);
+        let t373 = t156 + t281;
+        let t374 = 2.0 * t373;
+        let t375 = t161 - t160;
+        let t376 = 2.0 * t375;
+        let t377 = mul_add(
+            -q[3],
+            t376,
+            mul_add(-q[4], t374, mul_add(q[5], t372, q[6] * t370)),
+        );
+        let t378 = 0.5 * t377;
+        let t379 = mul_add(
+            qd[8],
+            t378,
+            mul_add(
+                qd[7],
+                t368,
+                mul_add(
+                    qd[6],
+                    t358,
+                    mul_add(
+                        t56,
+                        t353,
+                        mul_add(t54, t349, mul_add(t52, t346, t50 * t342)),
+                    ),
+                ),
+            ),
+        );
+        let t380 = t254 - t196;
+        let t381 = mul_add(0.5, t380, t57 - t345);
+        let t382 = mul_add(-q[4], t343, t192);
+        let t383 = mul_add(0.5, t382, t341 - t60);
+        let t384 = t105 - t245;
+        let t385 = mul_add(0.5, t384, -t351);
+        let t386 = mul_add(q[6], t343, -t100);
+        let t387 = mul_add(0.5, t386, t347);
+        let t388 = mul_add(-q[5], t354, q[6] * t355);
+        let t389 = 0.5 * t388;
+        let t390 = mul_add(
+            -q[4],
+            t366,
+            mul_add(-q[5], t360, mul_add(q[3], t364, q[6] * t362)),
+        );
+        let t391 = 0.5 * t390;
+        let t392 = mul_add(
+            -q[4],
+            t376,
+            mul_add(-q[5], t370, mul_add(q[3], t374, q[6] * t372)),
+        );
+        let t393 = 0.5 * t392;
+        let t394 = mul_add(
+            qd[8],
+            t393,
+            mul_add(
+                qd[7],
+                t391,
+                mul_add(
+                    qd[6],
+                    t389,
+                    mul_add(
+                        t56,
+                        t387,
+                        mul_add(t54, t385, mul_add(t52, t383, t50 * t381)),
+                    ),
+                ),
+            ),
+        );
+        let t395 = mul_add(q[4], t340, -t100);
+        let t396 = mul_add(0.5, t395, mul_add(2.0, t66, t316 - t65));
+        let t397 = mul_add(-q[3], t340, t105 - t350);
+        let t398 = mul_add(0.5, t397, t351);
+        let t399 = t312 + t194;
+        let t400 = mul_add(-0.5, t344, t82 + t197);
+        let t401 = mul_add(-q[3], t355, q[4] * t354);
+        let t402 = t7 - t4;
+        let t403 = mul_add(t69, t402, 0.5 * t401);
+        let t404 = mul_add(
+            -q[5],
+            t366,
+            mul_add(-q[3], t362, mul_add(q[6], t364, q[4] * t360)),
+        );
+        let t405 = 0.5 * t404;
+        let t406 = mul_add(
+            -q[5],
+            t376,
+            mul_add(-q[3], t372, mul_add(q[6], t374, q[4] * t370)),
+        );
+        let t407 = 0.5 * t406;
+        let t408 = mul_add(
+            qd[8],
+            t407,
+            mul_add(
+                qd[7],
+                t405,
+                mul_add(
+                    qd[6],
+                    t403,
+                    mul_add(
+                        t56,
+                        t400,
+                        mul_add(t54, t399, mul_add(t52, t398, t50 * t396)),
+                    ),
+                ),
+            ),
+        );
+        let t409 = mul_add(t26, t69, t24 * t211);
+        let t410 = mul_add(t26, t78, t24 * t213);
+        let t411 = mul_add(t26, t77, t24 * t215);
+        let t412 = t234 + t235;
+        let t413 = t69 * t412;
+        let t414 = mul_add(
+            2.0,
+            t413,
+            mul_add(
+                qd[8],
+                t411,
+                mul_add(
+                    qd[7],
+                    t410,
+                    mul_add(qd[6], t409, mul_add(t52, t355, t50 * t354)),
+                ),
+            ),
+        );
+        let t415 = mul_add(t26, t68, mul_add(t24, t220, t22 * t219));
+        let t416 = mul_add(t26, t224, mul_add(t24, t223, t22 * t222));
+        let t417 = qd[8] * t416;
+        let t418 = mul_add(
+            qd[7],
+            t415,
+            mul_add(
+                qd[6],
+                t410,
+                mul_add(
+                    t56,
+                    t366,
+                    mul_add(t54, t364, mul_add(t52, t362, mul_add(t50, t360, t417))),
+                ),
+            ),
+        );
+        let t419 = mul_add(
+            qd[7],
+            t416,
+            mul_add(
+                qd[6],
+                t411,
+                mul_add(
+                    t56,
+                    t376,
+                    mul_add(t54, t374, mul_add(t52, t372, mul_add(t50, t370, t417))),
+                ),
+            ),
+        );
+        let t420 = mul_add(
+            qd[8],
+            t228,
+            mul_add(
+                qd[7],
+                t227,
+                mul_add(
+                    qd[6],
+                    t217,
+                    mul_add(
+                        qd[5],
+                        t210,
+                        mul_add(
+                            qd[4],
+                            t191,
+                            mul_add(
+                                qd[3],
+                                t176,
+                                mul_add(qd[2], t97, mul_add(qd[1], t92, qd[0] * t87)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t421 = mul_add(
+            qd[8],
+            t335,
+            mul_add(
+                qd[7],
+                t334,
+                mul_add(
+                    qd[6],
+                    t330,
+                    mul_add(
+                        qd[5],
+                        t324,
+                        mul_add(
+                            qd[4],
+                            t309,
+                            mul_add(
+                                qd[3],
+                                t291,
+                                mul_add(qd[2], t240, mul_add(qd[1], t232, qd[0] * t229)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t422 = mul_add(
+            qd[8],
+            t419,
+            mul_add(
+                qd[7],
+                t418,
+                mul_add(
+                    qd[6],
+                    t414,
+                    mul_add(
+                        qd[5],
+                        t408,
+                        mul_add(
+                            qd[4],
+                            t394,
+                            mul_add(
+                                qd[3],
+                                t379,
+                                mul_add(qd[2], t339, mul_add(qd[1], t337, qd[0] * t336)),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t423 = q[4] * t28;
+        let t424 = q[5] * t27;
+        let t425 = t423 + t424;
+        let t426 = 2.0 * t425;
+        let t427 = q[3] * t28;
+        let t428 = q[6] * t27;
+        let t429 = t427 + t428;
+        let t430 = 2.0 * t429;
+        let t431 = q[6] * t28;
+        let t432 = q[3] * t27;
+        let t433 = t432 - t431;
+        let t434 = 2.0 * t433;
+        let t435 = q[5] * t28;
+        let t436 = q[4] * t27;
+        let t437 = t436 - t435;
+        let t438 = 2.0 * t437;
+        let t439 = mul_add(
+            qd[6],
+            t46,
+            mul_add(t56, t438, mul_add(t54, t434, mul_add(t52, t430, t50 * t426))),
+        );
+        let t440 = mul_add(-2.0, t428, -4.0 * t427);
+        let t441 = mul_add(2.0, t436, -4.0 * t435);
+        let t442 = mul_add(-t432, t56, t424 * t52);
+        let t443 = mul_add(
+            2.0,
+            t442,
+            mul_add(qd[6], t47, mul_add(t54, t441, t50 * t440)),
+        );
+        let t444 = mul_add(-4.0, t432, 2.0 * t431);
+        let t445 = mul_add(-4.0, t436, 2.0 * t435);
+        let t446 = mul_add(t427, t56, t423 * t54);
+        let t447 = mul_add(
+            2.0,
+            t446,
+            mul_add(qd[6], t48, mul_add(t52, t445, t50 * t444)),
+        );
+        let t448 = qd[3] + qd[6];
+        let t449 = qd[7] + qd[8];
+        let t450 = mul_add(
+            t439,
+            t449,
+            mul_add(t87, t448, mul_add(qd[5], t97, qd[4] * t92)),
+        );
+        let t451 = qd[3] + qd[6];
+        let t452 = qd[7] + qd[8];
+        let t453 = mul_add(
+            t443,
+            t452,
+            mul_add(t229, t451, mul_add(qd[5], t240, qd[4] * t232)),
+        );
+        let t454 = qd[3] + qd[6];
+        let t455 = qd[7] + qd[8];
+        let t456 = mul_add(
+            t447,
+            t455,
+            mul_add(t336, t454, mul_add(qd[5], t339, qd[4] * t337)),
+        );
+        out[0] = t420;
+        out[1] = t421;
+        out[2] = t422;
+        out[3] = t450;
+        out[4] = t453;
+        out[5] = t456;
     }
 }
