@@ -13,7 +13,7 @@
 //! (all of `P`, `L_O` in zero gravity; `T + V`, `P_x`, `P_y` and `L_z` under gravity along `z`).
 
 use super::limits::{
-    check_budget, check_horizon, check_log_interval, check_rows, check_step, fixed_step_count,
+    check_horizon, check_log_interval, check_step, fixed_step_plan,
 };
 use super::log::{csv, write_atomically};
 use super::{SimError, SimFailure, DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS};
@@ -342,21 +342,8 @@ where
     SimError::check_finite(0.0, "initial v", v0.as_slice())?;
     let q0 = normalized(q0);
     SimError::check_finite(0.0, "initial q (a zero quaternion)", q0.as_slice())?;
-    let steps = fixed_step_count(t_end, dt);
-    check_budget(steps, opts.max_steps, dt, t_end)?;
-    // `steps ≤ max_steps` now, so it fits a `usize`.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = steps as usize;
     let log_every = opts.log_every;
-    let (rows, interval) = if log_every > 0.0 {
-        (
-            (t_end / log_every).ceil().min(steps) + 2.0,
-            log_every.max(dt),
-        )
-    } else {
-        (steps + 1.0, dt)
-    };
-    let reserve = check_rows(rows, opts.max_log_rows, interval, t_end)?;
+    let (n, reserve) = fixed_step_plan(t_end, dt, log_every, opts.max_steps, opts.max_log_rows)?;
     let mut run = Run {
         model,
         torque: opts.joint_torque,

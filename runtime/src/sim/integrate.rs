@@ -1,7 +1,7 @@
 //! Fixed-step RK4 and adaptive Dormand–Prince 5(4) integration of the closed loop.
 
 use super::limits::{
-    check_budget, check_horizon, check_log_interval, check_rows, check_step, fixed_step_count,
+    check_budget, check_horizon, check_log_interval, check_rows, check_step, fixed_step_plan,
     relative_step_floor, DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS,
 };
 use super::{Log, Plant, SimError, SimFailure};
@@ -396,21 +396,8 @@ where
     let dt = opts.dt;
     check_step(dt)?;
     check_start(&q0, &qd0, t_end, opts.log_every)?;
-    let steps = fixed_step_count(t_end, dt);
-    check_budget(steps, opts.max_steps, dt, t_end)?;
-    // `steps ≤ max_steps` now, so it fits a `usize`.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = steps as usize;
     let log_every = opts.log_every;
-    let (rows, interval) = if log_every > 0.0 {
-        (
-            (t_end / log_every).ceil().min(steps) + 2.0,
-            log_every.max(dt),
-        )
-    } else {
-        (steps + 1.0, dt)
-    };
-    let reserve = check_rows(rows, opts.max_log_rows, interval, t_end)?;
+    let (n, reserve) = fixed_step_plan(t_end, dt, log_every, opts.max_steps, opts.max_log_rows)?;
     let mut lp = Loop {
         plant,
         controller,

@@ -59,6 +59,33 @@ pub(crate) fn fixed_step_count(t_end: f64, dt: f64) -> f64 {
     }
 }
 
+/// The plan of a fixed-step run from 0 to `t_end`: its step count (checked against `max_steps`)
+/// and the log rows to reserve (a row every `log_every`, or every step when it is 0, checked
+/// against `max_log_rows`). Shared by the fixed-step simulators, so they size alike.
+pub(crate) fn fixed_step_plan(
+    t_end: f64,
+    dt: f64,
+    log_every: f64,
+    max_steps: usize,
+    max_log_rows: usize,
+) -> Result<(usize, usize), SimError> {
+    let steps = fixed_step_count(t_end, dt);
+    check_budget(steps, max_steps, dt, t_end)?;
+    // `steps ≤ max_steps` now, so it fits a `usize`.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n = steps as usize;
+    let (rows, interval) = if log_every > 0.0 {
+        (
+            (t_end / log_every).ceil().min(steps) + 2.0,
+            log_every.max(dt),
+        )
+    } else {
+        (steps + 1.0, dt)
+    };
+    let reserve = check_rows(rows, max_log_rows, interval, t_end)?;
+    Ok((n, reserve))
+}
+
 /// Refuses a run that needs at least `needed` steps of at most `h` each when the budget is
 /// `max_steps`, reporting the time the budget would run out.
 #[allow(clippy::cast_precision_loss)]
