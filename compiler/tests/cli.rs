@@ -240,11 +240,15 @@ fn import_urdf_floating_says_so_on_stderr_and_checks() {
     assert!(!err.contains("legged"), "{err}");
     let yaml = std::fs::read_to_string(&dest).unwrap();
     assert!(yaml.contains("\nbase: floating\n") && yaml.contains("    joint: base\n"));
-    // `check` lowers it; until floating bases are generated (E0104) that is its only error.
+    // `check` lowers it; legs2 has a mimic joint, so while floating models with mimic joints are
+    // not generated (E0104) that is its only error.
     let check = iqv(&["check", dest.to_str().unwrap()]);
     let err = text(&check.stderr);
     assert!(
-        check.status.success() || (err.contains("E0104") && err.matches("error[").count() == 1),
+        check.status.success()
+            || err.contains("error[E0104]")
+                && err.contains("a model with mimic joints")
+                && err.matches("error[").count() == 1,
         "{err}"
     );
     // The URDF's floating joint on the root is the base with `--floating`.

@@ -12,9 +12,7 @@
 //! momentum in world axes ([`crate::floating::momentum_world`]): what a passive robot conserves
 //! (all of `P`, `L_O` in zero gravity; `T + V`, `P_x`, `P_y` and `L_z` under gravity along `z`).
 
-use super::limits::{
-    check_horizon, check_log_interval, check_step, fixed_step_plan,
-};
+use super::limits::{check_horizon, check_log_interval, check_step, fixed_step_plan};
 use super::log::{csv, write_atomically};
 use super::{SimError, SimFailure, DEFAULT_MAX_FIXED_STEPS, DEFAULT_MAX_LOG_ROWS};
 use crate::floating::{configuration_rate, momentum_world, Momentum};
