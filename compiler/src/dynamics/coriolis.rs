@@ -20,7 +20,7 @@
 use super::algebra::{self, V3};
 use super::algebra::{Sym3, M3};
 use super::bodies::Body;
-use super::crba::{inertia_through, inertia_up};
+use super::crba::{composites, inertia_through};
 use super::root::{spatial_slot, Root, BASE_NV};
 use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up, Spatial};
 use crate::expr::{Graph, Id};
@@ -124,27 +124,7 @@ pub(super) fn coriolis_root(
         v[j] = add6(g, pre, sj);
     }
     // Composite inertias (the CRBA's, so the nodes are shared with M).
-    let mut mc: Vec<Id> = bs.iter().map(|b| b.mass).collect();
-    let mut hc: Vec<V3> = bs.iter().map(|b| b.h).collect();
-    let mut ic: Vec<_> = bs.iter().map(|b| b.ibar).collect();
-    let mut rc = root.map(|r| (r.mass, r.h, r.ibar));
-    for &i in order.iter().rev() {
-        if bs[i].parent.is_none() && rc.is_none() {
-            continue;
-        }
-        let (h_up, i_up) = inertia_up(g, &bs[i], mc[i], hc[i], &ic[i]);
-        let mi = mc[i];
-        let (m, h, ib) = match (bs[i].parent, rc.as_mut()) {
-            (Some(p), _) => (&mut mc[p], &mut hc[p], &mut ic[p]),
-            (None, Some((m, h, ib))) => (m, h, ib),
-            (None, None) => continue,
-        };
-        *m = g.add(*m, mi);
-        *h = algebra::add(g, *h, h_up);
-        for k in 0..6 {
-            ib[k] = g.add(ib[k], i_up[k]);
-        }
-    }
+    let (mc, hc, ic, rc) = composites(g, bs, order, root);
     let f: Vec<Spatial> = (0..n)
         .map(|j| inertia_mul(g, mc[j], hc[j], &ic[j], s[j]))
         .collect();

@@ -61,17 +61,16 @@ pub(super) fn crba(g: &mut Graph, bs: &[Body], order: &[usize]) -> Vec<Vec<Id>> 
     crba_root(g, bs, order, None)
 }
 
-/// [`crba`] on a floating `root`: the composites continue into the root, whose block is the
-/// whole robot's spatial inertia `[[m 1, −ĥ], [ĥ, Ī]]` (rows and columns `[v_b; ω_b]`), and a
-/// joint's base column is its `F = I^c S` carried into the root frame, reordered from
-/// `[angular; linear]` to `[linear; angular]`. Without a root this is [`crba`] exactly.
-pub(super) fn crba_root(
+/// Each body's composite inertia (itself and everything it carries: mass, first moment and
+/// rotational inertia in its joint's motion frame, `inertia_up` from the tips) and the root's
+/// with everything hung on it. Shared by the CRBA and the recursive `C`, so their nodes are one.
+#[allow(clippy::type_complexity)]
+pub(super) fn composites(
     g: &mut Graph,
     bs: &[Body],
     order: &[usize],
     root: Option<&Root>,
-) -> Vec<Vec<Id>> {
-    let n = bs.len();
+) -> (Vec<Id>, Vec<V3>, Vec<Sym3>, Option<(Id, V3, Sym3)>) {
     let mut mc: Vec<Id> = bs.iter().map(|b| b.mass).collect();
     let mut hc: Vec<V3> = bs.iter().map(|b| b.h).collect();
     let mut ic: Vec<Sym3> = bs.iter().map(|b| b.ibar).collect();
@@ -93,6 +92,21 @@ pub(super) fn crba_root(
             ib[k] = g.add(ib[k], i_up[k]);
         }
     }
+    (mc, hc, ic, rc)
+}
+
+/// [`crba`] on a floating `root`: the composites continue into the root, whose block is the
+/// whole robot's spatial inertia `[[m 1, −ĥ], [ĥ, Ī]]` (rows and columns `[v_b; ω_b]`), and a
+/// joint's base column is its `F = I^c S` carried into the root frame, reordered from
+/// `[angular; linear]` to `[linear; angular]`. Without a root this is [`crba`] exactly.
+pub(super) fn crba_root(
+    g: &mut Graph,
+    bs: &[Body],
+    order: &[usize],
+    root: Option<&Root>,
+) -> Vec<Vec<Id>> {
+    let n = bs.len();
+    let (mc, hc, ic, rc) = composites(g, bs, order, root);
     let off = if root.is_some() { BASE_NV } else { 0 };
     let z = g.zero();
     let mut m = vec![vec![z; n + off]; n + off];

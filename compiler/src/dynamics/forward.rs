@@ -90,36 +90,7 @@ pub(super) fn forward_dynamics(
     t: &Terms<'_>,
     only: Option<Algorithm>,
 ) -> ForwardQuantities {
-    let mut costs = Vec::new();
-    for (form, alg) in CANDIDATES {
-        if only.is_some_and(|a| a != alg) {
-            continue;
-        }
-        let mut scratch = g.clone();
-        let roots = prepared_roots(&mut scratch, t, form);
-        costs.push((form, crate::emit::arithmetic(&scratch, &roots)));
-    }
-    let algorithm_of = |form: &str| {
-        CANDIDATES
-            .iter()
-            .find(|c| c.0 == form)
-            .map_or(Algorithm::Ltdl, |c| c.1)
-    };
-    let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
-    let algorithm = algorithm_of(chosen);
-    // The full counts of the other algorithm's cheapest candidate, for `iqv stats`.
-    let other = costs
-        .iter()
-        .filter(|c| algorithm_of(c.0) != algorithm)
-        .min_by_key(|c| c.1)
-        .map(|c| {
-            let mut scratch = g.clone();
-            let roots = prepared_roots(&mut scratch, t, c.0);
-            (
-                algorithm_of(c.0),
-                crate::emit::stats::of_body(&scratch, &roots),
-            )
-        });
+    let (chosen, algorithm, costs, other) = choose(g, only, |g, form| prepared_roots(g, t, form));
     let (qdd, pivots) = build(g, t, chosen);
     let parents: Vec<Option<usize>> = t.bs.iter().map(|b| b.parent).collect();
     let (inverse_mass_matrix, inverse_pivots) =
@@ -134,6 +105,50 @@ pub(super) fn forward_dynamics(
         inverse_mass_matrix,
         inverse_pivots,
     }
+}
+
+/// The candidates (those of `only`'s algorithm, if given) counted exactly on scratch copies of
+/// `g` (`roots` builds one and returns its roots after the prepare rewrite): the cheapest (the
+/// first on a tie), its algorithm, every count, and the full counts of the other algorithm's
+/// cheapest candidate, for `iqv stats`.
+#[allow(clippy::type_complexity)]
+fn choose(
+    g: &Graph,
+    only: Option<Algorithm>,
+    roots: impl Fn(&mut Graph, &'static str) -> Vec<Id>,
+) -> (
+    &'static str,
+    Algorithm,
+    Vec<(&'static str, usize)>,
+    Option<(Algorithm, OpStats)>,
+) {
+    let algorithm_of = |form: &str| {
+        CANDIDATES
+            .iter()
+            .find(|c| c.0 == form)
+            .map_or(Algorithm::Ltdl, |c| c.1)
+    };
+    let mut costs = Vec::new();
+    for (form, alg) in CANDIDATES {
+        if only.is_some_and(|a| a != alg) {
+            continue;
+        }
+        let mut scratch = g.clone();
+        let r = roots(&mut scratch, form);
+        costs.push((form, crate::emit::arithmetic(&scratch, &r)));
+    }
+    let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
+    let algorithm = algorithm_of(chosen);
+    let other = costs
+        .iter()
+        .filter(|c| algorithm_of(c.0) != algorithm)
+        .min_by_key(|c| c.1)
+        .map(|c| {
+            let mut scratch = g.clone();
+            let r = roots(&mut scratch, c.0);
+            (algorithm_of(c.0), crate::emit::stats::of_body(&scratch, &r))
+        });
+    (chosen, algorithm, costs, other)
 }
 
 /// `M⁻¹` column by column, `M x = e_j` by [`ltdl_solve`]: the graph interns the factors once,
@@ -201,37 +216,10 @@ pub(super) fn forward_dynamics_floating(
     only: Option<Algorithm>,
 ) -> ForwardQuantities {
     let (parents, order) = floating_tree(t.bs, t.order);
-    let algorithm_of = |form: &str| {
-        CANDIDATES
-            .iter()
-            .find(|c| c.0 == form)
-            .map_or(Algorithm::Ltdl, |c| c.1)
-    };
-    let mut costs = Vec::new();
-    for (form, alg) in CANDIDATES {
-        if only.is_some_and(|a| a != alg) {
-            continue;
-        }
-        let mut scratch = g.clone();
-        let (qdd, pivots) = build_floating(&mut scratch, t, &parents, &order, form);
-        let roots = prepare_roots(&mut scratch, qdd, &pivots);
-        costs.push((form, crate::emit::arithmetic(&scratch, &roots)));
-    }
-    let chosen = costs.iter().min_by_key(|c| c.1).map_or(NE, |c| c.0);
-    let algorithm = algorithm_of(chosen);
-    let other = costs
-        .iter()
-        .filter(|c| algorithm_of(c.0) != algorithm)
-        .min_by_key(|c| c.1)
-        .map(|c| {
-            let mut scratch = g.clone();
-            let (qdd, pivots) = build_floating(&mut scratch, t, &parents, &order, c.0);
-            let roots = prepare_roots(&mut scratch, qdd, &pivots);
-            (
-                algorithm_of(c.0),
-                crate::emit::stats::of_body(&scratch, &roots),
-            )
-        });
+    let (chosen, algorithm, costs, other) = choose(g, only, |g, form| {
+        let (qdd, pivots) = build_floating(g, t, &parents, &order, form);
+        prepare_roots(g, qdd, &pivots)
+    });
     let (qdd, pivots) = build_floating(g, t, &parents, &order, chosen);
     let (inverse_mass_matrix, inverse_pivots) =
         inverse_mass_matrix(g, &parents, &order, t.mass_matrix);

@@ -177,6 +177,20 @@ pub struct TaskQuantities {
     pub jacobian_dot_qd: Vec<Id>,
 }
 
+/// Each joint's friction `F_i = f_v q̇_i + f_c sign(q̇_i)`, with the rate `qd[i]` of joint `i`.
+fn joint_friction(model: &Model, g: &mut Graph, inp: &Inputs, qd: &[Id]) -> Vec<Id> {
+    (model.joints.iter().enumerate())
+        .map(|(i, j)| {
+            let fv = j.viscous.to_dag(g, &inp.params);
+            let fc = j.coulomb.to_dag(g, &inp.params);
+            let visc = g.mul(fv, qd[i]);
+            let sgn = g.call(crate::expr::Func::Sign, qd[i]);
+            let coul = g.mul(fc, sgn);
+            g.add(visc, coul)
+        })
+        .collect()
+}
+
 /// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
 /// the root body in every recursion, the six base rows and columns first, `C` by the
 /// recursion only, the frames in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`),
@@ -197,16 +211,9 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &zeros, None, Some(&moving));
     let rigid =
         newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &inp.qdd, Some(gravity), Some(&rt));
-    let z = g.zero();
-    let mut friction = vec![z; root::BASE_NV];
-    for (i, j) in model.joints.iter().enumerate() {
-        let fv = j.viscous.to_dag(g, &inp.params);
-        let fc = j.coulomb.to_dag(g, &inp.params);
-        let visc = g.mul(fv, inp.qd[i]);
-        let sgn = g.call(crate::expr::Func::Sign, inp.qd[i]);
-        let coul = g.mul(fc, sgn);
-        friction.push(g.add(visc, coul));
-    }
+    // No friction on the base's six rows.
+    let mut friction = vec![g.zero(); root::BASE_NV];
+    friction.extend(joint_friction(model, g, inp, &inp.qd));
     let inverse_dynamics: Vec<Id> = rigid
         .iter()
         .zip(&friction)
@@ -322,19 +329,7 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
     let rigid = newton_euler::newton_euler(g, &bs, order, &jinp.qd, &jinp.qdd, Some(gravity));
     let rigid = reduce(g, rigid);
 
-    let friction: Vec<Id> = model
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| {
-            let fv = j.viscous.to_dag(g, &inp.params);
-            let fc = j.coulomb.to_dag(g, &inp.params);
-            let visc = g.mul(fv, jinp.qd[i]);
-            let sgn = g.call(crate::expr::Func::Sign, jinp.qd[i]);
-            let coul = g.mul(fc, sgn);
-            g.add(visc, coul)
-        })
-        .collect();
+    let friction = joint_friction(model, g, &inp, &jinp.qd);
     let friction = reduce(g, friction);
     let inverse_dynamics: Vec<Id> = rigid
         .iter()
