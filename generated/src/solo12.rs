@@ -20,7 +20,7 @@ impl Default for Solo12Params {
 /// Links on fixed joints are merged into the link that carries them: `FL_FOOT` into `FL_LOWER_LEG` (joint `FL_ANKLE`), `FR_FOOT` into `FR_LOWER_LEG` (joint `FR_ANKLE`), `HL_FOOT` into `HL_LOWER_LEG` (joint `HL_ANKLE`), `HR_FOOT` into `HR_LOWER_LEG` (joint `HR_ANKLE`).
 /// Masses, centres of mass and inertias (about the centre of mass, in link axes) are numbers, not parameters; links without `<inertial>` are massless.
 ///
-/// `solo12`: a floating base (root link `base_link`, Pinocchio's free flyer) and 12 joints (origin/axis): 18 velocity coordinates `v = [base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`, 19 configuration coordinates `q = [base_px, base_py, base_pz, base_qx, base_qy, base_qz, base_qw, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`. The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, `G`, `C v` are the wrench on the base in the base frame (force, then moment about the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian rows in world axes over `v`. Tasks are not generated for floating bases yet.
+/// `solo12`: a floating base (root link `base_link`, Pinocchio's free flyer) and 12 joints (origin/axis): 18 velocity coordinates `v = [base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`, 19 configuration coordinates `q = [base_px, base_py, base_pz, base_qx, base_qy, base_qz, base_qw, FL_HAA, FL_HFE, FL_KFE, FR_HAA, FR_HFE, FR_KFE, HL_HAA, HL_HFE, HL_KFE, HR_HAA, HR_HFE, HR_KFE]`. The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, `G`, `C v` are the wrench on the base in the base frame (force, then moment about the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian rows in world axes over `v`; task Jacobians are `∂x/∂q · G(q)` over `v` (`q̇ = G(q) v`).
 ///
 /// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 0 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 #[derive(Clone, Debug, PartialEq)]
@@ -5841,7 +5841,7 @@ impl ForwardDynamics<18, 19> for Solo12 {
     }
 }
 impl Solo12 {
-    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`).
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (on fixed-base arms measured 2-3x faster than `M` and nalgebra's `Cholesky::inverse`).
     ///
     /// # Errors
     /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
@@ -11866,7 +11866,7 @@ impl MassMatrixDot<18, f64, 19> for Solo12 {
     }
 }
 impl CoriolisMatrix<18, f64, 19> for Solo12 {
-    /// Christoffel-form Coriolis matrix `C(q, q̇)`; `Ṁ − 2C` is skew-symmetric.
+    /// Recursive Coriolis matrix `C(q, v)` in the base's quasi-velocities; `Ṁ − 2C` is skew-symmetric.
     fn coriolis_matrix_into(
         &self,
         q: &SVector<f64, 19>,
@@ -14835,7 +14835,7 @@ impl CoriolisMatrix<18, f64, 19> for Solo12 {
         out[(17, 16)] = t1340;
         out[(17, 17)] = t1329;
     }
-    /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
+    /// `M(q)`, the recursive `C(q, v)` and `G(q)` together, sharing their subexpressions.
     fn joint_space_terms_into(
         &self,
         q: &SVector<f64, 19>,
@@ -18246,7 +18246,7 @@ impl FrameKinematics<18, f64, 19> for Solo12 {
         "HL_FOOT",
         "HR_FOOT",
     ];
-    /// Rotation (columns = frame axes in base coordinates) and origin of a link frame.
+    /// Rotation (columns = frame axes in world coordinates) and origin of a link frame.
     fn frame_pose_into(
         &self,
         frame: usize,
@@ -19395,7 +19395,7 @@ impl FrameKinematics<18, f64, 19> for Solo12 {
         }
     }
     /// Geometric Jacobian of a link frame (rows: linear velocity of the origin, then
-    /// angular velocity, base coordinates).
+    /// angular velocity, world coordinates).
     fn frame_jacobian_into(
         &self,
         frame: usize,

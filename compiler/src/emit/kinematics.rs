@@ -120,11 +120,20 @@ pub fn frames(
         let writes = matrix_writes(&quote!(out), &outs, n);
         jac_arms.push(quote!(#klit => { #stmts #(#writes)* Ok(()) }));
     }
+    let axes = super::floating::frame_axes(floating);
+    let pose_doc = format!(
+        " Rotation (columns = frame axes in {axes} coordinates) and origin of a link frame."
+    );
+    let jac_doc = [
+        " Geometric Jacobian of a link frame (rows: linear velocity of the origin, then"
+            .to_string(),
+        format!(" angular velocity, {axes} coordinates)."),
+    ];
     quote! {
         impl FrameKinematics<#tr> for #ty {
             const FRAMES: &'static [&'static str] = &[#(#names),*];
 
-            /// Rotation (columns = frame axes in base coordinates) and origin of a link frame.
+            #[doc = #pose_doc]
             fn frame_pose_into(
                 &self,
                 frame: usize,
@@ -138,8 +147,7 @@ pub fn frames(
                 }
             }
 
-            /// Geometric Jacobian of a link frame (rows: linear velocity of the origin, then
-            /// angular velocity, base coordinates).
+            #(#[doc = #jac_doc])*
             fn frame_jacobian_into(
                 &self,
                 frame: usize,

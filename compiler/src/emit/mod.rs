@@ -8,6 +8,7 @@ mod body;
 pub mod checks;
 mod common_factor;
 mod factor;
+mod floating;
 mod fma;
 mod forward;
 mod inline;
@@ -96,7 +97,7 @@ fn lower_triangle(m: &[Vec<Id>]) -> Vec<Id> {
     v
 }
 
-fn specs(qs: &Quantities) -> Vec<FnSpec> {
+fn specs(qs: &Quantities, floating: bool) -> Vec<FnSpec> {
     vec![
         FnSpec {
             name: "mass_matrix_into",
@@ -114,7 +115,7 @@ fn specs(qs: &Quantities) -> Vec<FnSpec> {
         },
         FnSpec {
             name: "coriolis_matrix_into",
-            doc: "Christoffel-form Coriolis matrix `C(q, q̇)`; `Ṁ − 2C` is skew-symmetric.",
+            doc: floating::coriolis_doc(floating),
             args: &["q", "qd"],
             out: Out::Matrix,
             values: flat(&qs.coriolis_matrix),
@@ -163,15 +164,6 @@ fn specs(qs: &Quantities) -> Vec<FnSpec> {
         },
     ]
 }
-
-/// The velocity coordinates of a floating base, in front of the joints' (`JOINT_NAMES`).
-const BASE_V_NAMES: [&str; 6] = [
-    "base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
-];
-/// Its configuration coordinates (`FloatingBase::CONFIGURATION_NAMES`).
-const BASE_Q_NAMES: [&str; 7] = [
-    "base_px", "base_py", "base_pz", "base_qx", "base_qy", "base_qz", "base_qw",
-];
 
 /// `#[doc]` attributes for `text`, one per line, with control characters neutralised (see
 /// [`names::doc_lines`]): every doc the module carries goes through here.
@@ -315,7 +307,7 @@ pub fn emit(
     };
     // Per trait: `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`.
     let (mut fns, mut fns_md, mut fns_c) = (Vec::new(), Vec::new(), Vec::new());
-    for spec in specs(qs) {
+    for spec in specs(qs, floating) {
         let (selected, group) = match spec.name {
             "mass_matrix_dot_into" => (sel.mass_matrix_dot, &mut fns_md),
             "coriolis_matrix_into" => (sel.coriolis_matrix, &mut fns_c),
@@ -521,20 +513,7 @@ pub fn emit(
             quote!(#f: #v,)
         })
         .collect();
-    let mut joint_names: Vec<&str> = match &model.mechanism {
-        Some(m) => m.coordinates.iter().map(String::as_str).collect(),
-        None => (model.coordinate_joints().into_iter())
-            .map(|j| model.joints[j].name.as_str())
-            .collect(),
-    };
-    let configuration_names: Vec<&str> = BASE_Q_NAMES
-        .iter()
-        .copied()
-        .chain(joint_names.iter().copied())
-        .collect();
-    if floating {
-        joint_names.splice(0..0, BASE_V_NAMES);
-    }
+    let (joint_names, configuration_names) = floating::coordinate_names(model);
     let param_names: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
 
     let placements: Vec<&str> = model
@@ -551,28 +530,19 @@ pub fn emit(
         struct_doc.push_str(&model.doc);
         struct_doc.push_str("\n\n");
     }
-    match &model.floating {
-        None => struct_doc.push_str(&format!(
-            "`{name}`: {n} degrees of freedom, `q = [{}]` ({}).",
-            joint_names.join(", "),
-            dedup(&placements).join(", ")
-        )),
-        Some(root) => struct_doc.push_str(&format!(
-            "`{name}`: a floating base (root link `{}`, Pinocchio's free flyer) and {} joints ({}): \
-             {n} velocity coordinates `v = [{}]`, {nq} configuration coordinates `q = [{}]`. \
-             The base velocity `(v_b, ω_b)` is in the base frame, `p_b` in the world and the \
-             quaternion `(x, y, z, w)` is assumed unit (not normalised here); rows 0..6 of `τ`, \
-             `G`, `C v` are the wrench on the base in the base frame (force, then moment about \
-             the base origin). `C` is the recursive (Echeandia–Wensing) Coriolis matrix in these \
-             quasi-velocities, so `Ṁ − 2C` is skew. Frame poses are in the world, their Jacobian \
-             rows in world axes over `v`. Tasks are not generated for floating bases yet.",
-            root.name,
-            n - 6,
-            dedup(&placements).join(", "),
-            joint_names.join(", "),
-            configuration_names.join(", "),
-        )),
-    }
+    let placements = dedup(&placements).join(", ");
+    let floating_doc = floating::struct_doc(
+        model,
+        [n, nq],
+        &placements,
+        [&joint_names, &configuration_names],
+    );
+    struct_doc.push_str(&floating_doc.unwrap_or_else(|| {
+        format!(
+            "`{name}`: {n} degrees of freedom, `q = [{}]` ({placements}).",
+            joint_names.join(", ")
+        )
+    }));
     let mimics: Vec<String> = (model.joints.iter())
         .filter_map(|j| {
             let m = j.mimic.as_ref()?;
@@ -649,18 +619,8 @@ pub fn emit(
     } else {
         quote!(#nlit)
     };
-    let floating_impl = match &model.floating {
-        Some(root) => {
-            let root = root.name.as_str();
-            quote! {
-                impl FloatingBase<#nlit, #nqlit> for #ty {
-                    const CONFIGURATION_NAMES: [&'static str; #nqlit] = [#(#configuration_names),*];
-                    const ROOT_LINK: &'static str = #root;
-                }
-            }
-        }
-        None => quote!(),
-    };
+    let floating_impl =
+        floating::impl_floating_base(model, &ty, [&nlit, &nqlit], &configuration_names);
     let file = quote! {
         #facade
 
@@ -889,8 +849,9 @@ fn terms_fn(
     };
     let bind_params = bind(&quote!(self), &body);
     let stmts = &body.stmts;
+    let terms_doc = format!(" {}", floating::terms_doc(model.floating.is_some()));
     quote! {
-        /// `M(q)`, the Christoffel `C(q, q̇)` and `G(q)` together, sharing their subexpressions.
+        #[doc = #terms_doc]
         fn joint_space_terms_into(
             &self,
             q: &#q_ty,
