@@ -90,6 +90,8 @@ pub struct Generated {
     /// Module name (the model's `name`); the file is `<module>.rs`.
     pub module: String,
     pub dof: usize,
+    /// A free-floating base: `dof` is `n_v` and `q` has `n_v + 1` entries.
+    pub floating: bool,
     pub code: String,
     /// Operation counts per generated function.
     pub stats: Vec<(String, OpStats)>,
@@ -249,6 +251,7 @@ pub fn generate_model(
         module: model.name.clone(),
         // Velocity coordinates (`n_v`: a floating base's six first).
         dof: qs.dof,
+        floating: model.floating.is_some(),
         code: emitted.code,
         stats: emitted.stats,
         warnings,

@@ -368,16 +368,13 @@ fn convert(
             });
         }
     }
-    if opts.base_link.is_none()
-        && tip.is_none()
-        && free_joint.is_none()
-        && imported.visited < robot.links.len()
-    {
-        // One root and every link has at most one parent: the rest hang in a cycle.
-        let lost = (0..robot.links.len())
-            .find(|&l| tree.top_of(l).is_err())
-            .unwrap_or(0);
-        return Err(ImportError::Cycle(tree.link_name(lost).to_string()));
+    if opts.base_link.is_none() && tip.is_none() && imported.visited < robot.links.len() {
+        // One root and every link has at most one parent: what the walk missed hangs in a
+        // cycle, unless the walk began below a floating joint (the links above it are left out).
+        let lost = (0..robot.links.len()).find(|&l| tree.top_of(l).is_err());
+        if let Some(l) = lost.or(free_joint.is_none().then_some(0)) {
+            return Err(ImportError::Cycle(tree.link_name(l).to_string()));
+        }
     }
     for b in &imported.bodies {
         let j = &robot.joints[b.joint];

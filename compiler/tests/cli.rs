@@ -165,6 +165,27 @@ fn generate_writes_nothing_when_any_model_fails() {
     );
 }
 
+/// The controller steps need `q` of length `N`, so `iqv stats` prints their cost (and the
+/// Cortex-M4F estimate) for a fixed base and not for a floating one.
+#[test]
+fn stats_prints_step_costs_only_where_a_step_runs() {
+    let fixed = iqv(&["stats", "models/planar2.yaml"]);
+    assert!(fixed.status.success(), "{}", text(&fixed.stderr));
+    let out = text(&fixed.stdout);
+    assert!(
+        out.contains("step:classical") && out.contains("Cortex-M4F"),
+        "{out}"
+    );
+    let floating = iqv(&["stats", "compiler/tests/fixtures/floating/hopper2.yaml"]);
+    assert!(floating.status.success(), "{}", text(&floating.stderr));
+    let out = text(&floating.stdout);
+    assert!(out.contains("joint_space_terms"), "{out}");
+    assert!(
+        !out.contains("step:") && !out.contains("Cortex-M4F"),
+        "{out}"
+    );
+}
+
 #[test]
 fn stats_prints_a_table_per_function() {
     let out = iqv(&["stats", "models/planar2.yaml", "--synthetic", "3"]);

@@ -488,6 +488,43 @@ fn the_issue_degenerate_cases_are_diagnosed_or_fold() {
     let (src, opts) = degenerate_tree(&[(true, "0", "0")], true);
     let e = generate_str("deg.yaml", &src, &opts).unwrap_err();
     assert_eq!(e.reports()[0].diagnostics[0].code, "E0042");
+    // A massless floating robot: one E0042 for the base (not one per direction), then the joints.
+    let hopper = include_str!("fixtures/floating/hopper2.yaml");
+    let massless = hopper
+        .replace("mass: 2.0", "mass: 0.0")
+        .replace("mass: 0.5", "mass: 0.0")
+        .replace("mass: 0.3", "mass: 0.0")
+        .replace(
+            "inertia: { xx: 0.02, yy: 0.02, zz: 0.03 }",
+            "inertia: { xx: 0.0, yy: 0.0, zz: 0.0 }",
+        )
+        .replace(
+            "inertia: { xx: 0.002, yy: 0.002, zz: 0.0005 }",
+            "inertia: { xx: 0.0, yy: 0.0, zz: 0.0 }",
+        )
+        .replace(
+            "inertia: { xx: 0.001, yy: 0.001, zz: 0.0002 }",
+            "inertia: { xx: 0.0, yy: 0.0, zz: 0.0 }",
+        );
+    assert!(
+        !massless.contains("0.02"),
+        "the fixture changed: {massless}"
+    );
+    let e = generate_str("hopper2.yaml", &massless, &GenerateOptions::default()).unwrap_err();
+    let paths: Vec<(&str, &str)> = e.reports()[0]
+        .diagnostics
+        .iter()
+        .map(|d| (d.code, d.path.as_str()))
+        .collect();
+    assert_eq!(
+        paths,
+        [
+            ("E0042", "base"),
+            ("E0042", "joints[0]"),
+            ("E0042", "joints[1]")
+        ],
+        "{e}"
+    );
     // A closed chain with no constraints: det Φ_p folds to 1, no run-time test is emitted.
     let src = "name: free\ncoordinates: [th]\nindependent: [th]\nbodies:\n  - { name: c, pose: { x: 0, y: 0, angle: th }, mass: 1, inertia: 0.1 }\n";
     let g = generate_str("free.yaml", src, &GenerateOptions::default()).unwrap();

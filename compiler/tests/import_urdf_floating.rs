@@ -385,3 +385,31 @@ fn vendored_legged_robots_reimport_from_their_urdfs() {
         );
     }
 }
+
+/// A cycle beside the tree is an error with `--floating` too, also when a URDF floating joint
+/// makes the walk begin below the world link.
+#[test]
+fn a_cycle_beside_a_floating_joint_is_an_error() {
+    let loop_links = r#"  <link name="ring_a"/>
+  <link name="ring_b"/>
+  <joint name="ring_ab" type="revolute">
+    <parent link="ring_a"/>
+    <child link="ring_b"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="ring_ba" type="revolute">
+    <parent link="ring_b"/>
+    <child link="ring_a"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>"#;
+    let urdf = FLOATING.replace("</robot>", loop_links);
+    let err = import(&urdf, &floating()).expect_err("a cycle must not import");
+    let text = err.to_string();
+    assert!(text.contains("cycle") && text.contains("ring_"), "{text}");
+    // Without the cycle the same file imports (the world link above the floating joint is
+    // left out, which is not a cycle).
+    import(FLOATING, &floating()).unwrap_or_else(|e| panic!("{e}"));
+}

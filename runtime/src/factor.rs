@@ -44,7 +44,9 @@ impl<const N: usize, S: Real> Default for Ldlt<N, S> {
 /// A pivot of a factorization was not positive (or not finite): `M` is not positive definite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NotPositiveDefinite {
-    /// The joint whose pivot failed (`q` index).
+    /// The coordinate whose pivot failed: its index in `q̇`, which is the `q` index on a fixed
+    /// base; on a floating base it is the `v` index (`6 + j` for joint `j`, whose `q` index is
+    /// `7 + j`).
     pub joint: usize,
     /// The pivot, exactly (an `f32` pivot widened by [`Real::wide`]): one error type for both
     /// scalars.

@@ -82,7 +82,8 @@ pub trait TaskMap<const N: usize, const M: usize, S: Real = f64, const NQ: usize
     /// `x(q)`.
     fn value_into(&self, q: &SVector<S, NQ>, out: &mut SVector<S, M>);
     /// The analytic Jacobian `J = ∂x/∂q` (on [`ORIENTATION`](Self::ORIENTATION) rows the
-    /// angular-velocity rows of the geometric Jacobian).
+    /// angular-velocity rows of the geometric Jacobian); on a floating base `J = ∂x/∂q · G(q)`
+    /// over `v` (`q̇ = G(q) v`), so `ẋ = J v`.
     fn jacobian_into(&self, q: &SVector<S, NQ>, out: &mut SMatrix<S, M, N>);
     /// `J̇(q, q̇)`.
     fn jacobian_dot_into(&self, q: &SVector<S, NQ>, qd: &SVector<S, N>, out: &mut SMatrix<S, M, N>);

@@ -113,12 +113,13 @@ pub trait MassMatrixDot<const N: usize, S: Real = f64, const NQ: usize = N>:
     }
 }
 
-/// The Christoffel-form Coriolis matrix `C(q, q̇)` (so `Ṁ − 2C` is skew-symmetric),
-/// generated unless the model's selection leaves it out (`coriolis_matrix`).
+/// A Coriolis matrix `C(q, q̇)` with `Ṁ − 2C` skew-symmetric, generated unless the model's
+/// selection leaves it out (`coriolis_matrix`): the Christoffel form on a fixed base, the
+/// recursive one (in the base's quasi-velocities `v`) on a floating base.
 pub trait CoriolisMatrix<const N: usize, S: Real = f64, const NQ: usize = N>:
     Mechanism<N, NQ>
 {
-    /// Coriolis/centrifugal matrix `C(q, q̇)` in Christoffel form.
+    /// Coriolis/centrifugal matrix `C(q, q̇)` (see the trait for its form).
     fn coriolis_matrix_into(
         &self,
         q: &SVector<S, NQ>,

@@ -58,7 +58,8 @@ fn bench_model<const N: usize, M: ForwardDynamics<N> + Default>(c: &mut Criterio
     g.finish();
 }
 
-/// The floating-base solo12 (`n_v = 18`, `n_q = 19`): the generated `LᵀDL` over `v` against
+/// The floating-base solo12 (`n_v = 18`, `n_q = 19`): the generated forward dynamics over `v`
+/// (ABA with the root, the count's choice) against
 /// the numeric default, at random states with a unit quaternion.
 fn bench_solo12(c: &mut Criterion) {
     use iqv_models::solo12::Solo12;

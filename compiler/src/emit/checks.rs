@@ -74,6 +74,10 @@ pub fn constants(model: &Model, g: &Graph, qs: &Quantities, scalar: Scalar) -> V
         // A floating base's six rows come first.
         let base = if model.floating.is_some() { 6 } else { 0 };
         if i < base {
+            // One error for the base, however many of its six directions are empty.
+            if i > 0 && (0..i).any(|k| g.is_zero(qs.mass_matrix[k][k])) {
+                continue;
+            }
             out.push(
                 Diagnostic::error(
                     "E0042",

@@ -533,7 +533,7 @@ where
                 }
             }
         };
-        let tau = step::finish(&mut st, &tm, tau)?;
+        let tau = step::finish(&mut st, &tm, tau, d.pivots, d.factor)?;
         d.tau = tau;
         d.kinetic_energy = qd.dot(&(mm * qd)) * half;
         self.last = d;

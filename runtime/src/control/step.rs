@@ -6,7 +6,9 @@
 //! [`ControlError`]: a non-finite input, a failed pivot, a non-finite torque), there is no `f64`
 //! and no time: the caller samples its reference. Torque form only (the quasi-velocity form
 //! inverts the factor). [`super::joint::JointController::step`] runs the same code, so each law
-//! has one source, and the step is bitwise the controller's torque. Fung & Chang's law
+//! has one source, and where both succeed the step is bitwise the controller's torque (the
+//! classical controller also factors `M` for its diagnostics, so a non-positive-definite `M` is
+//! an error there and not in [`classical`]). Fung & Chang's law
 //! ([`fung`]) and the operational laws (`TaskController::step_at`) have the same form.
 //!
 //! # Cost
@@ -36,6 +38,12 @@
 //! // The record keeps what the step computed: the error e = q_d − q and the command.
 //! assert!((st.last.e[0] - 0.05).abs() < 1e-12 && st.last.e[1] == 0.0);
 //! assert_eq!(st.last.tau, tau);
+//! // A step that fails (here the damping of an absurd rate overflows) is an error and
+//! // leaves the whole record as the last good step left it, the factor's pivots included.
+//! let before = st.last;
+//! let wild = SVector::from([1e308, 0.0]);
+//! assert!(step::step(&arm, &mut st, &SVector::from([0.9, 1.2]), &wild, &r).is_err());
+//! assert_eq!(st.last, before);
 //! # Ok::<(), iqv_runtime::control::ControlError>(())
 //! ```
 
@@ -271,11 +279,14 @@ pub(crate) fn switching_term<const N: usize, S: Real>(
     }
 }
 
-/// Adds the switching term to `tau`, checks the sum and records the step.
+/// Adds the switching term to `tau`, checks the sum and records the step with the law's
+/// `pivots` and `factor` (all of it or, on an error, nothing: `st.last` stays the last good step).
 pub(crate) fn finish<const N: usize, S: Real>(
     st: &mut JointStep<N, S>,
     t: &Terms<N, S>,
     tau: SVector<S, N>,
+    pivots: SVector<S, N>,
+    factor: SMatrix<S, N, N>,
 ) -> Result<SVector<S, N>, ControlError> {
     let switching = switching_term(&st.switching, &t.s);
     let total = tau + switching;
@@ -295,6 +306,8 @@ pub(crate) fn finish<const N: usize, S: Real>(
     st.last.s = t.s;
     st.last.mass = t.mm;
     st.last.tau = total;
+    st.last.pivots = pivots;
+    st.last.factor = factor;
     Ok(total)
 }
 
@@ -314,9 +327,7 @@ where
 {
     let t = terms(model, st, q, qd, r)?;
     let tau = classical_torque(st, &t);
-    st.last.pivots = SVector::zeros();
-    st.last.factor = SMatrix::zeros();
-    finish(st, &t, tau)
+    finish(st, &t, tau, SVector::zeros(), SMatrix::zeros())
 }
 
 /// GVC (Herman's (30)) with `weighting`, in `st.ordering`.
@@ -338,9 +349,7 @@ where
     let f = gvc_factor(model, st.ordering, &t.mm)?;
     let weight = gvc_weight(weighting, &st.gains.kd, &f);
     let tau = gvc_torque(&t, &f, &weight);
-    st.last.pivots = f.d;
-    st.last.factor = f.l.transpose();
-    finish(st, &t, tau)
+    finish(st, &t, tau, f.d, f.l.transpose())
 }
 
 /// NQV (Herman's (42), `st.ordering` from the tip) or NGVC (from the base): damping in the
@@ -361,9 +370,7 @@ where
     let t = terms(model, st, q, qd, r)?;
     let (phi, pivots) = normalized_factor(model, st.ordering, &t.mm)?;
     let tau = normalized_torque(st, &t, &phi);
-    st.last.pivots = pivots;
-    st.last.factor = phi;
-    finish(st, &t, tau)
+    finish(st, &t, tau, pivots, phi)
 }
 
 /// The step of `st.law`.

@@ -691,6 +691,10 @@ fn summary(g: &Generated, dof: &str, dest: &str, elapsed: std::time::Duration) {
 /// its own arithmetic, `emit::step_cost`) and what they predict for a Cortex-M4F, labelled as
 /// the estimate it is.
 fn print_step_rows(g: &Generated) {
+    // The steps take `Dynamics<N, S>` with `q` of length `N`: none runs on a floating base.
+    if g.floating {
+        return;
+    }
     let rows = step_cost::rows(&g.stats, g.dof);
     if rows.is_empty() {
         return;
