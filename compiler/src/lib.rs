@@ -62,7 +62,7 @@ pub struct GenerateOptions {
     pub progress: Option<Progress>,
     /// The floating-point type of the generated code (default `f64`). With `f32` the module
     /// implements the traits for `f32`, has no `ForwardDynamics` (an `f64`-only trait) and
-    /// cannot have the regressor group (E0106).
+    /// has the regressor with its parameter maps in `f64` (a floating base's: E0106).
     pub scalar: Scalar,
 }
 
@@ -164,7 +164,7 @@ pub fn generate_model(
             r.diagnostics.extend(found);
             Error::Model(vec![r])
         })?;
-    if opts.scalar == Scalar::F32 && selection.regressor {
+    if opts.scalar == Scalar::F32 && selection.regressor && model.floating.is_some() {
         let mut r = warnings.clone();
         r.diagnostics
             .push(f32_regressor(model, opts, &warnings.source));
@@ -256,13 +256,14 @@ pub fn generate_model(
     })
 }
 
-/// E0106: the regressor group in single precision (its parameter maps are `f64` for now).
+/// E0106: the regressor group of a floating-base model in single precision (the fixed-base
+/// regressor is emitted in `f32`; the floating one is not built and checked in `f32` yet).
 /// Located at the model's `generate:` when the group comes from there.
 fn f32_regressor(model: &model::Model, opts: &GenerateOptions, source: &str) -> Diagnostic {
     let from_model = opts.only.is_none() && model.generate.is_some();
     let d = Diagnostic::error(
         "E0106",
-        "the regressor cannot be generated in `f32` yet: its parameter maps are `f64`-only",
+        "the regressor of a floating-base model cannot be generated in `f32` yet (only fixed-base regressors are)",
     )
     .help(if from_model {
         "leave it out of this `f32` module (`--skip regressor`, `Config::skip(&[\"regressor\"])`), or generate in `f64`"

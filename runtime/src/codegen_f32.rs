@@ -18,7 +18,9 @@ pub use crate::math::f32::{
     tanh,
 };
 pub use crate::model::{CoriolisMatrix, Dynamics, FloatingBase, MassMatrixDot, Mechanism};
-pub use crate::physical::{link_from_standard, reproduces, NonPhysicalKind, NonPhysicalParameters};
+pub use crate::physical::{
+    link_from_standard, reproduces, reproduces_f32, NonPhysicalKind, NonPhysicalParameters,
+};
 pub use crate::regressor::{BaseRegressor, StandardRegressor};
 pub use nalgebra::{SMatrix, SVector};
 

@@ -141,6 +141,18 @@ pub fn reproduces(have: &[f64], want: &[f64]) -> bool {
             .all(|(h, w)| crate::math::abs(h - w) <= 1e-9 * s)
 }
 
+/// [`reproduces`] for a single-precision model: its fields are recomputed from parameters
+/// rounded to `f32` (relative error up to `2⁻²⁴ ≈ 6e-8` each, more for a compound field), so
+/// the tolerance is `1e-6` (about 8 `f32` ε) of the largest of `want`.
+pub fn reproduces_f32(have: &[f64], want: &[f64]) -> bool {
+    let s = want.iter().fold(0.0f64, |m, x| m.max(crate::math::abs(*x)));
+    have.len() == want.len()
+        && have
+            .iter()
+            .zip(want)
+            .all(|(h, w)| crate::math::abs(h - w) <= 1e-6 * s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -327,6 +327,7 @@ pub fn all_models() -> Vec<ModelStudy> {
         let (a, b) = (panda::Panda::default(), s::panda::Panda::default());
         let mut m = study(&a, &b, 2);
         task_rows(&mut m, "flange", &a.flange(), &b.flange(), 12);
+        crate::accuracy_regressor::regressor_rows(&mut m, &a, &b, 32);
         out.push(m);
     }
     out.push(study(
@@ -347,6 +348,7 @@ pub fn all_models() -> Vec<ModelStudy> {
         let (a, b) = (puma560::Puma560::default(), s::puma560::Puma560::default());
         let mut m = study(&a, &b, 5);
         task_rows(&mut m, "flange", &a.flange(), &b.flange(), 15);
+        crate::accuracy_regressor::regressor_rows(&mut m, &a, &b, 35);
         out.push(m);
     }
     {

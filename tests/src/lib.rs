@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod accuracy_loops;
+pub mod accuracy_regressor;
 pub mod accuracy_report;
 pub mod arms;
 pub mod ode;

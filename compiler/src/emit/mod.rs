@@ -473,13 +473,13 @@ pub fn emit(
     }
     let task_items =
         kinematics::tasks(&tasks_model, g, &tasks_qs, &quote!(#ty), scalar, &mut stats);
-    // The regressor on a graph of its own (selection rejects it for closed chains, E0102;
-    // `generate_model` for `f32`, E0106: its `f64` parameter maps stay for now).
+    // The regressor on a graph of its own (selection rejects it for closed chains, E0102);
+    // in `f32` its call-time functions are `f32`, its parameter maps `f64`.
     let regressor_items = match sel.regressor {
         true => {
             tell("regressor");
             crate::dynamics::regressor::derive(model, opts.baked)
-                .map(|r| regressor::emit(model, &r, &ty, &params_ty, &mut stats))
+                .map(|r| regressor::emit(model, &r, &ty, &params_ty, scalar, &mut stats))
                 .unwrap_or_default()
         }
         false => quote!(),

@@ -2,7 +2,7 @@
 //! model (issue 12), from [`crate::dynamics::regressor::Regressors`] on their own graph.
 
 use super::body::{self, Body};
-use super::{doc_attr, lower_discard, OpStats};
+use super::{doc_attr, lower_discard, OpStats, Scalar};
 use crate::dynamics::regressor::Regressors;
 use crate::expr::{Graph, Id, Sym};
 use crate::model::{Expr, Model};
@@ -22,16 +22,23 @@ fn lit(i: usize) -> Literal {
 }
 
 /// A body over `roots`: model parameters as `p.<name>`, `π_k` as `pi[k]`, `q̇_r` as `qd_r[i]`.
-fn emit_body(model: &Model, r: &Regressors, roots: &[Id], reads: &Reads) -> Body {
+/// `scalar` is that of the body: a call-time function is in the module's scalar; a parameter
+/// map is always `f64` ([`Prec::param_time`]), reading an `f32` module's parameters widened.
+fn emit_body(model: &Model, r: &Regressors, roots: &[Id], reads: &Reads, prec: Prec) -> Body {
     let start = r.pi_start as usize;
-    body::emit(
+    let wide = prec.module == Scalar::F32 && prec.body == Scalar::F64;
+    let mut b = body::emit(
         &r.graph,
         roots,
         &|i| {
             if i < start {
                 reads.params.set(true);
                 let f = format_ident!("{}", model.params[i].name);
-                quote!(p.#f)
+                if wide {
+                    quote!(f64::from(p.#f))
+                } else {
+                    quote!(p.#f)
+                }
             } else {
                 reads.pi.set(true);
                 let k = lit(i - start);
@@ -42,9 +49,47 @@ fn emit_body(model: &Model, r: &Regressors, roots: &[Id], reads: &Reads) -> Body
             let k = lit(k as usize);
             (quote!(qd_r[#k]), "qd_r")
         },
-        // `f64` only for now (`--scalar f32` with the regressor is E0106).
-        super::Scalar::F64,
-    )
+        prec.body,
+    );
+    // An `f64` body in an `f32` module calls the `f64` math (`mul_add`, `sqrt`, ...): a
+    // block-level import shadows the module's `codegen_f32` glob.
+    let s = &b.stats;
+    if wide && s.fma + s.sin_cos + s.sin_cos_single + s.sqrt + s.other_calls > 0 {
+        b.stmts.insert(
+            0,
+            quote!(
+                use ::iqv_runtime::codegen::*;
+            ),
+        );
+    }
+    b
+}
+
+/// The scalars of a module and of one of its bodies.
+#[derive(Copy, Clone)]
+struct Prec {
+    module: Scalar,
+    body: Scalar,
+}
+
+impl Prec {
+    /// A call-time function (`Y`, `Y_b`, `φ`): the module's scalar.
+    fn call_time(module: Scalar) -> Prec {
+        Prec {
+            module,
+            body: module,
+        }
+    }
+
+    /// A parameter map (`π`, `π → π_b`, the fields behind `π`): `f64` in every module, since
+    /// identification and physical consistency are offline `f64` work; an `f32` module rounds
+    /// `π` and `π_b` once, at the end.
+    fn param_time(module: Scalar) -> Prec {
+        Prec {
+            module,
+            body: Scalar::F64,
+        }
+    }
 }
 
 fn bind_params(reads: &Reads) -> TokenStream {
@@ -67,6 +112,7 @@ fn matrix_fn(
     m: &[Vec<Id>],
     out_ty: TokenStream,
     vec_ty: &TokenStream,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let mut roots = Vec::new();
@@ -80,7 +126,7 @@ fn matrix_fn(
         }
     }
     let reads = Reads::default();
-    let b = emit_body(model, r, &roots, &reads);
+    let b = emit_body(model, r, &roots, &reads, Prec::call_time(scalar));
     stats.push((name.to_string(), b.stats));
     let discard = lower_discard(args, &b.uses);
     let bind = bind_params(&reads);
@@ -162,8 +208,14 @@ fn from_standard(
     r: &Regressors,
     params_ty: &Ident,
     p_count: &Literal,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> (TokenStream, TokenStream) {
+    // An `f32` module's fields are recomputed from parameters rounded to `f32`.
+    let (narrow, check) = match scalar {
+        Scalar::F64 => (quote!(), quote!(reproduces)),
+        Scalar::F32 => (quote!(as f32), quote!(reproduces_f32)),
+    };
     let n = r.dof;
     let mut roots = Vec::new();
     let mut steps = Vec::new();
@@ -207,7 +259,7 @@ fn from_standard(
             let (ha, hb) = (lit(base + a), lit(base + b));
             let (wa, wb) = (lit(a), lit(b));
             checks.push(quote! {
-                if !reproduces(&have[#ha..#hb], &#want[#wa..#wb]) {
+                if !#check(&have[#ha..#hb], &#want[#wa..#wb]) {
                     return Err(NonPhysicalParameters { link: #name, kind: NonPhysicalKind::NotRepresentable });
                 }
             });
@@ -216,12 +268,12 @@ fn from_standard(
             if let Expr::Param(i) = e {
                 let f = format_ident!("{}", model.params[*i].name);
                 let kk = lit(k);
-                steps.push(quote!(p.#f = #want[#kk];));
+                steps.push(quote!(p.#f = #want[#kk] #narrow;));
             }
         }
     }
     let reads = Reads::default();
-    let b = emit_body(model, r, &roots, &reads);
+    let b = emit_body(model, r, &roots, &reads, Prec::param_time(scalar));
     stats.push(("standard_fields".to_string(), b.stats));
     let count = lit(roots.len());
     let discard = if reads.params.get() {
@@ -274,25 +326,35 @@ pub fn emit(
     r: &Regressors,
     ty: &Ident,
     params_ty: &Ident,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let n = r.dof;
     let nlit = lit(n);
     let (p, b) = (r.standard_values.len(), r.base.len());
     let (plit, blit) = (lit(p), lit(b));
-    let vec_ty = quote!(SVector<f64, #nlit>);
+    let s = scalar.ty();
+    let sarg = scalar.trait_arg();
+    let vec_ty = quote!(SVector<#s, #nlit>);
 
-    // π(p)
+    // π(p), in `f64` (a parameter map; `f32` rounds it once).
     let reads = Reads::default();
-    let sp = emit_body(model, r, &r.standard_values, &reads);
+    let sp = emit_body(
+        model,
+        r,
+        &r.standard_values,
+        &reads,
+        Prec::param_time(scalar),
+    );
     stats.push(("standard_parameters".to_string(), sp.stats));
     let sp_bind = bind_params(&reads);
+    let sp_reads = reads.params.get();
     let (sp_stmts, sp_outs) = (&sp.stmts, &sp.outputs);
 
     // π → π_b
     let values: Vec<Id> = r.base.iter().map(|x| x.value).collect();
     let reads = Reads::default();
-    let bp = emit_body(model, r, &values, &reads);
+    let bp = emit_body(model, r, &values, &reads, Prec::param_time(scalar));
     stats.push(("base_parameters".to_string(), bp.stats));
     let bp_bind = bind_params(&reads);
     let bp_discard = if reads.pi.get() {
@@ -310,8 +372,9 @@ pub fn emit(
         "`Y(q, q̇, q̈)` with `Y π = τ` (friction included): column `k` is `∂τ/∂π_k`.",
         &["q", "qd", "qdd"],
         &r.standard,
-        quote!(SMatrix<f64, #nlit, #plit>),
+        quote!(SMatrix<#s, #nlit, #plit>),
         &vec_ty,
+        scalar,
         stats,
     );
     let base_fn = matrix_fn(
@@ -324,8 +387,9 @@ pub fn emit(
          Newton–Euler recursions at `(q̇ ± q̇_r)/2`.",
         &["q", "qd", "qd_r", "qdd"],
         &r.base_regressor,
-        quote!(SMatrix<f64, #nlit, #blit>),
+        quote!(SMatrix<#s, #nlit, #blit>),
         &vec_ty,
+        scalar,
         stats,
     );
     let cg_fn = matrix_fn(
@@ -336,19 +400,20 @@ pub fn emit(
         "The base regressor of `C(q, q̇) q̇ + G(q)` alone (friction columns zero).",
         &["q", "qd"],
         &r.coriolis_gravity,
-        quote!(SMatrix<f64, #nlit, #blit>),
+        quote!(SMatrix<#s, #nlit, #blit>),
         &vec_ty,
+        scalar,
         stats,
     );
 
     let reads = Reads::default();
-    let eb = emit_body(model, r, &r.energy, &reads);
+    let eb = emit_body(model, r, &r.energy, &reads, Prec::call_time(scalar));
     stats.push(("energy_regressor".to_string(), eb.stats));
     let e_bind = bind_params(&reads);
     let e_discard = lower_discard(&["q", "qd"], &eb.uses);
     let (e_stmts, e_outs) = (&eb.stmts, &eb.outputs);
 
-    let (fields_fn, from_fn) = from_standard(model, r, params_ty, &plit, stats);
+    let (fields_fn, from_fn) = from_standard(model, r, params_ty, &plit, scalar, stats);
     let std_names = &r.standard_names;
     let base_names: Vec<&str> = r.base.iter().map(|x| x.name.as_str()).collect();
     let lines = base_parameter_lines(model, r);
@@ -373,8 +438,66 @@ pub fn emit(
             ""
         }
     ));
+    // `π` and `π_b` of the current parameters: computed in `f64`; an `f32` module rounds them
+    // once, from `f64` work on its (`f32`) parameters widened.
+    let (wide_fn, sp_fn, bp_fn) = match scalar {
+        Scalar::F64 => (
+            quote!(),
+            quote! {
+                fn standard_parameters(&self) -> SVector<f64, #plit> {
+                    #sp_bind
+                    #(#sp_stmts)*
+                    SVector::from([#(#sp_outs),*])
+                }
+            },
+            quote! {
+                fn base_parameters(&self) -> SVector<f64, #blit> {
+                    self.base_parameters_of(&self.standard_parameters())
+                }
+            },
+        ),
+        Scalar::F32 => {
+            let discard = if sp_reads {
+                quote!()
+            } else {
+                quote!(let _ = p;)
+            };
+            (
+                quote! {
+                    /// The standard parameters `π` at the parameters `p`, in `f64` (the `f32`
+                    /// trait methods round them once).
+                    fn standard_parameters_f64(p: &#params_ty) -> SVector<f64, #plit> {
+                        #discard
+                        #(#sp_stmts)*
+                        SVector::from([#(#sp_outs),*])
+                    }
+                },
+                quote! {
+                    fn standard_parameters(&self) -> SVector<f32, #plit> {
+                        standard_parameters_f64(&self.params).map(|x| x as f32)
+                    }
+                },
+                quote! {
+                    fn base_parameters(&self) -> SVector<f32, #blit> {
+                        self.base_parameters_of(&standard_parameters_f64(&self.params))
+                            .map(|x| x as f32)
+                    }
+                },
+            )
+        }
+    };
+    let maps_doc = match scalar {
+        Scalar::F64 => quote!(),
+        Scalar::F32 => doc_attr(
+            "\nIn `f64` in this `f32` module too, as [`Self::with_standard_parameters`]: the \
+             parameter maps are offline work (identification, physical consistency); \
+             `BaseRegressor::base_parameters` hands `π_b` to adaptive control rounded once.",
+        ),
+    };
     quote! {
         #fields_fn
+
+        #wide_fn
 
         impl #ty {
             #std_doc
@@ -384,6 +507,7 @@ pub fn emit(
             pub const BASE_PARAMETER_NAMES: [&'static str; #blit] = [#(#base_names),*];
 
             /// `π_b` of the standard parameters `pi` (the map of [`Self::BASE_PARAMETER_NAMES`]).
+            #maps_doc
             pub fn base_parameters_of(&self, pi: &SVector<f64, #plit>) -> SVector<f64, #blit> {
                 #bp_discard
                 #bp_bind
@@ -397,7 +521,7 @@ pub fn emit(
 
             /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
             /// energy of the parts grouped into the fixed base), for energy-based identification.
-            pub fn energy_regressor(&self, q: &#vec_ty, qd: &#vec_ty) -> SVector<f64, #blit> {
+            pub fn energy_regressor(&self, q: &#vec_ty, qd: &#vec_ty) -> SVector<#s, #blit> {
                 #e_discard
                 #e_bind
                 #(#e_stmts)*
@@ -405,20 +529,14 @@ pub fn emit(
             }
         }
 
-        impl StandardRegressor<#nlit, #plit> for #ty {
-            fn standard_parameters(&self) -> SVector<f64, #plit> {
-                #sp_bind
-                #(#sp_stmts)*
-                SVector::from([#(#sp_outs),*])
-            }
+        impl StandardRegressor<#nlit, #plit #sarg> for #ty {
+            #sp_fn
 
             #std_fn
         }
 
-        impl BaseRegressor<#nlit, #blit> for #ty {
-            fn base_parameters(&self) -> SVector<f64, #blit> {
-                self.base_parameters_of(&self.standard_parameters())
-            }
+        impl BaseRegressor<#nlit, #blit #sarg> for #ty {
+            #bp_fn
 
             #base_fn
         }

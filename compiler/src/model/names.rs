@@ -35,7 +35,7 @@ pub const RESERVED_MODULES: [&str; 7] = [
 /// generated code uses. A struct of the generated module with one of these names would shadow
 /// them (a struct with named fields lives in the type namespace only, so `Ok`, `Some`, ... do
 /// not clash with the variants the code calls).
-pub const SHADOWED: [&str; 49] = [
+pub const SHADOWED: [&str; 50] = [
     "Constraints",
     "ReducedDynamics",
     "ReducedMap",
@@ -49,6 +49,7 @@ pub const SHADOWED: [&str; 49] = [
     "UnknownFrame",
     "link_from_standard",
     "reproduces",
+    "reproduces_f32",
     "NonPhysicalKind",
     "NonPhysicalParameters",
     "BaseRegressor",

@@ -8823,3 +8823,4285 @@ impl TaskMap<7, 6, f32> for PandaFlange<'_> {
         out[5] = t321;
     }
 }
+/// The model-file fields behind the standard parameters (mass, centre of mass, inertia
+/// about it per link; viscous, Coulomb per joint) at the parameters `p`.
+fn standard_fields(p: &PandaParams) -> [f64; 70] {
+    [
+        f64::from(p.m1),
+        f64::from(p.c1x),
+        f64::from(p.c1y),
+        f64::from(p.c1z),
+        f64::from(p.i1xx),
+        f64::from(p.i1yy),
+        f64::from(p.i1zz),
+        f64::from(p.i1xy),
+        f64::from(p.i1xz),
+        f64::from(p.i1yz),
+        f64::from(p.m2),
+        f64::from(p.c2x),
+        f64::from(p.c2y),
+        f64::from(p.c2z),
+        f64::from(p.i2xx),
+        f64::from(p.i2yy),
+        f64::from(p.i2zz),
+        f64::from(p.i2xy),
+        f64::from(p.i2xz),
+        f64::from(p.i2yz),
+        f64::from(p.m3),
+        f64::from(p.c3x),
+        f64::from(p.c3y),
+        f64::from(p.c3z),
+        f64::from(p.i3xx),
+        f64::from(p.i3yy),
+        f64::from(p.i3zz),
+        f64::from(p.i3xy),
+        f64::from(p.i3xz),
+        f64::from(p.i3yz),
+        f64::from(p.m4),
+        f64::from(p.c4x),
+        f64::from(p.c4y),
+        f64::from(p.c4z),
+        f64::from(p.i4xx),
+        f64::from(p.i4yy),
+        f64::from(p.i4zz),
+        f64::from(p.i4xy),
+        f64::from(p.i4xz),
+        f64::from(p.i4yz),
+        f64::from(p.m5),
+        f64::from(p.c5x),
+        f64::from(p.c5y),
+        f64::from(p.c5z),
+        f64::from(p.i5xx),
+        f64::from(p.i5yy),
+        f64::from(p.i5zz),
+        f64::from(p.i5xy),
+        f64::from(p.i5xz),
+        f64::from(p.i5yz),
+        f64::from(p.m6),
+        f64::from(p.c6x),
+        f64::from(p.c6y),
+        f64::from(p.c6z),
+        f64::from(p.i6xx),
+        f64::from(p.i6yy),
+        f64::from(p.i6zz),
+        f64::from(p.i6xy),
+        f64::from(p.i6xz),
+        f64::from(p.i6yz),
+        f64::from(p.m7),
+        f64::from(p.c7x),
+        f64::from(p.c7y),
+        f64::from(p.c7z),
+        f64::from(p.i7xx),
+        f64::from(p.i7yy),
+        f64::from(p.i7zz),
+        f64::from(p.i7xy),
+        f64::from(p.i7xz),
+        f64::from(p.i7yz),
+    ]
+}
+/// The standard parameters `π` at the parameters `p`, in `f64` (the `f32`
+/// trait methods round them once).
+fn standard_parameters_f64(p: &PandaParams) -> SVector<f64, 70> {
+    use ::iqv_runtime::codegen::*;
+    let t0 = f64::from(p.m1) * f64::from(p.c1x);
+    let t1 = f64::from(p.m1) * f64::from(p.c1y);
+    let t2 = f64::from(p.m1) * f64::from(p.c1z);
+    let t3 = f64::from(p.c1x) * f64::from(p.c1x);
+    let t4 = f64::from(p.c1y) * f64::from(p.c1y);
+    let t5 = f64::from(p.c1z) * f64::from(p.c1z);
+    let t6 = t4 + t5;
+    let t7 = mul_add(f64::from(p.m1), t6, f64::from(p.i1xx));
+    let t8 = t3 + t5;
+    let t9 = mul_add(f64::from(p.m1), t8, f64::from(p.i1yy));
+    let t10 = t3 + t4;
+    let t11 = mul_add(f64::from(p.m1), t10, f64::from(p.i1zz));
+    let t12 = mul_add(-t0, f64::from(p.c1y), f64::from(p.i1xy));
+    let t13 = mul_add(-t0, f64::from(p.c1z), f64::from(p.i1xz));
+    let t14 = mul_add(-t1, f64::from(p.c1z), f64::from(p.i1yz));
+    let t15 = f64::from(p.m2) * f64::from(p.c2x);
+    let t16 = f64::from(p.m2) * f64::from(p.c2y);
+    let t17 = f64::from(p.m2) * f64::from(p.c2z);
+    let t18 = f64::from(p.c2x) * f64::from(p.c2x);
+    let t19 = f64::from(p.c2y) * f64::from(p.c2y);
+    let t20 = f64::from(p.c2z) * f64::from(p.c2z);
+    let t21 = t19 + t20;
+    let t22 = mul_add(f64::from(p.m2), t21, f64::from(p.i2xx));
+    let t23 = t18 + t20;
+    let t24 = mul_add(f64::from(p.m2), t23, f64::from(p.i2yy));
+    let t25 = t18 + t19;
+    let t26 = mul_add(f64::from(p.m2), t25, f64::from(p.i2zz));
+    let t27 = mul_add(-t15, f64::from(p.c2y), f64::from(p.i2xy));
+    let t28 = mul_add(-t15, f64::from(p.c2z), f64::from(p.i2xz));
+    let t29 = mul_add(-t16, f64::from(p.c2z), f64::from(p.i2yz));
+    let t30 = f64::from(p.m3) * f64::from(p.c3x);
+    let t31 = f64::from(p.m3) * f64::from(p.c3y);
+    let t32 = f64::from(p.m3) * f64::from(p.c3z);
+    let t33 = f64::from(p.c3x) * f64::from(p.c3x);
+    let t34 = f64::from(p.c3y) * f64::from(p.c3y);
+    let t35 = f64::from(p.c3z) * f64::from(p.c3z);
+    let t36 = t34 + t35;
+    let t37 = mul_add(f64::from(p.m3), t36, f64::from(p.i3xx));
+    let t38 = t33 + t35;
+    let t39 = mul_add(f64::from(p.m3), t38, f64::from(p.i3yy));
+    let t40 = t33 + t34;
+    let t41 = mul_add(f64::from(p.m3), t40, f64::from(p.i3zz));
+    let t42 = mul_add(-t30, f64::from(p.c3y), f64::from(p.i3xy));
+    let t43 = mul_add(-t30, f64::from(p.c3z), f64::from(p.i3xz));
+    let t44 = mul_add(-t31, f64::from(p.c3z), f64::from(p.i3yz));
+    let t45 = f64::from(p.m4) * f64::from(p.c4x);
+    let t46 = f64::from(p.m4) * f64::from(p.c4y);
+    let t47 = f64::from(p.m4) * f64::from(p.c4z);
+    let t48 = f64::from(p.c4x) * f64::from(p.c4x);
+    let t49 = f64::from(p.c4y) * f64::from(p.c4y);
+    let t50 = f64::from(p.c4z) * f64::from(p.c4z);
+    let t51 = t49 + t50;
+    let t52 = mul_add(f64::from(p.m4), t51, f64::from(p.i4xx));
+    let t53 = t48 + t50;
+    let t54 = mul_add(f64::from(p.m4), t53, f64::from(p.i4yy));
+    let t55 = t48 + t49;
+    let t56 = mul_add(f64::from(p.m4), t55, f64::from(p.i4zz));
+    let t57 = mul_add(-t45, f64::from(p.c4y), f64::from(p.i4xy));
+    let t58 = mul_add(-t45, f64::from(p.c4z), f64::from(p.i4xz));
+    let t59 = mul_add(-t46, f64::from(p.c4z), f64::from(p.i4yz));
+    let t60 = f64::from(p.m5) * f64::from(p.c5x);
+    let t61 = f64::from(p.m5) * f64::from(p.c5y);
+    let t62 = f64::from(p.m5) * f64::from(p.c5z);
+    let t63 = f64::from(p.c5x) * f64::from(p.c5x);
+    let t64 = f64::from(p.c5y) * f64::from(p.c5y);
+    let t65 = f64::from(p.c5z) * f64::from(p.c5z);
+    let t66 = t64 + t65;
+    let t67 = mul_add(f64::from(p.m5), t66, f64::from(p.i5xx));
+    let t68 = t63 + t65;
+    let t69 = mul_add(f64::from(p.m5), t68, f64::from(p.i5yy));
+    let t70 = t63 + t64;
+    let t71 = mul_add(f64::from(p.m5), t70, f64::from(p.i5zz));
+    let t72 = mul_add(-t60, f64::from(p.c5y), f64::from(p.i5xy));
+    let t73 = mul_add(-t60, f64::from(p.c5z), f64::from(p.i5xz));
+    let t74 = mul_add(-t61, f64::from(p.c5z), f64::from(p.i5yz));
+    let t75 = f64::from(p.m6) * f64::from(p.c6x);
+    let t76 = f64::from(p.m6) * f64::from(p.c6y);
+    let t77 = f64::from(p.m6) * f64::from(p.c6z);
+    let t78 = f64::from(p.c6x) * f64::from(p.c6x);
+    let t79 = f64::from(p.c6y) * f64::from(p.c6y);
+    let t80 = f64::from(p.c6z) * f64::from(p.c6z);
+    let t81 = t79 + t80;
+    let t82 = mul_add(f64::from(p.m6), t81, f64::from(p.i6xx));
+    let t83 = t78 + t80;
+    let t84 = mul_add(f64::from(p.m6), t83, f64::from(p.i6yy));
+    let t85 = t78 + t79;
+    let t86 = mul_add(f64::from(p.m6), t85, f64::from(p.i6zz));
+    let t87 = mul_add(-t75, f64::from(p.c6y), f64::from(p.i6xy));
+    let t88 = mul_add(-t75, f64::from(p.c6z), f64::from(p.i6xz));
+    let t89 = mul_add(-t76, f64::from(p.c6z), f64::from(p.i6yz));
+    let t90 = f64::from(p.m7) * f64::from(p.c7x);
+    let t91 = f64::from(p.m7) * f64::from(p.c7y);
+    let t92 = f64::from(p.m7) * f64::from(p.c7z);
+    let t93 = f64::from(p.c7x) * f64::from(p.c7x);
+    let t94 = f64::from(p.c7y) * f64::from(p.c7y);
+    let t95 = f64::from(p.c7z) * f64::from(p.c7z);
+    let t96 = t94 + t95;
+    let t97 = mul_add(f64::from(p.m7), t96, f64::from(p.i7xx));
+    let t98 = t93 + t95;
+    let t99 = mul_add(f64::from(p.m7), t98, f64::from(p.i7yy));
+    let t100 = t93 + t94;
+    let t101 = mul_add(f64::from(p.m7), t100, f64::from(p.i7zz));
+    let t102 = mul_add(-t90, f64::from(p.c7y), f64::from(p.i7xy));
+    let t103 = mul_add(-t90, f64::from(p.c7z), f64::from(p.i7xz));
+    let t104 = mul_add(-t91, f64::from(p.c7z), f64::from(p.i7yz));
+    SVector::from([
+        f64::from(p.m1),
+        t0,
+        t1,
+        t2,
+        t7,
+        t12,
+        t9,
+        t13,
+        t14,
+        t11,
+        f64::from(p.m2),
+        t15,
+        t16,
+        t17,
+        t22,
+        t27,
+        t24,
+        t28,
+        t29,
+        t26,
+        f64::from(p.m3),
+        t30,
+        t31,
+        t32,
+        t37,
+        t42,
+        t39,
+        t43,
+        t44,
+        t41,
+        f64::from(p.m4),
+        t45,
+        t46,
+        t47,
+        t52,
+        t57,
+        t54,
+        t58,
+        t59,
+        t56,
+        f64::from(p.m5),
+        t60,
+        t61,
+        t62,
+        t67,
+        t72,
+        t69,
+        t73,
+        t74,
+        t71,
+        f64::from(p.m6),
+        t75,
+        t76,
+        t77,
+        t82,
+        t87,
+        t84,
+        t88,
+        t89,
+        t86,
+        f64::from(p.m7),
+        t90,
+        t91,
+        t92,
+        t97,
+        t102,
+        t99,
+        t103,
+        t104,
+        t101,
+    ])
+}
+impl Panda {
+    /// The 70 standard parameters: per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`, first moments and inertia about the origin of the frame in which the model file gives the link's `com` and `inertia`, in that frame.
+    pub const STANDARD_PARAMETER_NAMES: [&'static str; 70] = [
+        "link1.m",
+        "link1.mcx",
+        "link1.mcy",
+        "link1.mcz",
+        "link1.ixx",
+        "link1.ixy",
+        "link1.iyy",
+        "link1.ixz",
+        "link1.iyz",
+        "link1.izz",
+        "link2.m",
+        "link2.mcx",
+        "link2.mcy",
+        "link2.mcz",
+        "link2.ixx",
+        "link2.ixy",
+        "link2.iyy",
+        "link2.ixz",
+        "link2.iyz",
+        "link2.izz",
+        "link3.m",
+        "link3.mcx",
+        "link3.mcy",
+        "link3.mcz",
+        "link3.ixx",
+        "link3.ixy",
+        "link3.iyy",
+        "link3.ixz",
+        "link3.iyz",
+        "link3.izz",
+        "link4.m",
+        "link4.mcx",
+        "link4.mcy",
+        "link4.mcz",
+        "link4.ixx",
+        "link4.ixy",
+        "link4.iyy",
+        "link4.ixz",
+        "link4.iyz",
+        "link4.izz",
+        "link5.m",
+        "link5.mcx",
+        "link5.mcy",
+        "link5.mcz",
+        "link5.ixx",
+        "link5.ixy",
+        "link5.iyy",
+        "link5.ixz",
+        "link5.iyz",
+        "link5.izz",
+        "link6.m",
+        "link6.mcx",
+        "link6.mcy",
+        "link6.mcz",
+        "link6.ixx",
+        "link6.ixy",
+        "link6.iyy",
+        "link6.ixz",
+        "link6.iyz",
+        "link6.izz",
+        "link7.m",
+        "link7.mcx",
+        "link7.mcy",
+        "link7.mcz",
+        "link7.ixx",
+        "link7.ixy",
+        "link7.iyy",
+        "link7.ixz",
+        "link7.iyz",
+        "link7.izz",
+    ];
+    /// The 43 base parameters (the minimal identifiable set, Gautier–Khalil grouping, exact: each grouped part leaves the Lagrangian unchanged), each a grouped inertial value of one joint's body in that joint's motion frame (`XX` … `M` as in SYMORO, an `R` value when grouped), as combinations of the standard parameters:
+    ///
+    /// - `π_b[0] = q1:ZZ = link1.izz + link2.iyy`
+    /// - `π_b[1] = q2:MX = link2.mcx`
+    /// - `π_b[2] = q2:MY = link2.mcy + (-1.0*d3)·link3.m − link3.mcz + (-1.0*d3)·link4.m + (-1.0*d3)·link5.m + (-1.0*d3)·link6.m + (-1.0*d3)·link7.m`
+    /// - `π_b[3] = q2:XX = link2.ixx − link2.iyy + (d3^2)·link3.m + (2.0*d3)·link3.mcz + link3.iyy + ((d3^2) + (a4^2))·link4.m + ((d3^2) + (a4^2))·link5.m + ((d3^2) + (a4^2))·link6.m + ((d3^2) + (a4^2))·link7.m`
+    /// - `π_b[4] = q2:ZZ = link2.izz + (d3^2)·link3.m + (2.0*d3)·link3.mcz + link3.iyy + ((d3^2) + (a4^2))·link4.m + ((d3^2) + (a4^2))·link5.m + ((d3^2) + (a4^2))·link6.m + ((d3^2) + (a4^2))·link7.m`
+    /// - `π_b[5] = q2:XY = link2.ixy`
+    /// - `π_b[6] = q2:XZ = link2.ixz`
+    /// - `π_b[7] = q2:YZ = link2.iyz`
+    /// - `π_b[8] = q3:MX = link3.mcx + (a4)·link4.m + (a4)·link5.m + (a4)·link6.m + (a4)·link7.m`
+    /// - `π_b[9] = q3:MY = link3.mcy − link4.mcz`
+    /// - `π_b[10] = q3:XX = link3.ixx − link3.iyy + (-1.0*a4^2)·link4.m + link4.iyy + ((a5^2) - (a4^2))·link5.m + ((a5^2) - (a4^2))·link6.m + ((a5^2) - (a4^2))·link7.m`
+    /// - `π_b[11] = q3:ZZ = link3.izz + (a4^2)·link4.m + link4.iyy + ((a5^2) + (a4^2))·link5.m + ((a5^2) + (a4^2))·link6.m + ((a5^2) + (a4^2))·link7.m`
+    /// - `π_b[12] = q3:XY = link3.ixy + (a4)·link4.mcz`
+    /// - `π_b[13] = q3:XZ = (-1.0*d3)·link3.mcx + link3.ixz + (-1.0*d3*a4)·link4.m + (-1.0*d3*a4)·link5.m + (-1.0*d3*a4)·link6.m + (-1.0*d3*a4)·link7.m`
+    /// - `π_b[14] = q3:YZ = (-1.0*d3)·link3.mcy + link3.iyz + (d3)·link4.mcz`
+    /// - `π_b[15] = q4:MX = link4.mcx + (a5)·link5.m + (a5)·link6.m + (a5)·link7.m`
+    /// - `π_b[16] = q4:MY = link4.mcy + (d5)·link5.m + link5.mcz + (d5)·link6.m + (d5)·link7.m`
+    /// - `π_b[17] = q4:XX = link4.ixx − link4.iyy + ((d5^2) - (a5^2))·link5.m + (2.0*d5)·link5.mcz + link5.iyy + ((d5^2) - (a5^2))·link6.m + ((d5^2) - (a5^2))·link7.m`
+    /// - `π_b[18] = q4:ZZ = link4.izz + ((d5^2) + (a5^2))·link5.m + (2.0*d5)·link5.mcz + link5.iyy + ((d5^2) + (a5^2))·link6.m + ((d5^2) + (a5^2))·link7.m`
+    /// - `π_b[19] = q4:XY = link4.ixy + (-1.0*a5*d5)·link5.m + (-1.0*a5)·link5.mcz + (-1.0*a5*d5)·link6.m + (-1.0*a5*d5)·link7.m`
+    /// - `π_b[20] = q4:XZ = link4.ixz`
+    /// - `π_b[21] = q4:YZ = link4.iyz`
+    /// - `π_b[22] = q5:MX = link5.mcx`
+    /// - `π_b[23] = q5:MY = link5.mcy − link6.mcz`
+    /// - `π_b[24] = q5:XX = link5.ixx − link5.iyy + link6.iyy + (a7^2)·link7.m`
+    /// - `π_b[25] = q5:ZZ = link5.izz + link6.iyy + (a7^2)·link7.m`
+    /// - `π_b[26] = q5:XY = link5.ixy`
+    /// - `π_b[27] = q5:XZ = (-1.0*d5)·link5.mcx + link5.ixz`
+    /// - `π_b[28] = q5:YZ = (-1.0*d5)·link5.mcy + link5.iyz + (d5)·link6.mcz`
+    /// - `π_b[29] = q6:MX = link6.mcx + (a7)·link7.m`
+    /// - `π_b[30] = q6:MY = link6.mcy − link7.mcz`
+    /// - `π_b[31] = q6:XX = link6.ixx − link6.iyy + (-1.0*a7^2)·link7.m + link7.iyy`
+    /// - `π_b[32] = q6:ZZ = link6.izz + (a7^2)·link7.m + link7.iyy`
+    /// - `π_b[33] = q6:XY = link6.ixy + (a7)·link7.mcz`
+    /// - `π_b[34] = q6:XZ = link6.ixz`
+    /// - `π_b[35] = q6:YZ = link6.iyz`
+    /// - `π_b[36] = q7:MX = link7.mcx`
+    /// - `π_b[37] = q7:MY = link7.mcy`
+    /// - `π_b[38] = q7:XX = link7.ixx − link7.iyy`
+    /// - `π_b[39] = q7:ZZ = link7.izz`
+    /// - `π_b[40] = q7:XY = link7.ixy`
+    /// - `π_b[41] = q7:XZ = link7.ixz`
+    /// - `π_b[42] = q7:YZ = link7.iyz`
+    pub const BASE_PARAMETER_NAMES: [&'static str; 43] = [
+        "q1:ZZ",
+        "q2:MX",
+        "q2:MY",
+        "q2:XX",
+        "q2:ZZ",
+        "q2:XY",
+        "q2:XZ",
+        "q2:YZ",
+        "q3:MX",
+        "q3:MY",
+        "q3:XX",
+        "q3:ZZ",
+        "q3:XY",
+        "q3:XZ",
+        "q3:YZ",
+        "q4:MX",
+        "q4:MY",
+        "q4:XX",
+        "q4:ZZ",
+        "q4:XY",
+        "q4:XZ",
+        "q4:YZ",
+        "q5:MX",
+        "q5:MY",
+        "q5:XX",
+        "q5:ZZ",
+        "q5:XY",
+        "q5:XZ",
+        "q5:YZ",
+        "q6:MX",
+        "q6:MY",
+        "q6:XX",
+        "q6:ZZ",
+        "q6:XY",
+        "q6:XZ",
+        "q6:YZ",
+        "q7:MX",
+        "q7:MY",
+        "q7:XX",
+        "q7:ZZ",
+        "q7:XY",
+        "q7:XZ",
+        "q7:YZ",
+    ];
+    /// `π_b` of the standard parameters `pi` (the map of [`Self::BASE_PARAMETER_NAMES`]).
+    ///
+    /// In `f64` in this `f32` module too, as [`Self::with_standard_parameters`]: the parameter maps are offline work (identification, physical consistency); `BaseRegressor::base_parameters` hands `π_b` to adaptive control rounded once.
+    pub fn base_parameters_of(&self, pi: &SVector<f64, 70>) -> SVector<f64, 43> {
+        let p = &self.params;
+        use ::iqv_runtime::codegen::*;
+        let t0 = f64::from(p.d3) * f64::from(p.d3);
+        let t1 = f64::from(p.d5) * pi[40];
+        let t2 = mul_add(-f64::from(p.d5), pi[41], pi[47]);
+        let t3 = pi[64] - pi[66];
+        let t4 = f64::from(p.a7) * pi[60];
+        let t5 = t4 * f64::from(p.a7);
+        let t6 = pi[50] + pi[60];
+        let t7 = pi[51] + t4;
+        let t8 = pi[52] - pi[63];
+        let t9 = pi[59] + pi[66] + t5;
+        let t10 = mul_add(f64::from(p.a7), pi[63], pi[55]);
+        let t11 = -pi[56] - t5;
+        let t12 = pi[54] + pi[66] + t11;
+        let t13 = f64::from(p.d5) * t6;
+        let t14 = pi[40] + t6;
+        let t15 = pi[42] - pi[53];
+        let t16 = pi[43] + t1 + t13;
+        let t17 = pi[49] - t11;
+        let t18 = pi[53] - pi[42];
+        let t19 = mul_add(f64::from(p.d5), t18, pi[48]);
+        let t20 = pi[44] - pi[46] - t11;
+        let t21 = f64::from(p.a5) * t14;
+        let t22 = t21 * f64::from(p.a5);
+        let t23 = pi[30] + t14;
+        let t24 = pi[31] + t21;
+        let t25 = pi[32] + t16;
+        let t26 = mul_add(2.0, pi[43], t1 + t13);
+        let t27 = mul_add(f64::from(p.d5), t26, pi[46]);
+        let t28 = pi[39] + t22 + t27;
+        let t29 = mul_add(-f64::from(p.a5), t16, pi[35]);
+        let t30 = -pi[36] - t22;
+        let t31 = pi[34] + t27 + t30;
+        let t32 = f64::from(p.d3) * t23;
+        let t33 = f64::from(p.a4) * f64::from(p.a4);
+        let t34 = t0 + t33;
+        let t35 = mul_add(f64::from(p.a4), t23, pi[21]);
+        let t36 = pi[22] - pi[33];
+        let t37 = mul_add(f64::from(p.d3), pi[20], pi[23] + t32);
+        let t38 = mul_add(t33, t23, pi[29] - t30);
+        let t39 = mul_add(f64::from(p.a4), pi[33], pi[25]);
+        let t40 = mul_add(
+            -t32,
+            f64::from(p.a4),
+            mul_add(-f64::from(p.d3), pi[21], pi[27]),
+        );
+        let t41 = pi[33] - pi[22];
+        let t42 = mul_add(f64::from(p.d3), t41, pi[28]);
+        let t43 = mul_add(-t23, t34, -pi[26]);
+        let t44 = mul_add(t0, t23, pi[24] + t43 - t30);
+        let t45 = pi[12] - t37;
+        let t46 = mul_add(t0, pi[20], 2.0 * f64::from(p.d3) * pi[23]);
+        let t47 = pi[19] - t43 + t46;
+        let t48 = pi[14] - pi[16] + t46 - t43;
+        let t49 = pi[9] + pi[16];
+        SVector::from([
+            t49,
+            pi[11],
+            t45,
+            t48,
+            t47,
+            pi[15],
+            pi[17],
+            pi[18],
+            t35,
+            t36,
+            t44,
+            t38,
+            t39,
+            t40,
+            t42,
+            t24,
+            t25,
+            t31,
+            t28,
+            t29,
+            pi[37],
+            pi[38],
+            pi[41],
+            t15,
+            t20,
+            t17,
+            pi[45],
+            t2,
+            t19,
+            t7,
+            t8,
+            t12,
+            t9,
+            t10,
+            pi[57],
+            pi[58],
+            pi[61],
+            pi[62],
+            t3,
+            pi[69],
+            pi[65],
+            pi[67],
+            pi[68],
+        ])
+    }
+    /// The model with the link inertias (and friction) of the standard parameters `pi`,
+    /// every other parameter as in `self`. Fails, naming the link, when a block of `pi` is
+    /// not a rigid body (negative mass, `m = 0` with `m c ≠ 0`, inertia about the centre
+    /// of mass not positive semi-definite or violating the triangle inequality — unless
+    /// the model file's own values violate it), a friction coefficient is negative, or the
+    /// model file fixes a field (a constant, a shared or compound expression, a baked
+    /// parameter) that `pi` would change.
+    pub fn with_standard_parameters(
+        &self,
+        pi: &SVector<f64, 70>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        let mut p = self.params.clone();
+        let want0 = link_from_standard(
+            "link1",
+            &[pi[0], pi[1], pi[2], pi[3], pi[4], pi[5], pi[6], pi[7], pi[8], pi[9]],
+            true,
+        )?;
+        p.m1 = want0[0] as f32;
+        p.c1x = want0[1] as f32;
+        p.c1y = want0[2] as f32;
+        p.c1z = want0[3] as f32;
+        p.i1xx = want0[4] as f32;
+        p.i1yy = want0[5] as f32;
+        p.i1zz = want0[6] as f32;
+        p.i1xy = want0[7] as f32;
+        p.i1xz = want0[8] as f32;
+        p.i1yz = want0[9] as f32;
+        let want1 = link_from_standard(
+            "link2",
+            &[
+                pi[10],
+                pi[11],
+                pi[12],
+                pi[13],
+                pi[14],
+                pi[15],
+                pi[16],
+                pi[17],
+                pi[18],
+                pi[19],
+            ],
+            true,
+        )?;
+        p.m2 = want1[0] as f32;
+        p.c2x = want1[1] as f32;
+        p.c2y = want1[2] as f32;
+        p.c2z = want1[3] as f32;
+        p.i2xx = want1[4] as f32;
+        p.i2yy = want1[5] as f32;
+        p.i2zz = want1[6] as f32;
+        p.i2xy = want1[7] as f32;
+        p.i2xz = want1[8] as f32;
+        p.i2yz = want1[9] as f32;
+        let want2 = link_from_standard(
+            "link3",
+            &[
+                pi[20],
+                pi[21],
+                pi[22],
+                pi[23],
+                pi[24],
+                pi[25],
+                pi[26],
+                pi[27],
+                pi[28],
+                pi[29],
+            ],
+            true,
+        )?;
+        p.m3 = want2[0] as f32;
+        p.c3x = want2[1] as f32;
+        p.c3y = want2[2] as f32;
+        p.c3z = want2[3] as f32;
+        p.i3xx = want2[4] as f32;
+        p.i3yy = want2[5] as f32;
+        p.i3zz = want2[6] as f32;
+        p.i3xy = want2[7] as f32;
+        p.i3xz = want2[8] as f32;
+        p.i3yz = want2[9] as f32;
+        let want3 = link_from_standard(
+            "link4",
+            &[
+                pi[30],
+                pi[31],
+                pi[32],
+                pi[33],
+                pi[34],
+                pi[35],
+                pi[36],
+                pi[37],
+                pi[38],
+                pi[39],
+            ],
+            true,
+        )?;
+        p.m4 = want3[0] as f32;
+        p.c4x = want3[1] as f32;
+        p.c4y = want3[2] as f32;
+        p.c4z = want3[3] as f32;
+        p.i4xx = want3[4] as f32;
+        p.i4yy = want3[5] as f32;
+        p.i4zz = want3[6] as f32;
+        p.i4xy = want3[7] as f32;
+        p.i4xz = want3[8] as f32;
+        p.i4yz = want3[9] as f32;
+        let want4 = link_from_standard(
+            "link5",
+            &[
+                pi[40],
+                pi[41],
+                pi[42],
+                pi[43],
+                pi[44],
+                pi[45],
+                pi[46],
+                pi[47],
+                pi[48],
+                pi[49],
+            ],
+            true,
+        )?;
+        p.m5 = want4[0] as f32;
+        p.c5x = want4[1] as f32;
+        p.c5y = want4[2] as f32;
+        p.c5z = want4[3] as f32;
+        p.i5xx = want4[4] as f32;
+        p.i5yy = want4[5] as f32;
+        p.i5zz = want4[6] as f32;
+        p.i5xy = want4[7] as f32;
+        p.i5xz = want4[8] as f32;
+        p.i5yz = want4[9] as f32;
+        let want5 = link_from_standard(
+            "link6",
+            &[
+                pi[50],
+                pi[51],
+                pi[52],
+                pi[53],
+                pi[54],
+                pi[55],
+                pi[56],
+                pi[57],
+                pi[58],
+                pi[59],
+            ],
+            true,
+        )?;
+        p.m6 = want5[0] as f32;
+        p.c6x = want5[1] as f32;
+        p.c6y = want5[2] as f32;
+        p.c6z = want5[3] as f32;
+        p.i6xx = want5[4] as f32;
+        p.i6yy = want5[5] as f32;
+        p.i6zz = want5[6] as f32;
+        p.i6xy = want5[7] as f32;
+        p.i6xz = want5[8] as f32;
+        p.i6yz = want5[9] as f32;
+        let want6 = link_from_standard(
+            "link7",
+            &[
+                pi[60],
+                pi[61],
+                pi[62],
+                pi[63],
+                pi[64],
+                pi[65],
+                pi[66],
+                pi[67],
+                pi[68],
+                pi[69],
+            ],
+            true,
+        )?;
+        p.m7 = want6[0] as f32;
+        p.c7x = want6[1] as f32;
+        p.c7y = want6[2] as f32;
+        p.c7z = want6[3] as f32;
+        p.i7xx = want6[4] as f32;
+        p.i7yy = want6[5] as f32;
+        p.i7zz = want6[6] as f32;
+        p.i7xy = want6[7] as f32;
+        p.i7xz = want6[8] as f32;
+        p.i7yz = want6[9] as f32;
+        let have = standard_fields(&p);
+        if !reproduces_f32(&have[0..1], &want0[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[1..4], &want0[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[4..10], &want0[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[10..11], &want1[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[11..14], &want1[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[14..20], &want1[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[20..21], &want2[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[21..24], &want2[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[24..30], &want2[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[30..31], &want3[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[31..34], &want3[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[34..40], &want3[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[40..41], &want4[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[41..44], &want4[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[44..50], &want4[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[50..51], &want5[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[51..54], &want5[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[54..60], &want5[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[60..61], &want6[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link7",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[61..64], &want6[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link7",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[64..70], &want6[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link7",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        Ok(Self::new(p))
+    }
+    /// [`Self::with_standard_parameters`] from the model file's values.
+    pub fn from_standard_parameters(
+        pi: &SVector<f64, 70>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        Self::default().with_standard_parameters(pi)
+    }
+    /// The base regressor of `C(q, q̇) q̇ + G(q)` alone (friction columns zero).
+    pub fn coriolis_gravity_regressor_into(
+        &self,
+        q: &SVector<f32, 7>,
+        qd: &SVector<f32, 7>,
+        out: &mut SMatrix<f32, 7, 43>,
+    ) {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = qd[0] * t1;
+        let t13 = t0 * qd[0];
+        let t14 = qd[1] * t13;
+        let t15 = -t14;
+        let t16 = -9.81 * t1;
+        let t17 = t12 * t12;
+        let t18 = qd[1] * qd[1];
+        let t19 = t13 * t13;
+        let t20 = qd[1] * t2;
+        let t21 = mul_add(-t13, t3, t20);
+        let t22 = qd[1] * t3;
+        let t23 = mul_add(t13, t2, t22);
+        let t24 = t0 * t3;
+        let t25 = t0 * t2;
+        let t26 = 9.81 * t25;
+        let t27 = qd[2] + t12;
+        let t28 = t23 * t23;
+        let t29 = t27 * t27;
+        let t30 = -t28 - t29;
+        let t31 = t21 * t23;
+        let t32 = t21 * t27;
+        let t33 = t21 * t21;
+        let t34 = t23 * t27;
+        let t35 = -t28 - t33;
+        let t36 = mul_add(t4, t27, t5 * t21);
+        let t37 = mul_add(-t4, t21, t5 * t27);
+        let t38 = qd[3] - t23;
+        let t39 = t37 * t37;
+        let t40 = t38 * t38;
+        let t41 = -t39 - t40;
+        let t42 = t36 * t37;
+        let t43 = t36 * t38;
+        let t44 = t36 * t36;
+        let t45 = -t40 - t44;
+        let t46 = t37 * t38;
+        let t47 = mul_add(-t6, t38, t7 * t36);
+        let t48 = mul_add(-t7, t38, -t6 * t36);
+        let t49 = qd[4] + t37;
+        let t50 = t48 * t48;
+        let t51 = t49 * t49;
+        let t52 = -t50 - t51;
+        let t53 = t47 * t48;
+        let t54 = t47 * t49;
+        let t55 = t47 * t47;
+        let t56 = -t51 - t55;
+        let t57 = t48 * t49;
+        let t58 = -t50 - t55;
+        let t59 = mul_add(t8, t49, t9 * t47);
+        let t60 = mul_add(-t8, t47, t9 * t49);
+        let t61 = qd[5] - t48;
+        let t62 = t60 * t60;
+        let t63 = t61 * t61;
+        let t64 = -t62 - t63;
+        let t65 = t59 * t60;
+        let t66 = t59 * t61;
+        let t67 = t59 * t59;
+        let t68 = -t63 - t67;
+        let t69 = t60 * t61;
+        let t70 = mul_add(t10, t61, t11 * t59);
+        let t71 = mul_add(-t10, t59, t11 * t61);
+        let t72 = qd[6] - t60;
+        let t73 = t71 * t71;
+        let t74 = t72 * t72;
+        let t75 = -t73 - t74;
+        let t76 = t70 * t71;
+        let t77 = t70 * t72;
+        let t78 = t70 * t70;
+        let t79 = -t74 - t78;
+        let t80 = t71 * t72;
+        let t81 = t14 * t1;
+        let t82 = -(t12 * t13);
+        let t83 = t18 - t19;
+        let t84 = t17 - t18;
+        let t85 = -t31;
+        let t86 = t32 * t2;
+        let t87 = t33 - t28;
+        let t88 = -t87;
+        let t89 = t29 - t33;
+        let t90 = t28 - t29;
+        let t91 = mul_add(t34, t3, t86);
+        let t92 = -t42;
+        let t93 = t43 * t4;
+        let t94 = t43 * t5;
+        let t95 = t44 - t39;
+        let t96 = -t95;
+        let t97 = t40 - t44;
+        let t98 = t39 - t40;
+        let t99 = mul_add(t46, t5, t93);
+        let t100 = mul_add(t46, t4, -t94);
+        let t101 = -t100;
+        let t102 = t54 * t6;
+        let t103 = t54 * t7;
+        let t104 = -t53;
+        let t105 = t55 - t50;
+        let t106 = t51 - t55;
+        let t107 = t50 - t51;
+        let t108 = mul_add(t57, t7, t102);
+        let t109 = mul_add(-t57, t6, t103);
+        let t110 = -t109;
+        let t111 = -t65;
+        let t112 = t66 * t8;
+        let t113 = t66 * t9;
+        let t114 = t67 - t62;
+        let t115 = -t114;
+        let t116 = t63 - t67;
+        let t117 = t62 - t63;
+        let t118 = mul_add(t69, t9, t112);
+        let t119 = mul_add(t69, t8, -t113);
+        let t120 = -t76;
+        let t121 = t77 * t10;
+        let t122 = t77 * t11;
+        let t123 = t78 - t73;
+        let t124 = -t123;
+        let t125 = t74 - t78;
+        let t126 = t73 - t74;
+        let t127 = mul_add(t80, t11, t121);
+        let t128 = mul_add(t80, t10, -t122);
+        let t129 = -t128;
+        let t130 = 9.81 * t0;
+        let t131 = t19 - t17;
+        let t132 = t32 * t3;
+        let t133 = mul_add(t34, t2, -t132);
+        let t134 = mul_add(-t12, t22, qd[2] * t23);
+        let t135 = mul_add(t12, t20, -qd[2] * t21);
+        let t136 = t31 - t14;
+        let t137 = t32 - t135;
+        let t138 = t34 + t134;
+        let t139 = t32 + t135;
+        let t140 = t34 - t134;
+        let t141 = mul_add(p.d3, t139, mul_add(p.a4, t30, -9.81 * t24));
+        let t142 = mul_add(p.d3, t140, mul_add(p.a4, t136, t26));
+        let t143 = mul_add(p.a4, t137, mul_add(p.d3, t35, -t16));
+        let t144 = mul_add(-t4, t141, t5 * t143);
+        let t145 = mul_add(-t14, t4, mul_add(t5, t134, qd[3] * t37));
+        let t146 = mul_add(-t14, t5, mul_add(-t4, t134, -qd[3] * t36));
+        let t147 = t42 + t135;
+        let t148 = t42 - t135;
+        let t149 = t43 - t146;
+        let t150 = t46 + t145;
+        let t151 = mul_add(t4, t143, t5 * t141);
+        let t152 = mul_add(p.a5, t41, t151);
+        let t153 = mul_add(p.a5, t148, t144);
+        let t154 = mul_add(p.a5, t149, -t142);
+        let t155 = mul_add(-t7, t154, -t6 * t152);
+        let t156 = mul_add(t6, t135, mul_add(t7, t145, qd[4] * t48));
+        let t157 = mul_add(-t6, t145, mul_add(t7, t135, -qd[4] * t47));
+        let t158 = t53 - t146;
+        let t159 = t53 + t146;
+        let t160 = t54 - t157;
+        let t161 = t57 + t156;
+        let t162 = t54 + t157;
+        let t163 = t57 - t156;
+        let t164 = mul_add(-t6, t154, t7 * t152);
+        let t165 = mul_add(p.d5, t162, t164);
+        let t166 = mul_add(p.d5, t163, t155);
+        let t167 = mul_add(p.d5, t58, t153);
+        let t168 = mul_add(-t8, t165, t9 * t167);
+        let t169 = mul_add(t8, t146, mul_add(t9, t156, qd[5] * t60));
+        let t170 = mul_add(-t8, t156, mul_add(t9, t146, -qd[5] * t59));
+        let t171 = t65 + t157;
+        let t172 = t65 - t157;
+        let t173 = t66 - t170;
+        let t174 = t69 + t169;
+        let t175 = mul_add(t8, t167, t9 * t165);
+        let t176 = mul_add(p.a7, t64, t175);
+        let t177 = mul_add(p.a7, t172, t168);
+        let t178 = mul_add(p.a7, t173, -t166);
+        let t179 = mul_add(-t10, t176, t11 * t178);
+        let t180 = mul_add(-t10, t157, mul_add(t11, t169, qd[6] * t71));
+        let t181 = t76 + t170;
+        let t182 = t76 - t170;
+        let t183 = mul_add(t11, t157, mul_add(t10, t169, qd[6] * t70));
+        let t184 = t77 + t183;
+        let t185 = t80 + t180;
+        let t186 = 9.81 * t24;
+        let t187 = 9.81 * t1 * t2;
+        let t188 = -9.81 * t1 * t3;
+        let t189 = 2.0 * t81;
+        let t190 = mul_add(t12, qd[1] * t1, -t14 * t0);
+        let t191 = 2.0 * t190;
+        let t192 = -t83 - t19;
+        let t193 = t1 * t192;
+        let t194 = t17 - t84;
+        let t195 = t0 * t194;
+        let t196 = mul_add(t3, t134, -t86);
+        let t197 = mul_add(-t0, t196, -t31 * t1);
+        let t198 = mul_add(-t0, t91, -t81);
+        let t199 = -t137;
+        let t200 = mul_add(-t2, t138, t3 * t199);
+        let t201 = mul_add(-t0, t200, -t1 * t88);
+        let t202 = -t140;
+        let t203 = mul_add(t3, t136, -t2 * t89);
+        let t204 = mul_add(-t1, t140, -t0 * t203);
+        let t205 = -t14 - t31;
+        let t206 = mul_add(-t2, t205, t3 * t90);
+        let t207 = -t139;
+        let t208 = mul_add(-t1, t207, -t0 * t206);
+        let t209 = mul_add(-t4, t148, t5 * t41);
+        let t210 = mul_add(t5, t148, t4 * t41);
+        let t211 = mul_add(p.d3, t149, -t4 * t142);
+        let t212 = mul_add(-p.a4, t210, mul_add(p.d3, t209, -t144));
+        let t213 = mul_add(-p.a4, t149, t5 * t142);
+        let t214 = mul_add(-t2, t212, t3 * t211);
+        let t215 = -t213;
+        let t216 = mul_add(-t1, t215, -t0 * t214);
+        let t217 = -t142;
+        let t218 = -t151;
+        let t219 = mul_add(t5, t147, -t4 * t45);
+        let t220 = mul_add(t4, t147, t5 * t45);
+        let t221 = mul_add(p.d3, t150, t5 * t217);
+        let t222 = mul_add(-p.a4, t220, mul_add(p.d3, t219, -t218));
+        let t223 = mul_add(-p.a4, t150, t4 * t217);
+        let t224 = mul_add(-t2, t222, t3 * t221);
+        let t225 = -t223;
+        let t226 = mul_add(-t1, t225, -t0 * t224);
+        let t227 = mul_add(t5, t145, -t93);
+        let t228 = mul_add(t4, t145, t94);
+        let t229 = mul_add(t3, t227, -t42 * t2);
+        let t230 = -t228;
+        let t231 = mul_add(-t1, t230, -t0 * t229);
+        let t232 = -t135;
+        let t233 = mul_add(-t2, t135, t3 * t99);
+        let t234 = mul_add(-t0, t233, -t1 * t101);
+        let t235 = -t149;
+        let t236 = mul_add(-t4, t150, t5 * t235);
+        let t237 = mul_add(t5, t150, t4 * t235);
+        let t238 = mul_add(t3, t236, -t2 * t96);
+        let t239 = -t237;
+        let t240 = mul_add(-t1, t239, -t0 * t238);
+        let t241 = t145 - t46;
+        let t242 = mul_add(t5, t148, -t4 * t97);
+        let t243 = -t241;
+        let t244 = mul_add(t4, t148, t5 * t97);
+        let t245 = mul_add(-t2, t243, t3 * t242);
+        let t246 = -t244;
+        let t247 = mul_add(-t1, t246, -t0 * t245);
+        let t248 = -t147;
+        let t249 = t43 + t146;
+        let t250 = mul_add(-t4, t248, t5 * t98);
+        let t251 = -t249;
+        let t252 = mul_add(t5, t248, t4 * t98);
+        let t253 = mul_add(-t2, t251, t3 * t250);
+        let t254 = -t252;
+        let t255 = mul_add(-t1, t254, -t0 * t253);
+        let t256 = -t153;
+        let t257 = t6 * t159;
+        let t258 = t7 * t159;
+        let t259 = mul_add(-t6, t52, -t258);
+        let t260 = mul_add(t7, t52, -t257);
+        let t261 = mul_add(-p.a5, t259, t155);
+        let t262 = mul_add(p.a5, t160, -t7 * t256);
+        let t263 = mul_add(-t4, t160, t5 * t260);
+        let t264 = mul_add(t5, t160, t4 * t260);
+        let t265 = t6 * t256;
+        let t266 = mul_add(p.d3, t259, mul_add(-t4, t261, -t5 * t265));
+        let t267 = mul_add(-p.a4, t264, mul_add(p.d3, t263, -t262));
+        let t268 = mul_add(-p.a4, t259, mul_add(t5, t261, -t4 * t265));
+        let t269 = mul_add(-t2, t267, t3 * t266);
+        let t270 = -t268;
+        let t271 = mul_add(-t1, t270, -t0 * t269);
+        let t272 = mul_add(-t6, t158, -t7 * t56);
+        let t273 = mul_add(t7, t158, -t6 * t56);
+        let t274 = mul_add(-p.a5, t272, -t164);
+        let t275 = mul_add(p.a5, t161, -t6 * t153);
+        let t276 = mul_add(-t4, t161, t5 * t273);
+        let t277 = mul_add(t5, t161, t4 * t273);
+        let t278 = t7 * t153;
+        let t279 = mul_add(p.d3, t272, mul_add(-t4, t274, t5 * t278));
+        let t280 = mul_add(-p.a4, t277, mul_add(p.d3, t276, -t275));
+        let t281 = mul_add(-p.a4, t272, mul_add(t5, t274, t4 * t278));
+        let t282 = mul_add(-t2, t280, t3 * t279);
+        let t283 = -t281;
+        let t284 = mul_add(-t1, t283, -t0 * t282);
+        let t285 = mul_add(t7, t156, -t102);
+        let t286 = mul_add(-t6, t156, -t103);
+        let t287 = mul_add(t5, t285, t53 * t4);
+        let t288 = -t286;
+        let t289 = mul_add(t4, t285, -t53 * t5);
+        let t290 = mul_add(-t2, t288, t3 * t287);
+        let t291 = -t289;
+        let t292 = mul_add(-t1, t291, -t0 * t290);
+        let t293 = mul_add(-t4, t146, t5 * t108);
+        let t294 = mul_add(t5, t146, t4 * t108);
+        let t295 = mul_add(t3, t293, -t2 * t110);
+        let t296 = -t294;
+        let t297 = mul_add(-t1, t296, -t0 * t295);
+        let t298 = -t160;
+        let t299 = mul_add(-t6, t161, t7 * t298);
+        let t300 = mul_add(-t7, t161, -t6 * t298);
+        let t301 = mul_add(t5, t299, -t4 * t105);
+        let t302 = -t300;
+        let t303 = mul_add(t4, t299, t5 * t105);
+        let t304 = mul_add(-t2, t302, t3 * t301);
+        let t305 = -t303;
+        let t306 = mul_add(-t1, t305, -t0 * t304);
+        let t307 = mul_add(-t6, t106, t258);
+        let t308 = -t163;
+        let t309 = mul_add(-t7, t106, -t257);
+        let t310 = mul_add(-t4, t308, t5 * t307);
+        let t311 = -t309;
+        let t312 = mul_add(t5, t308, t4 * t307);
+        let t313 = mul_add(-t2, t311, t3 * t310);
+        let t314 = -t312;
+        let t315 = mul_add(-t1, t314, -t0 * t313);
+        let t316 = -t158;
+        let t317 = mul_add(-t6, t316, t7 * t107);
+        let t318 = mul_add(-t7, t316, -t6 * t107);
+        let t319 = mul_add(-t4, t162, t5 * t317);
+        let t320 = -t318;
+        let t321 = mul_add(t5, t162, t4 * t317);
+        let t322 = mul_add(-t2, t320, t3 * t319);
+        let t323 = -t321;
+        let t324 = mul_add(-t1, t323, -t0 * t322);
+        let t325 = mul_add(-t8, t172, t9 * t64);
+        let t326 = t9 * t166;
+        let t327 = -t173;
+        let t328 = mul_add(t9, t172, t8 * t64);
+        let t329 = mul_add(p.d5, t173, -t8 * t166);
+        let t330 = mul_add(p.d5, t325, -t168);
+        let t331 = mul_add(-t7, t327, -t6 * t325);
+        let t332 = mul_add(-t6, t327, t7 * t325);
+        let t333 = mul_add(-t6, t330, t7 * t329);
+        let t334 = mul_add(-p.a5, t331, t326);
+        let t335 = mul_add(p.a5, t328, mul_add(-t7, t330, -t6 * t329));
+        let t336 = mul_add(-t4, t328, t5 * t332);
+        let t337 = mul_add(t5, t328, t4 * t332);
+        let t338 = mul_add(p.d3, t331, mul_add(-t4, t334, t5 * t333));
+        let t339 = mul_add(-p.a4, t337, mul_add(p.d3, t336, -t335));
+        let t340 = mul_add(-p.a4, t331, mul_add(t5, t334, t4 * t333));
+        let t341 = mul_add(-t2, t339, t3 * t338);
+        let t342 = -t340;
+        let t343 = mul_add(-t1, t342, -t0 * t341);
+        let t344 = -t166;
+        let t345 = -t175;
+        let t346 = mul_add(t9, t171, -t8 * t68);
+        let t347 = t8 * t344;
+        let t348 = -t174;
+        let t349 = mul_add(t8, t171, t9 * t68);
+        let t350 = mul_add(p.d5, t174, t9 * t344);
+        let t351 = mul_add(p.d5, t346, -t345);
+        let t352 = mul_add(-t7, t348, -t6 * t346);
+        let t353 = mul_add(-t6, t348, t7 * t346);
+        let t354 = mul_add(-t6, t351, t7 * t350);
+        let t355 = mul_add(-p.a5, t352, t347);
+        let t356 = mul_add(p.a5, t349, mul_add(-t7, t351, -t6 * t350));
+        let t357 = mul_add(-t4, t349, t5 * t353);
+        let t358 = mul_add(t5, t349, t4 * t353);
+        let t359 = mul_add(p.d3, t352, mul_add(-t4, t355, t5 * t354));
+        let t360 = mul_add(-p.a4, t358, mul_add(p.d3, t357, -t356));
+        let t361 = mul_add(-p.a4, t352, mul_add(t5, t355, t4 * t354));
+        let t362 = mul_add(-t2, t360, t3 * t359);
+        let t363 = -t361;
+        let t364 = mul_add(-t1, t363, -t0 * t362);
+        let t365 = mul_add(t9, t169, -t112);
+        let t366 = mul_add(t7, t365, -t65 * t6);
+        let t367 = mul_add(t8, t169, t113);
+        let t368 = mul_add(-t6, t365, -t65 * t7);
+        let t369 = mul_add(-t4, t367, t5 * t366);
+        let t370 = -t368;
+        let t371 = mul_add(t5, t367, t4 * t366);
+        let t372 = mul_add(-t2, t370, t3 * t369);
+        let t373 = -t371;
+        let t374 = mul_add(-t1, t373, -t0 * t372);
+        let t375 = -t157;
+        let t376 = mul_add(-t6, t157, t7 * t118);
+        let t377 = mul_add(-t7, t157, -t6 * t118);
+        let t378 = mul_add(t5, t376, -t4 * t119);
+        let t379 = -t377;
+        let t380 = mul_add(t4, t376, t5 * t119);
+        let t381 = mul_add(-t2, t379, t3 * t378);
+        let t382 = -t380;
+        let t383 = mul_add(-t1, t382, -t0 * t381);
+        let t384 = mul_add(-t8, t174, t9 * t327);
+        let t385 = mul_add(t7, t384, -t6 * t115);
+        let t386 = mul_add(t9, t174, t8 * t327);
+        let t387 = mul_add(-t6, t384, -t7 * t115);
+        let t388 = mul_add(-t4, t386, t5 * t385);
+        let t389 = -t387;
+        let t390 = mul_add(t5, t386, t4 * t385);
+        let t391 = mul_add(-t2, t389, t3 * t388);
+        let t392 = -t390;
+        let t393 = mul_add(-t1, t392, -t0 * t391);
+        let t394 = t169 - t69;
+        let t395 = mul_add(t9, t172, -t8 * t116);
+        let t396 = -t394;
+        let t397 = mul_add(-t6, t396, t7 * t395);
+        let t398 = mul_add(t8, t172, t9 * t116);
+        let t399 = mul_add(-t7, t396, -t6 * t395);
+        let t400 = mul_add(-t4, t398, t5 * t397);
+        let t401 = -t399;
+        let t402 = mul_add(t5, t398, t4 * t397);
+        let t403 = mul_add(-t2, t401, t3 * t400);
+        let t404 = -t402;
+        let t405 = mul_add(-t1, t404, -t0 * t403);
+        let t406 = -t171;
+        let t407 = t66 + t170;
+        let t408 = mul_add(-t8, t406, t9 * t117);
+        let t409 = -t407;
+        let t410 = mul_add(-t6, t409, t7 * t408);
+        let t411 = mul_add(t9, t406, t8 * t117);
+        let t412 = mul_add(-t7, t409, -t6 * t408);
+        let t413 = mul_add(-t4, t411, t5 * t410);
+        let t414 = -t412;
+        let t415 = mul_add(t5, t411, t4 * t410);
+        let t416 = mul_add(-t2, t414, t3 * t413);
+        let t417 = -t415;
+        let t418 = mul_add(-t1, t417, -t0 * t416);
+        let t419 = mul_add(t11, t182, t10 * t75);
+        let t420 = mul_add(-t10, t182, t11 * t75);
+        let t421 = -t184;
+        let t422 = mul_add(-p.a7, t419, -t179);
+        let t423 = mul_add(-p.a7, t184, t11 * t177);
+        let t424 = mul_add(-t8, t421, t9 * t420);
+        let t425 = -t419;
+        let t426 = mul_add(t9, t421, t8 * t420);
+        let t427 = t10 * t177;
+        let t428 = mul_add(p.d5, t419, mul_add(-t8, t422, -t9 * t427));
+        let t429 = mul_add(p.d5, t424, -t423);
+        let t430 = mul_add(-t7, t425, -t6 * t424);
+        let t431 = mul_add(-t6, t425, t7 * t424);
+        let t432 = mul_add(-t6, t429, t7 * t428);
+        let t433 = mul_add(t9, t422, -t8 * t427);
+        let t434 = mul_add(-p.a5, t430, t433);
+        let t435 = mul_add(p.a5, t426, mul_add(-t7, t429, -t6 * t428));
+        let t436 = mul_add(-t4, t426, t5 * t431);
+        let t437 = mul_add(t5, t426, t4 * t431);
+        let t438 = mul_add(p.d3, t430, mul_add(-t4, t434, t5 * t432));
+        let t439 = mul_add(-p.a4, t437, mul_add(p.d3, t436, -t435));
+        let t440 = mul_add(-p.a4, t430, mul_add(t5, t434, t4 * t432));
+        let t441 = mul_add(-t2, t439, t3 * t438);
+        let t442 = -t440;
+        let t443 = mul_add(-t1, t442, -t0 * t441);
+        let t444 = -t177;
+        let t445 = mul_add(-t10, t178, -t11 * t176);
+        let t446 = mul_add(t10, t181, t11 * t79);
+        let t447 = mul_add(t11, t181, -t10 * t79);
+        let t448 = -t185;
+        let t449 = mul_add(-p.a7, t446, -t445);
+        let t450 = mul_add(-p.a7, t185, t10 * t444);
+        let t451 = mul_add(-t8, t448, t9 * t447);
+        let t452 = -t446;
+        let t453 = mul_add(t9, t448, t8 * t447);
+        let t454 = t11 * t444;
+        let t455 = mul_add(p.d5, t446, mul_add(-t8, t449, t9 * t454));
+        let t456 = mul_add(p.d5, t451, -t450);
+        let t457 = mul_add(-t7, t452, -t6 * t451);
+        let t458 = mul_add(-t6, t452, t7 * t451);
+        let t459 = mul_add(-t6, t456, t7 * t455);
+        let t460 = mul_add(t9, t449, t8 * t454);
+        let t461 = mul_add(-p.a5, t457, t460);
+        let t462 = mul_add(p.a5, t453, mul_add(-t7, t456, -t6 * t455));
+        let t463 = mul_add(-t4, t453, t5 * t458);
+        let t464 = mul_add(t5, t453, t4 * t458);
+        let t465 = mul_add(p.d3, t457, mul_add(-t4, t461, t5 * t459));
+        let t466 = mul_add(-p.a4, t464, mul_add(p.d3, t463, -t462));
+        let t467 = mul_add(-p.a4, t457, mul_add(t5, t461, t4 * t459));
+        let t468 = mul_add(-t2, t466, t3 * t465);
+        let t469 = -t467;
+        let t470 = mul_add(-t1, t469, -t0 * t468);
+        let t471 = mul_add(t11, t180, -t121);
+        let t472 = mul_add(t10, t180, t122);
+        let t473 = mul_add(t9, t471, -t76 * t8);
+        let t474 = -t472;
+        let t475 = mul_add(-t6, t474, t7 * t473);
+        let t476 = mul_add(t8, t471, t76 * t9);
+        let t477 = mul_add(-t7, t474, -t6 * t473);
+        let t478 = mul_add(-t4, t476, t5 * t475);
+        let t479 = -t477;
+        let t480 = mul_add(t5, t476, t4 * t475);
+        let t481 = mul_add(-t2, t479, t3 * t478);
+        let t482 = -t480;
+        let t483 = mul_add(-t1, t482, -t0 * t481);
+        let t484 = -t170;
+        let t485 = mul_add(-t8, t170, t9 * t127);
+        let t486 = mul_add(t7, t485, -t6 * t129);
+        let t487 = mul_add(t9, t170, t8 * t127);
+        let t488 = mul_add(-t6, t485, -t7 * t129);
+        let t489 = mul_add(-t4, t487, t5 * t486);
+        let t490 = -t488;
+        let t491 = mul_add(t5, t487, t4 * t486);
+        let t492 = mul_add(-t2, t490, t3 * t489);
+        let t493 = -t491;
+        let t494 = mul_add(-t1, t493, -t0 * t492);
+        let t495 = mul_add(-t10, t185, t11 * t421);
+        let t496 = mul_add(t11, t185, t10 * t421);
+        let t497 = mul_add(t9, t495, -t8 * t124);
+        let t498 = -t496;
+        let t499 = mul_add(-t6, t498, t7 * t497);
+        let t500 = mul_add(t8, t495, t9 * t124);
+        let t501 = mul_add(-t7, t498, -t6 * t497);
+        let t502 = mul_add(-t4, t500, t5 * t499);
+        let t503 = -t501;
+        let t504 = mul_add(t5, t500, t4 * t499);
+        let t505 = mul_add(-t2, t503, t3 * t502);
+        let t506 = -t504;
+        let t507 = mul_add(-t1, t506, -t0 * t505);
+        let t508 = t180 - t80;
+        let t509 = mul_add(t11, t182, -t10 * t125);
+        let t510 = -t508;
+        let t511 = mul_add(t10, t182, t11 * t125);
+        let t512 = mul_add(-t8, t510, t9 * t509);
+        let t513 = -t511;
+        let t514 = mul_add(-t6, t513, t7 * t512);
+        let t515 = mul_add(t9, t510, t8 * t509);
+        let t516 = mul_add(-t7, t513, -t6 * t512);
+        let t517 = mul_add(-t4, t515, t5 * t514);
+        let t518 = -t516;
+        let t519 = mul_add(t5, t515, t4 * t514);
+        let t520 = mul_add(-t2, t518, t3 * t517);
+        let t521 = -t519;
+        let t522 = mul_add(-t1, t521, -t0 * t520);
+        let t523 = -t181;
+        let t524 = t77 - t183;
+        let t525 = mul_add(-t10, t523, t11 * t126);
+        let t526 = -t524;
+        let t527 = mul_add(t11, t523, t10 * t126);
+        let t528 = mul_add(-t8, t526, t9 * t525);
+        let t529 = -t527;
+        let t530 = mul_add(-t6, t529, t7 * t528);
+        let t531 = mul_add(t9, t526, t8 * t525);
+        let t532 = mul_add(-t7, t529, -t6 * t528);
+        let t533 = mul_add(-t4, t531, t5 * t530);
+        let t534 = -t532;
+        let t535 = mul_add(t5, t531, t4 * t530);
+        let t536 = mul_add(-t2, t534, t3 * t533);
+        let t537 = -t535;
+        let t538 = mul_add(-t1, t537, -t0 * t536);
+        let t539 = mul_add(t2, t134, t132);
+        let t540 = mul_add(t3, t138, t2 * t199);
+        let t541 = mul_add(t2, t136, t3 * t89);
+        let t542 = mul_add(t3, t205, t2 * t90);
+        let t543 = mul_add(t3, t212, t2 * t211);
+        let t544 = mul_add(t3, t222, t2 * t221);
+        let t545 = mul_add(t2, t227, t42 * t3);
+        let t546 = mul_add(t3, t135, t2 * t99);
+        let t547 = mul_add(t2, t236, t3 * t96);
+        let t548 = mul_add(t3, t243, t2 * t242);
+        let t549 = mul_add(t3, t251, t2 * t250);
+        let t550 = mul_add(t3, t267, t2 * t266);
+        let t551 = mul_add(t3, t280, t2 * t279);
+        let t552 = mul_add(t3, t288, t2 * t287);
+        let t553 = mul_add(t2, t293, t3 * t110);
+        let t554 = mul_add(t3, t302, t2 * t301);
+        let t555 = mul_add(t3, t311, t2 * t310);
+        let t556 = mul_add(t3, t320, t2 * t319);
+        let t557 = mul_add(t3, t339, t2 * t338);
+        let t558 = mul_add(t3, t360, t2 * t359);
+        let t559 = mul_add(t3, t370, t2 * t369);
+        let t560 = mul_add(t3, t379, t2 * t378);
+        let t561 = mul_add(t3, t389, t2 * t388);
+        let t562 = mul_add(t3, t401, t2 * t400);
+        let t563 = mul_add(t3, t414, t2 * t413);
+        let t564 = mul_add(t3, t439, t2 * t438);
+        let t565 = mul_add(t3, t466, t2 * t465);
+        let t566 = mul_add(t3, t479, t2 * t478);
+        let t567 = mul_add(t3, t490, t2 * t489);
+        let t568 = mul_add(t3, t503, t2 * t502);
+        let t569 = mul_add(t3, t518, t2 * t517);
+        let t570 = mul_add(t3, t534, t2 * t533);
+        let t571 = -t164;
+        let t572 = t433;
+        let t573 = t460;
+        *out = SMatrix::zeros();
+        out[(0, 3)] = t189;
+        out[(0, 5)] = t191;
+        out[(0, 6)] = t193;
+        out[(0, 7)] = t195;
+        out[(0, 10)] = t197;
+        out[(0, 11)] = t198;
+        out[(0, 12)] = t201;
+        out[(0, 13)] = t204;
+        out[(0, 14)] = t208;
+        out[(0, 15)] = t216;
+        out[(0, 16)] = t226;
+        out[(0, 17)] = t231;
+        out[(0, 18)] = t234;
+        out[(0, 19)] = t240;
+        out[(0, 20)] = t247;
+        out[(0, 21)] = t255;
+        out[(0, 22)] = t271;
+        out[(0, 23)] = t284;
+        out[(0, 24)] = t292;
+        out[(0, 25)] = t297;
+        out[(0, 26)] = t306;
+        out[(0, 27)] = t315;
+        out[(0, 28)] = t324;
+        out[(0, 29)] = t343;
+        out[(0, 30)] = t364;
+        out[(0, 31)] = t374;
+        out[(0, 32)] = t383;
+        out[(0, 33)] = t393;
+        out[(0, 34)] = t405;
+        out[(0, 35)] = t418;
+        out[(0, 36)] = t443;
+        out[(0, 37)] = t470;
+        out[(0, 38)] = t483;
+        out[(0, 39)] = t494;
+        out[(0, 40)] = t507;
+        out[(0, 41)] = t522;
+        out[(0, 42)] = t538;
+        out[(1, 1)] = t16;
+        out[(1, 2)] = t130;
+        out[(1, 3)] = t82;
+        out[(1, 5)] = t131;
+        out[(1, 8)] = t188;
+        out[(1, 9)] = t187;
+        out[(1, 10)] = t539;
+        out[(1, 11)] = t133;
+        out[(1, 12)] = t540;
+        out[(1, 13)] = t541;
+        out[(1, 14)] = t542;
+        out[(1, 15)] = t543;
+        out[(1, 16)] = t544;
+        out[(1, 17)] = t545;
+        out[(1, 18)] = t546;
+        out[(1, 19)] = t547;
+        out[(1, 20)] = t548;
+        out[(1, 21)] = t549;
+        out[(1, 22)] = t550;
+        out[(1, 23)] = t551;
+        out[(1, 24)] = t552;
+        out[(1, 25)] = t553;
+        out[(1, 26)] = t554;
+        out[(1, 27)] = t555;
+        out[(1, 28)] = t556;
+        out[(1, 29)] = t557;
+        out[(1, 30)] = t558;
+        out[(1, 31)] = t559;
+        out[(1, 32)] = t560;
+        out[(1, 33)] = t561;
+        out[(1, 34)] = t562;
+        out[(1, 35)] = t563;
+        out[(1, 36)] = t564;
+        out[(1, 37)] = t565;
+        out[(1, 38)] = t566;
+        out[(1, 39)] = t567;
+        out[(1, 40)] = t568;
+        out[(1, 41)] = t569;
+        out[(1, 42)] = t570;
+        out[(2, 8)] = t26;
+        out[(2, 9)] = t186;
+        out[(2, 10)] = t85;
+        out[(2, 11)] = t15;
+        out[(2, 12)] = t87;
+        out[(2, 13)] = t202;
+        out[(2, 14)] = t139;
+        out[(2, 15)] = t213;
+        out[(2, 16)] = t223;
+        out[(2, 17)] = t228;
+        out[(2, 18)] = t100;
+        out[(2, 19)] = t237;
+        out[(2, 20)] = t244;
+        out[(2, 21)] = t252;
+        out[(2, 22)] = t268;
+        out[(2, 23)] = t281;
+        out[(2, 24)] = t289;
+        out[(2, 25)] = t294;
+        out[(2, 26)] = t303;
+        out[(2, 27)] = t312;
+        out[(2, 28)] = t321;
+        out[(2, 29)] = t340;
+        out[(2, 30)] = t361;
+        out[(2, 31)] = t371;
+        out[(2, 32)] = t380;
+        out[(2, 33)] = t390;
+        out[(2, 34)] = t402;
+        out[(2, 35)] = t415;
+        out[(2, 36)] = t440;
+        out[(2, 37)] = t467;
+        out[(2, 38)] = t480;
+        out[(2, 39)] = t491;
+        out[(2, 40)] = t504;
+        out[(2, 41)] = t519;
+        out[(2, 42)] = t535;
+        out[(3, 15)] = t144;
+        out[(3, 16)] = t218;
+        out[(3, 17)] = t92;
+        out[(3, 18)] = t232;
+        out[(3, 19)] = t95;
+        out[(3, 20)] = t241;
+        out[(3, 21)] = t249;
+        out[(3, 22)] = t262;
+        out[(3, 23)] = t275;
+        out[(3, 24)] = t286;
+        out[(3, 25)] = t109;
+        out[(3, 26)] = t300;
+        out[(3, 27)] = t309;
+        out[(3, 28)] = t318;
+        out[(3, 29)] = t335;
+        out[(3, 30)] = t356;
+        out[(3, 31)] = t368;
+        out[(3, 32)] = t377;
+        out[(3, 33)] = t387;
+        out[(3, 34)] = t399;
+        out[(3, 35)] = t412;
+        out[(3, 36)] = t435;
+        out[(3, 37)] = t462;
+        out[(3, 38)] = t477;
+        out[(3, 39)] = t488;
+        out[(3, 40)] = t501;
+        out[(3, 41)] = t516;
+        out[(3, 42)] = t532;
+        out[(4, 22)] = t155;
+        out[(4, 23)] = t571;
+        out[(4, 24)] = t104;
+        out[(4, 25)] = t146;
+        out[(4, 26)] = t105;
+        out[(4, 27)] = t308;
+        out[(4, 28)] = t162;
+        out[(4, 29)] = t326;
+        out[(4, 30)] = t347;
+        out[(4, 31)] = t367;
+        out[(4, 32)] = t119;
+        out[(4, 33)] = t386;
+        out[(4, 34)] = t398;
+        out[(4, 35)] = t411;
+        out[(4, 36)] = t572;
+        out[(4, 37)] = t573;
+        out[(4, 38)] = t476;
+        out[(4, 39)] = t487;
+        out[(4, 40)] = t500;
+        out[(4, 41)] = t515;
+        out[(4, 42)] = t531;
+        out[(5, 29)] = t168;
+        out[(5, 30)] = t345;
+        out[(5, 31)] = t111;
+        out[(5, 32)] = t375;
+        out[(5, 33)] = t114;
+        out[(5, 34)] = t394;
+        out[(5, 35)] = t407;
+        out[(5, 36)] = t423;
+        out[(5, 37)] = t450;
+        out[(5, 38)] = t472;
+        out[(5, 39)] = t128;
+        out[(5, 40)] = t496;
+        out[(5, 41)] = t511;
+        out[(5, 42)] = t527;
+        out[(6, 36)] = t179;
+        out[(6, 37)] = t445;
+        out[(6, 38)] = t120;
+        out[(6, 39)] = t484;
+        out[(6, 40)] = t123;
+        out[(6, 41)] = t508;
+        out[(6, 42)] = t524;
+    }
+    /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
+    /// energy of the parts grouped into the fixed base), for energy-based identification.
+    pub fn energy_regressor(
+        &self,
+        q: &SVector<f32, 7>,
+        qd: &SVector<f32, 7>,
+    ) -> SVector<f32, 43> {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = qd[0] * t1;
+        let t13 = -(t12 * qd[1]);
+        let t14 = t0 * qd[0];
+        let t15 = -(qd[1] * t14);
+        let t16 = -9.81 * t0;
+        let t17 = -9.81 * t1;
+        let t18 = t12 * t14;
+        let t19 = mul_add(-t3, t14, qd[1] * t2);
+        let t20 = mul_add(qd[1], t3, t2 * t14);
+        let t21 = t0 * t3;
+        let t22 = -9.81 * t21;
+        let t23 = 9.81 * t0 * t2;
+        let t24 = qd[2] + t12;
+        let t25 = t19 * t20;
+        let t26 = t19 * t24;
+        let t27 = t20 * t24;
+        let t28 = mul_add(t4, t24, t5 * t19);
+        let t29 = mul_add(-t4, t19, t5 * t24);
+        let t30 = qd[3] - t20;
+        let t31 = t28 * t29;
+        let t32 = t28 * t30;
+        let t33 = t29 * t30;
+        let t34 = mul_add(-t6, t30, t7 * t28);
+        let t35 = mul_add(-t7, t30, -t6 * t28);
+        let t36 = qd[4] + t29;
+        let t37 = t34 * t35;
+        let t38 = t34 * t36;
+        let t39 = t35 * t36;
+        let t40 = mul_add(t8, t36, t9 * t34);
+        let t41 = mul_add(-t8, t34, t9 * t36);
+        let t42 = qd[5] - t35;
+        let t43 = t40 * t41;
+        let t44 = t40 * t42;
+        let t45 = t41 * t42;
+        let t46 = mul_add(t10, t42, t11 * t40);
+        let t47 = mul_add(-t10, t40, t11 * t42);
+        let t48 = qd[6] - t41;
+        let t49 = t46 * t47;
+        let t50 = t46 * t48;
+        let t51 = t47 * t48;
+        let t52 = mul_add(p.a4, t24, -p.d3 * t19);
+        let t53 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t54 = t20 * t53;
+        let t55 = mul_add(-p.a4, t5, -p.d3 * t4);
+        let t56 = t20 * t55;
+        let t57 = mul_add(p.a5, t30, t56);
+        let t58 = mul_add(-p.a5, t29, -t52);
+        let t59 = mul_add(-t6, t58, t7 * t54);
+        let t60 = mul_add(-t7, t58, -t6 * t54);
+        let t61 = mul_add(p.d5, t35, t59);
+        let t62 = mul_add(-p.d5, t34, t60);
+        let t63 = mul_add(t8, t57, t9 * t61);
+        let t64 = mul_add(-t8, t61, t9 * t57);
+        let t65 = mul_add(p.a7, t42, t64);
+        let t66 = mul_add(-p.a7, t41, -t62);
+        let t67 = mul_add(t10, t66, t11 * t63);
+        let t68 = mul_add(-t10, t63, t11 * t66);
+        let t69 = mul_add(-t1, t4, t5 * t21);
+        let t70 = 9.81 * t69;
+        let t71 = mul_add(-t1, t5, -t4 * t21);
+        let t72 = 9.81 * t71;
+        let t73 = mul_add(-t23, t6, t7 * t70);
+        let t74 = mul_add(-t23, t7, -t6 * t70);
+        let t75 = mul_add(t8, t72, t9 * t73);
+        let t76 = 0.5 * qd[0] * qd[0];
+        let t77 = 0.5 * t14 * t14;
+        let t78 = 0.5 * qd[1] * qd[1];
+        let t79 = 0.5 * t19 * t19;
+        let t80 = 0.5 * t24 * t24;
+        let t81 = -t29;
+        let t82 = mul_add(-t52, t81, mul_add(t30, t56, -t70));
+        let t83 = mul_add(-t28, t52, mul_add(-t30, t54, -t72));
+        let t84 = 0.5 * t28 * t28;
+        let t85 = 0.5 * t30 * t30;
+        let t86 = -t35;
+        let t87 = mul_add(t57, t86, mul_add(t36, t60, -t73));
+        let t88 = mul_add(-t36, t59, mul_add(t34, t57, -t74));
+        let t89 = 0.5 * t34 * t34;
+        let t90 = 0.5 * t36 * t36;
+        let t91 = -t41;
+        let t92 = mul_add(-t62, t91, mul_add(t42, t64, -t75));
+        let t93 = mul_add(-t40, t62, mul_add(-t42, t63, mul_add(t8, t73, -t9 * t72)));
+        let t94 = 0.5 * t40 * t40;
+        let t95 = 0.5 * t42 * t42;
+        let t96 = -t47;
+        let t97 = mul_add(-t65, t96, mul_add(t48, t68, mul_add(t10, t74, -t11 * t75)));
+        let t98 = mul_add(-t46, t65, mul_add(-t48, t67, mul_add(t11, t74, t10 * t75)));
+        let t99 = 0.5 * t46 * t46;
+        let t100 = 0.5 * t48 * t48;
+        SVector::from([
+            t76,
+            t16,
+            t17,
+            t77,
+            t78,
+            t18,
+            t15,
+            t13,
+            t22,
+            t23,
+            t79,
+            t80,
+            t25,
+            t26,
+            t27,
+            t82,
+            t83,
+            t84,
+            t85,
+            t31,
+            t32,
+            t33,
+            t87,
+            t88,
+            t89,
+            t90,
+            t37,
+            t38,
+            t39,
+            t92,
+            t93,
+            t94,
+            t95,
+            t43,
+            t44,
+            t45,
+            t97,
+            t98,
+            t99,
+            t100,
+            t49,
+            t50,
+            t51,
+        ])
+    }
+}
+impl StandardRegressor<7, 70, f32> for Panda {
+    fn standard_parameters(&self) -> SVector<f32, 70> {
+        standard_parameters_f64(&self.params).map(|x| x as f32)
+    }
+    /// `Y(q, q̇, q̈)` with `Y π = τ` (friction included): column `k` is `∂τ/∂π_k`.
+    fn standard_regressor_into(
+        &self,
+        q: &SVector<f32, 7>,
+        qd: &SVector<f32, 7>,
+        qdd: &SVector<f32, 7>,
+        out: &mut SMatrix<f32, 7, 70>,
+    ) {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = qd[0] * t1;
+        let t13 = qdd[0] * t0;
+        let t14 = -t13;
+        let t15 = qdd[0] * t1;
+        let t16 = -t15;
+        let t17 = t12 * qd[1];
+        let t18 = t0 * qd[0];
+        let t19 = qd[1] * t18;
+        let t20 = -9.81 * t1;
+        let t21 = -t13 - t17;
+        let t22 = t19 - t15;
+        let t23 = t12 * t12;
+        let t24 = qd[1] * qd[1];
+        let t25 = t12 * t18;
+        let t26 = qdd[1] + t25;
+        let t27 = t18 * t18;
+        let t28 = mul_add(-2.0, t17, -t13);
+        let t29 = mul_add(-t18, t3, qd[1] * t2);
+        let t30 = mul_add(qd[1], t3, t18 * t2);
+        let t31 = t0 * t3;
+        let t32 = t0 * t2;
+        let t33 = qd[2] + t12;
+        let t34 = qdd[2] - t22;
+        let t35 = mul_add(qd[2], t30, mul_add(qdd[1], t2, t3 * t21));
+        let t36 = mul_add(-qd[2], t29, mul_add(-t2, t21, qdd[1] * t3));
+        let t37 = t30 * t30;
+        let t38 = t33 * t33;
+        let t39 = -t37 - t38;
+        let t40 = t29 * t30;
+        let t41 = t29 * t33;
+        let t42 = t41 + t36;
+        let t43 = t40 + t34;
+        let t44 = t29 * t29;
+        let t45 = t30 * t33;
+        let t46 = t45 - t35;
+        let t47 = t41 - t36;
+        let t48 = t45 + t35;
+        let t49 = -t37 - t44;
+        let t50 = mul_add(t4, t33, t5 * t29);
+        let t51 = mul_add(-t4, t29, t5 * t33);
+        let t52 = mul_add(p.d3, t42, mul_add(p.a4, t39, -9.81 * t31));
+        let t53 = mul_add(p.d3, t46, mul_add(p.a4, t43, 9.81 * t32));
+        let t54 = mul_add(p.d3, t49, mul_add(p.a4, t47, -t20));
+        let t55 = mul_add(t4, t54, t5 * t52);
+        let t56 = mul_add(-t4, t52, t5 * t54);
+        let t57 = qd[3] - t30;
+        let t58 = qdd[3] - t36;
+        let t59 = mul_add(qd[3], t51, mul_add(t4, t34, t5 * t35));
+        let t60 = mul_add(-qd[3], t50, mul_add(-t4, t35, t5 * t34));
+        let t61 = t51 * t51;
+        let t62 = t57 * t57;
+        let t63 = -t61 - t62;
+        let t64 = t50 * t51;
+        let t65 = t64 - t58;
+        let t66 = t50 * t57;
+        let t67 = t66 + t60;
+        let t68 = t64 + t58;
+        let t69 = t50 * t50;
+        let t70 = -t62 - t69;
+        let t71 = t51 * t57;
+        let t72 = t71 - t59;
+        let t73 = t66 - t60;
+        let t74 = t71 + t59;
+        let t75 = -t61 - t69;
+        let t76 = mul_add(-t6, t57, t7 * t50);
+        let t77 = mul_add(-t7, t57, -t6 * t50);
+        let t78 = mul_add(p.a5, t63, t55);
+        let t79 = mul_add(p.a5, t73, -t53);
+        let t80 = mul_add(-t6, t79, t7 * t78);
+        let t81 = mul_add(-t7, t79, -t6 * t78);
+        let t82 = qd[4] + t51;
+        let t83 = qdd[4] + t60;
+        let t84 = mul_add(qd[4], t77, mul_add(-t6, t58, t7 * t59));
+        let t85 = mul_add(-qd[4], t76, mul_add(-t7, t58, -t6 * t59));
+        let t86 = t77 * t77;
+        let t87 = t82 * t82;
+        let t88 = -t86 - t87;
+        let t89 = t76 * t77;
+        let t90 = t89 - t83;
+        let t91 = t76 * t82;
+        let t92 = t91 + t85;
+        let t93 = t89 + t83;
+        let t94 = t76 * t76;
+        let t95 = -t87 - t94;
+        let t96 = t77 * t82;
+        let t97 = t96 - t84;
+        let t98 = t91 - t85;
+        let t99 = t96 + t84;
+        let t100 = -t86 - t94;
+        let t101 = mul_add(t8, t82, t9 * t76);
+        let t102 = mul_add(-t8, t76, t9 * t82);
+        let t103 = mul_add(p.d5, t92, t80);
+        let t104 = mul_add(p.d5, t97, t81);
+        let t105 = mul_add(p.a5, t68, t56);
+        let t106 = mul_add(p.d5, t100, t105);
+        let t107 = mul_add(t8, t106, t9 * t103);
+        let t108 = mul_add(-t8, t103, t9 * t106);
+        let t109 = qd[5] - t77;
+        let t110 = qdd[5] - t85;
+        let t111 = mul_add(qd[5], t102, mul_add(t8, t83, t9 * t84));
+        let t112 = mul_add(-qd[5], t101, mul_add(-t8, t84, t9 * t83));
+        let t113 = t102 * t102;
+        let t114 = t109 * t109;
+        let t115 = -t113 - t114;
+        let t116 = t101 * t102;
+        let t117 = t116 - t110;
+        let t118 = t101 * t109;
+        let t119 = t118 + t112;
+        let t120 = t116 + t110;
+        let t121 = t101 * t101;
+        let t122 = -t114 - t121;
+        let t123 = t102 * t109;
+        let t124 = t123 - t111;
+        let t125 = t118 - t112;
+        let t126 = t123 + t111;
+        let t127 = -t113 - t121;
+        let t128 = mul_add(t10, t109, t11 * t101);
+        let t129 = mul_add(-t10, t101, t11 * t109);
+        let t130 = mul_add(p.a7, t115, t107);
+        let t131 = mul_add(p.a7, t120, t108);
+        let t132 = mul_add(p.a7, t125, -t104);
+        let t133 = mul_add(t10, t132, t11 * t130);
+        let t134 = mul_add(-t10, t130, t11 * t132);
+        let t135 = qd[6] - t102;
+        let t136 = qdd[6] - t112;
+        let t137 = mul_add(qd[6], t129, mul_add(t10, t110, t11 * t111));
+        let t138 = mul_add(-qd[6], t128, mul_add(-t10, t111, t11 * t110));
+        let t139 = t129 * t129;
+        let t140 = t135 * t135;
+        let t141 = -t139 - t140;
+        let t142 = t128 * t129;
+        let t143 = t142 - t136;
+        let t144 = t128 * t135;
+        let t145 = t144 + t138;
+        let t146 = t142 + t136;
+        let t147 = t128 * t128;
+        let t148 = -t140 - t147;
+        let t149 = t129 * t135;
+        let t150 = t149 - t137;
+        let t151 = t144 - t138;
+        let t152 = t149 + t137;
+        let t153 = -t139 - t147;
+        let t154 = t19 * t1;
+        let t155 = mul_add(-t0, t21, t154);
+        let t156 = mul_add(2.0, t19, -t15);
+        let t157 = mul_add(-t1, t28, -t0 * t156);
+        let t158 = mul_add(-t1, t22, -t154);
+        let t159 = -t25;
+        let t160 = t24 - t27;
+        let t161 = mul_add(-t1, t160, -t0 * t26);
+        let t162 = t23 - t24;
+        let t163 = qdd[1] - t25;
+        let t164 = mul_add(-t1, t163, -t0 * t162);
+        let t165 = t35 - t45;
+        let t166 = mul_add(p.d3, t165, -9.81 * t32);
+        let t167 = p.d3 * t166;
+        let t168 = t36 + t41;
+        let t169 = mul_add(p.d3, t168, -9.81 * t31);
+        let t170 = p.d3 * t169;
+        let t171 = mul_add(-t2, t170, t3 * t167);
+        let t172 = -(t0 * t171);
+        let t173 = p.d3 * t34;
+        let t174 = t40 * p.d3;
+        let t175 = -t173 - t174;
+        let t176 = mul_add(-t38, p.d3, t20);
+        let t177 = mul_add(t44, p.d3, t176);
+        let t178 = t45 - t35;
+        let t179 = p.d3 * t178;
+        let t180 = mul_add(9.81, t32, t179);
+        let t181 = mul_add(-t2, t177, t3 * t175);
+        let t182 = -t180;
+        let t183 = mul_add(-t1, t182, -t0 * t181);
+        let t184 = mul_add(-t37, p.d3, -t176);
+        let t185 = t174 - t173;
+        let t186 = -t36 - t41;
+        let t187 = p.d3 * t186;
+        let t188 = mul_add(9.81, t31, t187);
+        let t189 = mul_add(-t2, t185, t3 * t184);
+        let t190 = -t188;
+        let t191 = mul_add(-t1, t190, -t0 * t189);
+        let t192 = mul_add(-2.0, t179, -9.81 * t32);
+        let t193 = mul_add(-2.0, t187, -9.81 * t31);
+        let t194 = mul_add(-t2, t193, t3 * t192);
+        let t195 = -(t0 * t194);
+        let t196 = -t40;
+        let t197 = t41 * t2;
+        let t198 = mul_add(t3, t35, -t197);
+        let t199 = t40 * t1;
+        let t200 = mul_add(-t0, t198, -t199);
+        let t201 = -t47;
+        let t202 = t44 - t37;
+        let t203 = mul_add(-t2, t48, t3 * t201);
+        let t204 = -t202;
+        let t205 = mul_add(-t1, t204, -t0 * t203);
+        let t206 = t45 * t3;
+        let t207 = mul_add(-t2, t36, -t206);
+        let t208 = mul_add(-t0, t207, t199);
+        let t209 = t38 - t44;
+        let t210 = -t46;
+        let t211 = mul_add(-t2, t209, t3 * t43);
+        let t212 = mul_add(-t1, t46, -t0 * t211);
+        let t213 = t37 - t38;
+        let t214 = t34 - t40;
+        let t215 = mul_add(-t2, t214, t3 * t213);
+        let t216 = -t42;
+        let t217 = mul_add(-t1, t216, -t0 * t215);
+        let t218 = t197 + t206;
+        let t219 = -t34;
+        let t220 = mul_add(-t1, t219, -t0 * t218);
+        let t221 = -t53;
+        let t222 = t5 * t55;
+        let t223 = mul_add(-t4, t56, t222);
+        let t224 = t4 * t55;
+        let t225 = mul_add(t5, t56, t224);
+        let t226 = mul_add(-p.a4, t225, p.d3 * t223);
+        let t227 = -(p.a4 * t221);
+        let t228 = t221 * p.d3;
+        let t229 = mul_add(-t2, t226, t3 * t228);
+        let t230 = mul_add(t227, t1, -t0 * t229);
+        let t231 = t4 * t68;
+        let t232 = mul_add(t5, t63, -t231);
+        let t233 = t5 * t68;
+        let t234 = mul_add(t4, t63, t233);
+        let t235 = mul_add(p.d3, t73, -t4 * t53);
+        let t236 = mul_add(-p.a4, t234, mul_add(p.d3, t232, -t56));
+        let t237 = mul_add(-p.a4, t73, t5 * t53);
+        let t238 = mul_add(-t2, t236, t3 * t235);
+        let t239 = -t237;
+        let t240 = mul_add(-t1, t239, -t0 * t238);
+        let t241 = -t55;
+        let t242 = mul_add(-t4, t70, t5 * t65);
+        let t243 = mul_add(t5, t70, t4 * t65);
+        let t244 = mul_add(p.d3, t74, t5 * t221);
+        let t245 = mul_add(-p.a4, t243, mul_add(p.d3, t242, t55));
+        let t246 = mul_add(-p.a4, t74, t4 * t221);
+        let t247 = mul_add(-t2, t245, t3 * t244);
+        let t248 = -t246;
+        let t249 = mul_add(-t1, t248, -t0 * t247);
+        let t250 = -t56;
+        let t251 = mul_add(-t4, t72, t5 * t67);
+        let t252 = mul_add(t5, t72, t4 * t67);
+        let t253 = mul_add(p.d3, t75, mul_add(t5, t250, -t224));
+        let t254 = mul_add(-p.a4, t252, p.d3 * t251);
+        let t255 = mul_add(-p.a4, t75, mul_add(t4, t250, t222));
+        let t256 = mul_add(-t2, t254, t3 * t253);
+        let t257 = -t255;
+        let t258 = mul_add(-t1, t257, -t0 * t256);
+        let t259 = -t64;
+        let t260 = t66 * t4;
+        let t261 = t66 * t5;
+        let t262 = mul_add(t5, t59, -t260);
+        let t263 = mul_add(t4, t59, t261);
+        let t264 = t64 * t2;
+        let t265 = mul_add(t3, t262, -t264);
+        let t266 = -t263;
+        let t267 = mul_add(-t1, t266, -t0 * t265);
+        let t268 = -t73;
+        let t269 = t69 - t61;
+        let t270 = mul_add(-t4, t74, t5 * t268);
+        let t271 = -t269;
+        let t272 = mul_add(t5, t74, t4 * t268);
+        let t273 = mul_add(-t2, t271, t3 * t270);
+        let t274 = -t272;
+        let t275 = mul_add(-t1, t274, -t0 * t273);
+        let t276 = t71 * t5;
+        let t277 = t71 * t4;
+        let t278 = mul_add(-t4, t60, -t276);
+        let t279 = mul_add(t5, t60, -t277);
+        let t280 = mul_add(t3, t278, t264);
+        let t281 = -t279;
+        let t282 = mul_add(-t1, t281, -t0 * t280);
+        let t283 = t62 - t69;
+        let t284 = -t72;
+        let t285 = mul_add(-t4, t283, t233);
+        let t286 = mul_add(t5, t283, t231);
+        let t287 = mul_add(-t2, t72, t3 * t285);
+        let t288 = -t286;
+        let t289 = mul_add(-t1, t288, -t0 * t287);
+        let t290 = t61 - t62;
+        let t291 = -t65;
+        let t292 = mul_add(-t4, t291, t5 * t290);
+        let t293 = -t67;
+        let t294 = mul_add(t5, t291, t4 * t290);
+        let t295 = mul_add(-t2, t293, t3 * t292);
+        let t296 = -t294;
+        let t297 = mul_add(-t1, t296, -t0 * t295);
+        let t298 = t260 + t276;
+        let t299 = -t58;
+        let t300 = t277 - t261;
+        let t301 = mul_add(-t2, t299, t3 * t298);
+        let t302 = -t300;
+        let t303 = mul_add(-t1, t302, -t0 * t301);
+        let t304 = t84 - t96;
+        let t305 = mul_add(p.d5, t304, -t81);
+        let t306 = p.d5 * t305;
+        let t307 = t85 + t91;
+        let t308 = mul_add(p.d5, t307, t80);
+        let t309 = p.d5 * t308;
+        let t310 = t6 * t104;
+        let t311 = t7 * t104;
+        let t312 = mul_add(-t6, t103, -t311);
+        let t313 = mul_add(t7, t103, -t310);
+        let t314 = mul_add(-t6, t309, t7 * t306);
+        let t315 = mul_add(p.a5, t106, mul_add(-t7, t309, -t6 * t306));
+        let t316 = mul_add(-t4, t106, t5 * t313);
+        let t317 = mul_add(t5, t106, t4 * t313);
+        let t318 = t4 * p.a5;
+        let t319 = t318 + p.d3;
+        let t320 = mul_add(t312, t319, t5 * t314);
+        let t321 = mul_add(-p.a4, t317, mul_add(p.d3, t316, -t315));
+        let t322 = t5 * p.a5;
+        let t323 = -t322 - p.a4;
+        let t324 = mul_add(t312, t323, t4 * t314);
+        let t325 = mul_add(-t2, t321, t3 * t320);
+        let t326 = -t324;
+        let t327 = mul_add(-t1, t326, -t0 * t325);
+        let t328 = p.d5 * t83;
+        let t329 = t89 * p.d5;
+        let t330 = t87 * p.d5;
+        let t331 = -t328 - t329;
+        let t332 = mul_add(t94, p.d5, -t330 - t105);
+        let t333 = t6 * t93;
+        let t334 = t7 * t93;
+        let t335 = mul_add(-t6, t88, -t334);
+        let t336 = mul_add(t7, t88, -t333);
+        let t337 = mul_add(-t6, t332, t7 * t331);
+        let t338 = t96 - t84;
+        let t339 = p.d5 * t338;
+        let t340 = mul_add(-p.a5, t335, t81 + t339);
+        let t341 = mul_add(p.a5, t98, mul_add(-t7, t332, -t6 * t331));
+        let t342 = mul_add(-t4, t98, t5 * t336);
+        let t343 = mul_add(t5, t98, t4 * t336);
+        let t344 = mul_add(p.d3, t335, mul_add(-t4, t340, t5 * t337));
+        let t345 = mul_add(-p.a4, t343, mul_add(p.d3, t342, -t341));
+        let t346 = mul_add(-p.a4, t335, mul_add(t5, t340, t4 * t337));
+        let t347 = mul_add(-t2, t345, t3 * t344);
+        let t348 = -t346;
+        let t349 = mul_add(-t1, t348, -t0 * t347);
+        let t350 = mul_add(-t86, p.d5, t330 + t105);
+        let t351 = t329 - t328;
+        let t352 = mul_add(-t7, t95, -t6 * t90);
+        let t353 = mul_add(-t6, t95, t7 * t90);
+        let t354 = mul_add(-t6, t351, t7 * t350);
+        let t355 = -t85 - t91;
+        let t356 = p.d5 * t355;
+        let t357 = mul_add(-p.a5, t352, t356 - t80);
+        let t358 = mul_add(p.a5, t99, mul_add(-t7, t351, -t6 * t350));
+        let t359 = mul_add(-t4, t99, t5 * t353);
+        let t360 = mul_add(t5, t99, t4 * t353);
+        let t361 = mul_add(p.d3, t352, mul_add(-t4, t357, t5 * t354));
+        let t362 = mul_add(-p.a4, t360, mul_add(p.d3, t359, -t358));
+        let t363 = mul_add(-p.a4, t352, mul_add(t5, t357, t4 * t354));
+        let t364 = mul_add(-t2, t362, t3 * t361);
+        let t365 = -t363;
+        let t366 = mul_add(-t1, t365, -t0 * t364);
+        let t367 = mul_add(-2.0, t339, -t81);
+        let t368 = mul_add(-2.0, t356, t80);
+        let t369 = mul_add(-t7, t97, -t6 * t92);
+        let t370 = mul_add(-t6, t97, t7 * t92);
+        let t371 = mul_add(-t6, t368, t7 * t367);
+        let t372 = mul_add(p.a5, t100, mul_add(-t7, t368, -t6 * t367));
+        let t373 = mul_add(-t4, t100, t5 * t370);
+        let t374 = mul_add(t5, t100, t4 * t370);
+        let t375 = t318 + p.d3;
+        let t376 = mul_add(t369, t375, t5 * t371);
+        let t377 = mul_add(-p.a4, t374, mul_add(p.d3, t373, -t372));
+        let t378 = -t322 - p.a4;
+        let t379 = mul_add(t369, t378, t4 * t371);
+        let t380 = mul_add(-t2, t377, t3 * t376);
+        let t381 = -t379;
+        let t382 = mul_add(-t1, t381, -t0 * t380);
+        let t383 = t91 * t6;
+        let t384 = t91 * t7;
+        let t385 = mul_add(t7, t84, -t383);
+        let t386 = -t89;
+        let t387 = mul_add(-t6, t84, -t384);
+        let t388 = t89 * t4;
+        let t389 = t89 * t5;
+        let t390 = mul_add(t5, t385, t388);
+        let t391 = -t387;
+        let t392 = mul_add(t4, t385, -t389);
+        let t393 = mul_add(-t2, t391, t3 * t390);
+        let t394 = -t392;
+        let t395 = mul_add(-t1, t394, -t0 * t393);
+        let t396 = -t98;
+        let t397 = mul_add(-t6, t99, t7 * t396);
+        let t398 = t94 - t86;
+        let t399 = mul_add(-t7, t99, -t6 * t396);
+        let t400 = mul_add(-t4, t398, t5 * t397);
+        let t401 = -t399;
+        let t402 = mul_add(t5, t398, t4 * t397);
+        let t403 = mul_add(-t2, t401, t3 * t400);
+        let t404 = -t402;
+        let t405 = mul_add(-t1, t404, -t0 * t403);
+        let t406 = t96 * t7;
+        let t407 = t96 * t6;
+        let t408 = mul_add(-t6, t85, -t406);
+        let t409 = mul_add(-t7, t85, t407);
+        let t410 = mul_add(t5, t408, -t388);
+        let t411 = -t409;
+        let t412 = mul_add(t4, t408, t389);
+        let t413 = mul_add(-t2, t411, t3 * t410);
+        let t414 = -t412;
+        let t415 = mul_add(-t1, t414, -t0 * t413);
+        let t416 = t87 - t94;
+        let t417 = mul_add(-t6, t416, t334);
+        let t418 = -t97;
+        let t419 = mul_add(-t7, t416, -t333);
+        let t420 = mul_add(-t4, t418, t5 * t417);
+        let t421 = -t419;
+        let t422 = mul_add(t5, t418, t4 * t417);
+        let t423 = mul_add(-t2, t421, t3 * t420);
+        let t424 = -t422;
+        let t425 = mul_add(-t1, t424, -t0 * t423);
+        let t426 = t86 - t87;
+        let t427 = -t90;
+        let t428 = mul_add(-t6, t427, t7 * t426);
+        let t429 = mul_add(-t7, t427, -t6 * t426);
+        let t430 = mul_add(-t4, t92, t5 * t428);
+        let t431 = -t429;
+        let t432 = mul_add(t5, t92, t4 * t428);
+        let t433 = mul_add(-t2, t431, t3 * t430);
+        let t434 = -t432;
+        let t435 = mul_add(-t1, t434, -t0 * t433);
+        let t436 = t383 + t406;
+        let t437 = t384 - t407;
+        let t438 = mul_add(-t4, t83, t5 * t436);
+        let t439 = -t437;
+        let t440 = mul_add(t5, t83, t4 * t436);
+        let t441 = mul_add(-t2, t439, t3 * t438);
+        let t442 = -t440;
+        let t443 = mul_add(-t1, t442, -t0 * t441);
+        let t444 = -t104;
+        let t445 = t9 * t107;
+        let t446 = mul_add(-t8, t108, t445);
+        let t447 = t8 * t107;
+        let t448 = mul_add(t9, t108, t447);
+        let t449 = t7 * t446;
+        let t450 = t6 * t446;
+        let t451 = -t311 - t450;
+        let t452 = t449 - t310;
+        let t453 = mul_add(t7, t444, -t450);
+        let t454 = p.d5 * t453;
+        let t455 = mul_add(-t6, t444, -t449);
+        let t456 = mul_add(p.d5, t455, p.a5 * t448);
+        let t457 = mul_add(-t4, t448, t5 * t452);
+        let t458 = mul_add(t5, t448, t4 * t452);
+        let t459 = t318 + p.d3;
+        let t460 = mul_add(t451, t459, t5 * t454);
+        let t461 = mul_add(-p.a4, t458, mul_add(p.d3, t457, -t456));
+        let t462 = -t322 - p.a4;
+        let t463 = mul_add(t451, t462, t4 * t454);
+        let t464 = mul_add(-t2, t461, t3 * t460);
+        let t465 = -t463;
+        let t466 = mul_add(-t1, t465, -t0 * t464);
+        let t467 = t8 * t120;
+        let t468 = mul_add(t9, t115, -t467);
+        let t469 = t9 * t120;
+        let t470 = t9 * t104;
+        let t471 = -t125;
+        let t472 = mul_add(t8, t115, t469);
+        let t473 = mul_add(p.d5, t125, -t8 * t104);
+        let t474 = mul_add(p.d5, t468, -t108);
+        let t475 = mul_add(-t7, t471, -t6 * t468);
+        let t476 = mul_add(-t6, t471, t7 * t468);
+        let t477 = mul_add(-t6, t474, t7 * t473);
+        let t478 = mul_add(-p.a5, t475, t470);
+        let t479 = mul_add(p.a5, t472, mul_add(-t7, t474, -t6 * t473));
+        let t480 = mul_add(-t4, t472, t5 * t476);
+        let t481 = mul_add(t5, t472, t4 * t476);
+        let t482 = mul_add(p.d3, t475, mul_add(-t4, t478, t5 * t477));
+        let t483 = mul_add(-p.a4, t481, mul_add(p.d3, t480, -t479));
+        let t484 = mul_add(-p.a4, t475, mul_add(t5, t478, t4 * t477));
+        let t485 = mul_add(-t2, t483, t3 * t482);
+        let t486 = -t484;
+        let t487 = mul_add(-t1, t486, -t0 * t485);
+        let t488 = -t107;
+        let t489 = mul_add(-t8, t122, t9 * t117);
+        let t490 = t8 * t444;
+        let t491 = -t126;
+        let t492 = mul_add(t9, t122, t8 * t117);
+        let t493 = mul_add(p.d5, t126, t9 * t444);
+        let t494 = mul_add(p.d5, t489, t107);
+        let t495 = mul_add(-t7, t491, -t6 * t489);
+        let t496 = mul_add(-t6, t491, t7 * t489);
+        let t497 = mul_add(-t6, t494, t7 * t493);
+        let t498 = mul_add(-p.a5, t495, t490);
+        let t499 = mul_add(p.a5, t492, mul_add(-t7, t494, -t6 * t493));
+        let t500 = mul_add(-t4, t492, t5 * t496);
+        let t501 = mul_add(t5, t492, t4 * t496);
+        let t502 = mul_add(p.d3, t495, mul_add(-t4, t498, t5 * t497));
+        let t503 = mul_add(-p.a4, t501, mul_add(p.d3, t500, -t499));
+        let t504 = mul_add(-p.a4, t495, mul_add(t5, t498, t4 * t497));
+        let t505 = mul_add(-t2, t503, t3 * t502);
+        let t506 = -t504;
+        let t507 = mul_add(-t1, t506, -t0 * t505);
+        let t508 = -t108;
+        let t509 = mul_add(-t8, t124, t9 * t119);
+        let t510 = -t127;
+        let t511 = mul_add(t9, t124, t8 * t119);
+        let t512 = mul_add(p.d5, t127, mul_add(t9, t508, -t447));
+        let t513 = t7 * t509;
+        let t514 = t6 * t509;
+        let t515 = mul_add(-t7, t510, -t514);
+        let t516 = mul_add(-t6, t510, t513);
+        let t517 = mul_add(-t514, p.d5, t7 * t512);
+        let t518 = mul_add(t8, t508, t445);
+        let t519 = mul_add(-p.a5, t515, t518);
+        let t520 = mul_add(p.a5, t511, mul_add(-t513, p.d5, -t6 * t512));
+        let t521 = mul_add(-t4, t511, t5 * t516);
+        let t522 = mul_add(t5, t511, t4 * t516);
+        let t523 = mul_add(p.d3, t515, mul_add(-t4, t519, t5 * t517));
+        let t524 = mul_add(-p.a4, t522, mul_add(p.d3, t521, -t520));
+        let t525 = mul_add(-p.a4, t515, mul_add(t5, t519, t4 * t517));
+        let t526 = mul_add(-t2, t524, t3 * t523);
+        let t527 = -t525;
+        let t528 = mul_add(-t1, t527, -t0 * t526);
+        let t529 = -t116;
+        let t530 = t118 * t8;
+        let t531 = t118 * t9;
+        let t532 = mul_add(t9, t111, -t530);
+        let t533 = t116 * t6;
+        let t534 = t116 * t7;
+        let t535 = mul_add(t7, t532, -t533);
+        let t536 = mul_add(t8, t111, t531);
+        let t537 = mul_add(-t6, t532, -t534);
+        let t538 = mul_add(-t4, t536, t5 * t535);
+        let t539 = -t537;
+        let t540 = mul_add(t5, t536, t4 * t535);
+        let t541 = mul_add(-t2, t539, t3 * t538);
+        let t542 = -t540;
+        let t543 = mul_add(-t1, t542, -t0 * t541);
+        let t544 = t121 - t113;
+        let t545 = mul_add(-t8, t126, t9 * t471);
+        let t546 = -t544;
+        let t547 = mul_add(-t6, t546, t7 * t545);
+        let t548 = mul_add(t9, t126, t8 * t471);
+        let t549 = mul_add(-t7, t546, -t6 * t545);
+        let t550 = mul_add(-t4, t548, t5 * t547);
+        let t551 = -t549;
+        let t552 = mul_add(t5, t548, t4 * t547);
+        let t553 = mul_add(-t2, t551, t3 * t550);
+        let t554 = -t552;
+        let t555 = mul_add(-t1, t554, -t0 * t553);
+        let t556 = t123 * t9;
+        let t557 = t123 * t8;
+        let t558 = mul_add(-t8, t112, -t556);
+        let t559 = mul_add(t7, t558, t533);
+        let t560 = mul_add(t9, t112, -t557);
+        let t561 = mul_add(-t6, t558, t534);
+        let t562 = mul_add(-t4, t560, t5 * t559);
+        let t563 = -t561;
+        let t564 = mul_add(t5, t560, t4 * t559);
+        let t565 = mul_add(-t2, t563, t3 * t562);
+        let t566 = -t564;
+        let t567 = mul_add(-t1, t566, -t0 * t565);
+        let t568 = t114 - t121;
+        let t569 = -t124;
+        let t570 = mul_add(-t8, t568, t469);
+        let t571 = mul_add(-t6, t124, t7 * t570);
+        let t572 = mul_add(t9, t568, t467);
+        let t573 = mul_add(-t7, t124, -t6 * t570);
+        let t574 = mul_add(-t4, t572, t5 * t571);
+        let t575 = -t573;
+        let t576 = mul_add(t5, t572, t4 * t571);
+        let t577 = mul_add(-t2, t575, t3 * t574);
+        let t578 = -t576;
+        let t579 = mul_add(-t1, t578, -t0 * t577);
+        let t580 = t113 - t114;
+        let t581 = -t117;
+        let t582 = mul_add(-t8, t581, t9 * t580);
+        let t583 = -t119;
+        let t584 = mul_add(-t6, t583, t7 * t582);
+        let t585 = mul_add(t9, t581, t8 * t580);
+        let t586 = mul_add(-t7, t583, -t6 * t582);
+        let t587 = mul_add(-t4, t585, t5 * t584);
+        let t588 = -t586;
+        let t589 = mul_add(t5, t585, t4 * t584);
+        let t590 = mul_add(-t2, t588, t3 * t587);
+        let t591 = -t589;
+        let t592 = mul_add(-t1, t591, -t0 * t590);
+        let t593 = t530 + t556;
+        let t594 = -t110;
+        let t595 = mul_add(-t6, t594, t7 * t593);
+        let t596 = t557 - t531;
+        let t597 = mul_add(-t7, t594, -t6 * t593);
+        let t598 = mul_add(-t4, t596, t5 * t595);
+        let t599 = -t597;
+        let t600 = mul_add(t5, t596, t4 * t595);
+        let t601 = mul_add(-t2, t599, t3 * t598);
+        let t602 = -t600;
+        let t603 = mul_add(-t1, t602, -t0 * t601);
+        let t604 = -t131;
+        let t605 = t11 * t133;
+        let t606 = t10 * t133;
+        let t607 = mul_add(t11, t134, t606);
+        let t608 = p.a7 * t604;
+        let t609 = mul_add(-t10, t134, t605);
+        let t610 = -t608;
+        let t611 = t8 * t131;
+        let t612 = mul_add(t9, t609, -t611);
+        let t613 = t9 * t131;
+        let t614 = t9 * p.a7;
+        let t615 = t607 * t614;
+        let t616 = -t615;
+        let t617 = -t607;
+        let t618 = mul_add(t8, t609, t613);
+        let t619 = t8 * p.a7;
+        let t620 = t619 + p.d5;
+        let t621 = t607 * t620;
+        let t622 = mul_add(p.d5, t612, t608);
+        let t623 = mul_add(-t7, t617, -t6 * t612);
+        let t624 = mul_add(-t6, t617, t7 * t612);
+        let t625 = mul_add(-t6, t622, t7 * t621);
+        let t626 = mul_add(-p.a5, t623, -t615);
+        let t627 = mul_add(p.a5, t618, mul_add(-t7, t622, -t6 * t621));
+        let t628 = mul_add(-t4, t618, t5 * t624);
+        let t629 = mul_add(t5, t618, t4 * t624);
+        let t630 = mul_add(p.d3, t623, mul_add(-t4, t626, t5 * t625));
+        let t631 = mul_add(-p.a4, t629, mul_add(p.d3, t628, -t627));
+        let t632 = mul_add(-p.a4, t623, mul_add(t5, t626, t4 * t625));
+        let t633 = mul_add(-t2, t631, t3 * t630);
+        let t634 = -t632;
+        let t635 = mul_add(-t1, t634, -t0 * t633);
+        let t636 = t10 * t146;
+        let t637 = t11 * t146;
+        let t638 = mul_add(t10, t141, t637);
+        let t639 = mul_add(t11, t141, -t636);
+        let t640 = -t151;
+        let t641 = mul_add(-p.a7, t638, -t134);
+        let t642 = mul_add(-p.a7, t151, t11 * t131);
+        let t643 = mul_add(-t8, t640, t9 * t639);
+        let t644 = -t638;
+        let t645 = mul_add(t9, t640, t8 * t639);
+        let t646 = mul_add(p.d5, t638, mul_add(-t8, t641, -t613 * t10));
+        let t647 = mul_add(p.d5, t643, -t642);
+        let t648 = mul_add(-t7, t644, -t6 * t643);
+        let t649 = mul_add(-t6, t644, t7 * t643);
+        let t650 = mul_add(-t6, t647, t7 * t646);
+        let t651 = mul_add(t9, t641, -t611 * t10);
+        let t652 = mul_add(-p.a5, t648, t651);
+        let t653 = mul_add(p.a5, t645, mul_add(-t7, t647, -t6 * t646));
+        let t654 = mul_add(-t4, t645, t5 * t649);
+        let t655 = mul_add(t5, t645, t4 * t649);
+        let t656 = mul_add(p.d3, t648, mul_add(-t4, t652, t5 * t650));
+        let t657 = mul_add(-p.a4, t655, mul_add(p.d3, t654, -t653));
+        let t658 = mul_add(-p.a4, t648, mul_add(t5, t652, t4 * t650));
+        let t659 = mul_add(-t2, t657, t3 * t656);
+        let t660 = -t658;
+        let t661 = mul_add(-t1, t660, -t0 * t659);
+        let t662 = -t133;
+        let t663 = mul_add(t11, t148, t10 * t143);
+        let t664 = mul_add(-t10, t148, t11 * t143);
+        let t665 = -t152;
+        let t666 = mul_add(-p.a7, t663, t133);
+        let t667 = mul_add(-p.a7, t152, t10 * t604);
+        let t668 = mul_add(-t8, t665, t9 * t664);
+        let t669 = -t663;
+        let t670 = mul_add(t9, t665, t8 * t664);
+        let t671 = t11 * t604;
+        let t672 = mul_add(p.d5, t663, mul_add(-t8, t666, t9 * t671));
+        let t673 = mul_add(p.d5, t668, -t667);
+        let t674 = mul_add(-t7, t669, -t6 * t668);
+        let t675 = mul_add(-t6, t669, t7 * t668);
+        let t676 = mul_add(-t6, t673, t7 * t672);
+        let t677 = mul_add(t9, t666, t8 * t671);
+        let t678 = mul_add(-p.a5, t674, t677);
+        let t679 = mul_add(p.a5, t670, mul_add(-t7, t673, -t6 * t672));
+        let t680 = mul_add(-t4, t670, t5 * t675);
+        let t681 = mul_add(t5, t670, t4 * t675);
+        let t682 = mul_add(p.d3, t674, mul_add(-t4, t678, t5 * t676));
+        let t683 = mul_add(-p.a4, t681, mul_add(p.d3, t680, -t679));
+        let t684 = mul_add(-p.a4, t674, mul_add(t5, t678, t4 * t676));
+        let t685 = mul_add(-t2, t683, t3 * t682);
+        let t686 = -t684;
+        let t687 = mul_add(-t1, t686, -t0 * t685);
+        let t688 = -t134;
+        let t689 = mul_add(t11, t150, t10 * t145);
+        let t690 = mul_add(-t10, t150, t11 * t145);
+        let t691 = -t153;
+        let t692 = mul_add(t11, t688, -t606);
+        let t693 = mul_add(-p.a7, t153, mul_add(t10, t688, t605));
+        let t694 = mul_add(-t8, t691, t9 * t690);
+        let t695 = -t689;
+        let t696 = mul_add(t9, t691, t8 * t690);
+        let t697 = t619 + p.d5;
+        let t698 = mul_add(t689, t697, t9 * t692);
+        let t699 = mul_add(p.d5, t694, -t693);
+        let t700 = mul_add(-t7, t695, -t6 * t694);
+        let t701 = mul_add(-t6, t695, t7 * t694);
+        let t702 = mul_add(-t6, t699, t7 * t698);
+        let t703 = mul_add(-t689, t614, t8 * t692);
+        let t704 = mul_add(-p.a5, t700, t703);
+        let t705 = mul_add(p.a5, t696, mul_add(-t7, t699, -t6 * t698));
+        let t706 = mul_add(-t4, t696, t5 * t701);
+        let t707 = mul_add(t5, t696, t4 * t701);
+        let t708 = mul_add(p.d3, t700, mul_add(-t4, t704, t5 * t702));
+        let t709 = mul_add(-p.a4, t707, mul_add(p.d3, t706, -t705));
+        let t710 = mul_add(-p.a4, t700, mul_add(t5, t704, t4 * t702));
+        let t711 = mul_add(-t2, t709, t3 * t708);
+        let t712 = -t710;
+        let t713 = mul_add(-t1, t712, -t0 * t711);
+        let t714 = -t142;
+        let t715 = t144 * t10;
+        let t716 = t144 * t11;
+        let t717 = mul_add(t11, t137, -t715);
+        let t718 = mul_add(t10, t137, t716);
+        let t719 = t142 * t8;
+        let t720 = t142 * t9;
+        let t721 = mul_add(t9, t717, -t719);
+        let t722 = -t718;
+        let t723 = mul_add(-t6, t722, t7 * t721);
+        let t724 = mul_add(t8, t717, t720);
+        let t725 = mul_add(-t7, t722, -t6 * t721);
+        let t726 = mul_add(-t4, t724, t5 * t723);
+        let t727 = -t725;
+        let t728 = mul_add(t5, t724, t4 * t723);
+        let t729 = mul_add(-t2, t727, t3 * t726);
+        let t730 = -t728;
+        let t731 = mul_add(-t1, t730, -t0 * t729);
+        let t732 = t147 - t139;
+        let t733 = mul_add(-t10, t152, t11 * t640);
+        let t734 = -t732;
+        let t735 = mul_add(t11, t152, t10 * t640);
+        let t736 = mul_add(-t8, t734, t9 * t733);
+        let t737 = -t735;
+        let t738 = mul_add(-t6, t737, t7 * t736);
+        let t739 = mul_add(t9, t734, t8 * t733);
+        let t740 = mul_add(-t7, t737, -t6 * t736);
+        let t741 = mul_add(-t4, t739, t5 * t738);
+        let t742 = -t740;
+        let t743 = mul_add(t5, t739, t4 * t738);
+        let t744 = mul_add(-t2, t742, t3 * t741);
+        let t745 = -t743;
+        let t746 = mul_add(-t1, t745, -t0 * t744);
+        let t747 = t149 * t11;
+        let t748 = t149 * t10;
+        let t749 = mul_add(-t10, t138, -t747);
+        let t750 = mul_add(t11, t138, -t748);
+        let t751 = mul_add(t9, t749, t719);
+        let t752 = -t750;
+        let t753 = mul_add(-t6, t752, t7 * t751);
+        let t754 = mul_add(t8, t749, -t720);
+        let t755 = mul_add(-t7, t752, -t6 * t751);
+        let t756 = mul_add(-t4, t754, t5 * t753);
+        let t757 = -t755;
+        let t758 = mul_add(t5, t754, t4 * t753);
+        let t759 = mul_add(-t2, t757, t3 * t756);
+        let t760 = -t758;
+        let t761 = mul_add(-t1, t760, -t0 * t759);
+        let t762 = t140 - t147;
+        let t763 = -t150;
+        let t764 = mul_add(-t10, t762, t637);
+        let t765 = mul_add(t11, t762, t636);
+        let t766 = mul_add(-t8, t150, t9 * t764);
+        let t767 = -t765;
+        let t768 = mul_add(-t6, t767, t7 * t766);
+        let t769 = mul_add(t9, t150, t8 * t764);
+        let t770 = mul_add(-t7, t767, -t6 * t766);
+        let t771 = mul_add(-t4, t769, t5 * t768);
+        let t772 = -t770;
+        let t773 = mul_add(t5, t769, t4 * t768);
+        let t774 = mul_add(-t2, t772, t3 * t771);
+        let t775 = -t773;
+        let t776 = mul_add(-t1, t775, -t0 * t774);
+        let t777 = t139 - t140;
+        let t778 = -t143;
+        let t779 = mul_add(-t10, t778, t11 * t777);
+        let t780 = -t145;
+        let t781 = mul_add(t11, t778, t10 * t777);
+        let t782 = mul_add(-t8, t780, t9 * t779);
+        let t783 = -t781;
+        let t784 = mul_add(-t6, t783, t7 * t782);
+        let t785 = mul_add(t9, t780, t8 * t779);
+        let t786 = mul_add(-t7, t783, -t6 * t782);
+        let t787 = mul_add(-t4, t785, t5 * t784);
+        let t788 = -t786;
+        let t789 = mul_add(t5, t785, t4 * t784);
+        let t790 = mul_add(-t2, t788, t3 * t787);
+        let t791 = -t789;
+        let t792 = mul_add(-t1, t791, -t0 * t790);
+        let t793 = t715 + t747;
+        let t794 = -t136;
+        let t795 = t748 - t716;
+        let t796 = mul_add(-t8, t794, t9 * t793);
+        let t797 = -t795;
+        let t798 = mul_add(-t6, t797, t7 * t796);
+        let t799 = mul_add(t9, t794, t8 * t793);
+        let t800 = mul_add(-t7, t797, -t6 * t796);
+        let t801 = mul_add(-t4, t799, t5 * t798);
+        let t802 = -t800;
+        let t803 = mul_add(t5, t799, t4 * t798);
+        let t804 = mul_add(-t2, t802, t3 * t801);
+        let t805 = -t803;
+        let t806 = mul_add(-t1, t805, -t0 * t804);
+        let t807 = 9.81 * t0;
+        let t808 = t27 - t23;
+        let t809 = mul_add(t3, t170, t2 * t167);
+        let t810 = mul_add(t3, t177, t2 * t175);
+        let t811 = mul_add(t3, t185, t2 * t184);
+        let t812 = mul_add(t3, t193, t2 * t192);
+        let t813 = t41 * t3;
+        let t814 = mul_add(t2, t35, t813);
+        let t815 = mul_add(t3, t48, t2 * t201);
+        let t816 = t45 * t2;
+        let t817 = mul_add(t3, t36, -t816);
+        let t818 = mul_add(t3, t209, t2 * t43);
+        let t819 = mul_add(t3, t214, t2 * t213);
+        let t820 = t816 - t813;
+        let t821 = mul_add(t3, t226, t2 * t228);
+        let t822 = mul_add(t3, t236, t2 * t235);
+        let t823 = mul_add(t3, t245, t2 * t244);
+        let t824 = mul_add(t3, t254, t2 * t253);
+        let t825 = t64 * t3;
+        let t826 = mul_add(t2, t262, t825);
+        let t827 = mul_add(t3, t271, t2 * t270);
+        let t828 = mul_add(t2, t278, -t825);
+        let t829 = mul_add(t3, t72, t2 * t285);
+        let t830 = mul_add(t3, t293, t2 * t292);
+        let t831 = mul_add(t3, t299, t2 * t298);
+        let t832 = mul_add(t3, t321, t2 * t320);
+        let t833 = mul_add(t3, t345, t2 * t344);
+        let t834 = mul_add(t3, t362, t2 * t361);
+        let t835 = mul_add(t3, t377, t2 * t376);
+        let t836 = mul_add(t3, t391, t2 * t390);
+        let t837 = mul_add(t3, t401, t2 * t400);
+        let t838 = mul_add(t3, t411, t2 * t410);
+        let t839 = mul_add(t3, t421, t2 * t420);
+        let t840 = mul_add(t3, t431, t2 * t430);
+        let t841 = mul_add(t3, t439, t2 * t438);
+        let t842 = mul_add(t3, t461, t2 * t460);
+        let t843 = mul_add(t3, t483, t2 * t482);
+        let t844 = mul_add(t3, t503, t2 * t502);
+        let t845 = mul_add(t3, t524, t2 * t523);
+        let t846 = mul_add(t3, t539, t2 * t538);
+        let t847 = mul_add(t3, t551, t2 * t550);
+        let t848 = mul_add(t3, t563, t2 * t562);
+        let t849 = mul_add(t3, t575, t2 * t574);
+        let t850 = mul_add(t3, t588, t2 * t587);
+        let t851 = mul_add(t3, t599, t2 * t598);
+        let t852 = mul_add(t3, t631, t2 * t630);
+        let t853 = mul_add(t3, t657, t2 * t656);
+        let t854 = mul_add(t3, t683, t2 * t682);
+        let t855 = mul_add(t3, t709, t2 * t708);
+        let t856 = mul_add(t3, t727, t2 * t726);
+        let t857 = mul_add(t3, t742, t2 * t741);
+        let t858 = mul_add(t3, t757, t2 * t756);
+        let t859 = mul_add(t3, t772, t2 * t771);
+        let t860 = mul_add(t3, t788, t2 * t787);
+        let t861 = mul_add(t3, t802, t2 * t801);
+        let t862 = t81 + t339;
+        let t863 = t356 - t80;
+        let t864 = t518;
+        let t865 = t651;
+        let t866 = t677;
+        let t867 = t703;
+        *out = SMatrix::zeros();
+        out[(0, 9)] = qdd[0];
+        out[(0, 14)] = t155;
+        out[(0, 15)] = t157;
+        out[(0, 16)] = t158;
+        out[(0, 17)] = t161;
+        out[(0, 18)] = t164;
+        out[(0, 20)] = t172;
+        out[(0, 21)] = t183;
+        out[(0, 22)] = t191;
+        out[(0, 23)] = t195;
+        out[(0, 24)] = t200;
+        out[(0, 25)] = t205;
+        out[(0, 26)] = t208;
+        out[(0, 27)] = t212;
+        out[(0, 28)] = t217;
+        out[(0, 29)] = t220;
+        out[(0, 30)] = t230;
+        out[(0, 31)] = t240;
+        out[(0, 32)] = t249;
+        out[(0, 33)] = t258;
+        out[(0, 34)] = t267;
+        out[(0, 35)] = t275;
+        out[(0, 36)] = t282;
+        out[(0, 37)] = t289;
+        out[(0, 38)] = t297;
+        out[(0, 39)] = t303;
+        out[(0, 40)] = t327;
+        out[(0, 41)] = t349;
+        out[(0, 42)] = t366;
+        out[(0, 43)] = t382;
+        out[(0, 44)] = t395;
+        out[(0, 45)] = t405;
+        out[(0, 46)] = t415;
+        out[(0, 47)] = t425;
+        out[(0, 48)] = t435;
+        out[(0, 49)] = t443;
+        out[(0, 50)] = t466;
+        out[(0, 51)] = t487;
+        out[(0, 52)] = t507;
+        out[(0, 53)] = t528;
+        out[(0, 54)] = t543;
+        out[(0, 55)] = t555;
+        out[(0, 56)] = t567;
+        out[(0, 57)] = t579;
+        out[(0, 58)] = t592;
+        out[(0, 59)] = t603;
+        out[(0, 60)] = t635;
+        out[(0, 61)] = t661;
+        out[(0, 62)] = t687;
+        out[(0, 63)] = t713;
+        out[(0, 64)] = t731;
+        out[(0, 65)] = t746;
+        out[(0, 66)] = t761;
+        out[(0, 67)] = t776;
+        out[(0, 68)] = t792;
+        out[(0, 69)] = t806;
+        out[(1, 11)] = t20;
+        out[(1, 12)] = t807;
+        out[(1, 14)] = t159;
+        out[(1, 15)] = t808;
+        out[(1, 16)] = t25;
+        out[(1, 17)] = t14;
+        out[(1, 18)] = t16;
+        out[(1, 19)] = qdd[1];
+        out[(1, 20)] = t809;
+        out[(1, 21)] = t810;
+        out[(1, 22)] = t811;
+        out[(1, 23)] = t812;
+        out[(1, 24)] = t814;
+        out[(1, 25)] = t815;
+        out[(1, 26)] = t817;
+        out[(1, 27)] = t818;
+        out[(1, 28)] = t819;
+        out[(1, 29)] = t820;
+        out[(1, 30)] = t821;
+        out[(1, 31)] = t822;
+        out[(1, 32)] = t823;
+        out[(1, 33)] = t824;
+        out[(1, 34)] = t826;
+        out[(1, 35)] = t827;
+        out[(1, 36)] = t828;
+        out[(1, 37)] = t829;
+        out[(1, 38)] = t830;
+        out[(1, 39)] = t831;
+        out[(1, 40)] = t832;
+        out[(1, 41)] = t833;
+        out[(1, 42)] = t834;
+        out[(1, 43)] = t835;
+        out[(1, 44)] = t836;
+        out[(1, 45)] = t837;
+        out[(1, 46)] = t838;
+        out[(1, 47)] = t839;
+        out[(1, 48)] = t840;
+        out[(1, 49)] = t841;
+        out[(1, 50)] = t842;
+        out[(1, 51)] = t843;
+        out[(1, 52)] = t844;
+        out[(1, 53)] = t845;
+        out[(1, 54)] = t846;
+        out[(1, 55)] = t847;
+        out[(1, 56)] = t848;
+        out[(1, 57)] = t849;
+        out[(1, 58)] = t850;
+        out[(1, 59)] = t851;
+        out[(1, 60)] = t852;
+        out[(1, 61)] = t853;
+        out[(1, 62)] = t854;
+        out[(1, 63)] = t855;
+        out[(1, 64)] = t856;
+        out[(1, 65)] = t857;
+        out[(1, 66)] = t858;
+        out[(1, 67)] = t859;
+        out[(1, 68)] = t860;
+        out[(1, 69)] = t861;
+        out[(2, 21)] = t180;
+        out[(2, 22)] = t188;
+        out[(2, 24)] = t196;
+        out[(2, 25)] = t202;
+        out[(2, 26)] = t40;
+        out[(2, 27)] = t210;
+        out[(2, 28)] = t42;
+        out[(2, 29)] = t34;
+        out[(2, 30)] = t227;
+        out[(2, 31)] = t237;
+        out[(2, 32)] = t246;
+        out[(2, 33)] = t255;
+        out[(2, 34)] = t263;
+        out[(2, 35)] = t272;
+        out[(2, 36)] = t279;
+        out[(2, 37)] = t286;
+        out[(2, 38)] = t294;
+        out[(2, 39)] = t300;
+        out[(2, 40)] = t324;
+        out[(2, 41)] = t346;
+        out[(2, 42)] = t363;
+        out[(2, 43)] = t379;
+        out[(2, 44)] = t392;
+        out[(2, 45)] = t402;
+        out[(2, 46)] = t412;
+        out[(2, 47)] = t422;
+        out[(2, 48)] = t432;
+        out[(2, 49)] = t440;
+        out[(2, 50)] = t463;
+        out[(2, 51)] = t484;
+        out[(2, 52)] = t504;
+        out[(2, 53)] = t525;
+        out[(2, 54)] = t540;
+        out[(2, 55)] = t552;
+        out[(2, 56)] = t564;
+        out[(2, 57)] = t576;
+        out[(2, 58)] = t589;
+        out[(2, 59)] = t600;
+        out[(2, 60)] = t632;
+        out[(2, 61)] = t658;
+        out[(2, 62)] = t684;
+        out[(2, 63)] = t710;
+        out[(2, 64)] = t728;
+        out[(2, 65)] = t743;
+        out[(2, 66)] = t758;
+        out[(2, 67)] = t773;
+        out[(2, 68)] = t789;
+        out[(2, 69)] = t803;
+        out[(3, 31)] = t56;
+        out[(3, 32)] = t241;
+        out[(3, 34)] = t259;
+        out[(3, 35)] = t269;
+        out[(3, 36)] = t64;
+        out[(3, 37)] = t284;
+        out[(3, 38)] = t67;
+        out[(3, 39)] = t58;
+        out[(3, 40)] = t315;
+        out[(3, 41)] = t341;
+        out[(3, 42)] = t358;
+        out[(3, 43)] = t372;
+        out[(3, 44)] = t387;
+        out[(3, 45)] = t399;
+        out[(3, 46)] = t409;
+        out[(3, 47)] = t419;
+        out[(3, 48)] = t429;
+        out[(3, 49)] = t437;
+        out[(3, 50)] = t456;
+        out[(3, 51)] = t479;
+        out[(3, 52)] = t499;
+        out[(3, 53)] = t520;
+        out[(3, 54)] = t537;
+        out[(3, 55)] = t549;
+        out[(3, 56)] = t561;
+        out[(3, 57)] = t573;
+        out[(3, 58)] = t586;
+        out[(3, 59)] = t597;
+        out[(3, 60)] = t627;
+        out[(3, 61)] = t653;
+        out[(3, 62)] = t679;
+        out[(3, 63)] = t705;
+        out[(3, 64)] = t725;
+        out[(3, 65)] = t740;
+        out[(3, 66)] = t755;
+        out[(3, 67)] = t770;
+        out[(3, 68)] = t786;
+        out[(3, 69)] = t800;
+        out[(4, 41)] = t862;
+        out[(4, 42)] = t863;
+        out[(4, 44)] = t386;
+        out[(4, 45)] = t398;
+        out[(4, 46)] = t89;
+        out[(4, 47)] = t418;
+        out[(4, 48)] = t92;
+        out[(4, 49)] = t83;
+        out[(4, 51)] = t470;
+        out[(4, 52)] = t490;
+        out[(4, 53)] = t864;
+        out[(4, 54)] = t536;
+        out[(4, 55)] = t548;
+        out[(4, 56)] = t560;
+        out[(4, 57)] = t572;
+        out[(4, 58)] = t585;
+        out[(4, 59)] = t596;
+        out[(4, 60)] = t616;
+        out[(4, 61)] = t865;
+        out[(4, 62)] = t866;
+        out[(4, 63)] = t867;
+        out[(4, 64)] = t724;
+        out[(4, 65)] = t739;
+        out[(4, 66)] = t754;
+        out[(4, 67)] = t769;
+        out[(4, 68)] = t785;
+        out[(4, 69)] = t799;
+        out[(5, 51)] = t108;
+        out[(5, 52)] = t488;
+        out[(5, 54)] = t529;
+        out[(5, 55)] = t544;
+        out[(5, 56)] = t116;
+        out[(5, 57)] = t569;
+        out[(5, 58)] = t119;
+        out[(5, 59)] = t110;
+        out[(5, 60)] = t610;
+        out[(5, 61)] = t642;
+        out[(5, 62)] = t667;
+        out[(5, 63)] = t693;
+        out[(5, 64)] = t718;
+        out[(5, 65)] = t735;
+        out[(5, 66)] = t750;
+        out[(5, 67)] = t765;
+        out[(5, 68)] = t781;
+        out[(5, 69)] = t795;
+        out[(6, 61)] = t134;
+        out[(6, 62)] = t662;
+        out[(6, 64)] = t714;
+        out[(6, 65)] = t732;
+        out[(6, 66)] = t142;
+        out[(6, 67)] = t763;
+        out[(6, 68)] = t145;
+        out[(6, 69)] = t136;
+    }
+}
+impl BaseRegressor<7, 43, f32> for Panda {
+    fn base_parameters(&self) -> SVector<f32, 43> {
+        self.base_parameters_of(&standard_parameters_f64(&self.params)).map(|x| x as f32)
+    }
+    /// `Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two Newton–Euler recursions at `(q̇ ± q̇_r)/2`.
+    fn base_regressor_into(
+        &self,
+        q: &SVector<f32, 7>,
+        qd: &SVector<f32, 7>,
+        qd_r: &SVector<f32, 7>,
+        qdd: &SVector<f32, 7>,
+        out: &mut SMatrix<f32, 7, 43>,
+    ) {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = qdd[0] * t0;
+        let t13 = -t12;
+        let t14 = qdd[0] * t1;
+        let t15 = -t14;
+        let t16 = -9.81 * t1;
+        let t17 = t0 * t3;
+        let t18 = t0 * t2;
+        let t19 = 9.81 * t18;
+        let t20 = 9.81 * t0;
+        let t21 = qd[0] + qd_r[0];
+        let t22 = 0.5 * t21;
+        let t23 = qd[1] + qd_r[1];
+        let t24 = 0.5 * t23;
+        let t25 = qd[2] + qd_r[2];
+        let t26 = 0.5 * t25;
+        let t27 = qd[3] + qd_r[3];
+        let t28 = 0.5 * t27;
+        let t29 = qd[4] + qd_r[4];
+        let t30 = 0.5 * t29;
+        let t31 = qd[5] + qd_r[5];
+        let t32 = 0.5 * t31;
+        let t33 = qd[6] + qd_r[6];
+        let t34 = 0.5 * t33;
+        let t35 = qd[0] - qd_r[0];
+        let t36 = 0.5 * t35;
+        let t37 = qd[1] - qd_r[1];
+        let t38 = 0.5 * t37;
+        let t39 = qd[2] - qd_r[2];
+        let t40 = 0.5 * t39;
+        let t41 = qd[3] - qd_r[3];
+        let t42 = 0.5 * t41;
+        let t43 = qd[4] - qd_r[4];
+        let t44 = 0.5 * t43;
+        let t45 = qd[5] - qd_r[5];
+        let t46 = 0.5 * t45;
+        let t47 = qd[6] - qd_r[6];
+        let t48 = 0.5 * t47;
+        let t49 = t1 * t22;
+        let t50 = t49 * t24;
+        let t51 = t0 * t22;
+        let t52 = t24 * t51;
+        let t53 = -t12 - t50;
+        let t54 = t52 - t14;
+        let t55 = t49 * t49;
+        let t56 = t24 * t24;
+        let t57 = t49 * t51;
+        let t58 = qdd[1] + t57;
+        let t59 = t51 * t51;
+        let t60 = mul_add(-2.0, t50, -t12);
+        let t61 = mul_add(-t17, t22, t2 * t24);
+        let t62 = mul_add(t3, t24, t18 * t22);
+        let t63 = t49 + t26;
+        let t64 = qdd[2] - t54;
+        let t65 = mul_add(t26, t62, mul_add(t3, t53, qdd[1] * t2));
+        let t66 = mul_add(-t26, t61, mul_add(-t2, t53, qdd[1] * t3));
+        let t67 = t62 * t62;
+        let t68 = t63 * t63;
+        let t69 = -t67 - t68;
+        let t70 = t61 * t62;
+        let t71 = t70 + t64;
+        let t72 = t61 * t61;
+        let t73 = t61 * t63;
+        let t74 = t73 - t66;
+        let t75 = t62 * t63;
+        let t76 = t75 + t65;
+        let t77 = mul_add(t4, t63, t5 * t61);
+        let t78 = mul_add(-t4, t61, t5 * t63);
+        let t79 = t73 + t66;
+        let t80 = t75 - t65;
+        let t81 = -t67 - t72;
+        let t82 = mul_add(p.d3, t79, mul_add(p.a4, t69, -9.81 * t17));
+        let t83 = mul_add(p.d3, t80, mul_add(p.a4, t71, t19));
+        let t84 = mul_add(p.d3, t81, mul_add(p.a4, t74, -t16));
+        let t85 = t28 - t62;
+        let t86 = qdd[3] - t66;
+        let t87 = mul_add(t28, t78, mul_add(t4, t64, t5 * t65));
+        let t88 = t78 * t78;
+        let t89 = t85 * t85;
+        let t90 = -t88 - t89;
+        let t91 = t77 * t78;
+        let t92 = t91 - t86;
+        let t93 = t91 + t86;
+        let t94 = t77 * t77;
+        let t95 = -t89 - t94;
+        let t96 = t77 * t85;
+        let t97 = mul_add(t28, t77, mul_add(t4, t65, -t5 * t64));
+        let t98 = t96 + t97;
+        let t99 = t78 * t85;
+        let t100 = t99 + t87;
+        let t101 = mul_add(-t6, t85, t7 * t77);
+        let t102 = mul_add(-t7, t85, -t6 * t77);
+        let t103 = mul_add(t4, t84, t5 * t82);
+        let t104 = mul_add(p.a5, t90, t103);
+        let t105 = mul_add(-t4, t82, t5 * t84);
+        let t106 = mul_add(p.a5, t93, t105);
+        let t107 = mul_add(p.a5, t98, -t83);
+        let t108 = t30 + t78;
+        let t109 = qdd[4] - t97;
+        let t110 = mul_add(t30, t102, mul_add(-t6, t86, t7 * t87));
+        let t111 = mul_add(-t30, t101, mul_add(-t7, t86, -t6 * t87));
+        let t112 = t102 * t102;
+        let t113 = t108 * t108;
+        let t114 = -t112 - t113;
+        let t115 = t101 * t102;
+        let t116 = t115 - t109;
+        let t117 = t115 + t109;
+        let t118 = t101 * t101;
+        let t119 = -t113 - t118;
+        let t120 = t101 * t108;
+        let t121 = t120 - t111;
+        let t122 = t102 * t108;
+        let t123 = t122 + t110;
+        let t124 = mul_add(t8, t108, t9 * t101);
+        let t125 = mul_add(-t8, t101, t9 * t108);
+        let t126 = t120 + t111;
+        let t127 = t122 - t110;
+        let t128 = -t112 - t118;
+        let t129 = mul_add(-t6, t107, t7 * t104);
+        let t130 = mul_add(p.d5, t126, t129);
+        let t131 = mul_add(-t7, t107, -t6 * t104);
+        let t132 = mul_add(p.d5, t127, t131);
+        let t133 = mul_add(p.d5, t128, t106);
+        let t134 = t32 - t102;
+        let t135 = qdd[5] - t111;
+        let t136 = mul_add(t32, t125, mul_add(t8, t109, t9 * t110));
+        let t137 = mul_add(-t32, t124, mul_add(-t8, t110, t9 * t109));
+        let t138 = t125 * t125;
+        let t139 = t134 * t134;
+        let t140 = -t138 - t139;
+        let t141 = t124 * t125;
+        let t142 = t141 - t135;
+        let t143 = t141 + t135;
+        let t144 = t124 * t124;
+        let t145 = -t139 - t144;
+        let t146 = t124 * t134;
+        let t147 = t146 - t137;
+        let t148 = t125 * t134;
+        let t149 = t148 + t136;
+        let t150 = mul_add(t10, t134, t11 * t124);
+        let t151 = mul_add(-t10, t124, t11 * t134);
+        let t152 = mul_add(t8, t133, t9 * t130);
+        let t153 = mul_add(p.a7, t140, t152);
+        let t154 = mul_add(-t8, t130, t9 * t133);
+        let t155 = mul_add(p.a7, t143, t154);
+        let t156 = mul_add(p.a7, t147, -t132);
+        let t157 = t34 - t125;
+        let t158 = mul_add(t34, t151, mul_add(t10, t135, t11 * t136));
+        let t159 = t151 * t151;
+        let t160 = t157 * t157;
+        let t161 = -t159 - t160;
+        let t162 = t150 * t151;
+        let t163 = t137 - qdd[6];
+        let t164 = t162 + t163;
+        let t165 = t162 - t163;
+        let t166 = t150 * t150;
+        let t167 = -t160 - t166;
+        let t168 = t150 * t157;
+        let t169 = mul_add(t34, t150, mul_add(t10, t136, -t11 * t135));
+        let t170 = t168 + t169;
+        let t171 = t151 * t157;
+        let t172 = t171 + t158;
+        let t173 = t1 * t36;
+        let t174 = t0 * t36;
+        let t175 = t38 * t174;
+        let t176 = t173 * t173;
+        let t177 = t38 * t38;
+        let t178 = t173 * t174;
+        let t179 = t174 * t174;
+        let t180 = t2 * t38;
+        let t181 = mul_add(-t17, t36, t180);
+        let t182 = t3 * t38;
+        let t183 = mul_add(t18, t36, t182);
+        let t184 = t173 + t40;
+        let t185 = mul_add(t40, t183, -t173 * t182);
+        let t186 = mul_add(-t40, t181, t173 * t180);
+        let t187 = t183 * t183;
+        let t188 = t184 * t184;
+        let t189 = -t187 - t188;
+        let t190 = t181 * t183;
+        let t191 = t190 - t175;
+        let t192 = t181 * t181;
+        let t193 = t181 * t184;
+        let t194 = t193 - t186;
+        let t195 = t183 * t184;
+        let t196 = t195 + t185;
+        let t197 = mul_add(t4, t184, t5 * t181);
+        let t198 = mul_add(-t4, t181, t5 * t184);
+        let t199 = t193 + t186;
+        let t200 = mul_add(p.d3, t199, p.a4 * t189);
+        let t201 = t195 - t185;
+        let t202 = mul_add(p.d3, t201, p.a4 * t191);
+        let t203 = -t187 - t192;
+        let t204 = mul_add(p.d3, t203, p.a4 * t194);
+        let t205 = t42 - t183;
+        let t206 = mul_add(t42, t198, mul_add(-t175, t4, t5 * t185));
+        let t207 = mul_add(-t42, t197, mul_add(-t175, t5, -t4 * t185));
+        let t208 = t198 * t198;
+        let t209 = t205 * t205;
+        let t210 = -t208 - t209;
+        let t211 = t197 * t198;
+        let t212 = t186 + t211;
+        let t213 = t211 - t186;
+        let t214 = t197 * t197;
+        let t215 = -t209 - t214;
+        let t216 = t197 * t205;
+        let t217 = t216 - t207;
+        let t218 = t198 * t205;
+        let t219 = t218 + t206;
+        let t220 = mul_add(-t6, t205, t7 * t197);
+        let t221 = mul_add(-t7, t205, -t6 * t197);
+        let t222 = mul_add(t4, t204, t5 * t200);
+        let t223 = mul_add(p.a5, t210, t222);
+        let t224 = mul_add(-t4, t200, t5 * t204);
+        let t225 = mul_add(p.a5, t213, t224);
+        let t226 = mul_add(p.a5, t217, -t202);
+        let t227 = t44 + t198;
+        let t228 = mul_add(t44, t221, mul_add(t6, t186, t7 * t206));
+        let t229 = mul_add(-t44, t220, mul_add(-t6, t206, t7 * t186));
+        let t230 = t221 * t221;
+        let t231 = t227 * t227;
+        let t232 = -t230 - t231;
+        let t233 = t220 * t221;
+        let t234 = t233 - t207;
+        let t235 = t233 + t207;
+        let t236 = t220 * t220;
+        let t237 = -t231 - t236;
+        let t238 = t220 * t227;
+        let t239 = t238 - t229;
+        let t240 = t221 * t227;
+        let t241 = t240 + t228;
+        let t242 = mul_add(t8, t227, t9 * t220);
+        let t243 = mul_add(-t8, t220, t9 * t227);
+        let t244 = t238 + t229;
+        let t245 = t240 - t228;
+        let t246 = -t230 - t236;
+        let t247 = mul_add(-t6, t226, t7 * t223);
+        let t248 = mul_add(p.d5, t244, t247);
+        let t249 = mul_add(-t7, t226, -t6 * t223);
+        let t250 = mul_add(p.d5, t245, t249);
+        let t251 = mul_add(p.d5, t246, t225);
+        let t252 = t46 - t221;
+        let t253 = mul_add(t46, t243, mul_add(t8, t207, t9 * t228));
+        let t254 = mul_add(-t46, t242, mul_add(-t8, t228, t9 * t207));
+        let t255 = t243 * t243;
+        let t256 = t252 * t252;
+        let t257 = -t255 - t256;
+        let t258 = t242 * t243;
+        let t259 = t229 + t258;
+        let t260 = t258 - t229;
+        let t261 = t242 * t242;
+        let t262 = -t256 - t261;
+        let t263 = t242 * t252;
+        let t264 = t263 - t254;
+        let t265 = t243 * t252;
+        let t266 = t265 + t253;
+        let t267 = mul_add(t10, t252, t11 * t242);
+        let t268 = mul_add(-t10, t242, t11 * t252);
+        let t269 = mul_add(t8, t251, t9 * t248);
+        let t270 = mul_add(p.a7, t257, t269);
+        let t271 = mul_add(-t8, t248, t9 * t251);
+        let t272 = mul_add(p.a7, t260, t271);
+        let t273 = mul_add(p.a7, t264, -t250);
+        let t274 = t48 - t243;
+        let t275 = mul_add(t48, t268, mul_add(-t10, t229, t11 * t253));
+        let t276 = t268 * t268;
+        let t277 = t274 * t274;
+        let t278 = -t276 - t277;
+        let t279 = t267 * t268;
+        let t280 = t254 + t279;
+        let t281 = t279 - t254;
+        let t282 = t267 * t267;
+        let t283 = -t277 - t282;
+        let t284 = t267 * t274;
+        let t285 = mul_add(t48, t267, mul_add(t11, t229, t10 * t253));
+        let t286 = t284 + t285;
+        let t287 = t268 * t274;
+        let t288 = t287 + t275;
+        let t289 = 9.81 * t17;
+        let t290 = t175 * t1;
+        let t291 = mul_add(-2.0, t290, mul_add(t52, t1, -t0 * t53));
+        let t292 = t178 - t57;
+        let t293 = mul_add(2.0, t52, -t14);
+        let t294 = mul_add(-t173, t1 * t38, t175 * t0);
+        let t295 = mul_add(2.0, t294, mul_add(-t1, t60, -t0 * t293));
+        let t296 = t59 - t55 + t176 - t179;
+        let t297 = t56 - t59;
+        let t298 = t177 - t179;
+        let t299 = t179 - t297 + t298;
+        let t300 = mul_add(t1, t299, -t0 * t58);
+        let t301 = t55 - t56;
+        let t302 = qdd[1] - t57;
+        let t303 = t176 - t177;
+        let t304 = t303 - t301;
+        let t305 = -t302 - t178;
+        let t306 = mul_add(t1, t305, t0 * t304);
+        let t307 = 9.81 * t1 * t2;
+        let t308 = -9.81 * t1 * t3;
+        let t309 = t73 * t2;
+        let t310 = mul_add(t3, t65, -t309);
+        let t311 = t193 * t2;
+        let t312 = mul_add(t3, t185, -t311);
+        let t313 = t312 - t310;
+        let t314 = t190 - t70;
+        let t315 = mul_add(t1, t314, t0 * t313);
+        let t316 = t73 - t193;
+        let t317 = t3 * t316;
+        let t318 = t65 - t185;
+        let t319 = mul_add(t2, t318, t317);
+        let t320 = t190 - t70;
+        let t321 = mul_add(t75, t3, t309);
+        let t322 = -t64;
+        let t323 = mul_add(t195, t3, t311);
+        let t324 = t323 - t321;
+        let t325 = mul_add(t0, t324, mul_add(-t1, t322, t290));
+        let t326 = t75 - t195;
+        let t327 = mul_add(t2, t326, -t317);
+        let t328 = t175 + t64;
+        let t329 = -t74;
+        let t330 = mul_add(-t2, t76, t3 * t329);
+        let t331 = t67 - t72;
+        let t332 = -t194;
+        let t333 = mul_add(-t2, t196, t3 * t332);
+        let t334 = t187 - t192;
+        let t335 = t333 - t330;
+        let t336 = t334 - t331;
+        let t337 = mul_add(t1, t336, t0 * t335);
+        let t338 = t329 - t332;
+        let t339 = t76 - t196;
+        let t340 = mul_add(t3, t339, t2 * t338);
+        let t341 = t334 - t331;
+        let t342 = t68 - t72;
+        let t343 = mul_add(-t2, t342, t3 * t71);
+        let t344 = t188 - t192;
+        let t345 = mul_add(-t2, t344, t3 * t191);
+        let t346 = t345 - t343;
+        let t347 = t201 - t80;
+        let t348 = mul_add(t1, t347, t0 * t346);
+        let t349 = t71 - t191;
+        let t350 = t342 - t344;
+        let t351 = mul_add(t3, t350, t2 * t349);
+        let t352 = t201 - t80;
+        let t353 = t67 - t68;
+        let t354 = t64 - t70;
+        let t355 = mul_add(-t2, t354, t3 * t353);
+        let t356 = -t79;
+        let t357 = t187 - t188;
+        let t358 = -t175 - t190;
+        let t359 = mul_add(-t2, t358, t3 * t357);
+        let t360 = -t199;
+        let t361 = t359 - t355;
+        let t362 = t360 - t356;
+        let t363 = mul_add(t1, t362, t0 * t361);
+        let t364 = t353 - t357;
+        let t365 = t354 - t358;
+        let t366 = mul_add(t3, t365, t2 * t364);
+        let t367 = t79 - t199;
+        let t368 = t4 * t93;
+        let t369 = mul_add(t5, t90, -t368);
+        let t370 = t5 * t93;
+        let t371 = mul_add(t4, t90, t370);
+        let t372 = mul_add(p.d3, t98, -t4 * t83);
+        let t373 = mul_add(-p.a4, t371, mul_add(p.d3, t369, -t105));
+        let t374 = mul_add(-t2, t373, t3 * t372);
+        let t375 = mul_add(p.a4, t98, -t5 * t83);
+        let t376 = mul_add(-t4, t213, t5 * t210);
+        let t377 = mul_add(t5, t213, t4 * t210);
+        let t378 = mul_add(p.d3, t217, -t4 * t202);
+        let t379 = mul_add(-p.a4, t377, mul_add(p.d3, t376, -t224));
+        let t380 = mul_add(-t2, t379, t3 * t378);
+        let t381 = mul_add(p.a4, t217, -t5 * t202);
+        let t382 = t380 - t374;
+        let t383 = t381 - t375;
+        let t384 = mul_add(t1, t383, t0 * t382);
+        let t385 = t372 - t378;
+        let t386 = t373 - t379;
+        let t387 = mul_add(t3, t386, t2 * t385);
+        let t388 = t381 - t375;
+        let t389 = t105 - t224;
+        let t390 = -t83;
+        let t391 = mul_add(-t4, t95, t5 * t92);
+        let t392 = mul_add(t5, t95, t4 * t92);
+        let t393 = mul_add(p.d3, t100, t5 * t390);
+        let t394 = mul_add(-p.a4, t392, mul_add(p.d3, t391, t103));
+        let t395 = mul_add(-t2, t394, t3 * t393);
+        let t396 = mul_add(p.a4, t100, -t4 * t390);
+        let t397 = -t202;
+        let t398 = mul_add(-t4, t215, t5 * t212);
+        let t399 = mul_add(t5, t215, t4 * t212);
+        let t400 = mul_add(p.d3, t219, t5 * t397);
+        let t401 = mul_add(-p.a4, t399, mul_add(p.d3, t398, t222));
+        let t402 = mul_add(-t2, t401, t3 * t400);
+        let t403 = mul_add(p.a4, t219, -t4 * t397);
+        let t404 = t402 - t395;
+        let t405 = t403 - t396;
+        let t406 = mul_add(t1, t405, t0 * t404);
+        let t407 = t393 - t400;
+        let t408 = t394 - t401;
+        let t409 = mul_add(t3, t408, t2 * t407);
+        let t410 = t403 - t396;
+        let t411 = t222 - t103;
+        let t412 = t96 * t4;
+        let t413 = t96 * t5;
+        let t414 = mul_add(t5, t87, -t412);
+        let t415 = mul_add(-t91, t2, t3 * t414);
+        let t416 = mul_add(-t4, t87, -t413);
+        let t417 = t216 * t4;
+        let t418 = t216 * t5;
+        let t419 = mul_add(t5, t206, -t417);
+        let t420 = mul_add(-t211, t2, t3 * t419);
+        let t421 = mul_add(-t4, t206, -t418);
+        let t422 = t420 - t415;
+        let t423 = t421 - t416;
+        let t424 = mul_add(t1, t423, t0 * t422);
+        let t425 = t414 - t419;
+        let t426 = t91 - t211;
+        let t427 = mul_add(t3, t426, t2 * t425);
+        let t428 = t421 - t416;
+        let t429 = t211 - t91;
+        let t430 = mul_add(t99, t5, t412);
+        let t431 = -t86;
+        let t432 = mul_add(-t2, t431, t3 * t430);
+        let t433 = mul_add(-t99, t4, t413);
+        let t434 = mul_add(t218, t5, t417);
+        let t435 = mul_add(-t2, t186, t3 * t434);
+        let t436 = mul_add(-t218, t4, t418);
+        let t437 = t435 - t432;
+        let t438 = t436 - t433;
+        let t439 = mul_add(t1, t438, t0 * t437);
+        let t440 = t430 - t434;
+        let t441 = t431 - t186;
+        let t442 = mul_add(t3, t441, t2 * t440);
+        let t443 = t436 - t433;
+        let t444 = t86 + t186;
+        let t445 = -t98;
+        let t446 = mul_add(-t4, t100, t5 * t445);
+        let t447 = t88 - t94;
+        let t448 = mul_add(-t2, t447, t3 * t446);
+        let t449 = mul_add(-t5, t100, -t4 * t445);
+        let t450 = -t217;
+        let t451 = mul_add(-t4, t219, t5 * t450);
+        let t452 = t208 - t214;
+        let t453 = mul_add(-t2, t452, t3 * t451);
+        let t454 = mul_add(-t5, t219, -t4 * t450);
+        let t455 = t453 - t448;
+        let t456 = t454 - t449;
+        let t457 = mul_add(t1, t456, t0 * t455);
+        let t458 = t446 - t451;
+        let t459 = t447 - t452;
+        let t460 = mul_add(t3, t459, t2 * t458);
+        let t461 = t454 - t449;
+        let t462 = t452 - t447;
+        let t463 = t89 - t94;
+        let t464 = mul_add(-t4, t463, t370);
+        let t465 = t99 - t87;
+        let t466 = mul_add(-t2, t465, t3 * t464);
+        let t467 = mul_add(-t5, t463, -t368);
+        let t468 = t209 - t214;
+        let t469 = mul_add(-t4, t468, t5 * t213);
+        let t470 = t218 - t206;
+        let t471 = mul_add(-t2, t470, t3 * t469);
+        let t472 = mul_add(-t5, t468, -t4 * t213);
+        let t473 = t471 - t466;
+        let t474 = t472 - t467;
+        let t475 = mul_add(t1, t474, t0 * t473);
+        let t476 = t464 - t469;
+        let t477 = t465 - t470;
+        let t478 = mul_add(t3, t477, t2 * t476);
+        let t479 = t472 - t467;
+        let t480 = t470 - t465;
+        let t481 = t88 - t89;
+        let t482 = -t92;
+        let t483 = mul_add(-t4, t482, t5 * t481);
+        let t484 = t97 - t96;
+        let t485 = mul_add(-t2, t484, t3 * t483);
+        let t486 = mul_add(-t5, t482, -t4 * t481);
+        let t487 = t208 - t209;
+        let t488 = -t212;
+        let t489 = mul_add(-t4, t488, t5 * t487);
+        let t490 = -t216 - t207;
+        let t491 = mul_add(-t2, t490, t3 * t489);
+        let t492 = mul_add(-t5, t488, -t4 * t487);
+        let t493 = t491 - t485;
+        let t494 = t492 - t486;
+        let t495 = mul_add(t1, t494, t0 * t493);
+        let t496 = t483 - t489;
+        let t497 = t484 - t490;
+        let t498 = mul_add(t3, t497, t2 * t496);
+        let t499 = t492 - t486;
+        let t500 = t490 - t484;
+        let t501 = -t106;
+        let t502 = t6 * t117;
+        let t503 = t7 * t117;
+        let t504 = mul_add(-t6, t114, -t503);
+        let t505 = mul_add(t7, t114, -t502);
+        let t506 = mul_add(-p.a5, t504, t131);
+        let t507 = mul_add(-t4, t121, t5 * t505);
+        let t508 = mul_add(t5, t121, t4 * t505);
+        let t509 = t5 * t6;
+        let t510 = mul_add(p.d3, t504, mul_add(-t4, t506, -t501 * t509));
+        let t511 = mul_add(-p.a5, t121, t7 * t501);
+        let t512 = mul_add(-p.a4, t508, mul_add(p.d3, t507, t511));
+        let t513 = mul_add(-t2, t512, t3 * t510);
+        let t514 = t4 * t6;
+        let t515 = mul_add(p.a4, t504, mul_add(-t5, t506, t501 * t514));
+        let t516 = -t225;
+        let t517 = t6 * t235;
+        let t518 = t7 * t235;
+        let t519 = mul_add(-t6, t232, -t518);
+        let t520 = mul_add(t7, t232, -t517);
+        let t521 = mul_add(-p.a5, t519, t249);
+        let t522 = mul_add(-t4, t239, t5 * t520);
+        let t523 = mul_add(t5, t239, t4 * t520);
+        let t524 = mul_add(p.d3, t519, mul_add(-t4, t521, -t516 * t509));
+        let t525 = mul_add(-p.a5, t239, t7 * t516);
+        let t526 = mul_add(-p.a4, t523, mul_add(p.d3, t522, t525));
+        let t527 = mul_add(-t2, t526, t3 * t524);
+        let t528 = mul_add(p.a4, t519, mul_add(-t5, t521, t516 * t514));
+        let t529 = t527 - t513;
+        let t530 = t528 - t515;
+        let t531 = mul_add(t1, t530, t0 * t529);
+        let t532 = t510 - t524;
+        let t533 = t512 - t526;
+        let t534 = mul_add(t3, t533, t2 * t532);
+        let t535 = t528 - t515;
+        let t536 = t525 - t511;
+        let t537 = t131 - t249;
+        let t538 = mul_add(-t7, t119, -t6 * t116);
+        let t539 = mul_add(-t6, t119, t7 * t116);
+        let t540 = mul_add(-p.a5, t538, -t129);
+        let t541 = mul_add(-t4, t123, t5 * t539);
+        let t542 = mul_add(t5, t123, t4 * t539);
+        let t543 = t5 * t7;
+        let t544 = mul_add(p.d3, t538, mul_add(-t4, t540, t106 * t543));
+        let t545 = mul_add(-p.a5, t123, t6 * t106);
+        let t546 = mul_add(-p.a4, t542, mul_add(p.d3, t541, t545));
+        let t547 = mul_add(-t2, t546, t3 * t544);
+        let t548 = t4 * t7;
+        let t549 = mul_add(p.a4, t538, mul_add(-t5, t540, -t106 * t548));
+        let t550 = mul_add(-t7, t237, -t6 * t234);
+        let t551 = mul_add(-t6, t237, t7 * t234);
+        let t552 = mul_add(-p.a5, t550, -t247);
+        let t553 = mul_add(-t4, t241, t5 * t551);
+        let t554 = mul_add(t5, t241, t4 * t551);
+        let t555 = mul_add(p.d3, t550, mul_add(-t4, t552, t225 * t543));
+        let t556 = mul_add(-p.a5, t241, t6 * t225);
+        let t557 = mul_add(-p.a4, t554, mul_add(p.d3, t553, t556));
+        let t558 = mul_add(-t2, t557, t3 * t555);
+        let t559 = mul_add(p.a4, t550, mul_add(-t5, t552, -t225 * t548));
+        let t560 = t558 - t547;
+        let t561 = t559 - t549;
+        let t562 = mul_add(t1, t561, t0 * t560);
+        let t563 = t544 - t555;
+        let t564 = t546 - t557;
+        let t565 = mul_add(t3, t564, t2 * t563);
+        let t566 = t559 - t549;
+        let t567 = t556 - t545;
+        let t568 = t247 - t129;
+        let t569 = t120 * t6;
+        let t570 = t120 * t7;
+        let t571 = mul_add(t7, t110, -t569);
+        let t572 = mul_add(t115, t4, t5 * t571);
+        let t573 = mul_add(t6, t110, t570);
+        let t574 = mul_add(-t2, t573, t3 * t572);
+        let t575 = mul_add(t115, t5, -t4 * t571);
+        let t576 = t238 * t6;
+        let t577 = t238 * t7;
+        let t578 = mul_add(t7, t228, -t576);
+        let t579 = mul_add(t233, t4, t5 * t578);
+        let t580 = mul_add(t6, t228, t577);
+        let t581 = mul_add(-t2, t580, t3 * t579);
+        let t582 = mul_add(t233, t5, -t4 * t578);
+        let t583 = t581 - t574;
+        let t584 = t582 - t575;
+        let t585 = mul_add(t1, t584, t0 * t583);
+        let t586 = t572 - t579;
+        let t587 = t573 - t580;
+        let t588 = mul_add(t3, t587, t2 * t586);
+        let t589 = t582 - t575;
+        let t590 = t580 - t573;
+        let t591 = t233 - t115;
+        let t592 = mul_add(t122, t7, t569);
+        let t593 = mul_add(-t4, t109, t5 * t592);
+        let t594 = mul_add(t122, t6, -t570);
+        let t595 = mul_add(-t2, t594, t3 * t593);
+        let t596 = mul_add(-t5, t109, -t4 * t592);
+        let t597 = mul_add(t240, t7, t576);
+        let t598 = mul_add(-t4, t207, t5 * t597);
+        let t599 = mul_add(t240, t6, -t577);
+        let t600 = mul_add(-t2, t599, t3 * t598);
+        let t601 = mul_add(-t5, t207, -t4 * t597);
+        let t602 = t600 - t595;
+        let t603 = t601 - t596;
+        let t604 = mul_add(t1, t603, t0 * t602);
+        let t605 = t593 - t598;
+        let t606 = t594 - t599;
+        let t607 = mul_add(t3, t606, t2 * t605);
+        let t608 = t601 - t596;
+        let t609 = t599 - t594;
+        let t610 = t109 - t207;
+        let t611 = -t121;
+        let t612 = mul_add(-t6, t123, t7 * t611);
+        let t613 = t118 - t112;
+        let t614 = mul_add(-t4, t613, t5 * t612);
+        let t615 = mul_add(t7, t123, t6 * t611);
+        let t616 = mul_add(-t2, t615, t3 * t614);
+        let t617 = mul_add(-t5, t613, -t4 * t612);
+        let t618 = -t239;
+        let t619 = mul_add(-t6, t241, t7 * t618);
+        let t620 = t236 - t230;
+        let t621 = mul_add(-t4, t620, t5 * t619);
+        let t622 = mul_add(t7, t241, t6 * t618);
+        let t623 = mul_add(-t2, t622, t3 * t621);
+        let t624 = mul_add(-t5, t620, -t4 * t619);
+        let t625 = t623 - t616;
+        let t626 = t624 - t617;
+        let t627 = mul_add(t1, t626, t0 * t625);
+        let t628 = t614 - t621;
+        let t629 = t615 - t622;
+        let t630 = mul_add(t3, t629, t2 * t628);
+        let t631 = t624 - t617;
+        let t632 = t622 - t615;
+        let t633 = t613 - t620;
+        let t634 = t113 - t118;
+        let t635 = mul_add(-t6, t634, t503);
+        let t636 = -t127;
+        let t637 = mul_add(-t4, t636, t5 * t635);
+        let t638 = mul_add(t7, t634, t502);
+        let t639 = mul_add(-t2, t638, t3 * t637);
+        let t640 = mul_add(-t5, t636, -t4 * t635);
+        let t641 = t231 - t236;
+        let t642 = mul_add(-t6, t641, t518);
+        let t643 = -t245;
+        let t644 = mul_add(-t4, t643, t5 * t642);
+        let t645 = mul_add(t7, t641, t517);
+        let t646 = mul_add(-t2, t645, t3 * t644);
+        let t647 = mul_add(-t5, t643, -t4 * t642);
+        let t648 = t646 - t639;
+        let t649 = t647 - t640;
+        let t650 = mul_add(t1, t649, t0 * t648);
+        let t651 = t637 - t644;
+        let t652 = t638 - t645;
+        let t653 = mul_add(t3, t652, t2 * t651);
+        let t654 = t647 - t640;
+        let t655 = t645 - t638;
+        let t656 = t245 - t127;
+        let t657 = t112 - t113;
+        let t658 = -t116;
+        let t659 = mul_add(-t6, t658, t7 * t657);
+        let t660 = mul_add(-t4, t126, t5 * t659);
+        let t661 = mul_add(t7, t658, t6 * t657);
+        let t662 = mul_add(-t2, t661, t3 * t660);
+        let t663 = mul_add(-t5, t126, -t4 * t659);
+        let t664 = t230 - t231;
+        let t665 = -t234;
+        let t666 = mul_add(-t6, t665, t7 * t664);
+        let t667 = mul_add(-t4, t244, t5 * t666);
+        let t668 = mul_add(t7, t665, t6 * t664);
+        let t669 = mul_add(-t2, t668, t3 * t667);
+        let t670 = mul_add(-t5, t244, -t4 * t666);
+        let t671 = t669 - t662;
+        let t672 = t670 - t663;
+        let t673 = mul_add(t1, t672, t0 * t671);
+        let t674 = t660 - t667;
+        let t675 = t661 - t668;
+        let t676 = mul_add(t3, t675, t2 * t674);
+        let t677 = t670 - t663;
+        let t678 = t668 - t661;
+        let t679 = t126 - t244;
+        let t680 = t8 * t143;
+        let t681 = mul_add(t9, t140, -t680);
+        let t682 = t9 * t143;
+        let t683 = t9 * t132;
+        let t684 = -t147;
+        let t685 = mul_add(t8, t140, t682);
+        let t686 = mul_add(p.d5, t147, -t8 * t132);
+        let t687 = mul_add(p.d5, t681, -t154);
+        let t688 = mul_add(-t7, t684, -t6 * t681);
+        let t689 = mul_add(-t6, t684, t7 * t681);
+        let t690 = mul_add(-t6, t687, t7 * t686);
+        let t691 = mul_add(-p.a5, t688, t683);
+        let t692 = mul_add(-t4, t685, t5 * t689);
+        let t693 = mul_add(t5, t685, t4 * t689);
+        let t694 = mul_add(p.d3, t688, mul_add(-t4, t691, t5 * t690));
+        let t695 = mul_add(-p.a5, t685, mul_add(t7, t687, t6 * t686));
+        let t696 = mul_add(-p.a4, t693, mul_add(p.d3, t692, t695));
+        let t697 = mul_add(-t2, t696, t3 * t694);
+        let t698 = mul_add(p.a4, t688, mul_add(-t5, t691, -t4 * t690));
+        let t699 = mul_add(-t8, t260, t9 * t257);
+        let t700 = t9 * t250;
+        let t701 = -t264;
+        let t702 = mul_add(t9, t260, t8 * t257);
+        let t703 = mul_add(p.d5, t264, -t8 * t250);
+        let t704 = mul_add(p.d5, t699, -t271);
+        let t705 = mul_add(-t7, t701, -t6 * t699);
+        let t706 = mul_add(-t6, t701, t7 * t699);
+        let t707 = mul_add(-t6, t704, t7 * t703);
+        let t708 = mul_add(-p.a5, t705, t700);
+        let t709 = mul_add(-t4, t702, t5 * t706);
+        let t710 = mul_add(t5, t702, t4 * t706);
+        let t711 = mul_add(p.d3, t705, mul_add(-t4, t708, t5 * t707));
+        let t712 = mul_add(-p.a5, t702, mul_add(t7, t704, t6 * t703));
+        let t713 = mul_add(-p.a4, t710, mul_add(p.d3, t709, t712));
+        let t714 = mul_add(-t2, t713, t3 * t711);
+        let t715 = mul_add(p.a4, t705, mul_add(-t5, t708, -t4 * t707));
+        let t716 = t714 - t697;
+        let t717 = t715 - t698;
+        let t718 = mul_add(t1, t717, t0 * t716);
+        let t719 = t694 - t711;
+        let t720 = t696 - t713;
+        let t721 = mul_add(t3, t720, t2 * t719);
+        let t722 = t715 - t698;
+        let t723 = t712 - t695;
+        let t724 = t683 - t700;
+        let t725 = t154 - t271;
+        let t726 = -t132;
+        let t727 = mul_add(-t8, t145, t9 * t142);
+        let t728 = t8 * t726;
+        let t729 = -t149;
+        let t730 = mul_add(t9, t145, t8 * t142);
+        let t731 = mul_add(p.d5, t149, t9 * t726);
+        let t732 = mul_add(p.d5, t727, t152);
+        let t733 = mul_add(-t7, t729, -t6 * t727);
+        let t734 = mul_add(-t6, t729, t7 * t727);
+        let t735 = mul_add(-t6, t732, t7 * t731);
+        let t736 = mul_add(-p.a5, t733, t728);
+        let t737 = mul_add(-t4, t730, t5 * t734);
+        let t738 = mul_add(t5, t730, t4 * t734);
+        let t739 = mul_add(p.d3, t733, mul_add(-t4, t736, t5 * t735));
+        let t740 = mul_add(-p.a5, t730, mul_add(t7, t732, t6 * t731));
+        let t741 = mul_add(-p.a4, t738, mul_add(p.d3, t737, t740));
+        let t742 = mul_add(-t2, t741, t3 * t739);
+        let t743 = mul_add(p.a4, t733, mul_add(-t5, t736, -t4 * t735));
+        let t744 = -t250;
+        let t745 = mul_add(-t8, t262, t9 * t259);
+        let t746 = t8 * t744;
+        let t747 = -t266;
+        let t748 = mul_add(t9, t262, t8 * t259);
+        let t749 = mul_add(p.d5, t266, t9 * t744);
+        let t750 = mul_add(p.d5, t745, t269);
+        let t751 = mul_add(-t7, t747, -t6 * t745);
+        let t752 = mul_add(-t6, t747, t7 * t745);
+        let t753 = mul_add(-t6, t750, t7 * t749);
+        let t754 = mul_add(-p.a5, t751, t746);
+        let t755 = mul_add(-t4, t748, t5 * t752);
+        let t756 = mul_add(t5, t748, t4 * t752);
+        let t757 = mul_add(p.d3, t751, mul_add(-t4, t754, t5 * t753));
+        let t758 = mul_add(-p.a5, t748, mul_add(t7, t750, t6 * t749));
+        let t759 = mul_add(-p.a4, t756, mul_add(p.d3, t755, t758));
+        let t760 = mul_add(-t2, t759, t3 * t757);
+        let t761 = mul_add(p.a4, t751, mul_add(-t5, t754, -t4 * t753));
+        let t762 = t760 - t742;
+        let t763 = t761 - t743;
+        let t764 = mul_add(t1, t763, t0 * t762);
+        let t765 = t739 - t757;
+        let t766 = t741 - t759;
+        let t767 = mul_add(t3, t766, t2 * t765);
+        let t768 = t761 - t743;
+        let t769 = t758 - t740;
+        let t770 = t728 - t746;
+        let t771 = t269 - t152;
+        let t772 = t146 * t8;
+        let t773 = t146 * t9;
+        let t774 = mul_add(t9, t136, -t772);
+        let t775 = mul_add(-t141, t6, t7 * t774);
+        let t776 = mul_add(t8, t136, t773);
+        let t777 = mul_add(-t4, t776, t5 * t775);
+        let t778 = mul_add(t141, t7, t6 * t774);
+        let t779 = mul_add(-t2, t778, t3 * t777);
+        let t780 = mul_add(-t5, t776, -t4 * t775);
+        let t781 = t263 * t8;
+        let t782 = t263 * t9;
+        let t783 = mul_add(t9, t253, -t781);
+        let t784 = mul_add(-t258, t6, t7 * t783);
+        let t785 = mul_add(t8, t253, t782);
+        let t786 = mul_add(-t4, t785, t5 * t784);
+        let t787 = mul_add(t258, t7, t6 * t783);
+        let t788 = mul_add(-t2, t787, t3 * t786);
+        let t789 = mul_add(-t5, t785, -t4 * t784);
+        let t790 = t788 - t779;
+        let t791 = t789 - t780;
+        let t792 = mul_add(t1, t791, t0 * t790);
+        let t793 = t777 - t786;
+        let t794 = t778 - t787;
+        let t795 = mul_add(t3, t794, t2 * t793);
+        let t796 = t789 - t780;
+        let t797 = t787 - t778;
+        let t798 = t776 - t785;
+        let t799 = t258 - t141;
+        let t800 = mul_add(t148, t9, t772);
+        let t801 = -t135;
+        let t802 = mul_add(-t6, t801, t7 * t800);
+        let t803 = mul_add(t148, t8, -t773);
+        let t804 = mul_add(-t4, t803, t5 * t802);
+        let t805 = mul_add(t7, t801, t6 * t800);
+        let t806 = mul_add(-t2, t805, t3 * t804);
+        let t807 = mul_add(-t5, t803, -t4 * t802);
+        let t808 = mul_add(t265, t9, t781);
+        let t809 = mul_add(-t6, t229, t7 * t808);
+        let t810 = mul_add(t265, t8, -t782);
+        let t811 = mul_add(-t4, t810, t5 * t809);
+        let t812 = mul_add(t7, t229, t6 * t808);
+        let t813 = mul_add(-t2, t812, t3 * t811);
+        let t814 = mul_add(-t5, t810, -t4 * t809);
+        let t815 = t813 - t806;
+        let t816 = t814 - t807;
+        let t817 = mul_add(t1, t816, t0 * t815);
+        let t818 = t804 - t811;
+        let t819 = t805 - t812;
+        let t820 = mul_add(t3, t819, t2 * t818);
+        let t821 = t814 - t807;
+        let t822 = t812 - t805;
+        let t823 = t803 - t810;
+        let t824 = t229 + t135;
+        let t825 = mul_add(-t8, t149, t9 * t684);
+        let t826 = t138 - t144;
+        let t827 = mul_add(-t6, t826, t7 * t825);
+        let t828 = mul_add(t9, t149, t8 * t684);
+        let t829 = mul_add(-t4, t828, t5 * t827);
+        let t830 = mul_add(t7, t826, t6 * t825);
+        let t831 = mul_add(-t2, t830, t3 * t829);
+        let t832 = mul_add(-t5, t828, -t4 * t827);
+        let t833 = mul_add(-t8, t266, t9 * t701);
+        let t834 = t255 - t261;
+        let t835 = mul_add(-t6, t834, t7 * t833);
+        let t836 = mul_add(t9, t266, t8 * t701);
+        let t837 = mul_add(-t4, t836, t5 * t835);
+        let t838 = mul_add(t7, t834, t6 * t833);
+        let t839 = mul_add(-t2, t838, t3 * t837);
+        let t840 = mul_add(-t5, t836, -t4 * t835);
+        let t841 = t839 - t831;
+        let t842 = t840 - t832;
+        let t843 = mul_add(t1, t842, t0 * t841);
+        let t844 = t829 - t837;
+        let t845 = t830 - t838;
+        let t846 = mul_add(t3, t845, t2 * t844);
+        let t847 = t840 - t832;
+        let t848 = t838 - t830;
+        let t849 = t828 - t836;
+        let t850 = t834 - t826;
+        let t851 = t139 - t144;
+        let t852 = mul_add(-t8, t851, t682);
+        let t853 = t148 - t136;
+        let t854 = mul_add(-t6, t853, t7 * t852);
+        let t855 = mul_add(t9, t851, t680);
+        let t856 = mul_add(-t4, t855, t5 * t854);
+        let t857 = mul_add(t7, t853, t6 * t852);
+        let t858 = mul_add(-t2, t857, t3 * t856);
+        let t859 = mul_add(-t5, t855, -t4 * t854);
+        let t860 = t256 - t261;
+        let t861 = mul_add(-t8, t860, t9 * t260);
+        let t862 = t265 - t253;
+        let t863 = mul_add(-t6, t862, t7 * t861);
+        let t864 = mul_add(t9, t860, t8 * t260);
+        let t865 = mul_add(-t4, t864, t5 * t863);
+        let t866 = mul_add(t7, t862, t6 * t861);
+        let t867 = mul_add(-t2, t866, t3 * t865);
+        let t868 = mul_add(-t5, t864, -t4 * t863);
+        let t869 = t867 - t858;
+        let t870 = t868 - t859;
+        let t871 = mul_add(t1, t870, t0 * t869);
+        let t872 = t856 - t865;
+        let t873 = t857 - t866;
+        let t874 = mul_add(t3, t873, t2 * t872);
+        let t875 = t868 - t859;
+        let t876 = t866 - t857;
+        let t877 = t855 - t864;
+        let t878 = t862 - t853;
+        let t879 = t138 - t139;
+        let t880 = -t142;
+        let t881 = mul_add(-t8, t880, t9 * t879);
+        let t882 = -t146 - t137;
+        let t883 = mul_add(-t6, t882, t7 * t881);
+        let t884 = mul_add(t9, t880, t8 * t879);
+        let t885 = mul_add(-t4, t884, t5 * t883);
+        let t886 = mul_add(t7, t882, t6 * t881);
+        let t887 = mul_add(-t2, t886, t3 * t885);
+        let t888 = mul_add(-t5, t884, -t4 * t883);
+        let t889 = t255 - t256;
+        let t890 = -t259;
+        let t891 = mul_add(-t8, t890, t9 * t889);
+        let t892 = -t263 - t254;
+        let t893 = mul_add(-t6, t892, t7 * t891);
+        let t894 = mul_add(t9, t890, t8 * t889);
+        let t895 = mul_add(-t4, t894, t5 * t893);
+        let t896 = mul_add(t7, t892, t6 * t891);
+        let t897 = mul_add(-t2, t896, t3 * t895);
+        let t898 = mul_add(-t5, t894, -t4 * t893);
+        let t899 = t897 - t887;
+        let t900 = t898 - t888;
+        let t901 = mul_add(t1, t900, t0 * t899);
+        let t902 = t885 - t895;
+        let t903 = t886 - t896;
+        let t904 = mul_add(t3, t903, t2 * t902);
+        let t905 = t898 - t888;
+        let t906 = t896 - t886;
+        let t907 = t884 - t894;
+        let t908 = t892 - t882;
+        let t909 = t10 * t165;
+        let t910 = t11 * t165;
+        let t911 = mul_add(t10, t161, t910);
+        let t912 = mul_add(t11, t161, -t909);
+        let t913 = -t170;
+        let t914 = mul_add(t10, t153, -t11 * t156);
+        let t915 = mul_add(-p.a7, t911, t914);
+        let t916 = mul_add(-t8, t913, t9 * t912);
+        let t917 = -t911;
+        let t918 = mul_add(t9, t913, t8 * t912);
+        let t919 = t9 * t10;
+        let t920 = mul_add(p.d5, t911, mul_add(-t8, t915, -t155 * t919));
+        let t921 = mul_add(p.a7, t170, -t11 * t155);
+        let t922 = mul_add(p.d5, t916, t921);
+        let t923 = mul_add(-t7, t917, -t6 * t916);
+        let t924 = mul_add(-t6, t917, t7 * t916);
+        let t925 = mul_add(-t6, t922, t7 * t920);
+        let t926 = t8 * t10;
+        let t927 = mul_add(t9, t915, -t155 * t926);
+        let t928 = mul_add(-p.a5, t923, t927);
+        let t929 = mul_add(-t4, t918, t5 * t924);
+        let t930 = mul_add(t5, t918, t4 * t924);
+        let t931 = mul_add(p.d3, t923, mul_add(-t4, t928, t5 * t925));
+        let t932 = mul_add(-p.a5, t918, mul_add(t7, t922, t6 * t920));
+        let t933 = mul_add(-p.a4, t930, mul_add(p.d3, t929, t932));
+        let t934 = mul_add(-t2, t933, t3 * t931);
+        let t935 = mul_add(p.a4, t923, mul_add(-t5, t928, -t4 * t925));
+        let t936 = mul_add(t11, t281, t10 * t278);
+        let t937 = mul_add(-t10, t281, t11 * t278);
+        let t938 = -t286;
+        let t939 = mul_add(t10, t270, -t11 * t273);
+        let t940 = mul_add(-p.a7, t936, t939);
+        let t941 = mul_add(-t8, t938, t9 * t937);
+        let t942 = -t936;
+        let t943 = mul_add(t9, t938, t8 * t937);
+        let t944 = mul_add(p.d5, t936, mul_add(-t8, t940, -t272 * t919));
+        let t945 = mul_add(p.a7, t286, -t11 * t272);
+        let t946 = mul_add(p.d5, t941, t945);
+        let t947 = mul_add(-t7, t942, -t6 * t941);
+        let t948 = mul_add(-t6, t942, t7 * t941);
+        let t949 = mul_add(-t6, t946, t7 * t944);
+        let t950 = mul_add(t9, t940, -t272 * t926);
+        let t951 = mul_add(-p.a5, t947, t950);
+        let t952 = mul_add(-t4, t943, t5 * t948);
+        let t953 = mul_add(t5, t943, t4 * t948);
+        let t954 = mul_add(p.d3, t947, mul_add(-t4, t951, t5 * t949));
+        let t955 = mul_add(-p.a5, t943, mul_add(t7, t946, t6 * t944));
+        let t956 = mul_add(-p.a4, t953, mul_add(p.d3, t952, t955));
+        let t957 = mul_add(-t2, t956, t3 * t954);
+        let t958 = mul_add(p.a4, t947, mul_add(-t5, t951, -t4 * t949));
+        let t959 = t957 - t934;
+        let t960 = t958 - t935;
+        let t961 = mul_add(t1, t960, t0 * t959);
+        let t962 = t931 - t954;
+        let t963 = t933 - t956;
+        let t964 = mul_add(t3, t963, t2 * t962);
+        let t965 = t958 - t935;
+        let t966 = t955 - t932;
+        let t967 = t927 - t950;
+        let t968 = t945 - t921;
+        let t969 = t939 - t914;
+        let t970 = -t155;
+        let t971 = mul_add(t11, t167, t10 * t164);
+        let t972 = mul_add(-t10, t167, t11 * t164);
+        let t973 = -t172;
+        let t974 = mul_add(t10, t156, t11 * t153);
+        let t975 = mul_add(-p.a7, t971, t974);
+        let t976 = mul_add(-t8, t973, t9 * t972);
+        let t977 = -t971;
+        let t978 = mul_add(t9, t973, t8 * t972);
+        let t979 = t9 * t11;
+        let t980 = mul_add(p.d5, t971, mul_add(-t8, t975, t970 * t979));
+        let t981 = mul_add(p.a7, t172, -t10 * t970);
+        let t982 = mul_add(p.d5, t976, t981);
+        let t983 = mul_add(-t7, t977, -t6 * t976);
+        let t984 = mul_add(-t6, t977, t7 * t976);
+        let t985 = mul_add(-t6, t982, t7 * t980);
+        let t986 = t8 * t11;
+        let t987 = mul_add(t9, t975, t970 * t986);
+        let t988 = mul_add(-p.a5, t983, t987);
+        let t989 = mul_add(-t4, t978, t5 * t984);
+        let t990 = mul_add(t5, t978, t4 * t984);
+        let t991 = mul_add(p.d3, t983, mul_add(-t4, t988, t5 * t985));
+        let t992 = mul_add(-p.a5, t978, mul_add(t7, t982, t6 * t980));
+        let t993 = mul_add(-p.a4, t990, mul_add(p.d3, t989, t992));
+        let t994 = mul_add(-t2, t993, t3 * t991);
+        let t995 = mul_add(p.a4, t983, mul_add(-t5, t988, -t4 * t985));
+        let t996 = -t272;
+        let t997 = mul_add(t11, t283, t10 * t280);
+        let t998 = mul_add(-t10, t283, t11 * t280);
+        let t999 = -t288;
+        let t1000 = mul_add(t10, t273, t11 * t270);
+        let t1001 = mul_add(-p.a7, t997, t1000);
+        let t1002 = mul_add(-t8, t999, t9 * t998);
+        let t1003 = -t997;
+        let t1004 = mul_add(t9, t999, t8 * t998);
+        let t1005 = mul_add(p.d5, t997, mul_add(-t8, t1001, t996 * t979));
+        let t1006 = mul_add(p.a7, t288, -t10 * t996);
+        let t1007 = mul_add(p.d5, t1002, t1006);
+        let t1008 = mul_add(-t7, t1003, -t6 * t1002);
+        let t1009 = mul_add(-t6, t1003, t7 * t1002);
+        let t1010 = mul_add(-t6, t1007, t7 * t1005);
+        let t1011 = mul_add(t9, t1001, t996 * t986);
+        let t1012 = mul_add(-p.a5, t1008, t1011);
+        let t1013 = mul_add(-t4, t1004, t5 * t1009);
+        let t1014 = mul_add(t5, t1004, t4 * t1009);
+        let t1015 = mul_add(p.d3, t1008, mul_add(-t4, t1012, t5 * t1010));
+        let t1016 = mul_add(-p.a5, t1004, mul_add(t7, t1007, t6 * t1005));
+        let t1017 = mul_add(-p.a4, t1014, mul_add(p.d3, t1013, t1016));
+        let t1018 = mul_add(-t2, t1017, t3 * t1015);
+        let t1019 = mul_add(p.a4, t1008, mul_add(-t5, t1012, -t4 * t1010));
+        let t1020 = t1018 - t994;
+        let t1021 = t1019 - t995;
+        let t1022 = mul_add(t1, t1021, t0 * t1020);
+        let t1023 = t991 - t1015;
+        let t1024 = t993 - t1017;
+        let t1025 = mul_add(t3, t1024, t2 * t1023);
+        let t1026 = t1019 - t995;
+        let t1027 = t1016 - t992;
+        let t1028 = t987 - t1011;
+        let t1029 = t1006 - t981;
+        let t1030 = t1000 - t974;
+        let t1031 = t168 * t10;
+        let t1032 = t168 * t11;
+        let t1033 = mul_add(t11, t158, -t1031);
+        let t1034 = mul_add(-t162, t8, t9 * t1033);
+        let t1035 = mul_add(-t10, t158, -t1032);
+        let t1036 = mul_add(-t6, t1035, t7 * t1034);
+        let t1037 = mul_add(t162, t9, t8 * t1033);
+        let t1038 = mul_add(-t4, t1037, t5 * t1036);
+        let t1039 = mul_add(t7, t1035, t6 * t1034);
+        let t1040 = mul_add(-t2, t1039, t3 * t1038);
+        let t1041 = mul_add(-t5, t1037, -t4 * t1036);
+        let t1042 = t284 * t10;
+        let t1043 = t284 * t11;
+        let t1044 = mul_add(t11, t275, -t1042);
+        let t1045 = mul_add(-t279, t8, t9 * t1044);
+        let t1046 = mul_add(-t10, t275, -t1043);
+        let t1047 = mul_add(-t6, t1046, t7 * t1045);
+        let t1048 = mul_add(t279, t9, t8 * t1044);
+        let t1049 = mul_add(-t4, t1048, t5 * t1047);
+        let t1050 = mul_add(t7, t1046, t6 * t1045);
+        let t1051 = mul_add(-t2, t1050, t3 * t1049);
+        let t1052 = mul_add(-t5, t1048, -t4 * t1047);
+        let t1053 = t1051 - t1040;
+        let t1054 = t1052 - t1041;
+        let t1055 = mul_add(t1, t1054, t0 * t1053);
+        let t1056 = t1038 - t1049;
+        let t1057 = t1039 - t1050;
+        let t1058 = mul_add(t3, t1057, t2 * t1056);
+        let t1059 = t1052 - t1041;
+        let t1060 = t1050 - t1039;
+        let t1061 = t1037 - t1048;
+        let t1062 = t1046 - t1035;
+        let t1063 = t279 - t162;
+        let t1064 = mul_add(t171, t11, t1031);
+        let t1065 = mul_add(-t8, t163, t9 * t1064);
+        let t1066 = mul_add(-t171, t10, t1032);
+        let t1067 = mul_add(-t6, t1066, t7 * t1065);
+        let t1068 = mul_add(t9, t163, t8 * t1064);
+        let t1069 = mul_add(-t4, t1068, t5 * t1067);
+        let t1070 = mul_add(t7, t1066, t6 * t1065);
+        let t1071 = mul_add(-t2, t1070, t3 * t1069);
+        let t1072 = mul_add(-t5, t1068, -t4 * t1067);
+        let t1073 = mul_add(t287, t11, t1042);
+        let t1074 = mul_add(-t8, t254, t9 * t1073);
+        let t1075 = mul_add(-t287, t10, t1043);
+        let t1076 = mul_add(-t6, t1075, t7 * t1074);
+        let t1077 = mul_add(t9, t254, t8 * t1073);
+        let t1078 = mul_add(-t4, t1077, t5 * t1076);
+        let t1079 = mul_add(t7, t1075, t6 * t1074);
+        let t1080 = mul_add(-t2, t1079, t3 * t1078);
+        let t1081 = mul_add(-t5, t1077, -t4 * t1076);
+        let t1082 = t1080 - t1071;
+        let t1083 = t1081 - t1072;
+        let t1084 = mul_add(t1, t1083, t0 * t1082);
+        let t1085 = t1069 - t1078;
+        let t1086 = t1070 - t1079;
+        let t1087 = mul_add(t3, t1086, t2 * t1085);
+        let t1088 = t1081 - t1072;
+        let t1089 = t1079 - t1070;
+        let t1090 = t1068 - t1077;
+        let t1091 = t1075 - t1066;
+        let t1092 = t254 - t163;
+        let t1093 = mul_add(-t10, t172, t11 * t913);
+        let t1094 = t159 - t166;
+        let t1095 = mul_add(-t8, t1094, t9 * t1093);
+        let t1096 = mul_add(-t11, t172, -t10 * t913);
+        let t1097 = mul_add(-t6, t1096, t7 * t1095);
+        let t1098 = mul_add(t9, t1094, t8 * t1093);
+        let t1099 = mul_add(-t4, t1098, t5 * t1097);
+        let t1100 = mul_add(t7, t1096, t6 * t1095);
+        let t1101 = mul_add(-t2, t1100, t3 * t1099);
+        let t1102 = mul_add(-t5, t1098, -t4 * t1097);
+        let t1103 = mul_add(-t10, t288, t11 * t938);
+        let t1104 = t276 - t282;
+        let t1105 = mul_add(-t8, t1104, t9 * t1103);
+        let t1106 = mul_add(-t11, t288, -t10 * t938);
+        let t1107 = mul_add(-t6, t1106, t7 * t1105);
+        let t1108 = mul_add(t9, t1104, t8 * t1103);
+        let t1109 = mul_add(-t4, t1108, t5 * t1107);
+        let t1110 = mul_add(t7, t1106, t6 * t1105);
+        let t1111 = mul_add(-t2, t1110, t3 * t1109);
+        let t1112 = mul_add(-t5, t1108, -t4 * t1107);
+        let t1113 = t1111 - t1101;
+        let t1114 = t1112 - t1102;
+        let t1115 = mul_add(t1, t1114, t0 * t1113);
+        let t1116 = t1099 - t1109;
+        let t1117 = t1100 - t1110;
+        let t1118 = mul_add(t3, t1117, t2 * t1116);
+        let t1119 = t1112 - t1102;
+        let t1120 = t1110 - t1100;
+        let t1121 = t1098 - t1108;
+        let t1122 = t1106 - t1096;
+        let t1123 = t1104 - t1094;
+        let t1124 = t160 - t166;
+        let t1125 = mul_add(-t10, t1124, t910);
+        let t1126 = t171 - t158;
+        let t1127 = mul_add(-t8, t1126, t9 * t1125);
+        let t1128 = mul_add(-t11, t1124, -t909);
+        let t1129 = mul_add(-t6, t1128, t7 * t1127);
+        let t1130 = mul_add(t9, t1126, t8 * t1125);
+        let t1131 = mul_add(-t4, t1130, t5 * t1129);
+        let t1132 = mul_add(t7, t1128, t6 * t1127);
+        let t1133 = mul_add(-t2, t1132, t3 * t1131);
+        let t1134 = mul_add(-t5, t1130, -t4 * t1129);
+        let t1135 = t277 - t282;
+        let t1136 = mul_add(-t10, t1135, t11 * t281);
+        let t1137 = t287 - t275;
+        let t1138 = mul_add(-t8, t1137, t9 * t1136);
+        let t1139 = mul_add(-t11, t1135, -t10 * t281);
+        let t1140 = mul_add(-t6, t1139, t7 * t1138);
+        let t1141 = mul_add(t9, t1137, t8 * t1136);
+        let t1142 = mul_add(-t4, t1141, t5 * t1140);
+        let t1143 = mul_add(t7, t1139, t6 * t1138);
+        let t1144 = mul_add(-t2, t1143, t3 * t1142);
+        let t1145 = mul_add(-t5, t1141, -t4 * t1140);
+        let t1146 = t1144 - t1133;
+        let t1147 = t1145 - t1134;
+        let t1148 = mul_add(t1, t1147, t0 * t1146);
+        let t1149 = t1131 - t1142;
+        let t1150 = t1132 - t1143;
+        let t1151 = mul_add(t3, t1150, t2 * t1149);
+        let t1152 = t1145 - t1134;
+        let t1153 = t1143 - t1132;
+        let t1154 = t1130 - t1141;
+        let t1155 = t1139 - t1128;
+        let t1156 = t1137 - t1126;
+        let t1157 = t159 - t160;
+        let t1158 = -t164;
+        let t1159 = mul_add(-t10, t1158, t11 * t1157);
+        let t1160 = t169 - t168;
+        let t1161 = mul_add(-t8, t1160, t9 * t1159);
+        let t1162 = mul_add(-t11, t1158, -t10 * t1157);
+        let t1163 = mul_add(-t6, t1162, t7 * t1161);
+        let t1164 = mul_add(t9, t1160, t8 * t1159);
+        let t1165 = mul_add(-t4, t1164, t5 * t1163);
+        let t1166 = mul_add(t7, t1162, t6 * t1161);
+        let t1167 = mul_add(-t2, t1166, t3 * t1165);
+        let t1168 = mul_add(-t5, t1164, -t4 * t1163);
+        let t1169 = t276 - t277;
+        let t1170 = -t280;
+        let t1171 = mul_add(-t10, t1170, t11 * t1169);
+        let t1172 = t285 - t284;
+        let t1173 = mul_add(-t8, t1172, t9 * t1171);
+        let t1174 = mul_add(-t11, t1170, -t10 * t1169);
+        let t1175 = mul_add(-t6, t1174, t7 * t1173);
+        let t1176 = mul_add(t9, t1172, t8 * t1171);
+        let t1177 = mul_add(-t4, t1176, t5 * t1175);
+        let t1178 = mul_add(t7, t1174, t6 * t1173);
+        let t1179 = mul_add(-t2, t1178, t3 * t1177);
+        let t1180 = mul_add(-t5, t1176, -t4 * t1175);
+        let t1181 = t1179 - t1167;
+        let t1182 = t1180 - t1168;
+        let t1183 = mul_add(t1, t1182, t0 * t1181);
+        let t1184 = t1165 - t1177;
+        let t1185 = t1166 - t1178;
+        let t1186 = mul_add(t3, t1185, t2 * t1184);
+        let t1187 = t1180 - t1168;
+        let t1188 = t1178 - t1166;
+        let t1189 = t1164 - t1176;
+        let t1190 = t1174 - t1162;
+        let t1191 = t1172 - t1160;
+        *out = SMatrix::zeros();
+        out[(0, 0)] = qdd[0];
+        out[(0, 3)] = t291;
+        out[(0, 5)] = t295;
+        out[(0, 6)] = t300;
+        out[(0, 7)] = t306;
+        out[(0, 10)] = t315;
+        out[(0, 11)] = t325;
+        out[(0, 12)] = t337;
+        out[(0, 13)] = t348;
+        out[(0, 14)] = t363;
+        out[(0, 15)] = t384;
+        out[(0, 16)] = t406;
+        out[(0, 17)] = t424;
+        out[(0, 18)] = t439;
+        out[(0, 19)] = t457;
+        out[(0, 20)] = t475;
+        out[(0, 21)] = t495;
+        out[(0, 22)] = t531;
+        out[(0, 23)] = t562;
+        out[(0, 24)] = t585;
+        out[(0, 25)] = t604;
+        out[(0, 26)] = t627;
+        out[(0, 27)] = t650;
+        out[(0, 28)] = t673;
+        out[(0, 29)] = t718;
+        out[(0, 30)] = t764;
+        out[(0, 31)] = t792;
+        out[(0, 32)] = t817;
+        out[(0, 33)] = t843;
+        out[(0, 34)] = t871;
+        out[(0, 35)] = t901;
+        out[(0, 36)] = t961;
+        out[(0, 37)] = t1022;
+        out[(0, 38)] = t1055;
+        out[(0, 39)] = t1084;
+        out[(0, 40)] = t1115;
+        out[(0, 41)] = t1148;
+        out[(0, 42)] = t1183;
+        out[(1, 1)] = t16;
+        out[(1, 2)] = t20;
+        out[(1, 3)] = t292;
+        out[(1, 4)] = qdd[1];
+        out[(1, 5)] = t296;
+        out[(1, 6)] = t13;
+        out[(1, 7)] = t15;
+        out[(1, 8)] = t308;
+        out[(1, 9)] = t307;
+        out[(1, 10)] = t319;
+        out[(1, 11)] = t327;
+        out[(1, 12)] = t340;
+        out[(1, 13)] = t351;
+        out[(1, 14)] = t366;
+        out[(1, 15)] = t387;
+        out[(1, 16)] = t409;
+        out[(1, 17)] = t427;
+        out[(1, 18)] = t442;
+        out[(1, 19)] = t460;
+        out[(1, 20)] = t478;
+        out[(1, 21)] = t498;
+        out[(1, 22)] = t534;
+        out[(1, 23)] = t565;
+        out[(1, 24)] = t588;
+        out[(1, 25)] = t607;
+        out[(1, 26)] = t630;
+        out[(1, 27)] = t653;
+        out[(1, 28)] = t676;
+        out[(1, 29)] = t721;
+        out[(1, 30)] = t767;
+        out[(1, 31)] = t795;
+        out[(1, 32)] = t820;
+        out[(1, 33)] = t846;
+        out[(1, 34)] = t874;
+        out[(1, 35)] = t904;
+        out[(1, 36)] = t964;
+        out[(1, 37)] = t1025;
+        out[(1, 38)] = t1058;
+        out[(1, 39)] = t1087;
+        out[(1, 40)] = t1118;
+        out[(1, 41)] = t1151;
+        out[(1, 42)] = t1186;
+        out[(2, 8)] = t19;
+        out[(2, 9)] = t289;
+        out[(2, 10)] = t320;
+        out[(2, 11)] = t328;
+        out[(2, 12)] = t341;
+        out[(2, 13)] = t352;
+        out[(2, 14)] = t367;
+        out[(2, 15)] = t388;
+        out[(2, 16)] = t410;
+        out[(2, 17)] = t428;
+        out[(2, 18)] = t443;
+        out[(2, 19)] = t461;
+        out[(2, 20)] = t479;
+        out[(2, 21)] = t499;
+        out[(2, 22)] = t535;
+        out[(2, 23)] = t566;
+        out[(2, 24)] = t589;
+        out[(2, 25)] = t608;
+        out[(2, 26)] = t631;
+        out[(2, 27)] = t654;
+        out[(2, 28)] = t677;
+        out[(2, 29)] = t722;
+        out[(2, 30)] = t768;
+        out[(2, 31)] = t796;
+        out[(2, 32)] = t821;
+        out[(2, 33)] = t847;
+        out[(2, 34)] = t875;
+        out[(2, 35)] = t905;
+        out[(2, 36)] = t965;
+        out[(2, 37)] = t1026;
+        out[(2, 38)] = t1059;
+        out[(2, 39)] = t1088;
+        out[(2, 40)] = t1119;
+        out[(2, 41)] = t1152;
+        out[(2, 42)] = t1187;
+        out[(3, 15)] = t389;
+        out[(3, 16)] = t411;
+        out[(3, 17)] = t429;
+        out[(3, 18)] = t444;
+        out[(3, 19)] = t462;
+        out[(3, 20)] = t480;
+        out[(3, 21)] = t500;
+        out[(3, 22)] = t536;
+        out[(3, 23)] = t567;
+        out[(3, 24)] = t590;
+        out[(3, 25)] = t609;
+        out[(3, 26)] = t632;
+        out[(3, 27)] = t655;
+        out[(3, 28)] = t678;
+        out[(3, 29)] = t723;
+        out[(3, 30)] = t769;
+        out[(3, 31)] = t797;
+        out[(3, 32)] = t822;
+        out[(3, 33)] = t848;
+        out[(3, 34)] = t876;
+        out[(3, 35)] = t906;
+        out[(3, 36)] = t966;
+        out[(3, 37)] = t1027;
+        out[(3, 38)] = t1060;
+        out[(3, 39)] = t1089;
+        out[(3, 40)] = t1120;
+        out[(3, 41)] = t1153;
+        out[(3, 42)] = t1188;
+        out[(4, 22)] = t537;
+        out[(4, 23)] = t568;
+        out[(4, 24)] = t591;
+        out[(4, 25)] = t610;
+        out[(4, 26)] = t633;
+        out[(4, 27)] = t656;
+        out[(4, 28)] = t679;
+        out[(4, 29)] = t724;
+        out[(4, 30)] = t770;
+        out[(4, 31)] = t798;
+        out[(4, 32)] = t823;
+        out[(4, 33)] = t849;
+        out[(4, 34)] = t877;
+        out[(4, 35)] = t907;
+        out[(4, 36)] = t967;
+        out[(4, 37)] = t1028;
+        out[(4, 38)] = t1061;
+        out[(4, 39)] = t1090;
+        out[(4, 40)] = t1121;
+        out[(4, 41)] = t1154;
+        out[(4, 42)] = t1189;
+        out[(5, 29)] = t725;
+        out[(5, 30)] = t771;
+        out[(5, 31)] = t799;
+        out[(5, 32)] = t824;
+        out[(5, 33)] = t850;
+        out[(5, 34)] = t878;
+        out[(5, 35)] = t908;
+        out[(5, 36)] = t968;
+        out[(5, 37)] = t1029;
+        out[(5, 38)] = t1062;
+        out[(5, 39)] = t1091;
+        out[(5, 40)] = t1122;
+        out[(5, 41)] = t1155;
+        out[(5, 42)] = t1190;
+        out[(6, 36)] = t969;
+        out[(6, 37)] = t1030;
+        out[(6, 38)] = t1063;
+        out[(6, 39)] = t1092;
+        out[(6, 40)] = t1123;
+        out[(6, 41)] = t1156;
+        out[(6, 42)] = t1191;
+    }
+}

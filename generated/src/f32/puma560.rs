@@ -6317,3 +6317,3365 @@ impl TaskMap<6, 6, f32> for Puma560Flange<'_> {
         out[5] = t112;
     }
 }
+/// The model-file fields behind the standard parameters (mass, centre of mass, inertia
+/// about it per link; viscous, Coulomb per joint) at the parameters `p`.
+fn standard_fields(p: &Puma560Params) -> [f64; 60] {
+    [
+        f64::from(p.m1),
+        f64::from(p.c1x),
+        f64::from(p.c1y),
+        f64::from(p.c1z),
+        f64::from(p.i1xx),
+        f64::from(p.i1yy),
+        f64::from(p.i1zz),
+        0.0,
+        0.0,
+        0.0,
+        f64::from(p.m2),
+        f64::from(p.c2x),
+        f64::from(p.c2y),
+        f64::from(p.c2z),
+        f64::from(p.i2xx),
+        f64::from(p.i2yy),
+        f64::from(p.i2zz),
+        0.0,
+        0.0,
+        0.0,
+        f64::from(p.m3),
+        f64::from(p.c3x),
+        f64::from(p.c3y),
+        f64::from(p.c3z),
+        f64::from(p.i3xx),
+        f64::from(p.i3yy),
+        f64::from(p.i3zz),
+        0.0,
+        0.0,
+        0.0,
+        f64::from(p.m4),
+        f64::from(p.c4x),
+        f64::from(p.c4y),
+        f64::from(p.c4z),
+        f64::from(p.i4xx),
+        f64::from(p.i4yy),
+        f64::from(p.i4zz),
+        0.0,
+        0.0,
+        0.0,
+        f64::from(p.m5),
+        f64::from(p.c5x),
+        f64::from(p.c5y),
+        f64::from(p.c5z),
+        f64::from(p.i5xx),
+        f64::from(p.i5yy),
+        f64::from(p.i5zz),
+        0.0,
+        0.0,
+        0.0,
+        f64::from(p.m6),
+        f64::from(p.c6x),
+        f64::from(p.c6y),
+        f64::from(p.c6z),
+        f64::from(p.i6xx),
+        f64::from(p.i6yy),
+        f64::from(p.i6zz),
+        0.0,
+        0.0,
+        0.0,
+    ]
+}
+/// The standard parameters `π` at the parameters `p`, in `f64` (the `f32`
+/// trait methods round them once).
+fn standard_parameters_f64(p: &Puma560Params) -> SVector<f64, 60> {
+    use ::iqv_runtime::codegen::*;
+    let t0 = f64::from(p.m1) * f64::from(p.c1x);
+    let t1 = f64::from(p.m1) * f64::from(p.c1y);
+    let t2 = f64::from(p.m1) * f64::from(p.c1z);
+    let t3 = f64::from(p.c1x) * f64::from(p.c1x);
+    let t4 = f64::from(p.c1y) * f64::from(p.c1y);
+    let t5 = f64::from(p.c1z) * f64::from(p.c1z);
+    let t6 = t4 + t5;
+    let t7 = mul_add(f64::from(p.m1), t6, f64::from(p.i1xx));
+    let t8 = t3 + t5;
+    let t9 = mul_add(f64::from(p.m1), t8, f64::from(p.i1yy));
+    let t10 = t3 + t4;
+    let t11 = mul_add(f64::from(p.m1), t10, f64::from(p.i1zz));
+    let t12 = -(t0 * f64::from(p.c1y));
+    let t13 = -(t0 * f64::from(p.c1z));
+    let t14 = -(t1 * f64::from(p.c1z));
+    let t15 = f64::from(p.m2) * f64::from(p.c2x);
+    let t16 = f64::from(p.m2) * f64::from(p.c2y);
+    let t17 = f64::from(p.m2) * f64::from(p.c2z);
+    let t18 = f64::from(p.c2x) * f64::from(p.c2x);
+    let t19 = f64::from(p.c2y) * f64::from(p.c2y);
+    let t20 = f64::from(p.c2z) * f64::from(p.c2z);
+    let t21 = t19 + t20;
+    let t22 = mul_add(f64::from(p.m2), t21, f64::from(p.i2xx));
+    let t23 = t18 + t20;
+    let t24 = mul_add(f64::from(p.m2), t23, f64::from(p.i2yy));
+    let t25 = t18 + t19;
+    let t26 = mul_add(f64::from(p.m2), t25, f64::from(p.i2zz));
+    let t27 = -(t15 * f64::from(p.c2y));
+    let t28 = -(t15 * f64::from(p.c2z));
+    let t29 = -(t16 * f64::from(p.c2z));
+    let t30 = f64::from(p.m3) * f64::from(p.c3x);
+    let t31 = f64::from(p.m3) * f64::from(p.c3y);
+    let t32 = f64::from(p.m3) * f64::from(p.c3z);
+    let t33 = f64::from(p.c3x) * f64::from(p.c3x);
+    let t34 = f64::from(p.c3y) * f64::from(p.c3y);
+    let t35 = f64::from(p.c3z) * f64::from(p.c3z);
+    let t36 = t34 + t35;
+    let t37 = mul_add(f64::from(p.m3), t36, f64::from(p.i3xx));
+    let t38 = t33 + t35;
+    let t39 = mul_add(f64::from(p.m3), t38, f64::from(p.i3yy));
+    let t40 = t33 + t34;
+    let t41 = mul_add(f64::from(p.m3), t40, f64::from(p.i3zz));
+    let t42 = -(t30 * f64::from(p.c3y));
+    let t43 = -(t30 * f64::from(p.c3z));
+    let t44 = -(t31 * f64::from(p.c3z));
+    let t45 = f64::from(p.m4) * f64::from(p.c4x);
+    let t46 = f64::from(p.m4) * f64::from(p.c4y);
+    let t47 = f64::from(p.m4) * f64::from(p.c4z);
+    let t48 = f64::from(p.c4x) * f64::from(p.c4x);
+    let t49 = f64::from(p.c4y) * f64::from(p.c4y);
+    let t50 = f64::from(p.c4z) * f64::from(p.c4z);
+    let t51 = t49 + t50;
+    let t52 = mul_add(f64::from(p.m4), t51, f64::from(p.i4xx));
+    let t53 = t48 + t50;
+    let t54 = mul_add(f64::from(p.m4), t53, f64::from(p.i4yy));
+    let t55 = t48 + t49;
+    let t56 = mul_add(f64::from(p.m4), t55, f64::from(p.i4zz));
+    let t57 = -(t45 * f64::from(p.c4y));
+    let t58 = -(t45 * f64::from(p.c4z));
+    let t59 = -(t46 * f64::from(p.c4z));
+    let t60 = f64::from(p.m5) * f64::from(p.c5x);
+    let t61 = f64::from(p.m5) * f64::from(p.c5y);
+    let t62 = f64::from(p.m5) * f64::from(p.c5z);
+    let t63 = f64::from(p.c5x) * f64::from(p.c5x);
+    let t64 = f64::from(p.c5y) * f64::from(p.c5y);
+    let t65 = f64::from(p.c5z) * f64::from(p.c5z);
+    let t66 = t64 + t65;
+    let t67 = mul_add(f64::from(p.m5), t66, f64::from(p.i5xx));
+    let t68 = t63 + t65;
+    let t69 = mul_add(f64::from(p.m5), t68, f64::from(p.i5yy));
+    let t70 = t63 + t64;
+    let t71 = mul_add(f64::from(p.m5), t70, f64::from(p.i5zz));
+    let t72 = -(t60 * f64::from(p.c5y));
+    let t73 = -(t60 * f64::from(p.c5z));
+    let t74 = -(t61 * f64::from(p.c5z));
+    let t75 = f64::from(p.m6) * f64::from(p.c6x);
+    let t76 = f64::from(p.m6) * f64::from(p.c6y);
+    let t77 = f64::from(p.m6) * f64::from(p.c6z);
+    let t78 = f64::from(p.c6x) * f64::from(p.c6x);
+    let t79 = f64::from(p.c6y) * f64::from(p.c6y);
+    let t80 = f64::from(p.c6z) * f64::from(p.c6z);
+    let t81 = t79 + t80;
+    let t82 = mul_add(f64::from(p.m6), t81, f64::from(p.i6xx));
+    let t83 = t78 + t80;
+    let t84 = mul_add(f64::from(p.m6), t83, f64::from(p.i6yy));
+    let t85 = t78 + t79;
+    let t86 = mul_add(f64::from(p.m6), t85, f64::from(p.i6zz));
+    let t87 = -(t75 * f64::from(p.c6y));
+    let t88 = -(t75 * f64::from(p.c6z));
+    let t89 = -(t76 * f64::from(p.c6z));
+    SVector::from([
+        f64::from(p.m1),
+        t0,
+        t1,
+        t2,
+        t7,
+        t12,
+        t9,
+        t13,
+        t14,
+        t11,
+        f64::from(p.m2),
+        t15,
+        t16,
+        t17,
+        t22,
+        t27,
+        t24,
+        t28,
+        t29,
+        t26,
+        f64::from(p.m3),
+        t30,
+        t31,
+        t32,
+        t37,
+        t42,
+        t39,
+        t43,
+        t44,
+        t41,
+        f64::from(p.m4),
+        t45,
+        t46,
+        t47,
+        t52,
+        t57,
+        t54,
+        t58,
+        t59,
+        t56,
+        f64::from(p.m5),
+        t60,
+        t61,
+        t62,
+        t67,
+        t72,
+        t69,
+        t73,
+        t74,
+        t71,
+        f64::from(p.m6),
+        t75,
+        t76,
+        t77,
+        t82,
+        t87,
+        t84,
+        t88,
+        t89,
+        t86,
+    ])
+}
+impl Puma560 {
+    /// The 60 standard parameters: per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`, first moments and inertia about the origin of the frame in which the model file gives the link's `com` and `inertia`, in that frame.
+    pub const STANDARD_PARAMETER_NAMES: [&'static str; 60] = [
+        "link1.m",
+        "link1.mcx",
+        "link1.mcy",
+        "link1.mcz",
+        "link1.ixx",
+        "link1.ixy",
+        "link1.iyy",
+        "link1.ixz",
+        "link1.iyz",
+        "link1.izz",
+        "link2.m",
+        "link2.mcx",
+        "link2.mcy",
+        "link2.mcz",
+        "link2.ixx",
+        "link2.ixy",
+        "link2.iyy",
+        "link2.ixz",
+        "link2.iyz",
+        "link2.izz",
+        "link3.m",
+        "link3.mcx",
+        "link3.mcy",
+        "link3.mcz",
+        "link3.ixx",
+        "link3.ixy",
+        "link3.iyy",
+        "link3.ixz",
+        "link3.iyz",
+        "link3.izz",
+        "link4.m",
+        "link4.mcx",
+        "link4.mcy",
+        "link4.mcz",
+        "link4.ixx",
+        "link4.ixy",
+        "link4.iyy",
+        "link4.ixz",
+        "link4.iyz",
+        "link4.izz",
+        "link5.m",
+        "link5.mcx",
+        "link5.mcy",
+        "link5.mcz",
+        "link5.ixx",
+        "link5.ixy",
+        "link5.iyy",
+        "link5.ixz",
+        "link5.iyz",
+        "link5.izz",
+        "link6.m",
+        "link6.mcx",
+        "link6.mcy",
+        "link6.mcz",
+        "link6.ixx",
+        "link6.ixy",
+        "link6.iyy",
+        "link6.ixz",
+        "link6.iyz",
+        "link6.izz",
+    ];
+    /// The 36 base parameters (the minimal identifiable set, Gautier–Khalil grouping, exact: each grouped part leaves the Lagrangian unchanged), each a grouped inertial value of one joint's body in that joint's motion frame (`XX` … `M` as in SYMORO, an `R` value when grouped), as combinations of the standard parameters:
+    ///
+    /// - `π_b[0] = q1:ZZ = link1.iyy + (a2^2)·link2.m + (2.0*a2)·link2.mcx + link2.iyy + ((a2^2) + (a3^2) + (d3^2))·link3.m + (2.0*a3)·link3.mcx + (-2.0*d3)·link3.mcy + link3.izz + ((a2^2) + (a3^2) + (d3^2))·link4.m + ((a2^2) + (a3^2) + (d3^2))·link5.m + ((a2^2) + (a3^2) + (d3^2))·link6.m`
+    /// - `π_b[1] = q2:MX = (a2)·link2.m + link2.mcx + (a2)·link3.m + (a2)·link4.m + (a2)·link5.m + (a2)·link6.m`
+    /// - `π_b[2] = q2:MY = link2.mcy`
+    /// - `π_b[3] = q2:XX = (-1.0*a2^2)·link2.m + (-2.0*a2)·link2.mcx + link2.ixx − link2.iyy + (-1.0*a2^2)·link3.m + (-1.0*a2^2)·link4.m + (-1.0*a2^2)·link5.m + (-1.0*a2^2)·link6.m`
+    /// - `π_b[4] = q2:ZZ = (a2^2)·link2.m + (2.0*a2)·link2.mcx + link2.izz + (a2^2)·link3.m + (a2^2)·link4.m + (a2^2)·link5.m + (a2^2)·link6.m`
+    /// - `π_b[5] = q2:XY = (-1.0*a2)·link2.mcy + link2.ixy`
+    /// - `π_b[6] = q2:XZ = (-1.0*a2)·link2.mcz + link2.ixz + (-1.0*a2*d3)·link3.m + (a2)·link3.mcy + (-1.0*a2*d3)·link4.m + (-1.0*a2*d3)·link5.m + (-1.0*a2*d3)·link6.m`
+    /// - `π_b[7] = q2:YZ = link2.iyz`
+    /// - `π_b[8] = q3:MX = (a3)·link3.m + link3.mcx + (a3)·link4.m + (a3)·link5.m + (a3)·link6.m`
+    /// - `π_b[9] = q3:MY = link3.mcz + (d4)·link4.m + link4.mcy + (d4)·link5.m + (d4)·link6.m`
+    /// - `π_b[10] = q3:XX = (-1.0*a3^2)·link3.m + (-2.0*a3)·link3.mcx + link3.ixx − link3.izz + ( - (a3^2) + (d4^2))·link4.m + (2.0*d4)·link4.mcy + link4.izz + ( - (a3^2) + (d4^2))·link5.m + ( - (a3^2) + (d4^2))·link6.m`
+    /// - `π_b[11] = q3:ZZ = (a3^2)·link3.m + (2.0*a3)·link3.mcx + link3.iyy + ((a3^2) + (d4^2))·link4.m + (2.0*d4)·link4.mcy + link4.izz + ((a3^2) + (d4^2))·link5.m + ((a3^2) + (d4^2))·link6.m`
+    /// - `π_b[12] = q3:XY = (-1.0*a3)·link3.mcz + link3.ixz + (-1.0*a3*d4)·link4.m + (-1.0*a3)·link4.mcy + (-1.0*a3*d4)·link5.m + (-1.0*a3*d4)·link6.m`
+    /// - `π_b[13] = q3:XZ = (-1.0*d3*a3)·link3.m + (-1.0*d3)·link3.mcx + (a3)·link3.mcy − link3.ixy + (-1.0*d3*a3)·link4.m + (-1.0*d3*a3)·link5.m + (-1.0*d3*a3)·link6.m`
+    /// - `π_b[14] = q3:YZ = (-1.0*d3)·link3.mcz − link3.iyz + (-1.0*d3*d4)·link4.m + (-1.0*d3)·link4.mcy + (-1.0*d3*d4)·link5.m + (-1.0*d3*d4)·link6.m`
+    /// - `π_b[15] = q4:MX = link4.mcx`
+    /// - `π_b[16] = q4:MY = −link4.mcz + link5.mcy`
+    /// - `π_b[17] = q4:XX = link4.ixx − link4.izz + link5.izz`
+    /// - `π_b[18] = q4:ZZ = link4.iyy + link5.izz`
+    /// - `π_b[19] = q4:XY = −link4.ixz`
+    /// - `π_b[20] = q4:XZ = (-1.0*d4)·link4.mcx + link4.ixy`
+    /// - `π_b[21] = q4:YZ = (d4)·link4.mcz − link4.iyz + (-1.0*d4)·link5.mcy`
+    /// - `π_b[22] = q5:MX = link5.mcx`
+    /// - `π_b[23] = q5:MY = link5.mcz + link6.mcz`
+    /// - `π_b[24] = q5:XX = link5.ixx − link5.izz + link6.iyy`
+    /// - `π_b[25] = q5:ZZ = link5.iyy + link6.iyy`
+    /// - `π_b[26] = q5:XY = link5.ixz`
+    /// - `π_b[27] = q5:XZ = −link5.ixy`
+    /// - `π_b[28] = q5:YZ = −link5.iyz`
+    /// - `π_b[29] = q6:MX = link6.mcx`
+    /// - `π_b[30] = q6:MY = link6.mcy`
+    /// - `π_b[31] = q6:XX = link6.ixx − link6.iyy`
+    /// - `π_b[32] = q6:ZZ = link6.izz`
+    /// - `π_b[33] = q6:XY = link6.ixy`
+    /// - `π_b[34] = q6:XZ = link6.ixz`
+    /// - `π_b[35] = q6:YZ = link6.iyz`
+    pub const BASE_PARAMETER_NAMES: [&'static str; 36] = [
+        "q1:ZZ",
+        "q2:MX",
+        "q2:MY",
+        "q2:XX",
+        "q2:ZZ",
+        "q2:XY",
+        "q2:XZ",
+        "q2:YZ",
+        "q3:MX",
+        "q3:MY",
+        "q3:XX",
+        "q3:ZZ",
+        "q3:XY",
+        "q3:XZ",
+        "q3:YZ",
+        "q4:MX",
+        "q4:MY",
+        "q4:XX",
+        "q4:ZZ",
+        "q4:XY",
+        "q4:XZ",
+        "q4:YZ",
+        "q5:MX",
+        "q5:MY",
+        "q5:XX",
+        "q5:ZZ",
+        "q5:XY",
+        "q5:XZ",
+        "q5:YZ",
+        "q6:MX",
+        "q6:MY",
+        "q6:XX",
+        "q6:ZZ",
+        "q6:XY",
+        "q6:XZ",
+        "q6:YZ",
+    ];
+    /// `π_b` of the standard parameters `pi` (the map of [`Self::BASE_PARAMETER_NAMES`]).
+    ///
+    /// In `f64` in this `f32` module too, as [`Self::with_standard_parameters`]: the parameter maps are offline work (identification, physical consistency); `BaseRegressor::base_parameters` hands `π_b` to adaptive control rounded once.
+    pub fn base_parameters_of(&self, pi: &SVector<f64, 60>) -> SVector<f64, 36> {
+        let p = &self.params;
+        use ::iqv_runtime::codegen::*;
+        let t0 = f64::from(p.a2) * pi[10];
+        let t1 = mul_add(-f64::from(p.a2), pi[12], pi[15]);
+        let t2 = f64::from(p.d3) * pi[20];
+        let t3 = f64::from(p.a3) * f64::from(p.a3);
+        let t4 = f64::from(p.d3) * f64::from(p.d3);
+        let t5 = t3 + t4;
+        let t6 = f64::from(p.a3) * pi[21];
+        let t7 = -pi[37];
+        let t8 = f64::from(p.d4) * pi[30];
+        let t9 = mul_add(-f64::from(p.d4), pi[31], pi[35]);
+        let t10 = -pi[45];
+        let t11 = -pi[48];
+        let t12 = pi[54] - pi[56];
+        let t13 = pi[40] + pi[50];
+        let t14 = pi[43] + pi[53];
+        let t15 = pi[46] + pi[56];
+        let t16 = pi[44] - pi[49] + pi[56];
+        let t17 = f64::from(p.d4) * t13;
+        let t18 = pi[30] + t13;
+        let t19 = pi[42] - pi[33];
+        let t20 = pi[32] + t8 + t17;
+        let t21 = pi[36] + pi[49];
+        let t22 = pi[33] - pi[42];
+        let t23 = mul_add(f64::from(p.d4), t22, -pi[38]);
+        let t24 = pi[34] - pi[39] + pi[49];
+        let t25 = f64::from(p.d3) * t18;
+        let t26 = pi[20] + t18;
+        let t27 = pi[20] + t18;
+        let t28 = mul_add(f64::from(p.a3), t27, pi[21]);
+        let t29 = pi[23] + t20;
+        let t30 = t2 - pi[22] + t25;
+        let t31 = mul_add(2.0, pi[32], t8 + t17);
+        let t32 = mul_add(f64::from(p.d4), t31, pi[39]);
+        let t33 = pi[20] + t18;
+        let t34 = mul_add(t3, t33, mul_add(2.0, t6, pi[26] + t32));
+        let t35 = -pi[23] - t20;
+        let t36 = mul_add(f64::from(p.a3), t35, pi[27]);
+        let t37 = pi[22] - t2 - t25;
+        let t38 = mul_add(
+            f64::from(p.a3),
+            t37,
+            mul_add(-f64::from(p.d3), pi[21], -pi[25]),
+        );
+        let t39 = -pi[23] - t20;
+        let t40 = mul_add(f64::from(p.d3), t39, -pi[28]);
+        let t41 = -pi[20] - t18;
+        let t42 = mul_add(t5, t41, mul_add(-2.0, t6, -pi[29]));
+        let t43 = pi[20] + t18;
+        let t44 = mul_add(t4, t43, pi[24] + t32 + t42);
+        let t45 = f64::from(p.a2) * t26;
+        let t46 = pi[11] + t0 + t45;
+        let t47 = mul_add(2.0, pi[11], t0 + t45);
+        let t48 = f64::from(p.a2) * t47;
+        let t49 = pi[19] + t48;
+        let t50 = -pi[13] - t30;
+        let t51 = mul_add(f64::from(p.a2), t50, pi[17]);
+        let t52 = pi[14] - pi[16] - t48;
+        let t53 = mul_add(-2.0, f64::from(p.d3) * pi[22], pi[6] + pi[16] - t42 + t48);
+        SVector::from([
+            t53,
+            t46,
+            pi[12],
+            t52,
+            t49,
+            t1,
+            t51,
+            pi[18],
+            t28,
+            t29,
+            t44,
+            t34,
+            t36,
+            t38,
+            t40,
+            pi[31],
+            t19,
+            t24,
+            t21,
+            t7,
+            t9,
+            t23,
+            pi[41],
+            t14,
+            t16,
+            t15,
+            pi[47],
+            t10,
+            t11,
+            pi[51],
+            pi[52],
+            t12,
+            pi[59],
+            pi[55],
+            pi[57],
+            pi[58],
+        ])
+    }
+    /// The model with the link inertias (and friction) of the standard parameters `pi`,
+    /// every other parameter as in `self`. Fails, naming the link, when a block of `pi` is
+    /// not a rigid body (negative mass, `m = 0` with `m c ≠ 0`, inertia about the centre
+    /// of mass not positive semi-definite or violating the triangle inequality — unless
+    /// the model file's own values violate it), a friction coefficient is negative, or the
+    /// model file fixes a field (a constant, a shared or compound expression, a baked
+    /// parameter) that `pi` would change.
+    pub fn with_standard_parameters(
+        &self,
+        pi: &SVector<f64, 60>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        let mut p = self.params.clone();
+        let want0 = link_from_standard(
+            "link1",
+            &[pi[0], pi[1], pi[2], pi[3], pi[4], pi[5], pi[6], pi[7], pi[8], pi[9]],
+            false,
+        )?;
+        p.m1 = want0[0] as f32;
+        p.c1x = want0[1] as f32;
+        p.c1y = want0[2] as f32;
+        p.c1z = want0[3] as f32;
+        p.i1xx = want0[4] as f32;
+        p.i1yy = want0[5] as f32;
+        p.i1zz = want0[6] as f32;
+        let want1 = link_from_standard(
+            "link2",
+            &[
+                pi[10],
+                pi[11],
+                pi[12],
+                pi[13],
+                pi[14],
+                pi[15],
+                pi[16],
+                pi[17],
+                pi[18],
+                pi[19],
+            ],
+            false,
+        )?;
+        p.m2 = want1[0] as f32;
+        p.c2x = want1[1] as f32;
+        p.c2y = want1[2] as f32;
+        p.c2z = want1[3] as f32;
+        p.i2xx = want1[4] as f32;
+        p.i2yy = want1[5] as f32;
+        p.i2zz = want1[6] as f32;
+        let want2 = link_from_standard(
+            "link3",
+            &[
+                pi[20],
+                pi[21],
+                pi[22],
+                pi[23],
+                pi[24],
+                pi[25],
+                pi[26],
+                pi[27],
+                pi[28],
+                pi[29],
+            ],
+            false,
+        )?;
+        p.m3 = want2[0] as f32;
+        p.c3x = want2[1] as f32;
+        p.c3y = want2[2] as f32;
+        p.c3z = want2[3] as f32;
+        p.i3xx = want2[4] as f32;
+        p.i3yy = want2[5] as f32;
+        p.i3zz = want2[6] as f32;
+        let want3 = link_from_standard(
+            "link4",
+            &[
+                pi[30],
+                pi[31],
+                pi[32],
+                pi[33],
+                pi[34],
+                pi[35],
+                pi[36],
+                pi[37],
+                pi[38],
+                pi[39],
+            ],
+            false,
+        )?;
+        p.m4 = want3[0] as f32;
+        p.c4x = want3[1] as f32;
+        p.c4y = want3[2] as f32;
+        p.c4z = want3[3] as f32;
+        p.i4xx = want3[4] as f32;
+        p.i4yy = want3[5] as f32;
+        p.i4zz = want3[6] as f32;
+        let want4 = link_from_standard(
+            "link5",
+            &[
+                pi[40],
+                pi[41],
+                pi[42],
+                pi[43],
+                pi[44],
+                pi[45],
+                pi[46],
+                pi[47],
+                pi[48],
+                pi[49],
+            ],
+            false,
+        )?;
+        p.m5 = want4[0] as f32;
+        p.c5x = want4[1] as f32;
+        p.c5y = want4[2] as f32;
+        p.c5z = want4[3] as f32;
+        p.i5xx = want4[4] as f32;
+        p.i5yy = want4[5] as f32;
+        p.i5zz = want4[6] as f32;
+        let want5 = link_from_standard(
+            "link6",
+            &[
+                pi[50],
+                pi[51],
+                pi[52],
+                pi[53],
+                pi[54],
+                pi[55],
+                pi[56],
+                pi[57],
+                pi[58],
+                pi[59],
+            ],
+            false,
+        )?;
+        p.m6 = want5[0] as f32;
+        p.c6x = want5[1] as f32;
+        p.c6y = want5[2] as f32;
+        p.c6z = want5[3] as f32;
+        p.i6xx = want5[4] as f32;
+        p.i6yy = want5[5] as f32;
+        p.i6zz = want5[6] as f32;
+        let have = standard_fields(&p);
+        if !reproduces_f32(&have[0..1], &want0[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[1..4], &want0[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[4..10], &want0[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link1",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[10..11], &want1[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[11..14], &want1[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[14..20], &want1[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link2",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[20..21], &want2[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[21..24], &want2[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[24..30], &want2[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link3",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[30..31], &want3[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[31..34], &want3[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[34..40], &want3[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link4",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[40..41], &want4[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[41..44], &want4[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[44..50], &want4[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link5",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[50..51], &want5[0..1]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[51..54], &want5[1..4]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        if !reproduces_f32(&have[54..60], &want5[4..10]) {
+            return Err(NonPhysicalParameters {
+                link: "link6",
+                kind: NonPhysicalKind::NotRepresentable,
+            });
+        }
+        Ok(Self::new(p))
+    }
+    /// [`Self::with_standard_parameters`] from the model file's values.
+    pub fn from_standard_parameters(
+        pi: &SVector<f64, 60>,
+    ) -> Result<Self, NonPhysicalParameters> {
+        Self::default().with_standard_parameters(pi)
+    }
+    /// The base regressor of `C(q, q̇) q̇ + G(q)` alone (friction columns zero).
+    pub fn coriolis_gravity_regressor_into(
+        &self,
+        q: &SVector<f32, 6>,
+        qd: &SVector<f32, 6>,
+        out: &mut SMatrix<f32, 6, 36>,
+    ) {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = 9.81 * t1;
+        let t11 = t1 * qd[0];
+        let t12 = t11 * t11;
+        let t13 = qd[1] * qd[1];
+        let t14 = -t12 - t13;
+        let t15 = t0 * qd[0];
+        let t16 = t15 * t15;
+        let t17 = t3 * t15;
+        let t18 = t2 * t11;
+        let t19 = t17 + t18;
+        let t20 = t3 * t11;
+        let t21 = t2 * t15;
+        let t22 = t20 - t21;
+        let t23 = mul_add(p.a2, t14, 9.81 * t0);
+        let t24 = qd[1] + qd[2];
+        let t25 = t22 * t22;
+        let t26 = t24 * t24;
+        let t27 = -t25 - t26;
+        let t28 = t19 * t24;
+        let t29 = t19 * t19;
+        let t30 = -t26 - t29;
+        let t31 = t22 * t24;
+        let t32 = -t25 - t29;
+        let t33 = mul_add(-t4, t24, t5 * t19);
+        let t34 = mul_add(-t5, t24, -t4 * t19);
+        let t35 = qd[3] + t22;
+        let t36 = t34 * t34;
+        let t37 = t35 * t35;
+        let t38 = -t36 - t37;
+        let t39 = t33 * t34;
+        let t40 = t33 * t35;
+        let t41 = t33 * t33;
+        let t42 = -t37 - t41;
+        let t43 = t34 * t35;
+        let t44 = -t36 - t41;
+        let t45 = mul_add(t6, t35, t7 * t33);
+        let t46 = mul_add(-t6, t33, t7 * t35);
+        let t47 = qd[4] - t34;
+        let t48 = t46 * t46;
+        let t49 = t47 * t47;
+        let t50 = -t48 - t49;
+        let t51 = t45 * t46;
+        let t52 = t45 * t47;
+        let t53 = t45 * t45;
+        let t54 = -t49 - t53;
+        let t55 = t46 * t47;
+        let t56 = mul_add(-t8, t47, t9 * t45);
+        let t57 = mul_add(-t9, t47, -t8 * t45);
+        let t58 = qd[5] + t46;
+        let t59 = t57 * t57;
+        let t60 = t58 * t58;
+        let t61 = -t59 - t60;
+        let t62 = t56 * t57;
+        let t63 = t56 * t58;
+        let t64 = t56 * t56;
+        let t65 = -t60 - t64;
+        let t66 = t57 * t58;
+        let t67 = t15 * p.a2;
+        let t68 = qd[1] * t67;
+        let t69 = t13 - t16;
+        let t70 = t12 - t13;
+        let t71 = t28 * t2;
+        let t72 = t28 * t3;
+        let t73 = t19 * t22;
+        let t74 = -t73;
+        let t75 = mul_add(t31, t3, t71);
+        let t76 = mul_add(t31, t2, -t72);
+        let t77 = mul_add(t1, t76, t0 * t75);
+        let t78 = t40 * t4;
+        let t79 = -t39;
+        let t80 = t37 - t41;
+        let t81 = mul_add(t43, t5, t78);
+        let t82 = -t51;
+        let t83 = t52 * t6;
+        let t84 = t52 * t7;
+        let t85 = mul_add(t55, t7, t83);
+        let t86 = mul_add(t55, t6, -t84);
+        let t87 = t53 - t48;
+        let t88 = -t87;
+        let t89 = t63 * t8;
+        let t90 = t63 * t9;
+        let t91 = -t62;
+        let t92 = t64 - t59;
+        let t93 = t60 - t64;
+        let t94 = t59 - t60;
+        let t95 = mul_add(t66, t9, t89);
+        let t96 = mul_add(-t66, t8, t90);
+        let t97 = -t96;
+        let t98 = -(t15 * t11);
+        let t99 = t16 - t12;
+        let t100 = t29 - t25;
+        let t101 = t40 * t5;
+        let t102 = mul_add(-t43, t4, t101);
+        let t103 = mul_add(qd[0], t67, 9.81);
+        let t104 = t1 * t103;
+        let t105 = mul_add(t3, t104, -t2 * t23);
+        let t106 = t20 - t21;
+        let t107 = mul_add(qd[1], t106, qd[2] * t22);
+        let t108 = -t18 - t17;
+        let t109 = mul_add(qd[1], t108, -qd[2] * t19);
+        let t110 = t28 - t109;
+        let t111 = t31 + t107;
+        let t112 = t28 + t109;
+        let t113 = t31 - t107;
+        let t114 = mul_add(t2, t104, t3 * t23);
+        let t115 = mul_add(p.d3, t112, mul_add(p.a3, t27, t114));
+        let t116 = mul_add(p.d3, t113, mul_add(-t74, p.a3, t105));
+        let t117 = mul_add(p.a3, t110, mul_add(2.0, t68, p.d3 * t32));
+        let t118 = mul_add(-t5, t117, -t4 * t115);
+        let t119 = mul_add(t5, t107, qd[3] * t34);
+        let t120 = mul_add(-t4, t107, -qd[3] * t33);
+        let t121 = t39 - t109;
+        let t122 = t39 + t109;
+        let t123 = t40 - t120;
+        let t124 = t43 + t119;
+        let t125 = t40 + t120;
+        let t126 = t43 - t119;
+        let t127 = mul_add(-t4, t117, t5 * t115);
+        let t128 = mul_add(p.d4, t125, t127);
+        let t129 = mul_add(p.d4, t126, t118);
+        let t130 = mul_add(p.d4, t44, t116);
+        let t131 = mul_add(t6, t130, t7 * t128);
+        let t132 = mul_add(-t6, t128, t7 * t130);
+        let t133 = mul_add(t6, t109, mul_add(t7, t119, qd[4] * t46));
+        let t134 = mul_add(-t6, t119, mul_add(t7, t109, -qd[4] * t45));
+        let t135 = t51 + t120;
+        let t136 = t51 - t120;
+        let t137 = t52 - t134;
+        let t138 = t55 + t133;
+        let t139 = mul_add(-t8, t131, t9 * t129);
+        let t140 = mul_add(t8, t120, mul_add(t9, t133, qd[5] * t57));
+        let t141 = t62 - t134;
+        let t142 = t62 + t134;
+        let t143 = mul_add(t8, t133, mul_add(-t9, t120, qd[5] * t56));
+        let t144 = t63 + t143;
+        let t145 = t66 + t140;
+        let t146 = -9.81 * t0;
+        let t147 = 2.0 * qd[1] * t1 * t15;
+        let t148 = mul_add(t1, t1, -t0 * t0);
+        let t149 = qd[1] * t148;
+        let t150 = qd[0] * t149;
+        let t151 = 2.0 * t150;
+        let t152 = t69 + t16;
+        let t153 = t1 * t152;
+        let t154 = t70 - t12;
+        let t155 = t0 * t154;
+        let t156 = t68 * t2;
+        let t157 = t68 * t3;
+        let t158 = mul_add(-p.a2, t110, -2.0 * t157);
+        let t159 = mul_add(t1, t158, 2.0 * t156 * t0);
+        let t160 = mul_add(-p.a2, t111, 2.0 * t156);
+        let t161 = mul_add(t1, t160, 2.0 * t157 * t0);
+        let t162 = mul_add(t3, t107, -t71);
+        let t163 = mul_add(t2, t107, t72);
+        let t164 = mul_add(t1, t163, t0 * t162);
+        let t165 = -t110;
+        let t166 = mul_add(-t2, t111, t3 * t165);
+        let t167 = mul_add(t3, t111, t2 * t165);
+        let t168 = mul_add(t1, t167, t0 * t166);
+        let t169 = t26 - t29;
+        let t170 = t3 * t73;
+        let t171 = t2 * t73;
+        let t172 = mul_add(-t2, t169, t170);
+        let t173 = mul_add(t3, t169, t171);
+        let t174 = mul_add(t1, t173, t0 * t172);
+        let t175 = t25 - t26;
+        let t176 = mul_add(t3, t175, t171);
+        let t177 = mul_add(t2, t175, -t170);
+        let t178 = mul_add(t1, t177, t0 * t176);
+        let t179 = -t116;
+        let t180 = t4 * t122;
+        let t181 = mul_add(t5, t38, -t180);
+        let t182 = t5 * t122;
+        let t183 = mul_add(-t4, t38, -t182);
+        let t184 = mul_add(-p.d3, t123, -t4 * t179);
+        let t185 = mul_add(-p.a3, t183, mul_add(p.d3, t181, t118));
+        let t186 = mul_add(-t2, t185, t3 * t184);
+        let t187 = mul_add(-p.a2, t183, mul_add(t3, t185, t2 * t184));
+        let t188 = mul_add(t1, t187, t0 * t186);
+        let t189 = mul_add(-t4, t42, t5 * t121);
+        let t190 = mul_add(-t5, t42, -t4 * t121);
+        let t191 = mul_add(-p.d3, t124, t5 * t116);
+        let t192 = mul_add(-p.a3, t190, mul_add(p.d3, t189, -t127));
+        let t193 = mul_add(-t2, t192, t3 * t191);
+        let t194 = mul_add(-p.a2, t190, mul_add(t3, t192, t2 * t191));
+        let t195 = mul_add(t1, t194, t0 * t193);
+        let t196 = mul_add(t5, t119, -t78);
+        let t197 = mul_add(t3, t196, t39 * t2);
+        let t198 = mul_add(t2, t196, -t39 * t3);
+        let t199 = mul_add(t1, t198, t0 * t197);
+        let t200 = mul_add(-t2, t109, t3 * t81);
+        let t201 = mul_add(t3, t109, t2 * t81);
+        let t202 = mul_add(t1, t201, t0 * t200);
+        let t203 = -t123;
+        let t204 = mul_add(-t4, t124, t5 * t203);
+        let t205 = t41 - t36;
+        let t206 = mul_add(-t2, t205, t3 * t204);
+        let t207 = mul_add(t3, t205, t2 * t204);
+        let t208 = mul_add(t1, t207, t0 * t206);
+        let t209 = mul_add(-t4, t80, t182);
+        let t210 = -t126;
+        let t211 = mul_add(-t2, t210, t3 * t209);
+        let t212 = mul_add(t3, t210, t2 * t209);
+        let t213 = mul_add(t1, t212, t0 * t211);
+        let t214 = t36 - t37;
+        let t215 = -t121;
+        let t216 = mul_add(-t4, t215, t5 * t214);
+        let t217 = mul_add(-t2, t125, t3 * t216);
+        let t218 = mul_add(t3, t125, t2 * t216);
+        let t219 = mul_add(t1, t218, t0 * t217);
+        let t220 = mul_add(-t6, t136, t7 * t50);
+        let t221 = t7 * t129;
+        let t222 = -t137;
+        let t223 = mul_add(t7, t136, t6 * t50);
+        let t224 = mul_add(p.d4, t137, -t6 * t129);
+        let t225 = mul_add(p.d4, t220, -t132);
+        let t226 = mul_add(-t4, t222, t5 * t220);
+        let t227 = mul_add(-t5, t222, -t4 * t220);
+        let t228 = mul_add(-p.d3, t223, mul_add(-t4, t225, t5 * t224));
+        let t229 = mul_add(-p.a3, t227, mul_add(p.d3, t226, t221));
+        let t230 = mul_add(-t2, t229, t3 * t228);
+        let t231 = mul_add(-p.a2, t227, mul_add(t3, t229, t2 * t228));
+        let t232 = mul_add(t1, t231, t0 * t230);
+        let t233 = -t129;
+        let t234 = -t131;
+        let t235 = mul_add(t7, t135, -t6 * t54);
+        let t236 = t6 * t233;
+        let t237 = -t138;
+        let t238 = mul_add(t6, t135, t7 * t54);
+        let t239 = mul_add(p.d4, t138, t7 * t233);
+        let t240 = mul_add(p.d4, t235, t131);
+        let t241 = mul_add(-t4, t237, t5 * t235);
+        let t242 = mul_add(-t5, t237, -t4 * t235);
+        let t243 = mul_add(-p.d3, t238, mul_add(-t4, t240, t5 * t239));
+        let t244 = mul_add(-p.a3, t242, mul_add(p.d3, t241, t236));
+        let t245 = mul_add(-t2, t244, t3 * t243);
+        let t246 = mul_add(-p.a2, t242, mul_add(t3, t244, t2 * t243));
+        let t247 = mul_add(t1, t246, t0 * t245);
+        let t248 = mul_add(t7, t133, -t83);
+        let t249 = mul_add(t5, t248, -t51 * t4);
+        let t250 = mul_add(t6, t133, t84);
+        let t251 = mul_add(-t2, t250, t3 * t249);
+        let t252 = mul_add(t3, t250, t2 * t249);
+        let t253 = mul_add(t1, t252, t0 * t251);
+        let t254 = -t120;
+        let t255 = mul_add(-t4, t120, t5 * t85);
+        let t256 = mul_add(t3, t255, -t2 * t86);
+        let t257 = mul_add(t2, t255, t3 * t86);
+        let t258 = mul_add(t1, t257, t0 * t256);
+        let t259 = mul_add(-t6, t138, t7 * t222);
+        let t260 = mul_add(t5, t259, -t4 * t88);
+        let t261 = mul_add(t7, t138, t6 * t222);
+        let t262 = mul_add(-t2, t261, t3 * t260);
+        let t263 = mul_add(t3, t261, t2 * t260);
+        let t264 = mul_add(t1, t263, t0 * t262);
+        let t265 = t49 - t53;
+        let t266 = t133 - t55;
+        let t267 = mul_add(-t6, t265, t7 * t136);
+        let t268 = -t266;
+        let t269 = mul_add(-t4, t268, t5 * t267);
+        let t270 = mul_add(t7, t265, t6 * t136);
+        let t271 = mul_add(-t2, t270, t3 * t269);
+        let t272 = mul_add(t3, t270, t2 * t269);
+        let t273 = mul_add(t1, t272, t0 * t271);
+        let t274 = t48 - t49;
+        let t275 = -t135;
+        let t276 = t52 + t134;
+        let t277 = mul_add(-t6, t275, t7 * t274);
+        let t278 = -t276;
+        let t279 = mul_add(-t4, t278, t5 * t277);
+        let t280 = mul_add(t7, t275, t6 * t274);
+        let t281 = mul_add(-t2, t280, t3 * t279);
+        let t282 = mul_add(t3, t280, t2 * t279);
+        let t283 = mul_add(t1, t282, t0 * t281);
+        let t284 = -t132;
+        let t285 = t8 * t142;
+        let t286 = t9 * t142;
+        let t287 = t9 * t284;
+        let t288 = mul_add(t9, t61, -t285);
+        let t289 = mul_add(-t8, t61, -t286);
+        let t290 = -t287;
+        let t291 = mul_add(-t6, t144, t7 * t288);
+        let t292 = -t289;
+        let t293 = mul_add(t7, t144, t6 * t288);
+        let t294 = t8 * t284;
+        let t295 = mul_add(p.d4, t289, mul_add(-t6, t139, -t7 * t294));
+        let t296 = mul_add(p.d4, t291, t287);
+        let t297 = mul_add(-t4, t292, t5 * t291);
+        let t298 = mul_add(-t5, t292, -t4 * t291);
+        let t299 = mul_add(-p.d3, t293, mul_add(-t4, t296, t5 * t295));
+        let t300 = mul_add(t7, t139, -t6 * t294);
+        let t301 = mul_add(-p.a3, t298, mul_add(p.d3, t297, t300));
+        let t302 = mul_add(-t2, t301, t3 * t299);
+        let t303 = mul_add(-p.a2, t298, mul_add(t3, t301, t2 * t299));
+        let t304 = mul_add(t1, t303, t0 * t302);
+        let t305 = t8 * t132;
+        let t306 = mul_add(t9, t141, -t8 * t65);
+        let t307 = mul_add(-t8, t141, -t9 * t65);
+        let t308 = mul_add(-t8, t129, -t9 * t131);
+        let t309 = -t305;
+        let t310 = mul_add(-t6, t145, t7 * t306);
+        let t311 = -t307;
+        let t312 = mul_add(t7, t145, t6 * t306);
+        let t313 = t9 * t132;
+        let t314 = mul_add(p.d4, t307, mul_add(-t6, t308, t7 * t313));
+        let t315 = mul_add(p.d4, t310, t305);
+        let t316 = mul_add(-t4, t311, t5 * t310);
+        let t317 = mul_add(-t5, t311, -t4 * t310);
+        let t318 = mul_add(-p.d3, t312, mul_add(-t4, t315, t5 * t314));
+        let t319 = mul_add(t7, t308, t6 * t313);
+        let t320 = mul_add(-p.a3, t317, mul_add(p.d3, t316, t319));
+        let t321 = mul_add(-t2, t320, t3 * t318);
+        let t322 = mul_add(-p.a2, t317, mul_add(t3, t320, t2 * t318));
+        let t323 = mul_add(t1, t322, t0 * t321);
+        let t324 = mul_add(t9, t140, -t89);
+        let t325 = mul_add(-t8, t140, -t90);
+        let t326 = mul_add(t7, t324, t62 * t6);
+        let t327 = -t325;
+        let t328 = mul_add(-t4, t327, t5 * t326);
+        let t329 = mul_add(t6, t324, -t62 * t7);
+        let t330 = mul_add(-t2, t329, t3 * t328);
+        let t331 = mul_add(t3, t329, t2 * t328);
+        let t332 = mul_add(t1, t331, t0 * t330);
+        let t333 = mul_add(-t6, t134, t7 * t95);
+        let t334 = mul_add(t5, t333, -t4 * t97);
+        let t335 = mul_add(t7, t134, t6 * t95);
+        let t336 = mul_add(-t2, t335, t3 * t334);
+        let t337 = mul_add(t3, t335, t2 * t334);
+        let t338 = mul_add(t1, t337, t0 * t336);
+        let t339 = -t144;
+        let t340 = mul_add(-t8, t145, t9 * t339);
+        let t341 = mul_add(-t9, t145, -t8 * t339);
+        let t342 = mul_add(t7, t340, -t6 * t92);
+        let t343 = -t341;
+        let t344 = mul_add(-t4, t343, t5 * t342);
+        let t345 = mul_add(t6, t340, t7 * t92);
+        let t346 = mul_add(-t2, t345, t3 * t344);
+        let t347 = mul_add(t3, t345, t2 * t344);
+        let t348 = mul_add(t1, t347, t0 * t346);
+        let t349 = mul_add(-t8, t93, t286);
+        let t350 = t140 - t66;
+        let t351 = mul_add(-t9, t93, -t285);
+        let t352 = mul_add(-t6, t350, t7 * t349);
+        let t353 = -t351;
+        let t354 = mul_add(-t4, t353, t5 * t352);
+        let t355 = mul_add(t7, t350, t6 * t349);
+        let t356 = mul_add(-t2, t355, t3 * t354);
+        let t357 = mul_add(t3, t355, t2 * t354);
+        let t358 = mul_add(t1, t357, t0 * t356);
+        let t359 = -t141;
+        let t360 = mul_add(-t8, t359, t9 * t94);
+        let t361 = t63 - t143;
+        let t362 = mul_add(-t9, t359, -t8 * t94);
+        let t363 = mul_add(-t6, t361, t7 * t360);
+        let t364 = -t362;
+        let t365 = mul_add(-t4, t364, t5 * t363);
+        let t366 = mul_add(t7, t361, t6 * t360);
+        let t367 = mul_add(-t2, t366, t3 * t365);
+        let t368 = mul_add(t3, t366, t2 * t365);
+        let t369 = mul_add(t1, t368, t0 * t367);
+        let t370 = mul_add(t2, t27, t170);
+        let t371 = mul_add(p.a2, t370, t105);
+        let t372 = mul_add(t3, t30, t171);
+        let t373 = mul_add(p.a2, t372, -t114);
+        let t374 = -t113;
+        let t375 = mul_add(t3, t123, t2 * t181);
+        let t376 = mul_add(p.a3, t123, -t5 * t179);
+        let t377 = mul_add(p.a2, t375, t376);
+        let t378 = mul_add(t3, t124, t2 * t189);
+        let t379 = mul_add(p.a3, t124, -t4 * t116);
+        let t380 = mul_add(p.a2, t378, t379);
+        let t381 = mul_add(-t4, t119, -t101);
+        let t382 = mul_add(-t5, t124, -t4 * t203);
+        let t383 = mul_add(-t5, t80, -t180);
+        let t384 = mul_add(-t5, t215, -t4 * t214);
+        let t385 = mul_add(t3, t223, t2 * t226);
+        let t386 = mul_add(p.a3, t223, mul_add(-t5, t225, -t4 * t224));
+        let t387 = mul_add(p.a2, t385, t386);
+        let t388 = mul_add(t3, t238, t2 * t241);
+        let t389 = mul_add(p.a3, t238, mul_add(-t5, t240, -t4 * t239));
+        let t390 = mul_add(p.a2, t388, t389);
+        let t391 = mul_add(-t4, t248, -t51 * t5);
+        let t392 = mul_add(-t5, t120, -t4 * t85);
+        let t393 = mul_add(-t4, t259, -t5 * t88);
+        let t394 = mul_add(-t5, t268, -t4 * t267);
+        let t395 = mul_add(-t5, t278, -t4 * t277);
+        let t396 = mul_add(t3, t293, t2 * t297);
+        let t397 = mul_add(p.a3, t293, mul_add(-t5, t296, -t4 * t295));
+        let t398 = mul_add(p.a2, t396, t397);
+        let t399 = mul_add(t3, t312, t2 * t316);
+        let t400 = mul_add(p.a3, t312, mul_add(-t5, t315, -t4 * t314));
+        let t401 = mul_add(p.a2, t399, t400);
+        let t402 = mul_add(-t5, t327, -t4 * t326);
+        let t403 = mul_add(-t4, t333, -t5 * t97);
+        let t404 = mul_add(-t5, t343, -t4 * t342);
+        let t405 = mul_add(-t5, t353, -t4 * t352);
+        let t406 = mul_add(-t5, t364, -t4 * t363);
+        let t407 = -t114;
+        let t408 = t376;
+        let t409 = t379;
+        let t410 = t386;
+        let t411 = t389;
+        let t412 = t397;
+        let t413 = t400;
+        let t414 = -t127;
+        let t415 = t300;
+        let t416 = t319;
+        *out = SMatrix::zeros();
+        out[(0, 3)] = t147;
+        out[(0, 5)] = t151;
+        out[(0, 6)] = t153;
+        out[(0, 7)] = t155;
+        out[(0, 8)] = t159;
+        out[(0, 9)] = t161;
+        out[(0, 10)] = t164;
+        out[(0, 11)] = t77;
+        out[(0, 12)] = t168;
+        out[(0, 13)] = t174;
+        out[(0, 14)] = t178;
+        out[(0, 15)] = t188;
+        out[(0, 16)] = t195;
+        out[(0, 17)] = t199;
+        out[(0, 18)] = t202;
+        out[(0, 19)] = t208;
+        out[(0, 20)] = t213;
+        out[(0, 21)] = t219;
+        out[(0, 22)] = t232;
+        out[(0, 23)] = t247;
+        out[(0, 24)] = t253;
+        out[(0, 25)] = t258;
+        out[(0, 26)] = t264;
+        out[(0, 27)] = t273;
+        out[(0, 28)] = t283;
+        out[(0, 29)] = t304;
+        out[(0, 30)] = t323;
+        out[(0, 31)] = t332;
+        out[(0, 32)] = t338;
+        out[(0, 33)] = t348;
+        out[(0, 34)] = t358;
+        out[(0, 35)] = t369;
+        out[(1, 1)] = t10;
+        out[(1, 2)] = t146;
+        out[(1, 3)] = t98;
+        out[(1, 5)] = t99;
+        out[(1, 8)] = t371;
+        out[(1, 9)] = t373;
+        out[(1, 10)] = t74;
+        out[(1, 12)] = t100;
+        out[(1, 13)] = t374;
+        out[(1, 14)] = t112;
+        out[(1, 15)] = t377;
+        out[(1, 16)] = t380;
+        out[(1, 17)] = t381;
+        out[(1, 18)] = t102;
+        out[(1, 19)] = t382;
+        out[(1, 20)] = t383;
+        out[(1, 21)] = t384;
+        out[(1, 22)] = t387;
+        out[(1, 23)] = t390;
+        out[(1, 24)] = t391;
+        out[(1, 25)] = t392;
+        out[(1, 26)] = t393;
+        out[(1, 27)] = t394;
+        out[(1, 28)] = t395;
+        out[(1, 29)] = t398;
+        out[(1, 30)] = t401;
+        out[(1, 31)] = t402;
+        out[(1, 32)] = t403;
+        out[(1, 33)] = t404;
+        out[(1, 34)] = t405;
+        out[(1, 35)] = t406;
+        out[(2, 8)] = t105;
+        out[(2, 9)] = t407;
+        out[(2, 10)] = t74;
+        out[(2, 12)] = t100;
+        out[(2, 13)] = t374;
+        out[(2, 14)] = t112;
+        out[(2, 15)] = t408;
+        out[(2, 16)] = t409;
+        out[(2, 17)] = t381;
+        out[(2, 18)] = t102;
+        out[(2, 19)] = t382;
+        out[(2, 20)] = t383;
+        out[(2, 21)] = t384;
+        out[(2, 22)] = t410;
+        out[(2, 23)] = t411;
+        out[(2, 24)] = t391;
+        out[(2, 25)] = t392;
+        out[(2, 26)] = t393;
+        out[(2, 27)] = t394;
+        out[(2, 28)] = t395;
+        out[(2, 29)] = t412;
+        out[(2, 30)] = t413;
+        out[(2, 31)] = t402;
+        out[(2, 32)] = t403;
+        out[(2, 33)] = t404;
+        out[(2, 34)] = t405;
+        out[(2, 35)] = t406;
+        out[(3, 15)] = t118;
+        out[(3, 16)] = t414;
+        out[(3, 17)] = t79;
+        out[(3, 18)] = t109;
+        out[(3, 19)] = t205;
+        out[(3, 20)] = t210;
+        out[(3, 21)] = t125;
+        out[(3, 22)] = t221;
+        out[(3, 23)] = t236;
+        out[(3, 24)] = t250;
+        out[(3, 25)] = t86;
+        out[(3, 26)] = t261;
+        out[(3, 27)] = t270;
+        out[(3, 28)] = t280;
+        out[(3, 29)] = t415;
+        out[(3, 30)] = t416;
+        out[(3, 31)] = t329;
+        out[(3, 32)] = t335;
+        out[(3, 33)] = t345;
+        out[(3, 34)] = t355;
+        out[(3, 35)] = t366;
+        out[(4, 22)] = t132;
+        out[(4, 23)] = t234;
+        out[(4, 24)] = t82;
+        out[(4, 25)] = t254;
+        out[(4, 26)] = t87;
+        out[(4, 27)] = t266;
+        out[(4, 28)] = t276;
+        out[(4, 29)] = t290;
+        out[(4, 30)] = t309;
+        out[(4, 31)] = t325;
+        out[(4, 32)] = t96;
+        out[(4, 33)] = t341;
+        out[(4, 34)] = t351;
+        out[(4, 35)] = t362;
+        out[(5, 29)] = t139;
+        out[(5, 30)] = t308;
+        out[(5, 31)] = t91;
+        out[(5, 32)] = t134;
+        out[(5, 33)] = t92;
+        out[(5, 34)] = t350;
+        out[(5, 35)] = t361;
+    }
+    /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
+    /// energy of the parts grouped into the fixed base), for energy-based identification.
+    pub fn energy_regressor(
+        &self,
+        q: &SVector<f32, 6>,
+        qd: &SVector<f32, 6>,
+    ) -> SVector<f32, 36> {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = t1 * qd[0];
+        let t11 = qd[1] * t10;
+        let t12 = t0 * qd[0];
+        let t13 = qd[1] * t12;
+        let t14 = 9.81 * t0;
+        let t15 = 9.81 * t1;
+        let t16 = t12 * t10;
+        let t17 = t0 * t3;
+        let t18 = t1 * t2;
+        let t19 = t17 + t18;
+        let t20 = qd[0] * t19;
+        let t21 = t0 * t2;
+        let t22 = t1 * t3;
+        let t23 = t22 - t21;
+        let t24 = qd[0] * t23;
+        let t25 = qd[1] + qd[2];
+        let t26 = t20 * t24;
+        let t27 = t20 * t25;
+        let t28 = t24 * t25;
+        let t29 = mul_add(-t4, t25, t5 * t20);
+        let t30 = mul_add(-t5, t25, -t4 * t20);
+        let t31 = qd[3] + t24;
+        let t32 = t29 * t30;
+        let t33 = t29 * t31;
+        let t34 = t30 * t31;
+        let t35 = mul_add(t6, t31, t7 * t29);
+        let t36 = mul_add(-t6, t29, t7 * t31);
+        let t37 = qd[4] - t30;
+        let t38 = t35 * t36;
+        let t39 = t35 * t37;
+        let t40 = t36 * t37;
+        let t41 = mul_add(-t8, t37, t9 * t35);
+        let t42 = mul_add(-t9, t37, -t8 * t35);
+        let t43 = qd[5] + t36;
+        let t44 = t41 * t42;
+        let t45 = t41 * t43;
+        let t46 = t42 * t43;
+        let t47 = p.a2 * t10;
+        let t48 = -t30;
+        let t49 = -t36;
+        let t50 = p.a2 * qd[1];
+        let t51 = t2 * t50;
+        let t52 = t3 * t50;
+        let t53 = mul_add(p.d3, t24, t51);
+        let t54 = mul_add(p.a3, t25, mul_add(-p.d3, t20, t52));
+        let t55 = mul_add(-p.a3, t24, -t47);
+        let t56 = mul_add(-t4, t55, t5 * t53);
+        let t57 = mul_add(-t5, t55, -t4 * t53);
+        let t58 = mul_add(p.d4, t30, t56);
+        let t59 = mul_add(-p.d4, t29, t57);
+        let t60 = mul_add(t6, t54, t7 * t58);
+        let t61 = mul_add(-t6, t58, t7 * t54);
+        let t62 = mul_add(t8, t59, t9 * t60);
+        let t63 = mul_add(-t8, t60, t9 * t59);
+        let t64 = -t17 - t18;
+        let t65 = 9.81 * t64;
+        let t66 = t21 - t22;
+        let t67 = 9.81 * t66;
+        let t68 = t5 * t65;
+        let t69 = t4 * t65;
+        let t70 = mul_add(t6, t67, t68 * t7);
+        let t71 = 0.5 * qd[0] * qd[0];
+        let t72 = 0.5 * t12 * t12;
+        let t73 = 0.5 * qd[1] * qd[1];
+        let t74 = -t24;
+        let t75 = mul_add(-t47, t74, mul_add(t52, t25, -t65));
+        let t76 = mul_add(-t47, t20, mul_add(-t51, t25, -t67));
+        let t77 = 0.5 * t20 * t20;
+        let t78 = 0.5 * t25 * t25;
+        let t79 = mul_add(t48, t54, mul_add(t31, t57, -t68));
+        let t80 = mul_add(-t31, t56, mul_add(t29, t54, t69));
+        let t81 = 0.5 * t29 * t29;
+        let t82 = 0.5 * t31 * t31;
+        let t83 = mul_add(-t49, t59, mul_add(t37, t61, -t70));
+        let t84 = mul_add(-t35, t59, mul_add(-t37, t60, mul_add(t68, t6, -t7 * t67)));
+        let t85 = 0.5 * t35 * t35;
+        let t86 = 0.5 * t37 * t37;
+        let t87 = -t42;
+        let t88 = mul_add(t61, t87, mul_add(t43, t63, mul_add(t69, t8, -t9 * t70)));
+        let t89 = mul_add(-t43, t62, mul_add(t41, t61, mul_add(t69, t9, t8 * t70)));
+        let t90 = 0.5 * t41 * t41;
+        let t91 = 0.5 * t43 * t43;
+        SVector::from([
+            t71,
+            t14,
+            t15,
+            t72,
+            t73,
+            t16,
+            t13,
+            t11,
+            t75,
+            t76,
+            t77,
+            t78,
+            t26,
+            t27,
+            t28,
+            t79,
+            t80,
+            t81,
+            t82,
+            t32,
+            t33,
+            t34,
+            t83,
+            t84,
+            t85,
+            t86,
+            t38,
+            t39,
+            t40,
+            t88,
+            t89,
+            t90,
+            t91,
+            t44,
+            t45,
+            t46,
+        ])
+    }
+}
+impl StandardRegressor<6, 60, f32> for Puma560 {
+    fn standard_parameters(&self) -> SVector<f32, 60> {
+        standard_parameters_f64(&self.params).map(|x| x as f32)
+    }
+    /// `Y(q, q̇, q̈)` with `Y π = τ` (friction included): column `k` is `∂τ/∂π_k`.
+    fn standard_regressor_into(
+        &self,
+        q: &SVector<f32, 6>,
+        qd: &SVector<f32, 6>,
+        qdd: &SVector<f32, 6>,
+        out: &mut SMatrix<f32, 6, 60>,
+    ) {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = p.a3 * p.a3;
+        let t11 = p.d3 * p.d3;
+        let t12 = t10 + t11;
+        let t13 = qdd[0] * t0;
+        let t14 = qdd[0] * t1;
+        let t15 = t1 * qd[0];
+        let t16 = qd[1] * t15;
+        let t17 = t0 * qd[0];
+        let t18 = qd[1] * t17;
+        let t19 = t13 + t16;
+        let t20 = t14 - t18;
+        let t21 = t15 * t15;
+        let t22 = qd[1] * qd[1];
+        let t23 = -t21 - t22;
+        let t24 = t17 * t15;
+        let t25 = qdd[1] + t24;
+        let t26 = t17 * t17;
+        let t27 = mul_add(2.0, t18, -t14);
+        let t28 = mul_add(2.0, t16, t13);
+        let t29 = mul_add(t1, t2, t0 * t3);
+        let t30 = qd[0] * t29;
+        let t31 = mul_add(-t0, t2, t1 * t3);
+        let t32 = qd[0] * t31;
+        let t33 = p.a2 * t27;
+        let t34 = mul_add(p.a2, t23, 9.81 * t0);
+        let t35 = mul_add(p.a2, t25, 9.81 * t1);
+        let t36 = mul_add(t2, t35, t3 * t34);
+        let t37 = mul_add(-t2, t34, t3 * t35);
+        let t38 = qd[1] + qd[2];
+        let t39 = qdd[1] + qdd[2];
+        let t40 = mul_add(qd[2], t32, mul_add(t2, t20, t3 * t19));
+        let t41 = mul_add(-qd[2], t30, mul_add(-t2, t19, t3 * t20));
+        let t42 = t32 * t32;
+        let t43 = t38 * t38;
+        let t44 = -t42 - t43;
+        let t45 = t30 * t32;
+        let t46 = t45 - t39;
+        let t47 = t30 * t38;
+        let t48 = t47 + t41;
+        let t49 = t45 + t39;
+        let t50 = t30 * t30;
+        let t51 = -t43 - t50;
+        let t52 = t32 * t38;
+        let t53 = t52 - t40;
+        let t54 = t47 - t41;
+        let t55 = t52 + t40;
+        let t56 = -t42 - t50;
+        let t57 = mul_add(-t4, t38, t5 * t30);
+        let t58 = mul_add(-t5, t38, -t4 * t30);
+        let t59 = mul_add(p.d3, t48, mul_add(p.a3, t44, t36));
+        let t60 = mul_add(p.d3, t53, mul_add(p.a3, t49, t37));
+        let t61 = mul_add(p.d3, t56, mul_add(p.a3, t54, t33));
+        let t62 = mul_add(-t4, t61, t5 * t59);
+        let t63 = mul_add(-t5, t61, -t4 * t59);
+        let t64 = qd[3] + t32;
+        let t65 = qdd[3] + t41;
+        let t66 = mul_add(qd[3], t58, mul_add(-t4, t39, t5 * t40));
+        let t67 = mul_add(-qd[3], t57, mul_add(-t5, t39, -t4 * t40));
+        let t68 = t58 * t58;
+        let t69 = t64 * t64;
+        let t70 = -t68 - t69;
+        let t71 = t57 * t58;
+        let t72 = t57 * t64;
+        let t73 = t72 + t67;
+        let t74 = t71 + t65;
+        let t75 = t57 * t57;
+        let t76 = t58 * t64;
+        let t77 = t76 - t66;
+        let t78 = t72 - t67;
+        let t79 = -t68 - t75;
+        let t80 = mul_add(t6, t64, t7 * t57);
+        let t81 = mul_add(-t6, t57, t7 * t64);
+        let t82 = mul_add(p.d4, t73, t62);
+        let t83 = mul_add(p.d4, t77, t63);
+        let t84 = mul_add(p.d4, t79, t60);
+        let t85 = mul_add(t6, t84, t7 * t82);
+        let t86 = mul_add(-t6, t82, t7 * t84);
+        let t87 = qd[4] - t58;
+        let t88 = qdd[4] - t67;
+        let t89 = mul_add(qd[4], t81, mul_add(t6, t65, t7 * t66));
+        let t90 = mul_add(-qd[4], t80, mul_add(-t6, t66, t7 * t65));
+        let t91 = t81 * t81;
+        let t92 = t87 * t87;
+        let t93 = -t91 - t92;
+        let t94 = t80 * t81;
+        let t95 = t94 - t88;
+        let t96 = t80 * t87;
+        let t97 = t94 + t88;
+        let t98 = t80 * t80;
+        let t99 = -t92 - t98;
+        let t100 = t81 * t87;
+        let t101 = t96 - t90;
+        let t102 = t100 + t89;
+        let t103 = -t91 - t98;
+        let t104 = mul_add(-t8, t87, t9 * t80);
+        let t105 = mul_add(-t9, t87, -t8 * t80);
+        let t106 = mul_add(t8, t83, t9 * t85);
+        let t107 = mul_add(-t8, t85, t9 * t83);
+        let t108 = qd[5] + t81;
+        let t109 = qdd[5] + t90;
+        let t110 = mul_add(qd[5], t105, mul_add(-t8, t88, t9 * t89));
+        let t111 = mul_add(-qd[5], t104, mul_add(-t9, t88, -t8 * t89));
+        let t112 = t105 * t105;
+        let t113 = t108 * t108;
+        let t114 = -t112 - t113;
+        let t115 = t104 * t105;
+        let t116 = t115 - t109;
+        let t117 = t104 * t108;
+        let t118 = t117 + t111;
+        let t119 = t115 + t109;
+        let t120 = t104 * t104;
+        let t121 = -t113 - t120;
+        let t122 = t105 * t108;
+        let t123 = t122 - t110;
+        let t124 = t117 - t111;
+        let t125 = t122 + t110;
+        let t126 = -t112 - t120;
+        let t127 = t20 - t18;
+        let t128 = p.a2 * t127;
+        let t129 = p.a2 * t128;
+        let t130 = t1 * t129;
+        let t131 = p.a2 * t20;
+        let t132 = t16 * p.a2;
+        let t133 = t18 * p.a2;
+        let t134 = t131 - t133;
+        let t135 = 2.0 * t134;
+        let t136 = t1 * t135;
+        let t137 = p.a2 * t19;
+        let t138 = t133 - t131;
+        let t139 = -t132 - t137;
+        let t140 = mul_add(t1, t139, t0 * t138);
+        let t141 = p.a2 * qdd[1];
+        let t142 = t24 * p.a2;
+        let t143 = -t141 - t142;
+        let t144 = mul_add(-9.81, t1, t143);
+        let t145 = mul_add(t26, p.a2, 9.81 * t0);
+        let t146 = mul_add(-t22, p.a2, t145);
+        let t147 = mul_add(t1, t146, t0 * t144);
+        let t148 = t18 * t1;
+        let t149 = mul_add(t0, t19, t148);
+        let t150 = -t27;
+        let t151 = mul_add(t1, t28, t0 * t150);
+        let t152 = mul_add(t1, t20, -t148);
+        let t153 = t22 - t26;
+        let t154 = mul_add(t1, t153, t0 * t25);
+        let t155 = t21 - t22;
+        let t156 = qdd[1] - t24;
+        let t157 = mul_add(t1, t156, t0 * t155);
+        let t158 = t38 * p.d3;
+        let t159 = mul_add(-p.a3, t158, t11 * t30);
+        let t160 = t30 * p.d3;
+        let t161 = mul_add(t10, t38, -p.a3 * t160);
+        let t162 = t39 * p.a3;
+        let t163 = -t162 - t37;
+        let t164 = mul_add(
+            p.d3,
+            t163,
+            mul_add(-t52, t12, mul_add(t32, t161, t11 * t40)),
+        );
+        let t165 = mul_add(
+            -t33,
+            p.a3,
+            mul_add(p.d3, t36, mul_add(-t30, t161, mul_add(t38, t159, t12 * t41))),
+        );
+        let t166 = mul_add(-t2, t165, t3 * t164);
+        let t167 = mul_add(-p.a2, t61, mul_add(t3, t165, t2 * t164));
+        let t168 = mul_add(t1, t167, t0 * t166);
+        let t169 = p.d3 * t39;
+        let t170 = p.a3 * t41;
+        let t171 = p.a3 * t38;
+        let t172 = mul_add(2.0, t171, -t160);
+        let t173 = t171 * t32;
+        let t174 = mul_add(-2.0, t173, mul_add(t32, t172, -t169));
+        let t175 = mul_add(-t30, t172, mul_add(-t158, t38, mul_add(2.0, t170, -t33)));
+        let t176 = mul_add(-t2, t175, t3 * t174);
+        let t177 = mul_add(-p.a2, t54, mul_add(t3, t175, t2 * t174));
+        let t178 = mul_add(t1, t177, t0 * t176);
+        let t179 = p.d3 * t40;
+        let t180 = p.d3 * t41;
+        let t181 = mul_add(-2.0, t160, t171);
+        let t182 = p.a3 * t30;
+        let t183 = t158 * t32;
+        let t184 = mul_add(t182, t32, t162);
+        let t185 = t183 - t179;
+        let t186 = mul_add(2.0, t185, t37 + t184);
+        let t187 = mul_add(-t182, t30, mul_add(t38, t181, mul_add(-2.0, t180, -t36)));
+        let t188 = mul_add(-t2, t187, t3 * t186);
+        let t189 = mul_add(p.a2, t56, mul_add(t3, t187, t2 * t186));
+        let t190 = mul_add(t1, t189, t0 * t188);
+        let t191 = p.a3 * t40;
+        let t192 = -t158 - t182;
+        let t193 = t160 * t32;
+        let t194 = mul_add(-t38, t192, mul_add(-t42, p.d3, t33 - t170));
+        let t195 = t193 - t169 - t173 - t191;
+        let t196 = mul_add(-t2, t195, t3 * t194);
+        let t197 = mul_add(-p.a2, t55, mul_add(t3, t195, t2 * t194));
+        let t198 = mul_add(t1, t197, t0 * t196);
+        let t199 = t47 * t2;
+        let t200 = t47 * t3;
+        let t201 = mul_add(t3, t40, -t199);
+        let t202 = mul_add(t2, t40, t200);
+        let t203 = mul_add(t1, t202, t0 * t201);
+        let t204 = -t45;
+        let t205 = -t49;
+        let t206 = t50 - t43;
+        let t207 = mul_add(-t2, t206, t3 * t205);
+        let t208 = mul_add(t3, t206, t2 * t205);
+        let t209 = mul_add(t1, t208, t0 * t207);
+        let t210 = t52 * t3;
+        let t211 = t52 * t2;
+        let t212 = t199 + t210;
+        let t213 = t211 - t200;
+        let t214 = mul_add(t1, t213, t0 * t212);
+        let t215 = -t54;
+        let t216 = mul_add(-t2, t55, t3 * t215);
+        let t217 = mul_add(t3, t55, t2 * t215);
+        let t218 = mul_add(t1, t217, t0 * t216);
+        let t219 = t43 - t42;
+        let t220 = mul_add(-t2, t46, t3 * t219);
+        let t221 = mul_add(t3, t46, t2 * t219);
+        let t222 = mul_add(t1, t221, t0 * t220);
+        let t223 = mul_add(-t2, t41, -t210);
+        let t224 = mul_add(t3, t41, -t211);
+        let t225 = mul_add(t1, t224, t0 * t223);
+        let t226 = t66 - t76;
+        let t227 = mul_add(p.d4, t226, -t63);
+        let t228 = p.d4 * t227;
+        let t229 = t67 + t72;
+        let t230 = mul_add(p.d4, t229, t62);
+        let t231 = p.d4 * t230;
+        let t232 = t4 * t83;
+        let t233 = mul_add(t5, t82, -t232);
+        let t234 = t5 * t83;
+        let t235 = mul_add(-t4, t82, -t234);
+        let t236 = mul_add(-p.d3, t84, mul_add(-t4, t231, t5 * t228));
+        let t237 = mul_add(-p.a3, t235, p.d3 * t233);
+        let t238 = mul_add(-t2, t237, t3 * t236);
+        let t239 = mul_add(-p.a2, t235, mul_add(t3, t237, t2 * t236));
+        let t240 = mul_add(t1, t239, t0 * t238);
+        let t241 = p.d4 * t65;
+        let t242 = t71 * p.d4;
+        let t243 = -t241 - t242;
+        let t244 = mul_add(-t69, p.d4, -t60);
+        let t245 = mul_add(t75, p.d4, t244);
+        let t246 = t4 * t74;
+        let t247 = mul_add(t5, t70, -t246);
+        let t248 = t5 * t74;
+        let t249 = mul_add(-t4, t70, -t248);
+        let t250 = mul_add(-p.d3, t78, mul_add(-t4, t245, t5 * t243));
+        let t251 = t76 - t66;
+        let t252 = p.d4 * t251;
+        let t253 = mul_add(-p.a3, t249, mul_add(p.d3, t247, t63 + t252));
+        let t254 = mul_add(-t2, t253, t3 * t250);
+        let t255 = mul_add(-p.a2, t249, mul_add(t3, t253, t2 * t250));
+        let t256 = mul_add(t1, t255, t0 * t254);
+        let t257 = p.d4 * t67;
+        let t258 = t72 * p.d4;
+        let t259 = mul_add(-2.0, t252, -t63);
+        let t260 = t257 + t258;
+        let t261 = mul_add(2.0, t260, t62);
+        let t262 = mul_add(-t4, t77, t5 * t73);
+        let t263 = mul_add(-t5, t77, -t4 * t73);
+        let t264 = mul_add(-p.d3, t79, mul_add(-t4, t261, t5 * t259));
+        let t265 = mul_add(-p.a3, t263, p.d3 * t262);
+        let t266 = mul_add(-t2, t265, t3 * t264);
+        let t267 = mul_add(-p.a2, t263, mul_add(t3, t265, t2 * t264));
+        let t268 = mul_add(t1, t267, t0 * t266);
+        let t269 = t65 - t71;
+        let t270 = t69 + t75;
+        let t271 = -t76 - t66;
+        let t272 = mul_add(t68, p.d4, t244);
+        let t273 = t241 - t242;
+        let t274 = mul_add(-t4, t270, t5 * t269);
+        let t275 = mul_add(-t5, t270, -t4 * t269);
+        let t276 = mul_add(-p.d3, t271, mul_add(-t4, t273, t5 * t272));
+        let t277 = t257 + t258 + t62;
+        let t278 = mul_add(-p.a3, t275, mul_add(p.d3, t274, t277));
+        let t279 = mul_add(-t2, t278, t3 * t276);
+        let t280 = mul_add(-p.a2, t275, mul_add(t3, t278, t2 * t276));
+        let t281 = mul_add(t1, t280, t0 * t279);
+        let t282 = t72 * t4;
+        let t283 = mul_add(t5, t66, -t282);
+        let t284 = -t71;
+        let t285 = t71 * t2;
+        let t286 = t71 * t3;
+        let t287 = mul_add(t3, t283, t285);
+        let t288 = mul_add(t2, t283, -t286);
+        let t289 = mul_add(t1, t288, t0 * t287);
+        let t290 = t69 - t75;
+        let t291 = mul_add(-t4, t290, t248);
+        let t292 = -t77;
+        let t293 = mul_add(-t2, t292, t3 * t291);
+        let t294 = mul_add(t3, t292, t2 * t291);
+        let t295 = mul_add(t1, t294, t0 * t293);
+        let t296 = t76 * t5;
+        let t297 = t282 + t296;
+        let t298 = mul_add(-t2, t65, t3 * t297);
+        let t299 = mul_add(t3, t65, t2 * t297);
+        let t300 = mul_add(t1, t299, t0 * t298);
+        let t301 = -t58;
+        let t302 = -t57;
+        let t303 = mul_add(-t64, t302, -t67);
+        let t304 = mul_add(t64, t301, -t66);
+        let t305 = mul_add(-t4, t304, t5 * t303);
+        let t306 = mul_add(-t58, t301, t57 * t302);
+        let t307 = mul_add(-t2, t306, t3 * t305);
+        let t308 = mul_add(t3, t306, t2 * t305);
+        let t309 = mul_add(t1, t308, t0 * t307);
+        let t310 = t69 - t68;
+        let t311 = -t269;
+        let t312 = mul_add(-t4, t311, t5 * t310);
+        let t313 = -t73;
+        let t314 = mul_add(-t2, t313, t3 * t312);
+        let t315 = mul_add(t3, t313, t2 * t312);
+        let t316 = mul_add(t1, t315, t0 * t314);
+        let t317 = mul_add(-t4, t67, -t296);
+        let t318 = mul_add(t3, t317, -t285);
+        let t319 = mul_add(t2, t317, t286);
+        let t320 = mul_add(t1, t319, t0 * t318);
+        let t321 = -t83;
+        let t322 = t6 * t86;
+        let t323 = mul_add(t7, t85, -t322);
+        let t324 = t7 * t86;
+        let t325 = mul_add(t6, t85, t324);
+        let t326 = t5 * t323;
+        let t327 = t326 - t232;
+        let t328 = t4 * t323;
+        let t329 = -t234 - t328;
+        let t330 = mul_add(t5, t321, -t328);
+        let t331 = mul_add(p.d4, t330, -p.d3 * t325);
+        let t332 = mul_add(-p.a3, t329, p.d3 * t327);
+        let t333 = mul_add(-t2, t332, t3 * t331);
+        let t334 = mul_add(-p.a2, t329, mul_add(t3, t332, t2 * t331));
+        let t335 = mul_add(t1, t334, t0 * t333);
+        let t336 = mul_add(-t6, t97, t7 * t93);
+        let t337 = t7 * t83;
+        let t338 = -t101;
+        let t339 = mul_add(t7, t97, t6 * t93);
+        let t340 = mul_add(p.d4, t101, -t6 * t83);
+        let t341 = mul_add(p.d4, t336, -t86);
+        let t342 = mul_add(-t4, t338, t5 * t336);
+        let t343 = mul_add(-t5, t338, -t4 * t336);
+        let t344 = mul_add(-p.d3, t339, mul_add(-t4, t341, t5 * t340));
+        let t345 = mul_add(-p.a3, t343, mul_add(p.d3, t342, t337));
+        let t346 = mul_add(-t2, t345, t3 * t344);
+        let t347 = mul_add(-p.a2, t343, mul_add(t3, t345, t2 * t344));
+        let t348 = mul_add(t1, t347, t0 * t346);
+        let t349 = -t96 - t90;
+        let t350 = t89 - t100;
+        let t351 = -t103;
+        let t352 = -t85;
+        let t353 = mul_add(-t6, t350, t7 * t349);
+        let t354 = mul_add(t7, t350, t6 * t349);
+        let t355 = mul_add(p.d4, t351, mul_add(-t6, t352, t324));
+        let t356 = t5 * t353;
+        let t357 = mul_add(-t4, t103, t356);
+        let t358 = t4 * t353;
+        let t359 = mul_add(-t5, t103, -t358);
+        let t360 = mul_add(-p.d3, t354, mul_add(-t358, p.d4, t5 * t355));
+        let t361 = mul_add(t7, t352, t322);
+        let t362 = mul_add(-p.a3, t359, mul_add(p.d3, t357, t361));
+        let t363 = mul_add(-t2, t362, t3 * t360);
+        let t364 = mul_add(-p.a2, t359, mul_add(t3, t362, t2 * t360));
+        let t365 = mul_add(t1, t364, t0 * t363);
+        let t366 = mul_add(-t6, t99, t7 * t95);
+        let t367 = t6 * t321;
+        let t368 = -t102;
+        let t369 = mul_add(t7, t99, t6 * t95);
+        let t370 = mul_add(p.d4, t102, t7 * t321);
+        let t371 = mul_add(p.d4, t366, t85);
+        let t372 = mul_add(-t4, t368, t5 * t366);
+        let t373 = mul_add(-t5, t368, -t4 * t366);
+        let t374 = mul_add(-p.d3, t369, mul_add(-t4, t371, t5 * t370));
+        let t375 = mul_add(-p.a3, t373, mul_add(p.d3, t372, t367));
+        let t376 = mul_add(-t2, t375, t3 * t374);
+        let t377 = mul_add(-p.a2, t373, mul_add(t3, t375, t2 * t374));
+        let t378 = mul_add(t1, t377, t0 * t376);
+        let t379 = -t94;
+        let t380 = t96 * t6;
+        let t381 = t96 * t7;
+        let t382 = mul_add(t7, t89, -t380);
+        let t383 = t94 * t4;
+        let t384 = mul_add(t5, t382, -t383);
+        let t385 = mul_add(t6, t89, t381);
+        let t386 = mul_add(-t2, t385, t3 * t384);
+        let t387 = mul_add(t3, t385, t2 * t384);
+        let t388 = mul_add(t1, t387, t0 * t386);
+        let t389 = -t87;
+        let t390 = -t80;
+        let t391 = t87 * t389;
+        let t392 = mul_add(t81, t390, -t88);
+        let t393 = mul_add(-t80, t390, t391);
+        let t394 = mul_add(-t81, t389, -t89);
+        let t395 = mul_add(-t6, t393, t7 * t392);
+        let t396 = -t394;
+        let t397 = mul_add(-t4, t396, t5 * t395);
+        let t398 = mul_add(t7, t393, t6 * t392);
+        let t399 = mul_add(-t2, t398, t3 * t397);
+        let t400 = mul_add(t3, t398, t2 * t397);
+        let t401 = mul_add(t1, t400, t0 * t399);
+        let t402 = t100 * t7;
+        let t403 = t100 * t6;
+        let t404 = t380 + t402;
+        let t405 = -t88;
+        let t406 = mul_add(-t4, t405, t5 * t404);
+        let t407 = t403 - t381;
+        let t408 = mul_add(-t2, t407, t3 * t406);
+        let t409 = mul_add(t3, t407, t2 * t406);
+        let t410 = mul_add(t1, t409, t0 * t408);
+        let t411 = t98 - t91;
+        let t412 = mul_add(-t6, t102, t7 * t338);
+        let t413 = -t411;
+        let t414 = mul_add(-t4, t413, t5 * t412);
+        let t415 = mul_add(t7, t102, t6 * t338);
+        let t416 = mul_add(-t2, t415, t3 * t414);
+        let t417 = mul_add(t3, t415, t2 * t414);
+        let t418 = mul_add(t1, t417, t0 * t416);
+        let t419 = -t81;
+        let t420 = mul_add(t81, t419, -t391);
+        let t421 = mul_add(-t80, t419, -t88);
+        let t422 = mul_add(t80, t389, -t90);
+        let t423 = mul_add(-t6, t421, t7 * t420);
+        let t424 = -t422;
+        let t425 = mul_add(-t4, t424, t5 * t423);
+        let t426 = mul_add(t7, t421, t6 * t420);
+        let t427 = mul_add(-t2, t426, t3 * t425);
+        let t428 = mul_add(t3, t426, t2 * t425);
+        let t429 = mul_add(t1, t428, t0 * t427);
+        let t430 = mul_add(-t6, t90, -t402);
+        let t431 = mul_add(t5, t430, t383);
+        let t432 = mul_add(t7, t90, -t403);
+        let t433 = mul_add(-t2, t432, t3 * t431);
+        let t434 = mul_add(t3, t432, t2 * t431);
+        let t435 = mul_add(t1, t434, t0 * t433);
+        let t436 = t9 * t106;
+        let t437 = t8 * t106;
+        let t438 = mul_add(-t8, t107, t436);
+        let t439 = mul_add(-t9, t107, -t437);
+        let t440 = mul_add(t7, t438, -t322);
+        let t441 = -t439;
+        let t442 = mul_add(t6, t438, t324);
+        let t443 = t5 * t440;
+        let t444 = mul_add(-t4, t441, t443);
+        let t445 = t4 * t440;
+        let t446 = mul_add(-t5, t441, -t445);
+        let t447 = mul_add(t5, t439, -t445);
+        let t448 = mul_add(p.d4, t447, -p.d3 * t442);
+        let t449 = mul_add(-p.a3, t446, p.d3 * t444);
+        let t450 = mul_add(-t2, t449, t3 * t448);
+        let t451 = mul_add(-p.a2, t446, mul_add(t3, t449, t2 * t448));
+        let t452 = mul_add(t1, t451, t0 * t450);
+        let t453 = -t86;
+        let t454 = t8 * t119;
+        let t455 = t9 * t119;
+        let t456 = t9 * t453;
+        let t457 = mul_add(t9, t114, -t454);
+        let t458 = mul_add(-t8, t114, -t455);
+        let t459 = -t456;
+        let t460 = mul_add(-t6, t124, t7 * t457);
+        let t461 = -t458;
+        let t462 = mul_add(t7, t124, t6 * t457);
+        let t463 = t8 * t453;
+        let t464 = mul_add(p.d4, t458, mul_add(-t6, t107, -t7 * t463));
+        let t465 = mul_add(p.d4, t460, t456);
+        let t466 = mul_add(-t4, t461, t5 * t460);
+        let t467 = mul_add(-t5, t461, -t4 * t460);
+        let t468 = mul_add(-p.d3, t462, mul_add(-t4, t465, t5 * t464));
+        let t469 = mul_add(t7, t107, -t6 * t463);
+        let t470 = mul_add(-p.a3, t467, mul_add(p.d3, t466, t469));
+        let t471 = mul_add(-t2, t470, t3 * t468);
+        let t472 = mul_add(-p.a2, t467, mul_add(t3, t470, t2 * t468));
+        let t473 = mul_add(t1, t472, t0 * t471);
+        let t474 = t8 * t86;
+        let t475 = mul_add(-t8, t121, t9 * t116);
+        let t476 = mul_add(-t9, t121, -t8 * t116);
+        let t477 = -t106;
+        let t478 = -t474;
+        let t479 = mul_add(-t6, t125, t7 * t475);
+        let t480 = -t476;
+        let t481 = mul_add(t7, t125, t6 * t475);
+        let t482 = mul_add(p.d4, t476, mul_add(-t6, t477, t324 * t9));
+        let t483 = mul_add(p.d4, t479, t474);
+        let t484 = mul_add(-t4, t480, t5 * t479);
+        let t485 = mul_add(-t5, t480, -t4 * t479);
+        let t486 = mul_add(-p.d3, t481, mul_add(-t4, t483, t5 * t482));
+        let t487 = mul_add(t7, t477, t322 * t9);
+        let t488 = mul_add(-p.a3, t485, mul_add(p.d3, t484, t487));
+        let t489 = mul_add(-t2, t488, t3 * t486);
+        let t490 = mul_add(-p.a2, t485, mul_add(t3, t488, t2 * t486));
+        let t491 = mul_add(t1, t490, t0 * t489);
+        let t492 = -t107;
+        let t493 = mul_add(-t8, t123, t9 * t118);
+        let t494 = mul_add(-t9, t123, -t8 * t118);
+        let t495 = mul_add(t9, t492, -t437);
+        let t496 = mul_add(-t8, t492, -t436);
+        let t497 = mul_add(-t6, t126, t7 * t493);
+        let t498 = t6 * t495;
+        let t499 = -t494;
+        let t500 = mul_add(t7, t126, t6 * t493);
+        let t501 = mul_add(p.d4, t494, t7 * t495);
+        let t502 = mul_add(p.d4, t497, -t496);
+        let t503 = mul_add(-t4, t499, t5 * t497);
+        let t504 = mul_add(-t5, t499, -t4 * t497);
+        let t505 = mul_add(-p.d3, t500, mul_add(-t4, t502, t5 * t501));
+        let t506 = mul_add(-p.a3, t504, mul_add(p.d3, t503, t498));
+        let t507 = mul_add(-t2, t506, t3 * t505);
+        let t508 = mul_add(-p.a2, t504, mul_add(t3, t506, t2 * t505));
+        let t509 = mul_add(t1, t508, t0 * t507);
+        let t510 = t117 * t8;
+        let t511 = t117 * t9;
+        let t512 = mul_add(t9, t110, -t510);
+        let t513 = -t115;
+        let t514 = mul_add(-t8, t110, -t511);
+        let t515 = t115 * t6;
+        let t516 = t115 * t7;
+        let t517 = mul_add(t7, t512, t515);
+        let t518 = -t514;
+        let t519 = mul_add(-t4, t518, t5 * t517);
+        let t520 = mul_add(t6, t512, -t516);
+        let t521 = mul_add(-t2, t520, t3 * t519);
+        let t522 = mul_add(t3, t520, t2 * t519);
+        let t523 = mul_add(t1, t522, t0 * t521);
+        let t524 = -t124;
+        let t525 = mul_add(-t8, t125, t9 * t524);
+        let t526 = t120 - t112;
+        let t527 = mul_add(-t9, t125, -t8 * t524);
+        let t528 = mul_add(-t6, t526, t7 * t525);
+        let t529 = -t527;
+        let t530 = mul_add(-t4, t529, t5 * t528);
+        let t531 = mul_add(t7, t526, t6 * t525);
+        let t532 = mul_add(-t2, t531, t3 * t530);
+        let t533 = mul_add(t3, t531, t2 * t530);
+        let t534 = mul_add(t1, t533, t0 * t532);
+        let t535 = t122 * t9;
+        let t536 = t122 * t8;
+        let t537 = mul_add(-t8, t111, -t535);
+        let t538 = mul_add(-t9, t111, t536);
+        let t539 = mul_add(t7, t537, -t515);
+        let t540 = -t538;
+        let t541 = mul_add(-t4, t540, t5 * t539);
+        let t542 = mul_add(t6, t537, t516);
+        let t543 = mul_add(-t2, t542, t3 * t541);
+        let t544 = mul_add(t3, t542, t2 * t541);
+        let t545 = mul_add(t1, t544, t0 * t543);
+        let t546 = t113 - t120;
+        let t547 = mul_add(-t8, t546, t455);
+        let t548 = -t123;
+        let t549 = mul_add(-t9, t546, -t454);
+        let t550 = mul_add(-t6, t548, t7 * t547);
+        let t551 = -t549;
+        let t552 = mul_add(-t4, t551, t5 * t550);
+        let t553 = mul_add(t7, t548, t6 * t547);
+        let t554 = mul_add(-t2, t553, t3 * t552);
+        let t555 = mul_add(t3, t553, t2 * t552);
+        let t556 = mul_add(t1, t555, t0 * t554);
+        let t557 = t112 - t113;
+        let t558 = -t116;
+        let t559 = mul_add(-t8, t558, t9 * t557);
+        let t560 = mul_add(-t9, t558, -t8 * t557);
+        let t561 = mul_add(-t6, t118, t7 * t559);
+        let t562 = -t560;
+        let t563 = mul_add(-t4, t562, t5 * t561);
+        let t564 = mul_add(t7, t118, t6 * t559);
+        let t565 = mul_add(-t2, t564, t3 * t563);
+        let t566 = mul_add(t3, t564, t2 * t563);
+        let t567 = mul_add(t1, t566, t0 * t565);
+        let t568 = t510 + t535;
+        let t569 = t511 - t536;
+        let t570 = mul_add(-t6, t109, t7 * t568);
+        let t571 = -t569;
+        let t572 = mul_add(-t4, t571, t5 * t570);
+        let t573 = mul_add(t7, t109, t6 * t568);
+        let t574 = mul_add(-t2, t573, t3 * t572);
+        let t575 = mul_add(t3, t573, t2 * t572);
+        let t576 = mul_add(t1, t575, t0 * t574);
+        let t577 = mul_add(9.81, t1, t141 + t142);
+        let t578 = p.a2 * t577;
+        let t579 = mul_add(-2.0, t143, 9.81 * t1);
+        let t580 = mul_add(t21, p.a2, -t145);
+        let t581 = t132 - t137;
+        let t582 = -t24;
+        let t583 = t26 - t21;
+        let t584 = mul_add(t3, t60, t2 * t59);
+        let t585 = t37 - t179;
+        let t586 = mul_add(
+            p.a3,
+            t585,
+            mul_add(-t32, t159, mul_add(t45, t12, t10 * t39)),
+        );
+        let t587 = mul_add(p.a2, t584, t586);
+        let t588 = mul_add(t3, t49, t2 * t44);
+        let t589 = t183 - t179 + t37;
+        let t590 = mul_add(2.0, t184, mul_add(p.a2, t588, t589));
+        let t591 = mul_add(-t3, t53, -t2 * t48);
+        let t592 = mul_add(-t32, t181, mul_add(-2.0, t193, t191));
+        let t593 = mul_add(p.a2, t591, t592);
+        let t594 = mul_add(t3, t51, t2 * t46);
+        let t595 = mul_add(t42, p.a3, mul_add(t30, t192, -t180 - t36));
+        let t596 = mul_add(p.a2, t594, t595);
+        let t597 = t53;
+        let t598 = t50 - t42;
+        let t599 = -t48;
+        let t600 = mul_add(t3, t84, t2 * t233);
+        let t601 = mul_add(p.a3, t84, mul_add(-t5, t231, -t4 * t228));
+        let t602 = mul_add(p.a2, t600, t601);
+        let t603 = mul_add(t3, t78, t2 * t247);
+        let t604 = mul_add(p.a3, t78, mul_add(-t5, t245, -t4 * t243));
+        let t605 = mul_add(p.a2, t603, t604);
+        let t606 = mul_add(t3, t79, t2 * t262);
+        let t607 = mul_add(p.a3, t79, mul_add(-t5, t261, -t4 * t259));
+        let t608 = mul_add(p.a2, t606, t607);
+        let t609 = mul_add(t3, t271, t2 * t274);
+        let t610 = mul_add(p.a3, t271, mul_add(-t5, t273, -t4 * t272));
+        let t611 = mul_add(p.a2, t609, t610);
+        let t612 = t72 * t5;
+        let t613 = mul_add(-t4, t66, -t612);
+        let t614 = mul_add(-t5, t290, -t246);
+        let t615 = t76 * t4;
+        let t616 = t612 - t615;
+        let t617 = mul_add(-t5, t304, -t4 * t303);
+        let t618 = mul_add(-t5, t311, -t4 * t310);
+        let t619 = mul_add(-t5, t67, t615);
+        let t620 = mul_add(t3, t325, t2 * t327);
+        let t621 = mul_add(-t4, t321, -t326);
+        let t622 = mul_add(p.d4, t621, p.a3 * t325);
+        let t623 = mul_add(p.a2, t620, t622);
+        let t624 = mul_add(t3, t339, t2 * t342);
+        let t625 = mul_add(p.a3, t339, mul_add(-t5, t341, -t4 * t340));
+        let t626 = mul_add(p.a2, t624, t625);
+        let t627 = mul_add(t3, t354, t2 * t357);
+        let t628 = mul_add(p.a3, t354, mul_add(-t356, p.d4, -t4 * t355));
+        let t629 = mul_add(p.a2, t627, t628);
+        let t630 = mul_add(t3, t369, t2 * t372);
+        let t631 = mul_add(p.a3, t369, mul_add(-t5, t371, -t4 * t370));
+        let t632 = mul_add(p.a2, t630, t631);
+        let t633 = t94 * t5;
+        let t634 = mul_add(-t4, t382, -t633);
+        let t635 = mul_add(-t5, t396, -t4 * t395);
+        let t636 = mul_add(-t5, t405, -t4 * t404);
+        let t637 = mul_add(-t5, t413, -t4 * t412);
+        let t638 = mul_add(-t5, t424, -t4 * t423);
+        let t639 = mul_add(-t4, t430, t633);
+        let t640 = mul_add(t3, t442, t2 * t444);
+        let t641 = mul_add(-t4, t439, -t443);
+        let t642 = mul_add(p.d4, t641, p.a3 * t442);
+        let t643 = mul_add(p.a2, t640, t642);
+        let t644 = mul_add(t3, t462, t2 * t466);
+        let t645 = mul_add(p.a3, t462, mul_add(-t5, t465, -t4 * t464));
+        let t646 = mul_add(p.a2, t644, t645);
+        let t647 = mul_add(t3, t481, t2 * t484);
+        let t648 = mul_add(p.a3, t481, mul_add(-t5, t483, -t4 * t482));
+        let t649 = mul_add(p.a2, t647, t648);
+        let t650 = mul_add(t3, t500, t2 * t503);
+        let t651 = mul_add(p.a3, t500, mul_add(-t5, t502, -t4 * t501));
+        let t652 = mul_add(p.a2, t650, t651);
+        let t653 = mul_add(-t5, t518, -t4 * t517);
+        let t654 = mul_add(-t5, t529, -t4 * t528);
+        let t655 = mul_add(-t5, t540, -t4 * t539);
+        let t656 = mul_add(-t5, t551, -t4 * t550);
+        let t657 = mul_add(-t5, t562, -t4 * t561);
+        let t658 = mul_add(-t5, t571, -t4 * t570);
+        let t659 = t586;
+        let t660 = mul_add(2.0, t184, t589);
+        let t661 = t592;
+        let t662 = t595;
+        let t663 = t601;
+        let t664 = t604;
+        let t665 = t607;
+        let t666 = t610;
+        let t667 = t622;
+        let t668 = t625;
+        let t669 = t628;
+        let t670 = t631;
+        let t671 = t642;
+        let t672 = t645;
+        let t673 = t648;
+        let t674 = t651;
+        let t675 = t63 + t252;
+        let t676 = t277;
+        let t677 = t361;
+        let t678 = t469;
+        let t679 = t487;
+        *out = SMatrix::zeros();
+        out[(0, 6)] = qdd[0];
+        out[(0, 10)] = t130;
+        out[(0, 11)] = t136;
+        out[(0, 12)] = t140;
+        out[(0, 13)] = t147;
+        out[(0, 14)] = t149;
+        out[(0, 15)] = t151;
+        out[(0, 16)] = t152;
+        out[(0, 17)] = t154;
+        out[(0, 18)] = t157;
+        out[(0, 20)] = t168;
+        out[(0, 21)] = t178;
+        out[(0, 22)] = t190;
+        out[(0, 23)] = t198;
+        out[(0, 24)] = t203;
+        out[(0, 25)] = t209;
+        out[(0, 26)] = t214;
+        out[(0, 27)] = t218;
+        out[(0, 28)] = t222;
+        out[(0, 29)] = t225;
+        out[(0, 30)] = t240;
+        out[(0, 31)] = t256;
+        out[(0, 32)] = t268;
+        out[(0, 33)] = t281;
+        out[(0, 34)] = t289;
+        out[(0, 35)] = t295;
+        out[(0, 36)] = t300;
+        out[(0, 37)] = t309;
+        out[(0, 38)] = t316;
+        out[(0, 39)] = t320;
+        out[(0, 40)] = t335;
+        out[(0, 41)] = t348;
+        out[(0, 42)] = t365;
+        out[(0, 43)] = t378;
+        out[(0, 44)] = t388;
+        out[(0, 45)] = t401;
+        out[(0, 46)] = t410;
+        out[(0, 47)] = t418;
+        out[(0, 48)] = t429;
+        out[(0, 49)] = t435;
+        out[(0, 50)] = t452;
+        out[(0, 51)] = t473;
+        out[(0, 52)] = t491;
+        out[(0, 53)] = t509;
+        out[(0, 54)] = t523;
+        out[(0, 55)] = t534;
+        out[(0, 56)] = t545;
+        out[(0, 57)] = t556;
+        out[(0, 58)] = t567;
+        out[(0, 59)] = t576;
+        out[(1, 10)] = t578;
+        out[(1, 11)] = t579;
+        out[(1, 12)] = t580;
+        out[(1, 13)] = t581;
+        out[(1, 14)] = t582;
+        out[(1, 15)] = t583;
+        out[(1, 16)] = t24;
+        out[(1, 17)] = t13;
+        out[(1, 18)] = t14;
+        out[(1, 19)] = qdd[1];
+        out[(1, 20)] = t587;
+        out[(1, 21)] = t590;
+        out[(1, 22)] = t593;
+        out[(1, 23)] = t596;
+        out[(1, 24)] = t204;
+        out[(1, 25)] = t597;
+        out[(1, 26)] = t39;
+        out[(1, 27)] = t598;
+        out[(1, 28)] = t599;
+        out[(1, 29)] = t45;
+        out[(1, 30)] = t602;
+        out[(1, 31)] = t605;
+        out[(1, 32)] = t608;
+        out[(1, 33)] = t611;
+        out[(1, 34)] = t613;
+        out[(1, 35)] = t614;
+        out[(1, 36)] = t616;
+        out[(1, 37)] = t617;
+        out[(1, 38)] = t618;
+        out[(1, 39)] = t619;
+        out[(1, 40)] = t623;
+        out[(1, 41)] = t626;
+        out[(1, 42)] = t629;
+        out[(1, 43)] = t632;
+        out[(1, 44)] = t634;
+        out[(1, 45)] = t635;
+        out[(1, 46)] = t636;
+        out[(1, 47)] = t637;
+        out[(1, 48)] = t638;
+        out[(1, 49)] = t639;
+        out[(1, 50)] = t643;
+        out[(1, 51)] = t646;
+        out[(1, 52)] = t649;
+        out[(1, 53)] = t652;
+        out[(1, 54)] = t653;
+        out[(1, 55)] = t654;
+        out[(1, 56)] = t655;
+        out[(1, 57)] = t656;
+        out[(1, 58)] = t657;
+        out[(1, 59)] = t658;
+        out[(2, 20)] = t659;
+        out[(2, 21)] = t660;
+        out[(2, 22)] = t661;
+        out[(2, 23)] = t662;
+        out[(2, 24)] = t204;
+        out[(2, 25)] = t597;
+        out[(2, 26)] = t39;
+        out[(2, 27)] = t598;
+        out[(2, 28)] = t599;
+        out[(2, 29)] = t45;
+        out[(2, 30)] = t663;
+        out[(2, 31)] = t664;
+        out[(2, 32)] = t665;
+        out[(2, 33)] = t666;
+        out[(2, 34)] = t613;
+        out[(2, 35)] = t614;
+        out[(2, 36)] = t616;
+        out[(2, 37)] = t617;
+        out[(2, 38)] = t618;
+        out[(2, 39)] = t619;
+        out[(2, 40)] = t667;
+        out[(2, 41)] = t668;
+        out[(2, 42)] = t669;
+        out[(2, 43)] = t670;
+        out[(2, 44)] = t634;
+        out[(2, 45)] = t635;
+        out[(2, 46)] = t636;
+        out[(2, 47)] = t637;
+        out[(2, 48)] = t638;
+        out[(2, 49)] = t639;
+        out[(2, 50)] = t671;
+        out[(2, 51)] = t672;
+        out[(2, 52)] = t673;
+        out[(2, 53)] = t674;
+        out[(2, 54)] = t653;
+        out[(2, 55)] = t654;
+        out[(2, 56)] = t655;
+        out[(2, 57)] = t656;
+        out[(2, 58)] = t657;
+        out[(2, 59)] = t658;
+        out[(3, 31)] = t675;
+        out[(3, 33)] = t676;
+        out[(3, 34)] = t284;
+        out[(3, 35)] = t292;
+        out[(3, 36)] = t65;
+        out[(3, 37)] = t306;
+        out[(3, 38)] = t313;
+        out[(3, 39)] = t71;
+        out[(3, 41)] = t337;
+        out[(3, 42)] = t677;
+        out[(3, 43)] = t367;
+        out[(3, 44)] = t385;
+        out[(3, 45)] = t398;
+        out[(3, 46)] = t407;
+        out[(3, 47)] = t415;
+        out[(3, 48)] = t426;
+        out[(3, 49)] = t432;
+        out[(3, 51)] = t678;
+        out[(3, 52)] = t679;
+        out[(3, 53)] = t498;
+        out[(3, 54)] = t520;
+        out[(3, 55)] = t531;
+        out[(3, 56)] = t542;
+        out[(3, 57)] = t553;
+        out[(3, 58)] = t564;
+        out[(3, 59)] = t573;
+        out[(4, 41)] = t86;
+        out[(4, 43)] = t352;
+        out[(4, 44)] = t379;
+        out[(4, 45)] = t394;
+        out[(4, 46)] = t88;
+        out[(4, 47)] = t411;
+        out[(4, 48)] = t422;
+        out[(4, 49)] = t94;
+        out[(4, 51)] = t459;
+        out[(4, 52)] = t478;
+        out[(4, 53)] = t496;
+        out[(4, 54)] = t514;
+        out[(4, 55)] = t527;
+        out[(4, 56)] = t538;
+        out[(4, 57)] = t549;
+        out[(4, 58)] = t560;
+        out[(4, 59)] = t569;
+        out[(5, 51)] = t107;
+        out[(5, 52)] = t477;
+        out[(5, 54)] = t513;
+        out[(5, 55)] = t526;
+        out[(5, 56)] = t115;
+        out[(5, 57)] = t548;
+        out[(5, 58)] = t118;
+        out[(5, 59)] = t109;
+    }
+}
+impl BaseRegressor<6, 36, f32> for Puma560 {
+    fn base_parameters(&self) -> SVector<f32, 36> {
+        self.base_parameters_of(&standard_parameters_f64(&self.params)).map(|x| x as f32)
+    }
+    /// `Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two Newton–Euler recursions at `(q̇ ± q̇_r)/2`.
+    fn base_regressor_into(
+        &self,
+        q: &SVector<f32, 6>,
+        qd: &SVector<f32, 6>,
+        qd_r: &SVector<f32, 6>,
+        qdd: &SVector<f32, 6>,
+        out: &mut SMatrix<f32, 6, 36>,
+    ) {
+        let p = &self.params;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = qdd[0] * t0;
+        let t11 = qdd[0] * t1;
+        let t12 = 9.81 * t1;
+        let t13 = qdd[1] + qdd[2];
+        let t14 = qd[0] + qd_r[0];
+        let t15 = 0.5 * t14;
+        let t16 = qd[1] + qd_r[1];
+        let t17 = 0.5 * t16;
+        let t18 = qd[2] + qd_r[2];
+        let t19 = 0.5 * t18;
+        let t20 = qd[3] + qd_r[3];
+        let t21 = 0.5 * t20;
+        let t22 = qd[4] + qd_r[4];
+        let t23 = 0.5 * t22;
+        let t24 = qd[5] + qd_r[5];
+        let t25 = 0.5 * t24;
+        let t26 = qd[0] - qd_r[0];
+        let t27 = 0.5 * t26;
+        let t28 = qd[1] - qd_r[1];
+        let t29 = 0.5 * t28;
+        let t30 = qd[2] - qd_r[2];
+        let t31 = 0.5 * t30;
+        let t32 = qd[3] - qd_r[3];
+        let t33 = 0.5 * t32;
+        let t34 = qd[4] - qd_r[4];
+        let t35 = 0.5 * t34;
+        let t36 = qd[5] - qd_r[5];
+        let t37 = 0.5 * t36;
+        let t38 = t1 * t15;
+        let t39 = t17 * t38;
+        let t40 = t0 * t15;
+        let t41 = t17 * t40;
+        let t42 = t10 + t39;
+        let t43 = t11 - t41;
+        let t44 = t38 * t38;
+        let t45 = t17 * t17;
+        let t46 = -t44 - t45;
+        let t47 = t40 * t38;
+        let t48 = qdd[1] + t47;
+        let t49 = t40 * t40;
+        let t50 = mul_add(2.0, t41, -t11);
+        let t51 = mul_add(2.0, t39, t10);
+        let t52 = mul_add(t1, t2, t0 * t3);
+        let t53 = t15 * t52;
+        let t54 = mul_add(-t0, t2, t1 * t3);
+        let t55 = t15 * t54;
+        let t56 = p.a2 * t50;
+        let t57 = mul_add(p.a2, t46, 9.81 * t0);
+        let t58 = mul_add(p.a2, t48, t12);
+        let t59 = t17 + t19;
+        let t60 = mul_add(t19, t55, mul_add(t2, t43, t3 * t42));
+        let t61 = t55 * t55;
+        let t62 = t59 * t59;
+        let t63 = -t61 - t62;
+        let t64 = t53 * t55;
+        let t65 = t64 - t13;
+        let t66 = t64 + t13;
+        let t67 = t53 * t53;
+        let t68 = -t62 - t67;
+        let t69 = t53 * t59;
+        let t70 = mul_add(t19, t53, mul_add(t2, t42, -t3 * t43));
+        let t71 = t69 + t70;
+        let t72 = t55 * t59;
+        let t73 = t72 + t60;
+        let t74 = mul_add(-t4, t59, t5 * t53);
+        let t75 = mul_add(-t5, t59, -t4 * t53);
+        let t76 = t69 - t70;
+        let t77 = t72 - t60;
+        let t78 = -t61 - t67;
+        let t79 = mul_add(t2, t58, t3 * t57);
+        let t80 = mul_add(p.d3, t76, mul_add(p.a3, t63, t79));
+        let t81 = mul_add(-t2, t57, t3 * t58);
+        let t82 = mul_add(p.d3, t77, mul_add(p.a3, t66, t81));
+        let t83 = mul_add(p.d3, t78, mul_add(p.a3, t71, t56));
+        let t84 = t21 + t55;
+        let t85 = qdd[3] - t70;
+        let t86 = mul_add(t21, t75, mul_add(t5, t60, -t4 * t13));
+        let t87 = mul_add(-t21, t74, mul_add(-t4, t60, -t5 * t13));
+        let t88 = t75 * t75;
+        let t89 = t84 * t84;
+        let t90 = -t88 - t89;
+        let t91 = t74 * t75;
+        let t92 = t91 - t85;
+        let t93 = t91 + t85;
+        let t94 = t74 * t74;
+        let t95 = -t89 - t94;
+        let t96 = t74 * t84;
+        let t97 = t96 - t87;
+        let t98 = t75 * t84;
+        let t99 = t98 + t86;
+        let t100 = mul_add(t6, t84, t7 * t74);
+        let t101 = mul_add(-t6, t74, t7 * t84);
+        let t102 = t96 + t87;
+        let t103 = t98 - t86;
+        let t104 = -t88 - t94;
+        let t105 = mul_add(-t4, t83, t5 * t80);
+        let t106 = mul_add(p.d4, t102, t105);
+        let t107 = mul_add(-t5, t83, -t4 * t80);
+        let t108 = mul_add(p.d4, t103, t107);
+        let t109 = mul_add(p.d4, t104, t82);
+        let t110 = mul_add(t6, t109, t7 * t106);
+        let t111 = mul_add(-t6, t106, t7 * t109);
+        let t112 = t23 - t75;
+        let t113 = qdd[4] - t87;
+        let t114 = mul_add(t23, t101, mul_add(t6, t85, t7 * t86));
+        let t115 = t101 * t101;
+        let t116 = t112 * t112;
+        let t117 = -t115 - t116;
+        let t118 = t100 * t101;
+        let t119 = t118 - t113;
+        let t120 = t118 + t113;
+        let t121 = t100 * t100;
+        let t122 = -t116 - t121;
+        let t123 = t100 * t112;
+        let t124 = mul_add(t23, t100, mul_add(t6, t86, -t7 * t85));
+        let t125 = t123 + t124;
+        let t126 = t101 * t112;
+        let t127 = t126 + t114;
+        let t128 = mul_add(-t8, t112, t9 * t100);
+        let t129 = mul_add(-t9, t112, -t8 * t100);
+        let t130 = mul_add(-t8, t110, t9 * t108);
+        let t131 = t25 + t101;
+        let t132 = qdd[5] - t124;
+        let t133 = mul_add(t25, t129, mul_add(-t8, t113, t9 * t114));
+        let t134 = t129 * t129;
+        let t135 = t131 * t131;
+        let t136 = -t134 - t135;
+        let t137 = t128 * t129;
+        let t138 = t137 - t132;
+        let t139 = t137 + t132;
+        let t140 = t128 * t128;
+        let t141 = -t135 - t140;
+        let t142 = t128 * t131;
+        let t143 = mul_add(t25, t128, mul_add(t9, t113, t8 * t114));
+        let t144 = t142 + t143;
+        let t145 = t129 * t131;
+        let t146 = t145 + t133;
+        let t147 = t1 * t27;
+        let t148 = t147 * t147;
+        let t149 = t29 * t29;
+        let t150 = -t148 - t149;
+        let t151 = t0 * t27;
+        let t152 = t151 * t147;
+        let t153 = t151 * t151;
+        let t154 = t3 * t151;
+        let t155 = t2 * t147;
+        let t156 = t154 + t155;
+        let t157 = t3 * t147;
+        let t158 = t2 * t151;
+        let t159 = t157 - t158;
+        let t160 = p.a2 * t29 * t151;
+        let t161 = t29 + t31;
+        let t162 = t157 - t158;
+        let t163 = mul_add(t29, t162, t31 * t159);
+        let t164 = -t155 - t154;
+        let t165 = mul_add(t29, t164, -t31 * t156);
+        let t166 = t159 * t159;
+        let t167 = t161 * t161;
+        let t168 = -t166 - t167;
+        let t169 = t156 * t159;
+        let t170 = t156 * t156;
+        let t171 = -t167 - t170;
+        let t172 = t156 * t161;
+        let t173 = t172 - t165;
+        let t174 = t159 * t161;
+        let t175 = t174 + t163;
+        let t176 = mul_add(-t4, t161, t5 * t156);
+        let t177 = mul_add(-t5, t161, -t4 * t156);
+        let t178 = t172 + t165;
+        let t179 = t174 - t163;
+        let t180 = -t166 - t170;
+        let t181 = mul_add(t152, t2, t3 * t150);
+        let t182 = p.a2 * t181;
+        let t183 = mul_add(p.d3, t178, mul_add(p.a3, t168, t182));
+        let t184 = mul_add(-t2, t150, t152 * t3);
+        let t185 = p.a2 * t184;
+        let t186 = mul_add(p.d3, t179, mul_add(t169, p.a3, t185));
+        let t187 = mul_add(p.d3, t180, mul_add(p.a3, t173, 2.0 * t160));
+        let t188 = t33 + t159;
+        let t189 = mul_add(t33, t177, t5 * t163);
+        let t190 = mul_add(-t33, t176, -t4 * t163);
+        let t191 = t177 * t177;
+        let t192 = t188 * t188;
+        let t193 = -t191 - t192;
+        let t194 = t176 * t177;
+        let t195 = t194 - t165;
+        let t196 = t194 + t165;
+        let t197 = t176 * t176;
+        let t198 = -t192 - t197;
+        let t199 = t176 * t188;
+        let t200 = t199 - t190;
+        let t201 = t177 * t188;
+        let t202 = t201 + t189;
+        let t203 = mul_add(t6, t188, t7 * t176);
+        let t204 = mul_add(-t6, t176, t7 * t188);
+        let t205 = t199 + t190;
+        let t206 = t201 - t189;
+        let t207 = -t191 - t197;
+        let t208 = mul_add(-t4, t187, t5 * t183);
+        let t209 = mul_add(p.d4, t205, t208);
+        let t210 = mul_add(-t5, t187, -t4 * t183);
+        let t211 = mul_add(p.d4, t206, t210);
+        let t212 = mul_add(p.d4, t207, t186);
+        let t213 = mul_add(t6, t212, t7 * t209);
+        let t214 = mul_add(-t6, t209, t7 * t212);
+        let t215 = t35 - t177;
+        let t216 = mul_add(t35, t204, mul_add(t6, t165, t7 * t189));
+        let t217 = mul_add(-t35, t203, mul_add(-t6, t189, t7 * t165));
+        let t218 = t204 * t204;
+        let t219 = t215 * t215;
+        let t220 = -t218 - t219;
+        let t221 = t203 * t204;
+        let t222 = t190 + t221;
+        let t223 = t221 - t190;
+        let t224 = t203 * t203;
+        let t225 = -t219 - t224;
+        let t226 = t203 * t215;
+        let t227 = t226 - t217;
+        let t228 = t204 * t215;
+        let t229 = t228 + t216;
+        let t230 = mul_add(-t8, t215, t9 * t203);
+        let t231 = mul_add(-t9, t215, -t8 * t203);
+        let t232 = mul_add(-t8, t213, t9 * t211);
+        let t233 = t37 + t204;
+        let t234 = mul_add(t37, t231, mul_add(t8, t190, t9 * t216));
+        let t235 = t231 * t231;
+        let t236 = t233 * t233;
+        let t237 = -t235 - t236;
+        let t238 = t230 * t231;
+        let t239 = t238 - t217;
+        let t240 = t238 + t217;
+        let t241 = t230 * t230;
+        let t242 = -t236 - t241;
+        let t243 = t230 * t233;
+        let t244 = mul_add(t37, t230, mul_add(t8, t216, -t9 * t190));
+        let t245 = t243 + t244;
+        let t246 = t231 * t233;
+        let t247 = t246 + t234;
+        let t248 = -9.81 * t0;
+        let t249 = mul_add(-2.0, t147 * t29, t42);
+        let t250 = mul_add(t0, t249, t41 * t1);
+        let t251 = t152 - t47;
+        let t252 = -t50;
+        let t253 = mul_add(-t1, t1, t0 * t0);
+        let t254 = t29 * t253;
+        let t255 = t27 * t254;
+        let t256 = mul_add(2.0, t255, mul_add(t1, t51, t0 * t252));
+        let t257 = t49 - t44 + t148 - t153;
+        let t258 = t45 - t49;
+        let t259 = t149 - t153;
+        let t260 = t258 - t153 - t259;
+        let t261 = mul_add(t1, t260, t0 * t48);
+        let t262 = t44 - t45;
+        let t263 = qdd[1] - t47;
+        let t264 = t148 - t149;
+        let t265 = t262 - t264;
+        let t266 = t263 + t152;
+        let t267 = mul_add(t1, t266, t0 * t265);
+        let t268 = t56 * t2;
+        let t269 = t56 * t3;
+        let t270 = mul_add(-p.a2, t71, -t269);
+        let t271 = t160 * t2;
+        let t272 = t160 * t3;
+        let t273 = mul_add(-p.a2, t173, -2.0 * t272);
+        let t274 = mul_add(-2.0, t271, t268);
+        let t275 = t270 - t273;
+        let t276 = mul_add(t1, t275, t0 * t274);
+        let t277 = t3 * t66;
+        let t278 = mul_add(t2, t63, t277);
+        let t279 = t169 * t3;
+        let t280 = mul_add(t2, t168, t279);
+        let t281 = t278 - t280;
+        let t282 = mul_add(p.a2, t281, t81 - t185);
+        let t283 = t81 - t185;
+        let t284 = mul_add(-p.a2, t73, t268);
+        let t285 = mul_add(-p.a2, t175, 2.0 * t271);
+        let t286 = mul_add(-2.0, t272, t269);
+        let t287 = t284 - t285;
+        let t288 = mul_add(t1, t287, t0 * t286);
+        let t289 = mul_add(t3, t68, t2 * t65);
+        let t290 = t169 * t2;
+        let t291 = mul_add(t3, t171, t290);
+        let t292 = t289 - t291;
+        let t293 = mul_add(p.a2, t292, t182 - t79);
+        let t294 = t182 - t79;
+        let t295 = t69 * t2;
+        let t296 = t69 * t3;
+        let t297 = mul_add(t3, t60, -t295);
+        let t298 = mul_add(t2, t60, t296);
+        let t299 = t172 * t2;
+        let t300 = t172 * t3;
+        let t301 = mul_add(t3, t163, -t299);
+        let t302 = mul_add(t2, t163, t300);
+        let t303 = t297 - t301;
+        let t304 = t298 - t302;
+        let t305 = mul_add(t1, t304, t0 * t303);
+        let t306 = t169 - t64;
+        let t307 = mul_add(t72, t3, t295);
+        let t308 = mul_add(t72, t2, -t296);
+        let t309 = mul_add(t174, t3, t299);
+        let t310 = mul_add(t174, t2, -t300);
+        let t311 = t307 - t309;
+        let t312 = t308 - t310;
+        let t313 = mul_add(t1, t312, t0 * t311);
+        let t314 = -t71;
+        let t315 = mul_add(-t2, t73, t3 * t314);
+        let t316 = mul_add(t3, t73, t2 * t314);
+        let t317 = -t173;
+        let t318 = mul_add(-t2, t175, t3 * t317);
+        let t319 = mul_add(t3, t175, t2 * t317);
+        let t320 = t315 - t318;
+        let t321 = t316 - t319;
+        let t322 = mul_add(t1, t321, t0 * t320);
+        let t323 = t67 - t61 + t166 - t170;
+        let t324 = t62 - t67;
+        let t325 = mul_add(-t2, t324, t277);
+        let t326 = mul_add(t3, t324, t2 * t66);
+        let t327 = t167 - t170;
+        let t328 = mul_add(-t2, t327, t279);
+        let t329 = mul_add(t3, t327, t290);
+        let t330 = t325 - t328;
+        let t331 = t326 - t329;
+        let t332 = mul_add(t1, t331, t0 * t330);
+        let t333 = t179 - t77;
+        let t334 = t61 - t62;
+        let t335 = -t65;
+        let t336 = mul_add(-t2, t335, t3 * t334);
+        let t337 = mul_add(t3, t335, t2 * t334);
+        let t338 = t166 - t167;
+        let t339 = mul_add(t3, t338, t290);
+        let t340 = mul_add(t2, t338, -t279);
+        let t341 = t336 - t339;
+        let t342 = t337 - t340;
+        let t343 = mul_add(t1, t342, t0 * t341);
+        let t344 = t76 - t178;
+        let t345 = -t82;
+        let t346 = t4 * t93;
+        let t347 = mul_add(t5, t90, -t346);
+        let t348 = t5 * t93;
+        let t349 = mul_add(-t4, t90, -t348);
+        let t350 = mul_add(-p.d3, t97, -t4 * t345);
+        let t351 = mul_add(-p.a3, t349, mul_add(p.d3, t347, t107));
+        let t352 = mul_add(-t2, t351, t3 * t350);
+        let t353 = mul_add(-p.a2, t349, mul_add(t3, t351, t2 * t350));
+        let t354 = -t186;
+        let t355 = t4 * t196;
+        let t356 = mul_add(t5, t193, -t355);
+        let t357 = t5 * t196;
+        let t358 = mul_add(-t4, t193, -t357);
+        let t359 = mul_add(-p.d3, t200, -t4 * t354);
+        let t360 = mul_add(-p.a3, t358, mul_add(p.d3, t356, t210));
+        let t361 = mul_add(-t2, t360, t3 * t359);
+        let t362 = mul_add(-p.a2, t358, mul_add(t3, t360, t2 * t359));
+        let t363 = t352 - t361;
+        let t364 = t353 - t362;
+        let t365 = mul_add(t1, t364, t0 * t363);
+        let t366 = mul_add(t3, t97, t2 * t347);
+        let t367 = mul_add(t3, t200, t2 * t356);
+        let t368 = t354 - t345;
+        let t369 = t97 - t200;
+        let t370 = mul_add(p.a3, t369, t5 * t368);
+        let t371 = t366 - t367;
+        let t372 = mul_add(p.a2, t371, t370);
+        let t373 = t370;
+        let t374 = t107 - t210;
+        let t375 = mul_add(-t4, t95, t5 * t92);
+        let t376 = mul_add(-t5, t95, -t4 * t92);
+        let t377 = mul_add(-p.d3, t99, t5 * t82);
+        let t378 = mul_add(-p.a3, t376, mul_add(p.d3, t375, -t105));
+        let t379 = mul_add(-t2, t378, t3 * t377);
+        let t380 = mul_add(-p.a2, t376, mul_add(t3, t378, t2 * t377));
+        let t381 = mul_add(-t4, t198, t5 * t195);
+        let t382 = mul_add(-t5, t198, -t4 * t195);
+        let t383 = mul_add(-p.d3, t202, t5 * t186);
+        let t384 = mul_add(-p.a3, t382, mul_add(p.d3, t381, -t208));
+        let t385 = mul_add(-t2, t384, t3 * t383);
+        let t386 = mul_add(-p.a2, t382, mul_add(t3, t384, t2 * t383));
+        let t387 = t379 - t385;
+        let t388 = t380 - t386;
+        let t389 = mul_add(t1, t388, t0 * t387);
+        let t390 = mul_add(t3, t99, t2 * t375);
+        let t391 = mul_add(t3, t202, t2 * t381);
+        let t392 = t186 - t82;
+        let t393 = t99 - t202;
+        let t394 = mul_add(p.a3, t393, t4 * t392);
+        let t395 = t390 - t391;
+        let t396 = mul_add(p.a2, t395, t394);
+        let t397 = t394;
+        let t398 = t208 - t105;
+        let t399 = t96 * t4;
+        let t400 = mul_add(t5, t86, -t399);
+        let t401 = mul_add(t91, t2, t3 * t400);
+        let t402 = mul_add(-t91, t3, t2 * t400);
+        let t403 = t199 * t4;
+        let t404 = mul_add(t5, t189, -t403);
+        let t405 = mul_add(t194, t2, t3 * t404);
+        let t406 = mul_add(-t194, t3, t2 * t404);
+        let t407 = t401 - t405;
+        let t408 = t402 - t406;
+        let t409 = mul_add(t1, t408, t0 * t407);
+        let t410 = t199 - t96;
+        let t411 = t5 * t410;
+        let t412 = t189 - t86;
+        let t413 = mul_add(t4, t412, t411);
+        let t414 = t194 - t91;
+        let t415 = mul_add(t98, t5, t399);
+        let t416 = mul_add(-t2, t85, t3 * t415);
+        let t417 = mul_add(t3, t85, t2 * t415);
+        let t418 = mul_add(t201, t5, t403);
+        let t419 = mul_add(-t2, t165, t3 * t418);
+        let t420 = mul_add(t3, t165, t2 * t418);
+        let t421 = t416 - t419;
+        let t422 = t417 - t420;
+        let t423 = mul_add(t1, t422, t0 * t421);
+        let t424 = t201 - t98;
+        let t425 = mul_add(t4, t424, -t411);
+        let t426 = t85 - t165;
+        let t427 = -t97;
+        let t428 = mul_add(-t4, t99, t5 * t427);
+        let t429 = t94 - t88;
+        let t430 = mul_add(-t2, t429, t3 * t428);
+        let t431 = mul_add(t3, t429, t2 * t428);
+        let t432 = -t200;
+        let t433 = mul_add(-t4, t202, t5 * t432);
+        let t434 = t197 - t191;
+        let t435 = mul_add(-t2, t434, t3 * t433);
+        let t436 = mul_add(t3, t434, t2 * t433);
+        let t437 = t430 - t435;
+        let t438 = t431 - t436;
+        let t439 = mul_add(t1, t438, t0 * t437);
+        let t440 = t432 - t427;
+        let t441 = t202 - t99;
+        let t442 = mul_add(t5, t441, t4 * t440);
+        let t443 = t429 - t434;
+        let t444 = t89 - t94;
+        let t445 = mul_add(-t4, t444, t348);
+        let t446 = -t103;
+        let t447 = mul_add(-t2, t446, t3 * t445);
+        let t448 = mul_add(t3, t446, t2 * t445);
+        let t449 = t192 - t197;
+        let t450 = mul_add(-t4, t449, t357);
+        let t451 = -t206;
+        let t452 = mul_add(-t2, t451, t3 * t450);
+        let t453 = mul_add(t3, t451, t2 * t450);
+        let t454 = t447 - t452;
+        let t455 = t448 - t453;
+        let t456 = mul_add(t1, t455, t0 * t454);
+        let t457 = t449 - t444;
+        let t458 = mul_add(t5, t457, t355 - t346);
+        let t459 = t206 - t103;
+        let t460 = t88 - t89;
+        let t461 = -t92;
+        let t462 = mul_add(-t4, t461, t5 * t460);
+        let t463 = mul_add(-t2, t102, t3 * t462);
+        let t464 = mul_add(t3, t102, t2 * t462);
+        let t465 = t191 - t192;
+        let t466 = -t195;
+        let t467 = mul_add(-t4, t466, t5 * t465);
+        let t468 = mul_add(-t2, t205, t3 * t467);
+        let t469 = mul_add(t3, t205, t2 * t467);
+        let t470 = t463 - t468;
+        let t471 = t464 - t469;
+        let t472 = mul_add(t1, t471, t0 * t470);
+        let t473 = t465 - t460;
+        let t474 = t466 - t461;
+        let t475 = mul_add(t5, t474, t4 * t473);
+        let t476 = t102 - t205;
+        let t477 = t6 * t120;
+        let t478 = mul_add(t7, t117, -t477);
+        let t479 = t7 * t120;
+        let t480 = t7 * t108;
+        let t481 = -t125;
+        let t482 = mul_add(t6, t117, t479);
+        let t483 = mul_add(p.d4, t125, -t6 * t108);
+        let t484 = mul_add(p.d4, t478, -t111);
+        let t485 = mul_add(-t4, t481, t5 * t478);
+        let t486 = mul_add(-t5, t481, -t4 * t478);
+        let t487 = mul_add(-p.d3, t482, mul_add(-t4, t484, t5 * t483));
+        let t488 = mul_add(-p.a3, t486, mul_add(p.d3, t485, t480));
+        let t489 = mul_add(-t2, t488, t3 * t487);
+        let t490 = mul_add(-p.a2, t486, mul_add(t3, t488, t2 * t487));
+        let t491 = mul_add(-t6, t223, t7 * t220);
+        let t492 = t7 * t211;
+        let t493 = -t227;
+        let t494 = mul_add(t7, t223, t6 * t220);
+        let t495 = mul_add(p.d4, t227, -t6 * t211);
+        let t496 = mul_add(p.d4, t491, -t214);
+        let t497 = mul_add(-t4, t493, t5 * t491);
+        let t498 = mul_add(-t5, t493, -t4 * t491);
+        let t499 = mul_add(-p.d3, t494, mul_add(-t4, t496, t5 * t495));
+        let t500 = mul_add(-p.a3, t498, mul_add(p.d3, t497, t492));
+        let t501 = mul_add(-t2, t500, t3 * t499);
+        let t502 = mul_add(-p.a2, t498, mul_add(t3, t500, t2 * t499));
+        let t503 = t489 - t501;
+        let t504 = t490 - t502;
+        let t505 = mul_add(t1, t504, t0 * t503);
+        let t506 = mul_add(t3, t482, t2 * t485);
+        let t507 = mul_add(t3, t494, t2 * t497);
+        let t508 = t495 - t483;
+        let t509 = t496 - t484;
+        let t510 = t482 - t494;
+        let t511 = mul_add(p.a3, t510, mul_add(t5, t509, t4 * t508));
+        let t512 = t506 - t507;
+        let t513 = mul_add(p.a2, t512, t511);
+        let t514 = t511;
+        let t515 = t480 - t492;
+        let t516 = t111 - t214;
+        let t517 = -t108;
+        let t518 = mul_add(-t6, t122, t7 * t119);
+        let t519 = t6 * t517;
+        let t520 = -t127;
+        let t521 = mul_add(t7, t122, t6 * t119);
+        let t522 = mul_add(p.d4, t127, t7 * t517);
+        let t523 = mul_add(p.d4, t518, t110);
+        let t524 = mul_add(-t4, t520, t5 * t518);
+        let t525 = mul_add(-t5, t520, -t4 * t518);
+        let t526 = mul_add(-p.d3, t521, mul_add(-t4, t523, t5 * t522));
+        let t527 = mul_add(-p.a3, t525, mul_add(p.d3, t524, t519));
+        let t528 = mul_add(-t2, t527, t3 * t526);
+        let t529 = mul_add(-p.a2, t525, mul_add(t3, t527, t2 * t526));
+        let t530 = -t211;
+        let t531 = mul_add(-t6, t225, t7 * t222);
+        let t532 = t6 * t530;
+        let t533 = -t229;
+        let t534 = mul_add(t7, t225, t6 * t222);
+        let t535 = mul_add(p.d4, t229, t7 * t530);
+        let t536 = mul_add(p.d4, t531, t213);
+        let t537 = mul_add(-t4, t533, t5 * t531);
+        let t538 = mul_add(-t5, t533, -t4 * t531);
+        let t539 = mul_add(-p.d3, t534, mul_add(-t4, t536, t5 * t535));
+        let t540 = mul_add(-p.a3, t538, mul_add(p.d3, t537, t532));
+        let t541 = mul_add(-t2, t540, t3 * t539);
+        let t542 = mul_add(-p.a2, t538, mul_add(t3, t540, t2 * t539));
+        let t543 = t528 - t541;
+        let t544 = t529 - t542;
+        let t545 = mul_add(t1, t544, t0 * t543);
+        let t546 = mul_add(t3, t521, t2 * t524);
+        let t547 = mul_add(t3, t534, t2 * t537);
+        let t548 = t535 - t522;
+        let t549 = t536 - t523;
+        let t550 = t521 - t534;
+        let t551 = mul_add(p.a3, t550, mul_add(t5, t549, t4 * t548));
+        let t552 = t546 - t547;
+        let t553 = mul_add(p.a2, t552, t551);
+        let t554 = t551;
+        let t555 = t519 - t532;
+        let t556 = t213 - t110;
+        let t557 = t123 * t6;
+        let t558 = t123 * t7;
+        let t559 = mul_add(t7, t114, -t557);
+        let t560 = mul_add(-t118, t4, t5 * t559);
+        let t561 = mul_add(t6, t114, t558);
+        let t562 = mul_add(-t2, t561, t3 * t560);
+        let t563 = mul_add(t3, t561, t2 * t560);
+        let t564 = t226 * t6;
+        let t565 = t226 * t7;
+        let t566 = mul_add(t7, t216, -t564);
+        let t567 = mul_add(-t221, t4, t5 * t566);
+        let t568 = mul_add(t6, t216, t565);
+        let t569 = mul_add(-t2, t568, t3 * t567);
+        let t570 = mul_add(t3, t568, t2 * t567);
+        let t571 = t562 - t569;
+        let t572 = t563 - t570;
+        let t573 = mul_add(t1, t572, t0 * t571);
+        let t574 = t566 - t559;
+        let t575 = t221 - t118;
+        let t576 = mul_add(t5, t575, t4 * t574);
+        let t577 = t561 - t568;
+        let t578 = t221 - t118;
+        let t579 = mul_add(t126, t7, t557);
+        let t580 = -t113;
+        let t581 = mul_add(-t4, t580, t5 * t579);
+        let t582 = mul_add(t126, t6, -t558);
+        let t583 = mul_add(-t2, t582, t3 * t581);
+        let t584 = mul_add(t3, t582, t2 * t581);
+        let t585 = mul_add(t228, t7, t564);
+        let t586 = mul_add(-t4, t190, t5 * t585);
+        let t587 = mul_add(t228, t6, -t565);
+        let t588 = mul_add(-t2, t587, t3 * t586);
+        let t589 = mul_add(t3, t587, t2 * t586);
+        let t590 = t583 - t588;
+        let t591 = t584 - t589;
+        let t592 = mul_add(t1, t591, t0 * t590);
+        let t593 = t585 - t579;
+        let t594 = t190 - t580;
+        let t595 = mul_add(t5, t594, t4 * t593);
+        let t596 = t582 - t587;
+        let t597 = t113 + t190;
+        let t598 = mul_add(-t6, t127, t7 * t481);
+        let t599 = t115 - t121;
+        let t600 = mul_add(-t4, t599, t5 * t598);
+        let t601 = mul_add(t7, t127, t6 * t481);
+        let t602 = mul_add(-t2, t601, t3 * t600);
+        let t603 = mul_add(t3, t601, t2 * t600);
+        let t604 = mul_add(-t6, t229, t7 * t493);
+        let t605 = t218 - t224;
+        let t606 = mul_add(-t4, t605, t5 * t604);
+        let t607 = mul_add(t7, t229, t6 * t493);
+        let t608 = mul_add(-t2, t607, t3 * t606);
+        let t609 = mul_add(t3, t607, t2 * t606);
+        let t610 = t602 - t608;
+        let t611 = t603 - t609;
+        let t612 = mul_add(t1, t611, t0 * t610);
+        let t613 = t604 - t598;
+        let t614 = t605 - t599;
+        let t615 = mul_add(t5, t614, t4 * t613);
+        let t616 = t601 - t607;
+        let t617 = t605 - t599;
+        let t618 = t116 - t121;
+        let t619 = mul_add(-t6, t618, t479);
+        let t620 = t126 - t114;
+        let t621 = mul_add(-t4, t620, t5 * t619);
+        let t622 = mul_add(t7, t618, t477);
+        let t623 = mul_add(-t2, t622, t3 * t621);
+        let t624 = mul_add(t3, t622, t2 * t621);
+        let t625 = t219 - t224;
+        let t626 = mul_add(-t6, t625, t7 * t223);
+        let t627 = t228 - t216;
+        let t628 = mul_add(-t4, t627, t5 * t626);
+        let t629 = mul_add(t7, t625, t6 * t223);
+        let t630 = mul_add(-t2, t629, t3 * t628);
+        let t631 = mul_add(t3, t629, t2 * t628);
+        let t632 = t623 - t630;
+        let t633 = t624 - t631;
+        let t634 = mul_add(t1, t633, t0 * t632);
+        let t635 = t626 - t619;
+        let t636 = t627 - t620;
+        let t637 = mul_add(t5, t636, t4 * t635);
+        let t638 = t622 - t629;
+        let t639 = t627 - t620;
+        let t640 = t115 - t116;
+        let t641 = -t119;
+        let t642 = mul_add(-t6, t641, t7 * t640);
+        let t643 = t124 - t123;
+        let t644 = mul_add(-t4, t643, t5 * t642);
+        let t645 = mul_add(t7, t641, t6 * t640);
+        let t646 = mul_add(-t2, t645, t3 * t644);
+        let t647 = mul_add(t3, t645, t2 * t644);
+        let t648 = t218 - t219;
+        let t649 = -t222;
+        let t650 = mul_add(-t6, t649, t7 * t648);
+        let t651 = -t226 - t217;
+        let t652 = mul_add(-t4, t651, t5 * t650);
+        let t653 = mul_add(t7, t649, t6 * t648);
+        let t654 = mul_add(-t2, t653, t3 * t652);
+        let t655 = mul_add(t3, t653, t2 * t652);
+        let t656 = t646 - t654;
+        let t657 = t647 - t655;
+        let t658 = mul_add(t1, t657, t0 * t656);
+        let t659 = t650 - t642;
+        let t660 = t651 - t643;
+        let t661 = mul_add(t5, t660, t4 * t659);
+        let t662 = t645 - t653;
+        let t663 = t651 - t643;
+        let t664 = -t111;
+        let t665 = t8 * t139;
+        let t666 = t9 * t139;
+        let t667 = t9 * t664;
+        let t668 = mul_add(t9, t136, -t665);
+        let t669 = mul_add(-t8, t136, -t666);
+        let t670 = mul_add(-t6, t144, t7 * t668);
+        let t671 = -t669;
+        let t672 = mul_add(t7, t144, t6 * t668);
+        let t673 = t7 * t8;
+        let t674 = mul_add(p.d4, t669, mul_add(-t6, t130, -t664 * t673));
+        let t675 = mul_add(p.d4, t670, t667);
+        let t676 = mul_add(-t4, t671, t5 * t670);
+        let t677 = mul_add(-t5, t671, -t4 * t670);
+        let t678 = mul_add(-p.d3, t672, mul_add(-t4, t675, t5 * t674));
+        let t679 = t6 * t8;
+        let t680 = mul_add(t7, t130, -t664 * t679);
+        let t681 = mul_add(-p.a3, t677, mul_add(p.d3, t676, t680));
+        let t682 = mul_add(-t2, t681, t3 * t678);
+        let t683 = mul_add(-p.a2, t677, mul_add(t3, t681, t2 * t678));
+        let t684 = -t214;
+        let t685 = t8 * t240;
+        let t686 = t9 * t240;
+        let t687 = t9 * t684;
+        let t688 = mul_add(t9, t237, -t685);
+        let t689 = mul_add(-t8, t237, -t686);
+        let t690 = mul_add(-t6, t245, t7 * t688);
+        let t691 = -t689;
+        let t692 = mul_add(t7, t245, t6 * t688);
+        let t693 = mul_add(p.d4, t689, mul_add(-t6, t232, -t684 * t673));
+        let t694 = mul_add(p.d4, t690, t687);
+        let t695 = mul_add(-t4, t691, t5 * t690);
+        let t696 = mul_add(-t5, t691, -t4 * t690);
+        let t697 = mul_add(-p.d3, t692, mul_add(-t4, t694, t5 * t693));
+        let t698 = mul_add(t7, t232, -t684 * t679);
+        let t699 = mul_add(-p.a3, t696, mul_add(p.d3, t695, t698));
+        let t700 = mul_add(-t2, t699, t3 * t697);
+        let t701 = mul_add(-p.a2, t696, mul_add(t3, t699, t2 * t697));
+        let t702 = t682 - t700;
+        let t703 = t683 - t701;
+        let t704 = mul_add(t1, t703, t0 * t702);
+        let t705 = mul_add(t3, t672, t2 * t676);
+        let t706 = mul_add(t3, t692, t2 * t695);
+        let t707 = t693 - t674;
+        let t708 = t694 - t675;
+        let t709 = t672 - t692;
+        let t710 = mul_add(p.a3, t709, mul_add(t5, t708, t4 * t707));
+        let t711 = t705 - t706;
+        let t712 = mul_add(p.a2, t711, t710);
+        let t713 = t710;
+        let t714 = t680 - t698;
+        let t715 = t687 - t667;
+        let t716 = t130 - t232;
+        let t717 = t8 * t111;
+        let t718 = mul_add(-t8, t141, t9 * t138);
+        let t719 = mul_add(-t9, t141, -t8 * t138);
+        let t720 = mul_add(-t8, t108, -t9 * t110);
+        let t721 = mul_add(-t6, t146, t7 * t718);
+        let t722 = -t719;
+        let t723 = mul_add(t7, t146, t6 * t718);
+        let t724 = t7 * t9;
+        let t725 = mul_add(p.d4, t719, mul_add(-t6, t720, t111 * t724));
+        let t726 = mul_add(p.d4, t721, t717);
+        let t727 = mul_add(-t4, t722, t5 * t721);
+        let t728 = mul_add(-t5, t722, -t4 * t721);
+        let t729 = mul_add(-p.d3, t723, mul_add(-t4, t726, t5 * t725));
+        let t730 = t6 * t9;
+        let t731 = mul_add(t7, t720, t111 * t730);
+        let t732 = mul_add(-p.a3, t728, mul_add(p.d3, t727, t731));
+        let t733 = mul_add(-t2, t732, t3 * t729);
+        let t734 = mul_add(-p.a2, t728, mul_add(t3, t732, t2 * t729));
+        let t735 = t8 * t214;
+        let t736 = mul_add(-t8, t242, t9 * t239);
+        let t737 = mul_add(-t9, t242, -t8 * t239);
+        let t738 = mul_add(-t8, t211, -t9 * t213);
+        let t739 = mul_add(-t6, t247, t7 * t736);
+        let t740 = -t737;
+        let t741 = mul_add(t7, t247, t6 * t736);
+        let t742 = mul_add(p.d4, t737, mul_add(-t6, t738, t214 * t724));
+        let t743 = mul_add(p.d4, t739, t735);
+        let t744 = mul_add(-t4, t740, t5 * t739);
+        let t745 = mul_add(-t5, t740, -t4 * t739);
+        let t746 = mul_add(-p.d3, t741, mul_add(-t4, t743, t5 * t742));
+        let t747 = mul_add(t7, t738, t214 * t730);
+        let t748 = mul_add(-p.a3, t745, mul_add(p.d3, t744, t747));
+        let t749 = mul_add(-t2, t748, t3 * t746);
+        let t750 = mul_add(-p.a2, t745, mul_add(t3, t748, t2 * t746));
+        let t751 = t733 - t749;
+        let t752 = t734 - t750;
+        let t753 = mul_add(t1, t752, t0 * t751);
+        let t754 = mul_add(t3, t723, t2 * t727);
+        let t755 = mul_add(t3, t741, t2 * t744);
+        let t756 = t742 - t725;
+        let t757 = t743 - t726;
+        let t758 = t723 - t741;
+        let t759 = mul_add(p.a3, t758, mul_add(t5, t757, t4 * t756));
+        let t760 = t754 - t755;
+        let t761 = mul_add(p.a2, t760, t759);
+        let t762 = t759;
+        let t763 = t731 - t747;
+        let t764 = t735 - t717;
+        let t765 = t720 - t738;
+        let t766 = t142 * t8;
+        let t767 = t142 * t9;
+        let t768 = mul_add(t9, t133, -t766);
+        let t769 = mul_add(t137, t6, t7 * t768);
+        let t770 = mul_add(t8, t133, t767);
+        let t771 = mul_add(-t4, t770, t5 * t769);
+        let t772 = mul_add(-t137, t7, t6 * t768);
+        let t773 = mul_add(-t2, t772, t3 * t771);
+        let t774 = mul_add(t3, t772, t2 * t771);
+        let t775 = t243 * t8;
+        let t776 = t243 * t9;
+        let t777 = mul_add(t9, t234, -t775);
+        let t778 = mul_add(t238, t6, t7 * t777);
+        let t779 = mul_add(t8, t234, t776);
+        let t780 = mul_add(-t4, t779, t5 * t778);
+        let t781 = mul_add(-t238, t7, t6 * t777);
+        let t782 = mul_add(-t2, t781, t3 * t780);
+        let t783 = mul_add(t3, t781, t2 * t780);
+        let t784 = t773 - t782;
+        let t785 = t774 - t783;
+        let t786 = mul_add(t1, t785, t0 * t784);
+        let t787 = t778 - t769;
+        let t788 = t779 - t770;
+        let t789 = mul_add(t5, t788, t4 * t787);
+        let t790 = t772 - t781;
+        let t791 = t779 - t770;
+        let t792 = t238 - t137;
+        let t793 = mul_add(t145, t9, t766);
+        let t794 = mul_add(-t6, t132, t7 * t793);
+        let t795 = mul_add(t145, t8, -t767);
+        let t796 = mul_add(-t4, t795, t5 * t794);
+        let t797 = mul_add(t7, t132, t6 * t793);
+        let t798 = mul_add(-t2, t797, t3 * t796);
+        let t799 = mul_add(t3, t797, t2 * t796);
+        let t800 = mul_add(t246, t9, t775);
+        let t801 = mul_add(-t6, t217, t7 * t800);
+        let t802 = mul_add(t246, t8, -t776);
+        let t803 = mul_add(-t4, t802, t5 * t801);
+        let t804 = mul_add(t7, t217, t6 * t800);
+        let t805 = mul_add(-t2, t804, t3 * t803);
+        let t806 = mul_add(t3, t804, t2 * t803);
+        let t807 = t798 - t805;
+        let t808 = t799 - t806;
+        let t809 = mul_add(t1, t808, t0 * t807);
+        let t810 = t801 - t794;
+        let t811 = t802 - t795;
+        let t812 = mul_add(t5, t811, t4 * t810);
+        let t813 = t797 - t804;
+        let t814 = t802 - t795;
+        let t815 = t132 - t217;
+        let t816 = -t144;
+        let t817 = mul_add(-t8, t146, t9 * t816);
+        let t818 = t140 - t134;
+        let t819 = mul_add(-t6, t818, t7 * t817);
+        let t820 = mul_add(t9, t146, t8 * t816);
+        let t821 = mul_add(-t4, t820, t5 * t819);
+        let t822 = mul_add(t7, t818, t6 * t817);
+        let t823 = mul_add(-t2, t822, t3 * t821);
+        let t824 = mul_add(t3, t822, t2 * t821);
+        let t825 = -t245;
+        let t826 = mul_add(-t8, t247, t9 * t825);
+        let t827 = t241 - t235;
+        let t828 = mul_add(-t6, t827, t7 * t826);
+        let t829 = mul_add(t9, t247, t8 * t825);
+        let t830 = mul_add(-t4, t829, t5 * t828);
+        let t831 = mul_add(t7, t827, t6 * t826);
+        let t832 = mul_add(-t2, t831, t3 * t830);
+        let t833 = mul_add(t3, t831, t2 * t830);
+        let t834 = t823 - t832;
+        let t835 = t824 - t833;
+        let t836 = mul_add(t1, t835, t0 * t834);
+        let t837 = t828 - t819;
+        let t838 = t829 - t820;
+        let t839 = mul_add(t5, t838, t4 * t837);
+        let t840 = t822 - t831;
+        let t841 = t829 - t820;
+        let t842 = t818 - t827;
+        let t843 = t135 - t140;
+        let t844 = mul_add(-t8, t843, t666);
+        let t845 = t133 - t145;
+        let t846 = mul_add(-t6, t845, t7 * t844);
+        let t847 = mul_add(t9, t843, t665);
+        let t848 = mul_add(-t4, t847, t5 * t846);
+        let t849 = mul_add(t7, t845, t6 * t844);
+        let t850 = mul_add(-t2, t849, t3 * t848);
+        let t851 = mul_add(t3, t849, t2 * t848);
+        let t852 = t236 - t241;
+        let t853 = mul_add(-t8, t852, t686);
+        let t854 = t234 - t246;
+        let t855 = mul_add(-t6, t854, t7 * t853);
+        let t856 = mul_add(t9, t852, t685);
+        let t857 = mul_add(-t4, t856, t5 * t855);
+        let t858 = mul_add(t7, t854, t6 * t853);
+        let t859 = mul_add(-t2, t858, t3 * t857);
+        let t860 = mul_add(t3, t858, t2 * t857);
+        let t861 = t850 - t859;
+        let t862 = t851 - t860;
+        let t863 = mul_add(t1, t862, t0 * t861);
+        let t864 = t855 - t846;
+        let t865 = t856 - t847;
+        let t866 = mul_add(t5, t865, t4 * t864);
+        let t867 = t849 - t858;
+        let t868 = t856 - t847;
+        let t869 = t845 - t854;
+        let t870 = t134 - t135;
+        let t871 = -t138;
+        let t872 = mul_add(-t8, t871, t9 * t870);
+        let t873 = t142 - t143;
+        let t874 = mul_add(-t6, t873, t7 * t872);
+        let t875 = mul_add(t9, t871, t8 * t870);
+        let t876 = mul_add(-t4, t875, t5 * t874);
+        let t877 = mul_add(t7, t873, t6 * t872);
+        let t878 = mul_add(-t2, t877, t3 * t876);
+        let t879 = mul_add(t3, t877, t2 * t876);
+        let t880 = t235 - t236;
+        let t881 = -t239;
+        let t882 = mul_add(-t8, t881, t9 * t880);
+        let t883 = t243 - t244;
+        let t884 = mul_add(-t6, t883, t7 * t882);
+        let t885 = mul_add(t9, t881, t8 * t880);
+        let t886 = mul_add(-t4, t885, t5 * t884);
+        let t887 = mul_add(t7, t883, t6 * t882);
+        let t888 = mul_add(-t2, t887, t3 * t886);
+        let t889 = mul_add(t3, t887, t2 * t886);
+        let t890 = t878 - t888;
+        let t891 = t879 - t889;
+        let t892 = mul_add(t1, t891, t0 * t890);
+        let t893 = t884 - t874;
+        let t894 = t885 - t875;
+        let t895 = mul_add(t5, t894, t4 * t893);
+        let t896 = t877 - t887;
+        let t897 = t885 - t875;
+        let t898 = t873 - t883;
+        *out = SMatrix::zeros();
+        out[(0, 0)] = qdd[0];
+        out[(0, 3)] = t250;
+        out[(0, 5)] = t256;
+        out[(0, 6)] = t261;
+        out[(0, 7)] = t267;
+        out[(0, 8)] = t276;
+        out[(0, 9)] = t288;
+        out[(0, 10)] = t305;
+        out[(0, 11)] = t313;
+        out[(0, 12)] = t322;
+        out[(0, 13)] = t332;
+        out[(0, 14)] = t343;
+        out[(0, 15)] = t365;
+        out[(0, 16)] = t389;
+        out[(0, 17)] = t409;
+        out[(0, 18)] = t423;
+        out[(0, 19)] = t439;
+        out[(0, 20)] = t456;
+        out[(0, 21)] = t472;
+        out[(0, 22)] = t505;
+        out[(0, 23)] = t545;
+        out[(0, 24)] = t573;
+        out[(0, 25)] = t592;
+        out[(0, 26)] = t612;
+        out[(0, 27)] = t634;
+        out[(0, 28)] = t658;
+        out[(0, 29)] = t704;
+        out[(0, 30)] = t753;
+        out[(0, 31)] = t786;
+        out[(0, 32)] = t809;
+        out[(0, 33)] = t836;
+        out[(0, 34)] = t863;
+        out[(0, 35)] = t892;
+        out[(1, 1)] = t12;
+        out[(1, 2)] = t248;
+        out[(1, 3)] = t251;
+        out[(1, 4)] = qdd[1];
+        out[(1, 5)] = t257;
+        out[(1, 6)] = t10;
+        out[(1, 7)] = t11;
+        out[(1, 8)] = t282;
+        out[(1, 9)] = t293;
+        out[(1, 10)] = t306;
+        out[(1, 11)] = t13;
+        out[(1, 12)] = t323;
+        out[(1, 13)] = t333;
+        out[(1, 14)] = t344;
+        out[(1, 15)] = t372;
+        out[(1, 16)] = t396;
+        out[(1, 17)] = t413;
+        out[(1, 18)] = t425;
+        out[(1, 19)] = t442;
+        out[(1, 20)] = t458;
+        out[(1, 21)] = t475;
+        out[(1, 22)] = t513;
+        out[(1, 23)] = t553;
+        out[(1, 24)] = t576;
+        out[(1, 25)] = t595;
+        out[(1, 26)] = t615;
+        out[(1, 27)] = t637;
+        out[(1, 28)] = t661;
+        out[(1, 29)] = t712;
+        out[(1, 30)] = t761;
+        out[(1, 31)] = t789;
+        out[(1, 32)] = t812;
+        out[(1, 33)] = t839;
+        out[(1, 34)] = t866;
+        out[(1, 35)] = t895;
+        out[(2, 8)] = t283;
+        out[(2, 9)] = t294;
+        out[(2, 10)] = t306;
+        out[(2, 11)] = t13;
+        out[(2, 12)] = t323;
+        out[(2, 13)] = t333;
+        out[(2, 14)] = t344;
+        out[(2, 15)] = t373;
+        out[(2, 16)] = t397;
+        out[(2, 17)] = t413;
+        out[(2, 18)] = t425;
+        out[(2, 19)] = t442;
+        out[(2, 20)] = t458;
+        out[(2, 21)] = t475;
+        out[(2, 22)] = t514;
+        out[(2, 23)] = t554;
+        out[(2, 24)] = t576;
+        out[(2, 25)] = t595;
+        out[(2, 26)] = t615;
+        out[(2, 27)] = t637;
+        out[(2, 28)] = t661;
+        out[(2, 29)] = t713;
+        out[(2, 30)] = t762;
+        out[(2, 31)] = t789;
+        out[(2, 32)] = t812;
+        out[(2, 33)] = t839;
+        out[(2, 34)] = t866;
+        out[(2, 35)] = t895;
+        out[(3, 15)] = t374;
+        out[(3, 16)] = t398;
+        out[(3, 17)] = t414;
+        out[(3, 18)] = t426;
+        out[(3, 19)] = t443;
+        out[(3, 20)] = t459;
+        out[(3, 21)] = t476;
+        out[(3, 22)] = t515;
+        out[(3, 23)] = t555;
+        out[(3, 24)] = t577;
+        out[(3, 25)] = t596;
+        out[(3, 26)] = t616;
+        out[(3, 27)] = t638;
+        out[(3, 28)] = t662;
+        out[(3, 29)] = t714;
+        out[(3, 30)] = t763;
+        out[(3, 31)] = t790;
+        out[(3, 32)] = t813;
+        out[(3, 33)] = t840;
+        out[(3, 34)] = t867;
+        out[(3, 35)] = t896;
+        out[(4, 22)] = t516;
+        out[(4, 23)] = t556;
+        out[(4, 24)] = t578;
+        out[(4, 25)] = t597;
+        out[(4, 26)] = t617;
+        out[(4, 27)] = t639;
+        out[(4, 28)] = t663;
+        out[(4, 29)] = t715;
+        out[(4, 30)] = t764;
+        out[(4, 31)] = t791;
+        out[(4, 32)] = t814;
+        out[(4, 33)] = t841;
+        out[(4, 34)] = t868;
+        out[(4, 35)] = t897;
+        out[(5, 29)] = t716;
+        out[(5, 30)] = t765;
+        out[(5, 31)] = t792;
+        out[(5, 32)] = t815;
+        out[(5, 33)] = t842;
+        out[(5, 34)] = t869;
+        out[(5, 35)] = t898;
+    }
+}
