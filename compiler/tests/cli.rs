@@ -118,14 +118,9 @@ fn scalar_f32_on_generate_check_and_stats() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let code = text(&out.stdout);
     assert!(code.contains("impl Dynamics<2, f32> for Planar2"), "{code}");
-    // puma560 selects the regressor: refused, with the way out.
+    // puma560 selects the regressor: generated in f32 too (its parameter maps in f64).
     let chk = iqv(&["check", "--scalar", "f32", "models/puma560.yaml"]);
-    assert_eq!(chk.status.code(), Some(1));
-    let err = text(&chk.stderr);
-    assert!(
-        err.contains("error[E0106]") && err.contains("--skip regressor"),
-        "{err}"
-    );
+    assert!(chk.status.success(), "{}", text(&chk.stderr));
     let chk = iqv(&[
         "check",
         "--scalar",

@@ -133,46 +133,49 @@ fn a_constant_that_underflows_in_f32_is_a_warning() {
     assert!(r.diagnostics.iter().all(|d| d.code != "E0048"));
 }
 
+/// The regressor in `f32`: the call-time functions in `f32`, the parameter maps in `f64` with
+/// `π` and `π_b` rounded once, the physical check at the `f32` tolerance. A floating base's
+/// regressor stays refused in `f32` (E0106; E0104 while the floating regressor is not built).
 #[test]
-fn the_regressor_in_f32_is_refused() {
+fn the_regressor_in_f32() {
     let path = root().join("models/puma560.yaml");
-    // puma560 selects it in its `generate:` list: located there, with the way out.
-    let e = generate(&path, &f32_opts(false)).unwrap_err();
-    assert_eq!(codes(&e), ["E0106"], "{e}");
-    let text = e.to_string();
-    assert!(
-        text.contains("--skip regressor") && text.contains("puma560.yaml:"),
-        "{text}"
-    );
-    // From the options: unlocated, and the help names them.
+    let code = generate(&path, &f32_opts(false)).unwrap().code;
+    for want in [
+        "impl StandardRegressor<6, 60, f32> for Puma560",
+        "impl BaseRegressor<6, 36, f32> for Puma560",
+        "out: &mut SMatrix<f32, 6, 36>",
+        "fn standard_parameters_f64(p: &Puma560Params) -> SVector<f64, 60>",
+        "standard_parameters_f64(&self.params).map(|x| x as f32)",
+        "pub fn base_parameters_of(&self, pi: &SVector<f64, 60>) -> SVector<f64, 36>",
+        "f64::from(p.a2)",
+        "reproduces_f32(",
+        "p.m6 = want5[0] as f32;",
+        "pub fn energy_regressor(&self, q: &SVector<f32, 6>, qd: &SVector<f32, 6>) -> SVector<f32, 36>",
+    ] {
+        assert!(code.contains(want), "missing `{want}`");
+    }
+    // An `f64` body calling math imports the `f64` facade in its own block.
+    assert!(code.contains("use ::iqv_runtime::codegen::*;"));
+    // Baked, the maps have no parameters to widen.
+    let baked = generate(&path, &f32_opts(true)).unwrap().code;
+    assert!(baked.contains("impl BaseRegressor<6, 36, f32> for Puma560"));
+    assert!(!baked.contains("f64::from(p."));
+    // A floating base with the regressor in f32: refused.
     let opts = GenerateOptions {
-        only: Some(vec!["dynamics".into(), "regressor".into()]),
+        only: Some(vec!["regressor".into()]),
         ..f32_opts(false)
     };
-    let e = generate_str("literals.yaml", LITERALS, &opts).unwrap_err();
-    assert_eq!(codes(&e), ["E0106"]);
-    assert!(e.to_string().contains("--only"), "{e}");
-    // Skipping it generates.
-    let opts = GenerateOptions {
-        skip: vec!["regressor".into()],
-        ..f32_opts(false)
-    };
-    generate(&path, &opts).unwrap();
+    let e = generate(&root().join("models/solo12.yaml"), &opts).unwrap_err();
+    let c = codes(&e);
+    assert!(c == ["E0106"] || c == ["E0104"], "{e}");
 }
 
 /// The passes decide on the f64 values, so both scalars emit the same operations. `f32` has no
-/// `ForwardDynamics` (compared with it skipped in both) and no regressor.
+/// `ForwardDynamics` (compared with it skipped in both); the regressor counts alike too.
 #[test]
 fn f32_and_f64_have_the_same_operation_counts() {
     for path in iqv_compiler::regenerate::model_files(root()).unwrap() {
-        let (model, _) = iqv_compiler::load_model(&path).unwrap();
-        let mut skip = vec!["forward_dynamics".to_string()];
-        if iqv_compiler::model::select::resolve(&model, None, &[])
-            .unwrap()
-            .regressor
-        {
-            skip.push("regressor".to_string());
-        }
+        let skip = vec!["forward_dynamics".to_string()];
         let opts = |scalar| GenerateOptions {
             skip: skip.clone(),
             scalar,
@@ -190,8 +193,8 @@ fn f32_and_f64_have_the_same_operation_counts() {
     }
 }
 
-/// `Config::scalar` from a build script: the written module is the `f32` one, and a model
-/// that selects the regressor fails the whole call (nothing written).
+/// `Config::scalar` from a build script: the written modules are the `f32` ones, the
+/// regressor included.
 #[test]
 fn config_scalar_writes_f32_modules() {
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("config_scalar_f32");
@@ -206,7 +209,7 @@ fn config_scalar_writes_f32_modules() {
     let code = std::fs::read_to_string(out.join("planar2.rs")).unwrap();
     assert!(code.contains("impl Dynamics<2, f32> for Planar2"), "{code}");
     let _ = std::fs::remove_dir_all(&out);
-    let e = iqv_compiler::Config::new()
+    iqv_compiler::Config::new()
         .out_dir(&out)
         .cargo_directives(false)
         .scalar(Scalar::F32)
@@ -214,10 +217,8 @@ fn config_scalar_writes_f32_modules() {
             root().join("models/planar2.yaml"),
             root().join("models/panda.yaml"),
         ])
-        .unwrap_err();
-    assert_eq!(codes(&e), ["E0106"], "{e}");
-    assert!(
-        !out.join("planar2.rs").exists(),
-        "written although the call failed"
-    );
+        .unwrap();
+    let code = std::fs::read_to_string(out.join("panda.rs")).unwrap();
+    assert!(code.contains("f32> for Panda"), "no f32 regressor impl");
+    let _ = std::fs::remove_dir_all(&out);
 }

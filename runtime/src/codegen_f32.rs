@@ -5,8 +5,9 @@
 //! `Dynamics<N, f32>`. A sibling of `codegen`, not `codegen::f32`, so that the `f64` glob
 //! import never brings a module named `f32` into a generated module's scope. The functions
 //! are concrete, not generic over [`crate::Real`], so a body of many thousand statements adds
-//! no inference work. The `physical` items stay `f64` (the standard parameters are prepared
-//! in double precision).
+//! no inference work. The `physical` items stay `f64`: an `f32` module's regressor computes
+//! its parameter maps in double precision (`reproduces_f32` is the check at the tolerance of
+//! fields recomputed from `f32` parameters).
 
 pub use crate::constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use crate::factor::{Factorizations, Ldlt, NotPositiveDefinite};
