@@ -172,3 +172,31 @@ fn f32_loops_track_as_f64_loops_do() {
         assert!(l.apart < bound, "{}: apart {:e}", l.name, l.apart);
     }
 }
+
+/// The `f32` regressors times their `f32` parameter vectors (`π`, `π_b` rounded once from the
+/// `f64` maps) on the models that have them: about as accurate as the `f32` `τ` itself
+/// (measured, 2026-12-24: normwise ≤ 1.1e-6, componentwise ≤ 1.0e-4).
+#[test]
+fn regressor_errors_stay_within_the_pinned_bounds() {
+    let s = study();
+    let with: Vec<&str> = s
+        .models
+        .iter()
+        .filter(|m| m.row("Y π").is_some())
+        .map(|m| m.name)
+        .collect();
+    assert_eq!(with, ["panda", "puma560"]);
+    for q in ["Y π", "Y_b π_b", "Y_b π_b (q̇_r ≠ q̇)"] {
+        let (wn, wc) = worst(&s.models, q);
+        assert!(wn <= 1e-5, "{q}: normwise {wn:e}");
+        assert!(wc <= 1e-3, "{q}: componentwise {wc:e}");
+        assert!(wn > 1e-9, "{q}: normwise {wn:e}: not single precision?");
+    }
+    for m in s.models.iter().filter(|m| with.contains(&m.name)) {
+        let tau = m.row("τ").map_or(f64::NAN, |r| r.normwise.max);
+        for q in ["Y π", "Y_b π_b"] {
+            let r = m.row(q).map_or(f64::NAN, |r| r.normwise.max);
+            assert!(r <= 5.0 * tau, "{} {q}: {r:e} vs τ {tau:e}", m.name);
+        }
+    }
+}

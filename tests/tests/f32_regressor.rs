@@ -10,9 +10,9 @@ use iqv_runtime::control::adaptive::{AdaptiveController, AdaptiveGains};
 use iqv_runtime::control::Controller;
 use iqv_runtime::excitation::{Fourier, Limits};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
+use iqv_runtime::physical::NonPhysicalKind;
 use iqv_runtime::sim::{simulate_rk4_with, Log, Plant, Rk4Options};
 use iqv_runtime::trajectory::Trajectory;
-use iqv_runtime::physical::NonPhysicalKind;
 use iqv_runtime::{BaseRegressor, Dynamics, Real, StandardRegressor};
 use iqv_tests::rng::Rng;
 
