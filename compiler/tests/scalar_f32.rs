@@ -150,7 +150,7 @@ fn the_regressor_in_f32() {
         "f64::from(p.a2)",
         "reproduces_f32(",
         "p.m6 = want5[0] as f32;",
-        "pub fn energy_regressor(&self, q: &SVector<f32, 6>, qd: &SVector<f32, 6>) -> SVector<f32, 36>",
+        "qd: &SVector<f32, 6>,\n    ) -> SVector<f32, 36> {",
     ] {
         assert!(code.contains(want), "missing `{want}`");
     }
