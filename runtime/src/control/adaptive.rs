@@ -39,7 +39,10 @@
 //! Scalar: the gains, bounds, estimate and diagnostics are in the regressor's scalar `S`
 //! (`f64` unless `R: BaseRegressor<N, B, f32>`); the `f64` [`Controller`] boundary rounds `q`,
 //! `q̇` in and widens `τ` out, the trajectory is sampled in `f64` and rounded, the sample time
-//! stays `f64`.
+//! stays `f64`. A generated `f32` module (`--scalar f32`, e.g. `iqv_models::f32::puma560`)
+//! implements `BaseRegressor<N, B, f32>`, with `base_parameters` the `f64` map of its
+//! parameters rounded once (`tests/tests/f32_regressor.rs`: on the PUMA 560 at 1 kHz the
+//! `f32` law tracks as the `f64` one does).
 
 use super::check;
 use super::joint::Switching;
