@@ -15,7 +15,7 @@ impl Default for Solo12Params {
     }
 }
 /// Imported from the URDF robot `solo` by `iqv import-urdf`.
-/// Floating base (Pinocchio's free flyer): the root body is link `base_link` (`joint: base`, its URDF inertial), on which the four legs hang.
+/// Link `base_link` is the free-floating base (`base: floating`, the link with `joint: base`): q starts with its position and unit quaternion (x, y, z, w) in the world, v with its linear and angular velocity in its own frame.
 /// Joint limits, calibration and safety controllers are not imported.
 /// Links on fixed joints are merged into the link that carries them: `FL_FOOT` into `FL_LOWER_LEG` (joint `FL_ANKLE`), `FR_FOOT` into `FR_LOWER_LEG` (joint `FR_ANKLE`), `HL_FOOT` into `HL_LOWER_LEG` (joint `HL_ANKLE`), `HR_FOOT` into `HR_LOWER_LEG` (joint `HR_ANKLE`).
 /// Masses, centres of mass and inertias (about the centre of mass, in link axes) are numbers, not parameters; links without `<inertial>` are massless.
