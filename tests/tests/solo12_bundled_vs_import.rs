@@ -69,7 +69,8 @@ fn bundled_solo12_is_the_floating_import() {
     assert_eq!(frame_map.len(), 4, "the four feet");
 
     let mut rng = Rng::new(13);
-    let (mut worst_m, mut worst_tau, mut worst_g, mut worst_frame) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut worst_m, mut worst_tau, mut worst_g, mut worst_frame) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for _ in 0..200 {
         let mut q: SVector<f64, NQ> = rng.svector(-1.5, 1.5);
         let n = q.fixed_rows::<4>(3).norm();
@@ -79,7 +80,10 @@ fn bundled_solo12_is_the_floating_import() {
         let v: SVector<f64, NV> = rng.svector(-2.0, 2.0);
         let vd: SVector<f64, NV> = rng.svector(-3.0, 3.0);
         let (qi, vi, vdi) = (to_import_q(&q), to_import_v(&v), to_import_v(&vd));
-        worst_m = worst_m.max(rel(&from_import_m(&oi.mass_matrix(&qi)), &ob.mass_matrix(&q)));
+        worst_m = worst_m.max(rel(
+            &from_import_m(&oi.mass_matrix(&qi)),
+            &ob.mass_matrix(&q),
+        ));
         let tau_i = from_import_v(&oi.inverse_dynamics(&qi, &vi, &vdi));
         worst_tau = worst_tau.max(rel(&tau_i, &ob.inverse_dynamics(&q, &v, &vd)));
         worst_g = worst_g.max(rel(&from_import_v(&oi.gravity(&qi)), &ob.gravity(&q)));
