@@ -244,6 +244,7 @@ pub fn generate_model(
         },
     )
     .map_err(|found| Error::Model(vec![fail(warnings.clone(), found)]))?;
+    warnings.diagnostics.extend(emitted.warnings);
     tell(DONE);
     Ok(Generated {
         module: model.name.clone(),

@@ -537,4 +537,25 @@ fn parameter_and_size_limits() {
         "{}",
         d.message
     );
+    // E0124 warns past the debug-info depth, naming the largest function and the others.
+    use iqv_compiler::emit::checks::{debug_info_depth, DEBUG_INFO_LETS};
+    let at = |n: usize| (String::from("f"), n);
+    assert!(debug_info_depth(&[at(DEBUG_INFO_LETS), ("g".into(), 10)]).is_none());
+    let counts = [
+        at(DEBUG_INFO_LETS + 1),
+        ("ldlt_from_base_dot_into".into(), 10_123),
+        ("g".into(), 10),
+    ];
+    let d = debug_info_depth(&counts).unwrap();
+    assert_eq!(d.code, "E0124");
+    assert!(!d.is_error());
+    assert!(
+        d.message.contains("`ldlt_from_base_dot_into` has 10123")
+            && d.message.contains("and 1 other function")
+            && d.help
+                .as_deref()
+                .is_some_and(|h| h.contains("debug = false")),
+        "{}",
+        d.message
+    );
 }

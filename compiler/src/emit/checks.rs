@@ -14,6 +14,13 @@ use crate::model::Model;
 /// this size in seconds; the largest bundled function (Panda) has about 4 300.
 pub const MAX_FUNCTION_STATEMENTS: usize = 200_000;
 
+/// Most `let` statements of one generated function before E0124 warns that a `dev` build with
+/// debug info may overflow rustc's stack: LLVM's DWARF writer recurses once per nested lexical
+/// scope, and every `let` of a straight-line function nests one. Measured with rustc 1.95.0 on
+/// its default stack (`-g`, one function of chained `let`s, `tests/scale/README.md`): 3000
+/// compile, 4000 overflow; the 12-joint floating quadrupeds' largest functions have about 1750.
+pub const DEBUG_INFO_LETS: usize = 3000;
+
 /// Terms of a sum (factors of a product) emitted in one Rust expression; longer ones are split
 /// into a chain of `let`s so that no expression nests deeper than this (rustc, syn and
 /// prettyplease recurse along operator chains).
@@ -423,4 +430,29 @@ pub fn too_long(function: &str, stmts: usize) -> Option<Diagnostic> {
         .label("too large to compile")
         .help("reduce the model: fewer joints or tasks, simpler expressions, or bake the parameters (`--bake`) so constants fold")
     })
+}
+
+/// E0124 (a warning): the functions of `counts` (name, `let` statements) past
+/// [`DEBUG_INFO_LETS`], largest first, with the remedy for a `dev` build.
+pub fn debug_info_depth(counts: &[(String, usize)]) -> Option<Diagnostic> {
+    let mut deep: Vec<&(String, usize)> = counts
+        .iter()
+        .filter(|(_, n)| *n > DEBUG_INFO_LETS)
+        .collect();
+    deep.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    let (first, n) = deep.first().map(|(f, n)| (f.as_str(), *n))?;
+    let others = match deep.len() {
+        1 => String::new(),
+        2 => ", and 1 other function has as many".to_string(),
+        k => format!(", and {} other functions have as many", k - 1),
+    };
+    Some(
+        Diagnostic::warning(
+            "E0124",
+            format!(
+                "the generated function `{first}` has {n} `let` statements (more than {DEBUG_INFO_LETS}){others}: a `dev` build with debug info may overflow rustc's stack on such a function (SIGSEGV in LLVM's debug-info writer)"
+            ),
+        )
+        .help("in the crate that includes this model set `[profile.dev.package.<crate>] debug = false` (or build with `RUST_MIN_STACK=268435456`); release builds are not affected; `--only`/`--skip` generate fewer functions"),
+    )
 }

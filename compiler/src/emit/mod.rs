@@ -63,6 +63,8 @@ pub struct EmitOptions {
 pub struct Emitted {
     pub code: String,
     pub stats: Vec<(String, OpStats)>,
+    /// Warnings about the emitted code itself (E0124), unlocated.
+    pub warnings: Vec<Diagnostic>,
 }
 
 pub use crate::model::names::camel;
@@ -749,13 +751,14 @@ pub fn emit(
     let parsed: syn::File = syn::parse2(file.clone()).unwrap_or_else(|e| {
         panic!("internal compiler error: emitted invalid Rust: {e} in:\n{file}")
     });
-    let too_long: Vec<Diagnostic> = statement_counts(&parsed)
-        .into_iter()
-        .filter_map(|(f, n)| checks::too_long(&f, n))
+    let counts = statement_counts(&parsed);
+    let too_long: Vec<Diagnostic> = (counts.iter())
+        .filter_map(|(f, n)| checks::too_long(f, *n))
         .collect();
     if !too_long.is_empty() {
         return Err(too_long);
     }
+    let warnings = checks::debug_info_depth(&counts).into_iter().collect();
     let precision = match scalar {
         Scalar::F64 => "",
         Scalar::F32 => {
@@ -771,6 +774,7 @@ pub fn emit(
     Ok(Emitted {
         code: header + &prettyplease::unparse(&parsed),
         stats,
+        warnings,
     })
 }
 
