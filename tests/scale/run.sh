@@ -162,7 +162,9 @@ for m in $models; do
         cp "$gen" "$crate/src/model.rs"
         for p in $profiles; do
             build "$m" "$s" "$p" ""
-            row build "$m" "$s" "$p" "default stack, default debug info" "$lines"
+            note="default stack, default debug info"
+            [ "$p" = release ] && note="default stack (release: no debug info)"
+            row build "$m" "$s" "$p" "$note" "$lines"
             if [ "$p" = dev ] && [ "$status" != ok ]; then
                 # README "Large models": the two known remedies, each measured.
                 build "$m" "$s" "$p" "-nodebug" CARGO_PROFILE_DEV_DEBUG=false
