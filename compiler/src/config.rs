@@ -55,7 +55,7 @@ impl Config {
     /// The floating-point type of the generated code (default [`Scalar::F64`]). With
     /// [`Scalar::F32`] the modules implement `Dynamics<N, f32>` and the other traits for `f32`,
     /// through `iqv_runtime::codegen_f32`; every constant is rounded once to the nearest `f32`.
-    /// A model must then leave out the `regressor` group (E0106), and gets no `ForwardDynamics`.
+    /// A model must then leave out the `regressor` group (E0106).
     pub fn scalar(&mut self, scalar: Scalar) -> &mut Config {
         self.scalar = scalar;
         self

@@ -61,8 +61,8 @@ pub struct GenerateOptions {
     /// for silence, which is what a build script wants.
     pub progress: Option<Progress>,
     /// The floating-point type of the generated code (default `f64`). With `f32` the module
-    /// implements the traits for `f32`, has no `ForwardDynamics` (an `f64`-only trait) and
-    /// cannot have the regressor group (E0106).
+    /// implements the traits for `f32` (`ForwardDynamics` too) and cannot have the regressor
+    /// group (E0106).
     pub scalar: Scalar,
 }
 
@@ -178,10 +178,7 @@ pub fn generate_model(
         &dynamics::Options {
             bake_parameters: opts.bake_parameters,
             skip_christoffel: !selection.needs_christoffel(),
-            // `ForwardDynamics` is an `f64` trait: an `f32` module has none.
-            forward_dynamics: selection.dynamics
-                && selection.forward_dynamics
-                && opts.scalar == Scalar::F64,
+            forward_dynamics: selection.dynamics && selection.forward_dynamics,
             ..Default::default()
         },
     );

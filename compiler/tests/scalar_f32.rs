@@ -46,7 +46,7 @@ fn emitted_f32_module_of_the_tiny_fixture() {
         for f64_use in ["<f64", ": f64,", "(f64", "-> f64", "[f64"] {
             assert!(!code.contains(f64_use), "`{f64_use}` in the f32 module");
         }
-        assert!(!code.contains("ForwardDynamics<"));
+        assert!(code.contains("impl ForwardDynamics<2, f32> for Tiny"));
     }
 }
 

@@ -3775,7 +3775,7 @@ impl Dynamics<18, f64, 19> for Solo12 {
         t52
     }
 }
-impl ForwardDynamics<18, 19> for Solo12 {
+impl ForwardDynamics<18, f64, 19> for Solo12 {
     /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by the articulated-body algorithm (Featherstone's ABA, one reciprocal per articulated inertia `D` about a joint axis), every pivot tested before anything is written. The floating root's 6×6 articulated inertia is solved last by an unrolled `LDLᵀ` (six more pivots); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's). The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 3311, ltdl, b = C q̇ + G + F: 3442, aba: 3309).
     fn forward_dynamics_into(
         &self,

@@ -10,7 +10,6 @@
 
 pub use crate::constrained::{Constraints, ReducedDynamics, ReducedMap, SingularConfiguration};
 pub use crate::factor::{Factorizations, Ldlt, NotPositiveDefinite};
-// `ForwardDynamics` is `f64`-only for now (it extends `Dynamics<N>`); exported for the same names.
 pub use crate::forward::ForwardDynamics;
 pub use crate::kinematics::{FrameKinematics, TaskMap, UnknownFrame};
 pub use crate::math::f32::{

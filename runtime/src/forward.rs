@@ -7,11 +7,15 @@
 
 use crate::factor::NotPositiveDefinite;
 use crate::model::Dynamics;
+use crate::real::Real;
 use nalgebra::{Cholesky, SMatrix, SVector};
 
 /// `q̈` from `(q, q̇, τ)`. Generated models implement it with their own `M = LᵀDL` from the tip
 /// (the tree's sparsity, no fill-in); `impl ForwardDynamics<N> for MyModel {}` takes the numeric
 /// default.
+///
+/// The parameters follow [`Dynamics`]: `ForwardDynamics<N>` is `f64` on a fixed base,
+/// `ForwardDynamics<N, f32>` single precision, `ForwardDynamics<NV, f64, NQ>` a floating base.
 ///
 /// # Example
 /// ```
@@ -26,7 +30,9 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 /// assert!((arm.inverse_dynamics(&q, &qd, &qdd) - tau).amax() < 1e-10);
 /// # Ok::<(), iqv_runtime::NotPositiveDefinite>(())
 /// ```
-pub trait ForwardDynamics<const N: usize, const NQ: usize = N>: Dynamics<N, f64, NQ> {
+pub trait ForwardDynamics<const N: usize, S: Real = f64, const NQ: usize = N>:
+    Dynamics<N, S, NQ>
+{
     /// Joint accelerations `q̈` with `M q̈ + C q̇ + G + F = τ`, written to `out`.
     ///
     /// # Errors
@@ -34,10 +40,10 @@ pub trait ForwardDynamics<const N: usize, const NQ: usize = N>: Dynamics<N, f64,
     /// finite), e.g. a massless leaf link; `out` is then unspecified.
     fn forward_dynamics_into(
         &self,
-        q: &SVector<f64, NQ>,
-        qd: &SVector<f64, N>,
-        tau: &SVector<f64, N>,
-        out: &mut SVector<f64, N>,
+        q: &SVector<S, NQ>,
+        qd: &SVector<S, N>,
+        tau: &SVector<S, N>,
+        out: &mut SVector<S, N>,
     ) -> Result<(), NotPositiveDefinite> {
         numeric_forward_dynamics_into(self, q, qd, tau, out)
     }
@@ -48,10 +54,10 @@ pub trait ForwardDynamics<const N: usize, const NQ: usize = N>: Dynamics<N, f64,
     /// As [`ForwardDynamics::forward_dynamics_into`].
     fn forward_dynamics(
         &self,
-        q: &SVector<f64, NQ>,
-        qd: &SVector<f64, N>,
-        tau: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, NotPositiveDefinite> {
+        q: &SVector<S, NQ>,
+        qd: &SVector<S, N>,
+        tau: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, NotPositiveDefinite> {
         let mut out = SVector::zeros();
         self.forward_dynamics_into(q, qd, tau, &mut out)?;
         Ok(out)
@@ -66,19 +72,20 @@ pub trait ForwardDynamics<const N: usize, const NQ: usize = N>: Dynamics<N, f64,
 /// [`NotPositiveDefinite`] at the first pivot of `M`'s `LDLᵀ` that is not positive.
 pub fn numeric_forward_dynamics_into<
     const N: usize,
+    S: Real,
     const NQ: usize,
-    M: Dynamics<N, f64, NQ> + ?Sized,
+    M: Dynamics<N, S, NQ> + ?Sized,
 >(
     model: &M,
-    q: &SVector<f64, NQ>,
-    qd: &SVector<f64, N>,
-    tau: &SVector<f64, N>,
-    out: &mut SVector<f64, N>,
+    q: &SVector<S, NQ>,
+    qd: &SVector<S, N>,
+    tau: &SVector<S, N>,
+    out: &mut SVector<S, N>,
 ) -> Result<(), NotPositiveDefinite> {
-    let mut m = SMatrix::<f64, N, N>::zeros();
+    let mut m = SMatrix::<S, N, N>::zeros();
     model.mass_matrix_into(q, &mut m);
     *out = *tau;
-    let mut tmp = SVector::<f64, N>::zeros();
+    let mut tmp = SVector::<S, N>::zeros();
     model.coriolis_vector_into(q, qd, &mut tmp);
     *out -= tmp;
     model.gravity_into(q, &mut tmp);
@@ -96,9 +103,9 @@ pub fn numeric_forward_dynamics_into<
 
 /// Which pivot of `m = L D Lᵀ` (eliminating from joint 0, as Cholesky does) fails: the first
 /// that is not positive and finite, else the smallest (when Cholesky's rounding disagreed).
-fn failing_pivot<const N: usize>(m: &SMatrix<f64, N, N>) -> NotPositiveDefinite {
-    let mut l = SMatrix::<f64, N, N>::identity();
-    let mut d = SVector::<f64, N>::zeros();
+fn failing_pivot<const N: usize, S: Real>(m: &SMatrix<S, N, N>) -> NotPositiveDefinite {
+    let mut l = SMatrix::<S, N, N>::identity();
+    let mut d = SVector::<S, N>::zeros();
     let mut smallest = NotPositiveDefinite {
         joint: 0,
         value: f64::INFINITY,
@@ -108,16 +115,16 @@ fn failing_pivot<const N: usize>(m: &SMatrix<f64, N, N>) -> NotPositiveDefinite 
         for k in 0..j {
             dj -= l[(j, k)] * l[(j, k)] * d[k];
         }
-        if !(dj > 0.0 && dj.is_finite()) {
+        if !(dj > S::zero() && dj.is_finite()) {
             return NotPositiveDefinite {
                 joint: j,
-                value: dj,
+                value: dj.wide(),
             };
         }
-        if dj < smallest.value {
+        if dj.wide() < smallest.value {
             smallest = NotPositiveDefinite {
                 joint: j,
-                value: dj,
+                value: dj.wide(),
             };
         }
         d[j] = dj;
@@ -150,5 +157,22 @@ mod tests {
         let nan = SMatrix::<f64, 2, 2>::from_row_slice(&[1.0, 0.0, 0.0, f64::NAN]);
         let e = failing_pivot(&nan);
         assert!(e.joint == 1 && e.value.is_nan());
+    }
+
+    /// In `f32` the same elimination, and the error's value is the pivot, widened exactly.
+    #[test]
+    fn locates_the_failing_pivot_in_f32() {
+        // Third pivot 2 − 1.5²/1 − 0 = −0.25 (exact in f32).
+        let m = SMatrix::<f32, 3, 3>::from_row_slice(&[
+            1.0, 0.0, 1.5, //
+            0.0, 3.0, 0.0, //
+            1.5, 0.0, 2.0,
+        ]);
+        let e = failing_pivot(&m);
+        assert_eq!((e.joint, e.value), (2, -0.25));
+        // Positive definite, but Cholesky's and this rounding may disagree: the smallest pivot.
+        let m = SMatrix::<f32, 2, 2>::from_row_slice(&[4.0, 1.0, 1.0, 0.5]);
+        let e = failing_pivot(&m);
+        assert_eq!((e.joint, e.value), (1, 0.25));
     }
 }

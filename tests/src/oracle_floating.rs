@@ -25,7 +25,7 @@
 //! * Energies, momentum, frame poses and Jacobians from the same world-frame geometry, and
 //!   [`FloatingOracle::forward_dynamics`] by a Cholesky factorization of `M`.
 //!
-//! * The runtime traits (`Dynamics<NV, f64, NQ>`, `ForwardDynamics<NV, NQ>`, `FloatingBase`) in
+//! * The runtime traits (`Dynamics<NV, f64, NQ>`, `ForwardDynamics<NV, f64, NQ>`, `FloatingBase`) in
 //!   `traits`, forwarding to these methods, so the runtime's generic code runs on the oracle.
 //!
 //! Allocates (per-body `Vec`s): a test oracle, not a benchmark baseline.

@@ -362,7 +362,7 @@ impl Dynamics<18, f64, 19> for Weightless {
     }
 }
 
-impl ForwardDynamics<18, 19> for Weightless {
+impl ForwardDynamics<18, f64, 19> for Weightless {
     fn forward_dynamics_into(
         &self,
         q: &SVector<f64, 19>,
@@ -388,7 +388,7 @@ fn unit_solo(mut q: SVector<f64, 19>) -> SVector<f64, 19> {
     q
 }
 
-fn solo_run<M: ForwardDynamics<18, 19>>(model: &M, seed: u64) -> FloatingLog<18, 19> {
+fn solo_run<M: ForwardDynamics<18, f64, 19>>(model: &M, seed: u64) -> FloatingLog<18, 19> {
     let (q0, v0) = solo_state(seed);
     let opts = FloatingOptions {
         log_every: 0.01,

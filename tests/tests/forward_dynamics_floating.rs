@@ -1,4 +1,4 @@
-//! The generated floating-base forward dynamics (`ForwardDynamics<18, 19>` of
+//! The generated floating-base forward dynamics (`ForwardDynamics<18, f64, 19>` of
 //! `iqv_models::solo12`, `LᵀDL` over `v` with the root's 6×6 block dense) against the
 //! independent free-flyer oracle at random states: `v̇` solves the oracle's `M v̇ + C v + G = τ`
 //! and equals its Cholesky solve at relative 1e-10, as does the generated `M⁻¹` against the

@@ -2,7 +2,7 @@
 //! `dynamics::forward`, or an empty impl (the runtime's numeric default) where it is not built.
 
 use super::stats::OpStats;
-use super::{bind, body, checks, doc_attr, lower_discard};
+use super::{bind, body, doc_attr, lower_discard, Scalar};
 use crate::dynamics::forward::{Algorithm, ForwardQuantities};
 use crate::dynamics::Quantities;
 use crate::expr::{Graph, Id};
@@ -10,41 +10,49 @@ use crate::model::Model;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-/// `impl ForwardDynamics<N> for Ty` (`<N_V, N_Q>` for a floating base), with the generated override when `qs` has one, and the
-/// inherent `inverse_mass_matrix_into` from the same `LᵀDL` factors.
+/// `impl ForwardDynamics<N> for Ty` (`<N, f32>` in single precision, `<N_V, f64, N_Q>` for a
+/// floating base), with the generated override when `qs` has one, and the inherent
+/// `inverse_mass_matrix_into` from the same `LᵀDL` factors.
 pub(super) fn emit(
     model: &Model,
     g: &Graph,
     qs: &Quantities,
     ty: &TokenStream,
+    scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let n = qs.dof;
     let nlit = Literal::usize_unsuffixed(n);
-    // A floating base: `q` has the quaternion's extra entry (`n_q = n_v + 1`).
+    let s = scalar.ty();
+    let sarg = scalar.trait_arg();
+    // A floating base: `q` has the quaternion's extra entry (`n_q = n_v + 1`), and the trait
+    // names the scalar (`ForwardDynamics<NV, f64, NQ>`, as `Dynamics`).
     let (trait_ty, q_ty) = match model.floating {
         Some(_) => {
             let nq = Literal::usize_unsuffixed(n + 1);
             (
-                quote!(ForwardDynamics<#nlit, #nq>),
-                quote!(SVector<f64, #nq>),
+                quote!(ForwardDynamics<#nlit, #s, #nq>),
+                quote!(SVector<#s, #nq>),
             )
         }
-        None => (quote!(ForwardDynamics<#nlit>), quote!(SVector<f64, #nlit>)),
+        None => (
+            quote!(ForwardDynamics<#nlit #sarg>),
+            quote!(SVector<#s, #nlit>),
+        ),
     };
     let Some(fd) = &qs.forward_dynamics else {
         return quote!(impl #trait_ty for #ty {});
     };
-    let vec_ty = quote!(SVector<f64, #nlit>);
-    let mat_ty = quote!(SMatrix<f64, #nlit, #nlit>);
-    let c = checked(model, g, &fd.qdd, &fd.pivots, &["q", "qd", "tau"]);
+    let vec_ty = quote!(SVector<#s, #nlit>);
+    let mat_ty = quote!(SMatrix<#s, #nlit, #nlit>);
+    let c = checked(model, g, &fd.qdd, &fd.pivots, &["q", "qd", "tau"], scalar);
     // The row names the algorithm.
     stats.push((format!("forward_dynamics/{}", fd.algorithm.name()), c.stats));
     // The algorithm not chosen, measured on a scratch graph and not emitted.
     if let Some((alg, s)) = fd.other {
         stats.push((format!("  ({} unused)", alg.name()), s));
     }
-    let mut text = doc(fd, model.floating.is_some());
+    let mut text = doc(fd, model.floating.is_some(), scalar);
     text.push_str(&c.always_fails);
     let doc = doc_attr(&text);
     let body = &c.body;
@@ -58,12 +66,15 @@ pub(super) fn emit(
         .flat_map(|i| (0..=i).map(move |j| (i, j)))
         .map(|(i, j)| fd.inverse_mass_matrix[i][j])
         .collect();
-    let ci = checked(model, g, &lower, &fd.inverse_pivots, &["q"]);
+    let ci = checked(model, g, &lower, &fd.inverse_pivots, &["q"], scalar);
     stats.push(("inverse_mass_matrix".to_string(), ci.stats));
     let mut itext = "`M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch \
         sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written \
         (measured faster than `M` and nalgebra's `Cholesky::inverse`)."
         .to_string();
+    if scalar == Scalar::F32 {
+        itext.push_str(PIVOT_F32);
+    }
     itext.push_str(&ci.always_fails);
     let idoc = doc_attr(&itext);
     let ibody = &ci.body;
@@ -140,10 +151,11 @@ fn checked(
     outputs: &[Id],
     pivots: &[(usize, Id)],
     args: &[&str],
+    scalar: Scalar,
 ) -> Checked {
     let failing = pivots
         .iter()
-        .position(|p| g.as_const(p.1).is_some_and(|v| !checks::pivot_ok(v)));
+        .position(|p| g.as_const(p.1).is_some_and(|v| scalar.constant_pivot(v).0));
     let considered = &pivots[..failing.unwrap_or(pivots.len())];
     let tested: Vec<(usize, Id)> = considered
         .iter()
@@ -167,9 +179,10 @@ fn checked(
             let k = Literal::usize_unsuffixed(k as usize);
             (quote!(tau[#k]), "tau")
         },
-        // `ForwardDynamics` extends `Dynamics<N>`, so it exists in `f64` only.
-        super::Scalar::F64,
+        scalar,
     );
+    let value = scalar.wide(quote!(v));
+    let fails = scalar.pivot_fails(quote!(v));
     let checks = tested
         .iter()
         .zip(&b.outputs[n_out..])
@@ -178,8 +191,8 @@ fn checked(
             // Only non-constant pivots are tested, so `v` is never an untyped literal.
             quote! {
                 let v = #r;
-                if !(v > 0.0 && v.is_finite()) {
-                    return Err(NotPositiveDefinite { joint: #joint, value: v });
+                if #fails {
+                    return Err(NotPositiveDefinite { joint: #joint, value: #value });
                 }
             }
         });
@@ -188,11 +201,9 @@ fn checked(
     let (discard, always_fails, error) = match failing {
         Some(f) => {
             let (joint, pivot) = pivots[f];
-            let value = g.as_const(pivot).unwrap_or(0.0);
-            let (jl, vl) = (
-                Literal::usize_unsuffixed(joint),
-                super::Scalar::F64.float(value),
-            );
+            // The value this scalar stores (the error's field is `f64` whatever the scalar).
+            let value = scalar.constant_pivot(g.as_const(pivot).unwrap_or(0.0)).1;
+            let (jl, vl) = (Literal::usize_unsuffixed(joint), Scalar::F64.float(value));
             let mut all = args.to_vec();
             all.push("out");
             (
@@ -217,7 +228,11 @@ fn checked(
     }
 }
 
-fn doc(fd: &ForwardQuantities, floating: bool) -> String {
+/// The `f32` pivot test, for the docs ([`Scalar::pivot_fails`]).
+const PIVOT_F32: &str = " In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): \
+    a subnormal one has lost its digits and its reciprocal overflows.";
+
+fn doc(fd: &ForwardQuantities, floating: bool, scalar: Scalar) -> String {
     let costs: Vec<String> = fd
         .costs
         .iter()
@@ -246,9 +261,13 @@ fn doc(fd: &ForwardQuantities, floating: bool) -> String {
              its index in `v` (0..6 the base's)."
         }
     };
+    let pivot = match scalar {
+        Scalar::F32 => PIVOT_F32,
+        Scalar::F64 => "",
+    };
     format!(
         "Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` {how}, every pivot tested before anything \
-         is written.{base} The cheapest candidate by operation count (add+mul+div: {}).",
+         is written.{pivot}{base} The cheapest candidate by operation count (add+mul+div: {}).",
         costs.join(", ")
     )
 }

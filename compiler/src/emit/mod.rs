@@ -419,13 +419,12 @@ pub fn emit(
         group.push(item);
     }
 
-    // The `ForwardDynamics` impl needs `Dynamics` (its supertrait), which it extends in `f64`
-    // only: an `f32` module has none (and does not derive it, see `generate_model`).
-    let forward_impl = if sel.dynamics && scalar == Scalar::F64 {
+    // The `ForwardDynamics` impl needs `Dynamics` (its supertrait), in the module's scalar.
+    let forward_impl = if sel.dynamics {
         if qs.forward_dynamics.is_some() {
             tell("forward_dynamics");
         }
-        forward::emit(model, g, qs, &quote!(#ty), &mut stats)
+        forward::emit(model, g, qs, &quote!(#ty), scalar, &mut stats)
     } else {
         quote!()
     };
@@ -606,8 +605,8 @@ pub fn emit(
     }
     if scalar == Scalar::F32 {
         struct_doc.push_str(
-            "\n\nSingle precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). \
-             `ForwardDynamics` is `f64`-only, so this module has none.",
+            "\n\nSingle precision: the trait impls are for `f32` (`Dynamics<N, f32>`, \
+             `ForwardDynamics<N, f32>`, ...).",
         );
     }
     let struct_doc = doc_attr(&struct_doc);

@@ -67,6 +67,30 @@ impl Scalar {
         }
     }
 
+    /// The pivot test of the emitted forward dynamics and `M⁻¹`, `true` where the pivot `v` is
+    /// invalid: for `f64` not positive (or not finite), as the factorization kernels test; for
+    /// `f32` also subnormal. A subnormal `f32` pivot has lost digits of its own, and its
+    /// reciprocal (ABA divides by it) overflows below `2.9e-38`; in `f64` the same happens
+    /// only for pivots 10²⁷⁰ times smaller, far below any mass matrix.
+    pub fn pivot_fails(self, v: TokenStream) -> TokenStream {
+        match self {
+            Scalar::F32 => quote!(!(#v >= f32::MIN_POSITIVE && #v.is_finite())),
+            Scalar::F64 => quote!(!(#v > 0.0 && #v.is_finite())),
+        }
+    }
+
+    /// [`Scalar::pivot_fails`] of a constant pivot, decided on the value this scalar stores
+    /// (the nearest `f32`), and that value as the error's `f64` field stores it.
+    pub fn constant_pivot(self, v: f64) -> (bool, f64) {
+        match self {
+            Scalar::F32 => {
+                let r = f64::from(to_f32(v));
+                (!(r >= f64::from(f32::MIN_POSITIVE) && r.is_finite()), r)
+            }
+            Scalar::F64 => (!(v > 0.0 && v.is_finite()), v),
+        }
+    }
+
     /// `x` of this scalar as the `f64` error fields store it: `x` itself, or `f64::from(x)`.
     pub fn wide(self, x: TokenStream) -> TokenStream {
         match self {
@@ -165,6 +189,25 @@ mod tests {
             1.0 + f32::EPSILON
         );
         assert_eq!(to_f32(mid), 1.0);
+    }
+
+    #[test]
+    fn pivot_tests_follow_the_scalar() {
+        let v = quote!(v);
+        let t = |s: Scalar| s.pivot_fails(v.clone()).to_string().replace(' ', "");
+        assert_eq!(t(Scalar::F64), "!(v>0.0&&v.is_finite())");
+        assert_eq!(t(Scalar::F32), "!(v>=f32::MIN_POSITIVE&&v.is_finite())");
+        // 1e-40 is a positive f64 but a subnormal f32; 1e-46 rounds to f32 zero.
+        assert_eq!(Scalar::F64.constant_pivot(1e-40), (false, 1e-40));
+        let (fails, r) = Scalar::F32.constant_pivot(1e-40);
+        assert!(fails && r > 0.0 && r < 1.0e-39, "{r:e}");
+        assert_eq!(Scalar::F32.constant_pivot(1e-46), (true, 0.0));
+        assert_eq!(Scalar::F32.constant_pivot(0.25), (false, 0.25));
+        assert_eq!(Scalar::F32.constant_pivot(0.1), (false, f64::from(0.1f32)));
+        for s in [Scalar::F32, Scalar::F64] {
+            assert!(s.constant_pivot(0.0).0 && s.constant_pivot(-1.0).0);
+            assert!(s.constant_pivot(f64::NAN).0 && s.constant_pivot(f64::INFINITY).0);
+        }
     }
 
     #[test]

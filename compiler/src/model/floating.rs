@@ -227,7 +227,7 @@ frames:
         assert!(code.contains("impl FloatingBase<9, 10> for Hopper"));
         assert!(code.contains("impl FrameKinematics<9, f64, 10> for Hopper"));
         // The generated forward dynamics over `v` (the default selection has it).
-        assert!(code.contains("impl ForwardDynamics<9, 10> for Hopper"));
+        assert!(code.contains("impl ForwardDynamics<9, f64, 10> for Hopper"));
         assert!(code.contains("fn forward_dynamics_into("));
         let task = format!("{no_frames}tasks:\n  hand: {{ link: arm, coordinates: [x] }}\n");
         let code = crate::generate_str("m.yaml", &task, &Default::default())

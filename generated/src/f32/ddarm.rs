@@ -120,14 +120,14 @@ impl Default for DdarmParams {
 ///
 /// `ddarm`: 3 degrees of freedom, `q = [q1, q2, q3]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 32 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 33 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ddarm {
     params: DdarmParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f32; 32],
+    prepared: [f32; 33],
 }
 impl Ddarm {
     /// Number of generalized coordinates.
@@ -159,7 +159,7 @@ impl Default for Ddarm {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &DdarmParams) -> [f32; 32] {
+fn prepare(p: &DdarmParams) -> [f32; 33] {
     let t0 = p.l1 + p.cy1;
     let t1 = mul_add(p.cz1, p.cz1, p.cx1 * p.cx1);
     let t2 = p.m2 * p.cx2;
@@ -195,24 +195,25 @@ fn prepare(p: &DdarmParams) -> [f32; 32] {
     let t32 = mul_add(-p.m2, t8, -p.jyy2 - t27);
     let t33 = mul_add(p.m2, t7, p.jxx2 + t32);
     let t34 = mul_add(p.m1, t1, p.jyy1 - t32 - t24);
-    let t35 = 2.0 * p.l2;
-    let t36 = t30 + t20;
-    let t37 = t26 * p.cy3;
-    let t38 = 2.0 * t37;
-    let t39 = t26 * p.cx3;
-    let t40 = 2.0 * t39;
-    let t41 = 9.81 * t3;
-    let t42 = 9.81 * t29;
-    let t43 = 0.5 * t34;
-    let t44 = 0.5 * t33;
-    let t45 = 0.5 * t30;
-    let t46 = 0.5 * t25;
-    let t47 = 0.5 * t20;
-    let t48 = mul_add(p.l1, t28, p.m1 * t0);
-    let t49 = 9.81 * t48;
-    let t50 = 2.0 * t21;
-    let t51 = -p.l2;
-    let t52 = -p.l3;
+    let t35 = 1.0 / t20;
+    let t36 = 2.0 * p.l2;
+    let t37 = t30 + t20;
+    let t38 = t26 * p.cy3;
+    let t39 = 2.0 * t38;
+    let t40 = t26 * p.cx3;
+    let t41 = 2.0 * t40;
+    let t42 = 9.81 * t3;
+    let t43 = 9.81 * t29;
+    let t44 = 0.5 * t34;
+    let t45 = 0.5 * t33;
+    let t46 = 0.5 * t30;
+    let t47 = 0.5 * t25;
+    let t48 = 0.5 * t20;
+    let t49 = mul_add(p.l1, t28, p.m1 * t0);
+    let t50 = 9.81 * t49;
+    let t51 = 2.0 * t21;
+    let t52 = -p.l2;
+    let t53 = -p.l3;
     [
         t12,
         t13,
@@ -220,32 +221,33 @@ fn prepare(p: &DdarmParams) -> [f32; 32] {
         t21,
         t22,
         t23,
-        t35,
+        t36,
         t29,
         t3,
         t33,
-        t36,
+        t37,
         t10,
         t31,
         t11,
         t34,
         t20,
         t30,
-        t38,
-        t40,
-        t37,
         t39,
         t41,
+        t38,
+        t40,
         t42,
         t43,
         t44,
         t45,
         t46,
         t47,
-        t49,
+        t48,
         t50,
         t51,
         t52,
+        t53,
+        t35,
     ]
 }
 impl Mechanism<3> for Ddarm {
@@ -648,6 +650,271 @@ impl Dynamics<3, f32> for Ddarm {
             ),
         );
         t8
+    }
+}
+impl ForwardDynamics<3, f32> for Ddarm {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 241, ltdl, b = C q̇ + G + F: 251, aba: 352).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f32, 3>,
+        qd: &SVector<f32, 3>,
+        tau: &SVector<f32, 3>,
+        out: &mut SVector<f32, 3>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
+        let t4 = t1 * qd[0];
+        let t5 = mul_add(-qd[1], qd[1], -t4 * t4);
+        let t6 = t0 * qd[0];
+        let t7 = t3 * t6;
+        let t8 = t2 * t4;
+        let t9 = t7 + t8;
+        let t10 = t3 * t4;
+        let t11 = t2 * t6;
+        let t12 = t10 - t11;
+        let t13 = qd[1] + qd[2];
+        let t14 = t10 - t11;
+        let t15 = mul_add(qd[1], t14, qd[2] * t12);
+        let t16 = -t8 - t7;
+        let t17 = mul_add(qd[1], t16, -qd[2] * t9);
+        let t18 = t13 * t13;
+        let t19 = mul_add(-t12, t12, -t18);
+        let t20 = mul_add(-t9, t9, -t18);
+        let t21 = mul_add(t9, t13, -t17);
+        let t22 = mul_add(t12, t13, t15);
+        let t23 = mul_add(p.l2, t5, 9.81 * t0);
+        let t24 = mul_add(p.l2, qd[0] * t6, 9.81);
+        let t25 = t1 * t24;
+        let t26 = mul_add(t2, t25, t3 * t23);
+        let t27 = mul_add(t3, t25, -t2 * t23);
+        let t28 = mul_add(-t2, prepared[1], t3 * prepared[0]);
+        let t29 = mul_add(t3, prepared[1], t2 * prepared[0]);
+        let t30 = t2 * prepared[3];
+        let t31 = mul_add(t3, prepared[2], -t30);
+        let t32 = t3 * prepared[3];
+        let t33 = mul_add(-t2, prepared[5], t3 * prepared[4]);
+        let t34 = mul_add(t2, prepared[2], t32);
+        let t35 = mul_add(t3, prepared[5], t2 * prepared[4]);
+        let t36 = t30 * t3;
+        let t37 = t28 * prepared[6];
+        let t38 = mul_add(t2, t34, t36 + t37);
+        let t39 = mul_add(t3, t31, prepared[9] - t36);
+        let t40 = mul_add(-p.l2, t29, mul_add(t32, t3, mul_add(t2, t31, prepared[11])));
+        let t41 = prepared[12] + t33;
+        let t42 = prepared[13] + t35;
+        let t43 = mul_add(t0, t39, t1 * t40);
+        let t44 = mul_add(t1, t38, t0 * t40);
+        let t45 = mul_add(p.l2, t28, prepared[15]);
+        let t46 = mul_add(t1, t35, t0 * t33);
+        let t47 = t1 * prepared[11];
+        let t48 = mul_add(t0, prepared[9], t47);
+        let t49 = mul_add(qd[0], t48, qd[1] * prepared[12]);
+        let t50 = mul_add(qd[1], prepared[13], prepared[11] * t6);
+        let t51 = mul_add(t1, prepared[13], t0 * prepared[12]);
+        let t52 = mul_add(qd[0], t51, qd[1] * prepared[16]);
+        let t53 = t9 * t12;
+        let t54 = mul_add(prepared[1], t53, t19 * prepared[0]);
+        let t55 = mul_add(t20, prepared[1], prepared[0] * t53);
+        let t56 = mul_add(t22, prepared[1], t21 * prepared[0]);
+        let t57 = mul_add(t13, prepared[4], mul_add(t12, prepared[3], t9 * prepared[2]));
+        let t58 = mul_add(t13, prepared[5], t9 * prepared[3]);
+        let t59 = mul_add(
+            t13,
+            prepared[15],
+            mul_add(t12, prepared[5], t9 * prepared[4]),
+        );
+        let t60 = t6 * qd[1];
+        let t61 = mul_add(
+            prepared[17],
+            t60,
+            mul_add(
+                -t13,
+                t58,
+                mul_add(t12, t59, mul_add(t17, prepared[3], t15 * prepared[2])),
+            ),
+        );
+        let t62 = mul_add(
+            -prepared[18],
+            t60,
+            mul_add(-t9, t59, mul_add(t13, t57, t15 * prepared[3])),
+        );
+        let t63 = mul_add(t3, t55, t2 * t54);
+        let t64 = mul_add(-t0, prepared[11], t1 * prepared[9]);
+        let t65 = mul_add(qd[1], t64, t1 * t52);
+        let t66 = mul_add(qd[0], t65, mul_add(-t2, t62, mul_add(t3, t61, -qd[1] * t50)));
+        let t67 = mul_add(-t0, t52, qd[1] * t47);
+        let t68 = mul_add(
+            qd[0],
+            t67,
+            mul_add(-p.l2, t56, mul_add(t3, t62, mul_add(t2, t61, qd[1] * t49))),
+        );
+        let t69 = mul_add(
+            t26,
+            prepared[1],
+            mul_add(
+                -t27,
+                prepared[0],
+                mul_add(
+                    t12,
+                    t57,
+                    mul_add(-t9, t58, mul_add(-t17, prepared[5], -t15 * prepared[4])),
+                ),
+            ),
+        );
+        let t70 = tau[2] + t69;
+        let t71 = t45 * prepared[32];
+        let t72 = mul_add(-t45, t71, t37 + prepared[10]);
+        let t73 = mul_add(-t46, t71, mul_add(t1, t42, t0 * t41));
+        let t74 = 1.0 / t72;
+        let t75 = t46 * prepared[32];
+        let t76 = t73 * t74;
+        let t77 = mul_add(
+            -t73,
+            t76,
+            mul_add(-t46, t75, mul_add(t1, t44, mul_add(t0, t43, prepared[14]))),
+        );
+        let t78 = mul_add(t0, prepared[13], -t1 * prepared[12]);
+        let t79 = mul_add(qd[1], t78, mul_add(t1, t49, -t0 * t50));
+        let t80 = mul_add(
+            qd[0],
+            t79,
+            mul_add(
+                -t70,
+                t71,
+                mul_add(
+                    -t1,
+                    prepared[22],
+                    mul_add(t0, prepared[21], mul_add(-p.l2, t63, tau[1] + t69)),
+                ),
+            ),
+        );
+        let t81 = mul_add(
+            -t80,
+            t76,
+            mul_add(-t70, t75, mul_add(-t1, t68, mul_add(-t0, t66, tau[0]))),
+        );
+        let t82 = 1.0 / t77;
+        let t83 = t81 * t82;
+        let t84 = t73 * t81 / (t72 * t77);
+        let t85 = mul_add(t80, t74, -t84);
+        let t86 = mul_add(-t83, t46, mul_add(-t45, t85, t70));
+        let t87 = prepared[32] * t86;
+        let v = prepared[15];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t72;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t77;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[0] = t83;
+        out[1] = t85;
+        out[2] = t87;
+        Ok(())
+    }
+}
+impl Ddarm {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`). In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f32, 3>,
+        out: &mut SMatrix<f32, 3, 3>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[1], q[2]]);
+        let t4 = mul_add(-t2, prepared[1], t3 * prepared[0]);
+        let t5 = mul_add(t3, prepared[1], t2 * prepared[0]);
+        let t6 = t2 * prepared[3];
+        let t7 = mul_add(t3, prepared[2], -t6);
+        let t8 = t3 * prepared[3];
+        let t9 = mul_add(-t2, prepared[5], t3 * prepared[4]);
+        let t10 = mul_add(t2, prepared[2], t8);
+        let t11 = mul_add(t3, prepared[5], t2 * prepared[4]);
+        let t12 = t6 * t3;
+        let t13 = t4 * prepared[6];
+        let t14 = mul_add(t2, t10, t12 + t13);
+        let t15 = mul_add(t3, t7, prepared[9] - t12);
+        let t16 = mul_add(-p.l2, t5, mul_add(t8, t3, mul_add(t2, t7, prepared[11])));
+        let t17 = prepared[12] + t9;
+        let t18 = prepared[13] + t11;
+        let t19 = mul_add(t0, t15, t1 * t16);
+        let t20 = mul_add(t1, t14, t0 * t16);
+        let t21 = mul_add(p.l2, t4, prepared[15]);
+        let t22 = mul_add(t1, t11, t0 * t9);
+        let t23 = t21 * prepared[32];
+        let t24 = mul_add(-t21, t23, t13 + prepared[10]);
+        let t25 = mul_add(-t22, t23, mul_add(t1, t18, t0 * t17));
+        let t26 = t22 * prepared[32];
+        let t27 = 1.0 / t24;
+        let t28 = t25 * t25;
+        let t29 = mul_add(
+            -t27,
+            t28,
+            mul_add(-t26, t22, mul_add(t1, t20, mul_add(t0, t19, prepared[14]))),
+        );
+        let t30 = 1.0 / t29;
+        let t31 = 1.0 / (t24 * t29);
+        let t32 = t25 * t31;
+        let t33 = -t32;
+        let t34 = t26 * t30;
+        let t35 = mul_add(t23, t32, -t34);
+        let t36 = t28 / (t24 * t24 * t29);
+        let t37 = t27 + t36;
+        let t38 = mul_add(-t33, t26, -t37 * t23);
+        let t39 = t27 * t23;
+        let t40 = mul_add(t25, t39, -t26);
+        let t41 = mul_add(t33, t40, -t39);
+        let t42 = mul_add(-t40, t34, mul_add(-t41, t23, prepared[32]));
+        let v = prepared[15];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t24;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t29;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[(0, 0)] = t30;
+        out[(1, 0)] = t33;
+        out[(0, 1)] = t33;
+        out[(1, 1)] = t37;
+        out[(2, 0)] = t35;
+        out[(0, 2)] = t35;
+        out[(2, 1)] = t38;
+        out[(1, 2)] = t38;
+        out[(2, 2)] = t42;
+        Ok(())
     }
 }
 impl MassMatrixDot<3, f32> for Ddarm {

@@ -249,14 +249,14 @@ impl Default for PandaParams {
 ///
 /// `panda`: 7 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6, q7]` (modified DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 83 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 84 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panda {
     params: PandaParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f32; 83],
+    prepared: [f32; 84],
 }
 impl Panda {
     /// Number of generalized coordinates.
@@ -288,7 +288,7 @@ impl Default for Panda {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &PandaParams) -> [f32; 83] {
+fn prepare(p: &PandaParams) -> [f32; 84] {
     let t0 = p.d1 + p.c1z;
     let t1 = mul_add(p.c1y, p.c1y, p.c1x * p.c1x);
     let t2 = p.m2 * p.c2x;
@@ -406,46 +406,47 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
     let t114 = mul_add(p.m1, t1, p.i1zz - t112);
     let t115 = -t73;
     let t116 = 2.0 * t64;
-    let t117 = 2.0 * p.a7;
-    let t118 = 2.0 * p.d5;
-    let t119 = 2.0 * p.a5;
-    let t120 = 2.0 * p.a4;
-    let t121 = 2.0 * p.d3;
-    let t122 = t110;
-    let t123 = -t91;
-    let t124 = -t81;
-    let t125 = -t63;
-    let t126 = 9.81 * t101;
-    let t127 = 9.81 * t100;
-    let t128 = 9.81 * t110;
-    let t129 = 9.81 * t2;
-    let t130 = 0.5 * t114;
-    let t131 = 0.5 * t113;
-    let t132 = 0.5 * t111;
-    let t133 = 0.5 * t108;
-    let t134 = 0.5 * t103;
-    let t135 = 0.5 * t95;
-    let t136 = 0.5 * t92;
-    let t137 = 0.5 * t86;
-    let t138 = 0.5 * t83;
-    let t139 = 0.5 * t77;
-    let t140 = 0.5 * t74;
-    let t141 = 0.5 * t68;
-    let t142 = 0.5 * t63;
-    let t143 = mul_add(p.d1, t109, p.m1 * t0);
-    let t144 = 9.81 * t143;
-    let t145 = 2.0 * t64;
-    let t146 = 2.0 * t75;
-    let t147 = 2.0 * t42;
-    let t148 = 2.0 * t93;
-    let t149 = 2.0 * t104;
-    let t150 = 2.0 * t10;
-    let t151 = 0.5 * p.a4;
-    let t152 = 0.5 * p.a5;
-    let t153 = 2.0 * t56;
-    let t154 = 2.0 * t55;
-    let t155 = 0.5 * p.a7;
-    let t156 = -p.d3;
+    let t117 = 1.0 / t63;
+    let t118 = 2.0 * p.a7;
+    let t119 = 2.0 * p.d5;
+    let t120 = 2.0 * p.a5;
+    let t121 = 2.0 * p.a4;
+    let t122 = 2.0 * p.d3;
+    let t123 = t110;
+    let t124 = -t91;
+    let t125 = -t81;
+    let t126 = -t63;
+    let t127 = 9.81 * t101;
+    let t128 = 9.81 * t100;
+    let t129 = 9.81 * t110;
+    let t130 = 9.81 * t2;
+    let t131 = 0.5 * t114;
+    let t132 = 0.5 * t113;
+    let t133 = 0.5 * t111;
+    let t134 = 0.5 * t108;
+    let t135 = 0.5 * t103;
+    let t136 = 0.5 * t95;
+    let t137 = 0.5 * t92;
+    let t138 = 0.5 * t86;
+    let t139 = 0.5 * t83;
+    let t140 = 0.5 * t77;
+    let t141 = 0.5 * t74;
+    let t142 = 0.5 * t68;
+    let t143 = 0.5 * t63;
+    let t144 = mul_add(p.d1, t109, p.m1 * t0);
+    let t145 = 9.81 * t144;
+    let t146 = 2.0 * t64;
+    let t147 = 2.0 * t75;
+    let t148 = 2.0 * t42;
+    let t149 = 2.0 * t93;
+    let t150 = 2.0 * t104;
+    let t151 = 2.0 * t10;
+    let t152 = 0.5 * p.a4;
+    let t153 = 0.5 * p.a5;
+    let t154 = 2.0 * t56;
+    let t155 = 2.0 * t55;
+    let t156 = 0.5 * p.a7;
+    let t157 = -p.d3;
     [
         t55,
         t56,
@@ -453,7 +454,7 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t64,
         t65,
         t66,
-        t117,
+        t118,
         t63,
         t72,
         t77,
@@ -462,7 +463,7 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t53,
         t54,
         t73,
-        t118,
+        t119,
         t34,
         t81,
         t86,
@@ -470,7 +471,7 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t42,
         t43,
         t84,
-        t119,
+        t120,
         t90,
         t91,
         t95,
@@ -478,8 +479,8 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t93,
         t31,
         t32,
-        t120,
         t121,
+        t122,
         t100,
         t101,
         t108,
@@ -488,17 +489,16 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t105,
         t106,
         t2,
-        t122,
+        t123,
         t113,
         t111,
         t10,
         t11,
         t12,
         t114,
-        t123,
         t124,
-        t115,
         t125,
+        t115,
         t126,
         t127,
         t128,
@@ -516,10 +516,10 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t140,
         t141,
         t142,
-        t144,
+        t143,
         t145,
-        t116,
         t146,
+        t116,
         t147,
         t148,
         t149,
@@ -530,6 +530,8 @@ fn prepare(p: &PandaParams) -> [f32; 83] {
         t154,
         t155,
         t156,
+        t157,
+        t117,
     ]
 }
 impl Mechanism<7> for Panda {
@@ -2294,6 +2296,1737 @@ impl Dynamics<7, f32> for Panda {
             ),
         );
         t25
+    }
+}
+impl ForwardDynamics<7, f32> for Panda {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 1231, ltdl, b = C q̇ + G + F: 1275, aba: 1493).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f32, 7>,
+        qd: &SVector<f32, 7>,
+        tau: &SVector<f32, 7>,
+        out: &mut SVector<f32, 7>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = t0 * t3;
+        let t13 = t0 * t2;
+        let t14 = qd[0] * t1;
+        let t15 = t0 * qd[0];
+        let t16 = qd[1] * t15;
+        let t17 = qd[1] * t2;
+        let t18 = mul_add(-t12, qd[0], t17);
+        let t19 = qd[1] * t3;
+        let t20 = mul_add(t13, qd[0], t19);
+        let t21 = qd[2] + t14;
+        let t22 = mul_add(qd[2], t20, -t14 * t19);
+        let t23 = mul_add(-qd[2], t18, t14 * t17);
+        let t24 = t20 * t20;
+        let t25 = mul_add(-t21, t21, -t24);
+        let t26 = mul_add(t18, t20, -t16);
+        let t27 = t18 * t21;
+        let t28 = t27 - t23;
+        let t29 = mul_add(t4, t21, t5 * t18);
+        let t30 = mul_add(-t4, t18, t5 * t21);
+        let t31 = t27 + t23;
+        let t32 = mul_add(t20, t21, -t22);
+        let t33 = mul_add(-t18, t18, -t24);
+        let t34 = qd[3] - t20;
+        let t35 = mul_add(qd[3], t30, mul_add(-t16, t4, t5 * t22));
+        let t36 = mul_add(-qd[3], t29, mul_add(-t16, t5, -t4 * t22));
+        let t37 = t34 * t34;
+        let t38 = mul_add(-t30, t30, -t37);
+        let t39 = t29 * t30;
+        let t40 = t23 + t39;
+        let t41 = t39 - t23;
+        let t42 = mul_add(-t29, t29, -t37);
+        let t43 = mul_add(t29, t34, -t36);
+        let t44 = mul_add(t30, t34, t35);
+        let t45 = mul_add(-t6, t34, t7 * t29);
+        let t46 = mul_add(-t7, t34, -t6 * t29);
+        let t47 = qd[4] + t30;
+        let t48 = mul_add(qd[4], t46, mul_add(t6, t23, t7 * t35));
+        let t49 = mul_add(-qd[4], t45, mul_add(-t6, t35, t7 * t23));
+        let t50 = t46 * t46;
+        let t51 = t47 * t47;
+        let t52 = -t50 - t51;
+        let t53 = t45 * t46;
+        let t54 = t53 - t36;
+        let t55 = t53 + t36;
+        let t56 = t45 * t45;
+        let t57 = -t51 - t56;
+        let t58 = t45 * t47;
+        let t59 = t58 - t49;
+        let t60 = t46 * t47;
+        let t61 = t60 + t48;
+        let t62 = mul_add(t8, t47, t9 * t45);
+        let t63 = mul_add(-t8, t45, t9 * t47);
+        let t64 = t58 + t49;
+        let t65 = t60 - t48;
+        let t66 = -t50 - t56;
+        let t67 = qd[5] - t46;
+        let t68 = mul_add(qd[5], t63, mul_add(t8, t36, t9 * t48));
+        let t69 = mul_add(-qd[5], t62, mul_add(-t8, t48, t9 * t36));
+        let t70 = t67 * t67;
+        let t71 = mul_add(-t63, t63, -t70);
+        let t72 = t62 * t63;
+        let t73 = t49 + t72;
+        let t74 = t72 - t49;
+        let t75 = mul_add(-t62, t62, -t70);
+        let t76 = mul_add(t62, t67, -t69);
+        let t77 = mul_add(t63, t67, t68);
+        let t78 = mul_add(t10, t67, t11 * t62);
+        let t79 = mul_add(-t10, t62, t11 * t67);
+        let t80 = qd[6] - t63;
+        let t81 = mul_add(qd[6], t79, mul_add(-t10, t49, t11 * t68));
+        let t82 = mul_add(-qd[6], t78, mul_add(-t11, t49, -t10 * t68));
+        let t83 = t80 * t80;
+        let t84 = mul_add(-t79, t79, -t83);
+        let t85 = t78 * t79;
+        let t86 = t69 + t85;
+        let t87 = t85 - t69;
+        let t88 = mul_add(-t78, t78, -t83);
+        let t89 = mul_add(t78, t80, -t82);
+        let t90 = mul_add(t79, t80, t81);
+        let t91 = mul_add(p.d3, t31, mul_add(p.a4, t25, -9.81 * t12));
+        let t92 = mul_add(p.d3, t32, mul_add(p.a4, t26, 9.81 * t13));
+        let t93 = mul_add(p.d3, t33, mul_add(p.a4, t28, 9.81 * t1));
+        let t94 = mul_add(t4, t93, t5 * t91);
+        let t95 = mul_add(-t4, t91, t5 * t93);
+        let t96 = mul_add(p.a5, t38, t94);
+        let t97 = mul_add(p.a5, t41, t95);
+        let t98 = mul_add(p.d5, t66, t97);
+        let t99 = mul_add(-t10, prepared[1], t11 * prepared[0]);
+        let t100 = mul_add(t11, prepared[1], t10 * prepared[0]);
+        let t101 = t10 * prepared[3];
+        let t102 = mul_add(t11, prepared[2], -t101);
+        let t103 = t11 * prepared[3];
+        let t104 = mul_add(-t10, prepared[5], t11 * prepared[4]);
+        let t105 = mul_add(t10, prepared[2], t103);
+        let t106 = mul_add(t11, prepared[5], t10 * prepared[4]);
+        let t107 = t101 * t11;
+        let t108 = t99 * prepared[6];
+        let t109 = t108 + prepared[7];
+        let t110 = prepared[8] + t99;
+        let t111 = mul_add(t11, t102, prepared[9] - t107);
+        let t112 = prepared[11] - t104;
+        let t113 = mul_add(
+            -p.a7,
+            t100,
+            mul_add(t103, t11, mul_add(t10, t102, prepared[12])),
+        );
+        let t114 = prepared[13] - t106;
+        let t115 = t9 * t110;
+        let t116 = mul_add(-t8, prepared[14], t115);
+        let t117 = t8 * t110;
+        let t118 = mul_add(t9, prepared[14], t117);
+        let t119 = t8 * t112;
+        let t120 = mul_add(t9, t111, -t119);
+        let t121 = t9 * t112;
+        let t122 = mul_add(-t8, t109, t121);
+        let t123 = mul_add(-t8, t114, t9 * t113);
+        let t124 = mul_add(t8, t111, t121);
+        let t125 = mul_add(t9, t109, t119);
+        let t126 = t118 * prepared[15];
+        let t127 = mul_add(t10, t105, t107 + t108 + prepared[10]);
+        let t128 = t126 + t127;
+        let t129 = prepared[16] + t116;
+        let t130 = prepared[17] - t100;
+        let t131 = mul_add(-t8, t122, mul_add(t9, t120, t126 + prepared[18]));
+        let t132 = prepared[20] - t123;
+        let t133 = mul_add(
+            -p.d5,
+            t116,
+            mul_add(t9, t122, mul_add(t8, t120, prepared[21])),
+        );
+        let t134 = mul_add(-t9, t114, -t8 * t113);
+        let t135 = mul_add(p.d5, t100, prepared[22] + t134);
+        let t136 = t7 * t129;
+        let t137 = mul_add(-t6, t130, t136);
+        let t138 = t6 * t129;
+        let t139 = mul_add(-t7, t130, -t138);
+        let t140 = t6 * t132;
+        let t141 = mul_add(t7, t131, -t140);
+        let t142 = t7 * t132;
+        let t143 = mul_add(-t6, t128, t142);
+        let t144 = mul_add(-t6, t135, t7 * t133);
+        let t145 = mul_add(-t6, t131, -t142);
+        let t146 = mul_add(-t7, t128, -t140);
+        let t147 = t137 * prepared[23];
+        let t148 = mul_add(t9, t125, mul_add(t8, t124, prepared[19]));
+        let t149 = t147 + t148;
+        let t150 = prepared[24] + t137;
+        let t151 = prepared[25] + t118;
+        let t152 = mul_add(-t6, t143, mul_add(t7, t141, prepared[26]));
+        let t153 = mul_add(-p.a5, t118, prepared[28] + t144);
+        let t154 = mul_add(
+            -p.a5,
+            t139,
+            mul_add(-t7, t143, mul_add(-t6, t141, prepared[29])),
+        );
+        let t155 = mul_add(-t7, t135, -t6 * t133);
+        let t156 = prepared[30] + t155;
+        let t157 = t5 * t150;
+        let t158 = mul_add(-t4, t151, t157);
+        let t159 = t4 * t150;
+        let t160 = mul_add(t5, t151, t159);
+        let t161 = t4 * t153;
+        let t162 = mul_add(t5, t152, -t161);
+        let t163 = t5 * t153;
+        let t164 = mul_add(-t4, t149, t163);
+        let t165 = mul_add(-t4, t156, t5 * t154);
+        let t166 = mul_add(t4, t152, t163);
+        let t167 = mul_add(t5, t149, t161);
+        let t168 = mul_add(t5, t156, t4 * t154);
+        let t169 = t158 * prepared[31];
+        let t170 = t160 * prepared[32];
+        let t171 = mul_add(-t7, t146, mul_add(-t6, t145, t147 + prepared[27]));
+        let t172 = t169 + t170 + t171;
+        let t173 = mul_add(-t4, t164, mul_add(t5, t162, t170 + prepared[35]));
+        let t174 = mul_add(t5, t167, mul_add(t4, t166, t169 + prepared[36]));
+        let t175 = mul_add(p.a4, t139, prepared[37] - t165);
+        let t176 = mul_add(
+            -p.d3,
+            t158,
+            mul_add(-p.a4, t160, mul_add(t5, t164, mul_add(t4, t162, prepared[38]))),
+        );
+        let t177 = mul_add(p.d3, t139, prepared[39] - t168);
+        let t178 = t2 * t175;
+        let t179 = mul_add(t3, t173, -t178);
+        let t180 = t3 * t175;
+        let t181 = mul_add(-t2, t172, t180);
+        let t182 = mul_add(-t2, t177, t3 * t176);
+        let t183 = mul_add(t2, t173, t180);
+        let t184 = mul_add(t3, t172, t178);
+        let t185 = mul_add(-t2, t181, mul_add(t3, t179, prepared[42]));
+        let t186 = prepared[44] - t182;
+        let t187 = mul_add(t3, t181, mul_add(t2, t179, prepared[45]));
+        let t188 = mul_add(-t3, t177, -t2 * t176);
+        let t189 = prepared[46] + t188;
+        let t190 = mul_add(-t0, t185, -t1 * t186);
+        let t191 = t1 * t174;
+        let t192 = mul_add(-t0, t186, -t191);
+        let t193 = prepared[48] - t118;
+        let t194 = mul_add(t5, t193, -t159);
+        let t195 = mul_add(t4, t193, t157);
+        let t196 = mul_add(-p.a4, t195, mul_add(p.d3, t194, -t171));
+        let t197 = mul_add(-t2, t196, t3 * t165);
+        let t198 = prepared[49] + t100;
+        let t199 = mul_add(t7, t198, -t138);
+        let t200 = mul_add(-t6, t198, -t136);
+        let t201 = mul_add(-p.a5, t200, t148);
+        let t202 = mul_add(p.d3, t200, mul_add(-t4, t201, t5 * t144));
+        let t203 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t204 = mul_add(t199, t203, -t155);
+        let t205 = mul_add(-p.a4, t200, mul_add(t5, t201, t4 * t144));
+        let t206 = mul_add(-t2, t204, t3 * t202);
+        let t207 = mul_add(t9, prepared[50], -t117);
+        let t208 = mul_add(t8, prepared[50], t115);
+        let t209 = mul_add(p.d5, t207, -t127);
+        let t210 = mul_add(-t6, t209, t7 * t123);
+        let t211 = t6 * t207;
+        let t212 = mul_add(p.a5, t211, -t134);
+        let t213 = t7 * t207;
+        let t214 = mul_add(-t4, t208, t5 * t213);
+        let t215 = mul_add(t5, t208, t4 * t213);
+        let t216 = mul_add(-p.d3, t211, mul_add(-t4, t212, t5 * t210));
+        let t217 = mul_add(-p.a5, t208, mul_add(t7, t209, t6 * t123));
+        let t218 = mul_add(-p.a4, t215, mul_add(p.d3, t214, t217));
+        let t219 = mul_add(p.a4, t211, mul_add(t5, t212, t4 * t210));
+        let t220 = mul_add(-t2, t218, t3 * t216);
+        let t221 = -t100;
+        let t222 = mul_add(-p.a7, t99, prepared[51]);
+        let t223 = mul_add(t9, t222, t8 * t104);
+        let t224 = mul_add(p.d5, t99, mul_add(-t8, t222, t9 * t104));
+        let t225 = t9 * t221;
+        let t226 = mul_add(p.d5, t225, -t106);
+        let t227 = mul_add(t6, t99, t7 * t225);
+        let t228 = mul_add(-t6, t225, t7 * t99);
+        let t229 = mul_add(-t6, t226, t7 * t224);
+        let t230 = mul_add(-p.a5, t228, t223);
+        let t231 = t8 * t221;
+        let t232 = mul_add(p.a5, t231, mul_add(-t7, t226, -t6 * t224));
+        let t233 = mul_add(-t4, t231, t5 * t227);
+        let t234 = mul_add(t5, t231, t4 * t227);
+        let t235 = mul_add(p.d3, t228, mul_add(-t4, t230, t5 * t229));
+        let t236 = mul_add(-p.a4, t234, mul_add(p.d3, t233, -t232));
+        let t237 = mul_add(-p.a4, t228, mul_add(t5, t230, t4 * t229));
+        let t238 = mul_add(-t2, t236, t3 * t235);
+        let t239 = mul_add(t3, t236, t2 * t235);
+        let t240 = mul_add(-t0, t238, t1 * t237);
+        let t241 = t14 * prepared[44];
+        let t242 = qd[1] * prepared[45];
+        let t243 = mul_add(-prepared[42], t15, t242 - t241);
+        let t244 = mul_add(-prepared[44], t15, qd[1] * prepared[46]);
+        let t245 = mul_add(
+            -t14,
+            prepared[46],
+            mul_add(-prepared[45], t15, qd[1] * prepared[43]),
+        );
+        let t246 = mul_add(
+            t21,
+            prepared[38],
+            mul_add(t20, prepared[37], t18 * prepared[35]),
+        );
+        let t247 = mul_add(t21, prepared[39], t18 * prepared[37]);
+        let t248 = mul_add(
+            t21,
+            prepared[36],
+            mul_add(t20, prepared[39], t18 * prepared[38]),
+        );
+        let t249 = mul_add(
+            t34,
+            prepared[29],
+            mul_add(t30, prepared[28], t29 * prepared[26]),
+        );
+        let t250 = mul_add(t34, prepared[30], t29 * prepared[28]);
+        let t251 = mul_add(
+            t34,
+            prepared[27],
+            mul_add(t30, prepared[30], t29 * prepared[29]),
+        );
+        let t252 = mul_add(
+            t47,
+            prepared[21],
+            mul_add(t46, prepared[20], t45 * prepared[18]),
+        );
+        let t253 = mul_add(t47, prepared[22], t45 * prepared[20]);
+        let t254 = mul_add(
+            t47,
+            prepared[19],
+            mul_add(t46, prepared[22], t45 * prepared[21]),
+        );
+        let t255 = mul_add(
+            t67,
+            prepared[12],
+            mul_add(t63, prepared[11], t62 * prepared[9]),
+        );
+        let t256 = mul_add(t67, prepared[13], t62 * prepared[11]);
+        let t257 = mul_add(
+            t67,
+            prepared[10],
+            mul_add(t63, prepared[13], t62 * prepared[12]),
+        );
+        let t258 = mul_add(t86, prepared[1], t84 * prepared[0]);
+        let t259 = mul_add(t88, prepared[1], t87 * prepared[0]);
+        let t260 = mul_add(t90, prepared[1], t89 * prepared[0]);
+        let t261 = mul_add(
+            t80,
+            prepared[4],
+            mul_add(t79, prepared[3], t78 * prepared[2]),
+        );
+        let t262 = mul_add(t80, prepared[5], t78 * prepared[3]);
+        let t263 = mul_add(
+            t80,
+            prepared[7],
+            mul_add(t79, prepared[5], t78 * prepared[4]),
+        );
+        let t264 = mul_add(t11, t259, t10 * t258);
+        let t265 = mul_add(
+            -t10,
+            t259,
+            mul_add(t11, t258, mul_add(t73, prepared[14], t71 * prepared[8])),
+        );
+        let t266 = mul_add(t75, prepared[14], mul_add(t74, prepared[8], -t260));
+        let t267 = mul_add(t77, prepared[14], mul_add(t76, prepared[8], t264));
+        let t268 = mul_add(-t8, t266, t9 * t265);
+        let t269 = mul_add(t54, prepared[17], mul_add(t52, prepared[16], t268));
+        let t270 = mul_add(t57, prepared[17], mul_add(t55, prepared[16], -t267));
+        let t271 = mul_add(
+            t9,
+            t266,
+            mul_add(t8, t265, mul_add(t61, prepared[17], t59 * prepared[16])),
+        );
+        let t272 = mul_add(-t7, t270, -t6 * t269);
+        let t273 = mul_add(
+            -t6,
+            t270,
+            mul_add(t7, t269, mul_add(t40, prepared[25], t38 * prepared[24])),
+        );
+        let t274 = mul_add(t42, prepared[25], mul_add(t41, prepared[24], t271));
+        let t275 = mul_add(t44, prepared[25], mul_add(t43, prepared[24], t272));
+        let t276 = mul_add(-t4, t274, t5 * t273);
+        let t277 = mul_add(t5, t274, t4 * t273);
+        let t278 = mul_add(p.a5, t43, -t92);
+        let t279 = mul_add(-t6, t278, t7 * t96);
+        let t280 = mul_add(-t7, t278, -t6 * t96);
+        let t281 = mul_add(p.d5, t64, t279);
+        let t282 = mul_add(p.d5, t65, t280);
+        let t283 = mul_add(t9, t281, t8 * t98);
+        let t284 = mul_add(-t8, t281, t9 * t98);
+        let t285 = mul_add(p.a7, t71, t283);
+        let t286 = mul_add(p.a7, t74, t284);
+        let t287 = mul_add(p.a7, t76, -t282);
+        let t288 = mul_add(t10, t287, t11 * t285);
+        let t289 = mul_add(-t10, t285, t11 * t287);
+        let t290 = mul_add(
+            -prepared[1],
+            t286,
+            mul_add(
+                -t80,
+                t262,
+                mul_add(
+                    t79,
+                    t263,
+                    mul_add(
+                        -t69,
+                        prepared[4],
+                        mul_add(t82, prepared[3], t81 * prepared[2]),
+                    ),
+                ),
+            ),
+        );
+        let t291 = mul_add(
+            prepared[0],
+            t286,
+            mul_add(
+                -t78,
+                t263,
+                mul_add(t80, t261, mul_add(-t69, prepared[5], t81 * prepared[3])),
+            ),
+        );
+        let t292 = mul_add(
+            -t10,
+            t291,
+            mul_add(
+                t11,
+                t290,
+                mul_add(
+                    -prepared[14],
+                    t282,
+                    mul_add(
+                        -t67,
+                        t256,
+                        mul_add(
+                            t63,
+                            t257,
+                            mul_add(
+                                -t49,
+                                prepared[12],
+                                mul_add(t69, prepared[11], t68 * prepared[9]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t293 = mul_add(
+            prepared[1],
+            t288,
+            mul_add(
+                -prepared[0],
+                t289,
+                mul_add(
+                    t79,
+                    t261,
+                    mul_add(
+                        -t78,
+                        t262,
+                        mul_add(
+                            t69,
+                            prepared[7],
+                            mul_add(-t82, prepared[5], -t81 * prepared[4]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t294 = mul_add(
+            prepared[8],
+            t282,
+            mul_add(
+                -p.a7,
+                t264,
+                mul_add(
+                    -t62,
+                    t257,
+                    mul_add(
+                        t67,
+                        t255,
+                        mul_add(-t49, prepared[13], mul_add(t68, prepared[11], t293)),
+                    ),
+                ),
+            ),
+        );
+        let t295 = mul_add(
+            -t8,
+            t294,
+            mul_add(
+                t9,
+                t292,
+                mul_add(
+                    t97,
+                    prepared[17],
+                    mul_add(
+                        p.d5,
+                        t267,
+                        mul_add(
+                            -t47,
+                            t253,
+                            mul_add(
+                                t46,
+                                t254,
+                                mul_add(
+                                    t36,
+                                    prepared[21],
+                                    mul_add(t49, prepared[20], t48 * prepared[18]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t296 = mul_add(
+            -t11,
+            t291,
+            mul_add(
+                -t10,
+                t290,
+                mul_add(
+                    prepared[14],
+                    t283,
+                    mul_add(
+                        -prepared[8],
+                        t284,
+                        mul_add(
+                            p.a7,
+                            t260,
+                            mul_add(
+                                t63,
+                                t255,
+                                mul_add(
+                                    -t62,
+                                    t256,
+                                    mul_add(
+                                        t49,
+                                        prepared[10],
+                                        mul_add(-t69, prepared[13], -t68 * prepared[12]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t297 = mul_add(
+            -t97,
+            prepared[16],
+            mul_add(
+                p.d5,
+                t268,
+                mul_add(
+                    -t45,
+                    t254,
+                    mul_add(
+                        t47,
+                        t252,
+                        mul_add(t36, prepared[22], mul_add(t48, prepared[20], t296)),
+                    ),
+                ),
+            ),
+        );
+        let t298 = mul_add(
+            -t6,
+            t297,
+            mul_add(
+                t7,
+                t295,
+                mul_add(
+                    -t92,
+                    prepared[25],
+                    mul_add(
+                        -t34,
+                        t250,
+                        mul_add(
+                            t30,
+                            t251,
+                            mul_add(
+                                -t23,
+                                prepared[29],
+                                mul_add(t36, prepared[28], t35 * prepared[26]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t299 = mul_add(
+            t9,
+            t294,
+            mul_add(
+                t8,
+                t292,
+                mul_add(
+                    -prepared[17],
+                    t279,
+                    mul_add(
+                        prepared[16],
+                        t280,
+                        mul_add(
+                            -t46,
+                            t252,
+                            mul_add(
+                                t45,
+                                t253,
+                                mul_add(
+                                    t36,
+                                    prepared[19],
+                                    mul_add(t49, prepared[22], t48 * prepared[21]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t300 = mul_add(
+            t92,
+            prepared[24],
+            mul_add(
+                -p.a5,
+                t272,
+                mul_add(
+                    -t29,
+                    t251,
+                    mul_add(
+                        t34,
+                        t249,
+                        mul_add(-t23, prepared[30], mul_add(t35, prepared[28], t299)),
+                    ),
+                ),
+            ),
+        );
+        let t301 = mul_add(
+            -t4,
+            t300,
+            mul_add(
+                t5,
+                t298,
+                mul_add(
+                    t1,
+                    prepared[52],
+                    mul_add(
+                        p.d3,
+                        t275,
+                        mul_add(
+                            -t21,
+                            t247,
+                            mul_add(
+                                t20,
+                                t248,
+                                mul_add(
+                                    -t16,
+                                    prepared[38],
+                                    mul_add(t23, prepared[37], t22 * prepared[35]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t302 = mul_add(
+            t7,
+            t297,
+            mul_add(
+                t6,
+                t295,
+                mul_add(
+                    t94,
+                    prepared[25],
+                    mul_add(
+                        -t95,
+                        prepared[24],
+                        mul_add(
+                            -p.a5,
+                            t271,
+                            mul_add(
+                                t30,
+                                t249,
+                                mul_add(
+                                    -t29,
+                                    t250,
+                                    mul_add(
+                                        t23,
+                                        prepared[27],
+                                        mul_add(-t36, prepared[30], -t35 * prepared[29]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t303 = mul_add(
+            -t1,
+            prepared[53],
+            mul_add(
+                -p.a4,
+                t277,
+                mul_add(
+                    p.d3,
+                    t276,
+                    mul_add(
+                        -t18,
+                        t248,
+                        mul_add(
+                            t21,
+                            t246,
+                            mul_add(-t16, prepared[39], mul_add(t22, prepared[37], t302)),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t304 = mul_add(-qd[1], prepared[42], -t245);
+        let t305 = mul_add(
+            t14,
+            t304,
+            mul_add(
+                -t2,
+                t303,
+                mul_add(t3, t301, mul_add(-qd[1], t244, t16 * prepared[44])),
+            ),
+        );
+        let t306 = mul_add(
+            -t5,
+            t300,
+            mul_add(
+                -t4,
+                t298,
+                mul_add(
+                    -t12,
+                    prepared[52],
+                    mul_add(
+                        -t13,
+                        prepared[53],
+                        mul_add(
+                            p.a4,
+                            t275,
+                            mul_add(
+                                t20,
+                                t246,
+                                mul_add(
+                                    -t18,
+                                    t247,
+                                    mul_add(
+                                        t16,
+                                        prepared[36],
+                                        mul_add(-t23, prepared[39], -t22 * prepared[38]),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t307 = t243 - t241;
+        let t308 = mul_add(qd[1], t307, mul_add(t245, t15, t306));
+        let t309 = tau[6] + t293;
+        let t310 = t106 * prepared[83];
+        let t311 = mul_add(-t106, t310, t127);
+        let t312 = mul_add(-t223, t310, -t134);
+        let t313 = mul_add(-t232, t310, -t217);
+        let t314 = mul_add(-t237, t310, t219);
+        let t315 = mul_add(-t239, t310, mul_add(t3, t218, t2 * t216));
+        let t316 = mul_add(-t240, t310, mul_add(-t0, t220, t1 * t219));
+        let t317 = 1.0 / t311;
+        let t318 = t223 * prepared[83];
+        let t319 = t312 * t317;
+        let t320 = mul_add(-t312, t319, mul_add(-t223, t318, t148));
+        let t321 = mul_add(-t313, t319, mul_add(-t232, t318, t155));
+        let t322 = mul_add(-t314, t319, mul_add(-t237, t318, t205));
+        let t323 = mul_add(
+            -t315,
+            t319,
+            mul_add(-t239, t318, mul_add(t3, t204, t2 * t202)),
+        );
+        let t324 = mul_add(
+            -t316,
+            t319,
+            mul_add(-t240, t318, mul_add(-t0, t206, t1 * t205)),
+        );
+        let t325 = 1.0 / t320;
+        let t326 = t232 * prepared[83];
+        let t327 = t313 * t317;
+        let t328 = t321 * t325;
+        let t329 = mul_add(
+            -t321,
+            t328,
+            mul_add(-t313, t327, mul_add(-t232, t326, t171)),
+        );
+        let t330 = mul_add(
+            -t322,
+            t328,
+            mul_add(-t314, t327, mul_add(-t237, t326, t168)),
+        );
+        let t331 = mul_add(
+            -t323,
+            t328,
+            mul_add(-t315, t327, mul_add(-t239, t326, mul_add(t3, t196, t2 * t165))),
+        );
+        let t332 = mul_add(
+            -t324,
+            t328,
+            mul_add(-t316, t327, mul_add(-t240, t326, mul_add(-t0, t197, t1 * t168))),
+        );
+        let t333 = 1.0 / t329;
+        let t334 = t237 * prepared[83];
+        let t335 = t314 * t317;
+        let t336 = t322 * t325;
+        let t337 = t330 * t333;
+        let t338 = mul_add(
+            -t330,
+            t337,
+            mul_add(-t322, t336, mul_add(-t314, t335, mul_add(-t237, t334, t174))),
+        );
+        let t339 = mul_add(
+            -t331,
+            t337,
+            mul_add(-t323, t336, mul_add(-t315, t335, mul_add(-t239, t334, -t188))),
+        );
+        let t340 = mul_add(
+            -t332,
+            t337,
+            mul_add(
+                -t324,
+                t336,
+                mul_add(-t316, t335, mul_add(-t240, t334, mul_add(-t0, t182, t191))),
+            ),
+        );
+        let t341 = 1.0 / t338;
+        let t342 = t239 * prepared[83];
+        let t343 = t315 * t317;
+        let t344 = t323 * t325;
+        let t345 = t331 * t333;
+        let t346 = t339 * t341;
+        let t347 = mul_add(
+            -t339,
+            t346,
+            mul_add(
+                -t331,
+                t345,
+                mul_add(
+                    -t323,
+                    t344,
+                    mul_add(
+                        -t315,
+                        t343,
+                        mul_add(
+                            -t239,
+                            t342,
+                            mul_add(t3, t184, mul_add(t2, t183, prepared[43])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t348 = mul_add(
+            -t340,
+            t346,
+            mul_add(
+                -t332,
+                t345,
+                mul_add(
+                    -t324,
+                    t344,
+                    mul_add(
+                        -t316,
+                        t343,
+                        mul_add(-t240, t342, mul_add(-t1, t189, -t0 * t187)),
+                    ),
+                ),
+            ),
+        );
+        let t349 = 1.0 / t347;
+        let t350 = t240 * prepared[83];
+        let t351 = t316 * t317;
+        let t352 = t324 * t325;
+        let t353 = t332 * t333;
+        let t354 = t340 * t341;
+        let t355 = t348 * t349;
+        let t356 = mul_add(
+            -t348,
+            t355,
+            mul_add(
+                -t340,
+                t354,
+                mul_add(
+                    -t332,
+                    t353,
+                    mul_add(
+                        -t324,
+                        t352,
+                        mul_add(
+                            -t316,
+                            t351,
+                            mul_add(
+                                -t240,
+                                t350,
+                                mul_add(-t1, t192, mul_add(-t0, t190, prepared[47])),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t357 = mul_add(-t309, t310, tau[5] + t296);
+        let t358 = mul_add(-t357, t319, mul_add(-t309, t318, tau[4] - t299));
+        let t359 = mul_add(
+            -t358,
+            t328,
+            mul_add(-t357, t327, mul_add(-t309, t326, tau[3] + t302)),
+        );
+        let t360 = mul_add(
+            -t359,
+            t337,
+            mul_add(
+                -t358,
+                t336,
+                mul_add(-t357, t335, mul_add(-t309, t334, tau[2] + t306)),
+            ),
+        );
+        let t361 = t242 - t243;
+        let t362 = mul_add(qd[0], t244, -prepared[54]);
+        let t363 = mul_add(
+            t0,
+            t362,
+            mul_add(
+                t14,
+                t361,
+                mul_add(
+                    -t360,
+                    t346,
+                    mul_add(
+                        -t359,
+                        t345,
+                        mul_add(
+                            -t358,
+                            t344,
+                            mul_add(
+                                -t357,
+                                t343,
+                                mul_add(
+                                    -t309,
+                                    t342,
+                                    mul_add(
+                                        -t3,
+                                        t303,
+                                        mul_add(
+                                            -t2,
+                                            t301,
+                                            mul_add(
+                                                t1,
+                                                prepared[55],
+                                                mul_add(-t16, prepared[46], tau[1]),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t364 = mul_add(
+            -t363,
+            t355,
+            mul_add(
+                -t360,
+                t354,
+                mul_add(
+                    -t359,
+                    t353,
+                    mul_add(
+                        -t358,
+                        t352,
+                        mul_add(
+                            -t357,
+                            t351,
+                            mul_add(
+                                -t309,
+                                t350,
+                                mul_add(t1, t308, mul_add(t0, t305, tau[0])),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t365 = 1.0 / t356;
+        let t366 = t364 * t365;
+        let t367 = t348 * t364 / (t347 * t356);
+        let t368 = mul_add(t363, t349, -t367);
+        let t369 = t340 * t364 / (t338 * t356);
+        let t370 = mul_add(-t339, t368, t360);
+        let t371 = mul_add(t341, t370, -t369);
+        let t372 = t332 * t364 / (t329 * t356);
+        let t373 = mul_add(-t331, t368, mul_add(-t330, t371, t359));
+        let t374 = mul_add(t333, t373, -t372);
+        let t375 = t324 * t364 / (t320 * t356);
+        let t376 = mul_add(
+            -t323,
+            t368,
+            mul_add(-t322, t371, mul_add(-t321, t374, t358)),
+        );
+        let t377 = mul_add(t325, t376, -t375);
+        let t378 = t316 * t364 / (t311 * t356);
+        let t379 = mul_add(
+            -t315,
+            t368,
+            mul_add(-t314, t371, mul_add(-t313, t374, mul_add(-t312, t377, t357))),
+        );
+        let t380 = mul_add(t317, t379, -t378);
+        let t381 = mul_add(
+            -t366,
+            t240,
+            mul_add(
+                -t239,
+                t368,
+                mul_add(
+                    -t237,
+                    t371,
+                    mul_add(
+                        -t232,
+                        t374,
+                        mul_add(-t223, t377, mul_add(-t106, t380, t309)),
+                    ),
+                ),
+            ),
+        );
+        let t382 = prepared[83] * t381;
+        let v = prepared[7];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: f64::from(v),
+            });
+        }
+        let v = t311;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: f64::from(v),
+            });
+        }
+        let v = t320;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: f64::from(v),
+            });
+        }
+        let v = t329;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: f64::from(v),
+            });
+        }
+        let v = t338;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t347;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t356;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[0] = t366;
+        out[1] = t368;
+        out[2] = t371;
+        out[3] = t374;
+        out[4] = t377;
+        out[5] = t380;
+        out[6] = t382;
+        Ok(())
+    }
+}
+impl Panda {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`). In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f32, 7>,
+        out: &mut SMatrix<f32, 7, 7>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8, t10], [t1, t3, t5, t7, t9, t11]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            q[6],
+        ]);
+        let t12 = mul_add(-t10, prepared[1], t11 * prepared[0]);
+        let t13 = mul_add(t11, prepared[1], t10 * prepared[0]);
+        let t14 = t10 * prepared[3];
+        let t15 = mul_add(t11, prepared[2], -t14);
+        let t16 = t11 * prepared[3];
+        let t17 = mul_add(-t10, prepared[5], t11 * prepared[4]);
+        let t18 = mul_add(t10, prepared[2], t16);
+        let t19 = mul_add(t11, prepared[5], t10 * prepared[4]);
+        let t20 = t14 * t11;
+        let t21 = t12 * prepared[6];
+        let t22 = t21 + prepared[7];
+        let t23 = prepared[8] + t12;
+        let t24 = mul_add(t11, t15, prepared[9] - t20);
+        let t25 = prepared[11] - t17;
+        let t26 = mul_add(
+            -p.a7,
+            t13,
+            mul_add(t16, t11, mul_add(t10, t15, prepared[12])),
+        );
+        let t27 = prepared[13] - t19;
+        let t28 = t9 * t23;
+        let t29 = mul_add(-t8, prepared[14], t28);
+        let t30 = t8 * t23;
+        let t31 = mul_add(t9, prepared[14], t30);
+        let t32 = t8 * t25;
+        let t33 = mul_add(t9, t24, -t32);
+        let t34 = t9 * t25;
+        let t35 = mul_add(-t8, t22, t34);
+        let t36 = mul_add(-t8, t27, t9 * t26);
+        let t37 = mul_add(t8, t24, t34);
+        let t38 = mul_add(t9, t22, t32);
+        let t39 = t31 * prepared[15];
+        let t40 = mul_add(t10, t18, t20 + t21 + prepared[10]);
+        let t41 = t39 + t40;
+        let t42 = prepared[16] + t29;
+        let t43 = prepared[17] - t13;
+        let t44 = mul_add(-t8, t35, mul_add(t9, t33, t39 + prepared[18]));
+        let t45 = prepared[20] - t36;
+        let t46 = mul_add(-p.d5, t29, mul_add(t9, t35, mul_add(t8, t33, prepared[21])));
+        let t47 = mul_add(-t9, t27, -t8 * t26);
+        let t48 = mul_add(p.d5, t13, prepared[22] + t47);
+        let t49 = t7 * t42;
+        let t50 = mul_add(-t6, t43, t49);
+        let t51 = t6 * t42;
+        let t52 = mul_add(-t7, t43, -t51);
+        let t53 = t6 * t45;
+        let t54 = mul_add(t7, t44, -t53);
+        let t55 = t7 * t45;
+        let t56 = mul_add(-t6, t41, t55);
+        let t57 = mul_add(-t6, t48, t7 * t46);
+        let t58 = mul_add(-t6, t44, -t55);
+        let t59 = mul_add(-t7, t41, -t53);
+        let t60 = t50 * prepared[23];
+        let t61 = mul_add(t9, t38, mul_add(t8, t37, prepared[19]));
+        let t62 = t60 + t61;
+        let t63 = prepared[24] + t50;
+        let t64 = prepared[25] + t31;
+        let t65 = mul_add(-t6, t56, mul_add(t7, t54, prepared[26]));
+        let t66 = mul_add(-p.a5, t31, prepared[28] + t57);
+        let t67 = mul_add(
+            -p.a5,
+            t52,
+            mul_add(-t7, t56, mul_add(-t6, t54, prepared[29])),
+        );
+        let t68 = mul_add(-t7, t48, -t6 * t46);
+        let t69 = prepared[30] + t68;
+        let t70 = t5 * t63;
+        let t71 = mul_add(-t4, t64, t70);
+        let t72 = t4 * t63;
+        let t73 = mul_add(t5, t64, t72);
+        let t74 = t4 * t66;
+        let t75 = mul_add(t5, t65, -t74);
+        let t76 = t5 * t66;
+        let t77 = mul_add(-t4, t62, t76);
+        let t78 = mul_add(-t4, t69, t5 * t67);
+        let t79 = mul_add(t4, t65, t76);
+        let t80 = mul_add(t5, t62, t74);
+        let t81 = mul_add(t5, t69, t4 * t67);
+        let t82 = t71 * prepared[31];
+        let t83 = t73 * prepared[32];
+        let t84 = mul_add(-t7, t59, mul_add(-t6, t58, t60 + prepared[27]));
+        let t85 = t82 + t83 + t84;
+        let t86 = mul_add(-t4, t77, mul_add(t5, t75, t83 + prepared[35]));
+        let t87 = mul_add(t5, t80, mul_add(t4, t79, t82 + prepared[36]));
+        let t88 = mul_add(p.a4, t52, prepared[37] - t78);
+        let t89 = mul_add(
+            -p.d3,
+            t71,
+            mul_add(-p.a4, t73, mul_add(t5, t77, mul_add(t4, t75, prepared[38]))),
+        );
+        let t90 = mul_add(p.d3, t52, prepared[39] - t81);
+        let t91 = t2 * t88;
+        let t92 = mul_add(t3, t86, -t91);
+        let t93 = t3 * t88;
+        let t94 = mul_add(-t2, t85, t93);
+        let t95 = mul_add(-t2, t90, t3 * t89);
+        let t96 = mul_add(t2, t86, t93);
+        let t97 = mul_add(t3, t85, t91);
+        let t98 = mul_add(-t2, t94, mul_add(t3, t92, prepared[42]));
+        let t99 = prepared[44] - t95;
+        let t100 = mul_add(t3, t94, mul_add(t2, t92, prepared[45]));
+        let t101 = mul_add(-t3, t90, -t2 * t89);
+        let t102 = prepared[46] + t101;
+        let t103 = mul_add(-t0, t98, -t1 * t99);
+        let t104 = t1 * t87;
+        let t105 = mul_add(-t0, t99, -t104);
+        let t106 = prepared[48] - t31;
+        let t107 = mul_add(t5, t106, -t72);
+        let t108 = mul_add(t4, t106, t70);
+        let t109 = mul_add(-p.a4, t108, mul_add(p.d3, t107, -t84));
+        let t110 = mul_add(-t2, t109, t3 * t78);
+        let t111 = prepared[49] + t13;
+        let t112 = mul_add(t7, t111, -t51);
+        let t113 = mul_add(-t6, t111, -t49);
+        let t114 = mul_add(-p.a5, t113, t61);
+        let t115 = mul_add(p.d3, t113, mul_add(-t4, t114, t5 * t57));
+        let t116 = mul_add(-p.a4, t4, p.d3 * t5);
+        let t117 = mul_add(t112, t116, -t68);
+        let t118 = mul_add(-p.a4, t113, mul_add(t5, t114, t4 * t57));
+        let t119 = mul_add(-t2, t117, t3 * t115);
+        let t120 = mul_add(t9, prepared[50], -t30);
+        let t121 = mul_add(t8, prepared[50], t28);
+        let t122 = mul_add(p.d5, t120, -t40);
+        let t123 = mul_add(-t6, t122, t7 * t36);
+        let t124 = t6 * t120;
+        let t125 = mul_add(p.a5, t124, -t47);
+        let t126 = t7 * t120;
+        let t127 = mul_add(-t4, t121, t5 * t126);
+        let t128 = mul_add(t5, t121, t4 * t126);
+        let t129 = mul_add(-p.d3, t124, mul_add(-t4, t125, t5 * t123));
+        let t130 = mul_add(-p.a5, t121, mul_add(t7, t122, t6 * t36));
+        let t131 = mul_add(-p.a4, t128, mul_add(p.d3, t127, t130));
+        let t132 = mul_add(p.a4, t124, mul_add(t5, t125, t4 * t123));
+        let t133 = mul_add(-t2, t131, t3 * t129);
+        let t134 = -t13;
+        let t135 = mul_add(-p.a7, t12, prepared[51]);
+        let t136 = mul_add(t9, t135, t8 * t17);
+        let t137 = mul_add(p.d5, t12, mul_add(-t8, t135, t9 * t17));
+        let t138 = t9 * t134;
+        let t139 = mul_add(p.d5, t138, -t19);
+        let t140 = mul_add(t6, t12, t7 * t138);
+        let t141 = mul_add(-t6, t138, t7 * t12);
+        let t142 = mul_add(-t6, t139, t7 * t137);
+        let t143 = mul_add(-p.a5, t141, t136);
+        let t144 = t8 * t134;
+        let t145 = mul_add(p.a5, t144, mul_add(-t7, t139, -t6 * t137));
+        let t146 = mul_add(-t4, t144, t5 * t140);
+        let t147 = mul_add(t5, t144, t4 * t140);
+        let t148 = mul_add(p.d3, t141, mul_add(-t4, t143, t5 * t142));
+        let t149 = mul_add(-p.a4, t147, mul_add(p.d3, t146, -t145));
+        let t150 = mul_add(-p.a4, t141, mul_add(t5, t143, t4 * t142));
+        let t151 = mul_add(-t2, t149, t3 * t148);
+        let t152 = mul_add(t3, t149, t2 * t148);
+        let t153 = mul_add(-t0, t151, t1 * t150);
+        let t154 = t19 * prepared[83];
+        let t155 = mul_add(-t19, t154, t40);
+        let t156 = mul_add(-t136, t154, -t47);
+        let t157 = mul_add(-t145, t154, -t130);
+        let t158 = mul_add(-t150, t154, t132);
+        let t159 = mul_add(-t152, t154, mul_add(t3, t131, t2 * t129));
+        let t160 = mul_add(-t153, t154, mul_add(-t0, t133, t1 * t132));
+        let t161 = t136 * prepared[83];
+        let t162 = t145 * prepared[83];
+        let t163 = t150 * prepared[83];
+        let t164 = t152 * prepared[83];
+        let t165 = t153 * prepared[83];
+        let t166 = 1.0 / t155;
+        let t167 = t156 * t166;
+        let t168 = mul_add(-t156, t167, mul_add(-t161, t136, t61));
+        let t169 = t157 * t166;
+        let t170 = mul_add(-t156, t169, mul_add(-t161, t145, t68));
+        let t171 = t158 * t166;
+        let t172 = mul_add(-t156, t171, mul_add(-t161, t150, t118));
+        let t173 = t159 * t166;
+        let t174 = mul_add(
+            -t156,
+            t173,
+            mul_add(-t161, t152, mul_add(t3, t117, t2 * t115)),
+        );
+        let t175 = t160 * t166;
+        let t176 = mul_add(
+            -t156,
+            t175,
+            mul_add(-t161, t153, mul_add(-t0, t119, t1 * t118)),
+        );
+        let t177 = 1.0 / t168;
+        let t178 = t170 * t177;
+        let t179 = mul_add(-t170, t178, mul_add(-t157, t169, mul_add(-t162, t145, t84)));
+        let t180 = t172 * t177;
+        let t181 = mul_add(-t170, t180, mul_add(-t158, t169, mul_add(-t162, t150, t81)));
+        let t182 = t174 * t177;
+        let t183 = mul_add(
+            -t170,
+            t182,
+            mul_add(-t159, t169, mul_add(-t162, t152, mul_add(t3, t109, t2 * t78))),
+        );
+        let t184 = t176 * t177;
+        let t185 = mul_add(
+            -t170,
+            t184,
+            mul_add(-t160, t169, mul_add(-t162, t153, mul_add(-t0, t110, t1 * t81))),
+        );
+        let t186 = 1.0 / t179;
+        let t187 = t181 * t186;
+        let t188 = mul_add(
+            -t181,
+            t187,
+            mul_add(-t172, t180, mul_add(-t158, t171, mul_add(-t163, t150, t87))),
+        );
+        let t189 = mul_add(
+            -t183,
+            t187,
+            mul_add(-t174, t180, mul_add(-t159, t171, mul_add(-t163, t152, -t101))),
+        );
+        let t190 = mul_add(
+            -t185,
+            t187,
+            mul_add(
+                -t176,
+                t180,
+                mul_add(-t160, t171, mul_add(-t163, t153, mul_add(-t0, t95, t104))),
+            ),
+        );
+        let t191 = 1.0 / t188;
+        let t192 = t189 * t191;
+        let t193 = t183 * t186;
+        let t194 = mul_add(
+            -t189,
+            t192,
+            mul_add(
+                -t183,
+                t193,
+                mul_add(
+                    -t174,
+                    t182,
+                    mul_add(
+                        -t159,
+                        t173,
+                        mul_add(
+                            -t164,
+                            t152,
+                            mul_add(t3, t97, mul_add(t2, t96, prepared[43])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t195 = mul_add(
+            -t190,
+            t192,
+            mul_add(
+                -t185,
+                t193,
+                mul_add(
+                    -t176,
+                    t182,
+                    mul_add(
+                        -t160,
+                        t173,
+                        mul_add(-t164, t153, mul_add(-t1, t102, -t0 * t100)),
+                    ),
+                ),
+            ),
+        );
+        let t196 = 1.0 / t194;
+        let t197 = t190 * t191;
+        let t198 = t195 * t196;
+        let t199 = t185 * t186;
+        let t200 = mul_add(
+            -t195,
+            t198,
+            mul_add(
+                -t190,
+                t197,
+                mul_add(
+                    -t185,
+                    t199,
+                    mul_add(
+                        -t176,
+                        t184,
+                        mul_add(
+                            -t160,
+                            t175,
+                            mul_add(
+                                -t165,
+                                t153,
+                                mul_add(-t1, t105, mul_add(-t0, t103, prepared[47])),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t201 = 1.0 / t200;
+        let t202 = 1.0 / (t194 * t200);
+        let t203 = -(t195 * t202);
+        let t204 = 1.0 / (t188 * t200);
+        let t205 = 1.0 / (t188 * t194 * t200);
+        let t206 = t190 * t204;
+        let t207 = t189 * t195;
+        let t208 = mul_add(t205, t207, -t206);
+        let t209 = 1.0 / (t179 * t200);
+        let t210 = 1.0 / (t179 * t194 * t200);
+        let t211 = t185 * t209;
+        let t212 = t195 * t210;
+        let t213 = mul_add(t183, t212, mul_add(-t208, t187, -t211));
+        let t214 = 1.0 / (t168 * t200);
+        let t215 = 1.0 / (t168 * t194 * t200);
+        let t216 = mul_add(-t172, t208, -t170 * t213);
+        let t217 = t176 * t214;
+        let t218 = t195 * t215;
+        let t219 = mul_add(t177, t216, mul_add(t174, t218, -t217));
+        let t220 = 1.0 / (t155 * t200);
+        let t221 = 1.0 / (t155 * t194 * t200);
+        let t222 = mul_add(-t158, t208, mul_add(-t157, t213, -t156 * t219));
+        let t223 = t160 * t220;
+        let t224 = t195 * t221;
+        let t225 = mul_add(t166, t222, mul_add(t159, t224, -t223));
+        let t226 = t165 * t201;
+        let t227 = mul_add(
+            -t203,
+            t164,
+            mul_add(
+                -t163,
+                t208,
+                mul_add(-t162, t213, mul_add(-t161, t219, mul_add(-t225, t154, -t226))),
+            ),
+        );
+        let t228 = t195 * t195 / (t194 * t194 * t200);
+        let t229 = t196 + t228;
+        let t230 = mul_add(t190, t195 * t205, -t229 * t192);
+        let t231 = mul_add(-t183, t229, -t181 * t230);
+        let t232 = mul_add(t186, t231, t185 * t212);
+        let t233 = mul_add(-t174, t229, mul_add(-t172, t230, -t170 * t232));
+        let t234 = mul_add(t177, t233, t176 * t218);
+        let t235 = mul_add(
+            -t159,
+            t229,
+            mul_add(-t158, t230, mul_add(-t157, t232, -t156 * t234)),
+        );
+        let t236 = mul_add(t166, t235, t160 * t224);
+        let t237 = mul_add(
+            -t203,
+            t165,
+            mul_add(
+                -t164,
+                t229,
+                mul_add(
+                    -t163,
+                    t230,
+                    mul_add(-t162, t232, mul_add(-t161, t234, -t236 * t154)),
+                ),
+            ),
+        );
+        let t238 = 1.0 / (t188 * t194);
+        let t239 = mul_add(t238, t207, -t197);
+        let t240 = mul_add(-t189, t238, t203 * t239);
+        let t241 = mul_add(-t239, t206, mul_add(-t240, t192, t191));
+        let t242 = mul_add(-t183, t240, -t181 * t241);
+        let t243 = mul_add(t186, t242, -t239 * t211);
+        let t244 = mul_add(-t174, t240, mul_add(-t172, t241, -t170 * t243));
+        let t245 = mul_add(t177, t244, -t239 * t217);
+        let t246 = mul_add(
+            -t159,
+            t240,
+            mul_add(-t158, t241, mul_add(-t157, t243, -t156 * t245)),
+        );
+        let t247 = mul_add(t166, t246, -t239 * t223);
+        let t248 = mul_add(
+            -t239,
+            t226,
+            mul_add(
+                -t164,
+                t240,
+                mul_add(
+                    -t163,
+                    t241,
+                    mul_add(-t162, t243, mul_add(-t161, t245, -t247 * t154)),
+                ),
+            ),
+        );
+        let t249 = 1.0 / (t179 * t188);
+        let t250 = t181 * t249;
+        let t251 = mul_add(t189, t250, -t193);
+        let t252 = mul_add(-t251, t198, mul_add(t190, t250, -t199));
+        let t253 = mul_add(t203, t252, t251 * t196);
+        let t254 = mul_add(-t252, t206, mul_add(-t253, t192, -t250));
+        let t255 = mul_add(-t183, t253, mul_add(-t181, t254, 1.0));
+        let t256 = mul_add(t186, t255, -t252 * t211);
+        let t257 = mul_add(-t174, t253, mul_add(-t172, t254, -t170 * t256));
+        let t258 = mul_add(t177, t257, -t252 * t217);
+        let t259 = mul_add(
+            -t159,
+            t253,
+            mul_add(-t158, t254, mul_add(-t157, t256, -t156 * t258)),
+        );
+        let t260 = mul_add(t166, t259, -t252 * t223);
+        let t261 = mul_add(
+            -t252,
+            t226,
+            mul_add(
+                -t164,
+                t253,
+                mul_add(
+                    -t163,
+                    t254,
+                    mul_add(-t162, t256, mul_add(-t161, t258, -t260 * t154)),
+                ),
+            ),
+        );
+        let t262 = 1.0 / (t168 * t179);
+        let t263 = t170 * t262;
+        let t264 = mul_add(t181, t263, -t180);
+        let t265 = mul_add(-t264, t192, mul_add(t183, t263, -t182));
+        let t266 = mul_add(
+            -t265,
+            t198,
+            mul_add(-t264, t197, mul_add(t185, t263, -t184)),
+        );
+        let t267 = mul_add(t203, t266, t265 * t196);
+        let t268 = mul_add(-t189, t267, t264);
+        let t269 = mul_add(t191, t268, -t266 * t206);
+        let t270 = mul_add(-t183, t267, -t181 * t269);
+        let t271 = mul_add(t186, t270, mul_add(-t266, t211, -t263));
+        let t272 = mul_add(-t174, t267, mul_add(-t172, t269, mul_add(-t170, t271, 1.0)));
+        let t273 = mul_add(t177, t272, -t266 * t217);
+        let t274 = mul_add(
+            -t159,
+            t267,
+            mul_add(-t158, t269, mul_add(-t157, t271, -t156 * t273)),
+        );
+        let t275 = mul_add(t166, t274, -t266 * t223);
+        let t276 = mul_add(
+            -t266,
+            t226,
+            mul_add(
+                -t164,
+                t267,
+                mul_add(
+                    -t163,
+                    t269,
+                    mul_add(-t162, t271, mul_add(-t161, t273, -t275 * t154)),
+                ),
+            ),
+        );
+        let t277 = 1.0 / (t155 * t168);
+        let t278 = t156 * t277;
+        let t279 = mul_add(t170, t278, -t169);
+        let t280 = mul_add(-t279, t187, mul_add(t172, t278, -t171));
+        let t281 = mul_add(
+            -t280,
+            t192,
+            mul_add(-t279, t193, mul_add(t174, t278, -t173)),
+        );
+        let t282 = mul_add(
+            -t281,
+            t198,
+            mul_add(-t280, t197, mul_add(-t279, t199, mul_add(t176, t278, -t175))),
+        );
+        let t283 = mul_add(t203, t282, t281 * t196);
+        let t284 = mul_add(-t189, t283, t280);
+        let t285 = mul_add(t191, t284, -t282 * t206);
+        let t286 = mul_add(-t183, t283, mul_add(-t181, t285, t279));
+        let t287 = mul_add(t186, t286, -t282 * t211);
+        let t288 = mul_add(-t174, t283, mul_add(-t172, t285, -t170 * t287));
+        let t289 = mul_add(t177, t288, mul_add(-t282, t217, -t278));
+        let t290 = mul_add(
+            -t159,
+            t283,
+            mul_add(-t158, t285, mul_add(-t157, t287, mul_add(-t156, t289, 1.0))),
+        );
+        let t291 = mul_add(t166, t290, -t282 * t223);
+        let t292 = mul_add(
+            -t282,
+            t226,
+            mul_add(
+                -t164,
+                t283,
+                mul_add(
+                    -t163,
+                    t285,
+                    mul_add(-t162, t287, mul_add(-t161, t289, -t291 * t154)),
+                ),
+            ),
+        );
+        let t293 = mul_add(t154, t167, -t161);
+        let t294 = mul_add(-t293, t178, mul_add(t154, t169, -t162));
+        let t295 = mul_add(
+            -t294,
+            t187,
+            mul_add(-t293, t180, mul_add(t154, t171, -t163)),
+        );
+        let t296 = mul_add(
+            -t295,
+            t192,
+            mul_add(-t294, t193, mul_add(-t293, t182, mul_add(t154, t173, -t164))),
+        );
+        let t297 = mul_add(
+            -t296,
+            t198,
+            mul_add(
+                -t295,
+                t197,
+                mul_add(-t294, t199, mul_add(-t293, t184, mul_add(t154, t175, -t165))),
+            ),
+        );
+        let t298 = mul_add(t203, t297, t296 * t196);
+        let t299 = mul_add(-t189, t298, t295);
+        let t300 = mul_add(t191, t299, -t297 * t206);
+        let t301 = mul_add(-t183, t298, mul_add(-t181, t300, t294));
+        let t302 = mul_add(t186, t301, -t297 * t211);
+        let t303 = mul_add(
+            -t174,
+            t298,
+            mul_add(-t172, t300, mul_add(-t170, t302, t293)),
+        );
+        let t304 = mul_add(t177, t303, -t297 * t217);
+        let t305 = mul_add(
+            -t159,
+            t298,
+            mul_add(-t158, t300, mul_add(-t157, t302, mul_add(-t156, t304, -t154))),
+        );
+        let t306 = mul_add(t166, t305, -t297 * t223);
+        let t307 = mul_add(
+            -t297,
+            t226,
+            mul_add(
+                -t164,
+                t298,
+                mul_add(
+                    -t163,
+                    t300,
+                    mul_add(
+                        -t162,
+                        t302,
+                        mul_add(-t161, t304, mul_add(-t306, t154, prepared[83])),
+                    ),
+                ),
+            ),
+        );
+        let v = prepared[7];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 6,
+                value: f64::from(v),
+            });
+        }
+        let v = t155;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: f64::from(v),
+            });
+        }
+        let v = t168;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: f64::from(v),
+            });
+        }
+        let v = t179;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: f64::from(v),
+            });
+        }
+        let v = t188;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t194;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t200;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[(0, 0)] = t201;
+        out[(1, 0)] = t203;
+        out[(0, 1)] = t203;
+        out[(1, 1)] = t229;
+        out[(2, 0)] = t208;
+        out[(0, 2)] = t208;
+        out[(2, 1)] = t230;
+        out[(1, 2)] = t230;
+        out[(2, 2)] = t241;
+        out[(3, 0)] = t213;
+        out[(0, 3)] = t213;
+        out[(3, 1)] = t232;
+        out[(1, 3)] = t232;
+        out[(3, 2)] = t243;
+        out[(2, 3)] = t243;
+        out[(3, 3)] = t256;
+        out[(4, 0)] = t219;
+        out[(0, 4)] = t219;
+        out[(4, 1)] = t234;
+        out[(1, 4)] = t234;
+        out[(4, 2)] = t245;
+        out[(2, 4)] = t245;
+        out[(4, 3)] = t258;
+        out[(3, 4)] = t258;
+        out[(4, 4)] = t273;
+        out[(5, 0)] = t225;
+        out[(0, 5)] = t225;
+        out[(5, 1)] = t236;
+        out[(1, 5)] = t236;
+        out[(5, 2)] = t247;
+        out[(2, 5)] = t247;
+        out[(5, 3)] = t260;
+        out[(3, 5)] = t260;
+        out[(5, 4)] = t275;
+        out[(4, 5)] = t275;
+        out[(5, 5)] = t291;
+        out[(6, 0)] = t227;
+        out[(0, 6)] = t227;
+        out[(6, 1)] = t237;
+        out[(1, 6)] = t237;
+        out[(6, 2)] = t248;
+        out[(2, 6)] = t248;
+        out[(6, 3)] = t261;
+        out[(3, 6)] = t261;
+        out[(6, 4)] = t276;
+        out[(4, 6)] = t276;
+        out[(6, 5)] = t292;
+        out[(5, 6)] = t292;
+        out[(6, 6)] = t307;
+        Ok(())
     }
 }
 impl MassMatrixDot<7, f32> for Panda {

@@ -45,14 +45,14 @@ impl Default for Planar2Params {
 ///
 /// `planar2`: 2 degrees of freedom, `q = [q1, q2]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 15 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 18 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Planar2 {
     params: Planar2Params,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f32; 15],
+    prepared: [f32; 18],
 }
 impl Planar2 {
     /// Number of generalized coordinates.
@@ -84,7 +84,7 @@ impl Default for Planar2 {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Planar2Params) -> [f32; 15] {
+fn prepare(p: &Planar2Params) -> [f32; 18] {
     let t0 = p.m1 * p.lc1;
     let t1 = p.m2 * p.lc2;
     let t2 = mul_add(t1, p.lc2, p.i2);
@@ -93,17 +93,20 @@ fn prepare(p: &Planar2Params) -> [f32; 15] {
     let t5 = mul_add(t3, p.l1, mul_add(t0, p.lc1, p.i1));
     let t6 = t2 + t5;
     let t7 = t5;
-    let t8 = t3 * p.lc2;
-    let t9 = 2.0 * t8;
-    let t10 = 9.81 * t1;
-    let t11 = 9.81 * t4;
-    let t12 = 0.5 * t7;
-    let t13 = 0.5 * t2;
-    let t14 = -2.0 * t8;
-    let t15 = -t8;
-    let t16 = -p.l1;
-    let t17 = -p.l2;
-    [t1, t8, t4, t9, t6, t2, t10, t7, t11, t12, t13, t14, t15, t16, t17]
+    let t8 = 1.0 / t2;
+    let t9 = t3 * p.lc2;
+    let t10 = 2.0 * t9;
+    let t11 = 9.81 * t1;
+    let t12 = 9.81 * t4;
+    let t13 = 0.5 * t7;
+    let t14 = 0.5 * t2;
+    let t15 = -2.0 * t9;
+    let t16 = -t9;
+    let t17 = -p.l1;
+    let t18 = -p.l2;
+    let t19 = -t8;
+    let t20 = 1.0 / (t2 * t2);
+    [t1, t9, t4, t10, t6, t2, t11, t7, t12, t13, t14, t15, t16, t17, t18, t8, t19, t20]
 }
 impl Mechanism<2> for Planar2 {
     const NAME: &'static str = "planar2";
@@ -210,6 +213,94 @@ impl Dynamics<2, f32> for Planar2 {
         let t5 = 9.81 * t4;
         let t6 = mul_add(t0, prepared[8], -t5 * prepared[0]);
         t6
+    }
+}
+impl ForwardDynamics<2, f32> for Planar2 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 32, ltdl, b = C q̇ + G + F: 36, aba: 44).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f32, 2>,
+        qd: &SVector<f32, 2>,
+        tau: &SVector<f32, 2>,
+        out: &mut SVector<f32, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2], [t1, t3]) = sin_cos_n([q[0], q[1]]);
+        let t4 = qd[0] + qd[1];
+        let t5 = mul_add(-p.l1, qd[0] * qd[0], 9.81 * t0);
+        let t6 = mul_add(-t2, t5, 9.81 * t1 * t3);
+        let t7 = mul_add(t3, prepared[1], prepared[5]);
+        let t8 = t6 * prepared[0];
+        let t9 = tau[1] - t8;
+        let t10 = t7 * prepared[15];
+        let t11 = mul_add(-t7, t10, mul_add(t3, prepared[3], prepared[4]));
+        let t12 = mul_add(
+            -t9,
+            t10,
+            mul_add(-t1, prepared[8], mul_add(t2, t4 * t4 * prepared[1], tau[0] - t8)),
+        );
+        let t13 = 1.0 / t11;
+        let t14 = t12 * t13;
+        let t15 = mul_add(-t14, t7, t9);
+        let t16 = prepared[15] * t15;
+        let v = prepared[5];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t11;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[0] = t14;
+        out[1] = t16;
+        Ok(())
+    }
+}
+impl Planar2 {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`). In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f32, 2>,
+        out: &mut SMatrix<f32, 2, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let prepared = &self.prepared;
+        let t0 = cos(q[1]);
+        let t1 = mul_add(t0, prepared[1], prepared[5]);
+        let t2 = t1 * t1;
+        let t3 = mul_add(-prepared[15], t2, mul_add(t0, prepared[3], prepared[4]));
+        let t4 = 1.0 / t3;
+        let t5 = t1 * prepared[16] * t4;
+        let t6 = mul_add(prepared[17], t4 * t2, prepared[15]);
+        let v = prepared[5];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t3;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[(0, 0)] = t4;
+        out[(1, 0)] = t5;
+        out[(0, 1)] = t5;
+        out[(1, 1)] = t6;
+        Ok(())
     }
 }
 impl MassMatrixDot<2, f32> for Planar2 {

@@ -33,14 +33,14 @@ impl Default for Planar2ContactParams {
 ///
 /// `planar2_contact`: 2 degrees of freedom, `q = [q1, q2]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 12 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 15 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Planar2Contact {
     params: Planar2ContactParams,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f32; 12],
+    prepared: [f32; 15],
 }
 impl Planar2Contact {
     /// Number of generalized coordinates.
@@ -72,7 +72,7 @@ impl Default for Planar2Contact {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Planar2ContactParams) -> [f32; 12] {
+fn prepare(p: &Planar2ContactParams) -> [f32; 15] {
     let t0 = p.l2 * p.m2;
     let t1 = t0 * p.l2;
     let t2 = p.m1 + p.m2;
@@ -80,15 +80,18 @@ fn prepare(p: &Planar2ContactParams) -> [f32; 12] {
     let t4 = p.l1 * t3;
     let t5 = t1 + t4;
     let t6 = t4;
-    let t7 = t0 * p.l1;
-    let t8 = 2.0 * t7;
-    let t9 = 0.5 * t6;
-    let t10 = 0.5 * t1;
-    let t11 = -2.0 * t7;
-    let t12 = -t7;
-    let t13 = -p.l1;
-    let t14 = -p.l2;
-    [t7, t8, t5, t1, t0, t6, t9, t10, t11, t12, t13, t14]
+    let t7 = 1.0 / (p.l2 * p.l2 * p.m2);
+    let t8 = t0 * p.l1;
+    let t9 = 2.0 * t8;
+    let t10 = 0.5 * t6;
+    let t11 = 0.5 * t1;
+    let t12 = -2.0 * t8;
+    let t13 = -t8;
+    let t14 = -p.l1;
+    let t15 = -p.l2;
+    let t16 = -t7;
+    let t17 = 1.0 / (p.l2 * p.l2 * p.l2 * p.l2 * p.m2 * p.m2);
+    [t8, t9, t5, t1, t0, t6, t10, t11, t12, t13, t14, t15, t7, t16, t17]
 }
 impl Mechanism<2> for Planar2Contact {
     const NAME: &'static str = "planar2_contact";
@@ -170,6 +173,88 @@ impl Dynamics<2, f32> for Planar2Contact {
     fn potential_energy(&self, q: &SVector<f32, 2>) -> f32 {
         let _ = q;
         0.0
+    }
+}
+impl ForwardDynamics<2, f32> for Planar2Contact {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 23, ltdl, b = C q̇ + G + F: 23, aba: 30).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f32, 2>,
+        qd: &SVector<f32, 2>,
+        tau: &SVector<f32, 2>,
+        out: &mut SVector<f32, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let prepared = &self.prepared;
+        let (t0, t1) = sin_cos(q[1]);
+        let t2 = qd[0] + qd[1];
+        let t3 = mul_add(t1, prepared[0], prepared[3]);
+        let t4 = t0 * prepared[0];
+        let t5 = qd[0] * qd[0] * t4;
+        let t6 = tau[1] - t5;
+        let t7 = t3 * prepared[12];
+        let t8 = mul_add(-t3, t7, mul_add(t1, prepared[1], prepared[2]));
+        let t9 = mul_add(-t6, t7, mul_add(t2, t2 * t4, tau[0] - t5));
+        let t10 = 1.0 / t8;
+        let t11 = t9 * t10;
+        let t12 = mul_add(-t11, t3, t6);
+        let t13 = prepared[12] * t12;
+        let v = prepared[3];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t8;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[0] = t11;
+        out[1] = t13;
+        Ok(())
+    }
+}
+impl Planar2Contact {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`). In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f32, 2>,
+        out: &mut SMatrix<f32, 2, 2>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let prepared = &self.prepared;
+        let t0 = cos(q[1]);
+        let t1 = mul_add(t0, prepared[0], prepared[3]);
+        let t2 = t1 * t1;
+        let t3 = mul_add(-prepared[12], t2, mul_add(t0, prepared[1], prepared[2]));
+        let t4 = 1.0 / t3;
+        let t5 = t1 * prepared[13] * t4;
+        let t6 = mul_add(prepared[14], t4 * t2, prepared[12]);
+        let v = prepared[3];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t3;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[(0, 0)] = t4;
+        out[(1, 0)] = t5;
+        out[(0, 1)] = t5;
+        out[(1, 1)] = t6;
+        Ok(())
     }
 }
 impl MassMatrixDot<2, f32> for Planar2Contact {

@@ -162,14 +162,14 @@ impl Default for Puma560Params {
 ///
 /// `puma560`: 6 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 65 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 66 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Puma560 {
     params: Puma560Params,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f32; 65],
+    prepared: [f32; 66],
 }
 impl Puma560 {
     /// Number of generalized coordinates.
@@ -201,7 +201,7 @@ impl Default for Puma560 {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Puma560Params) -> [f32; 65] {
+fn prepare(p: &Puma560Params) -> [f32; 66] {
     let t0 = p.d1 + p.c1y;
     let t1 = mul_add(p.c1z, p.c1z, p.c1x * p.c1x);
     let t2 = p.a2 + p.c2x;
@@ -301,34 +301,35 @@ fn prepare(p: &Puma560Params) -> [f32; 65] {
     let t96 = mul_add(p.m1, t1, p.i1yy - t94 - t86);
     let t97 = -t60;
     let t98 = 2.0 * t54;
-    let t99 = 2.0 * p.d4;
-    let t100 = 2.0 * p.a3;
-    let t101 = 2.0 * p.d3;
-    let t102 = 2.0 * p.a2;
-    let t103 = t82 + t92;
-    let t104 = -t80;
-    let t105 = -t68;
-    let t106 = p.a2 * t80;
-    let t107 = 2.0 * t106;
-    let t108 = p.a2 * t79;
-    let t109 = 2.0 * t108;
-    let t110 = 9.81 * t4;
-    let t111 = 9.81 * t91;
-    let t112 = 0.5 * t96;
-    let t113 = 0.5 * t95;
-    let t114 = 0.5 * t92;
-    let t115 = 0.5 * t87;
-    let t116 = 0.5 * t82;
-    let t117 = 0.5 * t73;
-    let t118 = 0.5 * t70;
-    let t119 = 0.5 * t64;
-    let t120 = 0.5 * t62;
-    let t121 = 0.5 * t58;
-    let t122 = 0.5 * t53;
-    let t123 = mul_add(p.d1, t90, p.m1 * t0);
-    let t124 = 9.81 * t123;
-    let t125 = -p.a2;
-    let t126 = -p.a3;
+    let t99 = 1.0 / t53;
+    let t100 = 2.0 * p.d4;
+    let t101 = 2.0 * p.a3;
+    let t102 = 2.0 * p.d3;
+    let t103 = 2.0 * p.a2;
+    let t104 = t82 + t92;
+    let t105 = -t80;
+    let t106 = -t68;
+    let t107 = p.a2 * t80;
+    let t108 = 2.0 * t107;
+    let t109 = p.a2 * t79;
+    let t110 = 2.0 * t109;
+    let t111 = 9.81 * t4;
+    let t112 = 9.81 * t91;
+    let t113 = 0.5 * t96;
+    let t114 = 0.5 * t95;
+    let t115 = 0.5 * t92;
+    let t116 = 0.5 * t87;
+    let t117 = 0.5 * t82;
+    let t118 = 0.5 * t73;
+    let t119 = 0.5 * t70;
+    let t120 = 0.5 * t64;
+    let t121 = 0.5 * t62;
+    let t122 = 0.5 * t58;
+    let t123 = 0.5 * t53;
+    let t124 = mul_add(p.d1, t90, p.m1 * t0);
+    let t125 = 9.81 * t124;
+    let t126 = -p.a2;
+    let t127 = -p.a3;
     [
         t45,
         t46,
@@ -344,7 +345,7 @@ fn prepare(p: &Puma560Params) -> [f32; 65] {
         t44,
         t60,
         t53,
-        t99,
+        t100,
         t24,
         t68,
         t73,
@@ -352,8 +353,8 @@ fn prepare(p: &Puma560Params) -> [f32; 65] {
         t32,
         t33,
         t71,
-        t100,
         t101,
+        t102,
         t79,
         t80,
         t87,
@@ -361,24 +362,23 @@ fn prepare(p: &Puma560Params) -> [f32; 65] {
         t83,
         t84,
         t85,
-        t102,
+        t103,
         t91,
         t4,
         t95,
-        t103,
+        t104,
         t11,
         t93,
         t12,
         t96,
-        t104,
         t105,
+        t106,
         t97,
         t92,
-        t107,
-        t109,
-        t106,
         t108,
         t110,
+        t107,
+        t109,
         t111,
         t112,
         t113,
@@ -391,10 +391,12 @@ fn prepare(p: &Puma560Params) -> [f32; 65] {
         t120,
         t121,
         t122,
-        t124,
-        t98,
+        t123,
         t125,
+        t98,
         t126,
+        t127,
+        t99,
     ]
 }
 impl Mechanism<6> for Puma560 {
@@ -1839,6 +1841,1282 @@ impl Dynamics<6, f32> for Puma560 {
             ),
         );
         t21
+    }
+}
+impl ForwardDynamics<6, f32> for Puma560 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 985, ltdl, b = C q̇ + G + F: 1021, aba: 1312).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f32, 6>,
+        qd: &SVector<f32, 6>,
+        tau: &SVector<f32, 6>,
+        out: &mut SVector<f32, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = t1 * qd[0];
+        let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
+        let t12 = t0 * qd[0];
+        let t13 = t3 * t12;
+        let t14 = t2 * t10;
+        let t15 = t13 + t14;
+        let t16 = t3 * t10;
+        let t17 = t2 * t12;
+        let t18 = t16 - t17;
+        let t19 = qd[1] + qd[2];
+        let t20 = t16 - t17;
+        let t21 = mul_add(qd[1], t20, qd[2] * t18);
+        let t22 = -t14 - t13;
+        let t23 = mul_add(qd[1], t22, -qd[2] * t15);
+        let t24 = t18 * t18;
+        let t25 = t19 * t19;
+        let t26 = -t24 - t25;
+        let t27 = t15 * t15;
+        let t28 = -t25 - t27;
+        let t29 = t15 * t19;
+        let t30 = t29 - t23;
+        let t31 = t18 * t19;
+        let t32 = t31 + t21;
+        let t33 = mul_add(-t4, t19, t5 * t15);
+        let t34 = mul_add(-t5, t19, -t4 * t15);
+        let t35 = t29 + t23;
+        let t36 = t31 - t21;
+        let t37 = -t24 - t27;
+        let t38 = qd[3] + t18;
+        let t39 = mul_add(qd[3], t34, t5 * t21);
+        let t40 = mul_add(-qd[3], t33, -t4 * t21);
+        let t41 = t34 * t34;
+        let t42 = t38 * t38;
+        let t43 = -t41 - t42;
+        let t44 = t33 * t34;
+        let t45 = t44 - t23;
+        let t46 = t44 + t23;
+        let t47 = t33 * t33;
+        let t48 = -t42 - t47;
+        let t49 = t33 * t38;
+        let t50 = t49 - t40;
+        let t51 = t34 * t38;
+        let t52 = t51 + t39;
+        let t53 = mul_add(t6, t38, t7 * t33);
+        let t54 = mul_add(-t6, t33, t7 * t38);
+        let t55 = t49 + t40;
+        let t56 = t51 - t39;
+        let t57 = -t41 - t47;
+        let t58 = qd[4] - t34;
+        let t59 = mul_add(qd[4], t54, mul_add(t6, t23, t7 * t39));
+        let t60 = mul_add(-qd[4], t53, mul_add(-t6, t39, t7 * t23));
+        let t61 = t58 * t58;
+        let t62 = mul_add(-t54, t54, -t61);
+        let t63 = t53 * t54;
+        let t64 = t40 + t63;
+        let t65 = t63 - t40;
+        let t66 = mul_add(-t53, t53, -t61);
+        let t67 = mul_add(t53, t58, -t60);
+        let t68 = mul_add(t54, t58, t59);
+        let t69 = mul_add(-t8, t58, t9 * t53);
+        let t70 = mul_add(-t9, t58, -t8 * t53);
+        let t71 = qd[5] + t54;
+        let t72 = mul_add(qd[5], t70, mul_add(t8, t40, t9 * t59));
+        let t73 = mul_add(-qd[5], t69, mul_add(-t8, t59, t9 * t40));
+        let t74 = t71 * t71;
+        let t75 = mul_add(-t70, t70, -t74);
+        let t76 = t69 * t70;
+        let t77 = t76 - t60;
+        let t78 = t76 + t60;
+        let t79 = mul_add(-t69, t69, -t74);
+        let t80 = mul_add(t69, t71, -t73);
+        let t81 = mul_add(t70, t71, t72);
+        let t82 = mul_add(p.a2, t11, 9.81 * t0);
+        let t83 = mul_add(p.a2, qd[0] * t12, 9.81);
+        let t84 = t1 * t83;
+        let t85 = mul_add(t2, t84, t3 * t82);
+        let t86 = mul_add(t3, t84, -t2 * t82);
+        let t87 = mul_add(p.d3, t35, mul_add(p.a3, t26, t85));
+        let t88 = t15 * t18;
+        let t89 = mul_add(p.d3, t36, mul_add(p.a3, t88, t86));
+        let t90 = mul_add(p.d4, t57, t89);
+        let t91 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t92 = t8 * prepared[3];
+        let t93 = mul_add(t9, prepared[2], t92);
+        let t94 = t9 * prepared[3];
+        let t95 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t96 = mul_add(-t8, prepared[2], t94);
+        let t97 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t98 = t92 * t9;
+        let t99 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t100 = prepared[6] + t99;
+        let t101 = mul_add(t9, t93, t98 + prepared[7]);
+        let t102 = t95 - prepared[9];
+        let t103 = mul_add(-t8, t93, mul_add(t94, t9, prepared[10]));
+        let t104 = prepared[11] + t97;
+        let t105 = t7 * t100;
+        let t106 = mul_add(-t6, prepared[12], t105);
+        let t107 = t6 * t100;
+        let t108 = mul_add(t7, prepared[12], t107);
+        let t109 = t6 * t102;
+        let t110 = mul_add(t7, t101, -t109);
+        let t111 = t7 * t102;
+        let t112 = t6 * prepared[13];
+        let t113 = t111 - t112;
+        let t114 = mul_add(-t6, t104, t7 * t103);
+        let t115 = mul_add(t6, t101, t111);
+        let t116 = t7 * prepared[13];
+        let t117 = t109 + t116;
+        let t118 = t108 * prepared[14];
+        let t119 = mul_add(-t8, t96, prepared[8] - t98);
+        let t120 = t118 + t119;
+        let t121 = p.d4 * t91;
+        let t122 = prepared[15] + t106;
+        let t123 = prepared[16] - t91;
+        let t124 = mul_add(-t6, t113, mul_add(t7, t110, t118 + prepared[17]));
+        let t125 = prepared[19] - t114;
+        let t126 = mul_add(
+            -p.d4,
+            t106,
+            mul_add(t7, t113, mul_add(t6, t110, -prepared[20])),
+        );
+        let t127 = mul_add(-t7, t104, -t6 * t103);
+        let t128 = t121 + prepared[21] + t127;
+        let t129 = t5 * t122;
+        let t130 = mul_add(-t4, t123, t129);
+        let t131 = t4 * t122;
+        let t132 = mul_add(-t5, t123, -t131);
+        let t133 = t4 * t125;
+        let t134 = mul_add(t5, t124, -t133);
+        let t135 = t5 * t125;
+        let t136 = mul_add(-t4, t120, t135);
+        let t137 = mul_add(-t4, t128, t5 * t126);
+        let t138 = mul_add(-t4, t124, -t135);
+        let t139 = mul_add(-t5, t120, -t133);
+        let t140 = t4 * t138;
+        let t141 = t5 * t139;
+        let t142 = t130 * prepared[22];
+        let t143 = t132 * prepared[23];
+        let t144 = mul_add(t7, t117, mul_add(t6, t115, prepared[18]));
+        let t145 = t142 + t143 + t144;
+        let t146 = prepared[24] + t130;
+        let t147 = prepared[25] + t108;
+        let t148 = mul_add(-t4, t136, mul_add(t5, t134, t143 + prepared[26]));
+        let t149 = mul_add(-p.a3, t108, prepared[28] + t137);
+        let t150 = mul_add(
+            -p.d3,
+            t130,
+            mul_add(-p.a3, t132, mul_add(-t5, t136, mul_add(-t4, t134, prepared[29]))),
+        );
+        let t151 = mul_add(-t5, t128, -t4 * t126);
+        let t152 = mul_add(-p.d3, t108, prepared[30] + t151);
+        let t153 = t3 * t146;
+        let t154 = mul_add(-t2, t147, t153);
+        let t155 = mul_add(t3, t147, t2 * t146);
+        let t156 = t2 * t149;
+        let t157 = mul_add(t3, t148, -t156);
+        let t158 = t3 * t149;
+        let t159 = mul_add(-t2, t145, t158);
+        let t160 = mul_add(-t2, t152, t3 * t150);
+        let t161 = mul_add(t2, t148, t158);
+        let t162 = mul_add(t3, t145, t156);
+        let t163 = mul_add(t3, t152, t2 * t150);
+        let t164 = t154 * prepared[31];
+        let t165 = mul_add(t3, t162, mul_add(t2, t161, t164));
+        let t166 = mul_add(-t2, t159, mul_add(t3, t157, prepared[34]));
+        let t167 = mul_add(
+            -p.a2,
+            t155,
+            mul_add(t3, t159, mul_add(t2, t157, -prepared[36])),
+        );
+        let t168 = mul_add(-p.a2, t132, prepared[37] + t160);
+        let t169 = t163 - prepared[38];
+        let t170 = mul_add(t0, t166, t1 * t167);
+        let t171 = mul_add(t1, t165, t0 * t167);
+        let t172 = prepared[40] - t108;
+        let t173 = mul_add(t2, t172, t153);
+        let t174 = prepared[41] + t91;
+        let t175 = mul_add(t5, t174, -t131);
+        let t176 = mul_add(-t4, t174, -t129);
+        let t177 = mul_add(-p.a3, t176, mul_add(p.d3, t175, t144));
+        let t178 = mul_add(-t2, t177, t3 * t137);
+        let t179 = mul_add(-p.a2, t176, mul_add(t3, t177, t2 * t137));
+        let t180 = mul_add(t7, prepared[42], -t107);
+        let t181 = mul_add(t6, prepared[42], t105);
+        let t182 = mul_add(p.d4, t180, -t119);
+        let t183 = mul_add(-p.d3, t181, mul_add(-t4, t182, t5 * t114));
+        let t184 = mul_add(p.a3, t4, p.d3 * t5);
+        let t185 = mul_add(t180, t184, -t127);
+        let t186 = mul_add(t3, t181, t2 * t5 * t180);
+        let t187 = mul_add(-t2, t185, t3 * t183);
+        let t188 = mul_add(p.a2, t4 * t180, mul_add(t3, t185, t2 * t183));
+        let t189 = -t99;
+        let t190 = mul_add(t6, t95, t116);
+        let t191 = mul_add(p.d4, t189, mul_add(t7, t95, -t112));
+        let t192 = mul_add(t121, t7, -t97);
+        let t193 = t7 * t91;
+        let t194 = mul_add(t4, t189, t5 * t193);
+        let t195 = mul_add(-t4, t193, t5 * t189);
+        let t196 = t6 * t91;
+        let t197 = mul_add(-p.d3, t196, mul_add(-t4, t192, t5 * t191));
+        let t198 = mul_add(-p.a3, t195, mul_add(p.d3, t194, t190));
+        let t199 = mul_add(p.a3, t196, mul_add(-t5, t192, -t4 * t191));
+        let t200 = mul_add(t3, t196, t2 * t194);
+        let t201 = mul_add(-t2, t198, t3 * t197);
+        let t202 = mul_add(-p.a2, t195, mul_add(t3, t198, t2 * t197));
+        let t203 = mul_add(p.a2, t200, t199);
+        let t204 = mul_add(t1, t202, t0 * t201);
+        let t205 = t1 * prepared[36];
+        let t206 = mul_add(t0, prepared[34], -t205);
+        let t207 = mul_add(qd[0], t206, qd[1] * prepared[37]);
+        let t208 = mul_add(-qd[1], prepared[38], -prepared[36] * t12);
+        let t209 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t210 = mul_add(qd[0], t209, qd[1] * prepared[43]);
+        let t211 = mul_add(
+            t19,
+            prepared[29],
+            mul_add(t18, prepared[28], t15 * prepared[26]),
+        );
+        let t212 = mul_add(t19, prepared[30], t15 * prepared[28]);
+        let t213 = mul_add(
+            t19,
+            prepared[27],
+            mul_add(t18, prepared[30], t15 * prepared[29]),
+        );
+        let t214 = t12 * qd[1];
+        let t215 = mul_add(prepared[31], t214, mul_add(p.d3, t37, p.a3 * t30));
+        let t216 = mul_add(
+            -t38,
+            prepared[20],
+            mul_add(t34, prepared[19], t33 * prepared[17]),
+        );
+        let t217 = mul_add(t38, prepared[21], t33 * prepared[19]);
+        let t218 = mul_add(
+            -t33,
+            prepared[20],
+            mul_add(t38, prepared[18], t34 * prepared[21]),
+        );
+        let t219 = mul_add(
+            -t54,
+            prepared[9],
+            mul_add(t58, prepared[10], t53 * prepared[7]),
+        );
+        let t220 = mul_add(-t53, prepared[9], t58 * prepared[11]);
+        let t221 = mul_add(
+            t58,
+            prepared[8],
+            mul_add(t54, prepared[11], t53 * prepared[10]),
+        );
+        let t222 = mul_add(t77, prepared[1], t75 * prepared[0]);
+        let t223 = mul_add(t79, prepared[1], t78 * prepared[0]);
+        let t224 = mul_add(
+            -t71,
+            prepared[5],
+            mul_add(-t70, prepared[3], t69 * prepared[2]),
+        );
+        let t225 = mul_add(-t71, prepared[4], -t69 * prepared[3]);
+        let t226 = mul_add(
+            -t70,
+            prepared[4],
+            mul_add(-t69, prepared[5], t71 * prepared[13]),
+        );
+        let t227 = mul_add(
+            -t8,
+            t223,
+            mul_add(t9, t222, mul_add(t64, prepared[12], t62 * prepared[6])),
+        );
+        let t228 = mul_add(
+            t81,
+            prepared[1],
+            mul_add(t80, prepared[0], mul_add(t66, prepared[12], t65 * prepared[6])),
+        );
+        let t229 = mul_add(
+            -t9,
+            t223,
+            mul_add(-t8, t222, mul_add(t68, prepared[12], t67 * prepared[6])),
+        );
+        let t230 = mul_add(-t6, t228, t7 * t227);
+        let t231 = mul_add(t45, prepared[16], mul_add(t43, prepared[15], t230));
+        let t232 = mul_add(t48, prepared[16], mul_add(t46, prepared[15], -t229));
+        let t233 = mul_add(
+            t7,
+            t228,
+            mul_add(t6, t227, mul_add(t52, prepared[16], t50 * prepared[15])),
+        );
+        let t234 = mul_add(-t4, t232, t5 * t231);
+        let t235 = mul_add(-t5, t232, -t4 * t231);
+        let t236 = mul_add(prepared[25], t88, mul_add(t26, prepared[24], t234));
+        let t237 = mul_add(t28, prepared[25], mul_add(prepared[24], t88, t233));
+        let t238 = mul_add(t32, prepared[25], mul_add(t30, prepared[24], t235));
+        let t239 = mul_add(t3, t237, t2 * t236);
+        let t240 = mul_add(-t4, t215, t5 * t87);
+        let t241 = mul_add(-t5, t215, -t4 * t87);
+        let t242 = mul_add(p.d4, t55, t240);
+        let t243 = mul_add(p.d4, t56, t241);
+        let t244 = mul_add(t7, t242, t6 * t90);
+        let t245 = mul_add(-t6, t242, t7 * t90);
+        let t246 = mul_add(t8, t243, t9 * t244);
+        let t247 = mul_add(-t8, t244, t9 * t243);
+        let t248 = mul_add(
+            prepared[1],
+            t245,
+            mul_add(
+                -t71,
+                t225,
+                mul_add(
+                    t70,
+                    t226,
+                    mul_add(
+                        -t60,
+                        prepared[5],
+                        mul_add(-t73, prepared[3], t72 * prepared[2]),
+                    ),
+                ),
+            ),
+        );
+        let t249 = mul_add(
+            -prepared[0],
+            t245,
+            mul_add(
+                -t69,
+                t226,
+                mul_add(t71, t224, mul_add(-t60, prepared[4], -t72 * prepared[3])),
+            ),
+        );
+        let t250 = mul_add(
+            -t8,
+            t249,
+            mul_add(
+                t9,
+                t248,
+                mul_add(
+                    -prepared[12],
+                    t243,
+                    mul_add(
+                        -t58,
+                        t220,
+                        mul_add(
+                            t54,
+                            t221,
+                            mul_add(
+                                -t40,
+                                prepared[10],
+                                mul_add(-t60, prepared[9], t59 * prepared[7]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t251 = mul_add(
+            -prepared[1],
+            t246,
+            mul_add(
+                prepared[0],
+                t247,
+                mul_add(
+                    -t70,
+                    t224,
+                    mul_add(
+                        t69,
+                        t225,
+                        mul_add(
+                            -t73,
+                            prepared[4],
+                            mul_add(-t72, prepared[5], t60 * prepared[13]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t252 = mul_add(
+            prepared[6],
+            t243,
+            mul_add(
+                -t53,
+                t221,
+                mul_add(
+                    t58,
+                    t219,
+                    mul_add(-t40, prepared[11], mul_add(-t59, prepared[9], t251)),
+                ),
+            ),
+        );
+        let t253 = mul_add(
+            -t6,
+            t252,
+            mul_add(
+                t7,
+                t250,
+                mul_add(
+                    t89,
+                    prepared[16],
+                    mul_add(
+                        p.d4,
+                        t229,
+                        mul_add(
+                            -t38,
+                            t217,
+                            mul_add(
+                                t34,
+                                t218,
+                                mul_add(
+                                    -t23,
+                                    prepared[20],
+                                    mul_add(t40, prepared[19], t39 * prepared[17]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t254 = mul_add(
+            t9,
+            t249,
+            mul_add(
+                t8,
+                t248,
+                mul_add(
+                    prepared[12],
+                    t244,
+                    mul_add(
+                        -prepared[6],
+                        t245,
+                        mul_add(
+                            t54,
+                            t219,
+                            mul_add(
+                                -t53,
+                                t220,
+                                mul_add(
+                                    t40,
+                                    prepared[8],
+                                    mul_add(-t60, prepared[11], -t59 * prepared[10]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t255 = mul_add(
+            -t89,
+            prepared[15],
+            mul_add(
+                p.d4,
+                t230,
+                mul_add(
+                    -t33,
+                    t218,
+                    mul_add(
+                        t38,
+                        t216,
+                        mul_add(t23, prepared[21], mul_add(t39, prepared[19], t254)),
+                    ),
+                ),
+            ),
+        );
+        let t256 = mul_add(
+            -t4,
+            t255,
+            mul_add(
+                t5,
+                t253,
+                mul_add(
+                    prepared[44],
+                    t214,
+                    mul_add(
+                        -p.d3,
+                        t233,
+                        mul_add(
+                            -t19,
+                            t212,
+                            mul_add(
+                                t18,
+                                t213,
+                                mul_add(t23, prepared[28], t21 * prepared[26]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t257 = mul_add(
+            t7,
+            t252,
+            mul_add(
+                t6,
+                t250,
+                mul_add(
+                    -prepared[16],
+                    t240,
+                    mul_add(
+                        prepared[15],
+                        t241,
+                        mul_add(
+                            -t34,
+                            t216,
+                            mul_add(
+                                t33,
+                                t217,
+                                mul_add(
+                                    -t39,
+                                    prepared[20],
+                                    mul_add(t23, prepared[18], t40 * prepared[21]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t258 = mul_add(
+            -prepared[45],
+            t214,
+            mul_add(
+                -p.a3,
+                t235,
+                mul_add(
+                    p.d3,
+                    t234,
+                    mul_add(
+                        -t15,
+                        t213,
+                        mul_add(t19, t211, mul_add(t21, prepared[28], t257)),
+                    ),
+                ),
+            ),
+        );
+        let t259 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t260 = mul_add(qd[1], t259, t1 * t210);
+        let t261 = mul_add(
+            qd[0],
+            t260,
+            mul_add(-t2, t258, mul_add(t3, t256, -qd[1] * t208)),
+        );
+        let t262 = mul_add(-t0, t210, -qd[1] * t205);
+        let t263 = mul_add(
+            qd[0],
+            t262,
+            mul_add(t3, t258, mul_add(t2, t256, mul_add(-p.a2, t238, qd[1] * t207))),
+        );
+        let t264 = tau[5] - t251;
+        let t265 = t97 * prepared[65];
+        let t266 = mul_add(-t97, t265, t119);
+        let t267 = mul_add(-t190, t265, -t127);
+        let t268 = mul_add(p.a3, t181, mul_add(-t5, t182, -t4 * t114));
+        let t269 = mul_add(-t199, t265, t268);
+        let t270 = mul_add(-t203, t265, mul_add(p.a2, t186, t268));
+        let t271 = mul_add(-t204, t265, mul_add(t1, t188, t0 * t187));
+        let t272 = 1.0 / t266;
+        let t273 = t190 * prepared[65];
+        let t274 = t267 * t272;
+        let t275 = mul_add(-t267, t274, mul_add(-t190, t273, t144));
+        let t276 = mul_add(-t269, t274, mul_add(-t199, t273, t151));
+        let t277 = mul_add(
+            -t270,
+            t274,
+            mul_add(-t203, t273, mul_add(p.a2, t2 * t175, t151)),
+        );
+        let t278 = mul_add(
+            -t271,
+            t274,
+            mul_add(-t204, t273, mul_add(t1, t179, t0 * t178)),
+        );
+        let t279 = 1.0 / t275;
+        let t280 = t142 - t140 - t141 + prepared[27];
+        let t281 = t199 * prepared[65];
+        let t282 = t269 * t272;
+        let t283 = t276 * t279;
+        let t284 = mul_add(
+            -t276,
+            t283,
+            mul_add(-t269, t282, mul_add(-t199, t281, t280)),
+        );
+        let t285 = mul_add(
+            -t277,
+            t283,
+            mul_add(-t270, t282, mul_add(-t203, t281, mul_add(p.a2, t173, t280))),
+        );
+        let t286 = mul_add(
+            -t278,
+            t283,
+            mul_add(-t271, t282, mul_add(-t204, t281, mul_add(t1, t163, t0 * t160))),
+        );
+        let t287 = 1.0 / t284;
+        let t288 = t203 * prepared[65];
+        let t289 = t270 * t272;
+        let t290 = t277 * t279;
+        let t291 = t285 * t287;
+        let t292 = mul_add(
+            -t285,
+            t291,
+            mul_add(
+                -t277,
+                t290,
+                mul_add(
+                    -t270,
+                    t289,
+                    mul_add(-t203, t288, t142 - t140 - t141 + t164 + prepared[35]),
+                ),
+            ),
+        );
+        let t293 = mul_add(
+            -t286,
+            t291,
+            mul_add(
+                -t278,
+                t290,
+                mul_add(-t271, t289, mul_add(-t204, t288, mul_add(t1, t169, t0 * t168))),
+            ),
+        );
+        let t294 = 1.0 / t292;
+        let t295 = t204 * prepared[65];
+        let t296 = t271 * t272;
+        let t297 = t278 * t279;
+        let t298 = t286 * t287;
+        let t299 = t293 * t294;
+        let t300 = mul_add(
+            -t293,
+            t299,
+            mul_add(
+                -t286,
+                t298,
+                mul_add(
+                    -t278,
+                    t297,
+                    mul_add(
+                        -t271,
+                        t296,
+                        mul_add(
+                            -t204,
+                            t295,
+                            mul_add(t1, t171, mul_add(t0, t170, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t301 = mul_add(-t264, t265, tau[4] + t254);
+        let t302 = mul_add(-t301, t274, mul_add(-t264, t273, tau[3] - t257));
+        let t303 = mul_add(
+            t5,
+            t255,
+            mul_add(
+                t4,
+                t253,
+                mul_add(
+                    t85,
+                    prepared[25],
+                    mul_add(
+                        -t86,
+                        prepared[24],
+                        mul_add(
+                            -p.a3,
+                            t233,
+                            mul_add(
+                                t18,
+                                t211,
+                                mul_add(
+                                    -t15,
+                                    t212,
+                                    mul_add(-t23, prepared[30], -t21 * prepared[29]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t304 = mul_add(
+            -t302,
+            t283,
+            mul_add(-t301, t282, mul_add(-t264, t281, tau[2] + t303)),
+        );
+        let t305 = mul_add(-t0, prepared[38], -t1 * prepared[37]);
+        let t306 = mul_add(qd[1], t305, mul_add(t1, t207, -t0 * t208));
+        let t307 = mul_add(
+            qd[0],
+            t306,
+            mul_add(
+                -t304,
+                t291,
+                mul_add(
+                    -t302,
+                    t290,
+                    mul_add(
+                        -t301,
+                        t289,
+                        mul_add(
+                            -t264,
+                            t288,
+                            mul_add(
+                                -t1,
+                                prepared[49],
+                                mul_add(
+                                    t0,
+                                    prepared[48],
+                                    mul_add(-p.a2, t239, tau[1] + t303),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t308 = mul_add(
+            -t307,
+            t299,
+            mul_add(
+                -t304,
+                t298,
+                mul_add(
+                    -t302,
+                    t297,
+                    mul_add(
+                        -t301,
+                        t296,
+                        mul_add(
+                            -t264,
+                            t295,
+                            mul_add(-t1, t263, mul_add(-t0, t261, tau[0])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t309 = 1.0 / t300;
+        let t310 = t308 * t309;
+        let t311 = t293 * t308 / (t292 * t300);
+        let t312 = mul_add(t307, t294, -t311);
+        let t313 = t286 * t308 / (t284 * t300);
+        let t314 = mul_add(-t285, t312, t304);
+        let t315 = mul_add(t287, t314, -t313);
+        let t316 = t278 * t308 / (t275 * t300);
+        let t317 = mul_add(-t277, t312, mul_add(-t276, t315, t302));
+        let t318 = mul_add(t279, t317, -t316);
+        let t319 = t271 * t308 / (t266 * t300);
+        let t320 = mul_add(
+            -t270,
+            t312,
+            mul_add(-t269, t315, mul_add(-t267, t318, t301)),
+        );
+        let t321 = mul_add(t272, t320, -t319);
+        let t322 = mul_add(
+            -t310,
+            t204,
+            mul_add(
+                -t203,
+                t312,
+                mul_add(-t199, t315, mul_add(-t190, t318, mul_add(-t97, t321, t264))),
+            ),
+        );
+        let t323 = prepared[65] * t322;
+        let v = prepared[13];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: f64::from(v),
+            });
+        }
+        let v = t266;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: f64::from(v),
+            });
+        }
+        let v = t275;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: f64::from(v),
+            });
+        }
+        let v = t284;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t292;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t300;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[0] = t310;
+        out[1] = t312;
+        out[2] = t315;
+        out[3] = t318;
+        out[4] = t321;
+        out[5] = t323;
+        Ok(())
+    }
+}
+impl Puma560 {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`). In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f32, 6>,
+        out: &mut SMatrix<f32, 6, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t11 = t8 * prepared[3];
+        let t12 = mul_add(t9, prepared[2], t11);
+        let t13 = t9 * prepared[3];
+        let t14 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t15 = mul_add(-t8, prepared[2], t13);
+        let t16 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t17 = t11 * t9;
+        let t18 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t19 = prepared[6] + t18;
+        let t20 = mul_add(t9, t12, t17 + prepared[7]);
+        let t21 = t14 - prepared[9];
+        let t22 = mul_add(-t8, t12, mul_add(t13, t9, prepared[10]));
+        let t23 = prepared[11] + t16;
+        let t24 = t7 * t19;
+        let t25 = mul_add(-t6, prepared[12], t24);
+        let t26 = t6 * t19;
+        let t27 = mul_add(t7, prepared[12], t26);
+        let t28 = t6 * t21;
+        let t29 = mul_add(t7, t20, -t28);
+        let t30 = t7 * t21;
+        let t31 = t6 * prepared[13];
+        let t32 = t30 - t31;
+        let t33 = mul_add(-t6, t23, t7 * t22);
+        let t34 = mul_add(t6, t20, t30);
+        let t35 = t7 * prepared[13];
+        let t36 = t28 + t35;
+        let t37 = t27 * prepared[14];
+        let t38 = mul_add(-t8, t15, prepared[8] - t17);
+        let t39 = t37 + t38;
+        let t40 = p.d4 * t10;
+        let t41 = prepared[15] + t25;
+        let t42 = prepared[16] - t10;
+        let t43 = mul_add(-t6, t32, mul_add(t7, t29, t37 + prepared[17]));
+        let t44 = prepared[19] - t33;
+        let t45 = mul_add(-p.d4, t25, mul_add(t7, t32, mul_add(t6, t29, -prepared[20])));
+        let t46 = mul_add(-t7, t23, -t6 * t22);
+        let t47 = t40 + prepared[21] + t46;
+        let t48 = t5 * t41;
+        let t49 = mul_add(-t4, t42, t48);
+        let t50 = t4 * t41;
+        let t51 = mul_add(-t5, t42, -t50);
+        let t52 = t4 * t44;
+        let t53 = mul_add(t5, t43, -t52);
+        let t54 = t5 * t44;
+        let t55 = mul_add(-t4, t39, t54);
+        let t56 = mul_add(-t4, t47, t5 * t45);
+        let t57 = mul_add(-t4, t43, -t54);
+        let t58 = mul_add(-t5, t39, -t52);
+        let t59 = t4 * t57;
+        let t60 = t5 * t58;
+        let t61 = t49 * prepared[22];
+        let t62 = t51 * prepared[23];
+        let t63 = mul_add(t7, t36, mul_add(t6, t34, prepared[18]));
+        let t64 = t61 + t62 + t63;
+        let t65 = prepared[24] + t49;
+        let t66 = prepared[25] + t27;
+        let t67 = mul_add(-t4, t55, mul_add(t5, t53, t62 + prepared[26]));
+        let t68 = mul_add(-p.a3, t27, prepared[28] + t56);
+        let t69 = mul_add(
+            -p.d3,
+            t49,
+            mul_add(-p.a3, t51, mul_add(-t5, t55, mul_add(-t4, t53, prepared[29]))),
+        );
+        let t70 = mul_add(-t5, t47, -t4 * t45);
+        let t71 = mul_add(-p.d3, t27, prepared[30] + t70);
+        let t72 = t3 * t65;
+        let t73 = mul_add(-t2, t66, t72);
+        let t74 = mul_add(t3, t66, t2 * t65);
+        let t75 = t2 * t68;
+        let t76 = mul_add(t3, t67, -t75);
+        let t77 = t3 * t68;
+        let t78 = mul_add(-t2, t64, t77);
+        let t79 = mul_add(-t2, t71, t3 * t69);
+        let t80 = mul_add(t2, t67, t77);
+        let t81 = mul_add(t3, t64, t75);
+        let t82 = mul_add(t3, t71, t2 * t69);
+        let t83 = t73 * prepared[31];
+        let t84 = mul_add(t3, t81, mul_add(t2, t80, t83));
+        let t85 = mul_add(-t2, t78, mul_add(t3, t76, prepared[34]));
+        let t86 = mul_add(-p.a2, t74, mul_add(t3, t78, mul_add(t2, t76, -prepared[36])));
+        let t87 = mul_add(-p.a2, t51, prepared[37] + t79);
+        let t88 = t82 - prepared[38];
+        let t89 = mul_add(t0, t85, t1 * t86);
+        let t90 = mul_add(t1, t84, t0 * t86);
+        let t91 = prepared[40] - t27;
+        let t92 = mul_add(t2, t91, t72);
+        let t93 = prepared[41] + t10;
+        let t94 = mul_add(t5, t93, -t50);
+        let t95 = mul_add(-t4, t93, -t48);
+        let t96 = mul_add(-p.a3, t95, mul_add(p.d3, t94, t63));
+        let t97 = mul_add(-t2, t96, t3 * t56);
+        let t98 = mul_add(-p.a2, t95, mul_add(t3, t96, t2 * t56));
+        let t99 = mul_add(t7, prepared[42], -t26);
+        let t100 = mul_add(t6, prepared[42], t24);
+        let t101 = mul_add(p.d4, t99, -t38);
+        let t102 = mul_add(-p.d3, t100, mul_add(-t4, t101, t5 * t33));
+        let t103 = mul_add(p.a3, t4, p.d3 * t5);
+        let t104 = mul_add(t99, t103, -t46);
+        let t105 = mul_add(t3, t100, t2 * t5 * t99);
+        let t106 = mul_add(-t2, t104, t3 * t102);
+        let t107 = mul_add(p.a2, t4 * t99, mul_add(t3, t104, t2 * t102));
+        let t108 = -t18;
+        let t109 = mul_add(t6, t14, t35);
+        let t110 = mul_add(p.d4, t108, mul_add(t7, t14, -t31));
+        let t111 = mul_add(t40, t7, -t16);
+        let t112 = t7 * t10;
+        let t113 = mul_add(t4, t108, t5 * t112);
+        let t114 = mul_add(-t4, t112, t5 * t108);
+        let t115 = t6 * t10;
+        let t116 = mul_add(-p.d3, t115, mul_add(-t4, t111, t5 * t110));
+        let t117 = mul_add(-p.a3, t114, mul_add(p.d3, t113, t109));
+        let t118 = mul_add(p.a3, t115, mul_add(-t5, t111, -t4 * t110));
+        let t119 = mul_add(t3, t115, t2 * t113);
+        let t120 = mul_add(-t2, t117, t3 * t116);
+        let t121 = mul_add(-p.a2, t114, mul_add(t3, t117, t2 * t116));
+        let t122 = mul_add(p.a2, t119, t118);
+        let t123 = mul_add(t1, t121, t0 * t120);
+        let t124 = t16 * prepared[65];
+        let t125 = mul_add(-t16, t124, t38);
+        let t126 = mul_add(-t109, t124, -t46);
+        let t127 = mul_add(p.a3, t100, mul_add(-t5, t101, -t4 * t33));
+        let t128 = mul_add(-t118, t124, t127);
+        let t129 = mul_add(-t122, t124, mul_add(p.a2, t105, t127));
+        let t130 = mul_add(-t123, t124, mul_add(t1, t107, t0 * t106));
+        let t131 = t109 * prepared[65];
+        let t132 = t118 * prepared[65];
+        let t133 = t122 * prepared[65];
+        let t134 = t123 * prepared[65];
+        let t135 = 1.0 / t125;
+        let t136 = t126 * t135;
+        let t137 = mul_add(-t126, t136, mul_add(-t131, t109, t63));
+        let t138 = t128 * t135;
+        let t139 = mul_add(-t126, t138, mul_add(-t131, t118, t70));
+        let t140 = t129 * t135;
+        let t141 = mul_add(
+            -t126,
+            t140,
+            mul_add(-t131, t122, mul_add(p.a2, t2 * t94, t70)),
+        );
+        let t142 = t130 * t135;
+        let t143 = mul_add(
+            -t126,
+            t142,
+            mul_add(-t131, t123, mul_add(t1, t98, t0 * t97)),
+        );
+        let t144 = 1.0 / t137;
+        let t145 = t61 - t59 - t60 + prepared[27];
+        let t146 = t139 * t144;
+        let t147 = mul_add(
+            -t139,
+            t146,
+            mul_add(-t128, t138, mul_add(-t132, t118, t145)),
+        );
+        let t148 = mul_add(
+            -t141,
+            t146,
+            mul_add(-t129, t138, mul_add(-t132, t122, mul_add(p.a2, t92, t145))),
+        );
+        let t149 = mul_add(
+            -t143,
+            t146,
+            mul_add(-t130, t138, mul_add(-t132, t123, mul_add(t1, t82, t0 * t79))),
+        );
+        let t150 = 1.0 / t147;
+        let t151 = t148 * t150;
+        let t152 = t141 * t144;
+        let t153 = mul_add(
+            -t148,
+            t151,
+            mul_add(
+                -t141,
+                t152,
+                mul_add(
+                    -t129,
+                    t140,
+                    mul_add(-t133, t122, t61 - t59 - t60 + t83 + prepared[35]),
+                ),
+            ),
+        );
+        let t154 = mul_add(
+            -t149,
+            t151,
+            mul_add(
+                -t143,
+                t152,
+                mul_add(-t130, t140, mul_add(-t133, t123, mul_add(t1, t88, t0 * t87))),
+            ),
+        );
+        let t155 = 1.0 / t153;
+        let t156 = t149 * t150;
+        let t157 = t154 * t155;
+        let t158 = t143 * t144;
+        let t159 = mul_add(
+            -t154,
+            t157,
+            mul_add(
+                -t149,
+                t156,
+                mul_add(
+                    -t143,
+                    t158,
+                    mul_add(
+                        -t130,
+                        t142,
+                        mul_add(
+                            -t134,
+                            t123,
+                            mul_add(t1, t90, mul_add(t0, t89, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t160 = 1.0 / t159;
+        let t161 = 1.0 / (t153 * t159);
+        let t162 = -(t154 * t161);
+        let t163 = 1.0 / (t147 * t159);
+        let t164 = 1.0 / (t147 * t153 * t159);
+        let t165 = t149 * t163;
+        let t166 = t148 * t154;
+        let t167 = mul_add(t164, t166, -t165);
+        let t168 = 1.0 / (t137 * t159);
+        let t169 = 1.0 / (t137 * t153 * t159);
+        let t170 = t143 * t168;
+        let t171 = t154 * t169;
+        let t172 = mul_add(t141, t171, mul_add(-t167, t146, -t170));
+        let t173 = 1.0 / (t125 * t159);
+        let t174 = 1.0 / (t125 * t153 * t159);
+        let t175 = mul_add(-t128, t167, -t126 * t172);
+        let t176 = t130 * t173;
+        let t177 = t154 * t174;
+        let t178 = mul_add(t135, t175, mul_add(t129, t177, -t176));
+        let t179 = t134 * t160;
+        let t180 = mul_add(
+            -t162,
+            t133,
+            mul_add(-t132, t167, mul_add(-t131, t172, mul_add(-t178, t124, -t179))),
+        );
+        let t181 = t154 * t154 / (t153 * t153 * t159);
+        let t182 = t155 + t181;
+        let t183 = mul_add(t149, t154 * t164, -t182 * t151);
+        let t184 = mul_add(-t141, t182, -t139 * t183);
+        let t185 = mul_add(t144, t184, t143 * t171);
+        let t186 = mul_add(-t129, t182, mul_add(-t128, t183, -t126 * t185));
+        let t187 = mul_add(t135, t186, t130 * t177);
+        let t188 = mul_add(
+            -t162,
+            t134,
+            mul_add(
+                -t133,
+                t182,
+                mul_add(-t132, t183, mul_add(-t131, t185, -t187 * t124)),
+            ),
+        );
+        let t189 = 1.0 / (t147 * t153);
+        let t190 = mul_add(t189, t166, -t156);
+        let t191 = mul_add(-t148, t189, t162 * t190);
+        let t192 = mul_add(-t190, t165, mul_add(-t191, t151, t150));
+        let t193 = mul_add(-t141, t191, -t139 * t192);
+        let t194 = mul_add(t144, t193, -t190 * t170);
+        let t195 = mul_add(-t129, t191, mul_add(-t128, t192, -t126 * t194));
+        let t196 = mul_add(t135, t195, -t190 * t176);
+        let t197 = mul_add(
+            -t190,
+            t179,
+            mul_add(
+                -t133,
+                t191,
+                mul_add(-t132, t192, mul_add(-t131, t194, -t196 * t124)),
+            ),
+        );
+        let t198 = 1.0 / (t137 * t147);
+        let t199 = t139 * t198;
+        let t200 = mul_add(t148, t199, -t152);
+        let t201 = mul_add(-t200, t157, mul_add(t149, t199, -t158));
+        let t202 = mul_add(t162, t201, t200 * t155);
+        let t203 = mul_add(-t201, t165, mul_add(-t202, t151, -t199));
+        let t204 = mul_add(-t141, t202, mul_add(-t139, t203, 1.0));
+        let t205 = mul_add(t144, t204, -t201 * t170);
+        let t206 = mul_add(-t129, t202, mul_add(-t128, t203, -t126 * t205));
+        let t207 = mul_add(t135, t206, -t201 * t176);
+        let t208 = mul_add(
+            -t201,
+            t179,
+            mul_add(
+                -t133,
+                t202,
+                mul_add(-t132, t203, mul_add(-t131, t205, -t207 * t124)),
+            ),
+        );
+        let t209 = 1.0 / (t125 * t137);
+        let t210 = t126 * t209;
+        let t211 = mul_add(t139, t210, -t138);
+        let t212 = mul_add(-t211, t151, mul_add(t141, t210, -t140));
+        let t213 = mul_add(
+            -t212,
+            t157,
+            mul_add(-t211, t156, mul_add(t143, t210, -t142)),
+        );
+        let t214 = mul_add(t162, t213, t212 * t155);
+        let t215 = mul_add(-t148, t214, t211);
+        let t216 = mul_add(t150, t215, -t213 * t165);
+        let t217 = mul_add(-t141, t214, -t139 * t216);
+        let t218 = mul_add(t144, t217, mul_add(-t213, t170, -t210));
+        let t219 = mul_add(-t129, t214, mul_add(-t128, t216, mul_add(-t126, t218, 1.0)));
+        let t220 = mul_add(t135, t219, -t213 * t176);
+        let t221 = mul_add(
+            -t213,
+            t179,
+            mul_add(
+                -t133,
+                t214,
+                mul_add(-t132, t216, mul_add(-t131, t218, -t220 * t124)),
+            ),
+        );
+        let t222 = mul_add(t124, t136, -t131);
+        let t223 = mul_add(-t222, t146, mul_add(t124, t138, -t132));
+        let t224 = mul_add(
+            -t223,
+            t151,
+            mul_add(-t222, t152, mul_add(t124, t140, -t133)),
+        );
+        let t225 = mul_add(
+            -t224,
+            t157,
+            mul_add(-t223, t156, mul_add(-t222, t158, mul_add(t124, t142, -t134))),
+        );
+        let t226 = mul_add(t162, t225, t224 * t155);
+        let t227 = mul_add(-t148, t226, t223);
+        let t228 = mul_add(t150, t227, -t225 * t165);
+        let t229 = mul_add(-t141, t226, mul_add(-t139, t228, t222));
+        let t230 = mul_add(t144, t229, -t225 * t170);
+        let t231 = mul_add(
+            -t129,
+            t226,
+            mul_add(-t128, t228, mul_add(-t126, t230, -t124)),
+        );
+        let t232 = mul_add(t135, t231, -t225 * t176);
+        let t233 = mul_add(
+            -t225,
+            t179,
+            mul_add(
+                -t133,
+                t226,
+                mul_add(
+                    -t132,
+                    t228,
+                    mul_add(-t131, t230, mul_add(-t232, t124, prepared[65])),
+                ),
+            ),
+        );
+        let v = prepared[13];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: f64::from(v),
+            });
+        }
+        let v = t125;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: f64::from(v),
+            });
+        }
+        let v = t137;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: f64::from(v),
+            });
+        }
+        let v = t147;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t153;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t159;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[(0, 0)] = t160;
+        out[(1, 0)] = t162;
+        out[(0, 1)] = t162;
+        out[(1, 1)] = t182;
+        out[(2, 0)] = t167;
+        out[(0, 2)] = t167;
+        out[(2, 1)] = t183;
+        out[(1, 2)] = t183;
+        out[(2, 2)] = t192;
+        out[(3, 0)] = t172;
+        out[(0, 3)] = t172;
+        out[(3, 1)] = t185;
+        out[(1, 3)] = t185;
+        out[(3, 2)] = t194;
+        out[(2, 3)] = t194;
+        out[(3, 3)] = t205;
+        out[(4, 0)] = t178;
+        out[(0, 4)] = t178;
+        out[(4, 1)] = t187;
+        out[(1, 4)] = t187;
+        out[(4, 2)] = t196;
+        out[(2, 4)] = t196;
+        out[(4, 3)] = t207;
+        out[(3, 4)] = t207;
+        out[(4, 4)] = t220;
+        out[(5, 0)] = t180;
+        out[(0, 5)] = t180;
+        out[(5, 1)] = t188;
+        out[(1, 5)] = t188;
+        out[(5, 2)] = t197;
+        out[(2, 5)] = t197;
+        out[(5, 3)] = t208;
+        out[(3, 5)] = t208;
+        out[(5, 4)] = t221;
+        out[(4, 5)] = t221;
+        out[(5, 5)] = t233;
+        Ok(())
     }
 }
 impl MassMatrixDot<6, f32> for Puma560 {

@@ -44,7 +44,7 @@ impl Default for SliderCrankParams {
 ///
 /// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 29 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SliderCrank {
     params: SliderCrankParams,
@@ -285,6 +285,7 @@ impl Dynamics<2, f32> for SliderCrank {
         t3
     }
 }
+impl ForwardDynamics<2, f32> for SliderCrank {}
 impl MassMatrixDot<2, f32> for SliderCrank {
     /// `Ṁ(q, q̇) = Σ_k ∂M/∂q_k q̇_k`.
     fn mass_matrix_dot_into(

@@ -147,14 +147,14 @@ impl Default for Ur5Params {
 ///
 /// `ur5`: 6 degrees of freedom, `q = [q1, q2, q3, q4, q5, q6]` (standard DH).
 ///
-/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 67 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
+/// Build it with `new(params)` (`Default` is `new` with the values of the model file); `params()` reads the parameters, `set_params` and `with_params` change them. The 68 parameter-only subexpressions of the functions below are computed there, once per parameter change, not on every call. Parameters are not checked: a NaN or infinite parameter propagates into every output that depends on it.
 ///
-/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, ...). `ForwardDynamics` is `f64`-only, so this module has none.
+/// Single precision: the trait impls are for `f32` (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ur5 {
     params: Ur5Params,
     /// `prepare(&params)`: read by every function, never written apart from `params`.
-    prepared: [f32; 67],
+    prepared: [f32; 68],
 }
 impl Ur5 {
     /// Number of generalized coordinates.
@@ -186,7 +186,7 @@ impl Default for Ur5 {
 }
 /// The parameter-only subexpressions of every function, computed once per parameter
 /// change (`new`, `set_params`, `with_params`).
-fn prepare(p: &Ur5Params) -> [f32; 67] {
+fn prepare(p: &Ur5Params) -> [f32; 68] {
     let t0 = p.d1 + p.c1y;
     let t1 = mul_add(p.c1z, p.c1z, p.c1x * p.c1x);
     let t2 = p.a2 + p.c2x;
@@ -310,36 +310,37 @@ fn prepare(p: &Ur5Params) -> [f32; 67] {
     );
     let t113 = -t78;
     let t114 = 2.0 * t72;
-    let t115 = 2.0 * p.d5;
-    let t116 = 2.0 * p.d4;
-    let t117 = t87;
-    let t118 = 2.0 * p.a3;
-    let t119 = t91 + t99;
-    let t120 = 2.0 * p.a2;
-    let t121 = t119 + t107;
-    let t122 = -t117;
-    let t123 = t19 * p.a2;
-    let t124 = 2.0 * t123;
-    let t125 = p.a2 * t96;
-    let t126 = 2.0 * t125;
-    let t127 = 9.81 * t6;
-    let t128 = 9.81 * t105;
-    let t129 = 0.5 * t112;
-    let t130 = 0.5 * t110;
-    let t131 = 0.5 * t107;
-    let t132 = 0.5 * t102;
-    let t133 = 0.5 * t99;
-    let t134 = 0.5 * t93;
-    let t135 = 0.5 * t91;
-    let t136 = 0.5 * t84;
-    let t137 = 0.5 * t82;
-    let t138 = 0.5 * t75;
-    let t139 = 0.5 * t71;
-    let t140 = mul_add(p.d1, t104, p.m1 * t0);
-    let t141 = 9.81 * t140;
-    let t142 = -p.a2;
-    let t143 = -p.a3;
-    let t144 = -p.d6;
+    let t115 = 1.0 / t71;
+    let t116 = 2.0 * p.d5;
+    let t117 = 2.0 * p.d4;
+    let t118 = t87;
+    let t119 = 2.0 * p.a3;
+    let t120 = t91 + t99;
+    let t121 = 2.0 * p.a2;
+    let t122 = t120 + t107;
+    let t123 = -t118;
+    let t124 = t19 * p.a2;
+    let t125 = 2.0 * t124;
+    let t126 = p.a2 * t96;
+    let t127 = 2.0 * t126;
+    let t128 = 9.81 * t6;
+    let t129 = 9.81 * t105;
+    let t130 = 0.5 * t112;
+    let t131 = 0.5 * t110;
+    let t132 = 0.5 * t107;
+    let t133 = 0.5 * t102;
+    let t134 = 0.5 * t99;
+    let t135 = 0.5 * t93;
+    let t136 = 0.5 * t91;
+    let t137 = 0.5 * t84;
+    let t138 = 0.5 * t82;
+    let t139 = 0.5 * t75;
+    let t140 = 0.5 * t71;
+    let t141 = mul_add(p.d1, t104, p.m1 * t0);
+    let t142 = 9.81 * t141;
+    let t143 = -p.a2;
+    let t144 = -p.a3;
+    let t145 = -p.d6;
     [
         t61,
         t62,
@@ -347,7 +348,7 @@ fn prepare(p: &Ur5Params) -> [f32; 67] {
         t72,
         t74,
         t73,
-        t115,
+        t116,
         t71,
         t47,
         t84,
@@ -356,41 +357,40 @@ fn prepare(p: &Ur5Params) -> [f32; 67] {
         t57,
         t83,
         t78,
-        t116,
-        t33,
         t117,
+        t33,
+        t118,
         t93,
         t91,
         t42,
         t43,
         t92,
-        t118,
+        t119,
         t96,
         t19,
         t102,
-        t119,
+        t120,
         t28,
         t100,
         t29,
-        t120,
+        t121,
         t105,
         t6,
         t110,
-        t121,
+        t122,
         t14,
         t108,
         t15,
         t112,
-        t122,
+        t123,
         t113,
         t107,
         t99,
         t87,
-        t124,
-        t126,
-        t123,
         t125,
         t127,
+        t124,
+        t126,
         t128,
         t129,
         t130,
@@ -403,11 +403,13 @@ fn prepare(p: &Ur5Params) -> [f32; 67] {
         t137,
         t138,
         t139,
-        t141,
-        t114,
+        t140,
         t142,
+        t114,
         t143,
         t144,
+        t145,
+        t115,
     ]
 }
 impl Mechanism<6> for Ur5 {
@@ -1834,6 +1836,1268 @@ impl Dynamics<6, f32> for Ur5 {
             ),
         );
         t20
+    }
+}
+impl ForwardDynamics<6, f32> for Ur5 {
+    /// Forward dynamics `q̈ = M⁻¹(τ − C q̇ − G − F)` by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no fill-in) and two sparse triangular solves, bias form `ltdl, b by Newton-Euler`, every pivot tested before anything is written. In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows. The cheapest candidate by operation count (add+mul+div: ltdl, b by Newton-Euler: 971, ltdl, b = C q̇ + G + F: 1005, aba: 1301).
+    fn forward_dynamics_into(
+        &self,
+        q: &SVector<f32, 6>,
+        qd: &SVector<f32, 6>,
+        tau: &SVector<f32, 6>,
+        out: &mut SVector<f32, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = t1 * qd[0];
+        let t11 = mul_add(-qd[1], qd[1], -t10 * t10);
+        let t12 = t0 * qd[0];
+        let t13 = t3 * t12;
+        let t14 = t2 * t10;
+        let t15 = t13 + t14;
+        let t16 = t3 * t10;
+        let t17 = t2 * t12;
+        let t18 = t16 - t17;
+        let t19 = qd[1] + qd[2];
+        let t20 = t16 - t17;
+        let t21 = mul_add(qd[1], t20, qd[2] * t18);
+        let t22 = -t14 - t13;
+        let t23 = mul_add(qd[1], t22, -qd[2] * t15);
+        let t24 = t19 * t19;
+        let t25 = mul_add(-t18, t18, -t24);
+        let t26 = mul_add(-t15, t15, -t24);
+        let t27 = mul_add(t15, t19, -t23);
+        let t28 = mul_add(t18, t19, t21);
+        let t29 = mul_add(t4, t18, t5 * t15);
+        let t30 = mul_add(-t4, t15, t5 * t18);
+        let t31 = qd[3] + t19;
+        let t32 = mul_add(qd[3], t30, mul_add(t4, t23, t5 * t21));
+        let t33 = mul_add(-qd[3], t29, mul_add(-t4, t21, t5 * t23));
+        let t34 = t30 * t30;
+        let t35 = t31 * t31;
+        let t36 = -t34 - t35;
+        let t37 = t29 * t29;
+        let t38 = -t35 - t37;
+        let t39 = t29 * t31;
+        let t40 = t39 - t33;
+        let t41 = t30 * t31;
+        let t42 = t41 + t32;
+        let t43 = mul_add(t6, t31, t7 * t29);
+        let t44 = mul_add(-t6, t29, t7 * t31);
+        let t45 = t39 + t33;
+        let t46 = t41 - t32;
+        let t47 = -t34 - t37;
+        let t48 = qd[4] - t30;
+        let t49 = mul_add(qd[4], t44, t7 * t32);
+        let t50 = mul_add(-qd[4], t43, -t6 * t32);
+        let t51 = t44 * t44;
+        let t52 = t48 * t48;
+        let t53 = -t51 - t52;
+        let t54 = t43 * t44;
+        let t55 = t33 + t54;
+        let t56 = t54 - t33;
+        let t57 = t43 * t43;
+        let t58 = -t52 - t57;
+        let t59 = t43 * t48;
+        let t60 = t59 - t50;
+        let t61 = t44 * t48;
+        let t62 = t61 + t49;
+        let t63 = mul_add(-t8, t48, t9 * t43);
+        let t64 = mul_add(-t9, t48, -t8 * t43);
+        let t65 = t59 + t50;
+        let t66 = t61 - t49;
+        let t67 = -t51 - t57;
+        let t68 = qd[5] + t44;
+        let t69 = mul_add(qd[5], t64, mul_add(t8, t33, t9 * t49));
+        let t70 = mul_add(-qd[5], t63, mul_add(-t8, t49, t9 * t33));
+        let t71 = t68 * t68;
+        let t72 = mul_add(-t64, t64, -t71);
+        let t73 = t63 * t64;
+        let t74 = t73 - t50;
+        let t75 = t73 + t50;
+        let t76 = mul_add(-t63, t63, -t71);
+        let t77 = mul_add(t63, t68, -t70);
+        let t78 = mul_add(t64, t68, t69);
+        let t79 = mul_add(p.a2, t11, 9.81 * t0);
+        let t80 = mul_add(p.a2, qd[0] * t12, 9.81);
+        let t81 = t1 * t80;
+        let t82 = mul_add(t2, t81, t3 * t79);
+        let t83 = mul_add(t3, t81, -t2 * t79);
+        let t84 = mul_add(p.a3, t25, t82);
+        let t85 = t15 * t18;
+        let t86 = mul_add(p.a3, t85, t83);
+        let t87 = mul_add(t4, t86, t5 * t84);
+        let t88 = mul_add(-t4, t84, t5 * t86);
+        let t89 = mul_add(p.d4, t45, t87);
+        let t90 = mul_add(p.d4, t46, t88);
+        let t91 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t92 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t93 = t8 * prepared[3];
+        let t94 = mul_add(t9, prepared[2], t93);
+        let t95 = t9 * prepared[3];
+        let t96 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t97 = mul_add(-t8, prepared[2], t95);
+        let t98 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t99 = t93 * t9;
+        let t100 = t92 * prepared[6];
+        let t101 = t100 + prepared[7];
+        let t102 = prepared[8] + t91;
+        let t103 = mul_add(t9, t94, t99 + t100 + prepared[9]);
+        let t104 = t96 - prepared[11];
+        let t105 = mul_add(
+            -p.d5,
+            t91,
+            mul_add(-t8, t94, mul_add(t95, t9, -prepared[12])),
+        );
+        let t106 = prepared[13] + t98;
+        let t107 = t7 * t102;
+        let t108 = mul_add(-t6, prepared[14], t107);
+        let t109 = t6 * t102;
+        let t110 = mul_add(t7, prepared[14], t109);
+        let t111 = t6 * t104;
+        let t112 = mul_add(t7, t103, -t111);
+        let t113 = t7 * t104;
+        let t114 = mul_add(-t6, t101, t113);
+        let t115 = mul_add(-t6, t106, t7 * t105);
+        let t116 = mul_add(t6, t103, t113);
+        let t117 = mul_add(t7, t101, t111);
+        let t118 = t6 * t116;
+        let t119 = t7 * t117;
+        let t120 = t110 * prepared[15];
+        let t121 = mul_add(-t8, t97, prepared[10] - t99);
+        let t122 = t120 + t121;
+        let t123 = p.d4 * t92;
+        let t124 = prepared[16] + t108;
+        let t125 = prepared[17] - t92;
+        let t126 = mul_add(-t6, t114, mul_add(t7, t112, t120 + prepared[18]));
+        let t127 = prepared[20] - t115;
+        let t128 = mul_add(
+            -p.d4,
+            t108,
+            mul_add(t7, t114, mul_add(t6, t112, -prepared[21])),
+        );
+        let t129 = mul_add(-t7, t106, -t6 * t105);
+        let t130 = t123 + prepared[22] + t129;
+        let t131 = t5 * t124;
+        let t132 = mul_add(-t4, t125, t131);
+        let t133 = t4 * t124;
+        let t134 = mul_add(t5, t125, t133);
+        let t135 = t4 * t127;
+        let t136 = mul_add(t5, t126, -t135);
+        let t137 = t5 * t127;
+        let t138 = mul_add(-t4, t122, t137);
+        let t139 = mul_add(-t4, t130, t5 * t128);
+        let t140 = mul_add(t4, t126, t137);
+        let t141 = mul_add(t5, t122, t135);
+        let t142 = mul_add(t5, t130, t4 * t128);
+        let t143 = t132 * prepared[23];
+        let t144 = mul_add(t5, t141, mul_add(t4, t140, t143));
+        let t145 = prepared[24] + t132;
+        let t146 = prepared[25] + t134;
+        let t147 = mul_add(-t4, t138, mul_add(t5, t136, prepared[26]));
+        let t148 = mul_add(
+            -p.a3,
+            t134,
+            mul_add(t5, t138, mul_add(t4, t136, -prepared[28])),
+        );
+        let t149 = mul_add(-p.a3, t110, prepared[29] + t139);
+        let t150 = t142 - prepared[30];
+        let t151 = t3 * t145;
+        let t152 = mul_add(-t2, t146, t151);
+        let t153 = mul_add(t3, t146, t2 * t145);
+        let t154 = t2 * t148;
+        let t155 = mul_add(t3, t147, -t154);
+        let t156 = t3 * t148;
+        let t157 = mul_add(-t2, t144, t156);
+        let t158 = mul_add(-t2, t150, t3 * t149);
+        let t159 = mul_add(t2, t147, t156);
+        let t160 = mul_add(t3, t144, t154);
+        let t161 = mul_add(t3, t150, t2 * t149);
+        let t162 = t152 * prepared[31];
+        let t163 = mul_add(t3, t160, mul_add(t2, t159, t162));
+        let t164 = mul_add(-t2, t157, mul_add(t3, t155, prepared[34]));
+        let t165 = mul_add(
+            -p.a2,
+            t153,
+            mul_add(t3, t157, mul_add(t2, t155, -prepared[36])),
+        );
+        let t166 = mul_add(-p.a2, t110, prepared[37] + t158);
+        let t167 = t161 - prepared[38];
+        let t168 = mul_add(t0, t164, t1 * t165);
+        let t169 = mul_add(t1, t163, t0 * t165);
+        let t170 = -t146;
+        let t171 = mul_add(t2, t170, t151);
+        let t172 = prepared[40] + t92;
+        let t173 = mul_add(t5, t172, -t133);
+        let t174 = mul_add(t4, t172, t131);
+        let t175 = p.a3 * t174;
+        let t176 = mul_add(t3, t174, t2 * t173);
+        let t177 = mul_add(-t2, t142, t3 * t139);
+        let t178 = mul_add(t3, t142, t2 * t139);
+        let t179 = mul_add(t7, prepared[41], -t109);
+        let t180 = mul_add(t6, prepared[41], t107);
+        let t181 = mul_add(p.d4, t179, -t121);
+        let t182 = mul_add(-t4, t181, t5 * t115);
+        let t183 = mul_add(-p.a3, t180, mul_add(t5, t181, t4 * t115));
+        let t184 = mul_add(t3, t4, t2 * t5);
+        let t185 = t179 * t184;
+        let t186 = mul_add(-t2, t183, t3 * t182);
+        let t187 = mul_add(-p.a2, t180, mul_add(t3, t183, t2 * t182));
+        let t188 = -t91;
+        let t189 = mul_add(p.d5, t92, prepared[7]);
+        let t190 = mul_add(t7, t189, t6 * t96);
+        let t191 = mul_add(p.d4, t188, mul_add(-t6, t189, t7 * t96));
+        let t192 = mul_add(t123, t7, -t98);
+        let t193 = t7 * t92;
+        let t194 = mul_add(t4, t188, t5 * t193);
+        let t195 = mul_add(-t5, t188, t4 * t193);
+        let t196 = mul_add(-t4, t192, t5 * t191);
+        let t197 = t6 * t92;
+        let t198 = mul_add(-p.a3, t197, mul_add(t5, t192, t4 * t191));
+        let t199 = mul_add(p.a3, t195, t190);
+        let t200 = mul_add(t3, t195, t2 * t194);
+        let t201 = mul_add(-t2, t198, t3 * t196);
+        let t202 = mul_add(-p.a2, t197, mul_add(t3, t198, t2 * t196));
+        let t203 = mul_add(p.a2, t200, t199);
+        let t204 = mul_add(t1, t202, t0 * t201);
+        let t205 = t1 * prepared[36];
+        let t206 = mul_add(t0, prepared[34], -t205);
+        let t207 = mul_add(qd[0], t206, qd[1] * prepared[37]);
+        let t208 = mul_add(-qd[1], prepared[38], -prepared[36] * t12);
+        let t209 = mul_add(-t1, prepared[38], t0 * prepared[37]);
+        let t210 = mul_add(qd[0], t209, qd[1] * prepared[42]);
+        let t211 = mul_add(
+            -t18,
+            prepared[28],
+            mul_add(t19, prepared[29], t15 * prepared[26]),
+        );
+        let t212 = mul_add(-t19, prepared[30], -t15 * prepared[28]);
+        let t213 = mul_add(
+            -t18,
+            prepared[30],
+            mul_add(t19, prepared[43], t15 * prepared[29]),
+        );
+        let t214 = t12 * qd[1];
+        let t215 = mul_add(prepared[31], t214, p.a3 * t27);
+        let t216 = mul_add(
+            -t31,
+            prepared[21],
+            mul_add(t30, prepared[20], t29 * prepared[18]),
+        );
+        let t217 = mul_add(t31, prepared[22], t29 * prepared[20]);
+        let t218 = mul_add(
+            -t29,
+            prepared[21],
+            mul_add(t31, prepared[19], t30 * prepared[22]),
+        );
+        let t219 = mul_add(p.d4, t47, t215);
+        let t220 = mul_add(
+            -t48,
+            prepared[12],
+            mul_add(-t44, prepared[11], t43 * prepared[9]),
+        );
+        let t221 = mul_add(-t43, prepared[11], t48 * prepared[13]);
+        let t222 = mul_add(
+            -t43,
+            prepared[12],
+            mul_add(t48, prepared[10], t44 * prepared[13]),
+        );
+        let t223 = mul_add(t74, prepared[1], t72 * prepared[0]);
+        let t224 = mul_add(t76, prepared[1], t75 * prepared[0]);
+        let t225 = mul_add(t78, prepared[1], t77 * prepared[0]);
+        let t226 = mul_add(
+            -t68,
+            prepared[5],
+            mul_add(-t64, prepared[3], t63 * prepared[2]),
+        );
+        let t227 = mul_add(-t68, prepared[4], -t63 * prepared[3]);
+        let t228 = mul_add(
+            -t64,
+            prepared[4],
+            mul_add(-t63, prepared[5], t68 * prepared[7]),
+        );
+        let t229 = mul_add(-t8, t224, t9 * t223);
+        let t230 = mul_add(t55, prepared[14], mul_add(t53, prepared[8], t229));
+        let t231 = mul_add(t58, prepared[14], mul_add(t56, prepared[8], t225));
+        let t232 = mul_add(
+            -t9,
+            t224,
+            mul_add(-t8, t223, mul_add(t62, prepared[14], t60 * prepared[8])),
+        );
+        let t233 = mul_add(-t6, t231, t7 * t230);
+        let t234 = t29 * t30;
+        let t235 = mul_add(prepared[44], t234, mul_add(t36, prepared[16], t233));
+        let t236 = mul_add(t38, prepared[44], mul_add(prepared[16], t234, -t232));
+        let t237 = mul_add(
+            t7,
+            t231,
+            mul_add(t6, t230, mul_add(t42, prepared[44], t40 * prepared[16])),
+        );
+        let t238 = mul_add(t5, t236, t4 * t235);
+        let t239 = mul_add(
+            -t4,
+            t236,
+            mul_add(t5, t235, mul_add(prepared[25], t85, t25 * prepared[24])),
+        );
+        let t240 = mul_add(t26, prepared[25], mul_add(prepared[24], t85, t238));
+        let t241 = mul_add(t28, prepared[25], mul_add(t27, prepared[24], t237));
+        let t242 = mul_add(t3, t240, t2 * t239);
+        let t243 = mul_add(t6, t219, t7 * t89);
+        let t244 = mul_add(t7, t219, -t6 * t89);
+        let t245 = mul_add(p.d5, t65, t243);
+        let t246 = mul_add(p.d5, t66, t244);
+        let t247 = mul_add(p.d5, t67, -t90);
+        let t248 = mul_add(-t8, t247, t9 * t245);
+        let t249 = mul_add(-t9, t247, -t8 * t245);
+        let t250 = mul_add(
+            prepared[1],
+            t246,
+            mul_add(
+                -t68,
+                t227,
+                mul_add(
+                    t64,
+                    t228,
+                    mul_add(
+                        -t50,
+                        prepared[5],
+                        mul_add(-t70, prepared[3], t69 * prepared[2]),
+                    ),
+                ),
+            ),
+        );
+        let t251 = mul_add(
+            -prepared[0],
+            t246,
+            mul_add(
+                -t63,
+                t228,
+                mul_add(t68, t226, mul_add(-t50, prepared[4], -t69 * prepared[3])),
+            ),
+        );
+        let t252 = mul_add(
+            -t8,
+            t251,
+            mul_add(
+                t9,
+                t250,
+                mul_add(
+                    -t90,
+                    prepared[14],
+                    mul_add(
+                        -p.d5,
+                        t225,
+                        mul_add(
+                            -t48,
+                            t221,
+                            mul_add(
+                                t44,
+                                t222,
+                                mul_add(
+                                    -t50,
+                                    prepared[11],
+                                    mul_add(t33, prepared[12], t49 * prepared[9]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t253 = mul_add(
+            -prepared[1],
+            t248,
+            mul_add(
+                prepared[0],
+                t249,
+                mul_add(
+                    -t64,
+                    t226,
+                    mul_add(
+                        t63,
+                        t227,
+                        mul_add(
+                            -t70,
+                            prepared[4],
+                            mul_add(-t69, prepared[5], t50 * prepared[7]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t254 = mul_add(
+            t90,
+            prepared[8],
+            mul_add(
+                p.d5,
+                t229,
+                mul_add(
+                    -t43,
+                    t222,
+                    mul_add(
+                        t48,
+                        t220,
+                        mul_add(-t33, prepared[13], mul_add(-t49, prepared[11], t253)),
+                    ),
+                ),
+            ),
+        );
+        let t255 = mul_add(
+            -t6,
+            t254,
+            mul_add(
+                t7,
+                t252,
+                mul_add(
+                    p.d4,
+                    t232,
+                    mul_add(
+                        t215,
+                        prepared[44],
+                        mul_add(
+                            -t31,
+                            t217,
+                            mul_add(
+                                t30,
+                                t218,
+                                mul_add(t33, prepared[20], t32 * prepared[18]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t256 = mul_add(
+            t9,
+            t251,
+            mul_add(
+                t8,
+                t250,
+                mul_add(
+                    prepared[14],
+                    t243,
+                    mul_add(
+                        -prepared[8],
+                        t244,
+                        mul_add(
+                            t44,
+                            t220,
+                            mul_add(
+                                -t43,
+                                t221,
+                                mul_add(
+                                    t33,
+                                    prepared[10],
+                                    mul_add(t49, prepared[12], -t50 * prepared[13]),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t257 = mul_add(
+            p.d4,
+            t233,
+            mul_add(
+                -prepared[16],
+                t215,
+                mul_add(-t29, t218, mul_add(t31, t216, mul_add(t32, prepared[20], t256))),
+            ),
+        );
+        let t258 = mul_add(
+            -t4,
+            t257,
+            mul_add(
+                t5,
+                t255,
+                mul_add(
+                    prepared[45],
+                    t214,
+                    mul_add(
+                        -t19,
+                        t212,
+                        mul_add(
+                            t18,
+                            t213,
+                            mul_add(-t23, prepared[28], t21 * prepared[26]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t259 = mul_add(
+            t5,
+            t257,
+            mul_add(
+                t4,
+                t255,
+                mul_add(
+                    -prepared[46],
+                    t214,
+                    mul_add(
+                        -p.a3,
+                        t237,
+                        mul_add(-t15, t213, mul_add(t19, t211, -t21 * prepared[28])),
+                    ),
+                ),
+            ),
+        );
+        let t260 = mul_add(t0, prepared[36], t1 * prepared[34]);
+        let t261 = mul_add(qd[1], t260, t1 * t210);
+        let t262 = mul_add(
+            qd[0],
+            t261,
+            mul_add(-t2, t259, mul_add(t3, t258, -qd[1] * t208)),
+        );
+        let t263 = mul_add(-t0, t210, -qd[1] * t205);
+        let t264 = mul_add(
+            qd[0],
+            t263,
+            mul_add(t3, t259, mul_add(t2, t258, mul_add(-p.a2, t241, qd[1] * t207))),
+        );
+        let t265 = tau[5] - t253;
+        let t266 = t98 * prepared[67];
+        let t267 = mul_add(-t98, t266, t121);
+        let t268 = mul_add(-t190, t266, -t129);
+        let t269 = mul_add(p.a3, t4 * t179, -t129);
+        let t270 = mul_add(-t199, t266, t269);
+        let t271 = mul_add(-t203, t266, mul_add(p.a2, t185, t269));
+        let t272 = mul_add(-t204, t266, mul_add(t1, t187, t0 * t186));
+        let t273 = 1.0 / t267;
+        let t274 = t118 + t119 + prepared[19];
+        let t275 = t190 * prepared[67];
+        let t276 = t268 * t273;
+        let t277 = mul_add(-t268, t276, mul_add(-t190, t275, t274));
+        let t278 = mul_add(-t270, t276, mul_add(-t199, t275, t175 + t274));
+        let t279 = t118 + t119;
+        let t280 = mul_add(
+            -t271,
+            t276,
+            mul_add(-t203, t275, mul_add(p.a2, t176, prepared[19] + t175 + t279)),
+        );
+        let t281 = mul_add(
+            -t272,
+            t276,
+            mul_add(-t204, t275, mul_add(t1, t178, t0 * t177)),
+        );
+        let t282 = 1.0 / t277;
+        let t283 = t143 + prepared[27];
+        let t284 = t199 * prepared[67];
+        let t285 = t270 * t273;
+        let t286 = t278 * t282;
+        let t287 = mul_add(
+            -t278,
+            t286,
+            mul_add(-t270, t285, mul_add(-t199, t284, t279 + t283)),
+        );
+        let t288 = mul_add(
+            -t280,
+            t286,
+            mul_add(-t271, t285, mul_add(-t203, t284, mul_add(p.a2, t171, t283 + t279))),
+        );
+        let t289 = mul_add(
+            -t281,
+            t286,
+            mul_add(-t272, t285, mul_add(-t204, t284, mul_add(t1, t161, t0 * t158))),
+        );
+        let t290 = 1.0 / t287;
+        let t291 = t203 * prepared[67];
+        let t292 = t271 * t273;
+        let t293 = t280 * t282;
+        let t294 = t288 * t290;
+        let t295 = mul_add(
+            -t288,
+            t294,
+            mul_add(
+                -t280,
+                t293,
+                mul_add(
+                    -t271,
+                    t292,
+                    mul_add(-t203, t291, t143 + t162 + prepared[35] + t279),
+                ),
+            ),
+        );
+        let t296 = mul_add(
+            -t289,
+            t294,
+            mul_add(
+                -t281,
+                t293,
+                mul_add(-t272, t292, mul_add(-t204, t291, mul_add(t1, t167, t0 * t166))),
+            ),
+        );
+        let t297 = 1.0 / t295;
+        let t298 = t204 * prepared[67];
+        let t299 = t272 * t273;
+        let t300 = t281 * t282;
+        let t301 = t289 * t290;
+        let t302 = t296 * t297;
+        let t303 = mul_add(
+            -t296,
+            t302,
+            mul_add(
+                -t289,
+                t301,
+                mul_add(
+                    -t281,
+                    t300,
+                    mul_add(
+                        -t272,
+                        t299,
+                        mul_add(
+                            -t204,
+                            t298,
+                            mul_add(t1, t169, mul_add(t0, t168, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t304 = mul_add(-t265, t266, tau[4] + t256);
+        let t305 = mul_add(
+            -t7,
+            t254,
+            mul_add(
+                -t6,
+                t252,
+                mul_add(
+                    t87,
+                    prepared[44],
+                    mul_add(
+                        -t88,
+                        prepared[16],
+                        mul_add(
+                            t30,
+                            t216,
+                            mul_add(
+                                -t29,
+                                t217,
+                                mul_add(t32, prepared[21], -t33 * prepared[22]),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t306 = mul_add(-t304, t276, mul_add(-t265, t275, tau[3] + t305));
+        let t307 = mul_add(
+            t82,
+            prepared[25],
+            mul_add(
+                -t83,
+                prepared[24],
+                mul_add(
+                    -p.a3,
+                    t238,
+                    mul_add(
+                        t18,
+                        t211,
+                        mul_add(
+                            -t15,
+                            t212,
+                            mul_add(t23, prepared[30], -t21 * prepared[29]),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t308 = mul_add(
+            -t306,
+            t286,
+            mul_add(-t304, t285, mul_add(-t265, t284, tau[2] + t305 + t307)),
+        );
+        let t309 = mul_add(-t0, prepared[38], -t1 * prepared[37]);
+        let t310 = mul_add(qd[1], t309, mul_add(t1, t207, -t0 * t208));
+        let t311 = mul_add(
+            qd[0],
+            t310,
+            mul_add(
+                -t308,
+                t294,
+                mul_add(
+                    -t306,
+                    t293,
+                    mul_add(
+                        -t304,
+                        t292,
+                        mul_add(
+                            -t265,
+                            t291,
+                            mul_add(
+                                -t1,
+                                prepared[50],
+                                mul_add(
+                                    t0,
+                                    prepared[49],
+                                    mul_add(-p.a2, t242, tau[1] + t307 + t305),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t312 = mul_add(
+            -t311,
+            t302,
+            mul_add(
+                -t308,
+                t301,
+                mul_add(
+                    -t306,
+                    t300,
+                    mul_add(
+                        -t304,
+                        t299,
+                        mul_add(
+                            -t265,
+                            t298,
+                            mul_add(-t1, t264, mul_add(-t0, t262, tau[0])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t313 = 1.0 / t303;
+        let t314 = t312 * t313;
+        let t315 = t296 * t312 / (t295 * t303);
+        let t316 = mul_add(t311, t297, -t315);
+        let t317 = t289 * t312 / (t287 * t303);
+        let t318 = mul_add(-t288, t316, t308);
+        let t319 = mul_add(t290, t318, -t317);
+        let t320 = t281 * t312 / (t277 * t303);
+        let t321 = mul_add(-t280, t316, mul_add(-t278, t319, t306));
+        let t322 = mul_add(t282, t321, -t320);
+        let t323 = t272 * t312 / (t267 * t303);
+        let t324 = mul_add(
+            -t271,
+            t316,
+            mul_add(-t270, t319, mul_add(-t268, t322, t304)),
+        );
+        let t325 = mul_add(t273, t324, -t323);
+        let t326 = mul_add(
+            -t314,
+            t204,
+            mul_add(
+                -t203,
+                t316,
+                mul_add(-t199, t319, mul_add(-t190, t322, mul_add(-t98, t325, t265))),
+            ),
+        );
+        let t327 = prepared[67] * t326;
+        let v = prepared[7];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: f64::from(v),
+            });
+        }
+        let v = t267;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: f64::from(v),
+            });
+        }
+        let v = t277;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: f64::from(v),
+            });
+        }
+        let v = t287;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t295;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t303;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[0] = t314;
+        out[1] = t316;
+        out[2] = t319;
+        out[3] = t322;
+        out[4] = t325;
+        out[5] = t327;
+        Ok(())
+    }
+}
+impl Ur5 {
+    /// `M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`). In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): a subnormal one has lost its digits and its reciprocal overflows.
+    ///
+    /// # Errors
+    /// [`NotPositiveDefinite`] naming the joint whose pivot is not positive (or not
+    /// finite); `out` is then unchanged.
+    pub fn inverse_mass_matrix_into(
+        &self,
+        q: &SVector<f32, 6>,
+        out: &mut SMatrix<f32, 6, 6>,
+    ) -> Result<(), NotPositiveDefinite> {
+        let p = &self.params;
+        let prepared = &self.prepared;
+        let ([t0, t2, t4, t6, t8], [t1, t3, t5, t7, t9]) = sin_cos_n([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
+        let t10 = mul_add(-t8, prepared[1], t9 * prepared[0]);
+        let t11 = mul_add(-t9, prepared[1], -t8 * prepared[0]);
+        let t12 = t8 * prepared[3];
+        let t13 = mul_add(t9, prepared[2], t12);
+        let t14 = t9 * prepared[3];
+        let t15 = mul_add(-t9, prepared[5], t8 * prepared[4]);
+        let t16 = mul_add(-t8, prepared[2], t14);
+        let t17 = mul_add(t9, prepared[4], t8 * prepared[5]);
+        let t18 = t12 * t9;
+        let t19 = t11 * prepared[6];
+        let t20 = t19 + prepared[7];
+        let t21 = prepared[8] + t10;
+        let t22 = mul_add(t9, t13, t18 + t19 + prepared[9]);
+        let t23 = t15 - prepared[11];
+        let t24 = mul_add(
+            -p.d5,
+            t10,
+            mul_add(-t8, t13, mul_add(t14, t9, -prepared[12])),
+        );
+        let t25 = prepared[13] + t17;
+        let t26 = t7 * t21;
+        let t27 = mul_add(-t6, prepared[14], t26);
+        let t28 = t6 * t21;
+        let t29 = mul_add(t7, prepared[14], t28);
+        let t30 = t6 * t23;
+        let t31 = mul_add(t7, t22, -t30);
+        let t32 = t7 * t23;
+        let t33 = mul_add(-t6, t20, t32);
+        let t34 = mul_add(-t6, t25, t7 * t24);
+        let t35 = mul_add(t6, t22, t32);
+        let t36 = mul_add(t7, t20, t30);
+        let t37 = t6 * t35;
+        let t38 = t7 * t36;
+        let t39 = t29 * prepared[15];
+        let t40 = mul_add(-t8, t16, prepared[10] - t18);
+        let t41 = t39 + t40;
+        let t42 = p.d4 * t11;
+        let t43 = prepared[16] + t27;
+        let t44 = prepared[17] - t11;
+        let t45 = mul_add(-t6, t33, mul_add(t7, t31, t39 + prepared[18]));
+        let t46 = prepared[20] - t34;
+        let t47 = mul_add(-p.d4, t27, mul_add(t7, t33, mul_add(t6, t31, -prepared[21])));
+        let t48 = mul_add(-t7, t25, -t6 * t24);
+        let t49 = t42 + prepared[22] + t48;
+        let t50 = t5 * t43;
+        let t51 = mul_add(-t4, t44, t50);
+        let t52 = t4 * t43;
+        let t53 = mul_add(t5, t44, t52);
+        let t54 = t4 * t46;
+        let t55 = mul_add(t5, t45, -t54);
+        let t56 = t5 * t46;
+        let t57 = mul_add(-t4, t41, t56);
+        let t58 = mul_add(-t4, t49, t5 * t47);
+        let t59 = mul_add(t4, t45, t56);
+        let t60 = mul_add(t5, t41, t54);
+        let t61 = mul_add(t5, t49, t4 * t47);
+        let t62 = t51 * prepared[23];
+        let t63 = mul_add(t5, t60, mul_add(t4, t59, t62));
+        let t64 = prepared[24] + t51;
+        let t65 = prepared[25] + t53;
+        let t66 = mul_add(-t4, t57, mul_add(t5, t55, prepared[26]));
+        let t67 = mul_add(-p.a3, t53, mul_add(t5, t57, mul_add(t4, t55, -prepared[28])));
+        let t68 = mul_add(-p.a3, t29, prepared[29] + t58);
+        let t69 = t61 - prepared[30];
+        let t70 = t3 * t64;
+        let t71 = mul_add(-t2, t65, t70);
+        let t72 = mul_add(t3, t65, t2 * t64);
+        let t73 = t2 * t67;
+        let t74 = mul_add(t3, t66, -t73);
+        let t75 = t3 * t67;
+        let t76 = mul_add(-t2, t63, t75);
+        let t77 = mul_add(-t2, t69, t3 * t68);
+        let t78 = mul_add(t2, t66, t75);
+        let t79 = mul_add(t3, t63, t73);
+        let t80 = mul_add(t3, t69, t2 * t68);
+        let t81 = t71 * prepared[31];
+        let t82 = mul_add(t3, t79, mul_add(t2, t78, t81));
+        let t83 = mul_add(-t2, t76, mul_add(t3, t74, prepared[34]));
+        let t84 = mul_add(-p.a2, t72, mul_add(t3, t76, mul_add(t2, t74, -prepared[36])));
+        let t85 = mul_add(-p.a2, t29, prepared[37] + t77);
+        let t86 = t80 - prepared[38];
+        let t87 = mul_add(t0, t83, t1 * t84);
+        let t88 = mul_add(t1, t82, t0 * t84);
+        let t89 = -t65;
+        let t90 = mul_add(t2, t89, t70);
+        let t91 = prepared[40] + t11;
+        let t92 = mul_add(t5, t91, -t52);
+        let t93 = mul_add(t4, t91, t50);
+        let t94 = p.a3 * t93;
+        let t95 = mul_add(t3, t93, t2 * t92);
+        let t96 = mul_add(-t2, t61, t3 * t58);
+        let t97 = mul_add(t3, t61, t2 * t58);
+        let t98 = mul_add(t7, prepared[41], -t28);
+        let t99 = mul_add(t6, prepared[41], t26);
+        let t100 = mul_add(p.d4, t98, -t40);
+        let t101 = mul_add(-t4, t100, t5 * t34);
+        let t102 = mul_add(-p.a3, t99, mul_add(t5, t100, t4 * t34));
+        let t103 = mul_add(t3, t4, t2 * t5);
+        let t104 = t98 * t103;
+        let t105 = mul_add(-t2, t102, t3 * t101);
+        let t106 = mul_add(-p.a2, t99, mul_add(t3, t102, t2 * t101));
+        let t107 = -t10;
+        let t108 = mul_add(p.d5, t11, prepared[7]);
+        let t109 = mul_add(t7, t108, t6 * t15);
+        let t110 = mul_add(p.d4, t107, mul_add(-t6, t108, t7 * t15));
+        let t111 = mul_add(t42, t7, -t17);
+        let t112 = t7 * t11;
+        let t113 = mul_add(t4, t107, t5 * t112);
+        let t114 = mul_add(-t5, t107, t4 * t112);
+        let t115 = mul_add(-t4, t111, t5 * t110);
+        let t116 = t6 * t11;
+        let t117 = mul_add(-p.a3, t116, mul_add(t5, t111, t4 * t110));
+        let t118 = mul_add(p.a3, t114, t109);
+        let t119 = mul_add(t3, t114, t2 * t113);
+        let t120 = mul_add(-t2, t117, t3 * t115);
+        let t121 = mul_add(-p.a2, t116, mul_add(t3, t117, t2 * t115));
+        let t122 = mul_add(p.a2, t119, t118);
+        let t123 = mul_add(t1, t121, t0 * t120);
+        let t124 = t17 * prepared[67];
+        let t125 = mul_add(-t17, t124, t40);
+        let t126 = mul_add(-t109, t124, -t48);
+        let t127 = mul_add(p.a3, t4 * t98, -t48);
+        let t128 = mul_add(-t118, t124, t127);
+        let t129 = mul_add(-t122, t124, mul_add(p.a2, t104, t127));
+        let t130 = mul_add(-t123, t124, mul_add(t1, t106, t0 * t105));
+        let t131 = t109 * prepared[67];
+        let t132 = t118 * prepared[67];
+        let t133 = t122 * prepared[67];
+        let t134 = t123 * prepared[67];
+        let t135 = 1.0 / t125;
+        let t136 = t37 + t38 + prepared[19];
+        let t137 = t126 * t135;
+        let t138 = mul_add(-t126, t137, mul_add(-t131, t109, t136));
+        let t139 = t128 * t135;
+        let t140 = mul_add(-t126, t139, mul_add(-t131, t118, t94 + t136));
+        let t141 = t37 + t38;
+        let t142 = t129 * t135;
+        let t143 = mul_add(
+            -t126,
+            t142,
+            mul_add(-t131, t122, mul_add(p.a2, t95, prepared[19] + t94 + t141)),
+        );
+        let t144 = t130 * t135;
+        let t145 = mul_add(
+            -t126,
+            t144,
+            mul_add(-t131, t123, mul_add(t1, t97, t0 * t96)),
+        );
+        let t146 = 1.0 / t138;
+        let t147 = t62 + prepared[27];
+        let t148 = t140 * t146;
+        let t149 = mul_add(
+            -t140,
+            t148,
+            mul_add(-t128, t139, mul_add(-t132, t118, t141 + t147)),
+        );
+        let t150 = mul_add(
+            -t143,
+            t148,
+            mul_add(-t129, t139, mul_add(-t132, t122, mul_add(p.a2, t90, t147 + t141))),
+        );
+        let t151 = mul_add(
+            -t145,
+            t148,
+            mul_add(-t130, t139, mul_add(-t132, t123, mul_add(t1, t80, t0 * t77))),
+        );
+        let t152 = 1.0 / t149;
+        let t153 = t150 * t152;
+        let t154 = t143 * t146;
+        let t155 = mul_add(
+            -t150,
+            t153,
+            mul_add(
+                -t143,
+                t154,
+                mul_add(
+                    -t129,
+                    t142,
+                    mul_add(-t133, t122, t62 + t81 + prepared[35] + t141),
+                ),
+            ),
+        );
+        let t156 = mul_add(
+            -t151,
+            t153,
+            mul_add(
+                -t145,
+                t154,
+                mul_add(-t130, t142, mul_add(-t133, t123, mul_add(t1, t86, t0 * t85))),
+            ),
+        );
+        let t157 = 1.0 / t155;
+        let t158 = t151 * t152;
+        let t159 = t156 * t157;
+        let t160 = t145 * t146;
+        let t161 = mul_add(
+            -t156,
+            t159,
+            mul_add(
+                -t151,
+                t158,
+                mul_add(
+                    -t145,
+                    t160,
+                    mul_add(
+                        -t130,
+                        t144,
+                        mul_add(
+                            -t134,
+                            t123,
+                            mul_add(t1, t88, mul_add(t0, t87, prepared[39])),
+                        ),
+                    ),
+                ),
+            ),
+        );
+        let t162 = 1.0 / t161;
+        let t163 = 1.0 / (t155 * t161);
+        let t164 = -(t156 * t163);
+        let t165 = 1.0 / (t149 * t161);
+        let t166 = 1.0 / (t149 * t155 * t161);
+        let t167 = t151 * t165;
+        let t168 = t150 * t156;
+        let t169 = mul_add(t166, t168, -t167);
+        let t170 = 1.0 / (t138 * t161);
+        let t171 = 1.0 / (t138 * t155 * t161);
+        let t172 = t145 * t170;
+        let t173 = t156 * t171;
+        let t174 = mul_add(t143, t173, mul_add(-t169, t148, -t172));
+        let t175 = 1.0 / (t125 * t161);
+        let t176 = 1.0 / (t125 * t155 * t161);
+        let t177 = mul_add(-t128, t169, -t126 * t174);
+        let t178 = t130 * t175;
+        let t179 = t156 * t176;
+        let t180 = mul_add(t135, t177, mul_add(t129, t179, -t178));
+        let t181 = t134 * t162;
+        let t182 = mul_add(
+            -t164,
+            t133,
+            mul_add(-t132, t169, mul_add(-t131, t174, mul_add(-t180, t124, -t181))),
+        );
+        let t183 = t156 * t156 / (t155 * t155 * t161);
+        let t184 = t157 + t183;
+        let t185 = mul_add(t151, t156 * t166, -t184 * t153);
+        let t186 = mul_add(-t143, t184, -t140 * t185);
+        let t187 = mul_add(t146, t186, t145 * t173);
+        let t188 = mul_add(-t129, t184, mul_add(-t128, t185, -t126 * t187));
+        let t189 = mul_add(t135, t188, t130 * t179);
+        let t190 = mul_add(
+            -t164,
+            t134,
+            mul_add(
+                -t133,
+                t184,
+                mul_add(-t132, t185, mul_add(-t131, t187, -t189 * t124)),
+            ),
+        );
+        let t191 = 1.0 / (t149 * t155);
+        let t192 = mul_add(t191, t168, -t158);
+        let t193 = mul_add(-t150, t191, t164 * t192);
+        let t194 = mul_add(-t192, t167, mul_add(-t193, t153, t152));
+        let t195 = mul_add(-t143, t193, -t140 * t194);
+        let t196 = mul_add(t146, t195, -t192 * t172);
+        let t197 = mul_add(-t129, t193, mul_add(-t128, t194, -t126 * t196));
+        let t198 = mul_add(t135, t197, -t192 * t178);
+        let t199 = mul_add(
+            -t192,
+            t181,
+            mul_add(
+                -t133,
+                t193,
+                mul_add(-t132, t194, mul_add(-t131, t196, -t198 * t124)),
+            ),
+        );
+        let t200 = 1.0 / (t138 * t149);
+        let t201 = t140 * t200;
+        let t202 = mul_add(t150, t201, -t154);
+        let t203 = mul_add(-t202, t159, mul_add(t151, t201, -t160));
+        let t204 = mul_add(t164, t203, t202 * t157);
+        let t205 = mul_add(-t203, t167, mul_add(-t204, t153, -t201));
+        let t206 = mul_add(-t143, t204, mul_add(-t140, t205, 1.0));
+        let t207 = mul_add(t146, t206, -t203 * t172);
+        let t208 = mul_add(-t129, t204, mul_add(-t128, t205, -t126 * t207));
+        let t209 = mul_add(t135, t208, -t203 * t178);
+        let t210 = mul_add(
+            -t203,
+            t181,
+            mul_add(
+                -t133,
+                t204,
+                mul_add(-t132, t205, mul_add(-t131, t207, -t209 * t124)),
+            ),
+        );
+        let t211 = 1.0 / (t125 * t138);
+        let t212 = t126 * t211;
+        let t213 = mul_add(t140, t212, -t139);
+        let t214 = mul_add(-t213, t153, mul_add(t143, t212, -t142));
+        let t215 = mul_add(
+            -t214,
+            t159,
+            mul_add(-t213, t158, mul_add(t145, t212, -t144)),
+        );
+        let t216 = mul_add(t164, t215, t214 * t157);
+        let t217 = mul_add(-t150, t216, t213);
+        let t218 = mul_add(t152, t217, -t215 * t167);
+        let t219 = mul_add(-t143, t216, -t140 * t218);
+        let t220 = mul_add(t146, t219, mul_add(-t215, t172, -t212));
+        let t221 = mul_add(-t129, t216, mul_add(-t128, t218, mul_add(-t126, t220, 1.0)));
+        let t222 = mul_add(t135, t221, -t215 * t178);
+        let t223 = mul_add(
+            -t215,
+            t181,
+            mul_add(
+                -t133,
+                t216,
+                mul_add(-t132, t218, mul_add(-t131, t220, -t222 * t124)),
+            ),
+        );
+        let t224 = mul_add(t124, t137, -t131);
+        let t225 = mul_add(-t224, t148, mul_add(t124, t139, -t132));
+        let t226 = mul_add(
+            -t225,
+            t153,
+            mul_add(-t224, t154, mul_add(t124, t142, -t133)),
+        );
+        let t227 = mul_add(
+            -t226,
+            t159,
+            mul_add(-t225, t158, mul_add(-t224, t160, mul_add(t124, t144, -t134))),
+        );
+        let t228 = mul_add(t164, t227, t226 * t157);
+        let t229 = mul_add(-t150, t228, t225);
+        let t230 = mul_add(t152, t229, -t227 * t167);
+        let t231 = mul_add(-t143, t228, mul_add(-t140, t230, t224));
+        let t232 = mul_add(t146, t231, -t227 * t172);
+        let t233 = mul_add(
+            -t129,
+            t228,
+            mul_add(-t128, t230, mul_add(-t126, t232, -t124)),
+        );
+        let t234 = mul_add(t135, t233, -t227 * t178);
+        let t235 = mul_add(
+            -t227,
+            t181,
+            mul_add(
+                -t133,
+                t228,
+                mul_add(
+                    -t132,
+                    t230,
+                    mul_add(-t131, t232, mul_add(-t234, t124, prepared[67])),
+                ),
+            ),
+        );
+        let v = prepared[7];
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 5,
+                value: f64::from(v),
+            });
+        }
+        let v = t125;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 4,
+                value: f64::from(v),
+            });
+        }
+        let v = t138;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 3,
+                value: f64::from(v),
+            });
+        }
+        let v = t149;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 2,
+                value: f64::from(v),
+            });
+        }
+        let v = t155;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 1,
+                value: f64::from(v),
+            });
+        }
+        let v = t161;
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
+            return Err(NotPositiveDefinite {
+                joint: 0,
+                value: f64::from(v),
+            });
+        }
+        out[(0, 0)] = t162;
+        out[(1, 0)] = t164;
+        out[(0, 1)] = t164;
+        out[(1, 1)] = t184;
+        out[(2, 0)] = t169;
+        out[(0, 2)] = t169;
+        out[(2, 1)] = t185;
+        out[(1, 2)] = t185;
+        out[(2, 2)] = t194;
+        out[(3, 0)] = t174;
+        out[(0, 3)] = t174;
+        out[(3, 1)] = t187;
+        out[(1, 3)] = t187;
+        out[(3, 2)] = t196;
+        out[(2, 3)] = t196;
+        out[(3, 3)] = t207;
+        out[(4, 0)] = t180;
+        out[(0, 4)] = t180;
+        out[(4, 1)] = t189;
+        out[(1, 4)] = t189;
+        out[(4, 2)] = t198;
+        out[(2, 4)] = t198;
+        out[(4, 3)] = t209;
+        out[(3, 4)] = t209;
+        out[(4, 4)] = t222;
+        out[(5, 0)] = t182;
+        out[(0, 5)] = t182;
+        out[(5, 1)] = t190;
+        out[(1, 5)] = t190;
+        out[(5, 2)] = t199;
+        out[(2, 5)] = t199;
+        out[(5, 3)] = t210;
+        out[(3, 5)] = t210;
+        out[(5, 4)] = t223;
+        out[(4, 5)] = t223;
+        out[(5, 5)] = t235;
+        Ok(())
     }
 }
 impl MassMatrixDot<6, f32> for Ur5 {

@@ -194,7 +194,7 @@ struct Run<'m, 'o, const NV: usize, const NQ: usize, M: ?Sized> {
     max_rows: usize,
 }
 
-impl<const NV: usize, const NQ: usize, M: ForwardDynamics<NV, NQ> + ?Sized> Run<'_, '_, NV, NQ, M> {
+impl<const NV: usize, const NQ: usize, M: ForwardDynamics<NV, f64, NQ> + ?Sized> Run<'_, '_, NV, NQ, M> {
     fn tau(
         &self,
         t: f64,
@@ -332,7 +332,7 @@ pub fn simulate_floating<const NV: usize, const NQ: usize, M>(
     opts: &FloatingOptions<'_, NV, NQ>,
 ) -> Result<FloatingLog<NV, NQ>, SimFailure<FloatingLog<NV, NQ>>>
 where
-    M: ForwardDynamics<NV, NQ> + ?Sized,
+    M: ForwardDynamics<NV, f64, NQ> + ?Sized,
 {
     let dt = opts.dt;
     check_step(dt)?;
@@ -478,7 +478,7 @@ mod tests {
         }
     }
 
-    impl ForwardDynamics<6, 7> for Brick {}
+    impl ForwardDynamics<6, f64, 7> for Brick {}
 
     fn brick(m: f64, g: f64) -> Brick {
         Brick {

@@ -56,4 +56,4 @@ impl<const NV: usize, const NQ: usize> Dynamics<NV, f64, NQ> for FloatingOracle<
 }
 
 /// The runtime's numeric default: Cholesky of the oracle's `M` on `τ − C v − G − F`.
-impl<const NV: usize, const NQ: usize> ForwardDynamics<NV, NQ> for FloatingOracle<NV, NQ> {}
+impl<const NV: usize, const NQ: usize> ForwardDynamics<NV, f64, NQ> for FloatingOracle<NV, NQ> {}

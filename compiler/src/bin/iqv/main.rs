@@ -50,7 +50,7 @@ struct Select {
     #[arg(long, value_delimiter = ',', value_name = "QUANTITIES")]
     skip: Vec<String>,
     /// Floating-point type of the generated code: f64, or f32 for single-precision FPUs
-    /// (constants rounded once; no ForwardDynamics; the regressor is not available).
+    /// (constants rounded once; the regressor is not available).
     #[arg(long, default_value = "f64", value_name = "f32|f64")]
     scalar: iqv_compiler::Scalar,
 }
