@@ -17,8 +17,10 @@ pub struct Study {
 
 /// Runs the whole study (≈ 1 s at the tests' opt-level 1).
 pub fn run() -> Result<Study, String> {
+    let mut models = accuracy::all_models();
+    crate::accuracy_forward::add_rows(&mut models)?;
     Ok(Study {
-        models: accuracy::all_models(),
+        models,
         loops: crate::accuracy_loops::all_loops()?,
     })
 }
@@ -154,6 +156,8 @@ pub fn markdown(study: &Study) -> String {
             c("N (base), mixed precision"),
         );
     }
+
+    crate::accuracy_forward::markdown_section(w, &study.models);
 
     let _ = writeln!(w, "\n## Closed loops at {} kHz\n", 1e-3 / DT);
     let _ = writeln!(

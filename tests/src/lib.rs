@@ -2,6 +2,7 @@
 //! PRNG and path helpers.
 
 pub mod accuracy;
+pub mod accuracy_forward;
 pub mod accuracy_loops;
 pub mod accuracy_report;
 pub mod arms;

@@ -194,7 +194,9 @@ struct Run<'m, 'o, const NV: usize, const NQ: usize, M: ?Sized> {
     max_rows: usize,
 }
 
-impl<const NV: usize, const NQ: usize, M: ForwardDynamics<NV, f64, NQ> + ?Sized> Run<'_, '_, NV, NQ, M> {
+impl<const NV: usize, const NQ: usize, M: ForwardDynamics<NV, f64, NQ> + ?Sized>
+    Run<'_, '_, NV, NQ, M>
+{
     fn tau(
         &self,
         t: f64,
