@@ -67,6 +67,32 @@ pub extern "C" fn planar2_torque_f32(
     t[1] = out[1];
 }
 
+/// Forward dynamics of the planar arm in single precision (the generated `f32` `LᵀDL`): as
+/// [`planar2_acceleration`], 0 or `1 + joint` of the failed pivot.
+#[no_mangle]
+pub extern "C" fn planar2_acceleration_f32(
+    q: *const f32,
+    qd: *const f32,
+    tau: *const f32,
+    qdd: *mut f32,
+) -> i32 {
+    let read = |p: *const f32| -> Vector2<f32> {
+        let s = unsafe { core::slice::from_raw_parts(p, 2) };
+        Vector2::new(s[0], s[1])
+    };
+    let arm = iqv_models::f32::planar2::Planar2::default();
+    let mut out = Vector2::zeros();
+    match arm.forward_dynamics_into(&read(q), &read(qd), &read(tau), &mut out) {
+        Ok(()) => {
+            let a = unsafe { core::slice::from_raw_parts_mut(qdd, 2) };
+            a[0] = out[0];
+            a[1] = out[1];
+            0
+        }
+        Err(e) => 1 + e.joint as i32,
+    }
+}
+
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
     loop {}
