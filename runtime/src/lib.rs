@@ -42,6 +42,49 @@
 //! assert!((end - SVector::from([0.6, -0.3])).amax() < 1e-3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! # Single precision
+//!
+//! For an FPU without `f64` (a Cortex-M4F), generate the model with `iqv generate --scalar
+//! f32` (or `iqv_compiler::Config::scalar` in `build.rs`); the bundled models
+//! are in `iqv_models::f32` (feature `f32`). Such a model implements the same traits with
+//! `S = f32` ([`Dynamics<N, f32>`](Dynamics), [`ForwardDynamics<N, f32>`](ForwardDynamics),
+//! ...), its constants rounded once to the nearest `f32`; the controllers are generic, and
+//! [`control::step`] is the fixed-rate step for an interrupt handler: no `f64`, no time, no
+//! allocation, no panic path. Errors stay `f64` (a failed pivot's exact value).
+//! `ACCURACY.md` measures every quantity against `f64` (about 1e-5 relative, normwise).
+//!
+//! ```
+//! use iqv_models::f32::planar2::Planar2;
+//! use iqv_runtime::control::joint::{Gains, Law};
+//! use iqv_runtime::control::step::{self, JointStep};
+//! use iqv_runtime::nalgebra::SVector;
+//! use iqv_runtime::trajectory::Reference;
+//! use iqv_runtime::{Dynamics, ForwardDynamics};
+//!
+//! let arm = Planar2::default();
+//! let (q, qd) = (SVector::from([0.25f32, 0.1]), SVector::from([0.0f32, 0.2]));
+//! // The dynamics in f32: M(q), G(q), τ = ID(q, q̇, q̈).
+//! let m = arm.mass_matrix(&q);
+//! assert!(m[(0, 0)] > m[(1, 1)] && m[(1, 1)] > 0.0);
+//! let g: SVector<f32, 2> = arm.gravity(&q);
+//!
+//! // One control step (the NGVC law), as an interrupt handler runs it every sample.
+//! let gains = Gains {
+//!     kd: SVector::repeat(20.0),
+//!     slope: SVector::repeat(10.0),
+//!     kp: SVector::repeat(50.0),
+//! };
+//! let mut st = JointStep::new(Law::Ngvc, gains);
+//! let r = Reference::hold(SVector::from([0.3f32, 0.1]));
+//! let tau: SVector<f32, 2> = step::step(&arm, &mut st, &q, &qd, &r)?;
+//!
+//! // Forward dynamics of that command (the generated f32 LᵀDL), and back: ID(q̈) = τ.
+//! let qdd = arm.forward_dynamics(&q, &qd, &tau)?;
+//! let back = arm.inverse_dynamics(&q, &qd, &qdd);
+//! assert!((back - tau).amax() <= 1e-4 * tau.amax().max(g.amax()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![no_std]
 
 #[cfg(feature = "std")]

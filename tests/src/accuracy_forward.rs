@@ -252,7 +252,7 @@ pub fn markdown_section(w: &mut String, models: &[ModelStudy]) {
          forward dynamics on the same rounded `(q, q̇, τ)`, `τ` the `f64` inverse dynamics of a \
          random `q̈` in ±5; `M⁻¹` by `inverse_mass_matrix_into`. Solving with `M` multiplies \
          the errors of `M` and of the bias by up to `κ(M)`: `/ (κ ε₃₂)` is the normwise error \
-         in units of that bound (below 1: conditioning explains it). The residual \
+         in units of that bound. The residual \
          `M q̈ + C q̇ + G + F − τ`, computed in `f32` at `q̈₃₂`, is relative to `‖τ‖∞`.\n"
     );
     let _ = writeln!(
@@ -281,7 +281,9 @@ pub fn markdown_section(w: &mut String, models: &[ModelStudy]) {
     let fd = |m: &ModelStudy| m.row("q̈ = FD").map_or(0.0, |r| r.normwise.max);
     let (Some(worst), Some(stiff)) = (
         models.iter().max_by(|a, b| fd(a).total_cmp(&fd(b))),
-        models.iter().max_by(|a, b| a.kappa.max.total_cmp(&b.kappa.max)),
+        models
+            .iter()
+            .max_by(|a, b| a.kappa.max.total_cmp(&b.kappa.max)),
     ) else {
         return;
     };
@@ -293,14 +295,20 @@ pub fn markdown_section(w: &mut String, models: &[ModelStudy]) {
         .fold(0.0, f64::max);
     let _ = writeln!(
         w,
-        "\nWhere `f32` loses: {} ({} normwise, κ(M) at most {}). The worst-conditioned \
-         model, {} (κ(M) up to {}: the wrist's small inertias against the base's), loses only \
-         {} ({} `κ ε₃₂`): at these sizes the error of `q̈` is the rounding of `M` and of the \
-         bias carried through, not `κ(M)` times it, and the `f32` solve is backward stable \
-         (residual at most {} of `‖τ‖∞`, {:.0} ε₃₂).",
+        "\nWhere `f32` loses: {} ({} normwise, κ(M) at most {}); componentwise, the small \
+         entries of `q̈` lose up to {}. The worst-conditioned model, {} (κ(M) up to {}: the \
+         wrist's small inertias against the base's), loses {}, {} of `κ(M) ε₃₂`: at these \
+         sizes the error of `q̈` is the rounding of `M` and of the bias carried through, not \
+         `κ(M)` times it, and the `f32` solve is backward stable (residual at most {} of \
+         `‖τ‖∞`, {:.0} ε₃₂).",
         worst.name,
         e(fd(worst)),
         e(worst.kappa.max),
+        e(models
+            .iter()
+            .filter_map(|m| m.row("q̈ = FD"))
+            .map(|r| r.componentwise.max)
+            .fold(0.0, f64::max)),
         stiff.name,
         e(stiff.kappa.max),
         e(fd(stiff)),

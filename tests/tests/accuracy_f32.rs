@@ -172,3 +172,48 @@ fn f32_loops_track_as_f64_loops_do() {
         assert!(l.apart < bound, "{}: apart {:e}", l.name, l.apart);
     }
 }
+
+/// The forward-dynamics rows (`tests/src/accuracy_forward.rs`): on every model, within pinned
+/// bounds (about 10× the measured values), and the finding of the section: the residual of
+/// the `f32` solve is a few tens of ε₃₂, and the worst-conditioned `M` loses far less than
+/// `κ(M) ε₃₂` (the error follows the rounding of `M` and the bias, not `κ(M)`).
+#[test]
+fn forward_dynamics_rows_stay_within_the_pinned_bounds() {
+    let s = study();
+    // (quantity, normwise bound, componentwise bound)
+    let bounds = [
+        ("q̈ = FD", 2e-4, 5e-2),
+        ("FD residual (backward)", 3e-5, 5e-3),
+        ("M⁻¹", 2e-4, 5e-2),
+    ];
+    for m in &s.models {
+        for (q, _, _) in bounds {
+            let r = m.row(q).unwrap_or_else(|| panic!("{}: no row {q}", m.name));
+            assert!(r.normwise.p99 <= r.normwise.max && r.normwise.median <= r.normwise.p99);
+        }
+    }
+    for (q, n, c) in bounds {
+        let (wn, wc) = worst(&s.models, q);
+        assert!(wn <= n, "{q}: normwise {wn:e} > {n:e}");
+        assert!(wc <= c, "{q}: componentwise {wc:e} > {c:e}");
+        assert!(wn > 1e-9, "{q}: normwise {wn:e}");
+    }
+    let fd = |m: &iqv_tests::accuracy::ModelStudy| m.row("q̈ = FD").map_or(0.0, |r| r.normwise.max);
+    let stiff = s
+        .models
+        .iter()
+        .max_by(|a, b| a.kappa.max.total_cmp(&b.kappa.max))
+        .expect("models");
+    let units = stiff
+        .row("q̈ = FD / (κ ε₃₂)")
+        .map_or(f64::NAN, |r| r.normwise.max);
+    assert!(
+        units < 0.1 && fd(stiff) <= 2e-4,
+        "{}: κ(M) {:e}, q̈ error {:e} = {units:e} κ ε₃₂",
+        stiff.name,
+        stiff.kappa.max,
+        fd(stiff)
+    );
+    let residual = worst(&s.models, "FD residual (backward)").0;
+    assert!(residual < 100.0 * f64::from(f32::EPSILON), "{residual:e}");
+}
