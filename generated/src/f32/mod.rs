@@ -3,7 +3,7 @@
 
 //! The bundled serial models and the slider-crank in single precision (`f32`), for
 //! FPUs without `f64`: each implements the runtime's traits for `f32`
-//! (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...). No regressor.
+//! (`Dynamics<N, f32>`, `ForwardDynamics<N, f32>`, ...).
 
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)]
