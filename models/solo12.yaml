@@ -156,7 +156,7 @@ frames:
     origin: { xyz: [0.0, -0.008, -0.16], rpy: [0.0, 0.0, 0.0] }
 # Appended to the import: the dynamics, the forward dynamics, Ṁ, C, the link frames and the
 # foot tasks; the 18×18 factorization kernels would triple the module (24 k lines).
-generate: [dynamics, forward_dynamics, mass_matrix_dot, coriolis_matrix, frames, tasks]
+generate: [dynamics, forward_dynamics, inverse_mass_matrix, mass_matrix_dot, coriolis_matrix, frames, tasks]
 tasks:
   # The contact points (feet) for whole-body and contact control: world positions, their
   # Jacobians over v (n_v columns) and J̇ v.

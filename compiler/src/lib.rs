@@ -180,7 +180,9 @@ pub fn generate_model(
         &dynamics::Options {
             bake_parameters: opts.bake_parameters,
             skip_christoffel: !selection.needs_christoffel(),
-            forward_dynamics: selection.dynamics && selection.forward_dynamics,
+            // `M⁻¹` comes from the forward dynamics' factors.
+            forward_dynamics: selection.dynamics
+                && (selection.forward_dynamics || selection.inverse_mass_matrix),
             ..Default::default()
         },
     );

@@ -108,7 +108,8 @@ fn every_group_listed_is_the_default_output_byte_for_byte() {
 #[test]
 fn a_selection_emits_exactly_the_selected_items_with_unchanged_bodies() {
     let src = bundled("puma560");
-    let full = impls(&gen(&src, None, &[]).unwrap().code);
+    let full_gen = gen(&src, None, &[]).unwrap();
+    let full = impls(&full_gen.code);
     let g = gen(&src, Some(&["dynamics", "frame:link6"]), &[]).unwrap();
     let sel = impls(&g.code);
     assert_eq!(
@@ -134,6 +135,18 @@ fn a_selection_emits_exactly_the_selected_items_with_unchanged_bodies() {
         impls(&fd.code)["ForwardDynamics for Puma560"],
         full["ForwardDynamics for Puma560"]
     );
+    // `M⁻¹` is a group of its own: left out with `forward_dynamics` alone; alone, it comes
+    // with the numeric-default `ForwardDynamics` and the full output's body.
+    let m_inv = |code: &str| {
+        impls(code)["Puma560"]
+            .get("inverse_mass_matrix_into")
+            .cloned()
+    };
+    assert!(m_inv(&full_gen.code).is_some());
+    assert_eq!(m_inv(&fd.code), None);
+    let inv = gen(&src, Some(&["dynamics", "inverse_mass_matrix"]), &[]).unwrap();
+    assert!(impls(&inv.code)["ForwardDynamics for Puma560"].is_empty());
+    assert_eq!(m_inv(&inv.code), m_inv(&full_gen.code));
     assert!(!dynamics.contains_key("coriolis_matrix_into"));
     let frames = &sel["FrameKinematics for Puma560"];
     assert_eq!(frames["FRAMES"], "& [\"link6\"]");

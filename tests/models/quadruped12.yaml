@@ -8,7 +8,7 @@ doc: |-
   Masses, centres of mass and inertias (about the centre of mass, in link axes) are the parameters `m_<link>`, `cx_<link>`…, `ixx_<link>`…; links without `<inertial>` are massless.
 # A 12-joint tree (four 3-joint legs on a fixed base) for the forward-dynamics tests and bench:
 # only the groups they use.
-generate: [dynamics, forward_dynamics]
+generate: [dynamics, forward_dynamics, inverse_mass_matrix]
 gravity: [0, 0, -9.81]
 parameters:
   # FL_SHOULDER

@@ -11,14 +11,16 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 /// `impl ForwardDynamics<N> for Ty` (`<N, f32>` in single precision, `<N_V, f64, N_Q>` for a
-/// floating base), with the generated override when `qs` has one, and the inherent
-/// `inverse_mass_matrix_into` from the same `LᵀDL` factors.
+/// floating base), with the generated override when `qs` has one and `[forward, inverse]`'s
+/// first is set, and the inherent `inverse_mass_matrix_into` from the same `LᵀDL` factors when
+/// the second is.
 pub(super) fn emit(
     model: &Model,
     g: &Graph,
     qs: &Quantities,
     ty: &TokenStream,
     scalar: Scalar,
+    [forward, inverse]: [bool; 2],
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let n = qs.dof;
@@ -45,22 +47,14 @@ pub(super) fn emit(
     };
     let vec_ty = quote!(SVector<#s, #nlit>);
     let mat_ty = quote!(SMatrix<#s, #nlit, #nlit>);
-    let c = checked(model, g, &fd.qdd, &fd.pivots, &["q", "qd", "tau"], scalar);
-    // The row names the algorithm.
-    stats.push((format!("forward_dynamics/{}", fd.algorithm.name()), c.stats));
-    // The algorithm not chosen, measured on a scratch graph and not emitted.
-    if let Some((alg, s)) = fd.other {
-        stats.push((format!("  ({} unused)", alg.name()), s));
+    let forward_impl = if forward {
+        forward_impl(model, g, fd, [&trait_ty, ty, &q_ty, &vec_ty], scalar, stats)
+    } else {
+        quote!(impl #trait_ty for #ty {})
+    };
+    if !inverse {
+        return forward_impl;
     }
-    let mut text = doc(fd, model.floating.is_some(), scalar);
-    text.push_str(&c.always_fails);
-    let doc = doc_attr(&text);
-    let body = &c.body;
-    let writes = c.outputs.iter().enumerate().map(|(i, o)| {
-        let i = Literal::usize_unsuffixed(i);
-        quote!(out[#i] = #o;)
-    });
-    let tail = c.tail(quote!(#(#writes)*));
     // M⁻¹: the lower triangle, mirrored.
     let lower: Vec<Id> = (0..n)
         .flat_map(|i| (0..=i).map(move |j| (i, j)))
@@ -89,19 +83,7 @@ pub(super) fn emit(
     });
     let itail = ci.tail(quote!(#(#iwrites)*));
     quote! {
-        impl #trait_ty for #ty {
-            #doc
-            fn forward_dynamics_into(
-                &self,
-                q: &#q_ty,
-                qd: &#vec_ty,
-                tau: &#vec_ty,
-                out: &mut #vec_ty,
-            ) -> Result<(), NotPositiveDefinite> {
-                #body
-                #tail
-            }
-        }
+        #forward_impl
         impl #ty {
             #idoc
             ///
@@ -115,6 +97,48 @@ pub(super) fn emit(
             ) -> Result<(), NotPositiveDefinite> {
                 #ibody
                 #itail
+            }
+        }
+    }
+}
+
+/// The generated `impl ForwardDynamics` (`types`: the trait, the model, `q`'s and `v`'s type).
+fn forward_impl(
+    model: &Model,
+    g: &Graph,
+    fd: &ForwardQuantities,
+    [trait_ty, ty, q_ty, vec_ty]: [&TokenStream; 4],
+    scalar: Scalar,
+    stats: &mut Vec<(String, OpStats)>,
+) -> TokenStream {
+    let c = checked(model, g, &fd.qdd, &fd.pivots, &["q", "qd", "tau"], scalar);
+    // The row names the algorithm.
+    stats.push((format!("forward_dynamics/{}", fd.algorithm.name()), c.stats));
+    // The algorithm not chosen, measured on a scratch graph and not emitted.
+    if let Some((alg, s)) = fd.other {
+        stats.push((format!("  ({} unused)", alg.name()), s));
+    }
+    let mut text = doc(fd, model.floating.is_some(), scalar);
+    text.push_str(&c.always_fails);
+    let doc = doc_attr(&text);
+    let body = &c.body;
+    let writes = c.outputs.iter().enumerate().map(|(i, o)| {
+        let i = Literal::usize_unsuffixed(i);
+        quote!(out[#i] = #o;)
+    });
+    let tail = c.tail(quote!(#(#writes)*));
+    quote! {
+        impl #trait_ty for #ty {
+            #doc
+            fn forward_dynamics_into(
+                &self,
+                q: &#q_ty,
+                qd: &#vec_ty,
+                tau: &#vec_ty,
+                out: &mut #vec_ty,
+            ) -> Result<(), NotPositiveDefinite> {
+                #body
+                #tail
             }
         }
     }

@@ -418,7 +418,8 @@ pub fn emit(
         if qs.forward_dynamics.is_some() {
             tell("forward_dynamics");
         }
-        forward::emit(model, g, qs, &quote!(#ty), scalar, &mut stats)
+        let parts = [sel.forward_dynamics, sel.inverse_mass_matrix];
+        forward::emit(model, g, qs, &quote!(#ty), scalar, parts, &mut stats)
     } else {
         quote!()
     };

@@ -13,7 +13,11 @@ pub const GROUPS: &[(&str, &str)] = &[
     ("dynamics", "`Dynamics`: M, C q̇, G, F, τ and the energies"),
     (
         "forward_dynamics",
-        "`ForwardDynamics`: q̈ by the tree's M = LᵀDL (without it, the numeric default)",
+        "`ForwardDynamics`: q̈ by the tree's M = LᵀDL or ABA (without it, the numeric default)",
+    ),
+    (
+        "inverse_mass_matrix",
+        "`inverse_mass_matrix_into`: M⁻¹ from the same LᵀDL factors (needs `dynamics`)",
     ),
     ("mass_matrix_dot", "`MassMatrixDot`: Ṁ"),
     (
@@ -51,6 +55,9 @@ pub struct Selection {
     /// The generated `ForwardDynamics` override (emitted with `dynamics` only; without it the
     /// impl is empty, the runtime's numeric default).
     pub forward_dynamics: bool,
+    /// The inherent `inverse_mass_matrix_into` (with `dynamics` only): a group of its own, as it
+    /// is the largest part of the forward dynamics on a big tree (TALOS: 35 k of its lines).
+    pub inverse_mass_matrix: bool,
     pub mass_matrix_dot: bool,
     pub coriolis_matrix: bool,
     pub factorizations: bool,
@@ -79,6 +86,7 @@ impl Selection {
         Selection {
             dynamics: on,
             forward_dynamics: on,
+            inverse_mass_matrix: on,
             mass_matrix_dot: on,
             coriolis_matrix: on,
             factorizations: on,
@@ -94,6 +102,7 @@ impl Selection {
         Selection {
             dynamics: on,
             forward_dynamics: on,
+            inverse_mass_matrix: on,
             mass_matrix_dot: on,
             coriolis_matrix: on,
             factorizations: on,
@@ -116,6 +125,7 @@ impl Selection {
             Item::Group(g) => match *g {
                 "dynamics" => self.dynamics = on,
                 "forward_dynamics" => self.forward_dynamics = on,
+                "inverse_mass_matrix" => self.inverse_mass_matrix = on,
                 "mass_matrix_dot" => self.mass_matrix_dot = on,
                 "coriolis_matrix" => self.coriolis_matrix = on,
                 "factorizations" => self.factorizations = on,
