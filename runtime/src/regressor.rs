@@ -9,6 +9,12 @@
 //!   Coulomb coefficient of every joint;
 //! - the **base parameters** `π_b` (`B` of them): the minimal identifiable set, each a fixed
 //!   linear combination of standard parameters (computed at parameter time by the model).
+//!
+//! `N` counts velocity coordinates and rows of `Y` (`n_v`), the last parameter `NQ`
+//! configuration coordinates (as in [`crate::model`]). A floating-base model implements
+//! `StandardRegressor<NV, P, f64, NQ>`: the rows are the base wrench in the base frame
+//! `[force; moment about the base origin]`, then the joint torques, and `π` begins with the
+//! root body's ten (about the base frame origin, in the base frame).
 
 use nalgebra::{SMatrix, SVector};
 
@@ -16,13 +22,15 @@ use crate::model::Mechanism;
 use crate::real::Real;
 
 /// The regressor of the standard parameters: `Y(q, q̇, q̈) π = τ` (friction included).
-pub trait StandardRegressor<const N: usize, const P: usize, S: Real = f64>: Mechanism<N> {
+pub trait StandardRegressor<const N: usize, const P: usize, S: Real = f64, const NQ: usize = N>:
+    Mechanism<N, NQ>
+{
     /// The model's current standard parameters `π` in the documented order.
     fn standard_parameters(&self) -> SVector<S, P>;
     /// `Y(q, q̇, q̈)`, so that `Y π` is the inverse dynamics `τ`.
     fn standard_regressor_into(
         &self,
-        q: &SVector<S, N>,
+        q: &SVector<S, NQ>,
         qd: &SVector<S, N>,
         qdd: &SVector<S, N>,
         out: &mut SMatrix<S, N, P>,
@@ -30,7 +38,7 @@ pub trait StandardRegressor<const N: usize, const P: usize, S: Real = f64>: Mech
     /// By-value form of [`StandardRegressor::standard_regressor_into`].
     fn standard_regressor(
         &self,
-        q: &SVector<S, N>,
+        q: &SVector<S, NQ>,
         qd: &SVector<S, N>,
         qdd: &SVector<S, N>,
     ) -> SMatrix<S, N, P> {
@@ -43,14 +51,18 @@ pub trait StandardRegressor<const N: usize, const P: usize, S: Real = f64>: Mech
 /// The regressor of the base parameters, in the reference-velocity (Slotine–Li) form:
 /// `Y_b(q, q̇, q̇_r, q̈_r) π_b = M(q) q̈_r + C(q, q̇) q̇_r + G(q) + F(q̇)` with `C` the
 /// Christoffel-form Coriolis matrix (`Ṁ − 2C` skew), so with `q̇_r = q̇, q̈_r = q̈` it is the
-/// base regressor of `τ`.
-pub trait BaseRegressor<const N: usize, const B: usize, S: Real = f64>: Mechanism<N> {
+/// base regressor of `τ`. For a floating base (`q̇` is then the velocity `v`, whose base part
+/// is the twist in the base frame) `C` is the recursive one of
+/// [`crate::model::CoriolisMatrix`] (Echeandia–Wensing), the one whose `Ṁ − 2C` is skew.
+pub trait BaseRegressor<const N: usize, const B: usize, S: Real = f64, const NQ: usize = N>:
+    Mechanism<N, NQ>
+{
     /// `π_b` of the model's current parameters.
     fn base_parameters(&self) -> SVector<S, B>;
     /// `Y_b(q, q̇, q̇_r, q̈_r)`.
     fn base_regressor_into(
         &self,
-        q: &SVector<S, N>,
+        q: &SVector<S, NQ>,
         qd: &SVector<S, N>,
         qd_r: &SVector<S, N>,
         qdd_r: &SVector<S, N>,
@@ -59,7 +71,7 @@ pub trait BaseRegressor<const N: usize, const B: usize, S: Real = f64>: Mechanis
     /// By-value form of [`BaseRegressor::base_regressor_into`].
     fn base_regressor(
         &self,
-        q: &SVector<S, N>,
+        q: &SVector<S, NQ>,
         qd: &SVector<S, N>,
         qd_r: &SVector<S, N>,
         qdd_r: &SVector<S, N>,

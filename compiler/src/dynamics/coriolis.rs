@@ -26,7 +26,7 @@ use super::spatial::{inertia_mul, s_dot, s_times, xform_force_up, Spatial};
 use crate::expr::{Graph, Id};
 
 /// Motion cross product `a × b` = `[ω_a × ω_b; ω_a × v_b + v_a × ω_b]`.
-fn motion_cross(g: &mut Graph, a: Spatial, b: Spatial) -> Spatial {
+pub(super) fn motion_cross(g: &mut Graph, a: Spatial, b: Spatial) -> Spatial {
     let ang = algebra::cross(g, a.0, b.0);
     let l1 = algebra::cross(g, a.0, b.1);
     let l2 = algebra::cross(g, a.1, b.0);
@@ -34,7 +34,7 @@ fn motion_cross(g: &mut Graph, a: Spatial, b: Spatial) -> Spatial {
 }
 
 /// Force cross product `v ×* f` = `[ω × n + v × f; ω × f]`.
-fn force_cross(g: &mut Graph, v: Spatial, f: Spatial) -> Spatial {
+pub(super) fn force_cross(g: &mut Graph, v: Spatial, f: Spatial) -> Spatial {
     let a1 = algebra::cross(g, v.0, f.0);
     let a2 = algebra::cross(g, v.1, f.1);
     (algebra::add(g, a1, a2), algebra::cross(g, v.0, f.1))
@@ -50,7 +50,7 @@ fn dot6(g: &mut Graph, a: Spatial, b: Spatial) -> Id {
     g.sum_terms(0.0, terms)
 }
 
-fn add6(g: &mut Graph, a: Spatial, b: Spatial) -> Spatial {
+pub(super) fn add6(g: &mut Graph, a: Spatial, b: Spatial) -> Spatial {
     (algebra::add(g, a.0, b.0), algebra::add(g, a.1, b.1))
 }
 

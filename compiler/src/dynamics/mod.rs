@@ -53,6 +53,9 @@ mod rnea;
 mod root;
 #[cfg(test)]
 mod root_tests;
+mod slotine_li;
+#[cfg(test)]
+mod slotine_li_tests;
 mod spatial;
 mod tasks;
 

@@ -25,11 +25,22 @@
 //! `Y_b π_b = NE(q, (q̇ + q̇_r)/2, q̈_r, g) − NE(q, (q̇ − q̇_r)/2, 0, 0) + F(q̇)`: two recursions,
 //! exact, and `q̇_r = q̇, q̈_r = q̈` gives `τ`. In the generated code `q̇_r` is `Sym::Input(i)` and
 //! `q̈_r` is `Sym::Qdd(i)` (the function has no `q̈` of its own).
+//!
+//! **Floating bases**: `τ` has the six base rows `[force; moment]` (base frame) first, and `π`
+//! begins with the root body's ten standard parameters (about the base frame origin, in the
+//! base frame). Grouping moves the invariant parts of the root's children into the root, which
+//! moves nothing further. `Y_b π_b = M v̇_r + C(q, v) v_r + G` with the *recursive* `C`
+//! (`super::slotine_li`: the one generated as `CoriolisMatrix`, `Ṁ − 2C` skew), not the
+//! polarization, whose symmetric `C` is not skew-compatible for the base's quasi-velocities.
+//! Fixed bases keep the polarization form: there both are the same Christoffel `C` (tested on
+//! random trees), and their generated code and snapshots stay as they are.
 
 use super::algebra::{self, Sym3};
 use super::bodies::{bodies, expr3, Body, Inputs};
 use super::crba::inertia_through;
 use super::grouping::{self, INERTIAL_NAMES};
+use super::root::{self, Root};
+use super::slotine_li::{self, RootReference};
 use super::{energy, newton_euler};
 use crate::expr::{Differentiator, Func, Graph, Id, Sym};
 use crate::model::Model;
@@ -100,10 +111,11 @@ fn has_friction(model: &Model, g: &mut Graph, params: &[Id]) -> bool {
     })
 }
 
-/// Bodies whose link inertias are the standard symbols, moved into the motion frames.
+/// Bodies whose link inertias are the standard symbols, moved into the motion frames (the
+/// root's, if any, are the first ten: see [`symbolic_root`]).
 fn symbolic_bodies(model: &Model, g: &mut Graph, inp: &Inputs, pi_start: u32) -> Vec<Body> {
     let (mut bs, afters) = bodies(model, g, inp);
-    let mut k = pi_start;
+    let mut k = pi_start + if model.floating.is_some() { 10 } else { 0 };
     for (j, b) in bs.iter_mut().enumerate() {
         if model.joints[j].link.is_none() {
             continue;
@@ -122,6 +134,17 @@ fn symbolic_bodies(model: &Model, g: &mut Graph, inp: &Inputs, pi_start: u32) ->
     bs
 }
 
+/// The floating root with its inertia the standard symbols `π_0..10` (base frame, about its
+/// origin: the root link's own frame).
+fn symbolic_root(model: &Model, g: &mut Graph, inp: &Inputs, pi_start: u32) -> Option<Root> {
+    let mut r = root::root(model, g, &inp.params)?;
+    let s: Vec<Id> = (0..10).map(|c| g.sym(Sym::Param(pi_start + c))).collect();
+    r.mass = s[0];
+    r.h = [s[1], s[2], s[3]];
+    r.ibar = [s[4], s[6], s[9], s[5], s[7], s[8]];
+    Some(r)
+}
+
 /// The Jacobian `∂roots_i/∂syms_k`.
 fn jacobian(g: &mut Graph, d: &mut Differentiator, roots: &[Id], syms: &[Sym]) -> Vec<Vec<Id>> {
     roots
@@ -130,17 +153,19 @@ fn jacobian(g: &mut Graph, d: &mut Differentiator, roots: &[Id], syms: &[Sym]) -
         .collect()
 }
 
-/// Derives the regressors of a fixed-base joint tree (`None` for a closed-chain mechanism, a
-/// floating base, and for mimic joints, which it does not reduce).
+/// Derives the regressors of a joint tree on a fixed or floating base (`None` for a
+/// closed-chain mechanism and for mimic joints, which it does not reduce).
 pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
-    if model.mechanism.is_some()
-        || model.joints.is_empty()
-        || model.has_mimic()
-        || model.floating.is_some()
-    {
+    if model.mechanism.is_some() || model.joints.is_empty() || model.has_mimic() {
         return None;
     }
-    let n = model.dof();
+    let n = model.joints.len();
+    // A floating base's pose and twist come first: joint `j` is `q[7 + j]`, `v[6 + j]`.
+    let (oq, off) = match model.floating {
+        Some(_) => (root::BASE_NQ, root::BASE_NV),
+        None => (0, 0),
+    };
+    let nv = n + off;
     let mut g = Graph::new();
     let idx = |i: usize| u32::try_from(i).expect("internal compiler error: too many joints");
     let params: Vec<Id> = model
@@ -156,9 +181,9 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
         })
         .collect();
     let inp = Inputs {
-        q: (0..n).map(|i| g.sym(Sym::Q(idx(i)))).collect(),
-        qd: (0..n).map(|i| g.sym(Sym::Qd(idx(i)))).collect(),
-        qdd: (0..n).map(|i| g.sym(Sym::Qdd(idx(i)))).collect(),
+        q: (0..n).map(|i| g.sym(Sym::Q(idx(oq + i)))).collect(),
+        qd: (0..n).map(|i| g.sym(Sym::Qd(idx(off + i)))).collect(),
+        qdd: (0..n).map(|i| g.sym(Sym::Qdd(idx(off + i)))).collect(),
         params,
     };
     let pi_start = idx(model.params.len());
@@ -167,8 +192,11 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
     // π, its names and the model fields behind it.
     let (mut standard_names, mut standard_values, mut links) = (Vec::new(), Vec::new(), Vec::new());
     let mut triangle = true;
-    for j in &model.joints {
-        let Some(l) = &j.link else { continue };
+    let links_in_order = model
+        .floating
+        .iter()
+        .chain(model.joints.iter().filter_map(|j| j.link.as_ref()));
+    for l in links_in_order {
         let m = l.mass.to_dag(&mut g, &inp.params);
         let c = expr3(&mut g, &l.com, &inp.params);
         let ic: Vec<Id> = l
@@ -233,15 +261,23 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
 
     // Standard regressor.
     let bs = symbolic_bodies(model, &mut g, &inp, pi_start);
-    let tau =
-        newton_euler::newton_euler(&mut g, &bs, &model.order, &inp.qd, &inp.qdd, Some(gravity));
+    let rt = symbolic_root(model, &mut g, &inp, pi_start);
+    let tau = newton_euler::newton_euler_root(
+        &mut g,
+        &bs,
+        &model.order,
+        &inp.qd,
+        &inp.qdd,
+        Some(gravity),
+        rt.as_ref(),
+    );
     let mut standard = jacobian(&mut g, &mut d, &tau, &pi_syms);
     let fric_cols = |g: &mut Graph, i: usize| -> [Vec<Id>; 2] {
         let z = g.zero();
-        let mut v = vec![z; n];
-        let mut c = vec![z; n];
-        v[i] = inp.qd[i];
-        c[i] = g.call(Func::Sign, inp.qd[i]);
+        let mut v = vec![z; nv];
+        let mut c = vec![z; nv];
+        v[off + i] = inp.qd[i];
+        c[off + i] = g.call(Func::Sign, inp.qd[i]);
         [v, c]
     };
     let friction_cols: Vec<[Vec<Id>; 2]> = if friction {
@@ -261,12 +297,18 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
     append_friction(&mut standard, None);
 
     // Grouped bodies over fresh β symbols.
+    // Grouped bodies over fresh β symbols (the root's, if any, as body `n`).
     let bs = symbolic_bodies(model, &mut g, &inp, pi_start);
-    let (mut bs, _) = grouping::group(&mut g, bs, &model.order, true);
+    let mut rt = symbolic_root(model, &mut g, &inp, pi_start);
+    let (mut bs, _) = grouping::group_root(&mut g, bs, &model.order, true, rt.as_mut());
     let beta_start = pi_start + idx(n_inertial);
     let mut candidates = Vec::new();
-    for (j, b) in bs.iter_mut().enumerate() {
-        let mut v = grouping::inertial_values(b);
+    let mut values: Vec<[Id; 10]> = bs.iter().map(grouping::inertial_values).collect();
+    if let Some(r) = &rt {
+        let (h, i) = (r.h, r.ibar);
+        values.push([r.mass, h[0], h[1], h[2], i[0], i[1], i[2], i[3], i[4], i[5]]);
+    }
+    for (j, v) in values.iter_mut().enumerate() {
         for (c, x) in v.iter_mut().enumerate() {
             if !g.is_zero(*x) {
                 let s = Sym::Param(beta_start + idx(10 * j + c));
@@ -274,23 +316,67 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
                 *x = g.sym(s);
             }
         }
-        grouping::set_inertial_values(b, v);
     }
-    let half = |g: &mut Graph, a: Id, b: Id, k: f64| g.sum_terms(0.0, [(a, 0.5), (b, 0.5 * k)]);
-    let qd_r: Vec<Id> = (0..n).map(|i| g.sym(Sym::Input(idx(i)))).collect();
-    let plus: Vec<Id> = (0..n)
-        .map(|i| half(&mut g, inp.qd[i], qd_r[i], 1.0))
-        .collect();
-    let minus: Vec<Id> = (0..n)
-        .map(|i| half(&mut g, inp.qd[i], qd_r[i], -1.0))
-        .collect();
+    for (b, v) in bs.iter_mut().zip(&values) {
+        grouping::set_inertial_values(b, *v);
+    }
+    if let (Some(r), Some(v)) = (rt.as_mut(), values.get(n)) {
+        r.mass = v[0];
+        r.h = [v[1], v[2], v[3]];
+        r.ibar = [v[4], v[5], v[6], v[7], v[8], v[9]];
+    }
+    let qd_r: Vec<Id> = (0..nv).map(|i| g.sym(Sym::Input(idx(i)))).collect();
     let zeros = vec![g.zero(); n];
-    let y1 = newton_euler::newton_euler(&mut g, &bs, &model.order, &plus, &inp.qdd, Some(gravity));
-    let y2 = newton_euler::newton_euler(&mut g, &bs, &model.order, &minus, &zeros, None);
-    let sl: Vec<Id> = y1.iter().zip(&y2).map(|(&a, &b)| g.sub(a, b)).collect();
-    let cg = newton_euler::newton_euler(&mut g, &bs, &model.order, &inp.qd, &zeros, Some(gravity));
-    let t = energy::kinetic(&mut g, &bs, &model.order, &inp.qd);
-    let v = energy::potential(&mut g, &bs, &model.order, gravity);
+    let sl = match &rt {
+        Some(r) => {
+            // M v̇_r + C(q, v) v_r + G with the recursive C (module doc).
+            let reference = RootReference {
+                root: r,
+                w: ([qd_r[3], qd_r[4], qd_r[5]], [qd_r[0], qd_r[1], qd_r[2]]),
+                a: (r.wd, r.vd),
+            };
+            slotine_li::reference_torques(
+                &mut g,
+                &bs,
+                &model.order,
+                (&inp.qd, &qd_r[off..], &inp.qdd),
+                Some(gravity),
+                Some(&reference),
+            )
+        }
+        None => {
+            let half =
+                |g: &mut Graph, a: Id, b: Id, k: f64| g.sum_terms(0.0, [(a, 0.5), (b, 0.5 * k)]);
+            let plus: Vec<Id> = (0..n)
+                .map(|i| half(&mut g, inp.qd[i], qd_r[i], 1.0))
+                .collect();
+            let minus: Vec<Id> = (0..n)
+                .map(|i| half(&mut g, inp.qd[i], qd_r[i], -1.0))
+                .collect();
+            let y1 = newton_euler::newton_euler(
+                &mut g,
+                &bs,
+                &model.order,
+                &plus,
+                &inp.qdd,
+                Some(gravity),
+            );
+            let y2 = newton_euler::newton_euler(&mut g, &bs, &model.order, &minus, &zeros, None);
+            y1.iter().zip(&y2).map(|(&a, &b)| g.sub(a, b)).collect()
+        }
+    };
+    let moving = rt.as_ref().map(|r| r.without(&mut g, false));
+    let cg = newton_euler::newton_euler_root(
+        &mut g,
+        &bs,
+        &model.order,
+        &inp.qd,
+        &zeros,
+        Some(gravity),
+        moving.as_ref(),
+    );
+    let t = energy::kinetic_root(&mut g, &bs, &model.order, &inp.qd, rt.as_ref());
+    let v = energy::potential_root(&mut g, &bs, &model.order, gravity, rt.as_ref());
     let h = g.add(t, v);
     let mut base = Vec::new();
     let mut beta_syms = Vec::new();
@@ -307,8 +393,9 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
                 (!g.is_zero(coef)).then_some((k, coef))
             })
             .collect();
+        let body = model.joints.get(j).map_or("base", |jt| jt.name.as_str());
         base.push(BaseParam {
-            name: format!("{}:{}", model.joints[j].name, INERTIAL_NAMES[c]),
+            name: format!("{body}:{}", INERTIAL_NAMES[c]),
             value,
             combines,
         });
@@ -336,7 +423,7 @@ pub fn derive(model: &Model, bake_parameters: bool) -> Option<Regressors> {
     }
     Some(Regressors {
         graph: g,
-        dof: n,
+        dof: nv,
         pi_start,
         standard_names,
         standard_values,
