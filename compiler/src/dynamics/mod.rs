@@ -49,6 +49,8 @@ mod rates;
 mod recursion_tests;
 pub mod regressor;
 #[cfg(test)]
+mod regressor_floating_tests;
+#[cfg(test)]
 mod rnea;
 mod root;
 #[cfg(test)]

@@ -66,7 +66,7 @@ fn matrix_fn(
     args: &[&str],
     m: &[Vec<Id>],
     out_ty: TokenStream,
-    vec_ty: &TokenStream,
+    (vec_ty, q_ty): (&TokenStream, &TokenStream),
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
     let mut roots = Vec::new();
@@ -84,9 +84,10 @@ fn matrix_fn(
     stats.push((name.to_string(), b.stats));
     let discard = lower_discard(args, &b.uses);
     let bind = bind_params(&reads);
-    let arg_list = args.iter().map(|a| {
+    let arg_list = args.iter().map(|&a| {
+        let ty = if a == "q" { q_ty } else { vec_ty };
         let a = format_ident!("{}", a);
-        quote!(#a: &#vec_ty)
+        quote!(#a: &#ty)
     });
     let writes = at
         .iter()
@@ -164,7 +165,7 @@ fn from_standard(
     p_count: &Literal,
     stats: &mut Vec<(String, OpStats)>,
 ) -> (TokenStream, TokenStream) {
-    let n = r.dof;
+    let n = model.joints.len();
     let mut roots = Vec::new();
     let mut steps = Vec::new();
     let mut checks = Vec::new();
@@ -175,11 +176,17 @@ fn from_standard(
         let want = format_ident!("want{}", li);
         let base = roots.len();
         roots.extend(l.fields.iter().copied());
+        // The link behind a block: the floating root's or a joint's (friction: the joint).
         let joint = model.joints.iter().find(|j| {
             j.link.as_ref().is_some_and(|x| &x.name == name) || (l.friction && &j.name == name)
         });
-        let Some(joint) = joint else { continue };
+        let root = model
+            .floating
+            .as_ref()
+            .filter(|x| !l.friction && &x.name == name);
+        let link = root.or_else(|| joint.and_then(|j| j.link.as_ref()));
         if l.friction {
+            let Some(joint) = joint else { continue };
             let (a, c) = (lit(l.start), lit(l.start + n));
             steps.push(quote! {
                 let #want = [pi[#a], pi[#c]];
@@ -193,7 +200,7 @@ fn from_standard(
             steps.push(quote! {
                 let #want = link_from_standard(#name, &[#(pi[#idx]),*], #tri)?;
             });
-            let link = joint.link.as_ref().expect("a link block has a link");
+            let link = link.expect("a link block has a link");
             field_exprs.push(&link.mass);
             field_exprs.extend(link.com.iter());
             field_exprs.extend(link.inertia.iter());
@@ -281,6 +288,19 @@ pub fn emit(
     let (p, b) = (r.standard_values.len(), r.base.len());
     let (plit, blit) = (lit(p), lit(b));
     let vec_ty = quote!(SVector<f64, #nlit>);
+    // A floating base: `q` has the quaternion (`n_q = n_v + 1`) and the traits say so.
+    let floating = model.floating.is_some();
+    let nqlit = lit(if floating { n + 1 } else { n });
+    let q_ty = quote!(SVector<f64, #nqlit>);
+    let tys = (&vec_ty, &q_ty);
+    let (std_tr, base_tr) = if floating {
+        (
+            quote!(#nlit, #plit, f64, #nqlit),
+            quote!(#nlit, #blit, f64, #nqlit),
+        )
+    } else {
+        (quote!(#nlit, #plit), quote!(#nlit, #blit))
+    };
 
     // π(p)
     let reads = Reads::default();
@@ -311,21 +331,30 @@ pub fn emit(
         &["q", "qd", "qdd"],
         &r.standard,
         quote!(SMatrix<f64, #nlit, #plit>),
-        &vec_ty,
+        tys,
         stats,
     );
+    let base_doc_text = if floating {
+        "`Y_b(q, v, v_r, v̇_r)` with `Y_b π_b = M v̇_r + C(q, v) v_r + G + F(v)`, `C` the \
+         recursive Coriolis matrix of `CoriolisMatrix` (`Ṁ − 2C` skew; here `qd` is `v`, \
+         `qdd` is `v̇_r`). One spatial recursion carrying `v`, `v_r` and `J v̇_r + J̇ v_r`: \
+         for the base's quasi-velocities the polarization of `C(q, v) v` would give the \
+         symmetric part of `C`, which is not skew-compatible."
+    } else {
+        "`Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the \
+         Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two \
+         Newton–Euler recursions at `(q̇ ± q̇_r)/2`."
+    };
     let base_fn = matrix_fn(
         quote!(),
         model,
         r,
         "base_regressor",
-        "`Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the \
-         Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two \
-         Newton–Euler recursions at `(q̇ ± q̇_r)/2`.",
+        base_doc_text,
         &["q", "qd", "qd_r", "qdd"],
         &r.base_regressor,
         quote!(SMatrix<f64, #nlit, #blit>),
-        &vec_ty,
+        tys,
         stats,
     );
     let cg_fn = matrix_fn(
@@ -337,7 +366,7 @@ pub fn emit(
         &["q", "qd"],
         &r.coriolis_gravity,
         quote!(SMatrix<f64, #nlit, #blit>),
-        &vec_ty,
+        tys,
         stats,
     );
 
@@ -356,7 +385,12 @@ pub fn emit(
         "The {b} base parameters (the minimal identifiable set, Gautier–Khalil grouping, exact: \
          each grouped part leaves the Lagrangian unchanged), each a grouped inertial value of \
          one joint's body in that joint's motion frame (`XX` … `M` as in SYMORO, an `R` \
-         value when grouped), as combinations of the standard parameters:\n\n{}",
+         value when grouped){}, as combinations of the standard parameters:\n\n{}",
+        if floating {
+            "; `base:` values are the floating root's, about the base frame origin in the base frame"
+        } else {
+            ""
+        },
         lines
             .iter()
             .map(|l| format!("- `{l}`"))
@@ -364,9 +398,14 @@ pub fn emit(
             .join("\n")
     ));
     let std_doc = doc_attr(&format!(
-        "The {p} standard parameters: per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, \
+        "The {p} standard parameters: {}per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, \
          I_yz, I_zz]`, first moments and inertia about the origin of the frame in which the \
          model file gives the link's `com` and `inertia`, in that frame{}.",
+        if floating {
+            "the floating root body's first (about the base frame origin, in the base frame), then "
+        } else {
+            ""
+        },
         if p > 10 * r.links.iter().filter(|l| !l.friction).count() {
             ", then the viscous and the Coulomb coefficient of every joint"
         } else {
@@ -396,8 +435,9 @@ pub fn emit(
             #cg_fn
 
             /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
-            /// energy of the parts grouped into the fixed base), for energy-based identification.
-            pub fn energy_regressor(&self, q: &#vec_ty, qd: &#vec_ty) -> SVector<f64, #blit> {
+            /// energy of the parts grouped into the fixed base; none on a floating base), for
+            /// energy-based identification.
+            pub fn energy_regressor(&self, q: &#q_ty, qd: &#vec_ty) -> SVector<f64, #blit> {
                 #e_discard
                 #e_bind
                 #(#e_stmts)*
@@ -405,7 +445,7 @@ pub fn emit(
             }
         }
 
-        impl StandardRegressor<#nlit, #plit> for #ty {
+        impl StandardRegressor<#std_tr> for #ty {
             fn standard_parameters(&self) -> SVector<f64, #plit> {
                 #sp_bind
                 #(#sp_stmts)*
@@ -415,7 +455,7 @@ pub fn emit(
             #std_fn
         }
 
-        impl BaseRegressor<#nlit, #blit> for #ty {
+        impl BaseRegressor<#base_tr> for #ty {
             fn base_parameters(&self) -> SVector<f64, #blit> {
                 self.base_parameters_of(&self.standard_parameters())
             }

@@ -200,8 +200,8 @@ frames:
         assert!(lowered(&bad).unwrap_err().contains("floating"));
     }
 
-    /// Generation builds the dynamics and frames of a floating base; what is not built for it yet
-    /// (the regressor) is E0104 when asked for, not a wrong fixed-base module or a panic.
+    /// Generation builds the dynamics, frames, tasks, forward dynamics and (asked for) the
+    /// regressor of a floating base.
     #[test]
     fn generation_of_what_is_built() {
         let no_frames = QUAD.split("frames:").next().unwrap();
@@ -237,21 +237,22 @@ frames:
             code.contains("impl TaskMap<9, 1, f64, 10> for HopperHand"),
             "{code}"
         );
-        {
-            let only = "regressor";
-            let opts = crate::GenerateOptions {
-                only: Some(vec![only.to_string()]),
-                ..Default::default()
-            };
-            let text = crate::generate_str("m.yaml", no_frames, &opts)
-                .unwrap_err()
-                .to_string();
-            assert!(
-                text.contains("E0104") && text.contains("not generated for floating bases yet"),
-                "{only}: {text}"
-            );
-        }
+        // The regressor over `v` (opt-in): the root's ten standard parameters first.
+        let opts = crate::GenerateOptions {
+            only: Some(vec!["regressor".to_string()]),
+            ..Default::default()
+        };
+        let code = crate::generate_str("m.yaml", no_frames, &opts)
+            .expect("a floating regressor generates")
+            .code;
+        assert!(
+            code.contains("impl StandardRegressor<9, 40, f64, 10> for Hopper"),
+            "{code}"
+        );
+        assert!(code.contains("f64, 10> for Hopper"));
+        assert!(code.contains("\"trunk.m\""));
         let m = lowered(QUAD).unwrap();
-        assert!(crate::dynamics::regressor::derive(&m, true).is_none());
+        let r = crate::dynamics::regressor::derive(&m, true).expect("a floating regressor");
+        assert_eq!((r.dof, r.standard_values.len()), (9, 40));
     }
 }

@@ -339,7 +339,7 @@ fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
     )
     .at("base")
     .label("`base: floating`")
-    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase`, `ForwardDynamics` and the task maps; the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
+    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase`, `ForwardDynamics`, the task maps and the regressor; mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
 }
 
 /// E0104 for a floating model whose file asks for what is not built for it (mimic joints),
@@ -349,17 +349,6 @@ fn floating_refusal(model: &Model) -> Option<Diagnostic> {
     model
         .has_mimic()
         .then(|| floating_not_yet(model, "a model with mimic joints"))
-}
-
-/// E0104 for a name in `only` that a floating model does not generate yet.
-fn floating_unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
-    model.floating.as_ref()?;
-    let name = name.trim();
-    let what = match name {
-        "regressor" => "the regressor",
-        _ => return None,
-    };
-    Some(floating_not_yet(model, what))
 }
 
 /// The effective selection: `only` (the options') or else the model's `generate:` or else
@@ -377,9 +366,7 @@ pub fn resolve(
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
         let mut out = Vec::new();
         for n in names {
-            let generating = flag == GENERATE;
-            let floating = generating.then(|| floating_unsupported(model, n)).flatten();
-            if let Some(d) = floating.or_else(|| unsupported(model, n)) {
+            if let Some(d) = unsupported(model, n) {
                 errors.push(d);
                 continue;
             }
@@ -420,12 +407,6 @@ pub fn resolve(
     };
     for i in &skipped {
         sel.apply(i, false);
-    }
-    if model.floating.is_some() {
-        // The regressor is not built for floating bases yet.
-        if sel.regressor {
-            return Err(vec![floating_not_yet(model, "the regressor")]);
-        }
     }
     Ok(sel)
 }

@@ -245,9 +245,7 @@ fn base_params(
             m.display()
         ));
         let Some(r) = iqv_compiler::dynamics::regressor::derive(&model, bake) else {
-            let (code, what) = if model.floating.is_some() {
-                ("E0104", "a floating base (not generated yet)")
-            } else if model.has_mimic() {
+            let (code, what) = if model.has_mimic() {
                 ("E0105", "a model with mimic joints")
             } else {
                 ("E0102", "a closed-chain mechanism")
@@ -267,7 +265,7 @@ fn base_params(
         println!(
             "{}: {} DOF, p = {} standard parameters, b = {} base parameters",
             model.name,
-            model.dof(),
+            r.dof,
             r.standard_values.len(),
             r.base.len()
         );
