@@ -4,7 +4,9 @@
 //! the mimic-joint gripper fixture (`models/gripper.yaml`) and a fixed-base quadruped tree
 //! (`models/quadruped12.yaml`, dynamics and forward dynamics only); the floating-base Unitree Go1
 //! (`fixtures/floating/go1.yaml`, its vendored `import-urdf --floating` text with four foot
-//! tasks appended) with its dynamics, leg and foot frames and tasks, for the oracle comparison.
+//! tasks appended) with its dynamics, leg and foot frames and tasks, for the oracle comparison;
+//! the bundled floating solo12 with its regressor (opt-in, not in `generated/`: it would double
+//! the bundled module), for the floating-regressor tests.
 fn main() -> Result<(), iqv_compiler::Error> {
     let baked = ["../models/puma560.yaml", "../models/panda.yaml"];
     let imported = [
@@ -13,7 +15,8 @@ fn main() -> Result<(), iqv_compiler::Error> {
         "models/quadruped12.yaml",
     ];
     let go1 = "fixtures/floating/go1.yaml";
-    for m in baked.iter().chain(&imported).chain([&go1]) {
+    let solo12 = "../models/solo12.yaml";
+    for m in baked.iter().chain(&imported).chain([&go1, &solo12]) {
         println!("cargo:rerun-if-changed={m}");
     }
     // Directives off: the PUMA's documented triangle-inequality warning is not news here.
@@ -51,5 +54,18 @@ fn main() -> Result<(), iqv_compiler::Error> {
         .cargo_directives(false)
         .quantities(&only)
         .compile(&[path])?;
+    let only: Vec<String> = [
+        "dynamics",
+        "mass_matrix_dot",
+        "coriolis_matrix",
+        "regressor",
+    ]
+    .map(String::from)
+    .to_vec();
+    iqv_compiler::Config::new()
+        .out_dir(&out)
+        .cargo_directives(false)
+        .quantities(&only)
+        .compile(&[solo12])?;
     Ok(())
 }
