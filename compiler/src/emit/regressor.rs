@@ -171,6 +171,8 @@ fn from_standard(
     let mut checks = Vec::new();
     let mut field_exprs: Vec<&Expr> = Vec::new();
     let tri = r.triangle;
+    // Whether any field is a bare parameter (else `p` is not assigned: no `mut`).
+    let mut assigns = false;
     for (li, l) in r.links.iter().enumerate() {
         let name = &l.name;
         let want = format_ident!("want{}", li);
@@ -224,6 +226,7 @@ fn from_standard(
                 let f = format_ident!("{}", model.params[*i].name);
                 let kk = lit(k);
                 steps.push(quote!(p.#f = #want[#kk];));
+                assigns = true;
             }
         }
     }
@@ -237,6 +240,11 @@ fn from_standard(
         quote!(let _ = p;)
     };
     let (stmts, outs) = (&b.stmts, &b.outputs);
+    let bind_p = if assigns {
+        quote!(let mut p = self.params.clone();)
+    } else {
+        quote!(let p = self.params.clone();)
+    };
     let fields_fn = quote! {
         /// The model-file fields behind the standard parameters (mass, centre of mass, inertia
         /// about it per link; viscous, Coulomb per joint) at the parameters `p`.
@@ -258,7 +266,7 @@ fn from_standard(
             &self,
             pi: &SVector<f64, #p_count>,
         ) -> Result<Self, NonPhysicalParameters> {
-            let mut p = self.params.clone();
+            #bind_p
             #(#steps)*
             let have = standard_fields(&p);
             #(#checks)*
@@ -377,6 +385,13 @@ pub fn emit(
     let e_discard = lower_discard(&["q", "qd"], &eb.uses);
     let (e_stmts, e_outs) = (&eb.stmts, &eb.outputs);
 
+    let energy_doc = doc_attr(if floating {
+        "`φ(q, v)` with `φ · π_b = T + V` (exact on a floating base: nothing is grouped into a \
+         fixed ground), for energy-based identification."
+    } else {
+        "`φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential\n\
+         energy of the parts grouped into the fixed base), for energy-based identification."
+    });
     let (fields_fn, from_fn) = from_standard(model, r, params_ty, &plit, stats);
     let std_names = &r.standard_names;
     let base_names: Vec<&str> = r.base.iter().map(|x| x.name.as_str()).collect();
@@ -434,9 +449,7 @@ pub fn emit(
 
             #cg_fn
 
-            /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
-            /// energy of the parts grouped into the fixed base; none on a floating base), for
-            /// energy-based identification.
+            #energy_doc
             pub fn energy_regressor(&self, q: &#q_ty, qd: &#vec_ty) -> SVector<f64, #blit> {
                 #e_discard
                 #e_bind
