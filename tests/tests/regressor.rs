@@ -295,6 +295,9 @@ fn every_bundled_joint_tree_regressor_matches_the_oracle() {
     files.sort();
     for f in files {
         let model = iqv_compiler::load_model(&f).unwrap().0;
+        if model.floating.is_some() {
+            continue; // floating (solo12): tests/regressor_floating.rs, the free-flyer oracle
+        }
         if derive(&model, false).is_none() {
             continue; // closed chain: no regressor (E0102)
         }
