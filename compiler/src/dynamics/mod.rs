@@ -49,10 +49,15 @@ mod rates;
 mod recursion_tests;
 pub mod regressor;
 #[cfg(test)]
+mod regressor_floating_tests;
+#[cfg(test)]
 mod rnea;
 mod root;
 #[cfg(test)]
 mod root_tests;
+mod slotine_li;
+#[cfg(test)]
+mod slotine_li_tests;
 mod spatial;
 mod tasks;
 

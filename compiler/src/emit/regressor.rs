@@ -111,7 +111,7 @@ fn matrix_fn(
     args: &[&str],
     m: &[Vec<Id>],
     out_ty: TokenStream,
-    vec_ty: &TokenStream,
+    (vec_ty, q_ty): (&TokenStream, &TokenStream),
     scalar: Scalar,
     stats: &mut Vec<(String, OpStats)>,
 ) -> TokenStream {
@@ -130,9 +130,10 @@ fn matrix_fn(
     stats.push((name.to_string(), b.stats));
     let discard = lower_discard(args, &b.uses);
     let bind = bind_params(&reads);
-    let arg_list = args.iter().map(|a| {
+    let arg_list = args.iter().map(|&a| {
+        let ty = if a == "q" { q_ty } else { vec_ty };
         let a = format_ident!("{}", a);
-        quote!(#a: &#vec_ty)
+        quote!(#a: &#ty)
     });
     let writes = at
         .iter()
@@ -216,22 +217,30 @@ fn from_standard(
         Scalar::F64 => (quote!(), quote!(reproduces)),
         Scalar::F32 => (quote!(as f32), quote!(reproduces_f32)),
     };
-    let n = r.dof;
+    let n = model.joints.len();
     let mut roots = Vec::new();
     let mut steps = Vec::new();
     let mut checks = Vec::new();
     let mut field_exprs: Vec<&Expr> = Vec::new();
     let tri = r.triangle;
+    // Whether any field is a bare parameter (else `p` is not assigned: no `mut`).
+    let mut assigns = false;
     for (li, l) in r.links.iter().enumerate() {
         let name = &l.name;
         let want = format_ident!("want{}", li);
         let base = roots.len();
         roots.extend(l.fields.iter().copied());
+        // The link behind a block: the floating root's or a joint's (friction: the joint).
         let joint = model.joints.iter().find(|j| {
             j.link.as_ref().is_some_and(|x| &x.name == name) || (l.friction && &j.name == name)
         });
-        let Some(joint) = joint else { continue };
+        let root = model
+            .floating
+            .as_ref()
+            .filter(|x| !l.friction && &x.name == name);
+        let link = root.or_else(|| joint.and_then(|j| j.link.as_ref()));
         if l.friction {
+            let Some(joint) = joint else { continue };
             let (a, c) = (lit(l.start), lit(l.start + n));
             steps.push(quote! {
                 let #want = [pi[#a], pi[#c]];
@@ -245,7 +254,7 @@ fn from_standard(
             steps.push(quote! {
                 let #want = link_from_standard(#name, &[#(pi[#idx]),*], #tri)?;
             });
-            let link = joint.link.as_ref().expect("a link block has a link");
+            let link = link.expect("a link block has a link");
             field_exprs.push(&link.mass);
             field_exprs.extend(link.com.iter());
             field_exprs.extend(link.inertia.iter());
@@ -269,6 +278,7 @@ fn from_standard(
                 let f = format_ident!("{}", model.params[*i].name);
                 let kk = lit(k);
                 steps.push(quote!(p.#f = #want[#kk] #narrow;));
+                assigns = true;
             }
         }
     }
@@ -282,6 +292,11 @@ fn from_standard(
         quote!(let _ = p;)
     };
     let (stmts, outs) = (&b.stmts, &b.outputs);
+    let bind_p = if assigns {
+        quote!(let mut p = self.params.clone();)
+    } else {
+        quote!(let p = self.params.clone();)
+    };
     let fields_fn = quote! {
         /// The model-file fields behind the standard parameters (mass, centre of mass, inertia
         /// about it per link; viscous, Coulomb per joint) at the parameters `p`.
@@ -303,7 +318,7 @@ fn from_standard(
             &self,
             pi: &SVector<f64, #p_count>,
         ) -> Result<Self, NonPhysicalParameters> {
-            let mut p = self.params.clone();
+            #bind_p
             #(#steps)*
             let have = standard_fields(&p);
             #(#checks)*
@@ -336,6 +351,19 @@ pub fn emit(
     let s = scalar.ty();
     let sarg = scalar.trait_arg();
     let vec_ty = quote!(SVector<#s, #nlit>);
+    // A floating base: `q` has the quaternion (`n_q = n_v + 1`) and the traits say so.
+    let floating = model.floating.is_some();
+    let nqlit = lit(if floating { n + 1 } else { n });
+    let q_ty = quote!(SVector<#s, #nqlit>);
+    let tys = (&vec_ty, &q_ty);
+    let (std_tr, base_tr) = if floating {
+        (
+            quote!(#nlit, #plit, #s, #nqlit),
+            quote!(#nlit, #blit, #s, #nqlit),
+        )
+    } else {
+        (quote!(#nlit, #plit #sarg), quote!(#nlit, #blit #sarg))
+    };
 
     // π(p), in `f64` (a parameter map; `f32` rounds it once).
     let reads = Reads::default();
@@ -373,22 +401,31 @@ pub fn emit(
         &["q", "qd", "qdd"],
         &r.standard,
         quote!(SMatrix<#s, #nlit, #plit>),
-        &vec_ty,
+        tys,
         scalar,
         stats,
     );
+    let base_doc_text = if floating {
+        "`Y_b(q, v, v_r, v̇_r)` with `Y_b π_b = M v̇_r + C(q, v) v_r + G + F(v)`, `C` the \
+         recursive Coriolis matrix of `CoriolisMatrix` (`Ṁ − 2C` skew; here `qd` is `v`, \
+         `qdd` is `v̇_r`). One spatial recursion carrying `v`, `v_r` and `J v̇_r + J̇ v_r`: \
+         for the base's quasi-velocities the polarization of `C(q, v) v` would give the \
+         symmetric part of `C`, which is not skew-compatible."
+    } else {
+        "`Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the \
+         Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two \
+         Newton–Euler recursions at `(q̇ ± q̇_r)/2`."
+    };
     let base_fn = matrix_fn(
         quote!(),
         model,
         r,
         "base_regressor",
-        "`Y_b(q, q̇, q̇_r, q̈_r)` with `Y_b π_b = M q̈_r + C(q, q̇) q̇_r + G + F(q̇)`, `C` the \
-         Christoffel form (here `qdd` is `q̈_r`). By polarization of `C(q, v) v`: two \
-         Newton–Euler recursions at `(q̇ ± q̇_r)/2`.",
+        base_doc_text,
         &["q", "qd", "qd_r", "qdd"],
         &r.base_regressor,
         quote!(SMatrix<#s, #nlit, #blit>),
-        &vec_ty,
+        tys,
         scalar,
         stats,
     );
@@ -401,7 +438,7 @@ pub fn emit(
         &["q", "qd"],
         &r.coriolis_gravity,
         quote!(SMatrix<#s, #nlit, #blit>),
-        &vec_ty,
+        tys,
         scalar,
         stats,
     );
@@ -413,6 +450,13 @@ pub fn emit(
     let e_discard = lower_discard(&["q", "qd"], &eb.uses);
     let (e_stmts, e_outs) = (&eb.stmts, &eb.outputs);
 
+    let energy_doc = doc_attr(if floating {
+        "`φ(q, v)` with `φ · π_b = T + V` (exact on a floating base: nothing is grouped into a \
+         fixed ground), for energy-based identification."
+    } else {
+        "`φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential\n\
+         energy of the parts grouped into the fixed base), for energy-based identification."
+    });
     let (fields_fn, from_fn) = from_standard(model, r, params_ty, &plit, scalar, stats);
     let std_names = &r.standard_names;
     let base_names: Vec<&str> = r.base.iter().map(|x| x.name.as_str()).collect();
@@ -421,7 +465,12 @@ pub fn emit(
         "The {b} base parameters (the minimal identifiable set, Gautier–Khalil grouping, exact: \
          each grouped part leaves the Lagrangian unchanged), each a grouped inertial value of \
          one joint's body in that joint's motion frame (`XX` … `M` as in SYMORO, an `R` \
-         value when grouped), as combinations of the standard parameters:\n\n{}",
+         value when grouped){}, as combinations of the standard parameters:\n\n{}",
+        if floating {
+            "; `base:` values are the floating root's, about the base frame origin in the base frame"
+        } else {
+            ""
+        },
         lines
             .iter()
             .map(|l| format!("- `{l}`"))
@@ -429,9 +478,14 @@ pub fn emit(
             .join("\n")
     ));
     let std_doc = doc_attr(&format!(
-        "The {p} standard parameters: per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, \
+        "The {p} standard parameters: {}per link `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, \
          I_yz, I_zz]`, first moments and inertia about the origin of the frame in which the \
          model file gives the link's `com` and `inertia`, in that frame{}.",
+        if floating {
+            "the floating root body's first (about the base frame origin, in the base frame), then "
+        } else {
+            ""
+        },
         if p > 10 * r.links.iter().filter(|l| !l.friction).count() {
             ", then the viscous and the Coulomb coefficient of every joint"
         } else {
@@ -519,9 +573,8 @@ pub fn emit(
 
             #cg_fn
 
-            /// `φ(q, q̇)` with `φ · π_b = T + V` up to a parameter-only constant (the potential
-            /// energy of the parts grouped into the fixed base), for energy-based identification.
-            pub fn energy_regressor(&self, q: &#vec_ty, qd: &#vec_ty) -> SVector<#s, #blit> {
+            #energy_doc
+            pub fn energy_regressor(&self, q: &#q_ty, qd: &#vec_ty) -> SVector<#s, #blit> {
                 #e_discard
                 #e_bind
                 #(#e_stmts)*
@@ -529,13 +582,13 @@ pub fn emit(
             }
         }
 
-        impl StandardRegressor<#nlit, #plit #sarg> for #ty {
+        impl StandardRegressor<#std_tr> for #ty {
             #sp_fn
 
             #std_fn
         }
 
-        impl BaseRegressor<#nlit, #blit #sarg> for #ty {
+        impl BaseRegressor<#base_tr> for #ty {
             #bp_fn
 
             #base_fn
