@@ -119,23 +119,29 @@ fn build(
 /// `Ṁ` and `C` of a floating tree: `C` by the recursion only (the Christoffel sums and the skew
 /// form assume `v = q̇`, which the base twist is not: they would miss the Boltzmann–Hamel
 /// terms), `Ṁ` by one rate pass over the joint coordinates (`M` does not depend on the base
-/// pose) or as `C + Cᵀ`, whichever costs less.
+/// pose; `coord_qd` their rates, the mimic joints' not among them) or as `C + Cᵀ`, whichever
+/// costs less. With mimic joints `C` is the recursion's reduced `LᵀCL`.
 pub(super) fn christoffel_floating(
     g: &mut Graph,
     mass_matrix: &[Vec<Id>],
     tree: &Tree<'_>,
+    coord_qd: &[Id],
     root: &Root,
     dm: &mut Differentiator,
 ) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
     let n = mass_matrix.len();
     let mut v = vec![g.zero(); BASE_NQ];
-    v.extend_from_slice(tree.joint_qd);
+    v.extend_from_slice(coord_qd);
     let mut rates = Rates::new(&v);
     let rated: Vec<Vec<Id>> = mass_matrix
         .iter()
         .map(|row| row.iter().map(|&m| rates.rate(g, dm, m)).collect())
         .collect();
     let rec = coriolis::coriolis_root(g, tree.bs, tree.order, tree.joint_qd, Some(root));
+    let rec = match tree.reduction {
+        Some(r) => r.matrix(g, &rec, false),
+        None => rec,
+    };
     let sym: Vec<Vec<Id>> = (0..n)
         .map(|i| {
             (0..n)

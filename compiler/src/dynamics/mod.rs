@@ -177,42 +177,65 @@ pub struct TaskQuantities {
     pub jacobian_dot_qd: Vec<Id>,
 }
 
-/// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
-/// the root body in every recursion, the six base rows and columns first, `C` by the
-/// recursion only, the frames in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`),
-/// forward dynamics over `v` (`LᵀDL` or ABA, the cheaper).
+/// [`derive`] for a floating base (a joint tree, `select::resolve` checks): the root body in
+/// every recursion, the six base rows and columns first, `C` by the recursion only, the frames
+/// in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`), forward dynamics over `v`
+/// (`LᵀDL` or ABA, the cheaper). Mimic joints: the fixed base's reduction (`mimic`) with the
+/// base rows kept, `L = diag(I₆, A)`; no forward dynamics then (as on a fixed base).
 fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
     let n = model.joints.len();
     let mut rt = root::root(model, g, &inp.params)
         .expect("internal compiler error: a floating model without its root");
-    let (bs, afters) = bodies(model, g, inp);
+    let reduction = mimic::Reduction::new(model, g, &inp.params);
+    let joint_inputs = reduction.as_ref().map(|r| r.joint_inputs(g, model, inp));
+    let jinp = joint_inputs.as_ref().unwrap_or(inp);
+    let reduce = |g: &mut Graph, v: Vec<Id>| match &reduction {
+        Some(r) => r.vector(g, &v),
+        None => v,
+    };
+    let (bs, afters) = bodies(model, g, jinp);
     let order = &model.order;
     let (bs, _) = grouping::group_root(g, bs, order, !opts.standard_parameters, Some(&mut rt));
     let gravity = expr3(g, &model.gravity, &inp.params);
     let zeros = vec![g.zero(); n];
     let mass_matrix = crba::crba_root(g, &bs, order, Some(&rt));
+    let mass_matrix = match &reduction {
+        Some(r) => r.matrix(g, &mass_matrix, true),
+        None => mass_matrix,
+    };
     let gravity_torque = newton_euler::gravity_torques_root(g, &bs, order, gravity, Some(&rt));
+    let gravity_torque = reduce(g, gravity_torque);
     let moving = rt.without(g, false);
     let coriolis_vector =
-        newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &zeros, None, Some(&moving));
-    let rigid =
-        newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &inp.qdd, Some(gravity), Some(&rt));
+        newton_euler::newton_euler_root(g, &bs, order, &jinp.qd, &zeros, None, Some(&moving));
+    let coriolis_vector = reduce(g, coriolis_vector);
+    let rigid = newton_euler::newton_euler_root(
+        g,
+        &bs,
+        order,
+        &jinp.qd,
+        &jinp.qdd,
+        Some(gravity),
+        Some(&rt),
+    );
+    let rigid = reduce(g, rigid);
     let z = g.zero();
     let mut friction = vec![z; root::BASE_NV];
     for (i, j) in model.joints.iter().enumerate() {
         let fv = j.viscous.to_dag(g, &inp.params);
         let fc = j.coulomb.to_dag(g, &inp.params);
-        let visc = g.mul(fv, inp.qd[i]);
-        let sgn = g.call(crate::expr::Func::Sign, inp.qd[i]);
+        let visc = g.mul(fv, jinp.qd[i]);
+        let sgn = g.call(crate::expr::Func::Sign, jinp.qd[i]);
         let coul = g.mul(fc, sgn);
         friction.push(g.add(visc, coul));
     }
+    let friction = reduce(g, friction);
     let inverse_dynamics: Vec<Id> = rigid
         .iter()
         .zip(&friction)
         .map(|(&t, &f)| g.add(t, f))
         .collect();
-    let kinetic_energy = energy::kinetic_root(g, &bs, order, &inp.qd, Some(&rt));
+    let kinetic_energy = energy::kinetic_root(g, &bs, order, &jinp.qd, Some(&rt));
     let potential_energy = energy::potential_root(g, &bs, order, gravity, Some(&rt));
     let mut dm = Differentiator::new();
     let (mass_matrix_dot, coriolis_matrix) = if opts.skip_christoffel {
@@ -221,16 +244,23 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         let tree = christoffel::Tree {
             bs: &bs,
             order,
-            joint_qd: &inp.qd,
-            reduction: None,
+            joint_qd: &jinp.qd,
+            reduction: reduction.as_ref(),
         };
-        christoffel::christoffel_floating(g, &mass_matrix, &tree, &rt, &mut dm)
+        christoffel::christoffel_floating(g, &mass_matrix, &tree, &inp.qd, &rt, &mut dm)
     };
     let relative = frames::frames(model, g, &bs, &afters, order, &inp.params);
-    let frames = frames::in_world(g, relative, &rt);
-    let tasks = tasks::tasks(model, g, inp, &inp.q, &frames, &mut dm, Some(&rt.rot));
+    let mut frames = frames::in_world(g, relative, &rt);
+    if let Some(r) = &reduction {
+        for f in &mut frames {
+            f.jacobian = r.columns(g, &f.jacobian);
+        }
+    }
+    let tasks = tasks::tasks(model, g, inp, &jinp.q, &frames, &mut dm, Some(&rt.rot));
     // Last, as for a fixed base: its trial candidates cannot reorder any other quantity's sums.
-    let forward_dynamics = opts.forward_dynamics.then(|| {
+    // Not with mimic joints, as on a fixed base: `M_r` has not the tree's sparsity the
+    // factorization follows (the runtime's numeric default is used instead).
+    let forward_dynamics = (opts.forward_dynamics && reduction.is_none()).then(|| {
         let terms = forward::FloatingTerms {
             bs: &bs,
             order,
@@ -245,7 +275,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         forward::forward_dynamics_floating(g, &terms, opts.forward_algorithm)
     });
     Quantities {
-        dof: n + root::BASE_NV,
+        dof: model.dof() + root::BASE_NV,
         mass_matrix,
         mass_matrix_dot,
         coriolis_matrix,

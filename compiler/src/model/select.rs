@@ -339,16 +339,7 @@ fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
     )
     .at("base")
     .label("`base: floating`")
-    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase`, `ForwardDynamics` and the task maps; the regressor and mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
-}
-
-/// E0104 for a floating model whose file asks for what is not built for it (mimic joints),
-/// before any selection.
-fn floating_refusal(model: &Model) -> Option<Diagnostic> {
-    model.floating.as_ref()?;
-    model
-        .has_mimic()
-        .then(|| floating_not_yet(model, "a model with mimic joints"))
+    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase`, `ForwardDynamics` and the task maps; mimic joints reduce as on a fixed base; the regressor is not built for it yet: leave it out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
 }
 
 /// E0104 for a name in `only` that a floating model does not generate yet.
@@ -370,9 +361,6 @@ pub fn resolve(
     only: Option<&[String]>,
     skip: &[String],
 ) -> Result<Selection, Vec<Diagnostic>> {
-    if let Some(d) = floating_refusal(model) {
-        return Err(vec![d]);
-    }
     let mut errors = Vec::new();
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
         let mut out = Vec::new();
