@@ -238,15 +238,35 @@ fn import_urdf_floating_says_so_on_stderr_and_checks() {
         "{err}"
     );
     assert!(!err.contains("legged"), "{err}");
-    let yaml = std::fs::read_to_string(&dest).unwrap();
-    assert!(yaml.contains("\nbase: floating\n") && yaml.contains("    joint: base\n"));
-    // `check` lowers it; until floating bases are generated (E0104) that is its only error.
-    let check = iqv(&["check", dest.to_str().unwrap()]);
-    let err = text(&check.stderr);
+    // The right knee mimics the left one: reduced on the floating base too (the default), said
+    // on stderr and written as `mimic:`.
     assert!(
-        check.status.success() || (err.contains("E0104") && err.matches("error[").count() == 1),
+        err.contains(
+            "warning: joint `r_knee` mimics joint `l_knee` (multiplier -1, offset 0.5); it is \
+             imported as `mimic:`"
+        ),
         "{err}"
     );
+    let yaml = std::fs::read_to_string(&dest).unwrap();
+    assert!(yaml.contains("\nbase: floating\n") && yaml.contains("    joint: base\n"));
+    assert!(
+        yaml.contains("    mimic: { joint: l_knee, multiplier: -1, offset: 0.5 }"),
+        "{yaml}"
+    );
+    // It checks and generates: n_v = 6 + 3 coordinates, n_q = 10 (the mimic knee is none).
+    let check = iqv(&["check", dest.to_str().unwrap()]);
+    assert!(check.status.success(), "{}", text(&check.stderr));
+    let code_dir = dir.join("generated");
+    let gen = iqv(&[
+        "generate",
+        dest.to_str().unwrap(),
+        "-o",
+        code_dir.to_str().unwrap(),
+    ]);
+    assert!(gen.status.success(), "{}", text(&gen.stderr));
+    let code = std::fs::read_to_string(code_dir.join("legs2.rs")).unwrap();
+    assert!(code.contains("impl Dynamics<9, f64, 10> for Legs2"), "{code}");
+    assert!(code.contains("impl FloatingBase<9, 10> for Legs2"));
     // The URDF's floating joint on the root is the base with `--floating`.
     let free = iqv(&[
         "import-urdf",

@@ -236,6 +236,27 @@ impl<const NVF: usize, const NQF: usize, const NV: usize, const NQ: usize>
             .collect()
     }
 
+    /// World poses of the named frames.
+    pub fn named_frame_poses(&self, q: &SVector<f64, NQ>) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
+        self.full.named_frame_poses(&self.full_q(q))
+    }
+
+    /// Their Jacobians over `v_r`: `J L`.
+    pub fn named_frame_jacobians(&self, q: &SVector<f64, NQ>) -> Vec<SMatrix<f64, 6, NV>> {
+        (self.full.named_frame_jacobians(&self.full_q(q)).into_iter())
+            .map(|j| j * self.l)
+            .collect()
+    }
+
+    /// Their `J̇_r v_r`: `L` is constant, so the full `J̇ v` at `v = L v_r`.
+    pub fn named_frame_jdot_v(
+        &self,
+        q: &SVector<f64, NQ>,
+        v: &SVector<f64, NV>,
+    ) -> Vec<SVector<f64, 6>> {
+        (self.full).named_frame_jdot_v(&self.full_q(q), &self.full_v(v))
+    }
+
     /// `v̇_r` from `M_r v̇_r = τ_r − C_r v − G_r − F_r` (`None` if `M_r` is not positive
     /// definite).
     pub fn forward_dynamics(

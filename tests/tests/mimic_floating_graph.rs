@@ -22,8 +22,10 @@ fn v3(rng: &mut Rng, lo: f64, hi: f64) -> String {
     format!("[{}]", x.join(", "))
 }
 
-fn inertia(rng: &mut Rng, lo: f64, hi: f64) -> String {
-    let d: Vec<f64> = (0..3).map(|_| rng.uniform(lo, hi)).collect();
+/// Principal-ish moments in `[lo, 1.9 lo]` (so the triangle inequality holds) and small
+/// products.
+fn inertia(rng: &mut Rng, lo: f64) -> String {
+    let d: Vec<f64> = (0..3).map(|_| lo * rng.uniform(1.0, 1.9)).collect();
     let o = |rng: &mut Rng| rng.uniform(-0.05, 0.05) * lo;
     format!(
         "{{ xx: {:?}, yy: {:?}, zz: {:?}, xy: {:?}, xz: {:?}, yz: {:?} }}",
@@ -49,14 +51,14 @@ fn random_model(rng: &mut Rng, nj: usize, nm: usize) -> String {
         rng.uniform(-0.5, 0.5),
         rng.uniform(2.0, 6.0),
         v3(rng, -0.05, 0.05),
-        inertia(rng, 0.05, 0.2)
+        inertia(rng, 0.05)
     );
     for j in 0..nj {
         y += &format!(
             "  - {{ name: l{j}, joint: j{j}, mass: {:?}, com: {}, inertia: {} }}\n",
             rng.uniform(0.2, 1.5),
             v3(rng, -0.1, 0.1),
-            inertia(rng, 0.002, 0.02)
+            inertia(rng, 0.004)
         );
     }
     y += "joints:\n";
