@@ -1,7 +1,8 @@
 //! Baked-parameter builds of two bundled models, for the benchmarks (parameters folded into
 //! constants, as `Config::bake_parameters(true)` gives a downstream crate), and the UR10 as
 //! imported from its URDF (`models/ur10.yaml`, run-time parameters), for the usability tests,
-//! the mimic-joint gripper fixture (`models/gripper.yaml`) and a fixed-base quadruped tree
+//! the mimic-joint gripper fixture (`models/gripper.yaml`), its floating-base counterpart
+//! (`models/floating_gripper.yaml`: mimic joints on a floating trunk) and a fixed-base quadruped tree
 //! (`models/quadruped12.yaml`, dynamics and forward dynamics only); the floating-base Unitree Go1
 //! (`fixtures/floating/go1.yaml`, its vendored `import-urdf --floating` text with four foot
 //! tasks appended) with its dynamics, leg and foot frames and tasks, for the oracle comparison.
@@ -10,6 +11,7 @@ fn main() -> Result<(), iqv_compiler::Error> {
     let imported = [
         "models/ur10.yaml",
         "models/gripper.yaml",
+        "models/floating_gripper.yaml",
         "models/quadruped12.yaml",
     ];
     let go1 = "fixtures/floating/go1.yaml";

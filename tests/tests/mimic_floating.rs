@@ -55,6 +55,11 @@ fn fold(worst: &mut Vec<(&'static str, f64)>, errs: &[(&'static str, f64)]) {
     }
 }
 
+fn show(worst: &[(&'static str, f64)]) -> String {
+    let parts: Vec<String> = worst.iter().map(|(n, e)| format!("{n} {e:.1e}")).collect();
+    parts.join(", ")
+}
+
 #[test]
 fn mimic_joints_are_no_coordinates() {
     assert_eq!(FloatingGripper::DOF, NV);
@@ -150,7 +155,7 @@ fn dynamics_errors(gen: &FloatingGripper, o: &Oracle, seed: u64) -> Vec<(&'stati
 }
 
 fn assert_bounds(what: &str, worst: &[(&'static str, f64)]) {
-    println!("{what} over {STATES} states: {worst:.1e?}");
+    println!("{what} over {STATES} states: {}", show(worst));
     for &(n, e) in worst {
         let bound = if n == "Ṁ (differences)" { 1e-7 } else { 1e-10 };
         assert!(e < bound, "{what}: {n} worst relative error {e:e} (bound {bound:e})");
@@ -239,7 +244,10 @@ fn frames_and_tasks_follow_the_mimic_joints() {
             );
         }
     }
-    println!("floating_gripper frames and tasks over {STATES} states: {worst:.1e?}");
+    println!(
+        "floating_gripper frames and tasks over {STATES} states: {}",
+        show(&worst)
+    );
     for &(n, e) in &worst {
         assert!(e < 1e-10, "{n}: worst relative error {e:e}");
     }
