@@ -265,7 +265,10 @@ fn import_urdf_floating_says_so_on_stderr_and_checks() {
     ]);
     assert!(gen.status.success(), "{}", text(&gen.stderr));
     let code = std::fs::read_to_string(code_dir.join("legs2.rs")).unwrap();
-    assert!(code.contains("impl Dynamics<9, f64, 10> for Legs2"), "{code}");
+    assert!(
+        code.contains("impl Dynamics<9, f64, 10> for Legs2"),
+        "{code}"
+    );
     assert!(code.contains("impl FloatingBase<9, 10> for Legs2"));
     // The URDF's floating joint on the root is the base with `--floating`.
     let free = iqv(&[

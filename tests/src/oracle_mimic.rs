@@ -136,8 +136,7 @@ impl<const N: usize, const R: usize> Reduced<N, R> {
 /// The full free-flyer oracle (`NVF = 6 + joints`, `NQF = NVF + 1`) and the reduction to
 /// `NV = 6 + coordinates`, `NQ = NV + 1`.
 #[derive(Clone, Debug)]
-pub struct FloatingReduced<const NVF: usize, const NQF: usize, const NV: usize, const NQ: usize>
-{
+pub struct FloatingReduced<const NVF: usize, const NQF: usize, const NV: usize, const NQ: usize> {
     pub full: FloatingOracle<NVF, NQF>,
     /// `v = L v_r`.
     pub l: SMatrix<f64, NVF, NV>,

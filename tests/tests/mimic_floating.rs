@@ -81,7 +81,10 @@ fn mimic_joints_are_no_coordinates() {
     );
     let q = <FloatingGripper as FloatingBase<NV, NQ>>::CONFIGURATION_NAMES;
     assert_eq!(&q[7..], &v[6..]);
-    assert_eq!(<FloatingGripper as FloatingBase<NV, NQ>>::ROOT_LINK, "trunk");
+    assert_eq!(
+        <FloatingGripper as FloatingBase<NV, NQ>>::ROOT_LINK,
+        "trunk"
+    );
     // Every link keeps its frame, the mimic joints' included, then the named frames.
     assert_eq!(
         <FloatingGripper as FrameKinematics<NV, f64, NQ>>::FRAMES,
@@ -120,8 +123,12 @@ fn dynamics_errors(gen: &FloatingGripper, o: &Oracle, seed: u64) -> Vec<(&'stati
         let minus = o.mass_matrix(&floating::integrate(&q, &v, -h));
         let fd = (plus - minus) / (2.0 * h);
         let t = rng.svector::<NV>(-5.0, 5.0);
-        let qdd = gen.forward_dynamics(&q, &v, &t).expect("M_r positive definite");
-        let qdd_o = o.forward_dynamics(&q, &v, &t).expect("M_r positive definite");
+        let qdd = gen
+            .forward_dynamics(&q, &v, &t)
+            .expect("M_r positive definite");
+        let qdd_o = o
+            .forward_dynamics(&q, &v, &t)
+            .expect("M_r positive definite");
         let residual = mo * qdd + o.coriolis(&q, &v) + o.gravity(&q) + f - t;
         let one = |x: f64| SMatrix::<f64, 1, 1>::new(x);
         fold(
@@ -129,12 +136,18 @@ fn dynamics_errors(gen: &FloatingGripper, o: &Oracle, seed: u64) -> Vec<(&'stati
             &[
                 ("M", rel(&m, &mo)),
                 ("G", rel(&gen.gravity(&q), &o.gravity(&q))),
-                ("C v", rel(&gen.coriolis_vector(&q, &v), &o.coriolis(&q, &v))),
+                (
+                    "C v",
+                    rel(&gen.coriolis_vector(&q, &v), &o.coriolis(&q, &v)),
+                ),
                 ("F", rel(&gen.friction(&v), &f)),
                 ("tau", rel(&gen.inverse_dynamics(&q, &v, &a), &tau)),
                 (
                     "T",
-                    rel(&one(gen.kinetic_energy(&q, &v)), &one(o.kinetic_energy(&q, &v))),
+                    rel(
+                        &one(gen.kinetic_energy(&q, &v)),
+                        &one(o.kinetic_energy(&q, &v)),
+                    ),
                 ),
                 (
                     "V",
@@ -157,8 +170,15 @@ fn dynamics_errors(gen: &FloatingGripper, o: &Oracle, seed: u64) -> Vec<(&'stati
 fn assert_bounds(what: &str, worst: &[(&'static str, f64)]) {
     println!("{what} over {STATES} states: {}", show(worst));
     for &(n, e) in worst {
-        let bound = if n == "Ṁ (differences)" { 1e-7 } else { 1e-10 };
-        assert!(e < bound, "{what}: {n} worst relative error {e:e} (bound {bound:e})");
+        let bound = if n == "Ṁ (differences)" {
+            1e-7
+        } else {
+            1e-10
+        };
+        assert!(
+            e < bound,
+            "{what}: {n} worst relative error {e:e} (bound {bound:e})"
+        );
     }
 }
 
@@ -227,8 +247,16 @@ fn frames_and_tasks_follow_the_mimic_joints() {
         // The tasks are the named frames' origins.
         let jdv = o.named_frame_jdot_v(&q, &v);
         let tasks = [
-            (gen.pinch().value(&q), gen.pinch().jacobian(&q), gen.pinch().jacobian_dot_qd(&q, &v)),
-            (gen.foot().value(&q), gen.foot().jacobian(&q), gen.foot().jacobian_dot_qd(&q, &v)),
+            (
+                gen.pinch().value(&q),
+                gen.pinch().jacobian(&q),
+                gen.pinch().jacobian_dot_qd(&q, &v),
+            ),
+            (
+                gen.foot().value(&q),
+                gen.foot().jacobian(&q),
+                gen.foot().jacobian_dot_qd(&q, &v),
+            ),
         ];
         for (k, (x, j, jd)) in tasks.iter().enumerate() {
             let named = frames.len() - 2 + k;

@@ -18,7 +18,9 @@ const STATES: usize = 12;
 const REL: f64 = 1e-9;
 
 fn v3(rng: &mut Rng, lo: f64, hi: f64) -> String {
-    let x: Vec<String> = (0..3).map(|_| format!("{:?}", rng.uniform(lo, hi))).collect();
+    let x: Vec<String> = (0..3)
+        .map(|_| format!("{:?}", rng.uniform(lo, hi)))
+        .collect();
     format!("[{}]", x.join(", "))
 }
 
@@ -94,7 +96,9 @@ fn random_model(rng: &mut Rng, nj: usize, nm: usize) -> String {
         y += " }\n";
     }
     let list = |rng: &mut Rng, hi: f64| -> String {
-        let x: Vec<String> = (0..nj).map(|_| format!("{:?}", rng.uniform(0.0, hi))).collect();
+        let x: Vec<String> = (0..nj)
+            .map(|_| format!("{:?}", rng.uniform(0.0, hi)))
+            .collect();
         x.join(", ")
     };
     y += &format!(
@@ -148,8 +152,8 @@ fn check<const NJ: usize, const NVF: usize, const NQF: usize, const NV: usize, c
     let mut rng = Rng::new(seed);
     for _ in 0..trees {
         let yaml = random_model(&mut rng, NJ, NJ + 6 - NV);
-        let (model, _) =
-            iqv_compiler::load_model_str("rand.yaml", &yaml).unwrap_or_else(|e| panic!("{e}\n{yaml}"));
+        let (model, _) = iqv_compiler::load_model_str("rand.yaml", &yaml)
+            .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
         let o = FloatingReduced::<NVF, NQF, NV, NQ>::new(&model.numeric(None))
             .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
         let params = model.defaults();
@@ -206,7 +210,14 @@ fn check<const NJ: usize, const NVF: usize, const NQF: usize, const NV: usize, c
             worst.check("C·v", &(c * v), &cv, cv.amax(), REL, &yaml);
             let n = md - c * 2.0;
             let zero = SMatrix::<f64, NV, NV>::zeros();
-            worst.check("Ṁ − 2C skew", &(n + n.transpose()), &zero, md.amax(), REL, &yaml);
+            worst.check(
+                "Ṁ − 2C skew",
+                &(n + n.transpose()),
+                &zero,
+                md.amax(),
+                REL,
+                &yaml,
+            );
             let h = 1e-6;
             let mut qdot = SVector::<f64, NQ>::zeros();
             for k in 6..NV {

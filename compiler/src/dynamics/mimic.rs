@@ -35,11 +35,7 @@ impl Reduction {
         if !model.has_mimic() {
             return None;
         }
-        let base = if model.floating.is_some() {
-            BASE_NV
-        } else {
-            0
-        };
+        let base = if model.floating.is_some() { BASE_NV } else { 0 };
         let coords = model.coordinate_joints();
         let coordinate = |j: usize| {
             base + coords.iter().position(|&k| k == j).expect(
