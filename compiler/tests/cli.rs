@@ -250,7 +250,7 @@ fn import_urdf_floating_says_so_on_stderr_and_checks() {
     let yaml = std::fs::read_to_string(&dest).unwrap();
     assert!(yaml.contains("\nbase: floating\n") && yaml.contains("    joint: base\n"));
     assert!(
-        yaml.contains("    mimic: { joint: l_knee, multiplier: -1, offset: 0.5 }"),
+        yaml.contains("    mimic: { joint: l_knee, multiplier: -1.0, offset: 0.5 }"),
         "{yaml}"
     );
     // It checks and generates: n_v = 6 + 3 coordinates, n_q = 10 (the mimic knee is none).
