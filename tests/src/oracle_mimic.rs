@@ -17,9 +17,11 @@ use crate::oracle_floating::FloatingOracle;
 use iqv_compiler::model::NumericModel;
 use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3};
 
-/// For each joint, its coordinate (index among the independent joints), multiplier and offset;
-/// and the number of coordinates.
-fn incidence(model: &NumericModel) -> Result<(Vec<(usize, f64, f64)>, usize), String> {
+/// For each joint, its coordinate (index among the independent joints), multiplier and offset.
+type Rows = Vec<(usize, f64, f64)>;
+
+/// The [`Rows`] of `model` and the number of coordinates.
+fn incidence(model: &NumericModel) -> Result<(Rows, usize), String> {
     let independent: Vec<usize> = (0..model.joints.len())
         .filter(|&j| model.joints[j].mimic.is_none())
         .collect();
