@@ -11,7 +11,7 @@ use crate::expr::{Differentiator, Graph, Id, Sym};
 
 /// A serial chain whose first joint follows the last one (a master below its mimic), and a
 /// prismatic mimic with a parameter multiplier and offset; DH placements.
-const CHAIN: &str = r#"
+pub(super) const CHAIN: &str = r#"
 name: chain
 parameters: { k: 0.7, b: 0.05 }
 joints:

@@ -35,6 +35,9 @@ mod energy;
 pub mod forward;
 #[cfg(test)]
 mod forward_floating_tests;
+mod forward_mimic;
+#[cfg(test)]
+mod forward_mimic_tests;
 mod frames;
 pub mod grouping;
 mod mechanism;
@@ -181,7 +184,7 @@ pub struct TaskQuantities {
 /// every recursion, the six base rows and columns first, `C` by the recursion only, the frames
 /// in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`), forward dynamics over `v`
 /// (`LᵀDL` or ABA, the cheaper). Mimic joints: the fixed base's reduction (`mimic`) with the
-/// base rows kept, `L = diag(I₆, A)`; no forward dynamics then (as on a fixed base).
+/// base rows kept, `L = diag(I₆, A)`, and forward dynamics by `forward_mimic` (as on a fixed base).
 fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
     let n = model.joints.len();
     let mut rt = root::root(model, g, &inp.params)
@@ -258,8 +261,31 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
     }
     let tasks = tasks::tasks(model, g, inp, &jinp.q, &frames, &mut dm, Some(&rt.rot));
     // Last, as for a fixed base: its trial candidates cannot reorder any other quantity's sums.
-    // Not with mimic joints, as on a fixed base: `M_r` has not the tree's sparsity the
-    // factorization follows (the runtime's numeric default is used instead).
+    // With mimic joints `M_r` has not the tree's sparsity: `LᵀDL` on its elimination tree.
+    let mut mimic_forward = None;
+    if let (true, Some(r)) = (opts.forward_dynamics, &reduction) {
+        let ne = |g: &mut Graph| {
+            let rigid = newton_euler::newton_euler_root(
+                g,
+                &bs,
+                order,
+                &jinp.qd,
+                &zeros,
+                Some(gravity),
+                Some(&moving),
+            );
+            r.vector(g, &rigid)
+        };
+        let terms = forward_mimic::MimicTerms {
+            mass_matrix: &mass_matrix,
+            coriolis_vector: &coriolis_vector,
+            gravity_torque: &gravity_torque,
+            friction: &friction,
+            newton_euler: &ne,
+        };
+        let order = forward_mimic::coordinate_order(model);
+        mimic_forward = Some(forward_mimic::forward_dynamics_mimic(g, &terms, &order));
+    }
     let forward_dynamics = (opts.forward_dynamics && reduction.is_none()).then(|| {
         let terms = forward::FloatingTerms {
             bs: &bs,
@@ -288,7 +314,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         frames,
         tasks,
         constraints: None,
-        forward_dynamics,
+        forward_dynamics: forward_dynamics.or(mimic_forward),
     }
 }
 
@@ -408,8 +434,23 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         cq
     });
     // Last, so that its trial candidates and nodes cannot reorder any other quantity's sums.
-    // Not with mimic joints: the LᵀDL factorization follows the tree's sparsity, which `M_r`
-    // does not have (the runtime's numeric default is used instead).
+    // With mimic joints `M_r` has not the tree's sparsity: `LᵀDL` on its elimination tree.
+    let mut mimic_forward = None;
+    if let (true, Some(r)) = (opts.forward_dynamics, &reduction) {
+        let ne = |g: &mut Graph| {
+            let rigid = newton_euler::newton_euler(g, &bs, order, &jinp.qd, &zeros, Some(gravity));
+            r.vector(g, &rigid)
+        };
+        let terms = forward_mimic::MimicTerms {
+            mass_matrix: &mass_matrix,
+            coriolis_vector: &coriolis_vector,
+            gravity_torque: &gravity_torque,
+            friction: &friction,
+            newton_euler: &ne,
+        };
+        let order = forward_mimic::coordinate_order(model);
+        mimic_forward = Some(forward_mimic::forward_dynamics_mimic(g, &terms, &order));
+    }
     let forward_dynamics = (opts.forward_dynamics && reduction.is_none()).then(|| {
         let terms = forward::Terms {
             bs: &bs,
@@ -438,6 +479,6 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         frames,
         tasks,
         constraints,
-        forward_dynamics,
+        forward_dynamics: forward_dynamics.or(mimic_forward),
     }
 }
