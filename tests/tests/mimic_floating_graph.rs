@@ -5,8 +5,9 @@
 //! reduced numerically by its own `L = diag(I₆, A)` (`iqv_tests::oracle_mimic::FloatingReduced`,
 //! which shares nothing with the generator): `M`, `G`, `C v`, `F`, `τ`, both energies, the
 //! Coriolis matrix (`C·v = C v`, `Ṁ − 2C` skew, `Ṁ` against central differences of the
-//! oracle's `M_r`), link-frame poses and world-aligned Jacobians. The forward dynamics is not
-//! generated with mimic joints (as on a fixed base): checked to be absent.
+//! oracle's `M_r`), link-frame poses and world-aligned Jacobians; the generated forward
+//! dynamics (`LᵀDL` on `M_r`'s elimination tree) against the oracle's reduced one at random
+//! `τ`, its pivots positive, and its `M_r⁻¹` against the oracle's `M_r` (`M_r⁻¹ M_r = I`).
 
 use iqv_compiler::dynamics::{derive, Options, Quantities};
 use iqv_compiler::expr::{Graph, Id, Sym};
@@ -164,10 +165,10 @@ fn check<const NJ: usize, const NVF: usize, const NQF: usize, const NV: usize, c
         };
         let qs: Quantities = derive(&model, &mut g, &opts);
         assert_eq!(qs.dof, NV);
-        assert!(
-            qs.forward_dynamics.is_none(),
-            "no generated forward dynamics with mimic joints"
-        );
+        let fd = qs
+            .forward_dynamics
+            .as_ref()
+            .expect("generated forward dynamics with mimic joints");
         for _ in 0..STATES {
             let mut q: SVector<f64, NQ> = rng.svector(-1.5, 1.5);
             let n = q.fixed_rows::<4>(3).norm();
@@ -176,12 +177,14 @@ fn check<const NJ: usize, const NVF: usize, const NQF: usize, const NV: usize, c
             }
             let v: SVector<f64, NV> = rng.svector(-1.0, 1.0);
             let vd: SVector<f64, NV> = rng.svector(-2.0, 2.0);
+            let tau_in: SVector<f64, NV> = rng.svector(-5.0, 5.0);
             let ev = |ids: &[Id]| -> Vec<f64> {
                 g.eval(ids, &|s| match s {
                     Sym::Param(i) => params[i as usize],
                     Sym::Q(i) => q[i as usize],
                     Sym::Qd(i) => v[i as usize],
                     Sym::Qdd(i) => vd[i as usize],
+                    Sym::Input(i) => tau_in[i as usize],
                     other => panic!("unexpected symbol {other:?}"),
                 })
             };
@@ -198,6 +201,21 @@ fn check<const NJ: usize, const NVF: usize, const NQF: usize, const NV: usize, c
             let tau = o.inverse_dynamics(&q, &v, &vd) + f;
             let scale = (mo * vd).amax() + cv.amax() + gr.amax() + f.amax();
             worst.check("tau", &vec(&qs.inverse_dynamics), &tau, scale, REL, &yaml);
+            // Forward dynamics: the oracle's v̇ at τ_in, and M_r v̇ + C v + G + F = τ_in.
+            let vd_fd = vec(&fd.qdd);
+            let vd_o = o
+                .forward_dynamics(&q, &v, &tau_in)
+                .unwrap_or_else(|| panic!("oracle M_r not positive definite\n{yaml}"));
+            worst.check("FD v̇", &vd_fd, &vd_o, vd_o.amax(), REL, &yaml);
+            let res = mo * vd_fd + cv + gr + f;
+            let scale = tau_in.amax() + cv.amax() + gr.amax() + f.amax();
+            worst.check("FD residual", &res, &tau_in, scale, 1e-10, &yaml);
+            for p in ev(&fd.pivots.iter().map(|p| p.1).collect::<Vec<_>>()) {
+                assert!(p > 0.0 && p.is_finite(), "pivot {p}\n{yaml}");
+            }
+            let inv: SMatrix<f64, NV, NV> = mat(&ev(&flat(&fd.inverse_mass_matrix)));
+            let eye = SMatrix::<f64, NV, NV>::identity();
+            worst.check("M⁻¹ M", &(inv * mo), &eye, 0.0, 1e-10, &yaml);
             let e = ev(&[qs.kinetic_energy, qs.potential_energy]);
             let (t, pe) = (o.kinetic_energy(&q, &v), o.potential_energy(&q));
             let one = |x: f64| SMatrix::<f64, 1, 1>::new(x);
