@@ -2,7 +2,8 @@
 //! joints of which three mimic others, one through a chain) generated with run-time parameters,
 //! against the independent oracle reduced by its own incidence (`iqv_tests::oracle_mimic`) at
 //! 100 random states; the skew property of `Ṁ_r − 2C_r`; energy conservation of a passive run;
-//! link poses, Jacobians and the task against the oracle's poses.
+//! link poses, Jacobians and the task against the oracle's poses; the generated forward dynamics
+//! (`LᵀDL` on `M_r`'s elimination tree) against the oracle's and `M_r⁻¹ M_r = I`.
 
 use iqv_runtime::nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use iqv_runtime::{
@@ -100,8 +101,8 @@ fn matches_oracle(gen: &Gripper, o: &Reduced<6, 3>, seed: u64) {
             "Ṁ vs finite difference {err:e}"
         );
 
-        // Forward dynamics (the runtime's numeric default: no generated LᵀDL with mimic
-        // joints) against the oracle's own reduced solve, and the generated M_r = L D Lᵀ.
+        // The generated forward dynamics (LᵀDL on M_r's elimination tree) against the
+        // oracle's own reduced solve, its M_r⁻¹, and the generated M_r = L D Lᵀ.
         let tau = rng.svector::<3>(-2.0, 2.0);
         let want = o
             .forward_dynamics(&q, &qd, &tau)
@@ -110,9 +111,19 @@ fn matches_oracle(gen: &Gripper, o: &Reduced<6, 3>, seed: u64) {
             .forward_dynamics(&q, &qd, &tau)
             .expect("M_r positive definite");
         assert!(
-            (got - want).amax() < 1e-8 * (1.0 + want.amax()),
+            (got - want).amax() < 1e-10 * (1.0 + want.amax()),
             "q̈ {got} vs {want}"
         );
+        let residual = o.mass_matrix(&q) * got + o.coriolis(&q, &qd) + g + f - tau;
+        assert!(
+            residual.amax() < 1e-10 * (1.0 + tau.amax() + g.amax()),
+            "M_r q̈ + C q̇ + G + F − τ = {residual}"
+        );
+        let mut inv = SMatrix::<f64, 3, 3>::zeros();
+        gen.inverse_mass_matrix_into(&q, &mut inv)
+            .expect("M_r positive definite");
+        let eye = SMatrix::<f64, 3, 3>::identity();
+        assert!((inv * m - eye).amax() < 1e-10, "M_r⁻¹ M_r = {}", inv * m);
         let mut f = Ldlt::default();
         gen.ldlt_from_base_into(&m, &mut f)
             .expect("M_r positive definite");

@@ -6,8 +6,8 @@
 //! FloatingReduced`) at 120 random states: `M`, `G`, `C v`, `F`, `τ`, `T`, `V`; the Coriolis
 //! matrix (`C·v`, `Ṁ − 2C` skew, `Ṁ` against central differences along `q ⊕ v t`); every link
 //! and named frame's pose and world-aligned Jacobian over `v`; both tasks' `x`, `J`, `J̇ v`; the
-//! forward dynamics (the runtime's numeric default: not generated with mimic joints) against
-//! the oracle's; and the same at changed run-time parameters.
+//! generated forward dynamics (`LᵀDL` on `M_r`'s elimination tree) against the oracle's and its
+//! `M_r⁻¹` (`M_r⁻¹ M_r = I`); and the same at changed run-time parameters.
 
 use iqv_runtime::floating;
 use iqv_runtime::nalgebra::{Matrix3, SMatrix, SVector, Vector3};
@@ -130,6 +130,10 @@ fn dynamics_errors(gen: &FloatingGripper, o: &Oracle, seed: u64) -> Vec<(&'stati
             .forward_dynamics(&q, &v, &t)
             .expect("M_r positive definite");
         let residual = mo * qdd + o.coriolis(&q, &v) + o.gravity(&q) + f - t;
+        let mut inv = SMatrix::<f64, NV, NV>::zeros();
+        gen.inverse_mass_matrix_into(&q, &mut inv)
+            .expect("M_r positive definite");
+        let eye = SMatrix::<f64, NV, NV>::identity();
         let one = |x: f64| SMatrix::<f64, 1, 1>::new(x);
         fold(
             &mut worst,
@@ -161,6 +165,7 @@ fn dynamics_errors(gen: &FloatingGripper, o: &Oracle, seed: u64) -> Vec<(&'stati
                 ("Ṁ (differences)", rel(&md, &fd)),
                 ("FD", rel(&qdd, &qdd_o)),
                 ("FD residual", residual.amax() / t.amax().max(1.0)),
+                ("M⁻¹ M", (inv * mo - eye).amax()),
             ],
         );
     }

@@ -44,7 +44,7 @@ pub(super) fn emit(
     if let Some((alg, s)) = fd.other {
         stats.push((format!("  ({} unused)", alg.name()), s));
     }
-    let mut text = doc(fd, model.floating.is_some());
+    let mut text = doc(fd, model.floating.is_some(), model.has_mimic());
     text.push_str(&c.always_fails);
     let doc = doc_attr(&text);
     let body = &c.body;
@@ -60,10 +60,15 @@ pub(super) fn emit(
         .collect();
     let ci = checked(model, g, &lower, &fd.inverse_pivots, &["q"]);
     stats.push(("inverse_mass_matrix".to_string(), ci.stats));
-    let mut itext = "`M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch \
-        sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written \
-        (measured faster than `M` and nalgebra's `Cholesky::inverse`)."
-        .to_string();
+    let sparsity = if model.has_mimic() {
+        "on the elimination tree of `M_r`'s structural pattern"
+    } else {
+        "from the tips (Featherstone's LTDL, the tree's branch sparsity)"
+    };
+    let mut itext = format!(
+        "`M(q)⁻¹` by `M = LᵀDL` {sparsity}: column `j` solves `M x = e_j`, every pivot tested \
+         before anything is written (measured faster than `M` and nalgebra's `Cholesky::inverse`)."
+    );
     itext.push_str(&ci.always_fails);
     let idoc = doc_attr(&itext);
     let ibody = &ci.body;
@@ -217,13 +222,20 @@ fn checked(
     }
 }
 
-fn doc(fd: &ForwardQuantities, floating: bool) -> String {
+fn doc(fd: &ForwardQuantities, floating: bool, mimic: bool) -> String {
     let costs: Vec<String> = fd
         .costs
         .iter()
         .map(|(name, c)| format!("{name}: {c}"))
         .collect();
     let how = match fd.algorithm {
+        // `dynamics::forward_mimic`: the tree's sparsity does not hold for `M_r`.
+        Algorithm::Ltdl if mimic => format!(
+            "by `M_r = LᵀDL` on the elimination tree of `M_r`'s structural pattern (mimic joints \
+             couple a master's and its follower's branches; the fill-in stays within that tree) \
+             and two sparse triangular solves, bias form `{}`",
+            fd.chosen
+        ),
         Algorithm::Ltdl => format!(
             "by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no \
              fill-in) and two sparse triangular solves, bias form `{}`",
@@ -235,6 +247,10 @@ fn doc(fd: &ForwardQuantities, floating: bool) -> String {
     };
     let base = match (floating, fd.algorithm) {
         (false, _) => "",
+        (true, Algorithm::Ltdl) if mimic => {
+            " The floating base's six coordinates are eliminated last; `v̇ = [v̇_b, ω̇_b, q̈]` in \
+             the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's)."
+        }
         (true, Algorithm::Ltdl) => {
             " The floating base's six coordinates are eliminated last, as one dense 6×6 block on \
              which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, \
