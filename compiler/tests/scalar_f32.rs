@@ -135,7 +135,7 @@ fn a_constant_that_underflows_in_f32_is_a_warning() {
 
 /// The regressor in `f32`: the call-time functions in `f32`, the parameter maps in `f64` with
 /// `π` and `π_b` rounded once, the physical check at the `f32` tolerance. A floating base's
-/// regressor stays refused in `f32` (E0106; E0104 while the floating regressor is not built).
+/// regressor stays refused in `f32` (E0106).
 #[test]
 fn the_regressor_in_f32() {
     let path = root().join("models/puma560.yaml");
@@ -167,7 +167,7 @@ fn the_regressor_in_f32() {
     };
     let e = generate(&root().join("models/solo12.yaml"), &opts).unwrap_err();
     let c = codes(&e);
-    assert!(c == ["E0106"] || c == ["E0104"], "{e}");
+    assert!(c == ["E0106"], "{e}");
 }
 
 /// The passes decide on the f64 values, so both scalars emit the same operations. `f32` has no

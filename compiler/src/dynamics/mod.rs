@@ -35,6 +35,9 @@ mod energy;
 pub mod forward;
 #[cfg(test)]
 mod forward_floating_tests;
+mod forward_mimic;
+#[cfg(test)]
+mod forward_mimic_tests;
 mod frames;
 pub mod grouping;
 mod mechanism;
@@ -196,35 +199,58 @@ fn joint_friction(model: &Model, g: &mut Graph, inp: &Inputs, qd: &[Id]) -> Vec<
         .collect()
 }
 
-/// [`derive`] for a floating base (a joint tree without mimic joints, `select::resolve` checks):
-/// the root body in every recursion, the six base rows and columns first, `C` by the
-/// recursion only, the frames in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`),
-/// forward dynamics over `v` (`LᵀDL` or ABA, the cheaper).
+/// [`derive`] for a floating base (a joint tree, `select::resolve` checks): the root body in
+/// every recursion, the six base rows and columns first, `C` by the recursion only, the frames
+/// in the world, tasks over `v` (`J_v`, `J̇ v` along `q̇ = G v`), forward dynamics over `v`
+/// (`LᵀDL` or ABA, the cheaper). Mimic joints: the fixed base's reduction (`mimic`) with the
+/// base rows kept, `L = diag(I₆, A)`, and forward dynamics by `forward_mimic` (as on a fixed base).
 fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -> Quantities {
     let n = model.joints.len();
     let mut rt = root::root(model, g, &inp.params)
         .expect("internal compiler error: a floating model without its root");
-    let (bs, afters) = bodies(model, g, inp);
+    let reduction = mimic::Reduction::new(model, g, &inp.params);
+    let joint_inputs = reduction.as_ref().map(|r| r.joint_inputs(g, model, inp));
+    let jinp = joint_inputs.as_ref().unwrap_or(inp);
+    let reduce = |g: &mut Graph, v: Vec<Id>| match &reduction {
+        Some(r) => r.vector(g, &v),
+        None => v,
+    };
+    let (bs, afters) = bodies(model, g, jinp);
     let order = &model.order;
     let (bs, _) = grouping::group_root(g, bs, order, !opts.standard_parameters, Some(&mut rt));
     let gravity = expr3(g, &model.gravity, &inp.params);
     let zeros = vec![g.zero(); n];
     let mass_matrix = crba::crba_root(g, &bs, order, Some(&rt));
+    let mass_matrix = match &reduction {
+        Some(r) => r.matrix(g, &mass_matrix, true),
+        None => mass_matrix,
+    };
     let gravity_torque = newton_euler::gravity_torques_root(g, &bs, order, gravity, Some(&rt));
+    let gravity_torque = reduce(g, gravity_torque);
     let moving = rt.without(g, false);
     let coriolis_vector =
-        newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &zeros, None, Some(&moving));
-    let rigid =
-        newton_euler::newton_euler_root(g, &bs, order, &inp.qd, &inp.qdd, Some(gravity), Some(&rt));
+        newton_euler::newton_euler_root(g, &bs, order, &jinp.qd, &zeros, None, Some(&moving));
+    let coriolis_vector = reduce(g, coriolis_vector);
+    let rigid = newton_euler::newton_euler_root(
+        g,
+        &bs,
+        order,
+        &jinp.qd,
+        &jinp.qdd,
+        Some(gravity),
+        Some(&rt),
+    );
+    let rigid = reduce(g, rigid);
     // No friction on the base's six rows.
     let mut friction = vec![g.zero(); root::BASE_NV];
-    friction.extend(joint_friction(model, g, inp, &inp.qd));
+    friction.extend(joint_friction(model, g, inp, &jinp.qd));
+    let friction = reduce(g, friction);
     let inverse_dynamics: Vec<Id> = rigid
         .iter()
         .zip(&friction)
         .map(|(&t, &f)| g.add(t, f))
         .collect();
-    let kinetic_energy = energy::kinetic_root(g, &bs, order, &inp.qd, Some(&rt));
+    let kinetic_energy = energy::kinetic_root(g, &bs, order, &jinp.qd, Some(&rt));
     let potential_energy = energy::potential_root(g, &bs, order, gravity, Some(&rt));
     let mut dm = Differentiator::new();
     let (mass_matrix_dot, coriolis_matrix) = if opts.skip_christoffel {
@@ -233,16 +259,46 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         let tree = christoffel::Tree {
             bs: &bs,
             order,
-            joint_qd: &inp.qd,
-            reduction: None,
+            joint_qd: &jinp.qd,
+            reduction: reduction.as_ref(),
         };
-        christoffel::christoffel_floating(g, &mass_matrix, &tree, &rt, &mut dm)
+        christoffel::christoffel_floating(g, &mass_matrix, &tree, &inp.qd, &rt, &mut dm)
     };
     let relative = frames::frames(model, g, &bs, &afters, order, &inp.params);
-    let frames = frames::in_world(g, relative, &rt);
-    let tasks = tasks::tasks(model, g, inp, &inp.q, &frames, &mut dm, Some(&rt.rot));
+    let mut frames = frames::in_world(g, relative, &rt);
+    if let Some(r) = &reduction {
+        for f in &mut frames {
+            f.jacobian = r.columns(g, &f.jacobian);
+        }
+    }
+    let tasks = tasks::tasks(model, g, inp, &jinp.q, &frames, &mut dm, Some(&rt.rot));
     // Last, as for a fixed base: its trial candidates cannot reorder any other quantity's sums.
-    let forward_dynamics = opts.forward_dynamics.then(|| {
+    // With mimic joints `M_r` has not the tree's sparsity: `LᵀDL` on its elimination tree.
+    let mut mimic_forward = None;
+    if let (true, Some(r)) = (opts.forward_dynamics, &reduction) {
+        let ne = |g: &mut Graph| {
+            let rigid = newton_euler::newton_euler_root(
+                g,
+                &bs,
+                order,
+                &jinp.qd,
+                &zeros,
+                Some(gravity),
+                Some(&moving),
+            );
+            r.vector(g, &rigid)
+        };
+        let terms = forward_mimic::MimicTerms {
+            mass_matrix: &mass_matrix,
+            coriolis_vector: &coriolis_vector,
+            gravity_torque: &gravity_torque,
+            friction: &friction,
+            newton_euler: &ne,
+        };
+        let order = forward_mimic::coordinate_order(model);
+        mimic_forward = Some(forward_mimic::forward_dynamics_mimic(g, &terms, &order));
+    }
+    let forward_dynamics = (opts.forward_dynamics && reduction.is_none()).then(|| {
         let terms = forward::FloatingTerms {
             bs: &bs,
             order,
@@ -257,7 +313,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         forward::forward_dynamics_floating(g, &terms, opts.forward_algorithm)
     });
     Quantities {
-        dof: n + root::BASE_NV,
+        dof: model.dof() + root::BASE_NV,
         mass_matrix,
         mass_matrix_dot,
         coriolis_matrix,
@@ -270,7 +326,7 @@ fn derive_floating(model: &Model, g: &mut Graph, opts: &Options, inp: &Inputs) -
         frames,
         tasks,
         constraints: None,
-        forward_dynamics,
+        forward_dynamics: forward_dynamics.or(mimic_forward),
     }
 }
 
@@ -378,8 +434,23 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         cq
     });
     // Last, so that its trial candidates and nodes cannot reorder any other quantity's sums.
-    // Not with mimic joints: the LᵀDL factorization follows the tree's sparsity, which `M_r`
-    // does not have (the runtime's numeric default is used instead).
+    // With mimic joints `M_r` has not the tree's sparsity: `LᵀDL` on its elimination tree.
+    let mut mimic_forward = None;
+    if let (true, Some(r)) = (opts.forward_dynamics, &reduction) {
+        let ne = |g: &mut Graph| {
+            let rigid = newton_euler::newton_euler(g, &bs, order, &jinp.qd, &zeros, Some(gravity));
+            r.vector(g, &rigid)
+        };
+        let terms = forward_mimic::MimicTerms {
+            mass_matrix: &mass_matrix,
+            coriolis_vector: &coriolis_vector,
+            gravity_torque: &gravity_torque,
+            friction: &friction,
+            newton_euler: &ne,
+        };
+        let order = forward_mimic::coordinate_order(model);
+        mimic_forward = Some(forward_mimic::forward_dynamics_mimic(g, &terms, &order));
+    }
     let forward_dynamics = (opts.forward_dynamics && reduction.is_none()).then(|| {
         let terms = forward::Terms {
             bs: &bs,
@@ -408,6 +479,6 @@ pub fn derive(model: &Model, g: &mut Graph, opts: &Options) -> Quantities {
         frames,
         tasks,
         constraints,
-        forward_dynamics,
+        forward_dynamics: forward_dynamics.or(mimic_forward),
     }
 }

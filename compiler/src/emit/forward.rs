@@ -62,10 +62,16 @@ pub(super) fn emit(
         .collect();
     let ci = checked(model, g, &lower, &fd.inverse_pivots, &["q"], scalar);
     stats.push(("inverse_mass_matrix".to_string(), ci.stats));
-    let mut itext = "`M(q)⁻¹` by `M = LᵀDL` from the tips (Featherstone's LTDL, the tree's branch \
-        sparsity): column `j` solves `M x = e_j`, every pivot tested before anything is written \
-        (on fixed-base arms measured 2-3x faster than `M` and nalgebra's `Cholesky::inverse`)."
-        .to_string();
+    let sparsity = if model.has_mimic() {
+        "on the elimination tree of `M_r`'s structural pattern"
+    } else {
+        "from the tips (Featherstone's LTDL, the tree's branch sparsity)"
+    };
+    let mut itext = format!(
+        "`M(q)⁻¹` by `M = LᵀDL` {sparsity}: column `j` solves `M x = e_j`, every pivot tested \
+         before anything is written (on fixed-base arms measured 2-3x faster than `M` and \
+         nalgebra's `Cholesky::inverse`)."
+    );
     if scalar == Scalar::F32 {
         itext.push_str(PIVOT_F32);
     }
@@ -118,7 +124,7 @@ fn forward_impl(
     if let Some((alg, s)) = fd.other {
         stats.push((format!("  ({} unused)", alg.name()), s));
     }
-    let mut text = doc(fd, model.floating.is_some(), scalar);
+    let mut text = doc(fd, model.floating.is_some(), model.has_mimic(), scalar);
     text.push_str(&c.always_fails);
     let doc = doc_attr(&text);
     let body = &c.body;
@@ -256,13 +262,20 @@ fn checked(
 const PIVOT_F32: &str = " In `f32` a pivot must also be normal (at least `f32::MIN_POSITIVE`): \
     a subnormal one has lost its digits and its reciprocal overflows.";
 
-fn doc(fd: &ForwardQuantities, floating: bool, scalar: Scalar) -> String {
+fn doc(fd: &ForwardQuantities, floating: bool, mimic: bool, scalar: Scalar) -> String {
     let costs: Vec<String> = fd
         .costs
         .iter()
         .map(|(name, c)| format!("{name}: {c}"))
         .collect();
     let how = match fd.algorithm {
+        // `dynamics::forward_mimic`: the tree's sparsity does not hold for `M_r`.
+        Algorithm::Ltdl if mimic => format!(
+            "by `M_r = LᵀDL` on the elimination tree of `M_r`'s structural pattern (mimic joints \
+             couple a master's and its follower's branches; the fill-in stays within that tree) \
+             and two sparse triangular solves, bias form `{}`",
+            fd.chosen
+        ),
         Algorithm::Ltdl => format!(
             "by `M = LᵀDL` from the tips (Featherstone's LTDL: the tree's branch sparsity, no \
              fill-in) and two sparse triangular solves, bias form `{}`",
@@ -274,6 +287,10 @@ fn doc(fd: &ForwardQuantities, floating: bool, scalar: Scalar) -> String {
     };
     let base = match (floating, fd.algorithm) {
         (false, _) => "",
+        (true, Algorithm::Ltdl) if mimic => {
+            " The floating base's six coordinates are eliminated last; `v̇ = [v̇_b, ω̇_b, q̈]` in \
+             the base frame, and a pivot's `joint` is its index in `v` (0..6 the base's)."
+        }
         (true, Algorithm::Ltdl) => {
             " The floating base's six coordinates are eliminated last, as one dense 6×6 block on \
              which every leg hangs (no fill-in below it); `v̇ = [v̇_b, ω̇_b, q̈]` in the base frame, \

@@ -338,29 +338,6 @@ fn unsupported(model: &Model, name: &str) -> Option<Diagnostic> {
 /// The flag of the `only` list in diagnostics.
 const GENERATE: &str = "the quantities to generate";
 
-/// E0104: a part of generation not built for floating bases yet (`what`).
-fn floating_not_yet(model: &Model, what: &str) -> Diagnostic {
-    Diagnostic::error(
-        "E0104",
-        format!(
-            "model `{}`: {what} is not generated for floating bases yet",
-            model.name
-        ),
-    )
-    .at("base")
-    .label("`base: floating`")
-    .help("a floating base generates `Dynamics`, `MassMatrixDot`, `CoriolisMatrix`, `Factorizations`, `FrameKinematics`, `FloatingBase`, `ForwardDynamics`, the task maps and the regressor; mimic joints are not built for it yet: leave them out, or remove `base: floating` and the root link (`joint: base`) to generate the joints on a fixed base")
-}
-
-/// E0104 for a floating model whose file asks for what is not built for it (mimic joints),
-/// before any selection.
-fn floating_refusal(model: &Model) -> Option<Diagnostic> {
-    model.floating.as_ref()?;
-    model
-        .has_mimic()
-        .then(|| floating_not_yet(model, "a model with mimic joints"))
-}
-
 /// The effective selection: `only` (the options') or else the model's `generate:` or else
 /// everything, minus `skip`. Unknown names in the options are E0101 (not located: they come
 /// from the command line or the build script), with the closest known name.
@@ -369,9 +346,6 @@ pub fn resolve(
     only: Option<&[String]>,
     skip: &[String],
 ) -> Result<Selection, Vec<Diagnostic>> {
-    if let Some(d) = floating_refusal(model) {
-        return Err(vec![d]);
-    }
     let mut errors = Vec::new();
     let mut items = |names: &mut dyn Iterator<Item = &String>, flag: &str| -> Vec<Item> {
         let mut out = Vec::new();
