@@ -3,7 +3,9 @@
 use crate::input::{self, Limits};
 use crate::module_index::{self, Entry};
 use crate::output::check_unique_generated;
-use crate::{display_path, write_if_changed, Error, GenerateOptions, Generated, Scalar};
+use crate::{
+    display_path, write_if_changed, Error, ForwardAlgorithm, GenerateOptions, Generated, Scalar,
+};
 use std::path::{Path, PathBuf};
 
 /// Compiles model files into `$OUT_DIR` (or a chosen directory) from a build script.
@@ -32,6 +34,7 @@ pub struct Config {
     skip: Vec<String>,
     required: Vec<String>,
     scalar: Scalar,
+    forward_algorithm: ForwardAlgorithm,
 }
 
 impl Config {
@@ -58,6 +61,14 @@ impl Config {
     /// The regressor's parameter maps stay `f64` (a floating base's regressor: E0106).
     pub fn scalar(&mut self, scalar: Scalar) -> &mut Config {
         self.scalar = scalar;
+        self
+    }
+
+    /// The forward-dynamics algorithm of every model: by exact operation count
+    /// ([`ForwardAlgorithm::Auto`], the default) or forced to `LᵀDL` or the articulated-body
+    /// algorithm (E0129 for ABA on mimic joints, and for any forcing on a closed chain).
+    pub fn forward_algorithm(&mut self, alg: ForwardAlgorithm) -> &mut Config {
+        self.forward_algorithm = alg;
         self
     }
 
@@ -127,6 +138,7 @@ impl Config {
             skip: self.skip.clone(),
             progress: None,
             scalar: self.scalar,
+            forward_algorithm: self.forward_algorithm,
         };
         let mut done = Vec::new();
         let mut failed = Vec::new();

@@ -10,6 +10,7 @@ pub mod diag;
 pub mod dynamics;
 pub mod emit;
 pub mod expr;
+mod forward_algorithm;
 pub mod input;
 pub mod model;
 pub mod module_index;
@@ -24,6 +25,7 @@ pub mod urdf;
 pub use config::Config;
 pub use diag::{Diagnostic, Error, Report, Severity};
 pub use emit::{OpStats, Scalar};
+pub use forward_algorithm::ForwardAlgorithm;
 pub use input::Limits;
 pub use output::write_if_changed;
 
@@ -64,6 +66,9 @@ pub struct GenerateOptions {
     /// implements the traits for `f32` (`ForwardDynamics` too) and has the regressor with its
     /// parameter maps in `f64` (a floating base's: E0106).
     pub scalar: Scalar,
+    /// The forward-dynamics algorithm: by count ([`ForwardAlgorithm::Auto`], the default) or
+    /// forced (E0129 where the model has no such forward dynamics).
+    pub forward_algorithm: ForwardAlgorithm,
 }
 
 /// A callback told the name of each generation stage as it starts ("deriving", "checking",
@@ -172,6 +177,13 @@ pub fn generate_model(
             .push(f32_regressor(model, opts, &warnings.source));
         return Err(Error::Model(vec![r]));
     }
+    if let Some(d) =
+        forward_algorithm::refusal(model, opts.forward_algorithm, selection.forward_dynamics)
+    {
+        let mut r = warnings.clone();
+        r.diagnostics.push(d);
+        return Err(Error::Model(vec![r]));
+    }
     tell("deriving");
     let mut g = expr::Graph::new();
     let mut qs = dynamics::derive(
@@ -183,6 +195,7 @@ pub fn generate_model(
             // `M⁻¹` comes from the forward dynamics' factors.
             forward_dynamics: selection.dynamics
                 && (selection.forward_dynamics || selection.inverse_mass_matrix),
+            forward_algorithm: opts.forward_algorithm.forced(),
             ..Default::default()
         },
     );

@@ -53,6 +53,10 @@ struct Select {
     /// (constants rounded once; the regressor is not available).
     #[arg(long, default_value = "f64", value_name = "f32|f64")]
     scalar: iqv_compiler::Scalar,
+    /// Forward-dynamics algorithm: auto (the cheaper by exact operation count), or forced: ltdl
+    /// (`M = LᵀDL` from the tips) or aba (articulated-body algorithm).
+    #[arg(long, default_value = "auto", value_name = "auto|ltdl|aba")]
+    forward_algorithm: iqv_compiler::ForwardAlgorithm,
 }
 
 impl Select {
@@ -62,6 +66,7 @@ impl Select {
             only: self.only,
             skip: self.skip,
             scalar: self.scalar,
+            forward_algorithm: self.forward_algorithm,
             ..GenerateOptions::default()
         }
     }
