@@ -7,7 +7,10 @@
 //! (`fixtures/floating/go1.yaml`, its vendored `import-urdf --floating` text with four foot
 //! tasks appended) with its dynamics, leg and foot frames and tasks, for the oracle comparison;
 //! the bundled floating solo12 with its regressor (opt-in, not in `generated/`: it would double
-//! the bundled module), for the floating-regressor tests.
+//! the bundled module), for the floating-regressor tests; and the PUMA 560 with ABA forced and
+//! solo12 with `LᵀDL` forced (`Config::forward_algorithm`: each the algorithm its count did not
+//! choose; modules `puma560_aba`, `solo12_ltdl`, dynamics and forward dynamics only), for the
+//! forward-dynamics test and bench that measure the count's choice against the other.
 fn main() -> Result<(), iqv_compiler::Error> {
     let baked = ["../models/puma560.yaml", "../models/panda.yaml"];
     let imported = [
@@ -69,5 +72,35 @@ fn main() -> Result<(), iqv_compiler::Error> {
         .cargo_directives(false)
         .quantities(&only)
         .compile(&[solo12])?;
+    let forced = [
+        (
+            "../models/puma560.yaml",
+            "puma560",
+            iqv_compiler::ForwardAlgorithm::Aba,
+        ),
+        (solo12, "solo12", iqv_compiler::ForwardAlgorithm::Ltdl),
+    ];
+    for (model, name, alg) in forced {
+        // The same model under a module name of its own (`name:` is the module).
+        let text = std::fs::read_to_string(model).expect("the bundled model is readable");
+        let renamed = format!("{name}_{}", alg.name());
+        let text = text.replacen(
+            &format!("\nname: {name}\n"),
+            &format!("\nname: {renamed}\n"),
+            1,
+        );
+        assert!(
+            text.contains(&format!("\nname: {renamed}\n")),
+            "{model}: no `name: {name}` line"
+        );
+        let path = std::path::Path::new(&out).join(format!("{renamed}.yaml"));
+        std::fs::write(&path, text).expect("OUT_DIR is writable");
+        iqv_compiler::Config::new()
+            .out_dir(&out)
+            .cargo_directives(false)
+            .quantities(&["dynamics", "forward_dynamics"])
+            .forward_algorithm(alg)
+            .compile(&[path])?;
+    }
     Ok(())
 }

@@ -44,6 +44,15 @@ pub mod imported {
     iqv_runtime::include_mechanism!(pub solo12);
 }
 
+/// The forward-dynamics algorithm each model's count did not choose, forced
+/// (`Config::forward_algorithm` in `tests/build.rs`; run-time parameters, dynamics and forward
+/// dynamics only): the PUMA 560 by ABA, solo12 by `LᵀDL`. `tests/forward_dynamics_forced.rs`
+/// checks them against the bundled modules, `benches/forward_dynamics.rs` times them.
+pub mod forced {
+    iqv_runtime::include_mechanism!(pub puma560_aba);
+    iqv_runtime::include_mechanism!(pub solo12_ltdl);
+}
+
 pub mod baseline;
 pub mod bilateral;
 pub mod claims_fung;
