@@ -100,6 +100,8 @@ pub struct Generated {
     /// Nodes in the expression graph after derivation and preparation (a measure of symbolic
     /// work).
     pub graph_nodes: usize,
+    /// The model's tasks, for the operational step's cost (`emit::step_cost::task_rows`).
+    pub tasks: Vec<emit::step_cost::TaskShape>,
 }
 
 /// Compiles model text.
@@ -256,6 +258,15 @@ pub fn generate_model(
         stats: emitted.stats,
         warnings,
         graph_nodes: g.len(),
+        tasks: model
+            .tasks
+            .iter()
+            .map(|t| emit::step_cost::TaskShape {
+                name: t.name.clone(),
+                dimension: t.dimension(),
+                orientation: t.orientation.is_some(),
+            })
+            .collect(),
     })
 }
 

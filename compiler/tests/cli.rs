@@ -181,6 +181,25 @@ fn stats_prints_step_costs_only_where_a_step_runs() {
     );
 }
 
+/// The operational step's rows need a task map: planar2_contact's position task `tip` has
+/// them (one per law), planar2 (no tasks) has joint-space rows only.
+#[test]
+fn stats_prints_task_step_costs_for_models_with_a_task() {
+    let with = iqv(&["stats", "models/planar2_contact.yaml"]);
+    assert!(with.status.success(), "{}", text(&with.stderr));
+    let out = text(&with.stdout);
+    for law in ["classical", "gvc_r1", "gvc_r2", "nqv", "ngvc"] {
+        assert!(out.contains(&format!("step:task_{law}@")), "{law}: {out}");
+    }
+    let without = iqv(&["stats", "models/planar2.yaml"]);
+    assert!(without.status.success(), "{}", text(&without.stderr));
+    let out = text(&without.stdout);
+    assert!(
+        out.contains("step:classical") && !out.contains("step:task_"),
+        "{out}"
+    );
+}
+
 #[test]
 fn stats_prints_a_table_per_function() {
     let out = iqv(&["stats", "models/planar2.yaml", "--synthetic", "3"]);

@@ -211,11 +211,12 @@ pub fn tasks(
         let jac: Vec<Id> = tq.jacobian.iter().flatten().copied().collect();
         let (s_jac, o_jac, st_jac) = straight(model, g, &jac, &["q"], params.clone(), scalar);
         let jd: Vec<Id> = tq.jacobian_dot.iter().flatten().copied().collect();
-        let (s_jd, o_jd, _) = straight(model, g, &jd, &["q", "qd"], params.clone(), scalar);
+        let (s_jd, o_jd, st_jd) = straight(model, g, &jd, &["q", "qd"], params.clone(), scalar);
         let (s_jdq, o_jdq, st_jdq) =
             straight(model, g, &tq.jacobian_dot_qd, &["q", "qd"], params, scalar);
         stats.push((format!("{name}_value"), st_val));
         stats.push((format!("{name}_jacobian"), st_jac));
+        stats.push((format!("{name}_jacobian_dot"), st_jd));
         stats.push((format!("{name}_jacobian_dot_qd"), st_jdq));
 
         let out = quote!(out);

@@ -3,7 +3,7 @@
 //! closed form (`iqv_compiler::emit::step_cost`) for N = 1..7 and every law, in the worst case
 //! (friction compensation on, saturation switching, every |s/φ| inside the layer or not).
 
-use iqv_compiler::emit::step_cost::{numeric, StepLaw};
+use iqv_compiler::emit::step_cost::{numeric, task_numeric, StepLaw};
 use iqv_opcount::{count, Counted, Counts};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
 use iqv_runtime::control::step::{self, JointStep};
@@ -264,4 +264,105 @@ fn the_closed_form_is_the_counted_step() {
     check::<5>();
     check::<6>();
     check::<7>();
+}
+
+/// A position-only task map (no orientation rows) whose kernels return fixed values computed in
+/// plain `f64` (uncounted): a full-rank `J` of `M` rows.
+struct TaskStub<const M: usize>;
+
+impl<const N: usize, const M: usize> iqv_runtime::kinematics::TaskMap<N, M, Counted>
+    for TaskStub<M>
+{
+    const NAME: &'static str = "task";
+    const COORDINATES: [&'static str; M] = ["x"; M];
+    fn value_into(&self, _: &SVector<Counted, N>, out: &mut SVector<Counted, M>) {
+        *out = SVector::from_fn(|i, _| c(0.2 * i as f64));
+    }
+    fn jacobian_into(&self, _: &SVector<Counted, N>, out: &mut SMatrix<Counted, M, N>) {
+        *out = SMatrix::from_fn(|i, j| {
+            c(if i == j {
+                1.0
+            } else {
+                0.1 * (i + 2 * j) as f64
+            })
+        });
+    }
+    fn jacobian_dot_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SMatrix<Counted, M, N>,
+    ) {
+        *out = SMatrix::from_fn(|i, j| c(0.01 * (i + j) as f64));
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SVector<Counted, M>,
+    ) {
+        *out = SVector::zeros();
+    }
+}
+
+struct NoReference;
+impl<const M: usize> iqv_runtime::control::operational::TaskReference<M, Counted> for NoReference {
+    fn task_reference(&self, _: f64) -> Reference<M, Counted> {
+        unreachable!("step_at takes the sample")
+    }
+}
+
+/// The counted operations of one operational step (`TaskController::step_at`) of `law`.
+fn counted_task<const N: usize, const M: usize>(law: Law) -> Counts {
+    use iqv_runtime::control::operational::{TaskController, TaskGains};
+    let gains = TaskGains {
+        kd: SVector::<Counted, N>::repeat(c(20.0)),
+        slope: SVector::<Counted, M>::repeat(c(10.0)),
+        kp: SVector::<Counted, M>::repeat(c(50.0)),
+        damping: c(1e-3),
+    };
+    let stub = Stub::<N>;
+    let mut ctl = TaskController::new(&stub, TaskStub::<M>, NoReference, law, gains);
+    let q: SVector<Counted, N> = SVector::from_fn(|i, _| c(0.1 * i as f64));
+    let qd = SVector::from_fn(|i, _| c(-0.2 + 0.05 * i as f64));
+    let r = Reference {
+        q: SVector::<Counted, M>::repeat(c(1.0)),
+        qd: SVector::repeat(c(0.1)),
+        qdd: SVector::repeat(c(-0.4)),
+    };
+    let (tau, n) = count(|| ctl.step_at(&q, &qd, &r));
+    assert!(
+        tau.is_ok_and(|t| t.iter().all(|x| x.0.is_finite())),
+        "{law:?}"
+    );
+    n
+}
+
+fn check_task<const N: usize, const M: usize>() {
+    for (name, law, _) in LAWS {
+        let w = task_numeric(name, N, M);
+        let want = [w.add, w.mul, w.div, w.fma, w.neg, w.sqrt, 0, 0];
+        assert_eq!(
+            tuple(counted_task::<N, M>(law)),
+            want,
+            "{name:?}, N = {N}, M = {M}: [add, mul, div, fma, neg, sqrt, sin_cos, other]"
+        );
+    }
+}
+
+/// Both pseudo-inverses (left for M ≥ N, right below) on every shape up to 7 × 8.
+#[test]
+fn the_task_closed_form_is_the_counted_operational_step() {
+    macro_rules! shapes {
+        ($($n:literal: $($m:literal)*;)*) => { $($(check_task::<$n, $m>();)*)* };
+    }
+    shapes! {
+        1: 1 2 3 6;
+        2: 1 2 3 4 6;
+        3: 1 2 3 4 5 6;
+        4: 1 2 3 4 5 6;
+        5: 1 2 3 5 6;
+        6: 1 2 3 6 7;
+        7: 1 3 6 7 8;
+    }
 }

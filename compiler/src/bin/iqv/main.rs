@@ -693,7 +693,8 @@ fn print_step_rows(g: &Generated) {
     if g.floating {
         return;
     }
-    let rows = step_cost::rows(&g.stats, g.dof);
+    let mut rows = step_cost::rows(&g.stats, g.dof);
+    rows.extend(step_cost::task_rows(&g.stats, g.dof, &g.tasks));
     if rows.is_empty() {
         return;
     }
