@@ -41,7 +41,7 @@ struct Cli {
 #[derive(Args, Debug, Clone, Default)]
 struct Select {
     /// Generate only these (comma-separated), replacing the model's `generate:` list:
-    /// dynamics, forward_dynamics, mass_matrix_dot, coriolis_matrix, factorizations, frames,
+    /// dynamics, forward_dynamics, inverse_mass_matrix, mass_matrix_dot, coriolis_matrix, factorizations, frames,
     /// tasks, constraints, all (every default group), regressor (opt-in), frame:<link>,
     /// task:<name>.
     #[arg(long, value_delimiter = ',', value_name = "QUANTITIES")]
