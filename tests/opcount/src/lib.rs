@@ -7,6 +7,8 @@
 //! Comparisons, copies and conversions (`Real::of`, `wide`, `from_f64`) are free, as in
 //! `iqv stats`. [`count`] runs a closure and returns what it did.
 
+pub mod stub;
+
 use approx::{AbsDiffEq, RelativeEq, UlpsEq};
 use core::cell::Cell;
 use core::fmt;
