@@ -41,7 +41,8 @@ impl<const N: usize, S: Real> Default for Ldlt<N, S> {
     }
 }
 
-/// A pivot of a factorization was not positive (or not finite): `M` is not positive definite.
+/// A pivot of a factorization was not positive (or not finite; in `f32` also subnormal, a pivot
+/// that has lost its digits and whose reciprocal overflows): `M` is not positive definite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NotPositiveDefinite {
     /// The coordinate whose pivot failed: its index in `q̇`, which is the `q` index on a fixed

@@ -165,3 +165,37 @@ fn f32_models_agree_with_f64() {
         );
     }
 }
+
+/// The `f32` factorizations test their pivots as the `f32` forward dynamics does: a pivot must be
+/// a normal `f32` (a subnormal one has lost its digits, and its reciprocal overflows), so
+/// `M = diag(1, 1e-39)` fails at joint 1 in all three kernels while `diag(1, 1e-30)` passes;
+/// the `f64` kernels accept both.
+#[test]
+fn f32_factorizations_reject_subnormal_pivots() {
+    use iqv_runtime::factor::Ldlt;
+    let arm32 = iqv_models::f32::planar2::Planar2::default();
+    let arm64 = iqv_models::planar2::Planar2::default();
+    for (tiny, fails) in [(1e-39f32, true), (1e-30, false)] {
+        assert_eq!(tiny.is_normal(), !fails);
+        let m = SMatrix::<f32, 2, 2>::from_diagonal(&SVector::from([1.0, tiny]));
+        let mut l = Ldlt::<2, f32>::default();
+        let mut phi = SMatrix::<f32, 2, 2>::zeros();
+        let results = [
+            arm32.ldlt_from_base_into(&m, &mut l),
+            arm32.ldlt_from_tip_into(&m, &mut l),
+            arm32.cholesky_upper_into(&m, &mut phi),
+        ];
+        for (k, r) in results.into_iter().enumerate() {
+            match r {
+                Err(e) => {
+                    assert!(fails, "kernel {k}: {tiny:e} is normal, yet {e}");
+                    assert_eq!((e.joint, e.value), (1, f64::from(tiny)), "kernel {k}");
+                }
+                Ok(()) => assert!(!fails, "kernel {k} accepted the subnormal pivot {tiny:e}"),
+            }
+        }
+        let m64 = m.map(f64::from);
+        let mut l64 = Ldlt::<2>::default();
+        assert!(arm64.ldlt_from_base_into(&m64, &mut l64).is_ok());
+    }
+}

@@ -26,11 +26,6 @@ pub const DEBUG_INFO_LETS: usize = 3000;
 /// prettyplease recurse along operator chains).
 pub const MAX_EXPRESSION_TERMS: usize = 256;
 
-/// The pivot test of the factorization kernels: positive and finite.
-pub fn pivot_ok(v: f64) -> bool {
-    v > 0.0 && v.is_finite()
-}
-
 /// The dead-point test of the reduced map: `|det Φ_p|` above the scalar's tolerance (`1e-9`
 /// for `f64`, [`Scalar::det_tol`]) times the row-norm product.
 pub fn det_ok(det: f64, scale: f64, scalar: Scalar) -> bool {

@@ -2,7 +2,7 @@
 
 use super::scalar::Scalar;
 use super::stats::OpStats;
-use super::{body, checks, doc_attr, lower_discard};
+use super::{body, doc_attr, lower_discard};
 use crate::decompose::{Arg, Kernel, Kernels, Output, Slot};
 use crate::expr::Id;
 use proc_macro2::{Literal, TokenStream};
@@ -53,7 +53,7 @@ pub fn emit(
         let failing = k
             .pivots
             .iter()
-            .position(|p| g.as_const(p.1).is_some_and(|v| !checks::pivot_ok(v)));
+            .position(|p| g.as_const(p.1).is_some_and(|v| scalar.constant_pivot(v).0));
         if let Some(f) = failing {
             fns.push(always_failing(
                 kernels, k, f, &mat, &ldlt, scalar, &mut stats,
@@ -115,9 +115,10 @@ pub fn emit(
                 let joint = Literal::usize_unsuffixed(*joint);
                 let value = scalar.wide(quote!(v));
                 // Only non-constant pivots are tested, so `v` is never an untyped literal.
+                let fails = scalar.pivot_fails(quote!(v));
                 quote! {
                     let v = #r;
-                    if !(v > 0.0 && v.is_finite()) {
+                    if #fails {
                         return Err(NotPositiveDefinite { joint: #joint, value: #value });
                     }
                 }
@@ -211,9 +212,10 @@ fn always_failing(
     let value = scalar.wide(quote!(v));
     let checks = before.iter().zip(&b.outputs).map(|((joint, _), r)| {
         let joint = Literal::usize_unsuffixed(*joint);
+        let fails = scalar.pivot_fails(quote!(v));
         quote! {
             let v = #r;
-            if !(v > 0.0 && v.is_finite()) {
+            if #fails {
                 return Err(NotPositiveDefinite { joint: #joint, value: #value });
             }
         }
@@ -221,8 +223,8 @@ fn always_failing(
     let (joint, pivot) = k.pivots[failing];
     let joint = Literal::usize_unsuffixed(joint);
     let pivot = g.as_const(pivot).unwrap_or(0.0);
-    // The error's field is `f64` whatever the scalar: the exact folded value.
-    let value = Scalar::F64.float(pivot);
+    // The error's field is `f64` whatever the scalar: the value this scalar stores, exactly.
+    let value = Scalar::F64.float(scalar.constant_pivot(pivot).1);
     let mut names: Vec<&str> = k.args.iter().map(|a| a.0).collect();
     names.push("out");
     let discard = lower_discard(&names, &b.uses);

@@ -6572,49 +6572,49 @@ impl Factorizations<7, f32> for Panda {
             ),
         );
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t7;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t19;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t29;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: f64::from(v),
             });
         }
         let v = t37;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: f64::from(v),
             });
         }
         let v = t43;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: f64::from(v),
             });
         }
         let v = t47;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 6,
                 value: f64::from(v),
@@ -6801,49 +6801,49 @@ impl Factorizations<7, f32> for Panda {
             ),
         );
         let v = m[(6, 6)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 6,
                 value: f64::from(v),
             });
         }
         let v = t7;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: f64::from(v),
             });
         }
         let v = t19;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: f64::from(v),
             });
         }
         let v = t29;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: f64::from(v),
             });
         }
         let v = t37;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t43;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t47;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
@@ -7062,49 +7062,49 @@ impl Factorizations<7, f32> for Panda {
         let t74 = t39 * t73;
         let t75 = sqrt(t41);
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t2;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t11;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t20;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: f64::from(v),
             });
         }
         let v = t29;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: f64::from(v),
             });
         }
         let v = t38;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: f64::from(v),
             });
         }
         let v = t41;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 6,
                 value: f64::from(v),

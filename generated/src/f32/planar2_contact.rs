@@ -335,14 +335,14 @@ impl Factorizations<2, f32> for Planar2Contact {
         let t1 = m[(1, 0)] * t0;
         let t2 = mul_add(-t1, m[(1, 0)], m[(1, 1)]);
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t2;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
@@ -366,14 +366,14 @@ impl Factorizations<2, f32> for Planar2Contact {
         let t1 = m[(1, 0)] * t0;
         let t2 = mul_add(-t1, m[(1, 0)], m[(0, 0)]);
         let v = m[(1, 1)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t2;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
@@ -400,14 +400,14 @@ impl Factorizations<2, f32> for Planar2Contact {
         let t4 = m[(1, 0)] * t3;
         let t5 = sqrt(t1);
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t1;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),

@@ -5171,42 +5171,42 @@ impl Factorizations<6, f32> for Ur5 {
             ),
         );
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t6;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t16;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t24;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: f64::from(v),
             });
         }
         let v = t30;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: f64::from(v),
             });
         }
         let v = t34;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: f64::from(v),
@@ -5330,42 +5330,42 @@ impl Factorizations<6, f32> for Ur5 {
             ),
         );
         let v = m[(5, 5)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: f64::from(v),
             });
         }
         let v = t6;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: f64::from(v),
             });
         }
         let v = t16;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: f64::from(v),
             });
         }
         let v = t24;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t30;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t34;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
@@ -5510,42 +5510,42 @@ impl Factorizations<6, f32> for Ur5 {
         let t54 = t27 * t53;
         let t55 = sqrt(t29);
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t2;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t10;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t18;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 3,
                 value: f64::from(v),
             });
         }
         let v = t26;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 4,
                 value: f64::from(v),
             });
         }
         let v = t29;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 5,
                 value: f64::from(v),

@@ -1226,21 +1226,21 @@ impl Factorizations<3, f32> for YasukawaHeavy {
         let t6 = t4 * t5;
         let t7 = mul_add(-t6, t4, mul_add(-t2, m[(2, 0)], m[(2, 2)]));
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t3;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t7;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
@@ -1275,21 +1275,21 @@ impl Factorizations<3, f32> for YasukawaHeavy {
         let t6 = t4 * t5;
         let t7 = mul_add(-t6, t4, mul_add(-t2, m[(2, 0)], m[(0, 0)]));
         let v = m[(2, 2)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
             });
         }
         let v = t3;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t7;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
@@ -1330,21 +1330,21 @@ impl Factorizations<3, f32> for YasukawaHeavy {
         let t12 = t3 * t11;
         let t13 = sqrt(t5);
         let v = m[(0, 0)];
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 0,
                 value: f64::from(v),
             });
         }
         let v = t2;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 1,
                 value: f64::from(v),
             });
         }
         let v = t5;
-        if !(v > 0.0 && v.is_finite()) {
+        if !(v >= f32::MIN_POSITIVE && v.is_finite()) {
             return Err(NotPositiveDefinite {
                 joint: 2,
                 value: f64::from(v),
