@@ -47,4 +47,20 @@ impl Rng {
         let qdd = self.svector(-5.0, 5.0);
         (q, qd, qdd)
     }
+
+    /// A random free-flyer state `(q, v, w)`: `q` uniform in `[-1.5, 1.5)` with its quaternion
+    /// `q[3..7]` normalized (Pinocchio's `[p, quat, joints]`), `v` in `±v_max`, the third vector
+    /// (an acceleration or a generalized force) in `±w_max`.
+    pub fn floating_state<const NQ: usize, const NV: usize>(
+        &mut self,
+        v_max: f64,
+        w_max: f64,
+    ) -> (SVector<f64, NQ>, SVector<f64, NV>, SVector<f64, NV>) {
+        let mut q: SVector<f64, NQ> = self.svector(-1.5, 1.5);
+        let n = q.fixed_rows::<4>(3).norm();
+        for i in 3..7 {
+            q[i] /= n;
+        }
+        (q, self.svector(-v_max, v_max), self.svector(-w_max, w_max))
+    }
 }

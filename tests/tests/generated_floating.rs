@@ -42,14 +42,8 @@ fn oracle_of(file: &str) -> (FloatingOracle<NV, NQ>, Vec<String>) {
     (o, names.collect())
 }
 
-/// A random configuration (unit quaternion, joints in ±1.5 rad), velocity and acceleration.
 fn state(rng: &mut Rng) -> (SVector<f64, NQ>, SVector<f64, NV>, SVector<f64, NV>) {
-    let mut q: SVector<f64, NQ> = rng.svector(-1.5, 1.5);
-    let n = q.fixed_rows::<4>(3).norm();
-    for i in 3..7 {
-        q[i] /= n;
-    }
-    (q, rng.svector(-2.0, 2.0), rng.svector(-3.0, 3.0))
+    rng.floating_state(2.0, 3.0)
 }
 
 /// `max |a − b| / max |b|`: normwise relative to the quantity's largest entry (stricter than

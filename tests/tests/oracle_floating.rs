@@ -55,14 +55,8 @@ fn oracle() -> FloatingOracle<NV, NQ> {
     FloatingOracle::new(&numeric(QUAD)).expect("oracle builds")
 }
 
-/// A random configuration (unit quaternion), velocity and acceleration.
 fn state(rng: &mut Rng) -> (SVector<f64, NQ>, SVector<f64, NV>, SVector<f64, NV>) {
-    let mut q: SVector<f64, NQ> = rng.svector(-1.5, 1.5);
-    let n = q.fixed_rows::<4>(3).norm();
-    for i in 3..7 {
-        q[i] /= n;
-    }
-    (q, rng.svector(-1.0, 1.0), rng.svector(-2.0, 2.0))
+    rng.floating_state(1.0, 2.0)
 }
 
 /// Largest `|a − b| / max(1, |b|)` over the entries.

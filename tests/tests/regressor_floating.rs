@@ -26,12 +26,7 @@ fn oracle() -> FloatingOracle<NV, NQ> {
 }
 
 fn state(rng: &mut Rng) -> (SVector<f64, NQ>, SVector<f64, NV>, SVector<f64, NV>) {
-    let mut q: SVector<f64, NQ> = rng.svector(-1.5, 1.5);
-    let n = q.fixed_rows::<4>(3).norm();
-    for i in 3..7 {
-        q[i] /= n;
-    }
-    (q, rng.svector(-2.0, 2.0), rng.svector(-3.0, 3.0))
+    rng.floating_state(2.0, 3.0)
 }
 
 fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {

@@ -244,12 +244,7 @@ fn build_floating(
     form: &str,
 ) -> (Vec<Id>, Vec<(usize, Id)>) {
     let nv = parents.len();
-    let forcing: Vec<Id> = (0..nv)
-        .map(|i| {
-            let tau = g.sym(Sym::Input(i as u32));
-            g.sum_terms_whole(0.0, [(tau, 1.0), (t.friction[i], -1.0)])
-        })
-        .collect();
+    let forcing = tau_minus(g, &[&t.friction[..nv]]);
     if form == ABA {
         let base: [Id; BASE_NV] = std::array::from_fn(|i| forcing[i]);
         return aba_root(
@@ -274,14 +269,7 @@ fn build_floating(
             Some(t.moving),
         )
     } else {
-        (0..nv)
-            .map(|i| {
-                g.sum_terms_whole(
-                    0.0,
-                    [(t.coriolis_vector[i], 1.0), (t.gravity_torque[i], 1.0)],
-                )
-            })
-            .collect()
+        coriolis_plus_gravity(g, &t.coriolis_vector[..nv], &t.gravity_torque[..nv])
     };
     let b: Vec<Id> = (0..nv)
         .map(|i| g.sum_terms_whole(0.0, [(forcing[i], 1.0), (rigid[i], -1.0)]))
@@ -305,35 +293,39 @@ fn prepared_roots(g: &mut Graph, t: &Terms<'_>, form: &str) -> Vec<Id> {
 fn build(g: &mut Graph, t: &Terms<'_>, form: &str) -> (Vec<Id>, Vec<(usize, Id)>) {
     let n = t.bs.len();
     if form == ABA {
-        let forcing: Vec<Id> = (0..n)
-            .map(|i| {
-                let tau = g.sym(Sym::Input(i as u32));
-                g.sum_terms_whole(0.0, [(tau, 1.0), (t.friction[i], -1.0)])
-            })
-            .collect();
+        let forcing = tau_minus(g, &[&t.friction[..n]]);
         return aba(g, t.bs, t.order, &t.inp.qd, &forcing, t.gravity);
     }
     let rigid = if form == NE {
         let zeros = vec![g.zero(); n];
         newton_euler::newton_euler(g, t.bs, t.order, &t.inp.qd, &zeros, Some(t.gravity))
     } else {
-        (0..n)
-            .map(|i| {
-                g.sum_terms_whole(
-                    0.0,
-                    [(t.coriolis_vector[i], 1.0), (t.gravity_torque[i], 1.0)],
-                )
-            })
-            .collect()
+        coriolis_plus_gravity(g, &t.coriolis_vector[..n], &t.gravity_torque[..n])
     };
-    let b: Vec<Id> = (0..n)
-        .map(|i| {
-            let tau = g.sym(Sym::Input(i as u32));
-            g.sum_terms_whole(0.0, [(tau, 1.0), (rigid[i], -1.0), (t.friction[i], -1.0)])
-        })
-        .collect();
+    let b = tau_minus(g, &[&rigid, &t.friction[..n]]);
     let parents: Vec<Option<usize>> = t.bs.iter().map(|b| b.parent).collect();
     ltdl_solve(g, &parents, t.order, t.mass_matrix, b)
+}
+
+/// `τ_i − Σ_k terms_k[i]` per coordinate (`τ` the inputs): the right-hand side the forward
+/// dynamics solves for.
+pub(super) fn tau_minus(g: &mut Graph, terms: &[&[Id]]) -> Vec<Id> {
+    (0..terms[0].len())
+        .map(|i| {
+            let tau = g.sym(Sym::Input(i as u32));
+            let minus = terms.iter().map(|t| (t[i], -1.0));
+            g.sum_terms_whole(0.0, std::iter::once((tau, 1.0)).chain(minus))
+        })
+        .collect()
+}
+
+/// `C q̇ + G` per coordinate: the bias without a Newton–Euler pass.
+pub(super) fn coriolis_plus_gravity(g: &mut Graph, coriolis: &[Id], gravity: &[Id]) -> Vec<Id> {
+    coriolis
+        .iter()
+        .zip(gravity)
+        .map(|(&c, &gr)| g.sum_terms_whole(0.0, [(c, 1.0), (gr, 1.0)]))
+        .collect()
 }
 
 /// The proper ancestors of `k`, nearest first.

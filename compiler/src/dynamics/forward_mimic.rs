@@ -11,9 +11,11 @@
 //! sum of the `C_r v`, `G_r` and `F_r` nodes already built. The articulated-body algorithm does
 //! not apply (it eliminates joint by joint, a follower has no coordinate of its own).
 
-use super::forward::{inverse_mass_matrix, ltdl_solve, Algorithm, ForwardQuantities};
+use super::forward::{
+    coriolis_plus_gravity, inverse_mass_matrix, ltdl_solve, tau_minus, Algorithm, ForwardQuantities,
+};
 use super::root::BASE_NV;
-use crate::expr::{Graph, Id, Sym};
+use crate::expr::{Graph, Id};
 use crate::model::Model;
 use std::collections::BTreeSet;
 
@@ -120,20 +122,8 @@ fn build(
     let rigid = if form == NE {
         (t.newton_euler)(g)
     } else {
-        (0..n)
-            .map(|i| {
-                g.sum_terms_whole(
-                    0.0,
-                    [(t.coriolis_vector[i], 1.0), (t.gravity_torque[i], 1.0)],
-                )
-            })
-            .collect()
+        coriolis_plus_gravity(g, &t.coriolis_vector[..n], &t.gravity_torque[..n])
     };
-    let b: Vec<Id> = (0..n)
-        .map(|i| {
-            let tau = g.sym(Sym::Input(i as u32));
-            g.sum_terms_whole(0.0, [(tau, 1.0), (rigid[i], -1.0), (t.friction[i], -1.0)])
-        })
-        .collect();
+    let b = tau_minus(g, &[&rigid, &t.friction[..n]]);
     ltdl_solve(g, parents, order, t.mass_matrix, b)
 }
