@@ -218,3 +218,52 @@ impl<const M: usize> iqv_runtime::control::operational::TaskReference<M, Counted
         unreachable!("step_at takes the sample")
     }
 }
+
+/// A task map with an orientation block (a rotation vector at rows `K..K + 3` of `M`) whose
+/// kernels return fixed values computed in plain `f64` (uncounted): the rows outside the block
+/// and the full-rank `J`, `J̇` as [`TaskStub`]'s, the block's value `rotation`, so a test picks
+/// the orientation `b` of `x_d ⊖ x` (and with `x_d`, which `so3` branches the step takes).
+#[derive(Clone, Copy, Debug)]
+pub struct PoseStub<const M: usize, const K: usize> {
+    pub rotation: [f64; 3],
+}
+
+impl<const N: usize, const M: usize, const K: usize> iqv_runtime::kinematics::TaskMap<N, M, Counted>
+    for PoseStub<M, K>
+{
+    const NAME: &'static str = "pose";
+    const COORDINATES: [&'static str; M] = ["x"; M];
+    const ORIENTATION: Option<usize> = Some(K);
+    fn value_into(&self, _: &SVector<Counted, N>, out: &mut SVector<Counted, M>) {
+        *out = SVector::from_fn(|i, _| {
+            c(if (K..K + 3).contains(&i) {
+                self.rotation[i - K]
+            } else {
+                0.2 * i as f64
+            })
+        });
+    }
+    fn jacobian_into(&self, q: &SVector<Counted, N>, out: &mut SMatrix<Counted, M, N>) {
+        <TaskStub<M> as iqv_runtime::kinematics::TaskMap<N, M, Counted>>::jacobian_into(
+            &TaskStub, q, out,
+        );
+    }
+    fn jacobian_dot_into(
+        &self,
+        q: &SVector<Counted, N>,
+        qd: &SVector<Counted, N>,
+        out: &mut SMatrix<Counted, M, N>,
+    ) {
+        <TaskStub<M> as iqv_runtime::kinematics::TaskMap<N, M, Counted>>::jacobian_dot_into(
+            &TaskStub, q, qd, out,
+        );
+    }
+    fn jacobian_dot_qd_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SVector<Counted, M>,
+    ) {
+        *out = SVector::zeros();
+    }
+}

@@ -12,9 +12,11 @@
 //! multiplications (its `gemv` scales every column update by `α = 1` and `β = 1`), a matrix
 //! product N of those; diagonal matrices are multiplied as dense ones.
 
+mod orientation;
 mod task;
 
-pub use task::{task_numeric, task_rows, TaskShape};
+pub use orientation::{orientation_difference, orientation_worst, ExpBranch, LogBranch};
+pub use task::{task_numeric, task_numeric_oriented, task_rows, TaskShape};
 
 use super::stats::OpStats;
 

@@ -1,5 +1,10 @@
 //! The operational step's cost (`TaskController::step_at`): the `step:task_<law>@<task>` rows.
+//!
+//! A position-like task (`a ⊖ b = a − b`) costs [`task_numeric`]; a pose task's orientation
+//! block adds the worst branch of its `so3` difference ([`super::orientation`]), so its row,
+//! [`task_numeric_oriented`], bounds every step the controller can take.
 
+use super::orientation::orientation_worst;
 use super::{matmul, StepLaw};
 use crate::emit::stats::OpStats;
 
@@ -20,8 +25,8 @@ fn cholesky_inverse(k: usize) -> (usize, usize, usize, usize, usize) {
 
 /// The operational step's own arithmetic (`control::operational::TaskController::step_at`,
 /// default `Inverse::ByShape`, friction compensation on) for `law`, `n` joints and a task of
-/// `m` coordinates without orientation rows (`a ⊖ b = a − b`); an orientation's `so3`
-/// difference is not counted here.
+/// `m` coordinates without orientation rows (`a ⊖ b = a − b`); an orientation block's `so3`
+/// difference is [`task_numeric_oriented`]'s.
 pub fn task_numeric(law: StepLaw, n: usize, m: usize) -> OpStats {
     let mut add = 0;
     let mut mul = 0;
@@ -93,20 +98,30 @@ pub fn task_numeric(law: StepLaw, n: usize, m: usize) -> OpStats {
     }
 }
 
+/// [`task_numeric`] for a task of `m` coordinates, three of which are an `orientation` block
+/// (a `TaskMap` has at most one; where it sits does not change the count): plus the worst
+/// case of its `so3` difference, both exponentials by Rodrigues' formula and the logarithm
+/// near π with the sign flip ([`orientation_worst`]).
+pub fn task_numeric_oriented(law: StepLaw, n: usize, m: usize) -> OpStats {
+    let mut s = task_numeric(law, n, m);
+    s += orientation_worst();
+    s
+}
+
 /// A task of the model, as the operational step's cost needs it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TaskShape {
     pub name: String,
     /// `M`, the orientation counting three.
     pub dimension: usize,
-    /// Orientation rows (`a ⊖ b` on SO(3), whose `log`/`exp` branches are not counted yet).
+    /// An `orientation` block (three rows where `a ⊖ b` is the `so3` difference).
     pub orientation: bool,
 }
 
 /// The `step:task_<law>@<task>` rows (the operational step, `TaskController::step_at`): per
-/// task without orientation rows whose map kernels (`<task>_value`, `_jacobian`,
-/// `_jacobian_dot`) and the law's kernels were all generated, as kernels plus
-/// [`task_numeric`].
+/// task whose map kernels (`<task>_value`, `_jacobian`, `_jacobian_dot`) and the law's kernels
+/// were all generated, as kernels plus [`task_numeric`] ([`task_numeric_oriented`] for a task
+/// with an orientation block).
 pub fn task_rows(
     stats: &[(String, OpStats)],
     n: usize,
@@ -114,8 +129,13 @@ pub fn task_rows(
 ) -> Vec<(String, OpStats)> {
     let find = |name: &str| stats.iter().find(|s| s.0 == name).map(|s| s.1);
     let mut out = Vec::new();
-    for t in tasks.iter().filter(|t| !t.orientation) {
+    for t in tasks {
         let map = ["value", "jacobian", "jacobian_dot"].map(|k| format!("{}_{k}", t.name));
+        let numeric = if t.orientation {
+            task_numeric_oriented
+        } else {
+            task_numeric
+        };
         for law in StepLaw::ALL {
             // The classical law takes its quasi-velocities from the base LDLᵀ here.
             let factor: &[&str] = match law {
@@ -128,7 +148,7 @@ pub fn task_rows(
                 .chain(factor)
                 .map(|k| find(k))
                 .chain(map.iter().map(|k| find(k)))
-                .try_fold(task_numeric(law, n, t.dimension), |mut acc, k| {
+                .try_fold(numeric(law, n, t.dimension), |mut acc, k| {
                     acc += k?;
                     Some(acc)
                 });
@@ -145,7 +165,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn task_rows_need_the_map_kernels_and_skip_orientations() {
+    fn task_rows_need_the_map_kernels_and_add_the_orientation() {
         let one = OpStats {
             add: 1,
             ..OpStats::default()
@@ -163,20 +183,29 @@ mod tests {
         let tasks = [shape("tip", 2, false), shape("pose", 6, true)];
         assert!(
             task_rows(&stats, 2, &tasks).is_empty(),
-            "no tip_jacobian_dot"
+            "no tip_jacobian_dot, pose_jacobian_dot"
         );
         stats.push(("tip_jacobian_dot".to_string(), one));
+        let r = task_rows(&stats, 2, &tasks);
+        let names: Vec<&str> = r.iter().map(|x| x.0.as_str()).collect();
+        let laws = ["classical", "gvc_r1", "gvc_r2"];
+        assert_eq!(names, laws.map(|l| format!("step:task_{l}@tip")));
         stats.push(("pose_jacobian_dot".to_string(), one));
         let r = task_rows(&stats, 2, &tasks);
         let names: Vec<&str> = r.iter().map(|x| x.0.as_str()).collect();
-        assert_eq!(
-            names,
-            [
-                "step:task_classical@tip",
-                "step:task_gvc_r1@tip",
-                "step:task_gvc_r2@tip"
-            ]
-        );
+        let want: Vec<String> = ["tip", "pose"]
+            .iter()
+            .flat_map(|t| laws.map(|l| format!("step:task_{l}@{t}")))
+            .collect();
+        assert_eq!(names, want);
         assert_eq!(r[0].1.add, task_numeric(StepLaw::Classical, 2, 2).add + 6);
+        // The pose rows: the same kernels plus the orientation's worst case.
+        let pose = task_numeric_oriented(StepLaw::GvcR1, 2, 6);
+        assert_eq!(r[4].1.add, pose.add + 6);
+        assert_eq!(r[4].1.sin_cos, 2);
+        assert_eq!(r[4].1.other_calls, 1);
+        let plain = task_numeric(StepLaw::GvcR1, 2, 6);
+        assert_eq!(pose.add, plain.add + orientation_worst().add);
+        assert_eq!(pose.mul, plain.mul + orientation_worst().mul);
     }
 }

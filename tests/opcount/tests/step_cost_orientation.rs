@@ -1,0 +1,239 @@
+//! The operational step (`TaskController::step_at`) on a task with an orientation block, run on
+//! the operation-counting scalar at states that drive each branch of its `so3` difference
+//! (`exp` of the desired and of the current orientation by series or Rodrigues, `log` by
+//! series, skew part, or near π with and without the sign flip): each count is the compiler's
+//! closed form of that branch (`iqv_compiler::emit::step_cost::orientation_difference` on top of
+//! `task_numeric`), none exceeds the reported worst case (`task_numeric_oriented`) but for the
+//! one addition a series `exp` trades for a `sin_cos`, and the worst branch is it exactly, for
+//! N = 1..7, M = 3, 4, 6, 7 (both pseudo-inverses) and the block at different rows.
+
+use core::f64::consts::PI;
+use iqv_compiler::emit::stats::OpStats;
+use iqv_compiler::emit::step_cost::{
+    cortex_m4f_cycles, orientation_difference, task_numeric, task_numeric_oriented, ExpBranch,
+    LogBranch, StepLaw,
+};
+use iqv_opcount::stub::{c, tuple, NoReference, PoseStub, Stub};
+use iqv_opcount::{count, Counted, Counts};
+use iqv_runtime::control::joint::{GvcWeighting, Law};
+use iqv_runtime::control::operational::{TaskController, TaskGains};
+use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::trajectory::Reference;
+
+const LAWS: [(StepLaw, Law); 5] = [
+    (StepLaw::Classical, Law::Classical),
+    (StepLaw::GvcR1, Law::Gvc(GvcWeighting::R1)),
+    (StepLaw::GvcR2, Law::Gvc(GvcWeighting::R2)),
+    (StepLaw::Nqv, Law::Nqv),
+    (StepLaw::Ngvc, Law::Ngvc),
+];
+
+/// `runtime::Real::SMALL_ANGLE` of `Counted` (and `f64`).
+const SMALL: f64 = 1e-4;
+
+/// Desired `a` and current `b` orientations (rotation vectors) and the branches they drive.
+struct Case {
+    a: [f64; 3],
+    b: [f64; 3],
+    exp_a: ExpBranch,
+    exp_b: ExpBranch,
+    log: LogBranch,
+}
+
+fn case(a: [f64; 3], b: [f64; 3], log: LogBranch) -> Case {
+    let exp = |v: [f64; 3]| {
+        if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() < SMALL {
+            ExpBranch::Series
+        } else {
+            ExpBranch::Rodrigues
+        }
+    };
+    Case {
+        a,
+        b,
+        exp_a: exp(a),
+        exp_b: exp(b),
+        log,
+    }
+}
+
+/// Every feasible combination: 4 `exp` pairs × 4 `log` branches, less the two near-π ones
+/// with both `exp`s in the series band (their difference is below 2·SMALL_ANGLE).
+fn cases() -> Vec<Case> {
+    use LogBranch::{NearPi, Series, Skew};
+    let no = NearPi { flip: false };
+    let flip = NearPi { flip: true };
+    let tiny = 0.9 * SMALL;
+    vec![
+        case([0.2 * SMALL, 0.0, 0.0], [0.0, 0.3 * SMALL, 0.0], Series),
+        case([tiny, 0.0, 0.0], [-tiny, 0.0, 0.0], Skew),
+        case([tiny, 0.0, 0.0], [1.1 * SMALL, 0.0, 0.0], Series),
+        case([1.1 * SMALL, 0.0, 0.0], [tiny, 0.0, 0.0], Series),
+        case([0.3, 0.2, -0.1], [0.3, 0.2, -0.1], Series),
+        case([0.0, 0.0, 0.0], [0.5, 0.2, 0.0], Skew),
+        case([0.1, -0.6, 0.2], [0.0, tiny, 0.0], Skew),
+        case([0.5, 0.0, 0.0], [0.0, 0.4, 0.0], Skew),
+        // exp(a) exp(b)ᵀ is a rotation about the dominant +x (no flip) or −x (flip) axis.
+        case([2.5, 0.3, 0.0], [0.0, 0.0, 0.0], no),
+        case([-2.5, -0.3, 0.0], [0.0, 0.0, 0.0], flip),
+        case([0.0, 0.0, 0.0], [-2.5, 0.2, 0.1], no),
+        case([tiny, 0.0, 0.0], [2.5, 0.2, 0.1], flip),
+        case([1.5, 0.1, 0.0], [-1.5, 0.0, 0.1], no),
+        case([-1.5, 0.0, 0.2], [1.5, -0.1, 0.0], flip),
+        // Across π: two rotations about y 0.2 rad apart read as the short way (skew part).
+        case([0.0, PI - 0.05, 0.0], [0.0, -(PI - 0.15), 0.0], Skew),
+    ]
+}
+
+/// The branch `so3::log` took, read off the error block `e` it returned: the angle `|e|`, and
+/// near π the sign of the dominant axis component (the symmetric part's column has a
+/// nonnegative entry there, so a negative one is the flip).
+fn taken(e: [f64; 3]) -> LogBranch {
+    let theta = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+    if theta < SMALL {
+        LogBranch::Series
+    } else if theta < 2.0 * PI / 3.0 {
+        LogBranch::Skew
+    } else {
+        let i = (0..3)
+            .max_by(|&i, &j| e[i].abs().total_cmp(&e[j].abs()))
+            .unwrap_or(0);
+        LogBranch::NearPi { flip: e[i] < 0.0 }
+    }
+}
+
+/// One counted step of `law` on the pose stub with the orientation block at rows `K..K + 3`
+/// and `x ⊖ x_d` of `case`; returns the counts and the error block.
+fn counted<const N: usize, const M: usize, const K: usize>(
+    law: Law,
+    case: &Case,
+) -> (Counts, [f64; 3]) {
+    let gains = TaskGains {
+        kd: SVector::<Counted, N>::repeat(c(20.0)),
+        slope: SVector::<Counted, M>::repeat(c(10.0)),
+        kp: SVector::<Counted, M>::repeat(c(50.0)),
+        damping: c(1e-3),
+    };
+    let stub = Stub::<N>;
+    let map = PoseStub::<M, K> { rotation: case.b };
+    let mut ctl = TaskController::new(&stub, map, NoReference, law, gains);
+    let q: SVector<Counted, N> = SVector::from_fn(|i, _| c(0.1 * i as f64));
+    let qd = SVector::from_fn(|i, _| c(-0.2 + 0.05 * i as f64));
+    let xd = SVector::<Counted, M>::from_fn(|i, _| {
+        c(if (K..K + 3).contains(&i) {
+            case.a[i - K]
+        } else {
+            1.0
+        })
+    });
+    let r = Reference {
+        q: xd,
+        qd: SVector::repeat(c(0.1)),
+        qdd: SVector::repeat(c(-0.4)),
+    };
+    let (tau, n) = count(|| ctl.step_at(&q, &qd, &r));
+    assert!(
+        tau.is_ok_and(|t| t.iter().all(|x| x.0.is_finite())),
+        "{law:?}"
+    );
+    let e = ctl.last().e;
+    (n, [e[K].0, e[K + 1].0, e[K + 2].0])
+}
+
+fn want(s: OpStats) -> [usize; 8] {
+    [
+        s.add,
+        s.mul,
+        s.div,
+        s.fma,
+        s.neg,
+        s.sqrt,
+        s.sin_cos + s.sin_cos_single,
+        s.other_calls,
+    ]
+}
+
+fn check<const N: usize, const M: usize, const K: usize>() {
+    for (name, law) in LAWS {
+        let worst = task_numeric_oriented(name, N, M);
+        let (lo, hi) = cortex_m4f_cycles(&worst);
+        let mut reached = false;
+        for case in cases() {
+            let (n, e) = counted::<N, M, K>(law, &case);
+            let at = format!(
+                "{name:?}, N = {N}, M = {M}, K = {K}, {:?} ⊖ {:?}",
+                case.a, case.b
+            );
+            assert_eq!(taken(e), case.log, "{at}: the log's branch (e = {e:?})");
+            let mut branch = task_numeric(name, N, M);
+            branch += orientation_difference(case.exp_a, case.exp_b, case.log);
+            let got = tuple(n);
+            assert_eq!(
+                got,
+                want(branch),
+                "{at}: [add, mul, div, fma, neg, sqrt, sin_cos, other]"
+            );
+            // Within the worst case: in every category, but for one addition per series exp
+            // (which does no sin_cos), and in the estimated cycles.
+            let series = [case.exp_a, case.exp_b]
+                .iter()
+                .filter(|b| **b == ExpBranch::Series)
+                .count();
+            let mut bound = want(worst);
+            bound[0] += series;
+            assert!(
+                got.iter().zip(bound).all(|(g, w)| *g <= w),
+                "{at}: {got:?} vs {bound:?}"
+            );
+            assert_eq!(got[6] + series, bound[6], "{at}: sin_cos");
+            let (l, h) = cortex_m4f_cycles(&branch);
+            assert!(l <= lo && h <= hi, "{at}: cycles");
+            reached |= got == want(worst);
+        }
+        assert!(
+            reached,
+            "{name:?}, N = {N}, M = {M}: the worst branch was not driven"
+        );
+    }
+}
+
+/// Every feasible branch combination is in `cases`, and only those.
+#[test]
+fn the_cases_cover_every_branch() {
+    let exps = [ExpBranch::Series, ExpBranch::Rodrigues];
+    let logs = [
+        LogBranch::Series,
+        LogBranch::Skew,
+        LogBranch::NearPi { flip: false },
+        LogBranch::NearPi { flip: true },
+    ];
+    let cases = cases();
+    for a in exps {
+        for b in exps {
+            for l in logs {
+                let both_small = a == ExpBranch::Series && b == ExpBranch::Series;
+                let feasible = !(both_small && matches!(l, LogBranch::NearPi { .. }));
+                let hit = cases.iter().any(|c| (c.exp_a, c.exp_b, c.log) == (a, b, l));
+                assert_eq!(hit, feasible, "{a:?}, {b:?}, {l:?}");
+            }
+        }
+    }
+}
+
+/// Both pseudo-inverses (left for M ≥ N, right below); a pose (position then rotation vector,
+/// K = 3), a bare rotation vector (M = 3) and blocks elsewhere.
+#[test]
+fn each_branch_is_its_closed_form_and_the_worst_is_reported() {
+    macro_rules! shapes {
+        ($($n:literal: $(($m:literal, $k:literal))*;)*) => { $($(check::<$n, $m, $k>();)*)* };
+    }
+    shapes! {
+        1: (3, 0) (6, 3);
+        2: (3, 0) (4, 1) (6, 3);
+        3: (3, 0) (6, 3) (6, 0);
+        4: (3, 0) (6, 3);
+        5: (3, 0) (6, 3) (7, 4);
+        6: (3, 0) (6, 3) (7, 2);
+        7: (3, 0) (6, 3) (7, 4);
+    }
+}
