@@ -182,9 +182,22 @@ fn stats_prints_step_costs_only_where_a_step_runs() {
 }
 
 /// The operational step's rows need a task map: planar2_contact's position task `tip` has
-/// them (one per law), planar2 (no tasks) has joint-space rows only.
+/// them (one per law), PUMA 560's pose task `flange` (an orientation block: its `so3`
+/// difference counted, one `atan2` in the worst case) too, planar2 (no tasks) has joint-space
+/// rows only.
 #[test]
 fn stats_prints_task_step_costs_for_models_with_a_task() {
+    let pose = iqv(&["stats", "models/puma560.yaml"]);
+    assert!(pose.status.success(), "{}", text(&pose.stderr));
+    let out = text(&pose.stdout);
+    for law in ["classical", "gvc_r1", "gvc_r2", "nqv", "ngvc"] {
+        let row = format!("step:task_{law}@flange");
+        let lines: Vec<&str> = out.lines().filter(|l| l.contains(&row)).collect();
+        // The count row (its last column, the other calls, is the log's atan2) and the estimate.
+        assert_eq!(lines.len(), 2, "{law}: {out}");
+        assert!(lines[0].trim_end().ends_with(" 1"), "{}", lines[0]);
+        assert!(lines[1].contains("us at 168 MHz"), "{}", lines[1]);
+    }
     let with = iqv(&["stats", "models/planar2_contact.yaml"]);
     assert!(with.status.success(), "{}", text(&with.stderr));
     let out = text(&with.stdout);
