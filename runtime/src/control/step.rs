@@ -16,8 +16,10 @@
 //! factorization, counted exactly by `iqv stats`) plus the arithmetic here, a closed form in N
 //! per law in its worst case (friction compensation on, saturation switching). `iqv stats`
 //! prints the sum as the `step:<law>` rows, with what they predict for a Cortex-M4F; the
-//! closed form (`compiler/src/emit/step_cost.rs`) is pinned to this code by an
-//! operation-counting scalar (`tests/opcount/tests/step_cost.rs`). nalgebra's generic
+//! closed form (`compiler/src/emit/step_cost/`) is pinned to this code by an
+//! operation-counting scalar (`tests/opcount/tests/step_cost.rs`). The operational step's
+//! `step:task_<law>@<task>` rows count a pose task's orientation error at its worst `so3`
+//! branch (`tests/opcount/tests/step_cost_orientation.rs` pins every branch). nalgebra's generic
 //! matrix-vector product costs `3N² − N` multiplications (its `gemv` scales by `α = β = 1`,
 //! which the compiler folds away for `f32`/`f64`), so the count is an upper bound.
 //!
