@@ -3,15 +3,15 @@
 //! (`exp` of the desired and of the current orientation by series or Rodrigues, `log` by
 //! series, skew part, or near π with and without the sign flip): each count is the compiler's
 //! closed form of that branch (`iqv_compiler::emit::step_cost::orientation_difference` on top of
-//! `task_numeric`), none exceeds the reported worst case (`task_numeric_oriented`) but for the
-//! one addition a series `exp` trades for a `sin_cos`, and the worst branch is it exactly, for
+//! `task_numeric`), none exceeds the reported worst case (`task_numeric_oriented`, each
+//! category's maximum over the branches) and each category's maximum is reached, for
 //! N = 1..7, M = 3, 4, 6, 7 (both pseudo-inverses) and the block at different rows.
 
 use core::f64::consts::PI;
 use iqv_compiler::emit::stats::OpStats;
 use iqv_compiler::emit::step_cost::{
-    cortex_m4f_cycles, orientation_difference, task_numeric, task_numeric_oriented, ExpBranch,
-    LogBranch, StepLaw,
+    cortex_m4f_cycles, orientation_branches, orientation_difference, task_numeric,
+    task_numeric_oriented, ExpBranch, LogBranch, StepLaw,
 };
 use iqv_opcount::stub::{c, tuple, NoReference, PoseStub, Stub};
 use iqv_opcount::{count, Counted, Counts};
@@ -32,6 +32,7 @@ const LAWS: [(StepLaw, Law); 5] = [
 const SMALL: f64 = 1e-4;
 
 /// Desired `a` and current `b` orientations (rotation vectors) and the branches they drive.
+#[derive(Debug)]
 struct Case {
     a: [f64; 3],
     b: [f64; 3],
@@ -157,7 +158,7 @@ fn check<const N: usize, const M: usize, const K: usize>() {
     for (name, law) in LAWS {
         let worst = task_numeric_oriented(name, N, M);
         let (lo, hi) = cortex_m4f_cycles(&worst);
-        let mut reached = false;
+        let mut max = [0usize; 8];
         for case in cases() {
             let (n, e) = counted::<N, M, K>(law, &case);
             let at = format!(
@@ -173,50 +174,38 @@ fn check<const N: usize, const M: usize, const K: usize>() {
                 want(branch),
                 "{at}: [add, mul, div, fma, neg, sqrt, sin_cos, other]"
             );
-            // Within the worst case: in every category, but for one addition per series exp
-            // (which does no sin_cos), and in the estimated cycles.
-            let series = [case.exp_a, case.exp_b]
-                .iter()
-                .filter(|b| **b == ExpBranch::Series)
-                .count();
-            let mut bound = want(worst);
-            bound[0] += series;
+            // Within the worst case, in every category and in the estimated cycles.
+            let bound = want(worst);
             assert!(
                 got.iter().zip(bound).all(|(g, w)| *g <= w),
                 "{at}: {got:?} vs {bound:?}"
             );
-            assert_eq!(got[6] + series, bound[6], "{at}: sin_cos");
             let (l, h) = cortex_m4f_cycles(&branch);
             assert!(l <= lo && h <= hi, "{at}: cycles");
-            reached |= got == want(worst);
+            for (m, g) in max.iter_mut().zip(got) {
+                *m = (*m).max(g);
+            }
         }
-        assert!(
-            reached,
-            "{name:?}, N = {N}, M = {M}: the worst branch was not driven"
+        // ... and tight: each category's bound is what some branch does.
+        assert_eq!(
+            max,
+            want(worst),
+            "{name:?}, N = {N}, M = {M}: the worst case is not reached"
         );
     }
 }
 
-/// Every feasible branch combination is in `cases`, and only those.
+/// The states drive every branch combination of the compiler's list, and only those.
 #[test]
 fn the_cases_cover_every_branch() {
-    let exps = [ExpBranch::Series, ExpBranch::Rodrigues];
-    let logs = [
-        LogBranch::Series,
-        LogBranch::Skew,
-        LogBranch::NearPi { flip: false },
-        LogBranch::NearPi { flip: true },
-    ];
     let cases = cases();
-    for a in exps {
-        for b in exps {
-            for l in logs {
-                let both_small = a == ExpBranch::Series && b == ExpBranch::Series;
-                let feasible = !(both_small && matches!(l, LogBranch::NearPi { .. }));
-                let hit = cases.iter().any(|c| (c.exp_a, c.exp_b, c.log) == (a, b, l));
-                assert_eq!(hit, feasible, "{a:?}, {b:?}, {l:?}");
-            }
-        }
+    let branches = orientation_branches();
+    for c in &cases {
+        assert!(branches.contains(&(c.exp_a, c.exp_b, c.log)), "{c:?}");
+    }
+    for b in branches {
+        let hit = cases.iter().any(|c| (c.exp_a, c.exp_b, c.log) == b);
+        assert!(hit, "{b:?} is not driven");
     }
 }
 

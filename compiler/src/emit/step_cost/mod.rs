@@ -15,7 +15,9 @@
 mod orientation;
 mod task;
 
-pub use orientation::{orientation_difference, orientation_worst, ExpBranch, LogBranch};
+pub use orientation::{
+    orientation_branches, orientation_difference, orientation_worst, ExpBranch, LogBranch,
+};
 pub use task::{task_numeric, task_numeric_oriented, task_rows, TaskShape};
 
 use super::stats::OpStats;

@@ -12,9 +12,10 @@
 //!   a normalization, a dot product with the skew part and `axis · θ`), whose sign flips (three
 //!   negations) when the dot product is negative.
 //!
-//! The worst case, [`orientation_worst`], is both `exp`s by Rodrigues and the `log` near π with
-//! the flip: every category at its maximum except the additions, where a series `exp` does one
-//! more (and saves a `sin_cos`, 120–200 cycles against 1). It is what `iqv stats` reports; the
+//! The worst case, [`orientation_worst`], is each category's maximum over the branches: both
+//! `exp`s by Rodrigues and the `log` near π with the flip, plus one addition (a series `exp`
+//! does one more and saves a `sin_cos`), so it bounds every branch and is one addition above
+//! the costliest. It is what `iqv stats` reports; the
 //! branch costs are [`orientation_difference`], pinned branch by branch by
 //! `tests/opcount/tests/step_cost_orientation.rs`. (The `log` of a matrix that is not a rotation
 //! returns NaN earlier; `exp(a) exp(b)ᵀ` always is one.)
@@ -116,13 +117,47 @@ pub fn orientation_difference(a: ExpBranch, b: ExpBranch, l: LogBranch) -> OpSta
     s
 }
 
-/// The worst case of [`orientation_difference`] (see the module docs).
-pub fn orientation_worst() -> OpStats {
-    orientation_difference(
-        ExpBranch::Rodrigues,
-        ExpBranch::Rodrigues,
+/// The branch combinations a step can take: every pair of `exp` branches with every `log`
+/// branch, but for two small angles with a `log` near π (`θ ≤ |a| + |b|`).
+pub fn orientation_branches() -> Vec<(ExpBranch, ExpBranch, LogBranch)> {
+    let exps = [ExpBranch::Series, ExpBranch::Rodrigues];
+    let logs = [
+        LogBranch::Series,
+        LogBranch::Skew,
+        LogBranch::NearPi { flip: false },
         LogBranch::NearPi { flip: true },
-    )
+    ];
+    let mut out = Vec::new();
+    for a in exps {
+        for b in exps {
+            for l in logs {
+                let both_small = a == ExpBranch::Series && b == ExpBranch::Series;
+                if !(both_small && matches!(l, LogBranch::NearPi { .. })) {
+                    out.push((a, b, l));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The worst case of [`orientation_difference`]: the largest count of each category over
+/// [`orientation_branches`], a bound on every branch (see the module docs).
+pub fn orientation_worst() -> OpStats {
+    orientation_branches()
+        .into_iter()
+        .map(|(a, b, l)| orientation_difference(a, b, l))
+        .fold(OpStats::default(), |m, s| OpStats {
+            add: m.add.max(s.add),
+            mul: m.mul.max(s.mul),
+            div: m.div.max(s.div),
+            fma: m.fma.max(s.fma),
+            neg: m.neg.max(s.neg),
+            sqrt: m.sqrt.max(s.sqrt),
+            sin_cos: m.sin_cos.max(s.sin_cos),
+            sin_cos_single: m.sin_cos_single.max(s.sin_cos_single),
+            other_calls: m.other_calls.max(s.other_calls),
+        })
 }
 
 #[cfg(test)]
@@ -135,7 +170,7 @@ mod tests {
         let w = orientation_worst();
         assert_eq!(
             (w.add, w.mul, w.div, w.neg, w.sqrt, w.sin_cos, w.other_calls),
-            (131, 292, 7, 10, 4, 2, 1)
+            (132, 292, 7, 10, 4, 2, 1)
         );
         assert_eq!((w.fma, w.sin_cos_single), (0, 0));
     }

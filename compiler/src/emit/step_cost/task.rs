@@ -1,9 +1,9 @@
 //! The operational step's cost (`TaskController::step_at`): the `step:task_<law>@<task>` rows.
 //!
 //! A position-like task (`a ⊖ b = a − b`) costs [`task_numeric`]; a pose task's orientation
-//! block adds the worst branch of its `so3` difference (`orientation.rs`), so its row,
-//! [`task_numeric_oriented`], bounds every step the controller can take (in every category
-//! but one addition per `exp` in its series band, which skips a `sin_cos` instead).
+//! block adds the worst case of its `so3` difference (`orientation.rs`: each category's maximum
+//! over the branches), so its row, [`task_numeric_oriented`], bounds every step the controller
+//! can take, in every category.
 
 use super::orientation::orientation_worst;
 use super::{matmul, StepLaw};
