@@ -10,8 +10,10 @@ use crate::emit::scalar::{to_f32, Scalar};
 use crate::expr::{Func, Graph, Id, Node};
 use crate::model::Model;
 
-/// Most statements one generated function may have. rustc compiles straight-line functions of
-/// this size in seconds; the largest bundled function (Panda) has about 4 300.
+/// Most statements one generated function may have: a hard stop for runaway output. Release
+/// builds compile straight-line functions far longer than any bundled one (Panda's largest has
+/// about 1 200 `let`s); debug builds crash rustc's debug-info writer from about 4 000 nested
+/// `let`s, which warning E0124 reports from 3 000 (see `tests/scale/README.md`).
 pub const MAX_FUNCTION_STATEMENTS: usize = 200_000;
 
 /// Most `let` statements of one generated function before E0124 warns that a `dev` build with
