@@ -133,10 +133,34 @@ impl<const N: usize, S: Real> ConfigurationTask<N, S> {
         check::joints("joint error e", e)?;
         check::joints("joint error rate ė", e_dot)?;
         check::matrix("nominal inertia A_n", a_n)?;
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(ControlError::InvalidStep { dt });
+        }
+        self.advance(S::of(dt), a_n, e, e_dot)
+    }
+
+    /// [`ConfigurationTask::step`] with the sample period `h` in `S` (the fixed-rate step,
+    /// [`super::step::configuration`]). All or nothing: an error leaves the task (observer and
+    /// last step) as it was.
+    ///
+    /// # Errors
+    /// As [`ConfigurationTask::step`].
+    pub fn advance(
+        &mut self,
+        h: S,
+        a_n: &SMatrix<S, N, N>,
+        e: &SVector<S, N>,
+        e_dot: &SVector<S, N>,
+    ) -> Result<SVector<S, N>, ControlError> {
+        check::joints("joint error e", e)?;
+        check::joints("joint error rate ė", e_dot)?;
+        check::matrix("nominal inertia A_n", a_n)?;
         let sigma = self.sliding_variable(e, e_dot);
-        let estimate = self.observer.update(dt, &sigma, a_n)?;
+        let mut observer = self.observer;
+        let estimate = observer.advance(h, &sigma, a_n)?;
         let tau = self.law.force(&estimate, &sigma, a_n)?;
-        self.observer.apply(&tau)?;
+        observer.apply(&tau)?;
+        self.observer = observer;
         self.last = TaskStep {
             sigma,
             estimate,

@@ -5,20 +5,22 @@
 //! time since the previous call; a call at the same (or an earlier) time re-evaluates the
 //! current sample without advancing the observer. Simulate with
 //! [`TorqueUpdate::ZeroOrderHold`](crate::sim::TorqueUpdate) (one call per step), the sampled
-//! loop the observer is designed for.
+//! loop the observer is designed for. Each `torque` runs the fixed-rate step of [`super::step`]
+//! (one source per task) with the time since the previous call as the sample period.
 
 use super::configuration::ConfigurationTask;
 use super::constraint::TaskConstraint;
 use super::log_vector;
 use super::posture::Posture;
 use super::projected::{ConstraintTask, OperationalTask};
+use super::step;
 use crate::control::operational::TaskReference;
 use crate::control::{check, ControlError, Controller};
 use crate::math::sqrt;
 use crate::model::{CoriolisMatrix, Dynamics};
 use crate::real::Real;
 use crate::trajectory::Trajectory;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 
 /// Sample times of the calls: `T = t − t_prev` for a later `t`, else 0.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -113,10 +115,8 @@ impl<const N: usize, S: Real, Mdl: Dynamics<N, S>, T: Trajectory<N>> Controller<
         check::state(t, &q, &qd)?;
         let dt = self.clock.tick(t);
         let r = self.trajectory.sample(t).cast::<S>();
-        let mut a_n = SMatrix::zeros();
-        self.model.mass_matrix_into(&q, &mut a_n);
         self.e = q - r.q;
-        let tau = self.task.step(dt, &a_n, &self.e, &(qd - r.qd))?;
+        let tau = step::configuration(self.model, &mut self.task, S::of(dt), &q, &qd, &r)?;
         Ok(tau.map(Real::wide))
     }
 
@@ -223,11 +223,19 @@ where
         check::state(t, q, qd)?;
         let dt = self.clock.tick(t);
         let r = self.reference.task_reference(t);
-        let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
-        let j = self.map.jacobian(q);
-        self.e = self.map.difference(&self.map.value(q), &r.q);
-        let e_dot = j * qd - r.qd;
-        let tau = self.task.step(dt, &a_n, &j, &self.e, &e_dot, &tau0)?.0;
+        let r0 = self.posture.trajectory.sample(t).cast::<S>();
+        let (tau, e) = step::operational(
+            self.model,
+            &self.map,
+            &mut self.task,
+            &self.posture,
+            S::of(dt),
+            q,
+            qd,
+            &r,
+            &r0,
+        )?;
+        self.e = e;
         Ok(tau.map(Real::wide))
     }
 
@@ -328,13 +336,18 @@ where
         let (q, qd) = (&q.map(S::of), &qd.map(S::of));
         check::state(t, q, qd)?;
         let dt = self.clock.tick(t);
-        let (tau0, a_n) = self.posture.torque(self.model, t, q, qd);
-        let jac = self.constraint.jacobian(q);
-        self.phi = self.constraint.value(q);
-        let tau = self
-            .task
-            .step(dt, &a_n, &jac, &self.phi, &(jac * qd), &tau0)?
-            .0;
+        let r0 = self.posture.trajectory.sample(t).cast::<S>();
+        let (tau, phi) = step::constraint(
+            self.model,
+            &self.constraint,
+            &mut self.task,
+            &self.posture,
+            S::of(dt),
+            q,
+            qd,
+            &r0,
+        )?;
+        self.phi = phi;
         Ok(tau.map(Real::wide))
     }
 

@@ -68,7 +68,9 @@
 //! * [`dob`]: the disturbance-observer alternative (the observer on the task velocity,
 //!   the reference acceleration fed forward), for comparison with the equivalent-control one.
 //! * [`posture`]: the null-space posture torque `τ₀`; [`controllers`]: [`Controller`] adapters
-//!   holding a generated model and a reference, for the closed loops of [`crate::sim`].
+//!   holding a generated model and a reference, for the closed loops of [`crate::sim`];
+//!   [`step`]: the fixed-rate steps they run (measured state and reference sample in, torque
+//!   out, no time, all or nothing), for an interrupt handler (issue 15).
 //!
 //! Nothing here allocates or panics on bad numbers: a singular matrix is
 //! [`ControlError::Singular`] with the matrix and the failed pivot, an indefinite `A_n`
@@ -97,6 +99,7 @@ pub mod posture;
 pub mod projected;
 pub mod projector;
 pub mod reproduction;
+pub mod step;
 
 /// A small deterministic generator for the unit tests (the runtime has no test dependencies).
 #[cfg(test)]

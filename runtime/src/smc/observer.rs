@@ -109,9 +109,8 @@ pub struct Observer<const M: usize, S: Real = f64> {
     prev_estimate: SVector<S, M>,
     prev_sigma: SVector<S, M>,
     prev_u: SVector<S, M>,
-    dt: f64,
-    /// `e^{−L dt}` for the cached `dt` (in `S`, with `dt` rounded once; recomputed only when
-    /// `dt` changes).
+    dt: S,
+    /// `e^{−L dt}` for the cached `dt` (recomputed only when `dt` changes).
     decay: SVector<S, M>,
 }
 
@@ -140,7 +139,7 @@ impl<const M: usize, S: Real> Observer<M, S> {
             prev_estimate: SVector::zeros(),
             prev_sigma: SVector::zeros(),
             prev_u: SVector::zeros(),
-            dt: 0.0,
+            dt: S::zero(),
             decay: SVector::repeat(S::one()),
         })
     }
@@ -195,10 +194,28 @@ impl<const M: usize, S: Real> Observer<M, S> {
         sigma: &SVector<S, M>,
         gamma_inv: &SMatrix<S, M, M>,
     ) -> Result<SVector<S, M>, ControlError> {
-        let unstable = self.kind == Discretization::ExplicitStep
-            && self.l.iter().any(|l| l.wide() * dt >= 2.0);
-        if !(dt.is_finite() && dt >= 0.0) || unstable {
+        if !(dt.is_finite() && dt >= 0.0) {
             return Err(ControlError::InvalidStep { dt });
+        }
+        self.advance(S::of(dt), sigma, gamma_inv)
+    }
+
+    /// [`Observer::update`] with the sample period in `S` (the fixed-rate step,
+    /// [`super::step`]): no `f64`. For `f64` the two are the same code.
+    ///
+    /// # Errors
+    /// As [`Observer::update`].
+    pub fn advance(
+        &mut self,
+        h: S,
+        sigma: &SVector<S, M>,
+        gamma_inv: &SMatrix<S, M, M>,
+    ) -> Result<SVector<S, M>, ControlError> {
+        let two = S::of(2.0);
+        let unstable =
+            self.kind == Discretization::ExplicitStep && self.l.iter().any(|l| *l * h >= two);
+        if !(h.is_finite() && h >= S::zero()) || unstable {
+            return Err(ControlError::InvalidStep { dt: h.wide() });
         }
         check::rows("sliding variable σ", sigma)?;
         check::matrix("observer inertia Γ⁻¹", gamma_inv)?;
@@ -212,15 +229,15 @@ impl<const M: usize, S: Real> Observer<M, S> {
             self.drive = drive;
             return Ok(self.estimate);
         }
-        if dt > 0.0 {
-            if dt != self.dt {
-                self.dt = dt;
-                self.decay = self.l.map(|l| (-l * S::of(dt)).exponential());
+        if h > S::zero() {
+            if h != self.dt {
+                self.dt = h;
+                self.decay = self.l.map(|l| (-l * h).exponential());
             }
             let held = self.u + self.drive;
             match self.kind {
                 Discretization::ExplicitStep => {
-                    self.xi += self.l.component_mul(&(held - self.xi)) * S::of(dt);
+                    self.xi += self.l.component_mul(&(held - self.xi)) * h;
                 }
                 Discretization::ZeroOrderHold => {
                     self.xi = self.decay.component_mul(&self.xi)
@@ -238,8 +255,7 @@ impl<const M: usize, S: Real> Observer<M, S> {
         let estimate = match self.kind {
             Discretization::ExplicitStep | Discretization::ZeroOrderHold => self.xi - drive,
             Discretization::FilteredDifference if self.has_prev => {
-                let differenced =
-                    self.prev_u - gamma_inv * (sigma - self.prev_sigma) / S::of(self.dt);
+                let differenced = self.prev_u - gamma_inv * (sigma - self.prev_sigma) / self.dt;
                 self.decay.component_mul(&self.prev_estimate)
                     + (SVector::repeat(S::one()) - self.decay).component_mul(&differenced)
             }

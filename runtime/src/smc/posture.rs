@@ -16,7 +16,7 @@
 use super::InvalidGain;
 use crate::model::{CoriolisMatrix, Dynamics};
 use crate::real::Real;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Reference, Trajectory};
 use nalgebra::{SMatrix, SVector};
 
 /// The posture PD of the null space.
@@ -74,7 +74,33 @@ impl<const N: usize, T: Trajectory<N>, S: Real> Posture<N, T, S> {
         a_n: &SMatrix<S, N, N>,
         bias: &SVector<S, N>,
     ) -> SVector<S, N> {
-        let r = self.trajectory.sample(t).cast::<S>();
+        self.torque_from(&self.trajectory.sample(t).cast::<S>(), q, qd, a_n, bias)
+    }
+
+    /// `τ₀` with `A_n`, `C q̇` and `G` from the nominal `model`; returns `(τ₀, A_n)`.
+    pub fn torque<Mdl: Dynamics<N, S> + CoriolisMatrix<N, S> + ?Sized>(
+        &self,
+        model: &Mdl,
+        t: f64,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+    ) -> (SVector<S, N>, SMatrix<S, N, N>) {
+        self.torque_sampled(model, &self.trajectory.sample(t).cast::<S>(), q, qd)
+    }
+}
+
+/// The posture on a reference sample `r = (q_d, q̇_d, q̈_d)` (the fixed-rate step: no time).
+impl<const N: usize, T, S: Real> Posture<N, T, S> {
+    /// [`Posture::torque_with`] for the sample `r`.
+    #[must_use]
+    pub fn torque_from(
+        &self,
+        r: &Reference<N, S>,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        a_n: &SMatrix<S, N, N>,
+        bias: &SVector<S, N>,
+    ) -> SVector<S, N> {
         let a0 = r.qdd + self.kp.component_mul(&(r.q - q)) + self.kd.component_mul(&(r.qd - qd));
         let mut tau0 = a_n * a0;
         if self.bias_compensation {
@@ -83,11 +109,11 @@ impl<const N: usize, T: Trajectory<N>, S: Real> Posture<N, T, S> {
         tau0
     }
 
-    /// `τ₀` with `A_n`, `C q̇` and `G` from the nominal `model`; returns `(τ₀, A_n)`.
-    pub fn torque<Mdl: Dynamics<N, S> + CoriolisMatrix<N, S> + ?Sized>(
+    /// [`Posture::torque`] for the sample `r`: `(τ₀, A_n)`.
+    pub fn torque_sampled<Mdl: Dynamics<N, S> + CoriolisMatrix<N, S> + ?Sized>(
         &self,
         model: &Mdl,
-        t: f64,
+        r: &Reference<N, S>,
         q: &SVector<S, N>,
         qd: &SVector<S, N>,
     ) -> (SVector<S, N>, SMatrix<S, N, N>) {
@@ -100,6 +126,6 @@ impl<const N: usize, T: Trajectory<N>, S: Real> Posture<N, T, S> {
         } else {
             model.mass_matrix_into(q, &mut a_n);
         }
-        (self.torque_with(t, q, qd, &a_n, &bias), a_n)
+        (self.torque_from(r, q, qd, &a_n, &bias), a_n)
     }
 }

@@ -174,14 +174,73 @@ impl<const N: usize, const M: usize, S: Real> ProjectedTask<N, M, S> {
         check::rows("sliding variable σ", sigma)?;
         check::joints("null-space torque τ₀", tau0)?;
         let p = project_with_inverse(a_inv, jacobian)?;
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(ControlError::InvalidStep { dt });
+        }
+        self.finish(S::of(dt), jacobian, p, sigma, tau0)
+    }
+
+    /// [`ProjectedTask::step`] with the sample period `h` in `S` (the fixed-rate step,
+    /// [`super::step`]). All or nothing: an error leaves the task (observer, last step, leak)
+    /// as it was.
+    ///
+    /// # Errors
+    /// As [`ProjectedTask::step`].
+    #[allow(clippy::type_complexity)]
+    pub fn advance(
+        &mut self,
+        h: S,
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        e: &SVector<S, M>,
+        e_dot: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
+        check::rows("task error e", e)?;
+        check::rows("task error rate ė", e_dot)?;
+        let sigma = e_dot + self.c.component_mul(e);
+        self.advance_sigma_inv(h, inertia_inverse(a_n)?, jacobian, &sigma, tau0)
+    }
+
+    /// [`ProjectedTask::step_sigma_inv`] with the sample period `h` in `S`, all or nothing.
+    ///
+    /// # Errors
+    /// As [`ProjectedTask::step`].
+    #[allow(clippy::type_complexity)]
+    pub fn advance_sigma_inv(
+        &mut self,
+        h: S,
+        a_inv: SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        sigma: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
+        check::rows("sliding variable σ", sigma)?;
+        check::joints("null-space torque τ₀", tau0)?;
+        let p = project_with_inverse(a_inv, jacobian)?;
+        self.finish(h, jacobian, p, sigma, tau0)
+    }
+
+    /// The observer, law and torque of a step on the projection `p`; commits only on success.
+    #[allow(clippy::type_complexity)]
+    fn finish(
+        &mut self,
+        h: S,
+        jacobian: &SMatrix<S, M, N>,
+        p: Projection<N, M, S>,
+        sigma: &SVector<S, M>,
+        tau0: &SVector<S, N>,
+    ) -> Result<(SVector<S, N>, Projection<N, M, S>), ControlError> {
         let sigma = *sigma;
-        let estimate = self.observer.update(dt, &sigma, &p.inertia)?;
+        let mut observer = self.observer;
+        let estimate = observer.advance(h, &sigma, &p.inertia)?;
         let force = self.law.force(&estimate, &sigma, &p.inertia)?;
-        self.observer.apply(&force)?;
+        observer.apply(&force)?;
         let torque = check::checked_joints(
             "task torque Φᵀ f + Γᵀ τ₀",
             jacobian.transpose() * force + p.null_space.transpose() * tau0,
         )?;
+        self.observer = observer;
         self.null_leak = (jacobian * p.null_space).amax();
         self.last = TaskStep {
             sigma,
