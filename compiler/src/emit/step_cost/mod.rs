@@ -12,8 +12,12 @@
 //! multiplications (its `gemv` scales every column update by `α = 1` and `β = 1`), a matrix
 //! product N of those; diagonal matrices are multiplied as dense ones.
 
+mod smc;
 mod task;
 
+pub use smc::{
+    smc_numeric, smc_rows, smc_worst, SmcConvergence, SmcDiscretization, SmcOptions, SmcTask,
+};
 pub use task::{task_numeric, task_rows, TaskShape};
 
 use super::stats::OpStats;
