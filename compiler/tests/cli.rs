@@ -200,6 +200,26 @@ fn stats_prints_task_step_costs_for_models_with_a_task() {
     );
 }
 
+/// The observer-based steps: a configuration row on every fixed-base model, an operational row
+/// per position task map (planar2_contact's `tip`; planar2 has none).
+#[test]
+fn stats_prints_smc_step_costs() {
+    let with = iqv(&["stats", "models/planar2_contact.yaml"]);
+    assert!(with.status.success(), "{}", text(&with.stderr));
+    let out = text(&with.stdout);
+    assert!(
+        out.contains("step:smc_configuration") && out.contains("step:smc_operational@tip"),
+        "{out}"
+    );
+    let without = iqv(&["stats", "models/planar2.yaml"]);
+    assert!(without.status.success(), "{}", text(&without.stderr));
+    let out = text(&without.stdout);
+    assert!(
+        out.contains("step:smc_configuration") && !out.contains("step:smc_operational"),
+        "{out}"
+    );
+}
+
 #[test]
 fn stats_prints_a_table_per_function() {
     let out = iqv(&["stats", "models/planar2.yaml", "--synthetic", "3"]);
