@@ -1,6 +1,7 @@
 //! The single-precision cost (issue 15, I9): `M`, `τ` and one controller step (GVC R1 and
 //! NGVC, gains from `Design::for_sample_time(1e-3)`) on the `f32` and the `f64` models of the
-//! PUMA 560 and the Panda, in one run. Read the `f32`/`f64` ratio per group. On x86-64 scalar
+//! PUMA 560 and the Panda, and the observer-based steps of `smc::step` (configuration, operational
+//! on the flange pose) on the PUMA, in one run. Read the `f32`/`f64` ratio per group. On x86-64 scalar
 //! SSE has the same latency for both, so expect a ratio near 1; on an FPU without `f64` (a
 //! Cortex-M4F) `f64` is emulated in software and the ratio is the point.
 //!
@@ -105,6 +106,128 @@ where
     }
 }
 
+/// The observer-based fixed-rate steps (`smc::step`, ZOH observer, linear law, `h` = 1 ms):
+/// the configuration task and the operational task on the flange pose with a posture, f32 and
+/// f64 in one run.
+fn bench_smc(c: &mut Criterion) {
+    use iqv_models::f32 as s;
+    use iqv_models::puma560::Puma560;
+    use iqv_runtime::smc::{
+        step, ConfigurationTask, Convergence, Discretization, Observer, OperationalTask, Posture,
+        SlidingLaw,
+    };
+    use iqv_runtime::trajectory::{Reference, SetPoint};
+    use iqv_runtime::TaskMap;
+    let (a, b) = (Puma560::default(), s::puma560::Puma560::default());
+    let s64 = states::<6>();
+    let s32: Vec<_> = s64
+        .iter()
+        .map(|(_, q, qd, _)| (q.map(f32::of), qd.map(f32::of)))
+        .collect();
+    let n = s64.len();
+    fn config<S: Real>() -> ConfigurationTask<6, S> {
+        let law = SlidingLaw::new(Convergence::Linear { rho: S::of(25.0) }).unwrap();
+        let obs = Observer::new(SVector::repeat(S::of(200.0)), Discretization::ZeroOrderHold);
+        ConfigurationTask::new(SVector::repeat(S::of(10.0)), law, obs.unwrap()).unwrap()
+    }
+    fn operational<S: Real>() -> OperationalTask<6, 6, S> {
+        let law = SlidingLaw::new(Convergence::Linear { rho: S::of(25.0) }).unwrap();
+        let obs = Observer::new(SVector::repeat(S::of(200.0)), Discretization::ZeroOrderHold);
+        OperationalTask::new(SVector::repeat(S::of(10.0)), law, obs.unwrap()).unwrap()
+    }
+    fn posture<S: Real>(q: SVector<f64, 6>) -> Posture<6, SetPoint<6>, S> {
+        Posture::new(
+            SetPoint::new(q),
+            SVector::repeat(S::of(25.0)),
+            SVector::repeat(S::of(10.0)),
+        )
+        .unwrap()
+    }
+    let goal = s64[1].1;
+    let (r64, r32) = (Reference::hold(goal), Reference::hold(goal.map(f32::of)));
+
+    let mut group = c.benchmark_group("puma560/smc_configuration");
+    let mut t64 = config::<f64>();
+    group.bench_function("f64", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (_, q, qd, _) = &s64[i];
+            black_box(step::configuration(
+                &a,
+                &mut t64,
+                1e-3,
+                black_box(q),
+                black_box(qd),
+                &r64,
+            ))
+        })
+    });
+    let mut t32 = config::<f32>();
+    group.bench_function("f32", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (q, qd) = &s32[i];
+            black_box(step::configuration(
+                &b,
+                &mut t32,
+                1e-3,
+                black_box(q),
+                black_box(qd),
+                &r32,
+            ))
+        })
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group("puma560/smc_operational@flange");
+    let (map64, map32) = (a.flange(), b.flange());
+    let (x64, x32) = (map64.value(&goal), map32.value(&goal.map(f32::of)));
+    let (p64, p32) = (posture::<f64>(goal), posture::<f32>(goal));
+    let mut t64 = operational::<f64>();
+    group.bench_function("f64", |bch| {
+        let mut i = 0;
+        let rx = Reference::hold(x64);
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (_, q, qd, _) = &s64[i];
+            black_box(step::operational(
+                &a,
+                &map64,
+                &mut t64,
+                &p64,
+                1e-3,
+                black_box(q),
+                black_box(qd),
+                &rx,
+                &r64,
+            ))
+        })
+    });
+    let mut t32 = operational::<f32>();
+    group.bench_function("f32", |bch| {
+        let mut i = 0;
+        let rx = Reference::hold(x32);
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (q, qd) = &s32[i];
+            black_box(step::operational(
+                &b,
+                &map32,
+                &mut t32,
+                &p32,
+                1e-3,
+                black_box(q),
+                black_box(qd),
+                &rx,
+                &r32,
+            ))
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     use iqv_models::f32 as s;
     use iqv_models::{panda, puma560};
@@ -120,6 +243,7 @@ fn benches(c: &mut Criterion) {
         &s::panda::Panda::default(),
         "panda",
     );
+    bench_smc(c);
 }
 
 criterion_group! {

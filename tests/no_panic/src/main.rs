@@ -13,6 +13,7 @@ use core::hint::black_box;
 use iqv_models::f32::panda::Panda;
 use iqv_models::f32::puma560::Puma560;
 use iqv_models::f32::slider_crank::SliderCrank;
+use iqv_models::f32::yasukawa::{Yasukawa, YasukawaPosition};
 use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
 use iqv_runtime::control::operational::{Inverse, TaskController, TaskGains, TaskReference};
@@ -169,6 +170,105 @@ fn fung_steps(model: &SliderCrank) -> f32 {
     total
 }
 
+/// Every convergence law of the observer-based steps (`smc::step`), without and with limits.
+fn smc_laws<const M: usize>() -> [Option<iqv_runtime::smc::SlidingLaw<M, f32>>; 10] {
+    use iqv_runtime::smc::{Convergence, Limits, SlidingLaw};
+    let v = |x: f32| black_box(SVector::<f32, M>::repeat(x));
+    let conv = [
+        Convergence::Relay { gain: v(5.0) },
+        Convergence::UnitVector { gain: v(5.0) },
+        Convergence::LinearPlusSign {
+            rho: black_box(25.0),
+            rho1: black_box(0.5),
+        },
+        Convergence::Power {
+            rho: black_box(25.0),
+            eta: black_box(0.5),
+        },
+        Convergence::Linear {
+            rho: black_box(25.0),
+        },
+    ];
+    let limits = Limits::symmetric(v(40.0)).ok();
+    let mut out = [None; 10];
+    for (i, c) in conv.into_iter().enumerate() {
+        let law = SlidingLaw::new(c).ok();
+        out[2 * i] = law;
+        out[2 * i + 1] = law.zip(limits).map(|(l, lim)| l.with_limits(lim));
+    }
+    out
+}
+
+fn smc_steps<const N: usize, const M: usize, Mdl, F>(model: &Mdl, map: Option<&F>) -> f32
+where
+    Mdl: Dynamics<N, f32> + CoriolisMatrix<N, f32>,
+    F: TaskMap<N, M, f32>,
+{
+    use iqv_runtime::smc::{
+        step as smc, ConfigurationTask, Discretization, Observer, OperationalTask, Posture,
+    };
+    use iqv_runtime::trajectory::SetPoint;
+    let (q, qd) = (
+        black_box(SVector::<f32, N>::repeat(0.1)),
+        black_box(SVector::<f32, N>::repeat(-0.2)),
+    );
+    let h = black_box(1e-3f32);
+    let mut total = 0.0;
+    for kind in [
+        Discretization::ExplicitStep,
+        Discretization::ZeroOrderHold,
+        Discretization::FilteredDifference,
+    ] {
+        let kind = black_box(kind);
+        for law in smc_laws::<N>().into_iter().flatten() {
+            let task = Observer::new(black_box(SVector::repeat(200.0)), kind)
+                .and_then(|o| ConfigurationTask::new(black_box(SVector::repeat(10.0)), law, o));
+            let Ok(mut task) = task else { continue };
+            let r = Reference::hold(black_box(SVector::repeat(0.3)));
+            for k in 0..3 {
+                match smc::configuration(model, &mut task, h * k as f32, &q, &qd, &r) {
+                    Ok(t) => total += t.sum(),
+                    Err(_) => total -= 1.0,
+                }
+            }
+        }
+        let Some(map) = map else { continue };
+        for law in smc_laws::<M>().into_iter().flatten() {
+            let task = Observer::new(black_box(SVector::repeat(200.0)), kind).and_then(|o| {
+                OperationalTask::<N, M, f32>::new(black_box(SVector::repeat(10.0)), law, o)
+            });
+            let posture = Posture::new(
+                SetPoint::new(SVector::<f64, N>::zeros()),
+                black_box(SVector::repeat(25.0)),
+                black_box(SVector::repeat(10.0)),
+            );
+            let (Ok(mut task), Ok(mut posture)) = (task, posture) else {
+                continue;
+            };
+            posture.bias_compensation = black_box(true);
+            let r = Reference::hold(black_box(SVector::repeat(0.3)));
+            let r0 = Reference::hold(black_box(SVector::repeat(0.2)));
+            for k in 0..3 {
+                match smc::operational(
+                    model,
+                    map,
+                    &mut task,
+                    &posture,
+                    h * k as f32,
+                    &q,
+                    &qd,
+                    &r,
+                    &r0,
+                ) {
+                    Ok((t, e)) => total += t.sum() + e.sum(),
+                    Err(_) => total -= 1.0,
+                }
+            }
+        }
+    }
+    total
+}
+
 /// The entry point of the freestanding Linux binary (never run: the test only links it).
 #[cfg(target_os = "linux")]
 #[no_mangle]
@@ -180,6 +280,10 @@ pub extern "C" fn _start() -> ! {
     black_box(task_steps(&puma, puma.flange()));
     black_box(task_steps(&panda, panda.flange()));
     black_box(fung_steps(&black_box(SliderCrank::default())));
+    let yasukawa = black_box(Yasukawa::default());
+    black_box(smc_steps::<6, 3, _, YasukawaPosition<'_>>(&puma, None));
+    black_box(smc_steps::<7, 3, _, YasukawaPosition<'_>>(&panda, None));
+    black_box(smc_steps(&yasukawa, Some(&yasukawa.position())));
     #[cfg(feature = "reachable-panic")]
     {
         let i = black_box(7usize);
