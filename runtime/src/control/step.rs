@@ -9,7 +9,8 @@
 //! has one source, and where both succeed the step is bitwise the controller's torque (the
 //! classical controller also factors `M` for its diagnostics, so a non-positive-definite `M` is
 //! an error there and not in [`classical`]). Fung & Chang's law
-//! ([`fung`]) and the operational laws (`TaskController::step_at`) have the same form.
+//! ([`fung`]) and the operational laws (`TaskController::step_at`) have the same form, and so
+//! do the observer-based tasks ([`crate::smc::step`]).
 //!
 //! # Cost
 //! One step is the emitted kernels it calls (`joint_space_terms`, `friction` and the law's

@@ -13,7 +13,7 @@ use core::hint::black_box;
 use iqv_models::f32::panda::Panda;
 use iqv_models::f32::puma560::Puma560;
 use iqv_models::f32::slider_crank::SliderCrank;
-use iqv_models::f32::yasukawa::{Yasukawa, YasukawaPosition};
+use iqv_models::f32::yasukawa::Yasukawa;
 use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
 use iqv_runtime::control::operational::{Inverse, TaskController, TaskGains, TaskReference};
@@ -199,7 +199,7 @@ fn smc_laws<const M: usize>() -> [Option<iqv_runtime::smc::SlidingLaw<M, f32>>; 
     out
 }
 
-fn smc_steps<const N: usize, const M: usize, Mdl, F>(model: &Mdl, map: Option<&F>) -> f32
+fn smc_steps<const N: usize, const M: usize, Mdl, F>(model: &Mdl, map: &F) -> f32
 where
     Mdl: Dynamics<N, f32> + CoriolisMatrix<N, f32>,
     F: TaskMap<N, M, f32>,
@@ -232,7 +232,6 @@ where
                 }
             }
         }
-        let Some(map) = map else { continue };
         for law in smc_laws::<M>().into_iter().flatten() {
             let task = Observer::new(black_box(SVector::repeat(200.0)), kind).and_then(|o| {
                 OperationalTask::<N, M, f32>::new(black_box(SVector::repeat(10.0)), law, o)
@@ -281,9 +280,9 @@ pub extern "C" fn _start() -> ! {
     black_box(task_steps(&panda, panda.flange()));
     black_box(fung_steps(&black_box(SliderCrank::default())));
     let yasukawa = black_box(Yasukawa::default());
-    black_box(smc_steps::<6, 3, _, YasukawaPosition<'_>>(&puma, None));
-    black_box(smc_steps::<7, 3, _, YasukawaPosition<'_>>(&panda, None));
-    black_box(smc_steps(&yasukawa, Some(&yasukawa.position())));
+    black_box(smc_steps(&puma, &puma.flange()));
+    black_box(smc_steps(&panda, &panda.flange()));
+    black_box(smc_steps(&yasukawa, &yasukawa.position()));
     #[cfg(feature = "reachable-panic")]
     {
         let i = black_box(7usize);

@@ -4,10 +4,10 @@
 //! discretization, limits) on several shapes; the `iqv stats` row (`smc_worst`) bounds every
 //! option and each of its categories is met by one.
 
+use iqv_compiler::emit::stats::OpStats;
 use iqv_compiler::emit::step_cost::{
     smc_numeric, smc_worst, SmcConvergence, SmcDiscretization, SmcOptions, SmcTask,
 };
-use iqv_compiler::emit::stats::OpStats;
 use iqv_opcount::stub::{c, tuple, Stub, TaskStub};
 use iqv_opcount::{count, Counted, Counts};
 use iqv_runtime::nalgebra::SVector;
@@ -62,7 +62,16 @@ fn state<const N: usize>(k: usize) -> (SVector<Counted, N>, SVector<Counted, N>)
 }
 
 fn want(s: OpStats) -> [usize; 8] {
-    [s.add, s.mul, s.div, s.fma, s.neg, s.sqrt, s.sin_cos, s.other_calls]
+    [
+        s.add,
+        s.mul,
+        s.div,
+        s.fma,
+        s.neg,
+        s.sqrt,
+        s.sin_cos,
+        s.other_calls,
+    ]
 }
 
 /// Three samples `h` apart: the first starts the observer, the second (counted, the worst:
@@ -141,8 +150,14 @@ fn check(task: SmcTask, n: usize, run: impl Fn(SmcOptions) -> (Counts, Counts)) 
             "{task:?}, N = {n}, {o:?}: [add, mul, div, fma, neg, sqrt, sin_cos, other]"
         );
         for i in 0..8 {
-            assert!(third[i] <= second[i], "{task:?} {o:?}: {third:?} > {second:?}");
-            assert!(second[i] <= worst[i], "{task:?} {o:?}: {second:?} > {worst:?}");
+            assert!(
+                third[i] <= second[i],
+                "{task:?} {o:?}: {third:?} > {second:?}"
+            );
+            assert!(
+                second[i] <= worst[i],
+                "{task:?} {o:?}: {second:?} > {worst:?}"
+            );
             met[i] = met[i].max(second[i]);
         }
     }
