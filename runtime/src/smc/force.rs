@@ -113,6 +113,61 @@ impl<const N: usize, const M: usize, const R: usize, S: Real> ForceTask<N, M, R,
         lambda_ref: &SVector<S, R>,
         f0: &SVector<S, M>,
     ) -> Result<SVector<S, N>, ControlError> {
+        let (a_inv, j_lambda, sigma, tau0, leak) =
+            self.prepare(a_n, jacobian, phi_x, lambda, lambda_ref, f0)?;
+        let (tau, _) = self
+            .inner
+            .step_sigma_inv(dt, a_inv, &j_lambda, &sigma, &tau0)?;
+        self.leak = leak;
+        Ok(tau)
+    }
+
+    /// [`ForceTask::step`] with the sample period `h` in `S` (the fixed-rate step,
+    /// [`super::step::force`]). All or nothing: an error leaves the task as it was.
+    ///
+    /// # Errors
+    /// As [`ForceTask::step`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance(
+        &mut self,
+        h: S,
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        phi_x: &SMatrix<S, R, M>,
+        lambda: &SVector<S, R>,
+        lambda_ref: &SVector<S, R>,
+        f0: &SVector<S, M>,
+    ) -> Result<SVector<S, N>, ControlError> {
+        let (a_inv, j_lambda, sigma, tau0, leak) =
+            self.prepare(a_n, jacobian, phi_x, lambda, lambda_ref, f0)?;
+        let (tau, _) = self
+            .inner
+            .advance_sigma_inv(h, a_inv, &j_lambda, &sigma, &tau0)?;
+        self.leak = leak;
+        Ok(tau)
+    }
+
+    /// The inputs of the inner projected step: `A_n⁻¹`, `Φ_x J`, `σ_λ`, `Jᵀ Γ_λᵀ f₀` and the
+    /// leak (no state changes).
+    #[allow(clippy::type_complexity)]
+    fn prepare(
+        &self,
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        phi_x: &SMatrix<S, R, M>,
+        lambda: &SVector<S, R>,
+        lambda_ref: &SVector<S, R>,
+        f0: &SVector<S, M>,
+    ) -> Result<
+        (
+            SMatrix<S, N, N>,
+            SMatrix<S, R, N>,
+            SVector<S, R>,
+            SVector<S, N>,
+            S,
+        ),
+        ControlError,
+    > {
         check::matrix("contact directions Φ_x", phi_x)?;
         check::rows("contact force λ", lambda)?;
         check::rows("force reference λ_ref", lambda_ref)?;
@@ -121,14 +176,11 @@ impl<const N: usize, const M: usize, const R: usize, S: Real> ForceTask<N, M, R,
         // Γ_λ on the operational inverse inertia M_n⁻¹ = Ω of the task projection.
         let contact = project_with_inverse(task.omega, phi_x)?;
         let gamma_t_f0 = contact.null_space.transpose() * f0;
-        self.leak = (phi_x * task.omega * contact.null_space.transpose()).amax();
+        let leak = (phi_x * task.omega * contact.null_space.transpose()).amax();
         let sigma = (lambda - lambda_ref).component_div(&self.damping);
         let j_lambda = phi_x * jacobian;
         let tau0 = jacobian.transpose() * gamma_t_f0;
-        let (tau, _) = self
-            .inner
-            .step_sigma_inv(dt, task.a_inv, &j_lambda, &sigma, &tau0)?;
-        Ok(tau)
+        Ok((task.a_inv, j_lambda, sigma, tau0, leak))
     }
 
     /// Logs the inner task's channels and `leak` (`max |Φ_x M_n⁻¹ Γ_λᵀ|`).

@@ -157,19 +157,48 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize, S: Real>
         let sigma_x = self.motion_rows * sigma;
         let sigma_f = self.force_rows * sigma + self.h.component_mul(lambda_f);
         let zero = SVector::zeros();
-        // One inverse of A_n for both blocks.
+        // One inverse of A_n for both blocks; each block on a copy, committed together.
         let a_inv = inertia_inverse(a_n)?;
-        let (tx, _) = self.motion.step_sigma_inv(
-            dt,
-            a_inv,
-            &(self.motion_rows * jacobian),
-            &sigma_x,
-            &zero,
-        )?;
+        let (mut motion, mut force) = (self.motion, self.force);
+        let (tx, _) =
+            motion.step_sigma_inv(dt, a_inv, &(self.motion_rows * jacobian), &sigma_x, &zero)?;
         let (tf, _) =
-            self.force
-                .step_sigma_inv(dt, a_inv, &(self.force_rows * jacobian), &sigma_f, &zero)?;
-        check::checked_joints("hybrid torque τ_x + τ_f", tx + tf)
+            force.step_sigma_inv(dt, a_inv, &(self.force_rows * jacobian), &sigma_f, &zero)?;
+        let tau = check::checked_joints("hybrid torque τ_x + τ_f", tx + tf)?;
+        (self.motion, self.force) = (motion, force);
+        Ok(tau)
+    }
+
+    /// [`HybridTask::step`] with the sample period `h` in `S` (the fixed-rate step,
+    /// [`super::step::hybrid`]). All or nothing: an error leaves both blocks as they were.
+    ///
+    /// # Errors
+    /// As [`HybridTask::step`].
+    pub fn advance(
+        &mut self,
+        h: S,
+        a_n: &SMatrix<S, N, N>,
+        jacobian: &SMatrix<S, M, N>,
+        e: &SVector<S, M>,
+        e_dot: &SVector<S, M>,
+        lambda_f: &SVector<S, MF>,
+    ) -> Result<SVector<S, N>, ControlError> {
+        check::rows("task error e", e)?;
+        check::rows("task error rate ė", e_dot)?;
+        check::rows("contact force λ_f", lambda_f)?;
+        let sigma = e_dot + self.c.component_mul(e);
+        let sigma_x = self.motion_rows * sigma;
+        let sigma_f = self.force_rows * sigma + self.h.component_mul(lambda_f);
+        let zero = SVector::zeros();
+        let a_inv = inertia_inverse(a_n)?;
+        let (mut motion, mut force) = (self.motion, self.force);
+        let (tx, _) =
+            motion.advance_sigma_inv(h, a_inv, &(self.motion_rows * jacobian), &sigma_x, &zero)?;
+        let (tf, _) =
+            force.advance_sigma_inv(h, a_inv, &(self.force_rows * jacobian), &sigma_f, &zero)?;
+        let tau = check::checked_joints("hybrid torque τ_x + τ_f", tx + tf)?;
+        (self.motion, self.force) = (motion, force);
+        Ok(tau)
     }
 
     /// Logs the motion block as `sigma…/ueq…/f…` and the force block as `sigma_f…` etc.

@@ -42,6 +42,8 @@
 
 use super::configuration::ConfigurationTask;
 use super::constraint::TaskConstraint;
+use super::force::ForceTask;
+use super::hybrid::HybridTask;
 use super::posture::Posture;
 use super::projected::{ConstraintTask, OperationalTask};
 use crate::control::{check, ControlError};
@@ -136,4 +138,64 @@ where
     let phi = constraint.value(q);
     let (tau, _) = task.advance(h, &a_n, &jac, &phi, &(jac * qd), &tau0)?;
     Ok((tau, phi))
+}
+
+/// The force task (26)–(27) on the contact directions `phi_x` of `map`: `A_n(q)` and `J(q)` from
+/// the model and map, the measured contact force `lambda` (robot on the environment), its
+/// reference sample `lambda_ref` and the secondary task force `f0`.
+///
+/// # Errors
+/// As [`operational`].
+#[allow(clippy::too_many_arguments)]
+pub fn force<const N: usize, const M: usize, const R: usize, Mdl, F, S: Real>(
+    model: &Mdl,
+    map: &F,
+    task: &mut ForceTask<N, M, R, S>,
+    h: S,
+    q: &SVector<S, N>,
+    phi_x: &SMatrix<S, R, M>,
+    lambda: &SVector<S, R>,
+    lambda_ref: &SVector<S, R>,
+    f0: &SVector<S, M>,
+) -> Result<SVector<S, N>, ControlError>
+where
+    Mdl: Dynamics<N, S> + ?Sized,
+    F: TaskMap<N, M, S>,
+{
+    check::joints("q", q)?;
+    let mut a_n = SMatrix::zeros();
+    model.mass_matrix_into(q, &mut a_n);
+    let j = map.jacobian(q);
+    task.advance(h, &a_n, &j, phi_x, lambda, lambda_ref, f0)
+}
+
+/// Hybrid position/force control (28)–(31) on `map`: `e = x ⊖ x_ref`, `ė = J q̇ − ẋ_ref` for the
+/// task sample `r`, the measured contact force `lambda_f` along the force rows.
+///
+/// # Errors
+/// As [`operational`].
+#[allow(clippy::too_many_arguments)]
+pub fn hybrid<const N: usize, const M: usize, const MX: usize, const MF: usize, Mdl, F, S>(
+    model: &Mdl,
+    map: &F,
+    task: &mut HybridTask<N, M, MX, MF, S>,
+    h: S,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+    r: &Reference<M, S>,
+    lambda_f: &SVector<S, MF>,
+) -> Result<SVector<S, N>, ControlError>
+where
+    Mdl: Dynamics<N, S> + ?Sized,
+    F: TaskMap<N, M, S>,
+    S: Real,
+{
+    check::joints("q", q)?;
+    check::joints("qd", qd)?;
+    let mut a_n = SMatrix::zeros();
+    model.mass_matrix_into(q, &mut a_n);
+    let j = map.jacobian(q);
+    let e = map.difference(&map.value(q), &r.q);
+    let e_dot = j * qd - r.qd;
+    task.advance(h, &a_n, &j, &e, &e_dot, lambda_f)
 }

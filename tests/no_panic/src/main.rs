@@ -11,6 +11,7 @@
 
 use core::hint::black_box;
 use iqv_models::f32::panda::Panda;
+use iqv_models::f32::planar2_contact::Planar2Contact;
 use iqv_models::f32::puma560::Puma560;
 use iqv_models::f32::slider_crank::SliderCrank;
 use iqv_models::f32::yasukawa::Yasukawa;
@@ -268,6 +269,76 @@ where
     total
 }
 
+/// The force and hybrid smc steps on a 2-D task with one contact direction (planar2_contact).
+fn smc_contact_steps<Mdl, F>(model: &Mdl, map: &F) -> f32
+where
+    Mdl: Dynamics<2, f32>,
+    F: TaskMap<2, 2, f32>,
+{
+    use iqv_runtime::nalgebra::SMatrix;
+    use iqv_runtime::smc::{step as smc, Discretization, ForceTask, HybridTask, Observer};
+    let q = black_box(SVector::<f32, 2>::from([0.3, 0.8]));
+    let qd = black_box(SVector::<f32, 2>::repeat(-0.2));
+    let h = black_box(1e-3f32);
+    let phi_x = black_box(SMatrix::<f32, 1, 2>::new(0.0, 1.0));
+    let (lambda, lambda_ref) = (
+        black_box(SVector::from([2.0f32])),
+        black_box(SVector::from([5.0f32])),
+    );
+    let f0 = black_box(SVector::<f32, 2>::repeat(0.5));
+    let r = Reference::hold(black_box(SVector::repeat(0.3)));
+    let mut total = 0.0;
+    for kind in [
+        Discretization::ExplicitStep,
+        Discretization::ZeroOrderHold,
+        Discretization::FilteredDifference,
+    ] {
+        let kind = black_box(kind);
+        for law in smc_laws::<1>().into_iter().flatten() {
+            let obs = Observer::new(black_box(SVector::repeat(200.0)), kind);
+            if let Ok(mut task) = obs.and_then(|o| {
+                ForceTask::<2, 2, 1, f32>::new(black_box(SVector::repeat(50.0)), law, o)
+            }) {
+                for k in 0..3 {
+                    match smc::force(
+                        model,
+                        map,
+                        &mut task,
+                        h * k as f32,
+                        &q,
+                        &phi_x,
+                        &lambda,
+                        &lambda_ref,
+                        &f0,
+                    ) {
+                        Ok(t) => total += t.sum(),
+                        Err(_) => total -= 1.0,
+                    }
+                }
+            }
+            let obs = Observer::new(black_box(SVector::repeat(200.0)), kind);
+            let task = obs.and_then(|o| {
+                HybridTask::<2, 2, 1, 1, f32>::new(
+                    [1],
+                    black_box(SVector::repeat(10.0)),
+                    black_box(SVector::repeat(0.1)),
+                    (law, o),
+                    (law, o),
+                )
+            });
+            if let Ok(mut task) = task {
+                for k in 0..3 {
+                    match smc::hybrid(model, map, &mut task, h * k as f32, &q, &qd, &r, &lambda) {
+                        Ok(t) => total += t.sum(),
+                        Err(_) => total -= 1.0,
+                    }
+                }
+            }
+        }
+    }
+    total
+}
+
 /// The entry point of the freestanding Linux binary (never run: the test only links it).
 #[cfg(target_os = "linux")]
 #[no_mangle]
@@ -283,6 +354,8 @@ pub extern "C" fn _start() -> ! {
     black_box(smc_steps(&puma, &puma.flange()));
     black_box(smc_steps(&panda, &panda.flange()));
     black_box(smc_steps(&yasukawa, &yasukawa.position()));
+    let contact = black_box(Planar2Contact::default());
+    black_box(smc_contact_steps(&contact, &contact.tip()));
     #[cfg(feature = "reachable-panic")]
     {
         let i = black_box(7usize);
