@@ -1,7 +1,9 @@
 //! The fixed-rate step of the observer-based tasks (issue 15): measured state and reference
 //! sample in, torque out, for an interrupt handler.
 //!
-//! Each function takes the nominal model (and the task map or constraint), the caller-owned
+//! One function per task: [`configuration`], [`operational`] and [`constraint`] (with a
+//! null-space posture), [`force`] and [`hybrid`] (with the measured contact force). Each takes
+//! the nominal model (and the task map or constraint), the caller-owned
 //! task (its observer is the only state carried between samples) and posture, the sample
 //! period `h` (the time since the previous sample, 0 for the first or to re-evaluate the
 //! current one) and the measured `q, q̇`. There is no time and no `f64`: the caller samples its
@@ -32,11 +34,16 @@
 //! let (q, qd) = (SVector::zeros(), SVector::zeros());
 //! let tau = step::configuration(&arm, &mut task, h, &q, &qd, &r)?;
 //! assert!(tau.iter().all(|t| t.is_finite()));
-//! // A failed step (here a NaN in the measurement) leaves the observer as it was.
+//! // A step that fails inside the observer (an absurd rate overflows its estimate) is an
+//! // error and leaves the task, observer included, as the last good step left it.
 //! let before = task;
-//! let bad = SVector::from([f64::NAN, 0.0]);
-//! assert!(step::configuration(&arm, &mut task, h, &bad, &qd, &r).is_err());
+//! let wild = SVector::from([1e308, 0.0]);
+//! assert!(step::configuration(&arm, &mut task, h, &q, &wild, &r).is_err());
 //! assert_eq!(task, before);
+//! assert_eq!(step::configuration(&arm, &mut task, h, &q, &qd, &r)?, {
+//!     let mut fresh = before;
+//!     step::configuration(&arm, &mut fresh, h, &q, &qd, &r)?
+//! });
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
