@@ -11,8 +11,10 @@
 
 use core::hint::black_box;
 use iqv_models::f32::panda::Panda;
+use iqv_models::f32::planar2_contact::Planar2Contact;
 use iqv_models::f32::puma560::Puma560;
 use iqv_models::f32::slider_crank::SliderCrank;
+use iqv_models::f32::yasukawa::Yasukawa;
 use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
 use iqv_runtime::control::operational::{Inverse, TaskController, TaskGains, TaskReference};
@@ -169,6 +171,174 @@ fn fung_steps(model: &SliderCrank) -> f32 {
     total
 }
 
+/// Every convergence law of the observer-based steps (`smc::step`), without and with limits.
+fn smc_laws<const M: usize>() -> [Option<iqv_runtime::smc::SlidingLaw<M, f32>>; 10] {
+    use iqv_runtime::smc::{Convergence, Limits, SlidingLaw};
+    let v = |x: f32| black_box(SVector::<f32, M>::repeat(x));
+    let conv = [
+        Convergence::Relay { gain: v(5.0) },
+        Convergence::UnitVector { gain: v(5.0) },
+        Convergence::LinearPlusSign {
+            rho: black_box(25.0),
+            rho1: black_box(0.5),
+        },
+        Convergence::Power {
+            rho: black_box(25.0),
+            eta: black_box(0.5),
+        },
+        Convergence::Linear {
+            rho: black_box(25.0),
+        },
+    ];
+    let limits = Limits::symmetric(v(40.0)).ok();
+    let mut out = [None; 10];
+    for (i, c) in conv.into_iter().enumerate() {
+        let law = SlidingLaw::new(c).ok();
+        out[2 * i] = law;
+        out[2 * i + 1] = law.zip(limits).map(|(l, lim)| l.with_limits(lim));
+    }
+    out
+}
+
+fn smc_steps<const N: usize, const M: usize, Mdl, F>(model: &Mdl, map: &F) -> f32
+where
+    Mdl: Dynamics<N, f32> + CoriolisMatrix<N, f32>,
+    F: TaskMap<N, M, f32>,
+{
+    use iqv_runtime::smc::{
+        step as smc, ConfigurationTask, Discretization, Observer, OperationalTask, Posture,
+    };
+    use iqv_runtime::trajectory::SetPoint;
+    let (q, qd) = (
+        black_box(SVector::<f32, N>::repeat(0.1)),
+        black_box(SVector::<f32, N>::repeat(-0.2)),
+    );
+    let h = black_box(1e-3f32);
+    let mut total = 0.0;
+    for kind in [
+        Discretization::ExplicitStep,
+        Discretization::ZeroOrderHold,
+        Discretization::FilteredDifference,
+    ] {
+        let kind = black_box(kind);
+        for law in smc_laws::<N>().into_iter().flatten() {
+            let task = Observer::new(black_box(SVector::repeat(200.0)), kind)
+                .and_then(|o| ConfigurationTask::new(black_box(SVector::repeat(10.0)), law, o));
+            let Ok(mut task) = task else { continue };
+            let r = Reference::hold(black_box(SVector::repeat(0.3)));
+            for k in 0..3 {
+                match smc::configuration(model, &mut task, h * k as f32, &q, &qd, &r) {
+                    Ok(t) => total += t.sum(),
+                    Err(_) => total -= 1.0,
+                }
+            }
+        }
+        for law in smc_laws::<M>().into_iter().flatten() {
+            let task = Observer::new(black_box(SVector::repeat(200.0)), kind).and_then(|o| {
+                OperationalTask::<N, M, f32>::new(black_box(SVector::repeat(10.0)), law, o)
+            });
+            let posture = Posture::new(
+                SetPoint::new(SVector::<f64, N>::zeros()),
+                black_box(SVector::repeat(25.0)),
+                black_box(SVector::repeat(10.0)),
+            );
+            let (Ok(mut task), Ok(mut posture)) = (task, posture) else {
+                continue;
+            };
+            posture.bias_compensation = black_box(true);
+            let r = Reference::hold(black_box(SVector::repeat(0.3)));
+            let r0 = Reference::hold(black_box(SVector::repeat(0.2)));
+            for k in 0..3 {
+                match smc::operational(
+                    model,
+                    map,
+                    &mut task,
+                    &posture,
+                    h * k as f32,
+                    &q,
+                    &qd,
+                    &r,
+                    &r0,
+                ) {
+                    Ok((t, e)) => total += t.sum() + e.sum(),
+                    Err(_) => total -= 1.0,
+                }
+            }
+        }
+    }
+    total
+}
+
+/// The force and hybrid smc steps on a 2-D task with one contact direction (planar2_contact).
+fn smc_contact_steps<Mdl, F>(model: &Mdl, map: &F) -> f32
+where
+    Mdl: Dynamics<2, f32>,
+    F: TaskMap<2, 2, f32>,
+{
+    use iqv_runtime::nalgebra::SMatrix;
+    use iqv_runtime::smc::{step as smc, Discretization, ForceTask, HybridTask, Observer};
+    let q = black_box(SVector::<f32, 2>::from([0.3, 0.8]));
+    let qd = black_box(SVector::<f32, 2>::repeat(-0.2));
+    let h = black_box(1e-3f32);
+    let phi_x = black_box(SMatrix::<f32, 1, 2>::new(0.0, 1.0));
+    let (lambda, lambda_ref) = (
+        black_box(SVector::from([2.0f32])),
+        black_box(SVector::from([5.0f32])),
+    );
+    let f0 = black_box(SVector::<f32, 2>::repeat(0.5));
+    let r = Reference::hold(black_box(SVector::repeat(0.3)));
+    let mut total = 0.0;
+    for kind in [
+        Discretization::ExplicitStep,
+        Discretization::ZeroOrderHold,
+        Discretization::FilteredDifference,
+    ] {
+        let kind = black_box(kind);
+        for law in smc_laws::<1>().into_iter().flatten() {
+            let obs = Observer::new(black_box(SVector::repeat(200.0)), kind);
+            if let Ok(mut task) = obs.and_then(|o| {
+                ForceTask::<2, 2, 1, f32>::new(black_box(SVector::repeat(50.0)), law, o)
+            }) {
+                for k in 0..3 {
+                    match smc::force(
+                        model,
+                        map,
+                        &mut task,
+                        h * k as f32,
+                        &q,
+                        &phi_x,
+                        &lambda,
+                        &lambda_ref,
+                        &f0,
+                    ) {
+                        Ok(t) => total += t.sum(),
+                        Err(_) => total -= 1.0,
+                    }
+                }
+            }
+            let obs = Observer::new(black_box(SVector::repeat(200.0)), kind);
+            let task = obs.and_then(|o| {
+                HybridTask::<2, 2, 1, 1, f32>::new(
+                    [1],
+                    black_box(SVector::repeat(10.0)),
+                    black_box(SVector::repeat(0.1)),
+                    (law, o),
+                    (law, o),
+                )
+            });
+            if let Ok(mut task) = task {
+                for k in 0..3 {
+                    match smc::hybrid(model, map, &mut task, h * k as f32, &q, &qd, &r, &lambda) {
+                        Ok(t) => total += t.sum(),
+                        Err(_) => total -= 1.0,
+                    }
+                }
+            }
+        }
+    }
+    total
+}
+
 /// The entry point of the freestanding Linux binary (never run: the test only links it).
 #[cfg(target_os = "linux")]
 #[no_mangle]
@@ -180,6 +350,12 @@ pub extern "C" fn _start() -> ! {
     black_box(task_steps(&puma, puma.flange()));
     black_box(task_steps(&panda, panda.flange()));
     black_box(fung_steps(&black_box(SliderCrank::default())));
+    let yasukawa = black_box(Yasukawa::default());
+    black_box(smc_steps(&puma, &puma.flange()));
+    black_box(smc_steps(&panda, &panda.flange()));
+    black_box(smc_steps(&yasukawa, &yasukawa.position()));
+    let contact = black_box(Planar2Contact::default());
+    black_box(smc_contact_steps(&contact, &contact.tip()));
     #[cfg(feature = "reachable-panic")]
     {
         let i = black_box(7usize);

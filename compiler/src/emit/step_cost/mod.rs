@@ -13,10 +13,14 @@
 //! product N of those; diagonal matrices are multiplied as dense ones.
 
 mod orientation;
+mod smc;
 mod task;
 
 pub use orientation::{
     orientation_branches, orientation_difference, orientation_worst, ExpBranch, LogBranch,
+};
+pub use smc::{
+    smc_numeric, smc_rows, smc_worst, SmcConvergence, SmcDiscretization, SmcOptions, SmcTask,
 };
 pub use task::{task_numeric, task_numeric_oriented, task_rows, TaskShape};
 
