@@ -107,6 +107,8 @@ pub struct Generated {
     pub graph_nodes: usize,
     /// The model's tasks, for the operational step's cost (`emit::step_cost::task_rows`).
     pub tasks: Vec<emit::step_cost::TaskShape>,
+    /// A closed chain's dimensions, for the Fung–Chang step's cost (`emit::step_cost::fung_rows`).
+    pub chain: Option<emit::step_cost::ChainShape>,
 }
 
 /// Compiles model text.
@@ -280,6 +282,15 @@ pub fn generate_model(
                 orientation: t.orientation.is_some(),
             })
             .collect(),
+        chain: qs
+            .constraints
+            .as_ref()
+            .map(|cq| emit::step_cost::ChainShape {
+                n: qs.dof,
+                k: cq.phi.len(),
+                d: cq.independent.len(),
+                all_actuated: (0..qs.dof).all(|i| cq.actuated.contains(&i)),
+            }),
     })
 }
 

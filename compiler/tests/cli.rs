@@ -181,6 +181,21 @@ fn stats_prints_step_costs_only_where_a_step_runs() {
     );
 }
 
+/// The Fung–Chang step's row needs a closed chain (and its kernel `reduced_map_dot`).
+#[test]
+fn stats_prints_the_fung_step_for_closed_chains_only() {
+    let chain = iqv(&["stats", "models/slider_crank.yaml"]);
+    assert!(chain.status.success(), "{}", text(&chain.stderr));
+    let out = text(&chain.stdout);
+    assert!(
+        out.contains("reduced_map_dot") && out.contains("step:fung"),
+        "{out}"
+    );
+    let open = iqv(&["stats", "models/planar2.yaml"]);
+    assert!(open.status.success(), "{}", text(&open.stderr));
+    assert!(!text(&open.stdout).contains("step:fung"));
+}
+
 /// The operational step's rows need a task map: planar2_contact's position task `tip` has
 /// them (one per law), planar2 (no tasks) has joint-space rows only.
 #[test]

@@ -368,8 +368,10 @@ pub fn constraints(
     let ldot: Vec<Id> = cq.reduced_map_dot.iter().flatten().copied().collect();
     let mut roots = ldot.clone();
     roots.extend([cq.det, cq.det_scale]);
-    let (s_ld, o_ld, _) = straight(model, g, &roots, &["q", "qd"], quote!(self), scalar);
+    let (s_ld, o_ld, st_ld) = straight(model, g, &roots, &["q", "qd"], quote!(self), scalar);
     stats.push(("reduced_map".to_string(), st_l));
+    // Counted for the Fung–Chang step's cost (`step:fung`), which calls it.
+    stats.push(("reduced_map_dot".to_string(), st_ld));
     // The last two outputs are `det Φ_p` and its scale, for the check.
     let writes = |outs: &[TokenStream]| matrix_writes(&out, &outs[..outs.len() - 2], d);
     // A constant det and scale are tested at generation time (`checks::constants` rejects a

@@ -3,6 +3,7 @@
 //! arithmetic.
 
 use crate::{Counted, Counts};
+use iqv_runtime::constrained::{Constraints, ReducedMap, SingularConfiguration};
 use iqv_runtime::factor::{Factorizations, Ldlt, NotPositiveDefinite};
 use iqv_runtime::model::{CoriolisMatrix, Dynamics, Mechanism};
 use iqv_runtime::nalgebra::{SMatrix, SVector};
@@ -216,5 +217,162 @@ pub struct NoReference;
 impl<const M: usize> iqv_runtime::control::operational::TaskReference<M, Counted> for NoReference {
     fn task_reference(&self, _: f64) -> Reference<M, Counted> {
         unreachable!("step_at takes the sample")
+    }
+}
+
+/// Coordinate indices for the constrained stand-in's `INDEPENDENT` and `ACTUATED` (slices of
+/// it; shapes up to 16 coordinates).
+const COORDS: [usize; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+
+/// A closed chain of `N` coordinates, `K` constraints and `D = N − K` independent coordinates
+/// (the last `D`; the first `D` are the declared actuators), for `control::fung::step_at`: its
+/// kernels return fixed values computed in plain `f64` (uncounted), the dynamics of [`Stub`]
+/// and a full-rank `Φ_Q`.
+#[derive(Clone, Copy, Debug)]
+pub struct ChainStub<const N: usize, const K: usize, const D: usize>;
+
+impl<const N: usize, const K: usize, const D: usize> Mechanism<N> for ChainStub<N, K, D> {
+    const NAME: &'static str = "chain_stub";
+    const JOINT_NAMES: [&'static str; N] = ["j"; N];
+    const PARAMETER_NAMES: &'static [&'static str] = &[];
+}
+
+impl<const N: usize, const K: usize, const D: usize> Dynamics<N, Counted> for ChainStub<N, K, D> {
+    fn mass_matrix_into(&self, q: &SVector<Counted, N>, out: &mut SMatrix<Counted, N, N>) {
+        Stub::<N>.mass_matrix_into(q, out);
+    }
+    fn coriolis_vector_into(
+        &self,
+        q: &SVector<Counted, N>,
+        qd: &SVector<Counted, N>,
+        out: &mut SVector<Counted, N>,
+    ) {
+        Stub::<N>.coriolis_vector_into(q, qd, out);
+    }
+    fn gravity_into(&self, q: &SVector<Counted, N>, out: &mut SVector<Counted, N>) {
+        Stub::<N>.gravity_into(q, out);
+    }
+    fn friction_into(&self, qd: &SVector<Counted, N>, out: &mut SVector<Counted, N>) {
+        Stub::<N>.friction_into(qd, out);
+    }
+    fn inverse_dynamics_into(
+        &self,
+        q: &SVector<Counted, N>,
+        qd: &SVector<Counted, N>,
+        qdd: &SVector<Counted, N>,
+        out: &mut SVector<Counted, N>,
+    ) {
+        Stub::<N>.inverse_dynamics_into(q, qd, qdd, out);
+    }
+    fn kinetic_energy(&self, _: &SVector<Counted, N>, _: &SVector<Counted, N>) -> Counted {
+        c(0.0)
+    }
+    fn potential_energy(&self, _: &SVector<Counted, N>) -> Counted {
+        c(0.0)
+    }
+}
+
+impl<const N: usize, const K: usize, const D: usize> CoriolisMatrix<N, Counted>
+    for ChainStub<N, K, D>
+{
+    fn coriolis_matrix_into(
+        &self,
+        q: &SVector<Counted, N>,
+        qd: &SVector<Counted, N>,
+        out: &mut SMatrix<Counted, N, N>,
+    ) {
+        Stub::<N>.coriolis_matrix_into(q, qd, out);
+    }
+    fn joint_space_terms_into(
+        &self,
+        q: &SVector<Counted, N>,
+        qd: &SVector<Counted, N>,
+        m: &mut SMatrix<Counted, N, N>,
+        cc: &mut SMatrix<Counted, N, N>,
+        g: &mut SVector<Counted, N>,
+    ) {
+        Stub::<N>.joint_space_terms_into(q, qd, m, cc, g);
+    }
+}
+
+impl<const N: usize, const K: usize, const D: usize> Constraints<N, K, Counted>
+    for ChainStub<N, K, D>
+{
+    const INDEPENDENT: &'static [usize] = COORDS.split_at(K).1.split_at(D).0;
+    const ACTUATED: &'static [usize] = COORDS.split_at(D).0;
+    const CLOSED_FORM_STAGES: usize = 0;
+    fn closed_form_candidates(
+        &self,
+        _: usize,
+        _: &SVector<Counted, N>,
+    ) -> Option<(usize, [Counted; 2], bool)> {
+        None
+    }
+    fn applied_forces_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SVector<Counted, N>,
+    ) {
+        *out = SVector::zeros();
+    }
+    fn constraint_into(&self, _: &SVector<Counted, N>, out: &mut SVector<Counted, K>) {
+        *out = SVector::zeros();
+    }
+    /// `[I_K | W]`: full row rank.
+    fn constraint_jacobian_into(&self, _: &SVector<Counted, N>, out: &mut SMatrix<Counted, K, N>) {
+        *out = SMatrix::from_fn(|i, j| {
+            c(if i == j {
+                1.0
+            } else if j >= K {
+                0.2 * (1 + i + j) as f64
+            } else {
+                0.0
+            })
+        });
+    }
+    fn constraint_bias_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SVector<Counted, K>,
+    ) {
+        *out = SVector::from_fn(|i, _| c(0.03 * i as f64));
+    }
+}
+
+impl<const N: usize, const K: usize, const D: usize> ReducedMap<N, D, Counted>
+    for ChainStub<N, K, D>
+{
+    /// `[L_p ; I_D]` with a generic `L_p` (the counts do not depend on `Φ_Q L = 0`), so that
+    /// `LᵀB` on the declared coordinates is invertible.
+    fn reduced_map_into(
+        &self,
+        _: &SVector<Counted, N>,
+        out: &mut SMatrix<Counted, N, D>,
+    ) -> Result<(), SingularConfiguration> {
+        *out = SMatrix::from_fn(|i, j| {
+            c(if i < K {
+                if i == j {
+                    1.5
+                } else {
+                    -0.1 * (1 + i + 2 * j) as f64
+                }
+            } else if i - K == j {
+                1.0
+            } else {
+                0.0
+            })
+        });
+        Ok(())
+    }
+    fn reduced_map_dot_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SMatrix<Counted, N, D>,
+    ) -> Result<(), SingularConfiguration> {
+        *out = SMatrix::from_fn(|i, j| c(if i < K { 0.01 * (i + j) as f64 } else { 0.0 }));
+        Ok(())
     }
 }

@@ -12,8 +12,10 @@
 //! multiplications (its `gemv` scales every column update by `α = 1` and `β = 1`), a matrix
 //! product N of those; diagonal matrices are multiplied as dense ones.
 
+mod fung;
 mod task;
 
+pub use fung::{fung_numeric, fung_rows, ChainShape, FungActuation, FUNG_KERNELS};
 pub use task::{task_numeric, task_rows, TaskShape};
 
 use super::stats::OpStats;
