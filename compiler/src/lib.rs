@@ -109,6 +109,8 @@ pub struct Generated {
     pub tasks: Vec<emit::step_cost::TaskShape>,
     /// A closed chain's dimensions, for the Fung–Chang step's cost (`emit::step_cost::fung_rows`).
     pub chain: Option<emit::step_cost::ChainShape>,
+    /// The number of base parameters when the regressor was generated (`step:adaptive`).
+    pub base_parameters: Option<usize>,
 }
 
 /// Compiles model text.
@@ -282,6 +284,7 @@ pub fn generate_model(
                 orientation: t.orientation.is_some(),
             })
             .collect(),
+        base_parameters: emitted.base_parameters,
         chain: qs
             .constraints
             .as_ref()

@@ -1,6 +1,7 @@
 //! The single-precision cost (issue 15, I9): `M`, `τ` and one controller step (GVC R1 and
 //! NGVC, gains from `Design::for_sample_time(1e-3)`) on the `f32` and the `f64` models of the
-//! PUMA 560 and the Panda, in one run. Read the `f32`/`f64` ratio per group. On x86-64 scalar
+//! PUMA 560 and the Panda, and the fixed-rate steps of Fung & Chang (slider-crank) and of the
+//! adaptive law (PUMA 560), in one run. Read the `f32`/`f64` ratio per group. On x86-64 scalar
 //! SSE has the same latency for both, so expect a ratio near 1; on an FPU without `f64` (a
 //! Cortex-M4F) `f64` is emulated in software and the ratio is the point.
 //!
@@ -105,6 +106,155 @@ where
     }
 }
 
+/// The fixed-rate steps of Fung & Chang (slider-crank, its declared actuation, saturation) and
+/// of the adaptive law (PUMA 560, bounded, saturation) in `f64` and `f32`: the `step:fung` and
+/// `step:adaptive` rows of `iqv stats`, measured.
+fn bench_fung_adaptive(c: &mut Criterion) {
+    use iqv_models::f32 as s;
+    use iqv_models::{puma560, slider_crank};
+    use iqv_runtime::constrained::solve_dependent;
+    use iqv_runtime::control::adaptive::{AdaptiveGains, Bounds};
+    use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
+    use iqv_runtime::control::joint::Switching;
+    use iqv_runtime::control::step::{self, AdaptiveStep};
+    use iqv_runtime::regressor::BaseRegressor;
+    use iqv_runtime::trajectory::Reference;
+
+    let (sc64, sc32) = (
+        slider_crank::SliderCrank::default(),
+        s::slider_crank::SliderCrank::default(),
+    );
+    // Consistent states along the crank angle (φ from the loop closure).
+    let mut rng = Rng::new(0xf0);
+    let chain: Vec<(SVector<f64, 2>, SVector<f64, 2>)> = (0..64)
+        .map(|_| {
+            let theta = rng.uniform(4.0, 6.0);
+            let q = solve_dependent::<2, 1, _>(&sc64, &SVector::from([-0.3, theta]), 1e-14, 50)
+                .unwrap()
+                .map(f32::of)
+                .map(Real::wide);
+            (q, SVector::from([0.0, rng.uniform(-1.0, 1.0)]))
+        })
+        .collect();
+    let g64 = FungGains {
+        slope: SVector::repeat(5.0),
+        alpha: 1.0,
+        k: 1.0,
+        lambda_d: SVector::repeat(-15.0),
+    };
+    let g32 = g64.cast::<f32>();
+    let actuation = Actuation::from_model::<2, 1, slider_crank::SliderCrank>();
+    let sw = FungSwitching::Saturation { width: 0.01 };
+    let r64 = Reference::hold(SVector::from([5.76]));
+    let r32 = Reference::hold(SVector::from([5.76f32]));
+    let n = chain.len();
+    let mut group = c.benchmark_group("slider_crank/step_fung");
+    group.bench_function("f64", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (q, qd) = &chain[i];
+            let qa = SVector::zeros();
+            black_box(
+                step::fung(
+                    &sc64,
+                    &g64,
+                    sw,
+                    actuation,
+                    black_box(q),
+                    black_box(qd),
+                    &qa,
+                    &r64,
+                )
+                .unwrap(),
+            )
+        })
+    });
+    let chain32: Vec<_> = chain
+        .iter()
+        .map(|(q, qd)| (q.map(f32::of), qd.map(f32::of)))
+        .collect();
+    group.bench_function("f32", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (q, qd) = &chain32[i];
+            let qa = SVector::zeros();
+            black_box(
+                step::fung(
+                    &sc32,
+                    &g32,
+                    sw,
+                    actuation,
+                    black_box(q),
+                    black_box(qd),
+                    &qa,
+                    &r32,
+                )
+                .unwrap(),
+            )
+        })
+    });
+    group.finish();
+
+    let (p64, p32) = (puma560::Puma560::default(), s::puma560::Puma560::default());
+    let s64 = states::<6>();
+    let s32: Vec<_> = s64
+        .iter()
+        .map(|(_, q, qd, qdd)| (q.map(f32::of), qd.map(f32::of), qdd.map(f32::of)))
+        .collect();
+    let gains = AdaptiveGains::<6, 36> {
+        slope: SVector::repeat(8.0),
+        kd: SVector::from([40.0, 60.0, 15.0, 0.3, 0.3, 0.05]),
+        gamma: SVector::repeat(0.5),
+    };
+    let switching = |w: f64| Switching::Saturation {
+        gain: SVector::repeat(w),
+        width: SVector::repeat(0.05),
+    };
+    let start = p64.base_parameters();
+    let mut st64 = AdaptiveStep::new(gains, start, 1e-3);
+    st64.switching = switching(1.0);
+    st64.bounds = Some(Bounds::around(&start, &start.map(|p| 0.5 * p.abs() + 0.5)));
+    let mut st32 = AdaptiveStep::new(gains.cast::<f32>(), p32.base_parameters(), 1e-3f32);
+    st32.switching = Switching::Saturation {
+        gain: SVector::repeat(1.0f32),
+        width: SVector::repeat(0.05f32),
+    };
+    st32.bounds = st64.bounds.map(|b| b.cast::<f32>());
+    // Each sample continues from the state the last one left (a pending rate: the worst case).
+    let mut group = c.benchmark_group("puma560/step_adaptive");
+    group.bench_function("f64", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (_, q, qd, qdd) = &s64[i];
+            let r = Reference {
+                q: *q,
+                qd: *qd,
+                qdd: *qdd,
+            };
+            let q = q + SVector::repeat(0.01);
+            black_box(step::adaptive(&p64, &mut st64, black_box(&q), black_box(qd), &r).unwrap())
+        })
+    });
+    group.bench_function("f32", |bch| {
+        let mut i = 0;
+        bch.iter(|| {
+            i = (i + 1) % n;
+            let (q, qd, qdd) = &s32[i];
+            let r = Reference {
+                q: *q,
+                qd: *qd,
+                qdd: *qdd,
+            };
+            let q = q + SVector::repeat(0.01f32);
+            black_box(step::adaptive(&p32, &mut st32, black_box(&q), black_box(qd), &r).unwrap())
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     use iqv_models::f32 as s;
     use iqv_models::{panda, puma560};
@@ -120,6 +270,7 @@ fn benches(c: &mut Criterion) {
         &s::panda::Panda::default(),
         "panda",
     );
+    bench_fung_adaptive(c);
 }
 
 criterion_group! {

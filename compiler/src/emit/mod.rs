@@ -66,6 +66,8 @@ pub struct Emitted {
     pub stats: Vec<(String, OpStats)>,
     /// Warnings about the emitted code itself (E0124), unlocated.
     pub warnings: Vec<Diagnostic>,
+    /// The number of base parameters `B` when the regressor was emitted (for `step:adaptive`).
+    pub base_parameters: Option<usize>,
 }
 
 pub use crate::model::names::camel;
@@ -469,11 +471,15 @@ pub fn emit(
         kinematics::tasks(&tasks_model, g, &tasks_qs, &quote!(#ty), scalar, &mut stats);
     // The regressor on a graph of its own (selection rejects it for closed chains, E0102);
     // in `f32` its call-time functions are `f32`, its parameter maps `f64`.
+    let mut base_parameters = None;
     let regressor_items = match sel.regressor {
         true => {
             tell("regressor");
             crate::dynamics::regressor::derive(model, opts.baked)
-                .map(|r| regressor::emit(model, &r, &ty, &params_ty, scalar, &mut stats))
+                .map(|r| {
+                    base_parameters = Some(r.base.len());
+                    regressor::emit(model, &r, &ty, &params_ty, scalar, &mut stats)
+                })
                 .unwrap_or_default()
         }
         false => quote!(),
@@ -735,6 +741,7 @@ pub fn emit(
         code: header + &prettyplease::unparse(&parsed),
         stats,
         warnings,
+        base_parameters,
     })
 }
 

@@ -36,6 +36,12 @@
 //! [`Bounds`]: with a diagonal `Γ` it is the projection in the `Γ⁻¹` metric, so when the true
 //! parameters are inside the box it never increases `π̃ᵀΓ⁻¹π̃`.
 //!
+//! Fixed rate: [`step_at`] (`control::step::adaptive`) is the same law for an interrupt handler,
+//! its state (settings, estimate, pending rate, sample period `h`) in a caller-owned
+//! [`AdaptiveStep`], the reference sample in, no time, no `f64`, all-or-nothing on an error.
+//! [`AdaptiveController::step`] runs that code with `h = t − t_prev` rounded to `S`, so its
+//! torques and estimates are what they were; the truth diagnostics stay in the controller.
+//!
 //! Scalar: the gains, bounds, estimate and diagnostics are in the regressor's scalar `S`
 //! (`f64` unless `R: BaseRegressor<N, B, f32>`); the `f64` [`Controller`] boundary rounds `q`,
 //! `q̇` in and widens `τ` out, the trajectory is sampled in `f64` and rounded, the sample time
@@ -46,10 +52,11 @@
 
 use super::check;
 use super::joint::Switching;
+use super::step::switching_term;
 use super::{ControlError, Controller};
 use crate::real::Real;
 use crate::regressor::BaseRegressor;
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Reference, Trajectory};
 use nalgebra::{SMatrix, SVector};
 
 /// The gains of [`AdaptiveController`] (all diagonal).
@@ -245,7 +252,9 @@ where
     }
 
     /// One control step at sample time `t`: applies the pending adaptation over
-    /// `t − t_prev`, then computes the torque with the new estimate, all in the scalar `S`.
+    /// `t − t_prev`, then computes the torque with the new estimate, all in the scalar `S`
+    /// (the arithmetic of the fixed-rate [`step_at`], with `h = t − t_prev` rounded to `S`).
+    /// A failed step changes nothing.
     pub fn step(
         &mut self,
         t: f64,
@@ -259,40 +268,29 @@ where
             }
         }
         let r = self.trajectory.sample(t).cast::<S>();
+        let (pending, h) = match &self.pending {
+            Some((t_prev, rate)) => (Some(rate), S::of(t - t_prev)),
+            None => (None, S::zero()),
+        };
+        let law = Law {
+            gains: &self.gains,
+            switching: &self.switching,
+            bounds: self.bounds.as_ref(),
+        };
+        let a = law.advance(self.model, &self.estimate, pending, h, q, qd, &r)?;
+        self.estimate = a.estimate;
+        self.pending = Some((t, a.rate));
+
         let g = &self.gains;
-        let e = r.q - q;
-        let ed = r.qd - qd;
-        let qd_r = r.qd + g.slope.component_mul(&e);
-        let qdd_r = r.qdd + g.slope.component_mul(&ed);
-        let s = qd_r - qd;
-
-        // π̂_k = P(π̂_{k−1} + h Γ Y_{k−1}ᵀ s_{k−1}).
-        let mut projected = 0;
-        if let Some((t_prev, rate)) = self.pending {
-            let next = self.estimate + rate * S::of(t - t_prev);
-            self.estimate = next;
-            if let Some(b) = &self.bounds {
-                b.project(&mut self.estimate);
-                projected = (0..B).filter(|&i| self.estimate[i] != next[i]).count();
-            }
-        }
-
-        let mut y = SMatrix::<S, N, B>::zeros();
-        self.model.base_regressor_into(q, qd, &qd_r, &qdd_r, &mut y);
-        let tau = y * self.estimate + g.kd.component_mul(&s) + self.switching_term(&s);
-        let rate = g.gamma.component_mul(&(y.transpose() * s));
-        check::joints("adaptive torque Y π̂ + k_D s + switching", &tau)?;
-        check::rows("adaptation rate Γ Yᵀ s", &rate)?;
-        self.pending = Some((t, rate));
-
         let mut d = AdaptiveDiagnostics {
-            e,
-            s,
-            tau,
-            projected,
+            e: a.record.e,
+            s: a.record.s,
+            tau: a.record.tau,
+            projected: a.record.projected,
             ..AdaptiveDiagnostics::default()
         };
         if let Some(truth) = &self.truth {
+            let s = a.record.s;
             let err = self.estimate - truth;
             d.parameter_error = err.norm();
             d.parameter_energy = check::sum(
@@ -308,19 +306,214 @@ where
             d.lyapunov = d.sliding_energy + d.parameter_energy;
         }
         self.last = d;
-        Ok(tau)
+        Ok(a.record.tau)
     }
+}
 
-    fn switching_term(&self, s: &SVector<S, N>) -> SVector<S, N> {
-        match &self.switching {
-            Switching::None => SVector::zeros(),
-            Switching::Sign { gain } => gain.component_mul(&s.map(S::sgn)),
-            Switching::Saturation { gain, width } => {
-                let sat = s.zip_map(width, |si, w| super::joint::saturate(si / w));
-                gain.component_mul(&sat)
+/// The law's settings, borrowed from the controller or from [`AdaptiveStep`].
+struct Law<'s, const N: usize, const B: usize, S: Real> {
+    gains: &'s AdaptiveGains<N, B, S>,
+    switching: &'s Switching<N, S>,
+    bounds: Option<&'s Bounds<B, S>>,
+}
+
+/// What one step computed, committed by the caller only if the step succeeded.
+struct Advanced<const N: usize, const B: usize, S: Real> {
+    estimate: SVector<S, B>,
+    rate: SVector<S, B>,
+    record: AdaptiveRecord<N, S>,
+}
+
+impl<const N: usize, const B: usize, S: Real> Law<'_, N, B, S> {
+    /// The law's one source: `π̂ = P(π̂ + h · pending)` (if a rate is pending), then
+    /// `τ = Y_b π̂ + K_D s + τ_switch` and the next rate `Γ Y_bᵀ s`, nothing written.
+    #[allow(clippy::too_many_arguments)]
+    fn advance<R: BaseRegressor<N, B, S>>(
+        &self,
+        model: &R,
+        estimate: &SVector<S, B>,
+        pending: Option<&SVector<S, B>>,
+        h: S,
+        q: &SVector<S, N>,
+        qd: &SVector<S, N>,
+        r: &Reference<N, S>,
+    ) -> Result<Advanced<N, B, S>, ControlError> {
+        check::joints("q", q)?;
+        check::joints("qd", qd)?;
+        check::joints("reference q_d", &r.q)?;
+        check::joints("reference qd_d", &r.qd)?;
+        check::joints("reference qdd_d", &r.qdd)?;
+        let g = self.gains;
+        let e = r.q - q;
+        let ed = r.qd - qd;
+        let qd_r = r.qd + g.slope.component_mul(&e);
+        let qdd_r = r.qdd + g.slope.component_mul(&ed);
+        let s = qd_r - qd;
+
+        // π̂_k = P(π̂_{k−1} + h Γ Y_{k−1}ᵀ s_{k−1}).
+        let mut estimate = *estimate;
+        let mut projected = 0;
+        if let Some(rate) = pending {
+            let next = estimate + rate * h;
+            estimate = next;
+            if let Some(b) = self.bounds {
+                b.project(&mut estimate);
+                projected = (0..B).filter(|&i| estimate[i] != next[i]).count();
             }
         }
+
+        let mut y = SMatrix::<S, N, B>::zeros();
+        model.base_regressor_into(q, qd, &qd_r, &qdd_r, &mut y);
+        let tau = y * estimate + g.kd.component_mul(&s) + switching_term(self.switching, &s);
+        let rate = g.gamma.component_mul(&(y.transpose() * s));
+        check::joints("adaptive torque Y π̂ + k_D s + switching", &tau)?;
+        check::rows("adaptation rate Γ Yᵀ s", &rate)?;
+        Ok(Advanced {
+            estimate,
+            rate,
+            record: AdaptiveRecord {
+                e,
+                s,
+                tau,
+                projected,
+            },
+        })
     }
+}
+
+/// The byproducts of the last fixed-rate step (copies, no extra arithmetic).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveRecord<const N: usize, S: Real = f64> {
+    /// `e = q_d − q`.
+    pub e: SVector<S, N>,
+    /// `s = ė + Λe`.
+    pub s: SVector<S, N>,
+    /// The command.
+    pub tau: SVector<S, N>,
+    /// How many parameters the projection held at a bound in this step.
+    pub projected: usize,
+}
+
+impl<const N: usize, S: Real> Default for AdaptiveRecord<N, S> {
+    fn default() -> Self {
+        AdaptiveRecord {
+            e: SVector::zeros(),
+            s: SVector::zeros(),
+            tau: SVector::zeros(),
+            projected: 0,
+        }
+    }
+}
+
+/// The caller-owned state of the adaptive law's fixed-rate step ([`step_at`], exported as
+/// `control::step::adaptive`): the settings of [`AdaptiveController`], the sample period, the
+/// estimate and the rate pending from the last step.
+///
+/// # Example
+/// ```
+/// use iqv_models::puma560::Puma560;
+/// use iqv_runtime::control::adaptive::AdaptiveGains;
+/// use iqv_runtime::control::step::{self, AdaptiveStep};
+/// use iqv_runtime::nalgebra::SVector;
+/// use iqv_runtime::regressor::BaseRegressor;
+/// use iqv_runtime::trajectory::Reference;
+/// let puma = Puma560::default();
+/// let gains = AdaptiveGains::<6, 36> {
+///     slope: SVector::repeat(8.0),
+///     kd: SVector::from([40.0, 60.0, 15.0, 0.3, 0.3, 0.05]),
+///     gamma: SVector::repeat(0.5),
+/// };
+/// // At 1 kHz, from the model's own base parameters.
+/// let mut st = AdaptiveStep::new(gains, puma.base_parameters(), 1e-3);
+/// let q = SVector::from([0.0, -0.6, 0.5, 0.0, 0.4, 0.0]);
+/// let r = Reference::hold(q + SVector::repeat(0.01));
+/// let tau = step::adaptive(&puma, &mut st, &q, &SVector::zeros(), &r)?;
+/// assert_eq!(st.last.tau, tau);
+/// // The first step only set the rate; the second applies it over one period.
+/// let before = st.estimate;
+/// step::adaptive(&puma, &mut st, &q, &SVector::zeros(), &r)?;
+/// assert_ne!(st.estimate, before);
+/// // A failed step (a non-finite velocity) leaves the whole state as it was.
+/// let kept = st;
+/// let bad = SVector::from([f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]);
+/// assert!(step::adaptive(&puma, &mut st, &q, &bad, &r).is_err());
+/// assert_eq!(st, kept);
+/// # Ok::<(), iqv_runtime::control::ControlError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveStep<const N: usize, const B: usize, S: Real = f64> {
+    pub gains: AdaptiveGains<N, B, S>,
+    /// Optional switching term (`+K sat(s/φ)` or `+K sgn s`).
+    pub switching: Switching<N, S>,
+    /// Projection of the estimate (none: unbounded).
+    pub bounds: Option<Bounds<B, S>>,
+    /// The sample period `h` [s]: each step integrates the pending rate over it.
+    pub period: S,
+    /// The estimate `π̂`.
+    pub estimate: SVector<S, B>,
+    /// `Γ Y_bᵀ s` of the last step, applied at the next (none before the first step).
+    pub pending: Option<SVector<S, B>>,
+    /// What the last step computed.
+    pub last: AdaptiveRecord<N, S>,
+}
+
+impl<const N: usize, const B: usize, S: Real> AdaptiveStep<N, B, S> {
+    /// The state at `estimate` with `gains`, sample period `period`, no switching term, no
+    /// bounds and nothing pending.
+    pub fn new(gains: AdaptiveGains<N, B, S>, estimate: SVector<S, B>, period: S) -> Self {
+        AdaptiveStep {
+            gains,
+            switching: Switching::None,
+            bounds: None,
+            period,
+            estimate,
+            pending: None,
+            last: AdaptiveRecord::default(),
+        }
+    }
+}
+
+/// The fixed-rate step of the adaptive law (for an interrupt handler, `super::step::adaptive`):
+/// at `(q, q̇)` and the reference sample `r`, applies the pending rate over `st.period`, then
+/// returns the torque with the new estimate; nothing allocated, no time, no `f64`. All of `st`
+/// is written, or (on an error) nothing.
+///
+/// # Errors
+/// A non-finite input, period, torque or rate, or a negative period ([`ControlError`]).
+pub fn step_at<const N: usize, const B: usize, R, S: Real>(
+    model: &R,
+    st: &mut AdaptiveStep<N, B, S>,
+    q: &SVector<S, N>,
+    qd: &SVector<S, N>,
+    r: &Reference<N, S>,
+) -> Result<SVector<S, N>, ControlError>
+where
+    R: BaseRegressor<N, B, S>,
+{
+    check::scalar("sample period h", st.period)?;
+    if st.period < S::zero() {
+        return Err(ControlError::InvalidStep {
+            dt: st.period.wide(),
+        });
+    }
+    let law = Law {
+        gains: &st.gains,
+        switching: &st.switching,
+        bounds: st.bounds.as_ref(),
+    };
+    let a = law.advance(
+        model,
+        &st.estimate,
+        st.pending.as_ref(),
+        st.period,
+        q,
+        qd,
+        r,
+    )?;
+    st.estimate = a.estimate;
+    st.pending = Some(a.rate);
+    st.last = a.record;
+    Ok(a.record.tau)
 }
 
 /// The `f64` boundary: `q`, `q̇` rounded to `S`, the torque widened (the identity for `f64`).

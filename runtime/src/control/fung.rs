@@ -63,6 +63,9 @@
 //! ([`Actuation::from_model`]): all coordinates if it lists them all, otherwise
 //! [`Actuation::Declared`], which drives the declared coordinates `B` with the same reduced
 //! motion, `U = B (LᵀB)⁻¹ LᵀU0`.
+//!
+//! Fixed rate: [`step_at`] (`control::step::fung`) is the law without time; `iqv stats` prints
+//! its worst-case count as the `step:fung` row (see `control::step`'s `# Cost`).
 
 use super::joint::{cast, saturate};
 use super::ControlError;

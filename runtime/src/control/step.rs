@@ -9,7 +9,8 @@
 //! has one source, and where both succeed the step is bitwise the controller's torque (the
 //! classical controller also factors `M` for its diagnostics, so a non-positive-definite `M` is
 //! an error there and not in [`classical`]). Fung & Chang's law
-//! ([`fung`]) and the operational laws (`TaskController::step_at`) have the same form.
+//! ([`fung`]), the adaptive law ([`adaptive`], its estimate in [`AdaptiveStep`]) and the
+//! operational laws (`TaskController::step_at`) have the same form.
 //!
 //! # Cost
 //! One step is the emitted kernels it calls (`joint_space_terms`, `friction` and the law's
@@ -20,6 +21,14 @@
 //! operation-counting scalar (`tests/opcount/tests/step_cost.rs`). nalgebra's generic
 //! matrix-vector product costs `3N² − N` multiplications (its `gemv` scales by `α = β = 1`,
 //! which the compiler folds away for `f32`/`f64`), so the count is an upper bound.
+//!
+//! [`fung`] is the `step:fung` row of a closed chain: its kernels (`joint_space_terms`,
+//! `reduced_map`, `reduced_map_dot`, `constraint_jacobian`, `constraint_bias`, `friction`) and a
+//! closed form in N coordinates, K constraints and D independent coordinates for the model's
+//! declared actuation, saturation below −1 (`compiler/src/emit/step_cost/fung.rs`, pinned by
+//! `tests/opcount/tests/step_cost_fung.rs` for every actuation and switching). [`adaptive`] is
+//! `step:adaptive`: `base_regressor` and a closed form in N and the B base parameters, with a
+//! pending rate and saturation below −1 (`step_cost/adaptive.rs`, `step_cost_adaptive.rs`).
 //!
 //! ```
 //! use iqv_models::planar2::Planar2;
@@ -47,6 +56,11 @@
 //! # Ok::<(), iqv_runtime::control::ControlError>(())
 //! ```
 
+/// The adaptive law (Slotine–Li) as a fixed-rate step: the estimate, the rate pending from the
+/// last sample and the sample period live in the caller-owned [`AdaptiveStep`]
+/// ([`super::adaptive::step_at`]); [`super::adaptive::AdaptiveController::step`] runs the same
+/// code with `h = t − t_prev`.
+pub use super::adaptive::{step_at as adaptive, AdaptiveRecord, AdaptiveStep};
 /// Fung & Chang's force/motion law on a constrained mechanism, as a fixed-rate step: it keeps no
 /// state between samples, so the caller owns only its gains ([`super::fung::step_at`]). The
 /// operational-space laws' step is [`super::operational::TaskController::step_at`] (the

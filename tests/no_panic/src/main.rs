@@ -1,5 +1,6 @@
 //! Every fixed-rate step on the `f32` PUMA 560 and Panda (joint laws, operational laws on the
-//! flange pose) and Fung & Chang's on the slider-crank, with a panic handler that calls an
+//! flange pose), Fung & Chang's on the slider-crank and the adaptive law on the PUMA 560's base
+//! regressor, with a panic handler that calls an
 //! undefined symbol: the release link fails ("undefined reference to
 //! `iqv_step_reaches_a_panic`") if the optimised, LTO-linked steps keep any path to a panic.
 //! `tests/tests/no_panic_step.rs` builds it and also reads the symbols with `nm`.
@@ -13,12 +14,14 @@ use core::hint::black_box;
 use iqv_models::f32::panda::Panda;
 use iqv_models::f32::puma560::Puma560;
 use iqv_models::f32::slider_crank::SliderCrank;
+use iqv_runtime::control::adaptive::{AdaptiveGains, Bounds};
 use iqv_runtime::control::fung::{Actuation, FungGains, Switching as FungSwitching};
 use iqv_runtime::control::joint::{Gains, GvcWeighting, Law, Ordering, Switching};
 use iqv_runtime::control::operational::{Inverse, TaskController, TaskGains, TaskReference};
-use iqv_runtime::control::step::{self, JointStep};
+use iqv_runtime::control::step::{self, AdaptiveStep, JointStep};
 use iqv_runtime::control::ControlError;
 use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::regressor::BaseRegressor;
 use iqv_runtime::trajectory::Reference;
 use iqv_runtime::TaskMap;
 use iqv_runtime::{CoriolisMatrix, Dynamics, Factorizations};
@@ -169,6 +172,47 @@ fn fung_steps(model: &SliderCrank) -> f32 {
     total
 }
 
+/// The adaptive law's fixed-rate step on the `f32` PUMA 560's base regressor: the first step
+/// (nothing pending) and the next, with and without bounds, every switching term.
+fn adaptive_steps(model: &Puma560) -> f32 {
+    let gains = AdaptiveGains::<6, 36, f32> {
+        slope: black_box(SVector::repeat(8.0)),
+        kd: black_box(SVector::repeat(20.0)),
+        gamma: black_box(SVector::repeat(0.5)),
+    };
+    let (q, qd) = (
+        black_box(SVector::repeat(0.1)),
+        black_box(SVector::repeat(-0.2)),
+    );
+    let r = Reference::hold(black_box(SVector::repeat(0.3)));
+    let start = model.base_parameters();
+    let bounds = Bounds::around(&start, &black_box(SVector::repeat(0.5)));
+    let mut total = 0.0;
+    for switching in [
+        Switching::None,
+        Switching::Sign {
+            gain: black_box(SVector::repeat(1.0)),
+        },
+        Switching::Saturation {
+            gain: black_box(SVector::repeat(1.0)),
+            width: black_box(SVector::repeat(0.05)),
+        },
+    ] {
+        for bounded in [false, true] {
+            let mut st = AdaptiveStep::new(gains, start, black_box(1e-3));
+            st.switching = switching;
+            st.bounds = black_box(bounded).then_some(bounds);
+            for _ in 0..2 {
+                match step::adaptive(model, &mut st, &q, &qd, &r) {
+                    Ok(t) => total += t.sum(),
+                    Err(_) => total -= 1.0,
+                }
+            }
+        }
+    }
+    total
+}
+
 /// The entry point of the freestanding Linux binary (never run: the test only links it).
 #[cfg(target_os = "linux")]
 #[no_mangle]
@@ -180,6 +224,7 @@ pub extern "C" fn _start() -> ! {
     black_box(task_steps(&puma, puma.flange()));
     black_box(task_steps(&panda, panda.flange()));
     black_box(fung_steps(&black_box(SliderCrank::default())));
+    black_box(adaptive_steps(&puma));
     #[cfg(feature = "reachable-panic")]
     {
         let i = black_box(7usize);

@@ -376,3 +376,32 @@ impl<const N: usize, const K: usize, const D: usize> ReducedMap<N, D, Counted>
         Ok(())
     }
 }
+
+/// A base regressor of `N` joints and `B` parameters whose kernel returns fixed values computed
+/// in plain `f64` (uncounted), for `control::adaptive::step_at`.
+#[derive(Clone, Copy, Debug)]
+pub struct RegressorStub<const N: usize, const B: usize>;
+
+impl<const N: usize, const B: usize> Mechanism<N> for RegressorStub<N, B> {
+    const NAME: &'static str = "regressor_stub";
+    const JOINT_NAMES: [&'static str; N] = ["j"; N];
+    const PARAMETER_NAMES: &'static [&'static str] = &[];
+}
+
+impl<const N: usize, const B: usize> iqv_runtime::regressor::BaseRegressor<N, B, Counted>
+    for RegressorStub<N, B>
+{
+    fn base_parameters(&self) -> SVector<Counted, B> {
+        SVector::from_fn(|i, _| c(1.0 + 0.1 * i as f64))
+    }
+    fn base_regressor_into(
+        &self,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        _: &SVector<Counted, N>,
+        out: &mut SMatrix<Counted, N, B>,
+    ) {
+        *out = SMatrix::from_fn(|i, j| c(0.1 + 0.01 * (i + 3 * j) as f64));
+    }
+}

@@ -701,6 +701,7 @@ fn print_step_rows(g: &Generated) {
     let mut rows = step_cost::rows(&g.stats, g.dof);
     rows.extend(step_cost::task_rows(&g.stats, g.dof, &g.tasks));
     rows.extend(step_cost::fung_rows(&g.stats, g.chain));
+    rows.extend(step_cost::adaptive_rows(&g.stats, g.dof, g.base_parameters));
     if rows.is_empty() {
         return;
     }

@@ -12,9 +12,11 @@
 //! multiplications (its `gemv` scales every column update by `α = 1` and `β = 1`), a matrix
 //! product N of those; diagonal matrices are multiplied as dense ones.
 
+mod adaptive;
 mod fung;
 mod task;
 
+pub use adaptive::{adaptive_numeric, adaptive_rows, AdaptiveSwitching, ADAPTIVE_KERNELS};
 pub use fung::{fung_numeric, fung_rows, ChainShape, FungActuation, FUNG_KERNELS};
 pub use task::{task_numeric, task_rows, TaskShape};
 
