@@ -45,12 +45,14 @@ fn the_controller_is_the_fixed_rate_step() {
         assert_eq!(ctl.last().s, st.last.s, "step {k}");
     }
     assert!(st.last.projected > 0, "the bounds were active");
-    // A failed controller step (a non-finite velocity) changes nothing either.
+    // A failed controller step (a non-finite velocity) changes nothing: the next one, at
+    // t_prev + 1/4 again, is the fixed-rate step's.
     let before = *ctl.estimate();
     let bad = SVector::from([f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]);
     assert!(ctl.step(2.25, &start, &bad).is_err());
     assert_eq!(*ctl.estimate(), before);
     let a = ctl.step(2.0, &start, &SVector::zeros()).unwrap();
     let b = step::adaptive(&puma, &mut st, &start, &SVector::zeros(), &traj.sample(2.0)).unwrap();
-    assert_ne!(a, b, "the controller's h is 0 here, the step's 1/4");
+    assert_eq!(a, b);
+    assert_eq!(ctl.estimate(), &st.estimate);
 }
