@@ -701,11 +701,22 @@ fn print_step_rows(g: &Generated) {
     let mut rows = step_cost::rows(&g.stats, g.dof);
     rows.extend(step_cost::task_rows(&g.stats, g.dof, &g.tasks));
     rows.extend(step_cost::smc_rows(&g.stats, g.dof, &g.tasks));
+    rows.extend(step_cost::fung_rows(&g.stats, g.chain));
+    rows.extend(step_cost::adaptive_rows(&g.stats, g.dof, g.base_parameters));
     if rows.is_empty() {
         return;
     }
+    // The rows' own header: their names (`step:task_nqv@flange_rpy`) outgrow the 22 columns of
+    // the functions' table.
+    let w = rows
+        .iter()
+        .map(|r| r.0.len() + 2)
+        .max()
+        .unwrap_or(0)
+        .max(22);
+    println!("  {:<w$}{}", "step", stats::HEADER);
     for (f, s) in &rows {
-        println!("  {f:<22}{s}");
+        println!("  {f:<w$}{s}");
     }
     println!(
         "  Cortex-M4F estimate, f32, not measured (1 cycle per add/mul, div 14, libm sqrt 50-100, \
@@ -715,7 +726,7 @@ fn print_step_rows(g: &Generated) {
         let (lo, hi) = step_cost::cortex_m4f_cycles(s);
         // At 168 MHz (an STM32F4).
         println!(
-            "  {f:<22}{lo:>7}-{hi} cycles, {:.0}-{:.0} us at 168 MHz",
+            "  {f:<w$}{lo:>7}-{hi} cycles, {:.0}-{:.0} us at 168 MHz",
             lo as f64 / 168.0,
             hi as f64 / 168.0
         );
