@@ -229,7 +229,7 @@ fn stats_prints_task_step_costs_for_models_with_a_task() {
 }
 
 /// The observer-based steps: a configuration row on every fixed-base model, an operational row
-/// per position task map (planar2_contact's `tip`; planar2 has none).
+/// per task map (planar2_contact's `tip`; planar2 has none).
 #[test]
 fn stats_prints_smc_step_costs() {
     let with = iqv(&["stats", "models/planar2_contact.yaml"]);

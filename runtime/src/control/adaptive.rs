@@ -447,7 +447,7 @@ pub struct AdaptiveStep<const N: usize, const B: usize, S: Real = f64> {
     pub switching: Switching<N, S>,
     /// Projection of the estimate (none: unbounded).
     pub bounds: Option<Bounds<B, S>>,
-    /// The sample period `h` [s]: each step integrates the pending rate over it.
+    /// The sample period `h` (seconds): each step integrates the pending rate over it.
     pub period: S,
     /// The estimate `π̂`.
     pub estimate: SVector<S, B>,

@@ -20,8 +20,9 @@
 //! prints the sum as the `step:<law>` rows, with what they predict for a Cortex-M4F; the
 //! closed form (`compiler/src/emit/step_cost/`) is pinned to this code by an
 //! operation-counting scalar (`tests/opcount/tests/step_cost.rs`). The operational step's
-//! `step:task_<law>@<task>` rows count a pose task's orientation error at its worst `so3`
-//! branch (`tests/opcount/tests/step_cost_orientation.rs` pins every branch). nalgebra's generic
+//! `step:task_<law>@<task>` rows count a pose task's orientation error at each category's
+//! maximum over the `so3` branches (`tests/opcount/tests/step_cost_orientation.rs` pins every
+//! branch). nalgebra's generic
 //! matrix-vector product costs `3N² − N` multiplications (its `gemv` scales by `α = β = 1`,
 //! which the compiler folds away for `f32`/`f64`), so the count is an upper bound.
 //!

@@ -7,11 +7,10 @@
 //! category's maximum over the branches) and each category's maximum is reached, for
 //! N = 1..7, M = 3, 4, 6, 7 (both pseudo-inverses) and the block at different rows.
 
-use core::f64::consts::PI;
 use iqv_compiler::emit::stats::OpStats;
 use iqv_compiler::emit::step_cost::{
     cortex_m4f_cycles, orientation_branches, orientation_difference, task_numeric,
-    task_numeric_oriented, ExpBranch, LogBranch, StepLaw,
+    task_numeric_oriented, StepLaw,
 };
 use iqv_opcount::stub::{c, tuple, NoReference, PoseStub, Stub};
 use iqv_opcount::{count, Counted, Counts};
@@ -20,6 +19,9 @@ use iqv_runtime::control::operational::{TaskController, TaskGains};
 use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::trajectory::Reference;
 
+mod common;
+use common::{cases, taken, Case};
+
 const LAWS: [(StepLaw, Law); 5] = [
     (StepLaw::Classical, Law::Classical),
     (StepLaw::GvcR1, Law::Gvc(GvcWeighting::R1)),
@@ -27,81 +29,6 @@ const LAWS: [(StepLaw, Law); 5] = [
     (StepLaw::Nqv, Law::Nqv),
     (StepLaw::Ngvc, Law::Ngvc),
 ];
-
-/// `runtime::Real::SMALL_ANGLE` of `Counted` (and `f64`).
-const SMALL: f64 = 1e-4;
-
-/// Desired `a` and current `b` orientations (rotation vectors) and the branches they drive.
-#[derive(Debug)]
-struct Case {
-    a: [f64; 3],
-    b: [f64; 3],
-    exp_a: ExpBranch,
-    exp_b: ExpBranch,
-    log: LogBranch,
-}
-
-fn case(a: [f64; 3], b: [f64; 3], log: LogBranch) -> Case {
-    let exp = |v: [f64; 3]| {
-        if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() < SMALL {
-            ExpBranch::Series
-        } else {
-            ExpBranch::Rodrigues
-        }
-    };
-    Case {
-        a,
-        b,
-        exp_a: exp(a),
-        exp_b: exp(b),
-        log,
-    }
-}
-
-/// Every feasible combination: 4 `exp` pairs × 4 `log` branches, less the two near-π ones
-/// with both `exp`s in the series band (their difference is below 2·SMALL_ANGLE).
-fn cases() -> Vec<Case> {
-    use LogBranch::{NearPi, Series, Skew};
-    let no = NearPi { flip: false };
-    let flip = NearPi { flip: true };
-    let tiny = 0.9 * SMALL;
-    vec![
-        case([0.2 * SMALL, 0.0, 0.0], [0.0, 0.3 * SMALL, 0.0], Series),
-        case([tiny, 0.0, 0.0], [-tiny, 0.0, 0.0], Skew),
-        case([tiny, 0.0, 0.0], [1.1 * SMALL, 0.0, 0.0], Series),
-        case([1.1 * SMALL, 0.0, 0.0], [tiny, 0.0, 0.0], Series),
-        case([0.3, 0.2, -0.1], [0.3, 0.2, -0.1], Series),
-        case([0.0, 0.0, 0.0], [0.5, 0.2, 0.0], Skew),
-        case([0.1, -0.6, 0.2], [0.0, tiny, 0.0], Skew),
-        case([0.5, 0.0, 0.0], [0.0, 0.4, 0.0], Skew),
-        // exp(a) exp(b)ᵀ is a rotation about the dominant +x (no flip) or −x (flip) axis.
-        case([2.5, 0.3, 0.0], [0.0, 0.0, 0.0], no),
-        case([-2.5, -0.3, 0.0], [0.0, 0.0, 0.0], flip),
-        case([0.0, 0.0, 0.0], [-2.5, 0.2, 0.1], no),
-        case([tiny, 0.0, 0.0], [2.5, 0.2, 0.1], flip),
-        case([1.5, 0.1, 0.0], [-1.5, 0.0, 0.1], no),
-        case([-1.5, 0.0, 0.2], [1.5, -0.1, 0.0], flip),
-        // Across π: two rotations about y 0.2 rad apart read as the short way (skew part).
-        case([0.0, PI - 0.05, 0.0], [0.0, -(PI - 0.15), 0.0], Skew),
-    ]
-}
-
-/// The branch `so3::log` took, read off the error block `e` it returned: the angle `|e|`, and
-/// near π the sign of the dominant axis component (the symmetric part's column has a
-/// nonnegative entry there, so a negative one is the flip).
-fn taken(e: [f64; 3]) -> LogBranch {
-    let theta = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
-    if theta < SMALL {
-        LogBranch::Series
-    } else if theta < 2.0 * PI / 3.0 {
-        LogBranch::Skew
-    } else {
-        let i = (0..3)
-            .max_by(|&i, &j| e[i].abs().total_cmp(&e[j].abs()))
-            .unwrap_or(0);
-        LogBranch::NearPi { flip: e[i] < 0.0 }
-    }
-}
 
 /// One counted step of `law` on the pose stub with the orientation block at rows `K..K + 3`
 /// and `x ⊖ x_d` of `case`; returns the counts and the error block.

@@ -2,13 +2,15 @@
 //! and the stand-in kernels, equal the compiler's closed form
 //! (`iqv_compiler::emit::step_cost::smc_numeric`) for every option (convergence law, observer
 //! discretization, limits) on several shapes; the `iqv stats` row (`smc_worst`) bounds every
-//! option and each of its categories is met by one.
+//! option and each of its categories is met by one; on a pose task, with every `so3` branch of
+//! the orientation error (`x ⊖ x_d`) added.
 
 use iqv_compiler::emit::stats::OpStats;
 use iqv_compiler::emit::step_cost::{
-    smc_numeric, smc_worst, SmcConvergence, SmcDiscretization, SmcOptions, SmcTask,
+    orientation_difference, orientation_worst, smc_numeric, smc_worst, SmcConvergence,
+    SmcDiscretization, SmcOptions, SmcTask,
 };
-use iqv_opcount::stub::{c, tuple, Stub, TaskStub};
+use iqv_opcount::stub::{c, tuple, PoseStub, Stub, TaskStub};
 use iqv_opcount::{count, Counted, Counts};
 use iqv_runtime::nalgebra::SVector;
 use iqv_runtime::smc::{
@@ -16,6 +18,9 @@ use iqv_runtime::smc::{
     Posture, SlidingLaw,
 };
 use iqv_runtime::trajectory::{Reference, SetPoint};
+
+mod common;
+use common::{cases, taken, Case};
 
 const H: f64 = 1e-3;
 
@@ -189,4 +194,99 @@ fn the_operational_closed_form_is_the_counted_step() {
         6: 2 3 6;
         7: 3 6 7;
     }
+}
+
+/// The operational step on a pose stub (orientation block at rows `K..K + 3`) whose error
+/// `x ⊖ x_d` drives `case`'s branches: the counts of the second step and its error block.
+fn oriented<const N: usize, const M: usize, const K: usize>(
+    o: SmcOptions,
+    case: &Case,
+) -> (Counts, [f64; 3]) {
+    let mut task =
+        OperationalTask::<N, M, Counted>::new(SVector::repeat(c(10.0)), law(o), observer(o))
+            .unwrap();
+    let posture = Posture::new(
+        SetPoint::new(SVector::<f64, N>::zeros()),
+        SVector::repeat(c(25.0)),
+        SVector::repeat(c(10.0)),
+    )
+    .unwrap();
+    // x = value (the block `a`), x_d = the reference (the block `b`): e = a ⊖ b.
+    let map = PoseStub::<M, K> { rotation: case.a };
+    let r = Reference {
+        q: SVector::<Counted, M>::from_fn(|i, _| {
+            c(if (K..K + 3).contains(&i) {
+                case.b[i - K]
+            } else {
+                1.0
+            })
+        }),
+        qd: SVector::repeat(c(0.1)),
+        qdd: SVector::repeat(c(-0.4)),
+    };
+    let r0 = Reference::hold(SVector::<Counted, N>::repeat(c(0.3)));
+    let mut block = [f64::NAN; 3];
+    let (second, _) = three(|k| {
+        let (q, qd) = state::<N>(k);
+        match step::operational(
+            &Stub::<N>,
+            &map,
+            &mut task,
+            &posture,
+            c(H),
+            &q,
+            &qd,
+            &r,
+            &r0,
+        ) {
+            Ok((t, e)) => {
+                if k == 1 {
+                    block = [e[K].0, e[K + 1].0, e[K + 2].0];
+                }
+                t.iter().all(|x| x.0.is_finite())
+            }
+            Err(_) => false,
+        }
+    });
+    (second, block)
+}
+
+/// Every option with every `so3` branch: the count is the option's closed form plus the
+/// branch's, the row (`smc_worst` + `orientation_worst`) bounds them all and each of its
+/// categories is met.
+fn check_oriented<const N: usize, const M: usize, const K: usize>() {
+    let task = SmcTask::Operational { m: M };
+    let mut bound = smc_worst(task, N);
+    bound += orientation_worst();
+    let bound = want(bound);
+    let mut met = [0usize; 8];
+    for o in SmcOptions::all() {
+        for case in cases() {
+            let (n, e) = oriented::<N, M, K>(o, &case);
+            let at = format!(
+                "N = {N}, M = {M}, K = {K}, {o:?}, {:?} ⊖ {:?}",
+                case.a, case.b
+            );
+            assert_eq!(taken(e), case.log, "{at}: the log's branch (e = {e:?})");
+            let mut closed = smc_numeric(task, N, o);
+            closed += orientation_difference(case.exp_a, case.exp_b, case.log);
+            let got = tuple(n);
+            assert_eq!(got, want(closed), "{at}");
+            for i in 0..8 {
+                assert!(got[i] <= bound[i], "{at}: {got:?} > {bound:?}");
+                met[i] = met[i].max(got[i]);
+            }
+        }
+    }
+    assert_eq!(met, bound, "N = {N}, M = {M}, K = {K}");
+}
+
+/// Shapes with `M ≤ N` (the task force needs a full-rank `J`).
+#[test]
+fn the_oriented_operational_step_is_its_option_plus_its_branch() {
+    check_oriented::<3, 3, 0>();
+    check_oriented::<4, 3, 0>();
+    check_oriented::<6, 6, 3>();
+    check_oriented::<7, 6, 3>();
+    check_oriented::<7, 7, 4>();
 }

@@ -73,8 +73,9 @@ impl SmcOptions {
 pub enum SmcTask {
     /// `smc::step::configuration` (N joints).
     Configuration,
-    /// `smc::step::operational` on an `M`-coordinate task map without orientation rows, with
-    /// the posture's bias compensation on.
+    /// `smc::step::operational` on an `M`-coordinate task map, with the posture's bias
+    /// compensation on; `x ⊖ x_d` as `a − b` (an orientation block's `so3` difference is
+    /// `orientation.rs`'s, added by [`smc_rows`]).
     Operational { m: usize },
 }
 
@@ -261,9 +262,10 @@ pub fn smc_worst(task: SmcTask, n: usize) -> OpStats {
 }
 
 /// The `step:smc_configuration` row (needs `mass_matrix`) and a `step:smc_operational@<task>`
-/// row per task map without orientation rows (needs `joint_space_terms`, `<task>_value`,
-/// `<task>_jacobian`). Force and hybrid tasks need contact directions a model's YAML does not
-/// name: no rows.
+/// row per task map (needs `joint_space_terms`, `<task>_value`, `<task>_jacobian`; a pose
+/// task's orientation error adds [`super::orientation_worst`], its `so3` difference at each
+/// category's maximum over the branches). Force and hybrid tasks need contact directions a
+/// model's YAML does not name: no rows.
 pub fn smc_rows(
     stats: &[(String, OpStats)],
     n: usize,
@@ -276,19 +278,23 @@ pub fn smc_rows(
         total += k;
         out.push(("step:smc_configuration".to_string(), total));
     }
-    for t in tasks.iter().filter(|t| !t.orientation) {
+    for t in tasks {
+        let mut numeric = smc_worst(SmcTask::Operational { m: t.dimension }, n);
+        if t.orientation {
+            numeric += super::orientation_worst();
+        }
         let kernels = [
             "joint_space_terms".to_string(),
             format!("{}_value", t.name),
             format!("{}_jacobian", t.name),
         ];
-        let total = kernels.iter().map(|k| find(k)).try_fold(
-            smc_worst(SmcTask::Operational { m: t.dimension }, n),
-            |mut acc, k| {
+        let total = kernels
+            .iter()
+            .map(|k| find(k))
+            .try_fold(numeric, |mut acc, k| {
                 acc += k?;
                 Some(acc)
-            },
-        );
+            });
         if let Some(total) = total {
             out.push((format!("step:smc_operational@{}", t.name), total));
         }
@@ -352,10 +358,25 @@ mod tests {
         );
         stats.push(("joint_space_terms".to_string(), one));
         let r = smc_rows(&stats, 2, &tasks);
-        assert_eq!(r[1].0, "step:smc_operational@tip");
+        assert_eq!(
+            names(r.clone()),
+            ["step:smc_configuration", "step:smc_operational@tip"]
+        );
         assert_eq!(
             r[1].1.add,
             smc_worst(SmcTask::Operational { m: 2 }, 2).add + 3
+        );
+        // The pose task's row adds the so3 difference's worst case.
+        stats.push(("pose_value".to_string(), one));
+        stats.push(("pose_jacobian".to_string(), one));
+        let r = smc_rows(&stats, 2, &tasks);
+        assert_eq!(r[2].0, "step:smc_operational@pose");
+        let mut want = smc_worst(SmcTask::Operational { m: 6 }, 2);
+        want += super::super::orientation_worst();
+        assert_eq!(r[2].1.add, want.add + 3);
+        assert_eq!(
+            (r[2].1.sin_cos, r[2].1.other_calls),
+            (want.sin_cos, want.other_calls)
         );
     }
 }
