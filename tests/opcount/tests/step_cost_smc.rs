@@ -3,19 +3,22 @@
 //! (`iqv_compiler::emit::step_cost::smc_numeric`) for every option (convergence law, observer
 //! discretization, limits) on several shapes; the `iqv stats` row (`smc_worst`) bounds every
 //! option and each of its categories is met by one; on a pose task, with every `so3` branch of
-//! the orientation error (`x ⊖ x_d`) added.
+//! the orientation error (`x ⊖ x_d`) added. The constraint, force and hybrid steps likewise, on
+//! several `P`, `R` and splits `MX + MF = M`, with the count growing in `P` and `R` (so the rows'
+//! `P = M`, `R = M` bound every shape) and the hybrid row the maximum over the splits.
 
 use iqv_compiler::emit::stats::OpStats;
 use iqv_compiler::emit::step_cost::{
-    orientation_difference, orientation_worst, smc_numeric, smc_worst, SmcConvergence,
-    SmcDiscretization, SmcOptions, SmcTask,
+    orientation_difference, orientation_worst, smc_hybrid_worst, smc_numeric, smc_worst,
+    SmcConvergence, SmcDiscretization, SmcOptions, SmcTask,
 };
 use iqv_opcount::stub::{c, tuple, PoseStub, Stub, TaskStub};
 use iqv_opcount::{count, Counted, Counts};
-use iqv_runtime::nalgebra::SVector;
+use iqv_runtime::kinematics::TaskMap;
+use iqv_runtime::nalgebra::{SMatrix, SVector};
 use iqv_runtime::smc::{
-    step, ConfigurationTask, Convergence, Discretization, Limits, Observer, OperationalTask,
-    Posture, SlidingLaw,
+    step, AffineTaskConstraint, ConfigurationTask, ConstraintTask, Convergence, Discretization,
+    ForceTask, HybridTask, Limits, Observer, OperationalTask, Posture, SlidingLaw,
 };
 use iqv_runtime::trajectory::{Reference, SetPoint};
 
@@ -289,4 +292,316 @@ fn the_oriented_operational_step_is_its_option_plus_its_branch() {
     check_oriented::<6, 6, 3>();
     check_oriented::<7, 6, 3>();
     check_oriented::<7, 7, 4>();
+}
+
+fn posture<const N: usize>() -> Posture<N, SetPoint<N>, Counted> {
+    Posture::new(
+        SetPoint::new(SVector::<f64, N>::zeros()),
+        SVector::repeat(c(25.0)),
+        SVector::repeat(c(10.0)),
+    )
+    .unwrap()
+}
+
+/// `P` rows of the identity (`S` selects the first `P` task coordinates).
+fn selection<const P: usize, const M: usize>() -> SMatrix<Counted, P, M> {
+    SMatrix::from_fn(|i, j| c(if i == j { 1.0 } else { 0.0 }))
+}
+
+/// The constraint step holding `S (x ⊖ x₀)` on `map`: the counts of the second and third
+/// steps and `φ`'s rows `k0..k0 + 3` (an orientation block when `P = M`) of the second.
+fn constraint_on<const N: usize, const M: usize, const P: usize, F>(
+    o: SmcOptions,
+    map: F,
+    origin: SVector<Counted, M>,
+    k0: usize,
+) -> (Counts, Counts, [f64; 3])
+where
+    F: TaskMap<N, M, Counted> + Copy,
+{
+    let mut task =
+        ConstraintTask::<N, P, Counted>::new(SVector::repeat(c(10.0)), law(o), observer(o))
+            .unwrap();
+    let cst = AffineTaskConstraint {
+        map,
+        selection: selection::<P, M>(),
+        origin,
+    };
+    let posture = posture::<N>();
+    let r0 = Reference::hold(SVector::<Counted, N>::repeat(c(0.3)));
+    let mut block = [f64::NAN; 3];
+    let (second, third) = three(|k| {
+        let (q, qd) = state::<N>(k);
+        match step::constraint(&Stub::<N>, &cst, &mut task, &posture, c(H), &q, &qd, &r0) {
+            Ok((t, phi)) => {
+                if k == 1 && k0 + 3 <= P {
+                    block = [phi[k0].0, phi[k0 + 1].0, phi[k0 + 2].0];
+                }
+                t.iter().all(|x| x.0.is_finite())
+            }
+            Err(_) => false,
+        }
+    });
+    (second, third, block)
+}
+
+fn constraint<const N: usize, const M: usize, const P: usize>(o: SmcOptions) -> (Counts, Counts) {
+    let (second, third, _) =
+        constraint_on::<N, M, P, _>(o, TaskStub::<M>, SVector::repeat(c(1.0)), 0);
+    (second, third)
+}
+
+fn force<const N: usize, const M: usize, const R: usize>(o: SmcOptions) -> (Counts, Counts) {
+    let mut task =
+        ForceTask::<N, M, R, Counted>::new(SVector::repeat(c(50.0)), law(o), observer(o)).unwrap();
+    // Full-rank contact directions, not aligned with the task axes.
+    let phi_x = SMatrix::<Counted, R, M>::from_fn(|i, j| {
+        c(if i == j {
+            1.0
+        } else {
+            0.05 * (i + 2 * j) as f64
+        })
+    });
+    let lambda_ref = SVector::<Counted, R>::repeat(c(5.0));
+    let f0 = SVector::<Counted, M>::from_fn(|i, _| c(0.5 - 0.1 * i as f64));
+    three(|k| {
+        let (q, _) = state::<N>(k);
+        let lambda = SVector::<Counted, R>::from_fn(|i, _| c(3.0 + 0.1 * (i + k) as f64));
+        step::force(
+            &Stub::<N>,
+            &TaskStub::<M>,
+            &mut task,
+            c(H),
+            &q,
+            &phi_x,
+            &lambda,
+            &lambda_ref,
+            &f0,
+        )
+        .is_ok_and(|t| t.iter().all(|x| x.0.is_finite()))
+    })
+}
+
+/// The hybrid step on `map` with the force rows `0..MF`, options `ox` (motion) and `of`
+/// (force); the reference `r`.
+fn hybrid_on<const N: usize, const M: usize, const MX: usize, const MF: usize, F>(
+    ox: SmcOptions,
+    of: SmcOptions,
+    map: &F,
+    r: &Reference<M, Counted>,
+) -> (Counts, Counts)
+where
+    F: TaskMap<N, M, Counted>,
+{
+    let mut task = HybridTask::<N, M, MX, MF, Counted>::new(
+        core::array::from_fn(|i| i),
+        SVector::repeat(c(10.0)),
+        SVector::repeat(c(0.01)),
+        (law(ox), observer(ox)),
+        (law(of), observer(of)),
+    )
+    .unwrap();
+    three(|k| {
+        let (q, qd) = state::<N>(k);
+        let lambda_f = SVector::<Counted, MF>::from_fn(|i, _| c(20.0 + (i + k) as f64));
+        step::hybrid(&Stub::<N>, map, &mut task, c(H), &q, &qd, r, &lambda_f)
+            .is_ok_and(|t| t.iter().all(|x| x.0.is_finite()))
+    })
+}
+
+fn task_reference<const M: usize>() -> Reference<M, Counted> {
+    Reference {
+        q: SVector::repeat(c(1.0)),
+        qd: SVector::repeat(c(0.1)),
+        qdd: SVector::repeat(c(-0.4)),
+    }
+}
+
+fn hybrid<const N: usize, const M: usize, const MX: usize, const MF: usize>(
+    o: SmcOptions,
+) -> (Counts, Counts) {
+    hybrid_on::<N, M, MX, MF, _>(o, o, &TaskStub::<M>, &task_reference())
+}
+
+fn le(a: OpStats, b: OpStats) -> bool {
+    want(a).iter().zip(want(b)).all(|(x, y)| *x <= y)
+}
+
+#[test]
+fn the_constraint_closed_form_is_the_counted_step_and_grows_with_p() {
+    macro_rules! shapes {
+        ($($n:literal, $m:literal: $($p:literal)*;)*) => {$(
+            $(check(SmcTask::Constraint { m: $m, p: $p }, $n, constraint::<$n, $m, $p>);)*
+            let ps = [$($p),*];
+            for w in ps.windows(2) {
+                let (a, b) = (SmcTask::Constraint { m: $m, p: w[0] }, SmcTask::Constraint { m: $m, p: w[1] });
+                assert!(le(smc_worst(a, $n), smc_worst(b, $n)), "{a:?} > {b:?}, N = {}", $n);
+            }
+        )*};
+    }
+    shapes! {
+        1, 1: 1;
+        2, 2: 1 2;
+        3, 3: 1 2 3;
+        6, 6: 1 2 3 4 5 6;
+        7, 6: 1 3 6;
+    }
+}
+
+#[test]
+fn the_force_closed_form_is_the_counted_step_and_grows_with_r() {
+    macro_rules! shapes {
+        ($($n:literal, $m:literal: $($r:literal)*;)*) => {$(
+            $(check(SmcTask::Force { m: $m, r: $r }, $n, force::<$n, $m, $r>);)*
+            let rs = [$($r),*];
+            for w in rs.windows(2) {
+                let (a, b) = (SmcTask::Force { m: $m, r: w[0] }, SmcTask::Force { m: $m, r: w[1] });
+                assert!(le(smc_worst(a, $n), smc_worst(b, $n)), "{a:?} > {b:?}, N = {}", $n);
+            }
+        )*};
+    }
+    shapes! {
+        1, 1: 1;
+        2, 2: 1 2;
+        3, 2: 1 2;
+        3, 3: 1 2 3;
+        6, 6: 1 2 3 4 5 6;
+        7, 6: 1 3 6;
+    }
+}
+
+#[test]
+fn the_hybrid_closed_form_is_the_counted_step_and_the_row_is_the_worst_split() {
+    macro_rules! shapes {
+        ($($n:literal, $m:literal: $($mx:literal $mf:literal),*;)*) => {$(
+            let mut met = OpStats::default();
+            $(
+                let task = SmcTask::Hybrid { m: $m, mx: $mx, mf: $mf };
+                check(task, $n, hybrid::<$n, $m, $mx, $mf>);
+                let w = smc_worst(task, $n);
+                for (x, y) in [(&mut met.add, w.add), (&mut met.mul, w.mul), (&mut met.div, w.div),
+                    (&mut met.neg, w.neg), (&mut met.sqrt, w.sqrt), (&mut met.other_calls, w.other_calls)] {
+                    *x = (*x).max(y);
+                }
+            )*
+            assert_eq!(Some(met), smc_hybrid_worst($n, $m), "N = {}, M = {}", $n, $m);
+        )*};
+    }
+    // Every split of each shape.
+    shapes! {
+        2, 2: 1 1;
+        3, 3: 1 2, 2 1;
+        4, 3: 1 2, 2 1;
+        6, 6: 1 5, 2 4, 3 3, 4 2, 5 1;
+        7, 6: 1 5, 3 3, 5 1, 2 4, 4 2;
+    }
+    assert_eq!(smc_hybrid_worst(3, 1), None);
+}
+
+/// Different options in the two blocks cost no more than the row (each category's worst
+/// option is the same whatever the block's size).
+#[test]
+fn mixed_hybrid_options_are_bounded_by_the_row() {
+    fn mixed<const N: usize, const M: usize, const MX: usize, const MF: usize>() {
+        let bound = want(smc_hybrid_worst(N, M).unwrap());
+        for ox in SmcOptions::all().into_iter().filter(|o| !o.limits) {
+            for of in SmcOptions::all().into_iter().filter(|o| o.limits) {
+                let (second, _) =
+                    hybrid_on::<N, M, MX, MF, _>(ox, of, &TaskStub::<M>, &task_reference());
+                let got = tuple(second);
+                for i in 0..8 {
+                    assert!(got[i] <= bound[i], "{ox:?} / {of:?}: {got:?} > {bound:?}");
+                }
+            }
+        }
+    }
+    mixed::<2, 2, 1, 1>();
+    mixed::<3, 3, 1, 2>();
+    mixed::<6, 6, 2, 4>();
+}
+
+/// Every option with every `so3` branch, as [`check_oriented`]: `run` gives the counts and the
+/// error block; the bound is `task`'s `smc_worst` plus `orientation_worst`, met per category.
+fn check_oriented_task(
+    task: SmcTask,
+    n: usize,
+    run: impl Fn(SmcOptions, &Case) -> (Counts, [f64; 3]),
+) {
+    let mut bound = smc_worst(task, n);
+    bound += orientation_worst();
+    let bound = want(bound);
+    let mut met = [0usize; 8];
+    for o in SmcOptions::all() {
+        for case in cases() {
+            let (counts, e) = run(o, &case);
+            let at = format!("{task:?}, N = {n}, {o:?}, {:?} ⊖ {:?}", case.a, case.b);
+            assert_eq!(taken(e), case.log, "{at}: the log's branch (e = {e:?})");
+            let mut closed = smc_numeric(task, n, o);
+            closed += orientation_difference(case.exp_a, case.exp_b, case.log);
+            let got = tuple(counts);
+            assert_eq!(got, want(closed), "{at}");
+            for i in 0..8 {
+                assert!(got[i] <= bound[i], "{at}: {got:?} > {bound:?}");
+                met[i] = met[i].max(got[i]);
+            }
+        }
+    }
+    assert_eq!(met, bound, "{task:?}, N = {n}");
+}
+
+/// A reference (or origin) whose rows `K..K + 3` are `case.b`, the others 1.
+fn pose_point<const M: usize, const K: usize>(case: &Case) -> SVector<Counted, M> {
+    SVector::from_fn(|i, _| {
+        c(if (K..K + 3).contains(&i) {
+            case.b[i - K]
+        } else {
+            1.0
+        })
+    })
+}
+
+#[test]
+fn the_oriented_constraint_and_hybrid_steps_are_their_option_plus_their_branch() {
+    fn constraint_pose<const N: usize, const M: usize, const K: usize>() {
+        check_oriented_task(SmcTask::Constraint { m: M, p: M }, N, |o, case| {
+            let map = PoseStub::<M, K> { rotation: case.a };
+            let (second, _, e) = constraint_on::<N, M, M, _>(o, map, pose_point::<M, K>(case), K);
+            (second, e)
+        });
+    }
+    fn hybrid_pose<
+        const N: usize,
+        const M: usize,
+        const K: usize,
+        const MX: usize,
+        const MF: usize,
+    >() {
+        check_oriented_task(
+            SmcTask::Hybrid {
+                m: M,
+                mx: MX,
+                mf: MF,
+            },
+            N,
+            |o, case| {
+                let map = PoseStub::<M, K> { rotation: case.a };
+                let r = Reference {
+                    q: pose_point::<M, K>(case),
+                    qd: SVector::repeat(c(0.1)),
+                    qdd: SVector::repeat(c(-0.4)),
+                };
+                // The step's error block, computed apart (uncounted: the step does not return it).
+                let (q, _) = state::<N>(1);
+                let e = TaskMap::<N, M, Counted>::difference(&map, &map.value(&q), &r.q);
+                let (second, _) = hybrid_on::<N, M, MX, MF, _>(o, o, &map, &r);
+                (second, [e[K].0, e[K + 1].0, e[K + 2].0])
+            },
+        );
+    }
+    constraint_pose::<3, 3, 0>();
+    constraint_pose::<6, 6, 3>();
+    constraint_pose::<7, 6, 3>();
+    hybrid_pose::<3, 3, 0, 1, 2>();
+    hybrid_pose::<6, 6, 3, 3, 3>();
+    hybrid_pose::<7, 6, 3, 5, 1>();
 }

@@ -24,7 +24,8 @@ pub use orientation::{
     orientation_branches, orientation_difference, orientation_worst, ExpBranch, LogBranch,
 };
 pub use smc::{
-    smc_numeric, smc_rows, smc_worst, SmcConvergence, SmcDiscretization, SmcOptions, SmcTask,
+    smc_hybrid_worst, smc_numeric, smc_rows, smc_worst, SmcConvergence, SmcDiscretization,
+    SmcOptions, SmcTask,
 };
 pub use task::{task_numeric, task_numeric_oriented, task_rows, TaskShape};
 

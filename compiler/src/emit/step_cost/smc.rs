@@ -1,5 +1,6 @@
 //! The cost of the observer-based (Šabanović–Uzunović) fixed-rate steps (`iqv_runtime::smc::step`):
-//! the `step:smc_configuration` and `step:smc_operational@<task>` rows.
+//! the `step:smc_configuration`, `step:smc_operational@<task>`, `step:smc_constraint@<task>`,
+//! `step:smc_force@<task>` and `step:smc_hybrid@<task>` rows.
 //!
 //! A step is its emitted kernels (exact) plus the task's own arithmetic, mirrored here term by
 //! term per option ([`smc_numeric`], pinned to the runtime by `tests/opcount/tests/step_cost_smc.rs`
@@ -16,6 +17,12 @@
 //!
 //! The posture of the operational step compensates the nominal `C q̇ + G` (its default): the
 //! kernel is `joint_space_terms` (else `mass_matrix`, cheaper, and one product fewer).
+//!
+//! The shapes a model's YAML does not name are taken at their worst, each pinned to grow with
+//! its parameter: the constraint `φ = S(x ⊖ x₀)` with `P = M` rows of `S` (every `P ≤ M`
+//! costs less), the force task with `R = M` contact directions (every `R ≤ M` costs less:
+//! each term is a product of dimensions, none shrinks as `R` grows) and the hybrid task at
+//! each category's maximum over the splits `MX + MF = M`, `MX, MF ≥ 1` ([`smc_hybrid_worst`]).
 
 use super::matmul;
 use crate::emit::stats::OpStats;
@@ -77,6 +84,15 @@ pub enum SmcTask {
     /// compensation on; `x ⊖ x_d` as `a − b` (an orientation block's `so3` difference is
     /// `orientation.rs`'s, added by [`smc_rows`]).
     Operational { m: usize },
+    /// `smc::step::constraint` holding `φ = S(x ⊖ x₀)` (`smc::AffineTaskConstraint`, `S` a
+    /// `P×M` selection) on an `M`-coordinate task map, the posture as the operational step's.
+    Constraint { m: usize, p: usize },
+    /// `smc::step::force` on an `M`-coordinate task map with `R` contact directions (`Φ_x`,
+    /// `λ`, `λ_ref`, `f₀` the caller's: no kernels; no `x ⊖ x_d`, so no orientation term).
+    Force { m: usize, r: usize },
+    /// `smc::step::hybrid` on an `M`-coordinate task map, `MX` motion and `MF` force rows
+    /// (`MX + MF = M`), the same options in both blocks.
+    Hybrid { m: usize, mx: usize, mf: usize },
 }
 
 /// A running count.
@@ -189,6 +205,31 @@ impl Ops {
         }
     }
 
+    /// `project_with_inverse` of an `n×n` `A⁻¹` and a `p×n` Jacobian: `A⁻¹Φᵀ`, `Ω = Φ(A⁻¹Φᵀ)`
+    /// symmetrized, `M = Ω⁻¹`, `Φ^# = A⁻¹Φᵀ M`, `Γ = I − Φ^#Φ`.
+    fn project(&mut self, n: usize, p: usize) {
+        self.mm(n, n, p);
+        self.mm(p, n, p);
+        self.add += p * p;
+        self.mul += p * p;
+        self.ldlt_inverse(p);
+        self.mm(n, p, p);
+        self.mm(n, p, n);
+        self.add += n * n;
+    }
+
+    /// `ProjectedTask::finish` on `p` coordinates: observer, law, `τ = Φᵀ f + Γᵀ τ₀`, the leak
+    /// `max |Φ Γ|`.
+    fn finish(&mut self, n: usize, p: usize, o: SmcOptions) {
+        self.observer(p, o.discretization);
+        self.law(p, o.convergence);
+        self.mm(n, p, 1);
+        self.mm(n, n, 1);
+        self.add += n;
+        self.mm(p, n, n);
+        self.other += p * n;
+    }
+
     fn stats(self) -> OpStats {
         OpStats {
             add: self.add,
@@ -242,6 +283,59 @@ pub fn smc_numeric(task: SmcTask, n: usize, o: SmcOptions) -> OpStats {
             x.mm(m, n, n);
             x.other += m * n;
         }
+        SmcTask::Constraint { m, p } => {
+            // The posture, as the operational step's.
+            x.mm(n, n, 1);
+            x.mm(n, n, 1);
+            x.add += 6 * n;
+            x.mul += 2 * n;
+            // Φ_q = S J, φ = S (x − x₀), ė = Φ_q q̇, σ = ė + C φ.
+            x.mm(p, m, n);
+            x.add += m;
+            x.mm(p, m, 1);
+            x.mm(p, n, 1);
+            x.add += p;
+            x.mul += p;
+            x.ldlt_inverse(n);
+            x.project(n, p);
+            x.finish(n, p, o);
+        }
+        SmcTask::Force { m, r } => {
+            // The task projection on J, the contact one on M_n⁻¹ = Ω and Φ_x.
+            x.ldlt_inverse(n);
+            x.project(n, m);
+            x.project(m, r);
+            // Γ_λᵀ f₀, the leak max |Φ_x Ω Γ_λᵀ|, σ = (λ − λ_ref) ⊘ D_e, Φ_x J, τ₀ = Jᵀ Γ_λᵀ f₀.
+            x.mm(m, m, 1);
+            x.mm(r, m, m);
+            x.mm(r, m, m);
+            x.other += r * m;
+            x.add += r;
+            x.div += r;
+            x.mm(r, m, n);
+            x.mm(n, m, 1);
+            // The inner projected step on Φ_x J.
+            x.project(n, r);
+            x.finish(n, r, o);
+        }
+        SmcTask::Hybrid { m, mx, mf } => {
+            // e = x − x_ref, ė = J q̇ − ẋ_ref, σ = ė + C e, σ_x = S σ, σ_f = S⊥σ + h ∘ λ_f.
+            x.add += 3 * m;
+            x.mul += m;
+            x.mm(m, n, 1);
+            x.mm(mx, m, 1);
+            x.mm(mf, m, 1);
+            x.mul += mf;
+            x.add += mf;
+            // One A_n⁻¹; each block: its Jacobian S J, projection and finish; τ_x + τ_f.
+            x.ldlt_inverse(n);
+            for k in [mx, mf] {
+                x.mm(k, m, n);
+                x.project(n, k);
+                x.finish(n, k, o);
+            }
+            x.add += n;
+        }
     }
     x.stats()
 }
@@ -250,22 +344,38 @@ pub fn smc_numeric(task: SmcTask, n: usize, o: SmcOptions) -> OpStats {
 pub fn smc_worst(task: SmcTask, n: usize) -> OpStats {
     let mut w = OpStats::default();
     for o in SmcOptions::all() {
-        let s = smc_numeric(task, n, o);
-        w.add = w.add.max(s.add);
-        w.mul = w.mul.max(s.mul);
-        w.div = w.div.max(s.div);
-        w.neg = w.neg.max(s.neg);
-        w.sqrt = w.sqrt.max(s.sqrt);
-        w.other_calls = w.other_calls.max(s.other_calls);
+        max_into(&mut w, smc_numeric(task, n, o));
     }
     w
+}
+
+/// The hybrid step's worst case on an `m`-coordinate task: each category's maximum of
+/// [`smc_worst`] over the splits `MX + MF = m`, `MX, MF ≥ 1` (`None` for `m < 2`).
+pub fn smc_hybrid_worst(n: usize, m: usize) -> Option<OpStats> {
+    (1..m).fold(None, |w: Option<OpStats>, mx| {
+        let mut w = w.unwrap_or_default();
+        max_into(&mut w, smc_worst(SmcTask::Hybrid { m, mx, mf: m - mx }, n));
+        Some(w)
+    })
+}
+
+fn max_into(w: &mut OpStats, s: OpStats) {
+    w.add = w.add.max(s.add);
+    w.mul = w.mul.max(s.mul);
+    w.div = w.div.max(s.div);
+    w.neg = w.neg.max(s.neg);
+    w.sqrt = w.sqrt.max(s.sqrt);
+    w.other_calls = w.other_calls.max(s.other_calls);
 }
 
 /// The `step:smc_configuration` row (needs `mass_matrix`) and a `step:smc_operational@<task>`
 /// row per task map (needs `joint_space_terms`, `<task>_value`, `<task>_jacobian`; a pose
 /// task's orientation error adds [`super::orientation_worst`], its `so3` difference at each
-/// category's maximum over the branches). Force and hybrid tasks need contact directions a
-/// model's YAML does not name: no rows.
+/// category's maximum over the branches); then per task map a `step:smc_constraint@<task>`
+/// row (`P = M`; the same kernels and orientation term), a `step:smc_force@<task>` row
+/// (`R = M`; `mass_matrix`, `<task>_jacobian`; no orientation term) and, for `M ≥ 2`, a
+/// `step:smc_hybrid@<task>` row (the worst split; `mass_matrix`, `<task>_value`,
+/// `<task>_jacobian`, the orientation term).
 pub fn smc_rows(
     stats: &[(String, OpStats)],
     n: usize,
@@ -297,6 +407,45 @@ pub fn smc_rows(
             });
         if let Some(total) = total {
             out.push((format!("step:smc_operational@{}", t.name), total));
+        }
+    }
+    for t in tasks {
+        let m = t.dimension;
+        let oriented = |mut w: OpStats| {
+            if t.orientation {
+                w += super::orientation_worst();
+            }
+            w
+        };
+        let value = format!("{}_value", t.name);
+        let jacobian = format!("{}_jacobian", t.name);
+        let rows = [
+            (
+                "constraint",
+                Some(oriented(smc_worst(SmcTask::Constraint { m, p: m }, n))),
+                vec!["joint_space_terms", &value, &jacobian],
+            ),
+            (
+                "force",
+                Some(smc_worst(SmcTask::Force { m, r: m }, n)),
+                vec!["mass_matrix", &jacobian],
+            ),
+            (
+                "hybrid",
+                smc_hybrid_worst(n, m).map(oriented),
+                vec!["mass_matrix", &value, &jacobian],
+            ),
+        ];
+        for (kind, numeric, kernels) in rows {
+            let total = numeric.and_then(|w| {
+                kernels.iter().try_fold(w, |mut acc, k| {
+                    acc += find(k)?;
+                    Some(acc)
+                })
+            });
+            if let Some(total) = total {
+                out.push((format!("step:smc_{kind}@{}", t.name), total));
+            }
         }
     }
     out
@@ -336,6 +485,52 @@ mod tests {
     }
 
     #[test]
+    fn constraint_force_and_hybrid_by_hand_and_their_worst_shapes() {
+        let o = SmcOptions {
+            convergence: SmcConvergence::Linear,
+            discretization: SmcDiscretization::ZeroOrderHold,
+            limits: false,
+        };
+        // N = M = P = 1 (a 1×1×1 product is 2 mul, nalgebra's gemv): the posture (6 add,
+        // 2·2 + 2 mul), S J, S(x − x₀), Φ q̇ (3·2 mul; 1 add), σ (1 add, 1 mul); A⁻¹ (1 add,
+        // 2 mul, 1 div); the projection (2·2 mul, 1 add 1 mul, Ω⁻¹ 1 add 2 mul 1 div, 2·2 mul,
+        // 1 add); the finish: observer (1 + 3 add, 2 + 2 + 2 mul), law (1 add, 1 + 2 mul),
+        // τ (1 add, 2·2 mul), leak (2 mul).
+        let one = smc_numeric(SmcTask::Constraint { m: 1, p: 1 }, 1, o);
+        assert_eq!((one.add, one.mul, one.div), (18, 41, 2));
+        // Each grows with its free dimension, so the rows' P = M, R = M bound every shape.
+        for n in 1..=7 {
+            for m in 1..=n {
+                for k in 1..m {
+                    for (a, b) in [
+                        (
+                            SmcTask::Constraint { m, p: k },
+                            SmcTask::Constraint { m, p: k + 1 },
+                        ),
+                        (SmcTask::Force { m, r: k }, SmcTask::Force { m, r: k + 1 }),
+                    ] {
+                        let (a, b) = (smc_worst(a, n), smc_worst(b, n));
+                        assert!(a.add <= b.add && a.mul <= b.mul && a.div <= b.div);
+                        assert!(a.neg <= b.neg && a.other_calls <= b.other_calls);
+                    }
+                }
+                // The hybrid row is at least every split's worst, and equal to one in each
+                // category.
+                let w = smc_hybrid_worst(n, m);
+                assert_eq!(w.is_some(), m >= 2);
+                if let Some(w) = w {
+                    let splits: Vec<_> = (1..m)
+                        .map(|mx| smc_worst(SmcTask::Hybrid { m, mx, mf: m - mx }, n))
+                        .collect();
+                    assert_eq!(w.add, splits.iter().map(|s| s.add).max().unwrap());
+                    assert_eq!(w.mul, splits.iter().map(|s| s.mul).max().unwrap());
+                    assert_eq!(w.div, splits.iter().map(|s| s.div).max().unwrap());
+                }
+            }
+        }
+    }
+
+    #[test]
     fn rows_need_their_kernels() {
         let one = OpStats {
             add: 1,
@@ -352,15 +547,31 @@ mod tests {
             .map(|s| (s.to_string(), one))
             .collect();
         let names = |r: Vec<(String, OpStats)>| r.into_iter().map(|x| x.0).collect::<Vec<_>>();
+        // Without joint_space_terms: no operational or constraint rows.
         assert_eq!(
             names(smc_rows(&stats, 2, &tasks)),
-            ["step:smc_configuration"]
+            [
+                "step:smc_configuration",
+                "step:smc_force@tip",
+                "step:smc_hybrid@tip"
+            ]
         );
         stats.push(("joint_space_terms".to_string(), one));
         let r = smc_rows(&stats, 2, &tasks);
         assert_eq!(
             names(r.clone()),
-            ["step:smc_configuration", "step:smc_operational@tip"]
+            [
+                "step:smc_configuration",
+                "step:smc_operational@tip",
+                "step:smc_constraint@tip",
+                "step:smc_force@tip",
+                "step:smc_hybrid@tip"
+            ]
+        );
+        // The force row: mass_matrix and tip_jacobian only, R = M.
+        assert_eq!(
+            r[3].1.add,
+            smc_worst(SmcTask::Force { m: 2, r: 2 }, 2).add + 2
         );
         assert_eq!(
             r[1].1.add,
@@ -378,5 +589,14 @@ mod tests {
             (r[2].1.sin_cos, r[2].1.other_calls),
             (want.sin_cos, want.other_calls)
         );
+        // Its constraint and hybrid rows add it too, its force row does not.
+        let row = |name: &str| r.iter().find(|x| x.0 == name).unwrap().1;
+        let mut want = smc_worst(SmcTask::Constraint { m: 6, p: 6 }, 2);
+        want += super::super::orientation_worst();
+        assert_eq!(row("step:smc_constraint@pose").sin_cos, want.sin_cos);
+        let mut want = smc_hybrid_worst(2, 6).unwrap();
+        want += super::super::orientation_worst();
+        assert_eq!(row("step:smc_hybrid@pose").add, want.add + 3);
+        assert_eq!(row("step:smc_force@pose").sin_cos, 0);
     }
 }
