@@ -113,13 +113,10 @@ impl<const N: usize, const M: usize, const R: usize, S: Real> ForceTask<N, M, R,
         lambda_ref: &SVector<S, R>,
         f0: &SVector<S, M>,
     ) -> Result<SVector<S, N>, ControlError> {
-        let (a_inv, j_lambda, sigma, tau0, leak) =
-            self.prepare(a_n, jacobian, phi_x, lambda, lambda_ref, f0)?;
-        let (tau, _) = self
-            .inner
-            .step_sigma_inv(dt, a_inv, &j_lambda, &sigma, &tau0)?;
-        self.leak = leak;
-        Ok(tau)
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(ControlError::InvalidStep { dt });
+        }
+        self.advance(S::of(dt), a_n, jacobian, phi_x, lambda, lambda_ref, f0)
     }
 
     /// [`ForceTask::step`] with the sample period `h` in `S` (the fixed-rate step,

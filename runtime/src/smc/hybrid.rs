@@ -150,23 +150,10 @@ impl<const N: usize, const M: usize, const MX: usize, const MF: usize, S: Real>
         e_dot: &SVector<S, M>,
         lambda_f: &SVector<S, MF>,
     ) -> Result<SVector<S, N>, ControlError> {
-        check::rows("task error e", e)?;
-        check::rows("task error rate ė", e_dot)?;
-        check::rows("contact force λ_f", lambda_f)?;
-        let sigma = e_dot + self.c.component_mul(e);
-        let sigma_x = self.motion_rows * sigma;
-        let sigma_f = self.force_rows * sigma + self.h.component_mul(lambda_f);
-        let zero = SVector::zeros();
-        // One inverse of A_n for both blocks; each block on a copy, committed together.
-        let a_inv = inertia_inverse(a_n)?;
-        let (mut motion, mut force) = (self.motion, self.force);
-        let (tx, _) =
-            motion.step_sigma_inv(dt, a_inv, &(self.motion_rows * jacobian), &sigma_x, &zero)?;
-        let (tf, _) =
-            force.step_sigma_inv(dt, a_inv, &(self.force_rows * jacobian), &sigma_f, &zero)?;
-        let tau = check::checked_joints("hybrid torque τ_x + τ_f", tx + tf)?;
-        (self.motion, self.force) = (motion, force);
-        Ok(tau)
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(ControlError::InvalidStep { dt });
+        }
+        self.advance(S::of(dt), a_n, jacobian, e, e_dot, lambda_f)
     }
 
     /// [`HybridTask::step`] with the sample period `h` in `S` (the fixed-rate step,
